@@ -1,0 +1,508 @@
+//! Exact rational numbers: the coefficient field of every polynomial.
+//!
+//! [`Q`] keeps small values as a reduced `i64` fraction and promotes to
+//! arbitrary precision only when an operation would overflow, so the common
+//! coefficients of dynamics (±1, ±2, 1/2, unit-conversion factors) cost no
+//! allocation. Invariants: the denominator is positive, numerator and
+//! denominator are coprime, and a value that fits the small form is never
+//! stored in the big form — so derived `Eq` and `Hash` are value equality.
+
+use num_bigint::{BigInt, Sign};
+use num_integer::Integer;
+use num_traits::{One, Signed, ToPrimitive, Zero};
+use std::cmp::Ordering;
+use std::fmt;
+
+/// An exact rational number.
+#[derive(Clone, PartialEq, Eq, Hash)]
+pub enum Q {
+    /// `n / d` with `d > 0` and `gcd(n, d) = 1`.
+    Small(i64, i64),
+    /// Arbitrary precision, used only when the value does not fit `Small`.
+    Big(Box<(BigInt, BigInt)>),
+}
+
+impl Q {
+    /// Zero.
+    pub const ZERO: Q = Q::Small(0, 1);
+    /// One.
+    pub const ONE: Q = Q::Small(1, 1);
+
+    /// The integer `n`.
+    pub const fn int(n: i64) -> Q {
+        Q::Small(n, 1)
+    }
+
+    /// `n / d`, reduced. Returns `None` when `d == 0`.
+    pub fn new(n: i64, d: i64) -> Option<Q> {
+        if d == 0 {
+            return None;
+        }
+        Some(Self::from_i128(n as i128, d as i128))
+    }
+
+    fn from_i128(mut n: i128, mut d: i128) -> Q {
+        if d < 0 {
+            n = -n;
+            d = -d;
+        }
+        let g = n.gcd(&d);
+        if g > 1 {
+            n /= g;
+            d /= g;
+        }
+        match (i64::try_from(n), i64::try_from(d)) {
+            (Ok(n), Ok(d)) => Q::Small(n, d),
+            _ => Q::Big(Box::new((BigInt::from(n), BigInt::from(d)))),
+        }
+    }
+
+    fn from_big(mut n: BigInt, mut d: BigInt) -> Q {
+        if d.is_negative() {
+            n = -n;
+            d = -d;
+        }
+        let g = n.gcd(&d);
+        if !g.is_one() && !g.is_zero() {
+            n /= &g;
+            d /= &g;
+        }
+        match (n.to_i64(), d.to_i64()) {
+            (Some(n), Some(d)) => Q::Small(n, d),
+            _ => Q::Big(Box::new((n, d))),
+        }
+    }
+
+    /// `n / d` from big integers, reduced; `None` when `d` is zero.
+    pub fn from_bigints(n: BigInt, d: BigInt) -> Option<Q> {
+        if d.is_zero() {
+            return None;
+        }
+        Some(Self::from_big(n, d))
+    }
+
+    fn to_big(&self) -> (BigInt, BigInt) {
+        match self {
+            Q::Small(n, d) => (BigInt::from(*n), BigInt::from(*d)),
+            Q::Big(b) => (b.0.clone(), b.1.clone()),
+        }
+    }
+
+    /// True for zero.
+    pub fn is_zero(&self) -> bool {
+        matches!(self, Q::Small(0, _))
+    }
+
+    /// True for one.
+    pub fn is_one(&self) -> bool {
+        matches!(self, Q::Small(1, 1))
+    }
+
+    /// True for minus one.
+    pub fn is_minus_one(&self) -> bool {
+        matches!(self, Q::Small(-1, 1))
+    }
+
+    /// True when the value is an integer.
+    pub fn is_integer(&self) -> bool {
+        match self {
+            Q::Small(_, d) => *d == 1,
+            Q::Big(b) => b.1.is_one(),
+        }
+    }
+
+    /// -1, 0 or 1.
+    pub fn signum(&self) -> i32 {
+        match self {
+            Q::Small(n, _) => n.signum() as i32,
+            Q::Big(b) => match b.0.sign() {
+                Sign::Minus => -1,
+                Sign::NoSign => 0,
+                Sign::Plus => 1,
+            },
+        }
+    }
+
+    /// True when negative.
+    pub fn is_negative(&self) -> bool {
+        self.signum() < 0
+    }
+
+    /// Absolute value.
+    pub fn abs(&self) -> Q {
+        if self.is_negative() {
+            -self
+        } else {
+            self.clone()
+        }
+    }
+
+    /// The small form `(n, d)` if the value has one.
+    pub fn as_small(&self) -> Option<(i64, i64)> {
+        match self {
+            Q::Small(n, d) => Some((*n, *d)),
+            Q::Big(_) => None,
+        }
+    }
+
+    /// Numerator as a big integer.
+    pub fn numer(&self) -> BigInt {
+        self.to_big().0
+    }
+
+    /// Denominator as a big integer (always positive).
+    pub fn denom(&self) -> BigInt {
+        self.to_big().1
+    }
+
+    /// Multiplicative inverse; `None` for zero.
+    pub fn recip(&self) -> Option<Q> {
+        if self.is_zero() {
+            return None;
+        }
+        Some(match self {
+            Q::Small(n, d) => Self::from_i128(*d as i128, *n as i128),
+            Q::Big(b) => Self::from_big(b.1.clone(), b.0.clone()),
+        })
+    }
+
+    /// Integer power (negative exponents invert); `None` for `0^negative`.
+    pub fn powi(&self, e: i32) -> Option<Q> {
+        let base = if e < 0 { self.recip()? } else { self.clone() };
+        let mut acc = Q::ONE;
+        for _ in 0..e.unsigned_abs() {
+            acc = &acc * &base;
+        }
+        Some(acc)
+    }
+
+    /// Nearest `f64` (correctly rounded, ties to even).
+    pub fn to_f64(&self) -> f64 {
+        const EXACT: i64 = 1 << 53;
+        if let Q::Small(n, d) = self {
+            if n.abs() <= EXACT && *d <= EXACT {
+                // Both operands are exact in f64, so one IEEE division rounds correctly.
+                return *n as f64 / *d as f64;
+            }
+        }
+        let (n, d) = self.to_big();
+        big_ratio_to_f64(&n, &d)
+    }
+
+    /// Parses a decimal literal exactly: `12`, `-0.5`, `2384.53`, `1e-3`, `.5`, `+3.`.
+    pub fn parse_decimal(s: &str) -> Option<Q> {
+        let s = s.trim();
+        let (mantissa, exp) = match s.find(['e', 'E']) {
+            Some(i) => (&s[..i], s[i + 1..].parse::<i32>().ok()?),
+            None => (s, 0),
+        };
+        let (neg, digits) = match mantissa.as_bytes().first()? {
+            b'-' => (true, &mantissa[1..]),
+            b'+' => (false, &mantissa[1..]),
+            _ => (false, mantissa),
+        };
+        let (int_part, frac_part) = match digits.find('.') {
+            Some(i) => (&digits[..i], &digits[i + 1..]),
+            None => (digits, ""),
+        };
+        if int_part.is_empty() && frac_part.is_empty() {
+            return None;
+        }
+        let all = format!("{int_part}{frac_part}");
+        if !all.bytes().all(|b| b.is_ascii_digit() || b == b'_') {
+            return None;
+        }
+        let all: String = all.chars().filter(|c| *c != '_').collect();
+        if all.is_empty() || exp.unsigned_abs() > 400 {
+            return None;
+        }
+        let mut n: BigInt = all.parse().ok()?;
+        if neg {
+            n = -n;
+        }
+        let scale = exp - frac_part.chars().filter(|c| *c != '_').count() as i32;
+        let ten = BigInt::from(10);
+        let (n, d) = if scale >= 0 {
+            (n * num_traits::pow(ten, scale as usize), BigInt::one())
+        } else {
+            (n, num_traits::pow(ten, (-scale) as usize))
+        };
+        Some(Self::from_big(n, d))
+    }
+
+    /// The exact value of a finite `f64` (every finite double is a dyadic rational).
+    pub fn from_f64_exact(x: f64) -> Option<Q> {
+        if !x.is_finite() {
+            return None;
+        }
+        if x == 0.0 {
+            return Some(Q::ZERO);
+        }
+        let bits = x.to_bits();
+        let sign = if bits >> 63 == 1 { -1 } else { 1 };
+        let exp = ((bits >> 52) & 0x7ff) as i32;
+        let frac = bits & ((1u64 << 52) - 1);
+        let (m, e) = if exp == 0 {
+            (frac, -1074)
+        } else {
+            (frac | (1u64 << 52), exp - 1075)
+        };
+        let m = BigInt::from(m) * sign;
+        Some(if e >= 0 {
+            Self::from_big(m << e as usize, BigInt::one())
+        } else {
+            Self::from_big(m, BigInt::one() << (-e) as usize)
+        })
+    }
+}
+
+fn big_ratio_to_f64(n: &BigInt, d: &BigInt) -> f64 {
+    if n.is_zero() {
+        return 0.0;
+    }
+    let neg = n.is_negative();
+    let a = n.abs();
+    let b = d.abs();
+    // Scale so the quotient has 54..=55 significant bits, then round by hand.
+    let shift = a.bits() as i64 - b.bits() as i64 - 55;
+    let (a2, b2) = if shift >= 0 {
+        (a, b << shift as usize)
+    } else {
+        (a << (-shift) as usize, b)
+    };
+    let (q, r) = a2.div_rem(&b2);
+    let mut q = q.to_u64().unwrap_or(u64::MAX);
+    let mut sticky = !r.is_zero();
+    let mut e = shift;
+    while q >= (1u64 << 54) {
+        sticky |= q & 1 == 1;
+        q >>= 1;
+        e += 1;
+    }
+    // q has 54 bits: 53 kept + 1 rounding bit.
+    let round = q & 1 == 1;
+    let mut m = q >> 1;
+    e += 1;
+    if round && (sticky || m & 1 == 1) {
+        m += 1;
+        if m == (1u64 << 53) {
+            m >>= 1;
+            e += 1;
+        }
+    }
+    let v = (m as f64) * 2f64.powi(e.clamp(-1100, 1100) as i32);
+    if neg { -v } else { v }
+}
+
+impl Default for Q {
+    fn default() -> Self {
+        Q::ZERO
+    }
+}
+
+impl From<i64> for Q {
+    fn from(n: i64) -> Self {
+        Q::Small(n, 1)
+    }
+}
+
+impl std::ops::Add for &Q {
+    type Output = Q;
+    fn add(self, o: &Q) -> Q {
+        if let (Q::Small(a, b), Q::Small(c, d)) = (self, o) {
+            if *b == 1 && *d == 1 {
+                if let Some(s) = a.checked_add(*c) {
+                    return Q::Small(s, 1);
+                }
+            }
+            let (a, b, c, d) = (*a as i128, *b as i128, *c as i128, *d as i128);
+            if let (Some(x), Some(y)) = (a.checked_mul(d), c.checked_mul(b)) {
+                if let (Some(n), Some(den)) = (x.checked_add(y), b.checked_mul(d)) {
+                    return Q::from_i128(n, den);
+                }
+            }
+        }
+        let (a, b) = self.to_big();
+        let (c, d) = o.to_big();
+        Q::from_big(a * &d + c * &b, b * d)
+    }
+}
+
+impl std::ops::Mul for &Q {
+    type Output = Q;
+    fn mul(self, o: &Q) -> Q {
+        if let (Q::Small(a, b), Q::Small(c, d)) = (self, o) {
+            if *b == 1 && *d == 1 {
+                if let Some(p) = a.checked_mul(*c) {
+                    return Q::Small(p, 1);
+                }
+            }
+            let (n, den) = (*a as i128 * *c as i128, *b as i128 * *d as i128);
+            return Q::from_i128(n, den);
+        }
+        let (a, b) = self.to_big();
+        let (c, d) = o.to_big();
+        Q::from_big(a * c, b * d)
+    }
+}
+
+impl std::ops::Neg for &Q {
+    type Output = Q;
+    fn neg(self) -> Q {
+        match self {
+            Q::Small(n, d) => match n.checked_neg() {
+                Some(m) => Q::Small(m, *d),
+                None => Q::from_i128(-(*n as i128), *d as i128),
+            },
+            Q::Big(b) => Q::from_big(-b.0.clone(), b.1.clone()),
+        }
+    }
+}
+
+impl std::ops::Neg for Q {
+    type Output = Q;
+    fn neg(self) -> Q {
+        -&self
+    }
+}
+
+impl std::ops::Sub for &Q {
+    type Output = Q;
+    fn sub(self, o: &Q) -> Q {
+        self + &(-o)
+    }
+}
+
+impl std::ops::Add for Q {
+    type Output = Q;
+    fn add(self, o: Q) -> Q {
+        &self + &o
+    }
+}
+
+impl std::ops::Sub for Q {
+    type Output = Q;
+    fn sub(self, o: Q) -> Q {
+        &self - &o
+    }
+}
+
+impl std::ops::Mul for Q {
+    type Output = Q;
+    fn mul(self, o: Q) -> Q {
+        &self * &o
+    }
+}
+
+impl PartialOrd for Q {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Q {
+    fn cmp(&self, other: &Self) -> Ordering {
+        (self - other).signum().cmp(&0)
+    }
+}
+
+impl fmt::Display for Q {
+    /// `3`, `-1/2`: integer or reduced fraction.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Q::Small(n, 1) => write!(f, "{n}"),
+            Q::Small(n, d) => write!(f, "{n}/{d}"),
+            Q::Big(b) if b.1.is_one() => write!(f, "{}", b.0),
+            Q::Big(b) => write!(f, "{}/{}", b.0, b.1),
+        }
+    }
+}
+
+impl fmt::Debug for Q {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(self, f)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn q(n: i64, d: i64) -> Q {
+        Q::new(n, d).unwrap()
+    }
+
+    #[test]
+    fn arithmetic_is_exact_and_reduced() {
+        assert_eq!(&q(1, 2) + &q(1, 3), q(5, 6));
+        assert_eq!(&q(1, 2) - &q(1, 2), Q::ZERO);
+        assert_eq!(&q(-2, 4) * &q(4, 3), q(-2, 3));
+        assert_eq!(q(6, -4), q(-3, 2));
+        assert_eq!(q(3, 7).recip().unwrap(), q(7, 3));
+        assert!(Q::ZERO.recip().is_none());
+        assert_eq!(q(2, 3).powi(-2).unwrap(), q(9, 4));
+    }
+
+    #[test]
+    fn overflow_promotes_and_demotes() {
+        let big = Q::int(i64::MAX);
+        let p = &big * &big;
+        assert!(matches!(p, Q::Big(_)));
+        let back = &p * &big.recip().unwrap();
+        assert_eq!(back, big);
+        assert!(matches!(back, Q::Small(..)));
+        assert_eq!(&(&big + &Q::ONE) - &Q::ONE, big);
+        assert_eq!(-Q::int(i64::MIN), &Q::int(i64::MAX) + &Q::ONE);
+    }
+
+    #[test]
+    fn decimal_parsing_is_exact() {
+        assert_eq!(Q::parse_decimal("2384.53").unwrap(), q(238453, 100));
+        assert_eq!(Q::parse_decimal("-0.08").unwrap(), q(-2, 25));
+        assert_eq!(Q::parse_decimal("1e-3").unwrap(), q(1, 1000));
+        assert_eq!(Q::parse_decimal("1.5E+2").unwrap(), Q::int(150));
+        assert_eq!(Q::parse_decimal(".5").unwrap(), q(1, 2));
+        assert_eq!(Q::parse_decimal("5.").unwrap(), Q::int(5));
+        for bad in ["", "-", ".", "1e", "abc", "1.2.3", "--1", "1e99999"] {
+            assert!(Q::parse_decimal(bad).is_none(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn f64_conversion_rounds_correctly() {
+        // Compare against Rust's correctly rounded decimal parser on values whose
+        // exact rational form is known.
+        for s in [
+            "0.1",
+            "2.38453",
+            "9.81",
+            "1.383529e-5",
+            "0.000019582420",
+            "1193.8052083641213",
+        ] {
+            let exact = Q::parse_decimal(s).unwrap();
+            assert_eq!(exact.to_f64(), s.parse::<f64>().unwrap(), "{s}");
+        }
+        let third = q(1, 3);
+        assert_eq!(third.to_f64(), 1.0 / 3.0);
+        // A value that needs the big path: (10^30 + 1) / 3
+        let big = Q::parse_decimal("1000000000000000000000000000001").unwrap();
+        let v = &big * &q(1, 3);
+        assert_eq!(
+            v.to_f64(),
+            "333333333333333333333333333333.6667"
+                .parse::<f64>()
+                .unwrap()
+        );
+        assert_eq!(Q::from_f64_exact(0.1).unwrap().to_f64(), 0.1);
+        assert_eq!(Q::from_f64_exact(-3.5).unwrap(), q(-7, 2));
+    }
+
+    #[test]
+    fn ordering_and_display() {
+        assert!(q(1, 3) < q(1, 2));
+        assert!(q(-1, 2) < Q::ZERO);
+        assert_eq!(q(-3, 4).to_string(), "-3/4");
+        assert_eq!(Q::int(5).to_string(), "5");
+    }
+}
