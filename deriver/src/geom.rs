@@ -200,25 +200,25 @@ impl Mat3 {
 /// A proper rotation with exact rational entries that maps `z` onto the
 /// exact unit vector `u` (`R * [0,0,1] = u`).
 ///
-/// For coordinate axes the result is a signed permutation chosen so that
-/// DH tables read naturally (`+x`: x->y, y->z, z->x; `+y`: x->z, y->x,
-/// z->y). For other rational unit vectors it is a Householder reflection
-/// composed with a reflection, which stays rational.
+/// For coordinate axes the result is a signed permutation chosen so that the
+/// DH tables come out as in the thesis (for `+x` it is the thesis's
+/// `R_0^N = [[0,0,1],[0,-1,0],[1,0,0]]`; `+y` is `Rx(-pi/2)`). For other
+/// rational unit vectors it is a Householder reflection composed with a
+/// reflection, which stays rational.
 pub fn align_z_to(u: &[Q; 3]) -> Mat3 {
-    let axis = axis_index(u);
-    match axis {
+    match axis_index(u) {
         Some((2, 1)) => Mat3::identity(),
         Some((2, _)) => Mat3::constant([[1, 0, 0], [0, -1, 0], [0, 0, -1]]),
-        Some((0, 1)) => Mat3::constant([[0, 0, 1], [1, 0, 0], [0, 1, 0]]),
-        Some((0, _)) => Mat3::constant([[0, 0, -1], [1, 0, 0], [0, -1, 0]]),
-        Some((1, 1)) => Mat3::constant([[0, 1, 0], [0, 0, 1], [1, 0, 0]]),
-        Some((_, _)) => Mat3::constant([[0, -1, 0], [0, 0, -1], [1, 0, 0]]),
+        Some((0, 1)) => Mat3::constant([[0, 0, 1], [0, -1, 0], [1, 0, 0]]),
+        Some((0, _)) => Mat3::constant([[0, 0, -1], [0, 1, 0], [1, 0, 0]]),
+        Some((1, 1)) => Mat3::constant([[1, 0, 0], [0, 0, 1], [0, -1, 0]]),
+        Some((_, _)) => Mat3::constant([[1, 0, 0], [0, 0, -1], [0, 1, 0]]),
         None => {
             // H = I - 2 v v^T / (v.v) with v = e_z - u maps e_z to u; H has
             // det -1, so flip the x column: R = H diag(-1, 1, 1).
             let v = [-u[0].clone(), -u[1].clone(), &Q::ONE - &u[2]];
             let vv = &(&(&v[0] * &v[0]) + &(&v[1] * &v[1])) + &(&v[2] * &v[2]);
-            let k = (&Q::int(2) * &vv.recip().unwrap_or(Q::ONE)).clone();
+            let k = &Q::int(2) * &vv.recip().unwrap_or(Q::ONE);
             Mat3::from_fn(|i, j| {
                 let h = &(if i == j { Q::ONE } else { Q::ZERO }) - &(&k * &(&v[i] * &v[j]));
                 Poly::constant(if j == 0 { -h } else { h })

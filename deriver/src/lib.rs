@@ -9,3 +9,13 @@ pub mod poly;
 pub mod rational;
 
 pub use rational::Q;
+pub mod chains;
+pub mod diag;
+pub mod energy;
+pub mod expr;
+pub mod kinematics;
+pub mod lagrange;
+pub mod model;
+pub mod spec;
+pub mod units;
+pub mod yaml;

@@ -1,0 +1,257 @@
+//! Diagnostics for bad input: every error names the file, the line and
+//! column, and the key path (`gyroscopes[1].wheel.inertia`), says what was
+//! expected and what was found, and where useful suggests the fix.
+
+use serde::Serialize;
+use std::fmt;
+
+/// How serious a diagnostic is.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    /// The input is rejected.
+    Error,
+    /// The input is accepted, but probably not what was meant.
+    Warning,
+}
+
+/// A source location: 1-based line and column plus the byte range.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub struct Loc {
+    /// 1-based line (0 when unknown).
+    pub line: u32,
+    /// 1-based column (0 when unknown).
+    pub column: u32,
+    /// Byte offset of the start.
+    pub start: usize,
+    /// Byte length.
+    pub len: usize,
+}
+
+/// One problem found in an input file.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Diagnostic {
+    /// Error or warning.
+    pub severity: Severity,
+    /// The file as the user named it.
+    pub file: String,
+    /// 1-based line.
+    pub line: u32,
+    /// 1-based column.
+    pub column: u32,
+    /// Key path inside the document, e.g. `gyroscopes[1].wheel.inertia`
+    /// (empty for the document itself).
+    pub path: String,
+    /// What is wrong: what was expected and what was found.
+    pub message: String,
+    /// How to fix it, when there is an obvious fix.
+    pub help: Option<String>,
+    /// Byte range of the offending text, for source rendering.
+    #[serde(skip)]
+    pub span: Option<(usize, usize)>,
+}
+
+impl Diagnostic {
+    /// A new error at `loc`.
+    pub fn error(file: &str, loc: Loc, path: &str, message: impl Into<String>) -> Diagnostic {
+        Diagnostic {
+            severity: Severity::Error,
+            file: file.to_string(),
+            line: loc.line,
+            column: loc.column,
+            path: path.to_string(),
+            message: message.into(),
+            help: None,
+            span: (loc.line > 0).then_some((loc.start, loc.len)),
+        }
+    }
+
+    /// A new warning at `loc`.
+    pub fn warning(file: &str, loc: Loc, path: &str, message: impl Into<String>) -> Diagnostic {
+        Diagnostic {
+            severity: Severity::Warning,
+            ..Diagnostic::error(file, loc, path, message)
+        }
+    }
+
+    /// Adds a help line.
+    pub fn with_help(mut self, help: impl Into<String>) -> Diagnostic {
+        self.help = Some(help.into());
+        self
+    }
+}
+
+impl Diagnostic {
+    /// The first line: `file:line:col: error: at `path`: message`.
+    pub fn headline(&self) -> String {
+        let sev = match self.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        };
+        let at = if self.path.is_empty() {
+            String::new()
+        } else {
+            format!("at `{}`: ", self.path)
+        };
+        format!(
+            "{}:{}:{}: {sev}: {at}{}",
+            self.file, self.line, self.column, self.message
+        )
+    }
+}
+
+impl fmt::Display for Diagnostic {
+    /// The headline and, when there is one, an indented help line.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.headline())?;
+        if let Some(h) = &self.help {
+            write!(f, "\n  help: {h}")?;
+        }
+        Ok(())
+    }
+}
+
+/// A rejected input: one or more diagnostics (errors first, then warnings).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SpecError {
+    /// Everything found, in source order within each severity.
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl SpecError {
+    /// A single-error failure.
+    pub fn single(d: Diagnostic) -> SpecError {
+        SpecError {
+            diagnostics: vec![d],
+        }
+    }
+
+    /// The errors only.
+    pub fn errors(&self) -> impl Iterator<Item = &Diagnostic> {
+        self.diagnostics
+            .iter()
+            .filter(|d| d.severity == Severity::Error)
+    }
+
+    /// Renders every diagnostic with the offending source line and a caret
+    /// under the location, compiler style.
+    pub fn render(&self, source: &str) -> String {
+        self.diagnostics
+            .iter()
+            .map(|d| render_one(d, source))
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+}
+
+/// Renders one diagnostic with its source line and a caret under the span.
+pub fn render_one(d: &Diagnostic, source: &str) -> String {
+    let mut out = d.headline();
+    let line = (d.line > 0)
+        .then(|| source.lines().nth(d.line as usize - 1))
+        .flatten();
+    let gutter = " ".repeat(d.line.to_string().len());
+    if let Some(text) = line {
+        let shown: String = text.chars().take(200).collect();
+        let n = shown.chars().count();
+        let col = (d.column.max(1) as usize - 1).min(n);
+        let width = d
+            .span
+            .map_or(1, |(_, l)| l.clamp(1, n.saturating_sub(col).max(1)))
+            .min(80);
+        let lead: String = shown
+            .chars()
+            .take(col)
+            .map(|c| if c == '\t' { '\t' } else { ' ' })
+            .collect();
+        out += &format!(
+            "\n{gutter} |\n{} | {shown}\n{gutter} | {lead}{}",
+            d.line,
+            "^".repeat(width)
+        );
+    }
+    if let Some(h) = &d.help {
+        out += &format!("\n{gutter} = help: {h}");
+    }
+    out
+}
+
+impl fmt::Display for SpecError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, d) in self.diagnostics.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{d}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for SpecError {}
+
+/// Levenshtein distance, for "did you mean" suggestions.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            let cost = usize::from(ca != *cb);
+            cur[j + 1] = (prev[j] + cost).min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// The closest candidate to `word`, if one is close enough to be a typo.
+pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let lw = word.to_lowercase();
+    candidates
+        .into_iter()
+        .map(|c| (edit_distance(&lw, &c.to_lowercase()), c))
+        .filter(|(d, c)| *d <= (c.chars().count() / 3).max(1) || (*d <= 2 && c.len() > 3))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suggestions_find_typos() {
+        assert_eq!(
+            suggest("intertia", ["mass", "com", "inertia"]),
+            Some("inertia")
+        );
+        assert_eq!(suggest("mas", ["mass", "com", "inertia"]), Some("mass"));
+        assert_eq!(suggest("zzzzzz", ["mass", "com"]), None);
+    }
+
+    #[test]
+    fn render_shows_line_and_caret() {
+        let src = "a: 1\nmass: -3\n";
+        let d = Diagnostic::error(
+            "f.yaml",
+            Loc {
+                line: 2,
+                column: 7,
+                start: 11,
+                len: 2,
+            },
+            "mass",
+            "must be positive",
+        )
+        .with_help("use a positive number");
+        let r = render_one(&d, src);
+        assert!(
+            r.contains("f.yaml:2:7: error: at `mass`: must be positive"),
+            "{r}"
+        );
+        assert!(r.contains("2 | mass: -3"), "{r}");
+        assert!(r.contains("|       ^^"), "{r}");
+        assert!(r.ends_with("= help: use a positive number"), "{r}");
+    }
+}

@@ -1,0 +1,68 @@
+//! Kinetic and potential energy of each body, and Rayleigh dissipation.
+//!
+//! `K_b = 1/2 m v.v + 1/2 (I_xx w_x^2 + I_yy w_y^2 + I_zz w_z^2)` with `v` the
+//! COM velocity and `w` the angular velocity in principal axes;
+//! `P_b = -m g.r` with `g` the gravity vector and `r` the COM position in N
+//! (so `P = m g h` for gravity along `-z`);
+//! `R = 1/2 sum_i b_i qd_i^2`.
+
+use crate::geom::dot;
+use crate::kinematics::BodyKinematics;
+use crate::model::Model;
+use crate::poly::{Poly, Var};
+use crate::rational::Q;
+
+/// One body's energies.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyEnergy {
+    /// The body.
+    pub body: usize,
+    /// `1/2 m v.v`.
+    pub translational: Poly,
+    /// `1/2 w^T I w`.
+    pub rotational: Poly,
+    /// Total kinetic energy.
+    pub kinetic: Poly,
+    /// Gravitational potential energy.
+    pub potential: Poly,
+}
+
+/// Computes a body's energies from its kinematics.
+pub fn energies(model: &Model, kin: &BodyKinematics) -> BodyEnergy {
+    let body = &model.bodies[kin.body];
+    let half = Q::new(1, 2).unwrap_or(Q::ONE);
+    let translational = (&body.mass * &dot(&kin.velocity, &kin.velocity)).scale(&half);
+    let w = &kin.omega_body;
+    let rotational = Poly::sum(
+        (0..3)
+            .map(|i| &body.inertia[i] * &(&w[i] * &w[i]))
+            .collect::<Vec<_>>()
+            .iter(),
+    )
+    .scale(&half);
+    let kinetic = &translational + &rotational;
+    let potential = -&(&body.mass * &dot(&model.gravity, &kin.position));
+    BodyEnergy {
+        body: kin.body,
+        translational,
+        rotational,
+        kinetic,
+        potential,
+    }
+}
+
+/// The Rayleigh dissipation function `R = 1/2 sum b_i qd_i^2`.
+pub fn rayleigh(model: &Model) -> Poly {
+    let half = Q::new(1, 2).unwrap_or(Q::ONE);
+    let parts: Vec<Poly> = model
+        .coords
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| {
+            let b = c.damping.as_ref()?;
+            let qd = Poly::var(Var::vel(i));
+            Some((&(b * &qd) * &qd).scale(&half))
+        })
+        .collect();
+    Poly::sum(parts.iter())
+}

@@ -1,0 +1,628 @@
+//! The small expression language of spec values.
+//!
+//! ```text
+//! expr  := term (('+' | '-') term)*
+//! term  := unary (('*' | '/') unary)*
+//! unary := ('-' | '+') unary | power
+//! power := atom ('^' integer)?
+//! atom  := number ['deg' | 'rad'] | name | 'pi' | '(' expr ')'
+//! ```
+//!
+//! Scalar fields (lengths, masses, inertias, damping, gravity) evaluate to a
+//! [`Poly`] in the parameters; angle fields evaluate to an exact [`Angle`]:
+//! an integer combination of angle names plus a whole number of quarter
+//! turns (`alpha + pi/2`, `-90deg`, `tilt`).
+
+use crate::angle::{Angle, AngleAtom};
+use crate::poly::Poly;
+use crate::rational::Q;
+
+/// Longest expression accepted, in characters.
+pub const MAX_EXPR_CHARS: usize = 2000;
+/// Deepest nesting accepted.
+pub const MAX_EXPR_DEPTH: usize = 48;
+/// Largest power accepted in `x^n`.
+pub const MAX_POWER: i32 = 8;
+
+/// A parsed expression.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Expr {
+    /// A number, optionally with an angle unit suffix.
+    Num(Q, Option<AngleUnit>),
+    /// A parameter or coordinate name.
+    Name(String),
+    /// The constant pi.
+    Pi,
+    /// Negation.
+    Neg(Box<Expr>),
+    /// Sum.
+    Add(Box<Expr>, Box<Expr>),
+    /// Difference.
+    Sub(Box<Expr>, Box<Expr>),
+    /// Product.
+    Mul(Box<Expr>, Box<Expr>),
+    /// Quotient.
+    Div(Box<Expr>, Box<Expr>),
+    /// Integer power.
+    Pow(Box<Expr>, i32),
+}
+
+/// An angle unit written after a number.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum AngleUnit {
+    /// Degrees.
+    Deg,
+    /// Radians.
+    Rad,
+}
+
+/// A parse error with the character offset where it happened.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ExprError {
+    /// Character offset within the expression text.
+    pub offset: usize,
+    /// What went wrong.
+    pub message: String,
+}
+
+struct Parser<'a> {
+    chars: Vec<char>,
+    pos: usize,
+    depth: usize,
+    text: &'a str,
+}
+
+impl Parser<'_> {
+    fn err<T>(&self, message: impl Into<String>) -> Result<T, ExprError> {
+        Err(ExprError {
+            offset: self.pos,
+            message: message.into(),
+        })
+    }
+
+    fn skip_ws(&mut self) {
+        while self.pos < self.chars.len() && self.chars[self.pos].is_whitespace() {
+            self.pos += 1;
+        }
+    }
+
+    fn peek(&mut self) -> Option<char> {
+        self.skip_ws();
+        self.chars.get(self.pos).copied()
+    }
+
+    fn expr(&mut self) -> Result<Expr, ExprError> {
+        self.depth += 1;
+        if self.depth > MAX_EXPR_DEPTH {
+            return self.err(format!(
+                "expression nested deeper than {MAX_EXPR_DEPTH} levels"
+            ));
+        }
+        let mut lhs = self.term()?;
+        while let Some(c) = self.peek() {
+            match c {
+                '+' => {
+                    self.pos += 1;
+                    lhs = Expr::Add(Box::new(lhs), Box::new(self.term()?));
+                }
+                '-' => {
+                    self.pos += 1;
+                    lhs = Expr::Sub(Box::new(lhs), Box::new(self.term()?));
+                }
+                _ => break,
+            }
+        }
+        self.depth -= 1;
+        Ok(lhs)
+    }
+
+    fn term(&mut self) -> Result<Expr, ExprError> {
+        let mut lhs = self.unary()?;
+        while let Some(c) = self.peek() {
+            match c {
+                '*' => {
+                    self.pos += 1;
+                    lhs = Expr::Mul(Box::new(lhs), Box::new(self.unary()?));
+                }
+                '/' => {
+                    self.pos += 1;
+                    lhs = Expr::Div(Box::new(lhs), Box::new(self.unary()?));
+                }
+                _ => break,
+            }
+        }
+        Ok(lhs)
+    }
+
+    fn unary(&mut self) -> Result<Expr, ExprError> {
+        self.depth += 1;
+        if self.depth > MAX_EXPR_DEPTH {
+            return self.err(format!(
+                "expression nested deeper than {MAX_EXPR_DEPTH} levels"
+            ));
+        }
+        let r = match self.peek() {
+            Some('-') => {
+                self.pos += 1;
+                Ok(Expr::Neg(Box::new(self.unary()?)))
+            }
+            Some('+') => {
+                self.pos += 1;
+                self.unary()
+            }
+            _ => self.power(),
+        };
+        self.depth -= 1;
+        r
+    }
+
+    fn power(&mut self) -> Result<Expr, ExprError> {
+        let base = self.atom()?;
+        if self.peek() == Some('^') {
+            self.pos += 1;
+            self.skip_ws();
+            let start = self.pos;
+            if self.chars.get(self.pos) == Some(&'-') {
+                self.pos += 1;
+            }
+            while self.pos < self.chars.len() && self.chars[self.pos].is_ascii_digit() {
+                self.pos += 1;
+            }
+            let s: String = self.chars[start..self.pos].iter().collect();
+            let Ok(n) = s.parse::<i32>() else {
+                self.pos = start;
+                return self.err("expected an integer power after `^`");
+            };
+            if !(0..=MAX_POWER).contains(&n) {
+                self.pos = start;
+                return self.err(format!("power {n} is outside 0..={MAX_POWER}"));
+            }
+            return Ok(Expr::Pow(Box::new(base), n));
+        }
+        Ok(base)
+    }
+
+    fn atom(&mut self) -> Result<Expr, ExprError> {
+        match self.peek() {
+            None => self.err("expected a number, a name or `(`, found the end of the expression"),
+            Some('(') => {
+                self.pos += 1;
+                let e = self.expr()?;
+                if self.peek() != Some(')') {
+                    return self.err("expected `)`");
+                }
+                self.pos += 1;
+                Ok(e)
+            }
+            Some(c) if c.is_ascii_digit() || c == '.' => {
+                let start = self.pos;
+                while self.pos < self.chars.len() {
+                    let ch = self.chars[self.pos];
+                    let prev = if self.pos > start {
+                        self.chars[self.pos - 1]
+                    } else {
+                        ' '
+                    };
+                    let exp_sign = (ch == '-' || ch == '+') && (prev == 'e' || prev == 'E');
+                    if ch.is_ascii_digit() || ch == '.' || ch == 'e' || ch == 'E' || exp_sign {
+                        // Stop before `deg`'s `e`? `deg` starts with `d`, so no clash.
+                        self.pos += 1;
+                    } else {
+                        break;
+                    }
+                }
+                let s: String = self.chars[start..self.pos].iter().collect();
+                let Some(q) = Q::parse_decimal(&s) else {
+                    self.pos = start;
+                    return self.err(format!("`{s}` is not a number"));
+                };
+                let unit = self.suffix();
+                Ok(Expr::Num(q, unit))
+            }
+            Some(c) if c.is_alphabetic() || c == '_' => {
+                let start = self.pos;
+                while self.pos < self.chars.len()
+                    && (self.chars[self.pos].is_alphanumeric() || self.chars[self.pos] == '_')
+                {
+                    self.pos += 1;
+                }
+                let s: String = self.chars[start..self.pos].iter().collect();
+                Ok(if s == "pi" { Expr::Pi } else { Expr::Name(s) })
+            }
+            Some(c) => self.err(format!("unexpected `{c}`")),
+        }
+    }
+
+    fn suffix(&mut self) -> Option<AngleUnit> {
+        let rest: String = self.chars[self.pos..].iter().take(4).collect();
+        for (word, unit) in [("deg", AngleUnit::Deg), ("rad", AngleUnit::Rad)] {
+            if rest.starts_with(word)
+                && !rest[word.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '_')
+            {
+                self.pos += word.len();
+                return Some(unit);
+            }
+        }
+        None
+    }
+}
+
+/// Parses an expression.
+pub fn parse(text: &str) -> Result<Expr, ExprError> {
+    if text.chars().count() > MAX_EXPR_CHARS {
+        return Err(ExprError {
+            offset: 0,
+            message: format!("expression longer than {MAX_EXPR_CHARS} characters"),
+        });
+    }
+    let mut p = Parser {
+        chars: text.chars().collect(),
+        pos: 0,
+        depth: 0,
+        text,
+    };
+    let e = p.expr()?;
+    if p.peek().is_some() {
+        let rest: String = p.chars[p.pos..].iter().take(20).collect();
+        return p.err(format!(
+            "unexpected `{rest}` after the end of the expression in `{}`",
+            p.text
+        ));
+    }
+    Ok(e)
+}
+
+impl Expr {
+    /// Every name used, in order of first appearance.
+    pub fn names(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        self.collect_names(&mut out);
+        out
+    }
+
+    fn collect_names(&self, out: &mut Vec<String>) {
+        match self {
+            Expr::Name(n) => {
+                if !out.contains(n) {
+                    out.push(n.clone());
+                }
+            }
+            Expr::Num(..) | Expr::Pi => {}
+            Expr::Neg(a) | Expr::Pow(a, _) => a.collect_names(out),
+            Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) => {
+                a.collect_names(out);
+                b.collect_names(out);
+            }
+        }
+    }
+
+    /// Evaluates a scalar expression; `resolve` maps each name to a polynomial.
+    pub fn to_poly(&self, resolve: &dyn Fn(&str) -> Result<Poly, String>) -> Result<Poly, String> {
+        Ok(match self {
+            Expr::Num(q, None) => Poly::constant(q.clone()),
+            Expr::Num(_, Some(_)) => {
+                return Err(
+                    "an angle unit (`deg`, `rad`) is not allowed in a non-angle value".into(),
+                );
+            }
+            Expr::Pi => {
+                return Err(
+                    "`pi` is only allowed in angles (the engine keeps lengths and masses exact)"
+                        .into(),
+                );
+            }
+            Expr::Name(n) => resolve(n)?,
+            Expr::Neg(a) => -&a.to_poly(resolve)?,
+            Expr::Add(a, b) => &a.to_poly(resolve)? + &b.to_poly(resolve)?,
+            Expr::Sub(a, b) => &a.to_poly(resolve)? - &b.to_poly(resolve)?,
+            Expr::Mul(a, b) => &a.to_poly(resolve)? * &b.to_poly(resolve)?,
+            Expr::Div(a, b) => {
+                let d = b.to_poly(resolve)?;
+                let Some(k) = d.as_constant() else {
+                    return Err("division is only allowed by a number".into());
+                };
+                let Some(inv) = k.recip() else {
+                    return Err("division by zero".into());
+                };
+                a.to_poly(resolve)?.scale(&inv)
+            }
+            Expr::Pow(a, n) => a.to_poly(resolve)?.pow(*n as u32),
+        })
+    }
+
+    /// Evaluates an angle expression exactly. `resolve` maps a name to an
+    /// angle atom; plain numbers are degrees when `degrees` is set, else
+    /// radians. Fails unless the constant part is a whole number of quarter
+    /// turns and every name has an integer multiplier.
+    pub fn to_angle(
+        &self,
+        resolve: &dyn Fn(&str) -> Result<AngleAtom, String>,
+        degrees: bool,
+    ) -> Result<Angle, String> {
+        let lin = self.lin(resolve)?.into_angle_form(degrees);
+        let mut angle = Angle::zero();
+        for (atom, k) in &lin.atoms {
+            if !k.is_integer() {
+                return Err(format!(
+                    "an angle name can only be multiplied by a whole number, found {k}"
+                ));
+            }
+            let n = k
+                .numer()
+                .to_string()
+                .parse::<i64>()
+                .map_err(|_| "multiplier too large".to_string())?;
+            if n.abs() > 16 {
+                return Err(format!("multiplier {n} of an angle name is larger than 16"));
+            }
+            angle = angle.add(&Angle::atom(*atom).times(n));
+        }
+        // quarter turns = deg / 90 + 2 * (pi coefficient) + rad / (pi/2)
+        if !lin.rad.is_zero() {
+            return Err(format!(
+                "{} rad is not an exact multiple of pi/2; write multiples of `pi` (e.g. `pi/2`), or give the angle a name under `parameters` so its sine stays exact",
+                lin.rad
+            ));
+        }
+        let quarters = &(&lin.deg * &Q::new(1, 90).unwrap_or(Q::ONE)) + &(&lin.pi * &Q::int(2));
+        if !quarters.is_integer() {
+            let deg = &lin.deg + &(&lin.pi * &Q::int(180));
+            return Err(format!(
+                "{deg} degrees is not a multiple of 90 degrees, so its sine is not exact; give the angle a name under `parameters` (e.g. `tilt: {{value: {deg}, unit: deg}}`) and use the name"
+            ));
+        }
+        let k = quarters
+            .numer()
+            .to_string()
+            .parse::<i64>()
+            .map_err(|_| "angle too large".to_string())?;
+        Ok(angle.add(&Angle::quarter_turns(k.rem_euclid(4))))
+    }
+
+    fn lin(&self, resolve: &dyn Fn(&str) -> Result<AngleAtom, String>) -> Result<Lin, String> {
+        Ok(match self {
+            Expr::Num(q, None) => Lin::scalar(q.clone()),
+            Expr::Num(q, Some(AngleUnit::Deg)) => Lin {
+                deg: q.clone(),
+                ..Lin::default()
+            },
+            Expr::Num(q, Some(AngleUnit::Rad)) => Lin {
+                rad: q.clone(),
+                ..Lin::default()
+            },
+            Expr::Pi => Lin {
+                pi: Q::ONE,
+                ..Lin::default()
+            },
+            Expr::Name(n) => Lin {
+                atoms: vec![(resolve(n)?, Q::ONE)],
+                ..Lin::default()
+            },
+            Expr::Neg(a) => a.lin(resolve)?.scale(&Q::int(-1)),
+            Expr::Add(a, b) => a.lin(resolve)?.add(b.lin(resolve)?),
+            Expr::Sub(a, b) => a.lin(resolve)?.add(b.lin(resolve)?.scale(&Q::int(-1))),
+            Expr::Mul(a, b) => {
+                let (x, y) = (a.lin(resolve)?, b.lin(resolve)?);
+                match (x.scalar.clone(), y.scalar.clone()) {
+                    (Some(k), _) => y.scale(&k),
+                    (_, Some(k)) => x.scale(&k),
+                    _ => return Err("an angle can only be multiplied by a number".into()),
+                }
+            }
+            Expr::Div(a, b) => {
+                let y = b.lin(resolve)?;
+                let Some(k) = y.scalar else {
+                    return Err("an angle can only be divided by a number".into());
+                };
+                let Some(inv) = k.recip() else {
+                    return Err("division by zero".into());
+                };
+                a.lin(resolve)?.scale(&inv)
+            }
+            Expr::Pow(a, n) => {
+                let x = a.lin(resolve)?;
+                match x.scalar {
+                    Some(k) => Lin::scalar(k.powi(*n).unwrap_or(Q::ZERO)),
+                    None => return Err("an angle cannot be raised to a power".into()),
+                }
+            }
+        })
+    }
+}
+
+/// A linear form over angle atoms, degrees, radians, pi and plain numbers
+/// (`plain`, in the file's default angle unit); `scalar` is set while the
+/// value is still a bare number that may yet turn out to be a multiplier.
+#[derive(Clone, Default)]
+struct Lin {
+    atoms: Vec<(AngleAtom, Q)>,
+    deg: Q,
+    rad: Q,
+    pi: Q,
+    plain: Q,
+    scalar: Option<Q>,
+}
+
+impl Lin {
+    fn scalar(q: Q) -> Lin {
+        Lin {
+            scalar: Some(q),
+            ..Lin::default()
+        }
+    }
+
+    fn scale(mut self, k: &Q) -> Lin {
+        for (_, c) in &mut self.atoms {
+            *c = &*c * k;
+        }
+        self.deg = &self.deg * k;
+        self.rad = &self.rad * k;
+        self.pi = &self.pi * k;
+        self.plain = &self.plain * k;
+        self.scalar = self.scalar.map(|s| &s * k);
+        self
+    }
+
+    /// A bare number that ends up added to an angle, or standing alone, is an
+    /// angle in the file's default unit.
+    fn settle(mut self) -> Lin {
+        if let Some(k) = self.scalar.take() {
+            self.plain = &self.plain + &k;
+        }
+        self
+    }
+
+    fn add(self, o: Lin) -> Lin {
+        if let (Some(a), Some(b)) = (&self.scalar, &o.scalar) {
+            return Lin::scalar(a + b);
+        }
+        let (x, y) = (self.settle(), o.settle());
+        let mut atoms = x.atoms;
+        for (a, k) in y.atoms {
+            match atoms.iter_mut().find(|(b, _)| *b == a) {
+                Some(e) => e.1 = &e.1 + &k,
+                None => atoms.push((a, k)),
+            }
+        }
+        Lin {
+            atoms,
+            deg: &x.deg + &y.deg,
+            rad: &x.rad + &y.rad,
+            pi: &x.pi + &y.pi,
+            plain: &x.plain + &y.plain,
+            scalar: None,
+        }
+    }
+
+    fn into_angle_form(self, degrees: bool) -> Lin {
+        let mut me = self.settle();
+        me.atoms.retain(|(_, k)| !k.is_zero());
+        let plain = std::mem::take(&mut me.plain);
+        if degrees {
+            me.deg = &me.deg + &plain;
+        } else {
+            me.rad = &me.rad + &plain;
+        }
+        me
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::poly::Var;
+
+    fn params(n: &str) -> Result<Poly, String> {
+        match n {
+            "x_G" => Ok(Poly::var(Var::param(0))),
+            "l" => Ok(Poly::var(Var::param(1))),
+            _ => Err(format!("unknown `{n}`")),
+        }
+    }
+
+    fn atoms(n: &str) -> Result<AngleAtom, String> {
+        match n {
+            "alpha" => Ok(AngleAtom::Coord(0)),
+            "tilt" => Ok(AngleAtom::Const(3)),
+            _ => Err(format!("unknown `{n}`")),
+        }
+    }
+
+    #[test]
+    fn scalar_expressions() {
+        let p = parse("-x_G + 0.5*l^2 - 3/4")
+            .unwrap()
+            .to_poly(&params)
+            .unwrap();
+        let x = Poly::var(Var::param(0));
+        let l = Poly::var(Var::param(1));
+        let expect = &(&(-&x) + &(&l * &l).scale(&Q::new(1, 2).unwrap()))
+            - &Poly::constant(Q::new(3, 4).unwrap());
+        assert_eq!(p, expect);
+        assert!(
+            parse("x_G/l")
+                .unwrap()
+                .to_poly(&params)
+                .unwrap_err()
+                .contains("only allowed by a number")
+        );
+        assert!(
+            parse("pi*l")
+                .unwrap()
+                .to_poly(&params)
+                .unwrap_err()
+                .contains("pi")
+        );
+        assert!(
+            parse("y")
+                .unwrap()
+                .to_poly(&params)
+                .unwrap_err()
+                .contains("unknown")
+        );
+    }
+
+    #[test]
+    fn angle_expressions() {
+        let a = parse("alpha + pi/2")
+            .unwrap()
+            .to_angle(&atoms, false)
+            .unwrap();
+        assert_eq!(a, Angle::coord(0).add(&Angle::quarter_turns(1)));
+        let b = parse("-90").unwrap().to_angle(&atoms, true).unwrap();
+        assert_eq!(b, Angle::quarter_turns(3));
+        let c = parse("tilt - 180deg")
+            .unwrap()
+            .to_angle(&atoms, false)
+            .unwrap();
+        assert_eq!(
+            c,
+            Angle::atom(AngleAtom::Const(3)).add(&Angle::quarter_turns(2))
+        );
+        let d = parse("2*alpha").unwrap().to_angle(&atoms, false).unwrap();
+        assert_eq!(d, Angle::coord(0).times(2));
+        assert!(
+            parse("30")
+                .unwrap()
+                .to_angle(&atoms, true)
+                .unwrap_err()
+                .contains("not a multiple of 90")
+        );
+        assert!(
+            parse("1.5708")
+                .unwrap()
+                .to_angle(&atoms, false)
+                .unwrap_err()
+                .contains("pi/2")
+        );
+        assert!(
+            parse("alpha/2")
+                .unwrap()
+                .to_angle(&atoms, false)
+                .unwrap_err()
+                .contains("whole number")
+        );
+        assert!(
+            parse("alpha*tilt")
+                .unwrap()
+                .to_angle(&atoms, false)
+                .unwrap_err()
+                .contains("multiplied by a number")
+        );
+    }
+
+    #[test]
+    fn parse_errors_point_at_the_problem() {
+        let e = parse("x_G + * 2").unwrap_err();
+        assert_eq!(e.offset, 6);
+        assert!(parse("(x_G").unwrap_err().message.contains("`)`"));
+        assert!(parse("x^99").unwrap_err().message.contains("outside"));
+        assert!(parse("x y").unwrap_err().message.contains("unexpected"));
+        let deep = "(".repeat(200) + "1" + &")".repeat(200);
+        assert!(parse(&deep).unwrap_err().message.contains("nested"));
+        assert_eq!(
+            parse("1.5e-3deg").unwrap(),
+            Expr::Num(Q::new(3, 2000).unwrap(), Some(AngleUnit::Deg))
+        );
+    }
+}

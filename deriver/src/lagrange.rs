@@ -1,0 +1,146 @@
+//! Euler–Lagrange for every coordinate, body by body.
+//!
+//! `tau_i = sum_b [ d/dt(dK_b/dqd_i) - dK_b/dq_i + dP_b/dq_i ] + dR/dqd_i`.
+//!
+//! Each body's energy involves only the coordinates of its own chain, so the
+//! partial derivatives are taken per body (small polynomials) and summed at
+//! the end; the whole Lagrangian is never expanded and differentiated. That
+//! keeps the work linear in the number of gyroscopes.
+
+use crate::chains::{Chain, build_chains};
+use crate::energy::{BodyEnergy, energies, rayleigh};
+use crate::kinematics::{BodyKinematics, kinematics};
+use crate::model::Model;
+use crate::poly::{Poly, Var};
+
+/// The Euler–Lagrange pieces of one body for one coordinate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Partials {
+    /// The coordinate.
+    pub coord: usize,
+    /// `dK_b/dqd_i` (the body's share of the generalised momentum).
+    pub dk_dqd: Poly,
+    /// `d/dt (dK_b/dqd_i)`.
+    pub ddt_dk_dqd: Poly,
+    /// `dK_b/dq_i`.
+    pub dk_dq: Poly,
+    /// `dP_b/dq_i`.
+    pub dp_dq: Poly,
+}
+
+/// One body's contribution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyLagrange {
+    /// The body.
+    pub body: usize,
+    /// One entry per coordinate of the body's chain, in coordinate order.
+    pub partials: Vec<Partials>,
+}
+
+/// A derivation stopped because an expression outgrew the term limit.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "{what} grew to {terms} terms, over the limit of {limit} (max_terms); raise it with `--max-terms N` if the layout is genuine"
+)]
+pub struct GrowthError {
+    /// Which quantity.
+    pub what: String,
+    /// Its size.
+    pub terms: usize,
+    /// The limit.
+    pub limit: usize,
+}
+
+/// The whole derivation: every intermediate result, kept for `--steps`.
+#[derive(Clone, Debug)]
+pub struct Derivation {
+    /// The model.
+    pub model: Model,
+    /// One chain per body.
+    pub chains: Vec<Chain>,
+    /// One kinematics record per body.
+    pub kinematics: Vec<BodyKinematics>,
+    /// One energy record per body.
+    pub energies: Vec<BodyEnergy>,
+    /// Per-body Euler–Lagrange partials.
+    pub lagrange: Vec<BodyLagrange>,
+    /// The Rayleigh dissipation function.
+    pub dissipation: Poly,
+    /// `tau_i` for every coordinate, in order.
+    pub tau: Vec<Poly>,
+}
+
+/// Derives the equations of motion of a model.
+pub fn derive(model: Model, max_terms: usize) -> Result<Derivation, GrowthError> {
+    let chains = build_chains(&model);
+    let revolute = model.revolute();
+    let check = |what: &dyn Fn() -> String, p: &Poly| {
+        if p.len() > max_terms {
+            Err(GrowthError {
+                what: what(),
+                terms: p.len(),
+                limit: max_terms,
+            })
+        } else {
+            Ok(())
+        }
+    };
+    let mut kin = Vec::with_capacity(chains.len());
+    let mut en = Vec::with_capacity(chains.len());
+    let mut lag = Vec::with_capacity(chains.len());
+    let n = model.coords.len();
+    let mut contributions: Vec<Vec<Poly>> = vec![Vec::new(); n];
+    for chain in &chains {
+        let k = kinematics(&model, chain);
+        let e = energies(&model, &k);
+        let name = model.bodies[chain.body].name.clone();
+        check(&|| format!("the kinetic energy of `{name}`"), &e.kinetic)?;
+        let mut coords = chain.coords();
+        coords.sort_unstable();
+        coords.dedup();
+        let mut partials = Vec::with_capacity(coords.len());
+        for &i in &coords {
+            let dk_dqd = e.kinetic.partial(Var::vel(i));
+            let ddt_dk_dqd = dk_dqd.time_derivative(&revolute);
+            let dk_dq = e.kinetic.d_dq(i, revolute[i]);
+            let dp_dq = e.potential.d_dq(i, revolute[i]);
+            check(
+                &|| format!("d/dt(dK/d{}_dot) of `{name}`", model.coords[i].name),
+                &ddt_dk_dqd,
+            )?;
+            contributions[i].push(ddt_dk_dqd.clone());
+            contributions[i].push(-&dk_dq);
+            contributions[i].push(dp_dq.clone());
+            partials.push(Partials {
+                coord: i,
+                dk_dqd,
+                ddt_dk_dqd,
+                dk_dq,
+                dp_dq,
+            });
+        }
+        kin.push(k);
+        en.push(e);
+        lag.push(BodyLagrange {
+            body: chain.body,
+            partials,
+        });
+    }
+    let dissipation = rayleigh(&model);
+    let mut tau = Vec::with_capacity(n);
+    for (i, parts) in contributions.iter_mut().enumerate() {
+        parts.push(dissipation.partial(Var::vel(i)));
+        let t = Poly::sum(parts.iter());
+        check(&|| format!("tau_{}", model.coords[i].name), &t)?;
+        tau.push(t);
+    }
+    Ok(Derivation {
+        model,
+        chains,
+        kinematics: kin,
+        energies: en,
+        lagrange: lag,
+        dissipation,
+        tau,
+    })
+}

@@ -1,0 +1,281 @@
+//! The resolved physical model: what a spec means, independent of YAML.
+//!
+//! A [`Model`] lists the parameters (named constants with SI values), the
+//! generalised coordinates in order, gravity, and the rigid bodies. Bodies
+//! hang off a tree of [`Frame`]s, each reached from its parent by a list of
+//! [`Step`]s (fixed translations, fixed rotations, joints). Every geometric
+//! quantity is an exact [`Poly`] in the parameters, so the same model yields
+//! symbolic equations (the deriver) and numbers (the oracle in `tests/`).
+//!
+//! Experts may instead give each body its own DH chain ([`Placement::Dh`]).
+
+use crate::chains::DhRow;
+use crate::diag::Diagnostic;
+use crate::geom::{Mat3, Transform, Vec3};
+use crate::poly::{Poly, Var};
+use crate::rational::Q;
+use crate::units::Dim;
+
+/// A named constant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    /// The name used in expressions and in the printed equations.
+    pub name: String,
+    /// Value in SI units (radians for angles).
+    pub value: f64,
+    /// The exact SI value, when the conversion was rational.
+    pub exact: Option<Q>,
+    /// The dimension inferred from use (or from an explicit unit).
+    pub dim: Option<Dim>,
+    /// True when the parameter is an angle (it enters only through sin/cos).
+    pub angle: bool,
+    /// True when the value is an estimate rather than a measurement.
+    pub estimate: bool,
+    /// Free-text note from the spec.
+    pub note: Option<String>,
+}
+
+/// Revolute or prismatic.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation; the coordinate is an angle in radians.
+    Revolute,
+    /// Translation; the coordinate is a length in metres.
+    Prismatic,
+}
+
+/// A head motion of the high-level form.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum HeadMotion {
+    /// Translation of the neck pivot along N's x.
+    X,
+    /// Translation along N's y.
+    Y,
+    /// Translation along N's z.
+    Z,
+    /// Rotation about N's z (first of z-y'-x'').
+    Yaw,
+    /// Rotation about the yawed y'.
+    Pitch,
+    /// Rotation about x''.
+    Roll,
+}
+
+impl HeadMotion {
+    /// The spec keyword.
+    pub fn keyword(self) -> &'static str {
+        match self {
+            HeadMotion::X => "x",
+            HeadMotion::Y => "y",
+            HeadMotion::Z => "z",
+            HeadMotion::Yaw => "yaw",
+            HeadMotion::Pitch => "pitch",
+            HeadMotion::Roll => "roll",
+        }
+    }
+
+    /// The axis index (0 = x, 1 = y, 2 = z) of the motion in its own frame.
+    pub fn axis(self) -> usize {
+        match self {
+            HeadMotion::X | HeadMotion::Roll => 0,
+            HeadMotion::Y | HeadMotion::Pitch => 1,
+            HeadMotion::Z | HeadMotion::Yaw => 2,
+        }
+    }
+
+    /// True for the translations.
+    pub fn is_translation(self) -> bool {
+        matches!(self, HeadMotion::X | HeadMotion::Y | HeadMotion::Z)
+    }
+}
+
+/// What a coordinate is for.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum CoordRole {
+    /// A head degree of freedom.
+    Head(HeadMotion),
+    /// Precession (gimbal) angle of gyroscope `i`.
+    Gimbal(usize),
+    /// Spin angle of the wheel of gyroscope `i`.
+    Spin(usize),
+    /// A joint of an explicit DH spec.
+    Joint,
+}
+
+/// A generalised coordinate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Coordinate {
+    /// Name (`phi`); CSV columns are `name`, `name_dot`, `name_ddot`.
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// Its role in the layout.
+    pub role: CoordRole,
+    /// Rayleigh damping coefficient `b` (dissipation `b * qd^2 / 2`).
+    pub damping: Option<Poly>,
+    /// Travel limits in SI (used by simulation and sizing, not by the equations).
+    pub limits: Option<(f64, f64)>,
+    /// Nominal rate in SI (e.g. the wheel speed), if given.
+    pub nominal_rate: Option<f64>,
+}
+
+impl Coordinate {
+    /// True for revolute coordinates.
+    pub fn is_revolute(&self) -> bool {
+        self.kind == JointKind::Revolute
+    }
+}
+
+/// One step from a frame's parent to the frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Step {
+    /// Move the origin by a vector given in the current axes.
+    Translate(Vec3),
+    /// Rotate the axes by a constant rotation (columns: new axes in old).
+    Rotate(Mat3),
+    /// A joint about (revolute) or along (prismatic) an exact unit axis
+    /// through the current origin, in the current axes.
+    Joint {
+        /// The coordinate.
+        coord: usize,
+        /// Exact unit axis.
+        axis: [Q; 3],
+    },
+}
+
+/// A frame of the body tree.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Name, e.g. `head`, `crown.cage`.
+    pub name: String,
+    /// Parent frame (`None` = the world frame N).
+    pub parent: Option<usize>,
+    /// Steps from the parent to this frame.
+    pub steps: Vec<Step>,
+}
+
+/// An explicit DH chain from N to a body (expert form).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DhChainSpec {
+    /// N -> frame 0.
+    pub base: Transform,
+    /// The DH rows; the last frame's origin is the body's COM.
+    pub rows: Vec<DhRow>,
+    /// Rotation taking last-frame components to body (principal) components:
+    /// `omega_body = to_body * omega_n`.
+    pub to_body: Mat3,
+}
+
+/// Where a body is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Placement {
+    /// Attached to a frame of the tree.
+    Tree {
+        /// The frame.
+        frame: usize,
+        /// COM in frame coordinates.
+        com: Vec3,
+        /// Principal axes in frame coordinates (columns).
+        axes: Mat3,
+    },
+    /// Given by an explicit DH chain.
+    Dh(DhChainSpec),
+}
+
+/// A rigid body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// Name: `head`, `<gyro>.cage`, `<gyro>.wheel`, or the expert's name.
+    pub name: String,
+    /// Mass.
+    pub mass: Poly,
+    /// Principal moments of inertia about the COM, along the principal axes.
+    pub inertia: [Poly; 3],
+    /// Where the body is.
+    pub placement: Placement,
+}
+
+/// A gyroscope of the high-level form (for reports and sizing).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gyroscope {
+    /// Its name.
+    pub name: String,
+    /// Precession coordinate.
+    pub gimbal: usize,
+    /// Spin coordinate.
+    pub spin: usize,
+    /// Cage body.
+    pub cage: usize,
+    /// Wheel body.
+    pub wheel: usize,
+}
+
+/// A complete, validated layout.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    /// Layout name.
+    pub name: String,
+    /// Free-text description.
+    pub description: Option<String>,
+    /// Parameters in declaration order (`Var::param(i)` is `params[i]`).
+    pub params: Vec<Param>,
+    /// Coordinates in order (`q`).
+    pub coords: Vec<Coordinate>,
+    /// Gravitational acceleration vector in N.
+    pub gravity: Vec3,
+    /// Frames of the body tree (empty for the DH form).
+    pub frames: Vec<Frame>,
+    /// Bodies.
+    pub bodies: Vec<Body>,
+    /// Gyroscopes (empty for the DH form).
+    pub gyroscopes: Vec<Gyroscope>,
+    /// Warnings found while reading the spec.
+    pub warnings: Vec<Diagnostic>,
+}
+
+impl Model {
+    /// Which coordinates are revolute, indexed by coordinate.
+    pub fn revolute(&self) -> Vec<bool> {
+        self.coords.iter().map(Coordinate::is_revolute).collect()
+    }
+
+    /// Index of a coordinate by name.
+    pub fn coord_index(&self, name: &str) -> Option<usize> {
+        self.coords.iter().position(|c| c.name == name)
+    }
+
+    /// Index of a parameter by name.
+    pub fn param_index(&self, name: &str) -> Option<usize> {
+        self.params.iter().position(|p| p.name == name)
+    }
+
+    /// SI parameter values, indexed like `params`.
+    pub fn param_values(&self) -> Vec<f64> {
+        self.params.iter().map(|p| p.value).collect()
+    }
+
+    /// The printable name of a variable (`m_H`, `sin(phi)`, `phi_dot`).
+    pub fn var_name(&self, v: Var) -> String {
+        use crate::poly::VarKind::*;
+        let p = |i: usize| {
+            self.params
+                .get(i)
+                .map_or_else(|| format!("p{i}"), |p| p.name.clone())
+        };
+        let c = |i: usize| {
+            self.coords
+                .get(i)
+                .map_or_else(|| format!("q{i}"), |c| c.name.clone())
+        };
+        match v.kind() {
+            Param => p(v.index()),
+            SinConst => format!("sin({})", p(v.index())),
+            CosConst => format!("cos({})", p(v.index())),
+            Pos => c(v.index()),
+            Sin => format!("sin({})", c(v.index())),
+            Cos => format!("cos({})", c(v.index())),
+            Vel => format!("{}_dot", c(v.index())),
+            Acc => format!("{}_ddot", c(v.index())),
+        }
+    }
+}

@@ -1,0 +1,2275 @@
+//! Reading a YAML layout into a validated [`Model`].
+//!
+//! Every error names the file, line, column and key path, says what was
+//! expected and what was found, and suggests a fix where one is obvious.
+//! All problems found in one pass are reported together. The format is
+//! documented key by key in `docs/spec.md`.
+
+use crate::angle::{Angle, AngleAtom};
+use crate::chains::DhRow;
+use crate::diag::{Diagnostic, Loc, Severity, SpecError, suggest};
+use crate::expr;
+use crate::geom::{Mat3, Transform, Vec3, vzero};
+use crate::model::*;
+use crate::poly::{Poly, Var, VarKind};
+use crate::rational::Q;
+use crate::units::{Dim, Unit, UnitSystem, parse_unit};
+use crate::yaml::{self, Key, Limits, Node, Value};
+use std::collections::HashMap;
+
+/// Reads a layout from YAML source. `file` is the name used in diagnostics.
+pub fn parse_spec(src: &str, file: &str, limits: &Limits) -> Result<Model, SpecError> {
+    let root = yaml::parse(src, file, limits)?;
+    let mut cx = Cx::new(file, limits);
+    let model = cx.read_root(&root);
+    let mut diags = cx.diags;
+    diags.sort_by_key(|d| (d.severity == Severity::Warning, d.line, d.column));
+    match model {
+        Some(mut m) if !diags.iter().any(|d| d.severity == Severity::Error) => {
+            m.warnings = diags;
+            Ok(m)
+        }
+        _ => {
+            if !diags.iter().any(|d| d.severity == Severity::Error) {
+                diags.insert(
+                    0,
+                    Diagnostic::error(file, root.loc, "", "the layout could not be read"),
+                );
+            }
+            Err(SpecError { diagnostics: diags })
+        }
+    }
+}
+
+/// Reads a layout from a file.
+pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecError> {
+    let file = path.display().to_string();
+    let loc = Loc {
+        line: 0,
+        column: 0,
+        start: 0,
+        len: 0,
+    };
+    let meta = std::fs::metadata(path).map_err(|e| {
+        SpecError::single(Diagnostic::error(
+            &file,
+            loc,
+            "",
+            format!("cannot read the spec: {e}"),
+        ))
+    })?;
+    if meta.len() > limits.max_spec_bytes as u64 {
+        return Err(SpecError::single(
+            Diagnostic::error(
+                &file,
+                loc,
+                "",
+                format!(
+                    "the file is {} bytes, over the limit of {} bytes (max_spec_bytes)",
+                    meta.len(),
+                    limits.max_spec_bytes
+                ),
+            )
+            .with_help("raise the limit with `--max-spec-bytes N` if the file is genuine"),
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(|e| {
+        SpecError::single(Diagnostic::error(
+            &file,
+            loc,
+            "",
+            format!("cannot read the spec: {e}"),
+        ))
+    })?;
+    let src = String::from_utf8(bytes).map_err(|e| {
+        SpecError::single(Diagnostic::error(
+            &file,
+            loc,
+            "",
+            format!(
+                "the spec is not valid UTF-8 text (byte {})",
+                e.utf8_error().valid_up_to()
+            ),
+        ))
+    })?;
+    parse_spec(&src, &file, limits)
+}
+
+const RESERVED: &[&str] = &["pi", "sin", "cos", "deg", "rad", "g0"];
+
+/// What a parameter was used as.
+#[derive(Clone, Debug, PartialEq)]
+enum UseKind {
+    /// Appears linearly in a field of this dimension.
+    Scalar(Dim),
+    /// Appears inside a product, so the field says nothing about its unit.
+    Nonlinear,
+    /// Appears in an angle.
+    Angle,
+}
+
+struct ParamDecl {
+    name: String,
+    loc: Loc,
+    path: String,
+    value: Option<Q>,
+    unit: Option<(Unit, String)>,
+    estimate: bool,
+    note: Option<String>,
+    uses: Vec<(UseKind, Loc, String)>,
+}
+
+struct CoordDecl {
+    name: String,
+    kind: JointKind,
+    loc: Loc,
+    path: String,
+}
+
+/// Numeric checks that need parameter values: run after parameters resolve.
+enum Check {
+    Positive {
+        what: &'static str,
+        poly: Poly,
+        loc: Loc,
+        path: String,
+    },
+    NonNegative {
+        what: &'static str,
+        poly: Poly,
+        loc: Loc,
+        path: String,
+    },
+    Inertia {
+        polys: [Poly; 3],
+        loc: Loc,
+        path: String,
+    },
+}
+
+struct Cx<'a> {
+    file: &'a str,
+    limits: &'a Limits,
+    diags: Vec<Diagnostic>,
+    units: UnitSystem,
+    params: Vec<ParamDecl>,
+    param_index: HashMap<String, usize>,
+    coords: Vec<CoordDecl>,
+    coord_index: HashMap<String, usize>,
+    checks: Vec<Check>,
+}
+
+/// A mapping being read: checks for unknown keys up front.
+struct MapView<'n> {
+    node: &'n Node,
+    entries: &'n [(Key, Node)],
+    path: String,
+}
+
+impl<'n> MapView<'n> {
+    fn get(&self, key: &str) -> Option<&'n Node> {
+        self.entries
+            .iter()
+            .find(|(k, _)| k.name == key)
+            .map(|(_, v)| v)
+    }
+    fn sub(&self, key: &str) -> String {
+        join(&self.path, key)
+    }
+}
+
+fn join(path: &str, key: &str) -> String {
+    if path.is_empty() {
+        key.to_string()
+    } else {
+        format!("{path}.{key}")
+    }
+}
+
+fn index(path: &str, i: usize) -> String {
+    format!("{path}[{i}]")
+}
+
+fn is_identifier(s: &str) -> bool {
+    let mut c = s.chars();
+    matches!(c.next(), Some(ch) if ch.is_ascii_alphabetic() || ch == '_')
+        && c.all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
+}
+
+impl<'a> Cx<'a> {
+    fn new(file: &'a str, limits: &'a Limits) -> Self {
+        Cx {
+            file,
+            limits,
+            diags: Vec::new(),
+            units: UnitSystem::default(),
+            params: Vec::new(),
+            param_index: HashMap::new(),
+            coords: Vec::new(),
+            coord_index: HashMap::new(),
+            checks: Vec::new(),
+        }
+    }
+
+    fn err(&mut self, loc: Loc, path: &str, msg: impl Into<String>) -> &mut Diagnostic {
+        self.diags
+            .push(Diagnostic::error(self.file, loc, path, msg));
+        self.diags.last_mut().expect("just pushed")
+    }
+
+    fn warn(&mut self, loc: Loc, path: &str, msg: impl Into<String>) -> &mut Diagnostic {
+        self.diags
+            .push(Diagnostic::warning(self.file, loc, path, msg));
+        self.diags.last_mut().expect("just pushed")
+    }
+
+    /// Views `node` as a mapping with the allowed keys; reports unknown keys.
+    fn map<'n>(
+        &mut self,
+        node: &'n Node,
+        path: &str,
+        what: &str,
+        allowed: &[&str],
+    ) -> Option<MapView<'n>> {
+        let Value::Map(entries) = &node.value else {
+            let found = node.value.describe();
+            self.err(
+                node.loc,
+                path,
+                format!(
+                    "expected {what} (a mapping with keys {}), found {found}",
+                    list(allowed)
+                ),
+            );
+            return None;
+        };
+        for (k, _) in entries {
+            if !allowed.contains(&k.name.as_str()) {
+                let p = join(path, &k.name);
+                let msg = format!("unknown key `{}` in {what}", k.name);
+                let hint = match suggest(&k.name, allowed.iter().copied()) {
+                    Some(s) => format!("did you mean `{s}`? allowed keys: {}", list(allowed)),
+                    None => format!("allowed keys: {}", list(allowed)),
+                };
+                self.err(k.loc, &p, msg).help = Some(hint);
+            }
+        }
+        Some(MapView {
+            node,
+            entries,
+            path: path.to_string(),
+        })
+    }
+
+    fn required<'n>(&mut self, m: &MapView<'n>, key: &str, what: &str) -> Option<&'n Node> {
+        let v = m.get(key);
+        if v.is_none() {
+            let at = if m.path.is_empty() {
+                "the document".to_string()
+            } else {
+                format!("`{}`", m.path)
+            };
+            self.err(
+                m.node.loc,
+                &m.path,
+                format!("missing key `{key}` ({what}) in {at}"),
+            );
+        }
+        v
+    }
+
+    fn string(&mut self, node: &Node, path: &str, what: &str) -> Option<String> {
+        match &node.value {
+            Value::Str(s) => Some(s.clone()),
+            Value::Num { text, .. } => Some(text.clone()),
+            v => {
+                let found = v.describe();
+                self.err(
+                    node.loc,
+                    path,
+                    format!("expected {what} (text), found {found}"),
+                );
+                None
+            }
+        }
+    }
+
+    fn name(&mut self, node: &Node, path: &str, what: &str) -> Option<String> {
+        let s = self.string(node, path, what)?;
+        if !is_identifier(&s) {
+            self.err(node.loc, path, format!("`{s}` is not a valid name for {what}"))
+                .help = Some("names start with a letter or `_` and contain only letters, digits and `_` (e.g. `alpha_1`)".into());
+            return None;
+        }
+        if RESERVED.contains(&s.as_str()) {
+            self.err(
+                node.loc,
+                path,
+                format!("`{s}` is reserved and cannot name {what}"),
+            );
+            return None;
+        }
+        Some(s)
+    }
+
+    fn bool(&mut self, node: &Node, path: &str) -> Option<bool> {
+        match &node.value {
+            Value::Bool(b) => Some(*b),
+            v => {
+                let found = v.describe();
+                self.err(
+                    node.loc,
+                    path,
+                    format!("expected `true` or `false`, found {found}"),
+                );
+                None
+            }
+        }
+    }
+
+    /// An exact number (no names), in file units of `dim` unless `raw`.
+    fn number(&mut self, node: &Node, path: &str, what: &str) -> Option<Q> {
+        match &node.value {
+            Value::Num { text, value } => {
+                let q = Q::parse_decimal(text).or_else(|| Q::from_f64_exact(*value));
+                if q.is_none() {
+                    self.err(
+                        node.loc,
+                        path,
+                        format!("{what} must be a finite number, found `{text}`"),
+                    );
+                }
+                q
+            }
+            Value::Str(s) => match expr::parse(s)
+                .ok()
+                .and_then(|e| e.to_poly(&|_| Err(String::new())).ok())
+                .and_then(|p| p.as_constant())
+            {
+                Some(q) => Some(q),
+                None => {
+                    self.err(
+                        node.loc,
+                        path,
+                        format!("expected {what} (a number), found the text `{s}`"),
+                    );
+                    None
+                }
+            },
+            v => {
+                let found = v.describe();
+                self.err(
+                    node.loc,
+                    path,
+                    format!("expected {what} (a number), found {found}"),
+                );
+                None
+            }
+        }
+    }
+
+    // ----- expressions -----
+
+    fn expr_of(&mut self, node: &Node, path: &str, what: &str) -> Option<ExprSrc> {
+        match &node.value {
+            Value::Num { text, value } => {
+                match Q::parse_decimal(text).or_else(|| Q::from_f64_exact(*value)) {
+                    Some(q) => Some(ExprSrc {
+                        expr: expr::Expr::Num(q, None),
+                        loc: node.loc,
+                    }),
+                    None => {
+                        self.err(
+                            node.loc,
+                            path,
+                            format!("{what} must be a finite number, found `{text}`"),
+                        )
+                        .help = Some("NaN and infinity are not physical values".into());
+                        None
+                    }
+                }
+            }
+            Value::Str(s) => match expr::parse(s) {
+                Ok(e) => Some(ExprSrc {
+                    expr: e,
+                    loc: node.loc,
+                }),
+                Err(e) => {
+                    let mut loc = node.loc;
+                    loc.column += e.offset as u32;
+                    loc.start += e.offset;
+                    loc.len = 1;
+                    self.err(
+                        loc,
+                        path,
+                        format!("cannot read {what} `{s}`: {}", e.message),
+                    );
+                    None
+                }
+            },
+            v => {
+                let found = v.describe();
+                self.err(node.loc, path, format!("expected {what} (a number, a parameter name or an expression), found {found}"));
+                None
+            }
+        }
+    }
+
+    fn lookup_hint(&self, name: &str, coords_ok: bool) -> String {
+        let mut cands: Vec<&str> = self.params.iter().map(|p| p.name.as_str()).collect();
+        if coords_ok {
+            cands.extend(self.coords.iter().map(|c| c.name.as_str()));
+        }
+        match suggest(name, cands.iter().copied()) {
+            Some(s) => format!("did you mean `{s}`?"),
+            None if coords_ok => "declare it under `parameters` (or as a coordinate)".into(),
+            None => format!("declare it under `parameters`, e.g. `{name}: 0.1`"),
+        }
+    }
+
+    /// A scalar value of dimension `dim`. `coords` allows prismatic
+    /// coordinates (for DH `d`).
+    fn scalar(
+        &mut self,
+        node: &Node,
+        path: &str,
+        what: &str,
+        dim: Dim,
+        coords: bool,
+    ) -> Option<Poly> {
+        let src = self.expr_of(node, path, what)?;
+        let mut failures = Vec::new();
+        let poly = {
+            let params = &self.param_index;
+            let cidx = &self.coord_index;
+            let cdecl = &self.coords;
+            let resolve = |n: &str| -> Result<Poly, String> {
+                if let Some(&i) = params.get(n) {
+                    return Ok(Poly::var(Var::param(i)));
+                }
+                if let Some(&i) = cidx.get(n) {
+                    if coords && cdecl[i].kind == JointKind::Prismatic {
+                        return Ok(Poly::var(Var::pos(i)));
+                    }
+                    return Err(format!("coordinate `{n}` cannot appear in {what}"));
+                }
+                Err(format!("unknown name `{n}`"))
+            };
+            match src.expr.to_poly(&resolve) {
+                Ok(p) => Some(p),
+                Err(m) => {
+                    failures.push(m);
+                    None
+                }
+            }
+        };
+        let Some(mut poly) = poly else {
+            let m = failures.pop().unwrap_or_default();
+            let name = m
+                .strip_prefix("unknown name `")
+                .and_then(|r| r.strip_suffix('`'))
+                .map(str::to_string);
+            let hint = name.map(|n| self.lookup_hint(&n, coords));
+            let d = self.err(src.loc, path, format!("in {what}: {m}"));
+            d.help = hint;
+            return None;
+        };
+        // Plain numbers are in file units of the field's dimension.
+        let c0 = poly.coeff(&crate::poly::Mono::one());
+        if !c0.is_zero() {
+            let f = self.units.factor(dim);
+            poly = &(&poly - &Poly::constant(c0.clone())) + &Poly::constant(&c0 * &f);
+        }
+        // Record each parameter's use: a term `k * p` says `p` has this dimension.
+        for (m, _) in poly.terms() {
+            if let [(v, 1)] = m.factors() {
+                if v.kind() == VarKind::Param {
+                    self.params[v.index()].uses.push((
+                        UseKind::Scalar(dim),
+                        src.loc,
+                        path.to_string(),
+                    ));
+                }
+            } else {
+                for (v, _) in m.factors() {
+                    if v.kind() == VarKind::Param {
+                        let p = &mut self.params[v.index()];
+                        if !p.uses.iter().any(|u| u.2 == path) {
+                            p.uses.push((UseKind::Nonlinear, src.loc, path.to_string()));
+                        }
+                    }
+                }
+            }
+        }
+        Some(poly)
+    }
+
+    /// An exact angle; `coords` allows revolute coordinates.
+    fn angle(&mut self, node: &Node, path: &str, what: &str, coords: bool) -> Option<Angle> {
+        let src = match &node.value {
+            Value::Num { .. } | Value::Str(_) => self.expr_of(node, path, what)?,
+            v => {
+                let found = v.describe();
+                self.err(node.loc, path, format!("expected {what} (an angle such as `90`, `pi/2`, `-90deg` or a parameter name), found {found}"));
+                return None;
+            }
+        };
+        let names = src.expr.names();
+        let degrees = self.units.degrees;
+        let res = {
+            let params = &self.param_index;
+            let cidx = &self.coord_index;
+            let cdecl = &self.coords;
+            let resolve = |n: &str| -> Result<AngleAtom, String> {
+                if let Some(&i) = cidx.get(n) {
+                    if coords && cdecl[i].kind == JointKind::Revolute {
+                        return Ok(AngleAtom::Coord(i));
+                    }
+                    return Err(format!("coordinate `{n}` cannot appear in {what}"));
+                }
+                if let Some(&i) = params.get(n) {
+                    return Ok(AngleAtom::Const(i));
+                }
+                Err(format!("unknown name `{n}`"))
+            };
+            src.expr.to_angle(&resolve, degrees)
+        };
+        match res {
+            Ok(a) => {
+                for n in names {
+                    if let Some(&i) = self.param_index.get(&n) {
+                        self.params[i]
+                            .uses
+                            .push((UseKind::Angle, src.loc, path.to_string()));
+                    }
+                }
+                Some(a)
+            }
+            Err(m) => {
+                let name = m
+                    .strip_prefix("unknown name `")
+                    .and_then(|r| r.strip_suffix('`'))
+                    .map(str::to_string);
+                let hint = name.map(|n| self.lookup_hint(&n, coords));
+                self.err(src.loc, path, format!("in {what}: {m}")).help = hint;
+                None
+            }
+        }
+    }
+
+    fn vec3(&mut self, node: &Node, path: &str, what: &str, dim: Dim) -> Option<Vec3> {
+        let Value::Seq(items) = &node.value else {
+            let found = node.value.describe();
+            self.err(
+                node.loc,
+                path,
+                format!("expected {what} as a list of 3 values [x, y, z], found {found}"),
+            );
+            return None;
+        };
+        if items.len() != 3 {
+            self.err(
+                node.loc,
+                path,
+                format!(
+                    "expected {what} as a list of 3 values [x, y, z], found {} values",
+                    items.len()
+                ),
+            );
+            return None;
+        }
+        let xs: Vec<Option<Poly>> = items
+            .iter()
+            .enumerate()
+            .map(|(i, n)| self.scalar(n, &index(path, i), what, dim, false))
+            .collect();
+        let [Some(x), Some(y), Some(z)] = <[Option<Poly>; 3]>::try_from(xs).ok()? else {
+            return None;
+        };
+        Some([x, y, z])
+    }
+
+    /// An exact unit axis: `x`, `-y`, `+z`, or `[a, b, c]` with rational length.
+    fn axis(&mut self, node: &Node, path: &str, what: &str) -> Option<[Q; 3]> {
+        let help = "write `x`, `y`, `z` (optionally signed, e.g. `-y`) or a vector with a rational length such as [0, 0.6, 0.8]; for other directions rotate the mount with `mount.rotation` by a named angle";
+        match &node.value {
+            Value::Str(s) => {
+                let t = s.trim();
+                let (sign, rest) = match t.strip_prefix('-') {
+                    Some(r) => (-1, r),
+                    None => (1, t.strip_prefix('+').unwrap_or(t)),
+                };
+                let i = match rest {
+                    "x" => 0,
+                    "y" => 1,
+                    "z" => 2,
+                    _ => {
+                        self.err(node.loc, path, format!("`{s}` is not an axis for {what}"))
+                            .help = Some(help.into());
+                        return None;
+                    }
+                };
+                let mut u = [Q::ZERO, Q::ZERO, Q::ZERO];
+                u[i] = Q::int(sign);
+                Some(u)
+            }
+            Value::Seq(items) if items.len() == 3 => {
+                let mut v = Vec::new();
+                for (i, n) in items.iter().enumerate() {
+                    v.push(self.number(n, &index(path, i), "an axis component")?);
+                }
+                let n2 = &(&(&v[0] * &v[0]) + &(&v[1] * &v[1])) + &(&v[2] * &v[2]);
+                if n2.is_zero() {
+                    self.err(
+                        node.loc,
+                        path,
+                        format!("{what} is the zero vector, which has no direction"),
+                    )
+                    .help = Some(help.into());
+                    return None;
+                }
+                let Some(len) = rational_sqrt(&n2) else {
+                    self.err(
+                        node.loc,
+                        path,
+                        format!("{what} [{}, {}, {}] has an irrational length (sqrt({n2})), so its unit vector is not exact", v[0], v[1], v[2]),
+                    )
+                    .help = Some(help.into());
+                    return None;
+                };
+                let inv = len.recip()?;
+                Some([&v[0] * &inv, &v[1] * &inv, &v[2] * &inv])
+            }
+            v => {
+                let found = v.describe();
+                self.err(
+                    node.loc,
+                    path,
+                    format!("expected {what} (an axis), found {found}"),
+                )
+                .help = Some(help.into());
+                None
+            }
+        }
+    }
+
+    /// A rotation: `[]`, a list of `{axis, angle}` steps (intrinsic, applied
+    /// in order), or a 3x3 matrix of exact numbers.
+    fn rotation(&mut self, node: &Node, path: &str, what: &str) -> Option<Mat3> {
+        let Value::Seq(items) = &node.value else {
+            let found = node.value.describe();
+            self.err(node.loc, path, format!("expected {what} as a list of rotations [{{axis: z, angle: 90}}, ...] or a 3x3 matrix, found {found}"));
+            return None;
+        };
+        if items.is_empty() {
+            return Some(Mat3::identity());
+        }
+        if items.iter().all(|n| matches!(n.value, Value::Seq(_))) {
+            if items.len() != 3 {
+                self.err(
+                    node.loc,
+                    path,
+                    format!(
+                        "a rotation matrix for {what} needs 3 rows, found {}",
+                        items.len()
+                    ),
+                );
+                return None;
+            }
+            let mut rows = Vec::new();
+            for (i, r) in items.iter().enumerate() {
+                let p = index(path, i);
+                let Value::Seq(cells) = &r.value else {
+                    return None;
+                };
+                if cells.len() != 3 {
+                    self.err(
+                        r.loc,
+                        &p,
+                        format!(
+                            "a rotation matrix row needs 3 numbers, found {}",
+                            cells.len()
+                        ),
+                    );
+                    return None;
+                }
+                let mut row = Vec::new();
+                for (j, c) in cells.iter().enumerate() {
+                    row.push(Poly::constant(self.number(
+                        c,
+                        &index(&p, j),
+                        "a rotation matrix entry",
+                    )?));
+                }
+                rows.push(row);
+            }
+            let m = Mat3::from_fn(|i, j| rows[i][j].clone());
+            if !m.is_rotation() {
+                let det = m.det().as_constant().unwrap_or(Q::ZERO);
+                let orth = m.transpose().mul(&m) == Mat3::identity();
+                let msg = if orth && det.is_negative() {
+                    format!(
+                        "the matrix for {what} is a reflection (determinant -1), not a rotation"
+                    )
+                } else {
+                    format!(
+                        "the matrix for {what} is not exactly orthonormal (R^T R must equal I with determinant 1; determinant here is {})",
+                        det.to_f64()
+                    )
+                };
+                self.err(node.loc, path, msg).help = Some(
+                    "use exact entries (0, 1, -1, 0.6, 0.8, ...) or write the rotation as steps: [{axis: x, angle: tilt}] with `tilt` under `parameters`".into(),
+                );
+                return None;
+            }
+            return Some(m);
+        }
+        let mut r = Mat3::identity();
+        for (i, step) in items.iter().enumerate() {
+            let p = index(path, i);
+            let m = self.map(step, &p, "a rotation step", &["axis", "angle"])?;
+            let (Some(a), Some(t)) = (
+                self.required(&m, "axis", "the rotation axis"),
+                self.required(&m, "angle", "the rotation angle"),
+            ) else {
+                return None;
+            };
+            let u = self.axis(a, &m.sub("axis"), "the rotation axis");
+            let ang = self.angle(t, &m.sub("angle"), "the rotation angle", false);
+            let (Some(u), Some(ang)) = (u, ang) else {
+                return None;
+            };
+            r = r.mul(&Mat3::rot_about(&u, &ang));
+        }
+        Some(r)
+    }
+
+    // ----- document -----
+
+    fn read_root(&mut self, root: &Node) -> Option<Model> {
+        const TOP: &[&str] = &[
+            "name",
+            "description",
+            "notes",
+            "units",
+            "gravity",
+            "parameters",
+            "head",
+            "gyroscopes",
+            "coordinates",
+            "bodies",
+        ];
+        let m = self.map(root, "", "a layout", TOP)?;
+        let name = match m.get("name") {
+            Some(n) => self
+                .string(n, "name", "the layout name")
+                .unwrap_or_default(),
+            None => std::path::Path::new(self.file)
+                .file_stem()
+                .map_or("layout".into(), |s| s.to_string_lossy().into_owned()),
+        };
+        let description = m
+            .get("description")
+            .and_then(|n| self.string(n, "description", "a description"));
+        if let Some(n) = m.get("notes") {
+            if !matches!(n.value, Value::Str(_) | Value::Seq(_) | Value::Map(_)) {
+                let found = n.value.describe();
+                self.err(n.loc, "notes", format!("expected free text, found {found}"));
+            }
+        }
+        if let Some(u) = m.get("units") {
+            self.read_units(u);
+        }
+        if let Some(p) = m.get("parameters") {
+            self.read_parameters(p);
+        }
+        let high = m.get("head").is_some() || m.get("gyroscopes").is_some();
+        let expert = m.get("coordinates").is_some() || m.get("bodies").is_some();
+        let layout = match (high, expert) {
+            (true, true) => {
+                self.err(root.loc, "", "a layout uses either `head` + `gyroscopes` (the layout form) or `coordinates` + `bodies` (the DH form), not both");
+                None
+            }
+            (false, false) => {
+                self.err(root.loc, "", "missing `head` (with optional `gyroscopes`), or `coordinates` + `bodies` for explicit DH chains")
+                    .help = Some("see docs/spec.md; specs/single_gyro.yaml is a complete example".into());
+                None
+            }
+            (true, false) => self.read_layout(&m),
+            (false, true) => self.read_dh_form(&m),
+        };
+        let gravity = match self.required(
+            &m,
+            "gravity",
+            "gravity, e.g. `{magnitude: g, direction: -z}`",
+        ) {
+            Some(g) => self.read_gravity(g),
+            None => None,
+        };
+        let (coords, frames, bodies, gyros) = layout?;
+        let gravity = gravity?;
+        let params = self.finish_params()?;
+        self.run_checks(&params);
+        Some(Model {
+            name,
+            description,
+            params,
+            coords,
+            gravity,
+            frames,
+            bodies,
+            gyroscopes: gyros,
+            warnings: Vec::new(),
+        })
+    }
+
+    fn read_units(&mut self, node: &Node) {
+        if let Value::Str(s) = &node.value {
+            match s.as_str() {
+                "SI" | "si" => return,
+                "mm-g-s" => {
+                    self.units = UnitSystem {
+                        length: Q::new(1, 1000).unwrap_or(Q::ONE),
+                        mass: Q::new(1, 1000).unwrap_or(Q::ONE),
+                        degrees: false,
+                        names: ("mm".into(), "g".into(), "rad".into()),
+                    };
+                    return;
+                }
+                _ => {
+                    self.err(node.loc, "units", format!("unknown unit system `{s}`"))
+                        .help = Some("write `SI`, `mm-g-s`, or a mapping such as `{length: mm, mass: g, angle: deg}`".into());
+                    return;
+                }
+            }
+        }
+        let Some(m) = self.map(
+            node,
+            "units",
+            "the unit system",
+            &["length", "mass", "angle", "time"],
+        ) else {
+            return;
+        };
+        if let Some(n) = m.get("length") {
+            if let Some(s) = self.string(n, "units.length", "a length unit") {
+                match UnitSystem::length_unit(&s) {
+                    Some(f) => {
+                        self.units.length = f;
+                        self.units.names.0 = s;
+                    }
+                    None => {
+                        self.err(n.loc, "units.length", format!("unknown length unit `{s}`"))
+                            .help = Some("use m, cm or mm".into())
+                    }
+                }
+            }
+        }
+        if let Some(n) = m.get("mass") {
+            if let Some(s) = self.string(n, "units.mass", "a mass unit") {
+                match UnitSystem::mass_unit(&s) {
+                    Some(f) => {
+                        self.units.mass = f;
+                        self.units.names.1 = s;
+                    }
+                    None => {
+                        self.err(n.loc, "units.mass", format!("unknown mass unit `{s}`"))
+                            .help = Some("use kg or g".into())
+                    }
+                }
+            }
+        }
+        if let Some(n) = m.get("angle") {
+            if let Some(s) = self.string(n, "units.angle", "an angle unit") {
+                match s.as_str() {
+                    "rad" => self.units.degrees = false,
+                    "deg" => self.units.degrees = true,
+                    _ => {
+                        self.err(n.loc, "units.angle", format!("unknown angle unit `{s}`"))
+                            .help = Some("use rad or deg".into())
+                    }
+                }
+                self.units.names.2 = s;
+            }
+        }
+        if let Some(n) = m.get("time") {
+            if self.string(n, "units.time", "a time unit").as_deref() != Some("s") {
+                self.err(n.loc, "units.time", "time is always in seconds")
+                    .help = Some("remove `time` or write `time: s`".into());
+            }
+        }
+    }
+
+    fn read_parameters(&mut self, node: &Node) {
+        let Value::Map(entries) = &node.value else {
+            let found = node.value.describe();
+            self.err(
+                node.loc,
+                "parameters",
+                format!("expected a mapping of parameter names to values, found {found}"),
+            );
+            return;
+        };
+        for (k, v) in entries {
+            let path = join("parameters", &k.name);
+            if !is_identifier(&k.name) {
+                self.err(
+                    k.loc,
+                    &path,
+                    format!("`{}` is not a valid parameter name", k.name),
+                )
+                .help = Some(
+                    "names start with a letter or `_` and contain only letters, digits and `_`"
+                        .into(),
+                );
+                continue;
+            }
+            if RESERVED.contains(&k.name.as_str()) {
+                self.err(
+                    k.loc,
+                    &path,
+                    format!("`{}` is reserved and cannot name a parameter", k.name),
+                );
+                continue;
+            }
+            let mut decl = ParamDecl {
+                name: k.name.clone(),
+                loc: k.loc,
+                path: path.clone(),
+                value: None,
+                unit: None,
+                estimate: false,
+                note: None,
+                uses: Vec::new(),
+            };
+            match &v.value {
+                Value::Map(_) => {
+                    let Some(m) = self.map(
+                        v,
+                        &path,
+                        "a parameter",
+                        &["value", "unit", "estimate", "note"],
+                    ) else {
+                        continue;
+                    };
+                    if let Some(val) = self.required(&m, "value", "the parameter's value") {
+                        decl.value = self.number(val, &m.sub("value"), "a parameter value");
+                    }
+                    if let Some(u) = m.get("unit") {
+                        if let Some(s) = self.string(u, &m.sub("unit"), "a unit") {
+                            match parse_unit(&s) {
+                                Ok(unit) => decl.unit = Some((unit, s)),
+                                Err(e) => {
+                                    self.err(u.loc, &m.sub("unit"), e);
+                                }
+                            }
+                        }
+                    }
+                    if let Some(e) = m.get("estimate") {
+                        decl.estimate = self.bool(e, &m.sub("estimate")).unwrap_or(false);
+                    }
+                    if let Some(n) = m.get("note") {
+                        decl.note = self.string(n, &m.sub("note"), "a note");
+                    }
+                }
+                _ => decl.value = self.number(v, &path, "a parameter value"),
+            }
+            if decl.value.is_none() {
+                continue;
+            }
+            self.param_index
+                .insert(decl.name.clone(), self.params.len());
+            self.params.push(decl);
+        }
+    }
+
+    fn declare_coord(&mut self, node: &Node, path: &str, kind: JointKind) -> Option<usize> {
+        let name = self.name(node, path, "a coordinate")?;
+        if let Some(&i) = self.coord_index.get(&name) {
+            let first = self.coords[i].path.clone();
+            let line = self.coords[i].loc.line;
+            self.err(
+                node.loc,
+                path,
+                format!("coordinate `{name}` is already used at `{first}` (line {line})"),
+            )
+            .help = Some("every coordinate needs its own name".into());
+            return None;
+        }
+        if let Some(&i) = self.param_index.get(&name) {
+            let line = self.params[i].loc.line;
+            self.err(
+                node.loc,
+                path,
+                format!("`{name}` names both a coordinate and a parameter (line {line})"),
+            );
+            return None;
+        }
+        if name.ends_with("_dot") || name.ends_with("_ddot") {
+            self.err(node.loc, path, format!("coordinate name `{name}` ends in `_dot`/`_ddot`, which is reserved for its derivatives"));
+            return None;
+        }
+        self.coord_index.insert(name.clone(), self.coords.len());
+        self.coords.push(CoordDecl {
+            name,
+            kind,
+            loc: node.loc,
+            path: path.to_string(),
+        });
+        Some(self.coords.len() - 1)
+    }
+
+    fn read_gravity(&mut self, node: &Node) -> Option<Vec3> {
+        let m = self.map(node, "gravity", "gravity", &["magnitude", "direction"])?;
+        let mag = self.required(&m, "magnitude", "the gravitational acceleration, e.g. `g`")?;
+        let g = self.scalar(
+            mag,
+            "gravity.magnitude",
+            "the gravitational acceleration",
+            Dim::ACCELERATION,
+            false,
+        )?;
+        self.checks.push(Check::NonNegative {
+            what: "gravity.magnitude",
+            poly: g.clone(),
+            loc: mag.loc,
+            path: "gravity.magnitude".into(),
+        });
+        let dir = match m.get("direction") {
+            Some(d) => self.axis(d, "gravity.direction", "the direction of gravity")?,
+            None => [Q::ZERO, Q::ZERO, Q::int(-1)],
+        };
+        Some(dir.map(|c| g.scale(&c)))
+    }
+
+    fn damping(&mut self, m: &MapView, kind: JointKind) -> Option<Option<Poly>> {
+        let Some(n) = m.get("damping") else {
+            return Some(None);
+        };
+        let dim = if kind == JointKind::Revolute {
+            Dim::ROT_DAMPING
+        } else {
+            Dim::LIN_DAMPING
+        };
+        let p = self.scalar(n, &m.sub("damping"), "a damping coefficient", dim, false)?;
+        self.checks.push(Check::NonNegative {
+            what: "damping",
+            poly: p.clone(),
+            loc: n.loc,
+            path: m.sub("damping"),
+        });
+        Some(Some(p))
+    }
+
+    fn limits(&mut self, m: &MapView, kind: JointKind) -> Option<(f64, f64)> {
+        let n = m.get("limits")?;
+        let path = m.sub("limits");
+        let Value::Seq(items) = &n.value else {
+            let found = n.value.describe();
+            self.err(
+                n.loc,
+                &path,
+                format!("expected limits as [lower, upper], found {found}"),
+            );
+            return None;
+        };
+        if items.len() != 2 {
+            self.err(
+                n.loc,
+                &path,
+                format!(
+                    "expected limits as [lower, upper], found {} values",
+                    items.len()
+                ),
+            );
+            return None;
+        }
+        let lo = self.number(&items[0], &index(&path, 0), "a lower limit")?;
+        let hi = self.number(&items[1], &index(&path, 1), "an upper limit")?;
+        let f = |q: &Q, cx: &Cx| match kind {
+            JointKind::Revolute if cx.units.degrees => q.to_f64().to_radians(),
+            JointKind::Revolute => q.to_f64(),
+            JointKind::Prismatic => (q * &cx.units.factor(Dim::LENGTH)).to_f64(),
+        };
+        let (lo, hi) = (f(&lo, self), f(&hi, self));
+        if lo >= hi {
+            self.err(
+                n.loc,
+                &path,
+                format!("the lower limit must be below the upper limit, found [{lo}, {hi}] (SI)"),
+            );
+            return None;
+        }
+        Some((lo, hi))
+    }
+
+    fn inertia(&mut self, node: &Node, path: &str) -> Option<[Poly; 3]> {
+        let v = self.vec3(
+            node,
+            path,
+            "the principal moments of inertia [Ixx, Iyy, Izz]",
+            Dim::INERTIA,
+        )?;
+        self.checks.push(Check::Inertia {
+            polys: v.clone(),
+            loc: node.loc,
+            path: path.to_string(),
+        });
+        Some(v)
+    }
+
+    fn mass(&mut self, node: &Node, path: &str) -> Option<Poly> {
+        let p = self.scalar(node, path, "a mass", Dim::MASS, false)?;
+        self.checks.push(Check::Positive {
+            what: "a mass",
+            poly: p.clone(),
+            loc: node.loc,
+            path: path.to_string(),
+        });
+        Some(p)
+    }
+
+    // ----- the layout form -----
+
+    #[allow(clippy::type_complexity)]
+    fn read_layout(
+        &mut self,
+        top: &MapView,
+    ) -> Option<(Vec<Coordinate>, Vec<Frame>, Vec<Body>, Vec<Gyroscope>)> {
+        let head_node = self.required(
+            top,
+            "head",
+            "the head: its degrees of freedom, mass, COM and inertia",
+        )?;
+        let h = self.map(
+            head_node,
+            "head",
+            "the head",
+            &["dofs", "mass", "com", "inertia", "axes"],
+        )?;
+        // Coordinates first (names must be known before expressions).
+        let mut coords = Vec::new();
+        let mut head_steps = Vec::new();
+        let dofs_node = self.required(
+            &h,
+            "dofs",
+            "the head's degrees of freedom, e.g. [{coordinate: phi, motion: roll}]",
+        );
+        let mut last_motion: Option<(HeadMotion, String)> = None;
+        let mut dof_maps = Vec::new();
+        if let Some(dn) = dofs_node {
+            match &dn.value {
+                Value::Seq(items) if !items.is_empty() && items.len() <= 6 => {
+                    for (i, it) in items.iter().enumerate() {
+                        let p = index("head.dofs", i);
+                        let Some(m) = self.map(
+                            it,
+                            &p,
+                            "a head degree of freedom",
+                            &["coordinate", "motion", "damping", "limits"],
+                        ) else {
+                            continue;
+                        };
+                        let motion = self.required(&m, "motion", "x, y, z, yaw, pitch or roll").and_then(|n| {
+                            let s = self.string(n, &m.sub("motion"), "a motion")?;
+                            let all = [HeadMotion::X, HeadMotion::Y, HeadMotion::Z, HeadMotion::Yaw, HeadMotion::Pitch, HeadMotion::Roll];
+                            match all.iter().find(|h| h.keyword() == s) {
+                                Some(h) => Some((*h, n.loc)),
+                                None => {
+                                    let hint = suggest(&s, all.iter().map(|h| h.keyword()))
+                                        .map_or(String::new(), |x| format!("did you mean `{x}`? "));
+                                    self.err(n.loc, &m.sub("motion"), format!("unknown head motion `{s}`")).help =
+                                        Some(format!("{hint}the motions are x, y, z (neck-pivot translations along N) and yaw, pitch, roll (z-y'-x'' rotations)"));
+                                    None
+                                }
+                            }
+                        });
+                        let Some((motion, mloc)) = motion else {
+                            continue;
+                        };
+                        if let Some((prev, ppath)) = &last_motion {
+                            if motion == *prev {
+                                self.err(
+                                    mloc,
+                                    &m.sub("motion"),
+                                    format!(
+                                        "head motion `{}` is listed twice (also at `{ppath}`)",
+                                        motion.keyword()
+                                    ),
+                                );
+                                continue;
+                            }
+                            if motion < *prev && !(motion.is_translation() && prev.is_translation())
+                            {
+                                self.err(mloc, &m.sub("motion"), format!("head motion `{}` comes after `{}`", motion.keyword(), prev.keyword())).help =
+                                    Some("list translations (x, y, z) first, then rotations in the z-y'-x'' order yaw, pitch, roll".into());
+                                continue;
+                            }
+                        }
+                        last_motion = Some((motion, m.sub("motion")));
+                        let kind = if motion.is_translation() {
+                            JointKind::Prismatic
+                        } else {
+                            JointKind::Revolute
+                        };
+                        let Some(cn) =
+                            self.required(&m, "coordinate", "the coordinate's name, e.g. `phi`")
+                        else {
+                            continue;
+                        };
+                        let Some(ci) = self.declare_coord(cn, &m.sub("coordinate"), kind) else {
+                            continue;
+                        };
+                        dof_maps.push((ci, motion, kind, m));
+                    }
+                }
+                Value::Seq(items) if items.is_empty() => {
+                    self.err(
+                        dn.loc,
+                        "head.dofs",
+                        "the head needs at least one degree of freedom",
+                    );
+                }
+                Value::Seq(items) => {
+                    self.err(dn.loc, "head.dofs", format!("the head has at most 6 degrees of freedom (3 translations, 3 rotations), found {}", items.len()));
+                }
+                v => {
+                    let found = v.describe();
+                    self.err(
+                        dn.loc,
+                        "head.dofs",
+                        format!("expected a list of degrees of freedom, found {found}"),
+                    );
+                }
+            }
+        }
+        // Gyroscope coordinates.
+        let gyro_list: Vec<&Node> = match top.get("gyroscopes") {
+            None => Vec::new(),
+            Some(g) => match &g.value {
+                Value::Seq(items) => {
+                    if items.len() > self.limits.max_gyroscopes {
+                        self.err(
+                            g.loc,
+                            "gyroscopes",
+                            format!(
+                                "{} gyroscopes is over the limit of {} (max_gyroscopes)",
+                                items.len(),
+                                self.limits.max_gyroscopes
+                            ),
+                        )
+                        .help = Some(
+                            "raise it with `--max-gyroscopes N` if the layout is genuine".into(),
+                        );
+                        return None;
+                    }
+                    items.iter().collect()
+                }
+                Value::Null => Vec::new(),
+                v => {
+                    let found = v.describe();
+                    self.err(
+                        g.loc,
+                        "gyroscopes",
+                        format!("expected a list of gyroscopes, found {found}"),
+                    );
+                    Vec::new()
+                }
+            },
+        };
+        const GYRO_KEYS: &[&str] = &["name", "mount", "gimbal", "spin", "cage", "wheel"];
+        let mut gyro_views = Vec::new();
+        let mut gyro_names: HashMap<String, (u32, String)> = HashMap::new();
+        for (j, g) in gyro_list.iter().enumerate() {
+            let p = index("gyroscopes", j);
+            let Some(m) = self.map(g, &p, "a gyroscope", GYRO_KEYS) else {
+                continue;
+            };
+            let name = match m.get("name") {
+                Some(n) => self.name(n, &m.sub("name"), "a gyroscope"),
+                None => Some(format!("g{}", j + 1)),
+            };
+            let Some(name) = name else { continue };
+            if let Some((line, first)) = gyro_names.get(&name) {
+                let loc = m.get("name").map_or(m.node.loc, |n| n.loc);
+                self.err(
+                    loc,
+                    &m.sub("name"),
+                    format!("gyroscope name `{name}` is already used at `{first}` (line {line})"),
+                );
+                continue;
+            }
+            gyro_names.insert(name.clone(), (m.node.loc.line, p.clone()));
+            let gm = self
+                .required(&m, "gimbal", "the gimbal (precession) joint")
+                .and_then(|n| {
+                    self.map(
+                        n,
+                        &m.sub("gimbal"),
+                        "a gimbal joint",
+                        &["coordinate", "axis", "damping", "limits"],
+                    )
+                });
+            let sm = self
+                .required(&m, "spin", "the wheel's spin joint")
+                .and_then(|n| {
+                    self.map(
+                        n,
+                        &m.sub("spin"),
+                        "a spin joint",
+                        &["coordinate", "axis", "damping", "speed"],
+                    )
+                });
+            let (Some(gm), Some(sm)) = (gm, sm) else {
+                continue;
+            };
+            let ga = self
+                .required(
+                    &gm,
+                    "coordinate",
+                    "the precession angle's name, e.g. `alpha`",
+                )
+                .and_then(|n| self.declare_coord(n, &gm.sub("coordinate"), JointKind::Revolute));
+            let sa = self
+                .required(&sm, "coordinate", "the spin angle's name, e.g. `gamma`")
+                .and_then(|n| self.declare_coord(n, &sm.sub("coordinate"), JointKind::Revolute));
+            let (Some(ga), Some(sa)) = (ga, sa) else {
+                continue;
+            };
+            gyro_views.push((name, m, gm, sm, ga, sa));
+        }
+        if self.diags.iter().any(|d| d.severity == Severity::Error) && dof_maps.is_empty() {
+            return None;
+        }
+
+        // Head body.
+        for (ci, motion, kind, m) in &dof_maps {
+            let damping = self.damping(m, *kind);
+            let limits = self.limits(m, *kind);
+            let mut axis = [Q::ZERO, Q::ZERO, Q::ZERO];
+            axis[motion.axis()] = Q::ONE;
+            head_steps.push(Step::Joint { coord: *ci, axis });
+            coords.push(Coordinate {
+                name: self.coords[*ci].name.clone(),
+                kind: *kind,
+                role: CoordRole::Head(*motion),
+                damping: damping.flatten(),
+                limits,
+                nominal_rate: None,
+            });
+        }
+        let mass = self
+            .required(&h, "mass", "the head's mass")
+            .and_then(|n| self.mass(n, "head.mass"));
+        let com = self
+            .required(
+                &h,
+                "com",
+                "the head's centre of mass [x, y, z] from the neck pivot",
+            )
+            .and_then(|n| self.vec3(n, "head.com", "the centre of mass", Dim::LENGTH));
+        let inertia = self
+            .required(&h, "inertia", "the head's principal moments of inertia")
+            .and_then(|n| self.inertia(n, "head.inertia"));
+        let axes = match h.get("axes") {
+            Some(n) => self.rotation(n, "head.axes", "the head's principal axes"),
+            None => Some(Mat3::identity()),
+        };
+        let mut frames = vec![Frame {
+            name: "head".into(),
+            parent: None,
+            steps: head_steps,
+        }];
+        let mut bodies = Vec::new();
+        if let (Some(mass), Some(com), Some(inertia), Some(axes)) = (mass, com, inertia, axes) {
+            bodies.push(Body {
+                name: "head".into(),
+                mass,
+                inertia,
+                placement: Placement::Tree {
+                    frame: 0,
+                    com,
+                    axes,
+                },
+            });
+        }
+
+        // Gyroscopes.
+        let mut gyros = Vec::new();
+        for (name, m, gm, sm, ga, sa) in gyro_views {
+            let mount = self
+                .required(&m, "mount", "where the gimbal is mounted on the head")
+                .and_then(|n| self.map(n, &m.sub("mount"), "a mount", &["position", "rotation"]));
+            let Some(mount) = mount else { continue };
+            let pos = self
+                .required(
+                    &mount,
+                    "position",
+                    "the gimbal pivot [x, y, z] in the head frame",
+                )
+                .and_then(|n| {
+                    self.vec3(n, &mount.sub("position"), "the mount position", Dim::LENGTH)
+                });
+            let rot = match mount.get("rotation") {
+                Some(n) => self.rotation(n, &mount.sub("rotation"), "the mount rotation"),
+                None => Some(Mat3::identity()),
+            };
+            let gaxis = self
+                .required(&gm, "axis", "the precession axis in the mount frame")
+                .and_then(|n| self.axis(n, &gm.sub("axis"), "the gimbal axis"));
+            let saxis = self
+                .required(&sm, "axis", "the spin axis in the cage frame")
+                .and_then(|n| self.axis(n, &sm.sub("axis"), "the spin axis"));
+            let gdamp = self.damping(&gm, JointKind::Revolute);
+            let sdamp = self.damping(&sm, JointKind::Revolute);
+            let glim = self.limits(&gm, JointKind::Revolute);
+            let speed = sm
+                .get("speed")
+                .and_then(|n| self.speed(n, &sm.sub("speed")));
+            let cage = self
+                .required(&m, "cage", "the cage (gimbal) body")
+                .and_then(|n| {
+                    self.map(
+                        n,
+                        &m.sub("cage"),
+                        "the cage",
+                        &["mass", "com", "inertia", "axes"],
+                    )
+                });
+            let wheel = self
+                .required(&m, "wheel", "the wheel (rotor) body")
+                .and_then(|n| {
+                    self.map(n, &m.sub("wheel"), "the wheel", &["mass", "com", "inertia"])
+                });
+            let (Some(cage), Some(wheel)) = (cage, wheel) else {
+                continue;
+            };
+            let cmass = self
+                .required(&cage, "mass", "the cage mass")
+                .and_then(|n| self.mass(n, &cage.sub("mass")));
+            let ccom = match cage.get("com") {
+                Some(n) => self.vec3(n, &cage.sub("com"), "the cage COM", Dim::LENGTH),
+                None => Some(vzero()),
+            };
+            let cin = self
+                .required(&cage, "inertia", "the cage's principal moments")
+                .and_then(|n| self.inertia(n, &cage.sub("inertia")));
+            let caxes = match cage.get("axes") {
+                Some(n) => self.rotation(n, &cage.sub("axes"), "the cage's principal axes"),
+                None => Some(Mat3::identity()),
+            };
+            let wmass = self
+                .required(&wheel, "mass", "the wheel mass")
+                .and_then(|n| self.mass(n, &wheel.sub("mass")));
+            let wcom = match wheel.get("com") {
+                Some(n) => self.vec3(
+                    n,
+                    &wheel.sub("com"),
+                    "the wheel COM (on the spin axis)",
+                    Dim::LENGTH,
+                ),
+                None => Some(vzero()),
+            };
+            let win = self
+                .required(&wheel, "inertia", "the wheel's principal moments")
+                .and_then(|n| self.inertia(n, &wheel.sub("inertia")));
+            let (Some(pos), Some(rot), Some(gaxis), Some(saxis), Some(gdamp), Some(sdamp)) =
+                (pos, rot, gaxis, saxis, gdamp, sdamp)
+            else {
+                continue;
+            };
+            let (
+                Some(cmass),
+                Some(ccom),
+                Some(cin),
+                Some(caxes),
+                Some(wmass),
+                Some(wcom),
+                Some(win),
+            ) = (cmass, ccom, cin, caxes, wmass, wcom, win)
+            else {
+                continue;
+            };
+            self.gyro_geometry_warnings(&sm, &gaxis, &saxis, &win, &wheel);
+            let j = gyros.len();
+            coords.push(Coordinate {
+                name: self.coords[ga].name.clone(),
+                kind: JointKind::Revolute,
+                role: CoordRole::Gimbal(j),
+                damping: gdamp,
+                limits: glim,
+                nominal_rate: None,
+            });
+            coords.push(Coordinate {
+                name: self.coords[sa].name.clone(),
+                kind: JointKind::Revolute,
+                role: CoordRole::Spin(j),
+                damping: sdamp,
+                limits: None,
+                nominal_rate: speed,
+            });
+            let mut steps = vec![Step::Translate(pos)];
+            if rot != Mat3::identity() {
+                steps.push(Step::Rotate(rot));
+            }
+            steps.push(Step::Joint {
+                coord: ga,
+                axis: gaxis,
+            });
+            frames.push(Frame {
+                name: format!("{name}.cage"),
+                parent: Some(0),
+                steps,
+            });
+            let cage_frame = frames.len() - 1;
+            frames.push(Frame {
+                name: format!("{name}.wheel"),
+                parent: Some(cage_frame),
+                steps: vec![
+                    Step::Translate(wcom),
+                    Step::Joint {
+                        coord: sa,
+                        axis: saxis,
+                    },
+                ],
+            });
+            let wheel_frame = frames.len() - 1;
+            bodies.push(Body {
+                name: format!("{name}.cage"),
+                mass: cmass,
+                inertia: cin,
+                placement: Placement::Tree {
+                    frame: cage_frame,
+                    com: ccom,
+                    axes: caxes,
+                },
+            });
+            bodies.push(Body {
+                name: format!("{name}.wheel"),
+                mass: wmass,
+                inertia: win,
+                placement: Placement::Tree {
+                    frame: wheel_frame,
+                    com: vzero(),
+                    axes: Mat3::identity(),
+                },
+            });
+            gyros.push(Gyroscope {
+                name,
+                gimbal: coords.len() - 2,
+                spin: coords.len() - 1,
+                cage: bodies.len() - 2,
+                wheel: bodies.len() - 1,
+            });
+        }
+        // Coordinates were declared in reading order; the model's order is
+        // head DOFs then (gimbal, spin) per gyroscope — the same order.
+        if coords.len() != self.coords.len() {
+            return None;
+        }
+        Some((coords, frames, bodies, gyros))
+    }
+
+    fn speed(&mut self, node: &Node, path: &str) -> Option<f64> {
+        match &node.value {
+            Value::Map(_) => {
+                let m = self.map(node, path, "a speed", &["value", "unit"])?;
+                let v = self.required(&m, "value", "the speed")?;
+                let q = self.number(v, &m.sub("value"), "a speed")?;
+                let u = match m.get("unit") {
+                    Some(u) => {
+                        let s = self.string(u, &m.sub("unit"), "a unit")?;
+                        match parse_unit(&s) {
+                            Ok(unit) if unit.dim == Dim::RATE => unit,
+                            Ok(unit) => {
+                                self.err(
+                                    u.loc,
+                                    &m.sub("unit"),
+                                    format!(
+                                        "`{s}` is a unit of {}, not of angular speed",
+                                        unit.dim.name()
+                                    ),
+                                )
+                                .help = Some("use rpm or rad/s".into());
+                                return None;
+                            }
+                            Err(e) => {
+                                self.err(u.loc, &m.sub("unit"), e);
+                                return None;
+                            }
+                        }
+                    }
+                    None => parse_unit("rad/s").ok()?,
+                };
+                Some(q.to_f64() * u.scale)
+            }
+            _ => {
+                let q = self.number(node, path, "a speed in rad/s")?;
+                Some(q.to_f64())
+            }
+        }
+    }
+
+    fn gyro_geometry_warnings(
+        &mut self,
+        sm: &MapView,
+        g: &[Q; 3],
+        s: &[Q; 3],
+        win: &[Poly; 3],
+        wheel: &MapView,
+    ) {
+        let d = &(&(&g[0] * &s[0]) + &(&g[1] * &s[1])) + &(&g[2] * &s[2]);
+        let sloc = sm.get("axis").map_or(sm.node.loc, |n| n.loc);
+        if d.abs().is_one() {
+            self.err(sloc, &sm.sub("axis"), "the spin axis is parallel to the gimbal axis, so the gyroscope produces no precession torque")
+                .help = Some("for a single-gimbal gyroscope the spin axis must be perpendicular to the gimbal axis (e.g. gimbal `y`, spin `z`)".into());
+        } else if !d.is_zero() {
+            self.warn(sloc, &sm.sub("axis"), "the spin axis is not perpendicular to the gimbal axis; the precession torque is reduced by the sine of the angle between them");
+        }
+        // The wheel should be symmetric about its spin axis.
+        if let Some((i, _)) = crate::geom::axis_index(s) {
+            let others: Vec<usize> = (0..3).filter(|&k| k != i).collect();
+            if win[others[0]] != win[others[1]] {
+                let loc = wheel.get("inertia").map_or(wheel.node.loc, |n| n.loc);
+                self.warn(loc, &wheel.sub("inertia"), "the wheel's two moments across the spin axis differ, so the equations depend on the spin angle")
+                    .help = Some("a balanced rotor has equal transverse moments; use the same name for both (e.g. [I_Wxx, I_Wxx, I_Wzz])".into());
+            }
+        }
+    }
+
+    // ----- the DH form -----
+
+    #[allow(clippy::type_complexity)]
+    fn read_dh_form(
+        &mut self,
+        top: &MapView,
+    ) -> Option<(Vec<Coordinate>, Vec<Frame>, Vec<Body>, Vec<Gyroscope>)> {
+        let cn = self.required(top, "coordinates", "the generalised coordinates")?;
+        let Value::Seq(items) = &cn.value else {
+            let found = cn.value.describe();
+            self.err(
+                cn.loc,
+                "coordinates",
+                format!("expected a list of coordinates, found {found}"),
+            );
+            return None;
+        };
+        let mut coord_maps = Vec::new();
+        for (i, it) in items.iter().enumerate() {
+            let p = index("coordinates", i);
+            let Some(m) = self.map(
+                it,
+                &p,
+                "a coordinate",
+                &["name", "type", "damping", "limits"],
+            ) else {
+                continue;
+            };
+            let kind = match m.get("type") {
+                None => JointKind::Revolute,
+                Some(t) => match self.string(t, &m.sub("type"), "a joint type").as_deref() {
+                    Some("revolute") => JointKind::Revolute,
+                    Some("prismatic") => JointKind::Prismatic,
+                    Some(other) => {
+                        self.err(
+                            t.loc,
+                            &m.sub("type"),
+                            format!("unknown joint type `{other}`"),
+                        )
+                        .help = Some("use `revolute` or `prismatic`".into());
+                        continue;
+                    }
+                    None => continue,
+                },
+            };
+            let Some(n) = self.required(&m, "name", "the coordinate's name") else {
+                continue;
+            };
+            let Some(ci) = self.declare_coord(n, &m.sub("name"), kind) else {
+                continue;
+            };
+            coord_maps.push((ci, kind, m));
+        }
+        let mut coords = Vec::new();
+        for (ci, kind, m) in &coord_maps {
+            let damping = self.damping(m, *kind);
+            let limits = self.limits(m, *kind);
+            coords.push(Coordinate {
+                name: self.coords[*ci].name.clone(),
+                kind: *kind,
+                role: CoordRole::Joint,
+                damping: damping.flatten(),
+                limits,
+                nominal_rate: None,
+            });
+        }
+        let bn = self.required(top, "bodies", "the bodies with their DH chains")?;
+        let Value::Seq(bitems) = &bn.value else {
+            let found = bn.value.describe();
+            self.err(
+                bn.loc,
+                "bodies",
+                format!("expected a list of bodies, found {found}"),
+            );
+            return None;
+        };
+        let mut bodies = Vec::new();
+        let mut names: HashMap<String, String> = HashMap::new();
+        let mut moved = vec![false; self.coords.len()];
+        for (i, it) in bitems.iter().enumerate() {
+            let p = index("bodies", i);
+            let Some(m) = self.map(
+                it,
+                &p,
+                "a body",
+                &["name", "mass", "inertia", "base", "dh", "to_body"],
+            ) else {
+                continue;
+            };
+            let name = match m.get("name") {
+                Some(n) => self.name(n, &m.sub("name"), "a body"),
+                None => Some(format!("body{}", i + 1)),
+            };
+            let Some(name) = name else { continue };
+            if let Some(first) = names.get(&name) {
+                let loc = m.get("name").map_or(m.node.loc, |n| n.loc);
+                self.err(
+                    loc,
+                    &m.sub("name"),
+                    format!("body name `{name}` is already used at `{first}`"),
+                );
+                continue;
+            }
+            names.insert(name.clone(), p.clone());
+            let mass = self
+                .required(&m, "mass", "the body's mass")
+                .and_then(|n| self.mass(n, &m.sub("mass")));
+            let inertia = self
+                .required(&m, "inertia", "the principal moments")
+                .and_then(|n| self.inertia(n, &m.sub("inertia")));
+            let base = match m.get("base") {
+                None => Some(Transform::identity()),
+                Some(n) => self.base(n, &m.sub("base")),
+            };
+            let to_body = match m.get("to_body") {
+                None => Some(Mat3::identity()),
+                Some(n) => self.rotation(
+                    n,
+                    &m.sub("to_body"),
+                    "the rotation from the last DH frame to the body's principal axes",
+                ),
+            };
+            let rows = self
+                .required(&m, "dh", "the DH rows from the base to the COM")
+                .and_then(|n| self.dh_rows(n, &m.sub("dh"), &mut moved));
+            if let (Some(mass), Some(inertia), Some(base), Some(to_body), Some(rows)) =
+                (mass, inertia, base, to_body, rows)
+            {
+                bodies.push(Body {
+                    name,
+                    mass,
+                    inertia,
+                    placement: Placement::Dh(DhChainSpec {
+                        base,
+                        rows,
+                        to_body,
+                    }),
+                });
+            }
+        }
+        for (ci, _, m) in &coord_maps {
+            if !moved[*ci] {
+                let loc = m.get("name").map_or(m.node.loc, |n| n.loc);
+                let nm = self.coords[*ci].name.clone();
+                self.err(
+                    loc,
+                    &m.sub("name"),
+                    format!("coordinate `{nm}` does not appear in any body's DH rows"),
+                )
+                .help = Some(
+                    "use it as `theta` (revolute) or in `d` (prismatic) of a row, or remove it"
+                        .into(),
+                );
+            }
+        }
+        Some((coords, Vec::new(), bodies, Vec::new()))
+    }
+
+    fn base(&mut self, node: &Node, path: &str) -> Option<Transform> {
+        let m = self.map(
+            node,
+            path,
+            "the chain's base transform",
+            &["rotation", "position"],
+        )?;
+        let rot = match m.get("rotation") {
+            Some(n) => self.rotation(n, &m.sub("rotation"), "the base rotation R_0^N")?,
+            None => Mat3::identity(),
+        };
+        let pos = match m.get("position") {
+            Some(n) => self.vec3(n, &m.sub("position"), "the base position", Dim::LENGTH)?,
+            None => vzero(),
+        };
+        Some(Transform { rot, pos })
+    }
+
+    fn dh_rows(&mut self, node: &Node, path: &str, moved: &mut [bool]) -> Option<Vec<DhRow>> {
+        let Value::Seq(items) = &node.value else {
+            let found = node.value.describe();
+            self.err(
+                node.loc,
+                path,
+                format!("expected a list of DH rows {{theta, d, a, alpha}}, found {found}"),
+            );
+            return None;
+        };
+        let mut rows = Vec::new();
+        let mut seen: Vec<usize> = Vec::new();
+        let mut ok = true;
+        for (i, it) in items.iter().enumerate() {
+            let p = index(path, i);
+            let Some(m) = self.map(it, &p, "a DH row", &["theta", "d", "a", "alpha"]) else {
+                ok = false;
+                continue;
+            };
+            let zero = Node {
+                value: Value::Num {
+                    text: "0".into(),
+                    value: 0.0,
+                },
+                loc: m.node.loc,
+            };
+            let theta = self.angle(
+                m.get("theta").unwrap_or(&zero),
+                &m.sub("theta"),
+                "theta",
+                true,
+            );
+            let d = self.scalar(
+                m.get("d").unwrap_or(&zero),
+                &m.sub("d"),
+                "d",
+                Dim::LENGTH,
+                true,
+            );
+            let a = self.scalar(
+                m.get("a").unwrap_or(&zero),
+                &m.sub("a"),
+                "a",
+                Dim::LENGTH,
+                false,
+            );
+            let alpha = self.angle(
+                m.get("alpha").unwrap_or(&zero),
+                &m.sub("alpha"),
+                "alpha",
+                false,
+            );
+            let (Some(theta), Some(d), Some(a), Some(alpha)) = (theta, d, a, alpha) else {
+                ok = false;
+                continue;
+            };
+            let mut joints = Vec::new();
+            for (atom, k) in theta.atoms() {
+                if let AngleAtom::Coord(c) = atom {
+                    if k.abs() != 1 {
+                        self.err(
+                            m.get("theta").map_or(m.node.loc, |n| n.loc),
+                            &m.sub("theta"),
+                            "a joint angle must enter theta as +q or -q",
+                        );
+                        ok = false;
+                    }
+                    joints.push((*c, JointKind::Revolute, *k));
+                }
+            }
+            for v in d.vars() {
+                if v.kind() == VarKind::Pos {
+                    let k = d.coeff(&crate::poly::Mono::var(v, 1));
+                    let linear = d.terms().iter().filter(|(mm, _)| mm.exp(v) > 0).count() == 1;
+                    if !(k.abs().is_one() && linear) {
+                        self.err(
+                            m.get("d").map_or(m.node.loc, |n| n.loc),
+                            &m.sub("d"),
+                            "a prismatic coordinate must enter d as +q or -q plus constants",
+                        );
+                        ok = false;
+                    }
+                    joints.push((v.index(), JointKind::Prismatic, k.signum() as i64));
+                }
+            }
+            if joints.len() > 1 {
+                self.err(
+                    m.node.loc,
+                    &p,
+                    "a DH row can carry at most one joint variable",
+                );
+                ok = false;
+                continue;
+            }
+            if let Some((c, _, _)) = joints.first() {
+                if seen.contains(c) {
+                    let nm = self.coords[*c].name.clone();
+                    self.err(
+                        m.node.loc,
+                        &p,
+                        format!("coordinate `{nm}` appears in two rows of the same chain"),
+                    );
+                    ok = false;
+                }
+                seen.push(*c);
+                moved[*c] = true;
+            }
+            rows.push(DhRow {
+                theta,
+                d,
+                a,
+                alpha,
+                joint: joints.first().copied(),
+            });
+        }
+        ok.then_some(rows)
+    }
+
+    // ----- parameters: units, dimensions, values -----
+
+    fn finish_params(&mut self) -> Option<Vec<Param>> {
+        let mut out = Vec::new();
+        let mut ok = true;
+        let decls = std::mem::take(&mut self.params);
+        for p in &decls {
+            let scalar_dims: Vec<(Dim, Loc, String)> = p
+                .uses
+                .iter()
+                .filter_map(|(u, l, path)| match u {
+                    UseKind::Scalar(d) => Some((*d, *l, path.clone())),
+                    _ => None,
+                })
+                .collect();
+            let angle_use = p.uses.iter().find(|u| u.0 == UseKind::Angle);
+            if let (Some(a), Some(s)) = (angle_use, scalar_dims.first()) {
+                self.err(
+                    a.1,
+                    &a.2,
+                    format!(
+                        "parameter `{}` is used as an angle here and as a {} at `{}` (line {})",
+                        p.name,
+                        s.0.name(),
+                        s.2,
+                        s.1.line
+                    ),
+                );
+                ok = false;
+                continue;
+            }
+            let mut dim: Option<Dim> = None;
+            for (d, l, path) in &scalar_dims {
+                match dim {
+                    None => dim = Some(*d),
+                    Some(prev) if prev != *d => {
+                        let first = &scalar_dims[0];
+                        self.err(
+                            *l,
+                            path,
+                            format!(
+                                "parameter `{}` is used as a {} here but as a {} at `{}` (line {})",
+                                p.name,
+                                d.name(),
+                                prev.name(),
+                                first.2,
+                                first.1.line
+                            ),
+                        );
+                        ok = false;
+                    }
+                    _ => {}
+                }
+            }
+            let value = p.value.clone().unwrap_or(Q::ZERO);
+            let is_angle = angle_use.is_some();
+            let (si, exact) = match &p.unit {
+                Some((u, text)) => {
+                    if is_angle {
+                        if !u.angular || u.dim != Dim::NONE {
+                            self.err(
+                                p.loc,
+                                &p.path,
+                                format!(
+                                    "parameter `{}` is used as an angle but has unit `{text}`",
+                                    p.name
+                                ),
+                            )
+                            .help = Some("use `deg` or `rad`".into());
+                            ok = false;
+                        }
+                    } else if let Some(d) = dim {
+                        if u.dim != d {
+                            let (ul, up) = scalar_dims
+                                .first()
+                                .map_or((0, String::new()), |s| (s.1.line, s.2.clone()));
+                            self.err(p.loc, &p.path, format!(
+                                "parameter `{}` has unit `{text}` ({}) but is used as a {} at `{up}` (line {ul})",
+                                p.name,
+                                u.dim.name(),
+                                d.name()
+                            ))
+                            .help = Some(format!("give it a unit of {} such as `{}`", d.name(), d));
+                            ok = false;
+                        }
+                    } else {
+                        dim = Some(u.dim);
+                    }
+                    match &u.exact {
+                        Some(f) => {
+                            let e = &value * f;
+                            (e.to_f64(), Some(e))
+                        }
+                        None => (value.to_f64() * u.scale, None),
+                    }
+                }
+                None if is_angle => {
+                    if self.units.degrees {
+                        (value.to_f64().to_radians(), None)
+                    } else {
+                        (value.to_f64(), Some(value.clone()))
+                    }
+                }
+                None => match dim {
+                    Some(d) => {
+                        let e = &value * &self.units.factor(d);
+                        (e.to_f64(), Some(e))
+                    }
+                    None if self.units.is_si() || value.is_zero() || p.uses.is_empty() => {
+                        (value.to_f64(), Some(value.clone()))
+                    }
+                    None => {
+                        self.err(p.loc, &p.path, format!(
+                            "cannot tell the unit of parameter `{}`: it is only used inside products, and this file's numbers are not SI",
+                            p.name
+                        ))
+                        .help = Some(format!("give it an explicit unit, e.g. `{}: {{value: {}, unit: mm}}`", p.name, value));
+                        ok = false;
+                        (value.to_f64(), None)
+                    }
+                },
+            };
+            if !si.is_finite() {
+                self.err(
+                    p.loc,
+                    &p.path,
+                    format!("parameter `{}` is not finite in SI units", p.name),
+                );
+                ok = false;
+            }
+            if p.uses.is_empty() {
+                self.warn(
+                    p.loc,
+                    &p.path,
+                    format!("parameter `{}` is never used", p.name),
+                );
+            }
+            out.push(Param {
+                name: p.name.clone(),
+                value: si,
+                exact,
+                dim,
+                angle: is_angle,
+                estimate: p.estimate,
+                note: p.note.clone(),
+            });
+        }
+        self.params = decls;
+        ok.then_some(out)
+    }
+
+    fn run_checks(&mut self, params: &[Param]) {
+        let vals: Vec<f64> = params.iter().map(|p| p.value).collect();
+        let value = |v: Var| match v.kind() {
+            VarKind::Param => vals.get(v.index()).copied().unwrap_or(0.0),
+            VarKind::SinConst => vals.get(v.index()).map_or(0.0, |x| x.sin()),
+            VarKind::CosConst => vals.get(v.index()).map_or(1.0, |x| x.cos()),
+            _ => 0.0,
+        };
+        let checks = std::mem::take(&mut self.checks);
+        let names = |p: &Poly| -> String {
+            let ns: Vec<String> = p
+                .vars()
+                .iter()
+                .filter(|v| v.kind() == VarKind::Param)
+                .map(|v| format!("`{}`", params[v.index()].name))
+                .collect();
+            if ns.is_empty() {
+                String::new()
+            } else {
+                format!(" (from {})", ns.join(", "))
+            }
+        };
+        for c in checks {
+            match c {
+                Check::Positive {
+                    what,
+                    poly,
+                    loc,
+                    path,
+                } => {
+                    let v = poly.eval(&value);
+                    if !(v > 0.0) {
+                        self.err(
+                            loc,
+                            &path,
+                            format!("{what} must be positive, found {v}{} (SI)", names(&poly)),
+                        );
+                    }
+                }
+                Check::NonNegative {
+                    what,
+                    poly,
+                    loc,
+                    path,
+                } => {
+                    let v = poly.eval(&value);
+                    if v < 0.0 || !v.is_finite() {
+                        self.err(
+                            loc,
+                            &path,
+                            format!(
+                                "{what} must not be negative, found {v}{} (SI)",
+                                names(&poly)
+                            ),
+                        );
+                    }
+                }
+                Check::Inertia { polys, loc, path } => {
+                    let v: Vec<f64> = polys.iter().map(|p| p.eval(&value)).collect();
+                    if v.iter().any(|x| *x < 0.0 || !x.is_finite()) {
+                        self.err(loc, &path, format!("principal moments of inertia must not be negative, found [{}, {}, {}] kg m^2", v[0], v[1], v[2]));
+                    } else {
+                        let tol = 1e-12 * (v[0] + v[1] + v[2]);
+                        for i in 0..3 {
+                            let (a, b) = (v[(i + 1) % 3], v[(i + 2) % 3]);
+                            if v[i] > a + b + tol {
+                                let axis = ["xx", "yy", "zz"][i];
+                                self.err(loc, &path, format!(
+                                    "the moments [{}, {}, {}] kg m^2 violate the triangle inequality: I{axis} = {} exceeds the sum of the other two ({})",
+                                    v[0],
+                                    v[1],
+                                    v[2],
+                                    v[i],
+                                    a + b
+                                ))
+                                .help = Some("no rigid body has these principal moments; check the values and their order [Ixx, Iyy, Izz]".into());
+                                break;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+struct ExprSrc {
+    expr: expr::Expr,
+    loc: Loc,
+}
+
+fn list(keys: &[&str]) -> String {
+    keys.iter()
+        .map(|k| format!("`{k}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Exact square root of a non-negative rational, when it is rational.
+fn rational_sqrt(q: &Q) -> Option<Q> {
+    if q.is_negative() {
+        return None;
+    }
+    let (n, d) = (q.numer(), q.denom());
+    let (rn, rd) = (n.sqrt(), d.sqrt());
+    if &rn * &rn == n && &rd * &rd == d {
+        Q::from_bigints(rn, rd)
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(src: &str) -> Result<Model, SpecError> {
+        parse_spec(src, "t.yaml", &Limits::default())
+    }
+
+    const MINIMAL: &str = "
+gravity: {magnitude: g}
+parameters: {g: 9.81, m: 2, l: 0.1, I: 0.01}
+head:
+  dofs: [{coordinate: phi, motion: roll}]
+  mass: m
+  com: [0, 0, l]
+  inertia: [I, I, I]
+";
+
+    #[test]
+    fn minimal_layout_reads() {
+        let m = parse(MINIMAL).unwrap();
+        assert_eq!(m.coords.len(), 1);
+        assert_eq!(m.bodies.len(), 1);
+        assert_eq!(m.params[0].dim, Some(Dim::ACCELERATION));
+        assert_eq!(m.params[2].dim, Some(Dim::LENGTH));
+    }
+
+    #[test]
+    fn unknown_key_gets_suggestion_and_location() {
+        let e = parse(&MINIMAL.replace("inertia: [I", "intertia: [I")).unwrap_err();
+        let d = e
+            .errors()
+            .find(|d| d.message.contains("unknown key"))
+            .unwrap();
+        assert_eq!(d.path, "head.intertia");
+        assert_eq!(d.line, 8);
+        assert!(
+            d.help
+                .as_deref()
+                .unwrap()
+                .contains("did you mean `inertia`")
+        );
+    }
+
+    #[test]
+    fn mm_g_units_convert_exactly() {
+        let src = "
+units: {length: mm, mass: g}
+gravity: {magnitude: g}
+parameters: {g: {value: 9.81, unit: m/s^2}, m: 2384.53, l: 100, I: {value: 6146383.34, unit: g mm^2}}
+head:
+  dofs: [{coordinate: phi, motion: roll}]
+  mass: m
+  com: [0, 0, l]
+  inertia: [I, I, I]
+";
+        let m = parse(src).unwrap();
+        assert_eq!(m.params[1].exact, Q::new(238453, 100000));
+        assert_eq!(m.params[2].value, 0.1);
+        assert_eq!(m.params[3].value, 0.00614638334);
+        assert_eq!(m.params[0].value, 9.81);
+    }
+
+    #[test]
+    fn physical_checks() {
+        let e = parse(&MINIMAL.replace("m: 2,", "m: -2,")).unwrap_err();
+        assert!(e.to_string().contains("mass must be positive"), "{e}");
+        let e = parse(&MINIMAL.replace("inertia: [I, I, I]", "inertia: [I, I, 0.05]")).unwrap_err();
+        assert!(e.to_string().contains("triangle inequality"), "{e}");
+        let e = parse(&MINIMAL.replace("mass: m", "mass: m_typo")).unwrap_err();
+        assert!(e.to_string().contains("unknown name `m_typo`"), "{e}");
+        let e = parse(&MINIMAL.replace("com: [0, 0, l]", "com: [0, 0, m]")).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("used as a length here but as a mass"),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,307 @@
+//! Physical dimensions and unit conversion.
+//!
+//! A spec's plain numbers are in the file's unit system (`units:`; SI by
+//! default; the thesis's mm-g-s is allowed); a parameter may instead carry
+//! an explicit unit such as `g mm^2` or `m/s^2`. Every number is converted
+//! to SI on load — exactly, as a rational, whenever the factor is rational.
+
+use crate::rational::Q;
+use std::fmt;
+
+/// A dimension `M^m L^l T^t`. Angles are dimensionless; whether a quantity
+/// is an angle is tracked separately by the spec reader.
+#[derive(Copy, Clone, PartialEq, Eq, Hash, Debug, Default)]
+pub struct Dim {
+    /// Mass exponent.
+    pub m: i8,
+    /// Length exponent.
+    pub l: i8,
+    /// Time exponent.
+    pub t: i8,
+}
+
+impl Dim {
+    /// Dimensionless.
+    pub const NONE: Dim = Dim { m: 0, l: 0, t: 0 };
+    /// Mass.
+    pub const MASS: Dim = Dim { m: 1, l: 0, t: 0 };
+    /// Length.
+    pub const LENGTH: Dim = Dim { m: 0, l: 1, t: 0 };
+    /// Moment of inertia, kg m^2.
+    pub const INERTIA: Dim = Dim { m: 1, l: 2, t: 0 };
+    /// Acceleration, m/s^2 (gravity).
+    pub const ACCELERATION: Dim = Dim { m: 0, l: 1, t: -2 };
+    /// Rotational damping, N m s/rad = kg m^2 / s.
+    pub const ROT_DAMPING: Dim = Dim { m: 1, l: 2, t: -1 };
+    /// Linear damping, N s/m = kg / s.
+    pub const LIN_DAMPING: Dim = Dim { m: 1, l: 0, t: -1 };
+    /// Rate, 1/s (rad/s for angles).
+    pub const RATE: Dim = Dim { m: 0, l: 0, t: -1 };
+
+    /// Product of dimensions.
+    pub fn mul(self, o: Dim) -> Dim {
+        Dim {
+            m: self.m + o.m,
+            l: self.l + o.l,
+            t: self.t + o.t,
+        }
+    }
+
+    /// Integer power.
+    pub fn pow(self, k: i8) -> Dim {
+        Dim {
+            m: self.m * k,
+            l: self.l * k,
+            t: self.t * k,
+        }
+    }
+
+    /// A readable name: `mass`, `length`, `moment of inertia`, or the SI unit.
+    pub fn name(self) -> String {
+        match self {
+            Dim::NONE => "dimensionless".into(),
+            Dim::MASS => "mass".into(),
+            Dim::LENGTH => "length".into(),
+            Dim::INERTIA => "moment of inertia".into(),
+            Dim::ACCELERATION => "acceleration".into(),
+            Dim::ROT_DAMPING => "rotational damping".into(),
+            Dim::LIN_DAMPING => "linear damping".into(),
+            Dim::RATE => "rate".into(),
+            d => format!("[{d}]"),
+        }
+    }
+}
+
+impl fmt::Display for Dim {
+    /// The SI unit of the dimension, e.g. `kg m^2 s^-1`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut parts = Vec::new();
+        for (sym, e) in [("kg", self.m), ("m", self.l), ("s", self.t)] {
+            match e {
+                0 => {}
+                1 => parts.push(sym.to_string()),
+                e => parts.push(format!("{sym}^{e}")),
+            }
+        }
+        if parts.is_empty() {
+            write!(f, "1")
+        } else {
+            write!(f, "{}", parts.join(" "))
+        }
+    }
+}
+
+/// The unit system for a file's plain numbers.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnitSystem {
+    /// Metres per file length unit.
+    pub length: Q,
+    /// Kilograms per file mass unit.
+    pub mass: Q,
+    /// True when plain angle numbers are degrees (else radians).
+    pub degrees: bool,
+    /// The names, for messages: `(length, mass, angle)`.
+    pub names: (String, String, String),
+}
+
+impl Default for UnitSystem {
+    fn default() -> Self {
+        UnitSystem {
+            length: Q::ONE,
+            mass: Q::ONE,
+            degrees: false,
+            names: ("m".into(), "kg".into(), "rad".into()),
+        }
+    }
+}
+
+impl UnitSystem {
+    /// True for plain SI (m, kg, rad).
+    pub fn is_si(&self) -> bool {
+        self.length.is_one() && self.mass.is_one()
+    }
+
+    /// Exact factor converting a file number of dimension `d` to SI.
+    pub fn factor(&self, d: Dim) -> Q {
+        let pow = |q: &Q, e: i8| q.powi(e as i32).unwrap_or(Q::ONE);
+        &pow(&self.mass, d.m) * &pow(&self.length, d.l)
+    }
+
+    /// Length unit by name.
+    pub fn length_unit(name: &str) -> Option<Q> {
+        Some(match name {
+            "m" => Q::ONE,
+            "cm" => Q::new(1, 100)?,
+            "mm" => Q::new(1, 1000)?,
+            _ => return None,
+        })
+    }
+
+    /// Mass unit by name.
+    pub fn mass_unit(name: &str) -> Option<Q> {
+        Some(match name {
+            "kg" => Q::ONE,
+            "g" => Q::new(1, 1000)?,
+            _ => return None,
+        })
+    }
+}
+
+/// A parsed unit expression: SI scale and dimension.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unit {
+    /// SI value of one unit, exactly when rational.
+    pub exact: Option<Q>,
+    /// SI value of one unit.
+    pub scale: f64,
+    /// Dimension.
+    pub dim: Dim,
+    /// True when the unit measures an angle (rad, deg, rev) possibly per time.
+    pub angular: bool,
+}
+
+/// The unit atoms understood in explicit units.
+pub const UNIT_ATOMS: &[&str] = &[
+    "kg", "g", "m", "cm", "mm", "s", "ms", "min", "N", "rad", "deg", "rev", "rpm", "1",
+];
+
+fn atom(name: &str) -> Option<Unit> {
+    let r = |n: i64, d: i64| Q::new(n, d);
+    let u = |exact: Option<Q>, dim: Dim| {
+        let scale = exact.as_ref().map_or(1.0, Q::to_f64);
+        Unit {
+            exact,
+            scale,
+            dim,
+            angular: false,
+        }
+    };
+    let ang = |scale: f64, dim: Dim| Unit {
+        exact: None,
+        scale,
+        dim,
+        angular: true,
+    };
+    Some(match name {
+        "1" => u(Some(Q::ONE), Dim::NONE),
+        "kg" => u(Some(Q::ONE), Dim::MASS),
+        "g" => u(r(1, 1000), Dim::MASS),
+        "m" => u(Some(Q::ONE), Dim::LENGTH),
+        "cm" => u(r(1, 100), Dim::LENGTH),
+        "mm" => u(r(1, 1000), Dim::LENGTH),
+        "s" => u(Some(Q::ONE), Dim { m: 0, l: 0, t: 1 }),
+        "ms" => u(r(1, 1000), Dim { m: 0, l: 0, t: 1 }),
+        "min" => u(Some(Q::int(60)), Dim { m: 0, l: 0, t: 1 }),
+        "N" => u(Some(Q::ONE), Dim { m: 1, l: 1, t: -2 }),
+        "rad" => Unit {
+            exact: Some(Q::ONE),
+            scale: 1.0,
+            dim: Dim::NONE,
+            angular: true,
+        },
+        "deg" => ang(std::f64::consts::PI / 180.0, Dim::NONE),
+        "rev" => ang(2.0 * std::f64::consts::PI, Dim::NONE),
+        "rpm" => ang(2.0 * std::f64::consts::PI / 60.0, Dim::RATE),
+        _ => return None,
+    })
+}
+
+/// Parses a unit expression: atoms joined by spaces or `*`, one optional
+/// `/` (everything after it is in the denominator), and integer powers with
+/// `^`: `g mm^2`, `kg*m^2`, `m/s^2`, `N m s/rad`.
+pub fn parse_unit(text: &str) -> Result<Unit, String> {
+    let text = text.trim();
+    if text.is_empty() {
+        return Err("empty unit".into());
+    }
+    let mut total = Unit {
+        exact: Some(Q::ONE),
+        scale: 1.0,
+        dim: Dim::NONE,
+        angular: false,
+    };
+    let mut denom = false;
+    let spaced = text.replace('/', " / ").replace('*', " ");
+    for tok in spaced.split_whitespace() {
+        if tok == "/" {
+            if denom {
+                return Err(format!("unit `{text}` has more than one `/`"));
+            }
+            denom = true;
+            continue;
+        }
+        let (name, pow) = match tok.split_once('^') {
+            Some((n, p)) => (
+                n,
+                p.parse::<i8>()
+                    .map_err(|_| format!("bad power `{p}` in unit `{text}`"))?,
+            ),
+            None => (tok, 1),
+        };
+        if !(-9..=9).contains(&pow) {
+            return Err(format!("power {pow} in unit `{text}` is out of range"));
+        }
+        let a = atom(name).ok_or_else(|| {
+            let hint = crate::diag::suggest(name, UNIT_ATOMS.iter().copied())
+                .map(|s| format!(" (did you mean `{s}`?)"))
+                .unwrap_or_default();
+            format!(
+                "unknown unit `{name}` in `{text}`{hint}; known units: {}",
+                UNIT_ATOMS.join(", ")
+            )
+        })?;
+        let p = if denom { -pow } else { pow };
+        total.dim = total.dim.mul(a.dim.pow(p));
+        total.scale *= a.scale.powi(p as i32);
+        total.exact = match (total.exact, a.exact) {
+            (Some(x), Some(y)) => y.powi(p as i32).map(|yp| &x * &yp),
+            _ => None,
+        };
+        total.angular |= a.angular;
+    }
+    Ok(total)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thesis_units_convert_exactly() {
+        let u = parse_unit("g mm^2").unwrap();
+        assert_eq!(u.dim, Dim::INERTIA);
+        assert_eq!(u.exact.unwrap(), Q::new(1, 1_000_000_000).unwrap());
+        let g = parse_unit("m/s^2").unwrap();
+        assert_eq!(g.dim, Dim::ACCELERATION);
+        let b = parse_unit("N m s/rad").unwrap();
+        assert_eq!(b.dim, Dim::ROT_DAMPING);
+        assert!(b.angular);
+        let rpm = parse_unit("rpm").unwrap();
+        assert_eq!(rpm.dim, Dim::RATE);
+        assert!((rpm.scale * 11400.0 - 1193.805_208_364_121_3).abs() < 1e-9);
+    }
+
+    #[test]
+    fn unit_errors_are_clear() {
+        assert!(
+            parse_unit("furlong")
+                .unwrap_err()
+                .contains("unknown unit `furlong`")
+        );
+        assert!(parse_unit("gm").unwrap_err().contains("did you mean"));
+        assert!(parse_unit("m/s/s").unwrap_err().contains("more than one"));
+        assert!(parse_unit("m^x").unwrap_err().contains("bad power"));
+    }
+
+    #[test]
+    fn file_unit_factors() {
+        let us = UnitSystem {
+            length: UnitSystem::length_unit("mm").unwrap(),
+            mass: UnitSystem::mass_unit("g").unwrap(),
+            degrees: true,
+            names: ("mm".into(), "g".into(), "deg".into()),
+        };
+        assert_eq!(us.factor(Dim::INERTIA), Q::new(1, 1_000_000_000).unwrap());
+        assert_eq!(us.factor(Dim::ACCELERATION), Q::new(1, 1000).unwrap());
+    }
+}

@@ -1,0 +1,355 @@
+//! A YAML document as a tree of located nodes.
+//!
+//! serde-saphyr parses (safe, panic-free, duplicate keys rejected, resource
+//! budgets enforced); this module keeps every node's line, column and byte
+//! range, and the raw source text of numbers so that `0.1` becomes exactly
+//! 1/10 rather than the nearest double.
+
+use crate::diag::{Diagnostic, Loc, SpecError};
+use serde::de::{self, Deserialize, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde_saphyr::Spanned;
+
+/// Resource limits applied while reading a spec. Every limit names itself
+/// in the error that reports it, with the way to raise it.
+#[derive(Clone, Debug)]
+pub struct Limits {
+    /// Largest spec file accepted, in bytes.
+    pub max_spec_bytes: usize,
+    /// Most YAML nodes (after alias expansion).
+    pub max_yaml_nodes: usize,
+    /// Deepest nesting of YAML collections.
+    pub max_yaml_depth: usize,
+    /// Most alias uses (`*name`).
+    pub max_yaml_aliases: usize,
+    /// Most gyroscopes in one layout.
+    pub max_gyroscopes: usize,
+    /// Most terms any derived polynomial may reach before the derivation
+    /// stops with an error.
+    pub max_terms: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_spec_bytes: 1 << 20,
+            max_yaml_nodes: 50_000,
+            max_yaml_depth: 32,
+            max_yaml_aliases: 1_000,
+            max_gyroscopes: 64,
+            max_terms: 2_000_000,
+        }
+    }
+}
+
+/// A located YAML node.
+#[derive(Clone, Debug)]
+pub struct Node {
+    /// The content.
+    pub value: Value,
+    /// Where it is.
+    pub loc: Loc,
+}
+
+/// The content of a node.
+#[derive(Clone, Debug)]
+pub enum Value {
+    /// A mapping, in document order.
+    Map(Vec<(Key, Node)>),
+    /// A sequence.
+    Seq(Vec<Node>),
+    /// A string (plain or quoted) that YAML does not read as a number.
+    Str(String),
+    /// A number: its source text and YAML's reading of it.
+    Num {
+        /// The text as written (`2384.53`).
+        text: String,
+        /// YAML's value.
+        value: f64,
+    },
+    /// `true` / `false`.
+    Bool(bool),
+    /// `~`, `null` or an empty value.
+    Null,
+}
+
+/// A mapping key with its location.
+#[derive(Clone, Debug)]
+pub struct Key {
+    /// The key text.
+    pub name: String,
+    /// Where it is.
+    pub loc: Loc,
+}
+
+impl Value {
+    /// A short description for "expected X, found Y" messages.
+    pub fn describe(&self) -> String {
+        match self {
+            Value::Map(_) => "a mapping".into(),
+            Value::Seq(v) => format!(
+                "a list of {} item{}",
+                v.len(),
+                if v.len() == 1 { "" } else { "s" }
+            ),
+            Value::Str(s) => format!("the text `{}`", truncate(s, 40)),
+            Value::Num { text, .. } => format!("the number {}", truncate(text, 40)),
+            Value::Bool(b) => format!("`{b}`"),
+            Value::Null => "nothing (null)".into(),
+        }
+    }
+}
+
+fn truncate(s: &str, n: usize) -> String {
+    if s.chars().count() <= n {
+        s.to_string()
+    } else {
+        format!("{}…", s.chars().take(n).collect::<String>())
+    }
+}
+
+/// What serde-saphyr hands us: the same tree with serde-saphyr's spans.
+enum Raw {
+    Map(Vec<(Spanned<String>, Spanned<Raw>)>),
+    Seq(Vec<Spanned<Raw>>),
+    Str(String),
+    Float(f64),
+    Int(i128),
+    Bool(bool),
+    Null,
+}
+
+impl<'de> Deserialize<'de> for Raw {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Raw;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a YAML value")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Raw, E> {
+                Ok(Raw::Str(v.into()))
+            }
+            fn visit_string<E: de::Error>(self, v: String) -> Result<Raw, E> {
+                Ok(Raw::Str(v))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Raw, E> {
+                Ok(Raw::Float(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Raw, E> {
+                Ok(Raw::Int(v as i128))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Raw, E> {
+                Ok(Raw::Int(v as i128))
+            }
+            fn visit_i128<E: de::Error>(self, v: i128) -> Result<Raw, E> {
+                Ok(Raw::Int(v))
+            }
+            fn visit_u128<E: de::Error>(self, v: u128) -> Result<Raw, E> {
+                Ok(Raw::Float(v as f64))
+            }
+            fn visit_bool<E: de::Error>(self, v: bool) -> Result<Raw, E> {
+                Ok(Raw::Bool(v))
+            }
+            fn visit_unit<E: de::Error>(self) -> Result<Raw, E> {
+                Ok(Raw::Null)
+            }
+            fn visit_none<E: de::Error>(self) -> Result<Raw, E> {
+                Ok(Raw::Null)
+            }
+            fn visit_some<D2: Deserializer<'de>>(self, d: D2) -> Result<Raw, D2::Error> {
+                Raw::deserialize(d)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut a: A) -> Result<Raw, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = a.next_element()? {
+                    v.push(x);
+                }
+                Ok(Raw::Seq(v))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut a: A) -> Result<Raw, A::Error> {
+                let mut v = Vec::new();
+                while let Some(k) = a.next_key()? {
+                    let val = a.next_value()?;
+                    v.push((k, val));
+                }
+                Ok(Raw::Map(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+fn loc_of(l: &serde_saphyr::Location) -> Loc {
+    let span = l.span();
+    let (start, len) = match (span.byte_offset(), span.byte_len()) {
+        (Some(s), Some(n)) => (s as usize, n as usize),
+        _ => (0, 0),
+    };
+    Loc {
+        line: l.line() as u32,
+        column: l.column() as u32,
+        start,
+        len,
+    }
+}
+
+fn convert(src: &str, raw: Spanned<Raw>) -> Node {
+    let loc = loc_of(&raw.referenced);
+    let text_at = |loc: &Loc| src.get(loc.start..loc.start + loc.len).map(str::to_string);
+    let value = match raw.value {
+        Raw::Map(entries) => Value::Map(
+            entries
+                .into_iter()
+                .map(|(k, v)| {
+                    (
+                        Key {
+                            name: k.value,
+                            loc: loc_of(&k.referenced),
+                        },
+                        convert(src, v),
+                    )
+                })
+                .collect(),
+        ),
+        Raw::Seq(items) => Value::Seq(items.into_iter().map(|v| convert(src, v)).collect()),
+        Raw::Str(s) => Value::Str(s),
+        Raw::Bool(b) => Value::Bool(b),
+        Raw::Null => Value::Null,
+        Raw::Float(v) => Value::Num {
+            text: text_at(&loc).unwrap_or_else(|| format!("{v:?}")),
+            value: v,
+        },
+        Raw::Int(v) => Value::Num {
+            text: text_at(&loc).unwrap_or_else(|| v.to_string()),
+            value: v as f64,
+        },
+    };
+    Node { value, loc }
+}
+
+/// Parses YAML source into a located tree, enforcing `limits`.
+pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> {
+    let whole = Loc {
+        line: 1,
+        column: 1,
+        start: 0,
+        len: 0,
+    };
+    if src.len() > limits.max_spec_bytes {
+        return Err(SpecError::single(
+            Diagnostic::error(
+                file,
+                whole,
+                "",
+                format!(
+                    "the file is {} bytes, over the limit of {} bytes (max_spec_bytes)",
+                    src.len(),
+                    limits.max_spec_bytes
+                ),
+            )
+            .with_help("raise the limit with `--max-spec-bytes N` if the file is genuine"),
+        ));
+    }
+    if src.trim().is_empty() {
+        return Err(SpecError::single(
+            Diagnostic::error(
+                file,
+                whole,
+                "",
+                "the file is empty: expected a YAML mapping describing a layout",
+            )
+            .with_help("start from specs/single_gyro.yaml and docs/spec.md"),
+        ));
+    }
+    let options = serde_saphyr::options! {
+        budget: serde_saphyr::budget! {
+            max_nodes: limits.max_yaml_nodes,
+            max_depth: limits.max_yaml_depth,
+            max_aliases: limits.max_yaml_aliases,
+            max_documents: 1,
+        },
+        alias_limits: serde_saphyr::alias_limits! {
+            max_total_replayed_events: limits.max_yaml_nodes,
+            max_replay_stack_depth: limits.max_yaml_depth,
+        },
+        with_snippet: false,
+        strict_booleans: true,
+    };
+    match serde_saphyr::from_str_with_options::<Spanned<Raw>>(src, options) {
+        Ok(raw) => Ok(convert(src, raw)),
+        Err(e) => {
+            let loc = e.location().map(|l| loc_of(&l)).unwrap_or(whole);
+            let msg = e.to_string();
+            let first = msg.lines().next().unwrap_or("invalid YAML").to_string();
+            // serde-saphyr prefixes "error: line L column C: "; keep the reason.
+            let reason = match first.find(": ") {
+                Some(_) if first.starts_with("error: line") => {
+                    first.splitn(3, ": ").nth(2).unwrap_or(&first).to_string()
+                }
+                _ => first.trim_start_matches("error: ").to_string(),
+            };
+            let help = if reason.contains("budget breached") || reason.contains("limit exceeded") {
+                Some(format!(
+                    "the YAML is too large or too deeply nested for a layout (limits: {} nodes, depth {}, {} aliases); \
+                     alias bombs are refused on purpose",
+                    limits.max_yaml_nodes, limits.max_yaml_depth, limits.max_yaml_aliases
+                ))
+            } else if reason.contains("duplicate mapping key") {
+                Some(
+                    "each key may appear only once in a mapping; remove or rename the repeated one"
+                        .into(),
+                )
+            } else {
+                None
+            };
+            let mut d = Diagnostic::error(file, loc, "", format!("invalid YAML: {reason}"));
+            d.span = Some((loc.start, 1));
+            if let Some(h) = help {
+                d = d.with_help(h);
+            }
+            Err(SpecError::single(d))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keeps_locations_and_number_text() {
+        let n = parse("a: 1.50\nb: [0.1, x_G]\n", "t.yaml", &Limits::default()).unwrap();
+        let Value::Map(m) = &n.value else {
+            panic!("not a map")
+        };
+        assert_eq!(m[0].0.name, "a");
+        match &m[0].1.value {
+            Value::Num { text, .. } => assert_eq!(text, "1.50"),
+            v => panic!("{v:?}"),
+        }
+        assert_eq!((m[1].1.loc.line, m[1].1.loc.column), (2, 4));
+    }
+
+    #[test]
+    fn refuses_alias_bombs_quickly() {
+        let mut s = String::from("a: &a [x,x,x,x,x,x,x,x,x,x]\n");
+        for (i, c) in "bcdefghij".chars().enumerate() {
+            let prev = (b'a' + i as u8) as char;
+            s += &format!(
+                "{c}: &{c} [*{prev},*{prev},*{prev},*{prev},*{prev},*{prev},*{prev},*{prev},*{prev},*{prev}]\n"
+            );
+        }
+        let t = std::time::Instant::now();
+        let e = parse(&s, "bomb.yaml", &Limits::default()).unwrap_err();
+        assert!(t.elapsed().as_secs_f64() < 2.0);
+        assert!(e.to_string().contains("limit"), "{e}");
+    }
+
+    #[test]
+    fn reports_syntax_errors_with_line() {
+        let e = parse("a: [1, 2\nb: 3\n", "bad.yaml", &Limits::default()).unwrap_err();
+        assert_eq!(e.diagnostics[0].line, 2);
+        let e = parse("a: 1\na: 2\n", "dup.yaml", &Limits::default()).unwrap_err();
+        assert!(e.to_string().contains("duplicate"), "{e}");
+    }
+}
