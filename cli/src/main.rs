@@ -1,0 +1,164 @@
+//! `gyrodyn`: derive, evaluate and emit the equations of motion of a head
+//! carrying gyroscopes, from a YAML layout.
+//!
+//! Exit codes: 0 success; 1 a file could not be read or written; 2 invalid
+//! input (spec, CSV or arguments); 3 a resource limit was exceeded.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use gyrodyn_deriver::diag::SpecError;
+use gyrodyn_deriver::{Error, Limits};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+mod states;
+
+#[derive(Parser)]
+#[command(name = "gyrodyn", version, about = "Exact equations of motion for gyroscopes worn on a moving head", long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Args, Clone)]
+struct LimitArgs {
+    /// Largest spec file accepted, in bytes.
+    #[arg(long, default_value_t = Limits::default().max_spec_bytes)]
+    max_spec_bytes: usize,
+    /// Most gyroscopes accepted in one layout.
+    #[arg(long, default_value_t = Limits::default().max_gyroscopes)]
+    max_gyroscopes: usize,
+    /// Most terms a derived expression may reach.
+    #[arg(long, default_value_t = Limits::default().max_terms)]
+    max_terms: usize,
+}
+
+impl LimitArgs {
+    fn limits(&self) -> Limits {
+        Limits { max_spec_bytes: self.max_spec_bytes, max_gyroscopes: self.max_gyroscopes, max_terms: self.max_terms, ..Limits::default() }
+    }
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+enum Fmt {
+    Text,
+    Latex,
+    Json,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Print the equations of motion (one `tau_<q> = ...` per coordinate).
+    Derive {
+        /// The YAML layout.
+        spec: PathBuf,
+        /// Print the whole derivation: DH tables, transforms, Jacobians,
+        /// velocities, energies, partial derivatives and torques.
+        #[arg(long)]
+        steps: bool,
+        /// Output format.
+        #[arg(long, value_enum, default_value = "text")]
+        format: Fmt,
+        #[command(flatten)]
+        limits: LimitArgs,
+    },
+    /// Evaluate the torques at states read from a CSV file.
+    Eval {
+        /// The YAML layout.
+        spec: PathBuf,
+        /// CSV with columns `c`, `c_dot`, `c_ddot` for every coordinate `c` (SI).
+        #[arg(long)]
+        input: PathBuf,
+        /// Override a parameter: `name=value` in SI units (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        #[command(flatten)]
+        limits: LimitArgs,
+    },
+}
+
+/// A failure with its exit code and message (already rendered).
+struct Failure {
+    code: u8,
+    message: String,
+}
+
+impl Failure {
+    fn input(message: impl Into<String>) -> Failure {
+        Failure { code: 2, message: message.into() }
+    }
+}
+
+fn spec_failure(e: &SpecError, path: &Path) -> Failure {
+    let src = std::fs::read_to_string(path).unwrap_or_default();
+    let io = e.diagnostics.iter().all(|d| d.line == 0 && d.message.starts_with("cannot read"));
+    let limit = e.diagnostics.iter().any(|d| d.message.contains("over the limit"));
+    Failure { code: if io { 1 } else if limit { 3 } else { 2 }, message: e.render(&src) }
+}
+
+fn derive(path: &Path, limits: &Limits) -> Result<gyrodyn_deriver::Output, Failure> {
+    match gyrodyn_deriver::derive_file(path, limits) {
+        Ok(o) => {
+            if !o.derivation.model.warnings.is_empty() {
+                let src = std::fs::read_to_string(path).unwrap_or_default();
+                let w = SpecError { diagnostics: o.derivation.model.warnings.clone() };
+                eprintln!("{}", w.render(&src));
+            }
+            Ok(o)
+        }
+        Err(Error::Spec(e)) => Err(spec_failure(&e, path)),
+        Err(Error::Growth(e)) => Err(Failure { code: 3, message: format!("{}: error: {e}", path.display()) }),
+    }
+}
+
+fn run(cli: Cli) -> Result<String, Failure> {
+    use gyrodyn_deriver::print::Style;
+    use gyrodyn_deriver::report;
+    match cli.cmd {
+        Cmd::Derive { spec, steps, format, limits } => {
+            let out = derive(&spec, &limits.limits())?;
+            let (d, e) = (&out.derivation, &out.equations);
+            Ok(match (format, steps) {
+                (Fmt::Json, _) => {
+                    let v = report::json(d, e, &spec.display().to_string(), steps);
+                    serde_json::to_string_pretty(&v).map_err(|e| Failure { code: 1, message: e.to_string() })? + "\n"
+                }
+                (Fmt::Text, false) => report::equations_text(d, e, Style::Text),
+                (Fmt::Latex, false) => report::equations_text(d, e, Style::Latex),
+                (Fmt::Text, true) => report::steps_text(d, e, Style::Text),
+                (Fmt::Latex, true) => report::steps_text(d, e, Style::Latex),
+            })
+        }
+        Cmd::Eval { spec, input, set, limits } => {
+            let out = derive(&spec, &limits.limits())?;
+            states::eval_csv(&out, &input, &set)
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(cli) {
+        Ok(text) => {
+            use std::io::Write;
+            let mut so = std::io::stdout().lock();
+            if let Err(e) = so.write_all(text.as_bytes()).and_then(|_| so.flush()) {
+                if e.kind() != std::io::ErrorKind::BrokenPipe {
+                    eprintln!("error: cannot write the output: {e}");
+                    return ExitCode::from(1);
+                }
+            }
+            ExitCode::SUCCESS
+        }
+        Err(f) => {
+            eprintln!("{}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}

@@ -1,0 +1,235 @@
+//! Printing polynomials and equations as plain text, LaTeX or Python.
+//!
+//! Printing is deterministic: terms come in the canonical order of
+//! [`Poly`] (or of the grouped [`Equations`]), factors in variable order
+//! (parameters, constant-angle sines/cosines, prismatic coordinates,
+//! sin/cos of coordinates, velocities, accelerations).
+
+use crate::equations::{Block, Equation, Equations, Factor, Term};
+use crate::model::Model;
+use crate::poly::{Mono, Poly, Var, VarKind};
+use crate::rational::Q;
+
+/// Output syntax.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Style {
+    /// `m_H*y_H^2*sin(phi)*phi_dot`
+    Text,
+    /// `m_H y_H^{2} \sin\phi \dot{\phi}`
+    Latex,
+    /// Python/SymPy syntax: `m_H*y_H**2*sin(phi)*phi_dot`
+    Python,
+}
+
+const GREEK: &[&str] = &[
+    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu", "nu", "xi", "pi", "rho",
+    "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega", "Gamma", "Delta", "Theta", "Lambda", "Xi", "Pi", "Sigma", "Phi", "Psi", "Omega",
+];
+
+/// LaTeX for a name: greek letters become commands, `_` starts a subscript
+/// (`I_Hxx` -> `I_{Hxx}`, `alpha_1` -> `\alpha_{1}`, `b_phi` -> `b_{\phi}`).
+pub fn latex_name(name: &str) -> String {
+    let greek = |s: &str| if GREEK.contains(&s) { format!("\\{s}") } else { s.to_string() };
+    match name.split_once('_') {
+        Some((base, sub)) if !base.is_empty() && !sub.is_empty() => {
+            let sub_parts: Vec<String> = sub.split('_').map(greek).collect();
+            format!("{}_{{{}}}", greek(base), sub_parts.join(","))
+        }
+        _ => greek(name),
+    }
+}
+
+/// Prints expressions of one model in one style.
+pub struct Printer<'m> {
+    /// The model (names of parameters and coordinates).
+    pub model: &'m Model,
+    /// Group names (for grouped equations).
+    pub groups: Vec<String>,
+    /// Syntax.
+    pub style: Style,
+}
+
+impl<'m> Printer<'m> {
+    /// A printer without group names.
+    pub fn new(model: &'m Model, style: Style) -> Self {
+        Printer { model, groups: Vec::new(), style }
+    }
+
+    /// A printer that knows the equations' group names.
+    pub fn with_groups(model: &'m Model, eqs: &Equations, style: Style) -> Self {
+        Printer { model, groups: eqs.groups.iter().map(|g| g.name.clone()).collect(), style }
+    }
+
+    fn coord_name(&self, i: usize) -> String {
+        self.model.coords.get(i).map_or_else(|| format!("q{i}"), |c| c.name.clone())
+    }
+
+    fn param_name(&self, i: usize) -> String {
+        self.model.params.get(i).map_or_else(|| format!("p{i}"), |p| p.name.clone())
+    }
+
+    /// A variable raised to a power.
+    pub fn var_pow(&self, v: Var, e: u16) -> String {
+        let latex = self.style == Style::Latex;
+        let pow = |base: String| -> String {
+            match (e, self.style) {
+                (1, _) => base,
+                (_, Style::Text) => format!("{base}^{e}"),
+                (_, Style::Python) => format!("{base}**{e}"),
+                (_, Style::Latex) => format!("{base}^{{{e}}}"),
+            }
+        };
+        let trig = |f: &str, arg: String| -> String {
+            if latex {
+                let p = if e == 1 { String::new() } else { format!("^{{{e}}}") };
+                format!("\\{f}{p}{{{arg}}}")
+            } else {
+                pow(format!("{f}({arg})"))
+            }
+        };
+        let ln = |s: String| if latex { latex_name(&s) } else { s };
+        match v.kind() {
+            VarKind::Param => pow(ln(self.param_name(v.index()))),
+            VarKind::SinConst => trig("sin", ln(self.param_name(v.index()))),
+            VarKind::CosConst => trig("cos", ln(self.param_name(v.index()))),
+            VarKind::Pos => pow(ln(self.coord_name(v.index()))),
+            VarKind::Sin => trig("sin", ln(self.coord_name(v.index()))),
+            VarKind::Cos => trig("cos", ln(self.coord_name(v.index()))),
+            VarKind::Vel => {
+                if latex {
+                    pow(format!("\\dot{{{}}}", latex_name(&self.coord_name(v.index()))))
+                } else {
+                    pow(format!("{}_dot", self.coord_name(v.index())))
+                }
+            }
+            VarKind::Acc => {
+                if latex {
+                    pow(format!("\\ddot{{{}}}", latex_name(&self.coord_name(v.index()))))
+                } else {
+                    pow(format!("{}_ddot", self.coord_name(v.index())))
+                }
+            }
+        }
+    }
+
+    /// The factors of a monomial (empty for `1`).
+    pub fn mono_factors(&self, m: &Mono) -> Vec<String> {
+        m.factors().iter().map(|(v, e)| self.var_pow(*v, *e)).collect()
+    }
+
+    fn join(&self, parts: &[String]) -> String {
+        parts.join(if self.style == Style::Latex { " " } else { "*" })
+    }
+
+    /// A signed term: `(" + " | " - " | "-" | ""), body` from a coefficient
+    /// and factors.
+    fn signed(&self, c: &Q, factors: &[String], first: bool) -> String {
+        let neg = c.is_negative();
+        let mag = c.abs();
+        let mut parts: Vec<String> = Vec::new();
+        if !mag.is_one() || factors.is_empty() {
+            parts.push(self.number(&mag, !factors.is_empty()));
+        }
+        parts.extend(factors.iter().cloned());
+        let body = self.join(&parts);
+        match (first, neg) {
+            (true, false) => body,
+            (true, true) => format!("-{body}"),
+            (false, false) => format!(" + {body}"),
+            (false, true) => format!(" - {body}"),
+        }
+    }
+
+    fn number(&self, q: &Q, as_factor: bool) -> String {
+        if q.is_integer() {
+            return q.to_string();
+        }
+        match self.style {
+            Style::Latex => format!("\\frac{{{}}}{{{}}}", q.numer(), q.denom()),
+            _ if as_factor => format!("{}/{}", q.numer(), q.denom()),
+            _ => format!("({}/{})", q.numer(), q.denom()),
+        }
+    }
+
+    /// A whole polynomial, terms in canonical order.
+    pub fn poly(&self, p: &Poly) -> String {
+        if p.is_zero() {
+            return "0".into();
+        }
+        let mut out = String::new();
+        for (i, (m, c)) in p.terms().iter().enumerate() {
+            out += &self.signed(c, &self.mono_factors(m), i == 0);
+        }
+        out
+    }
+
+    /// A polynomial with its positive terms first (for group definitions).
+    pub fn poly_positive_first(&self, p: &Poly) -> String {
+        let mut terms: Vec<&(Mono, Q)> = p.terms().iter().collect();
+        terms.sort_by_key(|(_, c)| c.is_negative());
+        let mut out = String::new();
+        for (i, (m, c)) in terms.iter().enumerate() {
+            out += &self.signed(c, &self.mono_factors(m), i == 0);
+        }
+        if out.is_empty() { "0".into() } else { out }
+    }
+
+    fn term_factors(&self, t: &Term) -> Vec<String> {
+        let mut f = Vec::new();
+        match &t.factor {
+            Factor::One => {}
+            Factor::Group(g) => f.push(self.group_name(*g)),
+            Factor::Params(m) => f.extend(self.mono_factors(m)),
+        }
+        f.extend(self.mono_factors(&t.state));
+        f
+    }
+
+    fn block(&self, b: &Block, first: bool) -> String {
+        let key = self.mono_factors(&b.key);
+        if b.terms.len() == 1 {
+            let t = &b.terms[0];
+            let mut f = self.term_factors(t);
+            f.extend(key);
+            return self.signed(&t.coeff, &f, first);
+        }
+        let mut inner = String::new();
+        for (i, t) in b.terms.iter().enumerate() {
+            inner += &self.signed(&t.coeff, &self.term_factors(t), i == 0);
+        }
+        let (l, r) = if self.style == Style::Latex { ("\\left(", "\\right)") } else { ("(", ")") };
+        let body = self.join(&std::iter::once(format!("{l}{inner}{r}")).chain(key).collect::<Vec<_>>());
+        if first { body } else { format!(" + {body}") }
+    }
+
+    /// The right-hand side of a grouped equation.
+    pub fn equation_rhs(&self, eq: &Equation) -> String {
+        if eq.blocks.is_empty() {
+            return "0".into();
+        }
+        let mut out = String::new();
+        for (i, b) in eq.blocks.iter().enumerate() {
+            out += &self.block(b, i == 0);
+        }
+        out
+    }
+
+    /// `tau_phi` (or `\tau_{\phi}`).
+    pub fn tau_name(&self, coord: usize) -> String {
+        match self.style {
+            Style::Latex => format!("\\tau_{{{}}}", latex_name(&self.coord_name(coord))),
+            _ => format!("tau_{}", self.coord_name(coord)),
+        }
+    }
+
+    /// Name of group `g` in this style.
+    pub fn group_name(&self, g: usize) -> String {
+        let n = self.groups.get(g).cloned().unwrap_or_else(|| format!("a{}", g + 1));
+        if self.style == Style::Latex {
+            let split = n.find(|c: char| c.is_ascii_digit()).unwrap_or(n.len());
+            format!("{}_{{{}}}", &n[..split], &n[split..])
+        } else {
+            n
+        }
+    }
+}

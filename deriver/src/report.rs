@@ -1,0 +1,296 @@
+//! The outputs of `gyrodyn derive`: the grouped equations, the full
+//! step-by-step derivation (`--steps`), and JSON.
+
+use crate::chains::{atom_name, Link};
+use crate::equations::Equations;
+use crate::geom::{Mat3, Transform, Vec3};
+use crate::lagrange::Derivation;
+use crate::model::{CoordRole, JointKind, Model};
+use crate::print::{latex_name, Printer, Style};
+use crate::units::Dim;
+use serde_json::{json, Map, Value};
+use std::fmt::Write;
+
+/// Output format of `derive`.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Plain text, one equation per line.
+    Text,
+    /// LaTeX `align` environments.
+    Latex,
+    /// Machine-readable JSON (expressions in Python/SymPy syntax).
+    Json,
+}
+
+fn si_unit(model: &Model, i: usize) -> String {
+    let p = &model.params[i];
+    if p.angle {
+        return "rad".into();
+    }
+    match p.dim {
+        Some(Dim::ROT_DAMPING) => "N m s/rad".into(),
+        Some(Dim::LIN_DAMPING) => "N s/m".into(),
+        Some(d) => d.to_string(),
+        None => "1".into(),
+    }
+}
+
+/// The grouped equations and their group definitions.
+pub fn equations_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
+    let m = &d.model;
+    let pr = Printer::with_groups(m, eqs, style);
+    let mut out = String::new();
+    if style == Style::Latex {
+        out += "\\begin{align}\n";
+        for eq in &eqs.equations {
+            let _ = writeln!(out, "{} &= {} \\\\", pr.tau_name(eq.coord), pr.equation_rhs(eq));
+        }
+        out += "\\end{align}\n";
+        if !eqs.groups.is_empty() {
+            out += "where\n\\begin{align}\n";
+            for (i, g) in eqs.groups.iter().enumerate() {
+                let _ = writeln!(out, "{} &= {} \\\\", pr.group_name(i), pr.poly_positive_first(&g.poly));
+            }
+            out += "\\end{align}\n";
+        }
+        return out;
+    }
+    let _ = writeln!(out, "# {}{}", m.name, m.description.as_ref().map_or(String::new(), |s| format!(": {s}")));
+    let names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
+    let _ = writeln!(out, "# q = [{}]; tau in N m (revolute) or N (prismatic); SI units throughout", names.join(", "));
+    for eq in &eqs.equations {
+        let _ = writeln!(out, "{} = {}", pr.tau_name(eq.coord), pr.equation_rhs(eq));
+    }
+    if !eqs.groups.is_empty() {
+        out += "\nwhere\n";
+        for (i, g) in eqs.groups.iter().enumerate() {
+            let _ = writeln!(out, "  {} = {}", pr.group_name(i), pr.poly_positive_first(&g.poly));
+        }
+    }
+    out
+}
+
+fn mat(pr: &Printer, m: &Mat3, indent: &str) -> String {
+    let rows: Vec<Vec<String>> = m.0.iter().map(|r| r.iter().map(|p| pr.poly(p)).collect()).collect();
+    matrix_rows(&rows, indent, pr.style)
+}
+
+fn transform(pr: &Printer, t: &Transform, indent: &str) -> String {
+    let mut rows: Vec<Vec<String>> =
+        (0..3).map(|i| (0..3).map(|j| pr.poly(&t.rot.0[i][j])).chain(std::iter::once(pr.poly(&t.pos[i]))).collect()).collect();
+    rows.push(vec!["0".into(), "0".into(), "0".into(), "1".into()]);
+    matrix_rows(&rows, indent, pr.style)
+}
+
+fn vector(pr: &Printer, v: &Vec3) -> String {
+    let parts: Vec<String> = v.iter().map(|p| pr.poly(p)).collect();
+    if pr.style == Style::Latex {
+        format!("\\begin{{bmatrix}} {} \\end{{bmatrix}}", parts.join(" \\\\ "))
+    } else {
+        format!("[{}]", parts.join(", "))
+    }
+}
+
+fn matrix_rows(rows: &[Vec<String>], indent: &str, style: Style) -> String {
+    if style == Style::Latex {
+        let body: Vec<String> = rows.iter().map(|r| r.join(" & ")).collect();
+        return format!("\\begin{{bmatrix}} {} \\end{{bmatrix}}", body.join(" \\\\ "));
+    }
+    let cols = rows.iter().map(|r| r.len()).max().unwrap_or(0);
+    let widths: Vec<usize> = (0..cols).map(|j| rows.iter().map(|r| r.get(j).map_or(0, |s| s.chars().count())).max().unwrap_or(0)).collect();
+    let mut out = String::new();
+    for (i, r) in rows.iter().enumerate() {
+        let cells: Vec<String> = r.iter().enumerate().map(|(j, s)| format!("{s:>w$}", w = widths[j])).collect();
+        let (l, rr) = match (i, rows.len()) {
+            (0, 1) => ("[", "]"),
+            (0, _) => ("⎡", "⎤"),
+            (k, n) if k == n - 1 => ("⎣", "⎦"),
+            _ => ("⎢", "⎥"),
+        };
+        let _ = write!(out, "\n{indent}{l} {} {rr}", cells.join("  "));
+    }
+    out
+}
+
+/// The whole derivation, step by step, as the thesis's Section 4.2 does it.
+pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
+    let m = &d.model;
+    let pr = Printer::new(m, style);
+    let latex = style == Style::Latex;
+    let eq = |lhs: String, rhs: String| if latex { format!("\\[ {lhs} = {rhs} \\]\n") } else { format!("  {lhs} = {rhs}\n") };
+    let sec = |n: usize, title: &str| if latex { format!("\n\\section*{{{n}. {title}}}\n") } else { format!("\n== {n}. {title}\n") };
+    let sub = |title: String| if latex { format!("\n\\subsection*{{{title}}}\n") } else { format!("\n-- {title}\n") };
+    let nm = |s: &str| if latex { latex_name(s) } else { s.to_string() };
+    let names = atom_name(m);
+    let mut out = String::new();
+    let _ = writeln!(out, "{}{}", if latex { "% " } else { "# " }, m.name);
+
+    out += &sec(1, "Coordinates and parameters");
+    let qs: Vec<String> = m.coords.iter().map(|c| nm(&c.name)).collect();
+    out += &eq("q".into(), format!("[{}]", qs.join(", ")));
+    for c in &m.coords {
+        let role = match &c.role {
+            CoordRole::Head(h) => format!("head {}", h.keyword()),
+            CoordRole::Gimbal(g) => format!("precession of `{}`", m.gyroscopes[*g].name),
+            CoordRole::Spin(g) => format!("spin of `{}`", m.gyroscopes[*g].name),
+            CoordRole::Joint => "joint".into(),
+        };
+        let kind = if c.kind == JointKind::Revolute { "revolute" } else { "prismatic" };
+        let damp = c.damping.as_ref().map_or(String::new(), |b| format!(", damping {}", pr.poly(b)));
+        let _ = writeln!(out, "  {}: {kind}, {role}{damp}", nm(&c.name));
+    }
+    for (i, p) in m.params.iter().enumerate() {
+        let est = if p.estimate { " (estimate)" } else { "" };
+        let _ = writeln!(out, "  {} = {} {}{est}", nm(&p.name), p.value, si_unit(m, i));
+    }
+    let _ = writeln!(out, "  gravity g_vec = {}", vector(&pr, &m.gravity));
+
+    out += &sec(2, "DH chains, transforms and Jacobians (one chain per body)");
+    for (c, k) in d.chains.iter().zip(&d.kinematics) {
+        let body = &m.bodies[c.body];
+        out += &sub(format!("body `{}`", body.name));
+        let _ = writeln!(out, "  R_0^N (base rotation), origin {}:{}", vector(&pr, &c.base.pos), mat(&pr, &c.base.rot, "    "));
+        let _ = writeln!(out, "  DH table (joint variables starred):");
+        let mut rows = vec![vec!["i".to_string(), "theta".into(), "d".into(), "a".into(), "alpha".into()]];
+        for (i, l) in c.links.iter().enumerate() {
+            match l {
+                Link::Row(r) => {
+                    let star = |s: String, yes: bool| if yes { format!("{s} *") } else { s };
+                    let rev = matches!(r.joint, Some((_, JointKind::Revolute, _)));
+                    let pri = matches!(r.joint, Some((_, JointKind::Prismatic, _)));
+                    rows.push(vec![
+                        (i + 1).to_string(),
+                        star(r.theta.display(&names).to_string(), rev),
+                        star(pr.poly(&r.d), pri),
+                        pr.poly(&r.a),
+                        r.alpha.display(&names).to_string(),
+                    ]);
+                }
+                Link::Fixed(_) => rows.push(vec![(i + 1).to_string(), "(fixed transform, below)".into(), String::new(), String::new(), String::new()]),
+            }
+        }
+        let widths: Vec<usize> = (0..5).map(|j| rows.iter().map(|r| r[j].chars().count()).max().unwrap_or(0)).collect();
+        for r in &rows {
+            let cells: Vec<String> = r.iter().enumerate().map(|(j, s)| format!("{s:<w$}", w = widths[j])).collect();
+            let _ = writeln!(out, "    | {} |", cells.join(" | "));
+        }
+        for (i, a) in k.a.iter().enumerate() {
+            let _ = writeln!(out, "  A_{}^{} ={}", i + 1, i, transform(&pr, a, "    "));
+        }
+        if let Some(t) = k.t.last() {
+            let _ = writeln!(out, "  T_{}^0 = A_1 ... A_{} ={}", k.t.len(), k.t.len(), transform(&pr, t, "    "));
+        }
+        for col in &k.jacobian {
+            let cn = nm(&m.coords[col.coord].name);
+            let rule = if col.kind == JointKind::Revolute { "z x (O_n - O)" } else { "z" };
+            let _ = writeln!(out, "  J_v[{cn}] = {rule} = {}", vector(&pr, &col.jv));
+            let _ = writeln!(out, "  J_w[{cn}] = {}", vector(&pr, &col.jw));
+        }
+        out += &eq(format!("r_{}^N", nm(&body.name)), vector(&pr, &k.position));
+        out += &eq(format!("v_{}^N = R_0^N J_v qd", nm(&body.name)), vector(&pr, &k.velocity));
+        out += &eq(format!("w_{}^0 = J_w qd", nm(&body.name)), vector(&pr, &k.omega0));
+        out += &eq(format!("w_{}^n = (R_n^0)^T w^0", nm(&body.name)), vector(&pr, &k.omega_frame));
+        let _ = writeln!(out, "  to principal axes:{}", mat(&pr, &c.to_body, "    "));
+        out += &eq(format!("w_{}^{} (principal axes)", nm(&body.name), nm(&body.name)), vector(&pr, &k.omega_body));
+    }
+
+    out += &sec(3, "Energies");
+    for e in &d.energies {
+        let b = nm(&m.bodies[e.body].name);
+        out += &eq(format!("K_{b} (translational)"), pr.poly(&e.translational));
+        out += &eq(format!("K_{b} (rotational)"), pr.poly(&e.rotational));
+        out += &eq(format!("P_{b}"), pr.poly(&e.potential));
+    }
+    out += &eq("R (Rayleigh)".into(), pr.poly(&d.dissipation));
+
+    out += &sec(4, "Partial derivatives, body by body");
+    for bl in &d.lagrange {
+        let b = nm(&m.bodies[bl.body].name);
+        out += &sub(format!("body `{}`", m.bodies[bl.body].name));
+        for p in &bl.partials {
+            let c = nm(&m.coords[p.coord].name);
+            out += &eq(format!("dK_{b}/d{c}_dot"), pr.poly(&p.dk_dqd));
+            out += &eq(format!("d/dt(dK_{b}/d{c}_dot)"), pr.poly(&p.ddt_dk_dqd));
+            out += &eq(format!("dK_{b}/d{c}"), pr.poly(&p.dk_dq));
+            out += &eq(format!("dP_{b}/d{c}"), pr.poly(&p.dp_dq));
+        }
+    }
+
+    out += &sec(5, "Euler-Lagrange: tau_i = sum_b [d/dt(dK_b/dqd_i) - dK_b/dq_i + dP_b/dq_i] + dR/dqd_i");
+    for (i, t) in d.tau.iter().enumerate() {
+        out += &eq(pr.tau_name(i), pr.poly(t));
+    }
+
+    out += &sec(6, "Grouped equations");
+    out += &equations_text(d, eqs, style);
+    out
+}
+
+/// The JSON form: coordinates, SI parameter values, groups, equations.
+pub fn json(d: &Derivation, eqs: &Equations, spec_file: &str, steps: bool) -> Value {
+    let m = &d.model;
+    let py = Printer::with_groups(m, eqs, Style::Python);
+    let mut params = Map::new();
+    let mut info = Vec::new();
+    for (i, p) in m.params.iter().enumerate() {
+        params.insert(p.name.clone(), json!(p.value));
+        info.push(json!({
+            "name": p.name, "value": p.value, "unit": si_unit(m, i), "angle": p.angle,
+            "estimate": p.estimate, "note": p.note,
+        }));
+    }
+    let coords: Vec<Value> = m
+        .coords
+        .iter()
+        .map(|c| {
+            json!({
+                "name": c.name,
+                "kind": if c.kind == JointKind::Revolute { "revolute" } else { "prismatic" },
+                "role": match &c.role {
+                    CoordRole::Head(h) => format!("head:{}", h.keyword()),
+                    CoordRole::Gimbal(g) => format!("gimbal:{}", m.gyroscopes[*g].name),
+                    CoordRole::Spin(g) => format!("spin:{}", m.gyroscopes[*g].name),
+                    CoordRole::Joint => "joint".into(),
+                },
+                "damping": c.damping.as_ref().map(|b| py.poly(b)),
+                "limits": c.limits.map(|(a, b)| vec![a, b]),
+                "nominal_rate": c.nominal_rate,
+            })
+        })
+        .collect();
+    let mut groups = Map::new();
+    for (i, g) in eqs.groups.iter().enumerate() {
+        groups.insert(py.group_name(i), json!(py.poly(&g.poly)));
+    }
+    let equations: Vec<Value> = eqs
+        .equations
+        .iter()
+        .map(|e| {
+            json!({
+                "coordinate": m.coords[e.coord].name,
+                "lhs": py.tau_name(e.coord),
+                "rhs": py.equation_rhs(e),
+                "expanded": py.poly(&d.tau[e.coord]),
+            })
+        })
+        .collect();
+    let mut v = json!({
+        "name": m.name,
+        "description": m.description,
+        "spec": spec_file,
+        "syntax": "Python/SymPy: sin(x), cos(x), x**n; q_dot and q_ddot are the first and second time derivatives of q",
+        "units": "SI: coordinates in rad or m, velocities in rad/s or m/s, accelerations in rad/s^2 or m/s^2, torques in N m, forces in N",
+        "coordinates": m.coords.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
+        "coordinate_info": coords,
+        "parameters": params,
+        "parameter_info": info,
+        "gravity": m.gravity.iter().map(|p| py.poly(p)).collect::<Vec<_>>(),
+        "groups": groups,
+        "equations": equations,
+        "warnings": m.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+    });
+    if steps {
+        v["steps"] = json!(steps_text(d, eqs, Style::Text));
+    }
+    v
+}
