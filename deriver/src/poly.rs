@@ -542,6 +542,9 @@ impl Poly {
             })
             .map(|v| v.index())
             .collect();
+        // vars() is sorted by kind first, so the same coordinate can appear
+        // under several kinds: sort before removing duplicates.
+        coords.sort_unstable();
         coords.dedup();
         let mut parts = Vec::new();
         for i in coords {
@@ -746,6 +749,13 @@ mod tests {
         let e1 = &(&(&p(0) * &c(0)) * &Poly::var(Var::vel(0))) * &Poly::var(Var::vel(1));
         let e2 = &(&p(0) * &s(0)) * &Poly::var(Var::acc(1));
         assert_eq!(d, &e1 + &e2);
+        // a coordinate present under several kinds is differentiated once:
+        // d/dt (sin(q0) cos(q0) qd0) = (1 - 2 sin^2 q0) qd0^2 + sin q0 cos q0 qdd0
+        let g = &(&s(0) * &c(0)) * &Poly::var(Var::vel(0));
+        let qd = Poly::var(Var::vel(0));
+        let expect = &(&(&Poly::one() - &(&s(0) * &s(0)).scale(&Q::int(2))) * &(&qd * &qd))
+            + &(&(&s(0) * &c(0)) * &Poly::var(Var::acc(0)));
+        assert_eq!(g.time_derivative(&[true]), expect);
         // prismatic coordinate: d/dt (x^2) = 2 x xd
         let x = Poly::var(Var::pos(0));
         let d = (&x * &x).time_derivative(&[false]);

@@ -174,6 +174,53 @@ impl<'m> Printer<'m> {
         if out.is_empty() { "0".into() } else { out }
     }
 
+    /// A polynomial with common factors pulled out greedily, for reading:
+    /// `g*(m_H*z_H + (m_G + m_W)*z_G)`. The result is a deterministic
+    /// function of the canonical polynomial, so equal inputs print equally.
+    pub fn poly_factored(&self, p: &Poly) -> String {
+        self.factored(p, 0)
+    }
+
+    fn factored(&self, p: &Poly, depth: usize) -> String {
+        let pairs = factor_pairs(p, depth);
+        if pairs.len() == 1 && pairs[0].1.as_constant().is_some_and(|c| c.is_one()) {
+            return self.poly_positive_first(&pairs[0].0);
+        }
+        // Plain terms first (positive before negative), then products.
+        let mut plain: Vec<(Mono, Q)> = Vec::new();
+        let mut products: Vec<(Poly, Poly)> = Vec::new();
+        for (outer, inner) in pairs {
+            if inner.as_constant().is_some_and(|c| c.is_one()) {
+                plain.extend(outer.terms().iter().cloned());
+            } else {
+                products.push((outer, inner));
+            }
+        }
+        plain.sort_by_key(|(_, c)| c.is_negative());
+        let mut out = String::new();
+        for (m, c) in &plain {
+            out += &self.signed(c, &self.mono_factors(m), out.is_empty());
+        }
+        let (l, r) = if self.style == Style::Latex { ("\\left(", "\\right)") } else { ("(", ")") };
+        for (outer, inner) in products {
+            let (k, outer) = if outer.len() == 1 {
+                let (m, c) = &outer.terms()[0];
+                (c.clone(), Poly::term(m.clone(), Q::ONE))
+            } else {
+                (Q::ONE, outer)
+            };
+            let o = if outer.len() == 1 { self.join(&self.mono_factors(&outer.terms()[0].0)) } else { format!("{l}{}{r}", self.factored(&outer, depth + 1)) };
+            let i = if inner.len() == 1 {
+                self.join(&self.mono_factors(&inner.terms()[0].0))
+            } else {
+                format!("{l}{}{r}", self.factored(&inner, depth + 1))
+            };
+            let coeff_in = if inner.len() == 1 { &k * &inner.terms()[0].1 } else { k };
+            out += &self.signed(&coeff_in, &[o, i], out.is_empty());
+        }
+        if out.is_empty() { "0".into() } else { out }
+    }
+
     fn term_factors(&self, t: &Term) -> Vec<String> {
         let mut f = Vec::new();
         match &t.factor {
@@ -232,4 +279,70 @@ impl<'m> Printer<'m> {
             n
         }
     }
+}
+
+/// Greedy factoring: `p = sum outer_k * inner_k`. Repeatedly pulls the
+/// variable shared by the most terms (at least two) out of the remaining
+/// terms, then merges products whose inner factors are equal
+/// (`m_G*C + m_W*C = (m_G + m_W)*C`).
+fn factor_pairs(p: &Poly, depth: usize) -> Vec<(Poly, Poly)> {
+    let mut rest = p.clone();
+    let mut pairs: Vec<(Poly, Poly)> = Vec::new();
+    while depth < 6 && rest.len() > 1 {
+        let mut counts: Vec<(Var, usize)> = Vec::new();
+        for (m, _) in rest.terms() {
+            for (v, _) in m.factors() {
+                match counts.iter_mut().find(|(w, _)| w == v) {
+                    Some(c) => c.1 += 1,
+                    None => counts.push((*v, 1)),
+                }
+            }
+        }
+        counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let Some(&(v, n)) = counts.first() else { break };
+        if n < 2 {
+            break;
+        }
+        let with: Vec<(Mono, Q)> = rest.terms().iter().filter(|(m, _)| m.exp(v) > 0).cloned().collect();
+        let without: Vec<(Mono, Q)> = rest.terms().iter().filter(|(m, _)| m.exp(v) == 0).cloned().collect();
+        let inner = Poly::from_terms(with.into_iter().map(|(m, c)| (m.with_exp(v, m.exp(v) - 1), c)));
+        pairs.push((Poly::var(v), inner));
+        rest = Poly::from_terms(without);
+    }
+    if !rest.is_zero() {
+        pairs.insert(0, (rest, Poly::one()));
+    }
+    // Flatten `v*(w*X)` into `(v*w)*X` while the inner factor is a single
+    // product, then merge products with equal inner factors.
+    let pairs: Vec<(Poly, Poly)> = pairs
+        .into_iter()
+        .map(|(mut o, mut i)| {
+            while i.len() > 1 {
+                match common_factor(&i) {
+                    Some((v, rest)) if rest.len() > 1 => {
+                        o = o.mul_var(v);
+                        i = rest;
+                    }
+                    _ => break,
+                }
+            }
+            (o, i)
+        })
+        .collect();
+    let mut merged: Vec<(Poly, Poly)> = Vec::new();
+    for (o, i) in pairs {
+        let (k, prim) = if i.as_constant().is_some() { (Q::ONE, i.clone()) } else { i.primitive() };
+        match merged.iter_mut().find(|(_, j)| *j == prim) {
+            Some(e) if !prim.as_constant().is_some_and(|c| c.is_one()) => e.0 = &e.0 + &o.scale(&k),
+            _ => merged.push((o.scale(&k), prim)),
+        }
+    }
+    merged
+}
+
+/// A variable dividing every term of `p`, with the quotient.
+fn common_factor(p: &Poly) -> Option<(Var, Poly)> {
+    let first = p.terms().first()?;
+    let v = first.0.factors().iter().map(|(v, _)| *v).find(|v| p.terms().iter().all(|(m, _)| m.exp(*v) > 0))?;
+    Some((v, Poly::from_terms(p.terms().iter().map(|(m, c)| (m.with_exp(v, m.exp(v) - 1), c.clone())))))
 }

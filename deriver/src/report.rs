@@ -49,7 +49,7 @@ pub fn equations_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
         if !eqs.groups.is_empty() {
             out += "where\n\\begin{align}\n";
             for (i, g) in eqs.groups.iter().enumerate() {
-                let _ = writeln!(out, "{} &= {} \\\\", pr.group_name(i), pr.poly_positive_first(&g.poly));
+                let _ = writeln!(out, "{} &= {} \\\\", pr.group_name(i), pr.poly_factored(&g.poly));
             }
             out += "\\end{align}\n";
         }
@@ -64,7 +64,7 @@ pub fn equations_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
     if !eqs.groups.is_empty() {
         out += "\nwhere\n";
         for (i, g) in eqs.groups.iter().enumerate() {
-            let _ = writeln!(out, "  {} = {}", pr.group_name(i), pr.poly_positive_first(&g.poly));
+            let _ = writeln!(out, "  {} = {}", pr.group_name(i), pr.poly_factored(&g.poly));
         }
     }
     out
