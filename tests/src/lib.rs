@@ -1,0 +1,14 @@
+//! gyrodyn-tests: an independent numeric oracle for the gyrodyn engine.
+//!
+//! The symbolic engine (`gyrodyn-deriver`) derives exact equations of
+//! motion by the Euler–Lagrange method. This crate recomputes the same
+//! generalised forces a completely different way — recursive Newton–Euler
+//! inverse dynamics in plain `f64` with `nalgebra` ([`oracle`]) — reading
+//! only the resolved [`gyrodyn_deriver::model::Model`] and evaluating its
+//! constant geometry numerically. The integration tests in `tests/`
+//! compare the two at many random states for every tree-placed layout in
+//! `specs/`, and check the oracle against itself (symmetric positive
+//! definite mass matrix, `2K = qdᵀ M qd`, power balance) and against the
+//! hand-derived equations of the single-gyroscope system.
+
+pub mod oracle;
