@@ -34,7 +34,12 @@ struct LimitArgs {
 
 impl LimitArgs {
     fn limits(&self) -> Limits {
-        Limits { max_spec_bytes: self.max_spec_bytes, max_gyroscopes: self.max_gyroscopes, max_terms: self.max_terms, ..Limits::default() }
+        Limits {
+            max_spec_bytes: self.max_spec_bytes,
+            max_gyroscopes: self.max_gyroscopes,
+            max_terms: self.max_terms,
+            ..Limits::default()
+        }
     }
 }
 
@@ -92,7 +97,16 @@ fn spec_failure(e: &SpecError, path: &Path) -> Failure {
     let src = std::fs::read_to_string(path).unwrap_or_default();
     let io = e.diagnostics.iter().all(|d| d.line == 0 && d.message.starts_with("cannot read"));
     let limit = e.diagnostics.iter().any(|d| d.message.contains("over the limit"));
-    Failure { code: if io { 1 } else if limit { 3 } else { 2 }, message: e.render(&src) }
+    Failure {
+        code: if io {
+            1
+        } else if limit {
+            3
+        } else {
+            2
+        },
+        message: e.render(&src),
+    }
 }
 
 fn derive(path: &Path, limits: &Limits) -> Result<gyrodyn_deriver::Output, Failure> {
@@ -148,11 +162,11 @@ fn main() -> ExitCode {
         Ok(text) => {
             use std::io::Write;
             let mut so = std::io::stdout().lock();
-            if let Err(e) = so.write_all(text.as_bytes()).and_then(|_| so.flush()) {
-                if e.kind() != std::io::ErrorKind::BrokenPipe {
-                    eprintln!("error: cannot write the output: {e}");
-                    return ExitCode::from(1);
-                }
+            if let Err(e) = so.write_all(text.as_bytes()).and_then(|_| so.flush())
+                && e.kind() != std::io::ErrorKind::BrokenPipe
+            {
+                eprintln!("error: cannot write the output: {e}");
+                return ExitCode::from(1);
             }
             ExitCode::SUCCESS
         }

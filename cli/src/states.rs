@@ -4,9 +4,9 @@
 //! row never leaves half a table on stdout.
 
 use crate::Failure;
+use gyrodyn_deriver::Output;
 use gyrodyn_deriver::diag::suggest;
 use gyrodyn_deriver::eval::{Evaluator, State};
-use gyrodyn_deriver::Output;
 use std::path::Path;
 
 /// Largest CSV accepted by `eval`.
@@ -22,10 +22,14 @@ pub fn apply_overrides(out: &Output, set: &[String]) -> Result<Vec<f64>, Failure
         };
         let name = name.trim();
         let Some(i) = m.param_index(name) else {
-            let hint = suggest(name, m.params.iter().map(|p| p.name.as_str())).map_or(String::new(), |x| format!(" (did you mean `{x}`?)"));
+            let hint = suggest(name, m.params.iter().map(|p| p.name.as_str()))
+                .map_or(String::new(), |x| format!(" (did you mean `{x}`?)"));
             return Err(Failure::input(format!("error: --set `{s}`: the spec has no parameter `{name}`{hint}")));
         };
-        let v: f64 = value.trim().parse().map_err(|_| Failure::input(format!("error: --set `{s}`: `{}` is not a number", value.trim())))?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| Failure::input(format!("error: --set `{s}`: `{}` is not a number", value.trim())))?;
         if !v.is_finite() {
             return Err(Failure::input(format!("error: --set `{s}`: the value must be finite")));
         }
@@ -39,11 +43,16 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String]) -> Result<String, Fa
     let values = apply_overrides(out, set)?;
     let m = &out.derivation.model;
     let file = input.display().to_string();
-    let meta = std::fs::metadata(input).map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
+    let meta = std::fs::metadata(input)
+        .map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
     if meta.len() > MAX_CSV_BYTES {
-        return Err(Failure { code: 3, message: format!("error: {file} is {} bytes, over the limit of {MAX_CSV_BYTES} bytes", meta.len()) });
+        return Err(Failure {
+            code: 3,
+            message: format!("error: {file} is {} bytes, over the limit of {MAX_CSV_BYTES} bytes", meta.len()),
+        });
     }
-    let text = std::fs::read_to_string(input).map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
+    let text = std::fs::read_to_string(input)
+        .map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
     let names: Vec<String> = m.coords.iter().map(|c| c.name.clone()).collect();
     let states = read_states(&text, &file, &names)?;
     let ev = Evaluator::new(m, &out.derivation.tau, &values);
@@ -51,7 +60,7 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String]) -> Result<String, Fa
     s += &names.iter().map(|n| format!("tau_{n}")).collect::<Vec<_>>().join(",");
     s.push('\n');
     for st in &states {
-        let tau = ev.eval(st);
+        let tau = ev.eval(st).map_err(|e| Failure { code: 1, message: format!("internal error: {e}") })?;
         let cells: Vec<String> = tau.iter().map(|x| format!("{x:.16e}")).collect();
         s += &cells.join(",");
         s.push('\n');
@@ -63,10 +72,15 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String]) -> Result<String, Fa
 /// (1-based data row and file line) and the column.
 pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<State>, Failure> {
     if text.trim().is_empty() {
-        return Err(Failure::input(format!("{file}: error: the file is empty: expected a header row naming the columns {}", expected_columns(coords))));
+        return Err(Failure::input(format!(
+            "{file}: error: the file is empty: expected a header row naming the columns {}",
+            expected_columns(coords)
+        )));
     }
-    let mut rdr = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).flexible(false).from_reader(text.as_bytes());
-    let headers = rdr.headers().map_err(|e| Failure::input(format!("{file}:1: error: cannot read the header row: {e}")))?.clone();
+    let mut rdr =
+        csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).flexible(false).from_reader(text.as_bytes());
+    let headers =
+        rdr.headers().map_err(|e| Failure::input(format!("{file}:1: error: cannot read the header row: {e}")))?.clone();
     let mut col = std::collections::HashMap::new();
     for (j, h) in headers.iter().enumerate() {
         if h.is_empty() {
@@ -86,7 +100,10 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<Stat
     if !missing.is_empty() {
         let hint = missing
             .iter()
-            .find_map(|m| suggest(m, headers.iter().filter(|h| !need.iter().any(|n| n == h))).map(|s| format!(" (`{s}` in the header looks like a typo of `{m}`)")))
+            .find_map(|m| {
+                suggest(m, headers.iter().filter(|h| !need.iter().any(|n| n == h)))
+                    .map(|s| format!(" (`{s}` in the header looks like a typo of `{m}`)"))
+            })
             .unwrap_or_default();
         let list: Vec<String> = missing.iter().map(|m| format!("`{m}`")).collect();
         return Err(Failure::input(format!(
@@ -104,7 +121,9 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<Stat
         let rec = rec.map_err(|e| {
             let line = e.position().map_or(row as u64 + 1, |p| p.line());
             let msg = match e.kind() {
-                csv::ErrorKind::UnequalLengths { expected_len, len, .. } => format!("has {len} fields but the header has {expected_len}"),
+                csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+                    format!("has {len} fields but the header has {expected_len}")
+                }
                 _ => e.to_string(),
             };
             Failure::input(format!("{file}:{line}: error: row {row} {msg}"))
@@ -114,10 +133,16 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<Stat
         for (k, &j) in idx.iter().enumerate() {
             let cell = rec.get(j).unwrap_or("");
             let v: f64 = cell.parse().map_err(|_| {
-                Failure::input(format!("{file}:{line}: error: row {row}, column `{}`: `{cell}` is not a number", need[k]))
+                Failure::input(format!(
+                    "{file}:{line}: error: row {row}, column `{}`: `{cell}` is not a number",
+                    need[k]
+                ))
             })?;
             if !v.is_finite() {
-                return Err(Failure::input(format!("{file}:{line}: error: row {row}, column `{}`: `{cell}` is not finite", need[k])));
+                return Err(Failure::input(format!(
+                    "{file}:{line}: error: row {row}, column `{}`: `{cell}` is not finite",
+                    need[k]
+                )));
             }
             match k % 3 {
                 0 => st.q[k / 3] = v,

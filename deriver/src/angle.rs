@@ -48,18 +48,12 @@ impl Angle {
 
     /// `k * pi/2`.
     pub fn quarter_turns(k: i64) -> Angle {
-        Angle {
-            atoms: Vec::new(),
-            quarter_turns: k.rem_euclid(4),
-        }
+        Angle { atoms: Vec::new(), quarter_turns: k.rem_euclid(4) }
     }
 
     /// A single atom.
     pub fn atom(a: AngleAtom) -> Angle {
-        Angle {
-            atoms: vec![(a, 1)],
-            quarter_turns: 0,
-        }
+        Angle { atoms: vec![(a, 1)], quarter_turns: 0 }
     }
 
     /// A revolute coordinate.
@@ -84,10 +78,7 @@ impl Angle {
 
     /// Multiplier of `atom` (0 when absent).
     pub fn multiplier(&self, atom: AngleAtom) -> i64 {
-        self.atoms
-            .iter()
-            .find(|(a, _)| *a == atom)
-            .map_or(0, |(_, n)| *n)
+        self.atoms.iter().find(|(a, _)| *a == atom).map_or(0, |(_, n)| *n)
     }
 
     /// Sum of two angles.
@@ -101,10 +92,7 @@ impl Angle {
         }
         atoms.retain(|(_, n)| *n != 0);
         atoms.sort();
-        Angle {
-            atoms,
-            quarter_turns: (self.quarter_turns + o.quarter_turns).rem_euclid(4),
-        }
+        Angle { atoms, quarter_turns: (self.quarter_turns + o.quarter_turns).rem_euclid(4) }
     }
 
     /// Negation.
@@ -165,23 +153,12 @@ impl Angle {
 
     /// Renders the angle with the given atom names (`alpha + pi/2`).
     pub fn display<'a>(&'a self, name: &'a dyn Fn(AngleAtom) -> String) -> impl fmt::Display + 'a {
-        AngleDisplay {
-            angle: self,
-            name,
-            latex: false,
-        }
+        AngleDisplay { angle: self, name, latex: false }
     }
 
     /// Renders the angle in LaTeX with the given atom names.
-    pub fn display_latex<'a>(
-        &'a self,
-        name: &'a dyn Fn(AngleAtom) -> String,
-    ) -> impl fmt::Display + 'a {
-        AngleDisplay {
-            angle: self,
-            name,
-            latex: true,
-        }
+    pub fn display_latex<'a>(&'a self, name: &'a dyn Fn(AngleAtom) -> String) -> impl fmt::Display + 'a {
+        AngleDisplay { angle: self, name, latex: true }
     }
 }
 
@@ -215,23 +192,9 @@ impl fmt::Display for AngleDisplay<'_> {
         // Print the constant part in (-pi, pi]: 3 quarter turns read as -pi/2.
         let (sign, text) = match q {
             0 => ("", String::new()),
-            1 => (
-                "+",
-                if self.latex {
-                    format!("\\frac{{{pi}}}{{2}}")
-                } else {
-                    format!("{pi}/2")
-                },
-            ),
+            1 => ("+", if self.latex { format!("\\frac{{{pi}}}{{2}}") } else { format!("{pi}/2") }),
             2 => ("+", pi.to_string()),
-            _ => (
-                "-",
-                if self.latex {
-                    format!("\\frac{{{pi}}}{{2}}")
-                } else {
-                    format!("{pi}/2")
-                },
-            ),
+            _ => ("-", if self.latex { format!("\\frac{{{pi}}}{{2}}") } else { format!("{pi}/2") }),
         };
         if q == 0 {
             if first {
@@ -283,10 +246,7 @@ mod tests {
         let (s1, c1) = (Poly::var(Var::sin(1)), Poly::var(Var::cos(1)));
         assert_eq!(a.add(&b).sin(), &(&s0 * &c1) + &(&c0 * &s1));
         // cos(2a) = cos^2 - sin^2 = 1 - 2 sin^2 in canonical form
-        assert_eq!(
-            a.times(2).cos(),
-            &Poly::one() - &(&s0 * &s0).scale(&crate::Q::int(2))
-        );
+        assert_eq!(a.times(2).cos(), &Poly::one() - &(&s0 * &s0).scale(&crate::Q::int(2)));
         // sin(a - a) = 0
         assert!(a.add(&a.neg()).sin().is_zero());
         // sin^2 + cos^2 of a compound angle is exactly 1

@@ -39,13 +39,7 @@ pub struct DhRow {
 impl DhRow {
     /// A row without a joint variable.
     pub fn fixed(theta: Angle, d: Poly, a: Poly, alpha: Angle) -> DhRow {
-        DhRow {
-            theta,
-            d,
-            a,
-            alpha,
-            joint: None,
-        }
+        DhRow { theta, d, a, alpha, joint: None }
     }
 
     /// The homogeneous transform `A_i^{i-1}` of the row.
@@ -97,21 +91,13 @@ pub struct Chain {
 impl Chain {
     /// The coordinates the chain moves, in chain order.
     pub fn coords(&self) -> Vec<usize> {
-        self.links
-            .iter()
-            .filter_map(|l| l.joint().map(|j| j.0))
-            .collect()
+        self.links.iter().filter_map(|l| l.joint().map(|j| j.0)).collect()
     }
 }
 
 /// Builds every body's chain.
 pub fn build_chains(model: &Model) -> Vec<Chain> {
-    model
-        .bodies
-        .iter()
-        .enumerate()
-        .map(|(i, b)| chain_for(model, i, b))
-        .collect()
+    model.bodies.iter().enumerate().map(|(i, b)| chain_for(model, i, b)).collect()
 }
 
 fn chain_for(model: &Model, index: usize, body: &Body) -> Chain {
@@ -129,11 +115,7 @@ fn chain_for(model: &Model, index: usize, body: &Body) -> Chain {
                 path.push(i);
                 f = model.frames[i].parent;
             }
-            let steps: Vec<&Step> = path
-                .iter()
-                .rev()
-                .flat_map(|&i| model.frames[i].steps.iter())
-                .collect();
+            let steps: Vec<&Step> = path.iter().rev().flat_map(|&i| model.frames[i].steps.iter()).collect();
             let mut b = Builder::new(model);
             for s in steps {
                 b.step(s);
@@ -158,20 +140,12 @@ struct Builder<'m> {
 
 impl<'m> Builder<'m> {
     fn new(model: &'m Model) -> Self {
-        Builder {
-            model,
-            base: None,
-            links: Vec::new(),
-            open: None,
-            pending: Transform::identity(),
-        }
+        Builder { model, base: None, links: Vec::new(), open: None, pending: Transform::identity() }
     }
 
     fn step(&mut self, s: &Step) {
         match s {
-            Step::Translate(v) => {
-                self.pending = self.pending.then(&Transform::translation(v.clone()))
-            }
+            Step::Translate(v) => self.pending = self.pending.then(&Transform::translation(v.clone())),
             Step::Rotate(r) => self.pending = self.pending.then(&Transform::rotation(r.clone())),
             Step::Joint { coord, axis } => self.joint(*coord, axis),
         }
@@ -184,10 +158,7 @@ impl<'m> Builder<'m> {
         // R' (physical frame -> new DH frame, maps u to z) and delta.
         let (r_prime, delta) = match self.open.take() {
             None => {
-                self.base = Some(Transform {
-                    rot: self.pending.rot.mul(&align),
-                    pos: p,
-                });
+                self.base = Some(Transform { rot: self.pending.rot.mul(&align), pos: p });
                 (align.transpose(), Poly::zero())
             }
             Some(mut row) => match common_normal(&w, &p) {
@@ -204,10 +175,7 @@ impl<'m> Builder<'m> {
                 }
                 None => {
                     self.links.push(Link::Row(row));
-                    self.links.push(Link::Fixed(Transform {
-                        rot: self.pending.rot.mul(&align),
-                        pos: p,
-                    }));
+                    self.links.push(Link::Fixed(Transform { rot: self.pending.rot.mul(&align), pos: p }));
                     (align.transpose(), Poly::zero())
                 }
             },
@@ -235,19 +203,12 @@ impl<'m> Builder<'m> {
 
     fn finish(mut self, body: usize, com: &Vec3, axes: &Mat3) -> Chain {
         let tool = self.pending.rot.apply(com);
-        let tool = [
-            &tool[0] + &self.pending.pos[0],
-            &tool[1] + &self.pending.pos[1],
-            &tool[2] + &self.pending.pos[2],
-        ];
+        let tool = [&tool[0] + &self.pending.pos[0], &tool[1] + &self.pending.pos[1], &tool[2] + &self.pending.pos[2]];
         let body_rot = self.pending.rot.mul(axes);
         let Some(mut row) = self.open.take() else {
             return Chain {
                 body,
-                base: Transform {
-                    rot: body_rot,
-                    pos: tool,
-                },
+                base: Transform { rot: body_rot, pos: tool },
                 links: Vec::new(),
                 to_body: Mat3::identity(),
             };
@@ -259,15 +220,10 @@ impl<'m> Builder<'m> {
         if !tool[1].is_zero() {
             // Reach the y offset with a tool row; pick the sign that keeps
             // `a` reading positively (the thesis's `theta = -pi/2, a = y_H`).
-            let (q, a) = if tool[1].terms()[0].1.is_negative() {
-                (3, -&tool[1])
-            } else {
-                (1, tool[1].clone())
-            };
+            let (q, a) = if tool[1].terms()[0].1.is_negative() { (3, -&tool[1]) } else { (1, tool[1].clone()) };
             let t = Angle::quarter_turns(q);
             last = Mat3::rot_z(&t);
-            self.links
-                .push(Link::Row(DhRow::fixed(t, Poly::zero(), a, Angle::zero())));
+            self.links.push(Link::Row(DhRow::fixed(t, Poly::zero(), a, Angle::zero())));
         }
         Chain {
             body,
@@ -283,11 +239,7 @@ impl<'m> Builder<'m> {
 /// frame whose z axis is the current joint axis through the origin), when
 /// one exists with exact angles.
 fn common_normal(w: &Vec3, p: &Vec3) -> Option<Tail> {
-    let wc: [Q; 3] = [
-        w[0].as_constant()?,
-        w[1].as_constant()?,
-        w[2].as_constant()?,
-    ];
+    let wc: [Q; 3] = [w[0].as_constant()?, w[1].as_constant()?, w[2].as_constant()?];
     match axis_index(&wc) {
         Some((2, s)) => {
             // Parallel axes: the normal runs along p's perpendicular part.
@@ -298,12 +250,7 @@ fn common_normal(w: &Vec3, p: &Vec3) -> Option<Tail> {
                 (true, _) => (1, p[1].clone()),
                 _ => return None,
             };
-            Some(Tail {
-                theta: Angle::quarter_turns(theta),
-                d: p[2].clone(),
-                a,
-                alpha,
-            })
+            Some(Tail { theta: Angle::quarter_turns(theta), d: p[2].clone(), a, alpha })
         }
         Some((axis, _)) => {
             // Perpendicular axes: x_i = z_{i-1} x w.
@@ -348,24 +295,15 @@ pub fn link_products(chain: &Chain) -> Vec<Transform> {
 
 /// Position of the chain's end (the COM) in N.
 pub fn end_position(chain: &Chain) -> Vec3 {
-    let t = link_products(chain)
-        .last()
-        .cloned()
-        .unwrap_or_else(Transform::identity);
+    let t = link_products(chain).last().cloned().unwrap_or_else(Transform::identity);
     chain.base.then(&t).pos
 }
 
 /// Name of a row's angle atoms for printing.
 pub fn atom_name(model: &Model) -> impl Fn(AngleAtom) -> String + '_ {
     move |a| match a {
-        AngleAtom::Coord(i) => model
-            .coords
-            .get(i)
-            .map_or_else(|| format!("q{i}"), |c| c.name.clone()),
-        AngleAtom::Const(i) => model
-            .params
-            .get(i)
-            .map_or_else(|| format!("p{i}"), |p| p.name.clone()),
+        AngleAtom::Coord(i) => model.coords.get(i).map_or_else(|| format!("q{i}"), |c| c.name.clone()),
+        AngleAtom::Const(i) => model.params.get(i).map_or_else(|| format!("p{i}"), |p| p.name.clone()),
     }
 }
 
@@ -388,9 +326,7 @@ pub fn tree_com_position(model: &Model, body: usize) -> Option<Vec3> {
                 Step::Translate(v) => Transform::translation(v.clone()),
                 Step::Rotate(r) => Transform::rotation(r.clone()),
                 Step::Joint { coord, axis } => match model.coords[*coord].kind {
-                    JointKind::Revolute => {
-                        Transform::rotation(Mat3::rot_about(axis, &Angle::coord(*coord)))
-                    }
+                    JointKind::Revolute => Transform::rotation(Mat3::rot_about(axis, &Angle::coord(*coord))),
                     JointKind::Prismatic => {
                         let q = Poly::var(Var::pos(*coord));
                         Transform::translation(axis.clone().map(|c| q.scale(&c)))

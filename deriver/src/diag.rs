@@ -68,10 +68,7 @@ impl Diagnostic {
 
     /// A new warning at `loc`.
     pub fn warning(file: &str, loc: Loc, path: &str, message: impl Into<String>) -> Diagnostic {
-        Diagnostic {
-            severity: Severity::Warning,
-            ..Diagnostic::error(file, loc, path, message)
-        }
+        Diagnostic { severity: Severity::Warning, ..Diagnostic::error(file, loc, path, message) }
     }
 
     /// Adds a help line.
@@ -88,15 +85,8 @@ impl Diagnostic {
             Severity::Error => "error",
             Severity::Warning => "warning",
         };
-        let at = if self.path.is_empty() {
-            String::new()
-        } else {
-            format!("at `{}`: ", self.path)
-        };
-        format!(
-            "{}:{}:{}: {sev}: {at}{}",
-            self.file, self.line, self.column, self.message
-        )
+        let at = if self.path.is_empty() { String::new() } else { format!("at `{}`: ", self.path) };
+        format!("{}:{}:{}: {sev}: {at}{}", self.file, self.line, self.column, self.message)
     }
 }
 
@@ -121,54 +111,33 @@ pub struct SpecError {
 impl SpecError {
     /// A single-error failure.
     pub fn single(d: Diagnostic) -> SpecError {
-        SpecError {
-            diagnostics: vec![d],
-        }
+        SpecError { diagnostics: vec![d] }
     }
 
     /// The errors only.
     pub fn errors(&self) -> impl Iterator<Item = &Diagnostic> {
-        self.diagnostics
-            .iter()
-            .filter(|d| d.severity == Severity::Error)
+        self.diagnostics.iter().filter(|d| d.severity == Severity::Error)
     }
 
     /// Renders every diagnostic with the offending source line and a caret
     /// under the location, compiler style.
     pub fn render(&self, source: &str) -> String {
-        self.diagnostics
-            .iter()
-            .map(|d| render_one(d, source))
-            .collect::<Vec<_>>()
-            .join("\n")
+        self.diagnostics.iter().map(|d| render_one(d, source)).collect::<Vec<_>>().join("\n")
     }
 }
 
 /// Renders one diagnostic with its source line and a caret under the span.
 pub fn render_one(d: &Diagnostic, source: &str) -> String {
     let mut out = d.headline();
-    let line = (d.line > 0)
-        .then(|| source.lines().nth(d.line as usize - 1))
-        .flatten();
+    let line = (d.line > 0).then(|| source.lines().nth(d.line as usize - 1)).flatten();
     let gutter = " ".repeat(d.line.to_string().len());
     if let Some(text) = line {
         let shown: String = text.chars().take(200).collect();
         let n = shown.chars().count();
         let col = (d.column.max(1) as usize - 1).min(n);
-        let width = d
-            .span
-            .map_or(1, |(_, l)| l.clamp(1, n.saturating_sub(col).max(1)))
-            .min(80);
-        let lead: String = shown
-            .chars()
-            .take(col)
-            .map(|c| if c == '\t' { '\t' } else { ' ' })
-            .collect();
-        out += &format!(
-            "\n{gutter} |\n{} | {shown}\n{gutter} | {lead}{}",
-            d.line,
-            "^".repeat(width)
-        );
+        let width = d.span.map_or(1, |(_, l)| l.clamp(1, n.saturating_sub(col).max(1))).min(80);
+        let lead: String = shown.chars().take(col).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
+        out += &format!("\n{gutter} |\n{} | {shown}\n{gutter} | {lead}{}", d.line, "^".repeat(width));
     }
     if let Some(h) = &d.help {
         out += &format!("\n{gutter} = help: {h}");
@@ -222,10 +191,7 @@ mod tests {
 
     #[test]
     fn suggestions_find_typos() {
-        assert_eq!(
-            suggest("intertia", ["mass", "com", "inertia"]),
-            Some("inertia")
-        );
+        assert_eq!(suggest("intertia", ["mass", "com", "inertia"]), Some("inertia"));
         assert_eq!(suggest("mas", ["mass", "com", "inertia"]), Some("mass"));
         assert_eq!(suggest("zzzzzz", ["mass", "com"]), None);
     }
@@ -233,23 +199,10 @@ mod tests {
     #[test]
     fn render_shows_line_and_caret() {
         let src = "a: 1\nmass: -3\n";
-        let d = Diagnostic::error(
-            "f.yaml",
-            Loc {
-                line: 2,
-                column: 7,
-                start: 11,
-                len: 2,
-            },
-            "mass",
-            "must be positive",
-        )
-        .with_help("use a positive number");
+        let d = Diagnostic::error("f.yaml", Loc { line: 2, column: 7, start: 11, len: 2 }, "mass", "must be positive")
+            .with_help("use a positive number");
         let r = render_one(&d, src);
-        assert!(
-            r.contains("f.yaml:2:7: error: at `mass`: must be positive"),
-            "{r}"
-        );
+        assert!(r.contains("f.yaml:2:7: error: at `mass`: must be positive"), "{r}");
         assert!(r.contains("2 | mass: -3"), "{r}");
         assert!(r.contains("|       ^^"), "{r}");
         assert!(r.ends_with("= help: use a positive number"), "{r}");

@@ -33,22 +33,11 @@ pub fn energies(model: &Model, kin: &BodyKinematics) -> BodyEnergy {
     let half = Q::new(1, 2).unwrap_or(Q::ONE);
     let translational = (&body.mass * &dot(&kin.velocity, &kin.velocity)).scale(&half);
     let w = &kin.omega_body;
-    let rotational = Poly::sum(
-        (0..3)
-            .map(|i| &body.inertia[i] * &(&w[i] * &w[i]))
-            .collect::<Vec<_>>()
-            .iter(),
-    )
-    .scale(&half);
+    let rotational =
+        Poly::sum((0..3).map(|i| &body.inertia[i] * &(&w[i] * &w[i])).collect::<Vec<_>>().iter()).scale(&half);
     let kinetic = &translational + &rotational;
     let potential = -&(&body.mass * &dot(&model.gravity, &kin.position));
-    BodyEnergy {
-        body: kin.body,
-        translational,
-        rotational,
-        kinetic,
-        potential,
-    }
+    BodyEnergy { body: kin.body, translational, rotational, kinetic, potential }
 }
 
 /// The Rayleigh dissipation function `R = 1/2 sum b_i qd_i^2`.

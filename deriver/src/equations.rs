@@ -116,7 +116,9 @@ fn group_prefix(model: &Model) -> &'static str {
         .into_iter()
         .find(|pre| {
             !model.params.iter().any(|p| {
-                p.name.strip_prefix(pre).is_some_and(|rest| !rest.is_empty() && rest.chars().all(|c| c.is_ascii_digit()))
+                p.name
+                    .strip_prefix(pre)
+                    .is_some_and(|rest| !rest.is_empty() && rest.chars().all(|c| c.is_ascii_digit()))
             })
         })
         .unwrap_or("grp_")

@@ -35,7 +35,8 @@ pub struct Evaluator {
 
 /// Value of a constant variable (parameter or sin/cos of an angle parameter).
 pub fn constant_value(params: &[f64], v: Var) -> f64 {
-    let p = |i: usize| params.get(i).copied().unwrap_or(0.0);
+    // An index outside the table is a caller's bug: NaN makes it visible.
+    let p = |i: usize| params.get(i).copied().unwrap_or(f64::NAN);
     match v.kind() {
         VarKind::Param => p(v.index()),
         VarKind::SinConst => p(v.index()).sin(),
@@ -84,8 +85,14 @@ impl Evaluator {
         self.n
     }
 
-    /// `tau` at one state.
-    pub fn eval(&self, s: &State) -> Vec<f64> {
+    /// `tau` at one state; fails when a state vector's length is not the
+    /// number of coordinates.
+    pub fn eval(&self, s: &State) -> Result<Vec<f64>, String> {
+        for (name, v) in [("q", &s.q), ("qd", &s.qd), ("qdd", &s.qdd)] {
+            if v.len() != self.n {
+                return Err(format!("{name} has {} entries, the model has {} coordinates", v.len(), self.n));
+            }
+        }
         let n = self.n;
         let mut slots = vec![0.0; 5 * n];
         for i in 0..n {
@@ -95,7 +102,8 @@ impl Evaluator {
             slots[3 * n + i] = s.qd[i];
             slots[4 * n + i] = s.qdd[i];
         }
-        self.eqs
+        Ok(self
+            .eqs
             .iter()
             .map(|terms| {
                 let (mut sum, mut comp) = (0.0f64, 0.0f64);
@@ -110,6 +118,6 @@ impl Evaluator {
                 }
                 sum + comp
             })
-            .collect()
+            .collect())
     }
 }

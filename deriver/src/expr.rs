@@ -74,10 +74,7 @@ struct Parser<'a> {
 
 impl Parser<'_> {
     fn err<T>(&self, message: impl Into<String>) -> Result<T, ExprError> {
-        Err(ExprError {
-            offset: self.pos,
-            message: message.into(),
-        })
+        Err(ExprError { offset: self.pos, message: message.into() })
     }
 
     fn skip_ws(&mut self) {
@@ -94,9 +91,7 @@ impl Parser<'_> {
     fn expr(&mut self) -> Result<Expr, ExprError> {
         self.depth += 1;
         if self.depth > MAX_EXPR_DEPTH {
-            return self.err(format!(
-                "expression nested deeper than {MAX_EXPR_DEPTH} levels"
-            ));
+            return self.err(format!("expression nested deeper than {MAX_EXPR_DEPTH} levels"));
         }
         let mut lhs = self.term()?;
         while let Some(c) = self.peek() {
@@ -137,9 +132,7 @@ impl Parser<'_> {
     fn unary(&mut self) -> Result<Expr, ExprError> {
         self.depth += 1;
         if self.depth > MAX_EXPR_DEPTH {
-            return self.err(format!(
-                "expression nested deeper than {MAX_EXPR_DEPTH} levels"
-            ));
+            return self.err(format!("expression nested deeper than {MAX_EXPR_DEPTH} levels"));
         }
         let r = match self.peek() {
             Some('-') => {
@@ -198,11 +191,7 @@ impl Parser<'_> {
                 let start = self.pos;
                 while self.pos < self.chars.len() {
                     let ch = self.chars[self.pos];
-                    let prev = if self.pos > start {
-                        self.chars[self.pos - 1]
-                    } else {
-                        ' '
-                    };
+                    let prev = if self.pos > start { self.chars[self.pos - 1] } else { ' ' };
                     let exp_sign = (ch == '-' || ch == '+') && (prev == 'e' || prev == 'E');
                     if ch.is_ascii_digit() || ch == '.' || ch == 'e' || ch == 'E' || exp_sign {
                         // Stop before `deg`'s `e`? `deg` starts with `d`, so no clash.
@@ -236,9 +225,7 @@ impl Parser<'_> {
     fn suffix(&mut self) -> Option<AngleUnit> {
         let rest: String = self.chars[self.pos..].iter().take(4).collect();
         for (word, unit) in [("deg", AngleUnit::Deg), ("rad", AngleUnit::Rad)] {
-            if rest.starts_with(word)
-                && !rest[word.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '_')
-            {
+            if rest.starts_with(word) && !rest[word.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '_') {
                 self.pos += word.len();
                 return Some(unit);
             }
@@ -250,24 +237,13 @@ impl Parser<'_> {
 /// Parses an expression.
 pub fn parse(text: &str) -> Result<Expr, ExprError> {
     if text.chars().count() > MAX_EXPR_CHARS {
-        return Err(ExprError {
-            offset: 0,
-            message: format!("expression longer than {MAX_EXPR_CHARS} characters"),
-        });
+        return Err(ExprError { offset: 0, message: format!("expression longer than {MAX_EXPR_CHARS} characters") });
     }
-    let mut p = Parser {
-        chars: text.chars().collect(),
-        pos: 0,
-        depth: 0,
-        text,
-    };
+    let mut p = Parser { chars: text.chars().collect(), pos: 0, depth: 0, text };
     let e = p.expr()?;
     if p.peek().is_some() {
         let rest: String = p.chars[p.pos..].iter().take(20).collect();
-        return p.err(format!(
-            "unexpected `{rest}` after the end of the expression in `{}`",
-            p.text
-        ));
+        return p.err(format!("unexpected `{rest}` after the end of the expression in `{}`", p.text));
     }
     Ok(e)
 }
@@ -301,15 +277,10 @@ impl Expr {
         Ok(match self {
             Expr::Num(q, None) => Poly::constant(q.clone()),
             Expr::Num(_, Some(_)) => {
-                return Err(
-                    "an angle unit (`deg`, `rad`) is not allowed in a non-angle value".into(),
-                );
+                return Err("an angle unit (`deg`, `rad`) is not allowed in a non-angle value".into());
             }
             Expr::Pi => {
-                return Err(
-                    "`pi` is only allowed in angles (the engine keeps lengths and masses exact)"
-                        .into(),
-                );
+                return Err("`pi` is only allowed in angles (the engine keeps lengths and masses exact)".into());
             }
             Expr::Name(n) => resolve(n)?,
             Expr::Neg(a) => -&a.to_poly(resolve)?,
@@ -343,15 +314,9 @@ impl Expr {
         let mut angle = Angle::zero();
         for (atom, k) in &lin.atoms {
             if !k.is_integer() {
-                return Err(format!(
-                    "an angle name can only be multiplied by a whole number, found {k}"
-                ));
+                return Err(format!("an angle name can only be multiplied by a whole number, found {k}"));
             }
-            let n = k
-                .numer()
-                .to_string()
-                .parse::<i64>()
-                .map_err(|_| "multiplier too large".to_string())?;
+            let n = k.numer().to_string().parse::<i64>().map_err(|_| "multiplier too large".to_string())?;
             if n.abs() > 16 {
                 return Err(format!("multiplier {n} of an angle name is larger than 16"));
             }
@@ -371,33 +336,17 @@ impl Expr {
                 "{deg} degrees is not a multiple of 90 degrees, so its sine is not exact; give the angle a name under `parameters` (e.g. `tilt: {{value: {deg}, unit: deg}}`) and use the name"
             ));
         }
-        let k = quarters
-            .numer()
-            .to_string()
-            .parse::<i64>()
-            .map_err(|_| "angle too large".to_string())?;
+        let k = quarters.numer().to_string().parse::<i64>().map_err(|_| "angle too large".to_string())?;
         Ok(angle.add(&Angle::quarter_turns(k.rem_euclid(4))))
     }
 
     fn lin(&self, resolve: &dyn Fn(&str) -> Result<AngleAtom, String>) -> Result<Lin, String> {
         Ok(match self {
             Expr::Num(q, None) => Lin::scalar(q.clone()),
-            Expr::Num(q, Some(AngleUnit::Deg)) => Lin {
-                deg: q.clone(),
-                ..Lin::default()
-            },
-            Expr::Num(q, Some(AngleUnit::Rad)) => Lin {
-                rad: q.clone(),
-                ..Lin::default()
-            },
-            Expr::Pi => Lin {
-                pi: Q::ONE,
-                ..Lin::default()
-            },
-            Expr::Name(n) => Lin {
-                atoms: vec![(resolve(n)?, Q::ONE)],
-                ..Lin::default()
-            },
+            Expr::Num(q, Some(AngleUnit::Deg)) => Lin { deg: q.clone(), ..Lin::default() },
+            Expr::Num(q, Some(AngleUnit::Rad)) => Lin { rad: q.clone(), ..Lin::default() },
+            Expr::Pi => Lin { pi: Q::ONE, ..Lin::default() },
+            Expr::Name(n) => Lin { atoms: vec![(resolve(n)?, Q::ONE)], ..Lin::default() },
             Expr::Neg(a) => a.lin(resolve)?.scale(&Q::int(-1)),
             Expr::Add(a, b) => a.lin(resolve)?.add(b.lin(resolve)?),
             Expr::Sub(a, b) => a.lin(resolve)?.add(b.lin(resolve)?.scale(&Q::int(-1))),
@@ -445,10 +394,7 @@ struct Lin {
 
 impl Lin {
     fn scalar(q: Q) -> Lin {
-        Lin {
-            scalar: Some(q),
-            ..Lin::default()
-        }
+        Lin { scalar: Some(q), ..Lin::default() }
     }
 
     fn scale(mut self, k: &Q) -> Lin {
@@ -530,85 +476,30 @@ mod tests {
 
     #[test]
     fn scalar_expressions() {
-        let p = parse("-x_G + 0.5*l^2 - 3/4")
-            .unwrap()
-            .to_poly(&params)
-            .unwrap();
+        let p = parse("-x_G + 0.5*l^2 - 3/4").unwrap().to_poly(&params).unwrap();
         let x = Poly::var(Var::param(0));
         let l = Poly::var(Var::param(1));
-        let expect = &(&(-&x) + &(&l * &l).scale(&Q::new(1, 2).unwrap()))
-            - &Poly::constant(Q::new(3, 4).unwrap());
+        let expect = &(&(-&x) + &(&l * &l).scale(&Q::new(1, 2).unwrap())) - &Poly::constant(Q::new(3, 4).unwrap());
         assert_eq!(p, expect);
-        assert!(
-            parse("x_G/l")
-                .unwrap()
-                .to_poly(&params)
-                .unwrap_err()
-                .contains("only allowed by a number")
-        );
-        assert!(
-            parse("pi*l")
-                .unwrap()
-                .to_poly(&params)
-                .unwrap_err()
-                .contains("pi")
-        );
-        assert!(
-            parse("y")
-                .unwrap()
-                .to_poly(&params)
-                .unwrap_err()
-                .contains("unknown")
-        );
+        assert!(parse("x_G/l").unwrap().to_poly(&params).unwrap_err().contains("only allowed by a number"));
+        assert!(parse("pi*l").unwrap().to_poly(&params).unwrap_err().contains("pi"));
+        assert!(parse("y").unwrap().to_poly(&params).unwrap_err().contains("unknown"));
     }
 
     #[test]
     fn angle_expressions() {
-        let a = parse("alpha + pi/2")
-            .unwrap()
-            .to_angle(&atoms, false)
-            .unwrap();
+        let a = parse("alpha + pi/2").unwrap().to_angle(&atoms, false).unwrap();
         assert_eq!(a, Angle::coord(0).add(&Angle::quarter_turns(1)));
         let b = parse("-90").unwrap().to_angle(&atoms, true).unwrap();
         assert_eq!(b, Angle::quarter_turns(3));
-        let c = parse("tilt - 180deg")
-            .unwrap()
-            .to_angle(&atoms, false)
-            .unwrap();
-        assert_eq!(
-            c,
-            Angle::atom(AngleAtom::Const(3)).add(&Angle::quarter_turns(2))
-        );
+        let c = parse("tilt - 180deg").unwrap().to_angle(&atoms, false).unwrap();
+        assert_eq!(c, Angle::atom(AngleAtom::Const(3)).add(&Angle::quarter_turns(2)));
         let d = parse("2*alpha").unwrap().to_angle(&atoms, false).unwrap();
         assert_eq!(d, Angle::coord(0).times(2));
-        assert!(
-            parse("30")
-                .unwrap()
-                .to_angle(&atoms, true)
-                .unwrap_err()
-                .contains("not a multiple of 90")
-        );
-        assert!(
-            parse("1.5708")
-                .unwrap()
-                .to_angle(&atoms, false)
-                .unwrap_err()
-                .contains("pi/2")
-        );
-        assert!(
-            parse("alpha/2")
-                .unwrap()
-                .to_angle(&atoms, false)
-                .unwrap_err()
-                .contains("whole number")
-        );
-        assert!(
-            parse("alpha*tilt")
-                .unwrap()
-                .to_angle(&atoms, false)
-                .unwrap_err()
-                .contains("multiplied by a number")
-        );
+        assert!(parse("30").unwrap().to_angle(&atoms, true).unwrap_err().contains("not a multiple of 90"));
+        assert!(parse("1.5708").unwrap().to_angle(&atoms, false).unwrap_err().contains("pi/2"));
+        assert!(parse("alpha/2").unwrap().to_angle(&atoms, false).unwrap_err().contains("whole number"));
+        assert!(parse("alpha*tilt").unwrap().to_angle(&atoms, false).unwrap_err().contains("multiplied by a number"));
     }
 
     #[test]
@@ -620,9 +511,6 @@ mod tests {
         assert!(parse("x y").unwrap_err().message.contains("unexpected"));
         let deep = "(".repeat(200) + "1" + &")".repeat(200);
         assert!(parse(&deep).unwrap_err().message.contains("nested"));
-        assert_eq!(
-            parse("1.5e-3deg").unwrap(),
-            Expr::Num(Q::new(3, 2000).unwrap(), Some(AngleUnit::Deg))
-        );
+        assert_eq!(parse("1.5e-3deg").unwrap(), Expr::Num(Q::new(3, 2000).unwrap(), Some(AngleUnit::Deg)));
     }
 }

@@ -40,11 +40,7 @@ pub fn dot(a: &Vec3, b: &Vec3) -> Poly {
 
 /// Cross product.
 pub fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
-    [
-        &(&a[1] * &b[2]) - &(&a[2] * &b[1]),
-        &(&a[2] * &b[0]) - &(&a[0] * &b[2]),
-        &(&a[0] * &b[1]) - &(&a[1] * &b[0]),
-    ]
+    [&(&a[1] * &b[2]) - &(&a[2] * &b[1]), &(&a[2] * &b[0]) - &(&a[0] * &b[2]), &(&a[0] * &b[1]) - &(&a[1] * &b[0])]
 }
 
 /// True when every component is exactly zero.
@@ -76,33 +72,21 @@ impl Mat3 {
     pub fn rot_x(a: &Angle) -> Mat3 {
         let (s, c) = a.sin_cos();
         let (z, o) = (Poly::zero(), Poly::one());
-        Mat3([
-            [o, z.clone(), z.clone()],
-            [z.clone(), c.clone(), -&s],
-            [z, s, c],
-        ])
+        Mat3([[o, z.clone(), z.clone()], [z.clone(), c.clone(), -&s], [z, s, c]])
     }
 
     /// Rotation about y by an exact angle.
     pub fn rot_y(a: &Angle) -> Mat3 {
         let (s, c) = a.sin_cos();
         let (z, o) = (Poly::zero(), Poly::one());
-        Mat3([
-            [c.clone(), z.clone(), s.clone()],
-            [z.clone(), o, z.clone()],
-            [-&s, z, c],
-        ])
+        Mat3([[c.clone(), z.clone(), s.clone()], [z.clone(), o, z.clone()], [-&s, z, c]])
     }
 
     /// Rotation about z by an exact angle.
     pub fn rot_z(a: &Angle) -> Mat3 {
         let (s, c) = a.sin_cos();
         let (z, o) = (Poly::zero(), Poly::one());
-        Mat3([
-            [c.clone(), -&s, z.clone()],
-            [s, c, z.clone()],
-            [z.clone(), z, o],
-        ])
+        Mat3([[c.clone(), -&s, z.clone()], [s, c, z.clone()], [z.clone(), z, o]])
     }
 
     /// Rotation about a coordinate axis (0 = x, 1 = y, 2 = z).
@@ -120,11 +104,7 @@ impl Mat3 {
         let (s, c) = angle.sin_cos();
         let one_minus_c = &Poly::one() - &c;
         let uu = |i: usize| Poly::constant(u[i].clone());
-        let skew = [
-            [Poly::zero(), -&uu(2), uu(1)],
-            [uu(2), Poly::zero(), -&uu(0)],
-            [-&uu(1), uu(0), Poly::zero()],
-        ];
+        let skew = [[Poly::zero(), -&uu(2), uu(1)], [uu(2), Poly::zero(), -&uu(0)], [-&uu(1), uu(0), Poly::zero()]];
         Mat3::from_fn(|i, j| {
             let diag = if i == j { c.clone() } else { Poly::zero() };
             let outer = one_minus_c.scale(&(&u[i] * &u[j]));
@@ -139,26 +119,12 @@ impl Mat3 {
 
     /// Matrix product.
     pub fn mul(&self, o: &Mat3) -> Mat3 {
-        Mat3::from_fn(|i, j| {
-            Poly::sum(
-                (0..3)
-                    .map(|k| &self.0[i][k] * &o.0[k][j])
-                    .collect::<Vec<_>>()
-                    .iter(),
-            )
-        })
+        Mat3::from_fn(|i, j| Poly::sum((0..3).map(|k| &self.0[i][k] * &o.0[k][j]).collect::<Vec<_>>().iter()))
     }
 
     /// Matrix-vector product.
     pub fn apply(&self, v: &Vec3) -> Vec3 {
-        std::array::from_fn(|i| {
-            Poly::sum(
-                (0..3)
-                    .map(|k| &self.0[i][k] * &v[k])
-                    .collect::<Vec<_>>()
-                    .iter(),
-            )
-        })
+        std::array::from_fn(|i| Poly::sum((0..3).map(|k| &self.0[i][k] * &v[k]).collect::<Vec<_>>().iter()))
     }
 
     /// Column `j`.
@@ -188,9 +154,9 @@ impl Mat3 {
     /// The entries as exact constants, if they all are.
     pub fn as_constants(&self) -> Option<[[Q; 3]; 3]> {
         let mut out: [[Q; 3]; 3] = Default::default();
-        for i in 0..3 {
-            for j in 0..3 {
-                out[i][j] = self.0[i][j].as_constant()?;
+        for (row, src) in out.iter_mut().zip(&self.0) {
+            for (cell, p) in row.iter_mut().zip(src) {
+                *cell = p.as_constant()?;
             }
         }
         Some(out)
@@ -249,10 +215,7 @@ pub struct Transform {
 impl Transform {
     /// The identity transform.
     pub fn identity() -> Transform {
-        Transform {
-            rot: Mat3::identity(),
-            pos: vzero(),
-        }
+        Transform { rot: Mat3::identity(), pos: vzero() }
     }
 
     /// A pure rotation.
@@ -262,10 +225,7 @@ impl Transform {
 
     /// A pure translation.
     pub fn translation(pos: Vec3) -> Transform {
-        Transform {
-            rot: Mat3::identity(),
-            pos,
-        }
+        Transform { rot: Mat3::identity(), pos }
     }
 
     /// The standard DH link transform `Rz(theta) Tz(d) Tx(a) Rx(alpha)`.
@@ -283,20 +243,14 @@ impl Transform {
 
     /// Composition `self * o` (apply `o` first, then `self`).
     pub fn then(&self, o: &Transform) -> Transform {
-        Transform {
-            rot: self.rot.mul(&o.rot),
-            pos: vadd(&self.rot.apply(&o.pos), &self.pos),
-        }
+        Transform { rot: self.rot.mul(&o.rot), pos: vadd(&self.rot.apply(&o.pos), &self.pos) }
     }
 
     /// Inverse of a rigid transform.
     pub fn inverse(&self) -> Transform {
         let rt = self.rot.transpose();
         let p = rt.apply(&self.pos);
-        Transform {
-            rot: rt,
-            pos: [-&p[0], -&p[1], -&p[2]],
-        }
+        Transform { rot: rt, pos: [-&p[0], -&p[1], -&p[2]] }
     }
 
     /// True for the identity.
@@ -340,10 +294,7 @@ mod tests {
         assert_eq!(Mat3::rot_about(&unit(1, 1), &a), Mat3::rot_y(&a));
         assert_eq!(Mat3::rot_about(&unit(2, 1), &a), Mat3::rot_z(&a));
         assert_eq!(Mat3::rot_about(&unit(2, -1), &a), Mat3::rot_z(&a.neg()));
-        assert!(
-            Mat3::rot_about(&[Q::new(3, 5).unwrap(), Q::ZERO, Q::new(4, 5).unwrap()], &a)
-                .is_rotation()
-        );
+        assert!(Mat3::rot_about(&[Q::new(3, 5).unwrap(), Q::ZERO, Q::new(4, 5).unwrap()], &a).is_rotation());
     }
 
     #[test]

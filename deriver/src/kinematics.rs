@@ -64,26 +64,14 @@ pub fn kinematics(_model: &Model, chain: &Chain) -> BodyKinematics {
         let Some((coord, kind, sign)) = link.joint() else {
             continue;
         };
-        let prev = if k == 0 {
-            Transform::identity()
-        } else {
-            t[k - 1].clone()
-        };
+        let prev = if k == 0 { Transform::identity() } else { t[k - 1].clone() };
         let z = prev.rot.col(2);
         let s = Poly::constant(Q::int(sign));
         let (jv, jw) = match kind {
-            JointKind::Revolute => (
-                vscale(&cross(&z, &vsub(&on, &prev.pos)), &s),
-                vscale(&z, &s),
-            ),
+            JointKind::Revolute => (vscale(&cross(&z, &vsub(&on, &prev.pos)), &s), vscale(&z, &s)),
             JointKind::Prismatic => (vscale(&z, &s), vzero()),
         };
-        jacobian.push(JacobianColumn {
-            coord,
-            kind,
-            jv,
-            jw,
-        });
+        jacobian.push(JacobianColumn { coord, kind, jv, jw });
     }
     let mut v0 = vzero();
     let mut w0 = vzero();
@@ -96,15 +84,5 @@ pub fn kinematics(_model: &Model, chain: &Chain) -> BodyKinematics {
     let velocity = chain.base.rot.apply(&v0);
     let omega_frame = end.rot.transpose().apply(&w0);
     let omega_body = chain.to_body.apply(&omega_frame);
-    BodyKinematics {
-        body: chain.body,
-        a,
-        t,
-        jacobian,
-        position,
-        velocity,
-        omega0: w0,
-        omega_frame,
-        omega_body,
-    }
+    BodyKinematics { body: chain.body, a, t, jacobian, position, velocity, omega0: w0, omega_frame, omega_body }
 }

@@ -75,15 +75,7 @@ pub fn derive(model: Model, max_terms: usize) -> Result<Derivation, GrowthError>
     let chains = build_chains(&model);
     let revolute = model.revolute();
     let check = |what: &dyn Fn() -> String, p: &Poly| {
-        if p.len() > max_terms {
-            Err(GrowthError {
-                what: what(),
-                terms: p.len(),
-                limit: max_terms,
-            })
-        } else {
-            Ok(())
-        }
+        if p.len() > max_terms { Err(GrowthError { what: what(), terms: p.len(), limit: max_terms }) } else { Ok(()) }
     };
     let mut kin = Vec::with_capacity(chains.len());
     let mut en = Vec::with_capacity(chains.len());
@@ -104,27 +96,15 @@ pub fn derive(model: Model, max_terms: usize) -> Result<Derivation, GrowthError>
             let ddt_dk_dqd = dk_dqd.time_derivative(&revolute);
             let dk_dq = e.kinetic.d_dq(i, revolute[i]);
             let dp_dq = e.potential.d_dq(i, revolute[i]);
-            check(
-                &|| format!("d/dt(dK/d{}_dot) of `{name}`", model.coords[i].name),
-                &ddt_dk_dqd,
-            )?;
+            check(&|| format!("d/dt(dK/d{}_dot) of `{name}`", model.coords[i].name), &ddt_dk_dqd)?;
             contributions[i].push(ddt_dk_dqd.clone());
             contributions[i].push(-&dk_dq);
             contributions[i].push(dp_dq.clone());
-            partials.push(Partials {
-                coord: i,
-                dk_dqd,
-                ddt_dk_dqd,
-                dk_dq,
-                dp_dq,
-            });
+            partials.push(Partials { coord: i, dk_dqd, ddt_dk_dqd, dk_dq, dp_dq });
         }
         kin.push(k);
         en.push(e);
-        lag.push(BodyLagrange {
-            body: chain.body,
-            partials,
-        });
+        lag.push(BodyLagrange { body: chain.body, partials });
     }
     let dissipation = rayleigh(&model);
     let mut tau = Vec::with_capacity(n);
@@ -134,13 +114,5 @@ pub fn derive(model: Model, max_terms: usize) -> Result<Derivation, GrowthError>
         check(&|| format!("tau_{}", model.coords[i].name), &t)?;
         tau.push(t);
     }
-    Ok(Derivation {
-        model,
-        chains,
-        kinematics: kin,
-        energies: en,
-        lagrange: lag,
-        dissipation,
-        tau,
-    })
+    Ok(Derivation { model, chains, kinematics: kin, energies: en, lagrange: lag, dissipation, tau })
 }

@@ -168,6 +168,8 @@ pub struct DhChainSpec {
 
 /// Where a body is.
 #[derive(Clone, Debug, PartialEq)]
+// Built once per model; boxing would only add indirection.
+#[allow(clippy::large_enum_variant)]
 pub enum Placement {
     /// Attached to a frame of the tree.
     Tree {
@@ -257,16 +259,8 @@ impl Model {
     /// The printable name of a variable (`m_H`, `sin(phi)`, `phi_dot`).
     pub fn var_name(&self, v: Var) -> String {
         use crate::poly::VarKind::*;
-        let p = |i: usize| {
-            self.params
-                .get(i)
-                .map_or_else(|| format!("p{i}"), |p| p.name.clone())
-        };
-        let c = |i: usize| {
-            self.coords
-                .get(i)
-                .map_or_else(|| format!("q{i}"), |c| c.name.clone())
-        };
+        let p = |i: usize| self.params.get(i).map_or_else(|| format!("p{i}"), |p| p.name.clone());
+        let c = |i: usize| self.coords.get(i).map_or_else(|| format!("q{i}"), |c| c.name.clone());
         match v.kind() {
             Param => p(v.index()),
             SinConst => format!("sin({})", p(v.index())),

@@ -114,10 +114,7 @@ impl Var {
     /// True for parameters and trigonometric functions of constant angles:
     /// the variables that are constant in time.
     pub fn is_constant(self) -> bool {
-        matches!(
-            self.kind(),
-            VarKind::Param | VarKind::SinConst | VarKind::CosConst
-        )
+        matches!(self.kind(), VarKind::Param | VarKind::SinConst | VarKind::CosConst)
     }
 
     /// For a cosine variable, the matching sine variable.
@@ -244,10 +241,7 @@ impl Mono {
 
     /// First cosine factor with exponent >= 2, if any.
     fn reducible_cos(&self) -> Option<(Var, u16)> {
-        self.0
-            .iter()
-            .copied()
-            .find(|(v, e)| *e >= 2 && matches!(v.kind(), VarKind::Cos | VarKind::CosConst))
+        self.0.iter().copied().find(|(v, e)| *e >= 2 && matches!(v.kind(), VarKind::Cos | VarKind::CosConst))
     }
 }
 
@@ -290,13 +284,7 @@ impl Poly {
 
     /// A constant.
     pub fn constant(c: Q) -> Poly {
-        if c.is_zero() {
-            Poly::zero()
-        } else {
-            Poly {
-                terms: vec![(Mono::one(), c)],
-            }
-        }
+        if c.is_zero() { Poly::zero() } else { Poly { terms: vec![(Mono::one(), c)] } }
     }
 
     /// The constant 1.
@@ -376,18 +364,12 @@ impl Poly {
 
     /// True when no variable other than constants appears.
     pub fn is_time_invariant(&self) -> bool {
-        self.terms
-            .iter()
-            .all(|(m, _)| m.factors().iter().all(|(v, _)| v.is_constant()))
+        self.terms.iter().all(|(m, _)| m.factors().iter().all(|(v, _)| v.is_constant()))
     }
 
     /// All variables that appear, sorted.
     pub fn vars(&self) -> Vec<Var> {
-        let mut v: Vec<Var> = self
-            .terms
-            .iter()
-            .flat_map(|(m, _)| m.factors().iter().map(|(v, _)| *v))
-            .collect();
+        let mut v: Vec<Var> = self.terms.iter().flat_map(|(m, _)| m.factors().iter().map(|(v, _)| *v)).collect();
         v.sort_unstable();
         v.dedup();
         v
@@ -398,9 +380,7 @@ impl Poly {
         if c.is_zero() {
             return Poly::zero();
         }
-        Poly {
-            terms: self.terms.iter().map(|(m, k)| (m.clone(), k * c)).collect(),
-        }
+        Poly { terms: self.terms.iter().map(|(m, k)| (m.clone(), k * c)).collect() }
     }
 
     /// Product with a single variable.
@@ -466,9 +446,7 @@ impl Poly {
 
     /// Negation.
     pub fn neg(&self) -> Poly {
-        Poly {
-            terms: self.terms.iter().map(|(m, c)| (m.clone(), -c)).collect(),
-        }
+        Poly { terms: self.terms.iter().map(|(m, c)| (m.clone(), -c)).collect() }
     }
 
     /// Non-negative integer power.
@@ -510,20 +488,14 @@ impl Poly {
     /// Derivative with respect to an angle given by its sine and cosine
     /// variables: `d/dx = cos x * d/d(sin x) - sin x * d/d(cos x)`.
     pub fn d_dangle(&self, sin: Var, cos: Var) -> Poly {
-        self.partial(sin)
-            .mul_var(cos)
-            .sub(&self.partial(cos).mul_var(sin))
+        self.partial(sin).mul_var(cos).sub(&self.partial(cos).mul_var(sin))
     }
 
     /// Partial derivative with respect to coordinate `i` (its value), where
     /// `revolute` says whether the coordinate enters through sin/cos or as
     /// a plain variable.
     pub fn d_dq(&self, i: usize, revolute: bool) -> Poly {
-        if revolute {
-            self.d_dangle(Var::sin(i), Var::cos(i))
-        } else {
-            self.partial(Var::pos(i))
-        }
+        if revolute { self.d_dangle(Var::sin(i), Var::cos(i)) } else { self.partial(Var::pos(i)) }
     }
 
     /// Total time derivative by the chain rule:
@@ -534,12 +506,7 @@ impl Poly {
         let mut coords: Vec<usize> = self
             .vars()
             .into_iter()
-            .filter(|v| {
-                matches!(
-                    v.kind(),
-                    VarKind::Pos | VarKind::Sin | VarKind::Cos | VarKind::Vel
-                )
-            })
+            .filter(|v| matches!(v.kind(), VarKind::Pos | VarKind::Sin | VarKind::Cos | VarKind::Vel))
             .map(|v| v.index())
             .collect();
         // vars() is sorted by kind first, so the same coordinate can appear
@@ -788,12 +755,7 @@ mod tests {
         let f = &(&(&p(0) * &s(0)) * &Poly::var(Var::acc(0))) + &(&p(1) * &Poly::var(Var::acc(0)));
         let g = f.collect_by(|v| !v.is_constant());
         assert_eq!(g.len(), 2);
-        let total: Poly = Poly::sum(
-            g.iter()
-                .map(|(k, c)| c.mul_term(k, &Q::ONE))
-                .collect::<Vec<_>>()
-                .iter(),
-        );
+        let total: Poly = Poly::sum(g.iter().map(|(k, c)| c.mul_term(k, &Q::ONE)).collect::<Vec<_>>().iter());
         assert_eq!(total, f);
     }
 }

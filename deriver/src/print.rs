@@ -22,14 +22,17 @@ pub enum Style {
 }
 
 const GREEK: &[&str] = &[
-    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu", "nu", "xi", "pi", "rho",
-    "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega", "Gamma", "Delta", "Theta", "Lambda", "Xi", "Pi", "Sigma", "Phi", "Psi", "Omega",
+    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu", "nu", "xi",
+    "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega", "Gamma", "Delta", "Theta", "Lambda", "Xi",
+    "Pi", "Sigma", "Phi", "Psi", "Omega",
 ];
 
 /// LaTeX for a name: greek letters become commands, `_` starts a subscript
 /// (`I_Hxx` -> `I_{Hxx}`, `alpha_1` -> `\alpha_{1}`, `b_phi` -> `b_{\phi}`).
 pub fn latex_name(name: &str) -> String {
-    let greek = |s: &str| if GREEK.contains(&s) { format!("\\{s}") } else { s.to_string() };
+    let greek = |s: &str| {
+        if GREEK.contains(&s) { format!("\\{s}") } else { s.to_string() }
+    };
     match name.split_once('_') {
         Some((base, sub)) if !base.is_empty() && !sub.is_empty() => {
             let sub_parts: Vec<String> = sub.split('_').map(greek).collect();
@@ -209,7 +212,11 @@ impl<'m> Printer<'m> {
             } else {
                 (Q::ONE, outer)
             };
-            let o = if outer.len() == 1 { self.join(&self.mono_factors(&outer.terms()[0].0)) } else { format!("{l}{}{r}", self.factored(&outer, depth + 1)) };
+            let o = if outer.len() == 1 {
+                self.join(&self.mono_factors(&outer.terms()[0].0))
+            } else {
+                format!("{l}{}{r}", self.factored(&outer, depth + 1))
+            };
             let i = if inner.len() == 1 {
                 self.join(&self.mono_factors(&inner.terms()[0].0))
             } else {

@@ -130,11 +130,7 @@ impl Q {
 
     /// Absolute value.
     pub fn abs(&self) -> Q {
-        if self.is_negative() {
-            -self
-        } else {
-            self.clone()
-        }
+        if self.is_negative() { -self } else { self.clone() }
     }
 
     /// The small form `(n, d)` if the value has one.
@@ -179,11 +175,12 @@ impl Q {
     /// Nearest `f64` (correctly rounded, ties to even).
     pub fn to_f64(&self) -> f64 {
         const EXACT: i64 = 1 << 53;
-        if let Q::Small(n, d) = self {
-            if n.abs() <= EXACT && *d <= EXACT {
-                // Both operands are exact in f64, so one IEEE division rounds correctly.
-                return *n as f64 / *d as f64;
-            }
+        if let Q::Small(n, d) = self
+            && n.abs() <= EXACT
+            && *d <= EXACT
+        {
+            // Both operands are exact in f64, so one IEEE division rounds correctly.
+            return *n as f64 / *d as f64;
         }
         let (n, d) = self.to_big();
         big_ratio_to_f64(&n, &d)
@@ -242,11 +239,7 @@ impl Q {
         let sign = if bits >> 63 == 1 { -1 } else { 1 };
         let exp = ((bits >> 52) & 0x7ff) as i32;
         let frac = bits & ((1u64 << 52) - 1);
-        let (m, e) = if exp == 0 {
-            (frac, -1074)
-        } else {
-            (frac | (1u64 << 52), exp - 1075)
-        };
+        let (m, e) = if exp == 0 { (frac, -1074) } else { (frac | (1u64 << 52), exp - 1075) };
         let m = BigInt::from(m) * sign;
         Some(if e >= 0 {
             Self::from_big(m << e as usize, BigInt::one())
@@ -265,11 +258,7 @@ fn big_ratio_to_f64(n: &BigInt, d: &BigInt) -> f64 {
     let b = d.abs();
     // Scale so the quotient has 54..=55 significant bits, then round by hand.
     let shift = a.bits() as i64 - b.bits() as i64 - 55;
-    let (a2, b2) = if shift >= 0 {
-        (a, b << shift as usize)
-    } else {
-        (a << (-shift) as usize, b)
-    };
+    let (a2, b2) = if shift >= 0 { (a, b << shift as usize) } else { (a << (-shift) as usize, b) };
     let (q, r) = a2.div_rem(&b2);
     let mut q = q.to_u64().unwrap_or(u64::MAX);
     let mut sticky = !r.is_zero();
@@ -310,16 +299,17 @@ impl std::ops::Add for &Q {
     type Output = Q;
     fn add(self, o: &Q) -> Q {
         if let (Q::Small(a, b), Q::Small(c, d)) = (self, o) {
-            if *b == 1 && *d == 1 {
-                if let Some(s) = a.checked_add(*c) {
-                    return Q::Small(s, 1);
-                }
+            if *b == 1
+                && *d == 1
+                && let Some(s) = a.checked_add(*c)
+            {
+                return Q::Small(s, 1);
             }
             let (a, b, c, d) = (*a as i128, *b as i128, *c as i128, *d as i128);
-            if let (Some(x), Some(y)) = (a.checked_mul(d), c.checked_mul(b)) {
-                if let (Some(n), Some(den)) = (x.checked_add(y), b.checked_mul(d)) {
-                    return Q::from_i128(n, den);
-                }
+            if let (Some(x), Some(y)) = (a.checked_mul(d), c.checked_mul(b))
+                && let (Some(n), Some(den)) = (x.checked_add(y), b.checked_mul(d))
+            {
+                return Q::from_i128(n, den);
             }
         }
         let (a, b) = self.to_big();
@@ -332,10 +322,11 @@ impl std::ops::Mul for &Q {
     type Output = Q;
     fn mul(self, o: &Q) -> Q {
         if let (Q::Small(a, b), Q::Small(c, d)) = (self, o) {
-            if *b == 1 && *d == 1 {
-                if let Some(p) = a.checked_mul(*c) {
-                    return Q::Small(p, 1);
-                }
+            if *b == 1
+                && *d == 1
+                && let Some(p) = a.checked_mul(*c)
+            {
+                return Q::Small(p, 1);
             }
             let (n, den) = (*a as i128 * *c as i128, *b as i128 * *d as i128);
             return Q::from_i128(n, den);
@@ -472,14 +463,7 @@ mod tests {
     fn f64_conversion_rounds_correctly() {
         // Compare against Rust's correctly rounded decimal parser on values whose
         // exact rational form is known.
-        for s in [
-            "0.1",
-            "2.38453",
-            "9.81",
-            "1.383529e-5",
-            "0.000019582420",
-            "1193.8052083641213",
-        ] {
+        for s in ["0.1", "2.38453", "9.81", "1.383529e-5", "0.000019582420", "1193.8052083641213"] {
             let exact = Q::parse_decimal(s).unwrap();
             assert_eq!(exact.to_f64(), s.parse::<f64>().unwrap(), "{s}");
         }
@@ -488,12 +472,7 @@ mod tests {
         // A value that needs the big path: (10^30 + 1) / 3
         let big = Q::parse_decimal("1000000000000000000000000000001").unwrap();
         let v = &big * &q(1, 3);
-        assert_eq!(
-            v.to_f64(),
-            "333333333333333333333333333333.6667"
-                .parse::<f64>()
-                .unwrap()
-        );
+        assert_eq!(v.to_f64(), "333333333333333333333333333333.6667".parse::<f64>().unwrap());
         assert_eq!(Q::from_f64_exact(0.1).unwrap().to_f64(), 0.1);
         assert_eq!(Q::from_f64_exact(-3.5).unwrap(), q(-7, 2));
     }

@@ -1,14 +1,14 @@
 //! The outputs of `gyrodyn derive`: the grouped equations, the full
 //! step-by-step derivation (`--steps`), and JSON.
 
-use crate::chains::{atom_name, Link};
+use crate::chains::{Link, atom_name};
 use crate::equations::Equations;
 use crate::geom::{Mat3, Transform, Vec3};
 use crate::lagrange::Derivation;
 use crate::model::{CoordRole, JointKind, Model};
-use crate::print::{latex_name, Printer, Style};
+use crate::print::{Printer, Style, latex_name};
 use crate::units::Dim;
-use serde_json::{json, Map, Value};
+use serde_json::{Map, Value, json};
 use std::fmt::Write;
 
 /// Output format of `derive`.
@@ -76,8 +76,9 @@ fn mat(pr: &Printer, m: &Mat3, indent: &str) -> String {
 }
 
 fn transform(pr: &Printer, t: &Transform, indent: &str) -> String {
-    let mut rows: Vec<Vec<String>> =
-        (0..3).map(|i| (0..3).map(|j| pr.poly(&t.rot.0[i][j])).chain(std::iter::once(pr.poly(&t.pos[i]))).collect()).collect();
+    let mut rows: Vec<Vec<String>> = (0..3)
+        .map(|i| (0..3).map(|j| pr.poly(&t.rot.0[i][j])).chain(std::iter::once(pr.poly(&t.pos[i]))).collect())
+        .collect();
     rows.push(vec!["0".into(), "0".into(), "0".into(), "1".into()]);
     matrix_rows(&rows, indent, pr.style)
 }
@@ -97,7 +98,8 @@ fn matrix_rows(rows: &[Vec<String>], indent: &str, style: Style) -> String {
         return format!("\\begin{{bmatrix}} {} \\end{{bmatrix}}", body.join(" \\\\ "));
     }
     let cols = rows.iter().map(|r| r.len()).max().unwrap_or(0);
-    let widths: Vec<usize> = (0..cols).map(|j| rows.iter().map(|r| r.get(j).map_or(0, |s| s.chars().count())).max().unwrap_or(0)).collect();
+    let widths: Vec<usize> =
+        (0..cols).map(|j| rows.iter().map(|r| r.get(j).map_or(0, |s| s.chars().count())).max().unwrap_or(0)).collect();
     let mut out = String::new();
     for (i, r) in rows.iter().enumerate() {
         let cells: Vec<String> = r.iter().enumerate().map(|(j, s)| format!("{s:>w$}", w = widths[j])).collect();
@@ -117,9 +119,15 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
     let m = &d.model;
     let pr = Printer::new(m, style);
     let latex = style == Style::Latex;
-    let eq = |lhs: String, rhs: String| if latex { format!("\\[ {lhs} = {rhs} \\]\n") } else { format!("  {lhs} = {rhs}\n") };
-    let sec = |n: usize, title: &str| if latex { format!("\n\\section*{{{n}. {title}}}\n") } else { format!("\n== {n}. {title}\n") };
-    let sub = |title: String| if latex { format!("\n\\subsection*{{{title}}}\n") } else { format!("\n-- {title}\n") };
+    let eq = |lhs: String, rhs: String| {
+        if latex { format!("\\[ {lhs} = {rhs} \\]\n") } else { format!("  {lhs} = {rhs}\n") }
+    };
+    let sec = |n: usize, title: &str| {
+        if latex { format!("\n\\section*{{{n}. {title}}}\n") } else { format!("\n== {n}. {title}\n") }
+    };
+    let sub = |title: String| {
+        if latex { format!("\n\\subsection*{{{title}}}\n") } else { format!("\n-- {title}\n") }
+    };
     let nm = |s: &str| if latex { latex_name(s) } else { s.to_string() };
     let names = atom_name(m);
     let mut out = String::new();
@@ -149,7 +157,12 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
     for (c, k) in d.chains.iter().zip(&d.kinematics) {
         let body = &m.bodies[c.body];
         out += &sub(format!("body `{}`", body.name));
-        let _ = writeln!(out, "  R_0^N (base rotation), origin {}:{}", vector(&pr, &c.base.pos), mat(&pr, &c.base.rot, "    "));
+        let _ = writeln!(
+            out,
+            "  R_0^N (base rotation), origin {}:{}",
+            vector(&pr, &c.base.pos),
+            mat(&pr, &c.base.rot, "    ")
+        );
         let _ = writeln!(out, "  DH table (joint variables starred):");
         let mut rows = vec![vec!["i".to_string(), "theta".into(), "d".into(), "a".into(), "alpha".into()]];
         for (i, l) in c.links.iter().enumerate() {
@@ -166,7 +179,13 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
                         r.alpha.display(&names).to_string(),
                     ]);
                 }
-                Link::Fixed(_) => rows.push(vec![(i + 1).to_string(), "(fixed transform, below)".into(), String::new(), String::new(), String::new()]),
+                Link::Fixed(_) => rows.push(vec![
+                    (i + 1).to_string(),
+                    "(fixed transform, below)".into(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                ]),
             }
         }
         let widths: Vec<usize> = (0..5).map(|j| rows.iter().map(|r| r[j].chars().count()).max().unwrap_or(0)).collect();

@@ -31,10 +31,7 @@ pub fn parse_spec(src: &str, file: &str, limits: &Limits) -> Result<Model, SpecE
         }
         _ => {
             if !diags.iter().any(|d| d.severity == Severity::Error) {
-                diags.insert(
-                    0,
-                    Diagnostic::error(file, root.loc, "", "the layout could not be read"),
-                );
+                diags.insert(0, Diagnostic::error(file, root.loc, "", "the layout could not be read"));
             }
             Err(SpecError { diagnostics: diags })
         }
@@ -44,20 +41,9 @@ pub fn parse_spec(src: &str, file: &str, limits: &Limits) -> Result<Model, SpecE
 /// Reads a layout from a file.
 pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecError> {
     let file = path.display().to_string();
-    let loc = Loc {
-        line: 0,
-        column: 0,
-        start: 0,
-        len: 0,
-    };
-    let meta = std::fs::metadata(path).map_err(|e| {
-        SpecError::single(Diagnostic::error(
-            &file,
-            loc,
-            "",
-            format!("cannot read the spec: {e}"),
-        ))
-    })?;
+    let loc = Loc { line: 0, column: 0, start: 0, len: 0 };
+    let meta = std::fs::metadata(path)
+        .map_err(|e| SpecError::single(Diagnostic::error(&file, loc, "", format!("cannot read the spec: {e}"))))?;
     if meta.len() > limits.max_spec_bytes as u64 {
         return Err(SpecError::single(
             Diagnostic::error(
@@ -73,23 +59,14 @@ pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecE
             .with_help("raise the limit with `--max-spec-bytes N` if the file is genuine"),
         ));
     }
-    let bytes = std::fs::read(path).map_err(|e| {
-        SpecError::single(Diagnostic::error(
-            &file,
-            loc,
-            "",
-            format!("cannot read the spec: {e}"),
-        ))
-    })?;
+    let bytes = std::fs::read(path)
+        .map_err(|e| SpecError::single(Diagnostic::error(&file, loc, "", format!("cannot read the spec: {e}"))))?;
     let src = String::from_utf8(bytes).map_err(|e| {
         SpecError::single(Diagnostic::error(
             &file,
             loc,
             "",
-            format!(
-                "the spec is not valid UTF-8 text (byte {})",
-                e.utf8_error().valid_up_to()
-            ),
+            format!("the spec is not valid UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
         ))
     })?;
     parse_spec(&src, &file, limits)
@@ -128,23 +105,9 @@ struct CoordDecl {
 
 /// Numeric checks that need parameter values: run after parameters resolve.
 enum Check {
-    Positive {
-        what: &'static str,
-        poly: Poly,
-        loc: Loc,
-        path: String,
-    },
-    NonNegative {
-        what: &'static str,
-        poly: Poly,
-        loc: Loc,
-        path: String,
-    },
-    Inertia {
-        polys: [Poly; 3],
-        loc: Loc,
-        path: String,
-    },
+    Positive { what: &'static str, poly: Poly, loc: Loc, path: String },
+    NonNegative { what: &'static str, poly: Poly, loc: Loc, path: String },
+    Inertia { polys: [Poly; 3], loc: Loc, path: String },
 }
 
 struct Cx<'a> {
@@ -168,10 +131,7 @@ struct MapView<'n> {
 
 impl<'n> MapView<'n> {
     fn get(&self, key: &str) -> Option<&'n Node> {
-        self.entries
-            .iter()
-            .find(|(k, _)| k.name == key)
-            .map(|(_, v)| v)
+        self.entries.iter().find(|(k, _)| k.name == key).map(|(_, v)| v)
     }
     fn sub(&self, key: &str) -> String {
         join(&self.path, key)
@@ -179,11 +139,7 @@ impl<'n> MapView<'n> {
 }
 
 fn join(path: &str, key: &str) -> String {
-    if path.is_empty() {
-        key.to_string()
-    } else {
-        format!("{path}.{key}")
-    }
+    if path.is_empty() { key.to_string() } else { format!("{path}.{key}") }
 }
 
 fn index(path: &str, i: usize) -> String {
@@ -212,35 +168,20 @@ impl<'a> Cx<'a> {
     }
 
     fn err(&mut self, loc: Loc, path: &str, msg: impl Into<String>) -> &mut Diagnostic {
-        self.diags
-            .push(Diagnostic::error(self.file, loc, path, msg));
+        self.diags.push(Diagnostic::error(self.file, loc, path, msg));
         self.diags.last_mut().expect("just pushed")
     }
 
     fn warn(&mut self, loc: Loc, path: &str, msg: impl Into<String>) -> &mut Diagnostic {
-        self.diags
-            .push(Diagnostic::warning(self.file, loc, path, msg));
+        self.diags.push(Diagnostic::warning(self.file, loc, path, msg));
         self.diags.last_mut().expect("just pushed")
     }
 
     /// Views `node` as a mapping with the allowed keys; reports unknown keys.
-    fn map<'n>(
-        &mut self,
-        node: &'n Node,
-        path: &str,
-        what: &str,
-        allowed: &[&str],
-    ) -> Option<MapView<'n>> {
+    fn map<'n>(&mut self, node: &'n Node, path: &str, what: &str, allowed: &[&str]) -> Option<MapView<'n>> {
         let Value::Map(entries) = &node.value else {
             let found = node.value.describe();
-            self.err(
-                node.loc,
-                path,
-                format!(
-                    "expected {what} (a mapping with keys {}), found {found}",
-                    list(allowed)
-                ),
-            );
+            self.err(node.loc, path, format!("expected {what} (a mapping with keys {}), found {found}", list(allowed)));
             return None;
         };
         for (k, _) in entries {
@@ -254,26 +195,14 @@ impl<'a> Cx<'a> {
                 self.err(k.loc, &p, msg).help = Some(hint);
             }
         }
-        Some(MapView {
-            node,
-            entries,
-            path: path.to_string(),
-        })
+        Some(MapView { node, entries, path: path.to_string() })
     }
 
     fn required<'n>(&mut self, m: &MapView<'n>, key: &str, what: &str) -> Option<&'n Node> {
         let v = m.get(key);
         if v.is_none() {
-            let at = if m.path.is_empty() {
-                "the document".to_string()
-            } else {
-                format!("`{}`", m.path)
-            };
-            self.err(
-                m.node.loc,
-                &m.path,
-                format!("missing key `{key}` ({what}) in {at}"),
-            );
+            let at = if m.path.is_empty() { "the document".to_string() } else { format!("`{}`", m.path) };
+            self.err(m.node.loc, &m.path, format!("missing key `{key}` ({what}) in {at}"));
         }
         v
     }
@@ -284,11 +213,7 @@ impl<'a> Cx<'a> {
             Value::Num { text, .. } => Some(text.clone()),
             v => {
                 let found = v.describe();
-                self.err(
-                    node.loc,
-                    path,
-                    format!("expected {what} (text), found {found}"),
-                );
+                self.err(node.loc, path, format!("expected {what} (text), found {found}"));
                 None
             }
         }
@@ -297,16 +222,13 @@ impl<'a> Cx<'a> {
     fn name(&mut self, node: &Node, path: &str, what: &str) -> Option<String> {
         let s = self.string(node, path, what)?;
         if !is_identifier(&s) {
-            self.err(node.loc, path, format!("`{s}` is not a valid name for {what}"))
-                .help = Some("names start with a letter or `_` and contain only letters, digits and `_` (e.g. `alpha_1`)".into());
+            self.err(node.loc, path, format!("`{s}` is not a valid name for {what}")).help = Some(
+                "names start with a letter or `_` and contain only letters, digits and `_` (e.g. `alpha_1`)".into(),
+            );
             return None;
         }
         if RESERVED.contains(&s.as_str()) {
-            self.err(
-                node.loc,
-                path,
-                format!("`{s}` is reserved and cannot name {what}"),
-            );
+            self.err(node.loc, path, format!("`{s}` is reserved and cannot name {what}"));
             return None;
         }
         Some(s)
@@ -317,11 +239,7 @@ impl<'a> Cx<'a> {
             Value::Bool(b) => Some(*b),
             v => {
                 let found = v.describe();
-                self.err(
-                    node.loc,
-                    path,
-                    format!("expected `true` or `false`, found {found}"),
-                );
+                self.err(node.loc, path, format!("expected `true` or `false`, found {found}"));
                 None
             }
         }
@@ -333,11 +251,7 @@ impl<'a> Cx<'a> {
             Value::Num { text, value } => {
                 let q = Q::parse_decimal(text).or_else(|| Q::from_f64_exact(*value));
                 if q.is_none() {
-                    self.err(
-                        node.loc,
-                        path,
-                        format!("{what} must be a finite number, found `{text}`"),
-                    );
+                    self.err(node.loc, path, format!("{what} must be a finite number, found `{text}`"));
                 }
                 q
             }
@@ -348,21 +262,13 @@ impl<'a> Cx<'a> {
             {
                 Some(q) => Some(q),
                 None => {
-                    self.err(
-                        node.loc,
-                        path,
-                        format!("expected {what} (a number), found the text `{s}`"),
-                    );
+                    self.err(node.loc, path, format!("expected {what} (a number), found the text `{s}`"));
                     None
                 }
             },
             v => {
                 let found = v.describe();
-                self.err(
-                    node.loc,
-                    path,
-                    format!("expected {what} (a number), found {found}"),
-                );
+                self.err(node.loc, path, format!("expected {what} (a number), found {found}"));
                 None
             }
         }
@@ -372,44 +278,32 @@ impl<'a> Cx<'a> {
 
     fn expr_of(&mut self, node: &Node, path: &str, what: &str) -> Option<ExprSrc> {
         match &node.value {
-            Value::Num { text, value } => {
-                match Q::parse_decimal(text).or_else(|| Q::from_f64_exact(*value)) {
-                    Some(q) => Some(ExprSrc {
-                        expr: expr::Expr::Num(q, None),
-                        loc: node.loc,
-                    }),
-                    None => {
-                        self.err(
-                            node.loc,
-                            path,
-                            format!("{what} must be a finite number, found `{text}`"),
-                        )
-                        .help = Some("NaN and infinity are not physical values".into());
-                        None
-                    }
+            Value::Num { text, value } => match Q::parse_decimal(text).or_else(|| Q::from_f64_exact(*value)) {
+                Some(q) => Some(ExprSrc { expr: expr::Expr::Num(q, None), loc: node.loc }),
+                None => {
+                    self.err(node.loc, path, format!("{what} must be a finite number, found `{text}`")).help =
+                        Some("NaN and infinity are not physical values".into());
+                    None
                 }
-            }
+            },
             Value::Str(s) => match expr::parse(s) {
-                Ok(e) => Some(ExprSrc {
-                    expr: e,
-                    loc: node.loc,
-                }),
+                Ok(e) => Some(ExprSrc { expr: e, loc: node.loc }),
                 Err(e) => {
                     let mut loc = node.loc;
                     loc.column += e.offset as u32;
                     loc.start += e.offset;
                     loc.len = 1;
-                    self.err(
-                        loc,
-                        path,
-                        format!("cannot read {what} `{s}`: {}", e.message),
-                    );
+                    self.err(loc, path, format!("cannot read {what} `{s}`: {}", e.message));
                     None
                 }
             },
             v => {
                 let found = v.describe();
-                self.err(node.loc, path, format!("expected {what} (a number, a parameter name or an expression), found {found}"));
+                self.err(
+                    node.loc,
+                    path,
+                    format!("expected {what} (a number, a parameter name or an expression), found {found}"),
+                );
                 None
             }
         }
@@ -429,14 +323,7 @@ impl<'a> Cx<'a> {
 
     /// A scalar value of dimension `dim`. `coords` allows prismatic
     /// coordinates (for DH `d`).
-    fn scalar(
-        &mut self,
-        node: &Node,
-        path: &str,
-        what: &str,
-        dim: Dim,
-        coords: bool,
-    ) -> Option<Poly> {
+    fn scalar(&mut self, node: &Node, path: &str, what: &str, dim: Dim, coords: bool) -> Option<Poly> {
         let src = self.expr_of(node, path, what)?;
         let mut failures = Vec::new();
         let poly = {
@@ -465,10 +352,7 @@ impl<'a> Cx<'a> {
         };
         let Some(mut poly) = poly else {
             let m = failures.pop().unwrap_or_default();
-            let name = m
-                .strip_prefix("unknown name `")
-                .and_then(|r| r.strip_suffix('`'))
-                .map(str::to_string);
+            let name = m.strip_prefix("unknown name `").and_then(|r| r.strip_suffix('`')).map(str::to_string);
             let hint = name.map(|n| self.lookup_hint(&n, coords));
             let d = self.err(src.loc, path, format!("in {what}: {m}"));
             d.help = hint;
@@ -484,11 +368,7 @@ impl<'a> Cx<'a> {
         for (m, _) in poly.terms() {
             if let [(v, 1)] = m.factors() {
                 if v.kind() == VarKind::Param {
-                    self.params[v.index()].uses.push((
-                        UseKind::Scalar(dim),
-                        src.loc,
-                        path.to_string(),
-                    ));
+                    self.params[v.index()].uses.push((UseKind::Scalar(dim), src.loc, path.to_string()));
                 }
             } else {
                 for (v, _) in m.factors() {
@@ -510,7 +390,13 @@ impl<'a> Cx<'a> {
             Value::Num { .. } | Value::Str(_) => self.expr_of(node, path, what)?,
             v => {
                 let found = v.describe();
-                self.err(node.loc, path, format!("expected {what} (an angle such as `90`, `pi/2`, `-90deg` or a parameter name), found {found}"));
+                self.err(
+                    node.loc,
+                    path,
+                    format!(
+                        "expected {what} (an angle such as `90`, `pi/2`, `-90deg` or a parameter name), found {found}"
+                    ),
+                );
                 return None;
             }
         };
@@ -538,18 +424,13 @@ impl<'a> Cx<'a> {
             Ok(a) => {
                 for n in names {
                     if let Some(&i) = self.param_index.get(&n) {
-                        self.params[i]
-                            .uses
-                            .push((UseKind::Angle, src.loc, path.to_string()));
+                        self.params[i].uses.push((UseKind::Angle, src.loc, path.to_string()));
                     }
                 }
                 Some(a)
             }
             Err(m) => {
-                let name = m
-                    .strip_prefix("unknown name `")
-                    .and_then(|r| r.strip_suffix('`'))
-                    .map(str::to_string);
+                let name = m.strip_prefix("unknown name `").and_then(|r| r.strip_suffix('`')).map(str::to_string);
                 let hint = name.map(|n| self.lookup_hint(&n, coords));
                 self.err(src.loc, path, format!("in {what}: {m}")).help = hint;
                 None
@@ -560,29 +441,19 @@ impl<'a> Cx<'a> {
     fn vec3(&mut self, node: &Node, path: &str, what: &str, dim: Dim) -> Option<Vec3> {
         let Value::Seq(items) = &node.value else {
             let found = node.value.describe();
-            self.err(
-                node.loc,
-                path,
-                format!("expected {what} as a list of 3 values [x, y, z], found {found}"),
-            );
+            self.err(node.loc, path, format!("expected {what} as a list of 3 values [x, y, z], found {found}"));
             return None;
         };
         if items.len() != 3 {
             self.err(
                 node.loc,
                 path,
-                format!(
-                    "expected {what} as a list of 3 values [x, y, z], found {} values",
-                    items.len()
-                ),
+                format!("expected {what} as a list of 3 values [x, y, z], found {} values", items.len()),
             );
             return None;
         }
-        let xs: Vec<Option<Poly>> = items
-            .iter()
-            .enumerate()
-            .map(|(i, n)| self.scalar(n, &index(path, i), what, dim, false))
-            .collect();
+        let xs: Vec<Option<Poly>> =
+            items.iter().enumerate().map(|(i, n)| self.scalar(n, &index(path, i), what, dim, false)).collect();
         let [Some(x), Some(y), Some(z)] = <[Option<Poly>; 3]>::try_from(xs).ok()? else {
             return None;
         };
@@ -604,8 +475,7 @@ impl<'a> Cx<'a> {
                     "y" => 1,
                     "z" => 2,
                     _ => {
-                        self.err(node.loc, path, format!("`{s}` is not an axis for {what}"))
-                            .help = Some(help.into());
+                        self.err(node.loc, path, format!("`{s}` is not an axis for {what}")).help = Some(help.into());
                         return None;
                     }
                 };
@@ -620,12 +490,8 @@ impl<'a> Cx<'a> {
                 }
                 let n2 = &(&(&v[0] * &v[0]) + &(&v[1] * &v[1])) + &(&v[2] * &v[2]);
                 if n2.is_zero() {
-                    self.err(
-                        node.loc,
-                        path,
-                        format!("{what} is the zero vector, which has no direction"),
-                    )
-                    .help = Some(help.into());
+                    self.err(node.loc, path, format!("{what} is the zero vector, which has no direction")).help =
+                        Some(help.into());
                     return None;
                 }
                 let Some(len) = rational_sqrt(&n2) else {
@@ -642,12 +508,7 @@ impl<'a> Cx<'a> {
             }
             v => {
                 let found = v.describe();
-                self.err(
-                    node.loc,
-                    path,
-                    format!("expected {what} (an axis), found {found}"),
-                )
-                .help = Some(help.into());
+                self.err(node.loc, path, format!("expected {what} (an axis), found {found}")).help = Some(help.into());
                 None
             }
         }
@@ -666,14 +527,7 @@ impl<'a> Cx<'a> {
         }
         if items.iter().all(|n| matches!(n.value, Value::Seq(_))) {
             if items.len() != 3 {
-                self.err(
-                    node.loc,
-                    path,
-                    format!(
-                        "a rotation matrix for {what} needs 3 rows, found {}",
-                        items.len()
-                    ),
-                );
+                self.err(node.loc, path, format!("a rotation matrix for {what} needs 3 rows, found {}", items.len()));
                 return None;
             }
             let mut rows = Vec::new();
@@ -683,23 +537,12 @@ impl<'a> Cx<'a> {
                     return None;
                 };
                 if cells.len() != 3 {
-                    self.err(
-                        r.loc,
-                        &p,
-                        format!(
-                            "a rotation matrix row needs 3 numbers, found {}",
-                            cells.len()
-                        ),
-                    );
+                    self.err(r.loc, &p, format!("a rotation matrix row needs 3 numbers, found {}", cells.len()));
                     return None;
                 }
                 let mut row = Vec::new();
                 for (j, c) in cells.iter().enumerate() {
-                    row.push(Poly::constant(self.number(
-                        c,
-                        &index(&p, j),
-                        "a rotation matrix entry",
-                    )?));
+                    row.push(Poly::constant(self.number(c, &index(&p, j), "a rotation matrix entry")?));
                 }
                 rows.push(row);
             }
@@ -708,9 +551,7 @@ impl<'a> Cx<'a> {
                 let det = m.det().as_constant().unwrap_or(Q::ZERO);
                 let orth = m.transpose().mul(&m) == Mat3::identity();
                 let msg = if orth && det.is_negative() {
-                    format!(
-                        "the matrix for {what} is a reflection (determinant -1), not a rotation"
-                    )
+                    format!("the matrix for {what} is a reflection (determinant -1), not a rotation")
                 } else {
                     format!(
                         "the matrix for {what} is not exactly orthonormal (R^T R must equal I with determinant 1; determinant here is {})",
@@ -728,10 +569,9 @@ impl<'a> Cx<'a> {
         for (i, step) in items.iter().enumerate() {
             let p = index(path, i);
             let m = self.map(step, &p, "a rotation step", &["axis", "angle"])?;
-            let (Some(a), Some(t)) = (
-                self.required(&m, "axis", "the rotation axis"),
-                self.required(&m, "angle", "the rotation angle"),
-            ) else {
+            let (Some(a), Some(t)) =
+                (self.required(&m, "axis", "the rotation axis"), self.required(&m, "angle", "the rotation angle"))
+            else {
                 return None;
             };
             let u = self.axis(a, &m.sub("axis"), "the rotation axis");
@@ -761,21 +601,17 @@ impl<'a> Cx<'a> {
         ];
         let m = self.map(root, "", "a layout", TOP)?;
         let name = match m.get("name") {
-            Some(n) => self
-                .string(n, "name", "the layout name")
-                .unwrap_or_default(),
+            Some(n) => self.string(n, "name", "the layout name").unwrap_or_default(),
             None => std::path::Path::new(self.file)
                 .file_stem()
                 .map_or("layout".into(), |s| s.to_string_lossy().into_owned()),
         };
-        let description = m
-            .get("description")
-            .and_then(|n| self.string(n, "description", "a description"));
-        if let Some(n) = m.get("notes") {
-            if !matches!(n.value, Value::Str(_) | Value::Seq(_) | Value::Map(_)) {
-                let found = n.value.describe();
-                self.err(n.loc, "notes", format!("expected free text, found {found}"));
-            }
+        let description = m.get("description").and_then(|n| self.string(n, "description", "a description"));
+        if let Some(n) = m.get("notes")
+            && !matches!(n.value, Value::Str(_) | Value::Seq(_) | Value::Map(_))
+        {
+            let found = n.value.describe();
+            self.err(n.loc, "notes", format!("expected free text, found {found}"));
         }
         if let Some(u) = m.get("units") {
             self.read_units(u);
@@ -791,18 +627,18 @@ impl<'a> Cx<'a> {
                 None
             }
             (false, false) => {
-                self.err(root.loc, "", "missing `head` (with optional `gyroscopes`), or `coordinates` + `bodies` for explicit DH chains")
-                    .help = Some("see docs/spec.md; specs/single_gyro.yaml is a complete example".into());
+                self.err(
+                    root.loc,
+                    "",
+                    "missing `head` (with optional `gyroscopes`), or `coordinates` + `bodies` for explicit DH chains",
+                )
+                .help = Some("see docs/spec.md; specs/single_gyro.yaml is a complete example".into());
                 None
             }
             (true, false) => self.read_layout(&m),
             (false, true) => self.read_dh_form(&m),
         };
-        let gravity = match self.required(
-            &m,
-            "gravity",
-            "gravity, e.g. `{magnitude: g, direction: -z}`",
-        ) {
+        let gravity = match self.required(&m, "gravity", "gravity, e.g. `{magnitude: g, direction: -z}`") {
             Some(g) => self.read_gravity(g),
             None => None,
         };
@@ -837,99 +673,78 @@ impl<'a> Cx<'a> {
                     return;
                 }
                 _ => {
-                    self.err(node.loc, "units", format!("unknown unit system `{s}`"))
-                        .help = Some("write `SI`, `mm-g-s`, or a mapping such as `{length: mm, mass: g, angle: deg}`".into());
+                    self.err(node.loc, "units", format!("unknown unit system `{s}`")).help =
+                        Some("write `SI`, `mm-g-s`, or a mapping such as `{length: mm, mass: g, angle: deg}`".into());
                     return;
                 }
             }
         }
-        let Some(m) = self.map(
-            node,
-            "units",
-            "the unit system",
-            &["length", "mass", "angle", "time"],
-        ) else {
+        let Some(m) = self.map(node, "units", "the unit system", &["length", "mass", "angle", "time"]) else {
             return;
         };
-        if let Some(n) = m.get("length") {
-            if let Some(s) = self.string(n, "units.length", "a length unit") {
-                match UnitSystem::length_unit(&s) {
-                    Some(f) => {
-                        self.units.length = f;
-                        self.units.names.0 = s;
-                    }
-                    None => {
-                        self.err(n.loc, "units.length", format!("unknown length unit `{s}`"))
-                            .help = Some("use m, cm or mm".into())
-                    }
+        if let Some(n) = m.get("length")
+            && let Some(s) = self.string(n, "units.length", "a length unit")
+        {
+            match UnitSystem::length_unit(&s) {
+                Some(f) => {
+                    self.units.length = f;
+                    self.units.names.0 = s;
+                }
+                None => {
+                    self.err(n.loc, "units.length", format!("unknown length unit `{s}`")).help =
+                        Some("use m, cm or mm".into())
                 }
             }
         }
-        if let Some(n) = m.get("mass") {
-            if let Some(s) = self.string(n, "units.mass", "a mass unit") {
-                match UnitSystem::mass_unit(&s) {
-                    Some(f) => {
-                        self.units.mass = f;
-                        self.units.names.1 = s;
-                    }
-                    None => {
-                        self.err(n.loc, "units.mass", format!("unknown mass unit `{s}`"))
-                            .help = Some("use kg or g".into())
-                    }
+        if let Some(n) = m.get("mass")
+            && let Some(s) = self.string(n, "units.mass", "a mass unit")
+        {
+            match UnitSystem::mass_unit(&s) {
+                Some(f) => {
+                    self.units.mass = f;
+                    self.units.names.1 = s;
+                }
+                None => {
+                    self.err(n.loc, "units.mass", format!("unknown mass unit `{s}`")).help = Some("use kg or g".into())
                 }
             }
         }
-        if let Some(n) = m.get("angle") {
-            if let Some(s) = self.string(n, "units.angle", "an angle unit") {
-                match s.as_str() {
-                    "rad" => self.units.degrees = false,
-                    "deg" => self.units.degrees = true,
-                    _ => {
-                        self.err(n.loc, "units.angle", format!("unknown angle unit `{s}`"))
-                            .help = Some("use rad or deg".into())
-                    }
+        if let Some(n) = m.get("angle")
+            && let Some(s) = self.string(n, "units.angle", "an angle unit")
+        {
+            match s.as_str() {
+                "rad" => self.units.degrees = false,
+                "deg" => self.units.degrees = true,
+                _ => {
+                    self.err(n.loc, "units.angle", format!("unknown angle unit `{s}`")).help =
+                        Some("use rad or deg".into())
                 }
-                self.units.names.2 = s;
             }
+            self.units.names.2 = s;
         }
-        if let Some(n) = m.get("time") {
-            if self.string(n, "units.time", "a time unit").as_deref() != Some("s") {
-                self.err(n.loc, "units.time", "time is always in seconds")
-                    .help = Some("remove `time` or write `time: s`".into());
-            }
+        if let Some(n) = m.get("time")
+            && self.string(n, "units.time", "a time unit").as_deref() != Some("s")
+        {
+            self.err(n.loc, "units.time", "time is always in seconds").help =
+                Some("remove `time` or write `time: s`".into());
         }
     }
 
     fn read_parameters(&mut self, node: &Node) {
         let Value::Map(entries) = &node.value else {
             let found = node.value.describe();
-            self.err(
-                node.loc,
-                "parameters",
-                format!("expected a mapping of parameter names to values, found {found}"),
-            );
+            self.err(node.loc, "parameters", format!("expected a mapping of parameter names to values, found {found}"));
             return;
         };
         for (k, v) in entries {
             let path = join("parameters", &k.name);
             if !is_identifier(&k.name) {
-                self.err(
-                    k.loc,
-                    &path,
-                    format!("`{}` is not a valid parameter name", k.name),
-                )
-                .help = Some(
-                    "names start with a letter or `_` and contain only letters, digits and `_`"
-                        .into(),
-                );
+                self.err(k.loc, &path, format!("`{}` is not a valid parameter name", k.name)).help =
+                    Some("names start with a letter or `_` and contain only letters, digits and `_`".into());
                 continue;
             }
             if RESERVED.contains(&k.name.as_str()) {
-                self.err(
-                    k.loc,
-                    &path,
-                    format!("`{}` is reserved and cannot name a parameter", k.name),
-                );
+                self.err(k.loc, &path, format!("`{}` is reserved and cannot name a parameter", k.name));
                 continue;
             }
             let mut decl = ParamDecl {
@@ -944,24 +759,19 @@ impl<'a> Cx<'a> {
             };
             match &v.value {
                 Value::Map(_) => {
-                    let Some(m) = self.map(
-                        v,
-                        &path,
-                        "a parameter",
-                        &["value", "unit", "estimate", "note"],
-                    ) else {
+                    let Some(m) = self.map(v, &path, "a parameter", &["value", "unit", "estimate", "note"]) else {
                         continue;
                     };
                     if let Some(val) = self.required(&m, "value", "the parameter's value") {
                         decl.value = self.number(val, &m.sub("value"), "a parameter value");
                     }
-                    if let Some(u) = m.get("unit") {
-                        if let Some(s) = self.string(u, &m.sub("unit"), "a unit") {
-                            match parse_unit(&s) {
-                                Ok(unit) => decl.unit = Some((unit, s)),
-                                Err(e) => {
-                                    self.err(u.loc, &m.sub("unit"), e);
-                                }
+                    if let Some(u) = m.get("unit")
+                        && let Some(s) = self.string(u, &m.sub("unit"), "a unit")
+                    {
+                        match parse_unit(&s) {
+                            Ok(unit) => decl.unit = Some((unit, s)),
+                            Err(e) => {
+                                self.err(u.loc, &m.sub("unit"), e);
                             }
                         }
                     }
@@ -977,8 +787,7 @@ impl<'a> Cx<'a> {
             if decl.value.is_none() {
                 continue;
             }
-            self.param_index
-                .insert(decl.name.clone(), self.params.len());
+            self.param_index.insert(decl.name.clone(), self.params.len());
             self.params.push(decl);
         }
     }
@@ -988,47 +797,32 @@ impl<'a> Cx<'a> {
         if let Some(&i) = self.coord_index.get(&name) {
             let first = self.coords[i].path.clone();
             let line = self.coords[i].loc.line;
-            self.err(
-                node.loc,
-                path,
-                format!("coordinate `{name}` is already used at `{first}` (line {line})"),
-            )
-            .help = Some("every coordinate needs its own name".into());
+            self.err(node.loc, path, format!("coordinate `{name}` is already used at `{first}` (line {line})")).help =
+                Some("every coordinate needs its own name".into());
             return None;
         }
         if let Some(&i) = self.param_index.get(&name) {
             let line = self.params[i].loc.line;
-            self.err(
-                node.loc,
-                path,
-                format!("`{name}` names both a coordinate and a parameter (line {line})"),
-            );
+            self.err(node.loc, path, format!("`{name}` names both a coordinate and a parameter (line {line})"));
             return None;
         }
         if name.ends_with("_dot") || name.ends_with("_ddot") {
-            self.err(node.loc, path, format!("coordinate name `{name}` ends in `_dot`/`_ddot`, which is reserved for its derivatives"));
+            self.err(
+                node.loc,
+                path,
+                format!("coordinate name `{name}` ends in `_dot`/`_ddot`, which is reserved for its derivatives"),
+            );
             return None;
         }
         self.coord_index.insert(name.clone(), self.coords.len());
-        self.coords.push(CoordDecl {
-            name,
-            kind,
-            loc: node.loc,
-            path: path.to_string(),
-        });
+        self.coords.push(CoordDecl { name, kind, loc: node.loc, path: path.to_string() });
         Some(self.coords.len() - 1)
     }
 
     fn read_gravity(&mut self, node: &Node) -> Option<Vec3> {
         let m = self.map(node, "gravity", "gravity", &["magnitude", "direction"])?;
         let mag = self.required(&m, "magnitude", "the gravitational acceleration, e.g. `g`")?;
-        let g = self.scalar(
-            mag,
-            "gravity.magnitude",
-            "the gravitational acceleration",
-            Dim::ACCELERATION,
-            false,
-        )?;
+        let g = self.scalar(mag, "gravity.magnitude", "the gravitational acceleration", Dim::ACCELERATION, false)?;
         self.checks.push(Check::NonNegative {
             what: "gravity.magnitude",
             poly: g.clone(),
@@ -1046,18 +840,9 @@ impl<'a> Cx<'a> {
         let Some(n) = m.get("damping") else {
             return Some(None);
         };
-        let dim = if kind == JointKind::Revolute {
-            Dim::ROT_DAMPING
-        } else {
-            Dim::LIN_DAMPING
-        };
+        let dim = if kind == JointKind::Revolute { Dim::ROT_DAMPING } else { Dim::LIN_DAMPING };
         let p = self.scalar(n, &m.sub("damping"), "a damping coefficient", dim, false)?;
-        self.checks.push(Check::NonNegative {
-            what: "damping",
-            poly: p.clone(),
-            loc: n.loc,
-            path: m.sub("damping"),
-        });
+        self.checks.push(Check::NonNegative { what: "damping", poly: p.clone(), loc: n.loc, path: m.sub("damping") });
         Some(Some(p))
     }
 
@@ -1066,22 +851,11 @@ impl<'a> Cx<'a> {
         let path = m.sub("limits");
         let Value::Seq(items) = &n.value else {
             let found = n.value.describe();
-            self.err(
-                n.loc,
-                &path,
-                format!("expected limits as [lower, upper], found {found}"),
-            );
+            self.err(n.loc, &path, format!("expected limits as [lower, upper], found {found}"));
             return None;
         };
         if items.len() != 2 {
-            self.err(
-                n.loc,
-                &path,
-                format!(
-                    "expected limits as [lower, upper], found {} values",
-                    items.len()
-                ),
-            );
+            self.err(n.loc, &path, format!("expected limits as [lower, upper], found {} values", items.len()));
             return None;
         }
         let lo = self.number(&items[0], &index(&path, 0), "a lower limit")?;
@@ -1093,68 +867,35 @@ impl<'a> Cx<'a> {
         };
         let (lo, hi) = (f(&lo, self), f(&hi, self));
         if lo >= hi {
-            self.err(
-                n.loc,
-                &path,
-                format!("the lower limit must be below the upper limit, found [{lo}, {hi}] (SI)"),
-            );
+            self.err(n.loc, &path, format!("the lower limit must be below the upper limit, found [{lo}, {hi}] (SI)"));
             return None;
         }
         Some((lo, hi))
     }
 
     fn inertia(&mut self, node: &Node, path: &str) -> Option<[Poly; 3]> {
-        let v = self.vec3(
-            node,
-            path,
-            "the principal moments of inertia [Ixx, Iyy, Izz]",
-            Dim::INERTIA,
-        )?;
-        self.checks.push(Check::Inertia {
-            polys: v.clone(),
-            loc: node.loc,
-            path: path.to_string(),
-        });
+        let v = self.vec3(node, path, "the principal moments of inertia [Ixx, Iyy, Izz]", Dim::INERTIA)?;
+        self.checks.push(Check::Inertia { polys: v.clone(), loc: node.loc, path: path.to_string() });
         Some(v)
     }
 
     fn mass(&mut self, node: &Node, path: &str) -> Option<Poly> {
         let p = self.scalar(node, path, "a mass", Dim::MASS, false)?;
-        self.checks.push(Check::Positive {
-            what: "a mass",
-            poly: p.clone(),
-            loc: node.loc,
-            path: path.to_string(),
-        });
+        self.checks.push(Check::Positive { what: "a mass", poly: p.clone(), loc: node.loc, path: path.to_string() });
         Some(p)
     }
 
     // ----- the layout form -----
 
     #[allow(clippy::type_complexity)]
-    fn read_layout(
-        &mut self,
-        top: &MapView,
-    ) -> Option<(Vec<Coordinate>, Vec<Frame>, Vec<Body>, Vec<Gyroscope>)> {
-        let head_node = self.required(
-            top,
-            "head",
-            "the head: its degrees of freedom, mass, COM and inertia",
-        )?;
-        let h = self.map(
-            head_node,
-            "head",
-            "the head",
-            &["dofs", "mass", "com", "inertia", "axes"],
-        )?;
+    fn read_layout(&mut self, top: &MapView) -> Option<(Vec<Coordinate>, Vec<Frame>, Vec<Body>, Vec<Gyroscope>)> {
+        let head_node = self.required(top, "head", "the head: its degrees of freedom, mass, COM and inertia")?;
+        let h = self.map(head_node, "head", "the head", &["dofs", "mass", "com", "inertia", "axes"])?;
         // Coordinates first (names must be known before expressions).
         let mut coords = Vec::new();
         let mut head_steps = Vec::new();
-        let dofs_node = self.required(
-            &h,
-            "dofs",
-            "the head's degrees of freedom, e.g. [{coordinate: phi, motion: roll}]",
-        );
+        let dofs_node =
+            self.required(&h, "dofs", "the head's degrees of freedom, e.g. [{coordinate: phi, motion: roll}]");
         let mut last_motion: Option<(HeadMotion, String)> = None;
         let mut dof_maps = Vec::new();
         if let Some(dn) = dofs_node {
@@ -1192,29 +933,19 @@ impl<'a> Cx<'a> {
                                 self.err(
                                     mloc,
                                     &m.sub("motion"),
-                                    format!(
-                                        "head motion `{}` is listed twice (also at `{ppath}`)",
-                                        motion.keyword()
-                                    ),
+                                    format!("head motion `{}` is listed twice (also at `{ppath}`)", motion.keyword()),
                                 );
                                 continue;
                             }
-                            if motion < *prev && !(motion.is_translation() && prev.is_translation())
-                            {
+                            if motion < *prev && !(motion.is_translation() && prev.is_translation()) {
                                 self.err(mloc, &m.sub("motion"), format!("head motion `{}` comes after `{}`", motion.keyword(), prev.keyword())).help =
                                     Some("list translations (x, y, z) first, then rotations in the z-y'-x'' order yaw, pitch, roll".into());
                                 continue;
                             }
                         }
                         last_motion = Some((motion, m.sub("motion")));
-                        let kind = if motion.is_translation() {
-                            JointKind::Prismatic
-                        } else {
-                            JointKind::Revolute
-                        };
-                        let Some(cn) =
-                            self.required(&m, "coordinate", "the coordinate's name, e.g. `phi`")
-                        else {
+                        let kind = if motion.is_translation() { JointKind::Prismatic } else { JointKind::Revolute };
+                        let Some(cn) = self.required(&m, "coordinate", "the coordinate's name, e.g. `phi`") else {
                             continue;
                         };
                         let Some(ci) = self.declare_coord(cn, &m.sub("coordinate"), kind) else {
@@ -1224,22 +955,21 @@ impl<'a> Cx<'a> {
                     }
                 }
                 Value::Seq(items) if items.is_empty() => {
+                    self.err(dn.loc, "head.dofs", "the head needs at least one degree of freedom");
+                }
+                Value::Seq(items) => {
                     self.err(
                         dn.loc,
                         "head.dofs",
-                        "the head needs at least one degree of freedom",
+                        format!(
+                            "the head has at most 6 degrees of freedom (3 translations, 3 rotations), found {}",
+                            items.len()
+                        ),
                     );
-                }
-                Value::Seq(items) => {
-                    self.err(dn.loc, "head.dofs", format!("the head has at most 6 degrees of freedom (3 translations, 3 rotations), found {}", items.len()));
                 }
                 v => {
                     let found = v.describe();
-                    self.err(
-                        dn.loc,
-                        "head.dofs",
-                        format!("expected a list of degrees of freedom, found {found}"),
-                    );
+                    self.err(dn.loc, "head.dofs", format!("expected a list of degrees of freedom, found {found}"));
                 }
             }
         }
@@ -1258,9 +988,7 @@ impl<'a> Cx<'a> {
                                 self.limits.max_gyroscopes
                             ),
                         )
-                        .help = Some(
-                            "raise it with `--max-gyroscopes N` if the layout is genuine".into(),
-                        );
+                        .help = Some("raise it with `--max-gyroscopes N` if the layout is genuine".into());
                         return None;
                     }
                     items.iter().collect()
@@ -1268,11 +996,7 @@ impl<'a> Cx<'a> {
                 Value::Null => Vec::new(),
                 v => {
                     let found = v.describe();
-                    self.err(
-                        g.loc,
-                        "gyroscopes",
-                        format!("expected a list of gyroscopes, found {found}"),
-                    );
+                    self.err(g.loc, "gyroscopes", format!("expected a list of gyroscopes, found {found}"));
                     Vec::new()
                 }
             },
@@ -1300,35 +1024,17 @@ impl<'a> Cx<'a> {
                 continue;
             }
             gyro_names.insert(name.clone(), (m.node.loc.line, p.clone()));
-            let gm = self
-                .required(&m, "gimbal", "the gimbal (precession) joint")
-                .and_then(|n| {
-                    self.map(
-                        n,
-                        &m.sub("gimbal"),
-                        "a gimbal joint",
-                        &["coordinate", "axis", "damping", "limits"],
-                    )
-                });
+            let gm = self.required(&m, "gimbal", "the gimbal (precession) joint").and_then(|n| {
+                self.map(n, &m.sub("gimbal"), "a gimbal joint", &["coordinate", "axis", "damping", "limits"])
+            });
             let sm = self
                 .required(&m, "spin", "the wheel's spin joint")
-                .and_then(|n| {
-                    self.map(
-                        n,
-                        &m.sub("spin"),
-                        "a spin joint",
-                        &["coordinate", "axis", "damping", "speed"],
-                    )
-                });
+                .and_then(|n| self.map(n, &m.sub("spin"), "a spin joint", &["coordinate", "axis", "damping", "speed"]));
             let (Some(gm), Some(sm)) = (gm, sm) else {
                 continue;
             };
             let ga = self
-                .required(
-                    &gm,
-                    "coordinate",
-                    "the precession angle's name, e.g. `alpha`",
-                )
+                .required(&gm, "coordinate", "the precession angle's name, e.g. `alpha`")
                 .and_then(|n| self.declare_coord(n, &gm.sub("coordinate"), JointKind::Revolute));
             let sa = self
                 .required(&sm, "coordinate", "the spin angle's name, e.g. `gamma`")
@@ -1358,15 +1064,9 @@ impl<'a> Cx<'a> {
                 nominal_rate: None,
             });
         }
-        let mass = self
-            .required(&h, "mass", "the head's mass")
-            .and_then(|n| self.mass(n, "head.mass"));
+        let mass = self.required(&h, "mass", "the head's mass").and_then(|n| self.mass(n, "head.mass"));
         let com = self
-            .required(
-                &h,
-                "com",
-                "the head's centre of mass [x, y, z] from the neck pivot",
-            )
+            .required(&h, "com", "the head's centre of mass [x, y, z] from the neck pivot")
             .and_then(|n| self.vec3(n, "head.com", "the centre of mass", Dim::LENGTH));
         let inertia = self
             .required(&h, "inertia", "the head's principal moments of inertia")
@@ -1375,22 +1075,14 @@ impl<'a> Cx<'a> {
             Some(n) => self.rotation(n, "head.axes", "the head's principal axes"),
             None => Some(Mat3::identity()),
         };
-        let mut frames = vec![Frame {
-            name: "head".into(),
-            parent: None,
-            steps: head_steps,
-        }];
+        let mut frames = vec![Frame { name: "head".into(), parent: None, steps: head_steps }];
         let mut bodies = Vec::new();
         if let (Some(mass), Some(com), Some(inertia), Some(axes)) = (mass, com, inertia, axes) {
             bodies.push(Body {
                 name: "head".into(),
                 mass,
                 inertia,
-                placement: Placement::Tree {
-                    frame: 0,
-                    com,
-                    axes,
-                },
+                placement: Placement::Tree { frame: 0, com, axes },
             });
         }
 
@@ -1402,14 +1094,8 @@ impl<'a> Cx<'a> {
                 .and_then(|n| self.map(n, &m.sub("mount"), "a mount", &["position", "rotation"]));
             let Some(mount) = mount else { continue };
             let pos = self
-                .required(
-                    &mount,
-                    "position",
-                    "the gimbal pivot [x, y, z] in the head frame",
-                )
-                .and_then(|n| {
-                    self.vec3(n, &mount.sub("position"), "the mount position", Dim::LENGTH)
-                });
+                .required(&mount, "position", "the gimbal pivot [x, y, z] in the head frame")
+                .and_then(|n| self.vec3(n, &mount.sub("position"), "the mount position", Dim::LENGTH));
             let rot = match mount.get("rotation") {
                 Some(n) => self.rotation(n, &mount.sub("rotation"), "the mount rotation"),
                 None => Some(Mat3::identity()),
@@ -1423,30 +1109,17 @@ impl<'a> Cx<'a> {
             let gdamp = self.damping(&gm, JointKind::Revolute);
             let sdamp = self.damping(&sm, JointKind::Revolute);
             let glim = self.limits(&gm, JointKind::Revolute);
-            let speed = sm
-                .get("speed")
-                .and_then(|n| self.speed(n, &sm.sub("speed")));
+            let speed = sm.get("speed").and_then(|n| self.speed(n, &sm.sub("speed")));
             let cage = self
                 .required(&m, "cage", "the cage (gimbal) body")
-                .and_then(|n| {
-                    self.map(
-                        n,
-                        &m.sub("cage"),
-                        "the cage",
-                        &["mass", "com", "inertia", "axes"],
-                    )
-                });
+                .and_then(|n| self.map(n, &m.sub("cage"), "the cage", &["mass", "com", "inertia", "axes"]));
             let wheel = self
                 .required(&m, "wheel", "the wheel (rotor) body")
-                .and_then(|n| {
-                    self.map(n, &m.sub("wheel"), "the wheel", &["mass", "com", "inertia"])
-                });
+                .and_then(|n| self.map(n, &m.sub("wheel"), "the wheel", &["mass", "com", "inertia"]));
             let (Some(cage), Some(wheel)) = (cage, wheel) else {
                 continue;
             };
-            let cmass = self
-                .required(&cage, "mass", "the cage mass")
-                .and_then(|n| self.mass(n, &cage.sub("mass")));
+            let cmass = self.required(&cage, "mass", "the cage mass").and_then(|n| self.mass(n, &cage.sub("mass")));
             let ccom = match cage.get("com") {
                 Some(n) => self.vec3(n, &cage.sub("com"), "the cage COM", Dim::LENGTH),
                 None => Some(vzero()),
@@ -1458,16 +1131,9 @@ impl<'a> Cx<'a> {
                 Some(n) => self.rotation(n, &cage.sub("axes"), "the cage's principal axes"),
                 None => Some(Mat3::identity()),
             };
-            let wmass = self
-                .required(&wheel, "mass", "the wheel mass")
-                .and_then(|n| self.mass(n, &wheel.sub("mass")));
+            let wmass = self.required(&wheel, "mass", "the wheel mass").and_then(|n| self.mass(n, &wheel.sub("mass")));
             let wcom = match wheel.get("com") {
-                Some(n) => self.vec3(
-                    n,
-                    &wheel.sub("com"),
-                    "the wheel COM (on the spin axis)",
-                    Dim::LENGTH,
-                ),
+                Some(n) => self.vec3(n, &wheel.sub("com"), "the wheel COM (on the spin axis)", Dim::LENGTH),
                 None => Some(vzero()),
             };
             let win = self
@@ -1478,15 +1144,8 @@ impl<'a> Cx<'a> {
             else {
                 continue;
             };
-            let (
-                Some(cmass),
-                Some(ccom),
-                Some(cin),
-                Some(caxes),
-                Some(wmass),
-                Some(wcom),
-                Some(win),
-            ) = (cmass, ccom, cin, caxes, wmass, wcom, win)
+            let (Some(cmass), Some(ccom), Some(cin), Some(caxes), Some(wmass), Some(wcom), Some(win)) =
+                (cmass, ccom, cin, caxes, wmass, wcom, win)
             else {
                 continue;
             };
@@ -1512,47 +1171,26 @@ impl<'a> Cx<'a> {
             if rot != Mat3::identity() {
                 steps.push(Step::Rotate(rot));
             }
-            steps.push(Step::Joint {
-                coord: ga,
-                axis: gaxis,
-            });
-            frames.push(Frame {
-                name: format!("{name}.cage"),
-                parent: Some(0),
-                steps,
-            });
+            steps.push(Step::Joint { coord: ga, axis: gaxis });
+            frames.push(Frame { name: format!("{name}.cage"), parent: Some(0), steps });
             let cage_frame = frames.len() - 1;
             frames.push(Frame {
                 name: format!("{name}.wheel"),
                 parent: Some(cage_frame),
-                steps: vec![
-                    Step::Translate(wcom),
-                    Step::Joint {
-                        coord: sa,
-                        axis: saxis,
-                    },
-                ],
+                steps: vec![Step::Translate(wcom), Step::Joint { coord: sa, axis: saxis }],
             });
             let wheel_frame = frames.len() - 1;
             bodies.push(Body {
                 name: format!("{name}.cage"),
                 mass: cmass,
                 inertia: cin,
-                placement: Placement::Tree {
-                    frame: cage_frame,
-                    com: ccom,
-                    axes: caxes,
-                },
+                placement: Placement::Tree { frame: cage_frame, com: ccom, axes: caxes },
             });
             bodies.push(Body {
                 name: format!("{name}.wheel"),
                 mass: wmass,
                 inertia: win,
-                placement: Placement::Tree {
-                    frame: wheel_frame,
-                    com: vzero(),
-                    axes: Mat3::identity(),
-                },
+                placement: Placement::Tree { frame: wheel_frame, com: vzero(), axes: Mat3::identity() },
             });
             gyros.push(Gyroscope {
                 name,
@@ -1585,10 +1223,7 @@ impl<'a> Cx<'a> {
                                 self.err(
                                     u.loc,
                                     &m.sub("unit"),
-                                    format!(
-                                        "`{s}` is a unit of {}, not of angular speed",
-                                        unit.dim.name()
-                                    ),
+                                    format!("`{s}` is a unit of {}, not of angular speed", unit.dim.name()),
                                 )
                                 .help = Some("use rpm or rad/s".into());
                                 return None;
@@ -1610,14 +1245,7 @@ impl<'a> Cx<'a> {
         }
     }
 
-    fn gyro_geometry_warnings(
-        &mut self,
-        sm: &MapView,
-        g: &[Q; 3],
-        s: &[Q; 3],
-        win: &[Poly; 3],
-        wheel: &MapView,
-    ) {
+    fn gyro_geometry_warnings(&mut self, sm: &MapView, g: &[Q; 3], s: &[Q; 3], win: &[Poly; 3], wheel: &MapView) {
         let d = &(&(&g[0] * &s[0]) + &(&g[1] * &s[1])) + &(&g[2] * &s[2]);
         let sloc = sm.get("axis").map_or(sm.node.loc, |n| n.loc);
         if d.abs().is_one() {
@@ -1640,29 +1268,17 @@ impl<'a> Cx<'a> {
     // ----- the DH form -----
 
     #[allow(clippy::type_complexity)]
-    fn read_dh_form(
-        &mut self,
-        top: &MapView,
-    ) -> Option<(Vec<Coordinate>, Vec<Frame>, Vec<Body>, Vec<Gyroscope>)> {
+    fn read_dh_form(&mut self, top: &MapView) -> Option<(Vec<Coordinate>, Vec<Frame>, Vec<Body>, Vec<Gyroscope>)> {
         let cn = self.required(top, "coordinates", "the generalised coordinates")?;
         let Value::Seq(items) = &cn.value else {
             let found = cn.value.describe();
-            self.err(
-                cn.loc,
-                "coordinates",
-                format!("expected a list of coordinates, found {found}"),
-            );
+            self.err(cn.loc, "coordinates", format!("expected a list of coordinates, found {found}"));
             return None;
         };
         let mut coord_maps = Vec::new();
         for (i, it) in items.iter().enumerate() {
             let p = index("coordinates", i);
-            let Some(m) = self.map(
-                it,
-                &p,
-                "a coordinate",
-                &["name", "type", "damping", "limits"],
-            ) else {
+            let Some(m) = self.map(it, &p, "a coordinate", &["name", "type", "damping", "limits"]) else {
                 continue;
             };
             let kind = match m.get("type") {
@@ -1671,12 +1287,8 @@ impl<'a> Cx<'a> {
                     Some("revolute") => JointKind::Revolute,
                     Some("prismatic") => JointKind::Prismatic,
                     Some(other) => {
-                        self.err(
-                            t.loc,
-                            &m.sub("type"),
-                            format!("unknown joint type `{other}`"),
-                        )
-                        .help = Some("use `revolute` or `prismatic`".into());
+                        self.err(t.loc, &m.sub("type"), format!("unknown joint type `{other}`")).help =
+                            Some("use `revolute` or `prismatic`".into());
                         continue;
                     }
                     None => continue,
@@ -1706,11 +1318,7 @@ impl<'a> Cx<'a> {
         let bn = self.required(top, "bodies", "the bodies with their DH chains")?;
         let Value::Seq(bitems) = &bn.value else {
             let found = bn.value.describe();
-            self.err(
-                bn.loc,
-                "bodies",
-                format!("expected a list of bodies, found {found}"),
-            );
+            self.err(bn.loc, "bodies", format!("expected a list of bodies, found {found}"));
             return None;
         };
         let mut bodies = Vec::new();
@@ -1718,12 +1326,7 @@ impl<'a> Cx<'a> {
         let mut moved = vec![false; self.coords.len()];
         for (i, it) in bitems.iter().enumerate() {
             let p = index("bodies", i);
-            let Some(m) = self.map(
-                it,
-                &p,
-                "a body",
-                &["name", "mass", "inertia", "base", "dh", "to_body"],
-            ) else {
+            let Some(m) = self.map(it, &p, "a body", &["name", "mass", "inertia", "base", "dh", "to_body"]) else {
                 continue;
             };
             let name = match m.get("name") {
@@ -1733,20 +1336,13 @@ impl<'a> Cx<'a> {
             let Some(name) = name else { continue };
             if let Some(first) = names.get(&name) {
                 let loc = m.get("name").map_or(m.node.loc, |n| n.loc);
-                self.err(
-                    loc,
-                    &m.sub("name"),
-                    format!("body name `{name}` is already used at `{first}`"),
-                );
+                self.err(loc, &m.sub("name"), format!("body name `{name}` is already used at `{first}`"));
                 continue;
             }
             names.insert(name.clone(), p.clone());
-            let mass = self
-                .required(&m, "mass", "the body's mass")
-                .and_then(|n| self.mass(n, &m.sub("mass")));
-            let inertia = self
-                .required(&m, "inertia", "the principal moments")
-                .and_then(|n| self.inertia(n, &m.sub("inertia")));
+            let mass = self.required(&m, "mass", "the body's mass").and_then(|n| self.mass(n, &m.sub("mass")));
+            let inertia =
+                self.required(&m, "inertia", "the principal moments").and_then(|n| self.inertia(n, &m.sub("inertia")));
             let base = match m.get("base") {
                 None => Some(Transform::identity()),
                 Some(n) => self.base(n, &m.sub("base")),
@@ -1769,11 +1365,7 @@ impl<'a> Cx<'a> {
                     name,
                     mass,
                     inertia,
-                    placement: Placement::Dh(DhChainSpec {
-                        base,
-                        rows,
-                        to_body,
-                    }),
+                    placement: Placement::Dh(DhChainSpec { base, rows, to_body }),
                 });
             }
         }
@@ -1781,27 +1373,15 @@ impl<'a> Cx<'a> {
             if !moved[*ci] {
                 let loc = m.get("name").map_or(m.node.loc, |n| n.loc);
                 let nm = self.coords[*ci].name.clone();
-                self.err(
-                    loc,
-                    &m.sub("name"),
-                    format!("coordinate `{nm}` does not appear in any body's DH rows"),
-                )
-                .help = Some(
-                    "use it as `theta` (revolute) or in `d` (prismatic) of a row, or remove it"
-                        .into(),
-                );
+                self.err(loc, &m.sub("name"), format!("coordinate `{nm}` does not appear in any body's DH rows"))
+                    .help = Some("use it as `theta` (revolute) or in `d` (prismatic) of a row, or remove it".into());
             }
         }
         Some((coords, Vec::new(), bodies, Vec::new()))
     }
 
     fn base(&mut self, node: &Node, path: &str) -> Option<Transform> {
-        let m = self.map(
-            node,
-            path,
-            "the chain's base transform",
-            &["rotation", "position"],
-        )?;
+        let m = self.map(node, path, "the chain's base transform", &["rotation", "position"])?;
         let rot = match m.get("rotation") {
             Some(n) => self.rotation(n, &m.sub("rotation"), "the base rotation R_0^N")?,
             None => Mat3::identity(),
@@ -1816,11 +1396,7 @@ impl<'a> Cx<'a> {
     fn dh_rows(&mut self, node: &Node, path: &str, moved: &mut [bool]) -> Option<Vec<DhRow>> {
         let Value::Seq(items) = &node.value else {
             let found = node.value.describe();
-            self.err(
-                node.loc,
-                path,
-                format!("expected a list of DH rows {{theta, d, a, alpha}}, found {found}"),
-            );
+            self.err(node.loc, path, format!("expected a list of DH rows {{theta, d, a, alpha}}, found {found}"));
             return None;
         };
         let mut rows = Vec::new();
@@ -1832,39 +1408,11 @@ impl<'a> Cx<'a> {
                 ok = false;
                 continue;
             };
-            let zero = Node {
-                value: Value::Num {
-                    text: "0".into(),
-                    value: 0.0,
-                },
-                loc: m.node.loc,
-            };
-            let theta = self.angle(
-                m.get("theta").unwrap_or(&zero),
-                &m.sub("theta"),
-                "theta",
-                true,
-            );
-            let d = self.scalar(
-                m.get("d").unwrap_or(&zero),
-                &m.sub("d"),
-                "d",
-                Dim::LENGTH,
-                true,
-            );
-            let a = self.scalar(
-                m.get("a").unwrap_or(&zero),
-                &m.sub("a"),
-                "a",
-                Dim::LENGTH,
-                false,
-            );
-            let alpha = self.angle(
-                m.get("alpha").unwrap_or(&zero),
-                &m.sub("alpha"),
-                "alpha",
-                false,
-            );
+            let zero = Node { value: Value::Num { text: "0".into(), value: 0.0 }, loc: m.node.loc };
+            let theta = self.angle(m.get("theta").unwrap_or(&zero), &m.sub("theta"), "theta", true);
+            let d = self.scalar(m.get("d").unwrap_or(&zero), &m.sub("d"), "d", Dim::LENGTH, true);
+            let a = self.scalar(m.get("a").unwrap_or(&zero), &m.sub("a"), "a", Dim::LENGTH, false);
+            let alpha = self.angle(m.get("alpha").unwrap_or(&zero), &m.sub("alpha"), "alpha", false);
             let (Some(theta), Some(d), Some(a), Some(alpha)) = (theta, d, a, alpha) else {
                 ok = false;
                 continue;
@@ -1899,34 +1447,20 @@ impl<'a> Cx<'a> {
                 }
             }
             if joints.len() > 1 {
-                self.err(
-                    m.node.loc,
-                    &p,
-                    "a DH row can carry at most one joint variable",
-                );
+                self.err(m.node.loc, &p, "a DH row can carry at most one joint variable");
                 ok = false;
                 continue;
             }
             if let Some((c, _, _)) = joints.first() {
                 if seen.contains(c) {
                     let nm = self.coords[*c].name.clone();
-                    self.err(
-                        m.node.loc,
-                        &p,
-                        format!("coordinate `{nm}` appears in two rows of the same chain"),
-                    );
+                    self.err(m.node.loc, &p, format!("coordinate `{nm}` appears in two rows of the same chain"));
                     ok = false;
                 }
                 seen.push(*c);
                 moved[*c] = true;
             }
-            rows.push(DhRow {
-                theta,
-                d,
-                a,
-                alpha,
-                joint: joints.first().copied(),
-            });
+            rows.push(DhRow { theta, d, a, alpha, joint: joints.first().copied() });
         }
         ok.then_some(rows)
     }
@@ -1994,25 +1528,24 @@ impl<'a> Cx<'a> {
                             self.err(
                                 p.loc,
                                 &p.path,
-                                format!(
-                                    "parameter `{}` is used as an angle but has unit `{text}`",
-                                    p.name
-                                ),
+                                format!("parameter `{}` is used as an angle but has unit `{text}`", p.name),
                             )
                             .help = Some("use `deg` or `rad`".into());
                             ok = false;
                         }
                     } else if let Some(d) = dim {
                         if u.dim != d {
-                            let (ul, up) = scalar_dims
-                                .first()
-                                .map_or((0, String::new()), |s| (s.1.line, s.2.clone()));
-                            self.err(p.loc, &p.path, format!(
-                                "parameter `{}` has unit `{text}` ({}) but is used as a {} at `{up}` (line {ul})",
-                                p.name,
-                                u.dim.name(),
-                                d.name()
-                            ))
+                            let (ul, up) = scalar_dims.first().map_or((0, String::new()), |s| (s.1.line, s.2.clone()));
+                            self.err(
+                                p.loc,
+                                &p.path,
+                                format!(
+                                    "parameter `{}` has unit `{text}` ({}) but is used as a {} at `{up}` (line {ul})",
+                                    p.name,
+                                    u.dim.name(),
+                                    d.name()
+                                ),
+                            )
                             .help = Some(format!("give it a unit of {} such as `{}`", d.name(), d));
                             ok = false;
                         }
@@ -2054,19 +1587,11 @@ impl<'a> Cx<'a> {
                 },
             };
             if !si.is_finite() {
-                self.err(
-                    p.loc,
-                    &p.path,
-                    format!("parameter `{}` is not finite in SI units", p.name),
-                );
+                self.err(p.loc, &p.path, format!("parameter `{}` is not finite in SI units", p.name));
                 ok = false;
             }
             if p.uses.is_empty() {
-                self.warn(
-                    p.loc,
-                    &p.path,
-                    format!("parameter `{}` is never used", p.name),
-                );
+                self.warn(p.loc, &p.path, format!("parameter `{}` is never used", p.name));
             }
             out.push(Param {
                 name: p.name.clone(),
@@ -2098,51 +1623,33 @@ impl<'a> Cx<'a> {
                 .filter(|v| v.kind() == VarKind::Param)
                 .map(|v| format!("`{}`", params[v.index()].name))
                 .collect();
-            if ns.is_empty() {
-                String::new()
-            } else {
-                format!(" (from {})", ns.join(", "))
-            }
+            if ns.is_empty() { String::new() } else { format!(" (from {})", ns.join(", ")) }
         };
         for c in checks {
             match c {
-                Check::Positive {
-                    what,
-                    poly,
-                    loc,
-                    path,
-                } => {
+                Check::Positive { what, poly, loc, path } => {
                     let v = poly.eval(&value);
-                    if !(v > 0.0) {
-                        self.err(
-                            loc,
-                            &path,
-                            format!("{what} must be positive, found {v}{} (SI)", names(&poly)),
-                        );
+                    if v.is_nan() || v <= 0.0 {
+                        self.err(loc, &path, format!("{what} must be positive, found {v}{} (SI)", names(&poly)));
                     }
                 }
-                Check::NonNegative {
-                    what,
-                    poly,
-                    loc,
-                    path,
-                } => {
+                Check::NonNegative { what, poly, loc, path } => {
                     let v = poly.eval(&value);
                     if v < 0.0 || !v.is_finite() {
-                        self.err(
-                            loc,
-                            &path,
-                            format!(
-                                "{what} must not be negative, found {v}{} (SI)",
-                                names(&poly)
-                            ),
-                        );
+                        self.err(loc, &path, format!("{what} must not be negative, found {v}{} (SI)", names(&poly)));
                     }
                 }
                 Check::Inertia { polys, loc, path } => {
                     let v: Vec<f64> = polys.iter().map(|p| p.eval(&value)).collect();
                     if v.iter().any(|x| *x < 0.0 || !x.is_finite()) {
-                        self.err(loc, &path, format!("principal moments of inertia must not be negative, found [{}, {}, {}] kg m^2", v[0], v[1], v[2]));
+                        self.err(
+                            loc,
+                            &path,
+                            format!(
+                                "principal moments of inertia must not be negative, found [{}, {}, {}] kg m^2",
+                                v[0], v[1], v[2]
+                            ),
+                        );
                     } else {
                         let tol = 1e-12 * (v[0] + v[1] + v[2]);
                         for i in 0..3 {
@@ -2174,10 +1681,7 @@ struct ExprSrc {
 }
 
 fn list(keys: &[&str]) -> String {
-    keys.iter()
-        .map(|k| format!("`{k}`"))
-        .collect::<Vec<_>>()
-        .join(", ")
+    keys.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")
 }
 
 /// Exact square root of a non-negative rational, when it is rational.
@@ -2187,11 +1691,7 @@ fn rational_sqrt(q: &Q) -> Option<Q> {
     }
     let (n, d) = (q.numer(), q.denom());
     let (rn, rd) = (n.sqrt(), d.sqrt());
-    if &rn * &rn == n && &rd * &rd == d {
-        Q::from_bigints(rn, rd)
-    } else {
-        None
-    }
+    if &rn * &rn == n && &rd * &rd == d { Q::from_bigints(rn, rd) } else { None }
 }
 
 #[cfg(test)]
@@ -2224,18 +1724,10 @@ head:
     #[test]
     fn unknown_key_gets_suggestion_and_location() {
         let e = parse(&MINIMAL.replace("inertia: [I", "intertia: [I")).unwrap_err();
-        let d = e
-            .errors()
-            .find(|d| d.message.contains("unknown key"))
-            .unwrap();
+        let d = e.errors().find(|d| d.message.contains("unknown key")).unwrap();
         assert_eq!(d.path, "head.intertia");
         assert_eq!(d.line, 8);
-        assert!(
-            d.help
-                .as_deref()
-                .unwrap()
-                .contains("did you mean `inertia`")
-        );
+        assert!(d.help.as_deref().unwrap().contains("did you mean `inertia`"));
     }
 
     #[test]
@@ -2266,10 +1758,6 @@ head:
         let e = parse(&MINIMAL.replace("mass: m", "mass: m_typo")).unwrap_err();
         assert!(e.to_string().contains("unknown name `m_typo`"), "{e}");
         let e = parse(&MINIMAL.replace("com: [0, 0, l]", "com: [0, 0, m]")).unwrap_err();
-        assert!(
-            e.to_string()
-                .contains("used as a length here but as a mass"),
-            "{e}"
-        );
+        assert!(e.to_string().contains("used as a length here but as a mass"), "{e}");
     }
 }

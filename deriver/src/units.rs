@@ -39,21 +39,13 @@ impl Dim {
     pub const RATE: Dim = Dim { m: 0, l: 0, t: -1 };
 
     /// Product of dimensions.
-    pub fn mul(self, o: Dim) -> Dim {
-        Dim {
-            m: self.m + o.m,
-            l: self.l + o.l,
-            t: self.t + o.t,
-        }
+    pub fn times(self, o: Dim) -> Dim {
+        Dim { m: self.m + o.m, l: self.l + o.l, t: self.t + o.t }
     }
 
     /// Integer power.
     pub fn pow(self, k: i8) -> Dim {
-        Dim {
-            m: self.m * k,
-            l: self.l * k,
-            t: self.t * k,
-        }
+        Dim { m: self.m * k, l: self.l * k, t: self.t * k }
     }
 
     /// A readable name: `mass`, `length`, `moment of inertia`, or the SI unit.
@@ -83,11 +75,7 @@ impl fmt::Display for Dim {
                 e => parts.push(format!("{sym}^{e}")),
             }
         }
-        if parts.is_empty() {
-            write!(f, "1")
-        } else {
-            write!(f, "{}", parts.join(" "))
-        }
+        if parts.is_empty() { write!(f, "1") } else { write!(f, "{}", parts.join(" ")) }
     }
 }
 
@@ -106,12 +94,7 @@ pub struct UnitSystem {
 
 impl Default for UnitSystem {
     fn default() -> Self {
-        UnitSystem {
-            length: Q::ONE,
-            mass: Q::ONE,
-            degrees: false,
-            names: ("m".into(), "kg".into(), "rad".into()),
-        }
+        UnitSystem { length: Q::ONE, mass: Q::ONE, degrees: false, names: ("m".into(), "kg".into(), "rad".into()) }
     }
 }
 
@@ -161,27 +144,15 @@ pub struct Unit {
 }
 
 /// The unit atoms understood in explicit units.
-pub const UNIT_ATOMS: &[&str] = &[
-    "kg", "g", "m", "cm", "mm", "s", "ms", "min", "N", "rad", "deg", "rev", "rpm", "1",
-];
+pub const UNIT_ATOMS: &[&str] = &["kg", "g", "m", "cm", "mm", "s", "ms", "min", "N", "rad", "deg", "rev", "rpm", "1"];
 
 fn atom(name: &str) -> Option<Unit> {
     let r = |n: i64, d: i64| Q::new(n, d);
     let u = |exact: Option<Q>, dim: Dim| {
         let scale = exact.as_ref().map_or(1.0, Q::to_f64);
-        Unit {
-            exact,
-            scale,
-            dim,
-            angular: false,
-        }
+        Unit { exact, scale, dim, angular: false }
     };
-    let ang = |scale: f64, dim: Dim| Unit {
-        exact: None,
-        scale,
-        dim,
-        angular: true,
-    };
+    let ang = |scale: f64, dim: Dim| Unit { exact: None, scale, dim, angular: true };
     Some(match name {
         "1" => u(Some(Q::ONE), Dim::NONE),
         "kg" => u(Some(Q::ONE), Dim::MASS),
@@ -193,12 +164,7 @@ fn atom(name: &str) -> Option<Unit> {
         "ms" => u(r(1, 1000), Dim { m: 0, l: 0, t: 1 }),
         "min" => u(Some(Q::int(60)), Dim { m: 0, l: 0, t: 1 }),
         "N" => u(Some(Q::ONE), Dim { m: 1, l: 1, t: -2 }),
-        "rad" => Unit {
-            exact: Some(Q::ONE),
-            scale: 1.0,
-            dim: Dim::NONE,
-            angular: true,
-        },
+        "rad" => Unit { exact: Some(Q::ONE), scale: 1.0, dim: Dim::NONE, angular: true },
         "deg" => ang(std::f64::consts::PI / 180.0, Dim::NONE),
         "rev" => ang(2.0 * std::f64::consts::PI, Dim::NONE),
         "rpm" => ang(2.0 * std::f64::consts::PI / 60.0, Dim::RATE),
@@ -214,12 +180,7 @@ pub fn parse_unit(text: &str) -> Result<Unit, String> {
     if text.is_empty() {
         return Err("empty unit".into());
     }
-    let mut total = Unit {
-        exact: Some(Q::ONE),
-        scale: 1.0,
-        dim: Dim::NONE,
-        angular: false,
-    };
+    let mut total = Unit { exact: Some(Q::ONE), scale: 1.0, dim: Dim::NONE, angular: false };
     let mut denom = false;
     let spaced = text.replace('/', " / ").replace('*', " ");
     for tok in spaced.split_whitespace() {
@@ -231,11 +192,7 @@ pub fn parse_unit(text: &str) -> Result<Unit, String> {
             continue;
         }
         let (name, pow) = match tok.split_once('^') {
-            Some((n, p)) => (
-                n,
-                p.parse::<i8>()
-                    .map_err(|_| format!("bad power `{p}` in unit `{text}`"))?,
-            ),
+            Some((n, p)) => (n, p.parse::<i8>().map_err(|_| format!("bad power `{p}` in unit `{text}`"))?),
             None => (tok, 1),
         };
         if !(-9..=9).contains(&pow) {
@@ -245,13 +202,10 @@ pub fn parse_unit(text: &str) -> Result<Unit, String> {
             let hint = crate::diag::suggest(name, UNIT_ATOMS.iter().copied())
                 .map(|s| format!(" (did you mean `{s}`?)"))
                 .unwrap_or_default();
-            format!(
-                "unknown unit `{name}` in `{text}`{hint}; known units: {}",
-                UNIT_ATOMS.join(", ")
-            )
+            format!("unknown unit `{name}` in `{text}`{hint}; known units: {}", UNIT_ATOMS.join(", "))
         })?;
         let p = if denom { -pow } else { pow };
-        total.dim = total.dim.mul(a.dim.pow(p));
+        total.dim = total.dim.times(a.dim.pow(p));
         total.scale *= a.scale.powi(p as i32);
         total.exact = match (total.exact, a.exact) {
             (Some(x), Some(y)) => y.powi(p as i32).map(|yp| &x * &yp),
@@ -278,16 +232,12 @@ mod tests {
         assert!(b.angular);
         let rpm = parse_unit("rpm").unwrap();
         assert_eq!(rpm.dim, Dim::RATE);
-        assert!((rpm.scale * 11400.0 - 1193.805_208_364_121_3).abs() < 1e-9);
+        assert!((rpm.scale * 11400.0 - 1_193.805_208_364_121_3).abs() < 1e-9);
     }
 
     #[test]
     fn unit_errors_are_clear() {
-        assert!(
-            parse_unit("furlong")
-                .unwrap_err()
-                .contains("unknown unit `furlong`")
-        );
+        assert!(parse_unit("furlong").unwrap_err().contains("unknown unit `furlong`"));
         assert!(parse_unit("gm").unwrap_err().contains("did you mean"));
         assert!(parse_unit("m/s/s").unwrap_err().contains("more than one"));
         assert!(parse_unit("m^x").unwrap_err().contains("bad power"));

@@ -86,11 +86,7 @@ impl Value {
     pub fn describe(&self) -> String {
         match self {
             Value::Map(_) => "a mapping".into(),
-            Value::Seq(v) => format!(
-                "a list of {} item{}",
-                v.len(),
-                if v.len() == 1 { "" } else { "s" }
-            ),
+            Value::Seq(v) => format!("a list of {} item{}", v.len(), if v.len() == 1 { "" } else { "s" }),
             Value::Str(s) => format!("the text `{}`", truncate(s, 40)),
             Value::Num { text, .. } => format!("the number {}", truncate(text, 40)),
             Value::Bool(b) => format!("`{b}`"),
@@ -100,11 +96,7 @@ impl Value {
 }
 
 fn truncate(s: &str, n: usize) -> String {
-    if s.chars().count() <= n {
-        s.to_string()
-    } else {
-        format!("{}…", s.chars().take(n).collect::<String>())
-    }
+    if s.chars().count() <= n { s.to_string() } else { format!("{}…", s.chars().take(n).collect::<String>()) }
 }
 
 /// What serde-saphyr hands us: the same tree with serde-saphyr's spans.
@@ -185,12 +177,7 @@ fn loc_of(l: &serde_saphyr::Location) -> Loc {
         (Some(s), Some(n)) => (s as usize, n as usize),
         _ => (0, 0),
     };
-    Loc {
-        line: l.line() as u32,
-        column: l.column() as u32,
-        start,
-        len,
-    }
+    Loc { line: l.line() as u32, column: l.column() as u32, start, len }
 }
 
 fn convert(src: &str, raw: Spanned<Raw>) -> Node {
@@ -200,41 +187,22 @@ fn convert(src: &str, raw: Spanned<Raw>) -> Node {
         Raw::Map(entries) => Value::Map(
             entries
                 .into_iter()
-                .map(|(k, v)| {
-                    (
-                        Key {
-                            name: k.value,
-                            loc: loc_of(&k.referenced),
-                        },
-                        convert(src, v),
-                    )
-                })
+                .map(|(k, v)| (Key { name: k.value, loc: loc_of(&k.referenced) }, convert(src, v)))
                 .collect(),
         ),
         Raw::Seq(items) => Value::Seq(items.into_iter().map(|v| convert(src, v)).collect()),
         Raw::Str(s) => Value::Str(s),
         Raw::Bool(b) => Value::Bool(b),
         Raw::Null => Value::Null,
-        Raw::Float(v) => Value::Num {
-            text: text_at(&loc).unwrap_or_else(|| format!("{v:?}")),
-            value: v,
-        },
-        Raw::Int(v) => Value::Num {
-            text: text_at(&loc).unwrap_or_else(|| v.to_string()),
-            value: v as f64,
-        },
+        Raw::Float(v) => Value::Num { text: text_at(&loc).unwrap_or_else(|| format!("{v:?}")), value: v },
+        Raw::Int(v) => Value::Num { text: text_at(&loc).unwrap_or_else(|| v.to_string()), value: v as f64 },
     };
     Node { value, loc }
 }
 
 /// Parses YAML source into a located tree, enforcing `limits`.
 pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> {
-    let whole = Loc {
-        line: 1,
-        column: 1,
-        start: 0,
-        len: 0,
-    };
+    let whole = Loc { line: 1, column: 1, start: 0, len: 0 };
     if src.len() > limits.max_spec_bytes {
         return Err(SpecError::single(
             Diagnostic::error(
@@ -252,13 +220,8 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
     }
     if src.trim().is_empty() {
         return Err(SpecError::single(
-            Diagnostic::error(
-                file,
-                whole,
-                "",
-                "the file is empty: expected a YAML mapping describing a layout",
-            )
-            .with_help("start from specs/single_gyro.yaml and docs/spec.md"),
+            Diagnostic::error(file, whole, "", "the file is empty: expected a YAML mapping describing a layout")
+                .with_help("start from specs/single_gyro.yaml and docs/spec.md"),
         ));
     }
     let options = serde_saphyr::options! {
@@ -295,10 +258,7 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
                     limits.max_yaml_nodes, limits.max_yaml_depth, limits.max_yaml_aliases
                 ))
             } else if reason.contains("duplicate mapping key") {
-                Some(
-                    "each key may appear only once in a mapping; remove or rename the repeated one"
-                        .into(),
-                )
+                Some("each key may appear only once in a mapping; remove or rename the repeated one".into())
             } else {
                 None
             };
@@ -319,9 +279,7 @@ mod tests {
     #[test]
     fn keeps_locations_and_number_text() {
         let n = parse("a: 1.50\nb: [0.1, x_G]\n", "t.yaml", &Limits::default()).unwrap();
-        let Value::Map(m) = &n.value else {
-            panic!("not a map")
-        };
+        let Value::Map(m) = &n.value else { panic!("not a map") };
         assert_eq!(m[0].0.name, "a");
         match &m[0].1.value {
             Value::Num { text, .. } => assert_eq!(text, "1.50"),

@@ -5,13 +5,17 @@
 //! equations).
 
 use gyrodyn_deriver::poly::{Poly, Var};
-use gyrodyn_deriver::{derive_file, Limits};
+use gyrodyn_deriver::{Limits, derive_file};
 use std::path::Path;
 
 #[test]
 fn total_energy_rate_equals_power_of_the_conservative_torques() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
-    let mut specs: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|x| x == "yaml")).collect();
+    let mut specs: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
     specs.sort();
     assert!(specs.len() >= 5, "expected the shipped specs in {}", dir.display());
     for spec in specs {

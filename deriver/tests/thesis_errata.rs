@@ -6,7 +6,7 @@
 
 use gyrodyn_deriver::model::Model;
 use gyrodyn_deriver::poly::{Poly, Var};
-use gyrodyn_deriver::{derive_file, Limits, Output};
+use gyrodyn_deriver::{Limits, Output, derive_file};
 use std::path::Path;
 
 struct Sym<'a>(&'a Model);
@@ -65,7 +65,11 @@ fn final_equations_4_146_differ_only_by_the_documented_errata() {
     let (m_w, i_wxx, i_wzz, g) = (x.p("m_W"), x.p("I_Wxx"), x.p("I_Wzz"), x.p("g"));
     let mgw = &m_g + &m_w;
     // Thesis constants a1..a6 (eq. 4.146).
-    let a1 = sum(&[prod(&[&m_h, &(&prod(&[&z_h, &z_h]) + &prod(&[&y_h, &y_h]))]), prod(&[&mgw, &(&prod(&[&z_g, &z_g]) + &prod(&[&y_g, &y_g]))]), i_hxx.clone()]);
+    let a1 = sum(&[
+        prod(&[&m_h, &(&prod(&[&z_h, &z_h]) + &prod(&[&y_h, &y_h]))]),
+        prod(&[&mgw, &(&prod(&[&z_g, &z_g]) + &prod(&[&y_g, &y_g]))]),
+        i_hxx.clone(),
+    ]);
     let a2 = &i_gxx + &i_wxx;
     let a3 = &i_gzz + &i_wzz;
     let a4 = prod(&[&g, &(&prod(&[&m_h, &z_h]) + &prod(&[&mgw, &z_g]))]);
@@ -85,7 +89,8 @@ fn final_equations_4_146_differ_only_by_the_documented_errata() {
         prod(&[&a5, &c_p]),
     ]);
     // tau_G, eq. 4.141 (4.146 drops the dot on phi in the last term).
-    let tau_g = sum(&[prod(&[&a6, &add]), prod(&[&a3m2, &s_a, &c_a, &pd, &pd]).neg(), prod(&[&i_wzz, &gd, &c_a, &pd]).neg()]);
+    let tau_g =
+        sum(&[prod(&[&a6, &add]), prod(&[&a3m2, &s_a, &c_a, &pd, &pd]).neg(), prod(&[&i_wzz, &gd, &c_a, &pd]).neg()]);
     // tau_W, eq. 4.145.
     let tau_w = sum(&[prod(&[&i_wzz, &s_a, &pdd]), prod(&[&i_wzz, &c_a, &pd, &ad])]);
 
@@ -94,7 +99,8 @@ fn final_equations_4_146_differ_only_by_the_documented_errata() {
     // Erratum 1: the gyroscopic coupling in tau_H carries I_Wzz, not I_Wxx.
     // Erratum 2: the thesis sets gamma_ddot = 0, dropping I_Wzz sin(alpha) gamma_ddot.
     // Damping: the thesis derives with R = 0.
-    let expect_phi = sum(&[prod(&[&(&i_wzz - &i_wxx), &c_a, &ad, &gd]), prod(&[&i_wzz, &s_a, &gdd]), prod(&[&b_phi, &pd])]);
+    let expect_phi =
+        sum(&[prod(&[&(&i_wzz - &i_wxx), &c_a, &ad, &gd]), prod(&[&i_wzz, &s_a, &gdd]), prod(&[&b_phi, &pd])]);
     assert_eq!(&tau[0] - &tau_h, expect_phi);
     assert_eq!(&tau[1] - &tau_g, prod(&[&b_alpha, &ad]));
     // Erratum 2 again: I_Wzz gamma_ddot in tau_W.

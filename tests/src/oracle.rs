@@ -57,10 +57,7 @@ pub struct Options {
 impl Default for Options {
     /// Everything on: the full `tau` of the model.
     fn default() -> Self {
-        Options {
-            gravity: true,
-            damping: true,
-        }
+        Options { gravity: true, damping: true }
     }
 }
 
@@ -92,11 +89,7 @@ struct Anchor {
 
 impl Anchor {
     fn world() -> Anchor {
-        Anchor {
-            link: None,
-            rot: M3::identity(),
-            pos: V3::zeros(),
-        }
+        Anchor { link: None, rot: M3::identity(), pos: V3::zeros() }
     }
 }
 
@@ -184,19 +177,12 @@ fn num(p: &Poly, params: &[f64], what: &dyn Fn() -> String) -> Result<f64, Strin
     if x.is_finite() {
         Ok(x)
     } else {
-        Err(format!(
-            "{} is not a finite constant (it depends on the state or on an unknown parameter)",
-            what()
-        ))
+        Err(format!("{} is not a finite constant (it depends on the state or on an unknown parameter)", what()))
     }
 }
 
 fn vec3(v: &[Poly; 3], params: &[f64], what: &dyn Fn() -> String) -> Result<V3, String> {
-    Ok(V3::new(
-        num(&v[0], params, what)?,
-        num(&v[1], params, what)?,
-        num(&v[2], params, what)?,
-    ))
+    Ok(V3::new(num(&v[0], params, what)?, num(&v[1], params, what)?, num(&v[2], params, what)?))
 }
 
 fn mat3(m: &[[Poly; 3]; 3], params: &[f64], what: &dyn Fn() -> String) -> Result<M3, String> {
@@ -223,11 +209,7 @@ fn rodrigues(u: &V3, angle: f64) -> M3 {
 impl Tree {
     fn build(model: &Model, params: &[f64]) -> Result<Tree, String> {
         if params.len() != model.params.len() {
-            return Err(format!(
-                "{} parameter values given, the model has {}",
-                params.len(),
-                model.params.len()
-            ));
+            return Err(format!("{} parameter values given, the model has {}", params.len(), model.params.len()));
         }
         let n = model.coords.len();
         let mut links: Vec<Link> = Vec::new();
@@ -252,9 +234,7 @@ impl Tree {
             let com = vec3(com, params, &|| format!("the COM of `{}`", b.name))?;
             let axes = mat3(&axes.0, params, &|| format!("the axes of `{}`", b.name))?;
             let mass = num(&b.mass, params, &|| format!("the mass of `{}`", b.name))?;
-            let inertia = vec3(&b.inertia, params, &|| {
-                format!("the inertia of `{}`", b.name)
-            })?;
+            let inertia = vec3(&b.inertia, params, &|| format!("the inertia of `{}`", b.name))?;
             bodies.push(RigidBody {
                 link: end.link,
                 com: end.pos + end.rot * com,
@@ -272,23 +252,13 @@ impl Tree {
                 None => Ok(0.0),
             })
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Tree {
-            links,
-            bodies,
-            gravity,
-            damping,
-            n,
-        })
+        Ok(Tree { links, bodies, gravity, damping, n })
     }
 
     fn check_state(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<(), String> {
         for (name, x) in [("q", q), ("qd", qd), ("qdd", qdd)] {
             if x.len() != self.n {
-                return Err(format!(
-                    "{name} has {} entries, the model has {} coordinates",
-                    x.len(),
-                    self.n
-                ));
+                return Err(format!("{name} has {} entries, the model has {} coordinates", x.len(), self.n));
             }
         }
         Ok(())
@@ -364,19 +334,9 @@ impl Tree {
         }
     }
 
-    fn inverse_dynamics(
-        &self,
-        q: &[f64],
-        qd: &[f64],
-        qdd: &[f64],
-        opts: Options,
-    ) -> Result<Vec<f64>, String> {
+    fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64], opts: Options) -> Result<Vec<f64>, String> {
         self.check_state(q, qd, qdd)?;
-        let base = if opts.gravity {
-            -self.gravity
-        } else {
-            V3::zeros()
-        };
+        let base = if opts.gravity { -self.gravity } else { V3::zeros() };
         let motion = self.outward(q, qd, qdd, opts.gravity);
         // Wrench of each link about its origin, in its own axes.
         let mut force = vec![V3::zeros(); self.links.len()];
@@ -427,18 +387,13 @@ fn resolve_frame(
         return Ok(a.clone());
     }
     if visiting.contains(&f) {
-        return Err(format!(
-            "frame `{}` is its own ancestor",
-            model.frames[f].name
-        ));
+        return Err(format!("frame `{}` is its own ancestor", model.frames[f].name));
     }
     visiting.push(f);
     let frame = &model.frames[f];
     let mut cur = match frame.parent {
         None => Anchor::world(),
-        Some(p) if p < model.frames.len() => {
-            resolve_frame(model, params, p, ends, links, visiting)?
-        }
+        Some(p) if p < model.frames.len() => resolve_frame(model, params, p, ends, links, visiting)?,
         Some(p) => return Err(format!("frame `{}` has unknown parent {p}", frame.name)),
     };
     for (k, step) in frame.steps.iter().enumerate() {
@@ -447,30 +402,14 @@ fn resolve_frame(
             Step::Translate(v) => cur.pos += cur.rot * vec3(v, params, &what)?,
             Step::Rotate(m) => cur.rot *= mat3(&m.0, params, &what)?,
             Step::Joint { coord, axis } => {
-                let c = model
-                    .coords
-                    .get(*coord)
-                    .ok_or_else(|| format!("{} uses unknown coordinate {coord}", what()))?;
+                let c =
+                    model.coords.get(*coord).ok_or_else(|| format!("{} uses unknown coordinate {coord}", what()))?;
                 let axis = V3::new(axis[0].to_f64(), axis[1].to_f64(), axis[2].to_f64());
                 if (axis.norm() - 1.0).abs() > 1e-12 {
-                    return Err(format!(
-                        "{}: joint axis {axis} is not a unit vector",
-                        what()
-                    ));
+                    return Err(format!("{}: joint axis {axis} is not a unit vector", what()));
                 }
-                links.push(Link {
-                    parent: cur.link,
-                    rot: cur.rot,
-                    pos: cur.pos,
-                    axis,
-                    coord: *coord,
-                    kind: c.kind,
-                });
-                cur = Anchor {
-                    link: Some(links.len() - 1),
-                    rot: M3::identity(),
-                    pos: V3::zeros(),
-                };
+                links.push(Link { parent: cur.link, rot: cur.rot, pos: cur.pos, axis, coord: *coord, kind: c.kind });
+                cur = Anchor { link: Some(links.len() - 1), rot: M3::identity(), pos: V3::zeros() };
             }
         }
     }
@@ -487,13 +426,7 @@ fn resolve_frame(
 /// `params` are SI values indexed like `model.params`; `q`, `qd`, `qdd`
 /// are indexed like `model.coords`. Fails for bodies placed by DH chains,
 /// for geometry that is not constant, and on mismatched lengths.
-pub fn inverse_dynamics(
-    model: &Model,
-    params: &[f64],
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-) -> Result<Vec<f64>, String> {
+pub fn inverse_dynamics(model: &Model, params: &[f64], q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<Vec<f64>, String> {
     inverse_dynamics_with(model, params, q, qd, qdd, Options::default())
 }
 
@@ -516,10 +449,7 @@ pub fn mass_matrix(model: &Model, params: &[f64], q: &[f64]) -> Result<Vec<Vec<f
     let tree = Tree::build(model, params)?;
     let n = tree.n;
     let zero = vec![0.0; n];
-    let opts = Options {
-        gravity: false,
-        damping: false,
-    };
+    let opts = Options { gravity: false, damping: false };
     let mut m = vec![vec![0.0; n]; n];
     for j in 0..n {
         let mut e = zero.clone();
@@ -544,8 +474,7 @@ pub fn kinetic_energy(model: &Model, params: &[f64], q: &[f64], qd: &[f64]) -> R
         .iter()
         .map(|b| {
             let bm = tree.body_motion(&motion, b, V3::zeros());
-            0.5 * b.mass * bm.v_c.norm_squared()
-                + 0.5 * bm.w_b.dot(&b.inertia.component_mul(&bm.w_b))
+            0.5 * b.mass * bm.v_c.norm_squared() + 0.5 * bm.w_b.dot(&b.inertia.component_mul(&bm.w_b))
         })
         .sum())
 }

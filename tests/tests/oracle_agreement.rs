@@ -29,12 +29,7 @@ const TOL: f64 = 1e-9;
 /// States per spec in the main comparison.
 const STATES: usize = 2000;
 /// The layouts that must be covered.
-const REQUIRED: [&str; 4] = [
-    "single_gyro.yaml",
-    "two_gyro_tilted.yaml",
-    "head3_gyro.yaml",
-    "trunk_translation.yaml",
-];
+const REQUIRED: [&str; 4] = ["single_gyro.yaml", "two_gyro_tilted.yaml", "head3_gyro.yaml", "trunk_translation.yaml"];
 
 /// SplitMix64: a tiny deterministic PRNG (no dependency, no API churn).
 struct Rng(u64);
@@ -66,9 +61,7 @@ impl Rng {
 /// A seed that depends on the spec's file name and the test, not on how
 /// many other specs there are (FNV-1a).
 fn seed(file: &str, test: u64) -> u64 {
-    file.bytes().fold(0xCBF2_9CE4_8422_2325 ^ test, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01B3)
-    })
+    file.bytes().fold(0xCBF2_9CE4_8422_2325 ^ test, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01B3))
 }
 
 /// One derived layout.
@@ -106,8 +99,8 @@ fn all_specs() -> &'static [Case] {
             .into_iter()
             .map(|path| {
                 let file = path.file_name().unwrap().to_string_lossy().into_owned();
-                let out = derive_file(&path, &Limits::default())
-                    .unwrap_or_else(|e| panic!("{file} does not derive: {e}"));
+                let out =
+                    derive_file(&path, &Limits::default()).unwrap_or_else(|e| panic!("{file} does not derive: {e}"));
                 let params = out.derivation.model.param_values();
                 Case { file, out, params }
             })
@@ -117,23 +110,14 @@ fn all_specs() -> &'static [Case] {
 
 /// True when every body of the model hangs off the frame tree.
 fn tree_placed(model: &Model) -> bool {
-    model
-        .bodies
-        .iter()
-        .all(|b| matches!(b.placement, Placement::Tree { .. }))
+    model.bodies.iter().all(|b| matches!(b.placement, Placement::Tree { .. }))
 }
 
 /// The specs the oracle can compute: all bodies tree-placed.
 fn cases() -> Vec<&'static Case> {
-    let out: Vec<&Case> = all_specs()
-        .iter()
-        .filter(|c| tree_placed(c.model()))
-        .collect();
+    let out: Vec<&Case> = all_specs().iter().filter(|c| tree_placed(c.model())).collect();
     for r in REQUIRED {
-        assert!(
-            out.iter().any(|c| c.file == r),
-            "required layout {r} is missing or not tree-placed"
-        );
+        assert!(out.iter().any(|c| c.file == r), "required layout {r} is missing or not tree-placed");
     }
     out
 }
@@ -142,11 +126,7 @@ fn cases() -> Vec<&'static Case> {
 /// qd in [-3, 3] (spin coordinates [-1500, 1500] rad/s); qdd in [-20, 20].
 fn random_state(model: &Model, rng: &mut Rng) -> State {
     let pi = std::f64::consts::PI;
-    let mut s = State {
-        q: Vec::new(),
-        qd: Vec::new(),
-        qdd: Vec::new(),
-    };
+    let mut s = State { q: Vec::new(), qd: Vec::new(), qdd: Vec::new() };
     for c in &model.coords {
         s.q.push(match c.kind {
             JointKind::Revolute => rng.uniform(-pi, pi),
@@ -203,11 +183,7 @@ fn rel_error(sym: &[f64], ora: &[f64]) -> (f64, usize) {
     let mut worst = (0.0, 0);
     for (i, (s, o)) in sym.iter().zip(ora).enumerate() {
         let den = o.abs().max(1e-6 * scale);
-        let e = if den > 0.0 {
-            (s - o).abs() / den
-        } else {
-            (s - o).abs()
-        };
+        let e = if den > 0.0 { (s - o).abs() / den } else { (s - o).abs() };
         if e > worst.0 || e.is_nan() {
             worst = (e, i);
         }
@@ -229,13 +205,7 @@ impl Worst {
     fn update(&mut self, s: &State, sym: Vec<f64>, ora: Vec<f64>) {
         let (e, i) = rel_error(&sym, &ora);
         if e > self.err || e.is_nan() || self.state.is_none() {
-            *self = Worst {
-                err: e,
-                coord: i,
-                state: Some(s.clone()),
-                sym,
-                ora,
-            };
+            *self = Worst { err: e, coord: i, state: Some(s.clone()), sym, ora };
         }
     }
 
@@ -243,13 +213,7 @@ impl Worst {
         let c = &model.coords[self.coord];
         format!(
             "coordinate {} (tau_{}): sym = {:e}, oracle = {:e}\n  state = {:?}\n  sym = {:?}\n  oracle = {:?}",
-            self.coord,
-            c.name,
-            self.sym[self.coord],
-            self.ora[self.coord],
-            self.state,
-            self.sym,
-            self.ora
+            self.coord, c.name, self.sym[self.coord], self.ora[self.coord], self.state, self.sym, self.ora
         )
     }
 }
@@ -264,7 +228,7 @@ fn symbolic_torques_match_oracle() {
         let mut worst = Worst::default();
         for _ in 0..STATES {
             let s = random_state(model, &mut rng);
-            let sym = ev.eval(&s);
+            let sym = ev.eval(&s).expect("state has the model's length");
             let ora = oracle::inverse_dynamics(model, &case.params, &s.q, &s.qd, &s.qdd)
                 .unwrap_or_else(|e| panic!("{}: {e}", case.file));
             worst.update(&s, sym, ora);
@@ -281,11 +245,7 @@ fn symbolic_torques_match_oracle() {
             failures.push(format!("{}: {}", case.file, worst.describe(model)));
         }
     }
-    assert!(
-        failures.is_empty(),
-        "engine and oracle disagree:\n{}",
-        failures.join("\n")
-    );
+    assert!(failures.is_empty(), "engine and oracle disagree:\n{}", failures.join("\n"));
 }
 
 #[test]
@@ -300,25 +260,18 @@ fn symbolic_torques_match_oracle_at_perturbed_parameters() {
             let ev = case.evaluator(&params);
             for _ in 0..100 {
                 let s = random_state(model, &mut rng);
-                let sym = ev.eval(&s);
+                let sym = ev.eval(&s).expect("state has the model's length");
                 let ora = oracle::inverse_dynamics(model, &params, &s.q, &s.qd, &s.qdd)
                     .unwrap_or_else(|e| panic!("{}: {e}", case.file));
                 worst.update(&s, sym, ora);
             }
         }
-        println!(
-            "{:<24} perturbed parameters: 2000 states  max rel error {:.3e}",
-            case.file, worst.err
-        );
+        println!("{:<24} perturbed parameters: 2000 states  max rel error {:.3e}", case.file, worst.err);
         if worst.err.is_nan() || worst.err > TOL {
             failures.push(format!("{}: {}", case.file, worst.describe(model)));
         }
     }
-    assert!(
-        failures.is_empty(),
-        "engine and oracle disagree:\n{}",
-        failures.join("\n")
-    );
+    assert!(failures.is_empty(), "engine and oracle disagree:\n{}", failures.join("\n"));
 }
 
 /// The engine's mass matrix, column `j` = `(tau(q, 0, k e_j) - tau(q, 0, 0)) / k`,
@@ -335,11 +288,7 @@ fn symbolic_mass_matrix_matches_oracle() {
         for _ in 0..300 {
             let s = random_state(model, &mut rng);
             let zero = vec![0.0; n];
-            let base = ev.eval(&State {
-                q: s.q.clone(),
-                qd: zero.clone(),
-                qdd: zero.clone(),
-            });
+            let base = ev.eval(&State { q: s.q.clone(), qd: zero.clone(), qdd: zero.clone() }).expect("state length");
             let m = oracle::mass_matrix(model, &case.params, &s.q).unwrap();
             let scale = m.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
             for j in 0..n {
@@ -347,29 +296,16 @@ fn symbolic_mass_matrix_matches_oracle() {
                 // subtraction of the gravity part from costing digits.
                 let mut e = zero.clone();
                 e[j] = BIG;
-                let col = ev.eval(&State {
-                    q: s.q.clone(),
-                    qd: zero.clone(),
-                    qdd: e,
-                });
+                let col = ev.eval(&State { q: s.q.clone(), qd: zero.clone(), qdd: e }).expect("state length");
                 for i in 0..n {
                     let sym = (col[i] - base[i]) / BIG;
                     let err = (sym - m[i][j]).abs() / m[i][j].abs().max(1e-6 * scale);
-                    assert!(
-                        err <= TOL,
-                        "{}: M[{i}][{j}] sym {sym:e} oracle {:e} at q = {:?}",
-                        case.file,
-                        m[i][j],
-                        s.q
-                    );
+                    assert!(err <= TOL, "{}: M[{i}][{j}] sym {sym:e} oracle {:e} at q = {:?}", case.file, m[i][j], s.q);
                     worst = worst.max(err);
                 }
             }
         }
-        println!(
-            "{:<24} mass matrix: 300 states  max rel error {worst:.3e}",
-            case.file
-        );
+        println!("{:<24} mass matrix: 300 states  max rel error {worst:.3e}", case.file);
     }
 }
 
@@ -399,12 +335,7 @@ fn oracle_mass_matrix_is_spd_and_gives_kinetic_energy() {
             }
             let dm = DMatrix::from_fn(n, n, |i, j| 0.5 * (m[i][j] + m[j][i]));
             let chol = dm.clone().cholesky();
-            assert!(
-                chol.is_some(),
-                "{}: M not positive definite at q = {:?}: {dm}",
-                case.file,
-                s.q
-            );
+            assert!(chol.is_some(), "{}: M not positive definite at q = {:?}: {dm}", case.file, s.q);
             let ke = oracle::kinetic_energy(model, &case.params, &s.q, &s.qd).unwrap();
             let mut qmq = 0.0;
             for i in 0..n {
@@ -413,18 +344,10 @@ fn oracle_mass_matrix_is_spd_and_gives_kinetic_energy() {
                 }
             }
             let e = (2.0 * ke - qmq).abs() / (2.0 * ke);
-            assert!(
-                e <= 1e-10,
-                "{}: 2K = {:e} but qd M qd = {qmq:e} at {s:?}",
-                case.file,
-                2.0 * ke
-            );
+            assert!(e <= 1e-10, "{}: 2K = {:e} but qd M qd = {qmq:e} at {s:?}", case.file, 2.0 * ke);
             worst_ke = worst_ke.max(e);
         }
-        println!(
-            "{:<24} oracle M: symmetric to {worst_sym:.1e}, SPD; 2K vs qd M qd {worst_ke:.1e}",
-            case.file
-        );
+        println!("{:<24} oracle M: symmetric to {worst_sym:.1e}, SPD; 2K vs qd M qd {worst_ke:.1e}", case.file);
     }
 }
 
@@ -439,25 +362,18 @@ fn oracle_power_balance() {
         let n = model.coords.len();
         let p = &case.params;
         let energy = |s: &State, t: f64| {
-            let q: Vec<f64> = (0..n)
-                .map(|i| s.q[i] + s.qd[i] * t + 0.5 * s.qdd[i] * t * t)
-                .collect();
+            let q: Vec<f64> = (0..n).map(|i| s.q[i] + s.qd[i] * t + 0.5 * s.qdd[i] * t * t).collect();
             let qd: Vec<f64> = (0..n).map(|i| s.qd[i] + s.qdd[i] * t).collect();
-            oracle::kinetic_energy(model, p, &q, &qd).unwrap()
-                + oracle::potential_energy(model, p, &q).unwrap()
+            oracle::kinetic_energy(model, p, &q, &qd).unwrap() + oracle::potential_energy(model, p, &q).unwrap()
         };
         let mut rng = Rng::new(seed(&case.file, 0xE4E4_0000));
         let mut worst = 0.0f64;
         for trial in 0..300 {
             let s = random_state(model, &mut rng);
-            let de = (-energy(&s, 2.0 * h) + 8.0 * energy(&s, h) - 8.0 * energy(&s, -h)
-                + energy(&s, -2.0 * h))
-                / (12.0 * h);
+            let de =
+                (-energy(&s, 2.0 * h) + 8.0 * energy(&s, h) - 8.0 * energy(&s, -h) + energy(&s, -2.0 * h)) / (12.0 * h);
             let damped = trial % 2 == 1;
-            let opts = Options {
-                gravity: true,
-                damping: damped,
-            };
+            let opts = Options { gravity: true, damping: damped };
             let tau = oracle::inverse_dynamics_with(model, p, &s.q, &s.qd, &s.qdd, opts).unwrap();
             let mut power = 0.0;
             let mut scale = 0.0;
@@ -473,35 +389,22 @@ fn oracle_power_balance() {
                     &s.q,
                     &s.qd,
                     &s.qdd,
-                    Options {
-                        gravity: true,
-                        damping: false,
-                    },
+                    Options { gravity: true, damping: false },
                 )
                 .unwrap();
                 // the damping forces b_i qd_i, as the model states them
                 for (i, c) in model.coords.iter().enumerate() {
-                    let b = c
-                        .damping
-                        .as_ref()
-                        .map_or(0.0, |b| b.eval(&|v| constant(p, v)));
+                    let b = c.damping.as_ref().map_or(0.0, |b| b.eval(&|v| constant(p, v)));
                     let d = full[i] - undamped[i];
                     assert!((d - b * s.qd[i]).abs() <= 1e-12 * (1.0 + full[i].abs()));
                     power -= b * s.qd[i] * s.qd[i];
                 }
             }
             let e = (de - power).abs() / scale.max(1e-12);
-            assert!(
-                e <= 1e-6,
-                "{}: dE/dt = {de:e} but qd.tau - 2R = {power:e} at {s:?}",
-                case.file
-            );
+            assert!(e <= 1e-6, "{}: dE/dt = {de:e} but qd.tau - 2R = {power:e} at {s:?}", case.file);
             worst = worst.max(e);
         }
-        println!(
-            "{:<24} oracle power balance: 300 trajectories  max rel error {worst:.2e}",
-            case.file
-        );
+        println!("{:<24} oracle power balance: 300 trajectories  max rel error {worst:.2e}", case.file);
     }
 }
 
@@ -510,40 +413,22 @@ fn oracle_power_balance() {
 /// perturbed ones (so `y_H`, `y_G` and the dampings are non-zero).
 #[test]
 fn oracle_matches_hand_derived_single_gyro() {
-    let case = cases()
-        .into_iter()
-        .find(|c| c.file == "single_gyro.yaml")
-        .expect("single_gyro.yaml");
+    let case = cases().into_iter().find(|c| c.file == "single_gyro.yaml").expect("single_gyro.yaml");
     let model = case.model();
-    let idx = |name: &str| {
-        model
-            .param_index(name)
-            .unwrap_or_else(|| panic!("single_gyro has no parameter {name}"))
-    };
-    let (phi, alpha, gamma) = (
-        model.coord_index("phi").unwrap(),
-        model.coord_index("alpha").unwrap(),
-        model.coord_index("gamma").unwrap(),
-    );
+    let idx = |name: &str| model.param_index(name).unwrap_or_else(|| panic!("single_gyro has no parameter {name}"));
+    let (phi, alpha, gamma) =
+        (model.coord_index("phi").unwrap(), model.coord_index("alpha").unwrap(), model.coord_index("gamma").unwrap());
     let mut rng = Rng::new(0x7E57);
     let mut worst = 0.0f64;
     for set in 0..10 {
-        let params = if set == 0 {
-            case.params.clone()
-        } else {
-            perturbed_params(model, &mut rng)
-        };
+        let params = if set == 0 { case.params.clone() } else { perturbed_params(model, &mut rng) };
         let v = |name: &str| params[idx(name)];
         let (i_hxx, i_gxx, i_gyy, i_gzz) = (v("I_Hxx"), v("I_Gxx"), v("I_Gyy"), v("I_Gzz"));
         let (i_wxx, i_wzz) = (v("I_Wxx"), v("I_Wzz"));
         let (m_h, y_h, z_h) = (v("m_H"), v("y_H"), v("z_H"));
         let (m_g, m_w, y_g, z_g, g) = (v("m_G"), v("m_W"), v("y_G"), v("z_G"), v("g"));
         let (b_phi, b_alpha, b_gamma) = (v("b_phi"), v("b_alpha"), v("b_gamma"));
-        let a1 = i_hxx
-            + i_gxx
-            + i_wxx
-            + m_h * (y_h * y_h + z_h * z_h)
-            + (m_g + m_w) * (y_g * y_g + z_g * z_g);
+        let a1 = i_hxx + i_gxx + i_wxx + m_h * (y_h * y_h + z_h * z_h) + (m_g + m_w) * (y_g * y_g + z_g * z_g);
         let a2 = i_gzz + i_wzz - i_gxx - i_wxx;
         let a3 = g * (m_h * z_h + (m_g + m_w) * z_g);
         let a4 = g * (m_h * y_h + (m_g + m_w) * y_g);
@@ -562,8 +447,7 @@ fn oracle_matches_hand_derived_single_gyro() {
                 + b_phi * phd
                 - a3 * ph.sin()
                 + a4 * ph.cos();
-            hand[alpha] =
-                a5 * aldd - i_wzz * ca * phd * gad - a2 * sa * ca * phd * phd + b_alpha * ald;
+            hand[alpha] = a5 * aldd - i_wzz * ca * phd * gad - a2 * sa * ca * phd * phd + b_alpha * ald;
             hand[gamma] = i_wzz * (sa * phdd + gadd + ca * phd * ald) + b_gamma * gad;
             let ora = oracle::inverse_dynamics(model, &params, &s.q, &s.qd, &s.qdd).unwrap();
             let (e, i) = rel_error(&hand, &ora);
@@ -610,10 +494,8 @@ fn every_symbolic_term_is_visible_to_the_comparison() {
         let p = &case.params;
         let mut rng = Rng::new(seed(&case.file, 0x7EE7_0000));
         let states: Vec<State> = (0..200).map(|_| random_state(model, &mut rng)).collect();
-        let oracles: Vec<Vec<f64>> = states
-            .iter()
-            .map(|s| oracle::inverse_dynamics(model, p, &s.q, &s.qd, &s.qdd).unwrap())
-            .collect();
+        let oracles: Vec<Vec<f64>> =
+            states.iter().map(|s| oracle::inverse_dynamics(model, p, &s.q, &s.qd, &s.qdd).unwrap()).collect();
         let (mut terms, mut weakest) = (0usize, f64::INFINITY);
         for (i, tau) in case.out.derivation.tau.iter().enumerate() {
             for (m, c) in tau.terms() {
@@ -646,10 +528,7 @@ fn every_symbolic_term_is_visible_to_the_comparison() {
                 );
             }
         }
-        println!(
-            "{:<24} {terms} non-zero terms, the weakest reaches {weakest:.1e} of its component",
-            case.file
-        );
+        println!("{:<24} {terms} non-zero terms, the weakest reaches {weakest:.1e} of its component", case.file);
     }
 }
 
@@ -668,21 +547,13 @@ fn layouts_follow_the_documented_conventions() {
     let find = |file: &str| cases().into_iter().find(|c| c.file == file).unwrap();
     let mut rng = Rng::new(0xC0DE);
     let mut checked = 0;
-    for file in [
-        "head3_gyro.yaml",
-        "two_gyro_tilted.yaml",
-        "trunk_translation.yaml",
-    ] {
+    for file in ["head3_gyro.yaml", "two_gyro_tilted.yaml", "trunk_translation.yaml"] {
         let case = find(file);
         let model = case.model();
         let p = &case.params;
         let v = |name: &str| p[model.param_index(name).unwrap()];
         let body = |name: &str| {
-            model
-                .bodies
-                .iter()
-                .position(|b| b.name == name)
-                .unwrap_or_else(|| panic!("{file} has no body {name}"))
+            model.bodies.iter().position(|b| b.name == name).unwrap_or_else(|| panic!("{file} has no body {name}"))
         };
         let vec = |a: &str, b: &str, c: &str| Vector3::new(v(a), v(b), v(c));
         for _ in 0..100 {
@@ -696,14 +567,8 @@ fn layouts_follow_the_documented_conventions() {
                     let mount = vec("x_G", "y_G", "z_G");
                     let gimbal = ry(q("alpha"));
                     expect.push((body("head"), r * vec("x_H", "y_H", "z_H")));
-                    expect.push((
-                        body("crown.cage"),
-                        r * (mount + gimbal * Vector3::new(0.0, 0.0, -v("c_G"))),
-                    ));
-                    expect.push((
-                        body("crown.wheel"),
-                        r * (mount + gimbal * Vector3::new(0.0, 0.0, v("c_W"))),
-                    ));
+                    expect.push((body("crown.cage"), r * (mount + gimbal * Vector3::new(0.0, 0.0, -v("c_G")))));
+                    expect.push((body("crown.wheel"), r * (mount + gimbal * Vector3::new(0.0, 0.0, v("c_W")))));
                 }
                 "two_gyro_tilted.yaml" => {
                     let r = ry(q("theta")) * rx(q("phi"));
@@ -717,8 +582,7 @@ fn layouts_follow_the_documented_conventions() {
                     let mount = rx(v("tilt_R")) * rz(std::f64::consts::FRAC_PI_2);
                     expect.push((
                         body("right.cage"),
-                        r * (vec("x_R", "y_R", "z_R")
-                            + mount * ry(q("alpha_R")) * Vector3::new(0.0, 0.0, -v("c_GR"))),
+                        r * (vec("x_R", "y_R", "z_R") + mount * ry(q("alpha_R")) * Vector3::new(0.0, 0.0, -v("c_GR"))),
                     ));
                     expect.push((body("right.wheel"), r * vec("x_R", "y_R", "z_R")));
                 }
@@ -759,10 +623,7 @@ fn dh_form_specs_match_oracle_of_their_tree_form() {
     let mut compared = 0;
     for dh in all_specs().iter().filter(|c| !tree_placed(c.model())) {
         let Some(stem) = dh.file.strip_suffix("_dh.yaml") else {
-            println!(
-                "{}: DH form without a tree-form twin, not compared",
-                dh.file
-            );
+            println!("{}: DH form without a tree-form twin, not compared", dh.file);
             continue;
         };
         let twin_file = format!("{stem}.yaml");
@@ -775,19 +636,12 @@ fn dh_form_specs_match_oracle_of_their_tree_form() {
         let coord_map: Vec<usize> = tm
             .coords
             .iter()
-            .map(|c| {
-                dm.coord_index(&c.name)
-                    .unwrap_or_else(|| panic!("{} lacks coordinate {}", dh.file, c.name))
-            })
+            .map(|c| dm.coord_index(&c.name).unwrap_or_else(|| panic!("{} lacks coordinate {}", dh.file, c.name)))
             .collect();
         let mut rng = Rng::new(0xD4D4);
         let mut worst = Worst::default();
         for set in 0..10 {
-            let tp = if set == 0 {
-                tree.params.clone()
-            } else {
-                perturbed_params(tm, &mut rng)
-            };
+            let tp = if set == 0 { tree.params.clone() } else { perturbed_params(tm, &mut rng) };
             // the DH form's parameters by name (missing ones keep their values)
             let mut dp = dh.params.clone();
             for (i, p) in tm.params.iter().enumerate() {
@@ -804,16 +658,13 @@ fn dh_form_specs_match_oracle_of_their_tree_form() {
                     ds.qd[j] = s.qd[i];
                     ds.qdd[j] = s.qdd[i];
                 }
-                let sym_dh = ev.eval(&ds);
+                let sym_dh = ev.eval(&ds).expect("state length");
                 let sym: Vec<f64> = coord_map.iter().map(|&j| sym_dh[j]).collect();
                 let ora = oracle::inverse_dynamics(tm, &tp, &s.q, &s.qd, &s.qdd).unwrap();
                 worst.update(&s, sym, ora);
             }
         }
-        println!(
-            "{:<24} (DH form) vs oracle on {twin_file}: 2000 states  max rel error {:.3e}",
-            dh.file, worst.err
-        );
+        println!("{:<24} (DH form) vs oracle on {twin_file}: 2000 states  max rel error {:.3e}", dh.file, worst.err);
         assert!(
             !(worst.err.is_nan() || worst.err > TOL),
             "{} disagrees with the oracle on {twin_file}: {}",
