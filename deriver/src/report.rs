@@ -210,7 +210,7 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
         out += &eq(format!("w_{}^0 = J_w qd", nm(&body.name)), vector(&pr, &k.omega0));
         out += &eq(format!("w_{}^n = (R_n^0)^T w^0", nm(&body.name)), vector(&pr, &k.omega_frame));
         let _ = writeln!(out, "  to principal axes:{}", mat(&pr, &c.to_body, "    "));
-        out += &eq(format!("w_{}^{} (principal axes)", nm(&body.name), nm(&body.name)), vector(&pr, &k.omega_body));
+        out += &eq(format!("w_{}^B (principal axes B)", nm(&body.name)), vector(&pr, &k.omega_body));
     }
 
     out += &sec(3, "Energies");

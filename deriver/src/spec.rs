@@ -1590,7 +1590,9 @@ impl<'a> Cx<'a> {
                 self.err(p.loc, &p.path, format!("parameter `{}` is not finite in SI units", p.name));
                 ok = false;
             }
-            if p.uses.is_empty() {
+            // With errors present, "never used" is usually their echo (a
+            // misspelt key leaves its value unread), so stay quiet then.
+            if p.uses.is_empty() && !self.diags.iter().any(|d| d.severity == Severity::Error) {
                 self.warn(p.loc, &p.path, format!("parameter `{}` is never used", p.name));
             }
             out.push(Param {

@@ -12,3 +12,4 @@
 //! hand-derived equations of the single-gyroscope system.
 
 pub mod oracle;
+pub mod random;

@@ -1,0 +1,220 @@
+//! The `gyrodyn` binary, used exactly as the README documents it.
+
+use gyrodyn_deriver::{Limits, derive_file};
+use gyrodyn_tests::oracle;
+use gyrodyn_tests::random::{Rng, random_state};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn gyrodyn(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gyrodyn")).args(args).current_dir(root()).output().expect("runs gyrodyn")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn tmp(name: &str, contents: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gyrodyn-cli-tests-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, contents).unwrap();
+    p
+}
+
+#[test]
+fn derive_prints_one_grouped_equation_per_coordinate() {
+    let o = gyrodyn(&["derive", "specs/single_gyro.yaml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    for c in ["phi", "alpha", "gamma"] {
+        assert_eq!(out.lines().filter(|l| l.starts_with(&format!("tau_{c} = "))).count(), 1, "{out}");
+    }
+    assert!(out.contains("\nwhere\n  a1 = "), "{out}");
+}
+
+#[test]
+fn derive_formats() {
+    let o = gyrodyn(&["derive", "specs/single_gyro.yaml", "--format", "latex"]);
+    assert!(o.status.success());
+    assert!(stdout(&o).contains("\\tau_{\\phi} &= "));
+    let o = gyrodyn(&["derive", "specs/single_gyro.yaml", "--format", "json"]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("valid JSON");
+    assert_eq!(v["coordinates"], serde_json::json!(["phi", "alpha", "gamma"]));
+    assert_eq!(v["parameters"]["m_H"], serde_json::json!(2.38453));
+    assert_eq!(v["parameters"]["I_Wzz"], serde_json::json!(1.383529e-5));
+    assert_eq!(v["equations"].as_array().unwrap().len(), 3);
+    assert_eq!(v["equations"][0]["lhs"], "tau_phi");
+    let o = gyrodyn(&["derive", "specs/single_gyro.yaml", "--steps"]);
+    assert!(o.status.success());
+    let s = stdout(&o);
+    for part in [
+        "DH table",
+        "A_1^0",
+        "T_2^0",
+        "J_v[phi]",
+        "v_head^N",
+        "K_head (rotational)",
+        "dK_crown.wheel/dphi_dot",
+        "d/dt(dK_head/dphi_dot)",
+        "tau_gamma = ",
+    ] {
+        assert!(s.contains(part), "--steps lacks `{part}`");
+    }
+    let o = gyrodyn(&["derive", "specs/single_gyro.yaml", "--steps", "--format", "latex"]);
+    assert!(o.status.success());
+}
+
+/// `eval` on random states (columns shuffled) against the Newton–Euler oracle.
+fn eval_matches_oracle(spec: &str, set: &[(&str, f64)]) -> f64 {
+    let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
+    let model = &out.derivation.model;
+    let mut params = model.param_values();
+    for (n, v) in set {
+        params[model.param_index(n).unwrap()] = *v;
+    }
+    let mut rng = Rng::new(0xE7A1 ^ spec.len() as u64);
+    let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
+    // Header in a scrambled order, plus an extra column that must be ignored.
+    let mut cols: Vec<String> = vec!["time".into()];
+    for n in names.iter().rev() {
+        cols.push(format!("{n}_ddot"));
+        cols.push(n.clone());
+        cols.push(format!("{n}_dot"));
+    }
+    let mut csv = cols.join(",") + "\n";
+    let mut states = Vec::new();
+    for r in 0..1000 {
+        let s = random_state(model, &mut rng);
+        let mut row = vec![format!("{}", r as f64 * 0.01)];
+        for (i, _) in names.iter().enumerate().rev() {
+            row.push(format!("{:e}", s.qdd[i]));
+            row.push(format!("{:e}", s.q[i]));
+            row.push(format!("{:e}", s.qd[i]));
+        }
+        csv += &(row.join(",") + "\n");
+        states.push(s);
+    }
+    let input = tmp(&format!("{}.csv", spec.replace('/', "_")), &csv);
+    let mut args = vec!["eval".to_string(), spec.to_string(), "--input".into(), input.display().to_string()];
+    for (n, v) in set {
+        args.push("--set".into());
+        args.push(format!("{n}={v:e}"));
+    }
+    let o = gyrodyn(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let mut lines = text.lines();
+    let header: Vec<String> = names.iter().map(|n| format!("tau_{n}")).collect();
+    assert_eq!(lines.next().unwrap(), header.join(","));
+    let mut worst = 0.0f64;
+    for (row, s) in lines.zip(&states) {
+        let got: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        // 17 significant digits.
+        assert!(row.split(',').all(|x| x.split('e').next().unwrap().trim_start_matches('-').len() == 18), "{row}");
+        let want = oracle::inverse_dynamics(model, &params, &s.q, &s.qd, &s.qdd).unwrap();
+        let scale = want.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        for (g, w) in got.iter().zip(&want) {
+            worst = worst.max((g - w).abs() / w.abs().max(1e-6 * scale));
+        }
+    }
+    assert_eq!(text.lines().count(), states.len() + 1);
+    worst
+}
+
+#[test]
+fn eval_agrees_with_the_oracle() {
+    for spec in [
+        "specs/single_gyro.yaml",
+        "specs/two_gyro_tilted.yaml",
+        "specs/head3_gyro.yaml",
+        "specs/trunk_translation.yaml",
+    ] {
+        let worst = eval_matches_oracle(spec, &[]);
+        println!("{spec}: max relative difference {worst:.2e}");
+        assert!(worst < 1e-10, "{spec}: {worst:e}");
+    }
+}
+
+#[test]
+fn eval_set_overrides_parameters() {
+    let worst = eval_matches_oracle("specs/single_gyro.yaml", &[("z_H", 0.0731), ("b_phi", 0.02), ("y_G", -0.004)]);
+    assert!(worst < 1e-10, "{worst:e}");
+}
+
+fn eval_error(csv: &str, set: &[&str]) -> (i32, String, String) {
+    let input = tmp(&format!("bad{}.csv", csv.len()), csv);
+    let mut args = vec!["eval", "specs/single_gyro.yaml", "--input"];
+    let p = input.display().to_string();
+    args.push(&p);
+    for s in set {
+        args.push("--set");
+        args.push(s);
+    }
+    let o = gyrodyn(&args);
+    (o.status.code().unwrap_or(-1), stdout(&o), stderr(&o))
+}
+
+#[test]
+fn eval_rejects_bad_csv_clearly_and_writes_nothing() {
+    let good = "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n";
+    let cases: Vec<(String, &str)> = vec![
+        (String::new(), "the file is empty"),
+        (
+            "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dott,gamma_ddot\n0,0,0,0,0,0,0,0,0\n".into(),
+            "missing column `gamma_dot`",
+        ),
+        (format!("{good}0,0,0,0,0,0,0,0,0\n0,0,x1,0,0,0,0,0,0\n"), "row 2, column `phi_ddot`: `x1` is not a number"),
+        (format!("{good}0,0,0,0,0,0,0,0,NaN\n"), "row 1, column `gamma_ddot`: `NaN` is not finite"),
+        (format!("{good}0,0,0,0,0,0,0,0,0\n0,0,0\n"), "row 2 has 3 fields but the header has 9"),
+        (format!("phi,phi,{}", &good[4..]), "appears twice"),
+    ];
+    for (csv, msg) in cases {
+        let (code, out, err) = eval_error(&csv, &[]);
+        assert_eq!(code, 2, "{err}");
+        assert!(out.is_empty(), "stdout must stay empty on failure: {out}");
+        assert!(err.contains(msg), "expected `{msg}` in: {err}");
+    }
+    let (code, out, err) = eval_error(&format!("{good}0,0,0,0,0,0,0,0,0\n"), &["z_h=0.1"]);
+    assert_eq!(code, 2);
+    assert!(out.is_empty());
+    assert!(err.contains("no parameter `z_h`") && err.contains("did you mean `z_H`"), "{err}");
+    let (code, _, err) = eval_error(&format!("{good}0,0,0,0,0,0,0,0,0\n"), &["z_H"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("expected NAME=VALUE"), "{err}");
+}
+
+#[test]
+fn header_only_csv_gives_header_only_output() {
+    let input = tmp("header.csv", "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n");
+    let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &input.display().to_string()]);
+    assert!(o.status.success());
+    assert_eq!(stdout(&o), "tau_phi,tau_alpha,tau_gamma\n");
+}
+
+#[test]
+fn bad_spec_names_file_line_and_key_with_exit_code_2() {
+    let text = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap().replace("mass: m_H", "mas: m_H");
+    let line = text.lines().position(|l| l.trim_start().starts_with("mas: m_H")).unwrap() + 1;
+    let spec = tmp("typo.yaml", &text);
+    let o = gyrodyn(&["derive", &spec.display().to_string()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains(&format!("typo.yaml:{line}:3: error: at `head.mas`: unknown key `mas`")), "{err}");
+    assert!(!err.contains("never used"), "no echo warnings: {err}");
+    assert!(err.contains("did you mean `mass`"), "{err}");
+    assert!(stdout(&o).is_empty());
+    let o = gyrodyn(&["derive", "specs/does_not_exist.yaml"]);
+    assert_eq!(o.status.code(), Some(1));
+    let o = gyrodyn(&["derive"]);
+    assert_eq!(o.status.code(), Some(2));
+}
