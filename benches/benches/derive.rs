@@ -1,0 +1,64 @@
+//! Derivation time: `cargo bench -p gyrodyn-benches --bench derive`.
+//!
+//! * `pipeline/<spec>`: everything `gyrodyn derive SPEC` does in-process —
+//!   read the file, parse and validate, derive, group, print the text.
+//! * `derivation/<spec>`: the derivation alone (model -> chains ->
+//!   kinematics -> energies -> Euler–Lagrange -> grouped equations).
+//! * `scaling/<dof>dof/<n>`: generated layouts with n gyroscopes.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use gyrodyn_benches::{Head, layout_yaml};
+use gyrodyn_deriver::print::Style;
+use gyrodyn_deriver::report::equations_text;
+use gyrodyn_deriver::{Limits, equations, lagrange, spec};
+use std::hint::black_box;
+use std::path::Path;
+
+fn shipped(c: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let limits = Limits::default();
+    let mut g = c.benchmark_group("pipeline");
+    for name in ["single_gyro", "head3_gyro", "five_gyro"] {
+        let path = root.join(format!("{name}.yaml"));
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let out = gyrodyn_deriver::derive_file(black_box(&path), &limits).unwrap();
+                black_box(equations_text(&out.derivation, &out.equations, Style::Text))
+            })
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("derivation");
+    for name in ["single_gyro", "head3_gyro", "five_gyro"] {
+        let model = spec::load_spec(&root.join(format!("{name}.yaml")), &limits).unwrap();
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let d = lagrange::derive(black_box(model.clone()), limits.max_terms).unwrap();
+                black_box(equations::group(&d))
+            })
+        });
+    }
+    g.finish();
+}
+
+fn scaling(c: &mut Criterion) {
+    let limits = Limits::default();
+    let mut g = c.benchmark_group("scaling");
+    g.sample_size(10);
+    for head in [Head::Roll, Head::Rotations, Head::Full] {
+        for n in [1, 2, 5, 10, 20] {
+            let y = layout_yaml(head, n);
+            let model = spec::parse_spec(&y, "bench.yaml", &limits).unwrap();
+            g.bench_with_input(BenchmarkId::new(format!("{}dof", head.dof()), n), &model, |b, m| {
+                b.iter(|| {
+                    let d = lagrange::derive(black_box(m.clone()), limits.max_terms).unwrap();
+                    black_box(equations::group(&d))
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, shipped, scaling);
+criterion_main!(benches);
