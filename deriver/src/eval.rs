@@ -120,4 +120,46 @@ impl Evaluator {
             })
             .collect())
     }
+
+    /// For each equation, the sum of the absolute values of its terms at the
+    /// state: the scale against which any summation of the equation is
+    /// accurate (a result that cancels to nearly zero is only known to a few
+    /// ulps of this).
+    pub fn magnitudes(&self, s: &State) -> Result<Vec<f64>, String> {
+        let mut abs = self.clone();
+        for eq in &mut abs.eqs {
+            for t in eq.iter_mut() {
+                t.k = t.k.abs();
+            }
+        }
+        let a = State {
+            q: s.q.clone(),
+            qd: s.qd.iter().map(|x| x.abs()).collect(),
+            qdd: s.qdd.iter().map(|x| x.abs()).collect(),
+        };
+        // sin/cos and positions may be negative: evaluate factor magnitudes.
+        abs.eval_abs(&a)
+    }
+
+    fn eval_abs(&self, s: &State) -> Result<Vec<f64>, String> {
+        let n = self.n;
+        if s.q.len() != n || s.qd.len() != n || s.qdd.len() != n {
+            return Err(format!("the state does not have {n} coordinates"));
+        }
+        let mut slots = vec![0.0; 5 * n];
+        for i in 0..n {
+            slots[i] = s.q[i].abs();
+            slots[n + i] = s.q[i].sin().abs();
+            slots[2 * n + i] = s.q[i].cos().abs();
+            slots[3 * n + i] = s.qd[i];
+            slots[4 * n + i] = s.qdd[i];
+        }
+        Ok(self
+            .eqs
+            .iter()
+            .map(|terms| {
+                terms.iter().map(|t| t.factors.iter().fold(t.k, |x, &(slot, e)| x * slots[slot].powi(e))).sum()
+            })
+            .collect())
+    }
 }

@@ -1,0 +1,238 @@
+//! Straight-line code for polynomials: multivariate Horner over the state
+//! variables, with every parameter-only coefficient hoisted into a constant
+//! computed once per parameter set, and common subexpressions shared
+//! (hash-consing) across all outputs of a function.
+//!
+//! A polynomial `P` in state variables (sin/cos of coordinates, prismatic
+//! positions, velocities, accelerations) with parameter-polynomial
+//! coefficients is split as `P = v * Q + R`, where `v` is the state variable
+//! appearing in the most terms, and `Q`, `R` are split recursively. A part
+//! with no state variables left is a parameter-only polynomial: it becomes
+//! a named constant `k[i]` of `Model`, so at run time it costs one load.
+
+use gyrodyn_deriver::poly::{Mono, Poly, Var};
+use rustc_hash::FxHashMap;
+
+/// A node of the expression graph.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Node {
+    /// A constant from the per-parameter-set table.
+    K(usize),
+    /// A state variable.
+    State(Var),
+    /// Sum of two nodes.
+    Add(usize, usize),
+    /// Difference of two nodes.
+    Sub(usize, usize),
+    /// Product of two nodes.
+    Mul(usize, usize),
+    /// Negation.
+    Neg(usize),
+}
+
+/// An expression graph with shared nodes, plus the table of hoisted
+/// parameter-only constants.
+#[derive(Default, Debug)]
+pub struct Dag {
+    /// Nodes in creation order (children before parents).
+    pub nodes: Vec<Node>,
+    index: FxHashMap<Node, usize>,
+    /// Hoisted constants: parameter-only polynomials, deduplicated.
+    pub constants: Vec<Poly>,
+    const_index: FxHashMap<Poly, usize>,
+}
+
+/// Counts of floating-point operations.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub struct Flops {
+    /// Additions and subtractions.
+    pub add: usize,
+    /// Multiplications.
+    pub mul: usize,
+    /// Divisions.
+    pub div: usize,
+    /// Calls to sin/cos (a `sin_cos` pair counts as 2).
+    pub trig: usize,
+}
+
+impl Flops {
+    /// Total of all operations.
+    pub fn total(&self) -> usize {
+        self.add + self.mul + self.div + self.trig
+    }
+}
+
+impl Dag {
+    fn intern(&mut self, n: Node) -> usize {
+        if let Some(&i) = self.index.get(&n) {
+            return i;
+        }
+        self.nodes.push(n.clone());
+        self.index.insert(n, self.nodes.len() - 1);
+        self.nodes.len() - 1
+    }
+
+    /// A hoisted constant for a parameter-only polynomial.
+    pub fn constant(&mut self, p: Poly) -> usize {
+        let i = match self.const_index.get(&p) {
+            Some(&i) => i,
+            None => {
+                self.constants.push(p.clone());
+                self.const_index.insert(p, self.constants.len() - 1);
+                self.constants.len() - 1
+            }
+        };
+        self.intern(Node::K(i))
+    }
+
+    fn state(&mut self, v: Var) -> usize {
+        self.intern(Node::State(v))
+    }
+
+    fn add(&mut self, a: usize, b: usize) -> usize {
+        let (a, b) = (a.min(b), a.max(b));
+        self.intern(Node::Add(a, b))
+    }
+
+    fn mul(&mut self, a: usize, b: usize) -> usize {
+        let (a, b) = (a.min(b), a.max(b));
+        self.intern(Node::Mul(a, b))
+    }
+
+    /// Builds a node for a polynomial (`None` when it is zero).
+    pub fn build(&mut self, p: &Poly) -> Option<usize> {
+        if p.is_zero() {
+            return None;
+        }
+        // Split each term into (state monomial, parameter coefficient).
+        let terms: Vec<(Mono, Poly)> = p.collect_by(|v| !v.is_constant());
+        self.horner(terms)
+    }
+
+    fn horner(&mut self, terms: Vec<(Mono, Poly)>) -> Option<usize> {
+        if terms.is_empty() {
+            return None;
+        }
+        // Terms without state variables form one hoisted constant.
+        let (consts, rest): (Vec<_>, Vec<_>) = terms.into_iter().partition(|(m, _)| m.is_one());
+        let c = (!consts.is_empty()).then(|| Poly::sum(consts.iter().map(|(_, c)| c)));
+        let c_node = c.filter(|p| !p.is_zero()).map(|p| self.constant(p));
+        if rest.is_empty() {
+            return c_node;
+        }
+        // A single remaining term: product of its factors times its constant.
+        if rest.len() == 1 {
+            let (m, coeff) = &rest[0];
+            let mut acc = self.monomial(m);
+            if !coeff.as_constant().is_some_and(|q| q.is_one()) {
+                let k = self.constant(coeff.clone());
+                acc = self.mul(k, acc);
+            }
+            return Some(match c_node {
+                Some(cn) => self.add(cn, acc),
+                None => acc,
+            });
+        }
+        // Pick the state variable appearing in the most terms (ties: smallest).
+        let mut counts: FxHashMap<Var, usize> = FxHashMap::default();
+        for (m, _) in &rest {
+            for (v, _) in m.factors() {
+                *counts.entry(*v).or_insert(0) += 1;
+            }
+        }
+        let v = counts.iter().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0))).map(|(v, _)| *v);
+        let Some(v) = v else { return c_node };
+        let (with, without): (Vec<_>, Vec<_>) = rest.into_iter().partition(|(m, _)| m.exp(v) > 0);
+        let quotient: Vec<(Mono, Poly)> = with.into_iter().map(|(m, c)| (m.with_exp(v, m.exp(v) - 1), c)).collect();
+        let q = self.horner(quotient);
+        let r = self.horner(without);
+        let vn = self.state(v);
+        let prod = q.map(|q| self.mul(vn, q));
+        let out = match (prod, r) {
+            (Some(a), Some(b)) => Some(self.add(a, b)),
+            (a, b) => a.or(b),
+        };
+        match (out, c_node) {
+            (Some(a), Some(b)) => Some(self.add(a, b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// The product of a monomial's factors, sharing sub-products.
+    fn monomial(&mut self, m: &Mono) -> usize {
+        let mut acc: Option<usize> = None;
+        for &(v, e) in m.factors() {
+            let s = self.state(v);
+            let mut p = s;
+            for _ in 1..e {
+                p = self.mul(p, s);
+            }
+            acc = Some(match acc {
+                Some(a) => self.mul(a, p),
+                None => p,
+            });
+        }
+        acc.unwrap_or_else(|| self.constant(Poly::one()))
+    }
+
+    /// Operation count of the nodes reachable from `roots`.
+    pub fn flops(&self, roots: &[usize]) -> Flops {
+        let mut seen = vec![false; self.nodes.len()];
+        let mut stack: Vec<usize> = roots.to_vec();
+        let mut f = Flops::default();
+        while let Some(i) = stack.pop() {
+            if seen[i] {
+                continue;
+            }
+            seen[i] = true;
+            match self.nodes[i] {
+                Node::K(_) | Node::State(_) => {}
+                Node::Add(a, b) | Node::Sub(a, b) => {
+                    f.add += 1;
+                    stack.extend([a, b]);
+                }
+                Node::Mul(a, b) => {
+                    f.mul += 1;
+                    stack.extend([a, b]);
+                }
+                Node::Neg(a) => stack.push(a),
+            }
+        }
+        f
+    }
+
+    /// The nodes reachable from `roots`, in creation (topological) order.
+    pub fn reachable(&self, roots: &[usize]) -> Vec<usize> {
+        let mut seen = vec![false; self.nodes.len()];
+        let mut stack: Vec<usize> = roots.to_vec();
+        while let Some(i) = stack.pop() {
+            if seen[i] {
+                continue;
+            }
+            seen[i] = true;
+            match self.nodes[i] {
+                Node::K(_) | Node::State(_) => {}
+                Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => stack.extend([a, b]),
+                Node::Neg(a) => stack.push(a),
+            }
+        }
+        (0..self.nodes.len()).filter(|&i| seen[i]).collect()
+    }
+
+    /// Numeric value of a node (for tests): `k` gives the constants, `state`
+    /// the state variables.
+    pub fn eval(&self, root: usize, k: &[f64], state: &impl Fn(Var) -> f64) -> f64 {
+        let mut vals = vec![0.0; root + 1];
+        for i in 0..=root {
+            vals[i] = match self.nodes[i] {
+                Node::K(j) => k[j],
+                Node::State(v) => state(v),
+                Node::Add(a, b) => vals[a] + vals[b],
+                Node::Sub(a, b) => vals[a] - vals[b],
+                Node::Mul(a, b) => vals[a] * vals[b],
+                Node::Neg(a) => -vals[a],
+            };
+        }
+        vals[root]
+    }
+}

@@ -1,0 +1,665 @@
+//! gyrodyn-emit: Rust code for the equations of motion of a gyrodyn layout.
+//!
+//! The emitter is an ordinary library so the same code serves the
+//! `derive!()` proc-macro (`gyrodyn-codegen`), the CLI's `gyrodyn emit`, and
+//! the checked-in `generated/` crate. It takes a finished derivation and
+//! returns a `proc_macro2::TokenStream` with, for the layout:
+//!
+//! * `Params` — one `pub f64` field per spec parameter (SI) and `Default`
+//!   with the spec's values;
+//! * `DOF`, `COORDINATES`;
+//! * `Model` — built by `Model::new(params)`, which computes every
+//!   parameter-only quantity once; then `inverse_dynamics`, `mass_matrix`,
+//!   `bias_forces`, `forward_dynamics`, `kinetic_energy`,
+//!   `potential_energy`, `params`.
+//!
+//! The functions evaluate exactly the polynomials that `gyrodyn derive`
+//! prints, rearranged by multivariate Horner with shared subexpressions
+//! ([`dag`]); sin and cos of each angle are computed once; nothing
+//! allocates or panics, and the code needs only `core` when emitted with
+//! [`Math::Libm`].
+
+pub mod dag;
+
+use dag::{Dag, Flops, Node};
+use gyrodyn_deriver::Output;
+use gyrodyn_deriver::model::Model as SpecModel;
+use gyrodyn_deriver::poly::{Poly, Var, VarKind};
+use gyrodyn_deriver::print::Style;
+use gyrodyn_deriver::report::equations_text;
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::{format_ident, quote};
+
+/// Which math functions the generated code calls.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
+pub enum Math {
+    /// `f64::sin_cos` etc. from `std`.
+    #[default]
+    Std,
+    /// `libm::sin`, `libm::cos` (for `#![no_std]`; the user crate depends on `libm`).
+    Libm,
+    /// `std` when the *emitting crate's* feature `std` is on, else `libm`
+    /// (used by the checked-in `generated/` crate).
+    CfgStd,
+}
+
+/// Emitter options.
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    /// Math backend.
+    pub math: Math,
+    /// Path expression (Rust source, e.g. `concat!(env!("CARGO_MANIFEST_DIR"), "/specs/x.yaml")`)
+    /// of the spec, emitted as `include_str!` so that cargo rebuilds the
+    /// user crate when the YAML changes. `None` emits nothing.
+    pub track_path: Option<TokenStream>,
+}
+
+/// Operation counts of the emitted functions.
+#[derive(Clone, Debug, Default)]
+pub struct Report {
+    /// Per function: name and operation count per call.
+    pub functions: Vec<(String, Flops)>,
+    /// Number of hoisted constants computed in `Model::new`.
+    pub constants: usize,
+}
+
+/// The emitted code and its operation counts.
+pub struct Emitted {
+    /// The items, ready to splice into a module.
+    pub tokens: TokenStream,
+    /// Operation counts.
+    pub report: Report,
+}
+
+/// Names used in the generated code for state variables.
+fn state_ident(m: &SpecModel, v: Var) -> Ident {
+    let c = &m.coords[v.index()].name;
+    match v.kind() {
+        VarKind::Sin => format_ident!("s_{}", c),
+        VarKind::Cos => format_ident!("c_{}", c),
+        VarKind::Pos => format_ident!("q_{}", c),
+        VarKind::Vel => format_ident!("qd_{}", c),
+        _ => format_ident!("qdd_{}", c),
+    }
+}
+
+fn lit(x: f64) -> Literal {
+    Literal::f64_unsuffixed(x)
+}
+
+fn idx(i: usize) -> Literal {
+    Literal::usize_unsuffixed(i)
+}
+
+/// Emits straight-line code computing the roots; returns statements and
+/// the expressions (identifiers or literals) of each root.
+fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec<TokenStream>, Flops) {
+    let live: Vec<usize> = roots.iter().flatten().copied().collect();
+    let order = dag.reachable(&live);
+    let mut uses = vec![0usize; dag.nodes.len()];
+    for &i in &order {
+        match dag.nodes[i] {
+            Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => {
+                uses[a] += 1;
+                uses[b] += 1;
+            }
+            Node::Neg(a) => uses[a] += 1,
+            _ => {}
+        }
+    }
+    for &r in &live {
+        uses[r] += 1;
+    }
+    // Trigonometric and state loads first.
+    let mut body = TokenStream::new();
+    let mut trig = 0usize;
+    let mut states: Vec<Var> = order
+        .iter()
+        .filter_map(|&i| match dag.nodes[i] {
+            Node::State(v) => Some(v),
+            _ => None,
+        })
+        .collect();
+    states.sort();
+    let mut angles: Vec<usize> =
+        states.iter().filter(|v| matches!(v.kind(), VarKind::Sin | VarKind::Cos)).map(|v| v.index()).collect();
+    // Sines sort before cosines, so an angle appears twice apart: sort first.
+    angles.sort_unstable();
+    angles.dedup();
+    for a in angles {
+        let has_s = states.contains(&Var::sin(a));
+        let has_c = states.contains(&Var::cos(a));
+        let (s, c) = (state_ident(m, Var::sin(a)), state_ident(m, Var::cos(a)));
+        let ai = idx(a);
+        body.extend(match (has_s, has_c) {
+            (true, true) => {
+                trig += 2;
+                quote! { let (#s, #c) = sin_cos(q[#ai]); }
+            }
+            (true, false) => {
+                trig += 1;
+                quote! { let #s = sin(q[#ai]); }
+            }
+            _ => {
+                trig += 1;
+                quote! { let #c = cos(q[#ai]); }
+            }
+        });
+    }
+    for v in &states {
+        let id = state_ident(m, *v);
+        let i = idx(v.index());
+        match v.kind() {
+            VarKind::Pos => body.extend(quote! { let #id = q[#i]; }),
+            VarKind::Vel => body.extend(quote! { let #id = qd[#i]; }),
+            VarKind::Acc => body.extend(quote! { let #id = qdd[#i]; }),
+            _ => {}
+        }
+    }
+    // Each interior node used more than once (or a root) gets a `let`.
+    let mut expr: Vec<Option<TokenStream>> = vec![None; dag.nodes.len()];
+    let mut n_tmp = 0usize;
+    for &i in &order {
+        let e = match &dag.nodes[i] {
+            Node::K(j) => {
+                let j = idx(*j);
+                quote! { k[#j] }
+            }
+            Node::State(v) => {
+                let id = state_ident(m, *v);
+                quote! { #id }
+            }
+            Node::Add(a, b) => {
+                let (x, y) = (expr[*a].clone(), expr[*b].clone());
+                quote! { #x + #y }
+            }
+            Node::Sub(a, b) => {
+                let (x, y) = (expr[*a].clone(), expr[*b].clone());
+                quote! { #x - (#y) }
+            }
+            Node::Mul(a, b) => {
+                let (x, y) = (paren(&dag.nodes[*a], expr[*a].clone()), paren(&dag.nodes[*b], expr[*b].clone()));
+                quote! { #x * #y }
+            }
+            Node::Neg(a) => {
+                let x = expr[*a].clone();
+                quote! { -(#x) }
+            }
+        };
+        let interior = matches!(dag.nodes[i], Node::Add(..) | Node::Sub(..) | Node::Mul(..) | Node::Neg(..));
+        if interior && uses[i] > 1 {
+            let t = format_ident!("t{}", n_tmp);
+            n_tmp += 1;
+            body.extend(quote! { let #t = #e; });
+            expr[i] = Some(quote! { #t });
+        } else {
+            expr[i] = Some(e);
+        }
+    }
+    let outs = roots.iter().map(|r| r.and_then(|r| expr[r].clone()).unwrap_or_else(|| quote! { 0.0 })).collect();
+    let mut flops = dag.flops(&live);
+    flops.trig = trig;
+    (body, outs, flops)
+}
+
+fn paren(n: &Node, e: Option<TokenStream>) -> TokenStream {
+    match n {
+        Node::Add(..) | Node::Sub(..) => quote! { (#e) },
+        _ => quote! { #e },
+    }
+}
+
+/// Rust code computing a parameter-only polynomial from `p: &Params` and
+/// the precomputed sines/cosines of angle parameters.
+fn param_expr(m: &SpecModel, poly: &Poly) -> TokenStream {
+    if poly.is_zero() {
+        return quote! { 0.0 };
+    }
+    let mut terms = Vec::new();
+    for (mono, c) in poly.terms() {
+        let mut factors: Vec<TokenStream> = Vec::new();
+        let cf = c.to_f64();
+        if !(c.is_one() || c.is_minus_one()) || mono.is_one() {
+            let l = lit(cf.abs());
+            factors.push(quote! { #l });
+        }
+        for &(v, e) in mono.factors() {
+            let name = &m.params[v.index()].name;
+            let id = match v.kind() {
+                VarKind::Param => {
+                    let f = format_ident!("{}", name);
+                    quote! { p.#f }
+                }
+                VarKind::SinConst => {
+                    let f = format_ident!("sin_{}", name);
+                    quote! { #f }
+                }
+                _ => {
+                    let f = format_ident!("cos_{}", name);
+                    quote! { #f }
+                }
+            };
+            for _ in 0..e {
+                factors.push(id.clone());
+            }
+        }
+        let mut it = factors.into_iter();
+        let first = it.next().unwrap_or_else(|| quote! { 1.0 });
+        let prod = it.fold(first, |acc, f| quote! { #acc * #f });
+        terms.push((c.is_negative(), prod));
+    }
+    let mut it = terms.into_iter();
+    let (neg, first) = it.next().unwrap_or((false, quote! { 0.0 }));
+    let start = if neg {
+        quote! { -(#first) }
+    } else {
+        first
+    };
+    it.fold(start, |acc, (neg, t)| {
+        if neg {
+            quote! { #acc - #t }
+        } else {
+            quote! { #acc + #t }
+        }
+    })
+}
+
+/// Emits the code for a derivation.
+pub fn emit(out: &Output, opts: &Options) -> Emitted {
+    let d = &out.derivation;
+    let m = &d.model;
+    let n = m.coords.len();
+    let mut dag = Dag::default();
+    // The polynomials of every function.
+    let tau_nodes: Vec<Option<usize>> = d.tau.iter().map(|t| dag.build(t)).collect();
+    let mut mass = vec![vec![None; n]; n];
+    for i in 0..n {
+        for j in i..n {
+            let mij = d.tau[i].partial(Var::acc(j));
+            mass[i][j] = dag.build(&mij);
+        }
+    }
+    let bias_polys: Vec<Poly> = d
+        .tau
+        .iter()
+        .map(|t| {
+            Poly::from_terms(
+                t.terms().iter().filter(|(mo, _)| !mo.factors().iter().any(|(v, _)| v.kind() == VarKind::Acc)).cloned(),
+            )
+        })
+        .collect();
+    let bias_nodes: Vec<Option<usize>> = bias_polys.iter().map(|t| dag.build(t)).collect();
+    let ke = Poly::sum(d.energies.iter().map(|e| &e.kinetic));
+    let pe = Poly::sum(d.energies.iter().map(|e| &e.potential));
+    let ke_node = dag.build(&ke);
+    let pe_node = dag.build(&pe);
+
+    let (tau_body, tau_out, tau_f) = lower(m, &dag, &tau_nodes);
+    let mass_flat: Vec<Option<usize>> =
+        (0..n).flat_map(|i| (i..n).map(move |j| (i, j))).map(|(i, j)| mass[i][j]).collect();
+    let (mass_body, mass_out, mass_f) = lower(m, &dag, &mass_flat);
+    let (bias_body, bias_out, bias_f) = lower(m, &dag, &bias_nodes);
+    let (ke_body, ke_out, ke_f) = lower(m, &dag, &[ke_node]);
+    let (pe_body, pe_out, pe_f) = lower(m, &dag, &[pe_node]);
+
+    // Mass matrix entries, mirrored.
+    let mut mass_assign = TokenStream::new();
+    let mut at = 0;
+    for i in 0..n {
+        for j in i..n {
+            let e = &mass_out[at];
+            at += 1;
+            let (li, lj) = (idx(i), idx(j));
+            if i == j {
+                mass_assign.extend(quote! { m[#li][#li] = #e; });
+            } else {
+                mass_assign.extend(quote! { let v = #e; m[#li][#lj] = v; m[#lj][#li] = v; });
+            }
+        }
+    }
+
+    // Params.
+    let fields: Vec<TokenStream> = m
+        .params
+        .iter()
+        .map(|p| {
+            let id = format_ident!("{}", p.name);
+            let unit = if p.angle { "rad".to_string() } else { p.dim.map_or("1".into(), |d| d.to_string()) };
+            let mut doc = format!("`{}` [{}]", p.name, unit);
+            if p.estimate {
+                doc += " (estimate)";
+            }
+            if let Some(note) = &p.note {
+                doc += &format!(": {note}");
+            }
+            quote! { #[doc = #doc] pub #id: f64, }
+        })
+        .collect();
+    let defaults: Vec<TokenStream> = m
+        .params
+        .iter()
+        .map(|p| {
+            let id = format_ident!("{}", p.name);
+            let v = lit(p.value);
+            quote! { #id: #v, }
+        })
+        .collect();
+    let angle_params: Vec<TokenStream> = m
+        .params
+        .iter()
+        .filter(|p| p.angle)
+        .map(|p| {
+            let id = format_ident!("{}", p.name);
+            let (s, c) = (format_ident!("sin_{}", p.name), format_ident!("cos_{}", p.name));
+            quote! { let (#s, #c) = sin_cos(p.#id); }
+        })
+        .collect();
+    let nk = dag.constants.len();
+    let pr = gyrodyn_deriver::print::Printer::new(m, Style::Text);
+    let consts: Vec<TokenStream> = dag
+        .constants
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let e = param_expr(m, c);
+            let li = idx(i);
+            quote! { k[#li] = #e; }
+        })
+        .collect();
+    let const_doc: String =
+        dag.constants.iter().enumerate().map(|(i, c)| format!("k[{i}] = {}\n", pr.poly_factored(c))).collect();
+    let new_doc = format!(
+        "Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.\n\n```text\n{const_doc}```"
+    );
+    let coord_names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
+    let eq_text = equations_text(d, &out.equations, Style::Text);
+    let tau_doc = format!(
+        "Generalised forces `tau = M(q) qdd + h(q, qd)` for the state `(q, qd, qdd)` (SI; coordinates in the order of [`COORDINATES`]).\n\nImplements exactly:\n\n```text\n{eq_text}```"
+    );
+    let n_lit = idx(n);
+    let nk_lit = idx(nk);
+    let math = match opts.math {
+        Math::Std => quote! {
+            #[inline(always)]
+            fn sin_cos(x: f64) -> (f64, f64) { x.sin_cos() }
+            #[inline(always)]
+            #[allow(dead_code)]
+            fn sin(x: f64) -> f64 { x.sin() }
+            #[inline(always)]
+            #[allow(dead_code)]
+            fn cos(x: f64) -> f64 { x.cos() }
+        },
+        Math::Libm => quote! {
+            #[inline(always)]
+            fn sin_cos(x: f64) -> (f64, f64) { (::libm::sin(x), ::libm::cos(x)) }
+            #[inline(always)]
+            #[allow(dead_code)]
+            fn sin(x: f64) -> f64 { ::libm::sin(x) }
+            #[inline(always)]
+            #[allow(dead_code)]
+            fn cos(x: f64) -> f64 { ::libm::cos(x) }
+        },
+        Math::CfgStd => quote! {
+            #[cfg(feature = "std")]
+            #[inline(always)]
+            fn sin_cos(x: f64) -> (f64, f64) { x.sin_cos() }
+            #[cfg(feature = "std")]
+            #[inline(always)]
+            #[allow(dead_code)]
+            fn sin(x: f64) -> f64 { x.sin() }
+            #[cfg(feature = "std")]
+            #[inline(always)]
+            #[allow(dead_code)]
+            fn cos(x: f64) -> f64 { x.cos() }
+            #[cfg(not(feature = "std"))]
+            #[inline(always)]
+            fn sin_cos(x: f64) -> (f64, f64) { (::libm::sin(x), ::libm::cos(x)) }
+            #[cfg(not(feature = "std"))]
+            #[inline(always)]
+            #[allow(dead_code)]
+            fn sin(x: f64) -> f64 { ::libm::sin(x) }
+            #[cfg(not(feature = "std"))]
+            #[inline(always)]
+            #[allow(dead_code)]
+            fn cos(x: f64) -> f64 { ::libm::cos(x) }
+        },
+    };
+    let track = opts.track_path.as_ref().map(|p| quote! { const _: &str = include_str!(#p); });
+    let name = &m.name;
+    let params_doc = format!("Parameters of the `{name}` layout, in SI units.");
+    let model_doc = format!("The `{name}` equations of motion with the parameter groups precomputed.");
+    let zero_state = (0..n).map(|_| quote! { 0.0 });
+    let zero_state2 = zero_state.clone();
+    let tokens = quote! {
+        #track
+        #math
+
+        #[doc = #params_doc]
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        #[allow(non_snake_case)]
+        pub struct Params { #(#fields)* }
+
+        impl Default for Params {
+            /// The values given in the spec.
+            fn default() -> Self { Params { #(#defaults)* } }
+        }
+
+        /// Number of generalised coordinates.
+        pub const DOF: usize = #n_lit;
+
+        /// Coordinate names, in order.
+        pub const COORDINATES: [&str; DOF] = [#(#coord_names),*];
+
+        #[doc = #model_doc]
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Model {
+            params: Params,
+            k: [f64; #nk_lit],
+        }
+
+        impl Model {
+            #[doc = #new_doc]
+            #[allow(non_snake_case, clippy::all)]
+            pub fn new(params: Params) -> Self {
+                let p = &params;
+                #(#angle_params)*
+                let mut k = [0.0f64; #nk_lit];
+                #(#consts)*
+                Model { params, k }
+            }
+
+            /// The parameters the model was built with.
+            pub fn params(&self) -> &Params { &self.params }
+
+            #[doc = #tau_doc]
+            #[allow(unused_variables, non_snake_case, clippy::all)]
+            #[inline]
+            pub fn inverse_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> [f64; DOF] {
+                let k = &self.k;
+                #tau_body
+                [#(#tau_out),*]
+            }
+
+            /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
+            /// coefficient of `qdd[j]` in `tau[i]`.
+            #[allow(unused_variables, non_snake_case, clippy::all)]
+            pub fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
+                let k = &self.k;
+                let mut m = [[0.0f64; DOF]; DOF];
+                #mass_body
+                #mass_assign
+                m
+            }
+
+            /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
+            /// gyroscopic terms, gravity and damping.
+            #[allow(unused_variables, non_snake_case, clippy::all)]
+            pub fn bias_forces(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
+                let k = &self.k;
+                #bias_body
+                [#(#bias_out),*]
+            }
+
+            /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
+            /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
+            /// not positive definite, which only unphysical parameters can cause.
+            #[allow(clippy::needless_range_loop)]
+            pub fn forward_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]) -> [f64; DOF] {
+                let mut m = self.mass_matrix(q);
+                let h = self.bias_forces(q, qd);
+                let mut x = [0.0f64; DOF];
+                for i in 0..DOF {
+                    x[i] = tau[i] - h[i];
+                }
+                for j in 0..DOF {
+                    let mut dj = m[j][j];
+                    for l in 0..j {
+                        dj -= m[j][l] * m[j][l] * m[l][l];
+                    }
+                    m[j][j] = dj;
+                    for i in (j + 1)..DOF {
+                        let mut s = m[i][j];
+                        for l in 0..j {
+                            s -= m[i][l] * m[j][l] * m[l][l];
+                        }
+                        m[i][j] = s / dj;
+                    }
+                }
+                for i in 0..DOF {
+                    for l in 0..i {
+                        x[i] -= m[i][l] * x[l];
+                    }
+                }
+                for i in 0..DOF {
+                    x[i] /= m[i][i];
+                }
+                for i in (0..DOF).rev() {
+                    for l in (i + 1)..DOF {
+                        x[i] -= m[l][i] * x[l];
+                    }
+                }
+                x
+            }
+
+            /// Kinetic energy (J).
+            #[allow(unused_variables, non_snake_case, clippy::all)]
+            pub fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
+                let k = &self.k;
+                let qdd = [#(#zero_state),*];
+                #ke_body
+                #(#ke_out)*
+            }
+
+            /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
+            #[allow(unused_variables, non_snake_case, clippy::all)]
+            pub fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
+                let k = &self.k;
+                let qd = [#(#zero_state2),*];
+                #pe_body
+                #(#pe_out)*
+            }
+        }
+
+        impl Default for Model {
+            /// The model at the spec's parameter values.
+            fn default() -> Self { Model::new(Params::default()) }
+        }
+    };
+    let report = Report {
+        functions: vec![
+            ("inverse_dynamics".into(), tau_f),
+            ("mass_matrix".into(), mass_f),
+            ("bias_forces".into(), bias_f),
+            ("kinetic_energy".into(), ke_f),
+            ("potential_energy".into(), pe_f),
+        ],
+        constants: nk,
+    };
+    Emitted { tokens, report }
+}
+
+/// A whole generated source file: `//` preamble lines, `//!` module docs,
+/// then the items, formatted by prettyplease.
+pub fn emit_file(out: &Output, opts: &Options, preamble: &str, module_doc: &str) -> Result<String, String> {
+    let e = emit(out, opts);
+    let file: syn::File =
+        syn::parse2(e.tokens).map_err(|err| format!("internal error: emitted code does not parse: {err}"))?;
+    let mut text = String::new();
+    for line in preamble.lines() {
+        text += &format!("// {line}\n");
+    }
+    for line in module_doc.lines() {
+        text += &format!("//! {line}").trim_end().to_string();
+        text += "\n";
+    }
+    text += "\n";
+    text += &prettyplease::unparse(&file);
+    Ok(text)
+}
+
+/// The command that refreshes `generated/`.
+pub const REFRESH_COMMAND: &str = "cargo run --release -p gyrodyn -- emit --all";
+
+/// Every file of the `generated/` crate's `src/`: `lib.rs` and one module per
+/// spec in `specs_dir`, as `(file name, contents)` sorted by name.
+pub fn generated_sources(specs_dir: &std::path::Path) -> Result<Vec<(String, String)>, String> {
+    let mut specs: Vec<std::path::PathBuf> = std::fs::read_dir(specs_dir)
+        .map_err(|e| format!("cannot read {}: {e}", specs_dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    specs.sort();
+    let limits = gyrodyn_deriver::Limits::default();
+    let mut files = Vec::new();
+    let mut mods = Vec::new();
+    for spec in &specs {
+        let stem = spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let module = stem.replace('-', "_");
+        let out = gyrodyn_deriver::derive_file(spec, &limits).map_err(|e| format!("{e}"))?;
+        let rel = format!("specs/{}", spec.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
+        let preamble = format!(
+            "@generated by `gyrodyn emit --all` from {rel}; do not edit by hand.\nRefresh every generated file with: {REFRESH_COMMAND}"
+        );
+        let desc = out.derivation.model.description.clone().unwrap_or_default();
+        let doc = format!(
+            "Equations of motion of [`{rel}`]: {desc}\n\nCoordinates: {}.",
+            out.derivation.model.coords.iter().map(|c| format!("`{}`", c.name)).collect::<Vec<_>>().join(", ")
+        );
+        let text = emit_file(&out, &Options { math: Math::CfgStd, track_path: None }, &preamble, &doc)?;
+        files.push((format!("{module}.rs"), text));
+        mods.push((module, rel));
+    }
+    let mut lib = format!(
+        "// @generated by `gyrodyn emit --all`; do not edit by hand.\n// Refresh every generated file with: {REFRESH_COMMAND}\n"
+    );
+    lib += "//! gyrodyn-generated: the equations of motion of every layout in `specs/`,\n";
+    lib += "//! generated by the same emitter as `derive!()` and checked in so that changes\n";
+    lib += "//! are reviewed as diffs. A test regenerates them and fails on any difference.\n";
+    lib += "//!\n//! `#![no_std]` without the default `std` feature (math from `libm`).\n\n";
+    lib += "#![cfg_attr(not(feature = \"std\"), no_std)]\n\n";
+    for (m, rel) in &mods {
+        lib += &format!("pub mod {m}; // {rel}\n");
+    }
+    files.insert(0, ("lib.rs".to_string(), lib));
+    Ok(files)
+}
+
+/// What `derive!("path")` expands to: reads the spec at `path` relative to
+/// `manifest_dir` (the calling crate's `CARGO_MANIFEST_DIR`), derives it and
+/// emits the code, with an `include_str!` of the spec so that cargo
+/// rebuilds the calling crate when the YAML changes. Errors are complete
+/// messages (file, line, column, key) ready for `compile_error!`.
+pub fn expand_macro(path: &str, manifest_dir: &std::path::Path, math: Math) -> Result<TokenStream, String> {
+    let full = manifest_dir.join(path);
+    let limits = gyrodyn_deriver::Limits::default();
+    let out = gyrodyn_deriver::derive_file(&full, &limits).map_err(|e| match e {
+        gyrodyn_deriver::Error::Spec(se) => {
+            let src = std::fs::read_to_string(&full).unwrap_or_default();
+            format!("gyrodyn: invalid spec\n{}", se.render(&src))
+        }
+        other => format!("gyrodyn: {}: {other}", full.display()),
+    })?;
+    let track = full.to_string_lossy().into_owned();
+    let opts = Options { math, track_path: Some(quote! { #track }) };
+    Ok(emit(&out, &opts).tokens)
+}

@@ -1,0 +1,216 @@
+//! The generated torque functions (the checked-in `generated/` crate, which is
+//! what `derive!()` expands to) against the deriver's own evaluation of the
+//! symbolic equations, and against physics.
+
+use gyrodyn_deriver::eval::{Evaluator, State};
+use gyrodyn_deriver::{Limits, derive_file};
+use gyrodyn_tests::random::{Rng, random_state, seed};
+use std::path::Path;
+
+/// Largest relative difference per component, with the floor
+/// `1e-9 * max |component|` for components that cancel to nearly zero.
+fn rel(got: &[f64], want: &[f64]) -> f64 {
+    let scale = want.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    got.iter().zip(want).map(|(g, w)| (g - w).abs() / w.abs().max(1e-9 * scale).max(1e-300)).fold(0.0, f64::max)
+}
+
+/// Largest difference per component relative to that component's term
+/// magnitude `sum_t |term_t|`: the accuracy any summation order can promise
+/// (the symbolic side sums with compensation, the generated side by Horner).
+fn rel_terms(got: &[f64], want: &[f64], magnitude: &[f64]) -> f64 {
+    got.iter().zip(want).zip(magnitude).map(|((g, w), m)| (g - w).abs() / m.max(1e-300)).fold(0.0, f64::max)
+}
+
+/// Runs the checks on one generated module.
+macro_rules! check_module {
+    ($m:ident, $spec:literal) => {{
+        use gyrodyn_generated::$m as g;
+        const D: usize = g::DOF;
+        let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs").join($spec);
+        let out = derive_file(&spec, &Limits::default()).unwrap();
+        let model = &out.derivation.model;
+        assert_eq!(g::COORDINATES.to_vec(), model.coords.iter().map(|c| c.name.as_str()).collect::<Vec<_>>());
+        let ev = Evaluator::new(model, &out.derivation.tau, &model.param_values());
+        let gm = g::Model::new(g::Params::default());
+        let mut rng = Rng::new(seed($spec, 7));
+        let (mut worst_tau, mut worst_plain, mut worst_split, mut worst_fd) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..10_000 {
+            let s = random_state(model, &mut rng);
+            let q: [f64; D] = s.q.clone().try_into().unwrap();
+            let qd: [f64; D] = s.qd.clone().try_into().unwrap();
+            let qdd: [f64; D] = s.qdd.clone().try_into().unwrap();
+            let want = ev.eval(&s).unwrap();
+            let got = gm.inverse_dynamics(&q, &qd, &qdd);
+            let mag = ev.magnitudes(&s).unwrap();
+            worst_tau = worst_tau.max(rel_terms(&got, &want, &mag));
+            worst_plain = worst_plain.max(rel(&got, &want));
+            // tau = M qdd + h
+            let mm = gm.mass_matrix(&q);
+            let h = gm.bias_forces(&q, &qd);
+            let split: Vec<f64> = (0..D).map(|i| h[i] + (0..D).map(|j| mm[i][j] * qdd[j]).sum::<f64>()).collect();
+            worst_split = worst_split.max(rel_terms(&split, &want, &mag));
+            // forward dynamics inverts inverse dynamics. At wheel speeds of
+            // ~1500 rad/s, tau - h cancels by orders of magnitude, so judge
+            // the solve by its backward error (the residual of M x = tau - h
+            // relative to |M| |x| + |tau - h|), which is what a solver
+            // controls; the forward error is checked below on states without
+            // that cancellation.
+            let back = gm.forward_dynamics(&q, &qd, &got);
+            let rhs: Vec<f64> = (0..D).map(|i| got[i] - h[i]).collect();
+            let norm_m = mm.iter().map(|r| r.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+            let norm_x = back.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            let norm_b = rhs.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            let resid = (0..D).map(|i| ((0..D).map(|j| mm[i][j] * back[j]).sum::<f64>() - rhs[i]).abs()).fold(0.0, f64::max);
+            worst_fd = worst_fd.max(resid / (norm_m * norm_x + norm_b));
+        }
+        // Energies: the generated functions against the symbolic energies.
+        let ke = gyrodyn_deriver::poly::Poly::sum(out.derivation.energies.iter().map(|e| &e.kinetic));
+        let pe = gyrodyn_deriver::poly::Poly::sum(out.derivation.energies.iter().map(|e| &e.potential));
+        let kev = Evaluator::new(model, &[ke, pe], &model.param_values());
+        let mut worst_e = 0.0f64;
+        for _ in 0..1000 {
+            let s = random_state(model, &mut rng);
+            let q: [f64; D] = s.q.clone().try_into().unwrap();
+            let qd: [f64; D] = s.qd.clone().try_into().unwrap();
+            let want = kev.eval(&State { q: s.q.clone(), qd: s.qd.clone(), qdd: vec![0.0; D] }).unwrap();
+            worst_e = worst_e.max(rel(&[gm.kinetic_energy(&q, &qd), gm.potential_energy(&q)], &want));
+        }
+        println!(
+            "{}: inverse_dynamics {worst_tau:.1e} of the term magnitude ({worst_plain:.1e} of the value), M qdd + h {worst_split:.1e}, forward-dynamics backward error {worst_fd:.1e}, energies {worst_e:.1e}",
+            $spec
+        );
+        assert!(worst_tau <= 1e-12, "{}: generated vs symbolic {worst_tau:e}", $spec);
+        assert!(worst_plain <= 1e-9, "{}: generated vs symbolic, plain relative {worst_plain:e}", $spec);
+        assert!(worst_split <= 1e-12, "{}: M qdd + h vs tau {worst_split:e}", $spec);
+        assert!(worst_fd <= 1e-14, "{}: forward dynamics backward error {worst_fd:e}", $spec);
+        // Forward error where tau does not cancel: wheels at rest, unit-scale rates.
+        let mut worst_fwd = 0.0f64;
+        for _ in 0..1000 {
+            let q: [f64; D] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
+            let qd: [f64; D] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
+            let qdd: [f64; D] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
+            let tau = gm.inverse_dynamics(&q, &qd, &qdd);
+            worst_fwd = worst_fwd.max(rel(&gm.forward_dynamics(&q, &qd, &tau), &qdd));
+        }
+        println!("{}: forward(inverse(qdd)) at moderate states {worst_fwd:.1e}", $spec);
+        // The forward error is bounded by eps * cond(M); cond(M) reaches ~1e6
+        // when a 2.6 kg trunk translation shares M with 1e-5 kg m^2 gimbals.
+        assert!(worst_fwd <= 1e-7, "{}: forward(inverse(qdd)) vs qdd {worst_fwd:e}", $spec);
+        assert!(worst_e <= 1e-12, "{}: energies {worst_e:e}", $spec);
+    }};
+}
+
+#[test]
+fn generated_functions_equal_the_symbolic_equations() {
+    check_module!(single_gyro, "single_gyro.yaml");
+    check_module!(single_gyro_dh, "single_gyro_dh.yaml");
+    check_module!(single_gyro_offset, "single_gyro_offset.yaml");
+    check_module!(two_gyro_tilted, "two_gyro_tilted.yaml");
+    check_module!(head3_gyro, "head3_gyro.yaml");
+    check_module!(trunk_translation, "trunk_translation.yaml");
+    check_module!(five_gyro, "five_gyro.yaml");
+}
+
+/// Classic RK4 on `x = (q, qd)` with `qdd = forward_dynamics(q, qd, 0)`.
+fn simulate<const D: usize>(
+    fd: impl Fn(&[f64; D], &[f64; D]) -> [f64; D],
+    energy: impl Fn(&[f64; D], &[f64; D]) -> f64,
+    mut q: [f64; D],
+    mut qd: [f64; D],
+    t_end: f64,
+    dt: f64,
+) -> (f64, f64) {
+    let e0 = energy(&q, &qd);
+    let mut worst = 0.0f64;
+    let steps = (t_end / dt).round() as usize;
+    let add = |a: &[f64; D], b: &[f64; D], h: f64| -> [f64; D] { std::array::from_fn(|i| a[i] + h * b[i]) };
+    for _ in 0..steps {
+        let k1q = qd;
+        let k1v = fd(&q, &qd);
+        let (q2, v2) = (add(&q, &k1q, dt / 2.0), add(&qd, &k1v, dt / 2.0));
+        let k2q = v2;
+        let k2v = fd(&q2, &v2);
+        let (q3, v3) = (add(&q, &k2q, dt / 2.0), add(&qd, &k2v, dt / 2.0));
+        let k3q = v3;
+        let k3v = fd(&q3, &v3);
+        let (q4, v4) = (add(&q, &k3q, dt), add(&qd, &k3v, dt));
+        let k4q = v4;
+        let k4v = fd(&q4, &v4);
+        for i in 0..D {
+            q[i] += dt / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i]);
+            qd[i] += dt / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
+        }
+        worst = worst.max(((energy(&q, &qd) - e0) / e0).abs());
+    }
+    (e0, worst)
+}
+
+#[test]
+fn free_motion_conserves_energy_for_ten_seconds() {
+    // Single gyroscope, damping off (the spec's default), wheel at 11,400 rpm,
+    // head and gimbal free: tau = 0 on every coordinate.
+    {
+        use gyrodyn_generated::single_gyro as g;
+        let m = g::Model::new(g::Params { b_phi: 0.0, b_alpha: 0.0, b_gamma: 0.0, ..Default::default() });
+        let (e0, worst) = simulate(
+            |q, qd| m.forward_dynamics(q, qd, &[0.0; g::DOF]),
+            |q, qd| m.kinetic_energy(q, qd) + m.potential_energy(q),
+            [0.3, 0.1, 0.0],
+            [0.8, -0.5, 1193.8],
+            10.0,
+            2e-4,
+        );
+        println!("single_gyro: E0 = {e0:.6} J, max |dE/E| over 10 s = {worst:.2e}");
+        assert!(worst < 1e-9, "{worst:e}");
+    }
+    // Five gyroscopes on a 3-DOF head: every wheel spinning, head and gimbals free.
+    {
+        use gyrodyn_generated::five_gyro as g;
+        let m = g::Model::new(g::Params { b_psi: 0.0, b_theta: 0.0, b_phi: 0.0, ..Default::default() });
+        let mut qd = [0.0; g::DOF];
+        let mut q = [0.0; g::DOF];
+        for (i, name) in g::COORDINATES.iter().enumerate() {
+            if name.starts_with("gamma") {
+                qd[i] = 1193.8;
+            } else {
+                q[i] = 0.05 * (i as f64 + 1.0);
+                qd[i] = 0.3 * if i % 2 == 0 { 1.0 } else { -1.0 };
+            }
+        }
+        let (e0, worst) = simulate(
+            |q, qd| m.forward_dynamics(q, qd, &[0.0; g::DOF]),
+            |q, qd| m.kinetic_energy(q, qd) + m.potential_energy(q),
+            q,
+            qd,
+            10.0,
+            2.5e-5,
+        );
+        println!("five_gyro: E0 = {e0:.6} J, max |dE/E| over 10 s = {worst:.2e}");
+        assert!(worst < 1e-9, "{worst:e}");
+    }
+}
+
+#[test]
+fn the_macro_expands_like_the_generated_crate() {
+    mod via_macro {
+        gyrodyn_codegen::derive!("../specs/single_gyro.yaml");
+    }
+    let a = via_macro::Model::new(via_macro::Params::default());
+    let b = gyrodyn_generated::single_gyro::Model::default();
+    let (q, qd, qdd) = ([0.2, -0.3, 1.0], [0.5, 0.7, 1193.8], [1.0, -2.0, 0.5]);
+    assert_eq!(a.inverse_dynamics(&q, &qd, &qdd), b.inverse_dynamics(&q, &qd, &qdd));
+    assert_eq!(via_macro::COORDINATES, ["phi", "alpha", "gamma"]);
+}
+
+#[test]
+fn macro_errors_name_file_line_and_key() {
+    let dir = std::env::temp_dir().join(format!("gyrodyn-macro-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/single_gyro.yaml")).unwrap();
+    std::fs::write(dir.join("bad.yaml"), good.replace("m_G: {value: 113.60", "m_G: {value: -113.60")).unwrap();
+    let err = gyrodyn_emit::expand_macro("bad.yaml", &dir, gyrodyn_emit::Math::Std).unwrap_err();
+    assert!(err.contains("bad.yaml:") && err.contains("cage.mass") && err.contains("mass must be positive"), "{err}");
+    let err = gyrodyn_emit::expand_macro("missing.yaml", &dir, gyrodyn_emit::Math::Std).unwrap_err();
+    assert!(err.contains("missing.yaml") && err.contains("cannot read"), "{err}");
+}
