@@ -272,11 +272,11 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     let mut dag = Dag::default();
     // The polynomials of every function.
     let tau_nodes: Vec<Option<usize>> = d.tau.iter().map(|t| dag.build(t)).collect();
-    let mut mass = vec![vec![None; n]; n];
-    for i in 0..n {
+    // Upper triangle of M, row by row: M_ij is the coefficient of qdd_j in tau_i.
+    let mut mass_flat: Vec<Option<usize>> = Vec::with_capacity(n * (n + 1) / 2);
+    for (i, tau_i) in d.tau.iter().enumerate() {
         for j in i..n {
-            let mij = d.tau[i].partial(Var::acc(j));
-            mass[i][j] = dag.build(&mij);
+            mass_flat.push(dag.build(&tau_i.partial(Var::acc(j))));
         }
     }
     let bias_polys: Vec<Poly> = d
@@ -295,8 +295,6 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     let pe_node = dag.build(&pe);
 
     let (tau_body, tau_out, tau_f) = lower(m, &dag, &tau_nodes);
-    let mass_flat: Vec<Option<usize>> =
-        (0..n).flat_map(|i| (i..n).map(move |j| (i, j))).map(|(i, j)| mass[i][j]).collect();
     let (mass_body, mass_out, mass_f) = lower(m, &dag, &mass_flat);
     let (bias_body, bias_out, bias_f) = lower(m, &dag, &bias_nodes);
     let (ke_body, ke_out, ke_f) = lower(m, &dag, &[ke_node]);
@@ -589,10 +587,12 @@ pub fn emit_file(out: &Output, opts: &Options, preamble: &str, module_doc: &str)
         text += &format!("// {line}\n");
     }
     for line in module_doc.lines() {
-        text += &format!("//! {line}").trim_end().to_string();
+        text += format!("//! {line}").trim_end();
         text += "\n";
     }
-    text += "\n";
+    if !text.is_empty() {
+        text += "\n";
+    }
     text += &prettyplease::unparse(&file);
     Ok(text)
 }
@@ -637,8 +637,9 @@ pub fn generated_sources(specs_dir: &std::path::Path) -> Result<Vec<(String, Str
     lib += "//! are reviewed as diffs. A test regenerates them and fails on any difference.\n";
     lib += "//!\n//! `#![no_std]` without the default `std` feature (math from `libm`).\n\n";
     lib += "#![cfg_attr(not(feature = \"std\"), no_std)]\n\n";
+    // prettyplease formats the modules; keep rustfmt from reformatting them.
     for (m, rel) in &mods {
-        lib += &format!("pub mod {m}; // {rel}\n");
+        lib += &format!("#[rustfmt::skip]\npub mod {m}; // {rel}\n");
     }
     files.insert(0, ("lib.rs".to_string(), lib));
     Ok(files)

@@ -123,8 +123,19 @@ impl Default for Params {
 pub const DOF: usize = 13;
 /// Coordinate names, in order.
 pub const COORDINATES: [&str; DOF] = [
-    "psi", "theta", "phi", "alpha_C", "gamma_C", "alpha_F", "gamma_F", "alpha_B", "gamma_B", "alpha_L", "gamma_L",
-    "alpha_R", "gamma_R",
+    "psi",
+    "theta",
+    "phi",
+    "alpha_C",
+    "gamma_C",
+    "alpha_F",
+    "gamma_F",
+    "alpha_B",
+    "gamma_B",
+    "alpha_L",
+    "gamma_L",
+    "alpha_R",
+    "gamma_R",
 ];
 ///The `five_gyro` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -135,95 +146,88 @@ pub struct Model {
 impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
-    ```text
-    k[0] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    k[1] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-    k[2] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
-    k[3] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
-    k[4] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
-    k[5] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
-    k[6] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
-    k[7] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
-    k[8] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
-    k[9] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
-    k[10] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    k[11] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
-    k[12] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-    k[13] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
-    k[14] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
-    k[15] = I_Wzz
-    k[16] = -I_Wzz
-    k[17] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
-    k[18] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
-    k[19] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    k[20] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
-    k[21] = I_Gyy + I_Wxx
-    k[22] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    k[23] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-    k[24] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
-    k[25] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
-    k[26] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
-    k[27] = I_Hyy + 5*I_Gyy - I_Hxx - I_Hzz - 5*I_Gxx - 5*I_Gzz - 4*I_Wxx - I_Wzz - 4*y_S^2*(m_G + m_W)
-    k[28] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
-    k[29] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
-    k[30] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
-    k[31] = I_Gyy + I_Wzz - I_Gzz - I_Wxx
-    k[32] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
-    k[33] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
-    k[34] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-    k[35] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
-    k[36] = -m_H*z_H^2 - I_Hxx - 5*I_Gxx - 5*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-    k[37] = -I_Gxx - I_Wxx
-    k[38] = b_psi
-    k[39] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-    k[40] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
-    k[41] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
-    k[42] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-    k[43] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
-    k[44] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
-    k[45] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
-    k[46] = b_theta
-    k[47] = -g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
-    k[48] = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
-    k[49] = I_Hzz + 5*I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 5*I_Gxx - 5*I_Gyy - 6*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-    k[50] = b_phi
-    k[51] = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-    k[52] = I_Gxx + I_Wxx
-    k[53] = I_Gzz - I_Gxx - I_Gyy - I_Wzz
-    k[54] = 1/2*m_H*z_H^2 + 1/2*I_Hyy + 5/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 1/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    k[55] = 1/2*I_Hzz + 5/2*I_Gzz + 1/2*I_Wzz - 1/2*m_H*z_H^2 - 1/2*I_Hyy - 5/2*I_Gyy - 1/2*I_Wxx + (-1/2*m_G - 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    k[56] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-    k[57] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
-    k[58] = 1/2*I_Hxx + 5/2*I_Gxx + 3/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 1/2*m_H*(x_H^2 - z_H^2)
-    k[59] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
-    k[60] = 1/2*I_Gzz + 1/2*I_Wxx - 1/2*I_Gyy - 1/2*I_Wzz
-    k[61] = 1/2*m_H*x_H^2 + 1/2*I_Hzz + 5/2*I_Gzz + I_Wxx + 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-    k[62] = 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-    k[63] = 1/2*I_Gyy + 1/2*I_Wzz - 1/2*I_Gzz - 1/2*I_Wxx
-    k[64] = 1/2*I_Hyy + 5/2*I_Gyy + 3/2*I_Wxx + I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + 1/2*m_H*(x_H^2 + z_H^2)
-    k[65] = 1/2*m_H*z_H^2 + 1/2*I_Hxx + 5/2*I_Gxx + 5/2*I_Wxx + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-    k[66] = 1/2*I_Gyy + 1/2*I_Wxx
-    k[67] = 1/2*I_Wzz
-    k[68] = 1/2*I_Gxx + 1/2*I_Wxx
-    k[69] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
-    ```*/
+```text
+k[0] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[1] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[2] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
+k[3] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
+k[4] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
+k[5] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
+k[6] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
+k[7] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
+k[8] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[9] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
+k[10] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[11] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
+k[12] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[13] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
+k[14] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
+k[15] = I_Wzz
+k[16] = -I_Wzz
+k[17] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
+k[18] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+k[19] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[20] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
+k[21] = I_Gyy + I_Wxx
+k[22] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[23] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+k[24] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
+k[25] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[26] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
+k[27] = I_Hyy + 5*I_Gyy - I_Hxx - I_Hzz - 5*I_Gxx - 5*I_Gzz - 4*I_Wxx - I_Wzz - 4*y_S^2*(m_G + m_W)
+k[28] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
+k[29] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
+k[30] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
+k[31] = I_Gyy + I_Wzz - I_Gzz - I_Wxx
+k[32] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
+k[33] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
+k[34] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+k[35] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
+k[36] = -m_H*z_H^2 - I_Hxx - 5*I_Gxx - 5*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+k[37] = -I_Gxx - I_Wxx
+k[38] = b_psi
+k[39] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[40] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
+k[41] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
+k[42] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
+k[43] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
+k[44] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
+k[45] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
+k[46] = b_theta
+k[47] = -g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
+k[48] = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
+k[49] = I_Hzz + 5*I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 5*I_Gxx - 5*I_Gyy - 6*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
+k[50] = b_phi
+k[51] = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+k[52] = I_Gxx + I_Wxx
+k[53] = I_Gzz - I_Gxx - I_Gyy - I_Wzz
+k[54] = 1/2*m_H*z_H^2 + 1/2*I_Hyy + 5/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 1/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[55] = 1/2*I_Hzz + 5/2*I_Gzz + 1/2*I_Wzz - 1/2*m_H*z_H^2 - 1/2*I_Hyy - 5/2*I_Gyy - 1/2*I_Wxx + (-1/2*m_G - 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[56] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
+k[57] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
+k[58] = 1/2*I_Hxx + 5/2*I_Gxx + 3/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 1/2*m_H*(x_H^2 - z_H^2)
+k[59] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
+k[60] = 1/2*I_Gzz + 1/2*I_Wxx - 1/2*I_Gyy - 1/2*I_Wzz
+k[61] = 1/2*m_H*x_H^2 + 1/2*I_Hzz + 5/2*I_Gzz + I_Wxx + 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[62] = 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
+k[63] = 1/2*I_Gyy + 1/2*I_Wzz - 1/2*I_Gzz - 1/2*I_Wxx
+k[64] = 1/2*I_Hyy + 5/2*I_Gyy + 3/2*I_Wxx + I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + 1/2*m_H*(x_H^2 + z_H^2)
+k[65] = 1/2*m_H*z_H^2 + 1/2*I_Hxx + 5/2*I_Gxx + 5/2*I_Wxx + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+k[66] = 1/2*I_Gyy + 1/2*I_Wxx
+k[67] = 1/2*I_Wzz
+k[68] = 1/2*I_Gxx + 1/2*I_Wxx
+k[69] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
+```*/
     #[allow(non_snake_case, clippy::all)]
     pub fn new(params: Params) -> Self {
         let p = &params;
         let mut k = [0.0f64; 70];
         k[0] = -(2.0 * p.m_H * p.z_H * p.z_H) - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
-            - 2.0 * p.m_G * p.z_C * p.z_C
-            - 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.y_S * p.y_S
-            - 4.0 * p.m_G * p.z_S * p.z_S
-            - 10.0 * p.I_Gyy
-            + 10.0 * p.I_Gzz
-            - 2.0 * p.m_W * p.z_C * p.z_C
-            - 4.0 * p.m_W * p.z_FB * p.z_FB
-            + 4.0 * p.m_W * p.y_S * p.y_S
-            - 4.0 * p.m_W * p.z_S * p.z_S
-            - 2.0 * p.I_Wxx
-            + 2.0 * p.I_Wzz;
+            - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
+            + 4.0 * p.m_G * p.y_S * p.y_S - 4.0 * p.m_G * p.z_S * p.z_S - 10.0 * p.I_Gyy
+            + 10.0 * p.I_Gzz - 2.0 * p.m_W * p.z_C * p.z_C
+            - 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.y_S * p.y_S
+            - 4.0 * p.m_W * p.z_S * p.z_S - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
         k[1] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
         k[2] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
         k[3] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
@@ -231,20 +235,15 @@ impl Model {
         k[5] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
         k[6] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
         k[7] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[8] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB + 2.0 * p.m_G * p.x_B * p.z_FB
-            - 2.0 * p.m_W * p.x_F * p.z_FB
+        k[8] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB
+            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
             + 2.0 * p.m_W * p.x_B * p.z_FB;
         k[9] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[10] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C - 2.0 * p.m_G * p.z_FB * p.z_FB
-            + 2.0 * p.m_G * p.y_S * p.y_S
-            - 2.0 * p.m_G * p.z_S * p.z_S
-            - 5.0 * p.I_Gyy
-            + 5.0 * p.I_Gzz
-            - p.m_W * p.z_C * p.z_C
-            - 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.y_S * p.y_S
-            - 2.0 * p.m_W * p.z_S * p.z_S
-            - p.I_Wxx
+        k[10] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
+            - 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
+            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
+            - p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.z_FB * p.z_FB
+            + 2.0 * p.m_W * p.y_S * p.y_S - 2.0 * p.m_W * p.z_S * p.z_S - p.I_Wxx
             + p.I_Wzz;
         k[11] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
         k[12] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
@@ -252,287 +251,150 @@ impl Model {
         k[14] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
         k[15] = p.I_Wzz;
         k[16] = -(p.I_Wzz);
-        k[17] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB + p.m_G * p.x_B * p.z_FB - p.m_W * p.x_F * p.z_FB
-            + p.m_W * p.x_B * p.z_FB;
+        k[17] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB
+            + p.m_G * p.x_B * p.z_FB - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
         k[18] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[19] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C + 2.0 * p.m_G * p.z_FB * p.z_FB
-            - 2.0 * p.m_G * p.y_S * p.y_S
-            + 2.0 * p.m_G * p.z_S * p.z_S
-            + 5.0 * p.I_Gyy
-            - 5.0 * p.I_Gzz
-            + p.m_W * p.z_C * p.z_C
-            + 2.0 * p.m_W * p.z_FB * p.z_FB
-            - 2.0 * p.m_W * p.y_S * p.y_S
-            + 2.0 * p.m_W * p.z_S * p.z_S
-            + p.I_Wxx
+        k[19] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
+            + 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
+            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
+            + p.m_W * p.z_C * p.z_C + 2.0 * p.m_W * p.z_FB * p.z_FB
+            - 2.0 * p.m_W * p.y_S * p.y_S + 2.0 * p.m_W * p.z_S * p.z_S + p.I_Wxx
             - p.I_Wzz;
-        k[20] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB + p.m_W * p.x_F * p.z_FB
-            - p.m_W * p.x_B * p.z_FB;
+        k[20] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
+            + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
         k[21] = p.I_Gyy + p.I_Wxx;
         k[22] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
-            + 2.0 * p.m_G * p.z_C * p.z_C
-            + 4.0 * p.m_G * p.z_FB * p.z_FB
-            - 4.0 * p.m_G * p.y_S * p.y_S
-            + 4.0 * p.m_G * p.z_S * p.z_S
-            + 10.0 * p.I_Gyy
-            - 10.0 * p.I_Gzz
-            + 2.0 * p.m_W * p.z_C * p.z_C
-            + 4.0 * p.m_W * p.z_FB * p.z_FB
-            - 4.0 * p.m_W * p.y_S * p.y_S
-            + 4.0 * p.m_W * p.z_S * p.z_S
-            + 2.0 * p.I_Wxx
-            - 2.0 * p.I_Wzz;
+            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
+            - 4.0 * p.m_G * p.y_S * p.y_S + 4.0 * p.m_G * p.z_S * p.z_S + 10.0 * p.I_Gyy
+            - 10.0 * p.I_Gzz + 2.0 * p.m_W * p.z_C * p.z_C
+            + 4.0 * p.m_W * p.z_FB * p.z_FB - 4.0 * p.m_W * p.y_S * p.y_S
+            + 4.0 * p.m_W * p.z_S * p.z_S + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
         k[23] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
         k[24] = -(4.0 * p.I_Gxx) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[25] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB - 2.0 * p.m_G * p.x_B * p.z_FB
-            + 2.0 * p.m_W * p.x_F * p.z_FB
+        k[25] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
+            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
             - 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[26] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz
-            + 2.0 * p.m_G * p.z_C * p.z_C
-            - 2.0 * p.m_G * p.x_F * p.x_F
-            - 2.0 * p.m_G * p.x_B * p.x_B
-            + 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.z_S * p.z_S
-            + 10.0 * p.I_Gxx
-            - 10.0 * p.I_Gzz
-            + 2.0 * p.m_W * p.z_C * p.z_C
-            - 2.0 * p.m_W * p.x_F * p.x_F
-            - 2.0 * p.m_W * p.x_B * p.x_B
-            + 4.0 * p.m_W * p.z_FB * p.z_FB
-            + 4.0 * p.m_W * p.z_S * p.z_S
-            + 6.0 * p.I_Wxx
+        k[26] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
+            + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz + 2.0 * p.m_G * p.z_C * p.z_C
+            - 2.0 * p.m_G * p.x_F * p.x_F - 2.0 * p.m_G * p.x_B * p.x_B
+            + 4.0 * p.m_G * p.z_FB * p.z_FB + 4.0 * p.m_G * p.z_S * p.z_S
+            + 10.0 * p.I_Gxx - 10.0 * p.I_Gzz + 2.0 * p.m_W * p.z_C * p.z_C
+            - 2.0 * p.m_W * p.x_F * p.x_F - 2.0 * p.m_W * p.x_B * p.x_B
+            + 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx
             - 6.0 * p.I_Wzz;
-        k[27] = -(p.I_Hxx) + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S - 5.0 * p.I_Gxx + 5.0 * p.I_Gyy
-            - 5.0 * p.I_Gzz
-            - 4.0 * p.m_W * p.y_S * p.y_S
-            - 4.0 * p.I_Wxx
-            - p.I_Wzz;
+        k[27] = -(p.I_Hxx) + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
+            - 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz - 4.0 * p.m_W * p.y_S * p.y_S
+            - 4.0 * p.I_Wxx - p.I_Wzz;
         k[28] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - p.I_Wzz;
         k[29] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
         k[30] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
         k[31] = p.I_Gyy - p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[32] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB + 4.0 * p.m_G * p.x_B * p.z_FB
-            - 4.0 * p.m_W * p.x_F * p.z_FB
+        k[32] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB
+            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
             + 4.0 * p.m_W * p.x_B * p.z_FB;
-        k[33] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz + p.m_G * p.z_C * p.z_C
-            - p.m_G * p.x_F * p.x_F
-            - p.m_G * p.x_B * p.x_B
-            + 2.0 * p.m_G * p.z_FB * p.z_FB
-            + 2.0 * p.m_G * p.z_S * p.z_S
-            + 5.0 * p.I_Gxx
-            - 5.0 * p.I_Gzz
-            + p.m_W * p.z_C * p.z_C
-            - p.m_W * p.x_F * p.x_F
-            - p.m_W * p.x_B * p.x_B
-            + 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.z_S * p.z_S
-            + 3.0 * p.I_Wxx
-            - 3.0 * p.I_Wzz;
+        k[33] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
+            + p.m_G * p.z_C * p.z_C - p.m_G * p.x_F * p.x_F - p.m_G * p.x_B * p.x_B
+            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx
+            - 5.0 * p.I_Gzz + p.m_W * p.z_C * p.z_C - p.m_W * p.x_F * p.x_F
+            - p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.z_FB * p.z_FB
+            + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx - 3.0 * p.I_Wzz;
         k[34] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
         k[35] = -(p.I_Gyy) + p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[36] = -(p.m_H * p.z_H * p.z_H)
-            - p.I_Hxx
-            - p.m_G * p.z_C * p.z_C
-            - 2.0 * p.m_G * p.z_FB * p.z_FB
-            - 2.0 * p.m_G * p.y_S * p.y_S
-            - 2.0 * p.m_G * p.z_S * p.z_S
-            - 5.0 * p.I_Gxx
-            - p.m_W * p.z_C * p.z_C
-            - 2.0 * p.m_W * p.z_FB * p.z_FB
-            - 2.0 * p.m_W * p.y_S * p.y_S
-            - 2.0 * p.m_W * p.z_S * p.z_S
-            - 5.0 * p.I_Wxx;
+        k[36] = -(p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.m_G * p.z_C * p.z_C
+            - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
+            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - p.m_W * p.z_C * p.z_C
+            - 2.0 * p.m_W * p.z_FB * p.z_FB - 2.0 * p.m_W * p.y_S * p.y_S
+            - 2.0 * p.m_W * p.z_S * p.z_S - 5.0 * p.I_Wxx;
         k[37] = -(p.I_Gxx) - p.I_Wxx;
         k[38] = p.b_psi;
-        k[39] = p.m_H * p.x_H * p.x_H
-            + p.I_Hzz
-            + p.m_G * p.x_F * p.x_F
-            + p.m_G * p.x_B * p.x_B
-            + 2.0 * p.m_G * p.y_S * p.y_S
-            + 5.0 * p.I_Gzz
-            + p.m_W * p.x_F * p.x_F
-            + p.m_W * p.x_B * p.x_B
-            + 2.0 * p.m_W * p.y_S * p.y_S
-            + 2.0 * p.I_Wxx
-            + 3.0 * p.I_Wzz;
+        k[39] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
+            + p.m_G * p.x_B * p.x_B + 2.0 * p.m_G * p.y_S * p.y_S + 5.0 * p.I_Gzz
+            + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.y_S * p.y_S
+            + 2.0 * p.I_Wxx + 3.0 * p.I_Wzz;
         k[40] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[41] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz - p.m_G * p.z_C * p.z_C
-            + p.m_G * p.x_F * p.x_F
-            + p.m_G * p.x_B * p.x_B
-            - 2.0 * p.m_G * p.z_FB * p.z_FB
-            - 2.0 * p.m_G * p.z_S * p.z_S
-            - 5.0 * p.I_Gxx
-            + 5.0 * p.I_Gzz
-            - p.m_W * p.z_C * p.z_C
-            + p.m_W * p.x_F * p.x_F
-            + p.m_W * p.x_B * p.x_B
-            - 2.0 * p.m_W * p.z_FB * p.z_FB
-            - 2.0 * p.m_W * p.z_S * p.z_S
-            - 3.0 * p.I_Wxx
-            + 3.0 * p.I_Wzz;
+        k[41] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
+            - p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
+            - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx
+            + 5.0 * p.I_Gzz - p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F
+            + p.m_W * p.x_B * p.x_B - 2.0 * p.m_W * p.z_FB * p.z_FB
+            - 2.0 * p.m_W * p.z_S * p.z_S - 3.0 * p.I_Wxx + 3.0 * p.I_Wzz;
         k[42] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
-            + 2.0 * p.m_G * p.z_C * p.z_C
-            + 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.z_S * p.z_S
-            + 5.0 * p.I_Gxx
-            + 5.0 * p.I_Gyy
-            - 5.0 * p.I_Gzz
-            + 2.0 * p.m_W * p.z_C * p.z_C
-            + 4.0 * p.m_W * p.z_FB * p.z_FB
-            + 4.0 * p.m_W * p.z_S * p.z_S
-            + 6.0 * p.I_Wxx
-            - p.I_Wzz;
+            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
+            + 4.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
+            + 2.0 * p.m_W * p.z_C * p.z_C + 4.0 * p.m_W * p.z_FB * p.z_FB
+            + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx - p.I_Wzz;
         k[43] = p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.I_Wxx - p.I_Wzz;
         k[44] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
-        k[45] = -(p.g * p.m_H * p.z_H)
-            - p.g * p.m_G * p.z_C
-            - 2.0 * p.g * p.m_G * p.z_FB
-            - 2.0 * p.g * p.m_G * p.z_S
-            - p.g * p.m_W * p.z_C
-            - 2.0 * p.g * p.m_W * p.z_FB
-            - 2.0 * p.g * p.m_W * p.z_S;
+        k[45] = -(p.g * p.m_H * p.z_H) - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
+            - 2.0 * p.g * p.m_G * p.z_S - p.g * p.m_W * p.z_C
+            - 2.0 * p.g * p.m_W * p.z_FB - 2.0 * p.g * p.m_W * p.z_S;
         k[46] = p.b_theta;
-        k[47] = -(p.g * p.m_H * p.x_H) - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B - p.g * p.m_W * p.x_F
-            + p.g * p.m_W * p.x_B;
-        k[48] = p.m_H * p.x_H * p.x_H
-            + p.m_H * p.z_H * p.z_H
-            + p.I_Hyy
-            + p.m_G * p.z_C * p.z_C
-            + p.m_G * p.x_F * p.x_F
-            + p.m_G * p.x_B * p.x_B
-            + 2.0 * p.m_G * p.z_FB * p.z_FB
-            + 2.0 * p.m_G * p.z_S * p.z_S
-            + 5.0 * p.I_Gyy
-            + p.m_W * p.z_C * p.z_C
-            + p.m_W * p.x_F * p.x_F
-            + p.m_W * p.x_B * p.x_B
-            + 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.z_S * p.z_S
-            + 3.0 * p.I_Wxx
+        k[47] = -(p.g * p.m_H * p.x_H) - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
+            - p.g * p.m_W * p.x_F + p.g * p.m_W * p.x_B;
+        k[48] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+            + p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
+            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy
+            + p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B
+            + 2.0 * p.m_W * p.z_FB * p.z_FB + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx
             + 2.0 * p.I_Wzz;
         k[49] = -(2.0 * p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.I_Hyy + p.I_Hzz
-            - 2.0 * p.m_G * p.z_C * p.z_C
-            - 4.0 * p.m_G * p.z_FB * p.z_FB
-            - 4.0 * p.m_G * p.z_S * p.z_S
-            - 5.0 * p.I_Gxx
-            - 5.0 * p.I_Gyy
-            + 5.0 * p.I_Gzz
-            - 2.0 * p.m_W * p.z_C * p.z_C
-            - 4.0 * p.m_W * p.z_FB * p.z_FB
-            - 4.0 * p.m_W * p.z_S * p.z_S
-            - 6.0 * p.I_Wxx
-            + p.I_Wzz;
+            - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
+            - 4.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
+            - 2.0 * p.m_W * p.z_C * p.z_C - 4.0 * p.m_W * p.z_FB * p.z_FB
+            - 4.0 * p.m_W * p.z_S * p.z_S - 6.0 * p.I_Wxx + p.I_Wzz;
         k[50] = p.b_phi;
-        k[51] = p.m_H * p.z_H * p.z_H
-            + p.I_Hxx
-            + p.m_G * p.z_C * p.z_C
-            + 2.0 * p.m_G * p.z_FB * p.z_FB
-            + 2.0 * p.m_G * p.y_S * p.y_S
-            + 2.0 * p.m_G * p.z_S * p.z_S
-            + 5.0 * p.I_Gxx
-            + p.m_W * p.z_C * p.z_C
-            + 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.y_S * p.y_S
-            + 2.0 * p.m_W * p.z_S * p.z_S
-            + 5.0 * p.I_Wxx;
+        k[51] = p.m_H * p.z_H * p.z_H + p.I_Hxx + p.m_G * p.z_C * p.z_C
+            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
+            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + p.m_W * p.z_C * p.z_C
+            + 2.0 * p.m_W * p.z_FB * p.z_FB + 2.0 * p.m_W * p.y_S * p.y_S
+            + 2.0 * p.m_W * p.z_S * p.z_S + 5.0 * p.I_Wxx;
         k[52] = p.I_Gxx + p.I_Wxx;
         k[53] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - p.I_Wzz;
         k[54] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz
-            + 0.5 * p.m_G * p.z_C * p.z_C
-            + p.m_G * p.z_FB * p.z_FB
-            - p.m_G * p.y_S * p.y_S
-            + p.m_G * p.z_S * p.z_S
-            + 2.5 * p.I_Gyy
-            - 2.5 * p.I_Gzz
-            + 0.5 * p.m_W * p.z_C * p.z_C
-            + p.m_W * p.z_FB * p.z_FB
-            - p.m_W * p.y_S * p.y_S
-            + p.m_W * p.z_S * p.z_S
-            + 0.5 * p.I_Wxx
+            + 0.5 * p.m_G * p.z_C * p.z_C + p.m_G * p.z_FB * p.z_FB
+            - p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy
+            - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
+            - p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 0.5 * p.I_Wxx
             - 0.5 * p.I_Wzz;
         k[55] = -(0.5 * p.m_H * p.z_H * p.z_H) - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
-            - 0.5 * p.m_G * p.z_C * p.z_C
-            - p.m_G * p.z_FB * p.z_FB
-            + p.m_G * p.y_S * p.y_S
-            - p.m_G * p.z_S * p.z_S
-            - 2.5 * p.I_Gyy
-            + 2.5 * p.I_Gzz
-            - 0.5 * p.m_W * p.z_C * p.z_C
-            - p.m_W * p.z_FB * p.z_FB
-            + p.m_W * p.y_S * p.y_S
-            - p.m_W * p.z_S * p.z_S
-            - 0.5 * p.I_Wxx
+            - 0.5 * p.m_G * p.z_C * p.z_C - p.m_G * p.z_FB * p.z_FB
+            + p.m_G * p.y_S * p.y_S - p.m_G * p.z_S * p.z_S - 2.5 * p.I_Gyy
+            + 2.5 * p.I_Gzz - 0.5 * p.m_W * p.z_C * p.z_C - p.m_W * p.z_FB * p.z_FB
+            + p.m_W * p.y_S * p.y_S - p.m_W * p.z_S * p.z_S - 0.5 * p.I_Wxx
             + 0.5 * p.I_Wzz;
         k[56] = 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
         k[57] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[58] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz
-            + 0.5 * p.m_G * p.z_C * p.z_C
-            - 0.5 * p.m_G * p.x_F * p.x_F
-            - 0.5 * p.m_G * p.x_B * p.x_B
-            + p.m_G * p.z_FB * p.z_FB
-            + p.m_G * p.z_S * p.z_S
-            + 2.5 * p.I_Gxx
-            - 2.5 * p.I_Gzz
-            + 0.5 * p.m_W * p.z_C * p.z_C
-            - 0.5 * p.m_W * p.x_F * p.x_F
-            - 0.5 * p.m_W * p.x_B * p.x_B
-            + p.m_W * p.z_FB * p.z_FB
-            + p.m_W * p.z_S * p.z_S
-            + 1.5 * p.I_Wxx
-            - 1.5 * p.I_Wzz;
+        k[58] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
+            + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz + 0.5 * p.m_G * p.z_C * p.z_C
+            - 0.5 * p.m_G * p.x_F * p.x_F - 0.5 * p.m_G * p.x_B * p.x_B
+            + p.m_G * p.z_FB * p.z_FB + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gxx
+            - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C - 0.5 * p.m_W * p.x_F * p.x_F
+            - 0.5 * p.m_W * p.x_B * p.x_B + p.m_W * p.z_FB * p.z_FB
+            + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx - 1.5 * p.I_Wzz;
         k[59] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[60] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[61] = 0.5 * p.m_H * p.x_H * p.x_H
-            + 0.5 * p.I_Hzz
-            + 0.5 * p.m_G * p.x_F * p.x_F
-            + 0.5 * p.m_G * p.x_B * p.x_B
-            + p.m_G * p.y_S * p.y_S
-            + 2.5 * p.I_Gzz
-            + 0.5 * p.m_W * p.x_F * p.x_F
-            + 0.5 * p.m_W * p.x_B * p.x_B
-            + p.m_W * p.y_S * p.y_S
-            + p.I_Wxx
-            + 1.5 * p.I_Wzz;
+        k[61] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.x_F * p.x_F
+            + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.y_S * p.y_S + 2.5 * p.I_Gzz
+            + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
+            + p.m_W * p.y_S * p.y_S + p.I_Wxx + 1.5 * p.I_Wzz;
         k[62] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
         k[63] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[64] = 0.5 * p.m_H * p.x_H * p.x_H
-            + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hyy
-            + 0.5 * p.m_G * p.z_C * p.z_C
-            + 0.5 * p.m_G * p.x_F * p.x_F
-            + 0.5 * p.m_G * p.x_B * p.x_B
-            + p.m_G * p.z_FB * p.z_FB
-            + p.m_G * p.z_S * p.z_S
-            + 2.5 * p.I_Gyy
-            + 0.5 * p.m_W * p.z_C * p.z_C
-            + 0.5 * p.m_W * p.x_F * p.x_F
-            + 0.5 * p.m_W * p.x_B * p.x_B
-            + p.m_W * p.z_FB * p.z_FB
-            + p.m_W * p.z_S * p.z_S
-            + 1.5 * p.I_Wxx
-            + p.I_Wzz;
-        k[65] = 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hxx
-            + 0.5 * p.m_G * p.z_C * p.z_C
-            + p.m_G * p.z_FB * p.z_FB
-            + p.m_G * p.y_S * p.y_S
-            + p.m_G * p.z_S * p.z_S
-            + 2.5 * p.I_Gxx
-            + 0.5 * p.m_W * p.z_C * p.z_C
-            + p.m_W * p.z_FB * p.z_FB
-            + p.m_W * p.y_S * p.y_S
-            + p.m_W * p.z_S * p.z_S
-            + 2.5 * p.I_Wxx;
+        k[64] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
+            + 0.5 * p.m_G * p.z_C * p.z_C + 0.5 * p.m_G * p.x_F * p.x_F
+            + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.z_FB * p.z_FB
+            + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy + 0.5 * p.m_W * p.z_C * p.z_C
+            + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
+            + p.m_W * p.z_FB * p.z_FB + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx + p.I_Wzz;
+        k[65] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx + 0.5 * p.m_G * p.z_C * p.z_C
+            + p.m_G * p.z_FB * p.z_FB + p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S
+            + 2.5 * p.I_Gxx + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
+            + p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 2.5 * p.I_Wxx;
         k[66] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
         k[67] = 0.5 * p.I_Wzz;
         k[68] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
-        k[69] = p.g * p.m_H * p.z_H
-            + p.g * p.m_G * p.z_C
-            + 2.0 * p.g * p.m_G * p.z_FB
-            + 2.0 * p.g * p.m_G * p.z_S
-            + p.g * p.m_W * p.z_C
-            + 2.0 * p.g * p.m_W * p.z_FB
-            + 2.0 * p.g * p.m_W * p.z_S;
+        k[69] = p.g * p.m_H * p.z_H + p.g * p.m_G * p.z_C + 2.0 * p.g * p.m_G * p.z_FB
+            + 2.0 * p.g * p.m_G * p.z_S + p.g * p.m_W * p.z_C
+            + 2.0 * p.g * p.m_W * p.z_FB + 2.0 * p.g * p.m_W * p.z_S;
         Model { params, k }
     }
     /// The parameters the model was built with.
@@ -541,50 +403,55 @@ impl Model {
     }
     /**Generalised forces `tau = M(q) qdd + h(q, qd)` for the state `(q, qd, qdd)` (SI; coordinates in the order of [`COORDINATES`]).
 
-    Implements exactly:
+Implements exactly:
 
-    ```text
-    # five_gyro: 3-DOF head (yaw, pitch, roll) with five gyroscopes for balanced resistance
-    # q = [psi, theta, phi, alpha_C, gamma_C, alpha_F, gamma_F, alpha_B, gamma_B, alpha_L, gamma_L, alpha_R, gamma_R]; tau in N m (revolute) or N (prismatic); SI units throughout
-    tau_psi = (a1 - 2*a2*sin(theta)*sin(alpha_C)*cos(theta)*cos(phi)*cos(alpha_C) + 2*a3*sin(theta)*cos(theta)*cos(phi) + a4*sin(theta)^2 + 2*a5*sin(theta)^2*sin(phi)*sin(alpha_F)*cos(phi)*cos(alpha_F) + 2*a5*sin(theta)^2*sin(phi)*sin(alpha_B)*cos(phi)*cos(alpha_B) - 2*a6*sin(theta)^2*sin(phi)*sin(alpha_L)*cos(phi)*cos(alpha_L) - 2*a6*sin(theta)^2*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) - a7*sin(theta)^2*sin(phi)^2 - a2*sin(theta)^2*sin(phi)^2*sin(alpha_C)^2 - 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha_F)^2 - 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha_B)^2 + 2*a6*sin(theta)^2*sin(phi)^2*sin(alpha_L)^2 + 2*a6*sin(theta)^2*sin(phi)^2*sin(alpha_R)^2 + 2*a2*sin(theta)^2*sin(alpha_C)^2 + a5*sin(theta)^2*sin(alpha_F)^2 + a5*sin(theta)^2*sin(alpha_B)^2 - a6*sin(theta)^2*sin(alpha_L)^2 - a6*sin(theta)^2*sin(alpha_R)^2 - 2*a5*sin(phi)*sin(alpha_F)*cos(phi)*cos(alpha_F) - 2*a5*sin(phi)*sin(alpha_B)*cos(phi)*cos(alpha_B) + 2*a6*sin(phi)*sin(alpha_L)*cos(phi)*cos(alpha_L) + 2*a6*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) + a7*sin(phi)^2 + a2*sin(phi)^2*sin(alpha_C)^2 + 2*a5*sin(phi)^2*sin(alpha_F)^2 + 2*a5*sin(phi)^2*sin(alpha_B)^2 - 2*a6*sin(phi)^2*sin(alpha_L)^2 - 2*a6*sin(phi)^2*sin(alpha_R)^2 - a2*sin(alpha_C)^2 - a5*sin(alpha_F)^2 - a5*sin(alpha_B)^2 + a6*sin(alpha_L)^2 + a6*sin(alpha_R)^2)*psi_ddot + (-a3*sin(theta)*sin(phi) + a2*sin(theta)*sin(phi)*sin(alpha_C)*cos(alpha_C) + a2*sin(phi)*sin(alpha_C)^2*cos(theta)*cos(phi) + 2*a5*sin(phi)*sin(alpha_F)^2*cos(theta)*cos(phi) + 2*a5*sin(phi)*sin(alpha_B)^2*cos(theta)*cos(phi) - 2*a6*sin(phi)*sin(alpha_L)^2*cos(theta)*cos(phi) - 2*a6*sin(phi)*sin(alpha_R)^2*cos(theta)*cos(phi) + a7*sin(phi)*cos(theta)*cos(phi) + 2*a5*sin(phi)^2*sin(alpha_F)*cos(theta)*cos(alpha_F) + 2*a5*sin(phi)^2*sin(alpha_B)*cos(theta)*cos(alpha_B) - 2*a6*sin(phi)^2*sin(alpha_L)*cos(theta)*cos(alpha_L) - 2*a6*sin(phi)^2*sin(alpha_R)*cos(theta)*cos(alpha_R) - a5*sin(alpha_F)*cos(theta)*cos(alpha_F) - a5*sin(alpha_B)*cos(theta)*cos(alpha_B) + a6*sin(alpha_L)*cos(theta)*cos(alpha_L) + a6*sin(alpha_R)*cos(theta)*cos(alpha_R))*theta_ddot + (-a8*sin(theta) - a2*sin(theta)*sin(alpha_C)^2 + a2*sin(alpha_C)*cos(theta)*cos(phi)*cos(alpha_C) - a3*cos(theta)*cos(phi))*phi_ddot + a9*sin(phi)*cos(theta)*alpha_C_ddot + (-I_Wzz*sin(theta)*sin(alpha_C) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_C))*gamma_C_ddot - a10*sin(theta)*alpha_F_ddot + (-I_Wzz*sin(phi)*sin(alpha_F)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_F))*gamma_F_ddot - a10*sin(theta)*alpha_B_ddot + (I_Wzz*sin(phi)*sin(alpha_B)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_B))*gamma_B_ddot - a10*sin(theta)*alpha_L_ddot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_L) + I_Wzz*sin(alpha_L)*cos(theta)*cos(phi))*gamma_L_ddot - a10*sin(theta)*alpha_R_ddot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_R) - I_Wzz*sin(alpha_R)*cos(theta)*cos(phi))*gamma_R_ddot + (4*a5*sin(theta)*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) + 4*a5*sin(theta)*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) - 4*a6*sin(theta)*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) - 4*a6*sin(theta)*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) - 2*a2*sin(theta)*sin(phi)^2*sin(alpha_C)^2*cos(theta) - 4*a5*sin(theta)*sin(phi)^2*sin(alpha_F)^2*cos(theta) - 4*a5*sin(theta)*sin(phi)^2*sin(alpha_B)^2*cos(theta) + 4*a6*sin(theta)*sin(phi)^2*sin(alpha_L)^2*cos(theta) + 4*a6*sin(theta)*sin(phi)^2*sin(alpha_R)^2*cos(theta) - 2*a7*sin(theta)*sin(phi)^2*cos(theta) + 4*a2*sin(theta)*sin(alpha_C)^2*cos(theta) + 2*a5*sin(theta)*sin(alpha_F)^2*cos(theta) + 2*a5*sin(theta)*sin(alpha_B)^2*cos(theta) - 2*a6*sin(theta)*sin(alpha_L)^2*cos(theta) - 2*a6*sin(theta)*sin(alpha_R)^2*cos(theta) + 2*a4*sin(theta)*cos(theta) + 4*a2*sin(theta)^2*sin(alpha_C)*cos(phi)*cos(alpha_C) - 4*a3*sin(theta)^2*cos(phi) - 2*a2*sin(alpha_C)*cos(phi)*cos(alpha_C) + 2*a3*cos(phi))*psi_dot*theta_dot + (2*a2*sin(theta)*sin(phi)*sin(alpha_C)*cos(theta)*cos(alpha_C) - 2*a3*sin(theta)*sin(phi)*cos(theta) - 2*a2*sin(theta)^2*sin(phi)*sin(alpha_C)^2*cos(phi) - 4*a5*sin(theta)^2*sin(phi)*sin(alpha_F)^2*cos(phi) - 4*a5*sin(theta)^2*sin(phi)*sin(alpha_B)^2*cos(phi) + 4*a6*sin(theta)^2*sin(phi)*sin(alpha_L)^2*cos(phi) + 4*a6*sin(theta)^2*sin(phi)*sin(alpha_R)^2*cos(phi) - 2*a7*sin(theta)^2*sin(phi)*cos(phi) - 4*a5*sin(theta)^2*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - 4*a5*sin(theta)^2*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + 4*a6*sin(theta)^2*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + 4*a6*sin(theta)^2*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + 2*a5*sin(theta)^2*sin(alpha_F)*cos(alpha_F) + 2*a5*sin(theta)^2*sin(alpha_B)*cos(alpha_B) - 2*a6*sin(theta)^2*sin(alpha_L)*cos(alpha_L) - 2*a6*sin(theta)^2*sin(alpha_R)*cos(alpha_R) + 2*a2*sin(phi)*sin(alpha_C)^2*cos(phi) + 4*a5*sin(phi)*sin(alpha_F)^2*cos(phi) + 4*a5*sin(phi)*sin(alpha_B)^2*cos(phi) - 4*a6*sin(phi)*sin(alpha_L)^2*cos(phi) - 4*a6*sin(phi)*sin(alpha_R)^2*cos(phi) + 2*a7*sin(phi)*cos(phi) + 4*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) + 4*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) - 4*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) - 4*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - 2*a5*sin(alpha_F)*cos(alpha_F) - 2*a5*sin(alpha_B)*cos(alpha_B) + 2*a6*sin(alpha_L)*cos(alpha_L) + 2*a6*sin(alpha_R)*cos(alpha_R))*psi_dot*phi_dot + (4*a2*sin(theta)*sin(alpha_C)^2*cos(theta)*cos(phi) - 2*a2*sin(theta)*cos(theta)*cos(phi) - 2*a2*sin(theta)^2*sin(phi)^2*sin(alpha_C)*cos(alpha_C) + 4*a2*sin(theta)^2*sin(alpha_C)*cos(alpha_C) + 2*a2*sin(phi)^2*sin(alpha_C)*cos(alpha_C) - 2*a2*sin(alpha_C)*cos(alpha_C))*psi_dot*alpha_C_dot + (-4*a5*sin(theta)^2*sin(phi)*sin(alpha_F)^2*cos(phi) + 2*a5*sin(theta)^2*sin(phi)*cos(phi) - 4*a5*sin(theta)^2*sin(phi)^2*sin(alpha_F)*cos(alpha_F) + 2*a5*sin(theta)^2*sin(alpha_F)*cos(alpha_F) + 4*a5*sin(phi)*sin(alpha_F)^2*cos(phi) - 2*a5*sin(phi)*cos(phi) + 4*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - 2*a5*sin(alpha_F)*cos(alpha_F))*psi_dot*alpha_F_dot + (-4*a5*sin(theta)^2*sin(phi)*sin(alpha_B)^2*cos(phi) + 2*a5*sin(theta)^2*sin(phi)*cos(phi) - 4*a5*sin(theta)^2*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + 2*a5*sin(theta)^2*sin(alpha_B)*cos(alpha_B) + 4*a5*sin(phi)*sin(alpha_B)^2*cos(phi) - 2*a5*sin(phi)*cos(phi) + 4*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) - 2*a5*sin(alpha_B)*cos(alpha_B))*psi_dot*alpha_B_dot + (4*a6*sin(theta)^2*sin(phi)*sin(alpha_L)^2*cos(phi) - 2*a6*sin(theta)^2*sin(phi)*cos(phi) + 4*a6*sin(theta)^2*sin(phi)^2*sin(alpha_L)*cos(alpha_L) - 2*a6*sin(theta)^2*sin(alpha_L)*cos(alpha_L) - 4*a6*sin(phi)*sin(alpha_L)^2*cos(phi) + 2*a6*sin(phi)*cos(phi) - 4*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + 2*a6*sin(alpha_L)*cos(alpha_L))*psi_dot*alpha_L_dot + (4*a6*sin(theta)^2*sin(phi)*sin(alpha_R)^2*cos(phi) - 2*a6*sin(theta)^2*sin(phi)*cos(phi) + 4*a6*sin(theta)^2*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - 2*a6*sin(theta)^2*sin(alpha_R)*cos(alpha_R) - 4*a6*sin(phi)*sin(alpha_R)^2*cos(phi) + 2*a6*sin(phi)*cos(phi) - 4*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + 2*a6*sin(alpha_R)*cos(alpha_R))*psi_dot*alpha_R_dot + (4*a5*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) + 4*a5*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) - 4*a6*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) - 4*a6*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) - 2*a2*sin(phi)^2*sin(alpha_C)^2*cos(theta) - 4*a5*sin(phi)^2*sin(alpha_F)^2*cos(theta) - 4*a5*sin(phi)^2*sin(alpha_B)^2*cos(theta) + 4*a6*sin(phi)^2*sin(alpha_L)^2*cos(theta) + 4*a6*sin(phi)^2*sin(alpha_R)^2*cos(theta) - 2*a7*sin(phi)^2*cos(theta) + 2*a5*sin(alpha_F)^2*cos(theta) + 2*a5*sin(alpha_B)^2*cos(theta) - 2*a6*sin(alpha_L)^2*cos(theta) - 2*a6*sin(alpha_R)^2*cos(theta) - a11*cos(theta))*theta_dot*phi_dot + (-a12*sin(theta)*sin(phi) - 2*a2*sin(theta)*sin(phi)*sin(alpha_C)^2 + 2*a2*sin(phi)*sin(alpha_C)*cos(theta)*cos(phi)*cos(alpha_C))*theta_dot*alpha_C_dot + (-I_Wzz*sin(theta)*cos(phi)*cos(alpha_C) - I_Wzz*sin(alpha_C)*cos(theta))*theta_dot*gamma_C_dot + (4*a5*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) - 4*a5*sin(phi)^2*sin(alpha_F)^2*cos(theta) + 2*a5*sin(phi)^2*cos(theta) + 2*a5*sin(alpha_F)^2*cos(theta) - a13*cos(theta))*theta_dot*alpha_F_dot + (I_Wzz*sin(theta)*sin(phi)*sin(alpha_F) - I_Wzz*sin(theta)*cos(phi)*cos(alpha_F))*theta_dot*gamma_F_dot + (4*a5*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) - 4*a5*sin(phi)^2*sin(alpha_B)^2*cos(theta) + 2*a5*sin(phi)^2*cos(theta) + 2*a5*sin(alpha_B)^2*cos(theta) - a13*cos(theta))*theta_dot*alpha_B_dot + (-I_Wzz*sin(theta)*sin(phi)*sin(alpha_B) + I_Wzz*sin(theta)*cos(phi)*cos(alpha_B))*theta_dot*gamma_B_dot + (-4*a6*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) + 4*a6*sin(phi)^2*sin(alpha_L)^2*cos(theta) - 2*a6*sin(phi)^2*cos(theta) - 2*a6*sin(alpha_L)^2*cos(theta) - a14*cos(theta))*theta_dot*alpha_L_dot + (-I_Wzz*sin(theta)*sin(phi)*cos(alpha_L) - I_Wzz*sin(theta)*sin(alpha_L)*cos(phi))*theta_dot*gamma_L_dot + (-4*a6*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) + 4*a6*sin(phi)^2*sin(alpha_R)^2*cos(theta) - 2*a6*sin(phi)^2*cos(theta) - 2*a6*sin(alpha_R)^2*cos(theta) - a14*cos(theta))*theta_dot*alpha_R_dot + (I_Wzz*sin(theta)*sin(phi)*cos(alpha_R) + I_Wzz*sin(theta)*sin(alpha_R)*cos(phi))*theta_dot*gamma_R_dot + (-a2*sin(theta)*sin(phi)*sin(alpha_C)^2*cos(phi) - 2*a5*sin(theta)*sin(phi)*sin(alpha_F)^2*cos(phi) - 2*a5*sin(theta)*sin(phi)*sin(alpha_B)^2*cos(phi) + 2*a6*sin(theta)*sin(phi)*sin(alpha_L)^2*cos(phi) + 2*a6*sin(theta)*sin(phi)*sin(alpha_R)^2*cos(phi) - a7*sin(theta)*sin(phi)*cos(phi) - 2*a5*sin(theta)*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - 2*a5*sin(theta)*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + 2*a6*sin(theta)*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + 2*a6*sin(theta)*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + a5*sin(theta)*sin(alpha_F)*cos(alpha_F) + a5*sin(theta)*sin(alpha_B)*cos(alpha_B) - a6*sin(theta)*sin(alpha_L)*cos(alpha_L) - a6*sin(theta)*sin(alpha_R)*cos(alpha_R) + a2*sin(phi)*sin(alpha_C)*cos(theta)*cos(alpha_C) - a3*sin(phi)*cos(theta))*theta_dot^2 + (-2*a2*sin(theta)*sin(alpha_C)*cos(alpha_C) - 2*a2*sin(alpha_C)^2*cos(theta)*cos(phi) + a15*cos(theta)*cos(phi))*phi_dot*alpha_C_dot - I_Wzz*sin(phi)*cos(theta)*cos(alpha_C)*phi_dot*gamma_C_dot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_F) - I_Wzz*sin(alpha_F)*cos(theta)*cos(phi))*phi_dot*gamma_F_dot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_B) + I_Wzz*sin(alpha_B)*cos(theta)*cos(phi))*phi_dot*gamma_B_dot + (-I_Wzz*sin(phi)*sin(alpha_L)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_L))*phi_dot*gamma_L_dot + (I_Wzz*sin(phi)*sin(alpha_R)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_R))*phi_dot*gamma_R_dot + (-a2*sin(phi)*sin(alpha_C)*cos(theta)*cos(alpha_C) + a3*sin(phi)*cos(theta))*phi_dot^2 + (-I_Wzz*sin(theta)*cos(alpha_C) - I_Wzz*sin(alpha_C)*cos(theta)*cos(phi))*alpha_C_dot*gamma_C_dot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_F) - I_Wzz*sin(alpha_F)*cos(theta)*cos(phi))*alpha_F_dot*gamma_F_dot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_B) + I_Wzz*sin(alpha_B)*cos(theta)*cos(phi))*alpha_B_dot*gamma_B_dot + (-I_Wzz*sin(phi)*sin(alpha_L)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_L))*alpha_L_dot*gamma_L_dot + (I_Wzz*sin(phi)*sin(alpha_R)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_R))*alpha_R_dot*gamma_R_dot + b_psi*psi_dot
-    tau_theta = (-a3*sin(theta)*sin(phi) + a2*sin(theta)*sin(phi)*sin(alpha_C)*cos(alpha_C) + a2*sin(phi)*sin(alpha_C)^2*cos(theta)*cos(phi) + 2*a5*sin(phi)*sin(alpha_F)^2*cos(theta)*cos(phi) + 2*a5*sin(phi)*sin(alpha_B)^2*cos(theta)*cos(phi) - 2*a6*sin(phi)*sin(alpha_L)^2*cos(theta)*cos(phi) - 2*a6*sin(phi)*sin(alpha_R)^2*cos(theta)*cos(phi) + a7*sin(phi)*cos(theta)*cos(phi) + 2*a5*sin(phi)^2*sin(alpha_F)*cos(theta)*cos(alpha_F) + 2*a5*sin(phi)^2*sin(alpha_B)*cos(theta)*cos(alpha_B) - 2*a6*sin(phi)^2*sin(alpha_L)*cos(theta)*cos(alpha_L) - 2*a6*sin(phi)^2*sin(alpha_R)*cos(theta)*cos(alpha_R) - a5*sin(alpha_F)*cos(theta)*cos(alpha_F) - a5*sin(alpha_B)*cos(theta)*cos(alpha_B) + a6*sin(alpha_L)*cos(theta)*cos(alpha_L) + a6*sin(alpha_R)*cos(theta)*cos(alpha_R))*psi_ddot + (a16 + 2*a5*sin(phi)*sin(alpha_F)*cos(phi)*cos(alpha_F) + 2*a5*sin(phi)*sin(alpha_B)*cos(phi)*cos(alpha_B) - 2*a6*sin(phi)*sin(alpha_L)*cos(phi)*cos(alpha_L) - 2*a6*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) - a7*sin(phi)^2 - a2*sin(phi)^2*sin(alpha_C)^2 - 2*a5*sin(phi)^2*sin(alpha_F)^2 - 2*a5*sin(phi)^2*sin(alpha_B)^2 + 2*a6*sin(phi)^2*sin(alpha_L)^2 + 2*a6*sin(phi)^2*sin(alpha_R)^2 + a5*sin(alpha_F)^2 + a5*sin(alpha_B)^2 - a6*sin(alpha_L)^2 - a6*sin(alpha_R)^2)*theta_ddot + (a3*sin(phi) - a2*sin(phi)*sin(alpha_C)*cos(alpha_C))*phi_ddot + a9*cos(phi)*alpha_C_ddot - I_Wzz*sin(phi)*cos(alpha_C)*gamma_C_ddot + (-I_Wzz*sin(phi)*cos(alpha_F) - I_Wzz*sin(alpha_F)*cos(phi))*gamma_F_ddot + (I_Wzz*sin(phi)*cos(alpha_B) + I_Wzz*sin(alpha_B)*cos(phi))*gamma_B_ddot + (-I_Wzz*sin(phi)*sin(alpha_L) + I_Wzz*cos(phi)*cos(alpha_L))*gamma_L_ddot + (I_Wzz*sin(phi)*sin(alpha_R) - I_Wzz*cos(phi)*cos(alpha_R))*gamma_R_ddot + (2*a2*sin(theta)*sin(alpha_C)*cos(phi)*cos(alpha_C) - 2*a3*sin(theta)*cos(phi) + 4*a5*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) + 4*a5*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) - 4*a6*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) - 4*a6*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) - 2*a2*sin(phi)^2*sin(alpha_C)^2*cos(theta) - 4*a5*sin(phi)^2*sin(alpha_F)^2*cos(theta) - 4*a5*sin(phi)^2*sin(alpha_B)^2*cos(theta) + 4*a6*sin(phi)^2*sin(alpha_L)^2*cos(theta) + 4*a6*sin(phi)^2*sin(alpha_R)^2*cos(theta) - 2*a7*sin(phi)^2*cos(theta) + 2*a2*sin(alpha_C)^2*cos(theta) + 2*a5*sin(alpha_F)^2*cos(theta) + 2*a5*sin(alpha_B)^2*cos(theta) - 2*a6*sin(alpha_L)^2*cos(theta) - 2*a6*sin(alpha_R)^2*cos(theta) + a17*cos(theta))*psi_dot*phi_dot + (a15*sin(theta)*sin(phi) - 2*a2*sin(theta)*sin(phi)*sin(alpha_C)^2 + 2*a2*sin(phi)*sin(alpha_C)*cos(theta)*cos(phi)*cos(alpha_C))*psi_dot*alpha_C_dot + (I_Wzz*sin(theta)*cos(phi)*cos(alpha_C) + I_Wzz*sin(alpha_C)*cos(theta))*psi_dot*gamma_C_dot + (4*a5*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) - 4*a5*sin(phi)^2*sin(alpha_F)^2*cos(theta) + 2*a5*sin(phi)^2*cos(theta) + 2*a5*sin(alpha_F)^2*cos(theta) + a12*cos(theta))*psi_dot*alpha_F_dot + (-I_Wzz*sin(theta)*sin(phi)*sin(alpha_F) + I_Wzz*sin(theta)*cos(phi)*cos(alpha_F))*psi_dot*gamma_F_dot + (4*a5*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) - 4*a5*sin(phi)^2*sin(alpha_B)^2*cos(theta) + 2*a5*sin(phi)^2*cos(theta) + 2*a5*sin(alpha_B)^2*cos(theta) + a12*cos(theta))*psi_dot*alpha_B_dot + (I_Wzz*sin(theta)*sin(phi)*sin(alpha_B) - I_Wzz*sin(theta)*cos(phi)*cos(alpha_B))*psi_dot*gamma_B_dot + (-4*a6*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) + 4*a6*sin(phi)^2*sin(alpha_L)^2*cos(theta) - 2*a6*sin(phi)^2*cos(theta) - 2*a6*sin(alpha_L)^2*cos(theta) + a18*cos(theta))*psi_dot*alpha_L_dot + (I_Wzz*sin(theta)*sin(phi)*cos(alpha_L) + I_Wzz*sin(theta)*sin(alpha_L)*cos(phi))*psi_dot*gamma_L_dot + (-4*a6*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) + 4*a6*sin(phi)^2*sin(alpha_R)^2*cos(theta) - 2*a6*sin(phi)^2*cos(theta) - 2*a6*sin(alpha_R)^2*cos(theta) + a18*cos(theta))*psi_dot*alpha_R_dot + (-I_Wzz*sin(theta)*sin(phi)*cos(alpha_R) - I_Wzz*sin(theta)*sin(alpha_R)*cos(phi))*psi_dot*gamma_R_dot + (-2*a5*sin(theta)*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) - 2*a5*sin(theta)*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) + 2*a6*sin(theta)*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) + 2*a6*sin(theta)*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) + a2*sin(theta)*sin(phi)^2*sin(alpha_C)^2*cos(theta) + 2*a5*sin(theta)*sin(phi)^2*sin(alpha_F)^2*cos(theta) + 2*a5*sin(theta)*sin(phi)^2*sin(alpha_B)^2*cos(theta) - 2*a6*sin(theta)*sin(phi)^2*sin(alpha_L)^2*cos(theta) - 2*a6*sin(theta)*sin(phi)^2*sin(alpha_R)^2*cos(theta) + a7*sin(theta)*sin(phi)^2*cos(theta) - 2*a2*sin(theta)*sin(alpha_C)^2*cos(theta) - a5*sin(theta)*sin(alpha_F)^2*cos(theta) - a5*sin(theta)*sin(alpha_B)^2*cos(theta) + a6*sin(theta)*sin(alpha_L)^2*cos(theta) + a6*sin(theta)*sin(alpha_R)^2*cos(theta) - a4*sin(theta)*cos(theta) - 2*a2*sin(theta)^2*sin(alpha_C)*cos(phi)*cos(alpha_C) + 2*a3*sin(theta)^2*cos(phi) + a2*sin(alpha_C)*cos(phi)*cos(alpha_C) - a3*cos(phi))*psi_dot^2 + (-2*a2*sin(phi)*sin(alpha_C)^2*cos(phi) - 4*a5*sin(phi)*sin(alpha_F)^2*cos(phi) - 4*a5*sin(phi)*sin(alpha_B)^2*cos(phi) + 4*a6*sin(phi)*sin(alpha_L)^2*cos(phi) + 4*a6*sin(phi)*sin(alpha_R)^2*cos(phi) - 2*a7*sin(phi)*cos(phi) - 4*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - 4*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + 4*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + 4*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + 2*a5*sin(alpha_F)*cos(alpha_F) + 2*a5*sin(alpha_B)*cos(alpha_B) - 2*a6*sin(alpha_L)*cos(alpha_L) - 2*a6*sin(alpha_R)*cos(alpha_R))*theta_dot*phi_dot - 2*a2*sin(phi)^2*sin(alpha_C)*cos(alpha_C)*theta_dot*alpha_C_dot + (-4*a5*sin(phi)*sin(alpha_F)^2*cos(phi) + 2*a5*sin(phi)*cos(phi) - 4*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) + 2*a5*sin(alpha_F)*cos(alpha_F))*theta_dot*alpha_F_dot + (-4*a5*sin(phi)*sin(alpha_B)^2*cos(phi) + 2*a5*sin(phi)*cos(phi) - 4*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + 2*a5*sin(alpha_B)*cos(alpha_B))*theta_dot*alpha_B_dot + (4*a6*sin(phi)*sin(alpha_L)^2*cos(phi) - 2*a6*sin(phi)*cos(phi) + 4*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) - 2*a6*sin(alpha_L)*cos(alpha_L))*theta_dot*alpha_L_dot + (4*a6*sin(phi)*sin(alpha_R)^2*cos(phi) - 2*a6*sin(phi)*cos(phi) + 4*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - 2*a6*sin(alpha_R)*cos(alpha_R))*theta_dot*alpha_R_dot + (-a15*sin(phi) + 2*a2*sin(phi)*sin(alpha_C)^2)*phi_dot*alpha_C_dot - I_Wzz*cos(phi)*cos(alpha_C)*phi_dot*gamma_C_dot + (I_Wzz*sin(phi)*sin(alpha_F) - I_Wzz*cos(phi)*cos(alpha_F))*phi_dot*gamma_F_dot + (-I_Wzz*sin(phi)*sin(alpha_B) + I_Wzz*cos(phi)*cos(alpha_B))*phi_dot*gamma_B_dot + (-I_Wzz*sin(phi)*cos(alpha_L) - I_Wzz*sin(alpha_L)*cos(phi))*phi_dot*gamma_L_dot + (I_Wzz*sin(phi)*cos(alpha_R) + I_Wzz*sin(alpha_R)*cos(phi))*phi_dot*gamma_R_dot + (-a2*sin(alpha_C)*cos(phi)*cos(alpha_C) + a3*cos(phi))*phi_dot^2 + I_Wzz*sin(phi)*sin(alpha_C)*alpha_C_dot*gamma_C_dot + (I_Wzz*sin(phi)*sin(alpha_F) - I_Wzz*cos(phi)*cos(alpha_F))*alpha_F_dot*gamma_F_dot + (-I_Wzz*sin(phi)*sin(alpha_B) + I_Wzz*cos(phi)*cos(alpha_B))*alpha_B_dot*gamma_B_dot + (-I_Wzz*sin(phi)*cos(alpha_L) - I_Wzz*sin(alpha_L)*cos(phi))*alpha_L_dot*gamma_L_dot + (I_Wzz*sin(phi)*cos(alpha_R) + I_Wzz*sin(alpha_R)*cos(phi))*alpha_R_dot*gamma_R_dot + b_theta*theta_dot - a19*sin(theta)*cos(phi) - a20*cos(theta)
-    tau_phi = (-a8*sin(theta) - a2*sin(theta)*sin(alpha_C)^2 + a2*sin(alpha_C)*cos(theta)*cos(phi)*cos(alpha_C) - a3*cos(theta)*cos(phi))*psi_ddot + (a3*sin(phi) - a2*sin(phi)*sin(alpha_C)*cos(alpha_C))*theta_ddot + (a8 + a2*sin(alpha_C)^2)*phi_ddot + I_Wzz*sin(alpha_C)*gamma_C_ddot + a10*alpha_F_ddot + a10*alpha_B_ddot + a10*alpha_L_ddot + a10*alpha_R_ddot + (-2*a2*sin(theta)*sin(alpha_C)*cos(phi)*cos(alpha_C) + 2*a3*sin(theta)*cos(phi) - 4*a5*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) - 4*a5*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) + 4*a6*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) + 4*a6*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) + 2*a2*sin(phi)^2*sin(alpha_C)^2*cos(theta) + 4*a5*sin(phi)^2*sin(alpha_F)^2*cos(theta) + 4*a5*sin(phi)^2*sin(alpha_B)^2*cos(theta) - 4*a6*sin(phi)^2*sin(alpha_L)^2*cos(theta) - 4*a6*sin(phi)^2*sin(alpha_R)^2*cos(theta) + 2*a7*sin(phi)^2*cos(theta) - 2*a2*sin(alpha_C)^2*cos(theta) - 2*a5*sin(alpha_F)^2*cos(theta) - 2*a5*sin(alpha_B)^2*cos(theta) + 2*a6*sin(alpha_L)^2*cos(theta) + 2*a6*sin(alpha_R)^2*cos(theta) - a17*cos(theta))*psi_dot*theta_dot + (-2*a2*sin(theta)*sin(alpha_C)*cos(alpha_C) - 2*a2*sin(alpha_C)^2*cos(theta)*cos(phi) - a12*cos(theta)*cos(phi))*psi_dot*alpha_C_dot + I_Wzz*sin(phi)*cos(theta)*cos(alpha_C)*psi_dot*gamma_C_dot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_F) + I_Wzz*sin(alpha_F)*cos(theta)*cos(phi))*psi_dot*gamma_F_dot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_B) - I_Wzz*sin(alpha_B)*cos(theta)*cos(phi))*psi_dot*gamma_B_dot + (I_Wzz*sin(phi)*sin(alpha_L)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_L))*psi_dot*gamma_L_dot + (-I_Wzz*sin(phi)*sin(alpha_R)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_R))*psi_dot*gamma_R_dot + (-a2*sin(theta)*sin(phi)*sin(alpha_C)*cos(theta)*cos(alpha_C) + a3*sin(theta)*sin(phi)*cos(theta) + a2*sin(theta)^2*sin(phi)*sin(alpha_C)^2*cos(phi) + 2*a5*sin(theta)^2*sin(phi)*sin(alpha_F)^2*cos(phi) + 2*a5*sin(theta)^2*sin(phi)*sin(alpha_B)^2*cos(phi) - 2*a6*sin(theta)^2*sin(phi)*sin(alpha_L)^2*cos(phi) - 2*a6*sin(theta)^2*sin(phi)*sin(alpha_R)^2*cos(phi) + a7*sin(theta)^2*sin(phi)*cos(phi) + 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha_F)*cos(alpha_F) + 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha_B)*cos(alpha_B) - 2*a6*sin(theta)^2*sin(phi)^2*sin(alpha_L)*cos(alpha_L) - 2*a6*sin(theta)^2*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - a5*sin(theta)^2*sin(alpha_F)*cos(alpha_F) - a5*sin(theta)^2*sin(alpha_B)*cos(alpha_B) + a6*sin(theta)^2*sin(alpha_L)*cos(alpha_L) + a6*sin(theta)^2*sin(alpha_R)*cos(alpha_R) - a2*sin(phi)*sin(alpha_C)^2*cos(phi) - 2*a5*sin(phi)*sin(alpha_F)^2*cos(phi) - 2*a5*sin(phi)*sin(alpha_B)^2*cos(phi) + 2*a6*sin(phi)*sin(alpha_L)^2*cos(phi) + 2*a6*sin(phi)*sin(alpha_R)^2*cos(phi) - a7*sin(phi)*cos(phi) - 2*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - 2*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + 2*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + 2*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + a5*sin(alpha_F)*cos(alpha_F) + a5*sin(alpha_B)*cos(alpha_B) - a6*sin(alpha_L)*cos(alpha_L) - a6*sin(alpha_R)*cos(alpha_R))*psi_dot^2 + (a12*sin(phi) + 2*a2*sin(phi)*sin(alpha_C)^2)*theta_dot*alpha_C_dot + I_Wzz*cos(phi)*cos(alpha_C)*theta_dot*gamma_C_dot + (-I_Wzz*sin(phi)*sin(alpha_F) + I_Wzz*cos(phi)*cos(alpha_F))*theta_dot*gamma_F_dot + (I_Wzz*sin(phi)*sin(alpha_B) - I_Wzz*cos(phi)*cos(alpha_B))*theta_dot*gamma_B_dot + (I_Wzz*sin(phi)*cos(alpha_L) + I_Wzz*sin(alpha_L)*cos(phi))*theta_dot*gamma_L_dot + (-I_Wzz*sin(phi)*cos(alpha_R) - I_Wzz*sin(alpha_R)*cos(phi))*theta_dot*gamma_R_dot + (a2*sin(phi)*sin(alpha_C)^2*cos(phi) + 2*a5*sin(phi)*sin(alpha_F)^2*cos(phi) + 2*a5*sin(phi)*sin(alpha_B)^2*cos(phi) - 2*a6*sin(phi)*sin(alpha_L)^2*cos(phi) - 2*a6*sin(phi)*sin(alpha_R)^2*cos(phi) + a7*sin(phi)*cos(phi) + 2*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) + 2*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) - 2*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) - 2*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - a5*sin(alpha_F)*cos(alpha_F) - a5*sin(alpha_B)*cos(alpha_B) + a6*sin(alpha_L)*cos(alpha_L) + a6*sin(alpha_R)*cos(alpha_R))*theta_dot^2 + 2*a2*sin(alpha_C)*cos(alpha_C)*phi_dot*alpha_C_dot + I_Wzz*cos(alpha_C)*alpha_C_dot*gamma_C_dot + b_phi*phi_dot - a19*sin(phi)*cos(theta)
-    tau_alpha_C = a9*sin(phi)*cos(theta)*psi_ddot + a9*cos(phi)*theta_ddot + a9*alpha_C_ddot + (-a15*sin(theta)*sin(phi) + 2*a2*sin(theta)*sin(phi)*sin(alpha_C)^2 - 2*a2*sin(phi)*sin(alpha_C)*cos(theta)*cos(phi)*cos(alpha_C))*psi_dot*theta_dot + (2*a2*sin(theta)*sin(alpha_C)*cos(alpha_C) + 2*a2*sin(alpha_C)^2*cos(theta)*cos(phi) + a12*cos(theta)*cos(phi))*psi_dot*phi_dot + (I_Wzz*sin(theta)*cos(alpha_C) + I_Wzz*sin(alpha_C)*cos(theta)*cos(phi))*psi_dot*gamma_C_dot + (-2*a2*sin(theta)*sin(alpha_C)^2*cos(theta)*cos(phi) + a2*sin(theta)*cos(theta)*cos(phi) + a2*sin(theta)^2*sin(phi)^2*sin(alpha_C)*cos(alpha_C) - 2*a2*sin(theta)^2*sin(alpha_C)*cos(alpha_C) - a2*sin(phi)^2*sin(alpha_C)*cos(alpha_C) + a2*sin(alpha_C)*cos(alpha_C))*psi_dot^2 + (-a12*sin(phi) - 2*a2*sin(phi)*sin(alpha_C)^2)*theta_dot*phi_dot - I_Wzz*sin(phi)*sin(alpha_C)*theta_dot*gamma_C_dot + a2*sin(phi)^2*sin(alpha_C)*cos(alpha_C)*theta_dot^2 - I_Wzz*cos(alpha_C)*phi_dot*gamma_C_dot - a2*sin(alpha_C)*cos(alpha_C)*phi_dot^2
-    tau_gamma_C = (-I_Wzz*sin(theta)*sin(alpha_C) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_C))*psi_ddot - I_Wzz*sin(phi)*cos(alpha_C)*theta_ddot + I_Wzz*sin(alpha_C)*phi_ddot + I_Wzz*gamma_C_ddot + (-I_Wzz*sin(theta)*cos(phi)*cos(alpha_C) - I_Wzz*sin(alpha_C)*cos(theta))*psi_dot*theta_dot - I_Wzz*sin(phi)*cos(theta)*cos(alpha_C)*psi_dot*phi_dot + (-I_Wzz*sin(theta)*cos(alpha_C) - I_Wzz*sin(alpha_C)*cos(theta)*cos(phi))*psi_dot*alpha_C_dot - I_Wzz*cos(phi)*cos(alpha_C)*theta_dot*phi_dot + I_Wzz*sin(phi)*sin(alpha_C)*theta_dot*alpha_C_dot + I_Wzz*cos(alpha_C)*phi_dot*alpha_C_dot
-    tau_alpha_F = -a10*sin(theta)*psi_ddot + a10*phi_ddot + a10*alpha_F_ddot + (-4*a5*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) + 4*a5*sin(phi)^2*sin(alpha_F)^2*cos(theta) - 2*a5*sin(phi)^2*cos(theta) - 2*a5*sin(alpha_F)^2*cos(theta) - a12*cos(theta))*psi_dot*theta_dot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_F) + I_Wzz*sin(alpha_F)*cos(theta)*cos(phi))*psi_dot*gamma_F_dot + (2*a5*sin(theta)^2*sin(phi)*sin(alpha_F)^2*cos(phi) - a5*sin(theta)^2*sin(phi)*cos(phi) + 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - a5*sin(theta)^2*sin(alpha_F)*cos(alpha_F) - 2*a5*sin(phi)*sin(alpha_F)^2*cos(phi) + a5*sin(phi)*cos(phi) - 2*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) + a5*sin(alpha_F)*cos(alpha_F))*psi_dot^2 + (-I_Wzz*sin(phi)*sin(alpha_F) + I_Wzz*cos(phi)*cos(alpha_F))*theta_dot*gamma_F_dot + (2*a5*sin(phi)*sin(alpha_F)^2*cos(phi) - a5*sin(phi)*cos(phi) + 2*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - a5*sin(alpha_F)*cos(alpha_F))*theta_dot^2
-    tau_gamma_F = (-I_Wzz*sin(phi)*sin(alpha_F)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_F))*psi_ddot + (-I_Wzz*sin(phi)*cos(alpha_F) - I_Wzz*sin(alpha_F)*cos(phi))*theta_ddot + I_Wzz*gamma_F_ddot + (I_Wzz*sin(theta)*sin(phi)*sin(alpha_F) - I_Wzz*sin(theta)*cos(phi)*cos(alpha_F))*psi_dot*theta_dot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_F) - I_Wzz*sin(alpha_F)*cos(theta)*cos(phi))*psi_dot*phi_dot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_F) - I_Wzz*sin(alpha_F)*cos(theta)*cos(phi))*psi_dot*alpha_F_dot + (I_Wzz*sin(phi)*sin(alpha_F) - I_Wzz*cos(phi)*cos(alpha_F))*theta_dot*phi_dot + (I_Wzz*sin(phi)*sin(alpha_F) - I_Wzz*cos(phi)*cos(alpha_F))*theta_dot*alpha_F_dot
-    tau_alpha_B = -a10*sin(theta)*psi_ddot + a10*phi_ddot + a10*alpha_B_ddot + (-4*a5*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) + 4*a5*sin(phi)^2*sin(alpha_B)^2*cos(theta) - 2*a5*sin(phi)^2*cos(theta) - 2*a5*sin(alpha_B)^2*cos(theta) - a12*cos(theta))*psi_dot*theta_dot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_B) - I_Wzz*sin(alpha_B)*cos(theta)*cos(phi))*psi_dot*gamma_B_dot + (2*a5*sin(theta)^2*sin(phi)*sin(alpha_B)^2*cos(phi) - a5*sin(theta)^2*sin(phi)*cos(phi) + 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha_B)*cos(alpha_B) - a5*sin(theta)^2*sin(alpha_B)*cos(alpha_B) - 2*a5*sin(phi)*sin(alpha_B)^2*cos(phi) + a5*sin(phi)*cos(phi) - 2*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + a5*sin(alpha_B)*cos(alpha_B))*psi_dot^2 + (I_Wzz*sin(phi)*sin(alpha_B) - I_Wzz*cos(phi)*cos(alpha_B))*theta_dot*gamma_B_dot + (2*a5*sin(phi)*sin(alpha_B)^2*cos(phi) - a5*sin(phi)*cos(phi) + 2*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) - a5*sin(alpha_B)*cos(alpha_B))*theta_dot^2
-    tau_gamma_B = (I_Wzz*sin(phi)*sin(alpha_B)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_B))*psi_ddot + (I_Wzz*sin(phi)*cos(alpha_B) + I_Wzz*sin(alpha_B)*cos(phi))*theta_ddot + I_Wzz*gamma_B_ddot + (-I_Wzz*sin(theta)*sin(phi)*sin(alpha_B) + I_Wzz*sin(theta)*cos(phi)*cos(alpha_B))*psi_dot*theta_dot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_B) + I_Wzz*sin(alpha_B)*cos(theta)*cos(phi))*psi_dot*phi_dot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_B) + I_Wzz*sin(alpha_B)*cos(theta)*cos(phi))*psi_dot*alpha_B_dot + (-I_Wzz*sin(phi)*sin(alpha_B) + I_Wzz*cos(phi)*cos(alpha_B))*theta_dot*phi_dot + (-I_Wzz*sin(phi)*sin(alpha_B) + I_Wzz*cos(phi)*cos(alpha_B))*theta_dot*alpha_B_dot
-    tau_alpha_L = -a10*sin(theta)*psi_ddot + a10*phi_ddot + a10*alpha_L_ddot + (4*a6*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) - 4*a6*sin(phi)^2*sin(alpha_L)^2*cos(theta) + 2*a6*sin(phi)^2*cos(theta) + 2*a6*sin(alpha_L)^2*cos(theta) - a18*cos(theta))*psi_dot*theta_dot + (I_Wzz*sin(phi)*sin(alpha_L)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_L))*psi_dot*gamma_L_dot + (-2*a6*sin(theta)^2*sin(phi)*sin(alpha_L)^2*cos(phi) + a6*sin(theta)^2*sin(phi)*cos(phi) - 2*a6*sin(theta)^2*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + a6*sin(theta)^2*sin(alpha_L)*cos(alpha_L) + 2*a6*sin(phi)*sin(alpha_L)^2*cos(phi) - a6*sin(phi)*cos(phi) + 2*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) - a6*sin(alpha_L)*cos(alpha_L))*psi_dot^2 + (I_Wzz*sin(phi)*cos(alpha_L) + I_Wzz*sin(alpha_L)*cos(phi))*theta_dot*gamma_L_dot + (-2*a6*sin(phi)*sin(alpha_L)^2*cos(phi) + a6*sin(phi)*cos(phi) - 2*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + a6*sin(alpha_L)*cos(alpha_L))*theta_dot^2
-    tau_gamma_L = (I_Wzz*sin(phi)*cos(theta)*cos(alpha_L) + I_Wzz*sin(alpha_L)*cos(theta)*cos(phi))*psi_ddot + (-I_Wzz*sin(phi)*sin(alpha_L) + I_Wzz*cos(phi)*cos(alpha_L))*theta_ddot + I_Wzz*gamma_L_ddot + (-I_Wzz*sin(theta)*sin(phi)*cos(alpha_L) - I_Wzz*sin(theta)*sin(alpha_L)*cos(phi))*psi_dot*theta_dot + (-I_Wzz*sin(phi)*sin(alpha_L)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_L))*psi_dot*phi_dot + (-I_Wzz*sin(phi)*sin(alpha_L)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_L))*psi_dot*alpha_L_dot + (-I_Wzz*sin(phi)*cos(alpha_L) - I_Wzz*sin(alpha_L)*cos(phi))*theta_dot*phi_dot + (-I_Wzz*sin(phi)*cos(alpha_L) - I_Wzz*sin(alpha_L)*cos(phi))*theta_dot*alpha_L_dot
-    tau_alpha_R = -a10*sin(theta)*psi_ddot + a10*phi_ddot + a10*alpha_R_ddot + (4*a6*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) - 4*a6*sin(phi)^2*sin(alpha_R)^2*cos(theta) + 2*a6*sin(phi)^2*cos(theta) + 2*a6*sin(alpha_R)^2*cos(theta) - a18*cos(theta))*psi_dot*theta_dot + (-I_Wzz*sin(phi)*sin(alpha_R)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_R))*psi_dot*gamma_R_dot + (-2*a6*sin(theta)^2*sin(phi)*sin(alpha_R)^2*cos(phi) + a6*sin(theta)^2*sin(phi)*cos(phi) - 2*a6*sin(theta)^2*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + a6*sin(theta)^2*sin(alpha_R)*cos(alpha_R) + 2*a6*sin(phi)*sin(alpha_R)^2*cos(phi) - a6*sin(phi)*cos(phi) + 2*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - a6*sin(alpha_R)*cos(alpha_R))*psi_dot^2 + (-I_Wzz*sin(phi)*cos(alpha_R) - I_Wzz*sin(alpha_R)*cos(phi))*theta_dot*gamma_R_dot + (-2*a6*sin(phi)*sin(alpha_R)^2*cos(phi) + a6*sin(phi)*cos(phi) - 2*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + a6*sin(alpha_R)*cos(alpha_R))*theta_dot^2
-    tau_gamma_R = (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_R) - I_Wzz*sin(alpha_R)*cos(theta)*cos(phi))*psi_ddot + (I_Wzz*sin(phi)*sin(alpha_R) - I_Wzz*cos(phi)*cos(alpha_R))*theta_ddot + I_Wzz*gamma_R_ddot + (I_Wzz*sin(theta)*sin(phi)*cos(alpha_R) + I_Wzz*sin(theta)*sin(alpha_R)*cos(phi))*psi_dot*theta_dot + (I_Wzz*sin(phi)*sin(alpha_R)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_R))*psi_dot*phi_dot + (I_Wzz*sin(phi)*sin(alpha_R)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_R))*psi_dot*alpha_R_dot + (I_Wzz*sin(phi)*cos(alpha_R) + I_Wzz*sin(alpha_R)*cos(phi))*theta_dot*phi_dot + (I_Wzz*sin(phi)*cos(alpha_R) + I_Wzz*sin(alpha_R)*cos(phi))*theta_dot*alpha_R_dot
+```text
+# five_gyro: 3-DOF head (yaw, pitch, roll) with five gyroscopes for balanced resistance
+# q = [psi, theta, phi, alpha_C, gamma_C, alpha_F, gamma_F, alpha_B, gamma_B, alpha_L, gamma_L, alpha_R, gamma_R]; tau in N m (revolute) or N (prismatic); SI units throughout
+tau_psi = (a1 - 2*a2*sin(theta)*sin(alpha_C)*cos(theta)*cos(phi)*cos(alpha_C) + 2*a3*sin(theta)*cos(theta)*cos(phi) + a4*sin(theta)^2 + 2*a5*sin(theta)^2*sin(phi)*sin(alpha_F)*cos(phi)*cos(alpha_F) + 2*a5*sin(theta)^2*sin(phi)*sin(alpha_B)*cos(phi)*cos(alpha_B) - 2*a6*sin(theta)^2*sin(phi)*sin(alpha_L)*cos(phi)*cos(alpha_L) - 2*a6*sin(theta)^2*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) - a7*sin(theta)^2*sin(phi)^2 - a2*sin(theta)^2*sin(phi)^2*sin(alpha_C)^2 - 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha_F)^2 - 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha_B)^2 + 2*a6*sin(theta)^2*sin(phi)^2*sin(alpha_L)^2 + 2*a6*sin(theta)^2*sin(phi)^2*sin(alpha_R)^2 + 2*a2*sin(theta)^2*sin(alpha_C)^2 + a5*sin(theta)^2*sin(alpha_F)^2 + a5*sin(theta)^2*sin(alpha_B)^2 - a6*sin(theta)^2*sin(alpha_L)^2 - a6*sin(theta)^2*sin(alpha_R)^2 - 2*a5*sin(phi)*sin(alpha_F)*cos(phi)*cos(alpha_F) - 2*a5*sin(phi)*sin(alpha_B)*cos(phi)*cos(alpha_B) + 2*a6*sin(phi)*sin(alpha_L)*cos(phi)*cos(alpha_L) + 2*a6*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) + a7*sin(phi)^2 + a2*sin(phi)^2*sin(alpha_C)^2 + 2*a5*sin(phi)^2*sin(alpha_F)^2 + 2*a5*sin(phi)^2*sin(alpha_B)^2 - 2*a6*sin(phi)^2*sin(alpha_L)^2 - 2*a6*sin(phi)^2*sin(alpha_R)^2 - a2*sin(alpha_C)^2 - a5*sin(alpha_F)^2 - a5*sin(alpha_B)^2 + a6*sin(alpha_L)^2 + a6*sin(alpha_R)^2)*psi_ddot + (-a3*sin(theta)*sin(phi) + a2*sin(theta)*sin(phi)*sin(alpha_C)*cos(alpha_C) + a2*sin(phi)*sin(alpha_C)^2*cos(theta)*cos(phi) + 2*a5*sin(phi)*sin(alpha_F)^2*cos(theta)*cos(phi) + 2*a5*sin(phi)*sin(alpha_B)^2*cos(theta)*cos(phi) - 2*a6*sin(phi)*sin(alpha_L)^2*cos(theta)*cos(phi) - 2*a6*sin(phi)*sin(alpha_R)^2*cos(theta)*cos(phi) + a7*sin(phi)*cos(theta)*cos(phi) + 2*a5*sin(phi)^2*sin(alpha_F)*cos(theta)*cos(alpha_F) + 2*a5*sin(phi)^2*sin(alpha_B)*cos(theta)*cos(alpha_B) - 2*a6*sin(phi)^2*sin(alpha_L)*cos(theta)*cos(alpha_L) - 2*a6*sin(phi)^2*sin(alpha_R)*cos(theta)*cos(alpha_R) - a5*sin(alpha_F)*cos(theta)*cos(alpha_F) - a5*sin(alpha_B)*cos(theta)*cos(alpha_B) + a6*sin(alpha_L)*cos(theta)*cos(alpha_L) + a6*sin(alpha_R)*cos(theta)*cos(alpha_R))*theta_ddot + (-a8*sin(theta) - a2*sin(theta)*sin(alpha_C)^2 + a2*sin(alpha_C)*cos(theta)*cos(phi)*cos(alpha_C) - a3*cos(theta)*cos(phi))*phi_ddot + a9*sin(phi)*cos(theta)*alpha_C_ddot + (-I_Wzz*sin(theta)*sin(alpha_C) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_C))*gamma_C_ddot - a10*sin(theta)*alpha_F_ddot + (-I_Wzz*sin(phi)*sin(alpha_F)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_F))*gamma_F_ddot - a10*sin(theta)*alpha_B_ddot + (I_Wzz*sin(phi)*sin(alpha_B)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_B))*gamma_B_ddot - a10*sin(theta)*alpha_L_ddot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_L) + I_Wzz*sin(alpha_L)*cos(theta)*cos(phi))*gamma_L_ddot - a10*sin(theta)*alpha_R_ddot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_R) - I_Wzz*sin(alpha_R)*cos(theta)*cos(phi))*gamma_R_ddot + (4*a5*sin(theta)*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) + 4*a5*sin(theta)*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) - 4*a6*sin(theta)*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) - 4*a6*sin(theta)*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) - 2*a2*sin(theta)*sin(phi)^2*sin(alpha_C)^2*cos(theta) - 4*a5*sin(theta)*sin(phi)^2*sin(alpha_F)^2*cos(theta) - 4*a5*sin(theta)*sin(phi)^2*sin(alpha_B)^2*cos(theta) + 4*a6*sin(theta)*sin(phi)^2*sin(alpha_L)^2*cos(theta) + 4*a6*sin(theta)*sin(phi)^2*sin(alpha_R)^2*cos(theta) - 2*a7*sin(theta)*sin(phi)^2*cos(theta) + 4*a2*sin(theta)*sin(alpha_C)^2*cos(theta) + 2*a5*sin(theta)*sin(alpha_F)^2*cos(theta) + 2*a5*sin(theta)*sin(alpha_B)^2*cos(theta) - 2*a6*sin(theta)*sin(alpha_L)^2*cos(theta) - 2*a6*sin(theta)*sin(alpha_R)^2*cos(theta) + 2*a4*sin(theta)*cos(theta) + 4*a2*sin(theta)^2*sin(alpha_C)*cos(phi)*cos(alpha_C) - 4*a3*sin(theta)^2*cos(phi) - 2*a2*sin(alpha_C)*cos(phi)*cos(alpha_C) + 2*a3*cos(phi))*psi_dot*theta_dot + (2*a2*sin(theta)*sin(phi)*sin(alpha_C)*cos(theta)*cos(alpha_C) - 2*a3*sin(theta)*sin(phi)*cos(theta) - 2*a2*sin(theta)^2*sin(phi)*sin(alpha_C)^2*cos(phi) - 4*a5*sin(theta)^2*sin(phi)*sin(alpha_F)^2*cos(phi) - 4*a5*sin(theta)^2*sin(phi)*sin(alpha_B)^2*cos(phi) + 4*a6*sin(theta)^2*sin(phi)*sin(alpha_L)^2*cos(phi) + 4*a6*sin(theta)^2*sin(phi)*sin(alpha_R)^2*cos(phi) - 2*a7*sin(theta)^2*sin(phi)*cos(phi) - 4*a5*sin(theta)^2*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - 4*a5*sin(theta)^2*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + 4*a6*sin(theta)^2*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + 4*a6*sin(theta)^2*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + 2*a5*sin(theta)^2*sin(alpha_F)*cos(alpha_F) + 2*a5*sin(theta)^2*sin(alpha_B)*cos(alpha_B) - 2*a6*sin(theta)^2*sin(alpha_L)*cos(alpha_L) - 2*a6*sin(theta)^2*sin(alpha_R)*cos(alpha_R) + 2*a2*sin(phi)*sin(alpha_C)^2*cos(phi) + 4*a5*sin(phi)*sin(alpha_F)^2*cos(phi) + 4*a5*sin(phi)*sin(alpha_B)^2*cos(phi) - 4*a6*sin(phi)*sin(alpha_L)^2*cos(phi) - 4*a6*sin(phi)*sin(alpha_R)^2*cos(phi) + 2*a7*sin(phi)*cos(phi) + 4*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) + 4*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) - 4*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) - 4*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - 2*a5*sin(alpha_F)*cos(alpha_F) - 2*a5*sin(alpha_B)*cos(alpha_B) + 2*a6*sin(alpha_L)*cos(alpha_L) + 2*a6*sin(alpha_R)*cos(alpha_R))*psi_dot*phi_dot + (4*a2*sin(theta)*sin(alpha_C)^2*cos(theta)*cos(phi) - 2*a2*sin(theta)*cos(theta)*cos(phi) - 2*a2*sin(theta)^2*sin(phi)^2*sin(alpha_C)*cos(alpha_C) + 4*a2*sin(theta)^2*sin(alpha_C)*cos(alpha_C) + 2*a2*sin(phi)^2*sin(alpha_C)*cos(alpha_C) - 2*a2*sin(alpha_C)*cos(alpha_C))*psi_dot*alpha_C_dot + (-4*a5*sin(theta)^2*sin(phi)*sin(alpha_F)^2*cos(phi) + 2*a5*sin(theta)^2*sin(phi)*cos(phi) - 4*a5*sin(theta)^2*sin(phi)^2*sin(alpha_F)*cos(alpha_F) + 2*a5*sin(theta)^2*sin(alpha_F)*cos(alpha_F) + 4*a5*sin(phi)*sin(alpha_F)^2*cos(phi) - 2*a5*sin(phi)*cos(phi) + 4*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - 2*a5*sin(alpha_F)*cos(alpha_F))*psi_dot*alpha_F_dot + (-4*a5*sin(theta)^2*sin(phi)*sin(alpha_B)^2*cos(phi) + 2*a5*sin(theta)^2*sin(phi)*cos(phi) - 4*a5*sin(theta)^2*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + 2*a5*sin(theta)^2*sin(alpha_B)*cos(alpha_B) + 4*a5*sin(phi)*sin(alpha_B)^2*cos(phi) - 2*a5*sin(phi)*cos(phi) + 4*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) - 2*a5*sin(alpha_B)*cos(alpha_B))*psi_dot*alpha_B_dot + (4*a6*sin(theta)^2*sin(phi)*sin(alpha_L)^2*cos(phi) - 2*a6*sin(theta)^2*sin(phi)*cos(phi) + 4*a6*sin(theta)^2*sin(phi)^2*sin(alpha_L)*cos(alpha_L) - 2*a6*sin(theta)^2*sin(alpha_L)*cos(alpha_L) - 4*a6*sin(phi)*sin(alpha_L)^2*cos(phi) + 2*a6*sin(phi)*cos(phi) - 4*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + 2*a6*sin(alpha_L)*cos(alpha_L))*psi_dot*alpha_L_dot + (4*a6*sin(theta)^2*sin(phi)*sin(alpha_R)^2*cos(phi) - 2*a6*sin(theta)^2*sin(phi)*cos(phi) + 4*a6*sin(theta)^2*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - 2*a6*sin(theta)^2*sin(alpha_R)*cos(alpha_R) - 4*a6*sin(phi)*sin(alpha_R)^2*cos(phi) + 2*a6*sin(phi)*cos(phi) - 4*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + 2*a6*sin(alpha_R)*cos(alpha_R))*psi_dot*alpha_R_dot + (4*a5*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) + 4*a5*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) - 4*a6*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) - 4*a6*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) - 2*a2*sin(phi)^2*sin(alpha_C)^2*cos(theta) - 4*a5*sin(phi)^2*sin(alpha_F)^2*cos(theta) - 4*a5*sin(phi)^2*sin(alpha_B)^2*cos(theta) + 4*a6*sin(phi)^2*sin(alpha_L)^2*cos(theta) + 4*a6*sin(phi)^2*sin(alpha_R)^2*cos(theta) - 2*a7*sin(phi)^2*cos(theta) + 2*a5*sin(alpha_F)^2*cos(theta) + 2*a5*sin(alpha_B)^2*cos(theta) - 2*a6*sin(alpha_L)^2*cos(theta) - 2*a6*sin(alpha_R)^2*cos(theta) - a11*cos(theta))*theta_dot*phi_dot + (-a12*sin(theta)*sin(phi) - 2*a2*sin(theta)*sin(phi)*sin(alpha_C)^2 + 2*a2*sin(phi)*sin(alpha_C)*cos(theta)*cos(phi)*cos(alpha_C))*theta_dot*alpha_C_dot + (-I_Wzz*sin(theta)*cos(phi)*cos(alpha_C) - I_Wzz*sin(alpha_C)*cos(theta))*theta_dot*gamma_C_dot + (4*a5*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) - 4*a5*sin(phi)^2*sin(alpha_F)^2*cos(theta) + 2*a5*sin(phi)^2*cos(theta) + 2*a5*sin(alpha_F)^2*cos(theta) - a13*cos(theta))*theta_dot*alpha_F_dot + (I_Wzz*sin(theta)*sin(phi)*sin(alpha_F) - I_Wzz*sin(theta)*cos(phi)*cos(alpha_F))*theta_dot*gamma_F_dot + (4*a5*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) - 4*a5*sin(phi)^2*sin(alpha_B)^2*cos(theta) + 2*a5*sin(phi)^2*cos(theta) + 2*a5*sin(alpha_B)^2*cos(theta) - a13*cos(theta))*theta_dot*alpha_B_dot + (-I_Wzz*sin(theta)*sin(phi)*sin(alpha_B) + I_Wzz*sin(theta)*cos(phi)*cos(alpha_B))*theta_dot*gamma_B_dot + (-4*a6*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) + 4*a6*sin(phi)^2*sin(alpha_L)^2*cos(theta) - 2*a6*sin(phi)^2*cos(theta) - 2*a6*sin(alpha_L)^2*cos(theta) - a14*cos(theta))*theta_dot*alpha_L_dot + (-I_Wzz*sin(theta)*sin(phi)*cos(alpha_L) - I_Wzz*sin(theta)*sin(alpha_L)*cos(phi))*theta_dot*gamma_L_dot + (-4*a6*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) + 4*a6*sin(phi)^2*sin(alpha_R)^2*cos(theta) - 2*a6*sin(phi)^2*cos(theta) - 2*a6*sin(alpha_R)^2*cos(theta) - a14*cos(theta))*theta_dot*alpha_R_dot + (I_Wzz*sin(theta)*sin(phi)*cos(alpha_R) + I_Wzz*sin(theta)*sin(alpha_R)*cos(phi))*theta_dot*gamma_R_dot + (-a2*sin(theta)*sin(phi)*sin(alpha_C)^2*cos(phi) - 2*a5*sin(theta)*sin(phi)*sin(alpha_F)^2*cos(phi) - 2*a5*sin(theta)*sin(phi)*sin(alpha_B)^2*cos(phi) + 2*a6*sin(theta)*sin(phi)*sin(alpha_L)^2*cos(phi) + 2*a6*sin(theta)*sin(phi)*sin(alpha_R)^2*cos(phi) - a7*sin(theta)*sin(phi)*cos(phi) - 2*a5*sin(theta)*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - 2*a5*sin(theta)*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + 2*a6*sin(theta)*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + 2*a6*sin(theta)*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + a5*sin(theta)*sin(alpha_F)*cos(alpha_F) + a5*sin(theta)*sin(alpha_B)*cos(alpha_B) - a6*sin(theta)*sin(alpha_L)*cos(alpha_L) - a6*sin(theta)*sin(alpha_R)*cos(alpha_R) + a2*sin(phi)*sin(alpha_C)*cos(theta)*cos(alpha_C) - a3*sin(phi)*cos(theta))*theta_dot^2 + (-2*a2*sin(theta)*sin(alpha_C)*cos(alpha_C) - 2*a2*sin(alpha_C)^2*cos(theta)*cos(phi) + a15*cos(theta)*cos(phi))*phi_dot*alpha_C_dot - I_Wzz*sin(phi)*cos(theta)*cos(alpha_C)*phi_dot*gamma_C_dot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_F) - I_Wzz*sin(alpha_F)*cos(theta)*cos(phi))*phi_dot*gamma_F_dot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_B) + I_Wzz*sin(alpha_B)*cos(theta)*cos(phi))*phi_dot*gamma_B_dot + (-I_Wzz*sin(phi)*sin(alpha_L)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_L))*phi_dot*gamma_L_dot + (I_Wzz*sin(phi)*sin(alpha_R)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_R))*phi_dot*gamma_R_dot + (-a2*sin(phi)*sin(alpha_C)*cos(theta)*cos(alpha_C) + a3*sin(phi)*cos(theta))*phi_dot^2 + (-I_Wzz*sin(theta)*cos(alpha_C) - I_Wzz*sin(alpha_C)*cos(theta)*cos(phi))*alpha_C_dot*gamma_C_dot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_F) - I_Wzz*sin(alpha_F)*cos(theta)*cos(phi))*alpha_F_dot*gamma_F_dot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_B) + I_Wzz*sin(alpha_B)*cos(theta)*cos(phi))*alpha_B_dot*gamma_B_dot + (-I_Wzz*sin(phi)*sin(alpha_L)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_L))*alpha_L_dot*gamma_L_dot + (I_Wzz*sin(phi)*sin(alpha_R)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_R))*alpha_R_dot*gamma_R_dot + b_psi*psi_dot
+tau_theta = (-a3*sin(theta)*sin(phi) + a2*sin(theta)*sin(phi)*sin(alpha_C)*cos(alpha_C) + a2*sin(phi)*sin(alpha_C)^2*cos(theta)*cos(phi) + 2*a5*sin(phi)*sin(alpha_F)^2*cos(theta)*cos(phi) + 2*a5*sin(phi)*sin(alpha_B)^2*cos(theta)*cos(phi) - 2*a6*sin(phi)*sin(alpha_L)^2*cos(theta)*cos(phi) - 2*a6*sin(phi)*sin(alpha_R)^2*cos(theta)*cos(phi) + a7*sin(phi)*cos(theta)*cos(phi) + 2*a5*sin(phi)^2*sin(alpha_F)*cos(theta)*cos(alpha_F) + 2*a5*sin(phi)^2*sin(alpha_B)*cos(theta)*cos(alpha_B) - 2*a6*sin(phi)^2*sin(alpha_L)*cos(theta)*cos(alpha_L) - 2*a6*sin(phi)^2*sin(alpha_R)*cos(theta)*cos(alpha_R) - a5*sin(alpha_F)*cos(theta)*cos(alpha_F) - a5*sin(alpha_B)*cos(theta)*cos(alpha_B) + a6*sin(alpha_L)*cos(theta)*cos(alpha_L) + a6*sin(alpha_R)*cos(theta)*cos(alpha_R))*psi_ddot + (a16 + 2*a5*sin(phi)*sin(alpha_F)*cos(phi)*cos(alpha_F) + 2*a5*sin(phi)*sin(alpha_B)*cos(phi)*cos(alpha_B) - 2*a6*sin(phi)*sin(alpha_L)*cos(phi)*cos(alpha_L) - 2*a6*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) - a7*sin(phi)^2 - a2*sin(phi)^2*sin(alpha_C)^2 - 2*a5*sin(phi)^2*sin(alpha_F)^2 - 2*a5*sin(phi)^2*sin(alpha_B)^2 + 2*a6*sin(phi)^2*sin(alpha_L)^2 + 2*a6*sin(phi)^2*sin(alpha_R)^2 + a5*sin(alpha_F)^2 + a5*sin(alpha_B)^2 - a6*sin(alpha_L)^2 - a6*sin(alpha_R)^2)*theta_ddot + (a3*sin(phi) - a2*sin(phi)*sin(alpha_C)*cos(alpha_C))*phi_ddot + a9*cos(phi)*alpha_C_ddot - I_Wzz*sin(phi)*cos(alpha_C)*gamma_C_ddot + (-I_Wzz*sin(phi)*cos(alpha_F) - I_Wzz*sin(alpha_F)*cos(phi))*gamma_F_ddot + (I_Wzz*sin(phi)*cos(alpha_B) + I_Wzz*sin(alpha_B)*cos(phi))*gamma_B_ddot + (-I_Wzz*sin(phi)*sin(alpha_L) + I_Wzz*cos(phi)*cos(alpha_L))*gamma_L_ddot + (I_Wzz*sin(phi)*sin(alpha_R) - I_Wzz*cos(phi)*cos(alpha_R))*gamma_R_ddot + (2*a2*sin(theta)*sin(alpha_C)*cos(phi)*cos(alpha_C) - 2*a3*sin(theta)*cos(phi) + 4*a5*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) + 4*a5*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) - 4*a6*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) - 4*a6*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) - 2*a2*sin(phi)^2*sin(alpha_C)^2*cos(theta) - 4*a5*sin(phi)^2*sin(alpha_F)^2*cos(theta) - 4*a5*sin(phi)^2*sin(alpha_B)^2*cos(theta) + 4*a6*sin(phi)^2*sin(alpha_L)^2*cos(theta) + 4*a6*sin(phi)^2*sin(alpha_R)^2*cos(theta) - 2*a7*sin(phi)^2*cos(theta) + 2*a2*sin(alpha_C)^2*cos(theta) + 2*a5*sin(alpha_F)^2*cos(theta) + 2*a5*sin(alpha_B)^2*cos(theta) - 2*a6*sin(alpha_L)^2*cos(theta) - 2*a6*sin(alpha_R)^2*cos(theta) + a17*cos(theta))*psi_dot*phi_dot + (a15*sin(theta)*sin(phi) - 2*a2*sin(theta)*sin(phi)*sin(alpha_C)^2 + 2*a2*sin(phi)*sin(alpha_C)*cos(theta)*cos(phi)*cos(alpha_C))*psi_dot*alpha_C_dot + (I_Wzz*sin(theta)*cos(phi)*cos(alpha_C) + I_Wzz*sin(alpha_C)*cos(theta))*psi_dot*gamma_C_dot + (4*a5*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) - 4*a5*sin(phi)^2*sin(alpha_F)^2*cos(theta) + 2*a5*sin(phi)^2*cos(theta) + 2*a5*sin(alpha_F)^2*cos(theta) + a12*cos(theta))*psi_dot*alpha_F_dot + (-I_Wzz*sin(theta)*sin(phi)*sin(alpha_F) + I_Wzz*sin(theta)*cos(phi)*cos(alpha_F))*psi_dot*gamma_F_dot + (4*a5*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) - 4*a5*sin(phi)^2*sin(alpha_B)^2*cos(theta) + 2*a5*sin(phi)^2*cos(theta) + 2*a5*sin(alpha_B)^2*cos(theta) + a12*cos(theta))*psi_dot*alpha_B_dot + (I_Wzz*sin(theta)*sin(phi)*sin(alpha_B) - I_Wzz*sin(theta)*cos(phi)*cos(alpha_B))*psi_dot*gamma_B_dot + (-4*a6*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) + 4*a6*sin(phi)^2*sin(alpha_L)^2*cos(theta) - 2*a6*sin(phi)^2*cos(theta) - 2*a6*sin(alpha_L)^2*cos(theta) + a18*cos(theta))*psi_dot*alpha_L_dot + (I_Wzz*sin(theta)*sin(phi)*cos(alpha_L) + I_Wzz*sin(theta)*sin(alpha_L)*cos(phi))*psi_dot*gamma_L_dot + (-4*a6*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) + 4*a6*sin(phi)^2*sin(alpha_R)^2*cos(theta) - 2*a6*sin(phi)^2*cos(theta) - 2*a6*sin(alpha_R)^2*cos(theta) + a18*cos(theta))*psi_dot*alpha_R_dot + (-I_Wzz*sin(theta)*sin(phi)*cos(alpha_R) - I_Wzz*sin(theta)*sin(alpha_R)*cos(phi))*psi_dot*gamma_R_dot + (-2*a5*sin(theta)*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) - 2*a5*sin(theta)*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) + 2*a6*sin(theta)*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) + 2*a6*sin(theta)*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) + a2*sin(theta)*sin(phi)^2*sin(alpha_C)^2*cos(theta) + 2*a5*sin(theta)*sin(phi)^2*sin(alpha_F)^2*cos(theta) + 2*a5*sin(theta)*sin(phi)^2*sin(alpha_B)^2*cos(theta) - 2*a6*sin(theta)*sin(phi)^2*sin(alpha_L)^2*cos(theta) - 2*a6*sin(theta)*sin(phi)^2*sin(alpha_R)^2*cos(theta) + a7*sin(theta)*sin(phi)^2*cos(theta) - 2*a2*sin(theta)*sin(alpha_C)^2*cos(theta) - a5*sin(theta)*sin(alpha_F)^2*cos(theta) - a5*sin(theta)*sin(alpha_B)^2*cos(theta) + a6*sin(theta)*sin(alpha_L)^2*cos(theta) + a6*sin(theta)*sin(alpha_R)^2*cos(theta) - a4*sin(theta)*cos(theta) - 2*a2*sin(theta)^2*sin(alpha_C)*cos(phi)*cos(alpha_C) + 2*a3*sin(theta)^2*cos(phi) + a2*sin(alpha_C)*cos(phi)*cos(alpha_C) - a3*cos(phi))*psi_dot^2 + (-2*a2*sin(phi)*sin(alpha_C)^2*cos(phi) - 4*a5*sin(phi)*sin(alpha_F)^2*cos(phi) - 4*a5*sin(phi)*sin(alpha_B)^2*cos(phi) + 4*a6*sin(phi)*sin(alpha_L)^2*cos(phi) + 4*a6*sin(phi)*sin(alpha_R)^2*cos(phi) - 2*a7*sin(phi)*cos(phi) - 4*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - 4*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + 4*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + 4*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + 2*a5*sin(alpha_F)*cos(alpha_F) + 2*a5*sin(alpha_B)*cos(alpha_B) - 2*a6*sin(alpha_L)*cos(alpha_L) - 2*a6*sin(alpha_R)*cos(alpha_R))*theta_dot*phi_dot - 2*a2*sin(phi)^2*sin(alpha_C)*cos(alpha_C)*theta_dot*alpha_C_dot + (-4*a5*sin(phi)*sin(alpha_F)^2*cos(phi) + 2*a5*sin(phi)*cos(phi) - 4*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) + 2*a5*sin(alpha_F)*cos(alpha_F))*theta_dot*alpha_F_dot + (-4*a5*sin(phi)*sin(alpha_B)^2*cos(phi) + 2*a5*sin(phi)*cos(phi) - 4*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + 2*a5*sin(alpha_B)*cos(alpha_B))*theta_dot*alpha_B_dot + (4*a6*sin(phi)*sin(alpha_L)^2*cos(phi) - 2*a6*sin(phi)*cos(phi) + 4*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) - 2*a6*sin(alpha_L)*cos(alpha_L))*theta_dot*alpha_L_dot + (4*a6*sin(phi)*sin(alpha_R)^2*cos(phi) - 2*a6*sin(phi)*cos(phi) + 4*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - 2*a6*sin(alpha_R)*cos(alpha_R))*theta_dot*alpha_R_dot + (-a15*sin(phi) + 2*a2*sin(phi)*sin(alpha_C)^2)*phi_dot*alpha_C_dot - I_Wzz*cos(phi)*cos(alpha_C)*phi_dot*gamma_C_dot + (I_Wzz*sin(phi)*sin(alpha_F) - I_Wzz*cos(phi)*cos(alpha_F))*phi_dot*gamma_F_dot + (-I_Wzz*sin(phi)*sin(alpha_B) + I_Wzz*cos(phi)*cos(alpha_B))*phi_dot*gamma_B_dot + (-I_Wzz*sin(phi)*cos(alpha_L) - I_Wzz*sin(alpha_L)*cos(phi))*phi_dot*gamma_L_dot + (I_Wzz*sin(phi)*cos(alpha_R) + I_Wzz*sin(alpha_R)*cos(phi))*phi_dot*gamma_R_dot + (-a2*sin(alpha_C)*cos(phi)*cos(alpha_C) + a3*cos(phi))*phi_dot^2 + I_Wzz*sin(phi)*sin(alpha_C)*alpha_C_dot*gamma_C_dot + (I_Wzz*sin(phi)*sin(alpha_F) - I_Wzz*cos(phi)*cos(alpha_F))*alpha_F_dot*gamma_F_dot + (-I_Wzz*sin(phi)*sin(alpha_B) + I_Wzz*cos(phi)*cos(alpha_B))*alpha_B_dot*gamma_B_dot + (-I_Wzz*sin(phi)*cos(alpha_L) - I_Wzz*sin(alpha_L)*cos(phi))*alpha_L_dot*gamma_L_dot + (I_Wzz*sin(phi)*cos(alpha_R) + I_Wzz*sin(alpha_R)*cos(phi))*alpha_R_dot*gamma_R_dot + b_theta*theta_dot - a19*sin(theta)*cos(phi) - a20*cos(theta)
+tau_phi = (-a8*sin(theta) - a2*sin(theta)*sin(alpha_C)^2 + a2*sin(alpha_C)*cos(theta)*cos(phi)*cos(alpha_C) - a3*cos(theta)*cos(phi))*psi_ddot + (a3*sin(phi) - a2*sin(phi)*sin(alpha_C)*cos(alpha_C))*theta_ddot + (a8 + a2*sin(alpha_C)^2)*phi_ddot + I_Wzz*sin(alpha_C)*gamma_C_ddot + a10*alpha_F_ddot + a10*alpha_B_ddot + a10*alpha_L_ddot + a10*alpha_R_ddot + (-2*a2*sin(theta)*sin(alpha_C)*cos(phi)*cos(alpha_C) + 2*a3*sin(theta)*cos(phi) - 4*a5*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) - 4*a5*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) + 4*a6*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) + 4*a6*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) + 2*a2*sin(phi)^2*sin(alpha_C)^2*cos(theta) + 4*a5*sin(phi)^2*sin(alpha_F)^2*cos(theta) + 4*a5*sin(phi)^2*sin(alpha_B)^2*cos(theta) - 4*a6*sin(phi)^2*sin(alpha_L)^2*cos(theta) - 4*a6*sin(phi)^2*sin(alpha_R)^2*cos(theta) + 2*a7*sin(phi)^2*cos(theta) - 2*a2*sin(alpha_C)^2*cos(theta) - 2*a5*sin(alpha_F)^2*cos(theta) - 2*a5*sin(alpha_B)^2*cos(theta) + 2*a6*sin(alpha_L)^2*cos(theta) + 2*a6*sin(alpha_R)^2*cos(theta) - a17*cos(theta))*psi_dot*theta_dot + (-2*a2*sin(theta)*sin(alpha_C)*cos(alpha_C) - 2*a2*sin(alpha_C)^2*cos(theta)*cos(phi) - a12*cos(theta)*cos(phi))*psi_dot*alpha_C_dot + I_Wzz*sin(phi)*cos(theta)*cos(alpha_C)*psi_dot*gamma_C_dot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_F) + I_Wzz*sin(alpha_F)*cos(theta)*cos(phi))*psi_dot*gamma_F_dot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_B) - I_Wzz*sin(alpha_B)*cos(theta)*cos(phi))*psi_dot*gamma_B_dot + (I_Wzz*sin(phi)*sin(alpha_L)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_L))*psi_dot*gamma_L_dot + (-I_Wzz*sin(phi)*sin(alpha_R)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_R))*psi_dot*gamma_R_dot + (-a2*sin(theta)*sin(phi)*sin(alpha_C)*cos(theta)*cos(alpha_C) + a3*sin(theta)*sin(phi)*cos(theta) + a2*sin(theta)^2*sin(phi)*sin(alpha_C)^2*cos(phi) + 2*a5*sin(theta)^2*sin(phi)*sin(alpha_F)^2*cos(phi) + 2*a5*sin(theta)^2*sin(phi)*sin(alpha_B)^2*cos(phi) - 2*a6*sin(theta)^2*sin(phi)*sin(alpha_L)^2*cos(phi) - 2*a6*sin(theta)^2*sin(phi)*sin(alpha_R)^2*cos(phi) + a7*sin(theta)^2*sin(phi)*cos(phi) + 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha_F)*cos(alpha_F) + 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha_B)*cos(alpha_B) - 2*a6*sin(theta)^2*sin(phi)^2*sin(alpha_L)*cos(alpha_L) - 2*a6*sin(theta)^2*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - a5*sin(theta)^2*sin(alpha_F)*cos(alpha_F) - a5*sin(theta)^2*sin(alpha_B)*cos(alpha_B) + a6*sin(theta)^2*sin(alpha_L)*cos(alpha_L) + a6*sin(theta)^2*sin(alpha_R)*cos(alpha_R) - a2*sin(phi)*sin(alpha_C)^2*cos(phi) - 2*a5*sin(phi)*sin(alpha_F)^2*cos(phi) - 2*a5*sin(phi)*sin(alpha_B)^2*cos(phi) + 2*a6*sin(phi)*sin(alpha_L)^2*cos(phi) + 2*a6*sin(phi)*sin(alpha_R)^2*cos(phi) - a7*sin(phi)*cos(phi) - 2*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - 2*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + 2*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + 2*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + a5*sin(alpha_F)*cos(alpha_F) + a5*sin(alpha_B)*cos(alpha_B) - a6*sin(alpha_L)*cos(alpha_L) - a6*sin(alpha_R)*cos(alpha_R))*psi_dot^2 + (a12*sin(phi) + 2*a2*sin(phi)*sin(alpha_C)^2)*theta_dot*alpha_C_dot + I_Wzz*cos(phi)*cos(alpha_C)*theta_dot*gamma_C_dot + (-I_Wzz*sin(phi)*sin(alpha_F) + I_Wzz*cos(phi)*cos(alpha_F))*theta_dot*gamma_F_dot + (I_Wzz*sin(phi)*sin(alpha_B) - I_Wzz*cos(phi)*cos(alpha_B))*theta_dot*gamma_B_dot + (I_Wzz*sin(phi)*cos(alpha_L) + I_Wzz*sin(alpha_L)*cos(phi))*theta_dot*gamma_L_dot + (-I_Wzz*sin(phi)*cos(alpha_R) - I_Wzz*sin(alpha_R)*cos(phi))*theta_dot*gamma_R_dot + (a2*sin(phi)*sin(alpha_C)^2*cos(phi) + 2*a5*sin(phi)*sin(alpha_F)^2*cos(phi) + 2*a5*sin(phi)*sin(alpha_B)^2*cos(phi) - 2*a6*sin(phi)*sin(alpha_L)^2*cos(phi) - 2*a6*sin(phi)*sin(alpha_R)^2*cos(phi) + a7*sin(phi)*cos(phi) + 2*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) + 2*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) - 2*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) - 2*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - a5*sin(alpha_F)*cos(alpha_F) - a5*sin(alpha_B)*cos(alpha_B) + a6*sin(alpha_L)*cos(alpha_L) + a6*sin(alpha_R)*cos(alpha_R))*theta_dot^2 + 2*a2*sin(alpha_C)*cos(alpha_C)*phi_dot*alpha_C_dot + I_Wzz*cos(alpha_C)*alpha_C_dot*gamma_C_dot + b_phi*phi_dot - a19*sin(phi)*cos(theta)
+tau_alpha_C = a9*sin(phi)*cos(theta)*psi_ddot + a9*cos(phi)*theta_ddot + a9*alpha_C_ddot + (-a15*sin(theta)*sin(phi) + 2*a2*sin(theta)*sin(phi)*sin(alpha_C)^2 - 2*a2*sin(phi)*sin(alpha_C)*cos(theta)*cos(phi)*cos(alpha_C))*psi_dot*theta_dot + (2*a2*sin(theta)*sin(alpha_C)*cos(alpha_C) + 2*a2*sin(alpha_C)^2*cos(theta)*cos(phi) + a12*cos(theta)*cos(phi))*psi_dot*phi_dot + (I_Wzz*sin(theta)*cos(alpha_C) + I_Wzz*sin(alpha_C)*cos(theta)*cos(phi))*psi_dot*gamma_C_dot + (-2*a2*sin(theta)*sin(alpha_C)^2*cos(theta)*cos(phi) + a2*sin(theta)*cos(theta)*cos(phi) + a2*sin(theta)^2*sin(phi)^2*sin(alpha_C)*cos(alpha_C) - 2*a2*sin(theta)^2*sin(alpha_C)*cos(alpha_C) - a2*sin(phi)^2*sin(alpha_C)*cos(alpha_C) + a2*sin(alpha_C)*cos(alpha_C))*psi_dot^2 + (-a12*sin(phi) - 2*a2*sin(phi)*sin(alpha_C)^2)*theta_dot*phi_dot - I_Wzz*sin(phi)*sin(alpha_C)*theta_dot*gamma_C_dot + a2*sin(phi)^2*sin(alpha_C)*cos(alpha_C)*theta_dot^2 - I_Wzz*cos(alpha_C)*phi_dot*gamma_C_dot - a2*sin(alpha_C)*cos(alpha_C)*phi_dot^2
+tau_gamma_C = (-I_Wzz*sin(theta)*sin(alpha_C) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_C))*psi_ddot - I_Wzz*sin(phi)*cos(alpha_C)*theta_ddot + I_Wzz*sin(alpha_C)*phi_ddot + I_Wzz*gamma_C_ddot + (-I_Wzz*sin(theta)*cos(phi)*cos(alpha_C) - I_Wzz*sin(alpha_C)*cos(theta))*psi_dot*theta_dot - I_Wzz*sin(phi)*cos(theta)*cos(alpha_C)*psi_dot*phi_dot + (-I_Wzz*sin(theta)*cos(alpha_C) - I_Wzz*sin(alpha_C)*cos(theta)*cos(phi))*psi_dot*alpha_C_dot - I_Wzz*cos(phi)*cos(alpha_C)*theta_dot*phi_dot + I_Wzz*sin(phi)*sin(alpha_C)*theta_dot*alpha_C_dot + I_Wzz*cos(alpha_C)*phi_dot*alpha_C_dot
+tau_alpha_F = -a10*sin(theta)*psi_ddot + a10*phi_ddot + a10*alpha_F_ddot + (-4*a5*sin(phi)*sin(alpha_F)*cos(theta)*cos(phi)*cos(alpha_F) + 4*a5*sin(phi)^2*sin(alpha_F)^2*cos(theta) - 2*a5*sin(phi)^2*cos(theta) - 2*a5*sin(alpha_F)^2*cos(theta) - a12*cos(theta))*psi_dot*theta_dot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_F) + I_Wzz*sin(alpha_F)*cos(theta)*cos(phi))*psi_dot*gamma_F_dot + (2*a5*sin(theta)^2*sin(phi)*sin(alpha_F)^2*cos(phi) - a5*sin(theta)^2*sin(phi)*cos(phi) + 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - a5*sin(theta)^2*sin(alpha_F)*cos(alpha_F) - 2*a5*sin(phi)*sin(alpha_F)^2*cos(phi) + a5*sin(phi)*cos(phi) - 2*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) + a5*sin(alpha_F)*cos(alpha_F))*psi_dot^2 + (-I_Wzz*sin(phi)*sin(alpha_F) + I_Wzz*cos(phi)*cos(alpha_F))*theta_dot*gamma_F_dot + (2*a5*sin(phi)*sin(alpha_F)^2*cos(phi) - a5*sin(phi)*cos(phi) + 2*a5*sin(phi)^2*sin(alpha_F)*cos(alpha_F) - a5*sin(alpha_F)*cos(alpha_F))*theta_dot^2
+tau_gamma_F = (-I_Wzz*sin(phi)*sin(alpha_F)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_F))*psi_ddot + (-I_Wzz*sin(phi)*cos(alpha_F) - I_Wzz*sin(alpha_F)*cos(phi))*theta_ddot + I_Wzz*gamma_F_ddot + (I_Wzz*sin(theta)*sin(phi)*sin(alpha_F) - I_Wzz*sin(theta)*cos(phi)*cos(alpha_F))*psi_dot*theta_dot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_F) - I_Wzz*sin(alpha_F)*cos(theta)*cos(phi))*psi_dot*phi_dot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_F) - I_Wzz*sin(alpha_F)*cos(theta)*cos(phi))*psi_dot*alpha_F_dot + (I_Wzz*sin(phi)*sin(alpha_F) - I_Wzz*cos(phi)*cos(alpha_F))*theta_dot*phi_dot + (I_Wzz*sin(phi)*sin(alpha_F) - I_Wzz*cos(phi)*cos(alpha_F))*theta_dot*alpha_F_dot
+tau_alpha_B = -a10*sin(theta)*psi_ddot + a10*phi_ddot + a10*alpha_B_ddot + (-4*a5*sin(phi)*sin(alpha_B)*cos(theta)*cos(phi)*cos(alpha_B) + 4*a5*sin(phi)^2*sin(alpha_B)^2*cos(theta) - 2*a5*sin(phi)^2*cos(theta) - 2*a5*sin(alpha_B)^2*cos(theta) - a12*cos(theta))*psi_dot*theta_dot + (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_B) - I_Wzz*sin(alpha_B)*cos(theta)*cos(phi))*psi_dot*gamma_B_dot + (2*a5*sin(theta)^2*sin(phi)*sin(alpha_B)^2*cos(phi) - a5*sin(theta)^2*sin(phi)*cos(phi) + 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha_B)*cos(alpha_B) - a5*sin(theta)^2*sin(alpha_B)*cos(alpha_B) - 2*a5*sin(phi)*sin(alpha_B)^2*cos(phi) + a5*sin(phi)*cos(phi) - 2*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) + a5*sin(alpha_B)*cos(alpha_B))*psi_dot^2 + (I_Wzz*sin(phi)*sin(alpha_B) - I_Wzz*cos(phi)*cos(alpha_B))*theta_dot*gamma_B_dot + (2*a5*sin(phi)*sin(alpha_B)^2*cos(phi) - a5*sin(phi)*cos(phi) + 2*a5*sin(phi)^2*sin(alpha_B)*cos(alpha_B) - a5*sin(alpha_B)*cos(alpha_B))*theta_dot^2
+tau_gamma_B = (I_Wzz*sin(phi)*sin(alpha_B)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_B))*psi_ddot + (I_Wzz*sin(phi)*cos(alpha_B) + I_Wzz*sin(alpha_B)*cos(phi))*theta_ddot + I_Wzz*gamma_B_ddot + (-I_Wzz*sin(theta)*sin(phi)*sin(alpha_B) + I_Wzz*sin(theta)*cos(phi)*cos(alpha_B))*psi_dot*theta_dot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_B) + I_Wzz*sin(alpha_B)*cos(theta)*cos(phi))*psi_dot*phi_dot + (I_Wzz*sin(phi)*cos(theta)*cos(alpha_B) + I_Wzz*sin(alpha_B)*cos(theta)*cos(phi))*psi_dot*alpha_B_dot + (-I_Wzz*sin(phi)*sin(alpha_B) + I_Wzz*cos(phi)*cos(alpha_B))*theta_dot*phi_dot + (-I_Wzz*sin(phi)*sin(alpha_B) + I_Wzz*cos(phi)*cos(alpha_B))*theta_dot*alpha_B_dot
+tau_alpha_L = -a10*sin(theta)*psi_ddot + a10*phi_ddot + a10*alpha_L_ddot + (4*a6*sin(phi)*sin(alpha_L)*cos(theta)*cos(phi)*cos(alpha_L) - 4*a6*sin(phi)^2*sin(alpha_L)^2*cos(theta) + 2*a6*sin(phi)^2*cos(theta) + 2*a6*sin(alpha_L)^2*cos(theta) - a18*cos(theta))*psi_dot*theta_dot + (I_Wzz*sin(phi)*sin(alpha_L)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_L))*psi_dot*gamma_L_dot + (-2*a6*sin(theta)^2*sin(phi)*sin(alpha_L)^2*cos(phi) + a6*sin(theta)^2*sin(phi)*cos(phi) - 2*a6*sin(theta)^2*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + a6*sin(theta)^2*sin(alpha_L)*cos(alpha_L) + 2*a6*sin(phi)*sin(alpha_L)^2*cos(phi) - a6*sin(phi)*cos(phi) + 2*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) - a6*sin(alpha_L)*cos(alpha_L))*psi_dot^2 + (I_Wzz*sin(phi)*cos(alpha_L) + I_Wzz*sin(alpha_L)*cos(phi))*theta_dot*gamma_L_dot + (-2*a6*sin(phi)*sin(alpha_L)^2*cos(phi) + a6*sin(phi)*cos(phi) - 2*a6*sin(phi)^2*sin(alpha_L)*cos(alpha_L) + a6*sin(alpha_L)*cos(alpha_L))*theta_dot^2
+tau_gamma_L = (I_Wzz*sin(phi)*cos(theta)*cos(alpha_L) + I_Wzz*sin(alpha_L)*cos(theta)*cos(phi))*psi_ddot + (-I_Wzz*sin(phi)*sin(alpha_L) + I_Wzz*cos(phi)*cos(alpha_L))*theta_ddot + I_Wzz*gamma_L_ddot + (-I_Wzz*sin(theta)*sin(phi)*cos(alpha_L) - I_Wzz*sin(theta)*sin(alpha_L)*cos(phi))*psi_dot*theta_dot + (-I_Wzz*sin(phi)*sin(alpha_L)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_L))*psi_dot*phi_dot + (-I_Wzz*sin(phi)*sin(alpha_L)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_L))*psi_dot*alpha_L_dot + (-I_Wzz*sin(phi)*cos(alpha_L) - I_Wzz*sin(alpha_L)*cos(phi))*theta_dot*phi_dot + (-I_Wzz*sin(phi)*cos(alpha_L) - I_Wzz*sin(alpha_L)*cos(phi))*theta_dot*alpha_L_dot
+tau_alpha_R = -a10*sin(theta)*psi_ddot + a10*phi_ddot + a10*alpha_R_ddot + (4*a6*sin(phi)*sin(alpha_R)*cos(theta)*cos(phi)*cos(alpha_R) - 4*a6*sin(phi)^2*sin(alpha_R)^2*cos(theta) + 2*a6*sin(phi)^2*cos(theta) + 2*a6*sin(alpha_R)^2*cos(theta) - a18*cos(theta))*psi_dot*theta_dot + (-I_Wzz*sin(phi)*sin(alpha_R)*cos(theta) + I_Wzz*cos(theta)*cos(phi)*cos(alpha_R))*psi_dot*gamma_R_dot + (-2*a6*sin(theta)^2*sin(phi)*sin(alpha_R)^2*cos(phi) + a6*sin(theta)^2*sin(phi)*cos(phi) - 2*a6*sin(theta)^2*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + a6*sin(theta)^2*sin(alpha_R)*cos(alpha_R) + 2*a6*sin(phi)*sin(alpha_R)^2*cos(phi) - a6*sin(phi)*cos(phi) + 2*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - a6*sin(alpha_R)*cos(alpha_R))*psi_dot^2 + (-I_Wzz*sin(phi)*cos(alpha_R) - I_Wzz*sin(alpha_R)*cos(phi))*theta_dot*gamma_R_dot + (-2*a6*sin(phi)*sin(alpha_R)^2*cos(phi) + a6*sin(phi)*cos(phi) - 2*a6*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + a6*sin(alpha_R)*cos(alpha_R))*theta_dot^2
+tau_gamma_R = (-I_Wzz*sin(phi)*cos(theta)*cos(alpha_R) - I_Wzz*sin(alpha_R)*cos(theta)*cos(phi))*psi_ddot + (I_Wzz*sin(phi)*sin(alpha_R) - I_Wzz*cos(phi)*cos(alpha_R))*theta_ddot + I_Wzz*gamma_R_ddot + (I_Wzz*sin(theta)*sin(phi)*cos(alpha_R) + I_Wzz*sin(theta)*sin(alpha_R)*cos(phi))*psi_dot*theta_dot + (I_Wzz*sin(phi)*sin(alpha_R)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_R))*psi_dot*phi_dot + (I_Wzz*sin(phi)*sin(alpha_R)*cos(theta) - I_Wzz*cos(theta)*cos(phi)*cos(alpha_R))*psi_dot*alpha_R_dot + (I_Wzz*sin(phi)*cos(alpha_R) + I_Wzz*sin(alpha_R)*cos(phi))*theta_dot*phi_dot + (I_Wzz*sin(phi)*cos(alpha_R) + I_Wzz*sin(alpha_R)*cos(phi))*theta_dot*alpha_R_dot
 
-    where
-      a1 = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-      a2 = I_Gzz + I_Wzz - I_Gxx - I_Wxx
-      a3 = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
-      a4 = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
-      a5 = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-      a6 = I_Gyy + I_Wzz - I_Gzz - I_Wxx
-      a7 = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-      a8 = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-      a9 = I_Gyy + I_Wxx
-      a10 = I_Gxx + I_Wxx
-      a11 = I_Hxx + I_Hzz + 5*I_Gxx + 5*I_Gzz + 4*I_Wxx + I_Wzz - I_Hyy - 5*I_Gyy + 4*y_S^2*(m_G + m_W)
-      a12 = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
-      a13 = I_Gxx + I_Gzz + I_Wzz - I_Gyy
-      a14 = I_Gxx + I_Gzz + 2*I_Wxx - I_Gyy - I_Wzz
-      a15 = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-      a16 = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
-      a17 = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-      a18 = I_Gxx + I_Gyy + I_Wzz - I_Gzz
-      a19 = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
-      a20 = g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
-    ```*/
+where
+  a1 = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+  a2 = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+  a3 = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
+  a4 = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
+  a5 = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+  a6 = I_Gyy + I_Wzz - I_Gzz - I_Wxx
+  a7 = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+  a8 = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+  a9 = I_Gyy + I_Wxx
+  a10 = I_Gxx + I_Wxx
+  a11 = I_Hxx + I_Hzz + 5*I_Gxx + 5*I_Gzz + 4*I_Wxx + I_Wzz - I_Hyy - 5*I_Gyy + 4*y_S^2*(m_G + m_W)
+  a12 = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
+  a13 = I_Gxx + I_Gzz + I_Wzz - I_Gyy
+  a14 = I_Gxx + I_Gzz + 2*I_Wxx - I_Gyy - I_Wzz
+  a15 = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+  a16 = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
+  a17 = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
+  a18 = I_Gxx + I_Gyy + I_Wzz - I_Gzz
+  a19 = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
+  a20 = g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
+```*/
     #[allow(unused_variables, non_snake_case, clippy::all)]
     #[inline]
-    pub fn inverse_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> [f64; DOF] {
+    pub fn inverse_dynamics(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [f64; DOF] {
         let k = &self.k;
         let (s_theta, c_theta) = sin_cos(q[1]);
         let (s_phi, c_phi) = sin_cos(q[2]);
@@ -622,36 +489,30 @@ impl Model {
         let t0 = s_alpha_R * s_alpha_R;
         let t1 = k[3] * t0;
         let t2 = s_alpha_C * s_alpha_C * k[1];
-        let t3 =
-            k[0] + t1 + s_alpha_L * s_alpha_L * k[3] + s_alpha_B * k[2] * s_alpha_B + s_alpha_F * s_alpha_F * k[2] + t2;
+        let t3 = k[0] + t1 + s_alpha_L * s_alpha_L * k[3] + s_alpha_B * k[2] * s_alpha_B
+            + s_alpha_F * s_alpha_F * k[2] + t2;
         let t4 = s_alpha_F * s_alpha_F;
         let t5 = s_alpha_B * s_alpha_B;
         let t6 = s_alpha_L * s_alpha_L;
-        let t7 = (t1 + k[5]) * qd_alpha_R
-            + (k[5] + k[3] * t6) * qd_alpha_L
-            + (k[4] + k[2] * t5) * qd_alpha_B
-            + (k[4] + k[2] * t4) * qd_alpha_F
+        let t7 = (t1 + k[5]) * qd_alpha_R + (k[5] + k[3] * t6) * qd_alpha_L
+            + (k[4] + k[2] * t5) * qd_alpha_B + (k[4] + k[2] * t4) * qd_alpha_F
             + (t3) * qd_phi;
         let t8 = s_alpha_R * c_alpha_R;
-        let t9 = k[3] * t8 + s_alpha_L * k[3] * c_alpha_L + s_alpha_B * k[2] * c_alpha_B + s_alpha_F * k[2] * c_alpha_F;
+        let t9 = k[3] * t8 + s_alpha_L * k[3] * c_alpha_L + s_alpha_B * k[2] * c_alpha_B
+            + s_alpha_F * k[2] * c_alpha_F;
         let t10 = c_alpha_C * qd_alpha_C;
         let t11 = qd_alpha_F * c_alpha_F;
         let t12 = qd_alpha_B * c_alpha_B;
         let t13 = qd_alpha_L * c_alpha_L;
         let t14 = qd_alpha_R * t8;
-        let t15 = (k[3] * t14
-            + s_alpha_L * k[3] * t13
-            + s_alpha_B * k[2] * t12
-            + s_alpha_F * k[2] * t11
-            + s_alpha_C * k[1] * t10
-            + qd_phi * (t9))
-            * s_phi
+        let t15 = (k[3] * t14 + s_alpha_L * k[3] * t13 + s_alpha_B * k[2] * t12
+            + s_alpha_F * k[2] * t11 + s_alpha_C * k[1] * t10 + qd_phi * (t9)) * s_phi
             + (t7) * c_phi;
-        let t16 =
-            t8 * k[7] + s_alpha_L * c_alpha_L * k[7] + s_alpha_B * c_alpha_B * k[6] + s_alpha_F * c_alpha_F * k[6];
+        let t16 = t8 * k[7] + s_alpha_L * c_alpha_L * k[7] + s_alpha_B * c_alpha_B * k[6]
+            + s_alpha_F * c_alpha_F * k[6];
         let t17 = s_alpha_C * c_alpha_C;
-        let t18 =
-            t0 * k[13] + s_alpha_L * s_alpha_L * k[13] + s_alpha_B * s_alpha_B * k[12] + s_alpha_F * s_alpha_F * k[12];
+        let t18 = t0 * k[13] + s_alpha_L * s_alpha_L * k[13]
+            + s_alpha_B * s_alpha_B * k[12] + s_alpha_F * s_alpha_F * k[12];
         let t19 = s_alpha_C * s_alpha_C * k[11];
         let t20 = k[10] + t18 + t19;
         let t21 = c_alpha_F * k[12];
@@ -674,14 +535,11 @@ impl Model {
         let t38 = k[5] * t8 + s_alpha_L * t37 + s_alpha_B * t36 + s_alpha_F * t35;
         let t39 = c_phi * (t38) + s_phi * (t20);
         let t40 = k[17] + t17 * k[18];
-        let t41 = t14 * k[7]
-            + s_alpha_L * t13 * k[7]
-            + s_alpha_B * t12 * k[6]
-            + s_alpha_F * t11 * k[6]
-            + s_alpha_C * t10 * k[9]
-            + qd_phi * (t16);
+        let t41 = t14 * k[7] + s_alpha_L * t13 * k[7] + s_alpha_B * t12 * k[6]
+            + s_alpha_F * t11 * k[6] + s_alpha_C * t10 * k[9] + qd_phi * (t16);
         let t42 = t0 * k[5];
-        let t43 = t42 + s_alpha_L * s_alpha_L * k[5] + s_alpha_B * s_alpha_B * k[4] + s_alpha_F * s_alpha_F * k[4];
+        let t43 = t42 + s_alpha_L * s_alpha_L * k[5] + s_alpha_B * s_alpha_B * k[4]
+            + s_alpha_F * s_alpha_F * k[4];
         let t44 = k[19] + t43 + s_alpha_C * s_alpha_C * k[18];
         let t45 = s_phi * (t38) + c_phi * (t44);
         let t46 = k[16] * qd_gamma_C;
@@ -703,23 +561,19 @@ impl Model {
         let t62 = k[15] * qdd_gamma_L;
         let t63 = k[16] * qdd_gamma_R;
         let t64 = qdd_alpha_C * k[21];
-        let t65 = t64
-            + c_alpha_R * t63
-            + c_alpha_L * t62
-            + c_alpha_B * t61
-            + c_alpha_F * t59
-            + s_alpha_R * t57
-            + s_alpha_L * t55
-            + s_alpha_B * t53
+        let t65 = t64 + c_alpha_R * t63 + c_alpha_L * t62 + c_alpha_B * t61
+            + c_alpha_F * t59 + s_alpha_R * t57 + s_alpha_L * t55 + s_alpha_B * t53
             + s_alpha_F * t52;
         let t66 = qd_phi
-            * (qd_phi * k[20] + c_alpha_B * t48 + t49 + t50 + t51 + c_alpha_C * (t46 + s_alpha_C * qd_phi * k[11]));
+            * (qd_phi * k[20] + c_alpha_B * t48 + t49 + t50 + t51
+                + c_alpha_C * (t46 + s_alpha_C * qd_phi * k[11]));
         let t67 = s_alpha_F * k[6];
         let t68 = s_alpha_B * k[6];
         let t69 = s_alpha_L * k[7];
         let t70 = t0 * k[7];
         let t71 = s_alpha_C * s_alpha_C * k[9];
-        let t72 = k[22] + t70 + s_alpha_L * t69 + s_alpha_B * t68 + s_alpha_F * t67 + t71;
+        let t72 = k[22] + t70 + s_alpha_L * t69 + s_alpha_B * t68 + s_alpha_F * t67
+            + t71;
         let t73 = k[15] * qd_gamma_L;
         let t74 = k[16] * t31;
         let t75 = t74 + c_alpha_L * t73 + s_alpha_B * t48 + s_alpha_F * t47;
@@ -734,26 +588,26 @@ impl Model {
         let t84 = k[4] * t5;
         let t85 = k[5] * t6;
         let t86 = s_alpha_C * qd_gamma_C;
-        let t87 =
-            t8 * k[31] + s_alpha_L * c_alpha_L * k[31] + s_alpha_B * c_alpha_B * k[30] + s_alpha_F * c_alpha_F * k[30];
+        let t87 = t8 * k[31] + s_alpha_L * c_alpha_L * k[31]
+            + s_alpha_B * c_alpha_B * k[30] + s_alpha_F * c_alpha_F * k[30];
         let t88 = qd_alpha_R * c_alpha_R;
         let t89 = c_phi * qd_theta;
         let t90 = s_alpha_L * k[5] * t13;
         let t91 = s_alpha_B * k[4] * t12;
         let t92 = s_alpha_F * k[4] * t11;
         let t93 = qd_phi * (t38);
-        let t94 =
-            t0 * k[35] + s_alpha_L * s_alpha_L * k[35] + s_alpha_B * s_alpha_B * k[34] + s_alpha_F * s_alpha_F * k[34];
+        let t94 = t0 * k[35] + s_alpha_L * s_alpha_L * k[35]
+            + s_alpha_B * s_alpha_B * k[34] + s_alpha_F * s_alpha_F * k[34];
         let t95 = c_alpha_B * qd_gamma_B;
-        let t96 =
-            t8 * k[35] + s_alpha_L * c_alpha_L * k[35] + s_alpha_B * c_alpha_B * k[34] + s_alpha_F * c_alpha_F * k[34];
+        let t96 = t8 * k[35] + s_alpha_L * c_alpha_L * k[35]
+            + s_alpha_B * c_alpha_B * k[34] + s_alpha_F * c_alpha_F * k[34];
         let t97 = k[11] * qdd_phi;
         let t98 = qd_phi * qd_alpha_C;
         let t99 = k[16] * qdd_gamma_C;
         let t100 = k[25] * t89;
         let t101 = s_alpha_C * c_alpha_C * (t77 + c_phi * k[1] * qd_theta);
-        let t102 =
-            t0 * k[31] + s_alpha_L * s_alpha_L * k[31] + s_alpha_B * s_alpha_B * k[30] + s_alpha_F * s_alpha_F * k[30];
+        let t102 = t0 * k[31] + s_alpha_L * s_alpha_L * k[31]
+            + s_alpha_B * s_alpha_B * k[30] + s_alpha_F * s_alpha_F * k[30];
         let t103 = k[9] * t26;
         let t104 = k[15] * t79;
         let t105 = k[15] * qdd_gamma_R;
@@ -818,60 +672,41 @@ impl Model {
         [
             qdd_psi * (k[39] + t19 + t102)
                 + qd_psi
-                    * (k[38]
-                        + t100
-                        + s_alpha_R * k[13] * t88
-                        + s_alpha_L * t13 * k[13]
-                        + s_alpha_B * t12 * k[12]
-                        + s_alpha_F * t11 * k[12]
-                        + t101
+                    * (k[38] + t100 + s_alpha_R * k[13] * t88 + s_alpha_L * t13 * k[13]
+                        + s_alpha_B * t12 * k[12] + s_alpha_F * t11 * k[12] + t101
                         + qd_phi * (t24))
                 + s_theta
-                    * (k[37] * qdd_alpha_R
-                        + k[37] * qdd_alpha_L
-                        + k[37] * qdd_alpha_B
-                        + k[37] * qdd_alpha_F
-                        + qdd_phi * k[36]
-                        + c_alpha_C * t80
+                    * (k[37] * qdd_alpha_R + k[37] * qdd_alpha_L + k[37] * qdd_alpha_B
+                        + k[37] * qdd_alpha_F + qdd_phi * k[36] + c_alpha_C * t80
                         + s_alpha_C * (t99 + c_alpha_C * k[1] * t98 + s_alpha_C * t97)
-                        + qd_theta * (qd_theta * (t96) + c_phi * (t51 + t50 + t49 + k[15] * t95 + c_alpha_C * t46))
+                        + qd_theta
+                            * (qd_theta * (t96)
+                                + c_phi * (t51 + t50 + t49 + k[15] * t95 + c_alpha_C * t46))
                         + s_theta
                             * (qdd_psi * (k[33] + t71 + t94)
                                 + qd_psi
-                                    * (t89 * k[32]
-                                        + s_alpha_R * k[5] * t88
-                                        + t90
-                                        + t91
-                                        + t92
-                                        + s_alpha_C * c_alpha_C * (qd_alpha_C * k[24] + c_phi * qd_theta * k[24])
-                                        + t93)))
+                                    * (t89 * k[32] + s_alpha_R * k[5] * t88 + t90 + t91 + t92
+                                        + s_alpha_C * c_alpha_C
+                                            * (qd_alpha_C * k[24] + c_phi * qd_theta * k[24]) + t93)))
                 + c_theta
                     * (qdd_theta * (t87)
                         + qd_theta
-                            * (k[16] * t86
-                                + qd_alpha_R * (t42 + k[29])
-                                + qd_alpha_L * (k[29] + t85)
-                                + qd_alpha_B * (k[28] + t84)
-                                + qd_alpha_F * (k[28] + t83)
-                                + qd_phi * (t43 + k[27])
-                                + s_theta * qd_psi * (k[26] + t43 + s_alpha_C * s_alpha_C * k[24]))
+                            * (k[16] * t86 + qd_alpha_R * (t42 + k[29])
+                                + qd_alpha_L * (k[29] + t85) + qd_alpha_B * (k[28] + t84)
+                                + qd_alpha_F * (k[28] + t83) + qd_phi * (t43 + k[27])
+                                + s_theta * qd_psi
+                                    * (k[26] + t43 + s_alpha_C * s_alpha_C * k[24]))
                         + c_phi
-                            * (k[17] * qdd_phi
-                                + c_alpha_R * k[16] * t56
-                                + c_alpha_L * k[15] * t54
-                                + c_alpha_B * k[16] * qdd_gamma_B
-                                + c_alpha_F * t82
-                                + c_alpha_C * t81
-                                + s_alpha_R * t63
-                                + s_alpha_L * t62
-                                + s_alpha_B * t61
-                                + s_alpha_F * t59
+                            * (k[17] * qdd_phi + c_alpha_R * k[16] * t56
+                                + c_alpha_L * k[15] * t54 + c_alpha_B * k[16] * qdd_gamma_B
+                                + c_alpha_F * t82 + c_alpha_C * t81 + s_alpha_R * t63
+                                + s_alpha_L * t62 + s_alpha_B * t61 + s_alpha_F * t59
                                 + s_alpha_C * (t80 + c_alpha_C * t78)
                                 + s_theta
-                                    * (qdd_psi * k[25]
-                                        + qd_psi * t77
+                                    * (qdd_psi * k[25] + qd_psi * t77
                                         + s_alpha_C
-                                            * (k[1] * c_alpha_C * qdd_psi + s_alpha_C * qd_alpha_C * qd_psi * k[24]))
+                                            * (k[1] * c_alpha_C * qdd_psi
+                                                + s_alpha_C * qd_alpha_C * qd_psi * k[24]))
                                 + qd_phi * (t76)))
                 + s_phi
                     * (qdd_psi * (c_phi * (t24) + s_phi * (t44))
@@ -881,90 +716,70 @@ impl Model {
                                     * (qd_alpha_R * (k[13] + t70)
                                         + qd_alpha_L * (k[13] + t6 * k[7])
                                         + qd_alpha_B * (k[12] + t5 * k[6])
-                                        + qd_alpha_F * (k[12] + t4 * k[6])
-                                        + qd_phi * (t72)))
+                                        + qd_alpha_F * (k[12] + t4 * k[6]) + qd_phi * (t72)))
                         + c_theta
-                            * (t65
-                                + t66
-                                + qdd_theta * (t45)
-                                + qd_theta * (qd_theta * (t40) + c_phi * (t41) + (t7) * s_phi))
+                            * (t65 + t66 + qdd_theta * (t45)
+                                + qd_theta
+                                    * (qd_theta * (t40) + c_phi * (t41) + (t7) * s_phi))
                         + s_theta
-                            * ((t40) * qdd_theta
-                                + s_theta * (t39) * qdd_psi
+                            * ((t40) * qdd_theta + s_theta * (t39) * qdd_psi
                                 + qd_theta * (t34 + qd_theta * (t25))
-                                + ((qd_phi * (k[8] + t17 * k[9]) + (c_phi * (t16) + (t3) * s_phi) * qd_theta)
-                                    * c_theta
-                                    + (t15) * s_theta)
-                                    * qd_psi)),
-            qdd_theta * (t94 + k[48])
-                + c_theta * (k[47] + qdd_psi * (t87))
+                                + ((qd_phi * (k[8] + t17 * k[9])
+                                    + (c_phi * (t16) + (t3) * s_phi) * qd_theta) * c_theta
+                                    + (t15) * s_theta) * qd_psi)),
+            qdd_theta * (t94 + k[48]) + c_theta * (k[47] + qdd_psi * (t87))
                 + qd_theta * (k[46] + t93 + t92 + t91 + t90 + k[5] * t14)
                 + c_phi * (t66 + t65 + s_theta * k[45])
                 + qd_psi
                     * (c_phi
                         * ((t40) * qd_psi
                             + s_theta
-                                * (qd_phi * k[8]
-                                    + c_alpha_B * t29
-                                    + t109
-                                    + t110
-                                    + t111
+                                * (qd_phi * k[8] + c_alpha_B * t29 + t109 + t110 + t111
                                     + s_theta * qd_psi * k[25]
-                                    + c_alpha_C * (t107 + s_alpha_C * (t106 + s_theta * k[1] * qd_psi))))
+                                    + c_alpha_C
+                                        * (t107 + s_alpha_C * (t106 + s_theta * k[1] * qd_psi))))
                         + c_theta
-                            * (k[15] * t86
-                                + qd_alpha_R * (t42 + k[44])
-                                + qd_alpha_L * (t85 + k[44])
-                                + qd_alpha_B * (t84 + k[43])
-                                + qd_alpha_F * (t83 + k[43])
-                                + qd_phi * (k[42] + t43 + t71)
+                            * (k[15] * t86 + qd_alpha_R * (t42 + k[44])
+                                + qd_alpha_L * (t85 + k[44]) + qd_alpha_B * (t84 + k[43])
+                                + qd_alpha_F * (t83 + k[43]) + qd_phi * (k[42] + t43 + t71)
                                 + s_theta * qd_psi * (k[41] + t2 + t102)))
                 + s_phi
-                    * (k[20] * qdd_phi
-                        + c_alpha_R * t57
-                        + c_alpha_L * t55
-                        + c_alpha_B * t53
-                        + c_alpha_F * t52
-                        + c_alpha_C * t99
-                        + s_alpha_R * t105
-                        + s_alpha_L * k[16] * qdd_gamma_L
-                        + s_alpha_B * k[16] * t60
-                        + s_alpha_F * k[15] * t58
+                    * (k[20] * qdd_phi + c_alpha_R * t57 + c_alpha_L * t55
+                        + c_alpha_B * t53 + c_alpha_F * t52 + c_alpha_C * t99
+                        + s_alpha_R * t105 + s_alpha_L * k[16] * qdd_gamma_L
+                        + s_alpha_B * k[16] * t60 + s_alpha_F * k[15] * t58
                         + s_alpha_C * (t104 + c_alpha_C * t97)
                         + qd_phi * (t33 + qd_alpha_C * (k[40] + t103))
                         + s_theta * (qdd_psi * (t40) + qd_psi * (t76))
-                        + (t39) * qdd_theta
-                        + (t15) * qd_theta
+                        + (t39) * qdd_theta + (t15) * qd_theta
                         + c_theta
                             * (qdd_psi * (t45)
                                 + qd_psi
                                     * (c_phi * (t41 + s_theta * (t24) * qd_psi)
                                         + s_phi * (t7 + s_theta * qd_psi * (t44))))),
-            t115 + t116
-                + t117
-                + t118
-                + qdd_phi * k[51]
-                + qd_phi * k[50]
-                + c_alpha_C * t104
-                + qdd_psi * (k[17] * t114 + s_theta * k[36])
+            t115 + t116 + t117 + t118 + qdd_phi * k[51] + qd_phi * k[50]
+                + c_alpha_C * t104 + qdd_psi * (k[17] * t114 + s_theta * k[36])
                 + s_phi * (qdd_theta * k[20] + c_theta * k[45])
                 + s_alpha_C
-                    * (t81
-                        + s_alpha_C * (t78 + s_theta * k[11] * qdd_psi)
-                        + c_alpha_C * (k[9] * t98 + c_theta * k[18] * c_phi * qdd_psi + s_phi * k[11] * qdd_theta))
+                    * (t81 + s_alpha_C * (t78 + s_theta * k[11] * qdd_psi)
+                        + c_alpha_C
+                            * (k[9] * t98 + c_theta * k[18] * c_phi * qdd_psi
+                                + s_phi * k[11] * qdd_theta))
                 + qd_theta
-                    * (qd_theta * (t87)
-                        + c_phi * (t113)
+                    * (qd_theta * (t87) + c_phi * (t113)
                         + s_phi * (t75 + qd_alpha_C * (t103 + k[43]) + qd_theta * (t45)))
                 + qd_psi
                     * (s_theta * (t100 + t101)
                         + qd_psi * (t96 + s_theta * s_theta * (t87))
                         + c_theta * (qd_theta * (k[49] + t2 + t18) + c_phi * (t34))
                         + s_phi
-                            * (c_theta * (t113 + qd_theta * ((t9) * c_phi + s_phi * (t72)))
-                                + qd_psi * (t25 + s_theta * (c_theta * (k[20] + t17 * k[11]) + s_theta * (t45))))),
-            t64 + c_alpha_C * k[16] * qd_phi * qd_gamma_C
-                + c_phi * qdd_theta * k[21]
+                            * (c_theta
+                                * (t113 + qd_theta * ((t9) * c_phi + s_phi * (t72)))
+                                + qd_psi
+                                    * (t25
+                                        + s_theta
+                                            * (c_theta * (k[20] + t17 * k[11]) + s_theta * (t45))))),
+            t64 + c_alpha_C * k[16] * qd_phi * qd_gamma_C + c_phi * qdd_theta * k[21]
                 + s_phi * (k[14] * qd_phi * qd_theta + c_theta * qdd_psi * k[21])
                 + qd_psi
                     * (k[43] * t121
@@ -974,89 +789,130 @@ impl Model {
                                 + s_phi * qd_theta * k[40]))
                 + s_alpha_C
                     * (k[11] * c_alpha_C * qd_phi * qd_phi
-                        + s_phi * qd_theta * (t46 + s_alpha_C * k[1] * qd_phi + s_phi * k[18] * c_alpha_C * qd_theta)
+                        + s_phi * qd_theta
+                            * (t46 + s_alpha_C * k[1] * qd_phi
+                                + s_phi * k[18] * c_alpha_C * qd_theta)
                         + qd_psi
                             * (k[15] * qd_gamma_C * t114
                                 + s_alpha_C
-                                    * (k[9] * t121 + s_theta * (k[1] * qd_psi * t114 + s_phi * k[9] * qd_theta))
+                                    * (k[9] * t121
+                                        + s_theta
+                                            * (k[1] * qd_psi * t114 + s_phi * k[9] * qd_theta))
                                 + c_alpha_C
-                                    * (k[1] * qd_theta * c_phi * t120
-                                        + s_theta * t106
+                                    * (k[1] * qd_theta * c_phi * t120 + s_theta * t106
                                         + qd_psi
-                                            * (k[18] + k[11] * t119 + s_theta * s_theta * (k[1] + k[18] * t119))))),
-            t81 + s_alpha_C
-                * (k[15] * qdd_phi
-                    + s_phi * k[15] * qd_alpha_C * qd_theta
-                    + s_theta * k[16] * qdd_psi
-                    + c_theta * qd_psi * (qd_theta * k[16] + c_phi * qd_alpha_C * k[16]))
+                                            * (k[18] + k[11] * t119
+                                                + s_theta * s_theta * (k[1] + k[18] * t119))))),
+            t81
+                + s_alpha_C
+                    * (k[15] * qdd_phi + s_phi * k[15] * qd_alpha_C * qd_theta
+                        + s_theta * k[16] * qdd_psi
+                        + c_theta * qd_psi
+                            * (qd_theta * k[16] + c_phi * qd_alpha_C * k[16]))
                 + c_alpha_C
                     * (qd_alpha_C * (t123 + t127)
                         + s_phi * (t126 + c_theta * k[16] * qd_phi * qd_psi)
                         + c_phi * (t125 + qd_theta * (t122 + t123))),
-            t118 + t139
-                + t140
+            t118 + t139 + t140
                 + qd_theta
-                    * (c_alpha_F * (t135 + s_alpha_F * t138) + s_phi * (t137 + s_alpha_F * (t47 + qd_theta * (t129))))
+                    * (c_alpha_F * (t135 + s_alpha_F * t138)
+                        + s_phi * (t137 + s_alpha_F * (t47 + qd_theta * (t129))))
                 + qd_psi
                     * (t136
-                        + s_alpha_F * (c_alpha_F * t133 + c_theta * (t135 + s_alpha_F * t130))
+                        + s_alpha_F
+                            * (c_alpha_F * t133 + c_theta * (t135 + s_alpha_F * t130))
                         + s_phi
-                            * (t134
-                                + c_theta * (k[15] * c_alpha_F * qd_gamma_F + t131)
+                            * (t134 + c_theta * (k[15] * c_alpha_F * qd_gamma_F + t131)
                                 + s_alpha_F
-                                    * (c_theta * qd_theta * (k[2] * c_alpha_F * c_phi + s_phi * t67)
-                                        + qd_psi * (k[12] * t128 + s_phi * t21 + s_theta * s_theta * (t129))))),
-            t82 + c_phi * (s_alpha_F * (t144) + c_alpha_F * (t125 + qd_theta * (t123 + t143)))
-                + s_phi * (c_alpha_F * (t144) + s_alpha_F * (t142 + qd_theta * (t127 + qd_alpha_F * k[15] + t141))),
-            t140 + t117
-                + t139
+                                    * (c_theta * qd_theta
+                                        * (k[2] * c_alpha_F * c_phi + s_phi * t67)
+                                        + qd_psi
+                                            * (k[12] * t128 + s_phi * t21
+                                                + s_theta * s_theta * (t129))))),
+            t82
+                + c_phi
+                    * (s_alpha_F * (t144)
+                        + c_alpha_F * (t125 + qd_theta * (t123 + t143)))
+                + s_phi
+                    * (c_alpha_F * (t144)
+                        + s_alpha_F
+                            * (t142 + qd_theta * (t127 + qd_alpha_F * k[15] + t141))),
+            t140 + t117 + t139
                 + qd_theta
-                    * (c_alpha_B * (t147 + s_alpha_B * t138) + s_phi * (t137 + s_alpha_B * (t48 + qd_theta * (t146))))
+                    * (c_alpha_B * (t147 + s_alpha_B * t138)
+                        + s_phi * (t137 + s_alpha_B * (t48 + qd_theta * (t146))))
                 + qd_psi
                     * (t136
-                        + s_alpha_B * (c_alpha_B * t133 + c_theta * (t147 + s_alpha_B * t130))
+                        + s_alpha_B
+                            * (c_alpha_B * t133 + c_theta * (t147 + s_alpha_B * t130))
                         + s_phi
-                            * (t134
-                                + c_theta * (t112 + t131)
+                            * (t134 + c_theta * (t112 + t131)
                                 + s_alpha_B
-                                    * (c_theta * qd_theta * (k[2] * c_alpha_B * c_phi + s_phi * t68)
-                                        + qd_psi * (k[12] * t145 + s_phi * t22 + s_theta * s_theta * (t146))))),
-            t53 + c_phi * (s_alpha_B * (t150) + c_alpha_B * (t142 + qd_theta * (t141 + t148)))
-                + s_phi * (c_alpha_B * (t150) + s_alpha_B * (t125 + qd_theta * (t123 + t122 + qd_alpha_B * k[16]))),
-            t140 + t116
-                + t139
+                                    * (c_theta * qd_theta
+                                        * (k[2] * c_alpha_B * c_phi + s_phi * t68)
+                                        + qd_psi
+                                            * (k[12] * t145 + s_phi * t22
+                                                + s_theta * s_theta * (t146))))),
+            t53
+                + c_phi
+                    * (s_alpha_B * (t150)
+                        + c_alpha_B * (t142 + qd_theta * (t141 + t148)))
+                + s_phi
+                    * (c_alpha_B * (t150)
+                        + s_alpha_B
+                            * (t125 + qd_theta * (t123 + t122 + qd_alpha_B * k[16]))),
+            t140 + t116 + t139
                 + qd_theta
                     * (s_alpha_L * (k[31] * c_alpha_L * qd_theta + c_phi * t73)
-                        + s_phi * (k[15] * t155 + qd_theta * (t157 + s_alpha_L * (t152))))
+                        + s_phi
+                            * (k[15] * t155 + qd_theta * (t157 + s_alpha_L * (t152))))
                 + qd_psi
                     * (c_theta * (t156 + c_phi * k[16] * t155)
-                        + s_alpha_L * (k[13] * qd_theta * s_alpha_L * c_theta + c_alpha_L * t153)
+                        + s_alpha_L
+                            * (k[13] * qd_theta * s_alpha_L * c_theta + c_alpha_L * t153)
                         + s_phi
                             * (t154
                                 + s_alpha_L
-                                    * (c_theta * (t73 + qd_theta * (k[3] * c_alpha_L * c_phi + s_phi * t69))
-                                        + qd_psi * (k[13] * t151 + s_phi * t23 + s_theta * s_theta * (t152))))),
-            t62 + c_phi * (c_alpha_L * (t149 + c_theta * qd_psi * (t127 + qd_alpha_L * k[15])) + s_alpha_L * (t159))
-                + s_phi * (s_alpha_L * (t126 + c_theta * qd_psi * (t158)) + c_alpha_L * (t159)),
-            t140 + t115
-                + t139
+                                    * (c_theta
+                                        * (t73
+                                            + qd_theta * (k[3] * c_alpha_L * c_phi + s_phi * t69))
+                                        + qd_psi
+                                            * (k[13] * t151 + s_phi * t23
+                                                + s_theta * s_theta * (t152))))),
+            t62
+                + c_phi
+                    * (c_alpha_L
+                        * (t149 + c_theta * qd_psi * (t127 + qd_alpha_L * k[15]))
+                        + s_alpha_L * (t159))
+                + s_phi
+                    * (s_alpha_L * (t126 + c_theta * qd_psi * (t158))
+                        + c_alpha_L * (t159)),
+            t140 + t115 + t139
                 + qd_theta
                     * (s_alpha_R * (k[31] * c_alpha_R * qd_theta + c_phi * t108)
                         + s_phi * (t74 + qd_theta * (t157 + s_alpha_R * (t161))))
                 + qd_psi
                     * (c_theta * (t156 + c_phi * t32)
-                        + s_alpha_R * (k[13] * qd_theta * s_alpha_R * c_theta + c_alpha_R * t153)
+                        + s_alpha_R
+                            * (k[13] * qd_theta * s_alpha_R * c_theta + c_alpha_R * t153)
                         + s_phi
                             * (t154
                                 + s_alpha_R
                                     * (c_theta
-                                        * (t108 + qd_theta * (k[3] * c_alpha_R * c_phi + s_phi * s_alpha_R * k[7]))
+                                        * (t108
+                                            + qd_theta
+                                                * (k[3] * c_alpha_R * c_phi + s_phi * s_alpha_R * k[7]))
                                         + qd_psi
-                                            * (k[13] * t160
-                                                + s_phi * c_alpha_R * k[13]
+                                            * (k[13] * t160 + s_phi * c_alpha_R * k[13]
                                                 + s_theta * s_theta * (t161))))),
-            t105 + c_phi * (c_alpha_R * (t126 + c_theta * qd_psi * (t122 + qd_alpha_R * k[16])) + s_alpha_R * (t163))
-                + s_phi * (s_alpha_R * (t149 + c_theta * qd_psi * (t162)) + c_alpha_R * (t163)),
+            t105
+                + c_phi
+                    * (c_alpha_R
+                        * (t126 + c_theta * qd_psi * (t122 + qd_alpha_R * k[16]))
+                        + s_alpha_R * (t163))
+                + s_phi
+                    * (s_alpha_R * (t149 + c_theta * qd_psi * (t162))
+                        + c_alpha_R * (t163)),
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -1076,44 +932,32 @@ impl Model {
         let t1 = s_alpha_R * c_alpha_R;
         let t2 = s_alpha_C * c_alpha_C;
         let t3 = s_alpha_C * s_alpha_C * k[11];
-        let t4 = k[10]
-            + t0 * k[13]
-            + s_alpha_L * s_alpha_L * k[13]
-            + s_alpha_B * s_alpha_B * k[12]
-            + s_alpha_F * s_alpha_F * k[12]
-            + t3;
+        let t4 = k[10] + t0 * k[13] + s_alpha_L * s_alpha_L * k[13]
+            + s_alpha_B * s_alpha_B * k[12] + s_alpha_F * s_alpha_F * k[12] + t3;
         let t5 = s_alpha_C * s_alpha_C;
-        let t6 = k[5] * t1 + s_alpha_L * k[5] * c_alpha_L + s_alpha_B * k[4] * c_alpha_B + s_alpha_F * k[4] * c_alpha_F;
+        let t6 = k[5] * t1 + s_alpha_L * k[5] * c_alpha_L + s_alpha_B * k[4] * c_alpha_B
+            + s_alpha_F * k[4] * c_alpha_F;
         let t7 = k[17] + t2 * k[18];
-        let t8 = t0 * k[5]
-            + s_alpha_L * s_alpha_L * k[5]
-            + s_alpha_B * s_alpha_B * k[4]
-            + s_alpha_F * s_alpha_F * k[4]
-            + s_alpha_C * s_alpha_C * k[18];
-        let t9 =
-            t0 * k[35] + s_alpha_L * s_alpha_L * k[35] + s_alpha_B * s_alpha_B * k[34] + s_alpha_F * s_alpha_F * k[34];
+        let t8 = t0 * k[5] + s_alpha_L * s_alpha_L * k[5] + s_alpha_B * s_alpha_B * k[4]
+            + s_alpha_F * s_alpha_F * k[4] + s_alpha_C * s_alpha_C * k[18];
+        let t9 = t0 * k[35] + s_alpha_L * s_alpha_L * k[35]
+            + s_alpha_B * s_alpha_B * k[34] + s_alpha_F * s_alpha_F * k[34];
         let t10 = s_theta * k[37];
-        m[0][0] = k[39]
-            + t3
-            + t0 * k[31]
-            + s_alpha_L * s_alpha_L * k[31]
-            + s_alpha_B * s_alpha_B * k[30]
-            + s_alpha_F * s_alpha_F * k[30]
-            + s_theta * (c_theta * c_phi * (k[25] + k[1] * t2) + s_theta * (k[33] + s_alpha_C * s_alpha_C * k[9] + t9))
+        m[0][0] = k[39] + t3 + t0 * k[31] + s_alpha_L * s_alpha_L * k[31]
+            + s_alpha_B * s_alpha_B * k[30] + s_alpha_F * s_alpha_F * k[30]
+            + s_theta
+                * (c_theta * c_phi * (k[25] + k[1] * t2)
+                    + s_theta * (k[33] + s_alpha_C * s_alpha_C * k[9] + t9))
             + s_phi
                 * (c_phi
-                    * (t1 * k[13]
-                        + s_alpha_L * c_alpha_L * k[13]
-                        + s_alpha_B * c_alpha_B * k[12]
-                        + s_alpha_F * c_alpha_F * k[12]
+                    * (t1 * k[13] + s_alpha_L * c_alpha_L * k[13]
+                        + s_alpha_B * c_alpha_B * k[12] + s_alpha_F * c_alpha_F * k[12]
                         + s_theta * s_theta * (t6))
                     + s_phi * (k[19] + t8 + s_theta * s_theta * (t4)));
         let v = s_theta * s_phi * (t7)
             + c_theta
-                * (t1 * k[31]
-                    + s_alpha_L * c_alpha_L * k[31]
-                    + s_alpha_B * c_alpha_B * k[30]
-                    + s_alpha_F * c_alpha_F * k[30]
+                * (t1 * k[31] + s_alpha_L * c_alpha_L * k[31]
+                    + s_alpha_B * c_alpha_B * k[30] + s_alpha_F * c_alpha_F * k[30]
                     + s_phi * (s_phi * (t6) + c_phi * (k[19] + t8)));
         m[0][1] = v;
         m[1][0] = v;
@@ -1390,36 +1234,30 @@ impl Model {
         let t0 = s_alpha_R * s_alpha_R;
         let t1 = k[3] * t0;
         let t2 = s_alpha_C * s_alpha_C * k[1];
-        let t3 =
-            k[0] + t1 + s_alpha_L * s_alpha_L * k[3] + s_alpha_B * k[2] * s_alpha_B + s_alpha_F * s_alpha_F * k[2] + t2;
+        let t3 = k[0] + t1 + s_alpha_L * s_alpha_L * k[3] + s_alpha_B * k[2] * s_alpha_B
+            + s_alpha_F * s_alpha_F * k[2] + t2;
         let t4 = s_alpha_F * s_alpha_F;
         let t5 = s_alpha_B * s_alpha_B;
         let t6 = s_alpha_L * s_alpha_L;
-        let t7 = (t1 + k[5]) * qd_alpha_R
-            + (k[5] + k[3] * t6) * qd_alpha_L
-            + (k[4] + k[2] * t5) * qd_alpha_B
-            + (k[4] + k[2] * t4) * qd_alpha_F
+        let t7 = (t1 + k[5]) * qd_alpha_R + (k[5] + k[3] * t6) * qd_alpha_L
+            + (k[4] + k[2] * t5) * qd_alpha_B + (k[4] + k[2] * t4) * qd_alpha_F
             + (t3) * qd_phi;
         let t8 = s_alpha_R * c_alpha_R;
-        let t9 = k[3] * t8 + s_alpha_L * k[3] * c_alpha_L + s_alpha_B * k[2] * c_alpha_B + s_alpha_F * k[2] * c_alpha_F;
+        let t9 = k[3] * t8 + s_alpha_L * k[3] * c_alpha_L + s_alpha_B * k[2] * c_alpha_B
+            + s_alpha_F * k[2] * c_alpha_F;
         let t10 = c_alpha_C * qd_alpha_C;
         let t11 = qd_alpha_F * c_alpha_F;
         let t12 = qd_alpha_B * c_alpha_B;
         let t13 = qd_alpha_L * c_alpha_L;
         let t14 = qd_alpha_R * t8;
-        let t15 = (k[3] * t14
-            + s_alpha_L * k[3] * t13
-            + s_alpha_B * k[2] * t12
-            + s_alpha_F * k[2] * t11
-            + s_alpha_C * k[1] * t10
-            + qd_phi * (t9))
-            * s_phi
+        let t15 = (k[3] * t14 + s_alpha_L * k[3] * t13 + s_alpha_B * k[2] * t12
+            + s_alpha_F * k[2] * t11 + s_alpha_C * k[1] * t10 + qd_phi * (t9)) * s_phi
             + (t7) * c_phi;
-        let t16 =
-            t8 * k[7] + s_alpha_L * c_alpha_L * k[7] + s_alpha_B * c_alpha_B * k[6] + s_alpha_F * c_alpha_F * k[6];
+        let t16 = t8 * k[7] + s_alpha_L * c_alpha_L * k[7] + s_alpha_B * c_alpha_B * k[6]
+            + s_alpha_F * c_alpha_F * k[6];
         let t17 = s_alpha_C * c_alpha_C;
-        let t18 =
-            t0 * k[13] + s_alpha_L * s_alpha_L * k[13] + s_alpha_B * s_alpha_B * k[12] + s_alpha_F * s_alpha_F * k[12];
+        let t18 = t0 * k[13] + s_alpha_L * s_alpha_L * k[13]
+            + s_alpha_B * s_alpha_B * k[12] + s_alpha_F * s_alpha_F * k[12];
         let t19 = c_alpha_F * k[12];
         let t20 = c_alpha_B * k[12];
         let t21 = c_alpha_L * k[13];
@@ -1439,14 +1277,11 @@ impl Model {
         let t35 = k[5] * c_alpha_L;
         let t36 = k[5] * t8 + s_alpha_L * t35 + s_alpha_B * t34 + s_alpha_F * t33;
         let t37 = k[17] + t17 * k[18];
-        let t38 = t14 * k[7]
-            + s_alpha_L * t13 * k[7]
-            + s_alpha_B * t12 * k[6]
-            + s_alpha_F * t11 * k[6]
-            + s_alpha_C * t10 * k[9]
-            + qd_phi * (t16);
+        let t38 = t14 * k[7] + s_alpha_L * t13 * k[7] + s_alpha_B * t12 * k[6]
+            + s_alpha_F * t11 * k[6] + s_alpha_C * t10 * k[9] + qd_phi * (t16);
         let t39 = t0 * k[5];
-        let t40 = t39 + s_alpha_L * s_alpha_L * k[5] + s_alpha_B * s_alpha_B * k[4] + s_alpha_F * s_alpha_F * k[4];
+        let t40 = t39 + s_alpha_L * s_alpha_L * k[5] + s_alpha_B * s_alpha_B * k[4]
+            + s_alpha_F * s_alpha_F * k[4];
         let t41 = k[19] + t40 + s_alpha_C * s_alpha_C * k[18];
         let t42 = s_phi * (t36) + c_phi * (t41);
         let t43 = k[16] * qd_gamma_C;
@@ -1461,13 +1296,15 @@ impl Model {
         let t52 = k[16] * t51;
         let t53 = qd_alpha_B * qd_gamma_B;
         let t54 = qd_phi
-            * (qd_phi * k[20] + c_alpha_B * t45 + t46 + t47 + t48 + c_alpha_C * (t43 + s_alpha_C * qd_phi * k[11]));
+            * (qd_phi * k[20] + c_alpha_B * t45 + t46 + t47 + t48
+                + c_alpha_C * (t43 + s_alpha_C * qd_phi * k[11]));
         let t55 = s_alpha_F * k[6];
         let t56 = s_alpha_B * k[6];
         let t57 = s_alpha_L * k[7];
         let t58 = t0 * k[7];
         let t59 = s_alpha_C * s_alpha_C * k[9];
-        let t60 = k[22] + t58 + s_alpha_L * t57 + s_alpha_B * t56 + s_alpha_F * t55 + t59;
+        let t60 = k[22] + t58 + s_alpha_L * t57 + s_alpha_B * t56 + s_alpha_F * t55
+            + t59;
         let t61 = k[15] * qd_gamma_L;
         let t62 = k[16] * t29;
         let t63 = t62 + c_alpha_L * t61 + s_alpha_B * t45 + s_alpha_F * t44;
@@ -1477,8 +1314,8 @@ impl Model {
         let t67 = k[5] * t6;
         let t68 = s_alpha_C * qd_gamma_C;
         let t69 = k[16] * t68;
-        let t70 =
-            t8 * k[31] + s_alpha_L * c_alpha_L * k[31] + s_alpha_B * c_alpha_B * k[30] + s_alpha_F * c_alpha_F * k[30];
+        let t70 = t8 * k[31] + s_alpha_L * c_alpha_L * k[31]
+            + s_alpha_B * c_alpha_B * k[30] + s_alpha_F * c_alpha_F * k[30];
         let t71 = qd_alpha_R * c_alpha_R;
         let t72 = c_phi * qd_theta;
         let t73 = s_alpha_L * k[5] * t13;
@@ -1486,8 +1323,8 @@ impl Model {
         let t75 = s_alpha_F * k[4] * t11;
         let t76 = qd_phi * (t36);
         let t77 = c_alpha_B * qd_gamma_B;
-        let t78 =
-            t8 * k[35] + s_alpha_L * c_alpha_L * k[35] + s_alpha_B * c_alpha_B * k[34] + s_alpha_F * c_alpha_F * k[34];
+        let t78 = t8 * k[35] + s_alpha_L * c_alpha_L * k[35]
+            + s_alpha_B * c_alpha_B * k[34] + s_alpha_F * c_alpha_F * k[34];
         let t79 = k[25] * t72;
         let t80 = s_alpha_C * c_alpha_C * (k[1] * qd_alpha_C + c_phi * k[1] * qd_theta);
         let t81 = k[9] * t24;
@@ -1538,103 +1375,77 @@ impl Model {
         let t126 = s_alpha_R * c_phi;
         let t127 = k[5] * t126 + s_phi * k[5] * c_alpha_R;
         let t128 = t97 + qd_alpha_R * k[15];
-        let t129 =
-            s_alpha_L * t50 + s_alpha_R * k[15] * qd_alpha_R * qd_gamma_R + c_alpha_F * t52 + k[15] * t12 * qd_gamma_B;
+        let t129 = s_alpha_L * t50 + s_alpha_R * k[15] * qd_alpha_R * qd_gamma_R
+            + c_alpha_F * t52 + k[15] * t12 * qd_gamma_B;
         let t130 = qd_gamma_R * t71;
         let t131 = c_phi * t99;
         let t132 = c_alpha_F * (t112);
         let t133 = c_alpha_B * (t117);
         [
             s_theta
-                * (qd_theta * (qd_theta * (t78) + c_phi * (t48 + t47 + t46 + k[15] * t77 + c_alpha_C * t43))
+                * (qd_theta
+                    * (qd_theta * (t78)
+                        + c_phi * (t48 + t47 + t46 + k[15] * t77 + c_alpha_C * t43))
                     + c_alpha_C * qd_alpha_C * (t94))
                 + qd_psi
-                    * (k[38]
-                        + t79
-                        + s_alpha_R * k[13] * t71
-                        + s_alpha_L * t13 * k[13]
-                        + s_alpha_B * t12 * k[12]
-                        + s_alpha_F * t11 * k[12]
-                        + t80
+                    * (k[38] + t79 + s_alpha_R * k[13] * t71 + s_alpha_L * t13 * k[13]
+                        + s_alpha_B * t12 * k[12] + s_alpha_F * t11 * k[12] + t80
                         + qd_phi * (t22)
-                        + s_theta
-                            * s_theta
-                            * (t72 * k[32]
-                                + s_alpha_R * k[5] * t71
-                                + t73
-                                + t74
-                                + t75
-                                + s_alpha_C * c_alpha_C * (qd_alpha_C * k[24] + c_phi * qd_theta * k[24])
-                                + t76))
+                        + s_theta * s_theta
+                            * (t72 * k[32] + s_alpha_R * k[5] * t71 + t73 + t74 + t75
+                                + s_alpha_C * c_alpha_C
+                                    * (qd_alpha_C * k[24] + c_phi * qd_theta * k[24]) + t76))
                 + c_theta
                     * (qd_theta
-                        * (t69
-                            + qd_alpha_R * (t39 + k[29])
-                            + qd_alpha_L * (k[29] + t67)
-                            + qd_alpha_B * (k[28] + t66)
-                            + qd_alpha_F * (k[28] + t65)
+                        * (t69 + qd_alpha_R * (t39 + k[29]) + qd_alpha_L * (k[29] + t67)
+                            + qd_alpha_B * (k[28] + t66) + qd_alpha_F * (k[28] + t65)
                             + qd_phi * (t40 + k[27])
-                            + s_theta * qd_psi * (k[26] + t40 + s_alpha_C * s_alpha_C * k[24]))
+                            + s_theta * qd_psi
+                                * (k[26] + t40 + s_alpha_C * s_alpha_C * k[24]))
                         + c_phi
-                            * (qd_phi * (t64)
-                                + s_alpha_F * t52
-                                + s_alpha_B * k[15] * t53
-                                + c_alpha_L * k[15] * t49
-                                + k[16] * t130
-                                + qd_alpha_C * (t69 + s_theta * qd_psi * (k[1] + t24 * k[24]))))
+                            * (qd_phi * (t64) + s_alpha_F * t52 + s_alpha_B * k[15] * t53
+                                + c_alpha_L * k[15] * t49 + k[16] * t130
+                                + qd_alpha_C
+                                    * (t69 + s_theta * qd_psi * (k[1] + t24 * k[24]))))
                 + s_phi
                     * (c_theta * (t54 + t129)
                         + qd_theta
                             * (s_theta * (t32 + qd_theta * (t23))
-                                + c_theta * (qd_theta * (t37) + c_phi * (t38) + (t7) * s_phi))
+                                + c_theta
+                                    * (qd_theta * (t37) + c_phi * (t38) + (t7) * s_phi))
                         + qd_psi
                             * (s_phi * (t38)
                                 + c_phi
                                     * (qd_alpha_R * (k[13] + t58)
                                         + qd_alpha_L * (k[13] + t6 * k[7])
                                         + qd_alpha_B * (k[12] + t5 * k[6])
-                                        + qd_alpha_F * (k[12] + t4 * k[6])
-                                        + qd_phi * (t60))
+                                        + qd_alpha_F * (k[12] + t4 * k[6]) + qd_phi * (t60))
                                 + s_theta
-                                    * ((qd_phi * (k[8] + t17 * k[9]) + (c_phi * (t16) + (t3) * s_phi) * qd_theta)
-                                        * c_theta
+                                    * ((qd_phi * (k[8] + t17 * k[9])
+                                        + (c_phi * (t16) + (t3) * s_phi) * qd_theta) * c_theta
                                         + (t15) * s_theta))),
             qd_psi
                 * (c_phi
                     * ((t37) * qd_psi
                         + s_theta
-                            * (qd_phi * k[8]
-                                + c_alpha_B * t27
-                                + t85
-                                + t86
-                                + t87
+                            * (qd_phi * k[8] + c_alpha_B * t27 + t85 + t86 + t87
                                 + s_theta * qd_psi * k[25]
-                                + c_alpha_C * (t83 + s_alpha_C * (t82 + s_theta * k[1] * qd_psi))))
+                                + c_alpha_C
+                                    * (t83 + s_alpha_C * (t82 + s_theta * k[1] * qd_psi))))
                     + c_theta
-                        * (k[15] * t68
-                            + qd_alpha_R * (t39 + k[44])
-                            + qd_alpha_L * (t67 + k[44])
-                            + qd_alpha_B * (t66 + k[43])
-                            + qd_alpha_F * (t65 + k[43])
-                            + qd_phi * (k[42] + t40 + t59)
-                            + s_theta
-                                * qd_psi
-                                * (k[41]
-                                    + t2
-                                    + t0 * k[31]
-                                    + s_alpha_L * s_alpha_L * k[31]
+                        * (k[15] * t68 + qd_alpha_R * (t39 + k[44])
+                            + qd_alpha_L * (t67 + k[44]) + qd_alpha_B * (t66 + k[43])
+                            + qd_alpha_F * (t65 + k[43]) + qd_phi * (k[42] + t40 + t59)
+                            + s_theta * qd_psi
+                                * (k[41] + t2 + t0 * k[31] + s_alpha_L * s_alpha_L * k[31]
                                     + s_alpha_B * s_alpha_B * k[30]
                                     + s_alpha_F * s_alpha_F * k[30])))
                 + qd_theta * (k[46] + t76 + t75 + t74 + t73 + k[5] * t14)
-                + c_theta * k[47]
-                + c_phi * (t54 + s_theta * k[45] + t129)
+                + c_theta * k[47] + c_phi * (t54 + s_theta * k[45] + t129)
                 + s_phi
-                    * ((t15) * qd_theta
-                        + qd_phi * (t31 + qd_alpha_C * (k[40] + t81))
-                        + s_alpha_F * k[15] * t51
-                        + s_alpha_B * k[16] * t53
-                        + c_alpha_L * t50
-                        + k[15] * t130
+                    * ((t15) * qd_theta + qd_phi * (t31 + qd_alpha_C * (k[40] + t81))
+                        + s_alpha_F * k[15] * t51 + s_alpha_B * k[16] * t53
+                        + c_alpha_L * t50 + k[15] * t130
                         + s_alpha_C * k[15] * qd_alpha_C * qd_gamma_C
                         + qd_psi
                             * (s_theta * (t64)
@@ -1642,60 +1453,76 @@ impl Model {
                                     * (c_phi * (t38 + s_theta * (t22) * qd_psi)
                                         + s_phi * (t7 + s_theta * qd_psi * (t41))))),
             qd_psi
-                * (s_theta * (t79 + t80)
-                    + qd_psi * (t78 + s_theta * s_theta * (t70))
+                * (s_theta * (t79 + t80) + qd_psi * (t78 + s_theta * s_theta * (t70))
                     + c_theta * (qd_theta * (k[49] + t2 + t18) + c_phi * (t32))
                     + s_phi
                         * (c_theta * (t89 + qd_theta * ((t9) * c_phi + s_phi * (t60)))
-                            + qd_psi * (t23 + s_theta * (c_theta * (k[20] + t17 * k[11]) + s_theta * (t42)))))
+                            + qd_psi
+                                * (t23
+                                    + s_theta
+                                        * (c_theta * (k[20] + t17 * k[11]) + s_theta * (t42)))))
                 + qd_theta
-                    * (qd_theta * (t70)
-                        + c_phi * (t89)
+                    * (qd_theta * (t70) + c_phi * (t89)
                         + s_phi * (t63 + qd_alpha_C * (t81 + k[43]) + qd_theta * (t42)))
-                + qd_phi * k[50]
-                + s_phi * c_theta * k[45]
+                + qd_phi * k[50] + s_phi * c_theta * k[45]
                 + c_alpha_C * qd_alpha_C * (t83 + s_alpha_C * t82),
             s_alpha_C
                 * (k[11] * c_alpha_C * qd_phi * qd_phi
                     + s_phi * qd_theta * (t94 + s_phi * k[18] * c_alpha_C * qd_theta)
                     + qd_psi
                         * (k[15] * qd_gamma_C * t90
-                            + s_alpha_C * (k[9] * t93 + s_theta * (k[1] * qd_psi * t90 + s_phi * k[9] * qd_theta))
+                            + s_alpha_C
+                                * (k[9] * t93
+                                    + s_theta * (k[1] * qd_psi * t90 + s_phi * k[9] * qd_theta))
                             + c_alpha_C
-                                * (k[1] * qd_theta * c_phi * t92
-                                    + s_theta * t82
-                                    + qd_psi * (k[18] + k[11] * t91 + s_theta * s_theta * (k[1] + k[18] * t91)))))
+                                * (k[1] * qd_theta * c_phi * t92 + s_theta * t82
+                                    + qd_psi
+                                        * (k[18] + k[11] * t91
+                                            + s_theta * s_theta * (k[1] + k[18] * t91)))))
                 + qd_psi
                     * (k[43] * t93
-                        + s_theta * (k[15] * t95 + c_theta * k[18] * c_phi * qd_psi + s_phi * qd_theta * k[40]))
+                        + s_theta
+                            * (k[15] * t95 + c_theta * k[18] * c_phi * qd_psi
+                                + s_phi * qd_theta * k[40]))
                 + qd_phi * (k[16] * t95 + s_phi * qd_theta * k[14]),
-            s_alpha_C * (c_theta * qd_psi * (t99 + c_phi * t98) + k[15] * qd_alpha_C * s_phi * qd_theta)
+            s_alpha_C
+                * (c_theta * qd_psi * (t99 + c_phi * t98)
+                    + k[15] * qd_alpha_C * s_phi * qd_theta)
                 + c_alpha_C
-                    * (qd_phi * (t131 + qd_alpha_C * k[15]) + qd_psi * (k[16] * qd_phi * t92 + s_theta * (t98 + t131))),
-            qd_theta * (c_alpha_F * (t108 + s_alpha_F * t111) + s_phi * (t110 + s_alpha_F * (t44 + qd_theta * (t101))))
+                    * (qd_phi * (t131 + qd_alpha_C * k[15])
+                        + qd_psi * (k[16] * qd_phi * t92 + s_theta * (t98 + t131))),
+            qd_theta
+                * (c_alpha_F * (t108 + s_alpha_F * t111)
+                    + s_phi * (t110 + s_alpha_F * (t44 + qd_theta * (t101))))
                 + qd_psi
                     * (t109
-                        + s_alpha_F * (c_alpha_F * t106 + c_theta * (t108 + s_alpha_F * t103))
+                        + s_alpha_F
+                            * (c_alpha_F * t106 + c_theta * (t108 + s_alpha_F * t103))
                         + s_phi
-                            * (t107
-                                + c_theta * (k[15] * c_alpha_F * qd_gamma_F + t104)
+                            * (t107 + c_theta * (k[15] * c_alpha_F * qd_gamma_F + t104)
                                 + s_alpha_F
                                     * (c_theta * qd_theta * (k[2] * t102 + s_phi * t55)
-                                        + qd_psi * (k[12] * t100 + s_phi * t19 + s_theta * s_theta * (t101))))),
+                                        + qd_psi
+                                            * (k[12] * t100 + s_phi * t19
+                                                + s_theta * s_theta * (t101))))),
             qd_theta * (c_phi * t132 + s_phi * s_alpha_F * (t97 + qd_alpha_F * k[15]))
                 + qd_psi
                     * (s_theta * qd_theta * (k[16] * t102 + s_phi * s_alpha_F * k[15])
                         + c_theta * (s_alpha_F * c_phi * (t112) + s_phi * t132)),
-            qd_theta * (c_alpha_B * (t116 + s_alpha_B * t111) + s_phi * (t110 + s_alpha_B * (t45 + qd_theta * (t114))))
+            qd_theta
+                * (c_alpha_B * (t116 + s_alpha_B * t111)
+                    + s_phi * (t110 + s_alpha_B * (t45 + qd_theta * (t114))))
                 + qd_psi
                     * (t109
-                        + s_alpha_B * (c_alpha_B * t106 + c_theta * (t116 + s_alpha_B * t103))
+                        + s_alpha_B
+                            * (c_alpha_B * t106 + c_theta * (t116 + s_alpha_B * t103))
                         + s_phi
-                            * (t107
-                                + c_theta * (t88 + t104)
+                            * (t107 + c_theta * (t88 + t104)
                                 + s_alpha_B
                                     * (c_theta * qd_theta * (k[2] * t115 + s_phi * t56)
-                                        + qd_psi * (k[12] * t113 + s_phi * t20 + s_theta * s_theta * (t114))))),
+                                        + qd_psi
+                                            * (k[12] * t113 + s_phi * t20
+                                                + s_theta * s_theta * (t114))))),
             qd_theta * (c_phi * t133 + s_phi * s_alpha_B * (t96 + qd_alpha_B * k[16]))
                 + qd_psi
                     * (s_theta * qd_theta * (k[15] * t115 + s_phi * s_alpha_B * k[16])
@@ -1705,42 +1532,58 @@ impl Model {
                     + s_phi * (k[15] * t122 + qd_theta * (t124 + s_alpha_L * (t119))))
                 + qd_psi
                     * (c_theta * (t123 + c_phi * k[16] * t122)
-                        + s_alpha_L * (k[13] * qd_theta * s_alpha_L * c_theta + c_alpha_L * t120)
+                        + s_alpha_L
+                            * (k[13] * qd_theta * s_alpha_L * c_theta + c_alpha_L * t120)
                         + s_phi
                             * (t121
                                 + s_alpha_L
-                                    * (c_theta * (t61 + qd_theta * (k[3] * c_alpha_L * c_phi + s_phi * t57))
-                                        + qd_psi * (k[13] * t118 + s_phi * t21 + s_theta * s_theta * (t119))))),
+                                    * (c_theta
+                                        * (t61
+                                            + qd_theta * (k[3] * c_alpha_L * c_phi + s_phi * t57))
+                                        + qd_psi
+                                            * (k[13] * t118 + s_phi * t21
+                                                + s_theta * s_theta * (t119))))),
             qd_theta * (s_alpha_L * c_phi * (t125) + s_phi * c_alpha_L * (t125))
                 + qd_psi
                     * (s_theta * qd_theta * (k[16] * t118 + s_phi * c_alpha_L * k[16])
-                        + c_theta * (c_phi * c_alpha_L * (t97 + qd_alpha_L * k[15]) + s_phi * s_alpha_L * (t125))),
+                        + c_theta
+                            * (c_phi * c_alpha_L * (t97 + qd_alpha_L * k[15])
+                                + s_phi * s_alpha_L * (t125))),
             qd_theta
                 * (s_alpha_R * (k[31] * c_alpha_R * qd_theta + c_phi * t84)
                     + s_phi * (t62 + qd_theta * (t124 + s_alpha_R * (t127))))
                 + qd_psi
                     * (c_theta * (t123 + c_phi * t30)
-                        + s_alpha_R * (k[13] * qd_theta * s_alpha_R * c_theta + c_alpha_R * t120)
+                        + s_alpha_R
+                            * (k[13] * qd_theta * s_alpha_R * c_theta + c_alpha_R * t120)
                         + s_phi
                             * (t121
                                 + s_alpha_R
                                     * (c_theta
-                                        * (t84 + qd_theta * (k[3] * c_alpha_R * c_phi + s_phi * s_alpha_R * k[7]))
+                                        * (t84
+                                            + qd_theta
+                                                * (k[3] * c_alpha_R * c_phi + s_phi * s_alpha_R * k[7]))
                                         + qd_psi
-                                            * (k[13] * t126
-                                                + s_phi * c_alpha_R * k[13]
+                                            * (k[13] * t126 + s_phi * c_alpha_R * k[13]
                                                 + s_theta * s_theta * (t127))))),
             qd_theta * (s_alpha_R * c_phi * (t128) + s_phi * c_alpha_R * (t128))
                 + qd_psi
                     * (s_theta * qd_theta * (k[15] * t126 + s_phi * c_alpha_R * k[15])
-                        + c_theta * (c_phi * c_alpha_R * (t96 + qd_alpha_R * k[16]) + s_phi * s_alpha_R * (t128))),
+                        + c_theta
+                            * (c_phi * c_alpha_R * (t96 + qd_alpha_R * k[16])
+                                + s_phi * s_alpha_R * (t128))),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
     /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
     /// not positive definite, which only unphysical parameters can cause.
     #[allow(clippy::needless_range_loop)]
-    pub fn forward_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]) -> [f64; DOF] {
+    pub fn forward_dynamics(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        tau: &[f64; DOF],
+    ) -> [f64; DOF] {
         let mut m = self.mass_matrix(q);
         let h = self.bias_forces(q, qd);
         let mut x = [0.0f64; DOF];
@@ -1809,98 +1652,68 @@ impl Model {
         let t5 = qd_gamma_F * k[16];
         let t6 = k[15] * qd_gamma_B;
         let t7 = k[15] * qd_gamma_L;
-        let t8 =
-            t1 * k[31] + s_alpha_L * c_alpha_L * k[31] + s_alpha_B * c_alpha_B * k[30] + s_alpha_F * c_alpha_F * k[30];
-        let t9 =
-            t1 * k[35] + s_alpha_L * c_alpha_L * k[35] + s_alpha_B * c_alpha_B * k[34] + s_alpha_F * c_alpha_F * k[34];
+        let t8 = t1 * k[31] + s_alpha_L * c_alpha_L * k[31]
+            + s_alpha_B * c_alpha_B * k[30] + s_alpha_F * c_alpha_F * k[30];
+        let t9 = t1 * k[35] + s_alpha_L * c_alpha_L * k[35]
+            + s_alpha_B * c_alpha_B * k[34] + s_alpha_F * c_alpha_F * k[34];
         let t10 = k[15] * qd_gamma_C;
         let t11 = k[16] * qd_gamma_R;
         let t12 = s_alpha_C * s_alpha_C * k[56];
-        let t13 = k[55]
-            + t0 * k[31]
-            + s_alpha_L * s_alpha_L * k[31]
-            + s_alpha_B * s_alpha_B * k[30]
-            + s_alpha_F * s_alpha_F * k[30]
-            + t12;
-        let t14 = s_alpha_F * t5 + s_alpha_B * t6 + c_alpha_L * t7 + qd_alpha_C * k[21] + c_alpha_R * t11;
-        let t15 =
-            t0 * k[60] + s_alpha_L * s_alpha_L * k[60] + s_alpha_B * s_alpha_B * k[59] + s_alpha_F * s_alpha_F * k[59];
-        k[67] * qd_gamma_R * qd_gamma_R
-            + qd_alpha_R * qd_alpha_R * k[68]
-            + qd_gamma_L * qd_gamma_L * k[67]
-            + qd_alpha_L * qd_alpha_L * k[68]
-            + qd_gamma_B * qd_gamma_B * k[67]
-            + qd_alpha_B * qd_alpha_B * k[68]
-            + qd_gamma_F * qd_gamma_F * k[67]
-            + qd_alpha_F * qd_alpha_F * k[68]
-            + qd_gamma_C * qd_gamma_C * k[67]
-            + qd_alpha_C * qd_alpha_C * k[66]
+        let t13 = k[55] + t0 * k[31] + s_alpha_L * s_alpha_L * k[31]
+            + s_alpha_B * s_alpha_B * k[30] + s_alpha_F * s_alpha_F * k[30] + t12;
+        let t14 = s_alpha_F * t5 + s_alpha_B * t6 + c_alpha_L * t7 + qd_alpha_C * k[21]
+            + c_alpha_R * t11;
+        let t15 = t0 * k[60] + s_alpha_L * s_alpha_L * k[60]
+            + s_alpha_B * s_alpha_B * k[59] + s_alpha_F * s_alpha_F * k[59];
+        k[67] * qd_gamma_R * qd_gamma_R + qd_alpha_R * qd_alpha_R * k[68]
+            + qd_gamma_L * qd_gamma_L * k[67] + qd_alpha_L * qd_alpha_L * k[68]
+            + qd_gamma_B * qd_gamma_B * k[67] + qd_alpha_B * qd_alpha_B * k[68]
+            + qd_gamma_F * qd_gamma_F * k[67] + qd_alpha_F * qd_alpha_F * k[68]
+            + qd_gamma_C * qd_gamma_C * k[67] + qd_alpha_C * qd_alpha_C * k[66]
             + qd_phi
-                * (qd_alpha_R * k[52]
-                    + qd_alpha_L * k[52]
-                    + qd_alpha_B * k[52]
-                    + qd_alpha_F * k[52]
-                    + qd_phi * k[65]
+                * (qd_alpha_R * k[52] + qd_alpha_L * k[52] + qd_alpha_B * k[52]
+                    + qd_alpha_F * k[52] + qd_phi * k[65]
                     + s_alpha_C * (t10 + s_alpha_C * qd_phi * k[57]))
             + qd_theta
-                * (qd_theta * (t15 + k[64])
-                    + c_phi * (t14)
+                * (qd_theta * (t15 + k[64]) + c_phi * (t14)
                     + s_phi
-                        * (qd_phi * k[20]
-                            + c_alpha_B * t6
-                            + c_alpha_F * t5
+                        * (qd_phi * k[20] + c_alpha_B * t6 + c_alpha_F * t5
                             + s_alpha_R * k[15] * qd_gamma_R
-                            + s_alpha_L * k[16] * qd_gamma_L
-                            + c_alpha_C * (t4)
+                            + s_alpha_L * k[16] * qd_gamma_L + c_alpha_C * (t4)
                             + qd_theta * (c_phi * (t9) + s_phi * (t13))))
             + qd_psi
                 * (qd_psi
-                    * (k[61]
-                        + t12
-                        + t0 * k[63]
-                        + s_alpha_L * s_alpha_L * k[63]
-                        + s_alpha_B * s_alpha_B * k[62]
-                        + s_alpha_F * s_alpha_F * k[62])
+                    * (k[61] + t12 + t0 * k[63] + s_alpha_L * s_alpha_L * k[63]
+                        + s_alpha_B * s_alpha_B * k[62] + s_alpha_F * s_alpha_F * k[62])
                     + c_theta
                         * (qd_theta * (t8)
                             + c_phi
-                                * (s_alpha_L * t7
-                                    + s_alpha_R * t11
+                                * (s_alpha_L * t7 + s_alpha_R * t11
                                     + c_alpha_F * qd_gamma_F * k[15]
-                                    + c_alpha_B * qd_gamma_B * k[16]
-                                    + qd_phi * k[17]
+                                    + c_alpha_B * qd_gamma_B * k[16] + qd_phi * k[17]
                                     + c_alpha_C * (t10 + s_alpha_C * qd_phi * k[18])))
                     + s_theta
-                        * (qd_alpha_R * k[37]
-                            + qd_alpha_L * k[37]
-                            + qd_alpha_B * k[37]
-                            + qd_alpha_F * k[37]
-                            + qd_phi * k[36]
-                            + s_alpha_C * (t4)
-                            + qd_psi * (c_theta * c_phi * (k[20] + t2 * k[11]) + s_theta * (k[58] + t3 + t15)))
+                        * (qd_alpha_R * k[37] + qd_alpha_L * k[37] + qd_alpha_B * k[37]
+                            + qd_alpha_F * k[37] + qd_phi * k[36] + s_alpha_C * (t4)
+                            + qd_psi
+                                * (c_theta * c_phi * (k[20] + t2 * k[11])
+                                    + s_theta * (k[58] + t3 + t15)))
                     + s_phi
                         * (s_theta * qd_theta * (k[17] + t2 * k[18])
                             + c_theta
                                 * (qd_theta
                                     * (s_phi
-                                        * (k[5] * t1
-                                            + s_alpha_L * k[5] * c_alpha_L
+                                        * (k[5] * t1 + s_alpha_L * k[5] * c_alpha_L
                                             + s_alpha_B * k[4] * c_alpha_B
                                             + s_alpha_F * k[4] * c_alpha_F)
                                         + c_phi
-                                            * (k[19]
-                                                + t0 * k[5]
-                                                + s_alpha_L * s_alpha_L * k[5]
+                                            * (k[19] + t0 * k[5] + s_alpha_L * s_alpha_L * k[5]
                                                 + s_alpha_B * s_alpha_B * k[4]
-                                                + s_alpha_F * s_alpha_F * k[4]
-                                                + t3))
-                                    + t14)
+                                                + s_alpha_F * s_alpha_F * k[4] + t3)) + t14)
                             + qd_psi
                                 * (c_phi * (t8 + s_theta * s_theta * (t9))
                                     + s_phi
-                                        * (k[54]
-                                            + t0 * k[35]
-                                            + s_alpha_L * s_alpha_L * k[35]
+                                        * (k[54] + t0 * k[35] + s_alpha_L * s_alpha_L * k[35]
                                             + s_alpha_B * s_alpha_B * k[34]
                                             + s_alpha_F * s_alpha_F * k[34]
                                             + s_alpha_C * s_alpha_C * k[57]

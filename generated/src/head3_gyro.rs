@@ -135,386 +135,259 @@ pub struct Model {
 impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
-    ```text
-    k[0] = -4*y_G*(c_G*m_G - c_W*m_W)
-    k[1] = 2*I_Gzz + 2*I_Wzz - 2*c_G^2*m_G - 2*I_Gxx - 2*c_W^2*m_W - 2*I_Wxx
-    k[2] = 4*z_G*(c_G*m_G - c_W*m_W)
-    k[3] = x_G*(c_G*m_G - c_W*m_W)
-    k[4] = I_Gzz + I_Wzz - c_G^2*m_G - I_Gxx - c_W^2*m_W - I_Wxx
-    k[5] = 2*x_G*(c_G*m_G - c_W*m_W)
-    k[6] = -x_G*(c_G*m_G - c_W*m_W)
-    k[7] = c_G^2*m_G + I_Gxx + c_W^2*m_W + I_Wxx - I_Gzz - I_Wzz
-    k[8] = -I_Wzz
-    k[9] = -2*y_G*(c_G*m_G - c_W*m_W)
-    k[10] = -2*z_G*(c_G*m_G - c_W*m_W)
-    k[11] = -z_G*(c_G*m_G - c_W*m_W)
-    k[12] = 2*c_G^2*m_G + 2*I_Gxx + 2*c_W^2*m_W + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-    k[13] = 2*y_G*(c_G*m_G - c_W*m_W)
-    k[14] = 2*z_G*(c_G*m_G - c_W*m_W)
-    k[15] = z_G*(c_G*m_G - c_W*m_W)
-    k[16] = y_G*(c_G*m_G - c_W*m_W)
-    k[17] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_G*(y_G^2 - z_G^2 - c_G^2) + 2*m_W*(y_G^2 - z_G^2 - c_W^2) + 2*m_H*(y_H^2 - z_H^2)
-    k[18] = 4*m_H*y_H*z_H + 4*y_G*z_G*(m_G + m_W)
-    k[19] = -m_H*x_H*z_H - x_G*z_G*(m_G + m_W)
-    k[20] = -2*m_H*x_H*z_H - 2*x_G*z_G*(m_G + m_W)
-    k[21] = 2*m_H*x_H*y_H + 2*x_G*y_G*(m_G + m_W)
-    k[22] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
-    k[23] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(y_G^2 - z_G^2 - c_G^2) - m_W*(y_G^2 - z_G^2 - c_W^2) - m_H*(y_H^2 - z_H^2)
-    k[24] = m_H*x_H*z_H + x_G*z_G*(m_G + m_W)
-    k[25] = -m_H*x_H*y_H - x_G*y_G*(m_G + m_W)
-    k[26] = c_G^2*m_G + I_Gyy + c_W^2*m_W + I_Wxx
-    k[27] = 4*y_G*(c_G*m_G - c_W*m_W)
-    k[28] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
-    k[29] = -4*m_H*x_H*y_H - 4*x_G*y_G*(m_G + m_W)
-    k[30] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_G*(y_G^2 - z_G^2 - c_G^2) + m_W*(y_G^2 - z_G^2 - c_W^2) + m_H*(y_H^2 - z_H^2)
-    k[31] = -2*m_H*y_H*z_H - 2*y_G*z_G*(m_G + m_W)
-    k[32] = I_Gzz + I_Wzz - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx
-    k[33] = 2*I_Hyy + 2*I_Gyy + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(y_G^2 - z_G^2 - c_G^2) - 2*m_W*(y_G^2 - z_G^2 - c_W^2) - 2*m_H*(y_H^2 - z_H^2)
-    k[34] = -4*z_G*(c_G*m_G - c_W*m_W)
-    k[35] = 4*I_Gzz + 4*I_Wzz - 4*c_G^2*m_G - 4*I_Gxx - 4*c_W^2*m_W - 4*I_Wxx
-    k[36] = 4*x_G*(c_G*m_G - c_W*m_W)
-    k[37] = -y_G*(c_G*m_G - c_W*m_W)
-    k[38] = -2*x_G*(c_G*m_G - c_W*m_W)
-    k[39] = 2*m_H*x_H*z_H + 2*x_G*z_G*(m_G + m_W)
-    k[40] = -4*m_H*x_H*z_H - 4*x_G*z_G*(m_G + m_W)
-    k[41] = m_H*x_H*y_H + x_G*y_G*(m_G + m_W)
-    k[42] = I_Hxx + I_Gxx + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(x_G^2 - z_G^2 - c_G^2) - m_W*(x_G^2 - z_G^2 - c_W^2) - m_H*(x_H^2 - z_H^2)
-    k[43] = 2*I_Hxx + 2*I_Gxx + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(x_G^2 - z_G^2 - c_G^2) - 2*m_W*(x_G^2 - z_G^2 - c_W^2) - 2*m_H*(x_H^2 - z_H^2)
-    k[44] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
-    k[45] = -I_Hxx - I_Gxx - I_Wxx - m_G*(y_G^2 + z_G^2 + c_G^2) - m_W*(y_G^2 + z_G^2 + c_W^2) - m_H*(y_H^2 + z_H^2)
-    k[46] = I_Wzz
-    k[47] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-    k[48] = I_Hyy + I_Gyy - 2*m_H*y_H^2 - I_Hxx - I_Hzz - I_Gxx - I_Gzz - I_Wzz - 2*y_G^2*(m_G + m_W)
-    k[49] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
-    k[50] = b_psi
-    k[51] = I_Hzz + I_Gzz + I_Wzz + m_H*(x_H^2 + y_H^2) + (x_G^2 + y_G^2)*(m_G + m_W)
-    k[52] = -2*m_H*x_H*y_H - 2*x_G*y_G*(m_G + m_W)
-    k[53] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
-    k[54] = -g*(m_H*y_H + y_G*(m_G + m_W))
-    k[55] = -g*(m_H*z_H + z_G*(m_G + m_W))
-    k[56] = g*(c_G*m_G - c_W*m_W)
-    k[57] = -g*(m_H*x_H + x_G*(m_G + m_W))
-    k[58] = I_Hzz + I_Gzz + I_Wzz - I_Hxx - I_Gxx - I_Wxx + m_G*(x_G^2 - z_G^2 - c_G^2) + m_W*(x_G^2 - z_G^2 - c_W^2) + m_H*(x_H^2 - z_H^2)
-    k[59] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Hzz - I_Gzz - I_Wzz + 2*z_G^2*(m_G + m_W)
-    k[60] = b_theta
-    k[61] = I_Hyy + I_Gyy + I_Wxx + m_G*(x_G^2 + z_G^2 + c_G^2) + m_W*(x_G^2 + z_G^2 + c_W^2) + m_H*(x_H^2 + z_H^2)
-    k[62] = I_Hzz + I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx - 2*z_G^2*(m_G + m_W)
-    k[63] = 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Gzz - I_Wzz
-    k[64] = g*(m_H*y_H + y_G*(m_G + m_W))
-    k[65] = b_phi
-    k[66] = I_Hxx + I_Gxx + I_Wxx + m_G*(y_G^2 + z_G^2 + c_G^2) + m_W*(y_G^2 + z_G^2 + c_W^2) + m_H*(y_H^2 + z_H^2)
-    k[67] = b_alpha
-    k[68] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(x_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(x_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(x_H^2 - z_H^2)
-    k[69] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) + 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) + 1/2*m_H*(y_H^2 - z_H^2)
-    k[70] = 1/2*c_G^2*m_G + 1/2*I_Gxx + 1/2*c_W^2*m_W + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-    k[71] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz + 1/2*m_H*(x_H^2 + y_H^2) + (1/2*x_G^2 + 1/2*y_G^2)*(m_G + m_W)
-    k[72] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(y_H^2 - z_H^2)
-    k[73] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*c_G^2*m_G - 1/2*I_Gxx - 1/2*c_W^2*m_W - 1/2*I_Wxx
-    k[74] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_G*(x_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(x_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(x_H^2 + z_H^2)
-    k[75] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_G*(y_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(y_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(y_H^2 + z_H^2)
-    k[76] = 1/2*c_G^2*m_G + 1/2*I_Gyy + 1/2*c_W^2*m_W + 1/2*I_Wxx
-    k[77] = 1/2*I_Wzz
-    k[78] = g*(m_H*z_H + z_G*(m_G + m_W))
-    k[79] = -g*(c_G*m_G - c_W*m_W)
-    ```*/
+```text
+k[0] = -4*y_G*(c_G*m_G - c_W*m_W)
+k[1] = 2*I_Gzz + 2*I_Wzz - 2*c_G^2*m_G - 2*I_Gxx - 2*c_W^2*m_W - 2*I_Wxx
+k[2] = 4*z_G*(c_G*m_G - c_W*m_W)
+k[3] = x_G*(c_G*m_G - c_W*m_W)
+k[4] = I_Gzz + I_Wzz - c_G^2*m_G - I_Gxx - c_W^2*m_W - I_Wxx
+k[5] = 2*x_G*(c_G*m_G - c_W*m_W)
+k[6] = -x_G*(c_G*m_G - c_W*m_W)
+k[7] = c_G^2*m_G + I_Gxx + c_W^2*m_W + I_Wxx - I_Gzz - I_Wzz
+k[8] = -I_Wzz
+k[9] = -2*y_G*(c_G*m_G - c_W*m_W)
+k[10] = -2*z_G*(c_G*m_G - c_W*m_W)
+k[11] = -z_G*(c_G*m_G - c_W*m_W)
+k[12] = 2*c_G^2*m_G + 2*I_Gxx + 2*c_W^2*m_W + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[13] = 2*y_G*(c_G*m_G - c_W*m_W)
+k[14] = 2*z_G*(c_G*m_G - c_W*m_W)
+k[15] = z_G*(c_G*m_G - c_W*m_W)
+k[16] = y_G*(c_G*m_G - c_W*m_W)
+k[17] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_G*(y_G^2 - z_G^2 - c_G^2) + 2*m_W*(y_G^2 - z_G^2 - c_W^2) + 2*m_H*(y_H^2 - z_H^2)
+k[18] = 4*m_H*y_H*z_H + 4*y_G*z_G*(m_G + m_W)
+k[19] = -m_H*x_H*z_H - x_G*z_G*(m_G + m_W)
+k[20] = -2*m_H*x_H*z_H - 2*x_G*z_G*(m_G + m_W)
+k[21] = 2*m_H*x_H*y_H + 2*x_G*y_G*(m_G + m_W)
+k[22] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
+k[23] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(y_G^2 - z_G^2 - c_G^2) - m_W*(y_G^2 - z_G^2 - c_W^2) - m_H*(y_H^2 - z_H^2)
+k[24] = m_H*x_H*z_H + x_G*z_G*(m_G + m_W)
+k[25] = -m_H*x_H*y_H - x_G*y_G*(m_G + m_W)
+k[26] = c_G^2*m_G + I_Gyy + c_W^2*m_W + I_Wxx
+k[27] = 4*y_G*(c_G*m_G - c_W*m_W)
+k[28] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
+k[29] = -4*m_H*x_H*y_H - 4*x_G*y_G*(m_G + m_W)
+k[30] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_G*(y_G^2 - z_G^2 - c_G^2) + m_W*(y_G^2 - z_G^2 - c_W^2) + m_H*(y_H^2 - z_H^2)
+k[31] = -2*m_H*y_H*z_H - 2*y_G*z_G*(m_G + m_W)
+k[32] = I_Gzz + I_Wzz - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx
+k[33] = 2*I_Hyy + 2*I_Gyy + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(y_G^2 - z_G^2 - c_G^2) - 2*m_W*(y_G^2 - z_G^2 - c_W^2) - 2*m_H*(y_H^2 - z_H^2)
+k[34] = -4*z_G*(c_G*m_G - c_W*m_W)
+k[35] = 4*I_Gzz + 4*I_Wzz - 4*c_G^2*m_G - 4*I_Gxx - 4*c_W^2*m_W - 4*I_Wxx
+k[36] = 4*x_G*(c_G*m_G - c_W*m_W)
+k[37] = -y_G*(c_G*m_G - c_W*m_W)
+k[38] = -2*x_G*(c_G*m_G - c_W*m_W)
+k[39] = 2*m_H*x_H*z_H + 2*x_G*z_G*(m_G + m_W)
+k[40] = -4*m_H*x_H*z_H - 4*x_G*z_G*(m_G + m_W)
+k[41] = m_H*x_H*y_H + x_G*y_G*(m_G + m_W)
+k[42] = I_Hxx + I_Gxx + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(x_G^2 - z_G^2 - c_G^2) - m_W*(x_G^2 - z_G^2 - c_W^2) - m_H*(x_H^2 - z_H^2)
+k[43] = 2*I_Hxx + 2*I_Gxx + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(x_G^2 - z_G^2 - c_G^2) - 2*m_W*(x_G^2 - z_G^2 - c_W^2) - 2*m_H*(x_H^2 - z_H^2)
+k[44] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
+k[45] = -I_Hxx - I_Gxx - I_Wxx - m_G*(y_G^2 + z_G^2 + c_G^2) - m_W*(y_G^2 + z_G^2 + c_W^2) - m_H*(y_H^2 + z_H^2)
+k[46] = I_Wzz
+k[47] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+k[48] = I_Hyy + I_Gyy - 2*m_H*y_H^2 - I_Hxx - I_Hzz - I_Gxx - I_Gzz - I_Wzz - 2*y_G^2*(m_G + m_W)
+k[49] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
+k[50] = b_psi
+k[51] = I_Hzz + I_Gzz + I_Wzz + m_H*(x_H^2 + y_H^2) + (x_G^2 + y_G^2)*(m_G + m_W)
+k[52] = -2*m_H*x_H*y_H - 2*x_G*y_G*(m_G + m_W)
+k[53] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
+k[54] = -g*(m_H*y_H + y_G*(m_G + m_W))
+k[55] = -g*(m_H*z_H + z_G*(m_G + m_W))
+k[56] = g*(c_G*m_G - c_W*m_W)
+k[57] = -g*(m_H*x_H + x_G*(m_G + m_W))
+k[58] = I_Hzz + I_Gzz + I_Wzz - I_Hxx - I_Gxx - I_Wxx + m_G*(x_G^2 - z_G^2 - c_G^2) + m_W*(x_G^2 - z_G^2 - c_W^2) + m_H*(x_H^2 - z_H^2)
+k[59] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Hzz - I_Gzz - I_Wzz + 2*z_G^2*(m_G + m_W)
+k[60] = b_theta
+k[61] = I_Hyy + I_Gyy + I_Wxx + m_G*(x_G^2 + z_G^2 + c_G^2) + m_W*(x_G^2 + z_G^2 + c_W^2) + m_H*(x_H^2 + z_H^2)
+k[62] = I_Hzz + I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx - 2*z_G^2*(m_G + m_W)
+k[63] = 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Gzz - I_Wzz
+k[64] = g*(m_H*y_H + y_G*(m_G + m_W))
+k[65] = b_phi
+k[66] = I_Hxx + I_Gxx + I_Wxx + m_G*(y_G^2 + z_G^2 + c_G^2) + m_W*(y_G^2 + z_G^2 + c_W^2) + m_H*(y_H^2 + z_H^2)
+k[67] = b_alpha
+k[68] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(x_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(x_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(x_H^2 - z_H^2)
+k[69] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) + 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) + 1/2*m_H*(y_H^2 - z_H^2)
+k[70] = 1/2*c_G^2*m_G + 1/2*I_Gxx + 1/2*c_W^2*m_W + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
+k[71] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz + 1/2*m_H*(x_H^2 + y_H^2) + (1/2*x_G^2 + 1/2*y_G^2)*(m_G + m_W)
+k[72] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(y_H^2 - z_H^2)
+k[73] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*c_G^2*m_G - 1/2*I_Gxx - 1/2*c_W^2*m_W - 1/2*I_Wxx
+k[74] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_G*(x_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(x_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(x_H^2 + z_H^2)
+k[75] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_G*(y_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(y_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(y_H^2 + z_H^2)
+k[76] = 1/2*c_G^2*m_G + 1/2*I_Gyy + 1/2*c_W^2*m_W + 1/2*I_Wxx
+k[77] = 1/2*I_Wzz
+k[78] = g*(m_H*z_H + z_G*(m_G + m_W))
+k[79] = -g*(c_G*m_G - c_W*m_W)
+```*/
     #[allow(non_snake_case, clippy::all)]
     pub fn new(params: Params) -> Self {
         let p = &params;
         let mut k = [0.0f64; 80];
         k[0] = -(4.0 * p.y_G * p.c_G * p.m_G) + 4.0 * p.y_G * p.c_W * p.m_W;
         k[1] = -(2.0 * p.c_G * p.c_G * p.m_G) - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
-            - 2.0 * p.c_W * p.c_W * p.m_W
-            - 2.0 * p.I_Wxx
-            + 2.0 * p.I_Wzz;
+            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
         k[2] = 4.0 * p.z_G * p.c_G * p.m_G - 4.0 * p.z_G * p.c_W * p.m_W;
         k[3] = p.x_G * p.c_G * p.m_G - p.x_G * p.c_W * p.m_W;
-        k[4] = -(p.c_G * p.c_G * p.m_G) - p.I_Gxx + p.I_Gzz - p.c_W * p.c_W * p.m_W - p.I_Wxx + p.I_Wzz;
+        k[4] = -(p.c_G * p.c_G * p.m_G) - p.I_Gxx + p.I_Gzz - p.c_W * p.c_W * p.m_W
+            - p.I_Wxx + p.I_Wzz;
         k[5] = 2.0 * p.x_G * p.c_G * p.m_G - 2.0 * p.x_G * p.c_W * p.m_W;
         k[6] = -(p.x_G * p.c_G * p.m_G) + p.x_G * p.c_W * p.m_W;
-        k[7] = p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
+        k[7] = p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz + p.c_W * p.c_W * p.m_W
+            + p.I_Wxx - p.I_Wzz;
         k[8] = -(p.I_Wzz);
         k[9] = -(2.0 * p.y_G * p.c_G * p.m_G) + 2.0 * p.y_G * p.c_W * p.m_W;
         k[10] = -(2.0 * p.z_G * p.c_G * p.m_G) + 2.0 * p.z_G * p.c_W * p.m_W;
         k[11] = -(p.z_G * p.c_G * p.m_G) + p.z_G * p.c_W * p.m_W;
-        k[12] =
-            2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx
-                - 2.0 * p.I_Wzz;
+        k[12] = 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx - 2.0 * p.I_Gzz
+            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
         k[13] = 2.0 * p.y_G * p.c_G * p.m_G - 2.0 * p.y_G * p.c_W * p.m_W;
         k[14] = 2.0 * p.z_G * p.c_G * p.m_G - 2.0 * p.z_G * p.c_W * p.m_W;
         k[15] = p.z_G * p.c_G * p.m_G - p.z_G * p.c_W * p.m_W;
         k[16] = p.y_G * p.c_G * p.m_G - p.y_G * p.c_W * p.m_W;
         k[17] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
-            + 2.0 * p.I_Hzz
-            + 2.0 * p.y_G * p.y_G * p.m_G
-            + 2.0 * p.y_G * p.y_G * p.m_W
-            - 2.0 * p.z_G * p.z_G * p.m_G
-            - 2.0 * p.z_G * p.z_G * p.m_W
-            - 2.0 * p.c_G * p.c_G * p.m_G
-            - 2.0 * p.I_Gyy
-            + 2.0 * p.I_Gzz
-            - 2.0 * p.c_W * p.c_W * p.m_W
-            - 2.0 * p.I_Wxx
-            + 2.0 * p.I_Wzz;
-        k[18] = 4.0 * p.m_H * p.y_H * p.z_H + 4.0 * p.y_G * p.z_G * p.m_G + 4.0 * p.y_G * p.z_G * p.m_W;
+            + 2.0 * p.I_Hzz + 2.0 * p.y_G * p.y_G * p.m_G + 2.0 * p.y_G * p.y_G * p.m_W
+            - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W
+            - 2.0 * p.c_G * p.c_G * p.m_G - 2.0 * p.I_Gyy + 2.0 * p.I_Gzz
+            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[18] = 4.0 * p.m_H * p.y_H * p.z_H + 4.0 * p.y_G * p.z_G * p.m_G
+            + 4.0 * p.y_G * p.z_G * p.m_W;
         k[19] = -(p.m_H * p.x_H * p.z_H) - p.x_G * p.z_G * p.m_G - p.x_G * p.z_G * p.m_W;
-        k[20] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.x_G * p.z_G * p.m_G - 2.0 * p.x_G * p.z_G * p.m_W;
-        k[21] = 2.0 * p.m_H * p.x_H * p.y_H + 2.0 * p.x_G * p.y_G * p.m_G + 2.0 * p.x_G * p.y_G * p.m_W;
-        k[22] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G + 2.0 * p.y_G * p.z_G * p.m_W;
-        k[23] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy
-            - p.I_Hzz
-            - p.y_G * p.y_G * p.m_G
-            - p.y_G * p.y_G * p.m_W
-            + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W
-            + p.c_G * p.c_G * p.m_G
-            + p.I_Gyy
-            - p.I_Gzz
-            + p.c_W * p.c_W * p.m_W
-            + p.I_Wxx
-            - p.I_Wzz;
+        k[20] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.x_G * p.z_G * p.m_G
+            - 2.0 * p.x_G * p.z_G * p.m_W;
+        k[21] = 2.0 * p.m_H * p.x_H * p.y_H + 2.0 * p.x_G * p.y_G * p.m_G
+            + 2.0 * p.x_G * p.y_G * p.m_W;
+        k[22] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
+            + 2.0 * p.y_G * p.z_G * p.m_W;
+        k[23] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+            - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
+            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gyy - p.I_Gzz
+            + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
         k[24] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W;
         k[25] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W;
         k[26] = p.c_G * p.c_G * p.m_G + p.I_Gyy + p.c_W * p.c_W * p.m_W + p.I_Wxx;
         k[27] = 4.0 * p.y_G * p.c_G * p.m_G - 4.0 * p.y_G * p.c_W * p.m_W;
-        k[28] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G - 4.0 * p.y_G * p.z_G * p.m_W;
-        k[29] = -(4.0 * p.m_H * p.x_H * p.y_H) - 4.0 * p.x_G * p.y_G * p.m_G - 4.0 * p.x_G * p.y_G * p.m_W;
-        k[30] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy
-            + p.I_Hzz
-            + p.y_G * p.y_G * p.m_G
-            + p.y_G * p.y_G * p.m_W
-            - p.z_G * p.z_G * p.m_G
-            - p.z_G * p.z_G * p.m_W
-            - p.c_G * p.c_G * p.m_G
-            - p.I_Gyy
-            + p.I_Gzz
-            - p.c_W * p.c_W * p.m_W
-            - p.I_Wxx
-            + p.I_Wzz;
-        k[31] = -(2.0 * p.m_H * p.y_H * p.z_H) - 2.0 * p.y_G * p.z_G * p.m_G - 2.0 * p.y_G * p.z_G * p.m_W;
-        k[32] =
-            -(2.0 * p.c_G * p.c_G * p.m_G) - p.I_Gxx - p.I_Gyy + p.I_Gzz - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx
-                + p.I_Wzz;
-        k[33] = -(2.0 * p.m_H * p.y_H * p.y_H) + 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy
-            - 2.0 * p.I_Hzz
-            - 2.0 * p.y_G * p.y_G * p.m_G
-            - 2.0 * p.y_G * p.y_G * p.m_W
-            + 2.0 * p.z_G * p.z_G * p.m_G
-            + 2.0 * p.z_G * p.z_G * p.m_W
-            + 2.0 * p.c_G * p.c_G * p.m_G
-            + 2.0 * p.I_Gyy
-            - 2.0 * p.I_Gzz
-            + 2.0 * p.c_W * p.c_W * p.m_W
-            + 2.0 * p.I_Wxx
+        k[28] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G
+            - 4.0 * p.y_G * p.z_G * p.m_W;
+        k[29] = -(4.0 * p.m_H * p.x_H * p.y_H) - 4.0 * p.x_G * p.y_G * p.m_G
+            - 4.0 * p.x_G * p.y_G * p.m_W;
+        k[30] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
+            + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
+            - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gyy + p.I_Gzz
+            - p.c_W * p.c_W * p.m_W - p.I_Wxx + p.I_Wzz;
+        k[31] = -(2.0 * p.m_H * p.y_H * p.z_H) - 2.0 * p.y_G * p.z_G * p.m_G
+            - 2.0 * p.y_G * p.z_G * p.m_W;
+        k[32] = -(2.0 * p.c_G * p.c_G * p.m_G) - p.I_Gxx - p.I_Gyy + p.I_Gzz
+            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[33] = -(2.0 * p.m_H * p.y_H * p.y_H) + 2.0 * p.m_H * p.z_H * p.z_H
+            + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz - 2.0 * p.y_G * p.y_G * p.m_G
+            - 2.0 * p.y_G * p.y_G * p.m_W + 2.0 * p.z_G * p.z_G * p.m_G
+            + 2.0 * p.z_G * p.z_G * p.m_W + 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gyy
+            - 2.0 * p.I_Gzz + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx
             - 2.0 * p.I_Wzz;
         k[34] = -(4.0 * p.z_G * p.c_G * p.m_G) + 4.0 * p.z_G * p.c_W * p.m_W;
         k[35] = -(4.0 * p.c_G * p.c_G * p.m_G) - 4.0 * p.I_Gxx + 4.0 * p.I_Gzz
-            - 4.0 * p.c_W * p.c_W * p.m_W
-            - 4.0 * p.I_Wxx
-            + 4.0 * p.I_Wzz;
+            - 4.0 * p.c_W * p.c_W * p.m_W - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
         k[36] = 4.0 * p.x_G * p.c_G * p.m_G - 4.0 * p.x_G * p.c_W * p.m_W;
         k[37] = -(p.y_G * p.c_G * p.m_G) + p.y_G * p.c_W * p.m_W;
         k[38] = -(2.0 * p.x_G * p.c_G * p.m_G) + 2.0 * p.x_G * p.c_W * p.m_W;
-        k[39] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.x_G * p.z_G * p.m_G + 2.0 * p.x_G * p.z_G * p.m_W;
-        k[40] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.x_G * p.z_G * p.m_G - 4.0 * p.x_G * p.z_G * p.m_W;
+        k[39] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.x_G * p.z_G * p.m_G
+            + 2.0 * p.x_G * p.z_G * p.m_W;
+        k[40] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.x_G * p.z_G * p.m_G
+            - 4.0 * p.x_G * p.z_G * p.m_W;
         k[41] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W;
-        k[42] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx
-            - p.I_Hzz
-            - p.x_G * p.x_G * p.m_G
-            - p.x_G * p.x_G * p.m_W
-            + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W
-            + p.c_G * p.c_G * p.m_G
-            + p.I_Gxx
-            - p.I_Gzz
-            + p.c_W * p.c_W * p.m_W
-            + p.I_Wxx
-            - p.I_Wzz;
-        k[43] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hxx
-            - 2.0 * p.I_Hzz
-            - 2.0 * p.x_G * p.x_G * p.m_G
-            - 2.0 * p.x_G * p.x_G * p.m_W
-            + 2.0 * p.z_G * p.z_G * p.m_G
-            + 2.0 * p.z_G * p.z_G * p.m_W
-            + 2.0 * p.c_G * p.c_G * p.m_G
-            + 2.0 * p.I_Gxx
-            - 2.0 * p.I_Gzz
-            + 2.0 * p.c_W * p.c_W * p.m_W
-            + 2.0 * p.I_Wxx
+        k[42] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
+            - p.x_G * p.x_G * p.m_G - p.x_G * p.x_G * p.m_W + p.z_G * p.z_G * p.m_G
+            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz
+            + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
+        k[43] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
+            + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz - 2.0 * p.x_G * p.x_G * p.m_G
+            - 2.0 * p.x_G * p.x_G * p.m_W + 2.0 * p.z_G * p.z_G * p.m_G
+            + 2.0 * p.z_G * p.z_G * p.m_W + 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx
+            - 2.0 * p.I_Gzz + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx
             - 2.0 * p.I_Wzz;
         k[44] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
-        k[45] = -(p.m_H * p.y_H * p.y_H)
-            - p.m_H * p.z_H * p.z_H
-            - p.I_Hxx
-            - p.y_G * p.y_G * p.m_G
-            - p.y_G * p.y_G * p.m_W
-            - p.z_G * p.z_G * p.m_G
-            - p.z_G * p.z_G * p.m_W
-            - p.c_G * p.c_G * p.m_G
-            - p.I_Gxx
-            - p.c_W * p.c_W * p.m_W
-            - p.I_Wxx;
+        k[45] = -(p.m_H * p.y_H * p.y_H) - p.m_H * p.z_H * p.z_H - p.I_Hxx
+            - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
+            - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gxx
+            - p.c_W * p.c_W * p.m_W - p.I_Wxx;
         k[46] = p.I_Wzz;
         k[47] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
-        k[48] = -(2.0 * p.m_H * p.y_H * p.y_H) - p.I_Hxx + p.I_Hyy
-            - p.I_Hzz
-            - 2.0 * p.y_G * p.y_G * p.m_G
-            - 2.0 * p.y_G * p.y_G * p.m_W
-            - p.I_Gxx
-            + p.I_Gyy
-            - p.I_Gzz
-            - p.I_Wzz;
+        k[48] = -(2.0 * p.m_H * p.y_H * p.y_H) - p.I_Hxx + p.I_Hyy - p.I_Hzz
+            - 2.0 * p.y_G * p.y_G * p.m_G - 2.0 * p.y_G * p.y_G * p.m_W - p.I_Gxx
+            + p.I_Gyy - p.I_Gzz - p.I_Wzz;
         k[49] = -(p.m_H * p.y_H * p.z_H) - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
         k[50] = p.b_psi;
-        k[51] = p.m_H * p.x_H * p.x_H
-            + p.m_H * p.y_H * p.y_H
-            + p.I_Hzz
-            + p.x_G * p.x_G * p.m_G
-            + p.x_G * p.x_G * p.m_W
-            + p.y_G * p.y_G * p.m_G
-            + p.y_G * p.y_G * p.m_W
-            + p.I_Gzz
-            + p.I_Wzz;
-        k[52] = -(2.0 * p.m_H * p.x_H * p.y_H) - 2.0 * p.x_G * p.y_G * p.m_G - 2.0 * p.x_G * p.y_G * p.m_W;
+        k[51] = p.m_H * p.x_H * p.x_H + p.m_H * p.y_H * p.y_H + p.I_Hzz
+            + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W + p.y_G * p.y_G * p.m_G
+            + p.y_G * p.y_G * p.m_W + p.I_Gzz + p.I_Wzz;
+        k[52] = -(2.0 * p.m_H * p.x_H * p.y_H) - 2.0 * p.x_G * p.y_G * p.m_G
+            - 2.0 * p.x_G * p.y_G * p.m_W;
         k[53] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
         k[54] = -(p.g * p.m_H * p.y_H) - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
         k[55] = -(p.g * p.m_H * p.z_H) - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
         k[56] = p.g * p.c_G * p.m_G - p.g * p.c_W * p.m_W;
         k[57] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W;
-        k[58] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx
-            + p.I_Hzz
-            + p.x_G * p.x_G * p.m_G
-            + p.x_G * p.x_G * p.m_W
-            - p.z_G * p.z_G * p.m_G
-            - p.z_G * p.z_G * p.m_W
-            - p.c_G * p.c_G * p.m_G
-            - p.I_Gxx
-            + p.I_Gzz
-            - p.c_W * p.c_W * p.m_W
-            - p.I_Wxx
-            + p.I_Wzz;
+        k[58] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
+            + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W - p.z_G * p.z_G * p.m_G
+            - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gxx + p.I_Gzz
+            - p.c_W * p.c_W * p.m_W - p.I_Wxx + p.I_Wzz;
         k[59] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
-            + 2.0 * p.z_G * p.z_G * p.m_G
-            + 2.0 * p.z_G * p.z_G * p.m_W
-            + 2.0 * p.c_G * p.c_G * p.m_G
-            + p.I_Gxx
-            + p.I_Gyy
-            - p.I_Gzz
-            + 2.0 * p.c_W * p.c_W * p.m_W
-            + 2.0 * p.I_Wxx
-            - p.I_Wzz;
+            + 2.0 * p.z_G * p.z_G * p.m_G + 2.0 * p.z_G * p.z_G * p.m_W
+            + 2.0 * p.c_G * p.c_G * p.m_G + p.I_Gxx + p.I_Gyy - p.I_Gzz
+            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - p.I_Wzz;
         k[60] = p.b_theta;
-        k[61] = p.m_H * p.x_H * p.x_H
-            + p.m_H * p.z_H * p.z_H
-            + p.I_Hyy
-            + p.x_G * p.x_G * p.m_G
-            + p.x_G * p.x_G * p.m_W
-            + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W
-            + p.c_G * p.c_G * p.m_G
-            + p.I_Gyy
-            + p.c_W * p.c_W * p.m_W
-            + p.I_Wxx;
+        k[61] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+            + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W + p.z_G * p.z_G * p.m_G
+            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gyy
+            + p.c_W * p.c_W * p.m_W + p.I_Wxx;
         k[62] = -(2.0 * p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.I_Hyy + p.I_Hzz
-            - 2.0 * p.z_G * p.z_G * p.m_G
-            - 2.0 * p.z_G * p.z_G * p.m_W
-            - 2.0 * p.c_G * p.c_G * p.m_G
-            - p.I_Gxx
-            - p.I_Gyy
-            + p.I_Gzz
-            - 2.0 * p.c_W * p.c_W * p.m_W
-            - 2.0 * p.I_Wxx
-            + p.I_Wzz;
-        k[63] = 2.0 * p.c_G * p.c_G * p.m_G + p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx
-            - p.I_Wzz;
+            - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W
+            - 2.0 * p.c_G * p.c_G * p.m_G - p.I_Gxx - p.I_Gyy + p.I_Gzz
+            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[63] = 2.0 * p.c_G * p.c_G * p.m_G + p.I_Gxx + p.I_Gyy - p.I_Gzz
+            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - p.I_Wzz;
         k[64] = p.g * p.m_H * p.y_H + p.g * p.y_G * p.m_G + p.g * p.y_G * p.m_W;
         k[65] = p.b_phi;
-        k[66] = p.m_H * p.y_H * p.y_H
-            + p.m_H * p.z_H * p.z_H
-            + p.I_Hxx
-            + p.y_G * p.y_G * p.m_G
-            + p.y_G * p.y_G * p.m_W
-            + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W
-            + p.c_G * p.c_G * p.m_G
-            + p.I_Gxx
-            + p.c_W * p.c_W * p.m_W
-            + p.I_Wxx;
+        k[66] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
+            + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
+            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gxx
+            + p.c_W * p.c_W * p.m_W + p.I_Wxx;
         k[67] = p.b_alpha;
-        k[68] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
-            - 0.5 * p.I_Hzz
-            - 0.5 * p.x_G * p.x_G * p.m_G
-            - 0.5 * p.x_G * p.x_G * p.m_W
-            + 0.5 * p.z_G * p.z_G * p.m_G
-            + 0.5 * p.z_G * p.z_G * p.m_W
-            + 0.5 * p.c_G * p.c_G * p.m_G
-            + 0.5 * p.I_Gxx
-            - 0.5 * p.I_Gzz
-            + 0.5 * p.c_W * p.c_W * p.m_W
-            + 0.5 * p.I_Wxx
+        k[68] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
+            + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz - 0.5 * p.x_G * p.x_G * p.m_G
+            - 0.5 * p.x_G * p.x_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
+            + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx
+            - 0.5 * p.I_Gzz + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx
             - 0.5 * p.I_Wzz;
         k[69] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
-            + 0.5 * p.I_Hzz
-            + 0.5 * p.y_G * p.y_G * p.m_G
-            + 0.5 * p.y_G * p.y_G * p.m_W
-            - 0.5 * p.z_G * p.z_G * p.m_G
-            - 0.5 * p.z_G * p.z_G * p.m_W
-            - 0.5 * p.c_G * p.c_G * p.m_G
-            - 0.5 * p.I_Gyy
-            + 0.5 * p.I_Gzz
-            - 0.5 * p.c_W * p.c_W * p.m_W
-            - 0.5 * p.I_Wxx
+            + 0.5 * p.I_Hzz + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
+            - 0.5 * p.z_G * p.z_G * p.m_G - 0.5 * p.z_G * p.z_G * p.m_W
+            - 0.5 * p.c_G * p.c_G * p.m_G - 0.5 * p.I_Gyy + 0.5 * p.I_Gzz
+            - 0.5 * p.c_W * p.c_W * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[70] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx - 0.5 * p.I_Gzz
+            + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[71] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.I_Hzz
+            + 0.5 * p.x_G * p.x_G * p.m_G + 0.5 * p.x_G * p.x_G * p.m_W
+            + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.I_Gzz
             + 0.5 * p.I_Wzz;
-        k[70] =
-            0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx
-                - 0.5 * p.I_Wzz;
-        k[71] = 0.5 * p.m_H * p.x_H * p.x_H
-            + 0.5 * p.m_H * p.y_H * p.y_H
-            + 0.5 * p.I_Hzz
-            + 0.5 * p.x_G * p.x_G * p.m_G
-            + 0.5 * p.x_G * p.x_G * p.m_W
-            + 0.5 * p.y_G * p.y_G * p.m_G
-            + 0.5 * p.y_G * p.y_G * p.m_W
-            + 0.5 * p.I_Gzz
-            + 0.5 * p.I_Wzz;
-        k[72] = -(0.5 * p.m_H * p.y_H * p.y_H) + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
-            - 0.5 * p.I_Hzz
-            - 0.5 * p.y_G * p.y_G * p.m_G
-            - 0.5 * p.y_G * p.y_G * p.m_W
-            + 0.5 * p.z_G * p.z_G * p.m_G
-            + 0.5 * p.z_G * p.z_G * p.m_W
-            + 0.5 * p.c_G * p.c_G * p.m_G
-            + 0.5 * p.I_Gyy
-            - 0.5 * p.I_Gzz
-            + 0.5 * p.c_W * p.c_W * p.m_W
-            + 0.5 * p.I_Wxx
+        k[72] = -(0.5 * p.m_H * p.y_H * p.y_H) + 0.5 * p.m_H * p.z_H * p.z_H
+            + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz - 0.5 * p.y_G * p.y_G * p.m_G
+            - 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
+            + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy
+            - 0.5 * p.I_Gzz + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx
             - 0.5 * p.I_Wzz;
         k[73] = -(0.5 * p.c_G * p.c_G * p.m_G) - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz
-            - 0.5 * p.c_W * p.c_W * p.m_W
-            - 0.5 * p.I_Wxx
-            + 0.5 * p.I_Wzz;
-        k[74] = 0.5 * p.m_H * p.x_H * p.x_H
-            + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hyy
-            + 0.5 * p.x_G * p.x_G * p.m_G
-            + 0.5 * p.x_G * p.x_G * p.m_W
-            + 0.5 * p.z_G * p.z_G * p.m_G
-            + 0.5 * p.z_G * p.z_G * p.m_W
-            + 0.5 * p.c_G * p.c_G * p.m_G
-            + 0.5 * p.I_Gyy
-            + 0.5 * p.c_W * p.c_W * p.m_W
+            - 0.5 * p.c_W * p.c_W * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[74] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
+            + 0.5 * p.x_G * p.x_G * p.m_G + 0.5 * p.x_G * p.x_G * p.m_W
+            + 0.5 * p.z_G * p.z_G * p.m_G + 0.5 * p.z_G * p.z_G * p.m_W
+            + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy + 0.5 * p.c_W * p.c_W * p.m_W
             + 0.5 * p.I_Wxx;
-        k[75] = 0.5 * p.m_H * p.y_H * p.y_H
-            + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hxx
-            + 0.5 * p.y_G * p.y_G * p.m_G
-            + 0.5 * p.y_G * p.y_G * p.m_W
-            + 0.5 * p.z_G * p.z_G * p.m_G
-            + 0.5 * p.z_G * p.z_G * p.m_W
-            + 0.5 * p.c_G * p.c_G * p.m_G
-            + 0.5 * p.I_Gxx
-            + 0.5 * p.c_W * p.c_W * p.m_W
+        k[75] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
+            + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
+            + 0.5 * p.z_G * p.z_G * p.m_G + 0.5 * p.z_G * p.z_G * p.m_W
+            + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx + 0.5 * p.c_W * p.c_W * p.m_W
             + 0.5 * p.I_Wxx;
-        k[76] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx;
+        k[76] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy + 0.5 * p.c_W * p.c_W * p.m_W
+            + 0.5 * p.I_Wxx;
         k[77] = 0.5 * p.I_Wzz;
         k[78] = p.g * p.m_H * p.z_H + p.g * p.z_G * p.m_G + p.g * p.z_G * p.m_W;
         k[79] = -(p.g * p.c_G * p.m_G) + p.g * p.c_W * p.m_W;
@@ -526,43 +399,48 @@ impl Model {
     }
     /**Generalised forces `tau = M(q) qdd + h(q, qd)` for the state `(q, qd, qdd)` (SI; coordinates in the order of [`COORDINATES`]).
 
-    Implements exactly:
+Implements exactly:
 
-    ```text
-    # head3_gyro: 3-DOF head (yaw, pitch, roll) with one crown gyroscope, offset COMs
-    # q = [psi, theta, phi, alpha, gamma]; tau in N m (revolute) or N (prismatic); SI units throughout
-    tau_psi = (a1 + 2*a2*sin(theta)*sin(phi)*sin(alpha)*cos(theta) + 2*a3*sin(theta)*sin(phi)*cos(theta) + 2*a4*sin(theta)*sin(alpha)*cos(theta)*cos(phi) + 2*a5*sin(theta)*sin(alpha)*cos(theta)*cos(phi)*cos(alpha) + 2*a6*sin(theta)*cos(theta)*cos(phi) + 2*a7*sin(theta)*cos(theta)*cos(phi)*cos(alpha) + a8*sin(theta)^2 + 2*a9*sin(theta)^2*sin(phi)*cos(phi) + 2*a2*sin(theta)^2*sin(phi)*cos(phi)*cos(alpha) - a10*sin(theta)^2*sin(phi)^2 + a5*sin(theta)^2*sin(phi)^2*sin(alpha)^2 - 2*a4*sin(theta)^2*sin(phi)^2*cos(alpha) - 2*a7*sin(theta)^2*sin(alpha) - 2*a5*sin(theta)^2*sin(alpha)^2 + 2*a4*sin(theta)^2*cos(alpha) - 2*a9*sin(phi)*cos(phi) - 2*a2*sin(phi)*cos(phi)*cos(alpha) + a10*sin(phi)^2 - a5*sin(phi)^2*sin(alpha)^2 + 2*a4*sin(phi)^2*cos(alpha) + 2*a7*sin(alpha) + a5*sin(alpha)^2)*psi_ddot + (-a6*sin(theta)*sin(phi) - a4*sin(theta)*sin(phi)*sin(alpha) - a5*sin(theta)*sin(phi)*sin(alpha)*cos(alpha) - a7*sin(theta)*sin(phi)*cos(alpha) + a2*sin(theta)*sin(alpha)*cos(phi) + a3*sin(theta)*cos(phi) - a5*sin(phi)*sin(alpha)^2*cos(theta)*cos(phi) + a10*sin(phi)*cos(theta)*cos(phi) + 2*a4*sin(phi)*cos(theta)*cos(phi)*cos(alpha) + 2*a9*sin(phi)^2*cos(theta) + 2*a2*sin(phi)^2*cos(theta)*cos(alpha) - a9*cos(theta) - a2*cos(theta)*cos(alpha))*theta_ddot + (-a11*sin(theta) + a5*sin(theta)*sin(alpha)^2 - 2*a4*sin(theta)*cos(alpha) - a2*sin(phi)*sin(alpha)*cos(theta) - a3*sin(phi)*cos(theta) - a4*sin(alpha)*cos(theta)*cos(phi) - a5*sin(alpha)*cos(theta)*cos(phi)*cos(alpha) - a6*cos(theta)*cos(phi) - a7*cos(theta)*cos(phi)*cos(alpha))*phi_ddot + (a2*sin(theta)*sin(alpha) + a7*sin(phi)*sin(alpha)*cos(theta) + a12*sin(phi)*cos(theta) + a4*sin(phi)*cos(theta)*cos(alpha) - a2*cos(theta)*cos(phi)*cos(alpha))*alpha_ddot + (-I_Wzz*sin(theta)*sin(alpha) + I_Wzz*cos(theta)*cos(phi)*cos(alpha))*gamma_ddot + (4*a9*sin(theta)*sin(phi)*cos(theta)*cos(phi) + 4*a2*sin(theta)*sin(phi)*cos(theta)*cos(phi)*cos(alpha) + 2*a5*sin(theta)*sin(phi)^2*sin(alpha)^2*cos(theta) - 2*a10*sin(theta)*sin(phi)^2*cos(theta) - 4*a4*sin(theta)*sin(phi)^2*cos(theta)*cos(alpha) - 4*a7*sin(theta)*sin(alpha)*cos(theta) - 4*a5*sin(theta)*sin(alpha)^2*cos(theta) + 2*a8*sin(theta)*cos(theta) + 4*a4*sin(theta)*cos(theta)*cos(alpha) - 4*a3*sin(theta)^2*sin(phi) - 4*a2*sin(theta)^2*sin(phi)*sin(alpha) - 4*a4*sin(theta)^2*sin(alpha)*cos(phi) - 4*a5*sin(theta)^2*sin(alpha)*cos(phi)*cos(alpha) - 4*a6*sin(theta)^2*cos(phi) - 4*a7*sin(theta)^2*cos(phi)*cos(alpha) + 2*a3*sin(phi) + 2*a2*sin(phi)*sin(alpha) + 2*a4*sin(alpha)*cos(phi) + 2*a5*sin(alpha)*cos(phi)*cos(alpha) + 2*a6*cos(phi) + 2*a7*cos(phi)*cos(alpha))*psi_dot*theta_dot + (-2*a9 - 2*a4*sin(theta)*sin(phi)*sin(alpha)*cos(theta) - 2*a5*sin(theta)*sin(phi)*sin(alpha)*cos(theta)*cos(alpha) - 2*a6*sin(theta)*sin(phi)*cos(theta) - 2*a7*sin(theta)*sin(phi)*cos(theta)*cos(alpha) + 2*a2*sin(theta)*sin(alpha)*cos(theta)*cos(phi) + 2*a3*sin(theta)*cos(theta)*cos(phi) + 2*a9*sin(theta)^2 + 2*a5*sin(theta)^2*sin(phi)*sin(alpha)^2*cos(phi) - 2*a10*sin(theta)^2*sin(phi)*cos(phi) - 4*a4*sin(theta)^2*sin(phi)*cos(phi)*cos(alpha) - 4*a9*sin(theta)^2*sin(phi)^2 - 4*a2*sin(theta)^2*sin(phi)^2*cos(alpha) + 2*a2*sin(theta)^2*cos(alpha) - 2*a5*sin(phi)*sin(alpha)^2*cos(phi) + 2*a10*sin(phi)*cos(phi) + 4*a4*sin(phi)*cos(phi)*cos(alpha) + 4*a9*sin(phi)^2 + 4*a2*sin(phi)^2*cos(alpha) - 2*a2*cos(alpha))*psi_dot*phi_dot + (2*a2*sin(theta)*sin(phi)*cos(theta)*cos(alpha) - 2*a7*sin(theta)*sin(alpha)*cos(theta)*cos(phi) - 4*a5*sin(theta)*sin(alpha)^2*cos(theta)*cos(phi) + 2*a5*sin(theta)*cos(theta)*cos(phi) + 2*a4*sin(theta)*cos(theta)*cos(phi)*cos(alpha) - 2*a2*sin(theta)^2*sin(phi)*sin(alpha)*cos(phi) + 2*a4*sin(theta)^2*sin(phi)^2*sin(alpha) + 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha)*cos(alpha) - 2*a4*sin(theta)^2*sin(alpha) - 4*a5*sin(theta)^2*sin(alpha)*cos(alpha) - 2*a7*sin(theta)^2*cos(alpha) + 2*a2*sin(phi)*sin(alpha)*cos(phi) - 2*a4*sin(phi)^2*sin(alpha) - 2*a5*sin(phi)^2*sin(alpha)*cos(alpha) + 2*a5*sin(alpha)*cos(alpha) + 2*a7*cos(alpha))*psi_dot*alpha_dot + (4*a9*sin(phi)*cos(theta)*cos(phi) + 4*a2*sin(phi)*cos(theta)*cos(phi)*cos(alpha) + 2*a5*sin(phi)^2*sin(alpha)^2*cos(theta) - 2*a10*sin(phi)^2*cos(theta) - 4*a4*sin(phi)^2*cos(theta)*cos(alpha) - a13*cos(theta))*theta_dot*phi_dot + (-a14*sin(theta)*sin(phi) + 2*a5*sin(theta)*sin(phi)*sin(alpha)^2 - 2*a4*sin(theta)*sin(phi)*cos(alpha) + 2*a2*sin(theta)*cos(phi)*cos(alpha) - 2*a4*sin(phi)*sin(alpha)*cos(theta)*cos(phi) - 2*a5*sin(phi)*sin(alpha)*cos(theta)*cos(phi)*cos(alpha) - 2*a2*sin(phi)^2*sin(alpha)*cos(theta) + 2*a2*sin(alpha)*cos(theta))*theta_dot*alpha_dot + (-I_Wzz*sin(theta)*cos(phi)*cos(alpha) - I_Wzz*sin(alpha)*cos(theta))*theta_dot*gamma_dot + (a9*sin(theta) + a5*sin(theta)*sin(phi)*sin(alpha)^2*cos(phi) - a10*sin(theta)*sin(phi)*cos(phi) - 2*a4*sin(theta)*sin(phi)*cos(phi)*cos(alpha) - 2*a9*sin(theta)*sin(phi)^2 - 2*a2*sin(theta)*sin(phi)^2*cos(alpha) + a2*sin(theta)*cos(alpha) - a4*sin(phi)*sin(alpha)*cos(theta) - a5*sin(phi)*sin(alpha)*cos(theta)*cos(alpha) - a6*sin(phi)*cos(theta) - a7*sin(phi)*cos(theta)*cos(alpha) + a2*sin(alpha)*cos(theta)*cos(phi) + a3*cos(theta)*cos(phi))*theta_dot^2 + (2*a4*sin(theta)*sin(alpha) + 2*a5*sin(theta)*sin(alpha)*cos(alpha) + 2*a7*sin(alpha)*cos(theta)*cos(phi) + 2*a5*sin(alpha)^2*cos(theta)*cos(phi) + a15*cos(theta)*cos(phi))*phi_dot*alpha_dot - I_Wzz*sin(phi)*cos(theta)*cos(alpha)*phi_dot*gamma_dot + (a4*sin(phi)*sin(alpha)*cos(theta) + a5*sin(phi)*sin(alpha)*cos(theta)*cos(alpha) + a6*sin(phi)*cos(theta) + a7*sin(phi)*cos(theta)*cos(alpha) - a2*sin(alpha)*cos(theta)*cos(phi) - a3*cos(theta)*cos(phi))*phi_dot^2 + (-I_Wzz*sin(theta)*cos(alpha) - I_Wzz*sin(alpha)*cos(theta)*cos(phi))*alpha_dot*gamma_dot + (a2*sin(theta)*cos(alpha) - a4*sin(phi)*sin(alpha)*cos(theta) + a7*sin(phi)*cos(theta)*cos(alpha) + a2*sin(alpha)*cos(theta)*cos(phi))*alpha_dot^2 + b_psi*psi_dot
-    tau_theta = (-a6*sin(theta)*sin(phi) - a4*sin(theta)*sin(phi)*sin(alpha) - a5*sin(theta)*sin(phi)*sin(alpha)*cos(alpha) - a7*sin(theta)*sin(phi)*cos(alpha) + a2*sin(theta)*sin(alpha)*cos(phi) + a3*sin(theta)*cos(phi) - a5*sin(phi)*sin(alpha)^2*cos(theta)*cos(phi) + a10*sin(phi)*cos(theta)*cos(phi) + 2*a4*sin(phi)*cos(theta)*cos(phi)*cos(alpha) + 2*a9*sin(phi)^2*cos(theta) + 2*a2*sin(phi)^2*cos(theta)*cos(alpha) - a9*cos(theta) - a2*cos(theta)*cos(alpha))*psi_ddot + (a16 + 2*a9*sin(phi)*cos(phi) + 2*a2*sin(phi)*cos(phi)*cos(alpha) - a10*sin(phi)^2 + a5*sin(phi)^2*sin(alpha)^2 - 2*a4*sin(phi)^2*cos(alpha) + 2*a7*sin(alpha) + 2*a4*cos(alpha))*theta_ddot + (a6*sin(phi) + a4*sin(phi)*sin(alpha) + a5*sin(phi)*sin(alpha)*cos(alpha) + a7*sin(phi)*cos(alpha) - a2*sin(alpha)*cos(phi) - a3*cos(phi))*phi_ddot + (a2*sin(phi)*cos(alpha) + a7*sin(alpha)*cos(phi) + a12*cos(phi) + a4*cos(phi)*cos(alpha))*alpha_ddot - I_Wzz*sin(phi)*cos(alpha)*gamma_ddot + (-2*a3*sin(theta)*sin(phi) - 2*a2*sin(theta)*sin(phi)*sin(alpha) - 2*a4*sin(theta)*sin(alpha)*cos(phi) - 2*a5*sin(theta)*sin(alpha)*cos(phi)*cos(alpha) - 2*a6*sin(theta)*cos(phi) - 2*a7*sin(theta)*cos(phi)*cos(alpha) + 4*a9*sin(phi)*cos(theta)*cos(phi) + 4*a2*sin(phi)*cos(theta)*cos(phi)*cos(alpha) + 2*a5*sin(phi)^2*sin(alpha)^2*cos(theta) - 2*a10*sin(phi)^2*cos(theta) - 4*a4*sin(phi)^2*cos(theta)*cos(alpha) - 2*a5*sin(alpha)^2*cos(theta) + a17*cos(theta) + 4*a4*cos(theta)*cos(alpha))*psi_dot*phi_dot + (a15*sin(theta)*sin(phi) + 2*a7*sin(theta)*sin(phi)*sin(alpha) + 2*a5*sin(theta)*sin(phi)*sin(alpha)^2 - 2*a4*sin(phi)*sin(alpha)*cos(theta)*cos(phi) - 2*a5*sin(phi)*sin(alpha)*cos(theta)*cos(phi)*cos(alpha) - 2*a2*sin(phi)^2*sin(alpha)*cos(theta))*psi_dot*alpha_dot + (I_Wzz*sin(theta)*cos(phi)*cos(alpha) + I_Wzz*sin(alpha)*cos(theta))*psi_dot*gamma_dot + (-2*a9*sin(theta)*sin(phi)*cos(theta)*cos(phi) - 2*a2*sin(theta)*sin(phi)*cos(theta)*cos(phi)*cos(alpha) - a5*sin(theta)*sin(phi)^2*sin(alpha)^2*cos(theta) + a10*sin(theta)*sin(phi)^2*cos(theta) + 2*a4*sin(theta)*sin(phi)^2*cos(theta)*cos(alpha) + 2*a7*sin(theta)*sin(alpha)*cos(theta) + 2*a5*sin(theta)*sin(alpha)^2*cos(theta) - a8*sin(theta)*cos(theta) - 2*a4*sin(theta)*cos(theta)*cos(alpha) + 2*a3*sin(theta)^2*sin(phi) + 2*a2*sin(theta)^2*sin(phi)*sin(alpha) + 2*a4*sin(theta)^2*sin(alpha)*cos(phi) + 2*a5*sin(theta)^2*sin(alpha)*cos(phi)*cos(alpha) + 2*a6*sin(theta)^2*cos(phi) + 2*a7*sin(theta)^2*cos(phi)*cos(alpha) - a3*sin(phi) - a2*sin(phi)*sin(alpha) - a4*sin(alpha)*cos(phi) - a5*sin(alpha)*cos(phi)*cos(alpha) - a6*cos(phi) - a7*cos(phi)*cos(alpha))*psi_dot^2 + (2*a9 + 2*a5*sin(phi)*sin(alpha)^2*cos(phi) - 2*a10*sin(phi)*cos(phi) - 4*a4*sin(phi)*cos(phi)*cos(alpha) - 4*a9*sin(phi)^2 - 4*a2*sin(phi)^2*cos(alpha) + 2*a2*cos(alpha))*theta_dot*phi_dot + (-2*a2*sin(phi)*sin(alpha)*cos(phi) + 2*a4*sin(phi)^2*sin(alpha) + 2*a5*sin(phi)^2*sin(alpha)*cos(alpha) - 2*a4*sin(alpha) + 2*a7*cos(alpha))*theta_dot*alpha_dot + (-a15*sin(phi) - 2*a7*sin(phi)*sin(alpha) - 2*a5*sin(phi)*sin(alpha)^2)*phi_dot*alpha_dot - I_Wzz*cos(phi)*cos(alpha)*phi_dot*gamma_dot + (a3*sin(phi) + a2*sin(phi)*sin(alpha) + a4*sin(alpha)*cos(phi) + a5*sin(alpha)*cos(phi)*cos(alpha) + a6*cos(phi) + a7*cos(phi)*cos(alpha))*phi_dot^2 + I_Wzz*sin(phi)*sin(alpha)*alpha_dot*gamma_dot + (-a2*sin(phi)*sin(alpha) - a4*sin(alpha)*cos(phi) + a7*cos(phi)*cos(alpha))*alpha_dot^2 + b_theta*theta_dot - a18*sin(theta)*sin(phi) - a19*sin(theta)*cos(phi) - a20*sin(theta)*cos(phi)*cos(alpha) - a20*sin(alpha)*cos(theta) - a21*cos(theta)
-    tau_phi = (-a11*sin(theta) + a5*sin(theta)*sin(alpha)^2 - 2*a4*sin(theta)*cos(alpha) - a2*sin(phi)*sin(alpha)*cos(theta) - a3*sin(phi)*cos(theta) - a4*sin(alpha)*cos(theta)*cos(phi) - a5*sin(alpha)*cos(theta)*cos(phi)*cos(alpha) - a6*cos(theta)*cos(phi) - a7*cos(theta)*cos(phi)*cos(alpha))*psi_ddot + (a6*sin(phi) + a4*sin(phi)*sin(alpha) + a5*sin(phi)*sin(alpha)*cos(alpha) + a7*sin(phi)*cos(alpha) - a2*sin(alpha)*cos(phi) - a3*cos(phi))*theta_ddot + (a11 - a5*sin(alpha)^2 + 2*a4*cos(alpha))*phi_ddot - a2*sin(alpha)*alpha_ddot + I_Wzz*sin(alpha)*gamma_ddot + (2*a3*sin(theta)*sin(phi) + 2*a2*sin(theta)*sin(phi)*sin(alpha) + 2*a4*sin(theta)*sin(alpha)*cos(phi) + 2*a5*sin(theta)*sin(alpha)*cos(phi)*cos(alpha) + 2*a6*sin(theta)*cos(phi) + 2*a7*sin(theta)*cos(phi)*cos(alpha) - 4*a9*sin(phi)*cos(theta)*cos(phi) - 4*a2*sin(phi)*cos(theta)*cos(phi)*cos(alpha) - 2*a5*sin(phi)^2*sin(alpha)^2*cos(theta) + 2*a10*sin(phi)^2*cos(theta) + 4*a4*sin(phi)^2*cos(theta)*cos(alpha) + 2*a5*sin(alpha)^2*cos(theta) - a17*cos(theta) - 4*a4*cos(theta)*cos(alpha))*psi_dot*theta_dot + (2*a4*sin(theta)*sin(alpha) + 2*a5*sin(theta)*sin(alpha)*cos(alpha) - 2*a2*sin(phi)*cos(theta)*cos(alpha) + 2*a5*sin(alpha)^2*cos(theta)*cos(phi) - a14*cos(theta)*cos(phi) - 2*a4*cos(theta)*cos(phi)*cos(alpha))*psi_dot*alpha_dot + I_Wzz*sin(phi)*cos(theta)*cos(alpha)*psi_dot*gamma_dot + (a9 + a4*sin(theta)*sin(phi)*sin(alpha)*cos(theta) + a5*sin(theta)*sin(phi)*sin(alpha)*cos(theta)*cos(alpha) + a6*sin(theta)*sin(phi)*cos(theta) + a7*sin(theta)*sin(phi)*cos(theta)*cos(alpha) - a2*sin(theta)*sin(alpha)*cos(theta)*cos(phi) - a3*sin(theta)*cos(theta)*cos(phi) - a9*sin(theta)^2 - a5*sin(theta)^2*sin(phi)*sin(alpha)^2*cos(phi) + a10*sin(theta)^2*sin(phi)*cos(phi) + 2*a4*sin(theta)^2*sin(phi)*cos(phi)*cos(alpha) + 2*a9*sin(theta)^2*sin(phi)^2 + 2*a2*sin(theta)^2*sin(phi)^2*cos(alpha) - a2*sin(theta)^2*cos(alpha) + a5*sin(phi)*sin(alpha)^2*cos(phi) - a10*sin(phi)*cos(phi) - 2*a4*sin(phi)*cos(phi)*cos(alpha) - 2*a9*sin(phi)^2 - 2*a2*sin(phi)^2*cos(alpha) + a2*cos(alpha))*psi_dot^2 + (a14*sin(phi) - 2*a5*sin(phi)*sin(alpha)^2 + 2*a4*sin(phi)*cos(alpha) - 2*a2*cos(phi)*cos(alpha))*theta_dot*alpha_dot + I_Wzz*cos(phi)*cos(alpha)*theta_dot*gamma_dot + (-a9 - a5*sin(phi)*sin(alpha)^2*cos(phi) + a10*sin(phi)*cos(phi) + 2*a4*sin(phi)*cos(phi)*cos(alpha) + 2*a9*sin(phi)^2 + 2*a2*sin(phi)^2*cos(alpha) - a2*cos(alpha))*theta_dot^2 + (-2*a4*sin(alpha) - 2*a5*sin(alpha)*cos(alpha))*phi_dot*alpha_dot + I_Wzz*cos(alpha)*alpha_dot*gamma_dot - a2*cos(alpha)*alpha_dot^2 + b_phi*phi_dot - a19*sin(phi)*cos(theta) - a20*sin(phi)*cos(theta)*cos(alpha) + a18*cos(theta)*cos(phi)
-    tau_alpha = (a2*sin(theta)*sin(alpha) + a7*sin(phi)*sin(alpha)*cos(theta) + a12*sin(phi)*cos(theta) + a4*sin(phi)*cos(theta)*cos(alpha) - a2*cos(theta)*cos(phi)*cos(alpha))*psi_ddot + (a2*sin(phi)*cos(alpha) + a7*sin(alpha)*cos(phi) + a12*cos(phi) + a4*cos(phi)*cos(alpha))*theta_ddot - a2*sin(alpha)*phi_ddot + a12*alpha_ddot + (-a15*sin(theta)*sin(phi) - 2*a7*sin(theta)*sin(phi)*sin(alpha) - 2*a5*sin(theta)*sin(phi)*sin(alpha)^2 + 2*a4*sin(phi)*sin(alpha)*cos(theta)*cos(phi) + 2*a5*sin(phi)*sin(alpha)*cos(theta)*cos(phi)*cos(alpha) + 2*a2*sin(phi)^2*sin(alpha)*cos(theta))*psi_dot*theta_dot + (-2*a4*sin(theta)*sin(alpha) - 2*a5*sin(theta)*sin(alpha)*cos(alpha) + 2*a2*sin(phi)*cos(theta)*cos(alpha) - 2*a5*sin(alpha)^2*cos(theta)*cos(phi) + a14*cos(theta)*cos(phi) + 2*a4*cos(theta)*cos(phi)*cos(alpha))*psi_dot*phi_dot + (I_Wzz*sin(theta)*cos(alpha) + I_Wzz*sin(alpha)*cos(theta)*cos(phi))*psi_dot*gamma_dot + (-a2*sin(theta)*sin(phi)*cos(theta)*cos(alpha) + a7*sin(theta)*sin(alpha)*cos(theta)*cos(phi) + 2*a5*sin(theta)*sin(alpha)^2*cos(theta)*cos(phi) - a5*sin(theta)*cos(theta)*cos(phi) - a4*sin(theta)*cos(theta)*cos(phi)*cos(alpha) + a2*sin(theta)^2*sin(phi)*sin(alpha)*cos(phi) - a4*sin(theta)^2*sin(phi)^2*sin(alpha) - a5*sin(theta)^2*sin(phi)^2*sin(alpha)*cos(alpha) + a4*sin(theta)^2*sin(alpha) + 2*a5*sin(theta)^2*sin(alpha)*cos(alpha) + a7*sin(theta)^2*cos(alpha) - a2*sin(phi)*sin(alpha)*cos(phi) + a4*sin(phi)^2*sin(alpha) + a5*sin(phi)^2*sin(alpha)*cos(alpha) - a5*sin(alpha)*cos(alpha) - a7*cos(alpha))*psi_dot^2 + (-a14*sin(phi) + 2*a5*sin(phi)*sin(alpha)^2 - 2*a4*sin(phi)*cos(alpha) + 2*a2*cos(phi)*cos(alpha))*theta_dot*phi_dot - I_Wzz*sin(phi)*sin(alpha)*theta_dot*gamma_dot + (a2*sin(phi)*sin(alpha)*cos(phi) - a4*sin(phi)^2*sin(alpha) - a5*sin(phi)^2*sin(alpha)*cos(alpha) + a4*sin(alpha) - a7*cos(alpha))*theta_dot^2 - I_Wzz*cos(alpha)*phi_dot*gamma_dot + (a4*sin(alpha) + a5*sin(alpha)*cos(alpha))*phi_dot^2 + b_alpha*alpha_dot - a20*sin(theta)*cos(alpha) - a20*sin(alpha)*cos(theta)*cos(phi)
-    tau_gamma = (-I_Wzz*sin(theta)*sin(alpha) + I_Wzz*cos(theta)*cos(phi)*cos(alpha))*psi_ddot - I_Wzz*sin(phi)*cos(alpha)*theta_ddot + I_Wzz*sin(alpha)*phi_ddot + I_Wzz*gamma_ddot + (-I_Wzz*sin(theta)*cos(phi)*cos(alpha) - I_Wzz*sin(alpha)*cos(theta))*psi_dot*theta_dot - I_Wzz*sin(phi)*cos(theta)*cos(alpha)*psi_dot*phi_dot + (-I_Wzz*sin(theta)*cos(alpha) - I_Wzz*sin(alpha)*cos(theta)*cos(phi))*psi_dot*alpha_dot - I_Wzz*cos(phi)*cos(alpha)*theta_dot*phi_dot + I_Wzz*sin(phi)*sin(alpha)*theta_dot*alpha_dot + I_Wzz*cos(alpha)*phi_dot*alpha_dot
+```text
+# head3_gyro: 3-DOF head (yaw, pitch, roll) with one crown gyroscope, offset COMs
+# q = [psi, theta, phi, alpha, gamma]; tau in N m (revolute) or N (prismatic); SI units throughout
+tau_psi = (a1 + 2*a2*sin(theta)*sin(phi)*sin(alpha)*cos(theta) + 2*a3*sin(theta)*sin(phi)*cos(theta) + 2*a4*sin(theta)*sin(alpha)*cos(theta)*cos(phi) + 2*a5*sin(theta)*sin(alpha)*cos(theta)*cos(phi)*cos(alpha) + 2*a6*sin(theta)*cos(theta)*cos(phi) + 2*a7*sin(theta)*cos(theta)*cos(phi)*cos(alpha) + a8*sin(theta)^2 + 2*a9*sin(theta)^2*sin(phi)*cos(phi) + 2*a2*sin(theta)^2*sin(phi)*cos(phi)*cos(alpha) - a10*sin(theta)^2*sin(phi)^2 + a5*sin(theta)^2*sin(phi)^2*sin(alpha)^2 - 2*a4*sin(theta)^2*sin(phi)^2*cos(alpha) - 2*a7*sin(theta)^2*sin(alpha) - 2*a5*sin(theta)^2*sin(alpha)^2 + 2*a4*sin(theta)^2*cos(alpha) - 2*a9*sin(phi)*cos(phi) - 2*a2*sin(phi)*cos(phi)*cos(alpha) + a10*sin(phi)^2 - a5*sin(phi)^2*sin(alpha)^2 + 2*a4*sin(phi)^2*cos(alpha) + 2*a7*sin(alpha) + a5*sin(alpha)^2)*psi_ddot + (-a6*sin(theta)*sin(phi) - a4*sin(theta)*sin(phi)*sin(alpha) - a5*sin(theta)*sin(phi)*sin(alpha)*cos(alpha) - a7*sin(theta)*sin(phi)*cos(alpha) + a2*sin(theta)*sin(alpha)*cos(phi) + a3*sin(theta)*cos(phi) - a5*sin(phi)*sin(alpha)^2*cos(theta)*cos(phi) + a10*sin(phi)*cos(theta)*cos(phi) + 2*a4*sin(phi)*cos(theta)*cos(phi)*cos(alpha) + 2*a9*sin(phi)^2*cos(theta) + 2*a2*sin(phi)^2*cos(theta)*cos(alpha) - a9*cos(theta) - a2*cos(theta)*cos(alpha))*theta_ddot + (-a11*sin(theta) + a5*sin(theta)*sin(alpha)^2 - 2*a4*sin(theta)*cos(alpha) - a2*sin(phi)*sin(alpha)*cos(theta) - a3*sin(phi)*cos(theta) - a4*sin(alpha)*cos(theta)*cos(phi) - a5*sin(alpha)*cos(theta)*cos(phi)*cos(alpha) - a6*cos(theta)*cos(phi) - a7*cos(theta)*cos(phi)*cos(alpha))*phi_ddot + (a2*sin(theta)*sin(alpha) + a7*sin(phi)*sin(alpha)*cos(theta) + a12*sin(phi)*cos(theta) + a4*sin(phi)*cos(theta)*cos(alpha) - a2*cos(theta)*cos(phi)*cos(alpha))*alpha_ddot + (-I_Wzz*sin(theta)*sin(alpha) + I_Wzz*cos(theta)*cos(phi)*cos(alpha))*gamma_ddot + (4*a9*sin(theta)*sin(phi)*cos(theta)*cos(phi) + 4*a2*sin(theta)*sin(phi)*cos(theta)*cos(phi)*cos(alpha) + 2*a5*sin(theta)*sin(phi)^2*sin(alpha)^2*cos(theta) - 2*a10*sin(theta)*sin(phi)^2*cos(theta) - 4*a4*sin(theta)*sin(phi)^2*cos(theta)*cos(alpha) - 4*a7*sin(theta)*sin(alpha)*cos(theta) - 4*a5*sin(theta)*sin(alpha)^2*cos(theta) + 2*a8*sin(theta)*cos(theta) + 4*a4*sin(theta)*cos(theta)*cos(alpha) - 4*a3*sin(theta)^2*sin(phi) - 4*a2*sin(theta)^2*sin(phi)*sin(alpha) - 4*a4*sin(theta)^2*sin(alpha)*cos(phi) - 4*a5*sin(theta)^2*sin(alpha)*cos(phi)*cos(alpha) - 4*a6*sin(theta)^2*cos(phi) - 4*a7*sin(theta)^2*cos(phi)*cos(alpha) + 2*a3*sin(phi) + 2*a2*sin(phi)*sin(alpha) + 2*a4*sin(alpha)*cos(phi) + 2*a5*sin(alpha)*cos(phi)*cos(alpha) + 2*a6*cos(phi) + 2*a7*cos(phi)*cos(alpha))*psi_dot*theta_dot + (-2*a9 - 2*a4*sin(theta)*sin(phi)*sin(alpha)*cos(theta) - 2*a5*sin(theta)*sin(phi)*sin(alpha)*cos(theta)*cos(alpha) - 2*a6*sin(theta)*sin(phi)*cos(theta) - 2*a7*sin(theta)*sin(phi)*cos(theta)*cos(alpha) + 2*a2*sin(theta)*sin(alpha)*cos(theta)*cos(phi) + 2*a3*sin(theta)*cos(theta)*cos(phi) + 2*a9*sin(theta)^2 + 2*a5*sin(theta)^2*sin(phi)*sin(alpha)^2*cos(phi) - 2*a10*sin(theta)^2*sin(phi)*cos(phi) - 4*a4*sin(theta)^2*sin(phi)*cos(phi)*cos(alpha) - 4*a9*sin(theta)^2*sin(phi)^2 - 4*a2*sin(theta)^2*sin(phi)^2*cos(alpha) + 2*a2*sin(theta)^2*cos(alpha) - 2*a5*sin(phi)*sin(alpha)^2*cos(phi) + 2*a10*sin(phi)*cos(phi) + 4*a4*sin(phi)*cos(phi)*cos(alpha) + 4*a9*sin(phi)^2 + 4*a2*sin(phi)^2*cos(alpha) - 2*a2*cos(alpha))*psi_dot*phi_dot + (2*a2*sin(theta)*sin(phi)*cos(theta)*cos(alpha) - 2*a7*sin(theta)*sin(alpha)*cos(theta)*cos(phi) - 4*a5*sin(theta)*sin(alpha)^2*cos(theta)*cos(phi) + 2*a5*sin(theta)*cos(theta)*cos(phi) + 2*a4*sin(theta)*cos(theta)*cos(phi)*cos(alpha) - 2*a2*sin(theta)^2*sin(phi)*sin(alpha)*cos(phi) + 2*a4*sin(theta)^2*sin(phi)^2*sin(alpha) + 2*a5*sin(theta)^2*sin(phi)^2*sin(alpha)*cos(alpha) - 2*a4*sin(theta)^2*sin(alpha) - 4*a5*sin(theta)^2*sin(alpha)*cos(alpha) - 2*a7*sin(theta)^2*cos(alpha) + 2*a2*sin(phi)*sin(alpha)*cos(phi) - 2*a4*sin(phi)^2*sin(alpha) - 2*a5*sin(phi)^2*sin(alpha)*cos(alpha) + 2*a5*sin(alpha)*cos(alpha) + 2*a7*cos(alpha))*psi_dot*alpha_dot + (4*a9*sin(phi)*cos(theta)*cos(phi) + 4*a2*sin(phi)*cos(theta)*cos(phi)*cos(alpha) + 2*a5*sin(phi)^2*sin(alpha)^2*cos(theta) - 2*a10*sin(phi)^2*cos(theta) - 4*a4*sin(phi)^2*cos(theta)*cos(alpha) - a13*cos(theta))*theta_dot*phi_dot + (-a14*sin(theta)*sin(phi) + 2*a5*sin(theta)*sin(phi)*sin(alpha)^2 - 2*a4*sin(theta)*sin(phi)*cos(alpha) + 2*a2*sin(theta)*cos(phi)*cos(alpha) - 2*a4*sin(phi)*sin(alpha)*cos(theta)*cos(phi) - 2*a5*sin(phi)*sin(alpha)*cos(theta)*cos(phi)*cos(alpha) - 2*a2*sin(phi)^2*sin(alpha)*cos(theta) + 2*a2*sin(alpha)*cos(theta))*theta_dot*alpha_dot + (-I_Wzz*sin(theta)*cos(phi)*cos(alpha) - I_Wzz*sin(alpha)*cos(theta))*theta_dot*gamma_dot + (a9*sin(theta) + a5*sin(theta)*sin(phi)*sin(alpha)^2*cos(phi) - a10*sin(theta)*sin(phi)*cos(phi) - 2*a4*sin(theta)*sin(phi)*cos(phi)*cos(alpha) - 2*a9*sin(theta)*sin(phi)^2 - 2*a2*sin(theta)*sin(phi)^2*cos(alpha) + a2*sin(theta)*cos(alpha) - a4*sin(phi)*sin(alpha)*cos(theta) - a5*sin(phi)*sin(alpha)*cos(theta)*cos(alpha) - a6*sin(phi)*cos(theta) - a7*sin(phi)*cos(theta)*cos(alpha) + a2*sin(alpha)*cos(theta)*cos(phi) + a3*cos(theta)*cos(phi))*theta_dot^2 + (2*a4*sin(theta)*sin(alpha) + 2*a5*sin(theta)*sin(alpha)*cos(alpha) + 2*a7*sin(alpha)*cos(theta)*cos(phi) + 2*a5*sin(alpha)^2*cos(theta)*cos(phi) + a15*cos(theta)*cos(phi))*phi_dot*alpha_dot - I_Wzz*sin(phi)*cos(theta)*cos(alpha)*phi_dot*gamma_dot + (a4*sin(phi)*sin(alpha)*cos(theta) + a5*sin(phi)*sin(alpha)*cos(theta)*cos(alpha) + a6*sin(phi)*cos(theta) + a7*sin(phi)*cos(theta)*cos(alpha) - a2*sin(alpha)*cos(theta)*cos(phi) - a3*cos(theta)*cos(phi))*phi_dot^2 + (-I_Wzz*sin(theta)*cos(alpha) - I_Wzz*sin(alpha)*cos(theta)*cos(phi))*alpha_dot*gamma_dot + (a2*sin(theta)*cos(alpha) - a4*sin(phi)*sin(alpha)*cos(theta) + a7*sin(phi)*cos(theta)*cos(alpha) + a2*sin(alpha)*cos(theta)*cos(phi))*alpha_dot^2 + b_psi*psi_dot
+tau_theta = (-a6*sin(theta)*sin(phi) - a4*sin(theta)*sin(phi)*sin(alpha) - a5*sin(theta)*sin(phi)*sin(alpha)*cos(alpha) - a7*sin(theta)*sin(phi)*cos(alpha) + a2*sin(theta)*sin(alpha)*cos(phi) + a3*sin(theta)*cos(phi) - a5*sin(phi)*sin(alpha)^2*cos(theta)*cos(phi) + a10*sin(phi)*cos(theta)*cos(phi) + 2*a4*sin(phi)*cos(theta)*cos(phi)*cos(alpha) + 2*a9*sin(phi)^2*cos(theta) + 2*a2*sin(phi)^2*cos(theta)*cos(alpha) - a9*cos(theta) - a2*cos(theta)*cos(alpha))*psi_ddot + (a16 + 2*a9*sin(phi)*cos(phi) + 2*a2*sin(phi)*cos(phi)*cos(alpha) - a10*sin(phi)^2 + a5*sin(phi)^2*sin(alpha)^2 - 2*a4*sin(phi)^2*cos(alpha) + 2*a7*sin(alpha) + 2*a4*cos(alpha))*theta_ddot + (a6*sin(phi) + a4*sin(phi)*sin(alpha) + a5*sin(phi)*sin(alpha)*cos(alpha) + a7*sin(phi)*cos(alpha) - a2*sin(alpha)*cos(phi) - a3*cos(phi))*phi_ddot + (a2*sin(phi)*cos(alpha) + a7*sin(alpha)*cos(phi) + a12*cos(phi) + a4*cos(phi)*cos(alpha))*alpha_ddot - I_Wzz*sin(phi)*cos(alpha)*gamma_ddot + (-2*a3*sin(theta)*sin(phi) - 2*a2*sin(theta)*sin(phi)*sin(alpha) - 2*a4*sin(theta)*sin(alpha)*cos(phi) - 2*a5*sin(theta)*sin(alpha)*cos(phi)*cos(alpha) - 2*a6*sin(theta)*cos(phi) - 2*a7*sin(theta)*cos(phi)*cos(alpha) + 4*a9*sin(phi)*cos(theta)*cos(phi) + 4*a2*sin(phi)*cos(theta)*cos(phi)*cos(alpha) + 2*a5*sin(phi)^2*sin(alpha)^2*cos(theta) - 2*a10*sin(phi)^2*cos(theta) - 4*a4*sin(phi)^2*cos(theta)*cos(alpha) - 2*a5*sin(alpha)^2*cos(theta) + a17*cos(theta) + 4*a4*cos(theta)*cos(alpha))*psi_dot*phi_dot + (a15*sin(theta)*sin(phi) + 2*a7*sin(theta)*sin(phi)*sin(alpha) + 2*a5*sin(theta)*sin(phi)*sin(alpha)^2 - 2*a4*sin(phi)*sin(alpha)*cos(theta)*cos(phi) - 2*a5*sin(phi)*sin(alpha)*cos(theta)*cos(phi)*cos(alpha) - 2*a2*sin(phi)^2*sin(alpha)*cos(theta))*psi_dot*alpha_dot + (I_Wzz*sin(theta)*cos(phi)*cos(alpha) + I_Wzz*sin(alpha)*cos(theta))*psi_dot*gamma_dot + (-2*a9*sin(theta)*sin(phi)*cos(theta)*cos(phi) - 2*a2*sin(theta)*sin(phi)*cos(theta)*cos(phi)*cos(alpha) - a5*sin(theta)*sin(phi)^2*sin(alpha)^2*cos(theta) + a10*sin(theta)*sin(phi)^2*cos(theta) + 2*a4*sin(theta)*sin(phi)^2*cos(theta)*cos(alpha) + 2*a7*sin(theta)*sin(alpha)*cos(theta) + 2*a5*sin(theta)*sin(alpha)^2*cos(theta) - a8*sin(theta)*cos(theta) - 2*a4*sin(theta)*cos(theta)*cos(alpha) + 2*a3*sin(theta)^2*sin(phi) + 2*a2*sin(theta)^2*sin(phi)*sin(alpha) + 2*a4*sin(theta)^2*sin(alpha)*cos(phi) + 2*a5*sin(theta)^2*sin(alpha)*cos(phi)*cos(alpha) + 2*a6*sin(theta)^2*cos(phi) + 2*a7*sin(theta)^2*cos(phi)*cos(alpha) - a3*sin(phi) - a2*sin(phi)*sin(alpha) - a4*sin(alpha)*cos(phi) - a5*sin(alpha)*cos(phi)*cos(alpha) - a6*cos(phi) - a7*cos(phi)*cos(alpha))*psi_dot^2 + (2*a9 + 2*a5*sin(phi)*sin(alpha)^2*cos(phi) - 2*a10*sin(phi)*cos(phi) - 4*a4*sin(phi)*cos(phi)*cos(alpha) - 4*a9*sin(phi)^2 - 4*a2*sin(phi)^2*cos(alpha) + 2*a2*cos(alpha))*theta_dot*phi_dot + (-2*a2*sin(phi)*sin(alpha)*cos(phi) + 2*a4*sin(phi)^2*sin(alpha) + 2*a5*sin(phi)^2*sin(alpha)*cos(alpha) - 2*a4*sin(alpha) + 2*a7*cos(alpha))*theta_dot*alpha_dot + (-a15*sin(phi) - 2*a7*sin(phi)*sin(alpha) - 2*a5*sin(phi)*sin(alpha)^2)*phi_dot*alpha_dot - I_Wzz*cos(phi)*cos(alpha)*phi_dot*gamma_dot + (a3*sin(phi) + a2*sin(phi)*sin(alpha) + a4*sin(alpha)*cos(phi) + a5*sin(alpha)*cos(phi)*cos(alpha) + a6*cos(phi) + a7*cos(phi)*cos(alpha))*phi_dot^2 + I_Wzz*sin(phi)*sin(alpha)*alpha_dot*gamma_dot + (-a2*sin(phi)*sin(alpha) - a4*sin(alpha)*cos(phi) + a7*cos(phi)*cos(alpha))*alpha_dot^2 + b_theta*theta_dot - a18*sin(theta)*sin(phi) - a19*sin(theta)*cos(phi) - a20*sin(theta)*cos(phi)*cos(alpha) - a20*sin(alpha)*cos(theta) - a21*cos(theta)
+tau_phi = (-a11*sin(theta) + a5*sin(theta)*sin(alpha)^2 - 2*a4*sin(theta)*cos(alpha) - a2*sin(phi)*sin(alpha)*cos(theta) - a3*sin(phi)*cos(theta) - a4*sin(alpha)*cos(theta)*cos(phi) - a5*sin(alpha)*cos(theta)*cos(phi)*cos(alpha) - a6*cos(theta)*cos(phi) - a7*cos(theta)*cos(phi)*cos(alpha))*psi_ddot + (a6*sin(phi) + a4*sin(phi)*sin(alpha) + a5*sin(phi)*sin(alpha)*cos(alpha) + a7*sin(phi)*cos(alpha) - a2*sin(alpha)*cos(phi) - a3*cos(phi))*theta_ddot + (a11 - a5*sin(alpha)^2 + 2*a4*cos(alpha))*phi_ddot - a2*sin(alpha)*alpha_ddot + I_Wzz*sin(alpha)*gamma_ddot + (2*a3*sin(theta)*sin(phi) + 2*a2*sin(theta)*sin(phi)*sin(alpha) + 2*a4*sin(theta)*sin(alpha)*cos(phi) + 2*a5*sin(theta)*sin(alpha)*cos(phi)*cos(alpha) + 2*a6*sin(theta)*cos(phi) + 2*a7*sin(theta)*cos(phi)*cos(alpha) - 4*a9*sin(phi)*cos(theta)*cos(phi) - 4*a2*sin(phi)*cos(theta)*cos(phi)*cos(alpha) - 2*a5*sin(phi)^2*sin(alpha)^2*cos(theta) + 2*a10*sin(phi)^2*cos(theta) + 4*a4*sin(phi)^2*cos(theta)*cos(alpha) + 2*a5*sin(alpha)^2*cos(theta) - a17*cos(theta) - 4*a4*cos(theta)*cos(alpha))*psi_dot*theta_dot + (2*a4*sin(theta)*sin(alpha) + 2*a5*sin(theta)*sin(alpha)*cos(alpha) - 2*a2*sin(phi)*cos(theta)*cos(alpha) + 2*a5*sin(alpha)^2*cos(theta)*cos(phi) - a14*cos(theta)*cos(phi) - 2*a4*cos(theta)*cos(phi)*cos(alpha))*psi_dot*alpha_dot + I_Wzz*sin(phi)*cos(theta)*cos(alpha)*psi_dot*gamma_dot + (a9 + a4*sin(theta)*sin(phi)*sin(alpha)*cos(theta) + a5*sin(theta)*sin(phi)*sin(alpha)*cos(theta)*cos(alpha) + a6*sin(theta)*sin(phi)*cos(theta) + a7*sin(theta)*sin(phi)*cos(theta)*cos(alpha) - a2*sin(theta)*sin(alpha)*cos(theta)*cos(phi) - a3*sin(theta)*cos(theta)*cos(phi) - a9*sin(theta)^2 - a5*sin(theta)^2*sin(phi)*sin(alpha)^2*cos(phi) + a10*sin(theta)^2*sin(phi)*cos(phi) + 2*a4*sin(theta)^2*sin(phi)*cos(phi)*cos(alpha) + 2*a9*sin(theta)^2*sin(phi)^2 + 2*a2*sin(theta)^2*sin(phi)^2*cos(alpha) - a2*sin(theta)^2*cos(alpha) + a5*sin(phi)*sin(alpha)^2*cos(phi) - a10*sin(phi)*cos(phi) - 2*a4*sin(phi)*cos(phi)*cos(alpha) - 2*a9*sin(phi)^2 - 2*a2*sin(phi)^2*cos(alpha) + a2*cos(alpha))*psi_dot^2 + (a14*sin(phi) - 2*a5*sin(phi)*sin(alpha)^2 + 2*a4*sin(phi)*cos(alpha) - 2*a2*cos(phi)*cos(alpha))*theta_dot*alpha_dot + I_Wzz*cos(phi)*cos(alpha)*theta_dot*gamma_dot + (-a9 - a5*sin(phi)*sin(alpha)^2*cos(phi) + a10*sin(phi)*cos(phi) + 2*a4*sin(phi)*cos(phi)*cos(alpha) + 2*a9*sin(phi)^2 + 2*a2*sin(phi)^2*cos(alpha) - a2*cos(alpha))*theta_dot^2 + (-2*a4*sin(alpha) - 2*a5*sin(alpha)*cos(alpha))*phi_dot*alpha_dot + I_Wzz*cos(alpha)*alpha_dot*gamma_dot - a2*cos(alpha)*alpha_dot^2 + b_phi*phi_dot - a19*sin(phi)*cos(theta) - a20*sin(phi)*cos(theta)*cos(alpha) + a18*cos(theta)*cos(phi)
+tau_alpha = (a2*sin(theta)*sin(alpha) + a7*sin(phi)*sin(alpha)*cos(theta) + a12*sin(phi)*cos(theta) + a4*sin(phi)*cos(theta)*cos(alpha) - a2*cos(theta)*cos(phi)*cos(alpha))*psi_ddot + (a2*sin(phi)*cos(alpha) + a7*sin(alpha)*cos(phi) + a12*cos(phi) + a4*cos(phi)*cos(alpha))*theta_ddot - a2*sin(alpha)*phi_ddot + a12*alpha_ddot + (-a15*sin(theta)*sin(phi) - 2*a7*sin(theta)*sin(phi)*sin(alpha) - 2*a5*sin(theta)*sin(phi)*sin(alpha)^2 + 2*a4*sin(phi)*sin(alpha)*cos(theta)*cos(phi) + 2*a5*sin(phi)*sin(alpha)*cos(theta)*cos(phi)*cos(alpha) + 2*a2*sin(phi)^2*sin(alpha)*cos(theta))*psi_dot*theta_dot + (-2*a4*sin(theta)*sin(alpha) - 2*a5*sin(theta)*sin(alpha)*cos(alpha) + 2*a2*sin(phi)*cos(theta)*cos(alpha) - 2*a5*sin(alpha)^2*cos(theta)*cos(phi) + a14*cos(theta)*cos(phi) + 2*a4*cos(theta)*cos(phi)*cos(alpha))*psi_dot*phi_dot + (I_Wzz*sin(theta)*cos(alpha) + I_Wzz*sin(alpha)*cos(theta)*cos(phi))*psi_dot*gamma_dot + (-a2*sin(theta)*sin(phi)*cos(theta)*cos(alpha) + a7*sin(theta)*sin(alpha)*cos(theta)*cos(phi) + 2*a5*sin(theta)*sin(alpha)^2*cos(theta)*cos(phi) - a5*sin(theta)*cos(theta)*cos(phi) - a4*sin(theta)*cos(theta)*cos(phi)*cos(alpha) + a2*sin(theta)^2*sin(phi)*sin(alpha)*cos(phi) - a4*sin(theta)^2*sin(phi)^2*sin(alpha) - a5*sin(theta)^2*sin(phi)^2*sin(alpha)*cos(alpha) + a4*sin(theta)^2*sin(alpha) + 2*a5*sin(theta)^2*sin(alpha)*cos(alpha) + a7*sin(theta)^2*cos(alpha) - a2*sin(phi)*sin(alpha)*cos(phi) + a4*sin(phi)^2*sin(alpha) + a5*sin(phi)^2*sin(alpha)*cos(alpha) - a5*sin(alpha)*cos(alpha) - a7*cos(alpha))*psi_dot^2 + (-a14*sin(phi) + 2*a5*sin(phi)*sin(alpha)^2 - 2*a4*sin(phi)*cos(alpha) + 2*a2*cos(phi)*cos(alpha))*theta_dot*phi_dot - I_Wzz*sin(phi)*sin(alpha)*theta_dot*gamma_dot + (a2*sin(phi)*sin(alpha)*cos(phi) - a4*sin(phi)^2*sin(alpha) - a5*sin(phi)^2*sin(alpha)*cos(alpha) + a4*sin(alpha) - a7*cos(alpha))*theta_dot^2 - I_Wzz*cos(alpha)*phi_dot*gamma_dot + (a4*sin(alpha) + a5*sin(alpha)*cos(alpha))*phi_dot^2 + b_alpha*alpha_dot - a20*sin(theta)*cos(alpha) - a20*sin(alpha)*cos(theta)*cos(phi)
+tau_gamma = (-I_Wzz*sin(theta)*sin(alpha) + I_Wzz*cos(theta)*cos(phi)*cos(alpha))*psi_ddot - I_Wzz*sin(phi)*cos(alpha)*theta_ddot + I_Wzz*sin(alpha)*phi_ddot + I_Wzz*gamma_ddot + (-I_Wzz*sin(theta)*cos(phi)*cos(alpha) - I_Wzz*sin(alpha)*cos(theta))*psi_dot*theta_dot - I_Wzz*sin(phi)*cos(theta)*cos(alpha)*psi_dot*phi_dot + (-I_Wzz*sin(theta)*cos(alpha) - I_Wzz*sin(alpha)*cos(theta)*cos(phi))*psi_dot*alpha_dot - I_Wzz*cos(phi)*cos(alpha)*theta_dot*phi_dot + I_Wzz*sin(phi)*sin(alpha)*theta_dot*alpha_dot + I_Wzz*cos(alpha)*phi_dot*alpha_dot
 
-    where
-      a1 = I_Hzz + I_Gzz + I_Wzz + m_H*(x_H^2 + y_H^2) + (x_G^2 + y_G^2)*(m_G + m_W)
-      a2 = -y_G*(c_G*m_G - c_W*m_W)
-      a3 = m_H*x_H*y_H + x_G*y_G*(m_G + m_W)
-      a4 = -z_G*(c_G*m_G - c_W*m_W)
-      a5 = c_G^2*m_G + I_Gxx + c_W^2*m_W + I_Wxx - I_Gzz - I_Wzz
-      a6 = m_H*x_H*z_H + x_G*z_G*(m_G + m_W)
-      a7 = -x_G*(c_G*m_G - c_W*m_W)
-      a8 = I_Hxx + I_Gxx + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(x_G^2 - z_G^2 - c_G^2) - m_W*(x_G^2 - z_G^2 - c_W^2) - m_H*(x_H^2 - z_H^2)
-      a9 = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
-      a10 = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(y_G^2 - z_G^2 - c_G^2) - m_W*(y_G^2 - z_G^2 - c_W^2) - m_H*(y_H^2 - z_H^2)
-      a11 = I_Hxx + I_Gxx + I_Wxx + m_G*(y_G^2 + z_G^2 + c_G^2) + m_W*(y_G^2 + z_G^2 + c_W^2) + m_H*(y_H^2 + z_H^2)
-      a12 = c_G^2*m_G + I_Gyy + c_W^2*m_W + I_Wxx
-      a13 = 2*m_H*y_H^2 + I_Hxx + I_Hzz + I_Gxx + I_Gzz + I_Wzz - I_Hyy - I_Gyy + 2*y_G^2*(m_G + m_W)
-      a14 = 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Gzz - I_Wzz
-      a15 = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-      a16 = I_Hyy + I_Gyy + I_Wxx + m_G*(x_G^2 + z_G^2 + c_G^2) + m_W*(x_G^2 + z_G^2 + c_W^2) + m_H*(x_H^2 + z_H^2)
-      a17 = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Hzz - I_Gzz - I_Wzz + 2*z_G^2*(m_G + m_W)
-      a18 = g*(m_H*y_H + y_G*(m_G + m_W))
-      a19 = g*(m_H*z_H + z_G*(m_G + m_W))
-      a20 = -g*(c_G*m_G - c_W*m_W)
-      a21 = g*(m_H*x_H + x_G*(m_G + m_W))
-    ```*/
+where
+  a1 = I_Hzz + I_Gzz + I_Wzz + m_H*(x_H^2 + y_H^2) + (x_G^2 + y_G^2)*(m_G + m_W)
+  a2 = -y_G*(c_G*m_G - c_W*m_W)
+  a3 = m_H*x_H*y_H + x_G*y_G*(m_G + m_W)
+  a4 = -z_G*(c_G*m_G - c_W*m_W)
+  a5 = c_G^2*m_G + I_Gxx + c_W^2*m_W + I_Wxx - I_Gzz - I_Wzz
+  a6 = m_H*x_H*z_H + x_G*z_G*(m_G + m_W)
+  a7 = -x_G*(c_G*m_G - c_W*m_W)
+  a8 = I_Hxx + I_Gxx + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(x_G^2 - z_G^2 - c_G^2) - m_W*(x_G^2 - z_G^2 - c_W^2) - m_H*(x_H^2 - z_H^2)
+  a9 = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
+  a10 = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(y_G^2 - z_G^2 - c_G^2) - m_W*(y_G^2 - z_G^2 - c_W^2) - m_H*(y_H^2 - z_H^2)
+  a11 = I_Hxx + I_Gxx + I_Wxx + m_G*(y_G^2 + z_G^2 + c_G^2) + m_W*(y_G^2 + z_G^2 + c_W^2) + m_H*(y_H^2 + z_H^2)
+  a12 = c_G^2*m_G + I_Gyy + c_W^2*m_W + I_Wxx
+  a13 = 2*m_H*y_H^2 + I_Hxx + I_Hzz + I_Gxx + I_Gzz + I_Wzz - I_Hyy - I_Gyy + 2*y_G^2*(m_G + m_W)
+  a14 = 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Gzz - I_Wzz
+  a15 = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+  a16 = I_Hyy + I_Gyy + I_Wxx + m_G*(x_G^2 + z_G^2 + c_G^2) + m_W*(x_G^2 + z_G^2 + c_W^2) + m_H*(x_H^2 + z_H^2)
+  a17 = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Hzz - I_Gzz - I_Wzz + 2*z_G^2*(m_G + m_W)
+  a18 = g*(m_H*y_H + y_G*(m_G + m_W))
+  a19 = g*(m_H*z_H + z_G*(m_G + m_W))
+  a20 = -g*(c_G*m_G - c_W*m_W)
+  a21 = g*(m_H*x_H + x_G*(m_G + m_W))
+```*/
     #[allow(unused_variables, non_snake_case, clippy::all)]
     #[inline]
-    pub fn inverse_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> [f64; DOF] {
+    pub fn inverse_dynamics(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [f64; DOF] {
         let k = &self.k;
         let (s_theta, c_theta) = sin_cos(q[1]);
         let (s_phi, c_phi) = sin_cos(q[2]);
@@ -592,7 +470,8 @@ impl Model {
         let t12 = qd_alpha * k[14];
         let t13 = qd_phi * k[14];
         let t14 = k[16] * qdd_phi;
-        let t15 = k[6] * qdd_alpha + t14 + qd_alpha * qd_alpha * k[15] + qd_phi * qd_phi * k[11];
+        let t15 = k[6] * qdd_alpha + t14 + qd_alpha * qd_alpha * k[15]
+            + qd_phi * qd_phi * k[11];
         let t16 = c_phi * k[18] + s_phi * k[17];
         let t17 = qd_phi * (t16);
         let t18 = c_phi * k[23] + s_phi * k[22];
@@ -660,58 +539,54 @@ impl Model {
         [
             qdd_psi * (k[51] + s_alpha * (t5 + k[38]))
                 + qd_psi
-                    * (k[50]
-                        + qd_phi * k[31]
-                        + c_phi * qd_theta * (t60)
+                    * (k[50] + qd_phi * k[31] + c_phi * qd_theta * (t60)
                         + c_alpha
-                            * (t58 + t59 + c_phi * qd_theta * k[38] + s_alpha * (t50 + c_phi * qd_theta * k[12])))
+                            * (t58 + t59 + c_phi * qd_theta * k[38]
+                                + s_alpha * (t50 + c_phi * qd_theta * k[12])))
                 + c_theta
-                    * (qdd_theta * (t57)
-                        + qd_theta * (qd_phi * k[48] + s_alpha * (t47))
+                    * (qdd_theta * (t57) + qd_theta * (qd_phi * k[48] + s_alpha * (t47))
                         + c_phi
-                            * (qdd_phi * k[19]
-                                + qd_theta * qd_theta * k[41]
+                            * (qdd_phi * k[19] + qd_theta * qd_theta * k[41]
                                 + qd_phi * (t56 + qd_phi * k[25])
                                 + c_alpha * (t55 + k[3] * qdd_phi)
                                 + s_alpha
-                                    * (k[16] * t53
-                                        + qd_theta * t48
-                                        + qdd_phi * (t36)
+                                    * (k[16] * t53 + qd_theta * t48 + qdd_phi * (t36)
                                         + qd_alpha * (t49 + qd_phi * (t52)))))
                 + s_theta
                     * (qdd_phi * k[45]
                         + qd_theta * (qd_theta * k[44] + c_theta * qd_psi * k[43])
                         + s_theta * (qdd_psi * k[42] + qd_psi * t51)
                         + c_phi
-                            * (qdd_theta * k[41]
-                                + s_theta * qd_psi * qd_theta * k[40]
-                                + c_theta * (qdd_psi * k[39] + qd_psi * (t50 + qd_phi * k[21])))
+                            * (qdd_theta * k[41] + s_theta * qd_psi * qd_theta * k[40]
+                                + c_theta
+                                    * (qdd_psi * k[39] + qd_psi * (t50 + qd_phi * k[21])))
                         + c_alpha
-                            * (k[14] * qdd_phi
-                                + qd_alpha * (t49)
+                            * (k[14] * qdd_phi + qd_alpha * (t49)
                                 + qd_theta * (t48 + c_theta * qd_psi * k[34])
-                                + s_theta * (k[10] * qdd_psi + qd_psi * (t42 + qd_alpha * k[5]))
+                                + s_theta
+                                    * (k[10] * qdd_psi + qd_psi * (t42 + qd_alpha * k[5]))
                                 + c_phi
                                     * (c_theta * (qdd_psi * k[38] + qd_psi * qd_alpha * k[10])
                                         + qd_theta * (t47 + s_theta * qd_psi * k[36])))
                         + s_alpha
-                            * (t46
-                                + c_phi * t45
-                                + s_alpha * k[7] * qdd_phi
+                            * (t46 + c_phi * t45 + s_alpha * k[7] * qdd_phi
                                 + qd_phi * t44
                                 + qdd_psi * (c_theta * c_phi * (t22) + s_theta * (t4))
                                 + qd_psi
-                                    * (s_theta * (qd_alpha * (k[14] + t43) + c_phi * qd_theta * (k[2] + t43))
+                                    * (s_theta
+                                        * (qd_alpha * (k[14] + t43)
+                                            + c_phi * qd_theta * (k[2] + t43))
                                         + c_theta
-                                            * (qd_theta * (t41 + k[36]) + c_phi * (t42 + qd_alpha * (k[5] + t41))))))
+                                            * (qd_theta * (t41 + k[36])
+                                                + c_phi * (t42 + qd_alpha * (k[5] + t41))))))
                 + s_phi
                     * (qdd_psi * (c_phi * (t31) + s_phi * (t40))
                         + qd_psi
                             * (qd_theta * k[21]
-                                + qd_phi * (c_phi * (k[33] + t38) + s_phi * (k[18] + k[0] * c_alpha))
+                                + qd_phi
+                                    * (c_phi * (k[33] + t38) + s_phi * (k[18] + k[0] * c_alpha))
                                 + s_alpha
-                                    * (qd_theta * k[9]
-                                        + s_alpha * k[1] * t25
+                                    * (qd_theta * k[9] + s_alpha * k[1] * t25
                                         + qd_alpha * (c_phi * k[9] + s_phi * (t37))))
                         + s_theta
                             * (qdd_theta * (k[19] + k[3] * c_alpha + s_alpha * (t36))
@@ -722,70 +597,64 @@ impl Model {
                                             * (qd_theta * k[29]
                                                 + qd_phi * (c_phi * (k[17] + t27) + s_phi * (t26))
                                                 + s_alpha
-                                                    * (qd_theta * k[27] + s_alpha * k[12] * t25 + qd_alpha * (t24)))))
-                        + (t20
-                            + qdd_theta * (t18)
+                                                    * (qd_theta * k[27] + s_alpha * k[12] * t25
+                                                        + qd_alpha * (t24)))))
+                        + (t20 + qdd_theta * (t18)
                             + s_theta * (qdd_psi * k[21] + qd_psi * qd_phi * k[20])
-                            + qd_theta * (qd_theta * k[19] + t17 + s_theta * qd_psi * (t16))
+                            + qd_theta
+                                * (qd_theta * k[19] + t17 + s_theta * qd_psi * (t16))
                             + s_alpha
-                                * (t15
-                                    + s_alpha * k[4] * c_phi * qdd_theta
+                                * (t15 + s_alpha * k[4] * c_phi * qdd_theta
                                     + s_theta * (k[9] * qdd_psi + qd_psi * t13)
                                     + qd_theta
-                                        * (qd_theta * k[15]
-                                            + c_phi * t12
-                                            + s_phi * (t11 + s_alpha * (t10 + s_theta * qd_psi * k[12]))))
-                            + (t9
-                                + (t8) * qdd_theta
+                                        * (qd_theta * k[15] + c_phi * t12
+                                            + s_phi
+                                                * (t11 + s_alpha * (t10 + s_theta * qd_psi * k[12]))))
+                            + (t9 + (t8) * qdd_theta
                                 + qd_alpha * (t7 + s_theta * qd_psi * k[9])
-                                + qd_phi * (t6 + qd_phi * (k[6] + t5) + s_theta * qd_psi * (t4))
+                                + qd_phi
+                                    * (t6 + qd_phi * (k[6] + t5) + s_theta * qd_psi * (t4))
                                 + qd_theta
-                                    * ((t2) * qd_theta
-                                        + (t0 + s_theta * qd_psi * k[2]) * s_phi
-                                        + (k[0] * qd_phi + qd_alpha * k[1] * s_alpha + qd_psi * k[0] * s_theta)
-                                            * c_phi))
-                                * c_alpha)
-                            * c_theta),
+                                    * ((t2) * qd_theta + (t0 + s_theta * qd_psi * k[2]) * s_phi
+                                        + (k[0] * qd_phi + qd_alpha * k[1] * s_alpha
+                                            + qd_psi * k[0] * s_theta) * c_phi)) * c_alpha) * c_theta),
             qdd_theta * (k[61] + t39 + s_alpha * k[38])
                 + qd_theta * (k[60] + t51 + s_alpha * t12 + c_alpha * (t42 + t58))
                 + c_theta
-                    * (k[57]
-                        + s_alpha * k[56]
-                        + qdd_psi * (t57)
+                    * (k[57] + s_alpha * k[56] + qdd_psi * (t57)
                         + qd_psi
-                            * (k[46] * s_alpha * qd_gamma
-                                + qd_phi * (k[59] + t71)
+                            * (k[46] * s_alpha * qd_gamma + qd_phi * (k[59] + t71)
                                 + s_theta * qd_psi * (k[58] + t28 + s_alpha * (t52))))
                 + c_phi
-                    * (t20
-                        + qd_psi * qd_psi * k[19]
-                        + c_alpha * (t9 + qd_alpha * t7 + qd_psi * t69 + qd_phi * (t6 + qd_phi * k[6]))
-                        + s_alpha * (t15 + qd_psi * qd_psi * k[15] + c_alpha * (k[7] * t53 + qd_psi * t68))
+                    * (t20 + qd_psi * qd_psi * k[19]
+                        + c_alpha
+                            * (t9 + qd_alpha * t7 + qd_psi * t69
+                                + qd_phi * (t6 + qd_phi * k[6]))
+                        + s_alpha
+                            * (t15 + qd_psi * qd_psi * k[15]
+                                + c_alpha * (k[7] * t53 + qd_psi * t68))
                         + s_theta
-                            * (k[55]
-                                + t67
-                                + qdd_psi * (k[41] + s_alpha * k[37])
+                            * (k[55] + t67 + qdd_psi * (k[41] + s_alpha * k[37])
                                 + qd_psi
                                     * (qd_phi * (k[20] + s_alpha * k[14])
                                         + s_theta * qd_psi * (t60)
                                         + c_alpha * (t61 + t63 + s_theta * qd_psi * (t52)))))
                 + s_phi
-                    * (qdd_phi * k[24]
-                        + s_theta * k[54]
+                    * (qdd_phi * k[24] + s_theta * k[54]
                         + qdd_theta * (c_phi * k[22] + s_phi * k[30])
                         + qdd_psi * (s_theta * k[19] + (t18) * c_theta)
-                        + qd_phi * (qd_alpha * k[53] + qd_phi * k[41] + qd_theta * (c_phi * k[17] + s_phi * k[28]))
+                        + qd_phi
+                            * (qd_alpha * k[53] + qd_phi * k[41]
+                                + qd_theta * (c_phi * k[17] + s_phi * k[28]))
                         + qd_psi
-                            * (qd_psi * k[25]
-                                + t17 * c_theta
+                            * (qd_psi * k[25] + t17 * c_theta
                                 + s_theta
-                                    * (t56
-                                        + qd_phi * k[52]
-                                        + qd_psi * (s_theta * k[21] + c_theta * (c_phi * k[31] + s_phi * k[23]))))
+                                    * (t56 + qd_phi * k[52]
+                                        + qd_psi
+                                            * (s_theta * k[21]
+                                                + c_theta * (c_phi * k[31] + s_phi * k[23]))))
                         + c_alpha
-                            * (t46
-                                + k[6] * qdd_phi
-                                + s_theta * k[3] * qdd_psi
+                            * (t46 + k[6] * qdd_phi + s_theta * k[3] * qdd_psi
                                 + c_phi * (k[9] * qdd_theta + t0 * qd_theta)
                                 + s_phi * (qdd_theta * k[14] + qd_theta * qd_phi * k[27])
                                 + c_theta
@@ -794,92 +663,94 @@ impl Model {
                                             * (qd_phi * (k[0] * c_phi + k[2] * s_phi)
                                                 + s_theta * qd_psi * (t23 + s_phi * k[10]))))
                         + s_alpha
-                            * (k[37] * t53
-                                + qd_psi * t66
-                                + qdd_phi * (t65)
+                            * (k[37] * t53 + qd_psi * t66 + qdd_phi * (t65)
                                 + s_alpha
-                                    * (c_phi * (k[12] * qd_phi * qd_theta + c_theta * k[4] * qdd_psi)
+                                    * (c_phi
+                                        * (k[12] * qd_phi * qd_theta + c_theta * k[4] * qdd_psi)
                                         + s_phi * (k[7] * qdd_theta + c_theta * k[12] * t64))
                                 + s_theta
                                     * (qdd_psi * (t36)
                                         + qd_psi
-                                            * (t59 + qd_psi * (k[4] * c_theta * s_alpha * s_phi + s_theta * k[9])))
+                                            * (t59
+                                                + qd_psi
+                                                    * (k[4] * c_theta * s_alpha * s_phi + s_theta * k[9])))
                                 + qd_alpha
-                                    * (t62
-                                        + t63
-                                        + qd_theta * (t24)
-                                        + qd_psi * (s_theta * (t52) + c_theta * (s_phi * k[13] + c_phi * (t37)))))),
-            qdd_phi * k[66]
-                + qd_phi * k[65]
-                + qd_theta * qd_theta * k[49]
+                                    * (t62 + t63 + qd_theta * (t24)
+                                        + qd_psi
+                                            * (s_theta * (t52)
+                                                + c_theta * (s_phi * k[13] + c_phi * (t37)))))),
+            qdd_phi * k[66] + qd_phi * k[65] + qd_theta * qd_theta * k[49]
                 + s_theta * qdd_psi * k[45]
                 + c_phi * (qdd_theta * k[25] + c_theta * (k[64] + qdd_psi * k[19]))
                 + s_alpha
-                    * (t55
-                        + qd_phi * t12
+                    * (t55 + qd_phi * t12
                         + c_phi * (qdd_theta * k[16] + c_theta * k[15] * qdd_psi)
                         + s_alpha * (k[4] * qdd_phi + s_theta * k[7] * qdd_psi))
                 + c_alpha
-                    * (k[10] * qdd_phi
-                        + qd_theta * qd_theta * k[16]
-                        + s_theta * k[14] * qdd_psi
-                        + qd_alpha * (t62 + t76)
+                    * (k[10] * qdd_phi + qd_theta * qd_theta * k[16]
+                        + s_theta * k[14] * qdd_psi + qd_alpha * (t62 + t76)
                         + c_phi * (qd_theta * (t74) + c_theta * (t2) * qdd_psi))
                 + s_phi
-                    * (qdd_theta * (t73)
-                        + c_theta * (k[55] + t67 + qdd_psi * (t75))
+                    * (qdd_theta * (t73) + c_theta * (k[55] + t67 + qdd_psi * (t75))
                         + qd_theta * (qd_alpha * (k[63] + t39 + t70) + qd_theta * (t72)))
                 + qd_psi
                     * (qd_psi * (k[44] + c_alpha * k[37])
                         + c_theta * (qd_theta * (k[62] + t27 + t34) + c_phi * t35)
                         + s_theta
-                            * (s_alpha * t44
-                                + s_theta * qd_psi * (t57)
+                            * (s_alpha * t44 + s_theta * qd_psi * (t57)
                                 + c_phi
                                     * (c_theta * qd_psi * (t75)
                                         + qd_theta * (k[39] + c_alpha * k[38] + s_alpha * (t22))))
                         + s_phi
                             * (s_theta * qd_theta * (k[21] + s_alpha * k[9])
-                                + c_theta * (c_alpha * (t74) + qd_theta * (c_phi * (t26) + s_phi * (k[33] + t71)))
-                                + qd_psi * (t32 + s_theta * (c_theta * (t73) + s_theta * (t72))))),
+                                + c_theta
+                                    * (c_alpha * (t74)
+                                        + qd_theta * (c_phi * (t26) + s_phi * (k[33] + t71)))
+                                + qd_psi
+                                    * (t32 + s_theta * (c_theta * (t73) + s_theta * (t72))))),
             t19 + qd_alpha * k[67]
-                + c_phi * (qdd_theta * k[26] + c_theta * qd_psi * (qd_phi * k[63] + s_theta * t68))
-                + s_phi * (k[26] * t78 + qd_theta * (qd_phi * k[32] + s_theta * qd_psi * k[53]))
+                + c_phi
+                    * (qdd_theta * k[26]
+                        + c_theta * qd_psi * (qd_phi * k[63] + s_theta * t68))
+                + s_phi
+                    * (k[26] * t78
+                        + qd_theta * (qd_phi * k[32] + s_theta * qd_psi * k[53]))
                 + c_alpha
-                    * (k[8] * qd_phi * qd_gamma
-                        + qd_theta * k[3] * qd_theta
+                    * (k[8] * qd_phi * qd_gamma + qd_theta * k[3] * qd_theta
                         + s_theta * k[56]
-                        + c_phi * (k[11] * qdd_theta + qd_theta * t42 + c_theta * qdd_psi * k[16])
+                        + c_phi
+                            * (k[11] * qdd_theta + qd_theta * t42
+                                + c_theta * qdd_psi * k[16])
                         + s_phi * (t45 + qd_theta * t13 + c_theta * k[11] * qdd_psi)
                         + qd_psi
-                            * (t69
-                                + c_theta * qd_phi * (t8)
+                            * (t69 + c_theta * qd_phi * (t8)
                                 + s_theta
-                                    * (t61 + qd_psi * (s_theta * k[6] + c_theta * (c_phi * k[15] + s_phi * k[16])))))
+                                    * (t61
+                                        + qd_psi
+                                            * (s_theta * k[6]
+                                                + c_theta * (c_phi * k[15] + s_phi * k[16])))))
                 + s_alpha
-                    * (t14
-                        + qd_theta * qd_theta * k[11]
-                        + s_theta * qdd_psi * k[37]
+                    * (t14 + qd_theta * qd_theta * k[11] + s_theta * qdd_psi * k[37]
                         + qd_phi * qd_phi * (t65)
                         + c_phi * (k[6] * qdd_theta + c_theta * k[56])
-                        + s_phi * (k[6] * t78 + qd_theta * (t6 + s_alpha * t10 + qd_theta * (t77)))
+                        + s_phi
+                            * (k[6] * t78
+                                + qd_theta * (t6 + s_alpha * t10 + qd_theta * (t77)))
                         + qd_psi
-                            * (k[4] * qd_psi * c_alpha
-                                + c_theta * c_phi * (t61 + t76)
+                            * (k[4] * qd_psi * c_alpha + c_theta * c_phi * (t61 + t76)
                                 + s_phi
                                     * (c_phi * (t66 + c_theta * qd_theta * (t22))
                                         + s_phi * (k[9] * qd_theta * c_theta + qd_psi * (t65)))
                                 + s_theta
-                                    * (qd_phi * (t37)
-                                        + s_phi * qd_theta * (t4)
+                                    * (qd_phi * (t37) + s_phi * qd_theta * (t4)
                                         + qd_psi
                                             * (c_theta * c_phi * (k[6] + t33)
                                                 + s_theta * (k[11] + t21 + s_phi * (t77)))))),
-            t54 + s_alpha
-                * (qdd_phi * k[46]
-                    + s_phi * k[46] * qd_alpha * qd_theta
-                    + s_theta * k[8] * qdd_psi
-                    + c_theta * qd_psi * (qd_theta * k[8] + c_phi * qd_alpha * k[8]))
+            t54
+                + s_alpha
+                    * (qdd_phi * k[46] + s_phi * k[46] * qd_alpha * qd_theta
+                        + s_theta * k[8] * qdd_psi
+                        + c_theta * qd_psi * (qd_theta * k[8] + c_phi * qd_alpha * k[8]))
                 + c_alpha
                     * (qd_alpha * (t79 + qd_phi * k[46])
                         + s_phi * (k[8] * qdd_theta + c_theta * k[8] * t64)
@@ -907,13 +778,14 @@ impl Model {
         let t9 = s_phi * (c_phi * (t2) + s_phi * (k[30] + t1));
         let t10 = k[26] + k[11] * c_alpha + s_alpha * k[6];
         let t11 = s_phi * c_alpha;
-        m[0][0] = k[51]
-            + s_alpha * (t0 + k[38])
+        m[0][0] = k[51] + s_alpha * (t0 + k[38])
             + s_phi * (c_phi * (k[31] + k[13] * c_alpha) + s_phi * (t6))
             + s_theta
                 * (c_theta
                     * (s_phi * (k[21] + s_alpha * k[9])
-                        + c_phi * (k[39] + c_alpha * k[38] + s_alpha * (k[10] + k[12] * c_alpha)))
+                        + c_phi
+                            * (k[39] + c_alpha * k[38]
+                                + s_alpha * (k[10] + k[12] * c_alpha)))
                     + s_theta * (k[42] + t4 + s_alpha * (k[5] + k[1] * s_alpha) + t9));
         let v = c_theta * (k[49] + k[16] * c_alpha)
             + s_theta * c_phi * (k[41] + s_alpha * k[37])
@@ -923,14 +795,16 @@ impl Model {
         let v = s_theta * (t1 + k[45]) + c_theta * (s_phi * (t8) + c_phi * (t3));
         m[0][2] = v;
         m[2][0] = v;
-        let v = k[37] * s_alpha * s_theta + c_theta * (k[16] * c_phi * c_alpha + s_phi * (t10));
+        let v = k[37] * s_alpha * s_theta
+            + c_theta * (k[16] * c_phi * c_alpha + s_phi * (t10));
         m[0][3] = v;
         m[3][0] = v;
         let v = k[46] * c_alpha * c_phi * c_theta + s_theta * s_alpha * k[8];
         m[0][4] = v;
         m[4][0] = v;
         m[1][1] = k[61] + t4 + s_alpha * k[38] + t9;
-        let v = c_phi * (t8) + s_phi * (k[24] + k[6] * c_alpha + s_alpha * (k[11] + k[7] * c_alpha));
+        let v = c_phi * (t8)
+            + s_phi * (k[24] + k[6] * c_alpha + s_alpha * (k[11] + k[7] * c_alpha));
         m[1][2] = v;
         m[2][1] = v;
         let v = k[37] * t11 + c_phi * (t10);
@@ -1029,82 +903,79 @@ impl Model {
             s_theta
                 * (qd_alpha * (k[10] * qd_phi * s_alpha + c_alpha * (t30 + t49))
                     + qd_theta
-                        * (qd_theta * k[44] + c_alpha * (t29 + c_phi * (t28)) + s_phi * (t17 + qd_theta * (t14))))
+                        * (qd_theta * k[44] + c_alpha * (t29 + c_phi * (t28))
+                            + s_phi * (t17 + qd_theta * (t14))))
                 + c_theta
                     * (qd_theta * (qd_phi * k[48] + s_alpha * (t28))
                         + c_phi
                             * (qd_phi * (qd_alpha * k[47] + qd_phi * k[25])
                                 + k[41] * qd_theta * qd_theta
                                 + s_alpha
-                                    * (k[16] * qd_phi * qd_phi + qd_theta * t29 + qd_alpha * (t30 + qd_phi * (t31))))
+                                    * (k[16] * qd_phi * qd_phi + qd_theta * t29
+                                        + qd_alpha * (t30 + qd_phi * (t31))))
                         + s_phi
                             * (qd_alpha * qd_alpha * (t40 + s_alpha * k[15])
                                 + qd_phi * (t55)
                                 + qd_theta
-                                    * (qd_theta * (k[19] + t19)
-                                        + qd_phi * (t54 + s_phi * (t9))
-                                        + s_alpha * (k[12] * qd_phi * s_alpha * s_phi + qd_theta * (t18) + t53))))
+                                    * (qd_theta * (k[19] + t19) + qd_phi * (t54 + s_phi * (t9))
+                                        + s_alpha
+                                            * (k[12] * qd_phi * s_alpha * s_phi + qd_theta * (t18)
+                                                + t53))))
                 + qd_psi
-                    * (k[50]
-                        + qd_phi * k[31]
+                    * (k[50] + qd_phi * k[31]
                         + c_phi * qd_theta * (k[39] + s_alpha * k[10])
                         + c_alpha
-                            * (qd_alpha * k[38]
-                                + qd_phi * k[13]
-                                + c_phi * t32
+                            * (qd_alpha * k[38] + qd_phi * k[13] + c_phi * t32
                                 + s_alpha * (qd_alpha * k[12] + c_phi * qd_theta * k[12]))
                         + s_phi
                             * (qd_theta * k[21]
                                 + qd_phi * (c_phi * (k[33] + t22) + s_phi * (t21))
                                 + s_alpha
-                                    * (qd_theta * k[9]
-                                        + s_alpha * k[1] * t6
+                                    * (qd_theta * k[9] + s_alpha * k[1] * t6
                                         + qd_alpha * (c_phi * k[9] + s_phi * (t20))))
                         + s_theta
                             * (s_theta
-                                * (qd_phi * k[22]
-                                    + c_phi * qd_theta * k[40]
+                                * (qd_phi * k[22] + c_phi * qd_theta * k[40]
                                     + s_alpha * (qd_alpha * k[14] + c_phi * k[2] * qd_theta)
                                     + c_alpha
-                                        * (t26
-                                            + qd_alpha * k[5]
-                                            + c_phi * qd_theta * k[36]
+                                        * (t26 + qd_alpha * k[5] + c_phi * qd_theta * k[36]
                                             + s_alpha * (qd_alpha * k[35] + c_phi * qd_theta * k[35])))
                                 + c_theta
                                     * (qd_theta * (k[43] + t22 + s_alpha * (t25 + k[36]))
                                         + c_phi
-                                            * (qd_phi * (t43) + qd_alpha * (k[12] + t23 + s_alpha * (k[5] + t25))))
+                                            * (qd_phi * (t43)
+                                                + qd_alpha * (k[12] + t23 + s_alpha * (k[5] + t25))))
                                 + s_phi
                                     * (c_theta
                                         * (qd_phi * (k[20] + s_alpha * k[14])
                                             + qd_theta
-                                                * (c_phi * k[18] + s_phi * (k[17] + k[12] * s_alpha * s_alpha))
+                                                * (c_phi * k[18]
+                                                    + s_phi * (k[17] + k[12] * s_alpha * s_alpha))
                                             + c_alpha
-                                                * (t27 + qd_phi * (t1) + qd_theta * (k[0] * c_phi + k[2] * s_phi)))
+                                                * (t27 + qd_phi * (t1)
+                                                    + qd_theta * (k[0] * c_phi + k[2] * s_phi)))
                                         + s_theta
-                                            * (qd_theta * k[29]
-                                                + qd_phi * (c_phi * (t9) + t10)
+                                            * (qd_theta * k[29] + qd_phi * (c_phi * (t9) + t10)
                                                 + s_alpha
-                                                    * (qd_theta * k[27] + s_alpha * k[12] * t6 + qd_alpha * (t5)))))),
-            qd_theta * k[60]
-                + c_theta * (k[57] + s_alpha * k[56])
+                                                    * (qd_theta * k[27] + s_alpha * k[12] * t6
+                                                        + qd_alpha * (t5)))))),
+            qd_theta * k[60] + c_theta * (k[57] + s_alpha * k[56])
                 + s_theta * (s_phi * k[54] + c_phi * (k[55] + c_alpha * k[56]))
                 + qd_alpha
                     * (c_alpha * (t32 + c_phi * qd_alpha * k[6])
-                        + s_alpha * (qd_theta * k[14] + c_phi * qd_alpha * k[15] + s_phi * (t34 + qd_theta * (t5))))
+                        + s_alpha
+                            * (qd_theta * k[14] + c_phi * qd_alpha * k[15]
+                                + s_phi * (t34 + qd_theta * (t5))))
                 + qd_phi
-                    * (qd_theta * (t12)
-                        + c_phi * (t55)
+                    * (qd_theta * (t12) + c_phi * (t55)
                         + s_phi
-                            * (qd_alpha * k[53]
-                                + qd_phi * k[41]
+                            * (qd_alpha * k[53] + qd_phi * k[41]
                                 + s_alpha * (qd_phi * k[37] + qd_alpha * (t1))
                                 + qd_theta * (t10 + c_phi * (t56))))
                 + qd_psi
                     * (qd_psi * (s_phi * (t45) + c_phi * (k[19] + t19 + s_alpha * (t18)))
                         + c_theta
-                            * (k[46] * s_alpha * qd_gamma
-                                + qd_phi * (k[59] + t38)
+                            * (k[46] * s_alpha * qd_gamma + qd_phi * (k[59] + t38)
                                 + s_phi * (s_alpha * t53 + qd_phi * (t54 + s_phi * (t56))))
                         + s_theta
                             * (k[46] * qd_gamma * c_phi * c_alpha
@@ -1114,7 +985,9 @@ impl Model {
                                         + c_phi * (k[20] + k[5] * c_alpha + s_alpha * (t20)))
                                 + qd_psi
                                     * (s_theta * (s_phi * (t43) + c_phi * (t44))
-                                        + c_theta * (k[58] + t11 + t36 + s_phi * (c_phi * (t13) + s_phi * (t24)))))),
+                                        + c_theta
+                                            * (k[58] + t11 + t36
+                                                + s_phi * (c_phi * (t13) + s_phi * (t24)))))),
             qd_psi
                 * (qd_psi * (k[44] + c_alpha * k[37])
                     + c_theta * (qd_theta * (k[62] + t46) + c_phi * t17)
@@ -1124,22 +997,25 @@ impl Model {
                             + c_phi * (c_theta * qd_psi * (t45) + qd_theta * (t44)))
                     + s_phi
                         * (s_theta * qd_theta * (t43)
-                            + c_theta * (c_alpha * (t42) + qd_theta * (c_phi * (t7) + s_phi * (k[33] + t38)))
-                            + qd_psi * (t14 + s_theta * (c_theta * (t41) + s_theta * (t39)))))
+                            + c_theta
+                                * (c_alpha * (t42)
+                                    + qd_theta * (c_phi * (t7) + s_phi * (k[33] + t38)))
+                            + qd_psi
+                                * (t14 + s_theta * (c_theta * (t41) + s_theta * (t39)))))
                 + qd_phi * (k[65] + k[14] * qd_alpha * s_alpha)
                 + c_theta * (c_phi * k[64] + s_phi * k[55])
                 + c_alpha * (qd_alpha * (t34 + t47) + k[56] * t57)
                 + qd_theta
-                    * (qd_theta * k[49]
-                        + c_alpha * (qd_theta * k[16] + c_phi * (t42))
+                    * (qd_theta * k[49] + c_alpha * (qd_theta * k[16] + c_phi * (t42))
                         + s_phi * (qd_alpha * (k[63] + t23 + t37) + qd_theta * (t39))),
-            qd_alpha * k[67]
-                + c_alpha * (k[8] * qd_phi * qd_gamma + s_theta * k[56])
+            qd_alpha * k[67] + c_alpha * (k[8] * qd_phi * qd_gamma + s_theta * k[56])
                 + s_alpha * (qd_phi * qd_phi * (t35) + k[56] * t52)
                 + qd_theta
                     * (k[11] * s_alpha * qd_theta
                         + c_alpha * (k[3] * qd_theta + c_phi * t26)
-                        + s_phi * (qd_phi * (t11 + k[32]) + s_alpha * (t2 + t49 + qd_theta * (t48))))
+                        + s_phi
+                            * (qd_phi * (t11 + k[32])
+                                + s_alpha * (t2 + t49 + qd_theta * (t48))))
                 + qd_psi
                     * (k[63] * qd_phi * t52
                         + s_theta * (k[4] * qd_psi * t52 + s_phi * qd_theta * k[53])
@@ -1147,29 +1023,38 @@ impl Model {
                             * (qd_psi * k[3]
                                 + c_theta * qd_phi * (c_phi * k[10] + s_phi * k[9])
                                 + s_theta
-                                    * (t33 + qd_psi * (s_theta * k[6] + c_theta * (c_phi * k[15] + s_phi * k[16]))))
+                                    * (t33
+                                        + qd_psi
+                                            * (s_theta * k[6]
+                                                + c_theta * (c_phi * k[15] + s_phi * k[16]))))
                         + s_alpha
-                            * (k[4] * qd_psi * c_alpha
-                                + c_theta * c_phi * (t33 + t47)
+                            * (k[4] * qd_psi * c_alpha + c_theta * c_phi * (t33 + t47)
                                 + s_phi
                                     * (c_phi * (qd_psi * k[16] + c_theta * qd_theta * (t4))
                                         + s_phi * (k[9] * qd_theta * c_theta + qd_psi * (t35)))
                                 + s_theta
-                                    * (qd_phi * (t20)
-                                        + s_phi * qd_theta * (t1)
+                                    * (qd_phi * (t20) + s_phi * qd_theta * (t1)
                                         + qd_psi
                                             * (c_theta * c_phi * (k[6] + t15)
                                                 + s_theta * (k[11] + t3 + s_phi * (t48)))))),
-            s_alpha * (c_theta * qd_psi * (t51 + c_phi * t50) + k[46] * qd_alpha * qd_theta * s_phi)
+            s_alpha
+                * (c_theta * qd_psi * (t51 + c_phi * t50)
+                    + k[46] * qd_alpha * qd_theta * s_phi)
                 + c_alpha
-                    * (qd_phi * (t58 + qd_alpha * k[46]) + qd_psi * (k[8] * qd_phi * t57 + s_theta * (t50 + t58))),
+                    * (qd_phi * (t58 + qd_alpha * k[46])
+                        + qd_psi * (k[8] * qd_phi * t57 + s_theta * (t50 + t58))),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
     /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
     /// not positive definite, which only unphysical parameters can cause.
     #[allow(clippy::needless_range_loop)]
-    pub fn forward_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]) -> [f64; DOF] {
+    pub fn forward_dynamics(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        tau: &[f64; DOF],
+    ) -> [f64; DOF] {
         let mut m = self.mass_matrix(q);
         let h = self.bias_forces(q, qd);
         let mut x = [0.0f64; DOF];
@@ -1228,42 +1113,49 @@ impl Model {
         let t7 = t6 + s_alpha * k[6];
         let t8 = s_alpha * k[70];
         let t9 = qd_phi * (k[25] + s_alpha * k[16]) + qd_alpha * (k[26] + t7);
-        qd_gamma * qd_gamma * k[77]
-            + qd_alpha * qd_alpha * k[76]
-            + qd_phi * (qd_phi * (t6 + k[75]) + s_alpha * (t4 + s_alpha * qd_phi * k[73]))
+        qd_gamma * qd_gamma * k[77] + qd_alpha * qd_alpha * k[76]
+            + qd_phi
+                * (qd_phi * (t6 + k[75]) + s_alpha * (t4 + s_alpha * qd_phi * k[73]))
             + qd_theta
-                * (qd_theta * (t7 + k[74])
-                    + c_phi * (t9)
+                * (qd_theta * (t7 + k[74]) + c_phi * (t9)
                     + s_phi
                         * (qd_phi * (k[24] + s_alpha * k[11])
-                            + qd_theta * (c_phi * k[44] + s_phi * (k[69] + s_alpha * s_alpha * k[70]))
-                            + c_alpha * (qd_phi * (k[6] + s_alpha * k[7]) + t2 + qd_theta * (t5 + s_phi * k[15]))))
+                            + qd_theta
+                                * (c_phi * k[44]
+                                    + s_phi * (k[69] + s_alpha * s_alpha * k[70]))
+                            + c_alpha
+                                * (qd_phi * (k[6] + s_alpha * k[7]) + t2
+                                    + qd_theta * (t5 + s_phi * k[15]))))
             + qd_psi
                 * (qd_psi
-                    * (k[71]
-                        + s_alpha * (k[6] + t8)
-                        + s_phi * (c_phi * (t3) + s_phi * (k[72] + t6 + s_alpha * s_alpha * k[73])))
+                    * (k[71] + s_alpha * (k[6] + t8)
+                        + s_phi
+                            * (c_phi * (t3)
+                                + s_phi * (k[72] + t6 + s_alpha * s_alpha * k[73])))
                     + c_theta
                         * (qd_theta * (t3)
-                            + c_phi * (qd_phi * (k[19] + s_alpha * k[15]) + c_alpha * (t4 + qd_phi * (t1)))
+                            + c_phi
+                                * (qd_phi * (k[19] + s_alpha * k[15])
+                                    + c_alpha * (t4 + qd_phi * (t1)))
                             + s_phi
                                 * (qd_theta
                                     * (s_phi * (k[22] + k[9] * c_alpha)
-                                        + c_phi * (k[23] + k[10] * c_alpha + s_alpha * t0))
-                                    + t9))
+                                        + c_phi * (k[23] + k[10] * c_alpha + s_alpha * t0)) + t9))
                     + s_theta
                         * (qd_phi * (k[14] * c_alpha + k[45])
-                            + qd_theta * (c_phi * k[41] + s_phi * (k[19] + k[3] * c_alpha))
+                            + qd_theta
+                                * (c_phi * k[41] + s_phi * (k[19] + k[3] * c_alpha))
                             + s_alpha
-                                * (qd_theta * (t5 + s_phi * (k[15] + k[4] * c_alpha)) + t2 + s_alpha * qd_phi * k[7])
+                                * (qd_theta * (t5 + s_phi * (k[15] + k[4] * c_alpha)) + t2
+                                    + s_alpha * qd_phi * k[7])
                             + qd_psi
                                 * (c_theta
                                     * (s_phi * (k[41] + s_alpha * k[37])
-                                        + c_phi * (k[24] + k[6] * c_alpha + s_alpha * (k[11] + k[7] * c_alpha)))
+                                        + c_phi
+                                            * (k[24] + k[6] * c_alpha
+                                                + s_alpha * (k[11] + k[7] * c_alpha)))
                                     + s_theta
-                                        * (k[68]
-                                            + t6
-                                            + s_alpha * (t1)
+                                        * (k[68] + t6 + s_alpha * (t1)
                                             + s_phi
                                                 * (c_phi * (k[44] + c_alpha * k[37])
                                                     + s_phi * (k[69] + k[15] * c_alpha + s_alpha * t8))))))
@@ -1276,7 +1168,8 @@ impl Model {
         let (s_theta, c_theta) = sin_cos(q[1]);
         let (s_phi, c_phi) = sin_cos(q[2]);
         let (s_alpha, c_alpha) = sin_cos(q[3]);
-        s_theta * (k[57] + s_alpha * k[56]) + c_theta * (s_phi * k[64] + c_phi * (k[78] + c_alpha * k[79]))
+        s_theta * (k[57] + s_alpha * k[56])
+            + c_theta * (s_phi * k[64] + c_phi * (k[78] + c_alpha * k[79]))
     }
 }
 impl Default for Model {

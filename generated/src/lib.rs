@@ -8,10 +8,17 @@
 
 #![cfg_attr(not(feature = "std"), no_std)]
 
+#[rustfmt::skip]
 pub mod five_gyro; // specs/five_gyro.yaml
+#[rustfmt::skip]
 pub mod head3_gyro; // specs/head3_gyro.yaml
+#[rustfmt::skip]
 pub mod single_gyro; // specs/single_gyro.yaml
+#[rustfmt::skip]
 pub mod single_gyro_dh; // specs/single_gyro_dh.yaml
+#[rustfmt::skip]
 pub mod single_gyro_offset; // specs/single_gyro_offset.yaml
+#[rustfmt::skip]
 pub mod trunk_translation; // specs/trunk_translation.yaml
+#[rustfmt::skip]
 pub mod two_gyro_tilted; // specs/two_gyro_tilted.yaml

@@ -126,25 +126,25 @@ pub struct Model {
 impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
-    ```text
-    k[0] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
-    k[1] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
-    k[2] = I_Wzz
-    k[3] = -g*(m_H*z_H + z_G*(m_G + m_W))
-    k[4] = g*(m_H*y_H + y_G*(m_G + m_W))
-    k[5] = b_phi
-    k[6] = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2)
-    k[7] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
-    k[8] = -I_Wzz
-    k[9] = b_alpha
-    k[10] = I_Gyy + I_Wxx
-    k[11] = b_gamma
-    k[12] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
-    k[13] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(y_G^2 + z_G^2)
-    k[14] = 1/2*I_Gyy + 1/2*I_Wxx
-    k[15] = 1/2*I_Wzz
-    k[16] = g*(m_H*z_H + z_G*(m_G + m_W))
-    ```*/
+```text
+k[0] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+k[1] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
+k[2] = I_Wzz
+k[3] = -g*(m_H*z_H + z_G*(m_G + m_W))
+k[4] = g*(m_H*y_H + y_G*(m_G + m_W))
+k[5] = b_phi
+k[6] = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2)
+k[7] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
+k[8] = -I_Wzz
+k[9] = b_alpha
+k[10] = I_Gyy + I_Wxx
+k[11] = b_gamma
+k[12] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
+k[13] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(y_G^2 + z_G^2)
+k[14] = 1/2*I_Gyy + 1/2*I_Wxx
+k[15] = 1/2*I_Wzz
+k[16] = g*(m_H*z_H + z_G*(m_G + m_W))
+```*/
     #[allow(non_snake_case, clippy::all)]
     pub fn new(params: Params) -> Self {
         let p = &params;
@@ -155,29 +155,18 @@ impl Model {
         k[3] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
         k[4] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
         k[5] = p.b_phi;
-        k[6] = p.m_H * p.y_H * p.y_H
-            + p.m_H * p.z_H * p.z_H
-            + p.I_Hxx
-            + p.m_G * p.y_G * p.y_G
-            + p.m_G * p.z_G * p.z_G
-            + p.y_G * p.y_G * p.m_W
-            + p.z_G * p.z_G * p.m_W
-            + p.I_Gxx
-            + p.I_Wxx;
+        k[6] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
+            + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
+            + p.z_G * p.z_G * p.m_W + p.I_Gxx + p.I_Wxx;
         k[7] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
         k[8] = -(p.I_Wzz);
         k[9] = p.b_alpha;
         k[10] = p.I_Gyy + p.I_Wxx;
         k[11] = p.b_gamma;
         k[12] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[13] = 0.5 * p.m_H * p.y_H * p.y_H
-            + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hxx
-            + 0.5 * p.m_G * p.y_G * p.y_G
-            + 0.5 * p.m_G * p.z_G * p.z_G
-            + 0.5 * p.y_G * p.y_G * p.m_W
-            + 0.5 * p.z_G * p.z_G * p.m_W
-            + 0.5 * p.I_Gxx
+        k[13] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
+            + 0.5 * p.m_G * p.y_G * p.y_G + 0.5 * p.m_G * p.z_G * p.z_G
+            + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
             + 0.5 * p.I_Wxx;
         k[14] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
         k[15] = 0.5 * p.I_Wzz;
@@ -190,25 +179,30 @@ impl Model {
     }
     /**Generalised forces `tau = M(q) qdd + h(q, qd)` for the state `(q, qd, qdd)` (SI; coordinates in the order of [`COORDINATES`]).
 
-    Implements exactly:
+Implements exactly:
 
-    ```text
-    # single_gyro: Thesis Section 4.2 - one-DOF head (lateral flexion) with one crown gyroscope
-    # q = [phi, alpha, gamma]; tau in N m (revolute) or N (prismatic); SI units throughout
-    tau_phi = (a1 + a2*sin(alpha)^2)*phi_ddot + I_Wzz*sin(alpha)*gamma_ddot + 2*a2*sin(alpha)*cos(alpha)*phi_dot*alpha_dot + I_Wzz*cos(alpha)*alpha_dot*gamma_dot + b_phi*phi_dot - a3*sin(phi) + a4*cos(phi)
-    tau_alpha = a5*alpha_ddot - I_Wzz*cos(alpha)*phi_dot*gamma_dot - a2*sin(alpha)*cos(alpha)*phi_dot^2 + b_alpha*alpha_dot
-    tau_gamma = I_Wzz*sin(alpha)*phi_ddot + I_Wzz*gamma_ddot + I_Wzz*cos(alpha)*phi_dot*alpha_dot + b_gamma*gamma_dot
+```text
+# single_gyro: Thesis Section 4.2 - one-DOF head (lateral flexion) with one crown gyroscope
+# q = [phi, alpha, gamma]; tau in N m (revolute) or N (prismatic); SI units throughout
+tau_phi = (a1 + a2*sin(alpha)^2)*phi_ddot + I_Wzz*sin(alpha)*gamma_ddot + 2*a2*sin(alpha)*cos(alpha)*phi_dot*alpha_dot + I_Wzz*cos(alpha)*alpha_dot*gamma_dot + b_phi*phi_dot - a3*sin(phi) + a4*cos(phi)
+tau_alpha = a5*alpha_ddot - I_Wzz*cos(alpha)*phi_dot*gamma_dot - a2*sin(alpha)*cos(alpha)*phi_dot^2 + b_alpha*alpha_dot
+tau_gamma = I_Wzz*sin(alpha)*phi_ddot + I_Wzz*gamma_ddot + I_Wzz*cos(alpha)*phi_dot*alpha_dot + b_gamma*gamma_dot
 
-    where
-      a1 = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2)
-      a2 = I_Gzz + I_Wzz - I_Gxx - I_Wxx
-      a3 = g*(m_H*z_H + z_G*(m_G + m_W))
-      a4 = g*(m_H*y_H + y_G*(m_G + m_W))
-      a5 = I_Gyy + I_Wxx
-    ```*/
+where
+  a1 = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2)
+  a2 = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+  a3 = g*(m_H*z_H + z_G*(m_G + m_W))
+  a4 = g*(m_H*y_H + y_G*(m_G + m_W))
+  a5 = I_Gyy + I_Wxx
+```*/
     #[allow(unused_variables, non_snake_case, clippy::all)]
     #[inline]
-    pub fn inverse_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> [f64; DOF] {
+    pub fn inverse_dynamics(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [f64; DOF] {
         let k = &self.k;
         let (s_phi, c_phi) = sin_cos(q[0]);
         let (s_alpha, c_alpha) = sin_cos(q[1]);
@@ -221,13 +215,11 @@ impl Model {
         let t0 = qd_phi * qd_alpha;
         let t1 = qdd_gamma * k[2];
         [
-            qdd_phi * k[6]
-                + qd_phi * k[5]
-                + c_alpha * k[2] * qd_alpha * qd_gamma
-                + k[4] * c_phi
-                + k[3] * s_phi
+            qdd_phi * k[6] + qd_phi * k[5] + c_alpha * k[2] * qd_alpha * qd_gamma
+                + k[4] * c_phi + k[3] * s_phi
                 + s_alpha * (t1 + t0 * k[1] * c_alpha + qdd_phi * k[0] * s_alpha),
-            qdd_alpha * k[10] + qd_alpha * k[9] + c_alpha * qd_phi * (qd_gamma * k[8] + s_alpha * qd_phi * k[7]),
+            qdd_alpha * k[10] + qd_alpha * k[9]
+                + c_alpha * qd_phi * (qd_gamma * k[8] + s_alpha * qd_phi * k[7]),
             t1 + qd_gamma * k[11] + c_alpha * t0 * k[2] + s_alpha * qdd_phi * k[2],
         ]
     }
@@ -263,11 +255,10 @@ impl Model {
         let qd_alpha = qd[1];
         let qd_gamma = qd[2];
         [
-            k[3] * s_phi
-                + qd_phi * k[5]
-                + k[4] * c_phi
+            k[3] * s_phi + qd_phi * k[5] + k[4] * c_phi
                 + c_alpha * qd_alpha * (k[2] * qd_gamma + s_alpha * qd_phi * k[1]),
-            qd_alpha * k[9] + c_alpha * qd_phi * (qd_gamma * k[8] + s_alpha * qd_phi * k[7]),
+            qd_alpha * k[9]
+                + c_alpha * qd_phi * (qd_gamma * k[8] + s_alpha * qd_phi * k[7]),
             qd_gamma * k[11] + c_alpha * qd_phi * qd_alpha * k[2],
         ]
     }
@@ -275,7 +266,12 @@ impl Model {
     /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
     /// not positive definite, which only unphysical parameters can cause.
     #[allow(clippy::needless_range_loop)]
-    pub fn forward_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]) -> [f64; DOF] {
+    pub fn forward_dynamics(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        tau: &[f64; DOF],
+    ) -> [f64; DOF] {
         let mut m = self.mass_matrix(q);
         let h = self.bias_forces(q, qd);
         let mut x = [0.0f64; DOF];
@@ -320,9 +316,10 @@ impl Model {
         let qd_phi = qd[0];
         let qd_alpha = qd[1];
         let qd_gamma = qd[2];
-        qd_gamma * qd_gamma * k[15]
-            + qd_alpha * qd_alpha * k[14]
-            + qd_phi * (qd_phi * k[13] + s_alpha * (k[2] * qd_gamma + s_alpha * qd_phi * k[12]))
+        qd_gamma * qd_gamma * k[15] + qd_alpha * qd_alpha * k[14]
+            + qd_phi
+                * (qd_phi * k[13]
+                    + s_alpha * (k[2] * qd_gamma + s_alpha * qd_phi * k[12]))
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]

@@ -132,100 +132,76 @@ pub struct Model {
 impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
-    ```text
-    k[0] = 2*z_G*(-d_GW*m_W + c_G*(m_G + m_W))
-    k[1] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*d_GW^2*m_W - 2*I_Wxx - 2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-    k[2] = I_Gzz + I_Wzz - I_Gxx - d_GW^2*m_W - I_Wxx - c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-    k[3] = y_G*(-d_GW*m_W + c_G*(m_G + m_W))
-    k[4] = I_Wzz
-    k[5] = g*(-d_GW*m_W + c_G*(m_G + m_W))
-    k[6] = -2*z_G*(-d_GW*m_W + c_G*(m_G + m_W))
-    k[7] = -g*(m_H*z_H + z_G*(m_G + m_W))
-    k[8] = g*(m_H*y_H + y_G*(m_G + m_W))
-    k[9] = b_phi
-    k[10] = I_Hxx + I_Gxx + I_Wxx + m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + m_G*(y_G^2 + z_G^2 + c_G^2) + m_H*(y_H^2 + z_H^2)
-    k[11] = -z_G*(-d_GW*m_W + c_G*(m_G + m_W))
-    k[12] = I_Gxx + d_GW^2*m_W + I_Wxx - I_Gzz - I_Wzz + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-    k[13] = -I_Wzz
-    k[14] = b_alpha
-    k[15] = I_Gyy + d_GW^2*m_W + I_Wxx + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-    k[16] = b_gamma
-    k[17] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*d_GW^2*m_W - 1/2*I_Wxx - 1/2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-    k[18] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + 1/2*m_G*(y_G^2 + z_G^2 + c_G^2) + 1/2*m_H*(y_H^2 + z_H^2)
-    k[19] = 1/2*I_Gyy + 1/2*d_GW^2*m_W + 1/2*I_Wxx + 1/2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-    k[20] = 1/2*I_Wzz
-    k[21] = g*(m_H*z_H + z_G*(m_G + m_W))
-    k[22] = -g*(-d_GW*m_W + c_G*(m_G + m_W))
-    ```*/
+```text
+k[0] = 2*z_G*(-d_GW*m_W + c_G*(m_G + m_W))
+k[1] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*d_GW^2*m_W - 2*I_Wxx - 2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+k[2] = I_Gzz + I_Wzz - I_Gxx - d_GW^2*m_W - I_Wxx - c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+k[3] = y_G*(-d_GW*m_W + c_G*(m_G + m_W))
+k[4] = I_Wzz
+k[5] = g*(-d_GW*m_W + c_G*(m_G + m_W))
+k[6] = -2*z_G*(-d_GW*m_W + c_G*(m_G + m_W))
+k[7] = -g*(m_H*z_H + z_G*(m_G + m_W))
+k[8] = g*(m_H*y_H + y_G*(m_G + m_W))
+k[9] = b_phi
+k[10] = I_Hxx + I_Gxx + I_Wxx + m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + m_G*(y_G^2 + z_G^2 + c_G^2) + m_H*(y_H^2 + z_H^2)
+k[11] = -z_G*(-d_GW*m_W + c_G*(m_G + m_W))
+k[12] = I_Gxx + d_GW^2*m_W + I_Wxx - I_Gzz - I_Wzz + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+k[13] = -I_Wzz
+k[14] = b_alpha
+k[15] = I_Gyy + d_GW^2*m_W + I_Wxx + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+k[16] = b_gamma
+k[17] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*d_GW^2*m_W - 1/2*I_Wxx - 1/2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+k[18] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + 1/2*m_G*(y_G^2 + z_G^2 + c_G^2) + 1/2*m_H*(y_H^2 + z_H^2)
+k[19] = 1/2*I_Gyy + 1/2*d_GW^2*m_W + 1/2*I_Wxx + 1/2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+k[20] = 1/2*I_Wzz
+k[21] = g*(m_H*z_H + z_G*(m_G + m_W))
+k[22] = -g*(-d_GW*m_W + c_G*(m_G + m_W))
+```*/
     #[allow(non_snake_case, clippy::all)]
     pub fn new(params: Params) -> Self {
         let p = &params;
         let mut k = [0.0f64; 23];
-        k[0] = 2.0 * p.m_G * p.z_G * p.c_G + 2.0 * p.z_G * p.c_G * p.m_W - 2.0 * p.z_G * p.d_GW * p.m_W;
-        k[1] = -(2.0 * p.m_G * p.c_G * p.c_G) - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz + 4.0 * p.c_G * p.d_GW * p.m_W
-            - 2.0 * p.c_G * p.c_G * p.m_W
-            - 2.0 * p.d_GW * p.d_GW * p.m_W
-            - 2.0 * p.I_Wxx
-            + 2.0 * p.I_Wzz;
-        k[2] = -(p.m_G * p.c_G * p.c_G) - p.I_Gxx + p.I_Gzz + 2.0 * p.c_G * p.d_GW * p.m_W
-            - p.c_G * p.c_G * p.m_W
-            - p.d_GW * p.d_GW * p.m_W
-            - p.I_Wxx
-            + p.I_Wzz;
+        k[0] = 2.0 * p.m_G * p.z_G * p.c_G + 2.0 * p.z_G * p.c_G * p.m_W
+            - 2.0 * p.z_G * p.d_GW * p.m_W;
+        k[1] = -(2.0 * p.m_G * p.c_G * p.c_G) - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
+            + 4.0 * p.c_G * p.d_GW * p.m_W - 2.0 * p.c_G * p.c_G * p.m_W
+            - 2.0 * p.d_GW * p.d_GW * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[2] = -(p.m_G * p.c_G * p.c_G) - p.I_Gxx + p.I_Gzz
+            + 2.0 * p.c_G * p.d_GW * p.m_W - p.c_G * p.c_G * p.m_W
+            - p.d_GW * p.d_GW * p.m_W - p.I_Wxx + p.I_Wzz;
         k[3] = p.m_G * p.y_G * p.c_G + p.y_G * p.c_G * p.m_W - p.y_G * p.d_GW * p.m_W;
         k[4] = p.I_Wzz;
         k[5] = p.m_G * p.c_G * p.g + p.c_G * p.m_W * p.g - p.d_GW * p.m_W * p.g;
-        k[6] = -(2.0 * p.m_G * p.z_G * p.c_G) - 2.0 * p.z_G * p.c_G * p.m_W + 2.0 * p.z_G * p.d_GW * p.m_W;
+        k[6] = -(2.0 * p.m_G * p.z_G * p.c_G) - 2.0 * p.z_G * p.c_G * p.m_W
+            + 2.0 * p.z_G * p.d_GW * p.m_W;
         k[7] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
         k[8] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
         k[9] = p.b_phi;
-        k[10] = p.m_H * p.y_H * p.y_H
-            + p.m_H * p.z_H * p.z_H
-            + p.I_Hxx
-            + p.m_G * p.y_G * p.y_G
-            + p.m_G * p.z_G * p.z_G
-            + p.m_G * p.c_G * p.c_G
-            + p.y_G * p.y_G * p.m_W
-            + p.z_G * p.z_G * p.m_W
-            + p.I_Gxx
-            - 2.0 * p.c_G * p.d_GW * p.m_W
-            + p.c_G * p.c_G * p.m_W
-            + p.d_GW * p.d_GW * p.m_W
-            + p.I_Wxx;
-        k[11] = -(p.m_G * p.z_G * p.c_G) - p.z_G * p.c_G * p.m_W + p.z_G * p.d_GW * p.m_W;
+        k[10] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
+            + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.m_G * p.c_G * p.c_G
+            + p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_W + p.I_Gxx
+            - 2.0 * p.c_G * p.d_GW * p.m_W + p.c_G * p.c_G * p.m_W
+            + p.d_GW * p.d_GW * p.m_W + p.I_Wxx;
+        k[11] = -(p.m_G * p.z_G * p.c_G) - p.z_G * p.c_G * p.m_W
+            + p.z_G * p.d_GW * p.m_W;
         k[12] = p.m_G * p.c_G * p.c_G + p.I_Gxx - p.I_Gzz - 2.0 * p.c_G * p.d_GW * p.m_W
-            + p.c_G * p.c_G * p.m_W
-            + p.d_GW * p.d_GW * p.m_W
-            + p.I_Wxx
-            - p.I_Wzz;
+            + p.c_G * p.c_G * p.m_W + p.d_GW * p.d_GW * p.m_W + p.I_Wxx - p.I_Wzz;
         k[13] = -(p.I_Wzz);
         k[14] = p.b_alpha;
         k[15] = p.m_G * p.c_G * p.c_G + p.I_Gyy - 2.0 * p.c_G * p.d_GW * p.m_W
-            + p.c_G * p.c_G * p.m_W
-            + p.d_GW * p.d_GW * p.m_W
-            + p.I_Wxx;
+            + p.c_G * p.c_G * p.m_W + p.d_GW * p.d_GW * p.m_W + p.I_Wxx;
         k[16] = p.b_gamma;
-        k[17] = -(0.5 * p.m_G * p.c_G * p.c_G) - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz + p.c_G * p.d_GW * p.m_W
-            - 0.5 * p.c_G * p.c_G * p.m_W
-            - 0.5 * p.d_GW * p.d_GW * p.m_W
-            - 0.5 * p.I_Wxx
-            + 0.5 * p.I_Wzz;
-        k[18] = 0.5 * p.m_H * p.y_H * p.y_H
-            + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hxx
-            + 0.5 * p.m_G * p.y_G * p.y_G
-            + 0.5 * p.m_G * p.z_G * p.z_G
-            + 0.5 * p.m_G * p.c_G * p.c_G
-            + 0.5 * p.y_G * p.y_G * p.m_W
-            + 0.5 * p.z_G * p.z_G * p.m_W
-            + 0.5 * p.I_Gxx
-            - p.c_G * p.d_GW * p.m_W
-            + 0.5 * p.c_G * p.c_G * p.m_W
-            + 0.5 * p.d_GW * p.d_GW * p.m_W
+        k[17] = -(0.5 * p.m_G * p.c_G * p.c_G) - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz
+            + p.c_G * p.d_GW * p.m_W - 0.5 * p.c_G * p.c_G * p.m_W
+            - 0.5 * p.d_GW * p.d_GW * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[18] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
+            + 0.5 * p.m_G * p.y_G * p.y_G + 0.5 * p.m_G * p.z_G * p.z_G
+            + 0.5 * p.m_G * p.c_G * p.c_G + 0.5 * p.y_G * p.y_G * p.m_W
+            + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx - p.c_G * p.d_GW * p.m_W
+            + 0.5 * p.c_G * p.c_G * p.m_W + 0.5 * p.d_GW * p.d_GW * p.m_W
             + 0.5 * p.I_Wxx;
         k[19] = 0.5 * p.m_G * p.c_G * p.c_G + 0.5 * p.I_Gyy - p.c_G * p.d_GW * p.m_W
-            + 0.5 * p.c_G * p.c_G * p.m_W
-            + 0.5 * p.d_GW * p.d_GW * p.m_W
+            + 0.5 * p.c_G * p.c_G * p.m_W + 0.5 * p.d_GW * p.d_GW * p.m_W
             + 0.5 * p.I_Wxx;
         k[20] = 0.5 * p.I_Wzz;
         k[21] = p.m_H * p.z_H * p.g + p.m_G * p.z_G * p.g + p.z_G * p.m_W * p.g;
@@ -238,28 +214,33 @@ impl Model {
     }
     /**Generalised forces `tau = M(q) qdd + h(q, qd)` for the state `(q, qd, qdd)` (SI; coordinates in the order of [`COORDINATES`]).
 
-    Implements exactly:
+Implements exactly:
 
-    ```text
-    # single_gyro_offset: single_gyro with the prototype's separate cage and wheel COMs (17.58 mm apart)
-    # q = [phi, alpha, gamma]; tau in N m (revolute) or N (prismatic); SI units throughout
-    tau_phi = (a1 - a2*sin(alpha)^2 - 2*a3*cos(alpha))*phi_ddot + a4*sin(alpha)*alpha_ddot + I_Wzz*sin(alpha)*gamma_ddot + (2*a3*sin(alpha) - 2*a2*sin(alpha)*cos(alpha))*phi_dot*alpha_dot + I_Wzz*cos(alpha)*alpha_dot*gamma_dot + a4*cos(alpha)*alpha_dot^2 + b_phi*phi_dot - a5*sin(phi) + a6*sin(phi)*cos(alpha) + a7*cos(phi)
-    tau_alpha = a4*sin(alpha)*phi_ddot + a8*alpha_ddot - I_Wzz*cos(alpha)*phi_dot*gamma_dot + (-a3*sin(alpha) + a2*sin(alpha)*cos(alpha))*phi_dot^2 + b_alpha*alpha_dot + a6*sin(alpha)*cos(phi)
-    tau_gamma = I_Wzz*sin(alpha)*phi_ddot + I_Wzz*gamma_ddot + I_Wzz*cos(alpha)*phi_dot*alpha_dot + b_gamma*gamma_dot
+```text
+# single_gyro_offset: single_gyro with the prototype's separate cage and wheel COMs (17.58 mm apart)
+# q = [phi, alpha, gamma]; tau in N m (revolute) or N (prismatic); SI units throughout
+tau_phi = (a1 - a2*sin(alpha)^2 - 2*a3*cos(alpha))*phi_ddot + a4*sin(alpha)*alpha_ddot + I_Wzz*sin(alpha)*gamma_ddot + (2*a3*sin(alpha) - 2*a2*sin(alpha)*cos(alpha))*phi_dot*alpha_dot + I_Wzz*cos(alpha)*alpha_dot*gamma_dot + a4*cos(alpha)*alpha_dot^2 + b_phi*phi_dot - a5*sin(phi) + a6*sin(phi)*cos(alpha) + a7*cos(phi)
+tau_alpha = a4*sin(alpha)*phi_ddot + a8*alpha_ddot - I_Wzz*cos(alpha)*phi_dot*gamma_dot + (-a3*sin(alpha) + a2*sin(alpha)*cos(alpha))*phi_dot^2 + b_alpha*alpha_dot + a6*sin(alpha)*cos(phi)
+tau_gamma = I_Wzz*sin(alpha)*phi_ddot + I_Wzz*gamma_ddot + I_Wzz*cos(alpha)*phi_dot*alpha_dot + b_gamma*gamma_dot
 
-    where
-      a1 = I_Hxx + I_Gxx + I_Wxx + m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + m_G*(y_G^2 + z_G^2 + c_G^2) + m_H*(y_H^2 + z_H^2)
-      a2 = I_Gxx + d_GW^2*m_W + I_Wxx - I_Gzz - I_Wzz + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-      a3 = z_G*(-d_GW*m_W + c_G*(m_G + m_W))
-      a4 = y_G*(-d_GW*m_W + c_G*(m_G + m_W))
-      a5 = g*(m_H*z_H + z_G*(m_G + m_W))
-      a6 = g*(-d_GW*m_W + c_G*(m_G + m_W))
-      a7 = g*(m_H*y_H + y_G*(m_G + m_W))
-      a8 = I_Gyy + d_GW^2*m_W + I_Wxx + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-    ```*/
+where
+  a1 = I_Hxx + I_Gxx + I_Wxx + m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + m_G*(y_G^2 + z_G^2 + c_G^2) + m_H*(y_H^2 + z_H^2)
+  a2 = I_Gxx + d_GW^2*m_W + I_Wxx - I_Gzz - I_Wzz + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+  a3 = z_G*(-d_GW*m_W + c_G*(m_G + m_W))
+  a4 = y_G*(-d_GW*m_W + c_G*(m_G + m_W))
+  a5 = g*(m_H*z_H + z_G*(m_G + m_W))
+  a6 = g*(-d_GW*m_W + c_G*(m_G + m_W))
+  a7 = g*(m_H*y_H + y_G*(m_G + m_W))
+  a8 = I_Gyy + d_GW^2*m_W + I_Wxx + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+```*/
     #[allow(unused_variables, non_snake_case, clippy::all)]
     #[inline]
-    pub fn inverse_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> [f64; DOF] {
+    pub fn inverse_dynamics(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [f64; DOF] {
         let k = &self.k;
         let (s_phi, c_phi) = sin_cos(q[0]);
         let (s_alpha, c_alpha) = sin_cos(q[1]);
@@ -271,18 +252,19 @@ impl Model {
         let qdd_gamma = qdd[2];
         let t0 = qdd_gamma * k[4];
         [
-            qdd_phi * k[10]
-                + qd_phi * k[9]
-                + k[8] * c_phi
-                + s_phi * k[7]
-                + c_alpha * (qdd_phi * k[6] + k[5] * s_phi + qd_alpha * (k[4] * qd_gamma + qd_alpha * k[3]))
+            qdd_phi * k[10] + qd_phi * k[9] + k[8] * c_phi + s_phi * k[7]
+                + c_alpha
+                    * (qdd_phi * k[6] + k[5] * s_phi
+                        + qd_alpha * (k[4] * qd_gamma + qd_alpha * k[3]))
                 + s_alpha
-                    * (t0 + k[3] * qdd_alpha + qdd_phi * k[2] * s_alpha + (k[0] + c_alpha * k[1]) * qd_alpha * qd_phi),
-            qdd_alpha * k[15]
-                + qd_alpha * k[14]
-                + c_alpha * qd_phi * qd_gamma * k[13]
-                + s_alpha * (qdd_phi * k[3] + k[5] * c_phi + qd_phi * qd_phi * (k[11] + c_alpha * k[12])),
-            t0 + qd_gamma * k[16] + c_alpha * k[4] * qd_alpha * qd_phi + s_alpha * qdd_phi * k[4],
+                    * (t0 + k[3] * qdd_alpha + qdd_phi * k[2] * s_alpha
+                        + (k[0] + c_alpha * k[1]) * qd_alpha * qd_phi),
+            qdd_alpha * k[15] + qd_alpha * k[14] + c_alpha * qd_phi * qd_gamma * k[13]
+                + s_alpha
+                    * (qdd_phi * k[3] + k[5] * c_phi
+                        + qd_phi * qd_phi * (k[11] + c_alpha * k[12])),
+            t0 + qd_gamma * k[16] + c_alpha * k[4] * qd_alpha * qd_phi
+                + s_alpha * qdd_phi * k[4],
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -317,12 +299,13 @@ impl Model {
         let qd_alpha = qd[1];
         let qd_gamma = qd[2];
         [
-            k[8] * c_phi
-                + s_phi * k[7]
-                + qd_phi * (k[9] + k[0] * qd_alpha * s_alpha)
-                + c_alpha * (k[5] * s_phi + qd_alpha * (k[4] * qd_gamma + qd_alpha * k[3] + s_alpha * k[1] * qd_phi)),
-            qd_alpha * k[14]
-                + c_alpha * qd_phi * qd_gamma * k[13]
+            k[8] * c_phi + s_phi * k[7] + qd_phi * (k[9] + k[0] * qd_alpha * s_alpha)
+                + c_alpha
+                    * (k[5] * s_phi
+                        + qd_alpha
+                            * (k[4] * qd_gamma + qd_alpha * k[3]
+                                + s_alpha * k[1] * qd_phi)),
+            qd_alpha * k[14] + c_alpha * qd_phi * qd_gamma * k[13]
                 + s_alpha * (k[5] * c_phi + qd_phi * qd_phi * (k[11] + c_alpha * k[12])),
             qd_gamma * k[16] + c_alpha * k[4] * qd_alpha * qd_phi,
         ]
@@ -331,7 +314,12 @@ impl Model {
     /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
     /// not positive definite, which only unphysical parameters can cause.
     #[allow(clippy::needless_range_loop)]
-    pub fn forward_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]) -> [f64; DOF] {
+    pub fn forward_dynamics(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        tau: &[f64; DOF],
+    ) -> [f64; DOF] {
         let mut m = self.mass_matrix(q);
         let h = self.bias_forces(q, qd);
         let mut x = [0.0f64; DOF];
@@ -376,11 +364,11 @@ impl Model {
         let qd_phi = qd[0];
         let qd_alpha = qd[1];
         let qd_gamma = qd[2];
-        qd_gamma * qd_gamma * k[20]
-            + qd_alpha * qd_alpha * k[19]
+        qd_gamma * qd_gamma * k[20] + qd_alpha * qd_alpha * k[19]
             + qd_phi
                 * (qd_phi * (k[18] + c_alpha * k[11])
-                    + s_alpha * (k[4] * qd_gamma + qd_alpha * k[3] + s_alpha * qd_phi * k[17]))
+                    + s_alpha
+                        * (k[4] * qd_gamma + qd_alpha * k[3] + s_alpha * qd_phi * k[17]))
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]

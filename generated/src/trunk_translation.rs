@@ -126,54 +126,54 @@ pub struct Model {
 impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
-    ```text
-    k[0] = -m_H*y_H - y_G*(m_G + m_W)
-    k[1] = -m_H*z_H - z_G*(m_G + m_W)
-    k[2] = m_H*y_H + y_G*(m_G + m_W)
-    k[3] = -m_H*x_H - m_W*e_W - x_G*(m_G + m_W)
-    k[4] = -2*m_H*z_H - 2*z_G*(m_G + m_W)
-    k[5] = 2*m_H*y_H + 2*y_G*(m_G + m_W)
-    k[6] = m_H*z_H + z_G*(m_G + m_W)
-    k[7] = b_x
-    k[8] = m_H + m_G + m_W
-    k[9] = g*(m_H + m_G + m_W)
-    k[10] = 2*m_H*z_H + 2*z_G*(m_G + m_W)
-    k[11] = -2*m_H*y_H - 2*y_G*(m_G + m_W)
-    k[12] = m_H*x_H + m_W*e_W + x_G*(m_G + m_W)
-    k[13] = b_z
-    k[14] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
-    k[15] = I_Wzz
-    k[16] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-    k[17] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
-    k[18] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_H*(y_H^2 - z_H^2) + (2*y_G^2 - 2*z_G^2)*(m_G + m_W)
-    k[19] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
-    k[20] = -g*(m_H*y_H + y_G*(m_G + m_W))
-    k[21] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
-    k[22] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_H*(y_H^2 - z_H^2) + (y_G^2 - z_G^2)*(m_G + m_W)
-    k[23] = -I_Wzz
-    k[24] = m_H*x_H*y_H + y_G*(m_W*e_W + x_G*(m_G + m_W))
-    k[25] = m_H*x_H*z_H + z_G*(m_W*e_W + x_G*(m_G + m_W))
-    k[26] = -g*(m_H*z_H + z_G*(m_G + m_W))
-    k[27] = -m_H*x_H*y_H - y_G*(m_W*e_W + x_G*(m_G + m_W))
-    k[28] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-    k[29] = -g*(m_H*x_H + m_W*e_W + x_G*(m_G + m_W))
-    k[30] = I_Hyy + I_Gyy + I_Wxx + m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + m_H*(x_H^2 + z_H^2) + m_G*(x_G^2 + z_G^2)
-    k[31] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_H*(y_H^2 - z_H^2) + (z_G^2 - y_G^2)*(m_G + m_W)
-    k[32] = g*(m_H*y_H + y_G*(m_G + m_W))
-    k[33] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
-    k[34] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
-    k[35] = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (y_G^2 + z_G^2)*(m_G + m_W)
-    k[36] = I_Gxx + I_Wxx
-    k[37] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_H*(y_H^2 - z_H^2) + (1/2*y_G^2 - 1/2*z_G^2)*(m_G + m_W)
-    k[38] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
-    k[39] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + 1/2*m_H*(x_H^2 + z_H^2) + 1/2*m_G*(x_G^2 + z_G^2)
-    k[40] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
-    k[41] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*y_G^2 + 1/2*z_G^2)*(m_G + m_W)
-    k[42] = 1/2*m_H + 1/2*m_G + 1/2*m_W
-    k[43] = 1/2*I_Gxx + 1/2*I_Wxx
-    k[44] = 1/2*I_Wzz
-    k[45] = g*(m_H*z_H + z_G*(m_G + m_W))
-    ```*/
+```text
+k[0] = -m_H*y_H - y_G*(m_G + m_W)
+k[1] = -m_H*z_H - z_G*(m_G + m_W)
+k[2] = m_H*y_H + y_G*(m_G + m_W)
+k[3] = -m_H*x_H - m_W*e_W - x_G*(m_G + m_W)
+k[4] = -2*m_H*z_H - 2*z_G*(m_G + m_W)
+k[5] = 2*m_H*y_H + 2*y_G*(m_G + m_W)
+k[6] = m_H*z_H + z_G*(m_G + m_W)
+k[7] = b_x
+k[8] = m_H + m_G + m_W
+k[9] = g*(m_H + m_G + m_W)
+k[10] = 2*m_H*z_H + 2*z_G*(m_G + m_W)
+k[11] = -2*m_H*y_H - 2*y_G*(m_G + m_W)
+k[12] = m_H*x_H + m_W*e_W + x_G*(m_G + m_W)
+k[13] = b_z
+k[14] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
+k[15] = I_Wzz
+k[16] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[17] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
+k[18] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_H*(y_H^2 - z_H^2) + (2*y_G^2 - 2*z_G^2)*(m_G + m_W)
+k[19] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
+k[20] = -g*(m_H*y_H + y_G*(m_G + m_W))
+k[21] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
+k[22] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_H*(y_H^2 - z_H^2) + (y_G^2 - z_G^2)*(m_G + m_W)
+k[23] = -I_Wzz
+k[24] = m_H*x_H*y_H + y_G*(m_W*e_W + x_G*(m_G + m_W))
+k[25] = m_H*x_H*z_H + z_G*(m_W*e_W + x_G*(m_G + m_W))
+k[26] = -g*(m_H*z_H + z_G*(m_G + m_W))
+k[27] = -m_H*x_H*y_H - y_G*(m_W*e_W + x_G*(m_G + m_W))
+k[28] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+k[29] = -g*(m_H*x_H + m_W*e_W + x_G*(m_G + m_W))
+k[30] = I_Hyy + I_Gyy + I_Wxx + m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + m_H*(x_H^2 + z_H^2) + m_G*(x_G^2 + z_G^2)
+k[31] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_H*(y_H^2 - z_H^2) + (z_G^2 - y_G^2)*(m_G + m_W)
+k[32] = g*(m_H*y_H + y_G*(m_G + m_W))
+k[33] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
+k[34] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
+k[35] = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (y_G^2 + z_G^2)*(m_G + m_W)
+k[36] = I_Gxx + I_Wxx
+k[37] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_H*(y_H^2 - z_H^2) + (1/2*y_G^2 - 1/2*z_G^2)*(m_G + m_W)
+k[38] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
+k[39] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + 1/2*m_H*(x_H^2 + z_H^2) + 1/2*m_G*(x_G^2 + z_G^2)
+k[40] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
+k[41] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*y_G^2 + 1/2*z_G^2)*(m_G + m_W)
+k[42] = 1/2*m_H + 1/2*m_G + 1/2*m_W
+k[43] = 1/2*I_Gxx + 1/2*I_Wxx
+k[44] = 1/2*I_Wzz
+k[45] = g*(m_H*z_H + z_G*(m_G + m_W))
+```*/
     #[allow(non_snake_case, clippy::all)]
     pub fn new(params: Params) -> Self {
         let p = &params;
@@ -197,100 +197,56 @@ impl Model {
         k[16] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
         k[17] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
         k[18] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
-            + 2.0 * p.I_Hzz
-            + 2.0 * p.y_G * p.y_G * p.m_G
-            + 2.0 * p.y_G * p.y_G * p.m_W
-            - 2.0 * p.z_G * p.z_G * p.m_G
-            - 2.0 * p.z_G * p.z_G * p.m_W
-            - 2.0 * p.I_Gyy
-            + 2.0 * p.I_Gzz
-            - 2.0 * p.I_Wxx
-            + 2.0 * p.I_Wzz;
-        k[19] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G + 2.0 * p.y_G * p.z_G * p.m_W;
+            + 2.0 * p.I_Hzz + 2.0 * p.y_G * p.y_G * p.m_G + 2.0 * p.y_G * p.y_G * p.m_W
+            - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W - 2.0 * p.I_Gyy
+            + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[19] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
+            + 2.0 * p.y_G * p.z_G * p.m_W;
         k[20] = -(p.g * p.m_H * p.y_H) - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
-        k[21] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G - 4.0 * p.y_G * p.z_G * p.m_W;
-        k[22] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy
-            + p.I_Hzz
-            + p.y_G * p.y_G * p.m_G
-            + p.y_G * p.y_G * p.m_W
-            - p.z_G * p.z_G * p.m_G
-            - p.z_G * p.z_G * p.m_W
-            - p.I_Gyy
-            + p.I_Gzz
-            - p.I_Wxx
-            + p.I_Wzz;
+        k[21] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G
+            - 4.0 * p.y_G * p.z_G * p.m_W;
+        k[22] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
+            + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
+            - p.z_G * p.z_G * p.m_W - p.I_Gyy + p.I_Gzz - p.I_Wxx + p.I_Wzz;
         k[23] = -(p.I_Wzz);
-        k[24] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W + p.y_G * p.m_W * p.e_W;
-        k[25] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W + p.z_G * p.m_W * p.e_W;
+        k[24] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W
+            + p.y_G * p.m_W * p.e_W;
+        k[25] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W
+            + p.z_G * p.m_W * p.e_W;
         k[26] = -(p.g * p.m_H * p.z_H) - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
-        k[27] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W - p.y_G * p.m_W * p.e_W;
+        k[27] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W
+            - p.y_G * p.m_W * p.e_W;
         k[28] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[29] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W - p.g * p.m_W * p.e_W;
-        k[30] = p.m_H * p.x_H * p.x_H
-            + p.m_H * p.z_H * p.z_H
-            + p.I_Hyy
-            + 2.0 * p.x_G * p.m_W * p.e_W
-            + p.x_G * p.x_G * p.m_G
-            + p.x_G * p.x_G * p.m_W
-            + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W
-            + p.I_Gyy
-            + p.m_W * p.e_W * p.e_W
-            + p.I_Wxx;
-        k[31] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy
-            - p.I_Hzz
-            - p.y_G * p.y_G * p.m_G
-            - p.y_G * p.y_G * p.m_W
-            + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W
-            + p.I_Gyy
-            - p.I_Gzz
-            + p.I_Wxx
-            - p.I_Wzz;
+        k[29] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W
+            - p.g * p.m_W * p.e_W;
+        k[30] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+            + 2.0 * p.x_G * p.m_W * p.e_W + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W
+            + p.z_G * p.z_G * p.m_G + p.z_G * p.z_G * p.m_W + p.I_Gyy
+            + p.m_W * p.e_W * p.e_W + p.I_Wxx;
+        k[31] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+            - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
+            + p.z_G * p.z_G * p.m_W + p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
         k[32] = p.g * p.m_H * p.y_H + p.g * p.y_G * p.m_G + p.g * p.y_G * p.m_W;
         k[33] = -(p.m_H * p.y_H * p.z_H) - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
         k[34] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[35] = p.m_H * p.y_H * p.y_H
-            + p.m_H * p.z_H * p.z_H
-            + p.I_Hxx
-            + p.y_G * p.y_G * p.m_G
-            + p.y_G * p.y_G * p.m_W
-            + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W
-            + p.I_Gxx
-            + p.I_Wxx;
+        k[35] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
+            + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
+            + p.z_G * p.z_G * p.m_W + p.I_Gxx + p.I_Wxx;
         k[36] = p.I_Gxx + p.I_Wxx;
         k[37] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
-            + 0.5 * p.I_Hzz
-            + 0.5 * p.y_G * p.y_G * p.m_G
-            + 0.5 * p.y_G * p.y_G * p.m_W
-            - 0.5 * p.z_G * p.z_G * p.m_G
-            - 0.5 * p.z_G * p.z_G * p.m_W
-            - 0.5 * p.I_Gyy
-            + 0.5 * p.I_Gzz
-            - 0.5 * p.I_Wxx
-            + 0.5 * p.I_Wzz;
+            + 0.5 * p.I_Hzz + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
+            - 0.5 * p.z_G * p.z_G * p.m_G - 0.5 * p.z_G * p.z_G * p.m_W - 0.5 * p.I_Gyy
+            + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[38] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
-        k[39] = 0.5 * p.m_H * p.x_H * p.x_H
-            + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hyy
-            + p.x_G * p.m_W * p.e_W
-            + 0.5 * p.x_G * p.x_G * p.m_G
-            + 0.5 * p.x_G * p.x_G * p.m_W
-            + 0.5 * p.z_G * p.z_G * p.m_G
-            + 0.5 * p.z_G * p.z_G * p.m_W
-            + 0.5 * p.I_Gyy
-            + 0.5 * p.m_W * p.e_W * p.e_W
+        k[39] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
+            + p.x_G * p.m_W * p.e_W + 0.5 * p.x_G * p.x_G * p.m_G
+            + 0.5 * p.x_G * p.x_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
+            + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gyy + 0.5 * p.m_W * p.e_W * p.e_W
             + 0.5 * p.I_Wxx;
         k[40] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[41] = 0.5 * p.m_H * p.y_H * p.y_H
-            + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hxx
-            + 0.5 * p.y_G * p.y_G * p.m_G
-            + 0.5 * p.y_G * p.y_G * p.m_W
-            + 0.5 * p.z_G * p.z_G * p.m_G
-            + 0.5 * p.z_G * p.z_G * p.m_W
-            + 0.5 * p.I_Gxx
+        k[41] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
+            + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
+            + 0.5 * p.z_G * p.z_G * p.m_G + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
             + 0.5 * p.I_Wxx;
         k[42] = 0.5 * p.m_H + 0.5 * p.m_G + 0.5 * p.m_W;
         k[43] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
@@ -304,40 +260,45 @@ impl Model {
     }
     /**Generalised forces `tau = M(q) qdd + h(q, qd)` for the state `(q, qd, qdd)` (SI; coordinates in the order of [`COORDINATES`]).
 
-    Implements exactly:
+Implements exactly:
 
-    ```text
-    # trunk_translation: neck pivot translating in x, y, z; head pitch and roll; one gyroscope
-    # q = [x, y, z, theta, phi, alpha, gamma]; tau in N m (revolute) or N (prismatic); SI units throughout
-    tau_x = a1*x_ddot + (-a2*sin(theta) + a3*sin(phi)*cos(theta) + a4*cos(theta)*cos(phi))*theta_ddot + (-a4*sin(theta)*sin(phi) + a3*sin(theta)*cos(phi))*phi_ddot + (-2*a4*sin(phi)*cos(theta) + 2*a3*cos(theta)*cos(phi))*theta_dot*phi_dot + (-a3*sin(theta)*sin(phi) - a4*sin(theta)*cos(phi) - a2*cos(theta))*theta_dot^2 + (-a3*sin(theta)*sin(phi) - a4*sin(theta)*cos(phi))*phi_dot^2 + b_x*x_dot
-    tau_y = a1*y_ddot + (-a3*sin(phi) - a4*cos(phi))*phi_ddot + (a4*sin(phi) - a3*cos(phi))*phi_dot^2
-    tau_z = a1*z_ddot + (-a3*sin(theta)*sin(phi) - a4*sin(theta)*cos(phi) - a2*cos(theta))*theta_ddot + (-a4*sin(phi)*cos(theta) + a3*cos(theta)*cos(phi))*phi_ddot + (2*a4*sin(theta)*sin(phi) - 2*a3*sin(theta)*cos(phi))*theta_dot*phi_dot + (a2*sin(theta) - a3*sin(phi)*cos(theta) - a4*cos(theta)*cos(phi))*theta_dot^2 + (-a3*sin(phi)*cos(theta) - a4*cos(theta)*cos(phi))*phi_dot^2 + b_z*z_dot + a5
-    tau_theta = (-a2*sin(theta) + a3*sin(phi)*cos(theta) + a4*cos(theta)*cos(phi))*x_ddot + (-a3*sin(theta)*sin(phi) - a4*sin(theta)*cos(phi) - a2*cos(theta))*z_ddot + (a6 + 2*a7*sin(phi)*sin(alpha)*cos(phi)*cos(alpha) + 2*a8*sin(phi)*cos(phi) + a9*sin(phi)^2 - 2*a7*sin(phi)^2*sin(alpha)^2 + a7*sin(alpha)^2)*theta_ddot + (a10*sin(phi) - a11*cos(phi))*phi_ddot + (-I_Wzz*sin(phi)*cos(alpha) - I_Wzz*sin(alpha)*cos(phi))*gamma_ddot + (2*a8 - 4*a7*sin(phi)*sin(alpha)^2*cos(phi) + 2*a9*sin(phi)*cos(phi) - 4*a8*sin(phi)^2 - 4*a7*sin(phi)^2*sin(alpha)*cos(alpha) + 2*a7*sin(alpha)*cos(alpha))*theta_dot*phi_dot + (-4*a7*sin(phi)*sin(alpha)^2*cos(phi) + 2*a7*sin(phi)*cos(phi) - 4*a7*sin(phi)^2*sin(alpha)*cos(alpha) + 2*a7*sin(alpha)*cos(alpha))*theta_dot*alpha_dot + (I_Wzz*sin(phi)*sin(alpha) - I_Wzz*cos(phi)*cos(alpha))*phi_dot*gamma_dot + (a11*sin(phi) + a10*cos(phi))*phi_dot^2 + (I_Wzz*sin(phi)*sin(alpha) - I_Wzz*cos(phi)*cos(alpha))*alpha_dot*gamma_dot - a12*sin(theta)*sin(phi) - a13*sin(theta)*cos(phi) - a14*cos(theta)
-    tau_phi = (-a4*sin(theta)*sin(phi) + a3*sin(theta)*cos(phi))*x_ddot + (-a3*sin(phi) - a4*cos(phi))*y_ddot + (-a4*sin(phi)*cos(theta) + a3*cos(theta)*cos(phi))*z_ddot + (a10*sin(phi) - a11*cos(phi))*theta_ddot + a15*phi_ddot + a16*alpha_ddot + (-I_Wzz*sin(phi)*sin(alpha) + I_Wzz*cos(phi)*cos(alpha))*theta_dot*gamma_dot + (-a8 + 2*a7*sin(phi)*sin(alpha)^2*cos(phi) - a9*sin(phi)*cos(phi) + 2*a8*sin(phi)^2 + 2*a7*sin(phi)^2*sin(alpha)*cos(alpha) - a7*sin(alpha)*cos(alpha))*theta_dot^2 - a13*sin(phi)*cos(theta) + a12*cos(theta)*cos(phi)
-    tau_alpha = a16*phi_ddot + a16*alpha_ddot + (-I_Wzz*sin(phi)*sin(alpha) + I_Wzz*cos(phi)*cos(alpha))*theta_dot*gamma_dot + (2*a7*sin(phi)*sin(alpha)^2*cos(phi) - a7*sin(phi)*cos(phi) + 2*a7*sin(phi)^2*sin(alpha)*cos(alpha) - a7*sin(alpha)*cos(alpha))*theta_dot^2
-    tau_gamma = (-I_Wzz*sin(phi)*cos(alpha) - I_Wzz*sin(alpha)*cos(phi))*theta_ddot + I_Wzz*gamma_ddot + (I_Wzz*sin(phi)*sin(alpha) - I_Wzz*cos(phi)*cos(alpha))*theta_dot*phi_dot + (I_Wzz*sin(phi)*sin(alpha) - I_Wzz*cos(phi)*cos(alpha))*theta_dot*alpha_dot
+```text
+# trunk_translation: neck pivot translating in x, y, z; head pitch and roll; one gyroscope
+# q = [x, y, z, theta, phi, alpha, gamma]; tau in N m (revolute) or N (prismatic); SI units throughout
+tau_x = a1*x_ddot + (-a2*sin(theta) + a3*sin(phi)*cos(theta) + a4*cos(theta)*cos(phi))*theta_ddot + (-a4*sin(theta)*sin(phi) + a3*sin(theta)*cos(phi))*phi_ddot + (-2*a4*sin(phi)*cos(theta) + 2*a3*cos(theta)*cos(phi))*theta_dot*phi_dot + (-a3*sin(theta)*sin(phi) - a4*sin(theta)*cos(phi) - a2*cos(theta))*theta_dot^2 + (-a3*sin(theta)*sin(phi) - a4*sin(theta)*cos(phi))*phi_dot^2 + b_x*x_dot
+tau_y = a1*y_ddot + (-a3*sin(phi) - a4*cos(phi))*phi_ddot + (a4*sin(phi) - a3*cos(phi))*phi_dot^2
+tau_z = a1*z_ddot + (-a3*sin(theta)*sin(phi) - a4*sin(theta)*cos(phi) - a2*cos(theta))*theta_ddot + (-a4*sin(phi)*cos(theta) + a3*cos(theta)*cos(phi))*phi_ddot + (2*a4*sin(theta)*sin(phi) - 2*a3*sin(theta)*cos(phi))*theta_dot*phi_dot + (a2*sin(theta) - a3*sin(phi)*cos(theta) - a4*cos(theta)*cos(phi))*theta_dot^2 + (-a3*sin(phi)*cos(theta) - a4*cos(theta)*cos(phi))*phi_dot^2 + b_z*z_dot + a5
+tau_theta = (-a2*sin(theta) + a3*sin(phi)*cos(theta) + a4*cos(theta)*cos(phi))*x_ddot + (-a3*sin(theta)*sin(phi) - a4*sin(theta)*cos(phi) - a2*cos(theta))*z_ddot + (a6 + 2*a7*sin(phi)*sin(alpha)*cos(phi)*cos(alpha) + 2*a8*sin(phi)*cos(phi) + a9*sin(phi)^2 - 2*a7*sin(phi)^2*sin(alpha)^2 + a7*sin(alpha)^2)*theta_ddot + (a10*sin(phi) - a11*cos(phi))*phi_ddot + (-I_Wzz*sin(phi)*cos(alpha) - I_Wzz*sin(alpha)*cos(phi))*gamma_ddot + (2*a8 - 4*a7*sin(phi)*sin(alpha)^2*cos(phi) + 2*a9*sin(phi)*cos(phi) - 4*a8*sin(phi)^2 - 4*a7*sin(phi)^2*sin(alpha)*cos(alpha) + 2*a7*sin(alpha)*cos(alpha))*theta_dot*phi_dot + (-4*a7*sin(phi)*sin(alpha)^2*cos(phi) + 2*a7*sin(phi)*cos(phi) - 4*a7*sin(phi)^2*sin(alpha)*cos(alpha) + 2*a7*sin(alpha)*cos(alpha))*theta_dot*alpha_dot + (I_Wzz*sin(phi)*sin(alpha) - I_Wzz*cos(phi)*cos(alpha))*phi_dot*gamma_dot + (a11*sin(phi) + a10*cos(phi))*phi_dot^2 + (I_Wzz*sin(phi)*sin(alpha) - I_Wzz*cos(phi)*cos(alpha))*alpha_dot*gamma_dot - a12*sin(theta)*sin(phi) - a13*sin(theta)*cos(phi) - a14*cos(theta)
+tau_phi = (-a4*sin(theta)*sin(phi) + a3*sin(theta)*cos(phi))*x_ddot + (-a3*sin(phi) - a4*cos(phi))*y_ddot + (-a4*sin(phi)*cos(theta) + a3*cos(theta)*cos(phi))*z_ddot + (a10*sin(phi) - a11*cos(phi))*theta_ddot + a15*phi_ddot + a16*alpha_ddot + (-I_Wzz*sin(phi)*sin(alpha) + I_Wzz*cos(phi)*cos(alpha))*theta_dot*gamma_dot + (-a8 + 2*a7*sin(phi)*sin(alpha)^2*cos(phi) - a9*sin(phi)*cos(phi) + 2*a8*sin(phi)^2 + 2*a7*sin(phi)^2*sin(alpha)*cos(alpha) - a7*sin(alpha)*cos(alpha))*theta_dot^2 - a13*sin(phi)*cos(theta) + a12*cos(theta)*cos(phi)
+tau_alpha = a16*phi_ddot + a16*alpha_ddot + (-I_Wzz*sin(phi)*sin(alpha) + I_Wzz*cos(phi)*cos(alpha))*theta_dot*gamma_dot + (2*a7*sin(phi)*sin(alpha)^2*cos(phi) - a7*sin(phi)*cos(phi) + 2*a7*sin(phi)^2*sin(alpha)*cos(alpha) - a7*sin(alpha)*cos(alpha))*theta_dot^2
+tau_gamma = (-I_Wzz*sin(phi)*cos(alpha) - I_Wzz*sin(alpha)*cos(phi))*theta_ddot + I_Wzz*gamma_ddot + (I_Wzz*sin(phi)*sin(alpha) - I_Wzz*cos(phi)*cos(alpha))*theta_dot*phi_dot + (I_Wzz*sin(phi)*sin(alpha) - I_Wzz*cos(phi)*cos(alpha))*theta_dot*alpha_dot
 
-    where
-      a1 = m_H + m_G + m_W
-      a2 = m_H*x_H + m_W*e_W + x_G*(m_G + m_W)
-      a3 = m_H*y_H + y_G*(m_G + m_W)
-      a4 = m_H*z_H + z_G*(m_G + m_W)
-      a5 = g*(m_H + m_G + m_W)
-      a6 = I_Hyy + I_Gyy + I_Wxx + m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + m_H*(x_H^2 + z_H^2) + m_G*(x_G^2 + z_G^2)
-      a7 = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-      a8 = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
-      a9 = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_H*(y_H^2 - z_H^2) + (y_G^2 - z_G^2)*(m_G + m_W)
-      a10 = m_H*x_H*z_H + z_G*(m_W*e_W + x_G*(m_G + m_W))
-      a11 = m_H*x_H*y_H + y_G*(m_W*e_W + x_G*(m_G + m_W))
-      a12 = g*(m_H*y_H + y_G*(m_G + m_W))
-      a13 = g*(m_H*z_H + z_G*(m_G + m_W))
-      a14 = g*(m_H*x_H + m_W*e_W + x_G*(m_G + m_W))
-      a15 = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (y_G^2 + z_G^2)*(m_G + m_W)
-      a16 = I_Gxx + I_Wxx
-    ```*/
+where
+  a1 = m_H + m_G + m_W
+  a2 = m_H*x_H + m_W*e_W + x_G*(m_G + m_W)
+  a3 = m_H*y_H + y_G*(m_G + m_W)
+  a4 = m_H*z_H + z_G*(m_G + m_W)
+  a5 = g*(m_H + m_G + m_W)
+  a6 = I_Hyy + I_Gyy + I_Wxx + m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + m_H*(x_H^2 + z_H^2) + m_G*(x_G^2 + z_G^2)
+  a7 = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+  a8 = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
+  a9 = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_H*(y_H^2 - z_H^2) + (y_G^2 - z_G^2)*(m_G + m_W)
+  a10 = m_H*x_H*z_H + z_G*(m_W*e_W + x_G*(m_G + m_W))
+  a11 = m_H*x_H*y_H + y_G*(m_W*e_W + x_G*(m_G + m_W))
+  a12 = g*(m_H*y_H + y_G*(m_G + m_W))
+  a13 = g*(m_H*z_H + z_G*(m_G + m_W))
+  a14 = g*(m_H*x_H + m_W*e_W + x_G*(m_G + m_W))
+  a15 = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (y_G^2 + z_G^2)*(m_G + m_W)
+  a16 = I_Gxx + I_Wxx
+```*/
     #[allow(unused_variables, non_snake_case, clippy::all)]
     #[inline]
-    pub fn inverse_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> [f64; DOF] {
+    pub fn inverse_dynamics(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [f64; DOF] {
         let k = &self.k;
         let (s_theta, c_theta) = sin_cos(q[3]);
         let (s_phi, c_phi) = sin_cos(q[4]);
@@ -357,8 +318,8 @@ impl Model {
         let qdd_gamma = qdd[6];
         let t0 = qdd_phi * k[1] + qd_phi * k[0] * qd_phi;
         let t1 = qdd_theta * k[3]
-            + (qdd_phi * k[2] + qd_phi * qd_phi * k[1] + qd_theta * qd_theta * k[1]) * c_phi
-            + (t0 + qd_theta * qd_theta * k[0]) * s_phi;
+            + (qdd_phi * k[2] + qd_phi * qd_phi * k[1] + qd_theta * qd_theta * k[1])
+                * c_phi + (t0 + qd_theta * qd_theta * k[0]) * s_phi;
         let t2 = k[14] * qd_alpha + qd_phi * k[14];
         let t3 = qd_alpha * k[15] + qd_phi * k[15];
         let t4 = qd_alpha * k[17];
@@ -370,68 +331,62 @@ impl Model {
         let t10 = qdd_alpha * k[36];
         let t11 = c_phi * s_alpha;
         [
-            qdd_x * k[8]
-                + k[7] * qd_x
+            qdd_x * k[8] + k[7] * qd_x
                 + (qdd_theta * (c_phi * k[6] + k[2] * s_phi)
-                    + qd_theta * (qd_theta * k[3] + qd_phi * (c_phi * k[5] + s_phi * k[4])))
-                    * c_theta
-                + (t1) * s_theta,
-            k[8] * qdd_y + (t0) * c_phi + s_phi * (k[0] * qdd_phi + qd_phi * qd_phi * k[6]),
-            k[9] + k[8] * qdd_z
-                + k[13] * qd_z
+                    + qd_theta
+                        * (qd_theta * k[3] + qd_phi * (c_phi * k[5] + s_phi * k[4])))
+                    * c_theta + (t1) * s_theta,
+            k[8] * qdd_y + (t0) * c_phi
+                + s_phi * (k[0] * qdd_phi + qd_phi * qd_phi * k[6]),
+            k[9] + k[8] * qdd_z + k[13] * qd_z
                 + s_theta
                     * (qdd_theta * (k[1] * c_phi + k[0] * s_phi)
-                        + qd_theta * (qd_theta * k[12] + qd_phi * (c_phi * k[11] + s_phi * k[10])))
+                        + qd_theta
+                            * (qd_theta * k[12]
+                                + qd_phi * (c_phi * k[11] + s_phi * k[10])))
                 + (t1) * c_theta,
-            qdd_theta * k[30]
-                + qd_theta * qd_phi * k[19]
-                + s_theta * k[3] * qdd_x
+            qdd_theta * k[30] + qd_theta * qd_phi * k[19] + s_theta * k[3] * qdd_x
                 + c_theta * (k[29] + k[3] * qdd_z)
-                + s_alpha * (qdd_theta * s_alpha * k[28] + c_alpha * qd_theta * (t4 + qd_phi * k[17]))
+                + s_alpha
+                    * (qdd_theta * s_alpha * k[28]
+                        + c_alpha * qd_theta * (t4 + qd_phi * k[17]))
                 + c_phi
-                    * (qdd_phi * k[27]
-                        + qd_phi * qd_phi * k[25]
-                        + c_theta * k[6] * qdd_x
-                        + s_alpha * t6
-                        + c_alpha * qd_gamma * (t8)
-                        + s_theta * (t7))
+                    * (qdd_phi * k[27] + qd_phi * qd_phi * k[25] + c_theta * k[6] * qdd_x
+                        + s_alpha * t6 + c_alpha * qd_gamma * (t8) + s_theta * (t7))
                 + s_phi
-                    * (qdd_phi * k[25]
-                        + qd_phi * qd_phi * k[24]
-                        + c_alpha * t6
+                    * (qdd_phi * k[25] + qd_phi * qd_phi * k[24] + c_alpha * t6
                         + c_theta * t5
                         + s_phi * (qdd_theta * k[22] + qd_theta * qd_phi * k[21])
                         + s_theta * (k[20] + k[0] * qdd_z)
                         + c_phi * (qdd_theta * k[19] + qd_theta * (t4 + qd_phi * k[18]))
                         + s_alpha
-                            * (qdd_theta * (c_phi * c_alpha * k[17] + s_phi * s_alpha * k[16])
+                            * (qdd_theta
+                                * (c_phi * c_alpha * k[17] + s_phi * s_alpha * k[16])
                                 + (t3) * qd_gamma
-                                + qd_theta * (c_phi * (t2) * s_alpha + s_phi * (t2) * c_alpha))),
-            t10 + qdd_phi * k[35]
-                + qd_theta * qd_theta * (k[33] + t9 * k[34])
+                                + qd_theta
+                                    * (c_phi * (t2) * s_alpha + s_phi * (t2) * c_alpha))),
+            t10 + qdd_phi * k[35] + qd_theta * qd_theta * (k[33] + t9 * k[34])
                 + c_phi
-                    * (qdd_theta * k[27]
-                        + k[1] * qdd_y
-                        + c_alpha * k[15] * qd_theta * qd_gamma
-                        + s_theta * t5
+                    * (qdd_theta * k[27] + k[1] * qdd_y
+                        + c_alpha * k[15] * qd_theta * qd_gamma + s_theta * t5
                         + c_theta * (k[32] + k[2] * qdd_z))
                 + s_phi
-                    * (qdd_theta * k[25]
-                        + k[0] * qdd_y
-                        + s_theta * k[1] * qdd_x
+                    * (qdd_theta * k[25] + k[0] * qdd_y + s_theta * k[1] * qdd_x
                         + c_theta * (t7)
                         + qd_theta
                             * (k[23] * s_alpha * qd_gamma
                                 + qd_theta
-                                    * (c_phi * (k[31] + k[17] * s_alpha * s_alpha) + s_phi * (k[19] + k[17] * t9)))),
+                                    * (c_phi * (k[31] + k[17] * s_alpha * s_alpha)
+                                        + s_phi * (k[19] + k[17] * t9)))),
             t10 + qdd_phi * k[36]
                 + qd_theta
                     * (c_alpha * (k[15] * c_phi * qd_gamma + s_alpha * qd_theta * k[34])
                         + s_phi
                             * (k[34] * qd_theta * c_phi
-                                + s_alpha * (qd_gamma * k[23] + qd_theta * (k[17] * t11 + s_phi * c_alpha * k[17])))),
-            k[15] * qdd_gamma
-                + qdd_theta * (k[23] * t11 + s_phi * c_alpha * k[23])
+                                + s_alpha
+                                    * (qd_gamma * k[23]
+                                        + qd_theta * (k[17] * t11 + s_phi * c_alpha * k[17])))),
+            k[15] * qdd_gamma + qdd_theta * (k[23] * t11 + s_phi * c_alpha * k[23])
                 + qd_theta * (c_phi * c_alpha * (t8) + s_phi * s_alpha * (t3)),
         ]
     }
@@ -495,8 +450,10 @@ impl Model {
         let v = 0.0;
         m[2][6] = v;
         m[6][2] = v;
-        m[3][3] =
-            k[30] + k[28] * t1 + s_phi * (c_phi * (k[19] + k[17] * c_alpha * s_alpha) + s_phi * (k[22] + k[16] * t1));
+        m[3][3] = k[30] + k[28] * t1
+            + s_phi
+                * (c_phi * (k[19] + k[17] * c_alpha * s_alpha)
+                    + s_phi * (k[22] + k[16] * t1));
         let v = c_phi * k[27] + s_phi * k[25];
         m[3][4] = v;
         m[4][3] = v;
@@ -544,38 +501,43 @@ impl Model {
         let t7 = qd_phi * qd_phi * (t0);
         let t8 = qd_phi * qd_phi;
         [
-            k[7] * qd_x
-                + s_theta * t7
-                + qd_theta * (s_theta * t6 + (qd_theta * k[3] + qd_phi * (c_phi * k[5] + s_phi * k[4])) * c_theta),
+            k[7] * qd_x + s_theta * t7
+                + qd_theta
+                    * (s_theta * t6
+                        + (qd_theta * k[3] + qd_phi * (c_phi * k[5] + s_phi * k[4]))
+                            * c_theta),
             qd_phi * qd_phi * (k[0] * c_phi + s_phi * k[6]),
-            k[9] + k[13] * qd_z
-                + c_theta * t7
-                + qd_theta * (c_theta * t6 + s_theta * (qd_theta * k[12] + qd_phi * (c_phi * k[11] + s_phi * k[10]))),
+            k[9] + k[13] * qd_z + c_theta * t7
+                + qd_theta
+                    * (c_theta * t6
+                        + s_theta
+                            * (qd_theta * k[12]
+                                + qd_phi * (c_phi * k[11] + s_phi * k[10]))),
             c_theta * k[29]
                 + qd_theta * (qd_phi * k[19] + s_alpha * c_alpha * (t3 + qd_phi * k[17]))
                 + c_phi * (c_alpha * qd_gamma * (t4) + k[25] * t8 + s_theta * k[26])
                 + s_phi
-                    * (k[24] * t8
-                        + s_theta * k[20]
-                        + s_alpha * (t2) * qd_gamma
+                    * (k[24] * t8 + s_theta * k[20] + s_alpha * (t2) * qd_gamma
                         + qd_theta
-                            * (k[21] * qd_phi * s_phi
-                                + c_phi * (t3 + qd_phi * k[18])
-                                + s_alpha * (c_phi * (t1) * s_alpha + s_phi * (t1) * c_alpha))),
+                            * (k[21] * qd_phi * s_phi + c_phi * (t3 + qd_phi * k[18])
+                                + s_alpha
+                                    * (c_phi * (t1) * s_alpha + s_phi * (t1) * c_alpha))),
             c_theta * (c_phi * k[32] + s_phi * k[26])
                 + qd_theta
                     * (qd_gamma * (k[15] * c_phi * c_alpha + s_phi * s_alpha * k[23])
                         + qd_theta
-                            * (k[33]
-                                + t5 * k[34]
+                            * (k[33] + t5 * k[34]
                                 + s_phi
-                                    * (c_phi * (k[31] + k[17] * s_alpha * s_alpha) + s_phi * (k[19] + k[17] * t5)))),
+                                    * (c_phi * (k[31] + k[17] * s_alpha * s_alpha)
+                                        + s_phi * (k[19] + k[17] * t5)))),
             qd_theta
                 * (c_alpha * (k[15] * c_phi * qd_gamma + s_alpha * qd_theta * k[34])
                     + s_phi
                         * (k[34] * qd_theta * c_phi
                             + s_alpha
-                                * (qd_gamma * k[23] + qd_theta * (k[17] * c_phi * s_alpha + s_phi * c_alpha * k[17])))),
+                                * (qd_gamma * k[23]
+                                    + qd_theta
+                                        * (k[17] * c_phi * s_alpha + s_phi * c_alpha * k[17])))),
             qd_theta * (c_phi * c_alpha * (t4) + s_phi * s_alpha * (t2)),
         ]
     }
@@ -583,7 +545,12 @@ impl Model {
     /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
     /// not positive definite, which only unphysical parameters can cause.
     #[allow(clippy::needless_range_loop)]
-    pub fn forward_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]) -> [f64; DOF] {
+    pub fn forward_dynamics(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        tau: &[f64; DOF],
+    ) -> [f64; DOF] {
         let mut m = self.mass_matrix(q);
         let h = self.bias_forces(q, qd);
         let mut x = [0.0f64; DOF];
@@ -638,27 +605,24 @@ impl Model {
         let t1 = qd_gamma * k[23];
         let t2 = k[2] * qd_x;
         let t3 = k[1] * qd_z;
-        qd_gamma * qd_gamma * k[44]
-            + qd_alpha * qd_alpha * k[43]
-            + qd_z * qd_z * k[42]
-            + qd_y * qd_y * k[42]
-            + qd_x * qd_x * k[42]
+        qd_gamma * qd_gamma * k[44] + qd_alpha * qd_alpha * k[43] + qd_z * qd_z * k[42]
+            + qd_y * qd_y * k[42] + qd_x * qd_x * k[42]
             + qd_phi
-                * (qd_alpha * k[36]
-                    + qd_phi * k[41]
+                * (qd_alpha * k[36] + qd_phi * k[41]
                     + c_phi * (k[1] * qd_y + c_theta * k[2] * qd_z + s_theta * t2)
                     + s_phi * (k[0] * qd_y + c_theta * t3 + s_theta * k[1] * qd_x))
             + qd_theta
-                * (k[3] * c_theta * qd_z
-                    + s_theta * k[3] * qd_x
+                * (k[3] * c_theta * qd_z + s_theta * k[3] * qd_x
                     + qd_theta * (k[39] + t0 * k[40])
-                    + c_phi * (qd_phi * k[27] + c_theta * k[6] * qd_x + s_alpha * t1 + s_theta * t3)
+                    + c_phi
+                        * (qd_phi * k[27] + c_theta * k[6] * qd_x + s_alpha * t1
+                            + s_theta * t3)
                     + s_phi
-                        * (qd_phi * k[25]
-                            + c_alpha * t1
-                            + c_theta * t2
+                        * (qd_phi * k[25] + c_alpha * t1 + c_theta * t2
                             + s_theta * k[0] * qd_z
-                            + qd_theta * (c_phi * (k[38] + k[28] * c_alpha * s_alpha) + s_phi * (k[37] + t0 * k[34]))))
+                            + qd_theta
+                                * (c_phi * (k[38] + k[28] * c_alpha * s_alpha)
+                                    + s_phi * (k[37] + t0 * k[34]))))
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]

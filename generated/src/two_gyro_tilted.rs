@@ -155,7 +155,14 @@ impl Default for Params {
 /// Number of generalised coordinates.
 pub const DOF: usize = 6;
 /// Coordinate names, in order.
-pub const COORDINATES: [&str; DOF] = ["theta", "phi", "alpha_C", "gamma_C", "alpha_R", "gamma_R"];
+pub const COORDINATES: [&str; DOF] = [
+    "theta",
+    "phi",
+    "alpha_C",
+    "gamma_C",
+    "alpha_R",
+    "gamma_R",
+];
 ///The `two_gyro_tilted` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model {
@@ -165,170 +172,170 @@ pub struct Model {
 impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
-    ```text
-    k[0] = 4*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-    k[1] = -8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[2] = 4*I_GRzz + 4*I_WRzz - 4*m_GR*c_GR^2 - 4*I_GRxx - 4*I_WRxx + 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[3] = -2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-    k[4] = 8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[5] = 4*m_GR*c_GR^2 + 4*I_GRxx + 4*I_WRxx - 4*I_GRzz - 4*I_WRzz - 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[6] = -4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-    k[7] = 2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-    k[8] = -2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-    k[9] = 2*m_GR*c_GR^2 + 2*I_GRxx + 2*I_WRxx - 2*I_GRzz - 2*I_WRzz - 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[10] = -4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[11] = 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[12] = -x_R*m_GR*c_GR*cos(tilt_R)
-    k[13] = 2*x_R*m_GR*c_GR*cos(tilt_R)
-    k[14] = -I_WRzz*cos(tilt_R)
-    k[15] = I_WRzz*cos(tilt_R)
-    k[16] = g*m_GR*c_GR*cos(tilt_R)
-    k[17] = -x_R*m_GR*c_GR*sin(tilt_R)
-    k[18] = x_R*m_GR*c_GR*sin(tilt_R)
-    k[19] = -I_WRzz*sin(tilt_R)
-    k[20] = 4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-    k[21] = -2*x_R*m_GR*c_GR*sin(tilt_R)
-    k[22] = I_WRzz*sin(tilt_R)
-    k[23] = 2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-    k[24] = -g*m_GR*c_GR*sin(tilt_R)
-    k[25] = x_R*m_GR*c_GR*cos(tilt_R)
-    k[26] = 2*z_C*m_WC*d_WC
-    k[27] = 2*I_GCxx + 2*m_WC*d_WC^2 + 2*I_WCxx - 2*I_GCzz - 2*I_WCzz
-    k[28] = -2*y_C*m_WC*d_WC
-    k[29] = -2*x_C*m_WC*d_WC
-    k[30] = 2*I_GCzz + 2*I_WCzz - 2*I_GCxx - 2*m_WC*d_WC^2 - 2*I_WCxx
-    k[31] = -y_C*m_WC*d_WC
-    k[32] = I_WCzz
-    k[33] = I_GCxx + m_WC*d_WC^2 + I_WCxx - I_GCzz - I_WCzz
-    k[34] = z_C*m_WC*d_WC
-    k[35] = y_C*m_WC*d_WC
-    k[36] = -4*y_C*m_WC*d_WC
-    k[37] = -2*z_C*m_WC*d_WC
-    k[38] = -4*z_C*m_WC*d_WC
-    k[39] = 2*y_C*m_WC*d_WC
-    k[40] = x_C*m_WC*d_WC
-    k[41] = -I_WCzz
-    k[42] = -4*m_H*y_H*z_H + 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - 4*y_C*z_C*(m_GC + m_WC) - 4*y_R*z_R*(m_GR + m_WR)
-    k[43] = 2*I_Hzz + 2*I_GCzz + 2*I_WCzz + 2*I_GRzz + 2*I_WRzz - 2*I_Hyy - 2*I_GCyy - 2*I_WCxx - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*m_WC*(y_C^2 - z_C^2 - d_WC^2) + 2*m_GR*(y_R^2 - z_R^2 - c_GR^2) + 2*m_H*(y_H^2 - z_H^2) + 2*m_GC*(y_C^2 - z_C^2) + 2*m_WR*(y_R^2 - z_R^2)
-    k[44] = m_H*x_H*y_H + x_C*y_C*(m_GC + m_WC) + x_R*y_R*(m_GR + m_WR)
-    k[45] = I_GCxx - I_GCyy - I_GCzz - I_WCzz
-    k[46] = I_Hzz + I_GCzz + I_WCzz + I_GRzz + I_WRzz - I_Hyy - I_GCyy - I_WCxx - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(y_C^2 - z_C^2 - d_WC^2) + m_GR*(y_R^2 - z_R^2 - c_GR^2) + m_H*(y_H^2 - z_H^2) + m_GC*(y_C^2 - z_C^2) + m_WR*(y_R^2 - z_R^2)
-    k[47] = 2*m_H*y_H*z_H - 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*y_C*z_C*(m_GC + m_WC) + 2*y_R*z_R*(m_GR + m_WR)
-    k[48] = -g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
-    k[49] = m_H*x_H*z_H + x_C*z_C*(m_GC + m_WC) + x_R*z_R*(m_GR + m_WR)
-    k[50] = 2*x_R*m_GR*c_GR*sin(tilt_R)
-    k[51] = g*m_GR*c_GR*sin(tilt_R)
-    k[52] = -z_C*m_WC*d_WC
-    k[53] = -g*m_WC*d_WC
-    k[54] = -g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
-    k[55] = -m_H*x_H*y_H - x_C*y_C*(m_GC + m_WC) - x_R*y_R*(m_GR + m_WR)
-    k[56] = I_GCyy + m_WC*d_WC^2 + I_WCxx
-    k[57] = b_theta
-    k[58] = 2*z_R*m_GR*c_GR*cos(tilt_R)
-    k[59] = 2*I_GRzz + 2*I_WRzz - 2*m_GR*c_GR^2 - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[60] = 2*x_C*m_WC*d_WC
-    k[61] = 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[62] = -2*z_R*m_GR*c_GR*sin(tilt_R)
-    k[63] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(x_C^2 + z_C^2 + d_WC^2) + m_GR*(x_R^2 + z_R^2 + c_GR^2) + m_H*(x_H^2 + z_H^2) + m_GC*(x_C^2 + z_C^2) + m_WR*(x_R^2 + z_R^2)
-    k[64] = I_GRzz + I_WRzz - m_GR*c_GR^2 - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[65] = -2*z_R*m_GR*c_GR*cos(tilt_R)
-    k[66] = -g*(m_H*x_H + x_C*(m_GC + m_WC) + x_R*(m_GR + m_WR))
-    k[67] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - I_Hzz - I_GCzz - I_WCzz - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - m_WC*(y_C^2 - z_C^2 - d_WC^2) - m_GR*(y_R^2 - z_R^2 - c_GR^2) - m_H*(y_H^2 - z_H^2) - m_GC*(y_C^2 - z_C^2) - m_WR*(y_R^2 - z_R^2)
-    k[68] = I_GCzz + I_WCzz - I_GCxx - m_WC*d_WC^2 - I_WCxx
-    k[69] = I_GCxx + I_GCyy + 2*m_WC*d_WC^2 + 2*I_WCxx - I_GCzz - I_WCzz
-    k[70] = g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
-    k[71] = -g*m_GR*c_GR*cos(tilt_R)
-    k[72] = m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-    k[73] = -2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[74] = -2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-    k[75] = m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-    k[76] = -2*m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
-    k[77] = m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
-    k[78] = m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-    k[79] = 2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-    k[80] = -m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-    k[81] = -m_H*y_H*z_H + sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - y_C*z_C*(m_GC + m_WC) - y_R*z_R*(m_GR + m_WR)
-    k[82] = b_phi
-    k[83] = I_Hxx + I_GCxx + I_WCxx + I_GRyy + I_WRxx + m_WC*(y_C^2 + z_C^2 + d_WC^2) + m_GR*(y_R^2 + z_R^2 + c_GR^2) + m_H*(y_H^2 + z_H^2) + m_GC*(y_C^2 + z_C^2) + m_WR*(y_R^2 + z_R^2)
-    k[84] = -m_GR*c_GR^2 - I_GRyy - I_WRxx
-    k[85] = -x_C*m_WC*d_WC
-    k[86] = I_GCzz + I_WCzz - I_GCxx - I_GCyy - 2*m_WC*d_WC^2 - 2*I_WCxx
-    k[87] = b_aC
-    k[88] = -sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[89] = -m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-    k[90] = -z_R*m_GR*c_GR*cos(tilt_R)
-    k[91] = m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[92] = z_R*m_GR*c_GR*sin(tilt_R)
-    k[93] = m_GR*c_GR^2 + I_GRyy + I_WRxx
-    k[94] = I_WRzz
-    k[95] = 1/2*I_Hzz + 1/2*I_GCzz + 1/2*I_WCzz + 1/2*I_GRzz + 1/2*I_WRzz - 1/2*I_Hyy - 1/2*I_GCyy - 1/2*I_WCxx - 1/2*I_GRxx - 1/2*I_WRxx + sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 1/2*m_WC*(y_C^2 - z_C^2 - d_WC^2) + 1/2*m_GR*(y_R^2 - z_R^2 - c_GR^2) + 1/2*m_H*(y_H^2 - z_H^2) + 1/2*m_GC*(y_C^2 - z_C^2) + 1/2*m_WR*(y_R^2 - z_R^2)
-    k[96] = 1/2*I_GCxx + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx - 1/2*I_GCzz - 1/2*I_WCzz
-    k[97] = m_H*y_H*z_H - sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + y_C*z_C*(m_GC + m_WC) + y_R*z_R*(m_GR + m_WR)
-    k[98] = -m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-    k[99] = 1/2*I_Hyy + 1/2*I_GCyy + 1/2*I_WCxx + 1/2*I_GRxx + 1/2*I_WRxx - 1/2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 1/2*m_WC*(x_C^2 + z_C^2 + d_WC^2) + 1/2*m_GR*(x_R^2 + z_R^2 + c_GR^2) + 1/2*m_H*(x_H^2 + z_H^2) + 1/2*m_GC*(x_C^2 + z_C^2) + 1/2*m_WR*(x_R^2 + z_R^2)
-    k[100] = -z_R*m_GR*c_GR*sin(tilt_R)
-    k[101] = 1/2*I_GRzz + 1/2*I_WRzz - 1/2*m_GR*c_GR^2 - 1/2*I_GRxx - 1/2*I_WRxx + sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[102] = sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    k[103] = 1/2*I_Hxx + 1/2*I_GCxx + 1/2*I_WCxx + 1/2*I_GRyy + 1/2*I_WRxx + 1/2*m_WC*(y_C^2 + z_C^2 + d_WC^2) + 1/2*m_GR*(y_R^2 + z_R^2 + c_GR^2) + 1/2*m_H*(y_H^2 + z_H^2) + 1/2*m_GC*(y_C^2 + z_C^2) + 1/2*m_WR*(y_R^2 + z_R^2)
-    k[104] = 1/2*I_GCzz + 1/2*I_WCzz - 1/2*I_GCxx - 1/2*m_WC*d_WC^2 - 1/2*I_WCxx
-    k[105] = -m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
-    k[106] = 1/2*I_GCyy + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx
-    k[107] = 1/2*I_WCzz
-    k[108] = 1/2*m_GR*c_GR^2 + 1/2*I_GRyy + 1/2*I_WRxx
-    k[109] = 1/2*I_WRzz
-    k[110] = g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
-    k[111] = g*m_WC*d_WC
-    ```*/
+```text
+k[0] = 4*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[1] = -8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[2] = 4*I_GRzz + 4*I_WRzz - 4*m_GR*c_GR^2 - 4*I_GRxx - 4*I_WRxx + 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[3] = -2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[4] = 8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[5] = 4*m_GR*c_GR^2 + 4*I_GRxx + 4*I_WRxx - 4*I_GRzz - 4*I_WRzz - 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[6] = -4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[7] = 2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[8] = -2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[9] = 2*m_GR*c_GR^2 + 2*I_GRxx + 2*I_WRxx - 2*I_GRzz - 2*I_WRzz - 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[10] = -4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[11] = 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[12] = -x_R*m_GR*c_GR*cos(tilt_R)
+k[13] = 2*x_R*m_GR*c_GR*cos(tilt_R)
+k[14] = -I_WRzz*cos(tilt_R)
+k[15] = I_WRzz*cos(tilt_R)
+k[16] = g*m_GR*c_GR*cos(tilt_R)
+k[17] = -x_R*m_GR*c_GR*sin(tilt_R)
+k[18] = x_R*m_GR*c_GR*sin(tilt_R)
+k[19] = -I_WRzz*sin(tilt_R)
+k[20] = 4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[21] = -2*x_R*m_GR*c_GR*sin(tilt_R)
+k[22] = I_WRzz*sin(tilt_R)
+k[23] = 2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[24] = -g*m_GR*c_GR*sin(tilt_R)
+k[25] = x_R*m_GR*c_GR*cos(tilt_R)
+k[26] = 2*z_C*m_WC*d_WC
+k[27] = 2*I_GCxx + 2*m_WC*d_WC^2 + 2*I_WCxx - 2*I_GCzz - 2*I_WCzz
+k[28] = -2*y_C*m_WC*d_WC
+k[29] = -2*x_C*m_WC*d_WC
+k[30] = 2*I_GCzz + 2*I_WCzz - 2*I_GCxx - 2*m_WC*d_WC^2 - 2*I_WCxx
+k[31] = -y_C*m_WC*d_WC
+k[32] = I_WCzz
+k[33] = I_GCxx + m_WC*d_WC^2 + I_WCxx - I_GCzz - I_WCzz
+k[34] = z_C*m_WC*d_WC
+k[35] = y_C*m_WC*d_WC
+k[36] = -4*y_C*m_WC*d_WC
+k[37] = -2*z_C*m_WC*d_WC
+k[38] = -4*z_C*m_WC*d_WC
+k[39] = 2*y_C*m_WC*d_WC
+k[40] = x_C*m_WC*d_WC
+k[41] = -I_WCzz
+k[42] = -4*m_H*y_H*z_H + 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - 4*y_C*z_C*(m_GC + m_WC) - 4*y_R*z_R*(m_GR + m_WR)
+k[43] = 2*I_Hzz + 2*I_GCzz + 2*I_WCzz + 2*I_GRzz + 2*I_WRzz - 2*I_Hyy - 2*I_GCyy - 2*I_WCxx - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*m_WC*(y_C^2 - z_C^2 - d_WC^2) + 2*m_GR*(y_R^2 - z_R^2 - c_GR^2) + 2*m_H*(y_H^2 - z_H^2) + 2*m_GC*(y_C^2 - z_C^2) + 2*m_WR*(y_R^2 - z_R^2)
+k[44] = m_H*x_H*y_H + x_C*y_C*(m_GC + m_WC) + x_R*y_R*(m_GR + m_WR)
+k[45] = I_GCxx - I_GCyy - I_GCzz - I_WCzz
+k[46] = I_Hzz + I_GCzz + I_WCzz + I_GRzz + I_WRzz - I_Hyy - I_GCyy - I_WCxx - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(y_C^2 - z_C^2 - d_WC^2) + m_GR*(y_R^2 - z_R^2 - c_GR^2) + m_H*(y_H^2 - z_H^2) + m_GC*(y_C^2 - z_C^2) + m_WR*(y_R^2 - z_R^2)
+k[47] = 2*m_H*y_H*z_H - 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*y_C*z_C*(m_GC + m_WC) + 2*y_R*z_R*(m_GR + m_WR)
+k[48] = -g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
+k[49] = m_H*x_H*z_H + x_C*z_C*(m_GC + m_WC) + x_R*z_R*(m_GR + m_WR)
+k[50] = 2*x_R*m_GR*c_GR*sin(tilt_R)
+k[51] = g*m_GR*c_GR*sin(tilt_R)
+k[52] = -z_C*m_WC*d_WC
+k[53] = -g*m_WC*d_WC
+k[54] = -g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
+k[55] = -m_H*x_H*y_H - x_C*y_C*(m_GC + m_WC) - x_R*y_R*(m_GR + m_WR)
+k[56] = I_GCyy + m_WC*d_WC^2 + I_WCxx
+k[57] = b_theta
+k[58] = 2*z_R*m_GR*c_GR*cos(tilt_R)
+k[59] = 2*I_GRzz + 2*I_WRzz - 2*m_GR*c_GR^2 - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[60] = 2*x_C*m_WC*d_WC
+k[61] = 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[62] = -2*z_R*m_GR*c_GR*sin(tilt_R)
+k[63] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(x_C^2 + z_C^2 + d_WC^2) + m_GR*(x_R^2 + z_R^2 + c_GR^2) + m_H*(x_H^2 + z_H^2) + m_GC*(x_C^2 + z_C^2) + m_WR*(x_R^2 + z_R^2)
+k[64] = I_GRzz + I_WRzz - m_GR*c_GR^2 - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[65] = -2*z_R*m_GR*c_GR*cos(tilt_R)
+k[66] = -g*(m_H*x_H + x_C*(m_GC + m_WC) + x_R*(m_GR + m_WR))
+k[67] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - I_Hzz - I_GCzz - I_WCzz - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - m_WC*(y_C^2 - z_C^2 - d_WC^2) - m_GR*(y_R^2 - z_R^2 - c_GR^2) - m_H*(y_H^2 - z_H^2) - m_GC*(y_C^2 - z_C^2) - m_WR*(y_R^2 - z_R^2)
+k[68] = I_GCzz + I_WCzz - I_GCxx - m_WC*d_WC^2 - I_WCxx
+k[69] = I_GCxx + I_GCyy + 2*m_WC*d_WC^2 + 2*I_WCxx - I_GCzz - I_WCzz
+k[70] = g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
+k[71] = -g*m_GR*c_GR*cos(tilt_R)
+k[72] = m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[73] = -2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[74] = -2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+k[75] = m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+k[76] = -2*m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+k[77] = m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+k[78] = m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[79] = 2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+k[80] = -m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+k[81] = -m_H*y_H*z_H + sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - y_C*z_C*(m_GC + m_WC) - y_R*z_R*(m_GR + m_WR)
+k[82] = b_phi
+k[83] = I_Hxx + I_GCxx + I_WCxx + I_GRyy + I_WRxx + m_WC*(y_C^2 + z_C^2 + d_WC^2) + m_GR*(y_R^2 + z_R^2 + c_GR^2) + m_H*(y_H^2 + z_H^2) + m_GC*(y_C^2 + z_C^2) + m_WR*(y_R^2 + z_R^2)
+k[84] = -m_GR*c_GR^2 - I_GRyy - I_WRxx
+k[85] = -x_C*m_WC*d_WC
+k[86] = I_GCzz + I_WCzz - I_GCxx - I_GCyy - 2*m_WC*d_WC^2 - 2*I_WCxx
+k[87] = b_aC
+k[88] = -sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[89] = -m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[90] = -z_R*m_GR*c_GR*cos(tilt_R)
+k[91] = m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[92] = z_R*m_GR*c_GR*sin(tilt_R)
+k[93] = m_GR*c_GR^2 + I_GRyy + I_WRxx
+k[94] = I_WRzz
+k[95] = 1/2*I_Hzz + 1/2*I_GCzz + 1/2*I_WCzz + 1/2*I_GRzz + 1/2*I_WRzz - 1/2*I_Hyy - 1/2*I_GCyy - 1/2*I_WCxx - 1/2*I_GRxx - 1/2*I_WRxx + sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 1/2*m_WC*(y_C^2 - z_C^2 - d_WC^2) + 1/2*m_GR*(y_R^2 - z_R^2 - c_GR^2) + 1/2*m_H*(y_H^2 - z_H^2) + 1/2*m_GC*(y_C^2 - z_C^2) + 1/2*m_WR*(y_R^2 - z_R^2)
+k[96] = 1/2*I_GCxx + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx - 1/2*I_GCzz - 1/2*I_WCzz
+k[97] = m_H*y_H*z_H - sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + y_C*z_C*(m_GC + m_WC) + y_R*z_R*(m_GR + m_WR)
+k[98] = -m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[99] = 1/2*I_Hyy + 1/2*I_GCyy + 1/2*I_WCxx + 1/2*I_GRxx + 1/2*I_WRxx - 1/2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 1/2*m_WC*(x_C^2 + z_C^2 + d_WC^2) + 1/2*m_GR*(x_R^2 + z_R^2 + c_GR^2) + 1/2*m_H*(x_H^2 + z_H^2) + 1/2*m_GC*(x_C^2 + z_C^2) + 1/2*m_WR*(x_R^2 + z_R^2)
+k[100] = -z_R*m_GR*c_GR*sin(tilt_R)
+k[101] = 1/2*I_GRzz + 1/2*I_WRzz - 1/2*m_GR*c_GR^2 - 1/2*I_GRxx - 1/2*I_WRxx + sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[102] = sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[103] = 1/2*I_Hxx + 1/2*I_GCxx + 1/2*I_WCxx + 1/2*I_GRyy + 1/2*I_WRxx + 1/2*m_WC*(y_C^2 + z_C^2 + d_WC^2) + 1/2*m_GR*(y_R^2 + z_R^2 + c_GR^2) + 1/2*m_H*(y_H^2 + z_H^2) + 1/2*m_GC*(y_C^2 + z_C^2) + 1/2*m_WR*(y_R^2 + z_R^2)
+k[104] = 1/2*I_GCzz + 1/2*I_WCzz - 1/2*I_GCxx - 1/2*m_WC*d_WC^2 - 1/2*I_WCxx
+k[105] = -m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+k[106] = 1/2*I_GCyy + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx
+k[107] = 1/2*I_WCzz
+k[108] = 1/2*m_GR*c_GR^2 + 1/2*I_GRyy + 1/2*I_WRxx
+k[109] = 1/2*I_WRzz
+k[110] = g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
+k[111] = g*m_WC*d_WC
+```*/
     #[allow(non_snake_case, clippy::all)]
     pub fn new(params: Params) -> Self {
         let p = &params;
         let (sin_tilt_R, cos_tilt_R) = sin_cos(p.tilt_R);
         let mut k = [0.0f64; 112];
-        k[0] = 4.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R + 4.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[1] = -(8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R) - 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+        k[0] = 4.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+            + 4.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[1] = -(8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+            - 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             + 8.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             - 8.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             + 8.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[2] = -(4.0 * p.m_GR * p.c_GR * p.c_GR) + 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R
-            - 4.0 * p.I_GRxx
-            + 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R
-            + 4.0 * p.I_GRzz
-            - 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R
-            - 4.0 * p.I_WRxx
-            + 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R
-            + 4.0 * p.I_WRzz
+        k[2] = -(4.0 * p.m_GR * p.c_GR * p.c_GR)
+            + 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 4.0 * p.I_GRxx
+            + 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 4.0 * p.I_GRzz
+            - 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 4.0 * p.I_WRxx
+            + 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 4.0 * p.I_WRzz
             - 8.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[3] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R) - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[4] = 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R + 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+        k[3] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+            - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[4] = 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+            + 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             - 8.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             + 8.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             - 8.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[5] = 4.0 * p.m_GR * p.c_GR * p.c_GR - 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R
-            + 4.0 * p.I_GRxx
-            - 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R
-            - 4.0 * p.I_GRzz
-            + 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R
-            + 4.0 * p.I_WRxx
-            - 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R
-            - 4.0 * p.I_WRzz
+        k[5] = 4.0 * p.m_GR * p.c_GR * p.c_GR
+            - 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + 4.0 * p.I_GRxx
+            - 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - 4.0 * p.I_GRzz
+            + 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 4.0 * p.I_WRxx
+            - 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - 4.0 * p.I_WRzz
             + 8.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[6] = -(4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R) + 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[7] = 2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[8] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R) + 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[9] = 2.0 * p.m_GR * p.c_GR * p.c_GR - 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R
-            + 2.0 * p.I_GRxx
-            - 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R
-            - 2.0 * p.I_GRzz
-            + 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R
-            + 2.0 * p.I_WRxx
-            - 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R
-            - 2.0 * p.I_WRzz
+        k[6] = -(4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+            + 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[7] = 2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
+            - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[8] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+            + 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[9] = 2.0 * p.m_GR * p.c_GR * p.c_GR
+            - 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRxx
+            - 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRzz
+            + 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRxx
+            - 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRzz
             + 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[10] = -(4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R) - 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+        k[10] = -(4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+            - 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             + 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             - 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             + 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[11] = 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R + 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+        k[11] = 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+            + 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             - 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             + 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             - 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
@@ -340,17 +347,21 @@ impl Model {
         k[17] = -(p.x_R * p.m_GR * p.c_GR * sin_tilt_R);
         k[18] = p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[19] = -(p.I_WRzz * sin_tilt_R);
-        k[20] = 4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R - 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[20] = 4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
+            - 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[21] = -(2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R);
         k[22] = p.I_WRzz * sin_tilt_R;
-        k[23] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[23] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+            + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
         k[24] = -(p.g * p.m_GR * p.c_GR * sin_tilt_R);
         k[25] = p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
         k[26] = 2.0 * p.z_C * p.m_WC * p.d_WC;
-        k[27] = 2.0 * p.I_GCxx - 2.0 * p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC + 2.0 * p.I_WCxx - 2.0 * p.I_WCzz;
+        k[27] = 2.0 * p.I_GCxx - 2.0 * p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
+            + 2.0 * p.I_WCxx - 2.0 * p.I_WCzz;
         k[28] = -(2.0 * p.y_C * p.m_WC * p.d_WC);
         k[29] = -(2.0 * p.x_C * p.m_WC * p.d_WC);
-        k[30] = -(2.0 * p.I_GCxx) + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC - 2.0 * p.I_WCxx + 2.0 * p.I_WCzz;
+        k[30] = -(2.0 * p.I_GCxx) + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
+            - 2.0 * p.I_WCxx + 2.0 * p.I_WCzz;
         k[31] = -(p.y_C * p.m_WC * p.d_WC);
         k[32] = p.I_WCzz;
         k[33] = p.I_GCxx - p.I_GCzz + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx - p.I_WCzz;
@@ -362,10 +373,8 @@ impl Model {
         k[39] = 2.0 * p.y_C * p.m_WC * p.d_WC;
         k[40] = p.x_C * p.m_WC * p.d_WC;
         k[41] = -(p.I_WCzz);
-        k[42] = -(4.0 * p.m_H * p.y_H * p.z_H)
-            - 4.0 * p.y_C * p.z_C * p.m_GC
-            - 4.0 * p.y_C * p.z_C * p.m_WC
-            - 4.0 * p.y_R * p.z_R * p.m_GR
+        k[42] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_C * p.z_C * p.m_GC
+            - 4.0 * p.y_C * p.z_C * p.m_WC - 4.0 * p.y_R * p.z_R * p.m_GR
             - 4.0 * p.y_R * p.z_R * p.m_WR
             + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             + 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
@@ -373,344 +382,212 @@ impl Model {
             + 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             - 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
         k[43] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
-            + 2.0 * p.I_Hzz
-            + 2.0 * p.y_C * p.y_C * p.m_GC
-            + 2.0 * p.y_C * p.y_C * p.m_WC
-            - 2.0 * p.z_C * p.z_C * p.m_GC
-            - 2.0 * p.z_C * p.z_C * p.m_WC
-            - 2.0 * p.I_GCyy
-            + 2.0 * p.I_GCzz
-            - 2.0 * p.m_WC * p.d_WC * p.d_WC
-            - 2.0 * p.I_WCxx
-            + 2.0 * p.I_WCzz
-            + 2.0 * p.y_R * p.y_R * p.m_GR
-            + 2.0 * p.y_R * p.y_R * p.m_WR
-            - 2.0 * p.z_R * p.z_R * p.m_GR
-            - 2.0 * p.z_R * p.z_R * p.m_WR
-            - 2.0 * p.m_GR * p.c_GR * p.c_GR
-            + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R
-            - 2.0 * p.I_GRxx
-            + 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R
-            + 2.0 * p.I_GRzz
-            - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R
-            - 2.0 * p.I_WRxx
-            + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R
-            + 2.0 * p.I_WRzz
+            + 2.0 * p.I_Hzz + 2.0 * p.y_C * p.y_C * p.m_GC + 2.0 * p.y_C * p.y_C * p.m_WC
+            - 2.0 * p.z_C * p.z_C * p.m_GC - 2.0 * p.z_C * p.z_C * p.m_WC
+            - 2.0 * p.I_GCyy + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
+            - 2.0 * p.I_WCxx + 2.0 * p.I_WCzz + 2.0 * p.y_R * p.y_R * p.m_GR
+            + 2.0 * p.y_R * p.y_R * p.m_WR - 2.0 * p.z_R * p.z_R * p.m_GR
+            - 2.0 * p.z_R * p.z_R * p.m_WR - 2.0 * p.m_GR * p.c_GR * p.c_GR
+            + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRxx
+            + 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRzz
+            - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRxx
+            + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRzz
             - 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[44] = p.m_H * p.x_H * p.y_H
-            + p.x_C * p.y_C * p.m_GC
-            + p.x_C * p.y_C * p.m_WC
-            + p.x_R * p.y_R * p.m_GR
-            + p.x_R * p.y_R * p.m_WR;
+        k[44] = p.m_H * p.x_H * p.y_H + p.x_C * p.y_C * p.m_GC + p.x_C * p.y_C * p.m_WC
+            + p.x_R * p.y_R * p.m_GR + p.x_R * p.y_R * p.m_WR;
         k[45] = p.I_GCxx - p.I_GCyy - p.I_GCzz - p.I_WCzz;
-        k[46] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy
-            + p.I_Hzz
-            + p.y_C * p.y_C * p.m_GC
-            + p.y_C * p.y_C * p.m_WC
-            - p.z_C * p.z_C * p.m_GC
-            - p.z_C * p.z_C * p.m_WC
-            - p.I_GCyy
-            + p.I_GCzz
-            - p.m_WC * p.d_WC * p.d_WC
-            - p.I_WCxx
-            + p.I_WCzz
-            + p.y_R * p.y_R * p.m_GR
-            + p.y_R * p.y_R * p.m_WR
-            - p.z_R * p.z_R * p.m_GR
-            - p.z_R * p.z_R * p.m_WR
-            - p.m_GR * p.c_GR * p.c_GR
-            + 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R
-            - p.I_GRxx
-            + 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R
-            + p.I_GRzz
-            - 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R
-            - p.I_WRxx
-            + 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R
-            + p.I_WRzz
+        k[46] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
+            + p.y_C * p.y_C * p.m_GC + p.y_C * p.y_C * p.m_WC - p.z_C * p.z_C * p.m_GC
+            - p.z_C * p.z_C * p.m_WC - p.I_GCyy + p.I_GCzz - p.m_WC * p.d_WC * p.d_WC
+            - p.I_WCxx + p.I_WCzz + p.y_R * p.y_R * p.m_GR + p.y_R * p.y_R * p.m_WR
+            - p.z_R * p.z_R * p.m_GR - p.z_R * p.z_R * p.m_WR - p.m_GR * p.c_GR * p.c_GR
+            + 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - p.I_GRxx
+            + 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + p.I_GRzz
+            - 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - p.I_WRxx
+            + 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + p.I_WRzz
             - 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[47] = 2.0 * p.m_H * p.y_H * p.z_H
-            + 2.0 * p.y_C * p.z_C * p.m_GC
-            + 2.0 * p.y_C * p.z_C * p.m_WC
-            + 2.0 * p.y_R * p.z_R * p.m_GR
+        k[47] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_C * p.z_C * p.m_GC
+            + 2.0 * p.y_C * p.z_C * p.m_WC + 2.0 * p.y_R * p.z_R * p.m_GR
             + 2.0 * p.y_R * p.z_R * p.m_WR
             - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             - 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             - 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[48] = -(p.g * p.m_H * p.y_H)
-            - p.g * p.y_C * p.m_GC
-            - p.g * p.y_C * p.m_WC
-            - p.g * p.y_R * p.m_GR
-            - p.g * p.y_R * p.m_WR;
-        k[49] = p.m_H * p.x_H * p.z_H
-            + p.x_C * p.z_C * p.m_GC
-            + p.x_C * p.z_C * p.m_WC
-            + p.x_R * p.z_R * p.m_GR
-            + p.x_R * p.z_R * p.m_WR;
+        k[48] = -(p.g * p.m_H * p.y_H) - p.g * p.y_C * p.m_GC - p.g * p.y_C * p.m_WC
+            - p.g * p.y_R * p.m_GR - p.g * p.y_R * p.m_WR;
+        k[49] = p.m_H * p.x_H * p.z_H + p.x_C * p.z_C * p.m_GC + p.x_C * p.z_C * p.m_WC
+            + p.x_R * p.z_R * p.m_GR + p.x_R * p.z_R * p.m_WR;
         k[50] = 2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[51] = p.g * p.m_GR * p.c_GR * sin_tilt_R;
         k[52] = -(p.z_C * p.m_WC * p.d_WC);
         k[53] = -(p.g * p.m_WC * p.d_WC);
-        k[54] = -(p.g * p.m_H * p.z_H)
-            - p.g * p.z_C * p.m_GC
-            - p.g * p.z_C * p.m_WC
-            - p.g * p.z_R * p.m_GR
-            - p.g * p.z_R * p.m_WR;
-        k[55] = -(p.m_H * p.x_H * p.y_H)
-            - p.x_C * p.y_C * p.m_GC
-            - p.x_C * p.y_C * p.m_WC
-            - p.x_R * p.y_R * p.m_GR
-            - p.x_R * p.y_R * p.m_WR;
+        k[54] = -(p.g * p.m_H * p.z_H) - p.g * p.z_C * p.m_GC - p.g * p.z_C * p.m_WC
+            - p.g * p.z_R * p.m_GR - p.g * p.z_R * p.m_WR;
+        k[55] = -(p.m_H * p.x_H * p.y_H) - p.x_C * p.y_C * p.m_GC
+            - p.x_C * p.y_C * p.m_WC - p.x_R * p.y_R * p.m_GR - p.x_R * p.y_R * p.m_WR;
         k[56] = p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx;
         k[57] = p.b_theta;
         k[58] = 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[59] = -(2.0 * p.m_GR * p.c_GR * p.c_GR) + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R
-            - 2.0 * p.I_GRxx
-            + 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R
-            + 2.0 * p.I_GRzz
-            - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R
-            - 2.0 * p.I_WRxx
-            + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R
-            + 2.0 * p.I_WRzz
+        k[59] = -(2.0 * p.m_GR * p.c_GR * p.c_GR)
+            + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRxx
+            + 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRzz
+            - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRxx
+            + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRzz
             - 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
         k[60] = 2.0 * p.x_C * p.m_WC * p.d_WC;
-        k[61] = 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R + 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+        k[61] = 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+            + 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             - 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             - 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
         k[62] = -(2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R);
-        k[63] = p.m_H * p.x_H * p.x_H
-            + p.m_H * p.z_H * p.z_H
-            + p.I_Hyy
-            + p.x_C * p.x_C * p.m_GC
-            + p.x_C * p.x_C * p.m_WC
-            + p.z_C * p.z_C * p.m_GC
-            + p.z_C * p.z_C * p.m_WC
-            + p.I_GCyy
-            + p.m_WC * p.d_WC * p.d_WC
-            + p.I_WCxx
-            + p.x_R * p.x_R * p.m_GR
-            + p.x_R * p.x_R * p.m_WR
-            + p.z_R * p.z_R * p.m_GR
-            + p.z_R * p.z_R * p.m_WR
-            + p.m_GR * p.c_GR * p.c_GR
-            - p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R
-            + p.I_GRxx
-            - p.I_GRxx * sin_tilt_R * sin_tilt_R
-            + p.I_GRzz * sin_tilt_R * sin_tilt_R
-            + p.I_WRxx
-            - p.I_WRxx * sin_tilt_R * sin_tilt_R
+        k[63] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+            + p.x_C * p.x_C * p.m_GC + p.x_C * p.x_C * p.m_WC + p.z_C * p.z_C * p.m_GC
+            + p.z_C * p.z_C * p.m_WC + p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx
+            + p.x_R * p.x_R * p.m_GR + p.x_R * p.x_R * p.m_WR + p.z_R * p.z_R * p.m_GR
+            + p.z_R * p.z_R * p.m_WR + p.m_GR * p.c_GR * p.c_GR
+            - p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + p.I_GRxx
+            - p.I_GRxx * sin_tilt_R * sin_tilt_R + p.I_GRzz * sin_tilt_R * sin_tilt_R
+            + p.I_WRxx - p.I_WRxx * sin_tilt_R * sin_tilt_R
             + p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[64] = -(p.m_GR * p.c_GR * p.c_GR) + 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - p.I_GRxx
-            + 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R
-            + p.I_GRzz
-            - 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R
-            - p.I_WRxx
-            + 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R
-            + p.I_WRzz
+        k[64] = -(p.m_GR * p.c_GR * p.c_GR)
+            + 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - p.I_GRxx
+            + 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + p.I_GRzz
+            - 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - p.I_WRxx
+            + 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + p.I_WRzz
             - 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
         k[65] = -(2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R);
-        k[66] = -(p.g * p.m_H * p.x_H)
-            - p.g * p.x_C * p.m_GC
-            - p.g * p.x_C * p.m_WC
-            - p.g * p.x_R * p.m_GR
-            - p.g * p.x_R * p.m_WR;
-        k[67] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy
-            - p.I_Hzz
-            - p.y_C * p.y_C * p.m_GC
-            - p.y_C * p.y_C * p.m_WC
-            + p.z_C * p.z_C * p.m_GC
-            + p.z_C * p.z_C * p.m_WC
-            + p.I_GCyy
-            - p.I_GCzz
-            + p.m_WC * p.d_WC * p.d_WC
-            + p.I_WCxx
-            - p.I_WCzz
-            - p.y_R * p.y_R * p.m_GR
-            - p.y_R * p.y_R * p.m_WR
-            + p.z_R * p.z_R * p.m_GR
-            + p.z_R * p.z_R * p.m_WR
-            + p.m_GR * p.c_GR * p.c_GR
-            - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R
-            + p.I_GRxx
-            - 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R
-            - p.I_GRzz
-            + 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R
-            + p.I_WRxx
-            - 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R
-            - p.I_WRzz
+        k[66] = -(p.g * p.m_H * p.x_H) - p.g * p.x_C * p.m_GC - p.g * p.x_C * p.m_WC
+            - p.g * p.x_R * p.m_GR - p.g * p.x_R * p.m_WR;
+        k[67] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+            - p.y_C * p.y_C * p.m_GC - p.y_C * p.y_C * p.m_WC + p.z_C * p.z_C * p.m_GC
+            + p.z_C * p.z_C * p.m_WC + p.I_GCyy - p.I_GCzz + p.m_WC * p.d_WC * p.d_WC
+            + p.I_WCxx - p.I_WCzz - p.y_R * p.y_R * p.m_GR - p.y_R * p.y_R * p.m_WR
+            + p.z_R * p.z_R * p.m_GR + p.z_R * p.z_R * p.m_WR + p.m_GR * p.c_GR * p.c_GR
+            - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + p.I_GRxx
+            - 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - p.I_GRzz
+            + 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + p.I_WRxx
+            - 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - p.I_WRzz
             + 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
         k[68] = -(p.I_GCxx) + p.I_GCzz - p.m_WC * p.d_WC * p.d_WC - p.I_WCxx + p.I_WCzz;
-        k[69] = p.I_GCxx + p.I_GCyy - p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC + 2.0 * p.I_WCxx - p.I_WCzz;
-        k[70] = p.g * p.m_H * p.y_H
-            + p.g * p.y_C * p.m_GC
-            + p.g * p.y_C * p.m_WC
-            + p.g * p.y_R * p.m_GR
-            + p.g * p.y_R * p.m_WR;
+        k[69] = p.I_GCxx + p.I_GCyy - p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
+            + 2.0 * p.I_WCxx - p.I_WCzz;
+        k[70] = p.g * p.m_H * p.y_H + p.g * p.y_C * p.m_GC + p.g * p.y_C * p.m_WC
+            + p.g * p.y_R * p.m_GR + p.g * p.y_R * p.m_WR;
         k[71] = -(p.g * p.m_GR * p.c_GR * cos_tilt_R);
-        k[72] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[73] = -(2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R) - 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+        k[72] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+            + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[73] = -(2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+            - 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             - 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[74] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R) + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[75] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[76] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R) - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[77] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R + p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[78] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[79] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[80] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R) + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[81] = -(p.m_H * p.y_H * p.z_H)
-            - p.y_C * p.z_C * p.m_GC
-            - p.y_C * p.z_C * p.m_WC
-            - p.y_R * p.z_R * p.m_GR
-            - p.y_R * p.z_R * p.m_WR
+        k[74] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+            + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[75] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+            - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[76] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+            - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[77] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
+            + p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[78] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
+            - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[79] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+            - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[80] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+            + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[81] = -(p.m_H * p.y_H * p.z_H) - p.y_C * p.z_C * p.m_GC
+            - p.y_C * p.z_C * p.m_WC - p.y_R * p.z_R * p.m_GR - p.y_R * p.z_R * p.m_WR
             + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + p.I_GRxx * sin_tilt_R * cos_tilt_R
-            - p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + p.I_WRxx * sin_tilt_R * cos_tilt_R
-            - p.I_WRzz * sin_tilt_R * cos_tilt_R;
+            + p.I_GRxx * sin_tilt_R * cos_tilt_R - p.I_GRzz * sin_tilt_R * cos_tilt_R
+            + p.I_WRxx * sin_tilt_R * cos_tilt_R - p.I_WRzz * sin_tilt_R * cos_tilt_R;
         k[82] = p.b_phi;
-        k[83] = p.m_H * p.y_H * p.y_H
-            + p.m_H * p.z_H * p.z_H
-            + p.I_Hxx
-            + p.y_C * p.y_C * p.m_GC
-            + p.y_C * p.y_C * p.m_WC
-            + p.z_C * p.z_C * p.m_GC
-            + p.z_C * p.z_C * p.m_WC
-            + p.I_GCxx
-            + p.m_WC * p.d_WC * p.d_WC
-            + p.I_WCxx
-            + p.y_R * p.y_R * p.m_GR
-            + p.y_R * p.y_R * p.m_WR
-            + p.z_R * p.z_R * p.m_GR
-            + p.z_R * p.z_R * p.m_WR
-            + p.m_GR * p.c_GR * p.c_GR
-            + p.I_GRyy
-            + p.I_WRxx;
+        k[83] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
+            + p.y_C * p.y_C * p.m_GC + p.y_C * p.y_C * p.m_WC + p.z_C * p.z_C * p.m_GC
+            + p.z_C * p.z_C * p.m_WC + p.I_GCxx + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx
+            + p.y_R * p.y_R * p.m_GR + p.y_R * p.y_R * p.m_WR + p.z_R * p.z_R * p.m_GR
+            + p.z_R * p.z_R * p.m_WR + p.m_GR * p.c_GR * p.c_GR + p.I_GRyy + p.I_WRxx;
         k[84] = -(p.m_GR * p.c_GR * p.c_GR) - p.I_GRyy - p.I_WRxx;
         k[85] = -(p.x_C * p.m_WC * p.d_WC);
-        k[86] = -(p.I_GCxx) - p.I_GCyy + p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC - 2.0 * p.I_WCxx + p.I_WCzz;
+        k[86] = -(p.I_GCxx) - p.I_GCyy + p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
+            - 2.0 * p.I_WCxx + p.I_WCzz;
         k[87] = p.b_aC;
-        k[88] = -(p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R) - p.I_GRxx * sin_tilt_R * cos_tilt_R
-            + p.I_GRzz * sin_tilt_R * cos_tilt_R
-            - p.I_WRxx * sin_tilt_R * cos_tilt_R
-            + p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[89] = -(p.y_R * p.m_GR * p.c_GR * cos_tilt_R) + p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[88] = -(p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+            - p.I_GRxx * sin_tilt_R * cos_tilt_R + p.I_GRzz * sin_tilt_R * cos_tilt_R
+            - p.I_WRxx * sin_tilt_R * cos_tilt_R + p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[89] = -(p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+            + p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[90] = -(p.z_R * p.m_GR * p.c_GR * cos_tilt_R);
-        k[91] = p.m_GR * p.c_GR * p.c_GR - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + p.I_GRxx
-            - 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R
-            - p.I_GRzz
-            + 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R
-            + p.I_WRxx
-            - 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R
-            - p.I_WRzz
+        k[91] = p.m_GR * p.c_GR * p.c_GR
+            - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + p.I_GRxx
+            - 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - p.I_GRzz
+            + 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + p.I_WRxx
+            - 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - p.I_WRzz
             + 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
         k[92] = p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[93] = p.m_GR * p.c_GR * p.c_GR + p.I_GRyy + p.I_WRxx;
         k[94] = p.I_WRzz;
         k[95] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
-            + 0.5 * p.I_Hzz
-            + 0.5 * p.y_C * p.y_C * p.m_GC
-            + 0.5 * p.y_C * p.y_C * p.m_WC
-            - 0.5 * p.z_C * p.z_C * p.m_GC
-            - 0.5 * p.z_C * p.z_C * p.m_WC
-            - 0.5 * p.I_GCyy
-            + 0.5 * p.I_GCzz
-            - 0.5 * p.m_WC * p.d_WC * p.d_WC
-            - 0.5 * p.I_WCxx
-            + 0.5 * p.I_WCzz
-            + 0.5 * p.y_R * p.y_R * p.m_GR
-            + 0.5 * p.y_R * p.y_R * p.m_WR
-            - 0.5 * p.z_R * p.z_R * p.m_GR
-            - 0.5 * p.z_R * p.z_R * p.m_WR
-            - 0.5 * p.m_GR * p.c_GR * p.c_GR
-            + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R
-            - 0.5 * p.I_GRxx
-            + p.I_GRxx * sin_tilt_R * sin_tilt_R
-            + 0.5 * p.I_GRzz
-            - p.I_GRzz * sin_tilt_R * sin_tilt_R
-            - 0.5 * p.I_WRxx
-            + p.I_WRxx * sin_tilt_R * sin_tilt_R
-            + 0.5 * p.I_WRzz
+            + 0.5 * p.I_Hzz + 0.5 * p.y_C * p.y_C * p.m_GC + 0.5 * p.y_C * p.y_C * p.m_WC
+            - 0.5 * p.z_C * p.z_C * p.m_GC - 0.5 * p.z_C * p.z_C * p.m_WC
+            - 0.5 * p.I_GCyy + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
+            - 0.5 * p.I_WCxx + 0.5 * p.I_WCzz + 0.5 * p.y_R * p.y_R * p.m_GR
+            + 0.5 * p.y_R * p.y_R * p.m_WR - 0.5 * p.z_R * p.z_R * p.m_GR
+            - 0.5 * p.z_R * p.z_R * p.m_WR - 0.5 * p.m_GR * p.c_GR * p.c_GR
+            + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 0.5 * p.I_GRxx
+            + p.I_GRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_GRzz
+            - p.I_GRzz * sin_tilt_R * sin_tilt_R - 0.5 * p.I_WRxx
+            + p.I_WRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_WRzz
             - p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[96] = 0.5 * p.I_GCxx - 0.5 * p.I_GCzz + 0.5 * p.m_WC * p.d_WC * p.d_WC + 0.5 * p.I_WCxx - 0.5 * p.I_WCzz;
-        k[97] = p.m_H * p.y_H * p.z_H
-            + p.y_C * p.z_C * p.m_GC
-            + p.y_C * p.z_C * p.m_WC
-            + p.y_R * p.z_R * p.m_GR
-            + p.y_R * p.z_R * p.m_WR
+        k[96] = 0.5 * p.I_GCxx - 0.5 * p.I_GCzz + 0.5 * p.m_WC * p.d_WC * p.d_WC
+            + 0.5 * p.I_WCxx - 0.5 * p.I_WCzz;
+        k[97] = p.m_H * p.y_H * p.z_H + p.y_C * p.z_C * p.m_GC + p.y_C * p.z_C * p.m_WC
+            + p.y_R * p.z_R * p.m_GR + p.y_R * p.z_R * p.m_WR
             - p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            - p.I_GRxx * sin_tilt_R * cos_tilt_R
-            + p.I_GRzz * sin_tilt_R * cos_tilt_R
-            - p.I_WRxx * sin_tilt_R * cos_tilt_R
-            + p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[98] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R) - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[99] = 0.5 * p.m_H * p.x_H * p.x_H
-            + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hyy
-            + 0.5 * p.x_C * p.x_C * p.m_GC
-            + 0.5 * p.x_C * p.x_C * p.m_WC
-            + 0.5 * p.z_C * p.z_C * p.m_GC
-            + 0.5 * p.z_C * p.z_C * p.m_WC
-            + 0.5 * p.I_GCyy
-            + 0.5 * p.m_WC * p.d_WC * p.d_WC
-            + 0.5 * p.I_WCxx
-            + 0.5 * p.x_R * p.x_R * p.m_GR
-            + 0.5 * p.x_R * p.x_R * p.m_WR
-            + 0.5 * p.z_R * p.z_R * p.m_GR
-            + 0.5 * p.z_R * p.z_R * p.m_WR
+            - p.I_GRxx * sin_tilt_R * cos_tilt_R + p.I_GRzz * sin_tilt_R * cos_tilt_R
+            - p.I_WRxx * sin_tilt_R * cos_tilt_R + p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[98] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+            - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[99] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
+            + 0.5 * p.x_C * p.x_C * p.m_GC + 0.5 * p.x_C * p.x_C * p.m_WC
+            + 0.5 * p.z_C * p.z_C * p.m_GC + 0.5 * p.z_C * p.z_C * p.m_WC
+            + 0.5 * p.I_GCyy + 0.5 * p.m_WC * p.d_WC * p.d_WC + 0.5 * p.I_WCxx
+            + 0.5 * p.x_R * p.x_R * p.m_GR + 0.5 * p.x_R * p.x_R * p.m_WR
+            + 0.5 * p.z_R * p.z_R * p.m_GR + 0.5 * p.z_R * p.z_R * p.m_WR
             + 0.5 * p.m_GR * p.c_GR * p.c_GR
-            - 0.5 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R
-            + 0.5 * p.I_GRxx
+            - 0.5 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + 0.5 * p.I_GRxx
             - 0.5 * p.I_GRxx * sin_tilt_R * sin_tilt_R
-            + 0.5 * p.I_GRzz * sin_tilt_R * sin_tilt_R
-            + 0.5 * p.I_WRxx
+            + 0.5 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 0.5 * p.I_WRxx
             - 0.5 * p.I_WRxx * sin_tilt_R * sin_tilt_R
             + 0.5 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
         k[100] = -(p.z_R * p.m_GR * p.c_GR * sin_tilt_R);
-        k[101] = -(0.5 * p.m_GR * p.c_GR * p.c_GR) + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R
-            - 0.5 * p.I_GRxx
-            + p.I_GRxx * sin_tilt_R * sin_tilt_R
-            + 0.5 * p.I_GRzz
-            - p.I_GRzz * sin_tilt_R * sin_tilt_R
-            - 0.5 * p.I_WRxx
-            + p.I_WRxx * sin_tilt_R * sin_tilt_R
-            + 0.5 * p.I_WRzz
+        k[101] = -(0.5 * p.m_GR * p.c_GR * p.c_GR)
+            + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 0.5 * p.I_GRxx
+            + p.I_GRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_GRzz
+            - p.I_GRzz * sin_tilt_R * sin_tilt_R - 0.5 * p.I_WRxx
+            + p.I_WRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_WRzz
             - p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[102] = p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R + p.I_GRxx * sin_tilt_R * cos_tilt_R
-            - p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + p.I_WRxx * sin_tilt_R * cos_tilt_R
-            - p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[103] = 0.5 * p.m_H * p.y_H * p.y_H
-            + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hxx
-            + 0.5 * p.y_C * p.y_C * p.m_GC
-            + 0.5 * p.y_C * p.y_C * p.m_WC
-            + 0.5 * p.z_C * p.z_C * p.m_GC
-            + 0.5 * p.z_C * p.z_C * p.m_WC
-            + 0.5 * p.I_GCxx
-            + 0.5 * p.m_WC * p.d_WC * p.d_WC
-            + 0.5 * p.I_WCxx
-            + 0.5 * p.y_R * p.y_R * p.m_GR
-            + 0.5 * p.y_R * p.y_R * p.m_WR
-            + 0.5 * p.z_R * p.z_R * p.m_GR
-            + 0.5 * p.z_R * p.z_R * p.m_WR
-            + 0.5 * p.m_GR * p.c_GR * p.c_GR
-            + 0.5 * p.I_GRyy
-            + 0.5 * p.I_WRxx;
-        k[104] = -(0.5 * p.I_GCxx) + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC - 0.5 * p.I_WCxx + 0.5 * p.I_WCzz;
-        k[105] = -(p.y_R * p.m_GR * p.c_GR * cos_tilt_R) - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[102] = p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+            + p.I_GRxx * sin_tilt_R * cos_tilt_R - p.I_GRzz * sin_tilt_R * cos_tilt_R
+            + p.I_WRxx * sin_tilt_R * cos_tilt_R - p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[103] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H
+            + 0.5 * p.I_Hxx + 0.5 * p.y_C * p.y_C * p.m_GC + 0.5 * p.y_C * p.y_C * p.m_WC
+            + 0.5 * p.z_C * p.z_C * p.m_GC + 0.5 * p.z_C * p.z_C * p.m_WC
+            + 0.5 * p.I_GCxx + 0.5 * p.m_WC * p.d_WC * p.d_WC + 0.5 * p.I_WCxx
+            + 0.5 * p.y_R * p.y_R * p.m_GR + 0.5 * p.y_R * p.y_R * p.m_WR
+            + 0.5 * p.z_R * p.z_R * p.m_GR + 0.5 * p.z_R * p.z_R * p.m_WR
+            + 0.5 * p.m_GR * p.c_GR * p.c_GR + 0.5 * p.I_GRyy + 0.5 * p.I_WRxx;
+        k[104] = -(0.5 * p.I_GCxx) + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
+            - 0.5 * p.I_WCxx + 0.5 * p.I_WCzz;
+        k[105] = -(p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+            - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[106] = 0.5 * p.I_GCyy + 0.5 * p.m_WC * p.d_WC * p.d_WC + 0.5 * p.I_WCxx;
         k[107] = 0.5 * p.I_WCzz;
         k[108] = 0.5 * p.m_GR * p.c_GR * p.c_GR + 0.5 * p.I_GRyy + 0.5 * p.I_WRxx;
         k[109] = 0.5 * p.I_WRzz;
-        k[110] = p.g * p.m_H * p.z_H
-            + p.g * p.z_C * p.m_GC
-            + p.g * p.z_C * p.m_WC
-            + p.g * p.z_R * p.m_GR
-            + p.g * p.z_R * p.m_WR;
+        k[110] = p.g * p.m_H * p.z_H + p.g * p.z_C * p.m_GC + p.g * p.z_C * p.m_WC
+            + p.g * p.z_R * p.m_GR + p.g * p.z_R * p.m_WR;
         k[111] = p.g * p.m_WC * p.d_WC;
         Model { params, k }
     }
@@ -720,43 +597,48 @@ impl Model {
     }
     /**Generalised forces `tau = M(q) qdd + h(q, qd)` for the state `(q, qd, qdd)` (SI; coordinates in the order of [`COORDINATES`]).
 
-    Implements exactly:
+Implements exactly:
 
-    ```text
-    # two_gyro_tilted: 2-DOF head (pitch, roll) with a crown gyroscope and a tilted right-side gyroscope
-    # q = [theta, phi, alpha_C, gamma_C, alpha_R, gamma_R]; tau in N m (revolute) or N (prismatic); SI units throughout
-    tau_theta = (a1 - 2*a2*sin(phi)*sin(alpha_R)*cos(phi) + 2*a3*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) + 4*a4*sin(phi)*sin(alpha_R)^2*cos(phi) + 2*a5*sin(phi)*cos(phi) + 2*y_C*m_WC*d_WC*sin(phi)*cos(phi)*cos(alpha_C) + 2*a6*sin(phi)*cos(phi)*cos(alpha_R) - a7*sin(phi)^2 + a8*sin(phi)^2*sin(alpha_C)^2 + 2*a6*sin(phi)^2*sin(alpha_R) - 4*a4*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + 2*a3*sin(phi)^2*sin(alpha_R)^2 - 2*z_C*m_WC*d_WC*sin(phi)^2*cos(alpha_C) + 2*a2*sin(phi)^2*cos(alpha_R) + 2*x_C*m_WC*d_WC*sin(alpha_C) - 2*z_R*m_GR*c_GR*sin(tilt_R)*sin(alpha_R) + 2*a4*sin(alpha_R)*cos(alpha_R) - a3*sin(alpha_R)^2 + 2*z_C*m_WC*d_WC*cos(alpha_C) - 2*z_R*m_GR*c_GR*cos(tilt_R)*cos(alpha_R))*theta_ddot + (a9*sin(phi) + z_C*m_WC*d_WC*sin(phi)*sin(alpha_C) + a8*sin(phi)*sin(alpha_C)*cos(alpha_C) - x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*sin(alpha_R) + x_C*m_WC*d_WC*sin(phi)*cos(alpha_C) - x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*cos(alpha_R) - y_C*m_WC*d_WC*sin(alpha_C)*cos(phi) + x_R*m_GR*c_GR*cos(tilt_R)*sin(alpha_R)*cos(phi) - a10*cos(phi) - x_R*m_GR*c_GR*sin(tilt_R)*cos(phi)*cos(alpha_R))*phi_ddot + (y_C*m_WC*d_WC*sin(phi)*cos(alpha_C) + x_C*m_WC*d_WC*sin(alpha_C)*cos(phi) + a11*cos(phi) + z_C*m_WC*d_WC*cos(phi)*cos(alpha_C))*alpha_C_ddot - I_WCzz*sin(phi)*cos(alpha_C)*gamma_C_ddot + (x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*sin(alpha_R) + x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*cos(alpha_R) - x_R*m_GR*c_GR*cos(tilt_R)*sin(alpha_R)*cos(phi) + x_R*m_GR*c_GR*sin(tilt_R)*cos(phi)*cos(alpha_R))*alpha_R_ddot + (-I_WRzz*sin(tilt_R)*sin(phi)*sin(alpha_R) - I_WRzz*cos(tilt_R)*sin(phi)*cos(alpha_R) + I_WRzz*cos(tilt_R)*sin(alpha_R)*cos(phi) - I_WRzz*sin(tilt_R)*cos(phi)*cos(alpha_R))*gamma_R_ddot + (2*a5 + 2*a8*sin(phi)*sin(alpha_C)^2*cos(phi) + 4*a6*sin(phi)*sin(alpha_R)*cos(phi) - 8*a4*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) + 4*a3*sin(phi)*sin(alpha_R)^2*cos(phi) - 2*a7*sin(phi)*cos(phi) - 4*z_C*m_WC*d_WC*sin(phi)*cos(phi)*cos(alpha_C) + 4*a2*sin(phi)*cos(phi)*cos(alpha_R) - 4*a5*sin(phi)^2 + 4*a2*sin(phi)^2*sin(alpha_R) - 4*a3*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - 8*a4*sin(phi)^2*sin(alpha_R)^2 - 4*y_C*m_WC*d_WC*sin(phi)^2*cos(alpha_C) - 4*a6*sin(phi)^2*cos(alpha_R) - 2*a2*sin(alpha_R) + 2*a3*sin(alpha_R)*cos(alpha_R) + 4*a4*sin(alpha_R)^2 + 2*y_C*m_WC*d_WC*cos(alpha_C) + 2*a6*cos(alpha_R))*theta_dot*phi_dot + (-2*y_C*m_WC*d_WC*sin(phi)*sin(alpha_C)*cos(phi) + 2*z_C*m_WC*d_WC*sin(phi)^2*sin(alpha_C) + 2*a8*sin(phi)^2*sin(alpha_C)*cos(alpha_C) - 2*z_C*m_WC*d_WC*sin(alpha_C) + 2*x_C*m_WC*d_WC*cos(alpha_C))*theta_dot*alpha_C_dot + (2*a4 - 2*a6*sin(phi)*sin(alpha_R)*cos(phi) + 8*a4*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) - 4*a3*sin(phi)*sin(alpha_R)^2*cos(phi) + 2*a3*sin(phi)*cos(phi) - 2*a2*sin(phi)*cos(phi)*cos(alpha_R) - 4*a4*sin(phi)^2 - 2*a2*sin(phi)^2*sin(alpha_R) + 4*a3*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + 8*a4*sin(phi)^2*sin(alpha_R)^2 + 2*a6*sin(phi)^2*cos(alpha_R) + 2*z_R*m_GR*c_GR*cos(tilt_R)*sin(alpha_R) - 2*a3*sin(alpha_R)*cos(alpha_R) - 4*a4*sin(alpha_R)^2 - 2*z_R*m_GR*c_GR*sin(tilt_R)*cos(alpha_R))*theta_dot*alpha_R_dot + (-a12*sin(phi) - 2*x_C*m_WC*d_WC*sin(phi)*sin(alpha_C) - 2*a8*sin(phi)*sin(alpha_C)^2)*phi_dot*alpha_C_dot - I_WCzz*cos(phi)*cos(alpha_C)*phi_dot*gamma_C_dot + (2*x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*sin(alpha_R) - 2*x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*cos(alpha_R) + 2*x_R*m_GR*c_GR*sin(tilt_R)*sin(alpha_R)*cos(phi) + 2*x_R*m_GR*c_GR*cos(tilt_R)*cos(phi)*cos(alpha_R))*phi_dot*alpha_R_dot + (-I_WRzz*cos(tilt_R)*sin(phi)*sin(alpha_R) + I_WRzz*sin(tilt_R)*sin(phi)*cos(alpha_R) - I_WRzz*sin(tilt_R)*sin(alpha_R)*cos(phi) - I_WRzz*cos(tilt_R)*cos(phi)*cos(alpha_R))*phi_dot*gamma_R_dot + (a10*sin(phi) + y_C*m_WC*d_WC*sin(phi)*sin(alpha_C) - x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*sin(alpha_R) + x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*cos(alpha_R) + z_C*m_WC*d_WC*sin(alpha_C)*cos(phi) + a8*sin(alpha_C)*cos(phi)*cos(alpha_C) - x_R*m_GR*c_GR*sin(tilt_R)*sin(alpha_R)*cos(phi) + a9*cos(phi) + x_C*m_WC*d_WC*cos(phi)*cos(alpha_C) - x_R*m_GR*c_GR*cos(tilt_R)*cos(phi)*cos(alpha_R))*phi_dot^2 + I_WCzz*sin(phi)*sin(alpha_C)*alpha_C_dot*gamma_C_dot + (-y_C*m_WC*d_WC*sin(phi)*sin(alpha_C) - z_C*m_WC*d_WC*sin(alpha_C)*cos(phi) + x_C*m_WC*d_WC*cos(phi)*cos(alpha_C))*alpha_C_dot^2 + (I_WRzz*cos(tilt_R)*sin(phi)*sin(alpha_R) - I_WRzz*sin(tilt_R)*sin(phi)*cos(alpha_R) + I_WRzz*sin(tilt_R)*sin(alpha_R)*cos(phi) + I_WRzz*cos(tilt_R)*cos(phi)*cos(alpha_R))*alpha_R_dot*gamma_R_dot + (-x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*sin(alpha_R) + x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*cos(alpha_R) - x_R*m_GR*c_GR*sin(tilt_R)*sin(alpha_R)*cos(phi) - x_R*m_GR*c_GR*cos(tilt_R)*cos(phi)*cos(alpha_R))*alpha_R_dot^2 + b_theta*theta_dot - a13*sin(theta)*sin(phi) + g*m_GR*c_GR*cos(tilt_R)*sin(theta)*sin(phi)*sin(alpha_R) - g*m_GR*c_GR*sin(tilt_R)*sin(theta)*sin(phi)*cos(alpha_R) + g*m_GR*c_GR*sin(tilt_R)*sin(theta)*sin(alpha_R)*cos(phi) - a14*sin(theta)*cos(phi) - g*m_WC*d_WC*sin(theta)*cos(phi)*cos(alpha_C) + g*m_GR*c_GR*cos(tilt_R)*sin(theta)*cos(phi)*cos(alpha_R) - g*m_WC*d_WC*sin(alpha_C)*cos(theta) - a15*cos(theta)
-    tau_phi = (a9*sin(phi) + z_C*m_WC*d_WC*sin(phi)*sin(alpha_C) + a8*sin(phi)*sin(alpha_C)*cos(alpha_C) - x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*sin(alpha_R) + x_C*m_WC*d_WC*sin(phi)*cos(alpha_C) - x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*cos(alpha_R) - y_C*m_WC*d_WC*sin(alpha_C)*cos(phi) + x_R*m_GR*c_GR*cos(tilt_R)*sin(alpha_R)*cos(phi) - a10*cos(phi) - x_R*m_GR*c_GR*sin(tilt_R)*cos(phi)*cos(alpha_R))*theta_ddot + (a16 - a8*sin(alpha_C)^2 - 2*a17*sin(alpha_R) + 2*z_C*m_WC*d_WC*cos(alpha_C) - 2*a18*cos(alpha_R))*phi_ddot - y_C*m_WC*d_WC*sin(alpha_C)*alpha_C_ddot + I_WCzz*sin(alpha_C)*gamma_C_ddot + (-a19 + a17*sin(alpha_R) + a18*cos(alpha_R))*alpha_R_ddot + (a20*sin(phi) - 2*a8*sin(phi)*sin(alpha_C)^2 + 2*z_C*m_WC*d_WC*sin(phi)*cos(alpha_C) - 2*y_C*m_WC*d_WC*cos(phi)*cos(alpha_C))*theta_dot*alpha_C_dot + I_WCzz*cos(phi)*cos(alpha_C)*theta_dot*gamma_C_dot + (I_WRzz*cos(tilt_R)*sin(phi)*sin(alpha_R) - I_WRzz*sin(tilt_R)*sin(phi)*cos(alpha_R) + I_WRzz*sin(tilt_R)*sin(alpha_R)*cos(phi) + I_WRzz*cos(tilt_R)*cos(phi)*cos(alpha_R))*theta_dot*gamma_R_dot + (-a5 - a8*sin(phi)*sin(alpha_C)^2*cos(phi) - 2*a6*sin(phi)*sin(alpha_R)*cos(phi) + 4*a4*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) - 2*a3*sin(phi)*sin(alpha_R)^2*cos(phi) + a7*sin(phi)*cos(phi) + 2*z_C*m_WC*d_WC*sin(phi)*cos(phi)*cos(alpha_C) - 2*a2*sin(phi)*cos(phi)*cos(alpha_R) + 2*a5*sin(phi)^2 - 2*a2*sin(phi)^2*sin(alpha_R) + 2*a3*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + 4*a4*sin(phi)^2*sin(alpha_R)^2 + 2*y_C*m_WC*d_WC*sin(phi)^2*cos(alpha_C) + 2*a6*sin(phi)^2*cos(alpha_R) + a2*sin(alpha_R) - a3*sin(alpha_R)*cos(alpha_R) - 2*a4*sin(alpha_R)^2 - y_C*m_WC*d_WC*cos(alpha_C) - a6*cos(alpha_R))*theta_dot^2 + (-2*z_C*m_WC*d_WC*sin(alpha_C) - 2*a8*sin(alpha_C)*cos(alpha_C))*phi_dot*alpha_C_dot + (2*a18*sin(alpha_R) - 2*a17*cos(alpha_R))*phi_dot*alpha_R_dot + I_WCzz*cos(alpha_C)*alpha_C_dot*gamma_C_dot - y_C*m_WC*d_WC*cos(alpha_C)*alpha_C_dot^2 + (-a18*sin(alpha_R) + a17*cos(alpha_R))*alpha_R_dot^2 + b_phi*phi_dot + g*m_GR*c_GR*sin(tilt_R)*sin(phi)*sin(alpha_R)*cos(theta) - a14*sin(phi)*cos(theta) - g*m_WC*d_WC*sin(phi)*cos(theta)*cos(alpha_C) + g*m_GR*c_GR*cos(tilt_R)*sin(phi)*cos(theta)*cos(alpha_R) - g*m_GR*c_GR*cos(tilt_R)*sin(alpha_R)*cos(theta)*cos(phi) + a13*cos(theta)*cos(phi) + g*m_GR*c_GR*sin(tilt_R)*cos(theta)*cos(phi)*cos(alpha_R)
-    tau_alpha_C = (y_C*m_WC*d_WC*sin(phi)*cos(alpha_C) + x_C*m_WC*d_WC*sin(alpha_C)*cos(phi) + a11*cos(phi) + z_C*m_WC*d_WC*cos(phi)*cos(alpha_C))*theta_ddot - y_C*m_WC*d_WC*sin(alpha_C)*phi_ddot + a11*alpha_C_ddot + (-a20*sin(phi) + 2*a8*sin(phi)*sin(alpha_C)^2 - 2*z_C*m_WC*d_WC*sin(phi)*cos(alpha_C) + 2*y_C*m_WC*d_WC*cos(phi)*cos(alpha_C))*theta_dot*phi_dot - I_WCzz*sin(phi)*sin(alpha_C)*theta_dot*gamma_C_dot + (y_C*m_WC*d_WC*sin(phi)*sin(alpha_C)*cos(phi) - z_C*m_WC*d_WC*sin(phi)^2*sin(alpha_C) - a8*sin(phi)^2*sin(alpha_C)*cos(alpha_C) + z_C*m_WC*d_WC*sin(alpha_C) - x_C*m_WC*d_WC*cos(alpha_C))*theta_dot^2 - I_WCzz*cos(alpha_C)*phi_dot*gamma_C_dot + (z_C*m_WC*d_WC*sin(alpha_C) + a8*sin(alpha_C)*cos(alpha_C))*phi_dot^2 + b_aC*alpha_C_dot - g*m_WC*d_WC*sin(theta)*cos(alpha_C) - g*m_WC*d_WC*sin(alpha_C)*cos(theta)*cos(phi)
-    tau_gamma_C = -I_WCzz*sin(phi)*cos(alpha_C)*theta_ddot + I_WCzz*sin(alpha_C)*phi_ddot + I_WCzz*gamma_C_ddot - I_WCzz*cos(phi)*cos(alpha_C)*theta_dot*phi_dot + I_WCzz*sin(phi)*sin(alpha_C)*theta_dot*alpha_C_dot + I_WCzz*cos(alpha_C)*phi_dot*alpha_C_dot
-    tau_alpha_R = (x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*sin(alpha_R) + x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*cos(alpha_R) - x_R*m_GR*c_GR*cos(tilt_R)*sin(alpha_R)*cos(phi) + x_R*m_GR*c_GR*sin(tilt_R)*cos(phi)*cos(alpha_R))*theta_ddot + (-a19 + a17*sin(alpha_R) + a18*cos(alpha_R))*phi_ddot + a19*alpha_R_ddot + (-I_WRzz*cos(tilt_R)*sin(phi)*sin(alpha_R) + I_WRzz*sin(tilt_R)*sin(phi)*cos(alpha_R) - I_WRzz*sin(tilt_R)*sin(alpha_R)*cos(phi) - I_WRzz*cos(tilt_R)*cos(phi)*cos(alpha_R))*theta_dot*gamma_R_dot + (-a4 + a6*sin(phi)*sin(alpha_R)*cos(phi) - 4*a4*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) + 2*a3*sin(phi)*sin(alpha_R)^2*cos(phi) - a3*sin(phi)*cos(phi) + a2*sin(phi)*cos(phi)*cos(alpha_R) + 2*a4*sin(phi)^2 + a2*sin(phi)^2*sin(alpha_R) - 2*a3*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - 4*a4*sin(phi)^2*sin(alpha_R)^2 - a6*sin(phi)^2*cos(alpha_R) - z_R*m_GR*c_GR*cos(tilt_R)*sin(alpha_R) + a3*sin(alpha_R)*cos(alpha_R) + 2*a4*sin(alpha_R)^2 + z_R*m_GR*c_GR*sin(tilt_R)*cos(alpha_R))*theta_dot^2 + (-a18*sin(alpha_R) + a17*cos(alpha_R))*phi_dot^2 - g*m_GR*c_GR*sin(tilt_R)*sin(phi)*sin(alpha_R)*cos(theta) - g*m_GR*c_GR*cos(tilt_R)*sin(phi)*cos(theta)*cos(alpha_R) + g*m_GR*c_GR*cos(tilt_R)*sin(alpha_R)*cos(theta)*cos(phi) - g*m_GR*c_GR*sin(tilt_R)*cos(theta)*cos(phi)*cos(alpha_R)
-    tau_gamma_R = (-I_WRzz*sin(tilt_R)*sin(phi)*sin(alpha_R) - I_WRzz*cos(tilt_R)*sin(phi)*cos(alpha_R) + I_WRzz*cos(tilt_R)*sin(alpha_R)*cos(phi) - I_WRzz*sin(tilt_R)*cos(phi)*cos(alpha_R))*theta_ddot + I_WRzz*gamma_R_ddot + (-I_WRzz*cos(tilt_R)*sin(phi)*sin(alpha_R) + I_WRzz*sin(tilt_R)*sin(phi)*cos(alpha_R) - I_WRzz*sin(tilt_R)*sin(alpha_R)*cos(phi) - I_WRzz*cos(tilt_R)*cos(phi)*cos(alpha_R))*theta_dot*phi_dot + (I_WRzz*cos(tilt_R)*sin(phi)*sin(alpha_R) - I_WRzz*sin(tilt_R)*sin(phi)*cos(alpha_R) + I_WRzz*sin(tilt_R)*sin(alpha_R)*cos(phi) + I_WRzz*cos(tilt_R)*cos(phi)*cos(alpha_R))*theta_dot*alpha_R_dot
+```text
+# two_gyro_tilted: 2-DOF head (pitch, roll) with a crown gyroscope and a tilted right-side gyroscope
+# q = [theta, phi, alpha_C, gamma_C, alpha_R, gamma_R]; tau in N m (revolute) or N (prismatic); SI units throughout
+tau_theta = (a1 - 2*a2*sin(phi)*sin(alpha_R)*cos(phi) + 2*a3*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) + 4*a4*sin(phi)*sin(alpha_R)^2*cos(phi) + 2*a5*sin(phi)*cos(phi) + 2*y_C*m_WC*d_WC*sin(phi)*cos(phi)*cos(alpha_C) + 2*a6*sin(phi)*cos(phi)*cos(alpha_R) - a7*sin(phi)^2 + a8*sin(phi)^2*sin(alpha_C)^2 + 2*a6*sin(phi)^2*sin(alpha_R) - 4*a4*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + 2*a3*sin(phi)^2*sin(alpha_R)^2 - 2*z_C*m_WC*d_WC*sin(phi)^2*cos(alpha_C) + 2*a2*sin(phi)^2*cos(alpha_R) + 2*x_C*m_WC*d_WC*sin(alpha_C) - 2*z_R*m_GR*c_GR*sin(tilt_R)*sin(alpha_R) + 2*a4*sin(alpha_R)*cos(alpha_R) - a3*sin(alpha_R)^2 + 2*z_C*m_WC*d_WC*cos(alpha_C) - 2*z_R*m_GR*c_GR*cos(tilt_R)*cos(alpha_R))*theta_ddot + (a9*sin(phi) + z_C*m_WC*d_WC*sin(phi)*sin(alpha_C) + a8*sin(phi)*sin(alpha_C)*cos(alpha_C) - x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*sin(alpha_R) + x_C*m_WC*d_WC*sin(phi)*cos(alpha_C) - x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*cos(alpha_R) - y_C*m_WC*d_WC*sin(alpha_C)*cos(phi) + x_R*m_GR*c_GR*cos(tilt_R)*sin(alpha_R)*cos(phi) - a10*cos(phi) - x_R*m_GR*c_GR*sin(tilt_R)*cos(phi)*cos(alpha_R))*phi_ddot + (y_C*m_WC*d_WC*sin(phi)*cos(alpha_C) + x_C*m_WC*d_WC*sin(alpha_C)*cos(phi) + a11*cos(phi) + z_C*m_WC*d_WC*cos(phi)*cos(alpha_C))*alpha_C_ddot - I_WCzz*sin(phi)*cos(alpha_C)*gamma_C_ddot + (x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*sin(alpha_R) + x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*cos(alpha_R) - x_R*m_GR*c_GR*cos(tilt_R)*sin(alpha_R)*cos(phi) + x_R*m_GR*c_GR*sin(tilt_R)*cos(phi)*cos(alpha_R))*alpha_R_ddot + (-I_WRzz*sin(tilt_R)*sin(phi)*sin(alpha_R) - I_WRzz*cos(tilt_R)*sin(phi)*cos(alpha_R) + I_WRzz*cos(tilt_R)*sin(alpha_R)*cos(phi) - I_WRzz*sin(tilt_R)*cos(phi)*cos(alpha_R))*gamma_R_ddot + (2*a5 + 2*a8*sin(phi)*sin(alpha_C)^2*cos(phi) + 4*a6*sin(phi)*sin(alpha_R)*cos(phi) - 8*a4*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) + 4*a3*sin(phi)*sin(alpha_R)^2*cos(phi) - 2*a7*sin(phi)*cos(phi) - 4*z_C*m_WC*d_WC*sin(phi)*cos(phi)*cos(alpha_C) + 4*a2*sin(phi)*cos(phi)*cos(alpha_R) - 4*a5*sin(phi)^2 + 4*a2*sin(phi)^2*sin(alpha_R) - 4*a3*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - 8*a4*sin(phi)^2*sin(alpha_R)^2 - 4*y_C*m_WC*d_WC*sin(phi)^2*cos(alpha_C) - 4*a6*sin(phi)^2*cos(alpha_R) - 2*a2*sin(alpha_R) + 2*a3*sin(alpha_R)*cos(alpha_R) + 4*a4*sin(alpha_R)^2 + 2*y_C*m_WC*d_WC*cos(alpha_C) + 2*a6*cos(alpha_R))*theta_dot*phi_dot + (-2*y_C*m_WC*d_WC*sin(phi)*sin(alpha_C)*cos(phi) + 2*z_C*m_WC*d_WC*sin(phi)^2*sin(alpha_C) + 2*a8*sin(phi)^2*sin(alpha_C)*cos(alpha_C) - 2*z_C*m_WC*d_WC*sin(alpha_C) + 2*x_C*m_WC*d_WC*cos(alpha_C))*theta_dot*alpha_C_dot + (2*a4 - 2*a6*sin(phi)*sin(alpha_R)*cos(phi) + 8*a4*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) - 4*a3*sin(phi)*sin(alpha_R)^2*cos(phi) + 2*a3*sin(phi)*cos(phi) - 2*a2*sin(phi)*cos(phi)*cos(alpha_R) - 4*a4*sin(phi)^2 - 2*a2*sin(phi)^2*sin(alpha_R) + 4*a3*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + 8*a4*sin(phi)^2*sin(alpha_R)^2 + 2*a6*sin(phi)^2*cos(alpha_R) + 2*z_R*m_GR*c_GR*cos(tilt_R)*sin(alpha_R) - 2*a3*sin(alpha_R)*cos(alpha_R) - 4*a4*sin(alpha_R)^2 - 2*z_R*m_GR*c_GR*sin(tilt_R)*cos(alpha_R))*theta_dot*alpha_R_dot + (-a12*sin(phi) - 2*x_C*m_WC*d_WC*sin(phi)*sin(alpha_C) - 2*a8*sin(phi)*sin(alpha_C)^2)*phi_dot*alpha_C_dot - I_WCzz*cos(phi)*cos(alpha_C)*phi_dot*gamma_C_dot + (2*x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*sin(alpha_R) - 2*x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*cos(alpha_R) + 2*x_R*m_GR*c_GR*sin(tilt_R)*sin(alpha_R)*cos(phi) + 2*x_R*m_GR*c_GR*cos(tilt_R)*cos(phi)*cos(alpha_R))*phi_dot*alpha_R_dot + (-I_WRzz*cos(tilt_R)*sin(phi)*sin(alpha_R) + I_WRzz*sin(tilt_R)*sin(phi)*cos(alpha_R) - I_WRzz*sin(tilt_R)*sin(alpha_R)*cos(phi) - I_WRzz*cos(tilt_R)*cos(phi)*cos(alpha_R))*phi_dot*gamma_R_dot + (a10*sin(phi) + y_C*m_WC*d_WC*sin(phi)*sin(alpha_C) - x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*sin(alpha_R) + x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*cos(alpha_R) + z_C*m_WC*d_WC*sin(alpha_C)*cos(phi) + a8*sin(alpha_C)*cos(phi)*cos(alpha_C) - x_R*m_GR*c_GR*sin(tilt_R)*sin(alpha_R)*cos(phi) + a9*cos(phi) + x_C*m_WC*d_WC*cos(phi)*cos(alpha_C) - x_R*m_GR*c_GR*cos(tilt_R)*cos(phi)*cos(alpha_R))*phi_dot^2 + I_WCzz*sin(phi)*sin(alpha_C)*alpha_C_dot*gamma_C_dot + (-y_C*m_WC*d_WC*sin(phi)*sin(alpha_C) - z_C*m_WC*d_WC*sin(alpha_C)*cos(phi) + x_C*m_WC*d_WC*cos(phi)*cos(alpha_C))*alpha_C_dot^2 + (I_WRzz*cos(tilt_R)*sin(phi)*sin(alpha_R) - I_WRzz*sin(tilt_R)*sin(phi)*cos(alpha_R) + I_WRzz*sin(tilt_R)*sin(alpha_R)*cos(phi) + I_WRzz*cos(tilt_R)*cos(phi)*cos(alpha_R))*alpha_R_dot*gamma_R_dot + (-x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*sin(alpha_R) + x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*cos(alpha_R) - x_R*m_GR*c_GR*sin(tilt_R)*sin(alpha_R)*cos(phi) - x_R*m_GR*c_GR*cos(tilt_R)*cos(phi)*cos(alpha_R))*alpha_R_dot^2 + b_theta*theta_dot - a13*sin(theta)*sin(phi) + g*m_GR*c_GR*cos(tilt_R)*sin(theta)*sin(phi)*sin(alpha_R) - g*m_GR*c_GR*sin(tilt_R)*sin(theta)*sin(phi)*cos(alpha_R) + g*m_GR*c_GR*sin(tilt_R)*sin(theta)*sin(alpha_R)*cos(phi) - a14*sin(theta)*cos(phi) - g*m_WC*d_WC*sin(theta)*cos(phi)*cos(alpha_C) + g*m_GR*c_GR*cos(tilt_R)*sin(theta)*cos(phi)*cos(alpha_R) - g*m_WC*d_WC*sin(alpha_C)*cos(theta) - a15*cos(theta)
+tau_phi = (a9*sin(phi) + z_C*m_WC*d_WC*sin(phi)*sin(alpha_C) + a8*sin(phi)*sin(alpha_C)*cos(alpha_C) - x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*sin(alpha_R) + x_C*m_WC*d_WC*sin(phi)*cos(alpha_C) - x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*cos(alpha_R) - y_C*m_WC*d_WC*sin(alpha_C)*cos(phi) + x_R*m_GR*c_GR*cos(tilt_R)*sin(alpha_R)*cos(phi) - a10*cos(phi) - x_R*m_GR*c_GR*sin(tilt_R)*cos(phi)*cos(alpha_R))*theta_ddot + (a16 - a8*sin(alpha_C)^2 - 2*a17*sin(alpha_R) + 2*z_C*m_WC*d_WC*cos(alpha_C) - 2*a18*cos(alpha_R))*phi_ddot - y_C*m_WC*d_WC*sin(alpha_C)*alpha_C_ddot + I_WCzz*sin(alpha_C)*gamma_C_ddot + (-a19 + a17*sin(alpha_R) + a18*cos(alpha_R))*alpha_R_ddot + (a20*sin(phi) - 2*a8*sin(phi)*sin(alpha_C)^2 + 2*z_C*m_WC*d_WC*sin(phi)*cos(alpha_C) - 2*y_C*m_WC*d_WC*cos(phi)*cos(alpha_C))*theta_dot*alpha_C_dot + I_WCzz*cos(phi)*cos(alpha_C)*theta_dot*gamma_C_dot + (I_WRzz*cos(tilt_R)*sin(phi)*sin(alpha_R) - I_WRzz*sin(tilt_R)*sin(phi)*cos(alpha_R) + I_WRzz*sin(tilt_R)*sin(alpha_R)*cos(phi) + I_WRzz*cos(tilt_R)*cos(phi)*cos(alpha_R))*theta_dot*gamma_R_dot + (-a5 - a8*sin(phi)*sin(alpha_C)^2*cos(phi) - 2*a6*sin(phi)*sin(alpha_R)*cos(phi) + 4*a4*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) - 2*a3*sin(phi)*sin(alpha_R)^2*cos(phi) + a7*sin(phi)*cos(phi) + 2*z_C*m_WC*d_WC*sin(phi)*cos(phi)*cos(alpha_C) - 2*a2*sin(phi)*cos(phi)*cos(alpha_R) + 2*a5*sin(phi)^2 - 2*a2*sin(phi)^2*sin(alpha_R) + 2*a3*sin(phi)^2*sin(alpha_R)*cos(alpha_R) + 4*a4*sin(phi)^2*sin(alpha_R)^2 + 2*y_C*m_WC*d_WC*sin(phi)^2*cos(alpha_C) + 2*a6*sin(phi)^2*cos(alpha_R) + a2*sin(alpha_R) - a3*sin(alpha_R)*cos(alpha_R) - 2*a4*sin(alpha_R)^2 - y_C*m_WC*d_WC*cos(alpha_C) - a6*cos(alpha_R))*theta_dot^2 + (-2*z_C*m_WC*d_WC*sin(alpha_C) - 2*a8*sin(alpha_C)*cos(alpha_C))*phi_dot*alpha_C_dot + (2*a18*sin(alpha_R) - 2*a17*cos(alpha_R))*phi_dot*alpha_R_dot + I_WCzz*cos(alpha_C)*alpha_C_dot*gamma_C_dot - y_C*m_WC*d_WC*cos(alpha_C)*alpha_C_dot^2 + (-a18*sin(alpha_R) + a17*cos(alpha_R))*alpha_R_dot^2 + b_phi*phi_dot + g*m_GR*c_GR*sin(tilt_R)*sin(phi)*sin(alpha_R)*cos(theta) - a14*sin(phi)*cos(theta) - g*m_WC*d_WC*sin(phi)*cos(theta)*cos(alpha_C) + g*m_GR*c_GR*cos(tilt_R)*sin(phi)*cos(theta)*cos(alpha_R) - g*m_GR*c_GR*cos(tilt_R)*sin(alpha_R)*cos(theta)*cos(phi) + a13*cos(theta)*cos(phi) + g*m_GR*c_GR*sin(tilt_R)*cos(theta)*cos(phi)*cos(alpha_R)
+tau_alpha_C = (y_C*m_WC*d_WC*sin(phi)*cos(alpha_C) + x_C*m_WC*d_WC*sin(alpha_C)*cos(phi) + a11*cos(phi) + z_C*m_WC*d_WC*cos(phi)*cos(alpha_C))*theta_ddot - y_C*m_WC*d_WC*sin(alpha_C)*phi_ddot + a11*alpha_C_ddot + (-a20*sin(phi) + 2*a8*sin(phi)*sin(alpha_C)^2 - 2*z_C*m_WC*d_WC*sin(phi)*cos(alpha_C) + 2*y_C*m_WC*d_WC*cos(phi)*cos(alpha_C))*theta_dot*phi_dot - I_WCzz*sin(phi)*sin(alpha_C)*theta_dot*gamma_C_dot + (y_C*m_WC*d_WC*sin(phi)*sin(alpha_C)*cos(phi) - z_C*m_WC*d_WC*sin(phi)^2*sin(alpha_C) - a8*sin(phi)^2*sin(alpha_C)*cos(alpha_C) + z_C*m_WC*d_WC*sin(alpha_C) - x_C*m_WC*d_WC*cos(alpha_C))*theta_dot^2 - I_WCzz*cos(alpha_C)*phi_dot*gamma_C_dot + (z_C*m_WC*d_WC*sin(alpha_C) + a8*sin(alpha_C)*cos(alpha_C))*phi_dot^2 + b_aC*alpha_C_dot - g*m_WC*d_WC*sin(theta)*cos(alpha_C) - g*m_WC*d_WC*sin(alpha_C)*cos(theta)*cos(phi)
+tau_gamma_C = -I_WCzz*sin(phi)*cos(alpha_C)*theta_ddot + I_WCzz*sin(alpha_C)*phi_ddot + I_WCzz*gamma_C_ddot - I_WCzz*cos(phi)*cos(alpha_C)*theta_dot*phi_dot + I_WCzz*sin(phi)*sin(alpha_C)*theta_dot*alpha_C_dot + I_WCzz*cos(alpha_C)*phi_dot*alpha_C_dot
+tau_alpha_R = (x_R*m_GR*c_GR*sin(tilt_R)*sin(phi)*sin(alpha_R) + x_R*m_GR*c_GR*cos(tilt_R)*sin(phi)*cos(alpha_R) - x_R*m_GR*c_GR*cos(tilt_R)*sin(alpha_R)*cos(phi) + x_R*m_GR*c_GR*sin(tilt_R)*cos(phi)*cos(alpha_R))*theta_ddot + (-a19 + a17*sin(alpha_R) + a18*cos(alpha_R))*phi_ddot + a19*alpha_R_ddot + (-I_WRzz*cos(tilt_R)*sin(phi)*sin(alpha_R) + I_WRzz*sin(tilt_R)*sin(phi)*cos(alpha_R) - I_WRzz*sin(tilt_R)*sin(alpha_R)*cos(phi) - I_WRzz*cos(tilt_R)*cos(phi)*cos(alpha_R))*theta_dot*gamma_R_dot + (-a4 + a6*sin(phi)*sin(alpha_R)*cos(phi) - 4*a4*sin(phi)*sin(alpha_R)*cos(phi)*cos(alpha_R) + 2*a3*sin(phi)*sin(alpha_R)^2*cos(phi) - a3*sin(phi)*cos(phi) + a2*sin(phi)*cos(phi)*cos(alpha_R) + 2*a4*sin(phi)^2 + a2*sin(phi)^2*sin(alpha_R) - 2*a3*sin(phi)^2*sin(alpha_R)*cos(alpha_R) - 4*a4*sin(phi)^2*sin(alpha_R)^2 - a6*sin(phi)^2*cos(alpha_R) - z_R*m_GR*c_GR*cos(tilt_R)*sin(alpha_R) + a3*sin(alpha_R)*cos(alpha_R) + 2*a4*sin(alpha_R)^2 + z_R*m_GR*c_GR*sin(tilt_R)*cos(alpha_R))*theta_dot^2 + (-a18*sin(alpha_R) + a17*cos(alpha_R))*phi_dot^2 - g*m_GR*c_GR*sin(tilt_R)*sin(phi)*sin(alpha_R)*cos(theta) - g*m_GR*c_GR*cos(tilt_R)*sin(phi)*cos(theta)*cos(alpha_R) + g*m_GR*c_GR*cos(tilt_R)*sin(alpha_R)*cos(theta)*cos(phi) - g*m_GR*c_GR*sin(tilt_R)*cos(theta)*cos(phi)*cos(alpha_R)
+tau_gamma_R = (-I_WRzz*sin(tilt_R)*sin(phi)*sin(alpha_R) - I_WRzz*cos(tilt_R)*sin(phi)*cos(alpha_R) + I_WRzz*cos(tilt_R)*sin(alpha_R)*cos(phi) - I_WRzz*sin(tilt_R)*cos(phi)*cos(alpha_R))*theta_ddot + I_WRzz*gamma_R_ddot + (-I_WRzz*cos(tilt_R)*sin(phi)*sin(alpha_R) + I_WRzz*sin(tilt_R)*sin(phi)*cos(alpha_R) - I_WRzz*sin(tilt_R)*sin(alpha_R)*cos(phi) - I_WRzz*cos(tilt_R)*cos(phi)*cos(alpha_R))*theta_dot*phi_dot + (I_WRzz*cos(tilt_R)*sin(phi)*sin(alpha_R) - I_WRzz*sin(tilt_R)*sin(phi)*cos(alpha_R) + I_WRzz*sin(tilt_R)*sin(alpha_R)*cos(phi) + I_WRzz*cos(tilt_R)*cos(phi)*cos(alpha_R))*theta_dot*alpha_R_dot
 
-    where
-      a1 = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(x_C^2 + z_C^2 + d_WC^2) + m_GR*(x_R^2 + z_R^2 + c_GR^2) + m_H*(x_H^2 + z_H^2) + m_GC*(x_C^2 + z_C^2) + m_WR*(x_R^2 + z_R^2)
-      a2 = m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-      a3 = m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-      a4 = sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-      a5 = m_H*y_H*z_H - sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + y_C*z_C*(m_GC + m_WC) + y_R*z_R*(m_GR + m_WR)
-      a6 = -m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-      a7 = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - I_Hzz - I_GCzz - I_WCzz - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - m_WC*(y_C^2 - z_C^2 - d_WC^2) - m_GR*(y_R^2 - z_R^2 - c_GR^2) - m_H*(y_H^2 - z_H^2) - m_GC*(y_C^2 - z_C^2) - m_WR*(y_R^2 - z_R^2)
-      a8 = I_GCxx + m_WC*d_WC^2 + I_WCxx - I_GCzz - I_WCzz
-      a9 = m_H*x_H*z_H + x_C*z_C*(m_GC + m_WC) + x_R*z_R*(m_GR + m_WR)
-      a10 = m_H*x_H*y_H + x_C*y_C*(m_GC + m_WC) + x_R*y_R*(m_GR + m_WR)
-      a11 = I_GCyy + m_WC*d_WC^2 + I_WCxx
-      a12 = I_GCyy + I_GCzz + I_WCzz - I_GCxx
-      a13 = g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
-      a14 = g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
-      a15 = g*(m_H*x_H + x_C*(m_GC + m_WC) + x_R*(m_GR + m_WR))
-      a16 = I_Hxx + I_GCxx + I_WCxx + I_GRyy + I_WRxx + m_WC*(y_C^2 + z_C^2 + d_WC^2) + m_GR*(y_R^2 + z_R^2 + c_GR^2) + m_H*(y_H^2 + z_H^2) + m_GC*(y_C^2 + z_C^2) + m_WR*(y_R^2 + z_R^2)
-      a17 = m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
-      a18 = -m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-      a19 = m_GR*c_GR^2 + I_GRyy + I_WRxx
-      a20 = I_GCxx + I_GCyy + 2*m_WC*d_WC^2 + 2*I_WCxx - I_GCzz - I_WCzz
-    ```*/
+where
+  a1 = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(x_C^2 + z_C^2 + d_WC^2) + m_GR*(x_R^2 + z_R^2 + c_GR^2) + m_H*(x_H^2 + z_H^2) + m_GC*(x_C^2 + z_C^2) + m_WR*(x_R^2 + z_R^2)
+  a2 = m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+  a3 = m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+  a4 = sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+  a5 = m_H*y_H*z_H - sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + y_C*z_C*(m_GC + m_WC) + y_R*z_R*(m_GR + m_WR)
+  a6 = -m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+  a7 = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - I_Hzz - I_GCzz - I_WCzz - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - m_WC*(y_C^2 - z_C^2 - d_WC^2) - m_GR*(y_R^2 - z_R^2 - c_GR^2) - m_H*(y_H^2 - z_H^2) - m_GC*(y_C^2 - z_C^2) - m_WR*(y_R^2 - z_R^2)
+  a8 = I_GCxx + m_WC*d_WC^2 + I_WCxx - I_GCzz - I_WCzz
+  a9 = m_H*x_H*z_H + x_C*z_C*(m_GC + m_WC) + x_R*z_R*(m_GR + m_WR)
+  a10 = m_H*x_H*y_H + x_C*y_C*(m_GC + m_WC) + x_R*y_R*(m_GR + m_WR)
+  a11 = I_GCyy + m_WC*d_WC^2 + I_WCxx
+  a12 = I_GCyy + I_GCzz + I_WCzz - I_GCxx
+  a13 = g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
+  a14 = g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
+  a15 = g*(m_H*x_H + x_C*(m_GC + m_WC) + x_R*(m_GR + m_WR))
+  a16 = I_Hxx + I_GCxx + I_WCxx + I_GRyy + I_WRxx + m_WC*(y_C^2 + z_C^2 + d_WC^2) + m_GR*(y_R^2 + z_R^2 + c_GR^2) + m_H*(y_H^2 + z_H^2) + m_GC*(y_C^2 + z_C^2) + m_WR*(y_R^2 + z_R^2)
+  a17 = m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+  a18 = -m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+  a19 = m_GR*c_GR^2 + I_GRyy + I_WRxx
+  a20 = I_GCxx + I_GCyy + 2*m_WC*d_WC^2 + 2*I_WCxx - I_GCzz - I_WCzz
+```*/
     #[allow(unused_variables, non_snake_case, clippy::all)]
     #[inline]
-    pub fn inverse_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> [f64; DOF] {
+    pub fn inverse_dynamics(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [f64; DOF] {
         let k = &self.k;
         let (s_theta, c_theta) = sin_cos(q[0]);
         let (s_phi, c_phi) = sin_cos(q[1]);
@@ -777,18 +659,16 @@ impl Model {
         let t0 = c_alpha_R * k[10] + s_alpha_R * k[9];
         let t1 = k[3] + c_alpha_R * k[9] + s_alpha_R * k[11];
         let t2 = qd_gamma_R * k[14] + qd_alpha_R * k[13];
-        let t3 = qdd_gamma_R * k[19]
-            + k[18] * qdd_alpha_R
-            + k[17] * qdd_phi
-            + k[16] * s_theta
-            + qd_alpha_R * (qd_gamma_R * k[15] + qd_alpha_R * k[12]);
+        let t3 = qdd_gamma_R * k[19] + k[18] * qdd_alpha_R + k[17] * qdd_phi
+            + k[16] * s_theta + qd_alpha_R * (qd_gamma_R * k[15] + qd_alpha_R * k[12]);
         let t4 = qd_gamma_R * k[22];
         let t5 = qd_gamma_R * k[19];
         let t6 = s_alpha_C * k[30];
         let t7 = qd_gamma_C * k[32];
         let t8 = t7 + k[31] * qd_alpha_C;
         let t9 = k[34] + c_alpha_C * k[33];
-        let t10 = k[49] + c_alpha_R * k[12] + c_alpha_C * k[40] + s_alpha_R * k[17] + s_alpha_C * (t9);
+        let t10 = k[49] + c_alpha_R * k[12] + c_alpha_C * k[40] + s_alpha_R * k[17]
+            + s_alpha_C * (t9);
         let t11 = qdd_phi * k[31];
         let t12 = s_theta * k[53];
         let t13 = qdd_alpha_C * k[56];
@@ -803,167 +683,156 @@ impl Model {
         [
             (k[66] + s_alpha_C * k[53]) * c_theta
                 + qdd_theta
-                    * (k[63]
-                        + c_alpha_R * k[65]
-                        + t16
-                        + s_alpha_C * k[60]
+                    * (k[63] + c_alpha_R * k[65] + t16 + s_alpha_C * k[60]
                         + s_alpha_R * (k[62] + c_alpha_R * k[61] + s_alpha_R * k[64]))
                 + qd_theta
-                    * (k[57]
-                        + qd_alpha_R * (k[61] + c_alpha_R * k[62])
+                    * (k[57] + qd_alpha_R * (k[61] + c_alpha_R * k[62])
                         + qd_alpha_C * (c_alpha_C * k[60] + s_alpha_C * k[37])
                         + qd_phi * (k[47] + t15)
                         + s_alpha_R * (qd_alpha_R * (k[58] + t14) + qd_phi * (t1)))
                 + c_phi
-                    * (t13
-                        + qdd_phi * k[55]
-                        + s_theta * k[54]
-                        + c_alpha_C * (k[34] * qdd_alpha_C + qd_alpha_C * qd_alpha_C * k[40] + t12)
-                        + s_alpha_C * (k[40] * qdd_alpha_C + t11 + qd_alpha_C * qd_alpha_C * k[52])
-                        + c_alpha_R * (t3)
+                    * (t13 + qdd_phi * k[55] + s_theta * k[54]
+                        + c_alpha_C
+                            * (k[34] * qdd_alpha_C + qd_alpha_C * qd_alpha_C * k[40]
+                                + t12)
+                        + s_alpha_C
+                            * (k[40] * qdd_alpha_C + t11
+                                + qd_alpha_C * qd_alpha_C * k[52]) + c_alpha_R * (t3)
                         + s_alpha_R
-                            * (k[15] * qdd_gamma_R
-                                + k[12] * qdd_alpha_R
-                                + qdd_phi * k[25]
-                                + s_theta * k[51]
+                            * (k[15] * qdd_gamma_R + k[12] * qdd_alpha_R
+                                + qdd_phi * k[25] + s_theta * k[51]
                                 + qd_alpha_R * (t4 + qd_alpha_R * k[17]))
                         + qd_phi
-                            * (k[41] * c_alpha_C * qd_gamma_C
-                                + c_alpha_R * (t2)
-                                + s_alpha_R * (t5 + qd_alpha_R * k[50])
-                                + qd_phi * (t10)))
+                            * (k[41] * c_alpha_C * qd_gamma_C + c_alpha_R * (t2)
+                                + s_alpha_R * (t5 + qd_alpha_R * k[50]) + qd_phi * (t10)))
                 + s_phi
-                    * (qdd_phi * k[49]
-                        + s_theta * k[48]
+                    * (qdd_phi * k[49] + s_theta * k[48]
                         + qdd_theta * (c_phi * k[47] + s_phi * k[46])
                         + qd_phi * (qd_alpha_C * k[45] + qd_phi * k[44])
                         + qd_theta
                             * (c_phi * (qd_alpha_R * k[9] + qd_phi * k[43])
                                 + s_phi * (qd_alpha_R * k[10] + qd_phi * k[42]))
                         + c_alpha_C
-                            * (qdd_gamma_C * k[41]
-                                + k[35] * qdd_alpha_C
+                            * (qdd_gamma_C * k[41] + k[35] * qdd_alpha_C
                                 + qdd_phi * k[40]
                                 + c_phi * (qdd_theta * k[39] + qd_theta * qd_phi * k[38])
                                 + s_phi * (qdd_theta * k[37] + qd_theta * qd_phi * k[36]))
                         + s_alpha_C
-                            * (qd_phi * qd_phi * k[35]
-                                + qdd_phi * (t9)
-                                + s_alpha_C * (k[27] * qd_phi * c_phi * qd_theta + s_phi * qdd_theta * k[33])
+                            * (qd_phi * qd_phi * k[35] + qdd_phi * (t9)
+                                + s_alpha_C
+                                    * (k[27] * qd_phi * c_phi * qd_theta
+                                        + s_phi * qdd_theta * k[33])
                                 + qd_alpha_C
-                                    * (t8
-                                        + qd_phi * (k[29] + t6)
-                                        + qd_theta * (c_phi * k[28] + s_phi * (k[26] + c_alpha_C * k[27]))))
+                                    * (t8 + qd_phi * (k[29] + t6)
+                                        + qd_theta
+                                            * (c_phi * k[28] + s_phi * (k[26] + c_alpha_C * k[27]))))
                         + c_alpha_R
-                            * (k[14] * qdd_gamma_R
-                                + qdd_alpha_R * k[25]
-                                + k[12] * qdd_phi
-                                + s_theta * k[24]
+                            * (k[14] * qdd_gamma_R + qdd_alpha_R * k[25]
+                                + k[12] * qdd_phi + s_theta * k[24]
                                 + qdd_theta * (c_phi * k[8] + s_phi * k[23])
-                                + qd_alpha_R * (t5 + qd_alpha_R * k[18] + qd_theta * (k[3] * c_phi + s_phi * k[8]))
+                                + qd_alpha_R
+                                    * (t5 + qd_alpha_R * k[18]
+                                        + qd_theta * (k[3] * c_phi + s_phi * k[8]))
                                 + qd_phi
-                                    * (t4
-                                        + qd_alpha_R * k[21]
-                                        + qd_phi * k[18]
+                                    * (t4 + qd_alpha_R * k[21] + qd_phi * k[18]
                                         + qd_theta * (k[0] * c_phi + s_phi * k[20])))
                         + s_alpha_R
-                            * (t3
-                                + qd_phi * (t2 + qd_phi * k[12])
+                            * (t3 + qd_phi * (t2 + qd_phi * k[12])
                                 + (c_phi * (t1) + s_phi * (k[8] + t0)) * qdd_theta
-                                + ((qd_alpha_R * (k[7] + c_alpha_R * k[4] + k[2] * s_alpha_R)
+                                + ((qd_alpha_R
+                                    * (k[7] + c_alpha_R * k[4] + k[2] * s_alpha_R)
                                     + qd_phi * (k[6] + k[1] * c_alpha_R + s_alpha_R * k[5]))
                                     * c_phi
                                     + ((k[3] + c_alpha_R * k[5] + s_alpha_R * k[4]) * qd_alpha_R
                                         + (k[0] + c_alpha_R * k[2] + k[1] * s_alpha_R) * qd_phi)
-                                        * s_phi)
-                                    * qd_theta)),
-            qdd_alpha_R * k[84]
-                + qdd_phi * k[83]
-                + qd_phi * k[82]
+                                        * s_phi) * qd_theta)),
+            qdd_alpha_R * k[84] + qdd_phi * k[83] + qd_phi * k[82]
                 + qd_theta * qd_theta * k[81]
-                + c_alpha_C * (qdd_phi * k[26] + qd_theta * qd_theta * k[31] + qd_alpha_C * (t8))
+                + c_alpha_C
+                    * (qdd_phi * k[26] + qd_theta * qd_theta * k[31] + qd_alpha_C * (t8))
                 + c_alpha_R
-                    * (qdd_alpha_R * k[80]
-                        + qdd_phi * k[79]
+                    * (qdd_alpha_R * k[80] + qdd_phi * k[79]
                         + qd_theta * qd_theta * k[78]
                         + qd_alpha_R * (qd_alpha_R * k[77] + qd_phi * k[76]))
                 + s_alpha_C
-                    * (t18
-                        + k[31] * qdd_alpha_C
-                        + s_alpha_C * qdd_phi * k[68]
+                    * (t18 + k[31] * qdd_alpha_C + s_alpha_C * qdd_phi * k[68]
                         + qd_phi * qd_alpha_C * (k[37] + c_alpha_C * k[30]))
                 + s_alpha_R
-                    * (qdd_alpha_R * k[77]
-                        + qdd_phi * k[76]
+                    * (qdd_alpha_R * k[77] + qdd_phi * k[76]
                         + qd_alpha_R * (qd_alpha_R * k[75] + qd_phi * k[74])
-                        + qd_theta * qd_theta * (k[72] + c_alpha_R * k[64] + s_alpha_R * k[73]))
+                        + qd_theta * qd_theta
+                            * (k[72] + c_alpha_R * k[64] + s_alpha_R * k[73]))
                 + c_phi
                     * (c_theta * (k[70] + c_alpha_R * k[51] + s_alpha_R * k[71])
-                        + qdd_theta * (k[55] + c_alpha_R * k[17] + s_alpha_R * k[25] + s_alpha_C * k[31])
+                        + qdd_theta
+                            * (k[55] + c_alpha_R * k[17] + s_alpha_R * k[25]
+                                + s_alpha_C * k[31])
                         + qd_theta
                             * (qd_gamma_R * (c_alpha_R * k[15] + s_alpha_R * k[22])
                                 + c_alpha_C * (t7 + k[28] * qd_alpha_C)))
                 + s_phi
-                    * (c_theta * (k[54] + c_alpha_R * k[16] + c_alpha_C * k[53] + s_alpha_R * k[51])
-                        + qdd_theta * (t10)
+                    * (c_theta
+                        * (k[54] + c_alpha_R * k[16] + c_alpha_C * k[53]
+                            + s_alpha_R * k[51]) + qdd_theta * (t10)
                         + qd_theta
                             * (qd_gamma_R * (t17)
                                 + qd_alpha_C * (k[69] + t16 + s_alpha_C * t6)
                                 + qd_theta
                                     * (s_phi * (k[47] + t15 + s_alpha_R * (t1))
                                         + c_phi
-                                            * (k[67]
-                                                + t16
-                                                + c_alpha_R * k[3]
+                                            * (k[67] + t16 + c_alpha_R * k[3]
                                                 + s_alpha_C * s_alpha_C * k[68]
-                                                + s_alpha_R * (k[7] + c_alpha_R * k[11] + s_alpha_R * k[59]))))),
-            t13 + qd_alpha_C * k[87]
-                + c_phi * qdd_theta * k[56]
+                                                + s_alpha_R
+                                                    * (k[7] + c_alpha_R * k[11] + s_alpha_R * k[59]))))),
+            t13 + qd_alpha_C * k[87] + c_phi * qdd_theta * k[56]
                 + s_phi * qd_phi * qd_theta * k[86]
                 + c_alpha_C
-                    * (t12
-                        + k[41] * qd_phi * qd_gamma_C
+                    * (t12 + k[41] * qd_phi * qd_gamma_C
                         + qdd_theta * (c_phi * k[34] + s_phi * k[35])
-                        + qd_theta * (qd_theta * k[85] + qd_phi * (c_phi * k[39] + s_phi * k[37])))
+                        + qd_theta
+                            * (qd_theta * k[85]
+                                + qd_phi * (c_phi * k[39] + s_phi * k[37])))
                 + s_alpha_C
-                    * (t11
-                        + qd_phi * qd_phi * (t9)
+                    * (t11 + qd_phi * qd_phi * (t9)
                         + c_phi * (qdd_theta * k[40] + k[53] * c_theta)
                         + qd_theta
                             * (qd_theta * k[34]
                                 + s_phi
-                                    * (qd_gamma_C * k[41]
-                                        + s_alpha_C * qd_phi * k[27]
-                                        + qd_theta * (c_phi * k[35] + s_phi * (k[52] + c_alpha_C * k[68]))))),
+                                    * (qd_gamma_C * k[41] + s_alpha_C * qd_phi * k[27]
+                                        + qd_theta
+                                            * (c_phi * k[35] + s_phi * (k[52] + c_alpha_C * k[68]))))),
             t18 + s_alpha_C * (qdd_phi * k[32] + s_phi * k[32] * qd_theta * qd_alpha_C)
-                + c_alpha_C * (k[41] * s_phi * qdd_theta + qd_phi * (k[32] * qd_alpha_C + c_phi * qd_theta * k[41])),
-            qdd_alpha_R * k[93]
-                + qdd_phi * k[84]
+                + c_alpha_C
+                    * (k[41] * s_phi * qdd_theta
+                        + qd_phi * (k[32] * qd_alpha_C + c_phi * qd_theta * k[41])),
+            qdd_alpha_R * k[93] + qdd_phi * k[84]
                 + c_alpha_R
-                    * (qdd_phi * k[80]
-                        + qd_phi * qd_phi * k[77]
-                        + c_phi * (t20)
+                    * (qdd_phi * k[80] + qd_phi * qd_phi * k[77] + c_phi * (t20)
                         + s_phi * (qdd_theta * k[25] + c_theta * k[71]))
                 + s_alpha_R
-                    * (qdd_phi * k[77]
-                        + qd_phi * qd_phi * k[75]
-                        + c_phi * (k[12] * qdd_theta + k[16] * c_theta)
-                        + s_phi * (t20))
+                    * (qdd_phi * k[77] + qd_phi * qd_phi * k[75]
+                        + c_phi * (k[12] * qdd_theta + k[16] * c_theta) + s_phi * (t20))
                 + qd_theta
-                    * (qd_gamma_R * (c_phi * (t19) + s_phi * (c_alpha_R * k[22] + s_alpha_R * k[14]))
+                    * (qd_gamma_R
+                        * (c_phi * (t19)
+                            + s_phi * (c_alpha_R * k[22] + s_alpha_R * k[14]))
                         + qd_theta
-                            * (k[88]
-                                + c_alpha_R * k[92]
-                                + s_alpha_R * (k[90] + c_alpha_R * k[91] + s_alpha_R * k[61])
+                            * (k[88] + c_alpha_R * k[92]
+                                + s_alpha_R
+                                    * (k[90] + c_alpha_R * k[91] + s_alpha_R * k[61])
                                 + s_phi
                                     * (c_phi * (k[64] + c_alpha_R * k[72])
                                         + s_phi * (k[61] + c_alpha_R * k[78])
-                                        + s_alpha_R * (c_phi * (t0 + k[89]) + s_phi * (t14 + k[72]))))),
-            qdd_gamma_R * k[94]
-                + qdd_theta * (c_phi * (t17) + s_phi * (t19))
+                                        + s_alpha_R
+                                            * (c_phi * (t0 + k[89]) + s_phi * (t14 + k[72]))))),
+            qdd_gamma_R * k[94] + qdd_theta * (c_phi * (t17) + s_phi * (t19))
                 + qd_theta
-                    * (c_phi * (c_alpha_R * (t21) + s_alpha_R * (qd_alpha_R * k[22] + qd_phi * k[19]))
-                        + s_phi * (c_alpha_R * (qd_alpha_R * k[19] + qd_phi * k[22]) + s_alpha_R * (t21))),
+                    * (c_phi
+                        * (c_alpha_R * (t21)
+                            + s_alpha_R * (qd_alpha_R * k[22] + qd_phi * k[19]))
+                        + s_phi
+                            * (c_alpha_R * (qd_alpha_R * k[19] + qd_phi * k[22])
+                                + s_alpha_R * (t21))),
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -978,29 +847,20 @@ impl Model {
         let t0 = k[26] * c_alpha_C;
         let t1 = s_alpha_C * k[31];
         let t2 = s_phi * c_alpha_C;
-        m[0][0] = k[63]
-            + c_alpha_R * k[65]
-            + t0
-            + s_alpha_C * k[60]
+        m[0][0] = k[63] + c_alpha_R * k[65] + t0 + s_alpha_C * k[60]
             + s_alpha_R * (k[62] + c_alpha_R * k[61] + s_alpha_R * k[64])
             + s_phi
                 * (c_phi
-                    * (k[47]
-                        + c_alpha_R * k[8]
-                        + c_alpha_C * k[39]
+                    * (k[47] + c_alpha_R * k[8] + c_alpha_C * k[39]
                         + s_alpha_R * (k[3] + c_alpha_R * k[9] + s_alpha_R * k[11]))
                     + s_phi
-                        * (k[46]
-                            + c_alpha_R * k[23]
-                            + c_alpha_C * k[37]
+                        * (k[46] + c_alpha_R * k[23] + c_alpha_C * k[37]
                             + s_alpha_C * s_alpha_C * k[33]
-                            + s_alpha_R * (k[8] + c_alpha_R * k[10] + s_alpha_R * k[9])));
+                            + s_alpha_R
+                                * (k[8] + c_alpha_R * k[10] + s_alpha_R * k[9])));
         let v = c_phi * (k[55] + c_alpha_R * k[17] + s_alpha_R * k[25] + t1)
             + s_phi
-                * (k[49]
-                    + c_alpha_R * k[12]
-                    + c_alpha_C * k[40]
-                    + s_alpha_R * k[17]
+                * (k[49] + c_alpha_R * k[12] + c_alpha_C * k[40] + s_alpha_R * k[17]
                     + s_alpha_C * (k[34] + c_alpha_C * k[33]));
         m[0][1] = v;
         m[1][0] = v;
@@ -1010,13 +870,16 @@ impl Model {
         let v = k[41] * t2;
         m[0][3] = v;
         m[3][0] = v;
-        let v = c_phi * (c_alpha_R * k[18] + s_alpha_R * k[12]) + s_phi * (c_alpha_R * k[25] + s_alpha_R * k[18]);
+        let v = c_phi * (c_alpha_R * k[18] + s_alpha_R * k[12])
+            + s_phi * (c_alpha_R * k[25] + s_alpha_R * k[18]);
         m[0][4] = v;
         m[4][0] = v;
-        let v = c_phi * (c_alpha_R * k[19] + s_alpha_R * k[15]) + s_phi * (c_alpha_R * k[14] + s_alpha_R * k[19]);
+        let v = c_phi * (c_alpha_R * k[19] + s_alpha_R * k[15])
+            + s_phi * (c_alpha_R * k[14] + s_alpha_R * k[19]);
         m[0][5] = v;
         m[5][0] = v;
-        m[1][1] = k[83] + s_alpha_C * s_alpha_C * k[68] + t0 + c_alpha_R * k[79] + s_alpha_R * k[76];
+        m[1][1] = k[83] + s_alpha_C * s_alpha_C * k[68] + t0 + c_alpha_R * k[79]
+            + s_alpha_R * k[76];
         let v = t1;
         m[1][2] = v;
         m[2][1] = v;
@@ -1091,38 +954,39 @@ impl Model {
         [
             (k[66] + s_alpha_C * k[53]) * c_theta
                 + qd_theta
-                    * (k[57]
-                        + qd_alpha_R * (k[61] + c_alpha_R * k[62])
+                    * (k[57] + qd_alpha_R * (k[61] + c_alpha_R * k[62])
                         + qd_alpha_C * (c_alpha_C * k[60] + s_alpha_C * k[37])
                         + qd_phi * (k[47] + t11)
                         + s_alpha_R * (qd_alpha_R * (k[58] + t9) + qd_phi * (t0)))
                 + c_phi
                     * (qd_phi
-                        * (k[41] * c_alpha_C * qd_gamma_C
-                            + c_alpha_R * (t1)
+                        * (k[41] * c_alpha_C * qd_gamma_C + c_alpha_R * (t1)
                             + s_alpha_R * (t4 + qd_alpha_R * k[50])
-                            + qd_phi * (k[49] + c_alpha_R * k[12] + t8 + s_alpha_R * k[17] + s_alpha_C * (t7)))
+                            + qd_phi
+                                * (k[49] + c_alpha_R * k[12] + t8 + s_alpha_R * k[17]
+                                    + s_alpha_C * (t7)))
                         + qd_alpha_C * qd_alpha_C * (t8 + s_alpha_C * k[52])
-                        + qd_alpha_R * (c_alpha_R * (t2) + s_alpha_R * (t3 + qd_alpha_R * k[17]))
+                        + qd_alpha_R
+                            * (c_alpha_R * (t2) + s_alpha_R * (t3 + qd_alpha_R * k[17]))
                         + s_theta * (t14))
                 + s_phi
-                    * (s_alpha_C * t15
-                        + s_theta * (k[48] + t18)
-                        + qd_alpha_R * (c_alpha_R * (t4 + qd_alpha_R * k[18]) + s_alpha_R * (t2))
+                    * (s_alpha_C * t15 + s_theta * (k[48] + t18)
+                        + qd_alpha_R
+                            * (c_alpha_R * (t4 + qd_alpha_R * k[18]) + s_alpha_R * (t2))
                         + qd_phi
-                            * (c_alpha_R * (t3 + qd_alpha_R * k[21])
-                                + s_alpha_R * (t1)
+                            * (c_alpha_R * (t3 + qd_alpha_R * k[21]) + s_alpha_R * (t1)
                                 + qd_alpha_C * (k[45] + s_alpha_C * (k[29] + t5))
-                                + qd_phi * (k[44] + c_alpha_R * k[18] + s_alpha_R * k[12] + s_alpha_C * k[35]))
+                                + qd_phi
+                                    * (k[44] + c_alpha_R * k[18] + s_alpha_R * k[12]
+                                        + s_alpha_C * k[35]))
                         + qd_theta
                             * (c_phi
                                 * (k[28] * s_alpha_C * qd_alpha_C
                                     + qd_alpha_R
-                                        * (k[9] + t13 + s_alpha_R * (k[7] + c_alpha_R * k[4] + k[2] * s_alpha_R))
+                                        * (k[9] + t13
+                                            + s_alpha_R * (k[7] + c_alpha_R * k[4] + k[2] * s_alpha_R))
                                     + qd_phi
-                                        * (k[43]
-                                            + k[0] * c_alpha_R
-                                            + c_alpha_C * k[38]
+                                        * (k[43] + k[0] * c_alpha_R + c_alpha_C * k[38]
                                             + s_alpha_C * k[27] * s_alpha_C
                                             + s_alpha_R * (k[6] + k[1] * c_alpha_R + s_alpha_R * k[5])))
                                 + s_phi
@@ -1132,13 +996,13 @@ impl Model {
                                         + s_alpha_R
                                             * ((k[3] + c_alpha_R * k[5] + s_alpha_R * k[4]) * qd_alpha_R
                                                 + (k[0] + c_alpha_R * k[2] + k[1] * s_alpha_R) * qd_phi)))),
-            qd_alpha_R * qd_alpha_R * (t19)
-                + c_alpha_C * t15
+            qd_alpha_R * qd_alpha_R * (t19) + c_alpha_C * t15
                 + qd_phi
-                    * (k[82]
-                        + qd_alpha_R * (c_alpha_R * k[76] + s_alpha_R * k[74])
+                    * (k[82] + qd_alpha_R * (c_alpha_R * k[76] + s_alpha_R * k[74])
                         + s_alpha_C * qd_alpha_C * (k[37] + c_alpha_C * k[30]))
-                + c_theta * (c_phi * (k[70] + c_alpha_R * k[51] + s_alpha_R * k[71]) + s_phi * (t14))
+                + c_theta
+                    * (c_phi * (k[70] + c_alpha_R * k[51] + s_alpha_R * k[71])
+                        + s_phi * (t14))
                 + qd_theta
                     * (c_phi
                         * (qd_gamma_R * (c_alpha_R * k[15] + s_alpha_R * k[22])
@@ -1147,18 +1011,15 @@ impl Model {
                             * (qd_gamma_R * (c_alpha_R * k[19] + s_alpha_R * k[15])
                                 + qd_alpha_C * (k[69] + t12 + s_alpha_C * t5))
                         + qd_theta
-                            * (k[81]
-                                + t16
-                                + c_alpha_C * k[31]
-                                + s_alpha_R * (k[72] + c_alpha_R * k[64] + s_alpha_R * k[73])
+                            * (k[81] + t16 + c_alpha_C * k[31]
+                                + s_alpha_R
+                                    * (k[72] + c_alpha_R * k[64] + s_alpha_R * k[73])
                                 + s_phi
                                     * (s_phi * (k[47] + t11 + s_alpha_R * (t0))
                                         + c_phi
-                                            * (k[67]
-                                                + t12
-                                                + t13
-                                                + s_alpha_C * s_alpha_C * k[68]
-                                                + s_alpha_R * (k[7] + c_alpha_R * k[11] + s_alpha_R * k[59]))))),
+                                            * (k[67] + t12 + t13 + s_alpha_C * s_alpha_C * k[68]
+                                                + s_alpha_R
+                                                    * (k[7] + c_alpha_R * k[11] + s_alpha_R * k[59]))))),
             qd_alpha_C * k[87]
                 + c_alpha_C * (s_theta * k[53] + k[41] * qd_phi * qd_gamma_C)
                 + s_alpha_C * (qd_phi * qd_phi * (t7) + k[53] * c_phi * c_theta)
@@ -1168,9 +1029,9 @@ impl Model {
                         + s_phi
                             * (qd_phi * (k[86] + c_alpha_C * k[37])
                                 + s_alpha_C
-                                    * (qd_gamma_C * k[41]
-                                        + s_alpha_C * qd_phi * k[27]
-                                        + qd_theta * (c_phi * k[35] + s_phi * (k[52] + c_alpha_C * k[68]))))),
+                                    * (qd_gamma_C * k[41] + s_alpha_C * qd_phi * k[27]
+                                        + qd_theta
+                                            * (c_phi * k[35] + s_phi * (k[52] + c_alpha_C * k[68]))))),
             k[32] * qd_alpha_C * qd_theta * s_phi * s_alpha_C
                 + c_alpha_C * qd_phi * (k[32] * qd_alpha_C + c_phi * qd_theta * k[41]),
             qd_theta
@@ -1178,27 +1039,35 @@ impl Model {
                     * (c_phi * (c_alpha_R * k[14] + s_alpha_R * k[19])
                         + s_phi * (c_alpha_R * k[22] + s_alpha_R * k[14]))
                     + qd_theta
-                        * (k[88]
-                            + c_alpha_R * k[92]
+                        * (k[88] + c_alpha_R * k[92]
                             + s_alpha_R * (k[90] + c_alpha_R * k[91] + s_alpha_R * k[61])
                             + s_phi
                                 * (c_phi * (k[64] + c_alpha_R * k[72])
                                     + s_phi * (k[61] + t16)
                                     + s_alpha_R
                                         * (c_phi * (c_alpha_R * k[10] + s_alpha_R * k[9] + k[89])
-                                            + s_phi * (t9 + k[72])))))
-                + qd_phi * qd_phi * (t19)
-                + c_theta * (c_phi * (t18) + s_phi * (c_alpha_R * k[71] + s_alpha_R * k[24])),
+                                            + s_phi * (t9 + k[72]))))) + qd_phi * qd_phi * (t19)
+                + c_theta
+                    * (c_phi * (t18) + s_phi * (c_alpha_R * k[71] + s_alpha_R * k[24])),
             qd_theta
-                * (c_phi * (c_alpha_R * (t17) + s_alpha_R * (qd_alpha_R * k[22] + qd_phi * k[19]))
-                    + s_phi * (c_alpha_R * (qd_alpha_R * k[19] + qd_phi * k[22]) + s_alpha_R * (t17))),
+                * (c_phi
+                    * (c_alpha_R * (t17)
+                        + s_alpha_R * (qd_alpha_R * k[22] + qd_phi * k[19]))
+                    + s_phi
+                        * (c_alpha_R * (qd_alpha_R * k[19] + qd_phi * k[22])
+                            + s_alpha_R * (t17))),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
     /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
     /// not positive definite, which only unphysical parameters can cause.
     #[allow(clippy::needless_range_loop)]
-    pub fn forward_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]) -> [f64; DOF] {
+    pub fn forward_dynamics(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        tau: &[f64; DOF],
+    ) -> [f64; DOF] {
         let mut m = self.mass_matrix(q);
         let h = self.bias_forces(q, qd);
         let mut x = [0.0f64; DOF];
@@ -1251,31 +1120,28 @@ impl Model {
         let t0 = qd_gamma_R * k[19] + qd_alpha_R * k[18];
         let t1 = c_alpha_C * k[34];
         let t2 = s_alpha_C * k[40];
-        qd_gamma_R * qd_gamma_R * k[109]
-            + qd_alpha_R * qd_alpha_R * k[108]
-            + qd_gamma_C * qd_gamma_C * k[107]
-            + qd_alpha_C * qd_alpha_C * k[106]
+        qd_gamma_R * qd_gamma_R * k[109] + qd_alpha_R * qd_alpha_R * k[108]
+            + qd_gamma_C * qd_gamma_C * k[107] + qd_alpha_C * qd_alpha_C * k[106]
             + qd_phi
                 * (s_alpha_C * (qd_gamma_C * k[32] + k[31] * qd_alpha_C)
                     + qd_alpha_R * (k[84] + c_alpha_R * k[80] + s_alpha_R * k[77])
-                    + qd_phi * (k[103] + t1 + c_alpha_R * k[75] + s_alpha_R * k[105] + s_alpha_C * s_alpha_C * k[104]))
+                    + qd_phi
+                        * (k[103] + t1 + c_alpha_R * k[75] + s_alpha_R * k[105]
+                            + s_alpha_C * s_alpha_C * k[104]))
             + qd_theta
                 * (qd_theta
-                    * (k[99]
-                        + t2
-                        + t1
-                        + c_alpha_R * k[90]
+                    * (k[99] + t2 + t1 + c_alpha_R * k[90]
                         + s_alpha_R * (k[100] + c_alpha_R * k[102] + s_alpha_R * k[101]))
                     + c_phi
                         * (c_alpha_R * (t0)
                             + s_alpha_R * (qd_gamma_R * k[15] + qd_alpha_R * k[12])
                             + qd_alpha_C * (k[56] + t1 + t2)
-                            + qd_phi * (k[55] + c_alpha_R * k[17] + s_alpha_R * k[25] + s_alpha_C * k[31]))
+                            + qd_phi
+                                * (k[55] + c_alpha_R * k[17] + s_alpha_R * k[25]
+                                    + s_alpha_C * k[31]))
                     + s_phi
                         * (qd_phi
-                            * (k[49]
-                                + c_alpha_R * k[12]
-                                + c_alpha_C * k[40]
+                            * (k[49] + c_alpha_R * k[12] + c_alpha_C * k[40]
                                 + s_alpha_R * k[17]
                                 + s_alpha_C * (k[34] + c_alpha_C * k[33]))
                             + c_alpha_R * (qd_gamma_R * k[14] + qd_alpha_R * k[25])
@@ -1283,16 +1149,14 @@ impl Model {
                             + s_alpha_R * (t0)
                             + qd_theta
                                 * (c_phi
-                                    * (k[97]
-                                        + c_alpha_R * k[89]
-                                        + c_alpha_C * k[35]
-                                        + s_alpha_R * (c_alpha_R * k[91] + s_alpha_R * k[61] + k[98]))
+                                    * (k[97] + c_alpha_R * k[89] + c_alpha_C * k[35]
+                                        + s_alpha_R
+                                            * (c_alpha_R * k[91] + s_alpha_R * k[61] + k[98]))
                                     + s_phi
-                                        * (k[95]
-                                            + c_alpha_R * k[72]
-                                            + c_alpha_C * k[52]
+                                        * (k[95] + c_alpha_R * k[72] + c_alpha_C * k[52]
                                             + s_alpha_C * s_alpha_C * k[96]
-                                            + s_alpha_R * (k[89] + c_alpha_R * k[73] + s_alpha_R * k[91])))))
+                                            + s_alpha_R
+                                                * (k[89] + c_alpha_R * k[73] + s_alpha_R * k[91])))))
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1306,7 +1170,9 @@ impl Model {
         s_theta * (k[66] + s_alpha_C * k[53])
             + c_theta
                 * (s_phi * (k[70] + c_alpha_R * k[51] + s_alpha_R * k[71])
-                    + c_phi * (k[110] + s_alpha_R * k[24] + c_alpha_R * k[71] + c_alpha_C * k[111]))
+                    + c_phi
+                        * (k[110] + s_alpha_R * k[24] + c_alpha_R * k[71]
+                            + c_alpha_C * k[111]))
     }
 }
 impl Default for Model {
