@@ -69,6 +69,10 @@ enum Cmd {
         /// Output format.
         #[arg(long, value_enum, default_value = "text")]
         format: Fmt,
+        /// Print the time of each stage (read + validate, derive, group,
+        /// print) to stderr.
+        #[arg(long)]
+        timings: bool,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -153,14 +157,39 @@ fn derive(path: &Path, limits: &Limits) -> Result<gyrodyn_deriver::Output, Failu
     }
 }
 
+/// `derive` with the time of each stage on stderr.
+fn derive_timed(path: &Path, limits: &Limits) -> Result<gyrodyn_deriver::Output, Failure> {
+    use gyrodyn_deriver::{equations, lagrange, spec};
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    let t = std::time::Instant::now();
+    let model = spec::load_spec(path, limits).map_err(|e| spec_failure(&e, path))?;
+    let t_read = t.elapsed();
+    let t = std::time::Instant::now();
+    let derivation = lagrange::derive(model, limits.max_terms)
+        .map_err(|e| Failure { code: 3, message: format!("{}: error: {e}", path.display()) })?;
+    let t_derive = t.elapsed();
+    let t = std::time::Instant::now();
+    let eqs = equations::group(&derivation);
+    let t_group = t.elapsed();
+    eprintln!(
+        "timings: read + parse + validate {:.3} ms; derive {:.3} ms; group {:.3} ms",
+        ms(t_read),
+        ms(t_derive),
+        ms(t_group)
+    );
+    Ok(gyrodyn_deriver::Output { derivation, equations: eqs })
+}
+
 fn run(cli: Cli) -> Result<String, Failure> {
     use gyrodyn_deriver::print::Style;
     use gyrodyn_deriver::report;
     match cli.cmd {
-        Cmd::Derive { spec, steps, format, limits } => {
-            let out = derive(&spec, &limits.limits())?;
+        Cmd::Derive { spec, steps, format, timings, limits } => {
+            let t0 = std::time::Instant::now();
+            let out = if timings { derive_timed(&spec, &limits.limits())? } else { derive(&spec, &limits.limits())? };
+            let t_print = std::time::Instant::now();
             let (d, e) = (&out.derivation, &out.equations);
-            Ok(match (format, steps) {
+            let text = match (format, steps) {
                 (Fmt::Json, _) => {
                     let v = report::json(d, e, &spec.display().to_string(), steps);
                     serde_json::to_string_pretty(&v).map_err(|e| Failure { code: 1, message: e.to_string() })? + "\n"
@@ -169,7 +198,12 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 (Fmt::Latex, false) => report::equations_text(d, e, Style::Latex),
                 (Fmt::Text, true) => report::steps_text(d, e, Style::Text),
                 (Fmt::Latex, true) => report::steps_text(d, e, Style::Latex),
-            })
+            };
+            if timings {
+                let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+                eprintln!("timings: print {:.3} ms; total in process {:.3} ms", ms(t_print.elapsed()), ms(t0.elapsed()));
+            }
+            Ok(text)
         }
         Cmd::Emit { spec, all, specs, out, math, flops, limits } => {
             emit(spec, all, &specs, &out, math, flops, &limits.limits())

@@ -308,8 +308,58 @@ pub fn json(d: &Derivation, eqs: &Equations, spec_file: &str, steps: bool) -> Va
         "equations": equations,
         "warnings": m.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
     });
+    v["model"] = model_json(m, &py);
     if steps {
         v["steps"] = json!(steps_text(d, eqs, Style::Text));
     }
     v
+}
+
+/// The resolved geometry (frame tree and bodies) with every quantity as a
+/// Python expression in the parameters, so that another tool (e.g.
+/// `benches/sympy_compare.py`) can build exactly the same system. `null`
+/// for DH-form specs.
+fn model_json(m: &Model, py: &Printer) -> Value {
+    use crate::model::{Placement, Step};
+    if m.frames.is_empty() {
+        return Value::Null;
+    }
+    let vec3 = |v: &crate::geom::Vec3| v.iter().map(|p| py.poly(p)).collect::<Vec<_>>();
+    let mat3 = |r: &Mat3| r.0.iter().map(|row| row.iter().map(|p| py.poly(p)).collect::<Vec<_>>()).collect::<Vec<_>>();
+    let frames: Vec<Value> = m
+        .frames
+        .iter()
+        .map(|f| {
+            let steps: Vec<Value> = f
+                .steps
+                .iter()
+                .map(|s| match s {
+                    Step::Translate(v) => json!({"translate": vec3(v)}),
+                    Step::Rotate(r) => json!({"rotate": mat3(r)}),
+                    Step::Joint { coord, axis } => json!({
+                        "joint": m.coords[*coord].name,
+                        "kind": if m.coords[*coord].kind == JointKind::Revolute { "revolute" } else { "prismatic" },
+                        "axis": axis.iter().map(|q| q.to_string()).collect::<Vec<_>>(),
+                    }),
+                })
+                .collect();
+            json!({"name": f.name, "parent": f.parent, "steps": steps})
+        })
+        .collect();
+    let bodies: Vec<Value> = m
+        .bodies
+        .iter()
+        .filter_map(|b| match &b.placement {
+            Placement::Tree { frame, com, axes } => Some(json!({
+                "name": b.name, "frame": frame, "com": vec3(com), "axes": mat3(axes),
+                "mass": py.poly(&b.mass), "inertia": b.inertia.iter().map(|p| py.poly(p)).collect::<Vec<_>>(),
+            })),
+            Placement::Dh(_) => None,
+        })
+        .collect();
+    json!({
+        "conventions": "pose(frame) = pose(parent) * steps in order; translate: origin += R * v; rotate: R = R * M (columns of M are the new axes in the old); revolute joint: R = R * Rot(axis, q); prismatic: origin += R * (q * axis). Body COM at `com` in its frame; principal axes = columns of `axes`; inertia = principal moments about the COM. P = -m * gravity . r_com. Damping b: tau_i += b_i * q_i_dot.",
+        "frames": frames,
+        "bodies": bodies,
+    })
 }

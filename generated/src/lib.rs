@@ -11,6 +11,8 @@
 #[rustfmt::skip]
 pub mod five_gyro; // specs/five_gyro.yaml
 #[rustfmt::skip]
+pub mod five_gyro_6dof; // specs/five_gyro_6dof.yaml
+#[rustfmt::skip]
 pub mod head3_gyro; // specs/head3_gyro.yaml
 #[rustfmt::skip]
 pub mod single_gyro; // specs/single_gyro.yaml
@@ -18,6 +20,8 @@ pub mod single_gyro; // specs/single_gyro.yaml
 pub mod single_gyro_dh; // specs/single_gyro_dh.yaml
 #[rustfmt::skip]
 pub mod single_gyro_offset; // specs/single_gyro_offset.yaml
+#[rustfmt::skip]
+pub mod tilted_mount; // specs/tilted_mount.yaml
 #[rustfmt::skip]
 pub mod trunk_translation; // specs/trunk_translation.yaml
 #[rustfmt::skip]
