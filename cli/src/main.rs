@@ -201,7 +201,11 @@ fn run(cli: Cli) -> Result<String, Failure> {
             };
             if timings {
                 let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
-                eprintln!("timings: print {:.3} ms; total in process {:.3} ms", ms(t_print.elapsed()), ms(t0.elapsed()));
+                eprintln!(
+                    "timings: print {:.3} ms; total in process {:.3} ms",
+                    ms(t_print.elapsed()),
+                    ms(t0.elapsed())
+                );
             }
             Ok(text)
         }

@@ -100,30 +100,87 @@ impl Dag {
     }
 
     /// Builds a node for a polynomial (`None` when it is zero).
+    ///
+    /// Each state monomial is first split into *atoms*: the trigonometric
+    /// part of one angle (`sin^2 a`, `sin a cos a`, ...) is one atom, and
+    /// each velocity, acceleration or prismatic coordinate is one. Atoms are
+    /// computed once and shared; Horner then runs over atoms, so a product
+    /// such as `sin^2 a` is never rebuilt in a different association.
     pub fn build(&mut self, p: &Poly) -> Option<usize> {
         if p.is_zero() {
             return None;
         }
-        // Split each term into (state monomial, parameter coefficient).
-        let terms: Vec<(Mono, Poly)> = p.collect_by(|v| !v.is_constant());
+        let terms: Vec<(Vec<(usize, u16)>, Poly)> =
+            p.collect_by(|v| !v.is_constant()).into_iter().map(|(m, c)| (self.atomize(&m), c)).collect();
         self.horner(terms)
     }
 
-    fn horner(&mut self, terms: Vec<(Mono, Poly)>) -> Option<usize> {
+    /// The atoms of a state monomial, as `(atom node, exponent)` sorted.
+    fn atomize(&mut self, m: &Mono) -> Vec<(usize, u16)> {
+        use gyrodyn_deriver::poly::VarKind;
+        let mut out: Vec<(usize, u16)> = Vec::new();
+        let mut trig: Vec<(usize, Vec<(Var, u16)>)> = Vec::new();
+        for &(v, e) in m.factors() {
+            match v.kind() {
+                VarKind::Sin | VarKind::Cos => match trig.iter_mut().find(|(i, _)| *i == v.index()) {
+                    Some(t) => t.1.push((v, e)),
+                    None => trig.push((v.index(), vec![(v, e)])),
+                },
+                _ => {
+                    let n = self.state(v);
+                    out.push((n, e));
+                }
+            }
+        }
+        for (_, factors) in trig {
+            let mono = Mono::from_factors(factors);
+            let n = self.monomial(&mono);
+            out.push((n, 1));
+        }
+        out.sort_unstable();
+        out
+    }
+
+    /// Builds a torque polynomial block by block: `sum_j qdd_j * M_j +
+    /// sum_{jk} qd_j qd_k * C_jk + sum_j qd_j * D_j + G`, each coefficient by
+    /// Horner. Mass-matrix entries `M_ij` appear in `tau_i` and `tau_j` and in
+    /// `mass_matrix`; building them as separate polynomials lets hash-consing
+    /// share them.
+    pub fn build_blocks(&mut self, p: &Poly) -> Option<usize> {
+        use gyrodyn_deriver::poly::VarKind;
+        let keyed = p.collect_by(|v| matches!(v.kind(), VarKind::Acc | VarKind::Vel));
+        let mut acc: Option<usize> = None;
+        for (key, coeff) in keyed {
+            let Some(c) = self.build(&coeff) else { continue };
+            let term = if key.is_one() {
+                c
+            } else {
+                let k = self.monomial(&key);
+                self.mul(k, c)
+            };
+            acc = Some(match acc {
+                Some(a) => self.add(a, term),
+                None => term,
+            });
+        }
+        acc
+    }
+
+    fn horner(&mut self, terms: Vec<(Vec<(usize, u16)>, Poly)>) -> Option<usize> {
         if terms.is_empty() {
             return None;
         }
-        // Terms without state variables form one hoisted constant.
-        let (consts, rest): (Vec<_>, Vec<_>) = terms.into_iter().partition(|(m, _)| m.is_one());
+        // Terms without state atoms form one hoisted constant.
+        let (consts, rest): (Vec<_>, Vec<_>) = terms.into_iter().partition(|(m, _)| m.is_empty());
         let c = (!consts.is_empty()).then(|| Poly::sum(consts.iter().map(|(_, c)| c)));
         let c_node = c.filter(|p| !p.is_zero()).map(|p| self.constant(p));
         if rest.is_empty() {
             return c_node;
         }
-        // A single remaining term: product of its factors times its constant.
+        // A single remaining term: product of its atoms times its constant.
         if rest.len() == 1 {
             let (m, coeff) = &rest[0];
-            let mut acc = self.monomial(m);
+            let mut acc = self.atom_product(m);
             if !coeff.as_constant().is_some_and(|q| q.is_one()) {
                 let k = self.constant(coeff.clone());
                 acc = self.mul(k, acc);
@@ -133,29 +190,87 @@ impl Dag {
                 None => acc,
             });
         }
-        // Pick the state variable appearing in the most terms (ties: smallest).
-        let mut counts: FxHashMap<Var, usize> = FxHashMap::default();
-        for (m, _) in &rest {
-            for (v, _) in m.factors() {
-                *counts.entry(*v).or_insert(0) += 1;
+        // A sum of single atoms with shared constants: k*(a + b) + ...
+        if rest.iter().all(|(m, _)| m.len() == 1 && m[0].1 == 1) {
+            let mut by_const: Vec<(Poly, Vec<usize>)> = Vec::new();
+            for (m, c) in &rest {
+                match by_const.iter_mut().find(|(k, _)| k == c) {
+                    Some(e) => e.1.push(m[0].0),
+                    None => by_const.push((c.clone(), vec![m[0].0])),
+                }
+            }
+            if by_const.len() < rest.len() {
+                let mut acc = c_node;
+                for (k, atoms) in by_const {
+                    let mut sum = atoms[0];
+                    for &a in &atoms[1..] {
+                        sum = self.add(sum, a);
+                    }
+                    let term = if k.as_constant().is_some_and(|q| q.is_one()) {
+                        sum
+                    } else {
+                        let kn = self.constant(k);
+                        self.mul(kn, sum)
+                    };
+                    acc = Some(match acc {
+                        Some(x) => self.add(x, term),
+                        None => term,
+                    });
+                }
+                return acc;
             }
         }
-        let v = counts.iter().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0))).map(|(v, _)| *v);
-        let Some(v) = v else { return c_node };
-        let (with, without): (Vec<_>, Vec<_>) = rest.into_iter().partition(|(m, _)| m.exp(v) > 0);
-        let quotient: Vec<(Mono, Poly)> = with.into_iter().map(|(m, c)| (m.with_exp(v, m.exp(v) - 1), c)).collect();
+        // Pick the atom appearing in the most terms (ties: the smallest node).
+        let mut counts: FxHashMap<usize, usize> = FxHashMap::default();
+        for (m, _) in &rest {
+            for (a, _) in m {
+                *counts.entry(*a).or_insert(0) += 1;
+            }
+        }
+        let a = counts.iter().max_by(|x, y| x.1.cmp(y.1).then(y.0.cmp(x.0))).map(|(a, _)| *a);
+        let Some(a) = a else { return c_node };
+        let (with, without): (Vec<_>, Vec<_>) = rest.into_iter().partition(|(m, _)| m.iter().any(|(b, _)| *b == a));
+        let quotient: Vec<(Vec<(usize, u16)>, Poly)> = with
+            .into_iter()
+            .map(|(m, c)| {
+                let m = m
+                    .into_iter()
+                    .filter_map(|(b, e)| match (b == a, e) {
+                        (true, 1) => None,
+                        (true, e) => Some((b, e - 1)),
+                        (false, e) => Some((b, e)),
+                    })
+                    .collect();
+                (m, c)
+            })
+            .collect();
         let q = self.horner(quotient);
         let r = self.horner(without);
-        let vn = self.state(v);
-        let prod = q.map(|q| self.mul(vn, q));
+        let prod = q.map(|q| self.mul(a, q));
         let out = match (prod, r) {
-            (Some(a), Some(b)) => Some(self.add(a, b)),
-            (a, b) => a.or(b),
+            (Some(x), Some(y)) => Some(self.add(x, y)),
+            (x, y) => x.or(y),
         };
         match (out, c_node) {
-            (Some(a), Some(b)) => Some(self.add(a, b)),
-            (a, b) => a.or(b),
+            (Some(x), Some(y)) => Some(self.add(x, y)),
+            (x, y) => x.or(y),
         }
+    }
+
+    /// Product of atoms with exponents.
+    fn atom_product(&mut self, m: &[(usize, u16)]) -> usize {
+        let mut acc: Option<usize> = None;
+        for &(a, e) in m {
+            let mut p = a;
+            for _ in 1..e {
+                p = self.mul(p, a);
+            }
+            acc = Some(match acc {
+                Some(x) => self.mul(x, p),
+                None => p,
+            });
+        }
+        acc.unwrap_or_else(|| self.constant(Poly::one()))
     }
 
     /// The product of a monomial's factors, sharing sub-products.

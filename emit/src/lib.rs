@@ -271,7 +271,15 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     let n = m.coords.len();
     let mut dag = Dag::default();
     // The polynomials of every function.
-    let tau_nodes: Vec<Option<usize>> = d.tau.iter().map(|t| dag.build(t)).collect();
+    // Two deterministic arrangements (plain Horner, or block by block so that
+    // mass-matrix entries are shared); keep whichever needs fewer operations.
+    let best = |dag: &mut Dag, polys: &[Poly]| -> Vec<Option<usize>> {
+        let plain: Vec<Option<usize>> = polys.iter().map(|t| dag.build(t)).collect();
+        let blocks: Vec<Option<usize>> = polys.iter().map(|t| dag.build_blocks(t)).collect();
+        let count = |roots: &[Option<usize>]| dag.flops(&roots.iter().flatten().copied().collect::<Vec<_>>()).total();
+        if count(&blocks) < count(&plain) { blocks } else { plain }
+    };
+    let tau_nodes = best(&mut dag, &d.tau);
     // Upper triangle of M, row by row: M_ij is the coefficient of qdd_j in tau_i.
     let mut mass_flat: Vec<Option<usize>> = Vec::with_capacity(n * (n + 1) / 2);
     for (i, tau_i) in d.tau.iter().enumerate() {
@@ -288,7 +296,7 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
             )
         })
         .collect();
-    let bias_nodes: Vec<Option<usize>> = bias_polys.iter().map(|t| dag.build(t)).collect();
+    let bias_nodes = best(&mut dag, &bias_polys);
     let ke = Poly::sum(d.energies.iter().map(|e| &e.kinetic));
     let pe = Poly::sum(d.energies.iter().map(|e| &e.potential));
     let ke_node = dag.build(&ke);

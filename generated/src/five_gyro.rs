@@ -147,53 +147,53 @@ impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
 ```text
-k[0] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[1] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[2] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
-k[3] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
-k[4] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
-k[5] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
-k[6] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
-k[7] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
-k[8] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
-k[9] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
-k[10] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[11] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
-k[12] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[13] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
-k[14] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
-k[15] = I_Wzz
-k[16] = -I_Wzz
-k[17] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
-k[18] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
-k[19] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[20] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
-k[21] = I_Gyy + I_Wxx
-k[22] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[23] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-k[24] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
-k[25] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
-k[26] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
-k[27] = I_Hyy + 5*I_Gyy - I_Hxx - I_Hzz - 5*I_Gxx - 5*I_Gzz - 4*I_Wxx - I_Wzz - 4*y_S^2*(m_G + m_W)
-k[28] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
-k[29] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
+k[0] = b_psi
+k[1] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[2] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[3] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
+k[4] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
+k[5] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
+k[6] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
+k[7] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
+k[8] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
+k[9] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
+k[10] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
+k[11] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
+k[12] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[13] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
+k[14] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[15] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[16] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
+k[17] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[18] = I_Hyy + 5*I_Gyy - I_Hxx - I_Hzz - 5*I_Gxx - 5*I_Gzz - 4*I_Wxx - I_Wzz - 4*y_S^2*(m_G + m_W)
+k[19] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
+k[20] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+k[21] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
+k[22] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
+k[23] = -I_Wzz
+k[24] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+k[25] = I_Wzz
+k[26] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
+k[27] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
+k[28] = I_Gyy + I_Wxx
+k[29] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
 k[30] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
 k[31] = I_Gyy + I_Wzz - I_Gzz - I_Wxx
-k[32] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
-k[33] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
-k[34] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-k[35] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
+k[32] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[33] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+k[34] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
+k[35] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
 k[36] = -m_H*z_H^2 - I_Hxx - 5*I_Gxx - 5*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
 k[37] = -I_Gxx - I_Wxx
-k[38] = b_psi
-k[39] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-k[40] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
-k[41] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
-k[42] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-k[43] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
-k[44] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
-k[45] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
-k[46] = b_theta
+k[38] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[39] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
+k[40] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
+k[41] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
+k[42] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
+k[43] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
+k[44] = b_theta
+k[45] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
+k[46] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
 k[47] = -g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
 k[48] = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
 k[49] = I_Hzz + 5*I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 5*I_Gxx - 5*I_Gyy - 6*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
@@ -201,14 +201,14 @@ k[50] = b_phi
 k[51] = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
 k[52] = I_Gxx + I_Wxx
 k[53] = I_Gzz - I_Gxx - I_Gyy - I_Wzz
-k[54] = 1/2*m_H*z_H^2 + 1/2*I_Hyy + 5/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 1/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[55] = 1/2*I_Hzz + 5/2*I_Gzz + 1/2*I_Wzz - 1/2*m_H*z_H^2 - 1/2*I_Hyy - 5/2*I_Gyy - 1/2*I_Wxx + (-1/2*m_G - 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[56] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-k[57] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
-k[58] = 1/2*I_Hxx + 5/2*I_Gxx + 3/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 1/2*m_H*(x_H^2 - z_H^2)
-k[59] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
-k[60] = 1/2*I_Gzz + 1/2*I_Wxx - 1/2*I_Gyy - 1/2*I_Wzz
-k[61] = 1/2*m_H*x_H^2 + 1/2*I_Hzz + 5/2*I_Gzz + I_Wxx + 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[54] = 1/2*m_H*x_H^2 + 1/2*I_Hzz + 5/2*I_Gzz + I_Wxx + 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[55] = 1/2*I_Hxx + 5/2*I_Gxx + 3/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 1/2*m_H*(x_H^2 - z_H^2)
+k[56] = 1/2*I_Hzz + 5/2*I_Gzz + 1/2*I_Wzz - 1/2*m_H*z_H^2 - 1/2*I_Hyy - 5/2*I_Gyy - 1/2*I_Wxx + (-1/2*m_G - 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[57] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
+k[58] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
+k[59] = 1/2*I_Gzz + 1/2*I_Wxx - 1/2*I_Gyy - 1/2*I_Wzz
+k[60] = 1/2*m_H*z_H^2 + 1/2*I_Hyy + 5/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 1/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[61] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
 k[62] = 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
 k[63] = 1/2*I_Gyy + 1/2*I_Wzz - 1/2*I_Gzz - 1/2*I_Wxx
 k[64] = 1/2*I_Hyy + 5/2*I_Gyy + 3/2*I_Wxx + I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + 1/2*m_H*(x_H^2 + z_H^2)
@@ -222,59 +222,23 @@ k[69] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
     pub fn new(params: Params) -> Self {
         let p = &params;
         let mut k = [0.0f64; 70];
-        k[0] = -(2.0 * p.m_H * p.z_H * p.z_H) - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
+        k[0] = p.b_psi;
+        k[1] = -(2.0 * p.m_H * p.z_H * p.z_H) - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
             - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
             + 4.0 * p.m_G * p.y_S * p.y_S - 4.0 * p.m_G * p.z_S * p.z_S - 10.0 * p.I_Gyy
             + 10.0 * p.I_Gzz - 2.0 * p.m_W * p.z_C * p.z_C
             - 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.y_S * p.y_S
             - 4.0 * p.m_W * p.z_S * p.z_S - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[1] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[2] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[3] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[4] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[5] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[6] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[7] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[8] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB
-            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
-            + 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[9] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[10] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
-            - 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
-            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
-            - p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.y_S * p.y_S - 2.0 * p.m_W * p.z_S * p.z_S - p.I_Wxx
-            + p.I_Wzz;
-        k[11] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[12] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[13] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[14] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[15] = p.I_Wzz;
-        k[16] = -(p.I_Wzz);
-        k[17] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB
-            + p.m_G * p.x_B * p.z_FB - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
-        k[18] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[19] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
-            + 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
-            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
-            + p.m_W * p.z_C * p.z_C + 2.0 * p.m_W * p.z_FB * p.z_FB
-            - 2.0 * p.m_W * p.y_S * p.y_S + 2.0 * p.m_W * p.z_S * p.z_S + p.I_Wxx
-            - p.I_Wzz;
-        k[20] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
-            + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
-        k[21] = p.I_Gyy + p.I_Wxx;
-        k[22] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
-            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
-            - 4.0 * p.m_G * p.y_S * p.y_S + 4.0 * p.m_G * p.z_S * p.z_S + 10.0 * p.I_Gyy
-            - 10.0 * p.I_Gzz + 2.0 * p.m_W * p.z_C * p.z_C
-            + 4.0 * p.m_W * p.z_FB * p.z_FB - 4.0 * p.m_W * p.y_S * p.y_S
-            + 4.0 * p.m_W * p.z_S * p.z_S + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[23] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
-        k[24] = -(4.0 * p.I_Gxx) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[25] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
-            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
-            - 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[26] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
+        k[2] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[3] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[4] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[5] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[6] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[7] = -(4.0 * p.I_Gxx) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[8] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB
+            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
+            + 4.0 * p.m_W * p.x_B * p.z_FB;
+        k[9] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
             + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz + 2.0 * p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.x_F * p.x_F - 2.0 * p.m_G * p.x_B * p.x_B
             + 4.0 * p.m_G * p.z_FB * p.z_FB + 4.0 * p.m_G * p.z_S * p.z_S
@@ -282,53 +246,89 @@ k[69] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
             - 2.0 * p.m_W * p.x_F * p.x_F - 2.0 * p.m_W * p.x_B * p.x_B
             + 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx
             - 6.0 * p.I_Wzz;
-        k[27] = -(p.I_Hxx) + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
+        k[10] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[11] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[12] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB
+            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
+            + 2.0 * p.m_W * p.x_B * p.z_FB;
+        k[13] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[14] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
+            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
+            - 4.0 * p.m_G * p.y_S * p.y_S + 4.0 * p.m_G * p.z_S * p.z_S + 10.0 * p.I_Gyy
+            - 10.0 * p.I_Gzz + 2.0 * p.m_W * p.z_C * p.z_C
+            + 4.0 * p.m_W * p.z_FB * p.z_FB - 4.0 * p.m_W * p.y_S * p.y_S
+            + 4.0 * p.m_W * p.z_S * p.z_S + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[15] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[16] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[17] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
+            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
+            - 2.0 * p.m_W * p.x_B * p.z_FB;
+        k[18] = -(p.I_Hxx) + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
             - 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz - 4.0 * p.m_W * p.y_S * p.y_S
             - 4.0 * p.I_Wxx - p.I_Wzz;
-        k[28] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[29] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[19] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB
+            + p.m_G * p.x_B * p.z_FB - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
+        k[20] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[21] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - p.I_Wzz;
+        k[22] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[23] = -(p.I_Wzz);
+        k[24] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
+        k[25] = p.I_Wzz;
+        k[26] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
+            + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
+        k[27] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[28] = p.I_Gyy + p.I_Wxx;
+        k[29] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
+            + 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
+            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
+            + p.m_W * p.z_C * p.z_C + 2.0 * p.m_W * p.z_FB * p.z_FB
+            - 2.0 * p.m_W * p.y_S * p.y_S + 2.0 * p.m_W * p.z_S * p.z_S + p.I_Wxx
+            - p.I_Wzz;
         k[30] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
         k[31] = p.I_Gyy - p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[32] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB
-            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
-            + 4.0 * p.m_W * p.x_B * p.z_FB;
-        k[33] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
-            + p.m_G * p.z_C * p.z_C - p.m_G * p.x_F * p.x_F - p.m_G * p.x_B * p.x_B
-            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx
-            - 5.0 * p.I_Gzz + p.m_W * p.z_C * p.z_C - p.m_W * p.x_F * p.x_F
-            - p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx - 3.0 * p.I_Wzz;
-        k[34] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[35] = -(p.I_Gyy) + p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[32] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
+            - 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
+            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
+            - p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.z_FB * p.z_FB
+            + 2.0 * p.m_W * p.y_S * p.y_S - 2.0 * p.m_W * p.z_S * p.z_S - p.I_Wxx
+            + p.I_Wzz;
+        k[33] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[34] = -(p.I_Gyy) + p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[35] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
         k[36] = -(p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
             - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - p.m_W * p.z_C * p.z_C
             - 2.0 * p.m_W * p.z_FB * p.z_FB - 2.0 * p.m_W * p.y_S * p.y_S
             - 2.0 * p.m_W * p.z_S * p.z_S - 5.0 * p.I_Wxx;
         k[37] = -(p.I_Gxx) - p.I_Wxx;
-        k[38] = p.b_psi;
-        k[39] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
+        k[38] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
             + p.m_G * p.x_B * p.x_B + 2.0 * p.m_G * p.y_S * p.y_S + 5.0 * p.I_Gzz
             + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.y_S * p.y_S
             + 2.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[40] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[41] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
+        k[39] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
+            + p.m_G * p.z_C * p.z_C - p.m_G * p.x_F * p.x_F - p.m_G * p.x_B * p.x_B
+            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx
+            - 5.0 * p.I_Gzz + p.m_W * p.z_C * p.z_C - p.m_W * p.x_F * p.x_F
+            - p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.z_FB * p.z_FB
+            + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx - 3.0 * p.I_Wzz;
+        k[40] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
+            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
+            + 4.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
+            + 2.0 * p.m_W * p.z_C * p.z_C + 4.0 * p.m_W * p.z_FB * p.z_FB
+            + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx - p.I_Wzz;
+        k[41] = p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.I_Wxx - p.I_Wzz;
+        k[42] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
+        k[43] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
             - p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
             - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx
             + 5.0 * p.I_Gzz - p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F
             + p.m_W * p.x_B * p.x_B - 2.0 * p.m_W * p.z_FB * p.z_FB
             - 2.0 * p.m_W * p.z_S * p.z_S - 3.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[42] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
-            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
-            + 2.0 * p.m_W * p.z_C * p.z_C + 4.0 * p.m_W * p.z_FB * p.z_FB
-            + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx - p.I_Wzz;
-        k[43] = p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.I_Wxx - p.I_Wzz;
-        k[44] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
-        k[45] = -(p.g * p.m_H * p.z_H) - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
+        k[44] = p.b_theta;
+        k[45] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
+        k[46] = -(p.g * p.m_H * p.z_H) - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
             - 2.0 * p.g * p.m_G * p.z_S - p.g * p.m_W * p.z_C
             - 2.0 * p.g * p.m_W * p.z_FB - 2.0 * p.g * p.m_W * p.z_S;
-        k[46] = p.b_theta;
         k[47] = -(p.g * p.m_H * p.x_H) - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
             - p.g * p.m_W * p.x_F + p.g * p.m_W * p.x_B;
         k[48] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
@@ -350,33 +350,33 @@ k[69] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
             + 2.0 * p.m_W * p.z_S * p.z_S + 5.0 * p.I_Wxx;
         k[52] = p.I_Gxx + p.I_Wxx;
         k[53] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - p.I_Wzz;
-        k[54] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz
-            + 0.5 * p.m_G * p.z_C * p.z_C + p.m_G * p.z_FB * p.z_FB
-            - p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy
-            - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
-            - p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 0.5 * p.I_Wxx
-            - 0.5 * p.I_Wzz;
-        k[55] = -(0.5 * p.m_H * p.z_H * p.z_H) - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
-            - 0.5 * p.m_G * p.z_C * p.z_C - p.m_G * p.z_FB * p.z_FB
-            + p.m_G * p.y_S * p.y_S - p.m_G * p.z_S * p.z_S - 2.5 * p.I_Gyy
-            + 2.5 * p.I_Gzz - 0.5 * p.m_W * p.z_C * p.z_C - p.m_W * p.z_FB * p.z_FB
-            + p.m_W * p.y_S * p.y_S - p.m_W * p.z_S * p.z_S - 0.5 * p.I_Wxx
-            + 0.5 * p.I_Wzz;
-        k[56] = 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[57] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[58] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
+        k[54] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.x_F * p.x_F
+            + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.y_S * p.y_S + 2.5 * p.I_Gzz
+            + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
+            + p.m_W * p.y_S * p.y_S + p.I_Wxx + 1.5 * p.I_Wzz;
+        k[55] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz + 0.5 * p.m_G * p.z_C * p.z_C
             - 0.5 * p.m_G * p.x_F * p.x_F - 0.5 * p.m_G * p.x_B * p.x_B
             + p.m_G * p.z_FB * p.z_FB + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gxx
             - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C - 0.5 * p.m_W * p.x_F * p.x_F
             - 0.5 * p.m_W * p.x_B * p.x_B + p.m_W * p.z_FB * p.z_FB
             + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx - 1.5 * p.I_Wzz;
-        k[59] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[60] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[61] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.x_F * p.x_F
-            + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.y_S * p.y_S + 2.5 * p.I_Gzz
-            + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
-            + p.m_W * p.y_S * p.y_S + p.I_Wxx + 1.5 * p.I_Wzz;
+        k[56] = -(0.5 * p.m_H * p.z_H * p.z_H) - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
+            - 0.5 * p.m_G * p.z_C * p.z_C - p.m_G * p.z_FB * p.z_FB
+            + p.m_G * p.y_S * p.y_S - p.m_G * p.z_S * p.z_S - 2.5 * p.I_Gyy
+            + 2.5 * p.I_Gzz - 0.5 * p.m_W * p.z_C * p.z_C - p.m_W * p.z_FB * p.z_FB
+            + p.m_W * p.y_S * p.y_S - p.m_W * p.z_S * p.z_S - 0.5 * p.I_Wxx
+            + 0.5 * p.I_Wzz;
+        k[57] = 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[58] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[59] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[60] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz
+            + 0.5 * p.m_G * p.z_C * p.z_C + p.m_G * p.z_FB * p.z_FB
+            - p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy
+            - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
+            - p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 0.5 * p.I_Wxx
+            - 0.5 * p.I_Wzz;
+        k[61] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[62] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
         k[63] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[64] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
@@ -486,433 +486,333 @@ where
         let qdd_gamma_L = qdd[10];
         let qdd_alpha_R = qdd[11];
         let qdd_gamma_R = qdd[12];
-        let t0 = s_alpha_R * s_alpha_R;
-        let t1 = k[3] * t0;
-        let t2 = s_alpha_C * s_alpha_C * k[1];
-        let t3 = k[0] + t1 + s_alpha_L * s_alpha_L * k[3] + s_alpha_B * k[2] * s_alpha_B
-            + s_alpha_F * s_alpha_F * k[2] + t2;
-        let t4 = s_alpha_F * s_alpha_F;
-        let t5 = s_alpha_B * s_alpha_B;
-        let t6 = s_alpha_L * s_alpha_L;
-        let t7 = (t1 + k[5]) * qd_alpha_R + (k[5] + k[3] * t6) * qd_alpha_L
-            + (k[4] + k[2] * t5) * qd_alpha_B + (k[4] + k[2] * t4) * qd_alpha_F
-            + (t3) * qd_phi;
-        let t8 = s_alpha_R * c_alpha_R;
-        let t9 = k[3] * t8 + s_alpha_L * k[3] * c_alpha_L + s_alpha_B * k[2] * c_alpha_B
-            + s_alpha_F * k[2] * c_alpha_F;
-        let t10 = c_alpha_C * qd_alpha_C;
-        let t11 = qd_alpha_F * c_alpha_F;
-        let t12 = qd_alpha_B * c_alpha_B;
-        let t13 = qd_alpha_L * c_alpha_L;
-        let t14 = qd_alpha_R * t8;
-        let t15 = (k[3] * t14 + s_alpha_L * k[3] * t13 + s_alpha_B * k[2] * t12
-            + s_alpha_F * k[2] * t11 + s_alpha_C * k[1] * t10 + qd_phi * (t9)) * s_phi
-            + (t7) * c_phi;
-        let t16 = t8 * k[7] + s_alpha_L * c_alpha_L * k[7] + s_alpha_B * c_alpha_B * k[6]
-            + s_alpha_F * c_alpha_F * k[6];
-        let t17 = s_alpha_C * c_alpha_C;
-        let t18 = t0 * k[13] + s_alpha_L * s_alpha_L * k[13]
-            + s_alpha_B * s_alpha_B * k[12] + s_alpha_F * s_alpha_F * k[12];
-        let t19 = s_alpha_C * s_alpha_C * k[11];
-        let t20 = k[10] + t18 + t19;
-        let t21 = c_alpha_F * k[12];
-        let t22 = c_alpha_B * k[12];
-        let t23 = c_alpha_L * k[13];
-        let t24 = t8 * k[13] + s_alpha_L * t23 + s_alpha_B * t22 + s_alpha_F * t21;
-        let t25 = s_phi * (t24) + c_phi * (t20);
-        let t26 = s_alpha_C * s_alpha_C;
-        let t27 = k[1] * t26;
-        let t28 = qd_gamma_F * k[15];
-        let t29 = qd_gamma_B * k[16];
-        let t30 = k[16] * qd_gamma_L;
-        let t31 = c_alpha_R * qd_gamma_R;
-        let t32 = k[15] * t31;
-        let t33 = t32 + c_alpha_L * t30 + s_alpha_B * t29 + s_alpha_F * t28;
-        let t34 = t33 + qd_alpha_C * (k[14] + t27);
-        let t35 = k[4] * c_alpha_F;
-        let t36 = k[4] * c_alpha_B;
-        let t37 = k[5] * c_alpha_L;
-        let t38 = k[5] * t8 + s_alpha_L * t37 + s_alpha_B * t36 + s_alpha_F * t35;
-        let t39 = c_phi * (t38) + s_phi * (t20);
-        let t40 = k[17] + t17 * k[18];
-        let t41 = t14 * k[7] + s_alpha_L * t13 * k[7] + s_alpha_B * t12 * k[6]
-            + s_alpha_F * t11 * k[6] + s_alpha_C * t10 * k[9] + qd_phi * (t16);
-        let t42 = t0 * k[5];
-        let t43 = t42 + s_alpha_L * s_alpha_L * k[5] + s_alpha_B * s_alpha_B * k[4]
-            + s_alpha_F * s_alpha_F * k[4];
-        let t44 = k[19] + t43 + s_alpha_C * s_alpha_C * k[18];
-        let t45 = s_phi * (t38) + c_phi * (t44);
-        let t46 = k[16] * qd_gamma_C;
-        let t47 = qd_gamma_F * k[16];
-        let t48 = k[15] * qd_gamma_B;
-        let t49 = c_alpha_F * t47;
-        let t50 = s_alpha_R * k[15] * qd_gamma_R;
-        let t51 = s_alpha_L * t30;
-        let t52 = k[16] * qdd_gamma_F;
-        let t53 = k[15] * qdd_gamma_B;
-        let t54 = qd_alpha_L * qd_gamma_L;
-        let t55 = k[16] * t54;
-        let t56 = qd_alpha_R * qd_gamma_R;
-        let t57 = k[15] * t56;
-        let t58 = qd_alpha_F * qd_gamma_F;
-        let t59 = k[16] * t58;
-        let t60 = qd_alpha_B * qd_gamma_B;
-        let t61 = k[15] * t60;
-        let t62 = k[15] * qdd_gamma_L;
-        let t63 = k[16] * qdd_gamma_R;
-        let t64 = qdd_alpha_C * k[21];
-        let t65 = t64 + c_alpha_R * t63 + c_alpha_L * t62 + c_alpha_B * t61
-            + c_alpha_F * t59 + s_alpha_R * t57 + s_alpha_L * t55 + s_alpha_B * t53
-            + s_alpha_F * t52;
-        let t66 = qd_phi
-            * (qd_phi * k[20] + c_alpha_B * t48 + t49 + t50 + t51
-                + c_alpha_C * (t46 + s_alpha_C * qd_phi * k[11]));
-        let t67 = s_alpha_F * k[6];
-        let t68 = s_alpha_B * k[6];
-        let t69 = s_alpha_L * k[7];
-        let t70 = t0 * k[7];
-        let t71 = s_alpha_C * s_alpha_C * k[9];
-        let t72 = k[22] + t70 + s_alpha_L * t69 + s_alpha_B * t68 + s_alpha_F * t67
-            + t71;
-        let t73 = k[15] * qd_gamma_L;
-        let t74 = k[16] * t31;
-        let t75 = t74 + c_alpha_L * t73 + s_alpha_B * t48 + s_alpha_F * t47;
-        let t76 = t75 + qd_alpha_C * (t27 + k[23]);
-        let t77 = k[1] * qd_alpha_C;
-        let t78 = k[18] * qdd_phi;
-        let t79 = qd_alpha_C * qd_gamma_C;
-        let t80 = k[16] * t79;
-        let t81 = k[15] * qdd_gamma_C;
-        let t82 = k[15] * qdd_gamma_F;
-        let t83 = k[4] * t4;
-        let t84 = k[4] * t5;
-        let t85 = k[5] * t6;
-        let t86 = s_alpha_C * qd_gamma_C;
-        let t87 = t8 * k[31] + s_alpha_L * c_alpha_L * k[31]
-            + s_alpha_B * c_alpha_B * k[30] + s_alpha_F * c_alpha_F * k[30];
-        let t88 = qd_alpha_R * c_alpha_R;
-        let t89 = c_phi * qd_theta;
-        let t90 = s_alpha_L * k[5] * t13;
-        let t91 = s_alpha_B * k[4] * t12;
-        let t92 = s_alpha_F * k[4] * t11;
-        let t93 = qd_phi * (t38);
-        let t94 = t0 * k[35] + s_alpha_L * s_alpha_L * k[35]
-            + s_alpha_B * s_alpha_B * k[34] + s_alpha_F * s_alpha_F * k[34];
-        let t95 = c_alpha_B * qd_gamma_B;
-        let t96 = t8 * k[35] + s_alpha_L * c_alpha_L * k[35]
-            + s_alpha_B * c_alpha_B * k[34] + s_alpha_F * c_alpha_F * k[34];
-        let t97 = k[11] * qdd_phi;
-        let t98 = qd_phi * qd_alpha_C;
-        let t99 = k[16] * qdd_gamma_C;
-        let t100 = k[25] * t89;
-        let t101 = s_alpha_C * c_alpha_C * (t77 + c_phi * k[1] * qd_theta);
-        let t102 = t0 * k[31] + s_alpha_L * s_alpha_L * k[31]
-            + s_alpha_B * s_alpha_B * k[30] + s_alpha_F * s_alpha_F * k[30];
-        let t103 = k[9] * t26;
-        let t104 = k[15] * t79;
-        let t105 = k[15] * qdd_gamma_R;
-        let t106 = qd_phi * k[9];
-        let t107 = k[15] * qd_gamma_C;
-        let t108 = k[16] * qd_gamma_R;
-        let t109 = c_alpha_F * t28;
-        let t110 = s_alpha_R * t108;
-        let t111 = s_alpha_L * t73;
-        let t112 = k[16] * t95;
-        let t113 = t111 + t110 + t109 + t112 + c_alpha_C * t107;
-        let t114 = c_phi * c_theta;
-        let t115 = qdd_alpha_R * k[52];
-        let t116 = qdd_alpha_L * k[52];
-        let t117 = qdd_alpha_B * k[52];
-        let t118 = qdd_alpha_F * k[52];
-        let t119 = s_phi * s_phi;
-        let t120 = s_phi * c_theta;
-        let t121 = qd_phi * t114;
-        let t122 = qd_phi * k[16];
-        let t123 = s_theta * k[16] * qd_psi;
+        let t0 = s_theta * c_theta;
+        let t1 = s_alpha_C * c_alpha_C;
+        let t2 = s_phi * c_phi;
+        let t3 = s_alpha_C * s_alpha_C;
+        let t4 = s_alpha_F * c_alpha_F;
+        let t5 = s_alpha_F * s_alpha_F;
+        let t6 = s_alpha_B * c_alpha_B;
+        let t7 = s_alpha_B * s_alpha_B;
+        let t8 = s_alpha_L * c_alpha_L;
+        let t9 = s_alpha_L * s_alpha_L;
+        let t10 = s_alpha_R * c_alpha_R;
+        let t11 = s_alpha_R * s_alpha_R;
+        let t12 = s_phi * s_phi;
+        let t13 = s_theta * s_theta;
+        let t14 = t3 * k[2];
+        let t15 = t5 + t7;
+        let t16 = t9 + t11;
+        let t17 = k[1] + t14 + (t15) * k[3] + (t16) * k[4];
+        let t18 = t4 + t6;
+        let t19 = t8 + t10;
+        let t20 = k[3] * (t18) + k[4] * (t19);
+        let t21 = (t18) * k[5] + (t19) * k[6];
+        let t22 = qd_alpha_R * (k[6] + t11 * k[4]) + qd_alpha_L * (k[6] + t9 * k[4])
+            + qd_alpha_B * (k[5] + t7 * k[3]) + qd_alpha_F * (k[5] + t5 * k[3]);
+        let t23 = qd_alpha_C * k[2];
+        let t24 = t10 * qd_alpha_R;
+        let t25 = k[6] * t24 + t8 * qd_alpha_L * k[6] + t6 * qd_alpha_B * k[5]
+            + t4 * qd_alpha_F * k[5];
+        let t26 = t12
+            * (k[4] * t24 + t8 * qd_alpha_L * k[4] + t6 * qd_alpha_B * k[3]
+                + t4 * qd_alpha_F * k[3] + t1 * t23);
+        let t27 = t2 * (t22);
+        let t28 = qd_phi * (t21 + t12 * (t20) + t2 * (t17));
+        let t29 = (t18) * k[10] + (t19) * k[11];
+        let t30 = t3 * k[7];
+        let t31 = (t15) * k[5];
+        let t32 = (t16) * k[6];
+        let t33 = t2 * (t29);
+        let t34 = t12 * (t17);
+        let t35 = t1 * k[13];
+        let t36 = k[12] + t35;
+        let t37 = t3 * k[13];
+        let t38 = k[14] + t37 + (t15) * k[10] + (t16) * k[11];
+        let t39 = (t18) * k[15] + (t19) * k[16];
+        let t40 = t24 * k[11] + t8 * qd_alpha_L * k[11] + t6 * qd_alpha_B * k[10]
+            + t4 * qd_alpha_F * k[10] + t1 * qd_alpha_C * k[13];
+        let t41 = t1 * (t23 + qd_theta * c_phi * k[2]);
+        let t42 = k[19] + t1 * k[20];
+        let t43 = t5 * k[5];
+        let t44 = t7 * k[5];
+        let t45 = t9 * k[6];
+        let t46 = t11 * k[6];
+        let t47 = s_alpha_C * qd_gamma_C;
+        let t48 = t2 * (t40);
+        let t49 = t12 * (t22);
+        let t50 = qd_gamma_F * k[23];
+        let t51 = qd_gamma_B * k[25];
+        let t52 = qd_gamma_L * k[25];
+        let t53 = c_alpha_R * qd_gamma_R;
+        let t54 = k[23] * t53 + c_alpha_L * t52 + s_alpha_B * t51 + s_alpha_F * t50;
+        let t55 = t54 + qd_alpha_C * (t14 + k[24]);
+        let t56 = qd_alpha_C * qd_gamma_C;
+        let t57 = qdd_gamma_C * k[25];
+        let t58 = qd_gamma_F * qd_alpha_F;
+        let t59 = k[23] * t58;
+        let t60 = qdd_gamma_F * k[25];
+        let t61 = qd_gamma_B * qd_alpha_B;
+        let t62 = k[25] * t61;
+        let t63 = qdd_gamma_L * k[25];
+        let t64 = qd_gamma_L * qd_alpha_L;
+        let t65 = qdd_gamma_R * k[23];
+        let t66 = qd_alpha_R * t53;
+        let t67 = t1 * k[27];
+        let t68 = k[26] + t67;
+        let t69 = qd_gamma_L * k[23];
+        let t70 = s_alpha_R * qd_gamma_R;
+        let t71 = k[25] * t70 + s_alpha_L * t69 + c_alpha_B * t51 + c_alpha_F * t50
+            + c_alpha_C * qd_gamma_C * k[23];
+        let t72 = qdd_gamma_F * k[23];
+        let t73 = qdd_gamma_B * k[25];
+        let t74 = k[23] * t64;
+        let t75 = qdd_alpha_C * k[28];
+        let t76 = t75 + c_alpha_R * t65 + s_alpha_R * k[25] * qd_gamma_R * qd_alpha_R
+            + c_alpha_L * t63 + s_alpha_L * t74 + c_alpha_B * t62 + s_alpha_B * t73
+            + c_alpha_F * t59 + s_alpha_F * t72;
+        let t77 = qd_phi * (t71 + qd_phi * (t68));
+        let t78 = t3 * k[20];
+        let t79 = t32 + t31 + k[29] + t78;
+        let t80 = (t18) * k[30] + (t19) * k[31] + t12 * (t21) + t2 * (t79);
+        let t81 = t3 * k[27];
+        let t82 = (t15) * k[15];
+        let t83 = (t16) * k[16];
+        let t84 = k[32] + t81 + t82 + t83;
+        let t85 = (t18) * k[33] + (t19) * k[34];
+        let t86 = t12 * (t39);
+        let t87 = t2 * (t84);
+        let t88 = t14 + k[35];
+        let t89 = qd_gamma_F * k[25];
+        let t90 = qd_gamma_B * k[23];
+        let t91 = k[25] * t53 + c_alpha_L * t69 + s_alpha_B * t90 + s_alpha_F * t89;
+        let t92 = t91 + qd_alpha_C * (t88);
+        let t93 = t1 * k[2];
+        let t94 = c_alpha_C * qd_gamma_C;
+        let t95 = k[23] * t94;
+        let t96 = t81 + k[36];
+        let t97 = qdd_gamma_C * k[23];
+        let t98 = qdd_alpha_R + qdd_alpha_L + qdd_alpha_F + qdd_alpha_B;
+        let t99 = (t15) * k[33];
+        let t100 = (t16) * k[34];
+        let t101 = t2 * (t21);
+        let t102 = t12 * (t84);
+        let t103 = (t15) * k[30];
+        let t104 = (t16) * k[31];
+        let t105 = t2 * (t39);
+        let t106 = t12 * (t79);
+        let t107 = t47 * k[25];
+        let t108 = t13 * k[2];
+        let t109 = k[23] * t70 + s_alpha_L * t52 + c_alpha_B * t90 + c_alpha_F * t89
+            + c_alpha_C * qd_gamma_C * k[25];
+        let t110 = t37 + k[45];
+        let t111 = k[25] * t56;
+        let t112 = qdd_gamma_R * k[25];
+        let t113 = t37 + k[41];
+        let t114 = qd_theta * c_phi * k[23];
+        let t115 = k[15] + t13 * k[5];
+        let t116 = t13 * k[30];
+        let t117 = k[33] + t116 + t12 * (t115);
+        let t118 = k[15] + t12 * k[10];
+        let t119 = t12 * k[15];
+        let t120 = k[30] + t12 * k[5];
+        let t121 = s_theta * qdd_psi * k[37];
+        let t122 = qd_phi + qd_alpha_F;
+        let t123 = qd_psi * s_theta * k[25];
         let t124 = c_theta * qdd_psi;
-        let t125 = k[15] * t124;
-        let t126 = k[16] * qdd_theta;
-        let t127 = qd_phi * k[15];
-        let t128 = s_alpha_F * c_phi;
-        let t129 = k[4] * t128 + s_phi * t35;
-        let t130 = qd_theta * k[12];
-        let t131 = s_phi * t130;
-        let t132 = s_theta * s_theta;
-        let t133 = qd_psi * (k[34] + k[30] * t132);
-        let t134 = c_phi * t133;
-        let t135 = k[15] * c_phi * qd_gamma_F;
-        let t136 = k[14] * qd_theta * c_theta;
-        let t137 = k[30] * t89;
-        let t138 = qd_theta * k[30];
-        let t139 = qdd_phi * k[52];
-        let t140 = s_theta * qdd_psi * k[37];
-        let t141 = s_theta * k[15] * qd_psi;
-        let t142 = k[16] * t124;
-        let t143 = t122 + qd_alpha_F * k[16];
-        let t144 = t126 + c_theta * qd_psi * (t143);
-        let t145 = s_alpha_B * c_phi;
-        let t146 = k[4] * t145 + s_phi * t36;
-        let t147 = k[16] * c_phi * qd_gamma_B;
-        let t148 = t127 + qd_alpha_B * k[15];
-        let t149 = k[15] * qdd_theta;
-        let t150 = t149 + c_theta * qd_psi * (t148);
-        let t151 = s_alpha_L * c_phi;
-        let t152 = k[5] * t151 + s_phi * t37;
-        let t153 = qd_psi * (k[35] + k[31] * t132);
-        let t154 = k[13] * qd_theta * t120 + c_phi * t153;
-        let t155 = c_alpha_L * qd_gamma_L;
-        let t156 = qd_theta * k[53];
-        let t157 = c_phi * k[31];
-        let t158 = t122 + qd_alpha_L * k[16];
-        let t159 = t125 + qd_theta * (t123 + t158);
-        let t160 = s_alpha_R * c_phi;
-        let t161 = k[5] * t160 + s_phi * k[5] * c_alpha_R;
-        let t162 = t127 + qd_alpha_R * k[15];
-        let t163 = t142 + qd_theta * (t141 + t162);
+        let t125 = k[23] * t124;
+        let t126 = k[23] * (t122);
+        let t127 = qdd_theta * k[23];
+        let t128 = t127 + qd_psi * c_theta * t126;
+        let t129 = qd_psi * s_theta * k[23];
+        let t130 = k[25] * t124;
+        let t131 = qd_phi + qd_alpha_B;
+        let t132 = k[25] * (t131);
+        let t133 = qdd_theta * k[25];
+        let t134 = t133 + qd_psi * c_theta * t132;
+        let t135 = k[16] + t13 * k[6];
+        let t136 = t13 * k[31];
+        let t137 = k[34] + t136 + t12 * (t135);
+        let t138 = k[16] + t12 * k[11];
+        let t139 = t12 * k[16];
+        let t140 = k[31] + t12 * k[6];
+        let t141 = qd_phi + qd_alpha_L;
+        let t142 = k[23] * (t141);
+        let t143 = t130 + qd_theta * (t129 + t142);
+        let t144 = qd_phi + qd_alpha_R;
+        let t145 = k[25] * (t144);
+        let t146 = t125 + qd_theta * (t123 + t145);
         [
-            qdd_psi * (k[39] + t19 + t102)
-                + qd_psi
-                    * (k[38] + t100 + s_alpha_R * k[13] * t88 + s_alpha_L * t13 * k[13]
-                        + s_alpha_B * t12 * k[12] + s_alpha_F * t11 * k[12] + t101
-                        + qd_phi * (t24))
+            qdd_psi
+                * (k[38] + t81 + t103 + t104 + t0 * c_phi * (k[17] + t93) + t105 + t106
+                    + t13 * (k[39] + t37 + t99 + t100 + t101 + t102))
                 + s_theta
-                    * (k[37] * qdd_alpha_R + k[37] * qdd_alpha_L + k[37] * qdd_alpha_B
-                        + k[37] * qdd_alpha_F + qdd_phi * k[36] + c_alpha_C * t80
-                        + s_alpha_C * (t99 + c_alpha_C * k[1] * t98 + s_alpha_C * t97)
+                    * ((t98) * k[37] + s_alpha_C * t97 + qdd_phi * (t96)
+                        + qd_alpha_C * (t95 + qd_phi * t93) + s_phi * qdd_theta * (t42)
                         + qd_theta
-                            * (qd_theta * (t96)
-                                + c_phi * (t51 + t50 + t49 + k[15] * t95 + c_alpha_C * t46))
-                        + s_theta
-                            * (qdd_psi * (k[33] + t71 + t94)
-                                + qd_psi
-                                    * (t89 * k[32] + s_alpha_R * k[5] * t88 + t90 + t91 + t92
-                                        + s_alpha_C * c_alpha_C
-                                            * (qd_alpha_C * k[24] + c_phi * qd_theta * k[24]) + t93)))
+                            * (c_phi * (t71) + s_phi * (t92)
+                                + qd_theta * (t85 + t86 + t87)))
                 + c_theta
-                    * (qdd_theta * (t87)
-                        + qd_theta
-                            * (k[16] * t86 + qd_alpha_R * (t42 + k[29])
-                                + qd_alpha_L * (k[29] + t85) + qd_alpha_B * (k[28] + t84)
-                                + qd_alpha_F * (k[28] + t83) + qd_phi * (t43 + k[27])
-                                + s_theta * qd_psi
-                                    * (k[26] + t43 + s_alpha_C * s_alpha_C * k[24]))
+                    * (qdd_theta * (t80) + s_phi * (t76 + t77)
                         + c_phi
-                            * (k[17] * qdd_phi + c_alpha_R * k[16] * t56
-                                + c_alpha_L * k[15] * t54 + c_alpha_B * k[16] * qdd_gamma_B
-                                + c_alpha_F * t82 + c_alpha_C * t81 + s_alpha_R * t63
-                                + s_alpha_L * t62 + s_alpha_B * t61 + s_alpha_F * t59
-                                + s_alpha_C * (t80 + c_alpha_C * t78)
-                                + s_theta
-                                    * (qdd_psi * k[25] + qd_psi * t77
-                                        + s_alpha_C
-                                            * (k[1] * c_alpha_C * qdd_psi
-                                                + s_alpha_C * qd_alpha_C * qd_psi * k[24]))
-                                + qd_phi * (t76)))
+                            * (k[23] * t66 + s_alpha_R * t65 + c_alpha_L * k[25] * t64
+                                + s_alpha_L * t63 + c_alpha_B * qdd_gamma_B * k[23]
+                                + s_alpha_B * t62 + c_alpha_F * t60 + s_alpha_F * t59
+                                + c_alpha_C * t57 + s_alpha_C * k[23] * t56
+                                + qdd_phi * (t42) + qd_phi * (t55))
+                        + qd_theta
+                            * (t47 * k[23] + qd_alpha_R * (k[22] + t46)
+                                + qd_alpha_L * (k[22] + t45) + qd_alpha_B * (k[21] + t44)
+                                + qd_alpha_F * (k[21] + t43) + s_phi * qd_theta * (t42)
+                                + t48 + t49 + qd_phi * (k[18] + t34 + t33 + t31 + t32)))
+                + qd_psi
+                    * (k[0] + t24 * k[16] + t8 * qd_alpha_L * k[16]
+                        + t6 * qd_alpha_B * k[15] + t4 * qd_alpha_F * k[15]
+                        + qd_theta * c_phi * k[17] + t41 + t12 * (t40)
+                        + t2
+                            * (qd_alpha_R * (k[16] + t11 * k[11])
+                                + qd_alpha_L * (k[16] + t9 * k[11])
+                                + qd_alpha_B * (k[15] + t7 * k[10])
+                                + qd_alpha_F * (k[15] + t5 * k[10]))
+                        + qd_phi * (t39 + t12 * (t29) + t2 * (t38))
+                        + t0
+                            * (c_phi * qd_alpha_C * (k[2] + t30) + qd_phi * s_phi * (t36)
+                                + qd_theta * (k[9] + t30 + t31 + t32 + t33 + t34))
+                        + t13
+                            * (t25 + qd_theta * c_phi * k[8]
+                                + t1 * (qd_alpha_C * k[7] + qd_theta * c_phi * k[7]) + t26
+                                + t27 + t28)),
+            qdd_theta * (k[48] + t102 + t101 + t99 + t100)
+                + c_theta * (k[47] + qdd_psi * (t80))
+                + c_phi * (t77 + t76 + s_theta * k[46])
                 + s_phi
-                    * (qdd_psi * (c_phi * (t24) + s_phi * (t44))
+                    * (k[25] * t66 + s_alpha_R * t112 + c_alpha_L * t74
+                        + s_alpha_L * qdd_gamma_L * k[23] + c_alpha_B * t73
+                        + s_alpha_B * k[23] * t61 + c_alpha_F * t72
+                        + s_alpha_F * k[25] * t58 + c_alpha_C * t97 + s_alpha_C * t111
+                        + qdd_phi * (t68) + s_theta * qdd_psi * (t42)
+                        + qd_phi * (t91 + qd_alpha_C * (t110)))
+                + qd_theta * (k[44] + t28 + t27 + t25 + t26)
+                + qd_psi
+                    * (s_theta * (s_phi * (t55) + c_phi * (t109 + qd_phi * (t36)))
                         + qd_psi
-                            * (s_phi * (t41)
-                                + c_phi
-                                    * (qd_alpha_R * (k[13] + t70)
-                                        + qd_alpha_L * (k[13] + t6 * k[7])
-                                        + qd_alpha_B * (k[12] + t5 * k[6])
-                                        + qd_alpha_F * (k[12] + t4 * k[6]) + qd_phi * (t72)))
+                            * (c_phi * (k[19] + t13 * k[17] + t1 * (k[20] + t108))
+                                + t0 * (k[43] + t106 + t105 + t104 + t14 + t103))
                         + c_theta
-                            * (t65 + t66 + qdd_theta * (t45)
+                            * (t49 + t48 + t107 + qd_alpha_R * (t46 + k[42])
+                                + qd_alpha_L * (t45 + k[42]) + qd_alpha_B * (t44 + k[41])
+                                + qd_alpha_F * (t43 + k[41])
+                                + qd_phi * (k[40] + t34 + t33 + t32 + t31 + t37))),
+            (t98) * k[52] + c_alpha_C * t111 + s_alpha_C * t57 + qdd_phi * (t78 + k[51])
+                + qd_phi * (k[50] + k[13] * t1 * qd_alpha_C)
+                + s_phi * (c_theta * k[46] + qdd_theta * (t68))
+                + qdd_psi * (c_theta * c_phi * (t42) + s_theta * (t96))
+                + qd_theta
+                    * (c_phi * (t109) + s_phi * (t54 + qd_alpha_C * (t113))
+                        + qd_theta * (t80))
+                + qd_psi
+                    * (s_theta * (t41 + k[17] * qd_theta * c_phi)
+                        + c_theta
+                            * (s_phi * (t109) + c_phi * (t92)
                                 + qd_theta
-                                    * (qd_theta * (t40) + c_phi * (t41) + (t7) * s_phi))
-                        + s_theta
-                            * ((t40) * qdd_theta + s_theta * (t39) * qdd_psi
-                                + qd_theta * (t34 + qd_theta * (t25))
-                                + ((qd_phi * (k[8] + t17 * k[9])
-                                    + (c_phi * (t16) + (t3) * s_phi) * qd_theta) * c_theta
-                                    + (t15) * s_theta) * qd_psi)),
-            qdd_theta * (t94 + k[48]) + c_theta * (k[47] + qdd_psi * (t87))
-                + qd_theta * (k[46] + t93 + t92 + t91 + t90 + k[5] * t14)
-                + c_phi * (t66 + t65 + s_theta * k[45])
-                + qd_psi
-                    * (c_phi
-                        * ((t40) * qd_psi
-                            + s_theta
-                                * (qd_phi * k[8] + c_alpha_B * t29 + t109 + t110 + t111
-                                    + s_theta * qd_psi * k[25]
-                                    + c_alpha_C
-                                        * (t107 + s_alpha_C * (t106 + s_theta * k[1] * qd_psi))))
-                        + c_theta
-                            * (k[15] * t86 + qd_alpha_R * (t42 + k[44])
-                                + qd_alpha_L * (t85 + k[44]) + qd_alpha_B * (t84 + k[43])
-                                + qd_alpha_F * (t83 + k[43]) + qd_phi * (k[42] + t43 + t71)
-                                + s_theta * qd_psi * (k[41] + t2 + t102)))
+                                    * (k[49] + t83 + t14 + t82 + t2 * (t20) + t12 * (t38)))
+                        + qd_psi * (t87 + t86 + t85 + t0 * s_phi * (t68) + t13 * (t80))),
+            t75 + qdd_theta * c_phi * k[28] + t1 * k[20] * t12 * qd_theta * qd_theta
                 + s_phi
-                    * (k[20] * qdd_phi + c_alpha_R * t57 + c_alpha_L * t55
-                        + c_alpha_B * t53 + c_alpha_F * t52 + c_alpha_C * t99
-                        + s_alpha_R * t105 + s_alpha_L * k[16] * qdd_gamma_L
-                        + s_alpha_B * k[16] * t60 + s_alpha_F * k[15] * t58
-                        + s_alpha_C * (t104 + c_alpha_C * t97)
-                        + qd_phi * (t33 + qd_alpha_C * (k[40] + t103))
-                        + s_theta * (qdd_psi * (t40) + qd_psi * (t76))
-                        + (t39) * qdd_theta + (t15) * qd_theta
-                        + c_theta
-                            * (qdd_psi * (t45)
-                                + qd_psi
-                                    * (c_phi * (t41 + s_theta * (t24) * qd_psi)
-                                        + s_phi * (t7 + s_theta * qd_psi * (t44))))),
-            t115 + t116 + t117 + t118 + qdd_phi * k[51] + qd_phi * k[50]
-                + c_alpha_C * t104 + qdd_psi * (k[17] * t114 + s_theta * k[36])
-                + s_phi * (qdd_theta * k[20] + c_theta * k[45])
-                + s_alpha_C
-                    * (t81 + s_alpha_C * (t78 + s_theta * k[11] * qdd_psi)
-                        + c_alpha_C
-                            * (k[9] * t98 + c_theta * k[18] * c_phi * qdd_psi
-                                + s_phi * k[11] * qdd_theta))
-                + qd_theta
-                    * (qd_theta * (t87) + c_phi * (t113)
-                        + s_phi * (t75 + qd_alpha_C * (t103 + k[43]) + qd_theta * (t45)))
+                    * (k[23] * qd_gamma_C * s_alpha_C * qd_theta
+                        + c_theta * qdd_psi * k[28])
+                + qd_phi * (t95 + qd_phi * t67 + s_phi * qd_theta * (t88))
                 + qd_psi
-                    * (s_theta * (t100 + t101)
-                        + qd_psi * (t96 + s_theta * s_theta * (t87))
-                        + c_theta * (qd_theta * (k[49] + t2 + t18) + c_phi * (t34))
-                        + s_phi
-                            * (c_theta
-                                * (t113 + qd_theta * ((t9) * c_phi + s_phi * (t72)))
-                                + qd_psi
-                                    * (t25
-                                        + s_theta
-                                            * (c_theta * (k[20] + t17 * k[11]) + s_theta * (t45))))),
-            t64 + c_alpha_C * k[16] * qd_phi * qd_gamma_C + c_phi * qdd_theta * k[21]
-                + s_phi * (k[14] * qd_phi * qd_theta + c_theta * qdd_psi * k[21])
-                + qd_psi
-                    * (k[43] * t121
+                    * (c_theta
+                        * (k[2] * t2 * t1 * qd_theta + c_phi * (t107 + qd_phi * (t113)))
                         + s_theta
-                            * (k[15] * c_alpha_C * qd_gamma_C
-                                + c_theta * k[18] * c_phi * qd_psi
-                                + s_phi * qd_theta * k[40]))
-                + s_alpha_C
-                    * (k[11] * c_alpha_C * qd_phi * qd_phi
-                        + s_phi * qd_theta
-                            * (t46 + s_alpha_C * k[1] * qd_phi
-                                + s_phi * k[18] * c_alpha_C * qd_theta)
+                            * (k[25] * t94 + qd_phi * t35 + s_phi * qd_theta * (t110))
                         + qd_psi
-                            * (k[15] * qd_gamma_C * t114
-                                + s_alpha_C
-                                    * (k[9] * t121
-                                        + s_theta
-                                            * (k[1] * qd_psi * t114 + s_phi * k[9] * qd_theta))
-                                + c_alpha_C
-                                    * (k[1] * qd_theta * c_phi * t120 + s_theta * t106
-                                        + qd_psi
-                                            * (k[18] + k[11] * t119
-                                                + s_theta * s_theta * (k[1] + k[18] * t119))))),
-            t81
+                            * (t0 * c_phi * (t14 + k[20])
+                                + t1 * (k[20] + t108 + t12 * (k[27] + t13 * k[20])))),
+            t57
                 + s_alpha_C
-                    * (k[15] * qdd_phi + s_phi * k[15] * qd_alpha_C * qd_theta
-                        + s_theta * k[16] * qdd_psi
-                        + c_theta * qd_psi
-                            * (qd_theta * k[16] + c_phi * qd_alpha_C * k[16]))
+                    * (qdd_phi * k[25] + s_phi * k[25] * qd_theta * qd_alpha_C
+                        + s_theta * qdd_psi * k[23]
+                        + qd_psi * c_theta
+                            * (k[23] * c_phi * qd_alpha_C + qd_theta * k[23]))
                 + c_alpha_C
-                    * (qd_alpha_C * (t123 + t127)
-                        + s_phi * (t126 + c_theta * k[16] * qd_phi * qd_psi)
-                        + c_phi * (t125 + qd_theta * (t122 + t123))),
-            t118 + t139 + t140
+                    * (k[23] * s_phi * qdd_theta + c_theta * k[25] * c_phi * qdd_psi
+                        + qd_phi * (t114 + qd_alpha_C * k[25])
+                        + qd_psi
+                            * (k[23] * s_phi * qd_phi * c_theta
+                                + s_theta * (qd_alpha_C * k[23] + t114))),
+            k[52] * (qdd_phi + qdd_alpha_F) + t121
                 + qd_theta
-                    * (c_alpha_F * (t135 + s_alpha_F * t138)
-                        + s_phi * (t137 + s_alpha_F * (t47 + qd_theta * (t129))))
+                    * (qd_gamma_F
+                        * (k[25] * c_phi * c_alpha_F + s_phi * s_alpha_F * k[23])
+                        + qd_theta * (t4 * (t120) + t2 * (t43 + k[30])))
                 + qd_psi
-                    * (t136
-                        + s_alpha_F
-                            * (c_alpha_F * t133 + c_theta * (t135 + s_alpha_F * t130))
-                        + s_phi
-                            * (t134 + c_theta * (k[15] * c_alpha_F * qd_gamma_F + t131)
-                                + s_alpha_F
-                                    * (c_theta * qd_theta
-                                        * (k[2] * c_alpha_F * c_phi + s_phi * t67)
-                                        + qd_psi
-                                            * (k[12] * t128 + s_phi * t21
-                                                + s_theta * s_theta * (t129))))),
-            t82
+                    * (c_theta
+                        * (qd_gamma_F
+                            * (k[25] * c_phi * s_alpha_F + s_phi * c_alpha_F * k[25])
+                            + qd_theta * (k[35] + t119 + t2 * t4 * k[3] + t5 * (t118)))
+                        + qd_psi * (t4 * (t117) + t2 * (k[33] + t116 + t5 * (t115)))),
+            t60
                 + c_phi
-                    * (s_alpha_F * (t144)
-                        + c_alpha_F * (t125 + qd_theta * (t123 + t143)))
+                    * (s_alpha_F * (t128)
+                        + c_alpha_F * (t130 + qd_theta * (t126 + t129)))
                 + s_phi
-                    * (c_alpha_F * (t144)
-                        + s_alpha_F
-                            * (t142 + qd_theta * (t127 + qd_alpha_F * k[15] + t141))),
-            t140 + t117 + t139
+                    * (c_alpha_F * (t128)
+                        + s_alpha_F * (t125 + qd_theta * (k[25] * (t122) + t123))),
+            t121 + k[52] * (qdd_phi + qdd_alpha_B)
                 + qd_theta
-                    * (c_alpha_B * (t147 + s_alpha_B * t138)
-                        + s_phi * (t137 + s_alpha_B * (t48 + qd_theta * (t146))))
+                    * (qd_gamma_B
+                        * (k[23] * c_phi * c_alpha_B + s_phi * s_alpha_B * k[25])
+                        + qd_theta * (t6 * (t120) + t2 * (t44 + k[30])))
                 + qd_psi
-                    * (t136
-                        + s_alpha_B
-                            * (c_alpha_B * t133 + c_theta * (t147 + s_alpha_B * t130))
-                        + s_phi
-                            * (t134 + c_theta * (t112 + t131)
-                                + s_alpha_B
-                                    * (c_theta * qd_theta
-                                        * (k[2] * c_alpha_B * c_phi + s_phi * t68)
-                                        + qd_psi
-                                            * (k[12] * t145 + s_phi * t22
-                                                + s_theta * s_theta * (t146))))),
-            t53
+                    * (c_theta
+                        * (qd_gamma_B
+                            * (k[23] * c_phi * s_alpha_B + s_phi * c_alpha_B * k[23])
+                            + qd_theta * (k[35] + t119 + t2 * t6 * k[3] + t7 * (t118)))
+                        + qd_psi * (t6 * (t117) + t2 * (k[33] + t116 + t7 * (t115)))),
+            t73
                 + c_phi
-                    * (s_alpha_B * (t150)
-                        + c_alpha_B * (t142 + qd_theta * (t141 + t148)))
+                    * (s_alpha_B * (t134)
+                        + c_alpha_B * (t125 + qd_theta * (t123 + t132)))
                 + s_phi
-                    * (c_alpha_B * (t150)
-                        + s_alpha_B
-                            * (t125 + qd_theta * (t123 + t122 + qd_alpha_B * k[16]))),
-            t140 + t116 + t139
+                    * (c_alpha_B * (t134)
+                        + s_alpha_B * (t130 + qd_theta * (t129 + k[23] * (t131)))),
+            t121 + k[52] * (qdd_phi + qdd_alpha_L)
                 + qd_theta
-                    * (s_alpha_L * (k[31] * c_alpha_L * qd_theta + c_phi * t73)
-                        + s_phi
-                            * (k[15] * t155 + qd_theta * (t157 + s_alpha_L * (t152))))
+                    * (qd_gamma_L
+                        * (k[25] * c_phi * s_alpha_L + s_phi * c_alpha_L * k[25])
+                        + qd_theta * (t8 * (t140) + t2 * (t45 + k[31])))
                 + qd_psi
-                    * (c_theta * (t156 + c_phi * k[16] * t155)
-                        + s_alpha_L
-                            * (k[13] * qd_theta * s_alpha_L * c_theta + c_alpha_L * t153)
-                        + s_phi
-                            * (t154
-                                + s_alpha_L
-                                    * (c_theta
-                                        * (t73
-                                            + qd_theta * (k[3] * c_alpha_L * c_phi + s_phi * t69))
-                                        + qd_psi
-                                            * (k[13] * t151 + s_phi * t23
-                                                + s_theta * s_theta * (t152))))),
-            t62
+                    * (c_theta
+                        * (qd_gamma_L
+                            * (k[23] * c_phi * c_alpha_L + s_phi * s_alpha_L * k[25])
+                            + qd_theta * (k[53] + t139 + t2 * t8 * k[4] + t9 * (t138)))
+                        + qd_psi * (t8 * (t137) + t2 * (k[34] + t136 + t9 * (t135)))),
+            t63
                 + c_phi
-                    * (c_alpha_L
-                        * (t149 + c_theta * qd_psi * (t127 + qd_alpha_L * k[15]))
-                        + s_alpha_L * (t159))
+                    * (c_alpha_L * (t133 + qd_psi * c_theta * k[25] * (t141))
+                        + s_alpha_L * (t143))
                 + s_phi
-                    * (s_alpha_L * (t126 + c_theta * qd_psi * (t158))
-                        + c_alpha_L * (t159)),
-            t140 + t115 + t139
+                    * (s_alpha_L * (t127 + qd_psi * c_theta * t142)
+                        + c_alpha_L * (t143)),
+            t121 + k[52] * (qdd_phi + qdd_alpha_R)
                 + qd_theta
-                    * (s_alpha_R * (k[31] * c_alpha_R * qd_theta + c_phi * t108)
-                        + s_phi * (t74 + qd_theta * (t157 + s_alpha_R * (t161))))
+                    * (qd_gamma_R
+                        * (k[23] * c_phi * s_alpha_R + s_phi * c_alpha_R * k[23])
+                        + qd_theta * (t10 * (t140) + t2 * (t46 + k[31])))
                 + qd_psi
-                    * (c_theta * (t156 + c_phi * t32)
-                        + s_alpha_R
-                            * (k[13] * qd_theta * s_alpha_R * c_theta + c_alpha_R * t153)
-                        + s_phi
-                            * (t154
-                                + s_alpha_R
-                                    * (c_theta
-                                        * (t108
-                                            + qd_theta
-                                                * (k[3] * c_alpha_R * c_phi + s_phi * s_alpha_R * k[7]))
-                                        + qd_psi
-                                            * (k[13] * t160 + s_phi * c_alpha_R * k[13]
-                                                + s_theta * s_theta * (t161))))),
-            t105
+                    * (c_theta
+                        * (qd_gamma_R
+                            * (k[25] * c_phi * c_alpha_R + s_phi * s_alpha_R * k[23])
+                            + qd_theta * (k[53] + t139 + t2 * t10 * k[4] + t11 * (t138)))
+                        + qd_psi * (t10 * (t137) + t2 * (k[34] + t136 + t11 * (t135)))),
+            t112
                 + c_phi
-                    * (c_alpha_R
-                        * (t126 + c_theta * qd_psi * (t122 + qd_alpha_R * k[16]))
-                        + s_alpha_R * (t163))
+                    * (c_alpha_R * (t127 + qd_psi * c_theta * k[23] * (t144))
+                        + s_alpha_R * (t146))
                 + s_phi
-                    * (s_alpha_R * (t149 + c_theta * qd_psi * (t162))
-                        + c_alpha_R * (t163)),
+                    * (s_alpha_R * (t133 + qd_psi * c_theta * t145) + c_alpha_R * (t146)),
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -928,111 +828,104 @@ where
         let (s_alpha_B, c_alpha_B) = sin_cos(q[7]);
         let (s_alpha_L, c_alpha_L) = sin_cos(q[9]);
         let (s_alpha_R, c_alpha_R) = sin_cos(q[11]);
-        let t0 = s_alpha_R * s_alpha_R;
-        let t1 = s_alpha_R * c_alpha_R;
-        let t2 = s_alpha_C * c_alpha_C;
-        let t3 = s_alpha_C * s_alpha_C * k[11];
-        let t4 = k[10] + t0 * k[13] + s_alpha_L * s_alpha_L * k[13]
-            + s_alpha_B * s_alpha_B * k[12] + s_alpha_F * s_alpha_F * k[12] + t3;
-        let t5 = s_alpha_C * s_alpha_C;
-        let t6 = k[5] * t1 + s_alpha_L * k[5] * c_alpha_L + s_alpha_B * k[4] * c_alpha_B
-            + s_alpha_F * k[4] * c_alpha_F;
-        let t7 = k[17] + t2 * k[18];
-        let t8 = t0 * k[5] + s_alpha_L * s_alpha_L * k[5] + s_alpha_B * s_alpha_B * k[4]
-            + s_alpha_F * s_alpha_F * k[4] + s_alpha_C * s_alpha_C * k[18];
-        let t9 = t0 * k[35] + s_alpha_L * s_alpha_L * k[35]
-            + s_alpha_B * s_alpha_B * k[34] + s_alpha_F * s_alpha_F * k[34];
-        let t10 = s_theta * k[37];
-        m[0][0] = k[39] + t3 + t0 * k[31] + s_alpha_L * s_alpha_L * k[31]
-            + s_alpha_B * s_alpha_B * k[30] + s_alpha_F * s_alpha_F * k[30]
-            + s_theta
-                * (c_theta * c_phi * (k[25] + k[1] * t2)
-                    + s_theta * (k[33] + s_alpha_C * s_alpha_C * k[9] + t9))
-            + s_phi
-                * (c_phi
-                    * (t1 * k[13] + s_alpha_L * c_alpha_L * k[13]
-                        + s_alpha_B * c_alpha_B * k[12] + s_alpha_F * c_alpha_F * k[12]
-                        + s_theta * s_theta * (t6))
-                    + s_phi * (k[19] + t8 + s_theta * s_theta * (t4)));
-        let v = s_theta * s_phi * (t7)
-            + c_theta
-                * (t1 * k[31] + s_alpha_L * c_alpha_L * k[31]
-                    + s_alpha_B * c_alpha_B * k[30] + s_alpha_F * c_alpha_F * k[30]
-                    + s_phi * (s_phi * (t6) + c_phi * (k[19] + t8)));
+        let t0 = s_alpha_C * c_alpha_C;
+        let t1 = s_phi * c_phi;
+        let t2 = s_alpha_C * s_alpha_C;
+        let t3 = s_phi * s_phi;
+        let t4 = s_alpha_F * s_alpha_F + s_alpha_B * s_alpha_B;
+        let t5 = s_alpha_L * s_alpha_L + s_alpha_R * s_alpha_R;
+        let t6 = s_alpha_F * c_alpha_F + s_alpha_B * c_alpha_B;
+        let t7 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
+        let t8 = (t6) * k[5] + (t7) * k[6];
+        let t9 = k[19] + t0 * k[20];
+        let t10 = t2 * k[20];
+        let t11 = (t5) * k[6] + (t4) * k[5] + k[29] + t10;
+        let t12 = t2 * k[27];
+        let t13 = (t4) * k[33];
+        let t14 = (t5) * k[34];
+        let t15 = t1 * (t8);
+        let t16 = t3 * (k[32] + t12 + (t4) * k[15] + (t5) * k[16]);
+        let t17 = s_theta * k[37];
+        m[0][0] = k[38] + t12 + (t4) * k[30] + (t5) * k[31]
+            + s_theta * c_theta * c_phi * (k[17] + t0 * k[2])
+            + t1 * ((t6) * k[15] + (t7) * k[16]) + t3 * (t11)
+            + s_theta * s_theta * (k[39] + t2 * k[13] + t13 + t14 + t15 + t16);
+        let v = s_theta * s_phi * (t9)
+            + c_theta * ((t6) * k[30] + (t7) * k[31] + t3 * (t8) + t1 * (t11));
         m[0][1] = v;
         m[1][0] = v;
-        let v = c_theta * c_phi * (t7) + s_theta * (k[36] + k[11] * t5);
+        let v = c_theta * c_phi * (t9) + s_theta * (t12 + k[36]);
         m[0][2] = v;
         m[2][0] = v;
-        let v = k[21] * s_phi * c_theta;
+        let v = k[28] * c_theta * s_phi;
         m[0][3] = v;
         m[3][0] = v;
-        let v = k[15] * c_alpha_C * c_phi * c_theta + s_theta * s_alpha_C * k[16];
+        let v = k[25] * c_phi * c_theta * c_alpha_C + s_theta * s_alpha_C * k[23];
         m[0][4] = v;
         m[4][0] = v;
-        let v = t10;
+        let v = t17;
         m[0][5] = v;
         m[5][0] = v;
-        let v = c_theta * (k[15] * c_alpha_F * c_phi + s_phi * s_alpha_F * k[16]);
+        let v = c_theta * (k[25] * c_phi * c_alpha_F + s_phi * s_alpha_F * k[23]);
         m[0][6] = v;
         m[6][0] = v;
-        let v = t10;
+        let v = t17;
         m[0][7] = v;
         m[7][0] = v;
-        let v = c_theta * (k[16] * c_alpha_B * c_phi + s_phi * s_alpha_B * k[15]);
+        let v = c_theta * (k[23] * c_phi * c_alpha_B + s_phi * s_alpha_B * k[25]);
         m[0][8] = v;
         m[8][0] = v;
-        let v = t10;
+        let v = t17;
         m[0][9] = v;
         m[9][0] = v;
-        let v = c_theta * (k[15] * s_alpha_L * c_phi + s_phi * c_alpha_L * k[15]);
+        let v = c_theta * (k[25] * c_phi * s_alpha_L + s_phi * c_alpha_L * k[25]);
         m[0][10] = v;
         m[10][0] = v;
-        let v = t10;
+        let v = t17;
         m[0][11] = v;
         m[11][0] = v;
-        let v = c_theta * (k[16] * s_alpha_R * c_phi + s_phi * c_alpha_R * k[16]);
+        let v = c_theta * (k[23] * c_phi * s_alpha_R + s_phi * c_alpha_R * k[23]);
         m[0][12] = v;
         m[12][0] = v;
-        m[1][1] = k[48] + t9 + s_phi * (c_phi * (t6) + s_phi * (t4));
-        let v = s_phi * (k[20] + t2 * k[11]);
+        m[1][1] = k[48] + t16 + t15 + t13 + t14;
+        let v = s_phi * (k[26] + t0 * k[27]);
         m[1][2] = v;
         m[2][1] = v;
-        let v = c_phi * k[21];
+        let v = c_phi * k[28];
         m[1][3] = v;
         m[3][1] = v;
-        let v = k[16] * c_alpha_C * s_phi;
+        let v = k[23] * s_phi * c_alpha_C;
         m[1][4] = v;
         m[4][1] = v;
         let v = 0.0;
         m[1][5] = v;
         m[5][1] = v;
-        let v = k[16] * s_alpha_F * c_phi + s_phi * c_alpha_F * k[16];
+        let v = k[23] * c_phi * s_alpha_F + s_phi * c_alpha_F * k[23];
         m[1][6] = v;
         m[6][1] = v;
         let v = 0.0;
         m[1][7] = v;
         m[7][1] = v;
-        let v = k[15] * s_alpha_B * c_phi + s_phi * c_alpha_B * k[15];
+        let v = k[25] * c_phi * s_alpha_B + s_phi * c_alpha_B * k[25];
         m[1][8] = v;
         m[8][1] = v;
         let v = 0.0;
         m[1][9] = v;
         m[9][1] = v;
-        let v = k[15] * c_alpha_L * c_phi + s_phi * s_alpha_L * k[16];
+        let v = k[25] * c_phi * c_alpha_L + s_phi * s_alpha_L * k[23];
         m[1][10] = v;
         m[10][1] = v;
         let v = 0.0;
         m[1][11] = v;
         m[11][1] = v;
-        let v = k[16] * c_alpha_R * c_phi + s_phi * s_alpha_R * k[15];
+        let v = k[23] * c_phi * c_alpha_R + s_phi * s_alpha_R * k[25];
         m[1][12] = v;
         m[12][1] = v;
-        m[2][2] = k[51] + t5 * k[18];
+        m[2][2] = t10 + k[51];
         let v = 0.0;
         m[2][3] = v;
         m[3][2] = v;
-        let v = s_alpha_C * k[15];
+        let v = s_alpha_C * k[25];
         m[2][4] = v;
         m[4][2] = v;
         let v = k[52];
@@ -1059,7 +952,7 @@ where
         let v = 0.0;
         m[2][12] = v;
         m[12][2] = v;
-        m[3][3] = k[21];
+        m[3][3] = k[28];
         let v = 0.0;
         m[3][4] = v;
         m[4][3] = v;
@@ -1087,7 +980,7 @@ where
         let v = 0.0;
         m[3][12] = v;
         m[12][3] = v;
-        m[4][4] = k[15];
+        m[4][4] = k[25];
         let v = 0.0;
         m[4][5] = v;
         m[5][4] = v;
@@ -1134,7 +1027,7 @@ where
         let v = 0.0;
         m[5][12] = v;
         m[12][5] = v;
-        m[6][6] = k[15];
+        m[6][6] = k[25];
         let v = 0.0;
         m[6][7] = v;
         m[7][6] = v;
@@ -1169,7 +1062,7 @@ where
         let v = 0.0;
         m[7][12] = v;
         m[12][7] = v;
-        m[8][8] = k[15];
+        m[8][8] = k[25];
         let v = 0.0;
         m[8][9] = v;
         m[9][8] = v;
@@ -1192,7 +1085,7 @@ where
         let v = 0.0;
         m[9][12] = v;
         m[12][9] = v;
-        m[10][10] = k[15];
+        m[10][10] = k[25];
         let v = 0.0;
         m[10][11] = v;
         m[11][10] = v;
@@ -1203,7 +1096,7 @@ where
         let v = 0.0;
         m[11][12] = v;
         m[12][11] = v;
-        m[12][12] = k[15];
+        m[12][12] = k[25];
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
@@ -1231,347 +1124,261 @@ where
         let qd_gamma_L = qd[10];
         let qd_alpha_R = qd[11];
         let qd_gamma_R = qd[12];
-        let t0 = s_alpha_R * s_alpha_R;
-        let t1 = k[3] * t0;
-        let t2 = s_alpha_C * s_alpha_C * k[1];
-        let t3 = k[0] + t1 + s_alpha_L * s_alpha_L * k[3] + s_alpha_B * k[2] * s_alpha_B
-            + s_alpha_F * s_alpha_F * k[2] + t2;
-        let t4 = s_alpha_F * s_alpha_F;
-        let t5 = s_alpha_B * s_alpha_B;
-        let t6 = s_alpha_L * s_alpha_L;
-        let t7 = (t1 + k[5]) * qd_alpha_R + (k[5] + k[3] * t6) * qd_alpha_L
-            + (k[4] + k[2] * t5) * qd_alpha_B + (k[4] + k[2] * t4) * qd_alpha_F
-            + (t3) * qd_phi;
-        let t8 = s_alpha_R * c_alpha_R;
-        let t9 = k[3] * t8 + s_alpha_L * k[3] * c_alpha_L + s_alpha_B * k[2] * c_alpha_B
-            + s_alpha_F * k[2] * c_alpha_F;
-        let t10 = c_alpha_C * qd_alpha_C;
-        let t11 = qd_alpha_F * c_alpha_F;
-        let t12 = qd_alpha_B * c_alpha_B;
-        let t13 = qd_alpha_L * c_alpha_L;
-        let t14 = qd_alpha_R * t8;
-        let t15 = (k[3] * t14 + s_alpha_L * k[3] * t13 + s_alpha_B * k[2] * t12
-            + s_alpha_F * k[2] * t11 + s_alpha_C * k[1] * t10 + qd_phi * (t9)) * s_phi
-            + (t7) * c_phi;
-        let t16 = t8 * k[7] + s_alpha_L * c_alpha_L * k[7] + s_alpha_B * c_alpha_B * k[6]
-            + s_alpha_F * c_alpha_F * k[6];
-        let t17 = s_alpha_C * c_alpha_C;
-        let t18 = t0 * k[13] + s_alpha_L * s_alpha_L * k[13]
-            + s_alpha_B * s_alpha_B * k[12] + s_alpha_F * s_alpha_F * k[12];
-        let t19 = c_alpha_F * k[12];
-        let t20 = c_alpha_B * k[12];
-        let t21 = c_alpha_L * k[13];
-        let t22 = t8 * k[13] + s_alpha_L * t21 + s_alpha_B * t20 + s_alpha_F * t19;
-        let t23 = s_phi * (t22) + c_phi * (k[10] + t18 + s_alpha_C * s_alpha_C * k[11]);
-        let t24 = s_alpha_C * s_alpha_C;
-        let t25 = k[1] * t24;
-        let t26 = qd_gamma_F * k[15];
-        let t27 = qd_gamma_B * k[16];
-        let t28 = k[16] * qd_gamma_L;
-        let t29 = c_alpha_R * qd_gamma_R;
-        let t30 = k[15] * t29;
-        let t31 = t30 + c_alpha_L * t28 + s_alpha_B * t27 + s_alpha_F * t26;
-        let t32 = t31 + qd_alpha_C * (k[14] + t25);
-        let t33 = k[4] * c_alpha_F;
-        let t34 = k[4] * c_alpha_B;
-        let t35 = k[5] * c_alpha_L;
-        let t36 = k[5] * t8 + s_alpha_L * t35 + s_alpha_B * t34 + s_alpha_F * t33;
-        let t37 = k[17] + t17 * k[18];
-        let t38 = t14 * k[7] + s_alpha_L * t13 * k[7] + s_alpha_B * t12 * k[6]
-            + s_alpha_F * t11 * k[6] + s_alpha_C * t10 * k[9] + qd_phi * (t16);
-        let t39 = t0 * k[5];
-        let t40 = t39 + s_alpha_L * s_alpha_L * k[5] + s_alpha_B * s_alpha_B * k[4]
-            + s_alpha_F * s_alpha_F * k[4];
-        let t41 = k[19] + t40 + s_alpha_C * s_alpha_C * k[18];
-        let t42 = s_phi * (t36) + c_phi * (t41);
-        let t43 = k[16] * qd_gamma_C;
-        let t44 = qd_gamma_F * k[16];
-        let t45 = k[15] * qd_gamma_B;
-        let t46 = c_alpha_F * t44;
-        let t47 = s_alpha_R * k[15] * qd_gamma_R;
-        let t48 = s_alpha_L * t28;
-        let t49 = qd_alpha_L * qd_gamma_L;
-        let t50 = k[16] * t49;
-        let t51 = qd_alpha_F * qd_gamma_F;
-        let t52 = k[16] * t51;
-        let t53 = qd_alpha_B * qd_gamma_B;
-        let t54 = qd_phi
-            * (qd_phi * k[20] + c_alpha_B * t45 + t46 + t47 + t48
-                + c_alpha_C * (t43 + s_alpha_C * qd_phi * k[11]));
-        let t55 = s_alpha_F * k[6];
-        let t56 = s_alpha_B * k[6];
-        let t57 = s_alpha_L * k[7];
-        let t58 = t0 * k[7];
-        let t59 = s_alpha_C * s_alpha_C * k[9];
-        let t60 = k[22] + t58 + s_alpha_L * t57 + s_alpha_B * t56 + s_alpha_F * t55
-            + t59;
-        let t61 = k[15] * qd_gamma_L;
-        let t62 = k[16] * t29;
-        let t63 = t62 + c_alpha_L * t61 + s_alpha_B * t45 + s_alpha_F * t44;
-        let t64 = t63 + qd_alpha_C * (t25 + k[23]);
-        let t65 = k[4] * t4;
-        let t66 = k[4] * t5;
-        let t67 = k[5] * t6;
-        let t68 = s_alpha_C * qd_gamma_C;
-        let t69 = k[16] * t68;
-        let t70 = t8 * k[31] + s_alpha_L * c_alpha_L * k[31]
-            + s_alpha_B * c_alpha_B * k[30] + s_alpha_F * c_alpha_F * k[30];
-        let t71 = qd_alpha_R * c_alpha_R;
-        let t72 = c_phi * qd_theta;
-        let t73 = s_alpha_L * k[5] * t13;
-        let t74 = s_alpha_B * k[4] * t12;
-        let t75 = s_alpha_F * k[4] * t11;
-        let t76 = qd_phi * (t36);
-        let t77 = c_alpha_B * qd_gamma_B;
-        let t78 = t8 * k[35] + s_alpha_L * c_alpha_L * k[35]
-            + s_alpha_B * c_alpha_B * k[34] + s_alpha_F * c_alpha_F * k[34];
-        let t79 = k[25] * t72;
-        let t80 = s_alpha_C * c_alpha_C * (k[1] * qd_alpha_C + c_phi * k[1] * qd_theta);
-        let t81 = k[9] * t24;
-        let t82 = qd_phi * k[9];
-        let t83 = k[15] * qd_gamma_C;
-        let t84 = k[16] * qd_gamma_R;
-        let t85 = c_alpha_F * t26;
-        let t86 = s_alpha_R * t84;
-        let t87 = s_alpha_L * t61;
-        let t88 = k[16] * t77;
-        let t89 = t87 + t86 + t85 + t88 + c_alpha_C * t83;
-        let t90 = c_phi * c_theta;
-        let t91 = s_phi * s_phi;
-        let t92 = s_phi * c_theta;
-        let t93 = qd_phi * t90;
-        let t94 = t43 + s_alpha_C * k[1] * qd_phi;
-        let t95 = c_alpha_C * qd_gamma_C;
-        let t96 = qd_phi * k[16];
-        let t97 = qd_phi * k[15];
-        let t98 = qd_alpha_C * k[16];
-        let t99 = qd_theta * k[16];
-        let t100 = s_alpha_F * c_phi;
-        let t101 = k[4] * t100 + s_phi * t33;
-        let t102 = c_alpha_F * c_phi;
-        let t103 = qd_theta * k[12];
-        let t104 = s_phi * t103;
-        let t105 = s_theta * s_theta;
-        let t106 = qd_psi * (k[34] + k[30] * t105);
-        let t107 = c_phi * t106;
-        let t108 = k[15] * c_phi * qd_gamma_F;
-        let t109 = k[14] * qd_theta * c_theta;
-        let t110 = k[30] * t72;
-        let t111 = qd_theta * k[30];
-        let t112 = t96 + qd_alpha_F * k[16];
-        let t113 = s_alpha_B * c_phi;
-        let t114 = k[4] * t113 + s_phi * t34;
-        let t115 = c_alpha_B * c_phi;
-        let t116 = k[16] * c_phi * qd_gamma_B;
-        let t117 = t97 + qd_alpha_B * k[15];
-        let t118 = s_alpha_L * c_phi;
-        let t119 = k[5] * t118 + s_phi * t35;
-        let t120 = qd_psi * (k[35] + k[31] * t105);
-        let t121 = k[13] * qd_theta * t92 + c_phi * t120;
-        let t122 = c_alpha_L * qd_gamma_L;
-        let t123 = qd_theta * k[53];
-        let t124 = c_phi * k[31];
-        let t125 = t96 + qd_alpha_L * k[16];
-        let t126 = s_alpha_R * c_phi;
-        let t127 = k[5] * t126 + s_phi * k[5] * c_alpha_R;
-        let t128 = t97 + qd_alpha_R * k[15];
-        let t129 = s_alpha_L * t50 + s_alpha_R * k[15] * qd_alpha_R * qd_gamma_R
-            + c_alpha_F * t52 + k[15] * t12 * qd_gamma_B;
-        let t130 = qd_gamma_R * t71;
-        let t131 = c_phi * t99;
-        let t132 = c_alpha_F * (t112);
-        let t133 = c_alpha_B * (t117);
+        let t0 = s_theta * c_theta;
+        let t1 = s_alpha_C * c_alpha_C;
+        let t2 = s_phi * c_phi;
+        let t3 = s_alpha_C * s_alpha_C;
+        let t4 = s_alpha_F * c_alpha_F;
+        let t5 = s_alpha_F * s_alpha_F;
+        let t6 = s_alpha_B * c_alpha_B;
+        let t7 = s_alpha_B * s_alpha_B;
+        let t8 = s_alpha_L * c_alpha_L;
+        let t9 = s_alpha_L * s_alpha_L;
+        let t10 = s_alpha_R * c_alpha_R;
+        let t11 = s_alpha_R * s_alpha_R;
+        let t12 = s_phi * s_phi;
+        let t13 = s_theta * s_theta;
+        let t14 = t3 * k[2];
+        let t15 = t5 + t7;
+        let t16 = t9 + t11;
+        let t17 = k[1] + t14 + (t15) * k[3] + (t16) * k[4];
+        let t18 = t4 + t6;
+        let t19 = t8 + t10;
+        let t20 = k[3] * (t18) + k[4] * (t19);
+        let t21 = (t18) * k[5] + (t19) * k[6];
+        let t22 = qd_alpha_R * (k[6] + t11 * k[4]) + qd_alpha_L * (k[6] + t9 * k[4])
+            + qd_alpha_B * (k[5] + t7 * k[3]) + qd_alpha_F * (k[5] + t5 * k[3]);
+        let t23 = qd_alpha_C * k[2];
+        let t24 = t10 * qd_alpha_R;
+        let t25 = k[6] * t24 + t8 * qd_alpha_L * k[6] + t6 * qd_alpha_B * k[5]
+            + t4 * qd_alpha_F * k[5];
+        let t26 = t12
+            * (k[4] * t24 + t8 * qd_alpha_L * k[4] + t6 * qd_alpha_B * k[3]
+                + t4 * qd_alpha_F * k[3] + t1 * t23);
+        let t27 = t2 * (t22);
+        let t28 = qd_phi * (t21 + t12 * (t20) + t2 * (t17));
+        let t29 = (t18) * k[10] + (t19) * k[11];
+        let t30 = t3 * k[7];
+        let t31 = (t15) * k[5];
+        let t32 = (t16) * k[6];
+        let t33 = t2 * (t29);
+        let t34 = t12 * (t17);
+        let t35 = t1 * k[13];
+        let t36 = k[12] + t35;
+        let t37 = t3 * k[13];
+        let t38 = k[14] + t37 + (t15) * k[10] + (t16) * k[11];
+        let t39 = (t18) * k[15] + (t19) * k[16];
+        let t40 = t24 * k[11] + t8 * qd_alpha_L * k[11] + t6 * qd_alpha_B * k[10]
+            + t4 * qd_alpha_F * k[10] + t1 * qd_alpha_C * k[13];
+        let t41 = t1 * (t23 + qd_theta * c_phi * k[2]);
+        let t42 = t5 * k[5];
+        let t43 = t7 * k[5];
+        let t44 = t9 * k[6];
+        let t45 = t11 * k[6];
+        let t46 = s_alpha_C * qd_gamma_C;
+        let t47 = t46 * k[23];
+        let t48 = t2 * (t40);
+        let t49 = t12 * (t22);
+        let t50 = qd_gamma_F * k[23];
+        let t51 = qd_gamma_B * k[25];
+        let t52 = qd_gamma_L * k[25];
+        let t53 = c_alpha_R * qd_gamma_R;
+        let t54 = k[23] * t53 + c_alpha_L * t52 + s_alpha_B * t51 + s_alpha_F * t50;
+        let t55 = t54 + qd_alpha_C * (t14 + k[24]);
+        let t56 = qd_alpha_C * qd_gamma_C;
+        let t57 = qd_gamma_F * qd_alpha_F;
+        let t58 = k[23] * t57;
+        let t59 = qd_gamma_B * qd_alpha_B;
+        let t60 = k[25] * t59;
+        let t61 = qd_gamma_L * qd_alpha_L;
+        let t62 = qd_alpha_R * t53;
+        let t63 = t1 * k[27];
+        let t64 = k[26] + t63;
+        let t65 = qd_gamma_L * k[23];
+        let t66 = s_alpha_R * qd_gamma_R;
+        let t67 = k[25] * t66 + s_alpha_L * t65 + c_alpha_B * t51 + c_alpha_F * t50
+            + c_alpha_C * qd_gamma_C * k[23];
+        let t68 = t67 + qd_phi * (t64);
+        let t69 = k[23] * t61;
+        let t70 = t32 + t31 + k[29] + t3 * k[20];
+        let t71 = (t18) * k[30] + (t19) * k[31] + t12 * (t21) + t2 * (t70);
+        let t72 = (t15) * k[15];
+        let t73 = (t16) * k[16];
+        let t74 = (t18) * k[33] + (t19) * k[34];
+        let t75 = t12 * (t39);
+        let t76 = t2 * (k[32] + t3 * k[27] + t72 + t73);
+        let t77 = t14 + k[35];
+        let t78 = qd_gamma_F * k[25];
+        let t79 = qd_gamma_B * k[23];
+        let t80 = k[25] * t53 + c_alpha_L * t65 + s_alpha_B * t79 + s_alpha_F * t78;
+        let t81 = t80 + qd_alpha_C * (t77);
+        let t82 = c_alpha_C * qd_gamma_C;
+        let t83 = k[23] * t82;
+        let t84 = t46 * k[25];
+        let t85 = t13 * k[2];
+        let t86 = k[23] * t66 + s_alpha_L * t52 + c_alpha_B * t79 + c_alpha_F * t78
+            + c_alpha_C * qd_gamma_C * k[25];
+        let t87 = t37 + k[45];
+        let t88 = t37 + k[41];
+        let t89 = t1 * qd_theta;
+        let t90 = qd_theta * c_phi * k[23];
+        let t91 = k[15] + t13 * k[5];
+        let t92 = t13 * k[30];
+        let t93 = k[33] + t92 + t12 * (t91);
+        let t94 = k[15] + t12 * k[10];
+        let t95 = t12 * k[15];
+        let t96 = c_phi * s_alpha_F;
+        let t97 = k[30] + t12 * k[5];
+        let t98 = c_phi * c_alpha_F;
+        let t99 = c_phi * s_alpha_B;
+        let t100 = c_phi * c_alpha_B;
+        let t101 = k[16] + t13 * k[6];
+        let t102 = t13 * k[31];
+        let t103 = k[34] + t102 + t12 * (t101);
+        let t104 = k[16] + t12 * k[11];
+        let t105 = t12 * k[16];
+        let t106 = c_phi * c_alpha_L;
+        let t107 = k[31] + t12 * k[6];
+        let t108 = c_phi * s_alpha_L;
+        let t109 = c_phi * c_alpha_R;
+        let t110 = c_phi * s_alpha_R;
+        let t111 = k[23] * t98 + s_phi * s_alpha_F * k[25];
+        let t112 = k[25] * t100 + s_phi * s_alpha_B * k[23];
+        let t113 = k[23] * t108 + s_phi * c_alpha_L * k[23];
+        let t114 = k[25] * t110 + s_phi * c_alpha_R * k[25];
+        let t115 = k[23] * t96 + s_phi * c_alpha_F * k[23];
+        let t116 = k[25] * t99 + s_phi * c_alpha_B * k[25];
+        let t117 = k[25] * t106 + s_phi * s_alpha_L * k[23];
+        let t118 = k[23] * t109 + s_phi * s_alpha_R * k[25];
+        let t119 = c_alpha_F * t58 + c_alpha_B * t60 + s_alpha_L * t69
+            + k[25] * qd_alpha_R * t66;
         [
-            s_theta
-                * (qd_theta
-                    * (qd_theta * (t78)
-                        + c_phi * (t48 + t47 + t46 + k[15] * t77 + c_alpha_C * t43))
-                    + c_alpha_C * qd_alpha_C * (t94))
-                + qd_psi
-                    * (k[38] + t79 + s_alpha_R * k[13] * t71 + s_alpha_L * t13 * k[13]
-                        + s_alpha_B * t12 * k[12] + s_alpha_F * t11 * k[12] + t80
-                        + qd_phi * (t22)
-                        + s_theta * s_theta
-                            * (t72 * k[32] + s_alpha_R * k[5] * t71 + t73 + t74 + t75
-                                + s_alpha_C * c_alpha_C
-                                    * (qd_alpha_C * k[24] + c_phi * qd_theta * k[24]) + t76))
+            qd_psi
+                * (k[0] + t24 * k[16] + t8 * qd_alpha_L * k[16] + t6 * qd_alpha_B * k[15]
+                    + t4 * qd_alpha_F * k[15] + qd_theta * c_phi * k[17] + t41
+                    + t12 * (t40)
+                    + t2
+                        * (qd_alpha_R * (k[16] + t11 * k[11])
+                            + qd_alpha_L * (k[16] + t9 * k[11])
+                            + qd_alpha_B * (k[15] + t7 * k[10])
+                            + qd_alpha_F * (k[15] + t5 * k[10]))
+                    + qd_phi * (t39 + t12 * (t29) + t2 * (t38))
+                    + t0
+                        * (c_phi * qd_alpha_C * (k[2] + t30) + qd_phi * s_phi * (t36)
+                            + qd_theta * (k[9] + t30 + t31 + t32 + t33 + t34))
+                    + t13
+                        * (t25 + qd_theta * c_phi * k[8]
+                            + t1 * (qd_alpha_C * k[7] + qd_theta * c_phi * k[7]) + t26
+                            + t27 + t28))
+                + s_theta * qd_alpha_C * (t83 + qd_phi * t1 * k[2])
                 + c_theta
-                    * (qd_theta
-                        * (t69 + qd_alpha_R * (t39 + k[29]) + qd_alpha_L * (k[29] + t67)
-                            + qd_alpha_B * (k[28] + t66) + qd_alpha_F * (k[28] + t65)
-                            + qd_phi * (t40 + k[27])
-                            + s_theta * qd_psi
-                                * (k[26] + t40 + s_alpha_C * s_alpha_C * k[24]))
+                    * (s_phi * (t119)
                         + c_phi
-                            * (qd_phi * (t64) + s_alpha_F * t52 + s_alpha_B * k[15] * t53
-                                + c_alpha_L * k[15] * t49 + k[16] * t130
-                                + qd_alpha_C
-                                    * (t69 + s_theta * qd_psi * (k[1] + t24 * k[24]))))
-                + s_phi
-                    * (c_theta * (t54 + t129)
-                        + qd_theta
-                            * (s_theta * (t32 + qd_theta * (t23))
-                                + c_theta
-                                    * (qd_theta * (t37) + c_phi * (t38) + (t7) * s_phi))
-                        + qd_psi
-                            * (s_phi * (t38)
-                                + c_phi
-                                    * (qd_alpha_R * (k[13] + t58)
-                                        + qd_alpha_L * (k[13] + t6 * k[7])
-                                        + qd_alpha_B * (k[12] + t5 * k[6])
-                                        + qd_alpha_F * (k[12] + t4 * k[6]) + qd_phi * (t60))
-                                + s_theta
-                                    * ((qd_phi * (k[8] + t17 * k[9])
-                                        + (c_phi * (t16) + (t3) * s_phi) * qd_theta) * c_theta
-                                        + (t15) * s_theta))),
-            qd_psi
-                * (c_phi
-                    * ((t37) * qd_psi
-                        + s_theta
-                            * (qd_phi * k[8] + c_alpha_B * t27 + t85 + t86 + t87
-                                + s_theta * qd_psi * k[25]
-                                + c_alpha_C
-                                    * (t83 + s_alpha_C * (t82 + s_theta * k[1] * qd_psi))))
-                    + c_theta
-                        * (k[15] * t68 + qd_alpha_R * (t39 + k[44])
-                            + qd_alpha_L * (t67 + k[44]) + qd_alpha_B * (t66 + k[43])
-                            + qd_alpha_F * (t65 + k[43]) + qd_phi * (k[42] + t40 + t59)
-                            + s_theta * qd_psi
-                                * (k[41] + t2 + t0 * k[31] + s_alpha_L * s_alpha_L * k[31]
-                                    + s_alpha_B * s_alpha_B * k[30]
-                                    + s_alpha_F * s_alpha_F * k[30])))
-                + qd_theta * (k[46] + t76 + t75 + t74 + t73 + k[5] * t14)
-                + c_theta * k[47] + c_phi * (t54 + s_theta * k[45] + t129)
-                + s_phi
-                    * ((t15) * qd_theta + qd_phi * (t31 + qd_alpha_C * (k[40] + t81))
-                        + s_alpha_F * k[15] * t51 + s_alpha_B * k[16] * t53
-                        + c_alpha_L * t50 + k[15] * t130
-                        + s_alpha_C * k[15] * qd_alpha_C * qd_gamma_C
-                        + qd_psi
-                            * (s_theta * (t64)
-                                + c_theta
-                                    * (c_phi * (t38 + s_theta * (t22) * qd_psi)
-                                        + s_phi * (t7 + s_theta * qd_psi * (t41))))),
-            qd_psi
-                * (s_theta * (t79 + t80) + qd_psi * (t78 + s_theta * s_theta * (t70))
-                    + c_theta * (qd_theta * (k[49] + t2 + t18) + c_phi * (t32))
-                    + s_phi
-                        * (c_theta * (t89 + qd_theta * ((t9) * c_phi + s_phi * (t60)))
-                            + qd_psi
-                                * (t23
-                                    + s_theta
-                                        * (c_theta * (k[20] + t17 * k[11]) + s_theta * (t42)))))
+                            * (s_alpha_C * k[23] * t56 + s_alpha_F * t58
+                                + s_alpha_B * t60 + k[23] * t62 + c_alpha_L * k[25] * t61)
+                        + qd_phi * (c_phi * (t55) + s_phi * (t68)))
                 + qd_theta
-                    * (qd_theta * (t70) + c_phi * (t89)
-                        + s_phi * (t63 + qd_alpha_C * (t81 + k[43]) + qd_theta * (t42)))
-                + qd_phi * k[50] + s_phi * c_theta * k[45]
-                + c_alpha_C * qd_alpha_C * (t83 + s_alpha_C * t82),
-            s_alpha_C
-                * (k[11] * c_alpha_C * qd_phi * qd_phi
-                    + s_phi * qd_theta * (t94 + s_phi * k[18] * c_alpha_C * qd_theta)
+                    * (s_theta
+                        * (c_phi * (t67) + s_phi * (t81) + qd_theta * (t74 + t75 + t76))
+                        + c_theta
+                            * (t47 + qd_alpha_R * (k[22] + t45)
+                                + qd_alpha_L * (k[22] + t44) + qd_alpha_B * (k[21] + t43)
+                                + qd_alpha_F * (k[21] + t42)
+                                + s_phi * qd_theta * (k[19] + t1 * k[20]) + t48 + t49
+                                + qd_phi * (k[18] + t34 + t33 + t31 + t32))),
+            qd_psi
+                * (s_theta * (s_phi * (t55) + c_phi * (t86 + qd_phi * (t36)))
                     + qd_psi
-                        * (k[15] * qd_gamma_C * t90
-                            + s_alpha_C
-                                * (k[9] * t93
-                                    + s_theta * (k[1] * qd_psi * t90 + s_phi * k[9] * qd_theta))
-                            + c_alpha_C
-                                * (k[1] * qd_theta * c_phi * t92 + s_theta * t82
-                                    + qd_psi
-                                        * (k[18] + k[11] * t91
-                                            + s_theta * s_theta * (k[1] + k[18] * t91)))))
+                        * (c_phi * (k[19] + t13 * k[17] + t1 * (k[20] + t85))
+                            + t0
+                                * (k[43] + t12 * (t70) + t2 * (t39) + (t16) * k[31] + t14
+                                    + (t15) * k[30]))
+                    + c_theta
+                        * (t49 + t48 + t84 + qd_alpha_R * (t45 + k[42])
+                            + qd_alpha_L * (t44 + k[42]) + qd_alpha_B * (t43 + k[41])
+                            + qd_alpha_F * (t42 + k[41])
+                            + qd_phi * (k[40] + t34 + t33 + t32 + t31 + t37)))
+                + qd_theta * (k[44] + t28 + t27 + t25 + t26) + c_theta * k[47]
+                + c_phi * (s_theta * k[46] + t119)
+                + s_phi
+                    * (s_alpha_C * k[25] * t56 + s_alpha_F * k[25] * t57
+                        + s_alpha_B * k[23] * t59 + k[25] * t62 + c_alpha_L * t69)
+                + qd_phi * (s_phi * (t80 + qd_alpha_C * (t87)) + c_phi * (t68)),
+            qd_psi
+                * (s_theta * (t41 + k[17] * qd_theta * c_phi)
+                    + c_theta
+                        * (s_phi * (t86) + c_phi * (t81)
+                            + qd_theta
+                                * (k[49] + t73 + t14 + t72 + t2 * (t20) + t12 * (t38)))
+                    + qd_psi * (t76 + t75 + t74 + t0 * s_phi * (t64) + t13 * (t71)))
+                + qd_theta
+                    * (c_phi * (t86) + s_phi * (t54 + qd_alpha_C * (t88))
+                        + qd_theta * (t71)) + qd_phi * (k[50] + k[13] * t1 * qd_alpha_C)
+                + k[25] * qd_gamma_C * c_alpha_C * qd_alpha_C + c_theta * s_phi * k[46],
+            qd_psi
+                * (c_theta * (k[2] * t2 * t89 + c_phi * (t84 + qd_phi * (t88)))
+                    + s_theta * (k[25] * t82 + qd_phi * t35 + s_phi * qd_theta * (t87))
+                    + qd_psi
+                        * (t0 * c_phi * (t14 + k[20])
+                            + t1 * (k[20] + t85 + t12 * (k[27] + t13 * k[20]))))
+                + qd_phi * (t83 + qd_phi * t63 + s_phi * qd_theta * (t77))
+                + qd_theta * (k[20] * t12 * t89 + s_phi * t47),
+            k[25] * qd_alpha_C * qd_theta * s_phi * s_alpha_C
+                + qd_phi * c_alpha_C * (t90 + qd_alpha_C * k[25])
                 + qd_psi
-                    * (k[43] * t93
-                        + s_theta
-                            * (k[15] * t95 + c_theta * k[18] * c_phi * qd_psi
-                                + s_phi * qd_theta * k[40]))
-                + qd_phi * (k[16] * t95 + s_phi * qd_theta * k[14]),
-            s_alpha_C
-                * (c_theta * qd_psi * (t99 + c_phi * t98)
-                    + k[15] * qd_alpha_C * s_phi * qd_theta)
-                + c_alpha_C
-                    * (qd_phi * (t131 + qd_alpha_C * k[15])
-                        + qd_psi * (k[16] * qd_phi * t92 + s_theta * (t98 + t131))),
-            qd_theta
-                * (c_alpha_F * (t108 + s_alpha_F * t111)
-                    + s_phi * (t110 + s_alpha_F * (t44 + qd_theta * (t101))))
-                + qd_psi
-                    * (t109
-                        + s_alpha_F
-                            * (c_alpha_F * t106 + c_theta * (t108 + s_alpha_F * t103))
-                        + s_phi
-                            * (t107 + c_theta * (k[15] * c_alpha_F * qd_gamma_F + t104)
-                                + s_alpha_F
-                                    * (c_theta * qd_theta * (k[2] * t102 + s_phi * t55)
-                                        + qd_psi
-                                            * (k[12] * t100 + s_phi * t19
-                                                + s_theta * s_theta * (t101))))),
-            qd_theta * (c_phi * t132 + s_phi * s_alpha_F * (t97 + qd_alpha_F * k[15]))
-                + qd_psi
-                    * (s_theta * qd_theta * (k[16] * t102 + s_phi * s_alpha_F * k[15])
-                        + c_theta * (s_alpha_F * c_phi * (t112) + s_phi * t132)),
-            qd_theta
-                * (c_alpha_B * (t116 + s_alpha_B * t111)
-                    + s_phi * (t110 + s_alpha_B * (t45 + qd_theta * (t114))))
-                + qd_psi
-                    * (t109
-                        + s_alpha_B
-                            * (c_alpha_B * t106 + c_theta * (t116 + s_alpha_B * t103))
-                        + s_phi
-                            * (t107 + c_theta * (t88 + t104)
-                                + s_alpha_B
-                                    * (c_theta * qd_theta * (k[2] * t115 + s_phi * t56)
-                                        + qd_psi
-                                            * (k[12] * t113 + s_phi * t20
-                                                + s_theta * s_theta * (t114))))),
-            qd_theta * (c_phi * t133 + s_phi * s_alpha_B * (t96 + qd_alpha_B * k[16]))
-                + qd_psi
-                    * (s_theta * qd_theta * (k[15] * t115 + s_phi * s_alpha_B * k[16])
-                        + c_theta * (s_alpha_B * c_phi * (t117) + s_phi * t133)),
-            qd_theta
-                * (s_alpha_L * (k[31] * c_alpha_L * qd_theta + c_phi * t61)
-                    + s_phi * (k[15] * t122 + qd_theta * (t124 + s_alpha_L * (t119))))
-                + qd_psi
-                    * (c_theta * (t123 + c_phi * k[16] * t122)
-                        + s_alpha_L
-                            * (k[13] * qd_theta * s_alpha_L * c_theta + c_alpha_L * t120)
-                        + s_phi
-                            * (t121
-                                + s_alpha_L
-                                    * (c_theta
-                                        * (t61
-                                            + qd_theta * (k[3] * c_alpha_L * c_phi + s_phi * t57))
-                                        + qd_psi
-                                            * (k[13] * t118 + s_phi * t21
-                                                + s_theta * s_theta * (t119))))),
-            qd_theta * (s_alpha_L * c_phi * (t125) + s_phi * c_alpha_L * (t125))
-                + qd_psi
-                    * (s_theta * qd_theta * (k[16] * t118 + s_phi * c_alpha_L * k[16])
+                    * (s_theta * c_alpha_C * (qd_alpha_C * k[23] + t90)
                         + c_theta
-                            * (c_phi * c_alpha_L * (t97 + qd_alpha_L * k[15])
-                                + s_phi * s_alpha_L * (t125))),
+                            * (k[23] * c_alpha_C * qd_phi * s_phi
+                                + s_alpha_C
+                                    * (k[23] * c_phi * qd_alpha_C + qd_theta * k[23]))),
             qd_theta
-                * (s_alpha_R * (k[31] * c_alpha_R * qd_theta + c_phi * t84)
-                    + s_phi * (t62 + qd_theta * (t124 + s_alpha_R * (t127))))
+                * (qd_gamma_F * (k[25] * t98 + s_phi * s_alpha_F * k[23])
+                    + qd_theta * (t4 * (t97) + t2 * (t42 + k[30])))
                 + qd_psi
-                    * (c_theta * (t123 + c_phi * t30)
-                        + s_alpha_R
-                            * (k[13] * qd_theta * s_alpha_R * c_theta + c_alpha_R * t120)
-                        + s_phi
-                            * (t121
-                                + s_alpha_R
-                                    * (c_theta
-                                        * (t84
-                                            + qd_theta
-                                                * (k[3] * c_alpha_R * c_phi + s_phi * s_alpha_R * k[7]))
-                                        + qd_psi
-                                            * (k[13] * t126 + s_phi * c_alpha_R * k[13]
-                                                + s_theta * s_theta * (t127))))),
-            qd_theta * (s_alpha_R * c_phi * (t128) + s_phi * c_alpha_R * (t128))
+                    * (c_theta
+                        * (qd_gamma_F * (k[25] * t96 + s_phi * c_alpha_F * k[25])
+                            + qd_theta * (k[35] + t95 + t2 * t4 * k[3] + t5 * (t94)))
+                        + qd_psi * (t4 * (t93) + t2 * (k[33] + t92 + t5 * (t91)))),
+            qd_theta * (qd_alpha_F * (t111) + qd_phi * (t111))
                 + qd_psi
-                    * (s_theta * qd_theta * (k[15] * t126 + s_phi * c_alpha_R * k[15])
-                        + c_theta
-                            * (c_phi * c_alpha_R * (t96 + qd_alpha_R * k[16])
-                                + s_phi * s_alpha_R * (t128))),
+                    * (s_theta * qd_theta * (t111)
+                        + c_theta * (qd_alpha_F * (t115) + qd_phi * (t115))),
+            qd_theta
+                * (qd_gamma_B * (k[23] * t100 + s_phi * s_alpha_B * k[25])
+                    + qd_theta * (t6 * (t97) + t2 * (t43 + k[30])))
+                + qd_psi
+                    * (c_theta
+                        * (qd_gamma_B * (k[23] * t99 + s_phi * c_alpha_B * k[23])
+                            + qd_theta * (k[35] + t95 + t2 * t6 * k[3] + t7 * (t94)))
+                        + qd_psi * (t6 * (t93) + t2 * (k[33] + t92 + t7 * (t91)))),
+            qd_theta * (qd_alpha_B * (t112) + qd_phi * (t112))
+                + qd_psi
+                    * (s_theta * qd_theta * (t112)
+                        + c_theta * (qd_alpha_B * (t116) + qd_phi * (t116))),
+            qd_theta
+                * (qd_gamma_L * (k[25] * t108 + s_phi * c_alpha_L * k[25])
+                    + qd_theta * (t8 * (t107) + t2 * (t44 + k[31])))
+                + qd_psi
+                    * (c_theta
+                        * (qd_gamma_L * (k[23] * t106 + s_phi * s_alpha_L * k[25])
+                            + qd_theta * (k[53] + t105 + t2 * t8 * k[4] + t9 * (t104)))
+                        + qd_psi * (t8 * (t103) + t2 * (k[34] + t102 + t9 * (t101)))),
+            qd_theta * (qd_alpha_L * (t113) + qd_phi * (t113))
+                + qd_psi
+                    * (s_theta * qd_theta * (t113)
+                        + c_theta * (qd_alpha_L * (t117) + qd_phi * (t117))),
+            qd_theta
+                * (qd_gamma_R * (k[23] * t110 + s_phi * c_alpha_R * k[23])
+                    + qd_theta * (t10 * (t107) + t2 * (t45 + k[31])))
+                + qd_psi
+                    * (c_theta
+                        * (qd_gamma_R * (k[25] * t109 + s_phi * s_alpha_R * k[23])
+                            + qd_theta * (k[53] + t105 + t2 * t10 * k[4] + t11 * (t104)))
+                        + qd_psi * (t10 * (t103) + t2 * (k[34] + t102 + t11 * (t101)))),
+            qd_theta * (qd_alpha_R * (t114) + qd_phi * (t114))
+                + qd_psi
+                    * (s_theta * qd_theta * (t114)
+                        + c_theta * (qd_alpha_R * (t118) + qd_phi * (t118))),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1644,80 +1451,63 @@ where
         let qd_gamma_L = qd[10];
         let qd_alpha_R = qd[11];
         let qd_gamma_R = qd[12];
-        let t0 = s_alpha_R * s_alpha_R;
-        let t1 = s_alpha_R * c_alpha_R;
-        let t2 = s_alpha_C * c_alpha_C;
-        let t3 = s_alpha_C * s_alpha_C * k[18];
-        let t4 = k[16] * qd_gamma_C + s_alpha_C * qd_phi * k[11];
-        let t5 = qd_gamma_F * k[16];
-        let t6 = k[15] * qd_gamma_B;
-        let t7 = k[15] * qd_gamma_L;
-        let t8 = t1 * k[31] + s_alpha_L * c_alpha_L * k[31]
-            + s_alpha_B * c_alpha_B * k[30] + s_alpha_F * c_alpha_F * k[30];
-        let t9 = t1 * k[35] + s_alpha_L * c_alpha_L * k[35]
-            + s_alpha_B * c_alpha_B * k[34] + s_alpha_F * c_alpha_F * k[34];
-        let t10 = k[15] * qd_gamma_C;
-        let t11 = k[16] * qd_gamma_R;
-        let t12 = s_alpha_C * s_alpha_C * k[56];
-        let t13 = k[55] + t0 * k[31] + s_alpha_L * s_alpha_L * k[31]
-            + s_alpha_B * s_alpha_B * k[30] + s_alpha_F * s_alpha_F * k[30] + t12;
-        let t14 = s_alpha_F * t5 + s_alpha_B * t6 + c_alpha_L * t7 + qd_alpha_C * k[21]
-            + c_alpha_R * t11;
-        let t15 = t0 * k[60] + s_alpha_L * s_alpha_L * k[60]
-            + s_alpha_B * s_alpha_B * k[59] + s_alpha_F * s_alpha_F * k[59];
-        k[67] * qd_gamma_R * qd_gamma_R + qd_alpha_R * qd_alpha_R * k[68]
-            + qd_gamma_L * qd_gamma_L * k[67] + qd_alpha_L * qd_alpha_L * k[68]
-            + qd_gamma_B * qd_gamma_B * k[67] + qd_alpha_B * qd_alpha_B * k[68]
-            + qd_gamma_F * qd_gamma_F * k[67] + qd_alpha_F * qd_alpha_F * k[68]
-            + qd_gamma_C * qd_gamma_C * k[67] + qd_alpha_C * qd_alpha_C * k[66]
-            + qd_phi
-                * (qd_alpha_R * k[52] + qd_alpha_L * k[52] + qd_alpha_B * k[52]
-                    + qd_alpha_F * k[52] + qd_phi * k[65]
-                    + s_alpha_C * (t10 + s_alpha_C * qd_phi * k[57]))
+        let t0 = s_alpha_C * c_alpha_C;
+        let t1 = s_phi * c_phi;
+        let t2 = s_alpha_C * s_alpha_C;
+        let t3 = s_phi * s_phi;
+        let t4 = s_alpha_F * s_alpha_F + s_alpha_B * s_alpha_B;
+        let t5 = s_alpha_L * s_alpha_L + s_alpha_R * s_alpha_R;
+        let t6 = s_alpha_F * c_alpha_F + s_alpha_B * c_alpha_B;
+        let t7 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
+        let t8 = k[19] + t0 * k[20];
+        let t9 = qd_gamma_F * k[23];
+        let t10 = qd_gamma_B * k[25];
+        let t11 = qd_gamma_L * k[25];
+        let t12 = k[26] + t0 * k[27];
+        let t13 = qd_gamma_C * k[23];
+        let t14 = s_alpha_R * qd_gamma_R;
+        let t15 = t2 * k[20];
+        let t16 = (t6) * k[30] + (t7) * k[31];
+        let t17 = qd_gamma_C * k[25];
+        let t18 = t2 * k[57];
+        let t19 = (t4) * k[58];
+        let t20 = (t5) * k[59];
+        let t21 = t1 * ((t6) * k[33] + (t7) * k[34]);
+        let t22 = t3 * ((t5) * k[31] + (t4) * k[30] + k[56] + t18);
+        let t23 = t2 * k[61];
+        let t24 = k[23] * c_alpha_R * qd_gamma_R + c_alpha_L * t11 + s_alpha_B * t10
+            + s_alpha_F * t9 + qd_alpha_C * k[28];
+        let t25 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
+        k[68] * qd_alpha_R * qd_alpha_R + qd_alpha_L * qd_alpha_L * k[68]
+            + qd_alpha_B * qd_alpha_B * k[68] + qd_alpha_F * qd_alpha_F * k[68]
+            + qd_gamma_C * qd_gamma_C * k[67] + qd_gamma_R * qd_gamma_R * k[67]
+            + qd_gamma_L * qd_gamma_L * k[67] + qd_gamma_B * qd_gamma_B * k[67]
+            + qd_gamma_F * qd_gamma_F * k[67] + qd_alpha_C * qd_alpha_C * k[66]
+            + qd_phi * (k[52] * (t25) + s_alpha_C * t17 + qd_phi * (t23 + k[65]))
             + qd_theta
-                * (qd_theta * (t15 + k[64]) + c_phi * (t14)
-                    + s_phi
-                        * (qd_phi * k[20] + c_alpha_B * t6 + c_alpha_F * t5
-                            + s_alpha_R * k[15] * qd_gamma_R
-                            + s_alpha_L * k[16] * qd_gamma_L + c_alpha_C * (t4)
-                            + qd_theta * (c_phi * (t9) + s_phi * (t13))))
+                * (s_phi
+                    * (k[25] * t14 + s_alpha_L * qd_gamma_L * k[23] + c_alpha_B * t10
+                        + c_alpha_F * t9 + c_alpha_C * t13 + qd_phi * (t12))
+                    + c_phi * (t24) + qd_theta * (k[64] + t22 + t21 + t19 + t20))
             + qd_psi
-                * (qd_psi
-                    * (k[61] + t12 + t0 * k[63] + s_alpha_L * s_alpha_L * k[63]
-                        + s_alpha_B * s_alpha_B * k[62] + s_alpha_F * s_alpha_F * k[62])
+                * (s_theta
+                    * (s_phi * qd_theta * (t8) + k[37] * (t25) + s_alpha_C * t13
+                        + qd_phi * (t2 * k[27] + k[36]))
                     + c_theta
-                        * (qd_theta * (t8)
+                        * (qd_theta
+                            * (t16 + t3 * ((t6) * k[5] + (t7) * k[6])
+                                + t1 * ((t5) * k[6] + (t4) * k[5] + k[29] + t15))
+                            + s_phi * (t24)
                             + c_phi
-                                * (s_alpha_L * t7 + s_alpha_R * t11
-                                    + c_alpha_F * qd_gamma_F * k[15]
-                                    + c_alpha_B * qd_gamma_B * k[16] + qd_phi * k[17]
-                                    + c_alpha_C * (t10 + s_alpha_C * qd_phi * k[18])))
-                    + s_theta
-                        * (qd_alpha_R * k[37] + qd_alpha_L * k[37] + qd_alpha_B * k[37]
-                            + qd_alpha_F * k[37] + qd_phi * k[36] + s_alpha_C * (t4)
-                            + qd_psi
-                                * (c_theta * c_phi * (k[20] + t2 * k[11])
-                                    + s_theta * (k[58] + t3 + t15)))
-                    + s_phi
-                        * (s_theta * qd_theta * (k[17] + t2 * k[18])
-                            + c_theta
-                                * (qd_theta
-                                    * (s_phi
-                                        * (k[5] * t1 + s_alpha_L * k[5] * c_alpha_L
-                                            + s_alpha_B * k[4] * c_alpha_B
-                                            + s_alpha_F * k[4] * c_alpha_F)
-                                        + c_phi
-                                            * (k[19] + t0 * k[5] + s_alpha_L * s_alpha_L * k[5]
-                                                + s_alpha_B * s_alpha_B * k[4]
-                                                + s_alpha_F * s_alpha_F * k[4] + t3)) + t14)
-                            + qd_psi
-                                * (c_phi * (t8 + s_theta * s_theta * (t9))
-                                    + s_phi
-                                        * (k[54] + t0 * k[35] + s_alpha_L * s_alpha_L * k[35]
-                                            + s_alpha_B * s_alpha_B * k[34]
-                                            + s_alpha_F * s_alpha_F * k[34]
-                                            + s_alpha_C * s_alpha_C * k[57]
-                                            + s_theta * s_theta * (t13)))))
+                                * (k[23] * t14 + s_alpha_L * t11
+                                    + c_alpha_B * qd_gamma_B * k[23]
+                                    + c_alpha_F * qd_gamma_F * k[25] + c_alpha_C * t17
+                                    + qd_phi * (t8)))
+                    + qd_psi
+                        * (k[54] + t18 + (t4) * k[62] + (t5) * k[63]
+                            + s_theta * c_theta * c_phi * (t12) + t1 * (t16)
+                            + t3 * ((t5) * k[34] + (t4) * k[33] + k[60] + t23)
+                            + s_theta * s_theta * (k[55] + t15 + t19 + t20 + t21 + t22)))
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1726,7 +1516,7 @@ where
         let qd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let (s_theta, c_theta) = sin_cos(q[1]);
         let c_phi = cos(q[2]);
-        c_phi * c_theta * k[69] + s_theta * k[47]
+        c_theta * c_phi * k[69] + s_theta * k[47]
     }
 }
 impl Default for Model {

@@ -172,53 +172,53 @@ k[9] = m_H*x_H + (m_G + m_W)*(x_F - x_B)
 k[10] = b_y
 k[11] = g*(m_H + 5*m_G + 5*m_W)
 k[12] = b_z
-k[13] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[14] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[15] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
-k[16] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
-k[17] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
-k[18] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
-k[19] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
-k[20] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
-k[21] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
-k[22] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
-k[23] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[24] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
-k[25] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[26] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
-k[27] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
-k[28] = I_Wzz
-k[29] = -I_Wzz
-k[30] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
-k[31] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
-k[32] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[33] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
-k[34] = I_Gyy + I_Wxx
-k[35] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[36] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-k[37] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
-k[38] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
-k[39] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
-k[40] = I_Hyy + 5*I_Gyy - I_Hxx - I_Hzz - 5*I_Gxx - 5*I_Gzz - 4*I_Wxx - I_Wzz - 4*y_S^2*(m_G + m_W)
-k[41] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
-k[42] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
+k[13] = b_psi
+k[14] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[15] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[16] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
+k[17] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
+k[18] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
+k[19] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
+k[20] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
+k[21] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
+k[22] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
+k[23] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
+k[24] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
+k[25] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[26] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
+k[27] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[28] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[29] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
+k[30] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[31] = I_Hyy + 5*I_Gyy - I_Hxx - I_Hzz - 5*I_Gxx - 5*I_Gzz - 4*I_Wxx - I_Wzz - 4*y_S^2*(m_G + m_W)
+k[32] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
+k[33] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+k[34] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
+k[35] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
+k[36] = -I_Wzz
+k[37] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+k[38] = I_Wzz
+k[39] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
+k[40] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
+k[41] = I_Gyy + I_Wxx
+k[42] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
 k[43] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
 k[44] = I_Gyy + I_Wzz - I_Gzz - I_Wxx
-k[45] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
-k[46] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
-k[47] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-k[48] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
+k[45] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[46] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+k[47] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
+k[48] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
 k[49] = -m_H*z_H^2 - I_Hxx - 5*I_Gxx - 5*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
 k[50] = -I_Gxx - I_Wxx
-k[51] = b_psi
-k[52] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-k[53] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
-k[54] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
-k[55] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-k[56] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
-k[57] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
-k[58] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
-k[59] = b_theta
+k[51] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[52] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
+k[53] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
+k[54] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
+k[55] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
+k[56] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
+k[57] = b_theta
+k[58] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
+k[59] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
 k[60] = -g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
 k[61] = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
 k[62] = I_Hzz + 5*I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 5*I_Gxx - 5*I_Gyy - 6*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
@@ -226,14 +226,14 @@ k[63] = b_phi
 k[64] = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
 k[65] = I_Gxx + I_Wxx
 k[66] = I_Gzz - I_Gxx - I_Gyy - I_Wzz
-k[67] = 1/2*m_H*z_H^2 + 1/2*I_Hyy + 5/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 1/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[68] = 1/2*I_Hzz + 5/2*I_Gzz + 1/2*I_Wzz - 1/2*m_H*z_H^2 - 1/2*I_Hyy - 5/2*I_Gyy - 1/2*I_Wxx + (-1/2*m_G - 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[69] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-k[70] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
-k[71] = 1/2*I_Hxx + 5/2*I_Gxx + 3/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 1/2*m_H*(x_H^2 - z_H^2)
-k[72] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
-k[73] = 1/2*I_Gzz + 1/2*I_Wxx - 1/2*I_Gyy - 1/2*I_Wzz
-k[74] = 1/2*m_H*x_H^2 + 1/2*I_Hzz + 5/2*I_Gzz + I_Wxx + 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[67] = 1/2*m_H*x_H^2 + 1/2*I_Hzz + 5/2*I_Gzz + I_Wxx + 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[68] = 1/2*I_Hxx + 5/2*I_Gxx + 3/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 1/2*m_H*(x_H^2 - z_H^2)
+k[69] = 1/2*I_Hzz + 5/2*I_Gzz + 1/2*I_Wzz - 1/2*m_H*z_H^2 - 1/2*I_Hyy - 5/2*I_Gyy - 1/2*I_Wxx + (-1/2*m_G - 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[70] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
+k[71] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
+k[72] = 1/2*I_Gzz + 1/2*I_Wxx - 1/2*I_Gyy - 1/2*I_Wzz
+k[73] = 1/2*m_H*z_H^2 + 1/2*I_Hyy + 5/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 1/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[74] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
 k[75] = 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
 k[76] = 1/2*I_Gyy + 1/2*I_Wzz - 1/2*I_Gzz - 1/2*I_Wxx
 k[77] = 1/2*I_Hyy + 5/2*I_Gyy + 3/2*I_Wxx + I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + 1/2*m_H*(x_H^2 + z_H^2)
@@ -272,59 +272,23 @@ k[83] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
         k[10] = p.b_y;
         k[11] = p.g * p.m_H + 5.0 * p.g * p.m_G + 5.0 * p.g * p.m_W;
         k[12] = p.b_z;
-        k[13] = -(2.0 * p.m_H * p.z_H * p.z_H) - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
+        k[13] = p.b_psi;
+        k[14] = -(2.0 * p.m_H * p.z_H * p.z_H) - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
             - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
             + 4.0 * p.m_G * p.y_S * p.y_S - 4.0 * p.m_G * p.z_S * p.z_S - 10.0 * p.I_Gyy
             + 10.0 * p.I_Gzz - 2.0 * p.m_W * p.z_C * p.z_C
             - 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.y_S * p.y_S
             - 4.0 * p.m_W * p.z_S * p.z_S - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[14] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[15] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[16] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[17] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[18] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[19] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[20] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[21] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB
-            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
-            + 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[22] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[23] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
-            - 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
-            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
-            - p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.y_S * p.y_S - 2.0 * p.m_W * p.z_S * p.z_S - p.I_Wxx
-            + p.I_Wzz;
-        k[24] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[25] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[26] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[27] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[28] = p.I_Wzz;
-        k[29] = -(p.I_Wzz);
-        k[30] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB
-            + p.m_G * p.x_B * p.z_FB - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
-        k[31] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[32] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
-            + 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
-            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
-            + p.m_W * p.z_C * p.z_C + 2.0 * p.m_W * p.z_FB * p.z_FB
-            - 2.0 * p.m_W * p.y_S * p.y_S + 2.0 * p.m_W * p.z_S * p.z_S + p.I_Wxx
-            - p.I_Wzz;
-        k[33] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
-            + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
-        k[34] = p.I_Gyy + p.I_Wxx;
-        k[35] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
-            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
-            - 4.0 * p.m_G * p.y_S * p.y_S + 4.0 * p.m_G * p.z_S * p.z_S + 10.0 * p.I_Gyy
-            - 10.0 * p.I_Gzz + 2.0 * p.m_W * p.z_C * p.z_C
-            + 4.0 * p.m_W * p.z_FB * p.z_FB - 4.0 * p.m_W * p.y_S * p.y_S
-            + 4.0 * p.m_W * p.z_S * p.z_S + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[36] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
-        k[37] = -(4.0 * p.I_Gxx) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[38] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
-            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
-            - 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[39] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
+        k[15] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[16] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[17] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[18] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[19] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[20] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB
+            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
+            + 4.0 * p.m_W * p.x_B * p.z_FB;
+        k[21] = -(4.0 * p.I_Gxx) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[22] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
             + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz + 2.0 * p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.x_F * p.x_F - 2.0 * p.m_G * p.x_B * p.x_B
             + 4.0 * p.m_G * p.z_FB * p.z_FB + 4.0 * p.m_G * p.z_S * p.z_S
@@ -332,53 +296,89 @@ k[83] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
             - 2.0 * p.m_W * p.x_F * p.x_F - 2.0 * p.m_W * p.x_B * p.x_B
             + 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx
             - 6.0 * p.I_Wzz;
-        k[40] = -(p.I_Hxx) + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
+        k[23] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[24] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[25] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB
+            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
+            + 2.0 * p.m_W * p.x_B * p.z_FB;
+        k[26] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[27] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
+            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
+            - 4.0 * p.m_G * p.y_S * p.y_S + 4.0 * p.m_G * p.z_S * p.z_S + 10.0 * p.I_Gyy
+            - 10.0 * p.I_Gzz + 2.0 * p.m_W * p.z_C * p.z_C
+            + 4.0 * p.m_W * p.z_FB * p.z_FB - 4.0 * p.m_W * p.y_S * p.y_S
+            + 4.0 * p.m_W * p.z_S * p.z_S + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[28] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[29] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[30] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
+            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
+            - 2.0 * p.m_W * p.x_B * p.z_FB;
+        k[31] = -(p.I_Hxx) + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
             - 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz - 4.0 * p.m_W * p.y_S * p.y_S
             - 4.0 * p.I_Wxx - p.I_Wzz;
-        k[41] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[42] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[32] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB
+            + p.m_G * p.x_B * p.z_FB - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
+        k[33] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[34] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - p.I_Wzz;
+        k[35] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[36] = -(p.I_Wzz);
+        k[37] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
+        k[38] = p.I_Wzz;
+        k[39] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
+            + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
+        k[40] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[41] = p.I_Gyy + p.I_Wxx;
+        k[42] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
+            + 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
+            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
+            + p.m_W * p.z_C * p.z_C + 2.0 * p.m_W * p.z_FB * p.z_FB
+            - 2.0 * p.m_W * p.y_S * p.y_S + 2.0 * p.m_W * p.z_S * p.z_S + p.I_Wxx
+            - p.I_Wzz;
         k[43] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
         k[44] = p.I_Gyy - p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[45] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB
-            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
-            + 4.0 * p.m_W * p.x_B * p.z_FB;
-        k[46] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
-            + p.m_G * p.z_C * p.z_C - p.m_G * p.x_F * p.x_F - p.m_G * p.x_B * p.x_B
-            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx
-            - 5.0 * p.I_Gzz + p.m_W * p.z_C * p.z_C - p.m_W * p.x_F * p.x_F
-            - p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx - 3.0 * p.I_Wzz;
-        k[47] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[48] = -(p.I_Gyy) + p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[45] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
+            - 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
+            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
+            - p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.z_FB * p.z_FB
+            + 2.0 * p.m_W * p.y_S * p.y_S - 2.0 * p.m_W * p.z_S * p.z_S - p.I_Wxx
+            + p.I_Wzz;
+        k[46] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[47] = -(p.I_Gyy) + p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[48] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
         k[49] = -(p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
             - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - p.m_W * p.z_C * p.z_C
             - 2.0 * p.m_W * p.z_FB * p.z_FB - 2.0 * p.m_W * p.y_S * p.y_S
             - 2.0 * p.m_W * p.z_S * p.z_S - 5.0 * p.I_Wxx;
         k[50] = -(p.I_Gxx) - p.I_Wxx;
-        k[51] = p.b_psi;
-        k[52] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
+        k[51] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
             + p.m_G * p.x_B * p.x_B + 2.0 * p.m_G * p.y_S * p.y_S + 5.0 * p.I_Gzz
             + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.y_S * p.y_S
             + 2.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[53] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[54] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
+        k[52] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
+            + p.m_G * p.z_C * p.z_C - p.m_G * p.x_F * p.x_F - p.m_G * p.x_B * p.x_B
+            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx
+            - 5.0 * p.I_Gzz + p.m_W * p.z_C * p.z_C - p.m_W * p.x_F * p.x_F
+            - p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.z_FB * p.z_FB
+            + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx - 3.0 * p.I_Wzz;
+        k[53] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
+            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
+            + 4.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
+            + 2.0 * p.m_W * p.z_C * p.z_C + 4.0 * p.m_W * p.z_FB * p.z_FB
+            + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx - p.I_Wzz;
+        k[54] = p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.I_Wxx - p.I_Wzz;
+        k[55] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
+        k[56] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
             - p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
             - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx
             + 5.0 * p.I_Gzz - p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F
             + p.m_W * p.x_B * p.x_B - 2.0 * p.m_W * p.z_FB * p.z_FB
             - 2.0 * p.m_W * p.z_S * p.z_S - 3.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[55] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
-            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
-            + 2.0 * p.m_W * p.z_C * p.z_C + 4.0 * p.m_W * p.z_FB * p.z_FB
-            + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx - p.I_Wzz;
-        k[56] = p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.I_Wxx - p.I_Wzz;
-        k[57] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
-        k[58] = -(p.g * p.m_H * p.z_H) - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
+        k[57] = p.b_theta;
+        k[58] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
+        k[59] = -(p.g * p.m_H * p.z_H) - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
             - 2.0 * p.g * p.m_G * p.z_S - p.g * p.m_W * p.z_C
             - 2.0 * p.g * p.m_W * p.z_FB - 2.0 * p.g * p.m_W * p.z_S;
-        k[59] = p.b_theta;
         k[60] = -(p.g * p.m_H * p.x_H) - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
             - p.g * p.m_W * p.x_F + p.g * p.m_W * p.x_B;
         k[61] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
@@ -400,33 +400,33 @@ k[83] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
             + 2.0 * p.m_W * p.z_S * p.z_S + 5.0 * p.I_Wxx;
         k[65] = p.I_Gxx + p.I_Wxx;
         k[66] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - p.I_Wzz;
-        k[67] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz
-            + 0.5 * p.m_G * p.z_C * p.z_C + p.m_G * p.z_FB * p.z_FB
-            - p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy
-            - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
-            - p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 0.5 * p.I_Wxx
-            - 0.5 * p.I_Wzz;
-        k[68] = -(0.5 * p.m_H * p.z_H * p.z_H) - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
-            - 0.5 * p.m_G * p.z_C * p.z_C - p.m_G * p.z_FB * p.z_FB
-            + p.m_G * p.y_S * p.y_S - p.m_G * p.z_S * p.z_S - 2.5 * p.I_Gyy
-            + 2.5 * p.I_Gzz - 0.5 * p.m_W * p.z_C * p.z_C - p.m_W * p.z_FB * p.z_FB
-            + p.m_W * p.y_S * p.y_S - p.m_W * p.z_S * p.z_S - 0.5 * p.I_Wxx
-            + 0.5 * p.I_Wzz;
-        k[69] = 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[70] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[71] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
+        k[67] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.x_F * p.x_F
+            + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.y_S * p.y_S + 2.5 * p.I_Gzz
+            + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
+            + p.m_W * p.y_S * p.y_S + p.I_Wxx + 1.5 * p.I_Wzz;
+        k[68] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz + 0.5 * p.m_G * p.z_C * p.z_C
             - 0.5 * p.m_G * p.x_F * p.x_F - 0.5 * p.m_G * p.x_B * p.x_B
             + p.m_G * p.z_FB * p.z_FB + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gxx
             - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C - 0.5 * p.m_W * p.x_F * p.x_F
             - 0.5 * p.m_W * p.x_B * p.x_B + p.m_W * p.z_FB * p.z_FB
             + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx - 1.5 * p.I_Wzz;
-        k[72] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[73] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[74] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.x_F * p.x_F
-            + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.y_S * p.y_S + 2.5 * p.I_Gzz
-            + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
-            + p.m_W * p.y_S * p.y_S + p.I_Wxx + 1.5 * p.I_Wzz;
+        k[69] = -(0.5 * p.m_H * p.z_H * p.z_H) - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
+            - 0.5 * p.m_G * p.z_C * p.z_C - p.m_G * p.z_FB * p.z_FB
+            + p.m_G * p.y_S * p.y_S - p.m_G * p.z_S * p.z_S - 2.5 * p.I_Gyy
+            + 2.5 * p.I_Gzz - 0.5 * p.m_W * p.z_C * p.z_C - p.m_W * p.z_FB * p.z_FB
+            + p.m_W * p.y_S * p.y_S - p.m_W * p.z_S * p.z_S - 0.5 * p.I_Wxx
+            + 0.5 * p.I_Wzz;
+        k[70] = 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[71] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[72] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[73] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz
+            + 0.5 * p.m_G * p.z_C * p.z_C + p.m_G * p.z_FB * p.z_FB
+            - p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy
+            - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
+            - p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 0.5 * p.I_Wxx
+            - 0.5 * p.I_Wzz;
+        k[74] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[75] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
         k[76] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[77] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
@@ -551,477 +551,381 @@ where
         let qdd_gamma_L = qdd[13];
         let qdd_alpha_R = qdd[14];
         let qdd_gamma_R = qdd[15];
-        let t0 = qd_psi * k[0];
-        let t1 = qd_phi * qd_phi;
-        let t2 = k[0] * t1;
-        let t3 = t2 + qd_theta * k[0] * qd_theta;
-        let t4 = k[0] * qdd_phi;
-        let t5 = qdd_theta * k[1] + t4 * s_phi;
-        let t6 = s_phi * qd_phi * k[2];
-        let t7 = k[3] * qdd_psi;
-        let t8 = qd_psi * c_phi;
-        let t9 = qd_phi * t8 * k[4] + s_phi * t7
-            + (k[1] * qd_psi * qd_psi + c_phi * qdd_theta * k[3]
-                + qd_theta * (qd_theta * k[1] + t6)) * c_theta
-            + (t5 + (t3 + qd_psi * t0) * c_phi) * s_theta;
-        let t10 = s_phi * qd_phi * k[4];
-        let t11 = c_phi * c_theta;
-        let t12 = qd_theta * t11;
-        let t13 = qdd_psi * c_theta;
-        let t14 = s_alpha_R * s_alpha_R;
-        let t15 = k[16] * t14;
-        let t16 = s_alpha_C * s_alpha_C * k[14];
-        let t17 = k[13] + t15 + s_alpha_L * s_alpha_L * k[16]
-            + s_alpha_B * k[15] * s_alpha_B + s_alpha_F * s_alpha_F * k[15] + t16;
-        let t18 = s_alpha_F * s_alpha_F;
-        let t19 = s_alpha_B * s_alpha_B;
-        let t20 = s_alpha_L * s_alpha_L;
-        let t21 = (t15 + k[18]) * qd_alpha_R + (k[18] + k[16] * t20) * qd_alpha_L
-            + (k[17] + k[15] * t19) * qd_alpha_B + (k[17] + k[15] * t18) * qd_alpha_F
-            + qd_phi * (t17);
-        let t22 = s_alpha_R * c_alpha_R;
-        let t23 = k[16] * t22 + s_alpha_L * k[16] * c_alpha_L
-            + s_alpha_B * k[15] * c_alpha_B + s_alpha_F * k[15] * c_alpha_F;
-        let t24 = c_alpha_C * qd_alpha_C;
-        let t25 = qd_alpha_F * c_alpha_F;
-        let t26 = qd_alpha_B * c_alpha_B;
-        let t27 = qd_alpha_L * c_alpha_L;
-        let t28 = qd_alpha_R * t22;
-        let t29 = s_phi
-            * (k[16] * t28 + s_alpha_L * k[16] * t27 + s_alpha_B * k[15] * t26
-                + s_alpha_F * k[15] * t25 + s_alpha_C * k[14] * t24 + qd_phi * (t23))
-            + c_phi * (t21);
-        let t30 = t22 * k[20] + s_alpha_L * c_alpha_L * k[20]
-            + s_alpha_B * c_alpha_B * k[19] + s_alpha_F * c_alpha_F * k[19];
-        let t31 = s_alpha_C * c_alpha_C;
-        let t32 = t14 * k[26] + s_alpha_L * s_alpha_L * k[26]
-            + s_alpha_B * s_alpha_B * k[25] + s_alpha_F * s_alpha_F * k[25];
-        let t33 = s_alpha_C * s_alpha_C * k[24];
-        let t34 = k[23] + t32 + t33;
-        let t35 = c_alpha_F * k[25];
-        let t36 = c_alpha_B * k[25];
-        let t37 = c_alpha_L * k[26];
-        let t38 = t22 * k[26] + s_alpha_L * t37 + s_alpha_B * t36 + s_alpha_F * t35;
-        let t39 = s_phi * (t38) + c_phi * (t34);
-        let t40 = s_alpha_C * s_alpha_C;
-        let t41 = k[14] * t40;
-        let t42 = qd_gamma_F * k[28];
-        let t43 = qd_gamma_B * k[29];
-        let t44 = k[29] * qd_gamma_L;
-        let t45 = c_alpha_R * qd_gamma_R;
-        let t46 = k[28] * t45;
-        let t47 = t46 + c_alpha_L * t44 + s_alpha_B * t43 + s_alpha_F * t42;
-        let t48 = t47 + qd_alpha_C * (k[27] + t41);
-        let t49 = k[17] * c_alpha_F;
-        let t50 = k[17] * c_alpha_B;
-        let t51 = k[18] * c_alpha_L;
-        let t52 = k[18] * t22 + s_alpha_L * t51 + s_alpha_B * t50 + s_alpha_F * t49;
-        let t53 = c_phi * (t52) + s_phi * (t34);
-        let t54 = k[30] + t31 * k[31];
-        let t55 = t28 * k[20] + s_alpha_L * t27 * k[20] + s_alpha_B * t26 * k[19]
-            + s_alpha_F * t25 * k[19] + s_alpha_C * t24 * k[22] + qd_phi * (t30);
-        let t56 = t14 * k[18];
-        let t57 = t56 + s_alpha_L * s_alpha_L * k[18] + s_alpha_B * s_alpha_B * k[17]
-            + s_alpha_F * s_alpha_F * k[17];
-        let t58 = k[32] + t57 + s_alpha_C * s_alpha_C * k[31];
-        let t59 = s_phi * (t52) + c_phi * (t58);
-        let t60 = k[29] * qd_gamma_C;
-        let t61 = qd_gamma_F * k[29];
-        let t62 = k[28] * qd_gamma_B;
-        let t63 = c_alpha_F * t61;
-        let t64 = s_alpha_R * k[28] * qd_gamma_R;
-        let t65 = s_alpha_L * t44;
-        let t66 = k[29] * qdd_gamma_F;
-        let t67 = k[28] * qdd_gamma_B;
-        let t68 = qd_alpha_L * qd_gamma_L;
-        let t69 = k[29] * t68;
-        let t70 = qd_alpha_R * qd_gamma_R;
-        let t71 = k[28] * t70;
-        let t72 = qd_alpha_F * qd_gamma_F;
-        let t73 = k[29] * t72;
-        let t74 = qd_alpha_B * qd_gamma_B;
-        let t75 = k[28] * t74;
-        let t76 = k[28] * qdd_gamma_L;
-        let t77 = k[29] * qdd_gamma_R;
-        let t78 = qdd_alpha_C * k[34];
-        let t79 = t78 + c_alpha_R * t77 + c_alpha_L * t76 + c_alpha_B * t75
-            + c_alpha_F * t73 + s_alpha_R * t71 + s_alpha_L * t69 + s_alpha_B * t67
-            + s_alpha_F * t66;
-        let t80 = qd_phi
-            * (qd_phi * k[33] + c_alpha_B * t62 + t63 + t64 + t65
-                + c_alpha_C * (t60 + s_alpha_C * qd_phi * k[24]));
-        let t81 = s_alpha_F * k[19];
-        let t82 = s_alpha_B * k[19];
-        let t83 = s_alpha_L * k[20];
-        let t84 = t14 * k[20];
-        let t85 = s_alpha_C * s_alpha_C * k[22];
-        let t86 = k[35] + t84 + s_alpha_L * t83 + s_alpha_B * t82 + s_alpha_F * t81
-            + t85;
-        let t87 = qdd_x * c_psi;
-        let t88 = k[3] * t87 + s_psi * k[3] * qdd_y;
-        let t89 = k[28] * qd_gamma_L;
-        let t90 = k[29] * t45;
-        let t91 = t90 + c_alpha_L * t89 + s_alpha_B * t62 + s_alpha_F * t61;
-        let t92 = t91 + qd_alpha_C * (t41 + k[36]);
-        let t93 = k[14] * qd_alpha_C;
-        let t94 = qdd_phi * k[31];
-        let t95 = qd_alpha_C * qd_gamma_C;
-        let t96 = k[29] * t95;
-        let t97 = k[28] * qdd_gamma_C;
-        let t98 = k[28] * qdd_gamma_F;
-        let t99 = k[17] * t18;
-        let t100 = k[17] * t19;
-        let t101 = k[18] * t20;
-        let t102 = s_alpha_C * qd_gamma_C;
-        let t103 = t22 * k[44] + s_alpha_L * c_alpha_L * k[44]
-            + s_alpha_B * c_alpha_B * k[43] + s_alpha_F * c_alpha_F * k[43];
-        let t104 = c_psi * qdd_y;
-        let t105 = qd_alpha_R * c_alpha_R;
-        let t106 = qd_theta * c_phi;
-        let t107 = s_alpha_L * k[18] * t27;
-        let t108 = s_alpha_B * k[17] * t26;
-        let t109 = s_alpha_F * k[17] * t25;
-        let t110 = qd_phi * (t52);
-        let t111 = t14 * k[48] + s_alpha_L * s_alpha_L * k[48]
-            + s_alpha_B * s_alpha_B * k[47] + s_alpha_F * s_alpha_F * k[47];
-        let t112 = c_alpha_B * qd_gamma_B;
-        let t113 = t22 * k[48] + s_alpha_L * c_alpha_L * k[48]
-            + s_alpha_B * c_alpha_B * k[47] + s_alpha_F * c_alpha_F * k[47];
-        let t114 = qdd_phi * k[24];
-        let t115 = qd_phi * qd_alpha_C;
-        let t116 = k[29] * qdd_gamma_C;
-        let t117 = k[38] * t106;
-        let t118 = s_alpha_C * c_alpha_C * (t93 + c_phi * qd_theta * k[14]);
-        let t119 = t14 * k[44] + s_alpha_L * s_alpha_L * k[44]
-            + s_alpha_B * s_alpha_B * k[43] + s_alpha_F * s_alpha_F * k[43];
-        let t120 = k[22] * t40;
-        let t121 = k[28] * t95;
-        let t122 = k[28] * qdd_gamma_R;
-        let t123 = qd_phi * k[22];
-        let t124 = k[28] * qd_gamma_C;
-        let t125 = k[29] * qd_gamma_R;
-        let t126 = c_alpha_F * t42;
-        let t127 = s_alpha_R * t125;
-        let t128 = s_alpha_L * t89;
-        let t129 = k[58] + k[0] * qdd_z;
-        let t130 = k[33] + t31 * k[24];
-        let t131 = k[29] * t112;
-        let t132 = t128 + t127 + t126 + t131 + c_alpha_C * t124;
-        let t133 = k[0] * qdd_y;
-        let t134 = qdd_alpha_R * k[65];
-        let t135 = qdd_alpha_L * k[65];
-        let t136 = qdd_alpha_B * k[65];
-        let t137 = qdd_alpha_F * k[65];
-        let t138 = s_phi * s_phi;
-        let t139 = s_phi * c_theta;
-        let t140 = qd_phi * t11;
-        let t141 = qd_phi * k[29];
-        let t142 = s_theta * qd_psi * k[29];
-        let t143 = t13 * k[28];
-        let t144 = qdd_theta * k[29];
-        let t145 = qd_phi * k[28];
-        let t146 = c_phi * s_alpha_F;
-        let t147 = k[17] * t146 + s_phi * t49;
-        let t148 = qd_theta * k[25];
-        let t149 = s_phi * t148;
-        let t150 = s_theta * s_theta;
-        let t151 = qd_psi * (k[47] + k[43] * t150);
-        let t152 = c_phi * t151;
-        let t153 = k[28] * c_phi * qd_gamma_F;
-        let t154 = k[27] * qd_theta * c_theta;
-        let t155 = k[43] * t106;
-        let t156 = qd_theta * k[43];
-        let t157 = qdd_phi * k[65];
-        let t158 = s_theta * qdd_psi * k[50];
-        let t159 = s_theta * qd_psi * k[28];
-        let t160 = t13 * k[29];
-        let t161 = t141 + qd_alpha_F * k[29];
-        let t162 = t144 + c_theta * qd_psi * (t161);
-        let t163 = c_phi * s_alpha_B;
-        let t164 = k[17] * t163 + s_phi * t50;
-        let t165 = k[29] * c_phi * qd_gamma_B;
-        let t166 = t145 + qd_alpha_B * k[28];
-        let t167 = qdd_theta * k[28];
-        let t168 = t167 + c_theta * qd_psi * (t166);
-        let t169 = c_phi * s_alpha_L;
-        let t170 = k[18] * t169 + s_phi * t51;
-        let t171 = qd_psi * (k[48] + k[44] * t150);
-        let t172 = k[26] * qd_theta * t139 + c_phi * t171;
-        let t173 = c_alpha_L * qd_gamma_L;
-        let t174 = qd_theta * k[66];
-        let t175 = c_phi * k[44];
-        let t176 = t141 + qd_alpha_L * k[29];
-        let t177 = t143 + qd_theta * (t142 + t176);
-        let t178 = c_phi * s_alpha_R;
-        let t179 = k[18] * t178 + s_phi * k[18] * c_alpha_R;
-        let t180 = t145 + qd_alpha_R * k[28];
-        let t181 = t160 + qd_theta * (t159 + t180);
+        let t0 = k[0] * qd_theta * qd_theta + qd_phi * qd_phi * k[0];
+        let t1 = qdd_theta * k[1] + s_phi * qdd_phi * k[0];
+        let t2 = qd_phi * s_phi * k[2];
+        let t3 = c_phi * qdd_theta;
+        let t4 = k[3] * s_phi * qdd_psi + qd_psi * qd_phi * c_phi * k[4]
+            + c_theta
+                * (t3 * k[3] + qd_psi * qd_psi * k[1]
+                    + qd_theta * (qd_theta * k[1] + t2))
+            + s_theta * (t1 + c_phi * (t0 + qd_psi * qd_psi * k[0]));
+        let t5 = qd_phi * s_phi * k[4];
+        let t6 = c_theta * c_phi * qd_theta;
+        let t7 = qd_phi * s_phi;
+        let t8 = c_phi * qdd_phi;
+        let t9 = s_theta * c_theta;
+        let t10 = s_alpha_C * c_alpha_C;
+        let t11 = s_phi * c_phi;
+        let t12 = s_alpha_C * s_alpha_C;
+        let t13 = s_alpha_F * c_alpha_F;
+        let t14 = s_alpha_F * s_alpha_F;
+        let t15 = s_alpha_B * c_alpha_B;
+        let t16 = s_alpha_B * s_alpha_B;
+        let t17 = s_alpha_L * c_alpha_L;
+        let t18 = s_alpha_L * s_alpha_L;
+        let t19 = s_alpha_R * c_alpha_R;
+        let t20 = s_alpha_R * s_alpha_R;
+        let t21 = s_phi * s_phi;
+        let t22 = s_theta * s_theta;
+        let t23 = t12 * k[15];
+        let t24 = t14 + t16;
+        let t25 = t18 + t20;
+        let t26 = k[14] + t23 + (t24) * k[16] + (t25) * k[17];
+        let t27 = t13 + t15;
+        let t28 = t17 + t19;
+        let t29 = k[16] * (t27) + k[17] * (t28);
+        let t30 = (t27) * k[18] + (t28) * k[19];
+        let t31 = qd_alpha_R * (k[19] + t20 * k[17]) + qd_alpha_L * (k[19] + t18 * k[17])
+            + qd_alpha_B * (k[18] + t16 * k[16]) + qd_alpha_F * (k[18] + t14 * k[16]);
+        let t32 = t19 * qd_alpha_R;
+        let t33 = t10 * qd_alpha_C * k[15];
+        let t34 = k[19] * t32 + t17 * qd_alpha_L * k[19] + t15 * qd_alpha_B * k[18]
+            + t13 * qd_alpha_F * k[18];
+        let t35 = t21
+            * (k[17] * t32 + t17 * qd_alpha_L * k[17] + t15 * qd_alpha_B * k[16]
+                + t13 * qd_alpha_F * k[16] + t33);
+        let t36 = t11 * (t31);
+        let t37 = qd_phi * (t30 + t21 * (t29) + t11 * (t26));
+        let t38 = (t27) * k[23] + (t28) * k[24];
+        let t39 = t12 * k[21];
+        let t40 = (t24) * k[18];
+        let t41 = (t25) * k[19];
+        let t42 = t11 * (t38);
+        let t43 = t21 * (t26);
+        let t44 = t10 * k[26];
+        let t45 = k[25] + t44;
+        let t46 = t12 * k[26];
+        let t47 = k[27] + t46 + (t24) * k[23] + (t25) * k[24];
+        let t48 = (t27) * k[28] + (t28) * k[29];
+        let t49 = t32 * k[24] + t17 * qd_alpha_L * k[24] + t15 * qd_alpha_B * k[23]
+            + t13 * qd_alpha_F * k[23] + t10 * qd_alpha_C * k[26];
+        let t50 = t10 * k[15];
+        let t51 = k[30] + t50;
+        let t52 = c_phi * qd_theta * (t51);
+        let t53 = k[32] + t10 * k[33];
+        let t54 = t14 * k[18];
+        let t55 = t16 * k[18];
+        let t56 = t18 * k[19];
+        let t57 = t20 * k[19];
+        let t58 = s_alpha_C * qd_gamma_C;
+        let t59 = t11 * (t49);
+        let t60 = t21 * (t31);
+        let t61 = qd_gamma_F * k[36];
+        let t62 = qd_gamma_B * k[38];
+        let t63 = qd_gamma_L * k[38];
+        let t64 = c_alpha_R * qd_gamma_R;
+        let t65 = k[36] * t64 + c_alpha_L * t63 + s_alpha_B * t62 + s_alpha_F * t61;
+        let t66 = t65 + qd_alpha_C * (t23 + k[37]);
+        let t67 = qd_alpha_C * qd_gamma_C;
+        let t68 = qdd_gamma_C * k[38];
+        let t69 = qd_gamma_F * qd_alpha_F;
+        let t70 = k[36] * t69;
+        let t71 = qdd_gamma_F * k[38];
+        let t72 = qd_gamma_B * qd_alpha_B;
+        let t73 = k[38] * t72;
+        let t74 = qdd_gamma_L * k[38];
+        let t75 = qd_gamma_L * qd_alpha_L;
+        let t76 = qdd_gamma_R * k[36];
+        let t77 = qd_alpha_R * t64;
+        let t78 = t10 * k[40];
+        let t79 = k[39] + t78;
+        let t80 = qd_gamma_L * k[36];
+        let t81 = s_alpha_R * qd_gamma_R;
+        let t82 = k[38] * t81 + s_alpha_L * t80 + c_alpha_B * t62 + c_alpha_F * t61
+            + c_alpha_C * qd_gamma_C * k[36];
+        let t83 = qdd_gamma_F * k[36];
+        let t84 = qdd_gamma_B * k[38];
+        let t85 = k[36] * t75;
+        let t86 = qdd_alpha_C * k[41];
+        let t87 = t86 + c_alpha_R * t76 + s_alpha_R * k[38] * qd_gamma_R * qd_alpha_R
+            + c_alpha_L * t74 + s_alpha_L * t85 + c_alpha_B * t73 + s_alpha_B * t84
+            + c_alpha_F * t70 + s_alpha_F * t83;
+        let t88 = qd_phi * (t82 + qd_phi * (t79));
+        let t89 = t12 * k[33];
+        let t90 = t41 + t40 + k[42] + t89;
+        let t91 = (t27) * k[43] + (t28) * k[44] + t21 * (t30) + t11 * (t90);
+        let t92 = c_psi * qdd_y;
+        let t93 = t12 * k[40];
+        let t94 = (t24) * k[28];
+        let t95 = (t25) * k[29];
+        let t96 = k[45] + t93 + t94 + t95;
+        let t97 = (t27) * k[46] + (t28) * k[47];
+        let t98 = t21 * (t48);
+        let t99 = t11 * (t96);
+        let t100 = t23 + k[48];
+        let t101 = qd_gamma_F * k[38];
+        let t102 = qd_gamma_B * k[36];
+        let t103 = k[38] * t64 + c_alpha_L * t80 + s_alpha_B * t102 + s_alpha_F * t101;
+        let t104 = t103 + qd_alpha_C * (t100);
+        let t105 = t93 + k[49];
+        let t106 = c_alpha_C * qd_gamma_C;
+        let t107 = k[36] * t106;
+        let t108 = qdd_gamma_C * k[36];
+        let t109 = qdd_alpha_R + qdd_alpha_L + qdd_alpha_F + qdd_alpha_B;
+        let t110 = (t24) * k[46];
+        let t111 = (t25) * k[47];
+        let t112 = t11 * (t30);
+        let t113 = t21 * (t96);
+        let t114 = (t24) * k[43];
+        let t115 = (t25) * k[44];
+        let t116 = t11 * (t48);
+        let t117 = t21 * (t90);
+        let t118 = c_psi * qdd_x;
+        let t119 = k[3] * t118 + s_psi * k[3] * qdd_y;
+        let t120 = t58 * k[38];
+        let t121 = t22 * k[15];
+        let t122 = k[36] * t81 + s_alpha_L * t63 + c_alpha_B * t102 + c_alpha_F * t101
+            + c_alpha_C * qd_gamma_C * k[38];
+        let t123 = t46 + k[58];
+        let t124 = k[38] * t67;
+        let t125 = qdd_gamma_R * k[38];
+        let t126 = k[59] + k[0] * qdd_z;
+        let t127 = t10 * qd_alpha_C;
+        let t128 = t46 + k[54];
+        let t129 = qd_theta * t10;
+        let t130 = qd_theta * k[36];
+        let t131 = qd_alpha_C * k[36];
+        let t132 = c_phi * t130;
+        let t133 = qdd_theta * k[36];
+        let t134 = k[28] + t22 * k[18];
+        let t135 = t22 * k[43];
+        let t136 = k[46] + t135 + t21 * (t134);
+        let t137 = k[28] + t21 * k[23];
+        let t138 = t21 * k[28];
+        let t139 = k[43] + t21 * k[18];
+        let t140 = s_theta * qdd_psi * k[50];
+        let t141 = qd_phi + qd_alpha_F;
+        let t142 = qd_psi * s_theta * k[38];
+        let t143 = qdd_psi * c_theta;
+        let t144 = k[36] * t143;
+        let t145 = k[36] * (t141);
+        let t146 = t133 + qd_psi * c_theta * t145;
+        let t147 = qd_psi * s_theta * k[36];
+        let t148 = k[38] * t143;
+        let t149 = qd_phi + qd_alpha_B;
+        let t150 = k[38] * (t149);
+        let t151 = qdd_theta * k[38];
+        let t152 = t151 + qd_psi * c_theta * t150;
+        let t153 = k[29] + t22 * k[19];
+        let t154 = t22 * k[44];
+        let t155 = k[47] + t154 + t21 * (t153);
+        let t156 = k[29] + t21 * k[24];
+        let t157 = t21 * k[29];
+        let t158 = k[44] + t21 * k[19];
+        let t159 = qd_phi + qd_alpha_L;
+        let t160 = k[36] * (t159);
+        let t161 = t148 + qd_theta * (t147 + t160);
+        let t162 = qd_phi + qd_alpha_R;
+        let t163 = k[38] * (t162);
+        let t164 = t144 + qd_theta * (t142 + t163);
         [
-            qdd_x * k[7] + k[6] * qd_x
-                + (k[1] * t13 + t2 * s_phi
-                    + c_phi * (qdd_phi * k[3] + s_theta * k[0] * qdd_psi)
-                    + qd_psi
-                        * (k[2] * t12 + t0 * s_phi + s_theta * (qd_theta * k[5] + t10)))
-                    * s_psi + (t9) * c_psi,
-            k[7] * qdd_y + k[10] * qd_y
+            qdd_x * k[7] + qd_x * k[6]
+                + s_psi
+                    * (k[3] * t8 + qd_phi * k[0] * t7
+                        + qdd_psi * (c_theta * k[1] + s_theta * c_phi * k[0])
+                        + qd_psi
+                            * (k[2] * t6 + qd_psi * s_phi * k[0]
+                                + s_theta * (qd_theta * k[5] + t5))) + c_psi * (t4),
+            k[7] * qdd_y + qd_y * k[10]
                 + c_psi
-                    * (t13 * k[9] + s_phi * t1 * k[3] + c_phi * (t4 + t7 * s_theta)
+                    * (k[0] * t8 + qd_phi * k[3] * t7
+                        + qdd_psi * (c_theta * k[9] + s_theta * c_phi * k[3])
                         + qd_psi
-                            * (k[4] * t12 + s_phi * qd_psi * k[3]
-                                + s_theta * (t6 + qd_theta * k[8]))) + (t9) * s_psi,
-            k[11] + k[7] * qdd_z + k[12] * qd_z
+                            * (k[4] * t6 + qd_psi * s_phi * k[3]
+                                + s_theta * (t2 + qd_theta * k[8]))) + s_psi * (t4),
+            k[11] + k[7] * qdd_z + qd_z * k[12]
+                + s_theta * (k[0] * t3 + qd_theta * (t5 + qd_theta * k[9]))
+                + c_theta * (t1 + c_phi * (t0)),
+            s_phi * (t119)
+                + qdd_psi
+                    * (k[51] + t93 + t114 + t115 + c_phi * t9 * (t51) + t116 + t117
+                        + t22 * (k[52] + t46 + t110 + t111 + t112 + t113))
                 + s_theta
-                    * (k[0] * qdd_theta * c_phi + qd_theta * (t10 + qd_theta * k[9]))
-                + c_theta * (t5 + (t3) * c_phi),
-            qdd_psi * (k[52] + t33 + t119)
-                + qd_psi
-                    * (k[51] + t117 + s_alpha_R * k[26] * t105 + s_alpha_L * t27 * k[26]
-                        + s_alpha_B * t26 * k[25] + s_alpha_F * t25 * k[25] + t118
-                        + qd_phi * (t38))
-                + s_theta
-                    * (k[50] * qdd_alpha_R + k[50] * qdd_alpha_L + k[50] * qdd_alpha_B
-                        + k[50] * qdd_alpha_F + qdd_phi * k[49] + c_alpha_C * t96
-                        + c_phi * (k[3] * t104 + s_psi * k[0] * qdd_x)
-                        + s_alpha_C
-                            * (t116 + c_alpha_C * k[14] * t115 + s_alpha_C * t114)
+                    * ((t109) * k[50] + s_alpha_C * t108
+                        + qd_alpha_C * (t107 + qd_phi * t50) + qdd_phi * (t105)
+                        + c_phi * (k[3] * t92 + s_psi * qdd_x * k[0])
+                        + s_phi * qdd_theta * (t53)
                         + qd_theta
-                            * (qd_theta * (t113)
-                                + c_phi
-                                    * (t65 + t64 + t63 + k[28] * t112 + c_alpha_C * t60))
-                        + s_theta
-                            * (qdd_psi * (k[46] + t85 + t111)
-                                + qd_psi
-                                    * (t106 * k[45] + s_alpha_R * k[18] * t105 + t107 + t108
-                                        + t109
-                                        + s_alpha_C * c_alpha_C
-                                            * (qd_alpha_C * k[37] + c_phi * qd_theta * k[37]) + t110)))
+                            * (c_phi * (t82) + s_phi * (t104)
+                                + qd_theta * (t97 + t98 + t99)))
                 + c_theta
-                    * (k[9] * t104 + s_psi * k[1] * qdd_x + qdd_theta * (t103)
-                        + qd_theta
-                            * (k[29] * t102 + qd_alpha_R * (t56 + k[42])
-                                + qd_alpha_L * (k[42] + t101) + qd_alpha_B * (k[41] + t100)
-                                + qd_alpha_F * (k[41] + t99) + qd_phi * (t57 + k[40])
-                                + s_theta * qd_psi
-                                    * (k[39] + t57 + s_alpha_C * s_alpha_C * k[37]))
+                    * (k[9] * t92 + s_psi * qdd_x * k[1] + qdd_theta * (t91)
+                        + s_phi * (t87 + t88)
                         + c_phi
-                            * (qdd_phi * k[30] + c_alpha_R * k[29] * t70
-                                + c_alpha_L * k[28] * t68 + c_alpha_B * k[29] * qdd_gamma_B
-                                + c_alpha_F * t98 + c_alpha_C * t97 + s_alpha_R * t77
-                                + s_alpha_L * t76 + s_alpha_B * t75 + s_alpha_F * t73
-                                + s_alpha_C * (t96 + c_alpha_C * t94)
-                                + s_theta
-                                    * (qdd_psi * k[38] + qd_psi * t93
-                                        + s_alpha_C
-                                            * (k[14] * qdd_psi * c_alpha_C
-                                                + s_alpha_C * qd_psi * qd_alpha_C * k[37]))
-                                + qd_phi * (t92)))
+                            * (k[36] * t77 + s_alpha_R * t76 + c_alpha_L * k[38] * t75
+                                + s_alpha_L * t74 + c_alpha_B * qdd_gamma_B * k[36]
+                                + s_alpha_B * t73 + c_alpha_F * t71 + s_alpha_F * t70
+                                + c_alpha_C * t68 + s_alpha_C * k[36] * t67
+                                + qdd_phi * (t53) + qd_phi * (t66))
+                        + qd_theta
+                            * (t58 * k[36] + qd_alpha_R * (k[35] + t57)
+                                + qd_alpha_L * (k[35] + t56) + qd_alpha_B * (k[34] + t55)
+                                + qd_alpha_F * (k[34] + t54) + s_phi * qd_theta * (t53)
+                                + t59 + t60 + qd_phi * (k[31] + t43 + t42 + t40 + t41)))
+                + qd_psi
+                    * (k[13] + t33 + t32 * k[29] + t17 * qd_alpha_L * k[29]
+                        + t15 * qd_alpha_B * k[28] + t13 * qd_alpha_F * k[28] + t52
+                        + t21 * (t49)
+                        + t11
+                            * (qd_alpha_R * (k[29] + t20 * k[24])
+                                + qd_alpha_L * (k[29] + t18 * k[24])
+                                + qd_alpha_B * (k[28] + t16 * k[23])
+                                + qd_alpha_F * (k[28] + t14 * k[23]))
+                        + qd_phi * (t48 + t21 * (t38) + t11 * (t47))
+                        + t9
+                            * (c_phi * qd_alpha_C * (k[15] + t39)
+                                + qd_phi * s_phi * (t45)
+                                + qd_theta * (k[22] + t39 + t40 + t41 + t42 + t43))
+                        + t22
+                            * (t34 + t10 * qd_alpha_C * k[21]
+                                + c_phi * qd_theta * (k[20] + t10 * k[21]) + t35 + t36
+                                + t37)),
+            s_theta * (k[1] * t118 + s_psi * k[1] * qdd_y)
+                + qdd_theta * (k[61] + t113 + t112 + t110 + t111)
+                + c_theta * (k[60] + k[1] * qdd_z + qdd_psi * (t91))
+                + c_phi * (t88 + t87 + c_theta * (t119) + s_theta * (t126))
                 + s_phi
-                    * (t88 + qdd_psi * (c_phi * (t38) + s_phi * (t58))
+                    * (k[38] * t77 + s_alpha_R * t125 + c_alpha_L * t85
+                        + s_alpha_L * qdd_gamma_L * k[36] + c_alpha_B * t84
+                        + s_alpha_B * k[36] * t72 + c_alpha_F * t83
+                        + s_alpha_F * k[38] * t69 + c_alpha_C * t108 + s_alpha_C * t124
+                        + qdd_phi * (t79) + s_theta * qdd_psi * (t53)
+                        + qd_phi * (t103 + qd_alpha_C * (t123)))
+                + qd_theta * (k[57] + t37 + t36 + t34 + t35)
+                + qd_psi
+                    * (s_theta * (s_phi * (t66) + c_phi * (t122 + qd_phi * (t45)))
                         + qd_psi
-                            * (s_phi * (t55)
-                                + c_phi
-                                    * (qd_alpha_R * (k[26] + t84)
-                                        + qd_alpha_L * (k[26] + t20 * k[20])
-                                        + qd_alpha_B * (k[25] + t19 * k[19])
-                                        + qd_alpha_F * (k[25] + t18 * k[19]) + qd_phi * (t86)))
+                            * (c_phi * (k[32] + t22 * k[30] + t10 * (k[33] + t121))
+                                + t9 * (k[56] + t117 + t116 + t115 + t23 + t114))
                         + c_theta
-                            * (t79 + t80 + qdd_theta * (t59)
+                            * (t60 + t59 + t120 + qd_alpha_R * (t57 + k[55])
+                                + qd_alpha_L * (t56 + k[55]) + qd_alpha_B * (t55 + k[54])
+                                + qd_alpha_F * (t54 + k[54])
+                                + qd_phi * (k[53] + t43 + t42 + t41 + t40 + t46))),
+            (t109) * k[65] + c_alpha_C * t124 + s_alpha_C * t68 + qdd_phi * (t89 + k[64])
+                + c_phi * (k[0] * t92 + s_psi * qdd_x * k[3])
+                + qd_phi * (k[63] + k[26] * t127)
+                + qdd_psi * (c_phi * c_theta * (t53) + s_theta * (t105))
+                + s_phi
+                    * (qdd_theta * (t79) + c_theta * (t126)
+                        + s_theta * (k[0] * t118 + s_psi * k[0] * qdd_y))
+                + qd_theta
+                    * (c_phi * (t122) + s_phi * (t65 + qd_alpha_C * (t128))
+                        + qd_theta * (t91))
+                + qd_psi
+                    * (s_theta * (t52 + k[15] * t127)
+                        + c_theta
+                            * (s_phi * (t122) + c_phi * (t104)
                                 + qd_theta
-                                    * (qd_theta * (t54) + c_phi * (t55) + s_phi * (t21)))
-                        + s_theta
-                            * (qdd_theta * (t54) + s_theta * qdd_psi * (t53)
-                                + qd_theta * (t48 + qd_theta * (t39))
-                                + qd_psi
-                                    * (c_theta
-                                        * (qd_phi * (k[21] + t31 * k[22])
-                                            + qd_theta * (c_phi * (t30) + s_phi * (t17)))
-                                        + s_theta * (t29)))),
-            s_theta * (k[1] * t87 + s_psi * k[1] * qdd_y) + qdd_theta * (t111 + k[61])
-                + c_theta * (k[60] + k[1] * qdd_z + qdd_psi * (t103))
-                + qd_theta * (k[59] + t110 + t109 + t108 + t107 + k[18] * t28)
-                + c_phi * (t80 + t79 + c_theta * (t88) + s_theta * (t129))
-                + qd_psi
-                    * (c_phi
-                        * (qd_psi * (t54)
-                            + s_theta
-                                * (qd_phi * k[21] + c_alpha_B * t43 + t126 + t127 + t128
-                                    + s_theta * qd_psi * k[38]
-                                    + c_alpha_C
-                                        * (t124 + s_alpha_C * (t123 + s_theta * qd_psi * k[14]))))
-                        + c_theta
-                            * (k[28] * t102 + qd_alpha_R * (t56 + k[57])
-                                + qd_alpha_L * (t101 + k[57]) + qd_alpha_B * (t100 + k[56])
-                                + qd_alpha_F * (t99 + k[56]) + qd_phi * (k[55] + t57 + t85)
-                                + s_theta * qd_psi * (k[54] + t16 + t119)))
+                                    * (k[62] + t95 + t23 + t94 + t11 * (t29) + t21 * (t47)))
+                        + qd_psi * (t99 + t98 + t97 + s_phi * t9 * (t79) + t22 * (t91))),
+            t86 + qd_theta * k[33] * t21 * t129 + c_phi * qdd_theta * k[41]
                 + s_phi
-                    * (qdd_phi * k[33] + c_alpha_R * t71 + c_alpha_L * t69
-                        + c_alpha_B * t67 + c_alpha_F * t66 + c_alpha_C * t116
-                        + s_alpha_R * t122 + s_alpha_L * k[29] * qdd_gamma_L
-                        + s_alpha_B * k[29] * t74 + s_alpha_F * k[28] * t72
-                        + s_alpha_C * (t121 + c_alpha_C * t114)
-                        + qd_phi * (t47 + qd_alpha_C * (k[53] + t120))
-                        + s_theta * (qdd_psi * (t54) + qd_psi * (t92))
-                        + qdd_theta * (t53) + qd_theta * (t29)
-                        + c_theta
-                            * (qdd_psi * (t59)
-                                + qd_psi
-                                    * (c_phi * (t55 + s_theta * qd_psi * (t38))
-                                        + s_phi * (t21 + s_theta * qd_psi * (t58))))),
-            t134 + t135 + t136 + t137 + qdd_phi * k[64] + qd_phi * k[63]
-                + c_alpha_C * t121 + s_theta * qdd_psi * k[49]
-                + c_phi * (t13 * k[30] + c_psi * t133 + s_psi * k[3] * qdd_x)
-                + s_alpha_C
-                    * (t97
-                        + c_alpha_C * (k[22] * t115 + c_theta * k[31] * c_phi * qdd_psi)
-                        + s_alpha_C * (t94 + s_theta * qdd_psi * k[24]))
-                + s_phi
-                    * (qdd_theta * (t130) + c_theta * (t129)
-                        + s_theta * (k[0] * t87 + s_psi * t133))
-                + qd_theta
-                    * (qd_theta * (t103) + c_phi * (t132)
-                        + s_phi * (t91 + qd_alpha_C * (t120 + k[56]) + qd_theta * (t59)))
+                    * (k[36] * qd_gamma_C * qd_theta * s_alpha_C
+                        + qdd_psi * c_theta * k[41])
+                + qd_phi * (t107 + qd_phi * t78 + s_phi * qd_theta * (t100))
                 + qd_psi
-                    * (s_theta * (t117 + t118)
-                        + qd_psi * (t113 + s_theta * s_theta * (t103))
-                        + c_theta * (qd_theta * (k[62] + t16 + t32) + c_phi * (t48))
-                        + s_phi
-                            * (c_theta
-                                * (t132 + qd_theta * (c_phi * (t23) + s_phi * (t86)))
-                                + qd_psi
-                                    * (t39 + s_theta * (c_theta * (t130) + s_theta * (t59))))),
-            t78 + c_alpha_C * k[29] * qd_phi * qd_gamma_C + c_phi * qdd_theta * k[34]
-                + s_phi * (k[27] * qd_theta * qd_phi + c_theta * qdd_psi * k[34])
-                + qd_psi
-                    * (k[56] * t140
+                    * (c_theta * (k[15] * t11 * t129 + c_phi * (t120 + qd_phi * (t128)))
                         + s_theta
-                            * (k[28] * c_alpha_C * qd_gamma_C + c_theta * t8 * k[31]
-                                + s_phi * qd_theta * k[53]))
-                + s_alpha_C
-                    * (k[24] * t1 * c_alpha_C
-                        + s_phi * qd_theta
-                            * (t60 + s_alpha_C * qd_phi * k[14]
-                                + s_phi * k[31] * qd_theta * c_alpha_C)
+                            * (k[38] * t106 + qd_phi * t44 + s_phi * qd_theta * (t123))
                         + qd_psi
-                            * (k[28] * t11 * qd_gamma_C
-                                + s_alpha_C
-                                    * (k[22] * t140
-                                        + s_theta
-                                            * (k[14] * qd_psi * t11 + s_phi * qd_theta * k[22]))
-                                + c_alpha_C
-                                    * (k[14] * qd_theta * c_phi * t139 + s_theta * t123
-                                        + qd_psi
-                                            * (k[31] + k[24] * t138
-                                                + s_theta * s_theta * (k[14] + k[31] * t138))))),
-            t97
+                            * (c_phi * t9 * (t23 + k[33])
+                                + t10 * (k[33] + t121 + t21 * (k[40] + t22 * k[33])))),
+            t68
                 + s_alpha_C
-                    * (qdd_phi * k[28] + s_phi * k[28] * qd_theta * qd_alpha_C
-                        + s_theta * qdd_psi * k[29]
-                        + c_theta * qd_psi
-                            * (qd_theta * k[29] + c_phi * qd_alpha_C * k[29]))
+                    * (qdd_phi * k[38] + s_phi * k[38] * qd_theta * qd_alpha_C
+                        + s_theta * qdd_psi * k[36]
+                        + qd_psi * c_theta * (t130 + c_phi * t131))
                 + c_alpha_C
-                    * (qd_alpha_C * (t142 + t145)
-                        + s_phi * (t144 + c_theta * k[29] * qd_psi * qd_phi)
-                        + c_phi * (t143 + qd_theta * (t141 + t142))),
-            t137 + t157 + t158
+                    * (k[38] * c_theta * qdd_psi * c_phi + s_phi * t133
+                        + qd_phi * (t132 + qd_alpha_C * k[38])
+                        + qd_psi * (k[36] * c_theta * t7 + s_theta * (t131 + t132))),
+            k[65] * (qdd_phi + qdd_alpha_F) + t140
                 + qd_theta
-                    * (c_alpha_F * (t153 + s_alpha_F * t156)
-                        + s_phi * (t155 + s_alpha_F * (t61 + qd_theta * (t147))))
+                    * (qd_gamma_F
+                        * (k[38] * c_phi * c_alpha_F + s_phi * s_alpha_F * k[36])
+                        + qd_theta * (t13 * (t139) + t11 * (t54 + k[43])))
                 + qd_psi
-                    * (t154
-                        + s_alpha_F
-                            * (c_alpha_F * t151 + c_theta * (t153 + s_alpha_F * t148))
-                        + s_phi
-                            * (t152 + c_theta * (k[28] * c_alpha_F * qd_gamma_F + t149)
-                                + s_alpha_F
-                                    * (c_theta * qd_theta
-                                        * (k[15] * c_phi * c_alpha_F + s_phi * t81)
-                                        + qd_psi
-                                            * (k[25] * t146 + s_phi * t35
-                                                + s_theta * s_theta * (t147))))),
-            t98
+                    * (c_theta
+                        * (qd_gamma_F
+                            * (k[38] * c_phi * s_alpha_F + s_phi * c_alpha_F * k[38])
+                            + qd_theta
+                                * (k[48] + t138 + t11 * t13 * k[16] + t14 * (t137)))
+                        + qd_psi * (t13 * (t136) + t11 * (k[46] + t135 + t14 * (t134)))),
+            t71
                 + c_phi
-                    * (s_alpha_F * (t162)
-                        + c_alpha_F * (t143 + qd_theta * (t142 + t161)))
+                    * (s_alpha_F * (t146)
+                        + c_alpha_F * (t148 + qd_theta * (t145 + t147)))
                 + s_phi
-                    * (c_alpha_F * (t162)
-                        + s_alpha_F
-                            * (t160 + qd_theta * (t145 + qd_alpha_F * k[28] + t159))),
-            t158 + t136 + t157
+                    * (c_alpha_F * (t146)
+                        + s_alpha_F * (t144 + qd_theta * (k[38] * (t141) + t142))),
+            t140 + k[65] * (qdd_phi + qdd_alpha_B)
                 + qd_theta
-                    * (c_alpha_B * (t165 + s_alpha_B * t156)
-                        + s_phi * (t155 + s_alpha_B * (t62 + qd_theta * (t164))))
+                    * (qd_gamma_B
+                        * (k[36] * c_phi * c_alpha_B + s_phi * s_alpha_B * k[38])
+                        + qd_theta * (t15 * (t139) + t11 * (t55 + k[43])))
                 + qd_psi
-                    * (t154
-                        + s_alpha_B
-                            * (c_alpha_B * t151 + c_theta * (t165 + s_alpha_B * t148))
-                        + s_phi
-                            * (t152 + c_theta * (t131 + t149)
-                                + s_alpha_B
-                                    * (c_theta * qd_theta
-                                        * (k[15] * c_phi * c_alpha_B + s_phi * t82)
-                                        + qd_psi
-                                            * (k[25] * t163 + s_phi * t36
-                                                + s_theta * s_theta * (t164))))),
-            t67
+                    * (c_theta
+                        * (qd_gamma_B
+                            * (k[36] * c_phi * s_alpha_B + s_phi * c_alpha_B * k[36])
+                            + qd_theta
+                                * (k[48] + t138 + t11 * t15 * k[16] + t16 * (t137)))
+                        + qd_psi * (t15 * (t136) + t11 * (k[46] + t135 + t16 * (t134)))),
+            t84
                 + c_phi
-                    * (s_alpha_B * (t168)
-                        + c_alpha_B * (t160 + qd_theta * (t159 + t166)))
+                    * (s_alpha_B * (t152)
+                        + c_alpha_B * (t144 + qd_theta * (t142 + t150)))
                 + s_phi
-                    * (c_alpha_B * (t168)
-                        + s_alpha_B
-                            * (t143 + qd_theta * (t142 + t141 + qd_alpha_B * k[29]))),
-            t158 + t135 + t157
+                    * (c_alpha_B * (t152)
+                        + s_alpha_B * (t148 + qd_theta * (t147 + k[36] * (t149)))),
+            t140 + k[65] * (qdd_phi + qdd_alpha_L)
                 + qd_theta
-                    * (s_alpha_L * (k[44] * qd_theta * c_alpha_L + c_phi * t89)
-                        + s_phi
-                            * (k[28] * t173 + qd_theta * (t175 + s_alpha_L * (t170))))
+                    * (qd_gamma_L
+                        * (k[38] * c_phi * s_alpha_L + s_phi * c_alpha_L * k[38])
+                        + qd_theta * (t17 * (t158) + t11 * (t56 + k[44])))
                 + qd_psi
-                    * (c_theta * (t174 + c_phi * k[29] * t173)
-                        + s_alpha_L
-                            * (k[26] * qd_theta * c_theta * s_alpha_L + c_alpha_L * t171)
-                        + s_phi
-                            * (t172
-                                + s_alpha_L
-                                    * (c_theta
-                                        * (t89
-                                            + qd_theta * (k[16] * c_phi * c_alpha_L + s_phi * t83))
-                                        + qd_psi
-                                            * (k[26] * t169 + s_phi * t37
-                                                + s_theta * s_theta * (t170))))),
-            t76
+                    * (c_theta
+                        * (qd_gamma_L
+                            * (k[36] * c_phi * c_alpha_L + s_phi * s_alpha_L * k[38])
+                            + qd_theta
+                                * (k[66] + t157 + t11 * t17 * k[17] + t18 * (t156)))
+                        + qd_psi * (t17 * (t155) + t11 * (k[47] + t154 + t18 * (t153)))),
+            t74
                 + c_phi
-                    * (c_alpha_L
-                        * (t167 + c_theta * qd_psi * (t145 + qd_alpha_L * k[28]))
-                        + s_alpha_L * (t177))
+                    * (c_alpha_L * (t151 + qd_psi * c_theta * k[38] * (t159))
+                        + s_alpha_L * (t161))
                 + s_phi
-                    * (s_alpha_L * (t144 + c_theta * qd_psi * (t176))
-                        + c_alpha_L * (t177)),
-            t158 + t134 + t157
+                    * (s_alpha_L * (t133 + qd_psi * c_theta * t160)
+                        + c_alpha_L * (t161)),
+            t140 + k[65] * (qdd_phi + qdd_alpha_R)
                 + qd_theta
-                    * (s_alpha_R * (k[44] * qd_theta * c_alpha_R + c_phi * t125)
-                        + s_phi * (t90 + qd_theta * (t175 + s_alpha_R * (t179))))
+                    * (qd_gamma_R
+                        * (k[36] * c_phi * s_alpha_R + s_phi * c_alpha_R * k[36])
+                        + qd_theta * (t19 * (t158) + t11 * (t57 + k[44])))
                 + qd_psi
-                    * (c_theta * (t174 + c_phi * t46)
-                        + s_alpha_R
-                            * (k[26] * qd_theta * c_theta * s_alpha_R + c_alpha_R * t171)
-                        + s_phi
-                            * (t172
-                                + s_alpha_R
-                                    * (c_theta
-                                        * (t125
-                                            + qd_theta
-                                                * (k[16] * c_phi * c_alpha_R + s_phi * s_alpha_R * k[20]))
-                                        + qd_psi
-                                            * (k[26] * t178 + s_phi * c_alpha_R * k[26]
-                                                + s_theta * s_theta * (t179))))),
-            t122
+                    * (c_theta
+                        * (qd_gamma_R
+                            * (k[38] * c_phi * c_alpha_R + s_phi * s_alpha_R * k[36])
+                            + qd_theta
+                                * (k[66] + t157 + t11 * t19 * k[17] + t20 * (t156)))
+                        + qd_psi * (t19 * (t155) + t11 * (k[47] + t154 + t20 * (t153)))),
+            t125
                 + c_phi
-                    * (c_alpha_R
-                        * (t144 + c_theta * qd_psi * (t141 + qd_alpha_R * k[29]))
-                        + s_alpha_R * (t181))
+                    * (c_alpha_R * (t133 + qd_psi * c_theta * k[36] * (t162))
+                        + s_alpha_R * (t164))
                 + s_phi
-                    * (s_alpha_R * (t167 + c_theta * qd_psi * (t180))
-                        + c_alpha_R * (t181)),
+                    * (s_alpha_R * (t151 + qd_psi * c_theta * t163) + c_alpha_R * (t164)),
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -1038,28 +942,30 @@ where
         let (s_alpha_B, c_alpha_B) = sin_cos(q[10]);
         let (s_alpha_L, c_alpha_L) = sin_cos(q[12]);
         let (s_alpha_R, c_alpha_R) = sin_cos(q[14]);
-        let t0 = c_phi * c_theta;
-        let t1 = s_alpha_R * s_alpha_R;
-        let t2 = s_alpha_R * c_alpha_R;
-        let t3 = s_alpha_C * c_alpha_C;
-        let t4 = s_alpha_C * s_alpha_C * k[24];
-        let t5 = k[23] + t1 * k[26] + s_alpha_L * s_alpha_L * k[26]
-            + s_alpha_B * s_alpha_B * k[25] + s_alpha_F * s_alpha_F * k[25] + t4;
-        let t6 = s_alpha_C * s_alpha_C;
-        let t7 = k[18] * t2 + s_alpha_L * k[18] * c_alpha_L
-            + s_alpha_B * k[17] * c_alpha_B + s_alpha_F * k[17] * c_alpha_F;
-        let t8 = k[30] + t3 * k[31];
-        let t9 = t1 * k[18] + s_alpha_L * s_alpha_L * k[18]
-            + s_alpha_B * s_alpha_B * k[17] + s_alpha_F * s_alpha_F * k[17]
-            + s_alpha_C * s_alpha_C * k[31];
-        let t10 = t1 * k[48] + s_alpha_L * s_alpha_L * k[48]
-            + s_alpha_B * s_alpha_B * k[47] + s_alpha_F * s_alpha_F * k[47];
-        let t11 = s_phi * c_theta;
-        let t12 = k[1] * c_theta + s_theta * k[0] * c_phi;
-        let t13 = k[3] * t0 + k[1] * s_theta;
-        let t14 = c_phi * k[3];
-        let t15 = s_phi * s_theta;
-        let t16 = s_theta * k[50];
+        let t0 = c_theta * k[1] + s_theta * c_phi * k[0];
+        let t1 = c_phi * k[3];
+        let t2 = s_alpha_C * c_alpha_C;
+        let t3 = s_phi * c_phi;
+        let t4 = s_alpha_C * s_alpha_C;
+        let t5 = s_phi * s_phi;
+        let t6 = s_alpha_F * s_alpha_F + s_alpha_B * s_alpha_B;
+        let t7 = s_alpha_L * s_alpha_L + s_alpha_R * s_alpha_R;
+        let t8 = s_alpha_F * c_alpha_F + s_alpha_B * c_alpha_B;
+        let t9 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
+        let t10 = (t8) * k[18] + (t9) * k[19];
+        let t11 = k[32] + t2 * k[33];
+        let t12 = t4 * k[33];
+        let t13 = (t7) * k[19] + (t6) * k[18] + k[42] + t12;
+        let t14 = t4 * k[40];
+        let t15 = (t6) * k[46];
+        let t16 = (t7) * k[47];
+        let t17 = t3 * (t10);
+        let t18 = t5 * (k[45] + t14 + (t6) * k[28] + (t7) * k[29]);
+        let t19 = c_phi * c_theta;
+        let t20 = s_theta * s_phi;
+        let t21 = s_phi * c_theta;
+        let t22 = k[3] * t19 + s_theta * k[1];
+        let t23 = s_theta * k[50];
         m[0][0] = k[7];
         let v = 0.0;
         m[0][1] = v;
@@ -1067,13 +973,13 @@ where
         let v = 0.0;
         m[0][2] = v;
         m[2][0] = v;
-        let v = k[3] * s_phi * c_psi + s_psi * (t12);
+        let v = k[3] * s_phi * c_psi + s_psi * (t0);
         m[0][3] = v;
         m[3][0] = v;
-        let v = c_psi * (t13);
+        let v = c_psi * (t22);
         m[0][4] = v;
         m[4][0] = v;
-        let v = k[0] * c_psi * t15 + s_psi * t14;
+        let v = k[0] * c_psi * t20 + s_psi * t1;
         m[0][5] = v;
         m[5][0] = v;
         let v = 0.0;
@@ -1110,13 +1016,13 @@ where
         let v = 0.0;
         m[1][2] = v;
         m[2][1] = v;
-        let v = k[3] * s_phi * s_psi + c_psi * (c_theta * k[9] + s_theta * t14);
+        let v = k[3] * s_psi * s_phi + c_psi * (c_theta * k[9] + s_theta * t1);
         m[1][3] = v;
         m[3][1] = v;
-        let v = s_psi * (t13);
+        let v = s_psi * (t22);
         m[1][4] = v;
         m[4][1] = v;
-        let v = k[0] * c_phi * c_psi + s_psi * k[0] * t15;
+        let v = k[0] * c_phi * c_psi + s_psi * k[0] * t20;
         m[1][5] = v;
         m[5][1] = v;
         let v = 0.0;
@@ -1153,10 +1059,10 @@ where
         let v = 0.0;
         m[2][3] = v;
         m[3][2] = v;
-        let v = t12;
+        let v = t0;
         m[2][4] = v;
         m[4][2] = v;
-        let v = k[0] * t11;
+        let v = k[0] * t21;
         m[2][5] = v;
         m[5][2] = v;
         let v = 0.0;
@@ -1189,96 +1095,86 @@ where
         let v = 0.0;
         m[2][15] = v;
         m[15][2] = v;
-        m[3][3] = k[52] + t4 + t1 * k[44] + s_alpha_L * s_alpha_L * k[44]
-            + s_alpha_B * s_alpha_B * k[43] + s_alpha_F * s_alpha_F * k[43]
-            + s_theta
-                * (c_theta * c_phi * (k[38] + k[14] * t3)
-                    + s_theta * (k[46] + s_alpha_C * s_alpha_C * k[22] + t10))
-            + s_phi
-                * (c_phi
-                    * (t2 * k[26] + s_alpha_L * c_alpha_L * k[26]
-                        + s_alpha_B * c_alpha_B * k[25] + s_alpha_F * c_alpha_F * k[25]
-                        + s_theta * s_theta * (t7))
-                    + s_phi * (k[32] + t9 + s_theta * s_theta * (t5)));
-        let v = s_theta * s_phi * (t8)
-            + c_theta
-                * (t2 * k[44] + s_alpha_L * c_alpha_L * k[44]
-                    + s_alpha_B * c_alpha_B * k[43] + s_alpha_F * c_alpha_F * k[43]
-                    + s_phi * (s_phi * (t7) + c_phi * (k[32] + t9)));
+        m[3][3] = k[51] + t14 + (t6) * k[43] + (t7) * k[44]
+            + c_phi * s_theta * c_theta * (k[30] + t2 * k[15])
+            + t3 * ((t8) * k[28] + (t9) * k[29]) + t5 * (t13)
+            + s_theta * s_theta * (k[52] + t4 * k[26] + t15 + t16 + t17 + t18);
+        let v = s_theta * s_phi * (t11)
+            + c_theta * ((t8) * k[43] + (t9) * k[44] + t5 * (t10) + t3 * (t13));
         m[3][4] = v;
         m[4][3] = v;
-        let v = c_theta * c_phi * (t8) + s_theta * (k[49] + k[24] * t6);
+        let v = c_phi * c_theta * (t11) + s_theta * (t14 + k[49]);
         m[3][5] = v;
         m[5][3] = v;
-        let v = k[34] * t11;
+        let v = k[41] * t21;
         m[3][6] = v;
         m[6][3] = v;
-        let v = k[28] * t0 * c_alpha_C + s_theta * s_alpha_C * k[29];
+        let v = k[38] * c_alpha_C * t19 + s_theta * s_alpha_C * k[36];
         m[3][7] = v;
         m[7][3] = v;
-        let v = t16;
+        let v = t23;
         m[3][8] = v;
         m[8][3] = v;
-        let v = c_theta * (k[28] * c_phi * c_alpha_F + s_phi * s_alpha_F * k[29]);
+        let v = c_theta * (k[38] * c_phi * c_alpha_F + s_phi * s_alpha_F * k[36]);
         m[3][9] = v;
         m[9][3] = v;
-        let v = t16;
+        let v = t23;
         m[3][10] = v;
         m[10][3] = v;
-        let v = c_theta * (k[29] * c_phi * c_alpha_B + s_phi * s_alpha_B * k[28]);
+        let v = c_theta * (k[36] * c_phi * c_alpha_B + s_phi * s_alpha_B * k[38]);
         m[3][11] = v;
         m[11][3] = v;
-        let v = t16;
+        let v = t23;
         m[3][12] = v;
         m[12][3] = v;
-        let v = c_theta * (k[28] * c_phi * s_alpha_L + s_phi * c_alpha_L * k[28]);
+        let v = c_theta * (k[38] * c_phi * s_alpha_L + s_phi * c_alpha_L * k[38]);
         m[3][13] = v;
         m[13][3] = v;
-        let v = t16;
+        let v = t23;
         m[3][14] = v;
         m[14][3] = v;
-        let v = c_theta * (k[29] * c_phi * s_alpha_R + s_phi * c_alpha_R * k[29]);
+        let v = c_theta * (k[36] * c_phi * s_alpha_R + s_phi * c_alpha_R * k[36]);
         m[3][15] = v;
         m[15][3] = v;
-        m[4][4] = k[61] + t10 + s_phi * (c_phi * (t7) + s_phi * (t5));
-        let v = s_phi * (k[33] + t3 * k[24]);
+        m[4][4] = k[61] + t18 + t17 + t15 + t16;
+        let v = s_phi * (k[39] + t2 * k[40]);
         m[4][5] = v;
         m[5][4] = v;
-        let v = c_phi * k[34];
+        let v = c_phi * k[41];
         m[4][6] = v;
         m[6][4] = v;
-        let v = k[29] * s_phi * c_alpha_C;
+        let v = k[36] * s_phi * c_alpha_C;
         m[4][7] = v;
         m[7][4] = v;
         let v = 0.0;
         m[4][8] = v;
         m[8][4] = v;
-        let v = k[29] * c_phi * s_alpha_F + s_phi * c_alpha_F * k[29];
+        let v = k[36] * c_phi * s_alpha_F + s_phi * c_alpha_F * k[36];
         m[4][9] = v;
         m[9][4] = v;
         let v = 0.0;
         m[4][10] = v;
         m[10][4] = v;
-        let v = k[28] * c_phi * s_alpha_B + s_phi * c_alpha_B * k[28];
+        let v = k[38] * c_phi * s_alpha_B + s_phi * c_alpha_B * k[38];
         m[4][11] = v;
         m[11][4] = v;
         let v = 0.0;
         m[4][12] = v;
         m[12][4] = v;
-        let v = k[28] * c_phi * c_alpha_L + s_phi * s_alpha_L * k[29];
+        let v = k[38] * c_phi * c_alpha_L + s_phi * s_alpha_L * k[36];
         m[4][13] = v;
         m[13][4] = v;
         let v = 0.0;
         m[4][14] = v;
         m[14][4] = v;
-        let v = k[29] * c_phi * c_alpha_R + s_phi * s_alpha_R * k[28];
+        let v = k[36] * c_phi * c_alpha_R + s_phi * s_alpha_R * k[38];
         m[4][15] = v;
         m[15][4] = v;
-        m[5][5] = k[64] + t6 * k[31];
+        m[5][5] = t12 + k[64];
         let v = 0.0;
         m[5][6] = v;
         m[6][5] = v;
-        let v = s_alpha_C * k[28];
+        let v = s_alpha_C * k[38];
         m[5][7] = v;
         m[7][5] = v;
         let v = k[65];
@@ -1305,7 +1201,7 @@ where
         let v = 0.0;
         m[5][15] = v;
         m[15][5] = v;
-        m[6][6] = k[34];
+        m[6][6] = k[41];
         let v = 0.0;
         m[6][7] = v;
         m[7][6] = v;
@@ -1333,7 +1229,7 @@ where
         let v = 0.0;
         m[6][15] = v;
         m[15][6] = v;
-        m[7][7] = k[28];
+        m[7][7] = k[38];
         let v = 0.0;
         m[7][8] = v;
         m[8][7] = v;
@@ -1380,7 +1276,7 @@ where
         let v = 0.0;
         m[8][15] = v;
         m[15][8] = v;
-        m[9][9] = k[28];
+        m[9][9] = k[38];
         let v = 0.0;
         m[9][10] = v;
         m[10][9] = v;
@@ -1415,7 +1311,7 @@ where
         let v = 0.0;
         m[10][15] = v;
         m[15][10] = v;
-        m[11][11] = k[28];
+        m[11][11] = k[38];
         let v = 0.0;
         m[11][12] = v;
         m[12][11] = v;
@@ -1438,7 +1334,7 @@ where
         let v = 0.0;
         m[12][15] = v;
         m[15][12] = v;
-        m[13][13] = k[28];
+        m[13][13] = k[38];
         let v = 0.0;
         m[13][14] = v;
         m[14][13] = v;
@@ -1449,7 +1345,7 @@ where
         let v = 0.0;
         m[14][15] = v;
         m[15][14] = v;
-        m[15][15] = k[28];
+        m[15][15] = k[38];
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
@@ -1481,374 +1377,288 @@ where
         let qd_gamma_L = qd[13];
         let qd_alpha_R = qd[14];
         let qd_gamma_R = qd[15];
-        let t0 = qd_psi * k[0];
-        let t1 = qd_phi * qd_phi;
-        let t2 = s_phi * qd_phi * k[2];
-        let t3 = s_phi * qd_phi * k[4];
-        let t4 = c_phi * c_theta;
-        let t5 = qd_theta * t4;
-        let t6 = s_alpha_R * s_alpha_R;
-        let t7 = k[16] * t6;
-        let t8 = s_alpha_C * s_alpha_C * k[14];
-        let t9 = k[13] + t7 + s_alpha_L * s_alpha_L * k[16]
-            + s_alpha_B * k[15] * s_alpha_B + s_alpha_F * s_alpha_F * k[15] + t8;
+        let t0 = qd_phi * c_phi;
+        let t1 = qd_phi * s_phi * k[4];
+        let t2 = c_theta * c_phi * qd_theta;
+        let t3 = c_theta * k[1] + s_theta * c_phi * k[0];
+        let t4 = qd_phi * s_phi;
+        let t5 = s_theta * c_theta;
+        let t6 = s_alpha_C * c_alpha_C;
+        let t7 = s_phi * c_phi;
+        let t8 = s_alpha_C * s_alpha_C;
+        let t9 = s_alpha_F * c_alpha_F;
         let t10 = s_alpha_F * s_alpha_F;
-        let t11 = s_alpha_B * s_alpha_B;
-        let t12 = s_alpha_L * s_alpha_L;
-        let t13 = (t7 + k[18]) * qd_alpha_R + (k[18] + k[16] * t12) * qd_alpha_L
-            + (k[17] + k[15] * t11) * qd_alpha_B + (k[17] + k[15] * t10) * qd_alpha_F
-            + qd_phi * (t9);
-        let t14 = s_alpha_R * c_alpha_R;
-        let t15 = k[16] * t14 + s_alpha_L * k[16] * c_alpha_L
-            + s_alpha_B * k[15] * c_alpha_B + s_alpha_F * k[15] * c_alpha_F;
-        let t16 = c_alpha_C * qd_alpha_C;
-        let t17 = qd_alpha_F * c_alpha_F;
-        let t18 = qd_alpha_B * c_alpha_B;
-        let t19 = qd_alpha_L * c_alpha_L;
-        let t20 = qd_alpha_R * t14;
-        let t21 = s_phi
-            * (k[16] * t20 + s_alpha_L * k[16] * t19 + s_alpha_B * k[15] * t18
-                + s_alpha_F * k[15] * t17 + s_alpha_C * k[14] * t16 + qd_phi * (t15))
-            + c_phi * (t13);
-        let t22 = t14 * k[20] + s_alpha_L * c_alpha_L * k[20]
-            + s_alpha_B * c_alpha_B * k[19] + s_alpha_F * c_alpha_F * k[19];
-        let t23 = s_alpha_C * c_alpha_C;
-        let t24 = t6 * k[26] + s_alpha_L * s_alpha_L * k[26]
-            + s_alpha_B * s_alpha_B * k[25] + s_alpha_F * s_alpha_F * k[25];
-        let t25 = c_alpha_F * k[25];
-        let t26 = c_alpha_B * k[25];
-        let t27 = c_alpha_L * k[26];
-        let t28 = t14 * k[26] + s_alpha_L * t27 + s_alpha_B * t26 + s_alpha_F * t25;
-        let t29 = s_phi * (t28) + c_phi * (k[23] + t24 + s_alpha_C * s_alpha_C * k[24]);
-        let t30 = s_alpha_C * s_alpha_C;
-        let t31 = k[14] * t30;
-        let t32 = qd_gamma_F * k[28];
-        let t33 = qd_gamma_B * k[29];
-        let t34 = k[29] * qd_gamma_L;
-        let t35 = c_alpha_R * qd_gamma_R;
-        let t36 = k[28] * t35;
-        let t37 = t36 + c_alpha_L * t34 + s_alpha_B * t33 + s_alpha_F * t32;
-        let t38 = t37 + qd_alpha_C * (k[27] + t31);
-        let t39 = k[17] * c_alpha_F;
-        let t40 = k[17] * c_alpha_B;
-        let t41 = k[18] * c_alpha_L;
-        let t42 = k[18] * t14 + s_alpha_L * t41 + s_alpha_B * t40 + s_alpha_F * t39;
-        let t43 = k[30] + t23 * k[31];
-        let t44 = t20 * k[20] + s_alpha_L * t19 * k[20] + s_alpha_B * t18 * k[19]
-            + s_alpha_F * t17 * k[19] + s_alpha_C * t16 * k[22] + qd_phi * (t22);
-        let t45 = t6 * k[18];
-        let t46 = t45 + s_alpha_L * s_alpha_L * k[18] + s_alpha_B * s_alpha_B * k[17]
-            + s_alpha_F * s_alpha_F * k[17];
-        let t47 = k[32] + t46 + s_alpha_C * s_alpha_C * k[31];
-        let t48 = s_phi * (t42) + c_phi * (t47);
-        let t49 = k[29] * qd_gamma_C;
-        let t50 = qd_gamma_F * k[29];
-        let t51 = k[28] * qd_gamma_B;
-        let t52 = c_alpha_F * t50;
-        let t53 = s_alpha_R * k[28] * qd_gamma_R;
-        let t54 = s_alpha_L * t34;
-        let t55 = qd_alpha_L * qd_gamma_L;
-        let t56 = k[29] * t55;
-        let t57 = qd_alpha_F * qd_gamma_F;
-        let t58 = k[29] * t57;
-        let t59 = qd_alpha_B * qd_gamma_B;
-        let t60 = qd_phi
-            * (qd_phi * k[33] + c_alpha_B * t51 + t52 + t53 + t54
-                + c_alpha_C * (t49 + s_alpha_C * qd_phi * k[24]));
-        let t61 = s_alpha_F * k[19];
-        let t62 = s_alpha_B * k[19];
-        let t63 = s_alpha_L * k[20];
-        let t64 = t6 * k[20];
-        let t65 = s_alpha_C * s_alpha_C * k[22];
-        let t66 = k[35] + t64 + s_alpha_L * t63 + s_alpha_B * t62 + s_alpha_F * t61
-            + t65;
-        let t67 = k[28] * qd_gamma_L;
-        let t68 = k[29] * t35;
-        let t69 = t68 + c_alpha_L * t67 + s_alpha_B * t51 + s_alpha_F * t50;
-        let t70 = t69 + qd_alpha_C * (t31 + k[36]);
-        let t71 = k[17] * t10;
-        let t72 = k[17] * t11;
-        let t73 = k[18] * t12;
-        let t74 = s_alpha_C * qd_gamma_C;
-        let t75 = k[29] * t74;
-        let t76 = t14 * k[44] + s_alpha_L * c_alpha_L * k[44]
-            + s_alpha_B * c_alpha_B * k[43] + s_alpha_F * c_alpha_F * k[43];
-        let t77 = qd_alpha_R * c_alpha_R;
-        let t78 = qd_theta * c_phi;
-        let t79 = s_alpha_L * k[18] * t19;
-        let t80 = s_alpha_B * k[17] * t18;
-        let t81 = s_alpha_F * k[17] * t17;
-        let t82 = qd_phi * (t42);
-        let t83 = c_alpha_B * qd_gamma_B;
-        let t84 = t14 * k[48] + s_alpha_L * c_alpha_L * k[48]
-            + s_alpha_B * c_alpha_B * k[47] + s_alpha_F * c_alpha_F * k[47];
-        let t85 = k[38] * t78;
-        let t86 = s_alpha_C * c_alpha_C
-            * (k[14] * qd_alpha_C + c_phi * qd_theta * k[14]);
-        let t87 = k[22] * t30;
-        let t88 = qd_phi * k[22];
-        let t89 = k[28] * qd_gamma_C;
-        let t90 = k[29] * qd_gamma_R;
-        let t91 = c_alpha_F * t32;
-        let t92 = s_alpha_R * t90;
-        let t93 = s_alpha_L * t67;
-        let t94 = k[29] * t83;
-        let t95 = t93 + t92 + t91 + t94 + c_alpha_C * t89;
-        let t96 = s_phi * s_phi;
-        let t97 = s_phi * c_theta;
-        let t98 = qd_phi * t4;
-        let t99 = t49 + s_alpha_C * qd_phi * k[14];
-        let t100 = c_alpha_C * qd_gamma_C;
-        let t101 = qd_phi * k[29];
-        let t102 = qd_phi * k[28];
-        let t103 = qd_alpha_C * k[29];
-        let t104 = qd_theta * k[29];
+        let t11 = s_alpha_B * c_alpha_B;
+        let t12 = s_alpha_B * s_alpha_B;
+        let t13 = s_alpha_L * c_alpha_L;
+        let t14 = s_alpha_L * s_alpha_L;
+        let t15 = s_alpha_R * c_alpha_R;
+        let t16 = s_alpha_R * s_alpha_R;
+        let t17 = s_phi * s_phi;
+        let t18 = s_theta * s_theta;
+        let t19 = t8 * k[15];
+        let t20 = t10 + t12;
+        let t21 = t14 + t16;
+        let t22 = k[14] + t19 + (t20) * k[16] + (t21) * k[17];
+        let t23 = t9 + t11;
+        let t24 = t13 + t15;
+        let t25 = k[16] * (t23) + k[17] * (t24);
+        let t26 = (t23) * k[18] + (t24) * k[19];
+        let t27 = qd_alpha_R * (k[19] + t16 * k[17]) + qd_alpha_L * (k[19] + t14 * k[17])
+            + qd_alpha_B * (k[18] + t12 * k[16]) + qd_alpha_F * (k[18] + t10 * k[16]);
+        let t28 = t15 * qd_alpha_R;
+        let t29 = t6 * qd_alpha_C * k[15];
+        let t30 = k[19] * t28 + t13 * qd_alpha_L * k[19] + t11 * qd_alpha_B * k[18]
+            + t9 * qd_alpha_F * k[18];
+        let t31 = t17
+            * (k[17] * t28 + t13 * qd_alpha_L * k[17] + t11 * qd_alpha_B * k[16]
+                + t9 * qd_alpha_F * k[16] + t29);
+        let t32 = t7 * (t27);
+        let t33 = qd_phi * (t26 + t17 * (t25) + t7 * (t22));
+        let t34 = (t23) * k[23] + (t24) * k[24];
+        let t35 = t8 * k[21];
+        let t36 = (t20) * k[18];
+        let t37 = (t21) * k[19];
+        let t38 = t7 * (t34);
+        let t39 = t17 * (t22);
+        let t40 = t6 * k[26];
+        let t41 = k[25] + t40;
+        let t42 = t8 * k[26];
+        let t43 = k[27] + t42 + (t20) * k[23] + (t21) * k[24];
+        let t44 = (t23) * k[28] + (t24) * k[29];
+        let t45 = t28 * k[24] + t13 * qd_alpha_L * k[24] + t11 * qd_alpha_B * k[23]
+            + t9 * qd_alpha_F * k[23] + t6 * qd_alpha_C * k[26];
+        let t46 = t6 * k[15];
+        let t47 = c_phi * qd_theta * (k[30] + t46);
+        let t48 = t10 * k[18];
+        let t49 = t12 * k[18];
+        let t50 = t14 * k[19];
+        let t51 = t16 * k[19];
+        let t52 = s_alpha_C * qd_gamma_C;
+        let t53 = t52 * k[36];
+        let t54 = t7 * (t45);
+        let t55 = t17 * (t27);
+        let t56 = qd_gamma_F * k[36];
+        let t57 = qd_gamma_B * k[38];
+        let t58 = qd_gamma_L * k[38];
+        let t59 = c_alpha_R * qd_gamma_R;
+        let t60 = k[36] * t59 + c_alpha_L * t58 + s_alpha_B * t57 + s_alpha_F * t56;
+        let t61 = t60 + qd_alpha_C * (t19 + k[37]);
+        let t62 = qd_alpha_C * qd_gamma_C;
+        let t63 = qd_gamma_F * qd_alpha_F;
+        let t64 = k[36] * t63;
+        let t65 = qd_gamma_B * qd_alpha_B;
+        let t66 = k[38] * t65;
+        let t67 = qd_gamma_L * qd_alpha_L;
+        let t68 = qd_alpha_R * t59;
+        let t69 = t6 * k[40];
+        let t70 = k[39] + t69;
+        let t71 = qd_gamma_L * k[36];
+        let t72 = s_alpha_R * qd_gamma_R;
+        let t73 = k[38] * t72 + s_alpha_L * t71 + c_alpha_B * t57 + c_alpha_F * t56
+            + c_alpha_C * qd_gamma_C * k[36];
+        let t74 = t73 + qd_phi * (t70);
+        let t75 = k[36] * t67;
+        let t76 = t37 + t36 + k[42] + t8 * k[33];
+        let t77 = (t23) * k[43] + (t24) * k[44] + t17 * (t26) + t7 * (t76);
+        let t78 = (t20) * k[28];
+        let t79 = (t21) * k[29];
+        let t80 = (t23) * k[46] + (t24) * k[47];
+        let t81 = t17 * (t44);
+        let t82 = t7 * (k[45] + t8 * k[40] + t78 + t79);
+        let t83 = t19 + k[48];
+        let t84 = qd_gamma_F * k[38];
+        let t85 = qd_gamma_B * k[36];
+        let t86 = k[38] * t59 + c_alpha_L * t71 + s_alpha_B * t85 + s_alpha_F * t84;
+        let t87 = t86 + qd_alpha_C * (t83);
+        let t88 = c_alpha_C * qd_gamma_C;
+        let t89 = k[36] * t88;
+        let t90 = t52 * k[38];
+        let t91 = t18 * k[15];
+        let t92 = k[36] * t72 + s_alpha_L * t58 + c_alpha_B * t85 + c_alpha_F * t84
+            + c_alpha_C * qd_gamma_C * k[38];
+        let t93 = t42 + k[58];
+        let t94 = t6 * qd_alpha_C;
+        let t95 = t42 + k[54];
+        let t96 = qd_theta * t6;
+        let t97 = qd_theta * k[36];
+        let t98 = qd_alpha_C * k[36];
+        let t99 = c_phi * t97;
+        let t100 = k[28] + t18 * k[18];
+        let t101 = t18 * k[43];
+        let t102 = k[46] + t101 + t17 * (t100);
+        let t103 = k[28] + t17 * k[23];
+        let t104 = t17 * k[28];
         let t105 = c_phi * s_alpha_F;
-        let t106 = k[17] * t105 + s_phi * t39;
+        let t106 = k[43] + t17 * k[18];
         let t107 = c_phi * c_alpha_F;
-        let t108 = qd_theta * k[25];
-        let t109 = s_phi * t108;
-        let t110 = s_theta * s_theta;
-        let t111 = qd_psi * (k[47] + k[43] * t110);
-        let t112 = c_phi * t111;
-        let t113 = k[28] * c_phi * qd_gamma_F;
-        let t114 = k[27] * qd_theta * c_theta;
-        let t115 = k[43] * t78;
-        let t116 = qd_theta * k[43];
-        let t117 = t101 + qd_alpha_F * k[29];
-        let t118 = c_phi * s_alpha_B;
-        let t119 = k[17] * t118 + s_phi * t40;
-        let t120 = c_phi * c_alpha_B;
-        let t121 = k[29] * c_phi * qd_gamma_B;
-        let t122 = t102 + qd_alpha_B * k[28];
-        let t123 = c_phi * s_alpha_L;
-        let t124 = k[18] * t123 + s_phi * t41;
-        let t125 = qd_psi * (k[48] + k[44] * t110);
-        let t126 = k[26] * qd_theta * t97 + c_phi * t125;
-        let t127 = c_alpha_L * qd_gamma_L;
-        let t128 = qd_theta * k[66];
-        let t129 = c_phi * k[44];
-        let t130 = t101 + qd_alpha_L * k[29];
-        let t131 = c_phi * s_alpha_R;
-        let t132 = k[18] * t131 + s_phi * k[18] * c_alpha_R;
-        let t133 = t102 + qd_alpha_R * k[28];
-        let t134 = c_theta * (k[1] * qd_psi * qd_psi + qd_theta * (qd_theta * k[1] + t2))
-            + c_phi
-                * (k[4] * qd_psi * qd_phi
-                    + (k[0] * t1 + qd_theta * k[0] * qd_theta + qd_psi * t0) * s_theta);
-        let t135 = t1 * s_phi;
-        let t136 = s_alpha_L * t56 + s_alpha_R * k[28] * qd_alpha_R * qd_gamma_R
-            + c_alpha_F * t58 + k[28] * t18 * qd_gamma_B;
-        let t137 = qd_gamma_R * t77;
-        let t138 = c_phi * t104;
-        let t139 = c_alpha_F * (t117);
-        let t140 = c_alpha_B * (t122);
+        let t108 = c_phi * s_alpha_B;
+        let t109 = c_phi * c_alpha_B;
+        let t110 = k[29] + t18 * k[19];
+        let t111 = t18 * k[44];
+        let t112 = k[47] + t111 + t17 * (t110);
+        let t113 = k[29] + t17 * k[24];
+        let t114 = t17 * k[29];
+        let t115 = c_phi * c_alpha_L;
+        let t116 = k[44] + t17 * k[19];
+        let t117 = c_phi * s_alpha_L;
+        let t118 = c_phi * c_alpha_R;
+        let t119 = c_phi * s_alpha_R;
+        let t120 = k[36] * t107 + s_phi * s_alpha_F * k[38];
+        let t121 = k[38] * t109 + s_phi * s_alpha_B * k[36];
+        let t122 = k[36] * t117 + s_phi * c_alpha_L * k[36];
+        let t123 = k[38] * t119 + s_phi * c_alpha_R * k[38];
+        let t124 = k[36] * t105 + s_phi * c_alpha_F * k[36];
+        let t125 = k[38] * t108 + s_phi * c_alpha_B * k[38];
+        let t126 = k[38] * t115 + s_phi * s_alpha_L * k[36];
+        let t127 = k[36] * t118 + s_phi * s_alpha_R * k[38];
+        let t128 = t0 * k[4] + qd_psi * (t3);
+        let t129 = k[0] * c_phi * s_theta * qd_phi * qd_phi
+            + qd_theta * (k[2] * c_theta * t4 + qd_theta * (t3));
+        let t130 = c_alpha_F * t64 + c_alpha_B * t66 + s_alpha_L * t75
+            + k[38] * qd_alpha_R * t72;
         [
-            k[6] * qd_x
-                + s_psi
-                    * (qd_psi
-                        * (k[2] * t5 + t0 * s_phi + s_theta * (qd_theta * k[5] + t3))
-                        + k[0] * t135) + c_psi * (t134),
-            k[10] * qd_y
-                + c_psi
-                    * (qd_psi
-                        * (k[4] * t5 + s_phi * qd_psi * k[3]
-                            + s_theta * (t2 + qd_theta * k[8])) + k[3] * t135)
-                + s_psi * (t134),
-            k[11] + k[12] * qd_z + c_theta * k[0] * t1 * c_phi
-                + qd_theta * (k[0] * t5 + s_theta * (t3 + qd_theta * k[9])),
-            s_theta
-                * (qd_theta
-                    * (qd_theta * (t84)
-                        + c_phi * (t54 + t53 + t52 + k[28] * t83 + c_alpha_C * t49))
-                    + c_alpha_C * qd_alpha_C * (t99))
+            qd_x * k[6] + qd_phi * k[0] * s_phi * qd_phi * s_psi + c_psi * (t129)
                 + qd_psi
-                    * (k[51] + t85 + s_alpha_R * k[26] * t77 + s_alpha_L * t19 * k[26]
-                        + s_alpha_B * t18 * k[25] + s_alpha_F * t17 * k[25] + t86
-                        + qd_phi * (t28)
-                        + s_theta * s_theta
-                            * (t78 * k[45] + s_alpha_R * k[18] * t77 + t79 + t80 + t81
-                                + s_alpha_C * c_alpha_C
-                                    * (qd_alpha_C * k[37] + c_phi * qd_theta * k[37]) + t82))
+                    * (c_psi * (t128)
+                        + s_psi
+                            * (k[2] * t2 + qd_psi * s_phi * k[0]
+                                + s_theta * (qd_theta * k[5] + t1))),
+            qd_y * k[10] + qd_phi * k[3] * c_psi * t4 + s_psi * (t129)
+                + qd_psi
+                    * (s_psi * (t128)
+                        + c_psi
+                            * (k[4] * t2 + qd_psi * s_phi * k[3]
+                                + s_theta * (qd_phi * s_phi * k[2] + qd_theta * k[8]))),
+            k[11] + qd_z * k[12] + qd_phi * k[0] * c_theta * t0
+                + qd_theta * (k[0] * t2 + s_theta * (t1 + qd_theta * k[9])),
+            qd_psi
+                * (k[13] + t29 + t28 * k[29] + t13 * qd_alpha_L * k[29]
+                    + t11 * qd_alpha_B * k[28] + t9 * qd_alpha_F * k[28] + t47
+                    + t17 * (t45)
+                    + t7
+                        * (qd_alpha_R * (k[29] + t16 * k[24])
+                            + qd_alpha_L * (k[29] + t14 * k[24])
+                            + qd_alpha_B * (k[28] + t12 * k[23])
+                            + qd_alpha_F * (k[28] + t10 * k[23]))
+                    + qd_phi * (t44 + t17 * (t34) + t7 * (t43))
+                    + t5
+                        * (c_phi * qd_alpha_C * (k[15] + t35) + qd_phi * s_phi * (t41)
+                            + qd_theta * (k[22] + t35 + t36 + t37 + t38 + t39))
+                    + t18
+                        * (t30 + t6 * qd_alpha_C * k[21]
+                            + c_phi * qd_theta * (k[20] + t6 * k[21]) + t31 + t32 + t33))
+                + s_theta * qd_alpha_C * (t89 + qd_phi * t46)
                 + c_theta
-                    * (qd_theta
-                        * (t75 + qd_alpha_R * (t45 + k[42]) + qd_alpha_L * (k[42] + t73)
-                            + qd_alpha_B * (k[41] + t72) + qd_alpha_F * (k[41] + t71)
-                            + qd_phi * (t46 + k[40])
-                            + s_theta * qd_psi
-                                * (k[39] + t46 + s_alpha_C * s_alpha_C * k[37]))
+                    * (s_phi * (t130)
                         + c_phi
-                            * (qd_phi * (t70) + s_alpha_F * t58 + s_alpha_B * k[28] * t59
-                                + c_alpha_L * k[28] * t55 + k[29] * t137
-                                + qd_alpha_C
-                                    * (t75 + s_theta * qd_psi * (k[14] + t30 * k[37]))))
-                + s_phi
-                    * (c_theta * (t60 + t136)
-                        + qd_theta
-                            * (s_theta * (t38 + qd_theta * (t29))
-                                + c_theta
-                                    * (qd_theta * (t43) + c_phi * (t44) + s_phi * (t13)))
-                        + qd_psi
-                            * (s_phi * (t44)
-                                + c_phi
-                                    * (qd_alpha_R * (k[26] + t64)
-                                        + qd_alpha_L * (k[26] + t12 * k[20])
-                                        + qd_alpha_B * (k[25] + t11 * k[19])
-                                        + qd_alpha_F * (k[25] + t10 * k[19]) + qd_phi * (t66))
-                                + s_theta
-                                    * (c_theta
-                                        * (qd_phi * (k[21] + t23 * k[22])
-                                            + qd_theta * (c_phi * (t22) + s_phi * (t9)))
-                                        + s_theta * (t21)))),
-            qd_psi
-                * (c_phi
-                    * (qd_psi * (t43)
-                        + s_theta
-                            * (qd_phi * k[21] + c_alpha_B * t33 + t91 + t92 + t93
-                                + s_theta * qd_psi * k[38]
-                                + c_alpha_C
-                                    * (t89 + s_alpha_C * (t88 + s_theta * qd_psi * k[14]))))
-                    + c_theta
-                        * (k[28] * t74 + qd_alpha_R * (t45 + k[57])
-                            + qd_alpha_L * (t73 + k[57]) + qd_alpha_B * (t72 + k[56])
-                            + qd_alpha_F * (t71 + k[56]) + qd_phi * (k[55] + t46 + t65)
-                            + s_theta * qd_psi
-                                * (k[54] + t8 + t6 * k[44] + s_alpha_L * s_alpha_L * k[44]
-                                    + s_alpha_B * s_alpha_B * k[43]
-                                    + s_alpha_F * s_alpha_F * k[43])))
-                + qd_theta * (k[59] + t82 + t81 + t80 + t79 + k[18] * t20)
-                + c_theta * k[60] + c_phi * (t60 + t136 + s_theta * k[58])
-                + s_phi
-                    * (qd_theta * (t21) + qd_phi * (t37 + qd_alpha_C * (k[53] + t87))
-                        + s_alpha_F * k[28] * t57 + s_alpha_B * k[29] * t59
-                        + c_alpha_L * t56 + k[28] * t137
-                        + s_alpha_C * k[28] * qd_alpha_C * qd_gamma_C
-                        + qd_psi
-                            * (s_theta * (t70)
-                                + c_theta
-                                    * (c_phi * (t44 + s_theta * qd_psi * (t28))
-                                        + s_phi * (t13 + s_theta * qd_psi * (t47))))),
-            qd_psi
-                * (s_theta * (t85 + t86) + qd_psi * (t84 + s_theta * s_theta * (t76))
-                    + c_theta * (qd_theta * (k[62] + t8 + t24) + c_phi * (t38))
-                    + s_phi
-                        * (c_theta * (t95 + qd_theta * (c_phi * (t15) + s_phi * (t66)))
-                            + qd_psi
-                                * (t29
-                                    + s_theta
-                                        * (c_theta * (k[33] + t23 * k[24]) + s_theta * (t48)))))
+                            * (s_alpha_C * k[36] * t62 + s_alpha_F * t64
+                                + s_alpha_B * t66 + k[36] * t68 + c_alpha_L * k[38] * t67)
+                        + qd_phi * (c_phi * (t61) + s_phi * (t74)))
                 + qd_theta
-                    * (qd_theta * (t76) + c_phi * (t95)
-                        + s_phi * (t69 + qd_alpha_C * (t87 + k[56]) + qd_theta * (t48)))
-                + qd_phi * k[63] + s_phi * c_theta * k[58]
-                + c_alpha_C * qd_alpha_C * (t89 + s_alpha_C * t88),
-            s_alpha_C
-                * (k[24] * t1 * c_alpha_C
-                    + s_phi * qd_theta * (t99 + s_phi * k[31] * qd_theta * c_alpha_C)
+                    * (s_theta
+                        * (c_phi * (t73) + s_phi * (t87) + qd_theta * (t80 + t81 + t82))
+                        + c_theta
+                            * (t53 + qd_alpha_R * (k[35] + t51)
+                                + qd_alpha_L * (k[35] + t50) + qd_alpha_B * (k[34] + t49)
+                                + qd_alpha_F * (k[34] + t48)
+                                + s_phi * qd_theta * (k[32] + t6 * k[33]) + t54 + t55
+                                + qd_phi * (k[31] + t39 + t38 + t36 + t37))),
+            qd_psi
+                * (s_theta * (s_phi * (t61) + c_phi * (t92 + qd_phi * (t41)))
                     + qd_psi
-                        * (k[28] * t4 * qd_gamma_C
-                            + s_alpha_C
-                                * (k[22] * t98
-                                    + s_theta
-                                        * (k[14] * qd_psi * t4 + s_phi * qd_theta * k[22]))
-                            + c_alpha_C
-                                * (k[14] * qd_theta * c_phi * t97 + s_theta * t88
-                                    + qd_psi
-                                        * (k[31] + k[24] * t96
-                                            + s_theta * s_theta * (k[14] + k[31] * t96)))))
+                        * (c_phi * (k[32] + t18 * k[30] + t6 * (k[33] + t91))
+                            + t5
+                                * (k[56] + t17 * (t76) + t7 * (t44) + (t21) * k[44] + t19
+                                    + (t20) * k[43]))
+                    + c_theta
+                        * (t55 + t54 + t90 + qd_alpha_R * (t51 + k[55])
+                            + qd_alpha_L * (t50 + k[55]) + qd_alpha_B * (t49 + k[54])
+                            + qd_alpha_F * (t48 + k[54])
+                            + qd_phi * (k[53] + t39 + t38 + t37 + t36 + t42)))
+                + qd_theta * (k[57] + t33 + t32 + t30 + t31) + c_theta * k[60]
+                + c_phi * (t130 + s_theta * k[59])
+                + s_phi
+                    * (s_alpha_C * k[38] * t62 + s_alpha_F * k[38] * t63
+                        + s_alpha_B * k[36] * t65 + k[38] * t68 + c_alpha_L * t75)
+                + qd_phi * (s_phi * (t86 + qd_alpha_C * (t93)) + c_phi * (t74)),
+            qd_psi
+                * (s_theta * (t47 + k[15] * t94)
+                    + c_theta
+                        * (s_phi * (t92) + c_phi * (t87)
+                            + qd_theta
+                                * (k[62] + t79 + t19 + t78 + t7 * (t25) + t17 * (t43)))
+                    + qd_psi * (t82 + t81 + t80 + s_phi * t5 * (t70) + t18 * (t77)))
+                + qd_theta
+                    * (c_phi * (t92) + s_phi * (t60 + qd_alpha_C * (t95))
+                        + qd_theta * (t77)) + qd_phi * (k[63] + k[26] * t94)
+                + k[38] * qd_gamma_C * c_alpha_C * qd_alpha_C + s_phi * c_theta * k[59],
+            qd_psi
+                * (c_theta * (k[15] * t7 * t96 + c_phi * (t90 + qd_phi * (t95)))
+                    + s_theta * (k[38] * t88 + qd_phi * t40 + s_phi * qd_theta * (t93))
+                    + qd_psi
+                        * (c_phi * t5 * (t19 + k[33])
+                            + t6 * (k[33] + t91 + t17 * (k[40] + t18 * k[33]))))
+                + qd_phi * (t89 + qd_phi * t69 + s_phi * qd_theta * (t83))
+                + qd_theta * (k[33] * t17 * t96 + s_phi * t53),
+            k[38] * qd_alpha_C * s_alpha_C * s_phi * qd_theta
+                + qd_phi * c_alpha_C * (t99 + qd_alpha_C * k[38])
                 + qd_psi
-                    * (k[56] * t98
-                        + s_theta
-                            * (k[28] * t100 + c_theta * qd_psi * c_phi * k[31]
-                                + s_phi * qd_theta * k[53]))
-                + qd_phi * (k[29] * t100 + s_phi * qd_theta * k[27]),
-            s_alpha_C
-                * (c_theta * qd_psi * (t104 + c_phi * t103)
-                    + k[28] * qd_alpha_C * qd_theta * s_phi)
-                + c_alpha_C
-                    * (qd_phi * (t138 + qd_alpha_C * k[28])
-                        + qd_psi * (k[29] * qd_phi * t97 + s_theta * (t103 + t138))),
-            qd_theta
-                * (c_alpha_F * (t113 + s_alpha_F * t116)
-                    + s_phi * (t115 + s_alpha_F * (t50 + qd_theta * (t106))))
-                + qd_psi
-                    * (t114
-                        + s_alpha_F
-                            * (c_alpha_F * t111 + c_theta * (t113 + s_alpha_F * t108))
-                        + s_phi
-                            * (t112 + c_theta * (k[28] * c_alpha_F * qd_gamma_F + t109)
-                                + s_alpha_F
-                                    * (c_theta * qd_theta * (k[15] * t107 + s_phi * t61)
-                                        + qd_psi
-                                            * (k[25] * t105 + s_phi * t25
-                                                + s_theta * s_theta * (t106))))),
-            qd_theta * (c_phi * t139 + s_phi * s_alpha_F * (t102 + qd_alpha_F * k[28]))
-                + qd_psi
-                    * (s_theta * qd_theta * (k[29] * t107 + s_phi * s_alpha_F * k[28])
-                        + c_theta * (s_alpha_F * c_phi * (t117) + s_phi * t139)),
-            qd_theta
-                * (c_alpha_B * (t121 + s_alpha_B * t116)
-                    + s_phi * (t115 + s_alpha_B * (t51 + qd_theta * (t119))))
-                + qd_psi
-                    * (t114
-                        + s_alpha_B
-                            * (c_alpha_B * t111 + c_theta * (t121 + s_alpha_B * t108))
-                        + s_phi
-                            * (t112 + c_theta * (t94 + t109)
-                                + s_alpha_B
-                                    * (c_theta * qd_theta * (k[15] * t120 + s_phi * t62)
-                                        + qd_psi
-                                            * (k[25] * t118 + s_phi * t26
-                                                + s_theta * s_theta * (t119))))),
-            qd_theta * (c_phi * t140 + s_phi * s_alpha_B * (t101 + qd_alpha_B * k[29]))
-                + qd_psi
-                    * (s_theta * qd_theta * (k[28] * t120 + s_phi * s_alpha_B * k[29])
-                        + c_theta * (s_alpha_B * c_phi * (t122) + s_phi * t140)),
-            qd_theta
-                * (s_alpha_L * (k[44] * qd_theta * c_alpha_L + c_phi * t67)
-                    + s_phi * (k[28] * t127 + qd_theta * (t129 + s_alpha_L * (t124))))
-                + qd_psi
-                    * (c_theta * (t128 + c_phi * k[29] * t127)
-                        + s_alpha_L
-                            * (k[26] * qd_theta * c_theta * s_alpha_L + c_alpha_L * t125)
-                        + s_phi
-                            * (t126
-                                + s_alpha_L
-                                    * (c_theta
-                                        * (t67
-                                            + qd_theta * (k[16] * c_phi * c_alpha_L + s_phi * t63))
-                                        + qd_psi
-                                            * (k[26] * t123 + s_phi * t27
-                                                + s_theta * s_theta * (t124))))),
-            qd_theta * (s_alpha_L * c_phi * (t130) + s_phi * c_alpha_L * (t130))
-                + qd_psi
-                    * (s_theta * qd_theta * (k[29] * t123 + s_phi * c_alpha_L * k[29])
+                    * (s_theta * c_alpha_C * (t98 + t99)
                         + c_theta
-                            * (c_phi * c_alpha_L * (t102 + qd_alpha_L * k[28])
-                                + s_phi * s_alpha_L * (t130))),
+                            * (k[36] * t4 * c_alpha_C
+                                + s_alpha_C * (t97 + c_phi * t98))),
             qd_theta
-                * (s_alpha_R * (k[44] * qd_theta * c_alpha_R + c_phi * t90)
-                    + s_phi * (t68 + qd_theta * (t129 + s_alpha_R * (t132))))
+                * (qd_gamma_F * (k[38] * t107 + s_phi * s_alpha_F * k[36])
+                    + qd_theta * (t9 * (t106) + t7 * (t48 + k[43])))
                 + qd_psi
-                    * (c_theta * (t128 + c_phi * t36)
-                        + s_alpha_R
-                            * (k[26] * qd_theta * c_theta * s_alpha_R + c_alpha_R * t125)
-                        + s_phi
-                            * (t126
-                                + s_alpha_R
-                                    * (c_theta
-                                        * (t90
-                                            + qd_theta
-                                                * (k[16] * c_phi * c_alpha_R + s_phi * s_alpha_R * k[20]))
-                                        + qd_psi
-                                            * (k[26] * t131 + s_phi * c_alpha_R * k[26]
-                                                + s_theta * s_theta * (t132))))),
-            qd_theta * (s_alpha_R * c_phi * (t133) + s_phi * c_alpha_R * (t133))
+                    * (c_theta
+                        * (qd_gamma_F * (k[38] * t105 + s_phi * c_alpha_F * k[38])
+                            + qd_theta * (k[48] + t104 + t7 * t9 * k[16] + t10 * (t103)))
+                        + qd_psi * (t9 * (t102) + t7 * (k[46] + t101 + t10 * (t100)))),
+            qd_theta * (qd_alpha_F * (t120) + qd_phi * (t120))
                 + qd_psi
-                    * (s_theta * qd_theta * (k[28] * t131 + s_phi * c_alpha_R * k[28])
-                        + c_theta
-                            * (c_phi * c_alpha_R * (t101 + qd_alpha_R * k[29])
-                                + s_phi * s_alpha_R * (t133))),
+                    * (s_theta * qd_theta * (t120)
+                        + c_theta * (qd_alpha_F * (t124) + qd_phi * (t124))),
+            qd_theta
+                * (qd_gamma_B * (k[36] * t109 + s_phi * s_alpha_B * k[38])
+                    + qd_theta * (t11 * (t106) + t7 * (t49 + k[43])))
+                + qd_psi
+                    * (c_theta
+                        * (qd_gamma_B * (k[36] * t108 + s_phi * c_alpha_B * k[36])
+                            + qd_theta
+                                * (k[48] + t104 + t7 * t11 * k[16] + t12 * (t103)))
+                        + qd_psi * (t11 * (t102) + t7 * (k[46] + t101 + t12 * (t100)))),
+            qd_theta * (qd_alpha_B * (t121) + qd_phi * (t121))
+                + qd_psi
+                    * (s_theta * qd_theta * (t121)
+                        + c_theta * (qd_alpha_B * (t125) + qd_phi * (t125))),
+            qd_theta
+                * (qd_gamma_L * (k[38] * t117 + s_phi * c_alpha_L * k[38])
+                    + qd_theta * (t13 * (t116) + t7 * (t50 + k[44])))
+                + qd_psi
+                    * (c_theta
+                        * (qd_gamma_L * (k[36] * t115 + s_phi * s_alpha_L * k[38])
+                            + qd_theta
+                                * (k[66] + t114 + t7 * t13 * k[17] + t14 * (t113)))
+                        + qd_psi * (t13 * (t112) + t7 * (k[47] + t111 + t14 * (t110)))),
+            qd_theta * (qd_alpha_L * (t122) + qd_phi * (t122))
+                + qd_psi
+                    * (s_theta * qd_theta * (t122)
+                        + c_theta * (qd_alpha_L * (t126) + qd_phi * (t126))),
+            qd_theta
+                * (qd_gamma_R * (k[36] * t119 + s_phi * c_alpha_R * k[36])
+                    + qd_theta * (t15 * (t116) + t7 * (t51 + k[44])))
+                + qd_psi
+                    * (c_theta
+                        * (qd_gamma_R * (k[38] * t118 + s_phi * s_alpha_R * k[36])
+                            + qd_theta
+                                * (k[66] + t114 + t7 * t15 * k[17] + t16 * (t113)))
+                        + qd_psi * (t15 * (t112) + t7 * (k[47] + t111 + t16 * (t110)))),
+            qd_theta * (qd_alpha_R * (t123) + qd_phi * (t123))
+                + qd_psi
+                    * (s_theta * qd_theta * (t123)
+                        + c_theta * (qd_alpha_R * (t127) + qd_phi * (t127))),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1942,92 +1752,76 @@ where
         let qd_gamma_L = qd[13];
         let qd_alpha_R = qd[14];
         let qd_gamma_R = qd[15];
-        let t0 = s_alpha_R * s_alpha_R;
-        let t1 = s_alpha_R * c_alpha_R;
-        let t2 = s_alpha_C * c_alpha_C;
-        let t3 = s_alpha_C * s_alpha_C * k[31];
-        let t4 = k[29] * qd_gamma_C + s_alpha_C * qd_phi * k[24];
-        let t5 = qd_gamma_F * k[29];
-        let t6 = k[28] * qd_gamma_B;
-        let t7 = k[28] * qd_gamma_L;
-        let t8 = t1 * k[44] + s_alpha_L * c_alpha_L * k[44]
-            + s_alpha_B * c_alpha_B * k[43] + s_alpha_F * c_alpha_F * k[43];
-        let t9 = t1 * k[48] + s_alpha_L * c_alpha_L * k[48]
-            + s_alpha_B * c_alpha_B * k[47] + s_alpha_F * c_alpha_F * k[47];
-        let t10 = k[28] * qd_gamma_C;
-        let t11 = k[29] * qd_gamma_R;
-        let t12 = s_alpha_C * s_alpha_C * k[69];
-        let t13 = k[68] + t0 * k[44] + s_alpha_L * s_alpha_L * k[44]
-            + s_alpha_B * s_alpha_B * k[43] + s_alpha_F * s_alpha_F * k[43] + t12;
-        let t14 = s_alpha_F * t5 + s_alpha_B * t6 + c_alpha_L * t7 + qd_alpha_C * k[34]
-            + c_alpha_R * t11;
-        let t15 = qd_x * c_psi;
-        let t16 = k[3] * t15 + s_psi * k[3] * qd_y;
-        let t17 = t0 * k[73] + s_alpha_L * s_alpha_L * k[73]
-            + s_alpha_B * s_alpha_B * k[72] + s_alpha_F * s_alpha_F * k[72];
-        let t18 = c_psi * qd_y;
-        let t19 = c_theta * qd_z;
-        k[81] * qd_gamma_R * qd_gamma_R + qd_alpha_R * qd_alpha_R * k[82]
-            + qd_gamma_L * qd_gamma_L * k[81] + qd_alpha_L * qd_alpha_L * k[82]
-            + qd_gamma_B * qd_gamma_B * k[81] + qd_alpha_B * qd_alpha_B * k[82]
-            + qd_gamma_F * qd_gamma_F * k[81] + qd_alpha_F * qd_alpha_F * k[82]
-            + qd_gamma_C * qd_gamma_C * k[81] + qd_alpha_C * qd_alpha_C * k[80]
+        let t0 = s_alpha_C * c_alpha_C;
+        let t1 = s_phi * c_phi;
+        let t2 = s_alpha_C * s_alpha_C;
+        let t3 = s_phi * s_phi;
+        let t4 = s_alpha_F * s_alpha_F + s_alpha_B * s_alpha_B;
+        let t5 = s_alpha_L * s_alpha_L + s_alpha_R * s_alpha_R;
+        let t6 = s_alpha_F * c_alpha_F + s_alpha_B * c_alpha_B;
+        let t7 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
+        let t8 = k[32] + t0 * k[33];
+        let t9 = qd_gamma_F * k[36];
+        let t10 = qd_gamma_B * k[38];
+        let t11 = qd_gamma_L * k[38];
+        let t12 = k[39] + t0 * k[40];
+        let t13 = qd_gamma_C * k[36];
+        let t14 = s_alpha_R * qd_gamma_R;
+        let t15 = t2 * k[33];
+        let t16 = (t6) * k[43] + (t7) * k[44];
+        let t17 = qd_gamma_C * k[38];
+        let t18 = t2 * k[70];
+        let t19 = (t4) * k[71];
+        let t20 = (t5) * k[72];
+        let t21 = t1 * ((t6) * k[46] + (t7) * k[47]);
+        let t22 = t3 * ((t5) * k[44] + (t4) * k[43] + k[69] + t18);
+        let t23 = t2 * k[74];
+        let t24 = k[36] * c_alpha_R * qd_gamma_R + c_alpha_L * t11 + s_alpha_B * t10
+            + s_alpha_F * t9 + qd_alpha_C * k[41];
+        let t25 = c_psi * qd_y;
+        let t26 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
+        let t27 = c_psi * qd_x;
+        let t28 = k[3] * t27 + s_psi * k[3] * qd_y;
+        let t29 = c_theta * qd_z;
+        k[82] * qd_alpha_R * qd_alpha_R + qd_alpha_L * qd_alpha_L * k[82]
+            + qd_alpha_B * qd_alpha_B * k[82] + qd_alpha_F * qd_alpha_F * k[82]
+            + qd_gamma_C * qd_gamma_C * k[81] + qd_gamma_R * qd_gamma_R * k[81]
+            + qd_gamma_L * qd_gamma_L * k[81] + qd_gamma_B * qd_gamma_B * k[81]
+            + qd_gamma_F * qd_gamma_F * k[81] + qd_alpha_C * qd_alpha_C * k[80]
             + qd_z * qd_z * k[79] + qd_y * qd_y * k[79] + qd_x * qd_x * k[79]
             + qd_phi
-                * (qd_alpha_R * k[65] + qd_alpha_L * k[65] + qd_alpha_B * k[65]
-                    + qd_alpha_F * k[65] + qd_phi * k[78]
-                    + c_phi * (k[0] * t18 + s_psi * k[3] * qd_x)
-                    + s_alpha_C * (t10 + s_alpha_C * qd_phi * k[70])
+                * (k[65] * (t26) + s_alpha_C * t17
+                    + c_phi * (k[0] * t25 + s_psi * qd_x * k[3]) + qd_phi * (t23 + k[78])
                     + s_phi
-                        * (k[0] * t19 + s_theta * (k[0] * t15 + s_psi * k[0] * qd_y)))
+                        * (k[0] * t29 + s_theta * (k[0] * t27 + s_psi * k[0] * qd_y)))
             + qd_theta
-                * (k[1] * t19 + s_theta * (k[1] * t15 + s_psi * k[1] * qd_y)
-                    + qd_theta * (t17 + k[77])
-                    + c_phi * (t14 + s_theta * k[0] * qd_z + c_theta * (t16))
-                    + s_phi
-                        * (qd_phi * k[33] + c_alpha_B * t6 + c_alpha_F * t5
-                            + s_alpha_R * k[28] * qd_gamma_R
-                            + s_alpha_L * k[29] * qd_gamma_L + c_alpha_C * (t4)
-                            + qd_theta * (c_phi * (t9) + s_phi * (t13))))
+                * (s_phi
+                    * (k[38] * t14 + s_alpha_L * qd_gamma_L * k[36] + c_alpha_B * t10
+                        + c_alpha_F * t9 + c_alpha_C * t13 + qd_phi * (t12)) + k[1] * t29
+                    + s_theta * (k[1] * t27 + s_psi * k[1] * qd_y)
+                    + c_phi * (t24 + s_theta * k[0] * qd_z + c_theta * (t28))
+                    + qd_theta * (k[77] + t22 + t21 + t19 + t20))
             + qd_psi
-                * (qd_psi
-                    * (k[74] + t12 + t0 * k[76] + s_alpha_L * s_alpha_L * k[76]
-                        + s_alpha_B * s_alpha_B * k[75] + s_alpha_F * s_alpha_F * k[75])
-                    + c_theta
-                        * (qd_theta * (t8) + k[9] * t18 + s_psi * k[1] * qd_x
-                            + c_phi
-                                * (s_alpha_L * t7 + s_alpha_R * t11
-                                    + c_alpha_F * qd_gamma_F * k[28]
-                                    + c_alpha_B * qd_gamma_B * k[29] + qd_phi * k[30]
-                                    + c_alpha_C * (t10 + s_alpha_C * qd_phi * k[31])))
+                * (s_phi * (t28)
                     + s_theta
-                        * (qd_alpha_R * k[50] + qd_alpha_L * k[50] + qd_alpha_B * k[50]
-                            + qd_alpha_F * k[50] + qd_phi * k[49]
-                            + c_phi * (k[3] * t18 + s_psi * k[0] * qd_x)
-                            + s_alpha_C * (t4)
-                            + qd_psi
-                                * (c_theta * c_phi * (k[33] + t2 * k[24])
-                                    + s_theta * (k[71] + t3 + t17)))
-                    + s_phi
-                        * (t16 + s_theta * qd_theta * (k[30] + t2 * k[31])
-                            + c_theta
-                                * (qd_theta
-                                    * (s_phi
-                                        * (k[18] * t1 + s_alpha_L * k[18] * c_alpha_L
-                                            + s_alpha_B * k[17] * c_alpha_B
-                                            + s_alpha_F * k[17] * c_alpha_F)
-                                        + c_phi
-                                            * (k[32] + t0 * k[18] + s_alpha_L * s_alpha_L * k[18]
-                                                + s_alpha_B * s_alpha_B * k[17]
-                                                + s_alpha_F * s_alpha_F * k[17] + t3)) + t14)
-                            + qd_psi
-                                * (c_phi * (t8 + s_theta * s_theta * (t9))
-                                    + s_phi
-                                        * (k[67] + t0 * k[48] + s_alpha_L * s_alpha_L * k[48]
-                                            + s_alpha_B * s_alpha_B * k[47]
-                                            + s_alpha_F * s_alpha_F * k[47]
-                                            + s_alpha_C * s_alpha_C * k[70]
-                                            + s_theta * s_theta * (t13)))))
+                        * (s_phi * qd_theta * (t8) + k[50] * (t26) + s_alpha_C * t13
+                            + c_phi * (k[3] * t25 + s_psi * qd_x * k[0])
+                            + qd_phi * (t2 * k[40] + k[49]))
+                    + c_theta
+                        * (qd_theta
+                            * (t16 + t3 * ((t6) * k[18] + (t7) * k[19])
+                                + t1 * ((t5) * k[19] + (t4) * k[18] + k[42] + t15))
+                            + k[9] * t25 + s_psi * qd_x * k[1] + s_phi * (t24)
+                            + c_phi
+                                * (k[36] * t14 + s_alpha_L * t11
+                                    + c_alpha_B * qd_gamma_B * k[36]
+                                    + c_alpha_F * qd_gamma_F * k[38] + c_alpha_C * t17
+                                    + qd_phi * (t8)))
+                    + qd_psi
+                        * (k[67] + t18 + (t4) * k[75] + (t5) * k[76]
+                            + c_phi * s_theta * c_theta * (t12) + t1 * (t16)
+                            + t3 * ((t5) * k[47] + (t4) * k[46] + k[73] + t23)
+                            + s_theta * s_theta * (k[68] + t15 + t19 + t20 + t21 + t22)))
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -2054,7 +1848,7 @@ where
         let (s_theta, c_theta) = sin_cos(q[4]);
         let c_phi = cos(q[5]);
         let q_z = q[2];
-        c_phi * c_theta * k[83] + s_theta * k[60] + k[11] * q_z
+        k[11] * q_z + c_phi * c_theta * k[83] + s_theta * k[60]
     }
 }
 impl Default for Model {

@@ -136,78 +136,78 @@ impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
 ```text
-k[0] = -4*y_G*(c_G*m_G - c_W*m_W)
-k[1] = 2*I_Gzz + 2*I_Wzz - 2*c_G^2*m_G - 2*I_Gxx - 2*c_W^2*m_W - 2*I_Wxx
-k[2] = 4*z_G*(c_G*m_G - c_W*m_W)
-k[3] = x_G*(c_G*m_G - c_W*m_W)
-k[4] = I_Gzz + I_Wzz - c_G^2*m_G - I_Gxx - c_W^2*m_W - I_Wxx
-k[5] = 2*x_G*(c_G*m_G - c_W*m_W)
-k[6] = -x_G*(c_G*m_G - c_W*m_W)
-k[7] = c_G^2*m_G + I_Gxx + c_W^2*m_W + I_Wxx - I_Gzz - I_Wzz
-k[8] = -I_Wzz
-k[9] = -2*y_G*(c_G*m_G - c_W*m_W)
-k[10] = -2*z_G*(c_G*m_G - c_W*m_W)
-k[11] = -z_G*(c_G*m_G - c_W*m_W)
-k[12] = 2*c_G^2*m_G + 2*I_Gxx + 2*c_W^2*m_W + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[13] = 2*y_G*(c_G*m_G - c_W*m_W)
-k[14] = 2*z_G*(c_G*m_G - c_W*m_W)
-k[15] = z_G*(c_G*m_G - c_W*m_W)
-k[16] = y_G*(c_G*m_G - c_W*m_W)
-k[17] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_G*(y_G^2 - z_G^2 - c_G^2) + 2*m_W*(y_G^2 - z_G^2 - c_W^2) + 2*m_H*(y_H^2 - z_H^2)
-k[18] = 4*m_H*y_H*z_H + 4*y_G*z_G*(m_G + m_W)
-k[19] = -m_H*x_H*z_H - x_G*z_G*(m_G + m_W)
-k[20] = -2*m_H*x_H*z_H - 2*x_G*z_G*(m_G + m_W)
-k[21] = 2*m_H*x_H*y_H + 2*x_G*y_G*(m_G + m_W)
-k[22] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
-k[23] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(y_G^2 - z_G^2 - c_G^2) - m_W*(y_G^2 - z_G^2 - c_W^2) - m_H*(y_H^2 - z_H^2)
-k[24] = m_H*x_H*z_H + x_G*z_G*(m_G + m_W)
-k[25] = -m_H*x_H*y_H - x_G*y_G*(m_G + m_W)
-k[26] = c_G^2*m_G + I_Gyy + c_W^2*m_W + I_Wxx
-k[27] = 4*y_G*(c_G*m_G - c_W*m_W)
-k[28] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
-k[29] = -4*m_H*x_H*y_H - 4*x_G*y_G*(m_G + m_W)
-k[30] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_G*(y_G^2 - z_G^2 - c_G^2) + m_W*(y_G^2 - z_G^2 - c_W^2) + m_H*(y_H^2 - z_H^2)
-k[31] = -2*m_H*y_H*z_H - 2*y_G*z_G*(m_G + m_W)
-k[32] = I_Gzz + I_Wzz - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx
-k[33] = 2*I_Hyy + 2*I_Gyy + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(y_G^2 - z_G^2 - c_G^2) - 2*m_W*(y_G^2 - z_G^2 - c_W^2) - 2*m_H*(y_H^2 - z_H^2)
-k[34] = -4*z_G*(c_G*m_G - c_W*m_W)
-k[35] = 4*I_Gzz + 4*I_Wzz - 4*c_G^2*m_G - 4*I_Gxx - 4*c_W^2*m_W - 4*I_Wxx
-k[36] = 4*x_G*(c_G*m_G - c_W*m_W)
-k[37] = -y_G*(c_G*m_G - c_W*m_W)
-k[38] = -2*x_G*(c_G*m_G - c_W*m_W)
-k[39] = 2*m_H*x_H*z_H + 2*x_G*z_G*(m_G + m_W)
-k[40] = -4*m_H*x_H*z_H - 4*x_G*z_G*(m_G + m_W)
-k[41] = m_H*x_H*y_H + x_G*y_G*(m_G + m_W)
-k[42] = I_Hxx + I_Gxx + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(x_G^2 - z_G^2 - c_G^2) - m_W*(x_G^2 - z_G^2 - c_W^2) - m_H*(x_H^2 - z_H^2)
-k[43] = 2*I_Hxx + 2*I_Gxx + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(x_G^2 - z_G^2 - c_G^2) - 2*m_W*(x_G^2 - z_G^2 - c_W^2) - 2*m_H*(x_H^2 - z_H^2)
-k[44] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
-k[45] = -I_Hxx - I_Gxx - I_Wxx - m_G*(y_G^2 + z_G^2 + c_G^2) - m_W*(y_G^2 + z_G^2 + c_W^2) - m_H*(y_H^2 + z_H^2)
-k[46] = I_Wzz
-k[47] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-k[48] = I_Hyy + I_Gyy - 2*m_H*y_H^2 - I_Hxx - I_Hzz - I_Gxx - I_Gzz - I_Wzz - 2*y_G^2*(m_G + m_W)
-k[49] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
-k[50] = b_psi
-k[51] = I_Hzz + I_Gzz + I_Wzz + m_H*(x_H^2 + y_H^2) + (x_G^2 + y_G^2)*(m_G + m_W)
-k[52] = -2*m_H*x_H*y_H - 2*x_G*y_G*(m_G + m_W)
-k[53] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
-k[54] = -g*(m_H*y_H + y_G*(m_G + m_W))
-k[55] = -g*(m_H*z_H + z_G*(m_G + m_W))
-k[56] = g*(c_G*m_G - c_W*m_W)
-k[57] = -g*(m_H*x_H + x_G*(m_G + m_W))
-k[58] = I_Hzz + I_Gzz + I_Wzz - I_Hxx - I_Gxx - I_Wxx + m_G*(x_G^2 - z_G^2 - c_G^2) + m_W*(x_G^2 - z_G^2 - c_W^2) + m_H*(x_H^2 - z_H^2)
-k[59] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Hzz - I_Gzz - I_Wzz + 2*z_G^2*(m_G + m_W)
+k[0] = b_psi
+k[1] = 2*I_Hxx + 2*I_Gxx + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(x_G^2 - z_G^2 - c_G^2) - 2*m_W*(x_G^2 - z_G^2 - c_W^2) - 2*m_H*(x_H^2 - z_H^2)
+k[2] = -4*z_G*(c_G*m_G - c_W*m_W)
+k[3] = -4*y_G*(c_G*m_G - c_W*m_W)
+k[4] = 4*z_G*(c_G*m_G - c_W*m_W)
+k[5] = 4*I_Gzz + 4*I_Wzz - 4*c_G^2*m_G - 4*I_Gxx - 4*c_W^2*m_W - 4*I_Wxx
+k[6] = 2*c_G^2*m_G + 2*I_Gxx + 2*c_W^2*m_W + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[7] = 4*x_G*(c_G*m_G - c_W*m_W)
+k[8] = 4*m_H*y_H*z_H + 4*y_G*z_G*(m_G + m_W)
+k[9] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_G*(y_G^2 - z_G^2 - c_G^2) + 2*m_W*(y_G^2 - z_G^2 - c_W^2) + 2*m_H*(y_H^2 - z_H^2)
+k[10] = 2*m_H*x_H*z_H + 2*x_G*z_G*(m_G + m_W)
+k[11] = -4*m_H*x_H*z_H - 4*x_G*z_G*(m_G + m_W)
+k[12] = -2*z_G*(c_G*m_G - c_W*m_W)
+k[13] = -2*x_G*(c_G*m_G - c_W*m_W)
+k[14] = 2*m_H*x_H*y_H + 2*x_G*y_G*(m_G + m_W)
+k[15] = -2*y_G*(c_G*m_G - c_W*m_W)
+k[16] = 4*y_G*(c_G*m_G - c_W*m_W)
+k[17] = -4*m_H*x_H*y_H - 4*x_G*y_G*(m_G + m_W)
+k[18] = -2*m_H*y_H*z_H - 2*y_G*z_G*(m_G + m_W)
+k[19] = 2*y_G*(c_G*m_G - c_W*m_W)
+k[20] = 2*x_G*(c_G*m_G - c_W*m_W)
+k[21] = -2*m_H*x_H*z_H - 2*x_G*z_G*(m_G + m_W)
+k[22] = 2*z_G*(c_G*m_G - c_W*m_W)
+k[23] = 2*I_Gzz + 2*I_Wzz - 2*c_G^2*m_G - 2*I_Gxx - 2*c_W^2*m_W - 2*I_Wxx
+k[24] = 2*I_Hyy + 2*I_Gyy + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(y_G^2 - z_G^2 - c_G^2) - 2*m_W*(y_G^2 - z_G^2 - c_W^2) - 2*m_H*(y_H^2 - z_H^2)
+k[25] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
+k[26] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
+k[27] = I_Hyy + I_Gyy - 2*m_H*y_H^2 - I_Hxx - I_Hzz - I_Gxx - I_Gzz - I_Wzz - 2*y_G^2*(m_G + m_W)
+k[28] = z_G*(c_G*m_G - c_W*m_W)
+k[29] = -y_G*(c_G*m_G - c_W*m_W)
+k[30] = -I_Wzz
+k[31] = -m_H*x_H*z_H - x_G*z_G*(m_G + m_W)
+k[32] = x_G*(c_G*m_G - c_W*m_W)
+k[33] = I_Gzz + I_Wzz - c_G^2*m_G - I_Gxx - c_W^2*m_W - I_Wxx
+k[34] = m_H*x_H*y_H + x_G*y_G*(m_G + m_W)
+k[35] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+k[36] = -m_H*x_H*y_H - x_G*y_G*(m_G + m_W)
+k[37] = y_G*(c_G*m_G - c_W*m_W)
+k[38] = I_Wzz
+k[39] = m_H*x_H*z_H + x_G*z_G*(m_G + m_W)
+k[40] = -z_G*(c_G*m_G - c_W*m_W)
+k[41] = -x_G*(c_G*m_G - c_W*m_W)
+k[42] = c_G^2*m_G + I_Gxx + c_W^2*m_W + I_Wxx - I_Gzz - I_Wzz
+k[43] = c_G^2*m_G + I_Gyy + c_W^2*m_W + I_Wxx
+k[44] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
+k[45] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(y_G^2 - z_G^2 - c_G^2) - m_W*(y_G^2 - z_G^2 - c_W^2) - m_H*(y_H^2 - z_H^2)
+k[46] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
+k[47] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_G*(y_G^2 - z_G^2 - c_G^2) + m_W*(y_G^2 - z_G^2 - c_W^2) + m_H*(y_H^2 - z_H^2)
+k[48] = I_Gzz + I_Wzz - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx
+k[49] = -I_Hxx - I_Gxx - I_Wxx - m_G*(y_G^2 + z_G^2 + c_G^2) - m_W*(y_G^2 + z_G^2 + c_W^2) - m_H*(y_H^2 + z_H^2)
+k[50] = I_Hzz + I_Gzz + I_Wzz + m_H*(x_H^2 + y_H^2) + (x_G^2 + y_G^2)*(m_G + m_W)
+k[51] = I_Hxx + I_Gxx + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(x_G^2 - z_G^2 - c_G^2) - m_W*(x_G^2 - z_G^2 - c_W^2) - m_H*(x_H^2 - z_H^2)
+k[52] = I_Hzz + I_Gzz + I_Wzz - I_Hxx - I_Gxx - I_Wxx + m_G*(x_G^2 - z_G^2 - c_G^2) + m_W*(x_G^2 - z_G^2 - c_W^2) + m_H*(x_H^2 - z_H^2)
+k[53] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Hzz - I_Gzz - I_Wzz + 2*z_G^2*(m_G + m_W)
+k[54] = -2*m_H*x_H*y_H - 2*x_G*y_G*(m_G + m_W)
+k[55] = g*(c_G*m_G - c_W*m_W)
+k[56] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
+k[57] = I_Hyy + I_Gyy + I_Wxx + m_G*(x_G^2 + z_G^2 + c_G^2) + m_W*(x_G^2 + z_G^2 + c_W^2) + m_H*(x_H^2 + z_H^2)
+k[58] = -g*(m_H*y_H + y_G*(m_G + m_W))
+k[59] = -g*(m_H*z_H + z_G*(m_G + m_W))
 k[60] = b_theta
-k[61] = I_Hyy + I_Gyy + I_Wxx + m_G*(x_G^2 + z_G^2 + c_G^2) + m_W*(x_G^2 + z_G^2 + c_W^2) + m_H*(x_H^2 + z_H^2)
+k[61] = -g*(m_H*x_H + x_G*(m_G + m_W))
 k[62] = I_Hzz + I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx - 2*z_G^2*(m_G + m_W)
 k[63] = 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Gzz - I_Wzz
 k[64] = g*(m_H*y_H + y_G*(m_G + m_W))
 k[65] = b_phi
 k[66] = I_Hxx + I_Gxx + I_Wxx + m_G*(y_G^2 + z_G^2 + c_G^2) + m_W*(y_G^2 + z_G^2 + c_W^2) + m_H*(y_H^2 + z_H^2)
 k[67] = b_alpha
-k[68] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(x_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(x_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(x_H^2 - z_H^2)
-k[69] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) + 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) + 1/2*m_H*(y_H^2 - z_H^2)
+k[68] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz + 1/2*m_H*(x_H^2 + y_H^2) + (1/2*x_G^2 + 1/2*y_G^2)*(m_G + m_W)
+k[69] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(x_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(x_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(x_H^2 - z_H^2)
 k[70] = 1/2*c_G^2*m_G + 1/2*I_Gxx + 1/2*c_W^2*m_W + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-k[71] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz + 1/2*m_H*(x_H^2 + y_H^2) + (1/2*x_G^2 + 1/2*y_G^2)*(m_G + m_W)
+k[71] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) + 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) + 1/2*m_H*(y_H^2 - z_H^2)
 k[72] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(y_H^2 - z_H^2)
 k[73] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*c_G^2*m_G - 1/2*I_Gxx - 1/2*c_W^2*m_W - 1/2*I_Wxx
 k[74] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_G*(x_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(x_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(x_H^2 + z_H^2)
@@ -221,123 +221,123 @@ k[79] = -g*(c_G*m_G - c_W*m_W)
     pub fn new(params: Params) -> Self {
         let p = &params;
         let mut k = [0.0f64; 80];
-        k[0] = -(4.0 * p.y_G * p.c_G * p.m_G) + 4.0 * p.y_G * p.c_W * p.m_W;
-        k[1] = -(2.0 * p.c_G * p.c_G * p.m_G) - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
-            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[2] = 4.0 * p.z_G * p.c_G * p.m_G - 4.0 * p.z_G * p.c_W * p.m_W;
-        k[3] = p.x_G * p.c_G * p.m_G - p.x_G * p.c_W * p.m_W;
-        k[4] = -(p.c_G * p.c_G * p.m_G) - p.I_Gxx + p.I_Gzz - p.c_W * p.c_W * p.m_W
-            - p.I_Wxx + p.I_Wzz;
-        k[5] = 2.0 * p.x_G * p.c_G * p.m_G - 2.0 * p.x_G * p.c_W * p.m_W;
-        k[6] = -(p.x_G * p.c_G * p.m_G) + p.x_G * p.c_W * p.m_W;
-        k[7] = p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz + p.c_W * p.c_W * p.m_W
-            + p.I_Wxx - p.I_Wzz;
-        k[8] = -(p.I_Wzz);
-        k[9] = -(2.0 * p.y_G * p.c_G * p.m_G) + 2.0 * p.y_G * p.c_W * p.m_W;
-        k[10] = -(2.0 * p.z_G * p.c_G * p.m_G) + 2.0 * p.z_G * p.c_W * p.m_W;
-        k[11] = -(p.z_G * p.c_G * p.m_G) + p.z_G * p.c_W * p.m_W;
-        k[12] = 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx - 2.0 * p.I_Gzz
-            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[13] = 2.0 * p.y_G * p.c_G * p.m_G - 2.0 * p.y_G * p.c_W * p.m_W;
-        k[14] = 2.0 * p.z_G * p.c_G * p.m_G - 2.0 * p.z_G * p.c_W * p.m_W;
-        k[15] = p.z_G * p.c_G * p.m_G - p.z_G * p.c_W * p.m_W;
-        k[16] = p.y_G * p.c_G * p.m_G - p.y_G * p.c_W * p.m_W;
-        k[17] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
-            + 2.0 * p.I_Hzz + 2.0 * p.y_G * p.y_G * p.m_G + 2.0 * p.y_G * p.y_G * p.m_W
-            - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W
-            - 2.0 * p.c_G * p.c_G * p.m_G - 2.0 * p.I_Gyy + 2.0 * p.I_Gzz
-            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[18] = 4.0 * p.m_H * p.y_H * p.z_H + 4.0 * p.y_G * p.z_G * p.m_G
-            + 4.0 * p.y_G * p.z_G * p.m_W;
-        k[19] = -(p.m_H * p.x_H * p.z_H) - p.x_G * p.z_G * p.m_G - p.x_G * p.z_G * p.m_W;
-        k[20] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.x_G * p.z_G * p.m_G
-            - 2.0 * p.x_G * p.z_G * p.m_W;
-        k[21] = 2.0 * p.m_H * p.x_H * p.y_H + 2.0 * p.x_G * p.y_G * p.m_G
-            + 2.0 * p.x_G * p.y_G * p.m_W;
-        k[22] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
-            + 2.0 * p.y_G * p.z_G * p.m_W;
-        k[23] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
-            - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gyy - p.I_Gzz
-            + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
-        k[24] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W;
-        k[25] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W;
-        k[26] = p.c_G * p.c_G * p.m_G + p.I_Gyy + p.c_W * p.c_W * p.m_W + p.I_Wxx;
-        k[27] = 4.0 * p.y_G * p.c_G * p.m_G - 4.0 * p.y_G * p.c_W * p.m_W;
-        k[28] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G
-            - 4.0 * p.y_G * p.z_G * p.m_W;
-        k[29] = -(4.0 * p.m_H * p.x_H * p.y_H) - 4.0 * p.x_G * p.y_G * p.m_G
-            - 4.0 * p.x_G * p.y_G * p.m_W;
-        k[30] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
-            + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
-            - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gyy + p.I_Gzz
-            - p.c_W * p.c_W * p.m_W - p.I_Wxx + p.I_Wzz;
-        k[31] = -(2.0 * p.m_H * p.y_H * p.z_H) - 2.0 * p.y_G * p.z_G * p.m_G
-            - 2.0 * p.y_G * p.z_G * p.m_W;
-        k[32] = -(2.0 * p.c_G * p.c_G * p.m_G) - p.I_Gxx - p.I_Gyy + p.I_Gzz
-            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[33] = -(2.0 * p.m_H * p.y_H * p.y_H) + 2.0 * p.m_H * p.z_H * p.z_H
-            + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz - 2.0 * p.y_G * p.y_G * p.m_G
-            - 2.0 * p.y_G * p.y_G * p.m_W + 2.0 * p.z_G * p.z_G * p.m_G
-            + 2.0 * p.z_G * p.z_G * p.m_W + 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gyy
-            - 2.0 * p.I_Gzz + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx
-            - 2.0 * p.I_Wzz;
-        k[34] = -(4.0 * p.z_G * p.c_G * p.m_G) + 4.0 * p.z_G * p.c_W * p.m_W;
-        k[35] = -(4.0 * p.c_G * p.c_G * p.m_G) - 4.0 * p.I_Gxx + 4.0 * p.I_Gzz
-            - 4.0 * p.c_W * p.c_W * p.m_W - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[36] = 4.0 * p.x_G * p.c_G * p.m_G - 4.0 * p.x_G * p.c_W * p.m_W;
-        k[37] = -(p.y_G * p.c_G * p.m_G) + p.y_G * p.c_W * p.m_W;
-        k[38] = -(2.0 * p.x_G * p.c_G * p.m_G) + 2.0 * p.x_G * p.c_W * p.m_W;
-        k[39] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.x_G * p.z_G * p.m_G
-            + 2.0 * p.x_G * p.z_G * p.m_W;
-        k[40] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.x_G * p.z_G * p.m_G
-            - 4.0 * p.x_G * p.z_G * p.m_W;
-        k[41] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W;
-        k[42] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
-            - p.x_G * p.x_G * p.m_G - p.x_G * p.x_G * p.m_W + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz
-            + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
-        k[43] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
+        k[0] = p.b_psi;
+        k[1] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
             + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz - 2.0 * p.x_G * p.x_G * p.m_G
             - 2.0 * p.x_G * p.x_G * p.m_W + 2.0 * p.z_G * p.z_G * p.m_G
             + 2.0 * p.z_G * p.z_G * p.m_W + 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx
             - 2.0 * p.I_Gzz + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx
             - 2.0 * p.I_Wzz;
-        k[44] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
-        k[45] = -(p.m_H * p.y_H * p.y_H) - p.m_H * p.z_H * p.z_H - p.I_Hxx
+        k[2] = -(4.0 * p.z_G * p.c_G * p.m_G) + 4.0 * p.z_G * p.c_W * p.m_W;
+        k[3] = -(4.0 * p.y_G * p.c_G * p.m_G) + 4.0 * p.y_G * p.c_W * p.m_W;
+        k[4] = 4.0 * p.z_G * p.c_G * p.m_G - 4.0 * p.z_G * p.c_W * p.m_W;
+        k[5] = -(4.0 * p.c_G * p.c_G * p.m_G) - 4.0 * p.I_Gxx + 4.0 * p.I_Gzz
+            - 4.0 * p.c_W * p.c_W * p.m_W - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[6] = 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx - 2.0 * p.I_Gzz
+            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[7] = 4.0 * p.x_G * p.c_G * p.m_G - 4.0 * p.x_G * p.c_W * p.m_W;
+        k[8] = 4.0 * p.m_H * p.y_H * p.z_H + 4.0 * p.y_G * p.z_G * p.m_G
+            + 4.0 * p.y_G * p.z_G * p.m_W;
+        k[9] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
+            + 2.0 * p.I_Hzz + 2.0 * p.y_G * p.y_G * p.m_G + 2.0 * p.y_G * p.y_G * p.m_W
+            - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W
+            - 2.0 * p.c_G * p.c_G * p.m_G - 2.0 * p.I_Gyy + 2.0 * p.I_Gzz
+            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[10] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.x_G * p.z_G * p.m_G
+            + 2.0 * p.x_G * p.z_G * p.m_W;
+        k[11] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.x_G * p.z_G * p.m_G
+            - 4.0 * p.x_G * p.z_G * p.m_W;
+        k[12] = -(2.0 * p.z_G * p.c_G * p.m_G) + 2.0 * p.z_G * p.c_W * p.m_W;
+        k[13] = -(2.0 * p.x_G * p.c_G * p.m_G) + 2.0 * p.x_G * p.c_W * p.m_W;
+        k[14] = 2.0 * p.m_H * p.x_H * p.y_H + 2.0 * p.x_G * p.y_G * p.m_G
+            + 2.0 * p.x_G * p.y_G * p.m_W;
+        k[15] = -(2.0 * p.y_G * p.c_G * p.m_G) + 2.0 * p.y_G * p.c_W * p.m_W;
+        k[16] = 4.0 * p.y_G * p.c_G * p.m_G - 4.0 * p.y_G * p.c_W * p.m_W;
+        k[17] = -(4.0 * p.m_H * p.x_H * p.y_H) - 4.0 * p.x_G * p.y_G * p.m_G
+            - 4.0 * p.x_G * p.y_G * p.m_W;
+        k[18] = -(2.0 * p.m_H * p.y_H * p.z_H) - 2.0 * p.y_G * p.z_G * p.m_G
+            - 2.0 * p.y_G * p.z_G * p.m_W;
+        k[19] = 2.0 * p.y_G * p.c_G * p.m_G - 2.0 * p.y_G * p.c_W * p.m_W;
+        k[20] = 2.0 * p.x_G * p.c_G * p.m_G - 2.0 * p.x_G * p.c_W * p.m_W;
+        k[21] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.x_G * p.z_G * p.m_G
+            - 2.0 * p.x_G * p.z_G * p.m_W;
+        k[22] = 2.0 * p.z_G * p.c_G * p.m_G - 2.0 * p.z_G * p.c_W * p.m_W;
+        k[23] = -(2.0 * p.c_G * p.c_G * p.m_G) - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
+            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[24] = -(2.0 * p.m_H * p.y_H * p.y_H) + 2.0 * p.m_H * p.z_H * p.z_H
+            + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz - 2.0 * p.y_G * p.y_G * p.m_G
+            - 2.0 * p.y_G * p.y_G * p.m_W + 2.0 * p.z_G * p.z_G * p.m_G
+            + 2.0 * p.z_G * p.z_G * p.m_W + 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gyy
+            - 2.0 * p.I_Gzz + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx
+            - 2.0 * p.I_Wzz;
+        k[25] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G
+            - 4.0 * p.y_G * p.z_G * p.m_W;
+        k[26] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
+            + 2.0 * p.y_G * p.z_G * p.m_W;
+        k[27] = -(2.0 * p.m_H * p.y_H * p.y_H) - p.I_Hxx + p.I_Hyy - p.I_Hzz
+            - 2.0 * p.y_G * p.y_G * p.m_G - 2.0 * p.y_G * p.y_G * p.m_W - p.I_Gxx
+            + p.I_Gyy - p.I_Gzz - p.I_Wzz;
+        k[28] = p.z_G * p.c_G * p.m_G - p.z_G * p.c_W * p.m_W;
+        k[29] = -(p.y_G * p.c_G * p.m_G) + p.y_G * p.c_W * p.m_W;
+        k[30] = -(p.I_Wzz);
+        k[31] = -(p.m_H * p.x_H * p.z_H) - p.x_G * p.z_G * p.m_G - p.x_G * p.z_G * p.m_W;
+        k[32] = p.x_G * p.c_G * p.m_G - p.x_G * p.c_W * p.m_W;
+        k[33] = -(p.c_G * p.c_G * p.m_G) - p.I_Gxx + p.I_Gzz - p.c_W * p.c_W * p.m_W
+            - p.I_Wxx + p.I_Wzz;
+        k[34] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W;
+        k[35] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
+        k[36] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W;
+        k[37] = p.y_G * p.c_G * p.m_G - p.y_G * p.c_W * p.m_W;
+        k[38] = p.I_Wzz;
+        k[39] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W;
+        k[40] = -(p.z_G * p.c_G * p.m_G) + p.z_G * p.c_W * p.m_W;
+        k[41] = -(p.x_G * p.c_G * p.m_G) + p.x_G * p.c_W * p.m_W;
+        k[42] = p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz + p.c_W * p.c_W * p.m_W
+            + p.I_Wxx - p.I_Wzz;
+        k[43] = p.c_G * p.c_G * p.m_G + p.I_Gyy + p.c_W * p.c_W * p.m_W + p.I_Wxx;
+        k[44] = -(p.m_H * p.y_H * p.z_H) - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
+        k[45] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+            - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
+            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gyy - p.I_Gzz
+            + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
+        k[46] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
+        k[47] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
+            + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
+            - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gyy + p.I_Gzz
+            - p.c_W * p.c_W * p.m_W - p.I_Wxx + p.I_Wzz;
+        k[48] = -(2.0 * p.c_G * p.c_G * p.m_G) - p.I_Gxx - p.I_Gyy + p.I_Gzz
+            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[49] = -(p.m_H * p.y_H * p.y_H) - p.m_H * p.z_H * p.z_H - p.I_Hxx
             - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
             - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gxx
             - p.c_W * p.c_W * p.m_W - p.I_Wxx;
-        k[46] = p.I_Wzz;
-        k[47] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
-        k[48] = -(2.0 * p.m_H * p.y_H * p.y_H) - p.I_Hxx + p.I_Hyy - p.I_Hzz
-            - 2.0 * p.y_G * p.y_G * p.m_G - 2.0 * p.y_G * p.y_G * p.m_W - p.I_Gxx
-            + p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[49] = -(p.m_H * p.y_H * p.z_H) - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
-        k[50] = p.b_psi;
-        k[51] = p.m_H * p.x_H * p.x_H + p.m_H * p.y_H * p.y_H + p.I_Hzz
+        k[50] = p.m_H * p.x_H * p.x_H + p.m_H * p.y_H * p.y_H + p.I_Hzz
             + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W + p.y_G * p.y_G * p.m_G
             + p.y_G * p.y_G * p.m_W + p.I_Gzz + p.I_Wzz;
-        k[52] = -(2.0 * p.m_H * p.x_H * p.y_H) - 2.0 * p.x_G * p.y_G * p.m_G
-            - 2.0 * p.x_G * p.y_G * p.m_W;
-        k[53] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[54] = -(p.g * p.m_H * p.y_H) - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
-        k[55] = -(p.g * p.m_H * p.z_H) - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
-        k[56] = p.g * p.c_G * p.m_G - p.g * p.c_W * p.m_W;
-        k[57] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W;
-        k[58] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
+        k[51] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
+            - p.x_G * p.x_G * p.m_G - p.x_G * p.x_G * p.m_W + p.z_G * p.z_G * p.m_G
+            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz
+            + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
+        k[52] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
             + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W - p.z_G * p.z_G * p.m_G
             - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gxx + p.I_Gzz
             - p.c_W * p.c_W * p.m_W - p.I_Wxx + p.I_Wzz;
-        k[59] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
+        k[53] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
             + 2.0 * p.z_G * p.z_G * p.m_G + 2.0 * p.z_G * p.z_G * p.m_W
             + 2.0 * p.c_G * p.c_G * p.m_G + p.I_Gxx + p.I_Gyy - p.I_Gzz
             + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - p.I_Wzz;
-        k[60] = p.b_theta;
-        k[61] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+        k[54] = -(2.0 * p.m_H * p.x_H * p.y_H) - 2.0 * p.x_G * p.y_G * p.m_G
+            - 2.0 * p.x_G * p.y_G * p.m_W;
+        k[55] = p.g * p.c_G * p.m_G - p.g * p.c_W * p.m_W;
+        k[56] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
+        k[57] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
             + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W + p.z_G * p.z_G * p.m_G
             + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gyy
             + p.c_W * p.c_W * p.m_W + p.I_Wxx;
+        k[58] = -(p.g * p.m_H * p.y_H) - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
+        k[59] = -(p.g * p.m_H * p.z_H) - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
+        k[60] = p.b_theta;
+        k[61] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W;
         k[62] = -(2.0 * p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.I_Hyy + p.I_Hzz
             - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W
             - 2.0 * p.c_G * p.c_G * p.m_G - p.I_Gxx - p.I_Gyy + p.I_Gzz
@@ -351,23 +351,23 @@ k[79] = -g*(c_G*m_G - c_W*m_W)
             + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gxx
             + p.c_W * p.c_W * p.m_W + p.I_Wxx;
         k[67] = p.b_alpha;
-        k[68] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
+        k[68] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.I_Hzz
+            + 0.5 * p.x_G * p.x_G * p.m_G + 0.5 * p.x_G * p.x_G * p.m_W
+            + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.I_Gzz
+            + 0.5 * p.I_Wzz;
+        k[69] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz - 0.5 * p.x_G * p.x_G * p.m_G
             - 0.5 * p.x_G * p.x_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
             + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx
             - 0.5 * p.I_Gzz + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx
             - 0.5 * p.I_Wzz;
-        k[69] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
+        k[70] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx - 0.5 * p.I_Gzz
+            + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[71] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
             + 0.5 * p.I_Hzz + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
             - 0.5 * p.z_G * p.z_G * p.m_G - 0.5 * p.z_G * p.z_G * p.m_W
             - 0.5 * p.c_G * p.c_G * p.m_G - 0.5 * p.I_Gyy + 0.5 * p.I_Gzz
             - 0.5 * p.c_W * p.c_W * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[70] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx - 0.5 * p.I_Gzz
-            + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[71] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.I_Hzz
-            + 0.5 * p.x_G * p.x_G * p.m_G + 0.5 * p.x_G * p.x_G * p.m_W
-            + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.I_Gzz
-            + 0.5 * p.I_Wzz;
         k[72] = -(0.5 * p.m_H * p.y_H * p.y_H) + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz - 0.5 * p.y_G * p.y_G * p.m_G
             - 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
@@ -455,306 +455,199 @@ where
         let qdd_phi = qdd[2];
         let qdd_alpha = qdd[3];
         let qdd_gamma = qdd[4];
-        let t0 = qd_phi * k[2];
-        let t1 = s_alpha * k[4];
-        let t2 = k[3] + t1;
-        let t3 = k[1] * s_alpha;
-        let t4 = k[5] + t3;
-        let t5 = s_alpha * k[7];
-        let t6 = qd_gamma * k[8];
-        let t7 = qd_alpha * k[6];
-        let t8 = c_phi * k[10] + s_phi * k[9];
-        let t9 = qdd_alpha * k[11];
-        let t10 = qd_phi * k[12];
-        let t11 = qd_alpha * k[13];
-        let t12 = qd_alpha * k[14];
-        let t13 = qd_phi * k[14];
-        let t14 = k[16] * qdd_phi;
-        let t15 = k[6] * qdd_alpha + t14 + qd_alpha * qd_alpha * k[15]
-            + qd_phi * qd_phi * k[11];
-        let t16 = c_phi * k[18] + s_phi * k[17];
-        let t17 = qd_phi * (t16);
-        let t18 = c_phi * k[23] + s_phi * k[22];
-        let t19 = qdd_alpha * k[26];
-        let t20 = t19 + qdd_phi * k[25] + qd_phi * qd_phi * k[24];
-        let t21 = k[12] * c_alpha;
-        let t22 = k[10] + t21;
-        let t23 = c_phi * k[13];
-        let t24 = t23 + s_phi * (t22);
-        let t25 = qd_phi * c_phi;
-        let t26 = k[28] + c_alpha * k[27];
-        let t27 = k[2] * c_alpha;
-        let t28 = k[14] * c_alpha;
-        let t29 = k[30] + t28 + s_alpha * t5;
-        let t30 = k[22] + k[9] * c_alpha;
-        let t31 = k[31] + k[13] * c_alpha;
-        let t32 = s_phi * (t31) + c_phi * (t29);
-        let t33 = s_alpha * k[12];
-        let t34 = s_alpha * t33;
-        let t35 = qd_alpha * (k[32] + t28 + t34);
-        let t36 = k[15] + k[4] * c_alpha;
-        let t37 = k[14] + k[1] * c_alpha;
-        let t38 = c_alpha * k[34];
-        let t39 = k[10] * c_alpha;
-        let t40 = k[23] + t39 + s_alpha * t1;
-        let t41 = s_alpha * k[35];
-        let t42 = qd_phi * k[9];
-        let t43 = c_alpha * k[35];
-        let t44 = qd_alpha * (t22);
-        let t45 = qdd_theta * k[37];
-        let t46 = k[8] * qdd_gamma + qdd_alpha * k[37];
-        let t47 = t6 + qd_alpha * k[9];
-        let t48 = qd_theta * k[37];
-        let t49 = t6 + qd_alpha * k[37];
-        let t50 = qd_alpha * k[12];
-        let t51 = qd_phi * k[22];
-        let t52 = t33 + k[38];
-        let t53 = qd_phi * qd_phi;
-        let t54 = qdd_gamma * k[46];
-        let t55 = t54 + qdd_alpha * k[16];
-        let t56 = qd_alpha * k[47];
-        let t57 = k[49] + k[16] * c_alpha;
-        let t58 = qd_alpha * k[38];
-        let t59 = qd_phi * k[13];
-        let t60 = k[39] + s_alpha * k[10];
-        let t61 = qd_gamma * k[46];
-        let t62 = t61 + qd_alpha * k[16];
-        let t63 = qd_phi * (t4);
-        let t64 = qd_psi * qd_phi;
-        let t65 = k[11] + k[7] * c_alpha;
-        let t66 = qd_psi * k[16];
-        let t67 = c_alpha * k[56];
-        let t68 = qd_psi * k[4];
-        let t69 = qd_psi * k[3];
-        let t70 = s_alpha * t3;
-        let t71 = t38 + t70;
-        let t72 = s_phi * (t30) + c_phi * (t40);
-        let t73 = k[24] + k[6] * c_alpha + s_alpha * (t65);
-        let t74 = t11 + t61;
-        let t75 = k[25] + s_alpha * k[16];
-        let t76 = s_alpha * k[1] * qd_phi;
-        let t77 = c_phi * k[37] + s_phi * (t36);
-        let t78 = qdd_psi * c_theta;
-        let t79 = s_theta * qd_psi * k[8];
+        let t0 = s_theta * c_theta;
+        let t1 = s_alpha * c_alpha;
+        let t2 = s_phi * c_phi;
+        let t3 = s_alpha * s_alpha;
+        let t4 = s_phi * s_phi;
+        let t5 = s_theta * s_theta;
+        let t6 = t4 * k[6];
+        let t7 = t4 * k[9] + t2 * k[8];
+        let t8 = c_alpha * (k[2] + t4 * k[4] + t2 * k[3]);
+        let t9 = t1 * k[6];
+        let t10 = c_alpha * k[13];
+        let t11 = s_alpha * k[12];
+        let t12 = t9 + t10 + t11;
+        let t13 = k[15] + t4 * k[16] + t2 * k[4];
+        let t14 = t1 * k[23];
+        let t15 = s_alpha * k[22];
+        let t16 = t14 + t15;
+        let t17 = k[14] + s_alpha * k[15];
+        let t18 = t5 * k[6];
+        let t19 = k[23] + t18;
+        let t20 = t5 * k[26];
+        let t21 = k[22] + t4 * k[12] + t2 * k[19];
+        let t22 = t4 * k[22] + t2 * k[15];
+        let t23 = c_alpha * k[12];
+        let t24 = s_phi * c_alpha;
+        let t25 = k[15] * t24;
+        let t26 = t3 * k[6];
+        let t27 = t4 * k[19] + t2 * k[22];
+        let t28 = c_alpha * k[32];
+        let t29 = t1 * t2;
+        let t30 = s_alpha * k[13];
+        let t31 = k[35] + t26 + t30;
+        let t32 = s_alpha * k[37];
+        let t33 = k[36] + t32;
+        let t34 = s_alpha * k[28];
+        let t35 = t1 * k[33] + t28 + t34;
+        let t36 = k[31] + t35;
+        let t37 = t1 * k[42];
+        let t38 = c_alpha * k[41];
+        let t39 = s_alpha * k[40];
+        let t40 = k[39] + t37 + t38 + t39;
+        let t41 = t4 * k[15] + t2 * k[12];
+        let t42 = k[37] + t41;
+        let t43 = t3 * k[33];
+        let t44 = k[44] + t4 * k[26] + t2 * (k[45] + t43) + c_alpha * (t42);
+        let t45 = t3 * k[42];
+        let t46 = k[47] + t45;
+        let t47 = c_alpha * k[22];
+        let t48 = k[48] + t26 + t47;
+        let t49 = c_alpha * c_phi;
+        let t50 = k[15] * t49 + s_phi * (t48);
+        let t51 = k[34] + s_alpha * k[29];
+        let t52 = c_phi * (t51) + s_phi * (t36);
+        let t53 = t2 * k[26];
+        let t54 = s_alpha * k[20];
+        let t55 = c_alpha * (k[12] + t22);
+        let t56 = k[10] + t12;
+        let t57 = s_phi * (t17) + c_phi * (t56);
+        let t58 = t23 + t43;
+        let t59 = k[23] * t29;
+        let t60 = k[38] * t49;
+        let t61 = c_theta * s_alpha;
+        let t62 = qd_theta * qd_alpha;
+        let t63 = t3 * k[23];
+        let t64 = t37 + t39;
+        let t65 = c_phi * (t33);
+        let t66 = k[42] + t5 * k[33];
+        let t67 = s_theta * (t9 + t11);
+        let t68 = c_alpha * c_theta * s_phi;
+        let t69 = k[40] + t4 * k[28] + t2 * k[29];
+        let t70 = k[63] + t23 + t63;
+        let t71 = qd_theta * qd_theta;
+        let t72 = qd_psi * qd_theta;
+        let t73 = qd_psi * qd_phi;
+        let t74 = qd_psi * qd_alpha;
+        let t75 = qd_phi * qd_theta;
+        let t76 = k[30] * t49;
+        let t77 = k[30] * t61 + s_theta * t76;
+        let t78 = qd_theta * qd_gamma;
+        let t79 = qd_phi * qd_alpha;
+        let t80 = k[30] * t68;
+        let t81 = qd_phi * qd_gamma;
+        let t82 = t65 + s_phi * (t40);
+        let t83 = qd_phi * qd_phi;
+        let t84 = c_alpha * k[30];
+        let t85 = c_phi * t61;
+        let t86 = k[30] * t85 + s_theta * t84;
+        let t87 = qd_alpha * qd_gamma;
+        let t88 = qd_alpha * qd_alpha;
+        let t89 = s_theta * (t52) + c_theta * (t44);
+        let t90 = s_theta * (k[49] + t45 + t47)
+            + c_theta * (s_phi * (t33) + c_phi * (t36));
+        let t91 = k[43] + c_alpha * k[40] + s_alpha * k[41];
+        let t92 = k[29] * s_theta * s_alpha + c_theta * (k[37] * t49 + s_phi * (t91));
+        let t93 = k[38] * c_phi * c_theta * c_alpha + s_theta * s_alpha * k[30];
+        let t94 = c_alpha * k[55];
+        let t95 = k[59] + t94;
+        let t96 = qd_psi * qd_gamma;
+        let t97 = qd_psi * qd_psi;
+        let t98 = t1 * t4;
+        let t99 = s_phi * (k[56] + t54 + t63);
+        let t100 = s_phi * s_alpha;
+        let t101 = k[38] * t100;
+        let t102 = t24 * k[29] + c_phi * (t91);
+        let t103 = t24 * k[30];
+        let t104 = c_alpha * k[38];
+        let t105 = s_alpha * k[38];
         [
-            qdd_psi * (k[51] + s_alpha * (t5 + k[38]))
-                + qd_psi
-                    * (k[50] + qd_phi * k[31] + c_phi * qd_theta * (t60)
-                        + c_alpha
-                            * (t58 + t59 + c_phi * qd_theta * k[38]
-                                + s_alpha * (t50 + c_phi * qd_theta * k[12])))
+            qdd_psi
+                * (k[50] + t30 + t45 + t2 * (k[18] + c_alpha * k[19])
+                    + t4 * (k[45] + t58) + t0 * (t57)
+                    + t5
+                        * (k[51] + t4 * k[47] + t53 + t54 + t3 * (k[23] + t4 * k[42])
+                            + t55)) + qd_psi * k[0]
+                + (s_phi * (k[14] + t5 * k[17] + s_alpha * (k[15] + t5 * k[16]))
+                    + c_phi
+                        * (k[10] + t12
+                            + t5 * (k[11] + t1 * k[5] + c_alpha * k[7] + s_alpha * k[4]))
+                    + t0 * (k[1] + t7 + s_alpha * k[7] + t3 * (k[5] + t6) + t8)) * t72
+                + (k[18] + t20 + t4 * (k[8] + t5 * k[25])
+                    + t2 * (k[24] + t5 * k[9] + t3 * (t19))
+                    + t0 * (c_phi * (t17) + s_phi * (k[21] + t16))
+                    + c_alpha
+                        * (k[19] + t4 * k[3] + t2 * k[2] + t0 * s_phi * k[20]
+                            + t5 * (t13))) * t73
+                + (c_alpha * (k[13] + t5 * k[20]) + t1 * (k[6] + t5 * k[5] + t4 * (t19))
+                    + t0 * (t25 + c_phi * (k[6] + t3 * k[5] + t23))
+                    + s_alpha * (t22 + t0 * c_phi * k[20] + t5 * (t21))) * t74
                 + c_theta
-                    * (qdd_theta * (t57) + qd_theta * (qd_phi * k[48] + s_alpha * (t47))
-                        + c_phi
-                            * (qdd_phi * k[19] + qd_theta * qd_theta * k[41]
-                                + qd_phi * (t56 + qd_phi * k[25])
-                                + c_alpha * (t55 + k[3] * qdd_phi)
-                                + s_alpha
-                                    * (k[16] * t53 + qd_theta * t48 + qdd_phi * (t36)
-                                        + qd_alpha * (t49 + qd_phi * (t52)))))
-                + s_theta
-                    * (qdd_phi * k[45]
-                        + qd_theta * (qd_theta * k[44] + c_theta * qd_psi * k[43])
-                        + s_theta * (qdd_psi * k[42] + qd_psi * t51)
-                        + c_phi
-                            * (qdd_theta * k[41] + s_theta * qd_psi * qd_theta * k[40]
-                                + c_theta
-                                    * (qdd_psi * k[39] + qd_psi * (t50 + qd_phi * k[21])))
-                        + c_alpha
-                            * (k[14] * qdd_phi + qd_alpha * (t49)
-                                + qd_theta * (t48 + c_theta * qd_psi * k[34])
-                                + s_theta
-                                    * (k[10] * qdd_psi + qd_psi * (t42 + qd_alpha * k[5]))
-                                + c_phi
-                                    * (c_theta * (qdd_psi * k[38] + qd_psi * qd_alpha * k[10])
-                                        + qd_theta * (t47 + s_theta * qd_psi * k[36])))
-                        + s_alpha
-                            * (t46 + c_phi * t45 + s_alpha * k[7] * qdd_phi
-                                + qd_phi * t44
-                                + qdd_psi * (c_theta * c_phi * (t22) + s_theta * (t4))
-                                + qd_psi
-                                    * (s_theta
-                                        * (qd_alpha * (k[14] + t43)
-                                            + c_phi * qd_theta * (k[2] + t43))
-                                        + c_theta
-                                            * (qd_theta * (t41 + k[36])
-                                                + c_phi * (t42 + qd_alpha * (k[5] + t41))))))
-                + s_phi
-                    * (qdd_psi * (c_phi * (t31) + s_phi * (t40))
-                        + qd_psi
-                            * (qd_theta * k[21]
-                                + qd_phi
-                                    * (c_phi * (k[33] + t38) + s_phi * (k[18] + k[0] * c_alpha))
-                                + s_alpha
-                                    * (qd_theta * k[9] + s_alpha * k[1] * t25
-                                        + qd_alpha * (c_phi * k[9] + s_phi * (t37))))
+                    * (k[27] + t2 * (k[8] + c_alpha * k[3])
+                        + t4 * (k[9] + t26 + c_alpha * k[4])) * t75
+                + t62 * (c_theta * (t59 + s_alpha * (k[15] + t27)) + s_theta * (t50))
+                + (t77) * t78
+                + t71
+                    * (c_theta * (t52)
                         + s_theta
-                            * (qdd_theta * (k[19] + k[3] * c_alpha + s_alpha * (t36))
-                                + qd_theta * (t35 + qd_theta * (t32))
-                                + s_theta
-                                    * (qdd_psi * (c_phi * (t30) + s_phi * (t29))
-                                        + qd_psi
-                                            * (qd_theta * k[29]
-                                                + qd_phi * (c_phi * (k[17] + t27) + s_phi * (t26))
-                                                + s_alpha
-                                                    * (qd_theta * k[27] + s_alpha * k[12] * t25
-                                                        + qd_alpha * (t24)))))
-                        + (t20 + qdd_theta * (t18)
-                            + s_theta * (qdd_psi * k[21] + qd_psi * qd_phi * k[20])
-                            + qd_theta
-                                * (qd_theta * k[19] + t17 + s_theta * qd_psi * (t16))
-                            + s_alpha
-                                * (t15 + s_alpha * k[4] * c_phi * qdd_theta
-                                    + s_theta * (k[9] * qdd_psi + qd_psi * t13)
-                                    + qd_theta
-                                        * (qd_theta * k[15] + c_phi * t12
-                                            + s_phi
-                                                * (t11 + s_alpha * (t10 + s_theta * qd_psi * k[12]))))
-                            + (t9 + (t8) * qdd_theta
-                                + qd_alpha * (t7 + s_theta * qd_psi * k[9])
-                                + qd_phi
-                                    * (t6 + qd_phi * (k[6] + t5) + s_theta * qd_psi * (t4))
-                                + qd_theta
-                                    * ((t2) * qd_theta + (t0 + s_theta * qd_psi * k[2]) * s_phi
-                                        + (k[0] * qd_phi + qd_alpha * k[1] * s_alpha
-                                            + qd_psi * k[0] * s_theta) * c_phi)) * c_alpha) * c_theta),
-            qdd_theta * (k[61] + t39 + s_alpha * k[38])
-                + qd_theta * (k[60] + t51 + s_alpha * t12 + c_alpha * (t42 + t58))
-                + c_theta
-                    * (k[57] + s_alpha * k[56] + qdd_psi * (t57)
-                        + qd_psi
-                            * (k[46] * s_alpha * qd_gamma + qd_phi * (k[59] + t71)
-                                + s_theta * qd_psi * (k[58] + t28 + s_alpha * (t52))))
-                + c_phi
-                    * (t20 + qd_psi * qd_psi * k[19]
-                        + c_alpha
-                            * (t9 + qd_alpha * t7 + qd_psi * t69
-                                + qd_phi * (t6 + qd_phi * k[6]))
-                        + s_alpha
-                            * (t15 + qd_psi * qd_psi * k[15]
-                                + c_alpha * (k[7] * t53 + qd_psi * t68))
-                        + s_theta
-                            * (k[55] + t67 + qdd_psi * (k[41] + s_alpha * k[37])
-                                + qd_psi
-                                    * (qd_phi * (k[20] + s_alpha * k[14])
-                                        + s_theta * qd_psi * (t60)
-                                        + c_alpha * (t61 + t63 + s_theta * qd_psi * (t52)))))
-                + s_phi
-                    * (qdd_phi * k[24] + s_theta * k[54]
-                        + qdd_theta * (c_phi * k[22] + s_phi * k[30])
-                        + qdd_psi * (s_theta * k[19] + (t18) * c_theta)
-                        + qd_phi
-                            * (qd_alpha * k[53] + qd_phi * k[41]
-                                + qd_theta * (c_phi * k[17] + s_phi * k[28]))
-                        + qd_psi
-                            * (qd_psi * k[25] + t17 * c_theta
-                                + s_theta
-                                    * (t56 + qd_phi * k[52]
-                                        + qd_psi
-                                            * (s_theta * k[21]
-                                                + c_theta * (c_phi * k[31] + s_phi * k[23]))))
-                        + c_alpha
-                            * (t46 + k[6] * qdd_phi + s_theta * k[3] * qdd_psi
-                                + c_phi * (k[9] * qdd_theta + t0 * qd_theta)
-                                + s_phi * (qdd_theta * k[14] + qd_theta * qd_phi * k[27])
-                                + c_theta
-                                    * ((t8) * qdd_psi
-                                        + qd_psi
-                                            * (qd_phi * (k[0] * c_phi + k[2] * s_phi)
-                                                + s_theta * qd_psi * (t23 + s_phi * k[10]))))
-                        + s_alpha
-                            * (k[37] * t53 + qd_psi * t66 + qdd_phi * (t65)
-                                + s_alpha
-                                    * (c_phi
-                                        * (k[12] * qd_phi * qd_theta + c_theta * k[4] * qdd_psi)
-                                        + s_phi * (k[7] * qdd_theta + c_theta * k[12] * t64))
-                                + s_theta
-                                    * (qdd_psi * (t36)
-                                        + qd_psi
-                                            * (t59
-                                                + qd_psi
-                                                    * (k[4] * c_theta * s_alpha * s_phi + s_theta * k[9])))
-                                + qd_alpha
-                                    * (t62 + t63 + qd_theta * (t24)
-                                        + qd_psi
-                                            * (s_theta * (t52)
-                                                + c_theta * (s_phi * k[13] + c_phi * (t37)))))),
-            qdd_phi * k[66] + qd_phi * k[65] + qd_theta * qd_theta * k[49]
-                + s_theta * qdd_psi * k[45]
-                + c_phi * (qdd_theta * k[25] + c_theta * (k[64] + qdd_psi * k[19]))
-                + s_alpha
-                    * (t55 + qd_phi * t12
-                        + c_phi * (qdd_theta * k[16] + c_theta * k[15] * qdd_psi)
-                        + s_alpha * (k[4] * qdd_phi + s_theta * k[7] * qdd_psi))
-                + c_alpha
-                    * (k[10] * qdd_phi + qd_theta * qd_theta * k[16]
-                        + s_theta * k[14] * qdd_psi + qd_alpha * (t62 + t76)
-                        + c_phi * (qd_theta * (t74) + c_theta * (t2) * qdd_psi))
-                + s_phi
-                    * (qdd_theta * (t73) + c_theta * (k[55] + t67 + qdd_psi * (t75))
-                        + qd_theta * (qd_alpha * (k[63] + t39 + t70) + qd_theta * (t72)))
-                + qd_psi
-                    * (qd_psi * (k[44] + c_alpha * k[37])
-                        + c_theta * (qd_theta * (k[62] + t27 + t34) + c_phi * t35)
-                        + s_theta
-                            * (s_alpha * t44 + s_theta * qd_psi * (t57)
-                                + c_phi
-                                    * (c_theta * qd_psi * (t75)
-                                        + qd_theta * (k[39] + c_alpha * k[38] + s_alpha * (t22))))
-                        + s_phi
-                            * (s_theta * qd_theta * (k[21] + s_alpha * k[9])
-                                + c_theta
-                                    * (c_alpha * (t74)
-                                        + qd_theta * (c_phi * (t26) + s_phi * (k[33] + t71)))
-                                + qd_psi
-                                    * (t32 + s_theta * (c_theta * (t73) + s_theta * (t72))))),
-            t19 + qd_alpha * k[67]
-                + c_phi
-                    * (qdd_theta * k[26]
-                        + c_theta * qd_psi * (qd_phi * k[63] + s_theta * t68))
-                + s_phi
-                    * (k[26] * t78
-                        + qd_theta * (qd_phi * k[32] + s_theta * qd_psi * k[53]))
-                + c_alpha
-                    * (k[8] * qd_phi * qd_gamma + qd_theta * k[3] * qd_theta
-                        + s_theta * k[56]
-                        + c_phi
-                            * (k[11] * qdd_theta + qd_theta * t42
-                                + c_theta * qdd_psi * k[16])
-                        + s_phi * (t45 + qd_theta * t13 + c_theta * k[11] * qdd_psi)
-                        + qd_psi
-                            * (t69 + c_theta * qd_phi * (t8)
-                                + s_theta
-                                    * (t61
-                                        + qd_psi
-                                            * (s_theta * k[6]
-                                                + c_theta * (c_phi * k[15] + s_phi * k[16])))))
-                + s_alpha
-                    * (t14 + qd_theta * qd_theta * k[11] + s_theta * qdd_psi * k[37]
-                        + qd_phi * qd_phi * (t65)
-                        + c_phi * (k[6] * qdd_theta + c_theta * k[56])
-                        + s_phi
-                            * (k[6] * t78
-                                + qd_theta * (t6 + s_alpha * t10 + qd_theta * (t77)))
-                        + qd_psi
-                            * (k[4] * qd_psi * c_alpha + c_theta * c_phi * (t61 + t76)
-                                + s_phi
-                                    * (c_phi * (t66 + c_theta * qd_theta * (t22))
-                                        + s_phi * (k[9] * qd_theta * c_theta + qd_psi * (t65)))
-                                + s_theta
-                                    * (qd_phi * (t37) + s_phi * qd_theta * (t4)
-                                        + qd_psi
-                                            * (c_theta * c_phi * (k[6] + t33)
-                                                + s_theta * (k[11] + t21 + s_phi * (t77)))))),
-            t54
-                + s_alpha
-                    * (qdd_phi * k[46] + s_phi * k[46] * qd_alpha * qd_theta
-                        + s_theta * k[8] * qdd_psi
-                        + c_theta * qd_psi * (qd_theta * k[8] + c_phi * qd_alpha * k[8]))
-                + c_alpha
-                    * (qd_alpha * (t79 + qd_phi * k[46])
-                        + s_phi * (k[8] * qdd_theta + c_theta * k[8] * t64)
-                        + c_phi * (k[46] * t78 + qd_theta * (qd_phi * k[8] + t79))),
+                            * (k[46] + t4 * k[18] + t2 * (t46)
+                                + c_alpha * (t27 + k[29])))
+                + (t67 + c_theta * c_phi * (t31)) * t79 + t80 * t81
+                + c_theta * (t82) * t83 + (t86) * t87
+                + (k[29] * s_theta * c_alpha
+                    + c_theta * (k[29] * s_alpha * c_phi + s_phi * (t34 + t38))) * t88
+                + qdd_theta * (t89) + qdd_phi * (t90) + qdd_alpha * (t92)
+                + qdd_gamma * (t93),
+            c_theta * (k[61] + s_alpha * k[55])
+                + s_theta * (s_phi * k[58] + c_phi * (t95))
+                + (s_theta
+                    * (s_phi * (k[54] + s_alpha * k[19])
+                        + c_phi * (k[21] + t15 + t14 + c_alpha * k[20]))
+                    + c_theta * (k[53] + t8 + t7 + t3 * (t6 + k[23]))) * t73
+                + (c_theta * (t59 + s_alpha * (t27)) + s_theta * s_phi * (t31)) * t74
+                + (k[38] * t61 + s_theta * t60) * t96
+                + (s_phi * (k[36] + t5 * k[14] + s_alpha * (k[37] + t5 * k[15]))
+                    + c_phi * (k[31] + t35 + t5 * (t56))
+                    + t0
+                        * (k[52] + t30 + t4 * k[45] + t2 * k[18]
+                            + t3 * (k[6] + t4 * k[33]) + c_alpha * (t21))) * t97
+                + qd_theta * k[60]
+                + t75 * (k[26] + t4 * k[25] + t2 * (k[9] + t26) + c_alpha * (t13))
+                + t62 * (t10 + k[6] * t98 + s_alpha * (t21)) + t79 * t99 + t76 * t81
+                + t83 * (s_phi * (t51) + c_phi * (t40)) + t87 * t101
+                + t88 * (k[41] * t49 + s_alpha * (c_phi * k[28] + s_phi * k[37]))
+                + qdd_psi * (t89) + qdd_theta * (k[57] + t55 + t4 * (t46) + t30 + t53)
+                + qdd_phi * (t82) + qdd_alpha * (t102) + qdd_gamma * t103,
+            c_theta * (c_phi * k[64] + s_phi * (t95))
+                + (s_theta * (t57)
+                    + c_theta
+                        * (k[62] + t4 * k[24] + t2 * k[25] + t3 * (k[6] + t4 * k[23])
+                            + c_alpha * (k[4] + t4 * k[2] + t2 * k[16]))) * t72
+                + (t67 + c_theta * (k[19] * t24 + c_phi * (t48))) * t74
+                + t96 * k[38] * t68
+                + (k[46] + t5 * k[44] + t4 * (k[18] + t20)
+                    + t2 * (k[47] + t5 * k[45] + t3 * (t66))
+                    + t0 * (t65 + s_phi * (k[39] + t64))
+                    + c_alpha * (k[29] + t27 + t0 * s_phi * k[41] + t5 * (t42))) * t97
+                + t62 * (k[19] * t49 + s_phi * (t70)) + t60 * t78 + (t44) * t71
+                + qd_phi * k[65] + (t16) * t79 + t87 * t104 + t88 * c_alpha * k[37]
+                + qdd_psi * (t90) + qdd_theta * (t82) + qdd_phi * (t58 + k[66])
+                + qdd_alpha * t32 + qdd_gamma * t105,
+            qdd_alpha * k[43] + qd_alpha * k[67] + k[55] * t85 + s_theta * t94
+                + t72 * (c_theta * (k[6] * t29 + s_alpha * (t41)) + s_theta * t99)
+                + t73 * (s_theta * (t16) + c_theta * (t25 + c_phi * (t70)))
+                + t96 * (k[38] * t85 + s_theta * t104)
+                + (c_alpha * (k[32] + t5 * k[41]) + t1 * (k[33] + t18 + t4 * (t66))
+                    + t0 * (t24 * k[37] + c_phi * (k[33] + t26 + c_alpha * k[28]))
+                    + s_alpha
+                        * (t4 * k[40] + t2 * k[37] + t0 * c_phi * k[41] + t5 * (t69)))
+                    * t97 + (t50) * t75 + t78 * k[30] * t100
+                + t71 * (t28 + k[33] * t98 + s_alpha * (t69)) + t81 * t84 + (t64) * t83
+                + qdd_psi * (t92) + qdd_theta * (t102) + qdd_phi * t32,
+            qdd_gamma * k[38] + t72 * (t77) + t73 * t80 + t74 * (t86) + t75 * t76
+                + t62 * t101 + t79 * t104 + qdd_psi * (t93) + qdd_theta * t103
+                + qdd_phi * t105,
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -766,65 +659,68 @@ where
         let (s_theta, c_theta) = sin_cos(q[1]);
         let (s_phi, c_phi) = sin_cos(q[2]);
         let (s_alpha, c_alpha) = sin_cos(q[3]);
-        let t0 = s_alpha * k[7];
-        let t1 = k[14] * c_alpha + s_alpha * t0;
-        let t2 = k[22] + k[9] * c_alpha;
-        let t3 = k[19] + k[3] * c_alpha + s_alpha * (k[15] + k[4] * c_alpha);
-        let t4 = k[10] * c_alpha;
-        let t5 = t4 + s_alpha * s_alpha * k[4];
-        let t6 = k[23] + t5;
-        let t7 = s_alpha * k[16];
-        let t8 = k[25] + t7;
-        let t9 = s_phi * (c_phi * (t2) + s_phi * (k[30] + t1));
-        let t10 = k[26] + k[11] * c_alpha + s_alpha * k[6];
-        let t11 = s_phi * c_alpha;
-        m[0][0] = k[51] + s_alpha * (t0 + k[38])
-            + s_phi * (c_phi * (k[31] + k[13] * c_alpha) + s_phi * (t6))
-            + s_theta
-                * (c_theta
-                    * (s_phi * (k[21] + s_alpha * k[9])
-                        + c_phi
-                            * (k[39] + c_alpha * k[38]
-                                + s_alpha * (k[10] + k[12] * c_alpha)))
-                    + s_theta * (k[42] + t4 + s_alpha * (k[5] + k[1] * s_alpha) + t9));
-        let v = c_theta * (k[49] + k[16] * c_alpha)
-            + s_theta * c_phi * (k[41] + s_alpha * k[37])
-            + s_phi * (s_theta * (t3) + c_theta * (s_phi * (t2) + c_phi * (t6)));
+        let t0 = s_alpha * c_alpha;
+        let t1 = s_phi * c_phi;
+        let t2 = s_alpha * s_alpha;
+        let t3 = s_phi * s_phi;
+        let t4 = s_phi * c_alpha;
+        let t5 = s_alpha * k[13];
+        let t6 = s_alpha * k[37];
+        let t7 = k[36] + t6;
+        let t8 = k[31] + t0 * k[33] + c_alpha * k[32] + s_alpha * k[28];
+        let t9 = t2 * k[33];
+        let t10 = t2 * k[42];
+        let t11 = t1 * k[26];
+        let t12 = c_alpha * (k[12] + t3 * k[22] + t1 * k[15]);
+        let t13 = c_alpha * k[12] + t9;
+        let t14 = k[43] + c_alpha * k[40] + s_alpha * k[41];
+        m[0][0] = k[50] + t5 + t10 + t1 * (k[18] + c_alpha * k[19]) + t3 * (k[45] + t13)
+            + s_theta * c_theta
+                * (s_phi * (k[14] + s_alpha * k[15])
+                    + c_phi * (k[10] + t0 * k[6] + c_alpha * k[13] + s_alpha * k[12]))
+            + s_theta * s_theta
+                * (k[51] + t3 * k[47] + t11 + s_alpha * k[20] + t2 * (k[23] + t3 * k[42])
+                    + t12);
+        let v = s_theta * (c_phi * (k[34] + s_alpha * k[29]) + s_phi * (t8))
+            + c_theta
+                * (k[44] + t3 * k[26] + t1 * (k[45] + t9)
+                    + c_alpha * (k[37] + t3 * k[15] + t1 * k[12]));
         m[0][1] = v;
         m[1][0] = v;
-        let v = s_theta * (t1 + k[45]) + c_theta * (s_phi * (t8) + c_phi * (t3));
+        let v = s_theta * (k[49] + t10 + c_alpha * k[22])
+            + c_theta * (s_phi * (t7) + c_phi * (t8));
         m[0][2] = v;
         m[2][0] = v;
-        let v = k[37] * s_alpha * s_theta
-            + c_theta * (k[16] * c_phi * c_alpha + s_phi * (t10));
+        let v = k[29] * s_theta * s_alpha
+            + c_theta * (k[37] * c_alpha * c_phi + s_phi * (t14));
         m[0][3] = v;
         m[3][0] = v;
-        let v = k[46] * c_alpha * c_phi * c_theta + s_theta * s_alpha * k[8];
+        let v = k[38] * c_phi * c_theta * c_alpha + s_theta * s_alpha * k[30];
         m[0][4] = v;
         m[4][0] = v;
-        m[1][1] = k[61] + t4 + s_alpha * k[38] + t9;
-        let v = c_phi * (t8)
-            + s_phi * (k[24] + k[6] * c_alpha + s_alpha * (k[11] + k[7] * c_alpha));
+        m[1][1] = k[57] + t12 + t3 * (k[47] + t10) + t5 + t11;
+        let v = c_phi * (t7)
+            + s_phi * (k[39] + t0 * k[42] + c_alpha * k[41] + s_alpha * k[40]);
         m[1][2] = v;
         m[2][1] = v;
-        let v = k[37] * t11 + c_phi * (t10);
+        let v = t4 * k[29] + c_phi * (t14);
         m[1][3] = v;
         m[3][1] = v;
-        let v = k[8] * t11;
+        let v = t4 * k[30];
         m[1][4] = v;
         m[4][1] = v;
-        m[2][2] = t5 + k[66];
-        let v = t7;
+        m[2][2] = t13 + k[66];
+        let v = t6;
         m[2][3] = v;
         m[3][2] = v;
-        let v = s_alpha * k[46];
+        let v = s_alpha * k[38];
         m[2][4] = v;
         m[4][2] = v;
-        m[3][3] = k[26];
+        m[3][3] = k[43];
         let v = 0.0;
         m[3][4] = v;
         m[4][3] = v;
-        m[4][4] = k[46];
+        m[4][4] = k[38];
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
@@ -840,209 +736,164 @@ where
         let qd_phi = qd[2];
         let qd_alpha = qd[3];
         let qd_gamma = qd[4];
-        let t0 = k[1] * s_alpha;
-        let t1 = k[5] + t0;
-        let t2 = qd_gamma * k[8];
-        let t3 = k[12] * c_alpha;
-        let t4 = k[10] + t3;
-        let t5 = c_phi * k[13] + s_phi * (t4);
-        let t6 = qd_phi * c_phi;
-        let t7 = k[28] + c_alpha * k[27];
-        let t8 = k[2] * c_alpha;
-        let t9 = k[17] + t8;
-        let t10 = s_phi * (t7);
-        let t11 = k[14] * c_alpha;
-        let t12 = k[22] + k[9] * c_alpha;
-        let t13 = k[31] + k[13] * c_alpha;
-        let t14 = s_phi * (t13) + c_phi * (k[30] + t11 + s_alpha * s_alpha * k[7]);
-        let t15 = s_alpha * k[12];
-        let t16 = s_alpha * t15;
-        let t17 = qd_alpha * (k[32] + t11 + t16);
-        let t18 = k[15] + k[4] * c_alpha;
-        let t19 = k[3] * c_alpha;
-        let t20 = k[14] + k[1] * c_alpha;
-        let t21 = k[18] + k[0] * c_alpha;
-        let t22 = c_alpha * k[34];
-        let t23 = k[10] * c_alpha;
-        let t24 = k[23] + t23 + s_alpha * s_alpha * k[4];
-        let t25 = s_alpha * k[35];
-        let t26 = qd_phi * k[9];
-        let t27 = qd_alpha * k[9];
-        let t28 = t2 + t27;
-        let t29 = qd_theta * k[37];
-        let t30 = t2 + qd_alpha * k[37];
-        let t31 = t15 + k[38];
-        let t32 = qd_theta * k[38];
-        let t33 = qd_gamma * k[46];
-        let t34 = t33 + qd_alpha * k[16];
-        let t35 = k[11] + k[7] * c_alpha;
-        let t36 = s_alpha * (t31);
-        let t37 = s_alpha * t0;
-        let t38 = t22 + t37;
-        let t39 = s_phi * (t12) + c_phi * (t24);
-        let t40 = k[6] * c_alpha;
-        let t41 = k[24] + t40 + s_alpha * (t35);
-        let t42 = qd_alpha * k[13] + t33;
-        let t43 = k[21] + s_alpha * k[9];
-        let t44 = k[39] + c_alpha * k[38] + s_alpha * (t4);
-        let t45 = k[25] + s_alpha * k[16];
-        let t46 = t8 + t16;
-        let t47 = s_alpha * k[1] * qd_phi;
-        let t48 = c_phi * k[37] + s_phi * (t18);
-        let t49 = s_alpha * qd_phi * k[12];
-        let t50 = qd_alpha * k[8];
-        let t51 = qd_theta * k[8];
-        let t52 = c_phi * c_theta;
-        let t53 = qd_alpha * (s_phi * k[13] + c_phi * (t20));
-        let t54 = c_phi * (t21);
-        let t55 = k[8] * qd_gamma * c_alpha + qd_phi * (t41);
-        let t56 = k[17] + t46;
-        let t57 = s_phi * c_theta;
-        let t58 = c_phi * t51;
+        let t0 = s_theta * c_theta;
+        let t1 = s_alpha * c_alpha;
+        let t2 = s_phi * c_phi;
+        let t3 = s_alpha * s_alpha;
+        let t4 = s_phi * s_phi;
+        let t5 = s_theta * s_theta;
+        let t6 = t4 * k[6];
+        let t7 = t4 * k[9] + t2 * k[8];
+        let t8 = c_alpha * (k[2] + t4 * k[4] + t2 * k[3]);
+        let t9 = t1 * k[6];
+        let t10 = c_alpha * k[13];
+        let t11 = s_alpha * k[12];
+        let t12 = t9 + t10 + t11;
+        let t13 = k[15] + t4 * k[16] + t2 * k[4];
+        let t14 = t1 * k[23];
+        let t15 = s_alpha * k[22];
+        let t16 = t14 + t15;
+        let t17 = k[14] + s_alpha * k[15];
+        let t18 = t5 * k[6];
+        let t19 = k[23] + t18;
+        let t20 = t5 * k[26];
+        let t21 = k[22] + t4 * k[12] + t2 * k[19];
+        let t22 = c_alpha * k[12];
+        let t23 = s_phi * c_alpha;
+        let t24 = k[15] * t23;
+        let t25 = t3 * k[6];
+        let t26 = t4 * k[19] + t2 * k[22];
+        let t27 = c_alpha * k[32];
+        let t28 = t1 * t2;
+        let t29 = s_alpha * k[13];
+        let t30 = k[35] + t25 + t29;
+        let t31 = s_alpha * k[28];
+        let t32 = t1 * k[33] + t27 + t31;
+        let t33 = t1 * k[42];
+        let t34 = c_alpha * k[41];
+        let t35 = s_alpha * k[40];
+        let t36 = k[39] + t33 + t34 + t35;
+        let t37 = t4 * k[15] + t2 * k[12];
+        let t38 = k[37] + t37;
+        let t39 = k[48] + t25 + c_alpha * k[22];
+        let t40 = c_alpha * c_phi;
+        let t41 = k[15] * t40 + s_phi * (t39);
+        let t42 = k[34] + s_alpha * k[29];
+        let t43 = k[10] + t12;
+        let t44 = k[23] * t28;
+        let t45 = k[38] * t40;
+        let t46 = c_theta * s_alpha;
+        let t47 = qd_theta * qd_alpha;
+        let t48 = t3 * k[23];
+        let t49 = t33 + t35;
+        let t50 = c_phi * (k[36] + s_alpha * k[37]);
+        let t51 = k[42] + t5 * k[33];
+        let t52 = s_theta * (t9 + t11);
+        let t53 = c_alpha * c_theta * s_phi;
+        let t54 = k[40] + t4 * k[28] + t2 * k[29];
+        let t55 = k[63] + t22 + t48;
+        let t56 = qd_theta * qd_theta;
+        let t57 = qd_psi * qd_theta;
+        let t58 = qd_psi * qd_phi;
+        let t59 = qd_psi * qd_alpha;
+        let t60 = qd_phi * qd_theta;
+        let t61 = k[30] * t40;
+        let t62 = k[30] * t46 + s_theta * t61;
+        let t63 = qd_theta * qd_gamma;
+        let t64 = qd_phi * qd_alpha;
+        let t65 = k[30] * t53;
+        let t66 = qd_phi * qd_gamma;
+        let t67 = qd_phi * qd_phi;
+        let t68 = c_alpha * k[30];
+        let t69 = c_phi * t46;
+        let t70 = k[30] * t69 + s_theta * t68;
+        let t71 = qd_alpha * qd_gamma;
+        let t72 = qd_alpha * qd_alpha;
+        let t73 = c_alpha * k[55];
+        let t74 = k[59] + t73;
+        let t75 = qd_psi * qd_gamma;
+        let t76 = qd_psi * qd_psi;
+        let t77 = t1 * t4;
+        let t78 = s_phi * (k[56] + s_alpha * k[20] + t48);
+        let t79 = s_phi * s_alpha;
+        let t80 = k[38] * t79;
+        let t81 = c_alpha * k[38];
         [
-            s_theta
-                * (qd_alpha * (k[10] * qd_phi * s_alpha + c_alpha * (t30 + t49))
-                    + qd_theta
-                        * (qd_theta * k[44] + c_alpha * (t29 + c_phi * (t28))
-                            + s_phi * (t17 + qd_theta * (t14))))
+            qd_psi * k[0]
+                + (s_phi * (k[14] + t5 * k[17] + s_alpha * (k[15] + t5 * k[16]))
+                    + c_phi
+                        * (k[10] + t12
+                            + t5 * (k[11] + t1 * k[5] + c_alpha * k[7] + s_alpha * k[4]))
+                    + t0 * (k[1] + t7 + s_alpha * k[7] + t3 * (k[5] + t6) + t8)) * t57
+                + (k[18] + t20 + t4 * (k[8] + t5 * k[25])
+                    + t2 * (k[24] + t5 * k[9] + t3 * (t19))
+                    + t0 * (c_phi * (t17) + s_phi * (k[21] + t16))
+                    + c_alpha
+                        * (k[19] + t4 * k[3] + t2 * k[2] + t0 * s_phi * k[20]
+                            + t5 * (t13))) * t58
+                + (c_alpha * (k[13] + t5 * k[20]) + t1 * (k[6] + t5 * k[5] + t4 * (t19))
+                    + t0 * (t24 + c_phi * (k[6] + t3 * k[5] + t22))
+                    + s_alpha
+                        * (t4 * k[22] + t2 * k[15] + t0 * c_phi * k[20] + t5 * (t21)))
+                    * t59
                 + c_theta
-                    * (qd_theta * (qd_phi * k[48] + s_alpha * (t28))
-                        + c_phi
-                            * (qd_phi * (qd_alpha * k[47] + qd_phi * k[25])
-                                + k[41] * qd_theta * qd_theta
-                                + s_alpha
-                                    * (k[16] * qd_phi * qd_phi + qd_theta * t29
-                                        + qd_alpha * (t30 + qd_phi * (t31))))
-                        + s_phi
-                            * (qd_alpha * qd_alpha * (t40 + s_alpha * k[15])
-                                + qd_phi * (t55)
-                                + qd_theta
-                                    * (qd_theta * (k[19] + t19) + qd_phi * (t54 + s_phi * (t9))
-                                        + s_alpha
-                                            * (k[12] * qd_phi * s_alpha * s_phi + qd_theta * (t18)
-                                                + t53))))
-                + qd_psi
-                    * (k[50] + qd_phi * k[31]
-                        + c_phi * qd_theta * (k[39] + s_alpha * k[10])
-                        + c_alpha
-                            * (qd_alpha * k[38] + qd_phi * k[13] + c_phi * t32
-                                + s_alpha * (qd_alpha * k[12] + c_phi * qd_theta * k[12]))
-                        + s_phi
-                            * (qd_theta * k[21]
-                                + qd_phi * (c_phi * (k[33] + t22) + s_phi * (t21))
-                                + s_alpha
-                                    * (qd_theta * k[9] + s_alpha * k[1] * t6
-                                        + qd_alpha * (c_phi * k[9] + s_phi * (t20))))
+                    * (k[27] + t2 * (k[8] + c_alpha * k[3])
+                        + t4 * (k[9] + t25 + c_alpha * k[4])) * t60
+                + t47 * (c_theta * (t44 + s_alpha * (k[15] + t26)) + s_theta * (t41))
+                + (t62) * t63
+                + t56
+                    * (c_theta * (c_phi * (t42) + s_phi * (k[31] + t32))
                         + s_theta
-                            * (s_theta
-                                * (qd_phi * k[22] + c_phi * qd_theta * k[40]
-                                    + s_alpha * (qd_alpha * k[14] + c_phi * k[2] * qd_theta)
-                                    + c_alpha
-                                        * (t26 + qd_alpha * k[5] + c_phi * qd_theta * k[36]
-                                            + s_alpha * (qd_alpha * k[35] + c_phi * qd_theta * k[35])))
-                                + c_theta
-                                    * (qd_theta * (k[43] + t22 + s_alpha * (t25 + k[36]))
-                                        + c_phi
-                                            * (qd_phi * (t43)
-                                                + qd_alpha * (k[12] + t23 + s_alpha * (k[5] + t25))))
-                                + s_phi
-                                    * (c_theta
-                                        * (qd_phi * (k[20] + s_alpha * k[14])
-                                            + qd_theta
-                                                * (c_phi * k[18]
-                                                    + s_phi * (k[17] + k[12] * s_alpha * s_alpha))
-                                            + c_alpha
-                                                * (t27 + qd_phi * (t1)
-                                                    + qd_theta * (k[0] * c_phi + k[2] * s_phi)))
-                                        + s_theta
-                                            * (qd_theta * k[29] + qd_phi * (c_phi * (t9) + t10)
-                                                + s_alpha
-                                                    * (qd_theta * k[27] + s_alpha * k[12] * t6
-                                                        + qd_alpha * (t5)))))),
-            qd_theta * k[60] + c_theta * (k[57] + s_alpha * k[56])
-                + s_theta * (s_phi * k[54] + c_phi * (k[55] + c_alpha * k[56]))
-                + qd_alpha
-                    * (c_alpha * (t32 + c_phi * qd_alpha * k[6])
-                        + s_alpha
-                            * (qd_theta * k[14] + c_phi * qd_alpha * k[15]
-                                + s_phi * (t34 + qd_theta * (t5))))
-                + qd_phi
-                    * (qd_theta * (t12) + c_phi * (t55)
-                        + s_phi
-                            * (qd_alpha * k[53] + qd_phi * k[41]
-                                + s_alpha * (qd_phi * k[37] + qd_alpha * (t1))
-                                + qd_theta * (t10 + c_phi * (t56))))
-                + qd_psi
-                    * (qd_psi * (s_phi * (t45) + c_phi * (k[19] + t19 + s_alpha * (t18)))
-                        + c_theta
-                            * (k[46] * s_alpha * qd_gamma + qd_phi * (k[59] + t38)
-                                + s_phi * (s_alpha * t53 + qd_phi * (t54 + s_phi * (t56))))
-                        + s_theta
-                            * (k[46] * qd_gamma * c_phi * c_alpha
-                                + s_phi * qd_alpha * (k[47] + t36)
-                                + qd_phi
-                                    * (s_phi * (k[52] + s_alpha * k[13])
-                                        + c_phi * (k[20] + k[5] * c_alpha + s_alpha * (t20)))
-                                + qd_psi
-                                    * (s_theta * (s_phi * (t43) + c_phi * (t44))
-                                        + c_theta
-                                            * (k[58] + t11 + t36
-                                                + s_phi * (c_phi * (t13) + s_phi * (t24)))))),
-            qd_psi
-                * (qd_psi * (k[44] + c_alpha * k[37])
-                    + c_theta * (qd_theta * (k[62] + t46) + c_phi * t17)
-                    + s_theta
-                        * (s_alpha * qd_alpha * (t4)
-                            + s_theta * qd_psi * (k[49] + k[16] * c_alpha)
-                            + c_phi * (c_theta * qd_psi * (t45) + qd_theta * (t44)))
-                    + s_phi
-                        * (s_theta * qd_theta * (t43)
-                            + c_theta
-                                * (c_alpha * (t42)
-                                    + qd_theta * (c_phi * (t7) + s_phi * (k[33] + t38)))
-                            + qd_psi
-                                * (t14 + s_theta * (c_theta * (t41) + s_theta * (t39)))))
-                + qd_phi * (k[65] + k[14] * qd_alpha * s_alpha)
-                + c_theta * (c_phi * k[64] + s_phi * k[55])
-                + c_alpha * (qd_alpha * (t34 + t47) + k[56] * t57)
-                + qd_theta
-                    * (qd_theta * k[49] + c_alpha * (qd_theta * k[16] + c_phi * (t42))
-                        + s_phi * (qd_alpha * (k[63] + t23 + t37) + qd_theta * (t39))),
-            qd_alpha * k[67] + c_alpha * (k[8] * qd_phi * qd_gamma + s_theta * k[56])
-                + s_alpha * (qd_phi * qd_phi * (t35) + k[56] * t52)
-                + qd_theta
-                    * (k[11] * s_alpha * qd_theta
-                        + c_alpha * (k[3] * qd_theta + c_phi * t26)
-                        + s_phi
-                            * (qd_phi * (t11 + k[32])
-                                + s_alpha * (t2 + t49 + qd_theta * (t48))))
-                + qd_psi
-                    * (k[63] * qd_phi * t52
-                        + s_theta * (k[4] * qd_psi * t52 + s_phi * qd_theta * k[53])
-                        + c_alpha
-                            * (qd_psi * k[3]
-                                + c_theta * qd_phi * (c_phi * k[10] + s_phi * k[9])
-                                + s_theta
-                                    * (t33
-                                        + qd_psi
-                                            * (s_theta * k[6]
-                                                + c_theta * (c_phi * k[15] + s_phi * k[16]))))
-                        + s_alpha
-                            * (k[4] * qd_psi * c_alpha + c_theta * c_phi * (t33 + t47)
-                                + s_phi
-                                    * (c_phi * (qd_psi * k[16] + c_theta * qd_theta * (t4))
-                                        + s_phi * (k[9] * qd_theta * c_theta + qd_psi * (t35)))
-                                + s_theta
-                                    * (qd_phi * (t20) + s_phi * qd_theta * (t1)
-                                        + qd_psi
-                                            * (c_theta * c_phi * (k[6] + t15)
-                                                + s_theta * (k[11] + t3 + s_phi * (t48)))))),
-            s_alpha
-                * (c_theta * qd_psi * (t51 + c_phi * t50)
-                    + k[46] * qd_alpha * qd_theta * s_phi)
-                + c_alpha
-                    * (qd_phi * (t58 + qd_alpha * k[46])
-                        + qd_psi * (k[8] * qd_phi * t57 + s_theta * (t50 + t58))),
+                            * (k[46] + t4 * k[18] + t2 * (k[47] + t3 * k[42])
+                                + c_alpha * (t26 + k[29])))
+                + (t52 + c_theta * c_phi * (t30)) * t64 + t65 * t66
+                + c_theta * (t50 + s_phi * (t36)) * t67 + (t70) * t71
+                + (k[29] * s_theta * c_alpha
+                    + c_theta * (k[29] * s_alpha * c_phi + s_phi * (t31 + t34))) * t72,
+            c_theta * (k[61] + s_alpha * k[55])
+                + s_theta * (s_phi * k[58] + c_phi * (t74))
+                + (s_theta
+                    * (s_phi * (k[54] + s_alpha * k[19])
+                        + c_phi * (k[21] + t15 + t14 + c_alpha * k[20]))
+                    + c_theta * (k[53] + t8 + t7 + t3 * (t6 + k[23]))) * t58
+                + (c_theta * (t44 + s_alpha * (t26)) + s_theta * s_phi * (t30)) * t59
+                + (k[38] * t46 + s_theta * t45) * t75
+                + (s_phi * (k[36] + t5 * k[14] + s_alpha * (k[37] + t5 * k[15]))
+                    + c_phi * (k[31] + t32 + t5 * (t43))
+                    + t0
+                        * (k[52] + t29 + t4 * k[45] + t2 * k[18]
+                            + t3 * (k[6] + t4 * k[33]) + c_alpha * (t21))) * t76
+                + qd_theta * k[60]
+                + t60 * (k[26] + t4 * k[25] + t2 * (k[9] + t25) + c_alpha * (t13))
+                + t47 * (t10 + k[6] * t77 + s_alpha * (t21)) + t64 * t78 + t61 * t66
+                + t67 * (s_phi * (t42) + c_phi * (t36)) + t71 * t80
+                + t72 * (k[41] * t40 + s_alpha * (c_phi * k[28] + s_phi * k[37])),
+            c_theta * (c_phi * k[64] + s_phi * (t74))
+                + (s_theta * (s_phi * (t17) + c_phi * (t43))
+                    + c_theta
+                        * (k[62] + t4 * k[24] + t2 * k[25] + t3 * (k[6] + t4 * k[23])
+                            + c_alpha * (k[4] + t4 * k[2] + t2 * k[16]))) * t57
+                + (t52 + c_theta * (k[19] * t23 + c_phi * (t39))) * t59
+                + t75 * k[38] * t53
+                + (k[46] + t5 * k[44] + t4 * (k[18] + t20)
+                    + t2 * (k[47] + t5 * k[45] + t3 * (t51))
+                    + t0 * (t50 + s_phi * (k[39] + t49))
+                    + c_alpha * (k[29] + t26 + t0 * s_phi * k[41] + t5 * (t38))) * t76
+                + t47 * (k[19] * t40 + s_phi * (t55)) + t45 * t63
+                + (k[44] + t4 * k[26] + t2 * (k[45] + t3 * k[33]) + c_alpha * (t38))
+                    * t56 + qd_phi * k[65] + (t16) * t64 + t71 * t81
+                + t72 * c_alpha * k[37],
+            qd_alpha * k[67] + k[55] * t69 + s_theta * t73
+                + t57 * (c_theta * (k[6] * t28 + s_alpha * (t37)) + s_theta * t78)
+                + t58 * (s_theta * (t16) + c_theta * (t24 + c_phi * (t55)))
+                + t75 * (k[38] * t69 + s_theta * t81)
+                + (c_alpha * (k[32] + t5 * k[41]) + t1 * (k[33] + t18 + t4 * (t51))
+                    + t0 * (t23 * k[37] + c_phi * (k[33] + t25 + c_alpha * k[28]))
+                    + s_alpha
+                        * (t4 * k[40] + t2 * k[37] + t0 * c_phi * k[41] + t5 * (t54)))
+                    * t76 + (t41) * t60 + t63 * k[30] * t79
+                + t56 * (t27 + k[33] * t77 + s_alpha * (t54)) + t66 * t68 + (t49) * t67,
+            t57 * (t62) + t58 * t65 + t59 * (t70) + t60 * t61 + t47 * t80 + t64 * t81,
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1103,62 +954,51 @@ where
         let qd_phi = qd[2];
         let qd_alpha = qd[3];
         let qd_gamma = qd[4];
-        let t0 = s_alpha * k[4];
-        let t1 = k[3] + t0;
-        let t2 = qd_gamma * k[8] + qd_alpha * k[37];
-        let t3 = k[49] + k[16] * c_alpha;
-        let t4 = qd_gamma * k[46] + qd_alpha * k[16];
-        let t5 = c_phi * k[37];
-        let t6 = k[11] * c_alpha;
-        let t7 = t6 + s_alpha * k[6];
-        let t8 = s_alpha * k[70];
-        let t9 = qd_phi * (k[25] + s_alpha * k[16]) + qd_alpha * (k[26] + t7);
+        let t0 = s_alpha * c_alpha;
+        let t1 = s_phi * c_phi;
+        let t2 = s_alpha * s_alpha;
+        let t3 = s_phi * s_phi;
+        let t4 = s_phi * c_alpha;
+        let t5 = t0 * k[33];
+        let t6 = k[36] + s_alpha * k[37];
+        let t7 = s_alpha * k[28];
+        let t8 = k[39] + t0 * k[42] + c_alpha * k[41] + s_alpha * k[40];
+        let t9 = k[34] + s_alpha * k[29];
+        let t10 = qd_gamma * k[38] + qd_alpha * k[37];
+        let t11 = c_alpha * k[40];
+        let t12 = s_alpha * k[41];
+        let t13 = t1 * k[46];
+        let t14 = c_alpha * (k[40] + t3 * k[28] + t1 * k[29]);
+        let t15 = t11 + t2 * k[73];
+        let t16 = t2 * k[70];
         qd_gamma * qd_gamma * k[77] + qd_alpha * qd_alpha * k[76]
-            + qd_phi
-                * (qd_phi * (t6 + k[75]) + s_alpha * (t4 + s_alpha * qd_phi * k[73]))
+            + qd_phi * (s_alpha * (t10) + qd_phi * (t15 + k[75]))
             + qd_theta
-                * (qd_theta * (t7 + k[74]) + c_phi * (t9)
-                    + s_phi
-                        * (qd_phi * (k[24] + s_alpha * k[11])
-                            + qd_theta
-                                * (c_phi * k[44]
-                                    + s_phi * (k[69] + s_alpha * s_alpha * k[70]))
-                            + c_alpha
-                                * (qd_phi * (k[6] + s_alpha * k[7]) + t2
-                                    + qd_theta * (t5 + s_phi * k[15]))))
+                * (qd_phi * (c_phi * (t6) + s_phi * (t8)) + k[30] * qd_gamma * t4
+                    + qd_alpha * (t4 * k[29] + c_phi * (k[43] + t11 + t12))
+                    + qd_theta * (k[74] + t14 + t12 + t13 + t3 * (k[71] + t16)))
             + qd_psi
-                * (qd_psi
-                    * (k[71] + s_alpha * (k[6] + t8)
-                        + s_phi
-                            * (c_phi * (t3)
-                                + s_phi * (k[72] + t6 + s_alpha * s_alpha * k[73])))
+                * (s_theta
+                    * (s_alpha * (qd_gamma * k[30] + qd_alpha * k[29])
+                        + qd_phi * (k[49] + t2 * k[42] + c_alpha * k[22])
+                        + qd_theta
+                            * (c_phi * (t9)
+                                + s_phi * (k[31] + t5 + c_alpha * k[32] + t7)))
                     + c_theta
-                        * (qd_theta * (t3)
-                            + c_phi
-                                * (qd_phi * (k[19] + s_alpha * k[15])
-                                    + c_alpha * (t4 + qd_phi * (t1)))
-                            + s_phi
-                                * (qd_theta
-                                    * (s_phi * (k[22] + k[9] * c_alpha)
-                                        + c_phi * (k[23] + k[10] * c_alpha + s_alpha * t0)) + t9))
-                    + s_theta
-                        * (qd_phi * (k[14] * c_alpha + k[45])
-                            + qd_theta
-                                * (c_phi * k[41] + s_phi * (k[19] + k[3] * c_alpha))
-                            + s_alpha
-                                * (qd_theta * (t5 + s_phi * (k[15] + k[4] * c_alpha)) + t2
-                                    + s_alpha * qd_phi * k[7])
-                            + qd_psi
-                                * (c_theta
-                                    * (s_phi * (k[41] + s_alpha * k[37])
-                                        + c_phi
-                                            * (k[24] + k[6] * c_alpha
-                                                + s_alpha * (k[11] + k[7] * c_alpha)))
-                                    + s_theta
-                                        * (k[68] + t6 + s_alpha * (t1)
-                                            + s_phi
-                                                * (c_phi * (k[44] + c_alpha * k[37])
-                                                    + s_phi * (k[69] + k[15] * c_alpha + s_alpha * t8))))))
+                        * (qd_theta * (k[44] + t3 * k[26] + t1 * (k[45] + t2 * k[33]))
+                            + s_phi * qd_alpha * (k[43] + t12)
+                            + qd_phi * (s_phi * (t6) + c_phi * (k[31] + t5 + t7))
+                            + c_alpha
+                                * (qd_theta * (k[37] + t3 * k[15] + t1 * k[12])
+                                    + k[40] * s_phi * qd_alpha
+                                    + c_phi * (t10 + qd_phi * k[32])))
+                    + qd_psi
+                        * (k[68] + t12 + t16 + t1 * (k[44] + c_alpha * k[37])
+                            + t3 * (k[72] + t15)
+                            + s_theta * c_theta * (s_phi * (t9) + c_phi * (t8))
+                            + s_theta * s_theta
+                                * (k[69] + t3 * k[71] + t13 + s_alpha * k[32]
+                                    + t2 * (k[33] + t3 * k[70]) + t14)))
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1168,7 +1008,7 @@ where
         let (s_theta, c_theta) = sin_cos(q[1]);
         let (s_phi, c_phi) = sin_cos(q[2]);
         let (s_alpha, c_alpha) = sin_cos(q[3]);
-        s_theta * (k[57] + s_alpha * k[56])
+        s_theta * (k[61] + s_alpha * k[55])
             + c_theta * (s_phi * k[64] + c_phi * (k[78] + c_alpha * k[79]))
     }
 }

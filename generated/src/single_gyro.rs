@@ -127,20 +127,20 @@ impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
 ```text
-k[0] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+k[0] = b_phi
 k[1] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
-k[2] = I_Wzz
-k[3] = -g*(m_H*z_H + z_G*(m_G + m_W))
-k[4] = g*(m_H*y_H + y_G*(m_G + m_W))
-k[5] = b_phi
-k[6] = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2)
+k[2] = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2)
+k[3] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+k[4] = -g*(m_H*z_H + z_G*(m_G + m_W))
+k[5] = I_Wzz
+k[6] = g*(m_H*y_H + y_G*(m_G + m_W))
 k[7] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
 k[8] = -I_Wzz
 k[9] = b_alpha
 k[10] = I_Gyy + I_Wxx
 k[11] = b_gamma
-k[12] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
-k[13] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(y_G^2 + z_G^2)
+k[12] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(y_G^2 + z_G^2)
+k[13] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
 k[14] = 1/2*I_Gyy + 1/2*I_Wxx
 k[15] = 1/2*I_Wzz
 k[16] = g*(m_H*z_H + z_G*(m_G + m_W))
@@ -149,25 +149,25 @@ k[16] = g*(m_H*z_H + z_G*(m_G + m_W))
     pub fn new(params: Params) -> Self {
         let p = &params;
         let mut k = [0.0f64; 17];
-        k[0] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[0] = p.b_phi;
         k[1] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[2] = p.I_Wzz;
-        k[3] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
-        k[4] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
-        k[5] = p.b_phi;
-        k[6] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
+        k[2] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
             + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
             + p.z_G * p.z_G * p.m_W + p.I_Gxx + p.I_Wxx;
+        k[3] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[4] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
+        k[5] = p.I_Wzz;
+        k[6] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
         k[7] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
         k[8] = -(p.I_Wzz);
         k[9] = p.b_alpha;
         k[10] = p.I_Gyy + p.I_Wxx;
         k[11] = p.b_gamma;
-        k[12] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[13] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
+        k[12] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
             + 0.5 * p.m_G * p.y_G * p.y_G + 0.5 * p.m_G * p.z_G * p.z_G
             + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
             + 0.5 * p.I_Wxx;
+        k[13] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[14] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
         k[15] = 0.5 * p.I_Wzz;
         k[16] = p.m_H * p.z_H * p.g + p.m_G * p.z_G * p.g + p.z_G * p.m_W * p.g;
@@ -212,15 +212,17 @@ where
         let qdd_phi = qdd[0];
         let qdd_alpha = qdd[1];
         let qdd_gamma = qdd[2];
-        let t0 = qd_phi * qd_alpha;
-        let t1 = qdd_gamma * k[2];
+        let t0 = s_alpha * c_alpha;
+        let t1 = c_alpha * qd_gamma;
+        let t2 = qdd_gamma * k[5];
         [
-            qdd_phi * k[6] + qd_phi * k[5] + c_alpha * k[2] * qd_alpha * qd_gamma
-                + k[4] * c_phi + k[3] * s_phi
-                + s_alpha * (t1 + t0 * k[1] * c_alpha + qdd_phi * k[0] * s_alpha),
+            c_phi * k[6] + s_alpha * t2 + qd_alpha * t1 * k[5] + s_phi * k[4]
+                + qdd_phi * (k[2] + s_alpha * s_alpha * k[3])
+                + qd_phi * (k[0] + qd_alpha * t0 * k[1]),
             qdd_alpha * k[10] + qd_alpha * k[9]
-                + c_alpha * qd_phi * (qd_gamma * k[8] + s_alpha * qd_phi * k[7]),
-            t1 + qd_gamma * k[11] + c_alpha * t0 * k[2] + s_alpha * qdd_phi * k[2],
+                + qd_phi * (t1 * k[8] + qd_phi * t0 * k[7]),
+            t2 + qd_gamma * k[11] + s_alpha * qdd_phi * k[5]
+                + qd_phi * k[5] * qd_alpha * c_alpha,
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -230,18 +232,18 @@ where
         let k = &self.k;
         let mut m = [[0.0f64; DOF]; DOF];
         let s_alpha = sin(q[1]);
-        m[0][0] = k[6] + k[0] * s_alpha * s_alpha;
+        m[0][0] = k[2] + s_alpha * s_alpha * k[3];
         let v = 0.0;
         m[0][1] = v;
         m[1][0] = v;
-        let v = k[2] * s_alpha;
+        let v = s_alpha * k[5];
         m[0][2] = v;
         m[2][0] = v;
         m[1][1] = k[10];
         let v = 0.0;
         m[1][2] = v;
         m[2][1] = v;
-        m[2][2] = k[2];
+        m[2][2] = k[5];
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
@@ -254,12 +256,13 @@ where
         let qd_phi = qd[0];
         let qd_alpha = qd[1];
         let qd_gamma = qd[2];
+        let t0 = s_alpha * c_alpha;
+        let t1 = c_alpha * qd_gamma;
         [
-            k[3] * s_phi + qd_phi * k[5] + k[4] * c_phi
-                + c_alpha * qd_alpha * (k[2] * qd_gamma + s_alpha * qd_phi * k[1]),
-            qd_alpha * k[9]
-                + c_alpha * qd_phi * (qd_gamma * k[8] + s_alpha * qd_phi * k[7]),
-            qd_gamma * k[11] + c_alpha * qd_phi * qd_alpha * k[2],
+            qd_phi * (k[0] + qd_alpha * t0 * k[1]) + s_phi * k[4] + c_phi * k[6]
+                + qd_alpha * t1 * k[5],
+            qd_alpha * k[9] + qd_phi * (t1 * k[8] + qd_phi * t0 * k[7]),
+            qd_gamma * k[11] + qd_phi * k[5] * qd_alpha * c_alpha,
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -318,8 +321,8 @@ where
         let qd_gamma = qd[2];
         qd_gamma * qd_gamma * k[15] + qd_alpha * qd_alpha * k[14]
             + qd_phi
-                * (qd_phi * k[13]
-                    + s_alpha * (k[2] * qd_gamma + s_alpha * qd_phi * k[12]))
+                * (k[5] * s_alpha * qd_gamma
+                    + qd_phi * (k[12] + s_alpha * s_alpha * k[13]))
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -327,7 +330,7 @@ where
         let k = &self.k;
         let qd = [0.0, 0.0, 0.0];
         let (s_phi, c_phi) = sin_cos(q[0]);
-        c_phi * k[16] + k[4] * s_phi
+        c_phi * k[16] + s_phi * k[6]
     }
 }
 impl Default for Model {

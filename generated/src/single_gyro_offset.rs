@@ -133,25 +133,25 @@ impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
 ```text
-k[0] = 2*z_G*(-d_GW*m_W + c_G*(m_G + m_W))
-k[1] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*d_GW^2*m_W - 2*I_Wxx - 2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-k[2] = I_Gzz + I_Wzz - I_Gxx - d_GW^2*m_W - I_Wxx - c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-k[3] = y_G*(-d_GW*m_W + c_G*(m_G + m_W))
-k[4] = I_Wzz
-k[5] = g*(-d_GW*m_W + c_G*(m_G + m_W))
-k[6] = -2*z_G*(-d_GW*m_W + c_G*(m_G + m_W))
-k[7] = -g*(m_H*z_H + z_G*(m_G + m_W))
-k[8] = g*(m_H*y_H + y_G*(m_G + m_W))
-k[9] = b_phi
-k[10] = I_Hxx + I_Gxx + I_Wxx + m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + m_G*(y_G^2 + z_G^2 + c_G^2) + m_H*(y_H^2 + z_H^2)
+k[0] = y_G*(-d_GW*m_W + c_G*(m_G + m_W))
+k[1] = I_Wzz
+k[2] = g*(-d_GW*m_W + c_G*(m_G + m_W))
+k[3] = -2*z_G*(-d_GW*m_W + c_G*(m_G + m_W))
+k[4] = b_phi
+k[5] = 2*z_G*(-d_GW*m_W + c_G*(m_G + m_W))
+k[6] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*d_GW^2*m_W - 2*I_Wxx - 2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+k[7] = I_Hxx + I_Gxx + I_Wxx + m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + m_G*(y_G^2 + z_G^2 + c_G^2) + m_H*(y_H^2 + z_H^2)
+k[8] = I_Gzz + I_Wzz - I_Gxx - d_GW^2*m_W - I_Wxx - c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+k[9] = -g*(m_H*z_H + z_G*(m_G + m_W))
+k[10] = g*(m_H*y_H + y_G*(m_G + m_W))
 k[11] = -z_G*(-d_GW*m_W + c_G*(m_G + m_W))
 k[12] = I_Gxx + d_GW^2*m_W + I_Wxx - I_Gzz - I_Wzz + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
 k[13] = -I_Wzz
 k[14] = b_alpha
 k[15] = I_Gyy + d_GW^2*m_W + I_Wxx + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
 k[16] = b_gamma
-k[17] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*d_GW^2*m_W - 1/2*I_Wxx - 1/2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-k[18] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + 1/2*m_G*(y_G^2 + z_G^2 + c_G^2) + 1/2*m_H*(y_H^2 + z_H^2)
+k[17] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + 1/2*m_G*(y_G^2 + z_G^2 + c_G^2) + 1/2*m_H*(y_H^2 + z_H^2)
+k[18] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*d_GW^2*m_W - 1/2*I_Wxx - 1/2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
 k[19] = 1/2*I_Gyy + 1/2*d_GW^2*m_W + 1/2*I_Wxx + 1/2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
 k[20] = 1/2*I_Wzz
 k[21] = g*(m_H*z_H + z_G*(m_G + m_W))
@@ -161,27 +161,27 @@ k[22] = -g*(-d_GW*m_W + c_G*(m_G + m_W))
     pub fn new(params: Params) -> Self {
         let p = &params;
         let mut k = [0.0f64; 23];
-        k[0] = 2.0 * p.m_G * p.z_G * p.c_G + 2.0 * p.z_G * p.c_G * p.m_W
+        k[0] = p.m_G * p.y_G * p.c_G + p.y_G * p.c_G * p.m_W - p.y_G * p.d_GW * p.m_W;
+        k[1] = p.I_Wzz;
+        k[2] = p.m_G * p.c_G * p.g + p.c_G * p.m_W * p.g - p.d_GW * p.m_W * p.g;
+        k[3] = -(2.0 * p.m_G * p.z_G * p.c_G) - 2.0 * p.z_G * p.c_G * p.m_W
+            + 2.0 * p.z_G * p.d_GW * p.m_W;
+        k[4] = p.b_phi;
+        k[5] = 2.0 * p.m_G * p.z_G * p.c_G + 2.0 * p.z_G * p.c_G * p.m_W
             - 2.0 * p.z_G * p.d_GW * p.m_W;
-        k[1] = -(2.0 * p.m_G * p.c_G * p.c_G) - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
+        k[6] = -(2.0 * p.m_G * p.c_G * p.c_G) - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
             + 4.0 * p.c_G * p.d_GW * p.m_W - 2.0 * p.c_G * p.c_G * p.m_W
             - 2.0 * p.d_GW * p.d_GW * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[2] = -(p.m_G * p.c_G * p.c_G) - p.I_Gxx + p.I_Gzz
-            + 2.0 * p.c_G * p.d_GW * p.m_W - p.c_G * p.c_G * p.m_W
-            - p.d_GW * p.d_GW * p.m_W - p.I_Wxx + p.I_Wzz;
-        k[3] = p.m_G * p.y_G * p.c_G + p.y_G * p.c_G * p.m_W - p.y_G * p.d_GW * p.m_W;
-        k[4] = p.I_Wzz;
-        k[5] = p.m_G * p.c_G * p.g + p.c_G * p.m_W * p.g - p.d_GW * p.m_W * p.g;
-        k[6] = -(2.0 * p.m_G * p.z_G * p.c_G) - 2.0 * p.z_G * p.c_G * p.m_W
-            + 2.0 * p.z_G * p.d_GW * p.m_W;
-        k[7] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
-        k[8] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
-        k[9] = p.b_phi;
-        k[10] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
+        k[7] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
             + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.m_G * p.c_G * p.c_G
             + p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_W + p.I_Gxx
             - 2.0 * p.c_G * p.d_GW * p.m_W + p.c_G * p.c_G * p.m_W
             + p.d_GW * p.d_GW * p.m_W + p.I_Wxx;
+        k[8] = -(p.m_G * p.c_G * p.c_G) - p.I_Gxx + p.I_Gzz
+            + 2.0 * p.c_G * p.d_GW * p.m_W - p.c_G * p.c_G * p.m_W
+            - p.d_GW * p.d_GW * p.m_W - p.I_Wxx + p.I_Wzz;
+        k[9] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
+        k[10] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
         k[11] = -(p.m_G * p.z_G * p.c_G) - p.z_G * p.c_G * p.m_W
             + p.z_G * p.d_GW * p.m_W;
         k[12] = p.m_G * p.c_G * p.c_G + p.I_Gxx - p.I_Gzz - 2.0 * p.c_G * p.d_GW * p.m_W
@@ -191,15 +191,15 @@ k[22] = -g*(-d_GW*m_W + c_G*(m_G + m_W))
         k[15] = p.m_G * p.c_G * p.c_G + p.I_Gyy - 2.0 * p.c_G * p.d_GW * p.m_W
             + p.c_G * p.c_G * p.m_W + p.d_GW * p.d_GW * p.m_W + p.I_Wxx;
         k[16] = p.b_gamma;
-        k[17] = -(0.5 * p.m_G * p.c_G * p.c_G) - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz
-            + p.c_G * p.d_GW * p.m_W - 0.5 * p.c_G * p.c_G * p.m_W
-            - 0.5 * p.d_GW * p.d_GW * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[18] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
+        k[17] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
             + 0.5 * p.m_G * p.y_G * p.y_G + 0.5 * p.m_G * p.z_G * p.z_G
             + 0.5 * p.m_G * p.c_G * p.c_G + 0.5 * p.y_G * p.y_G * p.m_W
             + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx - p.c_G * p.d_GW * p.m_W
             + 0.5 * p.c_G * p.c_G * p.m_W + 0.5 * p.d_GW * p.d_GW * p.m_W
             + 0.5 * p.I_Wxx;
+        k[18] = -(0.5 * p.m_G * p.c_G * p.c_G) - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz
+            + p.c_G * p.d_GW * p.m_W - 0.5 * p.c_G * p.c_G * p.m_W
+            - 0.5 * p.d_GW * p.d_GW * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[19] = 0.5 * p.m_G * p.c_G * p.c_G + 0.5 * p.I_Gyy - p.c_G * p.d_GW * p.m_W
             + 0.5 * p.c_G * p.c_G * p.m_W + 0.5 * p.d_GW * p.d_GW * p.m_W
             + 0.5 * p.I_Wxx;
@@ -250,21 +250,22 @@ where
         let qdd_phi = qdd[0];
         let qdd_alpha = qdd[1];
         let qdd_gamma = qdd[2];
-        let t0 = qdd_gamma * k[4];
+        let t0 = c_alpha * s_alpha;
+        let t1 = qdd_gamma * k[1];
         [
-            qdd_phi * k[10] + qd_phi * k[9] + k[8] * c_phi + s_phi * k[7]
+            c_phi * k[10] + s_phi * k[9] + qdd_phi * (k[7] + s_alpha * s_alpha * k[8])
+                + s_alpha * (t1 + qdd_alpha * k[0])
+                + qd_phi * (k[4] + qd_alpha * (t0 * k[6] + s_alpha * k[5]))
                 + c_alpha
-                    * (qdd_phi * k[6] + k[5] * s_phi
-                        + qd_alpha * (k[4] * qd_gamma + qd_alpha * k[3]))
-                + s_alpha
-                    * (t0 + k[3] * qdd_alpha + qdd_phi * k[2] * s_alpha
-                        + (k[0] + c_alpha * k[1]) * qd_alpha * qd_phi),
-            qdd_alpha * k[15] + qd_alpha * k[14] + c_alpha * qd_phi * qd_gamma * k[13]
-                + s_alpha
-                    * (qdd_phi * k[3] + k[5] * c_phi
-                        + qd_phi * qd_phi * (k[11] + c_alpha * k[12])),
-            t0 + qd_gamma * k[16] + c_alpha * k[4] * qd_alpha * qd_phi
-                + s_alpha * qdd_phi * k[4],
+                    * (qdd_phi * k[3] + s_phi * k[2]
+                        + qd_alpha * (qd_gamma * k[1] + qd_alpha * k[0])),
+            qdd_alpha * k[15] + qd_alpha * k[14]
+                + s_alpha * (c_phi * k[2] + qdd_phi * k[0])
+                + qd_phi
+                    * (c_alpha * qd_gamma * k[13]
+                        + qd_phi * (t0 * k[12] + s_alpha * k[11])),
+            t1 + qd_gamma * k[16] + s_alpha * qdd_phi * k[1]
+                + c_alpha * k[1] * qd_phi * qd_alpha,
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -274,18 +275,18 @@ where
         let k = &self.k;
         let mut m = [[0.0f64; DOF]; DOF];
         let (s_alpha, c_alpha) = sin_cos(q[1]);
-        m[0][0] = k[10] + c_alpha * k[6] + s_alpha * k[2] * s_alpha;
-        let v = k[3] * s_alpha;
+        m[0][0] = k[7] + s_alpha * s_alpha * k[8] + c_alpha * k[3];
+        let v = s_alpha * k[0];
         m[0][1] = v;
         m[1][0] = v;
-        let v = k[4] * s_alpha;
+        let v = s_alpha * k[1];
         m[0][2] = v;
         m[2][0] = v;
         m[1][1] = k[15];
         let v = 0.0;
         m[1][2] = v;
         m[2][1] = v;
-        m[2][2] = k[4];
+        m[2][2] = k[1];
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
@@ -298,16 +299,16 @@ where
         let qd_phi = qd[0];
         let qd_alpha = qd[1];
         let qd_gamma = qd[2];
+        let t0 = c_alpha * s_alpha;
         [
-            k[8] * c_phi + s_phi * k[7] + qd_phi * (k[9] + k[0] * qd_alpha * s_alpha)
-                + c_alpha
-                    * (k[5] * s_phi
-                        + qd_alpha
-                            * (k[4] * qd_gamma + qd_alpha * k[3]
-                                + s_alpha * k[1] * qd_phi)),
-            qd_alpha * k[14] + c_alpha * qd_phi * qd_gamma * k[13]
-                + s_alpha * (k[5] * c_phi + qd_phi * qd_phi * (k[11] + c_alpha * k[12])),
-            qd_gamma * k[16] + c_alpha * k[4] * qd_alpha * qd_phi,
+            s_phi * (k[9] + c_alpha * k[2]) + c_phi * k[10] + qd_phi * k[4]
+                + qd_alpha
+                    * (qd_phi * (t0 * k[6] + s_alpha * k[5])
+                        + c_alpha * (qd_gamma * k[1] + qd_alpha * k[0])),
+            qd_phi
+                * (c_alpha * qd_gamma * k[13] + qd_phi * (t0 * k[12] + s_alpha * k[11]))
+                + qd_alpha * k[14] + k[2] * s_alpha * c_phi,
+            qd_gamma * k[16] + c_alpha * k[1] * qd_phi * qd_alpha,
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -366,9 +367,8 @@ where
         let qd_gamma = qd[2];
         qd_gamma * qd_gamma * k[20] + qd_alpha * qd_alpha * k[19]
             + qd_phi
-                * (qd_phi * (k[18] + c_alpha * k[11])
-                    + s_alpha
-                        * (k[4] * qd_gamma + qd_alpha * k[3] + s_alpha * qd_phi * k[17]))
+                * (s_alpha * (qd_gamma * k[1] + qd_alpha * k[0])
+                    + qd_phi * (k[17] + s_alpha * s_alpha * k[18] + c_alpha * k[11]))
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -377,7 +377,7 @@ where
         let qd = [0.0, 0.0, 0.0];
         let (s_phi, c_phi) = sin_cos(q[0]);
         let c_alpha = cos(q[1]);
-        s_phi * k[8] + c_phi * (k[21] + c_alpha * k[22])
+        s_phi * k[10] + c_phi * (k[21] + c_alpha * k[22])
     }
 }
 impl Default for Model {

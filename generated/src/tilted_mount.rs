@@ -136,94 +136,94 @@ impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
 ```text
-k[0] = -4*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[1] = 8*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[2] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz - 4*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[3] = -4*sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[4] = sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[5] = -2*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[6] = I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[7] = 2*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[8] = sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[9] = -8*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[10] = 4*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[11] = -sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[12] = 2*sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[13] = -4*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[14] = 2*sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[15] = cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[16] = -I_Wzz*sin(turn)*cos(tilt)
-k[17] = I_Wzz*cos(tilt)
-k[18] = -I_Wzz*sin(tilt)*sin(turn)
-k[19] = -2*sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[20] = -2*sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[21] = -sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[22] = sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[23] = I_Wzz*sin(tilt)
-k[24] = I_Wzz*sin(turn)*cos(tilt)
-k[25] = 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[26] = sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[27] = 2*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[28] = -4*m_H*y_H*z_H + 4*sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - 4*y_G*z_G*(m_G + m_W)
-k[29] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gxx*sin(turn)^2 - 2*I_Wxx + 4*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 2*m_H*(y_H^2 - z_H^2) + (2*m_G + 2*m_W)*(y_G^2 - z_G^2) - 2*I_Gyy*(1 - sin(turn)^2)
-k[30] = m_H*x_H*y_H + x_G*y_G*(m_G + m_W) - sin(turn)*cos(tilt)*cos(turn)*(I_Gxx - I_Gyy)
-k[31] = cos(tilt)*cos(turn)*(I_Gxx - I_Gyy - I_Gzz - I_Wzz)
-k[32] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gxx*sin(turn)^2 - I_Wxx + 2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + m_H*(y_H^2 - z_H^2) + (m_G + m_W)*(y_G^2 - z_G^2) - I_Gyy*(1 - sin(turn)^2)
-k[33] = 2*m_H*y_H*z_H - 2*sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 2*y_G*z_G*(m_G + m_W)
-k[34] = -g*(m_H*y_H + y_G*(m_G + m_W))
-k[35] = -I_Wzz*cos(tilt)
-k[36] = m_H*x_H*z_H + x_G*z_G*(m_G + m_W) - sin(tilt)*sin(turn)*cos(turn)*(I_Gxx - I_Gyy)
+k[0] = 2*m_H*y_H*z_H - 2*sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 2*y_G*z_G*(m_G + m_W)
+k[1] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gxx*sin(turn)^2 - 2*I_Wxx + 4*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 2*m_H*(y_H^2 - z_H^2) + (2*m_G + 2*m_W)*(y_G^2 - z_G^2) - 2*I_Gyy*(1 - sin(turn)^2)
+k[2] = -8*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[3] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz - 4*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[4] = -4*m_H*y_H*z_H + 4*sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - 4*y_G*z_G*(m_G + m_W)
+k[5] = -4*sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[6] = -4*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[7] = 2*sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[8] = 2*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[9] = m_H*x_H*y_H + x_G*y_G*(m_G + m_W) - sin(turn)*cos(tilt)*cos(turn)*(I_Gxx - I_Gyy)
+k[10] = -sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[11] = sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[12] = cos(tilt)*cos(turn)*(I_Gxx - I_Gyy - I_Gzz - I_Wzz)
+k[13] = 2*sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[14] = -2*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[15] = -I_Wzz*sin(turn)*cos(tilt)
+k[16] = I_Wzz*sin(tilt)
+k[17] = m_H*x_H*z_H + x_G*z_G*(m_G + m_W) - sin(tilt)*sin(turn)*cos(turn)*(I_Gxx - I_Gyy)
+k[18] = cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[19] = sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[20] = sin(tilt)*cos(turn)*(I_Gxx - I_Gyy - I_Gzz - I_Wzz)
+k[21] = -2*sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[22] = -2*sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[23] = -I_Wzz*sin(tilt)*sin(turn)
+k[24] = -I_Wzz*cos(tilt)
+k[25] = 2*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[26] = 4*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[27] = -4*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[28] = 8*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[29] = 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[30] = I_Wzz*cos(tilt)
+k[31] = I_Wzz*sin(turn)*cos(tilt)
+k[32] = I_Hyy + I_Gxx*sin(turn)^2 + I_Wxx - sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + m_H*(x_H^2 + z_H^2) + (m_G + m_W)*(x_G^2 + z_G^2) + I_Gyy*(1 - sin(turn)^2)
+k[33] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gxx*sin(turn)^2 - I_Wxx + 2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + m_H*(y_H^2 - z_H^2) + (m_G + m_W)*(y_G^2 - z_G^2) - I_Gyy*(1 - sin(turn)^2)
+k[34] = I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[35] = sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[36] = -g*(m_H*y_H + y_G*(m_G + m_W))
 k[37] = -sin(tilt)*cos(turn)*(I_Gyy + I_Wxx)
-k[38] = -I_Wzz*sin(tilt)
-k[39] = sin(tilt)*cos(turn)*(I_Gxx - I_Gyy - I_Gzz - I_Wzz)
-k[40] = -g*(m_H*z_H + z_G*(m_G + m_W))
-k[41] = -m_H*x_H*y_H - x_G*y_G*(m_G + m_W) + sin(turn)*cos(tilt)*cos(turn)*(I_Gxx - I_Gyy)
-k[42] = cos(tilt)*cos(turn)*(I_Gyy + I_Wxx)
-k[43] = b_theta
-k[44] = -g*(m_H*x_H + x_G*(m_G + m_W))
-k[45] = I_Hyy + I_Gxx*sin(turn)^2 + I_Wxx - sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + m_H*(x_H^2 + z_H^2) + (m_G + m_W)*(x_G^2 + z_G^2) + I_Gyy*(1 - sin(turn)^2)
-k[46] = I_Gzz + I_Wzz - I_Gxx - I_Wxx + 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[47] = 4*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[48] = I_Wzz*sin(tilt)*sin(turn)
-k[49] = -sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[38] = -m_H*x_H*y_H - x_G*y_G*(m_G + m_W) + sin(turn)*cos(tilt)*cos(turn)*(I_Gxx - I_Gyy)
+k[39] = sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[40] = -sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[41] = -I_Wzz*sin(tilt)
+k[42] = -g*(m_H*z_H + z_G*(m_G + m_W))
+k[43] = cos(tilt)*cos(turn)*(I_Gyy + I_Wxx)
+k[44] = b_theta
+k[45] = -g*(m_H*x_H + x_G*(m_G + m_W))
+k[46] = -m_H*y_H*z_H + sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - y_G*z_G*(m_G + m_W)
+k[47] = I_Hyy + I_Gxx*sin(turn)^2 + I_Wxx - I_Hzz - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - m_H*(y_H^2 - z_H^2) + (-m_G - m_W)*(y_G^2 - z_G^2) + I_Gyy*(1 - sin(turn)^2)
+k[48] = 4*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[49] = I_Gzz + I_Wzz - I_Gxx - I_Wxx + 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
 k[50] = -sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[51] = I_Gzz + I_Wzz - I_Gxx - I_Wxx + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[52] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx + 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[53] = I_Wzz*cos(turn)
-k[54] = I_Hyy + I_Gxx*sin(turn)^2 + I_Wxx - I_Hzz - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - m_H*(y_H^2 - z_H^2) + (-m_G - m_W)*(y_G^2 - z_G^2) + I_Gyy*(1 - sin(turn)^2)
-k[55] = cos(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
-k[56] = sin(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
-k[57] = -m_H*y_H*z_H + sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - y_G*z_G*(m_G + m_W)
-k[58] = g*(m_H*y_H + y_G*(m_G + m_W))
-k[59] = b_phi
-k[60] = I_Hxx + I_Gyy*sin(turn)^2 + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2) + I_Gxx*(1 - sin(turn)^2)
+k[51] = -sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[52] = cos(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
+k[53] = sin(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
+k[54] = I_Wzz*sin(tilt)*sin(turn)
+k[55] = b_phi
+k[56] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx + 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[57] = I_Hxx + I_Gyy*sin(turn)^2 + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2) + I_Gxx*(1 - sin(turn)^2)
+k[58] = I_Gzz + I_Wzz - I_Gxx - I_Wxx + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[59] = g*(m_H*y_H + y_G*(m_G + m_W))
+k[60] = I_Wzz*cos(turn)
 k[61] = -sin(turn)*(I_Gyy + I_Wxx)
-k[62] = -2*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[63] = 2*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[64] = -2*sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[65] = 2*sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[66] = 2*sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[67] = -sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[68] = -cos(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
-k[69] = -sin(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
-k[70] = -sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[62] = -sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[63] = -2*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[64] = -sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[65] = -cos(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
+k[66] = -2*sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[67] = 2*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[68] = -sin(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
+k[69] = 2*sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[70] = 2*sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
 k[71] = I_Gxx + I_Wxx - I_Gzz - I_Wzz - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
 k[72] = -I_Wzz*cos(turn)
 k[73] = b_alpha
 k[74] = I_Gyy + I_Wxx
 k[75] = b_gamma
 k[76] = I_Wzz
-k[77] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz - sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + 1/2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[78] = -2*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[79] = sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[80] = sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[77] = 1/2*I_Hyy + 1/2*I_Gxx*sin(turn)^2 + 1/2*I_Wxx - 1/2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 1/2*m_H*(x_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(x_G^2 + z_G^2) + 1/2*I_Gyy*(1 - sin(turn)^2)
+k[78] = m_H*y_H*z_H - sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + y_G*z_G*(m_G + m_W)
+k[79] = sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[80] = sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
 k[81] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gxx*sin(turn)^2 - 1/2*I_Wxx + sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 1/2*m_H*(y_H^2 - z_H^2) + (1/2*m_G + 1/2*m_W)*(y_G^2 - z_G^2) - 1/2*I_Gyy*(1 - sin(turn)^2)
-k[82] = m_H*y_H*z_H - sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + y_G*z_G*(m_G + m_W)
-k[83] = 1/2*I_Hyy + 1/2*I_Gxx*sin(turn)^2 + 1/2*I_Wxx - 1/2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 1/2*m_H*(x_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(x_G^2 + z_G^2) + 1/2*I_Gyy*(1 - sin(turn)^2)
-k[84] = 1/2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - 1/2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[85] = sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[86] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx + 1/2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[87] = 1/2*I_Hxx + 1/2*I_Gyy*sin(turn)^2 + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(y_G^2 + z_G^2) + 1/2*I_Gxx*(1 - sin(turn)^2)
+k[82] = -2*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[83] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz - sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + 1/2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[84] = sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[85] = 1/2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - 1/2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[86] = 1/2*I_Hxx + 1/2*I_Gyy*sin(turn)^2 + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(y_G^2 + z_G^2) + 1/2*I_Gxx*(1 - sin(turn)^2)
+k[87] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx + 1/2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
 k[88] = 1/2*I_Gyy + 1/2*I_Wxx
 k[89] = 1/2*I_Wzz
 k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
@@ -234,19 +234,28 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
         let (sin_tilt, cos_tilt) = sin_cos(p.tilt);
         let (sin_turn, cos_turn) = sin_cos(p.turn);
         let mut k = [0.0f64; 91];
-        k[0] = -(4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
-            - 4.0 * p.I_Gxx * sin_tilt * cos_tilt
-            + 4.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 4.0 * p.I_Gzz * sin_tilt * cos_tilt
-            - 4.0 * p.I_Wxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 4.0 * p.I_Wxx * sin_tilt * cos_tilt
-            + 4.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[1] = 8.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
-            - 8.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            + 8.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            - 8.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[2] = 2.0 * p.I_Gxx - 4.0 * p.I_Gxx * sin_tilt * sin_tilt
+        k[0] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.m_G * p.y_G * p.z_G
+            + 2.0 * p.y_G * p.z_G * p.m_W
+            - 2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
+            + 2.0 * p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
+            - 2.0 * p.I_Gyy * sin_tilt * cos_tilt + 2.0 * p.I_Gzz * sin_tilt * cos_tilt
+            - 2.0 * p.I_Wxx * sin_tilt * cos_tilt + 2.0 * p.I_Wzz * sin_tilt * cos_tilt;
+        k[1] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
+            + 2.0 * p.I_Hzz + 2.0 * p.m_G * p.y_G * p.y_G - 2.0 * p.m_G * p.z_G * p.z_G
+            + 2.0 * p.y_G * p.y_G * p.m_W - 2.0 * p.z_G * p.z_G * p.m_W
+            + 4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
+            - 2.0 * p.I_Gxx * sin_turn * sin_turn - 2.0 * p.I_Gyy
+            + 4.0 * p.I_Gyy * sin_tilt * sin_tilt
+            - 4.0 * p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
+            + 2.0 * p.I_Gyy * sin_turn * sin_turn + 2.0 * p.I_Gzz
+            - 4.0 * p.I_Gzz * sin_tilt * sin_tilt - 2.0 * p.I_Wxx
+            + 4.0 * p.I_Wxx * sin_tilt * sin_tilt + 2.0 * p.I_Wzz
+            - 4.0 * p.I_Wzz * sin_tilt * sin_tilt;
+        k[2] = -(8.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
+            + 8.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
+            - 8.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
+            + 8.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
+        k[3] = 2.0 * p.I_Gxx - 4.0 * p.I_Gxx * sin_tilt * sin_tilt
             - 4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             + 2.0 * p.I_Gxx * sin_turn * sin_turn - 2.0 * p.I_Gzz
             + 4.0 * p.I_Gzz * sin_tilt * sin_tilt
@@ -258,18 +267,127 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             + 4.0 * p.I_Wzz * sin_tilt * sin_tilt
             + 4.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             - 2.0 * p.I_Wzz * sin_turn * sin_turn;
-        k[3] = 8.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn - 4.0 * p.I_Gxx * sin_turn
+        k[4] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.m_G * p.y_G * p.z_G
+            - 4.0 * p.y_G * p.z_G * p.m_W
+            + 4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
+            - 4.0 * p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
+            + 4.0 * p.I_Gyy * sin_tilt * cos_tilt - 4.0 * p.I_Gzz * sin_tilt * cos_tilt
+            + 4.0 * p.I_Wxx * sin_tilt * cos_tilt - 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
+        k[5] = 8.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn - 4.0 * p.I_Gxx * sin_turn
             - 8.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn + 4.0 * p.I_Gzz * sin_turn
             + 8.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn - 4.0 * p.I_Wxx * sin_turn
             - 8.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn + 4.0 * p.I_Wzz * sin_turn;
-        k[4] = p.I_Gxx * sin_turn * cos_tilt * cos_turn
+        k[6] = -(4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
+            - 4.0 * p.I_Gxx * sin_tilt * cos_tilt
+            + 4.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
+            + 4.0 * p.I_Gzz * sin_tilt * cos_tilt
+            - 4.0 * p.I_Wxx * sin_tilt * sin_turn * sin_turn * cos_tilt
+            - 4.0 * p.I_Wxx * sin_tilt * cos_tilt
+            + 4.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
+            + 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
+        k[7] = -(4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn)
+            + 2.0 * p.I_Gxx * sin_turn + 4.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn
+            - 2.0 * p.I_Gzz * sin_turn - 4.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn
+            + 2.0 * p.I_Wxx * sin_turn + 4.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn
+            - 2.0 * p.I_Wzz * sin_turn;
+        k[8] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
+            + 2.0 * p.I_Gxx * sin_tilt * cos_tilt
+            - 2.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
+            - 2.0 * p.I_Gzz * sin_tilt * cos_tilt
+            + 2.0 * p.I_Wxx * sin_tilt * sin_turn * sin_turn * cos_tilt
+            + 2.0 * p.I_Wxx * sin_tilt * cos_tilt
+            - 2.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
+            - 2.0 * p.I_Wzz * sin_tilt * cos_tilt;
+        k[9] = p.m_H * p.x_H * p.y_H + p.m_G * p.x_G * p.y_G + p.x_G * p.y_G * p.m_W
+            - p.I_Gxx * sin_turn * cos_tilt * cos_turn
+            + p.I_Gyy * sin_turn * cos_tilt * cos_turn;
+        k[10] = -(p.I_Gxx * sin_tilt * cos_turn) + p.I_Gzz * sin_tilt * cos_turn
+            - p.I_Wxx * sin_tilt * cos_turn + p.I_Wzz * sin_tilt * cos_turn;
+        k[11] = p.I_Gxx * sin_turn * cos_tilt * cos_turn
             - p.I_Gzz * sin_turn * cos_tilt * cos_turn
             + p.I_Wxx * sin_turn * cos_tilt * cos_turn
             - p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[5] = -(2.0 * p.I_Gxx * cos_tilt * cos_turn)
+        k[12] = p.I_Gxx * cos_tilt * cos_turn - p.I_Gyy * cos_tilt * cos_turn
+            - p.I_Gzz * cos_tilt * cos_turn - p.I_Wzz * cos_tilt * cos_turn;
+        k[13] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_turn
+            - 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_turn
+            + 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_turn
+            - 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_turn;
+        k[14] = -(2.0 * p.I_Gxx * cos_tilt * cos_turn)
             + 2.0 * p.I_Gzz * cos_tilt * cos_turn - 2.0 * p.I_Wxx * cos_tilt * cos_turn
             + 2.0 * p.I_Wzz * cos_tilt * cos_turn;
-        k[6] = p.I_Gxx - 2.0 * p.I_Gxx * sin_tilt * sin_tilt
+        k[15] = -(p.I_Wzz * sin_turn * cos_tilt);
+        k[16] = p.I_Wzz * sin_tilt;
+        k[17] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_G * p.z_G + p.x_G * p.z_G * p.m_W
+            - p.I_Gxx * sin_tilt * sin_turn * cos_turn
+            + p.I_Gyy * sin_tilt * sin_turn * cos_turn;
+        k[18] = p.I_Gxx * cos_tilt * cos_turn - p.I_Gzz * cos_tilt * cos_turn
+            + p.I_Wxx * cos_tilt * cos_turn - p.I_Wzz * cos_tilt * cos_turn;
+        k[19] = p.I_Gxx * sin_tilt * sin_turn * cos_turn
+            - p.I_Gzz * sin_tilt * sin_turn * cos_turn
+            + p.I_Wxx * sin_tilt * sin_turn * cos_turn
+            - p.I_Wzz * sin_tilt * sin_turn * cos_turn;
+        k[20] = p.I_Gxx * sin_tilt * cos_turn - p.I_Gyy * sin_tilt * cos_turn
+            - p.I_Gzz * sin_tilt * cos_turn - p.I_Wzz * sin_tilt * cos_turn;
+        k[21] = -(2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn)
+            + 2.0 * p.I_Gzz * sin_turn * cos_tilt * cos_turn
+            - 2.0 * p.I_Wxx * sin_turn * cos_tilt * cos_turn
+            + 2.0 * p.I_Wzz * sin_turn * cos_tilt * cos_turn;
+        k[22] = -(2.0 * p.I_Gxx * sin_tilt * cos_turn)
+            + 2.0 * p.I_Gzz * sin_tilt * cos_turn - 2.0 * p.I_Wxx * sin_tilt * cos_turn
+            + 2.0 * p.I_Wzz * sin_tilt * cos_turn;
+        k[23] = -(p.I_Wzz * sin_tilt * sin_turn);
+        k[24] = -(p.I_Wzz * cos_tilt);
+        k[25] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
+            - 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
+            + 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
+            - 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
+        k[26] = 4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
+            + 4.0 * p.I_Gxx * sin_tilt * cos_tilt
+            - 4.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
+            - 4.0 * p.I_Gzz * sin_tilt * cos_tilt
+            + 4.0 * p.I_Wxx * sin_tilt * sin_turn * sin_turn * cos_tilt
+            + 4.0 * p.I_Wxx * sin_tilt * cos_tilt
+            - 4.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
+            - 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
+        k[27] = -(4.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
+            + 4.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
+            - 4.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
+            + 4.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
+        k[28] = 8.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
+            - 8.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
+            + 8.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
+            - 8.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
+        k[29] = 2.0 * p.I_Gxx * sin_tilt * sin_tilt
+            + 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
+            - 2.0 * p.I_Gxx * sin_turn * sin_turn - 2.0 * p.I_Gzz * sin_tilt * sin_tilt
+            - 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
+            + 2.0 * p.I_Gzz * sin_turn * sin_turn + 2.0 * p.I_Wxx * sin_tilt * sin_tilt
+            + 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn * sin_turn
+            - 2.0 * p.I_Wxx * sin_turn * sin_turn - 2.0 * p.I_Wzz * sin_tilt * sin_tilt
+            - 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
+            + 2.0 * p.I_Wzz * sin_turn * sin_turn;
+        k[30] = p.I_Wzz * cos_tilt;
+        k[31] = p.I_Wzz * sin_turn * cos_tilt;
+        k[32] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+            + p.m_G * p.x_G * p.x_G + p.m_G * p.z_G * p.z_G + p.x_G * p.x_G * p.m_W
+            + p.z_G * p.z_G * p.m_W - p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
+            + p.I_Gxx * sin_turn * sin_turn + p.I_Gyy - p.I_Gyy * sin_tilt * sin_tilt
+            + p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
+            - p.I_Gyy * sin_turn * sin_turn + p.I_Gzz * sin_tilt * sin_tilt + p.I_Wxx
+            - p.I_Wxx * sin_tilt * sin_tilt + p.I_Wzz * sin_tilt * sin_tilt;
+        k[33] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
+            + p.m_G * p.y_G * p.y_G - p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
+            - p.z_G * p.z_G * p.m_W
+            + 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
+            - p.I_Gxx * sin_turn * sin_turn - p.I_Gyy
+            + 2.0 * p.I_Gyy * sin_tilt * sin_tilt
+            - 2.0 * p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
+            + p.I_Gyy * sin_turn * sin_turn + p.I_Gzz
+            - 2.0 * p.I_Gzz * sin_tilt * sin_tilt - p.I_Wxx
+            + 2.0 * p.I_Wxx * sin_tilt * sin_tilt + p.I_Wzz
+            - 2.0 * p.I_Wzz * sin_tilt * sin_tilt;
+        k[34] = p.I_Gxx - 2.0 * p.I_Gxx * sin_tilt * sin_tilt
             - 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             + p.I_Gxx * sin_turn * sin_turn - p.I_Gzz
             + 2.0 * p.I_Gzz * sin_tilt * sin_tilt
@@ -281,75 +399,7 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             + 2.0 * p.I_Wzz * sin_tilt * sin_tilt
             + 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             - p.I_Wzz * sin_turn * sin_turn;
-        k[7] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 2.0 * p.I_Gxx * sin_tilt * cos_tilt
-            - 2.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 2.0 * p.I_Gzz * sin_tilt * cos_tilt
-            + 2.0 * p.I_Wxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 2.0 * p.I_Wxx * sin_tilt * cos_tilt
-            - 2.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 2.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[8] = p.I_Gxx * sin_tilt * sin_turn * cos_turn
-            - p.I_Gzz * sin_tilt * sin_turn * cos_turn
-            + p.I_Wxx * sin_tilt * sin_turn * cos_turn
-            - p.I_Wzz * sin_tilt * sin_turn * cos_turn;
-        k[9] = -(8.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
-            + 8.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            - 8.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            + 8.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[10] = 4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 4.0 * p.I_Gxx * sin_tilt * cos_tilt
-            - 4.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 4.0 * p.I_Gzz * sin_tilt * cos_tilt
-            + 4.0 * p.I_Wxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 4.0 * p.I_Wxx * sin_tilt * cos_tilt
-            - 4.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[11] = -(p.I_Gxx * sin_tilt * cos_turn) + p.I_Gzz * sin_tilt * cos_turn
-            - p.I_Wxx * sin_tilt * cos_turn + p.I_Wzz * sin_tilt * cos_turn;
-        k[12] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_turn
-            - 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_turn
-            + 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_turn
-            - 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_turn;
-        k[13] = -(4.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
-            + 4.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            - 4.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            + 4.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[14] = -(4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn)
-            + 2.0 * p.I_Gxx * sin_turn + 4.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn
-            - 2.0 * p.I_Gzz * sin_turn - 4.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn
-            + 2.0 * p.I_Wxx * sin_turn + 4.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn
-            - 2.0 * p.I_Wzz * sin_turn;
-        k[15] = p.I_Gxx * cos_tilt * cos_turn - p.I_Gzz * cos_tilt * cos_turn
-            + p.I_Wxx * cos_tilt * cos_turn - p.I_Wzz * cos_tilt * cos_turn;
-        k[16] = -(p.I_Wzz * sin_turn * cos_tilt);
-        k[17] = p.I_Wzz * cos_tilt;
-        k[18] = -(p.I_Wzz * sin_tilt * sin_turn);
-        k[19] = -(2.0 * p.I_Gxx * sin_tilt * cos_turn)
-            + 2.0 * p.I_Gzz * sin_tilt * cos_turn - 2.0 * p.I_Wxx * sin_tilt * cos_turn
-            + 2.0 * p.I_Wzz * sin_tilt * cos_turn;
-        k[20] = -(2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn)
-            + 2.0 * p.I_Gzz * sin_turn * cos_tilt * cos_turn
-            - 2.0 * p.I_Wxx * sin_turn * cos_tilt * cos_turn
-            + 2.0 * p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[21] = -(p.I_Gxx * sin_turn * cos_tilt * cos_turn)
-            + p.I_Gzz * sin_turn * cos_tilt * cos_turn
-            - p.I_Wxx * sin_turn * cos_tilt * cos_turn
-            + p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[22] = p.I_Gxx * sin_tilt * cos_turn - p.I_Gzz * sin_tilt * cos_turn
-            + p.I_Wxx * sin_tilt * cos_turn - p.I_Wzz * sin_tilt * cos_turn;
-        k[23] = p.I_Wzz * sin_tilt;
-        k[24] = p.I_Wzz * sin_turn * cos_tilt;
-        k[25] = 2.0 * p.I_Gxx * sin_tilt * sin_tilt
-            + 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 2.0 * p.I_Gxx * sin_turn * sin_turn - 2.0 * p.I_Gzz * sin_tilt * sin_tilt
-            - 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 2.0 * p.I_Gzz * sin_turn * sin_turn + 2.0 * p.I_Wxx * sin_tilt * sin_tilt
-            + 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 2.0 * p.I_Wxx * sin_turn * sin_turn - 2.0 * p.I_Wzz * sin_tilt * sin_tilt
-            - 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 2.0 * p.I_Wzz * sin_turn * sin_turn;
-        k[26] = p.I_Gxx * sin_tilt * sin_tilt
+        k[35] = p.I_Gxx * sin_tilt * sin_tilt
             + p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             - p.I_Gxx * sin_turn * sin_turn - p.I_Gzz * sin_tilt * sin_tilt
             - p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
@@ -358,73 +408,43 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - p.I_Wxx * sin_turn * sin_turn - p.I_Wzz * sin_tilt * sin_tilt
             - p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             + p.I_Wzz * sin_turn * sin_turn;
-        k[27] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
-            - 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            + 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            - 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[28] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.m_G * p.y_G * p.z_G
-            - 4.0 * p.y_G * p.z_G * p.m_W
-            + 4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 4.0 * p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 4.0 * p.I_Gyy * sin_tilt * cos_tilt - 4.0 * p.I_Gzz * sin_tilt * cos_tilt
-            + 4.0 * p.I_Wxx * sin_tilt * cos_tilt - 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[29] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
-            + 2.0 * p.I_Hzz + 2.0 * p.m_G * p.y_G * p.y_G - 2.0 * p.m_G * p.z_G * p.z_G
-            + 2.0 * p.y_G * p.y_G * p.m_W - 2.0 * p.z_G * p.z_G * p.m_W
-            + 4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 2.0 * p.I_Gxx * sin_turn * sin_turn - 2.0 * p.I_Gyy
-            + 4.0 * p.I_Gyy * sin_tilt * sin_tilt
-            - 4.0 * p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 2.0 * p.I_Gyy * sin_turn * sin_turn + 2.0 * p.I_Gzz
-            - 4.0 * p.I_Gzz * sin_tilt * sin_tilt - 2.0 * p.I_Wxx
-            + 4.0 * p.I_Wxx * sin_tilt * sin_tilt + 2.0 * p.I_Wzz
-            - 4.0 * p.I_Wzz * sin_tilt * sin_tilt;
-        k[30] = p.m_H * p.x_H * p.y_H + p.m_G * p.x_G * p.y_G + p.x_G * p.y_G * p.m_W
-            - p.I_Gxx * sin_turn * cos_tilt * cos_turn
-            + p.I_Gyy * sin_turn * cos_tilt * cos_turn;
-        k[31] = p.I_Gxx * cos_tilt * cos_turn - p.I_Gyy * cos_tilt * cos_turn
-            - p.I_Gzz * cos_tilt * cos_turn - p.I_Wzz * cos_tilt * cos_turn;
-        k[32] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
-            + p.m_G * p.y_G * p.y_G - p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
-            - p.z_G * p.z_G * p.m_W
-            + 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Gxx * sin_turn * sin_turn - p.I_Gyy
-            + 2.0 * p.I_Gyy * sin_tilt * sin_tilt
-            - 2.0 * p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Gyy * sin_turn * sin_turn + p.I_Gzz
-            - 2.0 * p.I_Gzz * sin_tilt * sin_tilt - p.I_Wxx
-            + 2.0 * p.I_Wxx * sin_tilt * sin_tilt + p.I_Wzz
-            - 2.0 * p.I_Wzz * sin_tilt * sin_tilt;
-        k[33] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.m_G * p.y_G * p.z_G
-            + 2.0 * p.y_G * p.z_G * p.m_W
-            - 2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 2.0 * p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 2.0 * p.I_Gyy * sin_tilt * cos_tilt + 2.0 * p.I_Gzz * sin_tilt * cos_tilt
-            - 2.0 * p.I_Wxx * sin_tilt * cos_tilt + 2.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[34] = -(p.m_H * p.y_H * p.g) - p.m_G * p.y_G * p.g - p.y_G * p.m_W * p.g;
-        k[35] = -(p.I_Wzz * cos_tilt);
-        k[36] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_G * p.z_G + p.x_G * p.z_G * p.m_W
-            - p.I_Gxx * sin_tilt * sin_turn * cos_turn
-            + p.I_Gyy * sin_tilt * sin_turn * cos_turn;
+        k[36] = -(p.m_H * p.y_H * p.g) - p.m_G * p.y_G * p.g - p.y_G * p.m_W * p.g;
         k[37] = -(p.I_Gyy * sin_tilt * cos_turn) - p.I_Wxx * sin_tilt * cos_turn;
-        k[38] = -(p.I_Wzz * sin_tilt);
-        k[39] = p.I_Gxx * sin_tilt * cos_turn - p.I_Gyy * sin_tilt * cos_turn
-            - p.I_Gzz * sin_tilt * cos_turn - p.I_Wzz * sin_tilt * cos_turn;
-        k[40] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
-        k[41] = -(p.m_H * p.x_H * p.y_H) - p.m_G * p.x_G * p.y_G - p.x_G * p.y_G * p.m_W
+        k[38] = -(p.m_H * p.x_H * p.y_H) - p.m_G * p.x_G * p.y_G - p.x_G * p.y_G * p.m_W
             + p.I_Gxx * sin_turn * cos_tilt * cos_turn
             - p.I_Gyy * sin_turn * cos_tilt * cos_turn;
-        k[42] = p.I_Gyy * cos_tilt * cos_turn + p.I_Wxx * cos_tilt * cos_turn;
-        k[43] = p.b_theta;
-        k[44] = -(p.m_H * p.x_H * p.g) - p.m_G * p.x_G * p.g - p.x_G * p.m_W * p.g;
-        k[45] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
-            + p.m_G * p.x_G * p.x_G + p.m_G * p.z_G * p.z_G + p.x_G * p.x_G * p.m_W
-            + p.z_G * p.z_G * p.m_W - p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Gxx * sin_turn * sin_turn + p.I_Gyy - p.I_Gyy * sin_tilt * sin_tilt
-            + p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Gyy * sin_turn * sin_turn + p.I_Gzz * sin_tilt * sin_tilt + p.I_Wxx
-            - p.I_Wxx * sin_tilt * sin_tilt + p.I_Wzz * sin_tilt * sin_tilt;
-        k[46] = -(p.I_Gxx) + 2.0 * p.I_Gxx * sin_tilt * sin_tilt
+        k[39] = p.I_Gxx * sin_tilt * cos_turn - p.I_Gzz * sin_tilt * cos_turn
+            + p.I_Wxx * sin_tilt * cos_turn - p.I_Wzz * sin_tilt * cos_turn;
+        k[40] = -(p.I_Gxx * sin_turn * cos_tilt * cos_turn)
+            + p.I_Gzz * sin_turn * cos_tilt * cos_turn
+            - p.I_Wxx * sin_turn * cos_tilt * cos_turn
+            + p.I_Wzz * sin_turn * cos_tilt * cos_turn;
+        k[41] = -(p.I_Wzz * sin_tilt);
+        k[42] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
+        k[43] = p.I_Gyy * cos_tilt * cos_turn + p.I_Wxx * cos_tilt * cos_turn;
+        k[44] = p.b_theta;
+        k[45] = -(p.m_H * p.x_H * p.g) - p.m_G * p.x_G * p.g - p.x_G * p.m_W * p.g;
+        k[46] = -(p.m_H * p.y_H * p.z_H) - p.m_G * p.y_G * p.z_G - p.y_G * p.z_G * p.m_W
+            + p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
+            - p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
+            + p.I_Gyy * sin_tilt * cos_tilt - p.I_Gzz * sin_tilt * cos_tilt
+            + p.I_Wxx * sin_tilt * cos_tilt - p.I_Wzz * sin_tilt * cos_tilt;
+        k[47] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+            - p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G - p.y_G * p.y_G * p.m_W
+            + p.z_G * p.z_G * p.m_W
+            - 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
+            + p.I_Gxx * sin_turn * sin_turn + p.I_Gyy
+            - 2.0 * p.I_Gyy * sin_tilt * sin_tilt
+            + 2.0 * p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
+            - p.I_Gyy * sin_turn * sin_turn - p.I_Gzz
+            + 2.0 * p.I_Gzz * sin_tilt * sin_tilt + p.I_Wxx
+            - 2.0 * p.I_Wxx * sin_tilt * sin_tilt - p.I_Wzz
+            + 2.0 * p.I_Wzz * sin_tilt * sin_tilt;
+        k[48] = 4.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
+            - 4.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
+            + 4.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
+            - 4.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
+        k[49] = -(p.I_Gxx) + 2.0 * p.I_Gxx * sin_tilt * sin_tilt
             + 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             - p.I_Gxx * sin_turn * sin_turn + p.I_Gzz
             - 2.0 * p.I_Gzz * sin_tilt * sin_tilt
@@ -436,12 +456,11 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - 2.0 * p.I_Wzz * sin_tilt * sin_tilt
             - 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             + p.I_Wzz * sin_turn * sin_turn;
-        k[47] = 4.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
-            - 4.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            + 4.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            - 4.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[48] = p.I_Wzz * sin_tilt * sin_turn;
-        k[49] = -(p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
+        k[50] = 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn - p.I_Gxx * sin_turn
+            - 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn + p.I_Gzz * sin_turn
+            + 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn - p.I_Wxx * sin_turn
+            - 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn + p.I_Wzz * sin_turn;
+        k[51] = -(p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
             - p.I_Gxx * sin_tilt * cos_tilt
             + p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + p.I_Gzz * sin_tilt * cos_tilt
@@ -449,48 +468,33 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - p.I_Wxx * sin_tilt * cos_tilt
             + p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + p.I_Wzz * sin_tilt * cos_tilt;
-        k[50] = 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn - p.I_Gxx * sin_turn
-            - 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn + p.I_Gzz * sin_turn
-            + 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn - p.I_Wxx * sin_turn
-            - 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn + p.I_Wzz * sin_turn;
-        k[51] = -(p.I_Gxx) + p.I_Gxx * sin_turn * sin_turn + p.I_Gzz
-            - p.I_Gzz * sin_turn * sin_turn - p.I_Wxx + p.I_Wxx * sin_turn * sin_turn
-            + p.I_Wzz - p.I_Wzz * sin_turn * sin_turn;
-        k[52] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gxx * sin_turn * sin_turn + 2.0 * p.I_Gzz
+        k[52] = p.I_Gxx * cos_tilt * cos_turn + p.I_Gyy * cos_tilt * cos_turn
+            - p.I_Gzz * cos_tilt * cos_turn + 2.0 * p.I_Wxx * cos_tilt * cos_turn
+            - p.I_Wzz * cos_tilt * cos_turn;
+        k[53] = p.I_Gxx * sin_tilt * cos_turn + p.I_Gyy * sin_tilt * cos_turn
+            - p.I_Gzz * sin_tilt * cos_turn + 2.0 * p.I_Wxx * sin_tilt * cos_turn
+            - p.I_Wzz * sin_tilt * cos_turn;
+        k[54] = p.I_Wzz * sin_tilt * sin_turn;
+        k[55] = p.b_phi;
+        k[56] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gxx * sin_turn * sin_turn + 2.0 * p.I_Gzz
             - 2.0 * p.I_Gzz * sin_turn * sin_turn - 2.0 * p.I_Wxx
             + 2.0 * p.I_Wxx * sin_turn * sin_turn + 2.0 * p.I_Wzz
             - 2.0 * p.I_Wzz * sin_turn * sin_turn;
-        k[53] = p.I_Wzz * cos_turn;
-        k[54] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
-            - p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G - p.y_G * p.y_G * p.m_W
-            + p.z_G * p.z_G * p.m_W
-            - 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Gxx * sin_turn * sin_turn + p.I_Gyy
-            - 2.0 * p.I_Gyy * sin_tilt * sin_tilt
-            + 2.0 * p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Gyy * sin_turn * sin_turn - p.I_Gzz
-            + 2.0 * p.I_Gzz * sin_tilt * sin_tilt + p.I_Wxx
-            - 2.0 * p.I_Wxx * sin_tilt * sin_tilt - p.I_Wzz
-            + 2.0 * p.I_Wzz * sin_tilt * sin_tilt;
-        k[55] = p.I_Gxx * cos_tilt * cos_turn + p.I_Gyy * cos_tilt * cos_turn
-            - p.I_Gzz * cos_tilt * cos_turn + 2.0 * p.I_Wxx * cos_tilt * cos_turn
-            - p.I_Wzz * cos_tilt * cos_turn;
-        k[56] = p.I_Gxx * sin_tilt * cos_turn + p.I_Gyy * sin_tilt * cos_turn
-            - p.I_Gzz * sin_tilt * cos_turn + 2.0 * p.I_Wxx * sin_tilt * cos_turn
-            - p.I_Wzz * sin_tilt * cos_turn;
-        k[57] = -(p.m_H * p.y_H * p.z_H) - p.m_G * p.y_G * p.z_G - p.y_G * p.z_G * p.m_W
-            + p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + p.I_Gyy * sin_tilt * cos_tilt - p.I_Gzz * sin_tilt * cos_tilt
-            + p.I_Wxx * sin_tilt * cos_tilt - p.I_Wzz * sin_tilt * cos_tilt;
-        k[58] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
-        k[59] = p.b_phi;
-        k[60] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
+        k[57] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
             + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
             + p.z_G * p.z_G * p.m_W + p.I_Gxx - p.I_Gxx * sin_turn * sin_turn
             + p.I_Gyy * sin_turn * sin_turn + p.I_Wxx;
+        k[58] = -(p.I_Gxx) + p.I_Gxx * sin_turn * sin_turn + p.I_Gzz
+            - p.I_Gzz * sin_turn * sin_turn - p.I_Wxx + p.I_Wxx * sin_turn * sin_turn
+            + p.I_Wzz - p.I_Wzz * sin_turn * sin_turn;
+        k[59] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
+        k[60] = p.I_Wzz * cos_turn;
         k[61] = -(p.I_Gyy * sin_turn) - p.I_Wxx * sin_turn;
-        k[62] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
+        k[62] = -(p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
+            + p.I_Gzz * sin_tilt * sin_turn * cos_tilt
+            - p.I_Wxx * sin_tilt * sin_turn * cos_tilt
+            + p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
+        k[63] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
             - 2.0 * p.I_Gxx * sin_tilt * cos_tilt
             + 2.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 2.0 * p.I_Gzz * sin_tilt * cos_tilt
@@ -498,19 +502,7 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - 2.0 * p.I_Wxx * sin_tilt * cos_tilt
             + 2.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 2.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[63] = 2.0 * p.I_Gxx * cos_tilt * cos_turn - 2.0 * p.I_Gzz * cos_tilt * cos_turn
-            + 2.0 * p.I_Wxx * cos_tilt * cos_turn - 2.0 * p.I_Wzz * cos_tilt * cos_turn;
-        k[64] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_turn)
-            + 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_turn
-            - 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_turn
-            + 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_turn;
-        k[65] = 2.0 * p.I_Gxx * sin_tilt * cos_turn - 2.0 * p.I_Gzz * sin_tilt * cos_turn
-            + 2.0 * p.I_Wxx * sin_tilt * cos_turn - 2.0 * p.I_Wzz * sin_tilt * cos_turn;
-        k[66] = 2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn
-            - 2.0 * p.I_Gzz * sin_turn * cos_tilt * cos_turn
-            + 2.0 * p.I_Wxx * sin_turn * cos_tilt * cos_turn
-            - 2.0 * p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[67] = -(p.I_Gxx * sin_tilt * sin_tilt)
+        k[64] = -(p.I_Gxx * sin_tilt * sin_tilt)
             - p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             + p.I_Gxx * sin_turn * sin_turn + p.I_Gzz * sin_tilt * sin_tilt
             + p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
@@ -519,16 +511,24 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             + p.I_Wxx * sin_turn * sin_turn + p.I_Wzz * sin_tilt * sin_tilt
             + p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             - p.I_Wzz * sin_turn * sin_turn;
-        k[68] = -(p.I_Gxx * cos_tilt * cos_turn) - p.I_Gyy * cos_tilt * cos_turn
+        k[65] = -(p.I_Gxx * cos_tilt * cos_turn) - p.I_Gyy * cos_tilt * cos_turn
             + p.I_Gzz * cos_tilt * cos_turn - 2.0 * p.I_Wxx * cos_tilt * cos_turn
             + p.I_Wzz * cos_tilt * cos_turn;
-        k[69] = -(p.I_Gxx * sin_tilt * cos_turn) - p.I_Gyy * sin_tilt * cos_turn
+        k[66] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_turn)
+            + 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_turn
+            - 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_turn
+            + 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_turn;
+        k[67] = 2.0 * p.I_Gxx * cos_tilt * cos_turn - 2.0 * p.I_Gzz * cos_tilt * cos_turn
+            + 2.0 * p.I_Wxx * cos_tilt * cos_turn - 2.0 * p.I_Wzz * cos_tilt * cos_turn;
+        k[68] = -(p.I_Gxx * sin_tilt * cos_turn) - p.I_Gyy * sin_tilt * cos_turn
             + p.I_Gzz * sin_tilt * cos_turn - 2.0 * p.I_Wxx * sin_tilt * cos_turn
             + p.I_Wzz * sin_tilt * cos_turn;
-        k[70] = -(p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
-            + p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            - p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            + p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
+        k[69] = 2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn
+            - 2.0 * p.I_Gzz * sin_turn * cos_tilt * cos_turn
+            + 2.0 * p.I_Wxx * sin_turn * cos_tilt * cos_turn
+            - 2.0 * p.I_Wzz * sin_turn * cos_tilt * cos_turn;
+        k[70] = 2.0 * p.I_Gxx * sin_tilt * cos_turn - 2.0 * p.I_Gzz * sin_tilt * cos_turn
+            + 2.0 * p.I_Wxx * sin_tilt * cos_turn - 2.0 * p.I_Wzz * sin_tilt * cos_turn;
         k[71] = p.I_Gxx - p.I_Gxx * sin_turn * sin_turn - p.I_Gzz
             + p.I_Gzz * sin_turn * sin_turn + p.I_Wxx - p.I_Wxx * sin_turn * sin_turn
             - p.I_Wzz + p.I_Wzz * sin_turn * sin_turn;
@@ -537,23 +537,26 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
         k[74] = p.I_Gyy + p.I_Wxx;
         k[75] = p.b_gamma;
         k[76] = p.I_Wzz;
-        k[77] = 0.5 * p.I_Gxx - p.I_Gxx * sin_tilt * sin_tilt
-            - p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 0.5 * p.I_Gxx * sin_turn * sin_turn - 0.5 * p.I_Gzz
-            + p.I_Gzz * sin_tilt * sin_tilt
-            + p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 0.5 * p.I_Gzz * sin_turn * sin_turn + 0.5 * p.I_Wxx
-            - p.I_Wxx * sin_tilt * sin_tilt
-            - p.I_Wxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 0.5 * p.I_Wxx * sin_turn * sin_turn - 0.5 * p.I_Wzz
-            + p.I_Wzz * sin_tilt * sin_tilt
-            + p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 0.5 * p.I_Wzz * sin_turn * sin_turn;
-        k[78] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
-            + 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            - 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            + 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[79] = p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
+        k[77] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
+            + 0.5 * p.m_G * p.x_G * p.x_G + 0.5 * p.m_G * p.z_G * p.z_G
+            + 0.5 * p.x_G * p.x_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_W
+            - 0.5 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
+            + 0.5 * p.I_Gxx * sin_turn * sin_turn + 0.5 * p.I_Gyy
+            - 0.5 * p.I_Gyy * sin_tilt * sin_tilt
+            + 0.5 * p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
+            - 0.5 * p.I_Gyy * sin_turn * sin_turn + 0.5 * p.I_Gzz * sin_tilt * sin_tilt
+            + 0.5 * p.I_Wxx - 0.5 * p.I_Wxx * sin_tilt * sin_tilt
+            + 0.5 * p.I_Wzz * sin_tilt * sin_tilt;
+        k[78] = p.m_H * p.y_H * p.z_H + p.m_G * p.y_G * p.z_G + p.y_G * p.z_G * p.m_W
+            - p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
+            + p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
+            - p.I_Gyy * sin_tilt * cos_tilt + p.I_Gzz * sin_tilt * cos_tilt
+            - p.I_Wxx * sin_tilt * cos_tilt + p.I_Wzz * sin_tilt * cos_tilt;
+        k[79] = -(2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn) + p.I_Gxx * sin_turn
+            + 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn - p.I_Gzz * sin_turn
+            - 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn + p.I_Wxx * sin_turn
+            + 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn - p.I_Wzz * sin_turn;
+        k[80] = p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
             + p.I_Gxx * sin_tilt * cos_tilt
             - p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             - p.I_Gzz * sin_tilt * cos_tilt
@@ -561,10 +564,6 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             + p.I_Wxx * sin_tilt * cos_tilt
             - p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             - p.I_Wzz * sin_tilt * cos_tilt;
-        k[80] = -(2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn) + p.I_Gxx * sin_turn
-            + 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn - p.I_Gzz * sin_turn
-            - 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn + p.I_Wxx * sin_turn
-            + 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn - p.I_Wzz * sin_turn;
         k[81] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
             + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.y_G * p.y_G - 0.5 * p.m_G * p.z_G * p.z_G
             + 0.5 * p.y_G * p.y_G * p.m_W - 0.5 * p.z_G * p.z_G * p.m_W
@@ -576,22 +575,27 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - p.I_Gzz * sin_tilt * sin_tilt - 0.5 * p.I_Wxx
             + p.I_Wxx * sin_tilt * sin_tilt + 0.5 * p.I_Wzz
             - p.I_Wzz * sin_tilt * sin_tilt;
-        k[82] = p.m_H * p.y_H * p.z_H + p.m_G * p.y_G * p.z_G + p.y_G * p.z_G * p.m_W
-            - p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - p.I_Gyy * sin_tilt * cos_tilt + p.I_Gzz * sin_tilt * cos_tilt
-            - p.I_Wxx * sin_tilt * cos_tilt + p.I_Wzz * sin_tilt * cos_tilt;
-        k[83] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
-            + 0.5 * p.m_G * p.x_G * p.x_G + 0.5 * p.m_G * p.z_G * p.z_G
-            + 0.5 * p.x_G * p.x_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_W
-            - 0.5 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 0.5 * p.I_Gxx * sin_turn * sin_turn + 0.5 * p.I_Gyy
-            - 0.5 * p.I_Gyy * sin_tilt * sin_tilt
-            + 0.5 * p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 0.5 * p.I_Gyy * sin_turn * sin_turn + 0.5 * p.I_Gzz * sin_tilt * sin_tilt
-            + 0.5 * p.I_Wxx - 0.5 * p.I_Wxx * sin_tilt * sin_tilt
-            + 0.5 * p.I_Wzz * sin_tilt * sin_tilt;
-        k[84] = 0.5 * p.I_Gxx * sin_tilt * sin_tilt
+        k[82] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
+            + 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
+            - 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
+            + 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
+        k[83] = 0.5 * p.I_Gxx - p.I_Gxx * sin_tilt * sin_tilt
+            - p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
+            + 0.5 * p.I_Gxx * sin_turn * sin_turn - 0.5 * p.I_Gzz
+            + p.I_Gzz * sin_tilt * sin_tilt
+            + p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
+            - 0.5 * p.I_Gzz * sin_turn * sin_turn + 0.5 * p.I_Wxx
+            - p.I_Wxx * sin_tilt * sin_tilt
+            - p.I_Wxx * sin_tilt * sin_tilt * sin_turn * sin_turn
+            + 0.5 * p.I_Wxx * sin_turn * sin_turn - 0.5 * p.I_Wzz
+            + p.I_Wzz * sin_tilt * sin_tilt
+            + p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
+            - 0.5 * p.I_Wzz * sin_turn * sin_turn;
+        k[84] = p.I_Gxx * sin_tilt * sin_turn * cos_tilt
+            - p.I_Gzz * sin_tilt * sin_turn * cos_tilt
+            + p.I_Wxx * sin_tilt * sin_turn * cos_tilt
+            - p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
+        k[85] = 0.5 * p.I_Gxx * sin_tilt * sin_tilt
             + 0.5 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             - 0.5 * p.I_Gxx * sin_turn * sin_turn - 0.5 * p.I_Gzz * sin_tilt * sin_tilt
             - 0.5 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
@@ -600,19 +604,15 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - 0.5 * p.I_Wxx * sin_turn * sin_turn - 0.5 * p.I_Wzz * sin_tilt * sin_tilt
             - 0.5 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             + 0.5 * p.I_Wzz * sin_turn * sin_turn;
-        k[85] = p.I_Gxx * sin_tilt * sin_turn * cos_tilt
-            - p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            + p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            - p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[86] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gxx * sin_turn * sin_turn + 0.5 * p.I_Gzz
-            - 0.5 * p.I_Gzz * sin_turn * sin_turn - 0.5 * p.I_Wxx
-            + 0.5 * p.I_Wxx * sin_turn * sin_turn + 0.5 * p.I_Wzz
-            - 0.5 * p.I_Wzz * sin_turn * sin_turn;
-        k[87] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
+        k[86] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
             + 0.5 * p.m_G * p.y_G * p.y_G + 0.5 * p.m_G * p.z_G * p.z_G
             + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
             - 0.5 * p.I_Gxx * sin_turn * sin_turn + 0.5 * p.I_Gyy * sin_turn * sin_turn
             + 0.5 * p.I_Wxx;
+        k[87] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gxx * sin_turn * sin_turn + 0.5 * p.I_Gzz
+            - 0.5 * p.I_Gzz * sin_turn * sin_turn - 0.5 * p.I_Wxx
+            + 0.5 * p.I_Wxx * sin_turn * sin_turn + 0.5 * p.I_Wzz
+            - 0.5 * p.I_Wzz * sin_turn * sin_turn;
         k[88] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
         k[89] = 0.5 * p.I_Wzz;
         k[90] = p.m_H * p.z_H * p.g + p.m_G * p.z_G * p.g + p.z_G * p.m_W * p.g;
@@ -683,108 +683,64 @@ where
         let qdd_phi = qdd[1];
         let qdd_alpha = qdd[2];
         let qdd_gamma = qdd[3];
-        let t0 = c_phi * k[14] + s_phi * k[13];
-        let t1 = qd_alpha * k[17] + qd_phi * k[16];
-        let t2 = c_alpha * k[22] + s_alpha * k[21];
-        let t3 = qd_gamma * k[23];
-        let t4 = qd_alpha * k[24] + qd_phi * k[35];
-        let t5 = qd_gamma * k[48];
-        let t6 = qd_alpha * qd_phi;
-        let t7 = qd_gamma * k[38];
+        let t0 = s_phi * c_phi;
+        let t1 = s_alpha * c_alpha;
+        let t2 = s_alpha * s_alpha;
+        let t3 = s_phi * s_phi;
+        let t4 = t2 * k[8] + t1 * k[7];
+        let t5 = t2 * k[14] + t1 * k[13];
+        let t6 = k[17] + t2 * k[19] + t1 * k[18];
+        let t7 = t2 * k[22] + t1 * k[21];
+        let t8 = c_alpha * k[24] + s_alpha * k[23];
+        let t9 = t2 * k[27];
+        let t10 = c_phi * (c_alpha * k[31] + s_alpha * k[16])
+            + s_phi * (c_alpha * k[23] + s_alpha * k[30]);
+        let t11 = k[0] + t4;
+        let t12 = c_alpha * k[41] + s_alpha * k[31];
+        let t13 = c_phi * (k[38] + t2 * k[40] + t1 * k[39]) + s_phi * (t6);
+        let t14 = qd_alpha * qd_gamma;
+        let t15 = c_phi * k[43] + s_phi * k[37];
+        let t16 = c_phi * (t12) + s_phi * (t8);
+        let t17 = qd_theta * qd_phi;
+        let t18 = qd_theta * qd_alpha;
+        let t19 = qd_phi * qd_alpha;
+        let t20 = c_phi * (t8) + s_phi * (c_alpha * k[16] + s_alpha * k[15]);
+        let t21 = qd_phi * qd_gamma;
+        let t22 = qd_phi * qd_phi;
+        let t23 = qd_theta * qd_gamma;
+        let t24 = qd_theta * qd_theta;
+        let t25 = c_alpha * k[60];
+        let t26 = s_alpha * k[60];
         [
-            qdd_theta * k[45] + k[44] * c_theta
-                + qd_theta * (k[43] + qd_alpha * k[27] + qd_phi * k[33])
-                + c_phi
-                    * (qdd_alpha * k[42] + qdd_phi * k[41] + s_theta * k[40]
-                        + qd_phi * (qd_alpha * k[39] + qd_phi * k[36])
-                        + c_alpha * (qdd_gamma * k[38] + qd_gamma * (t4)))
-                + s_phi
-                    * (qdd_alpha * k[37] + qdd_phi * k[36] + c_alpha * qdd_gamma * k[35]
-                        + k[34] * s_theta + qdd_theta * (c_phi * k[33] + s_phi * k[32])
-                        + qd_alpha * (k[18] * qd_gamma * c_alpha + qd_theta * (t0))
-                        + qd_phi
-                            * (qd_alpha * k[31] + qd_phi * k[30] + c_alpha * t3
-                                + qd_theta * (c_phi * k[29] + s_phi * k[28])))
-                + s_alpha
-                    * (qdd_theta * (c_alpha * k[27] + s_alpha * k[26])
-                        + qd_theta
-                            * (c_alpha * (qd_alpha * k[25] + qd_phi * k[14])
-                                + s_alpha * (qd_alpha * k[13] + qd_phi * k[7]))
-                        + c_phi
-                            * (qdd_gamma * k[24] + qd_alpha * t3 + qdd_phi * (t2)
-                                + qd_phi
-                                    * (k[18] * qd_gamma
-                                        + c_alpha * (qd_alpha * k[20] + qd_phi * k[15])
-                                        + s_alpha * (qd_alpha * k[19] + qd_phi * k[8])))
-                        + s_phi
-                            * (qdd_gamma * k[18] + (t1) * qd_gamma
-                                + (qdd_phi * k[15] + qdd_theta * (t0)
-                                    + qd_phi * (qd_alpha * k[12] + qd_phi * k[11])
-                                    + qd_theta
-                                        * (c_phi * (qd_alpha * k[10] + qd_phi * k[9])
-                                            + s_phi * (qd_alpha * k[2] + qd_phi * k[3]))) * c_alpha
-                                + (qdd_phi * k[8]
-                                    + (c_phi * k[7] + s_phi * k[6]) * qdd_theta
-                                    + qd_phi * (qd_alpha * k[5] + qd_phi * k[4])
-                                    + ((qd_alpha * k[3] + qd_phi * k[2]) * c_phi
-                                        + (qd_alpha * k[1] + k[0] * qd_phi) * s_phi) * qd_theta)
-                                    * s_alpha)),
-            qdd_alpha * k[61] + qdd_phi * k[60] + qd_phi * k[59]
-                + c_alpha * k[53] * qd_alpha * qd_gamma
-                + c_phi * (qdd_theta * k[41] + c_theta * k[58])
-                + s_phi * (qdd_theta * k[36] + k[40] * c_theta)
-                + qd_theta
-                    * (qd_theta * k[57]
-                        + c_phi * (qd_alpha * k[56] + c_alpha * k[17] * qd_gamma)
-                        + s_phi
-                            * (qd_alpha * k[55] + c_alpha * t7
-                                + qd_theta * (c_phi * k[54] + s_phi * k[33])))
-                + s_alpha
-                    * (qdd_gamma * k[53] + c_alpha * t6 * k[52]
-                        + s_alpha * qdd_phi * k[51]
-                        + qdd_theta
-                            * (c_phi * (t2) + s_phi * (k[15] * c_alpha + k[8] * s_alpha))
-                        + qd_theta
-                            * (qd_theta * (c_alpha * k[50] + s_alpha * k[49])
-                                + c_phi
-                                    * (t5 + qd_alpha * (c_alpha * k[20] + s_alpha * k[19]))
-                                + s_phi
-                                    * (qd_gamma * k[24]
-                                        + qd_alpha * (k[12] * c_alpha + k[5] * s_alpha)
-                                        + qd_theta
-                                            * (c_phi * (c_alpha * k[47] + s_alpha * k[46])
-                                                + s_phi * (k[14] * c_alpha + k[7] * s_alpha))))),
-            qdd_alpha * k[74] + qdd_phi * k[61] + qd_alpha * k[73]
-                + qdd_theta * (c_phi * k[42] + s_phi * k[37])
-                + c_alpha * qd_phi * (qd_gamma * k[72] + s_alpha * qd_phi * k[71])
-                + qd_theta
-                    * (qd_theta * k[70]
-                        + c_phi * (qd_phi * k[69] + c_alpha * k[16] * qd_gamma)
-                        + s_phi
-                            * (qd_phi * k[68] + c_alpha * t5
-                                + qd_theta * (c_phi * k[50] + s_phi * k[27]))
-                        + s_alpha
-                            * (qd_theta * (c_alpha * k[67] + s_alpha * k[27])
-                                + c_phi
-                                    * (t7 + qd_phi * (c_alpha * k[66] + s_alpha * k[65]))
-                                + s_phi
-                                    * (qd_gamma * k[35]
-                                        + qd_phi * (c_alpha * k[64] + s_alpha * k[63])
-                                        + qd_theta
-                                            * (c_phi * (c_alpha * k[62] + k[14] * s_alpha)
-                                                + s_phi * (c_alpha * k[46] + k[13] * s_alpha))))),
-            qdd_gamma * k[76] + qd_gamma * k[75] + c_alpha * t6 * k[53]
-                + s_alpha * qdd_phi * k[53]
-                + qdd_theta
-                    * (c_phi * (c_alpha * k[38] + s_alpha * k[24])
-                        + s_phi * (c_alpha * k[35] + k[18] * s_alpha))
-                + qd_theta
-                    * (c_phi
-                        * (c_alpha * (t4)
-                            + s_alpha * (qd_alpha * k[23] + qd_phi * k[18]))
-                        + s_phi
-                            * (c_alpha * (qd_alpha * k[18] + qd_phi * k[23])
-                                + (t1) * s_alpha)),
+            qdd_theta
+                * (k[32] + t2 * k[35] + t1 * k[25]
+                    + t3 * (k[33] + t2 * k[34] + t1 * k[27]) + t0 * (t11))
+                + qd_theta * k[44] + c_theta * k[45]
+                + s_theta * (c_phi * k[42] + s_phi * k[36])
+                + (k[0] + t4 + t3 * (k[4] + t2 * k[6] + t1 * k[5])
+                    + t0 * (k[1] + t2 * k[3] + t1 * k[2])) * t17
+                + (k[25] + t9 + t1 * k[29] + t3 * (k[27] + t2 * k[28] + t1 * k[3])
+                    + t0 * (k[7] + t2 * k[5] + t1 * k[26])) * t18
+                + (c_phi * (k[20] + t7) + s_phi * (k[12] + t5)) * t19 + (t20) * t21
+                + (c_phi * (t6) + s_phi * (k[9] + t2 * k[11] + t1 * k[10])) * t22
+                + (t10) * t14 + qdd_phi * (t13) + qdd_alpha * (t15) + qdd_gamma * (t16),
+            qdd_alpha * k[61] + qdd_phi * (k[57] + t2 * k[58]) + qdd_theta * (t13)
+                + c_theta * (c_phi * k[59] + s_phi * k[42])
+                + (c_phi * (t7 + k[53]) + s_phi * (t5 + k[52])) * t18
+                + (c_phi * (c_alpha * k[30] + s_alpha * k[54]) + s_phi * (t12)) * t23
+                + (k[46] + t2 * k[51] + t1 * k[50] + t3 * (t11)
+                    + t0 * (k[47] + t2 * k[49] + t1 * k[48])) * t24 + qd_phi * k[55]
+                + t19 * t1 * k[56] + t14 * t25 + qdd_gamma * t26,
+            qdd_alpha * k[74] + qdd_phi * k[61] + qdd_theta * (t15) + qd_alpha * k[73]
+                + (c_phi * (k[68] + t2 * k[70] + t1 * k[69])
+                    + s_phi * (k[65] + t2 * k[67] + t1 * k[66])) * t17
+                + (c_phi * (c_alpha * k[15] + s_alpha * k[41])
+                    + s_phi * (c_alpha * k[54] + s_alpha * k[24])) * t23
+                + (k[62] + t2 * k[25] + t1 * k[64] + t3 * (k[25] + t9 + t1 * k[49])
+                    + t0 * (k[50] + t2 * k[7] + t1 * k[63])) * t24
+                + t21 * c_alpha * k[72] + t1 * k[71] * t22,
+            qdd_gamma * k[76] + qdd_theta * (t16) + qd_gamma * k[75] + t17 * (t20)
+                + (t10) * t18 + t19 * t25 + qdd_phi * t26,
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -795,30 +751,27 @@ where
         let mut m = [[0.0f64; DOF]; DOF];
         let (s_phi, c_phi) = sin_cos(q[1]);
         let (s_alpha, c_alpha) = sin_cos(q[2]);
-        m[0][0] = k[45] + s_alpha * (c_alpha * k[27] + s_alpha * k[26])
-            + s_phi
-                * (c_phi * k[33] + s_phi * k[32]
-                    + s_alpha
-                        * (c_phi * (k[14] * c_alpha + k[7] * s_alpha)
-                            + s_phi * (k[13] * c_alpha + k[6] * s_alpha)));
-        let v = c_phi * k[41] + s_phi * k[36]
-            + s_alpha
-                * (c_phi * (c_alpha * k[22] + s_alpha * k[21])
-                    + s_phi * (k[15] * c_alpha + k[8] * s_alpha));
+        let t0 = s_alpha * c_alpha;
+        let t1 = s_alpha * s_alpha;
+        m[0][0] = k[32] + t1 * k[35] + t0 * k[25]
+            + s_phi * s_phi * (k[33] + t1 * k[34] + t0 * k[27])
+            + s_phi * c_phi * (k[0] + t1 * k[8] + t0 * k[7]);
+        let v = c_phi * (k[38] + t1 * k[40] + t0 * k[39])
+            + s_phi * (k[17] + t1 * k[19] + t0 * k[18]);
         m[0][1] = v;
         m[1][0] = v;
-        let v = c_phi * k[42] + s_phi * k[37];
+        let v = c_phi * k[43] + s_phi * k[37];
         m[0][2] = v;
         m[2][0] = v;
-        let v = c_phi * (c_alpha * k[38] + s_alpha * k[24])
-            + s_phi * (c_alpha * k[35] + k[18] * s_alpha);
+        let v = c_phi * (c_alpha * k[41] + s_alpha * k[31])
+            + s_phi * (c_alpha * k[24] + s_alpha * k[23]);
         m[0][3] = v;
         m[3][0] = v;
-        m[1][1] = k[60] + k[51] * s_alpha * s_alpha;
+        m[1][1] = k[57] + t1 * k[58];
         let v = k[61];
         m[1][2] = v;
         m[2][1] = v;
-        let v = s_alpha * k[53];
+        let v = s_alpha * k[60];
         m[1][3] = v;
         m[3][1] = v;
         m[2][2] = k[74];
@@ -840,88 +793,53 @@ where
         let qd_phi = qd[1];
         let qd_alpha = qd[2];
         let qd_gamma = qd[3];
-        let t0 = k[14] * c_alpha + k[7] * s_alpha;
-        let t1 = qd_gamma * k[48];
-        let t2 = qd_gamma * k[38];
-        let t3 = k[13] * s_alpha;
-        let t4 = qd_gamma * k[35];
-        let t5 = k[16] * qd_gamma;
+        let t0 = s_phi * c_phi;
+        let t1 = s_alpha * c_alpha;
+        let t2 = s_alpha * s_alpha;
+        let t3 = s_phi * s_phi;
+        let t4 = t2 * k[8] + t1 * k[7];
+        let t5 = t2 * k[14] + t1 * k[13];
+        let t6 = t2 * k[22] + t1 * k[21];
+        let t7 = t2 * k[27];
+        let t8 = c_phi * (c_alpha * k[31] + s_alpha * k[16])
+            + s_phi * (c_alpha * k[23] + s_alpha * k[30]);
+        let t9 = qd_alpha * qd_gamma;
+        let t10 = qd_theta * qd_phi;
+        let t11 = qd_theta * qd_alpha;
+        let t12 = qd_phi * qd_alpha;
+        let t13 = c_phi * (c_alpha * k[24] + s_alpha * k[23])
+            + s_phi * (c_alpha * k[16] + s_alpha * k[15]);
+        let t14 = qd_phi * qd_gamma;
+        let t15 = qd_phi * qd_phi;
+        let t16 = qd_theta * qd_gamma;
+        let t17 = qd_theta * qd_theta;
+        let t18 = c_alpha * k[60];
         [
-            k[44] * c_theta + qd_theta * k[43]
-                + s_theta * (c_phi * k[40] + s_phi * k[34])
-                + qd_alpha
-                    * (qd_gamma
-                        * (c_phi * (c_alpha * k[24] + s_alpha * k[23])
-                            + s_phi * (k[18] * c_alpha + k[17] * s_alpha))
-                        + qd_theta
-                            * (k[27] + s_alpha * (t3 + c_alpha * k[25])
-                                + s_phi
-                                    * (c_phi * k[14] + s_phi * k[13]
-                                        + s_alpha
-                                            * (c_phi * (k[10] * c_alpha + k[3] * s_alpha)
-                                                + s_phi * (k[2] * c_alpha + k[1] * s_alpha)))))
-                + qd_phi
-                    * (qd_theta * k[33]
-                        + c_phi * (qd_alpha * k[39] + qd_phi * k[36] + c_alpha * t4)
-                        + s_phi
-                            * (qd_alpha * k[31] + qd_phi * k[30]
-                                + c_alpha * qd_gamma * k[23]
-                                + qd_theta * (c_phi * k[29] + s_phi * k[28]))
-                        + s_alpha
-                            * (qd_theta * (t0)
-                                + c_phi
-                                    * (k[18] * qd_gamma
-                                        + c_alpha * (qd_alpha * k[20] + qd_phi * k[15])
-                                        + s_alpha * (qd_alpha * k[19] + qd_phi * k[8]))
-                                + s_phi
-                                    * (t5
-                                        + c_alpha
-                                            * (qd_alpha * k[12] + qd_phi * k[11]
-                                                + qd_theta * (c_phi * k[9] + k[3] * s_phi))
-                                        + s_alpha
-                                            * (qd_alpha * k[5] + qd_phi * k[4]
-                                                + qd_theta * (k[2] * c_phi + k[0] * s_phi))))),
-            qd_phi * k[59]
-                + c_alpha * qd_alpha * (qd_gamma * k[53] + s_alpha * qd_phi * k[52])
-                + c_theta * (c_phi * k[58] + s_phi * k[40])
-                + qd_theta
-                    * (qd_theta * k[57]
-                        + c_phi * (qd_alpha * k[56] + c_alpha * k[17] * qd_gamma)
-                        + s_phi
-                            * (qd_alpha * k[55] + c_alpha * t2
-                                + qd_theta * (c_phi * k[54] + s_phi * k[33]))
-                        + s_alpha
-                            * (qd_theta * (c_alpha * k[50] + s_alpha * k[49])
-                                + c_phi
-                                    * (t1 + qd_alpha * (c_alpha * k[20] + s_alpha * k[19]))
-                                + s_phi
-                                    * (qd_gamma * k[24]
-                                        + qd_alpha * (k[12] * c_alpha + k[5] * s_alpha)
-                                        + qd_theta
-                                            * (c_phi * (c_alpha * k[47] + s_alpha * k[46])
-                                                + s_phi * (t0))))),
-            qd_theta
-                * (qd_theta * k[70] + c_phi * (qd_phi * k[69] + c_alpha * t5)
-                    + s_phi
-                        * (qd_phi * k[68] + c_alpha * t1
-                            + qd_theta * (c_phi * k[50] + s_phi * k[27]))
-                    + s_alpha
-                        * (qd_theta * (c_alpha * k[67] + s_alpha * k[27])
-                            + c_phi * (t2 + qd_phi * (c_alpha * k[66] + s_alpha * k[65]))
-                            + s_phi
-                                * (t4 + qd_phi * (c_alpha * k[64] + s_alpha * k[63])
-                                    + qd_theta
-                                        * (c_phi * (c_alpha * k[62] + k[14] * s_alpha)
-                                            + s_phi * (c_alpha * k[46] + t3))))) + qd_alpha * k[73]
-                + c_alpha * qd_phi * (qd_gamma * k[72] + s_alpha * qd_phi * k[71]),
-            qd_theta
-                * (c_phi
-                    * (c_alpha * (qd_alpha * k[24] + qd_phi * k[35])
-                        + s_alpha * (qd_alpha * k[23] + qd_phi * k[18]))
-                    + s_phi
-                        * (c_alpha * (qd_alpha * k[18] + qd_phi * k[23])
-                            + (qd_alpha * k[17] + qd_phi * k[16]) * s_alpha))
-                + qd_gamma * k[75] + c_alpha * qd_alpha * qd_phi * k[53],
+            qd_theta * k[44] + c_theta * k[45]
+                + s_theta * (c_phi * k[42] + s_phi * k[36])
+                + (k[0] + t4 + t3 * (k[4] + t2 * k[6] + t1 * k[5])
+                    + t0 * (k[1] + t2 * k[3] + t1 * k[2])) * t10
+                + (k[25] + t7 + t1 * k[29] + t3 * (k[27] + t2 * k[28] + t1 * k[3])
+                    + t0 * (k[7] + t2 * k[5] + t1 * k[26])) * t11
+                + (c_phi * (k[20] + t6) + s_phi * (k[12] + t5)) * t12 + (t13) * t14
+                + (c_phi * (k[17] + t2 * k[19] + t1 * k[18])
+                    + s_phi * (k[9] + t2 * k[11] + t1 * k[10])) * t15 + (t8) * t9,
+            c_theta * (c_phi * k[59] + s_phi * k[42])
+                + (c_phi * (t6 + k[53]) + s_phi * (t5 + k[52])) * t11
+                + (c_phi * (c_alpha * k[30] + s_alpha * k[54])
+                    + s_phi * (c_alpha * k[41] + s_alpha * k[31])) * t16
+                + (k[46] + t2 * k[51] + t1 * k[50] + t3 * (k[0] + t4)
+                    + t0 * (k[47] + t2 * k[49] + t1 * k[48])) * t17 + qd_phi * k[55]
+                + t12 * t1 * k[56] + t9 * t18,
+            qd_alpha * k[73]
+                + (c_phi * (k[68] + t2 * k[70] + t1 * k[69])
+                    + s_phi * (k[65] + t2 * k[67] + t1 * k[66])) * t10
+                + (c_phi * (c_alpha * k[15] + s_alpha * k[41])
+                    + s_phi * (c_alpha * k[54] + s_alpha * k[24])) * t16
+                + (k[62] + t2 * k[25] + t1 * k[64] + t3 * (k[25] + t7 + t1 * k[49])
+                    + t0 * (k[50] + t2 * k[7] + t1 * k[63])) * t17
+                + t14 * c_alpha * k[72] + t1 * k[71] * t15,
+            qd_gamma * k[75] + t10 * (t13) + (t8) * t11 + t12 * t18,
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -980,26 +898,24 @@ where
         let qd_phi = qd[1];
         let qd_alpha = qd[2];
         let qd_gamma = qd[3];
+        let t0 = s_alpha * c_alpha;
+        let t1 = s_alpha * s_alpha;
         qd_gamma * qd_gamma * k[89] + qd_alpha * qd_alpha * k[88]
             + qd_phi
-                * (qd_alpha * k[61] + qd_phi * k[87]
-                    + s_alpha * (qd_gamma * k[53] + s_alpha * qd_phi * k[86]))
+                * (qd_alpha * k[61] + s_alpha * qd_gamma * k[60]
+                    + qd_phi * (k[86] + t1 * k[87]))
             + qd_theta
-                * (qd_theta * (k[83] + s_alpha * (c_alpha * k[85] + s_alpha * k[84]))
-                    + c_phi
-                        * (c_alpha * qd_gamma * k[38] + qd_alpha * k[42] + qd_phi * k[41]
-                            + s_alpha
-                                * (qd_gamma * k[24]
-                                    + qd_phi * (c_alpha * k[22] + s_alpha * k[21])))
+                * (c_phi
+                    * (qd_alpha * k[43] + qd_gamma * (c_alpha * k[41] + s_alpha * k[31])
+                        + qd_phi * (k[38] + t1 * k[40] + t0 * k[39]))
                     + s_phi
-                        * (c_alpha * qd_gamma * k[35] + qd_phi * k[36] + qd_alpha * k[37]
-                            + qd_theta * (c_phi * k[82] + s_phi * k[81])
-                            + s_alpha
-                                * (k[18] * qd_gamma
-                                    + qd_phi * (k[15] * c_alpha + k[8] * s_alpha)
-                                    + qd_theta
-                                        * (c_phi * (c_alpha * k[80] + s_alpha * k[79])
-                                            + s_phi * (c_alpha * k[78] + s_alpha * k[77])))))
+                        * (qd_phi * (k[17] + t1 * k[19] + t0 * k[18])
+                            + qd_gamma * (c_alpha * k[24] + s_alpha * k[23])
+                            + qd_alpha * k[37])
+                    + qd_theta
+                        * (k[77] + t1 * k[85] + t0 * k[84]
+                            + s_phi * s_phi * (k[81] + t1 * k[83] + t0 * k[82])
+                            + s_phi * c_phi * (k[78] + t1 * k[80] + t0 * k[79])))
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1008,7 +924,7 @@ where
         let qd = [0.0, 0.0, 0.0, 0.0];
         let (s_theta, c_theta) = sin_cos(q[0]);
         let (s_phi, c_phi) = sin_cos(q[1]);
-        s_theta * k[44] + c_theta * (c_phi * k[90] + s_phi * k[58])
+        s_theta * k[45] + c_theta * (c_phi * k[90] + s_phi * k[59])
     }
 }
 impl Default for Model {

@@ -141,37 +141,37 @@ k[10] = 2*m_H*z_H + 2*z_G*(m_G + m_W)
 k[11] = -2*m_H*y_H - 2*y_G*(m_G + m_W)
 k[12] = m_H*x_H + m_W*e_W + x_G*(m_G + m_W)
 k[13] = b_z
-k[14] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
-k[15] = I_Wzz
-k[16] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[14] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
+k[15] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_H*(y_H^2 - z_H^2) + (2*y_G^2 - 2*z_G^2)*(m_G + m_W)
+k[16] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
 k[17] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
-k[18] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_H*(y_H^2 - z_H^2) + (2*y_G^2 - 2*z_G^2)*(m_G + m_W)
-k[19] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
-k[20] = -g*(m_H*y_H + y_G*(m_G + m_W))
-k[21] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
-k[22] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_H*(y_H^2 - z_H^2) + (y_G^2 - z_G^2)*(m_G + m_W)
+k[18] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
+k[19] = -g*(m_H*y_H + y_G*(m_G + m_W))
+k[20] = m_H*x_H*y_H + y_G*(m_W*e_W + x_G*(m_G + m_W))
+k[21] = I_Wzz
+k[22] = m_H*x_H*z_H + z_G*(m_W*e_W + x_G*(m_G + m_W))
 k[23] = -I_Wzz
-k[24] = m_H*x_H*y_H + y_G*(m_W*e_W + x_G*(m_G + m_W))
-k[25] = m_H*x_H*z_H + z_G*(m_W*e_W + x_G*(m_G + m_W))
-k[26] = -g*(m_H*z_H + z_G*(m_G + m_W))
-k[27] = -m_H*x_H*y_H - y_G*(m_W*e_W + x_G*(m_G + m_W))
-k[28] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-k[29] = -g*(m_H*x_H + m_W*e_W + x_G*(m_G + m_W))
-k[30] = I_Hyy + I_Gyy + I_Wxx + m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + m_H*(x_H^2 + z_H^2) + m_G*(x_G^2 + z_G^2)
-k[31] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_H*(y_H^2 - z_H^2) + (z_G^2 - y_G^2)*(m_G + m_W)
-k[32] = g*(m_H*y_H + y_G*(m_G + m_W))
-k[33] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
-k[34] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
+k[24] = -g*(m_H*z_H + z_G*(m_G + m_W))
+k[25] = -m_H*x_H*y_H - y_G*(m_W*e_W + x_G*(m_G + m_W))
+k[26] = I_Hyy + I_Gyy + I_Wxx + m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + m_H*(x_H^2 + z_H^2) + m_G*(x_G^2 + z_G^2)
+k[27] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+k[28] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[29] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_H*(y_H^2 - z_H^2) + (y_G^2 - z_G^2)*(m_G + m_W)
+k[30] = -g*(m_H*x_H + m_W*e_W + x_G*(m_G + m_W))
+k[31] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
+k[32] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_H*(y_H^2 - z_H^2) + (z_G^2 - y_G^2)*(m_G + m_W)
+k[33] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
+k[34] = g*(m_H*y_H + y_G*(m_G + m_W))
 k[35] = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (y_G^2 + z_G^2)*(m_G + m_W)
 k[36] = I_Gxx + I_Wxx
-k[37] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_H*(y_H^2 - z_H^2) + (1/2*y_G^2 - 1/2*z_G^2)*(m_G + m_W)
+k[37] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + 1/2*m_H*(x_H^2 + z_H^2) + 1/2*m_G*(x_G^2 + z_G^2)
 k[38] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
-k[39] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + 1/2*m_H*(x_H^2 + z_H^2) + 1/2*m_G*(x_G^2 + z_G^2)
-k[40] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
+k[39] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
+k[40] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_H*(y_H^2 - z_H^2) + (1/2*y_G^2 - 1/2*z_G^2)*(m_G + m_W)
 k[41] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*y_G^2 + 1/2*z_G^2)*(m_G + m_W)
 k[42] = 1/2*m_H + 1/2*m_G + 1/2*m_W
-k[43] = 1/2*I_Gxx + 1/2*I_Wxx
-k[44] = 1/2*I_Wzz
+k[43] = 1/2*I_Wzz
+k[44] = 1/2*I_Gxx + 1/2*I_Wxx
 k[45] = g*(m_H*z_H + z_G*(m_G + m_W))
 ```*/
     #[allow(non_snake_case, clippy::all)]
@@ -192,65 +192,65 @@ k[45] = g*(m_H*z_H + z_G*(m_G + m_W))
         k[11] = -(2.0 * p.m_H * p.y_H) - 2.0 * p.y_G * p.m_G - 2.0 * p.y_G * p.m_W;
         k[12] = p.m_H * p.x_H + p.x_G * p.m_G + p.x_G * p.m_W + p.m_W * p.e_W;
         k[13] = p.b_z;
-        k[14] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[15] = p.I_Wzz;
-        k[16] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[17] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[18] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
+        k[14] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
+            + 2.0 * p.y_G * p.z_G * p.m_W;
+        k[15] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
             + 2.0 * p.I_Hzz + 2.0 * p.y_G * p.y_G * p.m_G + 2.0 * p.y_G * p.y_G * p.m_W
             - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W - 2.0 * p.I_Gyy
             + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[19] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
-            + 2.0 * p.y_G * p.z_G * p.m_W;
-        k[20] = -(p.g * p.m_H * p.y_H) - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
-        k[21] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G
+        k[16] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[17] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[18] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G
             - 4.0 * p.y_G * p.z_G * p.m_W;
-        k[22] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
-            + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
-            - p.z_G * p.z_G * p.m_W - p.I_Gyy + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[23] = -(p.I_Wzz);
-        k[24] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W
+        k[19] = -(p.g * p.m_H * p.y_H) - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
+        k[20] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W
             + p.y_G * p.m_W * p.e_W;
-        k[25] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W
+        k[21] = p.I_Wzz;
+        k[22] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W
             + p.z_G * p.m_W * p.e_W;
-        k[26] = -(p.g * p.m_H * p.z_H) - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
-        k[27] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W
+        k[23] = -(p.I_Wzz);
+        k[24] = -(p.g * p.m_H * p.z_H) - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
+        k[25] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W
             - p.y_G * p.m_W * p.e_W;
-        k[28] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[29] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W
-            - p.g * p.m_W * p.e_W;
-        k[30] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+        k[26] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
             + 2.0 * p.x_G * p.m_W * p.e_W + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W
             + p.z_G * p.z_G * p.m_G + p.z_G * p.z_G * p.m_W + p.I_Gyy
             + p.m_W * p.e_W * p.e_W + p.I_Wxx;
-        k[31] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+        k[27] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[28] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[29] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
+            + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
+            - p.z_G * p.z_G * p.m_W - p.I_Gyy + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[30] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W
+            - p.g * p.m_W * p.e_W;
+        k[31] = -(p.m_H * p.y_H * p.z_H) - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
+        k[32] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
             - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
             + p.z_G * p.z_G * p.m_W + p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[32] = p.g * p.m_H * p.y_H + p.g * p.y_G * p.m_G + p.g * p.y_G * p.m_W;
-        k[33] = -(p.m_H * p.y_H * p.z_H) - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
-        k[34] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[33] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[34] = p.g * p.m_H * p.y_H + p.g * p.y_G * p.m_G + p.g * p.y_G * p.m_W;
         k[35] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
             + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
             + p.z_G * p.z_G * p.m_W + p.I_Gxx + p.I_Wxx;
         k[36] = p.I_Gxx + p.I_Wxx;
-        k[37] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
-            + 0.5 * p.I_Hzz + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
-            - 0.5 * p.z_G * p.z_G * p.m_G - 0.5 * p.z_G * p.z_G * p.m_W - 0.5 * p.I_Gyy
-            + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[38] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
-        k[39] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
+        k[37] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
             + p.x_G * p.m_W * p.e_W + 0.5 * p.x_G * p.x_G * p.m_G
             + 0.5 * p.x_G * p.x_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
             + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gyy + 0.5 * p.m_W * p.e_W * p.e_W
             + 0.5 * p.I_Wxx;
-        k[40] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[38] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
+        k[39] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[40] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
+            + 0.5 * p.I_Hzz + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
+            - 0.5 * p.z_G * p.z_G * p.m_G - 0.5 * p.z_G * p.z_G * p.m_W - 0.5 * p.I_Gyy
+            + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[41] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
             + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
             + 0.5 * p.z_G * p.z_G * p.m_G + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
             + 0.5 * p.I_Wxx;
         k[42] = 0.5 * p.m_H + 0.5 * p.m_G + 0.5 * p.m_W;
-        k[43] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
-        k[44] = 0.5 * p.I_Wzz;
+        k[43] = 0.5 * p.I_Wzz;
+        k[44] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
         k[45] = p.g * p.m_H * p.z_H + p.g * p.z_G * p.m_G + p.g * p.z_G * p.m_W;
         Model { params, k }
     }
@@ -316,78 +316,53 @@ where
         let qdd_phi = qdd[4];
         let qdd_alpha = qdd[5];
         let qdd_gamma = qdd[6];
-        let t0 = qdd_phi * k[1] + qd_phi * k[0] * qd_phi;
-        let t1 = qdd_theta * k[3]
-            + (qdd_phi * k[2] + qd_phi * qd_phi * k[1] + qd_theta * qd_theta * k[1])
-                * c_phi + (t0 + qd_theta * qd_theta * k[0]) * s_phi;
-        let t2 = k[14] * qd_alpha + qd_phi * k[14];
-        let t3 = qd_alpha * k[15] + qd_phi * k[15];
-        let t4 = qd_alpha * k[17];
-        let t5 = k[2] * qdd_x;
-        let t6 = qdd_gamma * k[23];
-        let t7 = k[26] + k[1] * qdd_z;
-        let t8 = qd_alpha * k[23] + qd_phi * k[23];
-        let t9 = c_alpha * s_alpha;
+        let t0 = c_phi * k[1] + s_phi * k[0];
+        let t1 = s_phi * c_phi;
+        let t2 = s_alpha * c_alpha;
+        let t3 = s_alpha * s_alpha;
+        let t4 = s_phi * s_phi;
+        let t5 = t3 * k[16];
+        let t6 = t2 * (k[17] + t4 * k[16]);
+        let t7 = t3 * k[17];
+        let t8 = t2 * (k[33] + t4 * k[17]);
+        let t9 = c_phi * c_alpha;
         let t10 = qdd_alpha * k[36];
-        let t11 = c_phi * s_alpha;
+        let t11 = k[23] * c_phi * s_alpha + s_phi * c_alpha * k[23];
+        let t12 = qd_theta * qd_phi;
+        let t13 = s_theta * (t0);
+        let t14 = c_theta * k[3] + t13;
+        let t15 = qd_theta * qd_theta;
+        let t16 = qd_phi * qd_phi;
+        let t17 = s_theta * k[3] + c_theta * (c_phi * k[6] + s_phi * k[2]);
+        let t18 = c_phi * k[2] + s_phi * k[1];
+        let t19 = s_theta * (t18);
+        let t20 = c_theta * (t0);
+        let t21 = c_theta * (t18);
+        let t22 = qd_theta * qd_alpha;
+        let t23 = k[23] * t9 + s_phi * s_alpha * k[21];
+        let t24 = c_phi * k[25] + s_phi * k[22];
+        let t25 = (k[21] * t9 + s_phi * s_alpha * k[23]) * qd_theta * qd_gamma;
         [
-            qdd_x * k[8] + k[7] * qd_x
-                + (qdd_theta * (c_phi * k[6] + k[2] * s_phi)
-                    + qd_theta
-                        * (qd_theta * k[3] + qd_phi * (c_phi * k[5] + s_phi * k[4])))
-                    * c_theta + (t1) * s_theta,
-            k[8] * qdd_y + (t0) * c_phi
-                + s_phi * (k[0] * qdd_phi + qd_phi * qd_phi * k[6]),
-            k[9] + k[8] * qdd_z + k[13] * qd_z
-                + s_theta
-                    * (qdd_theta * (k[1] * c_phi + k[0] * s_phi)
-                        + qd_theta
-                            * (qd_theta * k[12]
-                                + qd_phi * (c_phi * k[11] + s_phi * k[10])))
-                + (t1) * c_theta,
-            qdd_theta * k[30] + qd_theta * qd_phi * k[19] + s_theta * k[3] * qdd_x
-                + c_theta * (k[29] + k[3] * qdd_z)
-                + s_alpha
-                    * (qdd_theta * s_alpha * k[28]
-                        + c_alpha * qd_theta * (t4 + qd_phi * k[17]))
-                + c_phi
-                    * (qdd_phi * k[27] + qd_phi * qd_phi * k[25] + c_theta * k[6] * qdd_x
-                        + s_alpha * t6 + c_alpha * qd_gamma * (t8) + s_theta * (t7))
-                + s_phi
-                    * (qdd_phi * k[25] + qd_phi * qd_phi * k[24] + c_alpha * t6
-                        + c_theta * t5
-                        + s_phi * (qdd_theta * k[22] + qd_theta * qd_phi * k[21])
-                        + s_theta * (k[20] + k[0] * qdd_z)
-                        + c_phi * (qdd_theta * k[19] + qd_theta * (t4 + qd_phi * k[18]))
-                        + s_alpha
-                            * (qdd_theta
-                                * (c_phi * c_alpha * k[17] + s_phi * s_alpha * k[16])
-                                + (t3) * qd_gamma
-                                + qd_theta
-                                    * (c_phi * (t2) * s_alpha + s_phi * (t2) * c_alpha))),
-            t10 + qdd_phi * k[35] + qd_theta * qd_theta * (k[33] + t9 * k[34])
-                + c_phi
-                    * (qdd_theta * k[27] + k[1] * qdd_y
-                        + c_alpha * k[15] * qd_theta * qd_gamma + s_theta * t5
-                        + c_theta * (k[32] + k[2] * qdd_z))
-                + s_phi
-                    * (qdd_theta * k[25] + k[0] * qdd_y + s_theta * k[1] * qdd_x
-                        + c_theta * (t7)
-                        + qd_theta
-                            * (k[23] * s_alpha * qd_gamma
-                                + qd_theta
-                                    * (c_phi * (k[31] + k[17] * s_alpha * s_alpha)
-                                        + s_phi * (k[19] + k[17] * t9)))),
-            t10 + qdd_phi * k[36]
-                + qd_theta
-                    * (c_alpha * (k[15] * c_phi * qd_gamma + s_alpha * qd_theta * k[34])
-                        + s_phi
-                            * (k[34] * qd_theta * c_phi
-                                + s_alpha
-                                    * (qd_gamma * k[23]
-                                        + qd_theta * (k[17] * t11 + s_phi * c_alpha * k[17])))),
-            k[15] * qdd_gamma + qdd_theta * (k[23] * t11 + s_phi * c_alpha * k[23])
-                + qd_theta * (c_phi * c_alpha * (t8) + s_phi * s_alpha * (t3)),
+            qdd_x * k[8] + qd_x * k[7] + c_theta * (c_phi * k[5] + s_phi * k[4]) * t12
+                + (t14) * t15 + t13 * t16 + qdd_theta * (t17) + qdd_phi * t19,
+            k[8] * qdd_y + t16 * (c_phi * k[0] + s_phi * k[6]) + qdd_phi * (t0),
+            k[8] * qdd_z + k[9] + qd_z * k[13]
+                + t12 * s_theta * (c_phi * k[11] + s_phi * k[10])
+                + t15 * (s_theta * k[12] + t20) + t16 * t20 + qdd_theta * (t14)
+                + qdd_phi * t21,
+            qdd_theta
+                * (k[26] + t4 * k[29] + t3 * (k[27] + t4 * k[28])
+                    + t1 * (k[14] + t2 * k[17])) + c_theta * k[30]
+                + s_theta * (c_phi * k[24] + s_phi * k[19])
+                + (k[14] + t4 * k[18] + t6 + t1 * (k[15] + t5)) * t12
+                + (t6 + t1 * (t5 + k[17])) * t22 + (t23) * qd_phi * qd_gamma
+                + t16 * (c_phi * k[22] + s_phi * k[20]) + qd_gamma * qd_alpha * (t23)
+                + qdd_x * (t17) + qdd_z * (t14) + qdd_phi * (t24) + qdd_gamma * (t11),
+            t10 + qdd_phi * k[35] + c_theta * (c_phi * k[34] + s_phi * k[24]) + t25
+                + (k[31] + t4 * k[14] + t8 + t1 * (k[32] + t7)) * t15 + qdd_x * t19
+                + qdd_y * (t0) + qdd_z * t21 + qdd_theta * (t24),
+            t10 + t25 + (t8 + t1 * (t7 + k[33])) * t15 + qdd_phi * k[36],
+            qdd_gamma * k[21] + qdd_theta * (t11) + t12 * (t23) + t22 * (t23),
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -399,9 +374,9 @@ where
         let (s_theta, c_theta) = sin_cos(q[3]);
         let (s_phi, c_phi) = sin_cos(q[4]);
         let (s_alpha, c_alpha) = sin_cos(q[5]);
-        let t0 = k[1] * c_phi + k[0] * s_phi;
-        let t1 = s_alpha * s_alpha;
-        let t2 = k[2] * c_phi + k[1] * s_phi;
+        let t0 = c_phi * k[1] + s_phi * k[0];
+        let t1 = s_phi * s_phi;
+        let t2 = c_phi * k[2] + s_phi * k[1];
         m[0][0] = k[8];
         let v = 0.0;
         m[0][1] = v;
@@ -409,7 +384,7 @@ where
         let v = 0.0;
         m[0][2] = v;
         m[2][0] = v;
-        let v = k[3] * s_theta + (c_phi * k[6] + k[2] * s_phi) * c_theta;
+        let v = s_theta * k[3] + c_theta * (c_phi * k[6] + s_phi * k[2]);
         m[0][3] = v;
         m[3][0] = v;
         let v = s_theta * (t2);
@@ -438,7 +413,7 @@ where
         m[1][6] = v;
         m[6][1] = v;
         m[2][2] = k[8];
-        let v = k[3] * c_theta + s_theta * (t0);
+        let v = c_theta * k[3] + s_theta * (t0);
         m[2][3] = v;
         m[3][2] = v;
         let v = c_theta * (t2);
@@ -450,11 +425,9 @@ where
         let v = 0.0;
         m[2][6] = v;
         m[6][2] = v;
-        m[3][3] = k[30] + k[28] * t1
-            + s_phi
-                * (c_phi * (k[19] + k[17] * c_alpha * s_alpha)
-                    + s_phi * (k[22] + k[16] * t1));
-        let v = c_phi * k[27] + s_phi * k[25];
+        m[3][3] = k[26] + t1 * k[29] + s_alpha * s_alpha * (k[27] + t1 * k[28])
+            + s_phi * c_phi * (k[14] + s_alpha * c_alpha * k[17]);
+        let v = c_phi * k[25] + s_phi * k[22];
         m[3][4] = v;
         m[4][3] = v;
         let v = 0.0;
@@ -474,7 +447,7 @@ where
         let v = 0.0;
         m[5][6] = v;
         m[6][5] = v;
-        m[6][6] = k[15];
+        m[6][6] = k[21];
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
@@ -491,54 +464,38 @@ where
         let qd_phi = qd[4];
         let qd_alpha = qd[5];
         let qd_gamma = qd[6];
-        let t0 = k[1] * c_phi + k[0] * s_phi;
-        let t1 = k[14] * qd_alpha + qd_phi * k[14];
-        let t2 = qd_alpha * k[15] + qd_phi * k[15];
-        let t3 = qd_alpha * k[17];
-        let t4 = qd_alpha * k[23] + qd_phi * k[23];
-        let t5 = c_alpha * s_alpha;
-        let t6 = qd_theta * (t0);
-        let t7 = qd_phi * qd_phi * (t0);
-        let t8 = qd_phi * qd_phi;
+        let t0 = c_phi * k[1] + s_phi * k[0];
+        let t1 = s_phi * c_phi;
+        let t2 = s_alpha * c_alpha;
+        let t3 = s_alpha * s_alpha;
+        let t4 = s_phi * s_phi;
+        let t5 = t3 * k[16];
+        let t6 = t2 * (k[17] + t4 * k[16]);
+        let t7 = t3 * k[17];
+        let t8 = t2 * (k[33] + t4 * k[17]);
+        let t9 = c_phi * c_alpha;
+        let t10 = qd_theta * qd_phi;
+        let t11 = s_theta * (t0);
+        let t12 = qd_theta * qd_theta;
+        let t13 = qd_phi * qd_phi;
+        let t14 = c_theta * (t0);
+        let t15 = qd_theta * qd_alpha;
+        let t16 = k[23] * t9 + s_phi * s_alpha * k[21];
+        let t17 = (k[21] * t9 + s_phi * s_alpha * k[23]) * qd_theta * qd_gamma;
         [
-            k[7] * qd_x + s_theta * t7
-                + qd_theta
-                    * (s_theta * t6
-                        + (qd_theta * k[3] + qd_phi * (c_phi * k[5] + s_phi * k[4]))
-                            * c_theta),
-            qd_phi * qd_phi * (k[0] * c_phi + s_phi * k[6]),
-            k[9] + k[13] * qd_z + c_theta * t7
-                + qd_theta
-                    * (c_theta * t6
-                        + s_theta
-                            * (qd_theta * k[12]
-                                + qd_phi * (c_phi * k[11] + s_phi * k[10]))),
-            c_theta * k[29]
-                + qd_theta * (qd_phi * k[19] + s_alpha * c_alpha * (t3 + qd_phi * k[17]))
-                + c_phi * (c_alpha * qd_gamma * (t4) + k[25] * t8 + s_theta * k[26])
-                + s_phi
-                    * (k[24] * t8 + s_theta * k[20] + s_alpha * (t2) * qd_gamma
-                        + qd_theta
-                            * (k[21] * qd_phi * s_phi + c_phi * (t3 + qd_phi * k[18])
-                                + s_alpha
-                                    * (c_phi * (t1) * s_alpha + s_phi * (t1) * c_alpha))),
-            c_theta * (c_phi * k[32] + s_phi * k[26])
-                + qd_theta
-                    * (qd_gamma * (k[15] * c_phi * c_alpha + s_phi * s_alpha * k[23])
-                        + qd_theta
-                            * (k[33] + t5 * k[34]
-                                + s_phi
-                                    * (c_phi * (k[31] + k[17] * s_alpha * s_alpha)
-                                        + s_phi * (k[19] + k[17] * t5)))),
-            qd_theta
-                * (c_alpha * (k[15] * c_phi * qd_gamma + s_alpha * qd_theta * k[34])
-                    + s_phi
-                        * (k[34] * qd_theta * c_phi
-                            + s_alpha
-                                * (qd_gamma * k[23]
-                                    + qd_theta
-                                        * (k[17] * c_phi * s_alpha + s_phi * c_alpha * k[17])))),
-            qd_theta * (c_phi * c_alpha * (t4) + s_phi * s_alpha * (t2)),
+            qd_x * k[7] + c_theta * (c_phi * k[5] + s_phi * k[4]) * t10
+                + (c_theta * k[3] + t11) * t12 + t11 * t13,
+            t13 * (c_phi * k[0] + s_phi * k[6]),
+            k[9] + qd_z * k[13] + t10 * s_theta * (c_phi * k[11] + s_phi * k[10])
+                + t12 * (s_theta * k[12] + t14) + t13 * t14,
+            c_theta * k[30] + s_theta * (c_phi * k[24] + s_phi * k[19])
+                + (k[14] + t4 * k[18] + t6 + t1 * (k[15] + t5)) * t10
+                + (t6 + t1 * (t5 + k[17])) * t15 + (t16) * qd_phi * qd_gamma
+                + t13 * (c_phi * k[22] + s_phi * k[20]) + qd_gamma * qd_alpha * (t16),
+            c_theta * (c_phi * k[34] + s_phi * k[24]) + t17
+                + (k[31] + t4 * k[14] + t8 + t1 * (k[32] + t7)) * t12,
+            t17 + (t8 + t1 * (t7 + k[33])) * t12,
+            t10 * (t16) + t15 * (t16),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -601,28 +558,26 @@ where
         let qd_phi = qd[4];
         let qd_alpha = qd[5];
         let qd_gamma = qd[6];
-        let t0 = s_alpha * s_alpha;
-        let t1 = qd_gamma * k[23];
-        let t2 = k[2] * qd_x;
-        let t3 = k[1] * qd_z;
-        qd_gamma * qd_gamma * k[44] + qd_alpha * qd_alpha * k[43] + qd_z * qd_z * k[42]
-            + qd_y * qd_y * k[42] + qd_x * qd_x * k[42]
+        let t0 = s_phi * s_phi;
+        let t1 = qd_x * k[2];
+        let t2 = k[1] * qd_z;
+        k[42] * qd_y * qd_y + qd_alpha * qd_alpha * k[44] + qd_gamma * qd_gamma * k[43]
+            + qd_z * qd_z * k[42] + qd_x * qd_x * k[42]
             + qd_phi
                 * (qd_alpha * k[36] + qd_phi * k[41]
-                    + c_phi * (k[1] * qd_y + c_theta * k[2] * qd_z + s_theta * t2)
-                    + s_phi * (k[0] * qd_y + c_theta * t3 + s_theta * k[1] * qd_x))
+                    + c_phi * (k[1] * qd_y + c_theta * k[2] * qd_z + s_theta * t1)
+                    + s_phi * (k[0] * qd_y + c_theta * t2 + s_theta * qd_x * k[1]))
             + qd_theta
-                * (k[3] * c_theta * qd_z + s_theta * k[3] * qd_x
-                    + qd_theta * (k[39] + t0 * k[40])
+                * (k[3] * c_theta * qd_z + s_theta * qd_x * k[3]
                     + c_phi
-                        * (qd_phi * k[27] + c_theta * k[6] * qd_x + s_alpha * t1
-                            + s_theta * t3)
+                        * (s_alpha * qd_gamma * k[23] + c_theta * qd_x * k[6]
+                            + qd_phi * k[25] + s_theta * t2)
                     + s_phi
-                        * (qd_phi * k[25] + c_alpha * t1 + c_theta * t2
-                            + s_theta * k[0] * qd_z
-                            + qd_theta
-                                * (c_phi * (k[38] + k[28] * c_alpha * s_alpha)
-                                    + s_phi * (k[37] + t0 * k[34]))))
+                        * (qd_phi * k[22] + k[23] * c_alpha * qd_gamma + c_theta * t1
+                            + s_theta * k[0] * qd_z)
+                    + qd_theta
+                        * (k[37] + t0 * k[40] + s_alpha * s_alpha * (k[39] + t0 * k[33])
+                            + s_phi * c_phi * (k[38] + s_alpha * c_alpha * k[27])))
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -632,7 +587,7 @@ where
         let (s_theta, c_theta) = sin_cos(q[3]);
         let (s_phi, c_phi) = sin_cos(q[4]);
         let q_z = q[2];
-        s_theta * k[29] + k[9] * q_z + c_theta * (c_phi * k[45] + s_phi * k[32])
+        k[9] * q_z + s_theta * k[30] + c_theta * (c_phi * k[45] + s_phi * k[34])
     }
 }
 impl Default for Model {

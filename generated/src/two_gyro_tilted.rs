@@ -173,112 +173,112 @@ impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
 ```text
-k[0] = 4*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-k[1] = -8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[2] = 4*I_GRzz + 4*I_WRzz - 4*m_GR*c_GR^2 - 4*I_GRxx - 4*I_WRxx + 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[3] = -2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-k[4] = 8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[5] = 4*m_GR*c_GR^2 + 4*I_GRxx + 4*I_WRxx - 4*I_GRzz - 4*I_WRzz - 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[6] = -4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-k[7] = 2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-k[8] = -2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-k[9] = 2*m_GR*c_GR^2 + 2*I_GRxx + 2*I_WRxx - 2*I_GRzz - 2*I_WRzz - 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[10] = -4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[11] = 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[12] = -x_R*m_GR*c_GR*cos(tilt_R)
-k[13] = 2*x_R*m_GR*c_GR*cos(tilt_R)
-k[14] = -I_WRzz*cos(tilt_R)
-k[15] = I_WRzz*cos(tilt_R)
-k[16] = g*m_GR*c_GR*cos(tilt_R)
-k[17] = -x_R*m_GR*c_GR*sin(tilt_R)
-k[18] = x_R*m_GR*c_GR*sin(tilt_R)
-k[19] = -I_WRzz*sin(tilt_R)
-k[20] = 4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-k[21] = -2*x_R*m_GR*c_GR*sin(tilt_R)
-k[22] = I_WRzz*sin(tilt_R)
-k[23] = 2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-k[24] = -g*m_GR*c_GR*sin(tilt_R)
-k[25] = x_R*m_GR*c_GR*cos(tilt_R)
-k[26] = 2*z_C*m_WC*d_WC
-k[27] = 2*I_GCxx + 2*m_WC*d_WC^2 + 2*I_WCxx - 2*I_GCzz - 2*I_WCzz
-k[28] = -2*y_C*m_WC*d_WC
-k[29] = -2*x_C*m_WC*d_WC
-k[30] = 2*I_GCzz + 2*I_WCzz - 2*I_GCxx - 2*m_WC*d_WC^2 - 2*I_WCxx
-k[31] = -y_C*m_WC*d_WC
-k[32] = I_WCzz
-k[33] = I_GCxx + m_WC*d_WC^2 + I_WCxx - I_GCzz - I_WCzz
-k[34] = z_C*m_WC*d_WC
-k[35] = y_C*m_WC*d_WC
-k[36] = -4*y_C*m_WC*d_WC
-k[37] = -2*z_C*m_WC*d_WC
-k[38] = -4*z_C*m_WC*d_WC
-k[39] = 2*y_C*m_WC*d_WC
-k[40] = x_C*m_WC*d_WC
-k[41] = -I_WCzz
-k[42] = -4*m_H*y_H*z_H + 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - 4*y_C*z_C*(m_GC + m_WC) - 4*y_R*z_R*(m_GR + m_WR)
-k[43] = 2*I_Hzz + 2*I_GCzz + 2*I_WCzz + 2*I_GRzz + 2*I_WRzz - 2*I_Hyy - 2*I_GCyy - 2*I_WCxx - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*m_WC*(y_C^2 - z_C^2 - d_WC^2) + 2*m_GR*(y_R^2 - z_R^2 - c_GR^2) + 2*m_H*(y_H^2 - z_H^2) + 2*m_GC*(y_C^2 - z_C^2) + 2*m_WR*(y_R^2 - z_R^2)
-k[44] = m_H*x_H*y_H + x_C*y_C*(m_GC + m_WC) + x_R*y_R*(m_GR + m_WR)
-k[45] = I_GCxx - I_GCyy - I_GCzz - I_WCzz
-k[46] = I_Hzz + I_GCzz + I_WCzz + I_GRzz + I_WRzz - I_Hyy - I_GCyy - I_WCxx - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(y_C^2 - z_C^2 - d_WC^2) + m_GR*(y_R^2 - z_R^2 - c_GR^2) + m_H*(y_H^2 - z_H^2) + m_GC*(y_C^2 - z_C^2) + m_WR*(y_R^2 - z_R^2)
-k[47] = 2*m_H*y_H*z_H - 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*y_C*z_C*(m_GC + m_WC) + 2*y_R*z_R*(m_GR + m_WR)
-k[48] = -g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
-k[49] = m_H*x_H*z_H + x_C*z_C*(m_GC + m_WC) + x_R*z_R*(m_GR + m_WR)
-k[50] = 2*x_R*m_GR*c_GR*sin(tilt_R)
-k[51] = g*m_GR*c_GR*sin(tilt_R)
-k[52] = -z_C*m_WC*d_WC
-k[53] = -g*m_WC*d_WC
-k[54] = -g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
-k[55] = -m_H*x_H*y_H - x_C*y_C*(m_GC + m_WC) - x_R*y_R*(m_GR + m_WR)
-k[56] = I_GCyy + m_WC*d_WC^2 + I_WCxx
-k[57] = b_theta
-k[58] = 2*z_R*m_GR*c_GR*cos(tilt_R)
-k[59] = 2*I_GRzz + 2*I_WRzz - 2*m_GR*c_GR^2 - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[60] = 2*x_C*m_WC*d_WC
-k[61] = 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[62] = -2*z_R*m_GR*c_GR*sin(tilt_R)
-k[63] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(x_C^2 + z_C^2 + d_WC^2) + m_GR*(x_R^2 + z_R^2 + c_GR^2) + m_H*(x_H^2 + z_H^2) + m_GC*(x_C^2 + z_C^2) + m_WR*(x_R^2 + z_R^2)
-k[64] = I_GRzz + I_WRzz - m_GR*c_GR^2 - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[65] = -2*z_R*m_GR*c_GR*cos(tilt_R)
+k[0] = 2*m_H*y_H*z_H - 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*y_C*z_C*(m_GC + m_WC) + 2*y_R*z_R*(m_GR + m_WR)
+k[1] = 2*I_Hzz + 2*I_GCzz + 2*I_WCzz + 2*I_GRzz + 2*I_WRzz - 2*I_Hyy - 2*I_GCyy - 2*I_WCxx - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*m_WC*(y_C^2 - z_C^2 - d_WC^2) + 2*m_GR*(y_R^2 - z_R^2 - c_GR^2) + 2*m_H*(y_H^2 - z_H^2) + 2*m_GC*(y_C^2 - z_C^2) + 2*m_WR*(y_R^2 - z_R^2)
+k[2] = -4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[3] = 4*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[4] = -4*z_C*m_WC*d_WC
+k[5] = 2*I_GCxx + 2*m_WC*d_WC^2 + 2*I_WCxx - 2*I_GCzz - 2*I_WCzz
+k[6] = -8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[7] = 4*m_GR*c_GR^2 + 4*I_GRxx + 4*I_WRxx - 4*I_GRzz - 4*I_WRzz - 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[8] = -4*m_H*y_H*z_H + 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - 4*y_C*z_C*(m_GC + m_WC) - 4*y_R*z_R*(m_GR + m_WR)
+k[9] = 4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[10] = -4*y_C*m_WC*d_WC
+k[11] = 4*I_GRzz + 4*I_WRzz - 4*m_GR*c_GR^2 - 4*I_GRxx - 4*I_WRxx + 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[12] = -2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[13] = -2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[14] = 2*y_C*m_WC*d_WC
+k[15] = 2*m_GR*c_GR^2 + 2*I_GRxx + 2*I_WRxx - 2*I_GRzz - 2*I_WRzz - 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[16] = 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[17] = m_H*x_H*y_H + x_C*y_C*(m_GC + m_WC) + x_R*y_R*(m_GR + m_WR)
+k[18] = -x_R*m_GR*c_GR*cos(tilt_R)
+k[19] = x_R*m_GR*c_GR*sin(tilt_R)
+k[20] = y_C*m_WC*d_WC
+k[21] = I_GCxx - I_GCyy - I_GCzz - I_WCzz
+k[22] = -2*x_C*m_WC*d_WC
+k[23] = 2*I_GCzz + 2*I_WCzz - 2*I_GCxx - 2*m_WC*d_WC^2 - 2*I_WCxx
+k[24] = 2*x_R*m_GR*c_GR*cos(tilt_R)
+k[25] = -I_WRzz*cos(tilt_R)
+k[26] = -2*x_R*m_GR*c_GR*sin(tilt_R)
+k[27] = I_WRzz*sin(tilt_R)
+k[28] = m_H*x_H*z_H + x_C*z_C*(m_GC + m_WC) + x_R*z_R*(m_GR + m_WR)
+k[29] = -x_R*m_GR*c_GR*sin(tilt_R)
+k[30] = x_C*m_WC*d_WC
+k[31] = z_C*m_WC*d_WC
+k[32] = I_GCxx + m_WC*d_WC^2 + I_WCxx - I_GCzz - I_WCzz
+k[33] = 2*x_R*m_GR*c_GR*sin(tilt_R)
+k[34] = -I_WRzz*sin(tilt_R)
+k[35] = -I_WCzz
+k[36] = 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[37] = 2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[38] = 8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[39] = -4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[40] = 2*z_R*m_GR*c_GR*cos(tilt_R)
+k[41] = -2*z_R*m_GR*c_GR*sin(tilt_R)
+k[42] = 2*I_GRzz + 2*I_WRzz - 2*m_GR*c_GR^2 - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[43] = I_WRzz*cos(tilt_R)
+k[44] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(x_C^2 + z_C^2 + d_WC^2) + m_GR*(x_R^2 + z_R^2 + c_GR^2) + m_H*(x_H^2 + z_H^2) + m_GC*(x_C^2 + z_C^2) + m_WR*(x_R^2 + z_R^2)
+k[45] = I_Hzz + I_GCzz + I_WCzz + I_GRzz + I_WRzz - I_Hyy - I_GCyy - I_WCxx - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(y_C^2 - z_C^2 - d_WC^2) + m_GR*(y_R^2 - z_R^2 - c_GR^2) + m_H*(y_H^2 - z_H^2) + m_GC*(y_C^2 - z_C^2) + m_WR*(y_R^2 - z_R^2)
+k[46] = 2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[47] = -2*z_C*m_WC*d_WC
+k[48] = -2*z_R*m_GR*c_GR*cos(tilt_R)
+k[49] = 2*z_C*m_WC*d_WC
+k[50] = 2*x_C*m_WC*d_WC
+k[51] = I_GRzz + I_WRzz - m_GR*c_GR^2 - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[52] = -g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
+k[53] = g*m_GR*c_GR*cos(tilt_R)
+k[54] = -g*m_GR*c_GR*sin(tilt_R)
+k[55] = x_R*m_GR*c_GR*cos(tilt_R)
+k[56] = -y_C*m_WC*d_WC
+k[57] = I_WCzz
+k[58] = -g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
+k[59] = g*m_GR*c_GR*sin(tilt_R)
+k[60] = -g*m_WC*d_WC
+k[61] = -m_H*x_H*y_H - x_C*y_C*(m_GC + m_WC) - x_R*y_R*(m_GR + m_WR)
+k[62] = I_GCyy + m_WC*d_WC^2 + I_WCxx
+k[63] = -z_C*m_WC*d_WC
+k[64] = b_theta
+k[65] = -2*y_C*m_WC*d_WC
 k[66] = -g*(m_H*x_H + x_C*(m_GC + m_WC) + x_R*(m_GR + m_WR))
-k[67] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - I_Hzz - I_GCzz - I_WCzz - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - m_WC*(y_C^2 - z_C^2 - d_WC^2) - m_GR*(y_R^2 - z_R^2 - c_GR^2) - m_H*(y_H^2 - z_H^2) - m_GC*(y_C^2 - z_C^2) - m_WR*(y_R^2 - z_R^2)
-k[68] = I_GCzz + I_WCzz - I_GCxx - m_WC*d_WC^2 - I_WCxx
-k[69] = I_GCxx + I_GCyy + 2*m_WC*d_WC^2 + 2*I_WCxx - I_GCzz - I_WCzz
-k[70] = g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
-k[71] = -g*m_GR*c_GR*cos(tilt_R)
-k[72] = m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-k[73] = -2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[74] = -2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-k[75] = m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-k[76] = -2*m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
-k[77] = m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
-k[78] = m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-k[79] = 2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-k[80] = -m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-k[81] = -m_H*y_H*z_H + sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - y_C*z_C*(m_GC + m_WC) - y_R*z_R*(m_GR + m_WR)
-k[82] = b_phi
-k[83] = I_Hxx + I_GCxx + I_WCxx + I_GRyy + I_WRxx + m_WC*(y_C^2 + z_C^2 + d_WC^2) + m_GR*(y_R^2 + z_R^2 + c_GR^2) + m_H*(y_H^2 + z_H^2) + m_GC*(y_C^2 + z_C^2) + m_WR*(y_R^2 + z_R^2)
-k[84] = -m_GR*c_GR^2 - I_GRyy - I_WRxx
+k[67] = -m_H*y_H*z_H + sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - y_C*z_C*(m_GC + m_WC) - y_R*z_R*(m_GR + m_WR)
+k[68] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - I_Hzz - I_GCzz - I_WCzz - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - m_WC*(y_C^2 - z_C^2 - d_WC^2) - m_GR*(y_R^2 - z_R^2 - c_GR^2) - m_H*(y_H^2 - z_H^2) - m_GC*(y_C^2 - z_C^2) - m_WR*(y_R^2 - z_R^2)
+k[69] = I_GCzz + I_WCzz - I_GCxx - m_WC*d_WC^2 - I_WCxx
+k[70] = m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[71] = m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[72] = -2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[73] = I_GCxx + I_GCyy + 2*m_WC*d_WC^2 + 2*I_WCxx - I_GCzz - I_WCzz
+k[74] = g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
+k[75] = -g*m_GR*c_GR*cos(tilt_R)
+k[76] = I_Hxx + I_GCxx + I_WCxx + I_GRyy + I_WRxx + m_WC*(y_C^2 + z_C^2 + d_WC^2) + m_GR*(y_R^2 + z_R^2 + c_GR^2) + m_H*(y_H^2 + z_H^2) + m_GC*(y_C^2 + z_C^2) + m_WR*(y_R^2 + z_R^2)
+k[77] = -2*m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+k[78] = 2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+k[79] = b_phi
+k[80] = -2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+k[81] = -m_GR*c_GR^2 - I_GRyy - I_WRxx
+k[82] = m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+k[83] = -m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+k[84] = m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
 k[85] = -x_C*m_WC*d_WC
 k[86] = I_GCzz + I_WCzz - I_GCxx - I_GCyy - 2*m_WC*d_WC^2 - 2*I_WCxx
 k[87] = b_aC
 k[88] = -sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
 k[89] = -m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
 k[90] = -z_R*m_GR*c_GR*cos(tilt_R)
-k[91] = m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[92] = z_R*m_GR*c_GR*sin(tilt_R)
+k[91] = z_R*m_GR*c_GR*sin(tilt_R)
+k[92] = m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
 k[93] = m_GR*c_GR^2 + I_GRyy + I_WRxx
 k[94] = I_WRzz
-k[95] = 1/2*I_Hzz + 1/2*I_GCzz + 1/2*I_WCzz + 1/2*I_GRzz + 1/2*I_WRzz - 1/2*I_Hyy - 1/2*I_GCyy - 1/2*I_WCxx - 1/2*I_GRxx - 1/2*I_WRxx + sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 1/2*m_WC*(y_C^2 - z_C^2 - d_WC^2) + 1/2*m_GR*(y_R^2 - z_R^2 - c_GR^2) + 1/2*m_H*(y_H^2 - z_H^2) + 1/2*m_GC*(y_C^2 - z_C^2) + 1/2*m_WR*(y_R^2 - z_R^2)
-k[96] = 1/2*I_GCxx + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx - 1/2*I_GCzz - 1/2*I_WCzz
-k[97] = m_H*y_H*z_H - sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + y_C*z_C*(m_GC + m_WC) + y_R*z_R*(m_GR + m_WR)
-k[98] = -m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-k[99] = 1/2*I_Hyy + 1/2*I_GCyy + 1/2*I_WCxx + 1/2*I_GRxx + 1/2*I_WRxx - 1/2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 1/2*m_WC*(x_C^2 + z_C^2 + d_WC^2) + 1/2*m_GR*(x_R^2 + z_R^2 + c_GR^2) + 1/2*m_H*(x_H^2 + z_H^2) + 1/2*m_GC*(x_C^2 + z_C^2) + 1/2*m_WR*(x_R^2 + z_R^2)
+k[95] = 1/2*I_Hyy + 1/2*I_GCyy + 1/2*I_WCxx + 1/2*I_GRxx + 1/2*I_WRxx - 1/2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 1/2*m_WC*(x_C^2 + z_C^2 + d_WC^2) + 1/2*m_GR*(x_R^2 + z_R^2 + c_GR^2) + 1/2*m_H*(x_H^2 + z_H^2) + 1/2*m_GC*(x_C^2 + z_C^2) + 1/2*m_WR*(x_R^2 + z_R^2)
+k[96] = 1/2*I_Hzz + 1/2*I_GCzz + 1/2*I_WCzz + 1/2*I_GRzz + 1/2*I_WRzz - 1/2*I_Hyy - 1/2*I_GCyy - 1/2*I_WCxx - 1/2*I_GRxx - 1/2*I_WRxx + sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 1/2*m_WC*(y_C^2 - z_C^2 - d_WC^2) + 1/2*m_GR*(y_R^2 - z_R^2 - c_GR^2) + 1/2*m_H*(y_H^2 - z_H^2) + 1/2*m_GC*(y_C^2 - z_C^2) + 1/2*m_WR*(y_R^2 - z_R^2)
+k[97] = 1/2*I_GCxx + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx - 1/2*I_GCzz - 1/2*I_WCzz
+k[98] = m_H*y_H*z_H - sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + y_C*z_C*(m_GC + m_WC) + y_R*z_R*(m_GR + m_WR)
+k[99] = -m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
 k[100] = -z_R*m_GR*c_GR*sin(tilt_R)
-k[101] = 1/2*I_GRzz + 1/2*I_WRzz - 1/2*m_GR*c_GR^2 - 1/2*I_GRxx - 1/2*I_WRxx + sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[102] = sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[101] = sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[102] = 1/2*I_GRzz + 1/2*I_WRzz - 1/2*m_GR*c_GR^2 - 1/2*I_GRxx - 1/2*I_WRxx + sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
 k[103] = 1/2*I_Hxx + 1/2*I_GCxx + 1/2*I_WCxx + 1/2*I_GRyy + 1/2*I_WRxx + 1/2*m_WC*(y_C^2 + z_C^2 + d_WC^2) + 1/2*m_GR*(y_R^2 + z_R^2 + c_GR^2) + 1/2*m_H*(y_H^2 + z_H^2) + 1/2*m_GC*(y_C^2 + z_C^2) + 1/2*m_WR*(y_R^2 + z_R^2)
-k[104] = 1/2*I_GCzz + 1/2*I_WCzz - 1/2*I_GCxx - 1/2*m_WC*d_WC^2 - 1/2*I_WCxx
-k[105] = -m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+k[104] = -m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+k[105] = 1/2*I_GCzz + 1/2*I_WCzz - 1/2*I_GCxx - 1/2*m_WC*d_WC^2 - 1/2*I_WCxx
 k[106] = 1/2*I_GCyy + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx
 k[107] = 1/2*I_WCzz
 k[108] = 1/2*m_GR*c_GR^2 + 1/2*I_GRyy + 1/2*I_WRxx
@@ -291,97 +291,15 @@ k[111] = g*m_WC*d_WC
         let p = &params;
         let (sin_tilt_R, cos_tilt_R) = sin_cos(p.tilt_R);
         let mut k = [0.0f64; 112];
-        k[0] = 4.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            + 4.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[1] = -(8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
-            - 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            + 8.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            - 8.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            + 8.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[2] = -(4.0 * p.m_GR * p.c_GR * p.c_GR)
-            + 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 4.0 * p.I_GRxx
-            + 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 4.0 * p.I_GRzz
-            - 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 4.0 * p.I_WRxx
-            + 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 4.0 * p.I_WRzz
-            - 8.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[3] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
-            - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[4] = 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            - 8.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + 8.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            - 8.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[5] = 4.0 * p.m_GR * p.c_GR * p.c_GR
-            - 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + 4.0 * p.I_GRxx
-            - 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - 4.0 * p.I_GRzz
-            + 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 4.0 * p.I_WRxx
-            - 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - 4.0 * p.I_WRzz
-            + 8.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[6] = -(4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
-            + 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[7] = 2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[8] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
-            + 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[9] = 2.0 * p.m_GR * p.c_GR * p.c_GR
-            - 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRxx
-            - 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRzz
-            + 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRxx
-            - 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRzz
-            + 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[10] = -(4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
-            - 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            + 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            - 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            + 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[11] = 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            - 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            - 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[12] = -(p.x_R * p.m_GR * p.c_GR * cos_tilt_R);
-        k[13] = 2.0 * p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[14] = -(p.I_WRzz * cos_tilt_R);
-        k[15] = p.I_WRzz * cos_tilt_R;
-        k[16] = p.g * p.m_GR * p.c_GR * cos_tilt_R;
-        k[17] = -(p.x_R * p.m_GR * p.c_GR * sin_tilt_R);
-        k[18] = p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[19] = -(p.I_WRzz * sin_tilt_R);
-        k[20] = 4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            - 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[21] = -(2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R);
-        k[22] = p.I_WRzz * sin_tilt_R;
-        k[23] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[24] = -(p.g * p.m_GR * p.c_GR * sin_tilt_R);
-        k[25] = p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[26] = 2.0 * p.z_C * p.m_WC * p.d_WC;
-        k[27] = 2.0 * p.I_GCxx - 2.0 * p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
-            + 2.0 * p.I_WCxx - 2.0 * p.I_WCzz;
-        k[28] = -(2.0 * p.y_C * p.m_WC * p.d_WC);
-        k[29] = -(2.0 * p.x_C * p.m_WC * p.d_WC);
-        k[30] = -(2.0 * p.I_GCxx) + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
-            - 2.0 * p.I_WCxx + 2.0 * p.I_WCzz;
-        k[31] = -(p.y_C * p.m_WC * p.d_WC);
-        k[32] = p.I_WCzz;
-        k[33] = p.I_GCxx - p.I_GCzz + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx - p.I_WCzz;
-        k[34] = p.z_C * p.m_WC * p.d_WC;
-        k[35] = p.y_C * p.m_WC * p.d_WC;
-        k[36] = -(4.0 * p.y_C * p.m_WC * p.d_WC);
-        k[37] = -(2.0 * p.z_C * p.m_WC * p.d_WC);
-        k[38] = -(4.0 * p.z_C * p.m_WC * p.d_WC);
-        k[39] = 2.0 * p.y_C * p.m_WC * p.d_WC;
-        k[40] = p.x_C * p.m_WC * p.d_WC;
-        k[41] = -(p.I_WCzz);
-        k[42] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_C * p.z_C * p.m_GC
-            - 4.0 * p.y_C * p.z_C * p.m_WC - 4.0 * p.y_R * p.z_R * p.m_GR
-            - 4.0 * p.y_R * p.z_R * p.m_WR
-            + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            - 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            - 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[43] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
+        k[0] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_C * p.z_C * p.m_GC
+            + 2.0 * p.y_C * p.z_C * p.m_WC + 2.0 * p.y_R * p.z_R * p.m_GR
+            + 2.0 * p.y_R * p.z_R * p.m_WR
+            - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+            - 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+            + 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
+            - 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
+            + 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[1] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
             + 2.0 * p.I_Hzz + 2.0 * p.y_C * p.y_C * p.m_GC + 2.0 * p.y_C * p.y_C * p.m_WC
             - 2.0 * p.z_C * p.z_C * p.m_GC - 2.0 * p.z_C * p.z_C * p.m_WC
             - 2.0 * p.I_GCyy + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
@@ -393,10 +311,115 @@ k[111] = g*m_WC*d_WC
             - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRxx
             + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRzz
             - 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[44] = p.m_H * p.x_H * p.y_H + p.x_C * p.y_C * p.m_GC + p.x_C * p.y_C * p.m_WC
+        k[2] = -(4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+            + 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[3] = 4.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+            + 4.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[4] = -(4.0 * p.z_C * p.m_WC * p.d_WC);
+        k[5] = 2.0 * p.I_GCxx - 2.0 * p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
+            + 2.0 * p.I_WCxx - 2.0 * p.I_WCzz;
+        k[6] = -(8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+            - 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+            + 8.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
+            - 8.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
+            + 8.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[7] = 4.0 * p.m_GR * p.c_GR * p.c_GR
+            - 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + 4.0 * p.I_GRxx
+            - 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - 4.0 * p.I_GRzz
+            + 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 4.0 * p.I_WRxx
+            - 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - 4.0 * p.I_WRzz
+            + 8.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
+        k[8] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_C * p.z_C * p.m_GC
+            - 4.0 * p.y_C * p.z_C * p.m_WC - 4.0 * p.y_R * p.z_R * p.m_GR
+            - 4.0 * p.y_R * p.z_R * p.m_WR
+            + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+            + 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+            - 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
+            + 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
+            - 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[9] = 4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
+            - 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[10] = -(4.0 * p.y_C * p.m_WC * p.d_WC);
+        k[11] = -(4.0 * p.m_GR * p.c_GR * p.c_GR)
+            + 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 4.0 * p.I_GRxx
+            + 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 4.0 * p.I_GRzz
+            - 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 4.0 * p.I_WRxx
+            + 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 4.0 * p.I_WRzz
+            - 8.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
+        k[12] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+            - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[13] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+            + 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[14] = 2.0 * p.y_C * p.m_WC * p.d_WC;
+        k[15] = 2.0 * p.m_GR * p.c_GR * p.c_GR
+            - 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRxx
+            - 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRzz
+            + 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRxx
+            - 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRzz
+            + 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
+        k[16] = 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+            + 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+            - 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
+            + 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
+            - 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[17] = p.m_H * p.x_H * p.y_H + p.x_C * p.y_C * p.m_GC + p.x_C * p.y_C * p.m_WC
             + p.x_R * p.y_R * p.m_GR + p.x_R * p.y_R * p.m_WR;
-        k[45] = p.I_GCxx - p.I_GCyy - p.I_GCzz - p.I_WCzz;
-        k[46] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
+        k[18] = -(p.x_R * p.m_GR * p.c_GR * cos_tilt_R);
+        k[19] = p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[20] = p.y_C * p.m_WC * p.d_WC;
+        k[21] = p.I_GCxx - p.I_GCyy - p.I_GCzz - p.I_WCzz;
+        k[22] = -(2.0 * p.x_C * p.m_WC * p.d_WC);
+        k[23] = -(2.0 * p.I_GCxx) + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
+            - 2.0 * p.I_WCxx + 2.0 * p.I_WCzz;
+        k[24] = 2.0 * p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[25] = -(p.I_WRzz * cos_tilt_R);
+        k[26] = -(2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R);
+        k[27] = p.I_WRzz * sin_tilt_R;
+        k[28] = p.m_H * p.x_H * p.z_H + p.x_C * p.z_C * p.m_GC + p.x_C * p.z_C * p.m_WC
+            + p.x_R * p.z_R * p.m_GR + p.x_R * p.z_R * p.m_WR;
+        k[29] = -(p.x_R * p.m_GR * p.c_GR * sin_tilt_R);
+        k[30] = p.x_C * p.m_WC * p.d_WC;
+        k[31] = p.z_C * p.m_WC * p.d_WC;
+        k[32] = p.I_GCxx - p.I_GCzz + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx - p.I_WCzz;
+        k[33] = 2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[34] = -(p.I_WRzz * sin_tilt_R);
+        k[35] = -(p.I_WCzz);
+        k[36] = 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+            + 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+            - 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
+            + 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
+            - 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[37] = 2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
+            - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[38] = 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+            + 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+            - 8.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
+            + 8.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
+            - 8.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[39] = -(4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+            - 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
+            + 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
+            - 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
+            + 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[40] = 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[41] = -(2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R);
+        k[42] = -(2.0 * p.m_GR * p.c_GR * p.c_GR)
+            + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRxx
+            + 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRzz
+            - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRxx
+            + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRzz
+            - 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
+        k[43] = p.I_WRzz * cos_tilt_R;
+        k[44] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+            + p.x_C * p.x_C * p.m_GC + p.x_C * p.x_C * p.m_WC + p.z_C * p.z_C * p.m_GC
+            + p.z_C * p.z_C * p.m_WC + p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx
+            + p.x_R * p.x_R * p.m_GR + p.x_R * p.x_R * p.m_WR + p.z_R * p.z_R * p.m_GR
+            + p.z_R * p.z_R * p.m_WR + p.m_GR * p.c_GR * p.c_GR
+            - p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + p.I_GRxx
+            - p.I_GRxx * sin_tilt_R * sin_tilt_R + p.I_GRzz * sin_tilt_R * sin_tilt_R
+            + p.I_WRxx - p.I_WRxx * sin_tilt_R * sin_tilt_R
+            + p.I_WRzz * sin_tilt_R * sin_tilt_R;
+        k[45] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
             + p.y_C * p.y_C * p.m_GC + p.y_C * p.y_C * p.m_WC - p.z_C * p.z_C * p.m_GC
             - p.z_C * p.z_C * p.m_WC - p.I_GCyy + p.I_GCzz - p.m_WC * p.d_WC * p.d_WC
             - p.I_WCxx + p.I_WCzz + p.y_R * p.y_R * p.m_GR + p.y_R * p.y_R * p.m_WR
@@ -406,61 +429,43 @@ k[111] = g*m_WC*d_WC
             - 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - p.I_WRxx
             + 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + p.I_WRzz
             - 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[47] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_C * p.z_C * p.m_GC
-            + 2.0 * p.y_C * p.z_C * p.m_WC + 2.0 * p.y_R * p.z_R * p.m_GR
-            + 2.0 * p.y_R * p.z_R * p.m_WR
-            - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            - 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            + 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            - 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            + 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[48] = -(p.g * p.m_H * p.y_H) - p.g * p.y_C * p.m_GC - p.g * p.y_C * p.m_WC
-            - p.g * p.y_R * p.m_GR - p.g * p.y_R * p.m_WR;
-        k[49] = p.m_H * p.x_H * p.z_H + p.x_C * p.z_C * p.m_GC + p.x_C * p.z_C * p.m_WC
-            + p.x_R * p.z_R * p.m_GR + p.x_R * p.z_R * p.m_WR;
-        k[50] = 2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[51] = p.g * p.m_GR * p.c_GR * sin_tilt_R;
-        k[52] = -(p.z_C * p.m_WC * p.d_WC);
-        k[53] = -(p.g * p.m_WC * p.d_WC);
-        k[54] = -(p.g * p.m_H * p.z_H) - p.g * p.z_C * p.m_GC - p.g * p.z_C * p.m_WC
-            - p.g * p.z_R * p.m_GR - p.g * p.z_R * p.m_WR;
-        k[55] = -(p.m_H * p.x_H * p.y_H) - p.x_C * p.y_C * p.m_GC
-            - p.x_C * p.y_C * p.m_WC - p.x_R * p.y_R * p.m_GR - p.x_R * p.y_R * p.m_WR;
-        k[56] = p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx;
-        k[57] = p.b_theta;
-        k[58] = 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[59] = -(2.0 * p.m_GR * p.c_GR * p.c_GR)
-            + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRxx
-            + 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRzz
-            - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRxx
-            + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRzz
-            - 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[60] = 2.0 * p.x_C * p.m_WC * p.d_WC;
-        k[61] = 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            - 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            - 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[62] = -(2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R);
-        k[63] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
-            + p.x_C * p.x_C * p.m_GC + p.x_C * p.x_C * p.m_WC + p.z_C * p.z_C * p.m_GC
-            + p.z_C * p.z_C * p.m_WC + p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx
-            + p.x_R * p.x_R * p.m_GR + p.x_R * p.x_R * p.m_WR + p.z_R * p.z_R * p.m_GR
-            + p.z_R * p.z_R * p.m_WR + p.m_GR * p.c_GR * p.c_GR
-            - p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + p.I_GRxx
-            - p.I_GRxx * sin_tilt_R * sin_tilt_R + p.I_GRzz * sin_tilt_R * sin_tilt_R
-            + p.I_WRxx - p.I_WRxx * sin_tilt_R * sin_tilt_R
-            + p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[64] = -(p.m_GR * p.c_GR * p.c_GR)
+        k[46] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+            + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[47] = -(2.0 * p.z_C * p.m_WC * p.d_WC);
+        k[48] = -(2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R);
+        k[49] = 2.0 * p.z_C * p.m_WC * p.d_WC;
+        k[50] = 2.0 * p.x_C * p.m_WC * p.d_WC;
+        k[51] = -(p.m_GR * p.c_GR * p.c_GR)
             + 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - p.I_GRxx
             + 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + p.I_GRzz
             - 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - p.I_WRxx
             + 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + p.I_WRzz
             - 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[65] = -(2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R);
+        k[52] = -(p.g * p.m_H * p.y_H) - p.g * p.y_C * p.m_GC - p.g * p.y_C * p.m_WC
+            - p.g * p.y_R * p.m_GR - p.g * p.y_R * p.m_WR;
+        k[53] = p.g * p.m_GR * p.c_GR * cos_tilt_R;
+        k[54] = -(p.g * p.m_GR * p.c_GR * sin_tilt_R);
+        k[55] = p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[56] = -(p.y_C * p.m_WC * p.d_WC);
+        k[57] = p.I_WCzz;
+        k[58] = -(p.g * p.m_H * p.z_H) - p.g * p.z_C * p.m_GC - p.g * p.z_C * p.m_WC
+            - p.g * p.z_R * p.m_GR - p.g * p.z_R * p.m_WR;
+        k[59] = p.g * p.m_GR * p.c_GR * sin_tilt_R;
+        k[60] = -(p.g * p.m_WC * p.d_WC);
+        k[61] = -(p.m_H * p.x_H * p.y_H) - p.x_C * p.y_C * p.m_GC
+            - p.x_C * p.y_C * p.m_WC - p.x_R * p.y_R * p.m_GR - p.x_R * p.y_R * p.m_WR;
+        k[62] = p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx;
+        k[63] = -(p.z_C * p.m_WC * p.d_WC);
+        k[64] = p.b_theta;
+        k[65] = -(2.0 * p.y_C * p.m_WC * p.d_WC);
         k[66] = -(p.g * p.m_H * p.x_H) - p.g * p.x_C * p.m_GC - p.g * p.x_C * p.m_WC
             - p.g * p.x_R * p.m_GR - p.g * p.x_R * p.m_WR;
-        k[67] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+        k[67] = -(p.m_H * p.y_H * p.z_H) - p.y_C * p.z_C * p.m_GC
+            - p.y_C * p.z_C * p.m_WC - p.y_R * p.z_R * p.m_GR - p.y_R * p.z_R * p.m_WR
+            + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+            + p.I_GRxx * sin_tilt_R * cos_tilt_R - p.I_GRzz * sin_tilt_R * cos_tilt_R
+            + p.I_WRxx * sin_tilt_R * cos_tilt_R - p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[68] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
             - p.y_C * p.y_C * p.m_GC - p.y_C * p.y_C * p.m_WC + p.z_C * p.z_C * p.m_GC
             + p.z_C * p.z_C * p.m_WC + p.I_GCyy - p.I_GCzz + p.m_WC * p.d_WC * p.d_WC
             + p.I_WCxx - p.I_WCzz - p.y_R * p.y_R * p.m_GR - p.y_R * p.y_R * p.m_WR
@@ -470,45 +475,40 @@ k[111] = g*m_WC*d_WC
             + 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + p.I_WRxx
             - 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - p.I_WRzz
             + 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[68] = -(p.I_GCxx) + p.I_GCzz - p.m_WC * p.d_WC * p.d_WC - p.I_WCxx + p.I_WCzz;
-        k[69] = p.I_GCxx + p.I_GCyy - p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
-            + 2.0 * p.I_WCxx - p.I_WCzz;
-        k[70] = p.g * p.m_H * p.y_H + p.g * p.y_C * p.m_GC + p.g * p.y_C * p.m_WC
-            + p.g * p.y_R * p.m_GR + p.g * p.y_R * p.m_WR;
-        k[71] = -(p.g * p.m_GR * p.c_GR * cos_tilt_R);
-        k[72] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+        k[69] = -(p.I_GCxx) + p.I_GCzz - p.m_WC * p.d_WC * p.d_WC - p.I_WCxx + p.I_WCzz;
+        k[70] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[73] = -(2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+        k[71] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
+            - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[72] = -(2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
             - 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             - 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[74] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
-            + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[75] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[76] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
-            - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[77] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            + p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[78] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[79] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[80] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
-            + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[81] = -(p.m_H * p.y_H * p.z_H) - p.y_C * p.z_C * p.m_GC
-            - p.y_C * p.z_C * p.m_WC - p.y_R * p.z_R * p.m_GR - p.y_R * p.z_R * p.m_WR
-            + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + p.I_GRxx * sin_tilt_R * cos_tilt_R - p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + p.I_WRxx * sin_tilt_R * cos_tilt_R - p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[82] = p.b_phi;
-        k[83] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
+        k[73] = p.I_GCxx + p.I_GCyy - p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
+            + 2.0 * p.I_WCxx - p.I_WCzz;
+        k[74] = p.g * p.m_H * p.y_H + p.g * p.y_C * p.m_GC + p.g * p.y_C * p.m_WC
+            + p.g * p.y_R * p.m_GR + p.g * p.y_R * p.m_WR;
+        k[75] = -(p.g * p.m_GR * p.c_GR * cos_tilt_R);
+        k[76] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
             + p.y_C * p.y_C * p.m_GC + p.y_C * p.y_C * p.m_WC + p.z_C * p.z_C * p.m_GC
             + p.z_C * p.z_C * p.m_WC + p.I_GCxx + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx
             + p.y_R * p.y_R * p.m_GR + p.y_R * p.y_R * p.m_WR + p.z_R * p.z_R * p.m_GR
             + p.z_R * p.z_R * p.m_WR + p.m_GR * p.c_GR * p.c_GR + p.I_GRyy + p.I_WRxx;
-        k[84] = -(p.m_GR * p.c_GR * p.c_GR) - p.I_GRyy - p.I_WRxx;
+        k[77] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+            - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[78] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+            - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[79] = p.b_phi;
+        k[80] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+            + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[81] = -(p.m_GR * p.c_GR * p.c_GR) - p.I_GRyy - p.I_WRxx;
+        k[82] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
+            + p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[83] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+            + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[84] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+            - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
         k[85] = -(p.x_C * p.m_WC * p.d_WC);
         k[86] = -(p.I_GCxx) - p.I_GCyy + p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
             - 2.0 * p.I_WCxx + p.I_WCzz;
@@ -519,37 +519,16 @@ k[111] = g*m_WC*d_WC
         k[89] = -(p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
             + p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[90] = -(p.z_R * p.m_GR * p.c_GR * cos_tilt_R);
-        k[91] = p.m_GR * p.c_GR * p.c_GR
+        k[91] = p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[92] = p.m_GR * p.c_GR * p.c_GR
             - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + p.I_GRxx
             - 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - p.I_GRzz
             + 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + p.I_WRxx
             - 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - p.I_WRzz
             + 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[92] = p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[93] = p.m_GR * p.c_GR * p.c_GR + p.I_GRyy + p.I_WRxx;
         k[94] = p.I_WRzz;
-        k[95] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
-            + 0.5 * p.I_Hzz + 0.5 * p.y_C * p.y_C * p.m_GC + 0.5 * p.y_C * p.y_C * p.m_WC
-            - 0.5 * p.z_C * p.z_C * p.m_GC - 0.5 * p.z_C * p.z_C * p.m_WC
-            - 0.5 * p.I_GCyy + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
-            - 0.5 * p.I_WCxx + 0.5 * p.I_WCzz + 0.5 * p.y_R * p.y_R * p.m_GR
-            + 0.5 * p.y_R * p.y_R * p.m_WR - 0.5 * p.z_R * p.z_R * p.m_GR
-            - 0.5 * p.z_R * p.z_R * p.m_WR - 0.5 * p.m_GR * p.c_GR * p.c_GR
-            + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 0.5 * p.I_GRxx
-            + p.I_GRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_GRzz
-            - p.I_GRzz * sin_tilt_R * sin_tilt_R - 0.5 * p.I_WRxx
-            + p.I_WRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_WRzz
-            - p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[96] = 0.5 * p.I_GCxx - 0.5 * p.I_GCzz + 0.5 * p.m_WC * p.d_WC * p.d_WC
-            + 0.5 * p.I_WCxx - 0.5 * p.I_WCzz;
-        k[97] = p.m_H * p.y_H * p.z_H + p.y_C * p.z_C * p.m_GC + p.y_C * p.z_C * p.m_WC
-            + p.y_R * p.z_R * p.m_GR + p.y_R * p.z_R * p.m_WR
-            - p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            - p.I_GRxx * sin_tilt_R * cos_tilt_R + p.I_GRzz * sin_tilt_R * cos_tilt_R
-            - p.I_WRxx * sin_tilt_R * cos_tilt_R + p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[98] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
-            - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[99] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
+        k[95] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
             + 0.5 * p.x_C * p.x_C * p.m_GC + 0.5 * p.x_C * p.x_C * p.m_WC
             + 0.5 * p.z_C * p.z_C * p.m_GC + 0.5 * p.z_C * p.z_C * p.m_WC
             + 0.5 * p.I_GCyy + 0.5 * p.m_WC * p.d_WC * p.d_WC + 0.5 * p.I_WCxx
@@ -561,16 +540,37 @@ k[111] = g*m_WC*d_WC
             + 0.5 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 0.5 * p.I_WRxx
             - 0.5 * p.I_WRxx * sin_tilt_R * sin_tilt_R
             + 0.5 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[100] = -(p.z_R * p.m_GR * p.c_GR * sin_tilt_R);
-        k[101] = -(0.5 * p.m_GR * p.c_GR * p.c_GR)
+        k[96] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
+            + 0.5 * p.I_Hzz + 0.5 * p.y_C * p.y_C * p.m_GC + 0.5 * p.y_C * p.y_C * p.m_WC
+            - 0.5 * p.z_C * p.z_C * p.m_GC - 0.5 * p.z_C * p.z_C * p.m_WC
+            - 0.5 * p.I_GCyy + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
+            - 0.5 * p.I_WCxx + 0.5 * p.I_WCzz + 0.5 * p.y_R * p.y_R * p.m_GR
+            + 0.5 * p.y_R * p.y_R * p.m_WR - 0.5 * p.z_R * p.z_R * p.m_GR
+            - 0.5 * p.z_R * p.z_R * p.m_WR - 0.5 * p.m_GR * p.c_GR * p.c_GR
             + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 0.5 * p.I_GRxx
             + p.I_GRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_GRzz
             - p.I_GRzz * sin_tilt_R * sin_tilt_R - 0.5 * p.I_WRxx
             + p.I_WRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_WRzz
             - p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[102] = p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+        k[97] = 0.5 * p.I_GCxx - 0.5 * p.I_GCzz + 0.5 * p.m_WC * p.d_WC * p.d_WC
+            + 0.5 * p.I_WCxx - 0.5 * p.I_WCzz;
+        k[98] = p.m_H * p.y_H * p.z_H + p.y_C * p.z_C * p.m_GC + p.y_C * p.z_C * p.m_WC
+            + p.y_R * p.z_R * p.m_GR + p.y_R * p.z_R * p.m_WR
+            - p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+            - p.I_GRxx * sin_tilt_R * cos_tilt_R + p.I_GRzz * sin_tilt_R * cos_tilt_R
+            - p.I_WRxx * sin_tilt_R * cos_tilt_R + p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[99] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+            - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[100] = -(p.z_R * p.m_GR * p.c_GR * sin_tilt_R);
+        k[101] = p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             + p.I_GRxx * sin_tilt_R * cos_tilt_R - p.I_GRzz * sin_tilt_R * cos_tilt_R
             + p.I_WRxx * sin_tilt_R * cos_tilt_R - p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[102] = -(0.5 * p.m_GR * p.c_GR * p.c_GR)
+            + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 0.5 * p.I_GRxx
+            + p.I_GRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_GRzz
+            - p.I_GRzz * sin_tilt_R * sin_tilt_R - 0.5 * p.I_WRxx
+            + p.I_WRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_WRzz
+            - p.I_WRzz * sin_tilt_R * sin_tilt_R;
         k[103] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hxx + 0.5 * p.y_C * p.y_C * p.m_GC + 0.5 * p.y_C * p.y_C * p.m_WC
             + 0.5 * p.z_C * p.z_C * p.m_GC + 0.5 * p.z_C * p.z_C * p.m_WC
@@ -578,10 +578,10 @@ k[111] = g*m_WC*d_WC
             + 0.5 * p.y_R * p.y_R * p.m_GR + 0.5 * p.y_R * p.y_R * p.m_WR
             + 0.5 * p.z_R * p.z_R * p.m_GR + 0.5 * p.z_R * p.z_R * p.m_WR
             + 0.5 * p.m_GR * p.c_GR * p.c_GR + 0.5 * p.I_GRyy + 0.5 * p.I_WRxx;
-        k[104] = -(0.5 * p.I_GCxx) + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
-            - 0.5 * p.I_WCxx + 0.5 * p.I_WCzz;
-        k[105] = -(p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+        k[104] = -(p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
             - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[105] = -(0.5 * p.I_GCxx) + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
+            - 0.5 * p.I_WCxx + 0.5 * p.I_WCzz;
         k[106] = 0.5 * p.I_GCyy + 0.5 * p.m_WC * p.d_WC * p.d_WC + 0.5 * p.I_WCxx;
         k[107] = 0.5 * p.I_WCzz;
         k[108] = 0.5 * p.m_GR * p.c_GR * p.c_GR + 0.5 * p.I_GRyy + 0.5 * p.I_WRxx;
@@ -656,183 +656,134 @@ where
         let qdd_gamma_C = qdd[3];
         let qdd_alpha_R = qdd[4];
         let qdd_gamma_R = qdd[5];
-        let t0 = c_alpha_R * k[10] + s_alpha_R * k[9];
-        let t1 = k[3] + c_alpha_R * k[9] + s_alpha_R * k[11];
-        let t2 = qd_gamma_R * k[14] + qd_alpha_R * k[13];
-        let t3 = qdd_gamma_R * k[19] + k[18] * qdd_alpha_R + k[17] * qdd_phi
-            + k[16] * s_theta + qd_alpha_R * (qd_gamma_R * k[15] + qd_alpha_R * k[12]);
-        let t4 = qd_gamma_R * k[22];
-        let t5 = qd_gamma_R * k[19];
-        let t6 = s_alpha_C * k[30];
-        let t7 = qd_gamma_C * k[32];
-        let t8 = t7 + k[31] * qd_alpha_C;
-        let t9 = k[34] + c_alpha_C * k[33];
-        let t10 = k[49] + c_alpha_R * k[12] + c_alpha_C * k[40] + s_alpha_R * k[17]
-            + s_alpha_C * (t9);
-        let t11 = qdd_phi * k[31];
-        let t12 = s_theta * k[53];
-        let t13 = qdd_alpha_C * k[56];
-        let t14 = c_alpha_R * k[59] + s_alpha_R * k[10];
-        let t15 = c_alpha_R * k[8] + c_alpha_C * k[39];
-        let t16 = k[26] * c_alpha_C;
-        let t17 = c_alpha_R * k[19] + s_alpha_R * k[15];
-        let t18 = k[32] * qdd_gamma_C;
-        let t19 = c_alpha_R * k[14] + s_alpha_R * k[19];
-        let t20 = k[18] * qdd_theta + k[24] * c_theta;
-        let t21 = qd_alpha_R * k[15] + qd_phi * k[14];
+        let t0 = s_phi * c_phi;
+        let t1 = c_alpha_C * s_alpha_C;
+        let t2 = s_alpha_C * s_alpha_C;
+        let t3 = s_alpha_R * c_alpha_R;
+        let t4 = s_alpha_R * s_alpha_R;
+        let t5 = s_phi * s_phi;
+        let t6 = t2 * k[5];
+        let t7 = c_alpha_R * k[13];
+        let t8 = s_alpha_R * k[12];
+        let t9 = t4 * k[16] + t3 * k[15] + c_alpha_C * k[14] + t7 + t8;
+        let t10 = c_alpha_R * k[19];
+        let t11 = s_alpha_R * k[18];
+        let t12 = t2 * k[23];
+        let t13 = t1 * k[32] + s_alpha_C * k[31];
+        let t14 = c_alpha_C * k[30];
+        let t15 = c_alpha_R * k[18];
+        let t16 = s_alpha_R * k[29];
+        let t17 = k[28] + t13 + t14 + t15 + t16;
+        let t18 = c_alpha_R * k[12];
+        let t19 = s_alpha_R * k[37];
+        let t20 = t4 * k[39] + t3 * k[42];
+        let t21 = t4 * k[15] + t3 * k[39];
+        let t22 = c_alpha_C * k[47];
+        let t23 = k[0] + t9;
+        let t24 = c_alpha_C * k[49];
+        let t25 = c_alpha_R * k[54] + s_alpha_R * k[53];
+        let t26 = c_alpha_C * k[60];
+        let t27 = k[58] + t26 + c_alpha_R * k[53] + s_alpha_R * k[59];
+        let t28 = s_alpha_C * k[56];
+        let t29 = t1 * t5;
+        let t30 = t2 * k[69];
+        let t31 = c_alpha_C * k[56];
+        let t32 = c_alpha_R * k[71];
+        let t33 = s_alpha_R * k[70];
+        let t34 = c_alpha_R * k[34] + s_alpha_R * k[43];
+        let t35 = k[81] + c_alpha_R * k[83] + s_alpha_R * k[82];
+        let t36 = c_alpha_R * k[82] + s_alpha_R * k[84];
+        let t37 = c_phi * c_alpha_C;
+        let t38 = qd_phi * qd_gamma_C;
+        let t39 = qd_phi * qd_phi;
+        let t40 = qd_theta * qd_alpha_C;
+        let t41 = c_alpha_R * k[25] + s_alpha_R * k[34];
+        let t42 = c_phi * (t41) + s_phi * (c_alpha_R * k[27] + s_alpha_R * k[25]);
+        let t43 = c_phi * (t34) + s_phi * (t41);
+        let t44 = qd_theta * qd_phi;
+        let t45 = qd_theta * qd_alpha_R;
+        let t46 = qd_alpha_C * qd_phi;
+        let t47 = k[35] * t37;
+        let t48 = qd_phi * qd_alpha_R;
+        let t49 = s_phi * s_alpha_C;
+        let t50 = k[57] * t49;
+        let t51 = qd_alpha_C * qd_gamma_C;
+        let t52 = qd_alpha_C * qd_alpha_C;
+        let t53 = c_phi * (c_alpha_R * k[43] + s_alpha_R * k[27]) + s_phi * (t34);
+        let t54 = t10 + t11;
+        let t55 = qd_alpha_R * qd_alpha_R;
+        let t56 = c_phi * (k[61] + t28 + c_alpha_R * k[29] + s_alpha_R * k[55])
+            + s_phi * (t17);
+        let t57 = s_phi * c_alpha_C;
+        let t58 = k[20] * t57 + c_phi * (k[62] + s_alpha_C * k[30] + c_alpha_C * k[31]);
+        let t59 = k[35] * t57;
+        let t60 = c_phi * (t54) + s_phi * (c_alpha_R * k[55] + s_alpha_R * k[19]);
+        let t61 = qd_theta * qd_gamma_C;
+        let t62 = qd_theta * qd_gamma_R;
+        let t63 = qd_theta * qd_theta;
+        let t64 = c_alpha_C * k[57];
+        let t65 = s_alpha_C * k[57];
         [
-            (k[66] + s_alpha_C * k[53]) * c_theta
-                + qdd_theta
-                    * (k[63] + c_alpha_R * k[65] + t16 + s_alpha_C * k[60]
-                        + s_alpha_R * (k[62] + c_alpha_R * k[61] + s_alpha_R * k[64]))
-                + qd_theta
-                    * (k[57] + qd_alpha_R * (k[61] + c_alpha_R * k[62])
-                        + qd_alpha_C * (c_alpha_C * k[60] + s_alpha_C * k[37])
-                        + qd_phi * (k[47] + t15)
-                        + s_alpha_R * (qd_alpha_R * (k[58] + t14) + qd_phi * (t1)))
-                + c_phi
-                    * (t13 + qdd_phi * k[55] + s_theta * k[54]
-                        + c_alpha_C
-                            * (k[34] * qdd_alpha_C + qd_alpha_C * qd_alpha_C * k[40]
-                                + t12)
-                        + s_alpha_C
-                            * (k[40] * qdd_alpha_C + t11
-                                + qd_alpha_C * qd_alpha_C * k[52]) + c_alpha_R * (t3)
-                        + s_alpha_R
-                            * (k[15] * qdd_gamma_R + k[12] * qdd_alpha_R
-                                + qdd_phi * k[25] + s_theta * k[51]
-                                + qd_alpha_R * (t4 + qd_alpha_R * k[17]))
-                        + qd_phi
-                            * (k[41] * c_alpha_C * qd_gamma_C + c_alpha_R * (t2)
-                                + s_alpha_R * (t5 + qd_alpha_R * k[50]) + qd_phi * (t10)))
-                + s_phi
-                    * (qdd_phi * k[49] + s_theta * k[48]
-                        + qdd_theta * (c_phi * k[47] + s_phi * k[46])
-                        + qd_phi * (qd_alpha_C * k[45] + qd_phi * k[44])
-                        + qd_theta
-                            * (c_phi * (qd_alpha_R * k[9] + qd_phi * k[43])
-                                + s_phi * (qd_alpha_R * k[10] + qd_phi * k[42]))
-                        + c_alpha_C
-                            * (qdd_gamma_C * k[41] + k[35] * qdd_alpha_C
-                                + qdd_phi * k[40]
-                                + c_phi * (qdd_theta * k[39] + qd_theta * qd_phi * k[38])
-                                + s_phi * (qdd_theta * k[37] + qd_theta * qd_phi * k[36]))
-                        + s_alpha_C
-                            * (qd_phi * qd_phi * k[35] + qdd_phi * (t9)
-                                + s_alpha_C
-                                    * (k[27] * qd_phi * c_phi * qd_theta
-                                        + s_phi * qdd_theta * k[33])
-                                + qd_alpha_C
-                                    * (t8 + qd_phi * (k[29] + t6)
-                                        + qd_theta
-                                            * (c_phi * k[28] + s_phi * (k[26] + c_alpha_C * k[27]))))
-                        + c_alpha_R
-                            * (k[14] * qdd_gamma_R + qdd_alpha_R * k[25]
-                                + k[12] * qdd_phi + s_theta * k[24]
-                                + qdd_theta * (c_phi * k[8] + s_phi * k[23])
-                                + qd_alpha_R
-                                    * (t5 + qd_alpha_R * k[18]
-                                        + qd_theta * (k[3] * c_phi + s_phi * k[8]))
-                                + qd_phi
-                                    * (t4 + qd_alpha_R * k[21] + qd_phi * k[18]
-                                        + qd_theta * (k[0] * c_phi + s_phi * k[20])))
-                        + s_alpha_R
-                            * (t3 + qd_phi * (t2 + qd_phi * k[12])
-                                + (c_phi * (t1) + s_phi * (k[8] + t0)) * qdd_theta
-                                + ((qd_alpha_R
-                                    * (k[7] + c_alpha_R * k[4] + k[2] * s_alpha_R)
-                                    + qd_phi * (k[6] + k[1] * c_alpha_R + s_alpha_R * k[5]))
-                                    * c_phi
-                                    + ((k[3] + c_alpha_R * k[5] + s_alpha_R * k[4]) * qd_alpha_R
-                                        + (k[0] + c_alpha_R * k[2] + k[1] * s_alpha_R) * qd_phi)
-                                        * s_phi) * qd_theta)),
-            qdd_alpha_R * k[84] + qdd_phi * k[83] + qd_phi * k[82]
-                + qd_theta * qd_theta * k[81]
-                + c_alpha_C
-                    * (qdd_phi * k[26] + qd_theta * qd_theta * k[31] + qd_alpha_C * (t8))
-                + c_alpha_R
-                    * (qdd_alpha_R * k[80] + qdd_phi * k[79]
-                        + qd_theta * qd_theta * k[78]
-                        + qd_alpha_R * (qd_alpha_R * k[77] + qd_phi * k[76]))
-                + s_alpha_C
-                    * (t18 + k[31] * qdd_alpha_C + s_alpha_C * qdd_phi * k[68]
-                        + qd_phi * qd_alpha_C * (k[37] + c_alpha_C * k[30]))
-                + s_alpha_R
-                    * (qdd_alpha_R * k[77] + qdd_phi * k[76]
-                        + qd_alpha_R * (qd_alpha_R * k[75] + qd_phi * k[74])
-                        + qd_theta * qd_theta
-                            * (k[72] + c_alpha_R * k[64] + s_alpha_R * k[73]))
-                + c_phi
-                    * (c_theta * (k[70] + c_alpha_R * k[51] + s_alpha_R * k[71])
-                        + qdd_theta
-                            * (k[55] + c_alpha_R * k[17] + s_alpha_R * k[25]
-                                + s_alpha_C * k[31])
-                        + qd_theta
-                            * (qd_gamma_R * (c_alpha_R * k[15] + s_alpha_R * k[22])
-                                + c_alpha_C * (t7 + k[28] * qd_alpha_C)))
-                + s_phi
-                    * (c_theta
-                        * (k[54] + c_alpha_R * k[16] + c_alpha_C * k[53]
-                            + s_alpha_R * k[51]) + qdd_theta * (t10)
-                        + qd_theta
-                            * (qd_gamma_R * (t17)
-                                + qd_alpha_C * (k[69] + t16 + s_alpha_C * t6)
-                                + qd_theta
-                                    * (s_phi * (k[47] + t15 + s_alpha_R * (t1))
-                                        + c_phi
-                                            * (k[67] + t16 + c_alpha_R * k[3]
-                                                + s_alpha_C * s_alpha_C * k[68]
-                                                + s_alpha_R
-                                                    * (k[7] + c_alpha_R * k[11] + s_alpha_R * k[59]))))),
-            t13 + qd_alpha_C * k[87] + c_phi * qdd_theta * k[56]
-                + s_phi * qd_phi * qd_theta * k[86]
-                + c_alpha_C
-                    * (t12 + k[41] * qd_phi * qd_gamma_C
-                        + qdd_theta * (c_phi * k[34] + s_phi * k[35])
-                        + qd_theta
-                            * (qd_theta * k[85]
-                                + qd_phi * (c_phi * k[39] + s_phi * k[37])))
-                + s_alpha_C
-                    * (t11 + qd_phi * qd_phi * (t9)
-                        + c_phi * (qdd_theta * k[40] + k[53] * c_theta)
-                        + qd_theta
-                            * (qd_theta * k[34]
-                                + s_phi
-                                    * (qd_gamma_C * k[41] + s_alpha_C * qd_phi * k[27]
-                                        + qd_theta
-                                            * (c_phi * k[35] + s_phi * (k[52] + c_alpha_C * k[68]))))),
-            t18 + s_alpha_C * (qdd_phi * k[32] + s_phi * k[32] * qd_theta * qd_alpha_C)
-                + c_alpha_C
-                    * (k[41] * s_phi * qdd_theta
-                        + qd_phi * (k[32] * qd_alpha_C + c_phi * qd_theta * k[41])),
-            qdd_alpha_R * k[93] + qdd_phi * k[84]
-                + c_alpha_R
-                    * (qdd_phi * k[80] + qd_phi * qd_phi * k[77] + c_phi * (t20)
-                        + s_phi * (qdd_theta * k[25] + c_theta * k[71]))
-                + s_alpha_R
-                    * (qdd_phi * k[77] + qd_phi * qd_phi * k[75]
-                        + c_phi * (k[12] * qdd_theta + k[16] * c_theta) + s_phi * (t20))
-                + qd_theta
-                    * (qd_gamma_R
-                        * (c_phi * (t19)
-                            + s_phi * (c_alpha_R * k[22] + s_alpha_R * k[14]))
-                        + qd_theta
-                            * (k[88] + c_alpha_R * k[92]
-                                + s_alpha_R
-                                    * (k[90] + c_alpha_R * k[91] + s_alpha_R * k[61])
-                                + s_phi
-                                    * (c_phi * (k[64] + c_alpha_R * k[72])
-                                        + s_phi * (k[61] + c_alpha_R * k[78])
-                                        + s_alpha_R
-                                            * (c_phi * (t0 + k[89]) + s_phi * (t14 + k[72]))))),
-            qdd_gamma_R * k[94] + qdd_theta * (c_phi * (t17) + s_phi * (t19))
-                + qd_theta
-                    * (c_phi
-                        * (c_alpha_R * (t21)
-                            + s_alpha_R * (qd_alpha_R * k[22] + qd_phi * k[19]))
-                        + s_phi
-                            * (c_alpha_R * (qd_alpha_R * k[19] + qd_phi * k[22])
-                                + s_alpha_R * (t21))),
+            qdd_theta
+                * (k[44] + t4 * k[51] + t3 * k[36] + s_alpha_C * k[50] + t24
+                    + c_alpha_R * k[48] + s_alpha_R * k[41] + t0 * (t23)
+                    + t5
+                        * (k[45] + t21 + t2 * k[32] + t22 + c_alpha_R * k[46]
+                            + s_alpha_R * k[13])) + c_theta * (k[66] + s_alpha_C * k[60])
+                + s_theta * (s_phi * (k[52] + t25) + c_phi * (t27)) + qd_theta * k[64]
+                + (k[0] + t9
+                    + t5
+                        * (k[8] + t4 * k[6] + t3 * k[11] + c_alpha_C * k[10]
+                            + c_alpha_R * k[9] + s_alpha_R * k[3])
+                    + t0
+                        * (k[1] + t4 * k[7] + t3 * k[6] + t6 + c_alpha_C * k[4]
+                            + c_alpha_R * k[3] + s_alpha_R * k[2])) * t44
+                + (k[5] * t29 + c_alpha_C * k[50]
+                    + s_alpha_C * (k[47] + t5 * k[49] + t0 * k[65])) * t40
+                + (k[36] + t20 + c_alpha_R * k[41] + s_alpha_R * k[40]
+                    + t5 * (k[39] + t8 + t7 + t4 * k[38] + t3 * k[7])
+                    + t0 * (k[15] + t4 * k[11] + t3 * k[38] + t18 + t19)) * t45
+                + s_phi * (k[21] + t12 + s_alpha_C * k[22]) * t46 + t38 * t47
+                + (c_phi * (c_alpha_R * k[24] + s_alpha_R * k[33])
+                    + s_phi * (c_alpha_R * k[26] + s_alpha_R * k[24])) * t48
+                + (t42) * qd_phi * qd_gamma_R
+                + t39 * (s_phi * (k[17] + s_alpha_C * k[20] + t10 + t11) + c_phi * (t17))
+                + t50 * t51 + (k[56] * t49 + c_phi * (t14 + s_alpha_C * k[63])) * t52
+                + (t53) * qd_alpha_R * qd_gamma_R
+                + (c_phi * (t15 + t16) + s_phi * (t54)) * t55 + qdd_phi * (t56)
+                + qdd_alpha_C * (t58) + qdd_gamma_C * t59 + qdd_alpha_R * (t60)
+                + qdd_gamma_R * (t43),
+            qdd_alpha_R * (t35)
+                + qdd_phi * (k[76] + t24 + t30 + c_alpha_R * k[78] + s_alpha_R * k[77])
+                + c_theta
+                    * (c_phi * (k[74] + c_alpha_R * k[59] + s_alpha_R * k[75])
+                        + s_phi * (t27))
+                + t40 * (k[65] * t37 + s_phi * (k[73] + t12 + t24)) + k[57] * t37 * t61
+                + (t53) * t62
+                + (k[67] + t4 * k[72] + t3 * k[51] + t31 + t32 + t33 + t5 * (t23)
+                    + t0 * (k[68] + t19 + t18 + t24 + t4 * k[42] + t3 * k[16] + t30))
+                    * t63 + qd_phi * k[79] + (t1 * k[23] + s_alpha_C * k[47]) * t46
+                + (c_alpha_R * k[77] + s_alpha_R * k[80]) * t48 + t51 * t64 + t31 * t52
+                + (t36) * t55 + qdd_theta * (t56) + qdd_alpha_C * t28
+                + qdd_gamma_C * t65,
+            qdd_alpha_C * k[62] + qd_alpha_C * k[87]
+                + k[60] * c_theta * c_phi * s_alpha_C + s_theta * t26
+                + t44 * (k[14] * t37 + s_phi * (k[86] + t6 + t22)) + t61 * k[35] * t49
+                + (t29 * k[69] + c_alpha_C * k[85]
+                    + s_alpha_C * (k[31] + t5 * k[63] + t0 * k[20])) * t63
+                + t38 * c_alpha_C * k[35] + (t13) * t39 + qdd_theta * (t58)
+                + qdd_phi * t28,
+            qdd_gamma_C * k[57] + t44 * t47 + t40 * t50 + t46 * t64 + qdd_theta * t59
+                + qdd_phi * t65,
+            qdd_alpha_R * k[93]
+                + c_theta
+                    * (c_phi * (t25) + s_phi * (c_alpha_R * k[75] + s_alpha_R * k[54]))
+                + (t42) * t62
+                + (k[88] + t4 * k[36] + t3 * k[92] + c_alpha_R * k[91]
+                    + s_alpha_R * k[90] + t5 * (k[36] + t33 + t20 + t32)
+                    + t0 * (k[51] + t21 + c_alpha_R * k[70] + s_alpha_R * k[89])) * t63
+                + (t36) * t39 + qdd_theta * (t60) + qdd_phi * (t35),
+            qdd_gamma_R * k[94] + qdd_theta * (t43) + (t42) * t44 + t45 * (t53),
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -844,55 +795,54 @@ where
         let (s_phi, c_phi) = sin_cos(q[1]);
         let (s_alpha_C, c_alpha_C) = sin_cos(q[2]);
         let (s_alpha_R, c_alpha_R) = sin_cos(q[4]);
-        let t0 = k[26] * c_alpha_C;
-        let t1 = s_alpha_C * k[31];
-        let t2 = s_phi * c_alpha_C;
-        m[0][0] = k[63] + c_alpha_R * k[65] + t0 + s_alpha_C * k[60]
-            + s_alpha_R * (k[62] + c_alpha_R * k[61] + s_alpha_R * k[64])
+        let t0 = s_alpha_C * s_alpha_C;
+        let t1 = s_alpha_R * c_alpha_R;
+        let t2 = s_alpha_R * s_alpha_R;
+        let t3 = c_alpha_C * k[49];
+        let t4 = s_alpha_C * k[56];
+        let t5 = s_phi * c_alpha_C;
+        m[0][0] = k[44] + t2 * k[51] + t1 * k[36] + s_alpha_C * k[50] + t3
+            + c_alpha_R * k[48] + s_alpha_R * k[41]
+            + s_phi * c_phi
+                * (k[0] + t2 * k[16] + t1 * k[15] + c_alpha_C * k[14] + c_alpha_R * k[13]
+                    + s_alpha_R * k[12])
+            + s_phi * s_phi
+                * (k[45] + t2 * k[15] + t1 * k[39] + t0 * k[32] + c_alpha_C * k[47]
+                    + c_alpha_R * k[46] + s_alpha_R * k[13]);
+        let v = c_phi * (k[61] + t4 + c_alpha_R * k[29] + s_alpha_R * k[55])
             + s_phi
-                * (c_phi
-                    * (k[47] + c_alpha_R * k[8] + c_alpha_C * k[39]
-                        + s_alpha_R * (k[3] + c_alpha_R * k[9] + s_alpha_R * k[11]))
-                    + s_phi
-                        * (k[46] + c_alpha_R * k[23] + c_alpha_C * k[37]
-                            + s_alpha_C * s_alpha_C * k[33]
-                            + s_alpha_R
-                                * (k[8] + c_alpha_R * k[10] + s_alpha_R * k[9])));
-        let v = c_phi * (k[55] + c_alpha_R * k[17] + s_alpha_R * k[25] + t1)
-            + s_phi
-                * (k[49] + c_alpha_R * k[12] + c_alpha_C * k[40] + s_alpha_R * k[17]
-                    + s_alpha_C * (k[34] + c_alpha_C * k[33]));
+                * (k[28] + c_alpha_C * s_alpha_C * k[32] + s_alpha_C * k[31]
+                    + c_alpha_C * k[30] + c_alpha_R * k[18] + s_alpha_R * k[29]);
         m[0][1] = v;
         m[1][0] = v;
-        let v = k[35] * t2 + c_phi * (k[56] + c_alpha_C * k[34] + s_alpha_C * k[40]);
+        let v = k[20] * t5 + c_phi * (k[62] + s_alpha_C * k[30] + c_alpha_C * k[31]);
         m[0][2] = v;
         m[2][0] = v;
-        let v = k[41] * t2;
+        let v = k[35] * t5;
         m[0][3] = v;
         m[3][0] = v;
-        let v = c_phi * (c_alpha_R * k[18] + s_alpha_R * k[12])
-            + s_phi * (c_alpha_R * k[25] + s_alpha_R * k[18]);
+        let v = c_phi * (c_alpha_R * k[19] + s_alpha_R * k[18])
+            + s_phi * (c_alpha_R * k[55] + s_alpha_R * k[19]);
         m[0][4] = v;
         m[4][0] = v;
-        let v = c_phi * (c_alpha_R * k[19] + s_alpha_R * k[15])
-            + s_phi * (c_alpha_R * k[14] + s_alpha_R * k[19]);
+        let v = c_phi * (c_alpha_R * k[34] + s_alpha_R * k[43])
+            + s_phi * (c_alpha_R * k[25] + s_alpha_R * k[34]);
         m[0][5] = v;
         m[5][0] = v;
-        m[1][1] = k[83] + s_alpha_C * s_alpha_C * k[68] + t0 + c_alpha_R * k[79]
-            + s_alpha_R * k[76];
-        let v = t1;
+        m[1][1] = k[76] + t3 + t0 * k[69] + c_alpha_R * k[78] + s_alpha_R * k[77];
+        let v = t4;
         m[1][2] = v;
         m[2][1] = v;
-        let v = s_alpha_C * k[32];
+        let v = s_alpha_C * k[57];
         m[1][3] = v;
         m[3][1] = v;
-        let v = k[84] + c_alpha_R * k[80] + s_alpha_R * k[77];
+        let v = k[81] + c_alpha_R * k[83] + s_alpha_R * k[82];
         m[1][4] = v;
         m[4][1] = v;
         let v = 0.0;
         m[1][5] = v;
         m[5][1] = v;
-        m[2][2] = k[56];
+        m[2][2] = k[62];
         let v = 0.0;
         m[2][3] = v;
         m[3][2] = v;
@@ -902,7 +852,7 @@ where
         let v = 0.0;
         m[2][5] = v;
         m[5][2] = v;
-        m[3][3] = k[32];
+        m[3][3] = k[57];
         let v = 0.0;
         m[3][4] = v;
         m[4][3] = v;
@@ -931,131 +881,108 @@ where
         let qd_gamma_C = qd[3];
         let qd_alpha_R = qd[4];
         let qd_gamma_R = qd[5];
-        let t0 = k[3] + c_alpha_R * k[9] + s_alpha_R * k[11];
-        let t1 = qd_gamma_R * k[14] + qd_alpha_R * k[13];
-        let t2 = qd_gamma_R * k[15] + qd_alpha_R * k[12];
-        let t3 = qd_gamma_R * k[22];
-        let t4 = qd_gamma_R * k[19];
-        let t5 = s_alpha_C * k[30];
-        let t6 = qd_gamma_C * k[32];
-        let t7 = k[34] + c_alpha_C * k[33];
-        let t8 = c_alpha_C * k[40];
-        let t9 = c_alpha_R * k[59] + s_alpha_R * k[10];
-        let t10 = c_alpha_R * k[8];
-        let t11 = t10 + c_alpha_C * k[39];
-        let t12 = k[26] * c_alpha_C;
-        let t13 = c_alpha_R * k[3];
-        let t14 = k[54] + c_alpha_R * k[16] + c_alpha_C * k[53] + s_alpha_R * k[51];
-        let t15 = qd_alpha_C * (t6 + k[31] * qd_alpha_C);
-        let t16 = c_alpha_R * k[78];
-        let t17 = qd_alpha_R * k[15] + qd_phi * k[14];
-        let t18 = c_alpha_R * k[24] + s_alpha_R * k[16];
-        let t19 = c_alpha_R * k[77] + s_alpha_R * k[75];
+        let t0 = s_phi * c_phi;
+        let t1 = c_alpha_C * s_alpha_C;
+        let t2 = s_alpha_C * s_alpha_C;
+        let t3 = s_alpha_R * c_alpha_R;
+        let t4 = s_alpha_R * s_alpha_R;
+        let t5 = s_phi * s_phi;
+        let t6 = t2 * k[5];
+        let t7 = c_alpha_R * k[13];
+        let t8 = s_alpha_R * k[12];
+        let t9 = t4 * k[16] + t3 * k[15] + c_alpha_C * k[14] + t7 + t8;
+        let t10 = c_alpha_R * k[19];
+        let t11 = s_alpha_R * k[18];
+        let t12 = t2 * k[23];
+        let t13 = t1 * k[32] + s_alpha_C * k[31];
+        let t14 = c_alpha_C * k[30];
+        let t15 = c_alpha_R * k[18];
+        let t16 = s_alpha_R * k[29];
+        let t17 = c_alpha_R * k[12];
+        let t18 = s_alpha_R * k[37];
+        let t19 = t4 * k[39] + t3 * k[42];
+        let t20 = c_alpha_C * k[49];
+        let t21 = c_alpha_R * k[54] + s_alpha_R * k[53];
+        let t22 = c_alpha_C * k[60];
+        let t23 = k[58] + t22 + c_alpha_R * k[53] + s_alpha_R * k[59];
+        let t24 = t1 * t5;
+        let t25 = c_alpha_C * k[56];
+        let t26 = c_alpha_R * k[71];
+        let t27 = s_alpha_R * k[70];
+        let t28 = c_alpha_R * k[82] + s_alpha_R * k[84];
+        let t29 = c_phi * c_alpha_C;
+        let t30 = qd_phi * qd_gamma_C;
+        let t31 = qd_phi * qd_phi;
+        let t32 = qd_theta * qd_alpha_C;
+        let t33 = c_phi * (c_alpha_R * k[25] + s_alpha_R * k[34])
+            + s_phi * (c_alpha_R * k[27] + s_alpha_R * k[25]);
+        let t34 = qd_theta * qd_phi;
+        let t35 = qd_theta * qd_alpha_R;
+        let t36 = qd_alpha_C * qd_phi;
+        let t37 = k[35] * t29;
+        let t38 = qd_phi * qd_alpha_R;
+        let t39 = s_phi * s_alpha_C;
+        let t40 = k[57] * t39;
+        let t41 = qd_alpha_C * qd_gamma_C;
+        let t42 = qd_alpha_C * qd_alpha_C;
+        let t43 = c_phi * (c_alpha_R * k[43] + s_alpha_R * k[27])
+            + s_phi * (c_alpha_R * k[34] + s_alpha_R * k[43]);
+        let t44 = qd_alpha_R * qd_alpha_R;
+        let t45 = qd_theta * qd_gamma_C;
+        let t46 = qd_theta * qd_gamma_R;
+        let t47 = qd_theta * qd_theta;
+        let t48 = c_alpha_C * k[57];
         [
-            (k[66] + s_alpha_C * k[53]) * c_theta
-                + qd_theta
-                    * (k[57] + qd_alpha_R * (k[61] + c_alpha_R * k[62])
-                        + qd_alpha_C * (c_alpha_C * k[60] + s_alpha_C * k[37])
-                        + qd_phi * (k[47] + t11)
-                        + s_alpha_R * (qd_alpha_R * (k[58] + t9) + qd_phi * (t0)))
-                + c_phi
-                    * (qd_phi
-                        * (k[41] * c_alpha_C * qd_gamma_C + c_alpha_R * (t1)
-                            + s_alpha_R * (t4 + qd_alpha_R * k[50])
-                            + qd_phi
-                                * (k[49] + c_alpha_R * k[12] + t8 + s_alpha_R * k[17]
-                                    + s_alpha_C * (t7)))
-                        + qd_alpha_C * qd_alpha_C * (t8 + s_alpha_C * k[52])
-                        + qd_alpha_R
-                            * (c_alpha_R * (t2) + s_alpha_R * (t3 + qd_alpha_R * k[17]))
-                        + s_theta * (t14))
-                + s_phi
-                    * (s_alpha_C * t15 + s_theta * (k[48] + t18)
-                        + qd_alpha_R
-                            * (c_alpha_R * (t4 + qd_alpha_R * k[18]) + s_alpha_R * (t2))
-                        + qd_phi
-                            * (c_alpha_R * (t3 + qd_alpha_R * k[21]) + s_alpha_R * (t1)
-                                + qd_alpha_C * (k[45] + s_alpha_C * (k[29] + t5))
-                                + qd_phi
-                                    * (k[44] + c_alpha_R * k[18] + s_alpha_R * k[12]
-                                        + s_alpha_C * k[35]))
-                        + qd_theta
-                            * (c_phi
-                                * (k[28] * s_alpha_C * qd_alpha_C
-                                    + qd_alpha_R
-                                        * (k[9] + t13
-                                            + s_alpha_R * (k[7] + c_alpha_R * k[4] + k[2] * s_alpha_R))
-                                    + qd_phi
-                                        * (k[43] + k[0] * c_alpha_R + c_alpha_C * k[38]
-                                            + s_alpha_C * k[27] * s_alpha_C
-                                            + s_alpha_R * (k[6] + k[1] * c_alpha_R + s_alpha_R * k[5])))
-                                + s_phi
-                                    * (qd_alpha_R * (k[10] + t10)
-                                        + s_alpha_C * (k[26] + c_alpha_C * k[27]) * qd_alpha_C
-                                        + qd_phi * (k[42] + c_alpha_R * k[20] + c_alpha_C * k[36])
-                                        + s_alpha_R
-                                            * ((k[3] + c_alpha_R * k[5] + s_alpha_R * k[4]) * qd_alpha_R
-                                                + (k[0] + c_alpha_R * k[2] + k[1] * s_alpha_R) * qd_phi)))),
-            qd_alpha_R * qd_alpha_R * (t19) + c_alpha_C * t15
-                + qd_phi
-                    * (k[82] + qd_alpha_R * (c_alpha_R * k[76] + s_alpha_R * k[74])
-                        + s_alpha_C * qd_alpha_C * (k[37] + c_alpha_C * k[30]))
-                + c_theta
-                    * (c_phi * (k[70] + c_alpha_R * k[51] + s_alpha_R * k[71])
-                        + s_phi * (t14))
-                + qd_theta
-                    * (c_phi
-                        * (qd_gamma_R * (c_alpha_R * k[15] + s_alpha_R * k[22])
-                            + c_alpha_C * (t6 + k[28] * qd_alpha_C))
-                        + s_phi
-                            * (qd_gamma_R * (c_alpha_R * k[19] + s_alpha_R * k[15])
-                                + qd_alpha_C * (k[69] + t12 + s_alpha_C * t5))
-                        + qd_theta
-                            * (k[81] + t16 + c_alpha_C * k[31]
-                                + s_alpha_R
-                                    * (k[72] + c_alpha_R * k[64] + s_alpha_R * k[73])
-                                + s_phi
-                                    * (s_phi * (k[47] + t11 + s_alpha_R * (t0))
-                                        + c_phi
-                                            * (k[67] + t12 + t13 + s_alpha_C * s_alpha_C * k[68]
-                                                + s_alpha_R
-                                                    * (k[7] + c_alpha_R * k[11] + s_alpha_R * k[59]))))),
-            qd_alpha_C * k[87]
-                + c_alpha_C * (s_theta * k[53] + k[41] * qd_phi * qd_gamma_C)
-                + s_alpha_C * (qd_phi * qd_phi * (t7) + k[53] * c_phi * c_theta)
-                + qd_theta
-                    * (k[34] * qd_theta * s_alpha_C
-                        + c_alpha_C * (qd_theta * k[85] + c_phi * qd_phi * k[39])
-                        + s_phi
-                            * (qd_phi * (k[86] + c_alpha_C * k[37])
-                                + s_alpha_C
-                                    * (qd_gamma_C * k[41] + s_alpha_C * qd_phi * k[27]
-                                        + qd_theta
-                                            * (c_phi * k[35] + s_phi * (k[52] + c_alpha_C * k[68]))))),
-            k[32] * qd_alpha_C * qd_theta * s_phi * s_alpha_C
-                + c_alpha_C * qd_phi * (k[32] * qd_alpha_C + c_phi * qd_theta * k[41]),
-            qd_theta
-                * (qd_gamma_R
-                    * (c_phi * (c_alpha_R * k[14] + s_alpha_R * k[19])
-                        + s_phi * (c_alpha_R * k[22] + s_alpha_R * k[14]))
-                    + qd_theta
-                        * (k[88] + c_alpha_R * k[92]
-                            + s_alpha_R * (k[90] + c_alpha_R * k[91] + s_alpha_R * k[61])
-                            + s_phi
-                                * (c_phi * (k[64] + c_alpha_R * k[72])
-                                    + s_phi * (k[61] + t16)
-                                    + s_alpha_R
-                                        * (c_phi * (c_alpha_R * k[10] + s_alpha_R * k[9] + k[89])
-                                            + s_phi * (t9 + k[72]))))) + qd_phi * qd_phi * (t19)
-                + c_theta
-                    * (c_phi * (t18) + s_phi * (c_alpha_R * k[71] + s_alpha_R * k[24])),
-            qd_theta
-                * (c_phi
-                    * (c_alpha_R * (t17)
-                        + s_alpha_R * (qd_alpha_R * k[22] + qd_phi * k[19]))
-                    + s_phi
-                        * (c_alpha_R * (qd_alpha_R * k[19] + qd_phi * k[22])
-                            + s_alpha_R * (t17))),
+            c_theta * (k[66] + s_alpha_C * k[60])
+                + s_theta * (s_phi * (k[52] + t21) + c_phi * (t23)) + qd_theta * k[64]
+                + (k[0] + t9
+                    + t5
+                        * (k[8] + t4 * k[6] + t3 * k[11] + c_alpha_C * k[10]
+                            + c_alpha_R * k[9] + s_alpha_R * k[3])
+                    + t0
+                        * (k[1] + t4 * k[7] + t3 * k[6] + t6 + c_alpha_C * k[4]
+                            + c_alpha_R * k[3] + s_alpha_R * k[2])) * t34
+                + (k[5] * t24 + c_alpha_C * k[50]
+                    + s_alpha_C * (k[47] + t5 * k[49] + t0 * k[65])) * t32
+                + (k[36] + t19 + c_alpha_R * k[41] + s_alpha_R * k[40]
+                    + t5 * (k[39] + t8 + t7 + t4 * k[38] + t3 * k[7])
+                    + t0 * (k[15] + t4 * k[11] + t3 * k[38] + t17 + t18)) * t35
+                + s_phi * (k[21] + t12 + s_alpha_C * k[22]) * t36 + t30 * t37
+                + (c_phi * (c_alpha_R * k[24] + s_alpha_R * k[33])
+                    + s_phi * (c_alpha_R * k[26] + s_alpha_R * k[24])) * t38
+                + (t33) * qd_phi * qd_gamma_R
+                + t31
+                    * (s_phi * (k[17] + s_alpha_C * k[20] + t10 + t11)
+                        + c_phi * (k[28] + t13 + t14 + t15 + t16)) + t40 * t41
+                + (k[56] * t39 + c_phi * (t14 + s_alpha_C * k[63])) * t42
+                + (t43) * qd_alpha_R * qd_gamma_R
+                + (c_phi * (t15 + t16) + s_phi * (t10 + t11)) * t44,
+            c_theta
+                * (c_phi * (k[74] + c_alpha_R * k[59] + s_alpha_R * k[75])
+                    + s_phi * (t23)) + t32 * (k[65] * t29 + s_phi * (k[73] + t12 + t20))
+                + k[57] * t29 * t45 + (t43) * t46
+                + (k[67] + t4 * k[72] + t3 * k[51] + t25 + t26 + t27 + t5 * (k[0] + t9)
+                    + t0
+                        * (k[68] + t18 + t17 + t20 + t4 * k[42] + t3 * k[16]
+                            + t2 * k[69])) * t47 + qd_phi * k[79]
+                + (t1 * k[23] + s_alpha_C * k[47]) * t36
+                + (c_alpha_R * k[77] + s_alpha_R * k[80]) * t38 + t41 * t48 + t25 * t42
+                + (t28) * t44,
+            qd_alpha_C * k[87] + k[60] * c_theta * c_phi * s_alpha_C + s_theta * t22
+                + t34 * (k[14] * t29 + s_phi * (k[86] + t6 + c_alpha_C * k[47]))
+                + t45 * k[35] * t39
+                + (t24 * k[69] + c_alpha_C * k[85]
+                    + s_alpha_C * (k[31] + t5 * k[63] + t0 * k[20])) * t47
+                + t30 * c_alpha_C * k[35] + (t13) * t31,
+            t34 * t37 + t32 * t40 + t36 * t48,
+            c_theta * (c_phi * (t21) + s_phi * (c_alpha_R * k[75] + s_alpha_R * k[54]))
+                + (t33) * t46
+                + (k[88] + t4 * k[36] + t3 * k[92] + c_alpha_R * k[91]
+                    + s_alpha_R * k[90] + t5 * (k[36] + t27 + t19 + t26)
+                    + t0
+                        * (k[51] + t4 * k[15] + t3 * k[39] + c_alpha_R * k[70]
+                            + s_alpha_R * k[89])) * t47 + (t28) * t31,
+            (t33) * t34 + t35 * (t43),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1117,46 +1044,45 @@ where
         let qd_gamma_C = qd[3];
         let qd_alpha_R = qd[4];
         let qd_gamma_R = qd[5];
-        let t0 = qd_gamma_R * k[19] + qd_alpha_R * k[18];
-        let t1 = c_alpha_C * k[34];
-        let t2 = s_alpha_C * k[40];
+        let t0 = s_alpha_C * s_alpha_C;
+        let t1 = s_alpha_R * c_alpha_R;
+        let t2 = s_alpha_R * s_alpha_R;
+        let t3 = qd_gamma_R * k[34] + qd_alpha_R * k[19];
+        let t4 = s_alpha_C * k[30];
+        let t5 = c_alpha_C * k[31];
         qd_gamma_R * qd_gamma_R * k[109] + qd_alpha_R * qd_alpha_R * k[108]
             + qd_gamma_C * qd_gamma_C * k[107] + qd_alpha_C * qd_alpha_C * k[106]
             + qd_phi
-                * (s_alpha_C * (qd_gamma_C * k[32] + k[31] * qd_alpha_C)
-                    + qd_alpha_R * (k[84] + c_alpha_R * k[80] + s_alpha_R * k[77])
+                * (s_alpha_C * (qd_gamma_C * k[57] + qd_alpha_C * k[56])
+                    + qd_alpha_R * (k[81] + c_alpha_R * k[83] + s_alpha_R * k[82])
                     + qd_phi
-                        * (k[103] + t1 + c_alpha_R * k[75] + s_alpha_R * k[105]
-                            + s_alpha_C * s_alpha_C * k[104]))
+                        * (k[103] + t5 + t0 * k[105] + c_alpha_R * k[84]
+                            + s_alpha_R * k[104]))
             + qd_theta
-                * (qd_theta
-                    * (k[99] + t2 + t1 + c_alpha_R * k[90]
-                        + s_alpha_R * (k[100] + c_alpha_R * k[102] + s_alpha_R * k[101]))
-                    + c_phi
-                        * (c_alpha_R * (t0)
-                            + s_alpha_R * (qd_gamma_R * k[15] + qd_alpha_R * k[12])
-                            + qd_alpha_C * (k[56] + t1 + t2)
-                            + qd_phi
-                                * (k[55] + c_alpha_R * k[17] + s_alpha_R * k[25]
-                                    + s_alpha_C * k[31]))
+                * (c_phi
+                    * (c_alpha_R * (t3)
+                        + s_alpha_R * (qd_gamma_R * k[43] + qd_alpha_R * k[18])
+                        + qd_alpha_C * (k[62] + t4 + t5)
+                        + qd_phi
+                            * (k[61] + s_alpha_C * k[56] + c_alpha_R * k[29]
+                                + s_alpha_R * k[55]))
                     + s_phi
                         * (qd_phi
-                            * (k[49] + c_alpha_R * k[12] + c_alpha_C * k[40]
-                                + s_alpha_R * k[17]
-                                + s_alpha_C * (k[34] + c_alpha_C * k[33]))
-                            + c_alpha_R * (qd_gamma_R * k[14] + qd_alpha_R * k[25])
-                            + c_alpha_C * (qd_gamma_C * k[41] + qd_alpha_C * k[35])
-                            + s_alpha_R * (t0)
-                            + qd_theta
-                                * (c_phi
-                                    * (k[97] + c_alpha_R * k[89] + c_alpha_C * k[35]
-                                        + s_alpha_R
-                                            * (c_alpha_R * k[91] + s_alpha_R * k[61] + k[98]))
-                                    + s_phi
-                                        * (k[95] + c_alpha_R * k[72] + c_alpha_C * k[52]
-                                            + s_alpha_C * s_alpha_C * k[96]
-                                            + s_alpha_R
-                                                * (k[89] + c_alpha_R * k[73] + s_alpha_R * k[91])))))
+                            * (k[28] + c_alpha_C * s_alpha_C * k[32] + s_alpha_C * k[31]
+                                + c_alpha_C * k[30] + c_alpha_R * k[18] + s_alpha_R * k[29])
+                            + c_alpha_C * (qd_gamma_C * k[35] + qd_alpha_C * k[20])
+                            + c_alpha_R * (qd_gamma_R * k[25] + qd_alpha_R * k[55])
+                            + s_alpha_R * (t3))
+                    + qd_theta
+                        * (k[95] + t5 + t4 + t2 * k[102] + t1 * k[101]
+                            + c_alpha_R * k[90] + s_alpha_R * k[100]
+                            + s_phi * c_phi
+                                * (k[98] + t2 * k[36] + t1 * k[92] + c_alpha_C * k[20]
+                                    + c_alpha_R * k[89] + s_alpha_R * k[99])
+                            + s_phi * s_phi
+                                * (k[96] + s_alpha_R * k[89] + c_alpha_R * k[70]
+                                    + t2 * k[92] + t1 * k[72] + t0 * k[97]
+                                    + c_alpha_C * k[63])))
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1167,11 +1093,11 @@ where
         let (s_phi, c_phi) = sin_cos(q[1]);
         let (s_alpha_C, c_alpha_C) = sin_cos(q[2]);
         let (s_alpha_R, c_alpha_R) = sin_cos(q[4]);
-        s_theta * (k[66] + s_alpha_C * k[53])
+        s_theta * (k[66] + s_alpha_C * k[60])
             + c_theta
-                * (s_phi * (k[70] + c_alpha_R * k[51] + s_alpha_R * k[71])
+                * (s_phi * (k[74] + c_alpha_R * k[59] + s_alpha_R * k[75])
                     + c_phi
-                        * (k[110] + s_alpha_R * k[24] + c_alpha_R * k[71]
+                        * (k[110] + s_alpha_R * k[54] + c_alpha_R * k[75]
                             + c_alpha_C * k[111]))
     }
 }
