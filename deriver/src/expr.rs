@@ -23,6 +23,12 @@ pub const MAX_EXPR_CHARS: usize = 2000;
 pub const MAX_EXPR_DEPTH: usize = 48;
 /// Largest power accepted in `x^n`.
 pub const MAX_POWER: i32 = 8;
+/// Most terms an expression may expand to.
+pub const MAX_EXPR_TERMS: usize = 10_000;
+
+fn too_big() -> String {
+    format!("the expression expands to more than {MAX_EXPR_TERMS} terms; introduce a parameter for a common factor")
+}
 
 /// A parsed expression.
 #[derive(Clone, Debug, PartialEq)]
@@ -286,7 +292,13 @@ impl Expr {
             Expr::Neg(a) => -&a.to_poly(resolve)?,
             Expr::Add(a, b) => &a.to_poly(resolve)? + &b.to_poly(resolve)?,
             Expr::Sub(a, b) => &a.to_poly(resolve)? - &b.to_poly(resolve)?,
-            Expr::Mul(a, b) => &a.to_poly(resolve)? * &b.to_poly(resolve)?,
+            Expr::Mul(a, b) => {
+                let (x, y) = (a.to_poly(resolve)?, b.to_poly(resolve)?);
+                if x.len().saturating_mul(y.len()) > MAX_EXPR_TERMS {
+                    return Err(too_big());
+                }
+                &x * &y
+            }
             Expr::Div(a, b) => {
                 let d = b.to_poly(resolve)?;
                 let Some(k) = d.as_constant() else {
@@ -297,7 +309,17 @@ impl Expr {
                 };
                 a.to_poly(resolve)?.scale(&inv)
             }
-            Expr::Pow(a, n) => a.to_poly(resolve)?.pow(*n as u32),
+            Expr::Pow(a, n) => {
+                let x = a.to_poly(resolve)?;
+                let mut acc = Poly::one();
+                for _ in 0..*n {
+                    if acc.len().saturating_mul(x.len()) > MAX_EXPR_TERMS {
+                        return Err(too_big());
+                    }
+                    acc = &acc * &x;
+                }
+                acc
+            }
         })
     }
 

@@ -74,6 +74,31 @@ pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecE
 
 const RESERVED: &[&str] = &["pi", "sin", "cos", "deg", "rad", "g0"];
 
+/// Keywords of Rust (the generated code uses names as identifiers) and of
+/// Python (the JSON expressions use Python/SymPy syntax).
+const KEYWORDS: &[&str] = &[
+    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern", "false", "fn",
+    "for", "gen", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self",
+    "Self", "static", "struct", "super", "trait", "true", "type", "unsafe", "use", "where", "while", "abstract",
+    "become", "box", "do", "final", "macro", "override", "priv", "typeof", "unsized", "virtual", "yield", "try",
+    "union", "False", "None", "True", "and", "assert", "class", "def", "del", "elif", "except", "finally", "from",
+    "global", "import", "is", "lambda", "nonlocal", "not", "or", "pass", "raise", "with",
+];
+
+/// Why a well-formed identifier cannot be used as a name, if it cannot.
+fn name_problem(s: &str, what: &str) -> Option<(String, String)> {
+    if RESERVED.contains(&s) {
+        return Some((format!("`{s}` is reserved and cannot name {what}"), format!("rename it, e.g. `{s}_1`")));
+    }
+    if KEYWORDS.contains(&s) {
+        return Some((
+            format!("`{s}` is a keyword of Rust or Python and cannot name {what}"),
+            format!("the generated code and the JSON output use names as identifiers; rename it, e.g. `{s}_1`"),
+        ));
+    }
+    None
+}
+
 /// What a parameter was used as.
 #[derive(Clone, Debug, PartialEq)]
 enum UseKind {
@@ -105,9 +130,39 @@ struct CoordDecl {
 
 /// Numeric checks that need parameter values: run after parameters resolve.
 enum Check {
-    Positive { what: &'static str, poly: Poly, loc: Loc, path: String },
-    NonNegative { what: &'static str, poly: Poly, loc: Loc, path: String },
-    Inertia { polys: [Poly; 3], loc: Loc, path: String },
+    /// Every component finite.
+    Finite {
+        what: &'static str,
+        polys: Vec<Poly>,
+        loc: Loc,
+        path: String,
+    },
+    /// A warning when |value| exceeds `max` (SI): probably the wrong units.
+    Plausible {
+        what: &'static str,
+        polys: Vec<Poly>,
+        max: f64,
+        unit: &'static str,
+        loc: Loc,
+        path: String,
+    },
+    Positive {
+        what: &'static str,
+        poly: Poly,
+        loc: Loc,
+        path: String,
+    },
+    NonNegative {
+        what: &'static str,
+        poly: Poly,
+        loc: Loc,
+        path: String,
+    },
+    Inertia {
+        polys: [Poly; 3],
+        loc: Loc,
+        path: String,
+    },
 }
 
 struct Cx<'a> {
@@ -127,6 +182,9 @@ struct MapView<'n> {
     node: &'n Node,
     entries: &'n [(Key, Node)],
     path: String,
+    /// Allowed keys suggested for unknown ones (typos); a "missing key"
+    /// error for one of these would only repeat the "did you mean".
+    suggested: Vec<&'static str>,
 }
 
 impl<'n> MapView<'n> {
@@ -178,31 +236,38 @@ impl<'a> Cx<'a> {
     }
 
     /// Views `node` as a mapping with the allowed keys; reports unknown keys.
-    fn map<'n>(&mut self, node: &'n Node, path: &str, what: &str, allowed: &[&str]) -> Option<MapView<'n>> {
+    fn map<'n>(&mut self, node: &'n Node, path: &str, what: &str, allowed: &[&'static str]) -> Option<MapView<'n>> {
         let Value::Map(entries) = &node.value else {
             let found = node.value.describe();
             self.err(node.loc, path, format!("expected {what} (a mapping with keys {}), found {found}", list(allowed)));
             return None;
         };
+        let mut suggested = Vec::new();
         for (k, _) in entries {
             if !allowed.contains(&k.name.as_str()) {
                 let p = join(path, &k.name);
                 let msg = format!("unknown key `{}` in {what}", k.name);
                 let hint = match suggest(&k.name, allowed.iter().copied()) {
-                    Some(s) => format!("did you mean `{s}`? allowed keys: {}", list(allowed)),
+                    Some(s) => {
+                        if !entries.iter().any(|(other, _)| other.name == s) {
+                            suggested.push(s);
+                        }
+                        format!("did you mean `{s}`? allowed keys: {}", list(allowed))
+                    }
                     None => format!("allowed keys: {}", list(allowed)),
                 };
                 self.err(k.loc, &p, msg).help = Some(hint);
             }
         }
-        Some(MapView { node, entries, path: path.to_string() })
+        Some(MapView { node, entries, path: path.to_string(), suggested })
     }
 
     fn required<'n>(&mut self, m: &MapView<'n>, key: &str, what: &str) -> Option<&'n Node> {
         let v = m.get(key);
-        if v.is_none() {
+        if v.is_none() && !m.suggested.contains(&key) {
             let at = if m.path.is_empty() { "the document".to_string() } else { format!("`{}`", m.path) };
-            self.err(m.node.loc, &m.path, format!("missing key `{key}` ({what}) in {at}"));
+            let loc = m.node.key_loc.unwrap_or(m.node.loc);
+            self.err(loc, &m.path, format!("missing key `{key}` ({what}) in {at}"));
         }
         v
     }
@@ -227,8 +292,8 @@ impl<'a> Cx<'a> {
             );
             return None;
         }
-        if RESERVED.contains(&s.as_str()) {
-            self.err(node.loc, path, format!("`{s}` is reserved and cannot name {what}"));
+        if let Some((msg, help)) = name_problem(&s, what) {
+            self.err(node.loc, path, msg).help = Some(help);
             return None;
         }
         Some(s)
@@ -438,7 +503,7 @@ impl<'a> Cx<'a> {
         }
     }
 
-    fn vec3(&mut self, node: &Node, path: &str, what: &str, dim: Dim) -> Option<Vec3> {
+    fn vec3(&mut self, node: &Node, path: &str, what: &'static str, dim: Dim) -> Option<Vec3> {
         let Value::Seq(items) = &node.value else {
             let found = node.value.describe();
             self.err(node.loc, path, format!("expected {what} as a list of 3 values [x, y, z], found {found}"));
@@ -457,6 +522,18 @@ impl<'a> Cx<'a> {
         let [Some(x), Some(y), Some(z)] = <[Option<Poly>; 3]>::try_from(xs).ok()? else {
             return None;
         };
+        let polys = vec![x.clone(), y.clone(), z.clone()];
+        self.checks.push(Check::Finite { what, polys: polys.clone(), loc: node.loc, path: path.to_string() });
+        if dim == Dim::LENGTH {
+            self.checks.push(Check::Plausible {
+                what,
+                polys,
+                max: 2.0,
+                unit: "m",
+                loc: node.loc,
+                path: path.to_string(),
+            });
+        }
         Some([x, y, z])
     }
 
@@ -743,8 +820,8 @@ impl<'a> Cx<'a> {
                     Some("names start with a letter or `_` and contain only letters, digits and `_`".into());
                 continue;
             }
-            if RESERVED.contains(&k.name.as_str()) {
-                self.err(k.loc, &path, format!("`{}` is reserved and cannot name a parameter", k.name));
+            if let Some((msg, help)) = name_problem(&k.name, "a parameter") {
+                self.err(k.loc, &path, msg).help = Some(help);
                 continue;
             }
             let mut decl = ParamDecl {
@@ -876,12 +953,28 @@ impl<'a> Cx<'a> {
     fn inertia(&mut self, node: &Node, path: &str) -> Option<[Poly; 3]> {
         let v = self.vec3(node, path, "the principal moments of inertia [Ixx, Iyy, Izz]", Dim::INERTIA)?;
         self.checks.push(Check::Inertia { polys: v.clone(), loc: node.loc, path: path.to_string() });
+        self.checks.push(Check::Plausible {
+            what: "a moment of inertia",
+            polys: v.to_vec(),
+            max: 5.0,
+            unit: "kg m^2",
+            loc: node.loc,
+            path: path.to_string(),
+        });
         Some(v)
     }
 
     fn mass(&mut self, node: &Node, path: &str) -> Option<Poly> {
         let p = self.scalar(node, path, "a mass", Dim::MASS, false)?;
         self.checks.push(Check::Positive { what: "a mass", poly: p.clone(), loc: node.loc, path: path.to_string() });
+        self.checks.push(Check::Plausible {
+            what: "a mass",
+            polys: vec![p.clone()],
+            max: 50.0,
+            unit: "kg",
+            loc: node.loc,
+            path: path.to_string(),
+        });
         Some(p)
     }
 
@@ -1408,7 +1501,7 @@ impl<'a> Cx<'a> {
                 ok = false;
                 continue;
             };
-            let zero = Node { value: Value::Num { text: "0".into(), value: 0.0 }, loc: m.node.loc };
+            let zero = Node { value: Value::Num { text: "0".into(), value: 0.0 }, loc: m.node.loc, key_loc: None };
             let theta = self.angle(m.get("theta").unwrap_or(&zero), &m.sub("theta"), "theta", true);
             let d = self.scalar(m.get("d").unwrap_or(&zero), &m.sub("d"), "d", Dim::LENGTH, true);
             let a = self.scalar(m.get("a").unwrap_or(&zero), &m.sub("a"), "a", Dim::LENGTH, false);
@@ -1629,9 +1722,29 @@ impl<'a> Cx<'a> {
         };
         for c in checks {
             match c {
+                Check::Finite { what, polys, loc, path } => {
+                    let v: Vec<f64> = polys.iter().map(|p| p.eval(&value)).collect();
+                    if v.iter().any(|x| !x.is_finite()) {
+                        self.err(loc, &path, format!("{what} is not finite in SI units: {v:?}"));
+                    }
+                }
+                Check::Plausible { what, polys, max, unit, loc, path } => {
+                    let v: Vec<f64> = polys.iter().map(|p| p.eval(&value)).collect();
+                    if let Some(big) = v.iter().copied().find(|x| x.is_finite() && x.abs() > max) {
+                        let (l, m, _) = &self.units.names;
+                        self.warn(
+                            loc,
+                            &path,
+                            format!("{what} of {big} {unit} is implausible for a head-worn device"),
+                        )
+                        .help = Some(format!(
+                            "check the units: this file's lengths are in {l} and masses in {m} (see `units`)"
+                        ));
+                    }
+                }
                 Check::Positive { what, poly, loc, path } => {
                     let v = poly.eval(&value);
-                    if v.is_nan() || v <= 0.0 {
+                    if !v.is_finite() || v <= 0.0 {
                         self.err(loc, &path, format!("{what} must be positive, found {v}{} (SI)", names(&poly)));
                     }
                 }

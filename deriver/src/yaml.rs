@@ -48,6 +48,9 @@ pub struct Node {
     pub value: Value,
     /// Where it is.
     pub loc: Loc,
+    /// Where the mapping key that introduced it is (for "missing key"
+    /// errors, which point at the parent key rather than at its first child).
+    pub key_loc: Option<Loc>,
 }
 
 /// The content of a node.
@@ -187,7 +190,12 @@ fn convert(src: &str, raw: Spanned<Raw>) -> Node {
         Raw::Map(entries) => Value::Map(
             entries
                 .into_iter()
-                .map(|(k, v)| (Key { name: k.value, loc: loc_of(&k.referenced) }, convert(src, v)))
+                .map(|(k, v)| {
+                    let kl = loc_of(&k.referenced);
+                    let mut n = convert(src, v);
+                    n.key_loc = Some(kl);
+                    (Key { name: k.value, loc: kl }, n)
+                })
                 .collect(),
         ),
         Raw::Seq(items) => Value::Seq(items.into_iter().map(|v| convert(src, v)).collect()),
@@ -197,7 +205,7 @@ fn convert(src: &str, raw: Spanned<Raw>) -> Node {
         Raw::Float(v) => Value::Num { text: text_at(&loc).unwrap_or_else(|| format!("{v:?}")), value: v },
         Raw::Int(v) => Value::Num { text: text_at(&loc).unwrap_or_else(|| v.to_string()), value: v as f64 },
     };
-    Node { value, loc }
+    Node { value, loc, key_loc: None }
 }
 
 /// Parses YAML source into a located tree, enforcing `limits`.

@@ -166,92 +166,90 @@ impl Dag {
         acc
     }
 
+    /// Horner over atoms. Recursion happens only into quotients (depth at
+    /// most the largest monomial degree); the remainder is handled by the
+    /// loop, so even a polynomial with a huge number of terms cannot
+    /// exhaust the stack.
     fn horner(&mut self, terms: Vec<(Vec<(usize, u16)>, Poly)>) -> Option<usize> {
-        if terms.is_empty() {
-            return None;
-        }
         // Terms without state atoms form one hoisted constant.
-        let (consts, rest): (Vec<_>, Vec<_>) = terms.into_iter().partition(|(m, _)| m.is_empty());
+        let (consts, mut rest): (Vec<_>, Vec<_>) = terms.into_iter().partition(|(m, _)| m.is_empty());
         let c = (!consts.is_empty()).then(|| Poly::sum(consts.iter().map(|(_, c)| c)));
-        let c_node = c.filter(|p| !p.is_zero()).map(|p| self.constant(p));
-        if rest.is_empty() {
-            return c_node;
-        }
-        // A single remaining term: product of its atoms times its constant.
-        if rest.len() == 1 {
-            let (m, coeff) = &rest[0];
-            let mut acc = self.atom_product(m);
-            if !coeff.as_constant().is_some_and(|q| q.is_one()) {
-                let k = self.constant(coeff.clone());
-                acc = self.mul(k, acc);
-            }
-            return Some(match c_node {
-                Some(cn) => self.add(cn, acc),
-                None => acc,
-            });
-        }
-        // A sum of single atoms with shared constants: k*(a + b) + ...
-        if rest.iter().all(|(m, _)| m.len() == 1 && m[0].1 == 1) {
-            let mut by_const: Vec<(Poly, Vec<usize>)> = Vec::new();
-            for (m, c) in &rest {
-                match by_const.iter_mut().find(|(k, _)| k == c) {
-                    Some(e) => e.1.push(m[0].0),
-                    None => by_const.push((c.clone(), vec![m[0].0])),
+        let mut parts: Vec<usize> = c.filter(|p| !p.is_zero()).map(|p| self.constant(p)).into_iter().collect();
+        let c_present = !parts.is_empty();
+        while !rest.is_empty() {
+            // A single remaining term: product of its atoms times its constant.
+            if rest.len() == 1 {
+                let (m, coeff) = &rest[0];
+                let mut acc = self.atom_product(m);
+                if !coeff.as_constant().is_some_and(|q| q.is_one()) {
+                    let k = self.constant(coeff.clone());
+                    acc = self.mul(k, acc);
                 }
+                parts.push(acc);
+                break;
             }
-            if by_const.len() < rest.len() {
-                let mut acc = c_node;
-                for (k, atoms) in by_const {
-                    let mut sum = atoms[0];
-                    for &a in &atoms[1..] {
-                        sum = self.add(sum, a);
+            // A sum of single atoms with shared constants: k*(a + b) + ...
+            if rest.iter().all(|(m, _)| m.len() == 1 && m[0].1 == 1) {
+                let mut by_const: Vec<(Poly, Vec<usize>)> = Vec::new();
+                for (m, c) in &rest {
+                    match by_const.iter_mut().find(|(k, _)| k == c) {
+                        Some(e) => e.1.push(m[0].0),
+                        None => by_const.push((c.clone(), vec![m[0].0])),
                     }
-                    let term = if k.as_constant().is_some_and(|q| q.is_one()) {
-                        sum
-                    } else {
-                        let kn = self.constant(k);
-                        self.mul(kn, sum)
-                    };
-                    acc = Some(match acc {
-                        Some(x) => self.add(x, term),
-                        None => term,
-                    });
                 }
-                return acc;
+                if by_const.len() < rest.len() {
+                    for (k, atoms) in by_const {
+                        let mut sum = atoms[0];
+                        for &a in &atoms[1..] {
+                            sum = self.add(sum, a);
+                        }
+                        let term = if k.as_constant().is_some_and(|q| q.is_one()) {
+                            sum
+                        } else {
+                            let kn = self.constant(k);
+                            self.mul(kn, sum)
+                        };
+                        parts.push(term);
+                    }
+                    break;
+                }
             }
-        }
-        // Pick the atom appearing in the most terms (ties: the smallest node).
-        let mut counts: FxHashMap<usize, usize> = FxHashMap::default();
-        for (m, _) in &rest {
-            for (a, _) in m {
-                *counts.entry(*a).or_insert(0) += 1;
+            // Pull out the atom appearing in the most terms (ties: the smallest node).
+            let mut counts: FxHashMap<usize, usize> = FxHashMap::default();
+            for (m, _) in &rest {
+                for (a, _) in m {
+                    *counts.entry(*a).or_insert(0) += 1;
+                }
             }
+            let Some(a) = counts.iter().max_by(|x, y| x.1.cmp(y.1).then(y.0.cmp(x.0))).map(|(a, _)| *a) else { break };
+            let (with, without): (Vec<_>, Vec<_>) = rest.into_iter().partition(|(m, _)| m.iter().any(|(b, _)| *b == a));
+            let quotient: Vec<(Vec<(usize, u16)>, Poly)> = with
+                .into_iter()
+                .map(|(m, c)| {
+                    let m = m
+                        .into_iter()
+                        .filter_map(|(b, e)| match (b == a, e) {
+                            (true, 1) => None,
+                            (true, e) => Some((b, e - 1)),
+                            (false, e) => Some((b, e)),
+                        })
+                        .collect();
+                    (m, c)
+                })
+                .collect();
+            if let Some(q) = self.horner(quotient) {
+                let p = self.mul(a, q);
+                parts.push(p);
+            }
+            rest = without;
         }
-        let a = counts.iter().max_by(|x, y| x.1.cmp(y.1).then(y.0.cmp(x.0))).map(|(a, _)| *a);
-        let Some(a) = a else { return c_node };
-        let (with, without): (Vec<_>, Vec<_>) = rest.into_iter().partition(|(m, _)| m.iter().any(|(b, _)| *b == a));
-        let quotient: Vec<(Vec<(usize, u16)>, Poly)> = with
-            .into_iter()
-            .map(|(m, c)| {
-                let m = m
-                    .into_iter()
-                    .filter_map(|(b, e)| match (b == a, e) {
-                        (true, 1) => None,
-                        (true, e) => Some((b, e - 1)),
-                        (false, e) => Some((b, e)),
-                    })
-                    .collect();
-                (m, c)
-            })
-            .collect();
-        let q = self.horner(quotient);
-        let r = self.horner(without);
-        let prod = q.map(|q| self.mul(a, q));
-        let out = match (prod, r) {
-            (Some(x), Some(y)) => Some(self.add(x, y)),
-            (x, y) => x.or(y),
-        };
-        match (out, c_node) {
+        // Associate as the recursive form would, p1 + (p2 + (... + pn)) + c,
+        // so that equal tails of different polynomials share nodes.
+        let c_node = if c_present { Some(parts.remove(0)) } else { None };
+        let mut it = parts.into_iter().rev();
+        let last = it.next();
+        let sum = last.map(|l| it.fold(l, |acc, p| self.add(p, acc)));
+        match (sum, c_node) {
             (Some(x), Some(y)) => Some(self.add(x, y)),
             (x, y) => x.or(y),
         }

@@ -508,311 +508,298 @@ where
         let t19 = t8 + t10;
         let t20 = k[3] * (t18) + k[4] * (t19);
         let t21 = (t18) * k[5] + (t19) * k[6];
-        let t22 = qd_alpha_R * (k[6] + t11 * k[4]) + qd_alpha_L * (k[6] + t9 * k[4])
-            + qd_alpha_B * (k[5] + t7 * k[3]) + qd_alpha_F * (k[5] + t5 * k[3]);
-        let t23 = qd_alpha_C * k[2];
-        let t24 = t10 * qd_alpha_R;
-        let t25 = k[6] * t24 + t8 * qd_alpha_L * k[6] + t6 * qd_alpha_B * k[5]
-            + t4 * qd_alpha_F * k[5];
-        let t26 = t12
-            * (k[4] * t24 + t8 * qd_alpha_L * k[4] + t6 * qd_alpha_B * k[3]
-                + t4 * qd_alpha_F * k[3] + t1 * t23);
-        let t27 = t2 * (t22);
-        let t28 = qd_phi * (t21 + t12 * (t20) + t2 * (t17));
-        let t29 = (t18) * k[10] + (t19) * k[11];
-        let t30 = t3 * k[7];
-        let t31 = (t15) * k[5];
-        let t32 = (t16) * k[6];
-        let t33 = t2 * (t29);
-        let t34 = t12 * (t17);
-        let t35 = t1 * k[13];
-        let t36 = k[12] + t35;
-        let t37 = t3 * k[13];
-        let t38 = k[14] + t37 + (t15) * k[10] + (t16) * k[11];
-        let t39 = (t18) * k[15] + (t19) * k[16];
-        let t40 = t24 * k[11] + t8 * qd_alpha_L * k[11] + t6 * qd_alpha_B * k[10]
-            + t4 * qd_alpha_F * k[10] + t1 * qd_alpha_C * k[13];
-        let t41 = t1 * (t23 + qd_theta * c_phi * k[2]);
-        let t42 = k[19] + t1 * k[20];
-        let t43 = t5 * k[5];
-        let t44 = t7 * k[5];
-        let t45 = t9 * k[6];
-        let t46 = t11 * k[6];
-        let t47 = s_alpha_C * qd_gamma_C;
-        let t48 = t2 * (t40);
-        let t49 = t12 * (t22);
-        let t50 = qd_gamma_F * k[23];
-        let t51 = qd_gamma_B * k[25];
-        let t52 = qd_gamma_L * k[25];
-        let t53 = c_alpha_R * qd_gamma_R;
-        let t54 = k[23] * t53 + c_alpha_L * t52 + s_alpha_B * t51 + s_alpha_F * t50;
-        let t55 = t54 + qd_alpha_C * (t14 + k[24]);
-        let t56 = qd_alpha_C * qd_gamma_C;
-        let t57 = qdd_gamma_C * k[25];
-        let t58 = qd_gamma_F * qd_alpha_F;
-        let t59 = k[23] * t58;
-        let t60 = qdd_gamma_F * k[25];
-        let t61 = qd_gamma_B * qd_alpha_B;
-        let t62 = k[25] * t61;
-        let t63 = qdd_gamma_L * k[25];
-        let t64 = qd_gamma_L * qd_alpha_L;
-        let t65 = qdd_gamma_R * k[23];
-        let t66 = qd_alpha_R * t53;
-        let t67 = t1 * k[27];
-        let t68 = k[26] + t67;
-        let t69 = qd_gamma_L * k[23];
-        let t70 = s_alpha_R * qd_gamma_R;
-        let t71 = k[25] * t70 + s_alpha_L * t69 + c_alpha_B * t51 + c_alpha_F * t50
-            + c_alpha_C * qd_gamma_C * k[23];
+        let t22 = qd_phi * (t2 * (t17) + t12 * (t20) + t21);
+        let t23 = qd_alpha_F * (k[5] + t5 * k[3]) + qd_alpha_B * (k[5] + t7 * k[3])
+            + qd_alpha_L * (k[6] + t9 * k[4]) + qd_alpha_R * (k[6] + t11 * k[4]);
+        let t24 = t2 * (t23);
+        let t25 = qd_alpha_C * k[2];
+        let t26 = t10 * qd_alpha_R;
+        let t27 = t12
+            * (t1 * t25 + t4 * qd_alpha_F * k[3] + t6 * qd_alpha_B * k[3]
+                + t8 * qd_alpha_L * k[4] + k[4] * t26);
+        let t28 = t4 * qd_alpha_F * k[5] + t6 * qd_alpha_B * k[5]
+            + t8 * qd_alpha_L * k[6] + k[6] * t26;
+        let t29 = t12 * (t17);
+        let t30 = (t18) * k[10] + (t19) * k[11];
+        let t31 = t2 * (t30);
+        let t32 = t3 * k[7];
+        let t33 = (t15) * k[5] + (t16) * k[6];
+        let t34 = t1 * k[13];
+        let t35 = k[12] + t34;
+        let t36 = t3 * k[13];
+        let t37 = k[14] + t36 + (t15) * k[10] + (t16) * k[11];
+        let t38 = (t18) * k[15] + (t19) * k[16];
+        let t39 = t1 * qd_alpha_C * k[13] + t4 * qd_alpha_F * k[10]
+            + t6 * qd_alpha_B * k[10] + t8 * qd_alpha_L * k[11] + t26 * k[11];
+        let t40 = t1 * (t25 + qd_theta * c_phi * k[2]);
+        let t41 = t12 * (t23);
+        let t42 = t2 * (t39);
+        let t43 = k[19] + t1 * k[20];
+        let t44 = t5 * k[5];
+        let t45 = t7 * k[5];
+        let t46 = t9 * k[6];
+        let t47 = t11 * k[6];
+        let t48 = s_alpha_C * qd_gamma_C;
+        let t49 = qd_gamma_F * k[23];
+        let t50 = qd_gamma_B * k[25];
+        let t51 = qd_gamma_L * k[25];
+        let t52 = c_alpha_R * qd_gamma_R;
+        let t53 = s_alpha_F * t49 + s_alpha_B * t50 + c_alpha_L * t51 + k[23] * t52;
+        let t54 = qd_alpha_C * (t14 + k[24]) + t53;
+        let t55 = qd_alpha_C * qd_gamma_C;
+        let t56 = qdd_gamma_C * k[25];
+        let t57 = qd_gamma_F * qd_alpha_F;
+        let t58 = k[23] * t57;
+        let t59 = qdd_gamma_F * k[25];
+        let t60 = qd_gamma_B * qd_alpha_B;
+        let t61 = k[25] * t60;
+        let t62 = qdd_gamma_L * k[25];
+        let t63 = qd_gamma_L * qd_alpha_L;
+        let t64 = qdd_gamma_R * k[23];
+        let t65 = qd_alpha_R * t52;
+        let t66 = t1 * k[27];
+        let t67 = k[26] + t66;
+        let t68 = qd_gamma_L * k[23];
+        let t69 = s_alpha_R * qd_gamma_R;
+        let t70 = c_alpha_C * qd_gamma_C * k[23] + c_alpha_F * t49 + c_alpha_B * t50
+            + s_alpha_L * t68 + k[25] * t69;
+        let t71 = qd_phi * (qd_phi * (t67) + t70);
         let t72 = qdd_gamma_F * k[23];
         let t73 = qdd_gamma_B * k[25];
-        let t74 = k[23] * t64;
+        let t74 = k[23] * t63;
         let t75 = qdd_alpha_C * k[28];
-        let t76 = t75 + c_alpha_R * t65 + s_alpha_R * k[25] * qd_gamma_R * qd_alpha_R
-            + c_alpha_L * t63 + s_alpha_L * t74 + c_alpha_B * t62 + s_alpha_B * t73
-            + c_alpha_F * t59 + s_alpha_F * t72;
-        let t77 = qd_phi * (t71 + qd_phi * (t68));
-        let t78 = t3 * k[20];
-        let t79 = t32 + t31 + k[29] + t78;
-        let t80 = (t18) * k[30] + (t19) * k[31] + t12 * (t21) + t2 * (t79);
-        let t81 = t3 * k[27];
-        let t82 = (t15) * k[15];
-        let t83 = (t16) * k[16];
-        let t84 = k[32] + t81 + t82 + t83;
+        let t76 = s_alpha_F * t72 + c_alpha_F * t58 + s_alpha_B * t73 + c_alpha_B * t61
+            + s_alpha_L * t74 + c_alpha_L * t62
+            + s_alpha_R * k[25] * qd_gamma_R * qd_alpha_R + c_alpha_R * t64 + t75;
+        let t77 = t3 * k[20];
+        let t78 = k[29] + t33 + t77;
+        let t79 = t2 * (t78) + t12 * (t21) + (t18) * k[30] + (t19) * k[31];
+        let t80 = t3 * k[27];
+        let t81 = (t15) * k[15] + (t16) * k[16];
+        let t82 = k[32] + t80 + t81;
+        let t83 = t2 * (t82);
+        let t84 = t12 * (t38);
         let t85 = (t18) * k[33] + (t19) * k[34];
-        let t86 = t12 * (t39);
-        let t87 = t2 * (t84);
-        let t88 = t14 + k[35];
-        let t89 = qd_gamma_F * k[25];
-        let t90 = qd_gamma_B * k[23];
-        let t91 = k[25] * t53 + c_alpha_L * t69 + s_alpha_B * t90 + s_alpha_F * t89;
-        let t92 = t91 + qd_alpha_C * (t88);
-        let t93 = t1 * k[2];
-        let t94 = c_alpha_C * qd_gamma_C;
-        let t95 = k[23] * t94;
-        let t96 = t81 + k[36];
-        let t97 = qdd_gamma_C * k[23];
-        let t98 = qdd_alpha_R + qdd_alpha_L + qdd_alpha_F + qdd_alpha_B;
-        let t99 = (t15) * k[33];
-        let t100 = (t16) * k[34];
-        let t101 = t2 * (t21);
-        let t102 = t12 * (t84);
-        let t103 = (t15) * k[30];
-        let t104 = (t16) * k[31];
-        let t105 = t2 * (t39);
-        let t106 = t12 * (t79);
-        let t107 = t47 * k[25];
-        let t108 = t13 * k[2];
-        let t109 = k[23] * t70 + s_alpha_L * t52 + c_alpha_B * t90 + c_alpha_F * t89
-            + c_alpha_C * qd_gamma_C * k[25];
-        let t110 = t37 + k[45];
-        let t111 = k[25] * t56;
-        let t112 = qdd_gamma_R * k[25];
-        let t113 = t37 + k[41];
-        let t114 = qd_theta * c_phi * k[23];
-        let t115 = k[15] + t13 * k[5];
-        let t116 = t13 * k[30];
-        let t117 = k[33] + t116 + t12 * (t115);
-        let t118 = k[15] + t12 * k[10];
-        let t119 = t12 * k[15];
-        let t120 = k[30] + t12 * k[5];
-        let t121 = s_theta * qdd_psi * k[37];
-        let t122 = qd_phi + qd_alpha_F;
-        let t123 = qd_psi * s_theta * k[25];
-        let t124 = c_theta * qdd_psi;
-        let t125 = k[23] * t124;
-        let t126 = k[23] * (t122);
-        let t127 = qdd_theta * k[23];
-        let t128 = t127 + qd_psi * c_theta * t126;
-        let t129 = qd_psi * s_theta * k[23];
-        let t130 = k[25] * t124;
-        let t131 = qd_phi + qd_alpha_B;
-        let t132 = k[25] * (t131);
-        let t133 = qdd_theta * k[25];
-        let t134 = t133 + qd_psi * c_theta * t132;
-        let t135 = k[16] + t13 * k[6];
-        let t136 = t13 * k[31];
-        let t137 = k[34] + t136 + t12 * (t135);
-        let t138 = k[16] + t12 * k[11];
-        let t139 = t12 * k[16];
-        let t140 = k[31] + t12 * k[6];
-        let t141 = qd_phi + qd_alpha_L;
-        let t142 = k[23] * (t141);
-        let t143 = t130 + qd_theta * (t129 + t142);
-        let t144 = qd_phi + qd_alpha_R;
-        let t145 = k[25] * (t144);
-        let t146 = t125 + qd_theta * (t123 + t145);
+        let t86 = t14 + k[35];
+        let t87 = qd_gamma_F * k[25];
+        let t88 = qd_gamma_B * k[23];
+        let t89 = s_alpha_F * t87 + s_alpha_B * t88 + c_alpha_L * t68 + k[25] * t52;
+        let t90 = qd_alpha_C * (t86) + t89;
+        let t91 = t1 * k[2];
+        let t92 = c_alpha_C * qd_gamma_C;
+        let t93 = k[23] * t92;
+        let t94 = t80 + k[36];
+        let t95 = qdd_gamma_C * k[23];
+        let t96 = qdd_alpha_R + qdd_alpha_L + qdd_alpha_F + qdd_alpha_B;
+        let t97 = t12 * (t82);
+        let t98 = t2 * (t21);
+        let t99 = (t15) * k[33] + (t16) * k[34];
+        let t100 = t12 * (t78);
+        let t101 = t2 * (t38);
+        let t102 = (t15) * k[30] + (t16) * k[31];
+        let t103 = t48 * k[25];
+        let t104 = t13 * k[2];
+        let t105 = c_alpha_C * qd_gamma_C * k[25] + c_alpha_F * t87 + c_alpha_B * t88
+            + s_alpha_L * t51 + k[23] * t69;
+        let t106 = t36 + k[45];
+        let t107 = k[25] * t55;
+        let t108 = qdd_gamma_R * k[25];
+        let t109 = t36 + k[41];
+        let t110 = qd_theta * c_phi * k[23];
+        let t111 = k[15] + t13 * k[5];
+        let t112 = t13 * k[30];
+        let t113 = k[33] + t112 + t12 * (t111);
+        let t114 = k[15] + t12 * k[10];
+        let t115 = t12 * k[15];
+        let t116 = k[30] + t12 * k[5];
+        let t117 = s_theta * qdd_psi * k[37];
+        let t118 = qd_psi * s_theta * k[25];
+        let t119 = qd_phi + qd_alpha_F;
+        let t120 = c_theta * qdd_psi;
+        let t121 = k[23] * t120;
+        let t122 = k[23] * (t119);
+        let t123 = qdd_theta * k[23];
+        let t124 = qd_psi * c_theta * t122 + t123;
+        let t125 = qd_psi * s_theta * k[23];
+        let t126 = k[25] * t120;
+        let t127 = qd_phi + qd_alpha_B;
+        let t128 = k[25] * (t127);
+        let t129 = qdd_theta * k[25];
+        let t130 = qd_psi * c_theta * t128 + t129;
+        let t131 = k[16] + t13 * k[6];
+        let t132 = t13 * k[31];
+        let t133 = k[34] + t132 + t12 * (t131);
+        let t134 = k[16] + t12 * k[11];
+        let t135 = t12 * k[16];
+        let t136 = k[31] + t12 * k[6];
+        let t137 = qd_phi + qd_alpha_L;
+        let t138 = k[23] * (t137);
+        let t139 = t126 + qd_theta * (t125 + t138);
+        let t140 = qd_phi + qd_alpha_R;
+        let t141 = k[25] * (t140);
+        let t142 = t121 + qd_theta * (t118 + t141);
         [
-            qdd_psi
-                * (k[38] + t81 + t103 + t104 + t0 * c_phi * (k[17] + t93) + t105 + t106
-                    + t13 * (k[39] + t37 + t99 + t100 + t101 + t102))
-                + s_theta
-                    * ((t98) * k[37] + s_alpha_C * t97 + qdd_phi * (t96)
-                        + qd_alpha_C * (t95 + qd_phi * t93) + s_phi * qdd_theta * (t42)
-                        + qd_theta
-                            * (c_phi * (t71) + s_phi * (t92)
-                                + qd_theta * (t85 + t86 + t87)))
+            qd_psi
+                * (k[0]
+                    + t13
+                        * (t22 + t24 + t27
+                            + t1 * (qd_theta * c_phi * k[7] + qd_alpha_C * k[7])
+                            + qd_theta * c_phi * k[8] + t28)
+                    + t0
+                        * (qd_theta * (k[9] + t29 + t31 + t32 + t33)
+                            + qd_phi * s_phi * (t35) + c_phi * qd_alpha_C * (k[2] + t32))
+                    + qd_phi * (t2 * (t37) + t12 * (t30) + t38)
+                    + t2
+                        * (qd_alpha_F * (k[15] + t5 * k[10])
+                            + qd_alpha_B * (k[15] + t7 * k[10])
+                            + qd_alpha_L * (k[16] + t9 * k[11])
+                            + qd_alpha_R * (k[16] + t11 * k[11])) + t12 * (t39) + t40
+                    + qd_theta * c_phi * k[17] + t4 * qd_alpha_F * k[15]
+                    + t6 * qd_alpha_B * k[15] + t8 * qd_alpha_L * k[16] + t26 * k[16])
                 + c_theta
-                    * (qdd_theta * (t80) + s_phi * (t76 + t77)
+                    * (qd_theta
+                        * (qd_phi * (k[18] + t29 + t31 + t33) + t41 + t42
+                            + s_phi * qd_theta * (t43) + qd_alpha_F * (k[21] + t44)
+                            + qd_alpha_B * (k[21] + t45) + qd_alpha_L * (k[22] + t46)
+                            + qd_alpha_R * (k[22] + t47) + t48 * k[23])
                         + c_phi
-                            * (k[23] * t66 + s_alpha_R * t65 + c_alpha_L * k[25] * t64
-                                + s_alpha_L * t63 + c_alpha_B * qdd_gamma_B * k[23]
-                                + s_alpha_B * t62 + c_alpha_F * t60 + s_alpha_F * t59
-                                + c_alpha_C * t57 + s_alpha_C * k[23] * t56
-                                + qdd_phi * (t42) + qd_phi * (t55))
-                        + qd_theta
-                            * (t47 * k[23] + qd_alpha_R * (k[22] + t46)
-                                + qd_alpha_L * (k[22] + t45) + qd_alpha_B * (k[21] + t44)
-                                + qd_alpha_F * (k[21] + t43) + s_phi * qd_theta * (t42)
-                                + t48 + t49 + qd_phi * (k[18] + t34 + t33 + t31 + t32)))
-                + qd_psi
-                    * (k[0] + t24 * k[16] + t8 * qd_alpha_L * k[16]
-                        + t6 * qd_alpha_B * k[15] + t4 * qd_alpha_F * k[15]
-                        + qd_theta * c_phi * k[17] + t41 + t12 * (t40)
-                        + t2
-                            * (qd_alpha_R * (k[16] + t11 * k[11])
-                                + qd_alpha_L * (k[16] + t9 * k[11])
-                                + qd_alpha_B * (k[15] + t7 * k[10])
-                                + qd_alpha_F * (k[15] + t5 * k[10]))
-                        + qd_phi * (t39 + t12 * (t29) + t2 * (t38))
-                        + t0
-                            * (c_phi * qd_alpha_C * (k[2] + t30) + qd_phi * s_phi * (t36)
-                                + qd_theta * (k[9] + t30 + t31 + t32 + t33 + t34))
-                        + t13
-                            * (t25 + qd_theta * c_phi * k[8]
-                                + t1 * (qd_alpha_C * k[7] + qd_theta * c_phi * k[7]) + t26
-                                + t27 + t28)),
-            qdd_theta * (k[48] + t102 + t101 + t99 + t100)
-                + c_theta * (k[47] + qdd_psi * (t80))
-                + c_phi * (t77 + t76 + s_theta * k[46])
+                            * (qd_phi * (t54) + qdd_phi * (t43) + s_alpha_C * k[23] * t55
+                                + c_alpha_C * t56 + s_alpha_F * t58 + c_alpha_F * t59
+                                + s_alpha_B * t61 + c_alpha_B * qdd_gamma_B * k[23]
+                                + s_alpha_L * t62 + c_alpha_L * k[25] * t63
+                                + s_alpha_R * t64 + k[23] * t65) + s_phi * (t71 + t76)
+                        + qdd_theta * (t79))
+                + s_theta
+                    * (qd_theta
+                        * (qd_theta * (t83 + t84 + t85) + s_phi * (t90) + c_phi * (t70))
+                        + s_phi * qdd_theta * (t43) + qd_alpha_C * (qd_phi * t91 + t93)
+                        + qdd_phi * (t94) + s_alpha_C * t95 + (t96) * k[37])
+                + qdd_psi
+                    * (k[38] + t13 * (k[39] + t97 + t98 + t36 + t99) + t100 + t101
+                        + t0 * c_phi * (k[17] + t91) + t80 + t102),
+            qd_psi
+                * (c_theta
+                    * (qd_phi * (k[40] + t29 + t31 + t33 + t36) + t41 + t42
+                        + qd_alpha_F * (t44 + k[41]) + qd_alpha_B * (t45 + k[41])
+                        + qd_alpha_L * (t46 + k[42]) + qd_alpha_R * (t47 + k[42]) + t103)
+                    + qd_psi
+                        * (t0 * (k[43] + t100 + t101 + t14 + t102)
+                            + c_phi * (k[19] + t1 * (k[20] + t104) + t13 * k[17]))
+                    + s_theta * (c_phi * (qd_phi * (t35) + t105) + s_phi * (t54)))
+                + qd_theta * (k[44] + t22 + t24 + t27 + t28)
                 + s_phi
-                    * (k[25] * t66 + s_alpha_R * t112 + c_alpha_L * t74
-                        + s_alpha_L * qdd_gamma_L * k[23] + c_alpha_B * t73
-                        + s_alpha_B * k[23] * t61 + c_alpha_F * t72
-                        + s_alpha_F * k[25] * t58 + c_alpha_C * t97 + s_alpha_C * t111
-                        + qdd_phi * (t68) + s_theta * qdd_psi * (t42)
-                        + qd_phi * (t91 + qd_alpha_C * (t110)))
-                + qd_theta * (k[44] + t28 + t27 + t25 + t26)
-                + qd_psi
-                    * (s_theta * (s_phi * (t55) + c_phi * (t109 + qd_phi * (t36)))
-                        + qd_psi
-                            * (c_phi * (k[19] + t13 * k[17] + t1 * (k[20] + t108))
-                                + t0 * (k[43] + t106 + t105 + t104 + t14 + t103))
-                        + c_theta
-                            * (t49 + t48 + t107 + qd_alpha_R * (t46 + k[42])
-                                + qd_alpha_L * (t45 + k[42]) + qd_alpha_B * (t44 + k[41])
-                                + qd_alpha_F * (t43 + k[41])
-                                + qd_phi * (k[40] + t34 + t33 + t32 + t31 + t37))),
-            (t98) * k[52] + c_alpha_C * t111 + s_alpha_C * t57 + qdd_phi * (t78 + k[51])
-                + qd_phi * (k[50] + k[13] * t1 * qd_alpha_C)
-                + s_phi * (c_theta * k[46] + qdd_theta * (t68))
-                + qdd_psi * (c_theta * c_phi * (t42) + s_theta * (t96))
+                    * (qd_phi * (t89 + qd_alpha_C * (t106)) + s_theta * qdd_psi * (t43)
+                        + qdd_phi * (t67) + s_alpha_C * t107 + c_alpha_C * t95
+                        + s_alpha_F * k[25] * t57 + c_alpha_F * t72
+                        + s_alpha_B * k[23] * t60 + c_alpha_B * t73
+                        + s_alpha_L * qdd_gamma_L * k[23] + c_alpha_L * t74
+                        + s_alpha_R * t108 + k[25] * t65)
+                + c_phi * (t71 + t76 + s_theta * k[46])
+                + c_theta * (k[47] + qdd_psi * (t79))
+                + qdd_theta * (k[48] + t97 + t98 + t99),
+            qd_psi
+                * (qd_psi * (t13 * (t79) + t83 + t84 + t85 + t0 * s_phi * (t67))
+                    + c_theta
+                        * (qd_theta * (k[49] + t12 * (t37) + t2 * (t20) + t14 + t81)
+                            + c_phi * (t90) + s_phi * (t105))
+                    + s_theta * (t40 + k[17] * qd_theta * c_phi))
                 + qd_theta
-                    * (c_phi * (t109) + s_phi * (t54 + qd_alpha_C * (t113))
-                        + qd_theta * (t80))
-                + qd_psi
-                    * (s_theta * (t41 + k[17] * qd_theta * c_phi)
-                        + c_theta
-                            * (s_phi * (t109) + c_phi * (t92)
-                                + qd_theta
-                                    * (k[49] + t83 + t14 + t82 + t2 * (t20) + t12 * (t38)))
-                        + qd_psi * (t87 + t86 + t85 + t0 * s_phi * (t68) + t13 * (t80))),
-            t75 + qdd_theta * c_phi * k[28] + t1 * k[20] * t12 * qd_theta * qd_theta
+                    * (qd_theta * (t79) + s_phi * (t53 + qd_alpha_C * (t109))
+                        + c_phi * (t105))
+                + qdd_psi * (s_theta * (t94) + c_theta * c_phi * (t43))
+                + s_phi * (qdd_theta * (t67) + c_theta * k[46])
+                + qd_phi * (k[50] + k[13] * t1 * qd_alpha_C) + qdd_phi * (t77 + k[51])
+                + s_alpha_C * t56 + c_alpha_C * t107 + (t96) * k[52],
+            qd_psi
+                * (qd_psi
+                    * (t1 * (k[20] + t104 + t12 * (k[27] + t13 * k[20]))
+                        + t0 * c_phi * (t14 + k[20]))
+                    + s_theta * (s_phi * qd_theta * (t106) + qd_phi * t34 + k[25] * t92)
+                    + c_theta
+                        * (c_phi * (t103 + qd_phi * (t109)) + k[2] * t2 * t1 * qd_theta))
+                + qd_phi * (s_phi * qd_theta * (t86) + t93 + qd_phi * t66)
                 + s_phi
-                    * (k[23] * qd_gamma_C * s_alpha_C * qd_theta
-                        + c_theta * qdd_psi * k[28])
-                + qd_phi * (t95 + qd_phi * t67 + s_phi * qd_theta * (t88))
-                + qd_psi
-                    * (c_theta
-                        * (k[2] * t2 * t1 * qd_theta + c_phi * (t107 + qd_phi * (t113)))
-                        + s_theta
-                            * (k[25] * t94 + qd_phi * t35 + s_phi * qd_theta * (t110))
-                        + qd_psi
-                            * (t0 * c_phi * (t14 + k[20])
-                                + t1 * (k[20] + t108 + t12 * (k[27] + t13 * k[20])))),
-            t57
+                    * (c_theta * qdd_psi * k[28]
+                        + k[23] * qd_gamma_C * s_alpha_C * qd_theta)
+                + t1 * k[20] * t12 * qd_theta * qd_theta + t75
+                + qdd_theta * c_phi * k[28],
+            c_alpha_C
+                * (qd_psi
+                    * (s_theta * (t110 + qd_alpha_C * k[23])
+                        + k[23] * s_phi * qd_phi * c_theta)
+                    + qd_phi * (t110 + qd_alpha_C * k[25])
+                    + c_theta * k[25] * c_phi * qdd_psi + k[23] * s_phi * qdd_theta)
+                + t56
                 + s_alpha_C
-                    * (qdd_phi * k[25] + s_phi * k[25] * qd_theta * qd_alpha_C
+                    * (qd_psi * c_theta * (qd_theta * k[23] + k[23] * c_phi * qd_alpha_C)
                         + s_theta * qdd_psi * k[23]
-                        + qd_psi * c_theta
-                            * (k[23] * c_phi * qd_alpha_C + qd_theta * k[23]))
-                + c_alpha_C
-                    * (k[23] * s_phi * qdd_theta + c_theta * k[25] * c_phi * qdd_psi
-                        + qd_phi * (t114 + qd_alpha_C * k[25])
-                        + qd_psi
-                            * (k[23] * s_phi * qd_phi * c_theta
-                                + s_theta * (qd_alpha_C * k[23] + t114))),
-            k[52] * (qdd_phi + qdd_alpha_F) + t121
+                        + s_phi * k[25] * qd_theta * qd_alpha_C + qdd_phi * k[25]),
+            qd_psi
+                * (qd_psi * (t2 * (k[33] + t5 * (t111) + t112) + t4 * (t113))
+                    + c_theta
+                        * (qd_theta * (k[35] + t5 * (t114) + t2 * t4 * k[3] + t115)
+                            + qd_gamma_F
+                                * (s_phi * c_alpha_F * k[25] + k[25] * c_phi * s_alpha_F)))
                 + qd_theta
-                    * (qd_gamma_F
-                        * (k[25] * c_phi * c_alpha_F + s_phi * s_alpha_F * k[23])
-                        + qd_theta * (t4 * (t120) + t2 * (t43 + k[30])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_F
-                            * (k[25] * c_phi * s_alpha_F + s_phi * c_alpha_F * k[25])
-                            + qd_theta * (k[35] + t119 + t2 * t4 * k[3] + t5 * (t118)))
-                        + qd_psi * (t4 * (t117) + t2 * (k[33] + t116 + t5 * (t115)))),
-            t60
+                    * (qd_theta * (t2 * (t44 + k[30]) + t4 * (t116))
+                        + qd_gamma_F
+                            * (s_phi * s_alpha_F * k[23] + k[25] * c_phi * c_alpha_F))
+                + t117 + k[52] * (qdd_phi + qdd_alpha_F),
+            s_phi
+                * (s_alpha_F * (qd_theta * (t118 + k[25] * (t119)) + t121)
+                    + c_alpha_F * (t124)) + t59
                 + c_phi
-                    * (s_alpha_F * (t128)
-                        + c_alpha_F * (t130 + qd_theta * (t126 + t129)))
-                + s_phi
-                    * (c_alpha_F * (t128)
-                        + s_alpha_F * (t125 + qd_theta * (k[25] * (t122) + t123))),
-            t121 + k[52] * (qdd_phi + qdd_alpha_B)
+                    * (c_alpha_F * (qd_theta * (t122 + t125) + t126)
+                        + s_alpha_F * (t124)),
+            qd_psi
+                * (qd_psi * (t2 * (k[33] + t112 + t7 * (t111)) + t6 * (t113))
+                    + c_theta
+                        * (qd_theta * (k[35] + t7 * (t114) + t115 + t2 * t6 * k[3])
+                            + qd_gamma_B
+                                * (s_phi * c_alpha_B * k[23] + k[23] * c_phi * s_alpha_B)))
                 + qd_theta
-                    * (qd_gamma_B
-                        * (k[23] * c_phi * c_alpha_B + s_phi * s_alpha_B * k[25])
-                        + qd_theta * (t6 * (t120) + t2 * (t44 + k[30])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_B
-                            * (k[23] * c_phi * s_alpha_B + s_phi * c_alpha_B * k[23])
-                            + qd_theta * (k[35] + t119 + t2 * t6 * k[3] + t7 * (t118)))
-                        + qd_psi * (t6 * (t117) + t2 * (k[33] + t116 + t7 * (t115)))),
-            t73
+                    * (qd_theta * (t2 * (t45 + k[30]) + t6 * (t116))
+                        + qd_gamma_B
+                            * (s_phi * s_alpha_B * k[25] + k[23] * c_phi * c_alpha_B))
+                + t117 + k[52] * (qdd_phi + qdd_alpha_B),
+            s_phi
+                * (s_alpha_B * (t126 + qd_theta * (t125 + k[23] * (t127)))
+                    + c_alpha_B * (t130)) + t73
                 + c_phi
-                    * (s_alpha_B * (t134)
-                        + c_alpha_B * (t125 + qd_theta * (t123 + t132)))
-                + s_phi
-                    * (c_alpha_B * (t134)
-                        + s_alpha_B * (t130 + qd_theta * (t129 + k[23] * (t131)))),
-            t121 + k[52] * (qdd_phi + qdd_alpha_L)
+                    * (c_alpha_B * (t121 + qd_theta * (t118 + t128))
+                        + s_alpha_B * (t130)),
+            qd_psi
+                * (qd_psi * (t2 * (k[34] + t9 * (t131) + t132) + t8 * (t133))
+                    + c_theta
+                        * (qd_theta * (k[53] + t9 * (t134) + t2 * t8 * k[4] + t135)
+                            + qd_gamma_L
+                                * (s_phi * s_alpha_L * k[25] + k[23] * c_phi * c_alpha_L)))
                 + qd_theta
-                    * (qd_gamma_L
-                        * (k[25] * c_phi * s_alpha_L + s_phi * c_alpha_L * k[25])
-                        + qd_theta * (t8 * (t140) + t2 * (t45 + k[31])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_L
-                            * (k[23] * c_phi * c_alpha_L + s_phi * s_alpha_L * k[25])
-                            + qd_theta * (k[53] + t139 + t2 * t8 * k[4] + t9 * (t138)))
-                        + qd_psi * (t8 * (t137) + t2 * (k[34] + t136 + t9 * (t135)))),
-            t63
+                    * (qd_theta * (t2 * (t46 + k[31]) + t8 * (t136))
+                        + qd_gamma_L
+                            * (s_phi * c_alpha_L * k[25] + k[25] * c_phi * s_alpha_L))
+                + t117 + k[52] * (qdd_phi + qdd_alpha_L),
+            s_phi * (c_alpha_L * (t139) + s_alpha_L * (t123 + qd_psi * c_theta * t138))
+                + t62
                 + c_phi
-                    * (c_alpha_L * (t133 + qd_psi * c_theta * k[25] * (t141))
-                        + s_alpha_L * (t143))
-                + s_phi
-                    * (s_alpha_L * (t127 + qd_psi * c_theta * t142)
-                        + c_alpha_L * (t143)),
-            t121 + k[52] * (qdd_phi + qdd_alpha_R)
+                    * (s_alpha_L * (t139)
+                        + c_alpha_L * (t129 + qd_psi * c_theta * k[25] * (t137))),
+            qd_psi
+                * (qd_psi * (t2 * (k[34] + t132 + t11 * (t131)) + t10 * (t133))
+                    + c_theta
+                        * (qd_theta * (k[53] + t11 * (t134) + t135 + t2 * t10 * k[4])
+                            + qd_gamma_R
+                                * (s_phi * s_alpha_R * k[23] + k[25] * c_phi * c_alpha_R)))
                 + qd_theta
-                    * (qd_gamma_R
-                        * (k[23] * c_phi * s_alpha_R + s_phi * c_alpha_R * k[23])
-                        + qd_theta * (t10 * (t140) + t2 * (t46 + k[31])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_R
-                            * (k[25] * c_phi * c_alpha_R + s_phi * s_alpha_R * k[23])
-                            + qd_theta * (k[53] + t139 + t2 * t10 * k[4] + t11 * (t138)))
-                        + qd_psi * (t10 * (t137) + t2 * (k[34] + t136 + t11 * (t135)))),
-            t112
+                    * (qd_theta * (t2 * (t47 + k[31]) + t10 * (t136))
+                        + qd_gamma_R
+                            * (s_phi * c_alpha_R * k[23] + k[23] * c_phi * s_alpha_R))
+                + t117 + k[52] * (qdd_phi + qdd_alpha_R),
+            s_phi * (c_alpha_R * (t142) + s_alpha_R * (t129 + qd_psi * c_theta * t141))
+                + t108
                 + c_phi
-                    * (c_alpha_R * (t127 + qd_psi * c_theta * k[23] * (t144))
-                        + s_alpha_R * (t146))
-                + s_phi
-                    * (s_alpha_R * (t133 + qd_psi * c_theta * t145) + c_alpha_R * (t146)),
+                    * (s_alpha_R * (t142)
+                        + c_alpha_R * (t123 + qd_psi * c_theta * k[23] * (t140))),
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -839,55 +826,54 @@ where
         let t8 = (t6) * k[5] + (t7) * k[6];
         let t9 = k[19] + t0 * k[20];
         let t10 = t2 * k[20];
-        let t11 = (t5) * k[6] + (t4) * k[5] + k[29] + t10;
+        let t11 = k[29] + (t4) * k[5] + (t5) * k[6] + t10;
         let t12 = t2 * k[27];
-        let t13 = (t4) * k[33];
-        let t14 = (t5) * k[34];
-        let t15 = t1 * (t8);
-        let t16 = t3 * (k[32] + t12 + (t4) * k[15] + (t5) * k[16]);
-        let t17 = s_theta * k[37];
-        m[0][0] = k[38] + t12 + (t4) * k[30] + (t5) * k[31]
-            + s_theta * c_theta * c_phi * (k[17] + t0 * k[2])
-            + t1 * ((t6) * k[15] + (t7) * k[16]) + t3 * (t11)
-            + s_theta * s_theta * (k[39] + t2 * k[13] + t13 + t14 + t15 + t16);
-        let v = s_theta * s_phi * (t9)
-            + c_theta * ((t6) * k[30] + (t7) * k[31] + t3 * (t8) + t1 * (t11));
+        let t13 = t3 * (k[32] + t12 + (t4) * k[15] + (t5) * k[16]);
+        let t14 = t1 * (t8);
+        let t15 = (t4) * k[33] + (t5) * k[34];
+        let t16 = s_theta * k[37];
+        m[0][0] = k[38] + s_theta * s_theta * (k[39] + t13 + t14 + t2 * k[13] + t15)
+            + t3 * (t11) + t1 * ((t6) * k[15] + (t7) * k[16])
+            + s_theta * c_theta * c_phi * (k[17] + t0 * k[2]) + t12 + (t4) * k[30]
+            + (t5) * k[31];
+        let v = c_theta * (t1 * (t11) + t3 * (t8) + (t6) * k[30] + (t7) * k[31])
+            + s_theta * s_phi * (t9);
         m[0][1] = v;
         m[1][0] = v;
-        let v = c_theta * c_phi * (t9) + s_theta * (t12 + k[36]);
+        let v = s_theta * (t12 + k[36]) + c_theta * c_phi * (t9);
         m[0][2] = v;
         m[2][0] = v;
         let v = k[28] * c_theta * s_phi;
         m[0][3] = v;
         m[3][0] = v;
-        let v = k[25] * c_phi * c_theta * c_alpha_C + s_theta * s_alpha_C * k[23];
+        let v = s_theta * s_alpha_C * k[23] + k[25] * c_phi * c_theta * c_alpha_C;
         m[0][4] = v;
         m[4][0] = v;
-        let v = t17;
+        let v = t16;
         m[0][5] = v;
         m[5][0] = v;
-        let v = c_theta * (k[25] * c_phi * c_alpha_F + s_phi * s_alpha_F * k[23]);
+        let v = c_theta * (s_phi * s_alpha_F * k[23] + k[25] * c_phi * c_alpha_F);
         m[0][6] = v;
         m[6][0] = v;
-        let v = t17;
+        let v = t16;
         m[0][7] = v;
         m[7][0] = v;
-        let v = c_theta * (k[23] * c_phi * c_alpha_B + s_phi * s_alpha_B * k[25]);
+        let v = c_theta * (s_phi * s_alpha_B * k[25] + k[23] * c_phi * c_alpha_B);
         m[0][8] = v;
         m[8][0] = v;
-        let v = t17;
+        let v = t16;
         m[0][9] = v;
         m[9][0] = v;
-        let v = c_theta * (k[25] * c_phi * s_alpha_L + s_phi * c_alpha_L * k[25]);
+        let v = c_theta * (s_phi * c_alpha_L * k[25] + k[25] * c_phi * s_alpha_L);
         m[0][10] = v;
         m[10][0] = v;
-        let v = t17;
+        let v = t16;
         m[0][11] = v;
         m[11][0] = v;
-        let v = c_theta * (k[23] * c_phi * s_alpha_R + s_phi * c_alpha_R * k[23]);
+        let v = c_theta * (s_phi * c_alpha_R * k[23] + k[23] * c_phi * s_alpha_R);
         m[0][12] = v;
         m[12][0] = v;
-        m[1][1] = k[48] + t16 + t15 + t13 + t14;
+        m[1][1] = k[48] + t13 + t14 + t15;
         let v = s_phi * (k[26] + t0 * k[27]);
         m[1][2] = v;
         m[2][1] = v;
@@ -900,25 +886,25 @@ where
         let v = 0.0;
         m[1][5] = v;
         m[5][1] = v;
-        let v = k[23] * c_phi * s_alpha_F + s_phi * c_alpha_F * k[23];
+        let v = s_phi * c_alpha_F * k[23] + k[23] * c_phi * s_alpha_F;
         m[1][6] = v;
         m[6][1] = v;
         let v = 0.0;
         m[1][7] = v;
         m[7][1] = v;
-        let v = k[25] * c_phi * s_alpha_B + s_phi * c_alpha_B * k[25];
+        let v = s_phi * c_alpha_B * k[25] + k[25] * c_phi * s_alpha_B;
         m[1][8] = v;
         m[8][1] = v;
         let v = 0.0;
         m[1][9] = v;
         m[9][1] = v;
-        let v = k[25] * c_phi * c_alpha_L + s_phi * s_alpha_L * k[23];
+        let v = s_phi * s_alpha_L * k[23] + k[25] * c_phi * c_alpha_L;
         m[1][10] = v;
         m[10][1] = v;
         let v = 0.0;
         m[1][11] = v;
         m[11][1] = v;
-        let v = k[23] * c_phi * c_alpha_R + s_phi * s_alpha_R * k[25];
+        let v = s_phi * s_alpha_R * k[25] + k[23] * c_phi * c_alpha_R;
         m[1][12] = v;
         m[12][1] = v;
         m[2][2] = t10 + k[51];
@@ -1146,239 +1132,235 @@ where
         let t19 = t8 + t10;
         let t20 = k[3] * (t18) + k[4] * (t19);
         let t21 = (t18) * k[5] + (t19) * k[6];
-        let t22 = qd_alpha_R * (k[6] + t11 * k[4]) + qd_alpha_L * (k[6] + t9 * k[4])
-            + qd_alpha_B * (k[5] + t7 * k[3]) + qd_alpha_F * (k[5] + t5 * k[3]);
-        let t23 = qd_alpha_C * k[2];
-        let t24 = t10 * qd_alpha_R;
-        let t25 = k[6] * t24 + t8 * qd_alpha_L * k[6] + t6 * qd_alpha_B * k[5]
-            + t4 * qd_alpha_F * k[5];
-        let t26 = t12
-            * (k[4] * t24 + t8 * qd_alpha_L * k[4] + t6 * qd_alpha_B * k[3]
-                + t4 * qd_alpha_F * k[3] + t1 * t23);
-        let t27 = t2 * (t22);
-        let t28 = qd_phi * (t21 + t12 * (t20) + t2 * (t17));
-        let t29 = (t18) * k[10] + (t19) * k[11];
-        let t30 = t3 * k[7];
-        let t31 = (t15) * k[5];
-        let t32 = (t16) * k[6];
-        let t33 = t2 * (t29);
-        let t34 = t12 * (t17);
-        let t35 = t1 * k[13];
-        let t36 = k[12] + t35;
-        let t37 = t3 * k[13];
-        let t38 = k[14] + t37 + (t15) * k[10] + (t16) * k[11];
-        let t39 = (t18) * k[15] + (t19) * k[16];
-        let t40 = t24 * k[11] + t8 * qd_alpha_L * k[11] + t6 * qd_alpha_B * k[10]
-            + t4 * qd_alpha_F * k[10] + t1 * qd_alpha_C * k[13];
-        let t41 = t1 * (t23 + qd_theta * c_phi * k[2]);
-        let t42 = t5 * k[5];
-        let t43 = t7 * k[5];
-        let t44 = t9 * k[6];
-        let t45 = t11 * k[6];
-        let t46 = s_alpha_C * qd_gamma_C;
-        let t47 = t46 * k[23];
-        let t48 = t2 * (t40);
-        let t49 = t12 * (t22);
-        let t50 = qd_gamma_F * k[23];
-        let t51 = qd_gamma_B * k[25];
-        let t52 = qd_gamma_L * k[25];
-        let t53 = c_alpha_R * qd_gamma_R;
-        let t54 = k[23] * t53 + c_alpha_L * t52 + s_alpha_B * t51 + s_alpha_F * t50;
-        let t55 = t54 + qd_alpha_C * (t14 + k[24]);
-        let t56 = qd_alpha_C * qd_gamma_C;
-        let t57 = qd_gamma_F * qd_alpha_F;
-        let t58 = k[23] * t57;
-        let t59 = qd_gamma_B * qd_alpha_B;
-        let t60 = k[25] * t59;
-        let t61 = qd_gamma_L * qd_alpha_L;
-        let t62 = qd_alpha_R * t53;
-        let t63 = t1 * k[27];
-        let t64 = k[26] + t63;
-        let t65 = qd_gamma_L * k[23];
-        let t66 = s_alpha_R * qd_gamma_R;
-        let t67 = k[25] * t66 + s_alpha_L * t65 + c_alpha_B * t51 + c_alpha_F * t50
-            + c_alpha_C * qd_gamma_C * k[23];
-        let t68 = t67 + qd_phi * (t64);
-        let t69 = k[23] * t61;
-        let t70 = t32 + t31 + k[29] + t3 * k[20];
-        let t71 = (t18) * k[30] + (t19) * k[31] + t12 * (t21) + t2 * (t70);
-        let t72 = (t15) * k[15];
-        let t73 = (t16) * k[16];
+        let t22 = qd_phi * (t2 * (t17) + t12 * (t20) + t21);
+        let t23 = qd_alpha_F * (k[5] + t5 * k[3]) + qd_alpha_B * (k[5] + t7 * k[3])
+            + qd_alpha_L * (k[6] + t9 * k[4]) + qd_alpha_R * (k[6] + t11 * k[4]);
+        let t24 = t2 * (t23);
+        let t25 = qd_alpha_C * k[2];
+        let t26 = t10 * qd_alpha_R;
+        let t27 = t12
+            * (t1 * t25 + t4 * qd_alpha_F * k[3] + t6 * qd_alpha_B * k[3]
+                + t8 * qd_alpha_L * k[4] + k[4] * t26);
+        let t28 = t4 * qd_alpha_F * k[5] + t6 * qd_alpha_B * k[5]
+            + t8 * qd_alpha_L * k[6] + k[6] * t26;
+        let t29 = t12 * (t17);
+        let t30 = (t18) * k[10] + (t19) * k[11];
+        let t31 = t2 * (t30);
+        let t32 = t3 * k[7];
+        let t33 = (t15) * k[5] + (t16) * k[6];
+        let t34 = t1 * k[13];
+        let t35 = k[12] + t34;
+        let t36 = t3 * k[13];
+        let t37 = k[14] + t36 + (t15) * k[10] + (t16) * k[11];
+        let t38 = (t18) * k[15] + (t19) * k[16];
+        let t39 = t1 * qd_alpha_C * k[13] + t4 * qd_alpha_F * k[10]
+            + t6 * qd_alpha_B * k[10] + t8 * qd_alpha_L * k[11] + t26 * k[11];
+        let t40 = t1 * (t25 + qd_theta * c_phi * k[2]);
+        let t41 = t12 * (t23);
+        let t42 = t2 * (t39);
+        let t43 = t5 * k[5];
+        let t44 = t7 * k[5];
+        let t45 = t9 * k[6];
+        let t46 = t11 * k[6];
+        let t47 = s_alpha_C * qd_gamma_C;
+        let t48 = t47 * k[23];
+        let t49 = qd_gamma_F * k[23];
+        let t50 = qd_gamma_B * k[25];
+        let t51 = qd_gamma_L * k[25];
+        let t52 = c_alpha_R * qd_gamma_R;
+        let t53 = s_alpha_F * t49 + s_alpha_B * t50 + c_alpha_L * t51 + k[23] * t52;
+        let t54 = qd_alpha_C * (t14 + k[24]) + t53;
+        let t55 = qd_alpha_C * qd_gamma_C;
+        let t56 = qd_gamma_F * qd_alpha_F;
+        let t57 = k[23] * t56;
+        let t58 = qd_gamma_B * qd_alpha_B;
+        let t59 = k[25] * t58;
+        let t60 = qd_gamma_L * qd_alpha_L;
+        let t61 = qd_alpha_R * t52;
+        let t62 = t1 * k[27];
+        let t63 = k[26] + t62;
+        let t64 = qd_gamma_L * k[23];
+        let t65 = s_alpha_R * qd_gamma_R;
+        let t66 = c_alpha_C * qd_gamma_C * k[23] + c_alpha_F * t49 + c_alpha_B * t50
+            + s_alpha_L * t64 + k[25] * t65;
+        let t67 = qd_phi * (t63) + t66;
+        let t68 = k[23] * t60;
+        let t69 = k[29] + t33 + t3 * k[20];
+        let t70 = t2 * (t69) + t12 * (t21) + (t18) * k[30] + (t19) * k[31];
+        let t71 = (t15) * k[15] + (t16) * k[16];
+        let t72 = t2 * (k[32] + t3 * k[27] + t71);
+        let t73 = t12 * (t38);
         let t74 = (t18) * k[33] + (t19) * k[34];
-        let t75 = t12 * (t39);
-        let t76 = t2 * (k[32] + t3 * k[27] + t72 + t73);
-        let t77 = t14 + k[35];
-        let t78 = qd_gamma_F * k[25];
-        let t79 = qd_gamma_B * k[23];
-        let t80 = k[25] * t53 + c_alpha_L * t65 + s_alpha_B * t79 + s_alpha_F * t78;
-        let t81 = t80 + qd_alpha_C * (t77);
-        let t82 = c_alpha_C * qd_gamma_C;
-        let t83 = k[23] * t82;
-        let t84 = t46 * k[25];
-        let t85 = t13 * k[2];
-        let t86 = k[23] * t66 + s_alpha_L * t52 + c_alpha_B * t79 + c_alpha_F * t78
-            + c_alpha_C * qd_gamma_C * k[25];
-        let t87 = t37 + k[45];
-        let t88 = t37 + k[41];
-        let t89 = t1 * qd_theta;
-        let t90 = qd_theta * c_phi * k[23];
-        let t91 = k[15] + t13 * k[5];
-        let t92 = t13 * k[30];
-        let t93 = k[33] + t92 + t12 * (t91);
-        let t94 = k[15] + t12 * k[10];
-        let t95 = t12 * k[15];
-        let t96 = c_phi * s_alpha_F;
-        let t97 = k[30] + t12 * k[5];
-        let t98 = c_phi * c_alpha_F;
-        let t99 = c_phi * s_alpha_B;
-        let t100 = c_phi * c_alpha_B;
-        let t101 = k[16] + t13 * k[6];
-        let t102 = t13 * k[31];
-        let t103 = k[34] + t102 + t12 * (t101);
-        let t104 = k[16] + t12 * k[11];
-        let t105 = t12 * k[16];
-        let t106 = c_phi * c_alpha_L;
-        let t107 = k[31] + t12 * k[6];
-        let t108 = c_phi * s_alpha_L;
-        let t109 = c_phi * c_alpha_R;
-        let t110 = c_phi * s_alpha_R;
-        let t111 = k[23] * t98 + s_phi * s_alpha_F * k[25];
-        let t112 = k[25] * t100 + s_phi * s_alpha_B * k[23];
-        let t113 = k[23] * t108 + s_phi * c_alpha_L * k[23];
-        let t114 = k[25] * t110 + s_phi * c_alpha_R * k[25];
-        let t115 = k[23] * t96 + s_phi * c_alpha_F * k[23];
-        let t116 = k[25] * t99 + s_phi * c_alpha_B * k[25];
-        let t117 = k[25] * t106 + s_phi * s_alpha_L * k[23];
-        let t118 = k[23] * t109 + s_phi * s_alpha_R * k[25];
-        let t119 = c_alpha_F * t58 + c_alpha_B * t60 + s_alpha_L * t69
-            + k[25] * qd_alpha_R * t66;
+        let t75 = t14 + k[35];
+        let t76 = qd_gamma_F * k[25];
+        let t77 = qd_gamma_B * k[23];
+        let t78 = s_alpha_F * t76 + s_alpha_B * t77 + c_alpha_L * t64 + k[25] * t52;
+        let t79 = qd_alpha_C * (t75) + t78;
+        let t80 = c_alpha_C * qd_gamma_C;
+        let t81 = k[23] * t80;
+        let t82 = t47 * k[25];
+        let t83 = t13 * k[2];
+        let t84 = c_alpha_C * qd_gamma_C * k[25] + c_alpha_F * t76 + c_alpha_B * t77
+            + s_alpha_L * t51 + k[23] * t65;
+        let t85 = t36 + k[45];
+        let t86 = t36 + k[41];
+        let t87 = t1 * qd_theta;
+        let t88 = qd_theta * c_phi * k[23];
+        let t89 = k[15] + t13 * k[5];
+        let t90 = t13 * k[30];
+        let t91 = k[33] + t90 + t12 * (t89);
+        let t92 = k[15] + t12 * k[10];
+        let t93 = t12 * k[15];
+        let t94 = c_phi * s_alpha_F;
+        let t95 = k[30] + t12 * k[5];
+        let t96 = c_phi * c_alpha_F;
+        let t97 = c_phi * s_alpha_B;
+        let t98 = c_phi * c_alpha_B;
+        let t99 = k[16] + t13 * k[6];
+        let t100 = t13 * k[31];
+        let t101 = k[34] + t100 + t12 * (t99);
+        let t102 = k[16] + t12 * k[11];
+        let t103 = t12 * k[16];
+        let t104 = c_phi * c_alpha_L;
+        let t105 = k[31] + t12 * k[6];
+        let t106 = c_phi * s_alpha_L;
+        let t107 = c_phi * c_alpha_R;
+        let t108 = c_phi * s_alpha_R;
+        let t109 = s_phi * s_alpha_F * k[25] + k[23] * t96;
+        let t110 = s_phi * s_alpha_B * k[23] + k[25] * t98;
+        let t111 = s_phi * c_alpha_L * k[23] + k[23] * t106;
+        let t112 = s_phi * c_alpha_R * k[25] + k[25] * t108;
+        let t113 = s_phi * c_alpha_F * k[23] + k[23] * t94;
+        let t114 = s_phi * c_alpha_B * k[25] + k[25] * t97;
+        let t115 = s_phi * s_alpha_L * k[23] + k[25] * t104;
+        let t116 = s_phi * s_alpha_R * k[25] + k[23] * t107;
+        let t117 = c_alpha_F * t57 + c_alpha_B * t59 + s_alpha_L * t68
+            + k[25] * qd_alpha_R * t65;
         [
             qd_psi
-                * (k[0] + t24 * k[16] + t8 * qd_alpha_L * k[16] + t6 * qd_alpha_B * k[15]
-                    + t4 * qd_alpha_F * k[15] + qd_theta * c_phi * k[17] + t41
-                    + t12 * (t40)
-                    + t2
-                        * (qd_alpha_R * (k[16] + t11 * k[11])
-                            + qd_alpha_L * (k[16] + t9 * k[11])
-                            + qd_alpha_B * (k[15] + t7 * k[10])
-                            + qd_alpha_F * (k[15] + t5 * k[10]))
-                    + qd_phi * (t39 + t12 * (t29) + t2 * (t38))
-                    + t0
-                        * (c_phi * qd_alpha_C * (k[2] + t30) + qd_phi * s_phi * (t36)
-                            + qd_theta * (k[9] + t30 + t31 + t32 + t33 + t34))
+                * (k[0]
                     + t13
-                        * (t25 + qd_theta * c_phi * k[8]
-                            + t1 * (qd_alpha_C * k[7] + qd_theta * c_phi * k[7]) + t26
-                            + t27 + t28))
-                + s_theta * qd_alpha_C * (t83 + qd_phi * t1 * k[2])
+                        * (t22 + t24 + t27
+                            + t1 * (qd_theta * c_phi * k[7] + qd_alpha_C * k[7])
+                            + qd_theta * c_phi * k[8] + t28)
+                    + t0
+                        * (qd_theta * (k[9] + t29 + t31 + t32 + t33)
+                            + qd_phi * s_phi * (t35) + c_phi * qd_alpha_C * (k[2] + t32))
+                    + qd_phi * (t2 * (t37) + t12 * (t30) + t38)
+                    + t2
+                        * (qd_alpha_F * (k[15] + t5 * k[10])
+                            + qd_alpha_B * (k[15] + t7 * k[10])
+                            + qd_alpha_L * (k[16] + t9 * k[11])
+                            + qd_alpha_R * (k[16] + t11 * k[11])) + t12 * (t39) + t40
+                    + qd_theta * c_phi * k[17] + t4 * qd_alpha_F * k[15]
+                    + t6 * qd_alpha_B * k[15] + t8 * qd_alpha_L * k[16] + t26 * k[16])
+                + qd_theta
+                    * (c_theta
+                        * (qd_phi * (k[18] + t29 + t31 + t33) + t41 + t42
+                            + s_phi * qd_theta * (k[19] + t1 * k[20])
+                            + qd_alpha_F * (k[21] + t43) + qd_alpha_B * (k[21] + t44)
+                            + qd_alpha_L * (k[22] + t45) + qd_alpha_R * (k[22] + t46)
+                            + t48)
+                        + s_theta
+                            * (qd_theta * (t72 + t73 + t74) + s_phi * (t79)
+                                + c_phi * (t66)))
                 + c_theta
-                    * (s_phi * (t119)
+                    * (qd_phi * (s_phi * (t67) + c_phi * (t54))
                         + c_phi
-                            * (s_alpha_C * k[23] * t56 + s_alpha_F * t58
-                                + s_alpha_B * t60 + k[23] * t62 + c_alpha_L * k[25] * t61)
-                        + qd_phi * (c_phi * (t55) + s_phi * (t68)))
-                + qd_theta
-                    * (s_theta
-                        * (c_phi * (t67) + s_phi * (t81) + qd_theta * (t74 + t75 + t76))
-                        + c_theta
-                            * (t47 + qd_alpha_R * (k[22] + t45)
-                                + qd_alpha_L * (k[22] + t44) + qd_alpha_B * (k[21] + t43)
-                                + qd_alpha_F * (k[21] + t42)
-                                + s_phi * qd_theta * (k[19] + t1 * k[20]) + t48 + t49
-                                + qd_phi * (k[18] + t34 + t33 + t31 + t32))),
+                            * (s_alpha_C * k[23] * t55 + s_alpha_F * t57
+                                + s_alpha_B * t59 + c_alpha_L * k[25] * t60 + k[23] * t61)
+                        + s_phi * (t117))
+                + s_theta * qd_alpha_C * (qd_phi * t1 * k[2] + t81),
             qd_psi
-                * (s_theta * (s_phi * (t55) + c_phi * (t86 + qd_phi * (t36)))
+                * (c_theta
+                    * (qd_phi * (k[40] + t29 + t31 + t33 + t36) + t41 + t42
+                        + qd_alpha_F * (t43 + k[41]) + qd_alpha_B * (t44 + k[41])
+                        + qd_alpha_L * (t45 + k[42]) + qd_alpha_R * (t46 + k[42]) + t82)
                     + qd_psi
-                        * (c_phi * (k[19] + t13 * k[17] + t1 * (k[20] + t85))
-                            + t0
-                                * (k[43] + t12 * (t70) + t2 * (t39) + (t16) * k[31] + t14
-                                    + (t15) * k[30]))
-                    + c_theta
-                        * (t49 + t48 + t84 + qd_alpha_R * (t45 + k[42])
-                            + qd_alpha_L * (t44 + k[42]) + qd_alpha_B * (t43 + k[41])
-                            + qd_alpha_F * (t42 + k[41])
-                            + qd_phi * (k[40] + t34 + t33 + t32 + t31 + t37)))
-                + qd_theta * (k[44] + t28 + t27 + t25 + t26) + c_theta * k[47]
-                + c_phi * (s_theta * k[46] + t119)
+                        * (t0
+                            * (k[43] + t12 * (t69) + t2 * (t38) + t14 + (t15) * k[30]
+                                + (t16) * k[31])
+                            + c_phi * (k[19] + t1 * (k[20] + t83) + t13 * k[17]))
+                    + s_theta * (c_phi * (qd_phi * (t35) + t84) + s_phi * (t54)))
+                + qd_theta * (k[44] + t22 + t24 + t27 + t28)
+                + qd_phi * (c_phi * (t67) + s_phi * (t78 + qd_alpha_C * (t85)))
                 + s_phi
-                    * (s_alpha_C * k[25] * t56 + s_alpha_F * k[25] * t57
-                        + s_alpha_B * k[23] * t59 + k[25] * t62 + c_alpha_L * t69)
-                + qd_phi * (s_phi * (t80 + qd_alpha_C * (t87)) + c_phi * (t68)),
+                    * (s_alpha_C * k[25] * t55 + s_alpha_F * k[25] * t56
+                        + s_alpha_B * k[23] * t58 + c_alpha_L * t68 + k[25] * t61)
+                + c_theta * k[47] + c_phi * (s_theta * k[46] + t117),
             qd_psi
-                * (s_theta * (t41 + k[17] * qd_theta * c_phi)
+                * (qd_psi * (t13 * (t70) + t72 + t73 + t74 + t0 * s_phi * (t63))
                     + c_theta
-                        * (s_phi * (t86) + c_phi * (t81)
-                            + qd_theta
-                                * (k[49] + t73 + t14 + t72 + t2 * (t20) + t12 * (t38)))
-                    + qd_psi * (t76 + t75 + t74 + t0 * s_phi * (t64) + t13 * (t71)))
+                        * (qd_theta * (k[49] + t12 * (t37) + t2 * (t20) + t14 + t71)
+                            + c_phi * (t79) + s_phi * (t84))
+                    + s_theta * (t40 + k[17] * qd_theta * c_phi))
                 + qd_theta
-                    * (c_phi * (t86) + s_phi * (t54 + qd_alpha_C * (t88))
-                        + qd_theta * (t71)) + qd_phi * (k[50] + k[13] * t1 * qd_alpha_C)
-                + k[25] * qd_gamma_C * c_alpha_C * qd_alpha_C + c_theta * s_phi * k[46],
+                    * (qd_theta * (t70) + s_phi * (t53 + qd_alpha_C * (t86))
+                        + c_phi * (t84)) + qd_phi * (k[50] + k[13] * t1 * qd_alpha_C)
+                + c_theta * s_phi * k[46] + k[25] * qd_gamma_C * c_alpha_C * qd_alpha_C,
             qd_psi
-                * (c_theta * (k[2] * t2 * t89 + c_phi * (t84 + qd_phi * (t88)))
-                    + s_theta * (k[25] * t82 + qd_phi * t35 + s_phi * qd_theta * (t87))
-                    + qd_psi
-                        * (t0 * c_phi * (t14 + k[20])
-                            + t1 * (k[20] + t85 + t12 * (k[27] + t13 * k[20]))))
-                + qd_phi * (t83 + qd_phi * t63 + s_phi * qd_theta * (t77))
-                + qd_theta * (k[20] * t12 * t89 + s_phi * t47),
-            k[25] * qd_alpha_C * qd_theta * s_phi * s_alpha_C
-                + qd_phi * c_alpha_C * (t90 + qd_alpha_C * k[25])
-                + qd_psi
-                    * (s_theta * c_alpha_C * (qd_alpha_C * k[23] + t90)
-                        + c_theta
-                            * (k[23] * c_alpha_C * qd_phi * s_phi
-                                + s_alpha_C
-                                    * (k[23] * c_phi * qd_alpha_C + qd_theta * k[23]))),
-            qd_theta
-                * (qd_gamma_F * (k[25] * t98 + s_phi * s_alpha_F * k[23])
-                    + qd_theta * (t4 * (t97) + t2 * (t42 + k[30])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_F * (k[25] * t96 + s_phi * c_alpha_F * k[25])
-                            + qd_theta * (k[35] + t95 + t2 * t4 * k[3] + t5 * (t94)))
-                        + qd_psi * (t4 * (t93) + t2 * (k[33] + t92 + t5 * (t91)))),
-            qd_theta * (qd_alpha_F * (t111) + qd_phi * (t111))
-                + qd_psi
-                    * (s_theta * qd_theta * (t111)
-                        + c_theta * (qd_alpha_F * (t115) + qd_phi * (t115))),
-            qd_theta
-                * (qd_gamma_B * (k[23] * t100 + s_phi * s_alpha_B * k[25])
-                    + qd_theta * (t6 * (t97) + t2 * (t43 + k[30])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_B * (k[23] * t99 + s_phi * c_alpha_B * k[23])
-                            + qd_theta * (k[35] + t95 + t2 * t6 * k[3] + t7 * (t94)))
-                        + qd_psi * (t6 * (t93) + t2 * (k[33] + t92 + t7 * (t91)))),
-            qd_theta * (qd_alpha_B * (t112) + qd_phi * (t112))
-                + qd_psi
-                    * (s_theta * qd_theta * (t112)
-                        + c_theta * (qd_alpha_B * (t116) + qd_phi * (t116))),
-            qd_theta
-                * (qd_gamma_L * (k[25] * t108 + s_phi * c_alpha_L * k[25])
-                    + qd_theta * (t8 * (t107) + t2 * (t44 + k[31])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_L * (k[23] * t106 + s_phi * s_alpha_L * k[25])
-                            + qd_theta * (k[53] + t105 + t2 * t8 * k[4] + t9 * (t104)))
-                        + qd_psi * (t8 * (t103) + t2 * (k[34] + t102 + t9 * (t101)))),
-            qd_theta * (qd_alpha_L * (t113) + qd_phi * (t113))
-                + qd_psi
-                    * (s_theta * qd_theta * (t113)
-                        + c_theta * (qd_alpha_L * (t117) + qd_phi * (t117))),
-            qd_theta
-                * (qd_gamma_R * (k[23] * t110 + s_phi * c_alpha_R * k[23])
-                    + qd_theta * (t10 * (t107) + t2 * (t45 + k[31])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_R * (k[25] * t109 + s_phi * s_alpha_R * k[23])
-                            + qd_theta * (k[53] + t105 + t2 * t10 * k[4] + t11 * (t104)))
-                        + qd_psi * (t10 * (t103) + t2 * (k[34] + t102 + t11 * (t101)))),
-            qd_theta * (qd_alpha_R * (t114) + qd_phi * (t114))
-                + qd_psi
-                    * (s_theta * qd_theta * (t114)
-                        + c_theta * (qd_alpha_R * (t118) + qd_phi * (t118))),
+                * (qd_psi
+                    * (t1 * (k[20] + t83 + t12 * (k[27] + t13 * k[20]))
+                        + t0 * c_phi * (t14 + k[20]))
+                    + s_theta * (s_phi * qd_theta * (t85) + qd_phi * t34 + k[25] * t80)
+                    + c_theta * (c_phi * (t82 + qd_phi * (t86)) + k[2] * t2 * t87))
+                + qd_phi * (s_phi * qd_theta * (t75) + t81 + qd_phi * t62)
+                + qd_theta * (s_phi * t48 + k[20] * t12 * t87),
+            qd_psi
+                * (c_theta
+                    * (s_alpha_C * (qd_theta * k[23] + k[23] * c_phi * qd_alpha_C)
+                        + k[23] * c_alpha_C * qd_phi * s_phi)
+                    + s_theta * c_alpha_C * (t88 + qd_alpha_C * k[23]))
+                + qd_phi * c_alpha_C * (t88 + qd_alpha_C * k[25])
+                + k[25] * qd_alpha_C * qd_theta * s_phi * s_alpha_C,
+            qd_psi
+                * (qd_psi * (t2 * (k[33] + t5 * (t89) + t90) + t4 * (t91))
+                    + c_theta
+                        * (qd_theta * (k[35] + t5 * (t92) + t2 * t4 * k[3] + t93)
+                            + qd_gamma_F * (s_phi * c_alpha_F * k[25] + k[25] * t94)))
+                + qd_theta
+                    * (qd_theta * (t2 * (t43 + k[30]) + t4 * (t95))
+                        + qd_gamma_F * (s_phi * s_alpha_F * k[23] + k[25] * t96)),
+            qd_psi
+                * (c_theta * (qd_phi * (t113) + qd_alpha_F * (t113))
+                    + s_theta * qd_theta * (t109))
+                + qd_theta * (qd_phi * (t109) + qd_alpha_F * (t109)),
+            qd_psi
+                * (qd_psi * (t2 * (k[33] + t90 + t7 * (t89)) + t6 * (t91))
+                    + c_theta
+                        * (qd_theta * (k[35] + t7 * (t92) + t93 + t2 * t6 * k[3])
+                            + qd_gamma_B * (s_phi * c_alpha_B * k[23] + k[23] * t97)))
+                + qd_theta
+                    * (qd_theta * (t2 * (t44 + k[30]) + t6 * (t95))
+                        + qd_gamma_B * (s_phi * s_alpha_B * k[25] + k[23] * t98)),
+            qd_psi
+                * (c_theta * (qd_phi * (t114) + qd_alpha_B * (t114))
+                    + s_theta * qd_theta * (t110))
+                + qd_theta * (qd_phi * (t110) + qd_alpha_B * (t110)),
+            qd_psi
+                * (qd_psi * (t2 * (k[34] + t9 * (t99) + t100) + t8 * (t101))
+                    + c_theta
+                        * (qd_theta * (k[53] + t9 * (t102) + t2 * t8 * k[4] + t103)
+                            + qd_gamma_L * (s_phi * s_alpha_L * k[25] + k[23] * t104)))
+                + qd_theta
+                    * (qd_theta * (t2 * (t45 + k[31]) + t8 * (t105))
+                        + qd_gamma_L * (s_phi * c_alpha_L * k[25] + k[25] * t106)),
+            qd_psi
+                * (c_theta * (qd_phi * (t115) + qd_alpha_L * (t115))
+                    + s_theta * qd_theta * (t111))
+                + qd_theta * (qd_phi * (t111) + qd_alpha_L * (t111)),
+            qd_psi
+                * (qd_psi * (t2 * (k[34] + t100 + t11 * (t99)) + t10 * (t101))
+                    + c_theta
+                        * (qd_theta * (k[53] + t11 * (t102) + t103 + t2 * t10 * k[4])
+                            + qd_gamma_R * (s_phi * s_alpha_R * k[23] + k[25] * t107)))
+                + qd_theta
+                    * (qd_theta * (t2 * (t46 + k[31]) + t10 * (t105))
+                        + qd_gamma_R * (s_phi * c_alpha_R * k[23] + k[23] * t108)),
+            qd_psi
+                * (c_theta * (qd_phi * (t116) + qd_alpha_R * (t116))
+                    + s_theta * qd_theta * (t112))
+                + qd_theta * (qd_phi * (t112) + qd_alpha_R * (t112)),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1470,44 +1452,42 @@ where
         let t16 = (t6) * k[30] + (t7) * k[31];
         let t17 = qd_gamma_C * k[25];
         let t18 = t2 * k[57];
-        let t19 = (t4) * k[58];
-        let t20 = (t5) * k[59];
-        let t21 = t1 * ((t6) * k[33] + (t7) * k[34]);
-        let t22 = t3 * ((t5) * k[31] + (t4) * k[30] + k[56] + t18);
-        let t23 = t2 * k[61];
-        let t24 = k[23] * c_alpha_R * qd_gamma_R + c_alpha_L * t11 + s_alpha_B * t10
-            + s_alpha_F * t9 + qd_alpha_C * k[28];
-        let t25 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
-        k[68] * qd_alpha_R * qd_alpha_R + qd_alpha_L * qd_alpha_L * k[68]
-            + qd_alpha_B * qd_alpha_B * k[68] + qd_alpha_F * qd_alpha_F * k[68]
-            + qd_gamma_C * qd_gamma_C * k[67] + qd_gamma_R * qd_gamma_R * k[67]
-            + qd_gamma_L * qd_gamma_L * k[67] + qd_gamma_B * qd_gamma_B * k[67]
-            + qd_gamma_F * qd_gamma_F * k[67] + qd_alpha_C * qd_alpha_C * k[66]
-            + qd_phi * (k[52] * (t25) + s_alpha_C * t17 + qd_phi * (t23 + k[65]))
+        let t19 = t3 * (k[56] + (t4) * k[30] + (t5) * k[31] + t18);
+        let t20 = t1 * ((t6) * k[33] + (t7) * k[34]);
+        let t21 = (t4) * k[58] + (t5) * k[59];
+        let t22 = t2 * k[61];
+        let t23 = s_alpha_F * t9 + s_alpha_B * t10 + c_alpha_L * t11
+            + k[23] * c_alpha_R * qd_gamma_R + qd_alpha_C * k[28];
+        let t24 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
+        qd_psi
+            * (qd_psi
+                * (k[54] + s_theta * s_theta * (k[55] + t19 + t20 + t15 + t21)
+                    + t3 * (k[60] + (t4) * k[33] + (t5) * k[34] + t22) + t1 * (t16)
+                    + s_theta * c_theta * c_phi * (t12) + t18 + (t4) * k[62]
+                    + (t5) * k[63])
+                + c_theta
+                    * (qd_theta
+                        * (t1 * (k[29] + (t4) * k[5] + (t5) * k[6] + t15)
+                            + t3 * ((t6) * k[5] + (t7) * k[6]) + t16)
+                        + c_phi
+                            * (c_alpha_C * t17 + c_alpha_F * qd_gamma_F * k[25]
+                                + c_alpha_B * qd_gamma_B * k[23] + s_alpha_L * t11
+                                + k[23] * t14 + qd_phi * (t8)) + s_phi * (t23))
+                + s_theta
+                    * (qd_phi * (t2 * k[27] + k[36]) + s_phi * qd_theta * (t8)
+                        + s_alpha_C * t13 + k[37] * (t24)))
             + qd_theta
-                * (s_phi
-                    * (k[25] * t14 + s_alpha_L * qd_gamma_L * k[23] + c_alpha_B * t10
-                        + c_alpha_F * t9 + c_alpha_C * t13 + qd_phi * (t12))
-                    + c_phi * (t24) + qd_theta * (k[64] + t22 + t21 + t19 + t20))
-            + qd_psi
-                * (s_theta
-                    * (s_phi * qd_theta * (t8) + k[37] * (t25) + s_alpha_C * t13
-                        + qd_phi * (t2 * k[27] + k[36]))
-                    + c_theta
-                        * (qd_theta
-                            * (t16 + t3 * ((t6) * k[5] + (t7) * k[6])
-                                + t1 * ((t5) * k[6] + (t4) * k[5] + k[29] + t15))
-                            + s_phi * (t24)
-                            + c_phi
-                                * (k[23] * t14 + s_alpha_L * t11
-                                    + c_alpha_B * qd_gamma_B * k[23]
-                                    + c_alpha_F * qd_gamma_F * k[25] + c_alpha_C * t17
-                                    + qd_phi * (t8)))
-                    + qd_psi
-                        * (k[54] + t18 + (t4) * k[62] + (t5) * k[63]
-                            + s_theta * c_theta * c_phi * (t12) + t1 * (t16)
-                            + t3 * ((t5) * k[34] + (t4) * k[33] + k[60] + t23)
-                            + s_theta * s_theta * (k[55] + t15 + t19 + t20 + t21 + t22)))
+                * (qd_theta * (k[64] + t19 + t20 + t21)
+                    + s_phi
+                        * (qd_phi * (t12) + c_alpha_C * t13 + c_alpha_F * t9
+                            + c_alpha_B * t10 + s_alpha_L * qd_gamma_L * k[23]
+                            + k[25] * t14) + c_phi * (t23))
+            + qd_phi * (qd_phi * (t22 + k[65]) + s_alpha_C * t17 + k[52] * (t24))
+            + qd_alpha_C * qd_alpha_C * k[66] + qd_gamma_F * qd_gamma_F * k[67]
+            + qd_gamma_B * qd_gamma_B * k[67] + qd_gamma_L * qd_gamma_L * k[67]
+            + qd_gamma_R * qd_gamma_R * k[67] + qd_gamma_C * qd_gamma_C * k[67]
+            + qd_alpha_F * qd_alpha_F * k[68] + qd_alpha_B * qd_alpha_B * k[68]
+            + qd_alpha_L * qd_alpha_L * k[68] + k[68] * qd_alpha_R * qd_alpha_R
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1516,7 +1496,7 @@ where
         let qd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let (s_theta, c_theta) = sin_cos(q[1]);
         let c_phi = cos(q[2]);
-        c_theta * c_phi * k[69] + s_theta * k[47]
+        s_theta * k[47] + c_theta * c_phi * k[69]
     }
 }
 impl Default for Model {

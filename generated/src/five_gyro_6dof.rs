@@ -551,15 +551,15 @@ where
         let qdd_gamma_L = qdd[13];
         let qdd_alpha_R = qdd[14];
         let qdd_gamma_R = qdd[15];
-        let t0 = k[0] * qd_theta * qd_theta + qd_phi * qd_phi * k[0];
-        let t1 = qdd_theta * k[1] + s_phi * qdd_phi * k[0];
+        let t0 = qd_phi * qd_phi * k[0] + k[0] * qd_theta * qd_theta;
+        let t1 = s_phi * qdd_phi * k[0] + qdd_theta * k[1];
         let t2 = qd_phi * s_phi * k[2];
         let t3 = c_phi * qdd_theta;
-        let t4 = k[3] * s_phi * qdd_psi + qd_psi * qd_phi * c_phi * k[4]
+        let t4 = s_theta * (c_phi * (qd_psi * qd_psi * k[0] + t0) + t1)
             + c_theta
-                * (t3 * k[3] + qd_psi * qd_psi * k[1]
-                    + qd_theta * (qd_theta * k[1] + t2))
-            + s_theta * (t1 + c_phi * (t0 + qd_psi * qd_psi * k[0]));
+                * (qd_theta * (t2 + qd_theta * k[1]) + qd_psi * qd_psi * k[1]
+                    + t3 * k[3]) + qd_psi * qd_phi * c_phi * k[4]
+            + k[3] * s_phi * qdd_psi;
         let t5 = qd_phi * s_phi * k[4];
         let t6 = c_theta * c_phi * qd_theta;
         let t7 = qd_phi * s_phi;
@@ -586,346 +586,325 @@ where
         let t28 = t17 + t19;
         let t29 = k[16] * (t27) + k[17] * (t28);
         let t30 = (t27) * k[18] + (t28) * k[19];
-        let t31 = qd_alpha_R * (k[19] + t20 * k[17]) + qd_alpha_L * (k[19] + t18 * k[17])
-            + qd_alpha_B * (k[18] + t16 * k[16]) + qd_alpha_F * (k[18] + t14 * k[16]);
-        let t32 = t19 * qd_alpha_R;
-        let t33 = t10 * qd_alpha_C * k[15];
-        let t34 = k[19] * t32 + t17 * qd_alpha_L * k[19] + t15 * qd_alpha_B * k[18]
-            + t13 * qd_alpha_F * k[18];
-        let t35 = t21
-            * (k[17] * t32 + t17 * qd_alpha_L * k[17] + t15 * qd_alpha_B * k[16]
-                + t13 * qd_alpha_F * k[16] + t33);
-        let t36 = t11 * (t31);
-        let t37 = qd_phi * (t30 + t21 * (t29) + t11 * (t26));
-        let t38 = (t27) * k[23] + (t28) * k[24];
-        let t39 = t12 * k[21];
-        let t40 = (t24) * k[18];
-        let t41 = (t25) * k[19];
-        let t42 = t11 * (t38);
-        let t43 = t21 * (t26);
-        let t44 = t10 * k[26];
-        let t45 = k[25] + t44;
-        let t46 = t12 * k[26];
-        let t47 = k[27] + t46 + (t24) * k[23] + (t25) * k[24];
-        let t48 = (t27) * k[28] + (t28) * k[29];
-        let t49 = t32 * k[24] + t17 * qd_alpha_L * k[24] + t15 * qd_alpha_B * k[23]
-            + t13 * qd_alpha_F * k[23] + t10 * qd_alpha_C * k[26];
-        let t50 = t10 * k[15];
-        let t51 = k[30] + t50;
-        let t52 = c_phi * qd_theta * (t51);
-        let t53 = k[32] + t10 * k[33];
-        let t54 = t14 * k[18];
-        let t55 = t16 * k[18];
-        let t56 = t18 * k[19];
-        let t57 = t20 * k[19];
-        let t58 = s_alpha_C * qd_gamma_C;
-        let t59 = t11 * (t49);
-        let t60 = t21 * (t31);
-        let t61 = qd_gamma_F * k[36];
-        let t62 = qd_gamma_B * k[38];
-        let t63 = qd_gamma_L * k[38];
-        let t64 = c_alpha_R * qd_gamma_R;
-        let t65 = k[36] * t64 + c_alpha_L * t63 + s_alpha_B * t62 + s_alpha_F * t61;
-        let t66 = t65 + qd_alpha_C * (t23 + k[37]);
-        let t67 = qd_alpha_C * qd_gamma_C;
-        let t68 = qdd_gamma_C * k[38];
-        let t69 = qd_gamma_F * qd_alpha_F;
-        let t70 = k[36] * t69;
-        let t71 = qdd_gamma_F * k[38];
-        let t72 = qd_gamma_B * qd_alpha_B;
-        let t73 = k[38] * t72;
-        let t74 = qdd_gamma_L * k[38];
-        let t75 = qd_gamma_L * qd_alpha_L;
-        let t76 = qdd_gamma_R * k[36];
-        let t77 = qd_alpha_R * t64;
-        let t78 = t10 * k[40];
-        let t79 = k[39] + t78;
-        let t80 = qd_gamma_L * k[36];
-        let t81 = s_alpha_R * qd_gamma_R;
-        let t82 = k[38] * t81 + s_alpha_L * t80 + c_alpha_B * t62 + c_alpha_F * t61
-            + c_alpha_C * qd_gamma_C * k[36];
+        let t31 = qd_phi * (t11 * (t26) + t21 * (t29) + t30);
+        let t32 = qd_alpha_F * (k[18] + t14 * k[16]) + qd_alpha_B * (k[18] + t16 * k[16])
+            + qd_alpha_L * (k[19] + t18 * k[17]) + qd_alpha_R * (k[19] + t20 * k[17]);
+        let t33 = t11 * (t32);
+        let t34 = t10 * qd_alpha_C * k[15];
+        let t35 = t19 * qd_alpha_R;
+        let t36 = t21
+            * (t34 + t13 * qd_alpha_F * k[16] + t15 * qd_alpha_B * k[16]
+                + t17 * qd_alpha_L * k[17] + k[17] * t35);
+        let t37 = t13 * qd_alpha_F * k[18] + t15 * qd_alpha_B * k[18]
+            + t17 * qd_alpha_L * k[19] + k[19] * t35;
+        let t38 = t21 * (t26);
+        let t39 = (t27) * k[23] + (t28) * k[24];
+        let t40 = t11 * (t39);
+        let t41 = t12 * k[21];
+        let t42 = (t24) * k[18] + (t25) * k[19];
+        let t43 = t10 * k[26];
+        let t44 = k[25] + t43;
+        let t45 = t12 * k[26];
+        let t46 = k[27] + t45 + (t24) * k[23] + (t25) * k[24];
+        let t47 = (t27) * k[28] + (t28) * k[29];
+        let t48 = t10 * qd_alpha_C * k[26] + t13 * qd_alpha_F * k[23]
+            + t15 * qd_alpha_B * k[23] + t17 * qd_alpha_L * k[24] + t35 * k[24];
+        let t49 = t10 * k[15];
+        let t50 = k[30] + t49;
+        let t51 = c_phi * qd_theta * (t50);
+        let t52 = t21 * (t32);
+        let t53 = t11 * (t48);
+        let t54 = k[32] + t10 * k[33];
+        let t55 = t14 * k[18];
+        let t56 = t16 * k[18];
+        let t57 = t18 * k[19];
+        let t58 = t20 * k[19];
+        let t59 = s_alpha_C * qd_gamma_C;
+        let t60 = qd_gamma_F * k[36];
+        let t61 = qd_gamma_B * k[38];
+        let t62 = qd_gamma_L * k[38];
+        let t63 = c_alpha_R * qd_gamma_R;
+        let t64 = s_alpha_F * t60 + s_alpha_B * t61 + c_alpha_L * t62 + k[36] * t63;
+        let t65 = qd_alpha_C * (t23 + k[37]) + t64;
+        let t66 = qd_alpha_C * qd_gamma_C;
+        let t67 = qdd_gamma_C * k[38];
+        let t68 = qd_gamma_F * qd_alpha_F;
+        let t69 = k[36] * t68;
+        let t70 = qdd_gamma_F * k[38];
+        let t71 = qd_gamma_B * qd_alpha_B;
+        let t72 = k[38] * t71;
+        let t73 = qdd_gamma_L * k[38];
+        let t74 = qd_gamma_L * qd_alpha_L;
+        let t75 = qdd_gamma_R * k[36];
+        let t76 = qd_alpha_R * t63;
+        let t77 = t10 * k[40];
+        let t78 = k[39] + t77;
+        let t79 = qd_gamma_L * k[36];
+        let t80 = s_alpha_R * qd_gamma_R;
+        let t81 = c_alpha_C * qd_gamma_C * k[36] + c_alpha_F * t60 + c_alpha_B * t61
+            + s_alpha_L * t79 + k[38] * t80;
+        let t82 = qd_phi * (qd_phi * (t78) + t81);
         let t83 = qdd_gamma_F * k[36];
         let t84 = qdd_gamma_B * k[38];
-        let t85 = k[36] * t75;
+        let t85 = k[36] * t74;
         let t86 = qdd_alpha_C * k[41];
-        let t87 = t86 + c_alpha_R * t76 + s_alpha_R * k[38] * qd_gamma_R * qd_alpha_R
-            + c_alpha_L * t74 + s_alpha_L * t85 + c_alpha_B * t73 + s_alpha_B * t84
-            + c_alpha_F * t70 + s_alpha_F * t83;
-        let t88 = qd_phi * (t82 + qd_phi * (t79));
-        let t89 = t12 * k[33];
-        let t90 = t41 + t40 + k[42] + t89;
-        let t91 = (t27) * k[43] + (t28) * k[44] + t21 * (t30) + t11 * (t90);
-        let t92 = c_psi * qdd_y;
-        let t93 = t12 * k[40];
-        let t94 = (t24) * k[28];
-        let t95 = (t25) * k[29];
-        let t96 = k[45] + t93 + t94 + t95;
+        let t87 = s_alpha_F * t83 + c_alpha_F * t69 + s_alpha_B * t84 + c_alpha_B * t72
+            + s_alpha_L * t85 + c_alpha_L * t73
+            + s_alpha_R * k[38] * qd_gamma_R * qd_alpha_R + c_alpha_R * t75 + t86;
+        let t88 = t12 * k[33];
+        let t89 = k[42] + t42 + t88;
+        let t90 = t11 * (t89) + t21 * (t30) + (t27) * k[43] + (t28) * k[44];
+        let t91 = c_psi * qdd_y;
+        let t92 = t12 * k[40];
+        let t93 = (t24) * k[28] + (t25) * k[29];
+        let t94 = k[45] + t92 + t93;
+        let t95 = t11 * (t94);
+        let t96 = t21 * (t47);
         let t97 = (t27) * k[46] + (t28) * k[47];
-        let t98 = t21 * (t48);
-        let t99 = t11 * (t96);
-        let t100 = t23 + k[48];
-        let t101 = qd_gamma_F * k[38];
-        let t102 = qd_gamma_B * k[36];
-        let t103 = k[38] * t64 + c_alpha_L * t80 + s_alpha_B * t102 + s_alpha_F * t101;
-        let t104 = t103 + qd_alpha_C * (t100);
-        let t105 = t93 + k[49];
-        let t106 = c_alpha_C * qd_gamma_C;
-        let t107 = k[36] * t106;
-        let t108 = qdd_gamma_C * k[36];
-        let t109 = qdd_alpha_R + qdd_alpha_L + qdd_alpha_F + qdd_alpha_B;
-        let t110 = (t24) * k[46];
-        let t111 = (t25) * k[47];
-        let t112 = t11 * (t30);
-        let t113 = t21 * (t96);
-        let t114 = (t24) * k[43];
-        let t115 = (t25) * k[44];
-        let t116 = t11 * (t48);
-        let t117 = t21 * (t90);
-        let t118 = c_psi * qdd_x;
-        let t119 = k[3] * t118 + s_psi * k[3] * qdd_y;
-        let t120 = t58 * k[38];
-        let t121 = t22 * k[15];
-        let t122 = k[36] * t81 + s_alpha_L * t63 + c_alpha_B * t102 + c_alpha_F * t101
-            + c_alpha_C * qd_gamma_C * k[38];
-        let t123 = t46 + k[58];
-        let t124 = k[38] * t67;
-        let t125 = qdd_gamma_R * k[38];
-        let t126 = k[59] + k[0] * qdd_z;
-        let t127 = t10 * qd_alpha_C;
-        let t128 = t46 + k[54];
-        let t129 = qd_theta * t10;
-        let t130 = qd_theta * k[36];
-        let t131 = qd_alpha_C * k[36];
-        let t132 = c_phi * t130;
-        let t133 = qdd_theta * k[36];
-        let t134 = k[28] + t22 * k[18];
-        let t135 = t22 * k[43];
-        let t136 = k[46] + t135 + t21 * (t134);
-        let t137 = k[28] + t21 * k[23];
-        let t138 = t21 * k[28];
-        let t139 = k[43] + t21 * k[18];
-        let t140 = s_theta * qdd_psi * k[50];
-        let t141 = qd_phi + qd_alpha_F;
-        let t142 = qd_psi * s_theta * k[38];
-        let t143 = qdd_psi * c_theta;
-        let t144 = k[36] * t143;
-        let t145 = k[36] * (t141);
-        let t146 = t133 + qd_psi * c_theta * t145;
-        let t147 = qd_psi * s_theta * k[36];
-        let t148 = k[38] * t143;
-        let t149 = qd_phi + qd_alpha_B;
-        let t150 = k[38] * (t149);
-        let t151 = qdd_theta * k[38];
-        let t152 = t151 + qd_psi * c_theta * t150;
-        let t153 = k[29] + t22 * k[19];
-        let t154 = t22 * k[44];
-        let t155 = k[47] + t154 + t21 * (t153);
-        let t156 = k[29] + t21 * k[24];
-        let t157 = t21 * k[29];
-        let t158 = k[44] + t21 * k[19];
-        let t159 = qd_phi + qd_alpha_L;
-        let t160 = k[36] * (t159);
-        let t161 = t148 + qd_theta * (t147 + t160);
-        let t162 = qd_phi + qd_alpha_R;
-        let t163 = k[38] * (t162);
-        let t164 = t144 + qd_theta * (t142 + t163);
+        let t98 = t23 + k[48];
+        let t99 = qd_gamma_F * k[38];
+        let t100 = qd_gamma_B * k[36];
+        let t101 = s_alpha_F * t99 + s_alpha_B * t100 + c_alpha_L * t79 + k[38] * t63;
+        let t102 = qd_alpha_C * (t98) + t101;
+        let t103 = t92 + k[49];
+        let t104 = c_alpha_C * qd_gamma_C;
+        let t105 = k[36] * t104;
+        let t106 = qdd_gamma_C * k[36];
+        let t107 = qdd_alpha_R + qdd_alpha_L + qdd_alpha_F + qdd_alpha_B;
+        let t108 = t21 * (t94);
+        let t109 = t11 * (t30);
+        let t110 = (t24) * k[46] + (t25) * k[47];
+        let t111 = t21 * (t89);
+        let t112 = t11 * (t47);
+        let t113 = (t24) * k[43] + (t25) * k[44];
+        let t114 = c_psi * qdd_x;
+        let t115 = s_psi * k[3] * qdd_y + k[3] * t114;
+        let t116 = t59 * k[38];
+        let t117 = t22 * k[15];
+        let t118 = c_alpha_C * qd_gamma_C * k[38] + c_alpha_F * t99 + c_alpha_B * t100
+            + s_alpha_L * t62 + k[36] * t80;
+        let t119 = t45 + k[58];
+        let t120 = k[38] * t66;
+        let t121 = qdd_gamma_R * k[38];
+        let t122 = k[59] + k[0] * qdd_z;
+        let t123 = t10 * qd_alpha_C;
+        let t124 = t45 + k[54];
+        let t125 = qd_theta * t10;
+        let t126 = qd_theta * k[36];
+        let t127 = c_phi * t126;
+        let t128 = qd_alpha_C * k[36];
+        let t129 = qdd_theta * k[36];
+        let t130 = k[28] + t22 * k[18];
+        let t131 = t22 * k[43];
+        let t132 = k[46] + t131 + t21 * (t130);
+        let t133 = k[28] + t21 * k[23];
+        let t134 = t21 * k[28];
+        let t135 = k[43] + t21 * k[18];
+        let t136 = s_theta * qdd_psi * k[50];
+        let t137 = qd_psi * s_theta * k[38];
+        let t138 = qd_phi + qd_alpha_F;
+        let t139 = qdd_psi * c_theta;
+        let t140 = k[36] * t139;
+        let t141 = k[36] * (t138);
+        let t142 = t129 + qd_psi * c_theta * t141;
+        let t143 = qd_psi * s_theta * k[36];
+        let t144 = k[38] * t139;
+        let t145 = qd_phi + qd_alpha_B;
+        let t146 = k[38] * (t145);
+        let t147 = qdd_theta * k[38];
+        let t148 = qd_psi * c_theta * t146 + t147;
+        let t149 = k[29] + t22 * k[19];
+        let t150 = t22 * k[44];
+        let t151 = k[47] + t150 + t21 * (t149);
+        let t152 = k[29] + t21 * k[24];
+        let t153 = t21 * k[29];
+        let t154 = k[44] + t21 * k[19];
+        let t155 = qd_phi + qd_alpha_L;
+        let t156 = k[36] * (t155);
+        let t157 = t144 + qd_theta * (t143 + t156);
+        let t158 = qd_phi + qd_alpha_R;
+        let t159 = k[38] * (t158);
+        let t160 = t140 + qd_theta * (t137 + t159);
         [
-            qdd_x * k[7] + qd_x * k[6]
+            c_psi * (t4)
                 + s_psi
-                    * (k[3] * t8 + qd_phi * k[0] * t7
-                        + qdd_psi * (c_theta * k[1] + s_theta * c_phi * k[0])
-                        + qd_psi
-                            * (k[2] * t6 + qd_psi * s_phi * k[0]
-                                + s_theta * (qd_theta * k[5] + t5))) + c_psi * (t4),
-            k[7] * qdd_y + qd_y * k[10]
+                    * (qd_psi
+                        * (s_theta * (t5 + qd_theta * k[5]) + qd_psi * s_phi * k[0]
+                            + k[2] * t6)
+                        + qdd_psi * (s_theta * c_phi * k[0] + c_theta * k[1])
+                        + qd_phi * k[0] * t7 + k[3] * t8) + qd_x * k[6] + qdd_x * k[7],
+            s_psi * (t4)
                 + c_psi
-                    * (k[0] * t8 + qd_phi * k[3] * t7
-                        + qdd_psi * (c_theta * k[9] + s_theta * c_phi * k[3])
-                        + qd_psi
-                            * (k[4] * t6 + qd_psi * s_phi * k[3]
-                                + s_theta * (t2 + qd_theta * k[8]))) + s_psi * (t4),
-            k[11] + k[7] * qdd_z + qd_z * k[12]
-                + s_theta * (k[0] * t3 + qd_theta * (t5 + qd_theta * k[9]))
-                + c_theta * (t1 + c_phi * (t0)),
-            s_phi * (t119)
-                + qdd_psi
-                    * (k[51] + t93 + t114 + t115 + c_phi * t9 * (t51) + t116 + t117
-                        + t22 * (k[52] + t46 + t110 + t111 + t112 + t113))
-                + s_theta
-                    * ((t109) * k[50] + s_alpha_C * t108
-                        + qd_alpha_C * (t107 + qd_phi * t50) + qdd_phi * (t105)
-                        + c_phi * (k[3] * t92 + s_psi * qdd_x * k[0])
-                        + s_phi * qdd_theta * (t53)
-                        + qd_theta
-                            * (c_phi * (t82) + s_phi * (t104)
-                                + qd_theta * (t97 + t98 + t99)))
+                    * (qd_psi
+                        * (s_theta * (t2 + qd_theta * k[8]) + qd_psi * s_phi * k[3]
+                            + k[4] * t6)
+                        + qdd_psi * (s_theta * c_phi * k[3] + c_theta * k[9])
+                        + qd_phi * k[3] * t7 + k[0] * t8) + qd_y * k[10] + k[7] * qdd_y,
+            k[11] + c_theta * (t1 + c_phi * (t0))
+                + s_theta * (qd_theta * (t5 + qd_theta * k[9]) + k[0] * t3)
+                + qd_z * k[12] + k[7] * qdd_z,
+            qd_psi
+                * (k[13]
+                    + t22
+                        * (t31 + t33 + t36 + c_phi * qd_theta * (k[20] + t10 * k[21])
+                            + t10 * qd_alpha_C * k[21] + t37)
+                    + t9
+                        * (qd_theta * (k[22] + t38 + t40 + t41 + t42)
+                            + qd_phi * s_phi * (t44)
+                            + c_phi * qd_alpha_C * (k[15] + t41))
+                    + qd_phi * (t11 * (t46) + t21 * (t39) + t47)
+                    + t11
+                        * (qd_alpha_F * (k[28] + t14 * k[23])
+                            + qd_alpha_B * (k[28] + t16 * k[23])
+                            + qd_alpha_L * (k[29] + t18 * k[24])
+                            + qd_alpha_R * (k[29] + t20 * k[24])) + t21 * (t48) + t51
+                    + t34 + t13 * qd_alpha_F * k[28] + t15 * qd_alpha_B * k[28]
+                    + t17 * qd_alpha_L * k[29] + t35 * k[29])
                 + c_theta
-                    * (k[9] * t92 + s_psi * qdd_x * k[1] + qdd_theta * (t91)
-                        + s_phi * (t87 + t88)
+                    * (qd_theta
+                        * (qd_phi * (k[31] + t38 + t40 + t42) + t52 + t53
+                            + s_phi * qd_theta * (t54) + qd_alpha_F * (k[34] + t55)
+                            + qd_alpha_B * (k[34] + t56) + qd_alpha_L * (k[35] + t57)
+                            + qd_alpha_R * (k[35] + t58) + t59 * k[36])
                         + c_phi
-                            * (k[36] * t77 + s_alpha_R * t76 + c_alpha_L * k[38] * t75
-                                + s_alpha_L * t74 + c_alpha_B * qdd_gamma_B * k[36]
-                                + s_alpha_B * t73 + c_alpha_F * t71 + s_alpha_F * t70
-                                + c_alpha_C * t68 + s_alpha_C * k[36] * t67
-                                + qdd_phi * (t53) + qd_phi * (t66))
-                        + qd_theta
-                            * (t58 * k[36] + qd_alpha_R * (k[35] + t57)
-                                + qd_alpha_L * (k[35] + t56) + qd_alpha_B * (k[34] + t55)
-                                + qd_alpha_F * (k[34] + t54) + s_phi * qd_theta * (t53)
-                                + t59 + t60 + qd_phi * (k[31] + t43 + t42 + t40 + t41)))
-                + qd_psi
-                    * (k[13] + t33 + t32 * k[29] + t17 * qd_alpha_L * k[29]
-                        + t15 * qd_alpha_B * k[28] + t13 * qd_alpha_F * k[28] + t52
-                        + t21 * (t49)
-                        + t11
-                            * (qd_alpha_R * (k[29] + t20 * k[24])
-                                + qd_alpha_L * (k[29] + t18 * k[24])
-                                + qd_alpha_B * (k[28] + t16 * k[23])
-                                + qd_alpha_F * (k[28] + t14 * k[23]))
-                        + qd_phi * (t48 + t21 * (t38) + t11 * (t47))
-                        + t9
-                            * (c_phi * qd_alpha_C * (k[15] + t39)
-                                + qd_phi * s_phi * (t45)
-                                + qd_theta * (k[22] + t39 + t40 + t41 + t42 + t43))
-                        + t22
-                            * (t34 + t10 * qd_alpha_C * k[21]
-                                + c_phi * qd_theta * (k[20] + t10 * k[21]) + t35 + t36
-                                + t37)),
-            s_theta * (k[1] * t118 + s_psi * k[1] * qdd_y)
-                + qdd_theta * (k[61] + t113 + t112 + t110 + t111)
-                + c_theta * (k[60] + k[1] * qdd_z + qdd_psi * (t91))
-                + c_phi * (t88 + t87 + c_theta * (t119) + s_theta * (t126))
+                            * (qd_phi * (t65) + qdd_phi * (t54) + s_alpha_C * k[36] * t66
+                                + c_alpha_C * t67 + s_alpha_F * t69 + c_alpha_F * t70
+                                + s_alpha_B * t72 + c_alpha_B * qdd_gamma_B * k[36]
+                                + s_alpha_L * t73 + c_alpha_L * k[38] * t74
+                                + s_alpha_R * t75 + k[36] * t76) + s_phi * (t82 + t87)
+                        + qdd_theta * (t90) + s_psi * qdd_x * k[1] + k[9] * t91)
+                + s_theta
+                    * (qd_theta
+                        * (qd_theta * (t95 + t96 + t97) + s_phi * (t102) + c_phi * (t81))
+                        + s_phi * qdd_theta * (t54)
+                        + c_phi * (s_psi * qdd_x * k[0] + k[3] * t91) + qdd_phi * (t103)
+                        + qd_alpha_C * (qd_phi * t49 + t105) + s_alpha_C * t106
+                        + (t107) * k[50])
+                + qdd_psi
+                    * (k[51] + t22 * (k[52] + t108 + t109 + t45 + t110) + t111 + t112
+                        + c_phi * t9 * (t50) + t92 + t113) + s_phi * (t115),
+            qd_psi
+                * (c_theta
+                    * (qd_phi * (k[53] + t38 + t40 + t42 + t45) + t52 + t53
+                        + qd_alpha_F * (t55 + k[54]) + qd_alpha_B * (t56 + k[54])
+                        + qd_alpha_L * (t57 + k[55]) + qd_alpha_R * (t58 + k[55]) + t116)
+                    + qd_psi
+                        * (t9 * (k[56] + t111 + t112 + t23 + t113)
+                            + c_phi * (k[32] + t10 * (k[33] + t117) + t22 * k[30]))
+                    + s_theta * (c_phi * (qd_phi * (t44) + t118) + s_phi * (t65)))
+                + qd_theta * (k[57] + t31 + t33 + t36 + t37)
                 + s_phi
-                    * (k[38] * t77 + s_alpha_R * t125 + c_alpha_L * t85
-                        + s_alpha_L * qdd_gamma_L * k[36] + c_alpha_B * t84
-                        + s_alpha_B * k[36] * t72 + c_alpha_F * t83
-                        + s_alpha_F * k[38] * t69 + c_alpha_C * t108 + s_alpha_C * t124
-                        + qdd_phi * (t79) + s_theta * qdd_psi * (t53)
-                        + qd_phi * (t103 + qd_alpha_C * (t123)))
-                + qd_theta * (k[57] + t37 + t36 + t34 + t35)
-                + qd_psi
-                    * (s_theta * (s_phi * (t66) + c_phi * (t122 + qd_phi * (t45)))
-                        + qd_psi
-                            * (c_phi * (k[32] + t22 * k[30] + t10 * (k[33] + t121))
-                                + t9 * (k[56] + t117 + t116 + t115 + t23 + t114))
-                        + c_theta
-                            * (t60 + t59 + t120 + qd_alpha_R * (t57 + k[55])
-                                + qd_alpha_L * (t56 + k[55]) + qd_alpha_B * (t55 + k[54])
-                                + qd_alpha_F * (t54 + k[54])
-                                + qd_phi * (k[53] + t43 + t42 + t41 + t40 + t46))),
-            (t109) * k[65] + c_alpha_C * t124 + s_alpha_C * t68 + qdd_phi * (t89 + k[64])
-                + c_phi * (k[0] * t92 + s_psi * qdd_x * k[3])
-                + qd_phi * (k[63] + k[26] * t127)
-                + qdd_psi * (c_phi * c_theta * (t53) + s_theta * (t105))
-                + s_phi
-                    * (qdd_theta * (t79) + c_theta * (t126)
-                        + s_theta * (k[0] * t118 + s_psi * k[0] * qdd_y))
+                    * (qd_phi * (t101 + qd_alpha_C * (t119)) + s_theta * qdd_psi * (t54)
+                        + qdd_phi * (t78) + s_alpha_C * t120 + c_alpha_C * t106
+                        + s_alpha_F * k[38] * t68 + c_alpha_F * t83
+                        + s_alpha_B * k[36] * t71 + c_alpha_B * t84
+                        + s_alpha_L * qdd_gamma_L * k[36] + c_alpha_L * t85
+                        + s_alpha_R * t121 + k[38] * t76)
+                + c_phi * (t82 + s_theta * (t122) + t87 + c_theta * (t115))
+                + c_theta * (k[60] + qdd_psi * (t90) + k[1] * qdd_z)
+                + qdd_theta * (k[61] + t108 + t109 + t110)
+                + s_theta * (s_psi * k[1] * qdd_y + k[1] * t114),
+            qd_psi
+                * (qd_psi * (t22 * (t90) + t95 + t96 + t97 + s_phi * t9 * (t78))
+                    + c_theta
+                        * (qd_theta * (k[62] + t21 * (t46) + t11 * (t29) + t23 + t93)
+                            + c_phi * (t102) + s_phi * (t118))
+                    + s_theta * (t51 + k[15] * t123))
                 + qd_theta
-                    * (c_phi * (t122) + s_phi * (t65 + qd_alpha_C * (t128))
-                        + qd_theta * (t91))
-                + qd_psi
-                    * (s_theta * (t52 + k[15] * t127)
-                        + c_theta
-                            * (s_phi * (t122) + c_phi * (t104)
-                                + qd_theta
-                                    * (k[62] + t95 + t23 + t94 + t11 * (t29) + t21 * (t47)))
-                        + qd_psi * (t99 + t98 + t97 + s_phi * t9 * (t79) + t22 * (t91))),
-            t86 + qd_theta * k[33] * t21 * t129 + c_phi * qdd_theta * k[41]
+                    * (qd_theta * (t90) + s_phi * (t64 + qd_alpha_C * (t124))
+                        + c_phi * (t118))
                 + s_phi
-                    * (k[36] * qd_gamma_C * qd_theta * s_alpha_C
-                        + qdd_psi * c_theta * k[41])
-                + qd_phi * (t107 + qd_phi * t78 + s_phi * qd_theta * (t100))
-                + qd_psi
-                    * (c_theta * (k[15] * t11 * t129 + c_phi * (t120 + qd_phi * (t128)))
-                        + s_theta
-                            * (k[38] * t106 + qd_phi * t44 + s_phi * qd_theta * (t123))
-                        + qd_psi
-                            * (c_phi * t9 * (t23 + k[33])
-                                + t10 * (k[33] + t121 + t21 * (k[40] + t22 * k[33])))),
-            t68
+                    * (s_theta * (s_psi * k[0] * qdd_y + k[0] * t114) + c_theta * (t122)
+                        + qdd_theta * (t78))
+                + qdd_psi * (s_theta * (t103) + c_phi * c_theta * (t54))
+                + qd_phi * (k[63] + k[26] * t123)
+                + c_phi * (s_psi * qdd_x * k[3] + k[0] * t91) + qdd_phi * (t88 + k[64])
+                + s_alpha_C * t67 + c_alpha_C * t120 + (t107) * k[65],
+            qd_psi
+                * (qd_psi
+                    * (t10 * (k[33] + t117 + t21 * (k[40] + t22 * k[33]))
+                        + c_phi * t9 * (t23 + k[33]))
+                    + s_theta * (s_phi * qd_theta * (t119) + qd_phi * t43 + k[38] * t104)
+                    + c_theta * (c_phi * (t116 + qd_phi * (t124)) + k[15] * t11 * t125))
+                + qd_phi * (s_phi * qd_theta * (t98) + t105 + qd_phi * t77)
+                + s_phi
+                    * (qdd_psi * c_theta * k[41]
+                        + k[36] * qd_gamma_C * qd_theta * s_alpha_C)
+                + c_phi * qdd_theta * k[41] + t86 + qd_theta * k[33] * t21 * t125,
+            c_alpha_C
+                * (qd_psi * (s_theta * (t127 + t128) + k[36] * c_theta * t7)
+                    + qd_phi * (t127 + qd_alpha_C * k[38]) + s_phi * t129
+                    + k[38] * c_theta * qdd_psi * c_phi) + t67
                 + s_alpha_C
-                    * (qdd_phi * k[38] + s_phi * k[38] * qd_theta * qd_alpha_C
+                    * (qd_psi * c_theta * (t126 + c_phi * t128)
                         + s_theta * qdd_psi * k[36]
-                        + qd_psi * c_theta * (t130 + c_phi * t131))
-                + c_alpha_C
-                    * (k[38] * c_theta * qdd_psi * c_phi + s_phi * t133
-                        + qd_phi * (t132 + qd_alpha_C * k[38])
-                        + qd_psi * (k[36] * c_theta * t7 + s_theta * (t131 + t132))),
-            k[65] * (qdd_phi + qdd_alpha_F) + t140
+                        + s_phi * k[38] * qd_theta * qd_alpha_C + qdd_phi * k[38]),
+            qd_psi
+                * (qd_psi * (t11 * (k[46] + t14 * (t130) + t131) + t13 * (t132))
+                    + c_theta
+                        * (qd_theta * (k[48] + t14 * (t133) + t11 * t13 * k[16] + t134)
+                            + qd_gamma_F
+                                * (s_phi * c_alpha_F * k[38] + k[38] * c_phi * s_alpha_F)))
                 + qd_theta
-                    * (qd_gamma_F
-                        * (k[38] * c_phi * c_alpha_F + s_phi * s_alpha_F * k[36])
-                        + qd_theta * (t13 * (t139) + t11 * (t54 + k[43])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_F
-                            * (k[38] * c_phi * s_alpha_F + s_phi * c_alpha_F * k[38])
-                            + qd_theta
-                                * (k[48] + t138 + t11 * t13 * k[16] + t14 * (t137)))
-                        + qd_psi * (t13 * (t136) + t11 * (k[46] + t135 + t14 * (t134)))),
-            t71
+                    * (qd_theta * (t11 * (t55 + k[43]) + t13 * (t135))
+                        + qd_gamma_F
+                            * (s_phi * s_alpha_F * k[36] + k[38] * c_phi * c_alpha_F))
+                + t136 + k[65] * (qdd_phi + qdd_alpha_F),
+            s_phi
+                * (s_alpha_F * (qd_theta * (t137 + k[38] * (t138)) + t140)
+                    + c_alpha_F * (t142)) + t70
                 + c_phi
-                    * (s_alpha_F * (t146)
-                        + c_alpha_F * (t148 + qd_theta * (t145 + t147)))
-                + s_phi
-                    * (c_alpha_F * (t146)
-                        + s_alpha_F * (t144 + qd_theta * (k[38] * (t141) + t142))),
-            t140 + k[65] * (qdd_phi + qdd_alpha_B)
+                    * (c_alpha_F * (qd_theta * (t141 + t143) + t144)
+                        + s_alpha_F * (t142)),
+            qd_psi
+                * (qd_psi * (t11 * (k[46] + t131 + t16 * (t130)) + t15 * (t132))
+                    + c_theta
+                        * (qd_theta * (k[48] + t16 * (t133) + t134 + t11 * t15 * k[16])
+                            + qd_gamma_B
+                                * (s_phi * c_alpha_B * k[36] + k[36] * c_phi * s_alpha_B)))
                 + qd_theta
-                    * (qd_gamma_B
-                        * (k[36] * c_phi * c_alpha_B + s_phi * s_alpha_B * k[38])
-                        + qd_theta * (t15 * (t139) + t11 * (t55 + k[43])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_B
-                            * (k[36] * c_phi * s_alpha_B + s_phi * c_alpha_B * k[36])
-                            + qd_theta
-                                * (k[48] + t138 + t11 * t15 * k[16] + t16 * (t137)))
-                        + qd_psi * (t15 * (t136) + t11 * (k[46] + t135 + t16 * (t134)))),
-            t84
+                    * (qd_theta * (t11 * (t56 + k[43]) + t15 * (t135))
+                        + qd_gamma_B
+                            * (s_phi * s_alpha_B * k[38] + k[36] * c_phi * c_alpha_B))
+                + t136 + k[65] * (qdd_phi + qdd_alpha_B),
+            s_phi
+                * (s_alpha_B * (t144 + qd_theta * (t143 + k[36] * (t145)))
+                    + c_alpha_B * (t148)) + t84
                 + c_phi
-                    * (s_alpha_B * (t152)
-                        + c_alpha_B * (t144 + qd_theta * (t142 + t150)))
-                + s_phi
-                    * (c_alpha_B * (t152)
-                        + s_alpha_B * (t148 + qd_theta * (t147 + k[36] * (t149)))),
-            t140 + k[65] * (qdd_phi + qdd_alpha_L)
+                    * (c_alpha_B * (t140 + qd_theta * (t137 + t146))
+                        + s_alpha_B * (t148)),
+            qd_psi
+                * (qd_psi * (t11 * (k[47] + t18 * (t149) + t150) + t17 * (t151))
+                    + c_theta
+                        * (qd_theta * (k[66] + t18 * (t152) + t11 * t17 * k[17] + t153)
+                            + qd_gamma_L
+                                * (s_phi * s_alpha_L * k[38] + k[36] * c_phi * c_alpha_L)))
                 + qd_theta
-                    * (qd_gamma_L
-                        * (k[38] * c_phi * s_alpha_L + s_phi * c_alpha_L * k[38])
-                        + qd_theta * (t17 * (t158) + t11 * (t56 + k[44])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_L
-                            * (k[36] * c_phi * c_alpha_L + s_phi * s_alpha_L * k[38])
-                            + qd_theta
-                                * (k[66] + t157 + t11 * t17 * k[17] + t18 * (t156)))
-                        + qd_psi * (t17 * (t155) + t11 * (k[47] + t154 + t18 * (t153)))),
-            t74
+                    * (qd_theta * (t11 * (t57 + k[44]) + t17 * (t154))
+                        + qd_gamma_L
+                            * (s_phi * c_alpha_L * k[38] + k[38] * c_phi * s_alpha_L))
+                + t136 + k[65] * (qdd_phi + qdd_alpha_L),
+            s_phi * (c_alpha_L * (t157) + s_alpha_L * (t129 + qd_psi * c_theta * t156))
+                + t73
                 + c_phi
-                    * (c_alpha_L * (t151 + qd_psi * c_theta * k[38] * (t159))
-                        + s_alpha_L * (t161))
-                + s_phi
-                    * (s_alpha_L * (t133 + qd_psi * c_theta * t160)
-                        + c_alpha_L * (t161)),
-            t140 + k[65] * (qdd_phi + qdd_alpha_R)
+                    * (s_alpha_L * (t157)
+                        + c_alpha_L * (t147 + qd_psi * c_theta * k[38] * (t155))),
+            qd_psi
+                * (qd_psi * (t11 * (k[47] + t150 + t20 * (t149)) + t19 * (t151))
+                    + c_theta
+                        * (qd_theta * (k[66] + t20 * (t152) + t153 + t11 * t19 * k[17])
+                            + qd_gamma_R
+                                * (s_phi * s_alpha_R * k[36] + k[38] * c_phi * c_alpha_R)))
                 + qd_theta
-                    * (qd_gamma_R
-                        * (k[36] * c_phi * s_alpha_R + s_phi * c_alpha_R * k[36])
-                        + qd_theta * (t19 * (t158) + t11 * (t57 + k[44])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_R
-                            * (k[38] * c_phi * c_alpha_R + s_phi * s_alpha_R * k[36])
-                            + qd_theta
-                                * (k[66] + t157 + t11 * t19 * k[17] + t20 * (t156)))
-                        + qd_psi * (t19 * (t155) + t11 * (k[47] + t154 + t20 * (t153)))),
-            t125
+                    * (qd_theta * (t11 * (t58 + k[44]) + t19 * (t154))
+                        + qd_gamma_R
+                            * (s_phi * c_alpha_R * k[36] + k[36] * c_phi * s_alpha_R))
+                + t136 + k[65] * (qdd_phi + qdd_alpha_R),
+            s_phi * (c_alpha_R * (t160) + s_alpha_R * (t147 + qd_psi * c_theta * t159))
+                + t121
                 + c_phi
-                    * (c_alpha_R * (t133 + qd_psi * c_theta * k[36] * (t162))
-                        + s_alpha_R * (t164))
-                + s_phi
-                    * (s_alpha_R * (t151 + qd_psi * c_theta * t163) + c_alpha_R * (t164)),
+                    * (s_alpha_R * (t160)
+                        + c_alpha_R * (t129 + qd_psi * c_theta * k[36] * (t158))),
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -942,7 +921,7 @@ where
         let (s_alpha_B, c_alpha_B) = sin_cos(q[10]);
         let (s_alpha_L, c_alpha_L) = sin_cos(q[12]);
         let (s_alpha_R, c_alpha_R) = sin_cos(q[14]);
-        let t0 = c_theta * k[1] + s_theta * c_phi * k[0];
+        let t0 = s_theta * c_phi * k[0] + c_theta * k[1];
         let t1 = c_phi * k[3];
         let t2 = s_alpha_C * c_alpha_C;
         let t3 = s_phi * c_phi;
@@ -955,17 +934,16 @@ where
         let t10 = (t8) * k[18] + (t9) * k[19];
         let t11 = k[32] + t2 * k[33];
         let t12 = t4 * k[33];
-        let t13 = (t7) * k[19] + (t6) * k[18] + k[42] + t12;
+        let t13 = k[42] + (t6) * k[18] + (t7) * k[19] + t12;
         let t14 = t4 * k[40];
-        let t15 = (t6) * k[46];
-        let t16 = (t7) * k[47];
-        let t17 = t3 * (t10);
-        let t18 = t5 * (k[45] + t14 + (t6) * k[28] + (t7) * k[29]);
-        let t19 = c_phi * c_theta;
-        let t20 = s_theta * s_phi;
-        let t21 = s_phi * c_theta;
-        let t22 = k[3] * t19 + s_theta * k[1];
-        let t23 = s_theta * k[50];
+        let t15 = t5 * (k[45] + t14 + (t6) * k[28] + (t7) * k[29]);
+        let t16 = t3 * (t10);
+        let t17 = (t6) * k[46] + (t7) * k[47];
+        let t18 = c_phi * c_theta;
+        let t19 = s_theta * s_phi;
+        let t20 = s_phi * c_theta;
+        let t21 = s_theta * k[1] + k[3] * t18;
+        let t22 = s_theta * k[50];
         m[0][0] = k[7];
         let v = 0.0;
         m[0][1] = v;
@@ -973,13 +951,13 @@ where
         let v = 0.0;
         m[0][2] = v;
         m[2][0] = v;
-        let v = k[3] * s_phi * c_psi + s_psi * (t0);
+        let v = s_psi * (t0) + k[3] * s_phi * c_psi;
         m[0][3] = v;
         m[3][0] = v;
-        let v = c_psi * (t22);
+        let v = c_psi * (t21);
         m[0][4] = v;
         m[4][0] = v;
-        let v = k[0] * c_psi * t20 + s_psi * t1;
+        let v = s_psi * t1 + k[0] * c_psi * t19;
         m[0][5] = v;
         m[5][0] = v;
         let v = 0.0;
@@ -1016,13 +994,13 @@ where
         let v = 0.0;
         m[1][2] = v;
         m[2][1] = v;
-        let v = k[3] * s_psi * s_phi + c_psi * (c_theta * k[9] + s_theta * t1);
+        let v = c_psi * (s_theta * t1 + c_theta * k[9]) + k[3] * s_psi * s_phi;
         m[1][3] = v;
         m[3][1] = v;
-        let v = s_psi * (t22);
+        let v = s_psi * (t21);
         m[1][4] = v;
         m[4][1] = v;
-        let v = k[0] * c_phi * c_psi + s_psi * k[0] * t20;
+        let v = s_psi * k[0] * t19 + k[0] * c_phi * c_psi;
         m[1][5] = v;
         m[5][1] = v;
         let v = 0.0;
@@ -1062,7 +1040,7 @@ where
         let v = t0;
         m[2][4] = v;
         m[4][2] = v;
-        let v = k[0] * t21;
+        let v = k[0] * t20;
         m[2][5] = v;
         m[5][2] = v;
         let v = 0.0;
@@ -1095,48 +1073,48 @@ where
         let v = 0.0;
         m[2][15] = v;
         m[15][2] = v;
-        m[3][3] = k[51] + t14 + (t6) * k[43] + (t7) * k[44]
-            + c_phi * s_theta * c_theta * (k[30] + t2 * k[15])
-            + t3 * ((t8) * k[28] + (t9) * k[29]) + t5 * (t13)
-            + s_theta * s_theta * (k[52] + t4 * k[26] + t15 + t16 + t17 + t18);
-        let v = s_theta * s_phi * (t11)
-            + c_theta * ((t8) * k[43] + (t9) * k[44] + t5 * (t10) + t3 * (t13));
+        m[3][3] = k[51] + s_theta * s_theta * (k[52] + t15 + t16 + t4 * k[26] + t17)
+            + t5 * (t13) + t3 * ((t8) * k[28] + (t9) * k[29])
+            + c_phi * s_theta * c_theta * (k[30] + t2 * k[15]) + t14 + (t6) * k[43]
+            + (t7) * k[44];
+        let v = c_theta * (t3 * (t13) + t5 * (t10) + (t8) * k[43] + (t9) * k[44])
+            + s_theta * s_phi * (t11);
         m[3][4] = v;
         m[4][3] = v;
-        let v = c_phi * c_theta * (t11) + s_theta * (t14 + k[49]);
+        let v = s_theta * (t14 + k[49]) + c_phi * c_theta * (t11);
         m[3][5] = v;
         m[5][3] = v;
-        let v = k[41] * t21;
+        let v = k[41] * t20;
         m[3][6] = v;
         m[6][3] = v;
-        let v = k[38] * c_alpha_C * t19 + s_theta * s_alpha_C * k[36];
+        let v = s_theta * s_alpha_C * k[36] + k[38] * c_alpha_C * t18;
         m[3][7] = v;
         m[7][3] = v;
-        let v = t23;
+        let v = t22;
         m[3][8] = v;
         m[8][3] = v;
-        let v = c_theta * (k[38] * c_phi * c_alpha_F + s_phi * s_alpha_F * k[36]);
+        let v = c_theta * (s_phi * s_alpha_F * k[36] + k[38] * c_phi * c_alpha_F);
         m[3][9] = v;
         m[9][3] = v;
-        let v = t23;
+        let v = t22;
         m[3][10] = v;
         m[10][3] = v;
-        let v = c_theta * (k[36] * c_phi * c_alpha_B + s_phi * s_alpha_B * k[38]);
+        let v = c_theta * (s_phi * s_alpha_B * k[38] + k[36] * c_phi * c_alpha_B);
         m[3][11] = v;
         m[11][3] = v;
-        let v = t23;
+        let v = t22;
         m[3][12] = v;
         m[12][3] = v;
-        let v = c_theta * (k[38] * c_phi * s_alpha_L + s_phi * c_alpha_L * k[38]);
+        let v = c_theta * (s_phi * c_alpha_L * k[38] + k[38] * c_phi * s_alpha_L);
         m[3][13] = v;
         m[13][3] = v;
-        let v = t23;
+        let v = t22;
         m[3][14] = v;
         m[14][3] = v;
-        let v = c_theta * (k[36] * c_phi * s_alpha_R + s_phi * c_alpha_R * k[36]);
+        let v = c_theta * (s_phi * c_alpha_R * k[36] + k[36] * c_phi * s_alpha_R);
         m[3][15] = v;
         m[15][3] = v;
-        m[4][4] = k[61] + t18 + t17 + t15 + t16;
+        m[4][4] = k[61] + t15 + t16 + t17;
         let v = s_phi * (k[39] + t2 * k[40]);
         m[4][5] = v;
         m[5][4] = v;
@@ -1149,25 +1127,25 @@ where
         let v = 0.0;
         m[4][8] = v;
         m[8][4] = v;
-        let v = k[36] * c_phi * s_alpha_F + s_phi * c_alpha_F * k[36];
+        let v = s_phi * c_alpha_F * k[36] + k[36] * c_phi * s_alpha_F;
         m[4][9] = v;
         m[9][4] = v;
         let v = 0.0;
         m[4][10] = v;
         m[10][4] = v;
-        let v = k[38] * c_phi * s_alpha_B + s_phi * c_alpha_B * k[38];
+        let v = s_phi * c_alpha_B * k[38] + k[38] * c_phi * s_alpha_B;
         m[4][11] = v;
         m[11][4] = v;
         let v = 0.0;
         m[4][12] = v;
         m[12][4] = v;
-        let v = k[38] * c_phi * c_alpha_L + s_phi * s_alpha_L * k[36];
+        let v = s_phi * s_alpha_L * k[36] + k[38] * c_phi * c_alpha_L;
         m[4][13] = v;
         m[13][4] = v;
         let v = 0.0;
         m[4][14] = v;
         m[14][4] = v;
-        let v = k[36] * c_phi * c_alpha_R + s_phi * s_alpha_R * k[38];
+        let v = s_phi * s_alpha_R * k[38] + k[36] * c_phi * c_alpha_R;
         m[4][15] = v;
         m[15][4] = v;
         m[5][5] = t12 + k[64];
@@ -1380,7 +1358,7 @@ where
         let t0 = qd_phi * c_phi;
         let t1 = qd_phi * s_phi * k[4];
         let t2 = c_theta * c_phi * qd_theta;
-        let t3 = c_theta * k[1] + s_theta * c_phi * k[0];
+        let t3 = s_theta * c_phi * k[0] + c_theta * k[1];
         let t4 = qd_phi * s_phi;
         let t5 = s_theta * c_theta;
         let t6 = s_alpha_C * c_alpha_C;
@@ -1404,261 +1382,251 @@ where
         let t24 = t13 + t15;
         let t25 = k[16] * (t23) + k[17] * (t24);
         let t26 = (t23) * k[18] + (t24) * k[19];
-        let t27 = qd_alpha_R * (k[19] + t16 * k[17]) + qd_alpha_L * (k[19] + t14 * k[17])
-            + qd_alpha_B * (k[18] + t12 * k[16]) + qd_alpha_F * (k[18] + t10 * k[16]);
-        let t28 = t15 * qd_alpha_R;
-        let t29 = t6 * qd_alpha_C * k[15];
-        let t30 = k[19] * t28 + t13 * qd_alpha_L * k[19] + t11 * qd_alpha_B * k[18]
-            + t9 * qd_alpha_F * k[18];
-        let t31 = t17
-            * (k[17] * t28 + t13 * qd_alpha_L * k[17] + t11 * qd_alpha_B * k[16]
-                + t9 * qd_alpha_F * k[16] + t29);
-        let t32 = t7 * (t27);
-        let t33 = qd_phi * (t26 + t17 * (t25) + t7 * (t22));
-        let t34 = (t23) * k[23] + (t24) * k[24];
-        let t35 = t8 * k[21];
-        let t36 = (t20) * k[18];
-        let t37 = (t21) * k[19];
-        let t38 = t7 * (t34);
-        let t39 = t17 * (t22);
-        let t40 = t6 * k[26];
-        let t41 = k[25] + t40;
-        let t42 = t8 * k[26];
-        let t43 = k[27] + t42 + (t20) * k[23] + (t21) * k[24];
-        let t44 = (t23) * k[28] + (t24) * k[29];
-        let t45 = t28 * k[24] + t13 * qd_alpha_L * k[24] + t11 * qd_alpha_B * k[23]
-            + t9 * qd_alpha_F * k[23] + t6 * qd_alpha_C * k[26];
-        let t46 = t6 * k[15];
-        let t47 = c_phi * qd_theta * (k[30] + t46);
-        let t48 = t10 * k[18];
-        let t49 = t12 * k[18];
-        let t50 = t14 * k[19];
-        let t51 = t16 * k[19];
-        let t52 = s_alpha_C * qd_gamma_C;
-        let t53 = t52 * k[36];
-        let t54 = t7 * (t45);
-        let t55 = t17 * (t27);
-        let t56 = qd_gamma_F * k[36];
-        let t57 = qd_gamma_B * k[38];
-        let t58 = qd_gamma_L * k[38];
-        let t59 = c_alpha_R * qd_gamma_R;
-        let t60 = k[36] * t59 + c_alpha_L * t58 + s_alpha_B * t57 + s_alpha_F * t56;
-        let t61 = t60 + qd_alpha_C * (t19 + k[37]);
-        let t62 = qd_alpha_C * qd_gamma_C;
-        let t63 = qd_gamma_F * qd_alpha_F;
-        let t64 = k[36] * t63;
-        let t65 = qd_gamma_B * qd_alpha_B;
-        let t66 = k[38] * t65;
-        let t67 = qd_gamma_L * qd_alpha_L;
-        let t68 = qd_alpha_R * t59;
-        let t69 = t6 * k[40];
-        let t70 = k[39] + t69;
-        let t71 = qd_gamma_L * k[36];
-        let t72 = s_alpha_R * qd_gamma_R;
-        let t73 = k[38] * t72 + s_alpha_L * t71 + c_alpha_B * t57 + c_alpha_F * t56
-            + c_alpha_C * qd_gamma_C * k[36];
-        let t74 = t73 + qd_phi * (t70);
-        let t75 = k[36] * t67;
-        let t76 = t37 + t36 + k[42] + t8 * k[33];
-        let t77 = (t23) * k[43] + (t24) * k[44] + t17 * (t26) + t7 * (t76);
-        let t78 = (t20) * k[28];
-        let t79 = (t21) * k[29];
+        let t27 = qd_phi * (t7 * (t22) + t17 * (t25) + t26);
+        let t28 = qd_alpha_F * (k[18] + t10 * k[16]) + qd_alpha_B * (k[18] + t12 * k[16])
+            + qd_alpha_L * (k[19] + t14 * k[17]) + qd_alpha_R * (k[19] + t16 * k[17]);
+        let t29 = t7 * (t28);
+        let t30 = t6 * qd_alpha_C * k[15];
+        let t31 = t15 * qd_alpha_R;
+        let t32 = t17
+            * (t30 + t9 * qd_alpha_F * k[16] + t11 * qd_alpha_B * k[16]
+                + t13 * qd_alpha_L * k[17] + k[17] * t31);
+        let t33 = t9 * qd_alpha_F * k[18] + t11 * qd_alpha_B * k[18]
+            + t13 * qd_alpha_L * k[19] + k[19] * t31;
+        let t34 = t17 * (t22);
+        let t35 = (t23) * k[23] + (t24) * k[24];
+        let t36 = t7 * (t35);
+        let t37 = t8 * k[21];
+        let t38 = (t20) * k[18] + (t21) * k[19];
+        let t39 = t6 * k[26];
+        let t40 = k[25] + t39;
+        let t41 = t8 * k[26];
+        let t42 = k[27] + t41 + (t20) * k[23] + (t21) * k[24];
+        let t43 = (t23) * k[28] + (t24) * k[29];
+        let t44 = t6 * qd_alpha_C * k[26] + t9 * qd_alpha_F * k[23]
+            + t11 * qd_alpha_B * k[23] + t13 * qd_alpha_L * k[24] + t31 * k[24];
+        let t45 = t6 * k[15];
+        let t46 = c_phi * qd_theta * (k[30] + t45);
+        let t47 = t17 * (t28);
+        let t48 = t7 * (t44);
+        let t49 = t10 * k[18];
+        let t50 = t12 * k[18];
+        let t51 = t14 * k[19];
+        let t52 = t16 * k[19];
+        let t53 = s_alpha_C * qd_gamma_C;
+        let t54 = t53 * k[36];
+        let t55 = qd_gamma_F * k[36];
+        let t56 = qd_gamma_B * k[38];
+        let t57 = qd_gamma_L * k[38];
+        let t58 = c_alpha_R * qd_gamma_R;
+        let t59 = s_alpha_F * t55 + s_alpha_B * t56 + c_alpha_L * t57 + k[36] * t58;
+        let t60 = qd_alpha_C * (t19 + k[37]) + t59;
+        let t61 = qd_alpha_C * qd_gamma_C;
+        let t62 = qd_gamma_F * qd_alpha_F;
+        let t63 = k[36] * t62;
+        let t64 = qd_gamma_B * qd_alpha_B;
+        let t65 = k[38] * t64;
+        let t66 = qd_gamma_L * qd_alpha_L;
+        let t67 = qd_alpha_R * t58;
+        let t68 = t6 * k[40];
+        let t69 = k[39] + t68;
+        let t70 = qd_gamma_L * k[36];
+        let t71 = s_alpha_R * qd_gamma_R;
+        let t72 = c_alpha_C * qd_gamma_C * k[36] + c_alpha_F * t55 + c_alpha_B * t56
+            + s_alpha_L * t70 + k[38] * t71;
+        let t73 = qd_phi * (t69) + t72;
+        let t74 = k[36] * t66;
+        let t75 = k[42] + t38 + t8 * k[33];
+        let t76 = t7 * (t75) + t17 * (t26) + (t23) * k[43] + (t24) * k[44];
+        let t77 = (t20) * k[28] + (t21) * k[29];
+        let t78 = t7 * (k[45] + t8 * k[40] + t77);
+        let t79 = t17 * (t43);
         let t80 = (t23) * k[46] + (t24) * k[47];
-        let t81 = t17 * (t44);
-        let t82 = t7 * (k[45] + t8 * k[40] + t78 + t79);
-        let t83 = t19 + k[48];
-        let t84 = qd_gamma_F * k[38];
-        let t85 = qd_gamma_B * k[36];
-        let t86 = k[38] * t59 + c_alpha_L * t71 + s_alpha_B * t85 + s_alpha_F * t84;
-        let t87 = t86 + qd_alpha_C * (t83);
-        let t88 = c_alpha_C * qd_gamma_C;
-        let t89 = k[36] * t88;
-        let t90 = t52 * k[38];
-        let t91 = t18 * k[15];
-        let t92 = k[36] * t72 + s_alpha_L * t58 + c_alpha_B * t85 + c_alpha_F * t84
-            + c_alpha_C * qd_gamma_C * k[38];
-        let t93 = t42 + k[58];
-        let t94 = t6 * qd_alpha_C;
-        let t95 = t42 + k[54];
-        let t96 = qd_theta * t6;
-        let t97 = qd_theta * k[36];
-        let t98 = qd_alpha_C * k[36];
-        let t99 = c_phi * t97;
-        let t100 = k[28] + t18 * k[18];
-        let t101 = t18 * k[43];
-        let t102 = k[46] + t101 + t17 * (t100);
-        let t103 = k[28] + t17 * k[23];
-        let t104 = t17 * k[28];
-        let t105 = c_phi * s_alpha_F;
-        let t106 = k[43] + t17 * k[18];
-        let t107 = c_phi * c_alpha_F;
-        let t108 = c_phi * s_alpha_B;
-        let t109 = c_phi * c_alpha_B;
-        let t110 = k[29] + t18 * k[19];
-        let t111 = t18 * k[44];
-        let t112 = k[47] + t111 + t17 * (t110);
-        let t113 = k[29] + t17 * k[24];
-        let t114 = t17 * k[29];
-        let t115 = c_phi * c_alpha_L;
-        let t116 = k[44] + t17 * k[19];
-        let t117 = c_phi * s_alpha_L;
-        let t118 = c_phi * c_alpha_R;
-        let t119 = c_phi * s_alpha_R;
-        let t120 = k[36] * t107 + s_phi * s_alpha_F * k[38];
-        let t121 = k[38] * t109 + s_phi * s_alpha_B * k[36];
-        let t122 = k[36] * t117 + s_phi * c_alpha_L * k[36];
-        let t123 = k[38] * t119 + s_phi * c_alpha_R * k[38];
-        let t124 = k[36] * t105 + s_phi * c_alpha_F * k[36];
-        let t125 = k[38] * t108 + s_phi * c_alpha_B * k[38];
-        let t126 = k[38] * t115 + s_phi * s_alpha_L * k[36];
-        let t127 = k[36] * t118 + s_phi * s_alpha_R * k[38];
-        let t128 = t0 * k[4] + qd_psi * (t3);
-        let t129 = k[0] * c_phi * s_theta * qd_phi * qd_phi
-            + qd_theta * (k[2] * c_theta * t4 + qd_theta * (t3));
-        let t130 = c_alpha_F * t64 + c_alpha_B * t66 + s_alpha_L * t75
-            + k[38] * qd_alpha_R * t72;
+        let t81 = t19 + k[48];
+        let t82 = qd_gamma_F * k[38];
+        let t83 = qd_gamma_B * k[36];
+        let t84 = s_alpha_F * t82 + s_alpha_B * t83 + c_alpha_L * t70 + k[38] * t58;
+        let t85 = qd_alpha_C * (t81) + t84;
+        let t86 = c_alpha_C * qd_gamma_C;
+        let t87 = k[36] * t86;
+        let t88 = t53 * k[38];
+        let t89 = t18 * k[15];
+        let t90 = c_alpha_C * qd_gamma_C * k[38] + c_alpha_F * t82 + c_alpha_B * t83
+            + s_alpha_L * t57 + k[36] * t71;
+        let t91 = t41 + k[58];
+        let t92 = t6 * qd_alpha_C;
+        let t93 = t41 + k[54];
+        let t94 = qd_theta * t6;
+        let t95 = qd_theta * k[36];
+        let t96 = c_phi * t95;
+        let t97 = qd_alpha_C * k[36];
+        let t98 = k[28] + t18 * k[18];
+        let t99 = t18 * k[43];
+        let t100 = k[46] + t99 + t17 * (t98);
+        let t101 = k[28] + t17 * k[23];
+        let t102 = t17 * k[28];
+        let t103 = c_phi * s_alpha_F;
+        let t104 = k[43] + t17 * k[18];
+        let t105 = c_phi * c_alpha_F;
+        let t106 = c_phi * s_alpha_B;
+        let t107 = c_phi * c_alpha_B;
+        let t108 = k[29] + t18 * k[19];
+        let t109 = t18 * k[44];
+        let t110 = k[47] + t109 + t17 * (t108);
+        let t111 = k[29] + t17 * k[24];
+        let t112 = t17 * k[29];
+        let t113 = c_phi * c_alpha_L;
+        let t114 = k[44] + t17 * k[19];
+        let t115 = c_phi * s_alpha_L;
+        let t116 = c_phi * c_alpha_R;
+        let t117 = c_phi * s_alpha_R;
+        let t118 = s_phi * s_alpha_F * k[38] + k[36] * t105;
+        let t119 = s_phi * s_alpha_B * k[36] + k[38] * t107;
+        let t120 = s_phi * c_alpha_L * k[36] + k[36] * t115;
+        let t121 = s_phi * c_alpha_R * k[38] + k[38] * t117;
+        let t122 = s_phi * c_alpha_F * k[36] + k[36] * t103;
+        let t123 = s_phi * c_alpha_B * k[38] + k[38] * t106;
+        let t124 = s_phi * s_alpha_L * k[36] + k[38] * t113;
+        let t125 = s_phi * s_alpha_R * k[38] + k[36] * t116;
+        let t126 = t0 * k[4] + qd_psi * (t3);
+        let t127 = qd_theta * (qd_theta * (t3) + k[2] * c_theta * t4)
+            + k[0] * c_phi * s_theta * qd_phi * qd_phi;
+        let t128 = c_alpha_F * t63 + c_alpha_B * t65 + s_alpha_L * t74
+            + k[38] * qd_alpha_R * t71;
         [
-            qd_x * k[6] + qd_phi * k[0] * s_phi * qd_phi * s_psi + c_psi * (t129)
-                + qd_psi
-                    * (c_psi * (t128)
-                        + s_psi
-                            * (k[2] * t2 + qd_psi * s_phi * k[0]
-                                + s_theta * (qd_theta * k[5] + t1))),
-            qd_y * k[10] + qd_phi * k[3] * c_psi * t4 + s_psi * (t129)
-                + qd_psi
-                    * (s_psi * (t128)
-                        + c_psi
-                            * (k[4] * t2 + qd_psi * s_phi * k[3]
-                                + s_theta * (qd_phi * s_phi * k[2] + qd_theta * k[8]))),
-            k[11] + qd_z * k[12] + qd_phi * k[0] * c_theta * t0
-                + qd_theta * (k[0] * t2 + s_theta * (t1 + qd_theta * k[9])),
             qd_psi
-                * (k[13] + t29 + t28 * k[29] + t13 * qd_alpha_L * k[29]
-                    + t11 * qd_alpha_B * k[28] + t9 * qd_alpha_F * k[28] + t47
-                    + t17 * (t45)
-                    + t7
-                        * (qd_alpha_R * (k[29] + t16 * k[24])
-                            + qd_alpha_L * (k[29] + t14 * k[24])
-                            + qd_alpha_B * (k[28] + t12 * k[23])
-                            + qd_alpha_F * (k[28] + t10 * k[23]))
-                    + qd_phi * (t44 + t17 * (t34) + t7 * (t43))
-                    + t5
-                        * (c_phi * qd_alpha_C * (k[15] + t35) + qd_phi * s_phi * (t41)
-                            + qd_theta * (k[22] + t35 + t36 + t37 + t38 + t39))
+                * (s_psi
+                    * (s_theta * (t1 + qd_theta * k[5]) + qd_psi * s_phi * k[0]
+                        + k[2] * t2) + c_psi * (t126)) + c_psi * (t127) + qd_x * k[6]
+                + qd_phi * k[0] * s_phi * qd_phi * s_psi,
+            qd_psi
+                * (c_psi
+                    * (s_theta * (qd_phi * s_phi * k[2] + qd_theta * k[8])
+                        + qd_psi * s_phi * k[3] + k[4] * t2) + s_psi * (t126))
+                + s_psi * (t127) + qd_y * k[10] + qd_phi * k[3] * c_psi * t4,
+            k[11] + qd_theta * (s_theta * (t1 + qd_theta * k[9]) + k[0] * t2)
+                + qd_z * k[12] + qd_phi * k[0] * c_theta * t0,
+            qd_psi
+                * (k[13]
                     + t18
-                        * (t30 + t6 * qd_alpha_C * k[21]
-                            + c_phi * qd_theta * (k[20] + t6 * k[21]) + t31 + t32 + t33))
-                + s_theta * qd_alpha_C * (t89 + qd_phi * t46)
+                        * (t27 + t29 + t32 + c_phi * qd_theta * (k[20] + t6 * k[21])
+                            + t6 * qd_alpha_C * k[21] + t33)
+                    + t5
+                        * (qd_theta * (k[22] + t34 + t36 + t37 + t38)
+                            + qd_phi * s_phi * (t40)
+                            + c_phi * qd_alpha_C * (k[15] + t37))
+                    + qd_phi * (t7 * (t42) + t17 * (t35) + t43)
+                    + t7
+                        * (qd_alpha_F * (k[28] + t10 * k[23])
+                            + qd_alpha_B * (k[28] + t12 * k[23])
+                            + qd_alpha_L * (k[29] + t14 * k[24])
+                            + qd_alpha_R * (k[29] + t16 * k[24])) + t17 * (t44) + t46
+                    + t30 + t9 * qd_alpha_F * k[28] + t11 * qd_alpha_B * k[28]
+                    + t13 * qd_alpha_L * k[29] + t31 * k[29])
+                + qd_theta
+                    * (c_theta
+                        * (qd_phi * (k[31] + t34 + t36 + t38) + t47 + t48
+                            + s_phi * qd_theta * (k[32] + t6 * k[33])
+                            + qd_alpha_F * (k[34] + t49) + qd_alpha_B * (k[34] + t50)
+                            + qd_alpha_L * (k[35] + t51) + qd_alpha_R * (k[35] + t52)
+                            + t54)
+                        + s_theta
+                            * (qd_theta * (t78 + t79 + t80) + s_phi * (t85)
+                                + c_phi * (t72)))
                 + c_theta
-                    * (s_phi * (t130)
+                    * (qd_phi * (s_phi * (t73) + c_phi * (t60))
                         + c_phi
-                            * (s_alpha_C * k[36] * t62 + s_alpha_F * t64
-                                + s_alpha_B * t66 + k[36] * t68 + c_alpha_L * k[38] * t67)
-                        + qd_phi * (c_phi * (t61) + s_phi * (t74)))
-                + qd_theta
-                    * (s_theta
-                        * (c_phi * (t73) + s_phi * (t87) + qd_theta * (t80 + t81 + t82))
-                        + c_theta
-                            * (t53 + qd_alpha_R * (k[35] + t51)
-                                + qd_alpha_L * (k[35] + t50) + qd_alpha_B * (k[34] + t49)
-                                + qd_alpha_F * (k[34] + t48)
-                                + s_phi * qd_theta * (k[32] + t6 * k[33]) + t54 + t55
-                                + qd_phi * (k[31] + t39 + t38 + t36 + t37))),
+                            * (s_alpha_C * k[36] * t61 + s_alpha_F * t63
+                                + s_alpha_B * t65 + c_alpha_L * k[38] * t66 + k[36] * t67)
+                        + s_phi * (t128)) + s_theta * qd_alpha_C * (qd_phi * t45 + t87),
             qd_psi
-                * (s_theta * (s_phi * (t61) + c_phi * (t92 + qd_phi * (t41)))
+                * (c_theta
+                    * (qd_phi * (k[53] + t34 + t36 + t38 + t41) + t47 + t48
+                        + qd_alpha_F * (t49 + k[54]) + qd_alpha_B * (t50 + k[54])
+                        + qd_alpha_L * (t51 + k[55]) + qd_alpha_R * (t52 + k[55]) + t88)
                     + qd_psi
-                        * (c_phi * (k[32] + t18 * k[30] + t6 * (k[33] + t91))
-                            + t5
-                                * (k[56] + t17 * (t76) + t7 * (t44) + (t21) * k[44] + t19
-                                    + (t20) * k[43]))
-                    + c_theta
-                        * (t55 + t54 + t90 + qd_alpha_R * (t51 + k[55])
-                            + qd_alpha_L * (t50 + k[55]) + qd_alpha_B * (t49 + k[54])
-                            + qd_alpha_F * (t48 + k[54])
-                            + qd_phi * (k[53] + t39 + t38 + t37 + t36 + t42)))
-                + qd_theta * (k[57] + t33 + t32 + t30 + t31) + c_theta * k[60]
-                + c_phi * (t130 + s_theta * k[59])
+                        * (t5
+                            * (k[56] + t17 * (t75) + t7 * (t43) + t19 + (t20) * k[43]
+                                + (t21) * k[44])
+                            + c_phi * (k[32] + t6 * (k[33] + t89) + t18 * k[30]))
+                    + s_theta * (c_phi * (qd_phi * (t40) + t90) + s_phi * (t60)))
+                + qd_theta * (k[57] + t27 + t29 + t32 + t33)
+                + qd_phi * (c_phi * (t73) + s_phi * (t84 + qd_alpha_C * (t91)))
                 + s_phi
-                    * (s_alpha_C * k[38] * t62 + s_alpha_F * k[38] * t63
-                        + s_alpha_B * k[36] * t65 + k[38] * t68 + c_alpha_L * t75)
-                + qd_phi * (s_phi * (t86 + qd_alpha_C * (t93)) + c_phi * (t74)),
+                    * (s_alpha_C * k[38] * t61 + s_alpha_F * k[38] * t62
+                        + s_alpha_B * k[36] * t64 + c_alpha_L * t74 + k[38] * t67)
+                + c_theta * k[60] + c_phi * (t128 + s_theta * k[59]),
             qd_psi
-                * (s_theta * (t47 + k[15] * t94)
+                * (qd_psi * (t18 * (t76) + t78 + t79 + t80 + s_phi * t5 * (t69))
                     + c_theta
-                        * (s_phi * (t92) + c_phi * (t87)
-                            + qd_theta
-                                * (k[62] + t79 + t19 + t78 + t7 * (t25) + t17 * (t43)))
-                    + qd_psi * (t82 + t81 + t80 + s_phi * t5 * (t70) + t18 * (t77)))
+                        * (qd_theta * (k[62] + t17 * (t42) + t7 * (t25) + t19 + t77)
+                            + c_phi * (t85) + s_phi * (t90))
+                    + s_theta * (t46 + k[15] * t92))
                 + qd_theta
-                    * (c_phi * (t92) + s_phi * (t60 + qd_alpha_C * (t95))
-                        + qd_theta * (t77)) + qd_phi * (k[63] + k[26] * t94)
-                + k[38] * qd_gamma_C * c_alpha_C * qd_alpha_C + s_phi * c_theta * k[59],
+                    * (qd_theta * (t76) + s_phi * (t59 + qd_alpha_C * (t93))
+                        + c_phi * (t90)) + qd_phi * (k[63] + k[26] * t92)
+                + s_phi * c_theta * k[59] + k[38] * qd_gamma_C * c_alpha_C * qd_alpha_C,
             qd_psi
-                * (c_theta * (k[15] * t7 * t96 + c_phi * (t90 + qd_phi * (t95)))
-                    + s_theta * (k[38] * t88 + qd_phi * t40 + s_phi * qd_theta * (t93))
-                    + qd_psi
-                        * (c_phi * t5 * (t19 + k[33])
-                            + t6 * (k[33] + t91 + t17 * (k[40] + t18 * k[33]))))
-                + qd_phi * (t89 + qd_phi * t69 + s_phi * qd_theta * (t83))
-                + qd_theta * (k[33] * t17 * t96 + s_phi * t53),
-            k[38] * qd_alpha_C * s_alpha_C * s_phi * qd_theta
-                + qd_phi * c_alpha_C * (t99 + qd_alpha_C * k[38])
-                + qd_psi
-                    * (s_theta * c_alpha_C * (t98 + t99)
-                        + c_theta
-                            * (k[36] * t4 * c_alpha_C
-                                + s_alpha_C * (t97 + c_phi * t98))),
-            qd_theta
-                * (qd_gamma_F * (k[38] * t107 + s_phi * s_alpha_F * k[36])
-                    + qd_theta * (t9 * (t106) + t7 * (t48 + k[43])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_F * (k[38] * t105 + s_phi * c_alpha_F * k[38])
-                            + qd_theta * (k[48] + t104 + t7 * t9 * k[16] + t10 * (t103)))
-                        + qd_psi * (t9 * (t102) + t7 * (k[46] + t101 + t10 * (t100)))),
-            qd_theta * (qd_alpha_F * (t120) + qd_phi * (t120))
-                + qd_psi
-                    * (s_theta * qd_theta * (t120)
-                        + c_theta * (qd_alpha_F * (t124) + qd_phi * (t124))),
-            qd_theta
-                * (qd_gamma_B * (k[36] * t109 + s_phi * s_alpha_B * k[38])
-                    + qd_theta * (t11 * (t106) + t7 * (t49 + k[43])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_B * (k[36] * t108 + s_phi * c_alpha_B * k[36])
-                            + qd_theta
-                                * (k[48] + t104 + t7 * t11 * k[16] + t12 * (t103)))
-                        + qd_psi * (t11 * (t102) + t7 * (k[46] + t101 + t12 * (t100)))),
-            qd_theta * (qd_alpha_B * (t121) + qd_phi * (t121))
-                + qd_psi
-                    * (s_theta * qd_theta * (t121)
-                        + c_theta * (qd_alpha_B * (t125) + qd_phi * (t125))),
-            qd_theta
-                * (qd_gamma_L * (k[38] * t117 + s_phi * c_alpha_L * k[38])
-                    + qd_theta * (t13 * (t116) + t7 * (t50 + k[44])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_L * (k[36] * t115 + s_phi * s_alpha_L * k[38])
-                            + qd_theta
-                                * (k[66] + t114 + t7 * t13 * k[17] + t14 * (t113)))
-                        + qd_psi * (t13 * (t112) + t7 * (k[47] + t111 + t14 * (t110)))),
-            qd_theta * (qd_alpha_L * (t122) + qd_phi * (t122))
-                + qd_psi
-                    * (s_theta * qd_theta * (t122)
-                        + c_theta * (qd_alpha_L * (t126) + qd_phi * (t126))),
-            qd_theta
-                * (qd_gamma_R * (k[36] * t119 + s_phi * c_alpha_R * k[36])
-                    + qd_theta * (t15 * (t116) + t7 * (t51 + k[44])))
-                + qd_psi
-                    * (c_theta
-                        * (qd_gamma_R * (k[38] * t118 + s_phi * s_alpha_R * k[36])
-                            + qd_theta
-                                * (k[66] + t114 + t7 * t15 * k[17] + t16 * (t113)))
-                        + qd_psi * (t15 * (t112) + t7 * (k[47] + t111 + t16 * (t110)))),
-            qd_theta * (qd_alpha_R * (t123) + qd_phi * (t123))
-                + qd_psi
-                    * (s_theta * qd_theta * (t123)
-                        + c_theta * (qd_alpha_R * (t127) + qd_phi * (t127))),
+                * (qd_psi
+                    * (t6 * (k[33] + t89 + t17 * (k[40] + t18 * k[33]))
+                        + c_phi * t5 * (t19 + k[33]))
+                    + s_theta * (s_phi * qd_theta * (t91) + qd_phi * t39 + k[38] * t86)
+                    + c_theta * (c_phi * (t88 + qd_phi * (t93)) + k[15] * t7 * t94))
+                + qd_phi * (s_phi * qd_theta * (t81) + t87 + qd_phi * t68)
+                + qd_theta * (k[33] * t17 * t94 + s_phi * t54),
+            qd_psi
+                * (c_theta * (s_alpha_C * (t95 + c_phi * t97) + k[36] * t4 * c_alpha_C)
+                    + s_theta * c_alpha_C * (t96 + t97))
+                + qd_phi * c_alpha_C * (t96 + qd_alpha_C * k[38])
+                + k[38] * qd_alpha_C * s_alpha_C * s_phi * qd_theta,
+            qd_psi
+                * (qd_psi * (t7 * (k[46] + t10 * (t98) + t99) + t9 * (t100))
+                    + c_theta
+                        * (qd_theta * (k[48] + t10 * (t101) + t7 * t9 * k[16] + t102)
+                            + qd_gamma_F * (s_phi * c_alpha_F * k[38] + k[38] * t103)))
+                + qd_theta
+                    * (qd_theta * (t7 * (t49 + k[43]) + t9 * (t104))
+                        + qd_gamma_F * (s_phi * s_alpha_F * k[36] + k[38] * t105)),
+            qd_psi
+                * (c_theta * (qd_phi * (t122) + qd_alpha_F * (t122))
+                    + s_theta * qd_theta * (t118))
+                + qd_theta * (qd_phi * (t118) + qd_alpha_F * (t118)),
+            qd_psi
+                * (qd_psi * (t7 * (k[46] + t99 + t12 * (t98)) + t11 * (t100))
+                    + c_theta
+                        * (qd_theta * (k[48] + t12 * (t101) + t102 + t7 * t11 * k[16])
+                            + qd_gamma_B * (s_phi * c_alpha_B * k[36] + k[36] * t106)))
+                + qd_theta
+                    * (qd_theta * (t7 * (t50 + k[43]) + t11 * (t104))
+                        + qd_gamma_B * (s_phi * s_alpha_B * k[38] + k[36] * t107)),
+            qd_psi
+                * (c_theta * (qd_phi * (t123) + qd_alpha_B * (t123))
+                    + s_theta * qd_theta * (t119))
+                + qd_theta * (qd_phi * (t119) + qd_alpha_B * (t119)),
+            qd_psi
+                * (qd_psi * (t7 * (k[47] + t14 * (t108) + t109) + t13 * (t110))
+                    + c_theta
+                        * (qd_theta * (k[66] + t14 * (t111) + t7 * t13 * k[17] + t112)
+                            + qd_gamma_L * (s_phi * s_alpha_L * k[38] + k[36] * t113)))
+                + qd_theta
+                    * (qd_theta * (t7 * (t51 + k[44]) + t13 * (t114))
+                        + qd_gamma_L * (s_phi * c_alpha_L * k[38] + k[38] * t115)),
+            qd_psi
+                * (c_theta * (qd_phi * (t124) + qd_alpha_L * (t124))
+                    + s_theta * qd_theta * (t120))
+                + qd_theta * (qd_phi * (t120) + qd_alpha_L * (t120)),
+            qd_psi
+                * (qd_psi * (t7 * (k[47] + t109 + t16 * (t108)) + t15 * (t110))
+                    + c_theta
+                        * (qd_theta * (k[66] + t16 * (t111) + t112 + t7 * t15 * k[17])
+                            + qd_gamma_R * (s_phi * s_alpha_R * k[36] + k[38] * t116)))
+                + qd_theta
+                    * (qd_theta * (t7 * (t52 + k[44]) + t15 * (t114))
+                        + qd_gamma_R * (s_phi * c_alpha_R * k[36] + k[36] * t117)),
+            qd_psi
+                * (c_theta * (qd_phi * (t125) + qd_alpha_R * (t125))
+                    + s_theta * qd_theta * (t121))
+                + qd_theta * (qd_phi * (t121) + qd_alpha_R * (t121)),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1771,57 +1739,54 @@ where
         let t16 = (t6) * k[43] + (t7) * k[44];
         let t17 = qd_gamma_C * k[38];
         let t18 = t2 * k[70];
-        let t19 = (t4) * k[71];
-        let t20 = (t5) * k[72];
-        let t21 = t1 * ((t6) * k[46] + (t7) * k[47]);
-        let t22 = t3 * ((t5) * k[44] + (t4) * k[43] + k[69] + t18);
-        let t23 = t2 * k[74];
-        let t24 = k[36] * c_alpha_R * qd_gamma_R + c_alpha_L * t11 + s_alpha_B * t10
-            + s_alpha_F * t9 + qd_alpha_C * k[41];
-        let t25 = c_psi * qd_y;
-        let t26 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
-        let t27 = c_psi * qd_x;
-        let t28 = k[3] * t27 + s_psi * k[3] * qd_y;
-        let t29 = c_theta * qd_z;
-        k[82] * qd_alpha_R * qd_alpha_R + qd_alpha_L * qd_alpha_L * k[82]
-            + qd_alpha_B * qd_alpha_B * k[82] + qd_alpha_F * qd_alpha_F * k[82]
-            + qd_gamma_C * qd_gamma_C * k[81] + qd_gamma_R * qd_gamma_R * k[81]
-            + qd_gamma_L * qd_gamma_L * k[81] + qd_gamma_B * qd_gamma_B * k[81]
-            + qd_gamma_F * qd_gamma_F * k[81] + qd_alpha_C * qd_alpha_C * k[80]
-            + qd_z * qd_z * k[79] + qd_y * qd_y * k[79] + qd_x * qd_x * k[79]
-            + qd_phi
-                * (k[65] * (t26) + s_alpha_C * t17
-                    + c_phi * (k[0] * t25 + s_psi * qd_x * k[3]) + qd_phi * (t23 + k[78])
-                    + s_phi
-                        * (k[0] * t29 + s_theta * (k[0] * t27 + s_psi * k[0] * qd_y)))
+        let t19 = t3 * (k[69] + (t4) * k[43] + (t5) * k[44] + t18);
+        let t20 = t1 * ((t6) * k[46] + (t7) * k[47]);
+        let t21 = (t4) * k[71] + (t5) * k[72];
+        let t22 = t2 * k[74];
+        let t23 = s_alpha_F * t9 + s_alpha_B * t10 + c_alpha_L * t11
+            + k[36] * c_alpha_R * qd_gamma_R + qd_alpha_C * k[41];
+        let t24 = c_psi * qd_y;
+        let t25 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
+        let t26 = c_psi * qd_x;
+        let t27 = s_psi * k[3] * qd_y + k[3] * t26;
+        let t28 = c_theta * qd_z;
+        qd_psi
+            * (qd_psi
+                * (k[67] + s_theta * s_theta * (k[68] + t19 + t20 + t15 + t21)
+                    + t3 * (k[73] + (t4) * k[46] + (t5) * k[47] + t22) + t1 * (t16)
+                    + c_phi * s_theta * c_theta * (t12) + t18 + (t4) * k[75]
+                    + (t5) * k[76])
+                + c_theta
+                    * (qd_theta
+                        * (t1 * (k[42] + (t4) * k[18] + (t5) * k[19] + t15)
+                            + t3 * ((t6) * k[18] + (t7) * k[19]) + t16)
+                        + c_phi
+                            * (c_alpha_C * t17 + c_alpha_F * qd_gamma_F * k[38]
+                                + c_alpha_B * qd_gamma_B * k[36] + s_alpha_L * t11
+                                + k[36] * t14 + qd_phi * (t8)) + s_phi * (t23)
+                        + s_psi * qd_x * k[1] + k[9] * t24)
+                + s_theta
+                    * (qd_phi * (t2 * k[40] + k[49]) + s_phi * qd_theta * (t8)
+                        + c_phi * (s_psi * qd_x * k[0] + k[3] * t24) + s_alpha_C * t13
+                        + k[50] * (t25)) + s_phi * (t27))
             + qd_theta
-                * (s_phi
-                    * (k[38] * t14 + s_alpha_L * qd_gamma_L * k[36] + c_alpha_B * t10
-                        + c_alpha_F * t9 + c_alpha_C * t13 + qd_phi * (t12)) + k[1] * t29
-                    + s_theta * (k[1] * t27 + s_psi * k[1] * qd_y)
-                    + c_phi * (t24 + s_theta * k[0] * qd_z + c_theta * (t28))
-                    + qd_theta * (k[77] + t22 + t21 + t19 + t20))
-            + qd_psi
-                * (s_phi * (t28)
-                    + s_theta
-                        * (s_phi * qd_theta * (t8) + k[50] * (t26) + s_alpha_C * t13
-                            + c_phi * (k[3] * t25 + s_psi * qd_x * k[0])
-                            + qd_phi * (t2 * k[40] + k[49]))
-                    + c_theta
-                        * (qd_theta
-                            * (t16 + t3 * ((t6) * k[18] + (t7) * k[19])
-                                + t1 * ((t5) * k[19] + (t4) * k[18] + k[42] + t15))
-                            + k[9] * t25 + s_psi * qd_x * k[1] + s_phi * (t24)
-                            + c_phi
-                                * (k[36] * t14 + s_alpha_L * t11
-                                    + c_alpha_B * qd_gamma_B * k[36]
-                                    + c_alpha_F * qd_gamma_F * k[38] + c_alpha_C * t17
-                                    + qd_phi * (t8)))
-                    + qd_psi
-                        * (k[67] + t18 + (t4) * k[75] + (t5) * k[76]
-                            + c_phi * s_theta * c_theta * (t12) + t1 * (t16)
-                            + t3 * ((t5) * k[47] + (t4) * k[46] + k[73] + t23)
-                            + s_theta * s_theta * (k[68] + t15 + t19 + t20 + t21 + t22)))
+                * (qd_theta * (k[77] + t19 + t20 + t21)
+                    + c_phi * (c_theta * (t27) + t23 + s_theta * k[0] * qd_z)
+                    + s_phi
+                        * (qd_phi * (t12) + c_alpha_C * t13 + c_alpha_F * t9
+                            + c_alpha_B * t10 + s_alpha_L * qd_gamma_L * k[36]
+                            + k[38] * t14) + s_theta * (s_psi * k[1] * qd_y + k[1] * t26)
+                    + k[1] * t28)
+            + qd_phi
+                * (s_phi * (s_theta * (s_psi * k[0] * qd_y + k[0] * t26) + k[0] * t28)
+                    + qd_phi * (t22 + k[78]) + c_phi * (s_psi * qd_x * k[3] + k[0] * t24)
+                    + s_alpha_C * t17 + k[65] * (t25)) + qd_x * qd_x * k[79]
+            + qd_y * qd_y * k[79] + qd_z * qd_z * k[79] + qd_alpha_C * qd_alpha_C * k[80]
+            + qd_gamma_F * qd_gamma_F * k[81] + qd_gamma_B * qd_gamma_B * k[81]
+            + qd_gamma_L * qd_gamma_L * k[81] + qd_gamma_R * qd_gamma_R * k[81]
+            + qd_gamma_C * qd_gamma_C * k[81] + qd_alpha_F * qd_alpha_F * k[82]
+            + qd_alpha_B * qd_alpha_B * k[82] + qd_alpha_L * qd_alpha_L * k[82]
+            + k[82] * qd_alpha_R * qd_alpha_R
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1848,7 +1813,7 @@ where
         let (s_theta, c_theta) = sin_cos(q[4]);
         let c_phi = cos(q[5]);
         let q_z = q[2];
-        k[11] * q_z + c_phi * c_theta * k[83] + s_theta * k[60]
+        s_theta * k[60] + c_phi * c_theta * k[83] + k[11] * q_z
     }
 }
 impl Default for Model {

@@ -461,28 +461,28 @@ where
         let t3 = s_alpha * s_alpha;
         let t4 = s_phi * s_phi;
         let t5 = s_theta * s_theta;
-        let t6 = t4 * k[6];
-        let t7 = t4 * k[9] + t2 * k[8];
-        let t8 = c_alpha * (k[2] + t4 * k[4] + t2 * k[3]);
-        let t9 = t1 * k[6];
+        let t6 = c_alpha * (k[2] + t2 * k[3] + t4 * k[4]);
+        let t7 = t4 * k[6];
+        let t8 = t2 * k[8] + t4 * k[9];
+        let t9 = s_alpha * k[12];
         let t10 = c_alpha * k[13];
-        let t11 = s_alpha * k[12];
+        let t11 = t1 * k[6];
         let t12 = t9 + t10 + t11;
-        let t13 = k[15] + t4 * k[16] + t2 * k[4];
-        let t14 = t1 * k[23];
-        let t15 = s_alpha * k[22];
+        let t13 = k[15] + t2 * k[4] + t4 * k[16];
+        let t14 = s_alpha * k[22];
+        let t15 = t1 * k[23];
         let t16 = t14 + t15;
         let t17 = k[14] + s_alpha * k[15];
         let t18 = t5 * k[6];
         let t19 = k[23] + t18;
         let t20 = t5 * k[26];
-        let t21 = k[22] + t4 * k[12] + t2 * k[19];
-        let t22 = t4 * k[22] + t2 * k[15];
+        let t21 = k[22] + t2 * k[19] + t4 * k[12];
+        let t22 = t2 * k[15] + t4 * k[22];
         let t23 = c_alpha * k[12];
         let t24 = s_phi * c_alpha;
         let t25 = k[15] * t24;
         let t26 = t3 * k[6];
-        let t27 = t4 * k[19] + t2 * k[22];
+        let t27 = t2 * k[22] + t4 * k[19];
         let t28 = c_alpha * k[32];
         let t29 = t1 * t2;
         let t30 = s_alpha * k[13];
@@ -490,29 +490,29 @@ where
         let t32 = s_alpha * k[37];
         let t33 = k[36] + t32;
         let t34 = s_alpha * k[28];
-        let t35 = t1 * k[33] + t28 + t34;
+        let t35 = t28 + t1 * k[33] + t34;
         let t36 = k[31] + t35;
-        let t37 = t1 * k[42];
+        let t37 = s_alpha * k[40];
         let t38 = c_alpha * k[41];
-        let t39 = s_alpha * k[40];
+        let t39 = t1 * k[42];
         let t40 = k[39] + t37 + t38 + t39;
-        let t41 = t4 * k[15] + t2 * k[12];
+        let t41 = t2 * k[12] + t4 * k[15];
         let t42 = k[37] + t41;
         let t43 = t3 * k[33];
-        let t44 = k[44] + t4 * k[26] + t2 * (k[45] + t43) + c_alpha * (t42);
+        let t44 = k[44] + c_alpha * (t42) + t2 * (k[45] + t43) + t4 * k[26];
         let t45 = t3 * k[42];
         let t46 = k[47] + t45;
         let t47 = c_alpha * k[22];
         let t48 = k[48] + t26 + t47;
         let t49 = c_alpha * c_phi;
-        let t50 = k[15] * t49 + s_phi * (t48);
+        let t50 = s_phi * (t48) + k[15] * t49;
         let t51 = k[34] + s_alpha * k[29];
-        let t52 = c_phi * (t51) + s_phi * (t36);
-        let t53 = t2 * k[26];
+        let t52 = s_phi * (t36) + c_phi * (t51);
+        let t53 = c_alpha * (k[12] + t22);
         let t54 = s_alpha * k[20];
-        let t55 = c_alpha * (k[12] + t22);
+        let t55 = t2 * k[26];
         let t56 = k[10] + t12;
-        let t57 = s_phi * (t17) + c_phi * (t56);
+        let t57 = c_phi * (t56) + s_phi * (t17);
         let t58 = t23 + t43;
         let t59 = k[23] * t29;
         let t60 = k[38] * t49;
@@ -524,7 +524,7 @@ where
         let t66 = k[42] + t5 * k[33];
         let t67 = s_theta * (t9 + t11);
         let t68 = c_alpha * c_theta * s_phi;
-        let t69 = k[40] + t4 * k[28] + t2 * k[29];
+        let t69 = k[40] + t2 * k[29] + t4 * k[28];
         let t70 = k[63] + t23 + t63;
         let t71 = qd_theta * qd_theta;
         let t72 = qd_psi * qd_theta;
@@ -532,7 +532,7 @@ where
         let t74 = qd_psi * qd_alpha;
         let t75 = qd_phi * qd_theta;
         let t76 = k[30] * t49;
-        let t77 = k[30] * t61 + s_theta * t76;
+        let t77 = s_theta * t76 + k[30] * t61;
         let t78 = qd_theta * qd_gamma;
         let t79 = qd_phi * qd_alpha;
         let t80 = k[30] * t68;
@@ -541,15 +541,15 @@ where
         let t83 = qd_phi * qd_phi;
         let t84 = c_alpha * k[30];
         let t85 = c_phi * t61;
-        let t86 = k[30] * t85 + s_theta * t84;
+        let t86 = s_theta * t84 + k[30] * t85;
         let t87 = qd_alpha * qd_gamma;
         let t88 = qd_alpha * qd_alpha;
-        let t89 = s_theta * (t52) + c_theta * (t44);
-        let t90 = s_theta * (k[49] + t45 + t47)
-            + c_theta * (s_phi * (t33) + c_phi * (t36));
-        let t91 = k[43] + c_alpha * k[40] + s_alpha * k[41];
-        let t92 = k[29] * s_theta * s_alpha + c_theta * (k[37] * t49 + s_phi * (t91));
-        let t93 = k[38] * c_phi * c_theta * c_alpha + s_theta * s_alpha * k[30];
+        let t89 = c_theta * (t44) + s_theta * (t52);
+        let t90 = c_theta * (c_phi * (t36) + s_phi * (t33))
+            + s_theta * (k[49] + t45 + t47);
+        let t91 = k[43] + s_alpha * k[41] + c_alpha * k[40];
+        let t92 = c_theta * (s_phi * (t91) + k[37] * t49) + k[29] * s_theta * s_alpha;
+        let t93 = s_theta * s_alpha * k[30] + k[38] * c_phi * c_theta * c_alpha;
         let t94 = c_alpha * k[55];
         let t95 = k[59] + t94;
         let t96 = qd_psi * qd_gamma;
@@ -558,92 +558,89 @@ where
         let t99 = s_phi * (k[56] + t54 + t63);
         let t100 = s_phi * s_alpha;
         let t101 = k[38] * t100;
-        let t102 = t24 * k[29] + c_phi * (t91);
+        let t102 = c_phi * (t91) + t24 * k[29];
         let t103 = t24 * k[30];
         let t104 = c_alpha * k[38];
         let t105 = s_alpha * k[38];
         [
             qdd_psi
-                * (k[50] + t30 + t45 + t2 * (k[18] + c_alpha * k[19])
-                    + t4 * (k[45] + t58) + t0 * (t57)
+                * (k[50]
                     + t5
-                        * (k[51] + t4 * k[47] + t53 + t54 + t3 * (k[23] + t4 * k[42])
-                            + t55)) + qd_psi * k[0]
-                + (s_phi * (k[14] + t5 * k[17] + s_alpha * (k[15] + t5 * k[16]))
+                        * (k[51] + t53 + t3 * (k[23] + t4 * k[42]) + t54 + t55
+                            + t4 * k[47]) + t0 * (t57) + t4 * (k[45] + t58)
+                    + t2 * (k[18] + c_alpha * k[19]) + t30 + t45) + qd_psi * k[0]
+                + (t0 * (k[1] + t6 + t3 * (k[5] + t7) + s_alpha * k[7] + t8)
                     + c_phi
-                        * (k[10] + t12
-                            + t5 * (k[11] + t1 * k[5] + c_alpha * k[7] + s_alpha * k[4]))
-                    + t0 * (k[1] + t7 + s_alpha * k[7] + t3 * (k[5] + t6) + t8)) * t72
-                + (k[18] + t20 + t4 * (k[8] + t5 * k[25])
-                    + t2 * (k[24] + t5 * k[9] + t3 * (t19))
-                    + t0 * (c_phi * (t17) + s_phi * (k[21] + t16))
+                        * (k[10]
+                            + t5 * (k[11] + s_alpha * k[4] + c_alpha * k[7] + t1 * k[5])
+                            + t12)
+                    + s_phi * (k[14] + s_alpha * (k[15] + t5 * k[16]) + t5 * k[17]))
+                    * t72
+                + (k[18]
                     + c_alpha
-                        * (k[19] + t4 * k[3] + t2 * k[2] + t0 * s_phi * k[20]
-                            + t5 * (t13))) * t73
-                + (c_alpha * (k[13] + t5 * k[20]) + t1 * (k[6] + t5 * k[5] + t4 * (t19))
-                    + t0 * (t25 + c_phi * (k[6] + t3 * k[5] + t23))
-                    + s_alpha * (t22 + t0 * c_phi * k[20] + t5 * (t21))) * t74
+                        * (k[19] + t5 * (t13) + t0 * s_phi * k[20] + t2 * k[2]
+                            + t4 * k[3]) + t0 * (s_phi * (k[21] + t16) + c_phi * (t17))
+                    + t2 * (k[24] + t3 * (t19) + t5 * k[9]) + t4 * (k[8] + t5 * k[25])
+                    + t20) * t73
+                + (s_alpha * (t5 * (t21) + t0 * c_phi * k[20] + t22)
+                    + t0 * (c_phi * (k[6] + t23 + t3 * k[5]) + t25)
+                    + t1 * (k[6] + t4 * (t19) + t5 * k[5])
+                    + c_alpha * (k[13] + t5 * k[20])) * t74
                 + c_theta
-                    * (k[27] + t2 * (k[8] + c_alpha * k[3])
-                        + t4 * (k[9] + t26 + c_alpha * k[4])) * t75
-                + t62 * (c_theta * (t59 + s_alpha * (k[15] + t27)) + s_theta * (t50))
+                    * (k[27] + t4 * (k[9] + c_alpha * k[4] + t26)
+                        + t2 * (k[8] + c_alpha * k[3])) * t75
+                + t62 * (s_theta * (t50) + c_theta * (t59 + s_alpha * (k[15] + t27)))
                 + (t77) * t78
                 + t71
-                    * (c_theta * (t52)
-                        + s_theta
-                            * (k[46] + t4 * k[18] + t2 * (t46)
-                                + c_alpha * (t27 + k[29])))
-                + (t67 + c_theta * c_phi * (t31)) * t79 + t80 * t81
-                + c_theta * (t82) * t83 + (t86) * t87
-                + (k[29] * s_theta * c_alpha
-                    + c_theta * (k[29] * s_alpha * c_phi + s_phi * (t34 + t38))) * t88
-                + qdd_theta * (t89) + qdd_phi * (t90) + qdd_alpha * (t92)
-                + qdd_gamma * (t93),
-            c_theta * (k[61] + s_alpha * k[55])
-                + s_theta * (s_phi * k[58] + c_phi * (t95))
-                + (s_theta
-                    * (s_phi * (k[54] + s_alpha * k[19])
-                        + c_phi * (k[21] + t15 + t14 + c_alpha * k[20]))
-                    + c_theta * (k[53] + t8 + t7 + t3 * (t6 + k[23]))) * t73
-                + (c_theta * (t59 + s_alpha * (t27)) + s_theta * s_phi * (t31)) * t74
-                + (k[38] * t61 + s_theta * t60) * t96
-                + (s_phi * (k[36] + t5 * k[14] + s_alpha * (k[37] + t5 * k[15]))
-                    + c_phi * (k[31] + t35 + t5 * (t56))
-                    + t0
-                        * (k[52] + t30 + t4 * k[45] + t2 * k[18]
-                            + t3 * (k[6] + t4 * k[33]) + c_alpha * (t21))) * t97
-                + qd_theta * k[60]
-                + t75 * (k[26] + t4 * k[25] + t2 * (k[9] + t26) + c_alpha * (t13))
-                + t62 * (t10 + k[6] * t98 + s_alpha * (t21)) + t79 * t99 + t76 * t81
-                + t83 * (s_phi * (t51) + c_phi * (t40)) + t87 * t101
-                + t88 * (k[41] * t49 + s_alpha * (c_phi * k[28] + s_phi * k[37]))
-                + qdd_psi * (t89) + qdd_theta * (k[57] + t55 + t4 * (t46) + t30 + t53)
+                    * (s_theta
+                        * (k[46] + c_alpha * (t27 + k[29]) + t2 * (t46) + t4 * k[18])
+                        + c_theta * (t52)) + (t67 + c_theta * c_phi * (t31)) * t79
+                + t80 * t81 + c_theta * (t82) * t83 + (t86) * t87
+                + (c_theta * (s_phi * (t34 + t38) + k[29] * s_alpha * c_phi)
+                    + k[29] * s_theta * c_alpha) * t88 + qdd_theta * (t89)
+                + qdd_phi * (t90) + qdd_alpha * (t92) + qdd_gamma * (t93),
+            s_theta * (c_phi * (t95) + s_phi * k[58])
+                + c_theta * (k[61] + s_alpha * k[55])
+                + (c_theta * (k[53] + t6 + t8 + t3 * (t7 + k[23]))
+                    + s_theta
+                        * (c_phi * (k[21] + t14 + t15 + c_alpha * k[20])
+                            + s_phi * (k[54] + s_alpha * k[19]))) * t73
+                + (s_theta * s_phi * (t31) + c_theta * (s_alpha * (t27) + t59)) * t74
+                + (s_theta * t60 + k[38] * t61) * t96
+                + (t0
+                    * (k[52] + c_alpha * (t21) + t3 * (k[6] + t4 * k[33]) + t30
+                        + t2 * k[18] + t4 * k[45]) + c_phi * (k[31] + t35 + t5 * (t56))
+                    + s_phi * (k[36] + s_alpha * (k[37] + t5 * k[15]) + t5 * k[14]))
+                    * t97 + qd_theta * k[60]
+                + t75 * (k[26] + t2 * (k[9] + t26) + t4 * k[25] + c_alpha * (t13))
+                + t62 * (s_alpha * (t21) + t10 + k[6] * t98) + t79 * t99 + t76 * t81
+                + t83 * (c_phi * (t40) + s_phi * (t51)) + t87 * t101
+                + t88 * (s_alpha * (s_phi * k[37] + c_phi * k[28]) + k[41] * t49)
+                + qdd_psi * (t89) + qdd_theta * (k[57] + t53 + t4 * (t46) + t30 + t55)
                 + qdd_phi * (t82) + qdd_alpha * (t102) + qdd_gamma * t103,
-            c_theta * (c_phi * k[64] + s_phi * (t95))
-                + (s_theta * (t57)
-                    + c_theta
-                        * (k[62] + t4 * k[24] + t2 * k[25] + t3 * (k[6] + t4 * k[23])
-                            + c_alpha * (k[4] + t4 * k[2] + t2 * k[16]))) * t72
-                + (t67 + c_theta * (k[19] * t24 + c_phi * (t48))) * t74
+            c_theta * (s_phi * (t95) + c_phi * k[64])
+                + (c_theta
+                    * (k[62] + c_alpha * (k[4] + t2 * k[16] + t4 * k[2])
+                        + t3 * (k[6] + t4 * k[23]) + t2 * k[25] + t4 * k[24])
+                    + s_theta * (t57)) * t72
+                + (c_theta * (c_phi * (t48) + k[19] * t24) + t67) * t74
                 + t96 * k[38] * t68
-                + (k[46] + t5 * k[44] + t4 * (k[18] + t20)
-                    + t2 * (k[47] + t5 * k[45] + t3 * (t66))
-                    + t0 * (t65 + s_phi * (k[39] + t64))
-                    + c_alpha * (k[29] + t27 + t0 * s_phi * k[41] + t5 * (t42))) * t97
-                + t62 * (k[19] * t49 + s_phi * (t70)) + t60 * t78 + (t44) * t71
-                + qd_phi * k[65] + (t16) * t79 + t87 * t104 + t88 * c_alpha * k[37]
-                + qdd_psi * (t90) + qdd_theta * (t82) + qdd_phi * (t58 + k[66])
-                + qdd_alpha * t32 + qdd_gamma * t105,
-            qdd_alpha * k[43] + qd_alpha * k[67] + k[55] * t85 + s_theta * t94
-                + t72 * (c_theta * (k[6] * t29 + s_alpha * (t41)) + s_theta * t99)
-                + t73 * (s_theta * (t16) + c_theta * (t25 + c_phi * (t70)))
-                + t96 * (k[38] * t85 + s_theta * t104)
-                + (c_alpha * (k[32] + t5 * k[41]) + t1 * (k[33] + t18 + t4 * (t66))
-                    + t0 * (t24 * k[37] + c_phi * (k[33] + t26 + c_alpha * k[28]))
-                    + s_alpha
-                        * (t4 * k[40] + t2 * k[37] + t0 * c_phi * k[41] + t5 * (t69)))
+                + (k[46] + c_alpha * (k[29] + t5 * (t42) + t27 + t0 * s_phi * k[41])
+                    + t0 * (s_phi * (k[39] + t64) + t65)
+                    + t2 * (k[47] + t3 * (t66) + t5 * k[45]) + t4 * (k[18] + t20)
+                    + t5 * k[44]) * t97 + t62 * (s_phi * (t70) + k[19] * t49) + t60 * t78
+                + (t44) * t71 + qd_phi * k[65] + (t16) * t79 + t87 * t104
+                + t88 * c_alpha * k[37] + qdd_psi * (t90) + qdd_theta * (t82)
+                + qdd_phi * (t58 + k[66]) + qdd_alpha * t32 + qdd_gamma * t105,
+            qdd_alpha * k[43] + qd_alpha * k[67] + s_theta * t94 + k[55] * t85
+                + t72 * (s_theta * t99 + c_theta * (s_alpha * (t41) + k[6] * t29))
+                + t73 * (c_theta * (t25 + c_phi * (t70)) + s_theta * (t16))
+                + t96 * (s_theta * t104 + k[38] * t85)
+                + (s_alpha * (t5 * (t69) + t0 * c_phi * k[41] + t2 * k[37] + t4 * k[40])
+                    + t0 * (c_phi * (k[33] + t26 + c_alpha * k[28]) + t24 * k[37])
+                    + t1 * (k[33] + t18 + t4 * (t66)) + c_alpha * (k[32] + t5 * k[41]))
                     * t97 + (t50) * t75 + t78 * k[30] * t100
-                + t71 * (t28 + k[33] * t98 + s_alpha * (t69)) + t81 * t84 + (t64) * t83
+                + t71 * (s_alpha * (t69) + t28 + k[33] * t98) + t81 * t84 + (t64) * t83
                 + qdd_psi * (t92) + qdd_theta * (t102) + qdd_phi * t32,
             qdd_gamma * k[38] + t72 * (t77) + t73 * t80 + t74 * (t86) + t75 * t76
                 + t62 * t101 + t79 * t104 + qdd_psi * (t93) + qdd_theta * t103
@@ -667,43 +664,44 @@ where
         let t5 = s_alpha * k[13];
         let t6 = s_alpha * k[37];
         let t7 = k[36] + t6;
-        let t8 = k[31] + t0 * k[33] + c_alpha * k[32] + s_alpha * k[28];
+        let t8 = k[31] + c_alpha * k[32] + t0 * k[33] + s_alpha * k[28];
         let t9 = t2 * k[33];
         let t10 = t2 * k[42];
-        let t11 = t1 * k[26];
-        let t12 = c_alpha * (k[12] + t3 * k[22] + t1 * k[15]);
+        let t11 = c_alpha * (k[12] + t1 * k[15] + t3 * k[22]);
+        let t12 = t1 * k[26];
         let t13 = c_alpha * k[12] + t9;
-        let t14 = k[43] + c_alpha * k[40] + s_alpha * k[41];
-        m[0][0] = k[50] + t5 + t10 + t1 * (k[18] + c_alpha * k[19]) + t3 * (k[45] + t13)
-            + s_theta * c_theta
-                * (s_phi * (k[14] + s_alpha * k[15])
-                    + c_phi * (k[10] + t0 * k[6] + c_alpha * k[13] + s_alpha * k[12]))
+        let t14 = k[43] + s_alpha * k[41] + c_alpha * k[40];
+        m[0][0] = k[50]
             + s_theta * s_theta
-                * (k[51] + t3 * k[47] + t11 + s_alpha * k[20] + t2 * (k[23] + t3 * k[42])
-                    + t12);
-        let v = s_theta * (c_phi * (k[34] + s_alpha * k[29]) + s_phi * (t8))
-            + c_theta
-                * (k[44] + t3 * k[26] + t1 * (k[45] + t9)
-                    + c_alpha * (k[37] + t3 * k[15] + t1 * k[12]));
+                * (k[51] + t11 + t2 * (k[23] + t3 * k[42]) + s_alpha * k[20] + t12
+                    + t3 * k[47])
+            + s_theta * c_theta
+                * (c_phi * (k[10] + s_alpha * k[12] + c_alpha * k[13] + t0 * k[6])
+                    + s_phi * (k[14] + s_alpha * k[15])) + t3 * (k[45] + t13)
+            + t1 * (k[18] + c_alpha * k[19]) + t5 + t10;
+        let v = c_theta
+            * (k[44] + c_alpha * (k[37] + t1 * k[12] + t3 * k[15]) + t1 * (k[45] + t9)
+                + t3 * k[26])
+            + s_theta * (s_phi * (t8) + c_phi * (k[34] + s_alpha * k[29]));
         m[0][1] = v;
         m[1][0] = v;
-        let v = s_theta * (k[49] + t10 + c_alpha * k[22])
-            + c_theta * (s_phi * (t7) + c_phi * (t8));
+        let v = c_theta * (c_phi * (t8) + s_phi * (t7))
+            + s_theta * (k[49] + t10 + c_alpha * k[22]);
         m[0][2] = v;
         m[2][0] = v;
-        let v = k[29] * s_theta * s_alpha
-            + c_theta * (k[37] * c_alpha * c_phi + s_phi * (t14));
+        let v = c_theta * (s_phi * (t14) + k[37] * c_alpha * c_phi)
+            + k[29] * s_theta * s_alpha;
         m[0][3] = v;
         m[3][0] = v;
-        let v = k[38] * c_phi * c_theta * c_alpha + s_theta * s_alpha * k[30];
+        let v = s_theta * s_alpha * k[30] + k[38] * c_phi * c_theta * c_alpha;
         m[0][4] = v;
         m[4][0] = v;
-        m[1][1] = k[57] + t12 + t3 * (k[47] + t10) + t5 + t11;
+        m[1][1] = k[57] + t11 + t3 * (k[47] + t10) + t5 + t12;
         let v = c_phi * (t7)
-            + s_phi * (k[39] + t0 * k[42] + c_alpha * k[41] + s_alpha * k[40]);
+            + s_phi * (k[39] + s_alpha * k[40] + c_alpha * k[41] + t0 * k[42]);
         m[1][2] = v;
         m[2][1] = v;
-        let v = t4 * k[29] + c_phi * (t14);
+        let v = c_phi * (t14) + t4 * k[29];
         m[1][3] = v;
         m[3][1] = v;
         let v = t4 * k[30];
@@ -742,42 +740,42 @@ where
         let t3 = s_alpha * s_alpha;
         let t4 = s_phi * s_phi;
         let t5 = s_theta * s_theta;
-        let t6 = t4 * k[6];
-        let t7 = t4 * k[9] + t2 * k[8];
-        let t8 = c_alpha * (k[2] + t4 * k[4] + t2 * k[3]);
-        let t9 = t1 * k[6];
+        let t6 = c_alpha * (k[2] + t2 * k[3] + t4 * k[4]);
+        let t7 = t4 * k[6];
+        let t8 = t2 * k[8] + t4 * k[9];
+        let t9 = s_alpha * k[12];
         let t10 = c_alpha * k[13];
-        let t11 = s_alpha * k[12];
+        let t11 = t1 * k[6];
         let t12 = t9 + t10 + t11;
-        let t13 = k[15] + t4 * k[16] + t2 * k[4];
-        let t14 = t1 * k[23];
-        let t15 = s_alpha * k[22];
+        let t13 = k[15] + t2 * k[4] + t4 * k[16];
+        let t14 = s_alpha * k[22];
+        let t15 = t1 * k[23];
         let t16 = t14 + t15;
         let t17 = k[14] + s_alpha * k[15];
         let t18 = t5 * k[6];
         let t19 = k[23] + t18;
         let t20 = t5 * k[26];
-        let t21 = k[22] + t4 * k[12] + t2 * k[19];
+        let t21 = k[22] + t2 * k[19] + t4 * k[12];
         let t22 = c_alpha * k[12];
         let t23 = s_phi * c_alpha;
         let t24 = k[15] * t23;
         let t25 = t3 * k[6];
-        let t26 = t4 * k[19] + t2 * k[22];
+        let t26 = t2 * k[22] + t4 * k[19];
         let t27 = c_alpha * k[32];
         let t28 = t1 * t2;
         let t29 = s_alpha * k[13];
         let t30 = k[35] + t25 + t29;
         let t31 = s_alpha * k[28];
-        let t32 = t1 * k[33] + t27 + t31;
-        let t33 = t1 * k[42];
+        let t32 = t27 + t1 * k[33] + t31;
+        let t33 = s_alpha * k[40];
         let t34 = c_alpha * k[41];
-        let t35 = s_alpha * k[40];
+        let t35 = t1 * k[42];
         let t36 = k[39] + t33 + t34 + t35;
-        let t37 = t4 * k[15] + t2 * k[12];
+        let t37 = t2 * k[12] + t4 * k[15];
         let t38 = k[37] + t37;
         let t39 = k[48] + t25 + c_alpha * k[22];
         let t40 = c_alpha * c_phi;
-        let t41 = k[15] * t40 + s_phi * (t39);
+        let t41 = s_phi * (t39) + k[15] * t40;
         let t42 = k[34] + s_alpha * k[29];
         let t43 = k[10] + t12;
         let t44 = k[23] * t28;
@@ -790,7 +788,7 @@ where
         let t51 = k[42] + t5 * k[33];
         let t52 = s_theta * (t9 + t11);
         let t53 = c_alpha * c_theta * s_phi;
-        let t54 = k[40] + t4 * k[28] + t2 * k[29];
+        let t54 = k[40] + t2 * k[29] + t4 * k[28];
         let t55 = k[63] + t22 + t48;
         let t56 = qd_theta * qd_theta;
         let t57 = qd_psi * qd_theta;
@@ -798,7 +796,7 @@ where
         let t59 = qd_psi * qd_alpha;
         let t60 = qd_phi * qd_theta;
         let t61 = k[30] * t40;
-        let t62 = k[30] * t46 + s_theta * t61;
+        let t62 = s_theta * t61 + k[30] * t46;
         let t63 = qd_theta * qd_gamma;
         let t64 = qd_phi * qd_alpha;
         let t65 = k[30] * t53;
@@ -806,7 +804,7 @@ where
         let t67 = qd_phi * qd_phi;
         let t68 = c_alpha * k[30];
         let t69 = c_phi * t46;
-        let t70 = k[30] * t69 + s_theta * t68;
+        let t70 = s_theta * t68 + k[30] * t69;
         let t71 = qd_alpha * qd_gamma;
         let t72 = qd_alpha * qd_alpha;
         let t73 = c_alpha * k[55];
@@ -820,79 +818,77 @@ where
         let t81 = c_alpha * k[38];
         [
             qd_psi * k[0]
-                + (s_phi * (k[14] + t5 * k[17] + s_alpha * (k[15] + t5 * k[16]))
+                + (t0 * (k[1] + t6 + t3 * (k[5] + t7) + s_alpha * k[7] + t8)
                     + c_phi
-                        * (k[10] + t12
-                            + t5 * (k[11] + t1 * k[5] + c_alpha * k[7] + s_alpha * k[4]))
-                    + t0 * (k[1] + t7 + s_alpha * k[7] + t3 * (k[5] + t6) + t8)) * t57
-                + (k[18] + t20 + t4 * (k[8] + t5 * k[25])
-                    + t2 * (k[24] + t5 * k[9] + t3 * (t19))
-                    + t0 * (c_phi * (t17) + s_phi * (k[21] + t16))
+                        * (k[10]
+                            + t5 * (k[11] + s_alpha * k[4] + c_alpha * k[7] + t1 * k[5])
+                            + t12)
+                    + s_phi * (k[14] + s_alpha * (k[15] + t5 * k[16]) + t5 * k[17]))
+                    * t57
+                + (k[18]
                     + c_alpha
-                        * (k[19] + t4 * k[3] + t2 * k[2] + t0 * s_phi * k[20]
-                            + t5 * (t13))) * t58
-                + (c_alpha * (k[13] + t5 * k[20]) + t1 * (k[6] + t5 * k[5] + t4 * (t19))
-                    + t0 * (t24 + c_phi * (k[6] + t3 * k[5] + t22))
-                    + s_alpha
-                        * (t4 * k[22] + t2 * k[15] + t0 * c_phi * k[20] + t5 * (t21)))
-                    * t59
+                        * (k[19] + t5 * (t13) + t0 * s_phi * k[20] + t2 * k[2]
+                            + t4 * k[3]) + t0 * (s_phi * (k[21] + t16) + c_phi * (t17))
+                    + t2 * (k[24] + t3 * (t19) + t5 * k[9]) + t4 * (k[8] + t5 * k[25])
+                    + t20) * t58
+                + (s_alpha * (t5 * (t21) + t0 * c_phi * k[20] + t2 * k[15] + t4 * k[22])
+                    + t0 * (c_phi * (k[6] + t22 + t3 * k[5]) + t24)
+                    + t1 * (k[6] + t4 * (t19) + t5 * k[5])
+                    + c_alpha * (k[13] + t5 * k[20])) * t59
                 + c_theta
-                    * (k[27] + t2 * (k[8] + c_alpha * k[3])
-                        + t4 * (k[9] + t25 + c_alpha * k[4])) * t60
-                + t47 * (c_theta * (t44 + s_alpha * (k[15] + t26)) + s_theta * (t41))
+                    * (k[27] + t4 * (k[9] + c_alpha * k[4] + t25)
+                        + t2 * (k[8] + c_alpha * k[3])) * t60
+                + t47 * (s_theta * (t41) + c_theta * (t44 + s_alpha * (k[15] + t26)))
                 + (t62) * t63
                 + t56
-                    * (c_theta * (c_phi * (t42) + s_phi * (k[31] + t32))
-                        + s_theta
-                            * (k[46] + t4 * k[18] + t2 * (k[47] + t3 * k[42])
-                                + c_alpha * (t26 + k[29])))
+                    * (s_theta
+                        * (k[46] + c_alpha * (t26 + k[29]) + t2 * (k[47] + t3 * k[42])
+                            + t4 * k[18])
+                        + c_theta * (s_phi * (k[31] + t32) + c_phi * (t42)))
                 + (t52 + c_theta * c_phi * (t30)) * t64 + t65 * t66
                 + c_theta * (t50 + s_phi * (t36)) * t67 + (t70) * t71
-                + (k[29] * s_theta * c_alpha
-                    + c_theta * (k[29] * s_alpha * c_phi + s_phi * (t31 + t34))) * t72,
-            c_theta * (k[61] + s_alpha * k[55])
-                + s_theta * (s_phi * k[58] + c_phi * (t74))
-                + (s_theta
-                    * (s_phi * (k[54] + s_alpha * k[19])
-                        + c_phi * (k[21] + t15 + t14 + c_alpha * k[20]))
-                    + c_theta * (k[53] + t8 + t7 + t3 * (t6 + k[23]))) * t58
-                + (c_theta * (t44 + s_alpha * (t26)) + s_theta * s_phi * (t30)) * t59
-                + (k[38] * t46 + s_theta * t45) * t75
-                + (s_phi * (k[36] + t5 * k[14] + s_alpha * (k[37] + t5 * k[15]))
-                    + c_phi * (k[31] + t32 + t5 * (t43))
-                    + t0
-                        * (k[52] + t29 + t4 * k[45] + t2 * k[18]
-                            + t3 * (k[6] + t4 * k[33]) + c_alpha * (t21))) * t76
-                + qd_theta * k[60]
-                + t60 * (k[26] + t4 * k[25] + t2 * (k[9] + t25) + c_alpha * (t13))
-                + t47 * (t10 + k[6] * t77 + s_alpha * (t21)) + t64 * t78 + t61 * t66
-                + t67 * (s_phi * (t42) + c_phi * (t36)) + t71 * t80
-                + t72 * (k[41] * t40 + s_alpha * (c_phi * k[28] + s_phi * k[37])),
-            c_theta * (c_phi * k[64] + s_phi * (t74))
-                + (s_theta * (s_phi * (t17) + c_phi * (t43))
-                    + c_theta
-                        * (k[62] + t4 * k[24] + t2 * k[25] + t3 * (k[6] + t4 * k[23])
-                            + c_alpha * (k[4] + t4 * k[2] + t2 * k[16]))) * t57
-                + (t52 + c_theta * (k[19] * t23 + c_phi * (t39))) * t59
+                + (c_theta * (s_phi * (t31 + t34) + k[29] * s_alpha * c_phi)
+                    + k[29] * s_theta * c_alpha) * t72,
+            s_theta * (c_phi * (t74) + s_phi * k[58])
+                + c_theta * (k[61] + s_alpha * k[55])
+                + (c_theta * (k[53] + t6 + t8 + t3 * (t7 + k[23]))
+                    + s_theta
+                        * (c_phi * (k[21] + t14 + t15 + c_alpha * k[20])
+                            + s_phi * (k[54] + s_alpha * k[19]))) * t58
+                + (s_theta * s_phi * (t30) + c_theta * (s_alpha * (t26) + t44)) * t59
+                + (s_theta * t45 + k[38] * t46) * t75
+                + (t0
+                    * (k[52] + c_alpha * (t21) + t3 * (k[6] + t4 * k[33]) + t29
+                        + t2 * k[18] + t4 * k[45]) + c_phi * (k[31] + t32 + t5 * (t43))
+                    + s_phi * (k[36] + s_alpha * (k[37] + t5 * k[15]) + t5 * k[14]))
+                    * t76 + qd_theta * k[60]
+                + t60 * (k[26] + t2 * (k[9] + t25) + t4 * k[25] + c_alpha * (t13))
+                + t47 * (s_alpha * (t21) + t10 + k[6] * t77) + t64 * t78 + t61 * t66
+                + t67 * (c_phi * (t36) + s_phi * (t42)) + t71 * t80
+                + t72 * (s_alpha * (s_phi * k[37] + c_phi * k[28]) + k[41] * t40),
+            c_theta * (s_phi * (t74) + c_phi * k[64])
+                + (c_theta
+                    * (k[62] + c_alpha * (k[4] + t2 * k[16] + t4 * k[2])
+                        + t3 * (k[6] + t4 * k[23]) + t2 * k[25] + t4 * k[24])
+                    + s_theta * (c_phi * (t43) + s_phi * (t17))) * t57
+                + (c_theta * (c_phi * (t39) + k[19] * t23) + t52) * t59
                 + t75 * k[38] * t53
-                + (k[46] + t5 * k[44] + t4 * (k[18] + t20)
-                    + t2 * (k[47] + t5 * k[45] + t3 * (t51))
-                    + t0 * (t50 + s_phi * (k[39] + t49))
-                    + c_alpha * (k[29] + t26 + t0 * s_phi * k[41] + t5 * (t38))) * t76
-                + t47 * (k[19] * t40 + s_phi * (t55)) + t45 * t63
-                + (k[44] + t4 * k[26] + t2 * (k[45] + t3 * k[33]) + c_alpha * (t38))
+                + (k[46] + c_alpha * (k[29] + t5 * (t38) + t26 + t0 * s_phi * k[41])
+                    + t0 * (s_phi * (k[39] + t49) + t50)
+                    + t2 * (k[47] + t3 * (t51) + t5 * k[45]) + t4 * (k[18] + t20)
+                    + t5 * k[44]) * t76 + t47 * (s_phi * (t55) + k[19] * t40) + t45 * t63
+                + (k[44] + c_alpha * (t38) + t2 * (k[45] + t3 * k[33]) + t4 * k[26])
                     * t56 + qd_phi * k[65] + (t16) * t64 + t71 * t81
                 + t72 * c_alpha * k[37],
-            qd_alpha * k[67] + k[55] * t69 + s_theta * t73
-                + t57 * (c_theta * (k[6] * t28 + s_alpha * (t37)) + s_theta * t78)
-                + t58 * (s_theta * (t16) + c_theta * (t24 + c_phi * (t55)))
-                + t75 * (k[38] * t69 + s_theta * t81)
-                + (c_alpha * (k[32] + t5 * k[41]) + t1 * (k[33] + t18 + t4 * (t51))
-                    + t0 * (t23 * k[37] + c_phi * (k[33] + t25 + c_alpha * k[28]))
-                    + s_alpha
-                        * (t4 * k[40] + t2 * k[37] + t0 * c_phi * k[41] + t5 * (t54)))
+            qd_alpha * k[67] + s_theta * t73 + k[55] * t69
+                + t57 * (s_theta * t78 + c_theta * (s_alpha * (t37) + k[6] * t28))
+                + t58 * (c_theta * (t24 + c_phi * (t55)) + s_theta * (t16))
+                + t75 * (s_theta * t81 + k[38] * t69)
+                + (s_alpha * (t5 * (t54) + t0 * c_phi * k[41] + t2 * k[37] + t4 * k[40])
+                    + t0 * (c_phi * (k[33] + t25 + c_alpha * k[28]) + t23 * k[37])
+                    + t1 * (k[33] + t18 + t4 * (t51)) + c_alpha * (k[32] + t5 * k[41]))
                     * t76 + (t41) * t60 + t63 * k[30] * t79
-                + t56 * (t27 + k[33] * t77 + s_alpha * (t54)) + t66 * t68 + (t49) * t67,
+                + t56 * (s_alpha * (t54) + t27 + k[33] * t77) + t66 * t68 + (t49) * t67,
             t57 * (t62) + t58 * t65 + t59 * (t70) + t60 * t61 + t47 * t80 + t64 * t81,
         ]
     }
@@ -962,43 +958,41 @@ where
         let t5 = t0 * k[33];
         let t6 = k[36] + s_alpha * k[37];
         let t7 = s_alpha * k[28];
-        let t8 = k[39] + t0 * k[42] + c_alpha * k[41] + s_alpha * k[40];
+        let t8 = k[39] + s_alpha * k[40] + c_alpha * k[41] + t0 * k[42];
         let t9 = k[34] + s_alpha * k[29];
-        let t10 = qd_gamma * k[38] + qd_alpha * k[37];
-        let t11 = c_alpha * k[40];
-        let t12 = s_alpha * k[41];
-        let t13 = t1 * k[46];
-        let t14 = c_alpha * (k[40] + t3 * k[28] + t1 * k[29]);
-        let t15 = t11 + t2 * k[73];
+        let t10 = qd_alpha * k[37] + qd_gamma * k[38];
+        let t11 = s_alpha * k[41];
+        let t12 = c_alpha * k[40];
+        let t13 = c_alpha * (k[40] + t1 * k[29] + t3 * k[28]);
+        let t14 = t1 * k[46];
+        let t15 = t12 + t2 * k[73];
         let t16 = t2 * k[70];
-        qd_gamma * qd_gamma * k[77] + qd_alpha * qd_alpha * k[76]
-            + qd_phi * (s_alpha * (t10) + qd_phi * (t15 + k[75]))
-            + qd_theta
-                * (qd_phi * (c_phi * (t6) + s_phi * (t8)) + k[30] * qd_gamma * t4
-                    + qd_alpha * (t4 * k[29] + c_phi * (k[43] + t11 + t12))
-                    + qd_theta * (k[74] + t14 + t12 + t13 + t3 * (k[71] + t16)))
-            + qd_psi
-                * (s_theta
-                    * (s_alpha * (qd_gamma * k[30] + qd_alpha * k[29])
+        qd_psi
+            * (qd_psi
+                * (k[68]
+                    + s_theta * s_theta
+                        * (k[69] + t13 + t2 * (k[33] + t3 * k[70]) + s_alpha * k[32]
+                            + t14 + t3 * k[71])
+                    + s_theta * c_theta * (c_phi * (t8) + s_phi * (t9))
+                    + t3 * (k[72] + t15) + t1 * (k[44] + c_alpha * k[37]) + t11 + t16)
+                + c_theta
+                    * (c_alpha
+                        * (qd_theta * (k[37] + t1 * k[12] + t3 * k[15])
+                            + c_phi * (t10 + qd_phi * k[32]) + k[40] * s_phi * qd_alpha)
+                        + qd_phi * (s_phi * (t6) + c_phi * (k[31] + t5 + t7))
+                        + qd_theta * (k[44] + t1 * (k[45] + t2 * k[33]) + t3 * k[26])
+                        + s_phi * qd_alpha * (k[43] + t11))
+                + s_theta
+                    * (qd_theta
+                        * (s_phi * (k[31] + c_alpha * k[32] + t5 + t7) + c_phi * (t9))
                         + qd_phi * (k[49] + t2 * k[42] + c_alpha * k[22])
-                        + qd_theta
-                            * (c_phi * (t9)
-                                + s_phi * (k[31] + t5 + c_alpha * k[32] + t7)))
-                    + c_theta
-                        * (qd_theta * (k[44] + t3 * k[26] + t1 * (k[45] + t2 * k[33]))
-                            + s_phi * qd_alpha * (k[43] + t12)
-                            + qd_phi * (s_phi * (t6) + c_phi * (k[31] + t5 + t7))
-                            + c_alpha
-                                * (qd_theta * (k[37] + t3 * k[15] + t1 * k[12])
-                                    + k[40] * s_phi * qd_alpha
-                                    + c_phi * (t10 + qd_phi * k[32])))
-                    + qd_psi
-                        * (k[68] + t12 + t16 + t1 * (k[44] + c_alpha * k[37])
-                            + t3 * (k[72] + t15)
-                            + s_theta * c_theta * (s_phi * (t9) + c_phi * (t8))
-                            + s_theta * s_theta
-                                * (k[69] + t3 * k[71] + t13 + s_alpha * k[32]
-                                    + t2 * (k[33] + t3 * k[70]) + t14)))
+                        + s_alpha * (qd_gamma * k[30] + qd_alpha * k[29])))
+            + qd_theta
+                * (qd_theta * (k[74] + t13 + t3 * (k[71] + t16) + t11 + t14)
+                    + qd_phi * (c_phi * (t6) + s_phi * (t8)) + k[30] * qd_gamma * t4
+                    + qd_alpha * (c_phi * (k[43] + t11 + t12) + t4 * k[29]))
+            + qd_phi * (qd_phi * (t15 + k[75]) + s_alpha * (t10))
+            + qd_alpha * qd_alpha * k[76] + qd_gamma * qd_gamma * k[77]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1008,8 +1002,8 @@ where
         let (s_theta, c_theta) = sin_cos(q[1]);
         let (s_phi, c_phi) = sin_cos(q[2]);
         let (s_alpha, c_alpha) = sin_cos(q[3]);
-        s_theta * (k[61] + s_alpha * k[55])
-            + c_theta * (s_phi * k[64] + c_phi * (k[78] + c_alpha * k[79]))
+        c_theta * (c_phi * (k[78] + c_alpha * k[79]) + s_phi * k[64])
+            + s_theta * (k[61] + s_alpha * k[55])
     }
 }
 impl Default for Model {

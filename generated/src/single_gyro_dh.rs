@@ -216,13 +216,13 @@ where
         let t1 = c_alpha * qd_gamma;
         let t2 = qdd_gamma * k[5];
         [
-            c_phi * k[6] + s_alpha * t2 + qd_alpha * t1 * k[5] + s_phi * k[4]
-                + qdd_phi * (k[2] + s_alpha * s_alpha * k[3])
-                + qd_phi * (k[0] + qd_alpha * t0 * k[1]),
-            qdd_alpha * k[10] + qd_alpha * k[9]
-                + qd_phi * (t1 * k[8] + qd_phi * t0 * k[7]),
-            t2 + qd_gamma * k[11] + s_alpha * qdd_phi * k[5]
-                + qd_phi * k[5] * qd_alpha * c_alpha,
+            qd_phi * (k[0] + qd_alpha * t0 * k[1])
+                + qdd_phi * (k[2] + s_alpha * s_alpha * k[3]) + s_phi * k[4]
+                + qd_alpha * t1 * k[5] + s_alpha * t2 + c_phi * k[6],
+            qd_phi * (qd_phi * t0 * k[7] + t1 * k[8]) + qd_alpha * k[9]
+                + qdd_alpha * k[10],
+            qd_phi * k[5] * qd_alpha * c_alpha + s_alpha * qdd_phi * k[5] + t2
+                + qd_gamma * k[11],
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -259,10 +259,10 @@ where
         let t0 = s_alpha * c_alpha;
         let t1 = c_alpha * qd_gamma;
         [
-            qd_phi * (k[0] + qd_alpha * t0 * k[1]) + s_phi * k[4] + c_phi * k[6]
-                + qd_alpha * t1 * k[5],
-            qd_alpha * k[9] + qd_phi * (t1 * k[8] + qd_phi * t0 * k[7]),
-            qd_gamma * k[11] + qd_phi * k[5] * qd_alpha * c_alpha,
+            qd_phi * (k[0] + qd_alpha * t0 * k[1]) + s_phi * k[4] + qd_alpha * t1 * k[5]
+                + c_phi * k[6],
+            qd_phi * (qd_phi * t0 * k[7] + t1 * k[8]) + qd_alpha * k[9],
+            qd_phi * k[5] * qd_alpha * c_alpha + qd_gamma * k[11],
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -319,10 +319,9 @@ where
         let qd_phi = qd[0];
         let qd_alpha = qd[1];
         let qd_gamma = qd[2];
-        qd_gamma * qd_gamma * k[15] + qd_alpha * qd_alpha * k[14]
-            + qd_phi
-                * (k[5] * s_alpha * qd_gamma
-                    + qd_phi * (k[12] + s_alpha * s_alpha * k[13]))
+        qd_phi
+            * (qd_phi * (k[12] + s_alpha * s_alpha * k[13]) + k[5] * s_alpha * qd_gamma)
+            + qd_alpha * qd_alpha * k[14] + qd_gamma * qd_gamma * k[15]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -330,7 +329,7 @@ where
         let k = &self.k;
         let qd = [0.0, 0.0, 0.0];
         let (s_phi, c_phi) = sin_cos(q[0]);
-        c_phi * k[16] + s_phi * k[6]
+        s_phi * k[6] + c_phi * k[16]
     }
 }
 impl Default for Model {

@@ -253,19 +253,19 @@ where
         let t0 = c_alpha * s_alpha;
         let t1 = qdd_gamma * k[1];
         [
-            c_phi * k[10] + s_phi * k[9] + qdd_phi * (k[7] + s_alpha * s_alpha * k[8])
-                + s_alpha * (t1 + qdd_alpha * k[0])
-                + qd_phi * (k[4] + qd_alpha * (t0 * k[6] + s_alpha * k[5]))
-                + c_alpha
-                    * (qdd_phi * k[3] + s_phi * k[2]
-                        + qd_alpha * (qd_gamma * k[1] + qd_alpha * k[0])),
-            qdd_alpha * k[15] + qd_alpha * k[14]
-                + s_alpha * (c_phi * k[2] + qdd_phi * k[0])
-                + qd_phi
-                    * (c_alpha * qd_gamma * k[13]
-                        + qd_phi * (t0 * k[12] + s_alpha * k[11])),
-            t1 + qd_gamma * k[16] + s_alpha * qdd_phi * k[1]
-                + c_alpha * k[1] * qd_phi * qd_alpha,
+            c_alpha
+                * (qd_alpha * (qd_alpha * k[0] + qd_gamma * k[1]) + s_phi * k[2]
+                    + qdd_phi * k[3])
+                + qd_phi * (k[4] + qd_alpha * (s_alpha * k[5] + t0 * k[6]))
+                + s_alpha * (qdd_alpha * k[0] + t1)
+                + qdd_phi * (k[7] + s_alpha * s_alpha * k[8]) + s_phi * k[9]
+                + c_phi * k[10],
+            qd_phi
+                * (qd_phi * (s_alpha * k[11] + t0 * k[12]) + c_alpha * qd_gamma * k[13])
+                + s_alpha * (qdd_phi * k[0] + c_phi * k[2]) + qd_alpha * k[14]
+                + qdd_alpha * k[15],
+            c_alpha * k[1] * qd_phi * qd_alpha + s_alpha * qdd_phi * k[1] + t1
+                + qd_gamma * k[16],
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -301,14 +301,14 @@ where
         let qd_gamma = qd[2];
         let t0 = c_alpha * s_alpha;
         [
-            s_phi * (k[9] + c_alpha * k[2]) + c_phi * k[10] + qd_phi * k[4]
-                + qd_alpha
-                    * (qd_phi * (t0 * k[6] + s_alpha * k[5])
-                        + c_alpha * (qd_gamma * k[1] + qd_alpha * k[0])),
+            qd_alpha
+                * (c_alpha * (qd_alpha * k[0] + qd_gamma * k[1])
+                    + qd_phi * (s_alpha * k[5] + t0 * k[6]))
+                + s_phi * (k[9] + c_alpha * k[2]) + c_phi * k[10] + qd_phi * k[4],
             qd_phi
-                * (c_alpha * qd_gamma * k[13] + qd_phi * (t0 * k[12] + s_alpha * k[11]))
+                * (qd_phi * (s_alpha * k[11] + t0 * k[12]) + c_alpha * qd_gamma * k[13])
                 + qd_alpha * k[14] + k[2] * s_alpha * c_phi,
-            qd_gamma * k[16] + c_alpha * k[1] * qd_phi * qd_alpha,
+            c_alpha * k[1] * qd_phi * qd_alpha + qd_gamma * k[16],
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -365,10 +365,10 @@ where
         let qd_phi = qd[0];
         let qd_alpha = qd[1];
         let qd_gamma = qd[2];
-        qd_gamma * qd_gamma * k[20] + qd_alpha * qd_alpha * k[19]
-            + qd_phi
-                * (s_alpha * (qd_gamma * k[1] + qd_alpha * k[0])
-                    + qd_phi * (k[17] + s_alpha * s_alpha * k[18] + c_alpha * k[11]))
+        qd_phi
+            * (qd_phi * (k[17] + c_alpha * k[11] + s_alpha * s_alpha * k[18])
+                + s_alpha * (qd_alpha * k[0] + qd_gamma * k[1]))
+            + qd_alpha * qd_alpha * k[19] + qd_gamma * qd_gamma * k[20]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -377,7 +377,7 @@ where
         let qd = [0.0, 0.0, 0.0];
         let (s_phi, c_phi) = sin_cos(q[0]);
         let c_alpha = cos(q[1]);
-        s_phi * k[10] + c_phi * (k[21] + c_alpha * k[22])
+        c_phi * (k[21] + c_alpha * k[22]) + s_phi * k[10]
     }
 }
 impl Default for Model {

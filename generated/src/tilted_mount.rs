@@ -687,24 +687,24 @@ where
         let t1 = s_alpha * c_alpha;
         let t2 = s_alpha * s_alpha;
         let t3 = s_phi * s_phi;
-        let t4 = t2 * k[8] + t1 * k[7];
-        let t5 = t2 * k[14] + t1 * k[13];
-        let t6 = k[17] + t2 * k[19] + t1 * k[18];
-        let t7 = t2 * k[22] + t1 * k[21];
-        let t8 = c_alpha * k[24] + s_alpha * k[23];
+        let t4 = t1 * k[7] + t2 * k[8];
+        let t5 = t1 * k[13] + t2 * k[14];
+        let t6 = k[17] + t1 * k[18] + t2 * k[19];
+        let t7 = t1 * k[21] + t2 * k[22];
+        let t8 = s_alpha * k[23] + c_alpha * k[24];
         let t9 = t2 * k[27];
-        let t10 = c_phi * (c_alpha * k[31] + s_alpha * k[16])
-            + s_phi * (c_alpha * k[23] + s_alpha * k[30]);
+        let t10 = s_phi * (s_alpha * k[30] + c_alpha * k[23])
+            + c_phi * (s_alpha * k[16] + c_alpha * k[31]);
         let t11 = k[0] + t4;
-        let t12 = c_alpha * k[41] + s_alpha * k[31];
-        let t13 = c_phi * (k[38] + t2 * k[40] + t1 * k[39]) + s_phi * (t6);
+        let t12 = s_alpha * k[31] + c_alpha * k[41];
+        let t13 = s_phi * (t6) + c_phi * (k[38] + t1 * k[39] + t2 * k[40]);
         let t14 = qd_alpha * qd_gamma;
-        let t15 = c_phi * k[43] + s_phi * k[37];
-        let t16 = c_phi * (t12) + s_phi * (t8);
+        let t15 = s_phi * k[37] + c_phi * k[43];
+        let t16 = s_phi * (t8) + c_phi * (t12);
         let t17 = qd_theta * qd_phi;
         let t18 = qd_theta * qd_alpha;
         let t19 = qd_phi * qd_alpha;
-        let t20 = c_phi * (t8) + s_phi * (c_alpha * k[16] + s_alpha * k[15]);
+        let t20 = s_phi * (s_alpha * k[15] + c_alpha * k[16]) + c_phi * (t8);
         let t21 = qd_phi * qd_gamma;
         let t22 = qd_phi * qd_phi;
         let t23 = qd_theta * qd_gamma;
@@ -713,31 +713,30 @@ where
         let t26 = s_alpha * k[60];
         [
             qdd_theta
-                * (k[32] + t2 * k[35] + t1 * k[25]
-                    + t3 * (k[33] + t2 * k[34] + t1 * k[27]) + t0 * (t11))
-                + qd_theta * k[44] + c_theta * k[45]
-                + s_theta * (c_phi * k[42] + s_phi * k[36])
-                + (k[0] + t4 + t3 * (k[4] + t2 * k[6] + t1 * k[5])
-                    + t0 * (k[1] + t2 * k[3] + t1 * k[2])) * t17
-                + (k[25] + t9 + t1 * k[29] + t3 * (k[27] + t2 * k[28] + t1 * k[3])
-                    + t0 * (k[7] + t2 * k[5] + t1 * k[26])) * t18
-                + (c_phi * (k[20] + t7) + s_phi * (k[12] + t5)) * t19 + (t20) * t21
-                + (c_phi * (t6) + s_phi * (k[9] + t2 * k[11] + t1 * k[10])) * t22
+                * (k[32] + t0 * (t11) + t3 * (k[33] + t1 * k[27] + t2 * k[34])
+                    + t1 * k[25] + t2 * k[35]) + qd_theta * k[44] + c_theta * k[45]
+                + s_theta * (s_phi * k[36] + c_phi * k[42])
+                + (k[0] + t0 * (k[1] + t1 * k[2] + t2 * k[3])
+                    + t3 * (k[4] + t1 * k[5] + t2 * k[6]) + t4) * t17
+                + (k[25] + t0 * (k[7] + t1 * k[26] + t2 * k[5])
+                    + t3 * (k[27] + t1 * k[3] + t2 * k[28]) + t1 * k[29] + t9) * t18
+                + (s_phi * (k[12] + t5) + c_phi * (k[20] + t7)) * t19 + (t20) * t21
+                + (s_phi * (k[9] + t1 * k[10] + t2 * k[11]) + c_phi * (t6)) * t22
                 + (t10) * t14 + qdd_phi * (t13) + qdd_alpha * (t15) + qdd_gamma * (t16),
             qdd_alpha * k[61] + qdd_phi * (k[57] + t2 * k[58]) + qdd_theta * (t13)
-                + c_theta * (c_phi * k[59] + s_phi * k[42])
-                + (c_phi * (t7 + k[53]) + s_phi * (t5 + k[52])) * t18
-                + (c_phi * (c_alpha * k[30] + s_alpha * k[54]) + s_phi * (t12)) * t23
-                + (k[46] + t2 * k[51] + t1 * k[50] + t3 * (t11)
-                    + t0 * (k[47] + t2 * k[49] + t1 * k[48])) * t24 + qd_phi * k[55]
-                + t19 * t1 * k[56] + t14 * t25 + qdd_gamma * t26,
+                + c_theta * (s_phi * k[42] + c_phi * k[59])
+                + (s_phi * (t5 + k[52]) + c_phi * (t7 + k[53])) * t18
+                + (s_phi * (t12) + c_phi * (s_alpha * k[54] + c_alpha * k[30])) * t23
+                + (k[46] + t0 * (k[47] + t1 * k[48] + t2 * k[49]) + t3 * (t11)
+                    + t1 * k[50] + t2 * k[51]) * t24 + qd_phi * k[55] + t19 * t1 * k[56]
+                + t14 * t25 + qdd_gamma * t26,
             qdd_alpha * k[74] + qdd_phi * k[61] + qdd_theta * (t15) + qd_alpha * k[73]
-                + (c_phi * (k[68] + t2 * k[70] + t1 * k[69])
-                    + s_phi * (k[65] + t2 * k[67] + t1 * k[66])) * t17
-                + (c_phi * (c_alpha * k[15] + s_alpha * k[41])
-                    + s_phi * (c_alpha * k[54] + s_alpha * k[24])) * t23
-                + (k[62] + t2 * k[25] + t1 * k[64] + t3 * (k[25] + t9 + t1 * k[49])
-                    + t0 * (k[50] + t2 * k[7] + t1 * k[63])) * t24
+                + (s_phi * (k[65] + t1 * k[66] + t2 * k[67])
+                    + c_phi * (k[68] + t1 * k[69] + t2 * k[70])) * t17
+                + (s_phi * (s_alpha * k[24] + c_alpha * k[54])
+                    + c_phi * (s_alpha * k[41] + c_alpha * k[15])) * t23
+                + (k[62] + t0 * (k[50] + t1 * k[63] + t2 * k[7])
+                    + t3 * (k[25] + t9 + t1 * k[49]) + t1 * k[64] + t2 * k[25]) * t24
                 + t21 * c_alpha * k[72] + t1 * k[71] * t22,
             qdd_gamma * k[76] + qdd_theta * (t16) + qd_gamma * k[75] + t17 * (t20)
                 + (t10) * t18 + t19 * t25 + qdd_phi * t26,
@@ -753,18 +752,18 @@ where
         let (s_alpha, c_alpha) = sin_cos(q[2]);
         let t0 = s_alpha * c_alpha;
         let t1 = s_alpha * s_alpha;
-        m[0][0] = k[32] + t1 * k[35] + t0 * k[25]
-            + s_phi * s_phi * (k[33] + t1 * k[34] + t0 * k[27])
-            + s_phi * c_phi * (k[0] + t1 * k[8] + t0 * k[7]);
-        let v = c_phi * (k[38] + t1 * k[40] + t0 * k[39])
-            + s_phi * (k[17] + t1 * k[19] + t0 * k[18]);
+        m[0][0] = k[32] + s_phi * c_phi * (k[0] + t0 * k[7] + t1 * k[8])
+            + s_phi * s_phi * (k[33] + t0 * k[27] + t1 * k[34]) + t0 * k[25]
+            + t1 * k[35];
+        let v = s_phi * (k[17] + t0 * k[18] + t1 * k[19])
+            + c_phi * (k[38] + t0 * k[39] + t1 * k[40]);
         m[0][1] = v;
         m[1][0] = v;
-        let v = c_phi * k[43] + s_phi * k[37];
+        let v = s_phi * k[37] + c_phi * k[43];
         m[0][2] = v;
         m[2][0] = v;
-        let v = c_phi * (c_alpha * k[41] + s_alpha * k[31])
-            + s_phi * (c_alpha * k[24] + s_alpha * k[23]);
+        let v = s_phi * (s_alpha * k[23] + c_alpha * k[24])
+            + c_phi * (s_alpha * k[31] + c_alpha * k[41]);
         m[0][3] = v;
         m[3][0] = v;
         m[1][1] = k[57] + t1 * k[58];
@@ -797,18 +796,18 @@ where
         let t1 = s_alpha * c_alpha;
         let t2 = s_alpha * s_alpha;
         let t3 = s_phi * s_phi;
-        let t4 = t2 * k[8] + t1 * k[7];
-        let t5 = t2 * k[14] + t1 * k[13];
-        let t6 = t2 * k[22] + t1 * k[21];
+        let t4 = t1 * k[7] + t2 * k[8];
+        let t5 = t1 * k[13] + t2 * k[14];
+        let t6 = t1 * k[21] + t2 * k[22];
         let t7 = t2 * k[27];
-        let t8 = c_phi * (c_alpha * k[31] + s_alpha * k[16])
-            + s_phi * (c_alpha * k[23] + s_alpha * k[30]);
+        let t8 = s_phi * (s_alpha * k[30] + c_alpha * k[23])
+            + c_phi * (s_alpha * k[16] + c_alpha * k[31]);
         let t9 = qd_alpha * qd_gamma;
         let t10 = qd_theta * qd_phi;
         let t11 = qd_theta * qd_alpha;
         let t12 = qd_phi * qd_alpha;
-        let t13 = c_phi * (c_alpha * k[24] + s_alpha * k[23])
-            + s_phi * (c_alpha * k[16] + s_alpha * k[15]);
+        let t13 = s_phi * (s_alpha * k[15] + c_alpha * k[16])
+            + c_phi * (s_alpha * k[23] + c_alpha * k[24]);
         let t14 = qd_phi * qd_gamma;
         let t15 = qd_phi * qd_phi;
         let t16 = qd_theta * qd_gamma;
@@ -816,28 +815,28 @@ where
         let t18 = c_alpha * k[60];
         [
             qd_theta * k[44] + c_theta * k[45]
-                + s_theta * (c_phi * k[42] + s_phi * k[36])
-                + (k[0] + t4 + t3 * (k[4] + t2 * k[6] + t1 * k[5])
-                    + t0 * (k[1] + t2 * k[3] + t1 * k[2])) * t10
-                + (k[25] + t7 + t1 * k[29] + t3 * (k[27] + t2 * k[28] + t1 * k[3])
-                    + t0 * (k[7] + t2 * k[5] + t1 * k[26])) * t11
-                + (c_phi * (k[20] + t6) + s_phi * (k[12] + t5)) * t12 + (t13) * t14
-                + (c_phi * (k[17] + t2 * k[19] + t1 * k[18])
-                    + s_phi * (k[9] + t2 * k[11] + t1 * k[10])) * t15 + (t8) * t9,
-            c_theta * (c_phi * k[59] + s_phi * k[42])
-                + (c_phi * (t6 + k[53]) + s_phi * (t5 + k[52])) * t11
-                + (c_phi * (c_alpha * k[30] + s_alpha * k[54])
-                    + s_phi * (c_alpha * k[41] + s_alpha * k[31])) * t16
-                + (k[46] + t2 * k[51] + t1 * k[50] + t3 * (k[0] + t4)
-                    + t0 * (k[47] + t2 * k[49] + t1 * k[48])) * t17 + qd_phi * k[55]
-                + t12 * t1 * k[56] + t9 * t18,
+                + s_theta * (s_phi * k[36] + c_phi * k[42])
+                + (k[0] + t0 * (k[1] + t1 * k[2] + t2 * k[3])
+                    + t3 * (k[4] + t1 * k[5] + t2 * k[6]) + t4) * t10
+                + (k[25] + t0 * (k[7] + t1 * k[26] + t2 * k[5])
+                    + t3 * (k[27] + t1 * k[3] + t2 * k[28]) + t1 * k[29] + t7) * t11
+                + (s_phi * (k[12] + t5) + c_phi * (k[20] + t6)) * t12 + (t13) * t14
+                + (s_phi * (k[9] + t1 * k[10] + t2 * k[11])
+                    + c_phi * (k[17] + t1 * k[18] + t2 * k[19])) * t15 + (t8) * t9,
+            c_theta * (s_phi * k[42] + c_phi * k[59])
+                + (s_phi * (t5 + k[52]) + c_phi * (t6 + k[53])) * t11
+                + (s_phi * (s_alpha * k[31] + c_alpha * k[41])
+                    + c_phi * (s_alpha * k[54] + c_alpha * k[30])) * t16
+                + (k[46] + t0 * (k[47] + t1 * k[48] + t2 * k[49]) + t3 * (k[0] + t4)
+                    + t1 * k[50] + t2 * k[51]) * t17 + qd_phi * k[55] + t12 * t1 * k[56]
+                + t9 * t18,
             qd_alpha * k[73]
-                + (c_phi * (k[68] + t2 * k[70] + t1 * k[69])
-                    + s_phi * (k[65] + t2 * k[67] + t1 * k[66])) * t10
-                + (c_phi * (c_alpha * k[15] + s_alpha * k[41])
-                    + s_phi * (c_alpha * k[54] + s_alpha * k[24])) * t16
-                + (k[62] + t2 * k[25] + t1 * k[64] + t3 * (k[25] + t7 + t1 * k[49])
-                    + t0 * (k[50] + t2 * k[7] + t1 * k[63])) * t17
+                + (s_phi * (k[65] + t1 * k[66] + t2 * k[67])
+                    + c_phi * (k[68] + t1 * k[69] + t2 * k[70])) * t10
+                + (s_phi * (s_alpha * k[24] + c_alpha * k[54])
+                    + c_phi * (s_alpha * k[41] + c_alpha * k[15])) * t16
+                + (k[62] + t0 * (k[50] + t1 * k[63] + t2 * k[7])
+                    + t3 * (k[25] + t7 + t1 * k[49]) + t1 * k[64] + t2 * k[25]) * t17
                 + t14 * c_alpha * k[72] + t1 * k[71] * t15,
             qd_gamma * k[75] + t10 * (t13) + (t8) * t11 + t12 * t18,
         ]
@@ -900,22 +899,23 @@ where
         let qd_gamma = qd[3];
         let t0 = s_alpha * c_alpha;
         let t1 = s_alpha * s_alpha;
-        qd_gamma * qd_gamma * k[89] + qd_alpha * qd_alpha * k[88]
+        qd_theta
+            * (qd_theta
+                * (k[77] + s_phi * c_phi * (k[78] + t0 * k[79] + t1 * k[80])
+                    + s_phi * s_phi * (k[81] + t0 * k[82] + t1 * k[83]) + t0 * k[84]
+                    + t1 * k[85])
+                + s_phi
+                    * (qd_phi * (k[17] + t0 * k[18] + t1 * k[19])
+                        + qd_gamma * (s_alpha * k[23] + c_alpha * k[24])
+                        + qd_alpha * k[37])
+                + c_phi
+                    * (qd_phi * (k[38] + t0 * k[39] + t1 * k[40])
+                        + qd_gamma * (s_alpha * k[31] + c_alpha * k[41])
+                        + qd_alpha * k[43]))
             + qd_phi
-                * (qd_alpha * k[61] + s_alpha * qd_gamma * k[60]
-                    + qd_phi * (k[86] + t1 * k[87]))
-            + qd_theta
-                * (c_phi
-                    * (qd_alpha * k[43] + qd_gamma * (c_alpha * k[41] + s_alpha * k[31])
-                        + qd_phi * (k[38] + t1 * k[40] + t0 * k[39]))
-                    + s_phi
-                        * (qd_phi * (k[17] + t1 * k[19] + t0 * k[18])
-                            + qd_gamma * (c_alpha * k[24] + s_alpha * k[23])
-                            + qd_alpha * k[37])
-                    + qd_theta
-                        * (k[77] + t1 * k[85] + t0 * k[84]
-                            + s_phi * s_phi * (k[81] + t1 * k[83] + t0 * k[82])
-                            + s_phi * c_phi * (k[78] + t1 * k[80] + t0 * k[79])))
+                * (qd_phi * (k[86] + t1 * k[87]) + s_alpha * qd_gamma * k[60]
+                    + qd_alpha * k[61]) + qd_alpha * qd_alpha * k[88]
+            + qd_gamma * qd_gamma * k[89]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -924,7 +924,7 @@ where
         let qd = [0.0, 0.0, 0.0, 0.0];
         let (s_theta, c_theta) = sin_cos(q[0]);
         let (s_phi, c_phi) = sin_cos(q[1]);
-        s_theta * k[45] + c_theta * (c_phi * k[90] + s_phi * k[59])
+        c_theta * (s_phi * k[59] + c_phi * k[90]) + s_theta * k[45]
     }
 }
 impl Default for Model {

@@ -316,7 +316,7 @@ where
         let qdd_phi = qdd[4];
         let qdd_alpha = qdd[5];
         let qdd_gamma = qdd[6];
-        let t0 = c_phi * k[1] + s_phi * k[0];
+        let t0 = s_phi * k[0] + c_phi * k[1];
         let t1 = s_phi * c_phi;
         let t2 = s_alpha * c_alpha;
         let t3 = s_alpha * s_alpha;
@@ -327,39 +327,38 @@ where
         let t8 = t2 * (k[33] + t4 * k[17]);
         let t9 = c_phi * c_alpha;
         let t10 = qdd_alpha * k[36];
-        let t11 = k[23] * c_phi * s_alpha + s_phi * c_alpha * k[23];
+        let t11 = s_phi * c_alpha * k[23] + k[23] * c_phi * s_alpha;
         let t12 = qd_theta * qd_phi;
         let t13 = s_theta * (t0);
-        let t14 = c_theta * k[3] + t13;
+        let t14 = t13 + c_theta * k[3];
         let t15 = qd_theta * qd_theta;
         let t16 = qd_phi * qd_phi;
-        let t17 = s_theta * k[3] + c_theta * (c_phi * k[6] + s_phi * k[2]);
-        let t18 = c_phi * k[2] + s_phi * k[1];
+        let t17 = c_theta * (s_phi * k[2] + c_phi * k[6]) + s_theta * k[3];
+        let t18 = s_phi * k[1] + c_phi * k[2];
         let t19 = s_theta * (t18);
         let t20 = c_theta * (t0);
         let t21 = c_theta * (t18);
         let t22 = qd_theta * qd_alpha;
-        let t23 = k[23] * t9 + s_phi * s_alpha * k[21];
-        let t24 = c_phi * k[25] + s_phi * k[22];
-        let t25 = (k[21] * t9 + s_phi * s_alpha * k[23]) * qd_theta * qd_gamma;
+        let t23 = s_phi * s_alpha * k[21] + k[23] * t9;
+        let t24 = s_phi * k[22] + c_phi * k[25];
+        let t25 = (s_phi * s_alpha * k[23] + k[21] * t9) * qd_theta * qd_gamma;
         [
-            qdd_x * k[8] + qd_x * k[7] + c_theta * (c_phi * k[5] + s_phi * k[4]) * t12
+            qdd_x * k[8] + qd_x * k[7] + c_theta * (s_phi * k[4] + c_phi * k[5]) * t12
                 + (t14) * t15 + t13 * t16 + qdd_theta * (t17) + qdd_phi * t19,
-            k[8] * qdd_y + t16 * (c_phi * k[0] + s_phi * k[6]) + qdd_phi * (t0),
+            k[8] * qdd_y + t16 * (s_phi * k[6] + c_phi * k[0]) + qdd_phi * (t0),
             k[8] * qdd_z + k[9] + qd_z * k[13]
-                + t12 * s_theta * (c_phi * k[11] + s_phi * k[10])
-                + t15 * (s_theta * k[12] + t20) + t16 * t20 + qdd_theta * (t14)
+                + t12 * s_theta * (s_phi * k[10] + c_phi * k[11])
+                + t15 * (t20 + s_theta * k[12]) + t16 * t20 + qdd_theta * (t14)
                 + qdd_phi * t21,
             qdd_theta
-                * (k[26] + t4 * k[29] + t3 * (k[27] + t4 * k[28])
-                    + t1 * (k[14] + t2 * k[17])) + c_theta * k[30]
-                + s_theta * (c_phi * k[24] + s_phi * k[19])
-                + (k[14] + t4 * k[18] + t6 + t1 * (k[15] + t5)) * t12
+                * (k[26] + t1 * (k[14] + t2 * k[17]) + t3 * (k[27] + t4 * k[28])
+                    + t4 * k[29]) + s_theta * (s_phi * k[19] + c_phi * k[24])
+                + c_theta * k[30] + (k[14] + t1 * (k[15] + t5) + t6 + t4 * k[18]) * t12
                 + (t6 + t1 * (t5 + k[17])) * t22 + (t23) * qd_phi * qd_gamma
-                + t16 * (c_phi * k[22] + s_phi * k[20]) + qd_gamma * qd_alpha * (t23)
+                + t16 * (s_phi * k[20] + c_phi * k[22]) + qd_gamma * qd_alpha * (t23)
                 + qdd_x * (t17) + qdd_z * (t14) + qdd_phi * (t24) + qdd_gamma * (t11),
-            t10 + qdd_phi * k[35] + c_theta * (c_phi * k[34] + s_phi * k[24]) + t25
-                + (k[31] + t4 * k[14] + t8 + t1 * (k[32] + t7)) * t15 + qdd_x * t19
+            t10 + qdd_phi * k[35] + c_theta * (s_phi * k[24] + c_phi * k[34]) + t25
+                + (k[31] + t1 * (k[32] + t7) + t8 + t4 * k[14]) * t15 + qdd_x * t19
                 + qdd_y * (t0) + qdd_z * t21 + qdd_theta * (t24),
             t10 + t25 + (t8 + t1 * (t7 + k[33])) * t15 + qdd_phi * k[36],
             qdd_gamma * k[21] + qdd_theta * (t11) + t12 * (t23) + t22 * (t23),
@@ -374,9 +373,9 @@ where
         let (s_theta, c_theta) = sin_cos(q[3]);
         let (s_phi, c_phi) = sin_cos(q[4]);
         let (s_alpha, c_alpha) = sin_cos(q[5]);
-        let t0 = c_phi * k[1] + s_phi * k[0];
+        let t0 = s_phi * k[0] + c_phi * k[1];
         let t1 = s_phi * s_phi;
-        let t2 = c_phi * k[2] + s_phi * k[1];
+        let t2 = s_phi * k[1] + c_phi * k[2];
         m[0][0] = k[8];
         let v = 0.0;
         m[0][1] = v;
@@ -384,7 +383,7 @@ where
         let v = 0.0;
         m[0][2] = v;
         m[2][0] = v;
-        let v = s_theta * k[3] + c_theta * (c_phi * k[6] + s_phi * k[2]);
+        let v = c_theta * (s_phi * k[2] + c_phi * k[6]) + s_theta * k[3];
         m[0][3] = v;
         m[3][0] = v;
         let v = s_theta * (t2);
@@ -413,7 +412,7 @@ where
         m[1][6] = v;
         m[6][1] = v;
         m[2][2] = k[8];
-        let v = c_theta * k[3] + s_theta * (t0);
+        let v = s_theta * (t0) + c_theta * k[3];
         m[2][3] = v;
         m[3][2] = v;
         let v = c_theta * (t2);
@@ -425,15 +424,15 @@ where
         let v = 0.0;
         m[2][6] = v;
         m[6][2] = v;
-        m[3][3] = k[26] + t1 * k[29] + s_alpha * s_alpha * (k[27] + t1 * k[28])
-            + s_phi * c_phi * (k[14] + s_alpha * c_alpha * k[17]);
-        let v = c_phi * k[25] + s_phi * k[22];
+        m[3][3] = k[26] + s_phi * c_phi * (k[14] + s_alpha * c_alpha * k[17])
+            + s_alpha * s_alpha * (k[27] + t1 * k[28]) + t1 * k[29];
+        let v = s_phi * k[22] + c_phi * k[25];
         m[3][4] = v;
         m[4][3] = v;
         let v = 0.0;
         m[3][5] = v;
         m[5][3] = v;
-        let v = k[23] * c_phi * s_alpha + s_phi * c_alpha * k[23];
+        let v = s_phi * c_alpha * k[23] + k[23] * c_phi * s_alpha;
         m[3][6] = v;
         m[6][3] = v;
         m[4][4] = k[35];
@@ -464,7 +463,7 @@ where
         let qd_phi = qd[4];
         let qd_alpha = qd[5];
         let qd_gamma = qd[6];
-        let t0 = c_phi * k[1] + s_phi * k[0];
+        let t0 = s_phi * k[0] + c_phi * k[1];
         let t1 = s_phi * c_phi;
         let t2 = s_alpha * c_alpha;
         let t3 = s_alpha * s_alpha;
@@ -480,20 +479,20 @@ where
         let t13 = qd_phi * qd_phi;
         let t14 = c_theta * (t0);
         let t15 = qd_theta * qd_alpha;
-        let t16 = k[23] * t9 + s_phi * s_alpha * k[21];
-        let t17 = (k[21] * t9 + s_phi * s_alpha * k[23]) * qd_theta * qd_gamma;
+        let t16 = s_phi * s_alpha * k[21] + k[23] * t9;
+        let t17 = (s_phi * s_alpha * k[23] + k[21] * t9) * qd_theta * qd_gamma;
         [
-            qd_x * k[7] + c_theta * (c_phi * k[5] + s_phi * k[4]) * t10
-                + (c_theta * k[3] + t11) * t12 + t11 * t13,
-            t13 * (c_phi * k[0] + s_phi * k[6]),
-            k[9] + qd_z * k[13] + t10 * s_theta * (c_phi * k[11] + s_phi * k[10])
-                + t12 * (s_theta * k[12] + t14) + t13 * t14,
-            c_theta * k[30] + s_theta * (c_phi * k[24] + s_phi * k[19])
-                + (k[14] + t4 * k[18] + t6 + t1 * (k[15] + t5)) * t10
+            qd_x * k[7] + c_theta * (s_phi * k[4] + c_phi * k[5]) * t10
+                + (t11 + c_theta * k[3]) * t12 + t11 * t13,
+            t13 * (s_phi * k[6] + c_phi * k[0]),
+            k[9] + qd_z * k[13] + t10 * s_theta * (s_phi * k[10] + c_phi * k[11])
+                + t12 * (t14 + s_theta * k[12]) + t13 * t14,
+            s_theta * (s_phi * k[19] + c_phi * k[24]) + c_theta * k[30]
+                + (k[14] + t1 * (k[15] + t5) + t6 + t4 * k[18]) * t10
                 + (t6 + t1 * (t5 + k[17])) * t15 + (t16) * qd_phi * qd_gamma
-                + t13 * (c_phi * k[22] + s_phi * k[20]) + qd_gamma * qd_alpha * (t16),
-            c_theta * (c_phi * k[34] + s_phi * k[24]) + t17
-                + (k[31] + t4 * k[14] + t8 + t1 * (k[32] + t7)) * t12,
+                + t13 * (s_phi * k[20] + c_phi * k[22]) + qd_gamma * qd_alpha * (t16),
+            c_theta * (s_phi * k[24] + c_phi * k[34]) + t17
+                + (k[31] + t1 * (k[32] + t7) + t8 + t4 * k[14]) * t12,
             t17 + (t8 + t1 * (t7 + k[33])) * t12,
             t10 * (t16) + t15 * (t16),
         ]
@@ -561,23 +560,23 @@ where
         let t0 = s_phi * s_phi;
         let t1 = qd_x * k[2];
         let t2 = k[1] * qd_z;
-        k[42] * qd_y * qd_y + qd_alpha * qd_alpha * k[44] + qd_gamma * qd_gamma * k[43]
-            + qd_z * qd_z * k[42] + qd_x * qd_x * k[42]
+        qd_theta
+            * (qd_theta
+                * (k[37] + s_phi * c_phi * (k[38] + s_alpha * c_alpha * k[27])
+                    + s_alpha * s_alpha * (k[39] + t0 * k[33]) + t0 * k[40])
+                + s_phi
+                    * (s_theta * k[0] * qd_z + qd_phi * k[22]
+                        + k[23] * c_alpha * qd_gamma + c_theta * t1)
+                + c_phi
+                    * (s_theta * t2 + qd_phi * k[25] + c_theta * qd_x * k[6]
+                        + s_alpha * qd_gamma * k[23]) + s_theta * qd_x * k[3]
+                + k[3] * c_theta * qd_z)
             + qd_phi
-                * (qd_alpha * k[36] + qd_phi * k[41]
-                    + c_phi * (k[1] * qd_y + c_theta * k[2] * qd_z + s_theta * t1)
-                    + s_phi * (k[0] * qd_y + c_theta * t2 + s_theta * qd_x * k[1]))
-            + qd_theta
-                * (k[3] * c_theta * qd_z + s_theta * qd_x * k[3]
-                    + c_phi
-                        * (s_alpha * qd_gamma * k[23] + c_theta * qd_x * k[6]
-                            + qd_phi * k[25] + s_theta * t2)
-                    + s_phi
-                        * (qd_phi * k[22] + k[23] * c_alpha * qd_gamma + c_theta * t1
-                            + s_theta * k[0] * qd_z)
-                    + qd_theta
-                        * (k[37] + t0 * k[40] + s_alpha * s_alpha * (k[39] + t0 * k[33])
-                            + s_phi * c_phi * (k[38] + s_alpha * c_alpha * k[27])))
+                * (s_phi * (s_theta * qd_x * k[1] + c_theta * t2 + k[0] * qd_y)
+                    + c_phi * (s_theta * t1 + c_theta * k[2] * qd_z + k[1] * qd_y)
+                    + qd_phi * k[41] + qd_alpha * k[36]) + qd_x * qd_x * k[42]
+            + qd_z * qd_z * k[42] + qd_gamma * qd_gamma * k[43]
+            + qd_alpha * qd_alpha * k[44] + k[42] * qd_y * qd_y
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -587,7 +586,7 @@ where
         let (s_theta, c_theta) = sin_cos(q[3]);
         let (s_phi, c_phi) = sin_cos(q[4]);
         let q_z = q[2];
-        k[9] * q_z + s_theta * k[30] + c_theta * (c_phi * k[45] + s_phi * k[34])
+        c_theta * (s_phi * k[34] + c_phi * k[45]) + s_theta * k[30] + k[9] * q_z
     }
 }
 impl Default for Model {

@@ -663,43 +663,43 @@ where
         let t4 = s_alpha_R * s_alpha_R;
         let t5 = s_phi * s_phi;
         let t6 = t2 * k[5];
-        let t7 = c_alpha_R * k[13];
-        let t8 = s_alpha_R * k[12];
-        let t9 = t4 * k[16] + t3 * k[15] + c_alpha_C * k[14] + t7 + t8;
-        let t10 = c_alpha_R * k[19];
-        let t11 = s_alpha_R * k[18];
+        let t7 = s_alpha_R * k[12];
+        let t8 = c_alpha_R * k[13];
+        let t9 = t7 + t8 + c_alpha_C * k[14] + t3 * k[15] + t4 * k[16];
+        let t10 = s_alpha_R * k[18];
+        let t11 = c_alpha_R * k[19];
         let t12 = t2 * k[23];
-        let t13 = t1 * k[32] + s_alpha_C * k[31];
-        let t14 = c_alpha_C * k[30];
-        let t15 = c_alpha_R * k[18];
-        let t16 = s_alpha_R * k[29];
+        let t13 = s_alpha_R * k[29];
+        let t14 = c_alpha_R * k[18];
+        let t15 = c_alpha_C * k[30];
+        let t16 = s_alpha_C * k[31] + t1 * k[32];
         let t17 = k[28] + t13 + t14 + t15 + t16;
-        let t18 = c_alpha_R * k[12];
-        let t19 = s_alpha_R * k[37];
-        let t20 = t4 * k[39] + t3 * k[42];
-        let t21 = t4 * k[15] + t3 * k[39];
-        let t22 = c_alpha_C * k[47];
+        let t18 = s_alpha_R * k[37];
+        let t19 = c_alpha_R * k[12];
+        let t20 = t3 * k[42] + t4 * k[39];
+        let t21 = c_alpha_C * k[47];
+        let t22 = t3 * k[39] + t4 * k[15];
         let t23 = k[0] + t9;
         let t24 = c_alpha_C * k[49];
-        let t25 = c_alpha_R * k[54] + s_alpha_R * k[53];
+        let t25 = s_alpha_R * k[53] + c_alpha_R * k[54];
         let t26 = c_alpha_C * k[60];
-        let t27 = k[58] + t26 + c_alpha_R * k[53] + s_alpha_R * k[59];
+        let t27 = k[58] + s_alpha_R * k[59] + c_alpha_R * k[53] + t26;
         let t28 = s_alpha_C * k[56];
         let t29 = t1 * t5;
         let t30 = t2 * k[69];
-        let t31 = c_alpha_C * k[56];
+        let t31 = s_alpha_R * k[70];
         let t32 = c_alpha_R * k[71];
-        let t33 = s_alpha_R * k[70];
-        let t34 = c_alpha_R * k[34] + s_alpha_R * k[43];
-        let t35 = k[81] + c_alpha_R * k[83] + s_alpha_R * k[82];
-        let t36 = c_alpha_R * k[82] + s_alpha_R * k[84];
+        let t33 = c_alpha_C * k[56];
+        let t34 = s_alpha_R * k[43] + c_alpha_R * k[34];
+        let t35 = k[81] + s_alpha_R * k[82] + c_alpha_R * k[83];
+        let t36 = s_alpha_R * k[84] + c_alpha_R * k[82];
         let t37 = c_phi * c_alpha_C;
         let t38 = qd_phi * qd_gamma_C;
         let t39 = qd_phi * qd_phi;
         let t40 = qd_theta * qd_alpha_C;
-        let t41 = c_alpha_R * k[25] + s_alpha_R * k[34];
-        let t42 = c_phi * (t41) + s_phi * (c_alpha_R * k[27] + s_alpha_R * k[25]);
-        let t43 = c_phi * (t34) + s_phi * (t41);
+        let t41 = s_alpha_R * k[34] + c_alpha_R * k[25];
+        let t42 = s_phi * (s_alpha_R * k[25] + c_alpha_R * k[27]) + c_phi * (t41);
+        let t43 = s_phi * (t41) + c_phi * (t34);
         let t44 = qd_theta * qd_phi;
         let t45 = qd_theta * qd_alpha_R;
         let t46 = qd_alpha_C * qd_phi;
@@ -709,15 +709,15 @@ where
         let t50 = k[57] * t49;
         let t51 = qd_alpha_C * qd_gamma_C;
         let t52 = qd_alpha_C * qd_alpha_C;
-        let t53 = c_phi * (c_alpha_R * k[43] + s_alpha_R * k[27]) + s_phi * (t34);
+        let t53 = s_phi * (t34) + c_phi * (s_alpha_R * k[27] + c_alpha_R * k[43]);
         let t54 = t10 + t11;
         let t55 = qd_alpha_R * qd_alpha_R;
-        let t56 = c_phi * (k[61] + t28 + c_alpha_R * k[29] + s_alpha_R * k[55])
-            + s_phi * (t17);
+        let t56 = s_phi * (t17)
+            + c_phi * (k[61] + s_alpha_R * k[55] + c_alpha_R * k[29] + t28);
         let t57 = s_phi * c_alpha_C;
-        let t58 = k[20] * t57 + c_phi * (k[62] + s_alpha_C * k[30] + c_alpha_C * k[31]);
+        let t58 = c_phi * (k[62] + c_alpha_C * k[31] + s_alpha_C * k[30]) + k[20] * t57;
         let t59 = k[35] * t57;
-        let t60 = c_phi * (t54) + s_phi * (c_alpha_R * k[55] + s_alpha_R * k[19]);
+        let t60 = s_phi * (s_alpha_R * k[19] + c_alpha_R * k[55]) + c_phi * (t54);
         let t61 = qd_theta * qd_gamma_C;
         let t62 = qd_theta * qd_gamma_R;
         let t63 = qd_theta * qd_theta;
@@ -725,64 +725,64 @@ where
         let t65 = s_alpha_C * k[57];
         [
             qdd_theta
-                * (k[44] + t4 * k[51] + t3 * k[36] + s_alpha_C * k[50] + t24
-                    + c_alpha_R * k[48] + s_alpha_R * k[41] + t0 * (t23)
+                * (k[44]
                     + t5
-                        * (k[45] + t21 + t2 * k[32] + t22 + c_alpha_R * k[46]
-                            + s_alpha_R * k[13])) + c_theta * (k[66] + s_alpha_C * k[60])
-                + s_theta * (s_phi * (k[52] + t25) + c_phi * (t27)) + qd_theta * k[64]
-                + (k[0] + t9
-                    + t5
-                        * (k[8] + t4 * k[6] + t3 * k[11] + c_alpha_C * k[10]
-                            + c_alpha_R * k[9] + s_alpha_R * k[3])
+                        * (k[45] + s_alpha_R * k[13] + c_alpha_R * k[46] + t21
+                            + t2 * k[32] + t22) + t0 * (t23) + s_alpha_R * k[41]
+                    + c_alpha_R * k[48] + t24 + s_alpha_C * k[50] + t3 * k[36]
+                    + t4 * k[51]) + c_theta * (k[66] + s_alpha_C * k[60])
+                + s_theta * (c_phi * (t27) + s_phi * (k[52] + t25)) + qd_theta * k[64]
+                + (k[0]
                     + t0
-                        * (k[1] + t4 * k[7] + t3 * k[6] + t6 + c_alpha_C * k[4]
-                            + c_alpha_R * k[3] + s_alpha_R * k[2])) * t44
-                + (k[5] * t29 + c_alpha_C * k[50]
-                    + s_alpha_C * (k[47] + t5 * k[49] + t0 * k[65])) * t40
-                + (k[36] + t20 + c_alpha_R * k[41] + s_alpha_R * k[40]
-                    + t5 * (k[39] + t8 + t7 + t4 * k[38] + t3 * k[7])
-                    + t0 * (k[15] + t4 * k[11] + t3 * k[38] + t18 + t19)) * t45
-                + s_phi * (k[21] + t12 + s_alpha_C * k[22]) * t46 + t38 * t47
-                + (c_phi * (c_alpha_R * k[24] + s_alpha_R * k[33])
-                    + s_phi * (c_alpha_R * k[26] + s_alpha_R * k[24])) * t48
+                        * (k[1] + s_alpha_R * k[2] + c_alpha_R * k[3] + c_alpha_C * k[4]
+                            + t6 + t3 * k[6] + t4 * k[7])
+                    + t5
+                        * (k[8] + s_alpha_R * k[3] + c_alpha_R * k[9] + c_alpha_C * k[10]
+                            + t3 * k[11] + t4 * k[6]) + t9) * t44
+                + (s_alpha_C * (k[47] + t0 * k[65] + t5 * k[49]) + c_alpha_C * k[50]
+                    + k[5] * t29) * t40
+                + (k[36] + t0 * (k[15] + t18 + t19 + t3 * k[38] + t4 * k[11])
+                    + t5 * (k[39] + t7 + t8 + t3 * k[7] + t4 * k[38]) + s_alpha_R * k[40]
+                    + c_alpha_R * k[41] + t20) * t45
+                + s_phi * (k[21] + s_alpha_C * k[22] + t12) * t46 + t38 * t47
+                + (s_phi * (s_alpha_R * k[24] + c_alpha_R * k[26])
+                    + c_phi * (s_alpha_R * k[33] + c_alpha_R * k[24])) * t48
                 + (t42) * qd_phi * qd_gamma_R
-                + t39 * (s_phi * (k[17] + s_alpha_C * k[20] + t10 + t11) + c_phi * (t17))
-                + t50 * t51 + (k[56] * t49 + c_phi * (t14 + s_alpha_C * k[63])) * t52
+                + t39 * (c_phi * (t17) + s_phi * (k[17] + t10 + t11 + s_alpha_C * k[20]))
+                + t50 * t51 + (c_phi * (t15 + s_alpha_C * k[63]) + k[56] * t49) * t52
                 + (t53) * qd_alpha_R * qd_gamma_R
-                + (c_phi * (t15 + t16) + s_phi * (t54)) * t55 + qdd_phi * (t56)
+                + (s_phi * (t54) + c_phi * (t13 + t14)) * t55 + qdd_phi * (t56)
                 + qdd_alpha_C * (t58) + qdd_gamma_C * t59 + qdd_alpha_R * (t60)
                 + qdd_gamma_R * (t43),
             qdd_alpha_R * (t35)
-                + qdd_phi * (k[76] + t24 + t30 + c_alpha_R * k[78] + s_alpha_R * k[77])
+                + qdd_phi * (k[76] + s_alpha_R * k[77] + c_alpha_R * k[78] + t24 + t30)
                 + c_theta
-                    * (c_phi * (k[74] + c_alpha_R * k[59] + s_alpha_R * k[75])
-                        + s_phi * (t27))
-                + t40 * (k[65] * t37 + s_phi * (k[73] + t12 + t24)) + k[57] * t37 * t61
+                    * (s_phi * (t27)
+                        + c_phi * (k[74] + s_alpha_R * k[75] + c_alpha_R * k[59]))
+                + t40 * (s_phi * (k[73] + t12 + t24) + k[65] * t37) + k[57] * t37 * t61
                 + (t53) * t62
-                + (k[67] + t4 * k[72] + t3 * k[51] + t31 + t32 + t33 + t5 * (t23)
-                    + t0 * (k[68] + t19 + t18 + t24 + t4 * k[42] + t3 * k[16] + t30))
-                    * t63 + qd_phi * k[79] + (t1 * k[23] + s_alpha_C * k[47]) * t46
-                + (c_alpha_R * k[77] + s_alpha_R * k[80]) * t48 + t51 * t64 + t31 * t52
+                + (k[67] + t0 * (k[68] + t18 + t19 + t24 + t30 + t3 * k[16] + t4 * k[42])
+                    + t5 * (t23) + t31 + t32 + t33 + t3 * k[51] + t4 * k[72]) * t63
+                + qd_phi * k[79] + (s_alpha_C * k[47] + t1 * k[23]) * t46
+                + (s_alpha_R * k[80] + c_alpha_R * k[77]) * t48 + t51 * t64 + t33 * t52
                 + (t36) * t55 + qdd_theta * (t56) + qdd_alpha_C * t28
                 + qdd_gamma_C * t65,
-            qdd_alpha_C * k[62] + qd_alpha_C * k[87]
-                + k[60] * c_theta * c_phi * s_alpha_C + s_theta * t26
-                + t44 * (k[14] * t37 + s_phi * (k[86] + t6 + t22)) + t61 * k[35] * t49
-                + (t29 * k[69] + c_alpha_C * k[85]
-                    + s_alpha_C * (k[31] + t5 * k[63] + t0 * k[20])) * t63
-                + t38 * c_alpha_C * k[35] + (t13) * t39 + qdd_theta * (t58)
-                + qdd_phi * t28,
+            qdd_alpha_C * k[62] + qd_alpha_C * k[87] + s_theta * t26
+                + k[60] * c_theta * c_phi * s_alpha_C
+                + t44 * (s_phi * (k[86] + t6 + t21) + k[14] * t37) + t61 * k[35] * t49
+                + (s_alpha_C * (k[31] + t0 * k[20] + t5 * k[63]) + c_alpha_C * k[85]
+                    + t29 * k[69]) * t63 + t38 * c_alpha_C * k[35] + (t16) * t39
+                + qdd_theta * (t58) + qdd_phi * t28,
             qdd_gamma_C * k[57] + t44 * t47 + t40 * t50 + t46 * t64 + qdd_theta * t59
                 + qdd_phi * t65,
             qdd_alpha_R * k[93]
                 + c_theta
-                    * (c_phi * (t25) + s_phi * (c_alpha_R * k[75] + s_alpha_R * k[54]))
+                    * (s_phi * (s_alpha_R * k[54] + c_alpha_R * k[75]) + c_phi * (t25))
                 + (t42) * t62
-                + (k[88] + t4 * k[36] + t3 * k[92] + c_alpha_R * k[91]
-                    + s_alpha_R * k[90] + t5 * (k[36] + t33 + t20 + t32)
-                    + t0 * (k[51] + t21 + c_alpha_R * k[70] + s_alpha_R * k[89])) * t63
-                + (t36) * t39 + qdd_theta * (t60) + qdd_phi * (t35),
+                + (k[88] + t0 * (k[51] + s_alpha_R * k[89] + t22 + c_alpha_R * k[70])
+                    + t5 * (k[36] + t31 + t20 + t32) + s_alpha_R * k[90]
+                    + c_alpha_R * k[91] + t3 * k[92] + t4 * k[36]) * t63 + (t36) * t39
+                + qdd_theta * (t60) + qdd_phi * (t35),
             qdd_gamma_R * k[94] + qdd_theta * (t43) + (t42) * t44 + t45 * (t53),
         ]
     }
@@ -801,42 +801,42 @@ where
         let t3 = c_alpha_C * k[49];
         let t4 = s_alpha_C * k[56];
         let t5 = s_phi * c_alpha_C;
-        m[0][0] = k[44] + t2 * k[51] + t1 * k[36] + s_alpha_C * k[50] + t3
-            + c_alpha_R * k[48] + s_alpha_R * k[41]
-            + s_phi * c_phi
-                * (k[0] + t2 * k[16] + t1 * k[15] + c_alpha_C * k[14] + c_alpha_R * k[13]
-                    + s_alpha_R * k[12])
+        m[0][0] = k[44]
             + s_phi * s_phi
-                * (k[45] + t2 * k[15] + t1 * k[39] + t0 * k[32] + c_alpha_C * k[47]
-                    + c_alpha_R * k[46] + s_alpha_R * k[13]);
-        let v = c_phi * (k[61] + t4 + c_alpha_R * k[29] + s_alpha_R * k[55])
-            + s_phi
-                * (k[28] + c_alpha_C * s_alpha_C * k[32] + s_alpha_C * k[31]
-                    + c_alpha_C * k[30] + c_alpha_R * k[18] + s_alpha_R * k[29]);
+                * (k[45] + s_alpha_R * k[13] + c_alpha_R * k[46] + c_alpha_C * k[47]
+                    + t0 * k[32] + t1 * k[39] + t2 * k[15])
+            + s_phi * c_phi
+                * (k[0] + s_alpha_R * k[12] + c_alpha_R * k[13] + c_alpha_C * k[14]
+                    + t1 * k[15] + t2 * k[16]) + s_alpha_R * k[41] + c_alpha_R * k[48]
+            + t3 + s_alpha_C * k[50] + t1 * k[36] + t2 * k[51];
+        let v = s_phi
+            * (k[28] + s_alpha_R * k[29] + c_alpha_R * k[18] + c_alpha_C * k[30]
+                + s_alpha_C * k[31] + c_alpha_C * s_alpha_C * k[32])
+            + c_phi * (k[61] + s_alpha_R * k[55] + c_alpha_R * k[29] + t4);
         m[0][1] = v;
         m[1][0] = v;
-        let v = k[20] * t5 + c_phi * (k[62] + s_alpha_C * k[30] + c_alpha_C * k[31]);
+        let v = c_phi * (k[62] + c_alpha_C * k[31] + s_alpha_C * k[30]) + k[20] * t5;
         m[0][2] = v;
         m[2][0] = v;
         let v = k[35] * t5;
         m[0][3] = v;
         m[3][0] = v;
-        let v = c_phi * (c_alpha_R * k[19] + s_alpha_R * k[18])
-            + s_phi * (c_alpha_R * k[55] + s_alpha_R * k[19]);
+        let v = s_phi * (s_alpha_R * k[19] + c_alpha_R * k[55])
+            + c_phi * (s_alpha_R * k[18] + c_alpha_R * k[19]);
         m[0][4] = v;
         m[4][0] = v;
-        let v = c_phi * (c_alpha_R * k[34] + s_alpha_R * k[43])
-            + s_phi * (c_alpha_R * k[25] + s_alpha_R * k[34]);
+        let v = s_phi * (s_alpha_R * k[34] + c_alpha_R * k[25])
+            + c_phi * (s_alpha_R * k[43] + c_alpha_R * k[34]);
         m[0][5] = v;
         m[5][0] = v;
-        m[1][1] = k[76] + t3 + t0 * k[69] + c_alpha_R * k[78] + s_alpha_R * k[77];
+        m[1][1] = k[76] + s_alpha_R * k[77] + c_alpha_R * k[78] + t3 + t0 * k[69];
         let v = t4;
         m[1][2] = v;
         m[2][1] = v;
         let v = s_alpha_C * k[57];
         m[1][3] = v;
         m[3][1] = v;
-        let v = k[81] + c_alpha_R * k[83] + s_alpha_R * k[82];
+        let v = k[81] + s_alpha_R * k[82] + c_alpha_R * k[83];
         m[1][4] = v;
         m[4][1] = v;
         let v = 0.0;
@@ -888,34 +888,34 @@ where
         let t4 = s_alpha_R * s_alpha_R;
         let t5 = s_phi * s_phi;
         let t6 = t2 * k[5];
-        let t7 = c_alpha_R * k[13];
-        let t8 = s_alpha_R * k[12];
-        let t9 = t4 * k[16] + t3 * k[15] + c_alpha_C * k[14] + t7 + t8;
-        let t10 = c_alpha_R * k[19];
-        let t11 = s_alpha_R * k[18];
+        let t7 = s_alpha_R * k[12];
+        let t8 = c_alpha_R * k[13];
+        let t9 = t7 + t8 + c_alpha_C * k[14] + t3 * k[15] + t4 * k[16];
+        let t10 = s_alpha_R * k[18];
+        let t11 = c_alpha_R * k[19];
         let t12 = t2 * k[23];
-        let t13 = t1 * k[32] + s_alpha_C * k[31];
-        let t14 = c_alpha_C * k[30];
-        let t15 = c_alpha_R * k[18];
-        let t16 = s_alpha_R * k[29];
-        let t17 = c_alpha_R * k[12];
-        let t18 = s_alpha_R * k[37];
-        let t19 = t4 * k[39] + t3 * k[42];
+        let t13 = s_alpha_R * k[29];
+        let t14 = c_alpha_R * k[18];
+        let t15 = c_alpha_C * k[30];
+        let t16 = s_alpha_C * k[31] + t1 * k[32];
+        let t17 = s_alpha_R * k[37];
+        let t18 = c_alpha_R * k[12];
+        let t19 = t3 * k[42] + t4 * k[39];
         let t20 = c_alpha_C * k[49];
-        let t21 = c_alpha_R * k[54] + s_alpha_R * k[53];
+        let t21 = s_alpha_R * k[53] + c_alpha_R * k[54];
         let t22 = c_alpha_C * k[60];
-        let t23 = k[58] + t22 + c_alpha_R * k[53] + s_alpha_R * k[59];
+        let t23 = k[58] + s_alpha_R * k[59] + c_alpha_R * k[53] + t22;
         let t24 = t1 * t5;
-        let t25 = c_alpha_C * k[56];
+        let t25 = s_alpha_R * k[70];
         let t26 = c_alpha_R * k[71];
-        let t27 = s_alpha_R * k[70];
-        let t28 = c_alpha_R * k[82] + s_alpha_R * k[84];
+        let t27 = c_alpha_C * k[56];
+        let t28 = s_alpha_R * k[84] + c_alpha_R * k[82];
         let t29 = c_phi * c_alpha_C;
         let t30 = qd_phi * qd_gamma_C;
         let t31 = qd_phi * qd_phi;
         let t32 = qd_theta * qd_alpha_C;
-        let t33 = c_phi * (c_alpha_R * k[25] + s_alpha_R * k[34])
-            + s_phi * (c_alpha_R * k[27] + s_alpha_R * k[25]);
+        let t33 = s_phi * (s_alpha_R * k[25] + c_alpha_R * k[27])
+            + c_phi * (s_alpha_R * k[34] + c_alpha_R * k[25]);
         let t34 = qd_theta * qd_phi;
         let t35 = qd_theta * qd_alpha_R;
         let t36 = qd_alpha_C * qd_phi;
@@ -925,8 +925,8 @@ where
         let t40 = k[57] * t39;
         let t41 = qd_alpha_C * qd_gamma_C;
         let t42 = qd_alpha_C * qd_alpha_C;
-        let t43 = c_phi * (c_alpha_R * k[43] + s_alpha_R * k[27])
-            + s_phi * (c_alpha_R * k[34] + s_alpha_R * k[43]);
+        let t43 = s_phi * (s_alpha_R * k[43] + c_alpha_R * k[34])
+            + c_phi * (s_alpha_R * k[27] + c_alpha_R * k[43]);
         let t44 = qd_alpha_R * qd_alpha_R;
         let t45 = qd_theta * qd_gamma_C;
         let t46 = qd_theta * qd_gamma_R;
@@ -934,54 +934,56 @@ where
         let t48 = c_alpha_C * k[57];
         [
             c_theta * (k[66] + s_alpha_C * k[60])
-                + s_theta * (s_phi * (k[52] + t21) + c_phi * (t23)) + qd_theta * k[64]
-                + (k[0] + t9
-                    + t5
-                        * (k[8] + t4 * k[6] + t3 * k[11] + c_alpha_C * k[10]
-                            + c_alpha_R * k[9] + s_alpha_R * k[3])
+                + s_theta * (c_phi * (t23) + s_phi * (k[52] + t21)) + qd_theta * k[64]
+                + (k[0]
                     + t0
-                        * (k[1] + t4 * k[7] + t3 * k[6] + t6 + c_alpha_C * k[4]
-                            + c_alpha_R * k[3] + s_alpha_R * k[2])) * t34
-                + (k[5] * t24 + c_alpha_C * k[50]
-                    + s_alpha_C * (k[47] + t5 * k[49] + t0 * k[65])) * t32
-                + (k[36] + t19 + c_alpha_R * k[41] + s_alpha_R * k[40]
-                    + t5 * (k[39] + t8 + t7 + t4 * k[38] + t3 * k[7])
-                    + t0 * (k[15] + t4 * k[11] + t3 * k[38] + t17 + t18)) * t35
-                + s_phi * (k[21] + t12 + s_alpha_C * k[22]) * t36 + t30 * t37
-                + (c_phi * (c_alpha_R * k[24] + s_alpha_R * k[33])
-                    + s_phi * (c_alpha_R * k[26] + s_alpha_R * k[24])) * t38
+                        * (k[1] + s_alpha_R * k[2] + c_alpha_R * k[3] + c_alpha_C * k[4]
+                            + t6 + t3 * k[6] + t4 * k[7])
+                    + t5
+                        * (k[8] + s_alpha_R * k[3] + c_alpha_R * k[9] + c_alpha_C * k[10]
+                            + t3 * k[11] + t4 * k[6]) + t9) * t34
+                + (s_alpha_C * (k[47] + t0 * k[65] + t5 * k[49]) + c_alpha_C * k[50]
+                    + k[5] * t24) * t32
+                + (k[36] + t0 * (k[15] + t17 + t18 + t3 * k[38] + t4 * k[11])
+                    + t5 * (k[39] + t7 + t8 + t3 * k[7] + t4 * k[38]) + s_alpha_R * k[40]
+                    + c_alpha_R * k[41] + t19) * t35
+                + s_phi * (k[21] + s_alpha_C * k[22] + t12) * t36 + t30 * t37
+                + (s_phi * (s_alpha_R * k[24] + c_alpha_R * k[26])
+                    + c_phi * (s_alpha_R * k[33] + c_alpha_R * k[24])) * t38
                 + (t33) * qd_phi * qd_gamma_R
                 + t31
-                    * (s_phi * (k[17] + s_alpha_C * k[20] + t10 + t11)
-                        + c_phi * (k[28] + t13 + t14 + t15 + t16)) + t40 * t41
-                + (k[56] * t39 + c_phi * (t14 + s_alpha_C * k[63])) * t42
+                    * (c_phi * (k[28] + t13 + t14 + t15 + t16)
+                        + s_phi * (k[17] + t10 + t11 + s_alpha_C * k[20])) + t40 * t41
+                + (c_phi * (t15 + s_alpha_C * k[63]) + k[56] * t39) * t42
                 + (t43) * qd_alpha_R * qd_gamma_R
-                + (c_phi * (t15 + t16) + s_phi * (t10 + t11)) * t44,
+                + (s_phi * (t10 + t11) + c_phi * (t13 + t14)) * t44,
             c_theta
-                * (c_phi * (k[74] + c_alpha_R * k[59] + s_alpha_R * k[75])
-                    + s_phi * (t23)) + t32 * (k[65] * t29 + s_phi * (k[73] + t12 + t20))
-                + k[57] * t29 * t45 + (t43) * t46
-                + (k[67] + t4 * k[72] + t3 * k[51] + t25 + t26 + t27 + t5 * (k[0] + t9)
+                * (s_phi * (t23)
+                    + c_phi * (k[74] + s_alpha_R * k[75] + c_alpha_R * k[59]))
+                + t32 * (s_phi * (k[73] + t12 + t20) + k[65] * t29) + k[57] * t29 * t45
+                + (t43) * t46
+                + (k[67]
                     + t0
-                        * (k[68] + t18 + t17 + t20 + t4 * k[42] + t3 * k[16]
-                            + t2 * k[69])) * t47 + qd_phi * k[79]
-                + (t1 * k[23] + s_alpha_C * k[47]) * t36
-                + (c_alpha_R * k[77] + s_alpha_R * k[80]) * t38 + t41 * t48 + t25 * t42
+                        * (k[68] + t17 + t18 + t20 + t2 * k[69] + t3 * k[16]
+                            + t4 * k[42]) + t5 * (k[0] + t9) + t25 + t26 + t27
+                    + t3 * k[51] + t4 * k[72]) * t47 + qd_phi * k[79]
+                + (s_alpha_C * k[47] + t1 * k[23]) * t36
+                + (s_alpha_R * k[80] + c_alpha_R * k[77]) * t38 + t41 * t48 + t27 * t42
                 + (t28) * t44,
-            qd_alpha_C * k[87] + k[60] * c_theta * c_phi * s_alpha_C + s_theta * t22
-                + t34 * (k[14] * t29 + s_phi * (k[86] + t6 + c_alpha_C * k[47]))
+            qd_alpha_C * k[87] + s_theta * t22 + k[60] * c_theta * c_phi * s_alpha_C
+                + t34 * (s_phi * (k[86] + t6 + c_alpha_C * k[47]) + k[14] * t29)
                 + t45 * k[35] * t39
-                + (t24 * k[69] + c_alpha_C * k[85]
-                    + s_alpha_C * (k[31] + t5 * k[63] + t0 * k[20])) * t47
-                + t30 * c_alpha_C * k[35] + (t13) * t31,
+                + (s_alpha_C * (k[31] + t0 * k[20] + t5 * k[63]) + c_alpha_C * k[85]
+                    + t24 * k[69]) * t47 + t30 * c_alpha_C * k[35] + (t16) * t31,
             t34 * t37 + t32 * t40 + t36 * t48,
-            c_theta * (c_phi * (t21) + s_phi * (c_alpha_R * k[75] + s_alpha_R * k[54]))
+            c_theta * (s_phi * (s_alpha_R * k[54] + c_alpha_R * k[75]) + c_phi * (t21))
                 + (t33) * t46
-                + (k[88] + t4 * k[36] + t3 * k[92] + c_alpha_R * k[91]
-                    + s_alpha_R * k[90] + t5 * (k[36] + t27 + t19 + t26)
+                + (k[88]
                     + t0
-                        * (k[51] + t4 * k[15] + t3 * k[39] + c_alpha_R * k[70]
-                            + s_alpha_R * k[89])) * t47 + (t28) * t31,
+                        * (k[51] + s_alpha_R * k[89] + t3 * k[39] + t4 * k[15]
+                            + c_alpha_R * k[70]) + t5 * (k[36] + t25 + t19 + t26)
+                    + s_alpha_R * k[90] + c_alpha_R * k[91] + t3 * k[92] + t4 * k[36])
+                    * t47 + (t28) * t31,
             (t33) * t34 + t35 * (t43),
         ]
     }
@@ -1048,41 +1050,39 @@ where
         let t1 = s_alpha_R * c_alpha_R;
         let t2 = s_alpha_R * s_alpha_R;
         let t3 = qd_gamma_R * k[34] + qd_alpha_R * k[19];
-        let t4 = s_alpha_C * k[30];
-        let t5 = c_alpha_C * k[31];
-        qd_gamma_R * qd_gamma_R * k[109] + qd_alpha_R * qd_alpha_R * k[108]
-            + qd_gamma_C * qd_gamma_C * k[107] + qd_alpha_C * qd_alpha_C * k[106]
+        let t4 = c_alpha_C * k[31];
+        let t5 = s_alpha_C * k[30];
+        qd_theta
+            * (qd_theta
+                * (k[95]
+                    + s_phi * s_phi
+                        * (k[96] + s_alpha_R * k[89] + c_alpha_R * k[70]
+                            + c_alpha_C * k[63] + t0 * k[97] + t1 * k[72] + t2 * k[92])
+                    + s_phi * c_phi
+                        * (k[98] + s_alpha_R * k[99] + c_alpha_R * k[89] + t1 * k[92]
+                            + t2 * k[36] + c_alpha_C * k[20]) + s_alpha_R * k[100]
+                    + c_alpha_R * k[90] + t4 + t5 + t1 * k[101] + t2 * k[102])
+                + s_phi
+                    * (qd_phi
+                        * (k[28] + s_alpha_R * k[29] + c_alpha_R * k[18]
+                            + c_alpha_C * k[30] + s_alpha_C * k[31]
+                            + c_alpha_C * s_alpha_C * k[32]) + s_alpha_R * (t3)
+                        + c_alpha_R * (qd_gamma_R * k[25] + qd_alpha_R * k[55])
+                        + c_alpha_C * (qd_alpha_C * k[20] + qd_gamma_C * k[35]))
+                + c_phi
+                    * (qd_phi
+                        * (k[61] + s_alpha_R * k[55] + c_alpha_R * k[29]
+                            + s_alpha_C * k[56])
+                        + s_alpha_R * (qd_alpha_R * k[18] + qd_gamma_R * k[43])
+                        + c_alpha_R * (t3) + qd_alpha_C * (k[62] + t4 + t5)))
             + qd_phi
-                * (s_alpha_C * (qd_gamma_C * k[57] + qd_alpha_C * k[56])
-                    + qd_alpha_R * (k[81] + c_alpha_R * k[83] + s_alpha_R * k[82])
-                    + qd_phi
-                        * (k[103] + t5 + t0 * k[105] + c_alpha_R * k[84]
-                            + s_alpha_R * k[104]))
-            + qd_theta
-                * (c_phi
-                    * (c_alpha_R * (t3)
-                        + s_alpha_R * (qd_gamma_R * k[43] + qd_alpha_R * k[18])
-                        + qd_alpha_C * (k[62] + t4 + t5)
-                        + qd_phi
-                            * (k[61] + s_alpha_C * k[56] + c_alpha_R * k[29]
-                                + s_alpha_R * k[55]))
-                    + s_phi
-                        * (qd_phi
-                            * (k[28] + c_alpha_C * s_alpha_C * k[32] + s_alpha_C * k[31]
-                                + c_alpha_C * k[30] + c_alpha_R * k[18] + s_alpha_R * k[29])
-                            + c_alpha_C * (qd_gamma_C * k[35] + qd_alpha_C * k[20])
-                            + c_alpha_R * (qd_gamma_R * k[25] + qd_alpha_R * k[55])
-                            + s_alpha_R * (t3))
-                    + qd_theta
-                        * (k[95] + t5 + t4 + t2 * k[102] + t1 * k[101]
-                            + c_alpha_R * k[90] + s_alpha_R * k[100]
-                            + s_phi * c_phi
-                                * (k[98] + t2 * k[36] + t1 * k[92] + c_alpha_C * k[20]
-                                    + c_alpha_R * k[89] + s_alpha_R * k[99])
-                            + s_phi * s_phi
-                                * (k[96] + s_alpha_R * k[89] + c_alpha_R * k[70]
-                                    + t2 * k[92] + t1 * k[72] + t0 * k[97]
-                                    + c_alpha_C * k[63])))
+                * (qd_phi
+                    * (k[103] + s_alpha_R * k[104] + c_alpha_R * k[84] + t4
+                        + t0 * k[105])
+                    + s_alpha_C * (qd_alpha_C * k[56] + qd_gamma_C * k[57])
+                    + qd_alpha_R * (k[81] + s_alpha_R * k[82] + c_alpha_R * k[83]))
+            + qd_alpha_C * qd_alpha_C * k[106] + qd_gamma_C * qd_gamma_C * k[107]
+            + qd_alpha_R * qd_alpha_R * k[108] + qd_gamma_R * qd_gamma_R * k[109]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1093,12 +1093,11 @@ where
         let (s_phi, c_phi) = sin_cos(q[1]);
         let (s_alpha_C, c_alpha_C) = sin_cos(q[2]);
         let (s_alpha_R, c_alpha_R) = sin_cos(q[4]);
-        s_theta * (k[66] + s_alpha_C * k[60])
-            + c_theta
-                * (s_phi * (k[74] + c_alpha_R * k[59] + s_alpha_R * k[75])
-                    + c_phi
-                        * (k[110] + s_alpha_R * k[54] + c_alpha_R * k[75]
-                            + c_alpha_C * k[111]))
+        c_theta
+            * (c_phi
+                * (k[110] + s_alpha_R * k[54] + c_alpha_R * k[75] + c_alpha_C * k[111])
+                + s_phi * (k[74] + s_alpha_R * k[75] + c_alpha_R * k[59]))
+            + s_theta * (k[66] + s_alpha_C * k[60])
     }
 }
 impl Default for Model {
