@@ -51,8 +51,15 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String]) -> Result<String, Fa
             message: format!("error: {file} is {} bytes, over the limit of {MAX_CSV_BYTES} bytes", meta.len()),
         });
     }
-    let text = std::fs::read_to_string(input)
-        .map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
+    let bytes =
+        std::fs::read(input).map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let good = e.utf8_error().valid_up_to();
+        let line = 1 + e.as_bytes()[..good].iter().filter(|&&b| b == b'\n').count();
+        Failure::input(format!(
+            "{file}:{line}: error: the file is not valid UTF-8 text (invalid byte at offset {good})"
+        ))
+    })?;
     let names: Vec<String> = m.coords.iter().map(|c| c.name.clone()).collect();
     let states = read_states(&text, &file, &names)?;
     let ev = Evaluator::new(m, &out.derivation.tau, &values);
@@ -73,7 +80,7 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String]) -> Result<String, Fa
 pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<State>, Failure> {
     if text.trim().is_empty() {
         return Err(Failure::input(format!(
-            "{file}: error: the file is empty: expected a header row naming the columns {}",
+            "{file}:1: error: the file is empty: expected a header row naming the columns {}",
             expected_columns(coords)
         )));
     }

@@ -348,7 +348,7 @@ impl Expr {
         if !lin.rad.is_zero() {
             return Err(format!(
                 "{} rad is not an exact multiple of pi/2; write multiples of `pi` (e.g. `pi/2`), or give the angle a name under `parameters` so its sine stays exact",
-                lin.rad
+                lin.rad.to_f64()
             ));
         }
         let quarters = &(&lin.deg * &Q::new(1, 90).unwrap_or(Q::ONE)) + &(&lin.pi * &Q::int(2));

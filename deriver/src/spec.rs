@@ -62,12 +62,20 @@ pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecE
     let bytes = std::fs::read(path)
         .map_err(|e| SpecError::single(Diagnostic::error(&file, loc, "", format!("cannot read the spec: {e}"))))?;
     let src = String::from_utf8(bytes).map_err(|e| {
-        SpecError::single(Diagnostic::error(
-            &file,
-            loc,
-            "",
-            format!("the spec is not valid UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
-        ))
+        let good = e.utf8_error().valid_up_to();
+        let before = &e.as_bytes()[..good];
+        let line = 1 + before.iter().filter(|&&b| b == b'\n').count() as u32;
+        let column = 1 + (good - before.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1)) as u32;
+        let at = Loc { line, column, start: good, len: 1 };
+        SpecError::single(
+            Diagnostic::error(
+                &file,
+                at,
+                "",
+                format!("the spec is not valid UTF-8 text (invalid byte at offset {good})"),
+            )
+            .with_help("save the file as UTF-8"),
+        )
     })?;
     parse_spec(&src, &file, limits)
 }
@@ -111,6 +119,9 @@ enum UseKind {
 }
 
 struct ParamDecl {
+    /// The value could not be read; the name stays declared so that uses do
+    /// not cascade into "unknown name" errors.
+    invalid: bool,
     name: String,
     loc: Loc,
     path: String,
@@ -223,6 +234,10 @@ impl<'a> Cx<'a> {
             coord_index: HashMap::new(),
             checks: Vec::new(),
         }
+    }
+
+    fn error_count(&self) -> usize {
+        self.diags.iter().filter(|d| d.severity == Severity::Error).count()
     }
 
     fn err(&mut self, loc: Loc, path: &str, msg: impl Into<String>) -> &mut Diagnostic {
@@ -825,6 +840,7 @@ impl<'a> Cx<'a> {
                 continue;
             }
             let mut decl = ParamDecl {
+                invalid: false,
                 name: k.name.clone(),
                 loc: k.loc,
                 path: path.clone(),
@@ -862,7 +878,8 @@ impl<'a> Cx<'a> {
                 _ => decl.value = self.number(v, &path, "a parameter value"),
             }
             if decl.value.is_none() {
-                continue;
+                decl.invalid = true;
+                decl.value = Some(Q::ONE);
             }
             self.param_index.insert(decl.name.clone(), self.params.len());
             self.params.push(decl);
@@ -1382,9 +1399,9 @@ impl<'a> Cx<'a> {
                     Some(other) => {
                         self.err(t.loc, &m.sub("type"), format!("unknown joint type `{other}`")).help =
                             Some("use `revolute` or `prismatic`".into());
-                        continue;
+                        JointKind::Revolute
                     }
-                    None => continue,
+                    None => JointKind::Revolute,
                 },
             };
             let Some(n) = self.required(&m, "name", "the coordinate's name") else {
@@ -1417,6 +1434,7 @@ impl<'a> Cx<'a> {
         let mut bodies = Vec::new();
         let mut names: HashMap<String, String> = HashMap::new();
         let mut moved = vec![false; self.coords.len()];
+        let errors_before_bodies = self.error_count();
         for (i, it) in bitems.iter().enumerate() {
             let p = index("bodies", i);
             let Some(m) = self.map(it, &p, "a body", &["name", "mass", "inertia", "base", "dh", "to_body"]) else {
@@ -1462,8 +1480,11 @@ impl<'a> Cx<'a> {
                 });
             }
         }
+        // Only when every body read cleanly: otherwise the coordinate's row is
+        // probably the one that failed, and this would repeat that error.
+        let bodies_clean = bodies.len() == bitems.len() && self.error_count() == errors_before_bodies;
         for (ci, _, m) in &coord_maps {
-            if !moved[*ci] {
+            if bodies_clean && !moved[*ci] {
                 let loc = m.get("name").map_or(m.node.loc, |n| n.loc);
                 let nm = self.coords[*ci].name.clone();
                 self.err(loc, &m.sub("name"), format!("coordinate `{nm}` does not appear in any body's DH rows"))
@@ -1565,6 +1586,19 @@ impl<'a> Cx<'a> {
         let mut ok = true;
         let decls = std::mem::take(&mut self.params);
         for p in &decls {
+            if p.invalid {
+                ok = false;
+                out.push(Param {
+                    name: p.name.clone(),
+                    value: 1.0,
+                    exact: None,
+                    dim: None,
+                    angle: false,
+                    estimate: false,
+                    note: None,
+                });
+                continue;
+            }
             let scalar_dims: Vec<(Dim, Loc, String)> = p
                 .uses
                 .iter()
@@ -1710,7 +1744,21 @@ impl<'a> Cx<'a> {
             VarKind::CosConst => vals.get(v.index()).map_or(1.0, |x| x.cos()),
             _ => 0.0,
         };
-        let checks = std::mem::take(&mut self.checks);
+        let invalid: Vec<usize> = self.params.iter().enumerate().filter(|(_, p)| p.invalid).map(|(i, _)| i).collect();
+        let uses_invalid = |polys: &[&Poly]| {
+            polys.iter().any(|p| p.vars().iter().any(|v| v.is_constant() && invalid.contains(&v.index())))
+        };
+        let checks: Vec<Check> = std::mem::take(&mut self.checks)
+            .into_iter()
+            .filter(|c| {
+                let polys: Vec<&Poly> = match c {
+                    Check::Finite { polys, .. } | Check::Plausible { polys, .. } => polys.iter().collect(),
+                    Check::Positive { poly, .. } | Check::NonNegative { poly, .. } => vec![poly],
+                    Check::Inertia { polys, .. } => polys.iter().collect(),
+                };
+                !uses_invalid(&polys)
+            })
+            .collect();
         let names = |p: &Poly| -> String {
             let ns: Vec<String> = p
                 .vars()

@@ -259,16 +259,43 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
                 }
                 _ => first.trim_start_matches("error: ").to_string(),
             };
-            let help = if reason.contains("budget breached") || reason.contains("limit exceeded") {
-                Some(format!(
-                    "the YAML is too large or too deeply nested for a layout (limits: {} nodes, depth {}, {} aliases); \
-                     alias bombs are refused on purpose",
-                    limits.max_yaml_nodes, limits.max_yaml_depth, limits.max_yaml_aliases
-                ))
+            let limits_text = format!(
+                "limits: {} nodes, nesting depth {}, {} aliases, one document",
+                limits.max_yaml_nodes, limits.max_yaml_depth, limits.max_yaml_aliases
+            );
+            let (reason, help) = if reason.contains("Documents") {
+                (
+                    "the file holds more than one YAML document".to_string(),
+                    Some("a spec is one document; remove the `---` separator".to_string()),
+                )
+            } else if reason.contains("Depth") {
+                (
+                    format!("the YAML is nested deeper than {} levels (max_yaml_depth)", limits.max_yaml_depth),
+                    Some(format!("a layout needs only a few levels; {limits_text}")),
+                )
+            } else if reason.contains("alias replay limit") || reason.contains("Aliases") || reason.contains("Anchors")
+            {
+                (
+                    "alias expansion is too large (a \"billion laughs\" alias bomb?)".to_string(),
+                    Some(format!("aliases are allowed but their expansion is bounded; {limits_text}")),
+                )
+            } else if reason.contains("budget breached") {
+                (format!("the YAML is too large for a layout ({reason})"), Some(limits_text))
+            } else if reason.contains("non-finite float") {
+                let what = reason.split('`').nth(1).unwrap_or("the value").to_string();
+                (
+                    format!("`{what}` is not a finite number"),
+                    Some("NaN and infinity are not physical values".to_string()),
+                )
             } else if reason.contains("duplicate mapping key") {
-                Some("each key may appear only once in a mapping; remove or rename the repeated one".into())
+                let key =
+                    reason.split("duplicate mapping key: ").nth(1).and_then(|r| r.split(',').next()).unwrap_or("?");
+                (
+                    format!("the key `{key}` appears twice in the same mapping"),
+                    Some("each key may appear only once in a mapping; remove or rename the repeated one".to_string()),
+                )
             } else {
-                None
+                (reason.split(" at line ").next().unwrap_or(&reason).to_string(), None)
             };
             let mut d = Diagnostic::error(file, loc, "", format!("invalid YAML: {reason}"));
             d.span = Some((loc.start, 1));

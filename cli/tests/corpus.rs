@@ -1,0 +1,99 @@
+//! The bad-input corpus (`tests/corpus/`, written by `make_corpus.py`): every
+//! spec and CSV has exactly one defect. Each must make `gyrodyn` exit with a
+//! non-zero code that is not a panic, within 5 s, with nothing on stdout and
+//! an error naming the file and line; the full message is an insta
+//! snapshot, so any change to a diagnostic is reviewed.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// Runs gyrodyn with a 5 s watchdog; returns (exit code, stdout, stderr, seconds).
+fn run(args: &[&str]) -> (i32, String, String, f64) {
+    let start = Instant::now();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gyrodyn"))
+        .args(args)
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("runs gyrodyn");
+    let mut out_pipe = child.stdout.take().unwrap();
+    let mut err_pipe = child.stderr.take().unwrap();
+    let out_t = std::thread::spawn(move || {
+        let mut s = Vec::new();
+        let _ = out_pipe.read_to_end(&mut s);
+        s
+    });
+    let err_t = std::thread::spawn(move || {
+        let mut s = Vec::new();
+        let _ = err_pipe.read_to_end(&mut s);
+        s
+    });
+    let status = loop {
+        if let Some(st) = child.try_wait().unwrap() {
+            break st;
+        }
+        if start.elapsed() > Duration::from_secs(5) {
+            let _ = child.kill();
+            panic!("gyrodyn {args:?} ran longer than 5 s");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    let out = String::from_utf8_lossy(&out_t.join().unwrap()).into_owned();
+    let err = String::from_utf8_lossy(&err_t.join().unwrap()).into_owned();
+    (status.code().unwrap_or(-1), out, err, start.elapsed().as_secs_f64())
+}
+
+fn check(code: i32, out: &str, err: &str, file: &str) {
+    assert!(matches!(code, 1..=3), "{file}: exit code {code} (0 = accepted, 101 = panic)\n{err}");
+    assert!(out.is_empty(), "{file}: stdout must be empty on failure, got {out}");
+    let located =
+        err.lines().any(|l| l.contains(file) && l.split(':').nth(1).is_some_and(|n| n.trim().parse::<u32>().is_ok()));
+    assert!(located, "{file}: the error must name the file and line:\n{err}");
+}
+
+#[test]
+fn every_bad_spec_is_refused_clearly() {
+    insta::glob!("../../tests/corpus/specs", "*.yaml", |path| {
+        let rel = format!("tests/corpus/specs/{}", path.file_name().unwrap().to_string_lossy());
+        let (code, out, err, secs) = run(&["derive", &rel]);
+        check(code, &out, &err, &rel);
+        assert!(secs < 5.0, "{rel}: {secs} s");
+        insta::assert_snapshot!(format!("exit code {code}\n{err}"));
+    });
+}
+
+#[test]
+fn every_bad_csv_is_refused_clearly() {
+    insta::glob!("../../tests/corpus/csv", "*.csv", |path| {
+        let rel = format!("tests/corpus/csv/{}", path.file_name().unwrap().to_string_lossy());
+        let (code, out, err, _) = run(&["eval", "specs/single_gyro.yaml", "--input", &rel]);
+        check(code, &out, &err, &rel);
+        insta::assert_snapshot!(format!("exit code {code}\n{err}"));
+    });
+}
+
+#[test]
+fn an_oversized_spec_is_refused_before_parsing() {
+    let dir = std::env::temp_dir().join(format!("gyrodyn-corpus-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let big = dir.join("big.yaml");
+    std::fs::write(&big, "# padding\n".repeat(120_000)).unwrap();
+    let p = big.display().to_string();
+    let (code, out, err, secs) = run(&["derive", &p]);
+    assert_eq!(code, 3, "{err}");
+    assert!(out.is_empty());
+    assert!(
+        err.contains("over the limit of 1048576 bytes (max_spec_bytes)") && err.contains("--max-spec-bytes"),
+        "{err}"
+    );
+    assert!(secs < 1.0);
+    let (code, _, err, _) = run(&["derive", &p, "--max-spec-bytes", "2000000"]);
+    assert_eq!(code, 2, "raised limit: now the (comment-only) file is read and found empty of a layout: {err}");
+}

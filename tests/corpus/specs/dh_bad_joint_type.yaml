@@ -1,0 +1,11 @@
+# defect: type spherical
+gravity: {magnitude: g}
+parameters: {g: 9.81, m: 2.4, l: 0.1, I: 0.01}
+coordinates:
+  - {name: phi, type: spherical}
+bodies:
+  - name: head
+    mass: m
+    inertia: [I, I, I]
+    dh:
+      - {theta: phi, d: 0, a: l, alpha: 0}

@@ -1,0 +1,10 @@
+# defect: dh is a mapping
+gravity: {magnitude: g}
+parameters: {g: 9.81, m: 2.4, l: 0.1, I: 0.01}
+coordinates:
+  - {name: phi, type: revolute}
+bodies:
+  - name: head
+    mass: m
+    inertia: [I, I, I]
+    dh: {theta: phi}

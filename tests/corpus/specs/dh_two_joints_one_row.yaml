@@ -1,0 +1,12 @@
+# defect: phi + beta in one theta
+gravity: {magnitude: g}
+parameters: {g: 9.81, m: 2.4, l: 0.1, I: 0.01}
+coordinates:
+  - {name: phi, type: revolute}
+  - {name: beta}
+bodies:
+  - name: head
+    mass: m
+    inertia: [I, I, I]
+    dh:
+      - {theta: phi + beta, d: 0, a: l, alpha: 0}

@@ -1,0 +1,3 @@
+# defect: neither head nor bodies
+gravity: {magnitude: 9.81}
+parameters: {g: 9.81}

@@ -1,0 +1,3 @@
+# defect: the document is a list, not a mapping
+- a
+- b

@@ -1,0 +1,2 @@
+# defect: invalid UTF-8
+name: ÿþý

@@ -1,0 +1,2 @@
+# defect: the document is a number
+42

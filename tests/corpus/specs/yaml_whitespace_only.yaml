@@ -1,0 +1,4 @@
+# defect: only whitespace
+   
+
+  
