@@ -175,7 +175,7 @@ fn mutate(rng: &mut Rng, seed: &str, other: &str) -> String {
     let rounds = if idx(rng, 10) < 6 { 1 } else { 2 + idx(rng, 3) };
     for _ in 0..rounds {
         match idx(rng, 11) {
-            9 | 10 => {
+            9..=10 => {
                 // Perturb a number: sign, scale, zero, tiny, huge.
                 let toks: Vec<(usize, usize)> =
                     tokens(&s).into_iter().filter(|&(a, b)| s[a..b].parse::<f64>().is_ok()).collect();
@@ -194,7 +194,7 @@ fn mutate(rng: &mut Rng, seed: &str, other: &str) -> String {
                 };
                 s.replace_range(a..b, &format!("{y}"));
             }
-            0 | 1 | 2 => {
+            0..=2 => {
                 // Replace a token with a hostile value.
                 let toks = tokens(&s);
                 if toks.is_empty() {
