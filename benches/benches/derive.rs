@@ -41,7 +41,38 @@ fn shipped(c: &mut Criterion) {
     g.finish();
 }
 
+/// Prints the size of every scaling case once: operations of the printed
+/// equations (`Equations::operation_count`) and of the generated
+/// `inverse_dynamics` after CSE (per call; parameter-only constants hoisted).
+fn print_sizes() {
+    let limits = Limits::default();
+    eprintln!("| head | n | DOF | printed equations: add + mul | generated inverse_dynamics: add + mul (+ trig) | hoisted constants |");
+    eprintln!("|---|---|---|---|---|---|");
+    for head in [Head::Roll, Head::Rotations, Head::Full] {
+        for n in [1, 2, 5, 10, 20] {
+            let out = gyrodyn_deriver::derive_str(&layout_yaml(head, n), "bench.yaml", &limits).unwrap();
+            let (a, m) = out.equations.operation_count();
+            let e = gyrodyn_emit::emit(&out, &gyrodyn_emit::Options::default());
+            let f = e.report.functions[0].1;
+            eprintln!(
+                "| {} DOF | {n} | {} | {} + {} = {} | {} + {} = {} (+ {}) | {} |",
+                head.dof(),
+                head.dof() + 2 * n,
+                a,
+                m,
+                a + m,
+                f.add,
+                f.mul,
+                f.add + f.mul,
+                f.trig,
+                e.report.constants
+            );
+        }
+    }
+}
+
 fn scaling(c: &mut Criterion) {
+    print_sizes();
     let limits = Limits::default();
     let mut g = c.benchmark_group("scaling");
     g.sample_size(10);

@@ -210,6 +210,45 @@ impl Equations {
             .collect()
     }
 
+    /// Operations needed to evaluate the equations exactly as printed
+    /// (group definitions included): a product of `n` factors (powers
+    /// counted as repeated factors, a rational coefficient other than ±1 as
+    /// one factor) costs `n - 1` multiplications, a sum of `n` terms `n - 1`
+    /// additions, and each block's parenthesised coefficient is multiplied
+    /// once by its key. Returns `(additions, multiplications)`.
+    pub fn operation_count(&self) -> (usize, usize) {
+        fn product(coeff: &Q, factors: usize) -> usize {
+            let n = factors + usize::from(!(coeff.is_one() || coeff.is_minus_one()));
+            n.saturating_sub(1)
+        }
+        let (mut add, mut mul) = (0usize, 0usize);
+        for g in &self.groups {
+            add += g.poly.len().saturating_sub(1);
+            mul += g.poly.terms().iter().map(|(m, c)| product(c, m.degree() as usize)).sum::<usize>();
+        }
+        for eq in &self.equations {
+            let mut terms = 0usize;
+            for b in &eq.blocks {
+                for t in &b.terms {
+                    let factor = match &t.factor {
+                        Factor::One => 0,
+                        Factor::Group(_) => 1,
+                        Factor::Params(m) => m.degree() as usize,
+                    };
+                    let key = if b.terms.len() == 1 { b.key.degree() as usize } else { 0 };
+                    mul += product(&t.coeff, factor + t.state.degree() as usize + key);
+                }
+                if b.terms.len() > 1 {
+                    add += b.terms.len() - 1;
+                    mul += b.key.degree() as usize;
+                }
+                terms += 1;
+            }
+            add += terms.saturating_sub(1);
+        }
+        (add, mul)
+    }
+
     /// Numeric values of the groups at the given parameter values.
     pub fn group_values(&self, value: &impl Fn(Var) -> f64) -> Vec<f64> {
         self.groups.iter().map(|g| g.poly.eval(value)).collect()
