@@ -154,6 +154,7 @@ fn derive(path: &Path, limits: &Limits) -> Result<gyrodyn_deriver::Output, Failu
         }
         Err(Error::Spec(e)) => Err(spec_failure(&e, path)),
         Err(Error::Growth(e)) => Err(Failure { code: 3, message: format!("{}: error: {e}", path.display()) }),
+        Err(Error::Range(e)) => Err(Failure { code: 2, message: format!("{}: error: {e}", path.display()) }),
     }
 }
 

@@ -60,6 +60,10 @@ pub enum Error {
     /// An expression outgrew the term limit.
     #[error("{0}")]
     Growth(#[from] lagrange::GrowthError),
+    /// A coefficient of the equations does not fit in a double (the spec's
+    /// numbers are too large for numeric evaluation).
+    #[error("{0}")]
+    Range(String),
 }
 
 /// A finished derivation with its grouped equations.
@@ -73,6 +77,18 @@ pub struct Output {
 
 fn finish(model: model::Model, limits: &Limits) -> Result<Output, Error> {
     let derivation = lagrange::derive(model, limits.max_terms)?;
+    // Exact rationals can be arbitrarily large; code, CSV and JSON need doubles.
+    for (i, tau) in derivation.tau.iter().enumerate() {
+        if let Some((m, c)) = tau.terms().iter().find(|(_, c)| !c.to_f64().is_finite()) {
+            let name = &derivation.model.coords[i].name;
+            let factors: Vec<String> = m.factors().iter().map(|(v, _)| derivation.model.var_name(*v)).collect();
+            return Err(Error::Range(format!(
+                "a coefficient of tau_{name} (the term in {}) is about 10^{} and does not fit in a double; some number in the spec is far too large",
+                if factors.is_empty() { "1".to_string() } else { factors.join("*") },
+                c.numer().to_string().len() as i64 - c.denom().to_string().len() as i64
+            )));
+        }
+    }
     let equations = equations::group(&derivation);
     Ok(Output { derivation, equations })
 }

@@ -83,8 +83,16 @@ fn state_ident(m: &SpecModel, v: Var) -> Ident {
     }
 }
 
-fn lit(x: f64) -> Literal {
-    Literal::f64_unsuffixed(x)
+/// A float literal; `Literal::f64_unsuffixed` asserts finiteness, so
+/// non-finite values (which the engine refuses before emitting) become NaN
+/// through an expression rather than a panic.
+fn lit(x: f64) -> TokenStream {
+    if x.is_finite() {
+        let l = Literal::f64_unsuffixed(x);
+        quote! { #l }
+    } else {
+        quote! { f64::NAN }
+    }
 }
 
 fn idx(i: usize) -> Literal {
@@ -666,7 +674,7 @@ pub fn expand_macro(path: &str, manifest_dir: &std::path::Path, math: Math) -> R
             let src = std::fs::read_to_string(&full).unwrap_or_default();
             format!("gyrodyn: invalid spec\n{}", se.render(&src))
         }
-        other => format!("gyrodyn: {}: {other}", full.display()),
+        other => format!("gyrodyn: {}:1: {other}", full.display()),
     })?;
     let track = full.to_string_lossy().into_owned();
     let opts = Options { math, track_path: Some(quote! { #track }) };

@@ -37,7 +37,7 @@ fn the_library_returns_typed_errors() {
                 assert!(e.errors().count() >= 1);
                 assert!(e.diagnostics.iter().all(|d| d.line > 0 && !d.file.is_empty()), "{e}");
             }
-            Err(Error::Growth(g)) => panic!("{}: unexpected growth error {g}", spec.display()),
+            Err(e @ (Error::Growth(_) | Error::Range(_))) => panic!("{}: unexpected {e}", spec.display()),
             Ok(_) => panic!("{} was accepted", spec.display()),
         }
     }
