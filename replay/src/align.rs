@@ -1,0 +1,111 @@
+//! Aligning two recordings: time lag by bounded cross-correlation with sub-sample refinement, and
+//! constant offsets from a static window.
+
+use crate::error::{Error, Result, check_len, invalid};
+
+/// A lag estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lag {
+    /// The lag in seconds: `a(t) ~ b(t - seconds)`; positive when `a` lags behind `b`.
+    pub seconds: f64,
+    /// Normalised correlation coefficient at the best integer lag (-1..1).
+    pub correlation: f64,
+    /// True when the maximum sits on the edge of the search window (the true lag may be outside).
+    pub at_window_edge: bool,
+}
+
+/// Estimates the lag between `a` and `b`, two signals on the same uniform grid (`fs` Hz), by
+/// maximising their cross-correlation over lags within `±max_lag_s` seconds, then refining the
+/// peak by a parabola through the best lag and its two neighbours.
+///
+/// Both signals have their means removed first. Every lag is scored over the same samples of
+/// `a`, the central part `a[K..n-K]` (`K` = the window in samples), against `b` shifted by the
+/// lag, so the score has no edge effects: the usual normalisations over the varying overlap
+/// (biased or unbiased) add a trend in the lag that shifts the peak of slow, broad correlations
+/// by tens of milliseconds. The result satisfies `a(t) ~ b(t - lag)`.
+pub fn estimate_lag(a: &[f64], b: &[f64], fs: f64, max_lag_s: f64) -> Result<Lag> {
+    check_len("estimate_lag", a.len(), b.len())?;
+    if !(fs.is_finite() && fs > 0.0) {
+        return invalid(format!("sample rate must be positive, got {fs}"));
+    }
+    if !(max_lag_s.is_finite() && max_lag_s >= 0.0) {
+        return invalid(format!("lag window must be non-negative, got {max_lag_s}"));
+    }
+    let n = a.len();
+    let kmax = (max_lag_s * fs).floor() as usize;
+    if n < 3 || 2 * kmax + 3 > n {
+        return Err(Error::NotEnoughData(format!("estimate_lag: {n} samples for a window of ±{kmax} samples")));
+    }
+    if a.iter().chain(b).any(|v| !v.is_finite()) {
+        return invalid("estimate_lag input has a non-finite value");
+    }
+    let ma = a.iter().sum::<f64>() / n as f64;
+    let mb = b.iter().sum::<f64>() / n as f64;
+    let a: Vec<f64> = a.iter().map(|v| v - ma).collect();
+    let b: Vec<f64> = b.iter().map(|v| v - mb).collect();
+    let k = kmax as isize;
+    // c(k) = mean over i in K..n-K of a[i] * b[i - k]
+    let (start, end) = (kmax, n - kmax);
+    let norm = (a[start..end].iter().map(|v| v * v).sum::<f64>() * b.iter().map(|v| v * v).sum::<f64>() / n as f64)
+        .sqrt()
+        / (end - start) as f64;
+    let corr = |lag: isize| -> f64 {
+        let mut s = 0.0;
+        for i in start..end {
+            s += a[i] * b[(i as isize - lag) as usize];
+        }
+        s / (end - start) as f64
+    };
+    let values: Vec<f64> = (-k..=k).map(corr).collect();
+    let (best, &cbest) = values
+        .iter()
+        .enumerate()
+        .max_by(|x, y| x.1.total_cmp(y.1))
+        .ok_or_else(|| Error::NotEnoughData("empty lag window".into()))?;
+    let mut delta = 0.0;
+    let at_edge = best == 0 || best + 1 == values.len();
+    if !at_edge {
+        let (y0, y1, y2) = (values[best - 1], values[best], values[best + 1]);
+        let den = y0 - 2.0 * y1 + y2;
+        if den < 0.0 {
+            delta = (0.5 * (y0 - y2) / den).clamp(-0.5, 0.5);
+        }
+    }
+    let lag_samples = best as f64 - k as f64 + delta;
+    let correlation = if norm > 0.0 { cbest / norm } else { 0.0 };
+    Ok(Lag { seconds: lag_samples / fs, correlation, at_window_edge: at_edge && kmax > 0 })
+}
+
+/// Mean, standard deviation and count of a signal over a time window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Offset {
+    /// Mean value in the window.
+    pub mean: f64,
+    /// Sample standard deviation in the window (0 for one sample).
+    pub std: f64,
+    /// Number of samples in the window.
+    pub count: usize,
+}
+
+/// The constant offset of `v(t)` over the static window `start <= t < end` (seconds): its mean,
+/// with the spread and sample count so a caller can judge whether the window was really static.
+pub fn static_offset(t: &[f64], v: &[f64], start: f64, end: f64) -> Result<Offset> {
+    check_len("static_offset", t.len(), v.len())?;
+    let sel: Vec<f64> = t.iter().zip(v).filter(|(ti, _)| **ti >= start && **ti < end).map(|(_, x)| *x).collect();
+    offset_of(&sel).ok_or_else(|| Error::NotEnoughData(format!("no samples in the static window [{start}, {end}) s")))
+}
+
+/// Mean / standard deviation / count of a set of samples (`None` when empty).
+pub fn offset_of(values: &[f64]) -> Option<Offset> {
+    if values.is_empty() {
+        return None;
+    }
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let std = if values.len() > 1 {
+        (values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+    } else {
+        0.0
+    };
+    Some(Offset { mean, std, count: values.len() })
+}

@@ -1,0 +1,51 @@
+//! # gyrodyn-replay
+//!
+//! Replaying measured head motion through the neck-torque equation and validating it against
+//! measured torque, for the thesis's validation rig (Devos 2024, Chapter 6): a 3D-printed skull on
+//! a C1 vertebra on an ATI Gamma force/torque sensor on a board turned by hand in lateral flexion,
+//! one gyroscope on the crown, tracked by an NDI Aurora (sensor1 on the skull, sensor2 on the
+//! cage).
+//!
+//! The crate is a library of small, tested pieces, and one pipeline that assembles them:
+//!
+//! - [`signal`]: Butterworth low-pass design (second-order sections, identical to scipy's),
+//!   causal and zero-phase filtering, Savitzky–Golay smoothing and derivatives, central
+//!   differences.
+//! - [`series`]: time series, `hh:mm:ss.fff` parsing, units, dropout detection and interpolation,
+//!   linear and cubic-spline interpolation, uniform resampling.
+//! - [`align`]: lag between two recordings by bounded cross-correlation with sub-sample
+//!   refinement; constant offset from a static window.
+//! - [`metrics`]: RMSE, nRMSE (RMSE over the measured range), maximum error.
+//! - [`rig`]: readers for the Aurora and ATI CSV exports and one experiment's files.
+//! - [`kinematics`]: the head angle phi and the cage angles from the 5-DOF sensors' coil axes,
+//!   the board axis from the data, the position check.
+//! - [`fit`]: ordinary least squares with standard errors and a scaled condition number.
+//! - [`pipeline`]: the recommended pipeline (every constant in [`pipeline::PipelineConfig`]),
+//!   the regressors of the neck-torque equation plus the rig's terms, group fitting, and
+//!   leave-one-experiment-out validation.
+//! - [`plot`]: an SVG of predicted vs measured torque with the error below.
+//!
+//! The pipeline's defaults, and why (the data study is `examples/thesis_study.rs`):
+//! phi from sensor1's coil axis about the fitted board axis, zero over the first 1 s, 6th-order
+//! zero-phase Butterworth at 4 Hz (the motor's electromagnetic interference sits above ~6 Hz in
+//! the tracker data, the head's rocking mode near 2–2.5 Hz must pass), derivatives by central
+//! differences; sensor1's head-frame translational acceleration from positions filtered at 3 Hz;
+//! the cage's roll relative to the skull from sensor2's coil axis at 3 Hz; 40 Hz signals evaluated
+//! at the torque's 62.5 Hz sample times by not-a-knot splines; the lag by cross-correlation
+//! (2 Hz, ±1 s) of the torque with sin(phi), refined once against the model; the torque offset
+//! from the samples outside the two motion sets. The study and its results are in the crate's `README.md`.
+
+#![warn(missing_docs)]
+
+pub mod align;
+pub mod error;
+pub mod fit;
+pub mod kinematics;
+pub mod metrics;
+pub mod pipeline;
+pub mod plot;
+pub mod rig;
+pub mod series;
+pub mod signal;
+
+pub use error::{Error, Result};

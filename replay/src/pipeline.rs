@@ -1,0 +1,676 @@
+//! The recommended replay pipeline for the thesis rig: from one experiment's raw files to the
+//! head and cage angles and their derivatives on the torque's time base, the regressors of the
+//! neck-torque equation, the least-squares fit of the constant groups, and leave-one-experiment-out
+//! validation.
+//!
+//! Every constant lives in [`PipelineConfig`]; nothing is tuned per experiment. The steps (see the
+//! crate documentation for the reasons behind each constant):
+//!
+//! 1. Aurora dropouts (|v| > 1e20) are replaced by linear interpolation per channel and counted.
+//! 2. phi: sensor1's coil axis about the board axis (fitted per recording from the data, see
+//!    [`crate::kinematics`]), zero = its mean over the first `static_window_s` seconds; zero-phase
+//!    Butterworth (`phi_filter`); derivatives by central differences of the filtered angle.
+//! 3. Sensor1's translational acceleration in the head frame (tangential and radial to the board
+//!    axis): positions zero-phase filtered (`position_filter`), differentiated twice, projected on
+//!    the head-fixed directions `R(n, phi) e_t`, `R(n, phi) e_r`.
+//! 4. Cage roll relative to the skull: sensor2's coil axis about the board axis (`cage_filter`)
+//!    minus phi; alpha about the head's lateral axis (recorded with its observability).
+//! 5. Time base: the 40 Hz signals are evaluated at the 62.5 Hz torque sample times shifted by the
+//!    lag, with not-a-knot cubic splines; the measured torque is never resampled.
+//! 6. Lag: `a(t) ~ b(t - lag)` by cross-correlation within `±max_lag_s` of the `lag_filter`ed
+//!    torque with `sin(phi)`, refined (`lag_refinements` times) against the model's own prediction.
+//! 7. Groups: ordinary least squares over sets A and B of the training experiments, one nuisance
+//!    intercept per experiment (each recording was zeroed at a different moment).
+//! 8. Offset of a new experiment: mean of (measured - predicted) over its samples outside the two
+//!    motion sets (the static start and the trailing period), using the fitted groups.
+
+use nalgebra::{DMatrix, Vector3};
+
+use crate::align::{Lag, Offset, estimate_lag, offset_of};
+use crate::error::{Error, Result};
+use crate::fit::{LsFit, least_squares};
+use crate::kinematics::{
+    AxisFit, CircleFit, angle_about_axis, fit_circle_about_axis, fit_rotation_axis, mean_vector, observability,
+    relative_angle, rotate_about, sensor_axis,
+};
+use crate::metrics::{max_abs_error, nrmse, range_of, rmse};
+use crate::rig::{Experiment, MotionSet};
+use crate::series::{CubicSpline, fill_dropouts, linear_at};
+use crate::signal::{Sos, butter_lowpass, derivative};
+
+/// A zero-phase Butterworth low-pass: order and cutoff.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilterSpec {
+    /// Filter order (the forward–backward pass doubles it in effect).
+    pub order: usize,
+    /// -3 dB cutoff of one pass (Hz); the zero-phase result is -6 dB there.
+    pub cutoff_hz: f64,
+}
+
+impl FilterSpec {
+    /// Designs the filter for a sample rate.
+    pub fn design(&self, fs: f64) -> Result<Sos> {
+        butter_lowpass(self.order, self.cutoff_hz, fs)
+    }
+}
+
+/// Every constant of the pipeline. [`PipelineConfig::default`] is the recommended setting.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PipelineConfig {
+    /// Length of the static window at the start of the recording (s): the zero of phi and of
+    /// the cage angles. The protocol keeps the board level on books for several seconds.
+    pub static_window_s: f64,
+    /// Filter for phi (before differentiation).
+    pub phi_filter: FilterSpec,
+    /// Filter for sensor1's position (before differentiating twice).
+    pub position_filter: FilterSpec,
+    /// Filter for the cage angles (sensor2).
+    pub cage_filter: FilterSpec,
+    /// Filter applied to torque and prediction for the lag search.
+    pub lag_filter: FilterSpec,
+    /// Filter of the `nrmse_2hz` metric (applied to both prediction and measurement).
+    pub eval_filter: FilterSpec,
+    /// Lag search window (s), symmetric.
+    pub max_lag_s: f64,
+    /// How many times the lag is re-estimated against the model's prediction.
+    pub lag_refinements: usize,
+    /// Sign hint for the board axis in the tracker frame (the axis is signed so `axis . hint > 0`,
+    /// and phi is right-handed about it). The default, tracker `-y`, gives phi the engine's sign:
+    /// the measured `-Mx` then carries gravity as `-a3 sin(phi)` with `a3 > 0` (COM above the
+    /// sensor), as in `tau_phi`. A rig constant (where the field generator stands), not a
+    /// per-experiment one.
+    pub axis_hint: [f64; 3],
+    /// Wheel spin rate (rad/s) used by the gyroscopic regressor: 12 V x 950 rpm/V.
+    pub spin_rate: f64,
+}
+
+impl Default for PipelineConfig {
+    fn default() -> Self {
+        PipelineConfig {
+            static_window_s: 1.0,
+            phi_filter: FilterSpec { order: 6, cutoff_hz: 4.0 },
+            position_filter: FilterSpec { order: 6, cutoff_hz: 3.0 },
+            cage_filter: FilterSpec { order: 6, cutoff_hz: 3.0 },
+            lag_filter: FilterSpec { order: 6, cutoff_hz: 2.0 },
+            eval_filter: FilterSpec { order: 6, cutoff_hz: 2.0 },
+            max_lag_s: 1.0,
+            lag_refinements: 1,
+            axis_hint: [0.0, -1.0, 0.0],
+            spin_rate: 12.0 * 950.0 * std::f64::consts::TAU / 60.0,
+        }
+    }
+}
+
+/// Joint angles and related signals at the tracker's (uniform) sample times. Angles in rad,
+/// accelerations in m/s^2.
+#[derive(Debug, Clone)]
+pub struct Kinematics {
+    /// Sample times (s, tracker clock).
+    pub time: Vec<f64>,
+    /// Sample rate (Hz).
+    pub fs: f64,
+    /// Head angle (lateral flexion, board rotation), filtered.
+    pub phi: Vec<f64>,
+    /// First derivative of `phi`.
+    pub phi_dot: Vec<f64>,
+    /// Second derivative of `phi`.
+    pub phi_ddot: Vec<f64>,
+    /// Sensor1's translational acceleration, head-fixed tangential component.
+    pub accel_tangential: Vec<f64>,
+    /// Sensor1's translational acceleration, head-fixed radial component (away from the axis).
+    pub accel_radial: Vec<f64>,
+    /// Cage roll relative to the skull about the board axis.
+    pub cage_roll: Vec<f64>,
+    /// Cage precession about the head's lateral axis (see `alpha_observability`).
+    pub alpha: Vec<f64>,
+    /// Derivative of `alpha`.
+    pub alpha_dot: Vec<f64>,
+    /// The fitted board axis.
+    pub axis: AxisFit,
+    /// Sensor1's circle about the axis (the position check of phi).
+    pub circle: CircleFit,
+    /// The head-fixed lateral (gimbal) axis used for alpha.
+    pub gimbal_axis: Vector3<f64>,
+    /// `|u2 x g|` in the static window: how strongly a rotation about the gimbal axis shows in
+    /// sensor2's coil axis (1 = fully, 0 = not at all).
+    pub alpha_observability: f64,
+    /// Dropped rows per sensor `(sensor1, sensor2)` over the whole recording (interpolated).
+    pub dropouts: (usize, usize),
+    /// False when sensor2 never reported a valid sample; the cage signals are then zero.
+    pub sensor2_available: bool,
+}
+
+fn vec3(a: &[f64], b: &[f64], c: &[f64], i: usize) -> Vector3<f64> {
+    Vector3::new(a[i], b[i], c[i])
+}
+
+/// Computes the rig kinematics of an experiment (steps 1–4 of the module documentation).
+pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
+    let a = &exp.aurora;
+    let n = a.time.len();
+    if n < 50 {
+        return Err(Error::NotEnoughData(format!("{}: only {n} tracker samples", exp.name)));
+    }
+    let dropouts = (a.s1.dropout_rows(0..n), a.s2.dropout_rows(0..n));
+    // Fill dropouts per channel.
+    // Sensor1 is required; a sensor2 that never reported (as in the thesis's exp2-3..exp4-3)
+    // leaves the cage signals at zero instead of failing.
+    let mut ch: Vec<Vec<f64>> = Vec::with_capacity(12);
+    for c in a.s1.channels() {
+        let mut v = c.clone();
+        fill_dropouts(&a.time, &mut v)?;
+        ch.push(v);
+    }
+    let mut sensor2_available = true;
+    for c in a.s2.channels() {
+        let mut v = c.clone();
+        if fill_dropouts(&a.time, &mut v).is_err() {
+            sensor2_available = false;
+        }
+        ch.push(v);
+    }
+    // Uniform grid at the median rate (the Aurora stamps are exact multiples of 25 ms; anything
+    // else is linearly resampled).
+    let mut dts: Vec<f64> = a.time.windows(2).map(|w| w[1] - w[0]).collect();
+    dts.sort_by(f64::total_cmp);
+    let dt = dts[dts.len() / 2];
+    let fs = 1.0 / dt;
+    let t0 = a.time[0];
+    let m = ((a.time[n - 1] - t0) / dt).round() as usize + 1;
+    let time: Vec<f64> = (0..m).map(|i| t0 + i as f64 * dt).collect();
+    let uniform = m == n && a.time.iter().zip(&time).all(|(x, y)| (x - y).abs() < 0.01 * dt);
+    if !uniform {
+        for c in ch.iter_mut() {
+            *c = time.iter().map(|&t| linear_at(&a.time, c, t)).collect();
+        }
+    }
+    let u1: Vec<Vector3<f64>> = (0..m).map(|i| sensor_axis(ch[0][i], ch[1][i], ch[2][i])).collect();
+    let p1: Vec<Vector3<f64>> = (0..m).map(|i| vec3(&ch[3], &ch[4], &ch[5], i) * 1e-3).collect();
+    let u2: Vec<Vector3<f64>> = (0..m).map(|i| sensor_axis(ch[6][i], ch[7][i], ch[8][i])).collect();
+    let p2: Vec<Vector3<f64>> = (0..m).map(|i| vec3(&ch[9], &ch[10], &ch[11], i) * 1e-3).collect();
+    let nstat = time.iter().take_while(|&&t| t < t0 + cfg.static_window_s).count();
+    if nstat < 2 {
+        return Err(Error::NotEnoughData(format!("{}: static window has {nstat} samples", exp.name)));
+    }
+    let hint = Vector3::from_column_slice(&cfg.axis_hint);
+    let axis = fit_rotation_axis(&u1, &p1, &hint)?;
+    let nax = axis.axis;
+    let u1_ref = mean_vector(&u1[..nstat]).normalize();
+    let mut phi_raw = angle_about_axis(&nax, &u1, &u1_ref)?;
+    let z = phi_raw[..nstat].iter().sum::<f64>() / nstat as f64;
+    phi_raw.iter_mut().for_each(|v| *v -= z);
+    let phi = cfg.phi_filter.design(fs)?.filtfilt(&phi_raw)?;
+    let phi_dot = derivative(&phi, dt)?;
+    let phi_ddot = derivative(&phi_dot, dt)?;
+    let circle = fit_circle_about_axis(&nax, &p1, &phi)?;
+    // Head-frame translational acceleration of sensor1.
+    let psos = cfg.position_filter.design(fs)?;
+    let mut acc: [Vec<f64>; 3] = Default::default();
+    for (k, out) in acc.iter_mut().enumerate() {
+        let comp: Vec<f64> = p1.iter().map(|p| p[k]).collect();
+        let f = psos.filtfilt(&comp)?;
+        *out = derivative(&derivative(&f, dt)?, dt)?;
+    }
+    let mut accel_tangential = Vec::with_capacity(m);
+    let mut accel_radial = Vec::with_capacity(m);
+    for i in 0..m {
+        let av = Vector3::new(acc[0][i], acc[1][i], acc[2][i]);
+        accel_tangential.push(av.dot(&rotate_about(&nax, phi[i], &circle.tangential)));
+        accel_radial.push(av.dot(&rotate_about(&nax, phi[i], &circle.radial)));
+    }
+    if !sensor2_available {
+        let zeros = vec![0.0; m];
+        return Ok(Kinematics {
+            time,
+            fs,
+            phi,
+            phi_dot,
+            phi_ddot,
+            accel_tangential,
+            accel_radial,
+            cage_roll: zeros.clone(),
+            alpha: zeros.clone(),
+            alpha_dot: zeros,
+            axis,
+            circle,
+            gimbal_axis: Vector3::zeros(),
+            alpha_observability: 0.0,
+            dropouts,
+            sensor2_available,
+        });
+    }
+    // Cage roll about the board axis, relative to the skull.
+    let csos = cfg.cage_filter.design(fs)?;
+    let u2_ref = mean_vector(&u2[..nstat]).normalize();
+    let mut roll_raw = angle_about_axis(&nax, &u2, &u2_ref)?;
+    let z2 = roll_raw[..nstat].iter().sum::<f64>() / nstat as f64;
+    roll_raw.iter_mut().for_each(|v| *v -= z2);
+    let roll = csos.filtfilt(&roll_raw)?;
+    let cage_roll: Vec<f64> = roll.iter().zip(&phi).map(|(r, p)| r - p).collect();
+    // Alpha about the head's lateral axis g = n x up, up = from the axis towards the cage.
+    let p2_ref = mean_vector(&p2[..nstat]);
+    let up_raw = p2_ref - circle.center;
+    let up = up_raw - nax * nax.dot(&up_raw);
+    let gimbal_axis = if up.norm() > 1e-9 { nax.cross(&up).normalize() } else { nax.cross(&u2_ref).normalize() };
+    let alpha_observability = observability(&u2_ref, &gimbal_axis);
+    let alpha = if alpha_observability > 1e-6 {
+        let mut al = relative_angle(&nax, &phi, &u2, &gimbal_axis, &u2_ref)?;
+        let z3 = al[..nstat].iter().sum::<f64>() / nstat as f64;
+        al.iter_mut().for_each(|v| *v -= z3);
+        csos.filtfilt(&al)?
+    } else {
+        vec![0.0; m]
+    };
+    let alpha_dot = derivative(&alpha, dt)?;
+    Ok(Kinematics {
+        time,
+        fs,
+        phi,
+        phi_dot,
+        phi_ddot,
+        accel_tangential,
+        accel_radial,
+        cage_roll,
+        alpha,
+        alpha_dot,
+        axis,
+        circle,
+        gimbal_axis,
+        alpha_observability,
+        dropouts,
+        sensor2_available,
+    })
+}
+
+/// One column of the neck-torque regression. The first seven are the engine's equation
+/// (`gyrodyn derive specs/single_gyro.yaml`, `tau_phi`); the rest account for the rig.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Regressor {
+    /// `phi_ddot`: group `a1` (inertia about the axis).
+    PhiDdot,
+    /// `sin(phi)`: group `-a3` (gravity, COM height).
+    SinPhi,
+    /// `cos(phi) - 1`: group `a4` (gravity, lateral COM offset); the `-1` because the sensor was
+    /// zeroed, so a constant is never observable.
+    CosPhiMinusOne,
+    /// `phi_dot`: `b_phi` (damping between head and sensor).
+    PhiDot,
+    /// `sin(alpha)^2 phi_ddot`: group `a2`.
+    SinSqAlphaPhiDdot,
+    /// `2 sin(alpha) cos(alpha) phi_dot alpha_dot`: group `a2`.
+    SinCosAlphaPhiDotAlphaDot,
+    /// `cos(alpha) alpha_dot gamma_dot` with the nominal spin rate: group `I_Wzz`.
+    Gyroscopic,
+    /// `phi_dot^2`: centripetal moment when the sensor's origin is off the board axis (the offset
+    /// is fixed in the board, so its coefficient is constant).
+    PhiDotSq,
+    /// Sensor1's head-frame tangential acceleration: the moment `-m h a` of the head's
+    /// translational inertia about the sensor's origin (the board axis is not at the sensor, and
+    /// the head rocks on its press fit); coefficient `~ -m h`, `h` the COM height over the sensor.
+    AccelTangential,
+    /// Sensor1's head-frame radial acceleration (the in-plane partner of the tangential term).
+    AccelRadial,
+    /// The cage's roll relative to the skull: the gravity moment of the gyroscope assembly leaning
+    /// on its strap.
+    CageRoll,
+}
+
+impl Regressor {
+    /// A short column name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Regressor::PhiDdot => "phi_ddot",
+            Regressor::SinPhi => "sin(phi)",
+            Regressor::CosPhiMinusOne => "cos(phi)-1",
+            Regressor::PhiDot => "phi_dot",
+            Regressor::SinSqAlphaPhiDdot => "sin(alpha)^2*phi_ddot",
+            Regressor::SinCosAlphaPhiDotAlphaDot => "2*sin(alpha)*cos(alpha)*phi_dot*alpha_dot",
+            Regressor::Gyroscopic => "cos(alpha)*alpha_dot*gamma_dot",
+            Regressor::PhiDotSq => "phi_dot^2",
+            Regressor::AccelTangential => "a_tangential",
+            Regressor::AccelRadial => "a_radial",
+            Regressor::CageRoll => "cage_roll",
+        }
+    }
+}
+
+/// The recommended regressors: the engine's gravity and inertia terms plus the rig's
+/// translational-inertia and cage-roll terms.
+pub const RECOMMENDED: [Regressor; 5] =
+    [Regressor::PhiDdot, Regressor::SinPhi, Regressor::CosPhiMinusOne, Regressor::AccelTangential, Regressor::CageRoll];
+
+/// Indices of the kinematic signals kept as splines.
+const SIG_PHI: usize = 0;
+const SIG_PHID: usize = 1;
+const SIG_PHIDD: usize = 2;
+const SIG_AT: usize = 3;
+const SIG_AR: usize = 4;
+const SIG_ROLL: usize = 5;
+const SIG_ALPHA: usize = 6;
+const SIG_ALPHAD: usize = 7;
+
+/// Metrics of one motion set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SetMetrics {
+    /// nRMSE against the unfiltered measured torque (fraction).
+    pub nrmse_raw: f64,
+    /// nRMSE after the evaluation filter on both (fraction).
+    pub nrmse_2hz: f64,
+    /// RMSE against the raw torque (N m).
+    pub rmse_raw: f64,
+    /// Largest absolute error against the raw torque (N m).
+    pub max_error: f64,
+    /// Range (max - min) of the raw measured torque over the set (N m).
+    pub range: f64,
+    /// Number of torque samples in the set.
+    pub samples: usize,
+}
+
+/// One experiment ready for replay: kinematics as splines, the measured torque on its own time
+/// base, the motion-set spans and the lag.
+#[derive(Debug, Clone)]
+pub struct Replay {
+    /// Experiment name.
+    pub name: String,
+    /// The kinematics at the tracker rate.
+    pub kin: Kinematics,
+    splines: Vec<CubicSpline>,
+    /// Torque sample times (s, force-sensor clock).
+    pub time: Vec<f64>,
+    /// Torque sample rate (Hz, from the median interval).
+    pub fs: f64,
+    /// Measured lateral-flexion torque `-Mx` (N m), raw.
+    pub torque: Vec<f64>,
+    /// Spans of set A and set B (tracker clock).
+    pub sets: [(f64, f64); 2],
+    /// Dropped rows `(sensor1, sensor2)` in set A and set B.
+    pub set_dropouts: [(usize, usize); 2],
+    /// The initial lag (torque against `sin(phi)`).
+    pub initial_lag: Lag,
+    /// Filter for the lag search, designed for `fs`.
+    lag_sos: Sos,
+}
+
+impl Replay {
+    /// Builds the replay of an experiment: kinematics, splines, torque and initial lag.
+    pub fn new(exp: &Experiment, cfg: &PipelineConfig) -> Result<Replay> {
+        let kin = kinematics(exp, cfg)?;
+        let sigs = [
+            &kin.phi,
+            &kin.phi_dot,
+            &kin.phi_ddot,
+            &kin.accel_tangential,
+            &kin.accel_radial,
+            &kin.cage_roll,
+            &kin.alpha,
+            &kin.alpha_dot,
+        ];
+        let splines = sigs.iter().map(|s| CubicSpline::new(&kin.time, s)).collect::<Result<Vec<_>>>()?;
+        let time = exp.force.time.clone();
+        if time.len() < 50 {
+            return Err(Error::NotEnoughData(format!("{}: only {} torque samples", exp.name, time.len())));
+        }
+        let mut dts: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
+        dts.sort_by(f64::total_cmp);
+        let fs = 1.0 / dts[dts.len() / 2];
+        let torque = exp.force.lateral_torque();
+        let sets = [exp.set_span(MotionSet::A), exp.set_span(MotionSet::B)];
+        let set_dropouts = [exp.dropouts(1), exp.dropouts(2)];
+        let lag_sos = cfg.lag_filter.design(fs)?;
+        let mut r = Replay {
+            name: exp.name.clone(),
+            kin,
+            splines,
+            time,
+            fs,
+            torque,
+            sets,
+            set_dropouts,
+            initial_lag: Lag { seconds: 0.0, correlation: 0.0, at_window_edge: false },
+            lag_sos,
+        };
+        // Initial lag: filtered torque against sin(phi) (filtered alike), wherever the tracker
+        // covers the torque samples.
+        let mf = r.lag_sos.filtfilt(&r.torque)?;
+        let x: Vec<f64> = r.time.iter().map(|&t| r.splines[SIG_PHI].eval(t).sin()).collect();
+        let xf = r.lag_sos.filtfilt(&x)?;
+        let (lo, hi) = (r.kin.time[0], r.kin.time[r.kin.time.len() - 1]);
+        let idx: Vec<usize> = (0..r.time.len()).filter(|&i| r.time[i] >= lo && r.time[i] <= hi).collect();
+        let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();
+        let mut b: Vec<f64> = idx.iter().map(|&i| xf[i]).collect();
+        // Gravity makes the torque follow +-sin(phi); the sign depends on the axis convention,
+        // so take it from the data (the zero-lag covariance).
+        let (ma, mb) = (a.iter().sum::<f64>() / a.len() as f64, b.iter().sum::<f64>() / b.len() as f64);
+        let cov: f64 = a.iter().zip(&b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+        if cov < 0.0 {
+            b.iter_mut().for_each(|v| *v = -*v);
+        }
+        r.initial_lag = estimate_lag(&a, &b, fs, cfg.max_lag_s)?;
+        Ok(r)
+    }
+
+    /// The signal values at tracker-clock times `tq`.
+    fn signal(&self, k: usize, tq: &[f64]) -> Vec<f64> {
+        tq.iter().map(|&t| self.splines[k].eval(t)).collect()
+    }
+
+    /// Tracker-clock times of the torque samples for a lag: `t - lag`.
+    pub fn tracker_times(&self, lag: f64) -> Vec<f64> {
+        self.time.iter().map(|t| t - lag).collect()
+    }
+
+    /// The regression matrix (one row per torque sample, one column per regressor) for a lag.
+    pub fn regressors(&self, regs: &[Regressor], lag: f64, cfg: &PipelineConfig) -> DMatrix<f64> {
+        let tq = self.tracker_times(lag);
+        let n = tq.len();
+        let mut x = DMatrix::<f64>::zeros(n, regs.len());
+        let need = |k: usize| -> Vec<f64> { self.signal(k, &tq) };
+        let phi = need(SIG_PHI);
+        let mut cache: std::collections::HashMap<usize, Vec<f64>> = std::collections::HashMap::new();
+        let mut get = |k: usize| -> Vec<f64> { cache.entry(k).or_insert_with(|| need(k)).clone() };
+        for (j, reg) in regs.iter().enumerate() {
+            let col: Vec<f64> = match reg {
+                Regressor::PhiDdot => get(SIG_PHIDD),
+                Regressor::SinPhi => phi.iter().map(|p| p.sin()).collect(),
+                Regressor::CosPhiMinusOne => phi.iter().map(|p| p.cos() - 1.0).collect(),
+                Regressor::PhiDot => get(SIG_PHID),
+                Regressor::SinSqAlphaPhiDdot => {
+                    let (al, dd) = (get(SIG_ALPHA), get(SIG_PHIDD));
+                    al.iter().zip(&dd).map(|(a, d)| a.sin().powi(2) * d).collect()
+                }
+                Regressor::SinCosAlphaPhiDotAlphaDot => {
+                    let (al, ad, pd) = (get(SIG_ALPHA), get(SIG_ALPHAD), get(SIG_PHID));
+                    (0..n).map(|i| 2.0 * al[i].sin() * al[i].cos() * pd[i] * ad[i]).collect()
+                }
+                Regressor::Gyroscopic => {
+                    let (al, ad) = (get(SIG_ALPHA), get(SIG_ALPHAD));
+                    al.iter().zip(&ad).map(|(a, d)| a.cos() * d * cfg.spin_rate).collect()
+                }
+                Regressor::PhiDotSq => get(SIG_PHID).iter().map(|v| v * v).collect(),
+                Regressor::AccelTangential => get(SIG_AT),
+                Regressor::AccelRadial => get(SIG_AR),
+                Regressor::CageRoll => get(SIG_ROLL),
+            };
+            x.column_mut(j).copy_from_slice(&col);
+        }
+        x
+    }
+
+    /// Torque samples inside a motion set for a lag.
+    pub fn set_mask(&self, set: MotionSet, lag: f64) -> Vec<bool> {
+        let (lo, hi) = self.sets[set.part_index() - 1];
+        self.time.iter().map(|t| t - lag >= lo && t - lag <= hi).collect()
+    }
+
+    /// Torque samples inside the tracker's recording but outside both motion sets (the static
+    /// start and the trailing period) for a lag: the offset window.
+    pub fn static_mask(&self, lag: f64) -> Vec<bool> {
+        let (t0, t1) = (self.kin.time[0], self.kin.time[self.kin.time.len() - 1]);
+        let (a0, b1) = (self.sets[0].0, self.sets[1].1);
+        self.time
+            .iter()
+            .map(|t| {
+                let s = t - lag;
+                s >= t0 && s <= t1 && (s < a0 || s > b1)
+            })
+            .collect()
+    }
+
+    /// The model's torque (no offset) for coefficients `coef` (one per regressor).
+    pub fn predict(&self, regs: &[Regressor], coef: &[f64], lag: f64, cfg: &PipelineConfig) -> Vec<f64> {
+        let x = self.regressors(regs, lag, cfg);
+        (0..x.nrows()).map(|i| (0..regs.len()).map(|j| x[(i, j)] * coef[j]).sum()).collect()
+    }
+
+    /// The constant offset: mean of (measured - `pred0`) over [`Replay::static_mask`].
+    pub fn offset(&self, pred0: &[f64], lag: f64) -> Result<Offset> {
+        let mask = self.static_mask(lag);
+        let d: Vec<f64> = (0..self.time.len()).filter(|&i| mask[i]).map(|i| self.torque[i] - pred0[i]).collect();
+        offset_of(&d).ok_or_else(|| Error::NotEnoughData(format!("{}: no static samples for the offset", self.name)))
+    }
+
+    /// Re-estimates the lag against the model's prediction (both through the lag filter).
+    pub fn refine_lag(&self, regs: &[Regressor], coef: &[f64], cfg: &PipelineConfig) -> Result<Lag> {
+        let pred = self.predict(regs, coef, 0.0, cfg);
+        let pf = self.lag_sos.filtfilt(&pred)?;
+        let mf = self.lag_sos.filtfilt(&self.torque)?;
+        // Only where the tracker covers the torque samples (beyond it the splines extrapolate).
+        let (t0, t1) = (self.kin.time[0], self.kin.time[self.kin.time.len() - 1]);
+        let idx: Vec<usize> = (0..self.time.len()).filter(|&i| self.time[i] >= t0 && self.time[i] <= t1).collect();
+        let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();
+        let b: Vec<f64> = idx.iter().map(|&i| pf[i]).collect();
+        estimate_lag(&a, &b, self.fs, cfg.max_lag_s)
+    }
+
+    /// Metrics of a full-record prediction over one motion set.
+    pub fn metrics(&self, pred: &[f64], set: MotionSet, lag: f64, cfg: &PipelineConfig) -> Result<SetMetrics> {
+        let mask = self.set_mask(set, lag);
+        let sos = cfg.eval_filter.design(self.fs)?;
+        let pf = sos.filtfilt(pred)?;
+        let mf = sos.filtfilt(&self.torque)?;
+        let pick = |v: &[f64]| -> Vec<f64> { (0..v.len()).filter(|&i| mask[i]).map(|i| v[i]).collect() };
+        let (p, m, p2, m2) = (pick(pred), pick(&self.torque), pick(&pf), pick(&mf));
+        Ok(SetMetrics {
+            nrmse_raw: nrmse(&p, &m)?,
+            nrmse_2hz: nrmse(&p2, &m2)?,
+            rmse_raw: rmse(&p, &m)?,
+            max_error: max_abs_error(&p, &m)?,
+            range: range_of(&m),
+            samples: m.len(),
+        })
+    }
+}
+
+/// A fit of the groups over several experiments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupFit {
+    /// The regressors, in column order.
+    pub regressors: Vec<Regressor>,
+    /// The least-squares result: one coefficient per regressor, then one intercept per
+    /// experiment.
+    pub ls: LsFit,
+    /// The lags used, one per experiment.
+    pub lags: Vec<f64>,
+}
+
+impl GroupFit {
+    /// The coefficients of the regressors (without the per-experiment intercepts).
+    pub fn groups(&self) -> &[f64] {
+        &self.ls.coef[..self.regressors.len()]
+    }
+}
+
+/// Least squares over sets A and B of `replays` (with the given lags), with one intercept per
+/// experiment.
+pub fn fit_groups(replays: &[&Replay], regs: &[Regressor], lags: &[f64], cfg: &PipelineConfig) -> Result<GroupFit> {
+    crate::error::check_len("fit_groups lags", replays.len(), lags.len())?;
+    let k = replays.len();
+    let nr = regs.len();
+    let mut blocks = Vec::with_capacity(k);
+    let mut rows = 0usize;
+    for (r, &lag) in replays.iter().zip(lags) {
+        let x = r.regressors(regs, lag, cfg);
+        let ma = r.set_mask(MotionSet::A, lag);
+        let mb = r.set_mask(MotionSet::B, lag);
+        let idx: Vec<usize> = (0..r.time.len()).filter(|&i| ma[i] || mb[i]).collect();
+        rows += idx.len();
+        blocks.push((x, idx));
+    }
+    let mut xx = DMatrix::<f64>::zeros(rows, nr + k);
+    let mut yy = Vec::with_capacity(rows);
+    let mut row = 0;
+    for (e, ((x, idx), r)) in blocks.iter().zip(replays).enumerate() {
+        for &i in idx {
+            for j in 0..nr {
+                xx[(row, j)] = x[(i, j)];
+            }
+            xx[(row, nr + e)] = 1.0;
+            yy.push(r.torque[i]);
+            row += 1;
+        }
+    }
+    let ls = least_squares(&xx, &yy)?;
+    Ok(GroupFit { regressors: regs.to_vec(), ls, lags: lags.to_vec() })
+}
+
+/// Fits the groups on `replays`, re-estimating every lag `cfg.lag_refinements` times against
+/// the fitted model. Returns the fit (its `lags` are the final ones).
+pub fn fit_with_lags(replays: &[&Replay], regs: &[Regressor], cfg: &PipelineConfig) -> Result<GroupFit> {
+    let mut lags: Vec<f64> = replays.iter().map(|r| r.initial_lag.seconds).collect();
+    let mut fit = fit_groups(replays, regs, &lags, cfg)?;
+    for _ in 0..cfg.lag_refinements {
+        lags =
+            replays.iter().map(|r| r.refine_lag(regs, fit.groups(), cfg).map(|l| l.seconds)).collect::<Result<_>>()?;
+        fit = fit_groups(replays, regs, &lags, cfg)?;
+    }
+    Ok(fit)
+}
+
+/// The result for one held-out experiment.
+#[derive(Debug, Clone)]
+pub struct FoldResult {
+    /// The held-out experiment.
+    pub name: String,
+    /// Its lag (s): torque clock minus tracker clock.
+    pub lag: f64,
+    /// Its offset from the static samples.
+    pub offset: Offset,
+    /// Groups fitted on the other experiments.
+    pub groups: Vec<f64>,
+    /// Metrics of set A and set B.
+    pub sets: [SetMetrics; 2],
+    /// The prediction (offset included) at every torque sample.
+    pub prediction: Vec<f64>,
+}
+
+/// Predicts a new experiment with groups fitted elsewhere: lag refinement against the model
+/// (starting from the initial lag), offset from the static samples, metrics per set.
+pub fn predict_experiment(
+    r: &Replay,
+    regs: &[Regressor],
+    groups: &[f64],
+    cfg: &PipelineConfig,
+) -> Result<(f64, Offset, Vec<f64>, [SetMetrics; 2])> {
+    let mut lag = r.initial_lag.seconds;
+    for _ in 0..cfg.lag_refinements {
+        lag = r.refine_lag(regs, groups, cfg)?.seconds;
+    }
+    let pred0 = r.predict(regs, groups, lag, cfg);
+    let off = r.offset(&pred0, lag)?;
+    let pred: Vec<f64> = pred0.iter().map(|p| p + off.mean).collect();
+    let sets = [r.metrics(&pred, MotionSet::A, lag, cfg)?, r.metrics(&pred, MotionSet::B, lag, cfg)?];
+    Ok((lag, off, pred, sets))
+}
+
+/// Leave-one-experiment-out validation: for each experiment, fit on all the others
+/// ([`fit_with_lags`]) and predict it ([`predict_experiment`]).
+pub fn leave_one_out(replays: &[Replay], regs: &[Regressor], cfg: &PipelineConfig) -> Result<Vec<FoldResult>> {
+    let mut out = Vec::with_capacity(replays.len());
+    for (i, r) in replays.iter().enumerate() {
+        let train: Vec<&Replay> = replays.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, x)| x).collect();
+        let fit = fit_with_lags(&train, regs, cfg)?;
+        let (lag, offset, prediction, sets) = predict_experiment(r, regs, fit.groups(), cfg)?;
+        out.push(FoldResult { name: r.name.clone(), lag, offset, groups: fit.groups().to_vec(), sets, prediction });
+    }
+    Ok(out)
+}

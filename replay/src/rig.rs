@@ -1,0 +1,324 @@
+//! Readers for the thesis rig's recordings (NDI Aurora electromagnetic tracker and ATI Gamma
+//! force/torque sensor CSV exports) and loading of one experiment's files.
+//!
+//! File formats (see `shared/thesis-data/README.md`):
+//! - Aurora, 40 Hz: `Time,s1Rz,s1Ry,s1Rx,s1Tx,s1Ty,s1Tz,s2Rz,s2Ry,s2Rx,s2Tx,s2Ty,s2Tz`; time as
+//!   `hh:mm:ss.fff`; Euler angles in degrees with `R = Rz(Rz) * Ry(Ry) * Rx(Rx)`; positions in mm
+//!   in the tracker's frame; dropped samples written as about -3.7e20 (an empty or `nan` field is
+//!   also read as a dropout).
+//! - ATI, 62.5 Hz: `Time,Fx,Fy,Fz,Mx,My,Mz` in N and N m, zeroed just before recording.
+//!
+//! Columns are found by header name (any order, surrounding spaces ignored). Every error names
+//! the file, the 1-based row (the header is row 1) and the column.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::series::{is_dropout, parse_hms};
+
+/// The six channels of one Aurora sensor, as recorded (degrees, millimetres, dropouts kept).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SensorTrack {
+    /// Euler angle about z (deg).
+    pub rz: Vec<f64>,
+    /// Euler angle about y (deg).
+    pub ry: Vec<f64>,
+    /// Euler angle about x (deg).
+    pub rx: Vec<f64>,
+    /// Position x (mm).
+    pub tx: Vec<f64>,
+    /// Position y (mm).
+    pub ty: Vec<f64>,
+    /// Position z (mm).
+    pub tz: Vec<f64>,
+}
+
+impl SensorTrack {
+    /// The channels in file order `[rz, ry, rx, tx, ty, tz]`.
+    pub fn channels(&self) -> [&Vec<f64>; 6] {
+        [&self.rz, &self.ry, &self.rx, &self.tx, &self.ty, &self.tz]
+    }
+
+    /// Mutable channels in file order.
+    pub fn channels_mut(&mut self) -> [&mut Vec<f64>; 6] {
+        [&mut self.rz, &mut self.ry, &mut self.rx, &mut self.tx, &mut self.ty, &mut self.tz]
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.rz.len()
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.rz.is_empty()
+    }
+
+    /// Number of rows (samples) in `range` where any of the six channels is a dropout.
+    pub fn dropout_rows(&self, range: std::ops::Range<usize>) -> usize {
+        let ch = self.channels();
+        range.filter(|&i| ch.iter().any(|c| c.get(i).is_some_and(|v| is_dropout(*v)))).count()
+    }
+}
+
+/// One Aurora recording: time (s) and the two sensors (sensor1 = skull, sensor2 = cage).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AuroraRecord {
+    /// Sample times (s), strictly increasing.
+    pub time: Vec<f64>,
+    /// Sensor 1 (skull).
+    pub s1: SensorTrack,
+    /// Sensor 2 (gyroscope cage).
+    pub s2: SensorTrack,
+}
+
+/// One ATI force/torque recording (N, N m, as recorded: sensor frame, zeroed before recording).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ForceRecord {
+    /// Sample times (s), strictly increasing.
+    pub time: Vec<f64>,
+    /// Force x (N).
+    pub fx: Vec<f64>,
+    /// Force y (N).
+    pub fy: Vec<f64>,
+    /// Force z (N).
+    pub fz: Vec<f64>,
+    /// Moment x (N m). The lateral-flexion torque is `-mx` (thesis Section 6.2.3).
+    pub mx: Vec<f64>,
+    /// Moment y (N m).
+    pub my: Vec<f64>,
+    /// Moment z (N m).
+    pub mz: Vec<f64>,
+}
+
+impl ForceRecord {
+    /// The torque about the lateral-flexion axis in the model's sign convention: `-Mx`.
+    pub fn lateral_torque(&self) -> Vec<f64> {
+        self.mx.iter().map(|v| -v).collect()
+    }
+}
+
+const AURORA_COLUMNS: [&str; 13] =
+    ["Time", "s1Rz", "s1Ry", "s1Rx", "s1Tx", "s1Ty", "s1Tz", "s2Rz", "s2Ry", "s2Rx", "s2Tx", "s2Ty", "s2Tz"];
+const ATI_COLUMNS: [&str; 7] = ["Time", "Fx", "Fy", "Fz", "Mx", "My", "Mz"];
+
+fn csv_err(path: &Path, row: usize, column: &str, message: impl Into<String>) -> Error {
+    Error::Csv { path: path.to_path_buf(), row, column: column.to_string(), message: message.into() }
+}
+
+/// Reads a CSV with the given required columns; returns one column vector per requested name
+/// (time parsed as `hh:mm:ss.fff`, the rest as numbers). `lenient_missing` turns empty and `nan`
+/// fields into NaN (a dropout) instead of an error.
+fn read_table(path: &Path, names: &[&str], lenient_missing: bool) -> Result<Vec<Vec<f64>>> {
+    let file = std::fs::File::open(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
+    let mut rdr = csv::ReaderBuilder::new().has_headers(false).flexible(true).trim(csv::Trim::All).from_reader(file);
+    let mut records = rdr.records();
+    let header = match records.next() {
+        None => return Err(csv_err(path, 1, "-", "empty file (no header)")),
+        Some(Err(e)) => return Err(csv_err(path, 1, "-", format!("unreadable header: {e}"))),
+        Some(Ok(h)) => h,
+    };
+    let mut idx = Vec::with_capacity(names.len());
+    for name in names {
+        match header.iter().position(|h| h.trim_start_matches('\u{feff}') == *name) {
+            Some(i) => idx.push(i),
+            None => {
+                return Err(csv_err(
+                    path,
+                    1,
+                    name,
+                    format!("missing column (header is `{}`)", header.iter().collect::<Vec<_>>().join(",")),
+                ));
+            }
+        }
+    }
+    let ncols = header.len();
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let mut last_time = f64::NEG_INFINITY;
+    for rec in records {
+        let rec = match rec {
+            Ok(r) => r,
+            Err(e) => {
+                let row = e.position().map(|p| p.line() as usize).unwrap_or(0);
+                return Err(csv_err(path, row, "-", format!("unreadable row: {e}")));
+            }
+        };
+        let row = rec.position().map(|p| p.line() as usize).unwrap_or(0);
+        if rec.iter().all(|f| f.is_empty()) {
+            continue; // blank line
+        }
+        if rec.len() != ncols {
+            return Err(csv_err(path, row, "-", format!("expected {ncols} fields, found {}", rec.len())));
+        }
+        for (k, (&i, name)) in idx.iter().zip(names).enumerate() {
+            let field = &rec[i];
+            let v = if k == 0 {
+                let t = parse_hms(field)
+                    .ok_or_else(|| csv_err(path, row, name, format!("`{field}` is not a time hh:mm:ss.fff")))?;
+                if t <= last_time {
+                    return Err(csv_err(path, row, name, format!("time {field} does not increase")));
+                }
+                last_time = t;
+                t
+            } else if lenient_missing && (field.is_empty() || field.eq_ignore_ascii_case("nan")) {
+                f64::NAN
+            } else {
+                match field.parse::<f64>() {
+                    Ok(v) if v.is_finite() || lenient_missing => v,
+                    _ => return Err(csv_err(path, row, name, format!("`{field}` is not a number"))),
+                }
+            };
+            cols[k].push(v);
+        }
+    }
+    if cols[0].is_empty() {
+        return Err(csv_err(path, 2, "-", "no data rows"));
+    }
+    Ok(cols)
+}
+
+/// Reads an NDI Aurora CSV export (see the module documentation).
+pub fn read_aurora(path: impl AsRef<Path>) -> Result<AuroraRecord> {
+    let path = path.as_ref();
+    let mut cols = read_table(path, &AURORA_COLUMNS, true)?.into_iter();
+    let mut next = || cols.next().unwrap_or_default();
+    let time = next();
+    let s1 = SensorTrack { rz: next(), ry: next(), rx: next(), tx: next(), ty: next(), tz: next() };
+    let s2 = SensorTrack { rz: next(), ry: next(), rx: next(), tx: next(), ty: next(), tz: next() };
+    Ok(AuroraRecord { time, s1, s2 })
+}
+
+/// Reads an ATI force/torque CSV export (see the module documentation).
+pub fn read_ati(path: impl AsRef<Path>) -> Result<ForceRecord> {
+    let path = path.as_ref();
+    let mut cols = read_table(path, &ATI_COLUMNS, false)?.into_iter();
+    let mut next = || cols.next().unwrap_or_default();
+    Ok(ForceRecord { time: next(), fx: next(), fy: next(), fz: next(), mx: next(), my: next(), mz: next() })
+}
+
+impl AuroraRecord {
+    /// Appends another recording whose times continue after this one's (errors if they overlap).
+    pub fn append(&mut self, other: AuroraRecord) -> Result<()> {
+        if let (Some(a), Some(b)) = (self.time.last(), other.time.first())
+            && b <= a
+        {
+            return Err(Error::InvalidArgument(format!("times overlap: {b} s follows {a} s")));
+        }
+        self.time.extend(other.time);
+        for (d, s) in self.s1.channels_mut().into_iter().zip(other.s1.channels()) {
+            d.extend_from_slice(s);
+        }
+        for (d, s) in self.s2.channels_mut().into_iter().zip(other.s2.channels()) {
+            d.extend_from_slice(s);
+        }
+        Ok(())
+    }
+}
+
+impl ForceRecord {
+    /// Appends another recording whose times continue after this one's.
+    pub fn append(&mut self, other: ForceRecord) -> Result<()> {
+        if let (Some(a), Some(b)) = (self.time.last(), other.time.first())
+            && b <= a
+        {
+            return Err(Error::InvalidArgument(format!("times overlap: {b} s follows {a} s")));
+        }
+        self.time.extend(other.time);
+        self.fx.extend(other.fx);
+        self.fy.extend(other.fy);
+        self.fz.extend(other.fz);
+        self.mx.extend(other.mx);
+        self.my.extend(other.my);
+        self.mz.extend(other.mz);
+        Ok(())
+    }
+}
+
+/// The four parts of an Aurora recording, in time order.
+pub const AURORA_PARTS: [&str; 4] = ["init", "a", "b", "lag"];
+
+/// One experiment of the thesis's validation: both recordings joined on their own clocks, with
+/// the sample ranges of the static start (`init`), the two motion sets and the trailing period.
+#[derive(Debug, Clone)]
+pub struct Experiment {
+    /// Experiment name, e.g. `exp1-1`.
+    pub name: String,
+    /// Aurora data (init, a, b, lag concatenated), dropouts kept.
+    pub aurora: AuroraRecord,
+    /// Sample index ranges of `init`, set A, set B and `lag` in `aurora`.
+    pub parts: [std::ops::Range<usize>; 4],
+    /// ATI data (`raw-init` then `raw`).
+    pub force: ForceRecord,
+    /// The files read, in order.
+    pub files: Vec<PathBuf>,
+}
+
+/// Which motion set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MotionSet {
+    /// Set A: three motions one way (the first half).
+    A,
+    /// Set B: three motions the other way.
+    B,
+}
+
+impl MotionSet {
+    /// Index into [`Experiment::parts`].
+    pub fn part_index(self) -> usize {
+        match self {
+            MotionSet::A => 1,
+            MotionSet::B => 2,
+        }
+    }
+
+    /// `"A"` or `"B"`.
+    pub fn label(self) -> &'static str {
+        match self {
+            MotionSet::A => "A",
+            MotionSet::B => "B",
+        }
+    }
+}
+
+impl Experiment {
+    /// Loads `aurora-<name>-raw-{init,a,b,lag}.csv` and `force-<name>-raw-init.csv`,
+    /// `force-<name>-raw.csv` from `dir`.
+    pub fn load(dir: impl AsRef<Path>, name: &str) -> Result<Experiment> {
+        let dir = dir.as_ref();
+        let mut aurora = AuroraRecord::default();
+        let mut parts: [std::ops::Range<usize>; 4] = Default::default();
+        let mut files = Vec::new();
+        for (k, part) in AURORA_PARTS.iter().enumerate() {
+            let path = dir.join(format!("aurora-{name}-raw-{part}.csv"));
+            let rec = read_aurora(&path)?;
+            let start = aurora.time.len();
+            aurora.append(rec).map_err(|e| csv_err(&path, 2, "Time", e.to_string()))?;
+            parts[k] = start..aurora.time.len();
+            files.push(path);
+        }
+        let mut force = ForceRecord::default();
+        for suffix in ["raw-init", "raw"] {
+            let path = dir.join(format!("force-{name}-{suffix}.csv"));
+            let rec = read_ati(&path)?;
+            force.append(rec).map_err(|e| csv_err(&path, 2, "Time", e.to_string()))?;
+            files.push(path);
+        }
+        Ok(Experiment { name: name.to_string(), aurora, parts, force, files })
+    }
+
+    /// Time span `(first, last)` (s, Aurora clock) of a motion set.
+    pub fn set_span(&self, set: MotionSet) -> (f64, f64) {
+        let r = &self.parts[set.part_index()];
+        (self.aurora.time[r.start], self.aurora.time[r.end - 1])
+    }
+
+    /// Dropped rows `(sensor1, sensor2)` in a part (0 = init, 1 = A, 2 = B, 3 = lag).
+    pub fn dropouts(&self, part: usize) -> (usize, usize) {
+        let r = self.parts.get(part).cloned().unwrap_or(0..0);
+        (self.aurora.s1.dropout_rows(r.clone()), self.aurora.s2.dropout_rows(r))
+    }
+}
+
+/// The experiments published with the thesis (`shared/thesis-data`).
+pub const THESIS_EXPERIMENTS: [&str; 8] =
+    ["exp1-1", "exp1-2", "exp1-3", "exp2-trigger-1", "exp2-trigger-2", "exp5-1", "exp5-2", "exp5-3"];

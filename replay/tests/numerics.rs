@@ -1,0 +1,184 @@
+//! Tests of `series`, `align`, `metrics` and `fit` with synthetic data and known answers.
+
+use gyrodyn_replay::align::{estimate_lag, offset_of, static_offset};
+use gyrodyn_replay::fit::least_squares;
+use gyrodyn_replay::metrics::{max_abs_error, nrmse, range_of, rmse};
+use gyrodyn_replay::series::{CubicSpline, Interp, TimeSeries, Unit, fill_dropouts, is_dropout, parse_hms};
+use nalgebra::DMatrix;
+
+#[test]
+fn parses_times() {
+    assert_eq!(parse_hms("00:00:07.075"), Some(7.075));
+    assert_eq!(parse_hms("01:02:03.5"), Some(3723.5));
+    assert_eq!(parse_hms("00:00:06.8159"), Some(6.8159));
+    assert_eq!(parse_hms("02:03"), Some(123.0));
+    assert_eq!(parse_hms(" 4.25 "), Some(4.25));
+    for bad in ["", "a:b:c", "00:61:00", "00:00:60.1", "1:2:3:4", "00:-1:00", "00::01", "00:00:1.2.3", "1e3"] {
+        assert_eq!(parse_hms(bad), None, "{bad}");
+    }
+}
+
+#[test]
+fn dropouts_are_detected_interpolated_and_counted() {
+    assert!(is_dropout(-3.7e20) && is_dropout(f64::NAN) && is_dropout(f64::INFINITY) && !is_dropout(1e19));
+    let t: Vec<f64> = (0..10).map(|i| i as f64 * 0.025).collect();
+    let mut v = vec![-3.7e20, 1.0, 2.0, -3.7e20, -3.7e20, 5.0, 6.0, f64::NAN, 8.0, -3.7e20];
+    let n = fill_dropouts(&t, &mut v).unwrap();
+    assert_eq!(n, 5);
+    let want = [1.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 8.0];
+    for (a, b) in v.iter().zip(&want) {
+        assert!((a - b).abs() < 1e-12, "{v:?}");
+    }
+    // Uneven spacing: interpolation is in time, not in index.
+    let t2 = [0.0, 1.0, 3.0];
+    let mut v2 = [0.0, -3.7e20, 3.0];
+    fill_dropouts(&t2, &mut v2).unwrap();
+    assert!((v2[1] - 1.0).abs() < 1e-12);
+    let mut all = [-3.7e20, f64::NAN];
+    assert!(fill_dropouts(&[0.0, 1.0], &mut all).is_err());
+    let mut s =
+        TimeSeries::new(t.clone(), vec![1.0, -3.7e20, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0], Unit::Millimetre)
+            .unwrap();
+    assert_eq!(s.dropout_count(), 1);
+    assert!(s.sample(&[0.01], Interp::Linear).is_err(), "sampling with dropouts must fail");
+    assert_eq!(s.fill_dropouts().unwrap(), 1);
+    assert!((s.value[1] - 2.0).abs() < 1e-12);
+}
+
+#[test]
+fn units_convert_to_si() {
+    let s = TimeSeries::new(vec![0.0, 1.0], vec![180.0, -3.7e20], Unit::Degree).unwrap();
+    let si = s.to_si();
+    assert_eq!(si.unit, Unit::Radian);
+    assert!((si.value[0] - std::f64::consts::PI).abs() < 1e-15);
+    assert!(is_dropout(si.value[1]), "a dropout stays a dropout");
+    assert_eq!(Unit::Millimetre.si_factor(), 1e-3);
+    assert_eq!(Unit::NewtonMetre.si(), Unit::NewtonMetre);
+    assert_eq!(Unit::Degree.symbol(), "deg");
+}
+
+#[test]
+fn series_rejects_bad_times() {
+    assert!(TimeSeries::new(vec![0.0, 0.0], vec![1.0, 2.0], Unit::Second).is_err());
+    assert!(TimeSeries::new(vec![0.0, 1.0], vec![1.0], Unit::Second).is_err());
+    assert!(TimeSeries::new(vec![0.0, f64::NAN], vec![1.0, 2.0], Unit::Second).is_err());
+    assert!(TimeSeries::uniform(0.0, 0.0, vec![1.0], Unit::Second).is_err());
+}
+
+#[test]
+fn cubic_spline_reproduces_cubics_and_resamples() {
+    // Not-a-knot splines are exact for cubics, also on uneven knots.
+    let t = [0.0, 0.3, 0.5, 1.1, 1.4, 2.0, 2.2];
+    let f = |x: f64| 2.0 - x + 0.5 * x * x - 0.75 * x * x * x;
+    let df = |x: f64| -1.0 + x - 2.25 * x * x;
+    let y: Vec<f64> = t.iter().map(|&x| f(x)).collect();
+    let s = CubicSpline::new(&t, &y).unwrap();
+    for k in 0..=100 {
+        let x = -0.2 + 2.6 * k as f64 / 100.0;
+        assert!((s.eval(x) - f(x)).abs() < 1e-10, "at {x}");
+        assert!((s.eval_derivative(x) - df(x)).abs() < 1e-9, "derivative at {x}");
+    }
+    assert!(CubicSpline::new(&t[..3], &y[..3]).is_err());
+    // Linear interpolation and uniform resampling of a series.
+    let ts = TimeSeries::uniform(0.0, 40.0, (0..41).map(|i| f(i as f64 / 40.0)).collect(), Unit::Metre).unwrap();
+    assert!((ts.median_dt().unwrap() - 0.025).abs() < 1e-15);
+    let r = ts.resample_uniform(0.1, 62.5, 50, Interp::Cubic).unwrap();
+    for (tt, v) in r.time.iter().zip(&r.value) {
+        assert!((v - f(*tt)).abs() < 1e-10);
+    }
+    let l = ts.sample(&[0.0125, -1.0, 5.0], Interp::Linear).unwrap();
+    assert!((l[0] - 0.5 * (f(0.0) + f(0.025))).abs() < 1e-12);
+    assert_eq!(l[1], f(0.0));
+    assert_eq!(l[2], f(1.0));
+}
+
+/// A smooth band-limited test signal.
+fn wiggle(t: f64) -> f64 {
+    (2.0 * std::f64::consts::PI * 0.31 * t).sin()
+        + 0.6 * (2.0 * std::f64::consts::PI * 0.77 * t + 0.4).sin()
+        + 0.3 * (2.0 * std::f64::consts::PI * 1.3 * t + 1.1).cos()
+}
+
+#[test]
+fn known_lag_is_recovered_to_a_fraction_of_a_sample() {
+    let fs = 62.5;
+    for true_lag in [0.3123, -0.2071, 0.0, 0.008] {
+        let t: Vec<f64> = (0..2000).map(|i| i as f64 / fs).collect();
+        let b: Vec<f64> = t.iter().map(|&x| wiggle(x)).collect();
+        let a: Vec<f64> = t.iter().map(|&x| 2.5 * wiggle(x - true_lag) + 0.7).collect();
+        let lag = estimate_lag(&a, &b, fs, 1.0).unwrap();
+        assert!((lag.seconds - true_lag).abs() < 0.2 / fs, "lag {true_lag}: got {}", lag.seconds);
+        assert!(lag.correlation > 0.99);
+        assert!(!lag.at_window_edge);
+    }
+    // A lag outside the window is flagged.
+    let t: Vec<f64> = (0..2000).map(|i| i as f64 / fs).collect();
+    let b: Vec<f64> = t.iter().map(|&x| wiggle(x)).collect();
+    let a: Vec<f64> = t.iter().map(|&x| wiggle(x - 0.8)).collect();
+    assert!(estimate_lag(&a, &b, fs, 0.3).unwrap().at_window_edge);
+    assert!(estimate_lag(&a[..10], &b[..10], fs, 1.0).is_err());
+    assert!(estimate_lag(&a, &b[..5], fs, 1.0).is_err());
+}
+
+#[test]
+fn static_offset_is_the_window_mean() {
+    let t: Vec<f64> = (0..100).map(|i| i as f64 * 0.016).collect();
+    let v: Vec<f64> =
+        (0..100).map(|i| if t[i] < 0.5 { 0.07 + if i % 2 == 0 { 0.01 } else { -0.01 } } else { 1.0 }).collect();
+    let o = static_offset(&t, &v, 0.0, 0.5).unwrap();
+    assert_eq!(o.count, 32);
+    assert!((o.mean - 0.07).abs() < 1e-12);
+    assert!(o.std > 0.005 && o.std < 0.011);
+    assert!(static_offset(&t, &v, 10.0, 11.0).is_err());
+    assert!(offset_of(&[]).is_none());
+    assert_eq!(offset_of(&[2.0]).unwrap().std, 0.0);
+}
+
+#[test]
+fn metrics_have_known_values() {
+    let meas = [0.0, 1.0, 2.0, 3.0];
+    let pred = [0.5, 1.0, 1.5, 3.0];
+    assert!((rmse(&pred, &meas).unwrap() - (0.125f64).sqrt()).abs() < 1e-15);
+    assert!((nrmse(&pred, &meas).unwrap() - (0.125f64).sqrt() / 3.0).abs() < 1e-15);
+    assert_eq!(max_abs_error(&pred, &meas).unwrap(), 0.5);
+    assert_eq!(range_of(&meas), 3.0);
+    assert!(nrmse(&[1.0, 1.0], &[2.0, 2.0]).is_err(), "constant measurement");
+    assert!(rmse(&[1.0], &[1.0, 2.0]).is_err());
+    assert!(rmse(&[], &[]).is_err());
+}
+
+#[test]
+fn least_squares_recovers_coefficients_and_standard_errors() {
+    // Exact data: exact coefficients.
+    let n = 200;
+    let x = DMatrix::from_fn(n, 3, |i, j| match j {
+        0 => 1.0,
+        1 => i as f64 / n as f64,
+        _ => ((i as f64) * 0.1).sin(),
+    });
+    let y: Vec<f64> = (0..n).map(|i| 0.5 - 2.0 * x[(i, 1)] + 0.25 * x[(i, 2)]).collect();
+    let f = least_squares(&x, &y).unwrap();
+    for (c, w) in f.coef.iter().zip([0.5, -2.0, 0.25]) {
+        assert!((c - w).abs() < 1e-12);
+    }
+    assert!(f.residual_rms < 1e-12);
+    assert_eq!(f.dof, n - 3);
+    // Straight line with +-e alternating noise: the slope's standard error is s / sqrt(Sxx).
+    let m = 100;
+    let xl = DMatrix::from_fn(m, 2, |i, j| if j == 0 { 1.0 } else { i as f64 });
+    let yl: Vec<f64> = (0..m).map(|i| 1.0 + 0.1 * i as f64 + if i % 2 == 0 { 0.05 } else { -0.05 }).collect();
+    let fl = least_squares(&xl, &yl).unwrap();
+    let xm = (m as f64 - 1.0) / 2.0;
+    let sxx: f64 = (0..m).map(|i| (i as f64 - xm).powi(2)).sum();
+    let rss: f64 = (0..m).map(|i| (yl[i] - fl.coef[0] - fl.coef[1] * i as f64).powi(2)).sum();
+    let s = (rss / (m - 2) as f64).sqrt();
+    assert!((fl.std_err[1] - s / sxx.sqrt()).abs() < 1e-12 * (1.0 + s));
+    // Orthogonal unit columns: condition 1. Duplicate columns: rank deficient.
+    let o = DMatrix::from_fn(4, 2, |i, j| if i == j { 1.0 } else { 0.0 });
+    assert!((least_squares(&o, &[1.0, 2.0, 0.0, 0.0]).unwrap().condition - 1.0).abs() < 1e-12);
+    let d = DMatrix::from_fn(10, 2, |i, _| i as f64);
+    assert!(least_squares(&d, &[0.0; 10]).is_err());
+    assert!(least_squares(&o, &[1.0]).is_err());
+    let z = DMatrix::from_fn(10, 2, |i, j| if j == 0 { i as f64 } else { 0.0 });
+    assert!(least_squares(&z, &[0.0; 10]).is_err());
+}

@@ -1,0 +1,183 @@
+//! Tests of `gyrodyn_replay::signal`: Butterworth design and zero-phase filtering against
+//! scipy.signal reference values, synthetic signals with known answers, Savitzky–Golay and
+//! central differences on polynomials.
+
+#[path = "reference/scipy.rs"]
+#[allow(dead_code)]
+mod scipy;
+
+use gyrodyn_replay::signal::{
+    butter_lowpass, derivative, lowpass_zero_phase, savgol_filter, savgol_weights, second_derivative,
+};
+
+/// The input of the scipy reference vectors.
+fn input() -> Vec<f64> {
+    (0..60)
+        .map(|i| {
+            let t = i as f64 / 40.0;
+            (2.0 * std::f64::consts::PI * 0.7 * t).sin() + 0.5 * (2.0 * std::f64::consts::PI * 6.0 * t).cos() + 0.3 * t
+        })
+        .collect()
+}
+
+fn assert_close(got: &[f64], want: &[f64], tol: f64, what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}: length");
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!((g - w).abs() <= tol * (1.0 + w.abs()), "{what}[{i}]: got {g}, scipy {w}");
+    }
+}
+
+#[test]
+fn butterworth_sections_match_scipy() {
+    for (order, fc, fs, want) in scipy::BUTTER_SOS {
+        let sos = butter_lowpass(order, fc, fs).unwrap();
+        assert_eq!(sos.sections.len(), want.len(), "order {order}: section count");
+        for (k, (s, w)) in sos.sections.iter().zip(want).enumerate() {
+            assert_close(s, w, 1e-11, &format!("butter({order}, {fc}, fs={fs}) section {k}"));
+        }
+    }
+}
+
+#[test]
+fn butterworth_gain_is_one_at_dc_and_half_power_at_cutoff() {
+    for order in [1, 2, 3, 6, 9] {
+        let sos = butter_lowpass(order, 3.0, 40.0).unwrap();
+        assert!((sos.gain(0.0, 40.0) - 1.0).abs() < 1e-12);
+        assert!((sos.gain(3.0, 40.0) - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-10, "order {order}");
+        assert!(sos.gain(19.9, 40.0) < 0.02, "order {order}");
+    }
+}
+
+#[test]
+fn filtfilt_matches_scipy_sosfiltfilt() {
+    let x = input();
+    let y4 = butter_lowpass(4, 4.0, 40.0).unwrap().filtfilt(&x).unwrap();
+    assert_close(&y4, &scipy::FILTFILT_BUTTER4_4HZ, 1e-11, "sosfiltfilt order 4");
+    // Odd order: a first-order section and a shorter default padding.
+    let y3 = butter_lowpass(3, 5.0, 40.0).unwrap().filtfilt(&x).unwrap();
+    assert_close(&y3, &scipy::FILTFILT_BUTTER3_5HZ, 1e-11, "sosfiltfilt order 3");
+}
+
+#[test]
+fn causal_filter_matches_scipy_sosfilt() {
+    let x = input();
+    let y = butter_lowpass(4, 4.0, 40.0).unwrap().filter(&x);
+    assert_close(&y[..10], &scipy::SOSFILT_BUTTER4_4HZ_HEAD, 1e-12, "sosfilt");
+}
+
+#[test]
+fn default_padding_is_scipys() {
+    assert_eq!(butter_lowpass(6, 2.0, 62.5).unwrap().default_padlen(), 21);
+    assert_eq!(butter_lowpass(3, 5.0, 40.0).unwrap().default_padlen(), 12);
+    assert_eq!(butter_lowpass(1, 5.0, 40.0).unwrap().default_padlen(), 6);
+}
+
+#[test]
+fn sine_through_zero_phase_filter_keeps_phase_and_has_squared_gain() {
+    let fs = 40.0;
+    let sos = butter_lowpass(6, 4.0, fs).unwrap();
+    for f in [0.5, 3.0, 4.0, 5.0] {
+        let x: Vec<f64> = (0..4000).map(|i| (2.0 * std::f64::consts::PI * f * i as f64 / fs).sin()).collect();
+        let y = sos.filtfilt(&x).unwrap();
+        let g = sos.gain(f, fs).powi(2);
+        // Away from the ends the output is exactly g times the input: zero phase.
+        for i in 1000..3000 {
+            assert!((y[i] - g * x[i]).abs() < 2e-4, "f = {f} Hz at {i}: {} vs {}", y[i], g * x[i]);
+        }
+    }
+    // At the cutoff the zero-phase gain is 1/2 (-6 dB).
+    assert!((sos.gain(4.0, fs).powi(2) - 0.5).abs() < 1e-10);
+}
+
+#[test]
+fn constant_and_ramp_pass_without_edge_transient() {
+    let sos = butter_lowpass(6, 2.0, 62.5).unwrap();
+    let c = vec![3.25; 200];
+    let y = sos.filtfilt(&c).unwrap();
+    assert!(y.iter().all(|v| (v - 3.25).abs() < 1e-10));
+    let r: Vec<f64> = (0..200).map(|i| 0.1 + 0.02 * i as f64).collect();
+    let y = sos.filtfilt(&r).unwrap();
+    // The odd extension continues the ramp, but the steady state is that of a constant, so a
+    // small start-up transient reaches into the signal, exactly as in scipy (sosfiltfilt of this
+    // ramp with scipy.signal 1.17.1: at most 1.03e-3 over indices 60..140 and 0.0211 overall).
+    for (a, b) in y.iter().zip(&r).skip(60).take(80) {
+        assert!((a - b).abs() < 1.1e-3, "{a} vs {b}");
+    }
+    let worst = y.iter().zip(&r).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!((worst - 0.02109).abs() < 1e-4, "{worst}");
+}
+
+#[test]
+fn short_signals_shorten_the_padding_and_tiny_ones_fail() {
+    let sos = butter_lowpass(6, 2.0, 62.5).unwrap();
+    let y = sos.filtfilt(&[1.0, 2.0, 3.0, 4.0, 5.0]).unwrap();
+    assert_eq!(y.len(), 5);
+    assert!(y.iter().all(|v| v.is_finite()));
+    assert!(sos.filtfilt(&[1.0]).is_err());
+    assert!(sos.filtfilt(&[1.0, f64::NAN, 2.0]).is_err());
+}
+
+#[test]
+fn invalid_designs_are_errors() {
+    assert!(butter_lowpass(0, 2.0, 40.0).is_err());
+    assert!(butter_lowpass(4, 20.0, 40.0).is_err());
+    assert!(butter_lowpass(4, 0.0, 40.0).is_err());
+    assert!(butter_lowpass(4, 2.0, f64::NAN).is_err());
+    assert!(lowpass_zero_phase(&[1.0; 10], 4, 25.0, 40.0).is_err());
+}
+
+#[test]
+fn savitzky_golay_matches_scipy() {
+    let x = input();
+    let s0 = savgol_filter(&x[..20], 7, 3, 0, 0.025).unwrap();
+    assert_close(&s0, &scipy::SAVGOL_7_3, 1e-10, "savgol smoothing");
+    let s1 = savgol_filter(&x[..20], 7, 3, 1, 0.025).unwrap();
+    assert_close(&s1, &scipy::SAVGOL_7_3_D1, 1e-10, "savgol first derivative");
+    let s2 = savgol_filter(&x[..20], 9, 4, 2, 0.025).unwrap();
+    assert_close(&s2, &scipy::SAVGOL_9_4_D2, 1e-9, "savgol second derivative");
+}
+
+#[test]
+fn savitzky_golay_is_exact_on_polynomials() {
+    let dt = 0.025;
+    let p = |t: f64| 1.0 - 2.0 * t + 3.0 * t * t - 0.5 * t * t * t;
+    let dp = |t: f64| -2.0 + 6.0 * t - 1.5 * t * t;
+    let ddp = |t: f64| 6.0 - 3.0 * t;
+    let x: Vec<f64> = (0..50).map(|i| p(i as f64 * dt)).collect();
+    let s = savgol_filter(&x, 9, 3, 0, dt).unwrap();
+    let d = savgol_filter(&x, 9, 3, 1, dt).unwrap();
+    let dd = savgol_filter(&x, 9, 3, 2, dt).unwrap();
+    for i in 0..50 {
+        let t = i as f64 * dt;
+        assert!((s[i] - p(t)).abs() < 1e-10);
+        assert!((d[i] - dp(t)).abs() < 1e-8, "{i}: {} vs {}", d[i], dp(t));
+        assert!((dd[i] - ddp(t)).abs() < 1e-6, "{i}: {} vs {}", dd[i], ddp(t));
+    }
+    let w = savgol_weights(7, 2, 0, 1.0).unwrap();
+    assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    assert!(savgol_filter(&x, 8, 3, 0, dt).is_err());
+    assert!(savgol_filter(&x, 5, 5, 0, dt).is_err());
+    assert!(savgol_filter(&x[..5], 7, 3, 0, dt).is_err());
+}
+
+#[test]
+fn central_differences_are_exact_on_polynomials() {
+    let dt = 0.1;
+    let x: Vec<f64> = (0..20).map(|i| 2.0 + 0.5 * i as f64 * dt - 1.5 * (i as f64 * dt).powi(2)).collect();
+    let d = derivative(&x, dt).unwrap();
+    for (i, v) in d.iter().enumerate() {
+        let t = i as f64 * dt;
+        assert!((v - (0.5 - 3.0 * t)).abs() < 1e-10, "{i}: {v}");
+    }
+    let c: Vec<f64> = (0..20).map(|i| (i as f64 * dt).powi(3) - (i as f64 * dt)).collect();
+    let dd = second_derivative(&c, dt).unwrap();
+    for (i, v) in dd.iter().enumerate() {
+        assert!((v - 6.0 * i as f64 * dt).abs() < 1e-9, "{i}: {v}");
+    }
+    // The derivative applied twice is exact for quadratics away from the ends.
+    let d2 = derivative(&d, dt).unwrap();
+    assert!(d2[2..18].iter().all(|v| (v + 3.0).abs() < 1e-9));
+    assert!(derivative(&[1.0, 2.0], dt).is_err());
+    assert!(second_derivative(&[1.0, 2.0, 3.0], dt).is_err());
+    assert!(derivative(&x, 0.0).is_err());
+}

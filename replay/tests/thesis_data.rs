@@ -1,0 +1,80 @@
+//! The thesis's raw data (`../shared/thesis-data` next to the workspace): the readers on real
+//! files, the geometry check, and the accuracy targets of the recommended pipeline under
+//! leave-one-experiment-out validation. Skips with a message when the folder is absent.
+
+use std::path::PathBuf;
+
+use gyrodyn_replay::pipeline::{PipelineConfig, RECOMMENDED, Replay, leave_one_out};
+use gyrodyn_replay::rig::{Experiment, THESIS_EXPERIMENTS};
+
+fn data_dir() -> Option<PathBuf> {
+    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/thesis-data");
+    if d.join("aurora-exp1-1-raw-a.csv").is_file() {
+        Some(d)
+    } else {
+        eprintln!("skipping: thesis data not found at {}", d.display());
+        None
+    }
+}
+
+#[test]
+fn reads_the_published_files() {
+    let Some(dir) = data_dir() else { return };
+    let e = Experiment::load(&dir, "exp1-1").unwrap();
+    assert_eq!(e.parts.iter().map(|r| r.len()).collect::<Vec<_>>(), vec![283, 615, 504, 143]);
+    assert_eq!(e.force.time.len(), 426 + 1926);
+    // Sensor1 (skull) never drops out; sensor2 (cage, next to the motor) does, mostly in set B.
+    assert_eq!(e.dropouts(1), (0, 10));
+    assert_eq!(e.dropouts(2), (0, 342));
+    assert!((e.aurora.time[1] - 0.025).abs() < 1e-12);
+}
+
+#[test]
+fn geometry_is_consistent_across_experiments() {
+    let Some(dir) = data_dir() else { return };
+    let cfg = PipelineConfig::default();
+    for name in THESIS_EXPERIMENTS {
+        let e = Experiment::load(&dir, name).unwrap();
+        let k = gyrodyn_replay::pipeline::kinematics(&e, &cfg).unwrap();
+        // The board axis is the tracker's y axis to within ~10 degrees, sensor1 moves on a circle
+        // of ~0.2 m about it, and the orientation-derived angle explains the positions to the
+        // tracker's noise level.
+        assert!(k.axis.axis.y < -0.98, "{name}: axis {:?}", k.axis.axis);
+        assert!(k.axis.tangent_angle_deg > 40.0, "{name}");
+        assert!((0.19..0.22).contains(&k.circle.radius), "{name}: radius {}", k.circle.radius);
+        assert!(k.circle.rms < 0.005, "{name}: circle rms {}", k.circle.rms);
+        let range = k.phi.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+            - k.phi.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert!((0.3..0.8).contains(&range), "{name}: phi range {range} rad");
+    }
+}
+
+#[test]
+fn leave_one_out_meets_the_accuracy_targets() {
+    let Some(dir) = data_dir() else { return };
+    let cfg = PipelineConfig::default();
+    let replays: Vec<Replay> =
+        THESIS_EXPERIMENTS.iter().map(|n| Replay::new(&Experiment::load(&dir, n).unwrap(), &cfg).unwrap()).collect();
+    let folds = leave_one_out(&replays, &RECOMMENDED, &cfg).unwrap();
+    let n = folds.len() as f64;
+    let mean_a = folds.iter().map(|f| f.sets[0].nrmse_2hz).sum::<f64>() / n;
+    let mean_b = folds.iter().map(|f| f.sets[1].nrmse_2hz).sum::<f64>() / n;
+    let worst = folds.iter().flat_map(|f| [f.sets[0].nrmse_2hz, f.sets[1].nrmse_2hz]).fold(0.0, f64::max);
+    let raw = folds.iter().map(|f| f.sets[0].nrmse_raw + f.sets[1].nrmse_raw).sum::<f64>() / (2.0 * n);
+    eprintln!(
+        "LOO: A {:.2}%, B {:.2}%, worst {:.2}%, raw {:.2}%",
+        mean_a * 100.0,
+        mean_b * 100.0,
+        worst * 100.0,
+        raw * 100.0
+    );
+    assert!(mean_a <= 0.020, "mean nrmse_2hz set A {mean_a}");
+    assert!(mean_b <= 0.020, "mean nrmse_2hz set B {mean_b}");
+    assert!(worst <= 0.05, "worst set {worst}");
+    assert!(raw <= 0.05, "mean nrmse_raw {raw}");
+    // The groups are stable across folds: the gravity group (-a3, the engine's sign) to 4 %.
+    assert!(folds.iter().all(|f| f.groups[1] < -2.5), "gravity group has the engine's sign");
+    let g: Vec<f64> = folds.iter().map(|f| f.groups[1]).collect();
+    let (lo, hi) = g.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+    assert!((hi - lo) / hi.abs() < 0.04, "sin(phi) group across folds: {g:?}");
+}
