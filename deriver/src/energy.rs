@@ -31,7 +31,7 @@ pub struct BodyEnergy {
 pub fn energies(model: &Model, kin: &BodyKinematics) -> BodyEnergy {
     let body = &model.bodies[kin.body];
     let half = Q::new(1, 2).unwrap_or(Q::ONE);
-    let translational = (&body.mass * &dot(&kin.velocity, &kin.velocity)).scale(&half);
+    let translational = (&body.mass * &dot(&kin.velocity_frame, &kin.velocity_frame)).scale(&half);
     let w = &kin.omega_body;
     let rotational =
         Poly::sum((0..3).map(|i| &body.inertia[i] * &(&w[i] * &w[i])).collect::<Vec<_>>().iter()).scale(&half);

@@ -43,6 +43,7 @@ pub mod model;
 pub mod poly;
 pub mod print;
 pub mod rational;
+pub mod regressor;
 pub mod report;
 pub mod spec;
 pub mod units;

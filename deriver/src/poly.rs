@@ -135,7 +135,7 @@ impl fmt::Debug for Var {
 
 /// A monomial: variables with positive exponents, sorted by variable.
 #[derive(Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
-pub struct Mono(SmallVec<[(Var, u16); 4]>);
+pub struct Mono(SmallVec<[(Var, u16); 8]>);
 
 impl Mono {
     /// The monomial `1`.
@@ -255,6 +255,19 @@ impl fmt::Debug for Mono {
 #[derive(Clone, PartialEq, Eq, Hash, Default)]
 pub struct Poly {
     terms: Vec<(Mono, Q)>,
+}
+
+/// Pushes `c * m` onto a list of raw terms, rewriting `cos^2 = 1 - sin^2`.
+fn push_reduced(out: &mut Vec<(Mono, Q)>, m: Mono, c: Q) {
+    if let Some((cv, e)) = m.reducible_cos() {
+        let sv = cv.sine_partner().unwrap_or(cv);
+        let base = m.with_exp(cv, e - 2);
+        let with_sin = base.mul(&Mono::var(sv, 2));
+        push_reduced(out, base, c.clone());
+        push_reduced(out, with_sin, -c);
+        return;
+    }
+    out.push((m, c));
 }
 
 /// Adds `c * m` to an accumulator, rewriting `cos^2 = 1 - sin^2` on the way.
@@ -386,7 +399,15 @@ impl Poly {
     /// Product with a single variable.
     pub fn mul_var(&self, v: Var) -> Poly {
         let m = Mono::var(v, 1);
-        Poly::from_terms(self.terms.iter().map(|(t, c)| (t.mul(&m), c.clone())))
+        // Multiplying by one variable is injective; only a cosine meeting a
+        // cosine needs the reduction (and then merging).
+        let cosine = matches!(v.kind(), VarKind::Cos | VarKind::CosConst);
+        if cosine && self.terms.iter().any(|(t, _)| t.exp(v) > 0) {
+            return Poly::from_terms(self.terms.iter().map(|(t, c)| (t.mul(&m), c.clone())));
+        }
+        let mut terms: Vec<(Mono, Q)> = self.terms.iter().map(|(t, c)| (t.mul(&m), c.clone())).collect();
+        terms.sort_unstable_by(|a, b| a.0.cmp(&b.0));
+        Poly { terms }
     }
 
     /// Product with `c * m`.
@@ -399,14 +420,36 @@ impl Poly {
         if self.is_zero() || o.is_zero() {
             return Poly::zero();
         }
-        let mut acc = FxHashMap::default();
-        acc.reserve(self.len() * o.len());
+        let mut raw: Vec<(Mono, Q)> = Vec::with_capacity(self.len() * o.len());
         for (ma, ca) in &self.terms {
             for (mb, cb) in &o.terms {
-                accumulate_reduced(&mut acc, ma.mul(mb), ca * cb);
+                push_reduced(&mut raw, ma.mul(mb), ca * cb);
             }
         }
-        Poly::from_map(acc)
+        Poly::from_sorted_merge(raw)
+    }
+
+    /// Sorts raw (reduced) terms and merges equal monomials.
+    fn from_sorted_merge(mut raw: Vec<(Mono, Q)>) -> Poly {
+        raw.sort_unstable_by(|a, b| a.0.cmp(&b.0));
+        let mut terms: Vec<(Mono, Q)> = Vec::with_capacity(raw.len());
+        for (m, c) in raw {
+            match terms.last_mut() {
+                Some(last) if last.0 == m => last.1 = &last.1 + &c,
+                _ => {
+                    if let Some(last) = terms.last() {
+                        if last.1.is_zero() {
+                            terms.pop();
+                        }
+                    }
+                    terms.push((m, c));
+                }
+            }
+        }
+        if terms.last().is_some_and(|t| t.1.is_zero()) {
+            terms.pop();
+        }
+        Poly { terms }
     }
 
     /// Sum of two polynomials (a linear merge).
@@ -478,11 +521,18 @@ impl Poly {
     /// (sin and cos of the same angle count as independent here; see
     /// [`Poly::d_dangle`] for the derivative with respect to the angle).
     pub fn partial(&self, v: Var) -> Poly {
-        let terms = self.terms.iter().filter_map(|(m, c)| {
-            let e = m.exp(v);
-            (e > 0).then(|| (m.with_exp(v, e - 1), c * &Q::int(e as i64)))
-        });
-        Poly::from_terms(terms)
+        // Lowering one exponent is injective on the monomials containing v
+        // and never creates a squared cosine: no merging or reduction needed.
+        let mut terms: Vec<(Mono, Q)> = self
+            .terms
+            .iter()
+            .filter_map(|(m, c)| {
+                let e = m.exp(v);
+                (e > 0).then(|| (m.with_exp(v, e - 1), c * &Q::int(e as i64)))
+            })
+            .collect();
+        terms.sort_unstable_by(|a, b| a.0.cmp(&b.0));
+        Poly { terms }
     }
 
     /// Derivative with respect to an angle given by its sine and cosine

@@ -199,15 +199,16 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
         if let Some(t) = k.t.last() {
             let _ = writeln!(out, "  T_{}^0 = A_1 ... A_{} ={}", k.t.len(), k.t.len(), transform(&pr, t, "    "));
         }
-        for col in &k.jacobian {
+        let base = crate::kinematics::base_frame(c, k);
+        for col in &base.jacobian {
             let cn = nm(&m.coords[col.coord].name);
             let rule = if col.kind == JointKind::Revolute { "z x (O_n - O)" } else { "z" };
             let _ = writeln!(out, "  J_v[{cn}] = {rule} = {}", vector(&pr, &col.jv));
             let _ = writeln!(out, "  J_w[{cn}] = {}", vector(&pr, &col.jw));
         }
         out += &eq(format!("r_{}^N", nm(&body.name)), vector(&pr, &k.position));
-        out += &eq(format!("v_{}^N = R_0^N J_v qd", nm(&body.name)), vector(&pr, &k.velocity));
-        out += &eq(format!("w_{}^0 = J_w qd", nm(&body.name)), vector(&pr, &k.omega0));
+        out += &eq(format!("v_{}^N = R_0^N J_v qd", nm(&body.name)), vector(&pr, &base.velocity));
+        out += &eq(format!("w_{}^0 = J_w qd", nm(&body.name)), vector(&pr, &base.omega0));
         out += &eq(format!("w_{}^n = (R_n^0)^T w^0", nm(&body.name)), vector(&pr, &k.omega_frame));
         let _ = writeln!(out, "  to principal axes:{}", mat(&pr, &c.to_body, "    "));
         out += &eq(format!("w_{}^B (principal axes B)", nm(&body.name)), vector(&pr, &k.omega_body));

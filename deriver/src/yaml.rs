@@ -343,6 +343,6 @@ mod tests {
         let e = parse("a: [1, 2\nb: 3\n", "bad.yaml", &Limits::default()).unwrap_err();
         assert_eq!(e.diagnostics[0].line, 2);
         let e = parse("a: 1\na: 2\n", "dup.yaml", &Limits::default()).unwrap_err();
-        assert!(e.to_string().contains("duplicate"), "{e}");
+        assert!(e.to_string().contains("appears twice"), "{e}");
     }
 }

@@ -30,10 +30,43 @@ pub enum Node {
     Neg(usize),
 }
 
+/// Choices of the Horner heuristic. Every choice is deterministic; the
+/// emitter tries several and keeps the cheapest per function.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub struct Config {
+    /// Break ties between equally frequent atoms towards the newest node
+    /// (default: the oldest).
+    pub tie_newest: bool,
+    /// Treat a term's whole velocity/acceleration monomial (e.g.
+    /// `phi_dot*alpha_dot`) as one atom instead of one atom per factor.
+    pub velocity_monomials: bool,
+    /// Pull trigonometric atoms before velocity atoms when both occur.
+    pub trig_first: bool,
+}
+
+impl Config {
+    /// Every configuration the emitter tries.
+    pub fn all() -> Vec<Config> {
+        let mut v = Vec::new();
+        for tie_newest in [false, true] {
+            for velocity_monomials in [false, true] {
+                for trig_first in [false, true] {
+                    v.push(Config { tie_newest, velocity_monomials, trig_first });
+                }
+            }
+        }
+        v
+    }
+}
+
 /// An expression graph with shared nodes, plus the table of hoisted
 /// parameter-only constants.
 #[derive(Default, Debug)]
 pub struct Dag {
+    /// The heuristic's choices.
+    pub config: Config,
+    /// Atoms that are trigonometric (for `Config::trig_first`).
+    trig_atoms: rustc_hash::FxHashSet<usize>,
     /// Nodes in creation order (children before parents).
     pub nodes: Vec<Node>,
     index: FxHashMap<Node, usize>,
@@ -63,6 +96,11 @@ impl Flops {
 }
 
 impl Dag {
+    /// An empty graph using the given heuristic configuration.
+    pub fn with_config(config: Config) -> Dag {
+        Dag { config, ..Dag::default() }
+    }
+
     fn intern(&mut self, n: Node) -> usize {
         if let Some(&i) = self.index.get(&n) {
             return i;
@@ -120,21 +158,28 @@ impl Dag {
         use gyrodyn_deriver::poly::VarKind;
         let mut out: Vec<(usize, u16)> = Vec::new();
         let mut trig: Vec<(usize, Vec<(Var, u16)>)> = Vec::new();
+        let mut rates: Vec<(Var, u16)> = Vec::new();
         for &(v, e) in m.factors() {
             match v.kind() {
                 VarKind::Sin | VarKind::Cos => match trig.iter_mut().find(|(i, _)| *i == v.index()) {
                     Some(t) => t.1.push((v, e)),
                     None => trig.push((v.index(), vec![(v, e)])),
                 },
+                VarKind::Vel | VarKind::Acc if self.config.velocity_monomials => rates.push((v, e)),
                 _ => {
                     let n = self.state(v);
                     out.push((n, e));
                 }
             }
         }
+        if !rates.is_empty() {
+            let n = self.monomial(&Mono::from_factors(rates));
+            out.push((n, 1));
+        }
         for (_, factors) in trig {
             let mono = Mono::from_factors(factors);
             let n = self.monomial(&mono);
+            self.trig_atoms.insert(n);
             out.push((n, 1));
         }
         out.sort_unstable();
@@ -221,7 +266,19 @@ impl Dag {
                     *counts.entry(*a).or_insert(0) += 1;
                 }
             }
-            let Some(a) = counts.iter().max_by(|x, y| x.1.cmp(y.1).then(y.0.cmp(x.0))).map(|(a, _)| *a) else { break };
+            let cfg = self.config;
+            let trig_atoms = &self.trig_atoms;
+            let rank = |a: usize, n: usize| (cfg.trig_first && trig_atoms.contains(&a), n);
+            let Some(a) = counts
+                .iter()
+                .max_by(|x, y| {
+                    let by = rank(*x.0, *x.1).cmp(&rank(*y.0, *y.1));
+                    by.then(if cfg.tie_newest { x.0.cmp(y.0) } else { y.0.cmp(x.0) })
+                })
+                .map(|(a, _)| *a)
+            else {
+                break;
+            };
             let (with, without): (Vec<_>, Vec<_>) = rest.into_iter().partition(|(m, _)| m.iter().any(|(b, _)| *b == a));
             let quotient: Vec<(Vec<(usize, u16)>, Poly)> = with
                 .into_iter()

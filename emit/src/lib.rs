@@ -279,13 +279,30 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     let n = m.coords.len();
     let mut dag = Dag::default();
     // The polynomials of every function.
-    // Two deterministic arrangements (plain Horner, or block by block so that
-    // mass-matrix entries are shared); keep whichever needs fewer operations.
+    // Several deterministic arrangements (plain Horner or block by block, so
+    // that mass-matrix entries are shared; each heuristic configuration):
+    // measure each in a scratch graph and build the cheapest for real.
+    let arrangement = |polys: &[Poly]| -> (dag::Config, bool) {
+        let mut best: Option<(usize, dag::Config, bool)> = None;
+        for config in dag::Config::all() {
+            for blocks in [false, true] {
+                let mut scratch = Dag::with_config(config);
+                let roots: Vec<usize> = polys
+                    .iter()
+                    .filter_map(|t| if blocks { scratch.build_blocks(t) } else { scratch.build(t) })
+                    .collect();
+                let cost = scratch.flops(&roots).total();
+                if best.is_none_or(|(c, _, _)| cost < c) {
+                    best = Some((cost, config, blocks));
+                }
+            }
+        }
+        best.map_or((dag::Config::default(), false), |(_, c, b)| (c, b))
+    };
     let best = |dag: &mut Dag, polys: &[Poly]| -> Vec<Option<usize>> {
-        let plain: Vec<Option<usize>> = polys.iter().map(|t| dag.build(t)).collect();
-        let blocks: Vec<Option<usize>> = polys.iter().map(|t| dag.build_blocks(t)).collect();
-        let count = |roots: &[Option<usize>]| dag.flops(&roots.iter().flatten().copied().collect::<Vec<_>>()).total();
-        if count(&blocks) < count(&plain) { blocks } else { plain }
+        let (config, blocks) = arrangement(polys);
+        dag.config = config;
+        polys.iter().map(|t| if blocks { dag.build_blocks(t) } else { dag.build(t) }).collect()
     };
     let tau_nodes = best(&mut dag, &d.tau);
     // Upper triangle of M, row by row: M_ij is the coefficient of qdd_j in tau_i.

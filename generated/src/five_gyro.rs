@@ -148,53 +148,53 @@ impl Model {
 
 ```text
 k[0] = b_psi
-k[1] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[2] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[3] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
-k[4] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
-k[5] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
-k[6] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
-k[7] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
-k[8] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
-k[9] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
-k[10] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
-k[11] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
-k[12] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
-k[13] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
-k[14] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[15] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[16] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
-k[17] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[1] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
+k[2] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[3] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[4] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
+k[5] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
+k[6] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
+k[7] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
+k[8] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
+k[9] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
+k[10] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
+k[11] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[12] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
+k[13] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[14] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
+k[15] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[16] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[17] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
 k[18] = I_Hyy + 5*I_Gyy - I_Hxx - I_Hzz - 5*I_Gxx - 5*I_Gzz - 4*I_Wxx - I_Wzz - 4*y_S^2*(m_G + m_W)
-k[19] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
-k[20] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+k[19] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
+k[20] = -I_Wzz
 k[21] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
-k[22] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
-k[23] = -I_Wzz
-k[24] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-k[25] = I_Wzz
-k[26] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
-k[27] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
-k[28] = I_Gyy + I_Wxx
-k[29] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[30] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
-k[31] = I_Gyy + I_Wzz - I_Gzz - I_Wxx
-k[32] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[33] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-k[34] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
-k[35] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
-k[36] = -m_H*z_H^2 - I_Hxx - 5*I_Gxx - 5*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-k[37] = -I_Gxx - I_Wxx
-k[38] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-k[39] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
-k[40] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-k[41] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
-k[42] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
-k[43] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
-k[44] = b_theta
-k[45] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
-k[46] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
-k[47] = -g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
+k[22] = I_Wzz
+k[23] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
+k[24] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[25] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
+k[26] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+k[27] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
+k[28] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
+k[29] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+k[30] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+k[31] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
+k[32] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[33] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
+k[34] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[35] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
+k[36] = I_Gyy + I_Wzz - I_Gzz - I_Wxx
+k[37] = -m_H*z_H^2 - I_Hxx - 5*I_Gxx - 5*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+k[38] = I_Gyy + I_Wxx
+k[39] = -I_Gxx - I_Wxx
+k[40] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
+k[41] = -g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
+k[42] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
+k[43] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
+k[44] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
+k[45] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
+k[46] = b_theta
+k[47] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
 k[48] = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
 k[49] = I_Hzz + 5*I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 5*I_Gxx - 5*I_Gyy - 6*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
 k[50] = b_phi
@@ -213,9 +213,9 @@ k[62] = 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
 k[63] = 1/2*I_Gyy + 1/2*I_Wzz - 1/2*I_Gzz - 1/2*I_Wxx
 k[64] = 1/2*I_Hyy + 5/2*I_Gyy + 3/2*I_Wxx + I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + 1/2*m_H*(x_H^2 + z_H^2)
 k[65] = 1/2*m_H*z_H^2 + 1/2*I_Hxx + 5/2*I_Gxx + 5/2*I_Wxx + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-k[66] = 1/2*I_Gyy + 1/2*I_Wxx
-k[67] = 1/2*I_Wzz
-k[68] = 1/2*I_Gxx + 1/2*I_Wxx
+k[66] = 1/2*I_Wzz
+k[67] = 1/2*I_Gxx + 1/2*I_Wxx
+k[68] = 1/2*I_Gyy + 1/2*I_Wxx
 k[69] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
 ```*/
     #[allow(non_snake_case, clippy::all)]
@@ -223,22 +223,7 @@ k[69] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
         let p = &params;
         let mut k = [0.0f64; 70];
         k[0] = p.b_psi;
-        k[1] = -(2.0 * p.m_H * p.z_H * p.z_H) - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
-            - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.y_S * p.y_S - 4.0 * p.m_G * p.z_S * p.z_S - 10.0 * p.I_Gyy
-            + 10.0 * p.I_Gzz - 2.0 * p.m_W * p.z_C * p.z_C
-            - 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.y_S * p.y_S
-            - 4.0 * p.m_W * p.z_S * p.z_S - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[2] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[3] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[4] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[5] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[6] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[7] = -(4.0 * p.I_Gxx) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[8] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB
-            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
-            + 4.0 * p.m_W * p.x_B * p.z_FB;
-        k[9] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
+        k[1] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
             + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz + 2.0 * p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.x_F * p.x_F - 2.0 * p.m_G * p.x_B * p.x_B
             + 4.0 * p.m_G * p.z_FB * p.z_FB + 4.0 * p.m_G * p.z_S * p.z_S
@@ -246,91 +231,106 @@ k[69] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
             - 2.0 * p.m_W * p.x_F * p.x_F - 2.0 * p.m_W * p.x_B * p.x_B
             + 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx
             - 6.0 * p.I_Wzz;
-        k[10] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[11] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[12] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB
-            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
-            + 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[13] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[14] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
+        k[2] = -(2.0 * p.m_H * p.z_H * p.z_H) - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
+            - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
+            + 4.0 * p.m_G * p.y_S * p.y_S - 4.0 * p.m_G * p.z_S * p.z_S - 10.0 * p.I_Gyy
+            + 10.0 * p.I_Gzz - 2.0 * p.m_W * p.z_C * p.z_C
+            - 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.y_S * p.y_S
+            - 4.0 * p.m_W * p.z_S * p.z_S - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[3] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[4] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[5] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[6] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[7] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[8] = -(4.0 * p.I_Gxx) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[9] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[10] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[11] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
+            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
+            - 2.0 * p.m_W * p.x_B * p.z_FB;
+        k[12] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB
+            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
+            + 4.0 * p.m_W * p.x_B * p.z_FB;
+        k[13] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
             + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
             - 4.0 * p.m_G * p.y_S * p.y_S + 4.0 * p.m_G * p.z_S * p.z_S + 10.0 * p.I_Gyy
             - 10.0 * p.I_Gzz + 2.0 * p.m_W * p.z_C * p.z_C
             + 4.0 * p.m_W * p.z_FB * p.z_FB - 4.0 * p.m_W * p.y_S * p.y_S
             + 4.0 * p.m_W * p.z_S * p.z_S + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[15] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[16] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[17] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
-            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
-            - 2.0 * p.m_W * p.x_B * p.z_FB;
+        k[14] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[15] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB
+            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
+            + 2.0 * p.m_W * p.x_B * p.z_FB;
+        k[16] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[17] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
         k[18] = -(p.I_Hxx) + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
             - 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz - 4.0 * p.m_W * p.y_S * p.y_S
             - 4.0 * p.I_Wxx - p.I_Wzz;
-        k[19] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB
-            + p.m_G * p.x_B * p.z_FB - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
-        k[20] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[19] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[20] = -(p.I_Wzz);
         k[21] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[22] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[23] = -(p.I_Wzz);
-        k[24] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
-        k[25] = p.I_Wzz;
-        k[26] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
-            + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
-        k[27] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[28] = p.I_Gyy + p.I_Wxx;
-        k[29] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
-            + 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
-            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
-            + p.m_W * p.z_C * p.z_C + 2.0 * p.m_W * p.z_FB * p.z_FB
-            - 2.0 * p.m_W * p.y_S * p.y_S + 2.0 * p.m_W * p.z_S * p.z_S + p.I_Wxx
-            - p.I_Wzz;
-        k[30] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[31] = p.I_Gyy - p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[32] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
+        k[22] = p.I_Wzz;
+        k[23] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[24] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
             - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
             - p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.z_FB * p.z_FB
             + 2.0 * p.m_W * p.y_S * p.y_S - 2.0 * p.m_W * p.z_S * p.z_S - p.I_Wxx
             + p.I_Wzz;
-        k[33] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[34] = -(p.I_Gyy) + p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[35] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[36] = -(p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.m_G * p.z_C * p.z_C
-            - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
-            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - p.m_W * p.z_C * p.z_C
-            - 2.0 * p.m_W * p.z_FB * p.z_FB - 2.0 * p.m_W * p.y_S * p.y_S
-            - 2.0 * p.m_W * p.z_S * p.z_S - 5.0 * p.I_Wxx;
-        k[37] = -(p.I_Gxx) - p.I_Wxx;
-        k[38] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
+        k[25] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[26] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[27] = -(p.I_Gyy) + p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[28] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB
+            + p.m_G * p.x_B * p.z_FB - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
+        k[29] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[30] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
+        k[31] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
+            + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
+        k[32] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
             + p.m_G * p.x_B * p.x_B + 2.0 * p.m_G * p.y_S * p.y_S + 5.0 * p.I_Gzz
             + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.y_S * p.y_S
             + 2.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[39] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
+        k[33] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
             + p.m_G * p.z_C * p.z_C - p.m_G * p.x_F * p.x_F - p.m_G * p.x_B * p.x_B
             + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx
             - 5.0 * p.I_Gzz + p.m_W * p.z_C * p.z_C - p.m_W * p.x_F * p.x_F
             - p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.z_FB * p.z_FB
             + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx - 3.0 * p.I_Wzz;
-        k[40] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
+        k[34] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
+            + 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
+            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
+            + p.m_W * p.z_C * p.z_C + 2.0 * p.m_W * p.z_FB * p.z_FB
+            - 2.0 * p.m_W * p.y_S * p.y_S + 2.0 * p.m_W * p.z_S * p.z_S + p.I_Wxx
+            - p.I_Wzz;
+        k[35] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[36] = p.I_Gyy - p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[37] = -(p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.m_G * p.z_C * p.z_C
+            - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
+            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - p.m_W * p.z_C * p.z_C
+            - 2.0 * p.m_W * p.z_FB * p.z_FB - 2.0 * p.m_W * p.y_S * p.y_S
+            - 2.0 * p.m_W * p.z_S * p.z_S - 5.0 * p.I_Wxx;
+        k[38] = p.I_Gyy + p.I_Wxx;
+        k[39] = -(p.I_Gxx) - p.I_Wxx;
+        k[40] = -(p.g * p.m_H * p.z_H) - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
+            - 2.0 * p.g * p.m_G * p.z_S - p.g * p.m_W * p.z_C
+            - 2.0 * p.g * p.m_W * p.z_FB - 2.0 * p.g * p.m_W * p.z_S;
+        k[41] = -(p.g * p.m_H * p.x_H) - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
+            - p.g * p.m_W * p.x_F + p.g * p.m_W * p.x_B;
+        k[42] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
             + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
             + 4.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
             + 2.0 * p.m_W * p.z_C * p.z_C + 4.0 * p.m_W * p.z_FB * p.z_FB
             + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx - p.I_Wzz;
-        k[41] = p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.I_Wxx - p.I_Wzz;
-        k[42] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
-        k[43] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
+        k[43] = p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.I_Wxx - p.I_Wzz;
+        k[44] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
+        k[45] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
             - p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
             - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx
             + 5.0 * p.I_Gzz - p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F
             + p.m_W * p.x_B * p.x_B - 2.0 * p.m_W * p.z_FB * p.z_FB
             - 2.0 * p.m_W * p.z_S * p.z_S - 3.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[44] = p.b_theta;
-        k[45] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[46] = -(p.g * p.m_H * p.z_H) - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
-            - 2.0 * p.g * p.m_G * p.z_S - p.g * p.m_W * p.z_C
-            - 2.0 * p.g * p.m_W * p.z_FB - 2.0 * p.g * p.m_W * p.z_S;
-        k[47] = -(p.g * p.m_H * p.x_H) - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
-            - p.g * p.m_W * p.x_F + p.g * p.m_W * p.x_B;
+        k[46] = p.b_theta;
+        k[47] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
         k[48] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
             + p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
             + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy
@@ -389,9 +389,9 @@ k[69] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
             + p.m_G * p.z_FB * p.z_FB + p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S
             + 2.5 * p.I_Gxx + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
             + p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 2.5 * p.I_Wxx;
-        k[66] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
-        k[67] = 0.5 * p.I_Wzz;
-        k[68] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
+        k[66] = 0.5 * p.I_Wzz;
+        k[67] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
+        k[68] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
         k[69] = p.g * p.m_H * p.z_H + p.g * p.m_G * p.z_C + 2.0 * p.g * p.m_G * p.z_FB
             + 2.0 * p.g * p.m_G * p.z_S + p.g * p.m_W * p.z_C
             + 2.0 * p.g * p.m_W * p.z_FB + 2.0 * p.g * p.m_W * p.z_S;
@@ -487,319 +487,299 @@ where
         let qdd_alpha_R = qdd[11];
         let qdd_gamma_R = qdd[12];
         let t0 = s_theta * c_theta;
-        let t1 = s_alpha_C * c_alpha_C;
-        let t2 = s_phi * c_phi;
-        let t3 = s_alpha_C * s_alpha_C;
-        let t4 = s_alpha_F * c_alpha_F;
-        let t5 = s_alpha_F * s_alpha_F;
-        let t6 = s_alpha_B * c_alpha_B;
-        let t7 = s_alpha_B * s_alpha_B;
-        let t8 = s_alpha_L * c_alpha_L;
-        let t9 = s_alpha_L * s_alpha_L;
-        let t10 = s_alpha_R * c_alpha_R;
+        let t1 = s_phi * c_phi;
+        let t2 = s_alpha_F * c_alpha_F;
+        let t3 = s_alpha_B * c_alpha_B;
+        let t4 = s_alpha_L * c_alpha_L;
+        let t5 = s_alpha_R * c_alpha_R;
+        let t6 = s_phi * s_phi;
+        let t7 = s_alpha_C * s_alpha_C;
+        let t8 = s_alpha_F * s_alpha_F;
+        let t9 = s_alpha_B * s_alpha_B;
+        let t10 = s_alpha_L * s_alpha_L;
         let t11 = s_alpha_R * s_alpha_R;
-        let t12 = s_phi * s_phi;
-        let t13 = s_theta * s_theta;
-        let t14 = t3 * k[2];
-        let t15 = t5 + t7;
-        let t16 = t9 + t11;
-        let t17 = k[1] + t14 + (t15) * k[3] + (t16) * k[4];
-        let t18 = t4 + t6;
-        let t19 = t8 + t10;
-        let t20 = k[3] * (t18) + k[4] * (t19);
-        let t21 = (t18) * k[5] + (t19) * k[6];
-        let t22 = qd_phi * (t2 * (t17) + t12 * (t20) + t21);
-        let t23 = qd_alpha_F * (k[5] + t5 * k[3]) + qd_alpha_B * (k[5] + t7 * k[3])
-            + qd_alpha_L * (k[6] + t9 * k[4]) + qd_alpha_R * (k[6] + t11 * k[4]);
-        let t24 = t2 * (t23);
-        let t25 = qd_alpha_C * k[2];
-        let t26 = t10 * qd_alpha_R;
-        let t27 = t12
-            * (t1 * t25 + t4 * qd_alpha_F * k[3] + t6 * qd_alpha_B * k[3]
-                + t8 * qd_alpha_L * k[4] + k[4] * t26);
-        let t28 = t4 * qd_alpha_F * k[5] + t6 * qd_alpha_B * k[5]
-            + t8 * qd_alpha_L * k[6] + k[6] * t26;
-        let t29 = t12 * (t17);
-        let t30 = (t18) * k[10] + (t19) * k[11];
-        let t31 = t2 * (t30);
-        let t32 = t3 * k[7];
-        let t33 = (t15) * k[5] + (t16) * k[6];
-        let t34 = t1 * k[13];
-        let t35 = k[12] + t34;
-        let t36 = t3 * k[13];
-        let t37 = k[14] + t36 + (t15) * k[10] + (t16) * k[11];
-        let t38 = (t18) * k[15] + (t19) * k[16];
-        let t39 = t1 * qd_alpha_C * k[13] + t4 * qd_alpha_F * k[10]
-            + t6 * qd_alpha_B * k[10] + t8 * qd_alpha_L * k[11] + t26 * k[11];
-        let t40 = t1 * (t25 + qd_theta * c_phi * k[2]);
-        let t41 = t12 * (t23);
-        let t42 = t2 * (t39);
-        let t43 = k[19] + t1 * k[20];
-        let t44 = t5 * k[5];
-        let t45 = t7 * k[5];
-        let t46 = t9 * k[6];
-        let t47 = t11 * k[6];
-        let t48 = s_alpha_C * qd_gamma_C;
-        let t49 = qd_gamma_F * k[23];
-        let t50 = qd_gamma_B * k[25];
-        let t51 = qd_gamma_L * k[25];
-        let t52 = c_alpha_R * qd_gamma_R;
-        let t53 = s_alpha_F * t49 + s_alpha_B * t50 + c_alpha_L * t51 + k[23] * t52;
-        let t54 = qd_alpha_C * (t14 + k[24]) + t53;
-        let t55 = qd_alpha_C * qd_gamma_C;
-        let t56 = qdd_gamma_C * k[25];
-        let t57 = qd_gamma_F * qd_alpha_F;
-        let t58 = k[23] * t57;
-        let t59 = qdd_gamma_F * k[25];
-        let t60 = qd_gamma_B * qd_alpha_B;
-        let t61 = k[25] * t60;
-        let t62 = qdd_gamma_L * k[25];
-        let t63 = qd_gamma_L * qd_alpha_L;
-        let t64 = qdd_gamma_R * k[23];
-        let t65 = qd_alpha_R * t52;
-        let t66 = t1 * k[27];
-        let t67 = k[26] + t66;
-        let t68 = qd_gamma_L * k[23];
-        let t69 = s_alpha_R * qd_gamma_R;
-        let t70 = c_alpha_C * qd_gamma_C * k[23] + c_alpha_F * t49 + c_alpha_B * t50
-            + s_alpha_L * t68 + k[25] * t69;
-        let t71 = qd_phi * (qd_phi * (t67) + t70);
-        let t72 = qdd_gamma_F * k[23];
-        let t73 = qdd_gamma_B * k[25];
-        let t74 = k[23] * t63;
-        let t75 = qdd_alpha_C * k[28];
-        let t76 = s_alpha_F * t72 + c_alpha_F * t58 + s_alpha_B * t73 + c_alpha_B * t61
-            + s_alpha_L * t74 + c_alpha_L * t62
-            + s_alpha_R * k[25] * qd_gamma_R * qd_alpha_R + c_alpha_R * t64 + t75;
-        let t77 = t3 * k[20];
-        let t78 = k[29] + t33 + t77;
-        let t79 = t2 * (t78) + t12 * (t21) + (t18) * k[30] + (t19) * k[31];
-        let t80 = t3 * k[27];
-        let t81 = (t15) * k[15] + (t16) * k[16];
-        let t82 = k[32] + t80 + t81;
-        let t83 = t2 * (t82);
-        let t84 = t12 * (t38);
-        let t85 = (t18) * k[33] + (t19) * k[34];
-        let t86 = t14 + k[35];
-        let t87 = qd_gamma_F * k[25];
-        let t88 = qd_gamma_B * k[23];
-        let t89 = s_alpha_F * t87 + s_alpha_B * t88 + c_alpha_L * t68 + k[25] * t52;
-        let t90 = qd_alpha_C * (t86) + t89;
-        let t91 = t1 * k[2];
-        let t92 = c_alpha_C * qd_gamma_C;
-        let t93 = k[23] * t92;
-        let t94 = t80 + k[36];
-        let t95 = qdd_gamma_C * k[23];
-        let t96 = qdd_alpha_R + qdd_alpha_L + qdd_alpha_F + qdd_alpha_B;
-        let t97 = t12 * (t82);
-        let t98 = t2 * (t21);
-        let t99 = (t15) * k[33] + (t16) * k[34];
-        let t100 = t12 * (t78);
-        let t101 = t2 * (t38);
-        let t102 = (t15) * k[30] + (t16) * k[31];
-        let t103 = t48 * k[25];
-        let t104 = t13 * k[2];
-        let t105 = c_alpha_C * qd_gamma_C * k[25] + c_alpha_F * t87 + c_alpha_B * t88
-            + s_alpha_L * t51 + k[23] * t69;
-        let t106 = t36 + k[45];
-        let t107 = k[25] * t55;
-        let t108 = qdd_gamma_R * k[25];
-        let t109 = t36 + k[41];
-        let t110 = qd_theta * c_phi * k[23];
-        let t111 = k[15] + t13 * k[5];
-        let t112 = t13 * k[30];
-        let t113 = k[33] + t112 + t12 * (t111);
-        let t114 = k[15] + t12 * k[10];
-        let t115 = t12 * k[15];
-        let t116 = k[30] + t12 * k[5];
-        let t117 = s_theta * qdd_psi * k[37];
-        let t118 = qd_psi * s_theta * k[25];
-        let t119 = qd_phi + qd_alpha_F;
-        let t120 = c_theta * qdd_psi;
-        let t121 = k[23] * t120;
-        let t122 = k[23] * (t119);
-        let t123 = qdd_theta * k[23];
-        let t124 = qd_psi * c_theta * t122 + t123;
-        let t125 = qd_psi * s_theta * k[23];
-        let t126 = k[25] * t120;
-        let t127 = qd_phi + qd_alpha_B;
-        let t128 = k[25] * (t127);
-        let t129 = qdd_theta * k[25];
-        let t130 = qd_psi * c_theta * t128 + t129;
-        let t131 = k[16] + t13 * k[6];
-        let t132 = t13 * k[31];
-        let t133 = k[34] + t132 + t12 * (t131);
-        let t134 = k[16] + t12 * k[11];
-        let t135 = t12 * k[16];
-        let t136 = k[31] + t12 * k[6];
-        let t137 = qd_phi + qd_alpha_L;
-        let t138 = k[23] * (t137);
-        let t139 = t126 + qd_theta * (t125 + t138);
-        let t140 = qd_phi + qd_alpha_R;
-        let t141 = k[25] * (t140);
-        let t142 = t121 + qd_theta * (t118 + t141);
+        let t12 = s_theta * s_theta;
+        let t13 = s_alpha_C * c_alpha_C;
+        let t14 = t7 * k[3];
+        let t15 = t8 + t9;
+        let t16 = t10 + t11;
+        let t17 = k[2] + t14 + (t15) * k[4] + (t16) * k[5];
+        let t18 = t6 * (t17);
+        let t19 = t2 + t3;
+        let t20 = t4 + t5;
+        let t21 = (t19) * k[6] + (t20) * k[7];
+        let t22 = t1 * (t21);
+        let t23 = t7 * k[8];
+        let t24 = (t15) * k[9] + (t16) * k[10];
+        let t25 = qd_psi * qd_theta;
+        let t26 = k[4] * (t19) + k[5] * (t20);
+        let t27 = (t19) * k[9] + (t20) * k[10];
+        let t28 = t1 * (t17) + t6 * (t26) + t27;
+        let t29 = t7 * k[14];
+        let t30 = k[13] + t29 + (t15) * k[6] + (t16) * k[7];
+        let t31 = t13 * k[14];
+        let t32 = k[15] + t31;
+        let t33 = (t19) * k[16] + (t20) * k[17];
+        let t34 = qd_psi * qd_phi;
+        let t35 = qd_psi * qd_alpha_C;
+        let t36 = k[9] + t6 * k[4];
+        let t37 = t2 * (t36) + t1 * (k[9] + t8 * k[4]);
+        let t38 = k[16] + t6 * k[6];
+        let t39 = qd_psi * qd_alpha_F;
+        let t40 = t3 * (t36) + t1 * (k[9] + t9 * k[4]);
+        let t41 = qd_psi * qd_alpha_B;
+        let t42 = k[10] + t6 * k[5];
+        let t43 = t4 * (t42) + t1 * (k[10] + t10 * k[5]);
+        let t44 = k[17] + t6 * k[7];
+        let t45 = qd_psi * qd_alpha_L;
+        let t46 = t5 * (t42) + t1 * (k[10] + t11 * k[5]);
+        let t47 = qd_psi * qd_alpha_R;
+        let t48 = qd_theta * qd_phi;
+        let t49 = t14 + k[19];
+        let t50 = t13 * c_theta * t1;
+        let t51 = k[14] * t50;
+        let t52 = qd_theta * qd_alpha_C;
+        let t53 = s_theta * c_phi;
+        let t54 = c_theta * s_alpha_C;
+        let t55 = c_alpha_C * t53 * k[20] + k[20] * t54;
+        let t56 = qd_theta * qd_gamma_C;
+        let t57 = t6 * k[9];
+        let t58 = t1 * t2;
+        let t59 = t8 * (t36) + t57 + k[6] * t58;
+        let t60 = qd_theta * qd_alpha_F;
+        let t61 = c_phi * k[20];
+        let t62 = s_phi * s_alpha_F;
+        let t63 = c_alpha_F * t61 + t62 * k[22];
+        let t64 = s_theta * (t63);
+        let t65 = qd_theta * qd_gamma_F;
+        let t66 = t1 * t3;
+        let t67 = t9 * (t36) + t57 + k[6] * t66;
+        let t68 = qd_theta * qd_alpha_B;
+        let t69 = c_phi * k[22];
+        let t70 = s_phi * s_alpha_B;
+        let t71 = c_alpha_B * t69 + k[20] * t70;
+        let t72 = s_theta * (t71);
+        let t73 = qd_theta * qd_gamma_B;
+        let t74 = t6 * k[10];
+        let t75 = t1 * t4;
+        let t76 = t10 * (t42) + t74 + k[7] * t75;
+        let t77 = qd_theta * qd_alpha_L;
+        let t78 = s_phi * k[20];
+        let t79 = c_phi * s_alpha_L;
+        let t80 = c_alpha_L * t78 + k[20] * t79;
+        let t81 = s_theta * (t80);
+        let t82 = qd_theta * qd_gamma_L;
+        let t83 = t1 * t5;
+        let t84 = t11 * (t42) + t74 + k[7] * t83;
+        let t85 = qd_theta * qd_alpha_R;
+        let t86 = s_phi * k[22];
+        let t87 = c_phi * s_alpha_R;
+        let t88 = c_alpha_R * t86 + k[22] * t87;
+        let t89 = s_theta * (t88);
+        let t90 = qd_theta * qd_gamma_R;
+        let t91 = t7 * k[25];
+        let t92 = (t15) * k[16] + (t16) * k[17];
+        let t93 = k[24] + t91 + t92;
+        let t94 = t1 * (t93);
+        let t95 = t6 * (t33);
+        let t96 = (t19) * k[26] + (t20) * k[27];
+        let t97 = k[28] + t13 * k[29];
+        let t98 = c_theta * (t97);
+        let t99 = qd_theta * qd_theta;
+        let t100 = t14 + k[30];
+        let t101 = s_theta * t13;
+        let t102 = k[3] * t101;
+        let t103 = qd_phi * qd_alpha_C;
+        let t104 = c_theta * s_phi;
+        let t105 = c_alpha_C * t104;
+        let t106 = k[20] * t105;
+        let t107 = qd_phi * qd_gamma_C;
+        let t108 = c_phi * s_alpha_F;
+        let t109 = c_alpha_F * t78 + k[20] * t108;
+        let t110 = c_theta * (t109);
+        let t111 = qd_phi * qd_gamma_F;
+        let t112 = c_phi * s_alpha_B;
+        let t113 = c_alpha_B * t86 + k[22] * t112;
+        let t114 = c_theta * (t113);
+        let t115 = qd_phi * qd_gamma_B;
+        let t116 = s_phi * s_alpha_L;
+        let t117 = c_alpha_L * t69 + k[20] * t116;
+        let t118 = c_theta * (t117);
+        let t119 = qd_phi * qd_gamma_L;
+        let t120 = s_phi * s_alpha_R;
+        let t121 = c_alpha_R * t61 + k[22] * t120;
+        let t122 = c_theta * (t121);
+        let t123 = qd_phi * qd_gamma_R;
+        let t124 = t13 * k[25];
+        let t125 = k[31] + t124;
+        let t126 = qd_phi * qd_phi;
+        let t127 = c_theta * c_phi;
+        let t128 = s_alpha_C * t127;
+        let t129 = c_alpha_C * s_theta * k[20] + k[20] * t128;
+        let t130 = qd_alpha_C * qd_gamma_C;
+        let t131 = qd_alpha_F * qd_gamma_F;
+        let t132 = qd_alpha_B * qd_gamma_B;
+        let t133 = qd_alpha_L * qd_gamma_L;
+        let t134 = qd_alpha_R * qd_gamma_R;
+        let t135 = t6 * (t93);
+        let t136 = t1 * (t27);
+        let t137 = (t15) * k[26] + (t16) * k[27];
+        let t138 = t7 * k[29];
+        let t139 = k[34] + t24 + t138;
+        let t140 = t6 * (t139);
+        let t141 = t1 * (t33);
+        let t142 = k[11] + t13 * k[3];
+        let t143 = (t15) * k[35] + (t16) * k[36];
+        let t144 = t1 * (t139) + t6 * (t27) + (t19) * k[35] + (t20) * k[36];
+        let t145 = c_theta * (t144) + s_phi * s_theta * (t97);
+        let t146 = c_phi * t98 + s_theta * (t91 + k[37]);
+        let t147 = t104 * k[38];
+        let t148 = c_alpha_C * k[22] * t127 + k[20] * s_theta * s_alpha_C;
+        let t149 = s_theta * k[39];
+        let t150 = c_alpha_F * t69 + k[20] * t62;
+        let t151 = c_theta * (t150);
+        let t152 = c_alpha_B * t61 + k[22] * t70;
+        let t153 = c_theta * (t152);
+        let t154 = c_alpha_L * t86 + k[22] * t79;
+        let t155 = c_theta * (t154);
+        let t156 = c_alpha_R * t78 + k[20] * t87;
+        let t157 = c_theta * (t156);
+        let t158 = qd_psi * qd_gamma_C;
+        let t159 = qd_psi * qd_gamma_F;
+        let t160 = qd_psi * qd_gamma_B;
+        let t161 = qd_psi * qd_gamma_L;
+        let t162 = qd_psi * qd_gamma_R;
+        let t163 = qd_psi * qd_psi;
+        let t164 = t6 * t13;
+        let t165 = t29 + k[47];
+        let t166 = c_phi * c_alpha_C;
+        let t167 = k[20] * t166;
+        let t168 = s_phi * s_alpha_C;
+        let t169 = k[22] * t168;
+        let t170 = s_phi * (t125);
+        let t171 = c_phi * k[38];
+        let t172 = k[20] * s_phi * c_alpha_C;
+        let t173 = t159 * c_theta * (c_alpha_F * t86 + k[22] * t108);
+        let t174 = t160 * c_theta * (c_alpha_B * t78 + k[20] * t112);
+        let t175 = t161 * c_theta * (c_alpha_L * t61 + k[22] * t116);
+        let t176 = t162 * c_theta * (c_alpha_R * t69 + k[20] * t120);
+        let t177 = t29 + k[43];
+        let t178 = t65 * (t150);
+        let t179 = t73 * (t152);
+        let t180 = t82 * (t154);
+        let t181 = t90 * (t156);
+        let t182 = c_alpha_C * k[22];
+        let t183 = s_alpha_C * k[22];
+        let t184 = qdd_alpha_F * k[52];
+        let t185 = qdd_alpha_B * k[52];
+        let t186 = qdd_alpha_L * k[52];
+        let t187 = qdd_alpha_R * k[52];
+        let t188 = t6 * k[16];
+        let t189 = t57 + k[35];
+        let t190 = t2 * (t189) + t1 * (k[35] + t8 * k[9]);
+        let t191 = k[26] + t188;
+        let t192 = qdd_psi * t149;
+        let t193 = qdd_phi * k[52];
+        let t194 = t3 * (t189) + t1 * (k[35] + t9 * k[9]);
+        let t195 = t6 * k[17];
+        let t196 = t74 + k[36];
+        let t197 = t4 * (t196) + t1 * (k[36] + t10 * k[10]);
+        let t198 = k[27] + t195;
+        let t199 = t5 * (t196) + t1 * (k[36] + t11 * k[10]);
         [
-            qd_psi
-                * (k[0]
-                    + t13
-                        * (t22 + t24 + t27
-                            + t1 * (qd_theta * c_phi * k[7] + qd_alpha_C * k[7])
-                            + qd_theta * c_phi * k[8] + t28)
-                    + t0
-                        * (qd_theta * (k[9] + t29 + t31 + t32 + t33)
-                            + qd_phi * s_phi * (t35) + c_phi * qd_alpha_C * (k[2] + t32))
-                    + qd_phi * (t2 * (t37) + t12 * (t30) + t38)
-                    + t2
-                        * (qd_alpha_F * (k[15] + t5 * k[10])
-                            + qd_alpha_B * (k[15] + t7 * k[10])
-                            + qd_alpha_L * (k[16] + t9 * k[11])
-                            + qd_alpha_R * (k[16] + t11 * k[11])) + t12 * (t39) + t40
-                    + qd_theta * c_phi * k[17] + t4 * qd_alpha_F * k[15]
-                    + t6 * qd_alpha_B * k[15] + t8 * qd_alpha_L * k[16] + t26 * k[16])
-                + c_theta
-                    * (qd_theta
-                        * (qd_phi * (k[18] + t29 + t31 + t33) + t41 + t42
-                            + s_phi * qd_theta * (t43) + qd_alpha_F * (k[21] + t44)
-                            + qd_alpha_B * (k[21] + t45) + qd_alpha_L * (k[22] + t46)
-                            + qd_alpha_R * (k[22] + t47) + t48 * k[23])
-                        + c_phi
-                            * (qd_phi * (t54) + qdd_phi * (t43) + s_alpha_C * k[23] * t55
-                                + c_alpha_C * t56 + s_alpha_F * t58 + c_alpha_F * t59
-                                + s_alpha_B * t61 + c_alpha_B * qdd_gamma_B * k[23]
-                                + s_alpha_L * t62 + c_alpha_L * k[25] * t63
-                                + s_alpha_R * t64 + k[23] * t65) + s_phi * (t71 + t76)
-                        + qdd_theta * (t79))
-                + s_theta
-                    * (qd_theta
-                        * (qd_theta * (t83 + t84 + t85) + s_phi * (t90) + c_phi * (t70))
-                        + s_phi * qdd_theta * (t43) + qd_alpha_C * (qd_phi * t91 + t93)
-                        + qdd_phi * (t94) + s_alpha_C * t95 + (t96) * k[37])
-                + qdd_psi
-                    * (k[38] + t13 * (k[39] + t97 + t98 + t36 + t99) + t100 + t101
-                        + t0 * c_phi * (k[17] + t91) + t80 + t102),
-            qd_psi
-                * (c_theta
-                    * (qd_phi * (k[40] + t29 + t31 + t33 + t36) + t41 + t42
-                        + qd_alpha_F * (t44 + k[41]) + qd_alpha_B * (t45 + k[41])
-                        + qd_alpha_L * (t46 + k[42]) + qd_alpha_R * (t47 + k[42]) + t103)
-                    + qd_psi
-                        * (t0 * (k[43] + t100 + t101 + t14 + t102)
-                            + c_phi * (k[19] + t1 * (k[20] + t104) + t13 * k[17]))
-                    + s_theta * (c_phi * (qd_phi * (t35) + t105) + s_phi * (t54)))
-                + qd_theta * (k[44] + t22 + t24 + t27 + t28)
-                + s_phi
-                    * (qd_phi * (t89 + qd_alpha_C * (t106)) + s_theta * qdd_psi * (t43)
-                        + qdd_phi * (t67) + s_alpha_C * t107 + c_alpha_C * t95
-                        + s_alpha_F * k[25] * t57 + c_alpha_F * t72
-                        + s_alpha_B * k[23] * t60 + c_alpha_B * t73
-                        + s_alpha_L * qdd_gamma_L * k[23] + c_alpha_L * t74
-                        + s_alpha_R * t108 + k[25] * t65)
-                + c_phi * (t71 + t76 + s_theta * k[46])
-                + c_theta * (k[47] + qdd_psi * (t79))
-                + qdd_theta * (k[48] + t97 + t98 + t99),
-            qd_psi
-                * (qd_psi * (t13 * (t79) + t83 + t84 + t85 + t0 * s_phi * (t67))
-                    + c_theta
-                        * (qd_theta * (k[49] + t12 * (t37) + t2 * (t20) + t14 + t81)
-                            + c_phi * (t90) + s_phi * (t105))
-                    + s_theta * (t40 + k[17] * qd_theta * c_phi))
-                + qd_theta
-                    * (qd_theta * (t79) + s_phi * (t53 + qd_alpha_C * (t109))
-                        + c_phi * (t105))
-                + qdd_psi * (s_theta * (t94) + c_theta * c_phi * (t43))
-                + s_phi * (qdd_theta * (t67) + c_theta * k[46])
-                + qd_phi * (k[50] + k[13] * t1 * qd_alpha_C) + qdd_phi * (t77 + k[51])
-                + s_alpha_C * t56 + c_alpha_C * t107 + (t96) * k[52],
-            qd_psi
-                * (qd_psi
-                    * (t1 * (k[20] + t104 + t12 * (k[27] + t13 * k[20]))
-                        + t0 * c_phi * (t14 + k[20]))
-                    + s_theta * (s_phi * qd_theta * (t106) + qd_phi * t34 + k[25] * t92)
-                    + c_theta
-                        * (c_phi * (t103 + qd_phi * (t109)) + k[2] * t2 * t1 * qd_theta))
-                + qd_phi * (s_phi * qd_theta * (t86) + t93 + qd_phi * t66)
-                + s_phi
-                    * (c_theta * qdd_psi * k[28]
-                        + k[23] * qd_gamma_C * s_alpha_C * qd_theta)
-                + t1 * k[20] * t12 * qd_theta * qd_theta + t75
-                + qdd_theta * c_phi * k[28],
-            c_alpha_C
-                * (qd_psi
-                    * (s_theta * (t110 + qd_alpha_C * k[23])
-                        + k[23] * s_phi * qd_phi * c_theta)
-                    + qd_phi * (t110 + qd_alpha_C * k[25])
-                    + c_theta * k[25] * c_phi * qdd_psi + k[23] * s_phi * qdd_theta)
-                + t56
-                + s_alpha_C
-                    * (qd_psi * c_theta * (qd_theta * k[23] + k[23] * c_phi * qd_alpha_C)
-                        + s_theta * qdd_psi * k[23]
-                        + s_phi * k[25] * qd_theta * qd_alpha_C + qdd_phi * k[25]),
-            qd_psi
-                * (qd_psi * (t2 * (k[33] + t5 * (t111) + t112) + t4 * (t113))
-                    + c_theta
-                        * (qd_theta * (k[35] + t5 * (t114) + t2 * t4 * k[3] + t115)
-                            + qd_gamma_F
-                                * (s_phi * c_alpha_F * k[25] + k[25] * c_phi * s_alpha_F)))
-                + qd_theta
-                    * (qd_theta * (t2 * (t44 + k[30]) + t4 * (t116))
-                        + qd_gamma_F
-                            * (s_phi * s_alpha_F * k[23] + k[25] * c_phi * c_alpha_F))
-                + t117 + k[52] * (qdd_phi + qdd_alpha_F),
-            s_phi
-                * (s_alpha_F * (qd_theta * (t118 + k[25] * (t119)) + t121)
-                    + c_alpha_F * (t124)) + t59
-                + c_phi
-                    * (c_alpha_F * (qd_theta * (t122 + t125) + t126)
-                        + s_alpha_F * (t124)),
-            qd_psi
-                * (qd_psi * (t2 * (k[33] + t112 + t7 * (t111)) + t6 * (t113))
-                    + c_theta
-                        * (qd_theta * (k[35] + t7 * (t114) + t115 + t2 * t6 * k[3])
-                            + qd_gamma_B
-                                * (s_phi * c_alpha_B * k[23] + k[23] * c_phi * s_alpha_B)))
-                + qd_theta
-                    * (qd_theta * (t2 * (t45 + k[30]) + t6 * (t116))
-                        + qd_gamma_B
-                            * (s_phi * s_alpha_B * k[25] + k[23] * c_phi * c_alpha_B))
-                + t117 + k[52] * (qdd_phi + qdd_alpha_B),
-            s_phi
-                * (s_alpha_B * (t126 + qd_theta * (t125 + k[23] * (t127)))
-                    + c_alpha_B * (t130)) + t73
-                + c_phi
-                    * (c_alpha_B * (t121 + qd_theta * (t118 + t128))
-                        + s_alpha_B * (t130)),
-            qd_psi
-                * (qd_psi * (t2 * (k[34] + t9 * (t131) + t132) + t8 * (t133))
-                    + c_theta
-                        * (qd_theta * (k[53] + t9 * (t134) + t2 * t8 * k[4] + t135)
-                            + qd_gamma_L
-                                * (s_phi * s_alpha_L * k[25] + k[23] * c_phi * c_alpha_L)))
-                + qd_theta
-                    * (qd_theta * (t2 * (t46 + k[31]) + t8 * (t136))
-                        + qd_gamma_L
-                            * (s_phi * c_alpha_L * k[25] + k[25] * c_phi * s_alpha_L))
-                + t117 + k[52] * (qdd_phi + qdd_alpha_L),
-            s_phi * (c_alpha_L * (t139) + s_alpha_L * (t123 + qd_psi * c_theta * t138))
-                + t62
-                + c_phi
-                    * (s_alpha_L * (t139)
-                        + c_alpha_L * (t129 + qd_psi * c_theta * k[25] * (t137))),
-            qd_psi
-                * (qd_psi * (t2 * (k[34] + t132 + t11 * (t131)) + t10 * (t133))
-                    + c_theta
-                        * (qd_theta * (k[53] + t11 * (t134) + t135 + t2 * t10 * k[4])
-                            + qd_gamma_R
-                                * (s_phi * s_alpha_R * k[23] + k[25] * c_phi * c_alpha_R)))
-                + qd_theta
-                    * (qd_theta * (t2 * (t47 + k[31]) + t10 * (t136))
-                        + qd_gamma_R
-                            * (s_phi * c_alpha_R * k[23] + k[23] * c_phi * s_alpha_R))
-                + t117 + k[52] * (qdd_phi + qdd_alpha_R),
-            s_phi * (c_alpha_R * (t142) + s_alpha_R * (t129 + qd_psi * c_theta * t141))
-                + t108
-                + c_phi
-                    * (s_alpha_R * (t142)
-                        + c_alpha_R * (t123 + qd_psi * c_theta * k[23] * (t140))),
+            k[0] * qd_psi
+                + (t0 * (k[1] + t18 + t22 + t23 + t24)
+                    + c_phi * (k[11] + t13 * (k[3] + t12 * k[8]) + t12 * k[12])) * t25
+                + (t12 * (t28) + t1 * (t30) + t6 * (t21) + s_phi * t0 * (t32) + t33)
+                    * t34
+                + (t13 * (k[3] + t12 * (k[8] + t6 * k[3]) + t6 * k[14])
+                    + c_phi * t0 * (k[3] + t23)) * t35
+                + (t12 * (t37) + t2 * (t38) + t1 * (k[16] + t8 * k[6])) * t39
+                + (t12 * (t40) + t3 * (t38) + t1 * (k[16] + t9 * k[6])) * t41
+                + (t12 * (t43) + t4 * (t44) + t1 * (k[17] + t10 * k[7])) * t45
+                + (t12 * (t46) + t5 * (t44) + t1 * (k[17] + t11 * k[7])) * t47
+                + c_theta * (k[18] + t18 + t22 + t24) * t48
+                + (s_phi * s_theta * (t49) + t51) * t52 + (t55) * t56
+                + c_theta * (k[21] + t59) * t60 + t64 * t65
+                + c_theta * (k[21] + t67) * t68 + t72 * t73
+                + c_theta * (k[23] + t76) * t77 + t81 * t82
+                + c_theta * (k[23] + t84) * t85 + t89 * t90
+                + (s_theta * (t94 + t95 + t96) + s_phi * t98) * t99
+                + (c_phi * c_theta * (t100) + t102) * t103 + t106 * t107 + t110 * t111
+                + t114 * t115 + t118 * t119 + t122 * t123
+                + s_phi * c_theta * (t125) * t126 + (t129) * t130 + t110 * t131
+                + t114 * t132 + t118 * t133 + t122 * t134
+                + (k[32] + t12 * (k[33] + t135 + t136 + t29 + t137) + t140 + t141
+                    + c_phi * t0 * (t142) + t91 + t143) * qdd_psi + (t145) * qdd_theta
+                + (t146) * qdd_phi + t147 * qdd_alpha_C + (t148) * qdd_gamma_C
+                + t149 * qdd_alpha_F + t151 * qdd_gamma_F + t149 * qdd_alpha_B
+                + t153 * qdd_gamma_B + t149 * qdd_alpha_L + t155 * qdd_gamma_L
+                + t149 * qdd_alpha_R + t157 * qdd_gamma_R,
+            c_phi * s_theta * k[40] + c_theta * k[41]
+                + t34
+                    * (c_theta * (k[42] + t18 + t22 + t24 + t29)
+                        + c_phi * s_theta * (t32))
+                + t35 * (t51 + s_phi * s_theta * (t100))
+                + (c_alpha_C * t53 * k[22] + t54 * k[22]) * t158
+                + t39 * c_theta * (t59 + k[43]) + s_theta * (t150) * t159
+                + t41 * c_theta * (t67 + k[43]) + s_theta * (t152) * t160
+                + t45 * c_theta * (t76 + k[44]) + s_theta * (t154) * t161
+                + t47 * c_theta * (t84 + k[44]) + s_theta * (t156) * t162
+                + (t0 * (k[45] + t140 + t141 + t14 + t143)
+                    + c_phi * (k[28] + t13 * (k[29] + t12 * k[3]) + t12 * k[11])) * t163
+                + qd_theta * k[46] + (t28) * t48 + t52 * k[3] * t164 + (t37) * t60
+                + (t40) * t68 + (t43) * t77 + (t46) * t85 + t103 * s_phi * (t165)
+                + t107 * t167 + (t63) * t111 + (t71) * t115 + (t80) * t119 + (t88) * t123
+                + t126 * c_phi * (t125) + t130 * t169 + (t63) * t131 + (t71) * t132
+                + (t80) * t133 + (t88) * t134 + qdd_psi * (t145)
+                + qdd_theta * (k[48] + t135 + t136 + t137) + qdd_phi * t170
+                + qdd_alpha_C * t171 + qdd_gamma_C * t172 + (t109) * qdd_gamma_F
+                + (t113) * qdd_gamma_B + (t117) * qdd_gamma_L + (t121) * qdd_gamma_R,
+            t104 * k[40]
+                + t25
+                    * (c_theta * (k[49] + t6 * (t30) + t1 * (t26) + t14 + t92)
+                        + c_phi * s_theta * (t142))
+                + t35 * (t102 + c_phi * c_theta * (t49)) + t158 * k[22] * t105 + t173
+                + t174 + t175 + t176
+                + t163 * (t12 * (t144) + t94 + t95 + t96 + s_phi * t0 * (t125))
+                + t52 * s_phi * (t177) + t56 * k[22] * t166 + t178 + t179 + t180 + t181
+                + t99 * (t144) + qd_phi * k[50] + t31 * t103 + t130 * t182
+                + qdd_psi * (t146) + qdd_theta * t170 + qdd_phi * (t138 + k[51])
+                + qdd_gamma_C * t183 + t184 + t185 + t186 + t187,
+            t25 * (s_phi * s_theta * (t165) + k[3] * t50)
+                + t34 * (c_phi * c_theta * (t177) + k[14] * t101)
+                + t158 * (c_alpha_C * s_theta * k[22] + k[22] * t128)
+                + t163
+                    * (t13 * (k[29] + t12 * (k[3] + t6 * k[29]) + t6 * k[25])
+                        + c_phi * t0 * (t14 + k[29])) + t48 * s_phi * (t49)
+                + t56 * k[20] * t168 + t99 * k[29] * t164 + t107 * c_alpha_C * k[20]
+                + t124 * t126 + qdd_psi * t147 + qdd_theta * t171 + k[38] * qdd_alpha_C,
+            t25 * (t55) + t34 * t106 + t35 * (t129) + t48 * t167 + t52 * t169
+                + t103 * t182 + qdd_psi * (t148) + qdd_theta * t172 + qdd_phi * t183
+                + k[22] * qdd_gamma_C,
+            t184 + t178 + t173 + t25 * c_theta * (k[19] + t8 * (t38) + t188 + k[4] * t58)
+                + t163 * (t12 * (t190) + t2 * (t191) + t1 * (k[26] + t8 * k[16]))
+                + t99 * (t190) + t192 + t193,
+            t25 * t64 + t34 * t110 + t39 * t110 + t48 * (t63) + t60 * (t63)
+                + qdd_psi * t151 + (t109) * qdd_theta + k[22] * qdd_gamma_F,
+            t185 + t193 + t192 + t179 + t174
+                + t25 * c_theta * (k[19] + t9 * (t38) + t188 + k[4] * t66)
+                + t163 * (t12 * (t194) + t3 * (t191) + t1 * (k[26] + t9 * k[16]))
+                + t99 * (t194),
+            t25 * t72 + t34 * t114 + t41 * t114 + t48 * (t71) + t68 * (t71)
+                + qdd_psi * t153 + (t113) * qdd_theta + k[22] * qdd_gamma_B,
+            t186 + t193 + t192 + t180 + t175
+                + t25 * c_theta * (k[53] + t10 * (t44) + t195 + k[5] * t75)
+                + t163 * (t12 * (t197) + t4 * (t198) + t1 * (k[27] + t10 * k[17]))
+                + t99 * (t197),
+            t25 * t81 + t34 * t118 + t45 * t118 + t48 * (t80) + t77 * (t80)
+                + qdd_psi * t155 + (t117) * qdd_theta + k[22] * qdd_gamma_L,
+            t187 + t193 + t192 + t181 + t176
+                + t25 * c_theta * (k[53] + t11 * (t44) + t195 + k[5] * t83)
+                + t163 * (t12 * (t199) + t5 * (t198) + t1 * (k[27] + t11 * k[17]))
+                + t99 * (t199),
+            t25 * t89 + t34 * t122 + t47 * t122 + t48 * (t88) + t85 * (t88)
+                + qdd_psi * t157 + (t121) * qdd_theta + k[22] * qdd_gamma_R,
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -815,103 +795,107 @@ where
         let (s_alpha_B, c_alpha_B) = sin_cos(q[7]);
         let (s_alpha_L, c_alpha_L) = sin_cos(q[9]);
         let (s_alpha_R, c_alpha_R) = sin_cos(q[11]);
-        let t0 = s_alpha_C * c_alpha_C;
-        let t1 = s_phi * c_phi;
+        let t0 = s_phi * c_phi;
+        let t1 = s_phi * s_phi;
         let t2 = s_alpha_C * s_alpha_C;
-        let t3 = s_phi * s_phi;
+        let t3 = s_alpha_C * c_alpha_C;
         let t4 = s_alpha_F * s_alpha_F + s_alpha_B * s_alpha_B;
         let t5 = s_alpha_L * s_alpha_L + s_alpha_R * s_alpha_R;
         let t6 = s_alpha_F * c_alpha_F + s_alpha_B * c_alpha_B;
         let t7 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
-        let t8 = (t6) * k[5] + (t7) * k[6];
-        let t9 = k[19] + t0 * k[20];
-        let t10 = t2 * k[20];
-        let t11 = k[29] + (t4) * k[5] + (t5) * k[6] + t10;
-        let t12 = t2 * k[27];
-        let t13 = t3 * (k[32] + t12 + (t4) * k[15] + (t5) * k[16]);
-        let t14 = t1 * (t8);
-        let t15 = (t4) * k[33] + (t5) * k[34];
-        let t16 = s_theta * k[37];
-        m[0][0] = k[38] + s_theta * s_theta * (k[39] + t13 + t14 + t2 * k[13] + t15)
-            + t3 * (t11) + t1 * ((t6) * k[15] + (t7) * k[16])
-            + s_theta * c_theta * c_phi * (k[17] + t0 * k[2]) + t12 + (t4) * k[30]
-            + (t5) * k[31];
-        let v = c_theta * (t1 * (t11) + t3 * (t8) + (t6) * k[30] + (t7) * k[31])
-            + s_theta * s_phi * (t9);
+        let t8 = (t6) * k[9] + (t7) * k[10];
+        let t9 = c_phi * k[20];
+        let t10 = c_phi * k[22];
+        let t11 = s_phi * k[20];
+        let t12 = s_phi * k[22];
+        let t13 = t2 * k[25];
+        let t14 = k[28] + t3 * k[29];
+        let t15 = t1 * (k[24] + t13 + (t4) * k[16] + (t5) * k[17]);
+        let t16 = t0 * (t8);
+        let t17 = (t4) * k[26] + (t5) * k[27];
+        let t18 = t2 * k[29];
+        let t19 = k[34] + (t4) * k[9] + (t5) * k[10] + t18;
+        let t20 = s_theta * k[39];
+        m[0][0] = k[32] + s_theta * s_theta * (k[33] + t15 + t16 + t2 * k[14] + t17)
+            + t1 * (t19) + t0 * ((t6) * k[16] + (t7) * k[17])
+            + c_phi * s_theta * c_theta * (k[11] + t3 * k[3]) + t13 + (t4) * k[35]
+            + (t5) * k[36];
+        let v = c_theta * (t0 * (t19) + t1 * (t8) + (t6) * k[35] + (t7) * k[36])
+            + s_phi * s_theta * (t14);
         m[0][1] = v;
         m[1][0] = v;
-        let v = s_theta * (t12 + k[36]) + c_theta * c_phi * (t9);
+        let v = c_phi * c_theta * (t14) + s_theta * (t13 + k[37]);
         m[0][2] = v;
         m[2][0] = v;
-        let v = k[28] * c_theta * s_phi;
+        let v = c_theta * s_phi * k[38];
         m[0][3] = v;
         m[3][0] = v;
-        let v = s_theta * s_alpha_C * k[23] + k[25] * c_phi * c_theta * c_alpha_C;
+        let v = c_alpha_C * k[22] * c_theta * c_phi + k[20] * s_theta * s_alpha_C;
         m[0][4] = v;
         m[4][0] = v;
-        let v = t16;
+        let v = t20;
         m[0][5] = v;
         m[5][0] = v;
-        let v = c_theta * (s_phi * s_alpha_F * k[23] + k[25] * c_phi * c_alpha_F);
+        let v = c_theta * (c_alpha_F * t10 + k[20] * s_phi * s_alpha_F);
         m[0][6] = v;
         m[6][0] = v;
-        let v = t16;
+        let v = t20;
         m[0][7] = v;
         m[7][0] = v;
-        let v = c_theta * (s_phi * s_alpha_B * k[25] + k[23] * c_phi * c_alpha_B);
+        let v = c_theta * (c_alpha_B * t9 + k[22] * s_phi * s_alpha_B);
         m[0][8] = v;
         m[8][0] = v;
-        let v = t16;
+        let v = t20;
         m[0][9] = v;
         m[9][0] = v;
-        let v = c_theta * (s_phi * c_alpha_L * k[25] + k[25] * c_phi * s_alpha_L);
+        let v = c_theta * (c_alpha_L * t12 + k[22] * c_phi * s_alpha_L);
         m[0][10] = v;
         m[10][0] = v;
-        let v = t16;
+        let v = t20;
         m[0][11] = v;
         m[11][0] = v;
-        let v = c_theta * (s_phi * c_alpha_R * k[23] + k[23] * c_phi * s_alpha_R);
+        let v = c_theta * (c_alpha_R * t11 + k[20] * c_phi * s_alpha_R);
         m[0][12] = v;
         m[12][0] = v;
-        m[1][1] = k[48] + t13 + t14 + t15;
-        let v = s_phi * (k[26] + t0 * k[27]);
+        m[1][1] = k[48] + t15 + t16 + t17;
+        let v = s_phi * (k[31] + t3 * k[25]);
         m[1][2] = v;
         m[2][1] = v;
-        let v = c_phi * k[28];
+        let v = c_phi * k[38];
         m[1][3] = v;
         m[3][1] = v;
-        let v = k[23] * s_phi * c_alpha_C;
+        let v = k[20] * s_phi * c_alpha_C;
         m[1][4] = v;
         m[4][1] = v;
         let v = 0.0;
         m[1][5] = v;
         m[5][1] = v;
-        let v = s_phi * c_alpha_F * k[23] + k[23] * c_phi * s_alpha_F;
+        let v = c_alpha_F * t11 + k[20] * c_phi * s_alpha_F;
         m[1][6] = v;
         m[6][1] = v;
         let v = 0.0;
         m[1][7] = v;
         m[7][1] = v;
-        let v = s_phi * c_alpha_B * k[25] + k[25] * c_phi * s_alpha_B;
+        let v = c_alpha_B * t12 + k[22] * c_phi * s_alpha_B;
         m[1][8] = v;
         m[8][1] = v;
         let v = 0.0;
         m[1][9] = v;
         m[9][1] = v;
-        let v = s_phi * s_alpha_L * k[23] + k[25] * c_phi * c_alpha_L;
+        let v = c_alpha_L * t10 + k[20] * s_phi * s_alpha_L;
         m[1][10] = v;
         m[10][1] = v;
         let v = 0.0;
         m[1][11] = v;
         m[11][1] = v;
-        let v = s_phi * s_alpha_R * k[25] + k[23] * c_phi * c_alpha_R;
+        let v = c_alpha_R * t9 + k[22] * s_phi * s_alpha_R;
         m[1][12] = v;
         m[12][1] = v;
-        m[2][2] = t10 + k[51];
+        m[2][2] = t18 + k[51];
         let v = 0.0;
         m[2][3] = v;
         m[3][2] = v;
-        let v = s_alpha_C * k[25];
+        let v = s_alpha_C * k[22];
         m[2][4] = v;
         m[4][2] = v;
         let v = k[52];
@@ -938,7 +922,7 @@ where
         let v = 0.0;
         m[2][12] = v;
         m[12][2] = v;
-        m[3][3] = k[28];
+        m[3][3] = k[38];
         let v = 0.0;
         m[3][4] = v;
         m[4][3] = v;
@@ -966,7 +950,7 @@ where
         let v = 0.0;
         m[3][12] = v;
         m[12][3] = v;
-        m[4][4] = k[25];
+        m[4][4] = k[22];
         let v = 0.0;
         m[4][5] = v;
         m[5][4] = v;
@@ -1013,7 +997,7 @@ where
         let v = 0.0;
         m[5][12] = v;
         m[12][5] = v;
-        m[6][6] = k[25];
+        m[6][6] = k[22];
         let v = 0.0;
         m[6][7] = v;
         m[7][6] = v;
@@ -1048,7 +1032,7 @@ where
         let v = 0.0;
         m[7][12] = v;
         m[12][7] = v;
-        m[8][8] = k[25];
+        m[8][8] = k[22];
         let v = 0.0;
         m[8][9] = v;
         m[9][8] = v;
@@ -1071,7 +1055,7 @@ where
         let v = 0.0;
         m[9][12] = v;
         m[12][9] = v;
-        m[10][10] = k[25];
+        m[10][10] = k[22];
         let v = 0.0;
         m[10][11] = v;
         m[11][10] = v;
@@ -1082,7 +1066,7 @@ where
         let v = 0.0;
         m[11][12] = v;
         m[12][11] = v;
-        m[12][12] = k[25];
+        m[12][12] = k[22];
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
@@ -1111,256 +1095,246 @@ where
         let qd_alpha_R = qd[11];
         let qd_gamma_R = qd[12];
         let t0 = s_theta * c_theta;
-        let t1 = s_alpha_C * c_alpha_C;
-        let t2 = s_phi * c_phi;
-        let t3 = s_alpha_C * s_alpha_C;
-        let t4 = s_alpha_F * c_alpha_F;
-        let t5 = s_alpha_F * s_alpha_F;
-        let t6 = s_alpha_B * c_alpha_B;
-        let t7 = s_alpha_B * s_alpha_B;
-        let t8 = s_alpha_L * c_alpha_L;
-        let t9 = s_alpha_L * s_alpha_L;
-        let t10 = s_alpha_R * c_alpha_R;
+        let t1 = s_phi * c_phi;
+        let t2 = s_alpha_F * c_alpha_F;
+        let t3 = s_alpha_B * c_alpha_B;
+        let t4 = s_alpha_L * c_alpha_L;
+        let t5 = s_alpha_R * c_alpha_R;
+        let t6 = s_phi * s_phi;
+        let t7 = s_alpha_C * s_alpha_C;
+        let t8 = s_alpha_F * s_alpha_F;
+        let t9 = s_alpha_B * s_alpha_B;
+        let t10 = s_alpha_L * s_alpha_L;
         let t11 = s_alpha_R * s_alpha_R;
-        let t12 = s_phi * s_phi;
-        let t13 = s_theta * s_theta;
-        let t14 = t3 * k[2];
-        let t15 = t5 + t7;
-        let t16 = t9 + t11;
-        let t17 = k[1] + t14 + (t15) * k[3] + (t16) * k[4];
-        let t18 = t4 + t6;
-        let t19 = t8 + t10;
-        let t20 = k[3] * (t18) + k[4] * (t19);
-        let t21 = (t18) * k[5] + (t19) * k[6];
-        let t22 = qd_phi * (t2 * (t17) + t12 * (t20) + t21);
-        let t23 = qd_alpha_F * (k[5] + t5 * k[3]) + qd_alpha_B * (k[5] + t7 * k[3])
-            + qd_alpha_L * (k[6] + t9 * k[4]) + qd_alpha_R * (k[6] + t11 * k[4]);
-        let t24 = t2 * (t23);
-        let t25 = qd_alpha_C * k[2];
-        let t26 = t10 * qd_alpha_R;
-        let t27 = t12
-            * (t1 * t25 + t4 * qd_alpha_F * k[3] + t6 * qd_alpha_B * k[3]
-                + t8 * qd_alpha_L * k[4] + k[4] * t26);
-        let t28 = t4 * qd_alpha_F * k[5] + t6 * qd_alpha_B * k[5]
-            + t8 * qd_alpha_L * k[6] + k[6] * t26;
-        let t29 = t12 * (t17);
-        let t30 = (t18) * k[10] + (t19) * k[11];
-        let t31 = t2 * (t30);
-        let t32 = t3 * k[7];
-        let t33 = (t15) * k[5] + (t16) * k[6];
-        let t34 = t1 * k[13];
-        let t35 = k[12] + t34;
-        let t36 = t3 * k[13];
-        let t37 = k[14] + t36 + (t15) * k[10] + (t16) * k[11];
-        let t38 = (t18) * k[15] + (t19) * k[16];
-        let t39 = t1 * qd_alpha_C * k[13] + t4 * qd_alpha_F * k[10]
-            + t6 * qd_alpha_B * k[10] + t8 * qd_alpha_L * k[11] + t26 * k[11];
-        let t40 = t1 * (t25 + qd_theta * c_phi * k[2]);
-        let t41 = t12 * (t23);
-        let t42 = t2 * (t39);
-        let t43 = t5 * k[5];
-        let t44 = t7 * k[5];
-        let t45 = t9 * k[6];
-        let t46 = t11 * k[6];
-        let t47 = s_alpha_C * qd_gamma_C;
-        let t48 = t47 * k[23];
-        let t49 = qd_gamma_F * k[23];
-        let t50 = qd_gamma_B * k[25];
-        let t51 = qd_gamma_L * k[25];
-        let t52 = c_alpha_R * qd_gamma_R;
-        let t53 = s_alpha_F * t49 + s_alpha_B * t50 + c_alpha_L * t51 + k[23] * t52;
-        let t54 = qd_alpha_C * (t14 + k[24]) + t53;
-        let t55 = qd_alpha_C * qd_gamma_C;
-        let t56 = qd_gamma_F * qd_alpha_F;
-        let t57 = k[23] * t56;
-        let t58 = qd_gamma_B * qd_alpha_B;
-        let t59 = k[25] * t58;
-        let t60 = qd_gamma_L * qd_alpha_L;
-        let t61 = qd_alpha_R * t52;
-        let t62 = t1 * k[27];
-        let t63 = k[26] + t62;
-        let t64 = qd_gamma_L * k[23];
-        let t65 = s_alpha_R * qd_gamma_R;
-        let t66 = c_alpha_C * qd_gamma_C * k[23] + c_alpha_F * t49 + c_alpha_B * t50
-            + s_alpha_L * t64 + k[25] * t65;
-        let t67 = qd_phi * (t63) + t66;
-        let t68 = k[23] * t60;
-        let t69 = k[29] + t33 + t3 * k[20];
-        let t70 = t2 * (t69) + t12 * (t21) + (t18) * k[30] + (t19) * k[31];
-        let t71 = (t15) * k[15] + (t16) * k[16];
-        let t72 = t2 * (k[32] + t3 * k[27] + t71);
-        let t73 = t12 * (t38);
-        let t74 = (t18) * k[33] + (t19) * k[34];
-        let t75 = t14 + k[35];
-        let t76 = qd_gamma_F * k[25];
-        let t77 = qd_gamma_B * k[23];
-        let t78 = s_alpha_F * t76 + s_alpha_B * t77 + c_alpha_L * t64 + k[25] * t52;
-        let t79 = qd_alpha_C * (t75) + t78;
-        let t80 = c_alpha_C * qd_gamma_C;
-        let t81 = k[23] * t80;
-        let t82 = t47 * k[25];
-        let t83 = t13 * k[2];
-        let t84 = c_alpha_C * qd_gamma_C * k[25] + c_alpha_F * t76 + c_alpha_B * t77
-            + s_alpha_L * t51 + k[23] * t65;
-        let t85 = t36 + k[45];
-        let t86 = t36 + k[41];
-        let t87 = t1 * qd_theta;
-        let t88 = qd_theta * c_phi * k[23];
-        let t89 = k[15] + t13 * k[5];
-        let t90 = t13 * k[30];
-        let t91 = k[33] + t90 + t12 * (t89);
-        let t92 = k[15] + t12 * k[10];
-        let t93 = t12 * k[15];
-        let t94 = c_phi * s_alpha_F;
-        let t95 = k[30] + t12 * k[5];
-        let t96 = c_phi * c_alpha_F;
-        let t97 = c_phi * s_alpha_B;
-        let t98 = c_phi * c_alpha_B;
-        let t99 = k[16] + t13 * k[6];
-        let t100 = t13 * k[31];
-        let t101 = k[34] + t100 + t12 * (t99);
-        let t102 = k[16] + t12 * k[11];
-        let t103 = t12 * k[16];
-        let t104 = c_phi * c_alpha_L;
-        let t105 = k[31] + t12 * k[6];
-        let t106 = c_phi * s_alpha_L;
-        let t107 = c_phi * c_alpha_R;
-        let t108 = c_phi * s_alpha_R;
-        let t109 = s_phi * s_alpha_F * k[25] + k[23] * t96;
-        let t110 = s_phi * s_alpha_B * k[23] + k[25] * t98;
-        let t111 = s_phi * c_alpha_L * k[23] + k[23] * t106;
-        let t112 = s_phi * c_alpha_R * k[25] + k[25] * t108;
-        let t113 = s_phi * c_alpha_F * k[23] + k[23] * t94;
-        let t114 = s_phi * c_alpha_B * k[25] + k[25] * t97;
-        let t115 = s_phi * s_alpha_L * k[23] + k[25] * t104;
-        let t116 = s_phi * s_alpha_R * k[25] + k[23] * t107;
-        let t117 = c_alpha_F * t57 + c_alpha_B * t59 + s_alpha_L * t68
-            + k[25] * qd_alpha_R * t65;
+        let t12 = s_theta * s_theta;
+        let t13 = s_alpha_C * c_alpha_C;
+        let t14 = t7 * k[3];
+        let t15 = t8 + t9;
+        let t16 = t10 + t11;
+        let t17 = k[2] + t14 + (t15) * k[4] + (t16) * k[5];
+        let t18 = t6 * (t17);
+        let t19 = t2 + t3;
+        let t20 = t4 + t5;
+        let t21 = (t19) * k[6] + (t20) * k[7];
+        let t22 = t1 * (t21);
+        let t23 = t7 * k[8];
+        let t24 = (t15) * k[9] + (t16) * k[10];
+        let t25 = qd_psi * qd_theta;
+        let t26 = k[4] * (t19) + k[5] * (t20);
+        let t27 = (t19) * k[9] + (t20) * k[10];
+        let t28 = t1 * (t17) + t6 * (t26) + t27;
+        let t29 = t7 * k[14];
+        let t30 = k[13] + t29 + (t15) * k[6] + (t16) * k[7];
+        let t31 = t13 * k[14];
+        let t32 = k[15] + t31;
+        let t33 = (t19) * k[16] + (t20) * k[17];
+        let t34 = qd_psi * qd_phi;
+        let t35 = qd_psi * qd_alpha_C;
+        let t36 = k[9] + t6 * k[4];
+        let t37 = t2 * (t36) + t1 * (k[9] + t8 * k[4]);
+        let t38 = k[16] + t6 * k[6];
+        let t39 = qd_psi * qd_alpha_F;
+        let t40 = t3 * (t36) + t1 * (k[9] + t9 * k[4]);
+        let t41 = qd_psi * qd_alpha_B;
+        let t42 = k[10] + t6 * k[5];
+        let t43 = t4 * (t42) + t1 * (k[10] + t10 * k[5]);
+        let t44 = k[17] + t6 * k[7];
+        let t45 = qd_psi * qd_alpha_L;
+        let t46 = t5 * (t42) + t1 * (k[10] + t11 * k[5]);
+        let t47 = qd_psi * qd_alpha_R;
+        let t48 = qd_theta * qd_phi;
+        let t49 = t14 + k[19];
+        let t50 = t13 * c_theta * t1;
+        let t51 = k[14] * t50;
+        let t52 = qd_theta * qd_alpha_C;
+        let t53 = s_theta * c_phi;
+        let t54 = c_theta * s_alpha_C;
+        let t55 = c_alpha_C * t53 * k[20] + k[20] * t54;
+        let t56 = qd_theta * qd_gamma_C;
+        let t57 = t6 * k[9];
+        let t58 = t1 * t2;
+        let t59 = t8 * (t36) + t57 + k[6] * t58;
+        let t60 = qd_theta * qd_alpha_F;
+        let t61 = c_phi * k[20];
+        let t62 = s_phi * s_alpha_F;
+        let t63 = c_alpha_F * t61 + t62 * k[22];
+        let t64 = s_theta * (t63);
+        let t65 = qd_theta * qd_gamma_F;
+        let t66 = t1 * t3;
+        let t67 = t9 * (t36) + t57 + k[6] * t66;
+        let t68 = qd_theta * qd_alpha_B;
+        let t69 = c_phi * k[22];
+        let t70 = s_phi * s_alpha_B;
+        let t71 = c_alpha_B * t69 + k[20] * t70;
+        let t72 = s_theta * (t71);
+        let t73 = qd_theta * qd_gamma_B;
+        let t74 = t6 * k[10];
+        let t75 = t1 * t4;
+        let t76 = t10 * (t42) + t74 + k[7] * t75;
+        let t77 = qd_theta * qd_alpha_L;
+        let t78 = s_phi * k[20];
+        let t79 = c_phi * s_alpha_L;
+        let t80 = c_alpha_L * t78 + k[20] * t79;
+        let t81 = s_theta * (t80);
+        let t82 = qd_theta * qd_gamma_L;
+        let t83 = t1 * t5;
+        let t84 = t11 * (t42) + t74 + k[7] * t83;
+        let t85 = qd_theta * qd_alpha_R;
+        let t86 = s_phi * k[22];
+        let t87 = c_phi * s_alpha_R;
+        let t88 = c_alpha_R * t86 + k[22] * t87;
+        let t89 = s_theta * (t88);
+        let t90 = qd_theta * qd_gamma_R;
+        let t91 = (t15) * k[16] + (t16) * k[17];
+        let t92 = t1 * (k[24] + t7 * k[25] + t91);
+        let t93 = t6 * (t33);
+        let t94 = (t19) * k[26] + (t20) * k[27];
+        let t95 = qd_theta * qd_theta;
+        let t96 = t14 + k[30];
+        let t97 = s_theta * t13;
+        let t98 = k[3] * t97;
+        let t99 = qd_phi * qd_alpha_C;
+        let t100 = c_theta * s_phi;
+        let t101 = c_alpha_C * t100;
+        let t102 = k[20] * t101;
+        let t103 = qd_phi * qd_gamma_C;
+        let t104 = c_phi * s_alpha_F;
+        let t105 = c_theta * (c_alpha_F * t78 + k[20] * t104);
+        let t106 = qd_phi * qd_gamma_F;
+        let t107 = c_phi * s_alpha_B;
+        let t108 = c_theta * (c_alpha_B * t86 + k[22] * t107);
+        let t109 = qd_phi * qd_gamma_B;
+        let t110 = s_phi * s_alpha_L;
+        let t111 = c_theta * (c_alpha_L * t69 + k[20] * t110);
+        let t112 = qd_phi * qd_gamma_L;
+        let t113 = s_phi * s_alpha_R;
+        let t114 = c_theta * (c_alpha_R * t61 + k[22] * t113);
+        let t115 = qd_phi * qd_gamma_R;
+        let t116 = t13 * k[25];
+        let t117 = k[31] + t116;
+        let t118 = qd_phi * qd_phi;
+        let t119 = s_alpha_C * c_theta * c_phi;
+        let t120 = c_alpha_C * s_theta * k[20] + k[20] * t119;
+        let t121 = qd_alpha_C * qd_gamma_C;
+        let t122 = qd_alpha_F * qd_gamma_F;
+        let t123 = qd_alpha_B * qd_gamma_B;
+        let t124 = qd_alpha_L * qd_gamma_L;
+        let t125 = qd_alpha_R * qd_gamma_R;
+        let t126 = k[34] + t24 + t7 * k[29];
+        let t127 = t1 * (t126) + t6 * (t27) + (t19) * k[35] + (t20) * k[36];
+        let t128 = c_alpha_F * t69 + k[20] * t62;
+        let t129 = c_alpha_B * t61 + k[22] * t70;
+        let t130 = c_alpha_L * t86 + k[22] * t79;
+        let t131 = c_alpha_R * t78 + k[20] * t87;
+        let t132 = qd_psi * qd_gamma_C;
+        let t133 = qd_psi * qd_gamma_F;
+        let t134 = qd_psi * qd_gamma_B;
+        let t135 = qd_psi * qd_gamma_L;
+        let t136 = qd_psi * qd_gamma_R;
+        let t137 = qd_psi * qd_psi;
+        let t138 = t6 * t13;
+        let t139 = t29 + k[47];
+        let t140 = c_phi * c_alpha_C;
+        let t141 = k[20] * t140;
+        let t142 = s_phi * s_alpha_C;
+        let t143 = k[22] * t142;
+        let t144 = t133 * c_theta * (c_alpha_F * t86 + k[22] * t104);
+        let t145 = t134 * c_theta * (c_alpha_B * t78 + k[20] * t107);
+        let t146 = t135 * c_theta * (c_alpha_L * t61 + k[22] * t110);
+        let t147 = t136 * c_theta * (c_alpha_R * t69 + k[20] * t113);
+        let t148 = t29 + k[43];
+        let t149 = t65 * (t128);
+        let t150 = t73 * (t129);
+        let t151 = t82 * (t130);
+        let t152 = t90 * (t131);
+        let t153 = c_alpha_C * k[22];
+        let t154 = t6 * k[16];
+        let t155 = t57 + k[35];
+        let t156 = t2 * (t155) + t1 * (k[35] + t8 * k[9]);
+        let t157 = k[26] + t154;
+        let t158 = t3 * (t155) + t1 * (k[35] + t9 * k[9]);
+        let t159 = t6 * k[17];
+        let t160 = t74 + k[36];
+        let t161 = t4 * (t160) + t1 * (k[36] + t10 * k[10]);
+        let t162 = k[27] + t159;
+        let t163 = t5 * (t160) + t1 * (k[36] + t11 * k[10]);
         [
-            qd_psi
-                * (k[0]
-                    + t13
-                        * (t22 + t24 + t27
-                            + t1 * (qd_theta * c_phi * k[7] + qd_alpha_C * k[7])
-                            + qd_theta * c_phi * k[8] + t28)
-                    + t0
-                        * (qd_theta * (k[9] + t29 + t31 + t32 + t33)
-                            + qd_phi * s_phi * (t35) + c_phi * qd_alpha_C * (k[2] + t32))
-                    + qd_phi * (t2 * (t37) + t12 * (t30) + t38)
-                    + t2
-                        * (qd_alpha_F * (k[15] + t5 * k[10])
-                            + qd_alpha_B * (k[15] + t7 * k[10])
-                            + qd_alpha_L * (k[16] + t9 * k[11])
-                            + qd_alpha_R * (k[16] + t11 * k[11])) + t12 * (t39) + t40
-                    + qd_theta * c_phi * k[17] + t4 * qd_alpha_F * k[15]
-                    + t6 * qd_alpha_B * k[15] + t8 * qd_alpha_L * k[16] + t26 * k[16])
-                + qd_theta
-                    * (c_theta
-                        * (qd_phi * (k[18] + t29 + t31 + t33) + t41 + t42
-                            + s_phi * qd_theta * (k[19] + t1 * k[20])
-                            + qd_alpha_F * (k[21] + t43) + qd_alpha_B * (k[21] + t44)
-                            + qd_alpha_L * (k[22] + t45) + qd_alpha_R * (k[22] + t46)
-                            + t48)
-                        + s_theta
-                            * (qd_theta * (t72 + t73 + t74) + s_phi * (t79)
-                                + c_phi * (t66)))
-                + c_theta
-                    * (qd_phi * (s_phi * (t67) + c_phi * (t54))
-                        + c_phi
-                            * (s_alpha_C * k[23] * t55 + s_alpha_F * t57
-                                + s_alpha_B * t59 + c_alpha_L * k[25] * t60 + k[23] * t61)
-                        + s_phi * (t117))
-                + s_theta * qd_alpha_C * (qd_phi * t1 * k[2] + t81),
-            qd_psi
-                * (c_theta
-                    * (qd_phi * (k[40] + t29 + t31 + t33 + t36) + t41 + t42
-                        + qd_alpha_F * (t43 + k[41]) + qd_alpha_B * (t44 + k[41])
-                        + qd_alpha_L * (t45 + k[42]) + qd_alpha_R * (t46 + k[42]) + t82)
-                    + qd_psi
-                        * (t0
-                            * (k[43] + t12 * (t69) + t2 * (t38) + t14 + (t15) * k[30]
-                                + (t16) * k[31])
-                            + c_phi * (k[19] + t1 * (k[20] + t83) + t13 * k[17]))
-                    + s_theta * (c_phi * (qd_phi * (t35) + t84) + s_phi * (t54)))
-                + qd_theta * (k[44] + t22 + t24 + t27 + t28)
-                + qd_phi * (c_phi * (t67) + s_phi * (t78 + qd_alpha_C * (t85)))
-                + s_phi
-                    * (s_alpha_C * k[25] * t55 + s_alpha_F * k[25] * t56
-                        + s_alpha_B * k[23] * t58 + c_alpha_L * t68 + k[25] * t61)
-                + c_theta * k[47] + c_phi * (s_theta * k[46] + t117),
-            qd_psi
-                * (qd_psi * (t13 * (t70) + t72 + t73 + t74 + t0 * s_phi * (t63))
-                    + c_theta
-                        * (qd_theta * (k[49] + t12 * (t37) + t2 * (t20) + t14 + t71)
-                            + c_phi * (t79) + s_phi * (t84))
-                    + s_theta * (t40 + k[17] * qd_theta * c_phi))
-                + qd_theta
-                    * (qd_theta * (t70) + s_phi * (t53 + qd_alpha_C * (t86))
-                        + c_phi * (t84)) + qd_phi * (k[50] + k[13] * t1 * qd_alpha_C)
-                + c_theta * s_phi * k[46] + k[25] * qd_gamma_C * c_alpha_C * qd_alpha_C,
-            qd_psi
-                * (qd_psi
-                    * (t1 * (k[20] + t83 + t12 * (k[27] + t13 * k[20]))
-                        + t0 * c_phi * (t14 + k[20]))
-                    + s_theta * (s_phi * qd_theta * (t85) + qd_phi * t34 + k[25] * t80)
-                    + c_theta * (c_phi * (t82 + qd_phi * (t86)) + k[2] * t2 * t87))
-                + qd_phi * (s_phi * qd_theta * (t75) + t81 + qd_phi * t62)
-                + qd_theta * (s_phi * t48 + k[20] * t12 * t87),
-            qd_psi
-                * (c_theta
-                    * (s_alpha_C * (qd_theta * k[23] + k[23] * c_phi * qd_alpha_C)
-                        + k[23] * c_alpha_C * qd_phi * s_phi)
-                    + s_theta * c_alpha_C * (t88 + qd_alpha_C * k[23]))
-                + qd_phi * c_alpha_C * (t88 + qd_alpha_C * k[25])
-                + k[25] * qd_alpha_C * qd_theta * s_phi * s_alpha_C,
-            qd_psi
-                * (qd_psi * (t2 * (k[33] + t5 * (t89) + t90) + t4 * (t91))
-                    + c_theta
-                        * (qd_theta * (k[35] + t5 * (t92) + t2 * t4 * k[3] + t93)
-                            + qd_gamma_F * (s_phi * c_alpha_F * k[25] + k[25] * t94)))
-                + qd_theta
-                    * (qd_theta * (t2 * (t43 + k[30]) + t4 * (t95))
-                        + qd_gamma_F * (s_phi * s_alpha_F * k[23] + k[25] * t96)),
-            qd_psi
-                * (c_theta * (qd_phi * (t113) + qd_alpha_F * (t113))
-                    + s_theta * qd_theta * (t109))
-                + qd_theta * (qd_phi * (t109) + qd_alpha_F * (t109)),
-            qd_psi
-                * (qd_psi * (t2 * (k[33] + t90 + t7 * (t89)) + t6 * (t91))
-                    + c_theta
-                        * (qd_theta * (k[35] + t7 * (t92) + t93 + t2 * t6 * k[3])
-                            + qd_gamma_B * (s_phi * c_alpha_B * k[23] + k[23] * t97)))
-                + qd_theta
-                    * (qd_theta * (t2 * (t44 + k[30]) + t6 * (t95))
-                        + qd_gamma_B * (s_phi * s_alpha_B * k[25] + k[23] * t98)),
-            qd_psi
-                * (c_theta * (qd_phi * (t114) + qd_alpha_B * (t114))
-                    + s_theta * qd_theta * (t110))
-                + qd_theta * (qd_phi * (t110) + qd_alpha_B * (t110)),
-            qd_psi
-                * (qd_psi * (t2 * (k[34] + t9 * (t99) + t100) + t8 * (t101))
-                    + c_theta
-                        * (qd_theta * (k[53] + t9 * (t102) + t2 * t8 * k[4] + t103)
-                            + qd_gamma_L * (s_phi * s_alpha_L * k[25] + k[23] * t104)))
-                + qd_theta
-                    * (qd_theta * (t2 * (t45 + k[31]) + t8 * (t105))
-                        + qd_gamma_L * (s_phi * c_alpha_L * k[25] + k[25] * t106)),
-            qd_psi
-                * (c_theta * (qd_phi * (t115) + qd_alpha_L * (t115))
-                    + s_theta * qd_theta * (t111))
-                + qd_theta * (qd_phi * (t111) + qd_alpha_L * (t111)),
-            qd_psi
-                * (qd_psi * (t2 * (k[34] + t100 + t11 * (t99)) + t10 * (t101))
-                    + c_theta
-                        * (qd_theta * (k[53] + t11 * (t102) + t103 + t2 * t10 * k[4])
-                            + qd_gamma_R * (s_phi * s_alpha_R * k[23] + k[25] * t107)))
-                + qd_theta
-                    * (qd_theta * (t2 * (t46 + k[31]) + t10 * (t105))
-                        + qd_gamma_R * (s_phi * c_alpha_R * k[23] + k[23] * t108)),
-            qd_psi
-                * (c_theta * (qd_phi * (t116) + qd_alpha_R * (t116))
-                    + s_theta * qd_theta * (t112))
-                + qd_theta * (qd_phi * (t112) + qd_alpha_R * (t112)),
+            k[0] * qd_psi
+                + (t0 * (k[1] + t18 + t22 + t23 + t24)
+                    + c_phi * (k[11] + t13 * (k[3] + t12 * k[8]) + t12 * k[12])) * t25
+                + (t12 * (t28) + t1 * (t30) + t6 * (t21) + s_phi * t0 * (t32) + t33)
+                    * t34
+                + (t13 * (k[3] + t12 * (k[8] + t6 * k[3]) + t6 * k[14])
+                    + c_phi * t0 * (k[3] + t23)) * t35
+                + (t12 * (t37) + t2 * (t38) + t1 * (k[16] + t8 * k[6])) * t39
+                + (t12 * (t40) + t3 * (t38) + t1 * (k[16] + t9 * k[6])) * t41
+                + (t12 * (t43) + t4 * (t44) + t1 * (k[17] + t10 * k[7])) * t45
+                + (t12 * (t46) + t5 * (t44) + t1 * (k[17] + t11 * k[7])) * t47
+                + c_theta * (k[18] + t18 + t22 + t24) * t48
+                + (s_phi * s_theta * (t49) + t51) * t52 + (t55) * t56
+                + c_theta * (k[21] + t59) * t60 + t64 * t65
+                + c_theta * (k[21] + t67) * t68 + t72 * t73
+                + c_theta * (k[23] + t76) * t77 + t81 * t82
+                + c_theta * (k[23] + t84) * t85 + t89 * t90
+                + (s_theta * (t92 + t93 + t94) + s_phi * c_theta * (k[28] + t13 * k[29]))
+                    * t95 + (c_phi * c_theta * (t96) + t98) * t99 + t102 * t103
+                + t105 * t106 + t108 * t109 + t111 * t112 + t114 * t115
+                + s_phi * c_theta * (t117) * t118 + (t120) * t121 + t105 * t122
+                + t108 * t123 + t111 * t124 + t114 * t125,
+            c_phi * s_theta * k[40] + c_theta * k[41]
+                + t34
+                    * (c_theta * (k[42] + t18 + t22 + t24 + t29)
+                        + c_phi * s_theta * (t32))
+                + t35 * (t51 + s_phi * s_theta * (t96))
+                + (c_alpha_C * t53 * k[22] + t54 * k[22]) * t132
+                + t39 * c_theta * (t59 + k[43]) + s_theta * (t128) * t133
+                + t41 * c_theta * (t67 + k[43]) + s_theta * (t129) * t134
+                + t45 * c_theta * (t76 + k[44]) + s_theta * (t130) * t135
+                + t47 * c_theta * (t84 + k[44]) + s_theta * (t131) * t136
+                + (t0
+                    * (k[45] + t6 * (t126) + t1 * (t33) + t14 + (t15) * k[35]
+                        + (t16) * k[36])
+                    + c_phi * (k[28] + t13 * (k[29] + t12 * k[3]) + t12 * k[11])) * t137
+                + qd_theta * k[46] + (t28) * t48 + t52 * k[3] * t138 + (t37) * t60
+                + (t40) * t68 + (t43) * t77 + (t46) * t85 + t99 * s_phi * (t139)
+                + t103 * t141 + (t63) * t106 + (t71) * t109 + (t80) * t112 + (t88) * t115
+                + t118 * c_phi * (t117) + t121 * t143 + (t63) * t122 + (t71) * t123
+                + (t80) * t124 + (t88) * t125,
+            t100 * k[40]
+                + t25
+                    * (c_theta * (k[49] + t6 * (t30) + t1 * (t26) + t14 + t91)
+                        + c_phi * s_theta * (k[11] + t13 * k[3]))
+                + t35 * (t98 + c_phi * c_theta * (t49)) + t132 * k[22] * t101 + t144
+                + t145 + t146 + t147
+                + t137 * (t12 * (t127) + t92 + t93 + t94 + s_phi * t0 * (t117))
+                + t52 * s_phi * (t148) + t56 * k[22] * t140 + t149 + t150 + t151 + t152
+                + t95 * (t127) + qd_phi * k[50] + t31 * t99 + t121 * t153,
+            t25 * (s_phi * s_theta * (t139) + k[3] * t50)
+                + t34 * (c_phi * c_theta * (t148) + k[14] * t97)
+                + t132 * (c_alpha_C * s_theta * k[22] + k[22] * t119)
+                + t137
+                    * (t13 * (k[29] + t12 * (k[3] + t6 * k[29]) + t6 * k[25])
+                        + c_phi * t0 * (t14 + k[29])) + t48 * s_phi * (t49)
+                + t56 * k[20] * t142 + t95 * k[29] * t138 + t103 * c_alpha_C * k[20]
+                + t116 * t118,
+            t25 * (t55) + t34 * t102 + t35 * (t120) + t48 * t141 + t52 * t143
+                + t99 * t153,
+            t149 + t144 + t25 * c_theta * (k[19] + t8 * (t38) + t154 + k[4] * t58)
+                + t137 * (t12 * (t156) + t2 * (t157) + t1 * (k[26] + t8 * k[16]))
+                + t95 * (t156),
+            t25 * t64 + t34 * t105 + t39 * t105 + t48 * (t63) + t60 * (t63),
+            t150 + t145 + t25 * c_theta * (k[19] + t9 * (t38) + t154 + k[4] * t66)
+                + t137 * (t12 * (t158) + t3 * (t157) + t1 * (k[26] + t9 * k[16]))
+                + t95 * (t158),
+            t25 * t72 + t34 * t108 + t41 * t108 + t48 * (t71) + t68 * (t71),
+            t151 + t146 + t25 * c_theta * (k[53] + t10 * (t44) + t159 + k[5] * t75)
+                + t137 * (t12 * (t161) + t4 * (t162) + t1 * (k[27] + t10 * k[17]))
+                + t95 * (t161),
+            t25 * t81 + t34 * t111 + t45 * t111 + t48 * (t80) + t77 * (t80),
+            t152 + t147 + t25 * c_theta * (k[53] + t11 * (t44) + t159 + k[5] * t83)
+                + t137 * (t12 * (t163) + t5 * (t162) + t1 * (k[27] + t11 * k[17]))
+                + t95 * (t163),
+            t25 * t89 + t34 * t114 + t47 * t114 + t48 * (t88) + t85 * (t88),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1433,61 +1407,63 @@ where
         let qd_gamma_L = qd[10];
         let qd_alpha_R = qd[11];
         let qd_gamma_R = qd[12];
-        let t0 = s_alpha_C * c_alpha_C;
-        let t1 = s_phi * c_phi;
+        let t0 = s_phi * c_phi;
+        let t1 = s_phi * s_phi;
         let t2 = s_alpha_C * s_alpha_C;
-        let t3 = s_phi * s_phi;
+        let t3 = s_alpha_C * c_alpha_C;
         let t4 = s_alpha_F * s_alpha_F + s_alpha_B * s_alpha_B;
         let t5 = s_alpha_L * s_alpha_L + s_alpha_R * s_alpha_R;
         let t6 = s_alpha_F * c_alpha_F + s_alpha_B * c_alpha_B;
         let t7 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
-        let t8 = k[19] + t0 * k[20];
-        let t9 = qd_gamma_F * k[23];
-        let t10 = qd_gamma_B * k[25];
-        let t11 = qd_gamma_L * k[25];
-        let t12 = k[26] + t0 * k[27];
-        let t13 = qd_gamma_C * k[23];
-        let t14 = s_alpha_R * qd_gamma_R;
-        let t15 = t2 * k[20];
-        let t16 = (t6) * k[30] + (t7) * k[31];
-        let t17 = qd_gamma_C * k[25];
-        let t18 = t2 * k[57];
-        let t19 = t3 * (k[56] + (t4) * k[30] + (t5) * k[31] + t18);
-        let t20 = t1 * ((t6) * k[33] + (t7) * k[34]);
-        let t21 = (t4) * k[58] + (t5) * k[59];
-        let t22 = t2 * k[61];
-        let t23 = s_alpha_F * t9 + s_alpha_B * t10 + c_alpha_L * t11
-            + k[23] * c_alpha_R * qd_gamma_R + qd_alpha_C * k[28];
-        let t24 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
+        let t8 = k[28] + t3 * k[29];
+        let t9 = k[31] + t3 * k[25];
+        let t10 = t2 * k[29];
+        let t11 = (t6) * k[35] + (t7) * k[36];
+        let t12 = t2 * k[57];
+        let t13 = t1 * (k[56] + (t4) * k[35] + (t5) * k[36] + t12);
+        let t14 = t0 * ((t6) * k[26] + (t7) * k[27]);
+        let t15 = (t4) * k[58] + (t5) * k[59];
+        let t16 = t2 * k[61];
+        let t17 = c_alpha_C * qd_gamma_C;
+        let t18 = qd_gamma_R * c_alpha_R * k[20] + qd_gamma_L * c_alpha_L * k[22]
+            + qd_gamma_B * s_alpha_B * k[22] + qd_gamma_F * s_alpha_F * k[20]
+            + qd_alpha_C * k[38];
+        let t19 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
         qd_psi
             * (qd_psi
-                * (k[54] + s_theta * s_theta * (k[55] + t19 + t20 + t15 + t21)
-                    + t3 * (k[60] + (t4) * k[33] + (t5) * k[34] + t22) + t1 * (t16)
-                    + s_theta * c_theta * c_phi * (t12) + t18 + (t4) * k[62]
+                * (k[54] + s_theta * s_theta * (k[55] + t13 + t14 + t10 + t15)
+                    + t1 * (k[60] + (t4) * k[26] + (t5) * k[27] + t16) + t0 * (t11)
+                    + c_phi * s_theta * c_theta * (t9) + t12 + (t4) * k[62]
                     + (t5) * k[63])
                 + c_theta
                     * (qd_theta
-                        * (t1 * (k[29] + (t4) * k[5] + (t5) * k[6] + t15)
-                            + t3 * ((t6) * k[5] + (t7) * k[6]) + t16)
+                        * (t0 * (k[34] + (t4) * k[9] + (t5) * k[10] + t10)
+                            + t1 * ((t6) * k[9] + (t7) * k[10]) + t11)
                         + c_phi
-                            * (c_alpha_C * t17 + c_alpha_F * qd_gamma_F * k[25]
-                                + c_alpha_B * qd_gamma_B * k[23] + s_alpha_L * t11
-                                + k[23] * t14 + qd_phi * (t8)) + s_phi * (t23))
+                            * (qd_phi * (t8) + qd_gamma_R * s_alpha_R * k[20]
+                                + qd_gamma_L * s_alpha_L * k[22]
+                                + qd_gamma_B * c_alpha_B * k[20]
+                                + qd_gamma_F * c_alpha_F * k[22] + k[22] * t17)
+                        + s_phi * (t18))
                 + s_theta
-                    * (qd_phi * (t2 * k[27] + k[36]) + s_phi * qd_theta * (t8)
-                        + s_alpha_C * t13 + k[37] * (t24)))
+                    * (qd_phi * (t2 * k[25] + k[37]) + qd_theta * s_phi * (t8)
+                        + qd_gamma_C * s_alpha_C * k[20] + k[39] * (t19)))
             + qd_theta
-                * (qd_theta * (k[64] + t19 + t20 + t21)
+                * (qd_theta * (k[64] + t13 + t14 + t15)
                     + s_phi
-                        * (qd_phi * (t12) + c_alpha_C * t13 + c_alpha_F * t9
-                            + c_alpha_B * t10 + s_alpha_L * qd_gamma_L * k[23]
-                            + k[25] * t14) + c_phi * (t23))
-            + qd_phi * (qd_phi * (t22 + k[65]) + s_alpha_C * t17 + k[52] * (t24))
-            + qd_alpha_C * qd_alpha_C * k[66] + qd_gamma_F * qd_gamma_F * k[67]
-            + qd_gamma_B * qd_gamma_B * k[67] + qd_gamma_L * qd_gamma_L * k[67]
-            + qd_gamma_R * qd_gamma_R * k[67] + qd_gamma_C * qd_gamma_C * k[67]
-            + qd_alpha_F * qd_alpha_F * k[68] + qd_alpha_B * qd_alpha_B * k[68]
-            + qd_alpha_L * qd_alpha_L * k[68] + k[68] * qd_alpha_R * qd_alpha_R
+                        * (qd_phi * (t9) + qd_gamma_R * s_alpha_R * k[22]
+                            + qd_gamma_L * s_alpha_L * k[20]
+                            + qd_gamma_B * c_alpha_B * k[22]
+                            + qd_gamma_F * c_alpha_F * k[20] + k[20] * t17)
+                    + c_phi * (t18))
+            + qd_phi
+                * (qd_phi * (t16 + k[65]) + qd_gamma_C * s_alpha_C * k[22]
+                    + k[52] * (t19)) + qd_gamma_R * qd_gamma_R * k[66]
+            + qd_gamma_L * qd_gamma_L * k[66] + qd_gamma_B * qd_gamma_B * k[66]
+            + qd_gamma_F * qd_gamma_F * k[66] + qd_gamma_C * qd_gamma_C * k[66]
+            + qd_alpha_R * qd_alpha_R * k[67] + qd_alpha_L * qd_alpha_L * k[67]
+            + qd_alpha_B * qd_alpha_B * k[67] + qd_alpha_F * qd_alpha_F * k[67]
+            + qd_alpha_C * qd_alpha_C * k[68]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1496,7 +1472,7 @@ where
         let qd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let (s_theta, c_theta) = sin_cos(q[1]);
         let c_phi = cos(q[2]);
-        s_theta * k[47] + c_theta * c_phi * k[69]
+        c_phi * c_theta * k[69] + s_theta * k[41]
     }
 }
 impl Default for Model {

@@ -138,82 +138,82 @@ impl Model {
 ```text
 k[0] = b_psi
 k[1] = 2*I_Hxx + 2*I_Gxx + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(x_G^2 - z_G^2 - c_G^2) - 2*m_W*(x_G^2 - z_G^2 - c_W^2) - 2*m_H*(x_H^2 - z_H^2)
-k[2] = -4*z_G*(c_G*m_G - c_W*m_W)
-k[3] = -4*y_G*(c_G*m_G - c_W*m_W)
+k[2] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_G*(y_G^2 - z_G^2 - c_G^2) + 2*m_W*(y_G^2 - z_G^2 - c_W^2) + 2*m_H*(y_H^2 - z_H^2)
+k[3] = 2*c_G^2*m_G + 2*I_Gxx + 2*c_W^2*m_W + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
 k[4] = 4*z_G*(c_G*m_G - c_W*m_W)
-k[5] = 4*I_Gzz + 4*I_Wzz - 4*c_G^2*m_G - 4*I_Gxx - 4*c_W^2*m_W - 4*I_Wxx
-k[6] = 2*c_G^2*m_G + 2*I_Gxx + 2*c_W^2*m_W + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[7] = 4*x_G*(c_G*m_G - c_W*m_W)
-k[8] = 4*m_H*y_H*z_H + 4*y_G*z_G*(m_G + m_W)
-k[9] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_G*(y_G^2 - z_G^2 - c_G^2) + 2*m_W*(y_G^2 - z_G^2 - c_W^2) + 2*m_H*(y_H^2 - z_H^2)
+k[5] = -4*z_G*(c_G*m_G - c_W*m_W)
+k[6] = -4*y_G*(c_G*m_G - c_W*m_W)
+k[7] = 4*I_Gzz + 4*I_Wzz - 4*c_G^2*m_G - 4*I_Gxx - 4*c_W^2*m_W - 4*I_Wxx
+k[8] = 4*x_G*(c_G*m_G - c_W*m_W)
+k[9] = 4*m_H*y_H*z_H + 4*y_G*z_G*(m_G + m_W)
 k[10] = 2*m_H*x_H*z_H + 2*x_G*z_G*(m_G + m_W)
 k[11] = -4*m_H*x_H*z_H - 4*x_G*z_G*(m_G + m_W)
 k[12] = -2*z_G*(c_G*m_G - c_W*m_W)
 k[13] = -2*x_G*(c_G*m_G - c_W*m_W)
 k[14] = 2*m_H*x_H*y_H + 2*x_G*y_G*(m_G + m_W)
-k[15] = -2*y_G*(c_G*m_G - c_W*m_W)
+k[15] = -4*m_H*x_H*y_H - 4*x_G*y_G*(m_G + m_W)
 k[16] = 4*y_G*(c_G*m_G - c_W*m_W)
-k[17] = -4*m_H*x_H*y_H - 4*x_G*y_G*(m_G + m_W)
+k[17] = -2*y_G*(c_G*m_G - c_W*m_W)
 k[18] = -2*m_H*y_H*z_H - 2*y_G*z_G*(m_G + m_W)
-k[19] = 2*y_G*(c_G*m_G - c_W*m_W)
-k[20] = 2*x_G*(c_G*m_G - c_W*m_W)
+k[19] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
+k[20] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
 k[21] = -2*m_H*x_H*z_H - 2*x_G*z_G*(m_G + m_W)
-k[22] = 2*z_G*(c_G*m_G - c_W*m_W)
-k[23] = 2*I_Gzz + 2*I_Wzz - 2*c_G^2*m_G - 2*I_Gxx - 2*c_W^2*m_W - 2*I_Wxx
-k[24] = 2*I_Hyy + 2*I_Gyy + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(y_G^2 - z_G^2 - c_G^2) - 2*m_W*(y_G^2 - z_G^2 - c_W^2) - 2*m_H*(y_H^2 - z_H^2)
-k[25] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
-k[26] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
+k[22] = 2*I_Gzz + 2*I_Wzz - 2*c_G^2*m_G - 2*I_Gxx - 2*c_W^2*m_W - 2*I_Wxx
+k[23] = 2*z_G*(c_G*m_G - c_W*m_W)
+k[24] = 2*x_G*(c_G*m_G - c_W*m_W)
+k[25] = 2*y_G*(c_G*m_G - c_W*m_W)
+k[26] = 2*I_Hyy + 2*I_Gyy + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(y_G^2 - z_G^2 - c_G^2) - 2*m_W*(y_G^2 - z_G^2 - c_W^2) - 2*m_H*(y_H^2 - z_H^2)
 k[27] = I_Hyy + I_Gyy - 2*m_H*y_H^2 - I_Hxx - I_Hzz - I_Gxx - I_Gzz - I_Wzz - 2*y_G^2*(m_G + m_W)
-k[28] = z_G*(c_G*m_G - c_W*m_W)
-k[29] = -y_G*(c_G*m_G - c_W*m_W)
-k[30] = -I_Wzz
-k[31] = -m_H*x_H*z_H - x_G*z_G*(m_G + m_W)
-k[32] = x_G*(c_G*m_G - c_W*m_W)
-k[33] = I_Gzz + I_Wzz - c_G^2*m_G - I_Gxx - c_W^2*m_W - I_Wxx
-k[34] = m_H*x_H*y_H + x_G*y_G*(m_G + m_W)
-k[35] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-k[36] = -m_H*x_H*y_H - x_G*y_G*(m_G + m_W)
-k[37] = y_G*(c_G*m_G - c_W*m_W)
-k[38] = I_Wzz
-k[39] = m_H*x_H*z_H + x_G*z_G*(m_G + m_W)
-k[40] = -z_G*(c_G*m_G - c_W*m_W)
-k[41] = -x_G*(c_G*m_G - c_W*m_W)
-k[42] = c_G^2*m_G + I_Gxx + c_W^2*m_W + I_Wxx - I_Gzz - I_Wzz
-k[43] = c_G^2*m_G + I_Gyy + c_W^2*m_W + I_Wxx
-k[44] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
-k[45] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(y_G^2 - z_G^2 - c_G^2) - m_W*(y_G^2 - z_G^2 - c_W^2) - m_H*(y_H^2 - z_H^2)
-k[46] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
-k[47] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_G*(y_G^2 - z_G^2 - c_G^2) + m_W*(y_G^2 - z_G^2 - c_W^2) + m_H*(y_H^2 - z_H^2)
-k[48] = I_Gzz + I_Wzz - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx
+k[28] = I_Gzz + I_Wzz - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx
+k[29] = -I_Wzz
+k[30] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
+k[31] = -y_G*(c_G*m_G - c_W*m_W)
+k[32] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_G*(y_G^2 - z_G^2 - c_G^2) + m_W*(y_G^2 - z_G^2 - c_W^2) + m_H*(y_H^2 - z_H^2)
+k[33] = c_G^2*m_G + I_Gxx + c_W^2*m_W + I_Wxx - I_Gzz - I_Wzz
+k[34] = -m_H*x_H*z_H - x_G*z_G*(m_G + m_W)
+k[35] = I_Gzz + I_Wzz - c_G^2*m_G - I_Gxx - c_W^2*m_W - I_Wxx
+k[36] = z_G*(c_G*m_G - c_W*m_W)
+k[37] = x_G*(c_G*m_G - c_W*m_W)
+k[38] = m_H*x_H*y_H + x_G*y_G*(m_G + m_W)
+k[39] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+k[40] = m_H*x_H*z_H + x_G*z_G*(m_G + m_W)
+k[41] = -z_G*(c_G*m_G - c_W*m_W)
+k[42] = -x_G*(c_G*m_G - c_W*m_W)
+k[43] = -m_H*x_H*y_H - x_G*y_G*(m_G + m_W)
+k[44] = y_G*(c_G*m_G - c_W*m_W)
+k[45] = I_Hzz + I_Gzz + I_Wzz + m_H*(x_H^2 + y_H^2) + (x_G^2 + y_G^2)*(m_G + m_W)
+k[46] = I_Hxx + I_Gxx + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(x_G^2 - z_G^2 - c_G^2) - m_W*(x_G^2 - z_G^2 - c_W^2) - m_H*(x_H^2 - z_H^2)
+k[47] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(y_G^2 - z_G^2 - c_G^2) - m_W*(y_G^2 - z_G^2 - c_W^2) - m_H*(y_H^2 - z_H^2)
+k[48] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
 k[49] = -I_Hxx - I_Gxx - I_Wxx - m_G*(y_G^2 + z_G^2 + c_G^2) - m_W*(y_G^2 + z_G^2 + c_W^2) - m_H*(y_H^2 + z_H^2)
-k[50] = I_Hzz + I_Gzz + I_Wzz + m_H*(x_H^2 + y_H^2) + (x_G^2 + y_G^2)*(m_G + m_W)
-k[51] = I_Hxx + I_Gxx + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(x_G^2 - z_G^2 - c_G^2) - m_W*(x_G^2 - z_G^2 - c_W^2) - m_H*(x_H^2 - z_H^2)
-k[52] = I_Hzz + I_Gzz + I_Wzz - I_Hxx - I_Gxx - I_Wxx + m_G*(x_G^2 - z_G^2 - c_G^2) + m_W*(x_G^2 - z_G^2 - c_W^2) + m_H*(x_H^2 - z_H^2)
-k[53] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Hzz - I_Gzz - I_Wzz + 2*z_G^2*(m_G + m_W)
-k[54] = -2*m_H*x_H*y_H - 2*x_G*y_G*(m_G + m_W)
-k[55] = g*(c_G*m_G - c_W*m_W)
-k[56] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
-k[57] = I_Hyy + I_Gyy + I_Wxx + m_G*(x_G^2 + z_G^2 + c_G^2) + m_W*(x_G^2 + z_G^2 + c_W^2) + m_H*(x_H^2 + z_H^2)
-k[58] = -g*(m_H*y_H + y_G*(m_G + m_W))
-k[59] = -g*(m_H*z_H + z_G*(m_G + m_W))
-k[60] = b_theta
-k[61] = -g*(m_H*x_H + x_G*(m_G + m_W))
-k[62] = I_Hzz + I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx - 2*z_G^2*(m_G + m_W)
-k[63] = 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Gzz - I_Wzz
-k[64] = g*(m_H*y_H + y_G*(m_G + m_W))
+k[50] = c_G^2*m_G + I_Gyy + c_W^2*m_W + I_Wxx
+k[51] = I_Wzz
+k[52] = -g*(m_H*z_H + z_G*(m_G + m_W))
+k[53] = g*(c_G*m_G - c_W*m_W)
+k[54] = -g*(m_H*y_H + y_G*(m_G + m_W))
+k[55] = -g*(m_H*x_H + x_G*(m_G + m_W))
+k[56] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Hzz - I_Gzz - I_Wzz + 2*z_G^2*(m_G + m_W)
+k[57] = -2*m_H*x_H*y_H - 2*x_G*y_G*(m_G + m_W)
+k[58] = I_Hzz + I_Gzz + I_Wzz - I_Hxx - I_Gxx - I_Wxx + m_G*(x_G^2 - z_G^2 - c_G^2) + m_W*(x_G^2 - z_G^2 - c_W^2) + m_H*(x_H^2 - z_H^2)
+k[59] = b_theta
+k[60] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
+k[61] = I_Hyy + I_Gyy + I_Wxx + m_G*(x_G^2 + z_G^2 + c_G^2) + m_W*(x_G^2 + z_G^2 + c_W^2) + m_H*(x_H^2 + z_H^2)
+k[62] = g*(m_H*y_H + y_G*(m_G + m_W))
+k[63] = I_Hzz + I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx - 2*z_G^2*(m_G + m_W)
+k[64] = 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Gzz - I_Wzz
 k[65] = b_phi
 k[66] = I_Hxx + I_Gxx + I_Wxx + m_G*(y_G^2 + z_G^2 + c_G^2) + m_W*(y_G^2 + z_G^2 + c_W^2) + m_H*(y_H^2 + z_H^2)
 k[67] = b_alpha
 k[68] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz + 1/2*m_H*(x_H^2 + y_H^2) + (1/2*x_G^2 + 1/2*y_G^2)*(m_G + m_W)
 k[69] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(x_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(x_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(x_H^2 - z_H^2)
-k[70] = 1/2*c_G^2*m_G + 1/2*I_Gxx + 1/2*c_W^2*m_W + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-k[71] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) + 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) + 1/2*m_H*(y_H^2 - z_H^2)
+k[70] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) + 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) + 1/2*m_H*(y_H^2 - z_H^2)
+k[71] = 1/2*c_G^2*m_G + 1/2*I_Gxx + 1/2*c_W^2*m_W + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
 k[72] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(y_H^2 - z_H^2)
 k[73] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*c_G^2*m_G - 1/2*I_Gxx - 1/2*c_W^2*m_W - 1/2*I_Wxx
 k[74] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_G*(x_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(x_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(x_H^2 + z_H^2)
 k[75] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_G*(y_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(y_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(y_H^2 + z_H^2)
-k[76] = 1/2*c_G^2*m_G + 1/2*I_Gyy + 1/2*c_W^2*m_W + 1/2*I_Wxx
-k[77] = 1/2*I_Wzz
+k[76] = 1/2*I_Wzz
+k[77] = 1/2*c_G^2*m_G + 1/2*I_Gyy + 1/2*c_W^2*m_W + 1/2*I_Wxx
 k[78] = g*(m_H*z_H + z_G*(m_G + m_W))
 k[79] = -g*(c_G*m_G - c_W*m_W)
 ```*/
@@ -228,21 +228,21 @@ k[79] = -g*(c_G*m_G - c_W*m_W)
             + 2.0 * p.z_G * p.z_G * p.m_W + 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx
             - 2.0 * p.I_Gzz + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx
             - 2.0 * p.I_Wzz;
-        k[2] = -(4.0 * p.z_G * p.c_G * p.m_G) + 4.0 * p.z_G * p.c_W * p.m_W;
-        k[3] = -(4.0 * p.y_G * p.c_G * p.m_G) + 4.0 * p.y_G * p.c_W * p.m_W;
-        k[4] = 4.0 * p.z_G * p.c_G * p.m_G - 4.0 * p.z_G * p.c_W * p.m_W;
-        k[5] = -(4.0 * p.c_G * p.c_G * p.m_G) - 4.0 * p.I_Gxx + 4.0 * p.I_Gzz
-            - 4.0 * p.c_W * p.c_W * p.m_W - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[6] = 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx - 2.0 * p.I_Gzz
-            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[7] = 4.0 * p.x_G * p.c_G * p.m_G - 4.0 * p.x_G * p.c_W * p.m_W;
-        k[8] = 4.0 * p.m_H * p.y_H * p.z_H + 4.0 * p.y_G * p.z_G * p.m_G
-            + 4.0 * p.y_G * p.z_G * p.m_W;
-        k[9] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
+        k[2] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
             + 2.0 * p.I_Hzz + 2.0 * p.y_G * p.y_G * p.m_G + 2.0 * p.y_G * p.y_G * p.m_W
             - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W
             - 2.0 * p.c_G * p.c_G * p.m_G - 2.0 * p.I_Gyy + 2.0 * p.I_Gzz
             - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[3] = 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx - 2.0 * p.I_Gzz
+            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[4] = 4.0 * p.z_G * p.c_G * p.m_G - 4.0 * p.z_G * p.c_W * p.m_W;
+        k[5] = -(4.0 * p.z_G * p.c_G * p.m_G) + 4.0 * p.z_G * p.c_W * p.m_W;
+        k[6] = -(4.0 * p.y_G * p.c_G * p.m_G) + 4.0 * p.y_G * p.c_W * p.m_W;
+        k[7] = -(4.0 * p.c_G * p.c_G * p.m_G) - 4.0 * p.I_Gxx + 4.0 * p.I_Gzz
+            - 4.0 * p.c_W * p.c_W * p.m_W - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[8] = 4.0 * p.x_G * p.c_G * p.m_G - 4.0 * p.x_G * p.c_W * p.m_W;
+        k[9] = 4.0 * p.m_H * p.y_H * p.z_H + 4.0 * p.y_G * p.z_G * p.m_G
+            + 4.0 * p.y_G * p.z_G * p.m_W;
         k[10] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.x_G * p.z_G * p.m_G
             + 2.0 * p.x_G * p.z_G * p.m_W;
         k[11] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.x_G * p.z_G * p.m_G
@@ -251,100 +251,100 @@ k[79] = -g*(c_G*m_G - c_W*m_W)
         k[13] = -(2.0 * p.x_G * p.c_G * p.m_G) + 2.0 * p.x_G * p.c_W * p.m_W;
         k[14] = 2.0 * p.m_H * p.x_H * p.y_H + 2.0 * p.x_G * p.y_G * p.m_G
             + 2.0 * p.x_G * p.y_G * p.m_W;
-        k[15] = -(2.0 * p.y_G * p.c_G * p.m_G) + 2.0 * p.y_G * p.c_W * p.m_W;
-        k[16] = 4.0 * p.y_G * p.c_G * p.m_G - 4.0 * p.y_G * p.c_W * p.m_W;
-        k[17] = -(4.0 * p.m_H * p.x_H * p.y_H) - 4.0 * p.x_G * p.y_G * p.m_G
+        k[15] = -(4.0 * p.m_H * p.x_H * p.y_H) - 4.0 * p.x_G * p.y_G * p.m_G
             - 4.0 * p.x_G * p.y_G * p.m_W;
+        k[16] = 4.0 * p.y_G * p.c_G * p.m_G - 4.0 * p.y_G * p.c_W * p.m_W;
+        k[17] = -(2.0 * p.y_G * p.c_G * p.m_G) + 2.0 * p.y_G * p.c_W * p.m_W;
         k[18] = -(2.0 * p.m_H * p.y_H * p.z_H) - 2.0 * p.y_G * p.z_G * p.m_G
             - 2.0 * p.y_G * p.z_G * p.m_W;
-        k[19] = 2.0 * p.y_G * p.c_G * p.m_G - 2.0 * p.y_G * p.c_W * p.m_W;
-        k[20] = 2.0 * p.x_G * p.c_G * p.m_G - 2.0 * p.x_G * p.c_W * p.m_W;
+        k[19] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
+            + 2.0 * p.y_G * p.z_G * p.m_W;
+        k[20] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G
+            - 4.0 * p.y_G * p.z_G * p.m_W;
         k[21] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.x_G * p.z_G * p.m_G
             - 2.0 * p.x_G * p.z_G * p.m_W;
-        k[22] = 2.0 * p.z_G * p.c_G * p.m_G - 2.0 * p.z_G * p.c_W * p.m_W;
-        k[23] = -(2.0 * p.c_G * p.c_G * p.m_G) - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
+        k[22] = -(2.0 * p.c_G * p.c_G * p.m_G) - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
             - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[24] = -(2.0 * p.m_H * p.y_H * p.y_H) + 2.0 * p.m_H * p.z_H * p.z_H
+        k[23] = 2.0 * p.z_G * p.c_G * p.m_G - 2.0 * p.z_G * p.c_W * p.m_W;
+        k[24] = 2.0 * p.x_G * p.c_G * p.m_G - 2.0 * p.x_G * p.c_W * p.m_W;
+        k[25] = 2.0 * p.y_G * p.c_G * p.m_G - 2.0 * p.y_G * p.c_W * p.m_W;
+        k[26] = -(2.0 * p.m_H * p.y_H * p.y_H) + 2.0 * p.m_H * p.z_H * p.z_H
             + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz - 2.0 * p.y_G * p.y_G * p.m_G
             - 2.0 * p.y_G * p.y_G * p.m_W + 2.0 * p.z_G * p.z_G * p.m_G
             + 2.0 * p.z_G * p.z_G * p.m_W + 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gyy
             - 2.0 * p.I_Gzz + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx
             - 2.0 * p.I_Wzz;
-        k[25] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G
-            - 4.0 * p.y_G * p.z_G * p.m_W;
-        k[26] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
-            + 2.0 * p.y_G * p.z_G * p.m_W;
         k[27] = -(2.0 * p.m_H * p.y_H * p.y_H) - p.I_Hxx + p.I_Hyy - p.I_Hzz
             - 2.0 * p.y_G * p.y_G * p.m_G - 2.0 * p.y_G * p.y_G * p.m_W - p.I_Gxx
             + p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[28] = p.z_G * p.c_G * p.m_G - p.z_G * p.c_W * p.m_W;
-        k[29] = -(p.y_G * p.c_G * p.m_G) + p.y_G * p.c_W * p.m_W;
-        k[30] = -(p.I_Wzz);
-        k[31] = -(p.m_H * p.x_H * p.z_H) - p.x_G * p.z_G * p.m_G - p.x_G * p.z_G * p.m_W;
-        k[32] = p.x_G * p.c_G * p.m_G - p.x_G * p.c_W * p.m_W;
-        k[33] = -(p.c_G * p.c_G * p.m_G) - p.I_Gxx + p.I_Gzz - p.c_W * p.c_W * p.m_W
-            - p.I_Wxx + p.I_Wzz;
-        k[34] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W;
-        k[35] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
-        k[36] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W;
-        k[37] = p.y_G * p.c_G * p.m_G - p.y_G * p.c_W * p.m_W;
-        k[38] = p.I_Wzz;
-        k[39] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W;
-        k[40] = -(p.z_G * p.c_G * p.m_G) + p.z_G * p.c_W * p.m_W;
-        k[41] = -(p.x_G * p.c_G * p.m_G) + p.x_G * p.c_W * p.m_W;
-        k[42] = p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz + p.c_W * p.c_W * p.m_W
-            + p.I_Wxx - p.I_Wzz;
-        k[43] = p.c_G * p.c_G * p.m_G + p.I_Gyy + p.c_W * p.c_W * p.m_W + p.I_Wxx;
-        k[44] = -(p.m_H * p.y_H * p.z_H) - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
-        k[45] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
-            - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gyy - p.I_Gzz
-            + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
-        k[46] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
-        k[47] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
+        k[28] = -(2.0 * p.c_G * p.c_G * p.m_G) - p.I_Gxx - p.I_Gyy + p.I_Gzz
+            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[29] = -(p.I_Wzz);
+        k[30] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
+        k[31] = -(p.y_G * p.c_G * p.m_G) + p.y_G * p.c_W * p.m_W;
+        k[32] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
             + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
             - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gyy + p.I_Gzz
             - p.c_W * p.c_W * p.m_W - p.I_Wxx + p.I_Wzz;
-        k[48] = -(2.0 * p.c_G * p.c_G * p.m_G) - p.I_Gxx - p.I_Gyy + p.I_Gzz
-            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[33] = p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz + p.c_W * p.c_W * p.m_W
+            + p.I_Wxx - p.I_Wzz;
+        k[34] = -(p.m_H * p.x_H * p.z_H) - p.x_G * p.z_G * p.m_G - p.x_G * p.z_G * p.m_W;
+        k[35] = -(p.c_G * p.c_G * p.m_G) - p.I_Gxx + p.I_Gzz - p.c_W * p.c_W * p.m_W
+            - p.I_Wxx + p.I_Wzz;
+        k[36] = p.z_G * p.c_G * p.m_G - p.z_G * p.c_W * p.m_W;
+        k[37] = p.x_G * p.c_G * p.m_G - p.x_G * p.c_W * p.m_W;
+        k[38] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W;
+        k[39] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
+        k[40] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W;
+        k[41] = -(p.z_G * p.c_G * p.m_G) + p.z_G * p.c_W * p.m_W;
+        k[42] = -(p.x_G * p.c_G * p.m_G) + p.x_G * p.c_W * p.m_W;
+        k[43] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W;
+        k[44] = p.y_G * p.c_G * p.m_G - p.y_G * p.c_W * p.m_W;
+        k[45] = p.m_H * p.x_H * p.x_H + p.m_H * p.y_H * p.y_H + p.I_Hzz
+            + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W + p.y_G * p.y_G * p.m_G
+            + p.y_G * p.y_G * p.m_W + p.I_Gzz + p.I_Wzz;
+        k[46] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
+            - p.x_G * p.x_G * p.m_G - p.x_G * p.x_G * p.m_W + p.z_G * p.z_G * p.m_G
+            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz
+            + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
+        k[47] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+            - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
+            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gyy - p.I_Gzz
+            + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
+        k[48] = -(p.m_H * p.y_H * p.z_H) - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
         k[49] = -(p.m_H * p.y_H * p.y_H) - p.m_H * p.z_H * p.z_H - p.I_Hxx
             - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
             - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gxx
             - p.c_W * p.c_W * p.m_W - p.I_Wxx;
-        k[50] = p.m_H * p.x_H * p.x_H + p.m_H * p.y_H * p.y_H + p.I_Hzz
-            + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W + p.y_G * p.y_G * p.m_G
-            + p.y_G * p.y_G * p.m_W + p.I_Gzz + p.I_Wzz;
-        k[51] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
-            - p.x_G * p.x_G * p.m_G - p.x_G * p.x_G * p.m_W + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz
-            + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
-        k[52] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
-            + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W - p.z_G * p.z_G * p.m_G
-            - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gxx + p.I_Gzz
-            - p.c_W * p.c_W * p.m_W - p.I_Wxx + p.I_Wzz;
-        k[53] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
+        k[50] = p.c_G * p.c_G * p.m_G + p.I_Gyy + p.c_W * p.c_W * p.m_W + p.I_Wxx;
+        k[51] = p.I_Wzz;
+        k[52] = -(p.g * p.m_H * p.z_H) - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
+        k[53] = p.g * p.c_G * p.m_G - p.g * p.c_W * p.m_W;
+        k[54] = -(p.g * p.m_H * p.y_H) - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
+        k[55] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W;
+        k[56] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
             + 2.0 * p.z_G * p.z_G * p.m_G + 2.0 * p.z_G * p.z_G * p.m_W
             + 2.0 * p.c_G * p.c_G * p.m_G + p.I_Gxx + p.I_Gyy - p.I_Gzz
             + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - p.I_Wzz;
-        k[54] = -(2.0 * p.m_H * p.x_H * p.y_H) - 2.0 * p.x_G * p.y_G * p.m_G
+        k[57] = -(2.0 * p.m_H * p.x_H * p.y_H) - 2.0 * p.x_G * p.y_G * p.m_G
             - 2.0 * p.x_G * p.y_G * p.m_W;
-        k[55] = p.g * p.c_G * p.m_G - p.g * p.c_W * p.m_W;
-        k[56] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[57] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+        k[58] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
+            + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W - p.z_G * p.z_G * p.m_G
+            - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gxx + p.I_Gzz
+            - p.c_W * p.c_W * p.m_W - p.I_Wxx + p.I_Wzz;
+        k[59] = p.b_theta;
+        k[60] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
+        k[61] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
             + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W + p.z_G * p.z_G * p.m_G
             + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gyy
             + p.c_W * p.c_W * p.m_W + p.I_Wxx;
-        k[58] = -(p.g * p.m_H * p.y_H) - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
-        k[59] = -(p.g * p.m_H * p.z_H) - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
-        k[60] = p.b_theta;
-        k[61] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W;
-        k[62] = -(2.0 * p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.I_Hyy + p.I_Hzz
+        k[62] = p.g * p.m_H * p.y_H + p.g * p.y_G * p.m_G + p.g * p.y_G * p.m_W;
+        k[63] = -(2.0 * p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.I_Hyy + p.I_Hzz
             - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W
             - 2.0 * p.c_G * p.c_G * p.m_G - p.I_Gxx - p.I_Gyy + p.I_Gzz
             - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[63] = 2.0 * p.c_G * p.c_G * p.m_G + p.I_Gxx + p.I_Gyy - p.I_Gzz
+        k[64] = 2.0 * p.c_G * p.c_G * p.m_G + p.I_Gxx + p.I_Gyy - p.I_Gzz
             + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - p.I_Wzz;
-        k[64] = p.g * p.m_H * p.y_H + p.g * p.y_G * p.m_G + p.g * p.y_G * p.m_W;
         k[65] = p.b_phi;
         k[66] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
             + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
@@ -361,13 +361,13 @@ k[79] = -g*(c_G*m_G - c_W*m_W)
             + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx
             - 0.5 * p.I_Gzz + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx
             - 0.5 * p.I_Wzz;
-        k[70] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx - 0.5 * p.I_Gzz
-            + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[71] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
+        k[70] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
             + 0.5 * p.I_Hzz + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
             - 0.5 * p.z_G * p.z_G * p.m_G - 0.5 * p.z_G * p.z_G * p.m_W
             - 0.5 * p.c_G * p.c_G * p.m_G - 0.5 * p.I_Gyy + 0.5 * p.I_Gzz
             - 0.5 * p.c_W * p.c_W * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[71] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx - 0.5 * p.I_Gzz
+            + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
         k[72] = -(0.5 * p.m_H * p.y_H * p.y_H) + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz - 0.5 * p.y_G * p.y_G * p.m_G
             - 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
@@ -386,9 +386,9 @@ k[79] = -g*(c_G*m_G - c_W*m_W)
             + 0.5 * p.z_G * p.z_G * p.m_G + 0.5 * p.z_G * p.z_G * p.m_W
             + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx + 0.5 * p.c_W * p.c_W * p.m_W
             + 0.5 * p.I_Wxx;
-        k[76] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy + 0.5 * p.c_W * p.c_W * p.m_W
+        k[76] = 0.5 * p.I_Wzz;
+        k[77] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy + 0.5 * p.c_W * p.c_W * p.m_W
             + 0.5 * p.I_Wxx;
-        k[77] = 0.5 * p.I_Wzz;
         k[78] = p.g * p.m_H * p.z_H + p.g * p.z_G * p.m_G + p.g * p.z_G * p.m_W;
         k[79] = -(p.g * p.c_G * p.m_G) + p.g * p.c_W * p.m_W;
         Model { params, k }
@@ -456,195 +456,184 @@ where
         let qdd_alpha = qdd[3];
         let qdd_gamma = qdd[4];
         let t0 = s_theta * c_theta;
-        let t1 = s_alpha * c_alpha;
-        let t2 = s_phi * c_phi;
+        let t1 = s_phi * c_phi;
+        let t2 = s_phi * s_phi;
         let t3 = s_alpha * s_alpha;
-        let t4 = s_phi * s_phi;
-        let t5 = s_theta * s_theta;
-        let t6 = c_alpha * (k[2] + t2 * k[3] + t4 * k[4]);
-        let t7 = t4 * k[6];
-        let t8 = t2 * k[8] + t4 * k[9];
-        let t9 = s_alpha * k[12];
-        let t10 = c_alpha * k[13];
-        let t11 = t1 * k[6];
-        let t12 = t9 + t10 + t11;
-        let t13 = k[15] + t2 * k[4] + t4 * k[16];
-        let t14 = s_alpha * k[22];
-        let t15 = t1 * k[23];
-        let t16 = t14 + t15;
-        let t17 = k[14] + s_alpha * k[15];
-        let t18 = t5 * k[6];
-        let t19 = k[23] + t18;
-        let t20 = t5 * k[26];
-        let t21 = k[22] + t2 * k[19] + t4 * k[12];
-        let t22 = t2 * k[15] + t4 * k[22];
-        let t23 = c_alpha * k[12];
-        let t24 = s_phi * c_alpha;
-        let t25 = k[15] * t24;
-        let t26 = t3 * k[6];
-        let t27 = t2 * k[22] + t4 * k[19];
-        let t28 = c_alpha * k[32];
-        let t29 = t1 * t2;
-        let t30 = s_alpha * k[13];
-        let t31 = k[35] + t26 + t30;
-        let t32 = s_alpha * k[37];
-        let t33 = k[36] + t32;
-        let t34 = s_alpha * k[28];
-        let t35 = t28 + t1 * k[33] + t34;
-        let t36 = k[31] + t35;
-        let t37 = s_alpha * k[40];
-        let t38 = c_alpha * k[41];
-        let t39 = t1 * k[42];
-        let t40 = k[39] + t37 + t38 + t39;
-        let t41 = t2 * k[12] + t4 * k[15];
-        let t42 = k[37] + t41;
-        let t43 = t3 * k[33];
-        let t44 = k[44] + c_alpha * (t42) + t2 * (k[45] + t43) + t4 * k[26];
-        let t45 = t3 * k[42];
-        let t46 = k[47] + t45;
-        let t47 = c_alpha * k[22];
-        let t48 = k[48] + t26 + t47;
-        let t49 = c_alpha * c_phi;
-        let t50 = s_phi * (t48) + k[15] * t49;
-        let t51 = k[34] + s_alpha * k[29];
-        let t52 = s_phi * (t36) + c_phi * (t51);
-        let t53 = c_alpha * (k[12] + t22);
-        let t54 = s_alpha * k[20];
-        let t55 = t2 * k[26];
-        let t56 = k[10] + t12;
-        let t57 = c_phi * (t56) + s_phi * (t17);
-        let t58 = t23 + t43;
-        let t59 = k[23] * t29;
-        let t60 = k[38] * t49;
-        let t61 = c_theta * s_alpha;
-        let t62 = qd_theta * qd_alpha;
-        let t63 = t3 * k[23];
-        let t64 = t37 + t39;
-        let t65 = c_phi * (t33);
-        let t66 = k[42] + t5 * k[33];
-        let t67 = s_theta * (t9 + t11);
-        let t68 = c_alpha * c_theta * s_phi;
-        let t69 = k[40] + t2 * k[29] + t4 * k[28];
-        let t70 = k[63] + t23 + t63;
-        let t71 = qd_theta * qd_theta;
-        let t72 = qd_psi * qd_theta;
-        let t73 = qd_psi * qd_phi;
-        let t74 = qd_psi * qd_alpha;
-        let t75 = qd_phi * qd_theta;
-        let t76 = k[30] * t49;
-        let t77 = s_theta * t76 + k[30] * t61;
-        let t78 = qd_theta * qd_gamma;
-        let t79 = qd_phi * qd_alpha;
-        let t80 = k[30] * t68;
-        let t81 = qd_phi * qd_gamma;
-        let t82 = t65 + s_phi * (t40);
-        let t83 = qd_phi * qd_phi;
-        let t84 = c_alpha * k[30];
-        let t85 = c_phi * t61;
-        let t86 = s_theta * t84 + k[30] * t85;
-        let t87 = qd_alpha * qd_gamma;
-        let t88 = qd_alpha * qd_alpha;
-        let t89 = c_theta * (t44) + s_theta * (t52);
-        let t90 = c_theta * (c_phi * (t36) + s_phi * (t33))
-            + s_theta * (k[49] + t45 + t47);
-        let t91 = k[43] + s_alpha * k[41] + c_alpha * k[40];
-        let t92 = c_theta * (s_phi * (t91) + k[37] * t49) + k[29] * s_theta * s_alpha;
-        let t93 = s_theta * s_alpha * k[30] + k[38] * c_phi * c_theta * c_alpha;
-        let t94 = c_alpha * k[55];
-        let t95 = k[59] + t94;
-        let t96 = qd_psi * qd_gamma;
-        let t97 = qd_psi * qd_psi;
-        let t98 = t1 * t4;
-        let t99 = s_phi * (k[56] + t54 + t63);
-        let t100 = s_phi * s_alpha;
-        let t101 = k[38] * t100;
-        let t102 = c_phi * (t91) + t24 * k[29];
-        let t103 = t24 * k[30];
-        let t104 = c_alpha * k[38];
-        let t105 = s_alpha * k[38];
+        let t4 = s_theta * s_theta;
+        let t5 = c_alpha * s_alpha;
+        let t6 = t3 * k[3];
+        let t7 = t2 * (k[2] + t6 + c_alpha * k[4]);
+        let t8 = c_alpha * (k[5] + t1 * k[6]);
+        let t9 = t3 * k[7];
+        let t10 = t1 * k[9];
+        let t11 = t5 * k[3];
+        let t12 = s_alpha * k[12];
+        let t13 = c_alpha * k[13];
+        let t14 = t11 + t12 + t13;
+        let t15 = s_alpha * k[17];
+        let t16 = qd_psi * qd_theta;
+        let t17 = k[19] + c_alpha * (k[17] + t2 * k[16] + t1 * k[4]) + t1 * (k[2] + t6)
+            + t2 * k[20];
+        let t18 = t5 * k[22];
+        let t19 = s_alpha * k[23];
+        let t20 = c_alpha * k[24];
+        let t21 = k[21] + t18 + t19 + t20;
+        let t22 = k[14] + t15;
+        let t23 = t3 * k[22];
+        let t24 = qd_psi * qd_phi;
+        let t25 = t1 * k[25];
+        let t26 = s_alpha * (k[23] + t2 * k[12] + t25);
+        let t27 = t2 * k[3];
+        let t28 = s_alpha * k[24];
+        let t29 = c_alpha * k[12];
+        let t30 = s_phi * c_alpha;
+        let t31 = k[17] * t30;
+        let t32 = t1 * k[17];
+        let t33 = qd_psi * qd_alpha;
+        let t34 = qd_theta * qd_phi;
+        let t35 = t2 * k[25] + t1 * k[23];
+        let t36 = c_alpha * k[23];
+        let t37 = k[28] + t6 + t36;
+        let t38 = c_phi * c_alpha;
+        let t39 = s_phi * (t37) + k[17] * t38;
+        let t40 = qd_theta * qd_alpha;
+        let t41 = c_alpha * s_theta * c_phi;
+        let t42 = s_alpha * c_theta * k[29] + k[29] * t41;
+        let t43 = qd_theta * qd_gamma;
+        let t44 = t3 * k[33];
+        let t45 = c_alpha * (t35 + k[31]) + t1 * (k[32] + t44) + t2 * k[18];
+        let t46 = c_alpha * k[37];
+        let t47 = t5 * k[35] + s_alpha * k[36] + t46;
+        let t48 = k[34] + t47;
+        let t49 = k[38] + s_alpha * k[31];
+        let t50 = s_phi * (t48) + c_phi * (t49);
+        let t51 = qd_theta * qd_theta;
+        let t52 = s_alpha * k[13];
+        let t53 = s_theta * (t11 + t12);
+        let t54 = qd_phi * qd_alpha;
+        let t55 = c_alpha * c_theta * s_phi;
+        let t56 = k[29] * t55;
+        let t57 = qd_phi * qd_gamma;
+        let t58 = t5 * k[33];
+        let t59 = s_alpha * k[41];
+        let t60 = c_alpha * k[42];
+        let t61 = k[40] + t58 + t59 + t60;
+        let t62 = s_alpha * k[44];
+        let t63 = k[43] + t62;
+        let t64 = s_phi * (t61) + c_phi * (t63);
+        let t65 = qd_phi * qd_phi;
+        let t66 = c_theta * c_phi;
+        let t67 = s_theta * c_alpha;
+        let t68 = s_alpha * k[29] * t66 + k[29] * t67;
+        let t69 = qd_alpha * qd_gamma;
+        let t70 = qd_alpha * qd_alpha;
+        let t71 = t36 + t44;
+        let t72 = t2 * (k[32] + t71);
+        let t73 = c_alpha * (k[12] + t32);
+        let t74 = t1 * k[19];
+        let t75 = k[10] + t14;
+        let t76 = c_phi * (t75) + s_phi * (t22);
+        let t77 = t3 * k[35];
+        let t78 = t29 + t77;
+        let t79 = t2 * (k[47] + t78);
+        let t80 = t2 * k[17] + t1 * k[12];
+        let t81 = k[48] + c_alpha * (k[44] + t80) + t1 * (k[47] + t77) + t2 * k[19];
+        let t82 = c_theta * (t81) + s_theta * (t50);
+        let t83 = c_theta * (c_phi * (t48) + s_phi * (t63)) + s_theta * (t71 + k[49]);
+        let t84 = s_alpha * k[42];
+        let t85 = k[50] + t84 + c_alpha * k[41];
+        let t86 = c_theta * (s_phi * (t85) + t38 * k[44]) + k[31] * s_theta * s_alpha;
+        let t87 = s_alpha * s_theta * k[29] + c_alpha * t66 * k[51];
+        let t88 = k[52] + c_alpha * k[53];
+        let t89 = s_theta * s_phi;
+        let t90 = t5 * c_theta * t1;
+        let t91 = qd_psi * qd_gamma;
+        let t92 = qd_psi * qd_psi;
+        let t93 = t38 * k[29];
+        let t94 = s_phi * s_alpha;
+        let t95 = k[51] * t94;
+        let t96 = c_phi * (t85) + t30 * k[31];
+        let t97 = t30 * k[29];
+        let t98 = k[64] + t23 + t29;
+        let t99 = t18 + t19;
+        let t100 = c_alpha * k[51];
+        let t101 = s_alpha * k[51];
+        let t102 = s_alpha * (k[41] + t2 * k[36] + t1 * k[31]);
+        let t103 = t2 * k[35];
         [
-            qdd_psi
-                * (k[50]
-                    + t5
-                        * (k[51] + t53 + t3 * (k[23] + t4 * k[42]) + t54 + t55
-                            + t4 * k[47]) + t0 * (t57) + t4 * (k[45] + t58)
-                    + t2 * (k[18] + c_alpha * k[19]) + t30 + t45) + qd_psi * k[0]
-                + (t0 * (k[1] + t6 + t3 * (k[5] + t7) + s_alpha * k[7] + t8)
+            k[0] * qd_psi
+                + (t0 * (k[1] + t7 + t8 + t9 + s_alpha * k[8] + t10)
                     + c_phi
                         * (k[10]
-                            + t5 * (k[11] + s_alpha * k[4] + c_alpha * k[7] + t1 * k[5])
-                            + t12)
-                    + s_phi * (k[14] + s_alpha * (k[15] + t5 * k[16]) + t5 * k[17]))
-                    * t72
-                + (k[18]
-                    + c_alpha
-                        * (k[19] + t5 * (t13) + t0 * s_phi * k[20] + t2 * k[2]
-                            + t4 * k[3]) + t0 * (s_phi * (k[21] + t16) + c_phi * (t17))
-                    + t2 * (k[24] + t3 * (t19) + t5 * k[9]) + t4 * (k[8] + t5 * k[25])
-                    + t20) * t73
-                + (s_alpha * (t5 * (t21) + t0 * c_phi * k[20] + t22)
-                    + t0 * (c_phi * (k[6] + t23 + t3 * k[5]) + t25)
-                    + t1 * (k[6] + t4 * (t19) + t5 * k[5])
-                    + c_alpha * (k[13] + t5 * k[20])) * t74
-                + c_theta
-                    * (k[27] + t4 * (k[9] + c_alpha * k[4] + t26)
-                        + t2 * (k[8] + c_alpha * k[3])) * t75
-                + t62 * (s_theta * (t50) + c_theta * (t59 + s_alpha * (k[15] + t27)))
-                + (t77) * t78
-                + t71
-                    * (s_theta
-                        * (k[46] + c_alpha * (t27 + k[29]) + t2 * (t46) + t4 * k[18])
-                        + c_theta * (t52)) + (t67 + c_theta * c_phi * (t31)) * t79
-                + t80 * t81 + c_theta * (t82) * t83 + (t86) * t87
-                + (c_theta * (s_phi * (t34 + t38) + k[29] * s_alpha * c_phi)
-                    + k[29] * s_theta * c_alpha) * t88 + qdd_theta * (t89)
-                + qdd_phi * (t90) + qdd_alpha * (t92) + qdd_gamma * (t93),
-            s_theta * (c_phi * (t95) + s_phi * k[58])
-                + c_theta * (k[61] + s_alpha * k[55])
-                + (c_theta * (k[53] + t6 + t8 + t3 * (t7 + k[23]))
-                    + s_theta
-                        * (c_phi * (k[21] + t14 + t15 + c_alpha * k[20])
-                            + s_phi * (k[54] + s_alpha * k[19]))) * t73
-                + (s_theta * s_phi * (t31) + c_theta * (s_alpha * (t27) + t59)) * t74
-                + (s_theta * t60 + k[38] * t61) * t96
-                + (t0
-                    * (k[52] + c_alpha * (t21) + t3 * (k[6] + t4 * k[33]) + t30
-                        + t2 * k[18] + t4 * k[45]) + c_phi * (k[31] + t35 + t5 * (t56))
-                    + s_phi * (k[36] + s_alpha * (k[37] + t5 * k[15]) + t5 * k[14]))
-                    * t97 + qd_theta * k[60]
-                + t75 * (k[26] + t2 * (k[9] + t26) + t4 * k[25] + c_alpha * (t13))
-                + t62 * (s_alpha * (t21) + t10 + k[6] * t98) + t79 * t99 + t76 * t81
-                + t83 * (c_phi * (t40) + s_phi * (t51)) + t87 * t101
-                + t88 * (s_alpha * (s_phi * k[37] + c_phi * k[28]) + k[41] * t49)
-                + qdd_psi * (t89) + qdd_theta * (k[57] + t53 + t4 * (t46) + t30 + t55)
-                + qdd_phi * (t82) + qdd_alpha * (t102) + qdd_gamma * t103,
-            c_theta * (s_phi * (t95) + c_phi * k[64])
-                + (c_theta
-                    * (k[62] + c_alpha * (k[4] + t2 * k[16] + t4 * k[2])
-                        + t3 * (k[6] + t4 * k[23]) + t2 * k[25] + t4 * k[24])
-                    + s_theta * (t57)) * t72
-                + (c_theta * (c_phi * (t48) + k[19] * t24) + t67) * t74
-                + t96 * k[38] * t68
-                + (k[46] + c_alpha * (k[29] + t5 * (t42) + t27 + t0 * s_phi * k[41])
-                    + t0 * (s_phi * (k[39] + t64) + t65)
-                    + t2 * (k[47] + t3 * (t66) + t5 * k[45]) + t4 * (k[18] + t20)
-                    + t5 * k[44]) * t97 + t62 * (s_phi * (t70) + k[19] * t49) + t60 * t78
-                + (t44) * t71 + qd_phi * k[65] + (t16) * t79 + t87 * t104
-                + t88 * c_alpha * k[37] + qdd_psi * (t90) + qdd_theta * (t82)
-                + qdd_phi * (t58 + k[66]) + qdd_alpha * t32 + qdd_gamma * t105,
-            qdd_alpha * k[43] + qd_alpha * k[67] + s_theta * t94 + k[55] * t85
-                + t72 * (s_theta * t99 + c_theta * (s_alpha * (t41) + k[6] * t29))
-                + t73 * (c_theta * (t25 + c_phi * (t70)) + s_theta * (t16))
-                + t96 * (s_theta * t104 + k[38] * t85)
-                + (s_alpha * (t5 * (t69) + t0 * c_phi * k[41] + t2 * k[37] + t4 * k[40])
-                    + t0 * (c_phi * (k[33] + t26 + c_alpha * k[28]) + t24 * k[37])
-                    + t1 * (k[33] + t18 + t4 * (t66)) + c_alpha * (k[32] + t5 * k[41]))
-                    * t97 + (t50) * t75 + t78 * k[30] * t100
-                + t71 * (s_alpha * (t69) + t28 + k[33] * t98) + t81 * t84 + (t64) * t83
-                + qdd_psi * (t92) + qdd_theta * (t102) + qdd_phi * t32,
-            qdd_gamma * k[38] + t72 * (t77) + t73 * t80 + t74 * (t86) + t75 * t76
-                + t62 * t101 + t79 * t104 + qdd_psi * (t93) + qdd_theta * t103
-                + qdd_phi * t105,
+                            + t4 * (k[11] + t5 * k[7] + s_alpha * k[4] + c_alpha * k[8])
+                            + t14)
+                    + s_phi * (k[14] + t4 * (k[15] + s_alpha * k[16]) + t15)) * t16
+                + (k[18] + t4 * (t17) + t0 * (s_phi * (t21) + c_phi * (t22))
+                    + c_alpha * (k[25] + t2 * k[6] + t1 * k[5]) + t1 * (k[26] + t23)
+                    + t2 * k[9]) * t24
+                + (t4 * (t26 + t20 + t5 * (k[7] + t27))
+                    + t0 * (c_phi * (k[3] + t9 + t28 + t29) + t31)
+                    + t5 * (k[3] + t2 * k[22]) + t13 + s_alpha * (t2 * k[23] + t32))
+                    * t33 + c_theta * (k[27] + t7 + t1 * (k[9] + c_alpha * k[6])) * t34
+                + (c_theta * (s_alpha * (k[17] + t35) + k[22] * t1 * t5)
+                    + s_theta * (t39)) * t40 + (t42) * t43
+                + (s_theta * (k[30] + t45) + c_theta * (t50)) * t51
+                + (c_phi * c_theta * (k[39] + t6 + t52) + t53) * t54 + t56 * t57
+                + c_theta * (t64) * t65 + (t68) * t69
+                + (c_theta * (s_alpha * (c_phi * k[31] + s_phi * k[36]) + t30 * k[42])
+                    + k[31] * t67) * t70
+                + (k[45] + t4 * (k[46] + t72 + t73 + t23 + t28 + t74) + t0 * (t76) + t79
+                    + t1 * (k[18] + c_alpha * k[25]) + t44 + t52) * qdd_psi
+                + (t82) * qdd_theta + (t83) * qdd_phi + (t86) * qdd_alpha
+                + (t87) * qdd_gamma,
+            s_theta * (c_phi * (t88) + s_phi * k[54])
+                + c_theta * (k[55] + s_alpha * k[53])
+                + t24
+                    * (c_theta * (k[56] + t7 + t8 + t10 + t23)
+                        + s_theta * (c_phi * (t21) + s_phi * (k[57] + s_alpha * k[25])))
+                + t33
+                    * (s_alpha * (c_theta * (t35) + k[13] * t89)
+                        + s_phi * s_theta * (t6 + k[39]) + k[22] * t90)
+                + (s_alpha * c_theta * k[51] + t41 * k[51]) * t91
+                + (t0 * (k[58] + t79 + c_alpha * (k[23] + t25) + t6 + t52 + t1 * k[18])
+                    + c_phi * (k[34] + t47 + t4 * (t75))
+                    + s_phi * (k[43] + t62 + t4 * (t22))) * t92 + qd_theta * k[59]
+                + (t17) * t34 + t40 * (t26 + t13 + t5 * t27)
+                + t54 * s_phi * (k[60] + t23 + t28) + t57 * t93
+                + t65 * (c_phi * (t61) + s_phi * (t49)) + t69 * t95
+                + t70 * (s_alpha * (c_phi * k[36] + s_phi * k[44]) + t38 * k[42])
+                + qdd_psi * (t82) + qdd_theta * (k[61] + t72 + t73 + t52 + t74)
+                + (t64) * qdd_phi + qdd_alpha * (t96) + qdd_gamma * t97,
+            c_theta * (s_phi * (t88) + c_phi * k[62])
+                + t16
+                    * (c_theta
+                        * (k[63] + t2 * (k[26] + t23 + c_alpha * k[5])
+                            + c_alpha * (k[4] + t1 * k[16]) + t6 + t1 * k[20])
+                        + s_theta * (t76))
+                + t33 * (t53 + c_theta * (c_phi * (t37) + k[25] * t30))
+                + t91 * t55 * k[51] + t92 * (k[30] + t4 * (t81) + t45 + t0 * (t64))
+                + t40 * (s_phi * (t98) + k[25] * t38) + t43 * t38 * k[51] + t51 * (t81)
+                + qd_phi * k[65] + t54 * (t99) + t69 * t100 + t70 * c_alpha * k[44]
+                + qdd_psi * (t83) + (t64) * qdd_theta + qdd_phi * (t78 + k[66])
+                + t62 * qdd_alpha + qdd_gamma * t101,
+            s_alpha * t66 * k[53] + t67 * k[53]
+                + t16
+                    * (s_alpha * (c_theta * (t80) + k[24] * t89)
+                        + s_phi * s_theta * (t23 + k[60]) + k[3] * t90)
+                + t24 * (c_theta * (t31 + c_phi * (t98)) + s_theta * (t99))
+                + t91 * (s_alpha * t66 * k[51] + t67 * k[51])
+                + t92
+                    * (t4 * (t102 + t60 + t5 * (k[3] + t103))
+                        + t0
+                            * (c_phi * (k[35] + t6 + t84 + c_alpha * k[36])
+                                + t30 * k[44]) + t5 * (k[35] + t2 * k[33]) + t46
+                        + s_alpha * (t2 * k[41] + t1 * k[44])) + t34 * (t39)
+                + t43 * k[29] * t94 + t51 * (t102 + t46 + t5 * t103)
+                + t57 * c_alpha * k[29] + t65 * (t58 + t59) + qd_alpha * k[67]
+                + qdd_psi * (t86) + qdd_theta * (t96) + t62 * qdd_phi
+                + k[50] * qdd_alpha,
+            t16 * (t42) + t24 * t56 + t33 * (t68) + t34 * t93 + t40 * t95 + t54 * t100
+                + qdd_psi * (t87) + qdd_theta * t97 + qdd_phi * t101 + k[51] * qdd_gamma,
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -656,69 +645,69 @@ where
         let (s_theta, c_theta) = sin_cos(q[1]);
         let (s_phi, c_phi) = sin_cos(q[2]);
         let (s_alpha, c_alpha) = sin_cos(q[3]);
-        let t0 = s_alpha * c_alpha;
-        let t1 = s_phi * c_phi;
+        let t0 = s_phi * c_phi;
+        let t1 = s_phi * s_phi;
         let t2 = s_alpha * s_alpha;
-        let t3 = s_phi * s_phi;
+        let t3 = c_alpha * s_alpha;
         let t4 = s_phi * c_alpha;
-        let t5 = s_alpha * k[13];
-        let t6 = s_alpha * k[37];
-        let t7 = k[36] + t6;
-        let t8 = k[31] + c_alpha * k[32] + t0 * k[33] + s_alpha * k[28];
-        let t9 = t2 * k[33];
-        let t10 = t2 * k[42];
-        let t11 = c_alpha * (k[12] + t1 * k[15] + t3 * k[22]);
-        let t12 = t1 * k[26];
-        let t13 = c_alpha * k[12] + t9;
-        let t14 = k[43] + s_alpha * k[41] + c_alpha * k[40];
-        m[0][0] = k[50]
+        let t5 = t2 * k[33];
+        let t6 = k[34] + t3 * k[35] + s_alpha * k[36] + c_alpha * k[37];
+        let t7 = s_alpha * k[13];
+        let t8 = s_alpha * k[44];
+        let t9 = k[43] + t8;
+        let t10 = c_alpha * k[23] + t5;
+        let t11 = t1 * (k[32] + t10);
+        let t12 = c_alpha * (k[12] + t0 * k[17]);
+        let t13 = t0 * k[19];
+        let t14 = t2 * k[35];
+        let t15 = c_alpha * k[12] + t14;
+        let t16 = k[50] + s_alpha * k[42] + c_alpha * k[41];
+        m[0][0] = k[45]
             + s_theta * s_theta
-                * (k[51] + t11 + t2 * (k[23] + t3 * k[42]) + s_alpha * k[20] + t12
-                    + t3 * k[47])
+                * (k[46] + t11 + t12 + t2 * k[22] + s_alpha * k[24] + t13)
             + s_theta * c_theta
-                * (c_phi * (k[10] + s_alpha * k[12] + c_alpha * k[13] + t0 * k[6])
-                    + s_phi * (k[14] + s_alpha * k[15])) + t3 * (k[45] + t13)
-            + t1 * (k[18] + c_alpha * k[19]) + t5 + t10;
+                * (c_phi * (k[10] + t3 * k[3] + s_alpha * k[12] + c_alpha * k[13])
+                    + s_phi * (k[14] + s_alpha * k[17])) + t1 * (k[47] + t15)
+            + t0 * (k[18] + c_alpha * k[25]) + t5 + t7;
         let v = c_theta
-            * (k[44] + c_alpha * (k[37] + t1 * k[12] + t3 * k[15]) + t1 * (k[45] + t9)
-                + t3 * k[26])
-            + s_theta * (s_phi * (t8) + c_phi * (k[34] + s_alpha * k[29]));
+            * (k[48] + c_alpha * (k[44] + t1 * k[17] + t0 * k[12]) + t0 * (k[47] + t14)
+                + t1 * k[19])
+            + s_theta * (s_phi * (t6) + c_phi * (k[38] + s_alpha * k[31]));
         m[0][1] = v;
         m[1][0] = v;
-        let v = c_theta * (c_phi * (t8) + s_phi * (t7))
-            + s_theta * (k[49] + t10 + c_alpha * k[22]);
+        let v = c_theta * (c_phi * (t6) + s_phi * (t9)) + s_theta * (t10 + k[49]);
         m[0][2] = v;
         m[2][0] = v;
-        let v = c_theta * (s_phi * (t14) + k[37] * c_alpha * c_phi)
-            + k[29] * s_theta * s_alpha;
+        let v = c_theta * (s_phi * (t16) + c_phi * c_alpha * k[44])
+            + k[31] * s_theta * s_alpha;
         m[0][3] = v;
         m[3][0] = v;
-        let v = s_theta * s_alpha * k[30] + k[38] * c_phi * c_theta * c_alpha;
+        let v = s_alpha * s_theta * k[29] + c_alpha * c_theta * c_phi * k[51];
         m[0][4] = v;
         m[4][0] = v;
-        m[1][1] = k[57] + t11 + t3 * (k[47] + t10) + t5 + t12;
-        let v = c_phi * (t7)
-            + s_phi * (k[39] + s_alpha * k[40] + c_alpha * k[41] + t0 * k[42]);
+        m[1][1] = k[61] + t11 + t12 + t7 + t13;
+        let v = s_phi * (k[40] + t3 * k[33] + s_alpha * k[41] + c_alpha * k[42])
+            + c_phi * (t9);
         m[1][2] = v;
         m[2][1] = v;
-        let v = c_phi * (t14) + t4 * k[29];
+        let v = c_phi * (t16) + t4 * k[31];
         m[1][3] = v;
         m[3][1] = v;
-        let v = t4 * k[30];
+        let v = t4 * k[29];
         m[1][4] = v;
         m[4][1] = v;
-        m[2][2] = t13 + k[66];
-        let v = t6;
+        m[2][2] = t15 + k[66];
+        let v = t8;
         m[2][3] = v;
         m[3][2] = v;
-        let v = s_alpha * k[38];
+        let v = s_alpha * k[51];
         m[2][4] = v;
         m[4][2] = v;
-        m[3][3] = k[43];
+        m[3][3] = k[50];
         let v = 0.0;
         m[3][4] = v;
         m[4][3] = v;
-        m[4][4] = k[38];
+        m[4][4] = k[51];
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
@@ -735,161 +724,168 @@ where
         let qd_alpha = qd[3];
         let qd_gamma = qd[4];
         let t0 = s_theta * c_theta;
-        let t1 = s_alpha * c_alpha;
-        let t2 = s_phi * c_phi;
+        let t1 = s_phi * c_phi;
+        let t2 = s_phi * s_phi;
         let t3 = s_alpha * s_alpha;
-        let t4 = s_phi * s_phi;
-        let t5 = s_theta * s_theta;
-        let t6 = c_alpha * (k[2] + t2 * k[3] + t4 * k[4]);
-        let t7 = t4 * k[6];
-        let t8 = t2 * k[8] + t4 * k[9];
-        let t9 = s_alpha * k[12];
-        let t10 = c_alpha * k[13];
-        let t11 = t1 * k[6];
-        let t12 = t9 + t10 + t11;
-        let t13 = k[15] + t2 * k[4] + t4 * k[16];
-        let t14 = s_alpha * k[22];
-        let t15 = t1 * k[23];
-        let t16 = t14 + t15;
-        let t17 = k[14] + s_alpha * k[15];
-        let t18 = t5 * k[6];
-        let t19 = k[23] + t18;
-        let t20 = t5 * k[26];
-        let t21 = k[22] + t2 * k[19] + t4 * k[12];
-        let t22 = c_alpha * k[12];
-        let t23 = s_phi * c_alpha;
-        let t24 = k[15] * t23;
-        let t25 = t3 * k[6];
-        let t26 = t2 * k[22] + t4 * k[19];
-        let t27 = c_alpha * k[32];
-        let t28 = t1 * t2;
-        let t29 = s_alpha * k[13];
-        let t30 = k[35] + t25 + t29;
-        let t31 = s_alpha * k[28];
-        let t32 = t27 + t1 * k[33] + t31;
-        let t33 = s_alpha * k[40];
-        let t34 = c_alpha * k[41];
-        let t35 = t1 * k[42];
-        let t36 = k[39] + t33 + t34 + t35;
-        let t37 = t2 * k[12] + t4 * k[15];
-        let t38 = k[37] + t37;
-        let t39 = k[48] + t25 + c_alpha * k[22];
-        let t40 = c_alpha * c_phi;
-        let t41 = s_phi * (t39) + k[15] * t40;
-        let t42 = k[34] + s_alpha * k[29];
-        let t43 = k[10] + t12;
-        let t44 = k[23] * t28;
-        let t45 = k[38] * t40;
-        let t46 = c_theta * s_alpha;
-        let t47 = qd_theta * qd_alpha;
-        let t48 = t3 * k[23];
-        let t49 = t33 + t35;
-        let t50 = c_phi * (k[36] + s_alpha * k[37]);
-        let t51 = k[42] + t5 * k[33];
-        let t52 = s_theta * (t9 + t11);
-        let t53 = c_alpha * c_theta * s_phi;
-        let t54 = k[40] + t2 * k[29] + t4 * k[28];
-        let t55 = k[63] + t22 + t48;
-        let t56 = qd_theta * qd_theta;
-        let t57 = qd_psi * qd_theta;
-        let t58 = qd_psi * qd_phi;
-        let t59 = qd_psi * qd_alpha;
-        let t60 = qd_phi * qd_theta;
-        let t61 = k[30] * t40;
-        let t62 = s_theta * t61 + k[30] * t46;
-        let t63 = qd_theta * qd_gamma;
-        let t64 = qd_phi * qd_alpha;
-        let t65 = k[30] * t53;
-        let t66 = qd_phi * qd_gamma;
-        let t67 = qd_phi * qd_phi;
-        let t68 = c_alpha * k[30];
-        let t69 = c_phi * t46;
-        let t70 = s_theta * t68 + k[30] * t69;
-        let t71 = qd_alpha * qd_gamma;
-        let t72 = qd_alpha * qd_alpha;
-        let t73 = c_alpha * k[55];
-        let t74 = k[59] + t73;
-        let t75 = qd_psi * qd_gamma;
-        let t76 = qd_psi * qd_psi;
-        let t77 = t1 * t4;
-        let t78 = s_phi * (k[56] + s_alpha * k[20] + t48);
-        let t79 = s_phi * s_alpha;
-        let t80 = k[38] * t79;
-        let t81 = c_alpha * k[38];
+        let t4 = s_theta * s_theta;
+        let t5 = c_alpha * s_alpha;
+        let t6 = t3 * k[3];
+        let t7 = t2 * (k[2] + t6 + c_alpha * k[4]);
+        let t8 = c_alpha * (k[5] + t1 * k[6]);
+        let t9 = t3 * k[7];
+        let t10 = t1 * k[9];
+        let t11 = t5 * k[3];
+        let t12 = s_alpha * k[12];
+        let t13 = c_alpha * k[13];
+        let t14 = t11 + t12 + t13;
+        let t15 = s_alpha * k[17];
+        let t16 = k[19] + c_alpha * (k[17] + t2 * k[16] + t1 * k[4]) + t1 * (k[2] + t6)
+            + t2 * k[20];
+        let t17 = t5 * k[22];
+        let t18 = s_alpha * k[23];
+        let t19 = c_alpha * k[24];
+        let t20 = k[21] + t17 + t18 + t19;
+        let t21 = k[14] + t15;
+        let t22 = t3 * k[22];
+        let t23 = t1 * k[25];
+        let t24 = k[23] + t2 * k[12] + t23;
+        let t25 = t2 * k[3];
+        let t26 = s_alpha * k[24];
+        let t27 = c_alpha * k[12];
+        let t28 = s_phi * c_alpha;
+        let t29 = k[17] * t28;
+        let t30 = t2 * k[25] + t1 * k[23];
+        let t31 = t1 * t5;
+        let t32 = k[28] + t6 + c_alpha * k[23];
+        let t33 = c_phi * c_alpha;
+        let t34 = s_phi * (t32) + k[17] * t33;
+        let t35 = c_alpha * (t30 + k[31]) + t1 * (k[32] + t3 * k[33]) + t2 * k[18];
+        let t36 = c_alpha * k[37];
+        let t37 = t5 * k[35] + s_alpha * k[36] + t36;
+        let t38 = k[38] + s_alpha * k[31];
+        let t39 = s_alpha * k[13];
+        let t40 = t11 + t12;
+        let t41 = t5 * k[33];
+        let t42 = s_alpha * k[41];
+        let t43 = c_alpha * k[42];
+        let t44 = k[40] + t41 + t42 + t43;
+        let t45 = s_alpha * k[44];
+        let t46 = s_phi * (t44) + c_phi * (k[43] + t45);
+        let t47 = k[10] + t14;
+        let t48 = t3 * k[35];
+        let t49 = t2 * k[17] + t1 * k[12];
+        let t50 = k[48] + c_alpha * (k[44] + t49) + t1 * (k[47] + t48) + t2 * k[19];
+        let t51 = k[52] + c_alpha * k[53];
+        let t52 = s_phi * (k[60] + t22 + t26);
+        let t53 = k[64] + t22 + t27;
+        let t54 = s_alpha * (k[41] + t2 * k[36] + t1 * k[31]);
+        let t55 = t2 * k[35];
+        let t56 = qd_gamma * c_phi * s_alpha;
+        let t57 = t33 * qd_gamma;
+        let t58 = k[29] * t57;
+        let t59 = qd_phi * (t17 + t18);
+        let t60 = c_alpha * qd_gamma;
+        let t61 = qd_psi * c_theta;
         [
-            qd_psi * k[0]
-                + (t0 * (k[1] + t6 + t3 * (k[5] + t7) + s_alpha * k[7] + t8)
-                    + c_phi
-                        * (k[10]
-                            + t5 * (k[11] + s_alpha * k[4] + c_alpha * k[7] + t1 * k[5])
-                            + t12)
-                    + s_phi * (k[14] + s_alpha * (k[15] + t5 * k[16]) + t5 * k[17]))
-                    * t57
-                + (k[18]
-                    + c_alpha
-                        * (k[19] + t5 * (t13) + t0 * s_phi * k[20] + t2 * k[2]
-                            + t4 * k[3]) + t0 * (s_phi * (k[21] + t16) + c_phi * (t17))
-                    + t2 * (k[24] + t3 * (t19) + t5 * k[9]) + t4 * (k[8] + t5 * k[25])
-                    + t20) * t58
-                + (s_alpha * (t5 * (t21) + t0 * c_phi * k[20] + t2 * k[15] + t4 * k[22])
-                    + t0 * (c_phi * (k[6] + t22 + t3 * k[5]) + t24)
-                    + t1 * (k[6] + t4 * (t19) + t5 * k[5])
-                    + c_alpha * (k[13] + t5 * k[20])) * t59
+            qd_psi
+                * (k[0]
+                    + (t0 * (k[1] + t7 + t8 + t9 + s_alpha * k[8] + t10)
+                        + c_phi
+                            * (k[10]
+                                + t4 * (k[11] + t5 * k[7] + s_alpha * k[4] + c_alpha * k[8])
+                                + t14)
+                        + s_phi * (k[14] + t4 * (k[15] + s_alpha * k[16]) + t15))
+                        * qd_theta
+                    + (k[18] + t4 * (t16) + t0 * (s_phi * (t20) + c_phi * (t21))
+                        + c_alpha * (k[25] + t2 * k[6] + t1 * k[5]) + t1 * (k[26] + t22)
+                        + t2 * k[9]) * qd_phi
+                    + (t4 * (s_alpha * (t24) + t19 + t5 * (k[7] + t25))
+                        + t0 * (c_phi * (k[3] + t9 + t26 + t27) + t29)
+                        + t5 * (k[3] + t2 * k[22]) + t13
+                        + s_alpha * (t2 * k[23] + t1 * k[17])) * qd_alpha)
                 + c_theta
-                    * (k[27] + t4 * (k[9] + c_alpha * k[4] + t25)
-                        + t2 * (k[8] + c_alpha * k[3])) * t60
-                + t47 * (s_theta * (t41) + c_theta * (t44 + s_alpha * (k[15] + t26)))
-                + (t62) * t63
-                + t56
-                    * (s_theta
-                        * (k[46] + c_alpha * (t26 + k[29]) + t2 * (k[47] + t3 * k[42])
-                            + t4 * k[18])
-                        + c_theta * (s_phi * (k[31] + t32) + c_phi * (t42)))
-                + (t52 + c_theta * c_phi * (t30)) * t64 + t65 * t66
-                + c_theta * (t50 + s_phi * (t36)) * t67 + (t70) * t71
-                + (c_theta * (s_phi * (t31 + t34) + k[29] * s_alpha * c_phi)
-                    + k[29] * s_theta * c_alpha) * t72,
-            s_theta * (c_phi * (t74) + s_phi * k[58])
-                + c_theta * (k[61] + s_alpha * k[55])
-                + (c_theta * (k[53] + t6 + t8 + t3 * (t7 + k[23]))
-                    + s_theta
-                        * (c_phi * (k[21] + t14 + t15 + c_alpha * k[20])
-                            + s_phi * (k[54] + s_alpha * k[19]))) * t58
-                + (s_theta * s_phi * (t30) + c_theta * (s_alpha * (t26) + t44)) * t59
-                + (s_theta * t45 + k[38] * t46) * t75
-                + (t0
-                    * (k[52] + c_alpha * (t21) + t3 * (k[6] + t4 * k[33]) + t29
-                        + t2 * k[18] + t4 * k[45]) + c_phi * (k[31] + t32 + t5 * (t43))
-                    + s_phi * (k[36] + s_alpha * (k[37] + t5 * k[15]) + t5 * k[14]))
-                    * t76 + qd_theta * k[60]
-                + t60 * (k[26] + t2 * (k[9] + t25) + t4 * k[25] + c_alpha * (t13))
-                + t47 * (s_alpha * (t21) + t10 + k[6] * t77) + t64 * t78 + t61 * t66
-                + t67 * (c_phi * (t36) + s_phi * (t42)) + t71 * t80
-                + t72 * (s_alpha * (s_phi * k[37] + c_phi * k[28]) + k[41] * t40),
-            c_theta * (s_phi * (t74) + c_phi * k[64])
-                + (c_theta
-                    * (k[62] + c_alpha * (k[4] + t2 * k[16] + t4 * k[2])
-                        + t3 * (k[6] + t4 * k[23]) + t2 * k[25] + t4 * k[24])
-                    + s_theta * (c_phi * (t43) + s_phi * (t17))) * t57
-                + (c_theta * (c_phi * (t39) + k[19] * t23) + t52) * t59
-                + t75 * k[38] * t53
-                + (k[46] + c_alpha * (k[29] + t5 * (t38) + t26 + t0 * s_phi * k[41])
-                    + t0 * (s_phi * (k[39] + t49) + t50)
-                    + t2 * (k[47] + t3 * (t51) + t5 * k[45]) + t4 * (k[18] + t20)
-                    + t5 * k[44]) * t76 + t47 * (s_phi * (t55) + k[19] * t40) + t45 * t63
-                + (k[44] + c_alpha * (t38) + t2 * (k[45] + t3 * k[33]) + t4 * k[26])
-                    * t56 + qd_phi * k[65] + (t16) * t64 + t71 * t81
-                + t72 * c_alpha * k[37],
-            qd_alpha * k[67] + s_theta * t73 + k[55] * t69
-                + t57 * (s_theta * t78 + c_theta * (s_alpha * (t37) + k[6] * t28))
-                + t58 * (c_theta * (t24 + c_phi * (t55)) + s_theta * (t16))
-                + t75 * (s_theta * t81 + k[38] * t69)
-                + (s_alpha * (t5 * (t54) + t0 * c_phi * k[41] + t2 * k[37] + t4 * k[40])
-                    + t0 * (c_phi * (k[33] + t25 + c_alpha * k[28]) + t23 * k[37])
-                    + t1 * (k[33] + t18 + t4 * (t51)) + c_alpha * (k[32] + t5 * k[41]))
-                    * t76 + (t41) * t60 + t63 * k[30] * t79
-                + t56 * (s_alpha * (t54) + t27 + k[33] * t77) + t66 * t68 + (t49) * t67,
-            t57 * (t62) + t58 * t65 + t59 * (t70) + t60 * t61 + t47 * t80 + t64 * t81,
+                    * (qd_theta
+                        * (qd_phi * (k[27] + t7 + t1 * (k[9] + c_alpha * k[6]))
+                            + qd_theta * (s_phi * (k[34] + t37) + c_phi * (t38))
+                            + qd_alpha * (s_alpha * (k[17] + t30) + k[22] * t31)
+                            + k[29] * s_alpha * qd_gamma)
+                        + qd_phi
+                            * (qd_phi * (t46) + qd_alpha * c_phi * (k[39] + t6 + t39)
+                                + k[29] * t28 * qd_gamma)
+                        + qd_alpha
+                            * (qd_alpha
+                                * (s_alpha * (c_phi * k[31] + s_phi * k[36]) + t28 * k[42])
+                                + k[29] * t56))
+                + s_theta
+                    * (qd_theta * (qd_theta * (k[30] + t35) + qd_alpha * (t34) + t58)
+                        + qd_alpha
+                            * (qd_phi * (t40)
+                                + c_alpha * (k[29] * qd_gamma + qd_alpha * k[31]))),
+            qd_psi
+                * (qd_psi
+                    * (t0
+                        * (k[58] + t2 * (k[47] + t27 + t48) + c_alpha * (k[23] + t23)
+                            + t6 + t39 + t1 * k[18]) + c_phi * (k[34] + t37 + t4 * (t47))
+                        + s_phi * (k[43] + t45 + t4 * (t21)))
+                    + qd_phi
+                        * (c_theta * (k[56] + t7 + t8 + t10 + t22)
+                            + s_theta
+                                * (c_phi * (t20) + s_phi * (k[57] + s_alpha * k[25])))
+                    + qd_alpha
+                        * (s_alpha * (c_theta * (t30) + k[13] * s_theta * s_phi)
+                            + s_phi * s_theta * (t6 + k[39]) + k[22] * t5 * c_theta * t1)
+                    + qd_gamma
+                        * (s_alpha * c_theta * k[51]
+                            + c_alpha * s_theta * c_phi * k[51]))
+                + qd_phi
+                    * (qd_theta * (t16) + qd_phi * (c_phi * (t44) + s_phi * (t38)) + t58
+                        + qd_alpha * t52)
+                + qd_alpha
+                    * (s_alpha
+                        * (qd_theta * (t24) + qd_alpha * (c_phi * k[36] + s_phi * k[44])
+                            + k[51] * s_phi * qd_gamma) + qd_theta * (t13 + t5 * t25)
+                        + k[42] * qd_alpha * t33)
+                + s_theta * (c_phi * (t51) + s_phi * k[54])
+                + c_theta * (k[55] + s_alpha * k[53]) + qd_theta * k[59],
+            qd_psi
+                * (qd_psi * (k[30] + t4 * (t50) + t35 + t0 * (t46))
+                    + qd_theta
+                        * (c_theta
+                            * (k[63] + t2 * (k[26] + t22 + c_alpha * k[5])
+                                + c_alpha * (k[4] + t1 * k[16]) + t6 + t1 * k[20])
+                            + s_theta * (c_phi * (t47) + s_phi * (t21)))
+                    + qd_alpha
+                        * (s_theta * (t40) + c_theta * (c_phi * (t32) + k[25] * t28))
+                    + k[51] * qd_gamma * c_alpha * c_theta * s_phi)
+                + qd_theta
+                    * (qd_theta * (t50) + qd_alpha * (s_phi * (t53) + k[25] * t33)
+                        + k[51] * t57)
+                + qd_alpha * (t59 + c_alpha * (qd_gamma * k[51] + qd_alpha * k[44]))
+                + c_theta * (s_phi * (t51) + c_phi * k[62]) + qd_phi * k[65],
+            qd_psi
+                * (qd_psi
+                    * (t4 * (t54 + t43 + t5 * (k[3] + t55))
+                        + t0
+                            * (c_phi * (k[35] + t6 + s_alpha * k[42] + c_alpha * k[36])
+                                + t28 * k[44]) + t5 * (k[35] + t2 * k[33]) + t36
+                        + s_alpha * (t2 * k[41] + t1 * k[44]))
+                    + c_theta
+                        * (qd_phi * (t29 + c_phi * (t53))
+                            + qd_theta * (s_alpha * (t49) + k[3] * t31) + k[51] * t56)
+                    + s_theta * (qd_theta * t52 + t59 + k[51] * t60))
+                + qd_theta
+                    * (qd_theta * (t54 + t36 + t5 * t55) + qd_phi * (t34)
+                        + k[29] * qd_gamma * s_phi * s_alpha)
+                + qd_phi * (qd_phi * (t41 + t42) + k[29] * t60)
+                + s_alpha * c_theta * c_phi * k[53] + s_theta * c_alpha * k[53]
+                + qd_alpha * k[67],
+            c_alpha
+                * (qd_phi
+                    * (qd_alpha * k[51] + qd_theta * c_phi * k[29] + k[29] * s_phi * t61)
+                    + s_theta * qd_psi * (qd_alpha * k[29] + k[29] * c_phi * qd_theta))
+                + s_alpha
+                    * (qd_alpha * (qd_theta * s_phi * k[51] + k[29] * c_phi * t61)
+                        + k[29] * qd_theta * t61),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -950,49 +946,50 @@ where
         let qd_phi = qd[2];
         let qd_alpha = qd[3];
         let qd_gamma = qd[4];
-        let t0 = s_alpha * c_alpha;
-        let t1 = s_phi * c_phi;
+        let t0 = s_phi * c_phi;
+        let t1 = s_phi * s_phi;
         let t2 = s_alpha * s_alpha;
-        let t3 = s_phi * s_phi;
+        let t3 = c_alpha * s_alpha;
         let t4 = s_phi * c_alpha;
-        let t5 = t0 * k[33];
-        let t6 = k[36] + s_alpha * k[37];
-        let t7 = s_alpha * k[28];
-        let t8 = k[39] + s_alpha * k[40] + c_alpha * k[41] + t0 * k[42];
-        let t9 = k[34] + s_alpha * k[29];
-        let t10 = qd_alpha * k[37] + qd_gamma * k[38];
-        let t11 = s_alpha * k[41];
-        let t12 = c_alpha * k[40];
-        let t13 = c_alpha * (k[40] + t1 * k[29] + t3 * k[28]);
-        let t14 = t1 * k[46];
-        let t15 = t12 + t2 * k[73];
-        let t16 = t2 * k[70];
+        let t5 = c_phi * c_alpha;
+        let t6 = k[34] + t3 * k[35] + s_alpha * k[36] + c_alpha * k[37];
+        let t7 = k[38] + s_alpha * k[31];
+        let t8 = k[40] + t3 * k[33] + s_alpha * k[41] + c_alpha * k[42];
+        let t9 = k[43] + s_alpha * k[44];
+        let t10 = t2 * k[35];
+        let t11 = s_alpha * k[42];
+        let t12 = c_alpha * k[41];
+        let t13 = k[50] + t11 + t12;
+        let t14 = t2 * k[71];
+        let t15 = t1 * (k[70] + c_alpha * k[36] + t14);
+        let t16 = c_alpha * (k[41] + t0 * k[31]);
+        let t17 = t0 * k[30];
+        let t18 = t12 + t2 * k[73];
         qd_psi
             * (qd_psi
                 * (k[68]
                     + s_theta * s_theta
-                        * (k[69] + t13 + t2 * (k[33] + t3 * k[70]) + s_alpha * k[32]
-                            + t14 + t3 * k[71])
-                    + s_theta * c_theta * (c_phi * (t8) + s_phi * (t9))
-                    + t3 * (k[72] + t15) + t1 * (k[44] + c_alpha * k[37]) + t11 + t16)
+                        * (k[69] + t15 + t16 + t10 + s_alpha * k[37] + t17)
+                    + s_theta * c_theta * (c_phi * (t8) + s_phi * (t7))
+                    + t1 * (k[72] + t18) + t0 * (k[48] + c_alpha * k[44]) + t11 + t14)
                 + c_theta
-                    * (c_alpha
-                        * (qd_theta * (k[37] + t1 * k[12] + t3 * k[15])
-                            + c_phi * (t10 + qd_phi * k[32]) + k[40] * s_phi * qd_alpha)
-                        + qd_phi * (s_phi * (t6) + c_phi * (k[31] + t5 + t7))
-                        + qd_theta * (k[44] + t1 * (k[45] + t2 * k[33]) + t3 * k[26])
-                        + s_phi * qd_alpha * (k[43] + t11))
-                + s_theta
                     * (qd_theta
-                        * (s_phi * (k[31] + c_alpha * k[32] + t5 + t7) + c_phi * (t9))
-                        + qd_phi * (k[49] + t2 * k[42] + c_alpha * k[22])
-                        + s_alpha * (qd_gamma * k[30] + qd_alpha * k[29])))
+                        * (k[48] + c_alpha * (k[44] + t1 * k[17] + t0 * k[12])
+                            + t0 * (k[47] + t10) + t1 * k[19])
+                        + qd_phi * (c_phi * (t6) + s_phi * (t9)) + k[51] * t5 * qd_gamma
+                        + qd_alpha * (s_phi * (t13) + t5 * k[44]))
+                + s_theta
+                    * (qd_theta * (s_phi * (t6) + c_phi * (t7))
+                        + qd_phi * (c_alpha * k[23] + t2 * k[33] + k[49])
+                        + s_alpha * (k[29] * qd_gamma + qd_alpha * k[31])))
             + qd_theta
-                * (qd_theta * (k[74] + t13 + t3 * (k[71] + t16) + t11 + t14)
-                    + qd_phi * (c_phi * (t6) + s_phi * (t8)) + k[30] * qd_gamma * t4
-                    + qd_alpha * (c_phi * (k[43] + t11 + t12) + t4 * k[29]))
-            + qd_phi * (qd_phi * (t15 + k[75]) + s_alpha * (t10))
-            + qd_alpha * qd_alpha * k[76] + qd_gamma * qd_gamma * k[77]
+                * (qd_theta * (k[74] + t15 + t16 + t11 + t17)
+                    + qd_phi * (s_phi * (t8) + c_phi * (t9)) + k[29] * t4 * qd_gamma
+                    + qd_alpha * (c_phi * (t13) + t4 * k[31]))
+            + qd_phi
+                * (qd_phi * (t18 + k[75])
+                    + s_alpha * (qd_gamma * k[51] + qd_alpha * k[44]))
+            + qd_gamma * qd_gamma * k[76] + qd_alpha * qd_alpha * k[77]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1002,8 +999,8 @@ where
         let (s_theta, c_theta) = sin_cos(q[1]);
         let (s_phi, c_phi) = sin_cos(q[2]);
         let (s_alpha, c_alpha) = sin_cos(q[3]);
-        c_theta * (c_phi * (k[78] + c_alpha * k[79]) + s_phi * k[64])
-            + s_theta * (k[61] + s_alpha * k[55])
+        c_theta * (c_phi * (k[78] + c_alpha * k[79]) + s_phi * k[62])
+            + s_theta * (k[55] + s_alpha * k[53])
     }
 }
 impl Default for Model {

@@ -136,79 +136,79 @@ impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
 ```text
-k[0] = 2*m_H*y_H*z_H - 2*sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 2*y_G*z_G*(m_G + m_W)
-k[1] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gxx*sin(turn)^2 - 2*I_Wxx + 4*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 2*m_H*(y_H^2 - z_H^2) + (2*m_G + 2*m_W)*(y_G^2 - z_G^2) - 2*I_Gyy*(1 - sin(turn)^2)
-k[2] = -8*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[3] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz - 4*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[4] = -4*m_H*y_H*z_H + 4*sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - 4*y_G*z_G*(m_G + m_W)
-k[5] = -4*sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[6] = -4*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[7] = 2*sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[8] = 2*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[9] = m_H*x_H*y_H + x_G*y_G*(m_G + m_W) - sin(turn)*cos(tilt)*cos(turn)*(I_Gxx - I_Gyy)
-k[10] = -sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[11] = sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[12] = cos(tilt)*cos(turn)*(I_Gxx - I_Gyy - I_Gzz - I_Wzz)
-k[13] = 2*sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[14] = -2*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[15] = -I_Wzz*sin(turn)*cos(tilt)
-k[16] = I_Wzz*sin(tilt)
-k[17] = m_H*x_H*z_H + x_G*z_G*(m_G + m_W) - sin(tilt)*sin(turn)*cos(turn)*(I_Gxx - I_Gyy)
-k[18] = cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[19] = sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[20] = sin(tilt)*cos(turn)*(I_Gxx - I_Gyy - I_Gzz - I_Wzz)
-k[21] = -2*sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[22] = -2*sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[23] = -I_Wzz*sin(tilt)*sin(turn)
-k[24] = -I_Wzz*cos(tilt)
-k[25] = 2*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[26] = 4*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[27] = -4*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[28] = 8*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[29] = 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[30] = I_Wzz*cos(tilt)
-k[31] = I_Wzz*sin(turn)*cos(tilt)
-k[32] = I_Hyy + I_Gxx*sin(turn)^2 + I_Wxx - sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + m_H*(x_H^2 + z_H^2) + (m_G + m_W)*(x_G^2 + z_G^2) + I_Gyy*(1 - sin(turn)^2)
-k[33] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gxx*sin(turn)^2 - I_Wxx + 2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + m_H*(y_H^2 - z_H^2) + (m_G + m_W)*(y_G^2 - z_G^2) - I_Gyy*(1 - sin(turn)^2)
-k[34] = I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[35] = sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[36] = -g*(m_H*y_H + y_G*(m_G + m_W))
-k[37] = -sin(tilt)*cos(turn)*(I_Gyy + I_Wxx)
-k[38] = -m_H*x_H*y_H - x_G*y_G*(m_G + m_W) + sin(turn)*cos(tilt)*cos(turn)*(I_Gxx - I_Gyy)
-k[39] = sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[40] = -sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[41] = -I_Wzz*sin(tilt)
-k[42] = -g*(m_H*z_H + z_G*(m_G + m_W))
-k[43] = cos(tilt)*cos(turn)*(I_Gyy + I_Wxx)
-k[44] = b_theta
-k[45] = -g*(m_H*x_H + x_G*(m_G + m_W))
-k[46] = -m_H*y_H*z_H + sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - y_G*z_G*(m_G + m_W)
-k[47] = I_Hyy + I_Gxx*sin(turn)^2 + I_Wxx - I_Hzz - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - m_H*(y_H^2 - z_H^2) + (-m_G - m_W)*(y_G^2 - z_G^2) + I_Gyy*(1 - sin(turn)^2)
-k[48] = 4*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[49] = I_Gzz + I_Wzz - I_Gxx - I_Wxx + 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[50] = -sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[51] = -sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[52] = cos(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
-k[53] = sin(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
-k[54] = I_Wzz*sin(tilt)*sin(turn)
-k[55] = b_phi
-k[56] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx + 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[57] = I_Hxx + I_Gyy*sin(turn)^2 + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2) + I_Gxx*(1 - sin(turn)^2)
-k[58] = I_Gzz + I_Wzz - I_Gxx - I_Wxx + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[59] = g*(m_H*y_H + y_G*(m_G + m_W))
-k[60] = I_Wzz*cos(turn)
+k[0] = -g*(m_H*y_H + y_G*(m_G + m_W))
+k[1] = -g*(m_H*z_H + z_G*(m_G + m_W))
+k[2] = -g*(m_H*x_H + x_G*(m_G + m_W))
+k[3] = b_theta
+k[4] = 2*m_H*y_H*z_H - 2*sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 2*y_G*z_G*(m_G + m_W)
+k[5] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gxx*sin(turn)^2 - 2*I_Wxx + 4*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 2*m_H*(y_H^2 - z_H^2) + (2*m_G + 2*m_W)*(y_G^2 - z_G^2) - 2*I_Gyy*(1 - sin(turn)^2)
+k[6] = -8*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[7] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz - 4*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[8] = -4*m_H*y_H*z_H + 4*sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - 4*y_G*z_G*(m_G + m_W)
+k[9] = -4*sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[10] = -4*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[11] = 2*sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[12] = 2*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[13] = 2*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[14] = 4*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[15] = -4*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[16] = 8*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[17] = 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[18] = cos(tilt)*cos(turn)*(I_Gxx - I_Gyy - I_Gzz - I_Wzz)
+k[19] = 2*sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[20] = -2*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[21] = sin(tilt)*cos(turn)*(I_Gxx - I_Gyy - I_Gzz - I_Wzz)
+k[22] = -2*sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[23] = -2*sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[24] = -I_Wzz*sin(turn)*cos(tilt)
+k[25] = I_Wzz*sin(tilt)
+k[26] = -I_Wzz*sin(tilt)*sin(turn)
+k[27] = -I_Wzz*cos(tilt)
+k[28] = m_H*x_H*y_H + x_G*y_G*(m_G + m_W) - sin(turn)*cos(tilt)*cos(turn)*(I_Gxx - I_Gyy)
+k[29] = -sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[30] = sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[31] = m_H*x_H*z_H + x_G*z_G*(m_G + m_W) - sin(tilt)*sin(turn)*cos(turn)*(I_Gxx - I_Gyy)
+k[32] = cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[33] = sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[34] = I_Wzz*cos(tilt)
+k[35] = I_Wzz*sin(turn)*cos(tilt)
+k[36] = I_Hyy + I_Gxx*sin(turn)^2 + I_Wxx - sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + m_H*(x_H^2 + z_H^2) + (m_G + m_W)*(x_G^2 + z_G^2) + I_Gyy*(1 - sin(turn)^2)
+k[37] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gxx*sin(turn)^2 - I_Wxx + 2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + m_H*(y_H^2 - z_H^2) + (m_G + m_W)*(y_G^2 - z_G^2) - I_Gyy*(1 - sin(turn)^2)
+k[38] = I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[39] = sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[40] = -m_H*x_H*y_H - x_G*y_G*(m_G + m_W) + sin(turn)*cos(tilt)*cos(turn)*(I_Gxx - I_Gyy)
+k[41] = sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[42] = -sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[43] = -sin(tilt)*cos(turn)*(I_Gyy + I_Wxx)
+k[44] = cos(tilt)*cos(turn)*(I_Gyy + I_Wxx)
+k[45] = -I_Wzz*sin(tilt)
+k[46] = g*(m_H*y_H + y_G*(m_G + m_W))
+k[47] = cos(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
+k[48] = sin(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
+k[49] = I_Wzz*sin(tilt)*sin(turn)
+k[50] = -m_H*y_H*z_H + sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - y_G*z_G*(m_G + m_W)
+k[51] = I_Hyy + I_Gxx*sin(turn)^2 + I_Wxx - I_Hzz - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - m_H*(y_H^2 - z_H^2) + (-m_G - m_W)*(y_G^2 - z_G^2) + I_Gyy*(1 - sin(turn)^2)
+k[52] = 4*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[53] = I_Gzz + I_Wzz - I_Gxx - I_Wxx + 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[54] = -sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[55] = -sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[56] = b_phi
+k[57] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx + 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[58] = I_Wzz*cos(turn)
+k[59] = I_Hxx + I_Gyy*sin(turn)^2 + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2) + I_Gxx*(1 - sin(turn)^2)
+k[60] = I_Gzz + I_Wzz - I_Gxx - I_Wxx + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
 k[61] = -sin(turn)*(I_Gyy + I_Wxx)
-k[62] = -sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[63] = -2*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-k[64] = -sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[65] = -cos(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
-k[66] = -2*sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[67] = 2*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[68] = -sin(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
-k[69] = 2*sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[70] = 2*sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[71] = I_Gxx + I_Wxx - I_Gzz - I_Wzz - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-k[72] = -I_Wzz*cos(turn)
+k[62] = -cos(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
+k[63] = -2*sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[64] = 2*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[65] = -sin(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
+k[66] = 2*sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[67] = 2*sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[68] = -sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[69] = -2*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+k[70] = -sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+k[71] = -I_Wzz*cos(turn)
+k[72] = I_Gxx + I_Wxx - I_Gzz - I_Wzz - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
 k[73] = b_alpha
 k[74] = I_Gyy + I_Wxx
 k[75] = b_gamma
@@ -234,13 +234,17 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
         let (sin_tilt, cos_tilt) = sin_cos(p.tilt);
         let (sin_turn, cos_turn) = sin_cos(p.turn);
         let mut k = [0.0f64; 91];
-        k[0] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.m_G * p.y_G * p.z_G
+        k[0] = -(p.m_H * p.y_H * p.g) - p.m_G * p.y_G * p.g - p.y_G * p.m_W * p.g;
+        k[1] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
+        k[2] = -(p.m_H * p.x_H * p.g) - p.m_G * p.x_G * p.g - p.x_G * p.m_W * p.g;
+        k[3] = p.b_theta;
+        k[4] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.m_G * p.y_G * p.z_G
             + 2.0 * p.y_G * p.z_G * p.m_W
             - 2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 2.0 * p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
             - 2.0 * p.I_Gyy * sin_tilt * cos_tilt + 2.0 * p.I_Gzz * sin_tilt * cos_tilt
             - 2.0 * p.I_Wxx * sin_tilt * cos_tilt + 2.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[1] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
+        k[5] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
             + 2.0 * p.I_Hzz + 2.0 * p.m_G * p.y_G * p.y_G - 2.0 * p.m_G * p.z_G * p.z_G
             + 2.0 * p.y_G * p.y_G * p.m_W - 2.0 * p.z_G * p.z_G * p.m_W
             + 4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
@@ -251,11 +255,11 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - 4.0 * p.I_Gzz * sin_tilt * sin_tilt - 2.0 * p.I_Wxx
             + 4.0 * p.I_Wxx * sin_tilt * sin_tilt + 2.0 * p.I_Wzz
             - 4.0 * p.I_Wzz * sin_tilt * sin_tilt;
-        k[2] = -(8.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
+        k[6] = -(8.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
             + 8.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
             - 8.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
             + 8.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[3] = 2.0 * p.I_Gxx - 4.0 * p.I_Gxx * sin_tilt * sin_tilt
+        k[7] = 2.0 * p.I_Gxx - 4.0 * p.I_Gxx * sin_tilt * sin_tilt
             - 4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             + 2.0 * p.I_Gxx * sin_turn * sin_turn - 2.0 * p.I_Gzz
             + 4.0 * p.I_Gzz * sin_tilt * sin_tilt
@@ -267,17 +271,17 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             + 4.0 * p.I_Wzz * sin_tilt * sin_tilt
             + 4.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             - 2.0 * p.I_Wzz * sin_turn * sin_turn;
-        k[4] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.m_G * p.y_G * p.z_G
+        k[8] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.m_G * p.y_G * p.z_G
             - 4.0 * p.y_G * p.z_G * p.m_W
             + 4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
             - 4.0 * p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 4.0 * p.I_Gyy * sin_tilt * cos_tilt - 4.0 * p.I_Gzz * sin_tilt * cos_tilt
             + 4.0 * p.I_Wxx * sin_tilt * cos_tilt - 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[5] = 8.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn - 4.0 * p.I_Gxx * sin_turn
+        k[9] = 8.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn - 4.0 * p.I_Gxx * sin_turn
             - 8.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn + 4.0 * p.I_Gzz * sin_turn
             + 8.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn - 4.0 * p.I_Wxx * sin_turn
             - 8.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn + 4.0 * p.I_Wzz * sin_turn;
-        k[6] = -(4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
+        k[10] = -(4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
             - 4.0 * p.I_Gxx * sin_tilt * cos_tilt
             + 4.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 4.0 * p.I_Gzz * sin_tilt * cos_tilt
@@ -285,12 +289,12 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - 4.0 * p.I_Wxx * sin_tilt * cos_tilt
             + 4.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[7] = -(4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn)
+        k[11] = -(4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn)
             + 2.0 * p.I_Gxx * sin_turn + 4.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn
             - 2.0 * p.I_Gzz * sin_turn - 4.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn
             + 2.0 * p.I_Wxx * sin_turn + 4.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn
             - 2.0 * p.I_Wzz * sin_turn;
-        k[8] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
+        k[12] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 2.0 * p.I_Gxx * sin_tilt * cos_tilt
             - 2.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             - 2.0 * p.I_Gzz * sin_tilt * cos_tilt
@@ -298,51 +302,11 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             + 2.0 * p.I_Wxx * sin_tilt * cos_tilt
             - 2.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             - 2.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[9] = p.m_H * p.x_H * p.y_H + p.m_G * p.x_G * p.y_G + p.x_G * p.y_G * p.m_W
-            - p.I_Gxx * sin_turn * cos_tilt * cos_turn
-            + p.I_Gyy * sin_turn * cos_tilt * cos_turn;
-        k[10] = -(p.I_Gxx * sin_tilt * cos_turn) + p.I_Gzz * sin_tilt * cos_turn
-            - p.I_Wxx * sin_tilt * cos_turn + p.I_Wzz * sin_tilt * cos_turn;
-        k[11] = p.I_Gxx * sin_turn * cos_tilt * cos_turn
-            - p.I_Gzz * sin_turn * cos_tilt * cos_turn
-            + p.I_Wxx * sin_turn * cos_tilt * cos_turn
-            - p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[12] = p.I_Gxx * cos_tilt * cos_turn - p.I_Gyy * cos_tilt * cos_turn
-            - p.I_Gzz * cos_tilt * cos_turn - p.I_Wzz * cos_tilt * cos_turn;
-        k[13] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_turn
-            - 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_turn
-            + 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_turn
-            - 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_turn;
-        k[14] = -(2.0 * p.I_Gxx * cos_tilt * cos_turn)
-            + 2.0 * p.I_Gzz * cos_tilt * cos_turn - 2.0 * p.I_Wxx * cos_tilt * cos_turn
-            + 2.0 * p.I_Wzz * cos_tilt * cos_turn;
-        k[15] = -(p.I_Wzz * sin_turn * cos_tilt);
-        k[16] = p.I_Wzz * sin_tilt;
-        k[17] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_G * p.z_G + p.x_G * p.z_G * p.m_W
-            - p.I_Gxx * sin_tilt * sin_turn * cos_turn
-            + p.I_Gyy * sin_tilt * sin_turn * cos_turn;
-        k[18] = p.I_Gxx * cos_tilt * cos_turn - p.I_Gzz * cos_tilt * cos_turn
-            + p.I_Wxx * cos_tilt * cos_turn - p.I_Wzz * cos_tilt * cos_turn;
-        k[19] = p.I_Gxx * sin_tilt * sin_turn * cos_turn
-            - p.I_Gzz * sin_tilt * sin_turn * cos_turn
-            + p.I_Wxx * sin_tilt * sin_turn * cos_turn
-            - p.I_Wzz * sin_tilt * sin_turn * cos_turn;
-        k[20] = p.I_Gxx * sin_tilt * cos_turn - p.I_Gyy * sin_tilt * cos_turn
-            - p.I_Gzz * sin_tilt * cos_turn - p.I_Wzz * sin_tilt * cos_turn;
-        k[21] = -(2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn)
-            + 2.0 * p.I_Gzz * sin_turn * cos_tilt * cos_turn
-            - 2.0 * p.I_Wxx * sin_turn * cos_tilt * cos_turn
-            + 2.0 * p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[22] = -(2.0 * p.I_Gxx * sin_tilt * cos_turn)
-            + 2.0 * p.I_Gzz * sin_tilt * cos_turn - 2.0 * p.I_Wxx * sin_tilt * cos_turn
-            + 2.0 * p.I_Wzz * sin_tilt * cos_turn;
-        k[23] = -(p.I_Wzz * sin_tilt * sin_turn);
-        k[24] = -(p.I_Wzz * cos_tilt);
-        k[25] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
+        k[13] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
             - 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
             + 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
             - 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[26] = 4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
+        k[14] = 4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 4.0 * p.I_Gxx * sin_tilt * cos_tilt
             - 4.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             - 4.0 * p.I_Gzz * sin_tilt * cos_tilt
@@ -350,15 +314,15 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             + 4.0 * p.I_Wxx * sin_tilt * cos_tilt
             - 4.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             - 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[27] = -(4.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
+        k[15] = -(4.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
             + 4.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
             - 4.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
             + 4.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[28] = 8.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
+        k[16] = 8.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
             - 8.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
             + 8.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
             - 8.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[29] = 2.0 * p.I_Gxx * sin_tilt * sin_tilt
+        k[17] = 2.0 * p.I_Gxx * sin_tilt * sin_tilt
             + 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             - 2.0 * p.I_Gxx * sin_turn * sin_turn - 2.0 * p.I_Gzz * sin_tilt * sin_tilt
             - 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
@@ -367,16 +331,56 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - 2.0 * p.I_Wxx * sin_turn * sin_turn - 2.0 * p.I_Wzz * sin_tilt * sin_tilt
             - 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             + 2.0 * p.I_Wzz * sin_turn * sin_turn;
-        k[30] = p.I_Wzz * cos_tilt;
-        k[31] = p.I_Wzz * sin_turn * cos_tilt;
-        k[32] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+        k[18] = p.I_Gxx * cos_tilt * cos_turn - p.I_Gyy * cos_tilt * cos_turn
+            - p.I_Gzz * cos_tilt * cos_turn - p.I_Wzz * cos_tilt * cos_turn;
+        k[19] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_turn
+            - 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_turn
+            + 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_turn
+            - 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_turn;
+        k[20] = -(2.0 * p.I_Gxx * cos_tilt * cos_turn)
+            + 2.0 * p.I_Gzz * cos_tilt * cos_turn - 2.0 * p.I_Wxx * cos_tilt * cos_turn
+            + 2.0 * p.I_Wzz * cos_tilt * cos_turn;
+        k[21] = p.I_Gxx * sin_tilt * cos_turn - p.I_Gyy * sin_tilt * cos_turn
+            - p.I_Gzz * sin_tilt * cos_turn - p.I_Wzz * sin_tilt * cos_turn;
+        k[22] = -(2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn)
+            + 2.0 * p.I_Gzz * sin_turn * cos_tilt * cos_turn
+            - 2.0 * p.I_Wxx * sin_turn * cos_tilt * cos_turn
+            + 2.0 * p.I_Wzz * sin_turn * cos_tilt * cos_turn;
+        k[23] = -(2.0 * p.I_Gxx * sin_tilt * cos_turn)
+            + 2.0 * p.I_Gzz * sin_tilt * cos_turn - 2.0 * p.I_Wxx * sin_tilt * cos_turn
+            + 2.0 * p.I_Wzz * sin_tilt * cos_turn;
+        k[24] = -(p.I_Wzz * sin_turn * cos_tilt);
+        k[25] = p.I_Wzz * sin_tilt;
+        k[26] = -(p.I_Wzz * sin_tilt * sin_turn);
+        k[27] = -(p.I_Wzz * cos_tilt);
+        k[28] = p.m_H * p.x_H * p.y_H + p.m_G * p.x_G * p.y_G + p.x_G * p.y_G * p.m_W
+            - p.I_Gxx * sin_turn * cos_tilt * cos_turn
+            + p.I_Gyy * sin_turn * cos_tilt * cos_turn;
+        k[29] = -(p.I_Gxx * sin_tilt * cos_turn) + p.I_Gzz * sin_tilt * cos_turn
+            - p.I_Wxx * sin_tilt * cos_turn + p.I_Wzz * sin_tilt * cos_turn;
+        k[30] = p.I_Gxx * sin_turn * cos_tilt * cos_turn
+            - p.I_Gzz * sin_turn * cos_tilt * cos_turn
+            + p.I_Wxx * sin_turn * cos_tilt * cos_turn
+            - p.I_Wzz * sin_turn * cos_tilt * cos_turn;
+        k[31] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_G * p.z_G + p.x_G * p.z_G * p.m_W
+            - p.I_Gxx * sin_tilt * sin_turn * cos_turn
+            + p.I_Gyy * sin_tilt * sin_turn * cos_turn;
+        k[32] = p.I_Gxx * cos_tilt * cos_turn - p.I_Gzz * cos_tilt * cos_turn
+            + p.I_Wxx * cos_tilt * cos_turn - p.I_Wzz * cos_tilt * cos_turn;
+        k[33] = p.I_Gxx * sin_tilt * sin_turn * cos_turn
+            - p.I_Gzz * sin_tilt * sin_turn * cos_turn
+            + p.I_Wxx * sin_tilt * sin_turn * cos_turn
+            - p.I_Wzz * sin_tilt * sin_turn * cos_turn;
+        k[34] = p.I_Wzz * cos_tilt;
+        k[35] = p.I_Wzz * sin_turn * cos_tilt;
+        k[36] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
             + p.m_G * p.x_G * p.x_G + p.m_G * p.z_G * p.z_G + p.x_G * p.x_G * p.m_W
             + p.z_G * p.z_G * p.m_W - p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             + p.I_Gxx * sin_turn * sin_turn + p.I_Gyy - p.I_Gyy * sin_tilt * sin_tilt
             + p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
             - p.I_Gyy * sin_turn * sin_turn + p.I_Gzz * sin_tilt * sin_tilt + p.I_Wxx
             - p.I_Wxx * sin_tilt * sin_tilt + p.I_Wzz * sin_tilt * sin_tilt;
-        k[33] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
+        k[37] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
             + p.m_G * p.y_G * p.y_G - p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
             - p.z_G * p.z_G * p.m_W
             + 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
@@ -387,7 +391,7 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - 2.0 * p.I_Gzz * sin_tilt * sin_tilt - p.I_Wxx
             + 2.0 * p.I_Wxx * sin_tilt * sin_tilt + p.I_Wzz
             - 2.0 * p.I_Wzz * sin_tilt * sin_tilt;
-        k[34] = p.I_Gxx - 2.0 * p.I_Gxx * sin_tilt * sin_tilt
+        k[38] = p.I_Gxx - 2.0 * p.I_Gxx * sin_tilt * sin_tilt
             - 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             + p.I_Gxx * sin_turn * sin_turn - p.I_Gzz
             + 2.0 * p.I_Gzz * sin_tilt * sin_tilt
@@ -399,7 +403,7 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             + 2.0 * p.I_Wzz * sin_tilt * sin_tilt
             + 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             - p.I_Wzz * sin_turn * sin_turn;
-        k[35] = p.I_Gxx * sin_tilt * sin_tilt
+        k[39] = p.I_Gxx * sin_tilt * sin_tilt
             + p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             - p.I_Gxx * sin_turn * sin_turn - p.I_Gzz * sin_tilt * sin_tilt
             - p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
@@ -408,28 +412,32 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - p.I_Wxx * sin_turn * sin_turn - p.I_Wzz * sin_tilt * sin_tilt
             - p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             + p.I_Wzz * sin_turn * sin_turn;
-        k[36] = -(p.m_H * p.y_H * p.g) - p.m_G * p.y_G * p.g - p.y_G * p.m_W * p.g;
-        k[37] = -(p.I_Gyy * sin_tilt * cos_turn) - p.I_Wxx * sin_tilt * cos_turn;
-        k[38] = -(p.m_H * p.x_H * p.y_H) - p.m_G * p.x_G * p.y_G - p.x_G * p.y_G * p.m_W
+        k[40] = -(p.m_H * p.x_H * p.y_H) - p.m_G * p.x_G * p.y_G - p.x_G * p.y_G * p.m_W
             + p.I_Gxx * sin_turn * cos_tilt * cos_turn
             - p.I_Gyy * sin_turn * cos_tilt * cos_turn;
-        k[39] = p.I_Gxx * sin_tilt * cos_turn - p.I_Gzz * sin_tilt * cos_turn
+        k[41] = p.I_Gxx * sin_tilt * cos_turn - p.I_Gzz * sin_tilt * cos_turn
             + p.I_Wxx * sin_tilt * cos_turn - p.I_Wzz * sin_tilt * cos_turn;
-        k[40] = -(p.I_Gxx * sin_turn * cos_tilt * cos_turn)
+        k[42] = -(p.I_Gxx * sin_turn * cos_tilt * cos_turn)
             + p.I_Gzz * sin_turn * cos_tilt * cos_turn
             - p.I_Wxx * sin_turn * cos_tilt * cos_turn
             + p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[41] = -(p.I_Wzz * sin_tilt);
-        k[42] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
-        k[43] = p.I_Gyy * cos_tilt * cos_turn + p.I_Wxx * cos_tilt * cos_turn;
-        k[44] = p.b_theta;
-        k[45] = -(p.m_H * p.x_H * p.g) - p.m_G * p.x_G * p.g - p.x_G * p.m_W * p.g;
-        k[46] = -(p.m_H * p.y_H * p.z_H) - p.m_G * p.y_G * p.z_G - p.y_G * p.z_G * p.m_W
+        k[43] = -(p.I_Gyy * sin_tilt * cos_turn) - p.I_Wxx * sin_tilt * cos_turn;
+        k[44] = p.I_Gyy * cos_tilt * cos_turn + p.I_Wxx * cos_tilt * cos_turn;
+        k[45] = -(p.I_Wzz * sin_tilt);
+        k[46] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
+        k[47] = p.I_Gxx * cos_tilt * cos_turn + p.I_Gyy * cos_tilt * cos_turn
+            - p.I_Gzz * cos_tilt * cos_turn + 2.0 * p.I_Wxx * cos_tilt * cos_turn
+            - p.I_Wzz * cos_tilt * cos_turn;
+        k[48] = p.I_Gxx * sin_tilt * cos_turn + p.I_Gyy * sin_tilt * cos_turn
+            - p.I_Gzz * sin_tilt * cos_turn + 2.0 * p.I_Wxx * sin_tilt * cos_turn
+            - p.I_Wzz * sin_tilt * cos_turn;
+        k[49] = p.I_Wzz * sin_tilt * sin_turn;
+        k[50] = -(p.m_H * p.y_H * p.z_H) - p.m_G * p.y_G * p.z_G - p.y_G * p.z_G * p.m_W
             + p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
             - p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
             + p.I_Gyy * sin_tilt * cos_tilt - p.I_Gzz * sin_tilt * cos_tilt
             + p.I_Wxx * sin_tilt * cos_tilt - p.I_Wzz * sin_tilt * cos_tilt;
-        k[47] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+        k[51] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
             - p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G - p.y_G * p.y_G * p.m_W
             + p.z_G * p.z_G * p.m_W
             - 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
@@ -440,11 +448,11 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             + 2.0 * p.I_Gzz * sin_tilt * sin_tilt + p.I_Wxx
             - 2.0 * p.I_Wxx * sin_tilt * sin_tilt - p.I_Wzz
             + 2.0 * p.I_Wzz * sin_tilt * sin_tilt;
-        k[48] = 4.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
+        k[52] = 4.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
             - 4.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
             + 4.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
             - 4.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[49] = -(p.I_Gxx) + 2.0 * p.I_Gxx * sin_tilt * sin_tilt
+        k[53] = -(p.I_Gxx) + 2.0 * p.I_Gxx * sin_tilt * sin_tilt
             + 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             - p.I_Gxx * sin_turn * sin_turn + p.I_Gzz
             - 2.0 * p.I_Gzz * sin_tilt * sin_tilt
@@ -456,11 +464,11 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - 2.0 * p.I_Wzz * sin_tilt * sin_tilt
             - 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             + p.I_Wzz * sin_turn * sin_turn;
-        k[50] = 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn - p.I_Gxx * sin_turn
+        k[54] = 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn - p.I_Gxx * sin_turn
             - 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn + p.I_Gzz * sin_turn
             + 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn - p.I_Wxx * sin_turn
             - 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn + p.I_Wzz * sin_turn;
-        k[51] = -(p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
+        k[55] = -(p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
             - p.I_Gxx * sin_tilt * cos_tilt
             + p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + p.I_Gzz * sin_tilt * cos_tilt
@@ -468,33 +476,43 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - p.I_Wxx * sin_tilt * cos_tilt
             + p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + p.I_Wzz * sin_tilt * cos_tilt;
-        k[52] = p.I_Gxx * cos_tilt * cos_turn + p.I_Gyy * cos_tilt * cos_turn
-            - p.I_Gzz * cos_tilt * cos_turn + 2.0 * p.I_Wxx * cos_tilt * cos_turn
-            - p.I_Wzz * cos_tilt * cos_turn;
-        k[53] = p.I_Gxx * sin_tilt * cos_turn + p.I_Gyy * sin_tilt * cos_turn
-            - p.I_Gzz * sin_tilt * cos_turn + 2.0 * p.I_Wxx * sin_tilt * cos_turn
-            - p.I_Wzz * sin_tilt * cos_turn;
-        k[54] = p.I_Wzz * sin_tilt * sin_turn;
-        k[55] = p.b_phi;
-        k[56] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gxx * sin_turn * sin_turn + 2.0 * p.I_Gzz
+        k[56] = p.b_phi;
+        k[57] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gxx * sin_turn * sin_turn + 2.0 * p.I_Gzz
             - 2.0 * p.I_Gzz * sin_turn * sin_turn - 2.0 * p.I_Wxx
             + 2.0 * p.I_Wxx * sin_turn * sin_turn + 2.0 * p.I_Wzz
             - 2.0 * p.I_Wzz * sin_turn * sin_turn;
-        k[57] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
+        k[58] = p.I_Wzz * cos_turn;
+        k[59] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
             + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
             + p.z_G * p.z_G * p.m_W + p.I_Gxx - p.I_Gxx * sin_turn * sin_turn
             + p.I_Gyy * sin_turn * sin_turn + p.I_Wxx;
-        k[58] = -(p.I_Gxx) + p.I_Gxx * sin_turn * sin_turn + p.I_Gzz
+        k[60] = -(p.I_Gxx) + p.I_Gxx * sin_turn * sin_turn + p.I_Gzz
             - p.I_Gzz * sin_turn * sin_turn - p.I_Wxx + p.I_Wxx * sin_turn * sin_turn
             + p.I_Wzz - p.I_Wzz * sin_turn * sin_turn;
-        k[59] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
-        k[60] = p.I_Wzz * cos_turn;
         k[61] = -(p.I_Gyy * sin_turn) - p.I_Wxx * sin_turn;
-        k[62] = -(p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
+        k[62] = -(p.I_Gxx * cos_tilt * cos_turn) - p.I_Gyy * cos_tilt * cos_turn
+            + p.I_Gzz * cos_tilt * cos_turn - 2.0 * p.I_Wxx * cos_tilt * cos_turn
+            + p.I_Wzz * cos_tilt * cos_turn;
+        k[63] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_turn)
+            + 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_turn
+            - 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_turn
+            + 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_turn;
+        k[64] = 2.0 * p.I_Gxx * cos_tilt * cos_turn - 2.0 * p.I_Gzz * cos_tilt * cos_turn
+            + 2.0 * p.I_Wxx * cos_tilt * cos_turn - 2.0 * p.I_Wzz * cos_tilt * cos_turn;
+        k[65] = -(p.I_Gxx * sin_tilt * cos_turn) - p.I_Gyy * sin_tilt * cos_turn
+            + p.I_Gzz * sin_tilt * cos_turn - 2.0 * p.I_Wxx * sin_tilt * cos_turn
+            + p.I_Wzz * sin_tilt * cos_turn;
+        k[66] = 2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn
+            - 2.0 * p.I_Gzz * sin_turn * cos_tilt * cos_turn
+            + 2.0 * p.I_Wxx * sin_turn * cos_tilt * cos_turn
+            - 2.0 * p.I_Wzz * sin_turn * cos_tilt * cos_turn;
+        k[67] = 2.0 * p.I_Gxx * sin_tilt * cos_turn - 2.0 * p.I_Gzz * sin_tilt * cos_turn
+            + 2.0 * p.I_Wxx * sin_tilt * cos_turn - 2.0 * p.I_Wzz * sin_tilt * cos_turn;
+        k[68] = -(p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
             + p.I_Gzz * sin_tilt * sin_turn * cos_tilt
             - p.I_Wxx * sin_tilt * sin_turn * cos_tilt
             + p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[63] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
+        k[69] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
             - 2.0 * p.I_Gxx * sin_tilt * cos_tilt
             + 2.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 2.0 * p.I_Gzz * sin_tilt * cos_tilt
@@ -502,7 +520,7 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             - 2.0 * p.I_Wxx * sin_tilt * cos_tilt
             + 2.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 2.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[64] = -(p.I_Gxx * sin_tilt * sin_tilt)
+        k[70] = -(p.I_Gxx * sin_tilt * sin_tilt)
             - p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             + p.I_Gxx * sin_turn * sin_turn + p.I_Gzz * sin_tilt * sin_tilt
             + p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
@@ -511,28 +529,10 @@ k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
             + p.I_Wxx * sin_turn * sin_turn + p.I_Wzz * sin_tilt * sin_tilt
             + p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             - p.I_Wzz * sin_turn * sin_turn;
-        k[65] = -(p.I_Gxx * cos_tilt * cos_turn) - p.I_Gyy * cos_tilt * cos_turn
-            + p.I_Gzz * cos_tilt * cos_turn - 2.0 * p.I_Wxx * cos_tilt * cos_turn
-            + p.I_Wzz * cos_tilt * cos_turn;
-        k[66] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_turn)
-            + 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_turn
-            - 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_turn
-            + 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_turn;
-        k[67] = 2.0 * p.I_Gxx * cos_tilt * cos_turn - 2.0 * p.I_Gzz * cos_tilt * cos_turn
-            + 2.0 * p.I_Wxx * cos_tilt * cos_turn - 2.0 * p.I_Wzz * cos_tilt * cos_turn;
-        k[68] = -(p.I_Gxx * sin_tilt * cos_turn) - p.I_Gyy * sin_tilt * cos_turn
-            + p.I_Gzz * sin_tilt * cos_turn - 2.0 * p.I_Wxx * sin_tilt * cos_turn
-            + p.I_Wzz * sin_tilt * cos_turn;
-        k[69] = 2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn
-            - 2.0 * p.I_Gzz * sin_turn * cos_tilt * cos_turn
-            + 2.0 * p.I_Wxx * sin_turn * cos_tilt * cos_turn
-            - 2.0 * p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[70] = 2.0 * p.I_Gxx * sin_tilt * cos_turn - 2.0 * p.I_Gzz * sin_tilt * cos_turn
-            + 2.0 * p.I_Wxx * sin_tilt * cos_turn - 2.0 * p.I_Wzz * sin_tilt * cos_turn;
-        k[71] = p.I_Gxx - p.I_Gxx * sin_turn * sin_turn - p.I_Gzz
+        k[71] = -(p.I_Wzz * cos_turn);
+        k[72] = p.I_Gxx - p.I_Gxx * sin_turn * sin_turn - p.I_Gzz
             + p.I_Gzz * sin_turn * sin_turn + p.I_Wxx - p.I_Wxx * sin_turn * sin_turn
             - p.I_Wzz + p.I_Wzz * sin_turn * sin_turn;
-        k[72] = -(p.I_Wzz * cos_turn);
         k[73] = p.b_alpha;
         k[74] = p.I_Gyy + p.I_Wxx;
         k[75] = p.b_gamma;
@@ -687,59 +687,62 @@ where
         let t1 = s_alpha * c_alpha;
         let t2 = s_alpha * s_alpha;
         let t3 = s_phi * s_phi;
-        let t4 = t1 * k[7] + t2 * k[8];
-        let t5 = t1 * k[13] + t2 * k[14];
-        let t6 = k[17] + t1 * k[18] + t2 * k[19];
-        let t7 = t1 * k[21] + t2 * k[22];
-        let t8 = s_alpha * k[23] + c_alpha * k[24];
-        let t9 = t2 * k[27];
-        let t10 = s_phi * (s_alpha * k[30] + c_alpha * k[23])
-            + c_phi * (s_alpha * k[16] + c_alpha * k[31]);
-        let t11 = k[0] + t4;
-        let t12 = s_alpha * k[31] + c_alpha * k[41];
-        let t13 = s_phi * (t6) + c_phi * (k[38] + t1 * k[39] + t2 * k[40]);
-        let t14 = qd_alpha * qd_gamma;
-        let t15 = s_phi * k[37] + c_phi * k[43];
-        let t16 = s_phi * (t8) + c_phi * (t12);
-        let t17 = qd_theta * qd_phi;
-        let t18 = qd_theta * qd_alpha;
-        let t19 = qd_phi * qd_alpha;
-        let t20 = s_phi * (s_alpha * k[15] + c_alpha * k[16]) + c_phi * (t8);
-        let t21 = qd_phi * qd_gamma;
-        let t22 = qd_phi * qd_phi;
+        let t4 = t1 * k[11] + t2 * k[12];
+        let t5 = qd_theta * qd_phi;
+        let t6 = t2 * k[15];
+        let t7 = qd_theta * qd_alpha;
+        let t8 = t1 * k[19] + t2 * k[20];
+        let t9 = t1 * k[22] + t2 * k[23];
+        let t10 = qd_phi * qd_alpha;
+        let t11 = s_alpha * k[26] + c_alpha * k[27];
+        let t12 = s_phi * (s_alpha * k[24] + c_alpha * k[25]) + c_phi * (t11);
+        let t13 = qd_phi * qd_gamma;
+        let t14 = k[31] + t1 * k[32] + t2 * k[33];
+        let t15 = qd_phi * qd_phi;
+        let t16 = s_phi * (s_alpha * k[34] + c_alpha * k[26])
+            + c_phi * (s_alpha * k[25] + c_alpha * k[35]);
+        let t17 = qd_alpha * qd_gamma;
+        let t18 = k[4] + t4;
+        let t19 = s_phi * (t14) + c_phi * (k[40] + t1 * k[41] + t2 * k[42]);
+        let t20 = s_phi * k[43] + c_phi * k[44];
+        let t21 = s_alpha * k[35] + c_alpha * k[45];
+        let t22 = s_phi * (t11) + c_phi * (t21);
         let t23 = qd_theta * qd_gamma;
         let t24 = qd_theta * qd_theta;
-        let t25 = c_alpha * k[60];
-        let t26 = s_alpha * k[60];
+        let t25 = c_alpha * k[58];
+        let t26 = s_alpha * k[58];
         [
-            qdd_theta
-                * (k[32] + t0 * (t11) + t3 * (k[33] + t1 * k[27] + t2 * k[34])
-                    + t1 * k[25] + t2 * k[35]) + qd_theta * k[44] + c_theta * k[45]
-                + s_theta * (s_phi * k[36] + c_phi * k[42])
-                + (k[0] + t0 * (k[1] + t1 * k[2] + t2 * k[3])
-                    + t3 * (k[4] + t1 * k[5] + t2 * k[6]) + t4) * t17
-                + (k[25] + t0 * (k[7] + t1 * k[26] + t2 * k[5])
-                    + t3 * (k[27] + t1 * k[3] + t2 * k[28]) + t1 * k[29] + t9) * t18
-                + (s_phi * (k[12] + t5) + c_phi * (k[20] + t7)) * t19 + (t20) * t21
-                + (s_phi * (k[9] + t1 * k[10] + t2 * k[11]) + c_phi * (t6)) * t22
-                + (t10) * t14 + qdd_phi * (t13) + qdd_alpha * (t15) + qdd_gamma * (t16),
-            qdd_alpha * k[61] + qdd_phi * (k[57] + t2 * k[58]) + qdd_theta * (t13)
-                + c_theta * (s_phi * k[42] + c_phi * k[59])
-                + (s_phi * (t5 + k[52]) + c_phi * (t7 + k[53])) * t18
-                + (s_phi * (t12) + c_phi * (s_alpha * k[54] + c_alpha * k[30])) * t23
-                + (k[46] + t0 * (k[47] + t1 * k[48] + t2 * k[49]) + t3 * (t11)
-                    + t1 * k[50] + t2 * k[51]) * t24 + qd_phi * k[55] + t19 * t1 * k[56]
-                + t14 * t25 + qdd_gamma * t26,
-            qdd_alpha * k[74] + qdd_phi * k[61] + qdd_theta * (t15) + qd_alpha * k[73]
-                + (s_phi * (k[65] + t1 * k[66] + t2 * k[67])
-                    + c_phi * (k[68] + t1 * k[69] + t2 * k[70])) * t17
-                + (s_phi * (s_alpha * k[24] + c_alpha * k[54])
-                    + c_phi * (s_alpha * k[41] + c_alpha * k[15])) * t23
-                + (k[62] + t0 * (k[50] + t1 * k[63] + t2 * k[7])
-                    + t3 * (k[25] + t9 + t1 * k[49]) + t1 * k[64] + t2 * k[25]) * t24
-                + t21 * c_alpha * k[72] + t1 * k[71] * t22,
-            qdd_gamma * k[76] + qdd_theta * (t16) + qd_gamma * k[75] + t17 * (t20)
-                + (t10) * t18 + t19 * t25 + qdd_phi * t26,
+            s_theta * (s_phi * k[0] + c_phi * k[1]) + c_theta * k[2] + k[3] * qd_theta
+                + (k[4] + t0 * (k[5] + t1 * k[6] + t2 * k[7])
+                    + t3 * (k[8] + t1 * k[9] + t2 * k[10]) + t4) * t5
+                + (k[13] + t0 * (k[11] + t1 * k[14] + t2 * k[9])
+                    + t3 * (k[15] + t1 * k[7] + t2 * k[16]) + t1 * k[17] + t6) * t7
+                + (s_phi * (k[18] + t8) + c_phi * (k[21] + t9)) * t10 + (t12) * t13
+                + (s_phi * (k[28] + t1 * k[29] + t2 * k[30]) + c_phi * (t14)) * t15
+                + (t16) * t17
+                + (k[36] + t0 * (t18) + t3 * (k[37] + t1 * k[15] + t2 * k[38])
+                    + t1 * k[13] + t2 * k[39]) * qdd_theta + (t19) * qdd_phi
+                + (t20) * qdd_alpha + (t22) * qdd_gamma,
+            c_theta * (s_phi * k[1] + c_phi * k[46])
+                + t7 * (s_phi * (t8 + k[47]) + c_phi * (t9 + k[48]))
+                + (s_phi * (t21) + c_phi * (s_alpha * k[49] + c_alpha * k[34])) * t23
+                + (k[50] + t0 * (k[51] + t1 * k[52] + t2 * k[53]) + t3 * (t18)
+                    + t1 * k[54] + t2 * k[55]) * t24 + qd_phi * k[56] + t10 * t1 * k[57]
+                + t17 * t25 + qdd_theta * (t19) + qdd_phi * (k[59] + t2 * k[60])
+                + qdd_alpha * k[61] + qdd_gamma * t26,
+            t5
+                * (s_phi * (k[62] + t1 * k[63] + t2 * k[64])
+                    + c_phi * (k[65] + t1 * k[66] + t2 * k[67]))
+                + t23
+                    * (s_phi * (s_alpha * k[27] + c_alpha * k[49])
+                        + c_phi * (s_alpha * k[45] + c_alpha * k[24]))
+                + t24
+                    * (k[68] + t0 * (k[54] + t1 * k[69] + t2 * k[11])
+                        + t3 * (k[13] + t6 + t1 * k[53]) + t1 * k[70] + t2 * k[13])
+                + t13 * c_alpha * k[71] + t15 * t1 * k[72] + qd_alpha * k[73]
+                + qdd_theta * (t20) + qdd_phi * k[61] + qdd_alpha * k[74],
+            t5 * (t12) + t7 * (t16) + t10 * t25 + qd_gamma * k[75] + qdd_theta * (t22)
+                + qdd_phi * t26 + qdd_gamma * k[76],
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -752,25 +755,25 @@ where
         let (s_alpha, c_alpha) = sin_cos(q[2]);
         let t0 = s_alpha * c_alpha;
         let t1 = s_alpha * s_alpha;
-        m[0][0] = k[32] + s_phi * c_phi * (k[0] + t0 * k[7] + t1 * k[8])
-            + s_phi * s_phi * (k[33] + t0 * k[27] + t1 * k[34]) + t0 * k[25]
-            + t1 * k[35];
-        let v = s_phi * (k[17] + t0 * k[18] + t1 * k[19])
-            + c_phi * (k[38] + t0 * k[39] + t1 * k[40]);
+        m[0][0] = k[36] + s_phi * c_phi * (k[4] + t0 * k[11] + t1 * k[12])
+            + s_phi * s_phi * (k[37] + t0 * k[15] + t1 * k[38]) + t0 * k[13]
+            + t1 * k[39];
+        let v = s_phi * (k[31] + t0 * k[32] + t1 * k[33])
+            + c_phi * (k[40] + t0 * k[41] + t1 * k[42]);
         m[0][1] = v;
         m[1][0] = v;
-        let v = s_phi * k[37] + c_phi * k[43];
+        let v = s_phi * k[43] + c_phi * k[44];
         m[0][2] = v;
         m[2][0] = v;
-        let v = s_phi * (s_alpha * k[23] + c_alpha * k[24])
-            + c_phi * (s_alpha * k[31] + c_alpha * k[41]);
+        let v = s_phi * (s_alpha * k[26] + c_alpha * k[27])
+            + c_phi * (s_alpha * k[35] + c_alpha * k[45]);
         m[0][3] = v;
         m[3][0] = v;
-        m[1][1] = k[57] + t1 * k[58];
+        m[1][1] = k[59] + t1 * k[60];
         let v = k[61];
         m[1][2] = v;
         m[2][1] = v;
-        let v = s_alpha * k[60];
+        let v = s_alpha * k[58];
         m[1][3] = v;
         m[3][1] = v;
         m[2][2] = k[74];
@@ -796,49 +799,50 @@ where
         let t1 = s_alpha * c_alpha;
         let t2 = s_alpha * s_alpha;
         let t3 = s_phi * s_phi;
-        let t4 = t1 * k[7] + t2 * k[8];
-        let t5 = t1 * k[13] + t2 * k[14];
-        let t6 = t1 * k[21] + t2 * k[22];
-        let t7 = t2 * k[27];
-        let t8 = s_phi * (s_alpha * k[30] + c_alpha * k[23])
-            + c_phi * (s_alpha * k[16] + c_alpha * k[31]);
-        let t9 = qd_alpha * qd_gamma;
-        let t10 = qd_theta * qd_phi;
-        let t11 = qd_theta * qd_alpha;
-        let t12 = qd_phi * qd_alpha;
-        let t13 = s_phi * (s_alpha * k[15] + c_alpha * k[16])
-            + c_phi * (s_alpha * k[23] + c_alpha * k[24]);
-        let t14 = qd_phi * qd_gamma;
-        let t15 = qd_phi * qd_phi;
+        let t4 = t1 * k[11] + t2 * k[12];
+        let t5 = qd_theta * qd_phi;
+        let t6 = t2 * k[15];
+        let t7 = qd_theta * qd_alpha;
+        let t8 = t1 * k[19] + t2 * k[20];
+        let t9 = t1 * k[22] + t2 * k[23];
+        let t10 = qd_phi * qd_alpha;
+        let t11 = s_phi * (s_alpha * k[24] + c_alpha * k[25])
+            + c_phi * (s_alpha * k[26] + c_alpha * k[27]);
+        let t12 = qd_phi * qd_gamma;
+        let t13 = qd_phi * qd_phi;
+        let t14 = s_phi * (s_alpha * k[34] + c_alpha * k[26])
+            + c_phi * (s_alpha * k[25] + c_alpha * k[35]);
+        let t15 = qd_alpha * qd_gamma;
         let t16 = qd_theta * qd_gamma;
         let t17 = qd_theta * qd_theta;
-        let t18 = c_alpha * k[60];
+        let t18 = c_alpha * k[58];
         [
-            qd_theta * k[44] + c_theta * k[45]
-                + s_theta * (s_phi * k[36] + c_phi * k[42])
-                + (k[0] + t0 * (k[1] + t1 * k[2] + t2 * k[3])
-                    + t3 * (k[4] + t1 * k[5] + t2 * k[6]) + t4) * t10
-                + (k[25] + t0 * (k[7] + t1 * k[26] + t2 * k[5])
-                    + t3 * (k[27] + t1 * k[3] + t2 * k[28]) + t1 * k[29] + t7) * t11
-                + (s_phi * (k[12] + t5) + c_phi * (k[20] + t6)) * t12 + (t13) * t14
-                + (s_phi * (k[9] + t1 * k[10] + t2 * k[11])
-                    + c_phi * (k[17] + t1 * k[18] + t2 * k[19])) * t15 + (t8) * t9,
-            c_theta * (s_phi * k[42] + c_phi * k[59])
-                + (s_phi * (t5 + k[52]) + c_phi * (t6 + k[53])) * t11
-                + (s_phi * (s_alpha * k[31] + c_alpha * k[41])
-                    + c_phi * (s_alpha * k[54] + c_alpha * k[30])) * t16
-                + (k[46] + t0 * (k[47] + t1 * k[48] + t2 * k[49]) + t3 * (k[0] + t4)
-                    + t1 * k[50] + t2 * k[51]) * t17 + qd_phi * k[55] + t12 * t1 * k[56]
-                + t9 * t18,
-            qd_alpha * k[73]
-                + (s_phi * (k[65] + t1 * k[66] + t2 * k[67])
-                    + c_phi * (k[68] + t1 * k[69] + t2 * k[70])) * t10
-                + (s_phi * (s_alpha * k[24] + c_alpha * k[54])
-                    + c_phi * (s_alpha * k[41] + c_alpha * k[15])) * t16
-                + (k[62] + t0 * (k[50] + t1 * k[63] + t2 * k[7])
-                    + t3 * (k[25] + t7 + t1 * k[49]) + t1 * k[64] + t2 * k[25]) * t17
-                + t14 * c_alpha * k[72] + t1 * k[71] * t15,
-            qd_gamma * k[75] + t10 * (t13) + (t8) * t11 + t12 * t18,
+            s_theta * (s_phi * k[0] + c_phi * k[1]) + c_theta * k[2] + k[3] * qd_theta
+                + (k[4] + t0 * (k[5] + t1 * k[6] + t2 * k[7])
+                    + t3 * (k[8] + t1 * k[9] + t2 * k[10]) + t4) * t5
+                + (k[13] + t0 * (k[11] + t1 * k[14] + t2 * k[9])
+                    + t3 * (k[15] + t1 * k[7] + t2 * k[16]) + t1 * k[17] + t6) * t7
+                + (s_phi * (k[18] + t8) + c_phi * (k[21] + t9)) * t10 + (t11) * t12
+                + (s_phi * (k[28] + t1 * k[29] + t2 * k[30])
+                    + c_phi * (k[31] + t1 * k[32] + t2 * k[33])) * t13 + (t14) * t15,
+            c_theta * (s_phi * k[1] + c_phi * k[46])
+                + t7 * (s_phi * (t8 + k[47]) + c_phi * (t9 + k[48]))
+                + (s_phi * (s_alpha * k[35] + c_alpha * k[45])
+                    + c_phi * (s_alpha * k[49] + c_alpha * k[34])) * t16
+                + (k[50] + t0 * (k[51] + t1 * k[52] + t2 * k[53]) + t3 * (k[4] + t4)
+                    + t1 * k[54] + t2 * k[55]) * t17 + qd_phi * k[56] + t10 * t1 * k[57]
+                + t15 * t18,
+            t5
+                * (s_phi * (k[62] + t1 * k[63] + t2 * k[64])
+                    + c_phi * (k[65] + t1 * k[66] + t2 * k[67]))
+                + t16
+                    * (s_phi * (s_alpha * k[27] + c_alpha * k[49])
+                        + c_phi * (s_alpha * k[45] + c_alpha * k[24]))
+                + t17
+                    * (k[68] + t0 * (k[54] + t1 * k[69] + t2 * k[11])
+                        + t3 * (k[13] + t6 + t1 * k[53]) + t1 * k[70] + t2 * k[13])
+                + t12 * c_alpha * k[71] + t13 * t1 * k[72] + qd_alpha * k[73],
+            t5 * (t11) + t7 * (t14) + t10 * t18 + qd_gamma * k[75],
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -905,15 +909,15 @@ where
                     + s_phi * s_phi * (k[81] + t0 * k[82] + t1 * k[83]) + t0 * k[84]
                     + t1 * k[85])
                 + s_phi
-                    * (qd_phi * (k[17] + t0 * k[18] + t1 * k[19])
-                        + qd_gamma * (s_alpha * k[23] + c_alpha * k[24])
-                        + qd_alpha * k[37])
+                    * (qd_phi * (k[31] + t0 * k[32] + t1 * k[33])
+                        + (s_alpha * k[26] + c_alpha * k[27]) * qd_gamma
+                        + qd_alpha * k[43])
                 + c_phi
-                    * (qd_phi * (k[38] + t0 * k[39] + t1 * k[40])
-                        + qd_gamma * (s_alpha * k[31] + c_alpha * k[41])
-                        + qd_alpha * k[43]))
+                    * (qd_phi * (k[40] + t0 * k[41] + t1 * k[42])
+                        + qd_gamma * (s_alpha * k[35] + c_alpha * k[45])
+                        + qd_alpha * k[44]))
             + qd_phi
-                * (qd_phi * (k[86] + t1 * k[87]) + s_alpha * qd_gamma * k[60]
+                * (qd_phi * (k[86] + t1 * k[87]) + s_alpha * qd_gamma * k[58]
                     + qd_alpha * k[61]) + qd_alpha * qd_alpha * k[88]
             + qd_gamma * qd_gamma * k[89]
     }
@@ -924,7 +928,7 @@ where
         let qd = [0.0, 0.0, 0.0, 0.0];
         let (s_theta, c_theta) = sin_cos(q[0]);
         let (s_phi, c_phi) = sin_cos(q[1]);
-        c_theta * (s_phi * k[59] + c_phi * k[90]) + s_theta * k[45]
+        c_theta * (s_phi * k[46] + c_phi * k[90]) + s_theta * k[2]
     }
 }
 impl Default for Model {

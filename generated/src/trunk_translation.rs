@@ -127,47 +127,47 @@ impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
 ```text
-k[0] = -m_H*y_H - y_G*(m_G + m_W)
-k[1] = -m_H*z_H - z_G*(m_G + m_W)
-k[2] = m_H*y_H + y_G*(m_G + m_W)
-k[3] = -m_H*x_H - m_W*e_W - x_G*(m_G + m_W)
-k[4] = -2*m_H*z_H - 2*z_G*(m_G + m_W)
-k[5] = 2*m_H*y_H + 2*y_G*(m_G + m_W)
-k[6] = m_H*z_H + z_G*(m_G + m_W)
-k[7] = b_x
-k[8] = m_H + m_G + m_W
+k[0] = b_x
+k[1] = 2*m_H*y_H + 2*y_G*(m_G + m_W)
+k[2] = -2*m_H*z_H - 2*z_G*(m_G + m_W)
+k[3] = -m_H*z_H - z_G*(m_G + m_W)
+k[4] = -m_H*y_H - y_G*(m_G + m_W)
+k[5] = -m_H*x_H - m_W*e_W - x_G*(m_G + m_W)
+k[6] = m_H + m_G + m_W
+k[7] = m_H*z_H + z_G*(m_G + m_W)
+k[8] = m_H*y_H + y_G*(m_G + m_W)
 k[9] = g*(m_H + m_G + m_W)
-k[10] = 2*m_H*z_H + 2*z_G*(m_G + m_W)
+k[10] = b_z
 k[11] = -2*m_H*y_H - 2*y_G*(m_G + m_W)
-k[12] = m_H*x_H + m_W*e_W + x_G*(m_G + m_W)
-k[13] = b_z
-k[14] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
-k[15] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_H*(y_H^2 - z_H^2) + (2*y_G^2 - 2*z_G^2)*(m_G + m_W)
-k[16] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
-k[17] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
-k[18] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
-k[19] = -g*(m_H*y_H + y_G*(m_G + m_W))
-k[20] = m_H*x_H*y_H + y_G*(m_W*e_W + x_G*(m_G + m_W))
-k[21] = I_Wzz
-k[22] = m_H*x_H*z_H + z_G*(m_W*e_W + x_G*(m_G + m_W))
-k[23] = -I_Wzz
-k[24] = -g*(m_H*z_H + z_G*(m_G + m_W))
-k[25] = -m_H*x_H*y_H - y_G*(m_W*e_W + x_G*(m_G + m_W))
+k[12] = 2*m_H*z_H + 2*z_G*(m_G + m_W)
+k[13] = m_H*x_H + m_W*e_W + x_G*(m_G + m_W)
+k[14] = -g*(m_H*z_H + z_G*(m_G + m_W))
+k[15] = -g*(m_H*y_H + y_G*(m_G + m_W))
+k[16] = -g*(m_H*x_H + m_W*e_W + x_G*(m_G + m_W))
+k[17] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
+k[18] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
+k[19] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
+k[20] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_H*(y_H^2 - z_H^2) + (2*y_G^2 - 2*z_G^2)*(m_G + m_W)
+k[21] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
+k[22] = -I_Wzz
+k[23] = I_Wzz
+k[24] = m_H*x_H*z_H + z_G*(m_W*e_W + x_G*(m_G + m_W))
+k[25] = m_H*x_H*y_H + y_G*(m_W*e_W + x_G*(m_G + m_W))
 k[26] = I_Hyy + I_Gyy + I_Wxx + m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + m_H*(x_H^2 + z_H^2) + m_G*(x_G^2 + z_G^2)
-k[27] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+k[27] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_H*(y_H^2 - z_H^2) + (y_G^2 - z_G^2)*(m_G + m_W)
 k[28] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[29] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_H*(y_H^2 - z_H^2) + (y_G^2 - z_G^2)*(m_G + m_W)
-k[30] = -g*(m_H*x_H + m_W*e_W + x_G*(m_G + m_W))
-k[31] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
-k[32] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_H*(y_H^2 - z_H^2) + (z_G^2 - y_G^2)*(m_G + m_W)
+k[29] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+k[30] = -m_H*x_H*y_H - y_G*(m_W*e_W + x_G*(m_G + m_W))
+k[31] = g*(m_H*y_H + y_G*(m_G + m_W))
+k[32] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
 k[33] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
-k[34] = g*(m_H*y_H + y_G*(m_G + m_W))
+k[34] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_H*(y_H^2 - z_H^2) + (z_G^2 - y_G^2)*(m_G + m_W)
 k[35] = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (y_G^2 + z_G^2)*(m_G + m_W)
 k[36] = I_Gxx + I_Wxx
 k[37] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + 1/2*m_H*(x_H^2 + z_H^2) + 1/2*m_G*(x_G^2 + z_G^2)
-k[38] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
-k[39] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
-k[40] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_H*(y_H^2 - z_H^2) + (1/2*y_G^2 - 1/2*z_G^2)*(m_G + m_W)
+k[38] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_H*(y_H^2 - z_H^2) + (1/2*y_G^2 - 1/2*z_G^2)*(m_G + m_W)
+k[39] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
+k[40] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
 k[41] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*y_G^2 + 1/2*z_G^2)*(m_G + m_W)
 k[42] = 1/2*m_H + 1/2*m_G + 1/2*m_W
 k[43] = 1/2*I_Wzz
@@ -178,57 +178,57 @@ k[45] = g*(m_H*z_H + z_G*(m_G + m_W))
     pub fn new(params: Params) -> Self {
         let p = &params;
         let mut k = [0.0f64; 46];
-        k[0] = -(p.m_H * p.y_H) - p.y_G * p.m_G - p.y_G * p.m_W;
-        k[1] = -(p.m_H * p.z_H) - p.z_G * p.m_G - p.z_G * p.m_W;
-        k[2] = p.m_H * p.y_H + p.y_G * p.m_G + p.y_G * p.m_W;
-        k[3] = -(p.m_H * p.x_H) - p.x_G * p.m_G - p.x_G * p.m_W - p.m_W * p.e_W;
-        k[4] = -(2.0 * p.m_H * p.z_H) - 2.0 * p.z_G * p.m_G - 2.0 * p.z_G * p.m_W;
-        k[5] = 2.0 * p.m_H * p.y_H + 2.0 * p.y_G * p.m_G + 2.0 * p.y_G * p.m_W;
-        k[6] = p.m_H * p.z_H + p.z_G * p.m_G + p.z_G * p.m_W;
-        k[7] = p.b_x;
-        k[8] = p.m_H + p.m_G + p.m_W;
+        k[0] = p.b_x;
+        k[1] = 2.0 * p.m_H * p.y_H + 2.0 * p.y_G * p.m_G + 2.0 * p.y_G * p.m_W;
+        k[2] = -(2.0 * p.m_H * p.z_H) - 2.0 * p.z_G * p.m_G - 2.0 * p.z_G * p.m_W;
+        k[3] = -(p.m_H * p.z_H) - p.z_G * p.m_G - p.z_G * p.m_W;
+        k[4] = -(p.m_H * p.y_H) - p.y_G * p.m_G - p.y_G * p.m_W;
+        k[5] = -(p.m_H * p.x_H) - p.x_G * p.m_G - p.x_G * p.m_W - p.m_W * p.e_W;
+        k[6] = p.m_H + p.m_G + p.m_W;
+        k[7] = p.m_H * p.z_H + p.z_G * p.m_G + p.z_G * p.m_W;
+        k[8] = p.m_H * p.y_H + p.y_G * p.m_G + p.y_G * p.m_W;
         k[9] = p.g * p.m_H + p.g * p.m_G + p.g * p.m_W;
-        k[10] = 2.0 * p.m_H * p.z_H + 2.0 * p.z_G * p.m_G + 2.0 * p.z_G * p.m_W;
+        k[10] = p.b_z;
         k[11] = -(2.0 * p.m_H * p.y_H) - 2.0 * p.y_G * p.m_G - 2.0 * p.y_G * p.m_W;
-        k[12] = p.m_H * p.x_H + p.x_G * p.m_G + p.x_G * p.m_W + p.m_W * p.e_W;
-        k[13] = p.b_z;
-        k[14] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
+        k[12] = 2.0 * p.m_H * p.z_H + 2.0 * p.z_G * p.m_G + 2.0 * p.z_G * p.m_W;
+        k[13] = p.m_H * p.x_H + p.x_G * p.m_G + p.x_G * p.m_W + p.m_W * p.e_W;
+        k[14] = -(p.g * p.m_H * p.z_H) - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
+        k[15] = -(p.g * p.m_H * p.y_H) - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
+        k[16] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W
+            - p.g * p.m_W * p.e_W;
+        k[17] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
             + 2.0 * p.y_G * p.z_G * p.m_W;
-        k[15] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
+        k[18] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[19] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[20] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
             + 2.0 * p.I_Hzz + 2.0 * p.y_G * p.y_G * p.m_G + 2.0 * p.y_G * p.y_G * p.m_W
             - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W - 2.0 * p.I_Gyy
             + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[16] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[17] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[18] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G
+        k[21] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G
             - 4.0 * p.y_G * p.z_G * p.m_W;
-        k[19] = -(p.g * p.m_H * p.y_H) - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
-        k[20] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W
-            + p.y_G * p.m_W * p.e_W;
-        k[21] = p.I_Wzz;
-        k[22] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W
+        k[22] = -(p.I_Wzz);
+        k[23] = p.I_Wzz;
+        k[24] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W
             + p.z_G * p.m_W * p.e_W;
-        k[23] = -(p.I_Wzz);
-        k[24] = -(p.g * p.m_H * p.z_H) - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
-        k[25] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W
-            - p.y_G * p.m_W * p.e_W;
+        k[25] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W
+            + p.y_G * p.m_W * p.e_W;
         k[26] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
             + 2.0 * p.x_G * p.m_W * p.e_W + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W
             + p.z_G * p.z_G * p.m_G + p.z_G * p.z_G * p.m_W + p.I_Gyy
             + p.m_W * p.e_W * p.e_W + p.I_Wxx;
-        k[27] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[28] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[29] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
+        k[27] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
             + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
             - p.z_G * p.z_G * p.m_W - p.I_Gyy + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[30] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W
-            - p.g * p.m_W * p.e_W;
-        k[31] = -(p.m_H * p.y_H * p.z_H) - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
-        k[32] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+        k[28] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[29] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[30] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W
+            - p.y_G * p.m_W * p.e_W;
+        k[31] = p.g * p.m_H * p.y_H + p.g * p.y_G * p.m_G + p.g * p.y_G * p.m_W;
+        k[32] = -(p.m_H * p.y_H * p.z_H) - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
+        k[33] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[34] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
             - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
             + p.z_G * p.z_G * p.m_W + p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[33] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[34] = p.g * p.m_H * p.y_H + p.g * p.y_G * p.m_G + p.g * p.y_G * p.m_W;
         k[35] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
             + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
             + p.z_G * p.z_G * p.m_W + p.I_Gxx + p.I_Wxx;
@@ -238,12 +238,12 @@ k[45] = g*(m_H*z_H + z_G*(m_G + m_W))
             + 0.5 * p.x_G * p.x_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
             + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gyy + 0.5 * p.m_W * p.e_W * p.e_W
             + 0.5 * p.I_Wxx;
-        k[38] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
-        k[39] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[40] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
+        k[38] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
             + 0.5 * p.I_Hzz + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
             - 0.5 * p.z_G * p.z_G * p.m_G - 0.5 * p.z_G * p.z_G * p.m_W - 0.5 * p.I_Gyy
             + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[39] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
+        k[40] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[41] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
             + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
             + 0.5 * p.z_G * p.z_G * p.m_G + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
@@ -316,52 +316,52 @@ where
         let qdd_phi = qdd[4];
         let qdd_alpha = qdd[5];
         let qdd_gamma = qdd[6];
-        let t0 = s_phi * k[0] + c_phi * k[1];
-        let t1 = s_phi * c_phi;
-        let t2 = s_alpha * c_alpha;
-        let t3 = s_alpha * s_alpha;
-        let t4 = s_phi * s_phi;
-        let t5 = t3 * k[16];
-        let t6 = t2 * (k[17] + t4 * k[16]);
-        let t7 = t3 * k[17];
-        let t8 = t2 * (k[33] + t4 * k[17]);
-        let t9 = c_phi * c_alpha;
-        let t10 = qdd_alpha * k[36];
-        let t11 = s_phi * c_alpha * k[23] + k[23] * c_phi * s_alpha;
-        let t12 = qd_theta * qd_phi;
-        let t13 = s_theta * (t0);
-        let t14 = t13 + c_theta * k[3];
-        let t15 = qd_theta * qd_theta;
-        let t16 = qd_phi * qd_phi;
-        let t17 = c_theta * (s_phi * k[2] + c_phi * k[6]) + s_theta * k[3];
-        let t18 = s_phi * k[1] + c_phi * k[2];
-        let t19 = s_theta * (t18);
-        let t20 = c_theta * (t0);
-        let t21 = c_theta * (t18);
-        let t22 = qd_theta * qd_alpha;
-        let t23 = s_phi * s_alpha * k[21] + k[23] * t9;
-        let t24 = s_phi * k[22] + c_phi * k[25];
-        let t25 = (s_phi * s_alpha * k[23] + k[21] * t9) * qd_theta * qd_gamma;
+        let t0 = qd_theta * qd_phi;
+        let t1 = c_phi * k[3] + s_phi * k[4];
+        let t2 = s_theta * (t1);
+        let t3 = t2 + c_theta * k[5];
+        let t4 = qd_theta * qd_theta;
+        let t5 = qd_phi * qd_phi;
+        let t6 = c_theta * (c_phi * k[7] + s_phi * k[8]) + s_theta * k[5];
+        let t7 = c_phi * k[8] + s_phi * k[3];
+        let t8 = s_theta * (t7);
+        let t9 = c_theta * (t1);
+        let t10 = c_theta * (t7);
+        let t11 = s_phi * c_phi;
+        let t12 = s_alpha * s_alpha;
+        let t13 = s_phi * s_phi;
+        let t14 = s_alpha * c_alpha;
+        let t15 = t14 * (k[18] + t13 * k[19]);
+        let t16 = t12 * k[19];
+        let t17 = qd_theta * qd_alpha;
+        let t18 = s_phi * s_alpha;
+        let t19 = c_alpha * c_phi * k[22] + t18 * k[23];
+        let t20 = c_phi * k[30] + s_phi * k[24];
+        let t21 = c_alpha * s_phi * k[22] + k[22] * c_phi * s_alpha;
+        let t22 = (c_alpha * c_phi * k[23] + k[22] * t18) * qd_theta * qd_gamma;
+        let t23 = t14 * (k[33] + t13 * k[18]);
+        let t24 = t12 * k[18];
+        let t25 = k[36] * qdd_alpha;
         [
-            qdd_x * k[8] + qd_x * k[7] + c_theta * (s_phi * k[4] + c_phi * k[5]) * t12
-                + (t14) * t15 + t13 * t16 + qdd_theta * (t17) + qdd_phi * t19,
-            k[8] * qdd_y + t16 * (s_phi * k[6] + c_phi * k[0]) + qdd_phi * (t0),
-            k[8] * qdd_z + k[9] + qd_z * k[13]
-                + t12 * s_theta * (s_phi * k[10] + c_phi * k[11])
-                + t15 * (t20 + s_theta * k[12]) + t16 * t20 + qdd_theta * (t14)
-                + qdd_phi * t21,
-            qdd_theta
-                * (k[26] + t1 * (k[14] + t2 * k[17]) + t3 * (k[27] + t4 * k[28])
-                    + t4 * k[29]) + s_theta * (s_phi * k[19] + c_phi * k[24])
-                + c_theta * k[30] + (k[14] + t1 * (k[15] + t5) + t6 + t4 * k[18]) * t12
-                + (t6 + t1 * (t5 + k[17])) * t22 + (t23) * qd_phi * qd_gamma
-                + t16 * (s_phi * k[20] + c_phi * k[22]) + qd_gamma * qd_alpha * (t23)
-                + qdd_x * (t17) + qdd_z * (t14) + qdd_phi * (t24) + qdd_gamma * (t11),
-            t10 + qdd_phi * k[35] + c_theta * (s_phi * k[24] + c_phi * k[34]) + t25
-                + (k[31] + t1 * (k[32] + t7) + t8 + t4 * k[14]) * t15 + qdd_x * t19
-                + qdd_y * (t0) + qdd_z * t21 + qdd_theta * (t24),
-            t10 + t25 + (t8 + t1 * (t7 + k[33])) * t15 + qdd_phi * k[36],
-            qdd_gamma * k[21] + qdd_theta * (t11) + t12 * (t23) + t22 * (t23),
+            k[0] * qd_x + c_theta * (c_phi * k[1] + s_phi * k[2]) * t0 + (t3) * t4
+                + t2 * t5 + k[6] * qdd_x + (t6) * qdd_theta + t8 * qdd_phi,
+            t5 * (c_phi * k[4] + s_phi * k[7]) + k[6] * qdd_y + (t1) * qdd_phi,
+            k[9] + k[10] * qd_z + t0 * s_theta * (c_phi * k[11] + s_phi * k[12])
+                + t4 * (t9 + s_theta * k[13]) + t5 * t9 + k[6] * qdd_z + (t3) * qdd_theta
+                + qdd_phi * t10,
+            s_theta * (c_phi * k[14] + s_phi * k[15]) + c_theta * k[16]
+                + t0 * (k[17] + t15 + t11 * (k[20] + t16) + t13 * k[21])
+                + (t15 + t11 * (k[18] + t16)) * t17 + (t19) * qd_phi * qd_gamma
+                + t5 * (c_phi * k[24] + s_phi * k[25]) + (t19) * qd_alpha * qd_gamma
+                + qdd_x * (t6) + (t3) * qdd_z
+                + qdd_theta
+                    * (k[26] + t13 * (k[27] + t12 * k[28]) + t11 * (k[17] + t14 * k[18])
+                        + t12 * k[29]) + qdd_phi * (t20) + (t21) * qdd_gamma,
+            c_theta * (c_phi * k[31] + s_phi * k[14]) + t22
+                + t4 * (k[32] + t23 + t11 * (k[34] + t24) + t13 * k[17]) + qdd_x * t8
+                + (t1) * qdd_y + qdd_z * t10 + qdd_theta * (t20) + qdd_phi * k[35] + t25,
+            t25 + t22 + t4 * (t23 + t11 * (k[33] + t24)) + qdd_phi * k[36],
+            t0 * (t19) + t17 * (t19) + qdd_theta * (t21) + k[23] * qdd_gamma,
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -373,20 +373,20 @@ where
         let (s_theta, c_theta) = sin_cos(q[3]);
         let (s_phi, c_phi) = sin_cos(q[4]);
         let (s_alpha, c_alpha) = sin_cos(q[5]);
-        let t0 = s_phi * k[0] + c_phi * k[1];
-        let t1 = s_phi * s_phi;
-        let t2 = s_phi * k[1] + c_phi * k[2];
-        m[0][0] = k[8];
+        let t0 = c_phi * k[3] + s_phi * k[4];
+        let t1 = c_phi * k[8] + s_phi * k[3];
+        let t2 = s_alpha * s_alpha;
+        m[0][0] = k[6];
         let v = 0.0;
         m[0][1] = v;
         m[1][0] = v;
         let v = 0.0;
         m[0][2] = v;
         m[2][0] = v;
-        let v = c_theta * (s_phi * k[2] + c_phi * k[6]) + s_theta * k[3];
+        let v = c_theta * (c_phi * k[7] + s_phi * k[8]) + s_theta * k[5];
         m[0][3] = v;
         m[3][0] = v;
-        let v = s_theta * (t2);
+        let v = s_theta * (t1);
         m[0][4] = v;
         m[4][0] = v;
         let v = 0.0;
@@ -395,7 +395,7 @@ where
         let v = 0.0;
         m[0][6] = v;
         m[6][0] = v;
-        m[1][1] = k[8];
+        m[1][1] = k[6];
         let v = 0.0;
         m[1][2] = v;
         m[2][1] = v;
@@ -411,11 +411,11 @@ where
         let v = 0.0;
         m[1][6] = v;
         m[6][1] = v;
-        m[2][2] = k[8];
-        let v = s_theta * (t0) + c_theta * k[3];
+        m[2][2] = k[6];
+        let v = s_theta * (t0) + c_theta * k[5];
         m[2][3] = v;
         m[3][2] = v;
-        let v = c_theta * (t2);
+        let v = c_theta * (t1);
         m[2][4] = v;
         m[4][2] = v;
         let v = 0.0;
@@ -424,15 +424,15 @@ where
         let v = 0.0;
         m[2][6] = v;
         m[6][2] = v;
-        m[3][3] = k[26] + s_phi * c_phi * (k[14] + s_alpha * c_alpha * k[17])
-            + s_alpha * s_alpha * (k[27] + t1 * k[28]) + t1 * k[29];
-        let v = s_phi * k[22] + c_phi * k[25];
+        m[3][3] = k[26] + s_phi * s_phi * (k[27] + t2 * k[28])
+            + s_phi * c_phi * (k[17] + s_alpha * c_alpha * k[18]) + t2 * k[29];
+        let v = c_phi * k[30] + s_phi * k[24];
         m[3][4] = v;
         m[4][3] = v;
         let v = 0.0;
         m[3][5] = v;
         m[5][3] = v;
-        let v = s_phi * c_alpha * k[23] + k[23] * c_phi * s_alpha;
+        let v = c_alpha * s_phi * k[22] + k[22] * c_phi * s_alpha;
         m[3][6] = v;
         m[6][3] = v;
         m[4][4] = k[35];
@@ -446,7 +446,7 @@ where
         let v = 0.0;
         m[5][6] = v;
         m[6][5] = v;
-        m[6][6] = k[21];
+        m[6][6] = k[23];
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
@@ -463,38 +463,38 @@ where
         let qd_phi = qd[4];
         let qd_alpha = qd[5];
         let qd_gamma = qd[6];
-        let t0 = s_phi * k[0] + c_phi * k[1];
-        let t1 = s_phi * c_phi;
-        let t2 = s_alpha * c_alpha;
-        let t3 = s_alpha * s_alpha;
-        let t4 = s_phi * s_phi;
-        let t5 = t3 * k[16];
-        let t6 = t2 * (k[17] + t4 * k[16]);
-        let t7 = t3 * k[17];
-        let t8 = t2 * (k[33] + t4 * k[17]);
-        let t9 = c_phi * c_alpha;
-        let t10 = qd_theta * qd_phi;
-        let t11 = s_theta * (t0);
-        let t12 = qd_theta * qd_theta;
-        let t13 = qd_phi * qd_phi;
-        let t14 = c_theta * (t0);
-        let t15 = qd_theta * qd_alpha;
-        let t16 = s_phi * s_alpha * k[21] + k[23] * t9;
-        let t17 = (s_phi * s_alpha * k[23] + k[21] * t9) * qd_theta * qd_gamma;
+        let t0 = qd_theta * qd_phi;
+        let t1 = c_phi * k[3] + s_phi * k[4];
+        let t2 = s_theta * (t1);
+        let t3 = qd_theta * qd_theta;
+        let t4 = qd_phi * qd_phi;
+        let t5 = c_theta * (t1);
+        let t6 = s_phi * c_phi;
+        let t7 = s_alpha * s_alpha;
+        let t8 = s_phi * s_phi;
+        let t9 = s_alpha * c_alpha;
+        let t10 = t9 * (k[18] + t8 * k[19]);
+        let t11 = t7 * k[19];
+        let t12 = qd_theta * qd_alpha;
+        let t13 = s_phi * s_alpha;
+        let t14 = c_alpha * c_phi * k[22] + t13 * k[23];
+        let t15 = (c_alpha * c_phi * k[23] + k[22] * t13) * qd_theta * qd_gamma;
+        let t16 = t9 * (k[33] + t8 * k[18]);
+        let t17 = t7 * k[18];
         [
-            qd_x * k[7] + c_theta * (s_phi * k[4] + c_phi * k[5]) * t10
-                + (t11 + c_theta * k[3]) * t12 + t11 * t13,
-            t13 * (s_phi * k[6] + c_phi * k[0]),
-            k[9] + qd_z * k[13] + t10 * s_theta * (s_phi * k[10] + c_phi * k[11])
-                + t12 * (t14 + s_theta * k[12]) + t13 * t14,
-            s_theta * (s_phi * k[19] + c_phi * k[24]) + c_theta * k[30]
-                + (k[14] + t1 * (k[15] + t5) + t6 + t4 * k[18]) * t10
-                + (t6 + t1 * (t5 + k[17])) * t15 + (t16) * qd_phi * qd_gamma
-                + t13 * (s_phi * k[20] + c_phi * k[22]) + qd_gamma * qd_alpha * (t16),
-            c_theta * (s_phi * k[24] + c_phi * k[34]) + t17
-                + (k[31] + t1 * (k[32] + t7) + t8 + t4 * k[14]) * t12,
-            t17 + (t8 + t1 * (t7 + k[33])) * t12,
-            t10 * (t16) + t15 * (t16),
+            k[0] * qd_x + c_theta * (c_phi * k[1] + s_phi * k[2]) * t0
+                + (t2 + c_theta * k[5]) * t3 + t2 * t4,
+            t4 * (c_phi * k[4] + s_phi * k[7]),
+            k[9] + k[10] * qd_z + t0 * s_theta * (c_phi * k[11] + s_phi * k[12])
+                + t3 * (t5 + s_theta * k[13]) + t4 * t5,
+            s_theta * (c_phi * k[14] + s_phi * k[15]) + c_theta * k[16]
+                + t0 * (k[17] + t10 + t6 * (k[20] + t11) + t8 * k[21])
+                + (t10 + t6 * (k[18] + t11)) * t12 + (t14) * qd_phi * qd_gamma
+                + t4 * (c_phi * k[24] + s_phi * k[25]) + (t14) * qd_alpha * qd_gamma,
+            c_theta * (c_phi * k[31] + s_phi * k[14]) + t15
+                + t3 * (k[32] + t16 + t6 * (k[34] + t17) + t8 * k[17]),
+            t15 + t3 * (t16 + t6 * (k[33] + t17)),
+            t0 * (t14) + t12 * (t14),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -557,26 +557,26 @@ where
         let qd_phi = qd[4];
         let qd_alpha = qd[5];
         let qd_gamma = qd[6];
-        let t0 = s_phi * s_phi;
-        let t1 = qd_x * k[2];
-        let t2 = k[1] * qd_z;
+        let t0 = s_alpha * s_alpha;
+        let t1 = qd_x * c_theta;
+        let t2 = qd_x * s_theta;
         qd_theta
             * (qd_theta
-                * (k[37] + s_phi * c_phi * (k[38] + s_alpha * c_alpha * k[27])
-                    + s_alpha * s_alpha * (k[39] + t0 * k[33]) + t0 * k[40])
-                + s_phi
-                    * (s_theta * k[0] * qd_z + qd_phi * k[22]
-                        + k[23] * c_alpha * qd_gamma + c_theta * t1)
+                * (k[37] + s_phi * s_phi * (k[38] + t0 * k[33])
+                    + s_phi * c_phi * (k[39] + s_alpha * c_alpha * k[29]) + t0 * k[40])
                 + c_phi
-                    * (s_theta * t2 + qd_phi * k[25] + c_theta * qd_x * k[6]
-                        + s_alpha * qd_gamma * k[23]) + s_theta * qd_x * k[3]
-                + k[3] * c_theta * qd_z)
+                    * (qd_gamma * s_alpha * k[22] + qd_z * s_theta * k[3]
+                        + qd_phi * k[30] + k[7] * t1)
+                + s_phi
+                    * (qd_gamma * c_alpha * k[22] + qd_z * s_theta * k[4]
+                        + qd_phi * k[24] + k[8] * t1) + c_theta * k[5] * qd_z
+                + k[5] * t2)
             + qd_phi
-                * (s_phi * (s_theta * qd_x * k[1] + c_theta * t2 + k[0] * qd_y)
-                    + c_phi * (s_theta * t1 + c_theta * k[2] * qd_z + k[1] * qd_y)
-                    + qd_phi * k[41] + qd_alpha * k[36]) + qd_x * qd_x * k[42]
-            + qd_z * qd_z * k[42] + qd_gamma * qd_gamma * k[43]
-            + qd_alpha * qd_alpha * k[44] + k[42] * qd_y * qd_y
+                * (c_phi * (k[3] * qd_y + qd_z * c_theta * k[8] + k[8] * t2)
+                    + s_phi * (k[4] * qd_y + qd_z * c_theta * k[3] + k[3] * t2)
+                    + qd_alpha * k[36] + qd_phi * k[41]) + qd_y * qd_y * k[42]
+            + qd_gamma * qd_gamma * k[43] + qd_alpha * qd_alpha * k[44]
+            + qd_z * qd_z * k[42] + k[42] * qd_x * qd_x
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -586,7 +586,7 @@ where
         let (s_theta, c_theta) = sin_cos(q[3]);
         let (s_phi, c_phi) = sin_cos(q[4]);
         let q_z = q[2];
-        c_theta * (s_phi * k[34] + c_phi * k[45]) + s_theta * k[30] + k[9] * q_z
+        c_theta * (c_phi * k[45] + s_phi * k[31]) + k[9] * q_z + s_theta * k[16]
     }
 }
 impl Default for Model {

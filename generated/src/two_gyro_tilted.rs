@@ -173,93 +173,93 @@ impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
 ```text
-k[0] = 2*m_H*y_H*z_H - 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*y_C*z_C*(m_GC + m_WC) + 2*y_R*z_R*(m_GR + m_WR)
-k[1] = 2*I_Hzz + 2*I_GCzz + 2*I_WCzz + 2*I_GRzz + 2*I_WRzz - 2*I_Hyy - 2*I_GCyy - 2*I_WCxx - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*m_WC*(y_C^2 - z_C^2 - d_WC^2) + 2*m_GR*(y_R^2 - z_R^2 - c_GR^2) + 2*m_H*(y_H^2 - z_H^2) + 2*m_GC*(y_C^2 - z_C^2) + 2*m_WR*(y_R^2 - z_R^2)
-k[2] = -4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-k[3] = 4*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-k[4] = -4*z_C*m_WC*d_WC
-k[5] = 2*I_GCxx + 2*m_WC*d_WC^2 + 2*I_WCxx - 2*I_GCzz - 2*I_WCzz
-k[6] = -8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[7] = 4*m_GR*c_GR^2 + 4*I_GRxx + 4*I_WRxx - 4*I_GRzz - 4*I_WRzz - 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[8] = -4*m_H*y_H*z_H + 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - 4*y_C*z_C*(m_GC + m_WC) - 4*y_R*z_R*(m_GR + m_WR)
-k[9] = 4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-k[10] = -4*y_C*m_WC*d_WC
-k[11] = 4*I_GRzz + 4*I_WRzz - 4*m_GR*c_GR^2 - 4*I_GRxx - 4*I_WRxx + 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[12] = -2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-k[13] = -2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-k[14] = 2*y_C*m_WC*d_WC
-k[15] = 2*m_GR*c_GR^2 + 2*I_GRxx + 2*I_WRxx - 2*I_GRzz - 2*I_WRzz - 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[16] = 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[17] = m_H*x_H*y_H + x_C*y_C*(m_GC + m_WC) + x_R*y_R*(m_GR + m_WR)
-k[18] = -x_R*m_GR*c_GR*cos(tilt_R)
-k[19] = x_R*m_GR*c_GR*sin(tilt_R)
-k[20] = y_C*m_WC*d_WC
-k[21] = I_GCxx - I_GCyy - I_GCzz - I_WCzz
-k[22] = -2*x_C*m_WC*d_WC
-k[23] = 2*I_GCzz + 2*I_WCzz - 2*I_GCxx - 2*m_WC*d_WC^2 - 2*I_WCxx
-k[24] = 2*x_R*m_GR*c_GR*cos(tilt_R)
-k[25] = -I_WRzz*cos(tilt_R)
-k[26] = -2*x_R*m_GR*c_GR*sin(tilt_R)
-k[27] = I_WRzz*sin(tilt_R)
-k[28] = m_H*x_H*z_H + x_C*z_C*(m_GC + m_WC) + x_R*z_R*(m_GR + m_WR)
-k[29] = -x_R*m_GR*c_GR*sin(tilt_R)
-k[30] = x_C*m_WC*d_WC
-k[31] = z_C*m_WC*d_WC
-k[32] = I_GCxx + m_WC*d_WC^2 + I_WCxx - I_GCzz - I_WCzz
-k[33] = 2*x_R*m_GR*c_GR*sin(tilt_R)
-k[34] = -I_WRzz*sin(tilt_R)
-k[35] = -I_WCzz
-k[36] = 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[37] = 2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-k[38] = 8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[39] = -4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[40] = 2*z_R*m_GR*c_GR*cos(tilt_R)
-k[41] = -2*z_R*m_GR*c_GR*sin(tilt_R)
-k[42] = 2*I_GRzz + 2*I_WRzz - 2*m_GR*c_GR^2 - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[43] = I_WRzz*cos(tilt_R)
-k[44] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(x_C^2 + z_C^2 + d_WC^2) + m_GR*(x_R^2 + z_R^2 + c_GR^2) + m_H*(x_H^2 + z_H^2) + m_GC*(x_C^2 + z_C^2) + m_WR*(x_R^2 + z_R^2)
-k[45] = I_Hzz + I_GCzz + I_WCzz + I_GRzz + I_WRzz - I_Hyy - I_GCyy - I_WCxx - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(y_C^2 - z_C^2 - d_WC^2) + m_GR*(y_R^2 - z_R^2 - c_GR^2) + m_H*(y_H^2 - z_H^2) + m_GC*(y_C^2 - z_C^2) + m_WR*(y_R^2 - z_R^2)
-k[46] = 2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-k[47] = -2*z_C*m_WC*d_WC
-k[48] = -2*z_R*m_GR*c_GR*cos(tilt_R)
-k[49] = 2*z_C*m_WC*d_WC
-k[50] = 2*x_C*m_WC*d_WC
-k[51] = I_GRzz + I_WRzz - m_GR*c_GR^2 - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[52] = -g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
-k[53] = g*m_GR*c_GR*cos(tilt_R)
-k[54] = -g*m_GR*c_GR*sin(tilt_R)
-k[55] = x_R*m_GR*c_GR*cos(tilt_R)
-k[56] = -y_C*m_WC*d_WC
-k[57] = I_WCzz
-k[58] = -g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
-k[59] = g*m_GR*c_GR*sin(tilt_R)
-k[60] = -g*m_WC*d_WC
-k[61] = -m_H*x_H*y_H - x_C*y_C*(m_GC + m_WC) - x_R*y_R*(m_GR + m_WR)
-k[62] = I_GCyy + m_WC*d_WC^2 + I_WCxx
-k[63] = -z_C*m_WC*d_WC
-k[64] = b_theta
-k[65] = -2*y_C*m_WC*d_WC
-k[66] = -g*(m_H*x_H + x_C*(m_GC + m_WC) + x_R*(m_GR + m_WR))
-k[67] = -m_H*y_H*z_H + sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - y_C*z_C*(m_GC + m_WC) - y_R*z_R*(m_GR + m_WR)
-k[68] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - I_Hzz - I_GCzz - I_WCzz - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - m_WC*(y_C^2 - z_C^2 - d_WC^2) - m_GR*(y_R^2 - z_R^2 - c_GR^2) - m_H*(y_H^2 - z_H^2) - m_GC*(y_C^2 - z_C^2) - m_WR*(y_R^2 - z_R^2)
-k[69] = I_GCzz + I_WCzz - I_GCxx - m_WC*d_WC^2 - I_WCxx
-k[70] = m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-k[71] = m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-k[72] = -2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[73] = I_GCxx + I_GCyy + 2*m_WC*d_WC^2 + 2*I_WCxx - I_GCzz - I_WCzz
-k[74] = g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
-k[75] = -g*m_GR*c_GR*cos(tilt_R)
-k[76] = I_Hxx + I_GCxx + I_WCxx + I_GRyy + I_WRxx + m_WC*(y_C^2 + z_C^2 + d_WC^2) + m_GR*(y_R^2 + z_R^2 + c_GR^2) + m_H*(y_H^2 + z_H^2) + m_GC*(y_C^2 + z_C^2) + m_WR*(y_R^2 + z_R^2)
-k[77] = -2*m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
-k[78] = 2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-k[79] = b_phi
-k[80] = -2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-k[81] = -m_GR*c_GR^2 - I_GRyy - I_WRxx
-k[82] = m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
-k[83] = -m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-k[84] = m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-k[85] = -x_C*m_WC*d_WC
-k[86] = I_GCzz + I_WCzz - I_GCxx - I_GCyy - 2*m_WC*d_WC^2 - 2*I_WCxx
+k[0] = -g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
+k[1] = g*m_GR*c_GR*sin(tilt_R)
+k[2] = g*m_GR*c_GR*cos(tilt_R)
+k[3] = -g*m_WC*d_WC
+k[4] = -g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
+k[5] = -g*m_GR*c_GR*sin(tilt_R)
+k[6] = -g*(m_H*x_H + x_C*(m_GC + m_WC) + x_R*(m_GR + m_WR))
+k[7] = b_theta
+k[8] = 2*m_H*y_H*z_H - 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*y_C*z_C*(m_GC + m_WC) + 2*y_R*z_R*(m_GR + m_WR)
+k[9] = 2*I_Hzz + 2*I_GCzz + 2*I_WCzz + 2*I_GRzz + 2*I_WRzz - 2*I_Hyy - 2*I_GCyy - 2*I_WCxx - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*m_WC*(y_C^2 - z_C^2 - d_WC^2) + 2*m_GR*(y_R^2 - z_R^2 - c_GR^2) + 2*m_H*(y_H^2 - z_H^2) + 2*m_GC*(y_C^2 - z_C^2) + 2*m_WR*(y_R^2 - z_R^2)
+k[10] = -4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[11] = 4*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[12] = -4*z_C*m_WC*d_WC
+k[13] = 2*I_GCxx + 2*m_WC*d_WC^2 + 2*I_WCxx - 2*I_GCzz - 2*I_WCzz
+k[14] = -8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[15] = 4*m_GR*c_GR^2 + 4*I_GRxx + 4*I_WRxx - 4*I_GRzz - 4*I_WRzz - 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[16] = -4*m_H*y_H*z_H + 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - 4*y_C*z_C*(m_GC + m_WC) - 4*y_R*z_R*(m_GR + m_WR)
+k[17] = 4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[18] = -4*y_C*m_WC*d_WC
+k[19] = 4*I_GRzz + 4*I_WRzz - 4*m_GR*c_GR^2 - 4*I_GRxx - 4*I_WRxx + 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[20] = -2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[21] = -2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[22] = 2*y_C*m_WC*d_WC
+k[23] = 2*m_GR*c_GR^2 + 2*I_GRxx + 2*I_WRxx - 2*I_GRzz - 2*I_WRzz - 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[24] = 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[25] = -2*z_C*m_WC*d_WC
+k[26] = -2*y_C*m_WC*d_WC
+k[27] = 2*z_C*m_WC*d_WC
+k[28] = 2*x_C*m_WC*d_WC
+k[29] = 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[30] = 2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[31] = 8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[32] = -4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[33] = 2*z_R*m_GR*c_GR*cos(tilt_R)
+k[34] = -2*z_R*m_GR*c_GR*sin(tilt_R)
+k[35] = 2*I_GRzz + 2*I_WRzz - 2*m_GR*c_GR^2 - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[36] = I_GCxx - I_GCyy - I_GCzz - I_WCzz
+k[37] = -2*x_C*m_WC*d_WC
+k[38] = 2*I_GCzz + 2*I_WCzz - 2*I_GCxx - 2*m_WC*d_WC^2 - 2*I_WCxx
+k[39] = -I_WCzz
+k[40] = 2*x_R*m_GR*c_GR*cos(tilt_R)
+k[41] = -2*x_R*m_GR*c_GR*sin(tilt_R)
+k[42] = 2*x_R*m_GR*c_GR*sin(tilt_R)
+k[43] = -I_WRzz*cos(tilt_R)
+k[44] = I_WRzz*sin(tilt_R)
+k[45] = -I_WRzz*sin(tilt_R)
+k[46] = m_H*x_H*z_H + x_C*z_C*(m_GC + m_WC) + x_R*z_R*(m_GR + m_WR)
+k[47] = -x_R*m_GR*c_GR*sin(tilt_R)
+k[48] = -x_R*m_GR*c_GR*cos(tilt_R)
+k[49] = x_C*m_WC*d_WC
+k[50] = z_C*m_WC*d_WC
+k[51] = I_GCxx + m_WC*d_WC^2 + I_WCxx - I_GCzz - I_WCzz
+k[52] = m_H*x_H*y_H + x_C*y_C*(m_GC + m_WC) + x_R*y_R*(m_GR + m_WR)
+k[53] = x_R*m_GR*c_GR*sin(tilt_R)
+k[54] = y_C*m_WC*d_WC
+k[55] = I_WCzz
+k[56] = -z_C*m_WC*d_WC
+k[57] = -y_C*m_WC*d_WC
+k[58] = I_WRzz*cos(tilt_R)
+k[59] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(x_C^2 + z_C^2 + d_WC^2) + m_GR*(x_R^2 + z_R^2 + c_GR^2) + m_H*(x_H^2 + z_H^2) + m_GC*(x_C^2 + z_C^2) + m_WR*(x_R^2 + z_R^2)
+k[60] = I_Hzz + I_GCzz + I_WCzz + I_GRzz + I_WRzz - I_Hyy - I_GCyy - I_WCxx - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(y_C^2 - z_C^2 - d_WC^2) + m_GR*(y_R^2 - z_R^2 - c_GR^2) + m_H*(y_H^2 - z_H^2) + m_GC*(y_C^2 - z_C^2) + m_WR*(y_R^2 - z_R^2)
+k[61] = 2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[62] = -2*z_R*m_GR*c_GR*cos(tilt_R)
+k[63] = I_GRzz + I_WRzz - m_GR*c_GR^2 - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[64] = -m_H*x_H*y_H - x_C*y_C*(m_GC + m_WC) - x_R*y_R*(m_GR + m_WR)
+k[65] = x_R*m_GR*c_GR*cos(tilt_R)
+k[66] = I_GCyy + m_WC*d_WC^2 + I_WCxx
+k[67] = g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
+k[68] = -g*m_GR*c_GR*cos(tilt_R)
+k[69] = I_GCxx + I_GCyy + 2*m_WC*d_WC^2 + 2*I_WCxx - I_GCzz - I_WCzz
+k[70] = -m_H*y_H*z_H + sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - y_C*z_C*(m_GC + m_WC) - y_R*z_R*(m_GR + m_WR)
+k[71] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - I_Hzz - I_GCzz - I_WCzz - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - m_WC*(y_C^2 - z_C^2 - d_WC^2) - m_GR*(y_R^2 - z_R^2 - c_GR^2) - m_H*(y_H^2 - z_H^2) - m_GC*(y_C^2 - z_C^2) - m_WR*(y_R^2 - z_R^2)
+k[72] = I_GCzz + I_WCzz - I_GCxx - m_WC*d_WC^2 - I_WCxx
+k[73] = m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+k[74] = m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+k[75] = -2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[76] = b_phi
+k[77] = -2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+k[78] = -2*m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+k[79] = m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+k[80] = m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+k[81] = I_Hxx + I_GCxx + I_WCxx + I_GRyy + I_WRxx + m_WC*(y_C^2 + z_C^2 + d_WC^2) + m_GR*(y_R^2 + z_R^2 + c_GR^2) + m_H*(y_H^2 + z_H^2) + m_GC*(y_C^2 + z_C^2) + m_WR*(y_R^2 + z_R^2)
+k[82] = 2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+k[83] = -m_GR*c_GR^2 - I_GRyy - I_WRxx
+k[84] = -m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+k[85] = I_GCzz + I_WCzz - I_GCxx - I_GCyy - 2*m_WC*d_WC^2 - 2*I_WCxx
+k[86] = -x_C*m_WC*d_WC
 k[87] = b_aC
 k[88] = -sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
 k[89] = -m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
@@ -280,8 +280,8 @@ k[103] = 1/2*I_Hxx + 1/2*I_GCxx + 1/2*I_WCxx + 1/2*I_GRyy + 1/2*I_WRxx + 1/2*m_W
 k[104] = -m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
 k[105] = 1/2*I_GCzz + 1/2*I_WCzz - 1/2*I_GCxx - 1/2*m_WC*d_WC^2 - 1/2*I_WCxx
 k[106] = 1/2*I_GCyy + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx
-k[107] = 1/2*I_WCzz
-k[108] = 1/2*m_GR*c_GR^2 + 1/2*I_GRyy + 1/2*I_WRxx
+k[107] = 1/2*m_GR*c_GR^2 + 1/2*I_GRyy + 1/2*I_WRxx
+k[108] = 1/2*I_WCzz
 k[109] = 1/2*I_WRzz
 k[110] = g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
 k[111] = g*m_WC*d_WC
@@ -291,7 +291,18 @@ k[111] = g*m_WC*d_WC
         let p = &params;
         let (sin_tilt_R, cos_tilt_R) = sin_cos(p.tilt_R);
         let mut k = [0.0f64; 112];
-        k[0] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_C * p.z_C * p.m_GC
+        k[0] = -(p.g * p.m_H * p.z_H) - p.g * p.z_C * p.m_GC - p.g * p.z_C * p.m_WC
+            - p.g * p.z_R * p.m_GR - p.g * p.z_R * p.m_WR;
+        k[1] = p.g * p.m_GR * p.c_GR * sin_tilt_R;
+        k[2] = p.g * p.m_GR * p.c_GR * cos_tilt_R;
+        k[3] = -(p.g * p.m_WC * p.d_WC);
+        k[4] = -(p.g * p.m_H * p.y_H) - p.g * p.y_C * p.m_GC - p.g * p.y_C * p.m_WC
+            - p.g * p.y_R * p.m_GR - p.g * p.y_R * p.m_WR;
+        k[5] = -(p.g * p.m_GR * p.c_GR * sin_tilt_R);
+        k[6] = -(p.g * p.m_H * p.x_H) - p.g * p.x_C * p.m_GC - p.g * p.x_C * p.m_WC
+            - p.g * p.x_R * p.m_GR - p.g * p.x_R * p.m_WR;
+        k[7] = p.b_theta;
+        k[8] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_C * p.z_C * p.m_GC
             + 2.0 * p.y_C * p.z_C * p.m_WC + 2.0 * p.y_R * p.z_R * p.m_GR
             + 2.0 * p.y_R * p.z_R * p.m_WR
             - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
@@ -299,7 +310,7 @@ k[111] = g*m_WC*d_WC
             + 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             - 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[1] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
+        k[9] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
             + 2.0 * p.I_Hzz + 2.0 * p.y_C * p.y_C * p.m_GC + 2.0 * p.y_C * p.y_C * p.m_WC
             - 2.0 * p.z_C * p.z_C * p.m_GC - 2.0 * p.z_C * p.z_C * p.m_WC
             - 2.0 * p.I_GCyy + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
@@ -311,25 +322,25 @@ k[111] = g*m_WC*d_WC
             - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRxx
             + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRzz
             - 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[2] = -(4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+        k[10] = -(4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
             + 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[3] = 4.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+        k[11] = 4.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             + 4.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[4] = -(4.0 * p.z_C * p.m_WC * p.d_WC);
-        k[5] = 2.0 * p.I_GCxx - 2.0 * p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
+        k[12] = -(4.0 * p.z_C * p.m_WC * p.d_WC);
+        k[13] = 2.0 * p.I_GCxx - 2.0 * p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
             + 2.0 * p.I_WCxx - 2.0 * p.I_WCzz;
-        k[6] = -(8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+        k[14] = -(8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
             - 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             + 8.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             - 8.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             + 8.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[7] = 4.0 * p.m_GR * p.c_GR * p.c_GR
+        k[15] = 4.0 * p.m_GR * p.c_GR * p.c_GR
             - 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + 4.0 * p.I_GRxx
             - 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - 4.0 * p.I_GRzz
             + 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 4.0 * p.I_WRxx
             - 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - 4.0 * p.I_WRzz
             + 8.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[8] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_C * p.z_C * p.m_GC
+        k[16] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_C * p.z_C * p.m_GC
             - 4.0 * p.y_C * p.z_C * p.m_WC - 4.0 * p.y_R * p.z_R * p.m_GR
             - 4.0 * p.y_R * p.z_R * p.m_WR
             + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
@@ -337,80 +348,87 @@ k[111] = g*m_WC*d_WC
             - 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             + 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             - 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[9] = 4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
+        k[17] = 4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
             - 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[10] = -(4.0 * p.y_C * p.m_WC * p.d_WC);
-        k[11] = -(4.0 * p.m_GR * p.c_GR * p.c_GR)
+        k[18] = -(4.0 * p.y_C * p.m_WC * p.d_WC);
+        k[19] = -(4.0 * p.m_GR * p.c_GR * p.c_GR)
             + 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 4.0 * p.I_GRxx
             + 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 4.0 * p.I_GRzz
             - 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 4.0 * p.I_WRxx
             + 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 4.0 * p.I_WRzz
             - 8.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[12] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+        k[20] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
             - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[13] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+        k[21] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
             + 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[14] = 2.0 * p.y_C * p.m_WC * p.d_WC;
-        k[15] = 2.0 * p.m_GR * p.c_GR * p.c_GR
+        k[22] = 2.0 * p.y_C * p.m_WC * p.d_WC;
+        k[23] = 2.0 * p.m_GR * p.c_GR * p.c_GR
             - 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRxx
             - 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRzz
             + 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRxx
             - 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRzz
             + 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[16] = 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+        k[24] = 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             + 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             - 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             + 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             - 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[17] = p.m_H * p.x_H * p.y_H + p.x_C * p.y_C * p.m_GC + p.x_C * p.y_C * p.m_WC
-            + p.x_R * p.y_R * p.m_GR + p.x_R * p.y_R * p.m_WR;
-        k[18] = -(p.x_R * p.m_GR * p.c_GR * cos_tilt_R);
-        k[19] = p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[20] = p.y_C * p.m_WC * p.d_WC;
-        k[21] = p.I_GCxx - p.I_GCyy - p.I_GCzz - p.I_WCzz;
-        k[22] = -(2.0 * p.x_C * p.m_WC * p.d_WC);
-        k[23] = -(2.0 * p.I_GCxx) + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
-            - 2.0 * p.I_WCxx + 2.0 * p.I_WCzz;
-        k[24] = 2.0 * p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[25] = -(p.I_WRzz * cos_tilt_R);
-        k[26] = -(2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R);
-        k[27] = p.I_WRzz * sin_tilt_R;
-        k[28] = p.m_H * p.x_H * p.z_H + p.x_C * p.z_C * p.m_GC + p.x_C * p.z_C * p.m_WC
-            + p.x_R * p.z_R * p.m_GR + p.x_R * p.z_R * p.m_WR;
-        k[29] = -(p.x_R * p.m_GR * p.c_GR * sin_tilt_R);
-        k[30] = p.x_C * p.m_WC * p.d_WC;
-        k[31] = p.z_C * p.m_WC * p.d_WC;
-        k[32] = p.I_GCxx - p.I_GCzz + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx - p.I_WCzz;
-        k[33] = 2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[34] = -(p.I_WRzz * sin_tilt_R);
-        k[35] = -(p.I_WCzz);
-        k[36] = 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+        k[25] = -(2.0 * p.z_C * p.m_WC * p.d_WC);
+        k[26] = -(2.0 * p.y_C * p.m_WC * p.d_WC);
+        k[27] = 2.0 * p.z_C * p.m_WC * p.d_WC;
+        k[28] = 2.0 * p.x_C * p.m_WC * p.d_WC;
+        k[29] = 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             - 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             - 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[37] = 2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
+        k[30] = 2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
             - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[38] = 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+        k[31] = 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             + 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             - 8.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             + 8.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             - 8.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[39] = -(4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+        k[32] = -(4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
             - 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             + 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             - 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             + 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[40] = 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[41] = -(2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R);
-        k[42] = -(2.0 * p.m_GR * p.c_GR * p.c_GR)
+        k[33] = 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[34] = -(2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R);
+        k[35] = -(2.0 * p.m_GR * p.c_GR * p.c_GR)
             + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRxx
             + 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRzz
             - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRxx
             + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRzz
             - 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[43] = p.I_WRzz * cos_tilt_R;
-        k[44] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+        k[36] = p.I_GCxx - p.I_GCyy - p.I_GCzz - p.I_WCzz;
+        k[37] = -(2.0 * p.x_C * p.m_WC * p.d_WC);
+        k[38] = -(2.0 * p.I_GCxx) + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
+            - 2.0 * p.I_WCxx + 2.0 * p.I_WCzz;
+        k[39] = -(p.I_WCzz);
+        k[40] = 2.0 * p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[41] = -(2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R);
+        k[42] = 2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[43] = -(p.I_WRzz * cos_tilt_R);
+        k[44] = p.I_WRzz * sin_tilt_R;
+        k[45] = -(p.I_WRzz * sin_tilt_R);
+        k[46] = p.m_H * p.x_H * p.z_H + p.x_C * p.z_C * p.m_GC + p.x_C * p.z_C * p.m_WC
+            + p.x_R * p.z_R * p.m_GR + p.x_R * p.z_R * p.m_WR;
+        k[47] = -(p.x_R * p.m_GR * p.c_GR * sin_tilt_R);
+        k[48] = -(p.x_R * p.m_GR * p.c_GR * cos_tilt_R);
+        k[49] = p.x_C * p.m_WC * p.d_WC;
+        k[50] = p.z_C * p.m_WC * p.d_WC;
+        k[51] = p.I_GCxx - p.I_GCzz + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx - p.I_WCzz;
+        k[52] = p.m_H * p.x_H * p.y_H + p.x_C * p.y_C * p.m_GC + p.x_C * p.y_C * p.m_WC
+            + p.x_R * p.y_R * p.m_GR + p.x_R * p.y_R * p.m_WR;
+        k[53] = p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[54] = p.y_C * p.m_WC * p.d_WC;
+        k[55] = p.I_WCzz;
+        k[56] = -(p.z_C * p.m_WC * p.d_WC);
+        k[57] = -(p.y_C * p.m_WC * p.d_WC);
+        k[58] = p.I_WRzz * cos_tilt_R;
+        k[59] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
             + p.x_C * p.x_C * p.m_GC + p.x_C * p.x_C * p.m_WC + p.z_C * p.z_C * p.m_GC
             + p.z_C * p.z_C * p.m_WC + p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx
             + p.x_R * p.x_R * p.m_GR + p.x_R * p.x_R * p.m_WR + p.z_R * p.z_R * p.m_GR
@@ -419,7 +437,7 @@ k[111] = g*m_WC*d_WC
             - p.I_GRxx * sin_tilt_R * sin_tilt_R + p.I_GRzz * sin_tilt_R * sin_tilt_R
             + p.I_WRxx - p.I_WRxx * sin_tilt_R * sin_tilt_R
             + p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[45] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
+        k[60] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
             + p.y_C * p.y_C * p.m_GC + p.y_C * p.y_C * p.m_WC - p.z_C * p.z_C * p.m_GC
             - p.z_C * p.z_C * p.m_WC - p.I_GCyy + p.I_GCzz - p.m_WC * p.d_WC * p.d_WC
             - p.I_WCxx + p.I_WCzz + p.y_R * p.y_R * p.m_GR + p.y_R * p.y_R * p.m_WR
@@ -429,43 +447,30 @@ k[111] = g*m_WC*d_WC
             - 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - p.I_WRxx
             + 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + p.I_WRzz
             - 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[46] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+        k[61] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[47] = -(2.0 * p.z_C * p.m_WC * p.d_WC);
-        k[48] = -(2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R);
-        k[49] = 2.0 * p.z_C * p.m_WC * p.d_WC;
-        k[50] = 2.0 * p.x_C * p.m_WC * p.d_WC;
-        k[51] = -(p.m_GR * p.c_GR * p.c_GR)
+        k[62] = -(2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R);
+        k[63] = -(p.m_GR * p.c_GR * p.c_GR)
             + 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - p.I_GRxx
             + 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + p.I_GRzz
             - 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - p.I_WRxx
             + 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + p.I_WRzz
             - 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[52] = -(p.g * p.m_H * p.y_H) - p.g * p.y_C * p.m_GC - p.g * p.y_C * p.m_WC
-            - p.g * p.y_R * p.m_GR - p.g * p.y_R * p.m_WR;
-        k[53] = p.g * p.m_GR * p.c_GR * cos_tilt_R;
-        k[54] = -(p.g * p.m_GR * p.c_GR * sin_tilt_R);
-        k[55] = p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[56] = -(p.y_C * p.m_WC * p.d_WC);
-        k[57] = p.I_WCzz;
-        k[58] = -(p.g * p.m_H * p.z_H) - p.g * p.z_C * p.m_GC - p.g * p.z_C * p.m_WC
-            - p.g * p.z_R * p.m_GR - p.g * p.z_R * p.m_WR;
-        k[59] = p.g * p.m_GR * p.c_GR * sin_tilt_R;
-        k[60] = -(p.g * p.m_WC * p.d_WC);
-        k[61] = -(p.m_H * p.x_H * p.y_H) - p.x_C * p.y_C * p.m_GC
+        k[64] = -(p.m_H * p.x_H * p.y_H) - p.x_C * p.y_C * p.m_GC
             - p.x_C * p.y_C * p.m_WC - p.x_R * p.y_R * p.m_GR - p.x_R * p.y_R * p.m_WR;
-        k[62] = p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx;
-        k[63] = -(p.z_C * p.m_WC * p.d_WC);
-        k[64] = p.b_theta;
-        k[65] = -(2.0 * p.y_C * p.m_WC * p.d_WC);
-        k[66] = -(p.g * p.m_H * p.x_H) - p.g * p.x_C * p.m_GC - p.g * p.x_C * p.m_WC
-            - p.g * p.x_R * p.m_GR - p.g * p.x_R * p.m_WR;
-        k[67] = -(p.m_H * p.y_H * p.z_H) - p.y_C * p.z_C * p.m_GC
+        k[65] = p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[66] = p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx;
+        k[67] = p.g * p.m_H * p.y_H + p.g * p.y_C * p.m_GC + p.g * p.y_C * p.m_WC
+            + p.g * p.y_R * p.m_GR + p.g * p.y_R * p.m_WR;
+        k[68] = -(p.g * p.m_GR * p.c_GR * cos_tilt_R);
+        k[69] = p.I_GCxx + p.I_GCyy - p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
+            + 2.0 * p.I_WCxx - p.I_WCzz;
+        k[70] = -(p.m_H * p.y_H * p.z_H) - p.y_C * p.z_C * p.m_GC
             - p.y_C * p.z_C * p.m_WC - p.y_R * p.z_R * p.m_GR - p.y_R * p.z_R * p.m_WR
             + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             + p.I_GRxx * sin_tilt_R * cos_tilt_R - p.I_GRzz * sin_tilt_R * cos_tilt_R
             + p.I_WRxx * sin_tilt_R * cos_tilt_R - p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[68] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+        k[71] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
             - p.y_C * p.y_C * p.m_GC - p.y_C * p.y_C * p.m_WC + p.z_C * p.z_C * p.m_GC
             + p.z_C * p.z_C * p.m_WC + p.I_GCyy - p.I_GCzz + p.m_WC * p.d_WC * p.d_WC
             + p.I_WCxx - p.I_WCzz - p.y_R * p.y_R * p.m_GR - p.y_R * p.y_R * p.m_WR
@@ -475,43 +480,38 @@ k[111] = g*m_WC*d_WC
             + 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + p.I_WRxx
             - 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - p.I_WRzz
             + 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[69] = -(p.I_GCxx) + p.I_GCzz - p.m_WC * p.d_WC * p.d_WC - p.I_WCxx + p.I_WCzz;
-        k[70] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+        k[72] = -(p.I_GCxx) + p.I_GCzz - p.m_WC * p.d_WC * p.d_WC - p.I_WCxx + p.I_WCzz;
+        k[73] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[71] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
+        k[74] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
             - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[72] = -(2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+        k[75] = -(2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
             - 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             - 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[73] = p.I_GCxx + p.I_GCyy - p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
-            + 2.0 * p.I_WCxx - p.I_WCzz;
-        k[74] = p.g * p.m_H * p.y_H + p.g * p.y_C * p.m_GC + p.g * p.y_C * p.m_WC
-            + p.g * p.y_R * p.m_GR + p.g * p.y_R * p.m_WR;
-        k[75] = -(p.g * p.m_GR * p.c_GR * cos_tilt_R);
-        k[76] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
+        k[76] = p.b_phi;
+        k[77] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+            + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[78] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+            - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[79] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+            - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[80] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
+            + p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[81] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
             + p.y_C * p.y_C * p.m_GC + p.y_C * p.y_C * p.m_WC + p.z_C * p.z_C * p.m_GC
             + p.z_C * p.z_C * p.m_WC + p.I_GCxx + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx
             + p.y_R * p.y_R * p.m_GR + p.y_R * p.y_R * p.m_WR + p.z_R * p.z_R * p.m_GR
             + p.z_R * p.z_R * p.m_WR + p.m_GR * p.c_GR * p.c_GR + p.I_GRyy + p.I_WRxx;
-        k[77] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
-            - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[78] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
+        k[82] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[79] = p.b_phi;
-        k[80] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
-            + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[81] = -(p.m_GR * p.c_GR * p.c_GR) - p.I_GRyy - p.I_WRxx;
-        k[82] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            + p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[83] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+        k[83] = -(p.m_GR * p.c_GR * p.c_GR) - p.I_GRyy - p.I_WRxx;
+        k[84] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
             + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[84] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[85] = -(p.x_C * p.m_WC * p.d_WC);
-        k[86] = -(p.I_GCxx) - p.I_GCyy + p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
+        k[85] = -(p.I_GCxx) - p.I_GCyy + p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
             - 2.0 * p.I_WCxx + p.I_WCzz;
+        k[86] = -(p.x_C * p.m_WC * p.d_WC);
         k[87] = p.b_aC;
         k[88] = -(p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
             - p.I_GRxx * sin_tilt_R * cos_tilt_R + p.I_GRzz * sin_tilt_R * cos_tilt_R
@@ -583,8 +583,8 @@ k[111] = g*m_WC*d_WC
         k[105] = -(0.5 * p.I_GCxx) + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
             - 0.5 * p.I_WCxx + 0.5 * p.I_WCzz;
         k[106] = 0.5 * p.I_GCyy + 0.5 * p.m_WC * p.d_WC * p.d_WC + 0.5 * p.I_WCxx;
-        k[107] = 0.5 * p.I_WCzz;
-        k[108] = 0.5 * p.m_GR * p.c_GR * p.c_GR + 0.5 * p.I_GRyy + 0.5 * p.I_WRxx;
+        k[107] = 0.5 * p.m_GR * p.c_GR * p.c_GR + 0.5 * p.I_GRyy + 0.5 * p.I_WRxx;
+        k[108] = 0.5 * p.I_WCzz;
         k[109] = 0.5 * p.I_WRzz;
         k[110] = p.g * p.m_H * p.z_H + p.g * p.z_C * p.m_GC + p.g * p.z_C * p.m_WC
             + p.g * p.z_R * p.m_GR + p.g * p.z_R * p.m_WR;
@@ -656,134 +656,131 @@ where
         let qdd_gamma_C = qdd[3];
         let qdd_alpha_R = qdd[4];
         let qdd_gamma_R = qdd[5];
-        let t0 = s_phi * c_phi;
-        let t1 = c_alpha_C * s_alpha_C;
-        let t2 = s_alpha_C * s_alpha_C;
-        let t3 = s_alpha_R * c_alpha_R;
-        let t4 = s_alpha_R * s_alpha_R;
-        let t5 = s_phi * s_phi;
-        let t6 = t2 * k[5];
-        let t7 = s_alpha_R * k[12];
-        let t8 = c_alpha_R * k[13];
-        let t9 = t7 + t8 + c_alpha_C * k[14] + t3 * k[15] + t4 * k[16];
-        let t10 = s_alpha_R * k[18];
-        let t11 = c_alpha_R * k[19];
-        let t12 = t2 * k[23];
-        let t13 = s_alpha_R * k[29];
-        let t14 = c_alpha_R * k[18];
-        let t15 = c_alpha_C * k[30];
-        let t16 = s_alpha_C * k[31] + t1 * k[32];
-        let t17 = k[28] + t13 + t14 + t15 + t16;
-        let t18 = s_alpha_R * k[37];
-        let t19 = c_alpha_R * k[12];
-        let t20 = t3 * k[42] + t4 * k[39];
-        let t21 = c_alpha_C * k[47];
-        let t22 = t3 * k[39] + t4 * k[15];
-        let t23 = k[0] + t9;
-        let t24 = c_alpha_C * k[49];
-        let t25 = s_alpha_R * k[53] + c_alpha_R * k[54];
-        let t26 = c_alpha_C * k[60];
-        let t27 = k[58] + s_alpha_R * k[59] + c_alpha_R * k[53] + t26;
-        let t28 = s_alpha_C * k[56];
-        let t29 = t1 * t5;
-        let t30 = t2 * k[69];
-        let t31 = s_alpha_R * k[70];
-        let t32 = c_alpha_R * k[71];
-        let t33 = c_alpha_C * k[56];
-        let t34 = s_alpha_R * k[43] + c_alpha_R * k[34];
-        let t35 = k[81] + s_alpha_R * k[82] + c_alpha_R * k[83];
-        let t36 = s_alpha_R * k[84] + c_alpha_R * k[82];
-        let t37 = c_phi * c_alpha_C;
-        let t38 = qd_phi * qd_gamma_C;
-        let t39 = qd_phi * qd_phi;
-        let t40 = qd_theta * qd_alpha_C;
-        let t41 = s_alpha_R * k[34] + c_alpha_R * k[25];
-        let t42 = s_phi * (s_alpha_R * k[25] + c_alpha_R * k[27]) + c_phi * (t41);
-        let t43 = s_phi * (t41) + c_phi * (t34);
-        let t44 = qd_theta * qd_phi;
-        let t45 = qd_theta * qd_alpha_R;
-        let t46 = qd_alpha_C * qd_phi;
-        let t47 = k[35] * t37;
-        let t48 = qd_phi * qd_alpha_R;
-        let t49 = s_phi * s_alpha_C;
-        let t50 = k[57] * t49;
-        let t51 = qd_alpha_C * qd_gamma_C;
-        let t52 = qd_alpha_C * qd_alpha_C;
-        let t53 = s_phi * (t34) + c_phi * (s_alpha_R * k[27] + c_alpha_R * k[43]);
-        let t54 = t10 + t11;
-        let t55 = qd_alpha_R * qd_alpha_R;
-        let t56 = s_phi * (t17)
-            + c_phi * (k[61] + s_alpha_R * k[55] + c_alpha_R * k[29] + t28);
-        let t57 = s_phi * c_alpha_C;
-        let t58 = c_phi * (k[62] + c_alpha_C * k[31] + s_alpha_C * k[30]) + k[20] * t57;
-        let t59 = k[35] * t57;
-        let t60 = s_phi * (s_alpha_R * k[19] + c_alpha_R * k[55]) + c_phi * (t54);
-        let t61 = qd_theta * qd_gamma_C;
-        let t62 = qd_theta * qd_gamma_R;
-        let t63 = qd_theta * qd_theta;
-        let t64 = c_alpha_C * k[57];
-        let t65 = s_alpha_C * k[57];
+        let t0 = c_alpha_C * k[3];
+        let t1 = k[0] + s_alpha_R * k[1] + c_alpha_R * k[2] + t0;
+        let t2 = s_alpha_R * k[2] + c_alpha_R * k[5];
+        let t3 = s_phi * c_phi;
+        let t4 = s_alpha_C * s_alpha_C;
+        let t5 = s_alpha_R * c_alpha_R;
+        let t6 = s_alpha_R * s_alpha_R;
+        let t7 = s_phi * s_phi;
+        let t8 = t4 * k[13];
+        let t9 = s_alpha_R * k[20];
+        let t10 = c_alpha_R * k[21];
+        let t11 = t9 + t10 + c_alpha_C * k[22] + t5 * k[23] + t6 * k[24];
+        let t12 = qd_theta * qd_phi;
+        let t13 = c_alpha_C * s_alpha_C;
+        let t14 = t7 * t13;
+        let t15 = qd_theta * qd_alpha_C;
+        let t16 = s_alpha_R * k[30];
+        let t17 = c_alpha_R * k[20];
+        let t18 = t5 * k[35] + t6 * k[32];
+        let t19 = qd_theta * qd_alpha_R;
+        let t20 = t4 * k[38];
+        let t21 = qd_phi * qd_alpha_C;
+        let t22 = c_phi * c_alpha_C;
+        let t23 = t22 * k[39];
+        let t24 = qd_phi * qd_gamma_C;
+        let t25 = qd_phi * qd_alpha_R;
+        let t26 = s_alpha_R * k[45] + c_alpha_R * k[43];
+        let t27 = s_phi * (s_alpha_R * k[43] + c_alpha_R * k[44]) + c_phi * (t26);
+        let t28 = s_alpha_R * k[47];
+        let t29 = c_alpha_R * k[48];
+        let t30 = c_alpha_C * k[49];
+        let t31 = s_alpha_C * k[50] + t13 * k[51];
+        let t32 = k[46] + t28 + t29 + t30 + t31;
+        let t33 = s_alpha_R * k[48];
+        let t34 = c_alpha_R * k[53];
+        let t35 = qd_phi * qd_phi;
+        let t36 = s_phi * s_alpha_C;
+        let t37 = t36 * k[55];
+        let t38 = qd_alpha_C * qd_gamma_C;
+        let t39 = qd_alpha_C * qd_alpha_C;
+        let t40 = s_alpha_R * k[58] + c_alpha_R * k[45];
+        let t41 = s_phi * (t40) + c_phi * (s_alpha_R * k[44] + c_alpha_R * k[58]);
+        let t42 = t33 + t34;
+        let t43 = qd_alpha_R * qd_alpha_R;
+        let t44 = c_alpha_C * k[25];
+        let t45 = t5 * k[32] + t6 * k[23];
+        let t46 = k[8] + t11;
+        let t47 = c_alpha_C * k[27];
+        let t48 = s_alpha_C * k[57];
+        let t49 = s_phi * (t32)
+            + c_phi * (k[64] + s_alpha_R * k[65] + c_alpha_R * k[47] + t48);
+        let t50 = s_phi * c_alpha_C;
+        let t51 = c_phi * (k[66] + c_alpha_C * k[50] + s_alpha_C * k[49]) + k[54] * t50;
+        let t52 = k[39] * t50;
+        let t53 = s_phi * (s_alpha_R * k[53] + c_alpha_R * k[65]) + c_phi * (t42);
+        let t54 = s_phi * (t26) + c_phi * (t40);
+        let t55 = qd_theta * qd_gamma_C;
+        let t56 = qd_theta * qd_gamma_R;
+        let t57 = t4 * k[72];
+        let t58 = s_alpha_R * k[73];
+        let t59 = c_alpha_R * k[74];
+        let t60 = c_alpha_C * k[57];
+        let t61 = qd_theta * qd_theta;
+        let t62 = c_alpha_C * k[55];
+        let t63 = s_alpha_R * k[79] + c_alpha_R * k[80];
+        let t64 = s_alpha_C * k[55];
+        let t65 = k[83] + s_alpha_R * k[80] + c_alpha_R * k[84];
         [
-            qdd_theta
-                * (k[44]
-                    + t5
-                        * (k[45] + s_alpha_R * k[13] + c_alpha_R * k[46] + t21
-                            + t2 * k[32] + t22) + t0 * (t23) + s_alpha_R * k[41]
-                    + c_alpha_R * k[48] + t24 + s_alpha_C * k[50] + t3 * k[36]
-                    + t4 * k[51]) + c_theta * (k[66] + s_alpha_C * k[60])
-                + s_theta * (c_phi * (t27) + s_phi * (k[52] + t25)) + qd_theta * k[64]
-                + (k[0]
-                    + t0
-                        * (k[1] + s_alpha_R * k[2] + c_alpha_R * k[3] + c_alpha_C * k[4]
-                            + t6 + t3 * k[6] + t4 * k[7])
-                    + t5
-                        * (k[8] + s_alpha_R * k[3] + c_alpha_R * k[9] + c_alpha_C * k[10]
-                            + t3 * k[11] + t4 * k[6]) + t9) * t44
-                + (s_alpha_C * (k[47] + t0 * k[65] + t5 * k[49]) + c_alpha_C * k[50]
-                    + k[5] * t29) * t40
-                + (k[36] + t0 * (k[15] + t18 + t19 + t3 * k[38] + t4 * k[11])
-                    + t5 * (k[39] + t7 + t8 + t3 * k[7] + t4 * k[38]) + s_alpha_R * k[40]
-                    + c_alpha_R * k[41] + t20) * t45
-                + s_phi * (k[21] + s_alpha_C * k[22] + t12) * t46 + t38 * t47
-                + (s_phi * (s_alpha_R * k[24] + c_alpha_R * k[26])
-                    + c_phi * (s_alpha_R * k[33] + c_alpha_R * k[24])) * t48
-                + (t42) * qd_phi * qd_gamma_R
-                + t39 * (c_phi * (t17) + s_phi * (k[17] + t10 + t11 + s_alpha_C * k[20]))
-                + t50 * t51 + (c_phi * (t15 + s_alpha_C * k[63]) + k[56] * t49) * t52
-                + (t53) * qd_alpha_R * qd_gamma_R
-                + (s_phi * (t54) + c_phi * (t13 + t14)) * t55 + qdd_phi * (t56)
-                + qdd_alpha_C * (t58) + qdd_gamma_C * t59 + qdd_alpha_R * (t60)
-                + qdd_gamma_R * (t43),
-            qdd_alpha_R * (t35)
-                + qdd_phi * (k[76] + s_alpha_R * k[77] + c_alpha_R * k[78] + t24 + t30)
-                + c_theta
-                    * (s_phi * (t27)
-                        + c_phi * (k[74] + s_alpha_R * k[75] + c_alpha_R * k[59]))
-                + t40 * (s_phi * (k[73] + t12 + t24) + k[65] * t37) + k[57] * t37 * t61
-                + (t53) * t62
-                + (k[67] + t0 * (k[68] + t18 + t19 + t24 + t30 + t3 * k[16] + t4 * k[42])
-                    + t5 * (t23) + t31 + t32 + t33 + t3 * k[51] + t4 * k[72]) * t63
-                + qd_phi * k[79] + (s_alpha_C * k[47] + t1 * k[23]) * t46
-                + (s_alpha_R * k[80] + c_alpha_R * k[77]) * t48 + t51 * t64 + t33 * t52
-                + (t36) * t55 + qdd_theta * (t56) + qdd_alpha_C * t28
-                + qdd_gamma_C * t65,
-            qdd_alpha_C * k[62] + qd_alpha_C * k[87] + s_theta * t26
-                + k[60] * c_theta * c_phi * s_alpha_C
-                + t44 * (s_phi * (k[86] + t6 + t21) + k[14] * t37) + t61 * k[35] * t49
-                + (s_alpha_C * (k[31] + t0 * k[20] + t5 * k[63]) + c_alpha_C * k[85]
-                    + t29 * k[69]) * t63 + t38 * c_alpha_C * k[35] + (t16) * t39
-                + qdd_theta * (t58) + qdd_phi * t28,
-            qdd_gamma_C * k[57] + t44 * t47 + t40 * t50 + t46 * t64 + qdd_theta * t59
-                + qdd_phi * t65,
-            qdd_alpha_R * k[93]
-                + c_theta
-                    * (s_phi * (s_alpha_R * k[54] + c_alpha_R * k[75]) + c_phi * (t25))
-                + (t42) * t62
-                + (k[88] + t0 * (k[51] + s_alpha_R * k[89] + t22 + c_alpha_R * k[70])
-                    + t5 * (k[36] + t31 + t20 + t32) + s_alpha_R * k[90]
-                    + c_alpha_R * k[91] + t3 * k[92] + t4 * k[36]) * t63 + (t36) * t39
-                + qdd_theta * (t60) + qdd_phi * (t35),
-            qdd_gamma_R * k[94] + qdd_theta * (t43) + (t42) * t44 + t45 * (t53),
+            s_theta * (c_phi * (t1) + s_phi * (k[4] + t2))
+                + c_theta * (k[6] + s_alpha_C * k[3]) + k[7] * qd_theta
+                + (k[8]
+                    + t3
+                        * (k[9] + s_alpha_R * k[10] + c_alpha_R * k[11]
+                            + c_alpha_C * k[12] + t8 + t5 * k[14] + t6 * k[15])
+                    + t7
+                        * (k[16] + s_alpha_R * k[11] + c_alpha_R * k[17]
+                            + c_alpha_C * k[18] + t5 * k[19] + t6 * k[14]) + t11) * t12
+                + (s_alpha_C * (k[25] + t3 * k[26] + t7 * k[27]) + c_alpha_C * k[28]
+                    + k[13] * t14) * t15
+                + (k[29] + t3 * (k[23] + t16 + t17 + t5 * k[31] + t6 * k[19])
+                    + t7 * (k[32] + t9 + t10 + t5 * k[15] + t6 * k[31])
+                    + s_alpha_R * k[33] + c_alpha_R * k[34] + t18) * t19
+                + s_phi * (k[36] + s_alpha_C * k[37] + t20) * t21 + t23 * t24
+                + (s_phi * (s_alpha_R * k[40] + c_alpha_R * k[41])
+                    + c_phi * (s_alpha_R * k[42] + c_alpha_R * k[40])) * t25
+                + (t27) * qd_phi * qd_gamma_R
+                + (c_phi * (t32) + s_phi * (k[52] + t33 + t34 + s_alpha_C * k[54])) * t35
+                + t37 * t38 + (c_phi * (t30 + s_alpha_C * k[56]) + t36 * k[57]) * t39
+                + (t41) * qd_alpha_R * qd_gamma_R
+                + (s_phi * (t42) + c_phi * (t28 + t29)) * t43
+                + (k[59]
+                    + t7
+                        * (k[60] + s_alpha_R * k[21] + c_alpha_R * k[61] + t44
+                            + t4 * k[51] + t45) + t3 * (t46) + s_alpha_R * k[34]
+                    + c_alpha_R * k[62] + t47 + s_alpha_C * k[28] + t5 * k[29]
+                    + t6 * k[63]) * qdd_theta + (t49) * qdd_phi + (t51) * qdd_alpha_C
+                + t52 * qdd_gamma_C + (t53) * qdd_alpha_R + (t54) * qdd_gamma_R,
+            c_theta
+                * (s_phi * (t1) + c_phi * (k[67] + s_alpha_R * k[68] + c_alpha_R * k[1]))
+                + t15 * (s_phi * (k[69] + t20 + t47) + k[26] * t22) + t22 * k[55] * t55
+                + (t41) * t56
+                + (k[70] + t3 * (k[71] + t16 + t17 + t47 + t57 + t5 * k[24] + t6 * k[35])
+                    + t7 * (t46) + t58 + t59 + t60 + t5 * k[63] + t6 * k[75]) * t61
+                + qd_phi * k[76] + t21 * (s_alpha_C * k[25] + t13 * k[38])
+                + t25 * (s_alpha_R * k[77] + c_alpha_R * k[78]) + t38 * t62 + t39 * t60
+                + t43 * (t63) + qdd_theta * (t49)
+                + qdd_phi * (k[81] + s_alpha_R * k[78] + c_alpha_R * k[82] + t47 + t57)
+                + t48 * qdd_alpha_C + qdd_gamma_C * t64 + qdd_alpha_R * (t65),
+            s_theta * t0 + k[3] * c_theta * c_phi * s_alpha_C
+                + t12 * (s_phi * (k[85] + t8 + t44) + k[22] * t22) + t55 * k[39] * t36
+                + t61
+                    * (s_alpha_C * (k[50] + t3 * k[54] + t7 * k[56]) + c_alpha_C * k[86]
+                        + t14 * k[72]) + t24 * c_alpha_C * k[39] + (t31) * t35
+                + qd_alpha_C * k[87] + qdd_theta * (t51) + t48 * qdd_phi
+                + k[66] * qdd_alpha_C,
+            t12 * t23 + t15 * t37 + t21 * t62 + qdd_theta * t52 + qdd_phi * t64
+                + k[55] * qdd_gamma_C,
+            c_theta * (s_phi * (s_alpha_R * k[5] + c_alpha_R * k[68]) + c_phi * (t2))
+                + (t27) * t56
+                + t61
+                    * (k[88] + t3 * (k[63] + s_alpha_R * k[89] + t45 + c_alpha_R * k[73])
+                        + t7 * (k[29] + t58 + t18 + t59) + s_alpha_R * k[90]
+                        + c_alpha_R * k[91] + t5 * k[92] + t6 * k[29]) + t35 * (t63)
+                + qdd_theta * (t53) + qdd_phi * (t65) + qdd_alpha_R * k[93],
+            t12 * (t27) + t19 * (t41) + qdd_theta * (t54) + qdd_gamma_R * k[94],
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -798,51 +795,51 @@ where
         let t0 = s_alpha_C * s_alpha_C;
         let t1 = s_alpha_R * c_alpha_R;
         let t2 = s_alpha_R * s_alpha_R;
-        let t3 = c_alpha_C * k[49];
-        let t4 = s_alpha_C * k[56];
+        let t3 = c_alpha_C * k[27];
+        let t4 = s_alpha_C * k[57];
         let t5 = s_phi * c_alpha_C;
-        m[0][0] = k[44]
+        m[0][0] = k[59]
             + s_phi * s_phi
-                * (k[45] + s_alpha_R * k[13] + c_alpha_R * k[46] + c_alpha_C * k[47]
-                    + t0 * k[32] + t1 * k[39] + t2 * k[15])
+                * (k[60] + s_alpha_R * k[21] + c_alpha_R * k[61] + c_alpha_C * k[25]
+                    + t0 * k[51] + t1 * k[32] + t2 * k[23])
             + s_phi * c_phi
-                * (k[0] + s_alpha_R * k[12] + c_alpha_R * k[13] + c_alpha_C * k[14]
-                    + t1 * k[15] + t2 * k[16]) + s_alpha_R * k[41] + c_alpha_R * k[48]
-            + t3 + s_alpha_C * k[50] + t1 * k[36] + t2 * k[51];
+                * (k[8] + s_alpha_R * k[20] + c_alpha_R * k[21] + c_alpha_C * k[22]
+                    + t1 * k[23] + t2 * k[24]) + s_alpha_R * k[34] + c_alpha_R * k[62]
+            + t3 + s_alpha_C * k[28] + t1 * k[29] + t2 * k[63];
         let v = s_phi
-            * (k[28] + s_alpha_R * k[29] + c_alpha_R * k[18] + c_alpha_C * k[30]
-                + s_alpha_C * k[31] + c_alpha_C * s_alpha_C * k[32])
-            + c_phi * (k[61] + s_alpha_R * k[55] + c_alpha_R * k[29] + t4);
+            * (k[46] + s_alpha_R * k[47] + c_alpha_R * k[48] + c_alpha_C * k[49]
+                + s_alpha_C * k[50] + c_alpha_C * s_alpha_C * k[51])
+            + c_phi * (k[64] + s_alpha_R * k[65] + c_alpha_R * k[47] + t4);
         m[0][1] = v;
         m[1][0] = v;
-        let v = c_phi * (k[62] + c_alpha_C * k[31] + s_alpha_C * k[30]) + k[20] * t5;
+        let v = c_phi * (k[66] + c_alpha_C * k[50] + s_alpha_C * k[49]) + k[54] * t5;
         m[0][2] = v;
         m[2][0] = v;
-        let v = k[35] * t5;
+        let v = k[39] * t5;
         m[0][3] = v;
         m[3][0] = v;
-        let v = s_phi * (s_alpha_R * k[19] + c_alpha_R * k[55])
-            + c_phi * (s_alpha_R * k[18] + c_alpha_R * k[19]);
+        let v = s_phi * (s_alpha_R * k[53] + c_alpha_R * k[65])
+            + c_phi * (s_alpha_R * k[48] + c_alpha_R * k[53]);
         m[0][4] = v;
         m[4][0] = v;
-        let v = s_phi * (s_alpha_R * k[34] + c_alpha_R * k[25])
-            + c_phi * (s_alpha_R * k[43] + c_alpha_R * k[34]);
+        let v = s_phi * (s_alpha_R * k[45] + c_alpha_R * k[43])
+            + c_phi * (s_alpha_R * k[58] + c_alpha_R * k[45]);
         m[0][5] = v;
         m[5][0] = v;
-        m[1][1] = k[76] + s_alpha_R * k[77] + c_alpha_R * k[78] + t3 + t0 * k[69];
+        m[1][1] = k[81] + s_alpha_R * k[78] + c_alpha_R * k[82] + t3 + t0 * k[72];
         let v = t4;
         m[1][2] = v;
         m[2][1] = v;
-        let v = s_alpha_C * k[57];
+        let v = s_alpha_C * k[55];
         m[1][3] = v;
         m[3][1] = v;
-        let v = k[81] + s_alpha_R * k[82] + c_alpha_R * k[83];
+        let v = k[83] + s_alpha_R * k[80] + c_alpha_R * k[84];
         m[1][4] = v;
         m[4][1] = v;
         let v = 0.0;
         m[1][5] = v;
         m[5][1] = v;
-        m[2][2] = k[62];
+        m[2][2] = k[66];
         let v = 0.0;
         m[2][3] = v;
         m[3][2] = v;
@@ -852,7 +849,7 @@ where
         let v = 0.0;
         m[2][5] = v;
         m[5][2] = v;
-        m[3][3] = k[57];
+        m[3][3] = k[55];
         let v = 0.0;
         m[3][4] = v;
         m[4][3] = v;
@@ -881,110 +878,111 @@ where
         let qd_gamma_C = qd[3];
         let qd_alpha_R = qd[4];
         let qd_gamma_R = qd[5];
-        let t0 = s_phi * c_phi;
-        let t1 = c_alpha_C * s_alpha_C;
-        let t2 = s_alpha_C * s_alpha_C;
-        let t3 = s_alpha_R * c_alpha_R;
-        let t4 = s_alpha_R * s_alpha_R;
-        let t5 = s_phi * s_phi;
-        let t6 = t2 * k[5];
-        let t7 = s_alpha_R * k[12];
-        let t8 = c_alpha_R * k[13];
-        let t9 = t7 + t8 + c_alpha_C * k[14] + t3 * k[15] + t4 * k[16];
-        let t10 = s_alpha_R * k[18];
-        let t11 = c_alpha_R * k[19];
-        let t12 = t2 * k[23];
-        let t13 = s_alpha_R * k[29];
-        let t14 = c_alpha_R * k[18];
-        let t15 = c_alpha_C * k[30];
-        let t16 = s_alpha_C * k[31] + t1 * k[32];
-        let t17 = s_alpha_R * k[37];
-        let t18 = c_alpha_R * k[12];
-        let t19 = t3 * k[42] + t4 * k[39];
-        let t20 = c_alpha_C * k[49];
-        let t21 = s_alpha_R * k[53] + c_alpha_R * k[54];
-        let t22 = c_alpha_C * k[60];
-        let t23 = k[58] + s_alpha_R * k[59] + c_alpha_R * k[53] + t22;
-        let t24 = t1 * t5;
-        let t25 = s_alpha_R * k[70];
-        let t26 = c_alpha_R * k[71];
-        let t27 = c_alpha_C * k[56];
-        let t28 = s_alpha_R * k[84] + c_alpha_R * k[82];
-        let t29 = c_phi * c_alpha_C;
-        let t30 = qd_phi * qd_gamma_C;
-        let t31 = qd_phi * qd_phi;
-        let t32 = qd_theta * qd_alpha_C;
-        let t33 = s_phi * (s_alpha_R * k[25] + c_alpha_R * k[27])
-            + c_phi * (s_alpha_R * k[34] + c_alpha_R * k[25]);
-        let t34 = qd_theta * qd_phi;
-        let t35 = qd_theta * qd_alpha_R;
-        let t36 = qd_alpha_C * qd_phi;
-        let t37 = k[35] * t29;
-        let t38 = qd_phi * qd_alpha_R;
-        let t39 = s_phi * s_alpha_C;
-        let t40 = k[57] * t39;
-        let t41 = qd_alpha_C * qd_gamma_C;
-        let t42 = qd_alpha_C * qd_alpha_C;
-        let t43 = s_phi * (s_alpha_R * k[43] + c_alpha_R * k[34])
-            + c_phi * (s_alpha_R * k[27] + c_alpha_R * k[43]);
-        let t44 = qd_alpha_R * qd_alpha_R;
-        let t45 = qd_theta * qd_gamma_C;
-        let t46 = qd_theta * qd_gamma_R;
-        let t47 = qd_theta * qd_theta;
-        let t48 = c_alpha_C * k[57];
+        let t0 = c_alpha_C * k[3];
+        let t1 = k[0] + s_alpha_R * k[1] + c_alpha_R * k[2] + t0;
+        let t2 = s_alpha_R * k[2] + c_alpha_R * k[5];
+        let t3 = s_phi * c_phi;
+        let t4 = s_alpha_C * s_alpha_C;
+        let t5 = s_alpha_R * c_alpha_R;
+        let t6 = s_alpha_R * s_alpha_R;
+        let t7 = s_phi * s_phi;
+        let t8 = t4 * k[13];
+        let t9 = s_alpha_R * k[20];
+        let t10 = c_alpha_R * k[21];
+        let t11 = t9 + t10 + c_alpha_C * k[22] + t5 * k[23] + t6 * k[24];
+        let t12 = qd_theta * qd_phi;
+        let t13 = c_alpha_C * s_alpha_C;
+        let t14 = t7 * t13;
+        let t15 = qd_theta * qd_alpha_C;
+        let t16 = s_alpha_R * k[30];
+        let t17 = c_alpha_R * k[20];
+        let t18 = t5 * k[35] + t6 * k[32];
+        let t19 = qd_theta * qd_alpha_R;
+        let t20 = t4 * k[38];
+        let t21 = qd_phi * qd_alpha_C;
+        let t22 = c_phi * c_alpha_C;
+        let t23 = t22 * k[39];
+        let t24 = qd_phi * qd_gamma_C;
+        let t25 = qd_phi * qd_alpha_R;
+        let t26 = s_phi * (s_alpha_R * k[43] + c_alpha_R * k[44])
+            + c_phi * (s_alpha_R * k[45] + c_alpha_R * k[43]);
+        let t27 = s_alpha_R * k[47];
+        let t28 = c_alpha_R * k[48];
+        let t29 = c_alpha_C * k[49];
+        let t30 = s_alpha_C * k[50] + t13 * k[51];
+        let t31 = s_alpha_R * k[48];
+        let t32 = c_alpha_R * k[53];
+        let t33 = qd_phi * qd_phi;
+        let t34 = s_phi * s_alpha_C;
+        let t35 = t34 * k[55];
+        let t36 = qd_alpha_C * qd_gamma_C;
+        let t37 = qd_alpha_C * qd_alpha_C;
+        let t38 = s_phi * (s_alpha_R * k[58] + c_alpha_R * k[45])
+            + c_phi * (s_alpha_R * k[44] + c_alpha_R * k[58]);
+        let t39 = qd_alpha_R * qd_alpha_R;
+        let t40 = c_alpha_C * k[27];
+        let t41 = qd_theta * qd_gamma_C;
+        let t42 = qd_theta * qd_gamma_R;
+        let t43 = s_alpha_R * k[73];
+        let t44 = c_alpha_R * k[74];
+        let t45 = c_alpha_C * k[57];
+        let t46 = qd_theta * qd_theta;
+        let t47 = c_alpha_C * k[55];
+        let t48 = s_alpha_R * k[79] + c_alpha_R * k[80];
         [
-            c_theta * (k[66] + s_alpha_C * k[60])
-                + s_theta * (c_phi * (t23) + s_phi * (k[52] + t21)) + qd_theta * k[64]
-                + (k[0]
-                    + t0
-                        * (k[1] + s_alpha_R * k[2] + c_alpha_R * k[3] + c_alpha_C * k[4]
-                            + t6 + t3 * k[6] + t4 * k[7])
-                    + t5
-                        * (k[8] + s_alpha_R * k[3] + c_alpha_R * k[9] + c_alpha_C * k[10]
-                            + t3 * k[11] + t4 * k[6]) + t9) * t34
-                + (s_alpha_C * (k[47] + t0 * k[65] + t5 * k[49]) + c_alpha_C * k[50]
-                    + k[5] * t24) * t32
-                + (k[36] + t0 * (k[15] + t17 + t18 + t3 * k[38] + t4 * k[11])
-                    + t5 * (k[39] + t7 + t8 + t3 * k[7] + t4 * k[38]) + s_alpha_R * k[40]
-                    + c_alpha_R * k[41] + t19) * t35
-                + s_phi * (k[21] + s_alpha_C * k[22] + t12) * t36 + t30 * t37
-                + (s_phi * (s_alpha_R * k[24] + c_alpha_R * k[26])
-                    + c_phi * (s_alpha_R * k[33] + c_alpha_R * k[24])) * t38
-                + (t33) * qd_phi * qd_gamma_R
-                + t31
-                    * (c_phi * (k[28] + t13 + t14 + t15 + t16)
-                        + s_phi * (k[17] + t10 + t11 + s_alpha_C * k[20])) + t40 * t41
-                + (c_phi * (t15 + s_alpha_C * k[63]) + k[56] * t39) * t42
-                + (t43) * qd_alpha_R * qd_gamma_R
-                + (s_phi * (t10 + t11) + c_phi * (t13 + t14)) * t44,
+            s_theta * (c_phi * (t1) + s_phi * (k[4] + t2))
+                + c_theta * (k[6] + s_alpha_C * k[3]) + k[7] * qd_theta
+                + (k[8]
+                    + t3
+                        * (k[9] + s_alpha_R * k[10] + c_alpha_R * k[11]
+                            + c_alpha_C * k[12] + t8 + t5 * k[14] + t6 * k[15])
+                    + t7
+                        * (k[16] + s_alpha_R * k[11] + c_alpha_R * k[17]
+                            + c_alpha_C * k[18] + t5 * k[19] + t6 * k[14]) + t11) * t12
+                + (s_alpha_C * (k[25] + t3 * k[26] + t7 * k[27]) + c_alpha_C * k[28]
+                    + k[13] * t14) * t15
+                + (k[29] + t3 * (k[23] + t16 + t17 + t5 * k[31] + t6 * k[19])
+                    + t7 * (k[32] + t9 + t10 + t5 * k[15] + t6 * k[31])
+                    + s_alpha_R * k[33] + c_alpha_R * k[34] + t18) * t19
+                + s_phi * (k[36] + s_alpha_C * k[37] + t20) * t21 + t23 * t24
+                + (s_phi * (s_alpha_R * k[40] + c_alpha_R * k[41])
+                    + c_phi * (s_alpha_R * k[42] + c_alpha_R * k[40])) * t25
+                + (t26) * qd_phi * qd_gamma_R
+                + (c_phi * (k[46] + t27 + t28 + t29 + t30)
+                    + s_phi * (k[52] + t31 + t32 + s_alpha_C * k[54])) * t33 + t35 * t36
+                + (c_phi * (t29 + s_alpha_C * k[56]) + t34 * k[57]) * t37
+                + (t38) * qd_alpha_R * qd_gamma_R
+                + (s_phi * (t31 + t32) + c_phi * (t27 + t28)) * t39,
             c_theta
-                * (s_phi * (t23)
-                    + c_phi * (k[74] + s_alpha_R * k[75] + c_alpha_R * k[59]))
-                + t32 * (s_phi * (k[73] + t12 + t20) + k[65] * t29) + k[57] * t29 * t45
-                + (t43) * t46
-                + (k[67]
-                    + t0
-                        * (k[68] + t17 + t18 + t20 + t2 * k[69] + t3 * k[16]
-                            + t4 * k[42]) + t5 * (k[0] + t9) + t25 + t26 + t27
-                    + t3 * k[51] + t4 * k[72]) * t47 + qd_phi * k[79]
-                + (s_alpha_C * k[47] + t1 * k[23]) * t36
-                + (s_alpha_R * k[80] + c_alpha_R * k[77]) * t38 + t41 * t48 + t27 * t42
-                + (t28) * t44,
-            qd_alpha_C * k[87] + s_theta * t22 + k[60] * c_theta * c_phi * s_alpha_C
-                + t34 * (s_phi * (k[86] + t6 + c_alpha_C * k[47]) + k[14] * t29)
-                + t45 * k[35] * t39
-                + (s_alpha_C * (k[31] + t0 * k[20] + t5 * k[63]) + c_alpha_C * k[85]
-                    + t24 * k[69]) * t47 + t30 * c_alpha_C * k[35] + (t16) * t31,
-            t34 * t37 + t32 * t40 + t36 * t48,
-            c_theta * (s_phi * (s_alpha_R * k[54] + c_alpha_R * k[75]) + c_phi * (t21))
-                + (t33) * t46
-                + (k[88]
-                    + t0
-                        * (k[51] + s_alpha_R * k[89] + t3 * k[39] + t4 * k[15]
-                            + c_alpha_R * k[70]) + t5 * (k[36] + t25 + t19 + t26)
-                    + s_alpha_R * k[90] + c_alpha_R * k[91] + t3 * k[92] + t4 * k[36])
-                    * t47 + (t28) * t31,
-            (t33) * t34 + t35 * (t43),
+                * (s_phi * (t1) + c_phi * (k[67] + s_alpha_R * k[68] + c_alpha_R * k[1]))
+                + t15 * (s_phi * (k[69] + t20 + t40) + k[26] * t22) + t22 * k[55] * t41
+                + (t38) * t42
+                + (k[70]
+                    + t3
+                        * (k[71] + t16 + t17 + t40 + t4 * k[72] + t5 * k[24]
+                            + t6 * k[35]) + t7 * (k[8] + t11) + t43 + t44 + t45
+                    + t5 * k[63] + t6 * k[75]) * t46 + qd_phi * k[76]
+                + t21 * (s_alpha_C * k[25] + t13 * k[38])
+                + t25 * (s_alpha_R * k[77] + c_alpha_R * k[78]) + t36 * t47 + t37 * t45
+                + t39 * (t48),
+            s_theta * t0 + k[3] * c_theta * c_phi * s_alpha_C
+                + t12 * (s_phi * (k[85] + t8 + c_alpha_C * k[25]) + k[22] * t22)
+                + t41 * k[39] * t34
+                + t46
+                    * (s_alpha_C * (k[50] + t3 * k[54] + t7 * k[56]) + c_alpha_C * k[86]
+                        + t14 * k[72]) + t24 * c_alpha_C * k[39] + (t30) * t33
+                + qd_alpha_C * k[87],
+            t12 * t23 + t15 * t35 + t21 * t47,
+            c_theta * (s_phi * (s_alpha_R * k[5] + c_alpha_R * k[68]) + c_phi * (t2))
+                + (t26) * t42
+                + t46
+                    * (k[88]
+                        + t3
+                            * (k[63] + s_alpha_R * k[89] + t5 * k[32] + t6 * k[23]
+                                + c_alpha_R * k[73]) + t7 * (k[29] + t43 + t18 + t44)
+                        + s_alpha_R * k[90] + c_alpha_R * k[91] + t5 * k[92]
+                        + t6 * k[29]) + t33 * (t48),
+            t12 * (t26) + t19 * (t38),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1049,40 +1047,40 @@ where
         let t0 = s_alpha_C * s_alpha_C;
         let t1 = s_alpha_R * c_alpha_R;
         let t2 = s_alpha_R * s_alpha_R;
-        let t3 = qd_gamma_R * k[34] + qd_alpha_R * k[19];
-        let t4 = c_alpha_C * k[31];
-        let t5 = s_alpha_C * k[30];
+        let t3 = c_alpha_C * k[50];
+        let t4 = s_alpha_C * k[49];
+        let t5 = qd_alpha_R * k[53] + k[45] * qd_gamma_R;
         qd_theta
             * (qd_theta
                 * (k[95]
                     + s_phi * s_phi
-                        * (k[96] + s_alpha_R * k[89] + c_alpha_R * k[70]
-                            + c_alpha_C * k[63] + t0 * k[97] + t1 * k[72] + t2 * k[92])
+                        * (k[96] + s_alpha_R * k[89] + c_alpha_R * k[73]
+                            + c_alpha_C * k[56] + t0 * k[97] + t1 * k[75] + t2 * k[92])
                     + s_phi * c_phi
                         * (k[98] + s_alpha_R * k[99] + c_alpha_R * k[89] + t1 * k[92]
-                            + t2 * k[36] + c_alpha_C * k[20]) + s_alpha_R * k[100]
-                    + c_alpha_R * k[90] + t4 + t5 + t1 * k[101] + t2 * k[102])
+                            + t2 * k[29] + c_alpha_C * k[54]) + s_alpha_R * k[100]
+                    + c_alpha_R * k[90] + t3 + t4 + t1 * k[101] + t2 * k[102])
                 + s_phi
                     * (qd_phi
-                        * (k[28] + s_alpha_R * k[29] + c_alpha_R * k[18]
-                            + c_alpha_C * k[30] + s_alpha_C * k[31]
-                            + c_alpha_C * s_alpha_C * k[32]) + s_alpha_R * (t3)
-                        + c_alpha_R * (qd_gamma_R * k[25] + qd_alpha_R * k[55])
-                        + c_alpha_C * (qd_alpha_C * k[20] + qd_gamma_C * k[35]))
+                        * (k[46] + s_alpha_R * k[47] + c_alpha_R * k[48]
+                            + c_alpha_C * k[49] + s_alpha_C * k[50]
+                            + c_alpha_C * s_alpha_C * k[51]) + s_alpha_R * (t5)
+                        + c_alpha_R * (qd_alpha_R * k[65] + k[43] * qd_gamma_R)
+                        + c_alpha_C * (qd_alpha_C * k[54] + k[39] * qd_gamma_C))
                 + c_phi
                     * (qd_phi
-                        * (k[61] + s_alpha_R * k[55] + c_alpha_R * k[29]
-                            + s_alpha_C * k[56])
-                        + s_alpha_R * (qd_alpha_R * k[18] + qd_gamma_R * k[43])
-                        + c_alpha_R * (t3) + qd_alpha_C * (k[62] + t4 + t5)))
+                        * (k[64] + s_alpha_R * k[65] + c_alpha_R * k[47]
+                            + s_alpha_C * k[57]) + qd_alpha_C * (k[66] + t3 + t4)
+                        + s_alpha_R * (qd_alpha_R * k[48] + qd_gamma_R * k[58])
+                        + c_alpha_R * (t5)))
             + qd_phi
                 * (qd_phi
-                    * (k[103] + s_alpha_R * k[104] + c_alpha_R * k[84] + t4
+                    * (k[103] + s_alpha_R * k[104] + c_alpha_R * k[79] + t3
                         + t0 * k[105])
-                    + s_alpha_C * (qd_alpha_C * k[56] + qd_gamma_C * k[57])
-                    + qd_alpha_R * (k[81] + s_alpha_R * k[82] + c_alpha_R * k[83]))
-            + qd_alpha_C * qd_alpha_C * k[106] + qd_gamma_C * qd_gamma_C * k[107]
-            + qd_alpha_R * qd_alpha_R * k[108] + qd_gamma_R * qd_gamma_R * k[109]
+                    + qd_alpha_R * (k[83] + s_alpha_R * k[80] + c_alpha_R * k[84])
+                    + s_alpha_C * (qd_alpha_C * k[57] + qd_gamma_C * k[55]))
+            + qd_alpha_C * qd_alpha_C * k[106] + qd_alpha_R * qd_alpha_R * k[107]
+            + qd_gamma_C * qd_gamma_C * k[108] + qd_gamma_R * qd_gamma_R * k[109]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1095,9 +1093,9 @@ where
         let (s_alpha_R, c_alpha_R) = sin_cos(q[4]);
         c_theta
             * (c_phi
-                * (k[110] + s_alpha_R * k[54] + c_alpha_R * k[75] + c_alpha_C * k[111])
-                + s_phi * (k[74] + s_alpha_R * k[75] + c_alpha_R * k[59]))
-            + s_theta * (k[66] + s_alpha_C * k[60])
+                * (k[110] + s_alpha_R * k[5] + c_alpha_R * k[68] + c_alpha_C * k[111])
+                + s_phi * (k[67] + s_alpha_R * k[68] + c_alpha_R * k[1]))
+            + s_theta * (k[6] + s_alpha_C * k[3])
     }
 }
 impl Default for Model {
