@@ -437,10 +437,8 @@ impl Poly {
             match terms.last_mut() {
                 Some(last) if last.0 == m => last.1 = &last.1 + &c,
                 _ => {
-                    if let Some(last) = terms.last() {
-                        if last.1.is_zero() {
-                            terms.pop();
-                        }
+                    if terms.last().is_some_and(|last| last.1.is_zero()) {
+                        terms.pop();
                     }
                     terms.push((m, c));
                 }
