@@ -42,6 +42,8 @@ pub struct Config {
     pub velocity_monomials: bool,
     /// Pull trigonometric atoms before velocity atoms when both occur.
     pub trig_first: bool,
+    /// Factor out a constant coefficient shared by more terms than any atom.
+    pub factor_constants: bool,
 }
 
 impl Config {
@@ -51,7 +53,9 @@ impl Config {
         for tie_newest in [false, true] {
             for velocity_monomials in [false, true] {
                 for trig_first in [false, true] {
-                    v.push(Config { tie_newest, velocity_monomials, trig_first });
+                    for factor_constants in [false, true] {
+                        v.push(Config { tie_newest, velocity_monomials, trig_first, factor_constants });
+                    }
                 }
             }
         }
@@ -257,6 +261,41 @@ impl Dag {
                         parts.push(term);
                     }
                     break;
+                }
+            }
+            // A constant shared by more terms than any atom: factor it out,
+            // k*(m1 + m2 + ...), so it is multiplied once.
+            let mut by_const: FxHashMap<&Poly, usize> = FxHashMap::default();
+            for (_, c) in &rest {
+                if !c.as_constant().is_some_and(|q| q.is_one()) {
+                    *by_const.entry(c).or_insert(0) += 1;
+                }
+            }
+            let best_const = by_const
+                .iter()
+                .max_by(|x, y| x.1.cmp(y.1).then_with(|| y.0.len().cmp(&x.0.len())))
+                .map(|(k, n)| ((*k).clone(), *n));
+            let mut atom_counts: FxHashMap<usize, usize> = FxHashMap::default();
+            for (m, _) in &rest {
+                for (a, _) in m {
+                    *atom_counts.entry(*a).or_insert(0) += 1;
+                }
+            }
+            let best_atom = atom_counts.values().copied().max().unwrap_or(0);
+            if self.config.factor_constants {
+                if let Some((k, n)) = best_const {
+                    if n >= 2 && n > best_atom {
+                        let (with, without): (Vec<_>, Vec<_>) = rest.into_iter().partition(|(_, c)| *c == k);
+                        let inner: Vec<(Vec<(usize, u16)>, Poly)> =
+                            with.into_iter().map(|(m, _)| (m, Poly::one())).collect();
+                        if let Some(q) = self.horner(inner) {
+                            let kn = self.constant(k);
+                            let p = self.mul(kn, q);
+                            parts.push(p);
+                        }
+                        rest = without;
+                        continue;
+                    }
                 }
             }
             // Pull out the atom appearing in the most terms (ties: the smallest node).

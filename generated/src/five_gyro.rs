@@ -141,89 +141,105 @@ pub const COORDINATES: [&str; DOF] = [
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model {
     params: Params,
-    k: [f64; 70],
+    k: [f64; 71],
 }
 impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
 ```text
 k[0] = b_psi
-k[1] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
-k[2] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[3] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[4] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
-k[5] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
-k[6] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
-k[7] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
+k[1] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[2] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[3] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
+k[4] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
+k[5] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
+k[6] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
+k[7] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
 k[8] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
-k[9] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
-k[10] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
-k[11] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
-k[12] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
-k[13] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[14] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
-k[15] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[9] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
+k[10] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
+k[11] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
+k[12] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[13] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
+k[14] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[15] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
 k[16] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[17] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
+k[17] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
 k[18] = I_Hyy + 5*I_Gyy - I_Hxx - I_Hzz - 5*I_Gxx - 5*I_Gzz - 4*I_Wxx - I_Wzz - 4*y_S^2*(m_G + m_W)
-k[19] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
-k[20] = -I_Wzz
-k[21] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
-k[22] = I_Wzz
-k[23] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
-k[24] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[25] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
-k[26] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-k[27] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
-k[28] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
-k[29] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
-k[30] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-k[31] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
-k[32] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-k[33] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
-k[34] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[35] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
-k[36] = I_Gyy + I_Wzz - I_Gzz - I_Wxx
+k[19] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
+k[20] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
+k[21] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
+k[22] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+k[23] = -I_Wzz
+k[24] = I_Wzz
+k[25] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+k[26] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
+k[27] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
+k[28] = I_Gyy + I_Wxx
+k[29] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[30] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
+k[31] = I_Gyy + I_Wzz - I_Gzz - I_Wxx
+k[32] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[33] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+k[34] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
+k[35] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
+k[36] = -I_Gxx - I_Wxx
 k[37] = -m_H*z_H^2 - I_Hxx - 5*I_Gxx - 5*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-k[38] = I_Gyy + I_Wxx
-k[39] = -I_Gxx - I_Wxx
-k[40] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
-k[41] = -g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
-k[42] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-k[43] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
-k[44] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
-k[45] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
-k[46] = b_theta
-k[47] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
-k[48] = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
+k[38] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[39] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
+k[40] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
+k[41] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
+k[42] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
+k[43] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
+k[44] = b_theta
+k[45] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
+k[46] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
+k[47] = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
+k[48] = -g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
 k[49] = I_Hzz + 5*I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 5*I_Gxx - 5*I_Gyy - 6*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-k[50] = b_phi
+k[50] = I_Gxx + I_Wxx
 k[51] = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-k[52] = I_Gxx + I_Wxx
-k[53] = I_Gzz - I_Gxx - I_Gyy - I_Wzz
-k[54] = 1/2*m_H*x_H^2 + 1/2*I_Hzz + 5/2*I_Gzz + I_Wxx + 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-k[55] = 1/2*I_Hxx + 5/2*I_Gxx + 3/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 1/2*m_H*(x_H^2 - z_H^2)
-k[56] = 1/2*I_Hzz + 5/2*I_Gzz + 1/2*I_Wzz - 1/2*m_H*z_H^2 - 1/2*I_Hyy - 5/2*I_Gyy - 1/2*I_Wxx + (-1/2*m_G - 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[57] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-k[58] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
-k[59] = 1/2*I_Gzz + 1/2*I_Wxx - 1/2*I_Gyy - 1/2*I_Wzz
-k[60] = 1/2*m_H*z_H^2 + 1/2*I_Hyy + 5/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 1/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[61] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
-k[62] = 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-k[63] = 1/2*I_Gyy + 1/2*I_Wzz - 1/2*I_Gzz - 1/2*I_Wxx
-k[64] = 1/2*I_Hyy + 5/2*I_Gyy + 3/2*I_Wxx + I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + 1/2*m_H*(x_H^2 + z_H^2)
-k[65] = 1/2*m_H*z_H^2 + 1/2*I_Hxx + 5/2*I_Gxx + 5/2*I_Wxx + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-k[66] = 1/2*I_Wzz
-k[67] = 1/2*I_Gxx + 1/2*I_Wxx
-k[68] = 1/2*I_Gyy + 1/2*I_Wxx
-k[69] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
+k[52] = b_phi
+k[53] = 1
+k[54] = I_Gzz - I_Gxx - I_Gyy - I_Wzz
+k[55] = 1/2*m_H*x_H^2 + 1/2*I_Hzz + 5/2*I_Gzz + I_Wxx + 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[56] = 1/2*I_Hxx + 5/2*I_Gxx + 3/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 1/2*m_H*(x_H^2 - z_H^2)
+k[57] = 1/2*I_Hzz + 5/2*I_Gzz + 1/2*I_Wzz - 1/2*m_H*z_H^2 - 1/2*I_Hyy - 5/2*I_Gyy - 1/2*I_Wxx + (-1/2*m_G - 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[58] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
+k[59] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
+k[60] = 1/2*I_Gzz + 1/2*I_Wxx - 1/2*I_Gyy - 1/2*I_Wzz
+k[61] = 1/2*m_H*z_H^2 + 1/2*I_Hyy + 5/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 1/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[62] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
+k[63] = 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
+k[64] = 1/2*I_Gyy + 1/2*I_Wzz - 1/2*I_Gzz - 1/2*I_Wxx
+k[65] = 1/2*I_Hyy + 5/2*I_Gyy + 3/2*I_Wxx + I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + 1/2*m_H*(x_H^2 + z_H^2)
+k[66] = 1/2*m_H*z_H^2 + 1/2*I_Hxx + 5/2*I_Gxx + 5/2*I_Wxx + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+k[67] = 1/2*I_Wzz
+k[68] = 1/2*I_Gxx + 1/2*I_Wxx
+k[69] = 1/2*I_Gyy + 1/2*I_Wxx
+k[70] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
 ```*/
     #[allow(non_snake_case, clippy::all)]
     pub fn new(params: Params) -> Self {
         let p = &params;
-        let mut k = [0.0f64; 70];
+        let mut k = [0.0f64; 71];
         k[0] = p.b_psi;
-        k[1] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
+        k[1] = -(2.0 * p.m_H * p.z_H * p.z_H) - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
+            - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
+            + 4.0 * p.m_G * p.y_S * p.y_S - 4.0 * p.m_G * p.z_S * p.z_S - 10.0 * p.I_Gyy
+            + 10.0 * p.I_Gzz - 2.0 * p.m_W * p.z_C * p.z_C
+            - 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.y_S * p.y_S
+            - 4.0 * p.m_W * p.z_S * p.z_S - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[2] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[3] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[4] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[5] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[6] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[7] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB
+            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
+            + 4.0 * p.m_W * p.x_B * p.z_FB;
+        k[8] = -(4.0 * p.I_Gxx) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[9] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
             + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz + 2.0 * p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.x_F * p.x_F - 2.0 * p.m_G * p.x_B * p.x_B
             + 4.0 * p.m_G * p.z_FB * p.z_FB + 4.0 * p.m_G * p.z_S * p.z_S
@@ -231,168 +247,154 @@ k[69] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
             - 2.0 * p.m_W * p.x_F * p.x_F - 2.0 * p.m_W * p.x_B * p.x_B
             + 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx
             - 6.0 * p.I_Wzz;
-        k[2] = -(2.0 * p.m_H * p.z_H * p.z_H) - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
-            - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.y_S * p.y_S - 4.0 * p.m_G * p.z_S * p.z_S - 10.0 * p.I_Gyy
-            + 10.0 * p.I_Gzz - 2.0 * p.m_W * p.z_C * p.z_C
-            - 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.y_S * p.y_S
-            - 4.0 * p.m_W * p.z_S * p.z_S - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[3] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[4] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[5] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[6] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[7] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[8] = -(4.0 * p.I_Gxx) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[9] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[10] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[11] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
-            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
-            - 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[12] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB
-            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
-            + 4.0 * p.m_W * p.x_B * p.z_FB;
-        k[13] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
+        k[10] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[11] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[12] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB
+            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
+            + 2.0 * p.m_W * p.x_B * p.z_FB;
+        k[13] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[14] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
             + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
             - 4.0 * p.m_G * p.y_S * p.y_S + 4.0 * p.m_G * p.z_S * p.z_S + 10.0 * p.I_Gyy
             - 10.0 * p.I_Gzz + 2.0 * p.m_W * p.z_C * p.z_C
             + 4.0 * p.m_W * p.z_FB * p.z_FB - 4.0 * p.m_W * p.y_S * p.y_S
             + 4.0 * p.m_W * p.z_S * p.z_S + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[14] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[15] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB
-            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
-            + 2.0 * p.m_W * p.x_B * p.z_FB;
+        k[15] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
         k[16] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[17] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[17] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
+            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
+            - 2.0 * p.m_W * p.x_B * p.z_FB;
         k[18] = -(p.I_Hxx) + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
             - 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz - 4.0 * p.m_W * p.y_S * p.y_S
             - 4.0 * p.I_Wxx - p.I_Wzz;
-        k[19] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[20] = -(p.I_Wzz);
-        k[21] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[22] = p.I_Wzz;
-        k[23] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[24] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
-            - 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
-            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
-            - p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.y_S * p.y_S - 2.0 * p.m_W * p.z_S * p.z_S - p.I_Wxx
-            + p.I_Wzz;
-        k[25] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[26] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[27] = -(p.I_Gyy) + p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[28] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB
+        k[19] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[20] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - p.I_Wzz;
+        k[21] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB
             + p.m_G * p.x_B * p.z_FB - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
-        k[29] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[30] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
-        k[31] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
+        k[22] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[23] = -(p.I_Wzz);
+        k[24] = p.I_Wzz;
+        k[25] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
+        k[26] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
             + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
-        k[32] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
-            + p.m_G * p.x_B * p.x_B + 2.0 * p.m_G * p.y_S * p.y_S + 5.0 * p.I_Gzz
-            + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.y_S * p.y_S
-            + 2.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[33] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
-            + p.m_G * p.z_C * p.z_C - p.m_G * p.x_F * p.x_F - p.m_G * p.x_B * p.x_B
-            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx
-            - 5.0 * p.I_Gzz + p.m_W * p.z_C * p.z_C - p.m_W * p.x_F * p.x_F
-            - p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx - 3.0 * p.I_Wzz;
-        k[34] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
+        k[27] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[28] = p.I_Gyy + p.I_Wxx;
+        k[29] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
             + 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
             + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
             + p.m_W * p.z_C * p.z_C + 2.0 * p.m_W * p.z_FB * p.z_FB
             - 2.0 * p.m_W * p.y_S * p.y_S + 2.0 * p.m_W * p.z_S * p.z_S + p.I_Wxx
             - p.I_Wzz;
-        k[35] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[36] = p.I_Gyy - p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[30] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[31] = p.I_Gyy - p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[32] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
+            - 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
+            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
+            - p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.z_FB * p.z_FB
+            + 2.0 * p.m_W * p.y_S * p.y_S - 2.0 * p.m_W * p.z_S * p.z_S - p.I_Wxx
+            + p.I_Wzz;
+        k[33] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[34] = -(p.I_Gyy) + p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[35] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[36] = -(p.I_Gxx) - p.I_Wxx;
         k[37] = -(p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
             - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - p.m_W * p.z_C * p.z_C
             - 2.0 * p.m_W * p.z_FB * p.z_FB - 2.0 * p.m_W * p.y_S * p.y_S
             - 2.0 * p.m_W * p.z_S * p.z_S - 5.0 * p.I_Wxx;
-        k[38] = p.I_Gyy + p.I_Wxx;
-        k[39] = -(p.I_Gxx) - p.I_Wxx;
-        k[40] = -(p.g * p.m_H * p.z_H) - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
-            - 2.0 * p.g * p.m_G * p.z_S - p.g * p.m_W * p.z_C
-            - 2.0 * p.g * p.m_W * p.z_FB - 2.0 * p.g * p.m_W * p.z_S;
-        k[41] = -(p.g * p.m_H * p.x_H) - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
-            - p.g * p.m_W * p.x_F + p.g * p.m_W * p.x_B;
-        k[42] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
+        k[38] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
+            + p.m_G * p.x_B * p.x_B + 2.0 * p.m_G * p.y_S * p.y_S + 5.0 * p.I_Gzz
+            + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.y_S * p.y_S
+            + 2.0 * p.I_Wxx + 3.0 * p.I_Wzz;
+        k[39] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
+            + p.m_G * p.z_C * p.z_C - p.m_G * p.x_F * p.x_F - p.m_G * p.x_B * p.x_B
+            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx
+            - 5.0 * p.I_Gzz + p.m_W * p.z_C * p.z_C - p.m_W * p.x_F * p.x_F
+            - p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.z_FB * p.z_FB
+            + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx - 3.0 * p.I_Wzz;
+        k[40] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
             + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
             + 4.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
             + 2.0 * p.m_W * p.z_C * p.z_C + 4.0 * p.m_W * p.z_FB * p.z_FB
             + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx - p.I_Wzz;
-        k[43] = p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.I_Wxx - p.I_Wzz;
-        k[44] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
-        k[45] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
+        k[41] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
+        k[42] = p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.I_Wxx - p.I_Wzz;
+        k[43] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
             - p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
             - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx
             + 5.0 * p.I_Gzz - p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F
             + p.m_W * p.x_B * p.x_B - 2.0 * p.m_W * p.z_FB * p.z_FB
             - 2.0 * p.m_W * p.z_S * p.z_S - 3.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[46] = p.b_theta;
-        k[47] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[48] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+        k[44] = p.b_theta;
+        k[45] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
+        k[46] = -(p.g * p.m_H * p.z_H) - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
+            - 2.0 * p.g * p.m_G * p.z_S - p.g * p.m_W * p.z_C
+            - 2.0 * p.g * p.m_W * p.z_FB - 2.0 * p.g * p.m_W * p.z_S;
+        k[47] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
             + p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
             + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy
             + p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B
             + 2.0 * p.m_W * p.z_FB * p.z_FB + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx
             + 2.0 * p.I_Wzz;
+        k[48] = -(p.g * p.m_H * p.x_H) - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
+            - p.g * p.m_W * p.x_F + p.g * p.m_W * p.x_B;
         k[49] = -(2.0 * p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.I_Hyy + p.I_Hzz
             - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
             - 4.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
             - 2.0 * p.m_W * p.z_C * p.z_C - 4.0 * p.m_W * p.z_FB * p.z_FB
             - 4.0 * p.m_W * p.z_S * p.z_S - 6.0 * p.I_Wxx + p.I_Wzz;
-        k[50] = p.b_phi;
+        k[50] = p.I_Gxx + p.I_Wxx;
         k[51] = p.m_H * p.z_H * p.z_H + p.I_Hxx + p.m_G * p.z_C * p.z_C
             + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
             + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + p.m_W * p.z_C * p.z_C
             + 2.0 * p.m_W * p.z_FB * p.z_FB + 2.0 * p.m_W * p.y_S * p.y_S
             + 2.0 * p.m_W * p.z_S * p.z_S + 5.0 * p.I_Wxx;
-        k[52] = p.I_Gxx + p.I_Wxx;
-        k[53] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - p.I_Wzz;
-        k[54] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.x_F * p.x_F
+        k[52] = p.b_phi;
+        k[53] = 1.0;
+        k[54] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - p.I_Wzz;
+        k[55] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.x_F * p.x_F
             + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.y_S * p.y_S + 2.5 * p.I_Gzz
             + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
             + p.m_W * p.y_S * p.y_S + p.I_Wxx + 1.5 * p.I_Wzz;
-        k[55] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
+        k[56] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz + 0.5 * p.m_G * p.z_C * p.z_C
             - 0.5 * p.m_G * p.x_F * p.x_F - 0.5 * p.m_G * p.x_B * p.x_B
             + p.m_G * p.z_FB * p.z_FB + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gxx
             - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C - 0.5 * p.m_W * p.x_F * p.x_F
             - 0.5 * p.m_W * p.x_B * p.x_B + p.m_W * p.z_FB * p.z_FB
             + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx - 1.5 * p.I_Wzz;
-        k[56] = -(0.5 * p.m_H * p.z_H * p.z_H) - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
+        k[57] = -(0.5 * p.m_H * p.z_H * p.z_H) - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
             - 0.5 * p.m_G * p.z_C * p.z_C - p.m_G * p.z_FB * p.z_FB
             + p.m_G * p.y_S * p.y_S - p.m_G * p.z_S * p.z_S - 2.5 * p.I_Gyy
             + 2.5 * p.I_Gzz - 0.5 * p.m_W * p.z_C * p.z_C - p.m_W * p.z_FB * p.z_FB
             + p.m_W * p.y_S * p.y_S - p.m_W * p.z_S * p.z_S - 0.5 * p.I_Wxx
             + 0.5 * p.I_Wzz;
-        k[57] = 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[58] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[59] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[60] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz
+        k[58] = 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[59] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[60] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[61] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz
             + 0.5 * p.m_G * p.z_C * p.z_C + p.m_G * p.z_FB * p.z_FB
             - p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy
             - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
             - p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 0.5 * p.I_Wxx
             - 0.5 * p.I_Wzz;
-        k[61] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[62] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[63] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[64] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
+        k[62] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[63] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[64] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[65] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
             + 0.5 * p.m_G * p.z_C * p.z_C + 0.5 * p.m_G * p.x_F * p.x_F
             + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.z_FB * p.z_FB
             + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy + 0.5 * p.m_W * p.z_C * p.z_C
             + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
             + p.m_W * p.z_FB * p.z_FB + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx + p.I_Wzz;
-        k[65] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx + 0.5 * p.m_G * p.z_C * p.z_C
+        k[66] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx + 0.5 * p.m_G * p.z_C * p.z_C
             + p.m_G * p.z_FB * p.z_FB + p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S
             + 2.5 * p.I_Gxx + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
             + p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 2.5 * p.I_Wxx;
-        k[66] = 0.5 * p.I_Wzz;
-        k[67] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
-        k[68] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
-        k[69] = p.g * p.m_H * p.z_H + p.g * p.m_G * p.z_C + 2.0 * p.g * p.m_G * p.z_FB
+        k[67] = 0.5 * p.I_Wzz;
+        k[68] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
+        k[69] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
+        k[70] = p.g * p.m_H * p.z_H + p.g * p.m_G * p.z_C + 2.0 * p.g * p.m_G * p.z_FB
             + 2.0 * p.g * p.m_G * p.z_S + p.g * p.m_W * p.z_C
             + 2.0 * p.g * p.m_W * p.z_FB + 2.0 * p.g * p.m_W * p.z_S;
         Model { params, k }
@@ -487,299 +489,301 @@ where
         let qdd_alpha_R = qdd[11];
         let qdd_gamma_R = qdd[12];
         let t0 = s_theta * c_theta;
-        let t1 = s_phi * c_phi;
-        let t2 = s_alpha_F * c_alpha_F;
-        let t3 = s_alpha_B * c_alpha_B;
-        let t4 = s_alpha_L * c_alpha_L;
-        let t5 = s_alpha_R * c_alpha_R;
-        let t6 = s_phi * s_phi;
-        let t7 = s_alpha_C * s_alpha_C;
-        let t8 = s_alpha_F * s_alpha_F;
-        let t9 = s_alpha_B * s_alpha_B;
-        let t10 = s_alpha_L * s_alpha_L;
+        let t1 = s_alpha_C * c_alpha_C;
+        let t2 = s_phi * c_phi;
+        let t3 = s_alpha_C * s_alpha_C;
+        let t4 = s_alpha_F * c_alpha_F;
+        let t5 = s_alpha_F * s_alpha_F;
+        let t6 = s_alpha_B * c_alpha_B;
+        let t7 = s_alpha_B * s_alpha_B;
+        let t8 = s_alpha_L * c_alpha_L;
+        let t9 = s_alpha_L * s_alpha_L;
+        let t10 = s_alpha_R * c_alpha_R;
         let t11 = s_alpha_R * s_alpha_R;
-        let t12 = s_theta * s_theta;
-        let t13 = s_alpha_C * c_alpha_C;
-        let t14 = t7 * k[3];
-        let t15 = t8 + t9;
-        let t16 = t10 + t11;
-        let t17 = k[2] + t14 + (t15) * k[4] + (t16) * k[5];
-        let t18 = t6 * (t17);
-        let t19 = t2 + t3;
-        let t20 = t4 + t5;
-        let t21 = (t19) * k[6] + (t20) * k[7];
-        let t22 = t1 * (t21);
-        let t23 = t7 * k[8];
-        let t24 = (t15) * k[9] + (t16) * k[10];
-        let t25 = qd_psi * qd_theta;
-        let t26 = k[4] * (t19) + k[5] * (t20);
-        let t27 = (t19) * k[9] + (t20) * k[10];
-        let t28 = t1 * (t17) + t6 * (t26) + t27;
-        let t29 = t7 * k[14];
-        let t30 = k[13] + t29 + (t15) * k[6] + (t16) * k[7];
-        let t31 = t13 * k[14];
-        let t32 = k[15] + t31;
-        let t33 = (t19) * k[16] + (t20) * k[17];
-        let t34 = qd_psi * qd_phi;
-        let t35 = qd_psi * qd_alpha_C;
-        let t36 = k[9] + t6 * k[4];
-        let t37 = t2 * (t36) + t1 * (k[9] + t8 * k[4]);
-        let t38 = k[16] + t6 * k[6];
-        let t39 = qd_psi * qd_alpha_F;
-        let t40 = t3 * (t36) + t1 * (k[9] + t9 * k[4]);
-        let t41 = qd_psi * qd_alpha_B;
-        let t42 = k[10] + t6 * k[5];
-        let t43 = t4 * (t42) + t1 * (k[10] + t10 * k[5]);
-        let t44 = k[17] + t6 * k[7];
-        let t45 = qd_psi * qd_alpha_L;
-        let t46 = t5 * (t42) + t1 * (k[10] + t11 * k[5]);
-        let t47 = qd_psi * qd_alpha_R;
-        let t48 = qd_theta * qd_phi;
-        let t49 = t14 + k[19];
-        let t50 = t13 * c_theta * t1;
-        let t51 = k[14] * t50;
-        let t52 = qd_theta * qd_alpha_C;
-        let t53 = s_theta * c_phi;
-        let t54 = c_theta * s_alpha_C;
-        let t55 = c_alpha_C * t53 * k[20] + k[20] * t54;
-        let t56 = qd_theta * qd_gamma_C;
-        let t57 = t6 * k[9];
-        let t58 = t1 * t2;
-        let t59 = t8 * (t36) + t57 + k[6] * t58;
-        let t60 = qd_theta * qd_alpha_F;
-        let t61 = c_phi * k[20];
-        let t62 = s_phi * s_alpha_F;
-        let t63 = c_alpha_F * t61 + t62 * k[22];
-        let t64 = s_theta * (t63);
-        let t65 = qd_theta * qd_gamma_F;
-        let t66 = t1 * t3;
-        let t67 = t9 * (t36) + t57 + k[6] * t66;
-        let t68 = qd_theta * qd_alpha_B;
-        let t69 = c_phi * k[22];
-        let t70 = s_phi * s_alpha_B;
-        let t71 = c_alpha_B * t69 + k[20] * t70;
-        let t72 = s_theta * (t71);
-        let t73 = qd_theta * qd_gamma_B;
-        let t74 = t6 * k[10];
-        let t75 = t1 * t4;
-        let t76 = t10 * (t42) + t74 + k[7] * t75;
-        let t77 = qd_theta * qd_alpha_L;
-        let t78 = s_phi * k[20];
-        let t79 = c_phi * s_alpha_L;
-        let t80 = c_alpha_L * t78 + k[20] * t79;
-        let t81 = s_theta * (t80);
-        let t82 = qd_theta * qd_gamma_L;
-        let t83 = t1 * t5;
-        let t84 = t11 * (t42) + t74 + k[7] * t83;
-        let t85 = qd_theta * qd_alpha_R;
-        let t86 = s_phi * k[22];
-        let t87 = c_phi * s_alpha_R;
-        let t88 = c_alpha_R * t86 + k[22] * t87;
-        let t89 = s_theta * (t88);
-        let t90 = qd_theta * qd_gamma_R;
-        let t91 = t7 * k[25];
-        let t92 = (t15) * k[16] + (t16) * k[17];
-        let t93 = k[24] + t91 + t92;
-        let t94 = t1 * (t93);
-        let t95 = t6 * (t33);
-        let t96 = (t19) * k[26] + (t20) * k[27];
-        let t97 = k[28] + t13 * k[29];
-        let t98 = c_theta * (t97);
-        let t99 = qd_theta * qd_theta;
-        let t100 = t14 + k[30];
-        let t101 = s_theta * t13;
-        let t102 = k[3] * t101;
-        let t103 = qd_phi * qd_alpha_C;
-        let t104 = c_theta * s_phi;
-        let t105 = c_alpha_C * t104;
-        let t106 = k[20] * t105;
-        let t107 = qd_phi * qd_gamma_C;
-        let t108 = c_phi * s_alpha_F;
-        let t109 = c_alpha_F * t78 + k[20] * t108;
-        let t110 = c_theta * (t109);
-        let t111 = qd_phi * qd_gamma_F;
-        let t112 = c_phi * s_alpha_B;
-        let t113 = c_alpha_B * t86 + k[22] * t112;
-        let t114 = c_theta * (t113);
-        let t115 = qd_phi * qd_gamma_B;
-        let t116 = s_phi * s_alpha_L;
-        let t117 = c_alpha_L * t69 + k[20] * t116;
-        let t118 = c_theta * (t117);
-        let t119 = qd_phi * qd_gamma_L;
-        let t120 = s_phi * s_alpha_R;
-        let t121 = c_alpha_R * t61 + k[22] * t120;
-        let t122 = c_theta * (t121);
-        let t123 = qd_phi * qd_gamma_R;
-        let t124 = t13 * k[25];
-        let t125 = k[31] + t124;
-        let t126 = qd_phi * qd_phi;
-        let t127 = c_theta * c_phi;
-        let t128 = s_alpha_C * t127;
-        let t129 = c_alpha_C * s_theta * k[20] + k[20] * t128;
-        let t130 = qd_alpha_C * qd_gamma_C;
-        let t131 = qd_alpha_F * qd_gamma_F;
-        let t132 = qd_alpha_B * qd_gamma_B;
-        let t133 = qd_alpha_L * qd_gamma_L;
-        let t134 = qd_alpha_R * qd_gamma_R;
-        let t135 = t6 * (t93);
-        let t136 = t1 * (t27);
-        let t137 = (t15) * k[26] + (t16) * k[27];
-        let t138 = t7 * k[29];
-        let t139 = k[34] + t24 + t138;
-        let t140 = t6 * (t139);
-        let t141 = t1 * (t33);
-        let t142 = k[11] + t13 * k[3];
-        let t143 = (t15) * k[35] + (t16) * k[36];
-        let t144 = t1 * (t139) + t6 * (t27) + (t19) * k[35] + (t20) * k[36];
-        let t145 = c_theta * (t144) + s_phi * s_theta * (t97);
-        let t146 = c_phi * t98 + s_theta * (t91 + k[37]);
-        let t147 = t104 * k[38];
-        let t148 = c_alpha_C * k[22] * t127 + k[20] * s_theta * s_alpha_C;
-        let t149 = s_theta * k[39];
-        let t150 = c_alpha_F * t69 + k[20] * t62;
-        let t151 = c_theta * (t150);
-        let t152 = c_alpha_B * t61 + k[22] * t70;
-        let t153 = c_theta * (t152);
-        let t154 = c_alpha_L * t86 + k[22] * t79;
-        let t155 = c_theta * (t154);
-        let t156 = c_alpha_R * t78 + k[20] * t87;
-        let t157 = c_theta * (t156);
-        let t158 = qd_psi * qd_gamma_C;
-        let t159 = qd_psi * qd_gamma_F;
-        let t160 = qd_psi * qd_gamma_B;
-        let t161 = qd_psi * qd_gamma_L;
-        let t162 = qd_psi * qd_gamma_R;
-        let t163 = qd_psi * qd_psi;
-        let t164 = t6 * t13;
-        let t165 = t29 + k[47];
-        let t166 = c_phi * c_alpha_C;
-        let t167 = k[20] * t166;
-        let t168 = s_phi * s_alpha_C;
-        let t169 = k[22] * t168;
-        let t170 = s_phi * (t125);
-        let t171 = c_phi * k[38];
-        let t172 = k[20] * s_phi * c_alpha_C;
-        let t173 = t159 * c_theta * (c_alpha_F * t86 + k[22] * t108);
-        let t174 = t160 * c_theta * (c_alpha_B * t78 + k[20] * t112);
-        let t175 = t161 * c_theta * (c_alpha_L * t61 + k[22] * t116);
-        let t176 = t162 * c_theta * (c_alpha_R * t69 + k[20] * t120);
-        let t177 = t29 + k[43];
-        let t178 = t65 * (t150);
-        let t179 = t73 * (t152);
-        let t180 = t82 * (t154);
-        let t181 = t90 * (t156);
-        let t182 = c_alpha_C * k[22];
-        let t183 = s_alpha_C * k[22];
-        let t184 = qdd_alpha_F * k[52];
-        let t185 = qdd_alpha_B * k[52];
-        let t186 = qdd_alpha_L * k[52];
-        let t187 = qdd_alpha_R * k[52];
-        let t188 = t6 * k[16];
-        let t189 = t57 + k[35];
-        let t190 = t2 * (t189) + t1 * (k[35] + t8 * k[9]);
-        let t191 = k[26] + t188;
-        let t192 = qdd_psi * t149;
-        let t193 = qdd_phi * k[52];
-        let t194 = t3 * (t189) + t1 * (k[35] + t9 * k[9]);
-        let t195 = t6 * k[17];
-        let t196 = t74 + k[36];
-        let t197 = t4 * (t196) + t1 * (k[36] + t10 * k[10]);
-        let t198 = k[27] + t195;
-        let t199 = t5 * (t196) + t1 * (k[36] + t11 * k[10]);
+        let t12 = s_phi * s_phi;
+        let t13 = s_theta * s_theta;
+        let t14 = t3 * k[2];
+        let t15 = t5 + t7;
+        let t16 = t9 + t11;
+        let t17 = k[1] + t14 + (t15) * k[3] + (t16) * k[4];
+        let t18 = qd_alpha_R * (k[5] + t11 * k[4]) + qd_alpha_L * (k[5] + t9 * k[4])
+            + qd_alpha_B * (k[6] + t7 * k[3]) + qd_alpha_F * (k[6] + t5 * k[3]);
+        let t19 = t2 * (qd_phi * (t17) + t18);
+        let t20 = t4 + t6;
+        let t21 = t8 + t10;
+        let t22 = k[3] * (t20) + k[4] * (t21);
+        let t23 = t6 * qd_alpha_B + t4 * qd_alpha_F;
+        let t24 = t10 * qd_alpha_R + t8 * qd_alpha_L;
+        let t25 = t1 * qd_alpha_C;
+        let t26 = k[2] * t25;
+        let t27 = t12 * (qd_phi * (t22) + k[3] * (t23) + k[4] * (t24) + t26);
+        let t28 = k[6] * (t20) + k[5] * (t21);
+        let t29 = qd_phi * (t28);
+        let t30 = k[6] * (t23);
+        let t31 = k[5] * (t24);
+        let t32 = t12 * (t17);
+        let t33 = (t20) * k[10] + (t21) * k[11];
+        let t34 = t2 * (t33);
+        let t35 = t3 * k[8];
+        let t36 = (t15) * k[6] + (t16) * k[5];
+        let t37 = qd_phi * (k[12] + t1 * k[13]);
+        let t38 = t3 * k[13];
+        let t39 = k[14] + t38 + (t15) * k[10] + (t16) * k[11];
+        let t40 = k[15] + t11 * k[11];
+        let t41 = k[15] + t9 * k[11];
+        let t42 = k[16] + t7 * k[10];
+        let t43 = k[16] + t5 * k[10];
+        let t44 = (t24) * k[11] + (t23) * k[10] + t25 * k[13];
+        let t45 = (t20) * k[16] + (t21) * k[15];
+        let t46 = k[17] + t1 * k[2];
+        let t47 = c_phi * qd_theta * (t46);
+        let t48 = t12 * (t18);
+        let t49 = t2 * (t44);
+        let t50 = t11 * k[5];
+        let t51 = t9 * k[5];
+        let t52 = t7 * k[6];
+        let t53 = t5 * k[6];
+        let t54 = t1 * k[22];
+        let t55 = k[21] + t54;
+        let t56 = s_phi * (t55);
+        let t57 = s_alpha_C * qd_gamma_C;
+        let t58 = t57 * k[23];
+        let t59 = qd_phi + qd_alpha_L;
+        let t60 = qd_phi + qd_alpha_B;
+        let t61 = qd_gamma_L * c_alpha_L * (t59) + qd_gamma_B * s_alpha_B * (t60)
+            + s_alpha_L * qdd_gamma_L + c_alpha_F * qdd_gamma_F
+            + c_alpha_C * qdd_gamma_C;
+        let t62 = qd_phi + qd_alpha_R;
+        let t63 = qd_phi + qd_alpha_F;
+        let t64 = qd_gamma_R * c_alpha_R * (t62) + qd_gamma_F * s_alpha_F * (t63)
+            + s_alpha_R * qdd_gamma_R + c_alpha_B * qdd_gamma_B
+            + qd_gamma_C * s_alpha_C * qd_alpha_C;
+        let t65 = t14 + k[25];
+        let t66 = c_alpha_C * qd_gamma_C;
+        let t67 = s_alpha_L * qd_gamma_L;
+        let t68 = c_alpha_F * qd_gamma_F;
+        let t69 = t66 + t67 + t68;
+        let t70 = k[23] * (t69);
+        let t71 = k[26] + t1 * k[27];
+        let t72 = s_alpha_R * qd_gamma_R;
+        let t73 = c_alpha_B * qd_gamma_B;
+        let t74 = t72 + t73;
+        let t75 = k[24] * (t74);
+        let t76 = qd_phi * (t70 + qd_phi * (t71) + t75);
+        let t77 = k[24]
+            * (c_alpha_L * qdd_gamma_L + s_alpha_B * qdd_gamma_B + qd_alpha_R * t72
+                + qd_alpha_B * t73);
+        let t78 = k[23]
+            * (c_alpha_R * qdd_gamma_R + s_alpha_F * qdd_gamma_F + qd_alpha_L * t67
+                + qd_alpha_F * t68);
+        let t79 = qdd_alpha_C * k[28];
+        let t80 = t3 * k[22];
+        let t81 = k[29] + t36 + t80;
+        let t82 = t2 * (t81) + t12 * (t28) + (t20) * k[30] + (t21) * k[31];
+        let t83 = t3 * k[27];
+        let t84 = (t15) * k[16] + (t16) * k[15];
+        let t85 = k[32] + t83 + t84;
+        let t86 = t2 * (t85);
+        let t87 = t12 * (t45);
+        let t88 = (t20) * k[33] + (t21) * k[34];
+        let t89 = t14 + k[35];
+        let t90 = c_alpha_R * qd_gamma_R + s_alpha_F * qd_gamma_F;
+        let t91 = c_alpha_L * qd_gamma_L + s_alpha_B * qd_gamma_B;
+        let t92 = qd_alpha_C * (t89) + k[24] * (t90) + k[23] * (t91);
+        let t93 = qdd_alpha_R + qdd_alpha_L + qdd_alpha_F + qdd_alpha_B;
+        let t94 = t83 + k[37];
+        let t95 = qd_gamma_C * c_alpha_C * k[23];
+        let t96 = qd_phi * t1;
+        let t97 = t12 * (t85);
+        let t98 = t2 * (t28);
+        let t99 = (t15) * k[33] + (t16) * k[34];
+        let t100 = t12 * (t81);
+        let t101 = t2 * (t45);
+        let t102 = (t15) * k[30] + (t16) * k[31];
+        let t103 = t57 * k[24];
+        let t104 = k[24] * (t69);
+        let t105 = k[23] * (t74);
+        let t106 = k[24] * (t91) + k[23] * (t90);
+        let t107 = t38 + k[45];
+        let t108 = t104 + t105;
+        let t109 = t38 + k[42];
+        let t110 = qdd_psi * c_theta * s_phi;
+        let t111 = s_theta * qdd_psi;
+        let t112 = k[30] + t12 * k[6];
+        let t113 = t4 * (t112) + t2 * (t53 + k[30]);
+        let t114 = k[33] + t12 * k[16];
+        let t115 = t5 * k[16];
+        let t116 = c_phi * k[24];
+        let t117 = k[36] * t111;
+        let t118 = qd_phi + qd_psi * s_theta;
+        let t119 = qd_alpha_F * k[53] + t118;
+        let t120 = qdd_theta + c_theta * qd_psi * (t63);
+        let t121 = c_theta * c_phi;
+        let t122 = t6 * (t112) + t2 * (t52 + k[30]);
+        let t123 = t7 * k[16];
+        let t124 = c_phi * k[23];
+        let t125 = t118 + qd_alpha_B * k[53];
+        let t126 = qdd_theta + c_theta * qd_psi * (t60);
+        let t127 = k[31] + t12 * k[5];
+        let t128 = t8 * (t127) + t2 * (t51 + k[31]);
+        let t129 = k[34] + t12 * k[15];
+        let t130 = t9 * k[15];
+        let t131 = t118 + qd_alpha_L * k[53];
+        let t132 = qdd_theta + c_theta * qd_psi * (t59);
+        let t133 = t10 * (t127) + t2 * (t50 + k[31]);
+        let t134 = t11 * k[15];
+        let t135 = t118 + qd_alpha_R * k[53];
+        let t136 = qdd_theta + c_theta * qd_psi * (t62);
         [
-            k[0] * qd_psi
-                + (t0 * (k[1] + t18 + t22 + t23 + t24)
-                    + c_phi * (k[11] + t13 * (k[3] + t12 * k[8]) + t12 * k[12])) * t25
-                + (t12 * (t28) + t1 * (t30) + t6 * (t21) + s_phi * t0 * (t32) + t33)
-                    * t34
-                + (t13 * (k[3] + t12 * (k[8] + t6 * k[3]) + t6 * k[14])
-                    + c_phi * t0 * (k[3] + t23)) * t35
-                + (t12 * (t37) + t2 * (t38) + t1 * (k[16] + t8 * k[6])) * t39
-                + (t12 * (t40) + t3 * (t38) + t1 * (k[16] + t9 * k[6])) * t41
-                + (t12 * (t43) + t4 * (t44) + t1 * (k[17] + t10 * k[7])) * t45
-                + (t12 * (t46) + t5 * (t44) + t1 * (k[17] + t11 * k[7])) * t47
-                + c_theta * (k[18] + t18 + t22 + t24) * t48
-                + (s_phi * s_theta * (t49) + t51) * t52 + (t55) * t56
-                + c_theta * (k[21] + t59) * t60 + t64 * t65
-                + c_theta * (k[21] + t67) * t68 + t72 * t73
-                + c_theta * (k[23] + t76) * t77 + t81 * t82
-                + c_theta * (k[23] + t84) * t85 + t89 * t90
-                + (s_theta * (t94 + t95 + t96) + s_phi * t98) * t99
-                + (c_phi * c_theta * (t100) + t102) * t103 + t106 * t107 + t110 * t111
-                + t114 * t115 + t118 * t119 + t122 * t123
-                + s_phi * c_theta * (t125) * t126 + (t129) * t130 + t110 * t131
-                + t114 * t132 + t118 * t133 + t122 * t134
-                + (k[32] + t12 * (k[33] + t135 + t136 + t29 + t137) + t140 + t141
-                    + c_phi * t0 * (t142) + t91 + t143) * qdd_psi + (t145) * qdd_theta
-                + (t146) * qdd_phi + t147 * qdd_alpha_C + (t148) * qdd_gamma_C
-                + t149 * qdd_alpha_F + t151 * qdd_gamma_F + t149 * qdd_alpha_B
-                + t153 * qdd_gamma_B + t149 * qdd_alpha_L + t155 * qdd_gamma_L
-                + t149 * qdd_alpha_R + t157 * qdd_gamma_R,
-            c_phi * s_theta * k[40] + c_theta * k[41]
-                + t34
-                    * (c_theta * (k[42] + t18 + t22 + t24 + t29)
-                        + c_phi * s_theta * (t32))
-                + t35 * (t51 + s_phi * s_theta * (t100))
-                + (c_alpha_C * t53 * k[22] + t54 * k[22]) * t158
-                + t39 * c_theta * (t59 + k[43]) + s_theta * (t150) * t159
-                + t41 * c_theta * (t67 + k[43]) + s_theta * (t152) * t160
-                + t45 * c_theta * (t76 + k[44]) + s_theta * (t154) * t161
-                + t47 * c_theta * (t84 + k[44]) + s_theta * (t156) * t162
-                + (t0 * (k[45] + t140 + t141 + t14 + t143)
-                    + c_phi * (k[28] + t13 * (k[29] + t12 * k[3]) + t12 * k[11])) * t163
-                + qd_theta * k[46] + (t28) * t48 + t52 * k[3] * t164 + (t37) * t60
-                + (t40) * t68 + (t43) * t77 + (t46) * t85 + t103 * s_phi * (t165)
-                + t107 * t167 + (t63) * t111 + (t71) * t115 + (t80) * t119 + (t88) * t123
-                + t126 * c_phi * (t125) + t130 * t169 + (t63) * t131 + (t71) * t132
-                + (t80) * t133 + (t88) * t134 + qdd_psi * (t145)
-                + qdd_theta * (k[48] + t135 + t136 + t137) + qdd_phi * t170
-                + qdd_alpha_C * t171 + qdd_gamma_C * t172 + (t109) * qdd_gamma_F
-                + (t113) * qdd_gamma_B + (t117) * qdd_gamma_L + (t121) * qdd_gamma_R,
-            t104 * k[40]
-                + t25
-                    * (c_theta * (k[49] + t6 * (t30) + t1 * (t26) + t14 + t92)
-                        + c_phi * s_theta * (t142))
-                + t35 * (t102 + c_phi * c_theta * (t49)) + t158 * k[22] * t105 + t173
-                + t174 + t175 + t176
-                + t163 * (t12 * (t144) + t94 + t95 + t96 + s_phi * t0 * (t125))
-                + t52 * s_phi * (t177) + t56 * k[22] * t166 + t178 + t179 + t180 + t181
-                + t99 * (t144) + qd_phi * k[50] + t31 * t103 + t130 * t182
-                + qdd_psi * (t146) + qdd_theta * t170 + qdd_phi * (t138 + k[51])
-                + qdd_gamma_C * t183 + t184 + t185 + t186 + t187,
-            t25 * (s_phi * s_theta * (t165) + k[3] * t50)
-                + t34 * (c_phi * c_theta * (t177) + k[14] * t101)
-                + t158 * (c_alpha_C * s_theta * k[22] + k[22] * t128)
-                + t163
-                    * (t13 * (k[29] + t12 * (k[3] + t6 * k[29]) + t6 * k[25])
-                        + c_phi * t0 * (t14 + k[29])) + t48 * s_phi * (t49)
-                + t56 * k[20] * t168 + t99 * k[29] * t164 + t107 * c_alpha_C * k[20]
-                + t124 * t126 + qdd_psi * t147 + qdd_theta * t171 + k[38] * qdd_alpha_C,
-            t25 * (t55) + t34 * t106 + t35 * (t129) + t48 * t167 + t52 * t169
-                + t103 * t182 + qdd_psi * (t148) + qdd_theta * t172 + qdd_phi * t183
-                + k[22] * qdd_gamma_C,
-            t184 + t178 + t173 + t25 * c_theta * (k[19] + t8 * (t38) + t188 + k[4] * t58)
-                + t163 * (t12 * (t190) + t2 * (t191) + t1 * (k[26] + t8 * k[16]))
-                + t99 * (t190) + t192 + t193,
-            t25 * t64 + t34 * t110 + t39 * t110 + t48 * (t63) + t60 * (t63)
-                + qdd_psi * t151 + (t109) * qdd_theta + k[22] * qdd_gamma_F,
-            t185 + t193 + t192 + t179 + t174
-                + t25 * c_theta * (k[19] + t9 * (t38) + t188 + k[4] * t66)
-                + t163 * (t12 * (t194) + t3 * (t191) + t1 * (k[26] + t9 * k[16]))
-                + t99 * (t194),
-            t25 * t72 + t34 * t114 + t41 * t114 + t48 * (t71) + t68 * (t71)
-                + qdd_psi * t153 + (t113) * qdd_theta + k[22] * qdd_gamma_B,
-            t186 + t193 + t192 + t180 + t175
-                + t25 * c_theta * (k[53] + t10 * (t44) + t195 + k[5] * t75)
-                + t163 * (t12 * (t197) + t4 * (t198) + t1 * (k[27] + t10 * k[17]))
-                + t99 * (t197),
-            t25 * t81 + t34 * t118 + t45 * t118 + t48 * (t80) + t77 * (t80)
-                + qdd_psi * t155 + (t117) * qdd_theta + k[22] * qdd_gamma_L,
-            t187 + t193 + t192 + t181 + t176
-                + t25 * c_theta * (k[53] + t11 * (t44) + t195 + k[5] * t83)
-                + t163 * (t12 * (t199) + t5 * (t198) + t1 * (k[27] + t11 * k[17]))
-                + t99 * (t199),
-            t25 * t89 + t34 * t122 + t47 * t122 + t48 * (t88) + t85 * (t88)
-                + qdd_psi * t157 + (t121) * qdd_theta + k[22] * qdd_gamma_R,
+            qd_psi
+                * (k[0]
+                    + t13
+                        * (t19 + t27 + t29 + c_phi * qd_theta * (k[7] + t1 * k[8]) + t30
+                            + t31 + t25 * k[8])
+                    + t0
+                        * (qd_theta * (k[9] + t32 + t34 + t35 + t36)
+                            + qd_alpha_C * c_phi * (k[2] + t35) + s_phi * t37)
+                    + t2
+                        * (qd_phi * (t39) + qd_alpha_R * (t40) + qd_alpha_L * (t41)
+                            + qd_alpha_B * (t42) + qd_alpha_F * (t43))
+                    + t12 * (qd_phi * (t33) + t44) + qd_phi * (t45) + t47 + (t23) * k[16]
+                    + t26 + (t24) * k[15])
+                + c_theta
+                    * (qd_theta
+                        * (qd_phi * (k[18] + t32 + t34 + t36) + t48 + t49
+                            + qd_alpha_R * (k[19] + t50) + qd_alpha_L * (k[19] + t51)
+                            + qd_alpha_B * (k[20] + t52) + qd_alpha_F * (k[20] + t53)
+                            + qd_theta * t56 + t58)
+                        + c_phi
+                            * ((t61) * k[24] + k[23] * (t64) + qdd_phi * (t55)
+                                + qd_alpha_C * qd_phi * (t65))
+                        + s_phi * (t76 + t77 + t78 + t79) + qdd_theta * (t82))
+                + s_theta
+                    * (qd_theta
+                        * (qd_theta * (t86 + t87 + t88) + s_phi * (t92)
+                            + c_phi * (t70 + t75)) + (t93) * k[36] + qdd_phi * (t94)
+                        + qd_alpha_C * (t95 + k[2] * t96) + qdd_theta * t56
+                        + k[23] * s_alpha_C * qdd_gamma_C)
+                + qdd_psi
+                    * (k[38] + t13 * (k[39] + t97 + t98 + t38 + t99) + t100 + t101
+                        + c_phi * t0 * (t46) + t83 + t102),
+            qd_psi
+                * (c_theta
+                    * (qd_phi * (k[40] + t32 + t34 + t36 + t38) + t48 + t49
+                        + qd_alpha_R * (t50 + k[41]) + qd_alpha_L * (t51 + k[41])
+                        + qd_alpha_B * (t52 + k[42]) + qd_alpha_F * (t53 + k[42]) + t103)
+                    + qd_psi
+                        * (t0 * (k[43] + t100 + t101 + t14 + t102)
+                            + c_phi * (k[21] + t54 + t13 * (t46)))
+                    + s_theta
+                        * (c_phi * (t104 + t37 + t105)
+                            + s_phi * (qd_alpha_C * (t65) + t106)))
+                + qd_theta * (k[44] + t19 + t27 + t29 + t30 + t31)
+                + s_phi
+                    * (k[23] * (t61) + k[24] * (t64) + qdd_phi * (t71)
+                        + qdd_psi * s_theta * (t55) + qd_alpha_C * qd_phi * (t107))
+                + c_phi * (t76 + t77 + t78 + t79 + s_theta * k[46])
+                + qdd_theta * (k[47] + t97 + t98 + t99)
+                + c_theta * (k[48] + qdd_psi * (t82)),
+            qd_psi
+                * (qd_psi * (t13 * (t82) + t86 + t87 + t88 + s_phi * t0 * (t71))
+                    + c_theta
+                        * (qd_theta * (k[49] + t12 * (t39) + t2 * (t22) + t14 + t84)
+                            + c_phi * (t92) + s_phi * (t108)) + s_theta * (t26 + t47))
+                + qd_theta
+                    * (qd_theta * (t82) + s_phi * (t106 + qd_alpha_C * (t109))
+                        + c_phi * (t108))
+                + qdd_psi * (c_phi * c_theta * (t55) + s_theta * (t94)) + (t93) * k[50]
+                + s_phi * (qdd_theta * (t71) + c_theta * k[46]) + qdd_phi * (t80 + k[51])
+                + qd_alpha_C * (qd_gamma_C * c_alpha_C * k[24] + k[13] * t96)
+                + qdd_gamma_C * s_alpha_C * k[24] + qd_phi * k[52],
+            qd_psi
+                * (t1
+                    * (qd_psi * (k[22] + t13 * (k[2] + t12 * k[22]) + t12 * k[27])
+                        + t2 * k[2] * c_theta * qd_theta + k[13] * qd_phi * s_theta)
+                    + c_phi
+                        * (c_theta * (t103 + qd_phi * (t109))
+                            + t0 * qd_psi * (t14 + k[22]))
+                    + s_theta * (qd_theta * s_phi * (t107) + k[24] * t66))
+                + qd_theta
+                    * (s_phi * (t58 + qd_phi * (t89)) + k[22] * t12 * t1 * qd_theta)
+                + k[28] * (qdd_alpha_C * k[53] + t110 + qdd_theta * c_phi)
+                + qd_phi * (t95 + k[27] * t96),
+            k[23]
+                * (c_alpha_C
+                    * (qd_psi
+                        * (s_theta * (qd_alpha_C * k[53] + qd_theta * c_phi)
+                            + s_phi * qd_phi * c_theta) + c_phi * qd_phi * qd_theta
+                        + s_phi * qdd_theta)
+                    + s_alpha_C
+                        * (c_theta * qd_psi * (qd_theta + c_phi * qd_alpha_C) + t111))
+                + k[24]
+                    * (qd_alpha_C * (qd_theta * s_phi * s_alpha_C + qd_phi * c_alpha_C)
+                        + s_alpha_C * qdd_phi + qdd_gamma_C * k[53]
+                        + qdd_psi * c_phi * c_theta * c_alpha_C),
+            qd_psi
+                * (qd_psi * (t13 * (t113) + t4 * (t114) + t2 * (k[33] + t115))
+                    + c_theta
+                        * (qd_theta * (k[35] + t12 * (t43) + t115 + k[3] * t2 * t4)
+                            + qd_gamma_F * k[24]
+                                * (s_phi * c_alpha_F + c_phi * s_alpha_F)))
+                + qd_theta
+                    * (qd_theta * (t113)
+                        + qd_gamma_F * (c_alpha_F * t116 + k[23] * s_phi * s_alpha_F))
+                + k[50] * (qdd_phi + qdd_alpha_F) + t117,
+            k[23]
+                * (c_alpha_F * (c_phi * qd_theta * (t119) + s_phi * (t120))
+                    + s_alpha_F * (t110 + c_phi * (t120)))
+                + k[24]
+                    * (s_alpha_F * qd_theta * s_phi * (t119) + qdd_gamma_F * k[53]
+                        + qdd_psi * c_alpha_F * t121),
+            qd_psi
+                * (qd_psi * (t13 * (t122) + t6 * (t114) + t2 * (k[33] + t123))
+                    + c_theta
+                        * (qd_theta * (k[35] + t12 * (t42) + t123 + k[3] * t2 * t6)
+                            + qd_gamma_B * k[23]
+                                * (s_phi * c_alpha_B + c_phi * s_alpha_B)))
+                + qd_theta
+                    * (qd_theta * (t122)
+                        + qd_gamma_B * (c_alpha_B * t124 + k[24] * s_phi * s_alpha_B))
+                + t117 + k[50] * (qdd_phi + qdd_alpha_B),
+            k[24]
+                * (c_alpha_B * (c_phi * qd_theta * (t125) + s_phi * (t126)) + qdd_gamma_B
+                    + s_alpha_B * (t110 + c_phi * (t126)))
+                + k[23]
+                    * (s_alpha_B * qd_theta * s_phi * (t125)
+                        + qdd_psi * c_alpha_B * t121),
+            qd_psi
+                * (qd_psi * (t13 * (t128) + t8 * (t129) + t2 * (k[34] + t130))
+                    + c_theta
+                        * (qd_theta * (k[54] + t12 * (t41) + t130 + k[4] * t2 * t8)
+                            + qd_gamma_L
+                                * (c_alpha_L * t124 + k[24] * s_phi * s_alpha_L)))
+                + qd_theta
+                    * (qd_theta * (t128)
+                        + qd_gamma_L * k[24] * (s_phi * c_alpha_L + c_phi * s_alpha_L))
+                + t117 + k[50] * (qdd_phi + qdd_alpha_L),
+            k[23]
+                * (s_alpha_L * (c_phi * qd_theta * (t131) + s_phi * (t132))
+                    + c_alpha_L * qd_theta * s_phi * (t131))
+                + k[24]
+                    * (c_alpha_L * (t110 + c_phi * (t132)) + qdd_gamma_L * k[53]
+                        + qdd_psi * s_alpha_L * t121),
+            qd_psi
+                * (qd_psi * (t13 * (t133) + t10 * (t129) + t2 * (k[34] + t134))
+                    + c_theta
+                        * (qd_theta * (k[54] + t12 * (t40) + t134 + k[4] * t2 * t10)
+                            + qd_gamma_R
+                                * (c_alpha_R * t116 + k[23] * s_phi * s_alpha_R)))
+                + qd_theta
+                    * (qd_theta * (t133)
+                        + qd_gamma_R * k[23] * (s_phi * c_alpha_R + c_phi * s_alpha_R))
+                + t117 + k[50] * (qdd_phi + qdd_alpha_R),
+            k[24]
+                * (s_alpha_R * (c_phi * qd_theta * (t135) + s_phi * (t136)) + qdd_gamma_R
+                    + c_alpha_R * qd_theta * s_phi * (t135))
+                + k[23]
+                    * (c_alpha_R * (t110 + c_phi * (t136)) + qdd_psi * s_alpha_R * t121),
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -795,134 +799,132 @@ where
         let (s_alpha_B, c_alpha_B) = sin_cos(q[7]);
         let (s_alpha_L, c_alpha_L) = sin_cos(q[9]);
         let (s_alpha_R, c_alpha_R) = sin_cos(q[11]);
-        let t0 = s_phi * c_phi;
-        let t1 = s_phi * s_phi;
+        let t0 = s_alpha_C * c_alpha_C;
+        let t1 = s_phi * c_phi;
         let t2 = s_alpha_C * s_alpha_C;
-        let t3 = s_alpha_C * c_alpha_C;
+        let t3 = s_phi * s_phi;
         let t4 = s_alpha_F * s_alpha_F + s_alpha_B * s_alpha_B;
         let t5 = s_alpha_L * s_alpha_L + s_alpha_R * s_alpha_R;
         let t6 = s_alpha_F * c_alpha_F + s_alpha_B * c_alpha_B;
         let t7 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
-        let t8 = (t6) * k[9] + (t7) * k[10];
-        let t9 = c_phi * k[20];
-        let t10 = c_phi * k[22];
-        let t11 = s_phi * k[20];
-        let t12 = s_phi * k[22];
-        let t13 = t2 * k[25];
-        let t14 = k[28] + t3 * k[29];
-        let t15 = t1 * (k[24] + t13 + (t4) * k[16] + (t5) * k[17]);
-        let t16 = t0 * (t8);
-        let t17 = (t4) * k[26] + (t5) * k[27];
-        let t18 = t2 * k[29];
-        let t19 = k[34] + (t4) * k[9] + (t5) * k[10] + t18;
-        let t20 = s_theta * k[39];
-        m[0][0] = k[32] + s_theta * s_theta * (k[33] + t15 + t16 + t2 * k[14] + t17)
-            + t1 * (t19) + t0 * ((t6) * k[16] + (t7) * k[17])
-            + c_phi * s_theta * c_theta * (k[11] + t3 * k[3]) + t13 + (t4) * k[35]
-            + (t5) * k[36];
-        let v = c_theta * (t0 * (t19) + t1 * (t8) + (t6) * k[35] + (t7) * k[36])
-            + s_phi * s_theta * (t14);
+        let t8 = k[6] * (t6) + k[5] * (t7);
+        let t9 = k[21] + t0 * k[22];
+        let t10 = t2 * k[22];
+        let t11 = k[29] + (t4) * k[6] + (t5) * k[5] + t10;
+        let t12 = t2 * k[27];
+        let t13 = t3 * (k[32] + t12 + (t4) * k[16] + (t5) * k[15]);
+        let t14 = t1 * (t8);
+        let t15 = (t4) * k[33] + (t5) * k[34];
+        let t16 = c_phi * k[24];
+        let t17 = c_phi * k[23];
+        let t18 = s_theta * k[36];
+        m[0][0] = k[38] + s_theta * s_theta * (k[39] + t13 + t14 + t2 * k[13] + t15)
+            + t3 * (t11) + t1 * ((t6) * k[16] + (t7) * k[15])
+            + c_phi * s_theta * c_theta * (k[17] + t0 * k[2]) + t12 + (t4) * k[30]
+            + (t5) * k[31];
+        let v = c_theta * (t1 * (t11) + t3 * (t8) + (t6) * k[30] + (t7) * k[31])
+            + s_phi * s_theta * (t9);
         m[0][1] = v;
         m[1][0] = v;
-        let v = c_phi * c_theta * (t14) + s_theta * (t13 + k[37]);
+        let v = c_phi * c_theta * (t9) + s_theta * (t12 + k[37]);
         m[0][2] = v;
         m[2][0] = v;
-        let v = c_theta * s_phi * k[38];
+        let v = k[28] * c_theta * s_phi;
         m[0][3] = v;
         m[3][0] = v;
-        let v = c_alpha_C * k[22] * c_theta * c_phi + k[20] * s_theta * s_alpha_C;
+        let v = c_phi * k[24] * c_theta * c_alpha_C + k[23] * s_theta * s_alpha_C;
         m[0][4] = v;
         m[4][0] = v;
-        let v = t20;
+        let v = t18;
         m[0][5] = v;
         m[5][0] = v;
-        let v = c_theta * (c_alpha_F * t10 + k[20] * s_phi * s_alpha_F);
+        let v = c_theta * (c_alpha_F * t16 + k[23] * s_phi * s_alpha_F);
         m[0][6] = v;
         m[6][0] = v;
-        let v = t20;
+        let v = t18;
         m[0][7] = v;
         m[7][0] = v;
-        let v = c_theta * (c_alpha_B * t9 + k[22] * s_phi * s_alpha_B);
+        let v = c_theta * (c_alpha_B * t17 + k[24] * s_phi * s_alpha_B);
         m[0][8] = v;
         m[8][0] = v;
-        let v = t20;
+        let v = t18;
         m[0][9] = v;
         m[9][0] = v;
-        let v = c_theta * (c_alpha_L * t12 + k[22] * c_phi * s_alpha_L);
+        let v = c_theta * k[24] * (s_phi * c_alpha_L + c_phi * s_alpha_L);
         m[0][10] = v;
         m[10][0] = v;
-        let v = t20;
+        let v = t18;
         m[0][11] = v;
         m[11][0] = v;
-        let v = c_theta * (c_alpha_R * t11 + k[20] * c_phi * s_alpha_R);
+        let v = c_theta * k[23] * (s_phi * c_alpha_R + c_phi * s_alpha_R);
         m[0][12] = v;
         m[12][0] = v;
-        m[1][1] = k[48] + t15 + t16 + t17;
-        let v = s_phi * (k[31] + t3 * k[25]);
+        m[1][1] = k[47] + t13 + t14 + t15;
+        let v = s_phi * (k[26] + t0 * k[27]);
         m[1][2] = v;
         m[2][1] = v;
-        let v = c_phi * k[38];
+        let v = c_phi * k[28];
         m[1][3] = v;
         m[3][1] = v;
-        let v = k[20] * s_phi * c_alpha_C;
+        let v = k[23] * s_phi * c_alpha_C;
         m[1][4] = v;
         m[4][1] = v;
         let v = 0.0;
         m[1][5] = v;
         m[5][1] = v;
-        let v = c_alpha_F * t11 + k[20] * c_phi * s_alpha_F;
+        let v = k[23] * (s_phi * c_alpha_F + c_phi * s_alpha_F);
         m[1][6] = v;
         m[6][1] = v;
         let v = 0.0;
         m[1][7] = v;
         m[7][1] = v;
-        let v = c_alpha_B * t12 + k[22] * c_phi * s_alpha_B;
+        let v = k[24] * (s_phi * c_alpha_B + c_phi * s_alpha_B);
         m[1][8] = v;
         m[8][1] = v;
         let v = 0.0;
         m[1][9] = v;
         m[9][1] = v;
-        let v = c_alpha_L * t10 + k[20] * s_phi * s_alpha_L;
+        let v = c_alpha_L * t16 + k[23] * s_phi * s_alpha_L;
         m[1][10] = v;
         m[10][1] = v;
         let v = 0.0;
         m[1][11] = v;
         m[11][1] = v;
-        let v = c_alpha_R * t9 + k[22] * s_phi * s_alpha_R;
+        let v = c_alpha_R * t17 + k[24] * s_phi * s_alpha_R;
         m[1][12] = v;
         m[12][1] = v;
-        m[2][2] = t18 + k[51];
+        m[2][2] = t10 + k[51];
         let v = 0.0;
         m[2][3] = v;
         m[3][2] = v;
-        let v = s_alpha_C * k[22];
+        let v = s_alpha_C * k[24];
         m[2][4] = v;
         m[4][2] = v;
-        let v = k[52];
+        let v = k[50];
         m[2][5] = v;
         m[5][2] = v;
         let v = 0.0;
         m[2][6] = v;
         m[6][2] = v;
-        let v = k[52];
+        let v = k[50];
         m[2][7] = v;
         m[7][2] = v;
         let v = 0.0;
         m[2][8] = v;
         m[8][2] = v;
-        let v = k[52];
+        let v = k[50];
         m[2][9] = v;
         m[9][2] = v;
         let v = 0.0;
         m[2][10] = v;
         m[10][2] = v;
-        let v = k[52];
+        let v = k[50];
         m[2][11] = v;
         m[11][2] = v;
         let v = 0.0;
         m[2][12] = v;
         m[12][2] = v;
-        m[3][3] = k[38];
+        m[3][3] = k[28];
         let v = 0.0;
         m[3][4] = v;
         m[4][3] = v;
@@ -950,7 +952,7 @@ where
         let v = 0.0;
         m[3][12] = v;
         m[12][3] = v;
-        m[4][4] = k[22];
+        m[4][4] = k[24];
         let v = 0.0;
         m[4][5] = v;
         m[5][4] = v;
@@ -975,7 +977,7 @@ where
         let v = 0.0;
         m[4][12] = v;
         m[12][4] = v;
-        m[5][5] = k[52];
+        m[5][5] = k[50];
         let v = 0.0;
         m[5][6] = v;
         m[6][5] = v;
@@ -997,7 +999,7 @@ where
         let v = 0.0;
         m[5][12] = v;
         m[12][5] = v;
-        m[6][6] = k[22];
+        m[6][6] = k[24];
         let v = 0.0;
         m[6][7] = v;
         m[7][6] = v;
@@ -1016,7 +1018,7 @@ where
         let v = 0.0;
         m[6][12] = v;
         m[12][6] = v;
-        m[7][7] = k[52];
+        m[7][7] = k[50];
         let v = 0.0;
         m[7][8] = v;
         m[8][7] = v;
@@ -1032,7 +1034,7 @@ where
         let v = 0.0;
         m[7][12] = v;
         m[12][7] = v;
-        m[8][8] = k[22];
+        m[8][8] = k[24];
         let v = 0.0;
         m[8][9] = v;
         m[9][8] = v;
@@ -1045,7 +1047,7 @@ where
         let v = 0.0;
         m[8][12] = v;
         m[12][8] = v;
-        m[9][9] = k[52];
+        m[9][9] = k[50];
         let v = 0.0;
         m[9][10] = v;
         m[10][9] = v;
@@ -1055,18 +1057,18 @@ where
         let v = 0.0;
         m[9][12] = v;
         m[12][9] = v;
-        m[10][10] = k[22];
+        m[10][10] = k[24];
         let v = 0.0;
         m[10][11] = v;
         m[11][10] = v;
         let v = 0.0;
         m[10][12] = v;
         m[12][10] = v;
-        m[11][11] = k[52];
+        m[11][11] = k[50];
         let v = 0.0;
         m[11][12] = v;
         m[12][11] = v;
-        m[12][12] = k[22];
+        m[12][12] = k[24];
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
@@ -1095,246 +1097,251 @@ where
         let qd_alpha_R = qd[11];
         let qd_gamma_R = qd[12];
         let t0 = s_theta * c_theta;
-        let t1 = s_phi * c_phi;
-        let t2 = s_alpha_F * c_alpha_F;
-        let t3 = s_alpha_B * c_alpha_B;
-        let t4 = s_alpha_L * c_alpha_L;
-        let t5 = s_alpha_R * c_alpha_R;
-        let t6 = s_phi * s_phi;
-        let t7 = s_alpha_C * s_alpha_C;
-        let t8 = s_alpha_F * s_alpha_F;
-        let t9 = s_alpha_B * s_alpha_B;
-        let t10 = s_alpha_L * s_alpha_L;
+        let t1 = s_alpha_C * c_alpha_C;
+        let t2 = s_phi * c_phi;
+        let t3 = s_alpha_C * s_alpha_C;
+        let t4 = s_alpha_F * c_alpha_F;
+        let t5 = s_alpha_F * s_alpha_F;
+        let t6 = s_alpha_B * c_alpha_B;
+        let t7 = s_alpha_B * s_alpha_B;
+        let t8 = s_alpha_L * c_alpha_L;
+        let t9 = s_alpha_L * s_alpha_L;
+        let t10 = s_alpha_R * c_alpha_R;
         let t11 = s_alpha_R * s_alpha_R;
-        let t12 = s_theta * s_theta;
-        let t13 = s_alpha_C * c_alpha_C;
-        let t14 = t7 * k[3];
-        let t15 = t8 + t9;
-        let t16 = t10 + t11;
-        let t17 = k[2] + t14 + (t15) * k[4] + (t16) * k[5];
-        let t18 = t6 * (t17);
-        let t19 = t2 + t3;
-        let t20 = t4 + t5;
-        let t21 = (t19) * k[6] + (t20) * k[7];
-        let t22 = t1 * (t21);
-        let t23 = t7 * k[8];
-        let t24 = (t15) * k[9] + (t16) * k[10];
-        let t25 = qd_psi * qd_theta;
-        let t26 = k[4] * (t19) + k[5] * (t20);
-        let t27 = (t19) * k[9] + (t20) * k[10];
-        let t28 = t1 * (t17) + t6 * (t26) + t27;
-        let t29 = t7 * k[14];
-        let t30 = k[13] + t29 + (t15) * k[6] + (t16) * k[7];
-        let t31 = t13 * k[14];
-        let t32 = k[15] + t31;
-        let t33 = (t19) * k[16] + (t20) * k[17];
-        let t34 = qd_psi * qd_phi;
-        let t35 = qd_psi * qd_alpha_C;
-        let t36 = k[9] + t6 * k[4];
-        let t37 = t2 * (t36) + t1 * (k[9] + t8 * k[4]);
-        let t38 = k[16] + t6 * k[6];
-        let t39 = qd_psi * qd_alpha_F;
-        let t40 = t3 * (t36) + t1 * (k[9] + t9 * k[4]);
-        let t41 = qd_psi * qd_alpha_B;
-        let t42 = k[10] + t6 * k[5];
-        let t43 = t4 * (t42) + t1 * (k[10] + t10 * k[5]);
-        let t44 = k[17] + t6 * k[7];
-        let t45 = qd_psi * qd_alpha_L;
-        let t46 = t5 * (t42) + t1 * (k[10] + t11 * k[5]);
-        let t47 = qd_psi * qd_alpha_R;
-        let t48 = qd_theta * qd_phi;
-        let t49 = t14 + k[19];
-        let t50 = t13 * c_theta * t1;
-        let t51 = k[14] * t50;
-        let t52 = qd_theta * qd_alpha_C;
-        let t53 = s_theta * c_phi;
-        let t54 = c_theta * s_alpha_C;
-        let t55 = c_alpha_C * t53 * k[20] + k[20] * t54;
-        let t56 = qd_theta * qd_gamma_C;
-        let t57 = t6 * k[9];
-        let t58 = t1 * t2;
-        let t59 = t8 * (t36) + t57 + k[6] * t58;
-        let t60 = qd_theta * qd_alpha_F;
-        let t61 = c_phi * k[20];
-        let t62 = s_phi * s_alpha_F;
-        let t63 = c_alpha_F * t61 + t62 * k[22];
-        let t64 = s_theta * (t63);
-        let t65 = qd_theta * qd_gamma_F;
-        let t66 = t1 * t3;
-        let t67 = t9 * (t36) + t57 + k[6] * t66;
-        let t68 = qd_theta * qd_alpha_B;
-        let t69 = c_phi * k[22];
-        let t70 = s_phi * s_alpha_B;
-        let t71 = c_alpha_B * t69 + k[20] * t70;
-        let t72 = s_theta * (t71);
-        let t73 = qd_theta * qd_gamma_B;
-        let t74 = t6 * k[10];
-        let t75 = t1 * t4;
-        let t76 = t10 * (t42) + t74 + k[7] * t75;
-        let t77 = qd_theta * qd_alpha_L;
-        let t78 = s_phi * k[20];
-        let t79 = c_phi * s_alpha_L;
-        let t80 = c_alpha_L * t78 + k[20] * t79;
-        let t81 = s_theta * (t80);
-        let t82 = qd_theta * qd_gamma_L;
-        let t83 = t1 * t5;
-        let t84 = t11 * (t42) + t74 + k[7] * t83;
-        let t85 = qd_theta * qd_alpha_R;
-        let t86 = s_phi * k[22];
-        let t87 = c_phi * s_alpha_R;
-        let t88 = c_alpha_R * t86 + k[22] * t87;
-        let t89 = s_theta * (t88);
-        let t90 = qd_theta * qd_gamma_R;
-        let t91 = (t15) * k[16] + (t16) * k[17];
-        let t92 = t1 * (k[24] + t7 * k[25] + t91);
-        let t93 = t6 * (t33);
-        let t94 = (t19) * k[26] + (t20) * k[27];
-        let t95 = qd_theta * qd_theta;
-        let t96 = t14 + k[30];
-        let t97 = s_theta * t13;
-        let t98 = k[3] * t97;
-        let t99 = qd_phi * qd_alpha_C;
-        let t100 = c_theta * s_phi;
-        let t101 = c_alpha_C * t100;
-        let t102 = k[20] * t101;
-        let t103 = qd_phi * qd_gamma_C;
-        let t104 = c_phi * s_alpha_F;
-        let t105 = c_theta * (c_alpha_F * t78 + k[20] * t104);
-        let t106 = qd_phi * qd_gamma_F;
-        let t107 = c_phi * s_alpha_B;
-        let t108 = c_theta * (c_alpha_B * t86 + k[22] * t107);
-        let t109 = qd_phi * qd_gamma_B;
-        let t110 = s_phi * s_alpha_L;
-        let t111 = c_theta * (c_alpha_L * t69 + k[20] * t110);
-        let t112 = qd_phi * qd_gamma_L;
-        let t113 = s_phi * s_alpha_R;
-        let t114 = c_theta * (c_alpha_R * t61 + k[22] * t113);
-        let t115 = qd_phi * qd_gamma_R;
-        let t116 = t13 * k[25];
-        let t117 = k[31] + t116;
-        let t118 = qd_phi * qd_phi;
-        let t119 = s_alpha_C * c_theta * c_phi;
-        let t120 = c_alpha_C * s_theta * k[20] + k[20] * t119;
-        let t121 = qd_alpha_C * qd_gamma_C;
-        let t122 = qd_alpha_F * qd_gamma_F;
-        let t123 = qd_alpha_B * qd_gamma_B;
-        let t124 = qd_alpha_L * qd_gamma_L;
-        let t125 = qd_alpha_R * qd_gamma_R;
-        let t126 = k[34] + t24 + t7 * k[29];
-        let t127 = t1 * (t126) + t6 * (t27) + (t19) * k[35] + (t20) * k[36];
-        let t128 = c_alpha_F * t69 + k[20] * t62;
-        let t129 = c_alpha_B * t61 + k[22] * t70;
-        let t130 = c_alpha_L * t86 + k[22] * t79;
-        let t131 = c_alpha_R * t78 + k[20] * t87;
-        let t132 = qd_psi * qd_gamma_C;
-        let t133 = qd_psi * qd_gamma_F;
-        let t134 = qd_psi * qd_gamma_B;
-        let t135 = qd_psi * qd_gamma_L;
-        let t136 = qd_psi * qd_gamma_R;
-        let t137 = qd_psi * qd_psi;
-        let t138 = t6 * t13;
-        let t139 = t29 + k[47];
-        let t140 = c_phi * c_alpha_C;
-        let t141 = k[20] * t140;
-        let t142 = s_phi * s_alpha_C;
-        let t143 = k[22] * t142;
-        let t144 = t133 * c_theta * (c_alpha_F * t86 + k[22] * t104);
-        let t145 = t134 * c_theta * (c_alpha_B * t78 + k[20] * t107);
-        let t146 = t135 * c_theta * (c_alpha_L * t61 + k[22] * t110);
-        let t147 = t136 * c_theta * (c_alpha_R * t69 + k[20] * t113);
-        let t148 = t29 + k[43];
-        let t149 = t65 * (t128);
-        let t150 = t73 * (t129);
-        let t151 = t82 * (t130);
-        let t152 = t90 * (t131);
-        let t153 = c_alpha_C * k[22];
-        let t154 = t6 * k[16];
-        let t155 = t57 + k[35];
-        let t156 = t2 * (t155) + t1 * (k[35] + t8 * k[9]);
-        let t157 = k[26] + t154;
-        let t158 = t3 * (t155) + t1 * (k[35] + t9 * k[9]);
-        let t159 = t6 * k[17];
-        let t160 = t74 + k[36];
-        let t161 = t4 * (t160) + t1 * (k[36] + t10 * k[10]);
-        let t162 = k[27] + t159;
-        let t163 = t5 * (t160) + t1 * (k[36] + t11 * k[10]);
+        let t12 = s_phi * s_phi;
+        let t13 = s_theta * s_theta;
+        let t14 = t3 * k[2];
+        let t15 = t5 + t7;
+        let t16 = t9 + t11;
+        let t17 = k[1] + t14 + (t15) * k[3] + (t16) * k[4];
+        let t18 = qd_alpha_R * (k[5] + t11 * k[4]) + qd_alpha_L * (k[5] + t9 * k[4])
+            + qd_alpha_B * (k[6] + t7 * k[3]) + qd_alpha_F * (k[6] + t5 * k[3]);
+        let t19 = t2 * (qd_phi * (t17) + t18);
+        let t20 = t4 + t6;
+        let t21 = t8 + t10;
+        let t22 = k[3] * (t20) + k[4] * (t21);
+        let t23 = t6 * qd_alpha_B + t4 * qd_alpha_F;
+        let t24 = t10 * qd_alpha_R + t8 * qd_alpha_L;
+        let t25 = t1 * qd_alpha_C;
+        let t26 = k[2] * t25;
+        let t27 = t12 * (qd_phi * (t22) + k[3] * (t23) + k[4] * (t24) + t26);
+        let t28 = k[6] * (t20) + k[5] * (t21);
+        let t29 = qd_phi * (t28);
+        let t30 = k[6] * (t23);
+        let t31 = k[5] * (t24);
+        let t32 = t12 * (t17);
+        let t33 = (t20) * k[10] + (t21) * k[11];
+        let t34 = t2 * (t33);
+        let t35 = t3 * k[8];
+        let t36 = (t15) * k[6] + (t16) * k[5];
+        let t37 = qd_phi * (k[12] + t1 * k[13]);
+        let t38 = t3 * k[13];
+        let t39 = k[14] + t38 + (t15) * k[10] + (t16) * k[11];
+        let t40 = k[15] + t11 * k[11];
+        let t41 = k[15] + t9 * k[11];
+        let t42 = k[16] + t7 * k[10];
+        let t43 = k[16] + t5 * k[10];
+        let t44 = (t24) * k[11] + (t23) * k[10] + t25 * k[13];
+        let t45 = (t20) * k[16] + (t21) * k[15];
+        let t46 = k[17] + t1 * k[2];
+        let t47 = c_phi * qd_theta * (t46);
+        let t48 = t12 * (t18);
+        let t49 = t2 * (t44);
+        let t50 = t11 * k[5];
+        let t51 = t9 * k[5];
+        let t52 = t7 * k[6];
+        let t53 = t5 * k[6];
+        let t54 = t1 * k[22];
+        let t55 = s_alpha_C * qd_gamma_C;
+        let t56 = t55 * k[23];
+        let t57 = qd_phi + qd_alpha_L;
+        let t58 = qd_phi + qd_alpha_R;
+        let t59 = c_alpha_C * qd_gamma_C;
+        let t60 = s_alpha_L * qd_gamma_L;
+        let t61 = c_alpha_F * qd_gamma_F;
+        let t62 = t59 + t60 + t61;
+        let t63 = k[23] * (t62);
+        let t64 = k[26] + t1 * k[27];
+        let t65 = s_alpha_R * qd_gamma_R;
+        let t66 = c_alpha_B * qd_gamma_B;
+        let t67 = t65 + t66;
+        let t68 = k[24] * (t67);
+        let t69 = t63 + qd_phi * (t64) + t68;
+        let t70 = k[29] + t36 + t3 * k[22];
+        let t71 = t2 * (t70) + t12 * (t28) + (t20) * k[30] + (t21) * k[31];
+        let t72 = (t15) * k[16] + (t16) * k[15];
+        let t73 = t2 * (k[32] + t3 * k[27] + t72);
+        let t74 = t12 * (t45);
+        let t75 = (t20) * k[33] + (t21) * k[34];
+        let t76 = t14 + k[35];
+        let t77 = c_alpha_R * qd_gamma_R;
+        let t78 = s_alpha_F * qd_gamma_F;
+        let t79 = t77 + t78;
+        let t80 = c_alpha_L * qd_gamma_L;
+        let t81 = s_alpha_B * qd_gamma_B;
+        let t82 = t80 + t81;
+        let t83 = k[24] * (t79) + k[23] * (t82);
+        let t84 = qd_alpha_C * (t76) + t83;
+        let t85 = qd_gamma_C * c_alpha_C * k[23];
+        let t86 = qd_phi * t1;
+        let t87 = t55 * k[24];
+        let t88 = k[24] * (t62);
+        let t89 = k[23] * (t67);
+        let t90 = k[24] * (t82) + k[23] * (t79);
+        let t91 = qd_alpha_C * (t14 + k[25]) + t90;
+        let t92 = t38 + k[45];
+        let t93 = t88 + t89;
+        let t94 = t38 + k[42];
+        let t95 = qd_phi * c_alpha_C;
+        let t96 = k[30] + t12 * k[6];
+        let t97 = t4 * (t96) + t2 * (t53 + k[30]);
+        let t98 = k[33] + t12 * k[16];
+        let t99 = t5 * k[16];
+        let t100 = c_phi * k[24];
+        let t101 = qd_phi + qd_psi * s_theta;
+        let t102 = qd_alpha_F * k[53] + t101;
+        let t103 = c_theta * qd_psi * (qd_phi + qd_alpha_F);
+        let t104 = t6 * (t96) + t2 * (t52 + k[30]);
+        let t105 = t7 * k[16];
+        let t106 = c_phi * k[23];
+        let t107 = t101 + qd_alpha_B * k[53];
+        let t108 = c_theta * qd_psi * (qd_phi + qd_alpha_B);
+        let t109 = k[31] + t12 * k[5];
+        let t110 = t8 * (t109) + t2 * (t51 + k[31]);
+        let t111 = k[34] + t12 * k[15];
+        let t112 = t9 * k[15];
+        let t113 = t101 + qd_alpha_L * k[53];
+        let t114 = t10 * (t109) + t2 * (t50 + k[31]);
+        let t115 = t11 * k[15];
+        let t116 = t101 + qd_alpha_R * k[53];
+        let t117 = qd_alpha_R * t77 + qd_gamma_C * s_alpha_C * qd_alpha_C
+            + qd_alpha_F * t78;
+        let t118 = qd_alpha_L * t80 + qd_alpha_B * t81;
+        let t119 = k[24] * (qd_alpha_R * t65 + qd_alpha_B * t66);
+        let t120 = k[23] * (qd_alpha_L * t60 + qd_alpha_F * t61);
         [
-            k[0] * qd_psi
-                + (t0 * (k[1] + t18 + t22 + t23 + t24)
-                    + c_phi * (k[11] + t13 * (k[3] + t12 * k[8]) + t12 * k[12])) * t25
-                + (t12 * (t28) + t1 * (t30) + t6 * (t21) + s_phi * t0 * (t32) + t33)
-                    * t34
-                + (t13 * (k[3] + t12 * (k[8] + t6 * k[3]) + t6 * k[14])
-                    + c_phi * t0 * (k[3] + t23)) * t35
-                + (t12 * (t37) + t2 * (t38) + t1 * (k[16] + t8 * k[6])) * t39
-                + (t12 * (t40) + t3 * (t38) + t1 * (k[16] + t9 * k[6])) * t41
-                + (t12 * (t43) + t4 * (t44) + t1 * (k[17] + t10 * k[7])) * t45
-                + (t12 * (t46) + t5 * (t44) + t1 * (k[17] + t11 * k[7])) * t47
-                + c_theta * (k[18] + t18 + t22 + t24) * t48
-                + (s_phi * s_theta * (t49) + t51) * t52 + (t55) * t56
-                + c_theta * (k[21] + t59) * t60 + t64 * t65
-                + c_theta * (k[21] + t67) * t68 + t72 * t73
-                + c_theta * (k[23] + t76) * t77 + t81 * t82
-                + c_theta * (k[23] + t84) * t85 + t89 * t90
-                + (s_theta * (t92 + t93 + t94) + s_phi * c_theta * (k[28] + t13 * k[29]))
-                    * t95 + (c_phi * c_theta * (t96) + t98) * t99 + t102 * t103
-                + t105 * t106 + t108 * t109 + t111 * t112 + t114 * t115
-                + s_phi * c_theta * (t117) * t118 + (t120) * t121 + t105 * t122
-                + t108 * t123 + t111 * t124 + t114 * t125,
-            c_phi * s_theta * k[40] + c_theta * k[41]
-                + t34
-                    * (c_theta * (k[42] + t18 + t22 + t24 + t29)
-                        + c_phi * s_theta * (t32))
-                + t35 * (t51 + s_phi * s_theta * (t96))
-                + (c_alpha_C * t53 * k[22] + t54 * k[22]) * t132
-                + t39 * c_theta * (t59 + k[43]) + s_theta * (t128) * t133
-                + t41 * c_theta * (t67 + k[43]) + s_theta * (t129) * t134
-                + t45 * c_theta * (t76 + k[44]) + s_theta * (t130) * t135
-                + t47 * c_theta * (t84 + k[44]) + s_theta * (t131) * t136
-                + (t0
-                    * (k[45] + t6 * (t126) + t1 * (t33) + t14 + (t15) * k[35]
-                        + (t16) * k[36])
-                    + c_phi * (k[28] + t13 * (k[29] + t12 * k[3]) + t12 * k[11])) * t137
-                + qd_theta * k[46] + (t28) * t48 + t52 * k[3] * t138 + (t37) * t60
-                + (t40) * t68 + (t43) * t77 + (t46) * t85 + t99 * s_phi * (t139)
-                + t103 * t141 + (t63) * t106 + (t71) * t109 + (t80) * t112 + (t88) * t115
-                + t118 * c_phi * (t117) + t121 * t143 + (t63) * t122 + (t71) * t123
-                + (t80) * t124 + (t88) * t125,
-            t100 * k[40]
-                + t25
-                    * (c_theta * (k[49] + t6 * (t30) + t1 * (t26) + t14 + t91)
-                        + c_phi * s_theta * (k[11] + t13 * k[3]))
-                + t35 * (t98 + c_phi * c_theta * (t49)) + t132 * k[22] * t101 + t144
-                + t145 + t146 + t147
-                + t137 * (t12 * (t127) + t92 + t93 + t94 + s_phi * t0 * (t117))
-                + t52 * s_phi * (t148) + t56 * k[22] * t140 + t149 + t150 + t151 + t152
-                + t95 * (t127) + qd_phi * k[50] + t31 * t99 + t121 * t153,
-            t25 * (s_phi * s_theta * (t139) + k[3] * t50)
-                + t34 * (c_phi * c_theta * (t148) + k[14] * t97)
-                + t132 * (c_alpha_C * s_theta * k[22] + k[22] * t119)
-                + t137
-                    * (t13 * (k[29] + t12 * (k[3] + t6 * k[29]) + t6 * k[25])
-                        + c_phi * t0 * (t14 + k[29])) + t48 * s_phi * (t49)
-                + t56 * k[20] * t142 + t95 * k[29] * t138 + t103 * c_alpha_C * k[20]
-                + t116 * t118,
-            t25 * (t55) + t34 * t102 + t35 * (t120) + t48 * t141 + t52 * t143
-                + t99 * t153,
-            t149 + t144 + t25 * c_theta * (k[19] + t8 * (t38) + t154 + k[4] * t58)
-                + t137 * (t12 * (t156) + t2 * (t157) + t1 * (k[26] + t8 * k[16]))
-                + t95 * (t156),
-            t25 * t64 + t34 * t105 + t39 * t105 + t48 * (t63) + t60 * (t63),
-            t150 + t145 + t25 * c_theta * (k[19] + t9 * (t38) + t154 + k[4] * t66)
-                + t137 * (t12 * (t158) + t3 * (t157) + t1 * (k[26] + t9 * k[16]))
-                + t95 * (t158),
-            t25 * t72 + t34 * t108 + t41 * t108 + t48 * (t71) + t68 * (t71),
-            t151 + t146 + t25 * c_theta * (k[53] + t10 * (t44) + t159 + k[5] * t75)
-                + t137 * (t12 * (t161) + t4 * (t162) + t1 * (k[27] + t10 * k[17]))
-                + t95 * (t161),
-            t25 * t81 + t34 * t111 + t45 * t111 + t48 * (t80) + t77 * (t80),
-            t152 + t147 + t25 * c_theta * (k[53] + t11 * (t44) + t159 + k[5] * t83)
-                + t137 * (t12 * (t163) + t5 * (t162) + t1 * (k[27] + t11 * k[17]))
-                + t95 * (t163),
-            t25 * t89 + t34 * t114 + t47 * t114 + t48 * (t88) + t85 * (t88),
+            qd_psi
+                * (k[0]
+                    + t13
+                        * (t19 + t27 + t29 + c_phi * qd_theta * (k[7] + t1 * k[8]) + t30
+                            + t31 + t25 * k[8])
+                    + t0
+                        * (qd_theta * (k[9] + t32 + t34 + t35 + t36)
+                            + qd_alpha_C * c_phi * (k[2] + t35) + s_phi * t37)
+                    + t2
+                        * (qd_phi * (t39) + qd_alpha_R * (t40) + qd_alpha_L * (t41)
+                            + qd_alpha_B * (t42) + qd_alpha_F * (t43))
+                    + t12 * (qd_phi * (t33) + t44) + qd_phi * (t45) + t47 + (t23) * k[16]
+                    + t26 + (t24) * k[15])
+                + qd_theta
+                    * (c_theta
+                        * (qd_phi * (k[18] + t32 + t34 + t36) + t48 + t49
+                            + qd_alpha_R * (k[19] + t50) + qd_alpha_L * (k[19] + t51)
+                            + qd_alpha_B * (k[20] + t52) + qd_alpha_F * (k[20] + t53)
+                            + qd_theta * s_phi * (k[21] + t54) + t56)
+                        + s_theta
+                            * (qd_theta * (t73 + t74 + t75) + s_phi * (t84)
+                                + c_phi * (t63 + t68)))
+                + c_theta
+                    * (qd_phi * (s_phi * (t69) + c_phi * (t91))
+                        + c_phi * (k[23] * (t117) + k[24] * (t118))
+                        + s_phi * (t119 + t120))
+                + qd_alpha_C * s_theta * (t85 + k[2] * t86),
+            qd_psi
+                * (c_theta
+                    * (qd_phi * (k[40] + t32 + t34 + t36 + t38) + t48 + t49
+                        + qd_alpha_R * (t50 + k[41]) + qd_alpha_L * (t51 + k[41])
+                        + qd_alpha_B * (t52 + k[42]) + qd_alpha_F * (t53 + k[42]) + t87)
+                    + qd_psi
+                        * (t0
+                            * (k[43] + t12 * (t70) + t2 * (t45) + t14 + (t15) * k[30]
+                                + (t16) * k[31]) + c_phi * (k[21] + t54 + t13 * (t46)))
+                    + s_theta * (c_phi * (t88 + t37 + t89) + s_phi * (t91)))
+                + qd_theta * (k[44] + t19 + t27 + t29 + t30 + t31)
+                + qd_phi * (c_phi * (t69) + s_phi * (t83 + qd_alpha_C * (t92)))
+                + c_phi * (t119 + s_theta * k[46] + t120)
+                + s_phi * (k[24] * (t117) + k[23] * (t118)) + c_theta * k[48],
+            qd_psi
+                * (qd_psi * (t13 * (t71) + t73 + t74 + t75 + s_phi * t0 * (t64))
+                    + c_theta
+                        * (qd_theta * (k[49] + t12 * (t39) + t2 * (t22) + t14 + t72)
+                            + c_phi * (t84) + s_phi * (t93)) + s_theta * (t26 + t47))
+                + qd_theta
+                    * (qd_theta * (t71) + s_phi * (t90 + qd_alpha_C * (t94))
+                        + c_phi * (t93))
+                + qd_alpha_C * (qd_gamma_C * c_alpha_C * k[24] + k[13] * t86)
+                + qd_phi * k[52] + s_phi * c_theta * k[46],
+            qd_psi
+                * (t1
+                    * (qd_psi * (k[22] + t13 * (k[2] + t12 * k[22]) + t12 * k[27])
+                        + t2 * k[2] * c_theta * qd_theta + k[13] * qd_phi * s_theta)
+                    + c_phi
+                        * (c_theta * (t87 + qd_phi * (t94))
+                            + t0 * qd_psi * (t14 + k[22]))
+                    + s_theta * (qd_theta * s_phi * (t92) + k[24] * t59))
+                + qd_theta
+                    * (s_phi * (t56 + qd_phi * (t76)) + k[22] * t12 * t1 * qd_theta)
+                + qd_phi * (t85 + k[27] * t86),
+            k[23]
+                * (qd_psi
+                    * (c_alpha_C
+                        * (s_theta * (qd_alpha_C * k[53] + qd_theta * c_phi)
+                            + s_phi * qd_phi * c_theta)
+                        + s_alpha_C * c_theta * (qd_theta + c_phi * qd_alpha_C))
+                    + c_phi * qd_theta * t95)
+                + qd_alpha_C * k[24] * (qd_theta * s_phi * s_alpha_C + t95),
+            qd_psi
+                * (qd_psi * (t13 * (t97) + t4 * (t98) + t2 * (k[33] + t99))
+                    + c_theta
+                        * (qd_theta * (k[35] + t12 * (t43) + t99 + k[3] * t2 * t4)
+                            + qd_gamma_F * k[24]
+                                * (s_phi * c_alpha_F + c_phi * s_alpha_F)))
+                + qd_theta
+                    * (qd_theta * (t97)
+                        + qd_gamma_F * (c_alpha_F * t100 + k[23] * s_phi * s_alpha_F)),
+            k[23]
+                * (c_alpha_F * (c_phi * qd_theta * (t102) + s_phi * t103)
+                    + s_alpha_F * c_phi * t103)
+                + s_alpha_F * qd_theta * s_phi * k[24] * (t102),
+            qd_psi
+                * (qd_psi * (t13 * (t104) + t6 * (t98) + t2 * (k[33] + t105))
+                    + c_theta
+                        * (qd_theta * (k[35] + t12 * (t42) + t105 + k[3] * t2 * t6)
+                            + qd_gamma_B * k[23]
+                                * (s_phi * c_alpha_B + c_phi * s_alpha_B)))
+                + qd_theta
+                    * (qd_theta * (t104)
+                        + qd_gamma_B * (c_alpha_B * t106 + k[24] * s_phi * s_alpha_B)),
+            k[24]
+                * (c_alpha_B * (c_phi * qd_theta * (t107) + s_phi * t108)
+                    + s_alpha_B * c_phi * t108)
+                + s_alpha_B * qd_theta * s_phi * k[23] * (t107),
+            qd_psi
+                * (qd_psi * (t13 * (t110) + t8 * (t111) + t2 * (k[34] + t112))
+                    + c_theta
+                        * (qd_theta * (k[54] + t12 * (t41) + t112 + k[4] * t2 * t8)
+                            + qd_gamma_L
+                                * (c_alpha_L * t106 + k[24] * s_phi * s_alpha_L)))
+                + qd_theta
+                    * (qd_theta * (t110)
+                        + qd_gamma_L * k[24] * (s_phi * c_alpha_L + c_phi * s_alpha_L)),
+            k[23]
+                * (qd_theta * (c_alpha_L * s_phi * (t113) + s_alpha_L * c_phi * (t113))
+                    + s_alpha_L * s_phi * c_theta * qd_psi * (t57))
+                + c_alpha_L * c_phi * c_theta * qd_psi * (t57) * k[24],
+            qd_psi
+                * (qd_psi * (t13 * (t114) + t10 * (t111) + t2 * (k[34] + t115))
+                    + c_theta
+                        * (qd_theta * (k[54] + t12 * (t40) + t115 + k[4] * t2 * t10)
+                            + qd_gamma_R
+                                * (c_alpha_R * t100 + k[23] * s_phi * s_alpha_R)))
+                + qd_theta
+                    * (qd_theta * (t114)
+                        + qd_gamma_R * k[23] * (s_phi * c_alpha_R + c_phi * s_alpha_R)),
+            k[24]
+                * (qd_theta * (c_alpha_R * s_phi * (t116) + s_alpha_R * c_phi * (t116))
+                    + s_alpha_R * s_phi * c_theta * qd_psi * (t58))
+                + c_alpha_R * c_phi * c_theta * qd_psi * k[23] * (t58),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1407,63 +1414,57 @@ where
         let qd_gamma_L = qd[10];
         let qd_alpha_R = qd[11];
         let qd_gamma_R = qd[12];
-        let t0 = s_phi * c_phi;
-        let t1 = s_phi * s_phi;
+        let t0 = s_alpha_C * c_alpha_C;
+        let t1 = s_phi * c_phi;
         let t2 = s_alpha_C * s_alpha_C;
-        let t3 = s_alpha_C * c_alpha_C;
+        let t3 = s_phi * s_phi;
         let t4 = s_alpha_F * s_alpha_F + s_alpha_B * s_alpha_B;
         let t5 = s_alpha_L * s_alpha_L + s_alpha_R * s_alpha_R;
         let t6 = s_alpha_F * c_alpha_F + s_alpha_B * c_alpha_B;
         let t7 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
-        let t8 = k[28] + t3 * k[29];
-        let t9 = k[31] + t3 * k[25];
-        let t10 = t2 * k[29];
-        let t11 = (t6) * k[35] + (t7) * k[36];
-        let t12 = t2 * k[57];
-        let t13 = t1 * (k[56] + (t4) * k[35] + (t5) * k[36] + t12);
-        let t14 = t0 * ((t6) * k[26] + (t7) * k[27]);
-        let t15 = (t4) * k[58] + (t5) * k[59];
-        let t16 = t2 * k[61];
-        let t17 = c_alpha_C * qd_gamma_C;
-        let t18 = qd_gamma_R * c_alpha_R * k[20] + qd_gamma_L * c_alpha_L * k[22]
-            + qd_gamma_B * s_alpha_B * k[22] + qd_gamma_F * s_alpha_F * k[20]
-            + qd_alpha_C * k[38];
-        let t19 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
+        let t8 = k[21] + t0 * k[22];
+        let t9 = s_alpha_C * qd_gamma_C;
+        let t10 = c_alpha_C * qd_gamma_C + s_alpha_L * qd_gamma_L
+            + c_alpha_F * qd_gamma_F;
+        let t11 = k[26] + t0 * k[27];
+        let t12 = s_alpha_R * qd_gamma_R + c_alpha_B * qd_gamma_B;
+        let t13 = t2 * k[22];
+        let t14 = (t6) * k[30] + (t7) * k[31];
+        let t15 = t2 * k[58];
+        let t16 = t3 * (k[57] + (t4) * k[30] + (t5) * k[31] + t15);
+        let t17 = t1 * ((t6) * k[33] + (t7) * k[34]);
+        let t18 = (t4) * k[59] + (t5) * k[60];
+        let t19 = t2 * k[62];
+        let t20 = k[24] * (c_alpha_L * qd_gamma_L + s_alpha_B * qd_gamma_B)
+            + k[23] * (c_alpha_R * qd_gamma_R + s_alpha_F * qd_gamma_F)
+            + qd_alpha_C * k[28];
+        let t21 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
         qd_psi
             * (qd_psi
-                * (k[54] + s_theta * s_theta * (k[55] + t13 + t14 + t10 + t15)
-                    + t1 * (k[60] + (t4) * k[26] + (t5) * k[27] + t16) + t0 * (t11)
-                    + c_phi * s_theta * c_theta * (t9) + t12 + (t4) * k[62]
-                    + (t5) * k[63])
+                * (k[55] + s_theta * s_theta * (k[56] + t16 + t17 + t13 + t18)
+                    + t3 * (k[61] + (t4) * k[33] + (t5) * k[34] + t19) + t1 * (t14)
+                    + c_phi * s_theta * c_theta * (t11) + t15 + (t4) * k[63]
+                    + (t5) * k[64])
                 + c_theta
                     * (qd_theta
-                        * (t0 * (k[34] + (t4) * k[9] + (t5) * k[10] + t10)
-                            + t1 * ((t6) * k[9] + (t7) * k[10]) + t11)
-                        + c_phi
-                            * (qd_phi * (t8) + qd_gamma_R * s_alpha_R * k[20]
-                                + qd_gamma_L * s_alpha_L * k[22]
-                                + qd_gamma_B * c_alpha_B * k[20]
-                                + qd_gamma_F * c_alpha_F * k[22] + k[22] * t17)
-                        + s_phi * (t18))
+                        * (t1 * (k[29] + (t4) * k[6] + (t5) * k[5] + t13)
+                            + t3 * (k[6] * (t6) + k[5] * (t7)) + t14)
+                        + c_phi * (k[24] * (t10) + k[23] * (t12) + qd_phi * (t8))
+                        + s_phi * (t20))
                 + s_theta
-                    * (qd_phi * (t2 * k[25] + k[37]) + qd_theta * s_phi * (t8)
-                        + qd_gamma_C * s_alpha_C * k[20] + k[39] * (t19)))
+                    * (k[36] * (t21) + qd_theta * s_phi * (t8) + t9 * k[23]
+                        + qd_phi * (t2 * k[27] + k[37])))
             + qd_theta
-                * (qd_theta * (k[64] + t13 + t14 + t15)
-                    + s_phi
-                        * (qd_phi * (t9) + qd_gamma_R * s_alpha_R * k[22]
-                            + qd_gamma_L * s_alpha_L * k[20]
-                            + qd_gamma_B * c_alpha_B * k[22]
-                            + qd_gamma_F * c_alpha_F * k[20] + k[20] * t17)
-                    + c_phi * (t18))
-            + qd_phi
-                * (qd_phi * (t16 + k[65]) + qd_gamma_C * s_alpha_C * k[22]
-                    + k[52] * (t19)) + qd_gamma_R * qd_gamma_R * k[66]
-            + qd_gamma_L * qd_gamma_L * k[66] + qd_gamma_B * qd_gamma_B * k[66]
-            + qd_gamma_F * qd_gamma_F * k[66] + qd_gamma_C * qd_gamma_C * k[66]
-            + qd_alpha_R * qd_alpha_R * k[67] + qd_alpha_L * qd_alpha_L * k[67]
-            + qd_alpha_B * qd_alpha_B * k[67] + qd_alpha_F * qd_alpha_F * k[67]
-            + qd_alpha_C * qd_alpha_C * k[68]
+                * (qd_theta * (k[65] + t16 + t17 + t18)
+                    + s_phi * (k[23] * (t10) + qd_phi * (t11) + k[24] * (t12))
+                    + c_phi * (t20))
+            + qd_phi * (k[50] * (t21) + t9 * k[24] + qd_phi * (t19 + k[66]))
+            + (qd_gamma_C * qd_gamma_C + qd_gamma_R * qd_gamma_R
+                + qd_gamma_L * qd_gamma_L + qd_gamma_B * qd_gamma_B
+                + qd_gamma_F * qd_gamma_F) * k[67]
+            + (qd_alpha_R * qd_alpha_R + qd_alpha_L * qd_alpha_L
+                + qd_alpha_B * qd_alpha_B + qd_alpha_F * qd_alpha_F) * k[68]
+            + qd_alpha_C * qd_alpha_C * k[69]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1472,7 +1473,7 @@ where
         let qd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let (s_theta, c_theta) = sin_cos(q[1]);
         let c_phi = cos(q[2]);
-        c_phi * c_theta * k[69] + s_theta * k[41]
+        c_phi * c_theta * k[70] + s_theta * k[48]
     }
 }
 impl Default for Model {

@@ -153,127 +153,170 @@ pub const COORDINATES: [&str; DOF] = [
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model {
     params: Params,
-    k: [f64; 84],
+    k: [f64; 85],
 }
 impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
 
 ```text
-k[0] = b_x
-k[1] = -2*m_H*z_H + (-2*m_G - 2*m_W)*(z_C + 2*z_FB + 2*z_S)
-k[2] = 2*m_H*x_H + (2*m_G + 2*m_W)*(x_F - x_B)
-k[3] = 2*m_H*z_H + (2*m_G + 2*m_W)*(z_C + 2*z_FB + 2*z_S)
-k[4] = -m_H*z_H + (-m_G - m_W)*(z_C + 2*z_FB + 2*z_S)
-k[5] = -m_H*x_H + (-m_G - m_W)*(x_F - x_B)
+k[0] = -m_H*z_H + (-m_G - m_W)*(z_C + 2*z_FB + 2*z_S)
+k[1] = m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S)
+k[2] = 2*m_H*z_H + (2*m_G + 2*m_W)*(z_C + 2*z_FB + 2*z_S)
+k[3] = -m_H*x_H + (-m_G - m_W)*(x_F - x_B)
+k[4] = -2*m_H*z_H + (-2*m_G - 2*m_W)*(z_C + 2*z_FB + 2*z_S)
+k[5] = 2*m_H*x_H + (2*m_G + 2*m_W)*(x_F - x_B)
 k[6] = m_H + 5*m_G + 5*m_W
-k[7] = m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S)
-k[8] = b_y
-k[9] = -2*m_H*x_H + (-2*m_G - 2*m_W)*(x_F - x_B)
-k[10] = m_H*x_H + (m_G + m_W)*(x_F - x_B)
+k[7] = b_x
+k[8] = -2*m_H*x_H + (-2*m_G - 2*m_W)*(x_F - x_B)
+k[9] = m_H*x_H + (m_G + m_W)*(x_F - x_B)
+k[10] = b_y
 k[11] = g*(m_H + 5*m_G + 5*m_W)
 k[12] = b_z
-k[13] = b_psi
-k[14] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
-k[15] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[16] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[17] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
-k[18] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
-k[19] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
-k[20] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
-k[21] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
-k[22] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
-k[23] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
-k[24] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
-k[25] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
-k[26] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[27] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
-k[28] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
-k[29] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-k[30] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
-k[31] = I_Hyy + 5*I_Gyy - I_Hxx - I_Hzz - 5*I_Gxx - 5*I_Gzz - 4*I_Wxx - I_Wzz - 4*y_S^2*(m_G + m_W)
-k[32] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
-k[33] = -I_Wzz
-k[34] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
-k[35] = I_Wzz
-k[36] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
-k[37] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[38] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
-k[39] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-k[40] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
-k[41] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
-k[42] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
-k[43] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-k[44] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
-k[45] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-k[46] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
-k[47] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[48] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
-k[49] = I_Gyy + I_Wzz - I_Gzz - I_Wxx
-k[50] = -m_H*z_H^2 - I_Hxx - 5*I_Gxx - 5*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-k[51] = I_Gyy + I_Wxx
-k[52] = -I_Gxx - I_Wxx
-k[53] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
-k[54] = -g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
-k[55] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
+k[13] = I_Hyy + 5*I_Gyy - I_Hxx - I_Hzz - 5*I_Gxx - 5*I_Gzz - 4*I_Wxx - I_Wzz - 4*y_S^2*(m_G + m_W)
+k[14] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[15] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[16] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
+k[17] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
+k[18] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
+k[19] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
+k[20] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
+k[21] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
+k[22] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
+k[23] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
+k[24] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
+k[25] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
+k[26] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+k[27] = -I_Wzz
+k[28] = I_Wzz
+k[29] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+k[30] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
+k[31] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
+k[32] = I_Gyy + I_Wxx
+k[33] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[34] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
+k[35] = I_Gyy + I_Wzz - I_Gzz - I_Wxx
+k[36] = b_psi
+k[37] = 1
+k[38] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
+k[39] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
+k[40] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
+k[41] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[42] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[43] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
+k[44] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
+k[45] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
+k[46] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[47] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+k[48] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
+k[49] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
+k[50] = -I_Gxx - I_Wxx
+k[51] = -m_H*z_H^2 - I_Hxx - 5*I_Gxx - 5*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+k[52] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[53] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
+k[54] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
+k[55] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
 k[56] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
-k[57] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
-k[58] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
-k[59] = b_theta
+k[57] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
+k[58] = b_theta
+k[59] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
 k[60] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
-k[61] = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
-k[62] = I_Hzz + 5*I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 5*I_Gxx - 5*I_Gyy - 6*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-k[63] = b_phi
-k[64] = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-k[65] = I_Gxx + I_Wxx
-k[66] = I_Gzz - I_Gxx - I_Gyy - I_Wzz
-k[67] = 1/2*m_H*x_H^2 + 1/2*I_Hzz + 5/2*I_Gzz + I_Wxx + 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-k[68] = 1/2*I_Hxx + 5/2*I_Gxx + 3/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 1/2*m_H*(x_H^2 - z_H^2)
-k[69] = 1/2*I_Hzz + 5/2*I_Gzz + 1/2*I_Wzz - 1/2*m_H*z_H^2 - 1/2*I_Hyy - 5/2*I_Gyy - 1/2*I_Wxx + (-1/2*m_G - 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[70] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-k[71] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
-k[72] = 1/2*I_Gzz + 1/2*I_Wxx - 1/2*I_Gyy - 1/2*I_Wzz
-k[73] = 1/2*m_H*z_H^2 + 1/2*I_Hyy + 5/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 1/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-k[74] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
-k[75] = 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-k[76] = 1/2*I_Gyy + 1/2*I_Wzz - 1/2*I_Gzz - 1/2*I_Wxx
-k[77] = 1/2*I_Hyy + 5/2*I_Gyy + 3/2*I_Wxx + I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + 1/2*m_H*(x_H^2 + z_H^2)
-k[78] = 1/2*m_H*z_H^2 + 1/2*I_Hxx + 5/2*I_Gxx + 5/2*I_Wxx + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-k[79] = 1/2*I_Wzz
-k[80] = 1/2*I_Gxx + 1/2*I_Wxx
-k[81] = 1/2*I_Gyy + 1/2*I_Wxx
+k[61] = -g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
+k[62] = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
+k[63] = I_Hzz + 5*I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 5*I_Gxx - 5*I_Gyy - 6*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
+k[64] = I_Gxx + I_Wxx
+k[65] = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+k[66] = b_phi
+k[67] = I_Gzz - I_Gxx - I_Gyy - I_Wzz
+k[68] = 1/2*m_H*x_H^2 + 1/2*I_Hzz + 5/2*I_Gzz + I_Wxx + 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+k[69] = 1/2*I_Hxx + 5/2*I_Gxx + 3/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 1/2*m_H*(x_H^2 - z_H^2)
+k[70] = 1/2*I_Hzz + 5/2*I_Gzz + 1/2*I_Wzz - 1/2*m_H*z_H^2 - 1/2*I_Hyy - 5/2*I_Gyy - 1/2*I_Wxx + (-1/2*m_G - 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[71] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
+k[72] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
+k[73] = 1/2*I_Gzz + 1/2*I_Wxx - 1/2*I_Gyy - 1/2*I_Wzz
+k[74] = 1/2*m_H*z_H^2 + 1/2*I_Hyy + 5/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 1/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+k[75] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
+k[76] = 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
+k[77] = 1/2*I_Gyy + 1/2*I_Wzz - 1/2*I_Gzz - 1/2*I_Wxx
+k[78] = 1/2*I_Hyy + 5/2*I_Gyy + 3/2*I_Wxx + I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + 1/2*m_H*(x_H^2 + z_H^2)
+k[79] = 1/2*m_H*z_H^2 + 1/2*I_Hxx + 5/2*I_Gxx + 5/2*I_Wxx + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+k[80] = 1/2*I_Wzz
+k[81] = 1/2*I_Gxx + 1/2*I_Wxx
 k[82] = 1/2*m_H + 5/2*m_G + 5/2*m_W
-k[83] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
+k[83] = 1/2*I_Gyy + 1/2*I_Wxx
+k[84] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
 ```*/
     #[allow(non_snake_case, clippy::all)]
     pub fn new(params: Params) -> Self {
         let p = &params;
-        let mut k = [0.0f64; 84];
-        k[0] = p.b_x;
-        k[1] = -(2.0 * p.m_H * p.z_H) - 2.0 * p.m_G * p.z_C - 4.0 * p.m_G * p.z_FB
-            - 4.0 * p.m_G * p.z_S - 2.0 * p.m_W * p.z_C - 4.0 * p.m_W * p.z_FB
-            - 4.0 * p.m_W * p.z_S;
-        k[2] = 2.0 * p.m_H * p.x_H + 2.0 * p.m_G * p.x_F - 2.0 * p.m_G * p.x_B
-            + 2.0 * p.m_W * p.x_F - 2.0 * p.m_W * p.x_B;
-        k[3] = 2.0 * p.m_H * p.z_H + 2.0 * p.m_G * p.z_C + 4.0 * p.m_G * p.z_FB
-            + 4.0 * p.m_G * p.z_S + 2.0 * p.m_W * p.z_C + 4.0 * p.m_W * p.z_FB
-            + 4.0 * p.m_W * p.z_S;
-        k[4] = -(p.m_H * p.z_H) - p.m_G * p.z_C - 2.0 * p.m_G * p.z_FB
+        let mut k = [0.0f64; 85];
+        k[0] = -(p.m_H * p.z_H) - p.m_G * p.z_C - 2.0 * p.m_G * p.z_FB
             - 2.0 * p.m_G * p.z_S - p.m_W * p.z_C - 2.0 * p.m_W * p.z_FB
             - 2.0 * p.m_W * p.z_S;
-        k[5] = -(p.m_H * p.x_H) - p.m_G * p.x_F + p.m_G * p.x_B - p.m_W * p.x_F
-            + p.m_W * p.x_B;
-        k[6] = p.m_H + 5.0 * p.m_G + 5.0 * p.m_W;
-        k[7] = p.m_H * p.z_H + p.m_G * p.z_C + 2.0 * p.m_G * p.z_FB + 2.0 * p.m_G * p.z_S
+        k[1] = p.m_H * p.z_H + p.m_G * p.z_C + 2.0 * p.m_G * p.z_FB + 2.0 * p.m_G * p.z_S
             + p.m_W * p.z_C + 2.0 * p.m_W * p.z_FB + 2.0 * p.m_W * p.z_S;
-        k[8] = p.b_y;
-        k[9] = -(2.0 * p.m_H * p.x_H) - 2.0 * p.m_G * p.x_F + 2.0 * p.m_G * p.x_B
+        k[2] = 2.0 * p.m_H * p.z_H + 2.0 * p.m_G * p.z_C + 4.0 * p.m_G * p.z_FB
+            + 4.0 * p.m_G * p.z_S + 2.0 * p.m_W * p.z_C + 4.0 * p.m_W * p.z_FB
+            + 4.0 * p.m_W * p.z_S;
+        k[3] = -(p.m_H * p.x_H) - p.m_G * p.x_F + p.m_G * p.x_B - p.m_W * p.x_F
+            + p.m_W * p.x_B;
+        k[4] = -(2.0 * p.m_H * p.z_H) - 2.0 * p.m_G * p.z_C - 4.0 * p.m_G * p.z_FB
+            - 4.0 * p.m_G * p.z_S - 2.0 * p.m_W * p.z_C - 4.0 * p.m_W * p.z_FB
+            - 4.0 * p.m_W * p.z_S;
+        k[5] = 2.0 * p.m_H * p.x_H + 2.0 * p.m_G * p.x_F - 2.0 * p.m_G * p.x_B
+            + 2.0 * p.m_W * p.x_F - 2.0 * p.m_W * p.x_B;
+        k[6] = p.m_H + 5.0 * p.m_G + 5.0 * p.m_W;
+        k[7] = p.b_x;
+        k[8] = -(2.0 * p.m_H * p.x_H) - 2.0 * p.m_G * p.x_F + 2.0 * p.m_G * p.x_B
             - 2.0 * p.m_W * p.x_F + 2.0 * p.m_W * p.x_B;
-        k[10] = p.m_H * p.x_H + p.m_G * p.x_F - p.m_G * p.x_B + p.m_W * p.x_F
+        k[9] = p.m_H * p.x_H + p.m_G * p.x_F - p.m_G * p.x_B + p.m_W * p.x_F
             - p.m_W * p.x_B;
+        k[10] = p.b_y;
         k[11] = p.g * p.m_H + 5.0 * p.g * p.m_G + 5.0 * p.g * p.m_W;
         k[12] = p.b_z;
-        k[13] = p.b_psi;
-        k[14] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
+        k[13] = -(p.I_Hxx) + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
+            - 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz - 4.0 * p.m_W * p.y_S * p.y_S
+            - 4.0 * p.I_Wxx - p.I_Wzz;
+        k[14] = -(2.0 * p.m_H * p.z_H * p.z_H) - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
+            - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
+            + 4.0 * p.m_G * p.y_S * p.y_S - 4.0 * p.m_G * p.z_S * p.z_S - 10.0 * p.I_Gyy
+            + 10.0 * p.I_Gzz - 2.0 * p.m_W * p.z_C * p.z_C
+            - 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.y_S * p.y_S
+            - 4.0 * p.m_W * p.z_S * p.z_S - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[15] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[16] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[17] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[18] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[19] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[20] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[21] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[22] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[23] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[24] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - p.I_Wzz;
+        k[25] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB
+            + p.m_G * p.x_B * p.z_FB - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
+        k[26] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[27] = -(p.I_Wzz);
+        k[28] = p.I_Wzz;
+        k[29] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
+        k[30] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
+            + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
+        k[31] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[32] = p.I_Gyy + p.I_Wxx;
+        k[33] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
+            + 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
+            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
+            + p.m_W * p.z_C * p.z_C + 2.0 * p.m_W * p.z_FB * p.z_FB
+            - 2.0 * p.m_W * p.y_S * p.y_S + 2.0 * p.m_W * p.z_S * p.z_S + p.I_Wxx
+            - p.I_Wzz;
+        k[34] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[35] = p.I_Gyy - p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[36] = p.b_psi;
+        k[37] = 1.0;
+        k[38] = -(4.0 * p.I_Gxx) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[39] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB
+            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
+            + 4.0 * p.m_W * p.x_B * p.z_FB;
+        k[40] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
             + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz + 2.0 * p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.x_F * p.x_F - 2.0 * p.m_G * p.x_B * p.x_B
             + 4.0 * p.m_G * p.z_FB * p.z_FB + 4.0 * p.m_G * p.z_S * p.z_S
@@ -281,169 +324,128 @@ k[83] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
             - 2.0 * p.m_W * p.x_F * p.x_F - 2.0 * p.m_W * p.x_B * p.x_B
             + 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx
             - 6.0 * p.I_Wzz;
-        k[15] = -(2.0 * p.m_H * p.z_H * p.z_H) - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
-            - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.y_S * p.y_S - 4.0 * p.m_G * p.z_S * p.z_S - 10.0 * p.I_Gyy
-            + 10.0 * p.I_Gzz - 2.0 * p.m_W * p.z_C * p.z_C
-            - 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.y_S * p.y_S
-            - 4.0 * p.m_W * p.z_S * p.z_S - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[16] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[17] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[18] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[19] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[20] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[21] = -(4.0 * p.I_Gxx) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[22] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[23] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[24] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
-            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
-            - 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[25] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB
-            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
-            + 4.0 * p.m_W * p.x_B * p.z_FB;
-        k[26] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
+        k[41] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB
+            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
+            + 2.0 * p.m_W * p.x_B * p.z_FB;
+        k[42] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
             + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
             - 4.0 * p.m_G * p.y_S * p.y_S + 4.0 * p.m_G * p.z_S * p.z_S + 10.0 * p.I_Gyy
             - 10.0 * p.I_Gzz + 2.0 * p.m_W * p.z_C * p.z_C
             + 4.0 * p.m_W * p.z_FB * p.z_FB - 4.0 * p.m_W * p.y_S * p.y_S
             + 4.0 * p.m_W * p.z_S * p.z_S + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[27] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[28] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB
-            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
-            + 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[29] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[30] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[31] = -(p.I_Hxx) + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
-            - 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz - 4.0 * p.m_W * p.y_S * p.y_S
-            - 4.0 * p.I_Wxx - p.I_Wzz;
-        k[32] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[33] = -(p.I_Wzz);
-        k[34] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[35] = p.I_Wzz;
-        k[36] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[37] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
+        k[43] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[44] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[45] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
+            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
+            - 2.0 * p.m_W * p.x_B * p.z_FB;
+        k[46] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
             - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
             - p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.z_FB * p.z_FB
             + 2.0 * p.m_W * p.y_S * p.y_S - 2.0 * p.m_W * p.z_S * p.z_S - p.I_Wxx
             + p.I_Wzz;
-        k[38] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[39] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[40] = -(p.I_Gyy) + p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[41] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB
-            + p.m_G * p.x_B * p.z_FB - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
-        k[42] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[43] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
-        k[44] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
-            + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
-        k[45] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
+        k[47] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[48] = -(p.I_Gyy) + p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[49] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[50] = -(p.I_Gxx) - p.I_Wxx;
+        k[51] = -(p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.m_G * p.z_C * p.z_C
+            - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
+            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - p.m_W * p.z_C * p.z_C
+            - 2.0 * p.m_W * p.z_FB * p.z_FB - 2.0 * p.m_W * p.y_S * p.y_S
+            - 2.0 * p.m_W * p.z_S * p.z_S - 5.0 * p.I_Wxx;
+        k[52] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
             + p.m_G * p.x_B * p.x_B + 2.0 * p.m_G * p.y_S * p.y_S + 5.0 * p.I_Gzz
             + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.y_S * p.y_S
             + 2.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[46] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
+        k[53] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
             + p.m_G * p.z_C * p.z_C - p.m_G * p.x_F * p.x_F - p.m_G * p.x_B * p.x_B
             + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx
             - 5.0 * p.I_Gzz + p.m_W * p.z_C * p.z_C - p.m_W * p.x_F * p.x_F
             - p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.z_FB * p.z_FB
             + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx - 3.0 * p.I_Wzz;
-        k[47] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
-            + 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
-            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
-            + p.m_W * p.z_C * p.z_C + 2.0 * p.m_W * p.z_FB * p.z_FB
-            - 2.0 * p.m_W * p.y_S * p.y_S + 2.0 * p.m_W * p.z_S * p.z_S + p.I_Wxx
-            - p.I_Wzz;
-        k[48] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[49] = p.I_Gyy - p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[50] = -(p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.m_G * p.z_C * p.z_C
-            - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
-            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - p.m_W * p.z_C * p.z_C
-            - 2.0 * p.m_W * p.z_FB * p.z_FB - 2.0 * p.m_W * p.y_S * p.y_S
-            - 2.0 * p.m_W * p.z_S * p.z_S - 5.0 * p.I_Wxx;
-        k[51] = p.I_Gyy + p.I_Wxx;
-        k[52] = -(p.I_Gxx) - p.I_Wxx;
-        k[53] = -(p.g * p.m_H * p.z_H) - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
-            - 2.0 * p.g * p.m_G * p.z_S - p.g * p.m_W * p.z_C
-            - 2.0 * p.g * p.m_W * p.z_FB - 2.0 * p.g * p.m_W * p.z_S;
-        k[54] = -(p.g * p.m_H * p.x_H) - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
-            - p.g * p.m_W * p.x_F + p.g * p.m_W * p.x_B;
-        k[55] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
+        k[54] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
             + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
             + 4.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
             + 2.0 * p.m_W * p.z_C * p.z_C + 4.0 * p.m_W * p.z_FB * p.z_FB
             + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx - p.I_Wzz;
+        k[55] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
         k[56] = p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.I_Wxx - p.I_Wzz;
-        k[57] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
-        k[58] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
+        k[57] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
             - p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
             - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx
             + 5.0 * p.I_Gzz - p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F
             + p.m_W * p.x_B * p.x_B - 2.0 * p.m_W * p.z_FB * p.z_FB
             - 2.0 * p.m_W * p.z_S * p.z_S - 3.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[59] = p.b_theta;
+        k[58] = p.b_theta;
+        k[59] = -(p.g * p.m_H * p.z_H) - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
+            - 2.0 * p.g * p.m_G * p.z_S - p.g * p.m_W * p.z_C
+            - 2.0 * p.g * p.m_W * p.z_FB - 2.0 * p.g * p.m_W * p.z_S;
         k[60] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[61] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
+        k[61] = -(p.g * p.m_H * p.x_H) - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
+            - p.g * p.m_W * p.x_F + p.g * p.m_W * p.x_B;
+        k[62] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
             + p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
             + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy
             + p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B
             + 2.0 * p.m_W * p.z_FB * p.z_FB + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx
             + 2.0 * p.I_Wzz;
-        k[62] = -(2.0 * p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.I_Hyy + p.I_Hzz
+        k[63] = -(2.0 * p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.I_Hyy + p.I_Hzz
             - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
             - 4.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
             - 2.0 * p.m_W * p.z_C * p.z_C - 4.0 * p.m_W * p.z_FB * p.z_FB
             - 4.0 * p.m_W * p.z_S * p.z_S - 6.0 * p.I_Wxx + p.I_Wzz;
-        k[63] = p.b_phi;
-        k[64] = p.m_H * p.z_H * p.z_H + p.I_Hxx + p.m_G * p.z_C * p.z_C
+        k[64] = p.I_Gxx + p.I_Wxx;
+        k[65] = p.m_H * p.z_H * p.z_H + p.I_Hxx + p.m_G * p.z_C * p.z_C
             + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
             + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + p.m_W * p.z_C * p.z_C
             + 2.0 * p.m_W * p.z_FB * p.z_FB + 2.0 * p.m_W * p.y_S * p.y_S
             + 2.0 * p.m_W * p.z_S * p.z_S + 5.0 * p.I_Wxx;
-        k[65] = p.I_Gxx + p.I_Wxx;
-        k[66] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - p.I_Wzz;
-        k[67] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.x_F * p.x_F
+        k[66] = p.b_phi;
+        k[67] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - p.I_Wzz;
+        k[68] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.x_F * p.x_F
             + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.y_S * p.y_S + 2.5 * p.I_Gzz
             + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
             + p.m_W * p.y_S * p.y_S + p.I_Wxx + 1.5 * p.I_Wzz;
-        k[68] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
+        k[69] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz + 0.5 * p.m_G * p.z_C * p.z_C
             - 0.5 * p.m_G * p.x_F * p.x_F - 0.5 * p.m_G * p.x_B * p.x_B
             + p.m_G * p.z_FB * p.z_FB + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gxx
             - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C - 0.5 * p.m_W * p.x_F * p.x_F
             - 0.5 * p.m_W * p.x_B * p.x_B + p.m_W * p.z_FB * p.z_FB
             + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx - 1.5 * p.I_Wzz;
-        k[69] = -(0.5 * p.m_H * p.z_H * p.z_H) - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
+        k[70] = -(0.5 * p.m_H * p.z_H * p.z_H) - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
             - 0.5 * p.m_G * p.z_C * p.z_C - p.m_G * p.z_FB * p.z_FB
             + p.m_G * p.y_S * p.y_S - p.m_G * p.z_S * p.z_S - 2.5 * p.I_Gyy
             + 2.5 * p.I_Gzz - 0.5 * p.m_W * p.z_C * p.z_C - p.m_W * p.z_FB * p.z_FB
             + p.m_W * p.y_S * p.y_S - p.m_W * p.z_S * p.z_S - 0.5 * p.I_Wxx
             + 0.5 * p.I_Wzz;
-        k[70] = 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[71] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[72] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[73] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz
+        k[71] = 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[72] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[73] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[74] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz
             + 0.5 * p.m_G * p.z_C * p.z_C + p.m_G * p.z_FB * p.z_FB
             - p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy
             - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
             - p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 0.5 * p.I_Wxx
             - 0.5 * p.I_Wzz;
-        k[74] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[75] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[76] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[77] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
+        k[75] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[76] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[77] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[78] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
             + 0.5 * p.m_G * p.z_C * p.z_C + 0.5 * p.m_G * p.x_F * p.x_F
             + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.z_FB * p.z_FB
             + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy + 0.5 * p.m_W * p.z_C * p.z_C
             + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
             + p.m_W * p.z_FB * p.z_FB + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx + p.I_Wzz;
-        k[78] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx + 0.5 * p.m_G * p.z_C * p.z_C
+        k[79] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx + 0.5 * p.m_G * p.z_C * p.z_C
             + p.m_G * p.z_FB * p.z_FB + p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S
             + 2.5 * p.I_Gxx + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
             + p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 2.5 * p.I_Wxx;
-        k[79] = 0.5 * p.I_Wzz;
-        k[80] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
-        k[81] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
+        k[80] = 0.5 * p.I_Wzz;
+        k[81] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
         k[82] = 0.5 * p.m_H + 2.5 * p.m_G + 2.5 * p.m_W;
-        k[83] = p.g * p.m_H * p.z_H + p.g * p.m_G * p.z_C + 2.0 * p.g * p.m_G * p.z_FB
+        k[83] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
+        k[84] = p.g * p.m_H * p.z_H + p.g * p.m_G * p.z_C + 2.0 * p.g * p.m_G * p.z_FB
             + 2.0 * p.g * p.m_G * p.z_S + p.g * p.m_W * p.z_C
             + 2.0 * p.g * p.m_W * p.z_FB + 2.0 * p.g * p.m_W * p.z_S;
         Model { params, k }
@@ -551,336 +553,345 @@ where
         let qdd_gamma_L = qdd[13];
         let qdd_alpha_R = qdd[14];
         let qdd_gamma_R = qdd[15];
-        let t0 = qd_psi * qd_theta;
-        let t1 = s_psi * s_theta;
-        let t2 = s_phi * t1;
-        let t3 = qd_psi * qd_phi;
-        let t4 = c_phi * s_theta * k[4] + c_theta * k[5];
-        let t5 = c_psi * (t4);
-        let t6 = s_psi * s_phi;
-        let t7 = k[4] * t6;
-        let t8 = qd_psi * qd_psi;
-        let t9 = c_theta * s_phi;
-        let t10 = qd_theta * qd_phi;
-        let t11 = qd_theta * qd_theta;
-        let t12 = s_theta * c_phi;
-        let t13 = qd_phi * qd_phi;
-        let t14 = s_psi * (t4);
-        let t15 = t14 + s_phi * c_psi * k[7];
-        let t16 = c_phi * c_theta * k[7] + s_theta * k[5];
-        let t17 = c_psi * (t16);
-        let t18 = s_theta * s_phi;
-        let t19 = s_psi * c_phi;
-        let t20 = c_psi * k[4] * t18 + k[7] * t19;
-        let t21 = c_psi * (c_phi * s_theta * k[7] + c_theta * k[10]) + t6 * k[7];
-        let t22 = s_psi * (t16);
-        let t23 = c_psi * c_phi * k[4] + t2 * k[4];
-        let t24 = c_theta * c_phi;
-        let t25 = k[4] * t9;
-        let t26 = s_theta * c_theta;
-        let t27 = c_phi * s_phi;
-        let t28 = s_alpha_F * c_alpha_F;
-        let t29 = s_alpha_B * c_alpha_B;
-        let t30 = s_alpha_L * c_alpha_L;
-        let t31 = s_alpha_R * c_alpha_R;
-        let t32 = s_phi * s_phi;
-        let t33 = s_alpha_C * s_alpha_C;
-        let t34 = s_alpha_F * s_alpha_F;
-        let t35 = s_alpha_B * s_alpha_B;
-        let t36 = s_alpha_L * s_alpha_L;
-        let t37 = s_alpha_R * s_alpha_R;
-        let t38 = s_theta * s_theta;
-        let t39 = s_alpha_C * c_alpha_C;
-        let t40 = t33 * k[16];
-        let t41 = t34 + t35;
-        let t42 = t36 + t37;
-        let t43 = k[15] + t40 + (t41) * k[17] + (t42) * k[18];
-        let t44 = t32 * (t43);
-        let t45 = t28 + t29;
-        let t46 = t30 + t31;
-        let t47 = (t45) * k[19] + (t46) * k[20];
-        let t48 = t27 * (t47);
-        let t49 = t33 * k[21];
-        let t50 = (t41) * k[22] + (t42) * k[23];
-        let t51 = k[17] * (t45) + k[18] * (t46);
-        let t52 = (t45) * k[22] + (t46) * k[23];
-        let t53 = t27 * (t43) + t32 * (t51) + t52;
-        let t54 = t33 * k[27];
-        let t55 = k[26] + t54 + (t41) * k[19] + (t42) * k[20];
-        let t56 = t39 * k[27];
-        let t57 = k[28] + t56;
-        let t58 = (t45) * k[29] + (t46) * k[30];
-        let t59 = qd_psi * qd_alpha_C;
-        let t60 = k[22] + t32 * k[17];
-        let t61 = t28 * (t60) + t27 * (k[22] + t34 * k[17]);
-        let t62 = k[29] + t32 * k[19];
-        let t63 = qd_psi * qd_alpha_F;
-        let t64 = t29 * (t60) + t27 * (k[22] + t35 * k[17]);
-        let t65 = qd_psi * qd_alpha_B;
-        let t66 = k[23] + t32 * k[18];
-        let t67 = t30 * (t66) + t27 * (k[23] + t36 * k[18]);
-        let t68 = k[30] + t32 * k[20];
-        let t69 = qd_psi * qd_alpha_L;
-        let t70 = t31 * (t66) + t27 * (k[23] + t37 * k[18]);
-        let t71 = qd_psi * qd_alpha_R;
-        let t72 = t40 + k[32];
-        let t73 = t39 * c_theta * t27;
-        let t74 = k[27] * t73;
-        let t75 = qd_theta * qd_alpha_C;
-        let t76 = c_theta * s_alpha_C;
-        let t77 = c_alpha_C * t12 * k[33] + k[33] * t76;
-        let t78 = qd_theta * qd_gamma_C;
-        let t79 = t32 * k[22];
-        let t80 = t27 * t28;
-        let t81 = t34 * (t60) + t79 + k[19] * t80;
-        let t82 = qd_theta * qd_alpha_F;
-        let t83 = c_phi * k[33];
-        let t84 = s_phi * s_alpha_F;
-        let t85 = c_alpha_F * t83 + t84 * k[35];
-        let t86 = s_theta * (t85);
-        let t87 = qd_theta * qd_gamma_F;
-        let t88 = t27 * t29;
-        let t89 = t35 * (t60) + t79 + k[19] * t88;
-        let t90 = qd_theta * qd_alpha_B;
-        let t91 = c_phi * k[35];
-        let t92 = s_phi * s_alpha_B;
-        let t93 = c_alpha_B * t91 + k[33] * t92;
-        let t94 = s_theta * (t93);
-        let t95 = qd_theta * qd_gamma_B;
-        let t96 = t32 * k[23];
-        let t97 = t27 * t30;
-        let t98 = t36 * (t66) + t96 + k[20] * t97;
-        let t99 = qd_theta * qd_alpha_L;
-        let t100 = s_phi * k[33];
-        let t101 = c_phi * s_alpha_L;
-        let t102 = c_alpha_L * t100 + k[33] * t101;
-        let t103 = s_theta * (t102);
-        let t104 = qd_theta * qd_gamma_L;
-        let t105 = t27 * t31;
-        let t106 = t37 * (t66) + t96 + k[20] * t105;
-        let t107 = qd_theta * qd_alpha_R;
-        let t108 = s_phi * k[35];
-        let t109 = c_phi * s_alpha_R;
-        let t110 = c_alpha_R * t108 + k[35] * t109;
-        let t111 = s_theta * (t110);
-        let t112 = qd_theta * qd_gamma_R;
-        let t113 = t33 * k[38];
-        let t114 = (t41) * k[29] + (t42) * k[30];
-        let t115 = k[37] + t113 + t114;
-        let t116 = t27 * (t115);
-        let t117 = t32 * (t58);
-        let t118 = (t45) * k[39] + (t46) * k[40];
-        let t119 = k[41] + t39 * k[42];
-        let t120 = c_theta * (t119);
-        let t121 = t40 + k[43];
-        let t122 = s_theta * t39;
-        let t123 = k[16] * t122;
-        let t124 = qd_phi * qd_alpha_C;
-        let t125 = t9 * c_alpha_C;
-        let t126 = k[33] * t125;
-        let t127 = qd_phi * qd_gamma_C;
-        let t128 = c_phi * s_alpha_F;
-        let t129 = c_alpha_F * t100 + k[33] * t128;
-        let t130 = c_theta * (t129);
-        let t131 = qd_phi * qd_gamma_F;
-        let t132 = c_phi * s_alpha_B;
-        let t133 = c_alpha_B * t108 + k[35] * t132;
-        let t134 = c_theta * (t133);
-        let t135 = qd_phi * qd_gamma_B;
-        let t136 = s_phi * s_alpha_L;
-        let t137 = c_alpha_L * t91 + k[33] * t136;
-        let t138 = c_theta * (t137);
-        let t139 = qd_phi * qd_gamma_L;
-        let t140 = s_phi * s_alpha_R;
-        let t141 = c_alpha_R * t83 + k[35] * t140;
-        let t142 = c_theta * (t141);
-        let t143 = qd_phi * qd_gamma_R;
-        let t144 = t39 * k[38];
-        let t145 = k[44] + t144;
-        let t146 = t24 * s_alpha_C;
-        let t147 = c_alpha_C * s_theta * k[33] + k[33] * t146;
-        let t148 = qd_alpha_C * qd_gamma_C;
-        let t149 = qd_alpha_F * qd_gamma_F;
-        let t150 = qd_alpha_B * qd_gamma_B;
-        let t151 = qd_alpha_L * qd_gamma_L;
-        let t152 = qd_alpha_R * qd_gamma_R;
-        let t153 = t32 * (t115);
-        let t154 = t27 * (t52);
-        let t155 = (t41) * k[39] + (t42) * k[40];
-        let t156 = t33 * k[42];
-        let t157 = k[47] + t50 + t156;
-        let t158 = t32 * (t157);
-        let t159 = t27 * (t58);
-        let t160 = k[24] + t39 * k[16];
-        let t161 = (t41) * k[48] + (t42) * k[49];
-        let t162 = t27 * (t157) + t32 * (t52) + (t45) * k[48] + (t46) * k[49];
-        let t163 = c_theta * (t162) + s_phi * s_theta * (t119);
-        let t164 = c_phi * t120 + s_theta * (t113 + k[50]);
-        let t165 = t9 * k[51];
-        let t166 = c_alpha_C * t24 * k[35] + k[33] * s_theta * s_alpha_C;
-        let t167 = s_theta * k[52];
-        let t168 = c_alpha_F * t91 + k[33] * t84;
-        let t169 = c_theta * (t168);
-        let t170 = c_alpha_B * t83 + k[35] * t92;
-        let t171 = c_theta * (t170);
-        let t172 = c_alpha_L * t108 + k[35] * t101;
-        let t173 = c_theta * (t172);
-        let t174 = c_alpha_R * t100 + k[33] * t109;
-        let t175 = c_theta * (t174);
-        let t176 = qd_psi * qd_gamma_C;
-        let t177 = qd_psi * qd_gamma_F;
-        let t178 = qd_psi * qd_gamma_B;
-        let t179 = qd_psi * qd_gamma_L;
-        let t180 = qd_psi * qd_gamma_R;
-        let t181 = t32 * t39;
-        let t182 = t54 + k[60];
-        let t183 = c_phi * c_alpha_C;
-        let t184 = k[33] * t183;
-        let t185 = s_phi * s_alpha_C;
-        let t186 = k[35] * t185;
-        let t187 = s_phi * (t145);
-        let t188 = c_phi * k[51];
-        let t189 = k[33] * s_phi * c_alpha_C;
-        let t190 = t177 * c_theta * (c_alpha_F * t108 + k[35] * t128);
-        let t191 = t178 * c_theta * (c_alpha_B * t100 + k[33] * t132);
-        let t192 = t179 * c_theta * (c_alpha_L * t83 + k[35] * t136);
-        let t193 = t180 * c_theta * (c_alpha_R * t91 + k[33] * t140);
-        let t194 = t54 + k[56];
-        let t195 = t87 * (t168);
-        let t196 = t95 * (t170);
-        let t197 = t104 * (t172);
-        let t198 = t112 * (t174);
-        let t199 = c_alpha_C * k[35];
-        let t200 = s_alpha_C * k[35];
-        let t201 = qdd_alpha_F * k[65];
-        let t202 = qdd_alpha_B * k[65];
-        let t203 = qdd_alpha_L * k[65];
-        let t204 = qdd_alpha_R * k[65];
-        let t205 = t32 * k[29];
-        let t206 = t79 + k[48];
-        let t207 = t28 * (t206) + t27 * (k[48] + t34 * k[22]);
-        let t208 = k[39] + t205;
-        let t209 = qdd_psi * t167;
-        let t210 = qdd_phi * k[65];
-        let t211 = t29 * (t206) + t27 * (k[48] + t35 * k[22]);
-        let t212 = t32 * k[30];
-        let t213 = t96 + k[49];
-        let t214 = t30 * (t213) + t27 * (k[49] + t36 * k[23]);
-        let t215 = k[40] + t212;
-        let t216 = t31 * (t213) + t27 * (k[49] + t37 * k[23]);
+        let t0 = qd_theta * qd_theta;
+        let t1 = qd_phi * qd_phi;
+        let t2 = qd_psi * qd_psi;
+        let t3 = qd_phi * s_phi;
+        let t4 = c_phi
+            * (s_theta * (t0 + t1 + t2) * k[0] + qdd_theta * c_theta * k[1]
+                + qd_psi * qd_phi * k[2])
+            + c_theta * (qd_theta * (qd_theta * k[3] + t3 * k[4]) + t2 * k[3])
+            + s_phi * (qdd_phi * s_theta * k[0] + qdd_psi * k[1])
+            + k[3] * s_theta * qdd_theta;
+        let t5 = s_theta * qdd_psi;
+        let t6 = s_phi * t1;
+        let t7 = c_phi * qdd_theta;
+        let t8 = s_theta * c_theta;
+        let t9 = s_alpha_C * c_alpha_C;
+        let t10 = s_phi * c_phi;
+        let t11 = s_alpha_C * s_alpha_C;
+        let t12 = s_alpha_F * c_alpha_F;
+        let t13 = s_alpha_F * s_alpha_F;
+        let t14 = s_alpha_B * c_alpha_B;
+        let t15 = s_alpha_B * s_alpha_B;
+        let t16 = s_alpha_L * c_alpha_L;
+        let t17 = s_alpha_L * s_alpha_L;
+        let t18 = s_alpha_R * c_alpha_R;
+        let t19 = s_alpha_R * s_alpha_R;
+        let t20 = s_phi * s_phi;
+        let t21 = s_theta * s_theta;
+        let t22 = t11 * k[15];
+        let t23 = t13 + t15;
+        let t24 = t17 + t19;
+        let t25 = k[14] + t22 + (t23) * k[16] + (t24) * k[17];
+        let t26 = t20 * (t25);
+        let t27 = t12 + t14;
+        let t28 = t16 + t18;
+        let t29 = (t27) * k[18] + (t28) * k[19];
+        let t30 = t10 * (t29);
+        let t31 = (t23) * k[20] + (t24) * k[21];
+        let t32 = qd_alpha_R * (k[21] + t19 * k[17]) + qd_alpha_L * (k[21] + t17 * k[17])
+            + qd_alpha_B * (k[20] + t15 * k[16]) + qd_alpha_F * (k[20] + t13 * k[16]);
+        let t33 = t20 * (t32);
+        let t34 = t18 * qd_alpha_R + t16 * qd_alpha_L;
+        let t35 = t14 * qd_alpha_B + t12 * qd_alpha_F;
+        let t36 = t9 * qd_alpha_C;
+        let t37 = k[19] * (t34) + k[18] * (t35) + t36 * k[22];
+        let t38 = t10 * (t37);
+        let t39 = t19 * k[21];
+        let t40 = t17 * k[21];
+        let t41 = t15 * k[20];
+        let t42 = t13 * k[20];
+        let t43 = t9 * k[26];
+        let t44 = k[25] + t43;
+        let t45 = s_phi * (t44);
+        let t46 = s_alpha_C * qd_gamma_C;
+        let t47 = t46 * k[27];
+        let t48 = qd_phi + qd_alpha_L;
+        let t49 = qd_phi + qd_alpha_B;
+        let t50 = qd_gamma_L * c_alpha_L * (t48) + qd_gamma_B * s_alpha_B * (t49)
+            + s_alpha_L * qdd_gamma_L + c_alpha_F * qdd_gamma_F
+            + c_alpha_C * qdd_gamma_C;
+        let t51 = qd_phi + qd_alpha_R;
+        let t52 = qd_phi + qd_alpha_F;
+        let t53 = qd_gamma_R * c_alpha_R * (t51) + qd_gamma_F * s_alpha_F * (t52)
+            + s_alpha_R * qdd_gamma_R + c_alpha_B * qdd_gamma_B
+            + qd_gamma_C * s_alpha_C * qd_alpha_C;
+        let t54 = t22 + k[29];
+        let t55 = c_alpha_C * qd_gamma_C;
+        let t56 = s_alpha_L * qd_gamma_L;
+        let t57 = c_alpha_F * qd_gamma_F;
+        let t58 = t55 + t56 + t57;
+        let t59 = k[27] * (t58);
+        let t60 = k[30] + t9 * k[31];
+        let t61 = s_alpha_R * qd_gamma_R;
+        let t62 = c_alpha_B * qd_gamma_B;
+        let t63 = t61 + t62;
+        let t64 = k[28] * (t63);
+        let t65 = qd_phi * (t59 + qd_phi * (t60) + t64);
+        let t66 = k[28]
+            * (c_alpha_L * qdd_gamma_L + s_alpha_B * qdd_gamma_B + qd_alpha_R * t61
+                + qd_alpha_B * t62);
+        let t67 = k[27]
+            * (c_alpha_R * qdd_gamma_R + s_alpha_F * qdd_gamma_F + qd_alpha_L * t56
+                + qd_alpha_F * t57);
+        let t68 = qdd_alpha_C * k[32];
+        let t69 = k[33] + t31 + t11 * k[26];
+        let t70 = (t27) * k[20] + (t28) * k[21];
+        let t71 = t10 * (t69) + t20 * (t70) + (t27) * k[34] + (t28) * k[35];
+        let t72 = s_psi * qdd_x;
+        let t73 = t10 * (t32 + qd_phi * (t25));
+        let t74 = k[16] * (t27) + k[17] * (t28);
+        let t75 = t20 * (qd_phi * (t74) + k[16] * (t35) + k[17] * (t34) + k[15] * t36);
+        let t76 = qd_phi * (t70);
+        let t77 = c_phi * qd_theta;
+        let t78 = qd_alpha_C * k[37] + t77;
+        let t79 = k[20] * (t35);
+        let t80 = k[21] * (t34);
+        let t81 = t11 * k[38];
+        let t82 = qd_phi * (k[41] + t9 * k[22]);
+        let t83 = t11 * k[22];
+        let t84 = k[42] + t83 + (t23) * k[18] + (t24) * k[19];
+        let t85 = k[43] + t19 * k[19];
+        let t86 = k[43] + t17 * k[19];
+        let t87 = k[44] + t15 * k[18];
+        let t88 = k[44] + t13 * k[18];
+        let t89 = (t27) * k[44] + (t28) * k[43];
+        let t90 = t9 * k[15] * (t78);
+        let t91 = t77 * k[45];
+        let t92 = t11 * k[31];
+        let t93 = (t23) * k[44] + (t24) * k[43];
+        let t94 = k[46] + t92 + t93;
+        let t95 = t10 * (t94);
+        let t96 = t20 * (t89);
+        let t97 = (t27) * k[47] + (t28) * k[48];
+        let t98 = t22 + k[49];
+        let t99 = c_alpha_R * qd_gamma_R + s_alpha_F * qd_gamma_F;
+        let t100 = c_alpha_L * qd_gamma_L + s_alpha_B * qd_gamma_B;
+        let t101 = qd_alpha_C * (t98) + k[28] * (t99) + k[27] * (t100);
+        let t102 = qdd_alpha_R + qdd_alpha_L + qdd_alpha_F + qdd_alpha_B;
+        let t103 = qd_gamma_C * c_alpha_C * k[27];
+        let t104 = qd_phi * t9;
+        let t105 = t20 * (t94);
+        let t106 = t10 * (t70);
+        let t107 = (t23) * k[47] + (t24) * k[48];
+        let t108 = t20 * (t69);
+        let t109 = t10 * (t89);
+        let t110 = k[45] + t9 * k[15];
+        let t111 = (t23) * k[34] + (t24) * k[35];
+        let t112 = s_psi * qdd_y + c_psi * qdd_x;
+        let t113 = k[1] * (t112);
+        let t114 = t46 * k[28];
+        let t115 = k[28] * (t58);
+        let t116 = k[27] * (t63);
+        let t117 = k[28] * (t100) + k[27] * (t99);
+        let t118 = t83 + k[60];
+        let t119 = t115 + t116;
+        let t120 = t83 + k[56];
+        let t121 = s_phi * qdd_psi;
+        let t122 = c_theta * qdd_psi * c_phi;
+        let t123 = k[34] + t20 * k[20];
+        let t124 = t12 * (t123) + t10 * (t42 + k[34]);
+        let t125 = k[47] + t20 * k[44];
+        let t126 = t13 * k[44];
+        let t127 = c_phi * k[28];
+        let t128 = t5 * k[50];
+        let t129 = qd_phi + qd_psi * s_theta;
+        let t130 = qd_alpha_F * k[37] + t129;
+        let t131 = qd_psi * (t52);
+        let t132 = t14 * (t123) + t10 * (t41 + k[34]);
+        let t133 = t15 * k[44];
+        let t134 = c_phi * k[27];
+        let t135 = t129 + qd_alpha_B * k[37];
+        let t136 = qd_psi * (t49);
+        let t137 = k[35] + t20 * k[21];
+        let t138 = t16 * (t137) + t10 * (t40 + k[35]);
+        let t139 = k[48] + t20 * k[43];
+        let t140 = t17 * k[43];
+        let t141 = t129 + qd_alpha_L * k[37];
+        let t142 = qd_psi * (t48);
+        let t143 = t18 * (t137) + t10 * (t39 + k[35]);
+        let t144 = t19 * k[43];
+        let t145 = t129 + qd_alpha_R * k[37];
+        let t146 = qd_psi * (t51);
         [
-            k[0] * qd_x + s_psi * (c_phi * c_theta * k[1] + s_theta * k[2]) * t0
-                + (c_psi * c_phi * k[3] + k[3] * t2) * t3 + (t5 + t7) * t8
-                + k[1] * c_psi * t9 * t10 + t5 * t11 + (t7 + c_psi * k[4] * t12) * t13
-                + k[6] * qdd_x + (t15) * qdd_psi + t17 * qdd_theta + (t20) * qdd_phi,
-            k[8] * qd_y + t0 * c_psi * (c_phi * c_theta * k[3] + s_theta * k[9])
-                + t3 * (c_psi * k[1] * t18 + k[3] * t19) + t8 * (t15)
-                + t10 * k[1] * s_phi * s_psi * c_theta + t11 * t14
-                + t13 * (c_psi * s_phi * k[7] + k[4] * c_phi * t1) + k[6] * qdd_y
-                + qdd_psi * (t21) + qdd_theta * t22 + qdd_phi * (t23),
-            k[11] + k[12] * qd_z + t10 * k[3] * t18
-                + t11 * (c_phi * c_theta * k[4] + s_theta * k[10]) + t13 * k[4] * t24
-                + k[6] * qdd_z + (t4) * qdd_theta + qdd_phi * t25,
-            qd_psi * k[13]
-                + t0
-                    * (t26 * (k[14] + t44 + t48 + t49 + t50)
-                        + c_phi * (k[24] + t39 * (k[16] + t38 * k[21]) + t38 * k[25]))
-                + t3
-                    * (t38 * (t53) + t27 * (t55) + t32 * (t47) + t26 * s_phi * (t57)
-                        + t58)
-                + (t39 * (k[16] + t38 * (k[21] + t32 * k[16]) + t32 * k[27])
-                    + t26 * c_phi * (k[16] + t49)) * t59
-                + (t38 * (t61) + t28 * (t62) + t27 * (k[29] + t34 * k[19])) * t63
-                + (t38 * (t64) + t29 * (t62) + t27 * (k[29] + t35 * k[19])) * t65
-                + (t38 * (t67) + t30 * (t68) + t27 * (k[30] + t36 * k[20])) * t69
-                + (t38 * (t70) + t31 * (t68) + t27 * (k[30] + t37 * k[20])) * t71
-                + t10 * c_theta * (k[31] + t44 + t48 + t50)
-                + (s_phi * s_theta * (t72) + t74) * t75 + (t77) * t78
-                + c_theta * (k[34] + t81) * t82 + t86 * t87
-                + c_theta * (k[34] + t89) * t90 + t94 * t95
-                + c_theta * (k[36] + t98) * t99 + t103 * t104
-                + c_theta * (k[36] + t106) * t107 + t111 * t112
-                + t11 * (s_theta * (t116 + t117 + t118) + s_phi * t120)
-                + (c_phi * c_theta * (t121) + t123) * t124 + t126 * t127 + t130 * t131
-                + t134 * t135 + t138 * t139 + t142 * t143
-                + t13 * s_phi * c_theta * (t145) + (t147) * t148 + t130 * t149
-                + t134 * t150 + t138 * t151 + t142 * t152 + qdd_x * (t15) + qdd_y * (t21)
+            c_psi * (t4)
+                + s_psi
+                    * (qd_psi
+                        * (qd_theta * (c_theta * c_phi * k[4] + s_theta * k[5])
+                            + s_phi * (s_theta * qd_phi * k[2] + qd_psi * k[0]))
+                        + c_phi * (qdd_phi * k[1] + k[0] * t5) + c_theta * qdd_psi * k[3]
+                        + k[0] * t6) + qdd_x * k[6] + qd_x * k[7],
+            s_psi * (t4)
+                + c_psi
+                    * (qd_psi
+                        * (qd_theta * (c_theta * c_phi * k[2] + s_theta * k[8])
+                            + s_phi * (s_theta * qd_phi * k[4] + qd_psi * k[1]))
+                        + c_phi * (qdd_phi * k[0] + k[1] * t5) + c_theta * qdd_psi * k[9]
+                        + k[1] * t6) + k[6] * qdd_y + qd_y * k[10],
+            k[11]
+                + c_theta
+                    * (k[0] * (c_phi * (t0 + t1) + s_phi * qdd_phi) + qdd_theta * k[3])
+                + s_theta * (qd_theta * (qd_theta * k[9] + k[2] * t3) + k[0] * t7)
+                + k[6] * qdd_z + qd_z * k[12],
+            c_theta
+                * (qd_theta
+                    * (qd_phi * (k[13] + t26 + t30 + t31) + t33 + t38
+                        + qd_alpha_R * (k[23] + t39) + qd_alpha_L * (k[23] + t40)
+                        + qd_alpha_B * (k[24] + t41) + qd_alpha_F * (k[24] + t42)
+                        + qd_theta * t45 + t47)
+                    + c_phi
+                        * ((t50) * k[28] + k[27] * (t53) + qd_alpha_C * qd_phi * (t54)
+                            + qdd_phi * (t44)) + s_phi * (t65 + t66 + t67 + t68)
+                    + qdd_theta * (t71) + qdd_y * c_psi * k[9] + k[3] * t72)
+                + qd_psi
+                    * (k[36]
+                        + t21
+                            * (t73 + t75 + t76 + t9 * (t78) * k[38] + t79 + t80
+                                + t77 * k[39])
+                        + t8
+                            * (qd_theta * (k[40] + t26 + t30 + t31 + t81)
+                                + qd_alpha_C * c_phi * (k[15] + t81) + s_phi * t82)
+                        + t10
+                            * (qd_phi * (t84) + qd_alpha_R * (t85) + qd_alpha_L * (t86)
+                                + qd_alpha_B * (t87) + qd_alpha_F * (t88))
+                        + t20 * (t37 + qd_phi * (t29)) + qd_phi * (t89) + t90
+                        + (t34) * k[43] + (t35) * k[44] + t91)
+                + s_theta
+                    * (qd_theta
+                        * (qd_theta * (t95 + t96 + t97) + s_phi * (t101)
+                            + c_phi * (t59 + t64)) + (t102) * k[50]
+                        + qd_alpha_C * (t103 + k[15] * t104) + qdd_theta * t45
+                        + qdd_phi * (t92 + k[51])
+                        + c_phi * (qdd_y * c_psi * k[1] + k[0] * t72)
+                        + k[27] * s_alpha_C * qdd_gamma_C)
                 + qdd_psi
-                    * (k[45] + t38 * (k[46] + t153 + t154 + t54 + t155) + t158 + t159
-                        + t26 * c_phi * (t160) + t113 + t161) + qdd_theta * (t163)
-                + qdd_phi * (t164) + t165 * qdd_alpha_C + (t166) * qdd_gamma_C
-                + t167 * qdd_alpha_F + t169 * qdd_gamma_F + t167 * qdd_alpha_B
-                + t171 * qdd_gamma_B + t167 * qdd_alpha_L + t173 * qdd_gamma_L
-                + t167 * qdd_alpha_R + t175 * qdd_gamma_R,
-            c_phi * s_theta * k[53] + c_theta * k[54]
-                + t3
-                    * (c_theta * (k[55] + t44 + t48 + t50 + t54)
-                        + c_phi * s_theta * (t57))
-                + t59 * (t74 + s_phi * s_theta * (t121))
-                + (c_alpha_C * t12 * k[35] + t76 * k[35]) * t176
-                + t63 * c_theta * (t81 + k[56]) + s_theta * (t168) * t177
-                + t65 * c_theta * (t89 + k[56]) + s_theta * (t170) * t178
-                + t69 * c_theta * (t98 + k[57]) + s_theta * (t172) * t179
-                + t71 * c_theta * (t106 + k[57]) + s_theta * (t174) * t180
-                + t8
-                    * (t26 * (k[58] + t158 + t159 + t40 + t161)
-                        + c_phi * (k[41] + t39 * (k[42] + t38 * k[16]) + t38 * k[24]))
-                + qd_theta * k[59] + t10 * (t53) + t75 * k[16] * t181 + (t61) * t82
-                + (t64) * t90 + (t67) * t99 + (t70) * t107 + t124 * s_phi * (t182)
-                + t127 * t184 + (t85) * t131 + (t93) * t135 + (t102) * t139
-                + (t110) * t143 + t13 * c_phi * (t145) + t148 * t186 + (t85) * t149
-                + (t93) * t150 + (t102) * t151 + (t110) * t152 + qdd_x * t17
-                + qdd_y * t22 + (t4) * qdd_z + qdd_psi * (t163)
-                + qdd_theta * (k[61] + t153 + t154 + t155) + qdd_phi * t187
-                + qdd_alpha_C * t188 + qdd_gamma_C * t189 + (t129) * qdd_gamma_F
-                + (t133) * qdd_gamma_B + (t137) * qdd_gamma_L + (t141) * qdd_gamma_R,
-            t9 * k[53]
-                + t0
-                    * (c_theta * (k[62] + t32 * (t55) + t27 * (t51) + t40 + t114)
-                        + c_phi * s_theta * (t160))
-                + t59 * (t123 + c_phi * c_theta * (t72)) + t176 * k[35] * t125 + t190
-                + t191 + t192 + t193
-                + t8 * (t38 * (t162) + t116 + t117 + t118 + t26 * t187)
-                + t75 * s_phi * (t194) + t78 * k[35] * t183 + t195 + t196 + t197 + t198
-                + t11 * (t162) + qd_phi * k[63] + t56 * t124 + t148 * t199
-                + qdd_x * (t20) + qdd_y * (t23) + qdd_z * t25 + qdd_psi * (t164)
-                + qdd_theta * t187 + qdd_phi * (t156 + k[64]) + qdd_gamma_C * t200 + t201
-                + t202 + t203 + t204,
-            t0 * (s_phi * s_theta * (t182) + k[16] * t73)
-                + t3 * (c_phi * c_theta * (t194) + k[27] * t122)
-                + t176 * (c_alpha_C * s_theta * k[35] + k[35] * t146)
-                + t8
-                    * (t39 * (k[42] + t38 * (k[16] + t32 * k[42]) + t32 * k[38])
-                        + t26 * c_phi * (t40 + k[42])) + t10 * s_phi * (t72)
-                + t78 * k[33] * t185 + t11 * k[42] * t181 + t127 * c_alpha_C * k[33]
-                + t13 * t144 + qdd_psi * t165 + qdd_theta * t188 + k[51] * qdd_alpha_C,
-            t0 * (t77) + t3 * t126 + t59 * (t147) + t10 * t184 + t75 * t186 + t124 * t199
-                + qdd_psi * (t166) + qdd_theta * t189 + qdd_phi * t200
-                + k[35] * qdd_gamma_C,
-            t201 + t195 + t190
-                + t0 * c_theta * (k[32] + t34 * (t62) + t205 + k[17] * t80)
-                + t8 * (t38 * (t207) + t28 * (t208) + t27 * (k[39] + t34 * k[29]))
-                + t11 * (t207) + t209 + t210,
-            t0 * t86 + t3 * t130 + t63 * t130 + t10 * (t85) + t82 * (t85)
-                + qdd_psi * t169 + qdd_theta * (t129) + k[35] * qdd_gamma_F,
-            t202 + t210 + t209 + t196 + t191
-                + t0 * c_theta * (k[32] + t35 * (t62) + t205 + k[17] * t88)
-                + t8 * (t38 * (t211) + t29 * (t208) + t27 * (k[39] + t35 * k[29]))
-                + t11 * (t211),
-            t0 * t94 + t3 * t134 + t65 * t134 + t10 * (t93) + t90 * (t93)
-                + qdd_psi * t171 + qdd_theta * (t133) + k[35] * qdd_gamma_B,
-            t203 + t210 + t209 + t197 + t192
-                + t0 * c_theta * (k[66] + t36 * (t68) + t212 + k[18] * t97)
-                + t8 * (t38 * (t214) + t30 * (t215) + t27 * (k[40] + t36 * k[30]))
-                + t11 * (t214),
-            t0 * t103 + t3 * t138 + t69 * t138 + t10 * (t102) + t99 * (t102)
-                + qdd_psi * t173 + qdd_theta * (t137) + k[35] * qdd_gamma_L,
-            t204 + t210 + t209 + t198 + t193
-                + t0 * c_theta * (k[66] + t37 * (t68) + t212 + k[18] * t105)
-                + t8 * (t38 * (t216) + t31 * (t215) + t27 * (k[40] + t37 * k[30]))
-                + t11 * (t216),
-            t0 * t111 + t3 * t142 + t71 * t142 + t10 * (t110) + t107 * (t110)
-                + qdd_psi * t175 + qdd_theta * (t141) + k[35] * qdd_gamma_R,
+                    * (k[52] + t21 * (k[53] + t105 + t106 + t83 + t107) + t108 + t109
+                        + t8 * c_phi * (t110) + t92 + t111) + s_phi * t113,
+            qd_psi
+                * (c_theta
+                    * (qd_phi * (k[54] + t26 + t30 + t31 + t83) + t33 + t38
+                        + qd_alpha_R * (t39 + k[55]) + qd_alpha_L * (t40 + k[55])
+                        + qd_alpha_B * (t41 + k[56]) + qd_alpha_F * (t42 + k[56]) + t114)
+                    + qd_psi
+                        * (t8 * (k[57] + t108 + t109 + t22 + t111)
+                            + c_phi * (k[25] + t43 + t21 * (t110)))
+                    + s_theta
+                        * (c_phi * (t115 + t82 + t116)
+                            + s_phi * (qd_alpha_C * (t54) + t117)))
+                + qd_theta * (k[58] + t73 + t75 + t76 + t79 + t80)
+                + c_phi
+                    * (t65 + t66 + t67 + c_theta * t113 + t68
+                        + s_theta * (k[59] + k[0] * qdd_z))
+                + s_phi
+                    * (k[28] * (t53) + k[27] * (t50) + qd_alpha_C * qd_phi * (t118)
+                        + t9 * (qdd_phi * k[31] + t5 * k[26]) + qdd_phi * k[30]
+                        + t5 * k[25])
+                + c_theta * (k[61] + qdd_psi * (t71) + k[3] * qdd_z)
+                + qdd_theta * (k[62] + t105 + t106 + t107) + s_theta * k[3] * (t112),
+            qd_psi
+                * (qd_psi * (t21 * (t71) + t95 + t96 + t97 + t8 * s_phi * (t60))
+                    + c_theta
+                        * (qd_theta * (k[63] + t20 * (t84) + t10 * (t74) + t22 + t93)
+                            + c_phi * (t101) + s_phi * (t119)) + s_theta * (t90 + t91))
+                + qd_theta
+                    * (qd_theta * (t71) + s_phi * (t117 + qd_alpha_C * (t120))
+                        + c_phi * (t119))
+                + s_phi
+                    * (k[0] * (s_theta * (t112) + c_theta * qdd_z) + qdd_theta * (t60)
+                        + c_theta * k[59])
+                + c_phi * (c_theta * qdd_psi * (t44) + qdd_y * c_psi * k[0] + k[1] * t72)
+                + (t102) * k[64]
+                + qd_alpha_C * (qd_gamma_C * c_alpha_C * k[28] + k[22] * t104)
+                + t11 * (qdd_phi * k[26] + t5 * k[31]) + qdd_gamma_C * s_alpha_C * k[28]
+                + qdd_phi * k[65] + qdd_psi * s_theta * k[51] + qd_phi * k[66],
+            qd_psi
+                * (t9
+                    * (qd_psi * (k[26] + t21 * (k[15] + t20 * k[26]) + t20 * k[31])
+                        + t10 * k[15] * qd_theta * c_theta + k[22] * qd_phi * s_theta)
+                    + c_phi
+                        * (c_theta * (t114 + qd_phi * (t120))
+                            + t8 * qd_psi * (t22 + k[26]))
+                    + s_theta * (qd_theta * s_phi * (t118) + k[28] * t55))
+                + qd_theta
+                    * (s_phi * (t47 + qd_phi * (t98)) + k[26] * t20 * qd_theta * t9)
+                + k[32] * (qdd_alpha_C * k[37] + t7 + c_theta * t121)
+                + qd_phi * (t103 + k[31] * t104),
+            k[27]
+                * (c_alpha_C
+                    * (qd_psi * (s_theta * (t78) + c_theta * t3) + s_phi * qdd_theta
+                        + qd_theta * qd_phi * c_phi)
+                    + s_alpha_C
+                        * (t5 + c_theta * qd_psi * (qd_theta + c_phi * qd_alpha_C)))
+                + k[28]
+                    * (qd_alpha_C * (qd_phi * c_alpha_C + s_alpha_C * s_phi * qd_theta)
+                        + qdd_gamma_C * k[37] + c_alpha_C * t122 + qdd_phi * s_alpha_C),
+            qd_psi
+                * (qd_psi * (t21 * (t124) + t12 * (t125) + t10 * (k[47] + t126))
+                    + c_theta
+                        * (qd_theta * (k[49] + t20 * (t88) + t126 + k[16] * t10 * t12)
+                            + qd_gamma_F * k[28]
+                                * (s_phi * c_alpha_F + c_phi * s_alpha_F)))
+                + qd_theta
+                    * (qd_theta * (t124)
+                        + qd_gamma_F * (c_alpha_F * t127 + k[27] * s_phi * s_alpha_F))
+                + k[64] * (qdd_phi + qdd_alpha_F) + t128,
+            k[27]
+                * (c_alpha_F
+                    * (qd_theta * c_phi * (t130) + s_phi * (qdd_theta + c_theta * t131))
+                    + s_alpha_F * (t7 + c_theta * (t121 + c_phi * t131)))
+                + k[28]
+                    * (s_alpha_F * qd_theta * s_phi * (t130) + qdd_gamma_F * k[37]
+                        + c_alpha_F * t122),
+            qd_psi
+                * (qd_psi * (t21 * (t132) + t14 * (t125) + t10 * (k[47] + t133))
+                    + c_theta
+                        * (qd_theta * (k[49] + t20 * (t87) + t133 + k[16] * t10 * t14)
+                            + qd_gamma_B * k[27]
+                                * (s_phi * c_alpha_B + c_phi * s_alpha_B)))
+                + qd_theta
+                    * (qd_theta * (t132)
+                        + qd_gamma_B * (c_alpha_B * t134 + k[28] * s_phi * s_alpha_B))
+                + t128 + k[64] * (qdd_phi + qdd_alpha_B),
+            k[28]
+                * (c_alpha_B
+                    * (qd_theta * c_phi * (t135) + s_phi * (qdd_theta + c_theta * t136))
+                    + qdd_gamma_B + s_alpha_B * (t7 + c_theta * (t121 + c_phi * t136)))
+                + k[27] * (s_alpha_B * qd_theta * s_phi * (t135) + c_alpha_B * t122),
+            qd_psi
+                * (qd_psi * (t21 * (t138) + t16 * (t139) + t10 * (k[48] + t140))
+                    + c_theta
+                        * (qd_theta * (k[67] + t20 * (t86) + t140 + k[17] * t10 * t16)
+                            + qd_gamma_L
+                                * (c_alpha_L * t134 + k[28] * s_phi * s_alpha_L)))
+                + qd_theta
+                    * (qd_theta * (t138)
+                        + qd_gamma_L * k[28] * (s_phi * c_alpha_L + c_phi * s_alpha_L))
+                + t128 + k[64] * (qdd_phi + qdd_alpha_L),
+            k[27]
+                * (s_alpha_L
+                    * (qd_theta * c_phi * (t141) + s_phi * (qdd_theta + c_theta * t142))
+                    + c_alpha_L * qd_theta * s_phi * (t141))
+                + k[28]
+                    * (c_alpha_L * (t7 + c_theta * (t121 + c_phi * t142))
+                        + qdd_gamma_L * k[37] + s_alpha_L * t122),
+            qd_psi
+                * (qd_psi * (t21 * (t143) + t18 * (t139) + t10 * (k[48] + t144))
+                    + c_theta
+                        * (qd_theta * (k[67] + t20 * (t85) + t144 + k[17] * t10 * t18)
+                            + qd_gamma_R
+                                * (c_alpha_R * t127 + k[27] * s_phi * s_alpha_R)))
+                + qd_theta
+                    * (qd_theta * (t143)
+                        + qd_gamma_R * k[27] * (s_phi * c_alpha_R + c_phi * s_alpha_R))
+                + t128 + k[64] * (qdd_phi + qdd_alpha_R),
+            k[28]
+                * (s_alpha_R
+                    * (qd_theta * c_phi * (t145) + s_phi * (qdd_theta + c_theta * t146))
+                    + qdd_gamma_R + c_alpha_R * qd_theta * s_phi * (t145))
+                + k[27]
+                    * (c_alpha_R * (t7 + c_theta * (t121 + c_phi * t146))
+                        + s_alpha_R * t122),
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -897,30 +908,29 @@ where
         let (s_alpha_B, c_alpha_B) = sin_cos(q[10]);
         let (s_alpha_L, c_alpha_L) = sin_cos(q[12]);
         let (s_alpha_R, c_alpha_R) = sin_cos(q[14]);
-        let t0 = c_phi * s_theta * k[4] + c_theta * k[5];
-        let t1 = c_theta * s_phi;
-        let t2 = c_phi * c_theta * k[7] + s_theta * k[5];
-        let t3 = c_phi * s_phi;
-        let t4 = s_phi * s_phi;
-        let t5 = s_alpha_C * s_alpha_C;
-        let t6 = s_alpha_C * c_alpha_C;
-        let t7 = s_alpha_F * s_alpha_F + s_alpha_B * s_alpha_B;
-        let t8 = s_alpha_L * s_alpha_L + s_alpha_R * s_alpha_R;
-        let t9 = s_alpha_F * c_alpha_F + s_alpha_B * c_alpha_B;
-        let t10 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
-        let t11 = (t9) * k[22] + (t10) * k[23];
-        let t12 = c_phi * k[33];
-        let t13 = c_phi * k[35];
-        let t14 = s_phi * k[33];
-        let t15 = s_phi * k[35];
-        let t16 = t5 * k[38];
-        let t17 = k[41] + t6 * k[42];
-        let t18 = t4 * (k[37] + t16 + (t7) * k[29] + (t8) * k[30]);
-        let t19 = t3 * (t11);
-        let t20 = (t7) * k[39] + (t8) * k[40];
-        let t21 = t5 * k[42];
-        let t22 = k[47] + (t7) * k[22] + (t8) * k[23] + t21;
-        let t23 = s_theta * k[52];
+        let t0 = s_alpha_C * c_alpha_C;
+        let t1 = s_phi * c_phi;
+        let t2 = s_alpha_C * s_alpha_C;
+        let t3 = s_phi * s_phi;
+        let t4 = s_alpha_F * s_alpha_F + s_alpha_B * s_alpha_B;
+        let t5 = s_alpha_L * s_alpha_L + s_alpha_R * s_alpha_R;
+        let t6 = s_alpha_F * c_alpha_F + s_alpha_B * c_alpha_B;
+        let t7 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
+        let t8 = k[25] + t0 * k[26];
+        let t9 = t2 * k[26];
+        let t10 = k[33] + (t4) * k[20] + (t5) * k[21] + t9;
+        let t11 = (t6) * k[20] + (t7) * k[21];
+        let t12 = t2 * k[31];
+        let t13 = t3 * (k[46] + t12 + (t4) * k[44] + (t5) * k[43]);
+        let t14 = t1 * (t11);
+        let t15 = (t4) * k[47] + (t5) * k[48];
+        let t16 = c_phi * k[28];
+        let t17 = c_phi * k[27];
+        let t18 = s_theta * c_phi;
+        let t19 = c_theta * k[3] + k[0] * t18;
+        let t20 = c_theta * c_phi * k[1] + s_theta * k[3];
+        let t21 = s_phi * c_theta;
+        let t22 = s_theta * k[50];
         m[0][0] = k[6];
         let v = 0.0;
         m[0][1] = v;
@@ -928,13 +938,13 @@ where
         let v = 0.0;
         m[0][2] = v;
         m[2][0] = v;
-        let v = s_psi * (t0) + s_phi * c_psi * k[7];
+        let v = s_psi * (t19) + k[1] * s_phi * c_psi;
         m[0][3] = v;
         m[3][0] = v;
-        let v = c_psi * (t2);
+        let v = c_psi * (t20);
         m[0][4] = v;
         m[4][0] = v;
-        let v = c_psi * k[4] * s_theta * s_phi + k[7] * s_psi * c_phi;
+        let v = c_psi * k[0] * s_theta * s_phi + k[1] * s_psi * c_phi;
         m[0][5] = v;
         m[5][0] = v;
         let v = 0.0;
@@ -971,14 +981,13 @@ where
         let v = 0.0;
         m[1][2] = v;
         m[2][1] = v;
-        let v = c_psi * (c_phi * s_theta * k[7] + c_theta * k[10])
-            + s_psi * s_phi * k[7];
+        let v = c_psi * (c_theta * k[9] + k[1] * t18) + k[1] * s_psi * s_phi;
         m[1][3] = v;
         m[3][1] = v;
-        let v = s_psi * (t2);
+        let v = s_psi * (t20);
         m[1][4] = v;
         m[4][1] = v;
-        let v = c_psi * c_phi * k[4] + s_phi * s_psi * s_theta * k[4];
+        let v = k[0] * (c_phi * c_psi + s_phi * s_psi * s_theta);
         m[1][5] = v;
         m[5][1] = v;
         let v = 0.0;
@@ -1015,10 +1024,10 @@ where
         let v = 0.0;
         m[2][3] = v;
         m[3][2] = v;
-        let v = t0;
+        let v = t19;
         m[2][4] = v;
         m[4][2] = v;
-        let v = k[4] * t1;
+        let v = k[0] * t21;
         m[2][5] = v;
         m[5][2] = v;
         let v = 0.0;
@@ -1051,113 +1060,113 @@ where
         let v = 0.0;
         m[2][15] = v;
         m[15][2] = v;
-        m[3][3] = k[45] + s_theta * s_theta * (k[46] + t18 + t19 + t5 * k[27] + t20)
-            + t4 * (t22) + t3 * ((t9) * k[29] + (t10) * k[30])
-            + s_theta * c_theta * c_phi * (k[24] + t6 * k[16]) + t16 + (t7) * k[48]
-            + (t8) * k[49];
-        let v = c_theta * (t3 * (t22) + t4 * (t11) + (t9) * k[48] + (t10) * k[49])
-            + s_phi * s_theta * (t17);
+        m[3][3] = k[52] + s_theta * s_theta * (k[53] + t13 + t14 + t2 * k[22] + t15)
+            + t3 * (t10) + t1 * ((t6) * k[44] + (t7) * k[43])
+            + s_theta * c_theta * c_phi * (k[45] + t0 * k[15]) + t12 + (t4) * k[34]
+            + (t5) * k[35];
+        let v = c_theta * (t1 * (t10) + t3 * (t11) + (t6) * k[34] + (t7) * k[35])
+            + s_phi * s_theta * (t8);
         m[3][4] = v;
         m[4][3] = v;
-        let v = c_phi * c_theta * (t17) + s_theta * (t16 + k[50]);
+        let v = c_theta * c_phi * (t8) + s_theta * (t12 + k[51]);
         m[3][5] = v;
         m[5][3] = v;
-        let v = t1 * k[51];
+        let v = k[32] * t21;
         m[3][6] = v;
         m[6][3] = v;
-        let v = c_alpha_C * c_theta * c_phi * k[35] + k[33] * s_theta * s_alpha_C;
+        let v = c_alpha_C * k[28] * c_phi * c_theta + k[27] * s_theta * s_alpha_C;
         m[3][7] = v;
         m[7][3] = v;
-        let v = t23;
+        let v = t22;
         m[3][8] = v;
         m[8][3] = v;
-        let v = c_theta * (c_alpha_F * t13 + k[33] * s_phi * s_alpha_F);
+        let v = c_theta * (c_alpha_F * t16 + k[27] * s_phi * s_alpha_F);
         m[3][9] = v;
         m[9][3] = v;
-        let v = t23;
+        let v = t22;
         m[3][10] = v;
         m[10][3] = v;
-        let v = c_theta * (c_alpha_B * t12 + k[35] * s_phi * s_alpha_B);
+        let v = c_theta * (c_alpha_B * t17 + k[28] * s_phi * s_alpha_B);
         m[3][11] = v;
         m[11][3] = v;
-        let v = t23;
+        let v = t22;
         m[3][12] = v;
         m[12][3] = v;
-        let v = c_theta * (c_alpha_L * t15 + k[35] * c_phi * s_alpha_L);
+        let v = c_theta * k[28] * (s_phi * c_alpha_L + c_phi * s_alpha_L);
         m[3][13] = v;
         m[13][3] = v;
-        let v = t23;
+        let v = t22;
         m[3][14] = v;
         m[14][3] = v;
-        let v = c_theta * (c_alpha_R * t14 + k[33] * c_phi * s_alpha_R);
+        let v = c_theta * k[27] * (s_phi * c_alpha_R + c_phi * s_alpha_R);
         m[3][15] = v;
         m[15][3] = v;
-        m[4][4] = k[61] + t18 + t19 + t20;
-        let v = s_phi * (k[44] + t6 * k[38]);
+        m[4][4] = k[62] + t13 + t14 + t15;
+        let v = s_phi * (k[30] + t0 * k[31]);
         m[4][5] = v;
         m[5][4] = v;
-        let v = c_phi * k[51];
+        let v = c_phi * k[32];
         m[4][6] = v;
         m[6][4] = v;
-        let v = k[33] * s_phi * c_alpha_C;
+        let v = k[27] * s_phi * c_alpha_C;
         m[4][7] = v;
         m[7][4] = v;
         let v = 0.0;
         m[4][8] = v;
         m[8][4] = v;
-        let v = c_alpha_F * t14 + k[33] * c_phi * s_alpha_F;
+        let v = k[27] * (s_phi * c_alpha_F + c_phi * s_alpha_F);
         m[4][9] = v;
         m[9][4] = v;
         let v = 0.0;
         m[4][10] = v;
         m[10][4] = v;
-        let v = c_alpha_B * t15 + k[35] * c_phi * s_alpha_B;
+        let v = k[28] * (s_phi * c_alpha_B + c_phi * s_alpha_B);
         m[4][11] = v;
         m[11][4] = v;
         let v = 0.0;
         m[4][12] = v;
         m[12][4] = v;
-        let v = c_alpha_L * t13 + k[33] * s_phi * s_alpha_L;
+        let v = c_alpha_L * t16 + k[27] * s_phi * s_alpha_L;
         m[4][13] = v;
         m[13][4] = v;
         let v = 0.0;
         m[4][14] = v;
         m[14][4] = v;
-        let v = c_alpha_R * t12 + k[35] * s_phi * s_alpha_R;
+        let v = c_alpha_R * t17 + k[28] * s_phi * s_alpha_R;
         m[4][15] = v;
         m[15][4] = v;
-        m[5][5] = t21 + k[64];
+        m[5][5] = t9 + k[65];
         let v = 0.0;
         m[5][6] = v;
         m[6][5] = v;
-        let v = s_alpha_C * k[35];
+        let v = s_alpha_C * k[28];
         m[5][7] = v;
         m[7][5] = v;
-        let v = k[65];
+        let v = k[64];
         m[5][8] = v;
         m[8][5] = v;
         let v = 0.0;
         m[5][9] = v;
         m[9][5] = v;
-        let v = k[65];
+        let v = k[64];
         m[5][10] = v;
         m[10][5] = v;
         let v = 0.0;
         m[5][11] = v;
         m[11][5] = v;
-        let v = k[65];
+        let v = k[64];
         m[5][12] = v;
         m[12][5] = v;
         let v = 0.0;
         m[5][13] = v;
         m[13][5] = v;
-        let v = k[65];
+        let v = k[64];
         m[5][14] = v;
         m[14][5] = v;
         let v = 0.0;
         m[5][15] = v;
         m[15][5] = v;
-        m[6][6] = k[51];
+        m[6][6] = k[32];
         let v = 0.0;
         m[6][7] = v;
         m[7][6] = v;
@@ -1185,7 +1194,7 @@ where
         let v = 0.0;
         m[6][15] = v;
         m[15][6] = v;
-        m[7][7] = k[35];
+        m[7][7] = k[28];
         let v = 0.0;
         m[7][8] = v;
         m[8][7] = v;
@@ -1210,7 +1219,7 @@ where
         let v = 0.0;
         m[7][15] = v;
         m[15][7] = v;
-        m[8][8] = k[65];
+        m[8][8] = k[64];
         let v = 0.0;
         m[8][9] = v;
         m[9][8] = v;
@@ -1232,7 +1241,7 @@ where
         let v = 0.0;
         m[8][15] = v;
         m[15][8] = v;
-        m[9][9] = k[35];
+        m[9][9] = k[28];
         let v = 0.0;
         m[9][10] = v;
         m[10][9] = v;
@@ -1251,7 +1260,7 @@ where
         let v = 0.0;
         m[9][15] = v;
         m[15][9] = v;
-        m[10][10] = k[65];
+        m[10][10] = k[64];
         let v = 0.0;
         m[10][11] = v;
         m[11][10] = v;
@@ -1267,7 +1276,7 @@ where
         let v = 0.0;
         m[10][15] = v;
         m[15][10] = v;
-        m[11][11] = k[35];
+        m[11][11] = k[28];
         let v = 0.0;
         m[11][12] = v;
         m[12][11] = v;
@@ -1280,7 +1289,7 @@ where
         let v = 0.0;
         m[11][15] = v;
         m[15][11] = v;
-        m[12][12] = k[65];
+        m[12][12] = k[64];
         let v = 0.0;
         m[12][13] = v;
         m[13][12] = v;
@@ -1290,18 +1299,18 @@ where
         let v = 0.0;
         m[12][15] = v;
         m[15][12] = v;
-        m[13][13] = k[35];
+        m[13][13] = k[28];
         let v = 0.0;
         m[13][14] = v;
         m[14][13] = v;
         let v = 0.0;
         m[13][15] = v;
         m[15][13] = v;
-        m[14][14] = k[65];
+        m[14][14] = k[64];
         let v = 0.0;
         m[14][15] = v;
         m[15][14] = v;
-        m[15][15] = k[35];
+        m[15][15] = k[28];
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
@@ -1333,267 +1342,278 @@ where
         let qd_gamma_L = qd[13];
         let qd_alpha_R = qd[14];
         let qd_gamma_R = qd[15];
-        let t0 = qd_psi * qd_theta;
-        let t1 = s_psi * s_theta;
-        let t2 = qd_psi * qd_phi;
-        let t3 = c_phi * s_theta * k[4] + c_theta * k[5];
-        let t4 = c_psi * (t3);
-        let t5 = k[4] * s_psi * s_phi;
-        let t6 = qd_psi * qd_psi;
-        let t7 = c_theta * s_phi;
-        let t8 = qd_theta * qd_phi;
-        let t9 = qd_theta * qd_theta;
-        let t10 = s_theta * c_phi;
-        let t11 = qd_phi * qd_phi;
-        let t12 = s_psi * (t3);
-        let t13 = s_theta * s_phi;
-        let t14 = c_theta * c_phi;
-        let t15 = s_theta * c_theta;
-        let t16 = c_phi * s_phi;
-        let t17 = s_alpha_F * c_alpha_F;
-        let t18 = s_alpha_B * c_alpha_B;
-        let t19 = s_alpha_L * c_alpha_L;
-        let t20 = s_alpha_R * c_alpha_R;
-        let t21 = s_phi * s_phi;
-        let t22 = s_alpha_C * s_alpha_C;
-        let t23 = s_alpha_F * s_alpha_F;
-        let t24 = s_alpha_B * s_alpha_B;
-        let t25 = s_alpha_L * s_alpha_L;
-        let t26 = s_alpha_R * s_alpha_R;
-        let t27 = s_theta * s_theta;
-        let t28 = s_alpha_C * c_alpha_C;
-        let t29 = t22 * k[16];
-        let t30 = t23 + t24;
-        let t31 = t25 + t26;
-        let t32 = k[15] + t29 + (t30) * k[17] + (t31) * k[18];
-        let t33 = t21 * (t32);
-        let t34 = t17 + t18;
-        let t35 = t19 + t20;
-        let t36 = (t34) * k[19] + (t35) * k[20];
-        let t37 = t16 * (t36);
-        let t38 = t22 * k[21];
-        let t39 = (t30) * k[22] + (t31) * k[23];
-        let t40 = k[17] * (t34) + k[18] * (t35);
-        let t41 = (t34) * k[22] + (t35) * k[23];
-        let t42 = t16 * (t32) + t21 * (t40) + t41;
-        let t43 = t22 * k[27];
-        let t44 = k[26] + t43 + (t30) * k[19] + (t31) * k[20];
-        let t45 = t28 * k[27];
-        let t46 = k[28] + t45;
-        let t47 = (t34) * k[29] + (t35) * k[30];
-        let t48 = qd_psi * qd_alpha_C;
-        let t49 = k[22] + t21 * k[17];
-        let t50 = t17 * (t49) + t16 * (k[22] + t23 * k[17]);
-        let t51 = k[29] + t21 * k[19];
-        let t52 = qd_psi * qd_alpha_F;
-        let t53 = t18 * (t49) + t16 * (k[22] + t24 * k[17]);
-        let t54 = qd_psi * qd_alpha_B;
-        let t55 = k[23] + t21 * k[18];
-        let t56 = t19 * (t55) + t16 * (k[23] + t25 * k[18]);
-        let t57 = k[30] + t21 * k[20];
-        let t58 = qd_psi * qd_alpha_L;
-        let t59 = t20 * (t55) + t16 * (k[23] + t26 * k[18]);
-        let t60 = qd_psi * qd_alpha_R;
-        let t61 = t29 + k[32];
-        let t62 = t28 * c_theta * t16;
-        let t63 = k[27] * t62;
-        let t64 = qd_theta * qd_alpha_C;
-        let t65 = c_theta * s_alpha_C;
-        let t66 = c_alpha_C * t10 * k[33] + k[33] * t65;
-        let t67 = qd_theta * qd_gamma_C;
-        let t68 = t21 * k[22];
-        let t69 = t16 * t17;
-        let t70 = t23 * (t49) + t68 + k[19] * t69;
-        let t71 = qd_theta * qd_alpha_F;
-        let t72 = c_phi * k[33];
-        let t73 = s_phi * s_alpha_F;
-        let t74 = c_alpha_F * t72 + t73 * k[35];
-        let t75 = s_theta * (t74);
-        let t76 = qd_theta * qd_gamma_F;
-        let t77 = t16 * t18;
-        let t78 = t24 * (t49) + t68 + k[19] * t77;
-        let t79 = qd_theta * qd_alpha_B;
-        let t80 = c_phi * k[35];
-        let t81 = s_phi * s_alpha_B;
-        let t82 = c_alpha_B * t80 + k[33] * t81;
-        let t83 = s_theta * (t82);
-        let t84 = qd_theta * qd_gamma_B;
-        let t85 = t21 * k[23];
-        let t86 = t16 * t19;
-        let t87 = t25 * (t55) + t85 + k[20] * t86;
-        let t88 = qd_theta * qd_alpha_L;
-        let t89 = s_phi * k[33];
-        let t90 = c_phi * s_alpha_L;
-        let t91 = c_alpha_L * t89 + k[33] * t90;
-        let t92 = s_theta * (t91);
-        let t93 = qd_theta * qd_gamma_L;
-        let t94 = t16 * t20;
-        let t95 = t26 * (t55) + t85 + k[20] * t94;
-        let t96 = qd_theta * qd_alpha_R;
-        let t97 = s_phi * k[35];
-        let t98 = c_phi * s_alpha_R;
-        let t99 = c_alpha_R * t97 + k[35] * t98;
-        let t100 = s_theta * (t99);
-        let t101 = qd_theta * qd_gamma_R;
-        let t102 = (t30) * k[29] + (t31) * k[30];
-        let t103 = t16 * (k[37] + t22 * k[38] + t102);
-        let t104 = t21 * (t47);
-        let t105 = (t34) * k[39] + (t35) * k[40];
-        let t106 = t29 + k[43];
-        let t107 = s_theta * t28;
-        let t108 = k[16] * t107;
-        let t109 = qd_phi * qd_alpha_C;
-        let t110 = t7 * c_alpha_C;
-        let t111 = k[33] * t110;
-        let t112 = qd_phi * qd_gamma_C;
-        let t113 = c_phi * s_alpha_F;
-        let t114 = c_theta * (c_alpha_F * t89 + k[33] * t113);
-        let t115 = qd_phi * qd_gamma_F;
-        let t116 = c_phi * s_alpha_B;
-        let t117 = c_theta * (c_alpha_B * t97 + k[35] * t116);
-        let t118 = qd_phi * qd_gamma_B;
-        let t119 = s_phi * s_alpha_L;
-        let t120 = c_theta * (c_alpha_L * t80 + k[33] * t119);
-        let t121 = qd_phi * qd_gamma_L;
-        let t122 = s_phi * s_alpha_R;
-        let t123 = c_theta * (c_alpha_R * t72 + k[35] * t122);
-        let t124 = qd_phi * qd_gamma_R;
-        let t125 = t28 * k[38];
-        let t126 = k[44] + t125;
-        let t127 = t14 * s_alpha_C;
-        let t128 = c_alpha_C * s_theta * k[33] + k[33] * t127;
-        let t129 = qd_alpha_C * qd_gamma_C;
-        let t130 = qd_alpha_F * qd_gamma_F;
-        let t131 = qd_alpha_B * qd_gamma_B;
-        let t132 = qd_alpha_L * qd_gamma_L;
-        let t133 = qd_alpha_R * qd_gamma_R;
-        let t134 = k[47] + t39 + t22 * k[42];
-        let t135 = t16 * (t134) + t21 * (t41) + (t34) * k[48] + (t35) * k[49];
-        let t136 = c_alpha_F * t80 + k[33] * t73;
-        let t137 = c_alpha_B * t72 + k[35] * t81;
-        let t138 = c_alpha_L * t97 + k[35] * t90;
-        let t139 = c_alpha_R * t89 + k[33] * t98;
-        let t140 = qd_psi * qd_gamma_C;
-        let t141 = qd_psi * qd_gamma_F;
-        let t142 = qd_psi * qd_gamma_B;
-        let t143 = qd_psi * qd_gamma_L;
-        let t144 = qd_psi * qd_gamma_R;
-        let t145 = t21 * t28;
-        let t146 = t43 + k[60];
-        let t147 = c_phi * c_alpha_C;
-        let t148 = k[33] * t147;
-        let t149 = s_phi * s_alpha_C;
-        let t150 = k[35] * t149;
-        let t151 = t141 * c_theta * (c_alpha_F * t97 + k[35] * t113);
-        let t152 = t142 * c_theta * (c_alpha_B * t89 + k[33] * t116);
-        let t153 = t143 * c_theta * (c_alpha_L * t72 + k[35] * t119);
-        let t154 = t144 * c_theta * (c_alpha_R * t80 + k[33] * t122);
-        let t155 = t43 + k[56];
-        let t156 = t76 * (t136);
-        let t157 = t84 * (t137);
-        let t158 = t93 * (t138);
-        let t159 = t101 * (t139);
-        let t160 = c_alpha_C * k[35];
-        let t161 = t21 * k[29];
-        let t162 = t68 + k[48];
-        let t163 = t17 * (t162) + t16 * (k[48] + t23 * k[22]);
-        let t164 = k[39] + t161;
-        let t165 = t18 * (t162) + t16 * (k[48] + t24 * k[22]);
-        let t166 = t21 * k[30];
-        let t167 = t85 + k[49];
-        let t168 = t19 * (t167) + t16 * (k[49] + t25 * k[23]);
-        let t169 = k[40] + t166;
-        let t170 = t20 * (t167) + t16 * (k[49] + t26 * k[23]);
+        let t0 = qd_phi * qd_phi;
+        let t1 = qd_psi * qd_psi;
+        let t2 = qd_phi * s_phi;
+        let t3 = s_phi * t0;
+        let t4 = s_theta * c_theta;
+        let t5 = s_alpha_C * c_alpha_C;
+        let t6 = s_phi * c_phi;
+        let t7 = s_alpha_C * s_alpha_C;
+        let t8 = s_alpha_F * c_alpha_F;
+        let t9 = s_alpha_F * s_alpha_F;
+        let t10 = s_alpha_B * c_alpha_B;
+        let t11 = s_alpha_B * s_alpha_B;
+        let t12 = s_alpha_L * c_alpha_L;
+        let t13 = s_alpha_L * s_alpha_L;
+        let t14 = s_alpha_R * c_alpha_R;
+        let t15 = s_alpha_R * s_alpha_R;
+        let t16 = s_phi * s_phi;
+        let t17 = s_theta * s_theta;
+        let t18 = t7 * k[15];
+        let t19 = t9 + t11;
+        let t20 = t13 + t15;
+        let t21 = k[14] + t18 + (t19) * k[16] + (t20) * k[17];
+        let t22 = t16 * (t21);
+        let t23 = t8 + t10;
+        let t24 = t12 + t14;
+        let t25 = (t23) * k[18] + (t24) * k[19];
+        let t26 = t6 * (t25);
+        let t27 = (t19) * k[20] + (t20) * k[21];
+        let t28 = qd_alpha_R * (k[21] + t15 * k[17]) + qd_alpha_L * (k[21] + t13 * k[17])
+            + qd_alpha_B * (k[20] + t11 * k[16]) + qd_alpha_F * (k[20] + t9 * k[16]);
+        let t29 = t16 * (t28);
+        let t30 = t14 * qd_alpha_R + t12 * qd_alpha_L;
+        let t31 = t10 * qd_alpha_B + t8 * qd_alpha_F;
+        let t32 = t5 * qd_alpha_C;
+        let t33 = k[19] * (t30) + k[18] * (t31) + t32 * k[22];
+        let t34 = t6 * (t33);
+        let t35 = t15 * k[21];
+        let t36 = t13 * k[21];
+        let t37 = t11 * k[20];
+        let t38 = t9 * k[20];
+        let t39 = t5 * k[26];
+        let t40 = s_alpha_C * qd_gamma_C;
+        let t41 = t40 * k[27];
+        let t42 = qd_phi + qd_alpha_L;
+        let t43 = qd_phi + qd_alpha_R;
+        let t44 = c_alpha_C * qd_gamma_C;
+        let t45 = s_alpha_L * qd_gamma_L;
+        let t46 = c_alpha_F * qd_gamma_F;
+        let t47 = t44 + t45 + t46;
+        let t48 = k[27] * (t47);
+        let t49 = k[30] + t5 * k[31];
+        let t50 = s_alpha_R * qd_gamma_R;
+        let t51 = c_alpha_B * qd_gamma_B;
+        let t52 = t50 + t51;
+        let t53 = k[28] * (t52);
+        let t54 = t48 + qd_phi * (t49) + t53;
+        let t55 = k[33] + t27 + t7 * k[26];
+        let t56 = (t23) * k[20] + (t24) * k[21];
+        let t57 = t6 * (t55) + t16 * (t56) + (t23) * k[34] + (t24) * k[35];
+        let t58 = t6 * (t28 + qd_phi * (t21));
+        let t59 = k[16] * (t23) + k[17] * (t24);
+        let t60 = t16 * (qd_phi * (t59) + k[16] * (t31) + k[17] * (t30) + k[15] * t32);
+        let t61 = qd_phi * (t56);
+        let t62 = c_phi * qd_theta;
+        let t63 = qd_alpha_C * k[37] + t62;
+        let t64 = k[20] * (t31);
+        let t65 = k[21] * (t30);
+        let t66 = t7 * k[38];
+        let t67 = qd_phi * (k[41] + t5 * k[22]);
+        let t68 = t7 * k[22];
+        let t69 = k[42] + t68 + (t19) * k[18] + (t20) * k[19];
+        let t70 = k[43] + t15 * k[19];
+        let t71 = k[43] + t13 * k[19];
+        let t72 = k[44] + t11 * k[18];
+        let t73 = k[44] + t9 * k[18];
+        let t74 = (t23) * k[44] + (t24) * k[43];
+        let t75 = t5 * k[15] * (t63);
+        let t76 = t62 * k[45];
+        let t77 = (t19) * k[44] + (t20) * k[43];
+        let t78 = t6 * (k[46] + t7 * k[31] + t77);
+        let t79 = t16 * (t74);
+        let t80 = (t23) * k[47] + (t24) * k[48];
+        let t81 = t18 + k[49];
+        let t82 = c_alpha_R * qd_gamma_R;
+        let t83 = s_alpha_F * qd_gamma_F;
+        let t84 = t82 + t83;
+        let t85 = c_alpha_L * qd_gamma_L;
+        let t86 = s_alpha_B * qd_gamma_B;
+        let t87 = t85 + t86;
+        let t88 = k[28] * (t84) + k[27] * (t87);
+        let t89 = qd_alpha_C * (t81) + t88;
+        let t90 = qd_gamma_C * c_alpha_C * k[27];
+        let t91 = qd_phi * t5;
+        let t92 = t40 * k[28];
+        let t93 = k[28] * (t47);
+        let t94 = k[27] * (t52);
+        let t95 = k[28] * (t87) + k[27] * (t84);
+        let t96 = qd_alpha_C * (t18 + k[29]) + t95;
+        let t97 = t68 + k[60];
+        let t98 = t93 + t94;
+        let t99 = t68 + k[56];
+        let t100 = qd_phi * s_theta;
+        let t101 = k[34] + t16 * k[20];
+        let t102 = t8 * (t101) + t6 * (t38 + k[34]);
+        let t103 = k[47] + t16 * k[44];
+        let t104 = t9 * k[44];
+        let t105 = c_phi * k[28];
+        let t106 = qd_phi + qd_psi * s_theta;
+        let t107 = qd_alpha_F * k[37] + t106;
+        let t108 = qd_psi * (qd_phi + qd_alpha_F);
+        let t109 = t10 * (t101) + t6 * (t37 + k[34]);
+        let t110 = t11 * k[44];
+        let t111 = c_phi * k[27];
+        let t112 = t106 + qd_alpha_B * k[37];
+        let t113 = qd_psi * (qd_phi + qd_alpha_B);
+        let t114 = k[35] + t16 * k[21];
+        let t115 = t12 * (t114) + t6 * (t36 + k[35]);
+        let t116 = k[48] + t16 * k[43];
+        let t117 = t13 * k[43];
+        let t118 = t106 + qd_alpha_L * k[37];
+        let t119 = t14 * (t114) + t6 * (t35 + k[35]);
+        let t120 = t15 * k[43];
+        let t121 = t106 + qd_alpha_R * k[37];
+        let t122 = c_theta * (qd_theta * (qd_theta * k[3] + t2 * k[4]) + t1 * k[3])
+            + c_phi
+                * (s_theta * (qd_theta * qd_theta + t0 + t1) * k[0]
+                    + qd_psi * qd_phi * k[2]);
+        let t123 = qd_alpha_R * t82 + qd_gamma_C * s_alpha_C * qd_alpha_C
+            + qd_alpha_F * t83;
+        let t124 = qd_alpha_L * t85 + qd_alpha_B * t86;
+        let t125 = k[28] * (qd_alpha_R * t50 + qd_alpha_B * t51);
+        let t126 = k[27] * (qd_alpha_L * t45 + qd_alpha_F * t46);
         [
-            k[0] * qd_x + s_psi * (c_phi * c_theta * k[1] + s_theta * k[2]) * t0
-                + (c_psi * c_phi * k[3] + k[3] * s_phi * t1) * t2 + (t4 + t5) * t6
-                + k[1] * c_psi * t7 * t8 + t4 * t9 + (t5 + c_psi * k[4] * t10) * t11,
-            k[8] * qd_y + t0 * c_psi * (c_phi * c_theta * k[3] + s_theta * k[9])
-                + t2 * (c_psi * k[1] * t13 + k[3] * s_psi * c_phi)
-                + t6 * (t12 + s_phi * c_psi * k[7]) + t8 * k[1] * s_phi * s_psi * c_theta
-                + t9 * t12 + t11 * (c_psi * s_phi * k[7] + k[4] * c_phi * t1),
-            k[11] + k[12] * qd_z + t8 * k[3] * t13
-                + t9 * (c_phi * c_theta * k[4] + s_theta * k[10]) + t11 * k[4] * t14,
-            qd_psi * k[13]
-                + t0
-                    * (t15 * (k[14] + t33 + t37 + t38 + t39)
-                        + c_phi * (k[24] + t28 * (k[16] + t27 * k[21]) + t27 * k[25]))
-                + t2
-                    * (t27 * (t42) + t16 * (t44) + t21 * (t36) + t15 * s_phi * (t46)
-                        + t47)
-                + (t28 * (k[16] + t27 * (k[21] + t21 * k[16]) + t21 * k[27])
-                    + t15 * c_phi * (k[16] + t38)) * t48
-                + (t27 * (t50) + t17 * (t51) + t16 * (k[29] + t23 * k[19])) * t52
-                + (t27 * (t53) + t18 * (t51) + t16 * (k[29] + t24 * k[19])) * t54
-                + (t27 * (t56) + t19 * (t57) + t16 * (k[30] + t25 * k[20])) * t58
-                + (t27 * (t59) + t20 * (t57) + t16 * (k[30] + t26 * k[20])) * t60
-                + t8 * c_theta * (k[31] + t33 + t37 + t39)
-                + (s_phi * s_theta * (t61) + t63) * t64 + (t66) * t67
-                + c_theta * (k[34] + t70) * t71 + t75 * t76
-                + c_theta * (k[34] + t78) * t79 + t83 * t84
-                + c_theta * (k[36] + t87) * t88 + t92 * t93
-                + c_theta * (k[36] + t95) * t96 + t100 * t101
-                + t9
-                    * (s_theta * (t103 + t104 + t105)
-                        + s_phi * c_theta * (k[41] + t28 * k[42]))
-                + (c_phi * c_theta * (t106) + t108) * t109 + t111 * t112 + t114 * t115
-                + t117 * t118 + t120 * t121 + t123 * t124
-                + t11 * s_phi * c_theta * (t126) + (t128) * t129 + t114 * t130
-                + t117 * t131 + t120 * t132 + t123 * t133,
-            c_phi * s_theta * k[53] + c_theta * k[54]
-                + t2
-                    * (c_theta * (k[55] + t33 + t37 + t39 + t43)
-                        + c_phi * s_theta * (t46))
-                + t48 * (t63 + s_phi * s_theta * (t106))
-                + (c_alpha_C * t10 * k[35] + t65 * k[35]) * t140
-                + t52 * c_theta * (t70 + k[56]) + s_theta * (t136) * t141
-                + t54 * c_theta * (t78 + k[56]) + s_theta * (t137) * t142
-                + t58 * c_theta * (t87 + k[57]) + s_theta * (t138) * t143
-                + t60 * c_theta * (t95 + k[57]) + s_theta * (t139) * t144
-                + t6
-                    * (t15
-                        * (k[58] + t21 * (t134) + t16 * (t47) + t29 + (t30) * k[48]
-                            + (t31) * k[49])
-                        + c_phi * (k[41] + t28 * (k[42] + t27 * k[16]) + t27 * k[24]))
-                + qd_theta * k[59] + t8 * (t42) + t64 * k[16] * t145 + (t50) * t71
-                + (t53) * t79 + (t56) * t88 + (t59) * t96 + t109 * s_phi * (t146)
-                + t112 * t148 + (t74) * t115 + (t82) * t118 + (t91) * t121 + (t99) * t124
-                + t11 * c_phi * (t126) + t129 * t150 + (t74) * t130 + (t82) * t131
-                + (t91) * t132 + (t99) * t133,
-            t7 * k[53]
-                + t0
-                    * (c_theta * (k[62] + t21 * (t44) + t16 * (t40) + t29 + t102)
-                        + c_phi * s_theta * (k[24] + t28 * k[16]))
-                + t48 * (t108 + c_phi * c_theta * (t61)) + t140 * k[35] * t110 + t151
-                + t152 + t153 + t154
-                + t6 * (t27 * (t135) + t103 + t104 + t105 + t15 * s_phi * (t126))
-                + t64 * s_phi * (t155) + t67 * k[35] * t147 + t156 + t157 + t158 + t159
-                + t9 * (t135) + qd_phi * k[63] + t45 * t109 + t129 * t160,
-            t0 * (s_phi * s_theta * (t146) + k[16] * t62)
-                + t2 * (c_phi * c_theta * (t155) + k[27] * t107)
-                + t140 * (c_alpha_C * s_theta * k[35] + k[35] * t127)
-                + t6
-                    * (t28 * (k[42] + t27 * (k[16] + t21 * k[42]) + t21 * k[38])
-                        + t15 * c_phi * (t29 + k[42])) + t8 * s_phi * (t61)
-                + t67 * k[33] * t149 + t9 * k[42] * t145 + t112 * c_alpha_C * k[33]
-                + t11 * t125,
-            t0 * (t66) + t2 * t111 + t48 * (t128) + t8 * t148 + t64 * t150 + t109 * t160,
-            t156 + t151 + t0 * c_theta * (k[32] + t23 * (t51) + t161 + k[17] * t69)
-                + t6 * (t27 * (t163) + t17 * (t164) + t16 * (k[39] + t23 * k[29]))
-                + t9 * (t163),
-            t0 * t75 + t2 * t114 + t52 * t114 + t8 * (t74) + t71 * (t74),
-            t157 + t152 + t0 * c_theta * (k[32] + t24 * (t51) + t161 + k[17] * t77)
-                + t6 * (t27 * (t165) + t18 * (t164) + t16 * (k[39] + t24 * k[29]))
-                + t9 * (t165),
-            t0 * t83 + t2 * t117 + t54 * t117 + t8 * (t82) + t79 * (t82),
-            t158 + t153 + t0 * c_theta * (k[66] + t25 * (t57) + t166 + k[18] * t86)
-                + t6 * (t27 * (t168) + t19 * (t169) + t16 * (k[40] + t25 * k[30]))
-                + t9 * (t168),
-            t0 * t92 + t2 * t120 + t58 * t120 + t8 * (t91) + t88 * (t91),
-            t159 + t154 + t0 * c_theta * (k[66] + t26 * (t57) + t166 + k[18] * t94)
-                + t6 * (t27 * (t170) + t20 * (t169) + t16 * (k[40] + t26 * k[30]))
-                + t9 * (t170),
-            t0 * t100 + t2 * t123 + t60 * t123 + t8 * (t99) + t96 * (t99),
+            c_psi * (t122) + qd_x * k[7]
+                + s_psi
+                    * (qd_psi
+                        * (qd_theta * (c_theta * c_phi * k[4] + s_theta * k[5])
+                            + s_phi * (s_theta * qd_phi * k[2] + qd_psi * k[0]))
+                        + k[0] * t3),
+            s_psi * (t122) + qd_y * k[10]
+                + c_psi
+                    * (qd_psi
+                        * (qd_theta * (c_theta * c_phi * k[2] + s_theta * k[8])
+                            + s_phi * (s_theta * qd_phi * k[4] + qd_psi * k[1]))
+                        + k[1] * t3),
+            k[11]
+                + qd_theta
+                    * (qd_theta * (c_theta * c_phi * k[0] + s_theta * k[9])
+                        + k[2] * s_phi * t100) + qd_z * k[12]
+                + k[0] * c_theta * c_phi * t0,
+            qd_psi
+                * (k[36]
+                    + t17
+                        * (t58 + t60 + t61 + t5 * (t63) * k[38] + t64 + t65
+                            + t62 * k[39])
+                    + t4
+                        * (qd_theta * (k[40] + t22 + t26 + t27 + t66)
+                            + qd_alpha_C * c_phi * (k[15] + t66) + s_phi * t67)
+                    + t6
+                        * (qd_phi * (t69) + qd_alpha_R * (t70) + qd_alpha_L * (t71)
+                            + qd_alpha_B * (t72) + qd_alpha_F * (t73))
+                    + t16 * (t33 + qd_phi * (t25)) + qd_phi * (t74) + t75 + (t30) * k[43]
+                    + (t31) * k[44] + t76)
+                + qd_theta
+                    * (c_theta
+                        * (qd_phi * (k[13] + t22 + t26 + t27) + t29 + t34
+                            + qd_alpha_R * (k[23] + t35) + qd_alpha_L * (k[23] + t36)
+                            + qd_alpha_B * (k[24] + t37) + qd_alpha_F * (k[24] + t38)
+                            + qd_theta * s_phi * (k[25] + t39) + t41)
+                        + s_theta
+                            * (qd_theta * (t78 + t79 + t80) + s_phi * (t89)
+                                + c_phi * (t48 + t53)))
+                + c_theta
+                    * (qd_phi * (s_phi * (t54) + c_phi * (t96))
+                        + c_phi * (k[27] * (t123) + k[28] * (t124))
+                        + s_phi * (t125 + t126))
+                + qd_alpha_C * s_theta * (t90 + k[15] * t91),
+            qd_psi
+                * (c_theta
+                    * (qd_phi * (k[54] + t22 + t26 + t27 + t68) + t29 + t34
+                        + qd_alpha_R * (t35 + k[55]) + qd_alpha_L * (t36 + k[55])
+                        + qd_alpha_B * (t37 + k[56]) + qd_alpha_F * (t38 + k[56]) + t92)
+                    + qd_psi
+                        * (t4
+                            * (k[57] + t16 * (t55) + t6 * (t74) + t18 + (t19) * k[34]
+                                + (t20) * k[35])
+                            + c_phi * (k[25] + t39 + t17 * (k[45] + t5 * k[15])))
+                    + s_theta * (c_phi * (t93 + t67 + t94) + s_phi * (t96)))
+                + qd_theta * (k[58] + t58 + t60 + t61 + t64 + t65)
+                + qd_phi * (c_phi * (t54) + s_phi * (t88 + qd_alpha_C * (t97)))
+                + c_phi * (t125 + t126 + s_theta * k[59])
+                + s_phi * (k[28] * (t123) + k[27] * (t124)) + c_theta * k[61],
+            qd_psi
+                * (qd_psi * (t17 * (t57) + t78 + t79 + t80 + t4 * s_phi * (t49))
+                    + c_theta
+                        * (qd_theta * (k[63] + t16 * (t69) + t6 * (t59) + t18 + t77)
+                            + c_phi * (t89) + s_phi * (t98)) + s_theta * (t75 + t76))
+                + qd_theta
+                    * (qd_theta * (t57) + s_phi * (t95 + qd_alpha_C * (t99))
+                        + c_phi * (t98))
+                + qd_alpha_C * (qd_gamma_C * c_alpha_C * k[28] + k[22] * t91)
+                + qd_phi * k[66] + c_theta * s_phi * k[59],
+            qd_psi
+                * (t5
+                    * (qd_psi * (k[26] + t17 * (k[15] + t16 * k[26]) + t16 * k[31])
+                        + t6 * k[15] * qd_theta * c_theta + k[22] * t100)
+                    + c_phi
+                        * (c_theta * (t92 + qd_phi * (t99))
+                            + t4 * qd_psi * (t18 + k[26]))
+                    + s_theta * (qd_theta * s_phi * (t97) + k[28] * t44))
+                + qd_theta
+                    * (s_phi * (t41 + qd_phi * (t81)) + k[26] * t16 * qd_theta * t5)
+                + qd_phi * (t90 + k[31] * t91),
+            k[27]
+                * (qd_psi
+                    * (c_alpha_C * (s_theta * (t63) + c_theta * t2)
+                        + s_alpha_C * c_theta * (qd_theta + c_phi * qd_alpha_C))
+                    + c_alpha_C * qd_theta * qd_phi * c_phi)
+                + qd_alpha_C * k[28]
+                    * (qd_phi * c_alpha_C + s_alpha_C * s_phi * qd_theta),
+            qd_psi
+                * (qd_psi * (t17 * (t102) + t8 * (t103) + t6 * (k[47] + t104))
+                    + c_theta
+                        * (qd_theta * (k[49] + t16 * (t73) + t104 + k[16] * t6 * t8)
+                            + qd_gamma_F * k[28]
+                                * (s_phi * c_alpha_F + c_phi * s_alpha_F)))
+                + qd_theta
+                    * (qd_theta * (t102)
+                        + qd_gamma_F * (c_alpha_F * t105 + k[27] * s_phi * s_alpha_F)),
+            k[27]
+                * (c_alpha_F * (qd_theta * c_phi * (t107) + c_theta * s_phi * t108)
+                    + s_alpha_F * c_theta * c_phi * t108)
+                + s_alpha_F * qd_theta * s_phi * k[28] * (t107),
+            qd_psi
+                * (qd_psi * (t17 * (t109) + t10 * (t103) + t6 * (k[47] + t110))
+                    + c_theta
+                        * (qd_theta * (k[49] + t16 * (t72) + t110 + k[16] * t6 * t10)
+                            + qd_gamma_B * k[27]
+                                * (s_phi * c_alpha_B + c_phi * s_alpha_B)))
+                + qd_theta
+                    * (qd_theta * (t109)
+                        + qd_gamma_B * (c_alpha_B * t111 + k[28] * s_phi * s_alpha_B)),
+            k[28]
+                * (c_alpha_B * (qd_theta * c_phi * (t112) + c_theta * s_phi * t113)
+                    + s_alpha_B * c_theta * c_phi * t113)
+                + s_alpha_B * qd_theta * s_phi * k[27] * (t112),
+            qd_psi
+                * (qd_psi * (t17 * (t115) + t12 * (t116) + t6 * (k[48] + t117))
+                    + c_theta
+                        * (qd_theta * (k[67] + t16 * (t71) + t117 + k[17] * t6 * t12)
+                            + qd_gamma_L
+                                * (c_alpha_L * t111 + k[28] * s_phi * s_alpha_L)))
+                + qd_theta
+                    * (qd_theta * (t115)
+                        + qd_gamma_L * k[28] * (s_phi * c_alpha_L + c_phi * s_alpha_L)),
+            k[27]
+                * (qd_theta * (c_alpha_L * s_phi * (t118) + s_alpha_L * c_phi * (t118))
+                    + s_alpha_L * c_theta * s_phi * qd_psi * (t42))
+                + c_alpha_L * c_theta * c_phi * qd_psi * (t42) * k[28],
+            qd_psi
+                * (qd_psi * (t17 * (t119) + t14 * (t116) + t6 * (k[48] + t120))
+                    + c_theta
+                        * (qd_theta * (k[67] + t16 * (t70) + t120 + k[17] * t6 * t14)
+                            + qd_gamma_R
+                                * (c_alpha_R * t105 + k[27] * s_phi * s_alpha_R)))
+                + qd_theta
+                    * (qd_theta * (t119)
+                        + qd_gamma_R * k[27] * (s_phi * c_alpha_R + c_phi * s_alpha_R)),
+            k[28]
+                * (qd_theta * (c_alpha_R * s_phi * (t121) + s_alpha_R * c_phi * (t121))
+                    + s_alpha_R * c_theta * s_phi * qd_psi * (t43))
+                + c_alpha_R * c_theta * c_phi * qd_psi * k[27] * (t43),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1687,77 +1707,67 @@ where
         let qd_gamma_L = qd[13];
         let qd_alpha_R = qd[14];
         let qd_gamma_R = qd[15];
-        let t0 = c_phi * s_phi;
-        let t1 = s_phi * s_phi;
+        let t0 = s_alpha_C * c_alpha_C;
+        let t1 = s_phi * c_phi;
         let t2 = s_alpha_C * s_alpha_C;
-        let t3 = s_alpha_C * c_alpha_C;
+        let t3 = s_phi * s_phi;
         let t4 = s_alpha_F * s_alpha_F + s_alpha_B * s_alpha_B;
         let t5 = s_alpha_L * s_alpha_L + s_alpha_R * s_alpha_R;
         let t6 = s_alpha_F * c_alpha_F + s_alpha_B * c_alpha_B;
         let t7 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
-        let t8 = k[41] + t3 * k[42];
-        let t9 = k[44] + t3 * k[38];
-        let t10 = t2 * k[42];
-        let t11 = (t6) * k[48] + (t7) * k[49];
-        let t12 = t2 * k[70];
-        let t13 = t1 * (k[69] + (t4) * k[48] + (t5) * k[49] + t12);
-        let t14 = t0 * ((t6) * k[39] + (t7) * k[40]);
-        let t15 = (t4) * k[71] + (t5) * k[72];
-        let t16 = t2 * k[74];
-        let t17 = c_alpha_C * qd_gamma_C;
-        let t18 = qd_gamma_R * c_alpha_R * k[33];
-        let t19 = qd_gamma_L * c_alpha_L * k[35];
-        let t20 = qd_gamma_B * s_alpha_B * k[35];
-        let t21 = qd_gamma_F * s_alpha_F * k[33];
-        let t22 = qd_alpha_C * k[51];
-        let t23 = qd_x * s_psi;
-        let t24 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
-        let t25 = qd_x * c_psi;
-        let t26 = qd_y * s_psi * k[7] + k[7] * t25;
-        let t27 = c_theta * qd_z;
+        let t8 = k[25] + t0 * k[26];
+        let t9 = c_alpha_C * qd_gamma_C + s_alpha_L * qd_gamma_L
+            + c_alpha_F * qd_gamma_F;
+        let t10 = k[30] + t0 * k[31];
+        let t11 = s_alpha_R * qd_gamma_R + c_alpha_B * qd_gamma_B;
+        let t12 = t2 * k[26];
+        let t13 = (t6) * k[34] + (t7) * k[35];
+        let t14 = k[28] * (c_alpha_L * qd_gamma_L + s_alpha_B * qd_gamma_B);
+        let t15 = k[27] * (c_alpha_R * qd_gamma_R + s_alpha_F * qd_gamma_F);
+        let t16 = t2 * k[71];
+        let t17 = t3 * (k[70] + (t4) * k[34] + (t5) * k[35] + t16);
+        let t18 = t1 * ((t6) * k[47] + (t7) * k[48]);
+        let t19 = (t4) * k[72] + (t5) * k[73];
+        let t20 = t2 * k[75];
+        let t21 = qd_alpha_C * k[32];
+        let t22 = s_psi * qd_x;
+        let t23 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
+        let t24 = s_psi * qd_y + c_psi * qd_x;
+        let t25 = k[1] * (t24);
+        let t26 = s_theta * (t24) + c_theta * qd_z;
         qd_psi
             * (qd_psi
-                * (k[67] + s_theta * s_theta * (k[68] + t13 + t14 + t10 + t15)
-                    + t1 * (k[73] + (t4) * k[39] + (t5) * k[40] + t16) + t0 * (t11)
-                    + s_theta * c_theta * c_phi * (t9) + t12 + (t4) * k[75]
-                    + (t5) * k[76])
+                * (k[68] + s_theta * s_theta * (k[69] + t17 + t18 + t12 + t19)
+                    + t3 * (k[74] + (t4) * k[47] + (t5) * k[48] + t20) + t1 * (t13)
+                    + s_theta * c_theta * c_phi * (t10) + t16 + (t4) * k[76]
+                    + (t5) * k[77])
                 + c_theta
                     * (qd_theta
-                        * (t0 * (k[47] + (t4) * k[22] + (t5) * k[23] + t10)
-                            + t1 * ((t6) * k[22] + (t7) * k[23]) + t11)
-                        + c_phi
-                            * (qd_phi * (t8) + qd_gamma_R * s_alpha_R * k[33]
-                                + qd_gamma_L * s_alpha_L * k[35]
-                                + qd_gamma_B * c_alpha_B * k[33]
-                                + qd_gamma_F * c_alpha_F * k[35] + k[35] * t17)
-                        + s_phi * (t18 + t19 + t20 + t21 + t22) + qd_y * c_psi * k[10]
-                        + k[5] * t23)
+                        * (t1 * (k[33] + (t4) * k[20] + (t5) * k[21] + t12)
+                            + t3 * ((t6) * k[20] + (t7) * k[21]) + t13)
+                        + c_phi * (k[28] * (t9) + k[27] * (t11) + qd_phi * (t8))
+                        + s_phi * (t14 + t15 + t21) + qd_y * c_psi * k[9] + k[3] * t22)
                 + s_theta
-                    * (qd_phi * (t2 * k[38] + k[50]) + s_phi * qd_theta * (t8)
-                        + c_phi * (qd_y * c_psi * k[7] + k[4] * t23)
-                        + qd_gamma_C * s_alpha_C * k[33] + k[52] * (t24))
-                + s_phi * (t26))
+                    * (k[50] * (t23) + qd_theta * s_phi * (t8)
+                        + c_phi * (qd_y * c_psi * k[1] + k[0] * t22)
+                        + s_alpha_C * qd_gamma_C * k[27] + qd_phi * (t2 * k[31] + k[51]))
+                + s_phi * t25)
             + qd_theta
-                * (qd_theta * (k[77] + t13 + t14 + t15)
-                    + c_phi
-                        * (c_theta * (t26) + t18 + t19 + t20 + t21 + t22
-                            + k[4] * s_theta * qd_z)
-                    + s_phi
-                        * (qd_phi * (t9) + qd_gamma_R * s_alpha_R * k[35]
-                            + qd_gamma_L * s_alpha_L * k[33]
-                            + qd_gamma_B * c_alpha_B * k[35]
-                            + qd_gamma_F * c_alpha_F * k[33] + k[33] * t17)
-                    + s_theta * (qd_y * s_psi * k[5] + k[5] * t25) + k[5] * t27)
+                * (qd_theta * (k[78] + t17 + t18 + t19)
+                    + c_phi * (c_theta * t25 + t14 + t15 + t21 + k[0] * s_theta * qd_z)
+                    + s_phi * (k[27] * (t9) + qd_phi * (t10) + k[28] * (t11))
+                    + k[3] * (t26))
             + qd_phi
-                * (s_phi * (s_theta * (qd_y * s_psi * k[4] + k[4] * t25) + k[4] * t27)
-                    + qd_phi * (t16 + k[78]) + c_phi * (qd_y * c_psi * k[4] + k[7] * t23)
-                    + qd_gamma_C * s_alpha_C * k[35] + k[65] * (t24))
-            + qd_gamma_R * qd_gamma_R * k[79] + qd_gamma_L * qd_gamma_L * k[79]
-            + qd_gamma_B * qd_gamma_B * k[79] + qd_gamma_F * qd_gamma_F * k[79]
-            + qd_gamma_C * qd_gamma_C * k[79] + qd_alpha_R * qd_alpha_R * k[80]
-            + qd_alpha_L * qd_alpha_L * k[80] + qd_alpha_B * qd_alpha_B * k[80]
-            + qd_alpha_F * qd_alpha_F * k[80] + qd_alpha_C * qd_alpha_C * k[81]
-            + qd_z * qd_z * k[82] + qd_y * qd_y * k[82] + k[82] * qd_x * qd_x
+                * (k[64] * (t23) + k[0] * (s_phi * (t26) + qd_y * c_phi * c_psi)
+                    + qd_phi * (t20 + k[79]) + qd_gamma_C * s_alpha_C * k[28]
+                    + k[1] * qd_x * s_psi * c_phi)
+            + (qd_gamma_C * qd_gamma_C + qd_gamma_R * qd_gamma_R
+                + qd_gamma_L * qd_gamma_L + qd_gamma_B * qd_gamma_B
+                + qd_gamma_F * qd_gamma_F) * k[80]
+            + (qd_alpha_R * qd_alpha_R + qd_alpha_L * qd_alpha_L
+                + qd_alpha_B * qd_alpha_B + qd_alpha_F * qd_alpha_F) * k[81]
+            + (qd_z * qd_z + qd_y * qd_y + qd_x * qd_x) * k[82]
+            + qd_alpha_C * qd_alpha_C * k[83]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -1784,7 +1794,7 @@ where
         let (s_theta, c_theta) = sin_cos(q[4]);
         let c_phi = cos(q[5]);
         let q_z = q[2];
-        k[11] * q_z + c_phi * c_theta * k[83] + s_theta * k[54]
+        k[11] * q_z + c_theta * c_phi * k[84] + s_theta * k[61]
     }
 }
 impl Default for Model {

@@ -130,7 +130,7 @@ pub const COORDINATES: [&str; DOF] = ["psi", "theta", "phi", "alpha", "gamma"];
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model {
     params: Params,
-    k: [f64; 80],
+    k: [f64; 81],
 }
 impl Model {
     /**Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
@@ -204,23 +204,24 @@ k[64] = 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Gzz - I_Wzz
 k[65] = b_phi
 k[66] = I_Hxx + I_Gxx + I_Wxx + m_G*(y_G^2 + z_G^2 + c_G^2) + m_W*(y_G^2 + z_G^2 + c_W^2) + m_H*(y_H^2 + z_H^2)
 k[67] = b_alpha
-k[68] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz + 1/2*m_H*(x_H^2 + y_H^2) + (1/2*x_G^2 + 1/2*y_G^2)*(m_G + m_W)
-k[69] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(x_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(x_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(x_H^2 - z_H^2)
-k[70] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) + 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) + 1/2*m_H*(y_H^2 - z_H^2)
-k[71] = 1/2*c_G^2*m_G + 1/2*I_Gxx + 1/2*c_W^2*m_W + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-k[72] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(y_H^2 - z_H^2)
-k[73] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*c_G^2*m_G - 1/2*I_Gxx - 1/2*c_W^2*m_W - 1/2*I_Wxx
-k[74] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_G*(x_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(x_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(x_H^2 + z_H^2)
-k[75] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_G*(y_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(y_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(y_H^2 + z_H^2)
-k[76] = 1/2*I_Wzz
-k[77] = 1/2*c_G^2*m_G + 1/2*I_Gyy + 1/2*c_W^2*m_W + 1/2*I_Wxx
-k[78] = g*(m_H*z_H + z_G*(m_G + m_W))
-k[79] = -g*(c_G*m_G - c_W*m_W)
+k[68] = 1
+k[69] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz + 1/2*m_H*(x_H^2 + y_H^2) + (1/2*x_G^2 + 1/2*y_G^2)*(m_G + m_W)
+k[70] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(x_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(x_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(x_H^2 - z_H^2)
+k[71] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) + 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) + 1/2*m_H*(y_H^2 - z_H^2)
+k[72] = 1/2*c_G^2*m_G + 1/2*I_Gxx + 1/2*c_W^2*m_W + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
+k[73] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(y_H^2 - z_H^2)
+k[74] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*c_G^2*m_G - 1/2*I_Gxx - 1/2*c_W^2*m_W - 1/2*I_Wxx
+k[75] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_G*(x_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(x_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(x_H^2 + z_H^2)
+k[76] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_G*(y_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(y_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(y_H^2 + z_H^2)
+k[77] = 1/2*I_Wzz
+k[78] = 1/2*c_G^2*m_G + 1/2*I_Gyy + 1/2*c_W^2*m_W + 1/2*I_Wxx
+k[79] = g*(m_H*z_H + z_G*(m_G + m_W))
+k[80] = -g*(c_G*m_G - c_W*m_W)
 ```*/
     #[allow(non_snake_case, clippy::all)]
     pub fn new(params: Params) -> Self {
         let p = &params;
-        let mut k = [0.0f64; 80];
+        let mut k = [0.0f64; 81];
         k[0] = p.b_psi;
         k[1] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
             + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz - 2.0 * p.x_G * p.x_G * p.m_G
@@ -351,46 +352,47 @@ k[79] = -g*(c_G*m_G - c_W*m_W)
             + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gxx
             + p.c_W * p.c_W * p.m_W + p.I_Wxx;
         k[67] = p.b_alpha;
-        k[68] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.I_Hzz
+        k[68] = 1.0;
+        k[69] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.I_Hzz
             + 0.5 * p.x_G * p.x_G * p.m_G + 0.5 * p.x_G * p.x_G * p.m_W
             + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.I_Gzz
             + 0.5 * p.I_Wzz;
-        k[69] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
+        k[70] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz - 0.5 * p.x_G * p.x_G * p.m_G
             - 0.5 * p.x_G * p.x_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
             + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx
             - 0.5 * p.I_Gzz + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx
             - 0.5 * p.I_Wzz;
-        k[70] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
+        k[71] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
             + 0.5 * p.I_Hzz + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
             - 0.5 * p.z_G * p.z_G * p.m_G - 0.5 * p.z_G * p.z_G * p.m_W
             - 0.5 * p.c_G * p.c_G * p.m_G - 0.5 * p.I_Gyy + 0.5 * p.I_Gzz
             - 0.5 * p.c_W * p.c_W * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[71] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx - 0.5 * p.I_Gzz
+        k[72] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx - 0.5 * p.I_Gzz
             + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[72] = -(0.5 * p.m_H * p.y_H * p.y_H) + 0.5 * p.m_H * p.z_H * p.z_H
+        k[73] = -(0.5 * p.m_H * p.y_H * p.y_H) + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz - 0.5 * p.y_G * p.y_G * p.m_G
             - 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
             + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy
             - 0.5 * p.I_Gzz + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx
             - 0.5 * p.I_Wzz;
-        k[73] = -(0.5 * p.c_G * p.c_G * p.m_G) - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz
+        k[74] = -(0.5 * p.c_G * p.c_G * p.m_G) - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz
             - 0.5 * p.c_W * p.c_W * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[74] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
+        k[75] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
             + 0.5 * p.x_G * p.x_G * p.m_G + 0.5 * p.x_G * p.x_G * p.m_W
             + 0.5 * p.z_G * p.z_G * p.m_G + 0.5 * p.z_G * p.z_G * p.m_W
             + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy + 0.5 * p.c_W * p.c_W * p.m_W
             + 0.5 * p.I_Wxx;
-        k[75] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
+        k[76] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
             + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
             + 0.5 * p.z_G * p.z_G * p.m_G + 0.5 * p.z_G * p.z_G * p.m_W
             + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx + 0.5 * p.c_W * p.c_W * p.m_W
             + 0.5 * p.I_Wxx;
-        k[76] = 0.5 * p.I_Wzz;
-        k[77] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy + 0.5 * p.c_W * p.c_W * p.m_W
+        k[77] = 0.5 * p.I_Wzz;
+        k[78] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy + 0.5 * p.c_W * p.c_W * p.m_W
             + 0.5 * p.I_Wxx;
-        k[78] = p.g * p.m_H * p.z_H + p.g * p.z_G * p.m_G + p.g * p.z_G * p.m_W;
-        k[79] = -(p.g * p.c_G * p.m_G) + p.g * p.c_W * p.m_W;
+        k[79] = p.g * p.m_H * p.z_H + p.g * p.z_G * p.m_G + p.g * p.z_G * p.m_W;
+        k[80] = -(p.g * p.c_G * p.m_G) + p.g * p.c_W * p.m_W;
         Model { params, k }
     }
     /// The parameters the model was built with.
@@ -497,8 +499,8 @@ where
         let t38 = c_phi * c_alpha;
         let t39 = s_phi * (t37) + k[17] * t38;
         let t40 = qd_theta * qd_alpha;
-        let t41 = c_alpha * s_theta * c_phi;
-        let t42 = s_alpha * c_theta * k[29] + k[29] * t41;
+        let t41 = c_theta * s_alpha + c_alpha * s_theta * c_phi;
+        let t42 = (t41) * k[29];
         let t43 = qd_theta * qd_gamma;
         let t44 = t3 * k[33];
         let t45 = c_alpha * (t35 + k[31]) + t1 * (k[32] + t44) + t2 * k[18];
@@ -524,42 +526,43 @@ where
         let t65 = qd_phi * qd_phi;
         let t66 = c_theta * c_phi;
         let t67 = s_theta * c_alpha;
-        let t68 = s_alpha * k[29] * t66 + k[29] * t67;
-        let t69 = qd_alpha * qd_gamma;
-        let t70 = qd_alpha * qd_alpha;
-        let t71 = t36 + t44;
-        let t72 = t2 * (k[32] + t71);
-        let t73 = c_alpha * (k[12] + t32);
-        let t74 = t1 * k[19];
-        let t75 = k[10] + t14;
-        let t76 = c_phi * (t75) + s_phi * (t22);
-        let t77 = t3 * k[35];
-        let t78 = t29 + t77;
-        let t79 = t2 * (k[47] + t78);
-        let t80 = t2 * k[17] + t1 * k[12];
-        let t81 = k[48] + c_alpha * (k[44] + t80) + t1 * (k[47] + t77) + t2 * k[19];
-        let t82 = c_theta * (t81) + s_theta * (t50);
-        let t83 = c_theta * (c_phi * (t48) + s_phi * (t63)) + s_theta * (t71 + k[49]);
-        let t84 = s_alpha * k[42];
-        let t85 = k[50] + t84 + c_alpha * k[41];
-        let t86 = c_theta * (s_phi * (t85) + t38 * k[44]) + k[31] * s_theta * s_alpha;
-        let t87 = s_alpha * s_theta * k[29] + c_alpha * t66 * k[51];
-        let t88 = k[52] + c_alpha * k[53];
-        let t89 = s_theta * s_phi;
-        let t90 = t5 * c_theta * t1;
-        let t91 = qd_psi * qd_gamma;
-        let t92 = qd_psi * qd_psi;
-        let t93 = t38 * k[29];
-        let t94 = s_phi * s_alpha;
-        let t95 = k[51] * t94;
-        let t96 = c_phi * (t85) + t30 * k[31];
-        let t97 = t30 * k[29];
-        let t98 = k[64] + t23 + t29;
-        let t99 = t18 + t19;
-        let t100 = c_alpha * k[51];
-        let t101 = s_alpha * k[51];
-        let t102 = s_alpha * (k[41] + t2 * k[36] + t1 * k[31]);
-        let t103 = t2 * k[35];
+        let t68 = s_alpha * t66 + t67;
+        let t69 = k[29] * (t68);
+        let t70 = qd_alpha * qd_gamma;
+        let t71 = qd_alpha * qd_alpha;
+        let t72 = t36 + t44;
+        let t73 = t2 * (k[32] + t72);
+        let t74 = c_alpha * (k[12] + t32);
+        let t75 = t1 * k[19];
+        let t76 = k[10] + t14;
+        let t77 = c_phi * (t76) + s_phi * (t22);
+        let t78 = t3 * k[35];
+        let t79 = t29 + t78;
+        let t80 = t2 * (k[47] + t79);
+        let t81 = t2 * k[17] + t1 * k[12];
+        let t82 = k[48] + c_alpha * (k[44] + t81) + t1 * (k[47] + t78) + t2 * k[19];
+        let t83 = c_theta * (t82) + s_theta * (t50);
+        let t84 = c_theta * (c_phi * (t48) + s_phi * (t63)) + s_theta * (t72 + k[49]);
+        let t85 = s_alpha * k[42];
+        let t86 = k[50] + t85 + c_alpha * k[41];
+        let t87 = c_theta * (s_phi * (t86) + t38 * k[44]) + k[31] * s_theta * s_alpha;
+        let t88 = s_alpha * s_theta * k[29] + c_alpha * t66 * k[51];
+        let t89 = k[52] + c_alpha * k[53];
+        let t90 = s_theta * s_phi;
+        let t91 = t5 * c_theta * t1;
+        let t92 = qd_psi * qd_gamma;
+        let t93 = qd_psi * qd_psi;
+        let t94 = t38 * k[29];
+        let t95 = s_phi * s_alpha;
+        let t96 = k[51] * t95;
+        let t97 = c_phi * (t86) + t30 * k[31];
+        let t98 = t30 * k[29];
+        let t99 = k[64] + t23 + t29;
+        let t100 = t18 + t19;
+        let t101 = c_alpha * k[51];
+        let t102 = s_alpha * k[51];
+        let t103 = s_alpha * (k[41] + t2 * k[36] + t1 * k[31]);
+        let t104 = t2 * k[35];
         [
             k[0] * qd_psi
                 + (t0 * (k[1] + t7 + t8 + t9 + s_alpha * k[8] + t10)
@@ -576,64 +579,64 @@ where
                     + t5 * (k[3] + t2 * k[22]) + t13 + s_alpha * (t2 * k[23] + t32))
                     * t33 + c_theta * (k[27] + t7 + t1 * (k[9] + c_alpha * k[6])) * t34
                 + (c_theta * (s_alpha * (k[17] + t35) + k[22] * t1 * t5)
-                    + s_theta * (t39)) * t40 + (t42) * t43
+                    + s_theta * (t39)) * t40 + t42 * t43
                 + (s_theta * (k[30] + t45) + c_theta * (t50)) * t51
                 + (c_phi * c_theta * (k[39] + t6 + t52) + t53) * t54 + t56 * t57
-                + c_theta * (t64) * t65 + (t68) * t69
+                + c_theta * (t64) * t65 + t69 * t70
                 + (c_theta * (s_alpha * (c_phi * k[31] + s_phi * k[36]) + t30 * k[42])
-                    + k[31] * t67) * t70
-                + (k[45] + t4 * (k[46] + t72 + t73 + t23 + t28 + t74) + t0 * (t76) + t79
+                    + k[31] * t67) * t71
+                + (k[45] + t4 * (k[46] + t73 + t74 + t23 + t28 + t75) + t0 * (t77) + t80
                     + t1 * (k[18] + c_alpha * k[25]) + t44 + t52) * qdd_psi
-                + (t82) * qdd_theta + (t83) * qdd_phi + (t86) * qdd_alpha
-                + (t87) * qdd_gamma,
-            s_theta * (c_phi * (t88) + s_phi * k[54])
+                + (t83) * qdd_theta + (t84) * qdd_phi + (t87) * qdd_alpha
+                + (t88) * qdd_gamma,
+            s_theta * (c_phi * (t89) + s_phi * k[54])
                 + c_theta * (k[55] + s_alpha * k[53])
                 + t24
                     * (c_theta * (k[56] + t7 + t8 + t10 + t23)
                         + s_theta * (c_phi * (t21) + s_phi * (k[57] + s_alpha * k[25])))
                 + t33
-                    * (s_alpha * (c_theta * (t35) + k[13] * t89)
-                        + s_phi * s_theta * (t6 + k[39]) + k[22] * t90)
-                + (s_alpha * c_theta * k[51] + t41 * k[51]) * t91
-                + (t0 * (k[58] + t79 + c_alpha * (k[23] + t25) + t6 + t52 + t1 * k[18])
-                    + c_phi * (k[34] + t47 + t4 * (t75))
-                    + s_phi * (k[43] + t62 + t4 * (t22))) * t92 + qd_theta * k[59]
+                    * (s_alpha * (c_theta * (t35) + k[13] * t90)
+                        + s_phi * s_theta * (t6 + k[39]) + k[22] * t91)
+                + (t41) * k[51] * t92
+                + (t0 * (k[58] + t80 + c_alpha * (k[23] + t25) + t6 + t52 + t1 * k[18])
+                    + c_phi * (k[34] + t47 + t4 * (t76))
+                    + s_phi * (k[43] + t62 + t4 * (t22))) * t93 + qd_theta * k[59]
                 + (t17) * t34 + t40 * (t26 + t13 + t5 * t27)
-                + t54 * s_phi * (k[60] + t23 + t28) + t57 * t93
-                + t65 * (c_phi * (t61) + s_phi * (t49)) + t69 * t95
-                + t70 * (s_alpha * (c_phi * k[36] + s_phi * k[44]) + t38 * k[42])
-                + qdd_psi * (t82) + qdd_theta * (k[61] + t72 + t73 + t52 + t74)
-                + (t64) * qdd_phi + qdd_alpha * (t96) + qdd_gamma * t97,
-            c_theta * (s_phi * (t88) + c_phi * k[62])
+                + t54 * s_phi * (k[60] + t23 + t28) + t57 * t94
+                + t65 * (c_phi * (t61) + s_phi * (t49)) + t70 * t96
+                + t71 * (s_alpha * (c_phi * k[36] + s_phi * k[44]) + t38 * k[42])
+                + qdd_psi * (t83) + qdd_theta * (k[61] + t73 + t74 + t52 + t75)
+                + (t64) * qdd_phi + qdd_alpha * (t97) + qdd_gamma * t98,
+            c_theta * (s_phi * (t89) + c_phi * k[62])
                 + t16
                     * (c_theta
                         * (k[63] + t2 * (k[26] + t23 + c_alpha * k[5])
                             + c_alpha * (k[4] + t1 * k[16]) + t6 + t1 * k[20])
-                        + s_theta * (t76))
+                        + s_theta * (t77))
                 + t33 * (t53 + c_theta * (c_phi * (t37) + k[25] * t30))
-                + t91 * t55 * k[51] + t92 * (k[30] + t4 * (t81) + t45 + t0 * (t64))
-                + t40 * (s_phi * (t98) + k[25] * t38) + t43 * t38 * k[51] + t51 * (t81)
-                + qd_phi * k[65] + t54 * (t99) + t69 * t100 + t70 * c_alpha * k[44]
-                + qdd_psi * (t83) + (t64) * qdd_theta + qdd_phi * (t78 + k[66])
-                + t62 * qdd_alpha + qdd_gamma * t101,
-            s_alpha * t66 * k[53] + t67 * k[53]
+                + t92 * t55 * k[51] + t93 * (k[30] + t4 * (t82) + t45 + t0 * (t64))
+                + t40 * (s_phi * (t99) + k[25] * t38) + t43 * t38 * k[51] + t51 * (t82)
+                + qd_phi * k[65] + t54 * (t100) + t70 * t101 + t71 * c_alpha * k[44]
+                + qdd_psi * (t84) + (t64) * qdd_theta + qdd_phi * (t79 + k[66])
+                + t62 * qdd_alpha + qdd_gamma * t102,
+            (t68) * k[53]
                 + t16
-                    * (s_alpha * (c_theta * (t80) + k[24] * t89)
-                        + s_phi * s_theta * (t23 + k[60]) + k[3] * t90)
-                + t24 * (c_theta * (t31 + c_phi * (t98)) + s_theta * (t99))
-                + t91 * (s_alpha * t66 * k[51] + t67 * k[51])
-                + t92
-                    * (t4 * (t102 + t60 + t5 * (k[3] + t103))
+                    * (s_alpha * (c_theta * (t81) + k[24] * t90)
+                        + s_phi * s_theta * (t23 + k[60]) + k[3] * t91)
+                + t24 * (c_theta * (t31 + c_phi * (t99)) + s_theta * (t100))
+                + t92 * (t68) * k[51]
+                + t93
+                    * (t4 * (t103 + t60 + t5 * (k[3] + t104))
                         + t0
-                            * (c_phi * (k[35] + t6 + t84 + c_alpha * k[36])
+                            * (c_phi * (k[35] + t6 + t85 + c_alpha * k[36])
                                 + t30 * k[44]) + t5 * (k[35] + t2 * k[33]) + t46
                         + s_alpha * (t2 * k[41] + t1 * k[44])) + t34 * (t39)
-                + t43 * k[29] * t94 + t51 * (t102 + t46 + t5 * t103)
+                + t43 * k[29] * t95 + t51 * (t103 + t46 + t5 * t104)
                 + t57 * c_alpha * k[29] + t65 * (t58 + t59) + qd_alpha * k[67]
-                + qdd_psi * (t86) + qdd_theta * (t96) + t62 * qdd_phi
+                + qdd_psi * (t87) + qdd_theta * (t97) + t62 * qdd_phi
                 + k[50] * qdd_alpha,
-            t16 * (t42) + t24 * t56 + t33 * (t68) + t34 * t93 + t40 * t95 + t54 * t100
-                + qdd_psi * (t87) + qdd_theta * t97 + qdd_phi * t101 + k[51] * qdd_gamma,
+            t16 * t42 + t24 * t56 + t33 * t69 + t34 * t94 + t40 * t96 + t54 * t101
+                + qdd_psi * (t88) + qdd_theta * t98 + qdd_phi * t102 + k[51] * qdd_gamma,
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -765,27 +768,28 @@ where
         let t38 = k[38] + s_alpha * k[31];
         let t39 = s_alpha * k[13];
         let t40 = t11 + t12;
-        let t41 = t5 * k[33];
-        let t42 = s_alpha * k[41];
-        let t43 = c_alpha * k[42];
-        let t44 = k[40] + t41 + t42 + t43;
-        let t45 = s_alpha * k[44];
-        let t46 = s_phi * (t44) + c_phi * (k[43] + t45);
-        let t47 = k[10] + t14;
-        let t48 = t3 * k[35];
-        let t49 = t2 * k[17] + t1 * k[12];
-        let t50 = k[48] + c_alpha * (k[44] + t49) + t1 * (k[47] + t48) + t2 * k[19];
-        let t51 = k[52] + c_alpha * k[53];
-        let t52 = s_phi * (k[60] + t22 + t26);
-        let t53 = k[64] + t22 + t27;
-        let t54 = s_alpha * (k[41] + t2 * k[36] + t1 * k[31]);
-        let t55 = t2 * k[35];
-        let t56 = qd_gamma * c_phi * s_alpha;
-        let t57 = t33 * qd_gamma;
-        let t58 = k[29] * t57;
-        let t59 = qd_phi * (t17 + t18);
-        let t60 = c_alpha * qd_gamma;
-        let t61 = qd_psi * c_theta;
+        let t41 = c_theta * s_phi;
+        let t42 = t5 * k[33];
+        let t43 = s_alpha * k[41];
+        let t44 = c_alpha * k[42];
+        let t45 = k[40] + t42 + t43 + t44;
+        let t46 = s_alpha * k[44];
+        let t47 = s_phi * (t45) + c_phi * (k[43] + t46);
+        let t48 = k[10] + t14;
+        let t49 = t3 * k[35];
+        let t50 = t2 * k[17] + t1 * k[12];
+        let t51 = k[48] + c_alpha * (k[44] + t50) + t1 * (k[47] + t49) + t2 * k[19];
+        let t52 = k[52] + c_alpha * k[53];
+        let t53 = s_phi * (k[60] + t22 + t26);
+        let t54 = s_phi * s_alpha;
+        let t55 = k[64] + t22 + t27;
+        let t56 = s_alpha * (k[41] + t2 * k[36] + t1 * k[31]);
+        let t57 = t2 * k[35];
+        let t58 = qd_gamma * c_phi * s_alpha;
+        let t59 = t33 * qd_gamma;
+        let t60 = k[29] * t59;
+        let t61 = qd_phi * (t17 + t18);
+        let t62 = c_alpha * qd_gamma;
         [
             qd_psi
                 * (k[0]
@@ -810,23 +814,23 @@ where
                             + qd_alpha * (s_alpha * (k[17] + t30) + k[22] * t31)
                             + k[29] * s_alpha * qd_gamma)
                         + qd_phi
-                            * (qd_phi * (t46) + qd_alpha * c_phi * (k[39] + t6 + t39)
+                            * (qd_phi * (t47) + qd_alpha * c_phi * (k[39] + t6 + t39)
                                 + k[29] * t28 * qd_gamma)
                         + qd_alpha
                             * (qd_alpha
                                 * (s_alpha * (c_phi * k[31] + s_phi * k[36]) + t28 * k[42])
-                                + k[29] * t56))
+                                + k[29] * t58))
                 + s_theta
-                    * (qd_theta * (qd_theta * (k[30] + t35) + qd_alpha * (t34) + t58)
+                    * (qd_theta * (qd_theta * (k[30] + t35) + qd_alpha * (t34) + t60)
                         + qd_alpha
                             * (qd_phi * (t40)
                                 + c_alpha * (k[29] * qd_gamma + qd_alpha * k[31]))),
             qd_psi
                 * (qd_psi
                     * (t0
-                        * (k[58] + t2 * (k[47] + t27 + t48) + c_alpha * (k[23] + t23)
-                            + t6 + t39 + t1 * k[18]) + c_phi * (k[34] + t37 + t4 * (t47))
-                        + s_phi * (k[43] + t45 + t4 * (t21)))
+                        * (k[58] + t2 * (k[47] + t27 + t49) + c_alpha * (k[23] + t23)
+                            + t6 + t39 + t1 * k[18]) + c_phi * (k[34] + t37 + t4 * (t48))
+                        + s_phi * (k[43] + t46 + t4 * (t21)))
                     + qd_phi
                         * (c_theta * (k[56] + t7 + t8 + t10 + t22)
                             + s_theta
@@ -834,58 +838,57 @@ where
                     + qd_alpha
                         * (s_alpha * (c_theta * (t30) + k[13] * s_theta * s_phi)
                             + s_phi * s_theta * (t6 + k[39]) + k[22] * t5 * c_theta * t1)
-                    + qd_gamma
-                        * (s_alpha * c_theta * k[51]
-                            + c_alpha * s_theta * c_phi * k[51]))
+                    + qd_gamma * (c_theta * s_alpha + c_alpha * s_theta * c_phi) * k[51])
                 + qd_phi
-                    * (qd_theta * (t16) + qd_phi * (c_phi * (t44) + s_phi * (t38)) + t58
-                        + qd_alpha * t52)
+                    * (qd_theta * (t16) + qd_phi * (c_phi * (t45) + s_phi * (t38)) + t60
+                        + qd_alpha * t53)
                 + qd_alpha
                     * (s_alpha
                         * (qd_theta * (t24) + qd_alpha * (c_phi * k[36] + s_phi * k[44])
                             + k[51] * s_phi * qd_gamma) + qd_theta * (t13 + t5 * t25)
                         + k[42] * qd_alpha * t33)
-                + s_theta * (c_phi * (t51) + s_phi * k[54])
+                + s_theta * (c_phi * (t52) + s_phi * k[54])
                 + c_theta * (k[55] + s_alpha * k[53]) + qd_theta * k[59],
             qd_psi
-                * (qd_psi * (k[30] + t4 * (t50) + t35 + t0 * (t46))
+                * (qd_psi * (k[30] + t4 * (t51) + t35 + t0 * (t47))
                     + qd_theta
                         * (c_theta
                             * (k[63] + t2 * (k[26] + t22 + c_alpha * k[5])
                                 + c_alpha * (k[4] + t1 * k[16]) + t6 + t1 * k[20])
-                            + s_theta * (c_phi * (t47) + s_phi * (t21)))
+                            + s_theta * (c_phi * (t48) + s_phi * (t21)))
                     + qd_alpha
                         * (s_theta * (t40) + c_theta * (c_phi * (t32) + k[25] * t28))
-                    + k[51] * qd_gamma * c_alpha * c_theta * s_phi)
+                    + k[51] * qd_gamma * c_alpha * t41)
                 + qd_theta
-                    * (qd_theta * (t50) + qd_alpha * (s_phi * (t53) + k[25] * t33)
-                        + k[51] * t57)
-                + qd_alpha * (t59 + c_alpha * (qd_gamma * k[51] + qd_alpha * k[44]))
-                + c_theta * (s_phi * (t51) + c_phi * k[62]) + qd_phi * k[65],
+                    * (qd_theta * (t51) + qd_alpha * (s_phi * (t55) + k[25] * t33)
+                        + k[51] * t59)
+                + qd_alpha * (t61 + c_alpha * (qd_gamma * k[51] + qd_alpha * k[44]))
+                + c_theta * (s_phi * (t52) + c_phi * k[62]) + qd_phi * k[65],
             qd_psi
                 * (qd_psi
-                    * (t4 * (t54 + t43 + t5 * (k[3] + t55))
+                    * (t4 * (t56 + t44 + t5 * (k[3] + t57))
                         + t0
                             * (c_phi * (k[35] + t6 + s_alpha * k[42] + c_alpha * k[36])
                                 + t28 * k[44]) + t5 * (k[35] + t2 * k[33]) + t36
                         + s_alpha * (t2 * k[41] + t1 * k[44]))
                     + c_theta
-                        * (qd_phi * (t29 + c_phi * (t53))
-                            + qd_theta * (s_alpha * (t49) + k[3] * t31) + k[51] * t56)
-                    + s_theta * (qd_theta * t52 + t59 + k[51] * t60))
+                        * (qd_phi * (t29 + c_phi * (t55))
+                            + qd_theta * (s_alpha * (t50) + k[3] * t31) + k[51] * t58)
+                    + s_theta * (qd_theta * t53 + t61 + k[51] * t62))
                 + qd_theta
-                    * (qd_theta * (t54 + t36 + t5 * t55) + qd_phi * (t34)
-                        + k[29] * qd_gamma * s_phi * s_alpha)
-                + qd_phi * (qd_phi * (t41 + t42) + k[29] * t60)
-                + s_alpha * c_theta * c_phi * k[53] + s_theta * c_alpha * k[53]
+                    * (qd_theta * (t56 + t36 + t5 * t57) + qd_phi * (t34)
+                        + k[29] * qd_gamma * t54)
+                + qd_phi * (qd_phi * (t42 + t43) + k[29] * t62)
+                + (s_alpha * c_theta * c_phi + s_theta * c_alpha) * k[53]
                 + qd_alpha * k[67],
-            c_alpha
-                * (qd_phi
-                    * (qd_alpha * k[51] + qd_theta * c_phi * k[29] + k[29] * s_phi * t61)
-                    + s_theta * qd_psi * (qd_alpha * k[29] + k[29] * c_phi * qd_theta))
-                + s_alpha
-                    * (qd_alpha * (qd_theta * s_phi * k[51] + k[29] * c_phi * t61)
-                        + k[29] * qd_theta * t61),
+            k[29]
+                * (qd_psi
+                    * (c_alpha
+                        * (s_theta * (qd_alpha * k[68] + c_phi * qd_theta)
+                            + qd_phi * t41)
+                        + s_alpha * c_theta * (qd_theta + c_phi * qd_alpha))
+                    + qd_phi * qd_theta * t33)
+                + qd_alpha * k[51] * (c_alpha * qd_phi + qd_theta * t54),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -960,18 +963,18 @@ where
         let t11 = s_alpha * k[42];
         let t12 = c_alpha * k[41];
         let t13 = k[50] + t11 + t12;
-        let t14 = t2 * k[71];
-        let t15 = t1 * (k[70] + c_alpha * k[36] + t14);
+        let t14 = t2 * k[72];
+        let t15 = t1 * (k[71] + c_alpha * k[36] + t14);
         let t16 = c_alpha * (k[41] + t0 * k[31]);
         let t17 = t0 * k[30];
-        let t18 = t12 + t2 * k[73];
+        let t18 = t12 + t2 * k[74];
         qd_psi
             * (qd_psi
-                * (k[68]
+                * (k[69]
                     + s_theta * s_theta
-                        * (k[69] + t15 + t16 + t10 + s_alpha * k[37] + t17)
+                        * (k[70] + t15 + t16 + t10 + s_alpha * k[37] + t17)
                     + s_theta * c_theta * (c_phi * (t8) + s_phi * (t7))
-                    + t1 * (k[72] + t18) + t0 * (k[48] + c_alpha * k[44]) + t11 + t14)
+                    + t1 * (k[73] + t18) + t0 * (k[48] + c_alpha * k[44]) + t11 + t14)
                 + c_theta
                     * (qd_theta
                         * (k[48] + c_alpha * (k[44] + t1 * k[17] + t0 * k[12])
@@ -983,13 +986,13 @@ where
                         + qd_phi * (c_alpha * k[23] + t2 * k[33] + k[49])
                         + s_alpha * (k[29] * qd_gamma + qd_alpha * k[31])))
             + qd_theta
-                * (qd_theta * (k[74] + t15 + t16 + t11 + t17)
+                * (qd_theta * (k[75] + t15 + t16 + t11 + t17)
                     + qd_phi * (s_phi * (t8) + c_phi * (t9)) + k[29] * t4 * qd_gamma
                     + qd_alpha * (c_phi * (t13) + t4 * k[31]))
             + qd_phi
-                * (qd_phi * (t18 + k[75])
+                * (qd_phi * (t18 + k[76])
                     + s_alpha * (qd_gamma * k[51] + qd_alpha * k[44]))
-            + qd_gamma * qd_gamma * k[76] + qd_alpha * qd_alpha * k[77]
+            + qd_gamma * qd_gamma * k[77] + qd_alpha * qd_alpha * k[78]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -999,7 +1002,7 @@ where
         let (s_theta, c_theta) = sin_cos(q[1]);
         let (s_phi, c_phi) = sin_cos(q[2]);
         let (s_alpha, c_alpha) = sin_cos(q[3]);
-        c_theta * (c_phi * (k[78] + c_alpha * k[79]) + s_phi * k[62])
+        c_theta * (c_phi * (k[79] + c_alpha * k[80]) + s_phi * k[62])
             + s_theta * (k[55] + s_alpha * k[53])
     }
 }

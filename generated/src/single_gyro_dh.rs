@@ -131,8 +131,8 @@ k[0] = b_phi
 k[1] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
 k[2] = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2)
 k[3] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
-k[4] = -g*(m_H*z_H + z_G*(m_G + m_W))
-k[5] = I_Wzz
+k[4] = I_Wzz
+k[5] = -g*(m_H*z_H + z_G*(m_G + m_W))
 k[6] = g*(m_H*y_H + y_G*(m_G + m_W))
 k[7] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
 k[8] = -I_Wzz
@@ -155,8 +155,8 @@ k[16] = g*(m_H*z_H + z_G*(m_G + m_W))
             + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
             + p.z_G * p.z_G * p.m_W + p.I_Gxx + p.I_Wxx;
         k[3] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[4] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
-        k[5] = p.I_Wzz;
+        k[4] = p.I_Wzz;
+        k[5] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
         k[6] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
         k[7] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
         k[8] = -(p.I_Wzz);
@@ -214,14 +214,14 @@ where
         let qdd_gamma = qdd[2];
         let t0 = s_alpha * c_alpha;
         let t1 = c_alpha * qd_gamma;
-        let t2 = qdd_gamma * k[5];
         [
             qd_phi * (k[0] + qd_alpha * t0 * k[1])
-                + qdd_phi * (k[2] + s_alpha * s_alpha * k[3]) + s_phi * k[4]
-                + qd_alpha * t1 * k[5] + s_alpha * t2 + c_phi * k[6],
+                + qdd_phi * (k[2] + s_alpha * s_alpha * k[3])
+                + (qd_alpha * t1 + s_alpha * qdd_gamma) * k[4] + s_phi * k[5]
+                + c_phi * k[6],
             qd_phi * (qd_phi * t0 * k[7] + t1 * k[8]) + qd_alpha * k[9]
                 + qdd_alpha * k[10],
-            qd_phi * k[5] * qd_alpha * c_alpha + s_alpha * qdd_phi * k[5] + t2
+            k[4] * (qd_phi * qd_alpha * c_alpha + qdd_gamma + s_alpha * qdd_phi)
                 + qd_gamma * k[11],
         ]
     }
@@ -236,14 +236,14 @@ where
         let v = 0.0;
         m[0][1] = v;
         m[1][0] = v;
-        let v = s_alpha * k[5];
+        let v = s_alpha * k[4];
         m[0][2] = v;
         m[2][0] = v;
         m[1][1] = k[10];
         let v = 0.0;
         m[1][2] = v;
         m[2][1] = v;
-        m[2][2] = k[5];
+        m[2][2] = k[4];
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
@@ -259,10 +259,10 @@ where
         let t0 = s_alpha * c_alpha;
         let t1 = c_alpha * qd_gamma;
         [
-            qd_phi * (k[0] + qd_alpha * t0 * k[1]) + s_phi * k[4] + qd_alpha * t1 * k[5]
-                + c_phi * k[6],
+            qd_phi * (k[0] + qd_alpha * t0 * k[1]) + s_phi * k[5] + c_phi * k[6]
+                + qd_alpha * t1 * k[4],
             qd_phi * (qd_phi * t0 * k[7] + t1 * k[8]) + qd_alpha * k[9],
-            qd_phi * k[5] * qd_alpha * c_alpha + qd_gamma * k[11],
+            qd_gamma * k[11] + qd_phi * k[4] * qd_alpha * c_alpha,
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -320,7 +320,7 @@ where
         let qd_alpha = qd[1];
         let qd_gamma = qd[2];
         qd_phi
-            * (qd_phi * (k[12] + s_alpha * s_alpha * k[13]) + k[5] * s_alpha * qd_gamma)
+            * (qd_phi * (k[12] + s_alpha * s_alpha * k[13]) + k[4] * s_alpha * qd_gamma)
             + qd_alpha * qd_alpha * k[14] + qd_gamma * qd_gamma * k[15]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.

@@ -251,20 +251,19 @@ where
         let qdd_alpha = qdd[1];
         let qdd_gamma = qdd[2];
         let t0 = c_alpha * s_alpha;
-        let t1 = qdd_gamma * k[1];
         [
             c_alpha
                 * (qd_alpha * (qd_alpha * k[0] + qd_gamma * k[1]) + s_phi * k[2]
                     + qdd_phi * k[3])
                 + qd_phi * (k[4] + qd_alpha * (s_alpha * k[5] + t0 * k[6]))
-                + s_alpha * (qdd_alpha * k[0] + t1)
+                + s_alpha * (qdd_alpha * k[0] + qdd_gamma * k[1])
                 + qdd_phi * (k[7] + s_alpha * s_alpha * k[8]) + s_phi * k[9]
                 + c_phi * k[10],
             qd_phi
                 * (qd_phi * (s_alpha * k[11] + t0 * k[12]) + c_alpha * qd_gamma * k[13])
                 + s_alpha * (qdd_phi * k[0] + c_phi * k[2]) + qd_alpha * k[14]
                 + qdd_alpha * k[15],
-            c_alpha * k[1] * qd_phi * qd_alpha + s_alpha * qdd_phi * k[1] + t1
+            k[1] * (c_alpha * qd_phi * qd_alpha + qdd_gamma + s_alpha * qdd_phi)
                 + qd_gamma * k[16],
         ]
     }
@@ -308,7 +307,7 @@ where
             qd_phi
                 * (qd_phi * (s_alpha * k[11] + t0 * k[12]) + c_alpha * qd_gamma * k[13])
                 + qd_alpha * k[14] + k[2] * s_alpha * c_phi,
-            c_alpha * k[1] * qd_phi * qd_alpha + qd_gamma * k[16],
+            qd_gamma * k[16] + c_alpha * k[1] * qd_phi * qd_alpha,
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place

@@ -337,7 +337,7 @@ where
         let t18 = s_phi * s_alpha;
         let t19 = c_alpha * c_phi * k[22] + t18 * k[23];
         let t20 = c_phi * k[30] + s_phi * k[24];
-        let t21 = c_alpha * s_phi * k[22] + k[22] * c_phi * s_alpha;
+        let t21 = k[22] * (s_phi * c_alpha + c_phi * s_alpha);
         let t22 = (c_alpha * c_phi * k[23] + k[22] * t18) * qd_theta * qd_gamma;
         let t23 = t14 * (k[33] + t13 * k[18]);
         let t24 = t12 * k[18];
@@ -356,12 +356,12 @@ where
                 + qdd_x * (t6) + (t3) * qdd_z
                 + qdd_theta
                     * (k[26] + t13 * (k[27] + t12 * k[28]) + t11 * (k[17] + t14 * k[18])
-                        + t12 * k[29]) + qdd_phi * (t20) + (t21) * qdd_gamma,
+                        + t12 * k[29]) + qdd_phi * (t20) + t21 * qdd_gamma,
             c_theta * (c_phi * k[31] + s_phi * k[14]) + t22
                 + t4 * (k[32] + t23 + t11 * (k[34] + t24) + t13 * k[17]) + qdd_x * t8
                 + (t1) * qdd_y + qdd_z * t10 + qdd_theta * (t20) + qdd_phi * k[35] + t25,
             t25 + t22 + t4 * (t23 + t11 * (k[33] + t24)) + qdd_phi * k[36],
-            t0 * (t19) + t17 * (t19) + qdd_theta * (t21) + k[23] * qdd_gamma,
+            t0 * (t19) + t17 * (t19) + qdd_theta * t21 + k[23] * qdd_gamma,
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -432,7 +432,7 @@ where
         let v = 0.0;
         m[3][5] = v;
         m[5][3] = v;
-        let v = c_alpha * s_phi * k[22] + k[22] * c_phi * s_alpha;
+        let v = k[22] * (s_phi * c_alpha + c_phi * s_alpha);
         m[3][6] = v;
         m[6][3] = v;
         m[4][4] = k[35];

@@ -273,16 +273,16 @@ k[96] = 1/2*I_Hzz + 1/2*I_GCzz + 1/2*I_WCzz + 1/2*I_GRzz + 1/2*I_WRzz - 1/2*I_Hy
 k[97] = 1/2*I_GCxx + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx - 1/2*I_GCzz - 1/2*I_WCzz
 k[98] = m_H*y_H*z_H - sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + y_C*z_C*(m_GC + m_WC) + y_R*z_R*(m_GR + m_WR)
 k[99] = -m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-k[100] = -z_R*m_GR*c_GR*sin(tilt_R)
+k[100] = 1/2*I_GRzz + 1/2*I_WRzz - 1/2*m_GR*c_GR^2 - 1/2*I_GRxx - 1/2*I_WRxx + sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
 k[101] = sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-k[102] = 1/2*I_GRzz + 1/2*I_WRzz - 1/2*m_GR*c_GR^2 - 1/2*I_GRxx - 1/2*I_WRxx + sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+k[102] = -z_R*m_GR*c_GR*sin(tilt_R)
 k[103] = 1/2*I_Hxx + 1/2*I_GCxx + 1/2*I_WCxx + 1/2*I_GRyy + 1/2*I_WRxx + 1/2*m_WC*(y_C^2 + z_C^2 + d_WC^2) + 1/2*m_GR*(y_R^2 + z_R^2 + c_GR^2) + 1/2*m_H*(y_H^2 + z_H^2) + 1/2*m_GC*(y_C^2 + z_C^2) + 1/2*m_WR*(y_R^2 + z_R^2)
-k[104] = -m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
-k[105] = 1/2*I_GCzz + 1/2*I_WCzz - 1/2*I_GCxx - 1/2*m_WC*d_WC^2 - 1/2*I_WCxx
-k[106] = 1/2*I_GCyy + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx
-k[107] = 1/2*m_GR*c_GR^2 + 1/2*I_GRyy + 1/2*I_WRxx
-k[108] = 1/2*I_WCzz
-k[109] = 1/2*I_WRzz
+k[104] = 1/2*I_GCzz + 1/2*I_WCzz - 1/2*I_GCxx - 1/2*m_WC*d_WC^2 - 1/2*I_WCxx
+k[105] = -m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+k[106] = 1/2*I_WRzz
+k[107] = 1/2*I_WCzz
+k[108] = 1/2*m_GR*c_GR^2 + 1/2*I_GRyy + 1/2*I_WRxx
+k[109] = 1/2*I_GCyy + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx
 k[110] = g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
 k[111] = g*m_WC*d_WC
 ```*/
@@ -561,16 +561,16 @@ k[111] = g*m_WC*d_WC
             - p.I_WRxx * sin_tilt_R * cos_tilt_R + p.I_WRzz * sin_tilt_R * cos_tilt_R;
         k[99] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
             - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[100] = -(p.z_R * p.m_GR * p.c_GR * sin_tilt_R);
-        k[101] = p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + p.I_GRxx * sin_tilt_R * cos_tilt_R - p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + p.I_WRxx * sin_tilt_R * cos_tilt_R - p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[102] = -(0.5 * p.m_GR * p.c_GR * p.c_GR)
+        k[100] = -(0.5 * p.m_GR * p.c_GR * p.c_GR)
             + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 0.5 * p.I_GRxx
             + p.I_GRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_GRzz
             - p.I_GRzz * sin_tilt_R * sin_tilt_R - 0.5 * p.I_WRxx
             + p.I_WRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_WRzz
             - p.I_WRzz * sin_tilt_R * sin_tilt_R;
+        k[101] = p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
+            + p.I_GRxx * sin_tilt_R * cos_tilt_R - p.I_GRzz * sin_tilt_R * cos_tilt_R
+            + p.I_WRxx * sin_tilt_R * cos_tilt_R - p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[102] = -(p.z_R * p.m_GR * p.c_GR * sin_tilt_R);
         k[103] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hxx + 0.5 * p.y_C * p.y_C * p.m_GC + 0.5 * p.y_C * p.y_C * p.m_WC
             + 0.5 * p.z_C * p.z_C * p.m_GC + 0.5 * p.z_C * p.z_C * p.m_WC
@@ -578,14 +578,14 @@ k[111] = g*m_WC*d_WC
             + 0.5 * p.y_R * p.y_R * p.m_GR + 0.5 * p.y_R * p.y_R * p.m_WR
             + 0.5 * p.z_R * p.z_R * p.m_GR + 0.5 * p.z_R * p.z_R * p.m_WR
             + 0.5 * p.m_GR * p.c_GR * p.c_GR + 0.5 * p.I_GRyy + 0.5 * p.I_WRxx;
-        k[104] = -(p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
-            - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[105] = -(0.5 * p.I_GCxx) + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
+        k[104] = -(0.5 * p.I_GCxx) + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
             - 0.5 * p.I_WCxx + 0.5 * p.I_WCzz;
-        k[106] = 0.5 * p.I_GCyy + 0.5 * p.m_WC * p.d_WC * p.d_WC + 0.5 * p.I_WCxx;
-        k[107] = 0.5 * p.m_GR * p.c_GR * p.c_GR + 0.5 * p.I_GRyy + 0.5 * p.I_WRxx;
-        k[108] = 0.5 * p.I_WCzz;
-        k[109] = 0.5 * p.I_WRzz;
+        k[105] = -(p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+            - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[106] = 0.5 * p.I_WRzz;
+        k[107] = 0.5 * p.I_WCzz;
+        k[108] = 0.5 * p.m_GR * p.c_GR * p.c_GR + 0.5 * p.I_GRyy + 0.5 * p.I_WRxx;
+        k[109] = 0.5 * p.I_GCyy + 0.5 * p.m_WC * p.d_WC * p.d_WC + 0.5 * p.I_WCxx;
         k[110] = p.g * p.m_H * p.z_H + p.g * p.z_C * p.m_GC + p.g * p.z_C * p.m_WC
             + p.g * p.z_R * p.m_GR + p.g * p.z_R * p.m_WR;
         k[111] = p.g * p.m_WC * p.d_WC;
@@ -878,111 +878,108 @@ where
         let qd_gamma_C = qd[3];
         let qd_alpha_R = qd[4];
         let qd_gamma_R = qd[5];
-        let t0 = c_alpha_C * k[3];
-        let t1 = k[0] + s_alpha_R * k[1] + c_alpha_R * k[2] + t0;
-        let t2 = s_alpha_R * k[2] + c_alpha_R * k[5];
-        let t3 = s_phi * c_phi;
-        let t4 = s_alpha_C * s_alpha_C;
-        let t5 = s_alpha_R * c_alpha_R;
-        let t6 = s_alpha_R * s_alpha_R;
-        let t7 = s_phi * s_phi;
-        let t8 = t4 * k[13];
-        let t9 = s_alpha_R * k[20];
-        let t10 = c_alpha_R * k[21];
-        let t11 = t9 + t10 + c_alpha_C * k[22] + t5 * k[23] + t6 * k[24];
-        let t12 = qd_theta * qd_phi;
-        let t13 = c_alpha_C * s_alpha_C;
-        let t14 = t7 * t13;
-        let t15 = qd_theta * qd_alpha_C;
-        let t16 = s_alpha_R * k[30];
-        let t17 = c_alpha_R * k[20];
-        let t18 = t5 * k[35] + t6 * k[32];
-        let t19 = qd_theta * qd_alpha_R;
-        let t20 = t4 * k[38];
-        let t21 = qd_phi * qd_alpha_C;
-        let t22 = c_phi * c_alpha_C;
-        let t23 = t22 * k[39];
-        let t24 = qd_phi * qd_gamma_C;
-        let t25 = qd_phi * qd_alpha_R;
-        let t26 = s_phi * (s_alpha_R * k[43] + c_alpha_R * k[44])
+        let t0 = s_alpha_R * k[2] + c_alpha_R * k[5];
+        let t1 = s_phi * c_phi;
+        let t2 = s_alpha_C * s_alpha_C;
+        let t3 = s_alpha_R * c_alpha_R;
+        let t4 = s_alpha_R * s_alpha_R;
+        let t5 = s_phi * s_phi;
+        let t6 = t2 * k[13];
+        let t7 = qd_theta * qd_phi;
+        let t8 = c_alpha_C * s_alpha_C;
+        let t9 = qd_theta * qd_alpha_C;
+        let t10 = t3 * k[35];
+        let t11 = t4 * k[32];
+        let t12 = qd_theta * qd_alpha_R;
+        let t13 = t2 * k[38];
+        let t14 = qd_phi * qd_alpha_C;
+        let t15 = c_phi * c_alpha_C;
+        let t16 = t15 * k[39];
+        let t17 = qd_phi * qd_gamma_C;
+        let t18 = qd_phi * qd_alpha_R;
+        let t19 = s_phi * (s_alpha_R * k[43] + c_alpha_R * k[44])
             + c_phi * (s_alpha_R * k[45] + c_alpha_R * k[43]);
-        let t27 = s_alpha_R * k[47];
-        let t28 = c_alpha_R * k[48];
-        let t29 = c_alpha_C * k[49];
-        let t30 = s_alpha_C * k[50] + t13 * k[51];
-        let t31 = s_alpha_R * k[48];
-        let t32 = c_alpha_R * k[53];
-        let t33 = qd_phi * qd_phi;
-        let t34 = s_phi * s_alpha_C;
-        let t35 = t34 * k[55];
-        let t36 = qd_alpha_C * qd_gamma_C;
-        let t37 = qd_alpha_C * qd_alpha_C;
-        let t38 = s_phi * (s_alpha_R * k[58] + c_alpha_R * k[45])
+        let t20 = s_alpha_C * k[50];
+        let t21 = t8 * k[51];
+        let t22 = qd_phi * qd_phi;
+        let t23 = s_phi * s_alpha_C;
+        let t24 = t23 * k[55];
+        let t25 = qd_alpha_C * qd_gamma_C;
+        let t26 = qd_alpha_C * qd_alpha_C;
+        let t27 = s_phi * (s_alpha_R * k[58] + c_alpha_R * k[45])
             + c_phi * (s_alpha_R * k[44] + c_alpha_R * k[58]);
-        let t39 = qd_alpha_R * qd_alpha_R;
-        let t40 = c_alpha_C * k[27];
-        let t41 = qd_theta * qd_gamma_C;
-        let t42 = qd_theta * qd_gamma_R;
-        let t43 = s_alpha_R * k[73];
-        let t44 = c_alpha_R * k[74];
-        let t45 = c_alpha_C * k[57];
-        let t46 = qd_theta * qd_theta;
-        let t47 = c_alpha_C * k[55];
-        let t48 = s_alpha_R * k[79] + c_alpha_R * k[80];
+        let t28 = s_alpha_R * k[48] + c_alpha_R * k[53];
+        let t29 = s_alpha_R * k[47] + c_alpha_R * k[48];
+        let t30 = qd_alpha_R * qd_alpha_R;
+        let t31 = c_alpha_C * k[27];
+        let t32 = qd_theta * qd_gamma_C;
+        let t33 = qd_theta * qd_gamma_R;
+        let t34 = c_alpha_C * k[57];
+        let t35 = qd_theta * qd_theta;
+        let t36 = c_alpha_C * k[55];
+        let t37 = s_alpha_R * k[79] + c_alpha_R * k[80];
+        let t38 = k[0] + c_alpha_C * k[3] + s_alpha_R * k[1] + c_alpha_R * k[2];
+        let t39 = s_alpha_R * k[20] + c_alpha_R * k[21];
+        let t40 = t4 * k[24] + t3 * k[23] + c_alpha_C * k[22] + t39;
+        let t41 = s_alpha_R * k[30] + c_alpha_R * k[20];
+        let t42 = s_alpha_R * k[73] + c_alpha_R * k[74];
         [
-            s_theta * (c_phi * (t1) + s_phi * (k[4] + t2))
-                + c_theta * (k[6] + s_alpha_C * k[3]) + k[7] * qd_theta
-                + (k[8]
-                    + t3
-                        * (k[9] + s_alpha_R * k[10] + c_alpha_R * k[11]
-                            + c_alpha_C * k[12] + t8 + t5 * k[14] + t6 * k[15])
-                    + t7
-                        * (k[16] + s_alpha_R * k[11] + c_alpha_R * k[17]
-                            + c_alpha_C * k[18] + t5 * k[19] + t6 * k[14]) + t11) * t12
-                + (s_alpha_C * (k[25] + t3 * k[26] + t7 * k[27]) + c_alpha_C * k[28]
-                    + k[13] * t14) * t15
-                + (k[29] + t3 * (k[23] + t16 + t17 + t5 * k[31] + t6 * k[19])
-                    + t7 * (k[32] + t9 + t10 + t5 * k[15] + t6 * k[31])
-                    + s_alpha_R * k[33] + c_alpha_R * k[34] + t18) * t19
-                + s_phi * (k[36] + s_alpha_C * k[37] + t20) * t21 + t23 * t24
+            (s_phi * (t28) + c_phi * (t29)) * t30 + (t27) * qd_alpha_R * qd_gamma_R
+                + t24 * t25 + (t19) * qd_phi * qd_gamma_R
                 + (s_phi * (s_alpha_R * k[40] + c_alpha_R * k[41])
-                    + c_phi * (s_alpha_R * k[42] + c_alpha_R * k[40])) * t25
-                + (t26) * qd_phi * qd_gamma_R
-                + (c_phi * (k[46] + t27 + t28 + t29 + t30)
-                    + s_phi * (k[52] + t31 + t32 + s_alpha_C * k[54])) * t33 + t35 * t36
-                + (c_phi * (t29 + s_alpha_C * k[56]) + t34 * k[57]) * t37
-                + (t38) * qd_alpha_R * qd_gamma_R
-                + (s_phi * (t31 + t32) + c_phi * (t27 + t28)) * t39,
-            c_theta
-                * (s_phi * (t1) + c_phi * (k[67] + s_alpha_R * k[68] + c_alpha_R * k[1]))
-                + t15 * (s_phi * (k[69] + t20 + t40) + k[26] * t22) + t22 * k[55] * t41
-                + (t38) * t42
-                + (k[70]
-                    + t3
-                        * (k[71] + t16 + t17 + t40 + t4 * k[72] + t5 * k[24]
-                            + t6 * k[35]) + t7 * (k[8] + t11) + t43 + t44 + t45
-                    + t5 * k[63] + t6 * k[75]) * t46 + qd_phi * k[76]
-                + t21 * (s_alpha_C * k[25] + t13 * k[38])
-                + t25 * (s_alpha_R * k[77] + c_alpha_R * k[78]) + t36 * t47 + t37 * t45
-                + t39 * (t48),
-            s_theta * t0 + k[3] * c_theta * c_phi * s_alpha_C
-                + t12 * (s_phi * (k[85] + t8 + c_alpha_C * k[25]) + k[22] * t22)
-                + t41 * k[39] * t34
-                + t46
-                    * (s_alpha_C * (k[50] + t3 * k[54] + t7 * k[56]) + c_alpha_C * k[86]
-                        + t14 * k[72]) + t24 * c_alpha_C * k[39] + (t30) * t33
-                + qd_alpha_C * k[87],
-            t12 * t23 + t15 * t35 + t21 * t47,
-            c_theta * (s_phi * (s_alpha_R * k[5] + c_alpha_R * k[68]) + c_phi * (t2))
-                + (t26) * t42
-                + t46
-                    * (k[88]
-                        + t3
-                            * (k[63] + s_alpha_R * k[89] + t5 * k[32] + t6 * k[23]
-                                + c_alpha_R * k[73]) + t7 * (k[29] + t43 + t18 + t44)
-                        + s_alpha_R * k[90] + c_alpha_R * k[91] + t5 * k[92]
-                        + t6 * k[29]) + t33 * (t48),
-            t12 * (t26) + t19 * (t38),
+                    + c_phi * (s_alpha_R * k[42] + c_alpha_R * k[40])) * t18 + t16 * t17
+                + s_phi * (k[36] + s_alpha_C * k[37] + t13) * t14 + k[7] * qd_theta
+                + c_theta * (k[6] + s_alpha_C * k[3])
+                + s_theta * (s_phi * (k[4] + t0) + c_phi * (t38))
+                + t7
+                    * (k[8]
+                        + t1
+                            * (k[9] + t4 * k[15] + t3 * k[14] + t6 + c_alpha_C * k[12]
+                                + s_alpha_R * k[10] + c_alpha_R * k[11])
+                        + t5
+                            * (k[16] + t4 * k[14] + t3 * k[19] + c_alpha_C * k[18]
+                                + s_alpha_R * k[11] + c_alpha_R * k[17]) + t40)
+                + t9
+                    * (s_alpha_C * (k[25] + t1 * k[26] + t5 * k[27]) + c_alpha_C * k[28]
+                        + t8 * t5 * k[13])
+                + t12
+                    * (k[29] + t5 * (k[32] + t4 * k[31] + t3 * k[15] + t39)
+                        + t1 * (k[23] + t4 * k[19] + t3 * k[31] + t41) + t11 + t10
+                        + s_alpha_R * k[33] + c_alpha_R * k[34])
+                + t22
+                    * (c_phi * (k[46] + t21 + t20 + c_alpha_C * k[49] + t29)
+                        + s_phi * (k[52] + s_alpha_C * k[54] + t28))
+                + t26 * (s_alpha_C * (c_phi * k[56] + s_phi * k[57]) + t15 * k[49]),
+            t30 * (t37) + t26 * t34 + t25 * t36
+                + t18 * (s_alpha_R * k[77] + c_alpha_R * k[78])
+                + t14 * (s_alpha_C * k[25] + t8 * k[38]) + qd_phi * k[76] + (t27) * t33
+                + t15 * k[55] * t32 + t9 * (s_phi * (k[69] + t13 + t31) + k[26] * t15)
+                + c_theta
+                    * (c_phi * (k[67] + s_alpha_R * k[68] + c_alpha_R * k[1])
+                        + s_phi * (t38))
+                + t35
+                    * (k[70]
+                        + t1 * (k[71] + t4 * k[35] + t3 * k[24] + t2 * k[72] + t31 + t41)
+                        + t5 * (k[8] + t40) + t4 * k[75] + t3 * k[63] + t34 + t42),
+            qd_alpha_C * k[87] + (t20 + t21) * t22 + t17 * c_alpha_C * k[39]
+                + t32 * k[39] * t23
+                + t7 * (s_phi * (k[85] + t6 + c_alpha_C * k[25]) + k[22] * t15)
+                + k[3] * (c_theta * c_phi * s_alpha_C + s_theta * c_alpha_C)
+                + t35
+                    * (s_alpha_C * (k[50] + t1 * k[54] + t5 * k[56]) + c_alpha_C * k[86]
+                        + t8 * t5 * k[72]),
+            t7 * t16 + t9 * t24 + t14 * t36,
+            t22 * (t37)
+                + c_theta
+                    * (s_phi * (s_alpha_R * k[5] + c_alpha_R * k[68]) + c_phi * (t0))
+                + (t19) * t33
+                + t35
+                    * (k[88] + t5 * (k[29] + t11 + t10 + t42)
+                        + t1
+                            * (k[63] + t4 * k[23] + t3 * k[32] + s_alpha_R * k[89]
+                                + c_alpha_R * k[73]) + t4 * k[29] + t3 * k[92]
+                        + s_alpha_R * k[90] + c_alpha_R * k[91]),
+            t7 * (t19) + t12 * (t27),
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1049,38 +1046,37 @@ where
         let t2 = s_alpha_R * s_alpha_R;
         let t3 = c_alpha_C * k[50];
         let t4 = s_alpha_C * k[49];
-        let t5 = qd_alpha_R * k[53] + k[45] * qd_gamma_R;
         qd_theta
             * (qd_theta
                 * (k[95]
                     + s_phi * s_phi
-                        * (k[96] + s_alpha_R * k[89] + c_alpha_R * k[73]
-                            + c_alpha_C * k[56] + t0 * k[97] + t1 * k[75] + t2 * k[92])
+                        * (k[96] + t2 * k[92] + t1 * k[75] + t0 * k[97]
+                            + s_alpha_R * k[89] + c_alpha_R * k[73] + c_alpha_C * k[56])
                     + s_phi * c_phi
-                        * (k[98] + s_alpha_R * k[99] + c_alpha_R * k[89] + t1 * k[92]
-                            + t2 * k[29] + c_alpha_C * k[54]) + s_alpha_R * k[100]
-                    + c_alpha_R * k[90] + t3 + t4 + t1 * k[101] + t2 * k[102])
+                        * (k[98] + t2 * k[29] + t1 * k[92] + c_alpha_C * k[54]
+                            + c_alpha_R * k[89] + s_alpha_R * k[99]) + t2 * k[100]
+                    + t1 * k[101] + t4 + t3 + c_alpha_R * k[90] + s_alpha_R * k[102])
                 + s_phi
                     * (qd_phi
-                        * (k[46] + s_alpha_R * k[47] + c_alpha_R * k[48]
-                            + c_alpha_C * k[49] + s_alpha_C * k[50]
-                            + c_alpha_C * s_alpha_C * k[51]) + s_alpha_R * (t5)
-                        + c_alpha_R * (qd_alpha_R * k[65] + k[43] * qd_gamma_R)
-                        + c_alpha_C * (qd_alpha_C * k[54] + k[39] * qd_gamma_C))
+                        * (k[46] + c_alpha_C * s_alpha_C * k[51] + s_alpha_C * k[50]
+                            + c_alpha_C * k[49] + s_alpha_R * k[47] + c_alpha_R * k[48])
+                        + (s_alpha_R * k[45] + c_alpha_R * k[43]) * qd_gamma_R
+                        + qd_alpha_R * (s_alpha_R * k[53] + c_alpha_R * k[65])
+                        + c_alpha_C * (k[39] * qd_gamma_C + qd_alpha_C * k[54]))
                 + c_phi
                     * (qd_phi
-                        * (k[64] + s_alpha_R * k[65] + c_alpha_R * k[47]
-                            + s_alpha_C * k[57]) + qd_alpha_C * (k[66] + t3 + t4)
-                        + s_alpha_R * (qd_alpha_R * k[48] + qd_gamma_R * k[58])
-                        + c_alpha_R * (t5)))
+                        * (k[64] + s_alpha_C * k[57] + s_alpha_R * k[65]
+                            + c_alpha_R * k[47]) + qd_alpha_C * (k[66] + t3 + t4)
+                        + qd_gamma_R * (s_alpha_R * k[58] + c_alpha_R * k[45])
+                        + qd_alpha_R * (s_alpha_R * k[48] + c_alpha_R * k[53])))
             + qd_phi
                 * (qd_phi
-                    * (k[103] + s_alpha_R * k[104] + c_alpha_R * k[79] + t3
-                        + t0 * k[105])
+                    * (k[103] + t0 * k[104] + t3 + c_alpha_R * k[79]
+                        + s_alpha_R * k[105])
                     + qd_alpha_R * (k[83] + s_alpha_R * k[80] + c_alpha_R * k[84])
-                    + s_alpha_C * (qd_alpha_C * k[57] + qd_gamma_C * k[55]))
-            + qd_alpha_C * qd_alpha_C * k[106] + qd_alpha_R * qd_alpha_R * k[107]
-            + qd_gamma_C * qd_gamma_C * k[108] + qd_gamma_R * qd_gamma_R * k[109]
+                    + s_alpha_C * (qd_gamma_C * k[55] + qd_alpha_C * k[57]))
+            + qd_gamma_R * qd_gamma_R * k[106] + qd_gamma_C * qd_gamma_C * k[107]
+            + qd_alpha_R * qd_alpha_R * k[108] + qd_alpha_C * qd_alpha_C * k[109]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
     #[allow(unused_variables, non_snake_case, clippy::all)]
