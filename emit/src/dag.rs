@@ -282,21 +282,20 @@ impl Dag {
                 }
             }
             let best_atom = atom_counts.values().copied().max().unwrap_or(0);
-            if self.config.factor_constants {
-                if let Some((k, n)) = best_const {
-                    if n >= 2 && n > best_atom {
-                        let (with, without): (Vec<_>, Vec<_>) = rest.into_iter().partition(|(_, c)| *c == k);
-                        let inner: Vec<(Vec<(usize, u16)>, Poly)> =
-                            with.into_iter().map(|(m, _)| (m, Poly::one())).collect();
-                        if let Some(q) = self.horner(inner) {
-                            let kn = self.constant(k);
-                            let p = self.mul(kn, q);
-                            parts.push(p);
-                        }
-                        rest = without;
-                        continue;
-                    }
+            if self.config.factor_constants
+                && let Some((k, n)) = best_const
+                && n >= 2
+                && n > best_atom
+            {
+                let (with, without): (Vec<_>, Vec<_>) = rest.into_iter().partition(|(_, c)| *c == k);
+                let inner: Vec<(Vec<(usize, u16)>, Poly)> = with.into_iter().map(|(m, _)| (m, Poly::one())).collect();
+                if let Some(q) = self.horner(inner) {
+                    let kn = self.constant(k);
+                    let p = self.mul(kn, q);
+                    parts.push(p);
                 }
+                rest = without;
+                continue;
             }
             // Pull out the atom appearing in the most terms (ties: the smallest node).
             let mut counts: FxHashMap<usize, usize> = FxHashMap::default();
