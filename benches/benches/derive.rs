@@ -46,7 +46,9 @@ fn shipped(c: &mut Criterion) {
 /// `inverse_dynamics` after CSE (per call; parameter-only constants hoisted).
 fn print_sizes() {
     let limits = Limits::default();
-    eprintln!("| head | n | DOF | printed equations: add + mul | generated inverse_dynamics: add + mul (+ trig) | hoisted constants |");
+    eprintln!(
+        "| head | n | DOF | printed equations: add + mul | generated inverse_dynamics: add + mul (+ trig) | hoisted constants |"
+    );
     eprintln!("|---|---|---|---|---|---|");
     for head in [Head::Roll, Head::Rotations, Head::Full] {
         for n in [1, 2, 5, 10, 20] {
