@@ -46,9 +46,6 @@ pub fn estimate_lag(a: &[f64], b: &[f64], fs: f64, max_lag_s: f64) -> Result<Lag
     let k = kmax as isize;
     // c(k) = mean over i in K..n-K of a[i] * b[i - k]
     let (start, end) = (kmax, n - kmax);
-    let norm = (a[start..end].iter().map(|v| v * v).sum::<f64>() * b.iter().map(|v| v * v).sum::<f64>() / n as f64)
-        .sqrt()
-        / (end - start) as f64;
     let corr = |lag: isize| -> f64 {
         let mut s = 0.0;
         for i in start..end {
@@ -72,7 +69,12 @@ pub fn estimate_lag(a: &[f64], b: &[f64], fs: f64, max_lag_s: f64) -> Result<Lag
         }
     }
     let lag_samples = best as f64 - k as f64 + delta;
-    let correlation = if norm > 0.0 { cbest / norm } else { 0.0 };
+    // Pearson-style coefficient at the best integer lag, over the same samples as the score.
+    let shift = best as isize - k;
+    let ea: f64 = a[start..end].iter().map(|v| v * v).sum();
+    let eb: f64 = (start..end).map(|i| b[(i as isize - shift) as usize].powi(2)).sum();
+    let norm = (ea * eb).sqrt() / (end - start) as f64;
+    let correlation = if norm > 0.0 { (cbest / norm).clamp(-1.0, 1.0) } else { 0.0 };
     Ok(Lag { seconds: lag_samples / fs, correlation, at_window_edge: at_edge && kmax > 0 })
 }
 

@@ -108,7 +108,7 @@ fn known_lag_is_recovered_to_a_fraction_of_a_sample() {
         let a: Vec<f64> = t.iter().map(|&x| 2.5 * wiggle(x - true_lag) + 0.7).collect();
         let lag = estimate_lag(&a, &b, fs, 1.0).unwrap();
         assert!((lag.seconds - true_lag).abs() < 0.2 / fs, "lag {true_lag}: got {}", lag.seconds);
-        assert!(lag.correlation > 0.99);
+        assert!(lag.correlation > 0.99 && lag.correlation <= 1.0, "correlation {}", lag.correlation);
         assert!(!lag.at_window_edge);
     }
     // A lag outside the window is flagged.
