@@ -10,7 +10,12 @@ use gyrodyn_deriver::{Error, Limits};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod params;
+mod replay;
+mod rig;
+mod rigfit;
 mod states;
+mod table;
 
 #[derive(Parser)]
 #[command(name = "gyrodyn", version, about = "Exact equations of motion for gyroscopes worn on a moving head", long_about = None)]
@@ -109,6 +114,98 @@ enum Cmd {
         /// Override a parameter: `name=value` in SI units (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
+        /// A params file: parameter and regressor-column overrides (`--set` wins).
+        #[arg(long)]
+        params: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+    },
+    /// Replay measured motion: `tau_<c>` at every sample of a motion CSV
+    /// (derivatives by a zero-phase Butterworth or Savitzky-Golay filter).
+    Replay {
+        /// The YAML layout.
+        spec: PathBuf,
+        /// CSV with `time` and a column per coordinate (`c_dot`, `c_ddot` optional).
+        #[arg(long)]
+        motion: PathBuf,
+        /// A params file: parameter and regressor-column overrides.
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// Also write the states used (`c`, `c_dot`, `c_ddot`).
+        #[arg(long)]
+        with_states: bool,
+        #[command(flatten)]
+        deriv: replay::DerivArgs,
+        #[command(flatten)]
+        limits: LimitArgs,
+    },
+    /// Compare predicted with measured torque: lag by cross-correlation,
+    /// offset from a static window, nRMSE, maximum error, plot.
+    Compare(replay::CompareArgs),
+    /// Fit regressor columns (the constant groups) to measured motion and
+    /// torque by least squares; report standard errors and identifiability.
+    Identify {
+        /// The YAML layout.
+        spec: PathBuf,
+        #[command(flatten)]
+        args: replay::IdentifyArgs,
+        #[command(flatten)]
+        limits: LimitArgs,
+    },
+    /// The thesis's validation rig (NDI Aurora + ATI recordings): identify
+    /// the groups, validate against the measured torque.
+    Rig {
+        #[command(subcommand)]
+        cmd: RigCmd,
+    },
+}
+
+#[derive(Subcommand)]
+enum RigCmd {
+    /// Fit the identifiable groups and the rig terms on every experiment in DIR; write a params file.
+    Identify {
+        /// The YAML layout (one head rotation, at most one gyroscope).
+        spec: PathBuf,
+        /// Directory with aurora-<exp>-raw-{init,a,b,lag}.csv and force-<exp>-raw{-init,}.csv.
+        #[arg(long)]
+        data: PathBuf,
+        /// The params file to write.
+        #[arg(long)]
+        output: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
+    },
+    /// One experiment's joint angles (phi, alpha, their derivatives, the rig signals) as a motion CSV for `replay`.
+    Motion {
+        /// Directory with the recordings.
+        #[arg(long)]
+        data: PathBuf,
+        /// The experiment (`<exp>` of aurora-<exp>-raw-a.csv).
+        #[arg(long)]
+        experiment: String,
+        /// The motion CSV to write.
+        #[arg(long)]
+        output: PathBuf,
+        /// Also write the measured torque `time,tau_phi` (-Mx) here.
+        #[arg(long)]
+        torque: Option<PathBuf>,
+    },
+    /// Predict every experiment in DIR and compare with the measured torque, per motion set.
+    Validate {
+        /// The YAML layout.
+        spec: PathBuf,
+        /// Directory with the recordings.
+        #[arg(long)]
+        data: PathBuf,
+        /// Fitted params file (from `rig identify`); without it, leave one experiment out over DIR.
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// Write the table `experiment,set,nrmse_raw,nrmse_2hz,max_error_nm,lag_s,dropouts` here.
+        #[arg(long)]
+        table: PathBuf,
+        /// Write one SVG per experiment into this directory.
+        #[arg(long)]
+        plots: Option<PathBuf>,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -213,9 +310,29 @@ fn run(cli: Cli) -> Result<String, Failure> {
         Cmd::Emit { spec, all, specs, out, math, flops, limits } => {
             emit(spec, all, &specs, &out, math, flops, &limits.limits())
         }
-        Cmd::Eval { spec, input, set, limits } => {
+        Cmd::Eval { spec, input, set, params, limits } => {
             let out = derive(&spec, &limits.limits())?;
-            states::eval_csv(&out, &input, &set)
+            states::eval_csv(&out, &input, &set, params.as_deref())
+        }
+        Cmd::Replay { spec, motion, params, with_states, deriv, limits } => {
+            let out = derive(&spec, &limits.limits())?;
+            replay::replay(&out, &motion, params.as_deref(), &deriv, with_states)
+        }
+        Cmd::Compare(args) => replay::compare(&args),
+        Cmd::Identify { spec, args, limits } => {
+            let out = derive(&spec, &limits.limits())?;
+            replay::identify(&out, &args)
+        }
+        Cmd::Rig { cmd: RigCmd::Identify { spec, data, output, limits } } => {
+            let out = derive(&spec, &limits.limits())?;
+            rig::identify(&out, &spec, &data, &output)
+        }
+        Cmd::Rig { cmd: RigCmd::Motion { data, experiment, output, torque } } => {
+            rig::motion(&data, &experiment, &output, torque.as_deref())
+        }
+        Cmd::Rig { cmd: RigCmd::Validate { spec, data, params, table, plots, limits } } => {
+            let out = derive(&spec, &limits.limits())?;
+            rig::validate(&out, &spec, &data, params.as_deref(), &table, plots.as_deref())
         }
     }
 }

@@ -6,16 +6,15 @@
 use crate::Failure;
 use gyrodyn_deriver::Output;
 use gyrodyn_deriver::diag::suggest;
-use gyrodyn_deriver::eval::{Evaluator, State};
+use gyrodyn_deriver::eval::State;
 use std::path::Path;
 
 /// Largest CSV accepted by `eval`.
 const MAX_CSV_BYTES: u64 = 512 << 20;
 
-/// Parses `--set name=value` overrides into parameter values.
-pub fn apply_overrides(out: &Output, set: &[String]) -> Result<Vec<f64>, Failure> {
+/// Applies `--set name=value` overrides (SI) to parameter values.
+pub fn apply_overrides_to(out: &Output, mut values: Vec<f64>, set: &[String]) -> Result<Vec<f64>, Failure> {
     let m = &out.derivation.model;
-    let mut values = m.param_values();
     for s in set {
         let Some((name, value)) = s.split_once('=') else {
             return Err(Failure::input(format!("error: --set `{s}`: expected NAME=VALUE, e.g. --set z_H=0.1")));
@@ -38,9 +37,11 @@ pub fn apply_overrides(out: &Output, set: &[String]) -> Result<Vec<f64>, Failure
     Ok(values)
 }
 
-/// Reads states from a CSV file, evaluates every torque, returns the output CSV.
-pub fn eval_csv(out: &Output, input: &Path, set: &[String]) -> Result<String, Failure> {
-    let values = apply_overrides(out, set)?;
+/// Reads states from a CSV file, evaluates every torque, returns the output
+/// CSV. A params file (`--params`) is applied first, then `--set`.
+pub fn eval_csv(out: &Output, input: &Path, set: &[String], params: Option<&Path>) -> Result<String, Failure> {
+    let (mut resolved, _) = crate::params::resolve_optional(out, params)?;
+    resolved.values = apply_overrides_to(out, resolved.values, set)?;
     let m = &out.derivation.model;
     let file = input.display().to_string();
     let meta = std::fs::metadata(input)
@@ -62,7 +63,7 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String]) -> Result<String, Fa
     })?;
     let names: Vec<String> = m.coords.iter().map(|c| c.name.clone()).collect();
     let states = read_states(&text, &file, &names)?;
-    let ev = Evaluator::new(m, &out.derivation.tau, &values);
+    let ev = crate::params::Torques::new(out, &resolved);
     let mut s = String::with_capacity(states.len() * names.len() * 25 + 64);
     s += &names.iter().map(|n| format!("tau_{n}")).collect::<Vec<_>>().join(",");
     s.push('\n');

@@ -1,0 +1,291 @@
+//! Params files (`--params p.yaml`): parameter and regressor-column
+//! overrides, read by `eval`, `replay`, `compare`, `identify` and the `rig`
+//! commands, written by `identify` and `rig identify`.
+//!
+//! ```yaml
+//! parameters:          # optional: spec parameters, SI values
+//!   z_H: 0.085
+//! groups:              # optional: regressor columns (theta), SI values
+//!   a3: 3.112
+//! rig: {...}           # optional: read by the `rig` commands only
+//! fit: {...}           # optional: the report of the fit that wrote the file (ignored)
+//! spec: specs/x.yaml   # optional: informational
+//! ```
+//!
+//! The torque is `Y0 + sum_k theta_k Y_k` (the regressor form): `parameters`
+//! change the spec's values, every `theta_k` is then computed from them, and
+//! `groups` finally replace individual `theta_k`. Errors name the file, line,
+//! column and key, like spec errors.
+
+use crate::Failure;
+use gyrodyn_deriver::Output;
+use gyrodyn_deriver::diag::{Diagnostic, Loc, SpecError, suggest};
+use gyrodyn_deriver::eval::{Evaluator, State};
+use gyrodyn_deriver::regressor::Regressor;
+use gyrodyn_deriver::yaml::{Node, Value};
+use std::path::Path;
+
+/// Largest params file accepted.
+const MAX_PARAMS_BYTES: usize = 1 << 20;
+
+/// One `name: value` entry.
+#[derive(Clone, Debug)]
+pub struct Entry {
+    /// The key.
+    pub name: String,
+    /// The SI value.
+    pub value: f64,
+    /// Where the key is.
+    pub loc: Loc,
+}
+
+/// A parsed params file.
+pub struct ParamsFile {
+    /// The file as the user named it.
+    pub file: String,
+    /// Its text (for rendering errors).
+    pub src: String,
+    /// `parameters:` overrides.
+    pub parameters: Vec<Entry>,
+    /// `groups:` overrides.
+    pub groups: Vec<Entry>,
+    /// The `rig:` section, unparsed.
+    pub rig: Option<Node>,
+}
+
+impl ParamsFile {
+    /// A rendered error at a location of this file (exit code 2).
+    pub fn error(&self, loc: Loc, path: &str, message: impl Into<String>, help: Option<String>) -> Failure {
+        let mut d = Diagnostic::error(&self.file, loc, path, message);
+        if let Some(h) = help {
+            d = d.with_help(h);
+        }
+        Failure::input(SpecError::single(d).render(&self.src))
+    }
+
+    /// Loads and checks the structure of a params file.
+    pub fn load(path: &Path) -> Result<ParamsFile, Failure> {
+        let file = path.display().to_string();
+        let bytes =
+            std::fs::read(path).map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
+        if bytes.len() > MAX_PARAMS_BYTES {
+            return Err(Failure {
+                code: 3,
+                message: format!("error: {file} is {} bytes, over the limit of {MAX_PARAMS_BYTES} bytes", bytes.len()),
+            });
+        }
+        let src = String::from_utf8(bytes).map_err(|e| {
+            let good = e.utf8_error().valid_up_to();
+            let line = 1 + e.as_bytes()[..good].iter().filter(|&&b| b == b'\n').count();
+            Failure::input(format!(
+                "{file}:{line}: error: the file is not valid UTF-8 text (invalid byte at offset {good})"
+            ))
+        })?;
+        Self::parse(&src, &file)
+    }
+
+    /// Parses params-file text (`file` names it in errors).
+    pub fn parse(src: &str, file: &str) -> Result<ParamsFile, Failure> {
+        let mut pf = ParamsFile {
+            file: file.to_string(),
+            src: src.to_string(),
+            parameters: Vec::new(),
+            groups: Vec::new(),
+            rig: None,
+        };
+        let limits = gyrodyn_deriver::Limits::default();
+        let root = gyrodyn_deriver::yaml::parse(src, file, &limits).map_err(|e| {
+            // An empty file is a valid (empty) params file only if it says so; name the format.
+            let mut e = e;
+            for d in e.diagnostics.iter_mut() {
+                if d.message.contains("expected a YAML mapping describing a layout") {
+                    d.message = "the file is empty: expected a mapping with `parameters:` and/or `groups:`".into();
+                    d.help = Some("see docs/validation.md, section \"Params files\"".into());
+                }
+            }
+            Failure::input(e.render(src))
+        })?;
+        let Value::Map(entries) = &root.value else {
+            return Err(pf.error(
+                root.loc,
+                "",
+                format!("expected a mapping with `parameters:` and/or `groups:`, found {}", root.value.describe()),
+                None,
+            ));
+        };
+        const KEYS: [&str; 5] = ["parameters", "groups", "rig", "fit", "spec"];
+        for (k, v) in entries {
+            match k.name.as_str() {
+                "parameters" => pf.parameters = pf.numbers(v, "parameters")?,
+                "groups" => pf.groups = pf.numbers(v, "groups")?,
+                "rig" => pf.rig = Some(v.clone()),
+                "fit" | "spec" => {}
+                other => {
+                    let hint = suggest(other, KEYS).map(|s| format!("did you mean `{s}`?"));
+                    return Err(pf.error(
+                        k.loc,
+                        other,
+                        format!("unknown key `{other}`"),
+                        Some(hint.unwrap_or_else(|| format!("the keys of a params file are {}", KEYS.join(", ")))),
+                    ));
+                }
+            }
+        }
+        Ok(pf)
+    }
+
+    /// A mapping of names to finite numbers.
+    fn numbers(&self, node: &Node, what: &str) -> Result<Vec<Entry>, Failure> {
+        if let Value::Null = node.value {
+            return Ok(Vec::new());
+        }
+        let Value::Map(entries) = &node.value else {
+            return Err(self.error(
+                node.loc,
+                what,
+                format!("expected a mapping `name: value`, found {}", node.value.describe()),
+                None,
+            ));
+        };
+        let mut out = Vec::new();
+        for (k, v) in entries {
+            let path = format!("{what}.{}", k.name);
+            let value = match &v.value {
+                Value::Num { value, .. } if value.is_finite() => *value,
+                other => {
+                    return Err(self.error(
+                        v.loc,
+                        &path,
+                        format!("expected a number (SI units), found {}", other.describe()),
+                        None,
+                    ));
+                }
+            };
+            out.push(Entry { name: k.name.clone(), value, loc: k.loc });
+        }
+        Ok(out)
+    }
+
+    /// Applies the file to a derived spec: parameter values (SI, indexed
+    /// like the model's parameters) and the `groups` overrides, every name
+    /// checked against the spec.
+    pub fn resolve(&self, out: &Output, reg: &Regressor) -> Result<Resolved, Failure> {
+        let m = &out.derivation.model;
+        let mut values = m.param_values();
+        for e in &self.parameters {
+            let Some(i) = m.param_index(&e.name) else {
+                let hint = suggest(&e.name, m.params.iter().map(|p| p.name.as_str()))
+                    .map(|s| format!("did you mean `{s}`?"))
+                    .unwrap_or_else(|| "the names are the spec's `parameters:`".into());
+                return Err(self.error(
+                    e.loc,
+                    &format!("parameters.{}", e.name),
+                    format!("the spec has no parameter `{}`", e.name),
+                    Some(hint),
+                ));
+            };
+            values[i] = e.value;
+        }
+        let mut groups = Vec::new();
+        for e in &self.groups {
+            if reg.column_index(&e.name).is_none() {
+                let names: Vec<&str> = reg.columns.iter().map(|c| c.name.as_str()).collect();
+                let hint = suggest(&e.name, names.iter().copied())
+                    .map(|s| format!("did you mean `{s}`?"))
+                    .unwrap_or_else(|| format!("the spec's regressor columns are {}", names.join(", ")));
+                return Err(self.error(
+                    e.loc,
+                    &format!("groups.{}", e.name),
+                    format!("the spec has no regressor column `{}`", e.name),
+                    Some(hint),
+                ));
+            }
+            groups.push((e.name.clone(), e.value));
+        }
+        Ok(Resolved { values, groups })
+    }
+}
+
+/// A params file applied to a spec.
+#[derive(Clone, Debug)]
+pub struct Resolved {
+    /// Parameter values (SI).
+    pub values: Vec<f64>,
+    /// Column overrides `(name, theta)`.
+    pub groups: Vec<(String, f64)>,
+}
+
+impl Resolved {
+    /// The spec's own values, no overrides.
+    pub fn spec(out: &Output) -> Resolved {
+        Resolved { values: out.derivation.model.param_values(), groups: Vec::new() }
+    }
+}
+
+/// Loads `--params` if given and applies it; the spec's values otherwise.
+pub fn resolve_optional(out: &Output, params: Option<&Path>) -> Result<(Resolved, Option<ParamsFile>), Failure> {
+    match params {
+        None => Ok((Resolved::spec(out), None)),
+        Some(p) => {
+            let pf = ParamsFile::load(p)?;
+            if pf.rig.is_some() && !pf.groups.is_empty() {
+                // A `rig identify` file: its groups are the rig's effective
+                // values, fitted on the head equation together with rig terms
+                // this command does not apply.
+                eprintln!(
+                    "warning: {}: `groups` were fitted by `gyrodyn rig identify` on the head equation together \
+                     with rig terms that this command does not apply; they are the rig's effective values and \
+                     also replace those columns in the other coordinates' equations (see docs/validation.md)",
+                    pf.file
+                );
+            }
+            let reg = Regressor::new(&out.derivation.model, &out.equations);
+            Ok((pf.resolve(out, &reg)?, Some(pf)))
+        }
+    }
+}
+
+/// Evaluates every `tau_i` at states, honouring column overrides: the
+/// plain equations when there are none, the regressor form otherwise.
+pub struct Torques {
+    plain: Option<Evaluator>,
+    columns: Vec<Evaluator>,
+    theta: Vec<f64>,
+}
+
+impl Torques {
+    /// Prepares the evaluation of `out`'s torques with `r` applied.
+    pub fn new(out: &Output, r: &Resolved) -> Torques {
+        let m = &out.derivation.model;
+        if r.groups.is_empty() {
+            return Torques {
+                plain: Some(Evaluator::new(m, &out.derivation.tau, &r.values)),
+                columns: Vec::new(),
+                theta: Vec::new(),
+            };
+        }
+        let reg = Regressor::new(m, &out.equations);
+        let mut theta = reg.theta_values(&r.values);
+        for (name, v) in &r.groups {
+            if let Some(k) = reg.column_index(name) {
+                theta[k] = *v;
+            }
+        }
+        let columns = (0..reg.equations()).map(|i| Evaluator::new(m, &reg.equation_polys(i), &r.values)).collect();
+        Torques { plain: None, columns, theta }
+    }
+
+    /// `tau` at a state.
+    pub fn eval(&self, s: &State) -> Result<Vec<f64>, String> {
+        if let Some(e) = &self.plain {
+            return e.eval(s);
+        }
+        self.columns
+            .iter()
+            .map(|ev| {
+                let y = ev.eval(s)?;
+                Ok(y[0] + self.theta.iter().zip(&y[1..]).map(|(t, c)| t * c).sum::<f64>())
+            })
+            .collect()
+    }
+}

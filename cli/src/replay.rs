@@ -1,0 +1,967 @@
+//! `gyrodyn replay`, `gyrodyn compare` and `gyrodyn identify`: measured
+//! motion through the equations, predicted against measured torque, and the
+//! least-squares fit of regressor columns (documented in `docs/validation.md`).
+
+use crate::Failure;
+use crate::params::{ParamsFile, Resolved, Torques, resolve_optional};
+use crate::table::Table;
+use clap::{Args, ValueEnum};
+use gyrodyn_deriver::Output;
+use gyrodyn_deriver::eval::{Evaluator, State};
+use gyrodyn_deriver::regressor::Regressor;
+use gyrodyn_replay::align::estimate_lag;
+use gyrodyn_replay::fit::least_squares;
+use gyrodyn_replay::metrics::{max_abs_error, nrmse};
+use gyrodyn_replay::plot::TorquePlot;
+use gyrodyn_replay::series::{CubicSpline, linear_at};
+use gyrodyn_replay::signal::{butter_lowpass, derivative, savgol_filter};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// How derivatives of the measured coordinates are computed.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    /// Zero-phase Butterworth low-pass (forward-backward, `--order`,
+    /// `--cutoff`), then central differences.
+    Butterworth,
+    /// Savitzky–Golay smoothing and derivatives (`--window` samples, `--poly`).
+    Savgol,
+    /// No smoothing: every `c_dot` and `c_ddot` column must be supplied.
+    None,
+}
+
+/// The derivative options shared by `replay` and `identify`.
+#[derive(Args, Clone, Debug)]
+pub struct DerivArgs {
+    /// How missing velocities and accelerations are computed (positions
+    /// are smoothed by the same method).
+    #[arg(long, value_enum, default_value = "butterworth")]
+    pub derivatives: Method,
+    /// Butterworth order of one pass (the forward-backward pass doubles it).
+    #[arg(long, default_value_t = 6)]
+    pub order: usize,
+    /// Butterworth -3 dB cutoff of one pass (Hz).
+    #[arg(long, default_value_t = 4.0)]
+    pub cutoff: f64,
+    /// Savitzky–Golay window (samples, odd).
+    #[arg(long, default_value_t = 11)]
+    pub window: usize,
+    /// Savitzky–Golay polynomial degree.
+    #[arg(long, default_value_t = 3)]
+    pub poly: usize,
+}
+
+/// States of every coordinate at the motion file's sample times.
+pub struct Motion {
+    /// Sample times (s).
+    pub time: Vec<f64>,
+    /// `q[c][i]`, `qd[c][i]`, `qdd[c][i]`.
+    pub q: Vec<Vec<f64>>,
+    /// Velocities.
+    pub qd: Vec<Vec<f64>>,
+    /// Accelerations.
+    pub qdd: Vec<Vec<f64>>,
+    /// Notes for stderr (dropouts filled, nominal rates used, resampling).
+    pub notes: Vec<String>,
+}
+
+impl Motion {
+    /// The state at sample `i`.
+    pub fn state(&self, i: usize) -> State {
+        State {
+            q: self.q.iter().map(|c| c[i]).collect(),
+            qd: self.qd.iter().map(|c| c[i]).collect(),
+            qdd: self.qdd.iter().map(|c| c[i]).collect(),
+        }
+    }
+}
+
+fn median_dt(t: &[f64]) -> f64 {
+    let mut d: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    d.sort_by(f64::total_cmp);
+    d.get(d.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// A smoother/differentiator on a uniform grid.
+struct Smoother {
+    method: Method,
+    sos: Option<gyrodyn_replay::signal::Sos>,
+    window: usize,
+    poly: usize,
+    dt: f64,
+}
+
+impl Smoother {
+    fn new(a: &DerivArgs, dt: f64, file: &str, n: usize) -> Result<Smoother, Failure> {
+        let fs = 1.0 / dt;
+        let sos = match a.derivatives {
+            Method::Butterworth => Some(butter_lowpass(a.order, a.cutoff, fs).map_err(|e| {
+                Failure::input(format!(
+                    "error: --order {} --cutoff {} Hz for {file} (sampled at {fs:.4} Hz): {e}",
+                    a.order, a.cutoff
+                ))
+            })?),
+            _ => None,
+        };
+        if a.derivatives == Method::Savgol {
+            gyrodyn_replay::signal::savgol_weights(a.window, a.poly, 0, dt)
+                .map_err(|e| Failure::input(format!("error: --window {} --poly {}: {e}", a.window, a.poly)))?;
+            if n < a.window {
+                return Err(Failure::input(format!(
+                    "error: {file} has {n} samples, fewer than the Savitzky-Golay window of {}",
+                    a.window
+                )));
+            }
+        }
+        if n < 4 {
+            return Err(Failure::input(format!(
+                "error: {file} has {n} samples; at least 4 are needed for derivatives"
+            )));
+        }
+        Ok(Smoother { method: a.derivatives, sos, window: a.window, poly: a.poly, dt })
+    }
+
+    fn fail(e: gyrodyn_replay::Error) -> Failure {
+        Failure::input(format!("error: {e}"))
+    }
+
+    /// The smoothed signal (`deriv` = 0) or its derivative.
+    fn apply(&self, x: &[f64], deriv: usize) -> Result<Vec<f64>, Failure> {
+        match self.method {
+            Method::None => match deriv {
+                0 => Ok(x.to_vec()),
+                _ => {
+                    let mut v = x.to_vec();
+                    for _ in 0..deriv {
+                        v = derivative(&v, self.dt).map_err(Self::fail)?;
+                    }
+                    Ok(v)
+                }
+            },
+            Method::Butterworth => {
+                let mut v = self.sos.as_ref().map_or_else(|| Ok(x.to_vec()), |s| s.filtfilt(x)).map_err(Self::fail)?;
+                for _ in 0..deriv {
+                    v = derivative(&v, self.dt).map_err(Self::fail)?;
+                }
+                Ok(v)
+            }
+            Method::Savgol => savgol_filter(x, self.window, self.poly, deriv, self.dt).map_err(Self::fail),
+        }
+    }
+}
+
+/// Builds the states of `out`'s coordinates from a motion table.
+pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motion, Failure> {
+    let m = &out.derivation.model;
+    let t = &table.time;
+    let n = t.len();
+    let file = &table.file;
+    let mut notes = Vec::new();
+    let mut missing = Vec::new();
+    for c in &m.coords {
+        if table.index(&c.name).is_none() && c.nominal_rate.is_none() {
+            missing.push(c.name.clone());
+        }
+        if a.derivatives == Method::None {
+            for s in ["_dot", "_ddot"] {
+                let name = format!("{}{s}", c.name);
+                if table.index(&c.name).is_some() && table.index(&name).is_none() {
+                    missing.push(name);
+                }
+            }
+        }
+    }
+    if !missing.is_empty() {
+        let what = if a.derivatives == Method::None {
+            "with --derivatives none every coordinate needs `c`, `c_dot` and `c_ddot`".to_string()
+        } else {
+            format!(
+                "a motion file needs a column per coordinate ({}); `c_dot`, `c_ddot` are optional",
+                m.coords.iter().map(|c| format!("`{}`", c.name)).collect::<Vec<_>>().join(", ")
+            )
+        };
+        return Err(table.missing(&missing, &what));
+    }
+    // Uniform grid: the file's own samples when uniform to 1 %, else a resampling at the median step.
+    let dt = median_dt(t);
+    if !(dt.is_finite() && dt > 0.0) || n < 2 {
+        return Err(Failure::input(format!("{file}: error: at least two samples are needed")));
+    }
+    let uniform = t.windows(2).all(|w| ((w[1] - w[0]) - dt).abs() <= 0.01 * dt);
+    let grid: Vec<f64> = if uniform {
+        t.clone()
+    } else {
+        let k = ((t[n - 1] - t[0]) / dt).floor() as usize + 1;
+        notes.push(format!(
+            "note: {file} is not uniformly sampled; derivatives are computed on a uniform {:.6} s grid and interpolated back",
+            dt
+        ));
+        (0..k).map(|i| t[0] + i as f64 * dt).collect()
+    };
+    let to_grid = |v: &[f64]| -> Vec<f64> {
+        if uniform { v.to_vec() } else { grid.iter().map(|&x| linear_at(t, v, x)).collect() }
+    };
+    let sm = Smoother::new(a, dt, file, grid.len())?;
+    let from_grid = |v: Vec<f64>| -> Result<Vec<f64>, Failure> {
+        if uniform {
+            return Ok(v);
+        }
+        let s = CubicSpline::new(&grid, &v).map_err(|e| Failure::input(format!("{file}: error: {e}")))?;
+        Ok(t.iter().map(|&x| s.eval(x)).collect())
+    };
+    let mut col = |name: &str| -> Result<Option<Vec<f64>>, Failure> {
+        match table.column_named(name)? {
+            None => Ok(None),
+            Some((v, k)) => {
+                if k > 0 {
+                    notes
+                        .push(format!("note: {file}: {k} missing value(s) of `{name}` filled by linear interpolation"));
+                }
+                Ok(Some(v))
+            }
+        }
+    };
+    let (mut q, mut qd, mut qdd) = (Vec::new(), Vec::new(), Vec::new());
+    let mut rate_notes = Vec::new();
+    for c in &m.coords {
+        let Some(raw) = col(&c.name)? else {
+            let rate = c.nominal_rate.unwrap_or(0.0);
+            rate_notes.push(format!(
+                "note: `{}` is not in {file}: it runs at the spec's nominal rate {rate:.4} {}",
+                c.name,
+                if c.is_revolute() { "rad/s" } else { "m/s" }
+            ));
+            q.push(t.iter().map(|x| rate * (x - t[0])).collect());
+            qd.push(vec![rate; n]);
+            qdd.push(vec![0.0; n]);
+            continue;
+        };
+        let given_d = col(&format!("{}_dot", c.name))?;
+        let given_dd = col(&format!("{}_ddot", c.name))?;
+        // A coordinate held constant has exactly zero derivatives (filters and differences
+        // would leave rounding noise, which a fit would mistake for excitation).
+        let (lo, hi) = raw.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+        if hi - lo <= 1e-12 * lo.abs().max(hi.abs()) {
+            q.push(raw.clone());
+            qd.push(given_d.unwrap_or_else(|| vec![0.0; n]));
+            qdd.push(given_dd.unwrap_or_else(|| vec![0.0; n]));
+            continue;
+        }
+        let g = to_grid(&raw);
+        q.push(from_grid(sm.apply(&g, 0)?)?);
+        let v = match &given_d {
+            Some(v) => v.clone(),
+            None => from_grid(sm.apply(&g, 1)?)?,
+        };
+        let acc = match (&given_dd, &given_d) {
+            (Some(x), _) => x.clone(),
+            (None, Some(v)) => from_grid(sm.apply(&to_grid(v), 1)?)?,
+            (None, None) => from_grid(sm.apply(&g, 2)?)?,
+        };
+        qd.push(v);
+        qdd.push(acc);
+    }
+    notes.extend(rate_notes);
+    Ok(Motion { time: t.clone(), q, qd, qdd, notes })
+}
+
+fn fmt17(x: f64) -> String {
+    format!("{x:.16e}")
+}
+
+/// `gyrodyn replay`.
+pub fn replay(
+    spec_out: &Output,
+    motion: &Path,
+    params: Option<&Path>,
+    a: &DerivArgs,
+    with_states: bool,
+) -> Result<String, Failure> {
+    let (resolved, _) = resolve_optional(spec_out, params)?;
+    let table = Table::load(motion)?;
+    let mo = motion_states(&table, spec_out, a)?;
+    for n in &mo.notes {
+        eprintln!("{n}");
+    }
+    let m = &spec_out.derivation.model;
+    let torques = Torques::new(spec_out, &resolved);
+    let names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
+    let mut s = String::with_capacity(mo.time.len() * names.len() * 25 * if with_states { 4 } else { 1 } + 64);
+    s += "time,";
+    s += &names.iter().map(|n| format!("tau_{n}")).collect::<Vec<_>>().join(",");
+    if with_states {
+        for n in &names {
+            let _ = write!(s, ",{n},{n}_dot,{n}_ddot");
+        }
+    }
+    s.push('\n');
+    for i in 0..mo.time.len() {
+        let st = mo.state(i);
+        let tau = torques.eval(&st).map_err(|e| Failure { code: 1, message: format!("internal error: {e}") })?;
+        let _ = write!(s, "{}", mo.time[i]);
+        for x in &tau {
+            let _ = write!(s, ",{}", fmt17(*x));
+        }
+        if with_states {
+            for c in 0..names.len() {
+                let _ = write!(s, ",{},{},{}", fmt17(st.q[c]), fmt17(st.qd[c]), fmt17(st.qdd[c]));
+            }
+        }
+        s.push('\n');
+    }
+    Ok(s)
+}
+
+/// `T0:T1` in seconds.
+pub fn parse_span(s: &str, flag: &str) -> Result<(f64, f64), Failure> {
+    let bad = || Failure::input(format!("error: {flag} `{s}`: expected START:END in seconds, e.g. {flag} 0:1.5"));
+    let (a, b) = s.split_once(':').ok_or_else(bad)?;
+    let (a, b): (f64, f64) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+    if !(a.is_finite() && b.is_finite() && b > a) {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
+/// Options of `gyrodyn compare`.
+#[derive(Args, Clone, Debug)]
+pub struct CompareArgs {
+    /// Predicted torque: a CSV with `time` and `tau_<c>` columns (the output of `gyrodyn replay`).
+    #[arg(long)]
+    pub predicted: PathBuf,
+    /// Measured torque: a CSV with a time column and the torque column.
+    #[arg(long)]
+    pub measured: PathBuf,
+    /// The predicted column (default: the first `tau_*` column).
+    #[arg(long)]
+    pub column: Option<String>,
+    /// The measured column (default: the same name as the predicted one).
+    #[arg(long)]
+    pub measured_column: Option<String>,
+    /// Factor applied to the measured column (e.g. -1 for an ATI sensor's `Mx`).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub scale: f64,
+    /// Lag search window (s): the lag is searched within +-MAX_LAG; 0 disables the search.
+    #[arg(long, default_value_t = 1.0)]
+    pub max_lag: f64,
+    /// Static window START:END (s, measured clock) for the offset of a zeroed sensor (default: the first second of the common time span).
+    #[arg(long)]
+    pub r#static: Option<String>,
+    /// The measurement is absolute: no offset.
+    #[arg(long, conflicts_with = "static")]
+    pub no_offset: bool,
+    /// Evaluate the metrics over START:END (s, measured clock) only (default: the whole common span).
+    #[arg(long)]
+    pub window: Option<String>,
+    /// Low-pass (Hz) of the filtered metric and of the lag search, applied to both signals (zero-phase Butterworth).
+    #[arg(long, default_value_t = 2.0)]
+    pub filter_hz: f64,
+    /// Order of that filter (one pass).
+    #[arg(long, default_value_t = 6)]
+    pub filter_order: usize,
+    /// Write an SVG plot (predicted vs measured, error below) to this file.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+/// The result of a comparison.
+pub struct Comparison {
+    /// Common time base (measured sample times inside the predicted span).
+    pub time: Vec<f64>,
+    /// Measured torque there (scaled).
+    pub measured: Vec<f64>,
+    /// Prediction there, shifted by the lag, offset added.
+    pub predicted: Vec<f64>,
+    /// Lag (s): `measured(t) ~ predicted(t - lag)`.
+    pub lag: f64,
+    /// Correlation at the lag.
+    pub correlation: f64,
+    /// True when the lag sits on the edge of the search window.
+    pub at_edge: bool,
+    /// Offset added to the prediction (measured - predicted over the static window).
+    pub offset: f64,
+    /// Static window used.
+    pub static_span: Option<(f64, f64)>,
+    /// Metrics over the evaluation window.
+    pub nrmse_raw: f64,
+    /// After the filter.
+    pub nrmse_filtered: f64,
+    /// Largest absolute error (raw).
+    pub max_error: f64,
+    /// Samples in the evaluation window.
+    pub samples: usize,
+}
+
+fn filter_name(hz: f64) -> String {
+    format!("nrmse_{}hz", format!("{hz}").replace('.', "p"))
+}
+
+/// Compares a predicted and a measured series (see [`CompareArgs`]).
+#[allow(clippy::too_many_arguments)]
+pub fn compare_series(
+    pt: &[f64],
+    pv: &[f64],
+    mt: &[f64],
+    mv: &[f64],
+    a: &CompareArgs,
+    label: &str,
+) -> Result<Comparison, Failure> {
+    let input = |m: String| Failure::input(format!("error: {label}: {m}"));
+    let spline = CubicSpline::new(pt, pv).map_err(|e| input(format!("predicted series: {e}")))?;
+    let dt = median_dt(mt);
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(input("the measured series needs at least two samples".into()));
+    }
+    let fs = 1.0 / dt;
+    let sos = butter_lowpass(a.filter_order, a.filter_hz, fs)
+        .map_err(|e| input(format!("--filter-hz {} --filter-order {}: {e}", a.filter_hz, a.filter_order)))?;
+    if !(a.max_lag.is_finite() && a.max_lag >= 0.0) {
+        return Err(input(format!("--max-lag must be a non-negative number of seconds, got {}", a.max_lag)));
+    }
+    // Lag: on a uniform grid over the overlap, both filtered.
+    let (lo, hi) = (pt[0].max(mt[0]), pt[pt.len() - 1].min(mt[mt.len() - 1]));
+    if hi - lo < 2.0 * a.max_lag + 10.0 * dt {
+        return Err(input(format!(
+            "the predicted ({:.3}..{:.3} s) and measured ({:.3}..{:.3} s) series overlap by {:.3} s, too little for a lag search of +-{} s",
+            pt[0],
+            pt[pt.len() - 1],
+            mt[0],
+            mt[mt.len() - 1],
+            (hi - lo).max(0.0),
+            a.max_lag
+        )));
+    }
+    let (mut lag, mut correlation, mut at_edge) = (0.0, f64::NAN, false);
+    if a.max_lag > 0.0 {
+        let k = ((hi - lo) / dt).floor() as usize + 1;
+        let grid: Vec<f64> = (0..k).map(|i| lo + i as f64 * dt).collect();
+        let mg: Vec<f64> = grid.iter().map(|&x| linear_at(mt, mv, x)).collect();
+        let pg: Vec<f64> = grid.iter().map(|&x| spline.eval(x)).collect();
+        let mf = sos.filtfilt(&mg).map_err(|e| input(e.to_string()))?;
+        let pf = sos.filtfilt(&pg).map_err(|e| input(e.to_string()))?;
+        let l = estimate_lag(&mf, &pf, fs, a.max_lag).map_err(|e| input(format!("lag search: {e}")))?;
+        (lag, correlation, at_edge) = (l.seconds, l.correlation, l.at_window_edge);
+    }
+    // Common time base: measured samples whose shifted time is inside the prediction.
+    let idx: Vec<usize> = (0..mt.len()).filter(|&i| mt[i] - lag >= pt[0] && mt[i] - lag <= pt[pt.len() - 1]).collect();
+    if idx.len() < 10 {
+        return Err(input("fewer than 10 measured samples fall inside the predicted time span".into()));
+    }
+    let time: Vec<f64> = idx.iter().map(|&i| mt[i]).collect();
+    let measured: Vec<f64> = idx.iter().map(|&i| mv[i]).collect();
+    let mut predicted: Vec<f64> = time.iter().map(|&x| spline.eval(x - lag)).collect();
+    let (mut offset, mut static_span) = (0.0, None);
+    if !a.no_offset {
+        let (s0, s1) = match &a.r#static {
+            Some(s) => parse_span(s, "--static")?,
+            None => (time[0], time[0] + 1.0),
+        };
+        let sel: Vec<usize> = (0..time.len()).filter(|&i| time[i] >= s0 && time[i] <= s1).collect();
+        if sel.is_empty() {
+            return Err(input(format!(
+                "no common samples in the static window {s0}..{s1} s (the common span is {:.3}..{:.3} s)",
+                time[0],
+                time[time.len() - 1]
+            )));
+        }
+        offset = sel.iter().map(|&i| measured[i] - predicted[i]).sum::<f64>() / sel.len() as f64;
+        predicted.iter_mut().for_each(|p| *p += offset);
+        static_span = Some((s0, s1));
+    }
+    let mf = sos.filtfilt(&measured).map_err(|e| input(e.to_string()))?;
+    let pf = sos.filtfilt(&predicted).map_err(|e| input(e.to_string()))?;
+    let (w0, w1) = match &a.window {
+        Some(s) => parse_span(s, "--window")?,
+        None => (f64::NEG_INFINITY, f64::INFINITY),
+    };
+    let win: Vec<usize> = (0..time.len()).filter(|&i| time[i] >= w0 && time[i] <= w1).collect();
+    if win.len() < 2 {
+        return Err(input(format!("fewer than 2 common samples in the evaluation window {w0}..{w1} s")));
+    }
+    let pick = |v: &[f64]| -> Vec<f64> { win.iter().map(|&i| v[i]).collect() };
+    let metric = |e: gyrodyn_replay::Error| input(e.to_string());
+    let (p, mm, p2, m2) = (pick(&predicted), pick(&measured), pick(&pf), pick(&mf));
+    Ok(Comparison {
+        nrmse_raw: nrmse(&p, &mm).map_err(metric)?,
+        nrmse_filtered: nrmse(&p2, &m2).map_err(metric)?,
+        max_error: max_abs_error(&p, &mm).map_err(metric)?,
+        samples: win.len(),
+        time,
+        measured,
+        predicted,
+        lag,
+        correlation,
+        at_edge,
+        offset,
+        static_span,
+    })
+}
+
+/// `gyrodyn compare`.
+pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
+    let pt = Table::load(&a.predicted)?;
+    let mt = Table::load(&a.measured)?;
+    let column =
+        match &a.column {
+            Some(c) => c.clone(),
+            None => pt.headers.iter().find(|h| h.starts_with("tau_")).cloned().ok_or_else(|| {
+                pt.missing(&["tau_<coordinate>".to_string()], "name the predicted column with --column")
+            })?,
+        };
+    let (pv, _) = pt
+        .column_named(&column)?
+        .ok_or_else(|| pt.missing(std::slice::from_ref(&column), "choose it with --column"))?;
+    let mcol = a.measured_column.clone().unwrap_or_else(|| column.clone());
+    let (mut mv, dropped) = mt
+        .column_named(&mcol)?
+        .ok_or_else(|| mt.missing(std::slice::from_ref(&mcol), "choose the measured column with --measured-column"))?;
+    if dropped > 0 {
+        eprintln!("note: {}: {dropped} missing value(s) of `{mcol}` filled by linear interpolation", mt.file);
+    }
+    if !a.scale.is_finite() || a.scale == 0.0 {
+        return Err(Failure::input(format!("error: --scale must be a non-zero number, got {}", a.scale)));
+    }
+    mv.iter_mut().for_each(|v| *v *= a.scale);
+    let c = compare_series(&pt.time, &pv, &mt.time, &mv, a, &column)?;
+    if c.at_edge {
+        eprintln!(
+            "warning: the lag {:.4} s sits on the edge of the +-{} s search window; widen it with --max-lag",
+            c.lag, a.max_lag
+        );
+    }
+    if let Some(path) = &a.plot {
+        let err: Vec<f64> = c.predicted.iter().zip(&c.measured).map(|(p, m)| p - m).collect();
+        let title = format!(
+            "{column}: nRMSE {:.2} % raw, {:.2} % at {} Hz; lag {:+.3} s",
+            c.nrmse_raw * 100.0,
+            c.nrmse_filtered * 100.0,
+            a.filter_hz,
+            c.lag
+        );
+        let mut plot = TorquePlot::torque(&title, &c.time, &c.measured, &c.predicted, &err);
+        if let Some((s0, s1)) = c.static_span {
+            plot.spans.push((s0, s1, "static"));
+        }
+        plot.write(path).map_err(|e| Failure { code: 1, message: format!("error: cannot write the plot: {e}") })?;
+    }
+    let mut s = format!("column,nrmse_raw,{},max_error,lag_s,correlation,offset,samples\n", filter_name(a.filter_hz));
+    let _ = writeln!(
+        s,
+        "{column},{:.6},{:.6},{:.6},{:.4},{:.4},{:.6},{}",
+        c.nrmse_raw, c.nrmse_filtered, c.max_error, c.lag, c.correlation, c.offset, c.samples
+    );
+    Ok(s)
+}
+
+/// Options of `gyrodyn identify`.
+#[derive(Args, Clone, Debug)]
+pub struct IdentifyArgs {
+    /// Motion CSV of a recording (repeatable; paired in order with --measured).
+    #[arg(long, required = true)]
+    pub motion: Vec<PathBuf>,
+    /// Measured torque CSV of the same recording: `time` and `tau_<c>` per fitted coordinate.
+    #[arg(long, required = true)]
+    pub measured: Vec<PathBuf>,
+    /// Fit the equation of this coordinate (repeatable; default: every coordinate with a `tau_<c>` column in the first measured file).
+    #[arg(long)]
+    pub coordinate: Vec<String>,
+    /// Regressor columns to fit, comma-separated (default: every column of the fitted equations).
+    #[arg(long, value_delimiter = ',')]
+    pub groups: Vec<String>,
+    /// Starting parameter and column values (a params file).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// Write the fitted columns as a params file.
+    #[arg(long)]
+    pub output: Option<PathBuf>,
+    /// Lag search window (s) per recording; 0 = the clocks agree.
+    #[arg(long, default_value_t = 1.0)]
+    pub max_lag: f64,
+    /// The measured torques are absolute (otherwise one offset per recording and equation is fitted).
+    #[arg(long)]
+    pub no_offset: bool,
+    #[command(flatten)]
+    pub deriv: DerivArgs,
+}
+
+struct Recording {
+    name: String,
+    splines: Vec<[CubicSpline; 3]>,
+    t0: f64,
+    t1: f64,
+    mtime: Vec<f64>,
+    /// Measured torque per fitted coordinate.
+    meas: Vec<Vec<f64>>,
+}
+
+impl Recording {
+    fn state(&self, t: f64) -> State {
+        State {
+            q: self.splines.iter().map(|s| s[0].eval(t)).collect(),
+            qd: self.splines.iter().map(|s| s[1].eval(t)).collect(),
+            qdd: self.splines.iter().map(|s| s[2].eval(t)).collect(),
+        }
+    }
+
+    fn rows(&self, lag: f64) -> Vec<usize> {
+        (0..self.mtime.len()).filter(|&i| self.mtime[i] - lag >= self.t0 && self.mtime[i] - lag <= self.t1).collect()
+    }
+}
+
+/// One fitted column in the report.
+pub struct ColumnFit {
+    /// Column name.
+    pub name: String,
+    /// Fitted value, or the held value.
+    pub value: f64,
+    /// Standard error (NaN when held).
+    pub std_err: f64,
+    /// The starting (spec or params-file) value.
+    pub start: f64,
+    /// `None` when fitted, else why it is held.
+    pub held: Option<String>,
+}
+
+/// `gyrodyn identify`.
+pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
+    if a.motion.len() != a.measured.len() {
+        return Err(Failure::input(format!(
+            "error: {} --motion file(s) but {} --measured file(s); give them in pairs, one pair per recording",
+            a.motion.len(),
+            a.measured.len()
+        )));
+    }
+    let m = &out.derivation.model;
+    let (resolved, _) = resolve_optional(out, a.params.as_deref())?;
+    let reg = Regressor::new(m, &out.equations);
+    let mut theta0 = reg.theta_values(&resolved.values);
+    for (n, v) in &resolved.groups {
+        if let Some(k) = reg.column_index(n) {
+            theta0[k] = *v;
+        }
+    }
+    let tables: Vec<(Table, Table)> = a
+        .motion
+        .iter()
+        .zip(&a.measured)
+        .map(|(x, y)| Ok((Table::load(x)?, Table::load(y)?)))
+        .collect::<Result<_, Failure>>()?;
+    // Coordinates.
+    let coords: Vec<usize> = if a.coordinate.is_empty() {
+        let v: Vec<usize> = (0..m.coords.len())
+            .filter(|&i| tables[0].1.index(&format!("tau_{}", m.coords[i].name)).is_some())
+            .collect();
+        if v.is_empty() {
+            let names: Vec<String> = m.coords.iter().map(|c| format!("tau_{}", c.name)).collect();
+            return Err(tables[0]
+                .1
+                .missing(&names, "a measured file names its torques `tau_<coordinate>` (at least one)"));
+        }
+        v
+    } else {
+        a.coordinate
+            .iter()
+            .map(|c| {
+                m.coord_index(c).ok_or_else(|| {
+                    let hint = gyrodyn_deriver::diag::suggest(c, m.coords.iter().map(|x| x.name.as_str()))
+                        .map_or(String::new(), |s| format!(" (did you mean `{s}`?)"));
+                    Failure::input(format!("error: --coordinate `{c}`: the spec has no coordinate `{c}`{hint}"))
+                })
+            })
+            .collect::<Result<_, _>>()?
+    };
+    // Columns.
+    let in_eqs = |k: usize| coords.iter().any(|&i| !reg.columns[k].polys[i].is_zero());
+    let mut chosen: Vec<usize> = Vec::new();
+    if a.groups.is_empty() {
+        chosen = (0..reg.columns.len()).filter(|&k| in_eqs(k)).collect();
+    } else {
+        for g in &a.groups {
+            let g = g.trim();
+            let Some(k) = reg.column_index(g) else {
+                let names: Vec<&str> = reg.columns.iter().map(|c| c.name.as_str()).collect();
+                let hint = gyrodyn_deriver::diag::suggest(g, names.iter().copied()).map_or_else(
+                    || format!("; the columns are {}", names.join(", ")),
+                    |s| format!(" (did you mean `{s}`?)"),
+                );
+                return Err(Failure::input(format!("error: --groups: the spec has no regressor column `{g}`{hint}")));
+            };
+            if !in_eqs(k) {
+                return Err(Failure::input(format!(
+                    "error: --groups: column `{g}` does not appear in the fitted equation(s) of {}",
+                    coords.iter().map(|&i| m.coords[i].name.as_str()).collect::<Vec<_>>().join(", ")
+                )));
+            }
+            if !chosen.contains(&k) {
+                chosen.push(k);
+            }
+        }
+    }
+    // Recordings.
+    let mut recs = Vec::new();
+    for (mtab, ttab) in &tables {
+        let mo = motion_states(mtab, out, &a.deriv)?;
+        for n in &mo.notes {
+            eprintln!("{n}");
+        }
+        let sp =
+            |v: &[f64]| CubicSpline::new(&mo.time, v).map_err(|e| Failure::input(format!("{}: error: {e}", mtab.file)));
+        let splines = (0..m.coords.len())
+            .map(|c| Ok([sp(&mo.q[c])?, sp(&mo.qd[c])?, sp(&mo.qdd[c])?]))
+            .collect::<Result<Vec<_>, Failure>>()?;
+        let mut meas = Vec::new();
+        for &c in &coords {
+            let name = format!("tau_{}", m.coords[c].name);
+            let (v, k) = ttab.column_named(&name)?.ok_or_else(|| {
+                ttab.missing(std::slice::from_ref(&name), "every measured file needs the fitted torques")
+            })?;
+            if k > 0 {
+                eprintln!("note: {}: {k} missing value(s) of `{name}` filled by linear interpolation", ttab.file);
+            }
+            meas.push(v);
+        }
+        recs.push(Recording {
+            name: mtab.file.clone(),
+            splines,
+            t0: mo.time[0],
+            t1: mo.time[mo.time.len() - 1],
+            mtime: ttab.time.clone(),
+            meas,
+        });
+    }
+    let evs: Vec<Evaluator> =
+        coords.iter().map(|&i| Evaluator::new(m, &reg.equation_polys(i), &resolved.values)).collect();
+    let zero = State { q: vec![0.0; m.coords.len()], qd: vec![0.0; m.coords.len()], qdd: vec![0.0; m.coords.len()] };
+    let rest: Vec<Vec<f64>> =
+        evs.iter().map(|e| e.eval(&zero)).collect::<Result<_, _>>().map_err(|e| Failure { code: 1, message: e })?;
+    let centre = !a.no_offset;
+    // Prediction of one recording at a lag with given theta (for the lag search), on its measured samples.
+    let predict = |r: &Recording, theta: &[f64], lag: f64, eq: usize| -> Result<Vec<f64>, Failure> {
+        r.mtime
+            .iter()
+            .map(|&t| {
+                let y =
+                    evs[eq].eval(&r.state((t - lag).clamp(r.t0, r.t1))).map_err(|e| Failure { code: 1, message: e })?;
+                Ok(y[0] + theta.iter().zip(&y[1..]).map(|(t, c)| t * c).sum::<f64>())
+            })
+            .collect()
+    };
+    let lag_of = |r: &Recording, theta: &[f64]| -> Result<f64, Failure> {
+        if a.max_lag <= 0.0 {
+            return Ok(0.0);
+        }
+        let p = predict(r, theta, 0.0, 0)?;
+        let inside: Vec<usize> = (0..r.mtime.len()).filter(|&i| r.mtime[i] >= r.t0 && r.mtime[i] <= r.t1).collect();
+        let dt = median_dt(&r.mtime);
+        let sos = butter_lowpass(6, 2.0f64.min(0.2 / dt), 1.0 / dt)
+            .map_err(|e| Failure::input(format!("error: {}: {e}", r.name)))?;
+        let mf = sos
+            .filtfilt(&inside.iter().map(|&i| r.meas[0][i]).collect::<Vec<_>>())
+            .map_err(|e| Failure::input(e.to_string()))?;
+        let pf = sos
+            .filtfilt(&inside.iter().map(|&i| p[i]).collect::<Vec<_>>())
+            .map_err(|e| Failure::input(e.to_string()))?;
+        estimate_lag(&mf, &pf, 1.0 / dt, a.max_lag)
+            .map(|l| l.seconds)
+            .map_err(|e| Failure::input(format!("error: {}: lag search: {e}", r.name)))
+    };
+    let mut lags: Vec<f64> = recs.iter().map(|r| lag_of(r, &theta0)).collect::<Result<_, _>>()?;
+    let mut fitted = chosen.clone();
+    let mut held: Vec<(usize, String)> = Vec::new();
+    let mut result = None;
+    for round in 0..2 {
+        // Design.
+        let build = |fitted: &[usize], lags: &[f64]| -> Result<(nalgebra::DMatrix<f64>, Vec<f64>), Failure> {
+            let mut rows: Vec<(Vec<f64>, usize, f64)> = Vec::new();
+            for (ri, (r, &lag)) in recs.iter().zip(lags).enumerate() {
+                for i in r.rows(lag) {
+                    let st = r.state(r.mtime[i] - lag);
+                    for (e, ev) in evs.iter().enumerate() {
+                        let y = ev.eval(&st).map_err(|x| Failure { code: 1, message: x })?;
+                        let c = |k: usize| y[k + 1] - if centre { rest[e][k + 1] } else { 0.0 };
+                        let mut known = y[0] - if centre { rest[e][0] } else { 0.0 };
+                        for (k, th) in theta0.iter().enumerate() {
+                            if !fitted.contains(&k) {
+                                known += th * c(k);
+                            }
+                        }
+                        rows.push((fitted.iter().map(|&k| c(k)).collect(), ri * evs.len() + e, r.meas[e][i] - known));
+                    }
+                }
+            }
+            let nf = fitted.len();
+            let ni = if centre { recs.len() * evs.len() } else { 0 };
+            let mut x = nalgebra::DMatrix::<f64>::zeros(rows.len(), nf + ni);
+            let mut y = Vec::with_capacity(rows.len());
+            for (i, (r, g, v)) in rows.iter().enumerate() {
+                for (j, val) in r.iter().enumerate() {
+                    x[(i, j)] = *val;
+                }
+                if centre {
+                    x[(i, nf + g)] = 1.0;
+                }
+                y.push(*v);
+            }
+            Ok((x, y))
+        };
+        // Unexcited and collinear columns are held.
+        loop {
+            let (x, y) = build(&fitted, &lags)?;
+            if x.nrows() <= x.ncols() {
+                return Err(Failure::input(format!(
+                    "error: {} samples for {} unknowns: the recordings are too short (or the lag pushes them outside the motion)",
+                    x.nrows(),
+                    x.ncols()
+                )));
+            }
+            if let Some(j) = (0..fitted.len()).find(|&j| x.column(j).amax() == 0.0) {
+                held.push((fitted[j], "not excited: its column is zero on every recording".into()));
+                fitted.remove(j);
+                continue;
+            }
+            if fitted.is_empty() {
+                break;
+            }
+            let mut xs = x.clone();
+            let scale: Vec<f64> = (0..xs.ncols()).map(|j| xs.column(j).norm()).collect();
+            for (j, s) in scale.iter().enumerate() {
+                if *s > 0.0 {
+                    xs.column_mut(j).scale_mut(1.0 / s);
+                }
+            }
+            let svd = xs.svd(false, true);
+            let (smax, smin) = (svd.singular_values.max(), svd.singular_values.min());
+            let cond = if smin > 0.0 { smax / smin } else { f64::INFINITY };
+            if cond > 1e8 {
+                let vt = svd.v_t.as_ref().ok_or_else(|| Failure { code: 1, message: "internal error: SVD".into() })?;
+                let kmin = (0..svd.singular_values.len())
+                    .min_by(|&p, &q| svd.singular_values[p].total_cmp(&svd.singular_values[q]))
+                    .unwrap_or(0);
+                let j =
+                    (0..fitted.len()).max_by(|&p, &q| vt[(kmin, p)].abs().total_cmp(&vt[(kmin, q)].abs())).unwrap_or(0);
+                let partners: Vec<String> = (0..fitted.len())
+                    .filter(|&p| p != j && vt[(kmin, p)].abs() > 0.1)
+                    .map(|p| format!("`{}`", reg.columns[fitted[p]].name))
+                    .chain(
+                        (fitted.len()..vt.ncols())
+                            .any(|p| vt[(kmin, p)].abs() > 0.1)
+                            .then(|| "the offsets".to_string()),
+                    )
+                    .collect();
+                held.push((
+                    fitted[j],
+                    format!(
+                        "not identifiable: on these recordings its column is a combination of {} (scaled condition number {cond:.2e})",
+                        if partners.is_empty() { "the other columns".to_string() } else { partners.join(", ") }
+                    ),
+                ));
+                fitted.remove(j);
+                continue;
+            }
+            let ls = least_squares(&x, &y).map_err(|e| Failure::input(format!("error: {e}")))?;
+            result = Some(ls);
+            break;
+        }
+        let Some(ls) = &result else { break };
+        if round == 0 && a.max_lag > 0.0 {
+            let mut theta = theta0.clone();
+            for (j, &k) in fitted.iter().enumerate() {
+                theta[k] = ls.coef[j];
+            }
+            lags = recs.iter().map(|r| lag_of(r, &theta)).collect::<Result<_, _>>()?;
+            // Refit at the refined lags with every chosen column again.
+            fitted = chosen.clone();
+            held.clear();
+            result = None;
+        } else {
+            break;
+        }
+    }
+    let mut cols = Vec::new();
+    for &k in &chosen {
+        let name = reg.columns[k].name.clone();
+        if let (Some(j), Some(ls)) = (fitted.iter().position(|&f| f == k), &result) {
+            cols.push(ColumnFit { name, value: ls.coef[j], std_err: ls.std_err[j], start: theta0[k], held: None });
+        } else {
+            let why = held.iter().find(|(h, _)| *h == k).map_or("held".to_string(), |(_, w)| w.clone());
+            cols.push(ColumnFit { name, value: theta0[k], std_err: f64::NAN, start: theta0[k], held: Some(why) });
+        }
+    }
+    let mut s = String::new();
+    let eqs: Vec<&str> = coords.iter().map(|&i| m.coords[i].name.as_str()).collect();
+    let _ = writeln!(s, "# gyrodyn identify: {} recording(s), equation(s) of {}", recs.len(), eqs.join(", "));
+    if let Some(ls) = &result {
+        let _ = writeln!(
+            s,
+            "# {} samples, residual rms {:.6e}, scaled condition number {:.3}{}",
+            ls.dof + ls.coef.len(),
+            ls.residual_rms,
+            ls.condition,
+            if centre { " (with one offset per recording and equation)" } else { "" }
+        );
+        if centre {
+            let nf = fitted.len();
+            for (ri, r) in recs.iter().enumerate() {
+                for (e, c) in eqs.iter().enumerate() {
+                    let _ = writeln!(
+                        s,
+                        "# {}: lag {:+.4} s, offset of tau_{c} {:+.6e}",
+                        r.name,
+                        lags[ri],
+                        ls.coef[nf + ri * evs.len() + e]
+                    );
+                }
+            }
+        } else {
+            for (ri, r) in recs.iter().enumerate() {
+                let _ = writeln!(s, "# {}: lag {:+.4} s", r.name, lags[ri]);
+            }
+        }
+    }
+    s += "group,value,std_error,start_value,status\n";
+    for c in &cols {
+        let status = match &c.held {
+            None if c.std_err > c.value.abs() => {
+                "fitted (poorly determined: the standard error exceeds the value)".to_string()
+            }
+            None => "fitted".to_string(),
+            Some(w) => format!("held at the start value: {w}"),
+        };
+        let se = if c.std_err.is_nan() { String::new() } else { format!("{:.6e}", c.std_err) };
+        let _ = writeln!(s, "{},{:.9e},{se},{:.9e},\"{status}\"", c.name, c.value, c.start);
+    }
+    if let Some(path) = &a.output {
+        let mut y = String::new();
+        let _ = writeln!(y, "# Written by `gyrodyn identify` from {} recording(s).", recs.len());
+        let _ = writeln!(y, "# Read by `gyrodyn eval/replay --params`; see docs/validation.md.");
+        write_parameters(&mut y, out, a.params.as_deref())?;
+        y += "groups:\n";
+        for c in cols.iter().filter(|c| c.held.is_none()) {
+            let _ = writeln!(y, "  {}: {:e}   # +- {:.3e} (standard error)", c.name, c.value, c.std_err);
+        }
+        for c in cols.iter().filter(|c| c.held.is_some()) {
+            let _ = writeln!(y, "  # {} held at {:e}: {}", c.name, c.value, c.held.as_deref().unwrap_or(""));
+        }
+        if let Some(ls) = &result {
+            let _ = writeln!(y, "fit:\n  condition: {:.4}\n  residual_rms: {:e}", ls.condition, ls.residual_rms);
+        }
+        std::fs::write(path, y)
+            .map_err(|e| Failure { code: 1, message: format!("error: cannot write {}: {e}", path.display()) })?;
+    }
+    Ok(s)
+}
+
+/// Copies the `parameters:` overrides of a starting params file into a new one.
+pub fn write_parameters(y: &mut String, out: &Output, params: Option<&Path>) -> Result<(), Failure> {
+    let Some(p) = params else { return Ok(()) };
+    let pf = ParamsFile::load(p)?;
+    let reg = Regressor::new(&out.derivation.model, &out.equations);
+    let _: Resolved = pf.resolve(out, &reg)?;
+    if !pf.parameters.is_empty() {
+        *y += "parameters:\n";
+        for e in &pf.parameters {
+            let _ = writeln!(y, "  {}: {:e}", e.name, e.value);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,745 @@
+//! `gyrodyn rig identify` and `gyrodyn rig validate`: the thesis rig's
+//! recordings (NDI Aurora + ATI Gamma, `docs/validation.md`) through the
+//! replay pipeline and the spec's regressor form. The numerical work is in
+//! `rigfit.rs`; this module reads directories and params files and writes
+//! tables, plots and params files.
+
+use crate::Failure;
+use crate::params::ParamsFile;
+use crate::rigfit::{self, Coefs, HeadModel, Identified, Prediction, RigExp, RigTerm};
+use gyrodyn_deriver::Output;
+use gyrodyn_deriver::diag::suggest;
+use gyrodyn_deriver::regressor::Regressor;
+use gyrodyn_deriver::yaml::{Node, Value};
+use gyrodyn_replay::pipeline::{FilterSpec, PipelineConfig};
+use gyrodyn_replay::plot::{Line, TorquePlot};
+use gyrodyn_replay::rig::Experiment;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Experiments in a directory: every `aurora-<exp>-raw-a.csv`, sorted by name.
+pub fn discover(dir: &Path) -> Result<Vec<String>, Failure> {
+    let rd = std::fs::read_dir(dir).map_err(|e| Failure {
+        code: 1,
+        message: format!("error: cannot read the directory {}: {e}", dir.display()),
+    })?;
+    let mut names: Vec<String> = rd
+        .filter_map(|e| e.ok())
+        .filter_map(|e| e.file_name().to_str().map(str::to_string))
+        .filter_map(|f| f.strip_prefix("aurora-").and_then(|r| r.strip_suffix("-raw-a.csv")).map(str::to_string))
+        .filter(|n| !n.is_empty())
+        .collect();
+    names.sort();
+    if names.is_empty() {
+        return Err(Failure::input(format!(
+            "error: no experiments in {}: expected files aurora-<exp>-raw-{{init,a,b,lag}}.csv and force-<exp>-raw{{-init,}}.csv (see docs/validation.md)",
+            dir.display()
+        )));
+    }
+    Ok(names)
+}
+
+fn replay_failure(e: gyrodyn_replay::Error) -> Failure {
+    match e {
+        gyrodyn_replay::Error::Io { .. } => Failure { code: 1, message: format!("error: {e}") },
+        gyrodyn_replay::Error::Csv { ref path, row, ref column, ref message } => {
+            let at = if column == "-" { String::new() } else { format!("column `{column}`: ") };
+            Failure::input(format!("{}:{row}: error: {at}{message}", path.display()))
+        }
+        other => Failure::input(format!("error: {other}")),
+    }
+}
+
+/// Loads every experiment of a directory through the pipeline.
+pub fn load_dir(dir: &Path, cfg: &PipelineConfig) -> Result<Vec<RigExp>, Failure> {
+    let names = discover(dir)?;
+    let mut out = Vec::with_capacity(names.len());
+    for n in &names {
+        let e = Experiment::load(dir, n).map_err(replay_failure)?;
+        out.push(RigExp::new(&e, cfg).map_err(|m| Failure::input(format!("error: {m}")))?);
+    }
+    Ok(out)
+}
+
+/// Column overrides and rig-term coefficients.
+pub type CoefOverrides = (Vec<(String, f64)>, [f64; 2]);
+
+/// What a params file's `rig:` section holds.
+pub struct RigParams {
+    /// Rig-term coefficients.
+    pub terms: [f64; 2],
+    /// Fallback for experiments without sensor2: column overrides and terms.
+    pub without_sensor2: Option<CoefOverrides>,
+    /// Pipeline settings.
+    pub cfg: PipelineConfig,
+}
+
+fn num(pf: &ParamsFile, n: &Node, path: &str) -> Result<f64, Failure> {
+    match &n.value {
+        Value::Num { value, .. } if value.is_finite() => Ok(*value),
+        other => Err(pf.error(n.loc, path, format!("expected a number, found {}", other.describe()), None)),
+    }
+}
+
+fn map<'a>(pf: &ParamsFile, n: &'a Node, path: &str) -> Result<&'a [(gyrodyn_deriver::yaml::Key, Node)], Failure> {
+    match &n.value {
+        Value::Map(m) => Ok(m),
+        other => Err(pf.error(n.loc, path, format!("expected a mapping, found {}", other.describe()), None)),
+    }
+}
+
+fn unknown(pf: &ParamsFile, k: &gyrodyn_deriver::yaml::Key, path: &str, keys: &[&str]) -> Failure {
+    let hint = suggest(&k.name, keys.iter().copied())
+        .map_or_else(|| format!("the keys here are {}", keys.join(", ")), |s| format!("did you mean `{s}`?"));
+    pf.error(k.loc, path, format!("unknown key `{}`", k.name), Some(hint))
+}
+
+fn terms_of(pf: &ParamsFile, n: &Node, path: &str) -> Result<[f64; 2], Failure> {
+    let mut t = [0.0; 2];
+    for (k, v) in map(pf, n, path)? {
+        let p = format!("{path}.{}", k.name);
+        let Some(term) = RigTerm::by_name(&k.name) else {
+            return Err(unknown(pf, k, &p, &RigTerm::ALL.map(|t| t.name())));
+        };
+        t[term.index()] = num(pf, v, &p)?;
+    }
+    Ok(t)
+}
+
+fn filter_of(pf: &ParamsFile, n: &Node, path: &str, base: FilterSpec) -> Result<FilterSpec, Failure> {
+    let mut f = base;
+    for (k, v) in map(pf, n, path)? {
+        let p = format!("{path}.{}", k.name);
+        match k.name.as_str() {
+            "order" => {
+                let x = num(pf, v, &p)?;
+                if x.fract() != 0.0 || !(1.0..=40.0).contains(&x) {
+                    return Err(pf.error(v.loc, &p, format!("the order must be a whole number 1..=40, got {x}"), None));
+                }
+                f.order = x as usize;
+            }
+            "cutoff_hz" => {
+                let x = num(pf, v, &p)?;
+                if x <= 0.0 {
+                    return Err(pf.error(v.loc, &p, format!("the cutoff must be positive, got {x}"), None));
+                }
+                f.cutoff_hz = x;
+            }
+            _ => return Err(unknown(pf, k, &p, &["order", "cutoff_hz"])),
+        }
+    }
+    Ok(f)
+}
+
+const PIPELINE_KEYS: [&str; 10] = [
+    "static_window_s",
+    "phi_filter",
+    "position_filter",
+    "cage_filter",
+    "lag_filter",
+    "eval_filter",
+    "max_lag_s",
+    "lag_refinements",
+    "axis_hint",
+    "spin_rate",
+];
+
+fn pipeline_of(pf: &ParamsFile, n: &Node) -> Result<PipelineConfig, Failure> {
+    let mut c = PipelineConfig::default();
+    for (k, v) in map(pf, n, "rig.pipeline")? {
+        let p = format!("rig.pipeline.{}", k.name);
+        let positive = |x: f64| -> Result<f64, Failure> {
+            if x > 0.0 { Ok(x) } else { Err(pf.error(v.loc, &p, format!("must be positive, got {x}"), None)) }
+        };
+        match k.name.as_str() {
+            "static_window_s" => c.static_window_s = positive(num(pf, v, &p)?)?,
+            "max_lag_s" => c.max_lag_s = positive(num(pf, v, &p)?)?,
+            "spin_rate" => c.spin_rate = num(pf, v, &p)?,
+            "lag_refinements" => {
+                let x = num(pf, v, &p)?;
+                if x.fract() != 0.0 || !(0.0..=10.0).contains(&x) {
+                    return Err(pf.error(v.loc, &p, format!("expected a whole number 0..=10, got {x}"), None));
+                }
+                c.lag_refinements = x as usize;
+            }
+            "phi_filter" => c.phi_filter = filter_of(pf, v, &p, c.phi_filter)?,
+            "position_filter" => c.position_filter = filter_of(pf, v, &p, c.position_filter)?,
+            "cage_filter" => c.cage_filter = filter_of(pf, v, &p, c.cage_filter)?,
+            "lag_filter" => c.lag_filter = filter_of(pf, v, &p, c.lag_filter)?,
+            "eval_filter" => c.eval_filter = filter_of(pf, v, &p, c.eval_filter)?,
+            "axis_hint" => {
+                let Value::Seq(items) = &v.value else {
+                    return Err(pf.error(v.loc, &p, format!("expected [x, y, z], found {}", v.value.describe()), None));
+                };
+                if items.len() != 3 {
+                    return Err(pf.error(
+                        v.loc,
+                        &p,
+                        format!("expected 3 numbers [x, y, z], found {}", items.len()),
+                        None,
+                    ));
+                }
+                for (i, it) in items.iter().enumerate() {
+                    c.axis_hint[i] = num(pf, it, &format!("{p}[{i}]"))?;
+                }
+                if c.axis_hint.iter().all(|x| *x == 0.0) {
+                    return Err(pf.error(v.loc, &p, "the axis hint must not be zero", None));
+                }
+            }
+            _ => return Err(unknown(pf, k, &p, &PIPELINE_KEYS)),
+        }
+    }
+    Ok(c)
+}
+
+/// Reads the `rig:` section of a params file (absent: no rig terms, default pipeline).
+pub fn rig_params(pf: &ParamsFile, head: &str, reg: &Regressor) -> Result<RigParams, Failure> {
+    let mut rp = RigParams { terms: [0.0; 2], without_sensor2: None, cfg: PipelineConfig::default() };
+    let Some(node) = &pf.rig else { return Ok(rp) };
+    const KEYS: [&str; 4] = ["coordinate", "terms", "without_sensor2", "pipeline"];
+    for (k, v) in map(pf, node, "rig")? {
+        let p = format!("rig.{}", k.name);
+        match k.name.as_str() {
+            "coordinate" => match &v.value {
+                Value::Str(s) if s == head => {}
+                other => {
+                    return Err(pf.error(
+                        v.loc,
+                        &p,
+                        format!(
+                            "the file was fitted for the coordinate {}, but the spec's head coordinate is `{head}`",
+                            other.describe()
+                        ),
+                        None,
+                    ));
+                }
+            },
+            "terms" => rp.terms = terms_of(pf, v, &p)?,
+            "pipeline" => rp.cfg = pipeline_of(pf, v)?,
+            "without_sensor2" => {
+                let mut groups = Vec::new();
+                let mut terms = [0.0; 2];
+                for (k2, v2) in map(pf, v, &p)? {
+                    let p2 = format!("{p}.{}", k2.name);
+                    match k2.name.as_str() {
+                        "terms" => terms = terms_of(pf, v2, &p2)?,
+                        "groups" => {
+                            for (k3, v3) in map(pf, v2, &p2)? {
+                                let p3 = format!("{p2}.{}", k3.name);
+                                if reg.column_index(&k3.name).is_none() {
+                                    let names: Vec<&str> = reg.columns.iter().map(|c| c.name.as_str()).collect();
+                                    return Err(unknown(pf, k3, &p3, &names));
+                                }
+                                groups.push((k3.name.clone(), num(pf, v3, &p3)?));
+                            }
+                        }
+                        _ => return Err(unknown(pf, k2, &p2, &["groups", "terms"])),
+                    }
+                }
+                rp.without_sensor2 = Some((groups, terms));
+            }
+            _ => return Err(unknown(pf, k, &p, &KEYS)),
+        }
+    }
+    Ok(rp)
+}
+
+fn spec_failure(spec: &Path, m: String) -> Failure {
+    Failure::input(format!("{}: error: {m}", spec.display()))
+}
+
+/// The geometry check and dropouts of every experiment, as CSV comment-free lines.
+fn geometry_table(exps: &[RigExp]) -> String {
+    let mut s = String::from(
+        "experiment,axis_x,axis_y,axis_z,tangent_angle_deg,radius_mm,circle_rms_mm,alpha_observability,sensor2,dropouts_a,dropouts_b,dropouts_total\n",
+    );
+    for e in exps {
+        let k = &e.replay.kin;
+        let a = k.axis.axis;
+        let _ = writeln!(
+            s,
+            "{},{:+.4},{:+.4},{:+.4},{:.1},{:.1},{:.2},{:.2},{},{},{},{}",
+            e.name,
+            a.x,
+            a.y,
+            a.z,
+            k.axis.tangent_angle_deg,
+            k.circle.radius * 1e3,
+            k.circle.rms * 1e3,
+            k.alpha_observability,
+            if e.has_sensor2() { "yes" } else { "no" },
+            e.set_dropouts[0],
+            e.set_dropouts[1],
+            e.dropouts
+        );
+    }
+    s
+}
+
+/// Full precision (files).
+fn fe(x: f64) -> String {
+    format!("{x:e}")
+}
+
+/// Five significant digits (reports).
+fn f5(x: f64) -> String {
+    format!("{x:.4e}")
+}
+
+/// `gyrodyn rig identify`.
+pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result<String, Failure> {
+    let cfg = PipelineConfig::default();
+    let params = out.derivation.model.param_values();
+    let hm = HeadModel::new(out, &params, &[]).map_err(|m| spec_failure(spec, m))?;
+    let exps = load_dir(data, &cfg)?;
+    let refs: Vec<&RigExp> = exps.iter().collect();
+    let id = rigfit::identify(&refs, &hm, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
+    // Jackknife over experiments for the final selection.
+    let jack = if refs.len() >= 3 {
+        let folds = rigfit::leave_one_out(&refs, &hm, &id.fit.selection, &cfg)
+            .map_err(|m| Failure::input(format!("error: {m}")))?;
+        let k = folds.len() as f64;
+        let nc = id.fit.selection.fitted.len() + id.fit.selection.terms.len();
+        Some(
+            (0..nc)
+                .map(|j| {
+                    let v: Vec<f64> = folds.iter().map(|(f, _)| f.ls.coef[j]).collect();
+                    let mean = v.iter().sum::<f64>() / k;
+                    ((k - 1.0) / k * v.iter().map(|x| (x - mean).powi(2)).sum::<f64>()).sqrt()
+                })
+                .collect::<Vec<f64>>(),
+        )
+    } else {
+        None
+    };
+    let text = identify_report(out, spec, data, &exps, &hm, &id, jack.as_deref(), &cfg);
+    let yaml = fitted_yaml(spec, &exps, &hm, &id, jack.as_deref(), &cfg);
+    std::fs::write(output, yaml)
+        .map_err(|e| Failure { code: 1, message: format!("error: cannot write {}: {e}", output.display()) })?;
+    Ok(text + &format!("wrote {}\n", output.display()))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn identify_report(
+    _out: &Output,
+    spec: &Path,
+    data: &Path,
+    exps: &[RigExp],
+    hm: &HeadModel,
+    id: &Identified,
+    jack: Option<&[f64]>,
+    _cfg: &PipelineConfig,
+) -> String {
+    let mut s = format!(
+        "# gyrodyn rig identify {} --data {}: {} experiment(s)\n\n## Geometry and dropouts (phi from sensor1's coil axis about the fitted board axis; circle = the position check)\n",
+        spec.display(),
+        data.display(),
+        exps.len()
+    );
+    s += &geometry_table(exps);
+    let f = &id.fit;
+    let sel = &f.selection;
+    let _ = writeln!(
+        s,
+        "\n## Fit of tau_{} on sets A and B ({} samples, one offset per experiment)",
+        hm.coord_name, f.rows
+    );
+    s += "column,status,value,ols_std_error,jackknife_std_error,spec_value,free_fit_value,free_fit_std_error,loo_nrmse_2hz_if_fitted,loo_nrmse_2hz_if_held\n";
+    let free = &id.report.free;
+    let free_of = |k: usize| -> (String, String) {
+        match free.selection.fitted.iter().position(|&x| x == k) {
+            Some(j) => (f5(free.ls.coef[j]), f5(free.ls.std_err[j])),
+            None => (String::new(), String::new()),
+        }
+    };
+    for (k, name) in hm.columns.iter().enumerate() {
+        let (fv, fse) = free_of(k);
+        let (status, value, se, jk) = match sel.fitted.iter().position(|&x| x == k) {
+            Some(j) => ("fitted", f.coefs.theta[k], f5(f.ls.std_err[j]), jack.map_or(String::new(), |v| f5(v[j]))),
+            None if id.report.not_excited.contains(&k) => {
+                ("held (not excited)", hm.theta_spec[k], String::new(), String::new())
+            }
+            None => ("held (not identifiable)", hm.theta_spec[k], String::new(), String::new()),
+        };
+        let scores = id
+            .report
+            .steps
+            .iter()
+            .chain(&id.report.kept)
+            .find(|st| st.column == *name)
+            .map_or(",".to_string(), |st| format!("{:.5},{:.5}", st.fitted_score, st.held_score));
+        let _ = writeln!(s, "{name},{status},{},{se},{jk},{},{fv},{fse},{scores}", f5(value), f5(hm.theta_spec[k]));
+    }
+    for (j, t) in sel.terms.iter().enumerate() {
+        let jj = sel.fitted.len() + j;
+        let _ = writeln!(
+            s,
+            "{},fitted (rig term),{},{},{},,,,,",
+            t.name(),
+            f5(f.coefs.terms[t.index()]),
+            f5(f.ls.std_err[jj]),
+            jack.map_or(String::new(), |v| f5(v[jj]))
+        );
+    }
+    let nf = sel.fitted.len() + sel.terms.len();
+    let _ = writeln!(
+        s,
+        "\nscaled condition number {:.3} (with the {} offsets); residual rms {:.5} N m; free fit (every excited column) condition {:.3}",
+        f.ls.condition,
+        exps.len(),
+        f.ls.residual_rms,
+        free.ls.condition
+    );
+    let _ = writeln!(
+        s,
+        "lags (s): {}",
+        exps.iter().zip(&f.lags).map(|(e, l)| format!("{} {l:+.3}", e.name)).collect::<Vec<_>>().join(", ")
+    );
+    let _ = writeln!(
+        s,
+        "offsets (N m): {}",
+        exps.iter().zip(&f.ls.coef[nf..]).map(|(e, o)| format!("{} {o:+.4}", e.name)).collect::<Vec<_>>().join(", ")
+    );
+    let held: Vec<String> = id
+        .report
+        .steps
+        .iter()
+        .map(|st| {
+            format!(
+                "{} (leave-one-out nRMSE {:.3} % held, {:.3} % fitted)",
+                st.column,
+                st.held_score * 100.0,
+                st.fitted_score * 100.0
+            )
+        })
+        .chain(id.report.not_excited.iter().map(|&k| format!("{} (its column is zero on this rig)", hm.columns[k])))
+        .collect();
+    let _ = writeln!(
+        s,
+        "not identifiable from these recordings, held at the spec's value: {}",
+        if held.is_empty() { "none".to_string() } else { held.join("; ") }
+    );
+    if let Some(w) = &id.without_sensor2 {
+        let vals: Vec<String> = w
+            .selection
+            .fitted
+            .iter()
+            .map(|&k| format!("{} = {}", hm.columns[k], f5(w.coefs.theta[k])))
+            .chain(w.selection.terms.iter().map(|t| format!("{} = {}", t.name(), f5(w.coefs.terms[t.index()]))))
+            .collect();
+        let _ = writeln!(s, "for recordings without sensor2 (no cage signals): {}", vals.join(", "));
+    }
+    s
+}
+
+fn pipeline_yaml(c: &PipelineConfig) -> String {
+    let f = |x: &FilterSpec| format!("{{order: {}, cutoff_hz: {}}}", x.order, fe(x.cutoff_hz));
+    format!(
+        "  pipeline:\n    static_window_s: {}\n    phi_filter: {}\n    position_filter: {}\n    cage_filter: {}\n    lag_filter: {}\n    eval_filter: {}\n    max_lag_s: {}\n    lag_refinements: {}\n    axis_hint: [{}, {}, {}]\n",
+        fe(c.static_window_s),
+        f(&c.phi_filter),
+        f(&c.position_filter),
+        f(&c.cage_filter),
+        f(&c.lag_filter),
+        f(&c.eval_filter),
+        fe(c.max_lag_s),
+        c.lag_refinements,
+        fe(c.axis_hint[0]),
+        fe(c.axis_hint[1]),
+        fe(c.axis_hint[2]),
+    )
+}
+
+fn fitted_yaml(
+    spec: &Path,
+    exps: &[RigExp],
+    hm: &HeadModel,
+    id: &Identified,
+    jack: Option<&[f64]>,
+    cfg: &PipelineConfig,
+) -> String {
+    let f = &id.fit;
+    let sel = &f.selection;
+    let mut y = String::new();
+    let _ = writeln!(y, "# Written by `gyrodyn rig identify {}` from {} experiment(s).", spec.display(), exps.len());
+    y += "# `groups` are the rig's effective values of the columns of the head equation (sensor frame,\n";
+    y += "# together with the rig terms below); columns not listed keep the spec's values.\n";
+    y += "# Read by `gyrodyn rig validate --params`; eval/replay/compare read `groups` only. See docs/validation.md.\n";
+    let _ = writeln!(y, "spec: {:?}", spec.display().to_string());
+    y += "groups:\n";
+    for (j, &k) in sel.fitted.iter().enumerate() {
+        let _ = writeln!(
+            y,
+            "  {}: {}   # +- {:.3e} (OLS){}",
+            hm.columns[k],
+            fe(f.coefs.theta[k]),
+            f.ls.std_err[j],
+            jack.map_or(String::new(), |v| format!(", +- {:.3e} (jackknife)", v[j]))
+        );
+    }
+    y += "rig:\n";
+    let _ = writeln!(y, "  coordinate: {}", hm.coord_name);
+    y += "  terms:\n";
+    for t in RigTerm::ALL {
+        let _ = writeln!(y, "    {}: {}", t.name(), fe(f.coefs.terms[t.index()]));
+    }
+    if let Some(w) = &id.without_sensor2 {
+        y += "  without_sensor2:   # used for a recording in which sensor2 never reported\n    groups:\n";
+        for &k in &w.selection.fitted {
+            let _ = writeln!(y, "      {}: {}", hm.columns[k], fe(w.coefs.theta[k]));
+        }
+        y += "    terms:\n";
+        for t in RigTerm::ALL {
+            let _ = writeln!(y, "      {}: {}", t.name(), fe(w.coefs.terms[t.index()]));
+        }
+    }
+    y += &pipeline_yaml(cfg);
+    y += "fit:   # the report of this fit (not read back)\n";
+    let _ = writeln!(y, "  experiments: [{}]", exps.iter().map(|e| e.name.as_str()).collect::<Vec<_>>().join(", "));
+    let _ = writeln!(y, "  condition: {:.4}", f.ls.condition);
+    let _ = writeln!(y, "  residual_rms: {}", fe(f.ls.residual_rms));
+    y += "  held:\n";
+    for st in &id.report.steps {
+        let _ = writeln!(
+            y,
+            "    {}: \"not identifiable: freeing it does not improve the leave-one-out prediction ({:.3} % held, {:.3} % free)\"",
+            st.column,
+            st.held_score * 100.0,
+            st.fitted_score * 100.0
+        );
+    }
+    for &k in &id.report.not_excited {
+        let _ = writeln!(y, "    {}: \"not excited on this rig\"", hm.columns[k]);
+    }
+    y += "  lags: {";
+    y += &exps.iter().zip(&f.lags).map(|(e, l)| format!("{}: {l:.4}", e.name)).collect::<Vec<_>>().join(", ");
+    y += "}\n";
+    y
+}
+
+/// `gyrodyn rig validate`.
+pub fn validate(
+    out: &Output,
+    spec: &Path,
+    data: &Path,
+    params: Option<&Path>,
+    table: &Path,
+    plots: Option<&Path>,
+) -> Result<String, Failure> {
+    let reg = Regressor::new(&out.derivation.model, &out.equations);
+    let pf = params.map(ParamsFile::load).transpose()?;
+    let (values, groups) = match &pf {
+        Some(pf) => {
+            let r = pf.resolve(out, &reg)?;
+            (r.values, r.groups)
+        }
+        None => (out.derivation.model.param_values(), Vec::new()),
+    };
+    let hm0 = HeadModel::new(out, &values, &[]).map_err(|m| spec_failure(spec, m))?;
+    let rp = match &pf {
+        Some(pf) => Some(rig_params(pf, &hm0.coord_name, &reg)?),
+        None => None,
+    };
+    let cfg = rp.as_ref().map_or_else(PipelineConfig::default, |r| r.cfg.clone());
+    let exps = load_dir(data, &cfg)?;
+    let refs: Vec<&RigExp> = exps.iter().collect();
+    let mut results: Vec<(Prediction, String)> = Vec::with_capacity(exps.len());
+    let mode;
+    match &rp {
+        Some(rp) => {
+            mode = format!("parameters from {}", params.map_or(String::new(), |p| p.display().to_string()));
+            let hm = HeadModel::new(out, &values, &groups).map_err(|m| spec_failure(spec, m))?;
+            let coefs = Coefs { theta: hm.theta_spec.clone(), terms: rp.terms };
+            // The fallback's own columns take precedence (HeadModel takes the first match).
+            let fallback = rp.without_sensor2.as_ref().map(|(g, t)| {
+                let mut all = g.clone();
+                all.extend(groups.iter().cloned());
+                (all, *t)
+            });
+            for e in &exps {
+                let (p, note) = if e.has_sensor2() {
+                    (rigfit::predict(e, &hm, &coefs, &cfg), String::new())
+                } else {
+                    match &fallback {
+                        Some((g, t)) => {
+                            let hm2 = HeadModel::new(out, &values, g).map_err(|m| spec_failure(spec, m))?;
+                            let c2 = Coefs { theta: hm2.theta_spec.clone(), terms: *t };
+                            (
+                                rigfit::predict(e, &hm2, &c2, &cfg),
+                                " (no sensor2: the without_sensor2 coefficients)".into(),
+                            )
+                        }
+                        None => (rigfit::predict(e, &hm, &coefs, &cfg), " (no sensor2)".into()),
+                    }
+                };
+                results.push((p.map_err(|m| Failure::input(format!("error: {m}")))?, note));
+            }
+        }
+        None => {
+            mode = "leave one experiment out (fitted on the other experiments of the directory)".into();
+            if refs.len() < 2 {
+                return Err(Failure::input(format!(
+                    "error: {} holds one experiment; leave-one-out needs at least two (or pass --params fitted.yaml)",
+                    data.display()
+                )));
+            }
+            for i in 0..refs.len() {
+                let train: Vec<&RigExp> = refs.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, e)| *e).collect();
+                let id = rigfit::identify(&train, &hm0, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
+                let e = refs[i];
+                let (p, note) = match (&id.without_sensor2, e.has_sensor2()) {
+                    (Some(w), false) => (rigfit::predict(e, &hm0, &w.coefs, &cfg), " (no sensor2)".to_string()),
+                    _ => (rigfit::predict(e, &hm0, &id.fit.coefs, &cfg), String::new()),
+                };
+                let fitted = id.fit.selection.names(&hm0).join("+");
+                results.push((
+                    p.map_err(|m| Failure::input(format!("error: {m}")))?,
+                    format!(" [fitted: {fitted}]{note}"),
+                ));
+            }
+        }
+    }
+    // Table.
+    let mut csv = String::from("experiment,set,nrmse_raw,nrmse_2hz,max_error_nm,lag_s,dropouts\n");
+    let mut text = format!("# gyrodyn rig validate {} --data {}: {mode}\n", spec.display(), data.display());
+    text += "# nRMSE = RMSE / (max - min of the measured torque) over the set, as a fraction; 2 Hz = both signals through a 6th-order zero-phase Butterworth\n";
+    let _ = writeln!(
+        text,
+        "{:16} {:>3} {:>9} {:>9} {:>10} {:>8} {:>11} {:>8}",
+        "experiment", "set", "raw", "2 Hz", "max (N m)", "lag (s)", "offset (Nm)", "dropouts"
+    );
+    for (e, (p, note)) in exps.iter().zip(&results) {
+        for (k, label) in ["A", "B"].iter().enumerate() {
+            let m = &p.sets[k];
+            let _ = writeln!(
+                csv,
+                "{},{label},{:.6},{:.6},{:.6},{:.4},{}",
+                e.name, m.nrmse_raw, m.nrmse_2hz, m.max_error, p.lag, e.set_dropouts[k]
+            );
+            let _ = writeln!(
+                text,
+                "{:16} {label:>3} {:8.2}% {:8.2}% {:10.3} {:+8.3} {:+11.4} {:8}{}",
+                e.name,
+                m.nrmse_raw * 100.0,
+                m.nrmse_2hz * 100.0,
+                m.max_error,
+                p.lag,
+                p.offset.mean,
+                e.set_dropouts[k],
+                if k == 0 { note.as_str() } else { "" }
+            );
+        }
+    }
+    let n = results.len() as f64;
+    let mean = |k: usize, raw: bool| {
+        results.iter().map(|(p, _)| if raw { p.sets[k].nrmse_raw } else { p.sets[k].nrmse_2hz }).sum::<f64>() / n
+            * 100.0
+    };
+    let worst =
+        results.iter().flat_map(|(p, _)| [p.sets[0].nrmse_2hz, p.sets[1].nrmse_2hz]).fold(0.0, f64::max) * 100.0;
+    let _ = writeln!(
+        text,
+        "mean nrmse_2hz: set A {:.2} %, set B {:.2} %, both {:.2} %; worst set {worst:.2} %; mean nrmse_raw {:.2} % (A {:.2} %, B {:.2} %)",
+        mean(0, false),
+        mean(1, false),
+        (mean(0, false) + mean(1, false)) / 2.0,
+        (mean(0, true) + mean(1, true)) / 2.0,
+        mean(0, true),
+        mean(1, true)
+    );
+    if let Some(dir) = plots {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Failure { code: 1, message: format!("error: cannot create {}: {e}", dir.display()) })?;
+        for (e, (p, _)) in exps.iter().zip(&results) {
+            let path = dir.join(format!("{}.svg", e.name));
+            plot(e, p, &cfg, &path)?;
+        }
+        let _ = writeln!(text, "plots: {}", dir.display());
+    }
+    std::fs::write(table, csv)
+        .map_err(|e| Failure { code: 1, message: format!("error: cannot write {}: {e}", table.display()) })?;
+    let _ = writeln!(text, "wrote {}", table.display());
+    Ok(text)
+}
+
+/// One experiment's plot: measured (raw and 2 Hz) and predicted torque over the whole recording, error below.
+fn plot(e: &RigExp, p: &Prediction, cfg: &PipelineConfig, path: &PathBuf) -> Result<(), Failure> {
+    let r = &e.replay;
+    let fail = |x: gyrodyn_replay::Error| Failure { code: 1, message: format!("error: plot of {}: {x}", e.name) };
+    let sos = cfg.eval_filter.design(r.fs).map_err(fail)?;
+    let mf = sos.filtfilt(&r.torque).map_err(fail)?;
+    let pf = sos.filtfilt(&p.torque).map_err(fail)?;
+    // Thin the raw traces to every second sample to keep the files small.
+    let keep: Vec<usize> = (0..r.time.len()).step_by(2).collect();
+    let pick = |v: &[f64]| -> Vec<f64> { keep.iter().map(|&i| v[i]).collect() };
+    let (t, m, pr, m2, p2) = (pick(&r.time), pick(&r.torque), pick(&p.torque), pick(&mf), pick(&pf));
+    let err: Vec<f64> = pr.iter().zip(&m).map(|(a, b)| a - b).collect();
+    let err2: Vec<f64> = p2.iter().zip(&m2).map(|(a, b)| a - b).collect();
+    let title = format!(
+        "{}: set A {:.2} % / set B {:.2} % nRMSE (2 Hz), {:.2} % / {:.2} % raw; lag {:+.3} s",
+        e.name,
+        p.sets[0].nrmse_2hz * 100.0,
+        p.sets[1].nrmse_2hz * 100.0,
+        p.sets[0].nrmse_raw * 100.0,
+        p.sets[1].nrmse_raw * 100.0,
+        p.lag
+    );
+    let mut plot = TorquePlot::torque(&title, &t, &m, &pr, &err);
+    plot.top[0].color = "#aaaaaa";
+    plot.top[0].label = "measured -Mx";
+    plot.top.push(Line { label: "measured (2 Hz)", values: &m2, color: "#000000", width: 1.2 });
+    plot.bottom[0].color = "#9ecae1";
+    plot.bottom.push(Line { label: "error (2 Hz)", values: &err2, color: "#d62728", width: 1.2 });
+    plot.spans =
+        vec![(r.sets[0].0 + p.lag, r.sets[0].1 + p.lag, "set A"), (r.sets[1].0 + p.lag, r.sets[1].1 + p.lag, "set B")];
+    plot.write(path).map_err(fail)
+}
+
+/// `gyrodyn rig motion`: one experiment's joint angles (and optionally its
+/// measured torque) as CSV files that `replay` and `compare` read.
+pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path>) -> Result<String, Failure> {
+    let cfg = PipelineConfig::default();
+    let names = discover(data)?;
+    if !names.iter().any(|n| n == experiment) {
+        let hint = suggest(experiment, names.iter().map(String::as_str))
+            .map_or(String::new(), |s| format!(" (did you mean `{s}`?)"));
+        return Err(Failure::input(format!(
+            "error: --experiment `{experiment}`: {} has no aurora-{experiment}-raw-a.csv{hint}; it holds {}",
+            data.display(),
+            names.join(", ")
+        )));
+    }
+    let e = Experiment::load(data, experiment).map_err(replay_failure)?;
+    let x = RigExp::new(&e, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
+    let k = &x.replay.kin;
+    let mut csv = String::from("time,phi,phi_dot,phi_ddot,alpha,alpha_dot,cage_roll,a_tangential\n");
+    for i in 0..k.time.len() {
+        let _ = writeln!(
+            csv,
+            "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+            k.time[i],
+            k.phi[i],
+            k.phi_dot[i],
+            k.phi_ddot[i],
+            -k.alpha[i],
+            -k.alpha_dot[i],
+            k.cage_roll[i],
+            k.accel_tangential[i]
+        );
+    }
+    std::fs::write(output, csv)
+        .map_err(|er| Failure { code: 1, message: format!("error: cannot write {}: {er}", output.display()) })?;
+    let mut s = geometry_table(std::slice::from_ref(&x));
+    let _ = writeln!(s, "wrote {} ({} samples at {:.2} Hz, tracker clock)", output.display(), k.time.len(), k.fs);
+    if let Some(tp) = torque {
+        let r = &x.replay;
+        let mut t = String::from("time,tau_phi\n");
+        for (ti, v) in r.time.iter().zip(&r.torque) {
+            let _ = writeln!(t, "{ti},{v:.9e}");
+        }
+        std::fs::write(tp, t)
+            .map_err(|er| Failure { code: 1, message: format!("error: cannot write {}: {er}", tp.display()) })?;
+        let _ = writeln!(s, "wrote {} (-Mx, {} samples, force-sensor clock)", tp.display(), r.time.len());
+    }
+    Ok(s)
+}

@@ -1,0 +1,218 @@
+//! Time-series CSV files for `replay`, `compare` and `identify`: a header
+//! row naming the columns, a time column, numeric cells. Everything is read
+//! and checked before anything is written; errors name the file, the line,
+//! the data row and the column.
+//!
+//! - The time column is `time` (any case; also `t`), in seconds, or as
+//!   `hh:mm:ss.fff` clock time; it must increase strictly.
+//! - A cell that is empty, `nan`, or has a magnitude above 1e20 (the NDI
+//!   Aurora writes about -3.7e20 for a dropped sample) is *missing*: it is
+//!   filled by linear interpolation in time and counted.
+//! - Other cells must be numbers.
+
+use crate::Failure;
+use gyrodyn_replay::series::{fill_dropouts, is_dropout, parse_hms};
+use std::path::Path;
+
+/// Largest CSV accepted.
+const MAX_CSV_BYTES: u64 = 512 << 20;
+
+/// A parsed time-series table (missing cells still NaN until [`Table::column`]).
+pub struct Table {
+    /// The file as the user named it.
+    pub file: String,
+    /// Column names, in file order (the time column included).
+    pub headers: Vec<String>,
+    /// Sample times (s).
+    pub time: Vec<f64>,
+    /// Columns (NaN = missing), indexed like `headers`.
+    cols: Vec<Vec<f64>>,
+}
+
+/// Reads a whole text file with the CLI's size and UTF-8 checks.
+pub fn read_text(path: &Path) -> Result<String, Failure> {
+    let file = path.display().to_string();
+    let meta =
+        std::fs::metadata(path).map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
+    if meta.len() > MAX_CSV_BYTES {
+        return Err(Failure {
+            code: 3,
+            message: format!("error: {file} is {} bytes, over the limit of {MAX_CSV_BYTES} bytes", meta.len()),
+        });
+    }
+    let bytes =
+        std::fs::read(path).map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
+    String::from_utf8(bytes).map_err(|e| {
+        let good = e.utf8_error().valid_up_to();
+        let line = 1 + e.as_bytes()[..good].iter().filter(|&&b| b == b'\n').count();
+        Failure::input(format!(
+            "{file}:{line}: error: the file is not valid UTF-8 text (invalid byte at offset {good})"
+        ))
+    })
+}
+
+/// A time cell: seconds, or `hh:mm:ss.fff`.
+fn parse_time(cell: &str) -> Option<f64> {
+    match cell.parse::<f64>() {
+        Ok(v) if v.is_finite() => Some(v),
+        Ok(_) => None,
+        Err(_) => parse_hms(cell),
+    }
+}
+
+impl Table {
+    /// Reads a table from a file.
+    pub fn load(path: &Path) -> Result<Table, Failure> {
+        let text = read_text(path)?;
+        Table::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses a table (`file` names it in messages).
+    pub fn parse(text: &str, file: &str) -> Result<Table, Failure> {
+        let err = |line: u64, msg: String| Failure::input(format!("{file}:{line}: error: {msg}"));
+        if text.trim().is_empty() {
+            return Err(err(1, "the file is empty: expected a header row with a `time` column".into()));
+        }
+        let mut rdr = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .trim(csv::Trim::All)
+            .flexible(false)
+            .from_reader(text.as_bytes());
+        let headers: Vec<String> = rdr
+            .headers()
+            .map_err(|e| err(1, format!("cannot read the header row: {e}")))?
+            .iter()
+            .map(|h| h.trim_start_matches('\u{feff}').to_string())
+            .collect();
+        for (j, h) in headers.iter().enumerate() {
+            if h.is_empty() {
+                return Err(err(1, format!("column {} has an empty name", j + 1)));
+            }
+            if headers[..j].contains(h) {
+                return Err(err(1, format!("column `{h}` appears twice in the header")));
+            }
+        }
+        let time_col = headers
+            .iter()
+            .position(|h| h.eq_ignore_ascii_case("time"))
+            .or_else(|| headers.iter().position(|h| h == "t"))
+            .ok_or_else(|| {
+                err(
+                    1,
+                    format!(
+                        "no time column: the header (`{}`) must name a column `time` (seconds or hh:mm:ss.fff)",
+                        headers.join(",")
+                    ),
+                )
+            })?;
+        let mut cols = vec![Vec::new(); headers.len()];
+        let mut time = Vec::new();
+        for (r, rec) in rdr.records().enumerate() {
+            let row = r + 1;
+            let rec = rec.map_err(|e| {
+                let line = e.position().map_or(row as u64 + 1, |p| p.line());
+                let msg = match e.kind() {
+                    csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+                        format!("row {row} has {len} fields but the header has {expected_len}")
+                    }
+                    _ => format!("row {row}: {e}"),
+                };
+                err(line, msg)
+            })?;
+            let line = rec.position().map_or(row as u64 + 1, |p| p.line());
+            for (j, cell) in rec.iter().enumerate() {
+                if j == time_col {
+                    let t = parse_time(cell).ok_or_else(|| {
+                        err(
+                            line,
+                            format!(
+                                "row {row}, column `{}`: `{cell}` is not a time (seconds or hh:mm:ss.fff)",
+                                headers[j]
+                            ),
+                        )
+                    })?;
+                    if let Some(&prev) = time.last()
+                        && t <= prev
+                    {
+                        return Err(err(
+                            line,
+                            format!(
+                                "row {row}, column `{}`: time {cell} does not increase (previous row: {prev} s)",
+                                headers[j]
+                            ),
+                        ));
+                    }
+                    time.push(t);
+                    cols[j].push(t);
+                    continue;
+                }
+                let v = if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
+                    f64::NAN
+                } else {
+                    match cell.parse::<f64>() {
+                        Ok(v) if v.is_finite() => {
+                            if is_dropout(v) {
+                                f64::NAN
+                            } else {
+                                v
+                            }
+                        }
+                        _ => {
+                            return Err(err(
+                                line,
+                                format!("row {row}, column `{}`: `{cell}` is not a number", headers[j]),
+                            ));
+                        }
+                    }
+                };
+                cols[j].push(v);
+            }
+        }
+        if time.is_empty() {
+            return Err(err(2, "no data rows after the header".into()));
+        }
+        Ok(Table { file: file.to_string(), headers, time, cols })
+    }
+
+    /// The index of a column by exact name.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.headers.iter().position(|h| h == name)
+    }
+
+    /// A column with its missing cells filled by linear interpolation, and
+    /// how many there were. Errors if every cell is missing.
+    pub fn column(&self, j: usize) -> Result<(Vec<f64>, usize), Failure> {
+        let mut v = self.cols[j].clone();
+        let n = fill_dropouts(&self.time, &mut v).map_err(|_| {
+            Failure::input(format!("{}: error: column `{}` has no valid value", self.file, self.headers[j]))
+        })?;
+        Ok((v, n))
+    }
+
+    /// A column by name, filled; `Ok(None)` if absent.
+    pub fn column_named(&self, name: &str) -> Result<Option<(Vec<f64>, usize)>, Failure> {
+        match self.index(name) {
+            Some(j) => self.column(j).map(Some),
+            None => Ok(None),
+        }
+    }
+
+    /// The error for a missing required column, with a suggestion.
+    pub fn missing(&self, names: &[String], what: &str) -> Failure {
+        let hint = names
+            .iter()
+            .find_map(|m| {
+                gyrodyn_deriver::diag::suggest(m, self.headers.iter().map(String::as_str))
+                    .map(|s| format!(" (`{s}` in the header looks like a typo of `{m}`)"))
+            })
+            .unwrap_or_default();
+        let list: Vec<String> = names.iter().map(|m| format!("`{m}`")).collect();
+        Failure::input(format!(
+            "{}:1: error: missing column{} {}{hint}; {what} (the header is `{}`)",
+            self.file,
+            if names.len() == 1 { "" } else { "s" },
+            list.join(", "),
+            self.headers.join(",")
+        ))
+    }
+}

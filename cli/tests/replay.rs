@@ -1,0 +1,422 @@
+//! `gyrodyn replay`, `compare` and `identify` on a synthetic recording with
+//! known truth: a motion simulated with the generated model's equations
+//! (true parameters differ from the spec's), noise, dropouts, a clock lag and
+//! a zeroed-sensor offset; and the error messages of the new inputs.
+
+use gyrodyn_deriver::eval::{Evaluator, State};
+use gyrodyn_deriver::regressor::Regressor;
+use gyrodyn_deriver::{Limits, derive_file};
+use gyrodyn_tests::random::Rng;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn gyrodyn(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gyrodyn")).args(args).current_dir(root()).output().expect("runs gyrodyn")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gyrodyn-replay-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+/// C2 ramp from 0 (t <= a) to 1 (t >= b).
+fn envelope(t: f64, a: f64, b: f64) -> f64 {
+    let x = ((t - a) / (b - a)).clamp(0.0, 1.0);
+    x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
+}
+
+/// The true head angle: at rest for 3 s, then two sines.
+fn phi(t: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    envelope(t, 3.0, 5.0) * (0.3 * (tau * 0.3 * (t - 3.0)).sin() + 0.08 * (tau * 0.9 * (t - 3.0) + 1.0).sin())
+}
+
+/// The true gimbal angle.
+fn alpha(t: f64) -> f64 {
+    envelope(t, 3.0, 5.0) * 0.2 * (std::f64::consts::TAU * 0.5 * (t - 3.0)).sin()
+}
+
+fn d1(f: fn(f64) -> f64, t: f64) -> f64 {
+    let h = 1e-4;
+    (f(t + h) - f(t - h)) / (2.0 * h)
+}
+
+fn d2(f: fn(f64) -> f64, t: f64) -> f64 {
+    let h = 1e-3;
+    (f(t + h) - 2.0 * f(t) + f(t - h)) / (h * h)
+}
+
+const TRUTH: &str = "parameters:\n  z_H: 0.08\n  y_H: 0.004\n  b_phi: 0.01\n";
+const LAG: f64 = 0.2;
+const OFFSET: f64 = 0.05;
+
+struct Synthetic {
+    dir: PathBuf,
+    motion: PathBuf,
+    measured: PathBuf,
+    truth: PathBuf,
+    /// True theta of every column (by name) at the true parameters.
+    theta: Vec<(String, f64)>,
+}
+
+/// Writes motion.csv (100 Hz, phi and alpha only, noise, dropouts) and
+/// measured.csv (62.5 Hz, tau_phi delayed by LAG, offset, noise).
+fn synthetic(name: &str) -> Synthetic {
+    let dir = tmpdir(name);
+    let truth = dir.join("truth.yaml");
+    std::fs::write(&truth, TRUTH).unwrap();
+    let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let mut p = m.param_values();
+    for (n, v) in [("z_H", 0.08), ("y_H", 0.004), ("b_phi", 0.01)] {
+        p[m.param_index(n).unwrap()] = v;
+    }
+    let reg = Regressor::new(m, &out.equations);
+    let theta: Vec<(String, f64)> = reg.columns.iter().map(|c| c.name.clone()).zip(reg.theta_values(&p)).collect();
+    let ev = Evaluator::new(m, &out.derivation.tau, &p);
+    let rate = m.coords[2].nominal_rate.unwrap();
+    let tau = |t: f64| -> f64 {
+        let st = State {
+            q: vec![phi(t), alpha(t), rate * t],
+            qd: vec![d1(phi, t), d1(alpha, t), rate],
+            qdd: vec![d2(phi, t), d2(alpha, t), 0.0],
+        };
+        ev.eval(&st).unwrap()[0]
+    };
+    let mut rng = Rng::new(0x5EED);
+    let mut motion = String::from("time,phi,alpha\n");
+    for i in 0..3000 {
+        let t = i as f64 * 0.01;
+        let np = rng.uniform(-1.0, 1.0) * 2e-4;
+        let na = rng.uniform(-1.0, 1.0) * 2e-4;
+        let ph = if i % 97 == 50 { String::new() } else { format!("{:.7}", phi(t) + np) };
+        let al = if i % 31 == 7 { "-3.7E+20".to_string() } else { format!("{:.7}", alpha(t) + na) };
+        motion += &format!("{t:.2},{ph},{al}\n");
+    }
+    let mpath = dir.join("motion.csv");
+    std::fs::write(&mpath, motion).unwrap();
+    let mut meas = String::from("time,tau_phi\n");
+    let mut i = 0;
+    loop {
+        let t = i as f64 * 0.016;
+        if t > 29.5 {
+            break;
+        }
+        let v = if t - LAG < 0.0 { tau(0.0) } else { tau(t - LAG) };
+        meas += &format!("{t:.3},{:.6}\n", v + OFFSET + rng.uniform(-1.0, 1.0) * 3e-3);
+        i += 1;
+    }
+    let tpath = dir.join("measured.csv");
+    std::fs::write(&tpath, meas).unwrap();
+    Synthetic { dir, motion: mpath, measured: tpath, truth, theta }
+}
+
+fn table(text: &str) -> Vec<Vec<String>> {
+    text.lines().filter(|l| !l.starts_with('#')).map(|l| l.split(',').map(str::to_string).collect()).collect()
+}
+
+#[test]
+fn replay_compare_recover_the_torque_and_the_lag() {
+    let syn = synthetic("recover");
+    for method in [
+        vec!["--derivatives", "butterworth", "--order", "6", "--cutoff", "4"],
+        vec!["--derivatives", "savgol", "--window", "41", "--poly", "4"],
+    ] {
+        let mut args = vec!["replay", "specs/single_gyro.yaml"];
+        let (m, t) = (s(&syn.motion), s(&syn.truth));
+        args.extend(["--motion", &m, "--params", &t]);
+        args.extend(method.iter().copied());
+        let o = gyrodyn(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(stderr(&o).contains("missing value(s) of `phi`"), "dropouts are reported: {}", stderr(&o));
+        assert!(stderr(&o).contains("nominal rate"), "{}", stderr(&o));
+        let pred = syn.dir.join(format!("pred-{}.csv", method[1]));
+        std::fs::write(&pred, stdout(&o)).unwrap();
+        let rows = table(&stdout(&o));
+        assert_eq!(rows[0], ["time", "tau_phi", "tau_alpha", "tau_gamma"]);
+        assert_eq!(rows.len(), 3001);
+        let o = gyrodyn(&[
+            "compare",
+            "--predicted",
+            &s(&pred),
+            "--measured",
+            &s(&syn.measured),
+            "--column",
+            "tau_phi",
+            "--static",
+            "0:2.5",
+            "--plot",
+            &s(&syn.dir.join("cmp.svg")),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let rows = table(&stdout(&o));
+        assert_eq!(
+            rows[0],
+            ["column", "nrmse_raw", "nrmse_2hz", "max_error", "lag_s", "correlation", "offset", "samples"]
+        );
+        let v: Vec<f64> = rows[1][1..].iter().map(|x| x.parse().unwrap()).collect();
+        let (raw, f2, lag, offset) = (v[0], v[1], v[3], v[5]);
+        assert!((lag - LAG).abs() < 0.01, "{method:?}: lag {lag}");
+        assert!((offset - OFFSET).abs() < 0.01, "{method:?}: offset {offset}");
+        assert!(f2 < 0.01, "{method:?}: nrmse_2hz {f2}");
+        assert!(raw < 0.02, "{method:?}: nrmse_raw {raw}");
+        let svg = std::fs::read_to_string(syn.dir.join("cmp.svg")).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("lag"));
+    }
+}
+
+#[test]
+fn identify_recovers_the_groups_and_writes_a_params_file() {
+    let syn = synthetic("identify");
+    let fit = syn.dir.join("fit.yaml");
+    let o = gyrodyn(&[
+        "identify",
+        "specs/single_gyro.yaml",
+        "--motion",
+        &s(&syn.motion),
+        "--measured",
+        &s(&syn.measured),
+        "--groups",
+        "a1,a3,a4,b_phi",
+        "--output",
+        &s(&fit),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("scaled condition number"), "{text}");
+    let lag: f64 = text.split("lag ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
+    assert!((lag - LAG).abs() < 0.005, "the lag is found: {text}");
+    let rows = table(&text);
+    let get = |name: &str| rows.iter().find(|r| r[0] == name).unwrap_or_else(|| panic!("{name} in {text}")).clone();
+    let truth = |name: &str| syn.theta.iter().find(|(n, _)| n == name).unwrap().1;
+    for (name, tol) in [("a3", 0.005), ("a1", 0.05)] {
+        let r = get(name);
+        let v: f64 = r[1].parse().unwrap();
+        assert!((v - truth(name)).abs() < tol * truth(name).abs(), "{name}: {v} vs {}: {text}", truth(name));
+        assert!(r[4].contains("fitted"), "{text}");
+    }
+    let a4: f64 = get("a4")[1].parse().unwrap();
+    assert!((a4 - truth("a4")).abs() < 0.1 * truth("a4").abs(), "a4 {a4} vs {}", truth("a4"));
+    let b: f64 = get("b_phi")[1].parse().unwrap();
+    assert!((b - 0.01).abs() < 0.003, "b_phi {b}");
+    // The params file is accepted by eval and replay.
+    let y = std::fs::read_to_string(&fit).unwrap();
+    assert!(y.contains("groups:") && y.contains("a3:"), "{y}");
+    let states = syn.dir.join("states.csv");
+    std::fs::write(
+        &states,
+        "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0,0,0,0,0,0,0,0\n",
+    )
+    .unwrap();
+    let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&states), "--params", &s(&fit)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let tau: f64 = stdout(&o).lines().nth(1).unwrap().split(',').next().unwrap().parse().unwrap();
+    let a3: f64 = get("a3")[1].parse().unwrap();
+    let expect = -a3 * 0.1f64.sin() + a4 * 0.1f64.cos();
+    assert!((tau - expect).abs() < 1e-9, "{tau} vs {expect}");
+}
+
+#[test]
+fn identify_names_the_groups_it_cannot_identify() {
+    let syn = synthetic("unidentifiable");
+    let o = gyrodyn(&[
+        "identify",
+        "specs/single_gyro.yaml",
+        "--motion",
+        &s(&syn.motion),
+        "--measured",
+        &s(&syn.measured),
+        "--coordinate",
+        "phi",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("group,value,std_error,start_value,status"), "{text}");
+    for g in ["a1", "a2", "I_Wzz", "b_phi", "a3", "a4"] {
+        assert!(text.lines().any(|l| l.starts_with(&format!("{g},"))), "{g}: {text}");
+    }
+    // With the gimbal angle measured, the gyroscopic column is identified.
+    let iw: f64 = table(&text).iter().find(|r| r[0] == "I_Wzz").unwrap()[1].parse().unwrap();
+    let truth = syn.theta.iter().find(|(n, _)| n == "I_Wzz").unwrap().1;
+    assert!((iw - truth).abs() < 0.01 * truth, "I_Wzz {iw} vs {truth}");
+    // A gimbal held at 0.3 rad: the gyroscopic column vanishes (not excited) and a2's column
+    // becomes sin(0.3)^2 * phi_ddot, proportional to a1's (a combination).
+    let text = std::fs::read_to_string(&syn.motion).unwrap();
+    let held: String = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == 0 {
+                return format!("{l}\n");
+            }
+            let c: Vec<&str> = l.split(',').collect();
+            format!("{},{},0.3\n", c[0], c[1])
+        })
+        .collect();
+    let fixed = syn.dir.join("fixed-gimbal.csv");
+    std::fs::write(&fixed, held).unwrap();
+    let o = gyrodyn(&["identify", "specs/single_gyro.yaml", "--motion", &s(&fixed), "--measured", &s(&syn.measured)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let status = |g: &str| table(&text).iter().find(|r| r[0] == g).map(|r| r[4..].join(",")).unwrap_or_default();
+    assert!(status("I_Wzz").contains("not excited"), "{text}");
+    let a2 = status("a2");
+    let a1 = status("a1");
+    assert!(
+        (a2.contains("not identifiable") && a2.contains("`a1`"))
+            || (a1.contains("not identifiable") && a1.contains("`a2`")),
+        "{text}"
+    );
+    assert!(status("a3").contains("fitted"), "{text}");
+    let o = gyrodyn(&[
+        "identify",
+        "specs/single_gyro.yaml",
+        "--motion",
+        &s(&syn.motion),
+        "--measured",
+        &s(&syn.measured),
+        "--groups",
+        "a5",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("column `a5` does not appear"), "{}", stderr(&o));
+    assert!(stdout(&o).is_empty());
+}
+
+fn fails(args: &[&str], code: i32, msgs: &[&str]) {
+    let o = gyrodyn(args);
+    assert_eq!(o.status.code(), Some(code), "{args:?}: {}", stderr(&o));
+    assert!(stdout(&o).is_empty(), "stdout must stay empty on failure: {}", stdout(&o));
+    for m in msgs {
+        assert!(stderr(&o).contains(m), "expected `{m}` in: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn bad_motion_files_name_the_row_and_column() {
+    let d = tmpdir("bad-motion");
+    let w = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        s(&p)
+    };
+    let spec = "specs/single_gyro.yaml";
+    let p = w("nophi.csv", "time,ph,alpha\n0,0,0\n0.01,0,0\n");
+    fails(
+        &["replay", spec, "--motion", &p],
+        2,
+        &["nophi.csv:1: error: missing column `phi`", "`ph` in the header looks like a typo"],
+    );
+    let p = w("notime.csv", "phi,alpha\n0,0\n");
+    fails(&["replay", spec, "--motion", &p], 2, &["notime.csv:1: error: no time column"]);
+    let p = w("bad.csv", "time,phi,alpha\n0,0,0\n0.01,x,0\n");
+    fails(&["replay", spec, "--motion", &p], 2, &["bad.csv:3: error: row 2, column `phi`: `x` is not a number"]);
+    let p = w("back.csv", "time,phi,alpha\n0,0,0\n0.01,0,0\n0.005,0,0\n");
+    fails(&["replay", spec, "--motion", &p], 2, &["back.csv:4: error: row 3, column `time`", "does not increase"]);
+    let p = w("short.csv", "time,phi,alpha\n0,0,0\n0.01,0\n");
+    fails(&["replay", spec, "--motion", &p], 2, &["short.csv:3: error: row 2 has 2 fields but the header has 3"]);
+    let mut ok = String::from("time,phi,alpha\n");
+    for i in 0..100 {
+        ok += &format!("{},0,0\n", i as f64 * 0.01);
+    }
+    let p = w("ok.csv", &ok);
+    fails(&["replay", spec, "--motion", &p, "--cutoff", "80"], 2, &["--cutoff 80", "cutoff must be in (0, fs/2)"]);
+    fails(&["replay", spec, "--motion", &p, "--derivatives", "none"], 2, &["missing columns `phi_dot`, `phi_ddot`"]);
+    fails(&["replay", spec, "--motion", &s(&d.join("absent.csv"))], 1, &["cannot read"]);
+    let o = gyrodyn(&["replay", spec, "--motion", &p]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // compare: missing column, no overlap.
+    let pred = w("pred.csv", &stdout(&o));
+    fails(
+        &["compare", "--predicted", &pred, "--measured", &p, "--column", "tau_phi"],
+        2,
+        &["ok.csv:1: error: missing column `tau_phi`"],
+    );
+    fails(&["compare", "--predicted", &pred, "--measured", &p, "--column", "tau_ph"], 2, &["missing column `tau_ph`"]);
+}
+
+#[test]
+fn bad_params_files_name_line_and_key() {
+    let d = tmpdir("bad-params");
+    let states = d.join("s.csv");
+    std::fs::write(
+        &states,
+        "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0,0,0,0,0,0,0,0,0\n",
+    )
+    .unwrap();
+    let cases = [
+        (
+            "p1.yaml",
+            "parameters:\n  z_h: 0.1\n",
+            "p1.yaml:2:3: error: at `parameters.z_h`: the spec has no parameter `z_h`",
+            "did you mean `z_H`?",
+        ),
+        (
+            "p2.yaml",
+            "groups:\n  a3: 3.1\n  a33: 1\n",
+            "p2.yaml:3:3: error: at `groups.a33`: the spec has no regressor column `a33`",
+            "did you mean",
+        ),
+        (
+            "p3.yaml",
+            "parameters:\n  z_H: high\n",
+            "p3.yaml:2:8: error: at `parameters.z_H`: expected a number (SI units), found the text `high`",
+            "",
+        ),
+        (
+            "p4.yaml",
+            "paramters:\n  z_H: 1\n",
+            "p4.yaml:1:1: error: at `paramters`: unknown key `paramters`",
+            "did you mean `parameters`?",
+        ),
+        ("p5.yaml", "groups: [a1, a2]\n", "p5.yaml:1:9: error: at `groups`: expected a mapping `name: value`", ""),
+        ("p6.yaml", "parameters: {z_H: 1\n", "p6.yaml:", "invalid YAML"),
+        ("p7.yaml", "", "p7.yaml:1:1: error: the file is empty", ""),
+        (
+            "p8.yaml",
+            "rig:\n  terms: {a_tangental: 1}\n",
+            "p8.yaml:2:11: error: at `rig.terms.a_tangental`: unknown key",
+            "did you mean `a_tangential`?",
+        ),
+    ];
+    let st = s(&states);
+    for (name, text, msg, help) in cases {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        let ps = s(&p);
+        let args: Vec<&str> = if name == "p8.yaml" {
+            vec![
+                "rig",
+                "validate",
+                "specs/single_gyro.yaml",
+                "--data",
+                "/nonexistent-dir",
+                "--params",
+                &ps,
+                "--table",
+                "/dev/null",
+            ]
+        } else {
+            vec!["eval", "specs/single_gyro.yaml", "--input", &st, "--params", &ps]
+        };
+        fails(&args, 2, &[msg, help]);
+    }
+}

@@ -1,0 +1,480 @@
+//! `gyrodyn rig identify` and `gyrodyn rig validate`: synthetic rig
+//! recordings with known truth (written in the NDI Aurora + ATI formats,
+//! with noise, dropouts, lags and offsets; the torque from the engine's
+//! equation plus the rig's translational term), and the published thesis
+//! recordings (`../shared/thesis-data`; skipped with a message when absent),
+//! where leave-one-experiment-out validation must meet the accuracy targets.
+
+use gyrodyn_deriver::eval::{Evaluator, State};
+use gyrodyn_deriver::regressor::Regressor;
+use gyrodyn_deriver::{Limits, derive_file};
+use gyrodyn_tests::random::Rng;
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn gyrodyn(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gyrodyn")).args(args).current_dir(root()).output().expect("runs gyrodyn")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gyrodyn-rig-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+const AURORA_HEADER: &str = "Time,s1Rz,s1Ry,s1Rx,s1Tx,s1Ty,s1Tz,s2Rz,s2Ry,s2Rx,s2Tx,s2Ty,s2Tz";
+const ATI_HEADER: &str = "Time,Fx,Fy,Fz,Mx,My,Mz";
+const DROP: &str = "-3.7E+20,-3.7E+20,-3.7E+20,-3.7E+20,-3.7E+20,-3.7E+20";
+
+fn frame_with_axis(u: &Vector3<f64>) -> Matrix3<f64> {
+    let z = u.normalize();
+    let a = if z.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let x = (a - z * z.dot(&a)).normalize();
+    let y = z.cross(&x);
+    Matrix3::from_columns(&[x, y, z])
+}
+
+/// ZYX Euler angles (deg) of `r = Rz Ry Rx`.
+fn euler_of(r: &Matrix3<f64>) -> (f64, f64, f64) {
+    let b = (-r[(2, 0)]).asin();
+    let c = r[(2, 1)].atan2(r[(2, 2)]);
+    let a = r[(1, 0)].atan2(r[(0, 0)]);
+    (a.to_degrees(), b.to_degrees(), c.to_degrees())
+}
+
+fn hms(t: f64, decimals: usize) -> String {
+    let h = (t / 3600.0).floor();
+    let m = ((t - h * 3600.0) / 60.0).floor();
+    let sec = t - h * 3600.0 - m * 60.0;
+    format!("{:02}:{:02}:{:0w$.p$}", h as u32, m as u32, sec, w = decimals + 3, p = decimals)
+}
+
+fn ramp(t: f64, a: f64, b: f64) -> f64 {
+    let x = ((t - a) / (b - a)).clamp(0.0, 1.0);
+    x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
+}
+
+/// One synthetic experiment: amplitudes, the sensor clock's lag and offset, sensor2 present or not.
+#[derive(Clone, Copy)]
+struct Case {
+    amp_a: f64,
+    amp_b: f64,
+    lag: f64,
+    offset: f64,
+    sensor2: bool,
+    seed: u64,
+}
+
+impl Case {
+    /// Head angle: static, three positive sin^4 bumps (set A, 6-16 s), three negative (set B, 16-26 s).
+    fn phi(&self, t: f64) -> f64 {
+        let bump = |s: f64| (std::f64::consts::PI * s / (10.0 / 3.0)).sin().powi(4);
+        if (6.0..16.0).contains(&t) {
+            self.amp_a * bump(t - 6.0)
+        } else if (16.0..26.0).contains(&t) {
+            -self.amp_b * bump(t - 16.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// The board axis slides along `e` (a translational acceleration independent of phi).
+    fn slide(&self, t: f64) -> f64 {
+        0.008 * (std::f64::consts::TAU * 1.1 * t).sin() * ramp(t, 6.5, 8.0) * (1.0 - ramp(t, 24.0, 25.5))
+    }
+}
+
+struct Geometry {
+    n: Vector3<f64>,
+    e: Vector3<f64>,
+    c0: Vector3<f64>,
+    p1: Vector3<f64>,
+    p2: Vector3<f64>,
+    r1: Matrix3<f64>,
+    r2: Matrix3<f64>,
+}
+
+fn geometry() -> Geometry {
+    // The board axis points along tracker -y (the pipeline's default sign hint).
+    let n = Vector3::new(0.05, -1.0, -0.08).normalize();
+    let c0 = Vector3::new(0.3, 0.0, -0.2);
+    let radial = (Vector3::new(-1.0, 0.0, 0.1) - n * n.dot(&Vector3::new(-1.0, 0.0, 0.1))).normalize();
+    let e = n.cross(&radial);
+    Geometry {
+        n,
+        e,
+        c0,
+        p1: c0 + radial * 0.2,
+        p2: c0 + radial * 0.4 + Vector3::new(0.0, 0.06, 0.0),
+        r1: frame_with_axis(&Vector3::new(-0.2, 0.27, -0.93)),
+        r2: frame_with_axis(&Vector3::new(0.14, -0.04, 0.97)),
+    }
+}
+
+/// Sensor1's position at `t`.
+fn p1_at(g: &Geometry, c: &Case, t: f64) -> Vector3<f64> {
+    let rot = Rotation3::from_axis_angle(&Unit::new_normalize(g.n), c.phi(t));
+    g.c0 + g.e * c.slide(t) + rot * (g.p1 - g.c0)
+}
+
+/// The true parameters (SI) and the rig's translational coefficient.
+const TRUTH: [(&str, f64); 2] = [("z_H", 0.085), ("y_H", 0.003)];
+const C_T: f64 = 0.25;
+
+/// Writes `aurora-<name>-raw-*.csv` and `force-<name>-raw*.csv`; returns the dropped rows in sets A and B.
+fn write_case(dir: &Path, name: &str, c: &Case) -> (usize, usize) {
+    let g = geometry();
+    let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let mut p = m.param_values();
+    for (k, v) in TRUTH {
+        p[m.param_index(k).unwrap()] = v;
+    }
+    let ev = Evaluator::new(m, &out.derivation.tau, &p);
+    let rate = m.coords[2].nominal_rate.unwrap();
+    let mut rng = Rng::new(c.seed);
+    let mut noise = |a: f64| rng.uniform(-a, a);
+    let parts = [("init", 0.0, 6.0), ("a", 6.0, 16.0), ("b", 16.0, 26.0), ("lag", 26.0, 30.0)];
+    let mut k = 0usize;
+    let mut drops = (0, 0);
+    for (part, t0, t1) in parts {
+        let mut text = format!("{AURORA_HEADER}\n");
+        while (k as f64) * 0.025 < t1 - 1e-9 {
+            let t = k as f64 * 0.025;
+            if t >= t0 - 1e-9 {
+                let rot = Rotation3::from_axis_angle(&Unit::new_normalize(g.n), c.phi(t));
+                let shift = g.e * c.slide(t);
+                let (a1, b1, c1) = euler_of(&(rot.matrix() * g.r1));
+                let (a2, b2, c2) = euler_of(&(rot.matrix() * g.r2));
+                let q1 = (g.c0 + shift + rot * (g.p1 - g.c0)) * 1e3;
+                let q2 = (g.c0 + shift + rot * (g.p2 - g.c0)) * 1e3;
+                let drop1 = part == "a" && k % 150 == 3;
+                let drop2 = !c.sensor2 || (part == "b" && k.is_multiple_of(20));
+                if part == "a" && (drop1 || drop2) {
+                    drops.0 += 1;
+                }
+                if part == "b" && (drop1 || drop2) {
+                    drops.1 += 1;
+                }
+                let s1 = if drop1 {
+                    DROP.to_string()
+                } else {
+                    format!(
+                        "{:.4},{:.4},{:.4},{:.3},{:.3},{:.3}",
+                        a1 + noise(0.01),
+                        b1 + noise(0.01),
+                        c1 + noise(0.01),
+                        q1.x + noise(0.05),
+                        q1.y + noise(0.05),
+                        q1.z + noise(0.05)
+                    )
+                };
+                let s2 = if drop2 {
+                    DROP.to_string()
+                } else {
+                    format!(
+                        "{:.4},{:.4},{:.4},{:.3},{:.3},{:.3}",
+                        a2 + noise(0.01),
+                        b2 + noise(0.01),
+                        c2 + noise(0.01),
+                        q2.x + noise(0.05),
+                        q2.y + noise(0.05),
+                        q2.z + noise(0.05)
+                    )
+                };
+                text.push_str(&format!("{},{s1},{s2}\n", hms(t, 3)));
+            }
+            k += 1;
+        }
+        std::fs::write(dir.join(format!("aurora-{name}-raw-{part}.csv")), text).unwrap();
+    }
+    // The measured torque: the engine's tau_phi (alpha = 0, nominal spin) plus the translational term.
+    let truth = |t: f64| -> f64 {
+        let h = 1e-3;
+        let (f0, fp, fm) = (c.phi(t), c.phi(t + h), c.phi(t - h));
+        let st = State {
+            q: vec![f0, 0.0, 0.0],
+            qd: vec![(fp - fm) / (2.0 * h), 0.0, rate],
+            qdd: vec![(fp - 2.0 * f0 + fm) / (h * h), 0.0, 0.0],
+        };
+        let acc = (p1_at(&g, c, t + h) - p1_at(&g, c, t) * 2.0 + p1_at(&g, c, t - h)) / (h * h);
+        let rot = Rotation3::from_axis_angle(&Unit::new_normalize(g.n), f0);
+        let radial = (g.p1 - g.c0).normalize();
+        let tangential = rot * g.n.cross(&radial);
+        ev.eval(&st).unwrap()[0] + C_T * acc.dot(&tangential)
+    };
+    for (part, t0, t1) in [("raw-init", 0.0, 5.0), ("raw", 5.0, 30.5)] {
+        let mut text = format!("{ATI_HEADER}\n");
+        let mut i = (t0 / 0.016f64).round() as usize;
+        while (i as f64) * 0.016 < t1 - 1e-9 {
+            let t = i as f64 * 0.016;
+            let tau = truth(t - c.lag) + c.offset + noise(0.004);
+            text.push_str(&format!("{},0,0,0,{:.5},0,0\n", hms(t, 4), -tau));
+            i += 1;
+        }
+        std::fs::write(dir.join(format!("force-{name}-{part}.csv")), text).unwrap();
+    }
+    drops
+}
+
+const CASES: [(&str, Case); 3] = [
+    ("syn-a", Case { amp_a: 0.2, amp_b: 0.15, lag: 0.23, offset: 0.02, sensor2: true, seed: 1 }),
+    ("syn-b", Case { amp_a: 0.25, amp_b: 0.2, lag: -0.12, offset: -0.05, sensor2: true, seed: 2 }),
+    ("syn-c", Case { amp_a: 0.15, amp_b: 0.25, lag: 0.05, offset: 0.08, sensor2: true, seed: 3 }),
+];
+
+fn read_table(p: &Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(p).unwrap().lines().map(|l| l.split(',').map(str::to_string).collect()).collect()
+}
+
+fn yaml_value(y: &str, key: &str) -> f64 {
+    let line =
+        y.lines().find(|l| l.trim_start().starts_with(&format!("{key}:"))).unwrap_or_else(|| panic!("{key} in {y}"));
+    line.split(':').nth(1).unwrap().split('#').next().unwrap().trim().parse().unwrap()
+}
+
+#[test]
+fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
+    let dir = tmpdir("synthetic");
+    let mut drops = Vec::new();
+    for (name, c) in &CASES {
+        drops.push(write_case(&dir, name, c));
+    }
+    let fitted = dir.join("fitted.yaml");
+    let o = gyrodyn(&["rig", "identify", "specs/single_gyro.yaml", "--data", &s(&dir), "--output", &s(&fitted)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report = stdout(&o);
+    let y = std::fs::read_to_string(&fitted).unwrap();
+    // The truth, in the regressor form.
+    let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let mut p = m.param_values();
+    for (k, v) in TRUTH {
+        p[m.param_index(k).unwrap()] = v;
+    }
+    let reg = Regressor::new(m, &out.equations);
+    let theta = reg.theta_values(&p);
+    let truth = |n: &str| theta[reg.column_index(n).unwrap()];
+    for (name, tol) in [("a3", 0.01), ("a1", 0.1)] {
+        let v = yaml_value(&y, name);
+        assert!((v - truth(name)).abs() < tol * truth(name).abs(), "{name}: {v} vs {}\n{report}", truth(name));
+    }
+    let a4 = yaml_value(&y, "a4");
+    assert!((a4 - truth("a4")).abs() < 0.15 * truth("a4").abs(), "a4: {a4} vs {}\n{report}", truth("a4"));
+    let ct = yaml_value(&y, "a_tangential");
+    assert!((ct - C_T).abs() < 0.05 * C_T, "a_tangential {ct}\n{report}");
+    let lags = y.lines().find(|l| l.trim_start().starts_with("lags:")).unwrap();
+    for (name, c) in &CASES {
+        let lag: f64 =
+            lags.split(&format!("{name}: ")).nth(1).unwrap().split([',', '}']).next().unwrap().parse().unwrap();
+        assert!((lag - c.lag).abs() < 0.005, "{name}: lag {lag} vs {}\n{y}", c.lag);
+    }
+    assert!(report.contains("scaled condition number"), "{report}");
+    assert!(report.contains("not identifiable from these recordings"), "{report}");
+
+    // A fourth experiment, never fitted, and one without sensor2: predicted with the fitted file.
+    let held = tmpdir("synthetic-held");
+    let new = Case { amp_a: 0.22, amp_b: 0.18, lag: 0.31, offset: -0.03, sensor2: true, seed: 4 };
+    let no_s2 = Case { sensor2: false, seed: 5, ..new };
+    let d_new = write_case(&held, "fresh", &new);
+    write_case(&held, "nos2", &no_s2);
+    let table = held.join("table.csv");
+    let plots = held.join("plots");
+    let o = gyrodyn(&[
+        "rig",
+        "validate",
+        "specs/single_gyro.yaml",
+        "--data",
+        &s(&held),
+        "--params",
+        &s(&fitted),
+        "--table",
+        &s(&table),
+        "--plots",
+        &s(&plots),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = read_table(&table);
+    assert_eq!(rows[0], ["experiment", "set", "nrmse_raw", "nrmse_2hz", "max_error_nm", "lag_s", "dropouts"]);
+    assert_eq!(rows.len(), 5, "{rows:?}");
+    assert_eq!(rows[1][..2], ["fresh", "A"]);
+    assert_eq!(rows[3][..2], ["nos2", "A"]);
+    for r in &rows[1..] {
+        let v: Vec<f64> = r[2..].iter().map(|x| x.parse().unwrap()).collect();
+        assert!(v[1] < 0.01 && v[0] < 0.02, "{r:?}");
+        let lag = if r[0] == "fresh" { new.lag } else { no_s2.lag };
+        assert!((v[3] - lag).abs() < 0.005, "{r:?}");
+    }
+    assert_eq!(rows[1][6].parse::<usize>().unwrap(), d_new.0);
+    assert_eq!(rows[2][6].parse::<usize>().unwrap(), d_new.1);
+    assert!(stdout(&o).contains("no sensor2"), "{}", stdout(&o));
+    assert!(std::fs::read_to_string(plots.join("fresh.svg")).unwrap().starts_with("<svg"));
+
+    // Leave one out over the three fitted experiments (no --params).
+    let loo = dir.join("loo.csv");
+    let o = gyrodyn(&["rig", "validate", "specs/single_gyro.yaml", "--data", &s(&dir), "--table", &s(&loo)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = read_table(&loo);
+    assert_eq!(rows.len(), 7);
+    for (i, r) in rows[1..].iter().enumerate() {
+        let v: Vec<f64> = r[2..].iter().map(|x| x.parse().unwrap()).collect();
+        assert!(v[1] < 0.015 && v[0] < 0.02, "{r:?}");
+        assert_eq!(r[6].parse::<usize>().unwrap(), if i % 2 == 0 { drops[i / 2].0 } else { drops[i / 2].1 });
+    }
+}
+
+#[test]
+fn rig_errors_name_the_file() {
+    let dir = tmpdir("errors");
+    let o =
+        gyrodyn(&["rig", "validate", "specs/single_gyro.yaml", "--data", &s(&dir), "--table", &s(&dir.join("t.csv"))]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no experiments in"), "{}", stderr(&o));
+    assert!(stdout(&o).is_empty());
+    write_case(&dir, "one", &CASES[0].1);
+    std::fs::remove_file(dir.join("force-one-raw.csv")).unwrap();
+    let o = gyrodyn(&[
+        "rig",
+        "identify",
+        "specs/single_gyro.yaml",
+        "--data",
+        &s(&dir),
+        "--output",
+        &s(&dir.join("f.yaml")),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("force-one-raw.csv"), "{}", stderr(&o));
+    write_case(&dir, "one", &CASES[0].1);
+    let a = dir.join("aurora-one-raw-a.csv");
+    let text = std::fs::read_to_string(&a).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut cells: Vec<&str> = lines[5].split(',').collect();
+    cells[4] = "1.2.3";
+    lines[5] = cells.join(",");
+    std::fs::write(&a, lines.join("\n") + "\n").unwrap();
+    let o = gyrodyn(&[
+        "rig",
+        "identify",
+        "specs/single_gyro.yaml",
+        "--data",
+        &s(&dir),
+        "--output",
+        &s(&dir.join("f.yaml")),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("aurora-one-raw-a.csv:6: error: column `s1Tx`: `1.2.3` is not a number"), "{err}");
+    assert!(!dir.join("f.yaml").exists());
+    // A spec the rig cannot replay.
+    let o =
+        gyrodyn(&["rig", "identify", "specs/head3_gyro.yaml", "--data", &s(&dir), "--output", &s(&dir.join("f.yaml"))]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("head3_gyro.yaml: error: the rig turns the head about one axis"), "{}", stderr(&o));
+}
+
+fn thesis_data() -> Option<PathBuf> {
+    let d = root().join("../shared/thesis-data");
+    if d.join("aurora-exp1-1-raw-a.csv").is_file() {
+        Some(d)
+    } else {
+        eprintln!("skipping: thesis data not found at {}", d.display());
+        None
+    }
+}
+
+#[test]
+fn thesis_data_leave_one_out_meets_the_targets() {
+    let Some(data) = thesis_data() else { return };
+    let dir = tmpdir("thesis-loo");
+    let table = dir.join("table.csv");
+    let o = gyrodyn(&["rig", "validate", "specs/single_gyro.yaml", "--data", &s(&data), "--table", &s(&table)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    eprintln!("{}", stdout(&o));
+    let rows = read_table(&table);
+    assert_eq!(rows.len(), 17, "8 experiments x 2 sets");
+    let val = |r: &Vec<String>, j: usize| -> f64 { r[j].parse().unwrap() };
+    let mean = |set: &str, j: usize| {
+        let v: Vec<f64> = rows[1..].iter().filter(|r| r[1] == set).map(|r| val(r, j)).collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let worst = rows[1..].iter().map(|r| val(r, 3)).fold(0.0, f64::max);
+    let raw = rows[1..].iter().map(|r| val(r, 2)).sum::<f64>() / 16.0;
+    assert!(mean("A", 3) <= 0.020, "mean nrmse_2hz set A {}", mean("A", 3));
+    assert!(mean("B", 3) <= 0.020, "mean nrmse_2hz set B {}", mean("B", 3));
+    assert!(worst <= 0.05, "worst set {worst}");
+    assert!(raw <= 0.05, "mean nrmse_raw {raw}");
+    // Dropouts as in the published files (exp1-1: 10 rows in set A, 342 in set B, all sensor2).
+    assert_eq!(rows[1][..2], ["exp1-1", "A"]);
+    assert_eq!(rows[1][6], "10");
+    assert_eq!(rows[2][6], "342");
+}
+
+#[test]
+fn thesis_data_identify_then_validate_an_unlisted_experiment() {
+    let Some(data) = thesis_data() else { return };
+    let dir = tmpdir("thesis-fit");
+    let fitted = dir.join("fitted.yaml");
+    let o = gyrodyn(&["rig", "identify", "specs/single_gyro.yaml", "--data", &s(&data), "--output", &s(&fitted)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report = stdout(&o);
+    eprintln!("{report}");
+    let y = std::fs::read_to_string(&fitted).unwrap();
+    // Gravity group about the sensor: m g h = 3.11 N m, and the translational term m h = 0.30 kg m.
+    let a3 = yaml_value(&y, "a3");
+    assert!((3.0..3.25).contains(&a3), "a3 {a3}");
+    let ct = yaml_value(&y, "a_tangential");
+    assert!((0.28..0.33).contains(&ct), "a_tangential {ct}");
+    assert!((a3 / 9.81 - ct).abs() < 0.1 * ct, "one rigid body: a3/g {} vs m h {ct}", a3 / 9.81);
+    assert!(report.contains("held at the spec's value: "), "{report}");
+    assert!(y.contains("without_sensor2:") && y.contains("pipeline:"), "{y}");
+    // An experiment under a name the thesis never used, in a directory of its own.
+    let held = tmpdir("thesis-unlisted");
+    for f in [
+        "aurora-{}-raw-init.csv",
+        "aurora-{}-raw-a.csv",
+        "aurora-{}-raw-b.csv",
+        "aurora-{}-raw-lag.csv",
+        "force-{}-raw-init.csv",
+        "force-{}-raw.csv",
+    ] {
+        std::fs::copy(data.join(f.replace("{}", "exp5-2")), held.join(f.replace("{}", "session2-run7"))).unwrap();
+    }
+    let table = held.join("table.csv");
+    let o = gyrodyn(&[
+        "rig",
+        "validate",
+        "specs/single_gyro.yaml",
+        "--data",
+        &s(&held),
+        "--params",
+        &s(&fitted),
+        "--table",
+        &s(&table),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = read_table(&table);
+    assert_eq!(rows.len(), 3);
+    assert_eq!(rows[1][0], "session2-run7");
+    for r in &rows[1..] {
+        let v: Vec<f64> = r[2..6].iter().map(|x| x.parse().unwrap()).collect();
+        assert!(v[1] < 0.02 && v[0] < 0.05, "{r:?}");
+    }
+}
