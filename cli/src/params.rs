@@ -186,6 +186,19 @@ impl ParamsFile {
             };
             values[i] = e.value;
         }
+        // The overridden values must still describe a physical system.
+        for v in m.check_values(&values) {
+            if let Some(e) =
+                self.parameters.iter().rev().find(|e| m.param_index(&e.name).is_some_and(|i| v.params.contains(&i)))
+            {
+                return Err(self.error(
+                    e.loc,
+                    &format!("parameters.{}", e.name),
+                    format!("this value violates {v}"),
+                    None,
+                ));
+            }
+        }
         let mut groups = Vec::new();
         for e in &self.groups {
             if reg.column_index(&e.name).is_none() {

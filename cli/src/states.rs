@@ -15,6 +15,7 @@ const MAX_CSV_BYTES: u64 = 512 << 20;
 /// Applies `--set name=value` overrides (SI) to parameter values.
 pub fn apply_overrides_to(out: &Output, mut values: Vec<f64>, set: &[String]) -> Result<Vec<f64>, Failure> {
     let m = &out.derivation.model;
+    let mut set_index: Vec<(usize, &str)> = Vec::new();
     for s in set {
         let Some((name, value)) = s.split_once('=') else {
             return Err(Failure::input(format!("error: --set `{s}`: expected NAME=VALUE, e.g. --set z_H=0.1")));
@@ -33,6 +34,14 @@ pub fn apply_overrides_to(out: &Output, mut values: Vec<f64>, set: &[String]) ->
             return Err(Failure::input(format!("error: --set `{s}`: the value must be finite")));
         }
         values[i] = v;
+        set_index.push((i, s.as_str()));
+    }
+    // The overridden values must still describe a physical system.
+    if let Some(v) =
+        m.check_values(&values).into_iter().find(|v| v.params.iter().any(|p| set_index.iter().any(|(i, _)| i == p)))
+    {
+        let culprit = set_index.iter().rev().find(|(i, _)| v.params.contains(i)).map_or("", |(_, s)| *s);
+        return Err(Failure::input(format!("error: --set `{culprit}`: {v}")));
     }
     Ok(values)
 }

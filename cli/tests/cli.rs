@@ -194,6 +194,45 @@ fn eval_rejects_bad_csv_clearly_and_writes_nothing() {
 }
 
 #[test]
+fn overrides_that_break_the_physics_are_refused() {
+    let row = "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0,0,0,0,0,0,0,0,0\n";
+    let cases = [
+        ("m_H=-1", "--set `m_H=-1`: the spec's `head.mass`", "a mass must be positive, found -1 (from `m_H`)"),
+        ("b_phi=-0.1", "--set `b_phi=-0.1`: the spec's `head.dofs[0].damping`", "damping must not be negative"),
+        ("I_Gxx=1", "--set `I_Gxx=1`: the spec's `gyroscopes[0].cage.inertia`", "violate the triangle inequality"),
+    ];
+    for (set, place, what) in cases {
+        let (code, out, err) = eval_error(row, &[set]);
+        assert_eq!(code, 2, "{err}");
+        assert!(out.is_empty(), "{out}");
+        assert!(err.contains(place) && err.contains("(line ") && err.contains(what), "{set}: {err}");
+    }
+    // A harmless override of the same parameter passes.
+    let (code, _, err) = eval_error(row, &["m_H=2"]);
+    assert_eq!(code, 0, "{err}");
+    // The same check for a params file, at the file's key.
+    let p = tmp("negative-mass.yaml", "parameters:\n  z_H: 0.08\n  m_G: 0\n");
+    let input = tmp("row.csv", row);
+    let o = gyrodyn(&[
+        "eval",
+        "specs/single_gyro.yaml",
+        "--input",
+        &input.display().to_string(),
+        "--params",
+        &p.display().to_string(),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(stdout(&o).is_empty());
+    assert!(
+        err.contains("negative-mass.yaml:3:3: error: at `parameters.m_G`")
+            && err.contains("`gyroscopes[0].cage.mass`")
+            && err.contains("must be positive"),
+        "{err}"
+    );
+}
+
+#[test]
 fn header_only_csv_gives_header_only_output() {
     let input = tmp("header.csv", "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n");
     let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &input.display().to_string()]);

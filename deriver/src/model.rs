@@ -10,7 +10,7 @@
 //! Experts may instead give each body its own DH chain ([`Placement::Dh`]).
 
 use crate::chains::DhRow;
-use crate::diag::Diagnostic;
+use crate::diag::{Diagnostic, Loc};
 use crate::geom::{Mat3, Transform, Vec3};
 use crate::poly::{Poly, Var};
 use crate::rational::Q;
@@ -233,6 +233,169 @@ pub struct Model {
     pub gyroscopes: Vec<Gyroscope>,
     /// Warnings found while reading the spec.
     pub warnings: Vec<Diagnostic>,
+    /// The physical requirements on parameter values (positive masses,
+    /// valid inertias, ...), checked at the spec's values when it was read
+    /// and kept so that overridden values can be checked again
+    /// ([`Model::check_values`]).
+    pub constraints: Vec<Constraint>,
+}
+
+/// A physical requirement on the parameter values, tied to the spec key it
+/// comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constraint {
+    /// What is required of which expressions.
+    pub kind: ConstraintKind,
+    /// Where the key is in the spec.
+    pub loc: Loc,
+    /// The key path, e.g. `gyroscopes[0].cage.mass`.
+    pub path: String,
+}
+
+/// The kinds of [`Constraint`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum ConstraintKind {
+    /// Every component finite in SI units.
+    Finite {
+        /// What the values are, for messages.
+        what: &'static str,
+        /// The expressions.
+        polys: Vec<Poly>,
+    },
+    /// Strictly positive (masses).
+    Positive {
+        /// What the value is, for messages.
+        what: &'static str,
+        /// The expression.
+        poly: Poly,
+    },
+    /// Not negative (damping, gravity's magnitude).
+    NonNegative {
+        /// What the value is, for messages.
+        what: &'static str,
+        /// The expression.
+        poly: Poly,
+    },
+    /// Principal moments of inertia: not negative, and each at most the sum
+    /// of the other two (the triangle inequality of a rigid body).
+    Inertia {
+        /// `[Ixx, Iyy, Izz]`.
+        polys: [Poly; 3],
+    },
+}
+
+/// A parameter-only polynomial at SI parameter values `vals` (indexed like
+/// `Model::params`).
+pub(crate) fn eval_at(p: &Poly, vals: &[f64]) -> f64 {
+    use crate::poly::VarKind;
+    p.eval(&|v: Var| match v.kind() {
+        VarKind::Param => vals.get(v.index()).copied().unwrap_or(0.0),
+        VarKind::SinConst => vals.get(v.index()).map_or(0.0, |x| x.sin()),
+        VarKind::CosConst => vals.get(v.index()).map_or(1.0, |x| x.cos()),
+        _ => 0.0,
+    })
+}
+
+/// A violated [`Constraint`] (see [`Model::check_values`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Violation {
+    /// The spec key the constraint comes from.
+    pub path: String,
+    /// Its line in the spec.
+    pub line: u32,
+    /// What is wrong.
+    pub message: String,
+    /// How to fix it, when known.
+    pub help: Option<String>,
+    /// Indices of the parameters involved.
+    pub params: Vec<usize>,
+}
+
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "the spec's `{}` (line {}): {}", self.path, self.line, self.message)?;
+        if let Some(h) = &self.help {
+            write!(f, "; {h}")?;
+        }
+        Ok(())
+    }
+}
+
+impl Constraint {
+    /// Indices of the parameters the constraint involves.
+    pub fn params(&self) -> Vec<usize> {
+        let mut v: Vec<usize> =
+            self.polys().iter().flat_map(|p| p.vars()).filter(|v| v.is_constant()).map(|v| v.index()).collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    }
+
+    /// The expressions the constraint is about.
+    pub fn polys(&self) -> Vec<&Poly> {
+        match &self.kind {
+            ConstraintKind::Finite { polys, .. } => polys.iter().collect(),
+            ConstraintKind::Positive { poly, .. } | ConstraintKind::NonNegative { poly, .. } => vec![poly],
+            ConstraintKind::Inertia { polys } => polys.iter().collect(),
+        }
+    }
+
+    /// `None` when the values satisfy the constraint; otherwise the message
+    /// and an optional hint. `vals` are SI values indexed like `params`.
+    pub fn violation(&self, vals: &[f64], params: &[Param]) -> Option<(String, Option<String>)> {
+        let names = |p: &Poly| -> String {
+            let ns: Vec<String> = p
+                .vars()
+                .iter()
+                .filter(|v| v.kind() == crate::poly::VarKind::Param)
+                .filter_map(|v| params.get(v.index()))
+                .map(|p| format!("`{}`", p.name))
+                .collect();
+            if ns.is_empty() { String::new() } else { format!(" (from {})", ns.join(", ")) }
+        };
+        match &self.kind {
+            ConstraintKind::Finite { what, polys } => {
+                let v: Vec<f64> = polys.iter().map(|p| eval_at(p, vals)).collect();
+                v.iter().any(|x| !x.is_finite()).then(|| (format!("{what} is not finite in SI units: {v:?}"), None))
+            }
+            ConstraintKind::Positive { what, poly } => {
+                let v = eval_at(poly, vals);
+                (!v.is_finite() || v <= 0.0)
+                    .then(|| (format!("{what} must be positive, found {v}{} (SI)", names(poly)), None))
+            }
+            ConstraintKind::NonNegative { what, poly } => {
+                let v = eval_at(poly, vals);
+                (v < 0.0 || !v.is_finite())
+                    .then(|| (format!("{what} must not be negative, found {v}{} (SI)", names(poly)), None))
+            }
+            ConstraintKind::Inertia { polys } => {
+                let v: Vec<f64> = polys.iter().map(|p| eval_at(p, vals)).collect();
+                if v.iter().any(|x| *x < 0.0 || !x.is_finite()) {
+                    return Some((
+                        format!(
+                            "principal moments of inertia must not be negative, found [{}, {}, {}] kg m^2",
+                            v[0], v[1], v[2]
+                        ),
+                        None,
+                    ));
+                }
+                let tol = 1e-12 * (v[0] + v[1] + v[2]);
+                (0..3).find_map(|i| {
+                    let (a, b) = (v[(i + 1) % 3], v[(i + 2) % 3]);
+                    (v[i] > a + b + tol).then(|| {
+                        let axis = ["xx", "yy", "zz"][i];
+                        (
+                            format!(
+                                "the moments [{}, {}, {}] kg m^2 violate the triangle inequality: I{axis} = {} exceeds the sum of the other two ({})",
+                                v[0], v[1], v[2], v[i], a + b
+                            ),
+                            Some("no rigid body has these principal moments; check the values and their order [Ixx, Iyy, Izz]".into()),
+                        )
+                    })
+                })
+            }
+        }
+    }
 }
 
 impl Model {
@@ -249,6 +412,25 @@ impl Model {
     /// Index of a parameter by name.
     pub fn param_index(&self, name: &str) -> Option<usize> {
         self.params.iter().position(|p| p.name == name)
+    }
+
+    /// Checks parameter values other than the spec's own (after `--set` or
+    /// a params file) against the spec's physical constraints: one
+    /// [`Violation`] per violated constraint. Empty when every constraint
+    /// holds.
+    pub fn check_values(&self, vals: &[f64]) -> Vec<Violation> {
+        self.constraints
+            .iter()
+            .filter_map(|c| {
+                c.violation(vals, &self.params).map(|(message, help)| Violation {
+                    path: c.path.clone(),
+                    line: c.loc.line,
+                    message,
+                    help,
+                    params: c.params(),
+                })
+            })
+            .collect()
     }
 
     /// SI parameter values, indexed like `params`.

@@ -141,39 +141,10 @@ struct CoordDecl {
 
 /// Numeric checks that need parameter values: run after parameters resolve.
 enum Check {
-    /// Every component finite.
-    Finite {
-        what: &'static str,
-        polys: Vec<Poly>,
-        loc: Loc,
-        path: String,
-    },
+    /// A physical requirement, kept in the model for re-checking overrides.
+    Physical(Constraint),
     /// A warning when |value| exceeds `max` (SI): probably the wrong units.
-    Plausible {
-        what: &'static str,
-        polys: Vec<Poly>,
-        max: f64,
-        unit: &'static str,
-        loc: Loc,
-        path: String,
-    },
-    Positive {
-        what: &'static str,
-        poly: Poly,
-        loc: Loc,
-        path: String,
-    },
-    NonNegative {
-        what: &'static str,
-        poly: Poly,
-        loc: Loc,
-        path: String,
-    },
-    Inertia {
-        polys: [Poly; 3],
-        loc: Loc,
-        path: String,
-    },
+    Plausible { what: &'static str, polys: Vec<Poly>, max: f64, unit: &'static str, loc: Loc, path: String },
 }
 
 struct Cx<'a> {
@@ -538,7 +509,11 @@ impl<'a> Cx<'a> {
             return None;
         };
         let polys = vec![x.clone(), y.clone(), z.clone()];
-        self.checks.push(Check::Finite { what, polys: polys.clone(), loc: node.loc, path: path.to_string() });
+        self.checks.push(Check::Physical(Constraint {
+            kind: ConstraintKind::Finite { what, polys: polys.clone() },
+            loc: node.loc,
+            path: path.to_string(),
+        }));
         if dim == Dim::LENGTH {
             self.checks.push(Check::Plausible {
                 what,
@@ -737,7 +712,7 @@ impl<'a> Cx<'a> {
         let (coords, frames, bodies, gyros) = layout?;
         let gravity = gravity?;
         let params = self.finish_params()?;
-        self.run_checks(&params);
+        let constraints = self.run_checks(&params);
         Some(Model {
             name,
             description,
@@ -748,6 +723,7 @@ impl<'a> Cx<'a> {
             bodies,
             gyroscopes: gyros,
             warnings: Vec::new(),
+            constraints,
         })
     }
 
@@ -917,12 +893,11 @@ impl<'a> Cx<'a> {
         let m = self.map(node, "gravity", "gravity", &["magnitude", "direction"])?;
         let mag = self.required(&m, "magnitude", "the gravitational acceleration, e.g. `g`")?;
         let g = self.scalar(mag, "gravity.magnitude", "the gravitational acceleration", Dim::ACCELERATION, false)?;
-        self.checks.push(Check::NonNegative {
-            what: "gravity.magnitude",
-            poly: g.clone(),
+        self.checks.push(Check::Physical(Constraint {
+            kind: ConstraintKind::NonNegative { what: "gravity.magnitude", poly: g.clone() },
             loc: mag.loc,
             path: "gravity.magnitude".into(),
-        });
+        }));
         let dir = match m.get("direction") {
             Some(d) => self.axis(d, "gravity.direction", "the direction of gravity")?,
             None => [Q::ZERO, Q::ZERO, Q::int(-1)],
@@ -936,7 +911,11 @@ impl<'a> Cx<'a> {
         };
         let dim = if kind == JointKind::Revolute { Dim::ROT_DAMPING } else { Dim::LIN_DAMPING };
         let p = self.scalar(n, &m.sub("damping"), "a damping coefficient", dim, false)?;
-        self.checks.push(Check::NonNegative { what: "damping", poly: p.clone(), loc: n.loc, path: m.sub("damping") });
+        self.checks.push(Check::Physical(Constraint {
+            kind: ConstraintKind::NonNegative { what: "damping", poly: p.clone() },
+            loc: n.loc,
+            path: m.sub("damping"),
+        }));
         Some(Some(p))
     }
 
@@ -969,7 +948,11 @@ impl<'a> Cx<'a> {
 
     fn inertia(&mut self, node: &Node, path: &str) -> Option<[Poly; 3]> {
         let v = self.vec3(node, path, "the principal moments of inertia [Ixx, Iyy, Izz]", Dim::INERTIA)?;
-        self.checks.push(Check::Inertia { polys: v.clone(), loc: node.loc, path: path.to_string() });
+        self.checks.push(Check::Physical(Constraint {
+            kind: ConstraintKind::Inertia { polys: v.clone() },
+            loc: node.loc,
+            path: path.to_string(),
+        }));
         self.checks.push(Check::Plausible {
             what: "a moment of inertia",
             polys: v.to_vec(),
@@ -983,7 +966,11 @@ impl<'a> Cx<'a> {
 
     fn mass(&mut self, node: &Node, path: &str) -> Option<Poly> {
         let p = self.scalar(node, path, "a mass", Dim::MASS, false)?;
-        self.checks.push(Check::Positive { what: "a mass", poly: p.clone(), loc: node.loc, path: path.to_string() });
+        self.checks.push(Check::Physical(Constraint {
+            kind: ConstraintKind::Positive { what: "a mass", poly: p.clone() },
+            loc: node.loc,
+            path: path.to_string(),
+        }));
         self.checks.push(Check::Plausible {
             what: "a mass",
             polys: vec![p.clone()],
@@ -1736,14 +1723,10 @@ impl<'a> Cx<'a> {
         ok.then_some(out)
     }
 
-    fn run_checks(&mut self, params: &[Param]) {
+    /// Runs the numeric checks at the spec's values; returns the physical
+    /// constraints for the model (see [`Model::check_values`]).
+    fn run_checks(&mut self, params: &[Param]) -> Vec<Constraint> {
         let vals: Vec<f64> = params.iter().map(|p| p.value).collect();
-        let value = |v: Var| match v.kind() {
-            VarKind::Param => vals.get(v.index()).copied().unwrap_or(0.0),
-            VarKind::SinConst => vals.get(v.index()).map_or(0.0, |x| x.sin()),
-            VarKind::CosConst => vals.get(v.index()).map_or(1.0, |x| x.cos()),
-            _ => 0.0,
-        };
         let invalid: Vec<usize> = self.params.iter().enumerate().filter(|(_, p)| p.invalid).map(|(i, _)| i).collect();
         let uses_invalid = |polys: &[&Poly]| {
             polys.iter().any(|p| p.vars().iter().any(|v| v.is_constant() && invalid.contains(&v.index())))
@@ -1752,32 +1735,17 @@ impl<'a> Cx<'a> {
             .into_iter()
             .filter(|c| {
                 let polys: Vec<&Poly> = match c {
-                    Check::Finite { polys, .. } | Check::Plausible { polys, .. } => polys.iter().collect(),
-                    Check::Positive { poly, .. } | Check::NonNegative { poly, .. } => vec![poly],
-                    Check::Inertia { polys, .. } => polys.iter().collect(),
+                    Check::Plausible { polys, .. } => polys.iter().collect(),
+                    Check::Physical(c) => c.polys(),
                 };
                 !uses_invalid(&polys)
             })
             .collect();
-        let names = |p: &Poly| -> String {
-            let ns: Vec<String> = p
-                .vars()
-                .iter()
-                .filter(|v| v.kind() == VarKind::Param)
-                .map(|v| format!("`{}`", params[v.index()].name))
-                .collect();
-            if ns.is_empty() { String::new() } else { format!(" (from {})", ns.join(", ")) }
-        };
+        let mut constraints = Vec::new();
         for c in checks {
             match c {
-                Check::Finite { what, polys, loc, path } => {
-                    let v: Vec<f64> = polys.iter().map(|p| p.eval(&value)).collect();
-                    if v.iter().any(|x| !x.is_finite()) {
-                        self.err(loc, &path, format!("{what} is not finite in SI units: {v:?}"));
-                    }
-                }
                 Check::Plausible { what, polys, max, unit, loc, path } => {
-                    let v: Vec<f64> = polys.iter().map(|p| p.eval(&value)).collect();
+                    let v: Vec<f64> = polys.iter().map(|p| eval_at(p, &vals)).collect();
                     if let Some(big) = v.iter().copied().find(|x| x.is_finite() && x.abs() > max) {
                         let (l, m, _) = &self.units.names;
                         self.warn(
@@ -1790,51 +1758,15 @@ impl<'a> Cx<'a> {
                         ));
                     }
                 }
-                Check::Positive { what, poly, loc, path } => {
-                    let v = poly.eval(&value);
-                    if !v.is_finite() || v <= 0.0 {
-                        self.err(loc, &path, format!("{what} must be positive, found {v}{} (SI)", names(&poly)));
+                Check::Physical(c) => {
+                    if let Some((message, help)) = c.violation(&vals, params) {
+                        self.err(c.loc, &c.path, message).help = help;
                     }
-                }
-                Check::NonNegative { what, poly, loc, path } => {
-                    let v = poly.eval(&value);
-                    if v < 0.0 || !v.is_finite() {
-                        self.err(loc, &path, format!("{what} must not be negative, found {v}{} (SI)", names(&poly)));
-                    }
-                }
-                Check::Inertia { polys, loc, path } => {
-                    let v: Vec<f64> = polys.iter().map(|p| p.eval(&value)).collect();
-                    if v.iter().any(|x| *x < 0.0 || !x.is_finite()) {
-                        self.err(
-                            loc,
-                            &path,
-                            format!(
-                                "principal moments of inertia must not be negative, found [{}, {}, {}] kg m^2",
-                                v[0], v[1], v[2]
-                            ),
-                        );
-                    } else {
-                        let tol = 1e-12 * (v[0] + v[1] + v[2]);
-                        for i in 0..3 {
-                            let (a, b) = (v[(i + 1) % 3], v[(i + 2) % 3]);
-                            if v[i] > a + b + tol {
-                                let axis = ["xx", "yy", "zz"][i];
-                                self.err(loc, &path, format!(
-                                    "the moments [{}, {}, {}] kg m^2 violate the triangle inequality: I{axis} = {} exceeds the sum of the other two ({})",
-                                    v[0],
-                                    v[1],
-                                    v[2],
-                                    v[i],
-                                    a + b
-                                ))
-                                .help = Some("no rigid body has these principal moments; check the values and their order [Ixx, Iyy, Izz]".into());
-                                break;
-                            }
-                        }
-                    }
+                    constraints.push(c);
                 }
             }
         }
+        constraints
     }
 }
 
