@@ -223,6 +223,31 @@ impl Failure {
     }
 }
 
+/// Largest CSV accepted (`eval` states, time series).
+const MAX_CSV_BYTES: u64 = 512 << 20;
+
+/// Reads a whole text file of at most `max_bytes`: exit code 1 when it cannot
+/// be read, 3 when it is too large, 2 when it is not UTF-8 (naming the line).
+fn read_text(path: &Path, max_bytes: u64) -> Result<String, Failure> {
+    let file = path.display().to_string();
+    let cannot = |e: std::io::Error| Failure { code: 1, message: format!("error: cannot read {file}: {e}") };
+    let len = std::fs::metadata(path).map_err(cannot)?.len();
+    if len > max_bytes {
+        return Err(Failure {
+            code: 3,
+            message: format!("error: {file} is {len} bytes, over the limit of {max_bytes} bytes"),
+        });
+    }
+    let bytes = std::fs::read(path).map_err(cannot)?;
+    String::from_utf8(bytes).map_err(|e| {
+        let good = e.utf8_error().valid_up_to();
+        let line = 1 + e.as_bytes()[..good].iter().filter(|&&b| b == b'\n').count();
+        Failure::input(format!(
+            "{file}:{line}: error: the file is not valid UTF-8 text (invalid byte at offset {good})"
+        ))
+    })
+}
+
 fn spec_failure(e: &SpecError, path: &Path) -> Failure {
     let src = std::fs::read_to_string(path).unwrap_or_default();
     let io = e.diagnostics.iter().all(|d| d.line == 0 && d.message.starts_with("cannot read"));

@@ -26,7 +26,7 @@ use gyrodyn_deriver::yaml::{Node, Value};
 use std::path::Path;
 
 /// Largest params file accepted.
-const MAX_PARAMS_BYTES: usize = 1 << 20;
+const MAX_PARAMS_BYTES: u64 = 1 << 20;
 
 /// One `name: value` entry.
 #[derive(Clone, Debug)]
@@ -66,21 +66,7 @@ impl ParamsFile {
     /// Loads and checks the structure of a params file.
     pub fn load(path: &Path) -> Result<ParamsFile, Failure> {
         let file = path.display().to_string();
-        let bytes =
-            std::fs::read(path).map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
-        if bytes.len() > MAX_PARAMS_BYTES {
-            return Err(Failure {
-                code: 3,
-                message: format!("error: {file} is {} bytes, over the limit of {MAX_PARAMS_BYTES} bytes", bytes.len()),
-            });
-        }
-        let src = String::from_utf8(bytes).map_err(|e| {
-            let good = e.utf8_error().valid_up_to();
-            let line = 1 + e.as_bytes()[..good].iter().filter(|&&b| b == b'\n').count();
-            Failure::input(format!(
-                "{file}:{line}: error: the file is not valid UTF-8 text (invalid byte at offset {good})"
-            ))
-        })?;
+        let src = crate::read_text(path, MAX_PARAMS_BYTES)?;
         Self::parse(&src, &file)
     }
 

@@ -9,9 +9,6 @@ use gyrodyn_deriver::diag::suggest;
 use gyrodyn_deriver::eval::State;
 use std::path::Path;
 
-/// Largest CSV accepted by `eval`.
-const MAX_CSV_BYTES: u64 = 512 << 20;
-
 /// Applies `--set name=value` overrides (SI) to parameter values.
 pub fn apply_overrides_to(out: &Output, mut values: Vec<f64>, set: &[String]) -> Result<Vec<f64>, Failure> {
     let m = &out.derivation.model;
@@ -53,23 +50,7 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String], params: Option<&Path
     resolved.values = apply_overrides_to(out, resolved.values, set)?;
     let m = &out.derivation.model;
     let file = input.display().to_string();
-    let meta = std::fs::metadata(input)
-        .map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
-    if meta.len() > MAX_CSV_BYTES {
-        return Err(Failure {
-            code: 3,
-            message: format!("error: {file} is {} bytes, over the limit of {MAX_CSV_BYTES} bytes", meta.len()),
-        });
-    }
-    let bytes =
-        std::fs::read(input).map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        let good = e.utf8_error().valid_up_to();
-        let line = 1 + e.as_bytes()[..good].iter().filter(|&&b| b == b'\n').count();
-        Failure::input(format!(
-            "{file}:{line}: error: the file is not valid UTF-8 text (invalid byte at offset {good})"
-        ))
-    })?;
+    let text = crate::read_text(input, crate::MAX_CSV_BYTES)?;
     let names: Vec<String> = m.coords.iter().map(|c| c.name.clone()).collect();
     let states = read_states(&text, &file, &names)?;
     let ev = crate::params::Torques::new(out, &resolved);

@@ -10,12 +10,9 @@
 //!   filled by linear interpolation in time and counted.
 //! - Other cells must be numbers.
 
-use crate::Failure;
+use crate::{Failure, MAX_CSV_BYTES, read_text};
 use gyrodyn_replay::series::{fill_dropouts, is_dropout, parse_hms};
 use std::path::Path;
-
-/// Largest CSV accepted.
-const MAX_CSV_BYTES: u64 = 512 << 20;
 
 /// A parsed time-series table (missing cells still NaN until [`Table::column`]).
 pub struct Table {
@@ -27,28 +24,6 @@ pub struct Table {
     pub time: Vec<f64>,
     /// Columns (NaN = missing), indexed like `headers`.
     cols: Vec<Vec<f64>>,
-}
-
-/// Reads a whole text file with the CLI's size and UTF-8 checks.
-pub fn read_text(path: &Path) -> Result<String, Failure> {
-    let file = path.display().to_string();
-    let meta =
-        std::fs::metadata(path).map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
-    if meta.len() > MAX_CSV_BYTES {
-        return Err(Failure {
-            code: 3,
-            message: format!("error: {file} is {} bytes, over the limit of {MAX_CSV_BYTES} bytes", meta.len()),
-        });
-    }
-    let bytes =
-        std::fs::read(path).map_err(|e| Failure { code: 1, message: format!("error: cannot read {file}: {e}") })?;
-    String::from_utf8(bytes).map_err(|e| {
-        let good = e.utf8_error().valid_up_to();
-        let line = 1 + e.as_bytes()[..good].iter().filter(|&&b| b == b'\n').count();
-        Failure::input(format!(
-            "{file}:{line}: error: the file is not valid UTF-8 text (invalid byte at offset {good})"
-        ))
-    })
 }
 
 /// A time cell: seconds, or `hh:mm:ss.fff`.
@@ -63,7 +38,7 @@ fn parse_time(cell: &str) -> Option<f64> {
 impl Table {
     /// Reads a table from a file.
     pub fn load(path: &Path) -> Result<Table, Failure> {
-        let text = read_text(path)?;
+        let text = read_text(path, MAX_CSV_BYTES)?;
         Table::parse(&text, &path.display().to_string())
     }
 

@@ -1,26 +1,12 @@
 //! The `gyrodyn` binary, used exactly as the README documents it.
 
+mod common;
+
+use common::*;
 use gyrodyn_deriver::{Limits, derive_file};
 use gyrodyn_tests::oracle;
 use gyrodyn_tests::random::{Rng, random_state};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn gyrodyn(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gyrodyn")).args(args).current_dir(root()).output().expect("runs gyrodyn")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use std::path::PathBuf;
 
 fn tmp(name: &str, contents: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gyrodyn-cli-tests-{}", std::process::id()));

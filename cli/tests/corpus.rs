@@ -4,14 +4,12 @@
 //! an error naming the file and line; the full message is an insta
 //! snapshot, so any change to a diagnostic is reviewed.
 
+mod common;
+
+use common::root;
 use std::io::Read;
-use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
 
 /// Runs gyrodyn with a 5 s watchdog; returns (exit code, stdout, stderr, seconds).
 fn run(args: &[&str]) -> (i32, String, String, f64) {

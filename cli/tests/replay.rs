@@ -3,39 +3,14 @@
 //! (true parameters differ from the spec's), noise, dropouts, a clock lag and
 //! a zeroed-sensor offset; and the error messages of the new inputs.
 
+mod common;
+
+use common::*;
 use gyrodyn_deriver::eval::{Evaluator, State};
 use gyrodyn_deriver::regressor::Regressor;
 use gyrodyn_deriver::{Limits, derive_file};
 use gyrodyn_tests::random::Rng;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn gyrodyn(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gyrodyn")).args(args).current_dir(root()).output().expect("runs gyrodyn")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gyrodyn-replay-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn s(p: &Path) -> String {
-    p.display().to_string()
-}
+use std::path::PathBuf;
 
 /// C2 ramp from 0 (t <= a) to 1 (t >= b).
 fn envelope(t: f64, a: f64, b: f64) -> f64 {
@@ -80,7 +55,7 @@ struct Synthetic {
 /// Writes motion.csv (100 Hz, phi and alpha only, noise, dropouts) and
 /// measured.csv (62.5 Hz, tau_phi delayed by LAG, offset, noise).
 fn synthetic(name: &str) -> Synthetic {
-    let dir = tmpdir(name);
+    let dir = tmpdir("replay-cli", name);
     let truth = dir.join("truth.yaml");
     std::fs::write(&truth, TRUTH).unwrap();
     let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
@@ -312,7 +287,7 @@ fn fails(args: &[&str], code: i32, msgs: &[&str]) {
 
 #[test]
 fn bad_motion_files_name_the_row_and_column() {
-    let d = tmpdir("bad-motion");
+    let d = tmpdir("replay-cli", "bad-motion");
     let w = |name: &str, text: &str| {
         let p = d.join(name);
         std::fs::write(&p, text).unwrap();
@@ -355,7 +330,7 @@ fn bad_motion_files_name_the_row_and_column() {
 
 #[test]
 fn bad_params_files_name_line_and_key() {
-    let d = tmpdir("bad-params");
+    let d = tmpdir("replay-cli", "bad-params");
     let states = d.join("s.csv");
     std::fs::write(
         &states,

@@ -5,40 +5,15 @@
 //! recordings (`../shared/thesis-data`; skipped with a message when absent),
 //! where leave-one-experiment-out validation must meet the accuracy targets.
 
+mod common;
+
+use common::*;
 use gyrodyn_deriver::eval::{Evaluator, State};
 use gyrodyn_deriver::regressor::Regressor;
 use gyrodyn_deriver::{Limits, derive_file};
 use gyrodyn_tests::random::Rng;
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn gyrodyn(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gyrodyn")).args(args).current_dir(root()).output().expect("runs gyrodyn")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gyrodyn-rig-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn s(p: &Path) -> String {
-    p.display().to_string()
-}
 
 const AURORA_HEADER: &str = "Time,s1Rz,s1Ry,s1Rx,s1Tx,s1Ty,s1Tz,s2Rz,s2Ry,s2Rx,s2Tx,s2Ty,s2Tz";
 const ATI_HEADER: &str = "Time,Fx,Fy,Fz,Mx,My,Mz";
@@ -253,7 +228,7 @@ fn yaml_value(y: &str, key: &str) -> f64 {
 
 #[test]
 fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
-    let dir = tmpdir("synthetic");
+    let dir = tmpdir("rig-cli", "synthetic");
     let mut drops = Vec::new();
     for (name, c) in &CASES {
         drops.push(write_case(&dir, name, c));
@@ -291,7 +266,7 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     assert!(report.contains("not identifiable from these recordings"), "{report}");
 
     // A fourth experiment, never fitted, and one without sensor2: predicted with the fitted file.
-    let held = tmpdir("synthetic-held");
+    let held = tmpdir("rig-cli", "synthetic-held");
     let new = Case { amp_a: 0.22, amp_b: 0.18, lag: 0.31, offset: -0.03, sensor2: true, seed: 4 };
     let no_s2 = Case { sensor2: false, seed: 5, ..new };
     let d_new = write_case(&held, "fresh", &new);
@@ -343,7 +318,7 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
 
 #[test]
 fn rig_errors_name_the_file() {
-    let dir = tmpdir("errors");
+    let dir = tmpdir("rig-cli", "errors");
     let o =
         gyrodyn(&["rig", "validate", "specs/single_gyro.yaml", "--data", &s(&dir), "--table", &s(&dir.join("t.csv"))]);
     assert_eq!(o.status.code(), Some(2));
@@ -403,7 +378,7 @@ fn thesis_data() -> Option<PathBuf> {
 #[test]
 fn thesis_data_leave_one_out_meets_the_targets() {
     let Some(data) = thesis_data() else { return };
-    let dir = tmpdir("thesis-loo");
+    let dir = tmpdir("rig-cli", "thesis-loo");
     let table = dir.join("table.csv");
     let o = gyrodyn(&["rig", "validate", "specs/single_gyro.yaml", "--data", &s(&data), "--table", &s(&table)]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -430,7 +405,7 @@ fn thesis_data_leave_one_out_meets_the_targets() {
 #[test]
 fn thesis_data_identify_then_validate_an_unlisted_experiment() {
     let Some(data) = thesis_data() else { return };
-    let dir = tmpdir("thesis-fit");
+    let dir = tmpdir("rig-cli", "thesis-fit");
     let fitted = dir.join("fitted.yaml");
     let o = gyrodyn(&["rig", "identify", "specs/single_gyro.yaml", "--data", &s(&data), "--output", &s(&fitted)]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -446,7 +421,7 @@ fn thesis_data_identify_then_validate_an_unlisted_experiment() {
     assert!(report.contains("held at the spec's value: "), "{report}");
     assert!(y.contains("without_sensor2:") && y.contains("pipeline:"), "{y}");
     // An experiment under a name the thesis never used, in a directory of its own.
-    let held = tmpdir("thesis-unlisted");
+    let held = tmpdir("rig-cli", "thesis-unlisted");
     for f in [
         "aurora-{}-raw-init.csv",
         "aurora-{}-raw-a.csv",

@@ -85,23 +85,32 @@ impl Evaluator {
         self.n
     }
 
-    /// `tau` at one state; fails when a state vector's length is not the
-    /// number of coordinates.
-    pub fn eval(&self, s: &State) -> Result<Vec<f64>, String> {
+    /// The state's factor values by slot (`q`, `sin q`, `cos q`, `qd`,
+    /// `qdd`), their magnitudes when `abs`; fails when a state vector's
+    /// length is not the number of coordinates.
+    fn slots(&self, s: &State, abs: bool) -> Result<Vec<f64>, String> {
         for (name, v) in [("q", &s.q), ("qd", &s.qd), ("qdd", &s.qdd)] {
             if v.len() != self.n {
                 return Err(format!("{name} has {} entries, the model has {} coordinates", v.len(), self.n));
             }
         }
         let n = self.n;
+        let f = |x: f64| if abs { x.abs() } else { x };
         let mut slots = vec![0.0; 5 * n];
         for i in 0..n {
-            slots[i] = s.q[i];
-            slots[n + i] = s.q[i].sin();
-            slots[2 * n + i] = s.q[i].cos();
-            slots[3 * n + i] = s.qd[i];
-            slots[4 * n + i] = s.qdd[i];
+            slots[i] = f(s.q[i]);
+            slots[n + i] = f(s.q[i].sin());
+            slots[2 * n + i] = f(s.q[i].cos());
+            slots[3 * n + i] = f(s.qd[i]);
+            slots[4 * n + i] = f(s.qdd[i]);
         }
+        Ok(slots)
+    }
+
+    /// `tau` at one state; fails when a state vector's length is not the
+    /// number of coordinates.
+    pub fn eval(&self, s: &State) -> Result<Vec<f64>, String> {
+        let slots = self.slots(s, false)?;
         Ok(self
             .eqs
             .iter()
@@ -126,39 +135,12 @@ impl Evaluator {
     /// accurate (a result that cancels to nearly zero is only known to a few
     /// ulps of this).
     pub fn magnitudes(&self, s: &State) -> Result<Vec<f64>, String> {
-        let mut abs = self.clone();
-        for eq in &mut abs.eqs {
-            for t in eq.iter_mut() {
-                t.k = t.k.abs();
-            }
-        }
-        let a = State {
-            q: s.q.clone(),
-            qd: s.qd.iter().map(|x| x.abs()).collect(),
-            qdd: s.qdd.iter().map(|x| x.abs()).collect(),
-        };
-        // sin/cos and positions may be negative: evaluate factor magnitudes.
-        abs.eval_abs(&a)
-    }
-
-    fn eval_abs(&self, s: &State) -> Result<Vec<f64>, String> {
-        let n = self.n;
-        if s.q.len() != n || s.qd.len() != n || s.qdd.len() != n {
-            return Err(format!("the state does not have {n} coordinates"));
-        }
-        let mut slots = vec![0.0; 5 * n];
-        for i in 0..n {
-            slots[i] = s.q[i].abs();
-            slots[n + i] = s.q[i].sin().abs();
-            slots[2 * n + i] = s.q[i].cos().abs();
-            slots[3 * n + i] = s.qd[i];
-            slots[4 * n + i] = s.qdd[i];
-        }
+        let slots = self.slots(s, true)?;
         Ok(self
             .eqs
             .iter()
             .map(|terms| {
-                terms.iter().map(|t| t.factors.iter().fold(t.k, |x, &(slot, e)| x * slots[slot].powi(e))).sum()
+                terms.iter().map(|t| t.factors.iter().fold(t.k.abs(), |x, &(slot, e)| x * slots[slot].powi(e))).sum()
             })
             .collect())
     }

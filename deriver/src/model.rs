@@ -286,14 +286,8 @@ pub enum ConstraintKind {
 
 /// A parameter-only polynomial at SI parameter values `vals` (indexed like
 /// `Model::params`).
-pub(crate) fn eval_at(p: &Poly, vals: &[f64]) -> f64 {
-    use crate::poly::VarKind;
-    p.eval(&|v: Var| match v.kind() {
-        VarKind::Param => vals.get(v.index()).copied().unwrap_or(0.0),
-        VarKind::SinConst => vals.get(v.index()).map_or(0.0, |x| x.sin()),
-        VarKind::CosConst => vals.get(v.index()).map_or(1.0, |x| x.cos()),
-        _ => 0.0,
-    })
+fn eval_at(p: &Poly, vals: &[f64]) -> f64 {
+    p.eval(&|v: Var| crate::eval::constant_value(vals, v))
 }
 
 /// A violated [`Constraint`] (see [`Model::check_values`]).

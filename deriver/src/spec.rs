@@ -1745,7 +1745,8 @@ impl<'a> Cx<'a> {
         for c in checks {
             match c {
                 Check::Plausible { what, polys, max, unit, loc, path } => {
-                    let v: Vec<f64> = polys.iter().map(|p| eval_at(p, &vals)).collect();
+                    let v: Vec<f64> =
+                        polys.iter().map(|p| p.eval(&|v| crate::eval::constant_value(&vals, v))).collect();
                     if let Some(big) = v.iter().copied().find(|x| x.is_finite() && x.abs() > max) {
                         let (l, m, _) = &self.units.names;
                         self.warn(

@@ -368,19 +368,8 @@ impl Dag {
 
     /// The product of a monomial's factors, sharing sub-products.
     fn monomial(&mut self, m: &Mono) -> usize {
-        let mut acc: Option<usize> = None;
-        for &(v, e) in m.factors() {
-            let s = self.state(v);
-            let mut p = s;
-            for _ in 1..e {
-                p = self.mul(p, s);
-            }
-            acc = Some(match acc {
-                Some(a) => self.mul(a, p),
-                None => p,
-            });
-        }
-        acc.unwrap_or_else(|| self.constant(Poly::one()))
+        let atoms: Vec<(usize, u16)> = m.factors().iter().map(|&(v, e)| (self.state(v), e)).collect();
+        self.atom_product(&atoms)
     }
 
     /// Operation count of the nodes reachable from `roots`.

@@ -197,8 +197,7 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
     let nax = axis.axis;
     let u1_ref = mean_vector(&u1[..nstat]).normalize();
     let mut phi_raw = angle_about_axis(&nax, &u1, &u1_ref)?;
-    let z = phi_raw[..nstat].iter().sum::<f64>() / nstat as f64;
-    phi_raw.iter_mut().for_each(|v| *v -= z);
+    zero_at_rest(&mut phi_raw, nstat);
     let phi = cfg.phi_filter.design(fs)?.filtfilt(&phi_raw)?;
     let phi_dot = derivative(&phi, dt)?;
     let phi_ddot = derivative(&phi_dot, dt)?;
@@ -218,48 +217,31 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
         accel_tangential.push(av.dot(&rotate_about(&nax, phi[i], &circle.tangential)));
         accel_radial.push(av.dot(&rotate_about(&nax, phi[i], &circle.radial)));
     }
-    if !sensor2_available {
-        let zeros = vec![0.0; m];
-        return Ok(Kinematics {
-            time,
-            fs,
-            phi,
-            phi_dot,
-            phi_ddot,
-            accel_tangential,
-            accel_radial,
-            cage_roll: zeros.clone(),
-            alpha: zeros.clone(),
-            alpha_dot: zeros,
-            axis,
-            circle,
-            gimbal_axis: Vector3::zeros(),
-            alpha_observability: 0.0,
-            dropouts,
-            sensor2_available,
-        });
-    }
-    // Cage roll about the board axis, relative to the skull.
-    let csos = cfg.cage_filter.design(fs)?;
-    let u2_ref = mean_vector(&u2[..nstat]).normalize();
-    let mut roll_raw = angle_about_axis(&nax, &u2, &u2_ref)?;
-    let z2 = roll_raw[..nstat].iter().sum::<f64>() / nstat as f64;
-    roll_raw.iter_mut().for_each(|v| *v -= z2);
-    let roll = csos.filtfilt(&roll_raw)?;
-    let cage_roll: Vec<f64> = roll.iter().zip(&phi).map(|(r, p)| r - p).collect();
-    // Alpha about the head's lateral axis g = n x up, up = from the axis towards the cage.
-    let p2_ref = mean_vector(&p2[..nstat]);
-    let up_raw = p2_ref - circle.center;
-    let up = up_raw - nax * nax.dot(&up_raw);
-    let gimbal_axis = if up.norm() > 1e-9 { nax.cross(&up).normalize() } else { nax.cross(&u2_ref).normalize() };
-    let alpha_observability = observability(&u2_ref, &gimbal_axis);
-    let alpha = if alpha_observability > 1e-6 {
-        let mut al = relative_angle(&nax, &phi, &u2, &gimbal_axis, &u2_ref)?;
-        let z3 = al[..nstat].iter().sum::<f64>() / nstat as f64;
-        al.iter_mut().for_each(|v| *v -= z3);
-        csos.filtfilt(&al)?
+    // Without sensor2 the cage signals are zero (the fit then has no cage terms).
+    let (cage_roll, alpha, gimbal_axis, alpha_observability) = if sensor2_available {
+        // Cage roll about the board axis, relative to the skull.
+        let csos = cfg.cage_filter.design(fs)?;
+        let u2_ref = mean_vector(&u2[..nstat]).normalize();
+        let mut roll_raw = angle_about_axis(&nax, &u2, &u2_ref)?;
+        zero_at_rest(&mut roll_raw, nstat);
+        let roll = csos.filtfilt(&roll_raw)?;
+        let cage_roll: Vec<f64> = roll.iter().zip(&phi).map(|(r, p)| r - p).collect();
+        // Alpha about the head's lateral axis g = n x up, up = from the axis towards the cage.
+        let p2_ref = mean_vector(&p2[..nstat]);
+        let up_raw = p2_ref - circle.center;
+        let up = up_raw - nax * nax.dot(&up_raw);
+        let gimbal_axis = if up.norm() > 1e-9 { nax.cross(&up).normalize() } else { nax.cross(&u2_ref).normalize() };
+        let alpha_observability = observability(&u2_ref, &gimbal_axis);
+        let alpha = if alpha_observability > 1e-6 {
+            let mut al = relative_angle(&nax, &phi, &u2, &gimbal_axis, &u2_ref)?;
+            zero_at_rest(&mut al, nstat);
+            csos.filtfilt(&al)?
+        } else {
+            vec![0.0; m]
+        };
+        (cage_roll, alpha, gimbal_axis, alpha_observability)
     } else {
-        vec![0.0; m]
+        (vec![0.0; m], vec![0.0; m], Vector3::zeros(), 0.0)
     };
     let alpha_dot = derivative(&alpha, dt)?;
     Ok(Kinematics {
@@ -280,6 +262,12 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
         dropouts,
         sensor2_available,
     })
+}
+
+/// Shifts `x` so that its mean over the first `nstat` (resting) samples is zero.
+fn zero_at_rest(x: &mut [f64], nstat: usize) {
+    let z = x[..nstat].iter().sum::<f64>() / nstat as f64;
+    x.iter_mut().for_each(|v| *v -= z);
 }
 
 /// One column of the neck-torque regression. The first seven are the engine's equation
