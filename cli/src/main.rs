@@ -5,7 +5,7 @@
 //! input (spec, CSV or arguments); 3 a resource limit was exceeded.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use gyrodyn_deriver::diag::SpecError;
+use gyrodyn_deriver::diag::{Kind, SpecError};
 use gyrodyn_deriver::{Error, Limits};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -250,8 +250,8 @@ fn read_text(path: &Path, max_bytes: u64) -> Result<String, Failure> {
 
 fn spec_failure(e: &SpecError, path: &Path) -> Failure {
     let src = std::fs::read_to_string(path).unwrap_or_default();
-    let io = e.diagnostics.iter().all(|d| d.line == 0 && d.message.starts_with("cannot read"));
-    let limit = e.diagnostics.iter().any(|d| d.message.contains("over the limit"));
+    let io = e.errors().next().is_some() && e.errors().all(|d| d.kind == Kind::Io);
+    let limit = e.errors().any(|d| d.kind == Kind::Limit);
     Failure {
         code: if io {
             1

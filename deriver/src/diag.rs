@@ -15,6 +15,19 @@ pub enum Severity {
     Warning,
 }
 
+/// What kind of failure a diagnostic reports; the CLI's exit code follows it
+/// (1 for [`Kind::Io`], 3 for [`Kind::Limit`], 2 otherwise).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub enum Kind {
+    /// The input itself is wrong (the default).
+    #[default]
+    Input,
+    /// The file could not be read.
+    Io,
+    /// A resource limit (size, nesting, aliases, gyroscope count) was reached.
+    Limit,
+}
+
 /// A source location: 1-based line and column plus the byte range.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
 pub struct Loc {
@@ -49,6 +62,9 @@ pub struct Diagnostic {
     /// Byte range of the offending text, for source rendering.
     #[serde(skip)]
     pub span: Option<(usize, usize)>,
+    /// Input error, unreadable file or resource limit.
+    #[serde(skip)]
+    pub kind: Kind,
 }
 
 impl Diagnostic {
@@ -63,12 +79,19 @@ impl Diagnostic {
             message: message.into(),
             help: None,
             span: (loc.line > 0).then_some((loc.start, loc.len)),
+            kind: Kind::Input,
         }
     }
 
     /// A new warning at `loc`.
     pub fn warning(file: &str, loc: Loc, path: &str, message: impl Into<String>) -> Diagnostic {
         Diagnostic { severity: Severity::Warning, ..Diagnostic::error(file, loc, path, message) }
+    }
+
+    /// Marks the diagnostic as a [`Kind`] other than plain bad input.
+    pub fn of_kind(mut self, kind: Kind) -> Diagnostic {
+        self.kind = kind;
+        self
     }
 
     /// Adds a help line.

@@ -26,8 +26,13 @@ pub const MAX_POWER: i32 = 8;
 /// Most terms an expression may expand to.
 pub const MAX_EXPR_TERMS: usize = 10_000;
 
-fn too_big() -> String {
-    format!("the expression expands to more than {MAX_EXPR_TERMS} terms; introduce a parameter for a common factor")
+fn too_big() -> ExprError {
+    ExprError::limit(
+        0,
+        format!(
+            "the expression expands to more than {MAX_EXPR_TERMS} terms; introduce a parameter for a common factor"
+        ),
+    )
 }
 
 /// A parsed expression.
@@ -69,6 +74,35 @@ pub struct ExprError {
     pub offset: usize,
     /// What went wrong.
     pub message: String,
+    /// True when a fixed size limit (length, nesting, power, expansion) was hit
+    /// rather than the text being wrong.
+    pub limit: bool,
+}
+
+impl ExprError {
+    /// The text is wrong at `offset`.
+    pub fn input(offset: usize, message: impl Into<String>) -> ExprError {
+        ExprError { offset, message: message.into(), limit: false }
+    }
+
+    /// A fixed size limit was hit at `offset`.
+    pub fn limit(offset: usize, message: impl Into<String>) -> ExprError {
+        ExprError { offset, message: message.into(), limit: true }
+    }
+}
+
+impl From<String> for ExprError {
+    /// An input error at offset 0 (used for evaluation errors, which have no offset).
+    fn from(message: String) -> ExprError {
+        ExprError::input(0, message)
+    }
+}
+
+impl From<&str> for ExprError {
+    /// An input error at offset 0.
+    fn from(message: &str) -> ExprError {
+        ExprError::input(0, message)
+    }
 }
 
 struct Parser<'a> {
@@ -80,7 +114,11 @@ struct Parser<'a> {
 
 impl Parser<'_> {
     fn err<T>(&self, message: impl Into<String>) -> Result<T, ExprError> {
-        Err(ExprError { offset: self.pos, message: message.into() })
+        Err(ExprError::input(self.pos, message))
+    }
+
+    fn limit_err<T>(&self, message: impl Into<String>) -> Result<T, ExprError> {
+        Err(ExprError::limit(self.pos, message))
     }
 
     fn skip_ws(&mut self) {
@@ -97,7 +135,7 @@ impl Parser<'_> {
     fn expr(&mut self) -> Result<Expr, ExprError> {
         self.depth += 1;
         if self.depth > MAX_EXPR_DEPTH {
-            return self.err(format!("expression nested deeper than {MAX_EXPR_DEPTH} levels"));
+            return self.limit_err(format!("expression nested deeper than {MAX_EXPR_DEPTH} levels"));
         }
         let mut lhs = self.term()?;
         while let Some(c) = self.peek() {
@@ -138,7 +176,7 @@ impl Parser<'_> {
     fn unary(&mut self) -> Result<Expr, ExprError> {
         self.depth += 1;
         if self.depth > MAX_EXPR_DEPTH {
-            return self.err(format!("expression nested deeper than {MAX_EXPR_DEPTH} levels"));
+            return self.limit_err(format!("expression nested deeper than {MAX_EXPR_DEPTH} levels"));
         }
         let r = match self.peek() {
             Some('-') => {
@@ -174,7 +212,8 @@ impl Parser<'_> {
             };
             if !(0..=MAX_POWER).contains(&n) {
                 self.pos = start;
-                return self.err(format!("power {n} is outside 0..={MAX_POWER}"));
+                let message = format!("power {n} is outside 0..={MAX_POWER}");
+                return if n > MAX_POWER { self.limit_err(message) } else { self.err(message) };
             }
             return Ok(Expr::Pow(Box::new(base), n));
         }
@@ -243,7 +282,7 @@ impl Parser<'_> {
 /// Parses an expression.
 pub fn parse(text: &str) -> Result<Expr, ExprError> {
     if text.chars().count() > MAX_EXPR_CHARS {
-        return Err(ExprError { offset: 0, message: format!("expression longer than {MAX_EXPR_CHARS} characters") });
+        return Err(ExprError::limit(0, format!("expression longer than {MAX_EXPR_CHARS} characters")));
     }
     let mut p = Parser { chars: text.chars().collect(), pos: 0, depth: 0, text };
     let e = p.expr()?;
@@ -279,7 +318,8 @@ impl Expr {
     }
 
     /// Evaluates a scalar expression; `resolve` maps each name to a polynomial.
-    pub fn to_poly(&self, resolve: &dyn Fn(&str) -> Result<Poly, String>) -> Result<Poly, String> {
+    /// Errors from `resolve` come back as input errors at offset 0.
+    pub fn to_poly(&self, resolve: &dyn Fn(&str) -> Result<Poly, String>) -> Result<Poly, ExprError> {
         Ok(match self {
             Expr::Num(q, None) => Poly::constant(q.clone()),
             Expr::Num(_, Some(_)) => {
@@ -503,9 +543,9 @@ mod tests {
         let l = Poly::var(Var::param(1));
         let expect = &(&(-&x) + &(&l * &l).scale(&Q::new(1, 2).unwrap())) - &Poly::constant(Q::new(3, 4).unwrap());
         assert_eq!(p, expect);
-        assert!(parse("x_G/l").unwrap().to_poly(&params).unwrap_err().contains("only allowed by a number"));
-        assert!(parse("pi*l").unwrap().to_poly(&params).unwrap_err().contains("pi"));
-        assert!(parse("y").unwrap().to_poly(&params).unwrap_err().contains("unknown"));
+        assert!(parse("x_G/l").unwrap().to_poly(&params).unwrap_err().message.contains("only allowed by a number"));
+        assert!(parse("pi*l").unwrap().to_poly(&params).unwrap_err().message.contains("pi"));
+        assert!(parse("y").unwrap().to_poly(&params).unwrap_err().message.contains("unknown"));
     }
 
     #[test]

@@ -7,8 +7,8 @@
 
 use crate::angle::{Angle, AngleAtom};
 use crate::chains::DhRow;
-use crate::diag::{Diagnostic, Loc, Severity, SpecError, suggest};
-use crate::expr;
+use crate::diag::{Diagnostic, Kind, Loc, Severity, SpecError, suggest};
+use crate::expr::{self, ExprError};
 use crate::geom::{Mat3, Transform, Vec3, vzero};
 use crate::model::*;
 use crate::poly::{Poly, Var, VarKind};
@@ -42,8 +42,9 @@ pub fn parse_spec(src: &str, file: &str, limits: &Limits) -> Result<Model, SpecE
 pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecError> {
     let file = path.display().to_string();
     let loc = Loc { line: 0, column: 0, start: 0, len: 0 };
-    let meta = std::fs::metadata(path)
-        .map_err(|e| SpecError::single(Diagnostic::error(&file, loc, "", format!("cannot read the spec: {e}"))))?;
+    let meta = std::fs::metadata(path).map_err(|e| {
+        SpecError::single(Diagnostic::error(&file, loc, "", format!("cannot read the spec: {e}")).of_kind(Kind::Io))
+    })?;
     if meta.len() > limits.max_spec_bytes as u64 {
         return Err(SpecError::single(
             Diagnostic::error(
@@ -56,11 +57,13 @@ pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecE
                     limits.max_spec_bytes
                 ),
             )
-            .with_help("raise the limit with `--max-spec-bytes N` if the file is genuine"),
+            .with_help("raise the limit with `--max-spec-bytes N` if the file is genuine")
+            .of_kind(Kind::Limit),
         ));
     }
-    let bytes = std::fs::read(path)
-        .map_err(|e| SpecError::single(Diagnostic::error(&file, loc, "", format!("cannot read the spec: {e}"))))?;
+    let bytes = std::fs::read(path).map_err(|e| {
+        SpecError::single(Diagnostic::error(&file, loc, "", format!("cannot read the spec: {e}")).of_kind(Kind::Io))
+    })?;
     let src = String::from_utf8(bytes).map_err(|e| {
         let good = e.utf8_error().valid_up_to();
         let before = &e.as_bytes()[..good];
@@ -344,7 +347,8 @@ impl<'a> Cx<'a> {
                     loc.column += e.offset as u32;
                     loc.start += e.offset;
                     loc.len = 1;
-                    self.err(loc, path, format!("cannot read {what} `{s}`: {}", e.message));
+                    let kind = if e.limit { Kind::Limit } else { Kind::Input };
+                    self.err(loc, path, format!("cannot read {what} `{s}`: {}", e.message)).kind = kind;
                     None
                 }
             },
@@ -402,11 +406,15 @@ impl<'a> Cx<'a> {
             }
         };
         let Some(mut poly) = poly else {
-            let m = failures.pop().unwrap_or_default();
+            let e = failures.pop().unwrap_or_else(|| ExprError::input(0, ""));
+            let m = &e.message;
             let name = m.strip_prefix("unknown name `").and_then(|r| r.strip_suffix('`')).map(str::to_string);
             let hint = name.map(|n| self.lookup_hint(&n, coords));
             let d = self.err(src.loc, path, format!("in {what}: {m}"));
             d.help = hint;
+            if e.limit {
+                d.kind = Kind::Limit;
+            }
             return None;
         };
         // Plain numbers are in file units of the field's dimension.
@@ -1086,6 +1094,7 @@ impl<'a> Cx<'a> {
                             ),
                         )
                         .help = Some("raise it with `--max-gyroscopes N` if the layout is genuine".into());
+                        self.diags.last_mut().expect("just pushed").kind = Kind::Limit;
                         return None;
                     }
                     items.iter().collect()

@@ -5,7 +5,7 @@
 //! range, and the raw source text of numbers so that `0.1` becomes exactly
 //! 1/10 rather than the nearest double.
 
-use crate::diag::{Diagnostic, Loc, SpecError};
+use crate::diag::{Diagnostic, Kind, Loc, SpecError};
 use serde::de::{self, Deserialize, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde_saphyr::Spanned;
 
@@ -223,7 +223,8 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
                     limits.max_spec_bytes
                 ),
             )
-            .with_help("raise the limit with `--max-spec-bytes N` if the file is genuine"),
+            .with_help("raise the limit with `--max-spec-bytes N` if the file is genuine")
+            .of_kind(Kind::Limit),
         ));
     }
     if src.trim().is_empty() {
@@ -263,29 +264,33 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
                 "limits: {} nodes, nesting depth {}, {} aliases, one document",
                 limits.max_yaml_nodes, limits.max_yaml_depth, limits.max_yaml_aliases
             );
-            let (reason, help) = if reason.contains("Documents") {
+            let (reason, help, kind) = if reason.contains("Documents") {
                 (
                     "the file holds more than one YAML document".to_string(),
                     Some("a spec is one document; remove the `---` separator".to_string()),
+                    Kind::Input,
                 )
             } else if reason.contains("Depth") {
                 (
                     format!("the YAML is nested deeper than {} levels (max_yaml_depth)", limits.max_yaml_depth),
                     Some(format!("a layout needs only a few levels; {limits_text}")),
+                    Kind::Limit,
                 )
             } else if reason.contains("alias replay limit") || reason.contains("Aliases") || reason.contains("Anchors")
             {
                 (
                     "alias expansion is too large (a \"billion laughs\" alias bomb?)".to_string(),
                     Some(format!("aliases are allowed but their expansion is bounded; {limits_text}")),
+                    Kind::Limit,
                 )
             } else if reason.contains("budget breached") {
-                (format!("the YAML is too large for a layout ({reason})"), Some(limits_text))
+                (format!("the YAML is too large for a layout ({reason})"), Some(limits_text), Kind::Limit)
             } else if reason.contains("non-finite float") {
                 let what = reason.split('`').nth(1).unwrap_or("the value").to_string();
                 (
                     format!("`{what}` is not a finite number"),
                     Some("NaN and infinity are not physical values".to_string()),
+                    Kind::Input,
                 )
             } else if reason.contains("duplicate mapping key") {
                 let key =
@@ -293,11 +298,12 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
                 (
                     format!("the key `{key}` appears twice in the same mapping"),
                     Some("each key may appear only once in a mapping; remove or rename the repeated one".to_string()),
+                    Kind::Input,
                 )
             } else {
-                (reason.split(" at line ").next().unwrap_or(&reason).to_string(), None)
+                (reason.split(" at line ").next().unwrap_or(&reason).to_string(), None, Kind::Input)
             };
-            let mut d = Diagnostic::error(file, loc, "", format!("invalid YAML: {reason}"));
+            let mut d = Diagnostic::error(file, loc, "", format!("invalid YAML: {reason}")).of_kind(kind);
             d.span = Some((loc.start, 1));
             if let Some(h) = help {
                 d = d.with_help(h);
@@ -336,6 +342,19 @@ mod tests {
         let e = parse(&s, "bomb.yaml", &Limits::default()).unwrap_err();
         assert!(t.elapsed().as_secs_f64() < 2.0);
         assert!(e.to_string().contains("limit"), "{e}");
+        assert_eq!(e.diagnostics[0].kind, Kind::Limit);
+    }
+
+    #[test]
+    fn limits_and_syntax_errors_are_told_apart() {
+        let deep = format!("a: {}{}\n", "[".repeat(40), "]".repeat(40));
+        assert_eq!(parse(&deep, "deep.yaml", &Limits::default()).unwrap_err().diagnostics[0].kind, Kind::Limit);
+        let big = Limits { max_spec_bytes: 4, ..Limits::default() };
+        assert_eq!(parse("a: 1\n", "big.yaml", &big).unwrap_err().diagnostics[0].kind, Kind::Limit);
+        let two = parse("a: 1\n---\nb: 2\n", "two.yaml", &Limits::default()).unwrap_err();
+        assert_eq!(two.diagnostics[0].kind, Kind::Input, "{two}");
+        let bad = parse("a: [1, 2\nb: 3\n", "bad.yaml", &Limits::default()).unwrap_err();
+        assert_eq!(bad.diagnostics[0].kind, Kind::Input);
     }
 
     #[test]
