@@ -35,8 +35,6 @@
 //! (2 Hz, ±1 s) of the torque with sin(phi), refined once against the model; the torque offset
 //! from the samples outside the two motion sets. The study and its results are in the crate's `README.md`.
 
-#![warn(missing_docs)]
-
 pub mod align;
 pub mod error;
 pub mod fit;
