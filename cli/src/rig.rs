@@ -6,7 +6,7 @@
 
 use crate::Failure;
 use crate::params::ParamsFile;
-use crate::rigfit::{self, Coefs, HeadModel, Identified, Prediction, RigExp, RigTerm};
+use crate::rigfit::{self, Coefs, HeadModel, Identified, NTERMS, Prediction, RigExp, RigTerm};
 use gyrodyn_deriver::Output;
 use gyrodyn_deriver::diag::suggest;
 use gyrodyn_deriver::regressor::Regressor;
@@ -62,12 +62,12 @@ pub fn load_dir(dir: &Path, cfg: &PipelineConfig) -> Result<Vec<RigExp>, Failure
 }
 
 /// Column overrides and rig-term coefficients.
-pub type CoefOverrides = (Vec<(String, f64)>, [f64; 2]);
+pub type CoefOverrides = (Vec<(String, f64)>, [f64; NTERMS]);
 
 /// What a params file's `rig:` section holds.
 pub struct RigParams {
     /// Rig-term coefficients.
-    pub terms: [f64; 2],
+    pub terms: [f64; NTERMS],
     /// Fallback for experiments without sensor2: column overrides and terms.
     pub without_sensor2: Option<CoefOverrides>,
     /// Pipeline settings.
@@ -94,8 +94,8 @@ fn unknown(pf: &ParamsFile, k: &gyrodyn_deriver::yaml::Key, path: &str, keys: &[
     pf.error(k.loc, path, format!("unknown key `{}`", k.name), Some(hint))
 }
 
-fn terms_of(pf: &ParamsFile, n: &Node, path: &str) -> Result<[f64; 2], Failure> {
-    let mut t = [0.0; 2];
+fn terms_of(pf: &ParamsFile, n: &Node, path: &str) -> Result<[f64; NTERMS], Failure> {
+    let mut t = [0.0; NTERMS];
     for (k, v) in map(pf, n, path)? {
         let p = format!("{path}.{}", k.name);
         let Some(term) = RigTerm::by_name(&k.name) else {
@@ -194,7 +194,7 @@ fn pipeline_of(pf: &ParamsFile, n: &Node) -> Result<PipelineConfig, Failure> {
 
 /// Reads the `rig:` section of a params file (absent: no rig terms, default pipeline).
 pub fn rig_params(pf: &ParamsFile, head: &str, reg: &Regressor) -> Result<RigParams, Failure> {
-    let mut rp = RigParams { terms: [0.0; 2], without_sensor2: None, cfg: PipelineConfig::default() };
+    let mut rp = RigParams { terms: [0.0; NTERMS], without_sensor2: None, cfg: PipelineConfig::default() };
     let Some(node) = &pf.rig else { return Ok(rp) };
     const KEYS: [&str; 4] = ["coordinate", "terms", "without_sensor2", "pipeline"];
     for (k, v) in map(pf, node, "rig")? {
@@ -218,7 +218,7 @@ pub fn rig_params(pf: &ParamsFile, head: &str, reg: &Regressor) -> Result<RigPar
             "pipeline" => rp.cfg = pipeline_of(pf, v)?,
             "without_sensor2" => {
                 let mut groups = Vec::new();
-                let mut terms = [0.0; 2];
+                let mut terms = [0.0; NTERMS];
                 for (k2, v2) in map(pf, v, &p)? {
                     let p2 = format!("{p}.{}", k2.name);
                     match k2.name.as_str() {
@@ -712,11 +712,11 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
     let e = Experiment::load(data, experiment).map_err(replay_failure)?;
     let x = RigExp::new(&e, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
     let k = &x.replay.kin;
-    let mut csv = String::from("time,phi,phi_dot,phi_ddot,alpha,alpha_dot,cage_roll,a_tangential\n");
+    let mut csv = String::from("time,phi,phi_dot,phi_ddot,alpha,alpha_dot,cage_roll,a_tangential,d_tangential\n");
     for i in 0..k.time.len() {
         let _ = writeln!(
             csv,
-            "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+            "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
             k.time[i],
             k.phi[i],
             k.phi_dot[i],
@@ -724,7 +724,8 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
             -k.alpha[i],
             -k.alpha_dot[i],
             k.cage_roll[i],
-            k.accel_tangential[i]
+            k.accel_tangential[i],
+            k.disp_tangential[i]
         );
     }
     std::fs::write(output, csv)

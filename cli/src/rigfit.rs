@@ -8,7 +8,8 @@
 //! `t`, with the tracker signals taken at `t - lag`, is
 //!
 //! ```text
-//! tau(t) = sum_k theta_k [Y_k(s(t - lag)) - Y_k(rest)] + c_t a_t(t - lag) + c_r roll(t - lag) + offset
+//! tau(t) = sum_k theta_k [Y_k(s(t - lag)) - Y_k(rest)]
+//!          + c_t a_t(t - lag) + c_r roll(t - lag) + c_d d_t(t - lag) + offset
 //! ```
 //!
 //! where `Y_k` are the engine's columns of `tau_<head>` ([`gyrodyn_deriver::regressor`]),
@@ -16,7 +17,7 @@
 //! the state with every coordinate, velocity and acceleration zero except
 //! the spin rate (a zeroed sensor cannot see a constant, so every column is
 //! measured from its rest value and the constant goes into the offset), and
-//! `a_t`, `roll` the rig terms. Fitting uses one nuisance intercept per
+//! `a_t`, `roll`, `d_t` the rig terms. Fitting uses one nuisance intercept per
 //! experiment; predicting takes the offset from the experiment's static
 //! samples.
 
@@ -41,17 +42,25 @@ pub enum RigTerm {
     /// The cage's roll relative to the skull (N m/rad): the gyroscope
     /// assembly leaning on its strap.
     CageRoll,
+    /// Sensor1's displacement from rest along the rest tangential (level)
+    /// direction (N): the weight's moment when the skull moves on the sensor
+    /// other than by the rotation the coil axis reports.
+    DispTangential,
 }
 
+/// Number of rig terms.
+pub const NTERMS: usize = 3;
+
 impl RigTerm {
-    /// Both terms, in column order.
-    pub const ALL: [RigTerm; 2] = [RigTerm::AccelTangential, RigTerm::CageRoll];
+    /// Every term, in column order.
+    pub const ALL: [RigTerm; NTERMS] = [RigTerm::AccelTangential, RigTerm::CageRoll, RigTerm::DispTangential];
 
     /// The name used in tables and params files.
     pub fn name(self) -> &'static str {
         match self {
             RigTerm::AccelTangential => "a_tangential",
             RigTerm::CageRoll => "cage_roll",
+            RigTerm::DispTangential => "d_tangential",
         }
     }
 
@@ -60,6 +69,7 @@ impl RigTerm {
         match self {
             RigTerm::AccelTangential => 0,
             RigTerm::CageRoll => 1,
+            RigTerm::DispTangential => 2,
         }
     }
 
@@ -192,13 +202,13 @@ struct RigState {
 }
 
 /// Coefficients of a prediction: every engine column of the head equation
-/// and both rig terms.
+/// and every rig term.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Coefs {
     /// One per [`HeadModel::columns`].
     pub theta: Vec<f64>,
     /// Indexed by [`RigTerm::index`].
-    pub terms: [f64; 2],
+    pub terms: [f64; NTERMS],
 }
 
 /// One experiment ready for the rig model.
@@ -207,7 +217,7 @@ pub struct RigExp {
     pub name: String,
     /// The pipeline's replay (kinematics, torque, sets, initial lag).
     pub replay: Replay,
-    /// phi, phi_dot, phi_ddot, alpha, alpha_dot, alpha_ddot (spec sign), a_t, roll.
+    /// phi, phi_dot, phi_ddot, alpha, alpha_dot, alpha_ddot (spec sign), a_t, roll, d_t.
     splines: Vec<CubicSpline>,
     /// Tracker rows with a dropout of either sensor (interpolated), in set A and set B.
     pub set_dropouts: [usize; 2],
@@ -217,6 +227,7 @@ pub struct RigExp {
 
 const S_AT: usize = 6;
 const S_ROLL: usize = 7;
+const S_DT: usize = 8;
 
 impl RigExp {
     /// Runs the replay pipeline on an experiment.
@@ -228,8 +239,17 @@ impl RigExp {
         let alpha: Vec<f64> = k.alpha.iter().map(|v| -v).collect();
         let alpha_dot: Vec<f64> = k.alpha_dot.iter().map(|v| -v).collect();
         let alpha_ddot = derivative(&alpha_dot, dt).map_err(|e| format!("{}: {e}", exp.name))?;
-        let sigs =
-            [&k.phi, &k.phi_dot, &k.phi_ddot, &alpha, &alpha_dot, &alpha_ddot, &k.accel_tangential, &k.cage_roll];
+        let sigs = [
+            &k.phi,
+            &k.phi_dot,
+            &k.phi_ddot,
+            &alpha,
+            &alpha_dot,
+            &alpha_ddot,
+            &k.accel_tangential,
+            &k.cage_roll,
+            &k.disp_tangential,
+        ];
         let splines = sigs
             .iter()
             .map(|s| CubicSpline::new(&k.time, s))
@@ -260,7 +280,7 @@ impl RigExp {
         let nk = m.columns.len();
         let mut base = Vec::with_capacity(tq.len());
         let mut cols = vec![Vec::with_capacity(tq.len()); nk];
-        let mut terms = [Vec::with_capacity(tq.len()), Vec::with_capacity(tq.len())];
+        let mut terms: [Vec<f64>; NTERMS] = std::array::from_fn(|_| Vec::with_capacity(tq.len()));
         for &t in &tq {
             let v = |k: usize| self.splines[k].eval(t);
             let s =
@@ -270,8 +290,9 @@ impl RigExp {
             for k in 0..nk {
                 cols[k].push(y[k + 1] - m.rest[k + 1]);
             }
-            terms[0].push(v(S_AT));
-            terms[1].push(v(S_ROLL));
+            terms[RigTerm::AccelTangential.index()].push(v(S_AT));
+            terms[RigTerm::CageRoll.index()].push(v(S_ROLL));
+            terms[RigTerm::DispTangential.index()].push(v(S_DT));
         }
         Ok(Design { base, cols, terms })
     }
@@ -303,7 +324,7 @@ pub struct Design {
     /// `Y_k - Y_k(rest)`, one per engine column.
     pub cols: Vec<Vec<f64>>,
     /// The rig terms, indexed by [`RigTerm::index`].
-    pub terms: [Vec<f64>; 2],
+    pub terms: [Vec<f64>; NTERMS],
 }
 
 impl Design {
@@ -313,8 +334,7 @@ impl Design {
             .map(|i| {
                 self.base[i]
                     + self.cols.iter().zip(&c.theta).map(|(col, t)| t * col[i]).sum::<f64>()
-                    + self.terms[0][i] * c.terms[0]
-                    + self.terms[1][i] * c.terms[1]
+                    + self.terms.iter().zip(&c.terms).map(|(col, t)| t * col[i]).sum::<f64>()
             })
             .collect()
     }
@@ -388,7 +408,7 @@ fn fit_at(exps: &[&RigExp], m: &HeadModel, sel: &Selection, lags: &[f64]) -> Res
     }
     let ls = least_squares(&xx, &yy)
         .map_err(|e| format!("fitting {} on {} experiment(s): {e}", sel.names(m).join(", "), exps.len()))?;
-    let mut coefs = Coefs { theta: m.theta_spec.clone(), terms: [0.0; 2] };
+    let mut coefs = Coefs { theta: m.theta_spec.clone(), terms: [0.0; NTERMS] };
     for (j, &k) in sel.fitted.iter().enumerate() {
         coefs.theta[k] = ls.coef[j];
     }
@@ -495,7 +515,7 @@ pub const SELECTION_TOLERANCE: f64 = 0.01;
 /// Per-experiment cross products at fixed lags, for fast leave-one-out
 /// scoring of many selections.
 struct Gram {
-    /// Centred cross products of `[cols (K), terms (2), torque - base]` over sets A and B.
+    /// Centred cross products of `[cols (K), terms (NTERMS), torque - base]` over sets A and B.
     c: Vec<DMatrix<f64>>,
     designs: Vec<Design>,
     lags: Vec<f64>,
@@ -504,7 +524,7 @@ struct Gram {
 impl Gram {
     fn new(exps: &[&RigExp], m: &HeadModel, lags: &[f64]) -> Result<Gram, String> {
         let k = m.columns.len();
-        let w = k + 3;
+        let w = k + NTERMS + 1;
         let mut c = Vec::with_capacity(exps.len());
         let mut designs = Vec::with_capacity(exps.len());
         for (x, &lag) in exps.iter().zip(lags) {
@@ -514,8 +534,7 @@ impl Gram {
             let idx: Vec<usize> = (0..d.base.len()).filter(|&i| ma[i] || mb[i]).collect();
             let row = |i: usize| -> Vec<f64> {
                 let mut r: Vec<f64> = (0..k).map(|j| d.cols[j][i]).collect();
-                r.push(d.terms[0][i]);
-                r.push(d.terms[1][i]);
+                r.extend(d.terms.iter().map(|col| col[i]));
                 r.push(x.replay.torque[i] - d.base[i]);
                 r
             };
@@ -561,7 +580,7 @@ impl Gram {
                 for (q, &vq) in vars.iter().enumerate() {
                     a[(p, q)] += g[(vp, vq)];
                 }
-                let mut y = g[(vp, k + 2)];
+                let mut y = g[(vp, k + NTERMS)];
                 for &h in &held {
                     y -= m.theta_spec[h] * g[(vp, h)];
                 }
@@ -569,7 +588,7 @@ impl Gram {
             }
         }
         let sol = a.cholesky()?.solve(&b);
-        let mut coefs = Coefs { theta: m.theta_spec.clone(), terms: [0.0; 2] };
+        let mut coefs = Coefs { theta: m.theta_spec.clone(), terms: [0.0; NTERMS] };
         for (p, &v) in vars.iter().enumerate() {
             if v < k {
                 coefs.theta[v] = sol[p];
@@ -721,7 +740,7 @@ pub fn identify(exps: &[&RigExp], m: &HeadModel, cfg: &PipelineConfig) -> Result
             fitted.push(k);
         }
     }
-    let sel2 = Selection { fitted, terms: vec![RigTerm::AccelTangential] };
+    let sel2 = Selection { fitted, terms: vec![RigTerm::AccelTangential, RigTerm::DispTangential] };
     let without_sensor2 = fit(&mrefs, m, &sel2, cfg).ok();
     Ok(Identified { report, fit: fit_all, without_sensor2 })
 }

@@ -116,7 +116,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "engine + a_tangential",
             vec![Regressor::PhiDdot, Regressor::SinPhi, Regressor::CosPhiMinusOne, Regressor::AccelTangential],
         ),
+        ("recommended without d_tangential", RECOMMENDED[..5].to_vec()),
         ("recommended", RECOMMENDED.to_vec()),
+        ("recommended + d_radial", [&RECOMMENDED[..], &[Regressor::DispRadial]].concat()),
         (
             "recommended + a_radial + phi_dot^2 + phi_dot + gyro",
             [

@@ -119,6 +119,11 @@ pub struct Kinematics {
     pub accel_tangential: Vec<f64>,
     /// Sensor1's translational acceleration, head-fixed radial component (away from the axis).
     pub accel_radial: Vec<f64>,
+    /// Sensor1's displacement (m) from its rest position along the rest tangential direction
+    /// (horizontal when the rig rests level), filtered like the accelerations.
+    pub disp_tangential: Vec<f64>,
+    /// Sensor1's displacement (m) from its rest position along the rest radial direction.
+    pub disp_radial: Vec<f64>,
     /// Cage roll relative to the skull about the board axis.
     pub cage_roll: Vec<f64>,
     /// Cage precession about the head's lateral axis (see `alpha_observability`).
@@ -205,11 +210,16 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
     // Head-frame translational acceleration of sensor1.
     let psos = cfg.position_filter.design(fs)?;
     let mut acc: [Vec<f64>; 3] = Default::default();
-    for (k, out) in acc.iter_mut().enumerate() {
+    let mut pf: [Vec<f64>; 3] = Default::default();
+    for (k, (out, pos)) in acc.iter_mut().zip(pf.iter_mut()).enumerate() {
         let comp: Vec<f64> = p1.iter().map(|p| p[k]).collect();
-        let f = psos.filtfilt(&comp)?;
-        *out = derivative(&derivative(&f, dt)?, dt)?;
+        *pos = psos.filtfilt(&comp)?;
+        *out = derivative(&derivative(pos, dt)?, dt)?;
     }
+    let pos_at = |i: usize| Vector3::new(pf[0][i], pf[1][i], pf[2][i]);
+    let p_rest = mean_vector(&(0..nstat).map(pos_at).collect::<Vec<_>>());
+    let disp_tangential: Vec<f64> = (0..m).map(|i| (pos_at(i) - p_rest).dot(&circle.tangential)).collect();
+    let disp_radial: Vec<f64> = (0..m).map(|i| (pos_at(i) - p_rest).dot(&circle.radial)).collect();
     let mut accel_tangential = Vec::with_capacity(m);
     let mut accel_radial = Vec::with_capacity(m);
     for i in 0..m {
@@ -252,6 +262,8 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
         phi_ddot,
         accel_tangential,
         accel_radial,
+        disp_tangential,
+        disp_radial,
         cage_roll,
         alpha,
         alpha_dot,
@@ -301,6 +313,13 @@ pub enum Regressor {
     /// The cage's roll relative to the skull: the gravity moment of the gyroscope assembly leaning
     /// on its strap.
     CageRoll,
+    /// Sensor1's displacement along the rest tangential (horizontal) direction: the gravity
+    /// moment of the head's weight when the skull translates, not only rotates, on the sensor
+    /// (coefficient `~ m g`).
+    DispTangential,
+    /// Sensor1's displacement along the rest radial direction (the partner of the tangential one
+    /// when the rest radial is not exactly vertical).
+    DispRadial,
 }
 
 impl Regressor {
@@ -318,14 +337,22 @@ impl Regressor {
             Regressor::AccelTangential => "a_tangential",
             Regressor::AccelRadial => "a_radial",
             Regressor::CageRoll => "cage_roll",
+            Regressor::DispTangential => "d_tangential",
+            Regressor::DispRadial => "d_radial",
         }
     }
 }
 
 /// The recommended regressors: the engine's gravity and inertia terms plus the rig's
-/// translational-inertia and cage-roll terms.
-pub const RECOMMENDED: [Regressor; 5] =
-    [Regressor::PhiDdot, Regressor::SinPhi, Regressor::CosPhiMinusOne, Regressor::AccelTangential, Regressor::CageRoll];
+/// translational-inertia, cage-roll and level-displacement terms.
+pub const RECOMMENDED: [Regressor; 6] = [
+    Regressor::PhiDdot,
+    Regressor::SinPhi,
+    Regressor::CosPhiMinusOne,
+    Regressor::AccelTangential,
+    Regressor::CageRoll,
+    Regressor::DispTangential,
+];
 
 /// Indices of the kinematic signals kept as splines.
 const SIG_PHI: usize = 0;
@@ -336,6 +363,8 @@ const SIG_AR: usize = 4;
 const SIG_ROLL: usize = 5;
 const SIG_ALPHA: usize = 6;
 const SIG_ALPHAD: usize = 7;
+const SIG_DT: usize = 8;
+const SIG_DR: usize = 9;
 
 /// Metrics of one motion set.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -392,6 +421,8 @@ impl Replay {
             &kin.cage_roll,
             &kin.alpha,
             &kin.alpha_dot,
+            &kin.disp_tangential,
+            &kin.disp_radial,
         ];
         let splines = sigs.iter().map(|s| CubicSpline::new(&kin.time, s)).collect::<Result<Vec<_>>>()?;
         let time = exp.force.time.clone();
@@ -478,6 +509,8 @@ impl Replay {
                 Regressor::AccelTangential => get(SIG_AT),
                 Regressor::AccelRadial => get(SIG_AR),
                 Regressor::CageRoll => get(SIG_ROLL),
+                Regressor::DispTangential => get(SIG_DT),
+                Regressor::DispRadial => get(SIG_DR),
             };
             x.column_mut(j).copy_from_slice(&col);
         }

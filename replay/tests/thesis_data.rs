@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use gyrodyn_replay::pipeline::{PipelineConfig, RECOMMENDED, Replay, leave_one_out};
+use gyrodyn_replay::pipeline::{PipelineConfig, RECOMMENDED, Regressor, Replay, leave_one_out};
 use gyrodyn_replay::rig::{Experiment, THESIS_EXPERIMENTS};
 
 fn data_dir() -> Option<PathBuf> {
@@ -72,9 +72,14 @@ fn leave_one_out_meets_the_accuracy_targets() {
     assert!(mean_b <= 0.020, "mean nrmse_2hz set B {mean_b}");
     assert!(worst <= 0.05, "worst set {worst}");
     assert!(raw <= 0.05, "mean nrmse_raw {raw}");
-    // The groups are stable across folds: the gravity group (-a3, the engine's sign) to 4 %.
-    assert!(folds.iter().all(|f| f.groups[1] < -2.5), "gravity group has the engine's sign");
-    let g: Vec<f64> = folds.iter().map(|f| f.groups[1]).collect();
+    // The gravity stiffness is stable across folds to 4 %: the sin(phi) group (-a3, the engine's
+    // sign) plus the share of the tilt seen in sensor1's level displacement (d_tangential times the
+    // radius, since the displacement is radius * sin(phi) when the head only rotates).
+    let radius = replays.iter().map(|r| r.kin.circle.radius).sum::<f64>() / n;
+    assert_eq!(RECOMMENDED[1], Regressor::SinPhi);
+    assert_eq!(RECOMMENDED[5], Regressor::DispTangential);
+    let g: Vec<f64> = folds.iter().map(|f| f.groups[1] + f.groups[5] * radius).collect();
+    assert!(g.iter().all(|v| *v < -2.5), "gravity stiffness has the engine's sign: {g:?}");
     let (lo, hi) = g.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
     assert!((hi - lo) / hi.abs() < 0.04, "sin(phi) group across folds: {g:?}");
 }
