@@ -166,7 +166,7 @@ enum RigCmd {
     Identify {
         /// The YAML layout (one head rotation, at most one gyroscope).
         spec: PathBuf,
-        /// Directory with aurora-<exp>-raw-{init,a,b,lag}.csv and force-<exp>-raw{-init,}.csv.
+        /// Directory with `aurora-<exp>-raw-{init,a,b,lag}.csv` and `force-<exp>-raw{-init,}.csv`.
         #[arg(long)]
         data: PathBuf,
         /// The params file to write.
@@ -180,7 +180,7 @@ enum RigCmd {
         /// Directory with the recordings.
         #[arg(long)]
         data: PathBuf,
-        /// The experiment (`<exp>` of aurora-<exp>-raw-a.csv).
+        /// The experiment (`<exp>` of `aurora-<exp>-raw-a.csv`).
         #[arg(long)]
         experiment: String,
         /// The motion CSV to write.

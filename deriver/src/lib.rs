@@ -8,7 +8,7 @@
 //! spec ([`spec`]) -> model ([`model`]) -> chains ([`chains`]) ->
 //! kinematics ([`kinematics`]) -> energies ([`energy`]) ->
 //! Euler–Lagrange ([`lagrange`]) -> equations ([`equations`]) ->
-//! emit ([`print`], [`report`], [`eval`]).
+//! emit ([`print`](mod@print), [`report`], [`eval`]).
 //!
 //! Everything symbolic is a [`poly::Poly`]: a canonical polynomial with
 //! exact rational coefficients in parameters, sin/cos of each angle,

@@ -356,14 +356,13 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
         .map(|p| {
             let id = format_ident!("{}", p.name);
             let unit = if p.angle { "rad".to_string() } else { p.dim.map_or("1".into(), |d| d.to_string()) };
-            let mut doc = format!("`{}` [{}]", p.name, unit);
-            if p.estimate {
-                doc += " (estimate)";
-            }
+            let mut doc =
+                if p.estimate { format!("`{}` ({unit}, estimate)", p.name) } else { format!("`{}` ({unit})", p.name) };
             if let Some(note) = &p.note {
-                doc += &format!(": {note}");
+                doc += &format!(": {}", escape_brackets(note));
             }
-            quote! { #[doc = #doc] pub #id: f64, }
+            let doc = doc_attrs(&doc);
+            quote! { #doc pub #id: f64, }
         })
         .collect();
     let defaults: Vec<TokenStream> = m
@@ -402,11 +401,13 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     let new_doc = format!(
         "Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.\n\n```text\n{const_doc}```"
     );
+    let new_doc = doc_attrs(&new_doc);
     let coord_names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
     let eq_text = equations_text(d, &out.equations, Style::Text);
     let tau_doc = format!(
         "Generalised forces `tau = M(q) qdd + h(q, qd)` for the state `(q, qd, qdd)` (SI; coordinates in the order of [`COORDINATES`]).\n\nImplements exactly:\n\n```text\n{eq_text}```"
     );
+    let tau_doc = doc_attrs(&tau_doc);
     let n_lit = idx(n);
     let nk_lit = idx(nk);
     let math = match opts.math {
@@ -458,14 +459,16 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     let track = opts.track_path.as_ref().map(|p| quote! { const _: &str = include_str!(#p); });
     let name = &m.name;
     let params_doc = format!("Parameters of the `{name}` layout, in SI units.");
+    let params_doc = doc_attrs(&params_doc);
     let model_doc = format!("The `{name}` equations of motion with the parameter groups precomputed.");
+    let model_doc = doc_attrs(&model_doc);
     let zero_state = (0..n).map(|_| quote! { 0.0 });
     let zero_state2 = zero_state.clone();
     let tokens = quote! {
         #track
         #math
 
-        #[doc = #params_doc]
+        #params_doc
         #[derive(Clone, Copy, Debug, PartialEq)]
         #[allow(non_snake_case)]
         pub struct Params { #(#fields)* }
@@ -481,7 +484,7 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
         /// Coordinate names, in order.
         pub const COORDINATES: [&str; DOF] = [#(#coord_names),*];
 
-        #[doc = #model_doc]
+        #model_doc
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Model {
             params: Params,
@@ -489,7 +492,7 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
         }
 
         impl Model {
-            #[doc = #new_doc]
+            #new_doc
             #[allow(non_snake_case, clippy::all)]
             pub fn new(params: Params) -> Self {
                 let p = &params;
@@ -502,7 +505,7 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
             /// The parameters the model was built with.
             pub fn params(&self) -> &Params { &self.params }
 
-            #[doc = #tau_doc]
+            #tau_doc
             #[allow(unused_variables, non_snake_case, clippy::all)]
             #[inline]
             pub fn inverse_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> [f64; DOF] {
@@ -655,7 +658,8 @@ pub fn generated_sources(specs_dir: &std::path::Path) -> Result<Vec<(String, Str
         );
         let desc = out.derivation.model.description.clone().unwrap_or_default();
         let doc = format!(
-            "Equations of motion of [`{rel}`]: {desc}\n\nCoordinates: {}.",
+            "Equations of motion of `{rel}`: {}\n\nCoordinates: {}.",
+            escape_brackets(&desc),
             out.derivation.model.coords.iter().map(|c| format!("`{}`", c.name)).collect::<Vec<_>>().join(", ")
         );
         let text = emit_file(&out, &Options { math: Math::CfgStd, track_path: None }, &preamble, &doc)?;
@@ -696,4 +700,17 @@ pub fn expand_macro(path: &str, manifest_dir: &std::path::Path, math: Math) -> R
     let track = full.to_string_lossy().into_owned();
     let opts = Options { math, track_path: Some(quote! { #track }) };
     Ok(emit(&out, &opts).tokens)
+}
+
+/// `#[doc = " line"]` for every line of `text`, so the formatted output reads
+/// as `/// line` comments (one attribute per line, a space after `///`).
+fn doc_attrs(text: &str) -> TokenStream {
+    let lines = text.lines().map(|l| if l.is_empty() { String::new() } else { format!(" {l}") });
+    quote! { #(#[doc = #lines])* }
+}
+
+/// Escapes `[` and `]` in user text (spec notes and descriptions) placed in doc
+/// comments, so rustdoc does not read `[kg]` as an intra-doc link.
+fn escape_brackets(text: &str) -> String {
+    text.replace('[', "\\[").replace(']', "\\]")
 }
