@@ -73,6 +73,15 @@ impl RigTerm {
         }
     }
 
+    /// Index of the term's signal in [`RigExp`]'s splines.
+    fn spline(self) -> usize {
+        match self {
+            RigTerm::AccelTangential => S_AT,
+            RigTerm::CageRoll => S_ROLL,
+            RigTerm::DispTangential => S_DT,
+        }
+    }
+
     /// Looks a term up by name.
     pub fn by_name(name: &str) -> Option<RigTerm> {
         RigTerm::ALL.into_iter().find(|t| t.name() == name)
@@ -290,9 +299,9 @@ impl RigExp {
             for k in 0..nk {
                 cols[k].push(y[k + 1] - m.rest[k + 1]);
             }
-            terms[RigTerm::AccelTangential.index()].push(v(S_AT));
-            terms[RigTerm::CageRoll.index()].push(v(S_ROLL));
-            terms[RigTerm::DispTangential.index()].push(v(S_DT));
+            for term in RigTerm::ALL {
+                terms[term.index()].push(v(term.spline()));
+            }
         }
         Ok(Design { base, cols, terms })
     }

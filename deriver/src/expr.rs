@@ -89,6 +89,11 @@ impl ExprError {
     pub fn limit(offset: usize, message: impl Into<String>) -> ExprError {
         ExprError { offset, message: message.into(), limit: true }
     }
+
+    /// The diagnostic kind this error reports as.
+    pub fn kind(&self) -> crate::diag::Kind {
+        if self.limit { crate::diag::Kind::Limit } else { crate::diag::Kind::Input }
+    }
 }
 
 impl From<String> for ExprError {

@@ -42,28 +42,14 @@ pub fn parse_spec(src: &str, file: &str, limits: &Limits) -> Result<Model, SpecE
 pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecError> {
     let file = path.display().to_string();
     let loc = Loc { line: 0, column: 0, start: 0, len: 0 };
-    let meta = std::fs::metadata(path).map_err(|e| {
+    let unreadable = |e: std::io::Error| {
         SpecError::single(Diagnostic::error(&file, loc, "", format!("cannot read the spec: {e}")).of_kind(Kind::Io))
-    })?;
+    };
+    let meta = std::fs::metadata(path).map_err(unreadable)?;
     if meta.len() > limits.max_spec_bytes as u64 {
-        return Err(SpecError::single(
-            Diagnostic::error(
-                &file,
-                loc,
-                "",
-                format!(
-                    "the file is {} bytes, over the limit of {} bytes (max_spec_bytes)",
-                    meta.len(),
-                    limits.max_spec_bytes
-                ),
-            )
-            .with_help("raise the limit with `--max-spec-bytes N` if the file is genuine")
-            .of_kind(Kind::Limit),
-        ));
+        return Err(SpecError::single(yaml::too_large(&file, loc, meta.len(), limits)));
     }
-    let bytes = std::fs::read(path).map_err(|e| {
-        SpecError::single(Diagnostic::error(&file, loc, "", format!("cannot read the spec: {e}")).of_kind(Kind::Io))
-    })?;
+    let bytes = std::fs::read(path).map_err(unreadable)?;
     let src = String::from_utf8(bytes).map_err(|e| {
         let good = e.utf8_error().valid_up_to();
         let before = &e.as_bytes()[..good];
@@ -347,8 +333,7 @@ impl<'a> Cx<'a> {
                     loc.column += e.offset as u32;
                     loc.start += e.offset;
                     loc.len = 1;
-                    let kind = if e.limit { Kind::Limit } else { Kind::Input };
-                    self.err(loc, path, format!("cannot read {what} `{s}`: {}", e.message)).kind = kind;
+                    self.err(loc, path, format!("cannot read {what} `{s}`: {}", e.message)).kind = e.kind();
                     None
                 }
             },
@@ -412,9 +397,7 @@ impl<'a> Cx<'a> {
             let hint = name.map(|n| self.lookup_hint(&n, coords));
             let d = self.err(src.loc, path, format!("in {what}: {m}"));
             d.help = hint;
-            if e.limit {
-                d.kind = Kind::Limit;
-            }
+            d.kind = e.kind();
             return None;
         };
         // Plain numbers are in file units of the field's dimension.
@@ -1084,7 +1067,7 @@ impl<'a> Cx<'a> {
             Some(g) => match &g.value {
                 Value::Seq(items) => {
                     if items.len() > self.limits.max_gyroscopes {
-                        self.err(
+                        let d = self.err(
                             g.loc,
                             "gyroscopes",
                             format!(
@@ -1092,9 +1075,9 @@ impl<'a> Cx<'a> {
                                 items.len(),
                                 self.limits.max_gyroscopes
                             ),
-                        )
-                        .help = Some("raise it with `--max-gyroscopes N` if the layout is genuine".into());
-                        self.diags.last_mut().expect("just pushed").kind = Kind::Limit;
+                        );
+                        d.help = Some("raise it with `--max-gyroscopes N` if the layout is genuine".into());
+                        d.kind = Kind::Limit;
                         return None;
                     }
                     items.iter().collect()

@@ -208,24 +208,23 @@ fn convert(src: &str, raw: Spanned<Raw>) -> Node {
     Node { value, loc, key_loc: None }
 }
 
+/// The refusal of a spec of `len` bytes, over `limits.max_spec_bytes`.
+pub fn too_large(file: &str, loc: Loc, len: u64, limits: &Limits) -> Diagnostic {
+    Diagnostic::error(
+        file,
+        loc,
+        "",
+        format!("the file is {len} bytes, over the limit of {} bytes (max_spec_bytes)", limits.max_spec_bytes),
+    )
+    .with_help("raise the limit with `--max-spec-bytes N` if the file is genuine")
+    .of_kind(Kind::Limit)
+}
+
 /// Parses YAML source into a located tree, enforcing `limits`.
 pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> {
     let whole = Loc { line: 1, column: 1, start: 0, len: 0 };
     if src.len() > limits.max_spec_bytes {
-        return Err(SpecError::single(
-            Diagnostic::error(
-                file,
-                whole,
-                "",
-                format!(
-                    "the file is {} bytes, over the limit of {} bytes (max_spec_bytes)",
-                    src.len(),
-                    limits.max_spec_bytes
-                ),
-            )
-            .with_help("raise the limit with `--max-spec-bytes N` if the file is genuine")
-            .of_kind(Kind::Limit),
-        ));
+        return Err(SpecError::single(too_large(file, whole, src.len() as u64, limits)));
     }
     if src.trim().is_empty() {
         return Err(SpecError::single(
