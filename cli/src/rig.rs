@@ -414,6 +414,14 @@ fn identify_report(
         })
         .chain(id.report.not_excited.iter().map(|&k| format!("{} (its column is zero on this rig)", hm.columns[k])))
         .collect();
+    if exps.len() < rigfit::MIN_SELECTION_EXPERIMENTS {
+        let _ = writeln!(
+            s,
+            "column selection skipped: {} experiment(s), it needs at least {} to cross-validate; every excited column is fitted, so check the values against the spec's before trusting them",
+            exps.len(),
+            rigfit::MIN_SELECTION_EXPERIMENTS
+        );
+    }
     let _ = writeln!(
         s,
         "not identifiable from these recordings, held at the spec's value: {}",

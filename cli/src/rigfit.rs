@@ -517,6 +517,13 @@ impl RigExp {
     }
 }
 
+/// Fewest experiments [`select`] cross-validates over; with fewer, every
+/// excited column is fitted. (Leaving out one motion set at a time instead
+/// was measured on one- and two-experiment directories and predicted the
+/// other published experiments no better: docs/validation.md, "How
+/// identifiable is decided".)
+pub const MIN_SELECTION_EXPERIMENTS: usize = 3;
+
 /// Relative worsening of the leave-one-out score below which a column is
 /// held at the spec's value rather than fitted (see [`select`]).
 pub const SELECTION_TOLERANCE: f64 = 0.01;
@@ -678,7 +685,7 @@ pub fn select(
     }
     let all = Selection { fitted: excited, terms: terms.clone() };
     let free = fit(exps, m, &all, cfg)?;
-    if exps.len() < 3 {
+    if exps.len() < MIN_SELECTION_EXPERIMENTS {
         // Too few experiments to cross-validate within: keep every excited column.
         return Ok(SelectionReport { selection: all, not_excited, steps: Vec::new(), kept: Vec::new(), free });
     }

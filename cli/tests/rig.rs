@@ -272,6 +272,7 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     }
     assert!(report.contains("scaled condition number"), "{report}");
     assert!(report.contains("not identifiable from these recordings"), "{report}");
+    assert!(!report.contains("column selection skipped"), "{report}");
 
     // A fourth experiment, never fitted, and one without sensor2: predicted with the fitted file.
     let held = tmpdir("rig-cli", "synthetic-held");
@@ -310,6 +311,19 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     assert_eq!(rows[2][6].parse::<usize>().unwrap(), d_new.1);
     assert!(stdout(&o).contains("no sensor2"), "{}", stdout(&o));
     assert!(std::fs::read_to_string(plots.join("fresh.svg")).unwrap().starts_with("<svg"));
+
+    // Two experiments are too few to cross-validate the column selection: the report says so.
+    let o = gyrodyn(&[
+        "rig",
+        "identify",
+        "specs/single_gyro.yaml",
+        "--data",
+        &s(&held),
+        "--output",
+        &s(&held.join("two.yaml")),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("column selection skipped: 2 experiment(s), it needs at least 3"), "{}", stdout(&o));
 
     // Leave one out over the three fitted experiments (no --params).
     let loo = dir.join("loo.csv");
