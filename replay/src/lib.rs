@@ -29,7 +29,9 @@
 //! phi from sensor1's coil axis about the fitted board axis, zero over the first 1 s, 6th-order
 //! zero-phase Butterworth at 4 Hz (the motor's electromagnetic interference sits above ~6 Hz in
 //! the tracker data, the head's rocking mode near 2–2.5 Hz must pass), derivatives by central
-//! differences; sensor1's head-frame translational acceleration from positions filtered at 3 Hz;
+//! differences; sensor1's head-frame translational acceleration and level displacement from
+//! positions filtered like phi, at 4 Hz (chosen by nested cross-validation,
+//! `examples/filter_nested_cv.rs`);
 //! the cage's roll relative to the skull from sensor2's coil axis at 3 Hz; 40 Hz signals evaluated
 //! at the torque's 62.5 Hz sample times by not-a-knot splines; the lag by cross-correlation
 //! (2 Hz, ±1 s) of the torque with sin(phi), refined once against the model; the torque offset

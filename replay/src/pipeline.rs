@@ -62,7 +62,9 @@ pub struct PipelineConfig {
     pub static_window_s: f64,
     /// Filter for phi (before differentiation).
     pub phi_filter: FilterSpec,
-    /// Filter for sensor1's position (before differentiating twice).
+    /// Filter for sensor1's position (before differentiating twice). The default matches
+    /// `phi_filter`: the displacement is a second reading of the tilt, and equal filters keep the
+    /// two readings from disagreeing at the band edge.
     pub position_filter: FilterSpec,
     /// Filter for the cage angles (sensor2).
     pub cage_filter: FilterSpec,
@@ -89,7 +91,7 @@ impl Default for PipelineConfig {
         PipelineConfig {
             static_window_s: 1.0,
             phi_filter: FilterSpec { order: 6, cutoff_hz: 4.0 },
-            position_filter: FilterSpec { order: 6, cutoff_hz: 3.0 },
+            position_filter: FilterSpec { order: 6, cutoff_hz: 4.0 },
             cage_filter: FilterSpec { order: 6, cutoff_hz: 3.0 },
             lag_filter: FilterSpec { order: 6, cutoff_hz: 2.0 },
             eval_filter: FilterSpec { order: 6, cutoff_hz: 2.0 },
