@@ -7,9 +7,14 @@ use gyrodyn_deriver::{Limits, derive_file};
 use gyrodyn_tests::oracle;
 use gyrodyn_tests::random::{Rng, random_state};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
+/// Writes `contents` to a scratch file `name`, in a directory of its own: the
+/// tests run in parallel, and two of them writing one path would race.
 fn tmp(name: &str, contents: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gyrodyn-cli-tests-{}", std::process::id()));
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("gyrodyn-cli-tests-{}", std::process::id())).join(n.to_string());
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join(name);
     std::fs::write(&p, contents).unwrap();
@@ -57,7 +62,21 @@ fn derive_formats() {
         assert!(s.contains(part), "--steps lacks `{part}`");
     }
     let o = gyrodyn(&["derive", "specs/single_gyro.yaml", "--steps", "--format", "latex"]);
-    assert!(o.status.success());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    for part in [
+        "\\section*{1. Coordinates and parameters}",
+        "\\section*{3. Energies}",
+        "\\begin{bmatrix}",
+        "\\dot{\\phi}",
+        "\\frac{1}{2} I_{Hxx} \\dot{\\phi}^{2}",
+        "\\begin{align}",
+        "\\tau_{\\gamma} &= ",
+        "\\end{align}",
+    ] {
+        assert!(s.contains(part), "--steps --format latex lacks `{part}`");
+    }
+    assert!(!s.contains("== 3. Energies"), "--steps --format latex prints the text headings");
 }
 
 /// `eval` on random states (columns shuffled) against the Newton–Euler oracle.
@@ -240,6 +259,12 @@ fn bad_spec_names_file_line_and_key_with_exit_code_2() {
     assert!(stdout(&o).is_empty());
     let o = gyrodyn(&["derive", "specs/does_not_exist.yaml"]);
     assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("specs/does_not_exist.yaml") && err.contains("cannot read the spec"), "{err}");
+    assert!(stdout(&o).is_empty());
     let o = gyrodyn(&["derive"]);
     assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("required arguments were not provided") && err.contains("<SPEC>"), "{err}");
+    assert!(stdout(&o).is_empty());
 }

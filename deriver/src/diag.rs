@@ -102,13 +102,18 @@ impl Diagnostic {
 }
 
 impl Diagnostic {
-    /// The first line: `file:line:col: error: at `path`: message`.
+    /// The first line: `file:line:col: error: at `path`: message` (`file: error: ...` when the
+    /// diagnostic has no position, as for a file that cannot be read).
     pub fn headline(&self) -> String {
         let sev = match self.severity {
             Severity::Error => "error",
             Severity::Warning => "warning",
         };
         let at = if self.path.is_empty() { String::new() } else { format!("at `{}`: ", self.path) };
+        if self.line == 0 {
+            // No position (the file could not be read at all): no made-up line 0.
+            return format!("{}: {sev}: {at}{}", self.file, self.message);
+        }
         format!("{}:{}:{}: {sev}: {at}{}", self.file, self.line, self.column, self.message)
     }
 }

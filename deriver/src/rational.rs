@@ -473,6 +473,18 @@ mod tests {
         let big = Q::parse_decimal("1000000000000000000000000000001").unwrap();
         let v = &big * &q(1, 3);
         assert_eq!(v.to_f64(), "333333333333333333333333333333.6667".parse::<f64>().unwrap());
+        // A big-path value where dividing the two rounded operands is wrong by
+        // one ulp: n > i64::MAX, d > 2^53, gcd(n, d) = 1. The expected value is
+        // Python's `float(Fraction(n, d))`; naive `n as f64 / d as f64` gives
+        // 26.1678721558635.
+        let (n, d) = (15_190_200_933_143_598_459u64, 580_490_490_119_575_715u64);
+        let v = Q::from_bigints(BigInt::from(n), BigInt::from(d)).unwrap();
+        assert!(matches!(v, Q::Big(_)));
+        let naive = n as f64 / d as f64;
+        assert_eq!(naive, 26.1678721558635);
+        assert_eq!(v.to_f64(), 26.167872155863495);
+        assert_ne!(v.to_f64(), naive);
+        assert_eq!((-v).to_f64(), -26.167872155863495);
         assert_eq!(Q::from_f64_exact(0.1).unwrap().to_f64(), 0.1);
         assert_eq!(Q::from_f64_exact(-3.5).unwrap(), q(-7, 2));
     }

@@ -146,6 +146,9 @@ struct Cx<'a> {
     coords: Vec<CoordDecl>,
     coord_index: HashMap<String, usize>,
     checks: Vec<Check>,
+    /// `parameters:` was present but not a mapping: its names are unknown, so
+    /// "unknown name" errors would only repeat that one error.
+    parameters_unreadable: bool,
 }
 
 /// A mapping being read: checks for unknown keys up front.
@@ -193,6 +196,7 @@ impl<'a> Cx<'a> {
             coords: Vec::new(),
             coord_index: HashMap::new(),
             checks: Vec::new(),
+            parameters_unreadable: false,
         }
     }
 
@@ -394,6 +398,9 @@ impl<'a> Cx<'a> {
             let e = failures.pop().unwrap_or_else(|| ExprError::input(0, ""));
             let m = &e.message;
             let name = m.strip_prefix("unknown name `").and_then(|r| r.strip_suffix('`')).map(str::to_string);
+            if name.is_some() && self.parameters_unreadable {
+                return None;
+            }
             let hint = name.map(|n| self.lookup_hint(&n, coords));
             let d = self.err(src.loc, path, format!("in {what}: {m}"));
             d.help = hint;
@@ -473,6 +480,9 @@ impl<'a> Cx<'a> {
             }
             Err(m) => {
                 let name = m.strip_prefix("unknown name `").and_then(|r| r.strip_suffix('`')).map(str::to_string);
+                if name.is_some() && self.parameters_unreadable {
+                    return None;
+                }
                 let hint = name.map(|n| self.lookup_hint(&n, coords));
                 self.err(src.loc, path, format!("in {what}: {m}")).help = hint;
                 None
@@ -793,6 +803,7 @@ impl<'a> Cx<'a> {
         let Value::Map(entries) = &node.value else {
             let found = node.value.describe();
             self.err(node.loc, "parameters", format!("expected a mapping of parameter names to values, found {found}"));
+            self.parameters_unreadable = true;
             return;
         };
         for (k, v) in entries {

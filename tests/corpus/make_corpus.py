@@ -51,6 +51,13 @@ def sub(old, new, base=BASE):
     return base.replace(old, new, 1)
 
 
+# BASE's parameter entries (`  g: 9.81` ...), and the same entries as a YAML
+# list of one-entry mappings (`  - g: 9.81` ...): valid YAML whose
+# `parameters` is a sequence, not a mapping.
+PARAMS = BASE.split("parameters:\n", 1)[1].split("head:\n", 1)[0]
+PARAMS_AS_LIST = "".join(f"  - {line.strip()}\n" for line in PARAMS.splitlines())
+
+
 SPECS = {
     # YAML level
     "yaml_empty": ("the file is empty", ""),
@@ -94,7 +101,7 @@ SPECS = {
     "param_angle_and_length": ("one parameter as angle and length", sub(
         "    mount: {position: [0, 0, z_G]}", "    mount: {position: [0, 0, z_G], rotation: [{axis: x, angle: z_G}]}")),
     "param_estimate_not_bool": ("estimate is a number", sub("  m_H: 2.4", "  m_H: {value: 2.4, estimate: 1}")),
-    "param_list": ("parameters is a list", sub("parameters:\n  g: 9.81", "parameters:\n  - g: 9.81")),
+    "param_list": ("parameters is a list", sub(PARAMS, PARAMS_AS_LIST)),
     # head
     "head_no_dofs": ("empty dofs", sub("    - {coordinate: phi, motion: roll}", "    []").replace("  dofs:\n    []", "  dofs: []")),
     "head_seven_dofs": ("seven dofs", sub("    - {coordinate: phi, motion: roll}", "\n".join(

@@ -380,4 +380,14 @@ fn mutated_specs_never_panic_or_hang() {
         failures.len()
     );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // Mutations that break every input would test only the parser's first
+    // error: in the fixed-budget run, at least 10% of the inputs must pass
+    // validation and reach derivation (17% with the default seed, 17-18%
+    // with seeds 1-3, when this bound was set).
+    if budget_secs <= 0.0 {
+        assert!(
+            accepted * 10 >= runs,
+            "only {accepted} of {runs} mutated inputs reached derivation (expected at least 10%)"
+        );
+    }
 }

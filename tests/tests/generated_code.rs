@@ -7,18 +7,37 @@ use gyrodyn_deriver::{Limits, derive_file};
 use gyrodyn_tests::random::{Rng, random_state, seed};
 use std::path::Path;
 
+/// The larger of two error measures, NaN-propagating: `f64::max` drops a NaN
+/// operand, so a NaN error would otherwise pass every `<= bound` check.
+fn worse(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
+}
+
 /// Largest relative difference per component, with the floor
 /// `1e-9 * max |component|` for components that cancel to nearly zero.
+/// Panics on a non-finite value, so a NaN or infinity from the generated
+/// functions (or the reference) cannot pass the bound checks.
 fn rel(got: &[f64], want: &[f64]) -> f64 {
-    let scale = want.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    got.iter().zip(want).map(|(g, w)| (g - w).abs() / w.abs().max(1e-9 * scale).max(1e-300)).fold(0.0, f64::max)
+    assert_finite("got", got);
+    assert_finite("want", want);
+    let scale = want.iter().fold(0.0f64, |m, x| worse(m, x.abs()));
+    got.iter().zip(want).map(|(g, w)| (g - w).abs() / w.abs().max(1e-9 * scale).max(1e-300)).fold(0.0, worse)
+}
+
+/// Panics unless every value is finite.
+#[track_caller]
+fn assert_finite(what: &str, values: &[f64]) {
+    assert!(values.iter().all(|x| x.is_finite()), "{what}: non-finite value in {values:?}");
 }
 
 /// Largest difference per component relative to that component's term
 /// magnitude `sum_t |term_t|`: the accuracy any summation order can promise
 /// (the symbolic side sums with compensation, the generated side by Horner).
 fn rel_terms(got: &[f64], want: &[f64], magnitude: &[f64]) -> f64 {
-    got.iter().zip(want).zip(magnitude).map(|((g, w), m)| (g - w).abs() / m.max(1e-300)).fold(0.0, f64::max)
+    assert_finite("got", got);
+    assert_finite("want", want);
+    assert_finite("magnitude", magnitude);
+    got.iter().zip(want).zip(magnitude).map(|((g, w), m)| (g - w).abs() / m.max(1e-300)).fold(0.0, worse)
 }
 
 /// Runs the checks on one generated module.
@@ -42,13 +61,15 @@ macro_rules! check_module {
             let want = ev.eval(&s).unwrap();
             let got = gm.inverse_dynamics(&q, &qd, &qdd);
             let mag = ev.magnitudes(&s).unwrap();
-            worst_tau = worst_tau.max(rel_terms(&got, &want, &mag));
-            worst_plain = worst_plain.max(rel(&got, &want));
+            worst_tau = worse(worst_tau, rel_terms(&got, &want, &mag));
+            worst_plain = worse(worst_plain, rel(&got, &want));
             // tau = M qdd + h
             let mm = gm.mass_matrix(&q);
             let h = gm.bias_forces(&q, &qd);
+            assert_finite("mass_matrix", mm.as_flattened());
+            assert_finite("bias_forces", &h);
             let split: Vec<f64> = (0..D).map(|i| h[i] + (0..D).map(|j| mm[i][j] * qdd[j]).sum::<f64>()).collect();
-            worst_split = worst_split.max(rel_terms(&split, &want, &mag));
+            worst_split = worse(worst_split, rel_terms(&split, &want, &mag));
             // forward dynamics inverts inverse dynamics. At wheel speeds of
             // ~1500 rad/s, tau - h cancels by orders of magnitude, so judge
             // the solve by its backward error (the residual of M x = tau - h
@@ -56,12 +77,13 @@ macro_rules! check_module {
             // controls; the forward error is checked below on states without
             // that cancellation.
             let back = gm.forward_dynamics(&q, &qd, &got);
+            assert_finite("forward_dynamics", &back);
             let rhs: Vec<f64> = (0..D).map(|i| got[i] - h[i]).collect();
-            let norm_m = mm.iter().map(|r| r.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
-            let norm_x = back.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            let norm_b = rhs.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            let resid = (0..D).map(|i| ((0..D).map(|j| mm[i][j] * back[j]).sum::<f64>() - rhs[i]).abs()).fold(0.0, f64::max);
-            worst_fd = worst_fd.max(resid / (norm_m * norm_x + norm_b));
+            let norm_m = mm.iter().map(|r| r.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, worse);
+            let norm_x = back.iter().fold(0.0f64, |a, x| worse(a, x.abs()));
+            let norm_b = rhs.iter().fold(0.0f64, |a, x| worse(a, x.abs()));
+            let resid = (0..D).map(|i| ((0..D).map(|j| mm[i][j] * back[j]).sum::<f64>() - rhs[i]).abs()).fold(0.0, worse);
+            worst_fd = worse(worst_fd, resid / (norm_m * norm_x + norm_b));
         }
         // Energies: the generated functions against the symbolic energies.
         let ke = gyrodyn_deriver::poly::Poly::sum(out.derivation.energies.iter().map(|e| &e.kinetic));
@@ -73,7 +95,7 @@ macro_rules! check_module {
             let q: [f64; D] = s.q.clone().try_into().unwrap();
             let qd: [f64; D] = s.qd.clone().try_into().unwrap();
             let want = kev.eval(&State { q: s.q.clone(), qd: s.qd.clone(), qdd: vec![0.0; D] }).unwrap();
-            worst_e = worst_e.max(rel(&[gm.kinetic_energy(&q, &qd), gm.potential_energy(&q)], &want));
+            worst_e = worse(worst_e, rel(&[gm.kinetic_energy(&q, &qd), gm.potential_energy(&q)], &want));
         }
         println!(
             "{}: inverse_dynamics {worst_tau:.1e} of the term magnitude ({worst_plain:.1e} of the value), M qdd + h {worst_split:.1e}, forward-dynamics backward error {worst_fd:.1e}, energies {worst_e:.1e}",
@@ -90,7 +112,7 @@ macro_rules! check_module {
             let qd: [f64; D] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
             let qdd: [f64; D] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
             let tau = gm.inverse_dynamics(&q, &qd, &qdd);
-            worst_fwd = worst_fwd.max(rel(&gm.forward_dynamics(&q, &qd, &tau), &qdd));
+            worst_fwd = worse(worst_fwd, rel(&gm.forward_dynamics(&q, &qd, &tau), &qdd));
         }
         println!("{}: forward(inverse(qdd)) at moderate states {worst_fwd:.1e}", $spec);
         // The forward error is bounded by eps * cond(M); cond(M) reaches ~1e6
@@ -109,6 +131,8 @@ fn generated_functions_equal_the_symbolic_equations() {
     check_module!(head3_gyro, "head3_gyro.yaml");
     check_module!(trunk_translation, "trunk_translation.yaml");
     check_module!(five_gyro, "five_gyro.yaml");
+    check_module!(tilted_mount, "tilted_mount.yaml");
+    check_module!(five_gyro_6dof, "five_gyro_6dof.yaml");
 }
 
 /// Classic RK4 on `x = (q, qd)` with `qdd = forward_dynamics(q, qd, 0)`.
@@ -121,6 +145,7 @@ fn simulate<const D: usize>(
     dt: f64,
 ) -> (f64, f64) {
     let e0 = energy(&q, &qd);
+    assert!(e0.is_finite() && e0 != 0.0, "initial energy {e0}");
     let mut worst = 0.0f64;
     let steps = (t_end / dt).round() as usize;
     let add = |a: &[f64; D], b: &[f64; D], h: f64| -> [f64; D] { std::array::from_fn(|i| a[i] + h * b[i]) };
@@ -140,7 +165,12 @@ fn simulate<const D: usize>(
             q[i] += dt / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i]);
             qd[i] += dt / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
         }
-        worst = worst.max(((energy(&q, &qd) - e0) / e0).abs());
+        let e = energy(&q, &qd);
+        assert!(
+            e.is_finite() && q.iter().chain(&qd).all(|x| x.is_finite()),
+            "simulation went non-finite: E = {e}, q = {q:?}, qd = {qd:?}"
+        );
+        worst = worse(worst, ((e - e0) / e0).abs());
     }
     (e0, worst)
 }
@@ -213,4 +243,12 @@ fn macro_errors_name_file_line_and_key() {
     assert!(err.contains("bad.yaml:") && err.contains("cage.mass") && err.contains("mass must be positive"), "{err}");
     let err = gyrodyn_emit::expand_macro("missing.yaml", &dir, gyrodyn_emit::Math::Std).unwrap_err();
     assert!(err.contains("missing.yaml") && err.contains("cannot read"), "{err}");
+}
+
+#[test]
+fn error_measures_do_not_hide_nan() {
+    assert!(worse(0.0, f64::NAN).is_nan() && worse(f64::NAN, 1.0).is_nan());
+    assert_eq!([0.5, 2.0, 1.0].into_iter().fold(0.0, worse), 2.0);
+    assert!(std::panic::catch_unwind(|| rel(&[f64::NAN], &[1.0])).is_err());
+    assert!(std::panic::catch_unwind(|| rel_terms(&[1.0], &[1.0], &[f64::INFINITY])).is_err());
 }

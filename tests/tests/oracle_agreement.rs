@@ -6,9 +6,11 @@
 //! `Evaluator` and by `gyrodyn_tests::oracle` at many random states (fixed
 //! seed) and must agree to 1e-9 relative per component. The oracle is
 //! checked independently: its mass matrix is symmetric positive definite,
-//! `2K = qdᵀ M qd`, the power balance `d/dt (K + P) = qd · tau - 2R` holds
-//! along random trajectories, and on the single-gyroscope layout it matches
-//! the hand-derived equations of thesis Section 4.2.
+//! `2K = qdᵀ M qd`, the power balance `d/dt (K + P) = qd · tau` holds
+//! along random trajectories (and, with damping, its damping forces are the
+//! spec's `b qd`, dissipating `2R = sum(b qd^2)`), and on the
+//! single-gyroscope layout it matches the hand-derived equations of thesis
+//! Section 4.2.
 
 // Index loops read like the matrix algebra they implement.
 #![allow(clippy::needless_range_loop)]
@@ -300,16 +302,88 @@ fn oracle_mass_matrix_is_spd_and_gives_kinetic_energy() {
     }
 }
 
-/// `d/dt (K + P) = qd · tau - sum(b_i qd_i^2)` along `q(t) = q0 + qd0 t +
-/// qdd0 t^2 / 2`, checked at `t = 0` by a fourth-order central difference;
-/// once without damping (power balance), once with it.
+/// The value of `key: VALUE` in a one-line YAML flow mapping (`VALUE` ends at
+/// `,` or `}`), or `None`.
+fn flow_value<'a>(line: &'a str, key: &str) -> Option<&'a str> {
+    let pat = format!("{key}:");
+    let at = line
+        .match_indices(&pat)
+        .map(|(i, _)| i)
+        .find(|&i| i == 0 || matches!(line.as_bytes()[i - 1], b'{' | b' ' | b','))?;
+    let rest = &line[at + pat.len()..];
+    Some(rest[..rest.find([',', '}']).unwrap_or(rest.len())].trim())
+}
+
+/// The damping coefficient (SI) of every coordinate, read from the spec's
+/// text by name — `{coordinate: NAME, ..., damping: B}` and the parameter
+/// `B: {value: V, unit: N m s/rad}` (or `B: V` in a `units: SI` spec) —
+/// without the engine's parser, so it is independent of the model's
+/// `Coordinate::damping`. Coordinates without `damping:` get 0.
+fn spec_dampings(file: &str) -> Vec<(String, f64)> {
+    let text = std::fs::read_to_string(specs_dir().join(file)).expect("spec is readable");
+    let si = text.lines().any(|l| l.trim() == "units: SI");
+    let param = |name: &str| -> f64 {
+        let line = text
+            .lines()
+            .map(str::trim)
+            .find(|l| l.strip_prefix(name).is_some_and(|r| r.starts_with(':')))
+            .unwrap_or_else(|| panic!("{file}: no parameter line `{name}: ...`"));
+        let rhs = line[name.len() + 1..].split(" #").next().unwrap_or_default().trim();
+        let (value, unit) =
+            if rhs.starts_with('{') { (flow_value(rhs, "value"), flow_value(rhs, "unit")) } else { (Some(rhs), None) };
+        let v: f64 =
+            value.and_then(|v| v.parse().ok()).unwrap_or_else(|| panic!("{file}: `{line}` has no numeric value"));
+        let unit_is_si = match unit {
+            Some(u) => u == "N m s/rad" || u == "N s/m",
+            None => si,
+        };
+        assert!(unit_is_si || v == 0.0, "{file}: `{line}`: this test reads only SI dampings");
+        v
+    };
+    text.lines()
+        .filter_map(|l| {
+            let name = flow_value(l, "coordinate")?;
+            let b = flow_value(l, "damping").map_or(0.0, |b| b.parse().unwrap_or_else(|_| param(b)));
+            Some((name.to_string(), b))
+        })
+        .collect()
+}
+
+/// Power balance of the oracle, and its damping against the spec's text.
+///
+/// Along `q(t) = q0 + qd0 t + qdd0 t^2 / 2` (checked at `t = 0` by a
+/// fourth-order central difference of the oracle's energies):
+/// - without damping, `d/dt (K + P) = qd · tau`;
+/// - with damping, the oracle's damping forces `tau - tau_undamped` are
+///   `b_i qd_i` with each `b_i` read from the spec's text by name
+///   ([`spec_dampings`], not the model's `Coordinate::damping` that the
+///   oracle uses), so `d/dt (K + P) = qd · tau - sum(b_i qd_i^2)` with the
+///   dissipation `sum(b_i qd_i^2) >= 0` taken from the spec.
+///
+/// At least one layout must have non-zero dampings, or the damped half would
+/// check nothing.
 #[test]
 fn oracle_power_balance() {
     let h = 1e-5;
+    let mut dissipating = Vec::new();
     for case in cases() {
         let model = case.model();
         let n = model.coords.len();
         let p = &case.params;
+        let from_text = spec_dampings(&case.file);
+        let b: Vec<f64> = model
+            .coords
+            .iter()
+            .map(|c| {
+                let found: Vec<f64> = from_text.iter().filter(|(name, _)| *name == c.name).map(|(_, b)| *b).collect();
+                assert_eq!(found.len(), 1, "{}: coordinate {} in the spec text", case.file, c.name);
+                found[0]
+            })
+            .collect();
+        assert_eq!(from_text.len(), n, "{}: coordinates in the spec text", case.file);
+        if b.iter().any(|&b| b > 0.0) {
+            dissipating.push(case.file.clone());
+        }
         let energy = |s: &State, t: f64| {
             let q: Vec<f64> = (0..n).map(|i| s.q[i] + s.qd[i] * t + 0.5 * s.qdd[i] * t * t).collect();
             let qd: Vec<f64> = (0..n).map(|i| s.qd[i] + s.qdd[i] * t).collect();
@@ -331,7 +405,6 @@ fn oracle_power_balance() {
                 scale += (s.qd[i] * tau[i]).abs();
             }
             if damped {
-                let full = oracle::inverse_dynamics(model, p, &s.q, &s.qd, &s.qdd).unwrap();
                 let undamped = oracle::inverse_dynamics_with(
                     model,
                     p,
@@ -341,13 +414,21 @@ fn oracle_power_balance() {
                     Options { gravity: true, damping: false },
                 )
                 .unwrap();
-                // the damping forces b_i qd_i, as the model states them
+                let mut dissipation = 0.0;
                 for (i, c) in model.coords.iter().enumerate() {
-                    let b = c.damping.as_ref().map_or(0.0, |b| b.eval(&|v| constant(p, v)));
-                    let d = full[i] - undamped[i];
-                    assert!((d - b * s.qd[i]).abs() <= 1e-12 * (1.0 + full[i].abs()));
-                    power -= b * s.qd[i] * s.qd[i];
+                    let d = tau[i] - undamped[i];
+                    assert!(
+                        (d - b[i] * s.qd[i]).abs() <= 1e-12 * (1.0 + tau[i].abs()),
+                        "{}: damping force on {} is {d:e}, the spec's b = {} gives {:e}",
+                        case.file,
+                        c.name,
+                        b[i],
+                        b[i] * s.qd[i]
+                    );
+                    dissipation += b[i] * s.qd[i] * s.qd[i];
                 }
+                assert!(dissipation >= 0.0);
+                power -= dissipation;
             }
             let e = (de - power).abs() / scale.max(1e-12);
             assert!(e <= 1e-6, "{}: dE/dt = {de:e} but qd.tau - 2R = {power:e} at {s:?}", case.file);
@@ -355,6 +436,8 @@ fn oracle_power_balance() {
         }
         println!("{:<24} oracle power balance: 300 trajectories  max rel error {worst:.2e}", case.file);
     }
+    println!("non-zero dampings (from the spec text) in {dissipating:?}");
+    assert!(!dissipating.is_empty(), "no layout has a non-zero damping: the damped check is vacuous");
 }
 
 /// The oracle against the hand-derived equations of the thesis's
@@ -569,7 +652,7 @@ fn layouts_follow_the_documented_conventions() {
 /// ones (non-zero COM offsets and dampings).
 #[test]
 fn dh_form_specs_match_oracle_of_their_tree_form() {
-    let mut compared = 0;
+    let mut compared = Vec::new();
     for dh in all_specs().iter().filter(|c| !tree_placed(c.model())) {
         let Some(stem) = dh.file.strip_suffix("_dh.yaml") else {
             println!("{}: DH form without a tree-form twin, not compared", dh.file);
@@ -620,7 +703,11 @@ fn dh_form_specs_match_oracle_of_their_tree_form() {
             dh.file,
             worst.describe(tm)
         );
-        compared += 1;
+        compared.push(dh.file.clone());
     }
-    println!("{compared} DH-form specs compared");
+    println!("{} DH-form specs compared: {compared:?}", compared.len());
+    assert!(
+        compared.iter().any(|f| f == "single_gyro_dh.yaml"),
+        "single_gyro_dh.yaml was not compared with the oracle on single_gyro.yaml (compared: {compared:?})"
+    );
 }

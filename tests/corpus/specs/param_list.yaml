@@ -2,15 +2,15 @@
 gravity: {magnitude: g}
 parameters:
   - g: 9.81
-  m_H: 2.4
-  z_H: 0.1
-  I_H: 0.01
-  m_G: 0.11
-  I_G: 0.0001
-  m_W: 0.055
-  I_Wt: 0.00002
-  I_Ws: 0.000014
-  z_G: 0.18
+  - m_H: 2.4
+  - z_H: 0.1
+  - I_H: 0.01
+  - m_G: 0.11
+  - I_G: 0.0001
+  - m_W: 0.055
+  - I_Wt: 0.00002
+  - I_Ws: 0.000014
+  - z_G: 0.18
 head:
   dofs:
     - {coordinate: phi, motion: roll}
