@@ -12,6 +12,7 @@ use gyrodyn_deriver::regressor::Regressor;
 use gyrodyn_replay::align::estimate_lag;
 use gyrodyn_replay::fit::least_squares;
 use gyrodyn_replay::metrics::{max_abs_error, nrmse};
+use gyrodyn_replay::pipeline::FilterSpec;
 use gyrodyn_replay::plot::TorquePlot;
 use gyrodyn_replay::series::{CubicSpline, linear_at};
 use gyrodyn_replay::signal::{butter_lowpass, derivative, savgol_filter};
@@ -76,6 +77,41 @@ impl Motion {
     }
 }
 
+/// A resampling grid may hold at most this many times the input's samples
+/// (plus [`MAX_GRID_SLACK`]): more means one gap far longer than the median
+/// step, which a uniform grid would fill with interpolated points.
+const MAX_GRID_FACTOR: usize = 100;
+/// See [`MAX_GRID_FACTOR`].
+const MAX_GRID_SLACK: usize = 10_000;
+
+/// Points of a uniform grid at step `dt` over `t[0]..t[last]`, refused when
+/// the times have a gap so long that the grid would dwarf the input.
+fn grid_len(t: &[f64], dt: f64, file: &str) -> Result<usize, Failure> {
+    let span = t[t.len() - 1] - t[0];
+    let k = (span / dt).floor();
+    let limit = MAX_GRID_FACTOR * t.len() + MAX_GRID_SLACK;
+    if !(k.is_finite() && k < limit as f64) {
+        let (i, gap) = t
+            .windows(2)
+            .enumerate()
+            .map(|(i, w)| (i, w[1] - w[0]))
+            .fold((0, 0.0), |b, x| if x.1 > b.1 { x } else { b });
+        return Err(Failure::input(format!(
+            "{file}: error: the time column spans {span} s at a median step of {dt} s, which would need {k} grid points for {} samples; the longest gap is {gap} s after data row {} (t = {} s): split the recording there",
+            t.len(),
+            i + 1,
+            t[i]
+        )));
+    }
+    Ok(k as usize + 1)
+}
+
+/// A pipeline error's message without its kind prefix ("invalid argument: ").
+fn plain(e: &gyrodyn_replay::Error) -> String {
+    let m = e.to_string();
+    m.strip_prefix("invalid argument: ").map_or(m.clone(), str::to_string)
+}
+
 fn median_dt(t: &[f64]) -> f64 {
     let mut d: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
     d.sort_by(f64::total_cmp);
@@ -95,23 +131,29 @@ impl Smoother {
     fn new(a: &DerivArgs, dt: f64, file: &str, n: usize) -> Result<Smoother, Failure> {
         let fs = 1.0 / dt;
         let sos = match a.derivatives {
-            Method::Butterworth => Some(butter_lowpass(a.order, a.cutoff, fs).map_err(|e| {
-                Failure::input(format!(
-                    "error: --order {} --cutoff {} Hz for {file} (sampled at {fs:.4} Hz): {e}",
-                    a.order, a.cutoff
-                ))
-            })?),
+            Method::Butterworth => Some(
+                FilterSpec { order: a.order, cutoff_hz: a.cutoff }
+                    .design_checked("the derivative filter", fs)
+                    .map_err(|e| {
+                        Failure::input(format!(
+                            "error: --order {} --cutoff {} Hz for {file}: {}",
+                            a.order,
+                            a.cutoff,
+                            plain(&e)
+                        ))
+                    })?,
+            ),
             _ => None,
         };
         if a.derivatives == Method::Savgol {
-            gyrodyn_replay::signal::savgol_weights(a.window, a.poly, 0, dt)
-                .map_err(|e| Failure::input(format!("error: --window {} --poly {}: {e}", a.window, a.poly)))?;
             if n < a.window {
                 return Err(Failure::input(format!(
                     "error: {file} has {n} samples, fewer than the Savitzky-Golay window of {}",
                     a.window
                 )));
             }
+            gyrodyn_replay::signal::savgol_weights(a.window, a.poly, 0, dt)
+                .map_err(|e| Failure::input(format!("error: --window {} --poly {}: {e}", a.window, a.poly)))?;
         }
         if n < 4 {
             return Err(Failure::input(format!(
@@ -191,7 +233,7 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
     let grid: Vec<f64> = if uniform {
         t.clone()
     } else {
-        let k = ((t[n - 1] - t[0]) / dt).floor() as usize + 1;
+        let k = grid_len(t, dt, file)?;
         notes.push(format!(
             "note: {file} is not uniformly sampled; derivatives are computed on a uniform {:.6} s grid and interpolated back",
             dt
@@ -298,6 +340,9 @@ pub fn replay(
     for i in 0..mo.time.len() {
         let st = mo.state(i);
         let tau = torques.eval(&st).map_err(|e| Failure { code: 1, message: format!("internal error: {e}") })?;
+        if let Some(k) = (0..tau.len()).find(|&k| !tau[k].is_finite()) {
+            return Err(non_finite_torque(&table.file, &mo, i, names[k], tau[k], &st));
+        }
         let _ = write!(s, "{}", mo.time[i]);
         for x in &tau {
             let _ = write!(s, ",{}", fmt17(*x));
@@ -310,6 +355,23 @@ pub fn replay(
         s.push('\n');
     }
     Ok(s)
+}
+
+/// The error for a torque that is not finite at sample `i`: names the
+/// sample's time and what is not finite (a state from the derivatives, or the
+/// torque itself from too large a parameter or state).
+fn non_finite_torque(file: &str, mo: &Motion, i: usize, coord: &str, v: f64, st: &State) -> Failure {
+    let bad_state = st.q.iter().chain(&st.qd).chain(&st.qdd).any(|x| !x.is_finite());
+    let why = if bad_state {
+        "the derivatives are not finite there (a time step too small or a filter too narrow for the sample spacing?)"
+    } else {
+        "the state or a parameter is too large for f64 arithmetic"
+    };
+    Failure::input(format!(
+        "{file}: error: tau_{coord} is {v} at sample {} (t = {} s): {why}; nothing was written",
+        i + 1,
+        mo.time[i]
+    ))
 }
 
 /// `T0:T1` in seconds.
@@ -413,8 +475,9 @@ pub fn compare_series(
         return Err(input("the measured series needs at least two samples".into()));
     }
     let fs = 1.0 / dt;
-    let sos = butter_lowpass(a.filter_order, a.filter_hz, fs)
-        .map_err(|e| input(format!("--filter-hz {} --filter-order {}: {e}", a.filter_hz, a.filter_order)))?;
+    let sos = FilterSpec { order: a.filter_order, cutoff_hz: a.filter_hz }
+        .design_checked("the comparison filter", fs)
+        .map_err(|e| input(format!("--filter-hz {} --filter-order {}: {}", a.filter_hz, a.filter_order, plain(&e))))?;
     if !(a.max_lag.is_finite() && a.max_lag >= 0.0) {
         return Err(input(format!("--max-lag must be a non-negative number of seconds, got {}", a.max_lag)));
     }
@@ -434,6 +497,12 @@ pub fn compare_series(
     let (mut lag, mut correlation, mut at_edge) = (0.0, f64::NAN, false);
     if a.max_lag > 0.0 {
         let k = ((hi - lo) / dt).floor() as usize + 1;
+        if k > MAX_GRID_FACTOR * mt.len() + MAX_GRID_SLACK {
+            return Err(input(format!(
+                "the overlap {lo:.3}..{hi:.3} s at the measured series' median step {dt:.6} s would need {k} grid points for {} measured samples: the times have a gap far longer than the step",
+                mt.len()
+            )));
+        }
         let grid: Vec<f64> = (0..k).map(|i| lo + i as f64 * dt).collect();
         let mg: Vec<f64> = grid.iter().map(|&x| linear_at(mt, mv, x)).collect();
         let pg: Vec<f64> = grid.iter().map(|&x| spline.eval(x)).collect();
@@ -659,6 +728,11 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         }
         v
     } else {
+        if let Some(c) = a.coordinate.iter().enumerate().find_map(|(i, c)| a.coordinate[..i].contains(c).then_some(c)) {
+            return Err(Failure::input(format!(
+                "error: --coordinate `{c}` is given twice: each equation enters the fit once (a repeat would double its samples and understate the standard errors)"
+            )));
+        }
         a.coordinate
             .iter()
             .map(|c| {
@@ -829,7 +903,9 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                     xs.column_mut(j).scale_mut(1.0 / s);
                 }
             }
-            let svd = xs.svd(false, true);
+            let svd = xs
+                .try_svd(false, true, f64::EPSILON, gyrodyn_replay::kinematics::MAX_ITERATIONS)
+                .ok_or_else(|| Failure::input("error: identify: the SVD of the design did not converge"))?;
             let (smax, smin) = (svd.singular_values.max(), svd.singular_values.min());
             let cond = if smin > 0.0 { smax / smin } else { f64::INFINITY };
             if cond > 1e8 {

@@ -312,11 +312,26 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
     } else {
         None
     };
+    for (e, &lag) in exps.iter().zip(&id.fit.lags) {
+        warn_lag_at_edge(&e.name, lag, &cfg);
+    }
     let text = identify_report(out, spec, data, &exps, &hm, &id, jack.as_deref(), &cfg);
     let yaml = fitted_yaml(spec, &exps, &hm, &id, jack.as_deref(), &cfg);
     std::fs::write(output, yaml)
         .map_err(|e| Failure { code: 1, message: format!("error: cannot write {}: {e}", output.display()) })?;
     Ok(text + &format!("wrote {}\n", output.display()))
+}
+
+/// Warns (stderr) when an experiment's lag sits at the edge of the search
+/// window: the two recorders' clocks then disagree by more than the window
+/// and the experiment's metrics compare unrelated samples.
+fn warn_lag_at_edge(name: &str, lag: f64, cfg: &PipelineConfig) {
+    if lag.abs() >= 0.98 * cfg.max_lag_s {
+        eprintln!(
+            "warning: {name}: the lag {lag:+.3} s sits at the edge of the +-{} s search window: the tracker's and the force sensor's clocks may disagree by more than that, so this experiment's numbers are not trustworthy (check the files' times)",
+            cfg.max_lag_s
+        );
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -606,6 +621,9 @@ pub fn validate(
                 ));
             }
         }
+    }
+    for (e, (p, _)) in exps.iter().zip(&results) {
+        warn_lag_at_edge(&e.name, p.lag, &cfg);
     }
     // Table.
     let mut csv = String::from("experiment,set,nrmse_raw,nrmse_2hz,max_error_nm,lag_s,dropouts\n");

@@ -57,8 +57,16 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String], params: Option<&Path
     let mut s = String::with_capacity(states.len() * names.len() * 25 + 64);
     s += &names.iter().map(|n| format!("tau_{n}")).collect::<Vec<_>>().join(",");
     s.push('\n');
-    for st in &states {
+    for (row, (st, line)) in states.iter().enumerate() {
         let tau = ev.eval(st).map_err(|e| Failure { code: 1, message: format!("internal error: {e}") })?;
+        if let Some(k) = tau.iter().position(|x| !x.is_finite()) {
+            return Err(Failure::input(format!(
+                "{file}:{line}: error: row {}: tau_{} is {} (the state or a parameter is too large for f64 arithmetic)",
+                row + 1,
+                names[k],
+                tau[k]
+            )));
+        }
         let cells: Vec<String> = tau.iter().map(|x| format!("{x:.16e}")).collect();
         s += &cells.join(",");
         s.push('\n');
@@ -66,9 +74,10 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String], params: Option<&Path
     Ok(s)
 }
 
-/// Parses a CSV of states for the named coordinates. Errors name the row
-/// (1-based data row and file line) and the column.
-pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<State>, Failure> {
+/// Parses a CSV of states for the named coordinates, each with its file line.
+/// Errors name the row (1-based data row and file line) and the column; a
+/// header without data rows gives no states (and `eval` a header-only CSV).
+pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<(State, u64)>, Failure> {
     if text.trim().is_empty() {
         return Err(Failure::input(format!(
             "{file}:1: error: the file is empty: expected a header row naming the columns {}",
@@ -148,7 +157,7 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<Stat
                 _ => st.qdd[k / 3] = v,
             }
         }
-        states.push(st);
+        states.push((st, line));
     }
     Ok(states)
 }

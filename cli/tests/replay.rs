@@ -326,6 +326,66 @@ fn bad_motion_files_name_the_row_and_column() {
         &["ok.csv:1: error: missing column `tau_phi`"],
     );
     fails(&["compare", "--predicted", &pred, "--measured", &p, "--column", "tau_ph"], 2, &["missing column `tau_ph`"]);
+    // Derivatives that are not finite (a cutoff far too low, a Savitzky-Golay fit that is
+    // numerically singular) are refused, not written as NaN.
+    fails(
+        &["replay", spec, "--motion", &p, "--cutoff", "1e-8"],
+        2,
+        &["--cutoff 0.00000001 Hz for", "ok.csv: the derivative filter", "output is not finite: its cutoff is too low"],
+    );
+    fails(
+        &["replay", spec, "--motion", &p, "--derivatives", "savgol", "--window", "99", "--poly", "60"],
+        2,
+        &["Savitzky-Golay fit of order 60 over 99 samples is numerically singular"],
+    );
+    fails(
+        &["replay", spec, "--motion", &p, "--derivatives", "savgol", "--window", "99999999999"],
+        2,
+        &["ok.csv has 100 samples, fewer than the Savitzky-Golay window of 99999999999"],
+    );
+    // One gap far longer than the step: no uniform grid of a hundred million points.
+    let p = w("gap.csv", "time,phi,alpha\n0,0,0\n0.001,0,0\n0.002,0,0\n100000,0,0\n100000.001,0,0\n");
+    fails(
+        &["replay", spec, "--motion", &p],
+        2,
+        &["gap.csv: error: the time column spans", "the longest gap is 99999.998 s after data row 3"],
+    );
+    fails(
+        &["compare", "--predicted", &p, "--measured", &p, "--column", "phi"],
+        2,
+        &["would need", "the times have a gap far longer than the step"],
+    );
+}
+
+#[test]
+fn torques_too_large_for_f64_and_repeated_equations_are_refused() {
+    let d = tmpdir("replay-cli", "overflow");
+    let spec = "specs/single_gyro.yaml";
+    let input = d.join("states.csv");
+    std::fs::write(
+        &input,
+        "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0,0,0,0,0,0,1000,0\n0.1,1e200,0,0,0,0,0,1000,0\n",
+    )
+    .unwrap();
+    fails(&["eval", spec, "--input", &s(&input)], 2, &["states.csv:3: error: row 2: tau_alpha is NaN"]);
+    fails(&["eval", spec, "--input", &s(&input), "--set", "z_H=1e300"], 2, &["states.csv:2: error: row 1: tau_phi is"]);
+    let syn = synthetic("repeat");
+    fails(
+        &[
+            "identify",
+            spec,
+            "--motion",
+            &s(&syn.motion),
+            "--measured",
+            &s(&syn.measured),
+            "--coordinate",
+            "phi",
+            "--coordinate",
+            "phi",
+        ],
+        2,
+        &["--coordinate `phi` is given twice"],
+    );
 }
 
 #[test]

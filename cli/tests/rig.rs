@@ -499,3 +499,101 @@ fn thesis_data_identify_then_validate_an_unlisted_experiment() {
         assert!(v[1] < 0.02 && v[0] < 0.05, "{r:?}");
     }
 }
+
+/// Rewrites every data line of `path` (the header kept) with `f(line index from 0, cells)`.
+fn edit_rows(path: &Path, mut f: impl FnMut(usize, &mut Vec<String>)) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines().map(str::to_string);
+    let mut out = vec![lines.next().unwrap()];
+    for (i, l) in lines.enumerate() {
+        let mut cells: Vec<String> = l.split(',').map(str::to_string).collect();
+        f(i, &mut cells);
+        out.push(cells.join(","));
+    }
+    std::fs::write(path, out.join("\n") + "\n").unwrap();
+}
+
+/// `rig identify` on a directory holding one damaged synthetic experiment: exit code and stderr.
+fn identify_damaged(tag: &str, damage: impl FnOnce(&Path)) -> (Option<i32>, String) {
+    let dir = tmpdir("rig-cli", &format!("damaged-{tag}"));
+    write_case(&dir, "one", &CASES[0].1);
+    damage(&dir);
+    let out = dir.join("f.yaml");
+    let o = gyrodyn(&["rig", "identify", "specs/single_gyro.yaml", "--data", &s(&dir), "--output", &s(&out)]);
+    if o.status.code() != Some(0) {
+        assert!(stdout(&o).is_empty() && !out.exists(), "{tag}: output on failure");
+    }
+    (o.status.code(), stderr(&o))
+}
+
+#[test]
+fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
+    // A force value the sensor cannot have (the tracker's dropout marker).
+    let (code, err) = identify_damaged("force-marker", |d| {
+        edit_rows(&d.join("force-one-raw.csv"), |i, c| {
+            if i == 100 {
+                c[4] = "-3.7e20".into();
+            }
+        })
+    });
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("force-one-raw.csv:102: error: column `Mx`: `-3.7e20` is not a measured value"), "{err}");
+    // A motion set of three rows.
+    let (code, err) = identify_damaged("short-set", |d| {
+        let p = d.join("aurora-one-raw-a.csv");
+        let text = std::fs::read_to_string(&p).unwrap();
+        std::fs::write(&p, text.lines().take(4).collect::<Vec<_>>().join("\n") + "\n").unwrap();
+    });
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("aurora-one-raw-a.csv (set A) has 3 rows; a motion set needs at least 20"), "{err}");
+    // A column twice in the header.
+    let (code, err) = identify_damaged("dup-column", |d| {
+        let p = d.join("aurora-one-raw-init.csv");
+        let text = std::fs::read_to_string(&p).unwrap();
+        let fixed: Vec<String> =
+            text.lines().enumerate().map(|(i, l)| format!("{l},{}", if i == 0 { "s1Rz" } else { "0" })).collect();
+        std::fs::write(&p, fixed.join("\n") + "\n").unwrap();
+    });
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("aurora-one-raw-init.csv:1: error: column `s1Rz`: the column appears twice"), "{err}");
+    // A static start shorter than the static window.
+    let (code, err) = identify_damaged("short-init", |d| {
+        let p = d.join("aurora-one-raw-init.csv");
+        let text = std::fs::read_to_string(&p).unwrap();
+        std::fs::write(&p, text.lines().take(3).collect::<Vec<_>>().join("\n") + "\n").unwrap();
+    });
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("aurora-one-raw-init.csv lasts 0.050 s, shorter than the static window of 1 s"), "{err}");
+    // A skull sensor that never moves.
+    let (code, err) = identify_damaged("still", |d| {
+        for part in ["init", "a", "b", "lag"] {
+            edit_rows(&d.join(format!("aurora-one-raw-{part}.csv")), |_, c| {
+                for v in &mut c[1..7] {
+                    *v = "1.0".into();
+                }
+            });
+        }
+    });
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("sensor1 (the skull) does not move in the aurora-one-raw-*.csv files"), "{err}");
+    // Force clock an hour late: no overlap. 1.5 s late: the lag pins at the edge of the +-1 s window.
+    for (tag, hour, seconds) in [("clock-1h", "01", 0.0), ("clock-1.5s", "00", 1.5)] {
+        let (code, err) = identify_damaged(tag, |d| {
+            for f in ["force-one-raw-init.csv", "force-one-raw.csv"] {
+                edit_rows(&d.join(f), |_, c| {
+                    let t: Vec<&str> = c[0].split(':').collect();
+                    let sec: f64 = t[2].parse::<f64>().unwrap() + seconds;
+                    let min: u32 = t[1].parse::<u32>().unwrap() + (sec / 60.0).floor() as u32;
+                    c[0] = format!("{hour}:{min:02}:{:06.3}", sec % 60.0);
+                })
+            }
+        });
+        if hour == "01" {
+            assert_eq!(code, Some(2), "{err}");
+            assert!(err.contains("the two clocks do not overlap") && err.contains("force-one-raw.csv"), "{err}");
+        } else {
+            assert_eq!(code, Some(0), "{err}");
+            assert!(err.contains("warning: one: the lag") && err.contains("sits at the edge"), "{err}");
+        }
+    }
+}

@@ -41,7 +41,10 @@ pub fn least_squares(x: &DMatrix<f64>, y: &[f64]) -> Result<LsFit> {
     for (j, s) in scale.iter().enumerate() {
         xs.column_mut(j).scale_mut(1.0 / s);
     }
-    let svd = xs.clone().svd(true, true);
+    let svd = xs
+        .clone()
+        .try_svd(true, true, f64::EPSILON, crate::kinematics::MAX_ITERATIONS)
+        .ok_or_else(|| Error::Singular("least squares: the SVD did not converge".into()))?;
     let sv = &svd.singular_values;
     let smax = sv.max();
     let smin = sv.min();

@@ -35,6 +35,9 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Result, check_len};
 
+/// Iteration cap of the eigen- and singular-value decompositions (nalgebra's default loops until
+/// convergence, which never comes on degenerate input).
+pub const MAX_ITERATIONS: usize = 10_000;
 /// Rotation matrix `Rz(rz) * Ry(ry) * Rx(rx)` from Euler angles in degrees (the Aurora export's
 /// convention).
 pub fn euler_zyx_deg(rz: f64, ry: f64, rx: f64) -> Matrix3<f64> {
@@ -72,6 +75,9 @@ pub fn principal_direction(points: &[Vector3<f64>]) -> Result<(Vector3<f64>, [f6
     if points.len() < 3 {
         return Err(Error::NotEnoughData("principal direction needs at least 3 points".into()));
     }
+    if points.iter().any(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite())) {
+        return Err(Error::InvalidArgument("principal direction: a point is not finite".into()));
+    }
     let m = mean_vector(points);
     let mut cov = Matrix3::zeros();
     for p in points {
@@ -79,7 +85,9 @@ pub fn principal_direction(points: &[Vector3<f64>]) -> Result<(Vector3<f64>, [f6
         cov += d * d.transpose();
     }
     cov /= points.len() as f64;
-    let eig = cov.symmetric_eigen();
+    let eig = cov
+        .try_symmetric_eigen(f64::EPSILON, MAX_ITERATIONS)
+        .ok_or_else(|| Error::Singular("principal direction: the eigen-decomposition did not converge".into()))?;
     let mut order = [0usize, 1, 2];
     order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
     let dir = eig.eigenvectors.column(order[0]).into_owned();
@@ -211,7 +219,13 @@ pub fn fit_circle_about_axis(axis: &Vector3<f64>, p: &[Vector3<f64>], phi: &[f64
         b[i] = x;
         b[n + i] = y;
     }
-    let svd = a.clone().svd(true, true);
+    if a.iter().chain(b.iter()).any(|v| !v.is_finite()) {
+        return Err(Error::InvalidArgument("circle fit: a position or an angle is not finite".into()));
+    }
+    let svd = a
+        .clone()
+        .try_svd(true, true, f64::EPSILON, MAX_ITERATIONS)
+        .ok_or_else(|| Error::Singular("circle fit: the SVD did not converge".into()))?;
     let sol = svd.solve(&b, 1e-12).map_err(|e| Error::Singular(format!("circle fit: {e}")))?;
     let r = &b - &a * &sol;
     let rms = (r.norm_squared() / n as f64).sqrt();

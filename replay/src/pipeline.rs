@@ -52,6 +52,25 @@ impl FilterSpec {
     pub fn design(&self, fs: f64) -> Result<Sos> {
         butter_lowpass(self.order, self.cutoff_hz, fs)
     }
+
+    /// Designs the filter for a sample rate and checks that it is numerically usable there
+    /// (a unit step filtered forward and backward stays finite); errors name the setting
+    /// (`name`, e.g. "pipeline setting `phi_filter`"), its order and cutoff, and the sample rate.
+    pub fn design_checked(&self, name: &str, fs: f64) -> Result<Sos> {
+        let what = |e: Error| {
+            let inner = e.to_string();
+            Error::InvalidArgument(format!(
+                "{name} (order {}, cutoff {} Hz) at {fs:.4} Hz sampling: {}",
+                self.order,
+                self.cutoff_hz,
+                inner.trim_start_matches("invalid argument: ")
+            ))
+        };
+        let sos = self.design(fs).map_err(what)?;
+        let step: Vec<f64> = (0..4 * sos.default_padlen() + 16).map(|i| if i < 8 { 0.0 } else { 1.0 }).collect();
+        sos.filtfilt(&step).map_err(what)?;
+        Ok(sos)
+    }
 }
 
 /// Every constant of the pipeline. [`PipelineConfig::default`] is the recommended setting.
@@ -151,6 +170,45 @@ fn vec3(a: &[f64], b: &[f64], c: &[f64], i: usize) -> Vector3<f64> {
     Vector3::new(a[i], b[i], c[i])
 }
 
+/// Fewest tracker rows a motion set may have (0.5 s at 40 Hz): fewer give no meaningful metric.
+pub const MIN_SET_ROWS: usize = 20;
+
+/// Checks that both motion sets are long enough and that the force recording covers them
+/// (with the lag window to spare on one side at least); errors name the files.
+fn check_sets(exp: &Experiment, torque_time: &[f64], cfg: &PipelineConfig) -> Result<()> {
+    let (f0, f1) = (torque_time[0], torque_time[torque_time.len() - 1]);
+    for set in [MotionSet::A, MotionSet::B] {
+        let rows = exp.parts[set.part_index()].len();
+        let file = format!("aurora-{}-raw-{}.csv", exp.name, set.label().to_ascii_lowercase());
+        if rows < MIN_SET_ROWS {
+            return Err(Error::NotEnoughData(format!(
+                "{}: {file} (set {}) has {rows} rows; a motion set needs at least {MIN_SET_ROWS}",
+                exp.name,
+                set.label()
+            )));
+        }
+        let (s0, s1) = exp.set_span(set);
+        let inside = torque_time.iter().filter(|&&t| t >= s0 - cfg.max_lag_s && t <= s1 + cfg.max_lag_s).count();
+        if inside < MIN_SET_ROWS {
+            return Err(Error::NotEnoughData(format!(
+                "{}: the force recording (force-{}-raw-init.csv, force-{}-raw.csv: {f0:.3}..{f1:.3} s) has {inside} samples within {} s of set {} ({file}: {s0:.3}..{s1:.3} s): the two clocks do not overlap",
+                exp.name,
+                exp.name,
+                exp.name,
+                cfg.max_lag_s,
+                set.label()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Below this travel of sensor1's position (mm) and turn of its angles (degrees), both, the
+/// recording has no motion to replay (the published recordings turn by 25–40°).
+pub const MIN_SENSOR1_TRAVEL_MM: f64 = 1.0;
+/// See [`MIN_SENSOR1_TRAVEL_MM`].
+pub const MIN_SENSOR1_TURN_DEG: f64 = 0.5;
+
 /// Computes the rig kinematics of an experiment (steps 1–4 of the module documentation).
 pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     let a = &exp.aurora;
@@ -163,9 +221,14 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
     // Sensor1 is required; a sensor2 that never reported (as in the thesis's exp2-3..exp4-3)
     // leaves the cage signals at zero instead of failing.
     let mut ch: Vec<Vec<f64>> = Vec::with_capacity(12);
-    for c in a.s1.channels() {
+    for (c, name) in a.s1.channels().into_iter().zip(["s1Rz", "s1Ry", "s1Rx", "s1Tx", "s1Ty", "s1Tz"]) {
         let mut v = c.clone();
-        fill_dropouts(&a.time, &mut v)?;
+        fill_dropouts(&a.time, &mut v).map_err(|_| {
+            Error::NotEnoughData(format!(
+                "{}: sensor1 (the skull) never reported: every `{name}` value in the aurora-{}-raw-*.csv files is a dropout",
+                exp.name, exp.name
+            ))
+        })?;
         ch.push(v);
     }
     let mut sensor2_available = true;
@@ -183,7 +246,15 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
     let dt = dts[dts.len() / 2];
     let fs = 1.0 / dt;
     let t0 = a.time[0];
-    let m = ((a.time[n - 1] - t0) / dt).round() as usize + 1;
+    let span_steps = ((a.time[n - 1] - t0) / dt).round();
+    if !(span_steps.is_finite() && span_steps < (100 * n + 10_000) as f64) {
+        return Err(Error::NotEnoughData(format!(
+            "{}: the tracker's times span {} s at a median step of {dt} s: a gap far longer than the step",
+            exp.name,
+            a.time[n - 1] - t0
+        )));
+    }
+    let m = span_steps as usize + 1;
     let time: Vec<f64> = (0..m).map(|i| t0 + i as f64 * dt).collect();
     let uniform = m == n && a.time.iter().zip(&time).all(|(x, y)| (x - y).abs() < 0.01 * dt);
     if !uniform {
@@ -199,18 +270,45 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
     if nstat < 2 {
         return Err(Error::NotEnoughData(format!("{}: static window has {nstat} samples", exp.name)));
     }
+    // The static window must lie in the static start (`init`), or its "rest" would include motion.
+    let init = &exp.parts[0];
+    if let Some(&init_end) = a.time.get(init.end.saturating_sub(1))
+        && !init.is_empty()
+        && init_end - t0 + dt < cfg.static_window_s - 1e-9
+    {
+        return Err(Error::NotEnoughData(format!(
+            "{}: aurora-{}-raw-init.csv lasts {:.3} s, shorter than the static window of {} s (`static_window_s`) that sets the rest pose",
+            exp.name,
+            exp.name,
+            init_end - t0 + dt,
+            cfg.static_window_s
+        )));
+    }
+    // Sensor1 must move: a board that never turns has no axis to find.
+    let spread = |v: &[f64]| {
+        let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+        hi - lo
+    };
+    let pos_range_mm = (3..6).map(|k| spread(&ch[k])).fold(0.0, f64::max);
+    let ang_range_deg = (0..3).map(|k| spread(&ch[k])).fold(0.0, f64::max);
+    if pos_range_mm < MIN_SENSOR1_TRAVEL_MM && ang_range_deg < MIN_SENSOR1_TURN_DEG {
+        return Err(Error::NotEnoughData(format!(
+            "{}: sensor1 (the skull) does not move in the aurora-{}-raw-*.csv files (positions within {pos_range_mm:.3} mm, angles within {ang_range_deg:.3} deg): no motion to replay",
+            exp.name, exp.name
+        )));
+    }
     let hint = Vector3::from_column_slice(&cfg.axis_hint);
     let axis = fit_rotation_axis(&u1, &p1, &hint)?;
     let nax = axis.axis;
     let u1_ref = mean_vector(&u1[..nstat]).normalize();
     let mut phi_raw = angle_about_axis(&nax, &u1, &u1_ref)?;
     zero_at_rest(&mut phi_raw, nstat);
-    let phi = cfg.phi_filter.design(fs)?.filtfilt(&phi_raw)?;
+    let phi = cfg.phi_filter.design_checked("pipeline setting `phi_filter`", fs)?.filtfilt(&phi_raw)?;
     let phi_dot = derivative(&phi, dt)?;
     let phi_ddot = derivative(&phi_dot, dt)?;
     let circle = fit_circle_about_axis(&nax, &p1, &phi)?;
     // Head-frame translational acceleration of sensor1.
-    let psos = cfg.position_filter.design(fs)?;
+    let psos = cfg.position_filter.design_checked("pipeline setting `position_filter`", fs)?;
     let mut acc: [Vec<f64>; 3] = Default::default();
     let mut pf: [Vec<f64>; 3] = Default::default();
     for (k, (out, pos)) in acc.iter_mut().zip(pf.iter_mut()).enumerate() {
@@ -232,7 +330,7 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
     // Without sensor2 the cage signals are zero (the fit then has no cage terms).
     let (cage_roll, alpha, gimbal_axis, alpha_observability) = if sensor2_available {
         // Cage roll about the board axis, relative to the skull.
-        let csos = cfg.cage_filter.design(fs)?;
+        let csos = cfg.cage_filter.design_checked("pipeline setting `cage_filter`", fs)?;
         let u2_ref = mean_vector(&u2[..nstat]).normalize();
         let mut roll_raw = angle_about_axis(&nax, &u2, &u2_ref)?;
         zero_at_rest(&mut roll_raw, nstat);
@@ -436,8 +534,10 @@ impl Replay {
         let fs = 1.0 / dts[dts.len() / 2];
         let torque = exp.force.lateral_torque();
         let sets = [exp.set_span(MotionSet::A), exp.set_span(MotionSet::B)];
+        check_sets(exp, &time, cfg)?;
         let set_dropouts = [exp.dropouts(1), exp.dropouts(2)];
-        let lag_sos = cfg.lag_filter.design(fs)?;
+        let lag_sos = cfg.lag_filter.design_checked("pipeline setting `lag_filter`", fs)?;
+        cfg.eval_filter.design_checked("pipeline setting `eval_filter`", fs)?;
         let mut r = Replay {
             name: exp.name.clone(),
             kin,

@@ -120,7 +120,11 @@ fn read_table(path: &Path, names: &[&str], lenient_missing: bool) -> Result<Vec<
     };
     let mut idx = Vec::with_capacity(names.len());
     for name in names {
-        match header.iter().position(|h| h.trim_start_matches('\u{feff}') == *name) {
+        let clean = |h: &str| h.trim_start_matches('\u{feff}') == *name;
+        if header.iter().filter(|h| clean(h)).count() > 1 {
+            return Err(csv_err(path, 1, name, "the column appears twice in the header"));
+        }
+        match header.iter().position(clean) {
             Some(i) => idx.push(i),
             None => {
                 return Err(csv_err(
@@ -164,8 +168,20 @@ fn read_table(path: &Path, names: &[&str], lenient_missing: bool) -> Result<Vec<
                 f64::NAN
             } else {
                 match field.parse::<f64>() {
-                    Ok(v) if v.is_finite() || lenient_missing => v,
-                    _ => return Err(csv_err(path, row, name, format!("`{field}` is not a number"))),
+                    Ok(v) if lenient_missing => v,
+                    Ok(v) if v.is_finite() && v.abs() <= crate::series::DROPOUT_THRESHOLD => v,
+                    Ok(_) => {
+                        return Err(csv_err(
+                            path,
+                            row,
+                            name,
+                            format!(
+                                "`{field}` is not a measured value (|v| > {:e}, the tracker's dropout marker; this file has no dropouts to interpolate)",
+                                crate::series::DROPOUT_THRESHOLD
+                            ),
+                        ));
+                    }
+                    Err(_) => return Err(csv_err(path, row, name, format!("`{field}` is not a number"))),
                 }
             };
             cols[k].push(v);

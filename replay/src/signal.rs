@@ -172,7 +172,8 @@ impl Sos {
     /// conditions (see the module documentation); equals `scipy.signal.sosfiltfilt(sos, x)`.
     /// The magnitude response is `|H|^2` and the phase is zero.
     ///
-    /// Errors if `x` has fewer than 2 samples or contains a non-finite value.
+    /// Errors if `x` has fewer than 2 samples or contains a non-finite value, or if the output is
+    /// not finite (a cutoff so low relative to the sample rate that the sections are unstable).
     pub fn filtfilt(&self, x: &[f64]) -> Result<Vec<f64>> {
         let n = x.len();
         if n < 2 {
@@ -197,6 +198,12 @@ impl Sos {
         let mut state: Vec<[f64; 2]> = zi.iter().map(|z| [z[0] * y[0], z[1] * y[0]]).collect();
         let mut y = self.filter_with_state(&y, &mut state);
         y.reverse();
+        if y.iter().any(|v| !v.is_finite()) {
+            return invalid(
+                "the zero-phase filter's output is not finite: its cutoff is too low for the sample rate (numerically unstable sections)"
+                    .to_string(),
+            );
+        }
         Ok(y[pad..pad + n].to_vec())
     }
 }
@@ -248,13 +255,30 @@ fn check_savgol(window: usize, poly: usize, deriv: usize, delta: f64) -> Result<
 }
 
 /// Rows of the least-squares polynomial fitter: `coef = F * y` for samples at `offsets`.
+/// The powers are taken of the offsets scaled to `[-1, 1]` (the coefficients scaled back) and the
+/// least-squares problem is solved by SVD, which keeps high orders usable; a fitter that no
+/// longer recovers the polynomials of its order is refused rather than returning wrong weights.
 fn poly_fitter(offsets: &[f64], poly: usize) -> Result<nalgebra::DMatrix<f64>> {
     let m = offsets.len();
-    let v = nalgebra::DMatrix::from_fn(m, poly + 1, |i, j| offsets[i].powi(j as i32));
-    let vtv = v.transpose() * &v;
-    let inv =
-        vtv.try_inverse().ok_or_else(|| Error::Singular("Savitzky-Golay normal matrix is singular".to_string()))?;
-    Ok(inv * v.transpose())
+    let scale = offsets.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+    let v = nalgebra::DMatrix::from_fn(m, poly + 1, |i, j| (offsets[i] / scale).powi(j as i32));
+    // Pseudo-inverse by SVD (the normal equations would square the monomials' condition number).
+    let svd = v
+        .clone()
+        .try_svd(true, true, f64::EPSILON, crate::kinematics::MAX_ITERATIONS)
+        .ok_or_else(|| Error::Singular("Savitzky-Golay fit: the SVD did not converge".to_string()))?;
+    let mut f = svd.pseudo_inverse(0.0).map_err(|e| Error::Singular(format!("Savitzky-Golay fit: {e}")))?;
+    // The fitter must recover every polynomial of its order: F V = I.
+    let recovery = (&f * &v - nalgebra::DMatrix::<f64>::identity(poly + 1, poly + 1)).amax();
+    if !(recovery.is_finite() && recovery < 1e-6) {
+        return invalid(format!(
+            "Savitzky-Golay fit of order {poly} over {m} samples is numerically singular (it recovers polynomials only to {recovery:.1e}): lower the order"
+        ));
+    }
+    for j in 0..=poly {
+        f.row_mut(j).scale_mut(scale.powi(-(j as i32)));
+    }
+    Ok(f)
 }
 
 /// Savitzky–Golay smoothing (`deriv = 0`) or derivative (`deriv` = 1, 2, ...) of uniformly
