@@ -436,7 +436,7 @@ pub struct Comparison {
     pub predicted: Vec<f64>,
     /// Lag (s): `measured(t) ~ predicted(t - lag)`.
     pub lag: f64,
-    /// Correlation at the lag.
+    /// Correlation at the lag (NaN without a lag search; written as an empty cell).
     pub correlation: f64,
     /// True when the lag sits on the edge of the search window.
     pub at_edge: bool,
@@ -614,10 +614,12 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
         plot.write(path).map_err(|e| Failure { code: 1, message: format!("error: cannot write the plot: {e}") })?;
     }
     let mut s = format!("column,nrmse_raw,{},max_error,lag_s,correlation,offset,samples\n", filter_name(a.filter_hz));
+    // No lag search (--max-lag 0): no correlation, an empty cell rather than NaN.
+    let corr = if c.correlation.is_finite() { format!("{:.4}", c.correlation) } else { String::new() };
     let _ = writeln!(
         s,
-        "{column},{:.6},{:.6},{:.6},{:.4},{:.4},{:.6},{}",
-        c.nrmse_raw, c.nrmse_filtered, c.max_error, c.lag, c.correlation, c.offset, c.samples
+        "{column},{:.6},{:.6},{:.6},{:.4},{corr},{:.6},{}",
+        c.nrmse_raw, c.nrmse_filtered, c.max_error, c.lag, c.offset, c.samples
     );
     Ok(s)
 }
@@ -794,6 +796,17 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             }
             meas.push(v);
         }
+        let (t0, t1) = (mo.time[0], mo.time[mo.time.len() - 1]);
+        let inside = ttab.time.iter().filter(|&&t| t >= t0 && t <= t1).count();
+        if inside < 10 {
+            return Err(Failure::input(format!(
+                "{}: error: {inside} of its samples ({:.3}..{:.3} s) fall inside the motion's time span {t0:.3}..{t1:.3} s of {}: the two files' clocks do not overlap (at least 10 samples are needed)",
+                ttab.file,
+                ttab.time[0],
+                ttab.time[ttab.time.len() - 1],
+                mtab.file
+            )));
+        }
         recs.push(Recording {
             name: mtab.file.clone(),
             splines,
@@ -831,10 +844,10 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             .map_err(|e| Failure::input(format!("error: {}: {e}", r.name)))?;
         let mf = sos
             .filtfilt(&inside.iter().map(|&i| r.meas[0][i]).collect::<Vec<_>>())
-            .map_err(|e| Failure::input(e.to_string()))?;
+            .map_err(|e| Failure::input(format!("error: {}: lag search: {e}", r.name)))?;
         let pf = sos
             .filtfilt(&inside.iter().map(|&i| p[i]).collect::<Vec<_>>())
-            .map_err(|e| Failure::input(e.to_string()))?;
+            .map_err(|e| Failure::input(format!("error: {}: lag search: {e}", r.name)))?;
         estimate_lag(&mf, &pf, 1.0 / dt, a.max_lag)
             .map(|l| l.seconds)
             .map_err(|e| Failure::input(format!("error: {}: lag search: {e}", r.name)))

@@ -386,6 +386,19 @@ fn torques_too_large_for_f64_and_repeated_equations_are_refused() {
         2,
         &["--coordinate `phi` is given twice"],
     );
+    // Torques on a clock that never meets the motion's.
+    let mut shifted = String::new();
+    for (i, l) in std::fs::read_to_string(&syn.measured).unwrap().lines().enumerate() {
+        let (t, rest) = l.split_once(',').unwrap();
+        shifted += &if i == 0 { format!("{l}\n") } else { format!("{},{rest}\n", t.parse::<f64>().unwrap() + 1000.0) };
+    }
+    let late = d.join("late.csv");
+    std::fs::write(&late, shifted).unwrap();
+    fails(
+        &["identify", spec, "--motion", &s(&syn.motion), "--measured", &s(&late)],
+        2,
+        &["late.csv: error: 0 of its samples", "the two files' clocks do not overlap"],
+    );
 }
 
 #[test]
