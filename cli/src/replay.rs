@@ -15,7 +15,7 @@ use gyrodyn_replay::metrics::{max_abs_error, nrmse};
 use gyrodyn_replay::pipeline::FilterSpec;
 use gyrodyn_replay::plot::TorquePlot;
 use gyrodyn_replay::series::{CubicSpline, linear_at};
-use gyrodyn_replay::signal::{butter_lowpass, derivative, savgol_filter};
+use gyrodyn_replay::signal::{butter_lowpass, derivative, savgol_filter, short_number};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -138,7 +138,7 @@ impl Smoother {
                         Failure::input(format!(
                             "error: --order {} --cutoff {} Hz for {file}: {}",
                             a.order,
-                            a.cutoff,
+                            short_number(a.cutoff),
                             plain(&e)
                         ))
                     })?,

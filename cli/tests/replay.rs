@@ -331,7 +331,7 @@ fn bad_motion_files_name_the_row_and_column() {
     fails(
         &["replay", spec, "--motion", &p, "--cutoff", "1e-8"],
         2,
-        &["--cutoff 0.00000001 Hz for", "ok.csv: the derivative filter", "output is not finite: its cutoff is too low"],
+        &["--cutoff 1e-8 Hz for", "ok.csv: the derivative filter", "output is not finite: its cutoff is too low"],
     );
     fails(
         &["replay", spec, "--motion", &p, "--derivatives", "savgol", "--window", "99", "--poly", "60"],

@@ -60,9 +60,10 @@ impl FilterSpec {
         let what = |e: Error| {
             let inner = e.to_string();
             Error::InvalidArgument(format!(
-                "{name} (order {}, cutoff {} Hz) at {fs:.4} Hz sampling: {}",
+                "{name} (order {}, cutoff {} Hz) at {} Hz sampling: {}",
                 self.order,
-                self.cutoff_hz,
+                crate::signal::short_number(self.cutoff_hz),
+                crate::signal::short_number(fs),
                 inner.trim_start_matches("invalid argument: ")
             ))
         };

@@ -31,6 +31,19 @@ pub struct Sos {
     pub sections: Vec<[f64; 6]>,
 }
 
+/// A number for a message: plain when of ordinary size, in exponent form when tiny or huge
+/// (so a sample rate of 1e-300 Hz does not print as three hundred zeros).
+pub fn short_number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        format!("{v}")
+    } else if (1e-4..1e9).contains(&v.abs()) {
+        let s = format!("{v:.6}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// Designs an order-`order` Butterworth low-pass with -3 dB cutoff `cutoff_hz` for sample rate
 /// `fs_hz`, as second-order sections identical (to rounding) to
 /// `scipy.signal.butter(order, cutoff_hz, fs=fs_hz, output="sos")`.
@@ -44,7 +57,11 @@ pub fn butter_lowpass(order: usize, cutoff_hz: f64, fs_hz: f64) -> Result<Sos> {
         return invalid(format!("sample rate must be positive, got {fs_hz}"));
     }
     if !(cutoff_hz.is_finite() && cutoff_hz > 0.0 && cutoff_hz < fs_hz / 2.0) {
-        return invalid(format!("cutoff must be in (0, fs/2) = (0, {}) Hz, got {cutoff_hz}", fs_hz / 2.0));
+        return invalid(format!(
+            "cutoff must be in (0, fs/2) = (0, {}) Hz, got {}",
+            short_number(fs_hz / 2.0),
+            short_number(cutoff_hz)
+        ));
     }
     let n = order;
     let fs2 = 2.0 * fs_hz;
