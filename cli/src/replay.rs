@@ -15,7 +15,7 @@ use gyrodyn_replay::metrics::{max_abs_error, nrmse};
 use gyrodyn_replay::pipeline::FilterSpec;
 use gyrodyn_replay::plot::TorquePlot;
 use gyrodyn_replay::series::{CubicSpline, linear_at};
-use gyrodyn_replay::signal::{butter_lowpass, derivative, savgol_filter, short_number};
+use gyrodyn_replay::signal::{butter_lowpass, derivative, savgol_filter};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -133,15 +133,8 @@ impl Smoother {
         let sos = match a.derivatives {
             Method::Butterworth => Some(
                 FilterSpec { order: a.order, cutoff_hz: a.cutoff }
-                    .design_checked("the derivative filter", fs)
-                    .map_err(|e| {
-                        Failure::input(format!(
-                            "error: --order {} --cutoff {} Hz for {file}: {}",
-                            a.order,
-                            short_number(a.cutoff),
-                            plain(&e)
-                        ))
-                    })?,
+                    .design_checked("the derivative filter (--order, --cutoff)", fs)
+                    .map_err(|e| Failure::input(format!("{file}: error: {}", plain(&e))))?,
             ),
             _ => None,
         };
@@ -476,8 +469,8 @@ pub fn compare_series(
     }
     let fs = 1.0 / dt;
     let sos = FilterSpec { order: a.filter_order, cutoff_hz: a.filter_hz }
-        .design_checked("the comparison filter", fs)
-        .map_err(|e| input(format!("--filter-hz {} --filter-order {}: {}", a.filter_hz, a.filter_order, plain(&e))))?;
+        .design_checked("the comparison filter (--filter-order, --filter-hz)", fs)
+        .map_err(|e| input(plain(&e)))?;
     if !(a.max_lag.is_finite() && a.max_lag >= 0.0) {
         return Err(input(format!("--max-lag must be a non-negative number of seconds, got {}", a.max_lag)));
     }
@@ -799,12 +792,11 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         let (t0, t1) = (mo.time[0], mo.time[mo.time.len() - 1]);
         let inside = ttab.time.iter().filter(|&&t| t >= t0 && t <= t1).count();
         if inside < 10 {
+            let (m0, m1) = (ttab.time[0], ttab.time[ttab.time.len() - 1]);
+            let why = if m1 < t0 || m0 > t1 { "the two files' clocks do not overlap" } else { "too few to fit" };
             return Err(Failure::input(format!(
-                "{}: error: {inside} of its samples ({:.3}..{:.3} s) fall inside the motion's time span {t0:.3}..{t1:.3} s of {}: the two files' clocks do not overlap (at least 10 samples are needed)",
-                ttab.file,
-                ttab.time[0],
-                ttab.time[ttab.time.len() - 1],
-                mtab.file
+                "{}: error: {inside} of its samples ({m0:.3}..{m1:.3} s) fall inside the motion's time span {t0:.3}..{t1:.3} s of {}: {why} (at least 10 are needed)",
+                ttab.file, mtab.file
             )));
         }
         recs.push(Recording {

@@ -599,7 +599,14 @@ pub fn validate(
             }
         }
         None => {
-            mode = "leave one experiment out (fitted on the other experiments of the directory)".into();
+            mode = if exps.len() - 1 < rigfit::MIN_SELECTION_EXPERIMENTS {
+                format!(
+                    "leave one experiment out (fitted on the other experiments of the directory; with {} training experiment(s) per fold the column selection is skipped and every excited column is fitted)",
+                    exps.len() - 1
+                )
+            } else {
+                "leave one experiment out (fitted on the other experiments of the directory)".into()
+            };
             if refs.len() < 2 {
                 return Err(Failure::input(format!(
                     "error: {} holds one experiment; leave-one-out needs at least two (or pass --params fitted.yaml)",

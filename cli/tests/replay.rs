@@ -313,7 +313,14 @@ fn bad_motion_files_name_the_row_and_column() {
         ok += &format!("{},0,0\n", i as f64 * 0.01);
     }
     let p = w("ok.csv", &ok);
-    fails(&["replay", spec, "--motion", &p, "--cutoff", "80"], 2, &["--cutoff 80", "cutoff must be in (0, fs/2)"]);
+    fails(
+        &["replay", spec, "--motion", &p, "--cutoff", "80"],
+        2,
+        &[
+            "ok.csv: error: the derivative filter (--order, --cutoff) (order 6, cutoff 80 Hz)",
+            "cutoff must be in (0, fs/2)",
+        ],
+    );
     fails(&["replay", spec, "--motion", &p, "--derivatives", "none"], 2, &["missing columns `phi_dot`, `phi_ddot`"]);
     fails(&["replay", spec, "--motion", &s(&d.join("absent.csv"))], 1, &["cannot read"]);
     let o = gyrodyn(&["replay", spec, "--motion", &p]);
@@ -331,7 +338,9 @@ fn bad_motion_files_name_the_row_and_column() {
     fails(
         &["replay", spec, "--motion", &p, "--cutoff", "1e-8"],
         2,
-        &["--cutoff 1e-8 Hz for", "ok.csv: the derivative filter", "output is not finite: its cutoff is too low"],
+        &[
+            "ok.csv: error: the derivative filter (--order, --cutoff) (order 6, cutoff 1e-8 Hz) at 100 Hz sampling: cutoff 1e-8 Hz at 100 Hz sampling is too low for order 6",
+        ],
     );
     fails(
         &["replay", spec, "--motion", &p, "--derivatives", "savgol", "--window", "99", "--poly", "60"],

@@ -174,9 +174,10 @@ fn vec3(a: &[f64], b: &[f64], c: &[f64], i: usize) -> Vector3<f64> {
 /// Fewest tracker rows a motion set may have (0.5 s at 40 Hz): fewer give no meaningful metric.
 pub const MIN_SET_ROWS: usize = 20;
 
-/// Checks that both motion sets are long enough and that the force recording covers them
-/// (with the lag window to spare on one side at least); errors name the files.
-fn check_sets(exp: &Experiment, torque_time: &[f64], cfg: &PipelineConfig) -> Result<()> {
+/// Checks that both motion sets are long enough and that the force recording has at least
+/// [`MIN_SET_ROWS`] samples inside each set's span (on the tracker clock; the lag is at most
+/// a second, the sets last several); errors name the files.
+fn check_sets(exp: &Experiment, torque_time: &[f64]) -> Result<()> {
     let (f0, f1) = (torque_time[0], torque_time[torque_time.len() - 1]);
     for set in [MotionSet::A, MotionSet::B] {
         let rows = exp.parts[set.part_index()].len();
@@ -189,14 +190,14 @@ fn check_sets(exp: &Experiment, torque_time: &[f64], cfg: &PipelineConfig) -> Re
             )));
         }
         let (s0, s1) = exp.set_span(set);
-        let inside = torque_time.iter().filter(|&&t| t >= s0 - cfg.max_lag_s && t <= s1 + cfg.max_lag_s).count();
+        let inside = torque_time.iter().filter(|&&t| t >= s0 && t <= s1).count();
         if inside < MIN_SET_ROWS {
+            let why = if f1 < s0 || f0 > s1 { "the two clocks do not overlap" } else { "too few to compare" };
             return Err(Error::NotEnoughData(format!(
-                "{}: the force recording (force-{}-raw-init.csv, force-{}-raw.csv: {f0:.3}..{f1:.3} s) has {inside} samples within {} s of set {} ({file}: {s0:.3}..{s1:.3} s): the two clocks do not overlap",
+                "{}: the force recording (force-{}-raw-init.csv, force-{}-raw.csv: {f0:.3}..{f1:.3} s) has {inside} samples inside set {} ({file}: {s0:.3}..{s1:.3} s): {why}",
                 exp.name,
                 exp.name,
                 exp.name,
-                cfg.max_lag_s,
                 set.label()
             )));
         }
@@ -535,7 +536,7 @@ impl Replay {
         let fs = 1.0 / dts[dts.len() / 2];
         let torque = exp.force.lateral_torque();
         let sets = [exp.set_span(MotionSet::A), exp.set_span(MotionSet::B)];
-        check_sets(exp, &time, cfg)?;
+        check_sets(exp, &time)?;
         let set_dropouts = [exp.dropouts(1), exp.dropouts(2)];
         let lag_sos = cfg.lag_filter.design_checked("pipeline setting `lag_filter`", fs)?;
         cfg.eval_filter.design_checked("pipeline setting `eval_filter`", fs)?;

@@ -169,7 +169,10 @@ fn read_table(path: &Path, names: &[&str], lenient_missing: bool) -> Result<Vec<
             } else {
                 match field.parse::<f64>() {
                     Ok(v) if lenient_missing => v,
-                    Ok(v) if v.is_finite() && v.abs() <= crate::series::DROPOUT_THRESHOLD => v,
+                    Ok(v) if !v.is_finite() => {
+                        return Err(csv_err(path, row, name, format!("`{field}` is not a number")));
+                    }
+                    Ok(v) if v.abs() <= crate::series::DROPOUT_THRESHOLD => v,
                     Ok(_) => {
                         return Err(csv_err(
                             path,

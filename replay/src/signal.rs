@@ -31,14 +31,16 @@ pub struct Sos {
     pub sections: Vec<[f64; 6]>,
 }
 
-/// A number for a message: plain when of ordinary size, in exponent form when tiny or huge
-/// (so a sample rate of 1e-300 Hz does not print as three hundred zeros).
+/// A number for a message: ten significant digits when of ordinary size, exponent form when
+/// tiny or huge (so a sample rate of 1e-300 Hz does not print as three hundred zeros).
 pub fn short_number(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         format!("{v}")
     } else if (1e-4..1e9).contains(&v.abs()) {
-        let s = format!("{v:.6}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
+        // Ten significant digits: a typed 50.0000001 stays, a computed 40.00000000000085 is 40.
+        let decimals = (9 - v.abs().log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.decimals$}");
+        if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
     } else {
         format!("{v:e}")
     }
@@ -116,6 +118,18 @@ pub fn butter_lowpass(order: usize, cutoff_hz: f64, fs_hz: f64) -> Result<Sos> {
         first[0] *= k;
         first[1] *= k;
         first[2] *= k;
+    }
+    // At a cutoff far below the sample rate the poles crowd z = 1 and the sections lose their
+    // precision: unit DC gain and stable sections are what a usable design keeps.
+    let dc: f64 = sections.iter().map(|c| (c[0] + c[1] + c[2]) / (c[3] + c[4] + c[5])).product();
+    let stable = sections.iter().all(|c| c[5].abs() < 1.0 && c[4].abs() < 1.0 + c[5]);
+    if !(stable && (dc - 1.0).abs() < 1e-6) {
+        return invalid(format!(
+            "cutoff {} Hz at {} Hz sampling is too low for order {order}: the sections lose their precision (DC gain {} instead of 1); use a higher cutoff or resample the signal",
+            short_number(cutoff_hz),
+            short_number(fs_hz),
+            short_number(dc)
+        ));
     }
     Ok(Sos { sections })
 }
@@ -302,6 +316,8 @@ fn poly_fitter(offsets: &[f64], poly: usize) -> Result<nalgebra::DMatrix<f64>> {
 /// sampled `x` with spacing `delta`, equal to `scipy.signal.savgol_filter(x, window, poly, deriv,
 /// delta, mode="interp")`: interior points use the centred window; the first and last
 /// `window / 2` points are taken from the polynomial fitted to the first (last) `window` samples.
+/// (Equal where scipy is accurate, polynomial orders up to about 8; the fit here is by SVD on
+/// centred, scaled offsets and stays exact at higher orders, or refuses an order it cannot fit.)
 pub fn savgol_filter(x: &[f64], window: usize, poly: usize, deriv: usize, delta: f64) -> Result<Vec<f64>> {
     check_savgol(window, poly, deriv, delta)?;
     let n = x.len();
@@ -315,12 +331,14 @@ pub fn savgol_filter(x: &[f64], window: usize, poly: usize, deriv: usize, delta:
         y[i] = w.iter().zip(&x[i - half..=i + half]).map(|(a, b)| a * b).sum();
     }
     // Edges: polynomial through the first / last window, evaluated at the edge positions.
-    let offsets: Vec<f64> = (0..window).map(|k| k as f64).collect();
+    // Centred offsets, as for the interior weights: the same well-conditioned fit (offsets
+    // 0..window would condition the powers ~1e5 times worse at order 15).
+    let offsets: Vec<f64> = (0..window).map(|k| k as f64 - half as f64).collect();
     let fitter = poly_fitter(&offsets, poly)?;
     let edge = |seg: &[f64], positions: std::ops::Range<usize>, start: usize, y: &mut [f64]| {
         let coef: Vec<f64> = (0..=poly).map(|j| (0..window).map(|k| fitter[(j, k)] * seg[k]).sum::<f64>()).collect();
         for pos in positions {
-            let t = pos as f64;
+            let t = pos as f64 - half as f64;
             let mut v = 0.0;
             for (j, c) in coef.iter().enumerate().skip(deriv) {
                 // d^deriv/dt^deriv t^j = j!/(j-deriv)! t^(j-deriv)

@@ -160,6 +160,37 @@ fn savitzky_golay_is_exact_on_polynomials() {
     assert!(savgol_filter(&x[..5], 7, 3, 0, dt).is_err());
 }
 
+/// High orders stay usable (SVD on centred, scaled offsets at the edges as in the interior), and
+/// an order too high to recover its own polynomials is refused instead of returning wrong weights.
+#[test]
+fn savitzky_golay_high_orders_are_exact_or_refused() {
+    // A degree-16 polynomial in t on [-1, 1], sampled at 301 points, through a 101-sample window
+    // of order 16: smoothing returns it, the first derivative its derivative, edges included.
+    let n = 301;
+    let dt = 2.0 / (n - 1) as f64;
+    let c: Vec<f64> = (0..=16).map(|j| if j % 3 == 0 { 1.0 } else { -0.5 } / (j + 1) as f64).collect();
+    let p = |t: f64| c.iter().rev().fold(0.0, |a, cj| a * t + cj);
+    let dp = |t: f64| (1..=16).rev().fold(0.0, |a, j| a * t + j as f64 * c[j]);
+    let x: Vec<f64> = (0..n).map(|i| p(-1.0 + i as f64 * dt)).collect();
+    let s = savgol_filter(&x, 101, 16, 0, dt).unwrap();
+    let d = savgol_filter(&x, 101, 16, 1, dt).unwrap();
+    for i in 0..n {
+        let t = -1.0 + i as f64 * dt;
+        assert!((s[i] - p(t)).abs() < 1e-8, "{i}: {} vs {}", s[i], p(t));
+        assert!((d[i] - dp(t)).abs() < 1e-5, "{i}: {} vs {}", d[i], dp(t));
+    }
+    let e = savgol_filter(&x, 99, 60, 0, dt).unwrap_err().to_string();
+    assert!(e.contains("order 60 over 99 samples is numerically singular"), "{e}");
+}
+
+/// A cutoff so far below the sample rate that the sections lose their precision is refused.
+#[test]
+fn butterworth_refuses_cutoffs_it_cannot_represent() {
+    assert!(butter_lowpass(6, 1e-4, 40.0).is_ok());
+    let e = butter_lowpass(6, 1e-6, 40.0).unwrap_err().to_string();
+    assert!(e.contains("too low for order 6") && e.contains("DC gain"), "{e}");
+}
+
 #[test]
 fn central_differences_are_exact_on_polynomials() {
     let dt = 0.1;
