@@ -14,7 +14,7 @@ use gyrodyn_replay::fit::least_squares;
 use gyrodyn_replay::metrics::{max_abs_error, nrmse};
 use gyrodyn_replay::pipeline::FilterSpec;
 use gyrodyn_replay::plot::TorquePlot;
-use gyrodyn_replay::series::{CubicSpline, linear_at};
+use gyrodyn_replay::series::{CubicSpline, grid_fits, linear_at};
 use gyrodyn_replay::signal::{butter_lowpass, derivative, savgol_filter};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -77,20 +77,13 @@ impl Motion {
     }
 }
 
-/// A resampling grid may hold at most this many times the input's samples
-/// (plus [`MAX_GRID_SLACK`]): more means one gap far longer than the median
-/// step, which a uniform grid would fill with interpolated points.
-const MAX_GRID_FACTOR: usize = 100;
-/// See [`MAX_GRID_FACTOR`].
-const MAX_GRID_SLACK: usize = 10_000;
-
 /// Points of a uniform grid at step `dt` over `t[0]..t[last]`, refused when
-/// the times have a gap so long that the grid would dwarf the input.
+/// the times have a gap so long that the grid would dwarf the input
+/// ([`grid_fits`]).
 fn grid_len(t: &[f64], dt: f64, file: &str) -> Result<usize, Failure> {
     let span = t[t.len() - 1] - t[0];
     let k = (span / dt).floor();
-    let limit = MAX_GRID_FACTOR * t.len() + MAX_GRID_SLACK;
-    if !(k.is_finite() && k < limit as f64) {
+    if !grid_fits(k, t.len()) {
         let (i, gap) = t
             .windows(2)
             .enumerate()
@@ -104,12 +97,6 @@ fn grid_len(t: &[f64], dt: f64, file: &str) -> Result<usize, Failure> {
         )));
     }
     Ok(k as usize + 1)
-}
-
-/// A pipeline error's message without its kind prefix ("invalid argument: ").
-fn plain(e: &gyrodyn_replay::Error) -> String {
-    let m = e.to_string();
-    m.strip_prefix("invalid argument: ").map_or(m.clone(), str::to_string)
 }
 
 fn median_dt(t: &[f64]) -> f64 {
@@ -134,7 +121,7 @@ impl Smoother {
             Method::Butterworth => Some(
                 FilterSpec { order: a.order, cutoff_hz: a.cutoff }
                     .design_checked("the derivative filter (--order, --cutoff)", fs)
-                    .map_err(|e| Failure::input(format!("{file}: error: {}", plain(&e))))?,
+                    .map_err(|e| Failure::input(format!("{file}: error: {}", e.detail())))?,
             ),
             _ => None,
         };
@@ -470,7 +457,7 @@ pub fn compare_series(
     let fs = 1.0 / dt;
     let sos = FilterSpec { order: a.filter_order, cutoff_hz: a.filter_hz }
         .design_checked("the comparison filter (--filter-order, --filter-hz)", fs)
-        .map_err(|e| input(plain(&e)))?;
+        .map_err(|e| input(e.detail()))?;
     if !(a.max_lag.is_finite() && a.max_lag >= 0.0) {
         return Err(input(format!("--max-lag must be a non-negative number of seconds, got {}", a.max_lag)));
     }
@@ -489,8 +476,9 @@ pub fn compare_series(
     }
     let (mut lag, mut correlation, mut at_edge) = (0.0, f64::NAN, false);
     if a.max_lag > 0.0 {
-        let k = ((hi - lo) / dt).floor() as usize + 1;
-        if k > MAX_GRID_FACTOR * mt.len() + MAX_GRID_SLACK {
+        let steps = ((hi - lo) / dt).floor();
+        let k = steps as usize + 1;
+        if !grid_fits(steps, mt.len()) {
             return Err(input(format!(
                 "the overlap {lo:.3}..{hi:.3} s at the measured series' median step {dt:.6} s would need {k} grid points for {} measured samples: the times have a gap far longer than the step",
                 mt.len()

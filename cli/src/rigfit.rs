@@ -241,7 +241,7 @@ const S_DT: usize = 8;
 impl RigExp {
     /// Runs the replay pipeline on an experiment.
     pub fn new(exp: &Experiment, cfg: &PipelineConfig) -> Result<RigExp, String> {
-        let replay = Replay::new(exp, cfg).map_err(|e| in_experiment(&exp.name, &e))?;
+        let replay = Replay::new(exp, cfg).map_err(|e| e.to_string())?;
         let k = &replay.kin;
         let dt = 1.0 / k.fs;
         // The pipeline measures alpha about n x up = -y_H; the engine's gimbal angle is about +y_H.
@@ -494,17 +494,6 @@ pub fn leave_one_out(
             Ok((f, p))
         })
         .collect()
-}
-
-/// `<exp>: <message>`, without repeating the experiment's name when the
-/// pipeline's message already starts with it.
-fn in_experiment(name: &str, e: &gyrodyn_replay::Error) -> String {
-    let m = e.to_string();
-    let prefix = format!("{name}: ");
-    match m.find(&prefix) {
-        Some(i) => format!("{name}: {}{}", &m[..i], &m[i + prefix.len()..]),
-        None => format!("{name}: {m}"),
-    }
 }
 
 impl RigExp {

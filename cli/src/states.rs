@@ -125,16 +125,7 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<(Sta
     let mut states = Vec::new();
     for (r, rec) in rdr.records().enumerate() {
         let row = r + 1;
-        let rec = rec.map_err(|e| {
-            let line = e.position().map_or(row as u64 + 1, |p| p.line());
-            let msg = match e.kind() {
-                csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
-                    format!("has {len} fields but the header has {expected_len}")
-                }
-                _ => e.to_string(),
-            };
-            Failure::input(format!("{file}:{line}: error: row {row} {msg}"))
-        })?;
+        let rec = rec.map_err(|e| crate::table::record_failure(file, &e, row))?;
         let line = rec.position().map_or(row as u64 + 1, |p| p.line());
         let mut st = State { q: vec![0.0; n], qd: vec![0.0; n], qdd: vec![0.0; n] };
         for (k, &j) in idx.iter().enumerate() {

@@ -84,16 +84,7 @@ impl Table {
         let mut time = Vec::new();
         for (r, rec) in rdr.records().enumerate() {
             let row = r + 1;
-            let rec = rec.map_err(|e| {
-                let line = e.position().map_or(row as u64 + 1, |p| p.line());
-                let msg = match e.kind() {
-                    csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
-                        format!("row {row} has {len} fields but the header has {expected_len}")
-                    }
-                    _ => format!("row {row}: {e}"),
-                };
-                err(line, msg)
-            })?;
+            let rec = rec.map_err(|e| record_failure(file, &e, row))?;
             let line = rec.position().map_or(row as u64 + 1, |p| p.line());
             for (j, cell) in rec.iter().enumerate() {
                 if j == time_col {
@@ -190,4 +181,17 @@ impl Table {
             self.headers.join(",")
         ))
     }
+}
+
+/// The failure for an unreadable CSV record (data row `row`, 1-based): file, line, and a
+/// field-count mismatch spelled out.
+pub fn record_failure(file: &str, e: &csv::Error, row: usize) -> Failure {
+    let line = e.position().map_or(row as u64 + 1, |p| p.line());
+    let msg = match e.kind() {
+        csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+            format!("row {row} has {len} fields but the header has {expected_len}")
+        }
+        _ => format!("row {row}: {e}"),
+    };
+    Failure::input(format!("{file}:{line}: error: {msg}"))
 }

@@ -52,6 +52,16 @@ struct Synthetic {
     theta: Vec<(String, f64)>,
 }
 
+impl Synthetic {
+    /// `gyrodyn identify specs/single_gyro.yaml --motion MOTION --measured MEASURED [EXTRA...]`.
+    fn identify(&self, extra: &[&str]) -> std::process::Output {
+        let (motion, measured) = (s(&self.motion), s(&self.measured));
+        let mut args = vec!["identify", "specs/single_gyro.yaml", "--motion", &motion, "--measured", &measured];
+        args.extend_from_slice(extra);
+        gyrodyn(&args)
+    }
+}
+
 /// Writes motion.csv (100 Hz, phi and alpha only, noise, dropouts) and
 /// measured.csv (62.5 Hz, tau_phi delayed by LAG, offset, noise).
 fn synthetic(name: &str) -> Synthetic {
@@ -162,18 +172,7 @@ fn replay_compare_recover_the_torque_and_the_lag() {
 fn identify_recovers_the_groups_and_writes_a_params_file() {
     let syn = synthetic("identify");
     let fit = syn.dir.join("fit.yaml");
-    let o = gyrodyn(&[
-        "identify",
-        "specs/single_gyro.yaml",
-        "--motion",
-        &s(&syn.motion),
-        "--measured",
-        &s(&syn.measured),
-        "--groups",
-        "a1,a3,a4,b_phi",
-        "--output",
-        &s(&fit),
-    ]);
+    let o = syn.identify(&["--groups", "a1,a3,a4,b_phi", "--output", &s(&fit)]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     assert!(text.contains("scaled condition number"), "{text}");
@@ -212,16 +211,7 @@ fn identify_recovers_the_groups_and_writes_a_params_file() {
 #[test]
 fn identify_names_the_groups_it_cannot_identify() {
     let syn = synthetic("unidentifiable");
-    let o = gyrodyn(&[
-        "identify",
-        "specs/single_gyro.yaml",
-        "--motion",
-        &s(&syn.motion),
-        "--measured",
-        &s(&syn.measured),
-        "--coordinate",
-        "phi",
-    ]);
+    let o = syn.identify(&["--coordinate", "phi"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     assert!(text.contains("group,value,std_error,start_value,status"), "{text}");
@@ -261,24 +251,19 @@ fn identify_names_the_groups_it_cannot_identify() {
         "{text}"
     );
     assert!(status("a3").contains("fitted"), "{text}");
-    let o = gyrodyn(&[
-        "identify",
-        "specs/single_gyro.yaml",
-        "--motion",
-        &s(&syn.motion),
-        "--measured",
-        &s(&syn.measured),
-        "--groups",
-        "a5",
-    ]);
+    let o = syn.identify(&["--groups", "a5"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("column `a5` does not appear"), "{}", stderr(&o));
     assert!(stdout(&o).is_empty());
 }
 
 fn fails(args: &[&str], code: i32, msgs: &[&str]) {
-    let o = gyrodyn(args);
-    assert_eq!(o.status.code(), Some(code), "{args:?}: {}", stderr(&o));
+    failed(gyrodyn(args), &format!("{args:?}"), code, msgs);
+}
+
+/// The exit code, an empty stdout and every message in stderr of a run that must fail.
+fn failed(o: std::process::Output, what: &str, code: i32, msgs: &[&str]) {
+    assert_eq!(o.status.code(), Some(code), "{what}: {}", stderr(&o));
     assert!(stdout(&o).is_empty(), "stdout must stay empty on failure: {}", stdout(&o));
     for m in msgs {
         assert!(stderr(&o).contains(m), "expected `{m}` in: {}", stderr(&o));
@@ -379,19 +364,9 @@ fn torques_too_large_for_f64_and_repeated_equations_are_refused() {
     fails(&["eval", spec, "--input", &s(&input)], 2, &["states.csv:3: error: row 2: tau_alpha is NaN"]);
     fails(&["eval", spec, "--input", &s(&input), "--set", "z_H=1e300"], 2, &["states.csv:2: error: row 1: tau_phi is"]);
     let syn = synthetic("repeat");
-    fails(
-        &[
-            "identify",
-            spec,
-            "--motion",
-            &s(&syn.motion),
-            "--measured",
-            &s(&syn.measured),
-            "--coordinate",
-            "phi",
-            "--coordinate",
-            "phi",
-        ],
+    failed(
+        syn.identify(&["--coordinate", "phi", "--coordinate", "phi"]),
+        "identify --coordinate phi --coordinate phi",
         2,
         &["--coordinate `phi` is given twice"],
     );

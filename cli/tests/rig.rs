@@ -6,6 +6,11 @@
 //! where leave-one-experiment-out validation must meet the accuracy targets.
 
 mod common;
+#[path = "../../replay/tests/support/rig_files.rs"]
+#[allow(dead_code)]
+mod rig_files;
+
+use rig_files::{ATI_HEADER, AURORA_HEADER, euler_of, frame_with_axis, hms};
 
 use common::*;
 use gyrodyn_deriver::eval::{Evaluator, State};
@@ -13,33 +18,21 @@ use gyrodyn_deriver::regressor::Regressor;
 use gyrodyn_deriver::{Limits, derive_file};
 use gyrodyn_tests::random::Rng;
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-const AURORA_HEADER: &str = "Time,s1Rz,s1Ry,s1Rx,s1Tx,s1Ty,s1Tz,s2Rz,s2Ry,s2Rx,s2Tx,s2Ty,s2Tz";
-const ATI_HEADER: &str = "Time,Fx,Fy,Fz,Mx,My,Mz";
 const DROP: &str = "-3.7E+20,-3.7E+20,-3.7E+20,-3.7E+20,-3.7E+20,-3.7E+20";
 
-fn frame_with_axis(u: &Vector3<f64>) -> Matrix3<f64> {
-    let z = u.normalize();
-    let a = if z.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-    let x = (a - z * z.dot(&a)).normalize();
-    let y = z.cross(&x);
-    Matrix3::from_columns(&[x, y, z])
+/// `gyrodyn rig identify specs/single_gyro.yaml --data DATA --output OUT`.
+fn rig_identify(data: &Path, out: &Path) -> std::process::Output {
+    gyrodyn(&["rig", "identify", "specs/single_gyro.yaml", "--data", &s(data), "--output", &s(out)])
 }
 
-/// ZYX Euler angles (deg) of `r = Rz Ry Rx`.
-fn euler_of(r: &Matrix3<f64>) -> (f64, f64, f64) {
-    let b = (-r[(2, 0)]).asin();
-    let c = r[(2, 1)].atan2(r[(2, 2)]);
-    let a = r[(1, 0)].atan2(r[(0, 0)]);
-    (a.to_degrees(), b.to_degrees(), c.to_degrees())
-}
-
-fn hms(t: f64, decimals: usize) -> String {
-    let h = (t / 3600.0).floor();
-    let m = ((t - h * 3600.0) / 60.0).floor();
-    let sec = t - h * 3600.0 - m * 60.0;
-    format!("{:02}:{:02}:{:0w$.p$}", h as u32, m as u32, sec, w = decimals + 3, p = decimals)
+/// `gyrodyn rig validate specs/single_gyro.yaml --data DATA --table TABLE [EXTRA...]`.
+fn rig_validate(data: &Path, table: &Path, extra: &[&str]) -> std::process::Output {
+    let (data, table) = (s(data), s(table));
+    let mut args = vec!["rig", "validate", "specs/single_gyro.yaml", "--data", &data, "--table", &table];
+    args.extend_from_slice(extra);
+    gyrodyn(&args)
 }
 
 fn ramp(t: f64, a: f64, b: f64) -> f64 {
@@ -240,7 +233,7 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
         drops.push(write_case(&dir, name, c));
     }
     let fitted = dir.join("fitted.yaml");
-    let o = gyrodyn(&["rig", "identify", "specs/single_gyro.yaml", "--data", &s(&dir), "--output", &s(&fitted)]);
+    let o = rig_identify(&dir, &fitted);
     assert!(o.status.success(), "{}", stderr(&o));
     let report = stdout(&o);
     let y = std::fs::read_to_string(&fitted).unwrap();
@@ -282,19 +275,7 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     write_case(&held, "nos2", &no_s2);
     let table = held.join("table.csv");
     let plots = held.join("plots");
-    let o = gyrodyn(&[
-        "rig",
-        "validate",
-        "specs/single_gyro.yaml",
-        "--data",
-        &s(&held),
-        "--params",
-        &s(&fitted),
-        "--table",
-        &s(&table),
-        "--plots",
-        &s(&plots),
-    ]);
+    let o = rig_validate(&held, &table, &["--params", &s(&fitted), "--plots", &s(&plots)]);
     assert!(o.status.success(), "{}", stderr(&o));
     let rows = read_table(&table);
     assert_eq!(rows[0], ["experiment", "set", "nrmse_raw", "nrmse_2hz", "max_error_nm", "lag_s", "dropouts"]);
@@ -313,21 +294,13 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     assert!(std::fs::read_to_string(plots.join("fresh.svg")).unwrap().starts_with("<svg"));
 
     // Two experiments are too few to cross-validate the column selection: the report says so.
-    let o = gyrodyn(&[
-        "rig",
-        "identify",
-        "specs/single_gyro.yaml",
-        "--data",
-        &s(&held),
-        "--output",
-        &s(&held.join("two.yaml")),
-    ]);
+    let o = rig_identify(&held, &held.join("two.yaml"));
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("column selection skipped: 2 experiment(s), it needs at least 3"), "{}", stdout(&o));
 
     // Leave one out over the three fitted experiments (no --params).
     let loo = dir.join("loo.csv");
-    let o = gyrodyn(&["rig", "validate", "specs/single_gyro.yaml", "--data", &s(&dir), "--table", &s(&loo)]);
+    let o = rig_validate(&dir, &loo, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let rows = read_table(&loo);
     assert_eq!(rows.len(), 7);
@@ -341,41 +314,22 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
 #[test]
 fn rig_errors_name_the_file() {
     let dir = tmpdir("rig-cli", "errors");
-    let o =
-        gyrodyn(&["rig", "validate", "specs/single_gyro.yaml", "--data", &s(&dir), "--table", &s(&dir.join("t.csv"))]);
+    let o = rig_validate(&dir, &dir.join("t.csv"), &[]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("no experiments in"), "{}", stderr(&o));
     assert!(stdout(&o).is_empty());
     write_case(&dir, "one", &CASES[0].1);
     std::fs::remove_file(dir.join("force-one-raw.csv")).unwrap();
-    let o = gyrodyn(&[
-        "rig",
-        "identify",
-        "specs/single_gyro.yaml",
-        "--data",
-        &s(&dir),
-        "--output",
-        &s(&dir.join("f.yaml")),
-    ]);
+    let o = rig_identify(&dir, &dir.join("f.yaml"));
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("force-one-raw.csv"), "{}", stderr(&o));
     write_case(&dir, "one", &CASES[0].1);
-    let a = dir.join("aurora-one-raw-a.csv");
-    let text = std::fs::read_to_string(&a).unwrap();
-    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    let mut cells: Vec<&str> = lines[5].split(',').collect();
-    cells[4] = "1.2.3";
-    lines[5] = cells.join(",");
-    std::fs::write(&a, lines.join("\n") + "\n").unwrap();
-    let o = gyrodyn(&[
-        "rig",
-        "identify",
-        "specs/single_gyro.yaml",
-        "--data",
-        &s(&dir),
-        "--output",
-        &s(&dir.join("f.yaml")),
-    ]);
+    edit_rows(&dir.join("aurora-one-raw-a.csv"), |i, c| {
+        if i == 4 {
+            c[4] = "1.2.3".into();
+        }
+    });
+    let o = rig_identify(&dir, &dir.join("f.yaml"));
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let err = stderr(&o);
     assert!(err.contains("aurora-one-raw-a.csv:6: error: column `s1Tx`: `1.2.3` is not a number"), "{err}");
@@ -387,22 +341,12 @@ fn rig_errors_name_the_file() {
     assert!(stderr(&o).contains("head3_gyro.yaml: error: the rig turns the head about one axis"), "{}", stderr(&o));
 }
 
-fn thesis_data() -> Option<PathBuf> {
-    let d = root().join("../shared/thesis-data");
-    if d.join("aurora-exp1-1-raw-a.csv").is_file() {
-        Some(d)
-    } else {
-        eprintln!("skipping: thesis data not found at {}", d.display());
-        None
-    }
-}
-
 #[test]
 fn thesis_data_leave_one_out_meets_the_targets() {
-    let Some(data) = thesis_data() else { return };
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
     let dir = tmpdir("rig-cli", "thesis-loo");
     let table = dir.join("table.csv");
-    let o = gyrodyn(&["rig", "validate", "specs/single_gyro.yaml", "--data", &s(&data), "--table", &s(&table)]);
+    let o = rig_validate(&data, &table, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     eprintln!("{}", stdout(&o));
     let rows = read_table(&table);
@@ -430,10 +374,10 @@ fn thesis_data_leave_one_out_meets_the_targets() {
 
 #[test]
 fn thesis_data_identify_then_validate_an_unlisted_experiment() {
-    let Some(data) = thesis_data() else { return };
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
     let dir = tmpdir("rig-cli", "thesis-fit");
     let fitted = dir.join("fitted.yaml");
-    let o = gyrodyn(&["rig", "identify", "specs/single_gyro.yaml", "--data", &s(&data), "--output", &s(&fitted)]);
+    let o = rig_identify(&data, &fitted);
     assert!(o.status.success(), "{}", stderr(&o));
     let report = stdout(&o);
     eprintln!("{report}");
@@ -479,17 +423,7 @@ fn thesis_data_identify_then_validate_an_unlisted_experiment() {
         std::fs::copy(data.join(f.replace("{}", "exp5-2")), held.join(f.replace("{}", "session2-run7"))).unwrap();
     }
     let table = held.join("table.csv");
-    let o = gyrodyn(&[
-        "rig",
-        "validate",
-        "specs/single_gyro.yaml",
-        "--data",
-        &s(&held),
-        "--params",
-        &s(&fitted),
-        "--table",
-        &s(&table),
-    ]);
+    let o = rig_validate(&held, &table, &["--params", &s(&fitted)]);
     assert!(o.status.success(), "{}", stderr(&o));
     let rows = read_table(&table);
     assert_eq!(rows.len(), 3);
@@ -519,63 +453,78 @@ fn identify_damaged(tag: &str, damage: impl FnOnce(&Path)) -> (Option<i32>, Stri
     write_case(&dir, "one", &CASES[0].1);
     damage(&dir);
     let out = dir.join("f.yaml");
-    let o = gyrodyn(&["rig", "identify", "specs/single_gyro.yaml", "--data", &s(&dir), "--output", &s(&out)]);
+    let o = rig_identify(&dir, &out);
     if o.status.code() != Some(0) {
         assert!(stdout(&o).is_empty() && !out.exists(), "{tag}: output on failure");
     }
     (o.status.code(), stderr(&o))
 }
 
+/// [`identify_damaged`] must refuse with exit code 2 and a message containing `expected`.
+fn assert_refused(tag: &str, damage: impl FnOnce(&Path), expected: &str) {
+    let (code, err) = identify_damaged(tag, damage);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains(expected), "{tag}: expected `{expected}` in: {err}");
+}
+
+/// Keeps the first `lines` lines of a file (the header and `lines - 1` data rows).
+fn keep_lines(path: &Path, lines: usize) {
+    let text = std::fs::read_to_string(path).unwrap();
+    std::fs::write(path, text.lines().take(lines).collect::<Vec<_>>().join("\n") + "\n").unwrap();
+}
+
 #[test]
 fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
     // A force value the sensor cannot have (the tracker's dropout marker).
-    let (code, err) = identify_damaged("force-marker", |d| {
-        edit_rows(&d.join("force-one-raw.csv"), |i, c| {
-            if i == 100 {
-                c[4] = "-3.7e20".into();
-            }
-        })
-    });
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("force-one-raw.csv:102: error: column `Mx`: `-3.7e20` is not a measured value"), "{err}");
-    // A motion set of three rows.
-    let (code, err) = identify_damaged("short-set", |d| {
-        let p = d.join("aurora-one-raw-a.csv");
-        let text = std::fs::read_to_string(&p).unwrap();
-        std::fs::write(&p, text.lines().take(4).collect::<Vec<_>>().join("\n") + "\n").unwrap();
-    });
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("aurora-one-raw-a.csv (set A) has 3 rows; a motion set needs at least 20"), "{err}");
-    // A column twice in the header.
-    let (code, err) = identify_damaged("dup-column", |d| {
-        let p = d.join("aurora-one-raw-init.csv");
-        let text = std::fs::read_to_string(&p).unwrap();
-        let fixed: Vec<String> =
-            text.lines().enumerate().map(|(i, l)| format!("{l},{}", if i == 0 { "s1Rz" } else { "0" })).collect();
-        std::fs::write(&p, fixed.join("\n") + "\n").unwrap();
-    });
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("aurora-one-raw-init.csv:1: error: column `s1Rz`: the column appears twice"), "{err}");
-    // A static start shorter than the static window.
-    let (code, err) = identify_damaged("short-init", |d| {
-        let p = d.join("aurora-one-raw-init.csv");
-        let text = std::fs::read_to_string(&p).unwrap();
-        std::fs::write(&p, text.lines().take(3).collect::<Vec<_>>().join("\n") + "\n").unwrap();
-    });
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("aurora-one-raw-init.csv lasts 0.050 s, shorter than the static window of 1 s"), "{err}");
-    // A skull sensor that never moves.
-    let (code, err) = identify_damaged("still", |d| {
-        for part in ["init", "a", "b", "lag"] {
-            edit_rows(&d.join(format!("aurora-one-raw-{part}.csv")), |_, c| {
-                for v in &mut c[1..7] {
-                    *v = "1.0".into();
+    assert_refused(
+        "force-marker",
+        |d| {
+            edit_rows(&d.join("force-one-raw.csv"), |i, c| {
+                if i == 100 {
+                    c[4] = "-3.7e20".into();
                 }
-            });
-        }
-    });
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("sensor1 (the skull) does not move in the aurora-one-raw-*.csv files"), "{err}");
+            })
+        },
+        "force-one-raw.csv:102: error: column `Mx`: `-3.7e20` is not a measured value",
+    );
+    // A motion set of three rows.
+    assert_refused(
+        "short-set",
+        |d| keep_lines(&d.join("aurora-one-raw-a.csv"), 4),
+        "aurora-one-raw-a.csv (set A) has 3 rows; a motion set needs at least 20",
+    );
+    // A column twice in the header.
+    assert_refused(
+        "dup-column",
+        |d| {
+            let p = d.join("aurora-one-raw-init.csv");
+            let text = std::fs::read_to_string(&p).unwrap();
+            let fixed: Vec<String> =
+                text.lines().enumerate().map(|(i, l)| format!("{l},{}", if i == 0 { "s1Rz" } else { "0" })).collect();
+            std::fs::write(&p, fixed.join("\n") + "\n").unwrap();
+        },
+        "aurora-one-raw-init.csv:1: error: column `s1Rz`: the column appears twice",
+    );
+    // A static start shorter than the static window.
+    assert_refused(
+        "short-init",
+        |d| keep_lines(&d.join("aurora-one-raw-init.csv"), 3),
+        "aurora-one-raw-init.csv lasts 0.050 s, shorter than the static window of 1 s",
+    );
+    // A skull sensor that never moves.
+    assert_refused(
+        "still",
+        |d| {
+            for part in ["init", "a", "b", "lag"] {
+                edit_rows(&d.join(format!("aurora-one-raw-{part}.csv")), |_, c| {
+                    for v in &mut c[1..7] {
+                        *v = "1.0".into();
+                    }
+                });
+            }
+        },
+        "sensor1 (the skull) does not move in the aurora-one-raw-*.csv files",
+    );
     // Force clock an hour late: no overlap. 1.5 s late: the lag pins at the edge of the +-1 s window.
     for (tag, hour, seconds) in [("clock-1h", "01", 0.0), ("clock-1.5s", "00", 1.5)] {
         let (code, err) = identify_damaged(tag, |d| {

@@ -45,6 +45,33 @@ pub enum Error {
     /// A linear least-squares problem is rank deficient or otherwise unsolvable.
     #[error("least squares: {0}")]
     Singular(String),
+    /// Any of the above, in the named experiment (the pipeline's entry points add it once).
+    #[error("{name}: {source}")]
+    InExperiment {
+        /// The experiment, e.g. `exp1-1`.
+        name: String,
+        /// What went wrong there.
+        source: Box<Error>,
+    },
+}
+
+impl Error {
+    /// The message without the kind's prefix for [`Error::InvalidArgument`] (which callers
+    /// usually explain themselves), the full text otherwise.
+    pub fn detail(&self) -> String {
+        match self {
+            Error::InvalidArgument(m) => m.clone(),
+            other => other.to_string(),
+        }
+    }
+
+    /// This error attributed to experiment `name` (unchanged if it already is).
+    pub fn in_experiment(self, name: &str) -> Error {
+        match self {
+            Error::InExperiment { .. } => self,
+            other => Error::InExperiment { name: name.to_string(), source: Box::new(other) },
+        }
+    }
 }
 
 /// Shorthand for `std::result::Result<T, Error>`.

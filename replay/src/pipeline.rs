@@ -35,7 +35,7 @@ use crate::kinematics::{
 };
 use crate::metrics::{max_abs_error, nrmse, range_of, rmse};
 use crate::rig::{Experiment, MotionSet};
-use crate::series::{CubicSpline, fill_dropouts, linear_at};
+use crate::series::{CubicSpline, fill_dropouts, grid_fits, linear_at};
 use crate::signal::{Sos, butter_lowpass, derivative};
 
 /// A zero-phase Butterworth low-pass: order and cutoff.
@@ -53,24 +53,20 @@ impl FilterSpec {
         butter_lowpass(self.order, self.cutoff_hz, fs)
     }
 
-    /// Designs the filter for a sample rate and checks that it is numerically usable there
-    /// (a unit step filtered forward and backward stays finite); errors name the setting
-    /// (`name`, e.g. "pipeline setting `phi_filter`"), its order and cutoff, and the sample rate.
+    /// [`FilterSpec::design`] with errors (a cutoff outside the band, or so low that the sections
+    /// lose their precision) naming the setting (`name`, e.g. "pipeline setting `phi_filter`"),
+    /// its order and cutoff, and the sample rate.
     pub fn design_checked(&self, name: &str, fs: f64) -> Result<Sos> {
         let what = |e: Error| {
-            let inner = e.to_string();
             Error::InvalidArgument(format!(
                 "{name} (order {}, cutoff {} Hz) at {} Hz sampling: {}",
                 self.order,
                 crate::signal::short_number(self.cutoff_hz),
                 crate::signal::short_number(fs),
-                inner.trim_start_matches("invalid argument: ")
+                e.detail()
             ))
         };
-        let sos = self.design(fs).map_err(what)?;
-        let step: Vec<f64> = (0..4 * sos.default_padlen() + 16).map(|i| if i < 8 { 0.0 } else { 1.0 }).collect();
-        sos.filtfilt(&step).map_err(what)?;
-        Ok(sos)
+        self.design(fs).map_err(what)
     }
 }
 
@@ -184,8 +180,7 @@ fn check_sets(exp: &Experiment, torque_time: &[f64]) -> Result<()> {
         let file = format!("aurora-{}-raw-{}.csv", exp.name, set.label().to_ascii_lowercase());
         if rows < MIN_SET_ROWS {
             return Err(Error::NotEnoughData(format!(
-                "{}: {file} (set {}) has {rows} rows; a motion set needs at least {MIN_SET_ROWS}",
-                exp.name,
+                "{file} (set {}) has {rows} rows; a motion set needs at least {MIN_SET_ROWS}",
                 set.label()
             )));
         }
@@ -194,8 +189,7 @@ fn check_sets(exp: &Experiment, torque_time: &[f64]) -> Result<()> {
         if inside < MIN_SET_ROWS {
             let why = if f1 < s0 || f0 > s1 { "the two clocks do not overlap" } else { "too few to compare" };
             return Err(Error::NotEnoughData(format!(
-                "{}: the force recording (force-{}-raw-init.csv, force-{}-raw.csv: {f0:.3}..{f1:.3} s) has {inside} samples inside set {} ({file}: {s0:.3}..{s1:.3} s): {why}",
-                exp.name,
+                "the force recording (force-{}-raw-init.csv, force-{}-raw.csv: {f0:.3}..{f1:.3} s) has {inside} samples inside set {} ({file}: {s0:.3}..{s1:.3} s): {why}",
                 exp.name,
                 exp.name,
                 set.label()
@@ -212,11 +206,16 @@ pub const MIN_SENSOR1_TRAVEL_MM: f64 = 1.0;
 pub const MIN_SENSOR1_TURN_DEG: f64 = 0.5;
 
 /// Computes the rig kinematics of an experiment (steps 1–4 of the module documentation).
+/// Errors are attributed to the experiment ([`Error::InExperiment`]).
 pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
+    kinematics_of(exp, cfg).map_err(|e| e.in_experiment(&exp.name))
+}
+
+fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     let a = &exp.aurora;
     let n = a.time.len();
     if n < 50 {
-        return Err(Error::NotEnoughData(format!("{}: only {n} tracker samples", exp.name)));
+        return Err(Error::NotEnoughData(format!("only {n} tracker samples")));
     }
     let dropouts = (a.s1.dropout_rows(0..n), a.s2.dropout_rows(0..n));
     // Fill dropouts per channel.
@@ -227,8 +226,8 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
         let mut v = c.clone();
         fill_dropouts(&a.time, &mut v).map_err(|_| {
             Error::NotEnoughData(format!(
-                "{}: sensor1 (the skull) never reported: every `{name}` value in the aurora-{}-raw-*.csv files is a dropout",
-                exp.name, exp.name
+                "sensor1 (the skull) never reported: every `{name}` value in the aurora-{}-raw-*.csv files is a dropout",
+                exp.name
             ))
         })?;
         ch.push(v);
@@ -249,10 +248,9 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
     let fs = 1.0 / dt;
     let t0 = a.time[0];
     let span_steps = ((a.time[n - 1] - t0) / dt).round();
-    if !(span_steps.is_finite() && span_steps < (100 * n + 10_000) as f64) {
+    if !grid_fits(span_steps, n) {
         return Err(Error::NotEnoughData(format!(
-            "{}: the tracker's times span {} s at a median step of {dt} s: a gap far longer than the step",
-            exp.name,
+            "the tracker's times span {} s at a median step of {dt} s: a gap far longer than the step",
             a.time[n - 1] - t0
         )));
     }
@@ -270,7 +268,7 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
     let p2: Vec<Vector3<f64>> = (0..m).map(|i| vec3(&ch[9], &ch[10], &ch[11], i) * 1e-3).collect();
     let nstat = time.iter().take_while(|&&t| t < t0 + cfg.static_window_s).count();
     if nstat < 2 {
-        return Err(Error::NotEnoughData(format!("{}: static window has {nstat} samples", exp.name)));
+        return Err(Error::NotEnoughData(format!("static window has {nstat} samples")));
     }
     // The static window must lie in the static start (`init`), or its "rest" would include motion.
     let init = &exp.parts[0];
@@ -279,8 +277,7 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
         && init_end - t0 + dt < cfg.static_window_s - 1e-9
     {
         return Err(Error::NotEnoughData(format!(
-            "{}: aurora-{}-raw-init.csv lasts {:.3} s, shorter than the static window of {} s (`static_window_s`) that sets the rest pose",
-            exp.name,
+            "aurora-{}-raw-init.csv lasts {:.3} s, shorter than the static window of {} s (`static_window_s`) that sets the rest pose",
             exp.name,
             init_end - t0 + dt,
             cfg.static_window_s
@@ -295,8 +292,8 @@ pub fn kinematics(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> 
     let ang_range_deg = (0..3).map(|k| spread(&ch[k])).fold(0.0, f64::max);
     if pos_range_mm < MIN_SENSOR1_TRAVEL_MM && ang_range_deg < MIN_SENSOR1_TURN_DEG {
         return Err(Error::NotEnoughData(format!(
-            "{}: sensor1 (the skull) does not move in the aurora-{}-raw-*.csv files (positions within {pos_range_mm:.3} mm, angles within {ang_range_deg:.3} deg): no motion to replay",
-            exp.name, exp.name
+            "sensor1 (the skull) does not move in the aurora-{}-raw-*.csv files (positions within {pos_range_mm:.3} mm, angles within {ang_range_deg:.3} deg): no motion to replay",
+            exp.name
         )));
     }
     let hint = Vector3::from_column_slice(&cfg.axis_hint);
@@ -511,8 +508,13 @@ pub struct Replay {
 }
 
 impl Replay {
-    /// Builds the replay of an experiment: kinematics, splines, torque and initial lag.
+    /// Builds the replay of an experiment: kinematics, splines, torque and initial lag. Errors
+    /// are attributed to the experiment ([`Error::InExperiment`]).
     pub fn new(exp: &Experiment, cfg: &PipelineConfig) -> Result<Replay> {
+        Replay::build(exp, cfg).map_err(|e| e.in_experiment(&exp.name))
+    }
+
+    fn build(exp: &Experiment, cfg: &PipelineConfig) -> Result<Replay> {
         let kin = kinematics(exp, cfg)?;
         let sigs = [
             &kin.phi,
@@ -529,7 +531,7 @@ impl Replay {
         let splines = sigs.iter().map(|s| CubicSpline::new(&kin.time, s)).collect::<Result<Vec<_>>>()?;
         let time = exp.force.time.clone();
         if time.len() < 50 {
-            return Err(Error::NotEnoughData(format!("{}: only {} torque samples", exp.name, time.len())));
+            return Err(Error::NotEnoughData(format!("only {} torque samples", time.len())));
         }
         let mut dts: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
         dts.sort_by(f64::total_cmp);

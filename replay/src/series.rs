@@ -88,6 +88,19 @@ impl Unit {
 /// Threshold above which a magnitude is a dropped sample (the NDI Aurora writes about -3.7e20).
 pub const DROPOUT_THRESHOLD: f64 = 1e20;
 
+/// A uniform resampling grid may hold at most this many times the input's samples (plus
+/// [`MAX_GRID_SLACK`]): more means one gap far longer than the median step, which a uniform grid
+/// would fill with interpolated points.
+pub const MAX_GRID_FACTOR: usize = 100;
+/// See [`MAX_GRID_FACTOR`].
+pub const MAX_GRID_SLACK: usize = 10_000;
+
+/// True when a uniform grid of `steps` steps (span / step) is acceptable for `samples` input
+/// samples ([`MAX_GRID_FACTOR`]).
+pub fn grid_fits(steps: f64, samples: usize) -> bool {
+    steps.is_finite() && steps < (MAX_GRID_FACTOR * samples + MAX_GRID_SLACK) as f64
+}
+
 /// True for a dropped sample: non-finite or `|v| > 1e20`.
 pub fn is_dropout(v: f64) -> bool {
     !v.is_finite() || v.abs() > DROPOUT_THRESHOLD

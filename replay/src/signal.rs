@@ -204,7 +204,8 @@ impl Sos {
     /// The magnitude response is `|H|^2` and the phase is zero.
     ///
     /// Errors if `x` has fewer than 2 samples or contains a non-finite value, or if the output is
-    /// not finite (a cutoff so low relative to the sample rate that the sections are unstable).
+    /// not finite (an input too large for f64 arithmetic; [`butter_lowpass`] refuses unstable
+    /// designs).
     pub fn filtfilt(&self, x: &[f64]) -> Result<Vec<f64>> {
         let n = x.len();
         if n < 2 {
@@ -231,8 +232,7 @@ impl Sos {
         y.reverse();
         if y.iter().any(|v| !v.is_finite()) {
             return invalid(
-                "the zero-phase filter's output is not finite: its cutoff is too low for the sample rate (numerically unstable sections)"
-                    .to_string(),
+                "the zero-phase filter's output is not finite: the input is too large for f64 arithmetic".to_string(),
             );
         }
         Ok(y[pad..pad + n].to_vec())
@@ -258,15 +258,25 @@ pub fn lowpass_zero_phase(x: &[f64], order: usize, cutoff_hz: f64, fs_hz: f64) -
 /// reverse, for convolution).
 pub fn savgol_weights(window: usize, poly: usize, deriv: usize, delta: f64) -> Result<Vec<f64>> {
     check_savgol(window, poly, deriv, delta)?;
+    Ok(centre_weights(&centred_fitter(window, poly)?, deriv, delta))
+}
+
+/// The least-squares polynomial fitter of a window on centred offsets `k - window / 2`.
+fn centred_fitter(window: usize, poly: usize) -> Result<nalgebra::DMatrix<f64>> {
     let half = (window / 2) as f64;
     let offsets: Vec<f64> = (0..window).map(|k| k as f64 - half).collect();
-    let fitter = poly_fitter(&offsets, poly)?;
+    poly_fitter(&offsets, poly)
+}
+
+/// The `deriv`-th derivative weights at the window's centre from its centred fitter.
+fn centre_weights(fitter: &nalgebra::DMatrix<f64>, deriv: usize, delta: f64) -> Vec<f64> {
+    let window = fitter.ncols();
+    if deriv >= fitter.nrows() {
+        return vec![0.0; window];
+    }
     // Derivative of sum_j c_j k^j at k = 0 is deriv! * c_deriv.
     let fact: f64 = (1..=deriv).map(|v| v as f64).product();
-    if deriv > poly {
-        return Ok(vec![0.0; window]);
-    }
-    Ok((0..window).map(|k| fitter[(deriv, k)] * fact / delta.powi(deriv as i32)).collect())
+    (0..window).map(|k| fitter[(deriv, k)] * fact / delta.powi(deriv as i32)).collect()
 }
 
 fn check_savgol(window: usize, poly: usize, deriv: usize, delta: f64) -> Result<()> {
@@ -324,17 +334,16 @@ pub fn savgol_filter(x: &[f64], window: usize, poly: usize, deriv: usize, delta:
     if n < window {
         return Err(Error::NotEnoughData(format!("Savitzky-Golay window {window} is longer than the signal ({n})")));
     }
-    let w = savgol_weights(window, poly, deriv, delta)?;
+    // One fitter on centred offsets serves the interior weights and the edge polynomials (offsets
+    // 0..window would condition the powers ~1e5 times worse at order 15).
+    let fitter = centred_fitter(window, poly)?;
+    let w = centre_weights(&fitter, deriv, delta);
     let half = window / 2;
     let mut y = vec![0.0; n];
     for i in half..n - half {
         y[i] = w.iter().zip(&x[i - half..=i + half]).map(|(a, b)| a * b).sum();
     }
     // Edges: polynomial through the first / last window, evaluated at the edge positions.
-    // Centred offsets, as for the interior weights: the same well-conditioned fit (offsets
-    // 0..window would condition the powers ~1e5 times worse at order 15).
-    let offsets: Vec<f64> = (0..window).map(|k| k as f64 - half as f64).collect();
-    let fitter = poly_fitter(&offsets, poly)?;
     let edge = |seg: &[f64], positions: std::ops::Range<usize>, start: usize, y: &mut [f64]| {
         let coef: Vec<f64> = (0..=poly).map(|j| (0..window).map(|k| fitter[(j, k)] * seg[k]).sum::<f64>()).collect();
         for pos in positions {

@@ -13,15 +13,17 @@ use gyrodyn_replay::plot::{TorquePlot, ticks};
 use gyrodyn_replay::rig::{Experiment, MotionSet, read_ati, read_aurora};
 use nalgebra::{Matrix3, Vector3};
 
+#[path = "support/rig_files.rs"]
+#[allow(dead_code)]
+mod rig_files;
+use rig_files::{ATI_HEADER, AURORA_HEADER, euler_of, frame_with_axis, hms};
+
 fn tmpdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("gyrodyn-replay-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
-
-const AURORA_HEADER: &str = "Time,s1Rz,s1Ry,s1Rx,s1Tx,s1Ty,s1Tz,s2Rz,s2Ry,s2Rx,s2Tx,s2Ty,s2Tz";
-const ATI_HEADER: &str = "Time,Fx,Fy,Fz,Mx,My,Mz";
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
@@ -114,23 +116,6 @@ fn reads_ati_and_rejects_bad_values() {
     let (row, col, _) =
         csv_error(read_ati(write(&d, "h.csv", &format!("{ATI_HEADER}\n00:00:00.0000,1,2,3,nan,5,6\n"))).unwrap_err());
     assert_eq!((row, col.as_str()), (2, "Mx"));
-}
-
-/// A rotation matrix whose third column is `u`.
-fn frame_with_axis(u: &Vector3<f64>) -> Matrix3<f64> {
-    let z = u.normalize();
-    let a = if z.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-    let x = (a - z * z.dot(&a)).normalize();
-    let y = z.cross(&x);
-    Matrix3::from_columns(&[x, y, z])
-}
-
-/// ZYX Euler angles (deg) of `r = Rz Ry Rx`.
-fn euler_of(r: &Matrix3<f64>) -> (f64, f64, f64) {
-    let b = (-r[(2, 0)]).asin();
-    let c = r[(2, 1)].atan2(r[(2, 2)]);
-    let a = r[(1, 0)].atan2(r[(0, 0)]);
-    (a.to_degrees(), b.to_degrees(), c.to_degrees())
 }
 
 #[test]
@@ -235,13 +220,6 @@ fn synthetic_phi_ddot(t: f64) -> f64 {
     } else {
         0.0
     }
-}
-
-fn hms(t: f64, decimals: usize) -> String {
-    let h = (t / 3600.0).floor();
-    let m = ((t - h * 3600.0) / 60.0).floor();
-    let s = t - h * 3600.0 - m * 60.0;
-    format!("{:02}:{:02}:{:0w$.p$}", h as u32, m as u32, s, w = decimals + 3, p = decimals)
 }
 
 /// Writes a synthetic experiment `syn` in the rig's formats; the torque is

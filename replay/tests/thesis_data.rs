@@ -7,14 +7,12 @@ use std::path::PathBuf;
 use gyrodyn_replay::pipeline::{PipelineConfig, RECOMMENDED, Regressor, Replay, leave_one_out};
 use gyrodyn_replay::rig::{Experiment, THESIS_EXPERIMENTS};
 
+#[path = "support/rig_files.rs"]
+#[allow(dead_code)]
+mod rig_files;
+
 fn data_dir() -> Option<PathBuf> {
-    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/thesis-data");
-    if d.join("aurora-exp1-1-raw-a.csv").is_file() {
-        Some(d)
-    } else {
-        eprintln!("skipping: thesis data not found at {}", d.display());
-        None
-    }
+    rig_files::thesis_data(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".."))
 }
 
 #[test]
