@@ -293,6 +293,20 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     assert!(stdout(&o).contains("no sensor2"), "{}", stdout(&o));
     assert!(std::fs::read_to_string(plots.join("fresh.svg")).unwrap().starts_with("<svg"));
 
+    // The recording without sensor2, exported without its columns at all: the same rows.
+    let cut = tmpdir("rig-cli", "synthetic-no-s2-columns");
+    write_case(&cut, "nos2", &no_s2);
+    for part in ["init", "a", "b", "lag"] {
+        let path = cut.join(format!("aurora-nos2-raw-{part}.csv"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let kept: String = text.lines().map(|l| l.split(',').take(7).collect::<Vec<_>>().join(",") + "\n").collect();
+        std::fs::write(&path, kept).unwrap();
+    }
+    let cut_table = cut.join("table.csv");
+    let o = rig_validate(&cut, &cut_table, &["--params", &s(&fitted)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(read_table(&cut_table)[1..], rows[3..], "sensor2's columns absent or all dropped");
+
     // Two experiments are too few to cross-validate the column selection: the report says so.
     let o = rig_identify(&held, &held.join("two.yaml"));
     assert!(o.status.success(), "{}", stderr(&o));

@@ -5,7 +5,8 @@
 //! - Aurora, 40 Hz: `Time,s1Rz,s1Ry,s1Rx,s1Tx,s1Ty,s1Tz,s2Rz,s2Ry,s2Rx,s2Tx,s2Ty,s2Tz`; time as
 //!   `hh:mm:ss.fff`; Euler angles in degrees with `R = Rz(Rz) * Ry(Ry) * Rx(Rx)`; positions in mm
 //!   in the tracker's frame; dropped samples written as about -3.7e20 (an empty or `nan` field is
-//!   also read as a dropout).
+//!   also read as a dropout). A file without any of the six `s2` columns is a recording in which
+//!   sensor2 was never recognised (the thesis's exp2-3 to exp4-3): sensor2 reads as all dropouts.
 //! - ATI, 62.5 Hz: `Time,Fx,Fy,Fz,Mx,My,Mz` in N and N m, zeroed just before recording.
 //!
 //! Columns are found by header name (any order, surrounding spaces ignored). Every error names
@@ -106,10 +107,12 @@ fn csv_err(path: &Path, row: usize, column: &str, message: impl Into<String>) ->
     Error::Csv { path: path.to_path_buf(), row, column: column.to_string(), message: message.into() }
 }
 
-/// Reads a CSV with the given required columns; returns one column vector per requested name
-/// (time parsed as `hh:mm:ss.fff`, the rest as numbers). `lenient_missing` turns empty and `nan`
-/// fields into NaN (a dropout) instead of an error.
-fn read_table(path: &Path, names: &[&str], lenient_missing: bool) -> Result<Vec<Vec<f64>>> {
+/// Reads a CSV with the given columns; returns one column vector per requested name (time parsed
+/// as `hh:mm:ss.fff`, the rest as numbers). `lenient_missing` turns empty and `nan` fields into
+/// NaN (a dropout) instead of an error. The names from index `optional_from` on form one
+/// all-or-nothing group: when the header has none of them, their columns come back as NaN (never
+/// reported); when it has only some, the first missing one is an error.
+fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing: bool) -> Result<Vec<Vec<f64>>> {
     let file = std::fs::File::open(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
     let mut rdr = csv::ReaderBuilder::new().has_headers(false).flexible(true).trim(csv::Trim::All).from_reader(file);
     let mut records = rdr.records();
@@ -118,13 +121,17 @@ fn read_table(path: &Path, names: &[&str], lenient_missing: bool) -> Result<Vec<
         Some(Err(e)) => return Err(csv_err(path, 1, "-", format!("unreadable header: {e}"))),
         Some(Ok(h)) => h,
     };
+    let position = |name: &str| header.iter().position(|h| h.trim_start_matches('\u{feff}') == name);
+    let group_absent = names[optional_from.min(names.len())..].iter().all(|name| position(name).is_none());
+    let requested = names.len();
+    let names = if group_absent { &names[..optional_from.min(names.len())] } else { names };
     let mut idx = Vec::with_capacity(names.len());
     for name in names {
         let clean = |h: &str| h.trim_start_matches('\u{feff}') == *name;
         if header.iter().filter(|h| clean(h)).count() > 1 {
             return Err(csv_err(path, 1, name, "the column appears twice in the header"));
         }
-        match header.iter().position(clean) {
+        match position(name) {
             Some(i) => idx.push(i),
             None => {
                 return Err(csv_err(
@@ -193,13 +200,16 @@ fn read_table(path: &Path, names: &[&str], lenient_missing: bool) -> Result<Vec<
     if cols[0].is_empty() {
         return Err(csv_err(path, 2, "-", "no data rows"));
     }
+    // An absent optional group (a sensor that never reported) reads as all dropouts.
+    let n = cols[0].len();
+    cols.resize(requested, vec![f64::NAN; n]);
     Ok(cols)
 }
 
 /// Reads an NDI Aurora CSV export (see the module documentation).
 pub fn read_aurora(path: impl AsRef<Path>) -> Result<AuroraRecord> {
     let path = path.as_ref();
-    let mut cols = read_table(path, &AURORA_COLUMNS, true)?.into_iter();
+    let mut cols = read_table(path, &AURORA_COLUMNS, 7, true)?.into_iter();
     let mut next = || cols.next().unwrap_or_default();
     let time = next();
     let s1 = SensorTrack { rz: next(), ry: next(), rx: next(), tx: next(), ty: next(), tz: next() };
@@ -210,7 +220,7 @@ pub fn read_aurora(path: impl AsRef<Path>) -> Result<AuroraRecord> {
 /// Reads an ATI force/torque CSV export (see the module documentation).
 pub fn read_ati(path: impl AsRef<Path>) -> Result<ForceRecord> {
     let path = path.as_ref();
-    let mut cols = read_table(path, &ATI_COLUMNS, false)?.into_iter();
+    let mut cols = read_table(path, &ATI_COLUMNS, ATI_COLUMNS.len(), false)?.into_iter();
     let mut next = || cols.next().unwrap_or_default();
     Ok(ForceRecord { time: next(), fx: next(), fy: next(), fz: next(), mx: next(), my: next(), mz: next() })
 }

@@ -57,6 +57,27 @@ fn reads_aurora_and_counts_dropouts() {
 }
 
 #[test]
+fn an_aurora_file_without_sensor2_columns_reads_sensor2_as_never_reported() {
+    let d = tmpdir("aurora-no-s2");
+    let text = "Time,s1Rz,s1Ry,s1Rx,s1Tx,s1Ty,s1Tz\n00:00:00.000,1,2,3,4,5,6\n00:00:00.025,1,2,3,4,5,7\n";
+    let r = read_aurora(write(&d, "a.csv", text)).unwrap();
+    assert_eq!(r.s1.tz, vec![6.0, 7.0]);
+    assert_eq!(r.s2.len(), 2);
+    assert_eq!(r.s2.dropout_rows(0..2), 2, "every sensor2 sample is a dropout");
+    // Only some of sensor2's columns: the first missing one is named.
+    let (row, col, msg) = csv_error(
+        read_aurora(write(&d, "b.csv", "Time,s1Rz,s1Ry,s1Rx,s1Tx,s1Ty,s1Tz,s2Rz,s2Ry\n00:00:00.000,1,2,3,4,5,6,7,8\n"))
+            .unwrap_err(),
+    );
+    assert_eq!((row, col.as_str()), (1, "s2Rx"), "{msg}");
+    // Sensor1's columns are never optional.
+    let (row, col, _) = csv_error(
+        read_aurora(write(&d, "c.csv", "Time,s2Rz,s2Ry,s2Rx,s2Tx,s2Ty,s2Tz\n00:00:00.000,1,2,3,4,5,6\n")).unwrap_err(),
+    );
+    assert_eq!((row, col.as_str()), (1, "s1Rz"));
+}
+
+#[test]
 fn bad_aurora_files_name_file_row_and_column() {
     let d = tmpdir("aurora-bad");
     let (row, col, msg) = csv_error(
@@ -317,4 +338,16 @@ fn a_missing_cage_sensor_leaves_the_cage_signals_at_zero() {
     assert_eq!(kin.dropouts.1, exp.aurora.time.len());
     let replay = Replay::new(&exp, &cfg).unwrap();
     assert!((replay.initial_lag.seconds - 0.1).abs() < 0.01);
+    // The same recording exported without sensor2's columns gives the same kinematics.
+    for part in ["init", "a", "b", "lag"] {
+        let path = d.join(format!("aurora-syn-raw-{part}.csv"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let cut: String = text.lines().map(|l| l.split(',').take(7).collect::<Vec<_>>().join(",") + "\n").collect();
+        std::fs::write(&path, cut).unwrap();
+    }
+    let cut = Experiment::load(&d, "syn").unwrap();
+    assert_eq!(cut.aurora.s2.dropout_rows(0..cut.aurora.time.len()), exp.aurora.time.len());
+    let kin_cut = kinematics(&cut, &cfg).unwrap();
+    assert!(!kin_cut.sensor2_available);
+    assert_eq!((kin_cut.phi, kin_cut.dropouts), (kin.phi, kin.dropouts));
 }
