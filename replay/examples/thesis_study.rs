@@ -7,16 +7,19 @@
 //!
 //! `DATA_DIR` defaults to `../shared/thesis-data` next to the workspace; SVG plots go to
 //! `OUT_DIR` (default `target/replay-study`). Prints the geometry check, the dropouts, the
-//! leave-one-out table of the recommended pipeline, a comparison of regressor sets and filter
-//! settings, and the groups fitted on all experiments with their standard errors.
+//! leave-one-out table of the recommended pipeline, a comparison of regressor sets, filter
+//! settings and tracker-outlier rules, and the groups fitted on all experiments with their
+//! standard errors.
 
 use std::path::PathBuf;
 
+use gyrodyn_replay::kinematics::sensor_axis;
 use gyrodyn_replay::pipeline::{
     FoldResult, PipelineConfig, RECOMMENDED, Regressor, Replay, fit_with_lags, leave_one_out,
 };
 use gyrodyn_replay::plot::{Line, TorquePlot};
 use gyrodyn_replay::rig::{Experiment, THESIS_EXPERIMENTS};
+use gyrodyn_replay::series::is_dropout;
 
 fn summary(folds: &[FoldResult]) -> (f64, f64, f64, f64, f64) {
     let n = folds.len() as f64;
@@ -37,6 +40,74 @@ fn roll_slope(r: &Replay) -> f64 {
     let sxy: f64 = idx.iter().map(|&i| k.phi[i] * k.cage_roll[i]).sum();
     let sxx: f64 = idx.iter().map(|&i| k.phi[i] * k.phi[i]).sum();
     sxy / sxx
+}
+
+/// How tracker outliers are told apart from noise in [`reject_outliers`].
+#[derive(Clone, Copy)]
+enum OutlierRule {
+    /// Hampel: a feature further than `t` x 1.4826 x its MAD within `half` valid samples either side
+    /// from that window's median (the local scale).
+    Hampel { half: usize, t: f64 },
+    /// The 3-D deviation of position (mm) or coil axis (deg) from the median of the valid samples
+    /// within `window_s`, against `k` x the median deviation over the recording (a global scale).
+    GlobalScale { window_s: f64, k: f64 },
+}
+
+/// Marks tracker samples that disagree with their neighbours as dropouts (all six channels), so
+/// that the pipeline interpolates across them; returns how many were marked.
+fn reject_outliers(exp: &mut Experiment, rule: OutlierRule) -> usize {
+    let time = exp.aurora.time.clone();
+    let mut marked = 0;
+    for track in [&mut exp.aurora.s1, &mut exp.aurora.s2] {
+        let valid: Vec<usize> =
+            (0..track.len()).filter(|&i| track.channels().iter().all(|c| !is_dropout(c[i]))).collect();
+        let feature = |i: usize| -> [f64; 6] {
+            let u = sensor_axis(track.rz[i], track.ry[i], track.rx[i]) * 180.0 / std::f64::consts::PI;
+            [track.tx[i], track.ty[i], track.tz[i], u.x, u.y, u.z]
+        };
+        let f: Vec<[f64; 6]> = valid.iter().map(|&i| feature(i)).collect();
+        let median = |mut v: Vec<f64>| -> f64 {
+            v.sort_by(f64::total_cmp);
+            if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
+        };
+        let flagged: Vec<usize> = match rule {
+            OutlierRule::Hampel { half, t } => (0..valid.len())
+                .filter(|&j| {
+                    let w = j.saturating_sub(half)..(j + half + 1).min(valid.len());
+                    (0..6).any(|c| {
+                        let m = median(f[w.clone()].iter().map(|x| x[c]).collect());
+                        let mad = 1.4826 * median(f[w.clone()].iter().map(|x| (x[c] - m).abs()).collect());
+                        mad > 0.0 && (f[j][c] - m).abs() > t * mad
+                    })
+                })
+                .collect(),
+            OutlierRule::GlobalScale { window_s, k } => {
+                let dev: Vec<Option<(f64, f64)>> = (0..valid.len())
+                    .map(|j| {
+                        let nb: Vec<usize> = (0..valid.len())
+                            .filter(|&q| q != j && (time[valid[q]] - time[valid[j]]).abs() <= window_s)
+                            .collect();
+                        if nb.len() < 2 {
+                            return None;
+                        }
+                        let m: Vec<f64> = (0..6).map(|c| median(nb.iter().map(|&q| f[q][c]).collect())).collect();
+                        let d = |r: std::ops::Range<usize>| r.map(|c| (f[j][c] - m[c]).powi(2)).sum::<f64>().sqrt();
+                        Some((d(0..3), d(3..6)))
+                    })
+                    .collect();
+                let sp = median(dev.iter().flatten().map(|d| d.0).collect());
+                let su = median(dev.iter().flatten().map(|d| d.1).collect());
+                (0..valid.len()).filter(|&j| dev[j].is_some_and(|(p, u)| p > k * sp || u > k * su)).collect()
+            }
+        };
+        for &j in &flagged {
+            for c in track.channels_mut() {
+                c[valid[j]] = f64::NAN;
+            }
+        }
+        marked += flagged.len();
+    }
+    marked
 }
 
 fn k_len(f: &[FoldResult]) -> f64 {
@@ -120,6 +191,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("recommended", RECOMMENDED.to_vec()),
         ("recommended + d_radial", [&RECOMMENDED[..], &[Regressor::DispRadial]].concat()),
         (
+            "recommended without cage_roll (as without sensor2)",
+            RECOMMENDED.iter().copied().filter(|r| *r != Regressor::CageRoll).collect(),
+        ),
+        (
             "recommended + a_radial + phi_dot^2 + phi_dot + gyro",
             [
                 &RECOMMENDED[..],
@@ -163,6 +238,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let folds = leave_one_out(&rs, &RECOMMENDED, c)?;
         let (a, b, w, raw, _) = summary(&folds);
         println!("{label:55} {a:8.2} {b:8.2} {w:8.2} {raw:8.2}");
+    }
+
+    println!("\n== Tracker outliers marked as dropouts before interpolation (recommended; mean nRMSE %)");
+    println!("{:55} {:>8} {:>8} {:>8} {:>8} {:>8}", "rule", "A 2Hz", "B 2Hz", "max 2Hz", "raw", "exp2-1 B");
+    let rules = [
+        ("Hampel +-3 samples, 3 sigma", OutlierRule::Hampel { half: 3, t: 3.0 }),
+        ("Hampel +-5 samples, 3 sigma", OutlierRule::Hampel { half: 5, t: 3.0 }),
+        ("Hampel +-5 samples, 4 sigma", OutlierRule::Hampel { half: 5, t: 4.0 }),
+        ("0.15 s window, 4 x median deviation", OutlierRule::GlobalScale { window_s: 0.15, k: 4.0 }),
+        ("0.15 s window, 5 x median deviation", OutlierRule::GlobalScale { window_s: 0.15, k: 5.0 }),
+        ("0.15 s window, 6 x median deviation", OutlierRule::GlobalScale { window_s: 0.15, k: 6.0 }),
+        ("0.15 s window, 8 x median deviation", OutlierRule::GlobalScale { window_s: 0.15, k: 8.0 }),
+    ];
+    for (label, rule) in rules {
+        let mut marked = 0;
+        let mut rs = Vec::with_capacity(exps.len());
+        for e in &exps {
+            let mut e = e.clone();
+            marked += reject_outliers(&mut e, rule);
+            rs.push(Replay::new(&e, &cfg)?);
+        }
+        let folds = leave_one_out(&rs, &RECOMMENDED, &cfg)?;
+        let (a, b, w, raw, _) = summary(&folds);
+        let e21 = folds.iter().find(|f| f.name == "exp2-trigger-1").map_or(f64::NAN, |f| f.sets[1].nrmse_2hz * 100.0);
+        println!("{:55} {a:8.2} {b:8.2} {w:8.2} {raw:8.2} {e21:8.2}", format!("{label} ({marked} samples)"));
     }
 
     println!("\n== Recommended pipeline, leave one experiment out: {}", names(&RECOMMENDED));
