@@ -6,7 +6,7 @@
 //! - The time column is `time` (any case; also `t`), in seconds, or as
 //!   `hh:mm:ss.fff` clock time; it must increase strictly.
 //! - A cell that is empty, `nan`, or has a magnitude above 1e20 (the NDI
-//!   Aurora writes about -3.7e20 for a dropped sample) is *missing*: it is
+//!   Aurora marks a dropped sample with such a number, -3.697e28 in the thesis data) is *missing*: it is
 //!   filled by linear interpolation in time and counted.
 //! - Other cells must be numbers.
 

@@ -4,8 +4,8 @@
 //! File formats (see `shared/thesis-data/README.md`):
 //! - Aurora, 40 Hz: `Time,s1Rz,s1Ry,s1Rx,s1Tx,s1Ty,s1Tz,s2Rz,s2Ry,s2Rx,s2Tx,s2Ty,s2Tz`; time as
 //!   `hh:mm:ss.fff`; Euler angles in degrees with `R = Rz(Rz) * Ry(Ry) * Rx(Rx)`; positions in mm
-//!   in the tracker's frame; dropped samples written as about -3.7e20 (an empty or `nan` field is
-//!   also read as a dropout). A file without any of the six `s2` columns is a recording in which
+//!   in the tracker's frame; a dropped sample is any |v| > 1e20 (the published files write
+//!   -3.697e28, their README says about -3.7e20); an empty or `nan` field is also a dropout. A file without any of the six `s2` columns is a recording in which
 //!   sensor2 was never recognised (the thesis's exp2-3 to exp4-3): sensor2 reads as all dropouts.
 //! - ATI, 62.5 Hz: `Time,Fx,Fy,Fz,Mx,My,Mz` in N and N m, zeroed just before recording.
 //!

@@ -85,7 +85,8 @@ impl Unit {
     }
 }
 
-/// Threshold above which a magnitude is a dropped sample (the NDI Aurora writes about -3.7e20).
+/// Threshold above which a magnitude is a dropped sample (the published Aurora files write
+/// -3.697e28; the data's README says about -3.7e20).
 pub const DROPOUT_THRESHOLD: f64 = 1e20;
 
 /// A uniform resampling grid may hold at most this many times the input's samples (plus
