@@ -125,6 +125,16 @@ impl Smoother {
             ),
             _ => None,
         };
+        if let Some(sos) = &sos {
+            let pad = sos.default_padlen();
+            if n <= pad {
+                return Err(Failure::input(format!(
+                    "error: {file} has {n} samples; the zero-phase Butterworth of order {} needs more than {pad} \
+                     (its edge padding, as in scipy's sosfiltfilt): record longer, or use --derivatives savgol",
+                    a.order
+                )));
+            }
+        }
         if a.derivatives == Method::Savgol {
             if n < a.window {
                 return Err(Failure::input(format!(

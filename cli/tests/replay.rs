@@ -337,6 +337,14 @@ fn bad_motion_files_name_the_row_and_column() {
         2,
         &["ok.csv has 100 samples, fewer than the Savitzky-Golay window of 99999999999"],
     );
+    // Too short for the Butterworth's edge padding: refused, not differentiated wrongly (four
+    // rows of phi = 0.4 t gave phi_dot 0.007-0.11).
+    let short = w("short.csv", "time,phi,alpha\n0,0,0\n0.01,0.004,0\n0.02,0.008,0\n0.03,0.012,0\n");
+    fails(
+        &["replay", spec, "--motion", &short],
+        2,
+        &["short.csv has 4 samples; the zero-phase Butterworth of order 6 needs more than 21"],
+    );
     // One gap far longer than the step: no uniform grid of a hundred million points.
     let p = w("gap.csv", "time,phi,alpha\n0,0,0\n0.001,0,0\n0.002,0,0\n100000,0,0\n100000.001,0,0\n");
     fails(

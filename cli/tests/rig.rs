@@ -539,6 +539,36 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         },
         "sensor1 (the skull) does not move in the aurora-one-raw-*.csv files",
     );
+    // Sensor1 lost for 1.5 s in set A (6..16 s): refused; a 0.5 s gap is interpolated.
+    for (tag, rows, refused) in [("s1-gap-long", 60usize, true), ("s1-gap-short", 20, false)] {
+        let (code, err) = identify_damaged(tag, |d| {
+            edit_rows(&d.join("aurora-one-raw-a.csv"), |i, c| {
+                if (100..100 + rows).contains(&i) {
+                    for v in &mut c[1..7] {
+                        *v = "-3.7e20".into();
+                    }
+                }
+            })
+        });
+        if refused {
+            assert_eq!(code, Some(2), "{err}");
+            assert!(
+                err.contains(
+                    "sensor1 (the skull) is lost from 8.500 s to 9.975 s in set A (aurora-one-raw-a.csv, 60 rows)"
+                ),
+                "{err}"
+            );
+        } else {
+            assert_eq!(code, Some(0), "{err}");
+        }
+    }
+    // A force recording that stops inside set B (16..26 s): the set would be scored on its first
+    // four seconds alone.
+    assert_refused(
+        "force-ends-in-b",
+        |d| keep_lines(&d.join("force-one-raw.csv"), 938),
+        "covers 40 % of set B (aurora-one-raw-b.csv: 16.000..25.975 s)",
+    );
     // Force clock an hour late: no overlap. 1.5 s late: the lag pins at the edge of the +-1 s window.
     for (tag, hour, seconds) in [("clock-1h", "01", 0.0), ("clock-1.5s", "00", 1.5)] {
         let (code, err) = identify_damaged(tag, |d| {

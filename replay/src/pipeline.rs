@@ -171,9 +171,10 @@ fn vec3(a: &[f64], b: &[f64], c: &[f64], i: usize) -> Vector3<f64> {
 pub const MIN_SET_ROWS: usize = 20;
 
 /// Checks that both motion sets are long enough and that the force recording has at least
-/// [`MIN_SET_ROWS`] samples inside each set's span (on the tracker clock; the lag is at most
-/// a second, the sets last several); errors name the files.
-fn check_sets(exp: &Experiment, torque_time: &[f64]) -> Result<()> {
+/// [`MIN_SET_ROWS`] samples inside each set's span and covers [`MIN_SET_FORCE_COVERAGE`] of it
+/// (on the tracker clock; the lag is at most a second, the sets last several); errors name the
+/// files.
+fn check_sets(exp: &Experiment, torque_time: &[f64], torque_fs: f64) -> Result<()> {
     let (f0, f1) = (torque_time[0], torque_time[torque_time.len() - 1]);
     for set in [MotionSet::A, MotionSet::B] {
         let rows = exp.parts[set.part_index()].len();
@@ -194,6 +195,70 @@ fn check_sets(exp: &Experiment, torque_time: &[f64]) -> Result<()> {
                 exp.name,
                 set.label()
             )));
+        }
+        // A set the force recording covers only in part would be scored on that part alone.
+        let expected = (s1 - s0) * torque_fs + 1.0;
+        if (inside as f64) < MIN_SET_FORCE_COVERAGE * expected {
+            return Err(Error::NotEnoughData(format!(
+                "the force recording (force-{}-raw-init.csv, force-{}-raw.csv: {f0:.3}..{f1:.3} s) covers {:.0} % of set {} ({file}: {s0:.3}..{s1:.3} s): {inside} samples where {expected:.0} are expected at {} Hz; a set needs at least {:.0} %",
+                exp.name,
+                exp.name,
+                100.0 * inside as f64 / expected,
+                set.label(),
+                crate::signal::short_number(torque_fs),
+                100.0 * MIN_SET_FORCE_COVERAGE
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The share of a motion set's span (in force samples at the force recording's median rate) that
+/// the force recording must cover: a set covered in part would be scored on that part alone.
+pub const MIN_SET_FORCE_COVERAGE: f64 = 0.9;
+
+/// The longest sensor1 (skull) dropout a motion set may have, in seconds between the valid
+/// samples around it: phi drives the whole prediction, and across a longer gap the straight line
+/// the interpolation draws is invented motion (a quarter of the board's ~4 s cycle). The published
+/// recordings have none longer than one sample.
+pub const MAX_SENSOR1_GAP_S: f64 = 1.0;
+
+/// Refuses a motion set in which sensor1 is lost for longer than [`MAX_SENSOR1_GAP_S`].
+fn check_sensor1_gaps(exp: &Experiment) -> Result<()> {
+    let a = &exp.aurora;
+    let n = a.time.len();
+    let dropped = |i: usize| a.s1.dropout_rows(i..i + 1) > 0;
+    for set in [MotionSet::A, MotionSet::B] {
+        let range = exp.parts[set.part_index()].clone();
+        let mut i = range.start;
+        while i < range.end {
+            if !dropped(i) {
+                i += 1;
+                continue;
+            }
+            // The run may have begun before the set.
+            let mut first = i;
+            while first > 0 && dropped(first - 1) {
+                first -= 1;
+            }
+            while i < n && dropped(i) {
+                i += 1;
+            }
+            // The interpolation spans from the valid sample before to the valid one after.
+            let from = a.time[first.saturating_sub(1)];
+            let to = a.time[i.min(n - 1)];
+            if to - from > MAX_SENSOR1_GAP_S {
+                return Err(Error::NotEnoughData(format!(
+                    "sensor1 (the skull) is lost from {:.3} s to {:.3} s in set {} (aurora-{}-raw-{}.csv, {} rows): longer than {} s, the interpolation would invent the head's motion",
+                    a.time[first],
+                    a.time[i - 1],
+                    set.label(),
+                    exp.name,
+                    set.label().to_ascii_lowercase(),
+                    i - first,
+                    MAX_SENSOR1_GAP_S
+                )));
+            }
         }
     }
     Ok(())
@@ -218,6 +283,7 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         return Err(Error::NotEnoughData(format!("only {n} tracker samples")));
     }
     let dropouts = (a.s1.dropout_rows(0..n), a.s2.dropout_rows(0..n));
+    check_sensor1_gaps(exp)?;
     // Fill dropouts per channel.
     // Sensor1 is required; a sensor2 that never reported (as in the thesis's exp2-3..exp4-3)
     // leaves the cage signals at zero instead of failing.
@@ -538,7 +604,7 @@ impl Replay {
         let fs = 1.0 / dts[dts.len() / 2];
         let torque = exp.force.lateral_torque();
         let sets = [exp.set_span(MotionSet::A), exp.set_span(MotionSet::B)];
-        check_sets(exp, &time)?;
+        check_sets(exp, &time, fs)?;
         let set_dropouts = [exp.dropouts(1), exp.dropouts(2)];
         let lag_sos = cfg.lag_filter.design_checked("pipeline setting `lag_filter`", fs)?;
         cfg.eval_filter.design_checked("pipeline setting `eval_filter`", fs)?;
