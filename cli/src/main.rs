@@ -303,6 +303,53 @@ fn derive_timed(path: &Path, limits: &Limits) -> Result<gyrodyn_deriver::Output,
     Ok(gyrodyn_deriver::Output { derivation, equations: eqs })
 }
 
+/// A path in a comparable form: canonical when it exists, else its canonical parent joined with
+/// its name (an output not written yet), else as given.
+fn comparable(path: &Path) -> PathBuf {
+    if let Ok(c) = std::fs::canonicalize(path) {
+        return c;
+    }
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    match (std::fs::canonicalize(parent), path.file_name()) {
+        (Ok(dir), Some(name)) => dir.join(name),
+        _ => path.to_path_buf(),
+    }
+}
+
+/// The rig recordings `gyrodyn rig` reads from `data` (`aurora-*-raw-*.csv`, `force-*-raw*.csv`).
+fn rig_inputs(data: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(data) else { return Vec::new() };
+    entries
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            name.ends_with(".csv") && (name.starts_with("aurora-") || name.starts_with("force-"))
+        })
+        .collect()
+}
+
+/// Refuses (exit code 2, nothing written) an output that is one of the command's inputs or
+/// another of its outputs: `rig identify --output spec.yaml` would replace the spec.
+fn check_outputs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Result<(), Failure> {
+    for (k, (oname, out)) in outputs.iter().enumerate() {
+        let o = comparable(out);
+        let clash = inputs
+            .iter()
+            .map(|(n, p)| (n, p, "input"))
+            .chain(outputs[..k].iter().map(|(n, p)| (n, p, "output")))
+            .find(|(_, p, _)| comparable(p) == o);
+        if let Some((iname, ipath, what)) = clash {
+            return Err(Failure::input(format!(
+                "error: {oname} {} is also the {what} {iname} ({}): refusing to overwrite it",
+                out.display(),
+                ipath.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<String, Failure> {
     use gyrodyn_deriver::print::Style;
     use gyrodyn_deriver::report;
@@ -343,19 +390,48 @@ fn run(cli: Cli) -> Result<String, Failure> {
             let out = derive(&spec, &limits.limits())?;
             replay::replay(&out, &motion, params.as_deref(), &deriv, with_states)
         }
-        Cmd::Compare(args) => replay::compare(&args),
+        Cmd::Compare(args) => {
+            if let Some(plot) = &args.plot {
+                check_outputs(
+                    &[("--predicted", &args.predicted), ("--measured", &args.measured)],
+                    &[("--plot", plot)],
+                )?;
+            }
+            replay::compare(&args)
+        }
         Cmd::Identify { spec, args, limits } => {
+            if let Some(output) = &args.output {
+                let mut inputs: Vec<(&str, &Path)> = vec![("spec", &spec)];
+                inputs.extend(args.motion.iter().map(|p| ("--motion", p.as_path())));
+                inputs.extend(args.measured.iter().map(|p| ("--measured", p.as_path())));
+                inputs.extend(args.params.iter().map(|p| ("--params", p.as_path())));
+                check_outputs(&inputs, &[("--output", output)])?;
+            }
             let out = derive(&spec, &limits.limits())?;
             replay::identify(&out, &args)
         }
         Cmd::Rig { cmd: RigCmd::Identify { spec, data, output, limits } } => {
+            let recordings = rig_inputs(&data);
+            let mut inputs: Vec<(&str, &Path)> = vec![("spec", &spec)];
+            inputs.extend(recordings.iter().map(|p| ("recording", p.as_path())));
+            check_outputs(&inputs, &[("--output", &output)])?;
             let out = derive(&spec, &limits.limits())?;
             rig::identify(&out, &spec, &data, &output)
         }
         Cmd::Rig { cmd: RigCmd::Motion { data, experiment, output, torque } } => {
+            let recordings = rig_inputs(&data);
+            let inputs: Vec<(&str, &Path)> = recordings.iter().map(|p| ("recording", p.as_path())).collect();
+            let mut outputs: Vec<(&str, &Path)> = vec![("--output", &output)];
+            outputs.extend(torque.iter().map(|p| ("--torque", p.as_path())));
+            check_outputs(&inputs, &outputs)?;
             rig::motion(&data, &experiment, &output, torque.as_deref())
         }
         Cmd::Rig { cmd: RigCmd::Validate { spec, data, params, table, plots, limits } } => {
+            let recordings = rig_inputs(&data);
+            let mut inputs: Vec<(&str, &Path)> = vec![("spec", &spec)];
+            inputs.extend(params.iter().map(|p| ("--params", p.as_path())));
+            inputs.extend(recordings.iter().map(|p| ("recording", p.as_path())));
+            check_outputs(&inputs, &[("--table", &table)])?;
             let out = derive(&spec, &limits.limits())?;
             rig::validate(&out, &spec, &data, params.as_deref(), &table, plots.as_deref())
         }

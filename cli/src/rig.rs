@@ -761,8 +761,7 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
             k.disp_tangential[i]
         );
     }
-    std::fs::write(output, csv)
-        .map_err(|er| Failure { code: 1, message: format!("error: cannot write {}: {er}", output.display()) })?;
+    let mut files = vec![(output, csv)];
     let mut s = geometry_table(std::slice::from_ref(&x));
     let _ = writeln!(s, "wrote {} ({} samples at {:.2} Hz, tracker clock)", output.display(), k.time.len(), k.fs);
     if let Some(tp) = torque {
@@ -771,9 +770,51 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
         for (ti, v) in r.time.iter().zip(&r.torque) {
             let _ = writeln!(t, "{ti},{v:.9e}");
         }
-        std::fs::write(tp, t)
-            .map_err(|er| Failure { code: 1, message: format!("error: cannot write {}: {er}", tp.display()) })?;
+        files.push((tp, t));
         let _ = writeln!(s, "wrote {} (-Mx, {} samples, force-sensor clock)", tp.display(), r.time.len());
     }
+    write_all_or_none(&files)?;
     Ok(s)
+}
+
+/// Writes every file, or none: all are created (truncated) first, and on any failure the files
+/// created so far are removed, so a failed command leaves no partial output.
+fn write_all_or_none(files: &[(&Path, String)]) -> Result<(), Failure> {
+    use std::io::Write as _;
+    // A missing directory is the common failure: found before any file is touched.
+    for (path, _) in files {
+        let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        if !dir.is_dir() {
+            return Err(Failure {
+                code: 1,
+                message: format!(
+                    "error: cannot write {}: the directory {} does not exist",
+                    path.display(),
+                    dir.display()
+                ),
+            });
+        }
+    }
+    let mut opened = Vec::with_capacity(files.len());
+    let undo = |opened: &[(&Path, std::fs::File)]| {
+        for (p, _) in opened {
+            let _ = std::fs::remove_file(p);
+        }
+    };
+    for (path, _) in files {
+        match std::fs::File::create(path) {
+            Ok(f) => opened.push((*path, f)),
+            Err(e) => {
+                undo(&opened);
+                return Err(Failure { code: 1, message: format!("error: cannot write {}: {e}", path.display()) });
+            }
+        }
+    }
+    for ((path, text), (_, file)) in files.iter().zip(opened.iter_mut()) {
+        if let Err(e) = file.write_all(text.as_bytes()) {
+            undo(&opened);
+            return Err(Failure { code: 1, message: format!("error: cannot write {}: {e}", path.display()) });
+        }
+    }
+    Ok(())
 }

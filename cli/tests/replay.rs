@@ -318,6 +318,14 @@ fn bad_motion_files_name_the_row_and_column() {
         &["ok.csv:1: error: missing column `tau_phi`"],
     );
     fails(&["compare", "--predicted", &pred, "--measured", &p, "--column", "tau_ph"], 2, &["missing column `tau_ph`"]);
+    // An output that is an input is refused before anything is written.
+    fails(&["compare", "--predicted", &pred, "--measured", &p, "--plot", &p], 2, &["is also the input --measured"]);
+    fails(
+        &["identify", spec, "--motion", &p, "--measured", &pred, "--output", &pred],
+        2,
+        &["--output", "is also the input --measured"],
+    );
+    assert!(std::fs::read_to_string(&p).unwrap() == ok, "the motion file is untouched");
     // Derivatives that are not finite (a cutoff far too low, a Savitzky-Golay fit that is
     // numerically singular) are refused, not written as NaN.
     fails(

@@ -590,3 +590,52 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         }
     }
 }
+
+#[test]
+fn outputs_never_overwrite_inputs_and_a_failed_command_leaves_no_partial_output() {
+    let d = tmpdir("rig-cli", "clobber");
+    write_case(&d, "one", &CASES[0].1);
+    let spec = d.join("spec.yaml");
+    let spec_text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/single_gyro.yaml")).unwrap();
+    std::fs::write(&spec, &spec_text).unwrap();
+    let refused = |args: &[&str], expected: &str| {
+        let o = gyrodyn(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(expected), "{args:?}: expected `{expected}` in {}", stderr(&o));
+        assert!(stdout(&o).is_empty(), "{args:?}");
+    };
+    let (ds, specs) = (s(&d), s(&spec));
+    // The spec as the params output.
+    refused(
+        &["rig", "identify", &specs, "--data", &ds, "--output", &specs],
+        &format!("error: --output {specs} is also the input spec ({specs}): refusing to overwrite it"),
+    );
+    assert_eq!(std::fs::read_to_string(&spec).unwrap(), spec_text, "the spec is untouched");
+    // A recording as the output, named another way (through `.`).
+    let rec = d.join("aurora-one-raw-a.csv");
+    let rec_text = std::fs::read_to_string(&rec).unwrap();
+    let dotted = s(&d.join(".").join("aurora-one-raw-a.csv"));
+    refused(&["rig", "identify", &specs, "--data", &ds, "--output", &dotted], "is also the input recording");
+    assert_eq!(std::fs::read_to_string(&rec).unwrap(), rec_text);
+    // The params file as the table.
+    let fitted = d.join("fitted.yaml");
+    let o = gyrodyn(&["rig", "identify", &specs, "--data", &ds, "--output", &s(&fitted)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fitted_text = std::fs::read_to_string(&fitted).unwrap();
+    let f = s(&fitted);
+    refused(&["rig", "validate", &specs, "--data", &ds, "--params", &f, "--table", &f], "is also the input --params");
+    assert_eq!(std::fs::read_to_string(&fitted).unwrap(), fitted_text);
+    // Two outputs on one path.
+    let m = s(&d.join("m.csv"));
+    refused(
+        &["rig", "motion", "--data", &ds, "--experiment", "one", "--output", &m, "--torque", &m],
+        "error: --torque",
+    );
+    // A torque output in a missing directory: neither file is written.
+    let missing = s(&d.join("no-such-dir").join("t.csv"));
+    let o = gyrodyn(&["rig", "motion", "--data", &ds, "--experiment", "one", "--output", &m, "--torque", &missing]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
+    assert!(!d.join("m.csv").exists(), "no partial output");
+}
