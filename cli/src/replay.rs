@@ -212,7 +212,9 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
                 m.coords.iter().map(|c| format!("`{}`", c.name)).collect::<Vec<_>>().join(", ")
             )
         };
-        return Err(table.missing(&missing, &what));
+        let valid: Vec<String> =
+            m.coords.iter().flat_map(|c| ["", "_dot", "_ddot"].map(|s| format!("{}{s}", c.name))).collect();
+        return Err(table.missing_except(&missing, &what, &valid));
     }
     // Uniform grid: the file's own samples when uniform to 1 %, else a resampling at the median step.
     let dt = median_dt(t);

@@ -109,15 +109,16 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<(Sta
             .iter()
             .find_map(|m| {
                 suggest(m, headers.iter().filter(|h| !need.iter().any(|n| n == h)))
-                    .map(|s| format!(" (`{s}` in the header looks like a typo of `{m}`)"))
+                    .map(|s| format!(" (the header has `{s}`: a typo?)"))
             })
             .unwrap_or_default();
         let list: Vec<String> = missing.iter().map(|m| format!("`{m}`")).collect();
         return Err(Failure::input(format!(
-            "{file}:1: error: missing column{} {}{hint}; the header must name {}",
+            "{file}:1: error: missing column{} {}{hint}; the header must name {}{}",
             if missing.len() == 1 { "" } else { "s" },
             list.join(", "),
-            expected_columns(coords)
+            expected_columns(coords),
+            gyrodyn_replay::csv_hints::separator_hint(&headers.iter().collect::<Vec<_>>())
         )));
     }
     let idx: Vec<usize> = need.iter().map(|n| col[n.as_str()]).collect();

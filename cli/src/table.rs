@@ -75,8 +75,9 @@ impl Table {
                 err(
                     1,
                     format!(
-                        "no time column: the header (`{}`) must name a column `time` (seconds or hh:mm:ss.fff)",
-                        headers.join(",")
+                        "no time column: the header (`{}`) must name a column `time` (seconds or hh:mm:ss.fff){}",
+                        gyrodyn_replay::csv_hints::quote_header(&headers),
+                        gyrodyn_replay::csv_hints::separator_hint(&headers)
                     ),
                 )
             })?;
@@ -165,20 +166,27 @@ impl Table {
 
     /// The error for a missing required column, with a suggestion.
     pub fn missing(&self, names: &[String], what: &str) -> Failure {
+        self.missing_except(names, what, &[])
+    }
+
+    /// [`Table::missing`], never suggesting a header in `valid` (a column the command reads as
+    /// itself, such as `alpha_dot` when `alpha_ddot` is missing).
+    pub fn missing_except(&self, names: &[String], what: &str, valid: &[String]) -> Failure {
+        let candidates = || self.headers.iter().filter(|h| !valid.contains(h)).map(String::as_str);
         let hint = names
             .iter()
             .find_map(|m| {
-                gyrodyn_deriver::diag::suggest(m, self.headers.iter().map(String::as_str))
-                    .map(|s| format!(" (`{s}` in the header looks like a typo of `{m}`)"))
+                gyrodyn_deriver::diag::suggest(m, candidates()).map(|s| format!(" (the header has `{s}`: a typo?)"))
             })
             .unwrap_or_default();
         let list: Vec<String> = names.iter().map(|m| format!("`{m}`")).collect();
         Failure::input(format!(
-            "{}:1: error: missing column{} {}{hint}; {what} (the header is `{}`)",
+            "{}:1: error: missing column{} {}{hint}; {what} (the header is `{}`){}",
             self.file,
             if names.len() == 1 { "" } else { "s" },
             list.join(", "),
-            self.headers.join(",")
+            gyrodyn_replay::csv_hints::quote_header(&self.headers),
+            gyrodyn_replay::csv_hints::separator_hint(&self.headers)
         ))
     }
 }

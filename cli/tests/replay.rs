@@ -283,8 +283,15 @@ fn bad_motion_files_name_the_row_and_column() {
     fails(
         &["replay", spec, "--motion", &p],
         2,
-        &["nophi.csv:1: error: missing column `phi`", "`ph` in the header looks like a typo"],
+        &["nophi.csv:1: error: missing column `phi`", "(the header has `ph`: a typo?)"],
     );
+    // A column the command reads as itself is never offered as the typo of a missing one.
+    let p = w("noddot.csv", "time,phi,phi_dot,phi_ddot,alpha,alpha_dot\n0,0,0,0,0,0\n0.01,0,0,0,0,0\n");
+    let o = gyrodyn(&["replay", spec, "--motion", &p, "--derivatives", "none"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("missing column `alpha_ddot`") && !stderr(&o).contains("a typo"), "{}", stderr(&o));
+    let p = w("semicolons.csv", "time;phi;alpha\n0;0;0\n");
+    fails(&["replay", spec, "--motion", &p], 2, &["no time column", "the file looks semicolon-separated"]);
     let p = w("notime.csv", "phi,alpha\n0,0\n");
     fails(&["replay", spec, "--motion", &p], 2, &["notime.csv:1: error: no time column"]);
     let p = w("bad.csv", "time,phi,alpha\n0,0,0\n0.01,x,0\n");
@@ -317,7 +324,11 @@ fn bad_motion_files_name_the_row_and_column() {
         2,
         &["ok.csv:1: error: missing column `tau_phi`"],
     );
-    fails(&["compare", "--predicted", &pred, "--measured", &p, "--column", "tau_ph"], 2, &["missing column `tau_ph`"]);
+    fails(
+        &["compare", "--predicted", &pred, "--measured", &p, "--column", "tau_ph"],
+        2,
+        &["missing column `tau_ph` (the header has `tau_phi`: a typo?)"],
+    );
     // An output that is an input is refused before anything is written.
     fails(&["compare", "--predicted", &pred, "--measured", &p, "--plot", &p], 2, &["is also the input --measured"]);
     fails(
@@ -347,11 +358,11 @@ fn bad_motion_files_name_the_row_and_column() {
     );
     // Too short for the Butterworth's edge padding: refused, not differentiated wrongly (four
     // rows of phi = 0.4 t gave phi_dot 0.007-0.11).
-    let short = w("short.csv", "time,phi,alpha\n0,0,0\n0.01,0.004,0\n0.02,0.008,0\n0.03,0.012,0\n");
+    let short = w("four_rows.csv", "time,phi,alpha\n0,0,0\n0.01,0.004,0\n0.02,0.008,0\n0.03,0.012,0\n");
     fails(
         &["replay", spec, "--motion", &short],
         2,
-        &["short.csv has 4 samples; the zero-phase Butterworth of order 6 needs more than 21"],
+        &["four_rows.csv has 4 samples; the zero-phase Butterworth of order 6 needs more than 21"],
     );
     // One gap far longer than the step: no uniform grid of a hundred million points.
     let p = w("gap.csv", "time,phi,alpha\n0,0,0\n0.001,0,0\n0.002,0,0\n100000,0,0\n100000.001,0,0\n");

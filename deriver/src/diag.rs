@@ -205,8 +205,17 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 /// The closest candidate to `word`, if one is close enough to be a typo.
 pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let lw = word.to_lowercase();
+    let lw_len = lw.chars().count();
+    // The distance is at least the difference in length: a candidate that cannot pass the
+    // filter below is skipped before the edit distance, whose time and memory grow with the
+    // candidate's length (a 300 MB one-line "header" took minutes and 7.6 GB).
+    let allowed = |c: &str| {
+        let n = c.chars().count();
+        ((n / 3).max(1)).max(if c.len() > 3 { 2 } else { 0 })
+    };
     candidates
         .into_iter()
+        .filter(|c| c.chars().count().abs_diff(lw_len) <= allowed(c))
         .map(|c| (edit_distance(&lw, &c.to_lowercase()), c))
         .filter(|(d, c)| *d <= (c.chars().count() / 3).max(1) || (*d <= 2 && c.len() > 3))
         .min_by_key(|(d, _)| *d)
@@ -222,6 +231,10 @@ mod tests {
         assert_eq!(suggest("intertia", ["mass", "com", "inertia"]), Some("inertia"));
         assert_eq!(suggest("mas", ["mass", "com", "inertia"]), Some("mass"));
         assert_eq!(suggest("zzzzzz", ["mass", "com"]), None);
+        // Length alone rules a candidate out, in both directions.
+        let huge = "x".repeat(1 << 20);
+        assert_eq!(suggest("tau_phi", [huge.as_str(), "tau_ph"]), Some("tau_ph"));
+        assert_eq!(suggest("inertia_of_the_head", ["in"]), None);
     }
 
     #[test]

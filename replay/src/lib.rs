@@ -16,7 +16,8 @@
 //! - [`align`]: lag between two recordings by bounded cross-correlation with sub-sample
 //!   refinement; constant offset from a static window.
 //! - [`metrics`]: RMSE, nRMSE (RMSE over the measured range), maximum error.
-//! - [`rig`]: readers for the Aurora and ATI CSV exports and one experiment's files.
+//! - [`rig`]: readers for the Aurora and ATI CSV exports and one experiment's files
+//!   ([`csv_hints`]: the wording of their problems, shared with the CLI's tables).
 //! - [`kinematics`]: the head angle phi and the cage angles from the 5-DOF sensors' coil axes,
 //!   the board axis from the data, the position check.
 //! - [`fit`]: ordinary least squares with standard errors and a scaled condition number.
@@ -38,6 +39,7 @@
 //! from the samples outside the two motion sets. The study and its results are in the crate's `README.md`.
 
 pub mod align;
+pub mod csv_hints;
 pub mod error;
 pub mod fit;
 pub mod kinematics;

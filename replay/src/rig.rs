@@ -107,6 +107,14 @@ fn csv_err(path: &Path, row: usize, column: &str, message: impl Into<String>) ->
     Error::Csv { path: path.to_path_buf(), row, column: column.to_string(), message: message.into() }
 }
 
+/// The message for a row (or the header) the CSV reader cannot read.
+fn unreadable(what: &str, e: &csv::Error) -> String {
+    match e.kind() {
+        csv::ErrorKind::Utf8 { .. } => crate::csv_hints::NOT_UTF8.to_string(),
+        _ => format!("unreadable {what}: {e}"),
+    }
+}
+
 /// Reads a CSV with the given columns; returns one column vector per requested name (time parsed
 /// as `hh:mm:ss.fff`, the rest as numbers). `lenient_missing` turns empty and `nan` fields into
 /// NaN (a dropout) instead of an error. The names from index `optional_from` on form one
@@ -118,7 +126,7 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
     let mut records = rdr.records();
     let header = match records.next() {
         None => return Err(csv_err(path, 1, "-", "empty file (no header)")),
-        Some(Err(e)) => return Err(csv_err(path, 1, "-", format!("unreadable header: {e}"))),
+        Some(Err(e)) => return Err(csv_err(path, 1, "-", unreadable("header", &e))),
         Some(Ok(h)) => h,
     };
     let position = |name: &str| header.iter().position(|h| h.trim_start_matches('\u{feff}') == name);
@@ -134,12 +142,14 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
         match position(name) {
             Some(i) => idx.push(i),
             None => {
-                return Err(csv_err(
-                    path,
-                    1,
-                    name,
-                    format!("missing column (header is `{}`)", header.iter().collect::<Vec<_>>().join(",")),
-                ));
+                return Err(csv_err(path, 1, name, {
+                    let fields: Vec<&str> = header.iter().collect();
+                    format!(
+                        "missing column (header is `{}`){}",
+                        crate::csv_hints::quote_header(&fields),
+                        crate::csv_hints::separator_hint(&fields)
+                    )
+                }));
             }
         }
     }
@@ -151,7 +161,7 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
             Ok(r) => r,
             Err(e) => {
                 let row = e.position().map(|p| p.line() as usize).unwrap_or(0);
-                return Err(csv_err(path, row, "-", format!("unreadable row: {e}")));
+                return Err(csv_err(path, row, "-", unreadable("row", &e)));
             }
         };
         let row = rec.position().map(|p| p.line() as usize).unwrap_or(0);

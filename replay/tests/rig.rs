@@ -111,6 +111,20 @@ fn bad_aurora_files_name_file_row_and_column() {
         read_aurora(write(&d, "t.csv", &format!("{AURORA_HEADER}\nnoon,1,2,3,4,5,6,7,8,9,10,11,12\n"))).unwrap_err(),
     );
     assert_eq!((row, col.as_str()), (2, "Time"));
+    // What a spreadsheet may save: semicolons, UTF-16, a stray Latin-1 byte.
+    let (row, _, msg) =
+        csv_error(read_ati(write(&d, "semi.csv", "Time;Fx;Fy;Fz;Mx;My;Mz\n00:00:00.0000;1;2;3;4;5;6\n")).unwrap_err());
+    assert!(row == 1 && msg.contains("the file looks semicolon-separated"), "{msg}");
+    let utf16 = d.join("utf16.csv");
+    std::fs::write(&utf16, b"\xff\xfeT\x00i\x00m\x00e\x00").unwrap();
+    let (_, _, msg) = csv_error(read_ati(&utf16).unwrap_err());
+    assert!(msg.contains("not valid UTF-8 text"), "{msg}");
+    let latin1 = d.join("latin1.csv");
+    let mut bytes = format!("{ATI_HEADER}\n00:00:00.0000,1,2,3,4,5,6\n00:00:00.0160,1,2,3,4,5,6 ").into_bytes();
+    bytes.extend_from_slice(b"\xb0\n"); // a degree sign in Latin-1
+    std::fs::write(&latin1, bytes).unwrap();
+    let (row, _, msg) = csv_error(read_ati(&latin1).unwrap_err());
+    assert!(row == 3 && msg.contains("not valid UTF-8 text"), "row {row}: {msg}");
     assert!(matches!(read_aurora(write(&d, "e.csv", "")), Err(Error::Csv { row: 1, .. })));
     assert!(matches!(read_aurora(write(&d, "h.csv", &format!("{AURORA_HEADER}\n"))), Err(Error::Csv { .. })));
     assert!(matches!(read_aurora(d.join("missing.csv")), Err(Error::Io { .. })));
