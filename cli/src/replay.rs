@@ -121,7 +121,7 @@ impl Smoother {
             Method::Butterworth => Some(
                 FilterSpec { order: a.order, cutoff_hz: a.cutoff }
                     .design_checked("the derivative filter (--order, --cutoff)", fs)
-                    .map_err(|e| Failure::input(format!("{file}: error: {}", e.detail())))?,
+                    .map_err(|e| Failure::input(format!("{file}: error: {}", e)))?,
             ),
             _ => None,
         };
@@ -371,8 +371,11 @@ pub fn parse_span(s: &str, flag: &str) -> Result<(f64, f64), Failure> {
     let bad = || Failure::input(format!("error: {flag} `{s}`: expected START:END in seconds, e.g. {flag} 0:1.5"));
     let (a, b) = s.split_once(':').ok_or_else(bad)?;
     let (a, b): (f64, f64) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
-    if !(a.is_finite() && b.is_finite() && b > a) {
+    if !(a.is_finite() && b.is_finite()) {
         return Err(bad());
+    }
+    if b <= a {
+        return Err(Failure::input(format!("error: {flag} `{s}`: the end ({b} s) must come after the start ({a} s)")));
     }
     Ok((a, b))
 }
@@ -469,7 +472,7 @@ pub fn compare_series(
     let fs = 1.0 / dt;
     let sos = FilterSpec { order: a.filter_order, cutoff_hz: a.filter_hz }
         .design_checked("the comparison filter (--filter-order, --filter-hz)", fs)
-        .map_err(|e| input(e.detail()))?;
+        .map_err(|e| input(e.to_string()))?;
     if !(a.max_lag.is_finite() && a.max_lag >= 0.0) {
         return Err(input(format!("--max-lag must be a non-negative number of seconds, got {}", a.max_lag)));
     }

@@ -200,20 +200,27 @@ pub fn rig_params(pf: &ParamsFile, head: &str, reg: &Regressor) -> Result<RigPar
     for (k, v) in map(pf, node, "rig")? {
         let p = format!("rig.{}", k.name);
         match k.name.as_str() {
-            "coordinate" => match &v.value {
-                Value::Str(s) if s == head => {}
-                other => {
-                    return Err(pf.error(
+            "coordinate" => {
+                match &v.value {
+                    Value::Str(s) if s == head => {}
+                    Value::Str(s) => {
+                        return Err(pf.error(
                         v.loc,
                         &p,
-                        format!(
-                            "the file was fitted for the coordinate {}, but the spec's head coordinate is `{head}`",
-                            other.describe()
-                        ),
+                        format!("the file was fitted for the coordinate `{s}`, but the spec's head coordinate is `{head}`"),
                         None,
                     ));
+                    }
+                    other => {
+                        return Err(pf.error(
+                            v.loc,
+                            &p,
+                            format!("expected the head coordinate's name (`{head}`), found {}", other.describe()),
+                            None,
+                        ));
+                    }
                 }
-            },
+            }
             "terms" => rp.terms = terms_of(pf, v, &p)?,
             "pipeline" => rp.cfg = pipeline_of(pf, v)?,
             "without_sensor2" => {
@@ -681,6 +688,9 @@ pub fn validate(
         mean(1, true)
     );
     if let Some(dir) = plots {
+        if dir.exists() && !dir.is_dir() {
+            return Err(Failure::input(format!("error: --plots {} is a file, not a directory", dir.display())));
+        }
         std::fs::create_dir_all(dir)
             .map_err(|e| Failure { code: 1, message: format!("error: cannot create {}: {e}", dir.display()) })?;
         for (e, (p, _)) in exps.iter().zip(&results) {

@@ -329,6 +329,11 @@ fn bad_motion_files_name_the_row_and_column() {
         2,
         &["missing column `tau_ph` (the header has `tau_phi`: a typo?)"],
     );
+    fails(
+        &["compare", "--predicted", &pred, "--measured", &pred, "--max-lag", "0", "--static", "0.5:0.2"],
+        2,
+        &["--static `0.5:0.2`: the end (0.2 s) must come after the start (0.5 s)"],
+    );
     // An output that is an input is refused before anything is written.
     fails(&["compare", "--predicted", &pred, "--measured", &p, "--plot", &p], 2, &["is also the input --measured"]);
     fails(
@@ -455,13 +460,19 @@ fn bad_params_files_name_line_and_key() {
             "p8.yaml:2:11: error: at `rig.terms.a_tangental`: unknown key",
             "did you mean `a_tangential`?",
         ),
+        (
+            "p9.yaml",
+            "rig:\n  coordinate: alpha\n",
+            "p9.yaml:2:15: error: at `rig.coordinate`: the file was fitted for the coordinate `alpha`, but the spec's head coordinate is `phi`",
+            "",
+        ),
     ];
     let st = s(&states);
     for (name, text, msg, help) in cases {
         let p = d.join(name);
         std::fs::write(&p, text).unwrap();
         let ps = s(&p);
-        let args: Vec<&str> = if name == "p8.yaml" {
+        let args: Vec<&str> = if name == "p8.yaml" || name == "p9.yaml" {
             vec![
                 "rig",
                 "validate",

@@ -562,6 +562,17 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
             assert_eq!(code, Some(0), "{err}");
         }
     }
+    // Sets A and B swapped: the joined times go backwards; both files are named.
+    assert_refused(
+        "swapped-sets",
+        |d| {
+            let (a, b) = (d.join("aurora-one-raw-a.csv"), d.join("aurora-one-raw-b.csv"));
+            let (ta, tb) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+            std::fs::write(&a, tb).unwrap();
+            std::fs::write(&b, ta).unwrap();
+        },
+        "aurora-one-raw-b.csv:2: error: column `Time`: times overlap: 6 s follows 25.975 s (the last time of ",
+    );
     // A force recording that stops inside set B (16..26 s): the set would be scored on its first
     // four seconds alone.
     assert_refused(

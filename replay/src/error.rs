@@ -7,7 +7,8 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A parameter is out of its valid range (cutoff above Nyquist, even Savitzky–Golay window, ...).
-    #[error("invalid argument: {0}")]
+    /// The message says what is wrong; no kind prefix is printed.
+    #[error("{0}")]
     InvalidArgument(String),
     /// Two inputs that must have the same length do not.
     #[error("length mismatch in {what}: expected {expected}, found {found}")]
@@ -56,15 +57,6 @@ pub enum Error {
 }
 
 impl Error {
-    /// The message without the kind's prefix for [`Error::InvalidArgument`] (which callers
-    /// usually explain themselves), the full text otherwise.
-    pub fn detail(&self) -> String {
-        match self {
-            Error::InvalidArgument(m) => m.clone(),
-            other => other.to_string(),
-        }
-    }
-
     /// This error attributed to experiment `name` (unchanged if it already is).
     pub fn in_experiment(self, name: &str) -> Error {
         match self {

@@ -63,7 +63,7 @@ impl FilterSpec {
                 self.order,
                 crate::signal::short_number(self.cutoff_hz),
                 crate::signal::short_number(fs),
-                e.detail()
+                e
             ))
         };
         self.design(fs).map_err(what)

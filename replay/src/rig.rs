@@ -107,6 +107,15 @@ fn csv_err(path: &Path, row: usize, column: &str, message: impl Into<String>) ->
     Error::Csv { path: path.to_path_buf(), row, column: column.to_string(), message: message.into() }
 }
 
+/// The message when a file's first time does not follow the previous file's last (the parts
+/// of one recording are joined in order: init, a, b, lag; raw-init, raw).
+fn overlap_message(e: Error, previous: Option<&str>) -> String {
+    match previous {
+        Some(p) => format!("{} (the last time of {p}): the files are joined in order and their times must continue", e),
+        None => e.to_string(),
+    }
+}
+
 /// The message for a row (or the header) the CSV reader cannot read.
 fn unreadable(what: &str, e: &csv::Error) -> String {
     match e.kind() {
@@ -331,7 +340,8 @@ impl Experiment {
             let path = dir.join(format!("aurora-{name}-raw-{part}.csv"));
             let rec = read_aurora(&path)?;
             let start = aurora.time.len();
-            aurora.append(rec).map_err(|e| csv_err(&path, 2, "Time", e.to_string()))?;
+            let previous = files.last().map(|p: &PathBuf| p.display().to_string());
+            aurora.append(rec).map_err(|e| csv_err(&path, 2, "Time", overlap_message(e, previous.as_deref())))?;
             parts[k] = start..aurora.time.len();
             files.push(path);
         }
@@ -339,7 +349,9 @@ impl Experiment {
         for suffix in ["raw-init", "raw"] {
             let path = dir.join(format!("force-{name}-{suffix}.csv"));
             let rec = read_ati(&path)?;
-            force.append(rec).map_err(|e| csv_err(&path, 2, "Time", e.to_string()))?;
+            let previous =
+                (suffix == "raw").then(|| dir.join(format!("force-{name}-raw-init.csv")).display().to_string());
+            force.append(rec).map_err(|e| csv_err(&path, 2, "Time", overlap_message(e, previous.as_deref())))?;
             files.push(path);
         }
         Ok(Experiment { name: name.to_string(), aurora, parts, force, files })
