@@ -35,14 +35,23 @@ pub fn hms(t: f64, decimals: usize) -> String {
     format!("{:02}:{:02}:{:0w$.p$}", h as u32, m as u32, sec, w = decimals + 3, p = decimals)
 }
 
-/// The published thesis recordings next to the workspace at `workspace_root`, or `None` with a
-/// message (tests that need them then skip).
+/// The environment variable naming the published thesis recordings' directory.
+pub const THESIS_DATA_VAR: &str = "GYRODYN_THESIS_DATA";
+
+/// The published thesis recordings: the directory in `GYRODYN_THESIS_DATA` (which must hold them:
+/// a wrong path fails the test instead of skipping it), else `../shared/thesis-data` next to the
+/// workspace at `workspace_root`, else `None` with a message (tests that need them then skip).
 pub fn thesis_data(workspace_root: &Path) -> Option<PathBuf> {
+    let has_data = |d: &Path| d.join("aurora-exp1-1-raw-a.csv").is_file();
+    if let Some(d) = std::env::var_os(THESIS_DATA_VAR).map(PathBuf::from) {
+        assert!(has_data(&d), "{THESIS_DATA_VAR}={} holds no aurora-exp1-1-raw-a.csv", d.display());
+        return Some(d);
+    }
     let d = workspace_root.join("../shared/thesis-data");
-    if d.join("aurora-exp1-1-raw-a.csv").is_file() {
+    if has_data(&d) {
         Some(d)
     } else {
-        eprintln!("skipping: thesis data not found at {}", d.display());
+        eprintln!("skipping: thesis data not found at {} (set {THESIS_DATA_VAR} to its directory)", d.display());
         None
     }
 }
