@@ -239,7 +239,16 @@ pub fn resolve_optional(out: &Output, params: Option<&Path>) -> Result<(Resolved
                 );
             }
             let reg = Regressor::new(&out.derivation.model, &out.equations);
-            Ok((pf.resolve(out, &reg)?, Some(pf)))
+            let resolved = pf.resolve(out, &reg)?;
+            // This command does not apply the `rig:` section, but a broken one is still an error
+            // (as in `gyrodyn rig`), not silently ignored. It can only be read against a spec
+            // with the rig's head coordinate.
+            if pf.rig.is_some()
+                && let Ok(hm) = crate::rigfit::HeadModel::new(out, &resolved.values, &[])
+            {
+                crate::rig::rig_params(&pf, &hm.coord_name, &reg)?;
+            }
+            Ok((resolved, Some(pf)))
         }
     }
 }

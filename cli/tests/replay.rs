@@ -461,6 +461,13 @@ fn bad_params_files_name_line_and_key() {
             "did you mean `a_tangential`?",
         ),
         (
+            // eval does not apply the rig section but does not ignore a broken one either.
+            "p10.yaml",
+            "rig:\n  foo: 1\n",
+            "p10.yaml:2:3: error: at `rig.foo`: unknown key `foo`",
+            "the keys here are coordinate, terms, without_sensor2, pipeline",
+        ),
+        (
             "p9.yaml",
             "rig:\n  coordinate: alpha\n",
             "p9.yaml:2:15: error: at `rig.coordinate`: the file was fitted for the coordinate `alpha`, but the spec's head coordinate is `phi`",
