@@ -72,6 +72,25 @@ pub struct RigParams {
     pub without_sensor2: Option<CoefOverrides>,
     /// Pipeline settings.
     pub cfg: PipelineConfig,
+    /// Where each filter of `rig.pipeline` was set (`phi_filter`, ...), to point at it when the
+    /// recordings' sample rate turns out to be too low for it.
+    pub filter_locs: Vec<(String, gyrodyn_deriver::diag::Loc)>,
+}
+
+impl RigParams {
+    /// A pipeline error caused by a filter this file set, as an error at that key (file, line,
+    /// column); any other error unchanged.
+    pub fn attribute(&self, pf: &ParamsFile, f: Failure) -> Failure {
+        for (name, loc) in &self.filter_locs {
+            if let Some(at) = f.message.find(&format!("pipeline setting `{name}`")) {
+                let what = f.message[at..].to_string();
+                let exp = f.message[..at].trim_start_matches("error: ").trim_end_matches(": ");
+                let msg = if exp.is_empty() { what } else { format!("{what} (in experiment {exp})") };
+                return pf.error(*loc, &format!("rig.pipeline.{name}"), msg, None);
+            }
+        }
+        f
+    }
 }
 
 fn num(pf: &ParamsFile, n: &Node, path: &str) -> Result<f64, Failure> {
@@ -144,10 +163,17 @@ const PIPELINE_KEYS: [&str; 10] = [
     "spin_rate",
 ];
 
-fn pipeline_of(pf: &ParamsFile, n: &Node) -> Result<PipelineConfig, Failure> {
+fn pipeline_of(
+    pf: &ParamsFile,
+    n: &Node,
+) -> Result<(PipelineConfig, Vec<(String, gyrodyn_deriver::diag::Loc)>), Failure> {
     let mut c = PipelineConfig::default();
+    let mut locs = Vec::new();
     for (k, v) in map(pf, n, "rig.pipeline")? {
         let p = format!("rig.pipeline.{}", k.name);
+        if k.name.ends_with("_filter") {
+            locs.push((k.name.clone(), v.loc));
+        }
         let positive = |x: f64| -> Result<f64, Failure> {
             if x > 0.0 { Ok(x) } else { Err(pf.error(v.loc, &p, format!("must be positive, got {x}"), None)) }
         };
@@ -189,12 +215,17 @@ fn pipeline_of(pf: &ParamsFile, n: &Node) -> Result<PipelineConfig, Failure> {
             _ => return Err(unknown(pf, k, &p, &PIPELINE_KEYS)),
         }
     }
-    Ok(c)
+    Ok((c, locs))
 }
 
 /// Reads the `rig:` section of a params file (absent: no rig terms, default pipeline).
 pub fn rig_params(pf: &ParamsFile, head: &str, reg: &Regressor) -> Result<RigParams, Failure> {
-    let mut rp = RigParams { terms: [0.0; NTERMS], without_sensor2: None, cfg: PipelineConfig::default() };
+    let mut rp = RigParams {
+        terms: [0.0; NTERMS],
+        without_sensor2: None,
+        cfg: PipelineConfig::default(),
+        filter_locs: Vec::new(),
+    };
     let Some(node) = &pf.rig else { return Ok(rp) };
     const KEYS: [&str; 4] = ["coordinate", "terms", "without_sensor2", "pipeline"];
     for (k, v) in map(pf, node, "rig")? {
@@ -222,7 +253,7 @@ pub fn rig_params(pf: &ParamsFile, head: &str, reg: &Regressor) -> Result<RigPar
                 }
             }
             "terms" => rp.terms = terms_of(pf, v, &p)?,
-            "pipeline" => rp.cfg = pipeline_of(pf, v)?,
+            "pipeline" => (rp.cfg, rp.filter_locs) = pipeline_of(pf, v)?,
             "without_sensor2" => {
                 let mut groups = Vec::new();
                 let mut terms = [0.0; NTERMS];
@@ -571,7 +602,10 @@ pub fn validate(
         None => None,
     };
     let cfg = rp.as_ref().map_or_else(PipelineConfig::default, |r| r.cfg.clone());
-    let exps = load_dir(data, &cfg)?;
+    let exps = load_dir(data, &cfg).map_err(|f| match (&rp, &pf) {
+        (Some(rp), Some(pf)) => rp.attribute(pf, f),
+        _ => f,
+    })?;
     let refs: Vec<&RigExp> = exps.iter().collect();
     let mut results: Vec<(Prediction, String)> = Vec::with_capacity(exps.len());
     let mode;

@@ -637,6 +637,23 @@ fn outputs_never_overwrite_inputs_and_a_failed_command_leaves_no_partial_output(
     let f = s(&fitted);
     refused(&["rig", "validate", &specs, "--data", &ds, "--params", &f, "--table", &f], "is also the input --params");
     assert_eq!(std::fs::read_to_string(&fitted).unwrap(), fitted_text);
+    // A filter the recordings' rate cannot carry is reported at its key in the params file.
+    let bad = d.join("bad-filter.yaml");
+    let line = fitted_text.lines().position(|l| l.trim_start().starts_with("phi_filter:")).unwrap() + 1;
+    let edited: String = fitted_text
+        .lines()
+        .map(
+            |l| if l.trim_start().starts_with("phi_filter:") { "    phi_filter: {order: 6, cutoff_hz: 30}" } else { l },
+        )
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&bad, edited).unwrap();
+    refused(
+        &["rig", "validate", &specs, "--data", &ds, "--params", &s(&bad), "--table", &s(&d.join("t.csv"))],
+        &format!(
+            "bad-filter.yaml:{line}:17: error: at `rig.pipeline.phi_filter`: pipeline setting `phi_filter` (order 6, cutoff 30 Hz) at 40 Hz sampling: cutoff must be in (0, fs/2) = (0, 20) Hz, got 30 (in experiment one)"
+        ),
+    );
     // Two outputs on one path.
     let m = s(&d.join("m.csv"));
     refused(
