@@ -316,29 +316,54 @@ fn comparable(path: &Path) -> PathBuf {
     }
 }
 
-/// The rig recordings `gyrodyn rig` reads from `data` (`aurora-*-raw-*.csv`, `force-*-raw*.csv`).
+/// True when `path` exists and is not a regular file (`/dev/null`, a FIFO): writing to it
+/// cannot destroy anything, and several outputs may share it.
+fn is_special(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
+}
+
+/// True when `a` and `b` name the same file: the same canonical path, or (Unix) the same device
+/// and inode (a hard link).
+fn same_file(a: &Path, b: &Path) -> bool {
+    if comparable(a) == comparable(b) {
+        return true;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    false
+}
+
+/// The recordings `gyrodyn rig` reads from `data`: the six files of every experiment there.
 fn rig_inputs(data: &Path) -> Vec<PathBuf> {
-    let Ok(entries) = std::fs::read_dir(data) else { return Vec::new() };
-    entries
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| {
-            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            name.ends_with(".csv") && (name.starts_with("aurora-") || name.starts_with("force-"))
+    let Ok(names) = rig::discover(data) else { return Vec::new() };
+    names
+        .iter()
+        .flat_map(|n| {
+            let aurora = gyrodyn_replay::rig::AURORA_PARTS.map(|p| data.join(format!("aurora-{n}-raw-{p}.csv")));
+            let force = ["raw-init", "raw"].map(|p| data.join(format!("force-{n}-{p}.csv")));
+            aurora.into_iter().chain(force)
         })
         .collect()
 }
 
 /// Refuses (exit code 2, nothing written) an output that is one of the command's inputs or
-/// another of its outputs: `rig identify --output spec.yaml` would replace the spec.
+/// another of its outputs: `rig identify --output spec.yaml` would replace the spec. Outputs that
+/// are special files (`/dev/null`) are never a collision.
 fn check_outputs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Result<(), Failure> {
     for (k, (oname, out)) in outputs.iter().enumerate() {
-        let o = comparable(out);
+        if is_special(out) {
+            continue;
+        }
         let clash = inputs
             .iter()
             .map(|(n, p)| (n, p, "input"))
             .chain(outputs[..k].iter().map(|(n, p)| (n, p, "output")))
-            .find(|(_, p, _)| comparable(p) == o);
+            .find(|(_, p, _)| same_file(p, out));
         if let Some((iname, ipath, what)) = clash {
             return Err(Failure::input(format!(
                 "error: {oname} {} is also the {what} {iname} ({}): refusing to overwrite it",

@@ -241,12 +241,11 @@ pub fn resolve_optional(out: &Output, params: Option<&Path>) -> Result<(Resolved
             let reg = Regressor::new(&out.derivation.model, &out.equations);
             let resolved = pf.resolve(out, &reg)?;
             // This command does not apply the `rig:` section, but a broken one is still an error
-            // (as in `gyrodyn rig`), not silently ignored. It can only be read against a spec
-            // with the rig's head coordinate.
-            if pf.rig.is_some()
-                && let Ok(hm) = crate::rigfit::HeadModel::new(out, &resolved.values, &[])
-            {
-                crate::rig::rig_params(&pf, &hm.coord_name, &reg)?;
+            // (as in `gyrodyn rig`), not silently ignored. Its coordinate is checked when the spec
+            // is a rig layout (one head coordinate).
+            if pf.rig.is_some() {
+                let hm = crate::rigfit::HeadModel::new(out, &resolved.values, &[]).ok();
+                crate::rig::rig_params(&pf, hm.as_ref().map(|h| h.coord_name.as_str()), &reg)?;
             }
             Ok((resolved, Some(pf)))
         }

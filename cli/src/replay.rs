@@ -115,7 +115,14 @@ struct Smoother {
 }
 
 impl Smoother {
-    fn new(a: &DerivArgs, dt: f64, file: &str, n: usize) -> Result<Smoother, Failure> {
+    /// `uniform`: whether the file's own rows are the grid (else the `n` points are a
+    /// resampling, and messages say so).
+    fn new(a: &DerivArgs, dt: f64, file: &str, n: usize, uniform: bool) -> Result<Smoother, Failure> {
+        let has = if uniform {
+            format!("{file} has {n} samples")
+        } else {
+            format!("{file}, resampled to a uniform grid, has {n} samples")
+        };
         let fs = 1.0 / dt;
         let sos = match a.derivatives {
             Method::Butterworth => Some(
@@ -129,7 +136,7 @@ impl Smoother {
             let pad = sos.default_padlen();
             if n <= pad {
                 return Err(Failure::input(format!(
-                    "error: {file} has {n} samples; the zero-phase Butterworth of order {} needs more than {pad} \
+                    "error: {has}; the zero-phase Butterworth of order {} needs more than {pad} \
                      (its edge padding, as in scipy's sosfiltfilt): record longer, or use --derivatives savgol",
                     a.order
                 )));
@@ -138,7 +145,7 @@ impl Smoother {
         if a.derivatives == Method::Savgol {
             if n < a.window {
                 return Err(Failure::input(format!(
-                    "error: {file} has {n} samples, fewer than the Savitzky-Golay window of {}",
+                    "error: {has}, fewer than the Savitzky-Golay window of {}",
                     a.window
                 )));
             }
@@ -146,9 +153,7 @@ impl Smoother {
                 .map_err(|e| Failure::input(format!("error: --window {} --poly {}: {e}", a.window, a.poly)))?;
         }
         if n < 4 {
-            return Err(Failure::input(format!(
-                "error: {file} has {n} samples; at least 4 are needed for derivatives"
-            )));
+            return Err(Failure::input(format!("error: {has}; at least 4 are needed for derivatives")));
         }
         Ok(Smoother { method: a.derivatives, sos, window: a.window, poly: a.poly, dt })
     }
@@ -235,7 +240,7 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
     let to_grid = |v: &[f64]| -> Vec<f64> {
         if uniform { v.to_vec() } else { grid.iter().map(|&x| linear_at(t, v, x)).collect() }
     };
-    let sm = Smoother::new(a, dt, file, grid.len())?;
+    let sm = Smoother::new(a, dt, file, grid.len(), uniform)?;
     let from_grid = |v: Vec<f64>| -> Result<Vec<f64>, Failure> {
         if uniform {
             return Ok(v);

@@ -219,7 +219,9 @@ fn pipeline_of(
 }
 
 /// Reads the `rig:` section of a params file (absent: no rig terms, default pipeline).
-pub fn rig_params(pf: &ParamsFile, head: &str, reg: &Regressor) -> Result<RigParams, Failure> {
+/// `head` is the spec's head coordinate, which `rig.coordinate` must name; `None` checks the
+/// section's keys and values only (a spec that is not a rig layout, as for `eval`).
+pub fn rig_params(pf: &ParamsFile, head: Option<&str>, reg: &Regressor) -> Result<RigParams, Failure> {
     let mut rp = RigParams {
         terms: [0.0; NTERMS],
         without_sensor2: None,
@@ -232,9 +234,10 @@ pub fn rig_params(pf: &ParamsFile, head: &str, reg: &Regressor) -> Result<RigPar
         let p = format!("rig.{}", k.name);
         match k.name.as_str() {
             "coordinate" => {
-                match &v.value {
-                    Value::Str(s) if s == head => {}
-                    Value::Str(s) => {
+                match (&v.value, head) {
+                    (Value::Str(s), Some(head)) if s == head => {}
+                    (Value::Str(_), None) => {}
+                    (Value::Str(s), Some(head)) => {
                         return Err(pf.error(
                         v.loc,
                         &p,
@@ -242,11 +245,11 @@ pub fn rig_params(pf: &ParamsFile, head: &str, reg: &Regressor) -> Result<RigPar
                         None,
                     ));
                     }
-                    other => {
+                    (other, _) => {
                         return Err(pf.error(
                             v.loc,
                             &p,
-                            format!("expected the head coordinate's name (`{head}`), found {}", other.describe()),
+                            format!("expected the head coordinate's name, found {}", other.describe()),
                             None,
                         ));
                     }
@@ -598,7 +601,7 @@ pub fn validate(
     };
     let hm0 = HeadModel::new(out, &values, &[]).map_err(|m| spec_failure(spec, m))?;
     let rp = match &pf {
-        Some(pf) => Some(rig_params(pf, &hm0.coord_name, &reg)?),
+        Some(pf) => Some(rig_params(pf, Some(&hm0.coord_name), &reg)?),
         None => None,
     };
     let cfg = rp.as_ref().map_or_else(PipelineConfig::default, |r| r.cfg.clone());
@@ -821,43 +824,55 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
     Ok(s)
 }
 
-/// Writes every file, or none: all are created (truncated) first, and on any failure the files
-/// created so far are removed, so a failed command leaves no partial output.
+/// Writes every file, or none: each regular file is written to a temporary file beside it and
+/// renamed into place only when all writes succeeded, so a failure leaves every existing file as
+/// it was. A symlink is written through (its target is replaced); a special file (`/dev/null`) is
+/// written directly.
 fn write_all_or_none(files: &[(&Path, String)]) -> Result<(), Failure> {
-    use std::io::Write as _;
-    // A missing directory is the common failure: found before any file is touched.
-    for (path, _) in files {
-        let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        if !dir.is_dir() {
-            return Err(Failure {
-                code: 1,
-                message: format!(
-                    "error: cannot write {}: the directory {} does not exist",
-                    path.display(),
-                    dir.display()
-                ),
-            });
-        }
-    }
-    let mut opened = Vec::with_capacity(files.len());
-    let undo = |opened: &[(&Path, std::fs::File)]| {
-        for (p, _) in opened {
-            let _ = std::fs::remove_file(p);
+    let cannot =
+        |p: &Path, e: String| Failure { code: 1, message: format!("error: cannot write {}: {e}", p.display()) };
+    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::with_capacity(files.len());
+    let discard = |staged: &[(PathBuf, PathBuf)]| {
+        for (tmp, _) in staged {
+            let _ = std::fs::remove_file(tmp);
         }
     };
-    for (path, _) in files {
-        match std::fs::File::create(path) {
-            Ok(f) => opened.push((*path, f)),
-            Err(e) => {
-                undo(&opened);
-                return Err(Failure { code: 1, message: format!("error: cannot write {}: {e}", path.display()) });
-            }
+    for (path, text) in files {
+        let meta = std::fs::metadata(path).ok();
+        if meta.as_ref().is_some_and(|m| m.is_dir()) {
+            discard(&staged);
+            return Err(cannot(path, "it is a directory".into()));
+        }
+        if meta.as_ref().is_some_and(|m| !m.is_file()) {
+            continue; // a special file: written after the regular ones are staged
+        }
+        let target = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        if !dir.is_dir() {
+            discard(&staged);
+            return Err(cannot(path, format!("the directory {} does not exist", dir.display())));
+        }
+        let name = target.file_name().map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+        let tmp = dir.join(format!(".{name}.gyrodyn-{}.tmp", std::process::id()));
+        if let Err(e) = std::fs::write(&tmp, text) {
+            let _ = std::fs::remove_file(&tmp);
+            discard(&staged);
+            return Err(cannot(path, e.to_string()));
+        }
+        staged.push((tmp, target));
+    }
+    for (path, text) in files {
+        if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+            std::fs::write(path, text).map_err(|e| {
+                discard(&staged);
+                cannot(path, e.to_string())
+            })?;
         }
     }
-    for ((path, text), (_, file)) in files.iter().zip(opened.iter_mut()) {
-        if let Err(e) = file.write_all(text.as_bytes()) {
-            undo(&opened);
-            return Err(Failure { code: 1, message: format!("error: cannot write {}: {e}", path.display()) });
+    for (k, (tmp, target)) in staged.iter().enumerate() {
+        if let Err(e) = std::fs::rename(tmp, target) {
+            discard(&staged[k..]);
+            return Err(cannot(target, e.to_string()));
         }
     }
     Ok(())

@@ -342,6 +342,7 @@ fn bad_motion_files_name_the_row_and_column() {
         &["--output", "is also the input --measured"],
     );
     assert!(std::fs::read_to_string(&p).unwrap() == ok, "the motion file is untouched");
+    assert!(std::fs::read_to_string(&pred).unwrap() == stdout(&o), "the measured file is untouched");
     // Derivatives that are not finite (a cutoff far too low, a Savitzky-Golay fit that is
     // numerically singular) are refused, not written as NaN.
     fails(

@@ -554,7 +554,7 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
             assert_eq!(code, Some(2), "{err}");
             assert!(
                 err.contains(
-                    "sensor1 (the skull) is lost from 8.500 s to 9.975 s in set A (aurora-one-raw-a.csv, 60 rows)"
+                    "sensor1 (the skull) is lost from 8.500 s to 9.975 s during set A (aurora-one-raw-a.csv: 60 dropped rows)"
                 ),
                 "{err}"
             );
@@ -572,6 +572,35 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
             std::fs::write(&b, ta).unwrap();
         },
         "aurora-one-raw-b.csv:2: error: column `Time`: times overlap: 6 s follows 25.975 s (the last time of ",
+    );
+    // A run that begins in the static start and reaches 0.75 s into set A (6..16 s): counted
+    // whole, both files named.
+    assert_refused(
+        "s1-gap-from-init",
+        |d| {
+            for (part, rows) in [("init", 220..240usize), ("a", 0..30)] {
+                edit_rows(&d.join(format!("aurora-one-raw-{part}.csv")), |i, c| {
+                    if rows.contains(&i) {
+                        for v in &mut c[1..7] {
+                            *v = "-3.7e20".into();
+                        }
+                    }
+                })
+            }
+        },
+        "sensor1 (the skull) is lost from 5.500 s to 6.725 s during set A (aurora-one-raw-init.csv to aurora-one-raw-a.csv: 50 dropped rows)",
+    );
+    // 1.5 s of rows missing from the file altogether.
+    assert_refused(
+        "s1-rows-missing",
+        |d| {
+            let path = d.join("aurora-one-raw-a.csv");
+            let text = std::fs::read_to_string(&path).unwrap();
+            let kept: Vec<&str> =
+                text.lines().enumerate().filter(|(i, _)| !(101..161).contains(i)).map(|(_, l)| l).collect();
+            std::fs::write(&path, kept.join("\n") + "\n").unwrap();
+        },
+        "sensor1 (the skull) is lost from 8.475 s to 10.000 s during set A (aurora-one-raw-a.csv: no rows in between)",
     );
     // A force recording that stops inside set B (16..26 s): the set would be scored on its first
     // four seconds alone.
@@ -666,4 +695,71 @@ fn outputs_never_overwrite_inputs_and_a_failed_command_leaves_no_partial_output(
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
     assert!(!d.join("m.csv").exists(), "no partial output");
+    // The second output fails (a directory) after the first was staged: the first file's old
+    // content stays, through a symlink too, and no temporary file is left behind.
+    std::fs::write(d.join("old.csv"), "keep\n").unwrap();
+    std::os::unix::fs::symlink(d.join("old.csv"), d.join("link.csv")).unwrap();
+    std::fs::create_dir_all(d.join("adir")).unwrap();
+    for out in ["old.csv", "link.csv"] {
+        let o = gyrodyn(&[
+            "rig",
+            "motion",
+            "--data",
+            &ds,
+            "--experiment",
+            "one",
+            "--output",
+            &s(&d.join(out)),
+            "--torque",
+            &s(&d.join("adir")),
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(stderr(&o).contains("is a directory"), "{}", stderr(&o));
+        assert_eq!(std::fs::read_to_string(d.join("old.csv")).unwrap(), "keep\n", "{out}");
+        assert!(d.join("link.csv").is_symlink());
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    // Written through the symlink when everything succeeds.
+    let o = gyrodyn(&["rig", "motion", "--data", &ds, "--experiment", "one", "--output", &s(&d.join("link.csv"))]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("link.csv").is_symlink());
+    assert!(std::fs::read_to_string(d.join("old.csv")).unwrap().starts_with("time,phi"));
+    // Special files are no collision; a hard link to a recording is.
+    let o = gyrodyn(&[
+        "rig",
+        "motion",
+        "--data",
+        &ds,
+        "--experiment",
+        "one",
+        "--output",
+        "/dev/null",
+        "--torque",
+        "/dev/null",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::hard_link(d.join("aurora-one-raw-b.csv"), d.join("hard.csv")).unwrap();
+    refused(
+        &["rig", "motion", "--data", &ds, "--experiment", "one", "--output", &s(&d.join("hard.csv"))],
+        "is also the input recording",
+    );
+    // A file in --data that is not a recording may be rewritten on every run.
+    for _ in 0..2 {
+        let o = gyrodyn(&[
+            "rig",
+            "motion",
+            "--data",
+            &ds,
+            "--experiment",
+            "one",
+            "--output",
+            &s(&d.join("force-one-motion.csv")),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
 }

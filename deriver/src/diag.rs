@@ -213,9 +213,12 @@ pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
         let n = c.chars().count();
         ((n / 3).max(1)).max(if c.len() > 3 { 2 } else { 0 })
     };
+    // The distance is taken on the lowercase forms, whose length can differ (`İ` lowercases to
+    // two chars): count those, without building them.
+    let lower_len = |c: &str| c.chars().map(|ch| ch.to_lowercase().count()).sum::<usize>();
     candidates
         .into_iter()
-        .filter(|c| c.chars().count().abs_diff(lw_len) <= allowed(c))
+        .filter(|c| lower_len(c).abs_diff(lw_len) <= allowed(c))
         .map(|c| (edit_distance(&lw, &c.to_lowercase()), c))
         .filter(|(d, c)| *d <= (c.chars().count() / 3).max(1) || (*d <= 2 && c.len() > 3))
         .min_by_key(|(d, _)| *d)
@@ -231,10 +234,45 @@ mod tests {
         assert_eq!(suggest("intertia", ["mass", "com", "inertia"]), Some("inertia"));
         assert_eq!(suggest("mas", ["mass", "com", "inertia"]), Some("mass"));
         assert_eq!(suggest("zzzzzz", ["mass", "com"]), None);
-        // Length alone rules a candidate out, in both directions.
-        let huge = "x".repeat(1 << 20);
-        assert_eq!(suggest("tau_phi", [huge.as_str(), "tau_ph"]), Some("tau_ph"));
-        assert_eq!(suggest("inertia_of_the_head", ["in"]), None);
+    }
+
+    /// `suggest` without the length pre-filter: the definition the pre-filter must not change.
+    fn suggest_by_distance<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
+        let lw = word.to_lowercase();
+        candidates
+            .iter()
+            .map(|c| (edit_distance(&lw, &c.to_lowercase()), *c))
+            .filter(|(d, c)| *d <= (c.chars().count() / 3).max(1) || (*d <= 2 && c.len() > 3))
+            .min_by_key(|(d, _)| *d)
+            .map(|(_, c)| c)
+    }
+
+    #[test]
+    fn the_length_pre_filter_changes_no_suggestion() {
+        let huge = "x".repeat(1 << 16);
+        // `İ` lowercases to two chars: the candidate `İİİİİİ` is 6 chars, its lowercase form 12.
+        let dotted = "İİİİİİ".to_lowercase();
+        let words = ["tau_phi", "inertia", "i", "İİİ", "iii", "mass", "phi_ddot", "a", "", dotted.as_str()];
+        let candidates = [
+            "tau_ph",
+            "tau_phi_dot",
+            "inertia_of_the_head",
+            "in",
+            "İİİİİİ",
+            "ii",
+            "masses",
+            "m",
+            "phi_dot",
+            "phi_dott",
+            "",
+            huge.as_str(),
+        ];
+        for w in words {
+            for c in candidates {
+                assert_eq!(suggest(w, [c]), suggest_by_distance(w, &[c]), "word {w:?}, candidate {c:?}");
+            }
+            assert_eq!(suggest(w, candidates), suggest_by_distance(w, &candidates), "word {w:?}");
+        }
     }
 
     #[test]

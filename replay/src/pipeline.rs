@@ -223,13 +223,35 @@ pub const MIN_SET_FORCE_COVERAGE: f64 = 0.9;
 /// recordings have none longer than one sample.
 pub const MAX_SENSOR1_GAP_S: f64 = 1.0;
 
-/// Refuses a motion set in which sensor1 is lost for longer than [`MAX_SENSOR1_GAP_S`].
+/// Refuses a motion set in which sensor1 is lost for longer than [`MAX_SENSOR1_GAP_S`]: a run of
+/// dropouts (which may begin or end outside the set) or rows missing from the file.
 fn check_sensor1_gaps(exp: &Experiment) -> Result<()> {
     let a = &exp.aurora;
     let n = a.time.len();
     let dropped = |i: usize| a.s1.dropout_rows(i..i + 1) > 0;
+    let file_of = |i: usize| {
+        let part = exp.parts.iter().position(|r| r.contains(&i)).unwrap_or(0);
+        format!("aurora-{}-raw-{}.csv", exp.name, crate::rig::AURORA_PARTS[part])
+    };
+    let refuse = |set: MotionSet, from: usize, to: usize, what: String| {
+        let (f0, f1) = (file_of(from), file_of(to));
+        let files = if f0 == f1 { f0 } else { format!("{f0} to {f1}") };
+        Error::NotEnoughData(format!(
+            "sensor1 (the skull) is lost from {:.3} s to {:.3} s during set {} ({files}: {what}): longer than {} s, the interpolation would invent the head's motion",
+            a.time[from],
+            a.time[to],
+            set.label(),
+            MAX_SENSOR1_GAP_S
+        ))
+    };
     for set in [MotionSet::A, MotionSet::B] {
         let range = exp.parts[set.part_index()].clone();
+        // Rows missing from the file: a step in time longer than the limit.
+        for i in range.start + 1..range.end {
+            if a.time[i] - a.time[i - 1] > MAX_SENSOR1_GAP_S {
+                return Err(refuse(set, i - 1, i, "no rows in between".into()));
+            }
+        }
         let mut i = range.start;
         while i < range.end {
             if !dropped(i) {
@@ -248,16 +270,7 @@ fn check_sensor1_gaps(exp: &Experiment) -> Result<()> {
             let from = a.time[first.saturating_sub(1)];
             let to = a.time[i.min(n - 1)];
             if to - from > MAX_SENSOR1_GAP_S {
-                return Err(Error::NotEnoughData(format!(
-                    "sensor1 (the skull) is lost from {:.3} s to {:.3} s in set {} (aurora-{}-raw-{}.csv, {} rows): longer than {} s, the interpolation would invent the head's motion",
-                    a.time[first],
-                    a.time[i - 1],
-                    set.label(),
-                    exp.name,
-                    set.label().to_ascii_lowercase(),
-                    i - first,
-                    MAX_SENSOR1_GAP_S
-                )));
+                return Err(refuse(set, first, i - 1, format!("{} dropped rows", i - first)));
             }
         }
     }

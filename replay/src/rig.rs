@@ -139,7 +139,10 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
         Some(Ok(h)) => h,
     };
     let position = |name: &str| header.iter().position(|h| h.trim_start_matches('\u{feff}') == name);
-    let group_absent = names[optional_from.min(names.len())..].iter().all(|name| position(name).is_none());
+    // Absent only if no header field is an optional name even ignoring case: `S2Rz` is a
+    // misspelt column (refused below), not a sensor that never reported.
+    let loosely = |name: &str| header.iter().any(|h| h.trim_start_matches('\u{feff}').eq_ignore_ascii_case(name));
+    let group_absent = names[optional_from.min(names.len())..].iter().all(|name| !loosely(name));
     let requested = names.len();
     let names = if group_absent { &names[..optional_from.min(names.len())] } else { names };
     let mut idx = Vec::with_capacity(names.len());

@@ -38,12 +38,12 @@ pub fn hms(t: f64, decimals: usize) -> String {
 /// The environment variable naming the published thesis recordings' directory.
 pub const THESIS_DATA_VAR: &str = "GYRODYN_THESIS_DATA";
 
-/// The published thesis recordings: the directory in `GYRODYN_THESIS_DATA` (which must hold them:
+/// The published thesis recordings: the directory in `GYRODYN_THESIS_DATA` (unless empty; it must hold them:
 /// a wrong path fails the test instead of skipping it), else `../shared/thesis-data` next to the
 /// workspace at `workspace_root`, else `None` with a message (tests that need them then skip).
 pub fn thesis_data(workspace_root: &Path) -> Option<PathBuf> {
     let has_data = |d: &Path| d.join("aurora-exp1-1-raw-a.csv").is_file();
-    if let Some(d) = std::env::var_os(THESIS_DATA_VAR).map(PathBuf::from) {
+    if let Some(d) = std::env::var_os(THESIS_DATA_VAR).filter(|v| !v.is_empty()).map(PathBuf::from) {
         assert!(has_data(&d), "{THESIS_DATA_VAR}={} holds no aurora-exp1-1-raw-a.csv", d.display());
         return Some(d);
     }
