@@ -462,6 +462,13 @@ fn bad_params_files_name_line_and_key() {
             "did you mean `a_tangential`?",
         ),
         (
+            // Nor with a spec that is not a rig layout (two head coordinates).
+            "p11.yaml",
+            "rig:\n  coordinate: phi\n  foo: 1\n",
+            "p11.yaml:3:3: error: at `rig.foo`: unknown key `foo`",
+            "",
+        ),
+        (
             // eval does not apply the rig section but does not ignore a broken one either.
             "p10.yaml",
             "rig:\n  foo: 1\n",
@@ -476,11 +483,18 @@ fn bad_params_files_name_line_and_key() {
         ),
     ];
     let st = s(&states);
+    let tilted_states = d.join("tilted.csv");
+    let names = ["theta", "phi", "alpha", "gamma"];
+    let header: Vec<String> = names.iter().flat_map(|c| ["", "_dot", "_ddot"].map(|x| format!("{c}{x}"))).collect();
+    std::fs::write(&tilted_states, format!("{}\n{}\n", header.join(","), vec!["0"; header.len()].join(","))).unwrap();
     for (name, text, msg, help) in cases {
         let p = d.join(name);
         std::fs::write(&p, text).unwrap();
         let ps = s(&p);
-        let args: Vec<&str> = if name == "p8.yaml" || name == "p9.yaml" {
+        let tilted = s(&tilted_states);
+        let args: Vec<&str> = if name == "p11.yaml" {
+            vec!["eval", "specs/tilted_mount.yaml", "--input", &tilted, "--params", &ps]
+        } else if name == "p8.yaml" || name == "p9.yaml" {
             vec![
                 "rig",
                 "validate",

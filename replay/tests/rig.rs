@@ -70,6 +70,16 @@ fn an_aurora_file_without_sensor2_columns_reads_sensor2_as_never_reported() {
             .unwrap_err(),
     );
     assert_eq!((row, col.as_str()), (1, "s2Rx"), "{msg}");
+    // Sensor2's columns in the wrong case are a misspelling, not an absent sensor.
+    let (row, col, _) = csv_error(
+        read_aurora(write(
+            &d,
+            "d.csv",
+            "Time,s1Rz,s1Ry,s1Rx,s1Tx,s1Ty,s1Tz,S2Rz,S2Ry,S2Rx,S2Tx,S2Ty,S2Tz\n00:00:00.000,1,2,3,4,5,6,7,8,9,10,11,12\n",
+        ))
+        .unwrap_err(),
+    );
+    assert_eq!((row, col.as_str()), (1, "s2Rz"));
     // Sensor1's columns are never optional.
     let (row, col, _) = csv_error(
         read_aurora(write(&d, "c.csv", "Time,s2Rz,s2Ry,s2Rx,s2Tx,s2Ty,s2Tz\n00:00:00.000,1,2,3,4,5,6\n")).unwrap_err(),
