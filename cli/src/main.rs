@@ -351,6 +351,60 @@ fn rig_inputs(data: &Path) -> Vec<PathBuf> {
         .collect()
 }
 
+/// Writes every file, or none: each regular file is written to a temporary file beside it and
+/// renamed into place only when all writes succeeded, so a failure leaves every existing file as
+/// it was. A symlink is written through (its target is replaced); a special file (`/dev/null`) is
+/// written directly.
+pub(crate) fn write_outputs(files: &[(&Path, String)]) -> Result<(), Failure> {
+    let cannot =
+        |p: &Path, e: String| Failure { code: 1, message: format!("error: cannot write {}: {e}", p.display()) };
+    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::with_capacity(files.len());
+    let discard = |staged: &[(PathBuf, PathBuf)]| {
+        for (tmp, _) in staged {
+            let _ = std::fs::remove_file(tmp);
+        }
+    };
+    for (path, text) in files {
+        let meta = std::fs::metadata(path).ok();
+        if meta.as_ref().is_some_and(|m| m.is_dir()) {
+            discard(&staged);
+            return Err(cannot(path, "it is a directory".into()));
+        }
+        if meta.as_ref().is_some_and(|m| !m.is_file()) {
+            continue; // a special file: written after the regular ones are staged
+        }
+        let target = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        if !dir.is_dir() {
+            discard(&staged);
+            return Err(cannot(path, format!("the directory {} does not exist", dir.display())));
+        }
+        let name = target.file_name().map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+        let tmp = dir.join(format!(".{name}.gyrodyn-{}.tmp", std::process::id()));
+        if let Err(e) = std::fs::write(&tmp, text) {
+            let _ = std::fs::remove_file(&tmp);
+            discard(&staged);
+            return Err(cannot(path, e.to_string()));
+        }
+        staged.push((tmp, target));
+    }
+    for (path, text) in files {
+        if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+            std::fs::write(path, text).map_err(|e| {
+                discard(&staged);
+                cannot(path, e.to_string())
+            })?;
+        }
+    }
+    for (k, (tmp, target)) in staged.iter().enumerate() {
+        if let Err(e) = std::fs::rename(tmp, target) {
+            discard(&staged[k..]);
+            return Err(cannot(target, e.to_string()));
+        }
+    }
+    Ok(())
+}
+
 /// Refuses (exit code 2, nothing written) an output that is one of the command's inputs or
 /// another of its outputs: `rig identify --output spec.yaml` would replace the spec. Outputs that
 /// are special files (`/dev/null`) are never a collision.

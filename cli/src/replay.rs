@@ -1034,8 +1034,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         if let Some(ls) = &result {
             let _ = writeln!(y, "fit:\n  condition: {:.4}\n  residual_rms: {:e}", ls.condition, ls.residual_rms);
         }
-        std::fs::write(path, y)
-            .map_err(|e| Failure { code: 1, message: format!("error: cannot write {}: {e}", path.display()) })?;
+        crate::write_outputs(&[(path, y)])?;
     }
     Ok(s)
 }

@@ -358,8 +358,7 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
     }
     let text = identify_report(out, spec, data, &exps, &hm, &id, jack.as_deref(), &cfg);
     let yaml = fitted_yaml(spec, &exps, &hm, &id, jack.as_deref(), &cfg);
-    std::fs::write(output, yaml)
-        .map_err(|e| Failure { code: 1, message: format!("error: cannot write {}: {e}", output.display()) })?;
+    crate::write_outputs(&[(output, yaml)])?;
     Ok(text + &format!("wrote {}\n", output.display()))
 }
 
@@ -736,8 +735,7 @@ pub fn validate(
         }
         let _ = writeln!(text, "plots: {}", dir.display());
     }
-    std::fs::write(table, csv)
-        .map_err(|e| Failure { code: 1, message: format!("error: cannot write {}: {e}", table.display()) })?;
+    crate::write_outputs(&[(table, csv)])?;
     let _ = writeln!(text, "wrote {}", table.display());
     Ok(text)
 }
@@ -820,60 +818,6 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
         files.push((tp, t));
         let _ = writeln!(s, "wrote {} (-Mx, {} samples, force-sensor clock)", tp.display(), r.time.len());
     }
-    write_all_or_none(&files)?;
+    crate::write_outputs(&files)?;
     Ok(s)
-}
-
-/// Writes every file, or none: each regular file is written to a temporary file beside it and
-/// renamed into place only when all writes succeeded, so a failure leaves every existing file as
-/// it was. A symlink is written through (its target is replaced); a special file (`/dev/null`) is
-/// written directly.
-fn write_all_or_none(files: &[(&Path, String)]) -> Result<(), Failure> {
-    let cannot =
-        |p: &Path, e: String| Failure { code: 1, message: format!("error: cannot write {}: {e}", p.display()) };
-    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::with_capacity(files.len());
-    let discard = |staged: &[(PathBuf, PathBuf)]| {
-        for (tmp, _) in staged {
-            let _ = std::fs::remove_file(tmp);
-        }
-    };
-    for (path, text) in files {
-        let meta = std::fs::metadata(path).ok();
-        if meta.as_ref().is_some_and(|m| m.is_dir()) {
-            discard(&staged);
-            return Err(cannot(path, "it is a directory".into()));
-        }
-        if meta.as_ref().is_some_and(|m| !m.is_file()) {
-            continue; // a special file: written after the regular ones are staged
-        }
-        let target = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
-        let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        if !dir.is_dir() {
-            discard(&staged);
-            return Err(cannot(path, format!("the directory {} does not exist", dir.display())));
-        }
-        let name = target.file_name().map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
-        let tmp = dir.join(format!(".{name}.gyrodyn-{}.tmp", std::process::id()));
-        if let Err(e) = std::fs::write(&tmp, text) {
-            let _ = std::fs::remove_file(&tmp);
-            discard(&staged);
-            return Err(cannot(path, e.to_string()));
-        }
-        staged.push((tmp, target));
-    }
-    for (path, text) in files {
-        if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
-            std::fs::write(path, text).map_err(|e| {
-                discard(&staged);
-                cannot(path, e.to_string())
-            })?;
-        }
-    }
-    for (k, (tmp, target)) in staged.iter().enumerate() {
-        if let Err(e) = std::fs::rename(tmp, target) {
-            discard(&staged[k..]);
-            return Err(cannot(target, e.to_string()));
-        }
-    }
-    Ok(())
 }
