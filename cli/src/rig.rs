@@ -56,7 +56,17 @@ pub fn load_dir(dir: &Path, cfg: &PipelineConfig) -> Result<Vec<RigExp>, Failure
     let mut out = Vec::with_capacity(names.len());
     for n in &names {
         let e = Experiment::load(dir, n).map_err(replay_failure)?;
-        out.push(RigExp::new(&e, cfg).map_err(|m| Failure::input(format!("error: {m}")))?);
+        let x = RigExp::new(&e, cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
+        for (k, c) in x.replay.set_coverage.iter().enumerate() {
+            if *c < gyrodyn_replay::pipeline::FULL_SET_FORCE_COVERAGE {
+                eprintln!(
+                    "warning: {n}: the force recording covers {:.0} % of set {}; that set is scored on the covered part",
+                    100.0 * c,
+                    ["A", "B"][k]
+                );
+            }
+        }
+        out.push(x);
     }
     Ok(out)
 }

@@ -609,6 +609,13 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         |d| keep_lines(&d.join("force-one-raw.csv"), 938),
         "covers 40 % of set B (aurora-one-raw-b.csv: 16.000..25.975 s)",
     );
+    // One that stops three quarters into set B: scored on the covered part, with a warning.
+    let (code, err) = identify_damaged("force-ends-late-in-b", |d| keep_lines(&d.join("force-one-raw.csv"), 1158));
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        err.contains("warning: one: the force recording covers 75 % of set B; that set is scored on the covered part"),
+        "{err}"
+    );
     // Force clock an hour late: no overlap. 1.5 s late: the lag pins at the edge of the +-1 s window.
     for (tag, hour, seconds) in [("clock-1h", "01", 0.0), ("clock-1.5s", "00", 1.5)] {
         let (code, err) = identify_damaged(tag, |d| {

@@ -174,8 +174,9 @@ pub const MIN_SET_ROWS: usize = 20;
 /// [`MIN_SET_ROWS`] samples inside each set's span and covers [`MIN_SET_FORCE_COVERAGE`] of it
 /// (on the tracker clock; the lag is at most a second, the sets last several); errors name the
 /// files.
-fn check_sets(exp: &Experiment, torque_time: &[f64], torque_fs: f64) -> Result<()> {
+fn check_sets(exp: &Experiment, torque_time: &[f64], torque_fs: f64) -> Result<[f64; 2]> {
     let (f0, f1) = (torque_time[0], torque_time[torque_time.len() - 1]);
+    let mut coverage = [1.0; 2];
     for set in [MotionSet::A, MotionSet::B] {
         let rows = exp.parts[set.part_index()].len();
         let file = format!("aurora-{}-raw-{}.csv", exp.name, set.label().to_ascii_lowercase());
@@ -196,8 +197,10 @@ fn check_sets(exp: &Experiment, torque_time: &[f64], torque_fs: f64) -> Result<(
                 set.label()
             )));
         }
-        // A set the force recording covers only in part would be scored on that part alone.
+        // A set the force recording covers only in part is scored on that part alone: refused
+        // when that is less than half of it (callers warn below FULL_SET_FORCE_COVERAGE).
         let expected = (s1 - s0) * torque_fs + 1.0;
+        coverage[set.part_index() - 1] = (inside as f64 / expected).min(1.0);
         if (inside as f64) < MIN_SET_FORCE_COVERAGE * expected {
             return Err(Error::NotEnoughData(format!(
                 "the force recording (force-{}-raw-init.csv, force-{}-raw.csv: {f0:.3}..{f1:.3} s) covers {:.0} % of set {} ({file}: {s0:.3}..{s1:.3} s): {inside} samples where {expected:.0} are expected at {} Hz; a set needs at least {:.0} %",
@@ -210,12 +213,16 @@ fn check_sets(exp: &Experiment, torque_time: &[f64], torque_fs: f64) -> Result<(
             )));
         }
     }
-    Ok(())
+    Ok(coverage)
 }
 
 /// The share of a motion set's span (in force samples at the force recording's median rate) that
-/// the force recording must cover: a set covered in part would be scored on that part alone.
-pub const MIN_SET_FORCE_COVERAGE: f64 = 0.9;
+/// the force recording must cover; below it the set is refused (its metrics would describe less
+/// than half of it).
+pub const MIN_SET_FORCE_COVERAGE: f64 = 0.5;
+/// Below this share of a set covered by the force recording, the set is scored on the covered
+/// part and callers warn ([`Replay::set_coverage`]). The published recordings cover every set.
+pub const FULL_SET_FORCE_COVERAGE: f64 = 0.9;
 
 /// The longest sensor1 (skull) dropout a motion set may have, in seconds between the valid
 /// samples around it: phi drives the whole prediction, and across a longer gap the straight line
@@ -580,6 +587,9 @@ pub struct Replay {
     pub sets: [(f64, f64); 2],
     /// Dropped rows `(sensor1, sensor2)` in set A and set B.
     pub set_dropouts: [(usize, usize); 2],
+    /// The share of set A's and set B's span that the force recording covers (1 = all of it; at
+    /// least [`MIN_SET_FORCE_COVERAGE`]).
+    pub set_coverage: [f64; 2],
     /// The initial lag (torque against `sin(phi)`).
     pub initial_lag: Lag,
     /// Filter for the lag search, designed for `fs`.
@@ -617,7 +627,7 @@ impl Replay {
         let fs = 1.0 / dts[dts.len() / 2];
         let torque = exp.force.lateral_torque();
         let sets = [exp.set_span(MotionSet::A), exp.set_span(MotionSet::B)];
-        check_sets(exp, &time, fs)?;
+        let set_coverage = check_sets(exp, &time, fs)?;
         let set_dropouts = [exp.dropouts(1), exp.dropouts(2)];
         let lag_sos = cfg.lag_filter.design_checked("pipeline setting `lag_filter`", fs)?;
         cfg.eval_filter.design_checked("pipeline setting `eval_filter`", fs)?;
@@ -630,6 +640,7 @@ impl Replay {
             torque,
             sets,
             set_dropouts,
+            set_coverage,
             initial_lag: Lag { seconds: 0.0, correlation: 0.0, at_window_edge: false },
             lag_sos,
         };
