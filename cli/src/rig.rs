@@ -57,18 +57,28 @@ pub fn load_dir(dir: &Path, cfg: &PipelineConfig) -> Result<Vec<RigExp>, Failure
     for n in &names {
         let e = Experiment::load(dir, n).map_err(replay_failure)?;
         let x = RigExp::new(&e, cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
-        for (k, c) in x.replay.set_coverage.iter().enumerate() {
-            if *c < gyrodyn_replay::pipeline::FULL_SET_FORCE_COVERAGE {
-                eprintln!(
-                    "warning: {n}: the force recording covers {:.0} % of set {}; that set is scored on the covered part",
-                    100.0 * c,
-                    ["A", "B"][k]
-                );
-            }
-        }
+        warn_about_recording(&x);
         out.push(x);
     }
     Ok(out)
+}
+
+/// Warns (stderr) about what makes part of a recording's numbers less trustworthy: a long
+/// sensor1 gap, a set the force recording covers only in part.
+fn warn_about_recording(x: &RigExp) {
+    let n = &x.name;
+    for w in &x.replay.kin.warnings {
+        eprintln!("warning: {n}: {w}");
+    }
+    for (k, c) in x.replay.set_coverage.iter().enumerate() {
+        if *c < gyrodyn_replay::pipeline::FULL_SET_FORCE_COVERAGE {
+            eprintln!(
+                "warning: {n}: the force recording covers {:.0} % of set {}; that set is scored on the covered part",
+                100.0 * c,
+                ["A", "B"][k]
+            );
+        }
+    }
 }
 
 /// Column overrides and rig-term coefficients.
@@ -799,6 +809,7 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
     }
     let e = Experiment::load(data, experiment).map_err(replay_failure)?;
     let x = RigExp::new(&e, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
+    warn_about_recording(&x);
     let k = &x.replay.kin;
     let mut csv = String::from("time,phi,phi_dot,phi_ddot,alpha,alpha_dot,cage_roll,a_tangential,d_tangential\n");
     for i in 0..k.time.len() {

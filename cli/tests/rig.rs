@@ -539,27 +539,57 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         },
         "sensor1 (the skull) does not move in the aurora-one-raw-*.csv files",
     );
-    // Sensor1 lost for 1.5 s in set A (6..16 s): refused; a 0.5 s gap is interpolated.
-    for (tag, rows, refused) in [("s1-gap-long", 60usize, true), ("s1-gap-short", 20, false)] {
-        let (code, err) = identify_damaged(tag, |d| {
-            edit_rows(&d.join("aurora-one-raw-a.csv"), |i, c| {
-                if (100..100 + rows).contains(&i) {
-                    for v in &mut c[1..7] {
-                        *v = "-3.7e20".into();
-                    }
+    // Sensor1 lost within set A (6..16 s): for the whole set, refused; for 1.5 s (across a file
+    // boundary too, or as rows missing from the file), a warning; for 0.5 s, interpolated quietly.
+    let drop_s1 = |d: &Path, part: &str, rows: std::ops::Range<usize>| {
+        edit_rows(&d.join(format!("aurora-one-raw-{part}.csv")), |i, c| {
+            if rows.contains(&i) {
+                for v in &mut c[1..7] {
+                    *v = "-3.7e20".into();
                 }
-            })
-        });
-        if refused {
-            assert_eq!(code, Some(2), "{err}");
-            assert!(
-                err.contains(
-                    "sensor1 (the skull) is lost from 8.500 s to 9.975 s during set A (aurora-one-raw-a.csv: 60 dropped rows)"
-                ),
-                "{err}"
-            );
+            }
+        })
+    };
+    assert_refused(
+        "s1-lost-in-a",
+        |d| drop_s1(d, "a", 0..400),
+        "sensor1 (the skull) is lost for 9.975 s of set A's 9.975 s, longest from 6.000 s to 15.975 s (aurora-one-raw-a.csv: 400 dropped rows): more than 50 % of the set",
+    );
+    type Damage = Box<dyn Fn(&Path)>;
+    let cases: [(&str, Damage, &str); 4] = [
+        (
+            "s1-gap-long",
+            Box::new(move |d: &Path| drop_s1(d, "a", 100..160)),
+            "warning: one: sensor1 (the skull) is lost from 8.500 s to 9.975 s (aurora-one-raw-a.csv: 60 dropped rows) during set A",
+        ),
+        (
+            "s1-gap-from-init",
+            Box::new(move |d: &Path| {
+                drop_s1(d, "init", 220..240);
+                drop_s1(d, "a", 0..30);
+            }),
+            "warning: one: sensor1 (the skull) is lost from 5.500 s to 6.725 s (aurora-one-raw-init.csv to aurora-one-raw-a.csv: 50 dropped rows) during set A",
+        ),
+        (
+            "s1-rows-missing",
+            Box::new(|d: &Path| {
+                let path = d.join("aurora-one-raw-a.csv");
+                let text = std::fs::read_to_string(&path).unwrap();
+                let kept: Vec<&str> =
+                    text.lines().enumerate().filter(|(i, _)| !(101..161).contains(i)).map(|(_, l)| l).collect();
+                std::fs::write(&path, kept.join("\n") + "\n").unwrap();
+            }),
+            "warning: one: sensor1 (the skull) is lost from 8.475 s to 10.000 s (aurora-one-raw-a.csv: no rows in between) during set A",
+        ),
+        ("s1-gap-short", Box::new(move |d: &Path| drop_s1(d, "a", 100..120)), ""),
+    ];
+    for (tag, damage, expected) in cases {
+        let (code, err) = identify_damaged(tag, |d| damage(d));
+        assert_eq!(code, Some(0), "{tag}: {err}");
+        if expected.is_empty() {
+            assert!(!err.contains("sensor1"), "{tag}: {err}");
         } else {
-            assert_eq!(code, Some(0), "{err}");
+            assert!(err.contains(expected), "{tag}: expected `{expected}` in {err}");
         }
     }
     // Sets A and B swapped: the joined times go backwards; both files are named.
@@ -572,35 +602,6 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
             std::fs::write(&b, ta).unwrap();
         },
         "aurora-one-raw-b.csv:2: error: column `Time`: times overlap: 6 s follows 25.975 s (the last time of ",
-    );
-    // A run that begins in the static start and reaches 0.75 s into set A (6..16 s): counted
-    // whole, both files named.
-    assert_refused(
-        "s1-gap-from-init",
-        |d| {
-            for (part, rows) in [("init", 220..240usize), ("a", 0..30)] {
-                edit_rows(&d.join(format!("aurora-one-raw-{part}.csv")), |i, c| {
-                    if rows.contains(&i) {
-                        for v in &mut c[1..7] {
-                            *v = "-3.7e20".into();
-                        }
-                    }
-                })
-            }
-        },
-        "sensor1 (the skull) is lost from 5.500 s to 6.725 s during set A (aurora-one-raw-init.csv to aurora-one-raw-a.csv: 50 dropped rows)",
-    );
-    // 1.5 s of rows missing from the file altogether.
-    assert_refused(
-        "s1-rows-missing",
-        |d| {
-            let path = d.join("aurora-one-raw-a.csv");
-            let text = std::fs::read_to_string(&path).unwrap();
-            let kept: Vec<&str> =
-                text.lines().enumerate().filter(|(i, _)| !(101..161).contains(i)).map(|(_, l)| l).collect();
-            std::fs::write(&path, kept.join("\n") + "\n").unwrap();
-        },
-        "sensor1 (the skull) is lost from 8.475 s to 10.000 s during set A (aurora-one-raw-a.csv: no rows in between)",
     );
     // A force recording that stops inside set B (16..26 s): the set would be scored on its first
     // four seconds alone.

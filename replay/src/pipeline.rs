@@ -159,6 +159,8 @@ pub struct Kinematics {
     pub alpha_observability: f64,
     /// Dropped rows per sensor `(sensor1, sensor2)` over the whole recording (interpolated).
     pub dropouts: (usize, usize),
+    /// What the caller should tell the user about this recording (e.g. a long sensor1 gap).
+    pub warnings: Vec<String>,
     /// False when sensor2 never reported a valid sample; the cage signals are then zero.
     pub sensor2_available: bool,
 }
@@ -224,15 +226,19 @@ pub const MIN_SET_FORCE_COVERAGE: f64 = 0.5;
 /// part and callers warn ([`Replay::set_coverage`]). The published recordings cover every set.
 pub const FULL_SET_FORCE_COVERAGE: f64 = 0.9;
 
-/// The longest sensor1 (skull) dropout a motion set may have, in seconds between the valid
-/// samples around it: phi drives the whole prediction, and across a longer gap the straight line
-/// the interpolation draws is invented motion (a quarter of the board's ~4 s cycle). The published
-/// recordings have none longer than one sample.
+/// Sensor1 (skull) gaps longer than this, in seconds between the valid samples around them, are
+/// reported as warnings ([`Kinematics::warnings`]): phi drives the whole prediction, and across a
+/// longer gap the straight line the interpolation draws is invented motion (a quarter of the
+/// board's ~4 s cycle). The published recordings have none longer than one sample.
 pub const MAX_SENSOR1_GAP_S: f64 = 1.0;
+/// A motion set in which sensor1 is lost for more than this share of its span is refused: its
+/// metrics would mostly score the interpolation.
+pub const MAX_SENSOR1_LOST_SHARE: f64 = 0.5;
 
-/// Refuses a motion set in which sensor1 is lost for longer than [`MAX_SENSOR1_GAP_S`]: a run of
-/// dropouts (which may begin or end outside the set) or rows missing from the file.
-fn check_sensor1_gaps(exp: &Experiment) -> Result<()> {
+/// Sensor1's gaps in each motion set — runs of dropouts (which may begin or end outside the set)
+/// and rows missing from the file — refused above [`MAX_SENSOR1_LOST_SHARE`] of a set, returned as
+/// warnings when one is longer than [`MAX_SENSOR1_GAP_S`].
+fn check_sensor1_gaps(exp: &Experiment) -> Result<Vec<String>> {
     let a = &exp.aurora;
     let n = a.time.len();
     let dropped = |i: usize| a.s1.dropout_rows(i..i + 1) > 0;
@@ -240,23 +246,17 @@ fn check_sensor1_gaps(exp: &Experiment) -> Result<()> {
         let part = exp.parts.iter().position(|r| r.contains(&i)).unwrap_or(0);
         format!("aurora-{}-raw-{}.csv", exp.name, crate::rig::AURORA_PARTS[part])
     };
-    let refuse = |set: MotionSet, from: usize, to: usize, what: String| {
-        let (f0, f1) = (file_of(from), file_of(to));
-        let files = if f0 == f1 { f0 } else { format!("{f0} to {f1}") };
-        Error::NotEnoughData(format!(
-            "sensor1 (the skull) is lost from {:.3} s to {:.3} s during set {} ({files}: {what}): longer than {} s, the interpolation would invent the head's motion",
-            a.time[from],
-            a.time[to],
-            set.label(),
-            MAX_SENSOR1_GAP_S
-        ))
-    };
+    let mut warnings = Vec::new();
     for set in [MotionSet::A, MotionSet::B] {
         let range = exp.parts[set.part_index()].clone();
-        // Rows missing from the file: a step in time longer than the limit.
+        let (s0, s1) = exp.set_span(set);
+        // (first row, last row, seconds without a valid sample, what): rows missing from the file
+        // (a long step in time) and runs of dropped rows.
+        let mut gaps: Vec<(usize, usize, f64, String)> = Vec::new();
         for i in range.start + 1..range.end {
-            if a.time[i] - a.time[i - 1] > MAX_SENSOR1_GAP_S {
-                return Err(refuse(set, i - 1, i, "no rows in between".into()));
+            let step = a.time[i] - a.time[i - 1];
+            if step > MAX_SENSOR1_GAP_S {
+                gaps.push((i - 1, i, step, "no rows in between".into()));
             }
         }
         let mut i = range.start;
@@ -276,12 +276,34 @@ fn check_sensor1_gaps(exp: &Experiment) -> Result<()> {
             // The interpolation spans from the valid sample before to the valid one after.
             let from = a.time[first.saturating_sub(1)];
             let to = a.time[i.min(n - 1)];
-            if to - from > MAX_SENSOR1_GAP_S {
-                return Err(refuse(set, first, i - 1, format!("{} dropped rows", i - first)));
-            }
+            gaps.push((first, i - 1, to - from, format!("{} dropped rows", i - first)));
+        }
+        let describe = |&(from, to, _, ref what): &(usize, usize, f64, String)| {
+            let (f0, f1) = (file_of(from), file_of(to));
+            let files = if f0 == f1 { f0 } else { format!("{f0} to {f1}") };
+            format!("from {:.3} s to {:.3} s ({files}: {what})", a.time[from], a.time[to])
+        };
+        let lost: f64 = gaps.iter().map(|g| g.2.min(s1 - s0)).sum::<f64>().min(s1 - s0);
+        let Some(longest) = gaps.iter().max_by(|x, y| x.2.total_cmp(&y.2)) else { continue };
+        if lost > MAX_SENSOR1_LOST_SHARE * (s1 - s0) {
+            return Err(Error::NotEnoughData(format!(
+                "sensor1 (the skull) is lost for {lost:.3} s of set {}'s {:.3} s, longest {}: more than {:.0} % of the set, whose numbers would score the interpolation",
+                set.label(),
+                s1 - s0,
+                describe(longest),
+                100.0 * MAX_SENSOR1_LOST_SHARE
+            )));
+        }
+        if longest.2 > MAX_SENSOR1_GAP_S {
+            warnings.push(format!(
+                "sensor1 (the skull) is lost {} during set {}: longer than {} s, the interpolation invents the head's motion there",
+                describe(longest),
+                set.label(),
+                MAX_SENSOR1_GAP_S
+            ));
         }
     }
-    Ok(())
+    Ok(warnings)
 }
 
 /// Below this travel of sensor1's position (mm) and turn of its angles (degrees), both, the
@@ -303,7 +325,7 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         return Err(Error::NotEnoughData(format!("only {n} tracker samples")));
     }
     let dropouts = (a.s1.dropout_rows(0..n), a.s2.dropout_rows(0..n));
-    check_sensor1_gaps(exp)?;
+    let warnings = check_sensor1_gaps(exp)?;
     // Fill dropouts per channel.
     // Sensor1 is required; a sensor2 that never reported (as in the thesis's exp2-3..exp4-3)
     // leaves the cage signals at zero instead of failing.
@@ -457,6 +479,7 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         gimbal_axis,
         alpha_observability,
         dropouts,
+        warnings,
         sensor2_available,
     })
 }
