@@ -358,20 +358,22 @@ fn rig_inputs(data: &Path) -> Vec<PathBuf> {
 pub(crate) fn write_outputs(files: &[(&Path, String)]) -> Result<(), Failure> {
     let cannot =
         |p: &Path, e: String| Failure { code: 1, message: format!("error: cannot write {}: {e}", p.display()) };
-    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::with_capacity(files.len());
     let discard = |staged: &[(PathBuf, PathBuf)]| {
         for (tmp, _) in staged {
             let _ = std::fs::remove_file(tmp);
         }
     };
+    // (temporary, target) of each regular file; special files are written after these are staged.
+    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::with_capacity(files.len());
+    let mut special = Vec::new();
     for (path, text) in files {
-        let meta = std::fs::metadata(path).ok();
-        if meta.as_ref().is_some_and(|m| m.is_dir()) {
+        if path.is_dir() {
             discard(&staged);
             return Err(cannot(path, "it is a directory".into()));
         }
-        if meta.as_ref().is_some_and(|m| !m.is_file()) {
-            continue; // a special file: written after the regular ones are staged
+        if is_special(path) {
+            special.push((path, text));
+            continue;
         }
         let target = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
         let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
@@ -388,13 +390,11 @@ pub(crate) fn write_outputs(files: &[(&Path, String)]) -> Result<(), Failure> {
         }
         staged.push((tmp, target));
     }
-    for (path, text) in files {
-        if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
-            std::fs::write(path, text).map_err(|e| {
-                discard(&staged);
-                cannot(path, e.to_string())
-            })?;
-        }
+    for (path, text) in special {
+        std::fs::write(path, text).map_err(|e| {
+            discard(&staged);
+            cannot(path, e.to_string())
+        })?;
     }
     for (k, (tmp, target)) in staged.iter().enumerate() {
         if let Err(e) = std::fs::rename(tmp, target) {
@@ -403,6 +403,14 @@ pub(crate) fn write_outputs(files: &[(&Path, String)]) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// [`check_outputs`] for a `gyrodyn rig` command: `inputs` plus the recordings in `data`.
+fn check_rig_outputs(inputs: &[(&str, &Path)], data: &Path, outputs: &[(&str, &Path)]) -> Result<(), Failure> {
+    let recordings = rig_inputs(data);
+    let mut all = inputs.to_vec();
+    all.extend(recordings.iter().map(|p| ("recording", p.as_path())));
+    check_outputs(&all, outputs)
 }
 
 /// Refuses (exit code 2, nothing written) an output that is one of the command's inputs or
@@ -490,27 +498,20 @@ fn run(cli: Cli) -> Result<String, Failure> {
             replay::identify(&out, &args)
         }
         Cmd::Rig { cmd: RigCmd::Identify { spec, data, output, limits } } => {
-            let recordings = rig_inputs(&data);
-            let mut inputs: Vec<(&str, &Path)> = vec![("spec", &spec)];
-            inputs.extend(recordings.iter().map(|p| ("recording", p.as_path())));
-            check_outputs(&inputs, &[("--output", &output)])?;
+            check_rig_outputs(&[("spec", &spec)], &data, &[("--output", &output)])?;
             let out = derive(&spec, &limits.limits())?;
             rig::identify(&out, &spec, &data, &output)
         }
         Cmd::Rig { cmd: RigCmd::Motion { data, experiment, output, torque } } => {
-            let recordings = rig_inputs(&data);
-            let inputs: Vec<(&str, &Path)> = recordings.iter().map(|p| ("recording", p.as_path())).collect();
             let mut outputs: Vec<(&str, &Path)> = vec![("--output", &output)];
             outputs.extend(torque.iter().map(|p| ("--torque", p.as_path())));
-            check_outputs(&inputs, &outputs)?;
+            check_rig_outputs(&[], &data, &outputs)?;
             rig::motion(&data, &experiment, &output, torque.as_deref())
         }
         Cmd::Rig { cmd: RigCmd::Validate { spec, data, params, table, plots, limits } } => {
-            let recordings = rig_inputs(&data);
             let mut inputs: Vec<(&str, &Path)> = vec![("spec", &spec)];
             inputs.extend(params.iter().map(|p| ("--params", p.as_path())));
-            inputs.extend(recordings.iter().map(|p| ("recording", p.as_path())));
-            check_outputs(&inputs, &[("--table", &table)])?;
+            check_rig_outputs(&inputs, &data, &[("--table", &table)])?;
             let out = derive(&spec, &limits.limits())?;
             rig::validate(&out, &spec, &data, params.as_deref(), &table, plots.as_deref())
         }

@@ -50,13 +50,18 @@ fn replay_failure(e: gyrodyn_replay::Error) -> Failure {
     }
 }
 
-/// Loads every experiment of a directory through the pipeline.
-pub fn load_dir(dir: &Path, cfg: &PipelineConfig) -> Result<Vec<RigExp>, Failure> {
+/// Loads every experiment of a directory through the pipeline; `from` is the params file the
+/// settings in `cfg` came from, to point at a setting the recordings cannot use.
+pub fn load_dir(
+    dir: &Path,
+    cfg: &PipelineConfig,
+    from: Option<(&RigParams, &ParamsFile)>,
+) -> Result<Vec<RigExp>, Failure> {
     let names = discover(dir)?;
     let mut out = Vec::with_capacity(names.len());
     for n in &names {
         let e = Experiment::load(dir, n).map_err(replay_failure)?;
-        let x = RigExp::new(&e, cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
+        let x = RigExp::new(&e, cfg).map_err(|e| pipeline_failure(&e, from))?;
         warn_about_recording(&x);
         out.push(x);
     }
@@ -97,20 +102,20 @@ pub struct RigParams {
     pub filter_locs: Vec<(String, gyrodyn_deriver::diag::Loc)>,
 }
 
-impl RigParams {
-    /// A pipeline error caused by a filter this file set, as an error at that key (file, line,
-    /// column); any other error unchanged.
-    pub fn attribute(&self, pf: &ParamsFile, f: Failure) -> Failure {
-        for (name, loc) in &self.filter_locs {
-            if let Some(at) = f.message.find(&format!("pipeline setting `{name}`")) {
-                let what = f.message[at..].to_string();
-                let exp = f.message[..at].trim_start_matches("error: ").trim_end_matches(": ");
-                let msg = if exp.is_empty() { what } else { format!("{what} (in experiment {exp})") };
-                return pf.error(*loc, &format!("rig.pipeline.{name}"), msg, None);
-            }
-        }
-        f
+/// A pipeline error as a failure; one about a setting that the params file `from` set
+/// ([`gyrodyn_replay::Error::Setting`]) is reported at that key (file, line, column).
+fn pipeline_failure(e: &gyrodyn_replay::Error, from: Option<(&RigParams, &ParamsFile)>) -> Failure {
+    let (inner, exp) = e.experiment();
+    if let (gyrodyn_replay::Error::Setting { name, .. }, Some((rp, pf))) = (inner, from)
+        && let Some((_, loc)) = rp.filter_locs.iter().find(|(n, _)| n == name)
+    {
+        let msg = match exp {
+            Some(exp) => format!("{inner} (in experiment {exp})"),
+            None => inner.to_string(),
+        };
+        return pf.error(*loc, &format!("rig.pipeline.{name}"), msg, None);
     }
+    Failure::input(format!("error: {e}"))
 }
 
 fn num(pf: &ParamsFile, n: &Node, path: &str) -> Result<f64, Failure> {
@@ -254,26 +259,16 @@ pub fn rig_params(pf: &ParamsFile, head: Option<&str>, reg: &Regressor) -> Resul
         let p = format!("rig.{}", k.name);
         match k.name.as_str() {
             "coordinate" => {
-                match (&v.value, head) {
-                    (Value::Str(s), Some(head)) if s == head => {}
-                    (Value::Str(_), None) => {}
-                    (Value::Str(s), Some(head)) => {
-                        return Err(pf.error(
-                        v.loc,
-                        &p,
-                        format!("the file was fitted for the coordinate `{s}`, but the spec's head coordinate is `{head}`"),
-                        None,
-                    ));
+                let message = match (&v.value, head) {
+                    (Value::Str(s), Some(head)) if s != head => {
+                        format!(
+                            "the file was fitted for the coordinate `{s}`, but the spec's head coordinate is `{head}`"
+                        )
                     }
-                    (other, _) => {
-                        return Err(pf.error(
-                            v.loc,
-                            &p,
-                            format!("expected the head coordinate's name, found {}", other.describe()),
-                            None,
-                        ));
-                    }
-                }
+                    (Value::Str(_), _) => continue,
+                    (other, _) => format!("expected the head coordinate's name, found {}", other.describe()),
+                };
+                return Err(pf.error(v.loc, &p, message, None));
             }
             "terms" => rp.terms = terms_of(pf, v, &p)?,
             "pipeline" => (rp.cfg, rp.filter_locs) = pipeline_of(pf, v)?,
@@ -352,7 +347,7 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
     let cfg = PipelineConfig::default();
     let params = out.derivation.model.param_values();
     let hm = HeadModel::new(out, &params, &[]).map_err(|m| spec_failure(spec, m))?;
-    let exps = load_dir(data, &cfg)?;
+    let exps = load_dir(data, &cfg, None)?;
     let refs: Vec<&RigExp> = exps.iter().collect();
     let id = rigfit::identify(&refs, &hm, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
     // Jackknife over experiments for the final selection.
@@ -624,10 +619,7 @@ pub fn validate(
         None => None,
     };
     let cfg = rp.as_ref().map_or_else(PipelineConfig::default, |r| r.cfg.clone());
-    let exps = load_dir(data, &cfg).map_err(|f| match (&rp, &pf) {
-        (Some(rp), Some(pf)) => rp.attribute(pf, f),
-        _ => f,
-    })?;
+    let exps = load_dir(data, &cfg, rp.as_ref().zip(pf.as_ref()))?;
     let refs: Vec<&RigExp> = exps.iter().collect();
     let mut results: Vec<(Prediction, String)> = Vec::with_capacity(exps.len());
     let mode;
@@ -808,7 +800,7 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
         )));
     }
     let e = Experiment::load(data, experiment).map_err(replay_failure)?;
-    let x = RigExp::new(&e, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
+    let x = RigExp::new(&e, &cfg).map_err(|e| pipeline_failure(&e, None))?;
     warn_about_recording(&x);
     let k = &x.replay.kin;
     let mut csv = String::from("time,phi,phi_dot,phi_ddot,alpha,alpha_dot,cage_roll,a_tangential,d_tangential\n");

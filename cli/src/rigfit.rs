@@ -239,15 +239,15 @@ const S_ROLL: usize = 7;
 const S_DT: usize = 8;
 
 impl RigExp {
-    /// Runs the replay pipeline on an experiment.
-    pub fn new(exp: &Experiment, cfg: &PipelineConfig) -> Result<RigExp, String> {
-        let replay = Replay::new(exp, cfg).map_err(|e| e.to_string())?;
+    /// Runs the replay pipeline on an experiment (errors are attributed to it).
+    pub fn new(exp: &Experiment, cfg: &PipelineConfig) -> Result<RigExp, gyrodyn_replay::Error> {
+        let replay = Replay::new(exp, cfg)?;
         let k = &replay.kin;
         let dt = 1.0 / k.fs;
         // The pipeline measures alpha about n x up = -y_H; the engine's gimbal angle is about +y_H.
         let alpha: Vec<f64> = k.alpha.iter().map(|v| -v).collect();
         let alpha_dot: Vec<f64> = k.alpha_dot.iter().map(|v| -v).collect();
-        let alpha_ddot = derivative(&alpha_dot, dt).map_err(|e| format!("{}: {e}", exp.name))?;
+        let alpha_ddot = derivative(&alpha_dot, dt).map_err(|e| e.in_experiment(&exp.name))?;
         let sigs = [
             &k.phi,
             &k.phi_dot,
@@ -263,7 +263,7 @@ impl RigExp {
             .iter()
             .map(|s| CubicSpline::new(&k.time, s))
             .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| format!("{}: {e}", exp.name))?;
+            .map_err(|e| e.in_experiment(&exp.name))?;
         let a = &exp.aurora;
         let rows = |r: std::ops::Range<usize>| {
             r.filter(|&i| {

@@ -105,20 +105,15 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<(Sta
     }
     let missing: Vec<&String> = need.iter().filter(|n| !col.contains_key(n.as_str())).collect();
     if !missing.is_empty() {
-        let hint = missing
-            .iter()
-            .find_map(|m| {
-                suggest(m, headers.iter().filter(|h| !need.iter().any(|n| n == h)))
-                    .map(|s| format!(" (the header has `{s}`: a typo?)"))
-            })
-            .unwrap_or_default();
+        let fields: Vec<&str> = headers.iter().collect();
+        let hint = crate::table::typo_hint(&missing, &fields, &need);
         let list: Vec<String> = missing.iter().map(|m| format!("`{m}`")).collect();
         return Err(Failure::input(format!(
             "{file}:1: error: missing column{} {}{hint}; the header must name {}{}",
             if missing.len() == 1 { "" } else { "s" },
             list.join(", "),
             expected_columns(coords),
-            gyrodyn_replay::csv_hints::separator_hint(&headers.iter().collect::<Vec<_>>())
+            gyrodyn_replay::csv_hints::separator_hint(&fields)
         )));
     }
     let idx: Vec<usize> = need.iter().map(|n| col[n.as_str()]).collect();

@@ -6,8 +6,9 @@
 //! - The time column is `time` (any case; also `t`), in seconds, or as
 //!   `hh:mm:ss.fff` clock time; it must increase strictly.
 //! - A cell that is empty, `nan`, or has a magnitude above 1e20 (the NDI
-//!   Aurora marks a dropped sample with such a number, -3.697e28 in the thesis data) is *missing*: it is
-//!   filled by linear interpolation in time and counted.
+//!   Aurora marks a dropped sample with such a number, -3.697e28 in the
+//!   thesis data) is *missing*: it is filled by linear interpolation in time
+//!   and counted.
 //! - Other cells must be numbers.
 
 use crate::{Failure, MAX_CSV_BYTES, read_text};
@@ -172,13 +173,7 @@ impl Table {
     /// [`Table::missing`], never suggesting a header in `valid` (a column the command reads as
     /// itself, such as `alpha_dot` when `alpha_ddot` is missing).
     pub fn missing_except(&self, names: &[String], what: &str, valid: &[String]) -> Failure {
-        let candidates = || self.headers.iter().filter(|h| !valid.contains(h)).map(String::as_str);
-        let hint = names
-            .iter()
-            .find_map(|m| {
-                gyrodyn_deriver::diag::suggest(m, candidates()).map(|s| format!(" (the header has `{s}`: a typo?)"))
-            })
-            .unwrap_or_default();
+        let hint = typo_hint(names, &self.headers, valid);
         let list: Vec<String> = names.iter().map(|m| format!("`{m}`")).collect();
         Failure::input(format!(
             "{}:1: error: missing column{} {}{hint}; {what} (the header is `{}`){}",
@@ -189,6 +184,17 @@ impl Table {
             gyrodyn_replay::csv_hints::separator_hint(&self.headers)
         ))
     }
+}
+
+/// The hint for missing columns `missing`: the first header that looks like a typo of one,
+/// never one in `valid` (a column the command reads as itself), or empty.
+pub fn typo_hint(missing: &[impl AsRef<str>], headers: &[impl AsRef<str>], valid: &[impl AsRef<str>]) -> String {
+    let candidates = || headers.iter().map(AsRef::as_ref).filter(|h| !valid.iter().any(|v| v.as_ref() == *h));
+    missing
+        .iter()
+        .find_map(|m| gyrodyn_deriver::diag::suggest(m.as_ref(), candidates()))
+        .map(|s| format!(" (the header has `{s}`: a typo?)"))
+        .unwrap_or_default()
 }
 
 /// The failure for an unreadable CSV record (data row `row`, 1-based): file, line, and a

@@ -654,6 +654,12 @@ fn outputs_never_overwrite_inputs_and_a_failed_command_leaves_no_partial_output(
         assert!(stdout(&o).is_empty(), "{args:?}");
     };
     let (ds, specs) = (s(&d), s(&spec));
+    // `gyrodyn rig motion --data D --experiment one EXTRA...`
+    let motion = |extra: &[&str]| {
+        let mut args = vec!["rig", "motion", "--data", ds.as_str(), "--experiment", "one"];
+        args.extend_from_slice(extra);
+        gyrodyn(&args)
+    };
     // The spec as the params output.
     refused(
         &["rig", "identify", &specs, "--data", &ds, "--output", &specs],
@@ -699,7 +705,7 @@ fn outputs_never_overwrite_inputs_and_a_failed_command_leaves_no_partial_output(
     );
     // A torque output in a missing directory: neither file is written.
     let missing = s(&d.join("no-such-dir").join("t.csv"));
-    let o = gyrodyn(&["rig", "motion", "--data", &ds, "--experiment", "one", "--output", &m, "--torque", &missing]);
+    let o = motion(&["--output", &m, "--torque", &missing]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
     assert!(!d.join("m.csv").exists(), "no partial output");
@@ -709,18 +715,7 @@ fn outputs_never_overwrite_inputs_and_a_failed_command_leaves_no_partial_output(
     std::os::unix::fs::symlink(d.join("old.csv"), d.join("link.csv")).unwrap();
     std::fs::create_dir_all(d.join("adir")).unwrap();
     for out in ["old.csv", "link.csv"] {
-        let o = gyrodyn(&[
-            "rig",
-            "motion",
-            "--data",
-            &ds,
-            "--experiment",
-            "one",
-            "--output",
-            &s(&d.join(out)),
-            "--torque",
-            &s(&d.join("adir")),
-        ]);
+        let o = motion(&["--output", &s(&d.join(out)), "--torque", &s(&d.join("adir"))]);
         assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
         assert!(stderr(&o).contains("is a directory"), "{}", stderr(&o));
         assert_eq!(std::fs::read_to_string(d.join("old.csv")).unwrap(), "keep\n", "{out}");
@@ -733,23 +728,12 @@ fn outputs_never_overwrite_inputs_and_a_failed_command_leaves_no_partial_output(
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
     // Written through the symlink when everything succeeds.
-    let o = gyrodyn(&["rig", "motion", "--data", &ds, "--experiment", "one", "--output", &s(&d.join("link.csv"))]);
+    let o = motion(&["--output", &s(&d.join("link.csv"))]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(d.join("link.csv").is_symlink());
     assert!(std::fs::read_to_string(d.join("old.csv")).unwrap().starts_with("time,phi"));
     // Special files are no collision; a hard link to a recording is.
-    let o = gyrodyn(&[
-        "rig",
-        "motion",
-        "--data",
-        &ds,
-        "--experiment",
-        "one",
-        "--output",
-        "/dev/null",
-        "--torque",
-        "/dev/null",
-    ]);
+    let o = motion(&["--output", "/dev/null", "--torque", "/dev/null"]);
     assert!(o.status.success(), "{}", stderr(&o));
     std::fs::hard_link(d.join("aurora-one-raw-b.csv"), d.join("hard.csv")).unwrap();
     refused(
@@ -758,16 +742,7 @@ fn outputs_never_overwrite_inputs_and_a_failed_command_leaves_no_partial_output(
     );
     // A file in --data that is not a recording may be rewritten on every run.
     for _ in 0..2 {
-        let o = gyrodyn(&[
-            "rig",
-            "motion",
-            "--data",
-            &ds,
-            "--experiment",
-            "one",
-            "--output",
-            &s(&d.join("force-one-motion.csv")),
-        ]);
+        let o = motion(&["--output", &s(&d.join("force-one-motion.csv"))]);
         assert!(o.status.success(), "{}", stderr(&o));
     }
 }

@@ -206,13 +206,15 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let lw = word.to_lowercase();
     let lw_len = lw.chars().count();
-    // The distance is at least the difference in length: a candidate that cannot pass the
-    // filter below is skipped before the edit distance, whose time and memory grow with the
-    // candidate's length (a 300 MB one-line "header" took minutes and 7.6 GB).
+    // The largest distance that still counts as a typo of `c`: a third of its length (at least
+    // one), or two for names longer than three bytes.
     let allowed = |c: &str| {
         let n = c.chars().count();
         ((n / 3).max(1)).max(if c.len() > 3 { 2 } else { 0 })
     };
+    // The distance is at least the difference in length, so a candidate that cannot be within
+    // `allowed` is skipped before the edit distance, whose time and memory grow with the
+    // candidate's length (a 300 MB one-line "header" took minutes and 7.6 GB).
     // The distance is taken on the lowercase forms, whose length can differ (`İ` lowercases to
     // two chars): count those, without building them.
     let lower_len = |c: &str| c.chars().map(|ch| ch.to_lowercase().count()).sum::<usize>();
@@ -220,7 +222,7 @@ pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
         .into_iter()
         .filter(|c| lower_len(c).abs_diff(lw_len) <= allowed(c))
         .map(|c| (edit_distance(&lw, &c.to_lowercase()), c))
-        .filter(|(d, c)| *d <= (c.chars().count() / 3).max(1) || (*d <= 2 && c.len() > 3))
+        .filter(|(d, c)| *d <= allowed(c))
         .min_by_key(|(d, _)| *d)
         .map(|(_, c)| c)
 }

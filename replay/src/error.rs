@@ -46,6 +46,15 @@ pub enum Error {
     /// A linear least-squares problem is rank deficient or otherwise unsolvable.
     #[error("least squares: {0}")]
     Singular(String),
+    /// A [`crate::pipeline::PipelineConfig`] setting that cannot be used on this recording (a
+    /// filter the sample rate cannot carry), named so that callers can point at where it was set.
+    #[error("pipeline setting `{name}` {message}")]
+    Setting {
+        /// The setting, e.g. `phi_filter`.
+        name: String,
+        /// What is wrong with it.
+        message: String,
+    },
     /// Any of the above, in the named experiment (the pipeline's entry points add it once).
     #[error("{name}: {source}")]
     InExperiment {
@@ -62,6 +71,14 @@ impl Error {
         match self {
             Error::InExperiment { .. } => self,
             other => Error::InExperiment { name: name.to_string(), source: Box::new(other) },
+        }
+    }
+
+    /// The error without its experiment, and the experiment if it has one.
+    pub fn experiment(&self) -> (&Error, Option<&str>) {
+        match self {
+            Error::InExperiment { name, source } => (source, Some(name)),
+            other => (other, None),
         }
     }
 }

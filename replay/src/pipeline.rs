@@ -54,19 +54,26 @@ impl FilterSpec {
     }
 
     /// [`FilterSpec::design`] with errors (a cutoff outside the band, or so low that the sections
-    /// lose their precision) naming the setting (`name`, e.g. "pipeline setting `phi_filter`"),
+    /// lose their precision) naming the setting (`name`, e.g. "the derivative filter (--order, --cutoff)"),
     /// its order and cutoff, and the sample rate.
     pub fn design_checked(&self, name: &str, fs: f64) -> Result<Sos> {
-        let what = |e: Error| {
-            Error::InvalidArgument(format!(
-                "{name} (order {}, cutoff {} Hz) at {} Hz sampling: {}",
-                self.order,
-                crate::signal::short_number(self.cutoff_hz),
-                crate::signal::short_number(fs),
-                e
-            ))
-        };
-        self.design(fs).map_err(what)
+        self.design(fs).map_err(|e| Error::InvalidArgument(format!("{name} {}", self.described(fs, &e))))
+    }
+
+    /// [`FilterSpec::design_checked`] for the [`PipelineConfig`] field `setting`: the error is an
+    /// [`Error::Setting`] naming it.
+    pub fn design_setting(&self, setting: &str, fs: f64) -> Result<Sos> {
+        self.design(fs).map_err(|e| Error::Setting { name: setting.to_string(), message: self.described(fs, &e) })
+    }
+
+    /// A design error with this filter's order and cutoff and the sample rate.
+    fn described(&self, fs: f64, e: &Error) -> String {
+        format!(
+            "(order {}, cutoff {} Hz) at {} Hz sampling: {e}",
+            self.order,
+            crate::signal::short_number(self.cutoff_hz),
+            crate::signal::short_number(fs)
+        )
     }
 }
 
@@ -410,12 +417,12 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     let u1_ref = mean_vector(&u1[..nstat]).normalize();
     let mut phi_raw = angle_about_axis(&nax, &u1, &u1_ref)?;
     zero_at_rest(&mut phi_raw, nstat);
-    let phi = cfg.phi_filter.design_checked("pipeline setting `phi_filter`", fs)?.filtfilt(&phi_raw)?;
+    let phi = cfg.phi_filter.design_setting("phi_filter", fs)?.filtfilt(&phi_raw)?;
     let phi_dot = derivative(&phi, dt)?;
     let phi_ddot = derivative(&phi_dot, dt)?;
     let circle = fit_circle_about_axis(&nax, &p1, &phi)?;
     // Head-frame translational acceleration of sensor1.
-    let psos = cfg.position_filter.design_checked("pipeline setting `position_filter`", fs)?;
+    let psos = cfg.position_filter.design_setting("position_filter", fs)?;
     let mut acc: [Vec<f64>; 3] = Default::default();
     let mut pf: [Vec<f64>; 3] = Default::default();
     for (k, (out, pos)) in acc.iter_mut().zip(pf.iter_mut()).enumerate() {
@@ -437,7 +444,7 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     // Without sensor2 the cage signals are zero (the fit then has no cage terms).
     let (cage_roll, alpha, gimbal_axis, alpha_observability) = if sensor2_available {
         // Cage roll about the board axis, relative to the skull.
-        let csos = cfg.cage_filter.design_checked("pipeline setting `cage_filter`", fs)?;
+        let csos = cfg.cage_filter.design_setting("cage_filter", fs)?;
         let u2_ref = mean_vector(&u2[..nstat]).normalize();
         let mut roll_raw = angle_about_axis(&nax, &u2, &u2_ref)?;
         zero_at_rest(&mut roll_raw, nstat);
@@ -652,8 +659,8 @@ impl Replay {
         let sets = [exp.set_span(MotionSet::A), exp.set_span(MotionSet::B)];
         let set_coverage = check_sets(exp, &time, fs)?;
         let set_dropouts = [exp.dropouts(1), exp.dropouts(2)];
-        let lag_sos = cfg.lag_filter.design_checked("pipeline setting `lag_filter`", fs)?;
-        cfg.eval_filter.design_checked("pipeline setting `eval_filter`", fs)?;
+        let lag_sos = cfg.lag_filter.design_setting("lag_filter", fs)?;
+        cfg.eval_filter.design_setting("eval_filter", fs)?;
         let mut r = Replay {
             name: exp.name.clone(),
             kin,

@@ -5,8 +5,9 @@
 //! - Aurora, 40 Hz: `Time,s1Rz,s1Ry,s1Rx,s1Tx,s1Ty,s1Tz,s2Rz,s2Ry,s2Rx,s2Tx,s2Ty,s2Tz`; time as
 //!   `hh:mm:ss.fff`; Euler angles in degrees with `R = Rz(Rz) * Ry(Ry) * Rx(Rx)`; positions in mm
 //!   in the tracker's frame; a dropped sample is any |v| > 1e20 (the published files write
-//!   -3.697e28, their README says about -3.7e20); an empty or `nan` field is also a dropout. A file without any of the six `s2` columns is a recording in which
-//!   sensor2 was never recognised (the thesis's exp2-3 to exp4-3): sensor2 reads as all dropouts.
+//!   -3.697e28, their README says about -3.7e20); an empty or `nan` field is also a dropout. A
+//!   file without any of the six `s2` columns is a recording in which sensor2 was never
+//!   recognised (the thesis's exp2-3 to exp4-3): sensor2 reads as all dropouts.
 //! - ATI, 62.5 Hz: `Time,Fx,Fy,Fz,Mx,My,Mz` in N and N m, zeroed just before recording.
 //!
 //! Columns are found by header name (any order, surrounding spaces ignored). Every error names
@@ -138,30 +139,32 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
         Some(Err(e)) => return Err(csv_err(path, 1, "-", unreadable("header", &e))),
         Some(Ok(h)) => h,
     };
-    let position = |name: &str| header.iter().position(|h| h.trim_start_matches('\u{feff}') == name);
+    let fields: Vec<&str> = header.iter().map(|h| h.trim_start_matches('\u{feff}')).collect();
     // Absent only if no header field is an optional name even ignoring case: `S2Rz` is a
     // misspelt column (refused below), not a sensor that never reported.
-    let loosely = |name: &str| header.iter().any(|h| h.trim_start_matches('\u{feff}').eq_ignore_ascii_case(name));
-    let group_absent = names[optional_from.min(names.len())..].iter().all(|name| !loosely(name));
+    let optional_from = optional_from.min(names.len());
+    let group_absent = names[optional_from..].iter().all(|name| !fields.iter().any(|h| h.eq_ignore_ascii_case(name)));
     let requested = names.len();
-    let names = if group_absent { &names[..optional_from.min(names.len())] } else { names };
+    let names = if group_absent { &names[..optional_from] } else { names };
     let mut idx = Vec::with_capacity(names.len());
     for name in names {
-        let clean = |h: &str| h.trim_start_matches('\u{feff}') == *name;
-        if header.iter().filter(|h| clean(h)).count() > 1 {
+        if fields.iter().filter(|h| *h == name).count() > 1 {
             return Err(csv_err(path, 1, name, "the column appears twice in the header"));
         }
-        match position(name) {
+        match fields.iter().position(|h| h == name) {
             Some(i) => idx.push(i),
             None => {
-                return Err(csv_err(path, 1, name, {
-                    let fields: Vec<&str> = header.iter().collect();
+                let quoted: Vec<&str> = header.iter().collect();
+                return Err(csv_err(
+                    path,
+                    1,
+                    name,
                     format!(
                         "missing column (header is `{}`){}",
-                        crate::csv_hints::quote_header(&fields),
-                        crate::csv_hints::separator_hint(&fields)
-                    )
-                }));
+                        crate::csv_hints::quote_header(&quoted),
+                        crate::csv_hints::separator_hint(&quoted)
+                    ),
+                ));
             }
         }
     }
