@@ -426,14 +426,7 @@ fn thesis_data_identify_then_validate_an_unlisted_experiment() {
     assert!(y.contains("without_sensor2:") && y.contains("pipeline:"), "{y}");
     // An experiment under a name the thesis never used, in a directory of its own.
     let held = tmpdir("rig-cli", "thesis-unlisted");
-    for f in [
-        "aurora-{}-raw-init.csv",
-        "aurora-{}-raw-a.csv",
-        "aurora-{}-raw-b.csv",
-        "aurora-{}-raw-lag.csv",
-        "force-{}-raw-init.csv",
-        "force-{}-raw.csv",
-    ] {
+    for f in EXPERIMENT_FILES {
         std::fs::copy(data.join(f.replace("{}", "exp5-2")), held.join(f.replace("{}", "session2-run7"))).unwrap();
     }
     let table = held.join("table.csv");
@@ -446,6 +439,94 @@ fn thesis_data_identify_then_validate_an_unlisted_experiment() {
         let v: Vec<f64> = r[2..6].iter().map(|x| x.parse().unwrap()).collect();
         assert!(v[1] < 0.02 && v[0] < 0.05, "{r:?}");
     }
+}
+
+/// The files of one thesis experiment, `{}` standing for its name.
+const EXPERIMENT_FILES: [&str; 6] = [
+    "aurora-{}-raw-init.csv",
+    "aurora-{}-raw-a.csv",
+    "aurora-{}-raw-b.csv",
+    "aurora-{}-raw-lag.csv",
+    "force-{}-raw-init.csv",
+    "force-{}-raw.csv",
+];
+
+/// Marks sensor2's samples in `path` (an Aurora file) as dropped within `grow` rows of an
+/// already-dropped one, until at least `share` of the rows are dropped; returns that count.
+/// The tracker loses sensor2 under the motor's interference, in bursts around the motion's peaks,
+/// so growing the published bursts keeps them where they happen.
+fn grow_sensor2_dropouts(path: &Path, share: f64) -> usize {
+    let text = std::fs::read_to_string(path).unwrap();
+    let rows = text.lines().count() - 1;
+    let seed: Vec<bool> =
+        text.lines().skip(1).map(|l| l.split(',').nth(7).unwrap().parse::<f64>().unwrap() < -1e19).collect();
+    assert!(seed.iter().any(|&d| d), "{}: no dropouts to grow", path.display());
+    let grown = |k: usize| -> Vec<bool> {
+        (0..rows).map(|i| seed[i.saturating_sub(k)..(i + k + 1).min(rows)].iter().any(|&d| d)).collect()
+    };
+    let k = (0..rows).find(|&k| grown(k).iter().filter(|&&d| d).count() as f64 >= share * rows as f64).unwrap();
+    let mask = grown(k);
+    edit_rows(path, |i, cells| {
+        if mask[i] {
+            cells[7..13].iter_mut().for_each(|c| *c = "-3.697314e+28".into());
+        }
+    });
+    mask.iter().filter(|&&d| d).count()
+}
+
+/// The held-back check's two commands (`rig identify`, then `rig validate --params` with its
+/// output) on `dir` alone: the table's rows, each checked against the held-back acceptance
+/// (every set `nrmse_2hz` <= 2 % and `nrmse_raw` <= 5 %, mean `nrmse_2hz` <= 1.5 %).
+fn held_back_check(dir: &Path) -> Vec<Vec<String>> {
+    let fitted = dir.join("fitted.yaml");
+    let table = dir.join("table.csv");
+    let o = rig_identify(dir, &fitted);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = rig_validate(dir, &table, &["--params", &s(&fitted)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    eprintln!("{}", stdout(&o));
+    let rows = read_table(&table);
+    let val = |r: &Vec<String>, j: usize| -> f64 { r[j].parse().unwrap() };
+    for r in &rows[1..] {
+        assert!(val(r, 3) <= 0.02 && val(r, 2) <= 0.05, "{}: {r:?}", dir.display());
+    }
+    let mean = rows[1..].iter().map(|r| val(r, 3)).sum::<f64>() / (rows.len() - 1) as f64;
+    assert!(mean <= 0.015, "{}: mean nrmse_2hz {mean}", dir.display());
+    rows
+}
+
+#[test]
+fn thesis_data_held_back_commands_on_one_session_meet_the_held_back_targets() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    // The two three-experiment sessions as published (exp1: worst set 1.25 %, mean 1.10 %;
+    // exp5: 0.96 %, 0.78 %). exp2, two experiments, fails through exp2-trigger-1 B (2.33 %):
+    // docs/validation.md, "Where the remaining error comes from".
+    for session in ["exp1", "exp5"] {
+        let dir = tmpdir("rig-cli", &format!("thesis-session-{session}"));
+        for e in 1..=3 {
+            for f in EXPERIMENT_FILES {
+                let name = f.replace("{}", &format!("{session}-{e}"));
+                std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
+            }
+        }
+        assert_eq!(held_back_check(&dir).len(), 7);
+    }
+    // The session the thesis recorded after exp5 (exp6, Table 6.1) lost sensor2 in 19-33 % of
+    // set B's rows and never in set A, as exp5 did in 6-17 %. exp5 with sensor2's set-B bursts
+    // grown to half of the rows: worst set 1.02 % (0.96 % as published).
+    let dir = tmpdir("rig-cli", "thesis-session-exp5-dropouts");
+    let mut grown = Vec::new();
+    for e in 1..=3 {
+        for f in EXPERIMENT_FILES {
+            let name = f.replace("{}", &format!("exp5-{e}"));
+            std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
+        }
+        grown.push(grow_sensor2_dropouts(&dir.join(format!("aurora-exp5-{e}-raw-b.csv")), 0.5));
+    }
+    let rows = held_back_check(&dir);
+    let reported: Vec<usize> = rows[1..].iter().filter(|r| r[1] == "B").map(|r| r[6].parse().unwrap()).collect();
+    assert_eq!(reported, grown, "dropouts reported in set B");
+    assert!(grown.iter().zip([347, 377, 371]).all(|(&g, n)| 2 * g >= n), "{grown:?}");
 }
 
 /// Rewrites every data line of `path` (the header kept) with `f(line index from 0, cells)`.
