@@ -121,8 +121,8 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<(Sta
     let mut states = Vec::new();
     for (r, rec) in rdr.records().enumerate() {
         let row = r + 1;
-        let rec = rec.map_err(|e| crate::table::record_failure(file, &e, row))?;
-        let line = rec.position().map_or(row as u64 + 1, |p| p.line());
+        let rec = rec.map_err(|e| crate::table::record_failure(text, file, &e, row))?;
+        let line = crate::table::record_line(text, rec.position(), row);
         let mut st = State { q: vec![0.0; n], qd: vec![0.0; n], qdd: vec![0.0; n] };
         for (k, &j) in idx.iter().enumerate() {
             let cell = rec.get(j).unwrap_or("");

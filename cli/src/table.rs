@@ -86,8 +86,8 @@ impl Table {
         let mut time = Vec::new();
         for (r, rec) in rdr.records().enumerate() {
             let row = r + 1;
-            let rec = rec.map_err(|e| record_failure(file, &e, row))?;
-            let line = rec.position().map_or(row as u64 + 1, |p| p.line());
+            let rec = rec.map_err(|e| record_failure(text, file, &e, row))?;
+            let line = record_line(text, rec.position(), row);
             for (j, cell) in rec.iter().enumerate() {
                 if j == time_col {
                     let t = parse_time(cell).ok_or_else(|| {
@@ -197,10 +197,15 @@ pub fn typo_hint(missing: &[impl AsRef<str>], headers: &[impl AsRef<str>], valid
         .unwrap_or_default()
 }
 
-/// The failure for an unreadable CSV record (data row `row`, 1-based): file, line, and a
-/// field-count mismatch spelled out.
-pub fn record_failure(file: &str, e: &csv::Error, row: usize) -> Failure {
-    let line = e.position().map_or(row as u64 + 1, |p| p.line());
+/// The line in `text` of data row `row` (1-based) that the CSV reader found at `position`.
+pub fn record_line(text: &str, position: Option<&csv::Position>, row: usize) -> u64 {
+    position.map_or(row as u64 + 1, |p| gyrodyn_replay::csv_hints::line_at(text.as_bytes(), p.byte()))
+}
+
+/// The failure for an unreadable CSV record of `text` (data row `row`, 1-based): file, line, and
+/// a field-count mismatch spelled out.
+pub fn record_failure(text: &str, file: &str, e: &csv::Error, row: usize) -> Failure {
+    let line = record_line(text, e.position(), row);
     let msg = match e.kind() {
         csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
             format!("row {row} has {len} fields but the header has {expected_len}")

@@ -296,6 +296,11 @@ fn bad_motion_files_name_the_row_and_column() {
     fails(&["replay", spec, "--motion", &p], 2, &["notime.csv:1: error: no time column"]);
     let p = w("bad.csv", "time,phi,alpha\n0,0,0\n0.01,x,0\n");
     fails(&["replay", spec, "--motion", &p], 2, &["bad.csv:3: error: row 2, column `phi`: `x` is not a number"]);
+    // Windows (CRLF) and old Mac (CR) line ends: the same line (the csv crate's count is off).
+    let p = w("bad-crlf.csv", "time,phi,alpha\r\n0,0,0\r\n0.01,0,0\r\n0.02,x,0\r\n");
+    fails(&["replay", spec, "--motion", &p], 2, &["bad-crlf.csv:4: error: row 3, column `phi`"]);
+    let p = w("bad-cr.csv", "time,phi,alpha\r0,0,0\r0.01,0,0\r0.02,x,0\r");
+    fails(&["replay", spec, "--motion", &p], 2, &["bad-cr.csv:4: error: row 3, column `phi`"]);
     let p = w("back.csv", "time,phi,alpha\n0,0,0\n0.01,0,0\n0.005,0,0\n");
     fails(&["replay", spec, "--motion", &p], 2, &["back.csv:4: error: row 3, column `time`", "does not increase"]);
     let p = w("short.csv", "time,phi,alpha\n0,0,0\n0.01,0\n");

@@ -347,6 +347,11 @@ fn rig_errors_name_the_file() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let err = stderr(&o);
     assert!(err.contains("aurora-one-raw-a.csv:6: error: column `s1Tx`: `1.2.3` is not a number"), "{err}");
+    // The same line in a Windows (CRLF) export.
+    let a = dir.join("aurora-one-raw-a.csv");
+    std::fs::write(&a, std::fs::read_to_string(&a).unwrap().replace('\n', "\r\n")).unwrap();
+    let err = stderr(&rig_identify(&dir, &dir.join("f.yaml")));
+    assert!(err.contains("aurora-one-raw-a.csv:6: error: column `s1Tx`"), "{err}");
     assert!(!dir.join("f.yaml").exists());
     // A spec the rig cannot replay.
     let o =

@@ -27,6 +27,16 @@ pub fn separator_hint<S: AsRef<str>>(fields: &[S]) -> &'static str {
     }
 }
 
+/// The 1-based line of byte offset `byte` in `text`, counting `\n`, `\r\n` and a lone `\r` (old
+/// Mac exports) as line ends. The `csv` crate's own line count is one short after every `\r\n`
+/// and never advances on a lone `\r`; its byte offsets are exact.
+pub fn line_at(text: &[u8], byte: u64) -> u64 {
+    let end = (byte as usize).min(text.len());
+    // A `\r\n` counts once, at its `\r` (the crate's offset of a record after one points at the `\n`).
+    let ends = (0..end).filter(|&i| text[i] == b'\r' || (text[i] == b'\n' && (i == 0 || text[i - 1] != b'\r'))).count();
+    ends as u64 + 1
+}
+
 /// The message for a file that is not UTF-8 text.
 pub const NOT_UTF8: &str =
     "the file is not valid UTF-8 text (save it as UTF-8 CSV; UTF-16 \"Unicode text\" is not read)";
@@ -44,5 +54,16 @@ mod tests {
         assert!(separator_hint(&["Time;Fx;Fy"]).contains("semicolon-separated"));
         assert!(separator_hint(&["Time\tFx"]).contains("tab-separated"));
         assert_eq!(separator_hint(&["Time", "Fx"]), "");
+    }
+
+    #[test]
+    fn lines_are_counted_for_every_line_ending() {
+        for text in ["h,x\n1,2\n3,4\n", "h,x\r\n1,2\r\n3,4\r\n", "h,x\r1,2\r3,4\r"] {
+            let mut r = csv::ReaderBuilder::new().from_reader(text.as_bytes());
+            let lines: Vec<u64> =
+                r.records().map(|rec| line_at(text.as_bytes(), rec.unwrap().position().unwrap().byte())).collect();
+            assert_eq!(lines, [2, 3], "{text:?}");
+        }
+        assert_eq!(line_at(b"a\r\nb", 100), 2);
     }
 }

@@ -131,8 +131,10 @@ fn unreadable(what: &str, e: &csv::Error) -> String {
 /// all-or-nothing group: when the header has none of them, their columns come back as NaN (never
 /// reported); when it has only some, the first missing one is an error.
 fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing: bool) -> Result<Vec<Vec<f64>>> {
-    let file = std::fs::File::open(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
-    let mut rdr = csv::ReaderBuilder::new().has_headers(false).flexible(true).trim(csv::Trim::All).from_reader(file);
+    let bytes = std::fs::read(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
+    let line = |p: Option<&csv::Position>| p.map_or(0, |p| crate::csv_hints::line_at(&bytes, p.byte()) as usize);
+    let mut rdr =
+        csv::ReaderBuilder::new().has_headers(false).flexible(true).trim(csv::Trim::All).from_reader(&bytes[..]);
     let mut records = rdr.records();
     let header = match records.next() {
         None => return Err(csv_err(path, 1, "-", "empty file (no header)")),
@@ -175,11 +177,10 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
         let rec = match rec {
             Ok(r) => r,
             Err(e) => {
-                let row = e.position().map(|p| p.line() as usize).unwrap_or(0);
-                return Err(csv_err(path, row, "-", unreadable("row", &e)));
+                return Err(csv_err(path, line(e.position()), "-", unreadable("row", &e)));
             }
         };
-        let row = rec.position().map(|p| p.line() as usize).unwrap_or(0);
+        let row = line(rec.position());
         if rec.iter().all(|f| f.is_empty()) {
             continue; // blank line
         }
