@@ -240,6 +240,24 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
     let to_grid = |v: &[f64]| -> Vec<f64> {
         if uniform { v.to_vec() } else { grid.iter().map(|&x| linear_at(t, v, x)).collect() }
     };
+    // The highest derivative the smoother must produce: 2 for a coordinate with neither rate
+    // column, 1 with one of them, 0 with both.
+    let need = m
+        .coords
+        .iter()
+        .filter(|c| table.index(&c.name).is_some())
+        .map(|c| ["_dot", "_ddot"].iter().filter(|s| table.index(&format!("{}{s}", c.name)).is_none()).count())
+        .max()
+        .unwrap_or(0);
+    if a.derivatives == Method::Savgol && a.poly < need {
+        return Err(Failure::input(format!(
+            "error: --poly {}: a Savitzky-Golay polynomial of degree {} has a zero {} derivative, and {file} needs {}: use --poly {need} or more (default 3)",
+            a.poly,
+            a.poly,
+            if need == 2 { "second" } else { "first" },
+            if need == 2 { "accelerations" } else { "velocities" }
+        )));
+    }
     let sm = Smoother::new(a, dt, file, grid.len(), uniform)?;
     let from_grid = |v: Vec<f64>| -> Result<Vec<f64>, Failure> {
         if uniform {

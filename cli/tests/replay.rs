@@ -357,6 +357,17 @@ fn bad_motion_files_name_the_row_and_column() {
             "ok.csv: error: the derivative filter (--order, --cutoff) (order 6, cutoff 1e-8 Hz) at 100 Hz sampling: cutoff 1e-8 Hz at 100 Hz sampling is too low for order 6",
         ],
     );
+    // A polynomial whose derivative the motion needs is zero: refused, not written as zeros.
+    fails(
+        &["replay", spec, "--motion", &p, "--derivatives", "savgol", "--window", "5", "--poly", "1"],
+        2,
+        &["error: --poly 1: a Savitzky-Golay polynomial of degree 1 has a zero second derivative, and", "--poly 2"],
+    );
+    fails(
+        &["replay", spec, "--motion", &p, "--cutoff", "50"],
+        2,
+        &["cutoff must be in (0, fs/2) = (0, 50) Hz, got 50"],
+    );
     fails(
         &["replay", spec, "--motion", &p, "--derivatives", "savgol", "--window", "99", "--poly", "60"],
         2,

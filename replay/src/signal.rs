@@ -124,12 +124,22 @@ pub fn butter_lowpass(order: usize, cutoff_hz: f64, fs_hz: f64) -> Result<Sos> {
     let dc: f64 = sections.iter().map(|c| (c[0] + c[1] + c[2]) / (c[3] + c[4] + c[5])).product();
     let stable = sections.iter().all(|c| c[5].abs() < 1.0 && c[4].abs() < 1.0 + c[5]);
     if !(stable && (dc - 1.0).abs() < 1e-6) {
-        return invalid(format!(
-            "cutoff {} Hz at {} Hz sampling is too low for order {order}: the sections lose their precision (DC gain {} instead of 1); use a higher cutoff or resample the signal",
-            short_number(cutoff_hz),
-            short_number(fs_hz),
-            short_number(dc)
-        ));
+        let gain = if stable { format!("DC gain {dc:.9} instead of 1") } else { "unstable sections".to_string() };
+        // The same loss of precision at a cutoff within rounding of fs/2 (tan(pi fc / fs) explodes).
+        return invalid(if cutoff_hz > fs_hz / 4.0 {
+            format!(
+                "cutoff {} Hz at {} Hz sampling is too close to fs/2 = {} Hz for order {order} ({gain}); use a cutoff below fs/2",
+                short_number(cutoff_hz),
+                short_number(fs_hz),
+                short_number(fs_hz / 2.0)
+            )
+        } else {
+            format!(
+                "cutoff {} Hz at {} Hz sampling is too low for order {order}: the sections lose their precision ({gain}); use a higher cutoff or resample the signal",
+                short_number(cutoff_hz),
+                short_number(fs_hz)
+            )
+        });
     }
     Ok(Sos { sections })
 }

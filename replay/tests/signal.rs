@@ -189,6 +189,9 @@ fn butterworth_refuses_cutoffs_it_cannot_represent() {
     assert!(butter_lowpass(6, 1e-4, 40.0).is_ok());
     let e = butter_lowpass(6, 1e-6, 40.0).unwrap_err().to_string();
     assert!(e.contains("too low for order 6") && e.contains("DC gain"), "{e}");
+    // Within rounding of fs/2 (a file's rate measured as 100.000000001 Hz, cutoff 50 Hz).
+    let e = butter_lowpass(6, 50.0, 100.0 * (1.0 + 1e-12)).unwrap_err().to_string();
+    assert!(e.contains("too close to fs/2 = 50 Hz for order 6"), "{e}");
 }
 
 #[test]
