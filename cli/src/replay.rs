@@ -52,6 +52,24 @@ pub struct DerivArgs {
     pub poly: usize,
 }
 
+impl DerivArgs {
+    /// How long (s) each end of a motion sampled every `dt` s carries the smoother's start-up, so
+    /// that `identify` leaves it out of the fit: 4 / cutoff for the Butterworth (the
+    /// forward-backward filter's edge transient, with the edge padding of scipy's `sosfiltfilt`,
+    /// falls below 1e-4 of the torque there; 1 s at the default 4 Hz), half the window for
+    /// Savitzky–Golay (where the edge polynomial takes over), nothing for `none`.
+    pub fn edge_s(&self, dt: f64) -> f64 {
+        match self.derivatives {
+            Method::Butterworth => EDGE_PERIODS / self.cutoff,
+            Method::Savgol => (self.window / 2) as f64 * dt,
+            Method::None => 0.0,
+        }
+    }
+}
+
+/// The Butterworth's edge in periods of its cutoff ([`DerivArgs::edge_s`]).
+pub const EDGE_PERIODS: f64 = 4.0;
+
 /// States of every coordinate at the motion file's sample times.
 pub struct Motion {
     /// Sample times (s).
@@ -468,26 +486,59 @@ pub struct Comparison {
     pub nrmse_filtered: f64,
     /// Largest absolute error (raw).
     pub max_error: f64,
-    /// Samples in the evaluation window.
+    /// Samples in the evaluation window that were scored.
     pub samples: usize,
+    /// Common samples left out of the offset and the metrics: the measured value is missing, or
+    /// the prediction is (a missing value, or a gap of more than [`MAX_GAP_STEPS`] steps).
+    pub left_out: usize,
+}
+
+/// The longest step of the predicted series, in median steps, across which a measured sample is
+/// still scored: a prediction is interpolated between neighbouring samples, never across a gap.
+pub const MAX_GAP_STEPS: f64 = 2.0;
+
+/// Whether a prediction exists at each time of `at`: both predicted samples around it hold a value
+/// (`present`) and are at most [`MAX_GAP_STEPS`] median steps apart.
+fn predicted_at(pt: &[f64], present: &[bool], at: &[f64]) -> Vec<bool> {
+    let max_step = MAX_GAP_STEPS * median_dt(pt) * (1.0 + 1e-9);
+    at.iter()
+        .map(|&x| {
+            let j = pt.partition_point(|&t| t <= x);
+            match j {
+                0 => false,
+                _ if j == pt.len() => pt[j - 1] == x && present[j - 1],
+                _ if pt[j - 1] == x => present[j - 1],
+                _ => present[j - 1] && present[j] && pt[j] - pt[j - 1] <= max_step,
+            }
+        })
+        .collect()
 }
 
 fn filter_name(hz: f64) -> String {
     format!("nrmse_{}hz", format!("{hz}").replace('.', "p"))
 }
 
-/// Compares a predicted and a measured series (see [`CompareArgs`]).
+/// Compares a predicted and a measured series (see [`CompareArgs`]). Missing values arrive
+/// filled (for the lag search and the filters), with `p_present` and `m_present` saying which
+/// were measured: only samples where both exist enter the offset and the metrics.
 #[allow(clippy::too_many_arguments)]
 pub fn compare_series(
     pt: &[f64],
     pv: &[f64],
+    p_present: &[bool],
     mt: &[f64],
     mv: &[f64],
+    m_present: &[bool],
     a: &CompareArgs,
     label: &str,
 ) -> Result<Comparison, Failure> {
     let input = |m: String| Failure::input(format!("error: {label}: {m}"));
     let spline = CubicSpline::new(pt, pv).map_err(|e| input(format!("predicted series: {e}")))?;
+    // The prediction at times `at`: the spline where it is covered, a straight line across a gap
+    // (a spline would overshoot there and spoil the lag search and the filtered neighbours).
+    let bridged = |at: &[f64], covered: &[bool]| -> Vec<f64> {
+        at.iter().zip(covered).map(|(&x, &c)| if c { spline.eval(x) } else { linear_at(pt, pv, x) }).collect()
+    };
     let dt = median_dt(mt);
     if !(dt.is_finite() && dt > 0.0) {
         return Err(input("the measured series needs at least two samples".into()));
@@ -524,7 +575,7 @@ pub fn compare_series(
         }
         let grid: Vec<f64> = (0..k).map(|i| lo + i as f64 * dt).collect();
         let mg: Vec<f64> = grid.iter().map(|&x| linear_at(mt, mv, x)).collect();
-        let pg: Vec<f64> = grid.iter().map(|&x| spline.eval(x)).collect();
+        let pg = bridged(&grid, &predicted_at(pt, p_present, &grid));
         let mf = sos.filtfilt(&mg).map_err(|e| input(e.to_string()))?;
         let pf = sos.filtfilt(&pg).map_err(|e| input(e.to_string()))?;
         let l = estimate_lag(&mf, &pf, fs, a.max_lag).map_err(|e| input(format!("lag search: {e}")))?;
@@ -537,17 +588,20 @@ pub fn compare_series(
     }
     let time: Vec<f64> = idx.iter().map(|&i| mt[i]).collect();
     let measured: Vec<f64> = idx.iter().map(|&i| mv[i]).collect();
-    let mut predicted: Vec<f64> = time.iter().map(|&x| spline.eval(x - lag)).collect();
+    let shifted: Vec<f64> = time.iter().map(|&x| x - lag).collect();
+    let covered = predicted_at(pt, p_present, &shifted);
+    let mut predicted = bridged(&shifted, &covered);
+    let scored: Vec<bool> = covered.iter().zip(&idx).map(|(&p, &i)| p && m_present[i]).collect();
     let (mut offset, mut static_span) = (0.0, None);
     if !a.no_offset {
         let (s0, s1) = match &a.r#static {
             Some(s) => parse_span(s, "--static")?,
             None => (time[0], time[0] + 1.0),
         };
-        let sel: Vec<usize> = (0..time.len()).filter(|&i| time[i] >= s0 && time[i] <= s1).collect();
+        let sel: Vec<usize> = (0..time.len()).filter(|&i| time[i] >= s0 && time[i] <= s1 && scored[i]).collect();
         if sel.is_empty() {
             return Err(input(format!(
-                "no common samples in the static window {s0}..{s1} s (the common span is {:.3}..{:.3} s)",
+                "no common samples in the static window {s0}..{s1} s (the common span is {:.3}..{:.3} s; samples where either value is missing do not count)",
                 time[0],
                 time[time.len() - 1]
             )));
@@ -562,9 +616,11 @@ pub fn compare_series(
         Some(s) => parse_span(s, "--window")?,
         None => (f64::NEG_INFINITY, f64::INFINITY),
     };
-    let win: Vec<usize> = (0..time.len()).filter(|&i| time[i] >= w0 && time[i] <= w1).collect();
+    let win: Vec<usize> = (0..time.len()).filter(|&i| time[i] >= w0 && time[i] <= w1 && scored[i]).collect();
     if win.len() < 2 {
-        return Err(input(format!("fewer than 2 common samples in the evaluation window {w0}..{w1} s")));
+        return Err(input(format!(
+            "fewer than 2 common samples with both values in the evaluation window {w0}..{w1} s"
+        )));
     }
     let pick = |v: &[f64]| -> Vec<f64> { win.iter().map(|&i| v[i]).collect() };
     let metric = |e: gyrodyn_replay::Error| input(e.to_string());
@@ -574,6 +630,7 @@ pub fn compare_series(
         nrmse_filtered: nrmse(&p2, &m2).map_err(metric)?,
         max_error: max_abs_error(&p, &mm).map_err(metric)?,
         samples: win.len(),
+        left_out: scored.iter().filter(|&&k| !k).count(),
         time,
         measured,
         predicted,
@@ -596,26 +653,41 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
                 pt.missing(&["tau_<coordinate>".to_string()], "name the predicted column with --column")
             })?,
         };
-    let (pv, _) = pt
-        .column_named(&column)?
-        .ok_or_else(|| pt.missing(std::slice::from_ref(&column), "choose it with --column"))?;
+    let pj = pt.index(&column).ok_or_else(|| pt.missing(std::slice::from_ref(&column), "choose it with --column"))?;
+    let (pv, p_missing) = pt.column(pj)?;
     let mcol = a.measured_column.clone().unwrap_or_else(|| column.clone());
-    let (mut mv, dropped) = mt
-        .column_named(&mcol)?
+    let mj = mt
+        .index(&mcol)
         .ok_or_else(|| mt.missing(std::slice::from_ref(&mcol), "choose the measured column with --measured-column"))?;
-    if dropped > 0 {
-        eprintln!("note: {}: {dropped} missing value(s) of `{mcol}` filled by linear interpolation", mt.file);
+    let (mut mv, m_missing) = mt.column(mj)?;
+    if pt.time.len() < 4 {
+        return Err(Failure::input(format!(
+            "{}: error: {} sample(s); a prediction needs at least 4 (it is interpolated by a cubic spline)",
+            pt.file,
+            pt.time.len()
+        )));
+    }
+    for (file, col, k) in [(&pt.file, &column, p_missing), (&mt.file, &mcol, m_missing)] {
+        if k > 0 {
+            eprintln!(
+                "note: {file}: {k} missing value(s) of `{col}` are left out of the offset and the metrics (filled by linear interpolation for the lag search and the filter only)"
+            );
+        }
     }
     if !a.scale.is_finite() || a.scale == 0.0 {
         return Err(Failure::input(format!("error: --scale must be a non-zero number, got {}", a.scale)));
     }
     mv.iter_mut().for_each(|v| *v *= a.scale);
-    let c = compare_series(&pt.time, &pv, &mt.time, &mv, a, &column)?;
-    if c.at_edge {
+    let c = compare_series(&pt.time, &pv, &pt.present(pj), &mt.time, &mv, &mt.present(mj), a, &column)?;
+    if c.left_out > 0 {
         eprintln!(
-            "warning: the lag {:.4} s sits on the edge of the +-{} s search window; widen it with --max-lag",
-            c.lag, a.max_lag
+            "note: {} of the {} common samples are left out of the offset and the metrics: a value is missing in one of the files, or the prediction has a gap of more than {MAX_GAP_STEPS} steps there",
+            c.left_out,
+            c.time.len()
         );
+    }
+    if c.at_edge {
+        eprintln!("{}", lag_edge_warning(&format!("{} and {}", pt.file, mt.file), a.max_lag));
     }
     if let Some(path) = &a.plot {
         let err: Vec<f64> = c.predicted.iter().zip(&c.measured).map(|(p, m)| p - m).collect();
@@ -641,6 +713,14 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
         c.nrmse_raw, c.nrmse_filtered, c.max_error, c.lag, c.offset, c.samples
     );
     Ok(s)
+}
+
+/// The warning for a lag found on the edge of the `+-max_lag` s search window: the true lag may
+/// lie outside it, and then the numbers compare unrelated samples.
+fn lag_edge_warning(what: &str, max_lag: f64) -> String {
+    format!(
+        "warning: {what}: the lag sits on the edge of the +-{max_lag} s search window, so the clocks may disagree by more and the numbers compare unrelated samples: check the times, or widen the window with --max-lag"
+    )
 }
 
 /// Options of `gyrodyn identify`.
@@ -679,9 +759,13 @@ struct Recording {
     splines: Vec<[CubicSpline; 3]>,
     t0: f64,
     t1: f64,
+    /// The motion's span less its edges ([`DerivArgs::edge_s`]): the samples the fit uses.
+    fit_span: (f64, f64),
     mtime: Vec<f64>,
-    /// Measured torque per fitted coordinate.
+    /// Measured torque per fitted coordinate (missing values filled, for the lag search).
     meas: Vec<Vec<f64>>,
+    /// Which of those values were measured: only these enter the fit.
+    present: Vec<Vec<bool>>,
 }
 
 impl Recording {
@@ -693,8 +777,10 @@ impl Recording {
         }
     }
 
+    /// The measured samples the fit uses at `lag`: inside the motion's span less its edges.
     fn rows(&self, lag: f64) -> Vec<usize> {
-        (0..self.mtime.len()).filter(|&i| self.mtime[i] - lag >= self.t0 && self.mtime[i] - lag <= self.t1).collect()
+        let (a, b) = self.fit_span;
+        (0..self.mtime.len()).filter(|&i| self.mtime[i] - lag >= a && self.mtime[i] - lag <= b).collect()
     }
 }
 
@@ -804,16 +890,21 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         let splines = (0..m.coords.len())
             .map(|c| Ok([sp(&mo.q[c])?, sp(&mo.qd[c])?, sp(&mo.qdd[c])?]))
             .collect::<Result<Vec<_>, Failure>>()?;
-        let mut meas = Vec::new();
+        let (mut meas, mut present) = (Vec::new(), Vec::new());
         for &c in &coords {
             let name = format!("tau_{}", m.coords[c].name);
-            let (v, k) = ttab.column_named(&name)?.ok_or_else(|| {
+            let j = ttab.index(&name).ok_or_else(|| {
                 ttab.missing(std::slice::from_ref(&name), "every measured file needs the fitted torques")
             })?;
+            let (v, k) = ttab.column(j)?;
             if k > 0 {
-                eprintln!("note: {}: {k} missing value(s) of `{name}` filled by linear interpolation", ttab.file);
+                eprintln!(
+                    "note: {}: {k} missing value(s) of `{name}` are left out of the fit (filled by linear interpolation for the lag search only)",
+                    ttab.file
+                );
             }
             meas.push(v);
+            present.push(ttab.present(j));
         }
         let (t0, t1) = (mo.time[0], mo.time[mo.time.len() - 1]);
         let inside = ttab.time.iter().filter(|&&t| t >= t0 && t <= t1).count();
@@ -825,13 +916,16 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 ttab.file, mtab.file
             )));
         }
+        let edge = a.deriv.edge_s(median_dt(&mo.time));
         recs.push(Recording {
             name: mtab.file.clone(),
             splines,
-            t0: mo.time[0],
-            t1: mo.time[mo.time.len() - 1],
+            t0,
+            t1,
+            fit_span: (t0 + edge, t1 - edge),
             mtime: ttab.time.clone(),
             meas,
+            present,
         });
     }
     let evs: Vec<Evaluator> =
@@ -851,9 +945,10 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             })
             .collect()
     };
-    let lag_of = |r: &Recording, theta: &[f64]| -> Result<f64, Failure> {
+    // The lag, and whether it sits on the edge of the search window.
+    let lag_of = |r: &Recording, theta: &[f64]| -> Result<(f64, bool), Failure> {
         if a.max_lag <= 0.0 {
-            return Ok(0.0);
+            return Ok((0.0, false));
         }
         let p = predict(r, theta, 0.0, 0)?;
         let inside: Vec<usize> = (0..r.mtime.len()).filter(|&i| r.mtime[i] >= r.t0 && r.mtime[i] <= r.t1).collect();
@@ -867,10 +962,11 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             .filtfilt(&inside.iter().map(|&i| p[i]).collect::<Vec<_>>())
             .map_err(|e| Failure::input(format!("error: {}: lag search: {e}", r.name)))?;
         estimate_lag(&mf, &pf, 1.0 / dt, a.max_lag)
-            .map(|l| l.seconds)
+            .map(|l| (l.seconds, l.at_window_edge))
             .map_err(|e| Failure::input(format!("error: {}: lag search: {e}", r.name)))
     };
-    let mut lags: Vec<f64> = recs.iter().map(|r| lag_of(r, &theta0)).collect::<Result<_, _>>()?;
+    let (mut lags, mut at_edge): (Vec<f64>, Vec<bool>) =
+        recs.iter().map(|r| lag_of(r, &theta0)).collect::<Result<Vec<_>, _>>()?.into_iter().unzip();
     let mut fitted = chosen.clone();
     let mut held: Vec<(usize, String)> = Vec::new();
     let mut result = None;
@@ -882,6 +978,9 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 for i in r.rows(lag) {
                     let st = r.state(r.mtime[i] - lag);
                     for (e, ev) in evs.iter().enumerate() {
+                        if !r.present[e][i] {
+                            continue;
+                        }
                         let y = ev.eval(&st).map_err(|x| Failure { code: 1, message: x })?;
                         let c = |k: usize| y[k + 1] - if centre { rest[e][k + 1] } else { 0.0 };
                         let mut known = y[0] - if centre { rest[e][0] } else { 0.0 };
@@ -913,8 +1012,9 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         loop {
             let (x, y) = build(&fitted, &lags)?;
             if x.nrows() <= x.ncols() {
+                let edge = recs.first().map_or(0.0, |r| r.fit_span.0 - r.t0);
                 return Err(Failure::input(format!(
-                    "error: {} samples for {} unknowns: the recordings are too short (or the lag pushes them outside the motion)",
+                    "error: {} samples for {} unknowns: the recordings are too short (the first and last {edge:.3} s of each motion are left out, its derivatives' start-up; or the lag pushes them outside the motion)",
                     x.nrows(),
                     x.ncols()
                 )));
@@ -975,7 +1075,8 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             for (j, &k) in fitted.iter().enumerate() {
                 theta[k] = ls.coef[j];
             }
-            lags = recs.iter().map(|r| lag_of(r, &theta)).collect::<Result<_, _>>()?;
+            (lags, at_edge) =
+                recs.iter().map(|r| lag_of(r, &theta)).collect::<Result<Vec<_>, _>>()?.into_iter().unzip();
             // Refit at the refined lags with every chosen column again.
             fitted = chosen.clone();
             held.clear();
@@ -983,6 +1084,9 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         } else {
             break;
         }
+    }
+    for (r, _) in recs.iter().zip(&at_edge).filter(|(_, e)| **e) {
+        eprintln!("{}", lag_edge_warning(&r.name, a.max_lag));
     }
     let mut cols = Vec::new();
     for &k in &chosen {
@@ -998,6 +1102,13 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
     let eqs: Vec<&str> = coords.iter().map(|&i| m.coords[i].name.as_str()).collect();
     let _ = writeln!(s, "# gyrodyn identify: {} recording(s), equation(s) of {}", recs.len(), eqs.join(", "));
     if let Some(ls) = &result {
+        let edge = recs.first().map_or(0.0, |r| r.fit_span.0 - r.t0);
+        if edge > 0.0 {
+            let _ = writeln!(
+                s,
+                "# the first and last {edge:.3} s of each motion are left out (its derivatives' start-up at the file's ends)"
+            );
+        }
         let _ = writeln!(
             s,
             "# {} samples, residual rms {:.6e}, scaled condition number {:.3}{}",

@@ -157,6 +157,12 @@ impl Table {
         Ok((v, n))
     }
 
+    /// Which cells of column `j` hold a value (false where missing: empty, `nan` or a dropout
+    /// marker; [`Table::column`] fills those).
+    pub fn present(&self, j: usize) -> Vec<bool> {
+        self.cols[j].iter().map(|v| !v.is_nan()).collect()
+    }
+
     /// A column by name, filled; `Ok(None)` if absent.
     pub fn column_named(&self, name: &str) -> Result<Option<(Vec<f64>, usize)>, Failure> {
         match self.index(name) {

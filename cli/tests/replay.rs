@@ -257,6 +257,91 @@ fn identify_names_the_groups_it_cannot_identify() {
     assert!(stdout(&o).is_empty());
 }
 
+/// Rewrites the data lines of a CSV with `f(time, line)` (`None` drops the line).
+fn rewrite(src: &std::path::Path, dst: &std::path::Path, f: impl Fn(f64, &str) -> Option<String>) {
+    let text = std::fs::read_to_string(src).unwrap();
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for l in lines {
+        let t: f64 = l.split(',').next().unwrap().parse().unwrap();
+        if let Some(l) = f(t, l) {
+            out += &format!("{l}\n");
+        }
+    }
+    std::fs::write(dst, out).unwrap();
+}
+
+/// The value of a `compare` table's column `name`.
+fn compare_value(text: &str, name: &str) -> f64 {
+    let rows = table(text);
+    let j = rows[0].iter().position(|h| h == name).unwrap();
+    rows[1][j].parse().unwrap()
+}
+
+#[test]
+fn missing_torque_is_left_out_and_a_lag_on_the_window_edge_is_reported() {
+    let syn = synthetic("missing");
+    let truth = |name: &str| syn.theta.iter().find(|(n, _)| n == name).unwrap().1;
+    // 4 s of the measured torque missing, inside the motion (5-9 s): left out of the fit, not
+    // fitted as the straight line the filling draws (which had put a3 many standard errors off).
+    let gappy = syn.dir.join("gappy.csv");
+    rewrite(&syn.measured, &gappy, |t, l| {
+        Some(if (5.0..9.0).contains(&t) { format!("{},", l.split(',').next().unwrap()) } else { l.to_string() })
+    });
+    let o = gyrodyn(&[
+        "identify",
+        "specs/single_gyro.yaml",
+        "--motion",
+        &s(&syn.motion),
+        "--measured",
+        &s(&gappy),
+        "--groups",
+        "a1,a3,a4,b_phi",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("250 missing value(s) of `tau_phi` are left out of the fit"), "{}", stderr(&o));
+    let text = stdout(&o);
+    // The samples inside the motion less its 1 s edges (4 / the 4 Hz cutoff), less the 250.
+    assert!(text.contains("# the first and last 1.000 s of each motion are left out"), "{text}");
+    let full = syn.identify(&["--groups", "a1,a3,a4,b_phi"]);
+    let n = |t: &str| -> usize { t.split(" samples").next().unwrap().rsplit("# ").next().unwrap().parse().unwrap() };
+    assert_eq!(n(&text) + 250, n(&stdout(&full)), "{text}");
+    let a3: f64 = table(&text).iter().find(|r| r[0] == "a3").unwrap()[1].parse().unwrap();
+    assert!((a3 - truth("a3")).abs() < 0.005 * truth("a3"), "a3 {a3} vs {}: {text}", truth("a3"));
+    // compare: the missing samples are not scored; nor is a stretch where the prediction has a
+    // gap (rows removed) instead of a spline drawn across it.
+    let pred = syn.dir.join("pred.csv");
+    let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&syn.motion), "--params", &s(&syn.truth)]);
+    std::fs::write(&pred, stdout(&o)).unwrap();
+    let cmp = |p: &std::path::Path, m: &std::path::Path| {
+        gyrodyn(&["compare", "--predicted", &s(p), "--measured", &s(m), "--static", "0:2.5"])
+    };
+    let clean = cmp(&pred, &syn.measured);
+    let o = cmp(&pred, &gappy);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("250 of the"), "{}", stderr(&o));
+    let (nc, ng) = (compare_value(&stdout(&clean), "samples"), compare_value(&stdout(&o), "samples"));
+    assert_eq!(ng + 250.0, nc);
+    let holed = syn.dir.join("pred-holed.csv");
+    rewrite(&pred, &holed, |t, l| (!(12.0..16.0).contains(&t)).then(|| l.to_string()));
+    let o = cmp(&holed, &syn.measured);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the prediction has a gap"), "{}", stderr(&o));
+    let (raw_clean, raw_holed) = (compare_value(&stdout(&clean), "nrmse_raw"), compare_value(&stdout(&o), "nrmse_raw"));
+    assert!(raw_holed < 1.1 * raw_clean, "{raw_holed} vs {raw_clean}: the gap is not scored");
+    assert!(compare_value(&stdout(&o), "samples") < nc - 240.0);
+    // Clocks 15 s apart: the lag lands on the edge of the 1 s window; both commands say so.
+    let late = syn.dir.join("late.csv");
+    rewrite(&syn.measured, &late, |t, l| Some(format!("{:.3},{}", t + 15.0, l.split_once(',').unwrap().1)));
+    let o = gyrodyn(&["identify", "specs/single_gyro.yaml", "--motion", &s(&syn.motion), "--measured", &s(&late)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("motion.csv: the lag sits on the edge of the +-1 s search window"), "{}", stderr(&o));
+    let o = gyrodyn(&["compare", "--predicted", &s(&pred), "--measured", &s(&late)]);
+    assert!(stderr(&o).contains("the lag sits on the edge of the +-1 s search window"), "{}", stderr(&o));
+    // Neither warns on the recording as it is.
+    assert!(!stderr(&clean).contains("warning") && !stderr(&full).contains("warning"), "{}", stderr(&clean));
+}
+
 fn fails(args: &[&str], code: i32, msgs: &[&str]) {
     failed(gyrodyn(args), &format!("{args:?}"), code, msgs);
 }

@@ -34,7 +34,10 @@ pub fn estimate_lag(a: &[f64], b: &[f64], fs: f64, max_lag_s: f64) -> Result<Lag
     let n = a.len();
     let kmax = (max_lag_s * fs).floor() as usize;
     if n < 3 || 2 * kmax + 3 > n {
-        return Err(Error::NotEnoughData(format!("estimate_lag: {n} samples for a window of ±{kmax} samples")));
+        return Err(Error::NotEnoughData(format!(
+            "{n} samples are too few for a lag search within ±{kmax} samples (±{max_lag_s} s), which needs {}: use a smaller --max-lag, or --max-lag 0 if the clocks agree",
+            2 * kmax + 3
+        )));
     }
     if a.iter().chain(b).any(|v| !v.is_finite()) {
         return invalid("estimate_lag input has a non-finite value");
