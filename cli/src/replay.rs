@@ -67,6 +67,28 @@ impl DerivArgs {
     }
 }
 
+/// The longest stretch (s) of a motion file without a value of a coordinate (missing cells, or
+/// a step between rows) that passes without a warning: its derivatives there are a straight
+/// line's. The rig's bound for sensor1 ([`gyrodyn_replay::pipeline::MAX_SENSOR1_GAP_S`]).
+pub const MAX_MOTION_GAP_S: f64 = gyrodyn_replay::pipeline::MAX_SENSOR1_GAP_S;
+
+/// The share of a coordinate's cells that may be missing before a motion file is refused: beyond
+/// it most of the motion would be interpolation. The rig's bound for sensor1
+/// ([`gyrodyn_replay::pipeline::MAX_SENSOR1_LOST_SHARE`]).
+pub const MAX_MISSING_SHARE: f64 = gyrodyn_replay::pipeline::MAX_SENSOR1_LOST_SHARE;
+
+/// The longest stretch without a value in a column: (seconds between consecutive values, or from
+/// the first row to the first value, or from the last value to the last row; the time it starts).
+fn longest_gap(t: &[f64], present: &[bool]) -> (f64, f64) {
+    let idx: Vec<usize> = (0..t.len()).filter(|&i| present[i]).collect();
+    let (Some(&first), Some(&last)) = (idx.first(), idx.last()) else { return (t[t.len() - 1] - t[0], t[0]) };
+    let ends = [(t[first] - t[0], t[0]), (t[t.len() - 1] - t[last], t[last])];
+    idx.windows(2)
+        .map(|w| (t[w[1]] - t[w[0]], t[w[0]]))
+        .chain(ends)
+        .fold((0.0, t[0]), |b, x| if x.0 > b.0 { x } else { b })
+}
+
 /// The Butterworth's edge in periods of its cutoff ([`DerivArgs::edge_s`]).
 pub const EDGE_PERIODS: f64 = 4.0;
 
@@ -238,6 +260,25 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
         let valid: Vec<String> =
             m.coords.iter().flat_map(|c| ["", "_dot", "_ddot"].map(|s| format!("{}{s}", c.name))).collect();
         return Err(table.missing_except(&missing, &what, &valid));
+    }
+    for c in &m.coords {
+        for name in ["", "_dot", "_ddot"].map(|x| format!("{}{x}", c.name)) {
+            let Some(j) = table.index(&name) else { continue };
+            let present = table.present(j);
+            let lost = present.iter().filter(|&&p| !p).count();
+            if lost as f64 > MAX_MISSING_SHARE * n as f64 {
+                return Err(Failure::input(format!(
+                    "{file}: error: {lost} of the {n} values of `{name}` are missing, more than {:.0} %: most of the motion would be interpolation",
+                    100.0 * MAX_MISSING_SHARE
+                )));
+            }
+            let (gap, after) = longest_gap(t, &present);
+            if gap > MAX_MOTION_GAP_S {
+                notes.push(format!(
+                    "warning: {file}: `{name}` has no value for {gap:.3} s after t = {after} s (missing cells or rows): its derivatives there are interpolation, not measurement"
+                ));
+            }
+        }
     }
     // Uniform grid: the file's own samples when uniform to 1 %, else a resampling at the median step.
     let dt = median_dt(t);

@@ -7,8 +7,10 @@
 //!   `hh:mm:ss.fff` clock time; it must increase strictly.
 //! - A cell that is empty, `nan`, or has a magnitude above 1e20 (the NDI
 //!   Aurora marks a dropped sample with such a number, -3.697e28 in the
-//!   thesis data) is *missing*: it is filled by linear interpolation in time
-//!   and counted.
+//!   thesis data) is *missing*: [`Table::column`] fills it by linear
+//!   interpolation in time (before the first or after the last value: that
+//!   value) and counts it, and [`Table::present`] says which cells were
+//!   measured, so that commands can leave filled values out of what they score.
 //! - Other cells must be numbers.
 
 use crate::{Failure, MAX_CSV_BYTES, read_text};

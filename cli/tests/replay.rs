@@ -394,6 +394,26 @@ fn bad_motion_files_name_the_row_and_column() {
     for i in 0..100 {
         ok += &format!("{},0,0\n", i as f64 * 0.01);
     }
+    // A coordinate missing for more than half of the rows is refused; a stretch over 1 s without
+    // a value (missing cells, or rows) is a warning.
+    let motion = |skip: &dyn Fn(usize) -> bool, gap_rows: bool| -> String {
+        let mut m = String::from("time,phi,alpha\n");
+        for i in (0..400).filter(|&i| !(gap_rows && skip(i))) {
+            let t = i as f64 * 0.01;
+            let phi = if skip(i) { String::new() } else { format!("{}", (t * 3.0).sin() * 0.2) };
+            m += &format!("{t},{phi},0\n");
+        }
+        m
+    };
+    let p = w("mostly-missing.csv", &motion(&|i| i > 150, false));
+    fails(&["replay", spec, "--motion", &p], 2, &["249 of the 400 values of `phi` are missing, more than 50 %"]);
+    for (name, rows) in [("lost-cells.csv", false), ("lost-rows.csv", true)] {
+        let p = w(name, &motion(&|i| (100..250).contains(&i), rows));
+        let o = gyrodyn(&["replay", spec, "--motion", &p]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(stderr(&o).contains("`phi` has no value for 1.510 s after t = 0.99 s"), "{name}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("`alpha` has no value") || rows, "{}", stderr(&o));
+    }
     let p = w("ok.csv", &ok);
     fails(
         &["replay", spec, "--motion", &p, "--cutoff", "80"],
