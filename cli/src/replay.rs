@@ -192,7 +192,7 @@ impl Smoother {
             gyrodyn_replay::signal::savgol_weights(a.window, a.poly, 0, dt)
                 .map_err(|e| Failure::input(format!("error: --window {} --poly {}: {e}", a.window, a.poly)))?;
         }
-        if n < 4 {
+        if n < 4 && a.derivatives != Method::None {
             return Err(Failure::input(format!("error: {has}; at least 4 are needed for derivatives")));
         }
         Ok(Smoother { method: a.derivatives, sos, window: a.window, poly: a.poly, dt })
@@ -283,7 +283,9 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
     // Uniform grid: the file's own samples when uniform to 1 %, else a resampling at the median step.
     let dt = median_dt(t);
     if !(dt.is_finite() && dt > 0.0) || n < 2 {
-        return Err(Failure::input(format!("{file}: error: at least two samples are needed")));
+        return Err(Failure::input(format!(
+            "{file}: error: {n} sample(s); a motion needs at least two (its time step sets the filters and the lag search); for single states use `gyrodyn eval`"
+        )));
     }
     let uniform = t.windows(2).all(|w| ((w[1] - w[0]) - dt).abs() <= 0.01 * dt);
     let grid: Vec<f64> = if uniform {
@@ -591,6 +593,7 @@ pub fn compare_series(
     if !(a.max_lag.is_finite() && a.max_lag >= 0.0) {
         return Err(input(format!("--max-lag must be a non-negative number of seconds, got {}", a.max_lag)));
     }
+    check_max_lag(a.max_lag, dt, label)?;
     // Lag: on a uniform grid over the overlap, both filtered.
     let (lo, hi) = (pt[0].max(mt[0]), pt[pt.len() - 1].min(mt[mt.len() - 1]));
     if hi - lo < 2.0 * a.max_lag + 10.0 * dt {
@@ -754,6 +757,17 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
         c.nrmse_raw, c.nrmse_filtered, c.max_error, c.lag, c.offset, c.samples
     );
     Ok(s)
+}
+
+/// Refuses a lag window shorter than one sample step `dt` (s) of `what`: it would search nothing
+/// while reading as a search.
+fn check_max_lag(max_lag: f64, dt: f64, what: &str) -> Result<(), Failure> {
+    if max_lag > 0.0 && max_lag < dt {
+        return Err(Failure::input(format!(
+            "error: {what}: --max-lag {max_lag} s is shorter than one sample step ({dt:.6} s), so no lag would be searched: give 0 to trust the clocks, or at least {dt:.6}"
+        )));
+    }
+    Ok(())
 }
 
 /// The warning for a lag found on the edge of the `+-max_lag` s search window: the true lag may
@@ -994,6 +1008,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         let p = predict(r, theta, 0.0, 0)?;
         let inside: Vec<usize> = (0..r.mtime.len()).filter(|&i| r.mtime[i] >= r.t0 && r.mtime[i] <= r.t1).collect();
         let dt = median_dt(&r.mtime);
+        check_max_lag(a.max_lag, dt, &r.name)?;
         let sos = butter_lowpass(6, 2.0f64.min(0.2 / dt), 1.0 / dt)
             .map_err(|e| Failure::input(format!("error: {}: {e}", r.name)))?;
         let mf = sos
@@ -1126,6 +1141,13 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             break;
         }
     }
+    if result.is_none() {
+        let why: Vec<String> = held.iter().map(|(k, w)| format!("`{}` {w}", reg.columns[*k].name)).collect();
+        return Err(Failure::input(format!(
+            "error: identify: no column can be fitted on these recordings: {}",
+            if why.is_empty() { "none was chosen".to_string() } else { why.join("; ") }
+        )));
+    }
     for (r, _) in recs.iter().zip(&at_edge).filter(|(_, e)| **e) {
         eprintln!("{}", lag_edge_warning(&r.name, a.max_lag));
     }
@@ -1191,7 +1213,10 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
     }
     if let Some(path) = &a.output {
         let mut y = String::new();
-        let _ = writeln!(y, "# Written by `gyrodyn identify` from {} recording(s).", recs.len());
+        let _ = writeln!(y, "# Written by `gyrodyn identify` from {} recording(s):", recs.len());
+        for ((r, t), lag) in recs.iter().zip(&tables).zip(&lags) {
+            let _ = writeln!(y, "#   --motion {} --measured {} (lag {lag:+.4} s)", r.name, t.1.file);
+        }
         let _ = writeln!(y, "# Read by `gyrodyn eval/replay --params`; see docs/validation.md.");
         write_parameters(&mut y, out, a.params.as_deref())?;
         y += "groups:\n";

@@ -107,8 +107,9 @@ impl Table {
                         return Err(err(
                             line,
                             format!(
-                                "row {row}, column `{}`: time {cell} does not increase (previous row: {prev} s)",
-                                headers[j]
+                                "row {row}, column `{}`: time {cell} does not increase (previous row: {prev} s){}",
+                                headers[j],
+                                gyrodyn_replay::series::midnight_hint(prev, t)
                             ),
                         ));
                     }

@@ -255,6 +255,25 @@ fn identify_names_the_groups_it_cannot_identify() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("column `a5` does not appear"), "{}", stderr(&o));
     assert!(stdout(&o).is_empty());
+    // A recording without motion excites only the gravity columns at the rest pose, which the
+    // offset absorbs: nothing can be fitted, and that is an error, not a report of held columns.
+    let still = syn.dir.join("still.csv");
+    rewrite(&syn.motion, &still, |t, _| Some(format!("{t:.2},0,0")));
+    let o = gyrodyn(&["identify", "specs/single_gyro.yaml", "--motion", &s(&still), "--measured", &s(&syn.measured)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    assert!(
+        stderr(&o).contains("error: identify: no column can be fitted on these recordings: `a1` not excited"),
+        "{}",
+        stderr(&o)
+    );
+    // A lag window shorter than one sample step searches nothing: refused.
+    let o = syn.identify(&["--max-lag", "1e-9"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--max-lag 0.000000001 s is shorter than one sample step (0.016000 s)"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// Rewrites the data lines of a CSV with `f(time, line)` (`None` drops the line).
@@ -388,6 +407,12 @@ fn bad_motion_files_name_the_row_and_column() {
     fails(&["replay", spec, "--motion", &p], 2, &["bad-cr.csv:4: error: row 3, column `phi`"]);
     let p = w("back.csv", "time,phi,alpha\n0,0,0\n0.01,0,0\n0.005,0,0\n");
     fails(&["replay", spec, "--motion", &p], 2, &["back.csv:4: error: row 3, column `time`", "does not increase"]);
+    let p = w("midnight.csv", "time,phi,alpha\n23:59:59.980,0,0\n23:59:59.990,0,0\n00:00:00.000,0,0\n");
+    fails(
+        &["replay", spec, "--motion", &p],
+        2,
+        &["midnight.csv:4:", "does not increase", "the clock passed midnight?"],
+    );
     let p = w("short.csv", "time,phi,alpha\n0,0,0\n0.01,0\n");
     fails(&["replay", spec, "--motion", &p], 2, &["short.csv:3: error: row 2 has 2 fields but the header has 3"]);
     let mut ok = String::from("time,phi,alpha\n");

@@ -193,7 +193,8 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
                 let t = parse_hms(field)
                     .ok_or_else(|| csv_err(path, row, name, format!("`{field}` is not a time hh:mm:ss.fff")))?;
                 if t <= last_time {
-                    return Err(csv_err(path, row, name, format!("time {field} does not increase")));
+                    let hint = crate::series::midnight_hint(last_time, t);
+                    return Err(csv_err(path, row, name, format!("time {field} does not increase{hint}")));
                 }
                 last_time = t;
                 t

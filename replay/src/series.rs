@@ -30,6 +30,16 @@ pub fn parse_hms(s: &str) -> Option<f64> {
     Some(total)
 }
 
+/// The hint for a clock time that goes back by more than 12 h from `previous` to `t` (s): the
+/// clock passed midnight, which `hh:mm:ss.fff` times cannot say. Empty otherwise.
+pub fn midnight_hint(previous: f64, t: f64) -> &'static str {
+    if previous - t > 12.0 * 3600.0 {
+        " (the clock passed midnight? give such a recording's times in seconds, or as hours past 24)"
+    } else {
+        ""
+    }
+}
+
 /// Physical unit of a series, with conversion to SI.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Unit {
