@@ -15,7 +15,12 @@
 //! The torque is `Y0 + sum_k theta_k Y_k` (the regressor form): `parameters`
 //! change the spec's values, every `theta_k` is then computed from them, and
 //! `groups` finally replace individual `theta_k`. Errors name the file, line,
-//! column and key, like spec errors.
+//! column and key, like spec errors. `parameters` must still describe a
+//! physical system (the spec's checks: positive masses, inertias satisfying
+//! the triangle inequality, damping not negative), and one 100 times or more
+//! from the spec's value is warned about as a unit slip ([`UNIT_SLIP_FACTOR`]).
+//! `groups` are effective coefficients, as a fit returns them, and are not
+//! checked against physics: a fit may legitimately give a negative one.
 
 use crate::Failure;
 use gyrodyn_deriver::Output;
@@ -24,6 +29,11 @@ use gyrodyn_deriver::eval::{Evaluator, State};
 use gyrodyn_deriver::regressor::Regressor;
 use gyrodyn_deriver::yaml::{Node, Value};
 use std::path::Path;
+
+/// How far (a factor either way) a `parameters:` override may be from the spec's value before it
+/// is warned about as a likely unit slip: 100 is more than any real design change of one
+/// prototype's masses or lengths, and less than a mm-for-m (1000) or g-for-kg slip.
+pub const UNIT_SLIP_FACTOR: f64 = 100.0;
 
 /// Largest params file accepted.
 const MAX_PARAMS_BYTES: u64 = 1 << 20;
@@ -152,6 +162,25 @@ impl ParamsFile {
         Ok(out)
     }
 
+    /// Warnings for `parameters:` overrides [`UNIT_SLIP_FACTOR`] times or more larger or smaller
+    /// than the spec's value: a value in the spec's units (mm, g) in a file that is SI.
+    pub fn unit_warnings(&self, out: &Output) -> Vec<String> {
+        let m = &out.derivation.model;
+        self.parameters
+            .iter()
+            .filter_map(|e| {
+                let spec = m.params[m.param_index(&e.name)?].value;
+                let ratio = (e.value / spec).abs();
+                (spec != 0.0 && e.value != 0.0 && !(1.0 / UNIT_SLIP_FACTOR..UNIT_SLIP_FACTOR).contains(&ratio)).then(|| {
+                    format!(
+                        "warning: {}:{}: parameters.{} = {:e} is {:.3e} times the spec's {:e} (SI): params files are SI (m, kg, kg m^2), not the spec's units",
+                        self.file, e.loc.line, e.name, e.value, ratio, spec
+                    )
+                })
+            })
+            .collect()
+    }
+
     /// Applies the file to a derived spec: parameter values (SI, indexed
     /// like the model's parameters) and the `groups` overrides, every name
     /// checked against the spec.
@@ -240,6 +269,9 @@ pub fn resolve_optional(out: &Output, params: Option<&Path>) -> Result<(Resolved
             }
             let reg = Regressor::new(&out.derivation.model, &out.equations);
             let resolved = pf.resolve(out, &reg)?;
+            for w in pf.unit_warnings(out) {
+                eprintln!("{w}");
+            }
             // This command does not apply the `rig:` section, but a broken one is still an error
             // (as in `gyrodyn rig`), not silently ignored. Its coordinate is checked when the spec
             // is a rig layout (one head coordinate).

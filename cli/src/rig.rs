@@ -609,6 +609,9 @@ pub fn validate(
     let (values, groups) = match &pf {
         Some(pf) => {
             let r = pf.resolve(out, &reg)?;
+            for w in pf.unit_warnings(out) {
+                eprintln!("{w}");
+            }
             (r.values, r.groups)
         }
         None => (out.derivation.model.param_values(), Vec::new()),

@@ -657,4 +657,16 @@ fn bad_params_files_name_line_and_key() {
         };
         fails(&args, 2, &[msg, help]);
     }
+    // A length in mm in a file that is SI: used (it may be meant) but warned about at its line.
+    let p = d.join("mm.yaml");
+    std::fs::write(&p, "parameters:\n  m_H: 4.2\n  z_H: 100\n").unwrap();
+    let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &st, "--params", &s(&p)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("warning: ")
+            && err.contains("mm.yaml:3: parameters.z_H = 1e2 is 1.000e3 times the spec's 1e-1 (SI)"),
+        "{err}"
+    );
+    assert!(!err.contains("m_H"), "{err}");
 }
