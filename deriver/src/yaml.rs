@@ -302,6 +302,20 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
             } else {
                 (reason.split(" at line ").next().unwrap_or(&reason).to_string(), None, Kind::Input)
             };
+            // The scanner reports a tab at the token before it (the value on the previous line):
+            // point at the tab itself, and say what to do.
+            let from = src.split_inclusive('\n').take(loc.line.saturating_sub(1) as usize).map(str::len).sum::<usize>();
+            let (loc, help) = match src.get(from..).and_then(|rest| rest.find('\t')) {
+                Some(k) if reason.contains("tab") => {
+                    let at = from + k;
+                    let line_start = src[..at].rfind('\n').map_or(0, |i| i + 1);
+                    let line = src[..at].matches('\n').count() as u32 + 1;
+                    let column = src[line_start..at].chars().count() as u32 + 1;
+                    let tab = Loc { line, column, start: at, len: 1 };
+                    (tab, Some(help.unwrap_or_else(|| "YAML indents with spaces, never tabs".to_string())))
+                }
+                _ => (loc, help),
+            };
             let mut d = Diagnostic::error(file, loc, "", format!("invalid YAML: {reason}")).of_kind(kind);
             d.span = Some((loc.start, 1));
             if let Some(h) = help {
@@ -315,6 +329,16 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_tab_is_pointed_at_itself() {
+        for (src, line) in [("a:\n\tb: 1\n", 2), ("a:\n  b: 1\n\tc: 2\n", 3), ("a: \"x\ty\"\nb: 1\n\tc: 2\n", 3)] {
+            let e = parse(src, "t.yaml", &Limits::default()).unwrap_err();
+            let d = &e.diagnostics[0];
+            assert_eq!((d.line, d.column), (line, 1), "{src:?}: {}", e.render(src));
+            assert!(e.render(src).contains("YAML indents with spaces, never tabs"), "{}", e.render(src));
+        }
+    }
 
     #[test]
     fn keeps_locations_and_number_text() {
