@@ -340,7 +340,7 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
         }
     };
     let (mut q, mut qd, mut qdd) = (Vec::new(), Vec::new(), Vec::new());
-    let mut rate_notes = Vec::new();
+    let (mut rate_notes, mut rate_warnings) = (Vec::new(), Vec::new());
     for c in &m.coords {
         let Some(raw) = col(&c.name)? else {
             let rate = c.nominal_rate.unwrap_or(0.0);
@@ -367,12 +367,32 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
         }
         let g = to_grid(&raw);
         q.push(from_grid(sm.apply(&g, 0)?)?);
+        // A given rate column is used as it is, but checked against the derivative of the column
+        // below it: a sign or a unit (deg/s for rad/s) that disagrees is warned about.
+        let mut check = |name: String, given: &[f64], below: &[f64], below_name: String| -> Result<(), Failure> {
+            if a.derivatives != Method::None {
+                let smoothed = sm.apply(&to_grid(given), 0)?;
+                let derived = sm.apply(below, 1)?;
+                rate_warnings.extend(rate_disagreement(file, &name, &below_name, &smoothed, &derived));
+            }
+            Ok(())
+        };
         let v = match &given_d {
-            Some(v) => v.clone(),
+            Some(v) => {
+                check(format!("{}_dot", c.name), v, &g, format!("`{}`", c.name))?;
+                v.clone()
+            }
             None => from_grid(sm.apply(&g, 1)?)?,
         };
         let acc = match (&given_dd, &given_d) {
-            (Some(x), _) => x.clone(),
+            (Some(x), gd) => {
+                let (below, below_name) = match gd {
+                    Some(v) => (to_grid(v), format!("the given `{}_dot`", c.name)),
+                    None => (sm.apply(&g, 1)?, format!("`{}`'s derivative", c.name)),
+                };
+                check(format!("{}_ddot", c.name), x, &below, below_name)?;
+                x.clone()
+            }
             (None, Some(v)) => from_grid(sm.apply(&to_grid(v), 1)?)?,
             (None, None) => from_grid(sm.apply(&g, 2)?)?,
         };
@@ -380,8 +400,34 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
         qdd.push(acc);
     }
     notes.extend(rate_notes);
+    notes.extend(rate_warnings);
     Ok(Motion { time: t.clone(), q, qd, qdd, notes })
 }
+
+/// The warning when a given rate column `name` (smoothed) and the derivative of the column below
+/// it (`below`, as named in the message) disagree: a correlation below [`RATE_MIN_CORRELATION`] (a sign, or another signal), or an
+/// rms ratio outside 1 / [`RATE_MAX_RATIO`] .. [`RATE_MAX_RATIO`] (a unit: deg/s is 57.3 times
+/// rad/s). `None` when they agree, or when the derivative is too small to judge.
+fn rate_disagreement(file: &str, name: &str, below: &str, given: &[f64], derived: &[f64]) -> Option<String> {
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    let (rg, rd) = (rms(given), rms(derived));
+    if !(rd > 0.0 && rg > 0.0) {
+        return None;
+    }
+    let corr = given.iter().zip(derived).map(|(x, y)| x * y).sum::<f64>() / (given.len() as f64 * rg * rd);
+    let ratio = rg / rd;
+    (corr < RATE_MIN_CORRELATION || !(1.0 / RATE_MAX_RATIO..RATE_MAX_RATIO).contains(&ratio)).then(|| {
+        format!(
+            "warning: {file}: the given `{name}` disagrees with the derivative of {below}: correlation {corr:.2}, rms ratio {ratio:.3} (a flipped sign, or another unit: deg/s is 57.3 times rad/s); it is used as given"
+        )
+    })
+}
+
+/// The correlation below which a given rate column is warned about ([`rate_disagreement`]).
+pub const RATE_MIN_CORRELATION: f64 = 0.5;
+
+/// The rms ratio beyond which a given rate column is warned about ([`rate_disagreement`]).
+pub const RATE_MAX_RATIO: f64 = 1.5;
 
 fn fmt17(x: f64) -> String {
     format!("{x:.16e}")

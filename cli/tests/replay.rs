@@ -430,6 +430,29 @@ fn bad_motion_files_name_the_row_and_column() {
         }
         m
     };
+    // Given rates are used as given, but one that disagrees with the derivative of the column
+    // below it (deg/s for rad/s, a flipped sign) is warned about; consistent ones are not.
+    let rates = |scale: f64| -> String {
+        let mut m = String::from("time,phi,phi_dot,alpha\n");
+        for i in 0..400 {
+            let t = i as f64 * 0.01;
+            m += &format!("{t},{},{},0\n", (t * 3.0).sin() * 0.2, scale * (t * 3.0).cos() * 0.6);
+        }
+        m
+    };
+    for (name, scale, expected) in [
+        ("deg-per-s.csv", 180.0 / std::f64::consts::PI, Some("rms ratio 57.")),
+        ("flipped.csv", -1.0, Some("correlation -1.00")),
+        ("consistent.csv", 1.0, None),
+    ] {
+        let o = gyrodyn(&["replay", spec, "--motion", &w(name, &rates(scale))]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let warned = stderr(&o).contains("the given `phi_dot` disagrees with the derivative of `phi`");
+        match expected {
+            Some(e) => assert!(warned && stderr(&o).contains(e), "{name}: {}", stderr(&o)),
+            None => assert!(!stderr(&o).contains("warning"), "{name}: {}", stderr(&o)),
+        }
+    }
     let p = w("mostly-missing.csv", &motion(&|i| i > 150, false));
     fails(&["replay", spec, "--motion", &p], 2, &["249 of the 400 values of `phi` are missing, more than 50 %"]);
     for (name, rows) in [("lost-cells.csv", false), ("lost-rows.csv", true)] {
