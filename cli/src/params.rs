@@ -171,7 +171,7 @@ impl ParamsFile {
             .filter_map(|e| {
                 let spec = m.params[m.param_index(&e.name)?].value;
                 let ratio = (e.value / spec).abs();
-                (spec != 0.0 && e.value != 0.0 && !(1.0 / UNIT_SLIP_FACTOR..UNIT_SLIP_FACTOR).contains(&ratio)).then(|| {
+                (spec != 0.0 && e.value != 0.0 && (ratio >= UNIT_SLIP_FACTOR || ratio <= 1.0 / UNIT_SLIP_FACTOR)).then(|| {
                     format!(
                         "warning: {}:{}: parameters.{} = {:e} is {:.3e} times the spec's {:e} (SI): params files are SI (m, kg, kg m^2), not the spec's units",
                         self.file, e.loc.line, e.name, e.value, ratio, spec

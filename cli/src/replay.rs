@@ -89,6 +89,9 @@ fn longest_gap(t: &[f64], present: &[bool]) -> (f64, f64) {
         .fold((0.0, t[0]), |b, x| if x.0 > b.0 { x } else { b })
 }
 
+/// The fewest measured values of one fitted torque that one recording must bring to `identify`.
+pub const MIN_FIT_SAMPLES: usize = 10;
+
 /// The Butterworth's edge in periods of its cutoff ([`DerivArgs::edge_s`]).
 pub const EDGE_PERIODS: f64 = 4.0;
 
@@ -273,7 +276,9 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
                 )));
             }
             let (gap, after) = longest_gap(t, &present);
-            if gap > MAX_MOTION_GAP_S {
+            // A file sampled slower than the bound has such stretches by design: only a gap of
+            // several of its own steps is one.
+            if gap > MAX_MOTION_GAP_S && gap > MAX_GAP_STEPS * median_dt(t) * (1.0 + 1e-9) {
                 notes.push(format!(
                     "warning: {file}: `{name}` has no value for {gap:.3} s after t = {after} s (missing cells or rows): its derivatives there are interpolation, not measurement"
                 ));
@@ -371,9 +376,18 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
         // below it: a sign or a unit (deg/s for rad/s) that disagrees is warned about.
         let mut check = |name: String, given: &[f64], below: &[f64], below_name: String| -> Result<(), Failure> {
             if a.derivatives != Method::None {
-                let smoothed = sm.apply(&to_grid(given), 0)?;
-                let derived = sm.apply(below, 1)?;
-                rate_warnings.extend(rate_disagreement(file, &name, &below_name, &smoothed, &derived));
+                // Only where the column below moves well above its noise (a held coordinate's
+                // derivative is noise, and two noises need not agree).
+                let level = sm.apply(below, 0)?;
+                let noise =
+                    (below.iter().zip(&level).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / below.len() as f64).sqrt();
+                let (lo, hi) =
+                    level.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+                if hi - lo > RATE_MIN_MOTION_TO_NOISE * noise {
+                    let smoothed = sm.apply(&to_grid(given), 0)?;
+                    let derived = sm.apply(below, 1)?;
+                    rate_warnings.extend(rate_disagreement(file, &name, &below_name, &smoothed, &derived));
+                }
             }
             Ok(())
         };
@@ -405,9 +419,10 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
 }
 
 /// The warning when a given rate column `name` (smoothed) and the derivative of the column below
-/// it (`below`, as named in the message) disagree: a correlation below [`RATE_MIN_CORRELATION`] (a sign, or another signal), or an
-/// rms ratio outside 1 / [`RATE_MAX_RATIO`] .. [`RATE_MAX_RATIO`] (a unit: deg/s is 57.3 times
-/// rad/s). `None` when they agree, or when the derivative is too small to judge.
+/// it (`below`, as named in the message) disagree: an uncentred correlation (the cosine of the two
+/// signals, which also sees a flipped constant rate) below [`RATE_MIN_CORRELATION`] (a sign, or
+/// another signal), or an rms ratio outside 1 / [`RATE_MAX_RATIO`] .. [`RATE_MAX_RATIO`] (a unit:
+/// deg/s is 57.3 times rad/s). `None` when they agree or either is zero.
 fn rate_disagreement(file: &str, name: &str, below: &str, given: &[f64], derived: &[f64]) -> Option<String> {
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     let (rg, rd) = (rms(given), rms(derived));
@@ -422,6 +437,10 @@ fn rate_disagreement(file: &str, name: &str, below: &str, given: &[f64], derived
         )
     })
 }
+
+/// How far the column below a given rate column must range, in multiples of its noise (its rms
+/// about its smoothed self), for the rate to be checked ([`rate_disagreement`]).
+pub const RATE_MIN_MOTION_TO_NOISE: f64 = 20.0;
 
 /// The correlation below which a given rate column is warned about ([`rate_disagreement`]).
 pub const RATE_MIN_CORRELATION: f64 = 0.5;
@@ -531,7 +550,7 @@ pub struct CompareArgs {
     /// Lag search window (s): the lag is searched within +-MAX_LAG; 0 disables the search.
     #[arg(long, default_value_t = 1.0)]
     pub max_lag: f64,
-    /// Static window START:END (s, measured clock) for the offset of a zeroed sensor (default: the first second of the common time span).
+    /// Static window START:END (s, measured clock) for the offset of a zeroed sensor (default: the first second of the common time span from its first scored sample).
     #[arg(long)]
     pub r#static: Option<String>,
     /// The measurement is absolute: no offset.
@@ -686,7 +705,10 @@ pub fn compare_series(
     if !a.no_offset {
         let (s0, s1) = match &a.r#static {
             Some(s) => parse_span(s, "--static")?,
-            None => (time[0], time[0] + 1.0),
+            None => {
+                let first = (0..time.len()).find(|&i| scored[i]).map_or(time[0], |i| time[i]);
+                (first, first + 1.0)
+            }
         };
         let sel: Vec<usize> = (0..time.len()).filter(|&i| time[i] >= s0 && time[i] <= s1 && scored[i]).collect();
         if sel.is_empty() {
@@ -700,7 +722,11 @@ pub fn compare_series(
         predicted.iter_mut().for_each(|p| *p += offset);
         static_span = Some((s0, s1));
     }
-    let mf = sos.filtfilt(&measured).map_err(|e| input(e.to_string()))?;
+    // The filter needs every sample; where one is not scored the measurement is given the
+    // prediction's value, so that the error there is zero and no invented error is smeared into
+    // the scored neighbours (the filter is linear: it filters the error).
+    let m_filled: Vec<f64> = (0..time.len()).map(|i| if scored[i] { measured[i] } else { predicted[i] }).collect();
+    let mf = sos.filtfilt(&m_filled).map_err(|e| input(e.to_string()))?;
     let pf = sos.filtfilt(&predicted).map_err(|e| input(e.to_string()))?;
     let (w0, w1) = match &a.window {
         Some(s) => parse_span(s, "--window")?,
@@ -760,7 +786,7 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
     for (file, col, k) in [(&pt.file, &column, p_missing), (&mt.file, &mcol, m_missing)] {
         if k > 0 {
             eprintln!(
-                "note: {file}: {k} missing value(s) of `{col}` are left out of the offset and the metrics (filled by linear interpolation for the lag search and the filter only)"
+                "note: {file}: {k} missing value(s) of `{col}` are left out of the offset and the metrics (filled by linear interpolation for the lag search only)"
             );
         }
     }
@@ -808,7 +834,8 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
 /// Refuses a lag window shorter than one sample step `dt` (s) of `what`: it would search nothing
 /// while reading as a search.
 fn check_max_lag(max_lag: f64, dt: f64, what: &str) -> Result<(), Failure> {
-    if max_lag > 0.0 && max_lag < dt {
+    // The step is a median of differences of clock times: allow for its rounding.
+    if max_lag > 0.0 && max_lag < dt * (1.0 - 1e-6) {
         return Err(Failure::input(format!(
             "error: {what}: --max-lag {max_lag} s is shorter than one sample step ({dt:.6} s), so no lag would be searched: give 0 to trust the clocks, or at least {dt:.6}"
         )));
@@ -1009,7 +1036,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         }
         let (t0, t1) = (mo.time[0], mo.time[mo.time.len() - 1]);
         let inside = ttab.time.iter().filter(|&&t| t >= t0 && t <= t1).count();
-        if inside < 10 {
+        if inside < MIN_FIT_SAMPLES {
             let (m0, m1) = (ttab.time[0], ttab.time[ttab.time.len() - 1]);
             let why = if m1 < t0 || m0 > t1 { "the two files' clocks do not overlap" } else { "too few to fit" };
             return Err(Failure::input(format!(
@@ -1092,6 +1119,31 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                             }
                         }
                         rows.push((fitted.iter().map(|&k| c(k)).collect(), ri * evs.len() + e, r.meas[e][i] - known));
+                    }
+                }
+            }
+            // Every recording and equation must contribute (its offset is otherwise undetermined
+            // and would make every column look like a combination of the offsets).
+            for (ri, r) in recs.iter().enumerate() {
+                for (e, &c) in coords.iter().enumerate() {
+                    let n = rows.iter().filter(|row| row.1 == ri * evs.len() + e).count();
+                    if n < MIN_FIT_SAMPLES {
+                        let ((a0, a1), edge) = (r.fit_span, r.fit_span.0 - r.t0);
+                        let span = if a1 > a0 {
+                            format!(
+                                "{a0:.3}..{a1:.3} s, its motion less the first and last {edge:.3} s (the derivatives' start-up), at lag {:+.4} s",
+                                lags[ri]
+                            )
+                        } else {
+                            format!(
+                                "its motion ({:.3} s) is shorter than the first and last {edge:.3} s that are left out (the derivatives' start-up)",
+                                r.t1 - r.t0
+                            )
+                        };
+                        return Err(Failure::input(format!(
+                            "error: {}: {n} measured value(s) of `tau_{}` in the fitted span ({span}), fewer than {MIN_FIT_SAMPLES}: give a longer recording, leave this one out, or choose the fitted equations with --coordinate",
+                            r.name, m.coords[c].name,
+                        )));
                     }
                 }
             }

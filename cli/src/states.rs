@@ -119,10 +119,11 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<(Sta
     let idx: Vec<usize> = need.iter().map(|n| col[n.as_str()]).collect();
     let n = coords.len();
     let mut states = Vec::new();
+    let mut lines = gyrodyn_replay::csv_hints::LineCounter::new(text.as_bytes());
     for (r, rec) in rdr.records().enumerate() {
         let row = r + 1;
         let rec = rec.map_err(|e| crate::table::record_failure(text, file, &e, row))?;
-        let line = crate::table::record_line(text, rec.position(), row);
+        let line = crate::table::record_line(&mut lines, rec.position(), row);
         let mut st = State { q: vec![0.0; n], qd: vec![0.0; n], qdd: vec![0.0; n] };
         for (k, &j) in idx.iter().enumerate() {
             let cell = rec.get(j).unwrap_or("");

@@ -14,6 +14,7 @@
 //! - Other cells must be numbers.
 
 use crate::{Failure, MAX_CSV_BYTES, read_text};
+use gyrodyn_replay::csv_hints::LineCounter;
 use gyrodyn_replay::series::{fill_dropouts, is_dropout, parse_hms};
 use std::path::Path;
 
@@ -86,10 +87,11 @@ impl Table {
             })?;
         let mut cols = vec![Vec::new(); headers.len()];
         let mut time = Vec::new();
+        let mut lines = LineCounter::new(text.as_bytes());
         for (r, rec) in rdr.records().enumerate() {
             let row = r + 1;
             let rec = rec.map_err(|e| record_failure(text, file, &e, row))?;
-            let line = record_line(text, rec.position(), row);
+            let line = record_line(&mut lines, rec.position(), row);
             for (j, cell) in rec.iter().enumerate() {
                 if j == time_col {
                     let t = parse_time(cell).ok_or_else(|| {
@@ -206,15 +208,16 @@ pub fn typo_hint(missing: &[impl AsRef<str>], headers: &[impl AsRef<str>], valid
         .unwrap_or_default()
 }
 
-/// The line in `text` of data row `row` (1-based) that the CSV reader found at `position`.
-pub fn record_line(text: &str, position: Option<&csv::Position>, row: usize) -> u64 {
-    position.map_or(row as u64 + 1, |p| gyrodyn_replay::csv_hints::line_at(text.as_bytes(), p.byte()))
+/// The line of data row `row` (1-based) that the CSV reader found at `position`, counted by
+/// `lines` over the file's text.
+pub fn record_line(lines: &mut LineCounter, position: Option<&csv::Position>, row: usize) -> u64 {
+    position.map_or(row as u64 + 1, |p| lines.line_at(p.byte()))
 }
 
 /// The failure for an unreadable CSV record of `text` (data row `row`, 1-based): file, line, and
 /// a field-count mismatch spelled out.
 pub fn record_failure(text: &str, file: &str, e: &csv::Error, row: usize) -> Failure {
-    let line = record_line(text, e.position(), row);
+    let line = record_line(&mut LineCounter::new(text.as_bytes()), e.position(), row);
     let msg = match e.kind() {
         csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
             format!("row {row} has {len} fields but the header has {expected_len}")

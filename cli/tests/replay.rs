@@ -266,6 +266,31 @@ fn identify_names_the_groups_it_cannot_identify() {
         "{}",
         stderr(&o)
     );
+    // A second recording shorter than the two ends left out of the fit is named, not allowed to
+    // make every column look like a combination of its (undetermined) offset.
+    let short = syn.dir.join("short.csv");
+    rewrite(&syn.motion, &short, |t, l| (t < 1.8).then(|| l.to_string()));
+    let (m, t, sh) = (s(&syn.motion), s(&syn.measured), s(&short));
+    let o = gyrodyn(&[
+        "identify",
+        "specs/single_gyro.yaml",
+        "--motion",
+        &m,
+        "--measured",
+        &t,
+        "--motion",
+        &sh,
+        "--measured",
+        &t,
+        "--max-lag",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    assert!(
+        stderr(&o).contains("short.csv: 0 measured value(s) of `tau_phi` in the fitted span (its motion (1.790 s) is shorter than the first and last 1.000 s"),
+        "{}",
+        stderr(&o)
+    );
     // A lag window shorter than one sample step searches nothing: refused.
     let o = syn.identify(&["--max-lag", "1e-9"]);
     assert_eq!(o.status.code(), Some(2));
@@ -349,6 +374,20 @@ fn missing_torque_is_left_out_and_a_lag_on_the_window_edge_is_reported() {
     let (raw_clean, raw_holed) = (compare_value(&stdout(&clean), "nrmse_raw"), compare_value(&stdout(&o), "nrmse_raw"));
     assert!(raw_holed < 1.1 * raw_clean, "{raw_holed} vs {raw_clean}: the gap is not scored");
     assert!(compare_value(&stdout(&o), "samples") < nc - 240.0);
+    // The prediction compared with itself, a stretch of it missing in the "measured" copy: no
+    // error at all, in either metric (the filter smears nothing invented into the neighbours).
+    let self_gappy = syn.dir.join("pred-missing.csv");
+    rewrite(&pred, &self_gappy, |t, l| {
+        Some(if (12.0..14.0).contains(&t) { format!("{},,,", l.split(',').next().unwrap()) } else { l.to_string() })
+    });
+    let o =
+        gyrodyn(&["compare", "--predicted", &s(&pred), "--measured", &s(&self_gappy), "--max-lag", "0", "--no-offset"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!((compare_value(&stdout(&o), "nrmse_raw"), compare_value(&stdout(&o), "nrmse_2hz")), (0.0, 0.0));
+    assert_eq!(compare_value(&stdout(&o), "samples"), 2800.0);
+    // A lag window of exactly one step is a search, not refused for the step's rounding.
+    let o = gyrodyn(&["compare", "--predicted", &s(&pred), "--measured", &s(&pred), "--max-lag", "0.01"]);
+    assert!(o.status.success(), "{}", stderr(&o));
     // Clocks 15 s apart: the lag lands on the edge of the 1 s window; both commands say so.
     let late = syn.dir.join("late.csv");
     rewrite(&syn.measured, &late, |t, l| Some(format!("{:.3},{}", t + 15.0, l.split_once(',').unwrap().1)));
@@ -453,6 +492,20 @@ fn bad_motion_files_name_the_row_and_column() {
             None => assert!(!stderr(&o).contains("warning"), "{name}: {}", stderr(&o)),
         }
     }
+    // A held coordinate with sensor noise and a rate that is noise too: nothing to check.
+    let mut rng = Rng::new(7);
+    let mut held = String::from("time,phi,phi_dot,alpha\n");
+    for i in 0..400 {
+        held += &format!("{},{},{},0\n", i as f64 * 0.01, 0.1 + rng.uniform(-1e-4, 1e-4), rng.uniform(-1e-3, 1e-3));
+    }
+    let o = gyrodyn(&["replay", spec, "--motion", &w("held-noisy.csv", &held)]);
+    assert!(o.status.success() && !stderr(&o).contains("warning"), "{}", stderr(&o));
+    // A file sampled every 2 s has 2 s between values by design: no gap warning.
+    let slow: String = std::iter::once("time,phi,alpha\n".to_string())
+        .chain((0..200).map(|i| format!("{},{},0\n", 2 * i, (i as f64 * 0.05).sin() * 0.2)))
+        .collect();
+    let o = gyrodyn(&["replay", spec, "--motion", &w("slow.csv", &slow), "--cutoff", "0.1"]);
+    assert!(o.status.success() && !stderr(&o).contains("warning"), "{}", stderr(&o));
     let p = w("mostly-missing.csv", &motion(&|i| i > 150, false));
     fails(&["replay", spec, "--motion", &p], 2, &["249 of the 400 values of `phi` are missing, more than 50 %"]);
     for (name, rows) in [("lost-cells.csv", false), ("lost-rows.csv", true)] {
@@ -692,4 +745,8 @@ fn bad_params_files_name_line_and_key() {
         "{err}"
     );
     assert!(!err.contains("m_H"), "{err}");
+    // As far the other way (a mass in tonnes).
+    std::fs::write(&p, "parameters:\n  m_H: 0.00238453\n").unwrap();
+    let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &st, "--params", &s(&p)]);
+    assert!(stderr(&o).contains("mm.yaml:2: parameters.m_H = 2.38453e-3 is 1.000e-3 times"), "{}", stderr(&o));
 }

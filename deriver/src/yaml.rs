@@ -304,10 +304,20 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
             };
             // The scanner reports a tab at the token before it (the value on the previous line):
             // point at the tab itself, and say what to do.
+            // The first tab in a line's indentation, from the reported line on (a tab inside a
+            // value is legal).
             let from = src.split_inclusive('\n').take(loc.line.saturating_sub(1) as usize).map(str::len).sum::<usize>();
-            let (loc, help) = match src.get(from..).and_then(|rest| rest.find('\t')) {
-                Some(k) if reason.contains("tab") => {
-                    let at = from + k;
+            let indent_tab = src.get(from..).and_then(|rest| {
+                let mut start = from;
+                rest.split_inclusive('\n').find_map(|l| {
+                    let k = l.find(|c: char| c != ' ' && c != '\t').unwrap_or(l.len());
+                    let found = l[..k].find('\t').map(|j| start + j);
+                    start += l.len();
+                    found
+                })
+            });
+            let (loc, help) = match indent_tab {
+                Some(at) if reason.contains("tab") => {
                     let line_start = src[..at].rfind('\n').map_or(0, |i| i + 1);
                     let line = src[..at].matches('\n').count() as u32 + 1;
                     let column = src[line_start..at].chars().count() as u32 + 1;
@@ -332,7 +342,12 @@ mod tests {
 
     #[test]
     fn a_tab_is_pointed_at_itself() {
-        for (src, line) in [("a:\n\tb: 1\n", 2), ("a:\n  b: 1\n\tc: 2\n", 3), ("a: \"x\ty\"\nb: 1\n\tc: 2\n", 3)] {
+        for (src, line) in [
+            ("a:\n\tb: 1\n", 2),
+            ("a:\n  b: 1\n\tc: 2\n", 3),
+            ("a: \"x\ty\"\nb: 1\n\tc: 2\n", 3),
+            ("a:\n  b: x\ty\n\tc: 2\n", 3),
+        ] {
             let e = parse(src, "t.yaml", &Limits::default()).unwrap_err();
             let d = &e.diagnostics[0];
             assert_eq!((d.line, d.column), (line, 1), "{src:?}: {}", e.render(src));

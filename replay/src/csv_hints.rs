@@ -29,12 +29,42 @@ pub fn separator_hint<S: AsRef<str>>(fields: &[S]) -> &'static str {
 
 /// The 1-based line of byte offset `byte` in `text`, counting `\n`, `\r\n` and a lone `\r` (old
 /// Mac exports) as line ends. The `csv` crate's own line count is one short after every `\r\n`
-/// and never advances on a lone `\r`; its byte offsets are exact.
+/// and never advances on a lone `\r`; its byte offsets are exact. For many offsets in one text,
+/// use a [`LineCounter`].
 pub fn line_at(text: &[u8], byte: u64) -> u64 {
-    let end = (byte as usize).min(text.len());
-    // A `\r\n` counts once, at its `\r` (the crate's offset of a record after one points at the `\n`).
-    let ends = (0..end).filter(|&i| text[i] == b'\r' || (text[i] == b'\n' && (i == 0 || text[i - 1] != b'\r'))).count();
-    ends as u64 + 1
+    LineCounter::new(text).line_at(byte)
+}
+
+/// [`line_at`] for increasing offsets in one text (the records of a CSV file, in order): each
+/// call scans on from the previous offset, so a whole file costs one pass.
+pub struct LineCounter<'a> {
+    text: &'a [u8],
+    /// Bytes before this offset have been counted...
+    pos: usize,
+    /// ...and hold this many line ends.
+    ends: u64,
+}
+
+impl<'a> LineCounter<'a> {
+    /// A counter at the start of `text`.
+    pub fn new(text: &'a [u8]) -> Self {
+        LineCounter { text, pos: 0, ends: 0 }
+    }
+
+    /// The 1-based line of byte offset `byte` (an offset before the previous one restarts the scan).
+    pub fn line_at(&mut self, byte: u64) -> u64 {
+        let end = (byte as usize).min(self.text.len());
+        if end < self.pos {
+            (self.pos, self.ends) = (0, 0);
+        }
+        let t = self.text;
+        // A `\r\n` counts once, at its `\r` (the crate's offset of a record after one points at the `\n`).
+        self.ends += (self.pos..end)
+            .filter(|&i| t[i] == b'\r' || (t[i] == b'\n' && (i == 0 || t[i - 1] != b'\r')))
+            .count() as u64;
+        self.pos = end;
+        self.ends + 1
+    }
 }
 
 /// The message for a file that is not UTF-8 text.
@@ -65,5 +95,11 @@ mod tests {
             assert_eq!(lines, [2, 3], "{text:?}");
         }
         assert_eq!(line_at(b"a\r\nb", 100), 2);
+        // The counter gives the same lines, scanning on, and restarts for an earlier offset.
+        let text = b"a\nb\r\nc\rd\n";
+        let mut c = LineCounter::new(text);
+        for byte in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 3, 0, 9] {
+            assert_eq!(c.line_at(byte), line_at(text, byte), "byte {byte}");
+        }
     }
 }

@@ -132,7 +132,8 @@ fn unreadable(what: &str, e: &csv::Error) -> String {
 /// reported); when it has only some, the first missing one is an error.
 fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing: bool) -> Result<Vec<Vec<f64>>> {
     let bytes = std::fs::read(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
-    let line = |p: Option<&csv::Position>| p.map_or(0, |p| crate::csv_hints::line_at(&bytes, p.byte()) as usize);
+    let mut lines = crate::csv_hints::LineCounter::new(&bytes);
+    let mut line = |p: Option<&csv::Position>| p.map_or(0, |p| lines.line_at(p.byte()) as usize);
     let mut rdr =
         csv::ReaderBuilder::new().has_headers(false).flexible(true).trim(csv::Trim::All).from_reader(&bytes[..]);
     let mut records = rdr.records();
