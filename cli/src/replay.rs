@@ -89,6 +89,36 @@ fn longest_gap(t: &[f64], present: &[bool]) -> (f64, f64) {
         .fold((0.0, t[0]), |b, x| if x.0 > b.0 { x } else { b })
 }
 
+/// Refuses a motion file in which a coordinate's column (or a given rate column) is missing for
+/// more than [`MAX_MISSING_SHARE`] of the rows; returns a warning for each column with a stretch
+/// longer than [`MAX_MOTION_GAP_S`] (and than [`MAX_GAP_STEPS`] of the file's steps) without a value.
+fn coverage_warnings(table: &Table, out: &Output) -> Result<Vec<String>, Failure> {
+    let (t, n, file) = (&table.time, table.time.len(), &table.file);
+    let mut warnings = Vec::new();
+    for c in &out.derivation.model.coords {
+        for name in ["", "_dot", "_ddot"].map(|x| format!("{}{x}", c.name)) {
+            let Some(j) = table.index(&name) else { continue };
+            let present = table.present(j);
+            let lost = present.iter().filter(|&&p| !p).count();
+            if lost as f64 > MAX_MISSING_SHARE * n as f64 {
+                return Err(Failure::input(format!(
+                    "{file}: error: {lost} of the {n} values of `{name}` are missing, more than {:.0} %: most of the motion would be interpolation",
+                    100.0 * MAX_MISSING_SHARE
+                )));
+            }
+            let (gap, after) = longest_gap(t, &present);
+            // A file sampled slower than the bound has such stretches by design: only a gap of
+            // several of its own steps is one.
+            if gap > MAX_MOTION_GAP_S && gap > MAX_GAP_STEPS * median_dt(t) * (1.0 + 1e-9) {
+                warnings.push(format!(
+                    "warning: {file}: `{name}` has no value for {gap:.3} s after t = {after} s (missing cells or rows): its derivatives there are interpolation, not measurement"
+                ));
+            }
+        }
+    }
+    Ok(warnings)
+}
+
 /// The fewest measured values of one fitted torque that one recording must bring to `identify`.
 pub const MIN_FIT_SAMPLES: usize = 10;
 
@@ -264,27 +294,7 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
             m.coords.iter().flat_map(|c| ["", "_dot", "_ddot"].map(|s| format!("{}{s}", c.name))).collect();
         return Err(table.missing_except(&missing, &what, &valid));
     }
-    for c in &m.coords {
-        for name in ["", "_dot", "_ddot"].map(|x| format!("{}{x}", c.name)) {
-            let Some(j) = table.index(&name) else { continue };
-            let present = table.present(j);
-            let lost = present.iter().filter(|&&p| !p).count();
-            if lost as f64 > MAX_MISSING_SHARE * n as f64 {
-                return Err(Failure::input(format!(
-                    "{file}: error: {lost} of the {n} values of `{name}` are missing, more than {:.0} %: most of the motion would be interpolation",
-                    100.0 * MAX_MISSING_SHARE
-                )));
-            }
-            let (gap, after) = longest_gap(t, &present);
-            // A file sampled slower than the bound has such stretches by design: only a gap of
-            // several of its own steps is one.
-            if gap > MAX_MOTION_GAP_S && gap > MAX_GAP_STEPS * median_dt(t) * (1.0 + 1e-9) {
-                notes.push(format!(
-                    "warning: {file}: `{name}` has no value for {gap:.3} s after t = {after} s (missing cells or rows): its derivatives there are interpolation, not measurement"
-                ));
-            }
-        }
-    }
+    notes.extend(coverage_warnings(table, out)?);
     // Uniform grid: the file's own samples when uniform to 1 %, else a resampling at the median step.
     let dt = median_dt(t);
     if !(dt.is_finite() && dt > 0.0) || n < 2 {
@@ -376,18 +386,8 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
         // below it: a sign or a unit (deg/s for rad/s) that disagrees is warned about.
         let mut check = |name: String, given: &[f64], below: &[f64], below_name: String| -> Result<(), Failure> {
             if a.derivatives != Method::None {
-                // Only where the column below moves well above its noise (a held coordinate's
-                // derivative is noise, and two noises need not agree).
-                let level = sm.apply(below, 0)?;
-                let noise =
-                    (below.iter().zip(&level).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / below.len() as f64).sqrt();
-                let (lo, hi) =
-                    level.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
-                if hi - lo > RATE_MIN_MOTION_TO_NOISE * noise {
-                    let smoothed = sm.apply(&to_grid(given), 0)?;
-                    let derived = sm.apply(below, 1)?;
-                    rate_warnings.extend(rate_disagreement(file, &name, &below_name, &smoothed, &derived));
-                }
+                let rate = RateCheck { file, name: &name, below: &below_name };
+                rate_warnings.extend(rate.run(&sm, &to_grid(given), below)?);
             }
             Ok(())
         };
@@ -418,34 +418,55 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
     Ok(Motion { time: t.clone(), q, qd, qdd, notes })
 }
 
-/// The warning when a given rate column `name` (smoothed) and the derivative of the column below
-/// it (`below`, as named in the message) disagree: an uncentred correlation (the cosine of the two
-/// signals, which also sees a flipped constant rate) below [`RATE_MIN_CORRELATION`] (a sign, or
-/// another signal), or an rms ratio outside 1 / [`RATE_MAX_RATIO`] .. [`RATE_MAX_RATIO`] (a unit:
-/// deg/s is 57.3 times rad/s). `None` when they agree or either is zero.
-fn rate_disagreement(file: &str, name: &str, below: &str, given: &[f64], derived: &[f64]) -> Option<String> {
-    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
-    let (rg, rd) = (rms(given), rms(derived));
-    if !(rd > 0.0 && rg > 0.0) {
-        return None;
+/// The check of a given rate column `name` of `file` against the derivative of the column below
+/// it (`below`, as named in the message).
+struct RateCheck<'a> {
+    file: &'a str,
+    name: &'a str,
+    below: &'a str,
+}
+
+impl RateCheck<'_> {
+    /// The warning when the given rate (on the smoother's grid) and the derivative of the column
+    /// below disagree, both smoothed alike: an uncentred correlation (the cosine of the two
+    /// signals, which also sees a flipped constant rate) below [`RATE_MIN_CORRELATION`] (a sign,
+    /// or another signal), or an rms ratio outside 1 / [`RATE_MAX_RATIO`] .. [`RATE_MAX_RATIO`]
+    /// (a unit: deg/s is 57.3 times rad/s). `None` when they agree, when either is zero, or when
+    /// the column below does not range over [`RATE_MIN_MOTION_TO_NOISE`] times its noise (a held
+    /// coordinate's derivative is noise, and two noises need not agree).
+    fn run(&self, sm: &Smoother, given: &[f64], below: &[f64]) -> Result<Option<String>, Failure> {
+        let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+        let level = sm.apply(below, 0)?;
+        let noise = rms(&below.iter().zip(&level).map(|(x, y)| x - y).collect::<Vec<_>>());
+        let (lo, hi) = level.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+        if hi - lo <= RATE_MIN_MOTION_TO_NOISE * noise {
+            return Ok(None);
+        }
+        let (given, derived) = (sm.apply(given, 0)?, sm.apply(below, 1)?);
+        let (rg, rd) = (rms(&given), rms(&derived));
+        if !(rd > 0.0 && rg > 0.0) {
+            return Ok(None);
+        }
+        let corr = given.iter().zip(&derived).map(|(x, y)| x * y).sum::<f64>() / (given.len() as f64 * rg * rd);
+        let ratio = rg / rd;
+        let agree = corr >= RATE_MIN_CORRELATION && (1.0 / RATE_MAX_RATIO..RATE_MAX_RATIO).contains(&ratio);
+        Ok((!agree).then(|| {
+            format!(
+                "warning: {}: the given `{}` disagrees with the derivative of {}: correlation {corr:.2}, rms ratio {ratio:.3} (a flipped sign, or another unit: deg/s is 57.3 times rad/s); it is used as given",
+                self.file, self.name, self.below
+            )
+        }))
     }
-    let corr = given.iter().zip(derived).map(|(x, y)| x * y).sum::<f64>() / (given.len() as f64 * rg * rd);
-    let ratio = rg / rd;
-    (corr < RATE_MIN_CORRELATION || !(1.0 / RATE_MAX_RATIO..RATE_MAX_RATIO).contains(&ratio)).then(|| {
-        format!(
-            "warning: {file}: the given `{name}` disagrees with the derivative of {below}: correlation {corr:.2}, rms ratio {ratio:.3} (a flipped sign, or another unit: deg/s is 57.3 times rad/s); it is used as given"
-        )
-    })
 }
 
 /// How far the column below a given rate column must range, in multiples of its noise (its rms
-/// about its smoothed self), for the rate to be checked ([`rate_disagreement`]).
+/// about its smoothed self), for the rate to be checked ([`RateCheck`]).
 pub const RATE_MIN_MOTION_TO_NOISE: f64 = 20.0;
 
-/// The correlation below which a given rate column is warned about ([`rate_disagreement`]).
+/// The correlation below which a given rate column is warned about ([`RateCheck`]).
 pub const RATE_MIN_CORRELATION: f64 = 0.5;
 
-/// The rms ratio beyond which a given rate column is warned about ([`rate_disagreement`]).
+/// The rms ratio beyond which a given rate column is warned about ([`RateCheck`]).
 pub const RATE_MAX_RATIO: f64 = 1.5;
 
 fn fmt17(x: f64) -> String {
@@ -627,8 +648,8 @@ fn filter_name(hz: f64) -> String {
 }
 
 /// Compares a predicted and a measured series (see [`CompareArgs`]). Missing values arrive
-/// filled (for the lag search and the filters), with `p_present` and `m_present` saying which
-/// were measured: only samples where both exist enter the offset and the metrics.
+/// filled (for the lag search), with `p_present` and `m_present` saying which were measured: only
+/// samples where both exist enter the offset and the metrics.
 #[allow(clippy::too_many_arguments)]
 pub fn compare_series(
     pt: &[f64],
@@ -905,6 +926,11 @@ impl Recording {
         }
     }
 
+    /// How much of each end of the motion the fit leaves out (s).
+    fn edge(&self) -> f64 {
+        self.fit_span.0 - self.t0
+    }
+
     /// The measured samples the fit uses at `lag`: inside the motion's span less its edges.
     fn rows(&self, lag: f64) -> Vec<usize> {
         let (a, b) = self.fit_span;
@@ -1128,7 +1154,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 for (e, &c) in coords.iter().enumerate() {
                     let n = rows.iter().filter(|row| row.1 == ri * evs.len() + e).count();
                     if n < MIN_FIT_SAMPLES {
-                        let ((a0, a1), edge) = (r.fit_span, r.fit_span.0 - r.t0);
+                        let ((a0, a1), edge) = (r.fit_span, r.edge());
                         let span = if a1 > a0 {
                             format!(
                                 "{a0:.3}..{a1:.3} s, its motion less the first and last {edge:.3} s (the derivatives' start-up), at lag {:+.4} s",
@@ -1166,7 +1192,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         loop {
             let (x, y) = build(&fitted, &lags)?;
             if x.nrows() <= x.ncols() {
-                let edge = recs.first().map_or(0.0, |r| r.fit_span.0 - r.t0);
+                let edge = recs.first().map_or(0.0, Recording::edge);
                 return Err(Failure::input(format!(
                     "error: {} samples for {} unknowns: the recordings are too short (the first and last {edge:.3} s of each motion are left out, its derivatives' start-up; or the lag pushes them outside the motion)",
                     x.nrows(),
@@ -1263,7 +1289,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
     let eqs: Vec<&str> = coords.iter().map(|&i| m.coords[i].name.as_str()).collect();
     let _ = writeln!(s, "# gyrodyn identify: {} recording(s), equation(s) of {}", recs.len(), eqs.join(", "));
     if let Some(ls) = &result {
-        let edge = recs.first().map_or(0.0, |r| r.fit_span.0 - r.t0);
+        let edge = recs.first().map_or(0.0, Recording::edge);
         if edge > 0.0 {
             let _ = writeln!(
                 s,
