@@ -14,7 +14,7 @@ use gyrodyn_replay::fit::least_squares;
 use gyrodyn_replay::metrics::{max_abs_error, nrmse};
 use gyrodyn_replay::pipeline::FilterSpec;
 use gyrodyn_replay::plot::TorquePlot;
-use gyrodyn_replay::series::{CubicSpline, grid_fits, linear_at};
+use gyrodyn_replay::series::{CubicSpline, fill_dropouts, grid_fits, linear_at};
 use gyrodyn_replay::signal::{butter_lowpass, derivative, savgol_filter};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -431,17 +431,16 @@ impl RateCheck<'_> {
     /// below disagree, both smoothed alike: an uncentred correlation (the cosine of the two
     /// signals, which also sees a flipped constant rate) below [`RATE_MIN_CORRELATION`] (a sign,
     /// or another signal), or an rms ratio outside 1 / [`RATE_MAX_RATIO`] .. [`RATE_MAX_RATIO`]
-    /// (a unit: deg/s is 57.3 times rad/s). `None` when they agree, when either is zero, or when
-    /// the column below does not range over [`RATE_MIN_MOTION_TO_NOISE`] times its noise (a held
-    /// coordinate's derivative is noise, and two noises need not agree).
+    /// (a unit: deg/s is 57.3 times rad/s). `None` when they agree or either is zero. When the
+    /// column below does not range over [`RATE_MIN_MOTION_TO_NOISE`] times its noise, its
+    /// derivative is noise, which a given rate need not follow: only a given rate
+    /// [`RATE_HELD_MAX_RATIO`] times larger is then warned about (it says the coordinate moves).
     fn run(&self, sm: &Smoother, given: &[f64], below: &[f64]) -> Result<Option<String>, Failure> {
         let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
         let level = sm.apply(below, 0)?;
         let noise = rms(&below.iter().zip(&level).map(|(x, y)| x - y).collect::<Vec<_>>());
         let (lo, hi) = level.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
-        if hi - lo <= RATE_MIN_MOTION_TO_NOISE * noise {
-            return Ok(None);
-        }
+        let moving = hi - lo > RATE_MIN_MOTION_TO_NOISE * noise;
         let (given, derived) = (sm.apply(given, 0)?, sm.apply(below, 1)?);
         let (rg, rd) = (rms(&given), rms(&derived));
         if !(rd > 0.0 && rg > 0.0) {
@@ -449,7 +448,11 @@ impl RateCheck<'_> {
         }
         let corr = given.iter().zip(&derived).map(|(x, y)| x * y).sum::<f64>() / (given.len() as f64 * rg * rd);
         let ratio = rg / rd;
-        let agree = corr >= RATE_MIN_CORRELATION && (1.0 / RATE_MAX_RATIO..RATE_MAX_RATIO).contains(&ratio);
+        let agree = if moving {
+            corr >= RATE_MIN_CORRELATION && (1.0 / RATE_MAX_RATIO..RATE_MAX_RATIO).contains(&ratio)
+        } else {
+            ratio <= RATE_HELD_MAX_RATIO
+        };
         Ok((!agree).then(|| {
             format!(
                 "warning: {}: the given `{}` disagrees with the derivative of {}: correlation {corr:.2}, rms ratio {ratio:.3} (a flipped sign, or another unit: deg/s is 57.3 times rad/s); it is used as given",
@@ -462,6 +465,10 @@ impl RateCheck<'_> {
 /// How far the column below a given rate column must range, in multiples of its noise (its rms
 /// about its smoothed self), for the rate to be checked ([`RateCheck`]).
 pub const RATE_MIN_MOTION_TO_NOISE: f64 = 20.0;
+
+/// How many times the derivative of a held column (its noise) a given rate may be before it is
+/// warned about ([`RateCheck`]).
+pub const RATE_HELD_MAX_RATIO: f64 = 10.0;
 
 /// The correlation below which a given rate column is warned about ([`RateCheck`]).
 pub const RATE_MIN_CORRELATION: f64 = 0.5;
@@ -743,10 +750,14 @@ pub fn compare_series(
         predicted.iter_mut().for_each(|p| *p += offset);
         static_span = Some((s0, s1));
     }
-    // The filter needs every sample; where one is not scored the measurement is given the
-    // prediction's value, so that the error there is zero and no invented error is smeared into
-    // the scored neighbours (the filter is linear: it filters the error).
-    let m_filled: Vec<f64> = (0..time.len()).map(|i| if scored[i] { measured[i] } else { predicted[i] }).collect();
+    // The filter needs every sample. Where one is not scored, the measurement is the prediction
+    // plus the error interpolated in time from the scored samples around it: the filter is
+    // linear, so it filters the error, and this neither invents an error there (a filled
+    // measurement against a prediction) nor pulls its neighbours' error towards zero.
+    let mut error: Vec<f64> =
+        (0..time.len()).map(|i| if scored[i] { measured[i] - predicted[i] } else { f64::NAN }).collect();
+    fill_dropouts(&time, &mut error).map_err(|e| input(e.to_string()))?;
+    let m_filled: Vec<f64> = predicted.iter().zip(&error).map(|(p, e)| p + e).collect();
     let mf = sos.filtfilt(&m_filled).map_err(|e| input(e.to_string()))?;
     let pf = sos.filtfilt(&predicted).map_err(|e| input(e.to_string()))?;
     let (w0, w1) = match &a.window {
@@ -856,7 +867,7 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
 /// while reading as a search.
 fn check_max_lag(max_lag: f64, dt: f64, what: &str) -> Result<(), Failure> {
     // The step is a median of differences of clock times: allow for its rounding.
-    if max_lag > 0.0 && max_lag < dt * (1.0 - 1e-6) {
+    if max_lag > 0.0 && max_lag * (1.0 + gyrodyn_replay::align::STEP_TOLERANCE) < dt {
         return Err(Failure::input(format!(
             "error: {what}: --max-lag {max_lag} s is shorter than one sample step ({dt:.6} s), so no lag would be searched: give 0 to trust the clocks, or at least {dt:.6}"
         )));
@@ -904,7 +915,10 @@ pub struct IdentifyArgs {
 }
 
 struct Recording {
+    /// The motion file.
     name: String,
+    /// The measured-torque file.
+    measured_name: String,
     splines: Vec<[CubicSpline; 3]>,
     t0: f64,
     t1: f64,
@@ -1073,6 +1087,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         let edge = a.deriv.edge_s(median_dt(&mo.time));
         recs.push(Recording {
             name: mtab.file.clone(),
+            measured_name: ttab.file.clone(),
             splines,
             t0,
             t1,
@@ -1148,9 +1163,9 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                     }
                 }
             }
-            // Every recording and equation must contribute (its offset is otherwise undetermined
-            // and would make every column look like a combination of the offsets).
-            for (ri, r) in recs.iter().enumerate() {
+            // With offsets, every recording and equation must contribute (its offset is otherwise
+            // undetermined and would make every column look like a combination of the offsets).
+            for (ri, r) in recs.iter().enumerate().filter(|_| centre) {
                 for (e, &c) in coords.iter().enumerate() {
                     let n = rows.iter().filter(|row| row.1 == ri * evs.len() + e).count();
                     if n < MIN_FIT_SAMPLES {
@@ -1167,8 +1182,8 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                             )
                         };
                         return Err(Failure::input(format!(
-                            "error: {}: {n} measured value(s) of `tau_{}` in the fitted span ({span}), fewer than {MIN_FIT_SAMPLES}: give a longer recording, leave this one out, or choose the fitted equations with --coordinate",
-                            r.name, m.coords[c].name,
+                            "error: {} with {}: {n} measured value(s) of `tau_{}` in the fitted span ({span}), fewer than {MIN_FIT_SAMPLES} for its offset: give a longer recording, leave this one out, or choose the fitted equations with --coordinate",
+                            r.name, r.measured_name, m.coords[c].name,
                         )));
                     }
                 }

@@ -287,7 +287,8 @@ fn identify_names_the_groups_it_cannot_identify() {
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
     assert!(
-        stderr(&o).contains("short.csv: 0 measured value(s) of `tau_phi` in the fitted span (its motion (1.790 s) is shorter than the first and last 1.000 s"),
+        stderr(&o).contains("short.csv with ")
+            && stderr(&o).contains("measured.csv: 0 measured value(s) of `tau_phi` in the fitted span (its motion (1.790 s) is shorter than the first and last 1.000 s"),
         "{}",
         stderr(&o)
     );
@@ -385,9 +386,28 @@ fn missing_torque_is_left_out_and_a_lag_on_the_window_edge_is_reported() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!((compare_value(&stdout(&o), "nrmse_raw"), compare_value(&stdout(&o), "nrmse_2hz")), (0.0, 0.0));
     assert_eq!(compare_value(&stdout(&o), "samples"), 2800.0);
-    // A lag window of exactly one step is a search, not refused for the step's rounding.
-    let o = gyrodyn(&["compare", "--predicted", &s(&pred), "--measured", &s(&pred), "--max-lag", "0.01"]);
+    // A lag window of exactly one step is a one-step search, not refused for the step's rounding
+    // nor reduced to no search (the 62.5 Hz step, 0.016 s, is 0.016000000000000014 as a median of
+    // clock differences): the true lag, 0.2 s, is outside it, which both commands say.
+    let o = gyrodyn(&["compare", "--predicted", &s(&pred), "--measured", &s(&syn.measured), "--max-lag", "0.016"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the lag sits on the edge of the +-0.016 s search window"), "{}", stderr(&o));
+    assert!((compare_value(&stdout(&o), "lag_s") - 0.016).abs() < 1e-9, "{}", stdout(&o));
+    let o = syn.identify(&["--max-lag", "0.016"]);
+    assert!(stderr(&o).contains("the lag sits on the edge of the +-0.016 s search window"), "{}", stderr(&o));
+    // Scattered gaps (a third of the measured samples, in bursts of 5) do not flatter the
+    // filtered metric: the error is interpolated across them, not set to zero.
+    let bursts = syn.dir.join("bursts.csv");
+    let text = std::fs::read_to_string(&syn.measured).unwrap();
+    let mut out = String::new();
+    for (row, l) in text.lines().enumerate() {
+        let keep = row == 0 || ((row - 1) / 5) % 3 != 0;
+        out += &if keep { format!("{l}\n") } else { format!("{},\n", l.split(',').next().unwrap()) };
+    }
+    std::fs::write(&bursts, out).unwrap();
+    let o = cmp(&pred, &bursts);
+    let (f_clean, f_bursts) = (compare_value(&stdout(&clean), "nrmse_2hz"), compare_value(&stdout(&o), "nrmse_2hz"));
+    assert!((f_bursts - f_clean).abs() < 0.05 * f_clean, "2 Hz nRMSE {f_bursts} with gaps, {f_clean} without");
     // Clocks 15 s apart: the lag lands on the edge of the 1 s window; both commands say so.
     let late = syn.dir.join("late.csv");
     rewrite(&syn.measured, &late, |t, l| Some(format!("{:.3},{}", t + 15.0, l.split_once(',').unwrap().1)));
@@ -500,6 +520,17 @@ fn bad_motion_files_name_the_row_and_column() {
     }
     let o = gyrodyn(&["replay", spec, "--motion", &w("held-noisy.csv", &held)]);
     assert!(o.status.success() && !stderr(&o).contains("warning"), "{}", stderr(&o));
+    // But a rate that says the held coordinate moves is warned about.
+    let moving_rate: String = held
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            let c: Vec<&str> = l.split(',').collect();
+            if i == 0 { format!("{l}\n") } else { format!("{},{},0.5,{}\n", c[0], c[1], c[3]) }
+        })
+        .collect();
+    let o = gyrodyn(&["replay", spec, "--motion", &w("held-moving-rate.csv", &moving_rate)]);
+    assert!(stderr(&o).contains("the given `phi_dot` disagrees with the derivative of `phi`"), "{}", stderr(&o));
     // A file sampled every 2 s has 2 s between values by design: no gap warning.
     let slow: String = std::iter::once("time,phi,alpha\n".to_string())
         .chain((0..200).map(|i| format!("{},{},0\n", 2 * i, (i as f64 * 0.05).sin() * 0.2)))

@@ -14,6 +14,10 @@ pub struct Lag {
     pub at_window_edge: bool,
 }
 
+/// The relative rounding allowed when a lag window is counted in sample steps: a window of
+/// `k * (1 - STEP_TOLERANCE)` steps still searches `k` steps either way.
+pub const STEP_TOLERANCE: f64 = 1e-6;
+
 /// Estimates the lag between `a` and `b`, two signals on the same uniform grid (`fs` Hz), by
 /// maximising their cross-correlation over lags within `±max_lag_s` seconds, then refining the
 /// peak by a parabola through the best lag and its two neighbours.
@@ -32,7 +36,9 @@ pub fn estimate_lag(a: &[f64], b: &[f64], fs: f64, max_lag_s: f64) -> Result<Lag
         return invalid(format!("lag window must be non-negative, got {max_lag_s}"));
     }
     let n = a.len();
-    let kmax = (max_lag_s * fs).floor() as usize;
+    // A window of a whole number of steps is that many steps, though `fs` (one over a measured
+    // step) rounds the product just below it.
+    let kmax = (max_lag_s * fs * (1.0 + STEP_TOLERANCE)).floor() as usize;
     if n < 3 || 2 * kmax + 3 > n {
         return Err(Error::NotEnoughData(format!(
             "{n} samples are too few for a lag search within ±{kmax} samples (±{max_lag_s} s), which needs {}: use a smaller --max-lag, or --max-lag 0 if the clocks agree",

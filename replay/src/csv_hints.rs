@@ -95,11 +95,10 @@ mod tests {
             assert_eq!(lines, [2, 3], "{text:?}");
         }
         assert_eq!(line_at(b"a\r\nb", 100), 2);
-        // The counter gives the same lines, scanning on, and restarts for an earlier offset.
+        // One counter scanning on gives every line, and restarts for an earlier offset.
         let text = b"a\nb\r\nc\rd\n";
         let mut c = LineCounter::new(text);
-        for byte in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 3, 0, 9] {
-            assert_eq!(c.line_at(byte), line_at(text, byte), "byte {byte}");
-        }
+        let lines: Vec<u64> = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 3, 0, 9].map(|b| c.line_at(b)).to_vec();
+        assert_eq!(lines, [1, 1, 2, 2, 3, 3, 3, 4, 4, 5, 5, 2, 1, 5]);
     }
 }
