@@ -494,6 +494,14 @@ pub fn replay(
     for n in &mo.notes {
         eprintln!("{n}");
     }
+    let (t0, t1, edge) = (mo.time[0], mo.time[mo.time.len() - 1], a.edge_s(median_dt(&mo.time)));
+    if edge > 0.0 && t1 - t0 > 2.0 * edge {
+        eprintln!(
+            "note: the first and last {edge:.3} s of the prediction carry the smoother's start-up at the file's ends; to leave them out of `gyrodyn compare`, give it --window {:.3}:{:.3} and a --static window inside that span",
+            t0 + edge,
+            t1 - edge
+        );
+    }
     let m = &spec_out.derivation.model;
     let torques = Torques::new(spec_out, &resolved);
     let names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();

@@ -133,6 +133,10 @@ fn replay_compare_recover_the_torque_and_the_lag() {
         assert!(o.status.success(), "{}", stderr(&o));
         assert!(stderr(&o).contains("missing value(s) of `phi`"), "dropouts are reported: {}", stderr(&o));
         assert!(stderr(&o).contains("nominal rate"), "{}", stderr(&o));
+        // The ends that carry the smoother's start-up, as a window for compare: 4 / cutoff s for
+        // the Butterworth, half the 41-sample window for Savitzky-Golay.
+        let window = if method[1] == "butterworth" { "--window 1.000:28.990" } else { "--window 0.200:29.790" };
+        assert!(stderr(&o).contains(window), "{}", stderr(&o));
         let pred = syn.dir.join(format!("pred-{}.csv", method[1]));
         std::fs::write(&pred, stdout(&o)).unwrap();
         let rows = table(&stdout(&o));
