@@ -10,6 +10,16 @@ use gyrodyn_deriver::{Error, Limits};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// `eprintln!` that ignores a failed write: a message to a closed stderr (a pipe whose reader has
+/// exited, as in `gyrodyn derive x.yaml 2>&1 >/dev/null | true`) must not panic the command, whose
+/// exit code still says how it went. Shadows the standard macro in every module of the crate.
+macro_rules! eprintln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod params;
 mod replay;
 mod rig;

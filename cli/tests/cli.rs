@@ -268,3 +268,24 @@ fn bad_spec_names_file_line_and_key_with_exit_code_2() {
     assert!(err.contains("required arguments were not provided") && err.contains("<SPEC>"), "{err}");
     assert!(stdout(&o).is_empty());
 }
+
+/// A closed stderr (`gyrodyn derive x.yaml 2>&1 >/dev/null | true`) is not a panic: the message
+/// is lost, the exit code still says what happened.
+#[test]
+fn a_closed_stderr_does_not_panic() {
+    let spec = tmp("bad-for-closed-stderr.yaml", "gyroscopes: 1\n");
+    for (args, code) in
+        [(vec!["derive", spec.to_str().unwrap()], 2), (vec!["eval", "specs/single_gyro.yaml", "--set", "nosuch=1"], 2)]
+    {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let status = std::process::Command::new(env!("CARGO_BIN_EXE_gyrodyn"))
+            .args(&args)
+            .current_dir(root())
+            .stdout(std::process::Stdio::null())
+            .stderr(writer)
+            .status()
+            .unwrap();
+        assert_eq!(status.code(), Some(code), "{args:?}: {status:?} (101 is a panic)");
+    }
+}
