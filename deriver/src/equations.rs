@@ -111,14 +111,16 @@ fn normalise(p: &Poly) -> (Q, Poly) {
     if flip { (-k, prim.neg()) } else { (k, prim) }
 }
 
+/// The prefix of the group names `<prefix>1, <prefix>2, ...`: the first of `a`, `k`, `c`, `grp`
+/// that no parameter or coordinate name of that form uses (a coordinate `a1` would otherwise print
+/// like the group `a1`).
 fn group_prefix(model: &Model) -> &'static str {
+    let names = || model.params.iter().map(|p| p.name.as_str()).chain(model.coords.iter().map(|c| c.name.as_str()));
     ["a", "k", "c", "grp"]
         .into_iter()
         .find(|pre| {
-            !model.params.iter().any(|p| {
-                p.name
-                    .strip_prefix(pre)
-                    .is_some_and(|rest| !rest.is_empty() && rest.chars().all(|c| c.is_ascii_digit()))
+            !names().any(|n| {
+                n.strip_prefix(pre).is_some_and(|rest| !rest.is_empty() && rest.chars().all(|c| c.is_ascii_digit()))
             })
         })
         .unwrap_or("grp_")
@@ -271,5 +273,22 @@ mod tests {
         let (k, n) = normalise(&b);
         assert_eq!(k, Q::int(-2));
         assert_eq!(n.scale(&k), b);
+    }
+
+    /// Group names never print like a parameter or a coordinate: a coordinate `a1` moves the
+    /// groups to `k1, k2, ...`, and one named `k1` as well to `c1, ...`.
+    #[test]
+    fn group_names_avoid_coordinate_names() {
+        let spec = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../specs/single_gyro.yaml")).unwrap();
+        let prefix = |src: &str| {
+            let out = crate::derive_str(src, "t.yaml", &crate::Limits::default()).unwrap();
+            out.equations.groups.iter().map(|g| g.name.chars().next().unwrap()).collect::<String>()
+        };
+        assert!(prefix(&spec).chars().all(|c| c == 'a'));
+        let a1 = spec.replace("coordinate: phi", "coordinate: a1");
+        assert_ne!(a1, spec);
+        assert!(prefix(&a1).chars().all(|c| c == 'k'), "{}", prefix(&a1));
+        let k1 = a1.replace("coordinate: alpha", "coordinate: k1");
+        assert!(prefix(&k1).chars().all(|c| c == 'c'), "{}", prefix(&k1));
     }
 }

@@ -69,7 +69,8 @@ pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecE
     parse_spec(&src, &file, limits)
 }
 
-const RESERVED: &[&str] = &["pi", "sin", "cos", "deg", "rad", "g0"];
+/// Names the expressions use themselves, and `_` (no identifier in the generated Rust).
+const RESERVED: &[&str] = &["pi", "sin", "cos", "deg", "rad", "g0", "_"];
 
 /// Keywords of Rust (the generated code uses names as identifiers) and of
 /// Python (the JSON expressions use Python/SymPy syntax).
@@ -815,6 +816,23 @@ impl<'a> Cx<'a> {
             }
             if let Some((msg, help)) = name_problem(&k.name, "a parameter") {
                 self.err(k.loc, &path, msg).help = Some(help);
+                // A keyword or `_` stays declared (invalid) so that its uses do not cascade into
+                // "unknown name" errors; the expressions' own words (`pi`, `sin`, ...) cannot.
+                if !RESERVED.contains(&k.name.as_str()) || k.name == "_" {
+                    let decl = ParamDecl {
+                        invalid: true,
+                        name: k.name.clone(),
+                        loc: k.loc,
+                        path: path.clone(),
+                        value: Some(Q::ONE),
+                        unit: None,
+                        estimate: false,
+                        note: None,
+                        uses: Vec::new(),
+                    };
+                    self.param_index.insert(decl.name.clone(), self.params.len());
+                    self.params.push(decl);
+                }
                 continue;
             }
             let mut decl = ParamDecl {
@@ -876,6 +894,20 @@ impl<'a> Cx<'a> {
         if let Some(&i) = self.param_index.get(&name) {
             let line = self.params[i].loc.line;
             self.err(node.loc, path, format!("`{name}` names both a coordinate and a parameter (line {line})"));
+            return None;
+        }
+        // The equations name the coordinate's rates `<name>_dot` and `<name>_ddot`: a parameter
+        // of that name would print identically to the rate.
+        if let Some((&i, rate)) =
+            ["_dot", "_ddot"].iter().find_map(|s| self.param_index.get(&format!("{name}{s}")).map(|i| (i, s)))
+        {
+            let line = self.params[i].loc.line;
+            self.err(
+                node.loc,
+                path,
+                format!("the parameter `{name}{rate}` (line {line}) would print like coordinate `{name}`'s rate"),
+            )
+            .help = Some(format!("the equations name the rates `{name}_dot` and `{name}_ddot`: rename the parameter"));
             return None;
         }
         if name.ends_with("_dot") || name.ends_with("_ddot") {
