@@ -202,8 +202,17 @@ fn convert(src: &str, raw: Spanned<Raw>) -> Node {
         Raw::Str(s) => Value::Str(s),
         Raw::Bool(b) => Value::Bool(b),
         Raw::Null => Value::Null,
-        Raw::Float(v) => Value::Num { text: text_at(&loc).unwrap_or_else(|| format!("{v:?}")), value: v },
-        Raw::Int(v) => Value::Num { text: text_at(&loc).unwrap_or_else(|| v.to_string()), value: v as f64 },
+        // The number's source text (read exactly as a decimal later). A node reached through an
+        // alias points at the alias (`*c`), not at a number: then the shortest decimal that reads
+        // back as the same f64, which is the decimal the anchor wrote (0.1, not 0.1000000000000000055...).
+        Raw::Float(v) => Value::Num {
+            text: text_at(&loc).filter(|t| t.trim().parse::<f64>() == Ok(v)).unwrap_or_else(|| format!("{v:?}")),
+            value: v,
+        },
+        Raw::Int(v) => Value::Num {
+            text: text_at(&loc).filter(|t| t.trim().parse::<f64>() == Ok(v as f64)).unwrap_or_else(|| v.to_string()),
+            value: v as f64,
+        },
     };
     Node { value, loc, key_loc: None }
 }
@@ -339,6 +348,23 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A number reached through an alias keeps the decimal its anchor wrote (the spec reads
+    /// numbers exactly from their text).
+    #[test]
+    fn aliased_numbers_keep_their_decimal() {
+        let n = parse("a: &c [0, 0.1, 3]\nb: *c\n", "t.yaml", &Limits::default()).unwrap();
+        let Value::Map(m) = &n.value else { panic!("not a map") };
+        let Value::Seq(items) = &m[1].1.value else { panic!("not a list") };
+        let texts: Vec<&str> = items
+            .iter()
+            .map(|i| match &i.value {
+                Value::Num { text, .. } => text.as_str(),
+                v => panic!("{v:?}"),
+            })
+            .collect();
+        assert_eq!(texts, ["0", "0.1", "3"]);
+    }
 
     #[test]
     fn a_tab_is_pointed_at_itself() {
