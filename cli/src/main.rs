@@ -99,12 +99,12 @@ enum Cmd {
         /// Regenerate `generated/src/` from every spec in `specs/`.
         #[arg(long, conflicts_with = "spec")]
         all: bool,
-        /// With `--all`: the specs directory.
-        #[arg(long, default_value = "specs")]
-        specs: PathBuf,
-        /// With `--all`: the output directory.
-        #[arg(long, default_value = "generated/src")]
-        out: PathBuf,
+        /// With `--all`: the specs directory [default: specs].
+        #[arg(long)]
+        specs: Option<PathBuf>,
+        /// With `--all`: the output directory, created if missing [default: generated/src].
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Math functions of the emitted code.
         #[arg(long, value_enum, default_value = "std")]
         math: MathArg,
@@ -477,6 +477,15 @@ fn run(cli: Cli) -> Result<String, Failure> {
             Ok(text)
         }
         Cmd::Emit { spec, all, specs, out, math, flops, limits } => {
+            // (clap's `requires` counts a flag's default `false` as given.)
+            if !all && let Some(flag) = [("--specs", &specs), ("--out", &out)].iter().find(|(_, v)| v.is_some()) {
+                return Err(Failure::input(format!(
+                    "error: {} goes with --all (emit of one spec prints to stdout: redirect it to a file)",
+                    flag.0
+                )));
+            }
+            let specs = specs.unwrap_or_else(|| PathBuf::from("specs"));
+            let out = out.unwrap_or_else(|| PathBuf::from("generated/src"));
             emit(spec, all, &specs, &out, math, flops, &limits.limits())
         }
         Cmd::Eval { spec, input, set, params, limits } => {
@@ -566,6 +575,11 @@ fn emit(
     limits: &Limits,
 ) -> Result<String, Failure> {
     if all {
+        // A directory that cannot be read is a file error (1); a spec in it that is wrong, invalid input (2).
+        std::fs::read_dir(specs).map_err(|e| Failure {
+            code: 1,
+            message: format!("error: cannot read the specs directory {}: {e}", specs.display()),
+        })?;
         let files = gyrodyn_emit::generated_sources(specs).map_err(Failure::input)?;
         std::fs::create_dir_all(out)
             .map_err(|e| Failure { code: 1, message: format!("error: cannot create {}: {e}", out.display()) })?;

@@ -289,3 +289,19 @@ fn a_closed_stderr_does_not_panic() {
         assert_eq!(status.code(), Some(code), "{args:?}: {status:?} (101 is a panic)");
     }
 }
+
+/// `emit` options that only `--all` reads are refused without it (they were ignored), and a specs
+/// directory that cannot be read is a file error (exit 1), not invalid input.
+#[test]
+fn emit_refuses_options_it_would_ignore() {
+    for flag in ["--out", "--specs"] {
+        let o = gyrodyn(&["emit", "specs/single_gyro.yaml", flag, "/tmp/nowhere"]);
+        assert_eq!(o.status.code(), Some(2), "{flag}");
+        assert!(stderr(&o).contains(&format!("error: {flag} goes with --all")), "{}", stderr(&o));
+        assert!(stdout(&o).is_empty());
+    }
+    let o = gyrodyn(&["emit", "--all", "--specs", "/nonexistent-specs", "--out", "/tmp/gyrodyn-never-written"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("error: cannot read the specs directory /nonexistent-specs"), "{}", stderr(&o));
+    assert!(!std::path::Path::new("/tmp/gyrodyn-never-written").exists());
+}
