@@ -133,8 +133,9 @@ struct CoordDecl {
 enum Check {
     /// A physical requirement, kept in the model for re-checking overrides.
     Physical(Constraint),
-    /// A warning when |value| exceeds `max` (SI): probably the wrong units.
-    Plausible { what: &'static str, polys: Vec<Poly>, max: f64, unit: &'static str, loc: Loc, path: String },
+    /// A warning when |value| exceeds `max`, or is non-zero and below `min` (SI): probably the
+    /// wrong units.
+    Plausible { what: &'static str, polys: Vec<Poly>, min: f64, max: f64, unit: &'static str, loc: Loc, path: String },
 }
 
 struct Cx<'a> {
@@ -520,6 +521,7 @@ impl<'a> Cx<'a> {
             self.checks.push(Check::Plausible {
                 what,
                 polys,
+                min: 0.0,
                 max: 2.0,
                 unit: "m",
                 loc: node.loc,
@@ -932,6 +934,17 @@ impl<'a> Cx<'a> {
             loc: mag.loc,
             path: "gravity.magnitude".into(),
         }));
+        // Earth's 9.81 m/s^2 within a few per cent (zero, no gravity, is allowed): 0.00981 m/s^2
+        // is `g: 9.81` typed into a file whose lengths are mm.
+        self.checks.push(Check::Plausible {
+            what: "gravity",
+            polys: vec![g.clone()],
+            min: 9.5,
+            max: 10.1,
+            unit: "m/s^2",
+            loc: mag.loc,
+            path: "gravity.magnitude".into(),
+        });
         let dir = match m.get("direction") {
             Some(d) => self.axis(d, "gravity.direction", "the direction of gravity")?,
             None => [Q::ZERO, Q::ZERO, Q::int(-1)],
@@ -990,6 +1003,7 @@ impl<'a> Cx<'a> {
         self.checks.push(Check::Plausible {
             what: "a moment of inertia",
             polys: v.to_vec(),
+            min: 0.0,
             max: 5.0,
             unit: "kg m^2",
             loc: node.loc,
@@ -1008,6 +1022,7 @@ impl<'a> Cx<'a> {
         self.checks.push(Check::Plausible {
             what: "a mass",
             polys: vec![p.clone()],
+            min: 1e-3,
             max: 50.0,
             unit: "kg",
             loc: node.loc,
@@ -1779,10 +1794,12 @@ impl<'a> Cx<'a> {
         let mut constraints = Vec::new();
         for c in checks {
             match c {
-                Check::Plausible { what, polys, max, unit, loc, path } => {
+                Check::Plausible { what, polys, min, max, unit, loc, path } => {
                     let v: Vec<f64> =
                         polys.iter().map(|p| p.eval(&|v| crate::eval::constant_value(&vals, v))).collect();
-                    if let Some(big) = v.iter().copied().find(|x| x.is_finite() && x.abs() > max) {
+                    if let Some(big) =
+                        v.iter().copied().find(|x| x.is_finite() && (x.abs() > max || (*x != 0.0 && x.abs() < min)))
+                    {
                         let (l, m, _) = &self.units.names;
                         self.warn(
                             loc,

@@ -102,6 +102,10 @@ SPECS = {
         "    mount: {position: [0, 0, z_G]}", "    mount: {position: [0, 0, z_G], rotation: [{axis: x, angle: z_G}]}")),
     "param_estimate_not_bool": ("estimate is a number", sub("  m_H: 2.4", "  m_H: {value: 2.4, estimate: 1}")),
     "param_list": ("parameters is a list", sub(PARAMS, PARAMS_AS_LIST)),
+    "param_named_like_a_rate": ("a parameter named like a coordinate's rate (it would print like phi_dot)",
+                                sub("  z_H: 0.1", "  z_H: 0.1\n  phi_dot: 0.2")),
+    "param_underscore": ("a parameter named `_` (no identifier in the generated Rust)",
+                         sub("  z_G: 0.18", "  _: 0.18").replace("position: [0, 0, z_G]", "position: [0, 0, _]")),
     # head
     "head_no_dofs": ("empty dofs", sub("    - {coordinate: phi, motion: roll}", "    []").replace("  dofs:\n    []", "  dofs: []")),
     "head_seven_dofs": ("seven dofs", sub("    - {coordinate: phi, motion: roll}", "\n".join(
@@ -164,6 +168,10 @@ SPECS = {
                       + "gyroscopes:\n" + "  - {mount: {position: [0, 0, z_G]}}\n" * 65),
     "gyro_implausible_units": ("a 180 m mount (mm numbers in an SI file) warns; the negative damping is the error",
                                sub("  z_G: 0.18", "  z_G: 180").replace("axis: y}", "axis: y, damping: -0.01}")),
+    "gravity_in_mm_units": ("a mm-g-s file with gravity typed in m/s^2 (9.81 mm/s^2) and a wheel mass typed in kg (0.055 g) warn; the negative damping is the error",
+                            "units: mm-g-s\n" + sub("  m_H: 2.4", "  m_H: 2400").replace("  z_H: 0.1", "  z_H: 100").replace("  I_H: 0.01", "  I_H: 10000000")
+                            .replace("  m_G: 0.11", "  m_G: 110").replace("  I_G: 0.0001", "  I_G: 100000").replace("  I_Wt: 0.00002", "  I_Wt: 20000")
+                            .replace("  I_Ws: 0.000014", "  I_Ws: 14000").replace("  z_G: 0.18", "  z_G: 180").replace("axis: y}", "axis: y, damping: -0.01}")),
     # DH form
     "dh_coordinate_unused": ("a coordinate in no row", sub("  - {name: phi, type: revolute}", "  - {name: phi, type: revolute}\n  - {name: beta}", DH_BASE)),
     "dh_two_joints_one_row": ("phi + beta in one theta", sub("  - {name: phi, type: revolute}", "  - {name: phi, type: revolute}\n  - {name: beta}", DH_BASE).replace("theta: phi,", "theta: phi + beta,")),
