@@ -32,6 +32,18 @@ fn derive_prints_one_grouped_equation_per_coordinate() {
     assert!(out.contains("\nwhere\n  a1 = "), "{out}");
 }
 
+/// The README's quick start shows the main job's whole output; it must be what the command prints.
+#[test]
+fn the_readme_quick_start_shows_what_derive_prints() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let cmd = "```sh\ncargo run --release -p gyrodyn -- derive specs/single_gyro.yaml\n```\n\n```text\n";
+    let start = readme.find(cmd).expect("the README's quick start command and its output block") + cmd.len();
+    let shown = &readme[start..start + readme[start..].find("```").expect("the output block's end")];
+    let o = gyrodyn(&["derive", "specs/single_gyro.yaml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(shown, stdout(&o), "update the README's quick start output");
+}
+
 #[test]
 fn derive_formats() {
     let o = gyrodyn(&["derive", "specs/single_gyro.yaml", "--format", "latex"]);
