@@ -12,7 +12,9 @@
 //! macro expands, in the calling module, to `Params`, `DOF`,
 //! `COORDINATES` and `Model` (see `gyrodyn-emit` for what they contain).
 //! Cargo rebuilds the calling crate when the YAML changes. A bad spec is a
-//! `compile_error!` at the macro call naming the file, line and key.
+//! `compile_error!` at the macro call naming the file, line and key; the
+//! spec's warnings are compiler warnings there (deprecation notes, the one
+//! warning mechanism stable Rust gives a proc-macro).
 //!
 //! This crate is deliberately thin: it parses the string literal and calls
 //! `gyrodyn_emit::expand_macro`, an ordinary function shared with the CLI
@@ -45,7 +47,8 @@ pub fn derive(input: TokenStream) -> TokenStream {
     let path = lit.value();
     // The engine never panics on input; should a bug make it, report it
     // as a compile error rather than a crashed compiler.
-    let result = std::panic::catch_unwind(|| gyrodyn_emit::expand_macro(&path, std::path::Path::new(&dir), math));
+    let result =
+        std::panic::catch_unwind(|| gyrodyn_emit::expand_macro(&path, std::path::Path::new(&dir), math, lit.span()));
     match result {
         Ok(Ok(tokens)) => tokens.into(),
         Ok(Err(msg)) => syn::Error::new(lit.span(), msg).into_compile_error().into(),

@@ -687,7 +687,17 @@ pub fn generated_sources(specs_dir: &std::path::Path) -> Result<Vec<(String, Str
 /// emits the code, with an `include_str!` of the spec so that cargo
 /// rebuilds the calling crate when the YAML changes. Errors are complete
 /// messages (file, line, column, key) ready for `compile_error!`.
-pub fn expand_macro(path: &str, manifest_dir: &std::path::Path, math: Math) -> Result<TokenStream, String> {
+///
+/// The spec's warnings (an unused parameter, an implausible magnitude...)
+/// become compiler warnings at `span` (the macro's string literal): stable
+/// Rust has no warning API for proc-macros, so each one is the deprecation
+/// note of an item the expansion uses (see [`warning_tokens`]).
+pub fn expand_macro(
+    path: &str,
+    manifest_dir: &std::path::Path,
+    math: Math,
+    span: proc_macro2::Span,
+) -> Result<TokenStream, String> {
     let full = manifest_dir.join(path);
     let limits = gyrodyn_deriver::Limits::default();
     let out = gyrodyn_deriver::derive_file(&full, &limits).map_err(|e| match e {
@@ -699,7 +709,34 @@ pub fn expand_macro(path: &str, manifest_dir: &std::path::Path, math: Math) -> R
     })?;
     let track = full.to_string_lossy().into_owned();
     let opts = Options { math, track_path: Some(quote! { #track }) };
-    Ok(emit(&out, &opts).tokens)
+    let mut tokens = emit(&out, &opts).tokens;
+    let warnings = &out.derivation.model.warnings;
+    if !warnings.is_empty() {
+        let src = std::fs::read_to_string(&full).unwrap_or_default();
+        let text = warnings.iter().map(|d| gyrodyn_deriver::diag::render_one(d, &src)).collect::<Vec<_>>();
+        tokens.extend(warning_tokens(&text, span));
+    }
+    Ok(tokens)
+}
+
+/// A compiler warning at `span` for each of `warnings`: the use of a
+/// `#[deprecated]` unit struct whose note is the warning (the stable-Rust way
+/// a proc-macro warns, as the `proc-macro-warning` crate does). The
+/// compiler prints `use of deprecated unit struct ... : <warning>`; a caller
+/// silences them with `#[allow(deprecated)]` on the macro's module.
+pub fn warning_tokens(warnings: &[String], span: proc_macro2::Span) -> TokenStream {
+    let uses = warnings.iter().map(|w| {
+        let note = format!("gyrodyn: {w}");
+        let name = proc_macro2::Ident::new("GyrodynSpecWarning", span);
+        quote::quote_spanned! {span=>
+            const _: () = {
+                #[deprecated(note = #note)]
+                struct GyrodynSpecWarning;
+                let _ = #name;
+            };
+        }
+    });
+    quote! { #(#uses)* }
 }
 
 /// `#[doc = " line"]` for every line of `text`, so the formatted output reads

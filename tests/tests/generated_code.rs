@@ -239,10 +239,34 @@ fn macro_errors_name_file_line_and_key() {
     let good =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/single_gyro.yaml")).unwrap();
     std::fs::write(dir.join("bad.yaml"), good.replace("m_G: {value: 113.60", "m_G: {value: -113.60")).unwrap();
-    let err = gyrodyn_emit::expand_macro("bad.yaml", &dir, gyrodyn_emit::Math::Std).unwrap_err();
+    let err = gyrodyn_emit::expand_macro("bad.yaml", &dir, gyrodyn_emit::Math::Std, proc_macro2::Span::call_site())
+        .unwrap_err();
     assert!(err.contains("bad.yaml:") && err.contains("cage.mass") && err.contains("mass must be positive"), "{err}");
-    let err = gyrodyn_emit::expand_macro("missing.yaml", &dir, gyrodyn_emit::Math::Std).unwrap_err();
+    let err = gyrodyn_emit::expand_macro("missing.yaml", &dir, gyrodyn_emit::Math::Std, proc_macro2::Span::call_site())
+        .unwrap_err();
     assert!(err.contains("missing.yaml") && err.contains("cannot read"), "{err}");
+}
+
+/// A spec's warnings reach the user of `derive!()` as compiler warnings (the deprecation note
+/// of an item the expansion uses); a spec without warnings expands without that item.
+#[test]
+fn macro_turns_spec_warnings_into_compiler_warnings() {
+    let dir = std::env::temp_dir().join(format!("gyrodyn-macro-warn-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/single_gyro.yaml")).unwrap();
+    let with_unused = good.replacen("parameters:\n", "parameters:\n  k_unused: 3\n", 1);
+    assert_ne!(with_unused, good);
+    std::fs::write(dir.join("warn.yaml"), with_unused).unwrap();
+    let span = proc_macro2::Span::call_site();
+    let tokens = gyrodyn_emit::expand_macro("warn.yaml", &dir, gyrodyn_emit::Math::Std, span).unwrap().to_string();
+    let at = tokens.find("deprecated").expect("a #[deprecated] item carrying the warning");
+    let note = &tokens[at..at + tokens[at..].find(")]").unwrap()];
+    assert!(note.contains("warn.yaml:") && note.contains("parameter `k_unused` is never used"), "{note}");
+    assert!(tokens.contains("let _ = GyrodynSpecWarning"), "the item must be used to warn: {tokens}");
+    std::fs::write(dir.join("clean.yaml"), good).unwrap();
+    let tokens = gyrodyn_emit::expand_macro("clean.yaml", &dir, gyrodyn_emit::Math::Std, span).unwrap().to_string();
+    assert!(!tokens.contains("GyrodynSpecWarning"), "no warning item for a clean spec");
 }
 
 #[test]

@@ -19,7 +19,7 @@ fn the_macro_refuses_every_corpus_spec_with_file_and_line() {
     for spec in corpus() {
         let dir = spec.parent().unwrap();
         let name = spec.file_name().unwrap().to_string_lossy().into_owned();
-        let err = gyrodyn_emit::expand_macro(&name, dir, gyrodyn_emit::Math::Std)
+        let err = gyrodyn_emit::expand_macro(&name, dir, gyrodyn_emit::Math::Std, proc_macro2::Span::call_site())
             .err()
             .unwrap_or_else(|| panic!("{name} was accepted by derive!()"));
         let located = err.lines().any(|l| {
