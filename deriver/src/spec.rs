@@ -1409,6 +1409,12 @@ impl<'a> Cx<'a> {
                 self.warn(loc, &wheel.sub("inertia"), "the wheel's two moments across the spin axis differ, so the equations depend on the spin angle")
                     .help = Some("a balanced rotor has equal transverse moments; use the same name for both (e.g. [I_Wxx, I_Wxx, I_Wzz])".into());
             }
+        } else if !(win[0] == win[1] && win[1] == win[2]) {
+            // The moments lie along the cage axes; about an oblique spin axis such a wheel is
+            // symmetric only if all three are equal.
+            let loc = wheel.get("inertia").map_or(wheel.node.loc, |n| n.loc);
+            self.warn(loc, &wheel.sub("inertia"), "the wheel's moments are along the cage axes and the spin axis is oblique to them, so the wheel is not symmetric about its spin axis and the equations depend on the spin angle")
+                .help = Some("make the spin axis a cage axis (`x`, `y` or `z`) and tilt the mount with `mount.rotation` instead".into());
         }
     }
 
@@ -1907,5 +1913,25 @@ head:
         assert!(e.to_string().contains("unknown name `m_typo`"), "{e}");
         let e = parse(&MINIMAL.replace("com: [0, 0, l]", "com: [0, 0, m]")).unwrap_err();
         assert!(e.to_string().contains("used as a length here but as a mass"), "{e}");
+    }
+
+    /// The unbalanced-wheel warning: about a cage axis the two transverse moments must agree;
+    /// about an oblique axis (the moments are along the cage axes) all three must.
+    #[test]
+    fn unbalanced_wheels_warn_for_cage_and_oblique_spin_axes() {
+        let gyro = |axis: &str, inertia: &str| {
+            let src = format!(
+                "{MINIMAL}gyroscopes:\n  - mount: {{position: [0, 0, l]}}\n    gimbal: {{coordinate: alpha, axis: y}}\n    \
+                 spin: {{coordinate: gamma, axis: {axis}}}\n    cage: {{mass: m, inertia: [I, I, I]}}\n    \
+                 wheel: {{mass: m, inertia: {inertia}}}\n"
+            );
+            let m = parse(&src.replace("parameters: {", "parameters: {J: 0.02, ")).unwrap();
+            m.warnings.iter().any(|w| w.path == "gyroscopes[0].wheel.inertia")
+        };
+        assert!(!gyro("z", "[I, I, J]"));
+        assert!(gyro("z", "[I, J, J]"));
+        assert!(gyro("[0.6, 0, 0.8]", "[I, I, J]"));
+        assert!(gyro("[0.6, 0, 0.8]", "[J, I, J]"), "x and z equal, y across the spin axis differs");
+        assert!(!gyro("[0.6, 0, 0.8]", "[J, J, J]"));
     }
 }

@@ -168,6 +168,8 @@ SPECS = {
                       + "gyroscopes:\n" + "  - {mount: {position: [0, 0, z_G]}}\n" * 65),
     "gyro_implausible_units": ("a 180 m mount (mm numbers in an SI file) warns; the negative damping is the error",
                                sub("  z_G: 0.18", "  z_G: 180").replace("axis: y}", "axis: y, damping: -0.01}")),
+    "gyro_spin_oblique": ("an oblique spin axis with the wheel's moments along the cage axes warns (not symmetric about the spin axis); the negative damping is the error",
+                          sub("spin: {coordinate: gamma, axis: z}", "spin: {coordinate: gamma, axis: [0.6, 0, 0.8]}").replace("axis: y}", "axis: y, damping: -0.01}")),
     "gravity_in_mm_units": ("a mm-g-s file with gravity typed in m/s^2 (9.81 mm/s^2) and a wheel mass typed in kg (0.055 g) warn; the negative damping is the error",
                             "units: mm-g-s\n" + sub("  m_H: 2.4", "  m_H: 2400").replace("  z_H: 0.1", "  z_H: 100").replace("  I_H: 0.01", "  I_H: 10000000")
                             .replace("  m_G: 0.11", "  m_G: 110").replace("  I_G: 0.0001", "  I_G: 100000").replace("  I_Wt: 0.00002", "  I_Wt: 20000")
