@@ -33,6 +33,18 @@ pub fn apply_overrides_to(out: &Output, mut values: Vec<f64>, set: &[String]) ->
         values[i] = v;
         set_index.push((i, s.as_str()));
     }
+    // A parameter can be used by the spec and still cancel from the torques (the head COM's x
+    // for a head that only rolls about x): say so, or the unchanged output looks like a bug.
+    let in_tau: std::collections::BTreeSet<usize> =
+        out.derivation.tau.iter().flat_map(|p| p.vars()).filter(|v| v.is_constant()).map(|v| v.index()).collect();
+    for (i, s) in &set_index {
+        if !in_tau.contains(i) {
+            eprintln!(
+                "note: --set `{s}`: the torques of this layout do not depend on `{}`, so it changes nothing",
+                m.params[*i].name
+            );
+        }
+    }
     // The overridden values must still describe a physical system.
     if let Some(v) =
         m.check_values(&values).into_iter().find(|v| v.params.iter().any(|p| set_index.iter().any(|(i, _)| i == p)))

@@ -168,6 +168,24 @@ fn eval_set_overrides_parameters() {
     assert!(worst < 1e-10, "{worst:e}");
 }
 
+/// A parameter the spec uses but the torques do not (the head COM's x for a head that only rolls
+/// about x) changes nothing, and eval says so; one the torques use draws no note.
+#[test]
+fn eval_notes_an_override_the_torques_do_not_depend_on() {
+    let row = "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0.2,0.3,0.05,0.5,0,0,1193.8,0\n";
+    let (code, base, err) = eval_error(row, &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("note:"), "{err}");
+    let (code, out, err) = eval_error(row, &["x_H=1"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out, base, "x_H cancels from this layout's torques");
+    assert!(err.contains("note: --set `x_H=1`: the torques of this layout do not depend on `x_H`"), "{err}");
+    let (code, out, err) = eval_error(row, &["z_H=0.2"]);
+    assert_eq!(code, 0, "{err}");
+    assert_ne!(out, base);
+    assert!(!err.contains("note:"), "{err}");
+}
+
 fn eval_error(csv: &str, set: &[&str]) -> (i32, String, String) {
     let input = tmp(&format!("bad{}.csv", csv.len()), csv);
     let mut args = vec!["eval", "specs/single_gyro.yaml", "--input"];

@@ -163,7 +163,9 @@ pub fn render_one(d: &Diagnostic, source: &str) -> String {
         let shown: String = text.chars().take(200).collect();
         let n = shown.chars().count();
         let col = (d.column.max(1) as usize - 1).min(n);
-        let width = d.span.map_or(1, |(_, l)| l.clamp(1, n.saturating_sub(col).max(1))).min(80);
+        // The span is in bytes; the caret is as wide as its characters (`ζ` is two bytes).
+        let chars = |(start, len): (usize, usize)| source.get(start..start + len).map_or(len, |t| t.chars().count());
+        let width = d.span.map_or(1, |sp| chars(sp).clamp(1, n.saturating_sub(col).max(1))).min(80);
         let lead: String = shown.chars().take(col).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
         out += &format!("\n{gutter} |\n{} | {shown}\n{gutter} | {lead}{}", d.line, "^".repeat(width));
     }
@@ -287,5 +289,10 @@ mod tests {
         assert!(r.contains("2 | mass: -3"), "{r}");
         assert!(r.contains("|       ^^"), "{r}");
         assert!(r.ends_with("= help: use a positive number"), "{r}");
+        // A two-byte character gets one caret.
+        let src = "p:\n  ζ: 1\n";
+        let d = Diagnostic::error("f.yaml", Loc { line: 2, column: 3, start: 5, len: 2 }, "p.ζ", "bad name");
+        let r = render_one(&d, src);
+        assert!(r.ends_with("2 |   ζ: 1\n  |   ^"), "{r}");
     }
 }

@@ -292,6 +292,18 @@ impl<'a> Cx<'a> {
     }
 
     /// An exact number (no names), in file units of `dim` unless `raw`.
+    /// `q`, unless it is a non-zero number too small for an `f64` (`1e-400` would be evaluated
+    /// as 0, and `1e-310` loses digits): that is an error naming the text.
+    fn refuse_underflow(&mut self, q: Option<Q>, text: &str, loc: Loc, path: &str) -> Option<Q> {
+        let q = q?;
+        if !q.is_zero() && q.to_f64().abs() < f64::MIN_POSITIVE {
+            self.err(loc, path, format!("`{text}` is too small for a 64-bit float (under 2.2e-308)")).help =
+                Some("check the exponent; if the quantity is negligible write 0".into());
+            return None;
+        }
+        Some(q)
+    }
+
     fn number(&mut self, node: &Node, path: &str, what: &str) -> Option<Q> {
         match &node.value {
             Value::Num { text, value } => {
@@ -299,7 +311,7 @@ impl<'a> Cx<'a> {
                 if q.is_none() {
                     self.err(node.loc, path, format!("{what} must be a finite number, found `{text}`"));
                 }
-                q
+                self.refuse_underflow(q, text, node.loc, path)
             }
             Value::Str(s) => match expr::parse(s)
                 .ok()
@@ -325,7 +337,10 @@ impl<'a> Cx<'a> {
     fn expr_of(&mut self, node: &Node, path: &str, what: &str) -> Option<ExprSrc> {
         match &node.value {
             Value::Num { text, value } => match Q::parse_decimal(text).or_else(|| Q::from_f64_exact(*value)) {
-                Some(q) => Some(ExprSrc { expr: expr::Expr::Num(q, None), loc: node.loc }),
+                Some(q) => {
+                    let q = self.refuse_underflow(Some(q), text, node.loc, path)?;
+                    Some(ExprSrc { expr: expr::Expr::Num(q, None), loc: node.loc })
+                }
                 None => {
                     self.err(node.loc, path, format!("{what} must be a finite number, found `{text}`")).help =
                         Some("NaN and infinity are not physical values".into());
@@ -802,6 +817,23 @@ impl<'a> Cx<'a> {
         }
     }
 
+    /// Declares a parameter whose name was refused, so that its uses are not reported again.
+    fn declare_invalid_param(&mut self, name: &str, loc: Loc, path: &str) {
+        let decl = ParamDecl {
+            invalid: true,
+            name: name.to_string(),
+            loc,
+            path: path.to_string(),
+            value: Some(Q::ONE),
+            unit: None,
+            estimate: false,
+            note: None,
+            uses: Vec::new(),
+        };
+        self.param_index.insert(decl.name.clone(), self.params.len());
+        self.params.push(decl);
+    }
+
     fn read_parameters(&mut self, node: &Node) {
         let Value::Map(entries) = &node.value else {
             let found = node.value.describe();
@@ -811,29 +843,19 @@ impl<'a> Cx<'a> {
         };
         for (k, v) in entries {
             let path = join("parameters", &k.name);
+            // A refused name stays declared (invalid) so that its uses do not cascade into
+            // "unknown name" errors; the expressions' own words (`pi`, `sin`, ...) cannot.
             if !is_identifier(&k.name) {
-                self.err(k.loc, &path, format!("`{}` is not a valid parameter name", k.name)).help =
-                    Some("names start with a letter or `_` and contain only letters, digits and `_`".into());
+                self.err(k.loc, &path, format!("`{}` is not a valid parameter name", k.name)).help = Some(
+                    "names start with an ASCII letter or `_` and contain only ASCII letters, digits and `_`".into(),
+                );
+                self.declare_invalid_param(&k.name, k.loc, &path);
                 continue;
             }
             if let Some((msg, help)) = name_problem(&k.name, "a parameter") {
                 self.err(k.loc, &path, msg).help = Some(help);
-                // A keyword or `_` stays declared (invalid) so that its uses do not cascade into
-                // "unknown name" errors; the expressions' own words (`pi`, `sin`, ...) cannot.
                 if !RESERVED.contains(&k.name.as_str()) || k.name == "_" {
-                    let decl = ParamDecl {
-                        invalid: true,
-                        name: k.name.clone(),
-                        loc: k.loc,
-                        path: path.clone(),
-                        value: Some(Q::ONE),
-                        unit: None,
-                        estimate: false,
-                        note: None,
-                        uses: Vec::new(),
-                    };
-                    self.param_index.insert(decl.name.clone(), self.params.len());
-                    self.params.push(decl);
+                    self.declare_invalid_param(&k.name, k.loc, &path);
                 }
                 continue;
             }

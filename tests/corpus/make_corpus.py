@@ -88,6 +88,9 @@ SPECS = {
     "gravity_unknown_key": ("gravity.size", sub("gravity: {magnitude: g}", "gravity: {size: g}")),
     # parameters
     "param_not_identifier": ("name starts with a digit", sub("  g: 9.81", "  g: 9.81\n  2x: 1")),
+    "param_non_ascii": ("a Greek letter as a name (one error, not a second one where it is used)",
+                        sub("  I_Ws: 0.000014", "  ζ: 0.000014").replace("I_Wt, I_Ws]", "I_Wt, ζ]")),
+    "param_underflow": ("1e-400 (0 as a 64-bit float)", sub("  I_G: 0.0001", "  I_G: 1e-400")),
     "param_reserved": ("pi as a name", sub("  g: 9.81", "  g: 9.81\n  pi: 3.14")),
     "param_keyword": ("a Rust/Python keyword", sub("  g: 9.81", "  g: 9.81\n  type: 1")),
     "param_nan": ("NaN value", sub("  m_H: 2.4", "  m_H: .nan")),
@@ -204,7 +207,7 @@ CSVS = {
 
 for name, (why, text) in SPECS.items():
     body = text if name in ("yaml_empty",) else f"# defect: {why}\n{text}"
-    with open(os.path.join(HERE, "specs", name + ".yaml"), "w") as f:
+    with open(os.path.join(HERE, "specs", name + ".yaml"), "w", encoding="utf-8") as f:
         f.write(body)
 for name, (why, text) in CSVS.items():
     with open(os.path.join(HERE, "csv", name + ".csv"), "w") as f:
