@@ -292,6 +292,27 @@ pub struct Torques {
     theta: Vec<f64>,
 }
 
+/// Indices of the parameters the torques depend on when the regressor columns named in
+/// `groups` are set by a params file: without overrides, those in the plain torques; with them,
+/// those in the regressor's remainder and columns and in the coefficient of every column not set.
+pub fn params_the_torques_use(out: &Output, groups: &[(String, f64)]) -> std::collections::BTreeSet<usize> {
+    let consts = |p: &gyrodyn_deriver::poly::Poly| -> Vec<usize> {
+        p.vars().into_iter().filter(|v| v.is_constant()).map(|v| v.index()).collect()
+    };
+    if groups.is_empty() {
+        return out.derivation.tau.iter().flat_map(consts).collect();
+    }
+    let reg = Regressor::new(&out.derivation.model, &out.equations);
+    let mut used: std::collections::BTreeSet<usize> = reg.base.iter().flat_map(consts).collect();
+    for c in &reg.columns {
+        used.extend(c.polys.iter().flat_map(consts));
+        if !groups.iter().any(|(name, _)| *name == c.name) {
+            used.extend(consts(&c.theta));
+        }
+    }
+    used
+}
+
 impl Torques {
     /// Prepares the evaluation of `out`'s torques with `r` applied.
     pub fn new(out: &Output, r: &Resolved) -> Torques {

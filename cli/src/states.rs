@@ -10,7 +10,12 @@ use gyrodyn_deriver::eval::State;
 use std::path::Path;
 
 /// Applies `--set name=value` overrides (SI) to parameter values.
-pub fn apply_overrides_to(out: &Output, mut values: Vec<f64>, set: &[String]) -> Result<Vec<f64>, Failure> {
+pub fn apply_overrides_to(
+    out: &Output,
+    mut values: Vec<f64>,
+    groups: &[(String, f64)],
+    set: &[String],
+) -> Result<Vec<f64>, Failure> {
     let m = &out.derivation.model;
     let mut set_index: Vec<(usize, &str)> = Vec::new();
     for s in set {
@@ -33,24 +38,28 @@ pub fn apply_overrides_to(out: &Output, mut values: Vec<f64>, set: &[String]) ->
         values[i] = v;
         set_index.push((i, s.as_str()));
     }
-    // A parameter can be used by the spec and still cancel from the torques (the head COM's x
-    // for a head that only rolls about x): say so, or the unchanged output looks like a bug.
-    let in_tau: std::collections::BTreeSet<usize> =
-        out.derivation.tau.iter().flat_map(|p| p.vars()).filter(|v| v.is_constant()).map(|v| v.index()).collect();
-    for (i, s) in &set_index {
-        if !in_tau.contains(i) {
-            eprintln!(
-                "note: --set `{s}`: the torques of this layout do not depend on `{}`, so it changes nothing",
-                m.params[*i].name
-            );
-        }
-    }
     // The overridden values must still describe a physical system.
     if let Some(v) =
         m.check_values(&values).into_iter().find(|v| v.params.iter().any(|p| set_index.iter().any(|(i, _)| i == p)))
     {
         let culprit = set_index.iter().rev().find(|(i, _)| v.params.contains(i)).map_or("", |(_, s)| *s);
         return Err(Failure::input(format!("error: --set `{culprit}`: {v}")));
+    }
+    // A parameter can be used by the spec and still cancel from the torques (the head COM's x
+    // for a head that only rolls about x), or enter only columns a params file sets: say so, or
+    // the unchanged output looks like a bug.
+    let used = crate::params::params_the_torques_use(out, groups);
+    let in_tau = crate::params::params_the_torques_use(out, &[]);
+    for (i, s) in &set_index {
+        if !used.contains(i) {
+            let name = &m.params[*i].name;
+            let how = if in_tau.contains(i) {
+                format!("the torques depend on `{name}` only through columns the params file sets")
+            } else {
+                format!("the torques do not depend on `{name}`")
+            };
+            eprintln!("note: --set `{s}`: {how}, so it changes nothing");
+        }
     }
     Ok(values)
 }
@@ -59,7 +68,7 @@ pub fn apply_overrides_to(out: &Output, mut values: Vec<f64>, set: &[String]) ->
 /// CSV. A params file (`--params`) is applied first, then `--set`.
 pub fn eval_csv(out: &Output, input: &Path, set: &[String], params: Option<&Path>) -> Result<String, Failure> {
     let (mut resolved, _) = crate::params::resolve_optional(out, params)?;
-    resolved.values = apply_overrides_to(out, resolved.values, set)?;
+    resolved.values = apply_overrides_to(out, resolved.values, &resolved.groups, set)?;
     let m = &out.derivation.model;
     let file = input.display().to_string();
     let text = crate::read_text(input, crate::MAX_CSV_BYTES)?;

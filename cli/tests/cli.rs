@@ -179,11 +179,34 @@ fn eval_notes_an_override_the_torques_do_not_depend_on() {
     let (code, out, err) = eval_error(row, &["x_H=1"]);
     assert_eq!(code, 0, "{err}");
     assert_eq!(out, base, "x_H cancels from this layout's torques");
-    assert!(err.contains("note: --set `x_H=1`: the torques of this layout do not depend on `x_H`"), "{err}");
+    assert!(err.contains("note: --set `x_H=1`: the torques do not depend on `x_H`"), "{err}");
     let (code, out, err) = eval_error(row, &["z_H=0.2"]);
     assert_eq!(code, 0, "{err}");
     assert_ne!(out, base);
     assert!(!err.contains("note:"), "{err}");
+    // With a params file setting the columns z_H enters (a1, a3), z_H no longer matters.
+    let p = tmp("columns.yaml", "groups: {a1: 0.02, a3: 1.5}\n");
+    let input = tmp("row.csv", row);
+    let args = |set: &'static str| {
+        let mut a = vec!["eval".to_string(), "specs/single_gyro.yaml".into(), "--input".into(), s(&input)];
+        a.extend(["--params".into(), s(&p), "--set".into(), set.into()]);
+        a
+    };
+    let run = |set| {
+        let a = args(set);
+        gyrodyn(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let (with, without) = (run("z_H=0.3"), run("z_H=0.1"));
+    assert!(with.status.success(), "{}", stderr(&with));
+    assert_eq!(stdout(&with), stdout(&without));
+    assert!(
+        stderr(&with).contains("the torques depend on `z_H` only through columns the params file sets"),
+        "{}",
+        stderr(&with)
+    );
+    let other = run("I_Wzz=2e-5");
+    assert_ne!(stdout(&other), stdout(&without));
+    assert!(!stderr(&other).contains("note:"), "{}", stderr(&other));
 }
 
 fn eval_error(csv: &str, set: &[&str]) -> (i32, String, String) {

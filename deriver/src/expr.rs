@@ -299,6 +299,19 @@ pub fn parse(text: &str) -> Result<Expr, ExprError> {
 }
 
 impl Expr {
+    /// Whether some number written in the expression is non-zero but too small for a normal
+    /// `f64` (`1e-400` would be evaluated as 0).
+    pub fn has_underflowing_number(&self) -> bool {
+        match self {
+            Expr::Num(q, _) => !q.is_zero() && q.to_f64().abs() < f64::MIN_POSITIVE,
+            Expr::Name(_) | Expr::Pi => false,
+            Expr::Neg(a) | Expr::Pow(a, _) => a.has_underflowing_number(),
+            Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) => {
+                a.has_underflowing_number() || b.has_underflowing_number()
+            }
+        }
+    }
+
     /// Every name used, in order of first appearance.
     pub fn names(&self) -> Vec<String> {
         let mut out = Vec::new();

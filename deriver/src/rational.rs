@@ -279,7 +279,10 @@ fn big_ratio_to_f64(n: &BigInt, d: &BigInt) -> f64 {
             e += 1;
         }
     }
-    let v = (m as f64) * 2f64.powi(e.clamp(-1100, 1100) as i32);
+    // Two steps: 2^e alone under- or overflows for |e| > 1023 (`powi(-1024)` is 1/inf = 0)
+    // although m * 2^e is a normal double down to 2^-1022.
+    let e = e.clamp(-1200, 1200) as i32;
+    let v = (m as f64) * 2f64.powi(e / 2) * 2f64.powi(e - e / 2);
     if neg { -v } else { v }
 }
 
@@ -487,6 +490,19 @@ mod tests {
         assert_eq!((-v).to_f64(), -26.167872155863495);
         assert_eq!(Q::from_f64_exact(0.1).unwrap().to_f64(), 0.1);
         assert_eq!(Q::from_f64_exact(-3.5).unwrap(), q(-7, 2));
+        // Near the ends of the double range (2^e alone would be 0 or inf there).
+        for s in ["1e-291", "1e-300", "2.3e-308", "1e300", "1.7e308", "-4.5e-305"] {
+            let exact = Q::parse_decimal(s).unwrap();
+            assert_eq!(exact.to_f64(), s.parse::<f64>().unwrap(), "{s}");
+        }
+        for e in (-307..=307).step_by(5) {
+            for mant in ["1", "2.2250738585072014", "9.87654321", "-3.3"] {
+                let s = format!("{mant}e{e}");
+                assert_eq!(Q::parse_decimal(&s).unwrap().to_f64(), s.parse::<f64>().unwrap(), "{s}");
+            }
+        }
+        assert_eq!(Q::parse_decimal("1e-400").unwrap().to_f64(), 0.0);
+        assert_eq!(Q::parse_decimal("1e400").unwrap().to_f64(), f64::INFINITY);
     }
 
     #[test]

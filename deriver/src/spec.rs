@@ -135,7 +135,17 @@ enum Check {
     Physical(Constraint),
     /// A warning when |value| exceeds `max`, or is non-zero and below `min` (SI): probably the
     /// wrong units.
-    Plausible { what: &'static str, polys: Vec<Poly>, min: f64, max: f64, unit: &'static str, loc: Loc, path: String },
+    Plausible {
+        what: &'static str,
+        polys: Vec<Poly>,
+        min: f64,
+        max: f64,
+        unit: &'static str,
+        /// Added to the help.
+        hint: &'static str,
+        loc: Loc,
+        path: String,
+    },
 }
 
 struct Cx<'a> {
@@ -304,6 +314,12 @@ impl<'a> Cx<'a> {
         Some(q)
     }
 
+    /// The error for an expression `text` holding a number that `refuse_underflow` refuses.
+    fn refuse_underflow_in(&mut self, text: &str, loc: Loc, path: &str) {
+        self.err(loc, path, format!("`{text}` holds a number too small for a 64-bit float (under 2.2e-308)")).help =
+            Some("check the exponent; if the quantity is negligible write 0".into());
+    }
+
     fn number(&mut self, node: &Node, path: &str, what: &str) -> Option<Q> {
         match &node.value {
             Value::Num { text, value } => {
@@ -318,7 +334,7 @@ impl<'a> Cx<'a> {
                 .and_then(|e| e.to_poly(&|_| Err(String::new())).ok())
                 .and_then(|p| p.as_constant())
             {
-                Some(q) => Some(q),
+                Some(q) => self.refuse_underflow(Some(q), s, node.loc, path),
                 None => {
                     self.err(node.loc, path, format!("expected {what} (a number), found the text `{s}`"));
                     None
@@ -348,6 +364,10 @@ impl<'a> Cx<'a> {
                 }
             },
             Value::Str(s) => match expr::parse(s) {
+                Ok(e) if e.has_underflowing_number() => {
+                    self.refuse_underflow_in(s, node.loc, path);
+                    None
+                }
                 Ok(e) => Some(ExprSrc { expr: e, loc: node.loc }),
                 Err(e) => {
                     let mut loc = node.loc;
@@ -539,6 +559,7 @@ impl<'a> Cx<'a> {
                 min: 0.0,
                 max: 2.0,
                 unit: "m",
+                hint: "",
                 loc: node.loc,
                 path: path.to_string(),
             });
@@ -844,7 +865,7 @@ impl<'a> Cx<'a> {
         for (k, v) in entries {
             let path = join("parameters", &k.name);
             // A refused name stays declared (invalid) so that its uses do not cascade into
-            // "unknown name" errors; the expressions' own words (`pi`, `sin`, ...) cannot.
+            // "unknown name" errors (the expressions read `pi` as the constant, never as a name).
             if !is_identifier(&k.name) {
                 self.err(k.loc, &path, format!("`{}` is not a valid parameter name", k.name)).help = Some(
                     "names start with an ASCII letter or `_` and contain only ASCII letters, digits and `_`".into(),
@@ -854,9 +875,7 @@ impl<'a> Cx<'a> {
             }
             if let Some((msg, help)) = name_problem(&k.name, "a parameter") {
                 self.err(k.loc, &path, msg).help = Some(help);
-                if !RESERVED.contains(&k.name.as_str()) || k.name == "_" {
-                    self.declare_invalid_param(&k.name, k.loc, &path);
-                }
+                self.declare_invalid_param(&k.name, k.loc, &path);
                 continue;
             }
             let mut decl = ParamDecl {
@@ -932,16 +951,15 @@ impl<'a> Cx<'a> {
                 format!("the parameter `{name}{rate}` (line {line}) would print like coordinate `{name}`'s rate"),
             )
             .help = Some(format!("the equations name the rates `{name}_dot` and `{name}_ddot`: rename the parameter"));
-            return None;
-        }
-        if name.ends_with("_dot") || name.ends_with("_ddot") {
+        } else if name.ends_with("_dot") || name.ends_with("_ddot") {
             self.err(
                 node.loc,
                 path,
                 format!("coordinate name `{name}` ends in `_dot`/`_ddot`, which is reserved for its derivatives"),
             );
-            return None;
         }
+        // Declared even when refused just above (the file fails anyway), so that its uses do not
+        // cascade into "unknown name" errors.
         self.coord_index.insert(name.clone(), self.coords.len());
         self.coords.push(CoordDecl { name, kind, loc: node.loc, path: path.to_string() });
         Some(self.coords.len() - 1)
@@ -964,6 +982,7 @@ impl<'a> Cx<'a> {
             min: 9.5,
             max: 10.1,
             unit: "m/s^2",
+            hint: "; in a mm file Earth's gravity is `9810` or `{value: 9.81, unit: m/s^2}`; a deliberately reduced gravity (a tilted rig) may ignore this",
             loc: mag.loc,
             path: "gravity.magnitude".into(),
         });
@@ -1028,6 +1047,7 @@ impl<'a> Cx<'a> {
             min: 0.0,
             max: 5.0,
             unit: "kg m^2",
+            hint: "",
             loc: node.loc,
             path: path.to_string(),
         });
@@ -1047,6 +1067,7 @@ impl<'a> Cx<'a> {
             min: 1e-3,
             max: 50.0,
             unit: "kg",
+            hint: "",
             loc: node.loc,
             path: path.to_string(),
         });
@@ -1781,6 +1802,17 @@ impl<'a> Cx<'a> {
             if !si.is_finite() {
                 self.err(p.loc, &p.path, format!("parameter `{}` is not finite in SI units", p.name));
                 ok = false;
+            } else if !value.is_zero() && si.abs() < f64::MIN_POSITIVE {
+                self.err(
+                    p.loc,
+                    &p.path,
+                    format!(
+                        "parameter `{}` is {si:e} in SI units, too small for a 64-bit float (under 2.2e-308)",
+                        p.name
+                    ),
+                )
+                .help = Some("check the exponent and the unit; if the quantity is negligible write 0".into());
+                ok = false;
             }
             // With errors present, "never used" is usually their echo (a
             // misspelt key leaves its value unread), so stay quiet then.
@@ -1822,7 +1854,7 @@ impl<'a> Cx<'a> {
         let mut constraints = Vec::new();
         for c in checks {
             match c {
-                Check::Plausible { what, polys, min, max, unit, loc, path } => {
+                Check::Plausible { what, polys, min, max, unit, hint, loc, path } => {
                     let v: Vec<f64> =
                         polys.iter().map(|p| p.eval(&|v| crate::eval::constant_value(&vals, v))).collect();
                     if let Some(big) =
@@ -1835,7 +1867,7 @@ impl<'a> Cx<'a> {
                             format!("{what} of {big} {unit} is implausible for a head-worn device"),
                         )
                         .help = Some(format!(
-                            "check the units: this file's lengths are in {l} and masses in {m} (see `units`)"
+                            "check the units: this file's lengths are in {l} and masses in {m} (see `units`){hint}"
                         ));
                     }
                 }

@@ -204,7 +204,8 @@ fn convert(src: &str, raw: Spanned<Raw>) -> Node {
         Raw::Null => Value::Null,
         // The number's source text (read exactly as a decimal later). A node reached through an
         // alias points at the alias (`*c`), not at a number: then the shortest decimal that reads
-        // back as the same f64, which is the decimal the anchor wrote (0.1, not 0.1000000000000000055...).
+        // back as the same f64, which is the decimal the anchor wrote (0.1, not 0.1000000000000000055...)
+        // whenever that has at most 17 significant digits.
         Raw::Float(v) => Value::Num {
             text: text_at(&loc).filter(|t| t.trim().parse::<f64>() == Ok(v)).unwrap_or_else(|| format!("{v:?}")),
             value: v,

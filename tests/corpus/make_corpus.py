@@ -91,6 +91,9 @@ SPECS = {
     "param_non_ascii": ("a Greek letter as a name (one error, not a second one where it is used)",
                         sub("  I_Ws: 0.000014", "  ζ: 0.000014").replace("I_Wt, I_Ws]", "I_Wt, ζ]")),
     "param_underflow": ("1e-400 (0 as a 64-bit float)", sub("  I_G: 0.0001", "  I_G: 1e-400")),
+    "param_reserved_used": ("a reserved name (g0) used for gravity: one error, not a second one where it is used",
+                            sub("  g: 9.81", "  g0: 9.81").replace("gravity: {magnitude: g}", "gravity: {magnitude: g0}")),
+    "expr_underflow": ("an expression holding 1e-400", sub("com: [0, 0, z_H]", 'com: [0, 0, "1e-400*z_H"]')),
     "param_reserved": ("pi as a name", sub("  g: 9.81", "  g: 9.81\n  pi: 3.14")),
     "param_keyword": ("a Rust/Python keyword", sub("  g: 9.81", "  g: 9.81\n  type: 1")),
     "param_nan": ("NaN value", sub("  m_H: 2.4", "  m_H: .nan")),
@@ -179,6 +182,8 @@ SPECS = {
                             .replace("  I_Ws: 0.000014", "  I_Ws: 14000").replace("  z_G: 0.18", "  z_G: 180").replace("axis: y}", "axis: y, damping: -0.01}")),
     # DH form
     "dh_coordinate_unused": ("a coordinate in no row", sub("  - {name: phi, type: revolute}", "  - {name: phi, type: revolute}\n  - {name: beta}", DH_BASE)),
+    "dh_param_named_like_a_rate": ("a parameter phi_dot next to the coordinate phi (one error, no cascade in theta)",
+                                   sub("parameters: {g: 9.81,", "parameters: {phi_dot: 1, g: 9.81,", DH_BASE)),
     "dh_two_joints_one_row": ("phi + beta in one theta", sub("  - {name: phi, type: revolute}", "  - {name: phi, type: revolute}\n  - {name: beta}", DH_BASE).replace("theta: phi,", "theta: phi + beta,")),
     "dh_double_angle": ("theta = 2 phi", sub("theta: phi,", "theta: 2*phi,", DH_BASE)),
     "dh_prismatic_in_theta": ("a prismatic coordinate in theta", sub("type: revolute", "type: prismatic", DH_BASE)),
