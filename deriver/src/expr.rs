@@ -303,7 +303,7 @@ impl Expr {
     /// `f64` (`1e-400` would be evaluated as 0).
     pub fn has_underflowing_number(&self) -> bool {
         match self {
-            Expr::Num(q, _) => !q.is_zero() && q.to_f64().abs() < f64::MIN_POSITIVE,
+            Expr::Num(q, _) => q.underflows_f64(),
             Expr::Name(_) | Expr::Pi => false,
             Expr::Neg(a) | Expr::Pow(a, _) => a.has_underflowing_number(),
             Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) => {

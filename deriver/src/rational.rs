@@ -172,6 +172,12 @@ impl Q {
         Some(acc)
     }
 
+    /// Whether the value is non-zero but below the smallest normal `f64` (2.2e-308), so that
+    /// as a double it is 0 or has lost digits.
+    pub fn underflows_f64(&self) -> bool {
+        !self.is_zero() && self.to_f64().abs() < f64::MIN_POSITIVE
+    }
+
     /// Nearest `f64` (correctly rounded, ties to even).
     pub fn to_f64(&self) -> f64 {
         const EXACT: i64 = 1 << 53;

@@ -301,25 +301,25 @@ impl<'a> Cx<'a> {
         }
     }
 
-    /// An exact number (no names), in file units of `dim` unless `raw`.
     /// `q`, unless it is a non-zero number too small for an `f64` (`1e-400` would be evaluated
     /// as 0, and `1e-310` loses digits): that is an error naming the text.
     fn refuse_underflow(&mut self, q: Option<Q>, text: &str, loc: Loc, path: &str) -> Option<Q> {
         let q = q?;
-        if !q.is_zero() && q.to_f64().abs() < f64::MIN_POSITIVE {
-            self.err(loc, path, format!("`{text}` is too small for a 64-bit float (under 2.2e-308)")).help =
-                Some("check the exponent; if the quantity is negligible write 0".into());
+        if q.underflows_f64() {
+            self.underflow_error(format!("`{text}` is"), loc, path);
             return None;
         }
         Some(q)
     }
 
-    /// The error for an expression `text` holding a number that `refuse_underflow` refuses.
-    fn refuse_underflow_in(&mut self, text: &str, loc: Loc, path: &str) {
-        self.err(loc, path, format!("`{text}` holds a number too small for a 64-bit float (under 2.2e-308)")).help =
-            Some("check the exponent; if the quantity is negligible write 0".into());
+    /// The error for a number too small for an `f64`; `what` says which ("`1e-400` is").
+    fn underflow_error(&mut self, what: String, loc: Loc, path: &str) {
+        self.err(loc, path, format!("{what} too small for a 64-bit float (under 2.2e-308)")).help =
+            Some("check the exponent and the unit; if the quantity is negligible write 0".into());
     }
 
+    /// An exact number as written, before any unit conversion: a YAML number or a constant
+    /// expression such as `"-1/2"` (no names).
     fn number(&mut self, node: &Node, path: &str, what: &str) -> Option<Q> {
         match &node.value {
             Value::Num { text, value } => {
@@ -365,7 +365,7 @@ impl<'a> Cx<'a> {
             },
             Value::Str(s) => match expr::parse(s) {
                 Ok(e) if e.has_underflowing_number() => {
-                    self.refuse_underflow_in(s, node.loc, path);
+                    self.underflow_error(format!("`{s}` holds a number"), node.loc, path);
                     None
                 }
                 Ok(e) => Some(ExprSrc { expr: e, loc: node.loc }),
@@ -1803,15 +1803,7 @@ impl<'a> Cx<'a> {
                 self.err(p.loc, &p.path, format!("parameter `{}` is not finite in SI units", p.name));
                 ok = false;
             } else if !value.is_zero() && si.abs() < f64::MIN_POSITIVE {
-                self.err(
-                    p.loc,
-                    &p.path,
-                    format!(
-                        "parameter `{}` is {si:e} in SI units, too small for a 64-bit float (under 2.2e-308)",
-                        p.name
-                    ),
-                )
-                .help = Some("check the exponent and the unit; if the quantity is negligible write 0".into());
+                self.underflow_error(format!("parameter `{}` is {si:e} in SI units,", p.name), p.loc, &p.path);
                 ok = false;
             }
             // With errors present, "never used" is usually their echo (a
