@@ -1005,6 +1005,7 @@ M qdd - forcing + b_i qd_i with M symmetric from its upper triangle.""")
 
 
 if __name__ == "__main__":
-    if "--worker" not in sys.argv:
+    # --help needs no SymPy: print it without creating the venv.
+    if "--worker" not in sys.argv and not {"-h", "--help"} & set(sys.argv[1:]):
         ensure_venv_and_reexec()
     sys.exit(main())

@@ -21,10 +21,12 @@ fn each_gyroscope_resists_the_head_rotation_it_was_placed_for() {
         _ => 1.0,
     };
     let head = ["psi", "theta", "phi"];
-    let expect = [("C", "phi"), ("F", "theta"), ("B", "theta"), ("L", "psi"), ("R", "psi")];
+    // (gyroscope, head coordinate it resists, sign of g x s along that axis): docs/layouts.md's
+    // table; the paired units' opposite signs are what cancels their net cross-coupling.
+    let expect = [("C", "phi", 1.0), ("F", "theta", -1.0), ("B", "theta", 1.0), ("L", "psi", 1.0), ("R", "psi", -1.0)];
     let i_wzz = params[m.param_index("I_Wzz").unwrap()];
     println!("coupling (N m s^2) at zero angles, rows: gyroscope, columns: yaw, pitch, roll");
-    for (g, axis) in expect {
+    for (g, axis, sign) in expect {
         let a = m.coord_index(&format!("alpha_{g}")).unwrap();
         let s = m.coord_index(&format!("gamma_{g}")).unwrap();
         let row: Vec<f64> = head
@@ -36,7 +38,7 @@ fn each_gyroscope_resists_the_head_rotation_it_was_placed_for() {
         println!("  {g}: {:?}", row.iter().map(|c| format!("{c:+.3e}")).collect::<Vec<_>>());
         for (h, c) in head.iter().zip(&row) {
             if *h == axis {
-                assert!((c.abs() - i_wzz).abs() < 1e-12 * i_wzz, "gyroscope {g} into {h}: {c}");
+                assert!((c - sign * i_wzz).abs() < 1e-12 * i_wzz, "gyroscope {g} into {h}: {c}, expected {sign} I_Wzz");
             } else {
                 assert!(c.abs() < 1e-15, "gyroscope {g} must not couple into {h}: {c}");
             }
