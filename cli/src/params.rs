@@ -35,6 +35,13 @@ use std::path::Path;
 /// prototype's masses or lengths, and less than a mm-for-m (1000) or g-for-kg slip.
 pub const UNIT_SLIP_FACTOR: f64 = 100.0;
 
+/// `|value / spec|` when an override `value` is [`UNIT_SLIP_FACTOR`] times or more larger or
+/// smaller than the spec's value `spec` (both SI, neither zero): probably another unit.
+pub fn unit_slip_ratio(value: f64, spec: f64) -> Option<f64> {
+    let ratio = (value / spec).abs();
+    (spec != 0.0 && value != 0.0 && (ratio >= UNIT_SLIP_FACTOR || ratio <= 1.0 / UNIT_SLIP_FACTOR)).then_some(ratio)
+}
+
 /// Largest params file accepted.
 const MAX_PARAMS_BYTES: u64 = 1 << 20;
 
@@ -170,8 +177,8 @@ impl ParamsFile {
             .iter()
             .filter_map(|e| {
                 let spec = m.params[m.param_index(&e.name)?].value;
-                let ratio = (e.value / spec).abs();
-                (spec != 0.0 && e.value != 0.0 && (ratio >= UNIT_SLIP_FACTOR || ratio <= 1.0 / UNIT_SLIP_FACTOR)).then(|| {
+                let ratio = unit_slip_ratio(e.value, spec)?;
+                Some({
                     format!(
                         "warning: {}:{}: parameters.{} = {:e} is {:.3e} times the spec's {:e} (SI): params files are SI (m, kg, kg m^2), not the spec's units",
                         self.file, e.loc.line, e.name, e.value, ratio, spec

@@ -209,6 +209,19 @@ fn eval_notes_an_override_the_torques_do_not_depend_on() {
     assert!(!stderr(&other).contains("note:"), "{}", stderr(&other));
 }
 
+/// `--set` values are SI, like params files: one in the spec's units (mm for m) or an angle in
+/// degrees is warned about, and still applied.
+#[test]
+fn eval_warns_about_set_values_in_other_units() {
+    let row = "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0.2,0.3,0.05,0.5,0,0,1193.8,0\n";
+    let (code, _, err) = eval_error(row, &["z_H=100"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("warning: --set `z_H=100` is 1.000e3 times the spec's") && err.contains("SI"), "{err}");
+    let (code, _, err) = eval_error(row, &["z_H=0.12"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("warning"), "a real design change is not a slip: {err}");
+}
+
 fn eval_error(csv: &str, set: &[&str]) -> (i32, String, String) {
     let input = tmp(&format!("bad{}.csv", csv.len()), csv);
     let mut args = vec!["eval", "specs/single_gyro.yaml", "--input"];

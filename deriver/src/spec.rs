@@ -70,6 +70,10 @@ pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecE
 }
 
 /// Names the expressions use themselves, and `_` (no identifier in the generated Rust).
+/// A plain-number wheel speed above this (rad/s, about 48,000 rpm) is warned about: likely rpm
+/// typed as rad/s (the thesis's wheel turns at 11,400 rpm, 1194 rad/s).
+const MAX_PLAUSIBLE_SPEED: f64 = 5000.0;
+
 const RESERVED: &[&str] = &["pi", "sin", "cos", "deg", "rad", "g0", "_"];
 
 /// Keywords of Rust (the generated code uses names as identifiers) and of
@@ -1026,9 +1030,20 @@ impl<'a> Cx<'a> {
             JointKind::Revolute => q.to_f64(),
             JointKind::Prismatic => (q * &cx.units.factor(Dim::LENGTH)).to_f64(),
         };
+        let written = (lo.to_f64(), hi.to_f64());
         let (lo, hi) = (f(&lo, self), f(&hi, self));
+        if kind == JointKind::Revolute && lo.abs().max(hi.abs()) > std::f64::consts::TAU && !self.units.degrees {
+            self.warn(n.loc, &path, format!("limits of [{lo}, {hi}] rad go beyond a full turn")).help =
+                Some("this file's angles are in rad (`mm-g-s` too): for degrees set `units: {..., angle: deg}`".into());
+        }
         if lo >= hi {
-            self.err(n.loc, &path, format!("the lower limit must be below the upper limit, found [{lo}, {hi}] (SI)"));
+            let unit = match kind {
+                JointKind::Revolute if self.units.degrees => "deg",
+                JointKind::Revolute => "rad",
+                JointKind::Prismatic => self.units.names.0.as_str(),
+            };
+            let (a, b) = written;
+            self.err(n.loc, &path, format!("the lower limit must be below the upper limit, found [{a}, {b}] {unit}"));
             return None;
         }
         Some((lo, hi))
@@ -1413,7 +1428,7 @@ impl<'a> Cx<'a> {
                                 self.err(
                                     u.loc,
                                     &m.sub("unit"),
-                                    format!("`{s}` is a unit of {}, not of angular speed", unit.dim.name()),
+                                    format!("`{s}` is not a unit of angular speed (it is {})", unit.dim.name()),
                                 )
                                 .help = Some("use rpm or rad/s".into());
                                 return None;
@@ -1430,7 +1445,19 @@ impl<'a> Cx<'a> {
             }
             _ => {
                 let q = self.number(node, path, "a speed in rad/s")?;
-                Some(q.to_f64())
+                let v = q.to_f64();
+                if v.abs() > MAX_PLAUSIBLE_SPEED {
+                    self.warn(
+                        node.loc,
+                        path,
+                        format!(
+                            "a wheel speed of {v} rad/s ({:.0} rpm) is implausible",
+                            v * 30.0 / std::f64::consts::PI
+                        ),
+                    )
+                    .help = Some(format!("a plain speed is in rad/s; for rpm write `{{value: {v}, unit: rpm}}`"));
+                }
+                Some(v)
             }
         }
     }
@@ -1810,6 +1837,10 @@ impl<'a> Cx<'a> {
             // misspelt key leaves its value unread), so stay quiet then.
             if p.uses.is_empty() && !self.diags.iter().any(|d| d.severity == Severity::Error) {
                 self.warn(p.loc, &p.path, format!("parameter `{}` is never used", p.name));
+            }
+            if is_angle && si.abs() > std::f64::consts::TAU {
+                self.warn(p.loc, &p.path, format!("angle `{}` is {si} rad, more than a full turn", p.name)).help =
+                    Some(format!("in degrees? write `{}: {{value: {}, unit: deg}}`", p.name, value));
             }
             out.push(Param {
                 name: p.name.clone(),

@@ -140,7 +140,7 @@ SPECS = {
     "damping_negative": ("negative damping", sub("motion: roll}", "motion: roll, damping: -0.1}")),
     "damping_wrong_unit": ("damping with a unit of length", sub("  g: 9.81", "  g: 9.81\n  b: {value: 1, unit: m}").replace(
         "motion: roll}", "motion: roll, damping: b}")),
-    "limits_reversed": ("limits lower above upper", sub("motion: roll}", "motion: roll, limits: [30, -30]}")),
+    "limits_reversed": ("limits lower above upper", sub("motion: roll}", "motion: roll, limits: [0.5, -0.5]}")),
     "limits_three_values": ("limits with 3 values", sub("motion: roll}", "motion: roll, limits: [-30, 0, 30]}")),
     "expr_syntax": ("x + * 2", sub("com: [0, 0, z_H]", "com: [0, 0, 'z_H + * 2']")),
     "expr_unclosed_paren": ("unclosed parenthesis", sub("com: [0, 0, z_H]", "com: [0, 0, '(z_H + 0.01']")),
@@ -176,6 +176,13 @@ SPECS = {
                                sub("  z_G: 0.18", "  z_G: 180").replace("axis: y}", "axis: y, damping: -0.01}")),
     "gyro_spin_oblique": ("an oblique spin axis with the wheel's moments along the cage axes warns (not symmetric about the spin axis); the negative damping is the error",
                           sub("spin: {coordinate: gamma, axis: z}", "spin: {coordinate: gamma, axis: [0.6, 0, 0.8]}").replace("axis: y}", "axis: y, damping: -0.01}")),
+    "angles_in_degrees_in_rad_file": ("a mm-g-s file (angles in rad) with degree limits, a 20 degree tilt typed as 20 and a speed in rpm typed as rad/s warn; the negative damping is the error",
+                                      "units: mm-g-s\n" + sub("  m_H: 2.4", "  m_H: 2400").replace("  z_H: 0.1", "  z_H: 100").replace("  I_H: 0.01", "  I_H: 10000000")
+                                      .replace("  m_G: 0.11", "  m_G: 110").replace("  I_G: 0.0001", "  I_G: 100000").replace("  I_Wt: 0.00002", "  I_Wt: 20000")
+                                      .replace("  m_W: 0.055", "  m_W: 55").replace("  I_Ws: 0.000014", "  I_Ws: 14000\n  tilt: 20").replace("  z_G: 0.18", "  z_G: 180")
+                                      .replace("  g: 9.81", "  g: 9810").replace("motion: roll}", "motion: roll, limits: [-40, 40]}")
+                                      .replace("position: [0, 0, z_G]}", "position: [0, 0, z_G], rotation: [{axis: y, angle: tilt}]}")
+                                      .replace("axis: z}", "axis: z, speed: 11400}").replace("axis: y}", "axis: y, damping: -0.01}")),
     "gravity_in_mm_units": ("a mm-g-s file with gravity typed in m/s^2 (9.81 mm/s^2) and a wheel mass typed in kg (0.055 g) warn; the negative damping is the error",
                             "units: mm-g-s\n" + sub("  m_H: 2.4", "  m_H: 2400").replace("  z_H: 0.1", "  z_H: 100").replace("  I_H: 0.01", "  I_H: 10000000")
                             .replace("  m_G: 0.11", "  m_G: 110").replace("  I_G: 0.0001", "  I_G: 100000").replace("  I_Wt: 0.00002", "  I_Wt: 20000")

@@ -13,7 +13,7 @@ parameters:
   z_G: 0.18
 head:
   dofs:
-    - {coordinate: phi, motion: roll, limits: [30, -30]}
+    - {coordinate: phi, motion: roll, limits: [0.5, -0.5]}
   mass: m_H
   com: [0, 0, z_H]
   inertia: [I_H, I_H, I_H]
