@@ -160,7 +160,11 @@ impl ParamsFile {
                         v.loc,
                         &path,
                         format!("expected a number (SI units), found {}", other.describe()),
-                        None,
+                        Some(
+                            "a params file takes plain SI numbers (m, kg, kg m^2, rad, N m s/rad), without units: \
+                             4.6 for a mass of 4600 g"
+                                .into(),
+                        ),
                     ));
                 }
             };

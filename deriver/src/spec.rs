@@ -194,6 +194,43 @@ fn index(path: &str, i: usize) -> String {
     format!("{path}[{i}]")
 }
 
+/// For a text such as `4500 g`, `20deg` or `-40 deg`: a number followed by a unit. Returns the
+/// number's and the unit's text.
+fn number_with_unit(s: &str) -> Option<(&str, &str)> {
+    let s = s.trim();
+    let end = s
+        .char_indices()
+        .find(|&(i, c)| {
+            !(c.is_ascii_digit() || c == '.' || ((c == '-' || c == '+') && (i == 0 || s[..i].ends_with(['e', 'E']))))
+                && !((c == 'e' || c == 'E') && s[i + 1..].starts_with(|d: char| d.is_ascii_digit() || d == '-'))
+        })
+        .map(|(i, _)| i)?;
+    let (num, unit) = (s[..end].trim(), s[end..].trim());
+    (num.parse::<f64>().is_ok() && !unit.is_empty() && parse_unit(unit).is_ok()).then_some((num, unit))
+}
+
+/// The help for a number written with a unit where a plain number belongs (`path` is where):
+/// for a parameter or a speed, the `{value, unit}` form; for limits, the file's units; in an
+/// expression, the file's units or a parameter with a unit.
+fn unit_in_value_help(s: &str, path: &str) -> Option<String> {
+    let (num, unit) = number_with_unit(s)?;
+    let param = path.strip_prefix("parameters.").map(|p| p.strip_suffix(".value").unwrap_or(p));
+    Some(match param {
+        Some(name) if !name.contains(['.', '[']) => {
+            format!("a unit goes in the mapping form: `{name}: {{value: {num}, unit: {unit}}}`")
+        }
+        _ if path.ends_with(".speed") => {
+            format!("a unit goes in the mapping form: `speed: {{value: {num}, unit: {unit}}}`")
+        }
+        _ if path.contains(".limits") => format!(
+            "limits are plain numbers in the file's angle (or length) unit: write `{num}`, with `units: {{..., angle: deg}}` for degrees"
+        ),
+        _ => format!(
+            "plain numbers here are in the file's units (see `units`); or name a parameter `x: {{value: {num}, unit: {unit}}}` and use `x`"
+        ),
+    })
+}
+
 fn is_identifier(s: &str) -> bool {
     let mut c = s.chars();
     matches!(c.next(), Some(ch) if ch.is_ascii_alphabetic() || ch == '_')
@@ -340,7 +377,8 @@ impl<'a> Cx<'a> {
             {
                 Some(q) => self.refuse_underflow(Some(q), s, node.loc, path),
                 None => {
-                    self.err(node.loc, path, format!("expected {what} (a number), found the text `{s}`"));
+                    self.err(node.loc, path, format!("expected {what} (a number), found the text `{s}`")).help =
+                        unit_in_value_help(s, path);
                     None
                 }
             },
@@ -378,7 +416,9 @@ impl<'a> Cx<'a> {
                     loc.column += e.offset as u32;
                     loc.start += e.offset;
                     loc.len = 1;
-                    self.err(loc, path, format!("cannot read {what} `{s}`: {}", e.message)).kind = e.kind();
+                    let d = self.err(loc, path, format!("cannot read {what} `{s}`: {}", e.message));
+                    d.kind = e.kind();
+                    d.help = unit_in_value_help(s, path);
                     None
                 }
             },
@@ -1990,6 +2030,20 @@ head:
         assert!(e.to_string().contains("unknown name `m_typo`"), "{e}");
         let e = parse(&MINIMAL.replace("com: [0, 0, l]", "com: [0, 0, m]")).unwrap_err();
         assert!(e.to_string().contains("used as a length here but as a mass"), "{e}");
+    }
+
+    #[test]
+    fn numbers_written_with_units_are_recognised() {
+        assert_eq!(number_with_unit("4500 g"), Some(("4500", "g")));
+        assert_eq!(number_with_unit("20deg"), Some(("20", "deg")));
+        assert_eq!(number_with_unit(" -40 deg"), Some(("-40", "deg")));
+        assert_eq!(number_with_unit("2e3kg"), Some(("2e3", "kg")));
+        assert_eq!(number_with_unit("1e-3 m/s^2"), Some(("1e-3", "m/s^2")));
+        for not in ["heavy", "2*x", "20 degrees", "5", "", "e5 m", "1.5.2 mm"] {
+            assert_eq!(number_with_unit(not), None, "{not}");
+        }
+        assert!(unit_in_value_help("4500 g", "parameters.m_H").unwrap().contains("`m_H: {value: 4500, unit: g}`"));
+        assert!(unit_in_value_help("40deg", "head.dofs[0].limits[1]").unwrap().contains("write `40`"));
     }
 
     /// The unbalanced-wheel warning: about a cage axis the two transverse moments must agree;

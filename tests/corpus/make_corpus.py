@@ -98,6 +98,7 @@ SPECS = {
     "param_keyword": ("a Rust/Python keyword", sub("  g: 9.81", "  g: 9.81\n  type: 1")),
     "param_nan": ("NaN value", sub("  m_H: 2.4", "  m_H: .nan")),
     "param_inf": ("infinite value", sub("  z_H: 0.1", "  z_H: .inf")),
+    "param_value_with_unit": ("a unit inside the value (2400 g) instead of the mapping form", sub("  m_H: 2.4", "  m_H: 2400 g")),
     "param_text_value": ("text for a number", sub("  m_H: 2.4", "  m_H: heavy")),
     "param_unit_unknown": ("unit furlong", sub("  z_H: 0.1", "  z_H: {value: 0.1, unit: furlong}")),
     "param_unit_wrong_kind": ("a mass given in mm", sub("  m_H: 2.4", "  m_H: {value: 2400, unit: mm}")),
