@@ -27,18 +27,26 @@ const GREEK: &[&str] = &[
     "Pi", "Sigma", "Phi", "Psi", "Omega",
 ];
 
-/// LaTeX for a name: greek letters become commands, `_` starts a subscript
-/// (`I_Hxx` -> `I_{Hxx}`, `alpha_1` -> `\alpha_{1}`, `b_phi` -> `b_{\phi}`).
+/// LaTeX for a name: greek letters become commands, `_` starts a subscript, and a base of
+/// several letters is upright, so that it does not read as a product (`I_Hxx` -> `I_{Hxx}`,
+/// `alpha_1` -> `\alpha_{1}`, `b_phi` -> `b_{\phi}`, `tilt` -> `\mathrm{tilt}`).
 pub fn latex_name(name: &str) -> String {
     let greek = |s: &str| {
         if GREEK.contains(&s) { format!("\\{s}") } else { s.to_string() }
     };
-    match name.split_once('_') {
-        Some((base, sub)) if !base.is_empty() && !sub.is_empty() => {
-            let sub_parts: Vec<String> = sub.split('_').map(greek).collect();
-            format!("{}_{{{}}}", greek(base), sub_parts.join(","))
+    let base = |s: &str| {
+        if !GREEK.contains(&s) && s.chars().filter(char::is_ascii_alphabetic).count() > 1 {
+            format!("\\mathrm{{{s}}}")
+        } else {
+            greek(s)
         }
-        _ => greek(name),
+    };
+    match name.split_once('_') {
+        Some((b, sub)) if !b.is_empty() && !sub.is_empty() => {
+            let sub_parts: Vec<String> = sub.split('_').map(greek).collect();
+            format!("{}_{{{}}}", base(b), sub_parts.join(","))
+        }
+        _ => base(name),
     }
 }
 
@@ -352,4 +360,22 @@ fn common_factor(p: &Poly) -> Option<(Var, Poly)> {
     let first = p.terms().first()?;
     let v = first.0.factors().iter().map(|(v, _)| *v).find(|v| p.terms().iter().all(|(m, _)| m.exp(*v) > 0))?;
     Some((v, Poly::from_terms(p.terms().iter().map(|(m, c)| (m.with_exp(v, m.exp(v) - 1), c.clone())))))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::latex_name;
+
+    #[test]
+    fn latex_names_read_as_one_symbol() {
+        assert_eq!(latex_name("I_Hxx"), "I_{Hxx}");
+        assert_eq!(latex_name("alpha_1"), "\\alpha_{1}");
+        assert_eq!(latex_name("b_phi"), "b_{\\phi}");
+        assert_eq!(latex_name("phi"), "\\phi");
+        assert_eq!(latex_name("g"), "g");
+        assert_eq!(latex_name("m2"), "m2");
+        // Several letters would render as a product t i l t.
+        assert_eq!(latex_name("tilt"), "\\mathrm{tilt}");
+        assert_eq!(latex_name("tilt_L"), "\\mathrm{tilt}_{L}");
+    }
 }
