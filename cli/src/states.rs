@@ -24,8 +24,14 @@ pub fn apply_overrides_to(
         };
         let name = name.trim();
         let Some(i) = m.param_index(name) else {
-            let hint = suggest(name, m.params.iter().map(|p| p.name.as_str()))
-                .map_or(String::new(), |x| format!(" (did you mean `{x}`?)"));
+            let hint = if out.equations.groups.iter().any(|g| g.name == name) {
+                format!(" (`{name}` is a group: set it under `groups:` in a --params file)")
+            } else if m.coords.iter().any(|c| c.name == name) {
+                format!(" (`{name}` is a coordinate: its values come from the input CSV)")
+            } else {
+                suggest(name, m.params.iter().map(|p| p.name.as_str()))
+                    .map_or(String::new(), |x| format!(" (did you mean `{x}`?)"))
+            };
             return Err(Failure::input(format!("error: --set `{s}`: the spec has no parameter `{name}`{hint}")));
         };
         let v: f64 = value

@@ -259,6 +259,12 @@ fn eval_rejects_bad_csv_clearly_and_writes_nothing() {
     assert_eq!(code, 2);
     assert!(out.is_empty());
     assert!(err.contains("no parameter `z_h`") && err.contains("did you mean `z_H`"), "{err}");
+    let (code, _, err) = eval_error(&format!("{good}0,0,0,0,0,0,0,0,0\n"), &["a1=3"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("`a1` is a group: set it under `groups:`"), "{err}");
+    let (code, _, err) = eval_error(&format!("{good}0,0,0,0,0,0,0,0,0\n"), &["alpha=1"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("`alpha` is a coordinate"), "{err}");
     let (code, _, err) = eval_error(&format!("{good}0,0,0,0,0,0,0,0,0\n"), &["z_H"]);
     assert_eq!(code, 2);
     assert!(err.contains("expected NAME=VALUE"), "{err}");

@@ -463,6 +463,11 @@ impl<'a> Cx<'a> {
                     if coords && cdecl[i].kind == JointKind::Prismatic {
                         return Ok(Poly::var(Var::pos(i)));
                     }
+                    if coords {
+                        return Err(format!(
+                            "`{n}` is a revolute coordinate, not a length: it goes in `theta`, or declare it `type: prismatic` for a sliding joint"
+                        ));
+                    }
                     return Err(format!("coordinate `{n}` cannot appear in {what}"));
                 }
                 Err(format!("unknown name `{n}`"))

@@ -195,6 +195,7 @@ SPECS = {
     "dh_two_joints_one_row": ("phi + beta in one theta", sub("  - {name: phi, type: revolute}", "  - {name: phi, type: revolute}\n  - {name: beta}", DH_BASE).replace("theta: phi,", "theta: phi + beta,")),
     "dh_double_angle": ("theta = 2 phi", sub("theta: phi,", "theta: 2*phi,", DH_BASE)),
     "dh_prismatic_in_theta": ("a prismatic coordinate in theta", sub("type: revolute", "type: prismatic", DH_BASE)),
+    "dh_revolute_in_d": ("a revolute coordinate in d", sub("{theta: phi, d: 0,", "{theta: 0, d: phi,", DH_BASE)),
     "dh_unknown_row_key": ("thet for theta", sub("theta: phi,", "thet: phi,", DH_BASE)),
     "dh_bad_joint_type": ("type spherical", sub("type: revolute", "type: spherical", DH_BASE)),
     "dh_rows_not_list": ("dh is a mapping", sub("    dh:\n      - {theta: phi, d: 0, a: l, alpha: 0}", "    dh: {theta: phi}", DH_BASE)),
