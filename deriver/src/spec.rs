@@ -1919,20 +1919,32 @@ impl<'a> Cx<'a> {
                 !uses_invalid(&polys)
             })
             .collect();
+        let units_failed = self.diags.iter().any(|d| d.severity == Severity::Error && d.path.starts_with("units"));
         let mut constraints = Vec::new();
         for c in checks {
             match c {
+                // With the file's units unreadable, every magnitude would be judged in the wrong ones.
+                Check::Plausible { .. } if units_failed => {}
                 Check::Plausible { what, polys, min, max, unit, hint, loc, path } => {
                     let v: Vec<f64> =
                         polys.iter().map(|p| p.eval(&|v| crate::eval::constant_value(&vals, v))).collect();
-                    if let Some(big) =
-                        v.iter().copied().find(|x| x.is_finite() && (x.abs() > max || (*x != 0.0 && x.abs() < min)))
-                    {
+                    let too_big = v.iter().enumerate().filter(|(_, x)| x.is_finite() && x.abs() > max);
+                    let too_small = v.iter().enumerate().filter(|(_, x)| x.is_finite() && **x != 0.0 && x.abs() < min);
+                    // The worst offender: the largest too big, else the smallest too small.
+                    let worst = too_big
+                        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+                        .or_else(|| too_small.min_by(|a, b| a.1.abs().total_cmp(&b.1.abs())));
+                    if let Some((k, big)) = worst {
                         let (l, m, _) = &self.units.names;
+                        let component = if v.len() == 3 {
+                            format!(" (its {} component)", ["x", "y", "z"][k])
+                        } else {
+                            String::new()
+                        };
                         self.warn(
                             loc,
                             &path,
-                            format!("{what} of {big} {unit} is implausible for a head-worn device"),
+                            format!("{what} of {big} {unit}{component} is implausible for a head-worn device"),
                         )
                         .help = Some(format!(
                             "check the units: this file's lengths are in {l} and masses in {m} (see `units`){hint}"
