@@ -7,7 +7,8 @@
 //!
 //! * `Params` — one `pub f64` field per spec parameter (SI) and `Default`
 //!   with the spec's values;
-//! * `DOF`, `COORDINATES`;
+//! * `DOF`, `COORDINATES`, and the spec's `LIMITS` and `NOMINAL_RATES` per
+//!   coordinate (metadata for simulation; the equations do not use them);
 //! * `Model` — built by `Model::new(params)`, which computes every
 //!   parameter-only quantity once; then `inverse_dynamics`, `mass_matrix`,
 //!   `bias_forces`, `forward_dynamics`, `kinetic_energy`,
@@ -403,6 +404,20 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     );
     let new_doc = doc_attrs(&new_doc);
     let coord_names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
+    let limits = m.coords.iter().map(|c| match c.limits {
+        Some((lo, hi)) => {
+            let (lo, hi) = (lit(lo), lit(hi));
+            quote! { Some((#lo, #hi)) }
+        }
+        None => quote! { None },
+    });
+    let rates = m.coords.iter().map(|c| match c.nominal_rate {
+        Some(r) => {
+            let r = lit(r);
+            quote! { Some(#r) }
+        }
+        None => quote! { None },
+    });
     let eq_text = equations_text(d, &out.equations, Style::Text);
     let tau_doc = format!(
         "Generalised forces `tau = M(q) qdd + h(q, qd)` for the state `(q, qd, qdd)` (SI; coordinates in the order of [`COORDINATES`]).\n\nImplements exactly:\n\n```text\n{eq_text}```"
@@ -483,6 +498,16 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
 
         /// Coordinate names, in order.
         pub const COORDINATES: [&str; DOF] = [#(#coord_names),*];
+
+        /// The spec's travel limits `(lower, upper)` per coordinate (SI: rad or m), `None`
+        /// where it gives none. The equations do not use them; they are for simulation.
+        #[allow(clippy::approx_constant)]
+        pub const LIMITS: [Option<(f64, f64)>; DOF] = [#(#limits),*];
+
+        /// The spec's nominal rate per coordinate (rad/s; a wheel's `spin.speed`), `None`
+        /// where it gives none.
+        #[allow(clippy::approx_constant)]
+        pub const NOMINAL_RATES: [Option<f64>; DOF] = [#(#rates),*];
 
         #model_doc
         #[derive(Clone, Copy, Debug, PartialEq)]

@@ -149,6 +149,48 @@ pub const COORDINATES: [&str; DOF] = [
     "alpha_R",
     "gamma_R",
 ];
+/// The spec's travel limits `(lower, upper)` per coordinate (SI: rad or m), `None`
+/// where it gives none. The equations do not use them; they are for simulation.
+#[allow(clippy::approx_constant)]
+pub const LIMITS: [Option<(f64, f64)>; DOF] = [
+    Some((-0.1, 0.1)),
+    Some((-0.1, 0.1)),
+    Some((-0.05, 0.05)),
+    Some((-1.5707963267948966, 1.5707963267948966)),
+    Some((-1.2217304763960306, 1.5707963267948966)),
+    Some((-0.7853981633974483, 0.7853981633974483)),
+    Some((-0.5235987755982988, 0.5235987755982988)),
+    None,
+    Some((-0.5235987755982988, 0.5235987755982988)),
+    None,
+    Some((-0.5235987755982988, 0.5235987755982988)),
+    None,
+    Some((-0.5235987755982988, 0.5235987755982988)),
+    None,
+    Some((-0.5235987755982988, 0.5235987755982988)),
+    None,
+];
+/// The spec's nominal rate per coordinate (rad/s; a wheel's `spin.speed`), `None`
+/// where it gives none.
+#[allow(clippy::approx_constant)]
+pub const NOMINAL_RATES: [Option<f64>; DOF] = [
+    None,
+    None,
+    None,
+    None,
+    None,
+    None,
+    None,
+    Some(1193.8052083641214),
+    None,
+    Some(1193.8052083641214),
+    None,
+    Some(1193.8052083641214),
+    None,
+    Some(1193.8052083641214),
+    None,
+    Some(1193.8052083641214),
+];
 /// The `five_gyro_6dof` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model {

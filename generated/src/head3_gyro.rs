@@ -126,6 +126,26 @@ impl Default for Params {
 pub const DOF: usize = 5;
 /// Coordinate names, in order.
 pub const COORDINATES: [&str; DOF] = ["psi", "theta", "phi", "alpha", "gamma"];
+/// The spec's travel limits `(lower, upper)` per coordinate (SI: rad or m), `None`
+/// where it gives none. The equations do not use them; they are for simulation.
+#[allow(clippy::approx_constant)]
+pub const LIMITS: [Option<(f64, f64)>; DOF] = [
+    None,
+    None,
+    None,
+    Some((-0.5235987755982988, 0.5235987755982988)),
+    None,
+];
+/// The spec's nominal rate per coordinate (rad/s; a wheel's `spin.speed`), `None`
+/// where it gives none.
+#[allow(clippy::approx_constant)]
+pub const NOMINAL_RATES: [Option<f64>; DOF] = [
+    None,
+    None,
+    None,
+    None,
+    Some(1193.8052083641214),
+];
 /// The `head3_gyro` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model {

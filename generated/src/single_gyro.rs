@@ -117,6 +117,18 @@ impl Default for Params {
 pub const DOF: usize = 3;
 /// Coordinate names, in order.
 pub const COORDINATES: [&str; DOF] = ["phi", "alpha", "gamma"];
+/// The spec's travel limits `(lower, upper)` per coordinate (SI: rad or m), `None`
+/// where it gives none. The equations do not use them; they are for simulation.
+#[allow(clippy::approx_constant)]
+pub const LIMITS: [Option<(f64, f64)>; DOF] = [
+    Some((-0.7853981633974483, 0.7853981633974483)),
+    Some((-0.5235987755982988, 0.5235987755982988)),
+    None,
+];
+/// The spec's nominal rate per coordinate (rad/s; a wheel's `spin.speed`), `None`
+/// where it gives none.
+#[allow(clippy::approx_constant)]
+pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, Some(1193.8052083641214)];
 /// The `single_gyro` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model {

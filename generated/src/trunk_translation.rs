@@ -117,6 +117,14 @@ impl Default for Params {
 pub const DOF: usize = 7;
 /// Coordinate names, in order.
 pub const COORDINATES: [&str; DOF] = ["x", "y", "z", "theta", "phi", "alpha", "gamma"];
+/// The spec's travel limits `(lower, upper)` per coordinate (SI: rad or m), `None`
+/// where it gives none. The equations do not use them; they are for simulation.
+#[allow(clippy::approx_constant)]
+pub const LIMITS: [Option<(f64, f64)>; DOF] = [None, None, None, None, None, None, None];
+/// The spec's nominal rate per coordinate (rad/s; a wheel's `spin.speed`), `None`
+/// where it gives none.
+#[allow(clippy::approx_constant)]
+pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, None, None, None, None, None];
 /// The `trunk_translation` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model {

@@ -163,6 +163,14 @@ pub const COORDINATES: [&str; DOF] = [
     "alpha_R",
     "gamma_R",
 ];
+/// The spec's travel limits `(lower, upper)` per coordinate (SI: rad or m), `None`
+/// where it gives none. The equations do not use them; they are for simulation.
+#[allow(clippy::approx_constant)]
+pub const LIMITS: [Option<(f64, f64)>; DOF] = [None, None, None, None, None, None];
+/// The spec's nominal rate per coordinate (rad/s; a wheel's `spin.speed`), `None`
+/// where it gives none.
+#[allow(clippy::approx_constant)]
+pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, None, None, None, None];
 /// The `two_gyro_tilted` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model {

@@ -230,6 +230,17 @@ fn the_macro_expands_like_the_generated_crate() {
     let (q, qd, qdd) = ([0.2, -0.3, 1.0], [0.5, 0.7, 1193.8], [1.0, -2.0, 0.5]);
     assert_eq!(a.inverse_dynamics(&q, &qd, &qdd), b.inverse_dynamics(&q, &qd, &qdd));
     assert_eq!(via_macro::COORDINATES, ["phi", "alpha", "gamma"]);
+    // The spec's limits (deg in the file) and wheel speed (rpm) reach Rust in SI.
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/single_gyro.yaml");
+    let out = gyrodyn_deriver::derive_file(&spec, &gyrodyn_deriver::Limits::default()).unwrap();
+    let coords = &out.derivation.model.coords;
+    assert_eq!(via_macro::LIMITS.to_vec(), coords.iter().map(|c| c.limits).collect::<Vec<_>>());
+    assert_eq!(via_macro::NOMINAL_RATES.to_vec(), coords.iter().map(|c| c.nominal_rate).collect::<Vec<_>>());
+    assert_eq!(gyrodyn_generated::single_gyro::LIMITS, via_macro::LIMITS);
+    let (lo, hi) = via_macro::LIMITS[0].expect("the head's roll limits");
+    assert!((lo + 45f64.to_radians()).abs() < 1e-15 && (hi - 45f64.to_radians()).abs() < 1e-15);
+    let rate = via_macro::NOMINAL_RATES[2].expect("the wheel's speed");
+    assert!((rate - 11400.0 * std::f64::consts::PI / 30.0).abs() < 1e-9, "{rate}");
 }
 
 #[test]
