@@ -26,8 +26,12 @@ pub fn apply_overrides_to(
         let Some(i) = m.param_index(name) else {
             let hint = if out.equations.groups.iter().any(|g| g.name == name) {
                 format!(" (`{name}` is a group: set it under `groups:` in a --params file)")
-            } else if m.coords.iter().any(|c| c.name == name) {
-                format!(" (`{name}` is a coordinate: its values come from the input CSV)")
+            } else if let Some(c) = m.coords.iter().find(|c| {
+                [c.name.clone(), format!("{}_dot", c.name), format!("{}_ddot", c.name)].iter().any(|n| n == name)
+            }) {
+                let what =
+                    if c.name == name { "a coordinate".to_string() } else { format!("coordinate `{}`'s rate", c.name) };
+                format!(" (`{name}` is {what}: its values come from the input CSV)")
             } else {
                 suggest(name, m.params.iter().map(|p| p.name.as_str()))
                     .map_or(String::new(), |x| format!(" (did you mean `{x}`?)"))

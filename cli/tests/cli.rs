@@ -220,6 +220,14 @@ fn eval_warns_about_set_values_in_other_units() {
     let (code, _, err) = eval_error(row, &["z_H=0.12"]);
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("warning"), "a real design change is not a slip: {err}");
+    // An angle in degrees: 20 rad for a 20 degree tilt (tilted_mount's tilt is 20 deg).
+    let row2 = "theta,theta_dot,theta_ddot,phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0,0,0,0,0,0,0,0,0,0,0,0\n";
+    let input = tmp("tilted.csv", row2);
+    let o = gyrodyn(&["eval", "specs/tilted_mount.yaml", "--input", &s(&input), "--set", "tilt=20"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("warning: --set `tilt=20`: 20 rad is more than a full turn"), "{}", stderr(&o));
+    let o = gyrodyn(&["eval", "specs/tilted_mount.yaml", "--input", &s(&input), "--set", "tilt=0.35"]);
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
 }
 
 fn eval_error(csv: &str, set: &[&str]) -> (i32, String, String) {
@@ -265,6 +273,9 @@ fn eval_rejects_bad_csv_clearly_and_writes_nothing() {
     let (code, _, err) = eval_error(&format!("{good}0,0,0,0,0,0,0,0,0\n"), &["alpha=1"]);
     assert_eq!(code, 2);
     assert!(err.contains("`alpha` is a coordinate"), "{err}");
+    let (code, _, err) = eval_error(&format!("{good}0,0,0,0,0,0,0,0,0\n"), &["alpha_dot=1"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("`alpha_dot` is coordinate `alpha`'s rate"), "{err}");
     let (code, _, err) = eval_error(&format!("{good}0,0,0,0,0,0,0,0,0\n"), &["z_H"]);
     assert_eq!(code, 2);
     assert!(err.contains("expected NAME=VALUE"), "{err}");

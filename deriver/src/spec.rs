@@ -69,11 +69,11 @@ pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecE
     parse_spec(&src, &file, limits)
 }
 
-/// Names the expressions use themselves, and `_` (no identifier in the generated Rust).
 /// A plain-number wheel speed above this (rad/s, about 48,000 rpm) is warned about: likely rpm
 /// typed as rad/s (the thesis's wheel turns at 11,400 rpm, 1194 rad/s).
 const MAX_PLAUSIBLE_SPEED: f64 = 5000.0;
 
+/// Names the expressions use themselves, and `_` (no identifier in the generated Rust).
 const RESERVED: &[&str] = &["pi", "sin", "cos", "deg", "rad", "g0", "_"];
 
 /// Keywords of Rust (the generated code uses names as identifiers) and of
@@ -202,7 +202,8 @@ fn number_with_unit(s: &str) -> Option<(&str, &str)> {
         .char_indices()
         .find(|&(i, c)| {
             !(c.is_ascii_digit() || c == '.' || ((c == '-' || c == '+') && (i == 0 || s[..i].ends_with(['e', 'E']))))
-                && !((c == 'e' || c == 'E') && s[i + 1..].starts_with(|d: char| d.is_ascii_digit() || d == '-'))
+                && !((c == 'e' || c == 'E')
+                    && s[i + 1..].starts_with(|d: char| d.is_ascii_digit() || d == '-' || d == '+'))
         })
         .map(|(i, _)| i)?;
     let (num, unit) = (s[..end].trim(), s[end..].trim());
@@ -212,7 +213,7 @@ fn number_with_unit(s: &str) -> Option<(&str, &str)> {
 /// The help for a number written with a unit where a plain number belongs (`path` is where):
 /// for a parameter or a speed, the `{value, unit}` form; for limits, the file's units; in an
 /// expression, the file's units or a parameter with a unit.
-fn unit_in_value_help(s: &str, path: &str) -> Option<String> {
+fn unit_in_value_help(s: &str, path: &str, units: &UnitSystem) -> Option<String> {
     let (num, unit) = number_with_unit(s)?;
     let param = path.strip_prefix("parameters.").map(|p| p.strip_suffix(".value").unwrap_or(p));
     Some(match param {
@@ -222,9 +223,16 @@ fn unit_in_value_help(s: &str, path: &str) -> Option<String> {
         _ if path.ends_with(".speed") => {
             format!("a unit goes in the mapping form: `speed: {{value: {num}, unit: {unit}}}`")
         }
-        _ if path.contains(".limits") => format!(
-            "limits are plain numbers in the file's angle (or length) unit: write `{num}`, with `units: {{..., angle: deg}}` for degrees"
-        ),
+        _ if path.contains(".limits") => {
+            let (length, _, angle) = &units.names;
+            if unit == angle || unit == length {
+                format!("limits are plain numbers in the file's units ({angle}, {length}): write `{num}`")
+            } else {
+                format!(
+                    "limits are plain numbers in the file's units: convert `{num} {unit}` to {angle} (angles) or {length} (lengths), or change `units`"
+                )
+            }
+        }
         _ => format!(
             "plain numbers here are in the file's units (see `units`); or name a parameter `x: {{value: {num}, unit: {unit}}}` and use `x`"
         ),
@@ -353,6 +361,12 @@ impl<'a> Cx<'a> {
         Some(q)
     }
 
+    /// Whether the file's `units` could not be read: plausibility warnings would then judge its
+    /// numbers in the wrong units, so they are left out.
+    fn units_failed(&self) -> bool {
+        self.diags.iter().any(|d| d.severity == Severity::Error && d.path.starts_with("units"))
+    }
+
     /// The error for a number too small for an `f64`; `what` says which ("`1e-400` is").
     fn underflow_error(&mut self, what: String, loc: Loc, path: &str) {
         self.err(loc, path, format!("{what} too small for a 64-bit float (under 2.2e-308)")).help =
@@ -378,7 +392,7 @@ impl<'a> Cx<'a> {
                 Some(q) => self.refuse_underflow(Some(q), s, node.loc, path),
                 None => {
                     self.err(node.loc, path, format!("expected {what} (a number), found the text `{s}`")).help =
-                        unit_in_value_help(s, path);
+                        unit_in_value_help(s, path, &self.units);
                     None
                 }
             },
@@ -416,9 +430,10 @@ impl<'a> Cx<'a> {
                     loc.column += e.offset as u32;
                     loc.start += e.offset;
                     loc.len = 1;
+                    let help = unit_in_value_help(s, path, &self.units);
                     let d = self.err(loc, path, format!("cannot read {what} `{s}`: {}", e.message));
                     d.kind = e.kind();
-                    d.help = unit_in_value_help(s, path);
+                    d.help = help;
                     None
                 }
             },
@@ -1077,7 +1092,11 @@ impl<'a> Cx<'a> {
         };
         let written = (lo.to_f64(), hi.to_f64());
         let (lo, hi) = (f(&lo, self), f(&hi, self));
-        if kind == JointKind::Revolute && lo.abs().max(hi.abs()) > std::f64::consts::TAU && !self.units.degrees {
+        if kind == JointKind::Revolute
+            && lo.abs().max(hi.abs()) > std::f64::consts::TAU
+            && !self.units.degrees
+            && !self.units_failed()
+        {
             self.warn(n.loc, &path, format!("limits of [{lo}, {hi}] rad go beyond a full turn")).help =
                 Some("this file's angles are in rad (`mm-g-s` too): for degrees set `units: {..., angle: deg}`".into());
         }
@@ -1491,7 +1510,7 @@ impl<'a> Cx<'a> {
             _ => {
                 let q = self.number(node, path, "a speed in rad/s")?;
                 let v = q.to_f64();
-                if v.abs() > MAX_PLAUSIBLE_SPEED {
+                if v.abs() > MAX_PLAUSIBLE_SPEED && !self.units_failed() {
                     self.warn(
                         node.loc,
                         path,
@@ -1883,7 +1902,13 @@ impl<'a> Cx<'a> {
             if p.uses.is_empty() && !self.diags.iter().any(|d| d.severity == Severity::Error) {
                 self.warn(p.loc, &p.path, format!("parameter `{}` is never used", p.name));
             }
-            if is_angle && si.abs() > std::f64::consts::TAU {
+            // Degrees typed into a file whose plain angles are rad (an explicit unit is meant).
+            if is_angle
+                && si.abs() > std::f64::consts::TAU
+                && !self.units.degrees
+                && p.unit.is_none()
+                && !self.units_failed()
+            {
                 self.warn(p.loc, &p.path, format!("angle `{}` is {si} rad, more than a full turn", p.name)).help =
                     Some(format!("in degrees? write `{}: {{value: {}, unit: deg}}`", p.name, value));
             }
@@ -1919,7 +1944,7 @@ impl<'a> Cx<'a> {
                 !uses_invalid(&polys)
             })
             .collect();
-        let units_failed = self.diags.iter().any(|d| d.severity == Severity::Error && d.path.starts_with("units"));
+        let units_failed = self.units_failed();
         let mut constraints = Vec::new();
         for c in checks {
             match c {
@@ -2059,8 +2084,68 @@ head:
         for not in ["heavy", "2*x", "20 degrees", "5", "", "e5 m", "1.5.2 mm"] {
             assert_eq!(number_with_unit(not), None, "{not}");
         }
-        assert!(unit_in_value_help("4500 g", "parameters.m_H").unwrap().contains("`m_H: {value: 4500, unit: g}`"));
-        assert!(unit_in_value_help("40deg", "head.dofs[0].limits[1]").unwrap().contains("write `40`"));
+        assert!(
+            unit_in_value_help("4500 g", "parameters.m_H", &UnitSystem::default())
+                .unwrap()
+                .contains("`m_H: {value: 4500, unit: g}`")
+        );
+        let deg = UnitSystem { degrees: true, names: ("m".into(), "kg".into(), "deg".into()), ..UnitSystem::default() };
+        assert!(unit_in_value_help("40deg", "head.dofs[0].limits[1]", &deg).unwrap().contains("write `40`"));
+        // Not the file's unit: the number alone would be wrong, so convert.
+        let help = unit_in_value_help("-0.5 rad", "head.dofs[0].limits[0]", &deg).unwrap();
+        assert!(help.contains("convert `-0.5 rad` to deg") && !help.contains("write"), "{help}");
+        let help = unit_in_value_help("-10 mm", "head.dofs[3].limits[0]", &UnitSystem::default()).unwrap();
+        assert!(help.contains("convert `-10 mm`"), "{help}");
+        assert_eq!(number_with_unit("1.5e+3 g"), Some(("1.5e+3", "g")));
+    }
+
+    /// The implausible-magnitude warning names the worst component, not the first.
+    #[test]
+    fn implausible_magnitudes_name_the_worst_component() {
+        let m = parse(&MINIMAL.replace("com: [0, 0, l]", "com: [3, 0, -4]")).unwrap();
+        let w: Vec<&str> = m.warnings.iter().map(|w| w.message.as_str()).collect();
+        assert!(w.iter().any(|w| w.contains("of -4 m (its z component)")), "{w:?}");
+    }
+
+    /// The unit slips for angles and speeds: warned in rad files, not with an explicit unit, in
+    /// degree files, or once the `units` failed to read (then every magnitude is in doubt).
+    #[test]
+    fn angle_and_speed_slips_warn_only_where_they_are_slips() {
+        let spec = |units: &str, tilt: &str| {
+            format!(
+                "{units}gravity: {{magnitude: g}}
+parameters: {{g: 9.81, m: 0.1, l: 0.1, I: 0.0001, tilt: {tilt}}}
+head:
+  dofs: [{{coordinate: phi, motion: roll, limits: [-45, 45]}}]
+  mass: m
+  com: [0, 0, l]
+  inertia: [I, I, I]
+gyroscopes:
+  - mount: {{position: [0, 0, l], rotation: [{{axis: y, angle: tilt}}]}}
+    gimbal: {{coordinate: alpha, axis: y}}
+    spin: {{coordinate: gamma, axis: z, speed: 11400}}
+    cage: {{mass: m, inertia: [I, I, I]}}
+    wheel: {{mass: m, inertia: [I, I, I]}}
+"
+            )
+        };
+        let paths = |src: String| -> Vec<String> {
+            match parse(&src) {
+                Ok(m) => m.warnings.iter().map(|w| w.path.clone()).collect(),
+                Err(e) => e.diagnostics.iter().map(|d| format!("{:?} {}", d.severity, d.path)).collect(),
+            }
+        };
+        let rad = paths(spec("", "20"));
+        for p in ["parameters.tilt", "head.dofs[0].limits", "gyroscopes[0].spin.speed"] {
+            assert!(rad.iter().any(|w| w == p), "{p} in {rad:?}");
+        }
+        let explicit = paths(spec("", "{value: 20, unit: rad}"));
+        assert!(!explicit.iter().any(|w| w == "parameters.tilt"), "{explicit:?}");
+        let deg = paths(spec("units: {angle: deg}\n", "400"));
+        assert!(!deg.iter().any(|w| w == "parameters.tilt" || w == "head.dofs[0].limits"), "{deg:?}");
+        let typo = paths(spec("units: {angle: degree}\n", "20"));
+        assert!(typo.iter().any(|d| d == "Error units.angle"), "{typo:?}");
+        assert!(!typo.iter().any(|d| d.starts_with("Warning")), "no warnings once units failed: {typo:?}");
     }
 
     /// The unbalanced-wheel warning: about a cage axis the two transverse moments must agree;
