@@ -180,7 +180,12 @@ impl ParamsFile {
         self.parameters
             .iter()
             .filter_map(|e| {
-                let spec = m.params[m.param_index(&e.name)?].value;
+                let p = &m.params[m.param_index(&e.name)?];
+                // An angle's slip (degrees for rad, 57x) is under the factor; a small angle is not one.
+                if p.angle {
+                    return None;
+                }
+                let spec = p.value;
                 let ratio = unit_slip_ratio(e.value, spec)?;
                 Some({
                     format!(

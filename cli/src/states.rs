@@ -45,8 +45,12 @@ pub fn apply_overrides_to(
         if !v.is_finite() {
             return Err(Failure::input(format!("error: --set `{s}`: the value must be finite")));
         }
-        if m.params[i].angle && v.abs() > std::f64::consts::TAU {
-            eprintln!("warning: --set `{s}`: {v} rad is more than a full turn: --set angles are in rad");
+        // An angle's slip is degrees for rad (57x, under the factor): judged by the full turn
+        // alone, so a small angle (0.001 rad) is not taken for one.
+        if m.params[i].angle {
+            if v.abs() > std::f64::consts::TAU {
+                eprintln!("warning: --set `{s}`: {v} rad is more than a full turn: --set angles are in rad");
+            }
         } else if let Some(ratio) = crate::params::unit_slip_ratio(v, m.params[i].value) {
             eprintln!(
                 "warning: --set `{s}` is {ratio:.3e} times the spec's {:e}: --set values are SI (m, kg, rad), not the spec's units",

@@ -226,8 +226,10 @@ fn eval_warns_about_set_values_in_other_units() {
     let o = gyrodyn(&["eval", "specs/tilted_mount.yaml", "--input", &s(&input), "--set", "tilt=20"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("warning: --set `tilt=20`: 20 rad is more than a full turn"), "{}", stderr(&o));
-    let o = gyrodyn(&["eval", "specs/tilted_mount.yaml", "--input", &s(&input), "--set", "tilt=0.35"]);
-    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    for small in ["tilt=0.35", "tilt=0.001"] {
+        let o = gyrodyn(&["eval", "specs/tilted_mount.yaml", "--input", &s(&input), "--set", small]);
+        assert!(!stderr(&o).contains("warning"), "{small}: {}", stderr(&o));
+    }
 }
 
 fn eval_error(csv: &str, set: &[&str]) -> (i32, String, String) {
