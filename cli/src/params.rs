@@ -174,16 +174,23 @@ impl ParamsFile {
     }
 
     /// Warnings for `parameters:` overrides [`UNIT_SLIP_FACTOR`] times or more larger or smaller
-    /// than the spec's value: a value in the spec's units (mm, g) in a file that is SI.
+    /// than the spec's value: a value in the spec's units (mm, g) in a file that is SI; and for
+    /// angles beyond a full turn (degrees).
     pub fn unit_warnings(&self, out: &Output) -> Vec<String> {
         let m = &out.derivation.model;
         self.parameters
             .iter()
             .filter_map(|e| {
                 let p = &m.params[m.param_index(&e.name)?];
-                // An angle's slip (degrees for rad, 57x) is under the factor; a small angle is not one.
+                // An angle's slip (degrees for rad, 57x) is under the factor, and a small angle is
+                // not one: an angle is judged by the full turn.
                 if p.angle {
-                    return None;
+                    return (e.value.abs() > std::f64::consts::TAU).then(|| {
+                        format!(
+                            "warning: {}:{}: parameters.{} = {} rad is more than a full turn: params files are SI (rad), not degrees",
+                            self.file, e.loc.line, e.name, e.value
+                        )
+                    });
                 }
                 let spec = p.value;
                 let ratio = unit_slip_ratio(e.value, spec)?;

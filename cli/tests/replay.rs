@@ -784,4 +784,14 @@ fn bad_params_files_name_line_and_key() {
     std::fs::write(&p, "parameters:\n  m_H: 0.00238453\n").unwrap();
     let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &st, "--params", &s(&p)]);
     assert!(stderr(&o).contains("mm.yaml:2: parameters.m_H = 2.38453e-3 is 1.000e-3 times"), "{}", stderr(&o));
+    // Angles by the full turn only: degrees are warned about, a small angle is not.
+    let tilted = d.join("tilted.csv");
+    std::fs::write(&tilted, "theta,theta_dot,theta_ddot,phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0,0,0,0,0,0,0,0,0,0,0,0\n").unwrap();
+    for (tilt, warned) in [("20", true), ("0.001", false)] {
+        std::fs::write(&p, format!("parameters:\n  tilt: {tilt}\n")).unwrap();
+        let o = gyrodyn(&["eval", "specs/tilted_mount.yaml", "--input", &s(&tilted), "--params", &s(&p)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(stderr(&o).contains("parameters.tilt = 20 rad is more than a full turn"), warned, "{}", stderr(&o));
+        assert_eq!(stderr(&o).contains("warning"), warned, "{}", stderr(&o));
+    }
 }
