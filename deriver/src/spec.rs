@@ -449,7 +449,9 @@ impl<'a> Cx<'a> {
         }
     }
 
-    fn lookup_hint(&self, name: &str, coords_ok: bool) -> String {
+    /// The help for an unknown `name`: the closest declared name, else how to declare it (an
+    /// angle with an explicit unit, so that the example means the same in every file).
+    fn lookup_hint(&self, name: &str, coords_ok: bool, angle: bool) -> String {
         let mut cands: Vec<&str> = self.params.iter().map(|p| p.name.as_str()).collect();
         if coords_ok {
             cands.extend(self.coords.iter().map(|c| c.name.as_str()));
@@ -457,6 +459,7 @@ impl<'a> Cx<'a> {
         match suggest(name, cands.iter().copied()) {
             Some(s) => format!("did you mean `{s}`?"),
             None if coords_ok => "declare it under `parameters` (or as a coordinate)".into(),
+            None if angle => format!("declare it under `parameters`, e.g. `{name}: {{value: 20, unit: deg}}`"),
             None => format!("declare it under `parameters`, e.g. `{name}: 0.1`"),
         }
     }
@@ -502,7 +505,7 @@ impl<'a> Cx<'a> {
             if name.is_some() && self.parameters_unreadable {
                 return None;
             }
-            let hint = name.map(|n| self.lookup_hint(&n, coords));
+            let hint = name.map(|n| self.lookup_hint(&n, coords, false));
             let d = self.err(src.loc, path, format!("in {what}: {m}"));
             d.help = hint;
             d.kind = e.kind();
@@ -584,7 +587,7 @@ impl<'a> Cx<'a> {
                 if name.is_some() && self.parameters_unreadable {
                     return None;
                 }
-                let hint = name.map(|n| self.lookup_hint(&n, coords));
+                let hint = name.map(|n| self.lookup_hint(&n, coords, true));
                 self.err(src.loc, path, format!("in {what}: {m}")).help = hint;
                 None
             }

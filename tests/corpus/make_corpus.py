@@ -162,6 +162,8 @@ SPECS = {
                                                        "    mount: {position: [0, 0, z_G], rotation: [{axis: x, angle: 30deg}]}")),
     "gyro_angle_rad_inexact": ("1.5708 rad", sub("    mount: {position: [0, 0, z_G]}",
                                                "    mount: {position: [0, 0, z_G], rotation: [{axis: x, angle: 1.5708}]}")),
+    "gyro_angle_unknown_name": ("an undeclared angle name (the help declares it with a unit)", sub("    mount: {position: [0, 0, z_G]}",
+                                                                                                "    mount: {position: [0, 0, z_G], rotation: [{axis: x, angle: tilt}]}")),
     "gyro_rotation_step_missing_angle": ("rotation step without angle", sub("    mount: {position: [0, 0, z_G]}",
                                                                          "    mount: {position: [0, 0, z_G], rotation: [{axis: x}]}")),
     "gyro_rotation_not_list": ("rotation is text", sub("    mount: {position: [0, 0, z_G]}",
