@@ -35,11 +35,24 @@ use std::path::Path;
 /// prototype's masses or lengths, and less than a mm-for-m (1000) or g-for-kg slip.
 pub const UNIT_SLIP_FACTOR: f64 = 100.0;
 
-/// `|value / spec|` when an override `value` is [`UNIT_SLIP_FACTOR`] times or more larger or
-/// smaller than the spec's value `spec` (both SI, neither zero): probably another unit.
-pub fn unit_slip_ratio(value: f64, spec: f64) -> Option<f64> {
-    let ratio = (value / spec).abs();
-    (spec != 0.0 && value != 0.0 && (ratio >= UNIT_SLIP_FACTOR || ratio <= 1.0 / UNIT_SLIP_FACTOR)).then_some(ratio)
+/// An SI override that looks typed in another unit (see [`unit_slip`]).
+pub enum UnitSlip {
+    /// An angle beyond a full turn: degrees typed as rad.
+    FullTurn,
+    /// `|value / spec|`, [`UNIT_SLIP_FACTOR`] or more either way: mm for m, g for kg.
+    Ratio(f64),
+}
+
+/// Whether an override `value` (SI) of the spec parameter `p` looks typed in another unit. An
+/// angle is judged by the full turn alone: its slip, degrees for rad, is 57x (under the factor),
+/// and a small angle is not one. Other values by the factor from the spec's value (neither zero).
+pub fn unit_slip(value: f64, p: &gyrodyn_deriver::model::Param) -> Option<UnitSlip> {
+    if p.angle {
+        return gyrodyn_deriver::units::beyond_full_turn(value).then_some(UnitSlip::FullTurn);
+    }
+    let ratio = (value / p.value).abs();
+    (p.value != 0.0 && value != 0.0 && (ratio >= UNIT_SLIP_FACTOR || ratio <= 1.0 / UNIT_SLIP_FACTOR))
+        .then_some(UnitSlip::Ratio(ratio))
 }
 
 /// Largest params file accepted.
@@ -182,23 +195,15 @@ impl ParamsFile {
             .iter()
             .filter_map(|e| {
                 let p = &m.params[m.param_index(&e.name)?];
-                // An angle's slip (degrees for rad, 57x) is under the factor, and a small angle is
-                // not one: an angle is judged by the full turn.
-                if p.angle {
-                    return (e.value.abs() > std::f64::consts::TAU).then(|| {
-                        format!(
-                            "warning: {}:{}: parameters.{} = {} rad is more than a full turn: params files are SI (rad), not degrees",
-                            self.file, e.loc.line, e.name, e.value
-                        )
-                    });
-                }
-                let spec = p.value;
-                let ratio = unit_slip_ratio(e.value, spec)?;
-                Some({
-                    format!(
+                Some(match unit_slip(e.value, p)? {
+                    UnitSlip::FullTurn => format!(
+                        "warning: {}:{}: parameters.{} = {} rad is more than a full turn: params files are SI (rad), not degrees",
+                        self.file, e.loc.line, e.name, e.value
+                    ),
+                    UnitSlip::Ratio(ratio) => format!(
                         "warning: {}:{}: parameters.{} = {:e} is {:.3e} times the spec's {:e} (SI): params files are SI (m, kg, kg m^2), not the spec's units",
-                        self.file, e.loc.line, e.name, e.value, ratio, spec
-                    )
+                        self.file, e.loc.line, e.name, e.value, ratio, p.value
+                    ),
                 })
             })
             .collect()

@@ -4,6 +4,7 @@
 //! row never leaves half a table on stdout.
 
 use crate::Failure;
+use crate::params::UnitSlip;
 use gyrodyn_deriver::Output;
 use gyrodyn_deriver::diag::suggest;
 use gyrodyn_deriver::eval::State;
@@ -45,17 +46,15 @@ pub fn apply_overrides_to(
         if !v.is_finite() {
             return Err(Failure::input(format!("error: --set `{s}`: the value must be finite")));
         }
-        // An angle's slip is degrees for rad (57x, under the factor): judged by the full turn
-        // alone, so a small angle (0.001 rad) is not taken for one.
-        if m.params[i].angle {
-            if v.abs() > std::f64::consts::TAU {
-                eprintln!("warning: --set `{s}`: {v} rad is more than a full turn: --set angles are in rad");
+        match crate::params::unit_slip(v, &m.params[i]) {
+            Some(UnitSlip::FullTurn) => {
+                eprintln!("warning: --set `{s}`: {v} rad is more than a full turn: --set angles are in rad")
             }
-        } else if let Some(ratio) = crate::params::unit_slip_ratio(v, m.params[i].value) {
-            eprintln!(
+            Some(UnitSlip::Ratio(ratio)) => eprintln!(
                 "warning: --set `{s}` is {ratio:.3e} times the spec's {:e}: --set values are SI (m, kg, rad), not the spec's units",
                 m.params[i].value
-            );
+            ),
+            None => {}
         }
         values[i] = v;
         set_index.push((i, s.as_str()));
@@ -70,8 +69,12 @@ pub fn apply_overrides_to(
     // A parameter can be used by the spec and still cancel from the torques (the head COM's x
     // for a head that only rolls about x), or enter only columns a params file sets: say so, or
     // the unchanged output looks like a bug.
-    let used = crate::params::params_the_torques_use(out, groups);
+    if set_index.is_empty() {
+        return Ok(values);
+    }
     let in_tau = crate::params::params_the_torques_use(out, &[]);
+    let with_groups = (!groups.is_empty()).then(|| crate::params::params_the_torques_use(out, groups));
+    let used = with_groups.as_ref().unwrap_or(&in_tau);
     for (i, s) in &set_index {
         if !used.contains(i) {
             let name = &m.params[*i].name;

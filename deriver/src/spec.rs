@@ -13,7 +13,7 @@ use crate::geom::{Mat3, Transform, Vec3, vzero};
 use crate::model::*;
 use crate::poly::{Poly, Var, VarKind};
 use crate::rational::Q;
-use crate::units::{Dim, Unit, UnitSystem, parse_unit};
+use crate::units::{Dim, Unit, UnitSystem, beyond_full_turn, parse_unit};
 use crate::yaml::{self, Key, Limits, Node, Value};
 use std::collections::HashMap;
 
@@ -1096,7 +1096,7 @@ impl<'a> Cx<'a> {
         let written = (lo.to_f64(), hi.to_f64());
         let (lo, hi) = (f(&lo, self), f(&hi, self));
         if kind == JointKind::Revolute
-            && lo.abs().max(hi.abs()) > std::f64::consts::TAU
+            && (beyond_full_turn(lo) || beyond_full_turn(hi))
             && !self.units.degrees
             && !self.units_failed()
         {
@@ -1765,6 +1765,7 @@ impl<'a> Cx<'a> {
         let mut out = Vec::new();
         let mut ok = true;
         let decls = std::mem::take(&mut self.params);
+        let units_failed = self.units_failed();
         for p in &decls {
             if p.invalid {
                 ok = false;
@@ -1906,12 +1907,7 @@ impl<'a> Cx<'a> {
                 self.warn(p.loc, &p.path, format!("parameter `{}` is never used", p.name));
             }
             // Degrees typed into a file whose plain angles are rad (an explicit unit is meant).
-            if is_angle
-                && si.abs() > std::f64::consts::TAU
-                && !self.units.degrees
-                && p.unit.is_none()
-                && !self.units_failed()
-            {
+            if is_angle && beyond_full_turn(si) && !self.units.degrees && p.unit.is_none() && !units_failed {
                 self.warn(p.loc, &p.path, format!("angle `{}` is {si} rad, more than a full turn", p.name)).help =
                     Some(format!("in degrees? write `{}: {{value: {}, unit: deg}}`", p.name, value));
             }

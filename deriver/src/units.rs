@@ -143,6 +143,12 @@ pub struct Unit {
     pub angular: bool,
 }
 
+/// Whether an angle of `rad` radians is beyond a full turn: in a file or override whose angles
+/// are rad, most likely degrees typed as rad (the unit-slip warnings for angles use this).
+pub fn beyond_full_turn(rad: f64) -> bool {
+    rad.abs() > std::f64::consts::TAU
+}
+
 /// The unit atoms understood in explicit units.
 pub const UNIT_ATOMS: &[&str] = &["kg", "g", "m", "cm", "mm", "s", "ms", "min", "N", "rad", "deg", "rev", "rpm", "1"];
 
