@@ -40,6 +40,13 @@ pub fn parse_spec(src: &str, file: &str, limits: &Limits) -> Result<Model, SpecE
 
 /// Reads a layout from a file.
 pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecError> {
+    let src = read_spec_text(path, limits)?;
+    parse_spec(&src, &path.display().to_string(), limits)
+}
+
+/// A spec file's text: refused when unreadable, over `limits.max_spec_bytes`, or not UTF-8
+/// (naming the first bad byte's line and column).
+pub fn read_spec_text(path: &std::path::Path, limits: &Limits) -> Result<String, SpecError> {
     let file = path.display().to_string();
     let loc = Loc { line: 0, column: 0, start: 0, len: 0 };
     let unreadable = |e: std::io::Error| {
@@ -50,7 +57,7 @@ pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecE
         return Err(SpecError::single(yaml::too_large(&file, loc, meta.len(), limits)));
     }
     let bytes = std::fs::read(path).map_err(unreadable)?;
-    let src = String::from_utf8(bytes).map_err(|e| {
+    String::from_utf8(bytes).map_err(|e| {
         let good = e.utf8_error().valid_up_to();
         let before = &e.as_bytes()[..good];
         let line = 1 + before.iter().filter(|&&b| b == b'\n').count() as u32;
@@ -65,8 +72,7 @@ pub fn load_spec(path: &std::path::Path, limits: &Limits) -> Result<Model, SpecE
             )
             .with_help("save the file as UTF-8"),
         )
-    })?;
-    parse_spec(&src, &file, limits)
+    })
 }
 
 /// A plain-number wheel speed above this (rad/s, about 48,000 rpm) is warned about: likely rpm

@@ -725,11 +725,12 @@ pub fn expand_macro(
 ) -> Result<TokenStream, String> {
     let full = manifest_dir.join(path);
     let limits = gyrodyn_deriver::Limits::default();
-    let out = gyrodyn_deriver::derive_file(&full, &limits).map_err(|e| match e {
-        gyrodyn_deriver::Error::Spec(se) => {
-            let src = std::fs::read_to_string(&full).unwrap_or_default();
-            format!("gyrodyn: invalid spec\n{}", se.render(&src))
-        }
+    // Read once: the text serves the derivation and the rendering of its errors and warnings.
+    let invalid =
+        |se: gyrodyn_deriver::diag::SpecError, src: &str| format!("gyrodyn: invalid spec\n{}", se.render(src));
+    let src = gyrodyn_deriver::spec::read_spec_text(&full, &limits).map_err(|se| invalid(se, ""))?;
+    let out = gyrodyn_deriver::derive_str(&src, &full.display().to_string(), &limits).map_err(|e| match e {
+        gyrodyn_deriver::Error::Spec(se) => invalid(se, &src),
         other => format!("gyrodyn: {}:1: {other}", full.display()),
     })?;
     let track = full.to_string_lossy().into_owned();
@@ -737,7 +738,6 @@ pub fn expand_macro(
     let mut tokens = emit(&out, &opts).tokens;
     let warnings = &out.derivation.model.warnings;
     if !warnings.is_empty() {
-        let src = std::fs::read_to_string(&full).unwrap_or_default();
         let text = warnings.iter().map(|d| gyrodyn_deriver::diag::render_one(d, &src)).collect::<Vec<_>>();
         tokens.extend(warning_tokens(&text, span));
     }
