@@ -153,7 +153,8 @@ enum Check {
         unit: &'static str,
         /// Added to the help.
         hint: &'static str,
-        loc: Loc,
+        /// Where each component is written (one per poly); the warning points at the worst.
+        locs: Vec<Loc>,
         path: String,
     },
 }
@@ -633,7 +634,7 @@ impl<'a> Cx<'a> {
                 max: 2.0,
                 unit: "m",
                 hint: "",
-                loc: node.loc,
+                locs: component_locs(node),
                 path: path.to_string(),
             });
         }
@@ -1056,7 +1057,7 @@ impl<'a> Cx<'a> {
             max: 10.1,
             unit: "m/s^2",
             hint: "; in a mm file Earth's gravity is `9810` or `{value: 9.81, unit: m/s^2}`; a deliberately reduced gravity (a tilted rig) may ignore this",
-            loc: mag.loc,
+            locs: vec![mag.loc],
             path: "gravity.magnitude".into(),
         });
         let dir = match m.get("direction") {
@@ -1136,7 +1137,7 @@ impl<'a> Cx<'a> {
             max: 5.0,
             unit: "kg m^2",
             hint: "",
-            loc: node.loc,
+            locs: component_locs(node),
             path: path.to_string(),
         });
         Some(v)
@@ -1156,7 +1157,7 @@ impl<'a> Cx<'a> {
             max: 50.0,
             unit: "kg",
             hint: "",
-            loc: node.loc,
+            locs: vec![node.loc],
             path: path.to_string(),
         });
         Some(p)
@@ -1951,11 +1952,15 @@ impl<'a> Cx<'a> {
             .collect();
         let units_failed = self.units_failed();
         let mut constraints = Vec::new();
+        // The parameters implausible values came from: a parameter used in several places (a
+        // length as a centre of mass and as a mount position) is warned about once, at its
+        // first use.
+        let mut warned: Vec<Vec<usize>> = Vec::new();
         for c in checks {
             match c {
                 // With the file's units unreadable, every magnitude would be judged in the wrong ones.
                 Check::Plausible { .. } if units_failed => {}
-                Check::Plausible { what, polys, min, max, unit, hint, loc, path } => {
+                Check::Plausible { what, polys, min, max, unit, hint, locs, path } => {
                     let v: Vec<f64> =
                         polys.iter().map(|p| p.eval(&|v| crate::eval::constant_value(&vals, v))).collect();
                     let too_big = v.iter().enumerate().filter(|(_, x)| x.is_finite() && x.abs() > max);
@@ -1965,16 +1970,31 @@ impl<'a> Cx<'a> {
                         .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
                         .or_else(|| too_small.min_by(|a, b| a.1.abs().total_cmp(&b.1.abs())));
                     if let Some((k, big)) = worst {
+                        let from = self.params_in(&polys[k]);
+                        if !from.is_empty() {
+                            if warned.contains(&from) {
+                                continue;
+                            }
+                            warned.push(from.clone());
+                        }
+                        let mut notes = Vec::new();
+                        if v.len() == 3 {
+                            notes.push(format!("its {} component", ["x", "y", "z"][k]));
+                        }
+                        if !from.is_empty() {
+                            let names: Vec<String> = from
+                                .iter()
+                                .map(|&i| format!("`{}` at line {}", self.params[i].name, self.params[i].loc.line))
+                                .collect();
+                            notes.push(format!("from {}", names.join(", ")));
+                        }
+                        let notes = if notes.is_empty() { String::new() } else { format!(" ({})", notes.join(", ")) };
                         let (l, m, _) = &self.units.names;
-                        let component = if v.len() == 3 {
-                            format!(" (its {} component)", ["x", "y", "z"][k])
-                        } else {
-                            String::new()
-                        };
+                        let loc = locs.get(k).or(locs.first()).copied().unwrap_or_default();
                         self.warn(
                             loc,
                             &path,
-                            format!("{what} of {big} {unit}{component} is implausible for a head-worn device"),
+                            format!("{what} of {big} {unit}{notes} is implausible for a head-worn device"),
                         )
                         .help = Some(format!(
                             "check the units: this file's lengths are in {l} and masses in {m} (see `units`){hint}"
@@ -1990,6 +2010,30 @@ impl<'a> Cx<'a> {
             }
         }
         constraints
+    }
+}
+
+impl Cx<'_> {
+    /// The declared parameters a value depends on, by index, in order.
+    fn params_in(&self, poly: &Poly) -> Vec<usize> {
+        let mut out: Vec<usize> = poly
+            .vars()
+            .iter()
+            .filter(|v| v.kind() == crate::poly::VarKind::Param && v.index() < self.params.len())
+            .map(|v| v.index())
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+}
+
+/// Where the three components of a `[x, y, z]` list are written (the list's own location for
+/// each when it is not such a list).
+fn component_locs(node: &Node) -> Vec<Loc> {
+    match &node.value {
+        Value::Seq(items) if items.len() == 3 => items.iter().map(|n| n.loc).collect(),
+        _ => vec![node.loc; 3],
     }
 }
 
@@ -2110,6 +2154,28 @@ head:
         let m = parse(&MINIMAL.replace("com: [0, 0, l]", "com: [3, 0, -4]")).unwrap();
         let w: Vec<&str> = m.warnings.iter().map(|w| w.message.as_str()).collect();
         assert!(w.iter().any(|w| w.contains("of -4 m (its z component)")), "{w:?}");
+    }
+
+    /// An implausible value from a parameter names the parameter and its line, points at the
+    /// component that uses it, and is warned about once however often the parameter is used.
+    #[test]
+    fn implausible_parameter_is_named_once_at_its_first_use() {
+        let src = MINIMAL.replace("l: 0.1", "l: 0.1, d: 150").replace("com: [0, 0, l]", "com: [0, d, l]")
+            + "gyroscopes:
+  - mount: {position: [0, d, l]}
+    gimbal: {coordinate: alpha, axis: y}
+    spin: {coordinate: gamma, axis: z}
+    cage: {mass: m, inertia: [I, I, I]}
+    wheel: {mass: m, inertia: [I, I, I]}
+";
+        let m = parse(&src).unwrap();
+        let w: Vec<_> = m.warnings.iter().filter(|w| w.message.contains("implausible")).collect();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(
+            w[0].message,
+            "the centre of mass of 150 m (its y component, from `d` at line 3) is implausible for a head-worn device"
+        );
+        assert_eq!((w[0].path.as_str(), w[0].line, w[0].column), ("head.com", 7, 12));
     }
 
     /// The unit slips for angles and speeds: warned in rad files, not with an explicit unit, in
