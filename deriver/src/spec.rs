@@ -731,17 +731,24 @@ impl<'a> Cx<'a> {
             if !m.is_rotation() {
                 let det = m.det().as_constant().unwrap_or(Q::ZERO);
                 let orth = m.transpose().mul(&m) == Mat3::identity();
-                let msg = if orth && det.is_negative() {
-                    format!("the matrix for {what} is a reflection (determinant -1), not a rotation")
+                let steps = "or write the rotation as steps: [{axis: x, angle: tilt}] with `tilt` under `parameters`";
+                let (msg, help) = if orth && det.is_negative() {
+                    (
+                        format!("the matrix for {what} is a reflection (determinant -1), not a rotation"),
+                        format!(
+                            "a reflection makes a right-handed frame left-handed: one axis has the wrong sign; negate the entries of the axis whose direction was guessed (negating any one row or column makes the determinant +1), {steps}"
+                        ),
+                    )
                 } else {
-                    format!(
-                        "the matrix for {what} is not exactly orthonormal (R^T R must equal I with determinant 1; determinant here is {})",
-                        det.to_f64()
+                    (
+                        format!(
+                            "the matrix for {what} is not exactly orthonormal (R^T R must equal I with determinant 1; determinant here is {})",
+                            det.to_f64()
+                        ),
+                        format!("use exact entries (0, 1, -1, 0.6, 0.8, ...) {steps}"),
                     )
                 };
-                self.err(node.loc, path, msg).help = Some(
-                    "use exact entries (0, 1, -1, 0.6, 0.8, ...) or write the rotation as steps: [{axis: x, angle: tilt}] with `tilt` under `parameters`".into(),
-                );
+                self.err(node.loc, path, msg).help = Some(help);
                 return None;
             }
             return Some(m);
