@@ -1370,8 +1370,19 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         for c in cols.iter().filter(|c| c.held.is_none()) {
             let _ = writeln!(y, "  {}: {:e}   # +- {:.3e} (standard error)", c.name, c.value, c.std_err);
         }
+        // A column held at a value the start file set must stay set, or the file would not
+        // reproduce the fitted prediction (reloaded, the column would fall back to the spec's value).
+        let from_start = |name: &str| resolved.groups.iter().any(|(n, _)| n == name);
         for c in cols.iter().filter(|c| c.held.is_some()) {
-            let _ = writeln!(y, "  # {} held at {:e}: {}", c.name, c.value, c.held.as_deref().unwrap_or(""));
+            let why = c.held.as_deref().unwrap_or("");
+            if from_start(&c.name) {
+                let _ = writeln!(y, "  {}: {:e}   # held at the start params file's value: {why}", c.name, c.value);
+            } else {
+                let _ = writeln!(y, "  # {} held at {:e}: {why}", c.name, c.value);
+            }
+        }
+        for (n, v) in resolved.groups.iter().filter(|(n, _)| !cols.iter().any(|c| &c.name == n)) {
+            let _ = writeln!(y, "  {n}: {v:e}   # not fitted: copied from the start params file");
         }
         if let Some(ls) = &result {
             let _ = writeln!(y, "fit:\n  condition: {:.4}\n  residual_rms: {:e}", ls.condition, ls.residual_rms);

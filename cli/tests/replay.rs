@@ -212,6 +212,35 @@ fn identify_recovers_the_groups_and_writes_a_params_file() {
     assert!((tau - expect).abs() < 1e-9, "{tau} vs {expect}");
 }
 
+/// A column the start params file sets and the fit does not change (not chosen, or held as not
+/// identifiable) stays in the written file: reloaded, the file gives the fitted model.
+#[test]
+fn identify_output_keeps_the_start_files_columns() {
+    let syn = synthetic("keeps-start");
+    let start = syn.dir.join("start.yaml");
+    // a3, a4 and b_gamma (not in tau_phi's equation) set by hand and not fitted.
+    std::fs::write(&start, "parameters:\n  b_phi: 0.01\ngroups:\n  a3: 2.5\n  a4: 0.125\n  b_gamma: 0.001\n").unwrap();
+    let fit = syn.dir.join("fit.yaml");
+    let o = syn.identify(&["--groups", "a1", "--params", &s(&start), "--output", &s(&fit)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let y = std::fs::read_to_string(&fit).unwrap();
+    for entry in ["  b_phi: 1e-2", "  a3: 2.5e0", "  a4: 1.25e-1", "  b_gamma: 1e-3"] {
+        assert!(y.lines().any(|l| l.starts_with(entry)), "{entry} in {y}");
+    }
+    // At a static tilt only the gravity columns act: eval with the written file uses the start's.
+    let states = syn.dir.join("states.csv");
+    std::fs::write(
+        &states,
+        "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0,0,0,0,0,0,0,0\n",
+    )
+    .unwrap();
+    let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&states), "--params", &s(&fit)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let tau: f64 = stdout(&o).lines().nth(1).unwrap().split(',').next().unwrap().parse().unwrap();
+    let expect = -2.5 * 0.1f64.sin() + 0.125 * 0.1f64.cos();
+    assert!((tau - expect).abs() < 1e-12, "{tau} vs {expect}");
+}
+
 #[test]
 fn identify_names_the_groups_it_cannot_identify() {
     let syn = synthetic("unidentifiable");
