@@ -955,8 +955,14 @@ impl Recording {
 
     /// The measured samples the fit uses at `lag`: inside the motion's span less its edges.
     fn rows(&self, lag: f64) -> Vec<usize> {
+        self.rows_for_lags(lag, lag)
+    }
+
+    /// The measured samples the fit can use at every lag in `lo..=hi`: a fixed set, so that fits
+    /// at different lags compare the same samples.
+    fn rows_for_lags(&self, lo: f64, hi: f64) -> Vec<usize> {
         let (a, b) = self.fit_span;
-        (0..self.mtime.len()).filter(|&i| self.mtime[i] - lag >= a && self.mtime[i] - lag <= b).collect()
+        (0..self.mtime.len()).filter(|&i| self.mtime[i] - hi >= a && self.mtime[i] - lo <= b).collect()
     }
 }
 
@@ -1148,72 +1154,76 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
     let mut fitted = chosen.clone();
     let mut held: Vec<(usize, String)> = Vec::new();
     let mut result = None;
+    // The design at given lags over given measured samples (per recording).
+    let build = |fitted: &[usize],
+                 lags: &[f64],
+                 samples: &[Vec<usize>]|
+     -> Result<(nalgebra::DMatrix<f64>, Vec<f64>), Failure> {
+        let mut rows: Vec<(Vec<f64>, usize, f64)> = Vec::new();
+        for (ri, (r, &lag)) in recs.iter().zip(lags).enumerate() {
+            for &i in &samples[ri] {
+                let st = r.state(r.mtime[i] - lag);
+                for (e, ev) in evs.iter().enumerate() {
+                    if !r.present[e][i] {
+                        continue;
+                    }
+                    let y = ev.eval(&st).map_err(|x| Failure { code: 1, message: x })?;
+                    let c = |k: usize| y[k + 1] - if centre { rest[e][k + 1] } else { 0.0 };
+                    let mut known = y[0] - if centre { rest[e][0] } else { 0.0 };
+                    for (k, th) in theta0.iter().enumerate() {
+                        if !fitted.contains(&k) {
+                            known += th * c(k);
+                        }
+                    }
+                    rows.push((fitted.iter().map(|&k| c(k)).collect(), ri * evs.len() + e, r.meas[e][i] - known));
+                }
+            }
+        }
+        // With offsets, every recording and equation must contribute (its offset is otherwise
+        // undetermined and would make every column look like a combination of the offsets).
+        for (ri, r) in recs.iter().enumerate().filter(|_| centre) {
+            for (e, &c) in coords.iter().enumerate() {
+                let n = rows.iter().filter(|row| row.1 == ri * evs.len() + e).count();
+                if n < MIN_FIT_SAMPLES {
+                    let ((a0, a1), edge) = (r.fit_span, r.edge());
+                    let span = if a1 > a0 {
+                        format!(
+                            "{a0:.3}..{a1:.3} s, its motion less the first and last {edge:.3} s (the derivatives' start-up), at lag {:+.4} s",
+                            lags[ri]
+                        )
+                    } else {
+                        format!(
+                            "its motion ({:.3} s) is shorter than the first and last {edge:.3} s that are left out (the derivatives' start-up)",
+                            r.t1 - r.t0
+                        )
+                    };
+                    return Err(Failure::input(format!(
+                        "error: {} with {}: {n} measured value(s) of `tau_{}` in the fitted span ({span}), fewer than {MIN_FIT_SAMPLES} for its offset: give a longer recording, leave this one out, or choose the fitted equations with --coordinate",
+                        r.name, r.measured_name, m.coords[c].name,
+                    )));
+                }
+            }
+        }
+        let nf = fitted.len();
+        let ni = if centre { recs.len() * evs.len() } else { 0 };
+        let mut x = nalgebra::DMatrix::<f64>::zeros(rows.len(), nf + ni);
+        let mut y = Vec::with_capacity(rows.len());
+        for (i, (r, g, v)) in rows.iter().enumerate() {
+            for (j, val) in r.iter().enumerate() {
+                x[(i, j)] = *val;
+            }
+            if centre {
+                x[(i, nf + g)] = 1.0;
+            }
+            y.push(*v);
+        }
+        Ok((x, y))
+    };
+    let samples_at = |lags: &[f64]| -> Vec<Vec<usize>> { recs.iter().zip(lags).map(|(r, &l)| r.rows(l)).collect() };
     for round in 0..2 {
-        // Design.
-        let build = |fitted: &[usize], lags: &[f64]| -> Result<(nalgebra::DMatrix<f64>, Vec<f64>), Failure> {
-            let mut rows: Vec<(Vec<f64>, usize, f64)> = Vec::new();
-            for (ri, (r, &lag)) in recs.iter().zip(lags).enumerate() {
-                for i in r.rows(lag) {
-                    let st = r.state(r.mtime[i] - lag);
-                    for (e, ev) in evs.iter().enumerate() {
-                        if !r.present[e][i] {
-                            continue;
-                        }
-                        let y = ev.eval(&st).map_err(|x| Failure { code: 1, message: x })?;
-                        let c = |k: usize| y[k + 1] - if centre { rest[e][k + 1] } else { 0.0 };
-                        let mut known = y[0] - if centre { rest[e][0] } else { 0.0 };
-                        for (k, th) in theta0.iter().enumerate() {
-                            if !fitted.contains(&k) {
-                                known += th * c(k);
-                            }
-                        }
-                        rows.push((fitted.iter().map(|&k| c(k)).collect(), ri * evs.len() + e, r.meas[e][i] - known));
-                    }
-                }
-            }
-            // With offsets, every recording and equation must contribute (its offset is otherwise
-            // undetermined and would make every column look like a combination of the offsets).
-            for (ri, r) in recs.iter().enumerate().filter(|_| centre) {
-                for (e, &c) in coords.iter().enumerate() {
-                    let n = rows.iter().filter(|row| row.1 == ri * evs.len() + e).count();
-                    if n < MIN_FIT_SAMPLES {
-                        let ((a0, a1), edge) = (r.fit_span, r.edge());
-                        let span = if a1 > a0 {
-                            format!(
-                                "{a0:.3}..{a1:.3} s, its motion less the first and last {edge:.3} s (the derivatives' start-up), at lag {:+.4} s",
-                                lags[ri]
-                            )
-                        } else {
-                            format!(
-                                "its motion ({:.3} s) is shorter than the first and last {edge:.3} s that are left out (the derivatives' start-up)",
-                                r.t1 - r.t0
-                            )
-                        };
-                        return Err(Failure::input(format!(
-                            "error: {} with {}: {n} measured value(s) of `tau_{}` in the fitted span ({span}), fewer than {MIN_FIT_SAMPLES} for its offset: give a longer recording, leave this one out, or choose the fitted equations with --coordinate",
-                            r.name, r.measured_name, m.coords[c].name,
-                        )));
-                    }
-                }
-            }
-            let nf = fitted.len();
-            let ni = if centre { recs.len() * evs.len() } else { 0 };
-            let mut x = nalgebra::DMatrix::<f64>::zeros(rows.len(), nf + ni);
-            let mut y = Vec::with_capacity(rows.len());
-            for (i, (r, g, v)) in rows.iter().enumerate() {
-                for (j, val) in r.iter().enumerate() {
-                    x[(i, j)] = *val;
-                }
-                if centre {
-                    x[(i, nf + g)] = 1.0;
-                }
-                y.push(*v);
-            }
-            Ok((x, y))
-        };
         // Unexcited and collinear columns are held.
         loop {
-            let (x, y) = build(&fitted, &lags)?;
+            let (x, y) = build(&fitted, &lags, &samples_at(&lags))?;
             if x.nrows() <= x.ncols() {
                 let edge = recs.first().map_or(0.0, Recording::edge);
                 return Err(Failure::input(format!(
@@ -1295,6 +1305,84 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             if why.is_empty() { "none was chosen".to_string() } else { why.join("; ") }
         )));
     }
+    // The lags that minimise the fit's residual. The cross-correlation lag is biased where a
+    // column mimics a time shift (damping: b * phi_dot against -lag * d(tau)/dt), and the fit
+    // then absorbs the bias into that column; and since the fit is nonlinear in the lags, the
+    // standard errors include their uncertainty (a Gauss-Newton column d(prediction)/d(lag) per
+    // recording in the covariance).
+    let mut lag_se: Vec<Option<f64>> = vec![None; recs.len()];
+    if a.max_lag > 0.0 && !fitted.is_empty() {
+        let rms_at = |lags: &[f64], samples: &[Vec<usize>]| -> Result<f64, Failure> {
+            let (x, y) = build(&fitted, lags, samples)?;
+            Ok(least_squares(&x, &y).map_err(|e| Failure::input(format!("error: {e}")))?.residual_rms)
+        };
+        for _sweep in 0..2 {
+            for ri in 0..recs.len() {
+                let dt = median_dt(&recs[ri].mtime);
+                for _ in 0..8 {
+                    let c = lags[ri];
+                    let (lo, hi) = ((c - 2.0 * dt).max(-a.max_lag), (c + 2.0 * dt).min(a.max_lag));
+                    let mut samples = samples_at(&lags);
+                    samples[ri] = recs[ri].rows_for_lags(lo, hi);
+                    let mut trial = lags.clone();
+                    let best = golden_section_min(
+                        |l| {
+                            trial[ri] = l;
+                            rms_at(&trial, &samples)
+                        },
+                        lo,
+                        hi,
+                        1e-3 * dt,
+                    )?;
+                    lags[ri] = best;
+                    // A minimum on the bracket's edge (not the window's) moves the bracket.
+                    let on_edge =
+                        (best - lo < 0.01 * dt && lo > -a.max_lag) || (hi - best < 0.01 * dt && hi < a.max_lag);
+                    if !on_edge {
+                        break;
+                    }
+                }
+                at_edge[ri] = at_edge[ri] || a.max_lag - lags[ri].abs() < 0.5 * dt;
+            }
+        }
+        // The final fit, over samples valid a little either side of the lags (for the derivative).
+        let h: Vec<f64> = recs.iter().map(|r| 0.05 * median_dt(&r.mtime)).collect();
+        let samples: Vec<Vec<usize>> =
+            recs.iter().zip(&lags).zip(&h).map(|((r, &l), &h)| r.rows_for_lags(l - h, l + h)).collect();
+        let (x, y) = build(&fitted, &lags, &samples)?;
+        let ls = least_squares(&x, &y).map_err(|e| Failure::input(format!("error: {e}")))?;
+        // The prediction less the measured torque, row by row, at shifted lags.
+        let misfit = |lags: &[f64]| -> Result<Vec<f64>, Failure> {
+            let (x, y) = build(&fitted, lags, &samples)?;
+            Ok((0..x.nrows()).map(|i| (0..x.ncols()).map(|j| x[(i, j)] * ls.coef[j]).sum::<f64>() - y[i]).collect())
+        };
+        let mut xa = x.clone().resize_horizontally(x.ncols() + recs.len(), 0.0);
+        for ri in 0..recs.len() {
+            let (mut up, mut down) = (lags.clone(), lags.clone());
+            up[ri] += h[ri];
+            down[ri] -= h[ri];
+            let (p, q) = (misfit(&up)?, misfit(&down)?);
+            for i in 0..x.nrows() {
+                xa[(i, x.ncols() + ri)] = (p[i] - q[i]) / (2.0 * h[ri]);
+            }
+        }
+        match least_squares(&xa, &y) {
+            Ok(joint) => {
+                for (ri, se) in lag_se.iter_mut().enumerate() {
+                    *se = Some(joint.std_err[x.ncols() + ri]);
+                }
+                let mut ls = ls;
+                ls.std_err.copy_from_slice(&joint.std_err[..x.ncols()]);
+                result = Some(ls);
+            }
+            Err(_) => {
+                eprintln!(
+                    "warning: identify: a lag cannot be told apart from the fitted columns on these recordings (their joint design is singular); the standard errors treat the lags as exact"
+                );
+                result = Some(ls);
+            }
+        }
+    }
     for (r, _) in recs.iter().zip(&at_edge).filter(|(_, e)| **e) {
         eprintln!("{}", lag_edge_warning(&r.name, a.max_lag));
     }
@@ -1333,16 +1421,17 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 for (e, c) in eqs.iter().enumerate() {
                     let _ = writeln!(
                         s,
-                        "# {}: lag {:+.4} s, offset of tau_{c} {:+.6e}",
+                        "# {}: lag {:+.4} s{}, offset of tau_{c} {:+.6e}",
                         r.name,
                         lags[ri],
+                        lag_note(lag_se[ri]),
                         ls.coef[nf + ri * evs.len() + e]
                     );
                 }
             }
         } else {
             for (ri, r) in recs.iter().enumerate() {
-                let _ = writeln!(s, "# {}: lag {:+.4} s", r.name, lags[ri]);
+                let _ = writeln!(s, "# {}: lag {:+.4} s{}", r.name, lags[ri], lag_note(lag_se[ri]));
             }
         }
     }
@@ -1390,6 +1479,45 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         crate::write_outputs(&[(path, y)])?;
     }
     Ok(s)
+}
+
+/// ` (+- SE s)` after a fitted lag, nothing for one that was not fitted.
+fn lag_note(se: Option<f64>) -> String {
+    se.map_or(String::new(), |se| format!(" (+- {se:.4} s)"))
+}
+
+/// The minimum of a unimodal `f` on `lo..=hi` by golden-section search, to within `tol`.
+fn golden_section_min(
+    mut f: impl FnMut(f64) -> Result<f64, Failure>,
+    lo: f64,
+    hi: f64,
+    tol: f64,
+) -> Result<f64, Failure> {
+    let r = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut a, mut b) = (lo, hi);
+    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
+    let (mut fc, mut fd) = (f(c)?, f(d)?);
+    while b - a > tol {
+        if fc <= fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - r * (b - a);
+            fc = f(c)?;
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + r * (b - a);
+            fd = f(d)?;
+        }
+    }
+    // The bracket's ends are candidates too (the minimum may sit on one).
+    let mid = 0.5 * (a + b);
+    let mut best = (f(mid)?, mid);
+    for x in [lo, hi] {
+        let v = f(x)?;
+        if v < best.0 {
+            best = (v, x);
+        }
+    }
+    Ok(best.1)
 }
 
 /// Copies the `parameters:` overrides of a starting params file into a new one.

@@ -212,6 +212,32 @@ fn identify_recovers_the_groups_and_writes_a_params_file() {
     assert!((tau - expect).abs() < 1e-9, "{tau} vs {expect}");
 }
 
+/// The lag is fitted with the columns (the residual's minimum over it), not taken from the
+/// cross-correlation with the starting model, whose bias a damping column would absorb
+/// (`b_phi * phi_dot` looks like a time shift of the gravity torque); the standard errors
+/// include the lag's uncertainty, so the truth is within a few of them.
+#[test]
+fn identify_fits_the_lag_with_the_columns_and_its_errors_cover_the_truth() {
+    let syn = synthetic("lag-fit");
+    let o = syn.identify(&["--groups", "a1,a3,a4,b_phi"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let rows = table(&text);
+    let get = |name: &str| -> (f64, f64) {
+        let r = rows.iter().find(|r| r[0] == name).unwrap_or_else(|| panic!("{name} in {text}"));
+        (r[1].parse().unwrap(), r[2].parse().unwrap())
+    };
+    let (b, se) = get("b_phi");
+    assert!((b - 0.01).abs() < 3.0 * se, "b_phi {b} +- {se} against 0.01: {text}");
+    let (a3, se3) = get("a3");
+    let truth = syn.theta.iter().find(|(n, _)| n == "a3").unwrap().1;
+    assert!((a3 - truth).abs() < 4.0 * se3, "a3 {a3} +- {se3} against {truth}: {text}");
+    let after = text.split("lag ").nth(1).unwrap();
+    let lag: f64 = after.split(' ').next().unwrap().parse().unwrap();
+    let lag_se: f64 = after.split("(+- ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    assert!(lag_se > 0.0 && (lag - LAG).abs() < 3.0 * lag_se, "lag {lag} +- {lag_se} against {LAG}: {text}");
+}
+
 /// A column the start params file sets and the fit does not change (not chosen, or held as not
 /// identifiable) stays in the written file: reloaded, the file gives the fitted model.
 #[test]
