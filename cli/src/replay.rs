@@ -620,6 +620,8 @@ pub struct Comparison {
     pub correlation: f64,
     /// True when the lag sits on the edge of the search window.
     pub at_edge: bool,
+    /// Why the lag may be wrong ([`gyrodyn_replay::align::Lag::doubts`]); empty without a search.
+    pub lag_doubts: Vec<String>,
     /// Offset added to the prediction (measured - predicted over the static window).
     pub offset: f64,
     /// Static window used.
@@ -708,7 +710,7 @@ pub fn compare_series(
             a.max_lag
         )));
     }
-    let (mut lag, mut correlation, mut at_edge) = (0.0, f64::NAN, false);
+    let (mut lag, mut correlation, mut at_edge, mut lag_doubts) = (0.0, f64::NAN, false, Vec::new());
     if a.max_lag > 0.0 {
         let steps = ((hi - lo) / dt).floor();
         let k = steps as usize + 1;
@@ -724,7 +726,7 @@ pub fn compare_series(
         let mf = sos.filtfilt(&mg).map_err(|e| input(e.to_string()))?;
         let pf = sos.filtfilt(&pg).map_err(|e| input(e.to_string()))?;
         let l = estimate_lag(&mf, &pf, fs, a.max_lag).map_err(|e| input(format!("lag search: {e}")))?;
-        (lag, correlation, at_edge) = (l.seconds, l.correlation, l.at_window_edge);
+        (lag, correlation, at_edge, lag_doubts) = (l.seconds, l.correlation, l.at_window_edge, l.doubts(a.max_lag));
     }
     // Common time base: measured samples whose shifted time is inside the prediction.
     let idx: Vec<usize> = (0..mt.len()).filter(|&i| mt[i] - lag >= pt[0] && mt[i] - lag <= pt[pt.len() - 1]).collect();
@@ -793,6 +795,7 @@ pub fn compare_series(
         lag,
         correlation,
         at_edge,
+        lag_doubts,
         offset,
         static_span,
     })
@@ -844,6 +847,9 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
     }
     if c.at_edge {
         eprintln!("{}", lag_edge_warning(&format!("{} and {}", pt.file, mt.file), a.max_lag));
+    }
+    for d in &c.lag_doubts {
+        eprintln!("warning: {} and {}: {d}", pt.file, mt.file);
     }
     if let Some(path) = &a.plot {
         let err: Vec<f64> = c.predicted.iter().zip(&c.measured).map(|(p, m)| p - m).collect();
@@ -1129,9 +1135,9 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             .collect()
     };
     // The lag, and whether it sits on the edge of the search window.
-    let lag_of = |r: &Recording, theta: &[f64]| -> Result<(f64, bool), Failure> {
+    let lag_of = |r: &Recording, theta: &[f64]| -> Result<(f64, bool, Vec<String>), Failure> {
         if a.max_lag <= 0.0 {
-            return Ok((0.0, false));
+            return Ok((0.0, false, Vec::new()));
         }
         let p = predict(r, theta, 0.0, 0)?;
         let inside: Vec<usize> = (0..r.mtime.len()).filter(|&i| r.mtime[i] >= r.t0 && r.mtime[i] <= r.t1).collect();
@@ -1146,11 +1152,20 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             .filtfilt(&inside.iter().map(|&i| p[i]).collect::<Vec<_>>())
             .map_err(|e| Failure::input(format!("error: {}: lag search: {e}", r.name)))?;
         estimate_lag(&mf, &pf, 1.0 / dt, a.max_lag)
-            .map(|l| (l.seconds, l.at_window_edge))
+            .map(|l| (l.seconds, l.at_window_edge, l.doubts(a.max_lag)))
             .map_err(|e| Failure::input(format!("error: {}: lag search: {e}", r.name)))
     };
-    let (mut lags, mut at_edge): (Vec<f64>, Vec<bool>) =
-        recs.iter().map(|r| lag_of(r, &theta0)).collect::<Result<Vec<_>, _>>()?.into_iter().unzip();
+    let unzip3 = |v: Vec<(f64, bool, Vec<String>)>| -> (Vec<f64>, Vec<bool>, Vec<Vec<String>>) {
+        let mut out = (Vec::new(), Vec::new(), Vec::new());
+        for (l, e, d) in v {
+            out.0.push(l);
+            out.1.push(e);
+            out.2.push(d);
+        }
+        out
+    };
+    let (mut lags, mut at_edge, mut lag_doubts) =
+        unzip3(recs.iter().map(|r| lag_of(r, &theta0)).collect::<Result<Vec<_>, _>>()?);
     let mut fitted = chosen.clone();
     let mut held: Vec<(usize, String)> = Vec::new();
     let mut result = None;
@@ -1288,8 +1303,8 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             for (j, &k) in fitted.iter().enumerate() {
                 theta[k] = ls.coef[j];
             }
-            (lags, at_edge) =
-                recs.iter().map(|r| lag_of(r, &theta)).collect::<Result<Vec<_>, _>>()?.into_iter().unzip();
+            (lags, at_edge, lag_doubts) =
+                unzip3(recs.iter().map(|r| lag_of(r, &theta)).collect::<Result<Vec<_>, _>>()?);
             // Refit at the refined lags with every chosen column again.
             fitted = chosen.clone();
             held.clear();
@@ -1385,6 +1400,11 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
     }
     for (r, _) in recs.iter().zip(&at_edge).filter(|(_, e)| **e) {
         eprintln!("{}", lag_edge_warning(&r.name, a.max_lag));
+    }
+    for (r, ds) in recs.iter().zip(&lag_doubts) {
+        for d in ds {
+            eprintln!("warning: {} with {}: {d}", r.name, r.measured_name);
+        }
     }
     let mut cols = Vec::new();
     for &k in &chosen {

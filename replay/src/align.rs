@@ -12,6 +12,44 @@ pub struct Lag {
     pub correlation: f64,
     /// True when the maximum sits on the edge of the search window (the true lag may be outside).
     pub at_window_edge: bool,
+    /// The largest normalised correlation coefficient at any integer lag of the window, and that
+    /// lag (s). The estimate maximises the covariance, which has no edge effects; this is the
+    /// check that no other lag matches the shape better.
+    pub best_correlation: (f64, f64),
+    /// How much of `a` every lag was scored over (s): its length less the window at each end.
+    pub scored_s: f64,
+}
+
+impl Lag {
+    /// No lag search (the clocks agree): zero lag, nothing to warn about.
+    pub const NONE: Lag =
+        Lag { seconds: 0.0, correlation: 0.0, at_window_edge: false, best_correlation: (0.0, 0.0), scored_s: 0.0 };
+
+    /// Why the lag found may be wrong, for a search within `±max_lag_s` (empty when there is no
+    /// reason to doubt it): the window is wider than the part of the recording it leaves to
+    /// score, another lag correlates clearly better, or the correlation is poor at the lag found.
+    pub fn doubts(&self, max_lag_s: f64) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.scored_s < 2.0 * max_lag_s {
+            out.push(format!(
+                "the lag search scores only the central {:.3} s of the recording (the ±{max_lag_s} s window comes off each end), less than the window's width: it can lock onto a wrong peak; use a smaller --max-lag",
+                self.scored_s
+            ));
+        }
+        let (c, at) = self.best_correlation;
+        if c > self.correlation + 0.02 && (at - self.seconds).abs() > 0.05 {
+            out.push(format!(
+                "a lag of {at:+.4} s matches the shapes better (correlation {c:.4}) than the lag found, {:+.4} s ({:.4}), which carries more of the signal's energy: check the window (--max-lag) and the recordings",
+                self.seconds, self.correlation
+            ));
+        } else if self.correlation < 0.95 {
+            out.push(format!(
+                "prediction and measurement correlate poorly at the lag found (correlation {:.4}): the true lag may be outside ±{max_lag_s} s (--max-lag), or the model misses part of the torque",
+                self.correlation
+            ));
+        }
+        out
+    }
 }
 
 /// The relative rounding allowed when a lag window is counted in sample steps: a window of
@@ -78,13 +116,28 @@ pub fn estimate_lag(a: &[f64], b: &[f64], fs: f64, max_lag_s: f64) -> Result<Lag
         }
     }
     let lag_samples = best as f64 - k as f64 + delta;
-    // Pearson-style coefficient at the best integer lag, over the same samples as the score.
+    // Pearson-style coefficients over the same samples as the score (means removed over the
+    // whole signals): at the best integer lag, and the largest in the window.
     let shift = best as isize - k;
     let ea: f64 = a[start..end].iter().map(|v| v * v).sum();
-    let eb: f64 = (start..end).map(|i| b[(i as isize - shift) as usize].powi(2)).sum();
-    let norm = (ea * eb).sqrt() / (end - start) as f64;
-    let correlation = if norm > 0.0 { (cbest / norm).clamp(-1.0, 1.0) } else { 0.0 };
-    Ok(Lag { seconds: lag_samples / fs, correlation, at_window_edge: at_edge && kmax > 0 })
+    let pearson = |shift: isize, c: f64| -> f64 {
+        let eb: f64 = (start..end).map(|i| b[(i as isize - shift) as usize].powi(2)).sum();
+        let norm = (ea * eb).sqrt() / (end - start) as f64;
+        if norm > 0.0 { (c / norm).clamp(-1.0, 1.0) } else { 0.0 }
+    };
+    let correlation = pearson(shift, cbest);
+    let best_correlation = values
+        .iter()
+        .enumerate()
+        .map(|(j, &c)| (pearson(j as isize - k, c), (j as isize - k) as f64 / fs))
+        .fold((f64::NEG_INFINITY, 0.0), |acc, x| if x.0 > acc.0 { x } else { acc });
+    Ok(Lag {
+        seconds: lag_samples / fs,
+        correlation,
+        at_window_edge: at_edge && kmax > 0,
+        best_correlation,
+        scored_s: (end - start) as f64 / fs,
+    })
 }
 
 /// Mean, standard deviation and count of a signal over a time window.

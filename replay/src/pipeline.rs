@@ -671,7 +671,7 @@ impl Replay {
             sets,
             set_dropouts,
             set_coverage,
-            initial_lag: Lag { seconds: 0.0, correlation: 0.0, at_window_edge: false },
+            initial_lag: Lag::NONE,
             lag_sos,
         };
         // Initial lag: filtered torque against sin(phi) (filtered alike), wherever the tracker

@@ -120,6 +120,31 @@ fn known_lag_is_recovered_to_a_fraction_of_a_sample() {
     assert!(estimate_lag(&a, &b[..5], fs, 1.0).is_err());
 }
 
+/// The lag search says when its answer is in doubt: a window wider than the part it scores, a
+/// lag that matches the shapes better than the one found, a poor correlation; and stays quiet
+/// on a clean case.
+#[test]
+fn lag_doubts_are_reported_and_only_then() {
+    let fs = 62.5;
+    let t: Vec<f64> = (0..1250).map(|i| i as f64 / fs).collect(); // 20 s
+    let sig = wiggle;
+    let b: Vec<f64> = t.iter().map(|&x| sig(x)).collect();
+    let a: Vec<f64> = t.iter().map(|&x| sig(x - 0.12)).collect();
+    let good = estimate_lag(&a, &b, fs, 1.0).unwrap();
+    assert!((good.seconds - 0.12).abs() < 0.5 / fs, "{good:?}");
+    assert!(good.doubts(1.0).is_empty(), "{:?}", good.doubts(1.0));
+    let wide = estimate_lag(&a, &b, fs, 8.0).unwrap();
+    let doubts = wide.doubts(8.0);
+    assert!(doubts.iter().any(|d| d.contains("scores only the central 4.000 s")), "{doubts:?}");
+    assert!((wide.best_correlation.1 - 0.12).abs() < 1.0 / fs, "{wide:?}");
+    // The true lag (1.2 s) outside a 1 s window: the best inside correlates poorly.
+    let far: Vec<f64> = t.iter().map(|&x| sig(x - 1.2)).collect();
+    let out = estimate_lag(&far, &b, fs, 1.0).unwrap();
+    let doubts = out.doubts(1.0);
+    assert!(!out.at_window_edge || !doubts.is_empty());
+    assert!(doubts.iter().any(|d| d.contains("correlat")), "{out:?} {doubts:?}");
+}
+
 #[test]
 fn static_offset_is_the_window_mean() {
     let t: Vec<f64> = (0..100).map(|i| i as f64 * 0.016).collect();
