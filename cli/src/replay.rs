@@ -249,7 +249,19 @@ impl Smoother {
                 }
             },
             Method::Butterworth => {
-                let mut v = self.sos.as_ref().map_or_else(|| Ok(x.to_vec()), |s| s.filtfilt(x)).map_err(Self::fail)?;
+                // The filter sees the signal less its least-squares line, which is added back
+                // (the filter passes a line unchanged, so nothing else changes): its start-up
+                // transient scales with the slope at the ends (its initial state assumes a
+                // constant), and a spin angle's ramp of 1200 rad/s left errors of 4 rad/s^2 in
+                // the acceleration 1 s inside the ends.
+                let line = least_squares_line(x);
+                let detrended: Vec<f64> = x.iter().enumerate().map(|(i, v)| v - line(i)).collect();
+                let mut v = self
+                    .sos
+                    .as_ref()
+                    .map_or_else(|| Ok(detrended.clone()), |s| s.filtfilt(&detrended))
+                    .map_err(Self::fail)?;
+                v.iter_mut().enumerate().for_each(|(i, v)| *v += line(i));
                 for _ in 0..deriv {
                     v = derivative(&v, self.dt).map_err(Self::fail)?;
                 }
@@ -258,6 +270,21 @@ impl Smoother {
             Method::Savgol => savgol_filter(x, self.window, self.poly, deriv, self.dt).map_err(Self::fail),
         }
     }
+}
+
+/// The least-squares line through `x` against its sample index, as a function of the index.
+fn least_squares_line(x: &[f64]) -> impl Fn(usize) -> f64 {
+    let n = x.len() as f64;
+    let mi = (n - 1.0) / 2.0;
+    let mx = x.iter().sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (i, v) in x.iter().enumerate() {
+        let di = i as f64 - mi;
+        sxy += di * (v - mx);
+        sxx += di * di;
+    }
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    move |i| mx + slope * (i as f64 - mi)
 }
 
 /// Builds the states of `out`'s coordinates from a motion table.

@@ -172,6 +172,40 @@ fn replay_compare_recover_the_torque_and_the_lag() {
     }
 }
 
+/// A measured spin angle (a ramp of 1194 rad/s, 35,800 rad over the file) gives the same
+/// torques as the spec's nominal rate inside the window `replay` recommends: the derivative
+/// filter's start-up scales with the slope at the ends, so the filter sees the signal less its
+/// line (before, the ramp left 4 rad/s^2 in gamma_ddot 1 s inside the ends, and tau_gamma was
+/// wrong by 2.5 times its size).
+#[test]
+fn a_measured_spin_ramp_is_differentiated_without_start_up_error() {
+    let syn = synthetic("spin-ramp");
+    let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
+    let rate = out.derivation.model.coords[2].nominal_rate.unwrap();
+    let text = std::fs::read_to_string(&syn.motion).unwrap();
+    let mut with = String::new();
+    for (i, l) in text.lines().enumerate() {
+        if i == 0 {
+            with += &format!("{l},gamma\n");
+        } else {
+            let t: f64 = l.split(',').next().unwrap().parse().unwrap();
+            with += &format!("{l},{:.6}\n", rate * t);
+        }
+    }
+    let spin = syn.dir.join("spin.csv");
+    std::fs::write(&spin, with).unwrap();
+    let run = |motion: &PathBuf| -> Vec<Vec<f64>> {
+        let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(motion)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        table(&stdout(&o))[1..].iter().map(|r| r.iter().map(|x| x.parse().unwrap()).collect()).collect()
+    };
+    let (a, b) = (run(&spin), run(&syn.motion));
+    let inside = |r: &&Vec<f64>| r[0] >= 1.0 && r[0] <= 28.99;
+    let peak = b.iter().filter(inside).map(|r| r[3].abs()).fold(0.0, f64::max);
+    let worst = a.iter().zip(&b).filter(|(r, _)| inside(r)).map(|(x, y)| (x[3] - y[3]).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-3 * peak, "tau_gamma differs by {worst:e} against a peak of {peak:e}");
+}
+
 #[test]
 fn identify_recovers_the_groups_and_writes_a_params_file() {
     let syn = synthetic("identify");
