@@ -98,7 +98,7 @@ fn coverage_warnings(table: &Table, out: &Output) -> Result<Vec<String>, Failure
     for c in &out.derivation.model.coords {
         for name in ["", "_dot", "_ddot"].map(|x| format!("{}{x}", c.name)) {
             let Some(j) = table.index(&name) else { continue };
-            let present = table.present(j);
+            let present = table.present(j)?;
             let lost = present.iter().filter(|&&p| !p).count();
             if lost as f64 > MAX_MISSING_SHARE * n as f64 {
                 return Err(Failure::input(format!(
@@ -272,6 +272,15 @@ impl Smoother {
     }
 }
 
+/// Whether coordinate `i`'s value (for a revolute one, its sine or cosine) appears in any torque:
+/// if not (a symmetric wheel's spin angle), its rate alone determines them.
+fn position_enters(out: &Output, i: usize) -> bool {
+    use gyrodyn_deriver::poly::VarKind;
+    out.derivation.tau.iter().any(|p| {
+        p.vars().iter().any(|v| matches!(v.kind(), VarKind::Pos | VarKind::Sin | VarKind::Cos) && v.index() == i)
+    })
+}
+
 /// The least-squares line through `x` against its sample index, as a function of the index.
 fn least_squares_line(x: &[f64]) -> impl Fn(usize) -> f64 {
     let n = x.len() as f64;
@@ -295,8 +304,9 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
     let file = &table.file;
     let mut notes = Vec::new();
     let mut missing = Vec::new();
-    for c in &m.coords {
-        if table.index(&c.name).is_none() && c.nominal_rate.is_none() {
+    for (i, c) in m.coords.iter().enumerate() {
+        let rate_alone = table.index(&format!("{}_dot", c.name)).is_some() && !position_enters(out, i);
+        if table.index(&c.name).is_none() && c.nominal_rate.is_none() && !rate_alone {
             missing.push(c.name.clone());
         }
         if a.derivatives == Method::None {
@@ -383,8 +393,33 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
     };
     let (mut q, mut qd, mut qdd) = (Vec::new(), Vec::new(), Vec::new());
     let (mut rate_notes, mut rate_warnings) = (Vec::new(), Vec::new());
-    for c in &m.coords {
+    for (ci, c) in m.coords.iter().enumerate() {
         let Some(raw) = col(&c.name)? else {
+            if let Some(v) = col(&format!("{}_dot", c.name))? {
+                // A rate without its coordinate: the measured rate is what the torques use.
+                if position_enters(out, ci) {
+                    return Err(Failure::input(format!(
+                        "{file}: error: `{0}_dot` is given without `{0}`, and the torques depend on `{0}` itself (its sine, cosine or value): add a `{0}` column",
+                        c.name
+                    )));
+                }
+                rate_notes.push(format!(
+                    "note: `{0}` is not in {file}: its angle does not enter the torques, so the given `{0}_dot` is used and `{0}` is its integral from 0",
+                    c.name
+                ));
+                let mut angle = vec![0.0; n];
+                for k in 1..n {
+                    angle[k] = angle[k - 1] + 0.5 * (v[k] + v[k - 1]) * (t[k] - t[k - 1]);
+                }
+                let acc = match col(&format!("{}_ddot", c.name))? {
+                    Some(x) => x,
+                    None => from_grid(sm.apply(&to_grid(&v), 1)?)?,
+                };
+                q.push(angle);
+                qd.push(v);
+                qdd.push(acc);
+                continue;
+            }
             let rate = c.nominal_rate.unwrap_or(0.0);
             rate_notes.push(format!(
                 "note: `{}` is not in {file}: it runs at the spec's nominal rate {rate:.4} {}",
@@ -864,7 +899,7 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
         return Err(Failure::input(format!("error: --scale must be a non-zero number, got {}", a.scale)));
     }
     mv.iter_mut().for_each(|v| *v *= a.scale);
-    let c = compare_series(&pt.time, &pv, &pt.present(pj), &mt.time, &mv, &mt.present(mj), a, &column)?;
+    let c = compare_series(&pt.time, &pv, &pt.present(pj)?, &mt.time, &mv, &mt.present(mj)?, a, &column)?;
     if c.left_out > 0 {
         eprintln!(
             "note: {} of the {} common samples are left out of the offset and the metrics: a value is missing in one of the files, or the prediction has a gap of more than {MAX_GAP_STEPS} steps there",
@@ -1119,7 +1154,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 );
             }
             meas.push(v);
-            present.push(ttab.present(j));
+            present.push(ttab.present(j)?);
         }
         let (t0, t1) = (mo.time[0], mo.time[mo.time.len() - 1]);
         let inside = ttab.time.iter().filter(|&&t| t >= t0 && t <= t1).count();

@@ -11,7 +11,8 @@
 //!   interpolation in time (before the first or after the last value: that
 //!   value) and counts it, and [`Table::present`] says which cells were
 //!   measured, so that commands can leave filled values out of what they score.
-//! - Other cells must be numbers.
+//! - Other cells must be numbers, in the columns a command reads: a column it does not read
+//!   (a note, a label) is ignored, whatever it holds.
 
 use crate::{Failure, MAX_CSV_BYTES, read_text};
 use gyrodyn_replay::csv_hints::LineCounter;
@@ -28,6 +29,9 @@ pub struct Table {
     pub time: Vec<f64>,
     /// Columns (NaN = missing), indexed like `headers`.
     cols: Vec<Vec<f64>>,
+    /// Per column, the error for its first cell that is not a number: raised when the column is
+    /// used, so columns a command does not read (notes, labels) are ignored.
+    bad: Vec<Option<String>>,
 }
 
 /// A time cell: seconds, or `hh:mm:ss.fff`.
@@ -86,6 +90,7 @@ impl Table {
                 )
             })?;
         let mut cols = vec![Vec::new(); headers.len()];
+        let mut bad: Vec<Option<String>> = vec![None; headers.len()];
         let mut time = Vec::new();
         let mut lines = LineCounter::new(text.as_bytes());
         for (r, rec) in rdr.records().enumerate() {
@@ -131,10 +136,13 @@ impl Table {
                             }
                         }
                         _ => {
-                            return Err(err(
-                                line,
-                                format!("row {row}, column `{}`: `{cell}` is not a number", headers[j]),
-                            ));
+                            if bad[j].is_none() {
+                                bad[j] = Some(format!(
+                                    "{file}:{line}: error: row {row}, column `{}`: `{cell}` is not a number",
+                                    headers[j]
+                                ));
+                            }
+                            f64::NAN
                         }
                     }
                 };
@@ -144,7 +152,7 @@ impl Table {
         if time.is_empty() {
             return Err(err(2, "no data rows after the header".into()));
         }
-        Ok(Table { file: file.to_string(), headers, time, cols })
+        Ok(Table { file: file.to_string(), headers, time, cols, bad })
     }
 
     /// The index of a column by exact name.
@@ -155,6 +163,7 @@ impl Table {
     /// A column with its missing cells filled by linear interpolation, and
     /// how many there were. Errors if every cell is missing.
     pub fn column(&self, j: usize) -> Result<(Vec<f64>, usize), Failure> {
+        self.check_numbers(j)?;
         let mut v = self.cols[j].clone();
         let n = fill_dropouts(&self.time, &mut v).map_err(|_| {
             Failure::input(format!("{}: error: column `{}` has no valid value", self.file, self.headers[j]))
@@ -164,8 +173,17 @@ impl Table {
 
     /// Which cells of column `j` hold a value (false where missing: empty, `nan` or a dropout
     /// marker; [`Table::column`] fills those).
-    pub fn present(&self, j: usize) -> Vec<bool> {
-        self.cols[j].iter().map(|v| !v.is_nan()).collect()
+    pub fn present(&self, j: usize) -> Result<Vec<bool>, Failure> {
+        self.check_numbers(j)?;
+        Ok(self.cols[j].iter().map(|v| !v.is_nan()).collect())
+    }
+
+    /// The error for column `j`'s first cell that is not a number, if it has one.
+    fn check_numbers(&self, j: usize) -> Result<(), Failure> {
+        match &self.bad[j] {
+            Some(msg) => Err(Failure::input(msg.clone())),
+            None => Ok(()),
+        }
     }
 
     /// A column by name, filled; `Ok(None)` if absent.

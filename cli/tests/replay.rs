@@ -206,6 +206,32 @@ fn a_measured_spin_ramp_is_differentiated_without_start_up_error() {
     assert!(worst < 1e-3 * peak, "tau_gamma differs by {worst:e} against a peak of {peak:e}");
 }
 
+/// A rate column without its coordinate is used when the coordinate's value does not enter the
+/// torques (a symmetric wheel's spin angle; it had been replaced by the spec's nominal rate
+/// without a word) and refused when it does (the head angle, through gravity).
+#[test]
+fn a_rate_without_its_coordinate_is_used_only_where_the_angle_does_not_matter() {
+    let dir = tmpdir("replay-cli", "rate-alone");
+    let (mut spin, mut head) = (String::from("time,phi,alpha,gamma_dot\n"), String::from("time,phi_dot,alpha\n"));
+    for i in 0..500 {
+        let t = i as f64 * 0.01;
+        spin += &format!("{t:.2},{:.6},{:.6},1000\n", phi(t + 4.0), alpha(t + 4.0));
+        head += &format!("{t:.2},{:.6},{:.6}\n", d1(phi, t + 4.0), alpha(t + 4.0));
+    }
+    let (sp, hp) = (dir.join("spin.csv"), dir.join("head.csv"));
+    std::fs::write(&sp, spin).unwrap();
+    std::fs::write(&hp, head).unwrap();
+    let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&sp), "--with-states"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the given `gamma_dot` is used"), "{}", stderr(&o));
+    let rows = table(&stdout(&o));
+    let k = rows[0].iter().position(|c| c == "gamma_dot").unwrap();
+    assert!(rows[1..].iter().all(|r| r[k].parse::<f64>().unwrap() == 1000.0), "{:?}", &rows[1]);
+    let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&hp)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("missing column `phi`"), "{}", stderr(&o));
+}
+
 #[test]
 fn identify_recovers_the_groups_and_writes_a_params_file() {
     let syn = synthetic("identify");
@@ -552,6 +578,15 @@ fn bad_motion_files_name_the_row_and_column() {
     fails(&["replay", spec, "--motion", &p], 2, &["notime.csv:1: error: no time column"]);
     let p = w("bad.csv", "time,phi,alpha\n0,0,0\n0.01,x,0\n");
     fails(&["replay", spec, "--motion", &p], 2, &["bad.csv:3: error: row 2, column `phi`: `x` is not a number"]);
+    // A column the command does not read is ignored, text and all (it had been refused).
+    let mut extra = String::from("time,phi,alpha,note\n");
+    for i in 0..200 {
+        extra +=
+            &format!("{},{},0,{}\n", i as f64 * 0.01, 0.1 * (i as f64 * 0.05).sin(), if i == 3 { "bump" } else { "" });
+    }
+    let p = w("extra.csv", &extra);
+    let o = gyrodyn(&["replay", spec, "--motion", &p]);
+    assert!(o.status.success(), "{}", stderr(&o));
     // Windows (CRLF) and old Mac (CR) line ends: the same line (the csv crate's count is off).
     let p = w("bad-crlf.csv", "time,phi,alpha\r\n0,0,0\r\n0.01,0,0\r\n0.02,x,0\r\n");
     fails(&["replay", spec, "--motion", &p], 2, &["bad-crlf.csv:4: error: row 3, column `phi`"]);
