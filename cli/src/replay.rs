@@ -272,6 +272,78 @@ impl Smoother {
     }
 }
 
+/// Refuses an angle column with a jump of more than half a turn between two rows that is also
+/// several times its typical step: an angle wrapped to one turn (its derivatives would carry
+/// spikes of 2 pi / dt^2) or a glitch. A steady fast ramp (an unwrapped spin angle) has no such
+/// outlier step.
+fn check_angle_steps(file: &str, name: &str, t: &[f64], v: &[f64]) -> Result<(), Failure> {
+    let steps: Vec<f64> = v.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut mags: Vec<f64> = steps.iter().map(|d| d.abs()).collect();
+    mags.sort_by(f64::total_cmp);
+    let typical = mags.get(mags.len() / 2).copied().unwrap_or(0.0);
+    if let Some(k) = steps.iter().position(|d| d.abs() > std::f64::consts::PI && d.abs() > 3.0 * typical) {
+        return Err(Failure::input(format!(
+            "{file}: error: `{name}` jumps by {} rad from row {} to row {} (t = {:.3} s), more than half a turn where its typical step is {} rad: an angle wrapped to one turn (unwrap it, e.g. numpy.unwrap) or a glitch (blank the cell: missing values are interpolated); its derivatives would carry the jump",
+            sig4(steps[k]),
+            k + 1,
+            k + 2,
+            t[k + 1],
+            sig4(typical)
+        )));
+    }
+    Ok(())
+}
+
+/// A number to 4 significant digits, for messages.
+pub fn sig4(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && (1e-3..1e6).contains(&v.abs()) {
+        let decimals = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+        format!("{v:.decimals$}")
+    } else if v == 0.0 {
+        "0".into()
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// A warning when a coordinate's column leaves the spec's limits for it (degrees given as rad,
+/// mm as m, or the wrong column).
+fn outside_limits(file: &str, c: &gyrodyn_deriver::model::Coordinate, t: &[f64], v: &[f64]) -> Option<String> {
+    let (lo, hi) = c.limits?;
+    let (k, x) = v.iter().enumerate().max_by(|a, b| {
+        let d = |x: f64| {
+            if x < lo {
+                lo - x
+            } else if x > hi {
+                x - hi
+            } else {
+                0.0
+            }
+        };
+        d(*a.1).total_cmp(&d(*b.1))
+    })?;
+    if *x >= lo && *x <= hi {
+        return None;
+    }
+    let unit = if c.is_revolute() { "rad" } else { "m" };
+    let hint = if c.is_revolute() && x.abs() > std::f64::consts::PI {
+        " (degrees given as rad? motion files are SI)"
+    } else if !c.is_revolute() && x.abs() > 2.0 {
+        " (mm given as m? motion files are SI)"
+    } else {
+        ""
+    };
+    Some(format!(
+        "warning: {file}: `{}` reaches {} {unit} at row {} (t = {:.3} s), outside the spec's limits {}..{} {unit}{hint}",
+        c.name,
+        sig4(*x),
+        k + 1,
+        t[k],
+        sig4(lo),
+        sig4(hi)
+    ))
+}
+
 /// Whether coordinate `i`'s value (for a revolute one, its sine or cosine) appears in any torque:
 /// if not (a symmetric wheel's spin angle), its rate alone determines them.
 fn position_enters(out: &Output, i: usize) -> bool {
@@ -431,6 +503,12 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
             qdd.push(vec![0.0; n]);
             continue;
         };
+        if c.is_revolute() {
+            check_angle_steps(file, &c.name, t, &raw)?;
+        }
+        if let Some(w) = outside_limits(file, c, t, &raw) {
+            rate_warnings.push(w);
+        }
         let given_d = col(&format!("{}_dot", c.name))?;
         let given_dd = col(&format!("{}_ddot", c.name))?;
         // A coordinate held constant has exactly zero derivatives (filters and differences
@@ -562,6 +640,12 @@ pub fn replay(
             "note: the first and last {edge:.3} s of the prediction carry the smoother's start-up at the file's ends; to leave them out of `gyrodyn compare`, give it --window {:.3}:{:.3} and a --static window inside that span",
             t0 + edge,
             t1 - edge
+        );
+    } else if edge > 0.0 {
+        eprintln!(
+            "warning: {}: the smoother's start-up at the file's ends ({edge:.3} s at each) covers the whole motion ({:.3} s): every torque carries it; record longer, or use a higher --cutoff (its start-up is 4 / cutoff s) or a shorter Savitzky-Golay --window",
+            table.file,
+            t1 - t0
         );
     }
     let m = &spec_out.derivation.model;

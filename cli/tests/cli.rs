@@ -230,6 +230,12 @@ fn eval_warns_about_set_values_in_other_units() {
         let o = gyrodyn(&["eval", "specs/tilted_mount.yaml", "--input", &s(&input), "--set", small]);
         assert!(!stderr(&o).contains("warning"), "{small}: {}", stderr(&o));
     }
+    // A state outside the spec's limits (phi in degrees): warned at its line, still evaluated.
+    let row3 = "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0,0,0,0,0,0,0,0\n20,0,0,0,0,0,0,0,0\n";
+    let (code, out, err) = eval_error(row3, &[]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.lines().count(), 3, "{out}");
+    assert!(err.contains(":3: row 2: `phi` is 20.00 rad, outside the spec's limits -0.7854..0.7854 rad"), "{err}");
 }
 
 fn eval_error(csv: &str, set: &[&str]) -> (i32, String, String) {

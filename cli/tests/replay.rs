@@ -232,6 +232,46 @@ fn a_rate_without_its_coordinate_is_used_only_where_the_angle_does_not_matter() 
     assert!(stderr(&o).contains("missing column `phi`"), "{}", stderr(&o));
 }
 
+/// Motions that would replay into nonsense are refused or warned about: an angle wrapped to one
+/// turn or with a glitch (a jump over half a turn, several times its typical step), values
+/// outside the spec's limits (degrees given as rad), a file shorter than the smoother's start-up.
+/// A steady spin ramp (11.9 rad a step) is none of these.
+#[test]
+fn wrapped_angles_limits_and_too_short_files_are_reported() {
+    let dir = tmpdir("replay-cli", "wrapped");
+    let spec = "specs/single_gyro.yaml";
+    let write = |name: &str, f: &dyn Fn(f64) -> (f64, f64, f64), rows: usize| -> String {
+        let mut text = String::from("time,phi,alpha,gamma\n");
+        for i in 0..rows {
+            let t = i as f64 * 0.01;
+            let (p, a, g) = f(t);
+            text += &format!("{t:.2},{p},{a},{g}\n");
+        }
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        s(&p)
+    };
+    let rate = 1193.8;
+    let ramp = write("ramp.csv", &|t| (phi(t + 4.0), alpha(t + 4.0), rate * t), 600);
+    let o = gyrodyn(&["replay", spec, "--motion", &ramp]);
+    assert!(o.status.success() && !stderr(&o).contains("warning"), "{}", stderr(&o));
+    let tau = std::f64::consts::TAU;
+    let wrapped = write("wrapped.csv", &|t| (phi(t + 4.0), alpha(t + 4.0), (rate * t).rem_euclid(tau)), 600);
+    fails(&["replay", spec, "--motion", &wrapped], 2, &["wrapped.csv: error: `gamma` jumps by", "numpy.unwrap"]);
+    let degrees = write("degrees.csv", &|t| (phi(t + 4.0).to_degrees(), alpha(t + 4.0), rate * t), 600);
+    let o = gyrodyn(&["replay", spec, "--motion", &degrees]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`phi` reaches")
+            && stderr(&o).contains("outside the spec's limits -0.7854..0.7854 rad (degrees given as rad?"),
+        "{}",
+        stderr(&o)
+    );
+    let short = write("short.csv", &|t| (phi(t + 4.0), alpha(t + 4.0), rate * t), 40);
+    let o = gyrodyn(&["replay", spec, "--motion", &short]);
+    assert!(stderr(&o).contains("covers the whole motion (0.390 s)"), "{}", stderr(&o));
+}
+
 #[test]
 fn identify_recovers_the_groups_and_writes_a_params_file() {
     let syn = synthetic("identify");
