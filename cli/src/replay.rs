@@ -42,7 +42,7 @@ pub struct DerivArgs {
     #[arg(long, default_value_t = 6)]
     pub order: usize,
     /// Butterworth -3 dB cutoff of one pass (Hz).
-    #[arg(long, default_value_t = 4.0)]
+    #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
     pub cutoff: f64,
     /// Savitzky–Golay window (samples, odd).
     #[arg(long, default_value_t = 11)]
@@ -636,10 +636,11 @@ pub fn replay(
     }
     let (t0, t1, edge) = (mo.time[0], mo.time[mo.time.len() - 1], a.edge_s(median_dt(&mo.time)));
     if edge > 0.0 && t1 - t0 > 2.0 * edge {
+        // `--window=-9:9`: a value starting with `-` after a space is taken for a flag.
+        let (w0, w1) = (t0 + edge, t1 - edge);
+        let sep = if w0 < 0.0 { "=" } else { " " };
         eprintln!(
-            "note: the first and last {edge:.3} s of the prediction carry the smoother's start-up at the file's ends; to leave them out of `gyrodyn compare`, give it --window {:.3}:{:.3} and a --static window inside that span",
-            t0 + edge,
-            t1 - edge
+            "note: the first and last {edge:.3} s of the prediction carry the smoother's start-up at the file's ends; to leave them out of `gyrodyn compare`, give it --window{sep}{w0:.3}:{w1:.3} and a --static window inside that span"
         );
     } else if edge > 0.0 {
         eprintln!(
@@ -730,19 +731,19 @@ pub struct CompareArgs {
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub scale: f64,
     /// Lag search window (s): the lag is searched within +-MAX_LAG; 0 disables the search.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub max_lag: f64,
     /// Static window START:END (s, measured clock) for the offset of a zeroed sensor (default: the first second of the common time span from its first scored sample).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub r#static: Option<String>,
     /// The measurement is absolute: no offset.
     #[arg(long, conflicts_with = "static")]
     pub no_offset: bool,
     /// Evaluate the metrics over START:END (s, measured clock) only (default: the whole common span).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub window: Option<String>,
     /// Low-pass (Hz) of the filtered metric and of the lag search, applied to both signals (zero-phase Butterworth).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub filter_hz: f64,
     /// Order of that filter (one pass).
     #[arg(long, default_value_t = 6)]
@@ -983,7 +984,8 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
         return Err(Failure::input(format!("error: --scale must be a non-zero number, got {}", a.scale)));
     }
     mv.iter_mut().for_each(|v| *v *= a.scale);
-    let c = compare_series(&pt.time, &pv, &pt.present(pj)?, &mt.time, &mv, &mt.present(mj)?, a, &column)?;
+    let label = format!("{} and {}, column `{column}`", pt.file, mt.file);
+    let c = compare_series(&pt.time, &pv, &pt.present(pj)?, &mt.time, &mv, &mt.present(mj)?, a, &label)?;
     if c.left_out > 0 {
         eprintln!(
             "note: {} of the {} common samples are left out of the offset and the metrics: a value is missing in one of the files, or the prediction has a gap of more than {MAX_GAP_STEPS} steps there",
@@ -1065,7 +1067,7 @@ pub struct IdentifyArgs {
     #[arg(long)]
     pub output: Option<PathBuf>,
     /// Lag search window (s) per recording; 0 = the clocks agree.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub max_lag: f64,
     /// The measured torques are absolute (otherwise one offset per recording and equation is fitted).
     #[arg(long)]

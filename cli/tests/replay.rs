@@ -272,6 +272,24 @@ fn wrapped_angles_limits_and_too_short_files_are_reported() {
     assert!(stderr(&o).contains("covers the whole motion (0.390 s)"), "{}", stderr(&o));
 }
 
+/// Negative values reach the flags that take them (`--window -9:9` had been read as a flag
+/// `-9`), wrong ones get the command's own message, and compare's errors name both files.
+#[test]
+fn compare_flags_take_negative_values_and_errors_name_the_files() {
+    let syn = synthetic("negative-flags");
+    let pred = syn.dir.join("pred.csv");
+    let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&syn.motion)]);
+    std::fs::write(&pred, stdout(&o)).unwrap();
+    let (p, m) = (s(&pred), s(&syn.measured));
+    let base = ["compare", "--predicted", p.as_str(), "--measured", m.as_str()];
+    let o = gyrodyn(&[&base[..], &["--window", "-1:20", "--static", "-1:2.5"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = gyrodyn(&[&base[..], &["--max-lag", "-1"]].concat());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("pred.csv and ") && e.contains("measured.csv, column `tau_phi`: --max-lag must be"), "{e}");
+}
+
 #[test]
 fn identify_recovers_the_groups_and_writes_a_params_file() {
     let syn = synthetic("identify");
