@@ -86,6 +86,28 @@ pub fn apply_overrides_to(
             eprintln!("note: --set `{s}`: {how}, so it changes nothing");
         }
     }
+    // A parameter that also enters columns the params file sets changes only the others.
+    if !groups.is_empty() {
+        let reg = gyrodyn_deriver::regressor::Regressor::new(m, &out.equations);
+        for (i, s) in set_index.iter().filter(|(i, _)| used.contains(i)) {
+            let fixed: Vec<String> = reg
+                .columns
+                .iter()
+                .filter(|c| groups.iter().any(|(n, _)| *n == c.name))
+                .filter(|c| c.theta.vars().iter().any(|v| v.is_constant() && v.index() == *i))
+                .map(|c| format!("`{}`", c.name))
+                .collect();
+            if !fixed.is_empty() {
+                eprintln!(
+                    "note: --set `{s}`: the params file sets {}, which `{}` also enters; the file's value{} stay{}: --set changes only the columns the file does not set",
+                    fixed.join(", "),
+                    m.params[*i].name,
+                    if fixed.len() == 1 { "" } else { "s" },
+                    if fixed.len() == 1 { "s" } else { "" }
+                );
+            }
+        }
+    }
     Ok(values)
 }
 

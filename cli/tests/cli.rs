@@ -207,6 +207,18 @@ fn eval_notes_an_override_the_torques_do_not_depend_on() {
     let other = run("I_Wzz=2e-5");
     assert_ne!(stdout(&other), stdout(&without));
     assert!(!stderr(&other).contains("note:"), "{}", stderr(&other));
+    // With only a3 set, z_H still changes a1 but not a3: said, as the command line does not win there.
+    let p3 = tmp("a3.yaml", "groups: {a3: 1.5}\n");
+    let o =
+        gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&input), "--params", &s(&p3), "--set", "z_H=0.3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(
+            "note: --set `z_H=0.3`: the params file sets `a3`, which `z_H` also enters; the file's value stays"
+        ),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// `--set` values are SI, like params files: one in the spec's units (mm for m) or an angle in
