@@ -296,13 +296,18 @@ fn check_angle_steps(file: &str, name: &str, t: &[f64], v: &[f64]) -> Result<(),
 
 /// A number to 4 significant digits, for messages.
 pub fn sig4(v: f64) -> String {
+    significant(v, 4)
+}
+
+/// A number to `digits` significant digits: fixed-point from 1e-3 to 1e6, else exponent form.
+pub fn significant(v: f64, digits: i32) -> String {
     if v != 0.0 && v.is_finite() && (1e-3..1e6).contains(&v.abs()) {
-        let decimals = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+        let decimals = (digits - 1 - v.abs().log10().floor() as i32).max(0) as usize;
         format!("{v:.decimals$}")
     } else if v == 0.0 {
         "0".into()
     } else {
-        format!("{v:.3e}")
+        format!("{v:.prec$e}", prec = (digits - 1).max(0) as usize)
     }
 }
 
@@ -1017,10 +1022,17 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
     let mut s = format!("column,nrmse_raw,{},max_error,lag_s,correlation,offset,samples\n", filter_name(a.filter_hz));
     // No lag search (--max-lag 0): no correlation, an empty cell rather than NaN.
     let corr = if c.correlation.is_finite() { format!("{:.4}", c.correlation) } else { String::new() };
+    // Torques to 6 significant digits (a small column's 0.0000123 N m had printed as 0.000000);
+    // a lag that rounds to zero without its sign.
+    let lag = if (c.lag * 1e4).round() == 0.0 { 0.0 } else { c.lag };
     let _ = writeln!(
         s,
-        "{column},{:.6},{:.6},{:.6},{:.4},{corr},{:.6},{}",
-        c.nrmse_raw, c.nrmse_filtered, c.max_error, c.lag, c.offset, c.samples
+        "{column},{:.6},{:.6},{},{lag:.4},{corr},{},{}",
+        c.nrmse_raw,
+        c.nrmse_filtered,
+        significant(c.max_error, 6),
+        significant(c.offset, 6),
+        c.samples
     );
     Ok(s)
 }
@@ -1701,4 +1713,21 @@ pub fn write_parameters(y: &mut String, out: &Output, params: Option<&Path>) -> 
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::significant;
+
+    /// Small torques keep their digits (0.0000123 N m had printed as 0.000000), large and tiny
+    /// ones switch to exponent form, and zero has no sign.
+    #[test]
+    fn significant_digits_for_any_magnitude() {
+        assert_eq!(significant(0.416725, 6), "0.416725");
+        assert_eq!(significant(0.0391098, 6), "0.0391098");
+        assert_eq!(significant(-1.23e-5, 6), "-1.23000e-5");
+        assert_eq!(significant(2.5e7, 4), "2.500e7");
+        assert_eq!(significant(-0.0, 6), "0");
+        assert_eq!(significant(23.319522, 4), "23.32");
+    }
 }
