@@ -520,6 +520,18 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
         // would leave rounding noise, which a fit would mistake for excitation).
         let (lo, hi) = raw.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
         if hi - lo <= 1e-12 * lo.abs().max(hi.abs()) {
+            // A given rate cannot be checked against a derivative that is zero: say when it moves.
+            if let Some(v) = &given_d {
+                let rms = (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+                if rms > 0.0 {
+                    rate_warnings.push(format!(
+                        "warning: {file}: `{0}` is constant ({1}) but the given `{0}_dot` is not (rms {2}): they disagree; the rate is used as given (if `{0}` is a placeholder and its value does not enter the torques, leave the column out and the rate alone is used)",
+                        c.name,
+                        sig4(lo),
+                        sig4(rms)
+                    ));
+                }
+            }
             q.push(raw.clone());
             qd.push(given_d.unwrap_or_else(|| vec![0.0; n]));
             qdd.push(given_dd.unwrap_or_else(|| vec![0.0; n]));

@@ -227,6 +227,19 @@ fn a_rate_without_its_coordinate_is_used_only_where_the_angle_does_not_matter() 
     let rows = table(&stdout(&o));
     let k = rows[0].iter().position(|c| c == "gamma_dot").unwrap();
     assert!(rows[1..].iter().all(|r| r[k].parse::<f64>().unwrap() == 1000.0), "{:?}", &rows[1]);
+    // A constant placeholder angle next to a moving rate: the two disagree, said.
+    let text = std::fs::read_to_string(&sp).unwrap().replace("alpha,gamma_dot", "alpha,gamma_dot,gamma");
+    let zeros: String =
+        text.lines().enumerate().map(|(i, l)| if i == 0 { format!("{l}\n") } else { format!("{l},0\n") }).collect();
+    let zp = dir.join("zeros.csv");
+    std::fs::write(&zp, zeros).unwrap();
+    let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&zp)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`gamma` is constant (0) but the given `gamma_dot` is not (rms 1000)"),
+        "{}",
+        stderr(&o)
+    );
     let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&hp)]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("missing column `phi`"), "{}", stderr(&o));
