@@ -990,7 +990,23 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
             pt.time.len()
         )));
     }
-    for (file, col, k) in [(&pt.file, &column, p_missing), (&mt.file, &mcol, m_missing)] {
+    for (table, col, j) in [(&pt, &column, pj), (&mt, &mcol, mj)] {
+        if table.is_time_column(j) {
+            return Err(Failure::input(format!(
+                "{}:1: error: `{col}` is the time column; name a torque column (--column, --measured-column)",
+                table.file
+            )));
+        }
+    }
+    for (table, col, k) in [(&pt, &column, p_missing), (&mt, &mcol, m_missing)] {
+        let (file, n) = (&table.file, table.time.len());
+        // As for motion files: beyond half missing, most of what is scored would be interpolation.
+        if k as f64 > MAX_MISSING_SHARE * n as f64 {
+            return Err(Failure::input(format!(
+                "{file}: error: {k} of the {n} values of `{col}` are missing, more than {:.0} %: too few to compare",
+                100.0 * MAX_MISSING_SHARE
+            )));
+        }
         if k > 0 {
             eprintln!(
                 "note: {file}: {k} missing value(s) of `{col}` are left out of the offset and the metrics (filled by linear interpolation for the lag search only)"
@@ -1257,6 +1273,14 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 ttab.missing(std::slice::from_ref(&name), "every measured file needs the fitted torques")
             })?;
             let (v, k) = ttab.column(j)?;
+            if k as f64 > MAX_MISSING_SHARE * v.len() as f64 {
+                return Err(Failure::input(format!(
+                    "{}: error: {k} of the {} values of `{name}` are missing, more than {:.0} %: too few to fit",
+                    ttab.file,
+                    v.len(),
+                    100.0 * MAX_MISSING_SHARE
+                )));
+            }
             if k > 0 {
                 eprintln!(
                     "note: {}: {k} missing value(s) of `{name}` are left out of the fit (filled by linear interpolation for the lag search only)",

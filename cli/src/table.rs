@@ -29,6 +29,8 @@ pub struct Table {
     pub time: Vec<f64>,
     /// Columns (NaN = missing), indexed like `headers`.
     cols: Vec<Vec<f64>>,
+    /// The index of the time column.
+    time_col: usize,
     /// Per column, the error for its first cell that is not a number: raised when the column is
     /// used, so columns a command does not read (notes, labels) are ignored.
     bad: Vec<Option<String>>,
@@ -152,7 +154,12 @@ impl Table {
         if time.is_empty() {
             return Err(err(2, "no data rows after the header".into()));
         }
-        Ok(Table { file: file.to_string(), headers, time, cols, bad })
+        Ok(Table { file: file.to_string(), headers, time, cols, time_col, bad })
+    }
+
+    /// Whether column `j` is the time column.
+    pub fn is_time_column(&self, j: usize) -> bool {
+        j == self.time_col
     }
 
     /// The index of a column by exact name.

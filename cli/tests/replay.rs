@@ -297,6 +297,25 @@ fn compare_flags_take_negative_values_and_errors_name_the_files() {
     let base = ["compare", "--predicted", p.as_str(), "--measured", m.as_str()];
     let o = gyrodyn(&[&base[..], &["--window", "-1:20", "--static", "-1:2.5"]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
+    // The time column as the torque, and a torque mostly missing, are refused.
+    fails(&[&base[..], &["--column", "time"]].concat(), 2, &["`time` is the time column"]);
+    let text = std::fs::read_to_string(&syn.measured).unwrap();
+    let holes: String = text
+        .lines()
+        .enumerate()
+        .map(
+            |(i, l)| {
+                if i > 0 && i % 3 != 0 { format!("{},\n", l.split(',').next().unwrap()) } else { format!("{l}\n") }
+            },
+        )
+        .collect();
+    let mp = syn.dir.join("holes.csv");
+    std::fs::write(&mp, holes).unwrap();
+    fails(
+        &["compare", "--predicted", &p, "--measured", &s(&mp)],
+        2,
+        &["holes.csv: error:", "values of `tau_phi` are missing, more than 50 %"],
+    );
     let o = gyrodyn(&[&base[..], &["--max-lag", "-1"]].concat());
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
