@@ -85,8 +85,12 @@ impl Table {
                 err(
                     1,
                     format!(
-                        "no time column: the header (`{}`) must name a column `time` (seconds or hh:mm:ss.fff){}",
+                        "no time column: the header (`{}`) must name a column `time` (seconds or hh:mm:ss.fff){}{}",
                         gyrodyn_replay::csv_hints::quote_header(&headers),
+                        unit_header("time", &headers)
+                            .or_else(|| unit_header("Time", &headers))
+                            .or_else(|| unit_header("t", &headers))
+                            .unwrap_or_default(),
                         gyrodyn_replay::csv_hints::separator_hint(&headers)
                     ),
                 )
@@ -139,8 +143,13 @@ impl Table {
                         }
                         _ => {
                             if bad[j].is_none() {
+                                let comma = if cell.replacen(',', ".", 1).parse::<f64>().is_ok() {
+                                    " (a decimal comma? write a decimal point)"
+                                } else {
+                                    ""
+                                };
                                 bad[j] = Some(format!(
-                                    "{file}:{line}: error: row {row}, column `{}`: `{cell}` is not a number",
+                                    "{file}:{line}: error: row {row}, column `{}`: `{cell}` is not a number{comma}",
                                     headers[j]
                                 ));
                             }
@@ -225,12 +234,26 @@ impl Table {
 /// The hint for missing columns `missing`: the first header that looks like a typo of one,
 /// never one in `valid` (a column the command reads as itself), or empty.
 pub fn typo_hint(missing: &[impl AsRef<str>], headers: &[impl AsRef<str>], valid: &[impl AsRef<str>]) -> String {
+    if let Some(h) = missing.iter().find_map(|m| unit_header(m.as_ref(), headers)) {
+        return h;
+    }
     let candidates = || headers.iter().map(AsRef::as_ref).filter(|h| !valid.iter().any(|v| v.as_ref() == *h));
     missing
         .iter()
         .find_map(|m| gyrodyn_deriver::diag::suggest(m.as_ref(), candidates()))
         .map(|s| format!(" (the header has `{s}`: a typo?)"))
         .unwrap_or_default()
+}
+
+/// The hint for a column `name` whose header carries a unit (`phi [rad]`, `phi (rad)`,
+/// `phi/rad`): headers are bare names, values SI.
+pub fn unit_header(name: &str, headers: &[impl AsRef<str>]) -> Option<String> {
+    headers.iter().map(AsRef::as_ref).find_map(|h| {
+        let rest = h.strip_prefix(name)?.trim_start();
+        (rest.starts_with('[') || rest.starts_with('(') || rest.starts_with('/')).then(|| {
+            format!(" (the header has `{h}`: headers are bare names, without units; name it `{name}`, with its values in SI)")
+        })
+    })
 }
 
 /// The line of data row `row` (1-based) that the CSV reader found at `position`, counted by

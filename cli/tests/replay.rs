@@ -668,6 +668,25 @@ fn bad_motion_files_name_the_row_and_column() {
     fails(&["replay", spec, "--motion", &p], 2, &["notime.csv:1: error: no time column"]);
     let p = w("bad.csv", "time,phi,alpha\n0,0,0\n0.01,x,0\n");
     fails(&["replay", spec, "--motion", &p], 2, &["bad.csv:3: error: row 2, column `phi`: `x` is not a number"]);
+    // Units in headers and decimal commas get a hint.
+    let p = w("units.csv", "time [s],phi,alpha\n0,0,0\n0.01,0,0\n");
+    fails(
+        &["replay", spec, "--motion", &p],
+        2,
+        &["no time column", "the header has `time [s]`: headers are bare names"],
+    );
+    let p = w("units2.csv", "time,phi (rad),alpha\n0,0,0\n0.01,0,0\n");
+    fails(
+        &["replay", spec, "--motion", &p],
+        2,
+        &["missing column `phi` (the header has `phi (rad)`: headers are bare names"],
+    );
+    let p = w("comma.csv", "time,phi,alpha\n0,\"0,5\",0\n0.01,0,0\n");
+    fails(
+        &["replay", spec, "--motion", &p],
+        2,
+        &["comma.csv:2: error: row 1, column `phi`: `0,5` is not a number (a decimal comma?"],
+    );
     // A column the command does not read is ignored, text and all (it had been refused).
     let mut extra = String::from("time,phi,alpha,note\n");
     for i in 0..200 {
