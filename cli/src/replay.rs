@@ -750,7 +750,7 @@ pub struct CompareArgs {
     /// Lag search window (s): the lag is searched within +-MAX_LAG; 0 disables the search.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub max_lag: f64,
-    /// Static window START:END (s, measured clock) for the offset of a zeroed sensor (default: the first second of the common time span from its first scored sample).
+    /// Static window START:END (s, measured clock) for the offset of a zeroed sensor (default: the first second from the first scored sample of the --window, or of the common time span without one).
     #[arg(long, allow_hyphen_values = true)]
     pub r#static: Option<String>,
     /// The measurement is absolute: no offset.
@@ -908,7 +908,13 @@ pub fn compare_series(
         let (s0, s1) = match &a.r#static {
             Some(s) => parse_span(s, "--static")?,
             None => {
-                let first = (0..time.len()).find(|&i| scored[i]).map_or(time[0], |i| time[i]);
+                // The first second of the --window when one is given (it leaves out replay's
+                // start-up, which the first second of the common span would fall into).
+                let from = match &a.window {
+                    Some(w) => parse_span(w, "--window")?.0,
+                    None => f64::NEG_INFINITY,
+                };
+                let first = (0..time.len()).find(|&i| scored[i] && time[i] >= from).map_or(time[0], |i| time[i]);
                 (first, first + 1.0)
             }
         };
@@ -1637,8 +1643,9 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 for (e, c) in eqs.iter().enumerate() {
                     let _ = writeln!(
                         s,
-                        "# {}: lag {:+.4} s{}, offset of tau_{c} {:+.6e}",
+                        "# {} with {}: lag {:+.4} s{}, offset of tau_{c} {:+.6e}",
                         r.name,
+                        r.measured_name,
                         lags[ri],
                         lag_note(lag_se[ri]),
                         ls.coef[nf + ri * evs.len() + e]
@@ -1647,7 +1654,14 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             }
         } else {
             for (ri, r) in recs.iter().enumerate() {
-                let _ = writeln!(s, "# {}: lag {:+.4} s{}", r.name, lags[ri], lag_note(lag_se[ri]));
+                let _ = writeln!(
+                    s,
+                    "# {} with {}: lag {:+.4} s{}",
+                    r.name,
+                    r.measured_name,
+                    lags[ri],
+                    lag_note(lag_se[ri])
+                );
             }
         }
     }

@@ -322,6 +322,54 @@ fn compare_flags_take_negative_values_and_errors_name_the_files() {
     assert!(e.contains("pred.csv and ") && e.contains("measured.csv, column `tau_phi`: --max-lag must be"), "{e}");
 }
 
+/// Without `--static`, the offset comes from the first second of `--window` when one is given:
+/// the window `replay` prints leaves out the smoother's start-up, and the first second of the
+/// whole span (the old default) falls into it when the motion starts at once.
+#[test]
+fn the_default_static_window_follows_the_metric_window() {
+    let dir = tmpdir("replay-cli", "static-default");
+    let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let ev = Evaluator::new(m, &out.derivation.tau, &m.param_values());
+    let rate = m.coords[2].nominal_rate.unwrap();
+    let (p, a) = (|t: f64| phi(t + 4.0), |t: f64| alpha(t + 4.0));
+    let (mut motion, mut meas) = (String::from("time,phi,alpha\n"), String::from("time,tau_phi\n"));
+    for i in 0..1000 {
+        let t = i as f64 * 0.01;
+        motion += &format!("{t:.2},{:.9},{:.9}\n", p(t), a(t));
+    }
+    let h = 1e-4;
+    for i in 0..620 {
+        let t = i as f64 * 0.016;
+        let d =
+            |f: &dyn Fn(f64) -> f64| ((f(t + h) - f(t - h)) / (2.0 * h), (f(t + h) - 2.0 * f(t) + f(t - h)) / (h * h));
+        let ((pd, pdd), (ad, add)) = (d(&p), d(&a));
+        let st = State { q: vec![p(t), a(t), rate * t], qd: vec![pd, ad, rate], qdd: vec![pdd, add, 0.0] };
+        meas += &format!("{t:.3},{:.9}\n", ev.eval(&st).unwrap()[0] + OFFSET);
+    }
+    let (mp, tp, pp) = (dir.join("motion.csv"), dir.join("measured.csv"), dir.join("pred.csv"));
+    std::fs::write(&mp, motion).unwrap();
+    std::fs::write(&tp, meas).unwrap();
+    let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&mp)]);
+    std::fs::write(&pp, stdout(&o)).unwrap();
+    let offset = |extra: &[&str]| -> f64 {
+        let (p, t) = (s(&pp), s(&tp));
+        let o = gyrodyn(
+            &[&["compare", "--predicted", p.as_str(), "--measured", t.as_str(), "--max-lag", "0"][..], extra].concat(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        table(&stdout(&o))[1][6].parse().unwrap()
+    };
+    let (by_window, explicit, start) = (
+        offset(&["--window", "1:8.9"]),
+        offset(&["--window", "1:8.9", "--static", "1:2"]),
+        offset(&["--static", "0:1"]),
+    );
+    assert_eq!(by_window, explicit);
+    assert!((by_window - OFFSET).abs() < 1e-3, "offset {by_window}");
+    assert!((start - OFFSET).abs() > 3.0 * (by_window - OFFSET).abs(), "start-up {start} vs {by_window}");
+}
+
 #[test]
 fn identify_recovers_the_groups_and_writes_a_params_file() {
     let syn = synthetic("identify");
