@@ -537,9 +537,38 @@ fn run(cli: Cli) -> Result<String, Failure> {
     }
 }
 
+/// Warnings for derivative options given on the command line that the chosen `--derivatives`
+/// method does not use (`--cutoff` with `savgol`, `--window` with `butterworth`): they would
+/// otherwise be ignored without a word.
+fn unused_derivative_flags(m: &clap::ArgMatches) -> Vec<String> {
+    use clap::parser::ValueSource;
+    let Some((_, sub)) = m.subcommand() else { return Vec::new() };
+    let given = |id: &str| {
+        sub.try_get_raw(id).ok().flatten().is_some() && sub.value_source(id) == Some(ValueSource::CommandLine)
+    };
+    let Ok(Some(method)) = sub.try_get_one::<replay::Method>("derivatives") else { return Vec::new() };
+    let (used, name): (&[&str], &str) = match method {
+        replay::Method::Butterworth => (&["order", "cutoff"], "butterworth"),
+        replay::Method::Savgol => (&["window", "poly"], "savgol"),
+        replay::Method::None => (&[], "none"),
+    };
+    ["order", "cutoff", "window", "poly"]
+        .into_iter()
+        .filter(|id| !used.contains(id) && given(id))
+        .map(|id| format!("warning: --{id} is not used by --derivatives {name}; it is ignored"))
+        .collect()
+}
+
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(c) => c,
+    use clap::{CommandFactory, FromArgMatches};
+    let parsed = Cli::command().try_get_matches().and_then(|m| Cli::from_arg_matches(&m).map(|c| (c, m)));
+    let cli = match parsed {
+        Ok((c, m)) => {
+            for w in unused_derivative_flags(&m) {
+                eprintln!("{w}");
+            }
+            c
+        }
         Err(e) => {
             let code = if e.use_stderr() { 2 } else { 0 };
             let _ = e.print();

@@ -1255,7 +1255,9 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                     coords.iter().map(|&i| m.coords[i].name.as_str()).collect::<Vec<_>>().join(", ")
                 )));
             }
-            if !chosen.contains(&k) {
+            if chosen.contains(&k) {
+                eprintln!("note: --groups: `{g}` is named twice; it is fitted once");
+            } else {
                 chosen.push(k);
             }
         }

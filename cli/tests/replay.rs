@@ -374,8 +374,11 @@ fn the_default_static_window_follows_the_metric_window() {
 fn identify_recovers_the_groups_and_writes_a_params_file() {
     let syn = synthetic("identify");
     let fit = syn.dir.join("fit.yaml");
-    let o = syn.identify(&["--groups", "a1,a3,a4,b_phi", "--output", &s(&fit)]);
+    let o = syn.identify(&["--groups", "a1,a3,a4,b_phi,a1", "--output", &s(&fit), "--window", "21"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // A repeated group and a Savitzky-Golay option with the Butterworth are said, not ignored.
+    assert!(stderr(&o).contains("note: --groups: `a1` is named twice; it is fitted once"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("warning: --window is not used by --derivatives butterworth"), "{}", stderr(&o));
     let text = stdout(&o);
     assert!(text.contains("scaled condition number"), "{text}");
     let lag: f64 = text.split("lag ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
