@@ -765,7 +765,7 @@ pub struct CompareArgs {
     /// Order of that filter (one pass).
     #[arg(long, default_value_t = 6)]
     pub filter_order: usize,
-    /// Write an SVG plot (predicted vs measured, error below) to this file.
+    /// Write an SVG plot (predicted vs measured, error below) to this file; with --window, of that span.
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
@@ -1047,7 +1047,16 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
             a.filter_hz,
             c.lag
         );
-        let mut plot = TorquePlot::torque(&title, &c.time, &c.measured, &c.predicted, &err);
+        // With --window the plot shows what the metrics score: the ends left out (a smoother's
+        // start-up) would otherwise set the error panel's scale.
+        let (w0, w1) = match &a.window {
+            Some(w) => parse_span(w, "--window")?,
+            None => (f64::NEG_INFINITY, f64::INFINITY),
+        };
+        let keep: Vec<usize> = (0..c.time.len()).filter(|&i| c.time[i] >= w0 && c.time[i] <= w1).collect();
+        let pick = |v: &[f64]| -> Vec<f64> { keep.iter().map(|&i| v[i]).collect() };
+        let (time, measured, predicted, err) = (pick(&c.time), pick(&c.measured), pick(&c.predicted), pick(&err));
+        let mut plot = TorquePlot::torque(&title, &time, &measured, &predicted, &err);
         if let Some((s0, s1)) = c.static_span {
             plot.spans.push((s0, s1, "static"));
         }

@@ -169,6 +169,15 @@ fn replay_compare_recover_the_torque_and_the_lag() {
         assert!(raw < 0.02, "{method:?}: nrmse_raw {raw}");
         let svg = std::fs::read_to_string(syn.dir.join("cmp.svg")).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("lag"));
+        // With --window the plot shows that span: a sixth of the points for 5 s of 29.5.
+        let points =
+            |svg: &str| svg.split("<path d=\"M").nth(1).unwrap().split('"').next().unwrap().matches('L').count();
+        let windowed = syn.dir.join("cmp-window.svg");
+        let (pr, me, wp) = (s(&pred), s(&syn.measured), s(&windowed));
+        let o = gyrodyn(&["compare", "--predicted", &pr, "--measured", &me, "--window", "5:10", "--plot", &wp]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let (all, part) = (points(&svg), points(&std::fs::read_to_string(&windowed).unwrap()));
+        assert!((part as f64 / all as f64 - 5.0 / 29.5).abs() < 0.02, "{part} of {all} points");
     }
 }
 
