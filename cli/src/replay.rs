@@ -1175,6 +1175,10 @@ impl Recording {
     }
 }
 
+/// Most Gauss-Newton steps of identify's lag fit (it settles in two to four from the
+/// cross-correlation's lag).
+const MAX_LAG_ITERATIONS: usize = 10;
+
 /// One fitted column in the report.
 pub struct ColumnFit {
     /// Column name.
@@ -1535,80 +1539,76 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
     }
     // The lags that minimise the fit's residual. The cross-correlation lag is biased where a
     // column mimics a time shift (damping: b * phi_dot against -lag * d(tau)/dt), and the fit
-    // then absorbs the bias into that column; and since the fit is nonlinear in the lags, the
-    // standard errors include their uncertainty (a Gauss-Newton column d(prediction)/d(lag) per
-    // recording in the covariance).
+    // then absorbs the bias into that column. The fit is nonlinear in the lags: Gauss-Newton on
+    // the columns and the lags together (a column d(misfit)/d(lag) per recording, by central
+    // differences), whose last step's covariance gives standard errors that include the lags'
+    // uncertainty.
     let mut lag_se: Vec<Option<f64>> = vec![None; recs.len()];
     if a.max_lag > 0.0 && !fitted.is_empty() {
-        let rms_at = |lags: &[f64], samples: &[Vec<usize>]| -> Result<f64, Failure> {
-            let (x, y) = build(&fitted, lags, samples)?;
-            Ok(least_squares(&x, &y).map_err(|e| Failure::input(format!("error: {e}")))?.residual_rms)
-        };
-        for _sweep in 0..2 {
+        let dts: Vec<f64> = recs.iter().map(|r| median_dt(&r.mtime)).collect();
+        let h: Vec<f64> = dts.iter().map(|dt| 0.05 * dt).collect();
+        let fit_err = |e: gyrodyn_replay::Error| Failure::input(format!("error: {e}"));
+        let mut converged = false;
+        for iteration in 0..MAX_LAG_ITERATIONS {
+            // Samples valid at every lag the step may try (its limit, and the difference step).
+            let samples: Vec<Vec<usize>> = recs
+                .iter()
+                .zip(&lags)
+                .zip(dts.iter().zip(&h))
+                .map(|((r, &l), (&dt, &h))| r.rows_for_lags(l - 2.0 * dt - h, l + 2.0 * dt + h))
+                .collect();
+            let (x, y) = build(&fitted, &lags, &samples)?;
+            let ls = least_squares(&x, &y).map_err(fit_err)?;
+            let misfit = |lags: &[f64]| -> Result<Vec<f64>, Failure> {
+                let (x, y) = build(&fitted, lags, &samples)?;
+                Ok((0..x.nrows()).map(|i| (0..x.ncols()).map(|j| x[(i, j)] * ls.coef[j]).sum::<f64>() - y[i]).collect())
+            };
+            let mut xa = x.clone().resize_horizontally(x.ncols() + recs.len(), 0.0);
             for ri in 0..recs.len() {
-                let dt = median_dt(&recs[ri].mtime);
-                for _ in 0..8 {
-                    let c = lags[ri];
-                    let (lo, hi) = ((c - 2.0 * dt).max(-a.max_lag), (c + 2.0 * dt).min(a.max_lag));
-                    let mut samples = samples_at(&lags);
-                    samples[ri] = recs[ri].rows_for_lags(lo, hi);
-                    let mut trial = lags.clone();
-                    let best = golden_section_min(
-                        |l| {
-                            trial[ri] = l;
-                            rms_at(&trial, &samples)
-                        },
-                        lo,
-                        hi,
-                        1e-3 * dt,
-                    )?;
-                    lags[ri] = best;
-                    // A minimum on the bracket's edge (not the window's) moves the bracket.
-                    let on_edge =
-                        (best - lo < 0.01 * dt && lo > -a.max_lag) || (hi - best < 0.01 * dt && hi < a.max_lag);
-                    if !on_edge {
-                        break;
-                    }
+                let (mut up, mut down) = (lags.clone(), lags.clone());
+                up[ri] += h[ri];
+                down[ri] -= h[ri];
+                let (p, q) = (misfit(&up)?, misfit(&down)?);
+                for i in 0..x.nrows() {
+                    xa[(i, x.ncols() + ri)] = (p[i] - q[i]) / (2.0 * h[ri]);
                 }
-                at_edge[ri] = at_edge[ri] || a.max_lag - lags[ri].abs() < 0.5 * dt;
             }
-        }
-        // The final fit, over samples valid a little either side of the lags (for the derivative).
-        let h: Vec<f64> = recs.iter().map(|r| 0.05 * median_dt(&r.mtime)).collect();
-        let samples: Vec<Vec<usize>> =
-            recs.iter().zip(&lags).zip(&h).map(|((r, &l), &h)| r.rows_for_lags(l - h, l + h)).collect();
-        let (x, y) = build(&fitted, &lags, &samples)?;
-        let ls = least_squares(&x, &y).map_err(|e| Failure::input(format!("error: {e}")))?;
-        // The prediction less the measured torque, row by row, at shifted lags.
-        let misfit = |lags: &[f64]| -> Result<Vec<f64>, Failure> {
-            let (x, y) = build(&fitted, lags, &samples)?;
-            Ok((0..x.nrows()).map(|i| (0..x.ncols()).map(|j| x[(i, j)] * ls.coef[j]).sum::<f64>() - y[i]).collect())
-        };
-        let mut xa = x.clone().resize_horizontally(x.ncols() + recs.len(), 0.0);
-        for ri in 0..recs.len() {
-            let (mut up, mut down) = (lags.clone(), lags.clone());
-            up[ri] += h[ri];
-            down[ri] -= h[ri];
-            let (p, q) = (misfit(&up)?, misfit(&down)?);
-            for i in 0..x.nrows() {
-                xa[(i, x.ncols() + ri)] = (p[i] - q[i]) / (2.0 * h[ri]);
-            }
-        }
-        match least_squares(&xa, &y) {
-            Ok(joint) => {
-                for (ri, se) in lag_se.iter_mut().enumerate() {
-                    *se = Some(joint.std_err[x.ncols() + ri]);
-                }
-                let mut ls = ls;
-                ls.std_err.copy_from_slice(&joint.std_err[..x.ncols()]);
-                result = Some(ls);
-            }
-            Err(_) => {
+            let Ok(joint) = least_squares(&xa, &y) else {
                 eprintln!(
-                    "warning: identify: a lag cannot be told apart from the fitted columns on these recordings (their joint design is singular); the standard errors treat the lags as exact"
+                    "warning: identify: a lag cannot be told apart from the fitted columns on these recordings (their joint design is singular); the lags stay at the cross-correlation's and the standard errors treat them as exact"
                 );
                 result = Some(ls);
+                converged = true;
+                break;
+            };
+            // The step X b + J d = y; limited to two samples per iteration and to the window.
+            let steps: Vec<f64> = (0..recs.len()).map(|ri| joint.coef[x.ncols() + ri]).collect();
+            let done = steps.iter().zip(&dts).all(|(d, dt)| d.abs() < 1e-3 * dt);
+            let mut ls = ls;
+            ls.std_err.copy_from_slice(&joint.std_err[..x.ncols()]);
+            for (ri, se) in lag_se.iter_mut().enumerate() {
+                *se = Some(joint.std_err[x.ncols() + ri]);
             }
+            result = Some(ls);
+            if done {
+                converged = true;
+                break;
+            }
+            if iteration + 1 == MAX_LAG_ITERATIONS {
+                break; // the result stays the one at these lags
+            }
+            for ri in 0..recs.len() {
+                let d = steps[ri].clamp(-2.0 * dts[ri], 2.0 * dts[ri]);
+                lags[ri] = (lags[ri] + d).clamp(-a.max_lag, a.max_lag);
+            }
+        }
+        if !converged {
+            eprintln!(
+                "warning: identify: the lag fit did not settle in {MAX_LAG_ITERATIONS} steps; the lags and standard errors are those of the last step"
+            );
+        }
+        for (ri, e) in at_edge.iter_mut().enumerate() {
+            *e = *e || a.max_lag - lags[ri].abs() < 0.5 * dts[ri];
         }
     }
     for (r, _) in recs.iter().zip(&at_edge).filter(|(_, e)| **e) {
@@ -1725,40 +1725,6 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
 /// ` (+- SE s)` after a fitted lag, nothing for one that was not fitted.
 fn lag_note(se: Option<f64>) -> String {
     se.map_or(String::new(), |se| format!(" (+- {se:.4} s)"))
-}
-
-/// The minimum of a unimodal `f` on `lo..=hi` by golden-section search, to within `tol`.
-fn golden_section_min(
-    mut f: impl FnMut(f64) -> Result<f64, Failure>,
-    lo: f64,
-    hi: f64,
-    tol: f64,
-) -> Result<f64, Failure> {
-    let r = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut a, mut b) = (lo, hi);
-    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
-    let (mut fc, mut fd) = (f(c)?, f(d)?);
-    while b - a > tol {
-        if fc <= fd {
-            (b, d, fd) = (d, c, fc);
-            c = b - r * (b - a);
-            fc = f(c)?;
-        } else {
-            (a, c, fc) = (c, d, fd);
-            d = a + r * (b - a);
-            fd = f(d)?;
-        }
-    }
-    // The bracket's ends are candidates too (the minimum may sit on one).
-    let mid = 0.5 * (a + b);
-    let mut best = (f(mid)?, mid);
-    for x in [lo, hi] {
-        let v = f(x)?;
-        if v < best.0 {
-            best = (v, x);
-        }
-    }
-    Ok(best.1)
 }
 
 /// Copies the `parameters:` overrides of a starting params file into a new one.
