@@ -20,6 +20,7 @@ macro_rules! eprintln {
     }};
 }
 
+mod numbers;
 mod params;
 mod replay;
 mod rig;

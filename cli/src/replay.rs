@@ -3,6 +3,7 @@
 //! least-squares fit of regressor columns (documented in `docs/validation.md`).
 
 use crate::Failure;
+use crate::numbers::{sig4, significant};
 use crate::params::{ParamsFile, Resolved, Torques, resolve_optional};
 use crate::table::Table;
 use clap::{Args, ValueEnum};
@@ -182,6 +183,9 @@ fn median_dt(t: &[f64]) -> f64 {
 struct Smoother {
     method: Method,
     sos: Option<gyrodyn_replay::signal::Sos>,
+    /// Samples at each end whose line sets the Butterworth's detrending (half a period of the
+    /// cutoff).
+    trend_len: usize,
     window: usize,
     poly: usize,
     dt: f64,
@@ -228,7 +232,8 @@ impl Smoother {
         if n < 4 && a.derivatives != Method::None {
             return Err(Failure::input(format!("error: {has}; at least 4 are needed for derivatives")));
         }
-        Ok(Smoother { method: a.derivatives, sos, window: a.window, poly: a.poly, dt })
+        let trend_len = (0.5 / (a.cutoff * dt)).round().max(2.0) as usize;
+        Ok(Smoother { method: a.derivatives, sos, trend_len, window: a.window, poly: a.poly, dt })
     }
 
     fn fail(e: gyrodyn_replay::Error) -> Failure {
@@ -249,19 +254,21 @@ impl Smoother {
                 }
             },
             Method::Butterworth => {
-                // The filter sees the signal less its least-squares line, which is added back
-                // (the filter passes a line unchanged, so nothing else changes): its start-up
+                // The filter sees the signal less a quintic that matches its value and slope at
+                // both ends, which is added back (a zero-phase Butterworth of order n passes
+                // polynomials below degree 2n unchanged away from the ends): its start-up
                 // transient scales with the slope at the ends (its initial state assumes a
                 // constant), and a spin angle's ramp of 1200 rad/s left errors of 4 rad/s^2 in
-                // the acceleration 1 s inside the ends.
-                let line = least_squares_line(x);
-                let detrended: Vec<f64> = x.iter().enumerate().map(|(i, v)| v - line(i)).collect();
+                // the acceleration 1 s inside the ends. A single least-squares line instead
+                // gives a motion at rest at two levels a slope at its ends.
+                let trend = end_matched_trend(x, self.trend_len);
+                let detrended: Vec<f64> = x.iter().enumerate().map(|(i, v)| v - trend(i)).collect();
                 let mut v = self
                     .sos
                     .as_ref()
                     .map_or_else(|| Ok(detrended.clone()), |s| s.filtfilt(&detrended))
                     .map_err(Self::fail)?;
-                v.iter_mut().enumerate().for_each(|(i, v)| *v += line(i));
+                v.iter_mut().enumerate().for_each(|(i, v)| *v += trend(i));
                 for _ in 0..deriv {
                     v = derivative(&v, self.dt).map_err(Self::fail)?;
                 }
@@ -272,81 +279,36 @@ impl Smoother {
     }
 }
 
-/// Refuses an angle column with a jump of more than half a turn between two rows that is also
-/// several times its typical step: an angle wrapped to one turn (its derivatives would carry
-/// spikes of 2 pi / dt^2) or a glitch. A steady fast ramp (an unwrapped spin angle) has no such
-/// outlier step.
+/// Refuses an angle column with a step between two rows that is more than half a turn away from
+/// what its local rate predicts (the median rate of the five steps either side, times the step's
+/// duration): an angle wrapped to one turn (its derivatives would carry spikes of 2 pi / dt^2)
+/// or a glitch. A spin-up, a coast-down or missing rows follow their local rate and pass.
 fn check_angle_steps(file: &str, name: &str, t: &[f64], v: &[f64]) -> Result<(), Failure> {
-    let steps: Vec<f64> = v.windows(2).map(|w| w[1] - w[0]).collect();
-    let mut mags: Vec<f64> = steps.iter().map(|d| d.abs()).collect();
-    mags.sort_by(f64::total_cmp);
-    let typical = mags.get(mags.len() / 2).copied().unwrap_or(0.0);
-    if let Some(k) = steps.iter().position(|d| d.abs() > std::f64::consts::PI && d.abs() > 3.0 * typical) {
-        return Err(Failure::input(format!(
-            "{file}: error: `{name}` jumps by {} rad from row {} to row {} (t = {:.3} s), more than half a turn where its typical step is {} rad: an angle wrapped to one turn (unwrap it, e.g. numpy.unwrap) or a glitch (blank the cell: missing values are interpolated); its derivatives would carry the jump",
-            sig4(steps[k]),
-            k + 1,
-            k + 2,
-            t[k + 1],
-            sig4(typical)
-        )));
+    const SIDE: usize = 5;
+    let n = v.len();
+    if n < 3 {
+        return Ok(());
+    }
+    let rate: Vec<f64> = (0..n - 1).map(|k| (v[k + 1] - v[k]) / (t[k + 1] - t[k])).collect();
+    let mut near = Vec::with_capacity(2 * SIDE);
+    for k in 0..n - 1 {
+        near.clear();
+        near.extend((k.saturating_sub(SIDE)..(k + SIDE + 1).min(n - 1)).filter(|&j| j != k).map(|j| rate[j]));
+        near.sort_by(f64::total_cmp);
+        let local = near[near.len() / 2];
+        let (step, expected) = (v[k + 1] - v[k], local * (t[k + 1] - t[k]));
+        if (step - expected).abs() > std::f64::consts::PI {
+            return Err(Failure::input(format!(
+                "{file}: error: `{name}` steps by {} rad from row {} to row {} (t = {:.3} s) where its local rate gives {} rad, more than half a turn off: an angle wrapped to one turn or a glitch. Unwrap a wrapped angle (e.g. numpy.unwrap) if it moves less than half a turn per row; one that moves more (a fast wheel) cannot be unwrapped: leave it out and give its rate `{name}_dot`, or let the spec's nominal rate stand. Blank a glitch's cell (missing values are interpolated)",
+                sig4(step),
+                k + 1,
+                k + 2,
+                t[k + 1],
+                sig4(expected)
+            )));
+        }
     }
     Ok(())
-}
-
-/// A number to 4 significant digits, for messages.
-pub fn sig4(v: f64) -> String {
-    significant(v, 4)
-}
-
-/// A number to `digits` significant digits: fixed-point from 1e-3 to 1e6, else exponent form.
-pub fn significant(v: f64, digits: i32) -> String {
-    if v != 0.0 && v.is_finite() && (1e-3..1e6).contains(&v.abs()) {
-        let decimals = (digits - 1 - v.abs().log10().floor() as i32).max(0) as usize;
-        format!("{v:.decimals$}")
-    } else if v == 0.0 {
-        "0".into()
-    } else {
-        format!("{v:.prec$e}", prec = (digits - 1).max(0) as usize)
-    }
-}
-
-/// A warning when a coordinate's column leaves the spec's limits for it (degrees given as rad,
-/// mm as m, or the wrong column).
-fn outside_limits(file: &str, c: &gyrodyn_deriver::model::Coordinate, t: &[f64], v: &[f64]) -> Option<String> {
-    let (lo, hi) = c.limits?;
-    let (k, x) = v.iter().enumerate().max_by(|a, b| {
-        let d = |x: f64| {
-            if x < lo {
-                lo - x
-            } else if x > hi {
-                x - hi
-            } else {
-                0.0
-            }
-        };
-        d(*a.1).total_cmp(&d(*b.1))
-    })?;
-    if *x >= lo && *x <= hi {
-        return None;
-    }
-    let unit = if c.is_revolute() { "rad" } else { "m" };
-    let hint = if c.is_revolute() && x.abs() > std::f64::consts::PI {
-        " (degrees given as rad? motion files are SI)"
-    } else if !c.is_revolute() && x.abs() > 2.0 {
-        " (mm given as m? motion files are SI)"
-    } else {
-        ""
-    };
-    Some(format!(
-        "warning: {file}: `{}` reaches {} {unit} at row {} (t = {:.3} s), outside the spec's limits {}..{} {unit}{hint}",
-        c.name,
-        sig4(*x),
-        k + 1,
-        t[k],
-        sig4(lo),
-        sig4(hi)
-    ))
 }
 
 /// Whether coordinate `i`'s value (for a revolute one, its sine or cosine) appears in any torque:
@@ -358,19 +320,42 @@ fn position_enters(out: &Output, i: usize) -> bool {
     })
 }
 
-/// The least-squares line through `x` against its sample index, as a function of the index.
-fn least_squares_line(x: &[f64]) -> impl Fn(usize) -> f64 {
-    let n = x.len() as f64;
-    let mi = (n - 1.0) / 2.0;
-    let mx = x.iter().sum::<f64>() / n;
+/// The least-squares line through `x[range]` against the sample index: (value at `at`, slope
+/// per sample).
+fn line_at(x: &[f64], range: std::ops::Range<usize>, at: f64) -> (f64, f64) {
+    let n = range.len() as f64;
+    let mi = (range.start + range.end - 1) as f64 / 2.0;
+    let mx = x[range.clone()].iter().sum::<f64>() / n;
     let (mut sxy, mut sxx) = (0.0, 0.0);
-    for (i, v) in x.iter().enumerate() {
+    for i in range {
         let di = i as f64 - mi;
-        sxy += di * (v - mx);
+        sxy += di * (x[i] - mx);
         sxx += di * di;
     }
     let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
-    move |i| mx + slope * (i as f64 - mi)
+    (mx + slope * (at - mi), slope)
+}
+
+/// The quintic (in the sample index) whose value and slope at each end are those of the
+/// least-squares line through the first and the last `k` samples of `x` (`k` at most a third of
+/// them, at least 2), with zero curvature at both ends: a straight line for a ramp, a smooth
+/// step for a motion at rest at two levels. Less this trend, a signal keeps its own curvature at
+/// the ends but has no slope there.
+fn end_matched_trend(x: &[f64], k: usize) -> impl Fn(usize) -> f64 {
+    let n = x.len();
+    let k = k.min(n / 3).max(2).min(n);
+    let last = (n - 1) as f64;
+    let (y0, s0) = line_at(x, 0..k, 0.0);
+    let (y1, s1) = line_at(x, n - k..n, last);
+    let span = last.max(1.0);
+    move |i| {
+        let u = i as f64 / span;
+        let (u3, u4, u5) = (u * u * u, u * u * u * u, u * u * u * u * u);
+        let rise = 10.0 * u3 - 15.0 * u4 + 6.0 * u5;
+        let slope0 = u - 6.0 * u3 + 8.0 * u4 - 3.0 * u5;
+        let slope1 = -4.0 * u3 + 7.0 * u4 - 3.0 * u5;
+        y0 + (y1 - y0) * rise + span * (s0 * slope0 + s1 * slope1)
+    }
 }
 
 /// Builds the states of `out`'s coordinates from a motion table.
@@ -389,7 +374,7 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
         if a.derivatives == Method::None {
             for s in ["_dot", "_ddot"] {
                 let name = format!("{}{s}", c.name);
-                if table.index(&c.name).is_some() && table.index(&name).is_none() {
+                if (table.index(&c.name).is_some() || rate_alone) && table.index(&name).is_none() {
                     missing.push(name);
                 }
             }
@@ -397,7 +382,7 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
     }
     if !missing.is_empty() {
         let what = if a.derivatives == Method::None {
-            "with --derivatives none every coordinate needs `c`, `c_dot` and `c_ddot`".to_string()
+            "with --derivatives none every coordinate needs `c`, `c_dot` and `c_ddot` (one given by its rate alone, `c_dot` and `c_ddot`)".to_string()
         } else {
             format!(
                 "a motion file needs a column per coordinate ({}); `c_dot`, `c_ddot` are optional",
@@ -481,8 +466,9 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
                     )));
                 }
                 rate_notes.push(format!(
-                    "note: `{0}` is not in {file}: its angle does not enter the torques, so the given `{0}_dot` is used and `{0}` is its integral from 0",
-                    c.name
+                    "note: `{0}` is not in {file}: its {1} does not enter the torques, so the given `{0}_dot` is used and `{0}` is its integral from 0",
+                    c.name,
+                    if c.is_revolute() { "angle" } else { "value" }
                 ));
                 let mut angle = vec![0.0; n];
                 for k in 1..n {
@@ -511,8 +497,8 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
         if c.is_revolute() {
             check_angle_steps(file, &c.name, t, &raw)?;
         }
-        if let Some(w) = outside_limits(file, c, t, &raw) {
-            rate_warnings.push(w);
+        if let Some((k, note)) = crate::numbers::outside_limits(c, raw.iter().copied()) {
+            rate_warnings.push(format!("warning: {file}: row {} (t = {:.3} s): {note}", k + 1, t[k]));
         }
         let given_d = col(&format!("{}_dot", c.name))?;
         let given_dd = col(&format!("{}_ddot", c.name))?;
@@ -750,7 +736,7 @@ pub struct CompareArgs {
     /// Lag search window (s): the lag is searched within +-MAX_LAG; 0 disables the search.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub max_lag: f64,
-    /// Static window START:END (s, measured clock) for the offset of a zeroed sensor (default: the first second from the first scored sample of the --window, or of the common time span without one).
+    /// Static window START:END (s, measured clock) for the offset of a zeroed sensor (default: the first second of the common time span from its first scored sample).
     #[arg(long, allow_hyphen_values = true)]
     pub r#static: Option<String>,
     /// The measurement is absolute: no offset.
@@ -908,13 +894,7 @@ pub fn compare_series(
         let (s0, s1) = match &a.r#static {
             Some(s) => parse_span(s, "--static")?,
             None => {
-                // The first second of the --window when one is given (it leaves out replay's
-                // start-up, which the first second of the common span would fall into).
-                let from = match &a.window {
-                    Some(w) => parse_span(w, "--window")?.0,
-                    None => f64::NEG_INFINITY,
-                };
-                let first = (0..time.len()).find(|&i| scored[i] && time[i] >= from).map_or(time[0], |i| time[i]);
+                let first = (0..time.len()).find(|&i| scored[i]).map_or(time[0], |i| time[i]);
                 (first, first + 1.0)
             }
         };
@@ -1202,6 +1182,12 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             a.measured.len()
         )));
     }
+    if !(a.max_lag.is_finite() && a.max_lag >= 0.0) {
+        return Err(Failure::input(format!(
+            "error: --max-lag must be a non-negative number of seconds (0 trusts the clocks), got {}",
+            a.max_lag
+        )));
+    }
     let m = &out.derivation.model;
     let (resolved, _) = resolve_optional(out, a.params.as_deref())?;
     let reg = Regressor::new(m, &out.equations);
@@ -1387,29 +1373,38 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
     let mut held: Vec<(usize, String)> = Vec::new();
     let mut result = None;
     // The design at given lags over given measured samples (per recording).
+    // The design rows of recording `ri` at `lag` over its measured samples `samples`: (fitted
+    // columns, offset index, measured less the held columns), one per sample and present equation.
+    type Row = (Vec<f64>, usize, f64);
+    let rows_of = |fitted: &[usize], ri: usize, lag: f64, samples: &[usize]| -> Result<Vec<Row>, Failure> {
+        let r = &recs[ri];
+        let mut rows = Vec::with_capacity(samples.len() * evs.len());
+        for &i in samples {
+            let st = r.state(r.mtime[i] - lag);
+            for (e, ev) in evs.iter().enumerate() {
+                if !r.present[e][i] {
+                    continue;
+                }
+                let y = ev.eval(&st).map_err(|x| Failure { code: 1, message: x })?;
+                let c = |k: usize| y[k + 1] - if centre { rest[e][k + 1] } else { 0.0 };
+                let mut known = y[0] - if centre { rest[e][0] } else { 0.0 };
+                for (k, th) in theta0.iter().enumerate() {
+                    if !fitted.contains(&k) {
+                        known += th * c(k);
+                    }
+                }
+                rows.push((fitted.iter().map(|&k| c(k)).collect(), ri * evs.len() + e, r.meas[e][i] - known));
+            }
+        }
+        Ok(rows)
+    };
     let build = |fitted: &[usize],
                  lags: &[f64],
                  samples: &[Vec<usize>]|
      -> Result<(nalgebra::DMatrix<f64>, Vec<f64>), Failure> {
-        let mut rows: Vec<(Vec<f64>, usize, f64)> = Vec::new();
-        for (ri, (r, &lag)) in recs.iter().zip(lags).enumerate() {
-            for &i in &samples[ri] {
-                let st = r.state(r.mtime[i] - lag);
-                for (e, ev) in evs.iter().enumerate() {
-                    if !r.present[e][i] {
-                        continue;
-                    }
-                    let y = ev.eval(&st).map_err(|x| Failure { code: 1, message: x })?;
-                    let c = |k: usize| y[k + 1] - if centre { rest[e][k + 1] } else { 0.0 };
-                    let mut known = y[0] - if centre { rest[e][0] } else { 0.0 };
-                    for (k, th) in theta0.iter().enumerate() {
-                        if !fitted.contains(&k) {
-                            known += th * c(k);
-                        }
-                    }
-                    rows.push((fitted.iter().map(|&k| c(k)).collect(), ri * evs.len() + e, r.meas[e][i] - known));
-                }
-            }
+        let mut rows: Vec<Row> = Vec::new();
+        for (ri, &lag) in lags.iter().enumerate() {
+            rows.extend(rows_of(fitted, ri, lag, &samples[ri])?);
         }
         // With offsets, every recording and equation must contribute (its offset is otherwise
         // undetermined and would make every column look like a combination of the offsets).
@@ -1550,28 +1545,22 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         let fit_err = |e: gyrodyn_replay::Error| Failure::input(format!("error: {e}"));
         let mut converged = false;
         for iteration in 0..MAX_LAG_ITERATIONS {
-            // Samples valid at every lag the step may try (its limit, and the difference step).
-            let samples: Vec<Vec<usize>> = recs
-                .iter()
-                .zip(&lags)
-                .zip(dts.iter().zip(&h))
-                .map(|((r, &l), (&dt, &h))| r.rows_for_lags(l - 2.0 * dt - h, l + 2.0 * dt + h))
-                .collect();
+            // The samples valid at the lag and at the difference steps either side of it.
+            let samples: Vec<Vec<usize>> =
+                recs.iter().zip(&lags).zip(&h).map(|((r, &l), &h)| r.rows_for_lags(l - h, l + h)).collect();
             let (x, y) = build(&fitted, &lags, &samples)?;
             let ls = least_squares(&x, &y).map_err(fit_err)?;
-            let misfit = |lags: &[f64]| -> Result<Vec<f64>, Failure> {
-                let (x, y) = build(&fitted, lags, &samples)?;
-                Ok((0..x.nrows()).map(|i| (0..x.ncols()).map(|j| x[(i, j)] * ls.coef[j]).sum::<f64>() - y[i]).collect())
-            };
+            // d(misfit)/d(lag) of each recording, on its block of rows (the offset cancels).
             let mut xa = x.clone().resize_horizontally(x.ncols() + recs.len(), 0.0);
+            let mut first = 0;
             for ri in 0..recs.len() {
-                let (mut up, mut down) = (lags.clone(), lags.clone());
-                up[ri] += h[ri];
-                down[ri] -= h[ri];
-                let (p, q) = (misfit(&up)?, misfit(&down)?);
-                for i in 0..x.nrows() {
-                    xa[(i, x.ncols() + ri)] = (p[i] - q[i]) / (2.0 * h[ri]);
+                let up = rows_of(&fitted, ri, lags[ri] + h[ri], &samples[ri])?;
+                let down = rows_of(&fitted, ri, lags[ri] - h[ri], &samples[ri])?;
+                for (k, (u, d)) in up.iter().zip(&down).enumerate() {
+                    let du: f64 = u.0.iter().zip(&d.0).zip(&ls.coef).map(|((a, b), c)| (a - b) * c).sum();
+                    xa[(first + k, x.ncols() + ri)] = (du - (u.2 - d.2)) / (2.0 * h[ri]);
                 }
+                first += up.len();
             }
             let Ok(joint) = least_squares(&xa, &y) else {
                 eprintln!(
@@ -1581,16 +1570,15 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 converged = true;
                 break;
             };
-            // The step X b + J d = y; limited to two samples per iteration and to the window.
+            // The step X b + J d = y, limited to two samples per iteration and to the window.
             let steps: Vec<f64> = (0..recs.len()).map(|ri| joint.coef[x.ncols() + ri]).collect();
-            let done = steps.iter().zip(&dts).all(|(d, dt)| d.abs() < 1e-3 * dt);
             let mut ls = ls;
             ls.std_err.copy_from_slice(&joint.std_err[..x.ncols()]);
             for (ri, se) in lag_se.iter_mut().enumerate() {
                 *se = Some(joint.std_err[x.ncols() + ri]);
             }
             result = Some(ls);
-            if done {
+            if steps.iter().zip(&dts).all(|(d, dt)| d.abs() < 1e-3 * dt) {
                 converged = true;
                 break;
             }
@@ -1607,8 +1595,9 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 "warning: identify: the lag fit did not settle in {MAX_LAG_ITERATIONS} steps; the lags and standard errors are those of the last step"
             );
         }
+        // The window's edge is judged at the fitted lags.
         for (ri, e) in at_edge.iter_mut().enumerate() {
-            *e = *e || a.max_lag - lags[ri].abs() < 0.5 * dts[ri];
+            *e = a.max_lag - lags[ri].abs() < 0.5 * dts[ri];
         }
     }
     for (r, _) in recs.iter().zip(&at_edge).filter(|(_, e)| **e) {
@@ -1616,7 +1605,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
     }
     for (r, ds) in recs.iter().zip(&lag_doubts) {
         for d in ds {
-            eprintln!("warning: {} with {}: {d}", r.name, r.measured_name);
+            eprintln!("warning: {} with {}: the lag search before the fit: {d}", r.name, r.measured_name);
         }
     }
     let mut cols = Vec::new();
@@ -1724,7 +1713,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
 
 /// ` (+- SE s)` after a fitted lag, nothing for one that was not fitted.
 fn lag_note(se: Option<f64>) -> String {
-    se.map_or(String::new(), |se| format!(" (+- {se:.4} s)"))
+    se.map_or(String::new(), |se| format!(" (+- {} s)", significant(se, 2)))
 }
 
 /// Copies the `parameters:` overrides of a starting params file into a new one.
@@ -1740,21 +1729,4 @@ pub fn write_parameters(y: &mut String, out: &Output, params: Option<&Path>) -> 
         }
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::significant;
-
-    /// Small torques keep their digits (0.0000123 N m had printed as 0.000000), large and tiny
-    /// ones switch to exponent form, and zero has no sign.
-    #[test]
-    fn significant_digits_for_any_magnitude() {
-        assert_eq!(significant(0.416725, 6), "0.416725");
-        assert_eq!(significant(0.0391098, 6), "0.0391098");
-        assert_eq!(significant(-1.23e-5, 6), "-1.23000e-5");
-        assert_eq!(significant(2.5e7, 4), "2.500e7");
-        assert_eq!(significant(-0.0, 6), "0");
-        assert_eq!(significant(23.319522, 4), "23.32");
-    }
 }

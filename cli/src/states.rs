@@ -121,20 +121,11 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String], params: Option<&Path
     let text = crate::read_text(input, crate::MAX_CSV_BYTES)?;
     let names: Vec<String> = m.coords.iter().map(|c| c.name.clone()).collect();
     let states = read_states(&text, &file, &names)?;
-    // The first state outside the spec's limits per coordinate (degrees given as rad, the wrong
-    // column): warned, as replay does.
+    // The state furthest outside the spec's limits per coordinate (degrees given as rad, the
+    // wrong column): warned, as replay does.
     for (i, c) in m.coords.iter().enumerate() {
-        let Some((lo, hi)) = c.limits else { continue };
-        if let Some((row, (st, line))) = states.iter().enumerate().find(|(_, (st, _))| !(lo..=hi).contains(&st.q[i])) {
-            let unit = if c.is_revolute() { "rad" } else { "m" };
-            eprintln!(
-                "warning: {file}:{line}: row {}: `{}` is {} {unit}, outside the spec's limits {}..{} {unit} (states are SI)",
-                row + 1,
-                c.name,
-                crate::replay::sig4(st.q[i]),
-                crate::replay::sig4(lo),
-                crate::replay::sig4(hi)
-            );
+        if let Some((row, note)) = crate::numbers::outside_limits(c, states.iter().map(|(st, _)| st.q[i])) {
+            eprintln!("warning: {file}:{}: row {}: {note}", states[row].1, row + 1);
         }
     }
     let ev = crate::params::Torques::new(out, &resolved);

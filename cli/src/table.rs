@@ -87,10 +87,7 @@ impl Table {
                     format!(
                         "no time column: the header (`{}`) must name a column `time` (seconds or hh:mm:ss.fff){}{}",
                         gyrodyn_replay::csv_hints::quote_header(&headers),
-                        unit_header("time", &headers)
-                            .or_else(|| unit_header("Time", &headers))
-                            .or_else(|| unit_header("t", &headers))
-                            .unwrap_or_default(),
+                        unit_header("time", &headers).or_else(|| unit_header("t", &headers)).unwrap_or_default(),
                         gyrodyn_replay::csv_hints::separator_hint(&headers)
                     ),
                 )
@@ -246,10 +243,11 @@ pub fn typo_hint(missing: &[impl AsRef<str>], headers: &[impl AsRef<str>], valid
 }
 
 /// The hint for a column `name` whose header carries a unit (`phi [rad]`, `phi (rad)`,
-/// `phi/rad`): headers are bare names, values SI.
+/// `phi/rad`, any case): headers are bare names, values SI.
 pub fn unit_header(name: &str, headers: &[impl AsRef<str>]) -> Option<String> {
     headers.iter().map(AsRef::as_ref).find_map(|h| {
-        let rest = h.strip_prefix(name)?.trim_start();
+        let head = h.get(..name.len()).filter(|p| p.eq_ignore_ascii_case(name))?;
+        let rest = h[head.len()..].trim_start();
         (rest.starts_with('[') || rest.starts_with('(') || rest.starts_with('/')).then(|| {
             format!(" (the header has `{h}`: headers are bare names, without units; name it `{name}`, with its values in SI)")
         })

@@ -247,7 +247,7 @@ fn eval_warns_about_set_values_in_other_units() {
     let (code, out, err) = eval_error(row3, &[]);
     assert_eq!(code, 0, "{err}");
     assert_eq!(out.lines().count(), 3, "{out}");
-    assert!(err.contains(":3: row 2: `phi` is 20.00 rad, outside the spec's limits -0.7854..0.7854 rad"), "{err}");
+    assert!(err.contains(":3: row 2: `phi` reaches 20.00 rad, outside the spec's limits -0.7854..0.7854 rad"), "{err}");
 }
 
 fn eval_error(csv: &str, set: &[&str]) -> (i32, String, String) {

@@ -65,6 +65,11 @@ impl Synthetic {
 /// Writes motion.csv (100 Hz, phi and alpha only, noise, dropouts) and
 /// measured.csv (62.5 Hz, tau_phi delayed by LAG, offset, noise).
 fn synthetic(name: &str) -> Synthetic {
+    synthetic_seeded(name, 0x5EED)
+}
+
+/// [`synthetic`] with the noise of seed `seed` (independent recordings of the same truth).
+fn synthetic_seeded(name: &str, seed: u64) -> Synthetic {
     let dir = tmpdir("replay-cli", name);
     let truth = dir.join("truth.yaml");
     std::fs::write(&truth, TRUTH).unwrap();
@@ -86,7 +91,7 @@ fn synthetic(name: &str) -> Synthetic {
         };
         ev.eval(&st).unwrap()[0]
     };
-    let mut rng = Rng::new(0x5EED);
+    let mut rng = Rng::new(seed);
     let mut motion = String::from("time,phi,alpha\n");
     for i in 0..3000 {
         let t = i as f64 * 0.01;
@@ -215,6 +220,36 @@ fn a_measured_spin_ramp_is_differentiated_without_start_up_error() {
     assert!(worst < 1e-3 * peak, "tau_gamma differs by {worst:e} against a peak of {peak:e}");
 }
 
+/// A motion at rest at two levels keeps its ends at rest: the detrending matches value and slope
+/// at each end (a single least-squares line had given the rest a slope, 0.016 N m of error in the
+/// last second where there had been none).
+#[test]
+fn a_motion_at_rest_at_both_ends_stays_at_rest_there() {
+    let dir = tmpdir("replay-cli", "rest-ends");
+    let mut text = String::from("time,phi,alpha\n");
+    for i in 0..1000 {
+        let t = i as f64 * 0.01;
+        text += &format!("{t:.2},{:.10},0\n", 0.3 * envelope(t, 2.0, 4.0));
+    }
+    let p = dir.join("step.csv");
+    std::fs::write(&p, text).unwrap();
+    let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&p)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let ev = Evaluator::new(m, &out.derivation.tau, &m.param_values());
+    let rate = m.coords[2].nominal_rate.unwrap();
+    let at_rest = ev.eval(&State { q: vec![0.3, 0.0, 0.0], qd: vec![0.0, 0.0, rate], qdd: vec![0.0; 3] }).unwrap()[0];
+    let rows = table(&stdout(&o));
+    let worst = rows[1..]
+        .iter()
+        .map(|r| (r[0].parse::<f64>().unwrap(), r[1].parse::<f64>().unwrap()))
+        .filter(|(t, _)| *t >= 9.0)
+        .map(|(_, tau)| (tau - at_rest).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-4, "tau_phi off by {worst:e} in the last second (at rest: {at_rest})");
+}
+
 /// A rate column without its coordinate is used when the coordinate's value does not enter the
 /// torques (a symmetric wheel's spin angle; it had been replaced by the spec's nominal rate
 /// without a word) and refused when it does (the head angle, through gravity).
@@ -236,6 +271,13 @@ fn a_rate_without_its_coordinate_is_used_only_where_the_angle_does_not_matter() 
     let rows = table(&stdout(&o));
     let k = rows[0].iter().position(|c| c == "gamma_dot").unwrap();
     assert!(rows[1..].iter().all(|r| r[k].parse::<f64>().unwrap() == 1000.0), "{:?}", &rows[1]);
+    // Without smoothing, its acceleration must be given too (raw differences of a measured rate
+    // would be noise).
+    fails(
+        &["replay", "specs/single_gyro.yaml", "--motion", &s(&sp), "--derivatives", "none"],
+        2,
+        &["missing columns `phi_dot`, `phi_ddot`, `alpha_dot`, `alpha_ddot`, `gamma_ddot`"],
+    );
     // A constant placeholder angle next to a moving rate: the two disagree, said.
     let text = std::fs::read_to_string(&sp).unwrap().replace("alpha,gamma_dot", "alpha,gamma_dot,gamma");
     let zeros: String =
@@ -274,12 +316,36 @@ fn wrapped_angles_limits_and_too_short_files_are_reported() {
         s(&p)
     };
     let rate = 1193.8;
+    let i_at = |t: f64| (t * 100.0).round() as usize;
     let ramp = write("ramp.csv", &|t| (phi(t + 4.0), alpha(t + 4.0), rate * t), 600);
     let o = gyrodyn(&["replay", spec, "--motion", &ramp]);
     assert!(o.status.success() && !stderr(&o).contains("warning"), "{}", stderr(&o));
     let tau = std::f64::consts::TAU;
     let wrapped = write("wrapped.csv", &|t| (phi(t + 4.0), alpha(t + 4.0), (rate * t).rem_euclid(tau)), 600);
-    fails(&["replay", spec, "--motion", &wrapped], 2, &["wrapped.csv: error: `gamma` jumps by", "numpy.unwrap"]);
+    fails(
+        &["replay", spec, "--motion", &wrapped],
+        2,
+        &["wrapped.csv: error: `gamma` steps by 5.655 rad from row 1 to row 2", "cannot be unwrapped"],
+    );
+    // A glitch under the dropout bound (1e19) is refused at its row.
+    let glitch =
+        write("glitch.csv", &|t| (if i_at(t) == 300 { 1e19 } else { phi(t + 4.0) }, alpha(t + 4.0), rate * t), 600);
+    fails(
+        &["replay", spec, "--motion", &glitch],
+        2,
+        &["glitch.csv: error: `phi` steps by 1.000e19 rad from row 300 to row 301"],
+    );
+    // A spin-up from rest (600 rad/s^2) and rows missing from a fast ramp follow their local rate.
+    let spin_up = write("spinup.csv", &|t| (phi(t + 4.0), alpha(t + 4.0), 300.0 * (t - 2.0).max(0.0).powi(2)), 600);
+    let o = gyrodyn(&["replay", spec, "--motion", &spin_up]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.join("ramp.csv")).unwrap();
+    let holes: String =
+        text.lines().enumerate().filter(|(i, _)| !(200..205).contains(i)).map(|(_, l)| format!("{l}\n")).collect();
+    let p = dir.join("holes.csv");
+    std::fs::write(&p, holes).unwrap();
+    let o = gyrodyn(&["replay", spec, "--motion", &s(&p)]);
+    assert!(o.status.success(), "{}", stderr(&o));
     let degrees = write("degrees.csv", &|t| (phi(t + 4.0).to_degrees(), alpha(t + 4.0), rate * t), 600);
     let o = gyrodyn(&["replay", spec, "--motion", &degrees]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -329,54 +395,6 @@ fn compare_flags_take_negative_values_and_errors_name_the_files() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(e.contains("pred.csv and ") && e.contains("measured.csv, column `tau_phi`: --max-lag must be"), "{e}");
-}
-
-/// Without `--static`, the offset comes from the first second of `--window` when one is given:
-/// the window `replay` prints leaves out the smoother's start-up, and the first second of the
-/// whole span (the old default) falls into it when the motion starts at once.
-#[test]
-fn the_default_static_window_follows_the_metric_window() {
-    let dir = tmpdir("replay-cli", "static-default");
-    let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
-    let m = &out.derivation.model;
-    let ev = Evaluator::new(m, &out.derivation.tau, &m.param_values());
-    let rate = m.coords[2].nominal_rate.unwrap();
-    let (p, a) = (|t: f64| phi(t + 4.0), |t: f64| alpha(t + 4.0));
-    let (mut motion, mut meas) = (String::from("time,phi,alpha\n"), String::from("time,tau_phi\n"));
-    for i in 0..1000 {
-        let t = i as f64 * 0.01;
-        motion += &format!("{t:.2},{:.9},{:.9}\n", p(t), a(t));
-    }
-    let h = 1e-4;
-    for i in 0..620 {
-        let t = i as f64 * 0.016;
-        let d =
-            |f: &dyn Fn(f64) -> f64| ((f(t + h) - f(t - h)) / (2.0 * h), (f(t + h) - 2.0 * f(t) + f(t - h)) / (h * h));
-        let ((pd, pdd), (ad, add)) = (d(&p), d(&a));
-        let st = State { q: vec![p(t), a(t), rate * t], qd: vec![pd, ad, rate], qdd: vec![pdd, add, 0.0] };
-        meas += &format!("{t:.3},{:.9}\n", ev.eval(&st).unwrap()[0] + OFFSET);
-    }
-    let (mp, tp, pp) = (dir.join("motion.csv"), dir.join("measured.csv"), dir.join("pred.csv"));
-    std::fs::write(&mp, motion).unwrap();
-    std::fs::write(&tp, meas).unwrap();
-    let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&mp)]);
-    std::fs::write(&pp, stdout(&o)).unwrap();
-    let offset = |extra: &[&str]| -> f64 {
-        let (p, t) = (s(&pp), s(&tp));
-        let o = gyrodyn(
-            &[&["compare", "--predicted", p.as_str(), "--measured", t.as_str(), "--max-lag", "0"][..], extra].concat(),
-        );
-        assert!(o.status.success(), "{}", stderr(&o));
-        table(&stdout(&o))[1][6].parse().unwrap()
-    };
-    let (by_window, explicit, start) = (
-        offset(&["--window", "1:8.9"]),
-        offset(&["--window", "1:8.9", "--static", "1:2"]),
-        offset(&["--static", "0:1"]),
-    );
-    assert_eq!(by_window, explicit);
-    assert!((by_window - OFFSET).abs() < 1e-3, "offset {by_window}");
-    assert!((start - OFFSET).abs() > 3.0 * (by_window - OFFSET).abs(), "start-up {start} vs {by_window}");
 }
 
 #[test]
@@ -446,6 +464,88 @@ fn identify_fits_the_lag_with_the_columns_and_its_errors_cover_the_truth() {
     let lag: f64 = after.split(' ').next().unwrap().parse().unwrap();
     let lag_se: f64 = after.split("(+- ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
     assert!(lag_se > 0.0 && (lag - LAG).abs() < 3.0 * lag_se, "lag {lag} +- {lag_se} against {LAG}: {text}");
+}
+
+/// With several recordings the lags are fitted together with the columns: a lag common to all
+/// of them and a damping column are nearly the same direction, and fitting one lag at a time
+/// (the first version) stopped short (b_phi 0.028 +- 0.0005 for a true 0.05 on two
+/// recordings that alone each gave 0.050).
+#[test]
+fn identify_fits_the_lags_of_several_recordings_together() {
+    let (a, b) = (synthetic_seeded("lags-a", 1), synthetic_seeded("lags-b", 2));
+    let (ma, ta, mb, tb) = (s(&a.motion), s(&a.measured), s(&b.motion), s(&b.measured));
+    let o = gyrodyn(&[
+        "identify",
+        "specs/single_gyro.yaml",
+        "--motion",
+        &ma,
+        "--measured",
+        &ta,
+        "--motion",
+        &mb,
+        "--measured",
+        &tb,
+        "--groups",
+        "a1,a3,a4,b_phi",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let r = table(&text).into_iter().find(|r| r[0] == "b_phi").unwrap();
+    let (v, se): (f64, f64) = (r[1].parse().unwrap(), r[2].parse().unwrap());
+    assert!((v - 0.01).abs() < 3.0 * se, "b_phi {v} +- {se} against 0.01: {text}");
+    for part in text.split(" lag ").skip(1) {
+        let lag: f64 = part.split(' ').next().unwrap().parse().unwrap();
+        assert!((lag - LAG).abs() < 0.002, "{lag}: {text}");
+    }
+}
+
+/// identify refuses what it cannot use: a negative lag window (it had been taken as 0), a
+/// torque column more than half missing; and ignores text in a column it does not read.
+#[test]
+fn identify_refuses_a_negative_window_and_a_mostly_missing_torque() {
+    let syn = synthetic("identify-refusals");
+    fails(
+        &[
+            "identify",
+            "specs/single_gyro.yaml",
+            "--motion",
+            &s(&syn.motion),
+            "--measured",
+            &s(&syn.measured),
+            "--max-lag",
+            "-1",
+        ],
+        2,
+        &["--max-lag must be a non-negative number of seconds"],
+    );
+    let text = std::fs::read_to_string(&syn.measured).unwrap();
+    let edit = |f: &dyn Fn(usize, &str) -> String| -> String {
+        text.lines().enumerate().map(|(i, l)| f(i, l) + "\n").collect()
+    };
+    let holes = syn.dir.join("holes.csv");
+    std::fs::write(
+        &holes,
+        edit(&|i, l| if i > 0 && i % 3 != 0 { format!("{},", l.split(',').next().unwrap()) } else { l.to_string() }),
+    )
+    .unwrap();
+    fails(
+        &["identify", "specs/single_gyro.yaml", "--motion", &s(&syn.motion), "--measured", &s(&holes)],
+        2,
+        &["holes.csv: error:", "values of `tau_phi` are missing, more than 50 %: too few to fit"],
+    );
+    let noted = syn.dir.join("noted.csv");
+    std::fs::write(&noted, edit(&|i, l| if i == 0 { format!("{l},note") } else { format!("{l},ok") })).unwrap();
+    let o = gyrodyn(&[
+        "identify",
+        "specs/single_gyro.yaml",
+        "--motion",
+        &s(&syn.motion),
+        "--measured",
+        &s(&noted),
+        "--groups",
+        "a3",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
 }
 
 /// A column the start params file sets and the fit does not change (not chosen, or held as not

@@ -1,0 +1,76 @@
+//! Numbers in messages and the checks of values against a spec's limits, shared by the
+//! commands that read time series (`replay`, `identify`) and states (`eval`).
+
+use gyrodyn_deriver::model::Coordinate;
+
+/// A number to 4 significant digits, for messages.
+pub fn sig4(v: f64) -> String {
+    significant(v, 4)
+}
+
+/// A number to `digits` significant digits: fixed-point from 1e-3 to 1e6, else exponent form.
+pub fn significant(v: f64, digits: i32) -> String {
+    if v != 0.0 && v.is_finite() && (1e-3..1e6).contains(&v.abs()) {
+        let decimals = (digits - 1 - v.abs().log10().floor() as i32).max(0) as usize;
+        format!("{v:.decimals$}")
+    } else if v == 0.0 {
+        "0".into()
+    } else {
+        format!("{v:.prec$e}", prec = (digits - 1).max(0) as usize)
+    }
+}
+
+/// The value of `values` furthest outside coordinate `c`'s limits, by index, with a note saying
+/// so (and, where it is far out, the likely unit slip: degrees given as rad, mm as m); `None`
+/// when every value is inside or the coordinate has no limits.
+pub fn outside_limits(c: &Coordinate, values: impl Iterator<Item = f64>) -> Option<(usize, String)> {
+    let (lo, hi) = c.limits?;
+    let beyond = |x: f64| {
+        if x < lo {
+            lo - x
+        } else if x > hi {
+            x - hi
+        } else {
+            0.0
+        }
+    };
+    let (k, x) = values.enumerate().max_by(|a, b| beyond(a.1).total_cmp(&beyond(b.1)))?;
+    if beyond(x) <= 0.0 {
+        return None;
+    }
+    let unit = if c.is_revolute() { "rad" } else { "m" };
+    let hint = if c.is_revolute() && x.abs() > std::f64::consts::PI {
+        " (degrees given as rad? values are SI)"
+    } else if !c.is_revolute() && x.abs() > 2.0 {
+        " (mm given as m? values are SI)"
+    } else {
+        ""
+    };
+    Some((
+        k,
+        format!(
+            "`{}` reaches {} {unit}, outside the spec's limits {}..{} {unit}{hint}",
+            c.name,
+            sig4(x),
+            sig4(lo),
+            sig4(hi)
+        ),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::significant;
+
+    /// Small torques keep their digits (0.0000123 N m had printed as 0.000000), large and tiny
+    /// ones switch to exponent form, and zero has no sign.
+    #[test]
+    fn significant_digits_for_any_magnitude() {
+        assert_eq!(significant(0.416725, 6), "0.416725");
+        assert_eq!(significant(0.0391098, 6), "0.0391098");
+        assert_eq!(significant(-1.23e-5, 6), "-1.23000e-5");
+        assert_eq!(significant(2.5e7, 4), "2.500e7");
+        assert_eq!(significant(-0.0, 6), "0");
+        assert_eq!(significant(23.319522, 4), "23.32");
+    }
+}
