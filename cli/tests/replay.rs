@@ -55,7 +55,12 @@ struct Synthetic {
 impl Synthetic {
     /// `gyrodyn identify specs/single_gyro.yaml --motion MOTION --measured MEASURED [EXTRA...]`.
     fn identify(&self, extra: &[&str]) -> std::process::Output {
-        let (motion, measured) = (s(&self.motion), s(&self.measured));
+        self.identify_measured(&self.measured, extra)
+    }
+
+    /// [`Synthetic::identify`] against another measured file (a damaged copy).
+    fn identify_measured(&self, measured: &std::path::Path, extra: &[&str]) -> std::process::Output {
+        let (motion, measured) = (s(&self.motion), s(measured));
         let mut args = vec!["identify", "specs/single_gyro.yaml", "--motion", &motion, "--measured", &measured];
         args.extend_from_slice(extra);
         gyrodyn(&args)
@@ -117,6 +122,20 @@ fn synthetic_seeded(name: &str, seed: u64) -> Synthetic {
     let tpath = dir.join("measured.csv");
     std::fs::write(&tpath, meas).unwrap();
     Synthetic { dir, motion: mpath, measured: tpath, truth, theta }
+}
+
+/// `tau_phi` from `eval` with the params file `params` at rest at phi = 0.1 rad (only the
+/// gravity columns act there).
+fn static_tau_phi(dir: &std::path::Path, params: &std::path::Path) -> f64 {
+    let states = dir.join("states.csv");
+    std::fs::write(
+        &states,
+        "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0,0,0,0,0,0,0,0\n",
+    )
+    .unwrap();
+    let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&states), "--params", &s(params)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    stdout(&o).lines().nth(1).unwrap().split(',').next().unwrap().parse().unwrap()
 }
 
 fn table(text: &str) -> Vec<Vec<String>> {
@@ -426,15 +445,7 @@ fn identify_recovers_the_groups_and_writes_a_params_file() {
     // The params file is accepted by eval and replay.
     let y = std::fs::read_to_string(&fit).unwrap();
     assert!(y.contains("groups:") && y.contains("a3:"), "{y}");
-    let states = syn.dir.join("states.csv");
-    std::fs::write(
-        &states,
-        "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0,0,0,0,0,0,0,0\n",
-    )
-    .unwrap();
-    let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&states), "--params", &s(&fit)]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let tau: f64 = stdout(&o).lines().nth(1).unwrap().split(',').next().unwrap().parse().unwrap();
+    let tau = static_tau_phi(&syn.dir, &fit);
     let a3: f64 = get("a3")[1].parse().unwrap();
     let expect = -a3 * 0.1f64.sin() + a4 * 0.1f64.cos();
     assert!((tau - expect).abs() < 1e-9, "{tau} vs {expect}");
@@ -535,16 +546,7 @@ fn identify_refuses_a_negative_window_and_a_mostly_missing_torque() {
     );
     let noted = syn.dir.join("noted.csv");
     std::fs::write(&noted, edit(&|i, l| if i == 0 { format!("{l},note") } else { format!("{l},ok") })).unwrap();
-    let o = gyrodyn(&[
-        "identify",
-        "specs/single_gyro.yaml",
-        "--motion",
-        &s(&syn.motion),
-        "--measured",
-        &s(&noted),
-        "--groups",
-        "a3",
-    ]);
+    let o = syn.identify_measured(&noted, &["--groups", "a3"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
@@ -564,15 +566,7 @@ fn identify_output_keeps_the_start_files_columns() {
         assert!(y.lines().any(|l| l.starts_with(entry)), "{entry} in {y}");
     }
     // At a static tilt only the gravity columns act: eval with the written file uses the start's.
-    let states = syn.dir.join("states.csv");
-    std::fs::write(
-        &states,
-        "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0,0,0,0,0,0,0,0\n",
-    )
-    .unwrap();
-    let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&states), "--params", &s(&fit)]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let tau: f64 = stdout(&o).lines().nth(1).unwrap().split(',').next().unwrap().parse().unwrap();
+    let tau = static_tau_phi(&syn.dir, &fit);
     let expect = -2.5 * 0.1f64.sin() + 0.125 * 0.1f64.cos();
     assert!((tau - expect).abs() < 1e-12, "{tau} vs {expect}");
 }
@@ -702,16 +696,7 @@ fn missing_torque_is_left_out_and_a_lag_on_the_window_edge_is_reported() {
     rewrite(&syn.measured, &gappy, |t, l| {
         Some(if (5.0..9.0).contains(&t) { format!("{},", l.split(',').next().unwrap()) } else { l.to_string() })
     });
-    let o = gyrodyn(&[
-        "identify",
-        "specs/single_gyro.yaml",
-        "--motion",
-        &s(&syn.motion),
-        "--measured",
-        &s(&gappy),
-        "--groups",
-        "a1,a3,a4,b_phi",
-    ]);
+    let o = syn.identify_measured(&gappy, &["--groups", "a1,a3,a4,b_phi"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("250 missing value(s) of `tau_phi` are left out of the fit"), "{}", stderr(&o));
     let text = stdout(&o);
