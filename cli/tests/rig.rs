@@ -573,6 +573,51 @@ fn keep_lines(path: &Path, lines: usize) {
     std::fs::write(path, text.lines().take(lines).collect::<Vec<_>>().join("\n") + "\n").unwrap();
 }
 
+/// The same rotations written with different Euler branches give the same results: the tracker
+/// writes each angle in ±180°, and an angle crossing ±180° next to a dropout had been
+/// interpolated the long way round (through 0), corrupting the cage angle (0.47 rad where its
+/// whole range was 0.19). Here every other row of sensor2's Rz is written a full turn higher,
+/// with sensor2 dropouts in between.
+#[test]
+fn euler_angles_a_full_turn_apart_describe_the_same_motion() {
+    let run = |tag: &str, shift: bool| -> (String, String) {
+        let dir = tmpdir("rig-cli", &format!("branch-{tag}"));
+        write_case(&dir, "one", &CASES[0].1);
+        for part in ["init", "a", "b", "lag"] {
+            edit_rows(&dir.join(format!("aurora-one-raw-{part}.csv")), |i, c| {
+                if i % 7 == 3 {
+                    c[7..13].iter_mut().for_each(|x| *x = "-3.697314e+28".into());
+                } else if shift && i % 2 == 0 {
+                    let v: f64 = c[7].parse().unwrap();
+                    c[7] = format!("{}", v + 360.0);
+                }
+            });
+        }
+        let (fitted, table) = (dir.join("fitted.yaml"), dir.join("table.csv"));
+        let o = rig_identify(&dir, &fitted);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = rig_validate(&dir, &table, &["--params", &s(&fitted)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let groups: String = std::fs::read_to_string(&fitted)
+            .unwrap()
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .map(|l| {
+                // The fitted values to 9 digits (the two runs differ in rounding only).
+                l.split_whitespace()
+                    .map(|w| w.parse::<f64>().map_or(w.to_string(), |v| format!("{v:.9e}")))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+                    + "\n"
+            })
+            .collect();
+        (groups, std::fs::read_to_string(&table).unwrap())
+    };
+    let (plain, shifted) = (run("plain", false), run("shifted", true));
+    assert_eq!(plain.1, shifted.1);
+    assert_eq!(plain.0, shifted.0);
+}
+
 #[test]
 fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
     // A force value the sensor cannot have (the tracker's dropout marker).

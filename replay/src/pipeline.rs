@@ -337,8 +337,12 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     // Sensor1 is required; a sensor2 that never reported (as in the thesis's exp2-3..exp4-3)
     // leaves the cage signals at zero instead of failing.
     let mut ch: Vec<Vec<f64>> = Vec::with_capacity(12);
-    for (c, name) in a.s1.channels().into_iter().zip(["s1Rz", "s1Ry", "s1Rx", "s1Tx", "s1Ty", "s1Tz"]) {
+    for (k, (c, name)) in a.s1.channels().into_iter().zip(["s1Rz", "s1Ry", "s1Rx", "s1Tx", "s1Ty", "s1Tz"]).enumerate()
+    {
         let mut v = c.clone();
+        if k < 3 {
+            unwrap_degrees(&mut v);
+        }
         fill_dropouts(&a.time, &mut v).map_err(|_| {
             Error::NotEnoughData(format!(
                 "sensor1 (the skull) never reported: every `{name}` value in the aurora-{}-raw-*.csv files is a dropout",
@@ -348,8 +352,11 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         ch.push(v);
     }
     let mut sensor2_available = true;
-    for c in a.s2.channels() {
+    for (k, c) in a.s2.channels().into_iter().enumerate() {
         let mut v = c.clone();
+        if k < 3 {
+            unwrap_degrees(&mut v);
+        }
         if fill_dropouts(&a.time, &mut v).is_err() {
             sensor2_available = false;
         }
@@ -489,6 +496,24 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         warnings,
         sensor2_available,
     })
+}
+
+/// Removes the full turns an Euler angle (degrees) jumps by between consecutive valid samples,
+/// so that interpolation across dropouts and resampling go the short way: the tracker writes
+/// each angle in ±180°, and an angle crossing ±180° next to a dropout had been interpolated
+/// through 0 (the whole turn the other way), corrupting the cage angle there. The rotation of
+/// every valid sample is unchanged (each angle is periodic in it).
+fn unwrap_degrees(v: &mut [f64]) {
+    let mut offset = 0.0;
+    let mut previous: Option<f64> = None;
+    for x in v.iter_mut().filter(|x| !crate::series::is_dropout(**x)) {
+        if let Some(p) = previous {
+            let d = *x - p;
+            offset -= 360.0 * (d / 360.0).round();
+        }
+        previous = Some(*x);
+        *x += offset;
+    }
 }
 
 /// Shifts `x` so that its mean over the first `nstat` (resting) samples is zero.
