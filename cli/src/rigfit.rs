@@ -285,7 +285,11 @@ impl RigExp {
     /// The design at a lag: `base` (Y0, centred) and the engine columns
     /// (centred) and the rig terms, at every torque sample.
     pub fn design(&self, m: &HeadModel, lag: f64) -> Result<Design, String> {
-        let tq = self.replay.tracker_times(lag);
+        // Beyond the tracker's recording every signal holds its value at the end: a spline's
+        // extrapolation grows without bound, and the 2 Hz metric filter smeared it into set B
+        // when the force recording ran on past the tracker's.
+        let (t0, t1) = (self.replay.kin.time[0], self.replay.kin.time[self.replay.kin.time.len() - 1]);
+        let tq: Vec<f64> = self.replay.tracker_times(lag).into_iter().map(|t| t.clamp(t0, t1)).collect();
         let nk = m.columns.len();
         let mut base = Vec::with_capacity(tq.len());
         let mut cols = vec![Vec::with_capacity(tq.len()); nk];

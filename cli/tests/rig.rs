@@ -532,6 +532,18 @@ fn thesis_data_held_back_commands_on_one_session_meet_the_held_back_targets() {
     let reported: Vec<usize> = rows[1..].iter().filter(|r| r[1] == "B").map(|r| r[6].parse().unwrap()).collect();
     assert_eq!(reported, grown, "dropouts reported in set B");
     assert!(grown.iter().zip([347, 377, 371]).all(|(&g, n)| 2 * g >= n), "{grown:?}");
+    // exp5 with the tracker stopped 1 s after set B while the force recording runs on (a short
+    // `-lag.csv`): within the targets (the splines' extrapolation beyond the tracker had put
+    // exp5-1 B at 2.26 % and the mean at 1.42 %).
+    let dir = tmpdir("rig-cli", "thesis-session-exp5-short-lag");
+    for e in 1..=3 {
+        for f in EXPERIMENT_FILES {
+            let name = f.replace("{}", &format!("exp5-{e}"));
+            std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
+        }
+        keep_lines(&dir.join(format!("aurora-exp5-{e}-raw-lag.csv")), 41);
+    }
+    assert_eq!(held_back_check(&dir).len(), 7);
 }
 
 /// Rewrites every data line of `path` (the header kept) with `f(line index from 0, cells)`.
@@ -571,6 +583,34 @@ fn assert_refused(tag: &str, damage: impl FnOnce(&Path), expected: &str) {
 fn keep_lines(path: &Path, lines: usize) {
     let text = std::fs::read_to_string(path).unwrap();
     std::fs::write(path, text.lines().take(lines).collect::<Vec<_>>().join("\n") + "\n").unwrap();
+}
+
+/// A tracker recording that stops soon after set B while the force recording runs on: the
+/// prediction beyond the tracker holds its last value (the splines' extrapolation had grown
+/// without bound and the 2 Hz filter smeared it into set B: exp6-like data went from 0.80 % to
+/// 2.26 %), and the part of set B inside the filters' start-up is left out, with a warning.
+#[test]
+fn a_short_trailing_period_does_not_spoil_set_b() {
+    let run = |tag: &str, lag_rows: Option<usize>| -> (Vec<Vec<String>>, String) {
+        let dir = tmpdir("rig-cli", &format!("short-lag-{tag}"));
+        write_case(&dir, "one", &CASES[0].1);
+        if let Some(n) = lag_rows {
+            keep_lines(&dir.join("aurora-one-raw-lag.csv"), n + 1);
+        }
+        let (fitted, table) = (dir.join("fitted.yaml"), dir.join("table.csv"));
+        let o = rig_identify(&dir, &fitted);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = rig_validate(&dir, &table, &["--params", &s(&fitted)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (read_table(&table), stderr(&o))
+    };
+    let (full, _) = run("full", None);
+    let (short, err) = run("short", Some(20));
+    assert!(err.contains("set B comes within") && err.contains("left out of the scoring and the fit"), "{err}");
+    for (f, s) in full[1..].iter().zip(&short[1..]) {
+        let (a, b): (f64, f64) = (f[3].parse().unwrap(), s[3].parse().unwrap());
+        assert!((a - b).abs() < 0.002, "set {}: nrmse_2hz {a} with the whole trailing period, {b} with 0.5 s", f[1]);
+    }
 }
 
 /// The same rotations written with different Euler branches give the same results: the tracker

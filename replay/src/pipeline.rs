@@ -168,6 +168,10 @@ pub struct Kinematics {
     pub dropouts: (usize, usize),
     /// What the caller should tell the user about this recording (e.g. a long sensor1 gap).
     pub warnings: Vec<String>,
+    /// The tracker times whose signals are free of the filters' start-up at the recording's
+    /// ends ([`FILTER_EDGE_PERIODS`] periods of the lowest cutoff in from each end): motion-set
+    /// samples outside are not scored or fitted.
+    pub settled: (f64, f64),
     /// False when sensor2 never reported a valid sample; the cage signals are then zero.
     pub sensor2_available: bool,
 }
@@ -475,6 +479,28 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         (vec![0.0; m], vec![0.0; m], Vector3::zeros(), 0.0)
     };
     let alpha_dot = derivative(&alpha, dt)?;
+    // The filters' start-up at the recording's ends: a set that reaches into it (a trailing
+    // period shorter than the start-up) is scored and fitted only where the signals settled.
+    let lowest = [&cfg.phi_filter, &cfg.position_filter, &cfg.cage_filter]
+        .iter()
+        .filter(|f| !std::ptr::eq(**f, &cfg.cage_filter) || sensor2_available)
+        .map(|f| f.cutoff_hz)
+        .fold(f64::INFINITY, f64::min);
+    let edge = FILTER_EDGE_PERIODS / lowest;
+    let settled = (time[0] + edge, time[m - 1] - edge);
+    let mut warnings = warnings;
+    for (k, set) in [MotionSet::A, MotionSet::B].into_iter().enumerate() {
+        let (lo, hi) = exp.set_span(set);
+        let cut = (settled.0 - lo).max(0.0).min(hi - lo) + (hi - settled.1).max(0.0).min(hi - lo);
+        if cut > 0.0 {
+            warnings.push(format!(
+                "set {} comes within {edge:.2} s of the tracker recording's {} (the filters' start-up at its ends; the static {} period is shorter): its {cut:.2} s there are left out of the scoring and the fit",
+                ["A", "B"][k],
+                if hi > settled.1 { "end" } else { "start" },
+                if hi > settled.1 { "trailing (`-lag.csv`)" } else { "initial (`-init.csv`)" }
+            ));
+        }
+    }
     Ok(Kinematics {
         time,
         fs,
@@ -494,6 +520,7 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         alpha_observability,
         dropouts,
         warnings,
+        settled,
         sensor2_available,
     })
 }
@@ -515,6 +542,10 @@ fn unwrap_degrees(v: &mut [f64]) {
         *x += offset;
     }
 }
+
+/// The zero-phase filters' start-up at a recording's ends, in periods of the cutoff (1 s at
+/// 4 Hz): the signals within it are not trusted.
+pub const FILTER_EDGE_PERIODS: f64 = 4.0;
 
 /// Shifts `x` so that its mean over the first `nstat` (resting) samples is zero.
 fn zero_at_rest(x: &mut [f64], nstat: usize) {
@@ -720,8 +751,12 @@ impl Replay {
     }
 
     /// The signal values at tracker-clock times `tq`.
+    /// Signal `k` at tracker times `tq`; beyond the tracker's recording it holds the value at
+    /// its end (a cubic spline's extrapolation grows without bound, and the 2 Hz metric filter
+    /// smeared it back into a set when the force recording ran on past the tracker's).
     fn signal(&self, k: usize, tq: &[f64]) -> Vec<f64> {
-        tq.iter().map(|&t| self.splines[k].eval(t)).collect()
+        let (t0, t1) = (self.kin.time[0], self.kin.time[self.kin.time.len() - 1]);
+        tq.iter().map(|&t| self.splines[k].eval(t.clamp(t0, t1))).collect()
     }
 
     /// Tracker-clock times of the torque samples for a lag: `t - lag`.
@@ -771,6 +806,7 @@ impl Replay {
     /// Torque samples inside a motion set for a lag.
     pub fn set_mask(&self, set: MotionSet, lag: f64) -> Vec<bool> {
         let (lo, hi) = self.sets[set.part_index() - 1];
+        let (lo, hi) = (lo.max(self.kin.settled.0), hi.min(self.kin.settled.1));
         self.time.iter().map(|t| t - lag >= lo && t - lag <= hi).collect()
     }
 
