@@ -177,7 +177,7 @@ enum RigCmd {
     Identify {
         /// The YAML layout (one head rotation, at most one gyroscope).
         spec: PathBuf,
-        /// Directory with `aurora-<exp>-raw-{init,a,b,lag}.csv` and `force-<exp>-raw{-init,}.csv`.
+        /// Directory with `aurora-<exp>-raw-{init,a,b,lag}.csv` (`-lag` optional) and `force-<exp>-raw{-init,}.csv`; an incomplete experiment is left out with a warning.
         #[arg(long)]
         data: PathBuf,
         /// The params file to write.

@@ -58,8 +58,38 @@ pub fn load_dir(
     from: Option<(&RigParams, &ParamsFile)>,
 ) -> Result<Vec<RigExp>, Failure> {
     let names = discover(dir)?;
-    let mut out = Vec::with_capacity(names.len());
+    // An incomplete experiment (a file missing) is left out with a warning, so that one partial
+    // trial does not stop the others; nothing complete is an error.
+    let mut complete = Vec::with_capacity(names.len());
+    let mut skipped = Vec::new();
     for n in &names {
+        let missing = Experiment::missing_files(dir, n);
+        if missing.is_empty() {
+            if Experiment::lacks_trailing_period(dir, n) {
+                eprintln!(
+                    "warning: experiment `{n}` has no aurora-{n}-raw-lag.csv: its offset comes from the initial static period alone, and set B's end, inside the filters' start-up, is left out"
+                );
+            }
+            complete.push(n.clone());
+        } else {
+            eprintln!(
+                "warning: experiment `{n}` in {} is incomplete and left out: {} missing (an experiment needs {})",
+                dir.display(),
+                missing.join(", "),
+                Experiment::file_names(n).join(", ")
+            );
+            skipped.push(n.clone());
+        }
+    }
+    if complete.is_empty() {
+        return Err(Failure::input(format!(
+            "error: no complete experiment in {}: {} each lack files (see the warnings above)",
+            dir.display(),
+            skipped.join(", ")
+        )));
+    }
+    let mut out = Vec::with_capacity(complete.len());
+    for n in &complete {
         let e = Experiment::load(dir, n).map_err(replay_failure)?;
         let x = RigExp::new(&e, cfg).map_err(|e| pipeline_failure(&e, from))?;
         warn_about_recording(&x);

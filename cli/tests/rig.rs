@@ -332,11 +332,26 @@ fn rig_errors_name_the_file() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("no experiments in"), "{}", stderr(&o));
     assert!(stdout(&o).is_empty());
+    // An incomplete experiment is left out with a warning naming what it lacks; with nothing
+    // complete left, that is an error.
     write_case(&dir, "one", &CASES[0].1);
     std::fs::remove_file(dir.join("force-one-raw.csv")).unwrap();
     let o = rig_identify(&dir, &dir.join("f.yaml"));
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains("force-one-raw.csv"), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("experiment `one` in") && err.contains("is incomplete and left out: force-one-raw.csv missing"),
+        "{err}"
+    );
+    assert!(err.contains("error: no complete experiment in"), "{err}");
+    write_case(&dir, "two", &CASES[1].1);
+    let o = rig_identify(&dir, &dir.join("f.yaml"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is incomplete and left out"), "{}", stderr(&o));
+    for f in EXPERIMENT_FILES {
+        let _ = std::fs::remove_file(dir.join(f.replace("{}", "two")));
+    }
+    let _ = std::fs::remove_file(dir.join("f.yaml"));
     write_case(&dir, "one", &CASES[0].1);
     edit_rows(&dir.join("aurora-one-raw-a.csv"), |i, c| {
         if i == 4 {
@@ -594,8 +609,10 @@ fn a_short_trailing_period_does_not_spoil_set_b() {
     let run = |tag: &str, lag_rows: Option<usize>| -> (Vec<Vec<String>>, String) {
         let dir = tmpdir("rig-cli", &format!("short-lag-{tag}"));
         write_case(&dir, "one", &CASES[0].1);
-        if let Some(n) = lag_rows {
-            keep_lines(&dir.join("aurora-one-raw-lag.csv"), n + 1);
+        match lag_rows {
+            Some(0) => std::fs::remove_file(dir.join("aurora-one-raw-lag.csv")).unwrap(),
+            Some(n) => keep_lines(&dir.join("aurora-one-raw-lag.csv"), n + 1),
+            None => {}
         }
         let (fitted, table) = (dir.join("fitted.yaml"), dir.join("table.csv"));
         let o = rig_identify(&dir, &fitted);
@@ -610,6 +627,16 @@ fn a_short_trailing_period_does_not_spoil_set_b() {
     for (f, s) in full[1..].iter().zip(&short[1..]) {
         let (a, b): (f64, f64) = (f[3].parse().unwrap(), s[3].parse().unwrap());
         assert!((a - b).abs() < 0.002, "set {}: nrmse_2hz {a} with the whole trailing period, {b} with 0.5 s", f[1]);
+    }
+    // No trailing period at all (no `-lag.csv`): the offset from the initial one, said. The
+    // tracker then stops as set B's last bump ends, and the lag search (over the whole tracker
+    // span) sees the filters' start-up on that bump's tail: worse (0.7 % against 0.08 %; the lag
+    // 0.216 s for 0.230, damping absorbing the rest), within the targets.
+    let (none, err) = run("none", Some(0));
+    assert!(err.contains("has no aurora-one-raw-lag.csv"), "{err}");
+    for s in &none[1..] {
+        let b: f64 = s[3].parse().unwrap();
+        assert!(b < 0.01, "set {}: nrmse_2hz {b} without a trailing period", s[1]);
     }
 }
 

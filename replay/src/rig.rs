@@ -338,8 +338,30 @@ impl MotionSet {
 }
 
 impl Experiment {
+    /// The six files of experiment `name` in `dir`, in load order.
+    pub fn file_names(name: &str) -> Vec<String> {
+        AURORA_PARTS
+            .iter()
+            .map(|part| format!("aurora-{name}-raw-{part}.csv"))
+            .chain(["raw-init", "raw"].map(|s| format!("force-{name}-{s}.csv")))
+            .collect()
+    }
+
+    /// The files of experiment `name` that `dir` lacks and that it needs (empty when it can be
+    /// loaded): every one but the trailing static period's `aurora-<name>-raw-lag.csv`.
+    pub fn missing_files(dir: impl AsRef<Path>, name: &str) -> Vec<String> {
+        let optional = format!("aurora-{name}-raw-lag.csv");
+        Experiment::file_names(name).into_iter().filter(|f| *f != optional && !dir.as_ref().join(f).is_file()).collect()
+    }
+
+    /// Whether `dir` lacks experiment `name`'s trailing static period (`-lag.csv`, optional).
+    pub fn lacks_trailing_period(dir: impl AsRef<Path>, name: &str) -> bool {
+        !dir.as_ref().join(format!("aurora-{name}-raw-lag.csv")).is_file()
+    }
+
     /// Loads `aurora-<name>-raw-{init,a,b,lag}.csv` and `force-<name>-raw-init.csv`,
-    /// `force-<name>-raw.csv` from `dir`.
+    /// `force-<name>-raw.csv` from `dir`; the trailing `-lag.csv` may be missing (an empty
+    /// trailing period).
     pub fn load(dir: impl AsRef<Path>, name: &str) -> Result<Experiment> {
         let dir = dir.as_ref();
         let mut aurora = AuroraRecord::default();
@@ -347,6 +369,11 @@ impl Experiment {
         let mut files = Vec::new();
         for (k, part) in AURORA_PARTS.iter().enumerate() {
             let path = dir.join(format!("aurora-{name}-raw-{part}.csv"));
+            // Without a trailing static period the offset comes from the initial one alone.
+            if *part == "lag" && !path.is_file() {
+                parts[k] = aurora.time.len()..aurora.time.len();
+                continue;
+            }
             let rec = read_aurora(&path)?;
             let start = aurora.time.len();
             let previous = files.last().map(|p: &PathBuf| p.display().to_string());
