@@ -70,8 +70,9 @@ impl DerivArgs {
 
 /// The longest stretch (s) of a motion file without a value of a coordinate (missing cells, or
 /// a step between rows) that passes without a warning: its derivatives there are a straight
-/// line's. The rig's bound for sensor1 ([`gyrodyn_replay::pipeline::MAX_SENSOR1_GAP_S`]).
-pub const MAX_MOTION_GAP_S: f64 = gyrodyn_replay::pipeline::MAX_SENSOR1_GAP_S;
+/// line's (a quarter of a hand-driven head motion's ~4 s cycle). The rig warns sooner
+/// ([`gyrodyn_replay::pipeline::MAX_SENSOR1_GAP_S`]): its sensor1 loses single samples only.
+pub const MAX_MOTION_GAP_S: f64 = 1.0;
 
 /// The share of a coordinate's cells that may be missing before a motion file is refused: beyond
 /// it most of the motion would be interpolation. The rig's bound for sensor1

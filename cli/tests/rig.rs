@@ -754,7 +754,7 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         "sensor1 (the skull) is lost for 9.975 s of set A's 9.975 s, longest from 6.000 s to 15.975 s (aurora-one-raw-a.csv: 400 dropped rows): more than 50 % of the set",
     );
     type Damage = Box<dyn Fn(&Path)>;
-    let cases: [(&str, Damage, &str); 4] = [
+    let cases: [(&str, Damage, &str); 5] = [
         (
             "s1-gap-long",
             Box::new(move |d: &Path| drop_s1(d, "a", 100..160)),
@@ -779,7 +779,13 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
             }),
             "warning: one: sensor1 (the skull) is lost from 8.475 s to 10.000 s (aurora-one-raw-a.csv: no rows in between) during set A",
         ),
-        ("s1-gap-short", Box::new(move |d: &Path| drop_s1(d, "a", 100..120)), ""),
+        // Five dropped rows pass; twenty (0.5 s, which at a motion peak cost points) are warned.
+        ("s1-gap-short", Box::new(move |d: &Path| drop_s1(d, "a", 100..105)), ""),
+        (
+            "s1-gap-half-second",
+            Box::new(move |d: &Path| drop_s1(d, "a", 100..120)),
+            "sensor1 (the skull) is lost from 8.500 s to 8.975 s (aurora-one-raw-a.csv: 20 dropped rows) during set A: longer than 0.16 s",
+        ),
     ];
     for (tag, damage, expected) in cases {
         let (code, err) = identify_damaged(tag, |d| damage(d));

@@ -239,9 +239,12 @@ pub const FULL_SET_FORCE_COVERAGE: f64 = 0.9;
 
 /// Sensor1 (skull) gaps longer than this, in seconds between the valid samples around them, are
 /// reported as warnings ([`Kinematics::warnings`]): phi drives the whole prediction, and across a
-/// longer gap the straight line the interpolation draws is invented motion (a quarter of the
-/// board's ~4 s cycle). The published recordings have none longer than one sample.
-pub const MAX_SENSOR1_GAP_S: f64 = 1.0;
+/// longer gap the straight line the interpolation draws is invented motion. At a motion peak of
+/// exp5-1's set B, 7 dropped rows (0.2 s) already cost 0.4 points of the 2 Hz nRMSE and 10 rows
+/// 1.7 points, while 2–5 rows cost under 0.1 (helper-23's variants): the bound passes five
+/// dropped rows at 40 Hz (0.15 s between the valid samples) and warns from six. The published
+/// recordings have none longer than one sample (0.05 s).
+pub const MAX_SENSOR1_GAP_S: f64 = 0.16;
 /// A motion set in which sensor1 is lost for more than this share of its span is refused: its
 /// metrics would mostly score the interpolation.
 pub const MAX_SENSOR1_LOST_SHARE: f64 = 0.5;
