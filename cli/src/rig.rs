@@ -92,7 +92,7 @@ pub fn load_dir(
     for n in &complete {
         let e = Experiment::load(dir, n).map_err(replay_failure)?;
         let x = RigExp::new(&e, cfg).map_err(|e| pipeline_failure(&e, from))?;
-        warn_about_recording(&x);
+        warn_about_recording(&x, cfg.max_lag_s);
         out.push(x);
     }
     Ok(out)
@@ -100,10 +100,14 @@ pub fn load_dir(
 
 /// Warns (stderr) about what makes part of a recording's numbers less trustworthy: a long
 /// sensor1 gap, a set the force recording covers only in part.
-fn warn_about_recording(x: &RigExp) {
+fn warn_about_recording(x: &RigExp, max_lag_s: f64) {
     let n = &x.name;
     for w in &x.replay.kin.warnings {
         eprintln!("warning: {n}: {w}");
+    }
+    // The rig's window is the pipeline's `max_lag_s` (a params file's `rig.pipeline`), not a flag.
+    for d in x.replay.initial_lag.doubts(max_lag_s) {
+        eprintln!("warning: {n}: the lag search: {}", d.replace("--max-lag", "`rig.pipeline.max_lag_s`"));
     }
     for (k, c) in x.replay.set_coverage.iter().enumerate() {
         if *c < gyrodyn_replay::pipeline::FULL_SET_FORCE_COVERAGE {
@@ -834,7 +838,7 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
     }
     let e = Experiment::load(data, experiment).map_err(replay_failure)?;
     let x = RigExp::new(&e, &cfg).map_err(|e| pipeline_failure(&e, None))?;
-    warn_about_recording(&x);
+    warn_about_recording(&x, cfg.max_lag_s);
     let k = &x.replay.kin;
     let mut csv = String::from("time,phi,phi_dot,phi_ddot,alpha,alpha_dot,cage_roll,a_tangential,d_tangential\n");
     for i in 0..k.time.len() {

@@ -754,7 +754,7 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         "sensor1 (the skull) is lost for 9.975 s of set A's 9.975 s, longest from 6.000 s to 15.975 s (aurora-one-raw-a.csv: 400 dropped rows): more than 50 % of the set",
     );
     type Damage = Box<dyn Fn(&Path)>;
-    let cases: [(&str, Damage, &str); 5] = [
+    let cases: [(&str, Damage, &str); 6] = [
         (
             "s1-gap-long",
             Box::new(move |d: &Path| drop_s1(d, "a", 100..160)),
@@ -778,6 +778,19 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
                 std::fs::write(&path, kept.join("\n") + "\n").unwrap();
             }),
             "warning: one: sensor1 (the skull) is lost from 8.475 s to 10.000 s (aurora-one-raw-a.csv: no rows in between) during set A",
+        ),
+        // The force clock 2 s behind, outside the ±1 s lag window: the best lag inside it
+        // correlates poorly, said (it had gone through without a word).
+        (
+            "clock-offset",
+            Box::new(|d: &Path| {
+                for f in ["force-one-raw-init.csv", "force-one-raw.csv"] {
+                    edit_rows(&d.join(f), |_, c| {
+                        c[0] = hms(gyrodyn_replay::series::parse_hms(&c[0]).unwrap() + 2.0, 4);
+                    });
+                }
+            }),
+            "warning: one: the lag search: prediction and measurement correlate poorly at the lag found",
         ),
         // Five dropped rows pass; twenty (0.5 s, which at a motion peak cost points) are warned.
         ("s1-gap-short", Box::new(move |d: &Path| drop_s1(d, "a", 100..105)), ""),
