@@ -717,6 +717,32 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         },
         "aurora-one-raw-init.csv:1: error: column `s1Rz`: the column appears twice",
     );
+    // A trailing comma on the data rows only: the extra field is explained.
+    assert_refused(
+        "trailing-comma",
+        |d| edit_rows(&d.join("aurora-one-raw-init.csv"), |_, c| c.push(String::new())),
+        "aurora-one-raw-init.csv:2: error: expected 13 fields, found 14 (a trailing comma on the data rows but not on the header?)",
+    );
+    // A row written twice, identical, is skipped (the same time with other values is refused).
+    let (code, err) = identify_damaged("duplicate-row", |d| {
+        let p = d.join("aurora-one-raw-a.csv");
+        let text = std::fs::read_to_string(&p).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        let doubled: Vec<&str> = lines[..50].iter().chain(&lines[49..]).copied().collect();
+        std::fs::write(&p, doubled.join("\n") + "\n").unwrap();
+    });
+    assert_eq!(code, Some(0), "{err}");
+    assert_refused(
+        "same-time-other-values",
+        |d| {
+            edit_rows(&d.join("aurora-one-raw-a.csv"), |i, c| {
+                if i == 49 {
+                    c[0] = hms(6.0 + 48.0 * 0.025, 3);
+                }
+            })
+        },
+        "does not increase",
+    );
     // A static start shorter than the static window.
     assert_refused(
         "short-init",

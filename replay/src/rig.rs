@@ -174,6 +174,7 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
     let ncols = header.len();
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let mut last_time = f64::NEG_INFINITY;
+    let mut previous: Option<csv::StringRecord> = None;
     for rec in records {
         let rec = match rec {
             Ok(r) => r,
@@ -186,7 +187,16 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
             continue; // blank line
         }
         if rec.len() != ncols {
-            return Err(csv_err(path, row, "-", format!("expected {ncols} fields, found {}", rec.len())));
+            let hint = if rec.len() == ncols + 1 && rec.get(ncols).is_some_and(str::is_empty) {
+                " (a trailing comma on the data rows but not on the header?)"
+            } else {
+                ""
+            };
+            return Err(csv_err(path, row, "-", format!("expected {ncols} fields, found {}{hint}", rec.len())));
+        }
+        // A row repeated exactly (an export that wrote a sample twice) carries nothing new.
+        if previous.as_ref() == Some(&rec) {
+            continue;
         }
         for (k, (&i, name)) in idx.iter().zip(names).enumerate() {
             let field = &rec[i];
@@ -224,6 +234,7 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
             };
             cols[k].push(v);
         }
+        previous = Some(rec);
     }
     if cols[0].is_empty() {
         return Err(csv_err(path, 2, "-", "no data rows"));
