@@ -561,6 +561,33 @@ fn thesis_data_held_back_commands_on_one_session_meet_the_held_back_targets() {
     assert_eq!(held_back_check(&dir).len(), 7);
 }
 
+/// Sensor1's and sensor2's columns swapped (a tracker that recognised the sensors in the other
+/// order) are warned about: sensor1's positions then stray from a circle about the board axis
+/// (7 mm rms and more, against 2.3–4.2 mm), and the run had gone through without a word.
+#[test]
+fn thesis_data_swapped_sensors_are_warned_about() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let dir = tmpdir("rig-cli", "thesis-swapped");
+    for e in ["exp5-1", "exp5-2"] {
+        for f in EXPERIMENT_FILES {
+            let name = f.replace("{}", e);
+            std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
+        }
+    }
+    for part in ["init", "a", "b", "lag"] {
+        let p = dir.join(format!("aurora-exp5-1-raw-{part}.csv"));
+        let text = std::fs::read_to_string(&p).unwrap();
+        let (head, rest) = text.split_once('\n').unwrap();
+        let swapped = head.replace("s1", "sX").replace("s2", "s1").replace("sX", "s2");
+        std::fs::write(&p, format!("{swapped}\n{rest}")).unwrap();
+    }
+    let o = rig_identify(&dir, &dir.join("fitted.yaml"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("warning: exp5-1: sensor1's positions stray from a circle about the board axis"), "{err}");
+    assert!(!err.contains("exp5-2: sensor1's positions stray"), "{err}");
+}
+
 /// Rewrites every data line of `path` (the header kept) with `f(line index from 0, cells)`.
 fn edit_rows(path: &Path, mut f: impl FnMut(usize, &mut Vec<String>)) {
     let text = std::fs::read_to_string(path).unwrap();

@@ -435,6 +435,14 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     let phi_dot = derivative(&phi, dt)?;
     let phi_ddot = derivative(&phi_dot, dt)?;
     let circle = fit_circle_about_axis(&nax, &p1, &phi)?;
+    let mut warnings = warnings;
+    if circle.rms * 1e3 > MAX_CIRCLE_RMS_MM {
+        warnings.push(format!(
+            "sensor1's positions stray from a circle about the board axis by {:.1} mm rms (radius {:.0} mm; the published recordings: 2.3-4.2 mm, radius 197-211 mm): is sensor1 the skull's sensor (the s1 and s2 columns swapped?), and is it fixed to the skull?",
+            circle.rms * 1e3,
+            circle.radius * 1e3
+        ));
+    }
     // Head-frame translational acceleration of sensor1.
     let psos = cfg.position_filter.design_setting("position_filter", fs)?;
     let mut acc: [Vec<f64>; 3] = Default::default();
@@ -491,7 +499,6 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         .fold(f64::INFINITY, f64::min);
     let edge = FILTER_EDGE_PERIODS / lowest;
     let settled = (time[0] + edge, time[m - 1] - edge);
-    let mut warnings = warnings;
     for (k, set) in [MotionSet::A, MotionSet::B].into_iter().enumerate() {
         let (lo, hi) = exp.set_span(set);
         let cut = (settled.0 - lo).max(0.0).min(hi - lo) + (hi - settled.1).max(0.0).min(hi - lo);
@@ -545,6 +552,11 @@ fn unwrap_degrees(v: &mut [f64]) {
         *x += offset;
     }
 }
+
+/// Above this rms deviation (mm) of sensor1's positions from a circle about the board axis, the
+/// recording is warned about: sensor1 is then hardly the skull's sensor turning with the board
+/// (the published recordings: 2.3–4.2 mm; with the s1 and s2 columns swapped, 7.0–8.7 mm).
+pub const MAX_CIRCLE_RMS_MM: f64 = 6.0;
 
 /// The zero-phase filters' start-up at a recording's ends, in periods of the cutoff (1 s at
 /// 4 Hz): the signals within it are not trusted.
