@@ -29,7 +29,7 @@ pub fn discover(dir: &Path) -> Result<Vec<String>, Failure> {
         .filter_map(|f| f.strip_prefix("aurora-").and_then(|r| r.strip_suffix("-raw-a.csv")).map(str::to_string))
         .filter(|n| !n.is_empty())
         .collect();
-    names.sort();
+    names.sort_by(|a, b| natural_order(a, b));
     if names.is_empty() {
         return Err(Failure::input(format!(
             "error: no experiments in {}: expected files aurora-<exp>-raw-{{init,a,b,lag}}.csv and force-<exp>-raw{{-init,}}.csv (see docs/validation.md)",
@@ -37,6 +37,35 @@ pub fn discover(dir: &Path) -> Result<Vec<String>, Failure> {
         )));
     }
     Ok(names)
+}
+
+/// Names compared with their digit runs as numbers (`exp2-1` before `exp10-1`), then as text.
+fn natural_order(a: &str, b: &str) -> std::cmp::Ordering {
+    fn chunks(s: &str) -> Vec<(bool, &str)> {
+        let mut out = Vec::new();
+        let mut start = 0;
+        let bytes = s.as_bytes();
+        for i in 1..=bytes.len() {
+            if i == bytes.len() || bytes[i].is_ascii_digit() != bytes[start].is_ascii_digit() {
+                out.push((bytes[start].is_ascii_digit(), &s[start..i]));
+                start = i;
+            }
+        }
+        out
+    }
+    let (ca, cb) = (chunks(a), chunks(b));
+    for ((da, x), (db, y)) in ca.iter().zip(&cb) {
+        let o = if *da && *db {
+            let (tx, ty) = (x.trim_start_matches('0'), y.trim_start_matches('0'));
+            tx.len().cmp(&ty.len()).then_with(|| tx.cmp(ty))
+        } else {
+            x.cmp(y)
+        };
+        if o != std::cmp::Ordering::Equal {
+            return o;
+        }
+    }
+    ca.len().cmp(&cb.len()).then_with(|| a.cmp(b))
 }
 
 fn replay_failure(e: gyrodyn_replay::Error) -> Failure {
@@ -870,4 +899,17 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
     }
     crate::write_outputs(&files)?;
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::natural_order;
+
+    /// Experiments sort with their numbers as numbers (`exp10-1` had come before `exp2-1`).
+    #[test]
+    fn experiment_names_sort_naturally() {
+        let mut v = vec!["exp10-1", "exp2-trigger-3", "exp3-1", "exp2-1", "exp1-10", "exp1-2"];
+        v.sort_by(|a, b| natural_order(a, b));
+        assert_eq!(v, ["exp1-2", "exp1-10", "exp2-1", "exp2-trigger-3", "exp3-1", "exp10-1"]);
+    }
 }
