@@ -17,7 +17,7 @@ use gyrodyn_replay::rig::Experiment;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Experiments in a directory: every `aurora-<exp>-raw-a.csv`, sorted by name.
+/// Experiments in a directory: every `aurora-<exp>-raw-a.csv`, in natural order (numbers as numbers).
 pub fn discover(dir: &Path) -> Result<Vec<String>, Failure> {
     let rd = std::fs::read_dir(dir).map_err(|e| Failure {
         code: 1,
