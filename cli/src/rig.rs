@@ -136,7 +136,10 @@ fn warn_about_recording(x: &RigExp, max_lag_s: f64) {
     }
     // The rig's window is the pipeline's `max_lag_s` (a params file's `rig.pipeline`), not a flag.
     for d in x.replay.initial_lag.doubts(max_lag_s) {
-        eprintln!("warning: {n}: the lag search: {}", d.replace("--max-lag", "`rig.pipeline.max_lag_s`"));
+        let d = d
+            .replace("--max-lag", "`rig.pipeline.max_lag_s`")
+            .replace("prediction and measurement", "the torque and sin(phi)");
+        eprintln!("warning: {n}: the first lag search (the torque against sin(phi), before the fit): {d}");
     }
     for (k, c) in x.replay.set_coverage.iter().enumerate() {
         if *c < gyrodyn_replay::pipeline::FULL_SET_FORCE_COVERAGE {

@@ -650,7 +650,11 @@ fn a_short_trailing_period_does_not_spoil_set_b() {
     };
     let (full, _) = run("full", None);
     let (short, err) = run("short", Some(20));
-    assert!(err.contains("set B comes within") && err.contains("left out of the scoring and the fit"), "{err}");
+    assert!(
+        err.contains("set B's last 0.83 s lie within 1.33 s of the tracker recording's end")
+            && err.contains("left out of the scoring and the fit"),
+        "{err}"
+    );
     for (f, s) in full[1..].iter().zip(&short[1..]) {
         let (a, b): (f64, f64) = (f[3].parse().unwrap(), s[3].parse().unwrap());
         assert!((a - b).abs() < 0.002, "set {}: nrmse_2hz {a} with the whole trailing period, {b} with 0.5 s", f[1]);
@@ -743,6 +747,15 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
             std::fs::write(&p, fixed.join("\n") + "\n").unwrap();
         },
         "aurora-one-raw-init.csv:1: error: column `s1Rz`: the column appears twice",
+    );
+    // A set B of 0.7 s with no trailing period lies inside the filters' start-up: refused, named.
+    assert_refused(
+        "set-in-start-up",
+        |d| {
+            std::fs::remove_file(d.join("aurora-one-raw-lag.csv")).unwrap();
+            keep_lines(&d.join("aurora-one-raw-b.csv"), 31);
+        },
+        "set B (0.725 s) lies within 1.33 s of the tracker recording's end (the filters' start-up there), leaving under 0.5 s of it to score",
     );
     // A trailing comma on the data rows only: the extra field is explained.
     assert_refused(
@@ -843,7 +856,7 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
                     });
                 }
             }),
-            "warning: one: the lag search: prediction and measurement correlate poorly at the lag found",
+            "warning: one: the first lag search (the torque against sin(phi), before the fit): the torque and sin(phi) correlate poorly at the lag found",
         ),
         // Five dropped rows pass; twenty (0.5 s, which at a motion peak cost points) are warned.
         ("s1-gap-short", Box::new(move |d: &Path| drop_s1(d, "a", 100..105)), ""),

@@ -172,6 +172,7 @@ pub struct Kinematics {
     /// ends ([`FILTER_EDGE_PERIODS`] periods of the lowest cutoff in from each end): motion-set
     /// samples outside are not scored or fitted.
     pub settled: (f64, f64),
+
     /// False when sensor2 never reported a valid sample; the cage signals are then zero.
     pub sensor2_available: bool,
 }
@@ -501,14 +502,22 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     let settled = (time[0] + edge, time[m - 1] - edge);
     for (k, set) in [MotionSet::A, MotionSet::B].into_iter().enumerate() {
         let (lo, hi) = exp.set_span(set);
-        let cut = (settled.0 - lo).max(0.0).min(hi - lo) + (hi - settled.1).max(0.0).min(hi - lo);
-        if cut > 0.0 {
-            warnings.push(format!(
-                "set {} comes within {edge:.2} s of the tracker recording's {} (the filters' start-up at its ends; the static {} period is shorter): its {cut:.2} s there are left out of the scoring and the fit",
-                ["A", "B"][k],
-                if hi > settled.1 { "end" } else { "start" },
-                if hi > settled.1 { "trailing (`-lag.csv`)" } else { "initial (`-init.csv`)" }
-            ));
+        let name = ["A", "B"][k];
+        let (head, tail) = ((settled.0 - lo).max(0.0).min(hi - lo), (hi - settled.1).max(0.0).min(hi - lo));
+        if head + tail >= (hi - lo) - MIN_SETTLED_SET_S.min(hi - lo) + 1e-9 && head + tail > 0.0 {
+            return Err(Error::NotEnoughData(format!(
+                "set {name} ({:.3} s) lies within {edge:.2} s of the tracker recording's {} (the filters' start-up there), leaving under {MIN_SETTLED_SET_S} s of it to score: the recording needs a longer static period {} the motion",
+                hi - lo,
+                if tail > 0.0 { "end" } else { "start" },
+                if tail > 0.0 { "after (`-lag.csv`)" } else { "before (`-init.csv`)" }
+            )));
+        }
+        for (cut, at, end) in [(head, "first", "start"), (tail, "last", "end")] {
+            if cut > 0.0 {
+                warnings.push(format!(
+                    "set {name}'s {at} {cut:.2} s lie within {edge:.2} s of the tracker recording's {end} (the filters' start-up there): left out of the scoring and the fit"
+                ));
+            }
         }
     }
     Ok(Kinematics {
@@ -557,6 +566,9 @@ fn unwrap_degrees(v: &mut [f64]) {
 /// recording is warned about: sensor1 is then hardly the skull's sensor turning with the board
 /// (the published recordings: 2.3–4.2 mm; with the s1 and s2 columns swapped, 7.0–8.7 mm).
 pub const MAX_CIRCLE_RMS_MM: f64 = 6.0;
+
+/// The least of a motion set (s) that must lie outside the filters' start-up: less is refused.
+pub const MIN_SETTLED_SET_S: f64 = 0.5;
 
 /// The zero-phase filters' start-up at a recording's ends, in periods of the cutoff (1 s at
 /// 4 Hz): the signals within it are not trusted.
@@ -748,7 +760,7 @@ impl Replay {
         // Initial lag: filtered torque against sin(phi) (filtered alike), wherever the tracker
         // covers the torque samples.
         let mf = r.lag_sos.filtfilt(&r.torque)?;
-        let x: Vec<f64> = r.time.iter().map(|&t| r.splines[SIG_PHI].eval(t).sin()).collect();
+        let x: Vec<f64> = r.signal(SIG_PHI, &r.time).iter().map(|p| p.sin()).collect();
         let xf = r.lag_sos.filtfilt(&x)?;
         let (lo, hi) = (r.kin.time[0], r.kin.time[r.kin.time.len() - 1]);
         let idx: Vec<usize> = (0..r.time.len()).filter(|&i| r.time[i] >= lo && r.time[i] <= hi).collect();
@@ -765,7 +777,6 @@ impl Replay {
         Ok(r)
     }
 
-    /// The signal values at tracker-clock times `tq`.
     /// Signal `k` at tracker times `tq`; beyond the tracker's recording it holds the value at
     /// its end (a cubic spline's extrapolation grows without bound, and the 2 Hz metric filter
     /// smeared it back into a set when the force recording ran on past the tracker's).
@@ -857,7 +868,7 @@ impl Replay {
         let pred = self.predict(regs, coef, 0.0, cfg);
         let pf = self.lag_sos.filtfilt(&pred)?;
         let mf = self.lag_sos.filtfilt(&self.torque)?;
-        // Only where the tracker covers the torque samples (beyond it the splines extrapolate).
+        // Only where the tracker covers the torque samples (beyond it the signals are held).
         let (t0, t1) = (self.kin.time[0], self.kin.time[self.kin.time.len() - 1]);
         let idx: Vec<usize> = (0..self.time.len()).filter(|&i| self.time[i] >= t0 && self.time[i] <= t1).collect();
         let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();

@@ -81,3 +81,39 @@ fn leave_one_out_meets_the_accuracy_targets() {
     let (lo, hi) = g.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
     assert!((hi - lo) / hi.abs() < 0.04, "sin(phi) group across folds: {g:?}");
 }
+
+/// A set that reaches into the filters' start-up at the tracker's end (a trailing period cut to
+/// 20 rows, 0.5 s) is scored only where the signals settled: its mask stops 4 / 3 Hz = 1.33 s
+/// before the tracker's last sample; with the whole trailing period (2 s and more) it covers the
+/// set.
+#[test]
+fn set_samples_within_the_filters_start_up_are_left_out() {
+    let Some(dir) = data_dir() else { return };
+    let cfg = PipelineConfig::default();
+    let tmp = std::env::temp_dir().join(format!("gyrodyn-settled-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    for f in Experiment::file_names("exp5-1") {
+        std::fs::copy(dir.join(&f), tmp.join(&f)).unwrap();
+    }
+    let lag_file = tmp.join("aurora-exp5-1-raw-lag.csv");
+    let text = std::fs::read_to_string(&lag_file).unwrap();
+    std::fs::write(&lag_file, text.lines().take(21).collect::<Vec<_>>().join("\n") + "\n").unwrap();
+    let last_scored = |r: &Replay| -> f64 {
+        let lag = r.initial_lag.seconds;
+        let mask = r.set_mask(gyrodyn_replay::rig::MotionSet::B, lag);
+        (0..r.time.len()).filter(|&i| mask[i]).map(|i| r.time[i] - lag).fold(f64::NEG_INFINITY, f64::max)
+    };
+    let full = Replay::new(&Experiment::load(&dir, "exp5-1").unwrap(), &cfg).unwrap();
+    let cut = Replay::new(&Experiment::load(&tmp, "exp5-1").unwrap(), &cfg).unwrap();
+    let set_end = full.sets[1].1;
+    assert!(set_end - last_scored(&full) < 0.02, "the whole set B is scored: {} of {set_end}", last_scored(&full));
+    let t_end = *cut.kin.time.last().unwrap();
+    let limit = t_end - 4.0 / cfg.cage_filter.cutoff_hz;
+    assert!(
+        last_scored(&cut) <= limit + 1e-9 && last_scored(&cut) > limit - 0.02,
+        "{} against {limit}",
+        last_scored(&cut)
+    );
+    assert!(cut.kin.warnings.iter().any(|w| w.contains("set B's last")), "{:?}", cut.kin.warnings);
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
