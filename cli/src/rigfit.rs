@@ -25,7 +25,7 @@ use gyrodyn_deriver::Output;
 use gyrodyn_deriver::eval::{Evaluator, State};
 use gyrodyn_deriver::model::CoordRole;
 use gyrodyn_deriver::regressor::Regressor as EngineRegressor;
-use gyrodyn_replay::align::{Offset, estimate_lag};
+use gyrodyn_replay::align::Offset;
 use gyrodyn_replay::fit::{LsFit, least_squares};
 use gyrodyn_replay::pipeline::{PipelineConfig, Replay, SetMetrics};
 use gyrodyn_replay::rig::{Experiment, MotionSet};
@@ -285,11 +285,8 @@ impl RigExp {
     /// The design at a lag: `base` (Y0, centred) and the engine columns
     /// (centred) and the rig terms, at every torque sample.
     pub fn design(&self, m: &HeadModel, lag: f64) -> Result<Design, String> {
-        // Beyond the tracker's recording every signal holds its value at the end: a spline's
-        // extrapolation grows without bound, and the 2 Hz metric filter smeared it into set B
-        // when the force recording ran on past the tracker's.
-        let (t0, t1) = (self.replay.kin.time[0], self.replay.kin.time[self.replay.kin.time.len() - 1]);
-        let tq: Vec<f64> = self.replay.tracker_times(lag).into_iter().map(|t| t.clamp(t0, t1)).collect();
+        // Held to the tracker's recording (`Replay::tracker_times`).
+        let tq = self.replay.tracker_times(lag);
         let nk = m.columns.len();
         let mut base = Vec::with_capacity(tq.len());
         let mut cols = vec![Vec::with_capacity(tq.len()); nk];
@@ -319,14 +316,7 @@ impl RigExp {
     pub fn refine_lag(&self, m: &HeadModel, c: &Coefs, cfg: &PipelineConfig) -> Result<f64, String> {
         let r = &self.replay;
         let pred = self.predict0(m, c, 0.0)?;
-        let sos = cfg.lag_filter.design(r.fs).map_err(|e| e.to_string())?;
-        let pf = sos.filtfilt(&pred).map_err(|e| e.to_string())?;
-        let mf = sos.filtfilt(&r.torque).map_err(|e| e.to_string())?;
-        let (t0, t1) = (r.kin.time[0], r.kin.time[r.kin.time.len() - 1]);
-        let idx: Vec<usize> = (0..r.time.len()).filter(|&i| r.time[i] >= t0 && r.time[i] <= t1).collect();
-        let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();
-        let b: Vec<f64> = idx.iter().map(|&i| pf[i]).collect();
-        estimate_lag(&a, &b, r.fs, cfg.max_lag_s).map(|l| l.seconds).map_err(|e| format!("{}: lag: {e}", self.name))
+        r.lag_against(&pred, cfg).map(|l| l.seconds).map_err(|e| format!("{}: lag: {e}", self.name))
     }
 }
 

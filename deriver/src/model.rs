@@ -338,13 +338,8 @@ impl Constraint {
     /// and an optional hint. `vals` are SI values indexed like `params`.
     pub fn violation(&self, vals: &[f64], params: &[Param]) -> Option<(String, Option<String>)> {
         let names = |p: &Poly| -> String {
-            let ns: Vec<String> = p
-                .vars()
-                .iter()
-                .filter(|v| v.kind() == crate::poly::VarKind::Param)
-                .filter_map(|v| params.get(v.index()))
-                .map(|p| format!("`{}`", p.name))
-                .collect();
+            let ns: Vec<String> =
+                p.param_indices().into_iter().filter_map(|i| params.get(i)).map(|p| format!("`{}`", p.name)).collect();
             if ns.is_empty() { String::new() } else { format!(" (from {})", ns.join(", ")) }
         };
         match &self.kind {

@@ -388,6 +388,11 @@ impl Poly {
         v
     }
 
+    /// The indices of the parameters that appear (`VarKind::Param` variables), ascending.
+    pub fn param_indices(&self) -> Vec<usize> {
+        self.vars().into_iter().filter(|v| v.kind() == VarKind::Param).map(Var::index).collect()
+    }
+
     /// Multiplies by a rational constant.
     pub fn scale(&self, c: &Q) -> Poly {
         if c.is_zero() {

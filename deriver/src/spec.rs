@@ -2023,15 +2023,7 @@ impl<'a> Cx<'a> {
 impl Cx<'_> {
     /// The declared parameters a value depends on, by index, in order.
     fn params_in(&self, poly: &Poly) -> Vec<usize> {
-        let mut out: Vec<usize> = poly
-            .vars()
-            .iter()
-            .filter(|v| v.kind() == crate::poly::VarKind::Param && v.index() < self.params.len())
-            .map(|v| v.index())
-            .collect();
-        out.sort_unstable();
-        out.dedup();
-        out
+        poly.param_indices().into_iter().filter(|&i| i < self.params.len()).collect()
     }
 }
 

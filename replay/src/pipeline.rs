@@ -574,6 +574,13 @@ pub const MIN_SETTLED_SET_S: f64 = 0.5;
 /// 4 Hz): the signals within it are not trusted.
 pub const FILTER_EDGE_PERIODS: f64 = 4.0;
 
+impl Kinematics {
+    /// The tracker recording's first and last sample times (s).
+    pub fn span(&self) -> (f64, f64) {
+        (self.time[0], self.time[self.time.len() - 1])
+    }
+}
+
 /// Shifts `x` so that its mean over the first `nstat` (resting) samples is zero.
 fn zero_at_rest(x: &mut [f64], nstat: usize) {
     let z = x[..nstat].iter().sum::<f64>() / nstat as f64;
@@ -760,9 +767,9 @@ impl Replay {
         // Initial lag: filtered torque against sin(phi) (filtered alike), wherever the tracker
         // covers the torque samples.
         let mf = r.lag_sos.filtfilt(&r.torque)?;
-        let x: Vec<f64> = r.signal(SIG_PHI, &r.time).iter().map(|p| p.sin()).collect();
+        let x: Vec<f64> = r.signal(SIG_PHI, &r.tracker_times(0.0)).iter().map(|p| p.sin()).collect();
         let xf = r.lag_sos.filtfilt(&x)?;
-        let (lo, hi) = (r.kin.time[0], r.kin.time[r.kin.time.len() - 1]);
+        let (lo, hi) = r.kin.span();
         let idx: Vec<usize> = (0..r.time.len()).filter(|&i| r.time[i] >= lo && r.time[i] <= hi).collect();
         let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();
         let mut b: Vec<f64> = idx.iter().map(|&i| xf[i]).collect();
@@ -777,17 +784,30 @@ impl Replay {
         Ok(r)
     }
 
-    /// Signal `k` at tracker times `tq`; beyond the tracker's recording it holds the value at
-    /// its end (a cubic spline's extrapolation grows without bound, and the 2 Hz metric filter
-    /// smeared it back into a set when the force recording ran on past the tracker's).
+    /// Signal `k` at tracker times `tq` (from [`Replay::tracker_times`]).
     fn signal(&self, k: usize, tq: &[f64]) -> Vec<f64> {
-        let (t0, t1) = (self.kin.time[0], self.kin.time[self.kin.time.len() - 1]);
-        tq.iter().map(|&t| self.splines[k].eval(t.clamp(t0, t1))).collect()
+        tq.iter().map(|&t| self.splines[k].eval(t)).collect()
     }
 
-    /// Tracker-clock times of the torque samples for a lag: `t - lag`.
+    /// Tracker-clock times of the torque samples for a lag, `t - lag`, held to the tracker's
+    /// recording: beyond it every signal keeps its value at the end (a cubic spline's
+    /// extrapolation grows without bound, and the 2 Hz metric filter smeared it back into a set
+    /// when the force recording ran on past the tracker's).
     pub fn tracker_times(&self, lag: f64) -> Vec<f64> {
-        self.time.iter().map(|t| t - lag).collect()
+        let (t0, t1) = self.kin.span();
+        self.time.iter().map(|t| (t - lag).clamp(t0, t1)).collect()
+    }
+
+    /// The lag of the measured torque behind `pred` (a prediction at every torque sample at zero
+    /// lag), both through the lag filter, over the torque samples the tracker covers.
+    pub fn lag_against(&self, pred: &[f64], cfg: &PipelineConfig) -> Result<Lag> {
+        let pf = self.lag_sos.filtfilt(pred)?;
+        let mf = self.lag_sos.filtfilt(&self.torque)?;
+        let (t0, t1) = self.kin.span();
+        let idx: Vec<usize> = (0..self.time.len()).filter(|&i| self.time[i] >= t0 && self.time[i] <= t1).collect();
+        let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();
+        let b: Vec<f64> = idx.iter().map(|&i| pf[i]).collect();
+        estimate_lag(&a, &b, self.fs, cfg.max_lag_s)
     }
 
     /// The regression matrix (one row per torque sample, one column per regressor) for a lag.
@@ -839,7 +859,7 @@ impl Replay {
     /// Torque samples inside the tracker's recording but outside both motion sets (the static
     /// start and the trailing period) for a lag: the offset window.
     pub fn static_mask(&self, lag: f64) -> Vec<bool> {
-        let (t0, t1) = (self.kin.time[0], self.kin.time[self.kin.time.len() - 1]);
+        let (t0, t1) = self.kin.span();
         let (a0, b1) = (self.sets[0].0, self.sets[1].1);
         self.time
             .iter()
@@ -866,14 +886,7 @@ impl Replay {
     /// Re-estimates the lag against the model's prediction (both through the lag filter).
     pub fn refine_lag(&self, regs: &[Regressor], coef: &[f64], cfg: &PipelineConfig) -> Result<Lag> {
         let pred = self.predict(regs, coef, 0.0, cfg);
-        let pf = self.lag_sos.filtfilt(&pred)?;
-        let mf = self.lag_sos.filtfilt(&self.torque)?;
-        // Only where the tracker covers the torque samples (beyond it the signals are held).
-        let (t0, t1) = (self.kin.time[0], self.kin.time[self.kin.time.len() - 1]);
-        let idx: Vec<usize> = (0..self.time.len()).filter(|&i| self.time[i] >= t0 && self.time[i] <= t1).collect();
-        let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();
-        let b: Vec<f64> = idx.iter().map(|&i| pf[i]).collect();
-        estimate_lag(&a, &b, self.fs, cfg.max_lag_s)
+        self.lag_against(&pred, cfg)
     }
 
     /// Metrics of a full-record prediction over one motion set.
