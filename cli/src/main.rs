@@ -217,6 +217,11 @@ enum RigCmd {
         /// Write one SVG per experiment into this directory.
         #[arg(long)]
         plots: Option<PathBuf>,
+        /// Write one CSV per experiment into this directory (`<exp>.csv`): the measured and the
+        /// predicted torque at every force sample, raw and at 2 Hz, with the samples each set
+        /// scores and the offset window marked, to recompute or plot the table's numbers.
+        #[arg(long)]
+        series: Option<PathBuf>,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -528,12 +533,20 @@ fn run(cli: Cli) -> Result<String, Failure> {
             check_rig_outputs(&[], &data, &outputs)?;
             rig::motion(&data, &experiment, &output, torque.as_deref())
         }
-        Cmd::Rig { cmd: RigCmd::Validate { spec, data, params, table, plots, limits } } => {
+        Cmd::Rig { cmd: RigCmd::Validate { spec, data, params, table, plots, series, limits } } => {
             let mut inputs: Vec<(&str, &Path)> = vec![("spec", &spec)];
             inputs.extend(params.iter().map(|p| ("--params", p.as_path())));
-            check_rig_outputs(&inputs, &data, &[("--table", &table)])?;
+            let series_files: Vec<PathBuf> = match &series {
+                Some(dir) => rig::discover(&data)
+                    .map(|names| names.iter().map(|n| rig::series_path(dir, n)).collect())
+                    .unwrap_or_default(),
+                None => Vec::new(),
+            };
+            let mut outputs: Vec<(&str, &Path)> = vec![("--table", &table)];
+            outputs.extend(series_files.iter().map(|p| ("--series", p.as_path())));
+            check_rig_outputs(&inputs, &data, &outputs)?;
             let out = derive(&spec, &limits.limits())?;
-            rig::validate(&out, &spec, &data, params.as_deref(), &table, plots.as_deref())
+            rig::validate(&out, &spec, &data, params.as_deref(), &table, plots.as_deref(), series.as_deref())
         }
     }
 }

@@ -13,7 +13,7 @@ use gyrodyn_deriver::regressor::Regressor;
 use gyrodyn_deriver::yaml::{Node, Value};
 use gyrodyn_replay::pipeline::{FilterSpec, PipelineConfig};
 use gyrodyn_replay::plot::{Line, TorquePlot};
-use gyrodyn_replay::rig::Experiment;
+use gyrodyn_replay::rig::{Experiment, MotionSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -669,6 +669,7 @@ pub fn validate(
     params: Option<&Path>,
     table: &Path,
     plots: Option<&Path>,
+    series: Option<&Path>,
 ) -> Result<String, Failure> {
     let reg = Regressor::new(&out.derivation.model, &out.equations);
     let pf = params.map(ParamsFile::load).transpose()?;
@@ -816,9 +817,68 @@ pub fn validate(
         }
         let _ = writeln!(text, "plots: {}", dir.display());
     }
-    crate::write_outputs(&[(table, csv)])?;
+    let mut paths: Vec<PathBuf> = vec![table.to_path_buf()];
+    let mut texts: Vec<String> = vec![csv];
+    if let Some(dir) = series {
+        if dir.exists() && !dir.is_dir() {
+            return Err(Failure::input(format!("error: --series {} is a file, not a directory", dir.display())));
+        }
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Failure { code: 1, message: format!("error: cannot create {}: {e}", dir.display()) })?;
+        for (e, (p, _)) in exps.iter().zip(&results) {
+            paths.push(series_path(dir, &e.name));
+            texts.push(series_csv(e, p, &cfg)?);
+        }
+    }
+    let files: Vec<(&Path, String)> = paths.iter().map(PathBuf::as_path).zip(texts).collect();
+    crate::write_outputs(&files)?;
     let _ = writeln!(text, "wrote {}", table.display());
+    if let Some(dir) = series {
+        let _ = writeln!(text, "wrote {} series into {}", exps.len(), dir.display());
+    }
     Ok(text)
+}
+
+/// The file `rig validate --series DIR` writes for experiment `name`.
+pub fn series_path(dir: &Path, name: &str) -> PathBuf {
+    dir.join(format!("{name}.csv"))
+}
+
+/// One experiment's series for `rig validate --series`: at every force sample (force clock, s from
+/// its first sample; the tracker's time is this minus the table's lag) the measured torque (`-Mx`)
+/// and the prediction (offset included), raw and through the metric filter, the set the sample is
+/// scored in (`A`, `B` or empty: the table's rows use exactly these samples) and whether it is in
+/// the offset window (`1`/`0`).
+fn series_csv(e: &RigExp, p: &Prediction, cfg: &PipelineConfig) -> Result<String, Failure> {
+    let r = &e.replay;
+    let fail = |x: gyrodyn_replay::Error| Failure { code: 1, message: format!("error: series of {}: {x}", e.name) };
+    let sos = cfg.eval_filter.design(r.fs).map_err(fail)?;
+    let mf = sos.filtfilt(&r.torque).map_err(fail)?;
+    let pf = sos.filtfilt(&p.torque).map_err(fail)?;
+    let (a, b) = (r.set_mask(MotionSet::A, p.lag), r.set_mask(MotionSet::B, p.lag));
+    let stat = r.static_mask(p.lag);
+    let mut s = String::new();
+    s += "time_s,measured_nm,predicted_nm,measured_2hz_nm,predicted_2hz_nm,set,static\n";
+    for i in 0..r.time.len() {
+        let set = if a[i] {
+            "A"
+        } else if b[i] {
+            "B"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{set},{}",
+            r.time[i],
+            r.torque[i],
+            p.torque[i],
+            mf[i],
+            pf[i],
+            u8::from(stat[i])
+        );
+    }
+    Ok(s)
 }
 
 /// One experiment's plot: measured (raw and 2 Hz) and predicted torque over the whole recording, error below.

@@ -112,8 +112,10 @@ const TRUTH: [(&str, f64); 2] = [("z_H", 0.085), ("y_H", 0.003)];
 const C_T: f64 = 0.25;
 const C_D: f64 = -4.0;
 
-/// Writes `aurora-<name>-raw-*.csv` and `force-<name>-raw*.csv`; returns the dropped rows in sets A and B.
-fn write_case(dir: &Path, name: &str, c: &Case) -> (usize, usize) {
+/// The measured torque of a case at tracker times `times`, before the lag, offset and noise: the
+/// engine's tau_phi (alpha = 0, nominal spin) with the true parameters plus the translational and
+/// displacement terms.
+fn true_torques(c: &Case, times: &[f64]) -> Vec<f64> {
     let g = geometry();
     let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
     let m = &out.derivation.model;
@@ -123,6 +125,29 @@ fn write_case(dir: &Path, name: &str, c: &Case) -> (usize, usize) {
     }
     let ev = Evaluator::new(m, &out.derivation.tau, &p);
     let rate = m.coords[2].nominal_rate.unwrap();
+    let h = 1e-3;
+    let radial = (g.p1 - g.c0).normalize();
+    times
+        .iter()
+        .map(|&t| {
+            let (f0, fp, fm) = (c.phi(t), c.phi(t + h), c.phi(t - h));
+            let st = State {
+                q: vec![f0, 0.0, 0.0],
+                qd: vec![(fp - fm) / (2.0 * h), 0.0, rate],
+                qdd: vec![(fp - 2.0 * f0 + fm) / (h * h), 0.0, 0.0],
+            };
+            let acc = (p1_at(&g, c, t + h) - p1_at(&g, c, t) * 2.0 + p1_at(&g, c, t - h)) / (h * h);
+            let rot = Rotation3::from_axis_angle(&Unit::new_normalize(g.n), f0);
+            let tangential = rot * g.n.cross(&radial);
+            let disp = (p1_at(&g, c, t) - g.p1).dot(&g.e);
+            ev.eval(&st).unwrap()[0] + C_T * acc.dot(&tangential) + C_D * disp
+        })
+        .collect()
+}
+
+/// Writes `aurora-<name>-raw-*.csv` and `force-<name>-raw*.csv`; returns the dropped rows in sets A and B.
+fn write_case(dir: &Path, name: &str, c: &Case) -> (usize, usize) {
+    let g = geometry();
     let mut rng = Rng::new(c.seed);
     let mut noise = |a: f64| rng.uniform(-a, a);
     let parts = [("init", 0.0, 6.0), ("a", 6.0, 16.0), ("b", 16.0, 26.0), ("lag", 26.0, 30.0)];
@@ -179,30 +204,14 @@ fn write_case(dir: &Path, name: &str, c: &Case) -> (usize, usize) {
         }
         std::fs::write(dir.join(format!("aurora-{name}-raw-{part}.csv")), text).unwrap();
     }
-    // The measured torque: the engine's tau_phi (alpha = 0, nominal spin) plus the translational and displacement terms.
-    let truth = |t: f64| -> f64 {
-        let h = 1e-3;
-        let (f0, fp, fm) = (c.phi(t), c.phi(t + h), c.phi(t - h));
-        let st = State {
-            q: vec![f0, 0.0, 0.0],
-            qd: vec![(fp - fm) / (2.0 * h), 0.0, rate],
-            qdd: vec![(fp - 2.0 * f0 + fm) / (h * h), 0.0, 0.0],
-        };
-        let acc = (p1_at(&g, c, t + h) - p1_at(&g, c, t) * 2.0 + p1_at(&g, c, t - h)) / (h * h);
-        let rot = Rotation3::from_axis_angle(&Unit::new_normalize(g.n), f0);
-        let radial = (g.p1 - g.c0).normalize();
-        let tangential = rot * g.n.cross(&radial);
-        let disp = (p1_at(&g, c, t) - g.p1).dot(&g.e);
-        ev.eval(&st).unwrap()[0] + C_T * acc.dot(&tangential) + C_D * disp
-    };
     for (part, t0, t1) in [("raw-init", 0.0, 5.0), ("raw", 5.0, 30.5)] {
+        let first = (t0 / 0.016f64).round() as usize;
+        let times: Vec<f64> = (first..).map(|i| i as f64 * 0.016).take_while(|t| *t < t1 - 1e-9).collect();
+        let lagged: Vec<f64> = times.iter().map(|t| t - c.lag).collect();
         let mut text = format!("{ATI_HEADER}\n");
-        let mut i = (t0 / 0.016f64).round() as usize;
-        while (i as f64) * 0.016 < t1 - 1e-9 {
-            let t = i as f64 * 0.016;
-            let tau = truth(t - c.lag) + c.offset + noise(0.004);
-            text.push_str(&format!("{},0,0,0,{:.5},0,0\n", hms(t, 4), -tau));
-            i += 1;
+        for (t, truth) in times.iter().zip(true_torques(c, &lagged)) {
+            let tau = truth + c.offset + noise(0.004);
+            text.push_str(&format!("{},0,0,0,{:.5},0,0\n", hms(*t, 4), -tau));
         }
         std::fs::write(dir.join(format!("force-{name}-{part}.csv")), text).unwrap();
     }
@@ -214,6 +223,56 @@ const CASES: [(&str, Case); 3] = [
     ("syn-b", Case { amp_a: 0.25, amp_b: 0.2, lag: -0.12, offset: -0.05, sensor2: true, seed: 2 }),
     ("syn-c", Case { amp_a: 0.15, amp_b: 0.25, lag: 0.05, offset: 0.08, sensor2: true, seed: 3 }),
 ];
+
+/// `rig validate --series` against the table rows it came from and the case's truth: the
+/// measured column is the force file's `-Mx`; the table's numbers follow from the columns by
+/// the definitions (recomputed here); each set scores exactly its span shifted by the lag; the
+/// prediction's offset makes the static samples' mean error zero; the prediction is the true torque.
+fn check_series(path: &Path, table: &[Vec<String>], force: &Path, c: &Case) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "time_s,measured_nm,predicted_nm,measured_2hz_nm,predicted_2hz_nm,set,static");
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let col = |k: usize| -> Vec<f64> { rows.iter().map(|r| r[k].parse().unwrap()).collect() };
+    let (t, m, p, m2, p2) = (col(0), col(1), col(2), col(3), col(4));
+    // The raw file's rows, at their times on the series' clock (which starts at the init file's first row).
+    let raw = std::fs::read_to_string(force).unwrap();
+    for line in raw.lines().skip(1).step_by(97) {
+        let f: Vec<&str> = line.split(',').collect();
+        let hms: Vec<f64> = f[0].split(':').map(|x| x.parse().unwrap()).collect();
+        let tf = hms[0] * 3600.0 + hms[1] * 60.0 + hms[2];
+        let i = t.iter().position(|x| (x - tf).abs() < 1e-6).unwrap_or_else(|| panic!("{tf} not in the series"));
+        assert!((m[i] + f[4].parse::<f64>().unwrap()).abs() < 1e-12, "row at {tf}");
+    }
+    let lag: f64 = table[0][5].parse().unwrap();
+    let nrmse = |a: &[f64], b: &[f64]| {
+        let range = b.iter().cloned().fold(f64::MIN, f64::max) - b.iter().cloned().fold(f64::MAX, f64::min);
+        (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt() / range
+    };
+    // The sets' spans: their tracker files' first and last rows (40 Hz).
+    for (row, (set, lo, hi)) in table.iter().zip([("A", 6.0, 15.975), ("B", 16.0, 25.975)]) {
+        let k: Vec<usize> = (0..rows.len()).filter(|&i| rows[i][5] == set).collect();
+        let pick = |v: &[f64]| -> Vec<f64> { k.iter().map(|&i| v[i]).collect() };
+        let v: Vec<f64> = row[2..5].iter().map(|x| x.parse().unwrap()).collect();
+        assert!((nrmse(&pick(&p), &pick(&m)) - v[0]).abs() < 1e-6, "{set} raw {row:?}");
+        assert!((nrmse(&pick(&p2), &pick(&m2)) - v[1]).abs() < 1e-6, "{set} 2 Hz {row:?}");
+        let max = k.iter().map(|&i| (p[i] - m[i]).abs()).fold(0.0, f64::max);
+        assert!((max - v[2]).abs() < 1e-6, "{set} max {row:?}");
+        // (The table's lag has 4 decimals: a sample within 1 ms of an end may fall either way.)
+        let within = |i: usize, margin: f64| t[i] - lag >= lo + margin && t[i] - lag <= hi - margin;
+        assert!(k.iter().all(|&i| within(i, -1e-3)), "set {set} scores a sample outside its span (lag {lag})");
+        let inner = (0..t.len()).filter(|&i| within(i, 1e-3)).count();
+        assert!(k.len() >= inner && k.len() <= inner + 2, "set {set}: {} samples, {inner} inside its span", k.len());
+        let truth = true_torques(c, &pick(&t).iter().map(|x| x - c.lag).collect::<Vec<_>>());
+        let truth: Vec<f64> = truth.iter().map(|x| x + c.offset).collect();
+        assert!(nrmse(&pick(&p), &truth) < 0.01, "{set}: prediction against the truth {}", nrmse(&pick(&p), &truth));
+    }
+    let st: Vec<usize> = (0..rows.len()).filter(|&i| rows[i][6] == "1").collect();
+    assert!(st.len() > 300, "{} static samples", st.len());
+    assert!(st.iter().all(|&i| rows[i][5].is_empty()), "a static sample inside a set");
+    let bias = st.iter().map(|&i| m[i] - p[i]).sum::<f64>() / st.len() as f64;
+    assert!(bias.abs() < 1e-12, "mean error over the offset window {bias}");
+}
 
 fn read_table(p: &Path) -> Vec<Vec<String>> {
     std::fs::read_to_string(p).unwrap().lines().map(|l| l.split(',').map(str::to_string).collect()).collect()
@@ -275,7 +334,8 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     write_case(&held, "nos2", &no_s2);
     let table = held.join("table.csv");
     let plots = held.join("plots");
-    let o = rig_validate(&held, &table, &["--params", &s(&fitted), "--plots", &s(&plots)]);
+    let series = held.join("series");
+    let o = rig_validate(&held, &table, &["--params", &s(&fitted), "--plots", &s(&plots), "--series", &s(&series)]);
     assert!(o.status.success(), "{}", stderr(&o));
     let rows = read_table(&table);
     assert_eq!(rows[0], ["experiment", "set", "nrmse_raw", "nrmse_2hz", "max_error_nm", "lag_s", "dropouts"]);
@@ -292,6 +352,7 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     assert_eq!(rows[2][6].parse::<usize>().unwrap(), d_new.1);
     assert!(stdout(&o).contains("no sensor2"), "{}", stdout(&o));
     assert!(std::fs::read_to_string(plots.join("fresh.svg")).unwrap().starts_with("<svg"));
+    check_series(&series.join("fresh.csv"), &rows[1..3], &held.join("force-fresh-raw.csv"), &new);
 
     // The recording without sensor2, exported without its columns at all: the same rows.
     let cut = tmpdir("rig-cli", "synthetic-no-s2-columns");
@@ -963,6 +1024,17 @@ fn outputs_never_overwrite_inputs_and_a_failed_command_leaves_no_partial_output(
     let f = s(&fitted);
     refused(&["rig", "validate", &specs, "--data", &ds, "--params", &f, "--table", &f], "is also the input --params");
     assert_eq!(std::fs::read_to_string(&fitted).unwrap(), fitted_text);
+    // The params file as a series file (`--series DIR` writes DIR/<exp>.csv), and a file as --series.
+    let sdir = d.join("series");
+    std::fs::create_dir_all(&sdir).unwrap();
+    let as_series = sdir.join("one.csv");
+    std::fs::write(&as_series, &fitted_text).unwrap();
+    let (t, ps, ss, recs) = (s(&d.join("t.csv")), s(&as_series), s(&sdir), s(&rec));
+    let series_args = [&specs, "--data", &ds, "--table", &t, "--series"];
+    refused(&[&["rig", "validate"][..], &series_args, &[&ss, "--params", &ps]].concat(), "error: --series");
+    assert_eq!(std::fs::read_to_string(&as_series).unwrap(), fitted_text);
+    refused(&[&["rig", "validate"][..], &series_args, &[&recs, "--params", &f]].concat(), "is a file, not a directory");
+    assert!(!d.join("t.csv").exists(), "no table when the series cannot be written");
     // A filter the recordings' rate cannot carry is reported at its key in the params file.
     let bad = d.join("bad-filter.yaml");
     let line = fitted_text.lines().position(|l| l.trim_start().starts_with("phi_filter:")).unwrap() + 1;
