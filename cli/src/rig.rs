@@ -851,10 +851,7 @@ pub fn series_path(dir: &Path, name: &str) -> PathBuf {
 /// the offset window (`1`/`0`).
 fn series_csv(e: &RigExp, p: &Prediction, cfg: &PipelineConfig) -> Result<String, Failure> {
     let r = &e.replay;
-    let fail = |x: gyrodyn_replay::Error| Failure { code: 1, message: format!("error: series of {}: {x}", e.name) };
-    let sos = cfg.eval_filter.design(r.fs).map_err(fail)?;
-    let mf = sos.filtfilt(&r.torque).map_err(fail)?;
-    let pf = sos.filtfilt(&p.torque).map_err(fail)?;
+    let (mf, pf) = through_metric_filter(e, p, cfg, "series")?;
     let (a, b) = (r.set_mask(MotionSet::A, p.lag), r.set_mask(MotionSet::B, p.lag));
     let stat = r.static_mask(p.lag);
     let mut s = String::new();
@@ -881,13 +878,24 @@ fn series_csv(e: &RigExp, p: &Prediction, cfg: &PipelineConfig) -> Result<String
     Ok(s)
 }
 
+/// The measured torque and the prediction through the metric's filter (the 2 Hz columns of the
+/// table), for the `what` of `e` (a plot, a series).
+fn through_metric_filter(
+    e: &RigExp,
+    p: &Prediction,
+    cfg: &PipelineConfig,
+    what: &str,
+) -> Result<(Vec<f64>, Vec<f64>), Failure> {
+    let fail = |x: gyrodyn_replay::Error| Failure { code: 1, message: format!("error: {what} of {}: {x}", e.name) };
+    let sos = cfg.eval_filter.design(e.replay.fs).map_err(fail)?;
+    Ok((sos.filtfilt(&e.replay.torque).map_err(fail)?, sos.filtfilt(&p.torque).map_err(fail)?))
+}
+
 /// One experiment's plot: measured (raw and 2 Hz) and predicted torque over the whole recording, error below.
 fn plot(e: &RigExp, p: &Prediction, cfg: &PipelineConfig, path: &PathBuf) -> Result<(), Failure> {
     let r = &e.replay;
     let fail = |x: gyrodyn_replay::Error| Failure { code: 1, message: format!("error: plot of {}: {x}", e.name) };
-    let sos = cfg.eval_filter.design(r.fs).map_err(fail)?;
-    let mf = sos.filtfilt(&r.torque).map_err(fail)?;
-    let pf = sos.filtfilt(&p.torque).map_err(fail)?;
+    let (mf, pf) = through_metric_filter(e, p, cfg, "plot")?;
     // Thin the raw traces to every second sample to keep the files small.
     let keep: Vec<usize> = (0..r.time.len()).step_by(2).collect();
     let pick = |v: &[f64]| -> Vec<f64> { keep.iter().map(|&i| v[i]).collect() };
