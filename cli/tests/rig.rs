@@ -441,9 +441,20 @@ fn thesis_data_leave_one_out_meets_the_targets() {
     let Some(data) = rig_files::thesis_data(&root()) else { return };
     let dir = tmpdir("rig-cli", "thesis-loo");
     let table = dir.join("table.csv");
-    let o = rig_validate(&data, &table, &[]);
+    let plots = dir.join("plots");
+    let o = rig_validate(&data, &table, &["--plots", &s(&plots)]);
     assert!(o.status.success(), "{}", stderr(&o));
     eprintln!("{}", stdout(&o));
+    // docs/validation.md shows these plots: the checked-in files are this run's, byte for byte.
+    for name in gyrodyn_replay::rig::THESIS_EXPERIMENTS {
+        let file = format!("{name}.svg");
+        let fresh = std::fs::read_to_string(plots.join(&file)).unwrap();
+        let shipped = std::fs::read_to_string(root().join("docs/validation").join(&file)).unwrap_or_default();
+        assert!(
+            fresh == shipped,
+            "docs/validation/{file} is out of date; refresh the plots with\n  cargo run --release -p gyrodyn -- rig validate specs/single_gyro.yaml --data ../shared/thesis-data --table /tmp/loo.csv --plots docs/validation"
+        );
+    }
     let rows = read_table(&table);
     assert_eq!(rows.len(), 17, "8 experiments x 2 sets");
     let val = |r: &Vec<String>, j: usize| -> f64 { r[j].parse().unwrap() };
