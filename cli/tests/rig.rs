@@ -693,6 +693,41 @@ fn assert_refused(tag: &str, damage: impl FnOnce(&Path), expected: &str) {
     assert!(err.contains(expected), "{tag}: expected `{expected}` in: {err}");
 }
 
+/// Force time stamps written with two decimals (10 ms steps for a 16 ms interval: steps of 10 and
+/// 20 ms, whose median had been taken for the sensor's interval, i.e. 50 Hz instead of 62.5 Hz:
+/// every filter of the force path was designed for the wrong rate, exp5's worst set went from
+/// 0.96 % to 8.7 %). The rate now comes from the stamps' total span, and the table stays within
+/// 0.05 points of the published files' on every set.
+#[test]
+fn thesis_data_force_stamps_rounded_to_10_ms_give_the_published_numbers() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let copy = |tag: &str, round: bool| {
+        let dir = tmpdir("rig-cli", &format!("force-stamps-{tag}"));
+        for e in 1..=3 {
+            for f in EXPERIMENT_FILES {
+                let name = f.replace("{}", &format!("exp5-{e}"));
+                std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
+                if round && name.starts_with("force-") {
+                    edit_rows(&dir.join(&name), |_, cells| {
+                        let t = gyrodyn_replay::series::parse_hms(&cells[0]).unwrap();
+                        cells[0] = rig_files::hms((t * 100.0).round() / 100.0, 2);
+                    });
+                }
+            }
+        }
+        dir
+    };
+    let published = held_back_check(&copy("published", false));
+    let rounded_dir = copy("rounded", true);
+    let first = std::fs::read_to_string(rounded_dir.join("force-exp5-1-raw.csv")).unwrap();
+    assert!(first.lines().nth(1).unwrap().starts_with("00:00:05.97,"), "{}", first.lines().nth(1).unwrap());
+    let rounded = held_back_check(&rounded_dir);
+    for (p, r) in published[1..].iter().zip(&rounded[1..]) {
+        let (a, b): (f64, f64) = (p[3].parse().unwrap(), r[3].parse().unwrap());
+        assert!((a - b).abs() < 5e-4, "{p:?} against {r:?}");
+    }
+}
+
 /// Keeps the first `lines` lines of a file (the header and `lines - 1` data rows).
 fn keep_lines(path: &Path, lines: usize) {
     let text = std::fs::read_to_string(path).unwrap();

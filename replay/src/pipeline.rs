@@ -742,9 +742,11 @@ impl Replay {
         if time.len() < 50 {
             return Err(Error::NotEnoughData(format!("only {} torque samples", time.len())));
         }
-        let mut dts: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
-        dts.sort_by(f64::total_cmp);
-        let fs = 1.0 / dts[dts.len() / 2];
+        // The force sensor's rate, also where its stamps were written coarser than its interval
+        // (the median step of 62.5 Hz stamps rounded to 10 ms is 20 ms).
+        let fs = 1.0
+            / crate::series::sample_interval(&time)
+                .ok_or_else(|| Error::InvalidArgument("force time stamps must increase".into()))?;
         let torque = exp.force.lateral_torque();
         let sets = [exp.set_span(MotionSet::A), exp.set_span(MotionSet::B)];
         let set_coverage = check_sets(exp, &time, fs)?;

@@ -112,6 +112,34 @@ pub fn grid_fits(steps: f64, samples: usize) -> bool {
     steps.is_finite() && steps < (MAX_GRID_FACTOR * samples + MAX_GRID_SLACK) as f64
 }
 
+/// The sampling interval of increasing time stamps, robust to missing rows, to jitter and to
+/// stamps rounded coarser than the interval: each step counts as `max(1, floor(step / dt + 1/4))`
+/// intervals (a step of 1.75 intervals or more holds a missing row; jitter of up to +-35 % of the
+/// interval on each stamp never does) and `dt` is the total time over the total count, iterated
+/// from the median step. A recorder at 62.5 Hz whose stamps were written to 10 ms, i.e. in steps
+/// of 10 and 20 ms (median 20 ms: 50 Hz), gives 16 ms; a missing row (one 32 ms step) counts as
+/// two intervals. `None` for fewer than two stamps or a non-positive step.
+pub fn sample_interval(t: &[f64]) -> Option<f64> {
+    let steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    if steps.is_empty() || steps.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
+        return None;
+    }
+    let mut sorted = steps.clone();
+    sorted.sort_by(f64::total_cmp);
+    let mut dt = sorted[sorted.len() / 2];
+    let total: f64 = steps.iter().sum();
+    // Each pass can only re-count the steps near a threshold; a few passes settle.
+    for _ in 0..20 {
+        let count: f64 = steps.iter().map(|d| (d / dt + 0.25).floor().max(1.0)).sum();
+        let next = total / count;
+        if next == dt {
+            break;
+        }
+        dt = next;
+    }
+    Some(dt)
+}
+
 /// True for a dropped sample: non-finite or `|v| > 1e20`.
 pub fn is_dropout(v: f64) -> bool {
     !v.is_finite() || v.abs() > DROPOUT_THRESHOLD

@@ -207,3 +207,42 @@ fn least_squares_recovers_coefficients_and_standard_errors() {
     let z = DMatrix::from_fn(10, 2, |i, j| if j == 0 { i as f64 } else { 0.0 });
     assert!(least_squares(&z, &[0.0; 10]).is_err());
 }
+
+#[test]
+fn sample_interval_survives_rounded_stamps_and_missing_rows() {
+    use gyrodyn_replay::series::sample_interval;
+    let round = |x: f64, d: i32| (x * 10f64.powi(d)).round() / 10f64.powi(d);
+    // 62.5 Hz for 20 s from an odd start, stamps written with 4, 3 or 2 decimals.
+    let exact: Vec<f64> = (0..1250).map(|i| 5.9681 + i as f64 * 0.016).collect();
+    for d in [4, 3, 2] {
+        let t: Vec<f64> = exact.iter().map(|&x| round(x, d)).collect();
+        let dt = sample_interval(&t).unwrap();
+        assert!((dt - 0.016).abs() < 1e-5, "{d} decimals: {dt}");
+    }
+    // The median alone is fooled by 2 decimals: steps of 10 and 20 ms, median 20 ms (50 Hz).
+    let coarse: Vec<f64> = exact.iter().map(|&x| round(x, 2)).collect();
+    let mut steps: Vec<f64> = coarse.windows(2).map(|w| w[1] - w[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    assert!((steps[steps.len() / 2] - 0.02).abs() < 1e-9);
+    // Missing single rows, a run of ten and a 1 s gap count as whole intervals.
+    let kept: Vec<f64> = exact
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % 37 != 5 && !(400..410).contains(i) && !(800..862).contains(i))
+        .map(|(_, &x)| x)
+        .collect();
+    assert!((sample_interval(&kept).unwrap() - 0.016).abs() < 1e-12);
+    // Jitter of +-30 % of the interval on every stamp (steps of 0.4 to 1.6 intervals).
+    let mut seed = 7u64;
+    let mut jitter = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.6 * 0.016
+    };
+    let shaky: Vec<f64> = exact.iter().map(|&x| x + jitter()).collect();
+    assert!((sample_interval(&shaky).unwrap() - 0.016).abs() < 1e-5);
+    // The Aurora's exact 25 ms stamps.
+    let aurora: Vec<f64> = (0..1600).map(|i| round(i as f64 * 0.025, 3)).collect();
+    assert!((sample_interval(&aurora).unwrap() - 0.025).abs() < 1e-12);
+    assert_eq!(sample_interval(&[1.0]), None);
+    assert_eq!(sample_interval(&[1.0, 1.0, 1.1]), None);
+}
