@@ -111,7 +111,7 @@ fn coverage_warnings(table: &Table, out: &Output) -> Result<Vec<String>, Failure
             let (gap, after) = longest_gap(t, &present);
             // A file sampled slower than the bound has such stretches by design: only a gap of
             // several of its own steps is one.
-            if gap > MAX_MOTION_GAP_S && gap > MAX_GAP_STEPS * median_dt(t) * (1.0 + 1e-9) {
+            if gap > MAX_MOTION_GAP_S && gap > MAX_GAP_STEPS * sample_dt(t) * (1.0 + 1e-9) {
                 warnings.push(format!(
                     "warning: {file}: `{name}` has no value for {gap:.3} s after t = {after} s (missing cells or rows): its derivatives there are interpolation, not measurement"
                 ));
@@ -165,7 +165,7 @@ fn grid_len(t: &[f64], dt: f64, file: &str) -> Result<usize, Failure> {
             .map(|(i, w)| (i, w[1] - w[0]))
             .fold((0, 0.0), |b, x| if x.1 > b.1 { x } else { b });
         return Err(Failure::input(format!(
-            "{file}: error: the time column spans {span} s at a median step of {dt} s, which would need {k} grid points for {} samples; the longest gap is {gap} s after data row {} (t = {} s): split the recording there",
+            "{file}: error: the time column spans {span} s at a sampling interval of {dt} s, which would need {k} grid points for {} samples; the longest gap is {gap} s after data row {} (t = {} s): split the recording there",
             t.len(),
             i + 1,
             t[i]
@@ -174,10 +174,10 @@ fn grid_len(t: &[f64], dt: f64, file: &str) -> Result<usize, Failure> {
     Ok(k as usize + 1)
 }
 
-fn median_dt(t: &[f64]) -> f64 {
-    let mut d: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-    d.sort_by(f64::total_cmp);
-    d.get(d.len() / 2).copied().unwrap_or(f64::NAN)
+/// The file's sampling interval ([`gyrodyn_replay::series::sample_interval`]: robust to missing
+/// rows and to stamps written coarser than the interval); NaN for fewer than two samples.
+fn sample_dt(t: &[f64]) -> f64 {
+    gyrodyn_replay::series::sample_interval(t).unwrap_or(f64::NAN)
 }
 
 /// A smoother/differentiator on a uniform grid.
@@ -395,8 +395,9 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
         return Err(table.missing_except(&missing, &what, &valid));
     }
     notes.extend(coverage_warnings(table, out)?);
-    // Uniform grid: the file's own samples when uniform to 1 %, else a resampling at the median step.
-    let dt = median_dt(t);
+    // Uniform grid: the file's own samples when uniform to 1 %, else a resampling at the sampling
+    // interval (the median step of 40 Hz stamps written to 10 ms would be 30 ms).
+    let dt = sample_dt(t);
     if !(dt.is_finite() && dt > 0.0) || n < 2 {
         return Err(Failure::input(format!(
             "{file}: error: {n} sample(s); a motion needs at least two (its time step sets the filters and the lag search); for single states use `gyrodyn eval`"
@@ -638,7 +639,7 @@ pub fn replay(
     for n in &mo.notes {
         eprintln!("{n}");
     }
-    let (t0, t1, edge) = (mo.time[0], mo.time[mo.time.len() - 1], a.edge_s(median_dt(&mo.time)));
+    let (t0, t1, edge) = (mo.time[0], mo.time[mo.time.len() - 1], a.edge_s(sample_dt(&mo.time)));
     if edge > 0.0 && t1 - t0 > 2.0 * edge {
         // `--window=-9:9`: a value starting with `-` after a space is taken for a flag.
         let (w0, w1) = (t0 + edge, t1 - edge);
@@ -790,14 +791,14 @@ pub struct Comparison {
     pub left_out: usize,
 }
 
-/// The longest step of the predicted series, in median steps, across which a measured sample is
+/// The longest step of the predicted series, in sampling intervals, across which a measured sample is
 /// still scored: a prediction is interpolated between neighbouring samples, never across a gap.
 pub const MAX_GAP_STEPS: f64 = 2.0;
 
 /// Whether a prediction exists at each time of `at`: both predicted samples around it hold a value
-/// (`present`) and are at most [`MAX_GAP_STEPS`] median steps apart.
+/// (`present`) and are at most [`MAX_GAP_STEPS`] sampling intervals apart.
 fn predicted_at(pt: &[f64], present: &[bool], at: &[f64]) -> Vec<bool> {
-    let max_step = MAX_GAP_STEPS * median_dt(pt) * (1.0 + 1e-9);
+    let max_step = MAX_GAP_STEPS * sample_dt(pt) * (1.0 + 1e-9);
     at.iter()
         .map(|&x| {
             let j = pt.partition_point(|&t| t <= x);
@@ -836,7 +837,7 @@ pub fn compare_series(
     let bridged = |at: &[f64], covered: &[bool]| -> Vec<f64> {
         at.iter().zip(covered).map(|(&x, &c)| if c { spline.eval(x) } else { linear_at(pt, pv, x) }).collect()
     };
-    let dt = median_dt(mt);
+    let dt = sample_dt(mt);
     if !(dt.is_finite() && dt > 0.0) {
         return Err(input("the measured series needs at least two samples".into()));
     }
@@ -867,7 +868,7 @@ pub fn compare_series(
         let k = steps as usize + 1;
         if !grid_fits(steps, mt.len()) {
             return Err(input(format!(
-                "the overlap {lo:.3}..{hi:.3} s at the measured series' median step {dt:.6} s would need {k} grid points for {} measured samples: the times have a gap far longer than the step",
+                "the overlap {lo:.3}..{hi:.3} s at the measured series' sampling interval {dt:.6} s would need {k} grid points for {} measured samples: the times have a gap far longer than the step",
                 mt.len()
             )));
         }
@@ -1308,7 +1309,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 ttab.file, mtab.file
             )));
         }
-        let edge = a.deriv.edge_s(median_dt(&mo.time));
+        let edge = a.deriv.edge_s(sample_dt(&mo.time));
         recs.push(Recording {
             name: mtab.file.clone(),
             measured_name: ttab.file.clone(),
@@ -1345,7 +1346,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         }
         let p = predict(r, theta, 0.0, 0)?;
         let inside: Vec<usize> = (0..r.mtime.len()).filter(|&i| r.mtime[i] >= r.t0 && r.mtime[i] <= r.t1).collect();
-        let dt = median_dt(&r.mtime);
+        let dt = sample_dt(&r.mtime);
         check_max_lag(a.max_lag, dt, &r.name)?;
         let sos = butter_lowpass(6, 2.0f64.min(0.2 / dt), 1.0 / dt)
             .map_err(|e| Failure::input(format!("error: {}: {e}", r.name)))?;
@@ -1541,7 +1542,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
     // uncertainty.
     let mut lag_se: Vec<Option<f64>> = vec![None; recs.len()];
     if a.max_lag > 0.0 && !fitted.is_empty() {
-        let dts: Vec<f64> = recs.iter().map(|r| median_dt(&r.mtime)).collect();
+        let dts: Vec<f64> = recs.iter().map(|r| sample_dt(&r.mtime)).collect();
         let h: Vec<f64> = dts.iter().map(|dt| 0.05 * dt).collect();
         let fit_err = |e: gyrodyn_replay::Error| Failure::input(format!("error: {e}"));
         let mut converged = false;

@@ -741,8 +741,8 @@ fn missing_torque_is_left_out_and_a_lag_on_the_window_edge_is_reported() {
     assert_eq!((compare_value(&stdout(&o), "nrmse_raw"), compare_value(&stdout(&o), "nrmse_2hz")), (0.0, 0.0));
     assert_eq!(compare_value(&stdout(&o), "samples"), 2800.0);
     // A lag window of exactly one step is a one-step search, not refused for the step's rounding
-    // nor reduced to no search (the 62.5 Hz step, 0.016 s, is 0.016000000000000014 as a median of
-    // clock differences): the true lag, 0.2 s, is outside it, which both commands say.
+    // nor reduced to no search (the 62.5 Hz step, 0.016 s, is not exactly 0.016 as the interval
+    // of the clock's stamps): the true lag, 0.2 s, is outside it, which both commands say.
     let o = gyrodyn(&["compare", "--predicted", &s(&pred), "--measured", &s(&syn.measured), "--max-lag", "0.016"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("the lag sits on the edge of the +-0.016 s search window"), "{}", stderr(&o));
@@ -1172,4 +1172,45 @@ fn bad_params_files_name_line_and_key() {
         assert_eq!(stderr(&o).contains("parameters.tilt = 20 rad is more than a full turn"), warned, "{}", stderr(&o));
         assert_eq!(stderr(&o).contains("warning"), warned, "{}", stderr(&o));
     }
+}
+
+/// Time stamps written coarser than the sampling interval (62.5 Hz to 10 ms: steps of 10 and 20
+/// ms, median 20 ms): the uniform grid the derivatives are computed on has the recorder's 16 ms
+/// (it had the median's 20 ms), and the torques match those from exact stamps to the stamps' own
+/// rounding error.
+#[test]
+fn stamps_rounded_coarser_than_the_interval_keep_the_recorders_grid() {
+    let dir = tmpdir("replay-cli", "coarse-stamps");
+    let write = |name: &str, decimals: usize| {
+        let mut text = String::from("time,phi,alpha\n");
+        for i in 0..1500 {
+            let t = i as f64 * 0.016;
+            text += &format!("{t:.decimals$},{:.9},{:.9}\n", phi(t), alpha(t));
+        }
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let replay = |path: &std::path::Path| {
+        let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(path)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let rows = table(&stdout(&o));
+        let tau: Vec<f64> = rows[1..].iter().map(|r| r[1].parse().unwrap()).collect();
+        (tau, stderr(&o))
+    };
+    let (exact, _) = replay(&write("exact.csv", 3));
+    let (coarse, notes) = replay(&write("coarse.csv", 2));
+    let grid: f64 = notes
+        .split("derivatives are computed on a uniform ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|x| x.parse().ok())
+        .unwrap_or_else(|| panic!("no grid note in {notes}"));
+    assert!((grid - 0.016).abs() < 2e-5, "grid {grid} s");
+    // Inside the smoother's start-up at both ends.
+    let inner = 100..1400;
+    let range = exact[inner.clone()].iter().cloned().fold(f64::MIN, f64::max)
+        - exact[inner.clone()].iter().cloned().fold(f64::MAX, f64::min);
+    let rms = (inner.clone().map(|i| (coarse[i] - exact[i]).powi(2)).sum::<f64>() / inner.len() as f64).sqrt();
+    assert!(rms < 0.005 * range, "rms {rms} of a range {range}");
 }
