@@ -3,18 +3,19 @@
 
     gyrodyn rig validate specs/single_gyro.yaml --data ../shared/thesis-data \\
         --table loo.csv --series series
-    python3 scripts/check_validate_series.py loo.csv series
+    python3 scripts/check_validate_series.py loo.csv series [--order 6 --cutoff 2]
 
 For every experiment and set it recomputes, with numpy and scipy only, nrmse_raw (RMSE / (max - min
 of the measured torque) over the samples the series marks with the set), nrmse_2hz (both raw columns
-through scipy's 6th-order 2 Hz Butterworth, `sosfiltfilt`, then the same) and max_error_nm, and
+through scipy's zero-phase Butterworth, `sosfiltfilt`, then the same; order 6 at 2 Hz unless the
+params file's `rig.pipeline.eval_filter` set others: pass them) and max_error_nm, and
 compares them with the table; it also checks the series' own 2 Hz columns against scipy's filter and
 that the prediction's offset makes the mean error over the offset window zero. Exit code 1 when a
 number differs by more than the table's rounding (5e-7) or the filter by more than 1e-9.
 """
 
+import argparse
 import csv
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -25,14 +26,27 @@ def nrmse(pred, meas):
     return np.sqrt(np.mean((pred - meas) ** 2)) / np.ptp(meas)
 
 
-def main(table_path, series_dir):
+def sample_interval(t):
+    """The stamps' span over their count of intervals, a step of 1.75 intervals or more counting as
+    several (missing rows), from the median step: the definition gyrodyn documents for its rates."""
+    steps = np.diff(t)
+    dt = np.median(steps)
+    for _ in range(20):
+        nxt = steps.sum() / np.maximum(1.0, np.floor(steps / dt + 0.25)).sum()
+        if nxt == dt:
+            break
+        dt = nxt
+    return dt
+
+
+def main(table_path, series_dir, order, cutoff):
     table = {(r["experiment"], r["set"]): r for r in csv.DictReader(open(table_path))}
     worst_metric = worst_filter = worst_bias = 0.0
     for exp in sorted({e for e, _ in table}):
         rows = list(csv.DictReader(open(Path(series_dir) / f"{exp}.csv")))
         col = lambda k: np.array([float(r[k]) for r in rows])
         t, m, p = col("time_s"), col("measured_nm"), col("predicted_nm")
-        sos = butter(6, 2.0, fs=1.0 / np.median(np.diff(t)), output="sos")
+        sos = butter(order, cutoff, fs=1.0 / sample_interval(t), output="sos")
         m2, p2 = sosfiltfilt(sos, m), sosfiltfilt(sos, p)
         worst_filter = max(
             worst_filter,
@@ -56,6 +70,10 @@ def main(table_path, series_dir):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        sys.exit(__doc__)
-    sys.exit(main(sys.argv[1], sys.argv[2]))
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("table", help="the table `rig validate --table` wrote")
+    ap.add_argument("series", help="the directory `rig validate --series` wrote")
+    ap.add_argument("--order", type=int, default=6, help="the metric filter's order (default 6)")
+    ap.add_argument("--cutoff", type=float, default=2.0, help="the metric filter's cutoff in Hz (default 2)")
+    a = ap.parse_args()
+    raise SystemExit(main(a.table, a.series, a.order, a.cutoff))

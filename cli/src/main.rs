@@ -325,11 +325,53 @@ fn comparable(path: &Path) -> PathBuf {
     if let Ok(c) = std::fs::canonicalize(path) {
         return c;
     }
-    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    match (std::fs::canonicalize(parent), path.file_name()) {
-        (Ok(dir), Some(name)) => dir.join(name),
-        _ => path.to_path_buf(),
+    // A path that does not exist yet (an output in a directory still to be created): its deepest
+    // existing ancestor canonical, the rest lexically (`.` dropped, `..` popped), so that `d/x`,
+    // `./d/x` and an absolute spelling compare equal.
+    let abs = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        std::env::current_dir().map_or_else(|_| path.to_path_buf(), |d| d.join(path))
+    };
+    let parts: Vec<std::path::Component> = abs.components().collect();
+    for k in (1..=parts.len()).rev() {
+        let head: PathBuf = parts[..k].iter().collect();
+        if let Ok(mut out) = std::fs::canonicalize(&head) {
+            for c in &parts[k..] {
+                match c {
+                    std::path::Component::CurDir => {}
+                    std::path::Component::ParentDir => {
+                        out.pop();
+                    }
+                    other => out.push(other.as_os_str()),
+                }
+            }
+            return out;
+        }
     }
+    abs
+}
+
+/// Refuses (exit code 2, before any work) an output directory that cannot be one: an existing
+/// file, or a path under a file.
+fn check_output_dir(flag: &str, dir: &Path) -> Result<(), Failure> {
+    let abs = comparable(dir);
+    let mut cur = Some(abs.as_path());
+    while let Some(p) = cur {
+        if let Ok(m) = std::fs::metadata(p) {
+            if m.is_dir() {
+                return Ok(());
+            }
+            let what = if p == abs.as_path() {
+                "is a file, not a directory".to_string()
+            } else {
+                format!("is under the file {}", p.display())
+            };
+            return Err(Failure::input(format!("error: {flag} {} {what}", dir.display())));
+        }
+        cur = p.parent();
+    }
+    Ok(())
 }
 
 /// True when `path` exists and is not a regular file (`/dev/null`, a FIFO): writing to it
@@ -536,14 +578,19 @@ fn run(cli: Cli) -> Result<String, Failure> {
         Cmd::Rig { cmd: RigCmd::Validate { spec, data, params, table, plots, series, limits } } => {
             let mut inputs: Vec<(&str, &Path)> = vec![("spec", &spec)];
             inputs.extend(params.iter().map(|p| ("--params", p.as_path())));
-            let series_files: Vec<PathBuf> = match &series {
-                Some(dir) => rig::discover(&data)
-                    .map(|names| names.iter().map(|n| rig::series_path(dir, n)).collect())
-                    .unwrap_or_default(),
-                None => Vec::new(),
-            };
+            let names = rig::discover(&data).unwrap_or_default();
+            let mut dir_files: Vec<(&str, PathBuf)> = Vec::new();
+            for (flag, dir, file) in [
+                ("--plots", &plots, rig::plot_path as fn(&Path, &str) -> PathBuf),
+                ("--series", &series, rig::series_path),
+            ] {
+                if let Some(dir) = dir {
+                    check_output_dir(flag, dir)?;
+                    dir_files.extend(names.iter().map(|n| (flag, file(dir, n))));
+                }
+            }
             let mut outputs: Vec<(&str, &Path)> = vec![("--table", &table)];
-            outputs.extend(series_files.iter().map(|p| ("--series", p.as_path())));
+            outputs.extend(dir_files.iter().map(|(f, p)| (*f, p.as_path())));
             check_rig_outputs(&inputs, &data, &outputs)?;
             let out = derive(&spec, &limits.limits())?;
             rig::validate(&out, &spec, &data, params.as_deref(), &table, plots.as_deref(), series.as_deref())

@@ -174,6 +174,14 @@ fn grid_len(t: &[f64], dt: f64, file: &str) -> Result<usize, Failure> {
     Ok(k as usize + 1)
 }
 
+/// Warns (stderr) when a measured file's stamps are too coarse for its sampling interval to be
+/// read unambiguously ([`gyrodyn_replay::series::coarse_stamps`]).
+fn warn_coarse_stamps(table: &Table) {
+    if let Some(w) = gyrodyn_replay::series::coarse_stamps(&table.time, sample_dt(&table.time)) {
+        eprintln!("warning: {}: {w}", table.file);
+    }
+}
+
 /// The file's sampling interval ([`gyrodyn_replay::series::sample_interval`]: robust to missing
 /// rows and to stamps written coarser than the interval); NaN for fewer than two samples.
 fn sample_dt(t: &[f64]) -> f64 {
@@ -402,6 +410,9 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
         return Err(Failure::input(format!(
             "{file}: error: {n} sample(s); a motion needs at least two (its time step sets the filters and the lag search); for single states use `gyrodyn eval`"
         )));
+    }
+    if let Some(w) = gyrodyn_replay::series::coarse_stamps(t, dt) {
+        notes.push(format!("warning: {file}: {w}"));
     }
     let uniform = t.windows(2).all(|w| ((w[1] - w[0]) - dt).abs() <= 0.01 * dt);
     let grid: Vec<f64> = if uniform {
@@ -957,6 +968,7 @@ pub fn compare_series(
 pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
     let pt = Table::load(&a.predicted)?;
     let mt = Table::load(&a.measured)?;
+    warn_coarse_stamps(&mt);
     let column =
         match &a.column {
             Some(c) => c.clone(),
@@ -1065,7 +1077,7 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
 /// Refuses a lag window shorter than one sample step `dt` (s) of `what`: it would search nothing
 /// while reading as a search.
 fn check_max_lag(max_lag: f64, dt: f64, what: &str) -> Result<(), Failure> {
-    // The step is a median of differences of clock times: allow for its rounding.
+    // The step is estimated from differences of clock times: allow for its rounding.
     if max_lag > 0.0 && max_lag * (1.0 + gyrodyn_replay::align::STEP_TOLERANCE) < dt {
         return Err(Failure::input(format!(
             "error: {what}: --max-lag {max_lag} s is shorter than one sample step ({dt:.6} s), so no lag would be searched: give 0 to trust the clocks, or at least {dt:.6}"
@@ -1205,6 +1217,9 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         .zip(&a.measured)
         .map(|(x, y)| Ok((Table::load(x)?, Table::load(y)?)))
         .collect::<Result<_, Failure>>()?;
+    for (_, measured) in &tables {
+        warn_coarse_stamps(measured);
+    }
     // Coordinates.
     let coords: Vec<usize> = if a.coordinate.is_empty() {
         let v: Vec<usize> = (0..m.coords.len())

@@ -141,6 +141,9 @@ fn warn_about_recording(x: &RigExp, max_lag_s: f64) {
             .replace("prediction and measurement", "the torque and sin(phi)");
         eprintln!("warning: {n}: the first lag search (the torque against sin(phi), before the fit): {d}");
     }
+    if let Some(w) = gyrodyn_replay::series::coarse_stamps(&x.replay.time, 1.0 / x.replay.fs) {
+        eprintln!("warning: {n}: force-{n}-raw-init.csv, force-{n}-raw.csv: {w}");
+    }
     for (k, c) in x.replay.set_coverage.iter().enumerate() {
         if *c < gyrodyn_replay::pipeline::FULL_SET_FORCE_COVERAGE {
             eprintln!(
@@ -760,7 +763,18 @@ pub fn validate(
     // Table.
     let mut csv = String::from("experiment,set,nrmse_raw,nrmse_2hz,max_error_nm,lag_s,dropouts\n");
     let mut text = format!("# gyrodyn rig validate {} --data {}: {mode}\n", spec.display(), data.display());
-    text += "# nRMSE = RMSE / (max - min of the measured torque) over the set, as a fraction; 2 Hz = both signals through a 6th-order zero-phase Butterworth\n";
+    let ef = &cfg.eval_filter;
+    let _ = writeln!(
+        text,
+        "# nRMSE = RMSE / (max - min of the measured torque) over the set, as a fraction; 2 Hz = both signals through a zero-phase Butterworth of order {} at {} Hz{}",
+        ef.order,
+        ef.cutoff_hz,
+        if (ef.order, ef.cutoff_hz) == (6, 2.0) {
+            ""
+        } else {
+            " (the params file's rig.pipeline.eval_filter; the column names keep `2hz`)"
+        }
+    );
     let _ = writeln!(
         text,
         "{:16} {:>3} {:>9} {:>9} {:>10} {:>8} {:>11} {:>8}",
@@ -805,30 +819,33 @@ pub fn validate(
         mean(0, true),
         mean(1, true)
     );
-    if let Some(dir) = plots {
-        if dir.exists() && !dir.is_dir() {
-            return Err(Failure::input(format!("error: --plots {} is a file, not a directory", dir.display())));
+    // Every output is rendered first and written together (all or none, `write_outputs`).
+    let mut paths: Vec<PathBuf> = vec![table.to_path_buf()];
+    let mut texts: Vec<String> = vec![csv];
+    for (dir, flag) in [(plots, "--plots"), (series, "--series")] {
+        if let Some(dir) = dir
+            && dir.exists()
+            && !dir.is_dir()
+        {
+            return Err(Failure::input(format!("error: {flag} {} is a file, not a directory", dir.display())));
         }
-        std::fs::create_dir_all(dir)
-            .map_err(|e| Failure { code: 1, message: format!("error: cannot create {}: {e}", dir.display()) })?;
+    }
+    if let Some(dir) = plots {
         for (e, (p, _)) in exps.iter().zip(&results) {
-            let path = dir.join(format!("{}.svg", e.name));
-            plot(e, p, &cfg, &path)?;
+            paths.push(plot_path(dir, &e.name));
+            texts.push(plot_svg(e, p, &cfg)?);
         }
         let _ = writeln!(text, "plots: {}", dir.display());
     }
-    let mut paths: Vec<PathBuf> = vec![table.to_path_buf()];
-    let mut texts: Vec<String> = vec![csv];
     if let Some(dir) = series {
-        if dir.exists() && !dir.is_dir() {
-            return Err(Failure::input(format!("error: --series {} is a file, not a directory", dir.display())));
-        }
-        std::fs::create_dir_all(dir)
-            .map_err(|e| Failure { code: 1, message: format!("error: cannot create {}: {e}", dir.display()) })?;
         for (e, (p, _)) in exps.iter().zip(&results) {
             paths.push(series_path(dir, &e.name));
             texts.push(series_csv(e, p, &cfg)?);
         }
+    }
+    for dir in [plots, series].into_iter().flatten() {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Failure { code: 1, message: format!("error: cannot create {}: {e}", dir.display()) })?;
     }
     let files: Vec<(&Path, String)> = paths.iter().map(PathBuf::as_path).zip(texts).collect();
     crate::write_outputs(&files)?;
@@ -839,13 +856,18 @@ pub fn validate(
     Ok(text)
 }
 
+/// The file `rig validate --plots DIR` writes for experiment `name`.
+pub fn plot_path(dir: &Path, name: &str) -> PathBuf {
+    dir.join(format!("{name}.svg"))
+}
+
 /// The file `rig validate --series DIR` writes for experiment `name`.
 pub fn series_path(dir: &Path, name: &str) -> PathBuf {
     dir.join(format!("{name}.csv"))
 }
 
-/// One experiment's series for `rig validate --series`: at every force sample (force clock, s from
-/// its first sample; the tracker's time is this minus the table's lag) the measured torque (`-Mx`)
+/// One experiment's series for `rig validate --series`: at every force sample (its stamp in s, as
+/// the force files write it; the tracker's time is this minus the table's lag) the measured torque (`-Mx`)
 /// and the prediction (offset included), raw and through the metric filter, the set the sample is
 /// scored in (`A`, `B` or empty: the table's rows use exactly these samples) and whether it is in
 /// the offset window (`1`/`0`).
@@ -891,8 +913,8 @@ fn through_metric_filter(
     Ok((sos.filtfilt(&e.replay.torque).map_err(fail)?, sos.filtfilt(&p.torque).map_err(fail)?))
 }
 
-/// One experiment's plot: measured (raw and 2 Hz) and predicted torque over the whole recording, error below.
-fn plot(e: &RigExp, p: &Prediction, cfg: &PipelineConfig, path: &PathBuf) -> Result<(), Failure> {
+/// One experiment's plot (SVG): measured (raw and 2 Hz) and predicted torque over the whole recording, error below.
+fn plot_svg(e: &RigExp, p: &Prediction, cfg: &PipelineConfig) -> Result<String, Failure> {
     let r = &e.replay;
     let fail = |x: gyrodyn_replay::Error| Failure { code: 1, message: format!("error: plot of {}: {x}", e.name) };
     let (mf, pf) = through_metric_filter(e, p, cfg, "plot")?;
@@ -919,7 +941,7 @@ fn plot(e: &RigExp, p: &Prediction, cfg: &PipelineConfig, path: &PathBuf) -> Res
     plot.bottom.push(Line { label: "error (2 Hz)", values: &err2, color: "#d62728", width: 1.2 });
     plot.spans =
         vec![(r.sets[0].0 + p.lag, r.sets[0].1 + p.lag, "set A"), (r.sets[1].0 + p.lag, r.sets[1].1 + p.lag, "set B")];
-    plot.write(path).map_err(fail)
+    plot.to_svg().map_err(fail)
 }
 
 /// `gyrodyn rig motion`: one experiment's joint angles (and optionally its

@@ -1080,6 +1080,23 @@ fn outputs_never_overwrite_inputs_and_a_failed_command_leaves_no_partial_output(
     refused(&[&["rig", "validate"][..], &series_args, &[&ss, "--params", &ps]].concat(), "error: --series");
     assert_eq!(std::fs::read_to_string(&as_series).unwrap(), fitted_text);
     refused(&[&["rig", "validate"][..], &series_args, &[&recs, "--params", &f]].concat(), "is a file, not a directory");
+    // Checked before any work: with --plots too, no plot is written; a directory under a file.
+    let pl = s(&d.join("pl"));
+    refused(
+        &[&["rig", "validate"][..], &series_args, &[&recs, "--params", &f, "--plots", &pl]].concat(),
+        "is a file, not a directory",
+    );
+    assert!(!d.join("pl").exists(), "plots written before the refusal");
+    let under = s(&rec.join("sub"));
+    refused(&[&["rig", "validate"][..], &series_args, &[&under, "--params", &f]].concat(), "is under the file");
+    // The table inside a series directory that does not exist yet, spelled two ways.
+    let fresh = d.join("fresh");
+    let (fresh_dotted, fresh_table) = (s(&d.join(".").join("fresh")), s(&fresh.join("one.csv")));
+    refused(
+        &["rig", "validate", &specs, "--data", &ds, "--params", &f, "--table", &fresh_table, "--series", &fresh_dotted],
+        "is also the output --table",
+    );
+    assert!(!fresh.exists());
     assert!(!d.join("t.csv").exists(), "no table when the series cannot be written");
     // A filter the recordings' rate cannot carry is reported at its key in the params file.
     let bad = d.join("bad-filter.yaml");

@@ -230,7 +230,7 @@ fn check_sets(exp: &Experiment, torque_time: &[f64], torque_fs: f64) -> Result<[
     Ok(coverage)
 }
 
-/// The share of a motion set's span (in force samples at the force recording's median rate) that
+/// The share of a motion set's span (in force samples at the force recording's rate) that
 /// the force recording must cover; below it the set is refused (its metrics would describe less
 /// than half of it).
 pub const MIN_SET_FORCE_COVERAGE: f64 = 0.5;
@@ -699,7 +699,7 @@ pub struct Replay {
     splines: Vec<CubicSpline>,
     /// Torque sample times (s, force-sensor clock).
     pub time: Vec<f64>,
-    /// Torque sample rate (Hz, from the median interval).
+    /// Torque sample rate (Hz, [`crate::series::sample_interval`]).
     pub fs: f64,
     /// Measured lateral-flexion torque `-Mx` (N m), raw.
     pub torque: Vec<f64>,

@@ -100,7 +100,7 @@ impl Unit {
 pub const DROPOUT_THRESHOLD: f64 = 1e20;
 
 /// A uniform resampling grid may hold at most this many times the input's samples (plus
-/// [`MAX_GRID_SLACK`]): more means one gap far longer than the median step, which a uniform grid
+/// [`MAX_GRID_SLACK`]): more means one gap far longer than the sampling interval, which a uniform grid
 /// would fill with interpolated points.
 pub const MAX_GRID_FACTOR: usize = 100;
 /// See [`MAX_GRID_FACTOR`].
@@ -114,11 +114,18 @@ pub fn grid_fits(steps: f64, samples: usize) -> bool {
 
 /// The sampling interval of increasing time stamps, robust to missing rows, to jitter and to
 /// stamps rounded coarser than the interval: each step counts as `max(1, floor(step / dt + 1/4))`
-/// intervals (a step of 1.75 intervals or more holds a missing row; jitter of up to +-35 % of the
-/// interval on each stamp never does) and `dt` is the total time over the total count, iterated
-/// from the median step. A recorder at 62.5 Hz whose stamps were written to 10 ms, i.e. in steps
-/// of 10 and 20 ms (median 20 ms: 50 Hz), gives 16 ms; a missing row (one 32 ms step) counts as
-/// two intervals. `None` for fewer than two stamps or a non-positive step.
+/// intervals (a step of 1.75 intervals or more holds missing rows) and `dt` is the total time over
+/// the total count, iterated from the median step. A recorder at 62.5 Hz whose stamps were written
+/// to 10 ms, i.e. in steps of 10 and 20 ms (median 20 ms: 50 Hz), gives 16 ms; a missing row (one
+/// 32 ms step) counts as two intervals; jitter of up to +-35 % of the interval on each stamp
+/// counts as none where no row is missing.
+///
+/// Limits (where missing rows and rounding look alike): stamps written to a resolution `q` of
+/// more than 2/3 of the interval (80 Hz to 10 ms: steps of 10 and 20 ms, all multiples of the
+/// median) read as a faster recorder with rows missing, here 100 Hz; stamps jittered by more than
+/// +-35 %, or jittered and missing rows, drift by a few per cent; a file recorded at two rates
+/// gets one interval between them. [`coarse_stamps`] warns where the first may apply. `None` for
+/// fewer than two stamps or a non-positive step.
 pub fn sample_interval(t: &[f64]) -> Option<f64> {
     let steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
     if steps.is_empty() || steps.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
@@ -138,6 +145,38 @@ pub fn sample_interval(t: &[f64]) -> Option<f64> {
         dt = next;
     }
     Some(dt)
+}
+
+/// The resolution the stamps are written to: the coarsest power of ten (1 s down to 1 ns) that
+/// every stamp is a multiple of (to 1e-9 of its magnitude).
+pub fn stamp_resolution(t: &[f64]) -> f64 {
+    (0..=9)
+        .map(|k| 10f64.powi(-k))
+        .find(|&q| t.iter().all(|&x| ((x / q).round() * q - x).abs() <= 1e-9 * x.abs().max(1.0)))
+        .unwrap_or(0.0)
+}
+
+/// A warning's text when the interval `dt` found for stamps `t` may be [`sample_interval`]'s first
+/// limit: stamps written to more than half the interval, and more than 5 % of the steps counted
+/// as several intervals. Then those rows are missing, or the stamps were rounded from a slower
+/// recorder (80 Hz written to 10 ms reads as 100 Hz with a fifth of the rows missing); the two
+/// look alike. Stamps exactly on their resolution (100 Hz written to 10 ms) or rounded from a rate
+/// the rule does read (62.5 Hz to 10 ms) are not warned about.
+pub fn coarse_stamps(t: &[f64], dt: f64) -> Option<String> {
+    let q = stamp_resolution(t);
+    let steps = t.len().saturating_sub(1);
+    if q <= 0.5 * dt || steps == 0 {
+        return None;
+    }
+    let multi = t.windows(2).filter(|w| ((w[1] - w[0]) / dt + 0.25).floor() >= 2.0).count();
+    let share = multi as f64 / steps as f64;
+    (share > 0.05).then(|| {
+        format!(
+            "the time stamps are written to {q} s and {:.0} % of their steps span several sampling intervals of {dt:.6} s: either that many rows are missing, or the stamps are rounded from a slower recorder (80 Hz written to 0.01 s reads as 100 Hz with a fifth of its rows missing), so the rate ({:.4} Hz) may be wrong; write the stamps with more decimals",
+            100.0 * share,
+            1.0 / dt
+        )
+    })
 }
 
 /// True for a dropped sample: non-finite or `|v| > 1e20`.

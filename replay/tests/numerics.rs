@@ -219,11 +219,6 @@ fn sample_interval_survives_rounded_stamps_and_missing_rows() {
         let dt = sample_interval(&t).unwrap();
         assert!((dt - 0.016).abs() < 1e-5, "{d} decimals: {dt}");
     }
-    // The median alone is fooled by 2 decimals: steps of 10 and 20 ms, median 20 ms (50 Hz).
-    let coarse: Vec<f64> = exact.iter().map(|&x| round(x, 2)).collect();
-    let mut steps: Vec<f64> = coarse.windows(2).map(|w| w[1] - w[0]).collect();
-    steps.sort_by(f64::total_cmp);
-    assert!((steps[steps.len() / 2] - 0.02).abs() < 1e-9);
     // Missing single rows, a run of ten and a 1 s gap count as whole intervals.
     let kept: Vec<f64> = exact
         .iter()
@@ -245,4 +240,31 @@ fn sample_interval_survives_rounded_stamps_and_missing_rows() {
     assert!((sample_interval(&aurora).unwrap() - 0.025).abs() < 1e-12);
     assert_eq!(sample_interval(&[1.0]), None);
     assert_eq!(sample_interval(&[1.0, 1.0, 1.1]), None);
+}
+
+#[test]
+fn stamps_too_coarse_for_their_interval_are_recognised() {
+    use gyrodyn_replay::series::{coarse_stamps, sample_interval, stamp_resolution};
+    // Stamps from an odd start (a clock's time of day), written with `decimals` decimals.
+    let written = |hz: f64, decimals: i32| -> Vec<f64> {
+        let q = 10f64.powi(decimals);
+        (0..2000).map(|i| ((3605.96813 + i as f64 / hz) * q).round() / q).collect()
+    };
+    assert_eq!(stamp_resolution(&written(62.5, 4)), 1e-4);
+    assert_eq!(stamp_resolution(&written(40.0, 3)), 1e-3);
+    assert_eq!(stamp_resolution(&written(62.5, 2)), 1e-2);
+    assert_eq!(stamp_resolution(&[0.5, 1.0, 2.0]), 0.1);
+    // Warned: 80 Hz to 10 ms. Not: 62.5 Hz or 40 Hz to 10 ms (read right), 100 Hz to 10 ms (exact).
+    let cases =
+        [(62.5, 4, false), (40.0, 3, false), (62.5, 2, false), (80.0, 2, true), (40.0, 2, false), (100.0, 2, false)];
+    for (hz, decimals, coarse) in cases {
+        let t = written(hz, decimals);
+        let note = coarse_stamps(&t, sample_interval(&t).unwrap());
+        assert_eq!(note.is_some(), coarse, "{hz} Hz to {decimals} decimals: {note:?}");
+    }
+    // 80 Hz to 10 ms (steps of 10 and 20 ms) reads as 100 Hz with rows missing: the documented
+    // limit, which the warning names.
+    let t = written(80.0, 2);
+    assert!((sample_interval(&t).unwrap() - 0.01).abs() < 1e-9);
+    assert!(coarse_stamps(&t, 0.01).unwrap().contains("written to 0.01 s and 25 % of their steps"));
 }
