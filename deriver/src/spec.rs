@@ -643,7 +643,13 @@ impl<'a> Cx<'a> {
 
     /// An exact unit axis: `x`, `-y`, `+z`, or `[a, b, c]` with rational length.
     fn axis(&mut self, node: &Node, path: &str, what: &str) -> Option<[Q; 3]> {
-        let help = "write `x`, `y`, `z` (optionally signed, e.g. `-y`) or a vector with a rational length such as [0, 0.6, 0.8]; for other directions rotate the mount with `mount.rotation` by a named angle";
+        let help = if path == "gravity.direction" {
+            // No rotation applies to gravity; but exact directions are dense: every angle has one
+            // arbitrarily close (the rational parametrisation of the circle).
+            "write `-z` (down), another signed axis, or a vector with a rational length such as [0, 0.6, -0.8]; an exact direction lies as close as you like to any angle a: [2t/(1+t^2), 0, -(1-t^2)/(1+t^2)] for a fraction t near tan(a/2), e.g. t = 1/5 gives [5/13, 0, -12/13] (22.6 degrees from down)"
+        } else {
+            "write `x`, `y`, `z` (optionally signed, e.g. `-y`) or a vector with a rational length such as [0, 0.6, 0.8]; for other directions rotate the mount with `mount.rotation` by a named angle"
+        };
         match &node.value {
             Value::Str(s) => {
                 let t = s.trim();
@@ -985,6 +991,9 @@ impl<'a> Cx<'a> {
                             Ok(unit) => decl.unit = Some((unit, s)),
                             Err(e) => {
                                 self.err(u.loc, &m.sub("unit"), e);
+                                // Its value in unknown units: no check may judge it (it would
+                                // read the number in the file's units and report a false error).
+                                decl.invalid = true;
                             }
                         }
                     }
@@ -2108,6 +2117,29 @@ head:
         assert_eq!(m.params[2].value, 0.1);
         assert_eq!(m.params[3].value, 0.00614638334);
         assert_eq!(m.params[0].value, 9.81);
+    }
+
+    /// A parameter whose unit cannot be read is reported once: no check judges its number in the
+    /// file's units (a `kg m2` typo in a mm-g file had added a false triangle-inequality error,
+    /// `kilogram` a false implausible-mass warning).
+    #[test]
+    fn an_unknown_unit_is_the_only_diagnostic() {
+        let src = "
+units: {length: mm, mass: g}
+gravity: {magnitude: g}
+parameters: {g: 9810, m: 4500, l: 100, I: 22000000, K: 15000000, J: {value: 0.020, unit: kg m2}}
+head:
+  dofs: [{coordinate: phi, motion: roll}]
+  mass: m
+  com: [0, 0, l]
+  inertia: [J, I, K]
+";
+        let e = parse(src).unwrap_err();
+        let msgs: Vec<String> = e.diagnostics.iter().map(|d| d.message.clone()).collect();
+        assert_eq!(msgs.len(), 1, "{msgs:?}");
+        assert!(msgs[0].contains("unknown unit `m2`"), "{msgs:?}");
+        let e = parse(&src.replace("J: {value: 0.020, unit: kg m2}", "J: {value: 0.020, unit: kg m^2}")).map(|_| ());
+        assert!(e.is_ok(), "the corrected spec parses: {e:?}");
     }
 
     #[test]
