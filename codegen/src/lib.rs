@@ -9,8 +9,11 @@
 //! ```
 //!
 //! The path is relative to the calling crate's `CARGO_MANIFEST_DIR`. The
-//! macro expands, in the calling module, to `Params`, `DOF`,
-//! `COORDINATES` and `Model` (see `gyrodyn-emit` for what they contain).
+//! macro expands, in the calling module, to `Params`, `DOF`, `COORDINATES`,
+//! `LIMITS`, `NOMINAL_RATES` and `Model` (see `gyrodyn-emit` for what they
+//! contain). A layout beyond the default resource limits (64 gyroscopes,
+//! 2,000,000 terms per expression, 1 MiB of YAML) names the limit it needs:
+//! `derive!("specs/big.yaml", max_gyroscopes = 100, max_terms = 5_000_000)`.
 //! Cargo rebuilds the calling crate when the YAML changes. A bad spec is a
 //! `compile_error!` at the macro call naming the file, line and key; the
 //! spec's warnings are compiler warnings there (deprecation notes, the one
@@ -23,20 +26,14 @@
 //! attribute.
 
 use proc_macro::TokenStream;
-
-/// Expands to the equations of motion of the spec at the given path.
+/// Expands to the equations of motion of the spec at the given path; `max_gyroscopes`,
+/// `max_terms` and `max_spec_bytes` raise the resource limits (`derive!("big.yaml", max_terms =
+/// 5_000_000)`), as the CLI's `--max-...` flags do.
 #[proc_macro]
 pub fn derive(input: TokenStream) -> TokenStream {
-    let lit = match syn::parse::<syn::LitStr>(input) {
-        Ok(l) => l,
-        Err(e) => {
-            return syn::Error::new(
-                e.span(),
-                "expected the spec's path as a string literal: derive!(\"specs/x.yaml\")",
-            )
-            .into_compile_error()
-            .into();
-        }
+    let gyrodyn_emit::MacroArgs { path: lit, limits } = match syn::parse::<gyrodyn_emit::MacroArgs>(input) {
+        Ok(a) => a,
+        Err(e) => return e.into_compile_error().into(),
     };
     let math = if cfg!(feature = "libm") { gyrodyn_emit::Math::Libm } else { gyrodyn_emit::Math::Std };
     let Ok(dir) = std::env::var("CARGO_MANIFEST_DIR") else {
@@ -47,8 +44,9 @@ pub fn derive(input: TokenStream) -> TokenStream {
     let path = lit.value();
     // The engine never panics on input; should a bug make it, report it
     // as a compile error rather than a crashed compiler.
-    let result =
-        std::panic::catch_unwind(|| gyrodyn_emit::expand_macro(&path, std::path::Path::new(&dir), math, lit.span()));
+    let result = std::panic::catch_unwind(|| {
+        gyrodyn_emit::expand_macro(&path, std::path::Path::new(&dir), math, &limits, lit.span())
+    });
     match result {
         Ok(Ok(tokens)) => tokens.into(),
         Ok(Err(msg)) => syn::Error::new(lit.span(), msg).into_compile_error().into(),

@@ -23,6 +23,8 @@
 pub mod dag;
 
 use dag::{Dag, Flops, Node};
+/// Resource limits of a derivation (re-exported for `derive!()`'s options).
+pub use gyrodyn_deriver::Limits;
 use gyrodyn_deriver::Output;
 use gyrodyn_deriver::model::Model as SpecModel;
 use gyrodyn_deriver::poly::{Poly, Var, VarKind};
@@ -721,17 +723,18 @@ pub fn expand_macro(
     path: &str,
     manifest_dir: &std::path::Path,
     math: Math,
+    limits: &Limits,
     span: proc_macro2::Span,
 ) -> Result<TokenStream, String> {
     let full = manifest_dir.join(path);
-    let limits = gyrodyn_deriver::Limits::default();
     // Read once: the text serves the derivation and the rendering of its errors and warnings.
-    let invalid =
-        |se: gyrodyn_deriver::diag::SpecError, src: &str| format!("gyrodyn: invalid spec\n{}", se.render(src));
-    let src = gyrodyn_deriver::spec::read_spec_text(&full, &limits).map_err(|se| invalid(se, ""))?;
-    let out = gyrodyn_deriver::derive_str(&src, &full.display().to_string(), &limits).map_err(|e| match e {
+    let invalid = |se: gyrodyn_deriver::diag::SpecError, src: &str| {
+        macro_help(&format!("gyrodyn: invalid spec\n{}", se.render(src)), path)
+    };
+    let src = gyrodyn_deriver::spec::read_spec_text(&full, limits).map_err(|se| invalid(se, ""))?;
+    let out = gyrodyn_deriver::derive_str(&src, &full.display().to_string(), limits).map_err(|e| match e {
         gyrodyn_deriver::Error::Spec(se) => invalid(se, &src),
-        other => format!("gyrodyn: {}:1: {other}", full.display()),
+        other => macro_help(&format!("gyrodyn: {}:1: {other}", full.display()), path),
     })?;
     let track = full.to_string_lossy().into_owned();
     let opts = Options { math, track_path: Some(quote! { #track }) };
@@ -742,6 +745,60 @@ pub fn expand_macro(
         tokens.extend(warning_tokens(&text, span));
     }
     Ok(tokens)
+}
+
+/// The arguments of `derive!("path", option = N, ...)`: the spec's path and the resource limits
+/// ([`MACRO_LIMITS`]) raised from their defaults. Parsed here, not in the proc-macro crate, so
+/// that the tests reach it.
+pub struct MacroArgs {
+    /// The spec's path, relative to the calling crate's `CARGO_MANIFEST_DIR`.
+    pub path: syn::LitStr,
+    /// The limits of the derivation.
+    pub limits: Limits,
+}
+
+impl syn::parse::Parse for MacroArgs {
+    fn parse(input: syn::parse::ParseStream) -> syn::Result<MacroArgs> {
+        let usage = "expected the spec's path as a string literal: derive!(\"specs/x.yaml\"), optionally followed by limits such as `max_gyroscopes = 100`";
+        let path: syn::LitStr = input.parse().map_err(|e| syn::Error::new(e.span(), usage))?;
+        let mut limits = Limits::default();
+        while !input.is_empty() {
+            input.parse::<syn::Token![,]>()?;
+            if input.is_empty() {
+                break;
+            }
+            let key: syn::Ident = input.parse().map_err(|e| syn::Error::new(e.span(), usage))?;
+            input.parse::<syn::Token![=]>()?;
+            let value: syn::LitInt = input.parse()?;
+            let n: usize = value.base10_parse()?;
+            let names: Vec<&str> = MACRO_LIMITS.iter().map(|(o, _)| *o).collect();
+            match key.to_string().as_str() {
+                "max_gyroscopes" => limits.max_gyroscopes = n,
+                "max_terms" => limits.max_terms = n,
+                "max_spec_bytes" => limits.max_spec_bytes = n,
+                other => {
+                    return Err(syn::Error::new(
+                        key.span(),
+                        format!("unknown option `{other}`: derive!() takes {}", names.join(", ")),
+                    ));
+                }
+            }
+        }
+        Ok(MacroArgs { path, limits })
+    }
+}
+
+/// The limits `derive!()` takes as options (`derive!("x.yaml", max_gyroscopes = 100)`), with the
+/// CLI flag that sets each; [`expand_macro`]'s messages name the option, not the flag.
+pub const MACRO_LIMITS: [(&str, &str); 3] =
+    [("max_gyroscopes", "--max-gyroscopes"), ("max_terms", "--max-terms"), ("max_spec_bytes", "--max-spec-bytes")];
+
+/// A message for `derive!()`: the engine's help names the CLI's limit flags (`--max-terms N`);
+/// the macro's options are `max_terms = N`.
+fn macro_help(msg: &str, path: &str) -> String {
+    MACRO_LIMITS.iter().fold(msg.to_string(), |m, (opt, flag)| {
+        m.replace(&format!("`{flag} N`"), &format!("`derive!(\"{path}\", {opt} = N)`"))
+    })
 }
 
 /// A compiler warning at `span` for each of `warnings`: the use of a

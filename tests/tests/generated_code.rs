@@ -250,11 +250,23 @@ fn macro_errors_name_file_line_and_key() {
     let good =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/single_gyro.yaml")).unwrap();
     std::fs::write(dir.join("bad.yaml"), good.replace("m_G: {value: 113.60", "m_G: {value: -113.60")).unwrap();
-    let err = gyrodyn_emit::expand_macro("bad.yaml", &dir, gyrodyn_emit::Math::Std, proc_macro2::Span::call_site())
-        .unwrap_err();
+    let err = gyrodyn_emit::expand_macro(
+        "bad.yaml",
+        &dir,
+        gyrodyn_emit::Math::Std,
+        &Default::default(),
+        proc_macro2::Span::call_site(),
+    )
+    .unwrap_err();
     assert!(err.contains("bad.yaml:") && err.contains("cage.mass") && err.contains("mass must be positive"), "{err}");
-    let err = gyrodyn_emit::expand_macro("missing.yaml", &dir, gyrodyn_emit::Math::Std, proc_macro2::Span::call_site())
-        .unwrap_err();
+    let err = gyrodyn_emit::expand_macro(
+        "missing.yaml",
+        &dir,
+        gyrodyn_emit::Math::Std,
+        &Default::default(),
+        proc_macro2::Span::call_site(),
+    )
+    .unwrap_err();
     assert!(err.contains("missing.yaml") && err.contains("cannot read"), "{err}");
 }
 
@@ -270,13 +282,17 @@ fn macro_turns_spec_warnings_into_compiler_warnings() {
     assert_ne!(with_unused, good);
     std::fs::write(dir.join("warn.yaml"), with_unused).unwrap();
     let span = proc_macro2::Span::call_site();
-    let tokens = gyrodyn_emit::expand_macro("warn.yaml", &dir, gyrodyn_emit::Math::Std, span).unwrap().to_string();
+    let tokens = gyrodyn_emit::expand_macro("warn.yaml", &dir, gyrodyn_emit::Math::Std, &Default::default(), span)
+        .unwrap()
+        .to_string();
     let at = tokens.find("deprecated").expect("a #[deprecated] item carrying the warning");
     let note = &tokens[at..at + tokens[at..].find(")]").unwrap()];
     assert!(note.contains("warn.yaml:") && note.contains("parameter `k_unused` is never used"), "{note}");
     assert!(tokens.contains("let _ = GyrodynSpecWarning"), "the item must be used to warn: {tokens}");
     std::fs::write(dir.join("clean.yaml"), good).unwrap();
-    let tokens = gyrodyn_emit::expand_macro("clean.yaml", &dir, gyrodyn_emit::Math::Std, span).unwrap().to_string();
+    let tokens = gyrodyn_emit::expand_macro("clean.yaml", &dir, gyrodyn_emit::Math::Std, &Default::default(), span)
+        .unwrap()
+        .to_string();
     assert!(!tokens.contains("GyrodynSpecWarning"), "no warning item for a clean spec");
 }
 
@@ -286,4 +302,52 @@ fn error_measures_do_not_hide_nan() {
     assert_eq!([0.5, 2.0, 1.0].into_iter().fold(0.0, worse), 2.0);
     assert!(std::panic::catch_unwind(|| rel(&[f64::NAN], &[1.0])).is_err());
     assert!(std::panic::catch_unwind(|| rel_terms(&[1.0], &[1.0], &[f64::INFINITY])).is_err());
+}
+
+/// `derive!()`'s resource limits are its options: a layout over one is refused with the option
+/// to raise (not the CLI's flag, which a macro user cannot pass), and raising it expands.
+#[test]
+fn macro_limits_are_options_named_in_the_refusal() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let span = proc_macro2::Span::call_site();
+    let tight = gyrodyn_emit::Limits { max_gyroscopes: 0, ..Default::default() };
+    let err = gyrodyn_emit::expand_macro("single_gyro.yaml", &dir, gyrodyn_emit::Math::Std, &tight, span).unwrap_err();
+    assert!(err.contains("derive!(\"single_gyro.yaml\", max_gyroscopes = N)"), "{err}");
+    assert!(!err.contains("--max-gyroscopes"), "{err}");
+    let tight = gyrodyn_emit::Limits { max_terms: 10, ..Default::default() };
+    let err = gyrodyn_emit::expand_macro("single_gyro.yaml", &dir, gyrodyn_emit::Math::Std, &tight, span).unwrap_err();
+    assert!(err.contains("max_terms = N") && !err.contains("--max-terms"), "{err}");
+    let ok = gyrodyn_emit::Limits { max_gyroscopes: 1, ..Default::default() };
+    assert!(gyrodyn_emit::expand_macro("single_gyro.yaml", &dir, gyrodyn_emit::Math::Std, &ok, span).is_ok());
+    // The options as written in a call (a trailing comma too) expand to the same model.
+    mod with_options {
+        gyrodyn_codegen::derive!("../specs/single_gyro.yaml", max_gyroscopes = 1, max_terms = 5_000_000,);
+    }
+    let a = with_options::Model::new(with_options::Params::default());
+    let b = gyrodyn_generated::single_gyro::Model::default();
+    let (q, qd, qdd) = ([0.2, -0.3, 1.0], [0.5, 0.7, 1193.8], [1.0, -2.0, 0.5]);
+    assert_eq!(a.inverse_dynamics(&q, &qd, &qdd), b.inverse_dynamics(&q, &qd, &qdd));
+}
+
+/// `derive!()`'s arguments: the path, then options; anything else is a compile error saying what
+/// the macro takes.
+#[test]
+fn macro_arguments_are_checked() {
+    let parse = |src: &str| syn::parse2::<gyrodyn_emit::MacroArgs>(src.parse().unwrap());
+    let a = parse(r#""specs/x.yaml", max_gyroscopes = 100, max_terms = 5_000_000"#).unwrap();
+    assert_eq!(
+        (a.path.value().as_str(), a.limits.max_gyroscopes, a.limits.max_terms),
+        ("specs/x.yaml", 100, 5_000_000)
+    );
+    assert_eq!(parse(r#""x.yaml""#).unwrap().limits.max_gyroscopes, gyrodyn_emit::Limits::default().max_gyroscopes);
+    let err = |src: &str| parse(src).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(err("3").contains("expected the spec's path as a string literal"), "{}", err("3"));
+    assert!(err(r#""x.yaml", 3"#).contains("optionally followed by limits such as `max_gyroscopes = 100`"));
+    assert!(
+        err(r#""x.yaml", max_gyro = 3"#)
+            .contains("unknown option `max_gyro`: derive!() takes max_gyroscopes, max_terms, max_spec_bytes"),
+        "{}",
+        err(r#""x.yaml", max_gyro = 3"#)
+    );
+    assert!(!err(r#""x.yaml", max_terms = -1"#).is_empty());
 }

@@ -19,9 +19,15 @@ fn the_macro_refuses_every_corpus_spec_with_file_and_line() {
     for spec in corpus() {
         let dir = spec.parent().unwrap();
         let name = spec.file_name().unwrap().to_string_lossy().into_owned();
-        let err = gyrodyn_emit::expand_macro(&name, dir, gyrodyn_emit::Math::Std, proc_macro2::Span::call_site())
-            .err()
-            .unwrap_or_else(|| panic!("{name} was accepted by derive!()"));
+        let err = gyrodyn_emit::expand_macro(
+            &name,
+            dir,
+            gyrodyn_emit::Math::Std,
+            &Default::default(),
+            proc_macro2::Span::call_site(),
+        )
+        .err()
+        .unwrap_or_else(|| panic!("{name} was accepted by derive!()"));
         let located = err.lines().any(|l| {
             l.contains(&name) && l.split(':').nth(1).is_some_and(|n| n.trim().parse::<u32>().is_ok_and(|n| n > 0))
         });
