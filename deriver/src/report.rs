@@ -114,24 +114,106 @@ fn matrix_rows(rows: &[Vec<String>], indent: &str, style: Style) -> String {
     out
 }
 
-/// The whole derivation, step by step, as the thesis's Section 4.2 does it.
+/// Text for a LaTeX document: the characters LaTeX treats specially escaped, and `` `name` ``
+/// (a spec's names) in typewriter.
+fn latex_text(s: &str) -> String {
+    let mut out = String::new();
+    let mut code = false;
+    for c in s.chars() {
+        match c {
+            '`' => {
+                out += if code { "}" } else { "\\texttt{" };
+                code = !code;
+            }
+            '\\' => out += "\\textbackslash{}",
+            '_' | '%' | '$' | '#' | '&' | '{' | '}' => {
+                out.push('\\');
+                out.push(c);
+            }
+            '^' => out += "\\^{}",
+            '~' => out += "\\~{}",
+            c => out.push(c),
+        }
+    }
+    if code {
+        out.push('}');
+    }
+    out
+}
+
+/// An SI unit (`kg m^2`, `m s^-2`, `N m s/rad`) in math mode.
+fn latex_unit(u: &str) -> String {
+    let mut out = String::new();
+    let mut chars = u.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            ' ' => out += "\\,",
+            '^' => {
+                let mut e = String::new();
+                while let Some(&d) = chars.peek() {
+                    if d == '-' || d.is_ascii_digit() {
+                        e.push(d);
+                        chars.next();
+                    } else {
+                        break;
+                    }
+                }
+                out += &format!("^{{{e}}}");
+            }
+            c => out.push(c),
+        }
+    }
+    format!("\\mathrm{{{out}}}")
+}
+
+/// The whole derivation, step by step, as the thesis's Section 4.2 does it. In LaTeX, a complete
+/// document (`pdflatex` with amsmath): text lines escaped, every expression in math mode.
 pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
     let m = &d.model;
     let pr = Printer::new(m, style);
     let latex = style == Style::Latex;
+    // A line of prose with inline math: `$math$` spliced into escaped text.
+    let line = |text: &str, math: &[String]| -> String {
+        if latex {
+            let mut out = String::from("\\noindent ");
+            for (k, part) in text.split("{}").enumerate() {
+                out += &latex_text(part);
+                if let Some(x) = math.get(k) {
+                    let _ = write!(out, "${x}$");
+                }
+            }
+            out + "\\par\n"
+        } else {
+            let mut out = String::from("  ");
+            for (k, part) in text.split("{}").enumerate() {
+                out += part;
+                if let Some(x) = math.get(k) {
+                    out += x;
+                }
+            }
+            out + "\n"
+        }
+    };
     let eq = |lhs: String, rhs: String| {
         if latex { format!("\\[ {lhs} = {rhs} \\]\n") } else { format!("  {lhs} = {rhs}\n") }
     };
     let sec = |n: usize, title: &str| {
-        if latex { format!("\n\\section*{{{n}. {title}}}\n") } else { format!("\n== {n}. {title}\n") }
+        if latex { format!("\n\\section*{{{n}. {}}}\n", latex_text(title)) } else { format!("\n== {n}. {title}\n") }
     };
     let sub = |title: String| {
-        if latex { format!("\n\\subsection*{{{title}}}\n") } else { format!("\n-- {title}\n") }
+        if latex { format!("\n\\subsection*{{{}}}\n", latex_text(&title)) } else { format!("\n-- {title}\n") }
     };
     let nm = |s: &str| if latex { latex_name(s) } else { s.to_string() };
+    let unit = |u: String| if latex { latex_unit(&u) } else { u };
     let names = atom_name(m);
     let mut out = String::new();
-    let _ = writeln!(out, "{}{}", if latex { "% " } else { "# " }, m.name);
+    if latex {
+        let _ = writeln!(out, "% {}: gyrodyn derive --steps --format latex", m.name);
+        out += "\\documentclass{article}\n\\usepackage{amsmath}\n\\usepackage[margin=2cm]{geometry}\n";
+        let _ = writeln!(out, "\\begin{{document}}\n\\section*{{{}}}", latex_text(&m.name));
+    } else {
+        let _ = writeln!(out, "# {}", m.name);
+    }
 
     out += &sec(1, "Coordinates and parameters");
     let qs: Vec<String> = m.coords.iter().map(|c| nm(&c.name)).collect();
@@ -144,26 +226,39 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
             CoordRole::Joint => "joint".into(),
         };
         let kind = if c.kind == JointKind::Revolute { "revolute" } else { "prismatic" };
-        let damp = c.damping.as_ref().map_or(String::new(), |b| format!(", damping {}", pr.poly(b)));
-        let _ = writeln!(out, "  {}: {kind}, {role}{damp}", nm(&c.name));
+        match &c.damping {
+            Some(b) => out += &line(&format!("{{}}: {kind}, {role}, damping {{}}"), &[nm(&c.name), pr.poly(b)]),
+            None => out += &line(&format!("{{}}: {kind}, {role}"), &[nm(&c.name)]),
+        }
     }
     for (i, p) in m.params.iter().enumerate() {
         let est = if p.estimate { " (estimate)" } else { "" };
-        let _ = writeln!(out, "  {} = {} {}{est}", nm(&p.name), p.value, si_unit(m, i));
+        let sep = if latex { "\\ " } else { " " };
+        out += &line(&format!("{{}}{est}"), &[format!("{} = {}{sep}{}", nm(&p.name), p.value, unit(si_unit(m, i)))]);
     }
-    let _ = writeln!(out, "  gravity g_vec = {}", vector(&pr, &m.gravity));
+    out += &line(
+        "gravity {}",
+        &[format!("{} = {}", if latex { "g_\\mathrm{vec}" } else { "g_vec" }, vector(&pr, &m.gravity))],
+    );
 
     out += &sec(2, "DH chains, transforms and Jacobians (one chain per body)");
     for (c, k) in d.chains.iter().zip(&d.kinematics) {
         let body = &m.bodies[c.body];
         out += &sub(format!("body `{}`", body.name));
-        let _ = writeln!(
-            out,
-            "  R_0^N (base rotation), origin {}:{}",
-            vector(&pr, &c.base.pos),
-            mat(&pr, &c.base.rot, "    ")
-        );
-        let _ = writeln!(out, "  DH table (joint variables starred):");
+        if latex {
+            out += &eq(
+                format!("R_0^N \\text{{ (base rotation, origin }} {} \\text{{)}}", vector(&pr, &c.base.pos)),
+                mat(&pr, &c.base.rot, ""),
+            );
+        } else {
+            let _ = writeln!(
+                out,
+                "  R_0^N (base rotation), origin {}:{}",
+                vector(&pr, &c.base.pos),
+                mat(&pr, &c.base.rot, "    ")
+            );
+        }
+        out += &line("DH table (joint variables starred):", &[]);
         let mut rows = vec![vec!["i".to_string(), "theta".into(), "d".into(), "a".into(), "alpha".into()]];
         for (i, l) in c.links.iter().enumerate() {
             match l {
@@ -188,29 +283,67 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
                 ]),
             }
         }
-        let widths: Vec<usize> = (0..5).map(|j| rows.iter().map(|r| r[j].chars().count()).max().unwrap_or(0)).collect();
-        for r in &rows {
-            let cells: Vec<String> = r.iter().enumerate().map(|(j, s)| format!("{s:<w$}", w = widths[j])).collect();
-            let _ = writeln!(out, "    | {} |", cells.join(" | "));
+        if latex {
+            // The angle columns are the chains' own notation (plain text), the others expressions.
+            out += "\\begin{tabular}{lllll}\n";
+            for (i, r) in rows.iter().enumerate() {
+                let cells: Vec<String> = r
+                    .iter()
+                    .enumerate()
+                    .map(|(j, s)| {
+                        if i == 0 || j == 0 || j == 1 || j == 4 || s.starts_with('(') || s.is_empty() {
+                            format!("\\texttt{{{}}}", latex_text(s))
+                        } else {
+                            format!("${s}$")
+                        }
+                    })
+                    .collect();
+                let _ = writeln!(out, "{} \\\\", cells.join(" & "));
+            }
+            out += "\\end{tabular}\n";
+        } else {
+            let widths: Vec<usize> =
+                (0..5).map(|j| rows.iter().map(|r| r[j].chars().count()).max().unwrap_or(0)).collect();
+            for r in &rows {
+                let cells: Vec<String> = r.iter().enumerate().map(|(j, s)| format!("{s:<w$}", w = widths[j])).collect();
+                let _ = writeln!(out, "    | {} |", cells.join(" | "));
+            }
         }
         for (i, a) in k.a.iter().enumerate() {
-            let _ = writeln!(out, "  A_{}^{} ={}", i + 1, i, transform(&pr, a, "    "));
+            if latex {
+                out += &eq(format!("A_{}^{}", i + 1, i), transform(&pr, a, ""));
+            } else {
+                let _ = writeln!(out, "  A_{}^{} ={}", i + 1, i, transform(&pr, a, "    "));
+            }
         }
         if let Some(t) = k.t.last() {
-            let _ = writeln!(out, "  T_{}^0 = A_1 ... A_{} ={}", k.t.len(), k.t.len(), transform(&pr, t, "    "));
+            let n = k.t.len();
+            if latex {
+                out += &eq(format!("T_{n}^0 = A_1 \\cdots A_{n}"), transform(&pr, t, ""));
+            } else {
+                let _ = writeln!(out, "  T_{n}^0 = A_1 ... A_{n} ={}", transform(&pr, t, "    "));
+            }
         }
         let base = crate::kinematics::base_frame(c, k);
         for col in &base.jacobian {
             let cn = nm(&m.coords[col.coord].name);
-            let rule = if col.kind == JointKind::Revolute { "z x (O_n - O)" } else { "z" };
-            let _ = writeln!(out, "  J_v[{cn}] = {rule} = {}", vector(&pr, &col.jv));
-            let _ = writeln!(out, "  J_w[{cn}] = {}", vector(&pr, &col.jw));
+            let rule = match (col.kind == JointKind::Revolute, latex) {
+                (true, true) => "z \\times (O_n - O)",
+                (true, false) => "z x (O_n - O)",
+                (false, _) => "z",
+            };
+            out += &eq(format!("J_v[{cn}] = {rule}"), vector(&pr, &col.jv));
+            out += &eq(format!("J_w[{cn}]"), vector(&pr, &col.jw));
         }
         out += &eq(format!("r_{}^N", nm(&body.name)), vector(&pr, &k.position));
         out += &eq(format!("v_{}^N = R_0^N J_v qd", nm(&body.name)), vector(&pr, &base.velocity));
         out += &eq(format!("w_{}^0 = J_w qd", nm(&body.name)), vector(&pr, &base.omega0));
         out += &eq(format!("w_{}^n = (R_n^0)^T w^0", nm(&body.name)), vector(&pr, &k.omega_frame));
-        let _ = writeln!(out, "  to principal axes:{}", mat(&pr, &c.to_body, "    "));
+        if latex {
+            out += &eq("R_\\text{to principal axes}".into(), mat(&pr, &c.to_body, ""));
+        } else {
+            let _ = writeln!(out, "  to principal axes:{}", mat(&pr, &c.to_body, "    "));
+        }
         out += &eq(format!("w_{}^B (principal axes B)", nm(&body.name)), vector(&pr, &k.omega_body));
     }
 
@@ -229,10 +362,24 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
         out += &sub(format!("body `{}`", m.bodies[bl.body].name));
         for p in &bl.partials {
             let c = nm(&m.coords[p.coord].name);
-            out += &eq(format!("dK_{b}/d{c}_dot"), pr.poly(&p.dk_dqd));
-            out += &eq(format!("d/dt(dK_{b}/d{c}_dot)"), pr.poly(&p.ddt_dk_dqd));
-            out += &eq(format!("dK_{b}/d{c}"), pr.poly(&p.dk_dq));
-            out += &eq(format!("dP_{b}/d{c}"), pr.poly(&p.dp_dq));
+            let labels = if latex {
+                [
+                    format!("\\partial K_{{{b}}} / \\partial \\dot{{{c}}}"),
+                    format!("\\frac{{d}}{{dt}} \\left( \\partial K_{{{b}}} / \\partial \\dot{{{c}}} \\right)"),
+                    format!("\\partial K_{{{b}}} / \\partial {c}"),
+                    format!("\\partial P_{{{b}}} / \\partial {c}"),
+                ]
+            } else {
+                [
+                    format!("dK_{b}/d{c}_dot"),
+                    format!("d/dt(dK_{b}/d{c}_dot)"),
+                    format!("dK_{b}/d{c}"),
+                    format!("dP_{b}/d{c}"),
+                ]
+            };
+            for (label, poly) in labels.into_iter().zip([&p.dk_dqd, &p.ddt_dk_dqd, &p.dk_dq, &p.dp_dq]) {
+                out += &eq(label, pr.poly(poly));
+            }
         }
     }
 
@@ -243,6 +390,9 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
 
     out += &sec(6, "Grouped equations");
     out += &equations_text(d, eqs, style);
+    if latex {
+        out += "\\end{document}\n";
+    }
     out
 }
 
