@@ -157,7 +157,22 @@ enum Check {
         locs: Vec<Loc>,
         path: String,
     },
+    /// A warning when a body's radius of gyration `sqrt(max I / m)` is outside
+    /// [`GYRATION_RANGE_M`]: a mass and an inertia in inconsistent units (a 4.5 g head in a gram
+    /// file with its inertia in kg m^2), which the magnitude checks alone pass.
+    Gyration {
+        /// The body (`head`, `gyroscopes[0].cage`, ...).
+        what: String,
+        mass: Poly,
+        inertia: Vec<Poly>,
+        loc: Loc,
+        path: String,
+    },
 }
+
+/// The radii of gyration (m) a part of a head-worn device can have: a wheel of a few millimetres
+/// to a head (about 5 cm) with a margin of ten.
+pub const GYRATION_RANGE_M: (f64, f64) = (1e-3, 0.5);
 
 struct Cx<'a> {
     file: &'a str,
@@ -1159,6 +1174,26 @@ impl<'a> Cx<'a> {
         Some(v)
     }
 
+    /// Queues the radius-of-gyration check of a body whose mass and moments were read.
+    fn gyration(
+        &mut self,
+        what: &str,
+        mass: Option<&Poly>,
+        inertia: Option<&[Poly; 3]>,
+        node: Option<&Node>,
+        path: &str,
+    ) {
+        if let (Some(m), Some(i), Some(n)) = (mass, inertia, node) {
+            self.checks.push(Check::Gyration {
+                what: what.to_string(),
+                mass: m.clone(),
+                inertia: i.to_vec(),
+                loc: n.loc,
+                path: path.to_string(),
+            });
+        }
+    }
+
     fn mass(&mut self, node: &Node, path: &str) -> Option<Poly> {
         let p = self.scalar(node, path, "a mass", Dim::MASS, false)?;
         self.checks.push(Check::Physical(Constraint {
@@ -1366,6 +1401,7 @@ impl<'a> Cx<'a> {
         let inertia = self
             .required(&h, "inertia", "the head's principal moments of inertia")
             .and_then(|n| self.inertia(n, "head.inertia"));
+        self.gyration("the head", mass.as_ref(), inertia.as_ref(), h.get("inertia"), "head.inertia");
         let axes = match h.get("axes") {
             Some(n) => self.rotation(n, "head.axes", "the head's principal axes"),
             None => Some(Mat3::identity()),
@@ -1422,6 +1458,7 @@ impl<'a> Cx<'a> {
             let cin = self
                 .required(&cage, "inertia", "the cage's principal moments")
                 .and_then(|n| self.inertia(n, &cage.sub("inertia")));
+            self.gyration("the cage", cmass.as_ref(), cin.as_ref(), cage.get("inertia"), &cage.sub("inertia"));
             let caxes = match cage.get("axes") {
                 Some(n) => self.rotation(n, &cage.sub("axes"), "the cage's principal axes"),
                 None => Some(Mat3::identity()),
@@ -1434,6 +1471,7 @@ impl<'a> Cx<'a> {
             let win = self
                 .required(&wheel, "inertia", "the wheel's principal moments")
                 .and_then(|n| self.inertia(n, &wheel.sub("inertia")));
+            self.gyration("the wheel", wmass.as_ref(), win.as_ref(), wheel.get("inertia"), &wheel.sub("inertia"));
             let (Some(pos), Some(rot), Some(gaxis), Some(saxis), Some(gdamp), Some(sdamp)) =
                 (pos, rot, gaxis, saxis, gdamp, sdamp)
             else {
@@ -1657,6 +1695,13 @@ impl<'a> Cx<'a> {
             let mass = self.required(&m, "mass", "the body's mass").and_then(|n| self.mass(n, &m.sub("mass")));
             let inertia =
                 self.required(&m, "inertia", "the principal moments").and_then(|n| self.inertia(n, &m.sub("inertia")));
+            self.gyration(
+                &format!("body `{name}`"),
+                mass.as_ref(),
+                inertia.as_ref(),
+                m.get("inertia"),
+                &m.sub("inertia"),
+            );
             let base = match m.get("base") {
                 None => Some(Transform::identity()),
                 Some(n) => self.base(n, &m.sub("base")),
@@ -1961,6 +2006,7 @@ impl<'a> Cx<'a> {
             .filter(|c| {
                 let polys: Vec<&Poly> = match c {
                     Check::Plausible { polys, .. } => polys.iter().collect(),
+                    Check::Gyration { mass, inertia, .. } => std::iter::once(mass).chain(inertia).collect(),
                     Check::Physical(c) => c.polys(),
                 };
                 !uses_invalid(&polys)
@@ -2017,6 +2063,37 @@ impl<'a> Cx<'a> {
                         ));
                     }
                 }
+                Check::Gyration { .. } if units_failed => {}
+                Check::Gyration { what, mass, inertia, loc, path } => {
+                    let eval = |p: &Poly| p.eval(&|v| crate::eval::constant_value(&vals, v));
+                    let m = eval(&mass);
+                    let i_max = inertia.iter().map(eval).fold(0.0, f64::max);
+                    // A value the magnitude checks already named is not warned about again.
+                    let from: Vec<usize> =
+                        std::iter::once(&mass).chain(&inertia).flat_map(|p| self.params_in(p)).collect();
+                    let echoed = warned.iter().flatten().any(|i| from.contains(i));
+                    if !(m.is_finite() && m > 0.0 && i_max.is_finite() && i_max > 0.0) || echoed {
+                        continue;
+                    }
+                    let r = (i_max / m).sqrt();
+                    let (lo, hi) = GYRATION_RANGE_M;
+                    if r < lo || r > hi {
+                        let (l, mu, _) = &self.units.names;
+                        self.warn(
+                            loc,
+                            &path,
+                            format!(
+                                "{what}: its radius of gyration sqrt(I/m) is {} m (largest moment {} kg m^2 over a mass of {} kg), implausible for a part of a head-worn device ({lo} to {hi} m)",
+                                four_digits(r),
+                                four_digits(i_max),
+                                four_digits(m)
+                            ),
+                        )
+                        .help = Some(format!(
+                            "the mass and the moments are probably in different units: this file's lengths are in {l} and masses in {mu} (see `units`); give either an explicit `unit`"
+                        ));
+                    }
+                }
                 Check::Physical(c) => {
                     if let Some((message, help)) = c.violation(&vals, params) {
                         self.err(c.loc, &c.path, message).help = help;
@@ -2033,6 +2110,16 @@ impl Cx<'_> {
     /// The declared parameters a value depends on, by index, in order.
     fn params_in(&self, poly: &Poly) -> Vec<usize> {
         poly.param_indices().into_iter().filter(|&i| i < self.params.len()).collect()
+    }
+}
+
+/// A number to four significant digits, in scientific notation outside [1e-3, 1e4).
+fn four_digits(x: f64) -> String {
+    if (1e-3..1e4).contains(&x.abs()) {
+        let d = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+        format!("{x:.d$}")
+    } else {
+        format!("{x:.3e}")
     }
 }
 
@@ -2140,6 +2227,37 @@ head:
         assert!(msgs[0].contains("unknown unit `m2`"), "{msgs:?}");
         let e = parse(&src.replace("J: {value: 0.020, unit: kg m2}", "J: {value: 0.020, unit: kg m^2}")).map(|_| ());
         assert!(e.is_ok(), "the corrected spec parses: {e:?}");
+    }
+
+    /// A mass and moments in inconsistent units pass each magnitude check but not the radius
+    /// of gyration: a 4.5 g head (4.5 typed for 4500 in a gram file) with a 0.02 kg m^2 moment.
+    #[test]
+    fn an_implausible_radius_of_gyration_is_warned_about() {
+        let gyr = |src: &str| -> Vec<String> {
+            parse(src)
+                .unwrap()
+                .warnings
+                .iter()
+                .filter(|w| w.message.contains("radius of gyration"))
+                .map(|w| format!("{}: {}", w.path, w.message))
+                .collect()
+        };
+        assert!(gyr(MINIMAL).is_empty(), "{:?}", gyr(MINIMAL));
+        let light = gyr(&MINIMAL.replace("m: 2,", "m: 0.0045,"));
+        assert_eq!(light.len(), 1, "{light:?}");
+        assert!(
+            light[0].starts_with("head.inertia: the head: its radius of gyration sqrt(I/m) is 1.491 m"),
+            "{light:?}"
+        );
+        let tiny = gyr(&MINIMAL.replace("I: 0.01", "I: 1e-13"));
+        assert!(tiny.len() == 1 && tiny[0].contains("2.236e-7 m"), "{tiny:?}");
+        // Not on top of a magnitude warning about the same parameter (a 0.5 g mass).
+        let both = parse(&MINIMAL.replace("m: 2,", "m: 0.0005,")).unwrap();
+        let msgs: Vec<&str> = both.warnings.iter().map(|w| w.message.as_str()).collect();
+        assert!(
+            msgs.iter().any(|m| m.contains("a mass of")) && !msgs.iter().any(|m| m.contains("gyration")),
+            "{msgs:?}"
+        );
     }
 
     #[test]
