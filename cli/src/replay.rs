@@ -322,7 +322,7 @@ fn check_angle_steps(file: &str, name: &str, t: &[f64], v: &[f64]) -> Result<(),
 
 /// Whether coordinate `i`'s value (for a revolute one, its sine or cosine) appears in any torque:
 /// if not (a symmetric wheel's spin angle), its rate alone determines them.
-fn position_enters(out: &Output, i: usize) -> bool {
+pub(crate) fn position_enters(out: &Output, i: usize) -> bool {
     use gyrodyn_deriver::poly::VarKind;
     out.derivation.tau.iter().any(|p| {
         p.vars().iter().any(|v| matches!(v.kind(), VarKind::Pos | VarKind::Sin | VarKind::Cos) && v.index() == i)

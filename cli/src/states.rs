@@ -120,7 +120,19 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String], params: Option<&Path
     let file = input.display().to_string();
     let text = crate::read_text(input, crate::MAX_CSV_BYTES)?;
     let names: Vec<String> = m.coords.iter().map(|c| c.name.clone()).collect();
-    let states = read_states(&text, &file, &names)?;
+    // A wheel may be left out of the file entirely: it spins at the spec's nominal rate (as in
+    // replay), where its angle does not enter the torques.
+    let defaults: Vec<Option<f64>> = (0..m.coords.len())
+        .map(|i| m.coords[i].nominal_rate.filter(|_| !crate::replay::position_enters(out, i)))
+        .collect();
+    let (states, defaulted) = read_states(&text, &file, &names, &defaults)?;
+    for i in defaulted {
+        eprintln!(
+            "note: {file} has no `{0}`, `{0}_dot`, `{0}_ddot` columns: `{0}` spins at the spec's nominal rate {1:.4} rad/s (its angle does not enter the torques)",
+            names[i],
+            defaults[i].unwrap_or(0.0)
+        );
+    }
     // The state furthest outside the spec's limits per coordinate (degrees given as rad, the
     // wrong column): warned, as replay does.
     for (i, c) in m.coords.iter().enumerate() {
@@ -152,11 +164,13 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String], params: Option<&Path
 /// Parses a CSV of states for the named coordinates, each with its file line.
 /// Errors name the row (1-based data row and file line) and the column; a
 /// header without data rows gives no states (and `eval` a header-only CSV).
-pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<(State, u64)>, Failure> {
+/// A coordinate with a `defaults` rate may be absent from the header altogether (all three
+/// columns): it then has that rate, zero angle and acceleration; the second value lists them.
+pub fn read_states(text: &str, file: &str, coords: &[String], defaults: &[Option<f64>]) -> Result<StatesRead, Failure> {
     if text.trim().is_empty() {
         return Err(Failure::input(format!(
             "{file}:1: error: the file is empty: expected a header row naming the columns {}",
-            expected_columns(coords)
+            expected_columns(coords, defaults)
         )));
     }
     let mut rdr =
@@ -172,10 +186,18 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<(Sta
             return Err(Failure::input(format!("{file}:1: error: column `{h}` appears twice in the header")));
         }
     }
+    let absent = |c: &String| ["", "_dot", "_ddot"].iter().all(|s| !col.contains_key(format!("{c}{s}").as_str()));
+    let defaulted: Vec<usize> =
+        (0..coords.len()).filter(|&i| defaults.get(i).copied().flatten().is_some() && absent(&coords[i])).collect();
     let mut need = Vec::new();
-    for c in coords {
-        for suffix in ["", "_dot", "_ddot"] {
+    let mut slot = Vec::new();
+    for (i, c) in coords.iter().enumerate() {
+        if defaulted.contains(&i) {
+            continue;
+        }
+        for (k, suffix) in ["", "_dot", "_ddot"].iter().enumerate() {
             need.push(format!("{c}{suffix}"));
+            slot.push((i, k));
         }
     }
     let missing: Vec<&String> = need.iter().filter(|n| !col.contains_key(n.as_str())).collect();
@@ -187,7 +209,7 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<(Sta
             "{file}:1: error: missing column{} {}{hint}; the header must name {}{}",
             if missing.len() == 1 { "" } else { "s" },
             list.join(", "),
-            expected_columns(coords),
+            expected_columns(coords, defaults),
             gyrodyn_replay::csv_hints::separator_hint(&fields)
         )));
     }
@@ -200,6 +222,9 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<(Sta
         let rec = rec.map_err(|e| crate::table::record_failure(text, file, &e, row))?;
         let line = crate::table::record_line(&mut lines, rec.position(), row);
         let mut st = State { q: vec![0.0; n], qd: vec![0.0; n], qdd: vec![0.0; n] };
+        for &i in &defaulted {
+            st.qd[i] = defaults[i].unwrap_or(0.0);
+        }
         for (k, &j) in idx.iter().enumerate() {
             let cell = rec.get(j).unwrap_or("");
             let v: f64 = cell.parse().map_err(|_| {
@@ -214,17 +239,33 @@ pub fn read_states(text: &str, file: &str, coords: &[String]) -> Result<Vec<(Sta
                     need[k]
                 )));
             }
-            match k % 3 {
-                0 => st.q[k / 3] = v,
-                1 => st.qd[k / 3] = v,
-                _ => st.qdd[k / 3] = v,
+            let (i, which) = slot[k];
+            match which {
+                0 => st.q[i] = v,
+                1 => st.qd[i] = v,
+                _ => st.qdd[i] = v,
             }
         }
         states.push((st, line));
     }
-    Ok(states)
+    Ok((states, defaulted))
 }
 
-fn expected_columns(coords: &[String]) -> String {
-    coords.iter().map(|c| format!("`{c}`, `{c}_dot`, `{c}_ddot`")).collect::<Vec<_>>().join("; ")
+fn expected_columns(coords: &[String], defaults: &[Option<f64>]) -> String {
+    coords
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let cols = format!("`{c}`, `{c}_dot`, `{c}_ddot`");
+            if defaults.get(i).copied().flatten().is_some() {
+                format!("{cols} (or none of them: the nominal speed)")
+            } else {
+                cols
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
 }
+
+/// The states read from a file, each with its line, and the coordinates left at their defaults.
+pub type StatesRead = (Vec<(State, u64)>, Vec<usize>);

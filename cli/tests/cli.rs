@@ -408,3 +408,32 @@ fn emit_refuses_options_it_would_ignore() {
     assert!(stderr(&o).contains("error: cannot read the specs directory /nonexistent-specs"), "{}", stderr(&o));
     assert!(!std::path::Path::new("/tmp/gyrodyn-never-written").exists());
 }
+
+/// A wheel left out of eval's file spins at the spec's nominal rate (as in replay): the same
+/// torques as its columns written out with that rate, and a note; leaving out part of its columns
+/// is still an error, and a coordinate without a nominal rate cannot be left out.
+#[test]
+fn eval_runs_an_omitted_wheel_at_its_nominal_rate() {
+    let rate = 11400.0 * std::f64::consts::PI / 30.0;
+    let full = format!(
+        "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0.2,0.3,0.05,0.5,-1,0,{rate},0\n"
+    );
+    let (code, with, err) = eval_error(&full, &[]);
+    assert_eq!(code, 0, "{err}");
+    let (code, without, err) =
+        eval_error("phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot\n0.1,0.2,0.3,0.05,0.5,-1\n", &[]);
+    assert_eq!(code, 0, "{err}");
+    // (The nominal rate is the spec's exact rpm in rad/s; the written one rounds it.)
+    let nums = |t: &str| -> Vec<f64> { t.lines().nth(1).unwrap().split(',').map(|x| x.parse().unwrap()).collect() };
+    for (a, b) in nums(&without).iter().zip(nums(&with)) {
+        assert!((a - b).abs() <= 1e-12 * b.abs(), "{without} against {with}");
+    }
+    assert!(err.contains("`gamma` spins at the spec's nominal rate 1193.8052 rad/s"), "{err}");
+    let (code, _, err) =
+        eval_error("phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma_dot\n0.1,0.2,0.3,0.05,0.5,-1,100\n", &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("missing columns `gamma`, `gamma_ddot`"), "{err}");
+    let (code, _, err) = eval_error("phi,phi_dot,phi_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0.2,0.3,0,1,0\n", &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("`alpha`"), "{err}");
+}
