@@ -22,7 +22,9 @@ pub enum Format {
     Json,
 }
 
-fn si_unit(model: &Model, i: usize) -> String {
+/// The SI unit of parameter `i` as a reader writes it: `rad` for an angle, `N m s/rad` and `N s/m`
+/// for damping, else the dimension's base units (`kg m^2`, `m s^-2`).
+pub fn si_unit(model: &Model, i: usize) -> String {
     let p = &model.params[i];
     if p.angle {
         return "rad".into();

@@ -356,9 +356,10 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     let fields: Vec<TokenStream> = m
         .params
         .iter()
-        .map(|p| {
+        .enumerate()
+        .map(|(i, p)| {
             let id = format_ident!("{}", p.name);
-            let unit = if p.angle { "rad".to_string() } else { p.dim.map_or("1".into(), |d| d.to_string()) };
+            let unit = gyrodyn_deriver::report::si_unit(m, i);
             let mut doc =
                 if p.estimate { format!("`{}` ({unit}, estimate)", p.name) } else { format!("`{}` ({unit})", p.name) };
             if let Some(note) = &p.note {

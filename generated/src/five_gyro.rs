@@ -56,11 +56,11 @@ pub struct Params {
     pub I_Hyy: f64,
     /// `I_Hzz` (kg m^2)
     pub I_Hzz: f64,
-    /// `b_psi` (kg m^2 s^-1, estimate)
+    /// `b_psi` (N m s/rad, estimate)
     pub b_psi: f64,
-    /// `b_theta` (kg m^2 s^-1, estimate)
+    /// `b_theta` (N m s/rad, estimate)
     pub b_theta: f64,
-    /// `b_phi` (kg m^2 s^-1, estimate)
+    /// `b_phi` (N m s/rad, estimate)
     pub b_phi: f64,
     /// `m_G` (kg)
     pub m_G: f64,

@@ -82,13 +82,13 @@ pub struct Params {
     pub I_Wxx: f64,
     /// `I_Wzz` (kg m^2)
     pub I_Wzz: f64,
-    /// `b_psi` (kg m^2 s^-1)
+    /// `b_psi` (N m s/rad)
     pub b_psi: f64,
-    /// `b_theta` (kg m^2 s^-1)
+    /// `b_theta` (N m s/rad)
     pub b_theta: f64,
-    /// `b_phi` (kg m^2 s^-1)
+    /// `b_phi` (N m s/rad)
     pub b_phi: f64,
-    /// `b_alpha` (kg m^2 s^-1)
+    /// `b_alpha` (N m s/rad)
     pub b_alpha: f64,
 }
 impl Default for Params {

@@ -82,11 +82,11 @@ pub struct Params {
     pub I_Wzz: f64,
     /// `g` (m s^-2)
     pub g: f64,
-    /// `b_phi` (kg m^2 s^-1, estimate)
+    /// `b_phi` (N m s/rad, estimate)
     pub b_phi: f64,
-    /// `b_alpha` (kg m^2 s^-1, estimate)
+    /// `b_alpha` (N m s/rad, estimate)
     pub b_alpha: f64,
-    /// `b_gamma` (kg m^2 s^-1, estimate)
+    /// `b_gamma` (N m s/rad, estimate)
     pub b_gamma: f64,
 }
 impl Default for Params {

@@ -82,13 +82,13 @@ pub struct Params {
     pub tilt: f64,
     /// `turn` (rad): mount turn about the tilted z axis
     pub turn: f64,
-    /// `b_theta` (kg m^2 s^-1, estimate)
+    /// `b_theta` (N m s/rad, estimate)
     pub b_theta: f64,
-    /// `b_phi` (kg m^2 s^-1, estimate)
+    /// `b_phi` (N m s/rad, estimate)
     pub b_phi: f64,
-    /// `b_alpha` (kg m^2 s^-1, estimate)
+    /// `b_alpha` (N m s/rad, estimate)
     pub b_alpha: f64,
-    /// `b_gamma` (kg m^2 s^-1, estimate)
+    /// `b_gamma` (N m s/rad, estimate)
     pub b_gamma: f64,
 }
 impl Default for Params {

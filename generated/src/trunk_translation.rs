@@ -58,9 +58,9 @@ pub struct Params {
     pub I_Hyy: f64,
     /// `I_Hzz` (kg m^2)
     pub I_Hzz: f64,
-    /// `b_x` (kg s^-1)
+    /// `b_x` (N s/m)
     pub b_x: f64,
-    /// `b_z` (kg s^-1)
+    /// `b_z` (N s/m)
     pub b_z: f64,
     /// `x_G` (m)
     pub x_G: f64,

@@ -58,9 +58,9 @@ pub struct Params {
     pub I_Hyy: f64,
     /// `I_Hzz` (kg m^2)
     pub I_Hzz: f64,
-    /// `b_theta` (kg m^2 s^-1)
+    /// `b_theta` (N m s/rad)
     pub b_theta: f64,
-    /// `b_phi` (kg m^2 s^-1)
+    /// `b_phi` (N m s/rad)
     pub b_phi: f64,
     /// `x_C` (m)
     pub x_C: f64,
@@ -84,7 +84,7 @@ pub struct Params {
     pub I_WCzz: f64,
     /// `d_WC` (m)
     pub d_WC: f64,
-    /// `b_aC` (kg m^2 s^-1)
+    /// `b_aC` (N m s/rad)
     pub b_aC: f64,
     /// `x_R` (m)
     pub x_R: f64,
