@@ -20,6 +20,7 @@ macro_rules! eprintln {
     }};
 }
 
+mod free;
 mod numbers;
 mod params;
 mod replay;
@@ -145,6 +146,10 @@ enum Cmd {
         /// Also write the states used (`c`, `c_dot`, `c_ddot`).
         #[arg(long)]
         with_states: bool,
+        /// A coordinate the file does not give, integrated from the equations with no torque on
+        /// it (a passive gimbal) instead of held at rest; repeat for several.
+        #[arg(long, value_name = "COORDINATE")]
+        free: Vec<String>,
         #[command(flatten)]
         deriv: replay::DerivArgs,
         #[command(flatten)]
@@ -540,9 +545,9 @@ fn run(cli: Cli) -> Result<String, Failure> {
             let out = derive(&spec, &limits.limits())?;
             states::eval_csv(&out, &input, &set, params.as_deref())
         }
-        Cmd::Replay { spec, motion, params, with_states, deriv, limits } => {
+        Cmd::Replay { spec, motion, params, with_states, free, deriv, limits } => {
             let out = derive(&spec, &limits.limits())?;
-            replay::replay(&out, &motion, params.as_deref(), &deriv, with_states)
+            replay::replay(&out, &motion, params.as_deref(), &deriv, with_states, &free)
         }
         Cmd::Compare(args) => {
             if let Some(plot) = &args.plot {

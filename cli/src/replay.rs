@@ -367,8 +367,9 @@ fn end_matched_trend(x: &[f64], k: usize) -> impl Fn(usize) -> f64 {
     }
 }
 
-/// Builds the states of `out`'s coordinates from a motion table.
-pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motion, Failure> {
+/// Builds the states of `out`'s coordinates from a motion table; the coordinates `free` (indices,
+/// absent from the table) are left at rest for [`crate::free::integrate`] to fill.
+pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize]) -> Result<Motion, Failure> {
     let m = &out.derivation.model;
     let t = &table.time;
     let n = t.len();
@@ -376,6 +377,9 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs) -> Result<Motio
     let mut notes = Vec::new();
     let mut missing = Vec::new();
     for (i, c) in m.coords.iter().enumerate() {
+        if free.contains(&i) {
+            continue;
+        }
         let rate_alone = table.index(&format!("{}_dot", c.name)).is_some() && !position_enters(out, i);
         if table.index(&c.name).is_none() && c.nominal_rate.is_none() && !rate_alone {
             missing.push(c.name.clone());
@@ -643,12 +647,47 @@ pub fn replay(
     params: Option<&Path>,
     a: &DerivArgs,
     with_states: bool,
+    free: &[String],
 ) -> Result<String, Failure> {
     let (resolved, _) = resolve_optional(spec_out, params)?;
     let table = Table::load(motion)?;
-    let mo = motion_states(&table, spec_out, a)?;
+    let m = &spec_out.derivation.model;
+    let mut free_idx = Vec::new();
+    for name in free {
+        let Some(i) = m.coords.iter().position(|c| c.name == *name) else {
+            let names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
+            return Err(Failure::input(format!(
+                "error: --free `{name}` is not a coordinate of the spec (its coordinates: {})",
+                names.join(", ")
+            )));
+        };
+        if free_idx.contains(&i) {
+            return Err(Failure::input(format!("error: --free `{name}` is given twice")));
+        }
+        if let Some(col) = ["", "_dot", "_ddot"].iter().map(|s| format!("{name}{s}")).find(|c| table.index(c).is_some())
+        {
+            return Err(Failure::input(format!(
+                "{}:1: error: --free `{name}`, but the file gives `{col}`: a free coordinate is computed, not read; leave the column out or do not free it",
+                table.file
+            )));
+        }
+        free_idx.push(i);
+    }
+    if free_idx.len() == m.coords.len() {
+        return Err(Failure::input("error: every coordinate is --free: at least one must come from the motion file"));
+    }
+    let mut mo = motion_states(&table, spec_out, a, &free_idx)?;
     for n in &mo.notes {
-        eprintln!("{n}");
+        // A free coordinate's "not in the file, held at its nominal rate" would mislead.
+        if !free_idx.iter().any(|&i| n.starts_with(&format!("note: `{}` is not in", m.coords[i].name))) {
+            eprintln!("{n}");
+        }
+    }
+    let torques = Torques::new(spec_out, &resolved);
+    if !free_idx.is_empty() {
+        for n in crate::free::integrate(&mut mo, &free_idx, &torques, m, &table.file)? {
+            eprintln!("{n}");
+        }
     }
     let (t0, t1, edge) = (mo.time[0], mo.time[mo.time.len() - 1], a.edge_s(sample_dt(&mo.time)));
     if edge > 0.0 && t1 - t0 > 2.0 * edge {
@@ -665,8 +704,6 @@ pub fn replay(
             t1 - t0
         );
     }
-    let m = &spec_out.derivation.model;
-    let torques = Torques::new(spec_out, &resolved);
     let names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
     let mut s = String::with_capacity(mo.time.len() * names.len() * 25 * if with_states { 4 } else { 1 } + 64);
     s += "time,";
@@ -1281,7 +1318,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
     // Recordings.
     let mut recs = Vec::new();
     for (mtab, ttab) in &tables {
-        let mo = motion_states(mtab, out, &a.deriv)?;
+        let mo = motion_states(mtab, out, &a.deriv, &[])?;
         for n in &mo.notes {
             eprintln!("{n}");
         }

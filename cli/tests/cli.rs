@@ -437,3 +437,117 @@ fn eval_runs_an_omitted_wheel_at_its_nominal_rate() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("`alpha`"), "{err}");
 }
+
+/// `replay --free`: a passive gimbal's answer to a prescribed head motion, checked two
+/// independent ways. (1) The single gyroscope's gimbal equation as printed in the README,
+/// `a5 alpha_ddot - I_Wzz cos(alpha) phi_dot gamma_dot - a2 sin(alpha) cos(alpha) phi_dot^2 +
+/// b_alpha alpha_dot = 0`, integrated here by a fine RK4 with the exact head motion, gives the
+/// same gimbal angle. (2) The Newton–Euler oracle at the written states: no torque on the free
+/// coordinates (five free gimbals on a three-axis head), the written torque on the others.
+#[test]
+fn replay_free_integrates_a_passive_gimbal() {
+    let w = std::f64::consts::PI; // 0.5 Hz
+    let phi = |t: f64| (0.3 * (w * t).sin(), 0.3 * w * (w * t).cos(), -0.3 * w * w * (w * t).sin());
+    let mut csv = String::from("time,phi,phi_dot,phi_ddot\n");
+    for i in 0..=300 {
+        let t = i as f64 * 0.002;
+        let (p, pd, pdd) = phi(t);
+        csv += &format!("{t:.3},{p:.15e},{pd:.15e},{pdd:.15e}\n");
+    }
+    let input = tmp("free-head.csv", &csv);
+    let o = gyrodyn(&[
+        "replay",
+        "specs/single_gyro.yaml",
+        "--motion",
+        &s(&input),
+        "--derivatives",
+        "none",
+        "--free",
+        "alpha",
+        "--with-states",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`alpha` is free"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("leaves its limits"), "a free gimbal runs into its stops: {}", stderr(&o));
+    let rows: Vec<Vec<f64>> =
+        stdout(&o).lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    let head: Vec<String> = stdout(&o).lines().next().unwrap().split(',').map(str::to_string).collect();
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    // (1) The README's equation, with the spec's values.
+    let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
+    let a2 = v("I_Gzz") + v("I_Wzz") - v("I_Gxx") - v("I_Wxx");
+    let a5 = v("I_Gyy") + v("I_Wxx");
+    let (iw, b, rate) = (v("I_Wzz"), v("b_alpha"), m.coords[2].nominal_rate.unwrap());
+    let f = |t: f64, a: f64, ad: f64| {
+        let (_, pd, _) = phi(t);
+        (ad, (iw * a.cos() * pd * rate + a2 * a.sin() * a.cos() * pd * pd - b * ad) / a5)
+    };
+    let (mut a, mut ad, h) = (0.0f64, 0.0f64, 1e-5);
+    let mut worst = 0.0f64;
+    for i in 0..=60_000 {
+        let t = i as f64 * h;
+        if i % 200 == 0 {
+            let r = &rows[i / 200];
+            assert!((r[col("time")] - t).abs() < 1e-9);
+            worst = worst.max((r[col("alpha")] - a).abs() / (1.0 + a.abs()));
+        }
+        let k1 = f(t, a, ad);
+        let k2 = f(t + h / 2.0, a + h / 2.0 * k1.0, ad + h / 2.0 * k1.1);
+        let k3 = f(t + h / 2.0, a + h / 2.0 * k2.0, ad + h / 2.0 * k2.1);
+        let k4 = f(t + h, a + h * k3.0, ad + h * k3.1);
+        a += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+        ad += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+    }
+    assert!(worst < 1e-4, "gimbal angle against the README's equation: {worst:e}");
+    assert!(rows.iter().map(|r| r[col("alpha")].abs()).fold(0.0, f64::max) > 1.0, "the gimbal moves");
+    // (2) The five free gimbals of five_gyro under a prescribed three-axis head motion, against the oracle.
+    let out = derive_file(&root().join("specs/five_gyro.yaml"), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
+    let free: Vec<&str> = names.iter().copied().filter(|n| n.starts_with("alpha")).collect();
+    let prescribed: Vec<&str> =
+        names.iter().copied().filter(|n| !n.starts_with("alpha") && !n.starts_with("gamma")).collect();
+    assert!(free.len() >= 2 && !prescribed.is_empty(), "{names:?}");
+    let mut csv =
+        format!("time,{}\n", prescribed.iter().map(|n| format!("{n},{n}_dot,{n}_ddot")).collect::<Vec<_>>().join(","));
+    for i in 0..=200 {
+        let t = i as f64 * 0.005;
+        let mut cells = vec![format!("{t:.3}")];
+        for (k, _) in prescribed.iter().enumerate() {
+            let (a, wk) = (0.2 / (k + 1) as f64, 2.0 + k as f64);
+            cells.extend(
+                [a * (wk * t).sin(), a * wk * (wk * t).cos(), -a * wk * wk * (wk * t).sin()]
+                    .map(|x| format!("{x:.15e}")),
+            );
+        }
+        csv += &(cells.join(",") + "\n");
+    }
+    let input = tmp("free-head3.csv", &csv);
+    let mut args = vec!["replay", "specs/five_gyro.yaml", "--motion"];
+    let p = s(&input);
+    args.extend([p.as_str(), "--derivatives", "none", "--with-states"]);
+    for f in &free {
+        args.extend(["--free", f]);
+    }
+    let o = gyrodyn(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let params = m.param_values();
+    for line in text.lines().skip(1).step_by(20) {
+        let r: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let pick = |suffix: &str| -> Vec<f64> { names.iter().map(|n| r[col(&format!("{n}{suffix}"))]).collect() };
+        let (q, qd, qdd) = (pick(""), pick("_dot"), pick("_ddot"));
+        let want = oracle::inverse_dynamics(m, &params, &q, &qd, &qdd).unwrap();
+        let scale = want.iter().map(|x| x.abs()).fold(1e-3, f64::max);
+        for (k, n) in names.iter().enumerate() {
+            let got = r[col(&format!("tau_{n}"))];
+            let expect = if free.contains(n) { 0.0 } else { want[k] };
+            assert!((got - expect).abs() < 1e-9 * scale, "{n} at t = {}: {got} vs {expect}", r[0]);
+            assert!((want[k] - got).abs() < 1e-9 * scale, "{n}: oracle {} vs {got}", want[k]);
+        }
+    }
+}
