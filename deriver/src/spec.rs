@@ -453,7 +453,13 @@ impl<'a> Cx<'a> {
                     loc.start += e.offset;
                     loc.len = 1;
                     let help = unit_in_value_help(s, path, &self.units);
-                    let d = self.err(loc, path, format!("cannot read {what} `{s}`: {}", e.message));
+                    // The source line is shown below the message: a long expression once is enough.
+                    let shown = if s.chars().count() > 80 {
+                        format!("{}...", s.chars().take(60).collect::<String>())
+                    } else {
+                        s.to_string()
+                    };
+                    let d = self.err(loc, path, format!("cannot read {what} `{shown}`: {}", e.message));
                     d.kind = e.kind();
                     d.help = help;
                     None
@@ -2258,6 +2264,17 @@ head:
             msgs.iter().any(|m| m.contains("a mass of")) && !msgs.iter().any(|m| m.contains("gyration")),
             "{msgs:?}"
         );
+    }
+
+    /// An expression too long to read is quoted in part: the source line under the message shows
+    /// it (the whole 4,000-character expression had been repeated in the message).
+    #[test]
+    fn a_long_bad_expression_is_quoted_in_part() {
+        let long = vec!["l"; 1200].join("+");
+        let e = parse(&MINIMAL.replace("com: [0, 0, l]", &format!("com: [0, 0, \"{long}\"]"))).unwrap_err();
+        let msg = &e.diagnostics[0].message;
+        assert!(msg.contains("expression longer than") && msg.contains("l+l+l+") && msg.contains("...`"), "{msg}");
+        assert!(msg.len() < 200, "{} characters: {msg}", msg.len());
     }
 
     #[test]
