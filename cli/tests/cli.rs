@@ -455,6 +455,65 @@ fn replay_free_integrates_a_passive_gimbal() {
         csv += &format!("{t:.3},{p:.15e},{pd:.15e},{pdd:.15e}\n");
     }
     let input = tmp("free-head.csv", &csv);
+    let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
+    let a2 = v("I_Gzz") + v("I_Wzz") - v("I_Gxx") - v("I_Wxx");
+    let a5 = v("I_Gyy") + v("I_Wxx");
+    let (iw, rate) = (v("I_Wzz"), m.coords[2].nominal_rate.unwrap());
+    // The spec's (zero) gimbal damping, and a strong one: b / a5 = 11,300 per second, beyond which
+    // a fixed 1 ms RK4 step diverges (it is stable below 2.8 / rate).
+    for damping in [None, Some(1.0)] {
+        let mut args = vec!["replay", "specs/single_gyro.yaml", "--motion"];
+        let (inp, pf) =
+            (s(&input), s(&tmp("free-b.yaml", &format!("parameters: {{b_alpha: {}}}\n", damping.unwrap_or(0.0)))));
+        args.extend([inp.as_str(), "--derivatives", "none", "--free", "alpha", "--with-states"]);
+        if damping.is_some() {
+            args.extend(["--params", pf.as_str()]);
+        }
+        let o = gyrodyn(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(stderr(&o).contains("`alpha` is free"), "{}", stderr(&o));
+        let rows: Vec<Vec<f64>> =
+            stdout(&o).lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+        let head: Vec<String> = stdout(&o).lines().next().unwrap().split(',').map(str::to_string).collect();
+        let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+        // (1) The README's equation, with the spec's values.
+        let b = damping.unwrap_or(v("b_alpha"));
+        let f = |t: f64, a: f64, ad: f64| {
+            let (_, pd, _) = phi(t);
+            (ad, (iw * a.cos() * pd * rate + a2 * a.sin() * a.cos() * pd * pd - b * ad) / a5)
+        };
+        let (mut a, mut ad, h) = (0.0f64, 0.0f64, 1e-5);
+        let (mut worst, mut peak) = (0.0f64, 0.0f64);
+        for i in 0..=60_000 {
+            let t = i as f64 * h;
+            if i % 200 == 0 {
+                let r = &rows[i / 200];
+                assert!((r[col("time")] - t).abs() < 1e-9);
+                worst = worst.max((r[col("alpha")] - a).abs());
+                peak = peak.max(a.abs());
+            }
+            let k1 = f(t, a, ad);
+            let k2 = f(t + h / 2.0, a + h / 2.0 * k1.0, ad + h / 2.0 * k1.1);
+            let k3 = f(t + h / 2.0, a + h / 2.0 * k2.0, ad + h / 2.0 * k2.1);
+            let k4 = f(t + h, a + h * k3.0, ad + h * k3.1);
+            a += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+            ad += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+        }
+        assert!(
+            worst < 1e-4 * (1.0 + peak),
+            "{damping:?}: gimbal angle against the README's equation: {worst:e} of {peak}"
+        );
+        if damping.is_none() {
+            assert!(peak > 1.0, "the gimbal moves: {peak}");
+            assert!(stderr(&o).contains("leaves its limits"), "a free gimbal runs into its stops: {}", stderr(&o));
+        } else {
+            assert!(peak > 1e-3, "the damped gimbal moves: {peak}");
+        }
+    }
+    // A params file that makes the free inertia negative is refused, not integrated.
+    let neg = tmp("free-neg.yaml", "groups: {a5: -8.8e-5}\n");
     let o = gyrodyn(&[
         "replay",
         "specs/single_gyro.yaml",
@@ -464,44 +523,11 @@ fn replay_free_integrates_a_passive_gimbal() {
         "none",
         "--free",
         "alpha",
-        "--with-states",
+        "--params",
+        &s(&neg),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("`alpha` is free"), "{}", stderr(&o));
-    assert!(stderr(&o).contains("leaves its limits"), "a free gimbal runs into its stops: {}", stderr(&o));
-    let rows: Vec<Vec<f64>> =
-        stdout(&o).lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
-    let head: Vec<String> = stdout(&o).lines().next().unwrap().split(',').map(str::to_string).collect();
-    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
-    // (1) The README's equation, with the spec's values.
-    let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
-    let m = &out.derivation.model;
-    let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
-    let a2 = v("I_Gzz") + v("I_Wzz") - v("I_Gxx") - v("I_Wxx");
-    let a5 = v("I_Gyy") + v("I_Wxx");
-    let (iw, b, rate) = (v("I_Wzz"), v("b_alpha"), m.coords[2].nominal_rate.unwrap());
-    let f = |t: f64, a: f64, ad: f64| {
-        let (_, pd, _) = phi(t);
-        (ad, (iw * a.cos() * pd * rate + a2 * a.sin() * a.cos() * pd * pd - b * ad) / a5)
-    };
-    let (mut a, mut ad, h) = (0.0f64, 0.0f64, 1e-5);
-    let mut worst = 0.0f64;
-    for i in 0..=60_000 {
-        let t = i as f64 * h;
-        if i % 200 == 0 {
-            let r = &rows[i / 200];
-            assert!((r[col("time")] - t).abs() < 1e-9);
-            worst = worst.max((r[col("alpha")] - a).abs() / (1.0 + a.abs()));
-        }
-        let k1 = f(t, a, ad);
-        let k2 = f(t + h / 2.0, a + h / 2.0 * k1.0, ad + h / 2.0 * k1.1);
-        let k3 = f(t + h / 2.0, a + h / 2.0 * k2.0, ad + h / 2.0 * k2.1);
-        let k4 = f(t + h, a + h * k3.0, ad + h * k3.1);
-        a += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
-        ad += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
-    }
-    assert!(worst < 1e-4, "gimbal angle against the README's equation: {worst:e}");
-    assert!(rows.iter().map(|r| r[col("alpha")].abs()).fold(0.0, f64::max) > 1.0, "the gimbal moves");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not positive definite"), "{}", stderr(&o));
     // (2) The five free gimbals of five_gyro under a prescribed three-axis head motion, against the oracle.
     let out = derive_file(&root().join("specs/five_gyro.yaml"), &Limits::default()).unwrap();
     let m = &out.derivation.model;

@@ -206,11 +206,14 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
         if latex { format!("\n\\subsection*{{{}}}\n", latex_text(&title)) } else { format!("\n-- {title}\n") }
     };
     let nm = |s: &str| if latex { latex_name(s) } else { s.to_string() };
+    // A word after a symbol in an equation's left side: upright text in LaTeX.
+    let note = |w: &str| if latex { format!("\\ \\text{{({w})}}") } else { format!(" ({w})") };
     let unit = |u: String| if latex { latex_unit(&u) } else { u };
     let names = atom_name(m);
     let mut out = String::new();
     if latex {
-        let _ = writeln!(out, "% {}: gyrodyn derive --steps --format latex", m.name);
+        // A name is one line of a comment here (a newline in it would start TeX code).
+        let _ = writeln!(out, "% {}: gyrodyn derive --steps --format latex", m.name.replace(['\n', '\r'], " "));
         out += "\\documentclass{article}\n\\usepackage{amsmath}\n\\usepackage[margin=2cm]{geometry}\n";
         let _ = writeln!(out, "\\begin{{document}}\n\\section*{{{}}}", latex_text(&m.name));
     } else {
@@ -346,17 +349,17 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
         } else {
             let _ = writeln!(out, "  to principal axes:{}", mat(&pr, &c.to_body, "    "));
         }
-        out += &eq(format!("w_{}^B (principal axes B)", nm(&body.name)), vector(&pr, &k.omega_body));
+        out += &eq(format!("w_{}^B{}", nm(&body.name), note("principal axes B")), vector(&pr, &k.omega_body));
     }
 
     out += &sec(3, "Energies");
     for e in &d.energies {
         let b = nm(&m.bodies[e.body].name);
-        out += &eq(format!("K_{b} (translational)"), pr.poly(&e.translational));
-        out += &eq(format!("K_{b} (rotational)"), pr.poly(&e.rotational));
+        out += &eq(format!("K_{b}{}", note("translational")), pr.poly(&e.translational));
+        out += &eq(format!("K_{b}{}", note("rotational")), pr.poly(&e.rotational));
         out += &eq(format!("P_{b}"), pr.poly(&e.potential));
     }
-    out += &eq("R (Rayleigh)".into(), pr.poly(&d.dissipation));
+    out += &eq(format!("R{}", note("Rayleigh")), pr.poly(&d.dissipation));
 
     out += &sec(4, "Partial derivatives, body by body");
     for bl in &d.lagrange {

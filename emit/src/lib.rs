@@ -763,6 +763,7 @@ impl syn::parse::Parse for MacroArgs {
         let usage = "expected the spec's path as a string literal: derive!(\"specs/x.yaml\"), optionally followed by limits such as `max_gyroscopes = 100`";
         let path: syn::LitStr = input.parse().map_err(|e| syn::Error::new(e.span(), usage))?;
         let mut limits = Limits::default();
+        let mut seen: Vec<String> = Vec::new();
         while !input.is_empty() {
             input.parse::<syn::Token![,]>()?;
             if input.is_empty() {
@@ -772,6 +773,10 @@ impl syn::parse::Parse for MacroArgs {
             input.parse::<syn::Token![=]>()?;
             let value: syn::LitInt = input.parse()?;
             let n: usize = value.base10_parse()?;
+            if seen.contains(&key.to_string()) {
+                return Err(syn::Error::new(key.span(), format!("option `{key}` is given twice")));
+            }
+            seen.push(key.to_string());
             let names: Vec<&str> = MACRO_LIMITS.iter().map(|(o, _)| *o).collect();
             match key.to_string().as_str() {
                 "max_gyroscopes" => limits.max_gyroscopes = n,

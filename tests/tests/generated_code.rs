@@ -350,4 +350,5 @@ fn macro_arguments_are_checked() {
         err(r#""x.yaml", max_gyro = 3"#)
     );
     assert!(!err(r#""x.yaml", max_terms = -1"#).is_empty());
+    assert!(err(r#""x.yaml", max_terms = 1, max_terms = 2"#).contains("option `max_terms` is given twice"));
 }
