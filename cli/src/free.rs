@@ -35,6 +35,39 @@ pub const STEP_PER_RATE: f64 = 0.5;
 /// explicit integrator at any reasonable cost.
 pub const MAX_STEPS: usize = 20_000_000;
 
+/// The free rows' torques at `st` with the free accelerations zero, and the free coordinates'
+/// mass matrix, factored (refused when not positive definite).
+fn free_rows(
+    torques: &Torques,
+    free: &[usize],
+    st: &mut State,
+) -> Result<(Vec<f64>, nalgebra::Cholesky<f64, nalgebra::Dyn>), String> {
+    if st.q.iter().chain(&st.qd).any(|v| !v.is_finite()) {
+        return Err("the free motion diverged (a state is not finite)".into());
+    }
+    for &f in free {
+        st.qdd[f] = 0.0;
+    }
+    let r = torques.eval(st)?;
+    let n = free.len();
+    let mut mff = DMatrix::zeros(n, n);
+    for (j, &fj) in free.iter().enumerate() {
+        st.qdd[fj] = 1.0;
+        let c = torques.eval(st)?;
+        st.qdd[fj] = 0.0;
+        for (i, &fi) in free.iter().enumerate() {
+            mff[(i, j)] = c[fi] - r[fi];
+        }
+    }
+    let chol = mff.clone().cholesky().ok_or_else(|| {
+        format!(
+            "the mass matrix of the free coordinates is not positive definite (a params file's groups?): {}",
+            compact(&mff)
+        )
+    })?;
+    Ok((r, chol))
+}
+
 /// The accelerations of the free coordinates `free` at `q`, `qd` with the prescribed ones at
 /// `qdd` (its free entries are ignored).
 fn free_accelerations(
@@ -44,31 +77,10 @@ fn free_accelerations(
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<Vec<f64>, String> {
-    if q.iter().chain(qd).any(|v| !v.is_finite()) {
-        return Err("the free motion diverged (a state is not finite)".into());
-    }
     let mut st = State { q: q.to_vec(), qd: qd.to_vec(), qdd: qdd.to_vec() };
-    for &f in free {
-        st.qdd[f] = 0.0;
-    }
-    let r = torques.eval(&st)?;
-    let n = free.len();
-    let mut mff = DMatrix::zeros(n, n);
-    for (j, &fj) in free.iter().enumerate() {
-        st.qdd[fj] = 1.0;
-        let c = torques.eval(&st)?;
-        st.qdd[fj] = 0.0;
-        for (i, &fi) in free.iter().enumerate() {
-            mff[(i, j)] = c[fi] - r[fi];
-        }
-    }
-    let rhs = DVector::from_iterator(n, free.iter().map(|&f| -r[f]));
-    let x = mff.clone().cholesky().map(|c| c.solve(&rhs)).ok_or_else(|| {
-        format!(
-            "the mass matrix of the free coordinates is not positive definite (a params file's groups?): {}",
-            compact(&mff)
-        )
-    })?;
+    let (r, chol) = free_rows(torques, free, &mut st)?;
+    let rhs = DVector::from_iterator(free.len(), free.iter().map(|&f| -r[f]));
+    let x = chol.solve(&rhs);
     if x.iter().any(|v| !v.is_finite()) {
         return Err("the free accelerations are not finite (a state or parameter too large for f64)".into());
     }
@@ -89,23 +101,7 @@ fn compact(a: &DMatrix<f64>) -> String {
 fn fastest_rate(torques: &Torques, free: &[usize], q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<f64, String> {
     let n = free.len();
     let mut st = State { q: q.to_vec(), qd: qd.to_vec(), qdd: qdd.to_vec() };
-    let r = torques.eval(&st)?;
-    let mut mff = DMatrix::zeros(n, n);
-    for (j, &fj) in free.iter().enumerate() {
-        let keep = st.qdd[fj];
-        st.qdd[fj] = keep + 1.0;
-        let c = torques.eval(&st)?;
-        st.qdd[fj] = keep;
-        for (i, &fi) in free.iter().enumerate() {
-            mff[(i, j)] = c[fi] - r[fi];
-        }
-    }
-    let Some(chol) = mff.clone().cholesky() else {
-        return Err(format!(
-            "the mass matrix of the free coordinates is not positive definite (a params file's groups?): {}",
-            compact(&mff)
-        ));
-    };
+    let (r, chol) = free_rows(torques, free, &mut st)?;
     let mut jacobian = |velocity: bool| -> Result<DMatrix<f64>, String> {
         let mut d = DMatrix::zeros(n, n);
         for (j, &fj) in free.iter().enumerate() {
