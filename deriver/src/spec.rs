@@ -2096,7 +2096,8 @@ impl<'a> Cx<'a> {
                             ),
                         )
                         .help = Some(format!(
-                            "the mass and the moments are probably in different units: this file's lengths are in {l} and masses in {mu} (see `units`); give either an explicit `unit`"
+                            "the mass and the moments are probably in different units: this file's lengths are in {l} and masses in {mu} (see `units`); give either an explicit `unit`{}",
+                            if r < lo { "; a part modelled as a point mass can have zero moments" } else { "" }
                         ));
                     }
                 }
