@@ -473,6 +473,13 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
     let (mut q, mut qd, mut qdd) = (Vec::new(), Vec::new(), Vec::new());
     let (mut rate_notes, mut rate_warnings) = (Vec::new(), Vec::new());
     for (ci, c) in m.coords.iter().enumerate() {
+        if free.contains(&ci) {
+            // Filled by `free::integrate`; the file gives none of its columns (checked by the caller).
+            q.push(vec![0.0; n]);
+            qd.push(vec![0.0; n]);
+            qdd.push(vec![0.0; n]);
+            continue;
+        }
         let Some(raw) = col(&c.name)? else {
             if let Some(v) = col(&format!("{}_dot", c.name))? {
                 // A rate without its coordinate: the measured rate is what the torques use.
@@ -678,10 +685,7 @@ pub fn replay(
     }
     let mut mo = motion_states(&table, spec_out, a, &free_idx)?;
     for n in &mo.notes {
-        // A free coordinate's "not in the file, held at its nominal rate" would mislead.
-        if !free_idx.iter().any(|&i| n.starts_with(&format!("note: `{}` is not in", m.coords[i].name))) {
-            eprintln!("{n}");
-        }
+        eprintln!("{n}");
     }
     let torques = Torques::new(spec_out, &resolved);
     if !free_idx.is_empty() {

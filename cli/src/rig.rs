@@ -819,34 +819,30 @@ pub fn validate(
         mean(0, true),
         mean(1, true)
     );
-    // Every output is rendered first and written together (all or none, `write_outputs`).
-    let mut paths: Vec<PathBuf> = vec![table.to_path_buf()];
-    let mut texts: Vec<String> = vec![csv];
-    for (dir, flag) in [(plots, "--plots"), (series, "--series")] {
-        if let Some(dir) = dir
-            && dir.exists()
-            && !dir.is_dir()
-        {
-            return Err(Failure::input(format!("error: {flag} {} is a file, not a directory", dir.display())));
+    // Every output is rendered first and written together (all or none, `write_outputs`); the
+    // directories were checked before any work (`main`'s `check_output_dir`).
+    let mut files: Vec<(PathBuf, String)> = vec![(table.to_path_buf(), csv)];
+    let mut series_files = Vec::new();
+    if plots.is_some() || series.is_some() {
+        for (e, (p, _)) in exps.iter().zip(&results) {
+            let filtered = through_metric_filter(e, p, &cfg)?;
+            if let Some(dir) = plots {
+                files.push((plot_path(dir, &e.name), plot_svg(e, p, &filtered)?));
+            }
+            if let Some(dir) = series {
+                series_files.push((series_path(dir, &e.name), series_csv(e, p, &filtered)));
+            }
         }
     }
     if let Some(dir) = plots {
-        for (e, (p, _)) in exps.iter().zip(&results) {
-            paths.push(plot_path(dir, &e.name));
-            texts.push(plot_svg(e, p, &cfg)?);
-        }
         let _ = writeln!(text, "plots: {}", dir.display());
     }
-    if let Some(dir) = series {
-        for (e, (p, _)) in exps.iter().zip(&results) {
-            paths.push(series_path(dir, &e.name));
-            texts.push(series_csv(e, p, &cfg)?);
-        }
-    }
+    files.extend(series_files);
     for dir in [plots, series].into_iter().flatten() {
         std::fs::create_dir_all(dir)
             .map_err(|e| Failure { code: 1, message: format!("error: cannot create {}: {e}", dir.display()) })?;
     }
+    let (paths, texts): (Vec<PathBuf>, Vec<String>) = files.into_iter().unzip();
     let files: Vec<(&Path, String)> = paths.iter().map(PathBuf::as_path).zip(texts).collect();
     crate::write_outputs(&files)?;
     let _ = writeln!(text, "wrote {}", table.display());
@@ -871,9 +867,8 @@ pub fn series_path(dir: &Path, name: &str) -> PathBuf {
 /// and the prediction (offset included), raw and through the metric filter, the set the sample is
 /// scored in (`A`, `B` or empty: the table's rows use exactly these samples) and whether it is in
 /// the offset window (`1`/`0`).
-fn series_csv(e: &RigExp, p: &Prediction, cfg: &PipelineConfig) -> Result<String, Failure> {
+fn series_csv(e: &RigExp, p: &Prediction, (mf, pf): &(Vec<f64>, Vec<f64>)) -> String {
     let r = &e.replay;
-    let (mf, pf) = through_metric_filter(e, p, cfg, "series")?;
     let (a, b) = (r.set_mask(MotionSet::A, p.lag), r.set_mask(MotionSet::B, p.lag));
     let stat = r.static_mask(p.lag);
     let mut s = String::new();
@@ -897,31 +892,26 @@ fn series_csv(e: &RigExp, p: &Prediction, cfg: &PipelineConfig) -> Result<String
             u8::from(stat[i])
         );
     }
-    Ok(s)
+    s
 }
 
 /// The measured torque and the prediction through the metric's filter (the 2 Hz columns of the
-/// table), for the `what` of `e` (a plot, a series).
-fn through_metric_filter(
-    e: &RigExp,
-    p: &Prediction,
-    cfg: &PipelineConfig,
-    what: &str,
-) -> Result<(Vec<f64>, Vec<f64>), Failure> {
-    let fail = |x: gyrodyn_replay::Error| Failure { code: 1, message: format!("error: {what} of {}: {x}", e.name) };
+/// table), shared by an experiment's plot and series.
+fn through_metric_filter(e: &RigExp, p: &Prediction, cfg: &PipelineConfig) -> Result<(Vec<f64>, Vec<f64>), Failure> {
+    let fail =
+        |x: gyrodyn_replay::Error| Failure { code: 1, message: format!("error: the metric filter of {}: {x}", e.name) };
     let sos = cfg.eval_filter.design(e.replay.fs).map_err(fail)?;
     Ok((sos.filtfilt(&e.replay.torque).map_err(fail)?, sos.filtfilt(&p.torque).map_err(fail)?))
 }
 
 /// One experiment's plot (SVG): measured (raw and 2 Hz) and predicted torque over the whole recording, error below.
-fn plot_svg(e: &RigExp, p: &Prediction, cfg: &PipelineConfig) -> Result<String, Failure> {
+fn plot_svg(e: &RigExp, p: &Prediction, (mf, pf): &(Vec<f64>, Vec<f64>)) -> Result<String, Failure> {
     let r = &e.replay;
     let fail = |x: gyrodyn_replay::Error| Failure { code: 1, message: format!("error: plot of {}: {x}", e.name) };
-    let (mf, pf) = through_metric_filter(e, p, cfg, "plot")?;
     // Thin the raw traces to every second sample to keep the files small.
     let keep: Vec<usize> = (0..r.time.len()).step_by(2).collect();
     let pick = |v: &[f64]| -> Vec<f64> { keep.iter().map(|&i| v[i]).collect() };
-    let (t, m, pr, m2, p2) = (pick(&r.time), pick(&r.torque), pick(&p.torque), pick(&mf), pick(&pf));
+    let (t, m, pr, m2, p2) = (pick(&r.time), pick(&r.torque), pick(&p.torque), pick(mf), pick(pf));
     let err: Vec<f64> = pr.iter().zip(&m).map(|(a, b)| a - b).collect();
     let err2: Vec<f64> = p2.iter().zip(&m2).map(|(a, b)| a - b).collect();
     let title = format!(

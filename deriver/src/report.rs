@@ -174,27 +174,17 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
     let m = &d.model;
     let pr = Printer::new(m, style);
     let latex = style == Style::Latex;
-    // A line of prose with inline math: `$math$` spliced into escaped text.
+    // A line of prose with inline math: each `{}` of `text` is the next of `math` (`$math$` in
+    // escaped text in LaTeX).
     let line = |text: &str, math: &[String]| -> String {
-        if latex {
-            let mut out = String::from("\\noindent ");
-            for (k, part) in text.split("{}").enumerate() {
-                out += &latex_text(part);
-                if let Some(x) = math.get(k) {
-                    let _ = write!(out, "${x}$");
-                }
+        let mut out = String::from(if latex { "\\noindent " } else { "  " });
+        for (k, part) in text.split("{}").enumerate() {
+            out += &if latex { latex_text(part) } else { part.to_string() };
+            if let Some(x) = math.get(k) {
+                let _ = if latex { write!(out, "${x}$") } else { write!(out, "{x}") };
             }
-            out + "\\par\n"
-        } else {
-            let mut out = String::from("  ");
-            for (k, part) in text.split("{}").enumerate() {
-                out += part;
-                if let Some(x) = math.get(k) {
-                    out += x;
-                }
-            }
-            out + "\n"
         }
+        out + if latex { "\\par\n" } else { "\n" }
     };
     let eq = |lhs: String, rhs: String| {
         if latex { format!("\\[ {lhs} = {rhs} \\]\n") } else { format!("  {lhs} = {rhs}\n") }

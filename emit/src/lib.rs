@@ -777,12 +777,12 @@ impl syn::parse::Parse for MacroArgs {
                 return Err(syn::Error::new(key.span(), format!("option `{key}` is given twice")));
             }
             seen.push(key.to_string());
-            let names: Vec<&str> = MACRO_LIMITS.iter().map(|(o, _)| *o).collect();
             match key.to_string().as_str() {
                 "max_gyroscopes" => limits.max_gyroscopes = n,
                 "max_terms" => limits.max_terms = n,
                 "max_spec_bytes" => limits.max_spec_bytes = n,
                 other => {
+                    let names: Vec<&str> = MACRO_LIMITS.iter().map(|(o, _)| *o).collect();
                     return Err(syn::Error::new(
                         key.span(),
                         format!("unknown option `{other}`: derive!() takes {}", names.join(", ")),

@@ -243,6 +243,12 @@ fn the_macro_expands_like_the_generated_crate() {
     assert!((rate - 11400.0 * std::f64::consts::PI / 30.0).abs() < 1e-9, "{rate}");
 }
 
+/// `derive!(name)`'s expansion (as text) for a spec in `dir`, with std math and `limits`.
+fn expand(name: &str, dir: &Path, limits: &gyrodyn_emit::Limits) -> Result<String, String> {
+    gyrodyn_emit::expand_macro(name, dir, gyrodyn_emit::Math::Std, limits, proc_macro2::Span::call_site())
+        .map(|t| t.to_string())
+}
+
 #[test]
 fn macro_errors_name_file_line_and_key() {
     let dir = std::env::temp_dir().join(format!("gyrodyn-macro-{}", std::process::id()));
@@ -250,23 +256,9 @@ fn macro_errors_name_file_line_and_key() {
     let good =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/single_gyro.yaml")).unwrap();
     std::fs::write(dir.join("bad.yaml"), good.replace("m_G: {value: 113.60", "m_G: {value: -113.60")).unwrap();
-    let err = gyrodyn_emit::expand_macro(
-        "bad.yaml",
-        &dir,
-        gyrodyn_emit::Math::Std,
-        &Default::default(),
-        proc_macro2::Span::call_site(),
-    )
-    .unwrap_err();
+    let err = expand("bad.yaml", &dir, &Default::default()).unwrap_err();
     assert!(err.contains("bad.yaml:") && err.contains("cage.mass") && err.contains("mass must be positive"), "{err}");
-    let err = gyrodyn_emit::expand_macro(
-        "missing.yaml",
-        &dir,
-        gyrodyn_emit::Math::Std,
-        &Default::default(),
-        proc_macro2::Span::call_site(),
-    )
-    .unwrap_err();
+    let err = expand("missing.yaml", &dir, &Default::default()).unwrap_err();
     assert!(err.contains("missing.yaml") && err.contains("cannot read"), "{err}");
 }
 
@@ -281,18 +273,13 @@ fn macro_turns_spec_warnings_into_compiler_warnings() {
     let with_unused = good.replacen("parameters:\n", "parameters:\n  k_unused: 3\n", 1);
     assert_ne!(with_unused, good);
     std::fs::write(dir.join("warn.yaml"), with_unused).unwrap();
-    let span = proc_macro2::Span::call_site();
-    let tokens = gyrodyn_emit::expand_macro("warn.yaml", &dir, gyrodyn_emit::Math::Std, &Default::default(), span)
-        .unwrap()
-        .to_string();
+    let tokens = expand("warn.yaml", &dir, &Default::default()).unwrap();
     let at = tokens.find("deprecated").expect("a #[deprecated] item carrying the warning");
     let note = &tokens[at..at + tokens[at..].find(")]").unwrap()];
     assert!(note.contains("warn.yaml:") && note.contains("parameter `k_unused` is never used"), "{note}");
     assert!(tokens.contains("let _ = GyrodynSpecWarning"), "the item must be used to warn: {tokens}");
     std::fs::write(dir.join("clean.yaml"), good).unwrap();
-    let tokens = gyrodyn_emit::expand_macro("clean.yaml", &dir, gyrodyn_emit::Math::Std, &Default::default(), span)
-        .unwrap()
-        .to_string();
+    let tokens = expand("clean.yaml", &dir, &Default::default()).unwrap();
     assert!(!tokens.contains("GyrodynSpecWarning"), "no warning item for a clean spec");
 }
 
@@ -309,16 +296,15 @@ fn error_measures_do_not_hide_nan() {
 #[test]
 fn macro_limits_are_options_named_in_the_refusal() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
-    let span = proc_macro2::Span::call_site();
     let tight = gyrodyn_emit::Limits { max_gyroscopes: 0, ..Default::default() };
-    let err = gyrodyn_emit::expand_macro("single_gyro.yaml", &dir, gyrodyn_emit::Math::Std, &tight, span).unwrap_err();
+    let err = expand("single_gyro.yaml", &dir, &tight).unwrap_err();
     assert!(err.contains("derive!(\"single_gyro.yaml\", max_gyroscopes = N)"), "{err}");
     assert!(!err.contains("--max-gyroscopes"), "{err}");
     let tight = gyrodyn_emit::Limits { max_terms: 10, ..Default::default() };
-    let err = gyrodyn_emit::expand_macro("single_gyro.yaml", &dir, gyrodyn_emit::Math::Std, &tight, span).unwrap_err();
+    let err = expand("single_gyro.yaml", &dir, &tight).unwrap_err();
     assert!(err.contains("max_terms = N") && !err.contains("--max-terms"), "{err}");
     let ok = gyrodyn_emit::Limits { max_gyroscopes: 1, ..Default::default() };
-    assert!(gyrodyn_emit::expand_macro("single_gyro.yaml", &dir, gyrodyn_emit::Math::Std, &ok, span).is_ok());
+    assert!(expand("single_gyro.yaml", &dir, &ok).is_ok());
     // The options as written in a call (a trailing comma too) expand to the same model.
     mod with_options {
         gyrodyn_codegen::derive!("../specs/single_gyro.yaml", max_gyroscopes = 1, max_terms = 5_000_000,);
