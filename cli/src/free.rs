@@ -1,6 +1,6 @@
 //! Free (passive) coordinates for `gyrodyn replay --free C`: a coordinate the motion file does not
-//! give is integrated from the equations instead, with no torque applied to it (the spec's damping
-//! on it still acts), while the file's coordinates are prescribed. This is how a passive gimbal
+//! give is integrated from the equations instead, with no torque applied to it (the spec's damping and spring
+//! on it still act), while the file's coordinates are prescribed. This is how a passive gimbal
 //! answers a measured or planned head motion — the question a prototype is sized by.
 //!
 //! At each instant the free accelerations solve the free rows of the equations with their torque
@@ -226,7 +226,7 @@ pub fn integrate(
         mo.qd[f] = std::mem::take(&mut out_qd[j]);
         mo.qdd[f] = std::mem::take(&mut out_qdd[j]);
         notes.push(format!(
-            "note: `{}` is free: integrated from rest{} with no torque applied to it (its damping in the spec acts), RK4 in {steps_total} steps of at most {} s (the free dynamics' fastest rate: {:.3e} per second)",
+            "note: `{}` is free: integrated from rest{} with no torque applied to it (the spec's damping and spring on it act), RK4 in {steps_total} steps of at most {} s (the free dynamics' fastest rate: {:.3e} per second)",
             c.name,
             if c.nominal_rate.is_some() { " at its nominal rate" } else { " at 0" },
             MAX_STEP_S,

@@ -6,7 +6,7 @@ use common::*;
 use gyrodyn_deriver::{Limits, derive_file};
 use gyrodyn_tests::oracle;
 use gyrodyn_tests::random::{Rng, random_state};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Writes `contents` to a scratch file `name`, in a directory of its own: the
@@ -438,80 +438,134 @@ fn eval_runs_an_omitted_wheel_at_its_nominal_rate() {
     assert!(err.contains("`alpha`"), "{err}");
 }
 
-/// `replay --free`: a passive gimbal's answer to a prescribed head motion, checked two
-/// independent ways. (1) The single gyroscope's gimbal equation as printed in the README,
-/// `a5 alpha_ddot - I_Wzz cos(alpha) phi_dot gamma_dot - a2 sin(alpha) cos(alpha) phi_dot^2 +
-/// b_alpha alpha_dot = 0`, integrated here by a fine RK4 with the exact head motion, gives the
-/// same gimbal angle. (2) The Newton–Euler oracle at the written states: no torque on the free
-/// coordinates (five free gimbals on a three-axis head), the written torque on the others.
-#[test]
-fn replay_free_integrates_a_passive_gimbal() {
-    let w = std::f64::consts::PI; // 0.5 Hz
-    let phi = |t: f64| (0.3 * (w * t).sin(), 0.3 * w * (w * t).cos(), -0.3 * w * w * (w * t).sin());
+/// The head roll the `replay --free` tests prescribe: `0.3 sin(pi t)` (0.5 Hz), scaled.
+fn head_roll(amplitude: f64, t: f64) -> (f64, f64, f64) {
+    let w = std::f64::consts::PI;
+    (amplitude * (w * t).sin(), amplitude * w * (w * t).cos(), -amplitude * w * w * (w * t).sin())
+}
+
+/// Writes `head_roll` as a motion file: `rows` samples 2 ms apart.
+fn head_roll_csv(name: &str, amplitude: f64, rows: usize) -> PathBuf {
     let mut csv = String::from("time,phi,phi_dot,phi_ddot\n");
-    for i in 0..=300 {
+    for i in 0..rows {
         let t = i as f64 * 0.002;
-        let (p, pd, pdd) = phi(t);
+        let (p, pd, pdd) = head_roll(amplitude, t);
         csv += &format!("{t:.3},{p:.15e},{pd:.15e},{pdd:.15e}\n");
     }
-    let input = tmp("free-head.csv", &csv);
-    let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
+    tmp(name, &csv)
+}
+
+/// Runs `replay SPEC --free alpha --with-states` (extra arguments appended) and checks the
+/// written gimbal angle against the single gyroscope's gimbal equation as printed in the README
+/// plus a return spring, `a5 alpha_ddot - I_Wzz cos(alpha) phi_dot gamma_dot - a2 sin(alpha)
+/// cos(alpha) phi_dot^2 + b_alpha alpha_dot + k_alpha alpha = 0` with the exact head motion,
+/// integrated here by a fine RK4 (`b`, `k` as given; the inertias from the spec). Returns the
+/// peak angle and the command's stderr.
+fn check_free_gimbal(spec: &str, input: &Path, extra: &[&str], amplitude: f64, b: f64, k: f64) -> (f64, String) {
+    let inp = s(input);
+    let mut args = vec!["replay", spec, "--motion", &inp, "--derivatives", "none", "--free", "alpha", "--with-states"];
+    args.extend(extra);
+    let o = gyrodyn(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`alpha` is free"), "{}", stderr(&o));
+    let rows: Vec<Vec<f64>> =
+        stdout(&o).lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    let head: Vec<String> = stdout(&o).lines().next().unwrap().split(',').map(str::to_string).collect();
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
     let m = &out.derivation.model;
     let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
     let a2 = v("I_Gzz") + v("I_Wzz") - v("I_Gxx") - v("I_Wxx");
     let a5 = v("I_Gyy") + v("I_Wxx");
     let (iw, rate) = (v("I_Wzz"), m.coords[2].nominal_rate.unwrap());
+    let f = |t: f64, a: f64, ad: f64| {
+        let (_, pd, _) = head_roll(amplitude, t);
+        (ad, (iw * a.cos() * pd * rate + a2 * a.sin() * a.cos() * pd * pd - b * ad - k * a) / a5)
+    };
+    let (mut a, mut ad, h) = (0.0f64, 0.0f64, 1e-5);
+    let (mut worst, mut peak) = (0.0f64, 0.0f64);
+    for i in 0..=(rows.len() - 1) * 200 {
+        let t = i as f64 * h;
+        if i % 200 == 0 {
+            let r = &rows[i / 200];
+            assert!((r[col("time")] - t).abs() < 1e-9);
+            worst = worst.max((r[col("alpha")] - a).abs());
+            peak = peak.max(a.abs());
+        }
+        let k1 = f(t, a, ad);
+        let k2 = f(t + h / 2.0, a + h / 2.0 * k1.0, ad + h / 2.0 * k1.1);
+        let k3 = f(t + h / 2.0, a + h / 2.0 * k2.0, ad + h / 2.0 * k2.1);
+        let k4 = f(t + h, a + h * k3.0, ad + h * k3.1);
+        a += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+        ad += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+    }
+    assert!(
+        worst < 1e-4 * (1.0 + peak),
+        "{spec} {extra:?}: gimbal angle against the gimbal equation: {worst:e} of {peak}"
+    );
+    (peak, stderr(&o))
+}
+
+/// `replay --free` on a spring-centred, damped gimbal on a compliant neck
+/// (specs/passive_gimbal.yaml): the gimbal angle follows the gimbal equation with the spec's
+/// `b_alpha` and `k_alpha` over 2 s (six periods of its 2.9 Hz natural frequency); the spring
+/// holds the cage near its quasi-static deflection `I_Wzz gamma_dot phi_dot / k_alpha` (0.35 rad)
+/// and within its stops, and with `k_alpha = 0` the same motion swings it several times as far;
+/// the written torques are the Newton–Euler oracle's (which adds `k q` itself), the head's
+/// including the neck's `k_phi phi`.
+#[test]
+fn replay_free_integrates_a_spring_centred_gimbal() {
+    let spec = "specs/passive_gimbal.yaml";
+    let input = head_roll_csv("free-spring.csv", 0.2, 1001);
+    let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
+    let (peak, err) = check_free_gimbal(spec, &input, &[], 0.2, v("b_alpha"), v("k_alpha"));
+    let quasi_static = v("I_Wzz") * m.coords[2].nominal_rate.unwrap() * 0.2 * std::f64::consts::PI / v("k_alpha");
+    assert!((peak / quasi_static - 1.0).abs() < 0.25, "peak {peak} against the quasi-static {quasi_static}");
+    assert!(!err.contains("leaves its limits"), "{err}");
+    let pf = s(&tmp("free-nospring.yaml", "parameters: {k_alpha: 0}\n"));
+    let (loose, _) = check_free_gimbal(spec, &input, &["--params", &pf], 0.2, v("b_alpha"), 0.0);
+    assert!(loose > 3.0 * peak, "without its spring the gimbal swings further: {loose} against {peak}");
+    let o =
+        gyrodyn(&["replay", spec, "--motion", &s(&input), "--derivatives", "none", "--free", "alpha", "--with-states"]);
+    let text = stdout(&o);
+    let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let names = ["phi", "alpha", "gamma"];
+    let params = m.param_values();
+    let mut spring_share = 0.0f64;
+    for line in text.lines().skip(1).step_by(50) {
+        let r: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let pick = |suffix: &str| -> Vec<f64> { names.iter().map(|n| r[col(&format!("{n}{suffix}"))]).collect() };
+        let (q, qd, qdd) = (pick(""), pick("_dot"), pick("_ddot"));
+        let want = oracle::inverse_dynamics(m, &params, &q, &qd, &qdd).unwrap();
+        let scale = want.iter().map(|x| x.abs()).fold(1e-3, f64::max);
+        for (k, n) in names.iter().enumerate() {
+            let got = r[col(&format!("tau_{n}"))];
+            assert!((want[k] - got).abs() < 1e-9 * scale, "{n} at t = {}: oracle {} vs {got}", r[0], want[k]);
+        }
+        assert!(r[col("tau_alpha")].abs() < 1e-9 * scale, "the free gimbal carries no torque: {line}");
+        spring_share = spring_share.max((v("k_phi") * q[0]).abs() / scale);
+    }
+    assert!(spring_share > 0.1, "the neck's spring is a visible part of tau_phi: {spring_share}");
+}
+
+/// `replay --free`: a passive gimbal's answer to a prescribed head motion, checked two
+/// independent ways. (1) The gimbal equation (`check_free_gimbal`) gives the same gimbal angle.
+/// (2) The Newton–Euler oracle at the written states: no torque on the free coordinates (five
+/// free gimbals on a three-axis head), the written torque on the others.
+#[test]
+fn replay_free_integrates_a_passive_gimbal() {
+    let input = head_roll_csv("free-head.csv", 0.3, 301);
     // The spec's (zero) gimbal damping, and a strong one: b / a5 = 11,300 per second, beyond which
     // a fixed 1 ms RK4 step diverges (it is stable below 2.8 / rate).
-    for damping in [None, Some(1.0)] {
-        let mut args = vec!["replay", "specs/single_gyro.yaml", "--motion"];
-        let (inp, pf) =
-            (s(&input), s(&tmp("free-b.yaml", &format!("parameters: {{b_alpha: {}}}\n", damping.unwrap_or(0.0)))));
-        args.extend([inp.as_str(), "--derivatives", "none", "--free", "alpha", "--with-states"]);
-        if damping.is_some() {
-            args.extend(["--params", pf.as_str()]);
-        }
-        let o = gyrodyn(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
-        assert!(stderr(&o).contains("`alpha` is free"), "{}", stderr(&o));
-        let rows: Vec<Vec<f64>> =
-            stdout(&o).lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
-        let head: Vec<String> = stdout(&o).lines().next().unwrap().split(',').map(str::to_string).collect();
-        let col = |n: &str| head.iter().position(|h| h == n).unwrap();
-        // (1) The README's equation, with the spec's values.
-        let b = damping.unwrap_or(v("b_alpha"));
-        let f = |t: f64, a: f64, ad: f64| {
-            let (_, pd, _) = phi(t);
-            (ad, (iw * a.cos() * pd * rate + a2 * a.sin() * a.cos() * pd * pd - b * ad) / a5)
-        };
-        let (mut a, mut ad, h) = (0.0f64, 0.0f64, 1e-5);
-        let (mut worst, mut peak) = (0.0f64, 0.0f64);
-        for i in 0..=60_000 {
-            let t = i as f64 * h;
-            if i % 200 == 0 {
-                let r = &rows[i / 200];
-                assert!((r[col("time")] - t).abs() < 1e-9);
-                worst = worst.max((r[col("alpha")] - a).abs());
-                peak = peak.max(a.abs());
-            }
-            let k1 = f(t, a, ad);
-            let k2 = f(t + h / 2.0, a + h / 2.0 * k1.0, ad + h / 2.0 * k1.1);
-            let k3 = f(t + h / 2.0, a + h / 2.0 * k2.0, ad + h / 2.0 * k2.1);
-            let k4 = f(t + h, a + h * k3.0, ad + h * k3.1);
-            a += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
-            ad += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
-        }
-        assert!(
-            worst < 1e-4 * (1.0 + peak),
-            "{damping:?}: gimbal angle against the README's equation: {worst:e} of {peak}"
-        );
-        if damping.is_none() {
-            assert!(peak > 1.0, "the gimbal moves: {peak}");
-            assert!(stderr(&o).contains("leaves its limits"), "a free gimbal runs into its stops: {}", stderr(&o));
-        } else {
-            assert!(peak > 1e-3, "the damped gimbal moves: {peak}");
-        }
-    }
+    let (peak, err) = check_free_gimbal("specs/single_gyro.yaml", &input, &[], 0.3, 0.0, 0.0);
+    assert!(peak > 1.0, "the gimbal moves: {peak}");
+    assert!(err.contains("leaves its limits"), "a free gimbal runs into its stops: {err}");
+    let pf = s(&tmp("free-b.yaml", "parameters: {b_alpha: 1.0}\n"));
+    let (peak, _) = check_free_gimbal("specs/single_gyro.yaml", &input, &["--params", &pf], 0.3, 1.0, 0.0);
+    assert!(peak > 1e-3, "the damped gimbal moves: {peak}");
     // A params file that makes the free inertia negative is refused, not integrated.
     let neg = tmp("free-neg.yaml", "groups: {a5: -8.8e-5}\n");
     let o = gyrodyn(&[

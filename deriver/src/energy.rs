@@ -4,7 +4,8 @@
 //! COM velocity and `w` the angular velocity in principal axes;
 //! `P_b = -m g.r` with `g` the gravity vector and `r` the COM position in N
 //! (so `P = m g h` for gravity along `-z`);
-//! `R = 1/2 sum_i b_i qd_i^2`.
+//! `R = 1/2 sum_i b_i qd_i^2`; the joints' springs store
+//! `P_s = 1/2 sum_i k_i q_i^2` (rest at each coordinate's zero).
 
 use crate::geom::dot;
 use crate::kinematics::BodyKinematics;
@@ -51,6 +52,24 @@ pub fn rayleigh(model: &Model) -> Poly {
             let b = c.damping.as_ref()?;
             let qd = Poly::var(Var::vel(i));
             Some((&(b * &qd) * &qd).scale(&half))
+        })
+        .collect();
+    Poly::sum(parts.iter())
+}
+
+/// The joints' elastic potential `P_s = 1/2 sum k_i q_i^2`, each spring at rest at its
+/// coordinate's zero. A revolute coordinate enters here as its angle itself (`Var::pos`),
+/// not through sin/cos: the spring torque `k q` is linear in the angle.
+pub fn elastic(model: &Model) -> Poly {
+    let half = Q::new(1, 2).unwrap_or(Q::ONE);
+    let parts: Vec<Poly> = model
+        .coords
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| {
+            let k = c.stiffness.as_ref()?;
+            let q = Poly::var(Var::pos(i));
+            Some((&(k * &q) * &q).scale(&half))
         })
         .collect();
     Poly::sum(parts.iter())

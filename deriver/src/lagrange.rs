@@ -8,7 +8,7 @@
 //! keeps the work linear in the number of gyroscopes.
 
 use crate::chains::{Chain, build_chains};
-use crate::energy::{BodyEnergy, energies, rayleigh};
+use crate::energy::{BodyEnergy, elastic, energies, rayleigh};
 use crate::kinematics::{BodyKinematics, kinematics};
 use crate::model::Model;
 use crate::poly::{Poly, Var};
@@ -66,6 +66,8 @@ pub struct Derivation {
     pub lagrange: Vec<BodyLagrange>,
     /// The Rayleigh dissipation function.
     pub dissipation: Poly,
+    /// The joints' springs' elastic potential `1/2 sum k_i q_i^2` (zero without springs).
+    pub elastic: Poly,
     /// `tau_i` for every coordinate, in order.
     pub tau: Vec<Poly>,
 }
@@ -107,12 +109,14 @@ pub fn derive(model: Model, max_terms: usize) -> Result<Derivation, GrowthError>
         lag.push(BodyLagrange { body: chain.body, partials });
     }
     let dissipation = rayleigh(&model);
+    let springs = elastic(&model);
     let mut tau = Vec::with_capacity(n);
     for (i, parts) in contributions.iter_mut().enumerate() {
         parts.push(dissipation.partial(Var::vel(i)));
+        parts.push(springs.d_dq(i, revolute[i]));
         let t = Poly::sum(parts.iter());
         check(&|| format!("tau_{}", model.coords[i].name), &t)?;
         tau.push(t);
     }
-    Ok(Derivation { model, chains, kinematics: kin, energies: en, lagrange: lag, dissipation, tau })
+    Ok(Derivation { model, chains, kinematics: kin, energies: en, lagrange: lag, dissipation, elastic: springs, tau })
 }

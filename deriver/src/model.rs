@@ -113,6 +113,10 @@ pub struct Coordinate {
     pub role: CoordRole,
     /// Rayleigh damping coefficient `b` (dissipation `b * qd^2 / 2`).
     pub damping: Option<Poly>,
+    /// Spring stiffness `k` about the coordinate's zero (elastic potential
+    /// `k * q^2 / 2`, so `k * q` in `tau_q`): a gimbal's return spring, a
+    /// neck's passive stiffness.
+    pub stiffness: Option<Poly>,
     /// Travel limits in SI (used by simulation and sizing, not by the equations).
     pub limits: Option<(f64, f64)>,
     /// Nominal rate in SI (e.g. the wheel speed), if given.

@@ -544,11 +544,17 @@ impl Poly {
         self.partial(sin).mul_var(cos).sub(&self.partial(cos).mul_var(sin))
     }
 
-    /// Partial derivative with respect to coordinate `i` (its value), where
-    /// `revolute` says whether the coordinate enters through sin/cos or as
-    /// a plain variable.
+    /// Partial derivative with respect to coordinate `i` (its value). A
+    /// prismatic coordinate is a plain variable (`Var::pos`); a revolute one
+    /// enters through its sin/cos and, where a spring acts on it, as the
+    /// angle itself (`Var::pos` again), so both parts are differentiated.
     pub fn d_dq(&self, i: usize, revolute: bool) -> Poly {
-        if revolute { self.d_dangle(Var::sin(i), Var::cos(i)) } else { self.partial(Var::pos(i)) }
+        let plain = self.partial(Var::pos(i));
+        if !revolute {
+            return plain;
+        }
+        let angle = self.d_dangle(Var::sin(i), Var::cos(i));
+        if plain.is_zero() { angle } else { &angle + &plain }
     }
 
     /// Total time derivative by the chain rule:

@@ -22,19 +22,14 @@ pub enum Format {
     Json,
 }
 
-/// The SI unit of parameter `i` as a reader writes it: `rad` for an angle, `N m s/rad` and `N s/m`
-/// for damping, else the dimension's base units (`kg m^2`, `m s^-2`).
+/// The SI unit of parameter `i` as a reader writes it: `rad` for an angle, else
+/// [`Dim::readable_unit`] (`N m s/rad` for rotational damping, `kg m^2` for an inertia).
 pub fn si_unit(model: &Model, i: usize) -> String {
     let p = &model.params[i];
     if p.angle {
         return "rad".into();
     }
-    match p.dim {
-        Some(Dim::ROT_DAMPING) => "N m s/rad".into(),
-        Some(Dim::LIN_DAMPING) => "N s/m".into(),
-        Some(d) => d.to_string(),
-        None => "1".into(),
-    }
+    p.dim.map_or_else(|| "1".into(), Dim::readable_unit)
 }
 
 /// The grouped equations and their group definitions.
@@ -221,10 +216,15 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
             CoordRole::Joint => "joint".into(),
         };
         let kind = if c.kind == JointKind::Revolute { "revolute" } else { "prismatic" };
-        match &c.damping {
-            Some(b) => out += &line(&format!("{{}}: {kind}, {role}, damping {{}}"), &[nm(&c.name), pr.poly(b)]),
-            None => out += &line(&format!("{{}}: {kind}, {role}"), &[nm(&c.name)]),
+        let mut text = format!("{{}}: {kind}, {role}");
+        let mut args = vec![nm(&c.name)];
+        for (what, coefficient) in [("damping", &c.damping), ("stiffness", &c.stiffness)] {
+            if let Some(x) = coefficient {
+                text += &format!(", {what} {{}}");
+                args.push(pr.poly(x));
+            }
         }
+        out += &line(&text, &args);
     }
     for (i, p) in m.params.iter().enumerate() {
         let est = if p.estimate { " (estimate)" } else { "" };
@@ -350,6 +350,9 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
         out += &eq(format!("P_{b}"), pr.poly(&e.potential));
     }
     out += &eq(format!("R{}", note("Rayleigh")), pr.poly(&d.dissipation));
+    if !d.elastic.is_zero() {
+        out += &eq(format!("P_s{}", note("springs")), pr.poly(&d.elastic));
+    }
 
     out += &sec(4, "Partial derivatives, body by body");
     for bl in &d.lagrange {
@@ -378,7 +381,11 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
         }
     }
 
-    out += &sec(5, "Euler-Lagrange: tau_i = sum_b [d/dt(dK_b/dqd_i) - dK_b/dq_i + dP_b/dq_i] + dR/dqd_i");
+    let springs = if d.elastic.is_zero() { "" } else { " + dP_s/dq_i" };
+    out += &sec(
+        5,
+        &format!("Euler-Lagrange: tau_i = sum_b [d/dt(dK_b/dqd_i) - dK_b/dq_i + dP_b/dq_i] + dR/dqd_i{springs}"),
+    );
     for (i, t) in d.tau.iter().enumerate() {
         out += &eq(pr.tau_name(i), pr.poly(t));
     }
@@ -418,6 +425,7 @@ pub fn json(d: &Derivation, eqs: &Equations, spec_file: &str, steps: bool) -> Va
                     CoordRole::Joint => "joint".into(),
                 },
                 "damping": c.damping.as_ref().map(|b| py.poly(b)),
+                "stiffness": c.stiffness.as_ref().map(|k| py.poly(k)),
                 "limits": c.limits.map(|(a, b)| vec![a, b]),
                 "nominal_rate": c.nominal_rate,
             })

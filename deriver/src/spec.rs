@@ -1105,15 +1105,45 @@ impl<'a> Cx<'a> {
     }
 
     fn damping(&mut self, m: &MapView, kind: JointKind) -> Option<Option<Poly>> {
-        let Some(n) = m.get("damping") else {
+        let dim = if kind == JointKind::Revolute { Dim::ROT_DAMPING } else { Dim::LIN_DAMPING };
+        self.joint_coefficient(m, "damping", "a damping coefficient", dim)
+    }
+
+    fn stiffness(&mut self, m: &MapView, kind: JointKind) -> Option<Option<Poly>> {
+        let dim = if kind == JointKind::Revolute { Dim::ROT_STIFFNESS } else { Dim::LIN_STIFFNESS };
+        self.joint_coefficient(m, "stiffness", "a spring stiffness", dim)
+    }
+
+    /// A joint's optional non-negative coefficient (`damping`, `stiffness`): `Some(None)` when
+    /// the key is absent, `None` when it is given but unreadable.
+    fn joint_coefficient(&mut self, m: &MapView, key: &'static str, what: &str, dim: Dim) -> Option<Option<Poly>> {
+        let Some(n) = m.get(key) else {
             return Some(None);
         };
-        let dim = if kind == JointKind::Revolute { Dim::ROT_DAMPING } else { Dim::LIN_DAMPING };
-        let p = self.scalar(n, &m.sub("damping"), "a damping coefficient", dim, false)?;
+        let p = self.scalar(n, &m.sub(key), what, dim, false)?;
+        // A plain number is in the file's units, which for a damping or a stiffness in a mm-g file
+        // is a factor 1e-9 from the N m units it is usually quoted in.
+        if let Some(c) = p.as_constant().filter(|c| c.to_f64() > 0.0 && !self.units.is_si()) {
+            let si = c.to_f64();
+            let file = self.units.factor(dim).recip().map_or(f64::NAN, |r| (&c * &r).to_f64());
+            let (l, mass, _) = &self.units.names;
+            let unit = dim.readable_unit();
+            self.warn(
+                n.loc,
+                &m.sub(key),
+                format!(
+                    "a plain number for {what} is in the file's units ({mass}, {l}, s): {file} here is {si:e} {unit}"
+                ),
+            )
+            .help = Some(format!(
+                "if you meant {file} {unit}, declare a parameter with its unit, e.g. `{}: {{value: {file}, unit: {unit}}}`",
+                if key == "damping" { "b" } else { "k" }
+            ));
+        }
         self.checks.push(Check::Physical(Constraint {
-            kind: ConstraintKind::NonNegative { what: "damping", poly: p.clone() },
+            kind: ConstraintKind::NonNegative { what: key, poly: p.clone() },
             loc: n.loc,
-            path: m.sub("damping"),
+            path: m.sub(key),
         }));
         Some(Some(p))
     }
@@ -1242,7 +1272,7 @@ impl<'a> Cx<'a> {
                             it,
                             &p,
                             "a head degree of freedom",
-                            &["coordinate", "motion", "damping", "limits"],
+                            &["coordinate", "motion", "damping", "stiffness", "limits"],
                         ) else {
                             continue;
                         };
@@ -1361,7 +1391,12 @@ impl<'a> Cx<'a> {
             }
             gyro_names.insert(name.clone(), (m.node.loc.line, p.clone()));
             let gm = self.required(&m, "gimbal", "the gimbal (precession) joint").and_then(|n| {
-                self.map(n, &m.sub("gimbal"), "a gimbal joint", &["coordinate", "axis", "damping", "limits"])
+                self.map(
+                    n,
+                    &m.sub("gimbal"),
+                    "a gimbal joint",
+                    &["coordinate", "axis", "damping", "stiffness", "limits"],
+                )
             });
             let sm = self
                 .required(&m, "spin", "the wheel's spin joint")
@@ -1387,6 +1422,7 @@ impl<'a> Cx<'a> {
         // Head body.
         for (ci, motion, kind, m) in &dof_maps {
             let damping = self.damping(m, *kind);
+            let stiffness = self.stiffness(m, *kind);
             let limits = self.limits(m, *kind);
             let mut axis = [Q::ZERO, Q::ZERO, Q::ZERO];
             axis[motion.axis()] = Q::ONE;
@@ -1396,6 +1432,7 @@ impl<'a> Cx<'a> {
                 kind: *kind,
                 role: CoordRole::Head(*motion),
                 damping: damping.flatten(),
+                stiffness: stiffness.flatten(),
                 limits,
                 nominal_rate: None,
             });
@@ -1444,6 +1481,7 @@ impl<'a> Cx<'a> {
                 .required(&sm, "axis", "the spin axis in the cage frame")
                 .and_then(|n| self.axis(n, &sm.sub("axis"), "the spin axis"));
             let gdamp = self.damping(&gm, JointKind::Revolute);
+            let gstiff = self.stiffness(&gm, JointKind::Revolute);
             let sdamp = self.damping(&sm, JointKind::Revolute);
             let glim = self.limits(&gm, JointKind::Revolute);
             let speed = sm.get("speed").and_then(|n| self.speed(n, &sm.sub("speed")));
@@ -1478,8 +1516,8 @@ impl<'a> Cx<'a> {
                 .required(&wheel, "inertia", "the wheel's principal moments")
                 .and_then(|n| self.inertia(n, &wheel.sub("inertia")));
             self.gyration("the wheel", wmass.as_ref(), win.as_ref(), wheel.get("inertia"), &wheel.sub("inertia"));
-            let (Some(pos), Some(rot), Some(gaxis), Some(saxis), Some(gdamp), Some(sdamp)) =
-                (pos, rot, gaxis, saxis, gdamp, sdamp)
+            let (Some(pos), Some(rot), Some(gaxis), Some(saxis), Some(gdamp), Some(gstiff), Some(sdamp)) =
+                (pos, rot, gaxis, saxis, gdamp, gstiff, sdamp)
             else {
                 continue;
             };
@@ -1495,6 +1533,7 @@ impl<'a> Cx<'a> {
                 kind: JointKind::Revolute,
                 role: CoordRole::Gimbal(j),
                 damping: gdamp,
+                stiffness: gstiff,
                 limits: glim,
                 nominal_rate: None,
             });
@@ -1503,6 +1542,7 @@ impl<'a> Cx<'a> {
                 kind: JointKind::Revolute,
                 role: CoordRole::Spin(j),
                 damping: sdamp,
+                stiffness: None,
                 limits: None,
                 nominal_rate: speed,
             });
@@ -1635,7 +1675,7 @@ impl<'a> Cx<'a> {
         let mut coord_maps = Vec::new();
         for (i, it) in items.iter().enumerate() {
             let p = index("coordinates", i);
-            let Some(m) = self.map(it, &p, "a coordinate", &["name", "type", "damping", "limits"]) else {
+            let Some(m) = self.map(it, &p, "a coordinate", &["name", "type", "damping", "stiffness", "limits"]) else {
                 continue;
             };
             let kind = match m.get("type") {
@@ -1662,12 +1702,14 @@ impl<'a> Cx<'a> {
         let mut coords = Vec::new();
         for (ci, kind, m) in &coord_maps {
             let damping = self.damping(m, *kind);
+            let stiffness = self.stiffness(m, *kind);
             let limits = self.limits(m, *kind);
             coords.push(Coordinate {
                 name: self.coords[*ci].name.clone(),
                 kind: *kind,
                 role: CoordRole::Joint,
                 damping: damping.flatten(),
+                stiffness: stiffness.flatten(),
                 limits,
                 nominal_rate: None,
             });
@@ -1928,7 +1970,7 @@ impl<'a> Cx<'a> {
                                     d.name()
                                 ),
                             )
-                            .help = Some(format!("give it a unit of {} such as `{}`", d.name(), d));
+                            .help = Some(format!("give it a unit of {} such as `{}`", d.name(), d.readable_unit()));
                             ok = false;
                         }
                     } else {

@@ -35,6 +35,10 @@ impl Dim {
     pub const ROT_DAMPING: Dim = Dim { m: 1, l: 2, t: -1 };
     /// Linear damping, N s/m = kg / s.
     pub const LIN_DAMPING: Dim = Dim { m: 1, l: 0, t: -1 };
+    /// Rotational stiffness, N m/rad = kg m^2 / s^2 (the dimension of a torque).
+    pub const ROT_STIFFNESS: Dim = Dim { m: 1, l: 2, t: -2 };
+    /// Linear stiffness, N/m = kg / s^2.
+    pub const LIN_STIFFNESS: Dim = Dim { m: 1, l: 0, t: -2 };
     /// Rate, 1/s (rad/s for angles).
     pub const RATE: Dim = Dim { m: 0, l: 0, t: -1 };
 
@@ -48,6 +52,18 @@ impl Dim {
         Dim { m: self.m * k, l: self.l * k, t: self.t * k }
     }
 
+    /// The SI unit as a reader writes it: `N m s/rad` and `N s/m` for damping, `N m/rad` and
+    /// `N/m` for stiffness, else the base units (`kg m^2`, `m s^-2`).
+    pub fn readable_unit(self) -> String {
+        match self {
+            Dim::ROT_DAMPING => "N m s/rad".into(),
+            Dim::LIN_DAMPING => "N s/m".into(),
+            Dim::ROT_STIFFNESS => "N m/rad".into(),
+            Dim::LIN_STIFFNESS => "N/m".into(),
+            d => d.to_string(),
+        }
+    }
+
     /// A readable name: `mass`, `length`, `moment of inertia`, or the SI unit.
     pub fn name(self) -> String {
         match self {
@@ -58,6 +74,8 @@ impl Dim {
             Dim::ACCELERATION => "acceleration".into(),
             Dim::ROT_DAMPING => "rotational damping".into(),
             Dim::LIN_DAMPING => "linear damping".into(),
+            Dim::ROT_STIFFNESS => "rotational stiffness".into(),
+            Dim::LIN_STIFFNESS => "linear stiffness".into(),
             Dim::RATE => "rate".into(),
             d => format!("[{d}]"),
         }
@@ -236,6 +254,12 @@ mod tests {
         let b = parse_unit("N m s/rad").unwrap();
         assert_eq!(b.dim, Dim::ROT_DAMPING);
         assert!(b.angular);
+        let k = parse_unit("N m/rad").unwrap();
+        assert_eq!((k.dim, k.exact), (Dim::ROT_STIFFNESS, Some(Q::ONE)));
+        let kdeg = parse_unit("N m/deg").unwrap();
+        assert_eq!(kdeg.dim, Dim::ROT_STIFFNESS);
+        assert!((kdeg.scale - 180.0 / std::f64::consts::PI).abs() < 1e-12);
+        assert_eq!(parse_unit("N/m").unwrap().dim, Dim::LIN_STIFFNESS);
         let rpm = parse_unit("rpm").unwrap();
         assert_eq!(rpm.dim, Dim::RATE);
         assert!((rpm.scale * 11400.0 - 1_193.805_208_364_121_3).abs() < 1e-9);

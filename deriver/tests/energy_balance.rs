@@ -1,5 +1,6 @@
 //! Power balance, exactly: for every shipped layout,
-//! `d/dt (K + P) = sum_i qd_i (tau_i - b_i qd_i)` as a polynomial identity.
+//! `d/dt (K + P + P_s) = sum_i qd_i (tau_i - b_i qd_i)` as a polynomial identity
+//! (`P_s` the joints' springs' `k q^2 / 2`).
 //! This checks the Euler–Lagrange stage against the energies by a different
 //! route (the chain rule on the total energy instead of the per-coordinate
 //! equations).
@@ -22,7 +23,7 @@ fn total_energy_rate_equals_power_of_the_conservative_torques() {
         let o = derive_file(&spec, &Limits::default()).unwrap_or_else(|e| panic!("{e}"));
         let d = &o.derivation;
         let revolute = d.model.revolute();
-        let energy = Poly::sum(d.energies.iter().flat_map(|e| [&e.kinetic, &e.potential]));
+        let energy = &Poly::sum(d.energies.iter().flat_map(|e| [&e.kinetic, &e.potential])) + &d.elastic;
         let rate = energy.time_derivative(&revolute);
         let power: Vec<Poly> = d
             .tau

@@ -326,7 +326,12 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
         .collect();
     let bias_nodes = best(&mut dag, &bias_polys);
     let ke = Poly::sum(d.energies.iter().map(|e| &e.kinetic));
-    let pe = Poly::sum(d.energies.iter().map(|e| &e.potential));
+    let pe = &Poly::sum(d.energies.iter().map(|e| &e.potential)) + &d.elastic;
+    let pe_doc = if d.elastic.is_zero() {
+        " Gravitational potential energy (J), zero with every COM at the neck pivot's height."
+    } else {
+        " Potential energy (J): gravity's, zero with every COM at the neck pivot's height, plus the joints' springs' `k q^2 / 2`."
+    };
     let ke_node = dag.build(&ke);
     let pe_node = dag.build(&pe);
 
@@ -612,7 +617,7 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
                 #(#ke_out)*
             }
 
-            /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
+            #[doc = #pe_doc]
             #[allow(unused_variables, non_snake_case, clippy::all)]
             pub fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
                 let k = &self.k;

@@ -15,6 +15,8 @@ pub mod five_gyro_6dof; // specs/five_gyro_6dof.yaml
 #[rustfmt::skip]
 pub mod head3_gyro; // specs/head3_gyro.yaml
 #[rustfmt::skip]
+pub mod passive_gimbal; // specs/passive_gimbal.yaml
+#[rustfmt::skip]
 pub mod single_gyro; // specs/single_gyro.yaml
 #[rustfmt::skip]
 pub mod single_gyro_dh; // specs/single_gyro_dh.yaml

@@ -30,12 +30,12 @@
 //!    origin) is the sum of its bodies' wrenches and its children's wrenches
 //!    carried to its origin; the joint force is the projection on the joint
 //!    axis — the moment for a revolute joint, the force for a prismatic one.
-//!    Rayleigh damping `b qd` is added last.
+//!    Rayleigh damping `b qd` and the joints' springs `k q` are added last.
 //!
 //! The mass matrix is assembled column by column from unit accelerations
-//! at zero velocity with gravity and damping switched off; the kinetic and
-//! potential energies are computed directly from the body velocities and
-//! positions of the outward pass (they are used only to check the oracle
+//! at zero velocity with gravity, damping and springs switched off; the
+//! kinetic and potential energies are computed directly from the body
+//! velocities and positions of the outward pass (plus the springs' `k q^2 / 2`) (they are used only to check the oracle
 //! itself).
 
 use gyrodyn_deriver::model::{JointKind, Model, Placement, Step};
@@ -52,12 +52,14 @@ pub struct Options {
     pub gravity: bool,
     /// Include the Rayleigh damping forces `b_i qd_i`.
     pub damping: bool,
+    /// Include the joints' spring forces `k_i q_i`.
+    pub springs: bool,
 }
 
 impl Default for Options {
     /// Everything on: the full `tau` of the model.
     fn default() -> Self {
-        Options { gravity: true, damping: true }
+        Options { gravity: true, damping: true, springs: true }
     }
 }
 
@@ -112,6 +114,7 @@ struct Tree {
     bodies: Vec<RigidBody>,
     gravity: V3,
     damping: Vec<f64>,
+    stiffness: Vec<f64>,
     n: usize,
 }
 
@@ -252,7 +255,15 @@ impl Tree {
                 None => Ok(0.0),
             })
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Tree { links, bodies, gravity, damping, n })
+        let stiffness = model
+            .coords
+            .iter()
+            .map(|c| match &c.stiffness {
+                Some(k) => num(k, params, &|| format!("the stiffness of `{}`", c.name)),
+                None => Ok(0.0),
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Tree { links, bodies, gravity, damping, stiffness, n })
     }
 
     fn check_state(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<(), String> {
@@ -370,6 +381,11 @@ impl Tree {
                 *t += b * v;
             }
         }
+        if opts.springs {
+            for (t, (k, x)) in tau.iter_mut().zip(self.stiffness.iter().zip(q)) {
+                *t += k * x;
+            }
+        }
         Ok(tau)
     }
 }
@@ -421,7 +437,8 @@ fn resolve_frame(
 /// The generalised forces `tau` (N m for revolute coordinates, N for
 /// prismatic ones) that produce accelerations `qdd` at state `(q, qd)`:
 /// `tau = M(q) qdd + h(q, qd)`, with `h` holding the Coriolis, centrifugal
-/// and gyroscopic terms, gravity and the Rayleigh damping `b_i qd_i`.
+/// and gyroscopic terms, gravity, the Rayleigh damping `b_i qd_i` and the
+/// joints' springs `k_i q_i`.
 ///
 /// `params` are SI values indexed like `model.params`; `q`, `qd`, `qdd`
 /// are indexed like `model.coords`. Fails for bodies placed by DH chains,
@@ -430,7 +447,7 @@ pub fn inverse_dynamics(model: &Model, params: &[f64], q: &[f64], qd: &[f64], qd
     inverse_dynamics_with(model, params, q, qd, qdd, Options::default())
 }
 
-/// [`inverse_dynamics`] with gravity and damping optionally switched off.
+/// [`inverse_dynamics`] with gravity, damping and springs optionally switched off.
 pub fn inverse_dynamics_with(
     model: &Model,
     params: &[f64],
@@ -444,12 +461,12 @@ pub fn inverse_dynamics_with(
 
 /// The mass matrix `M(q)` (row-major `n x n`): column `j` is the inverse
 /// dynamics at zero velocity, unit acceleration of coordinate `j`, without
-/// gravity and damping.
+/// gravity, damping and springs.
 pub fn mass_matrix(model: &Model, params: &[f64], q: &[f64]) -> Result<Vec<Vec<f64>>, String> {
     let tree = Tree::build(model, params)?;
     let n = tree.n;
     let zero = vec![0.0; n];
-    let opts = Options { gravity: false, damping: false };
+    let opts = Options { gravity: false, damping: false, springs: false };
     let mut m = vec![vec![0.0; n]; n];
     for j in 0..n {
         let mut e = zero.clone();
@@ -480,7 +497,7 @@ pub fn kinetic_energy(model: &Model, params: &[f64], q: &[f64], qd: &[f64]) -> R
 }
 
 /// Potential energy `-sum(m g . r_c)` over all bodies, `r_c` the COM
-/// position in N.
+/// position in N, plus the joints' springs' `sum k_i q_i^2 / 2`.
 pub fn potential_energy(model: &Model, params: &[f64], q: &[f64]) -> Result<f64, String> {
     let tree = Tree::build(model, params)?;
     let zero = vec![0.0; tree.n];
@@ -493,7 +510,8 @@ pub fn potential_energy(model: &Model, params: &[f64], q: &[f64]) -> Result<f64,
             let bm = tree.body_motion(&motion, b, V3::zeros());
             -b.mass * tree.gravity.dot(&bm.com_n)
         })
-        .sum())
+        .sum::<f64>()
+        + tree.stiffness.iter().zip(q).map(|(k, x)| 0.5 * k * x * x).sum::<f64>())
 }
 
 /// COM positions in N of every body, in model order (for diagnostics).

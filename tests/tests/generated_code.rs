@@ -87,7 +87,8 @@ macro_rules! check_module {
         }
         // Energies: the generated functions against the symbolic energies.
         let ke = gyrodyn_deriver::poly::Poly::sum(out.derivation.energies.iter().map(|e| &e.kinetic));
-        let pe = gyrodyn_deriver::poly::Poly::sum(out.derivation.energies.iter().map(|e| &e.potential));
+        let pe = &gyrodyn_deriver::poly::Poly::sum(out.derivation.energies.iter().map(|e| &e.potential))
+            + &out.derivation.elastic;
         let kev = Evaluator::new(model, &[ke, pe], &model.param_values());
         let mut worst_e = 0.0f64;
         for _ in 0..1000 {
@@ -133,6 +134,7 @@ fn generated_functions_equal_the_symbolic_equations() {
     check_module!(five_gyro, "five_gyro.yaml");
     check_module!(tilted_mount, "tilted_mount.yaml");
     check_module!(five_gyro_6dof, "five_gyro_6dof.yaml");
+    check_module!(passive_gimbal, "passive_gimbal.yaml");
 }
 
 /// Classic RK4 on `x = (q, qd)` with `qdd = forward_dynamics(q, qd, 0)`.
@@ -191,6 +193,23 @@ fn free_motion_conserves_energy_for_ten_seconds() {
             2e-4,
         );
         println!("single_gyro: E0 = {e0:.6} J, max |dE/E| over 10 s = {worst:.2e}");
+        assert!(worst < 1e-9, "{worst:e}");
+    }
+    // The same unit on a compliant neck with a spring-centred gimbal, dampers off: the
+    // springs' k q^2 / 2 is part of the conserved energy (without it, or without the springs'
+    // k q in the torques, the energy would swing by the springs' share, ~1e-3 relative here).
+    {
+        use gyrodyn_generated::passive_gimbal as g;
+        let m = g::Model::new(g::Params { b_phi: 0.0, b_alpha: 0.0, b_gamma: 0.0, ..Default::default() });
+        let (e0, worst) = simulate(
+            |q, qd| m.forward_dynamics(q, qd, &[0.0; g::DOF]),
+            |q, qd| m.kinetic_energy(q, qd) + m.potential_energy(q),
+            [0.3, 0.1, 0.0],
+            [0.8, -0.5, 1193.8],
+            10.0,
+            2e-4,
+        );
+        println!("passive_gimbal: E0 = {e0:.6} J, max |dE/E| over 10 s = {worst:.2e}");
         assert!(worst < 1e-9, "{worst:e}");
     }
     // Five gyroscopes on a 3-DOF head: every wheel spinning, head and gimbals free.

@@ -396,7 +396,7 @@ fn oracle_power_balance() {
             let de =
                 (-energy(&s, 2.0 * h) + 8.0 * energy(&s, h) - 8.0 * energy(&s, -h) + energy(&s, -2.0 * h)) / (12.0 * h);
             let damped = trial % 2 == 1;
-            let opts = Options { gravity: true, damping: damped };
+            let opts = Options { gravity: true, damping: damped, springs: true };
             let tau = oracle::inverse_dynamics_with(model, p, &s.q, &s.qd, &s.qdd, opts).unwrap();
             let mut power = 0.0;
             let mut scale = 0.0;
@@ -411,7 +411,7 @@ fn oracle_power_balance() {
                     &s.q,
                     &s.qd,
                     &s.qdd,
-                    Options { gravity: true, damping: false },
+                    Options { gravity: true, damping: false, springs: true },
                 )
                 .unwrap();
                 let mut dissipation = 0.0;

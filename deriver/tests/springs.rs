@@ -1,0 +1,141 @@
+//! Joint springs (`stiffness:`): exactly `k q` more in `tau_q` and nothing anywhere else, for
+//! revolute and prismatic coordinates, head, gimbal and DH joints alike; refused where it has no
+//! meaning (a wheel's spin), negative, or in a unit that is not a stiffness; a plain number in a
+//! mm-g file is warned about (it is read in g mm^2/s^2).
+
+use gyrodyn_deriver::poly::{Poly, Var};
+use gyrodyn_deriver::{Limits, derive_str};
+
+const LAYOUT: &str = "
+units: {length: mm, mass: g}
+gravity: {magnitude: g}
+parameters:
+  g: {value: 9.81, unit: m/s^2}
+  m: 2000
+  l: 100
+  I: {value: 6e6, unit: g mm^2}
+  k_x: {value: 800, unit: N/m}
+  k_phi: {value: 5, unit: N m/rad}
+  k_a: {value: 0.03, unit: N m/rad}
+  b_a: {value: 0.002, unit: N m s/rad}
+head:
+  dofs: [{coordinate: x, motion: x STIFF_X}, {coordinate: phi, motion: roll STIFF_PHI}]
+  mass: m
+  com: [0, 0, l]
+  inertia: [I, I, I]
+gyroscopes:
+  - mount: {position: [0, 0, 180]}
+    gimbal: {coordinate: alpha, axis: y, damping: b_a STIFF_A}
+    spin: {coordinate: gamma, axis: z SPIN}
+    cage: {mass: 100, inertia: [1e5, 7e4, 9e4]}
+    wheel: {mass: 50, inertia: [2e4, 2e4, 1.4e4]}
+";
+
+fn layout(x: &str, phi: &str, a: &str, spin: &str) -> String {
+    LAYOUT.replace(" STIFF_X", x).replace(" STIFF_PHI", phi).replace(" STIFF_A", a).replace(" SPIN", spin)
+}
+
+#[test]
+fn a_spring_adds_exactly_k_q_to_its_own_torque() {
+    let plain = derive_str(&layout("", "", "", ""), "t.yaml", &Limits::default()).unwrap();
+    let sprung = derive_str(
+        &layout(", stiffness: k_x", ", stiffness: k_phi", ", stiffness: k_a", ""),
+        "t.yaml",
+        &Limits::default(),
+    )
+    .unwrap();
+    assert!(sprung.derivation.model.warnings.is_empty(), "{:?}", sprung.derivation.model.warnings);
+    let m = &sprung.derivation.model;
+    let k = |name: &str| Poly::var(Var::param(m.param_index(name).unwrap()));
+    let q = |i: usize| Poly::var(Var::pos(i));
+    // Coordinates: x, phi, alpha, gamma.
+    let want = [&k("k_x") * &q(0), &k("k_phi") * &q(1), &k("k_a") * &q(2), Poly::zero()];
+    for (i, w) in want.iter().enumerate() {
+        let diff = &sprung.derivation.tau[i] - &plain.derivation.tau[i];
+        assert_eq!(diff, *w, "tau_{} changed by {diff:?}", m.coords[i].name);
+    }
+    // The elastic potential holds the three springs, at rest at zero.
+    let half = gyrodyn_deriver::Q::new(1, 2).unwrap();
+    let pe = Poly::sum(
+        [(&k("k_x") * &(&q(0) * &q(0))), (&k("k_phi") * &(&q(1) * &q(1))), (&k("k_a") * &(&q(2) * &q(2)))].iter(),
+    )
+    .scale(&half);
+    assert_eq!(sprung.derivation.elastic, pe);
+    assert!(plain.derivation.elastic.is_zero());
+    // SI values: 800 N/m, 5 N m/rad exactly (rational units), whatever the file's units.
+    assert_eq!(m.params[m.param_index("k_x").unwrap()].value, 800.0);
+    assert_eq!(m.params[m.param_index("k_phi").unwrap()].value, 5.0);
+}
+
+#[test]
+fn springs_are_refused_where_they_mean_nothing_or_are_unphysical() {
+    let err = |src: String| -> String {
+        match derive_str(&src, "t.yaml", &Limits::default()) {
+            Ok(_) => panic!("accepted:\n{src}"),
+            Err(e) => e.to_string(),
+        }
+    };
+    let e = err(layout("", "", "", ", stiffness: k_a"));
+    assert!(e.contains("gyroscopes[0].spin.stiffness") && e.contains("unknown key `stiffness`"), "{e}");
+    let e = err(layout("", "", ", stiffness: k_a", "").replace("k_a: {value: 0.03", "k_a: {value: -0.03"));
+    assert!(e.contains("gyroscopes[0].gimbal.stiffness") && e.contains("stiffness must not be negative"), "{e}");
+    // A stiffness in damping's unit: the help names a stiffness unit a reader writes.
+    let e = err(layout("", ", stiffness: b_a", "", ""));
+    assert!(e.contains("used as a rotational stiffness") && e.contains("such as `N m/rad`"), "{e}");
+    // A linear spring's unit on a rotation.
+    let e = err(layout("", ", stiffness: k_x", "", ""));
+    assert!(e.contains("`k_x` has unit `N/m` (linear stiffness)"), "{e}");
+    let e = err(layout("", ", stiffness: phi", "", ""));
+    assert!(e.contains("coordinate `phi` cannot appear in a spring stiffness"), "{e}");
+}
+
+#[test]
+fn a_plain_number_stiffness_in_a_mm_g_file_is_warned_about() {
+    let o = derive_str(&layout("", "", ", stiffness: 0.03", ""), "t.yaml", &Limits::default()).unwrap();
+    let plain_number = |o: &gyrodyn_deriver::Output| -> Vec<String> {
+        let w = o.derivation.model.warnings.iter().filter(|d| d.message.contains("plain number"));
+        w.map(|d| format!("{}: {} / {:?}", d.path, d.message, d.help)).collect()
+    };
+    let w = plain_number(&o);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].contains("gyroscopes[0].gimbal.stiffness: a plain number for a spring stiffness"), "{w:?}");
+    assert!(w[0].contains("0.03 here is 3e-11 N m/rad") && w[0].contains("unit: N m/rad"), "{w:?}");
+    // The same number in an SI file is what it says.
+    let si = layout("", "", ", stiffness: 0.03", "")
+        .replace("units: {length: mm, mass: g}\n", "")
+        .replace("m: 2000", "m: 2")
+        .replace("l: 100", "l: 0.1")
+        .replace("[0, 0, 180]", "[0, 0, 0.18]")
+        .replace("mass: 100, inertia: [1e5, 7e4, 9e4]", "mass: 0.1, inertia: [1e-4, 7e-5, 9e-5]")
+        .replace("mass: 50, inertia: [2e4, 2e4, 1.4e4]", "mass: 0.05, inertia: [2e-5, 2e-5, 1.4e-5]");
+    let o = derive_str(&si, "t.yaml", &Limits::default()).unwrap();
+    assert!(plain_number(&o).is_empty(), "{:?}", plain_number(&o));
+    assert!(
+        o.derivation.model.warnings.iter().all(|d| d.message.contains("never used")),
+        "{:?}",
+        o.derivation.model.warnings
+    );
+}
+
+/// The expert DH form takes `stiffness` on its coordinates the same way.
+#[test]
+fn a_dh_coordinates_spring_adds_k_q() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/single_gyro_dh.yaml");
+    let src = std::fs::read_to_string(path).unwrap();
+    // k_alpha declared in both (unused in one), so the parameters' indices agree.
+    let src = src.replace("parameters:\n", "parameters:\n  k_alpha: {value: 0.03, unit: N m/rad}\n");
+    let plain = derive_str(&src, "dh.yaml", &Limits::default()).unwrap();
+    let sprung_src = src.replace(
+        "{name: alpha, type: revolute, damping: b_alpha}",
+        "{name: alpha, type: revolute, damping: b_alpha, stiffness: k_alpha}",
+    );
+    assert_ne!(sprung_src, src);
+    let sprung = derive_str(&sprung_src, "dh.yaml", &Limits::default()).unwrap();
+    let m = &sprung.derivation.model;
+    let k = Poly::var(Var::param(m.param_index("k_alpha").unwrap()));
+    for i in 0..3 {
+        let diff = &sprung.derivation.tau[i] - &plain.derivation.tau[i];
+        let want = if i == 1 { &k * &Poly::var(Var::pos(1)) } else { Poly::zero() };
+        assert_eq!(diff, want, "tau_{}", m.coords[i].name);
+    }
+}
