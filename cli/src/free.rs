@@ -14,7 +14,10 @@
 //! strongly damped light gimbal has rates of thousands per second). The prescribed coordinates
 //! are interpolated between the file's samples by cubic Hermite polynomials (positions from
 //! their values and rates, rates from theirs and their accelerations; accelerations linearly).
-//! The free coordinates start at rest at zero (a wheel at its nominal rate).
+//! The free coordinates start at rest at zero (a wheel at its nominal rate). With `--stops` a free
+//! coordinate that passes one of the spec's limits is put back at it at rest (a perfectly inelastic
+//! stop, resolved to one step) and held, as a prescribed coordinate, while its acceleration at rest
+//! there would point outward; its torque is then the stop's load.
 
 use crate::Failure;
 use crate::params::Torques;
@@ -128,13 +131,18 @@ fn fastest_rate(torques: &Torques, free: &[usize], q: &[f64], qd: &[f64], qdd: &
 }
 
 /// Replaces the motion of the coordinates `free` (indices) by their free response to the others;
-/// returns notes and warnings for stderr. `file` names the motion file in messages.
+/// returns notes and warnings for stderr. `file` names the motion file in messages. With `stops`,
+/// a free coordinate that reaches one of the spec's `limits` stops there (perfectly inelastic: it
+/// comes to rest, within one integration step of the contact) and is held while the motion
+/// pushes it outward; it is released when its acceleration at rest there points back inward.
+/// While held its torque is the stop's (replay writes it in its `tau_` column).
 pub fn integrate(
     mo: &mut Motion,
     free: &[usize],
     torques: &Torques,
     m: &Model,
     file: &str,
+    stops: bool,
 ) -> Result<Vec<String>, Failure> {
     let fail = |t: f64, e: String| {
         Failure::input(format!("{file}: error: at t = {t} s, while integrating the free coordinates: {e}"))
@@ -143,9 +151,14 @@ pub fn integrate(
     let mut y: Vec<f64> =
         free.iter().map(|_| 0.0).chain(free.iter().map(|&f| m.coords[f].nominal_rate.unwrap_or(0.0))).collect();
     let nf = free.len();
+    // The stops in effect: the spec's limits of each free coordinate, with --stops.
+    let limits: Vec<Option<(f64, f64)>> = free.iter().map(|&f| if stops { m.coords[f].limits } else { None }).collect();
+    // Per free coordinate, the stop it is held at (its position), if any.
+    let mut held: Vec<Option<f64>> = vec![None; nf];
     // The full state at weight `w` of interval `i` (0 at sample i, 1 at sample i + 1) with free
-    // state `y`: prescribed positions and rates by cubic Hermite, accelerations linearly.
-    let at = |i: usize, w: f64, y: &[f64]| -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    // state `y`: prescribed positions and rates by cubic Hermite, accelerations linearly; a held
+    // coordinate at rest at its stop.
+    let at = |i: usize, w: f64, y: &[f64], held: &[Option<f64>]| -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let j = (i + 1).min(k - 1);
         let span = mo.time[j] - mo.time[i];
         let (h00, h10, h01, h11) = (
@@ -157,36 +170,83 @@ pub fn integrate(
         let hermite = |v: &Vec<f64>, d: &Vec<f64>| h00 * v[i] + h10 * span * d[i] + h01 * v[j] + h11 * span * d[j];
         let mut q: Vec<f64> = mo.q.iter().zip(&mo.qd).map(|(v, d)| hermite(v, d)).collect();
         let mut qd: Vec<f64> = mo.qd.iter().zip(&mo.qdd).map(|(v, d)| hermite(v, d)).collect();
-        let qdd: Vec<f64> = mo.qdd.iter().map(|v| v[i] + w * (v[j] - v[i])).collect();
+        let mut qdd: Vec<f64> = mo.qdd.iter().map(|v| v[i] + w * (v[j] - v[i])).collect();
         for (j, &f) in free.iter().enumerate() {
-            q[f] = y[j];
-            qd[f] = y[nf + j];
+            q[f] = held[j].unwrap_or(y[j]);
+            qd[f] = if held[j].is_some() { 0.0 } else { y[nf + j] };
+            qdd[f] = 0.0;
         }
         (q, qd, qdd)
     };
-    let deriv = |i: usize, w: f64, y: &[f64]| -> Result<Vec<f64>, String> {
-        let (q, qd, qdd) = at(i, w, y);
-        let a = free_accelerations(torques, free, &q, &qd, &qdd)?;
-        Ok(y[nf..].iter().copied().chain(a).collect())
+    let active = |held: &[Option<f64>]| -> Vec<usize> { (0..nf).filter(|&j| held[j].is_none()).collect() };
+    // d/dt of the free state; a held coordinate does not move.
+    let deriv = |i: usize, w: f64, y: &[f64], held: &[Option<f64>]| -> Result<Vec<f64>, String> {
+        let (q, qd, qdd) = at(i, w, y, held);
+        let act = active(held);
+        let mut d = vec![0.0; 2 * nf];
+        if !act.is_empty() {
+            let idx: Vec<usize> = act.iter().map(|&j| free[j]).collect();
+            let a = free_accelerations(torques, &idx, &q, &qd, &qdd)?;
+            for (&j, aj) in act.iter().zip(a) {
+                d[j] = qd[free[j]];
+                d[nf + j] = aj;
+            }
+        }
+        Ok(d)
+    };
+    // Releases a held coordinate whose acceleration at rest at its stop, were it free, points
+    // back inside its travel.
+    let release = |i: usize, w: f64, y: &[f64], held: &mut Vec<Option<f64>>| -> Result<(), String> {
+        for j in 0..nf {
+            let Some(at_stop) = held[j] else { continue };
+            let mut trial = held.clone();
+            trial[j] = None;
+            let mut y0 = y.to_vec();
+            (y0[j], y0[nf + j]) = (at_stop, 0.0);
+            let a = deriv(i, w, &y0, &trial)?[nf + j];
+            let upper = limits[j].is_some_and(|(_, hi)| at_stop == hi);
+            if (upper && a < 0.0) || (!upper && a > 0.0) {
+                held[j] = None;
+            }
+        }
+        Ok(())
     };
     let mut out_q = vec![vec![0.0; k]; nf];
     let mut out_qd = vec![vec![0.0; k]; nf];
     let mut out_qdd = vec![vec![0.0; k]; nf];
     let mut steps_total = 0usize;
     let mut fastest = 0.0f64;
+    // Per free coordinate: contacts, time held, fastest contact speed, largest stop torque.
+    let mut impacts = vec![0usize; nf];
+    let mut held_s = vec![0.0f64; nf];
+    let mut impact_speed = vec![0.0f64; nf];
+    let mut stop_torque = vec![0.0f64; nf];
     for i in 0..k {
-        let a = deriv(i, 0.0, &y).map_err(|e| fail(mo.time[i], e))?;
+        release(i, 0.0, &y, &mut held).map_err(|e| fail(mo.time[i], e))?;
+        let a = deriv(i, 0.0, &y, &held).map_err(|e| fail(mo.time[i], e))?;
         for j in 0..nf {
-            out_q[j][i] = y[j];
+            out_q[j][i] = held[j].unwrap_or(y[j]);
             out_qd[j][i] = y[nf + j];
             out_qdd[j][i] = a[nf + j];
+        }
+        if held.iter().any(Option::is_some) {
+            let (q, qd, qdd) = at(i, 0.0, &y, &held);
+            let tau = torques.eval(&State { q, qd, qdd }).map_err(|e| fail(mo.time[i], e))?;
+            for j in (0..nf).filter(|&j| held[j].is_some()) {
+                stop_torque[j] = stop_torque[j].max(tau[free[j]].abs());
+            }
         }
         if i + 1 == k {
             break;
         }
         let span = mo.time[i + 1] - mo.time[i];
-        let (q, qd, qdd) = at(i, 0.0, &y);
-        let rate = fastest_rate(torques, free, &q, &qd, &qdd).map_err(|e| fail(mo.time[i], e))?;
+        let act: Vec<usize> = active(&held).iter().map(|&j| free[j]).collect();
+        let rate = if act.is_empty() {
+            0.0
+        } else {
+            let (q, qd, qdd) = at(i, 0.0, &y, &held);
+            fastest_rate(torques, &act, &q, &qd, &qdd).map_err(|e| fail(mo.time[i], e))?
+        };
         fastest = fastest.max(rate);
         let max_step = if rate > 0.0 { MAX_STEP_S.min(STEP_PER_RATE / rate) } else { MAX_STEP_S };
         // (The ratio's rounding must not add a step: 0.01 / 0.001 is 10.000000000000002.)
@@ -196,7 +256,7 @@ pub fn integrate(
             return Err(fail(
                 mo.time[i],
                 format!(
-                    "the free dynamics are too stiff for this integrator: their fastest rate is {rate:.3e} per second (damping or stiffness over inertia), which needs steps under {:.1e} s, over {MAX_STEPS} steps in all; check the free coordinates' damping and inertia",
+                    "the free dynamics are too stiff for this integrator: their fastest rate is {rate:.3e} per second (damping or stiffness over inertia), which needs steps under {:.1e} s, over {MAX_STEPS} steps in all; check the free coordinates' damping, stiffness and inertia",
                     STEP_PER_RATE / rate
                 ),
             ));
@@ -206,16 +266,32 @@ pub fn integrate(
             let (w0, wh, w1) =
                 (s as f64 / steps as f64, (s as f64 + 0.5) / steps as f64, (s + 1) as f64 / steps as f64);
             let t = mo.time[i] + s as f64 * h;
+            if s > 0 && held.iter().any(Option::is_some) {
+                release(i, w0, &y, &mut held).map_err(|e| fail(t, e))?;
+            }
             let add = |y: &[f64], k: &[f64], c: f64| -> Vec<f64> { y.iter().zip(k).map(|(a, b)| a + c * b).collect() };
-            let k1 = deriv(i, w0, &y).map_err(|e| fail(t, e))?;
-            let k2 = deriv(i, wh, &add(&y, &k1, h / 2.0)).map_err(|e| fail(t, e))?;
-            let k3 = deriv(i, wh, &add(&y, &k2, h / 2.0)).map_err(|e| fail(t, e))?;
-            let k4 = deriv(i, w1, &add(&y, &k3, h)).map_err(|e| fail(t, e))?;
+            let k1 = deriv(i, w0, &y, &held).map_err(|e| fail(t, e))?;
+            let k2 = deriv(i, wh, &add(&y, &k1, h / 2.0), &held).map_err(|e| fail(t, e))?;
+            let k3 = deriv(i, wh, &add(&y, &k2, h / 2.0), &held).map_err(|e| fail(t, e))?;
+            let k4 = deriv(i, w1, &add(&y, &k3, h), &held).map_err(|e| fail(t, e))?;
             for (j, v) in y.iter_mut().enumerate() {
                 *v += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
             }
             if y.iter().any(|v| !v.is_finite()) {
                 return Err(fail(t, "the free motion diverged (not finite)".into()));
+            }
+            for j in 0..nf {
+                if held[j].is_some() {
+                    held_s[j] += h;
+                    continue;
+                }
+                let Some((lo, hi)) = limits[j] else { continue };
+                if y[j] > hi || y[j] < lo {
+                    held[j] = Some(if y[j] > hi { hi } else { lo });
+                    impacts[j] += 1;
+                    impact_speed[j] = impact_speed[j].max(y[nf + j].abs());
+                    (y[j], y[nf + j]) = (held[j].unwrap_or(y[j]), 0.0);
+                }
             }
         }
     }
@@ -232,17 +308,31 @@ pub fn integrate(
             MAX_STEP_S,
             fastest
         ));
-        // Stops are not modelled: say where the free motion leaves the spec's travel.
-        if let Some((lo, hi)) = c.limits
-            && let Some(i) = mo.q[f].iter().position(|v| *v < lo || *v > hi)
-        {
-            let span = if c.is_revolute() {
-                format!("[{lo:.4}, {hi:.4}] rad ([{:.1}, {:.1}] deg)", lo.to_degrees(), hi.to_degrees())
+        let Some((lo, hi)) = c.limits else {
+            if stops {
+                notes.push(format!("note: --stops: the free `{}` has no limits in the spec, so no stops", c.name));
+            }
+            continue;
+        };
+        let span = if c.is_revolute() {
+            format!("[{lo:.4}, {hi:.4}] rad ([{:.1}, {:.1}] deg)", lo.to_degrees(), hi.to_degrees())
+        } else {
+            format!("[{lo:.4}, {hi:.4}] m")
+        };
+        let (rate, torque) = if c.is_revolute() { ("rad/s", "N m") } else { ("m/s", "N") };
+        if stops {
+            if impacts[j] == 0 {
+                notes.push(format!("note: --stops: the free `{}` stays within its limits {span}", c.name));
             } else {
-                format!("[{lo:.4}, {hi:.4}] m")
-            };
+                notes.push(format!(
+                    "note: --stops: the free `{}` reaches its stops {span} {} time(s), at up to {:.4} {rate}, and is held there {:.3} s in all; while held, `tau_{}` is the stop's load (up to {:.4e} {torque} at the samples)",
+                    c.name, impacts[j], impact_speed[j], held_s[j], c.name, stop_torque[j]
+                ));
+            }
+        } else if let Some(i) = mo.q[f].iter().position(|v| *v < lo || *v > hi) {
+            // Stops are not modelled without --stops: say where the free motion leaves the travel.
             notes.push(format!(
-                "warning: {file}: the free `{}` leaves its limits {span} at t = {:.3} s (at {:.4}); stops are not modelled, so from there on this is the motion without them",
+                "warning: {file}: the free `{}` leaves its limits {span} at t = {:.3} s (at {:.4}); stops are not modelled (give --stops to stop it there), so from there on this is the motion without them",
                 c.name, mo.time[i], mo.q[f][i]
             ));
         }

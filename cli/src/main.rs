@@ -150,6 +150,11 @@ enum Cmd {
         /// it (a passive gimbal) instead of held at rest; repeat for several.
         #[arg(long, value_name = "COORDINATE")]
         free: Vec<String>,
+        /// With --free: stop the free coordinates at the spec's limits (perfectly inelastic: a
+        /// coordinate comes to rest at its stop and is held while the motion pushes it outward;
+        /// its torque column is then the stop's load).
+        #[arg(long)]
+        stops: bool,
         #[command(flatten)]
         deriv: replay::DerivArgs,
         #[command(flatten)]
@@ -545,9 +550,9 @@ fn run(cli: Cli) -> Result<String, Failure> {
             let out = derive(&spec, &limits.limits())?;
             states::eval_csv(&out, &input, &set, params.as_deref())
         }
-        Cmd::Replay { spec, motion, params, with_states, free, deriv, limits } => {
+        Cmd::Replay { spec, motion, params, with_states, free, stops, deriv, limits } => {
             let out = derive(&spec, &limits.limits())?;
-            replay::replay(&out, &motion, params.as_deref(), &deriv, with_states, &free)
+            replay::replay(&out, &motion, params.as_deref(), &deriv, with_states, &free, stops)
         }
         Cmd::Compare(args) => {
             if let Some(plot) = &args.plot {

@@ -655,6 +655,7 @@ pub fn replay(
     a: &DerivArgs,
     with_states: bool,
     free: &[String],
+    stops: bool,
 ) -> Result<String, Failure> {
     let (resolved, _) = resolve_optional(spec_out, params)?;
     let table = Table::load(motion)?;
@@ -680,6 +681,9 @@ pub fn replay(
         }
         free_idx.push(i);
     }
+    if stops && free_idx.is_empty() {
+        return Err(Failure::input("error: --stops stops the --free coordinates at their limits: give --free too"));
+    }
     if free_idx.len() == m.coords.len() {
         return Err(Failure::input("error: every coordinate is --free: at least one must come from the motion file"));
     }
@@ -689,7 +693,7 @@ pub fn replay(
     }
     let torques = Torques::new(spec_out, &resolved);
     if !free_idx.is_empty() {
-        for n in crate::free::integrate(&mut mo, &free_idx, &torques, m, &table.file)? {
+        for n in crate::free::integrate(&mut mo, &free_idx, &torques, m, &table.file, stops)? {
             eprintln!("{n}");
         }
     }

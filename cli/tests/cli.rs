@@ -459,8 +459,12 @@ fn head_roll_csv(name: &str, amplitude: f64, rows: usize) -> PathBuf {
 /// written gimbal angle against the single gyroscope's gimbal equation as printed in the README
 /// plus a return spring, `a5 alpha_ddot - I_Wzz cos(alpha) phi_dot gamma_dot - a2 sin(alpha)
 /// cos(alpha) phi_dot^2 + b_alpha alpha_dot + k_alpha alpha = 0` with the exact head motion,
-/// integrated here by a fine RK4 (`b`, `k` as given; the inertias from the spec). Returns the
-/// peak angle and the command's stderr.
+/// integrated here by a fine RK4 (`b`, `k` as given; the inertias from the spec). With `--stops`
+/// among `extra`, the reference stops at the spec's gimbal limits by its own rule: at rest at the
+/// stop while the equation's acceleration there points outward, and the written `tau_alpha` while
+/// held is the torque that holds it, `-(I_Wzz cos(alpha) phi_dot gamma_dot + a2 sin(alpha)
+/// cos(alpha) phi_dot^2 - k alpha)` (free, it is zero). Returns the peak angle and the command's
+/// stderr.
 fn check_free_gimbal(spec: &str, input: &Path, extra: &[&str], amplitude: f64, b: f64, k: f64) -> (f64, String) {
     let inp = s(input);
     let mut args = vec!["replay", spec, "--motion", &inp, "--derivatives", "none", "--free", "alpha", "--with-states"];
@@ -478,19 +482,34 @@ fn check_free_gimbal(spec: &str, input: &Path, extra: &[&str], amplitude: f64, b
     let a2 = v("I_Gzz") + v("I_Wzz") - v("I_Gxx") - v("I_Wxx");
     let a5 = v("I_Gyy") + v("I_Wxx");
     let (iw, rate) = (v("I_Wzz"), m.coords[2].nominal_rate.unwrap());
-    let f = |t: f64, a: f64, ad: f64| {
+    let drive = |t: f64, a: f64| {
         let (_, pd, _) = head_roll(amplitude, t);
-        (ad, (iw * a.cos() * pd * rate + a2 * a.sin() * a.cos() * pd * pd - b * ad - k * a) / a5)
+        iw * a.cos() * pd * rate + a2 * a.sin() * a.cos() * pd * pd
     };
+    let f = |t: f64, a: f64, ad: f64| (ad, (drive(t, a) - b * ad - k * a) / a5);
+    let stops = extra.contains(&"--stops");
+    let (lo, hi) = if stops { m.coords[1].limits.unwrap() } else { (f64::NEG_INFINITY, f64::INFINITY) };
     let (mut a, mut ad, h) = (0.0f64, 0.0f64, 1e-5);
-    let (mut worst, mut peak) = (0.0f64, 0.0f64);
+    let (mut worst, mut peak, mut held_samples) = (0.0f64, 0.0f64, 0usize);
+    let mut held = false;
     for i in 0..=(rows.len() - 1) * 200 {
         let t = i as f64 * h;
+        if held && f(t, a, 0.0).1 * a.signum() < 0.0 {
+            held = false;
+        }
         if i % 200 == 0 {
             let r = &rows[i / 200];
             assert!((r[col("time")] - t).abs() < 1e-9);
             worst = worst.max((r[col("alpha")] - a).abs());
             peak = peak.max(a.abs());
+            let stop_load = if held { -(drive(t, a) - k * a) } else { 0.0 };
+            let tau = r[col("tau_alpha")];
+            let scale = drive(t, hi.min(1.0)).abs().max(1e-3);
+            assert!((tau - stop_load).abs() < 1e-6 * scale, "at {t}: tau_alpha {tau} against {stop_load}");
+            held_samples += held as usize;
+        }
+        if held {
+            continue;
         }
         let k1 = f(t, a, ad);
         let k2 = f(t + h / 2.0, a + h / 2.0 * k1.0, ad + h / 2.0 * k1.1);
@@ -498,11 +517,15 @@ fn check_free_gimbal(spec: &str, input: &Path, extra: &[&str], amplitude: f64, b
         let k4 = f(t + h, a + h * k3.0, ad + h * k3.1);
         a += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
         ad += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+        if a > hi || a < lo {
+            (a, ad, held) = (a.clamp(lo, hi), 0.0, true);
+        }
     }
     assert!(
         worst < 1e-4 * (1.0 + peak),
         "{spec} {extra:?}: gimbal angle against the gimbal equation: {worst:e} of {peak}"
     );
+    assert!(!stops || held_samples > 0, "the reference never reached a stop");
     (peak, stderr(&o))
 }
 
@@ -527,6 +550,11 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
     let pf = s(&tmp("free-nospring.yaml", "parameters: {k_alpha: 0}\n"));
     let (loose, _) = check_free_gimbal(spec, &input, &["--params", &pf], 0.2, v("b_alpha"), 0.0);
     assert!(loose > 3.0 * peak, "without its spring the gimbal swings further: {loose} against {peak}");
+    // A faster head swing (0.45 rad: quasi-static 0.78 rad) drives it into its ±30° stops, where
+    // the spring's pull decides, with the gyroscopic torque, when it leaves them.
+    let fast = head_roll_csv("free-spring-stops.csv", 0.45, 1001);
+    let (peak, err) = check_free_gimbal(spec, &fast, &["--stops"], 0.45, v("b_alpha"), v("k_alpha"));
+    assert!((peak - 30f64.to_radians()).abs() < 1e-12 && err.contains("reaches its stops"), "{peak}: {err}");
     let o =
         gyrodyn(&["replay", spec, "--motion", &s(&input), "--derivatives", "none", "--free", "alpha", "--with-states"]);
     let text = stdout(&o);
@@ -563,6 +591,13 @@ fn replay_free_integrates_a_passive_gimbal() {
     let (peak, err) = check_free_gimbal("specs/single_gyro.yaml", &input, &[], 0.3, 0.0, 0.0);
     assert!(peak > 1.0, "the gimbal moves: {peak}");
     assert!(err.contains("leaves its limits"), "a free gimbal runs into its stops: {err}");
+    // With --stops the same gimbal stops at ±30° and is held there while the head's rate pushes it.
+    let (peak, err) = check_free_gimbal("specs/single_gyro.yaml", &input, &["--stops"], 0.3, 0.0, 0.0);
+    assert!((peak - 30f64.to_radians()).abs() < 1e-12, "held at the stop: {peak}");
+    assert!(err.contains("reaches its stops") && !err.contains("leaves its limits"), "{err}");
+    let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&input), "--stops"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--stops stops the --free coordinates") && stdout(&o).is_empty(), "{}", stderr(&o));
     let pf = s(&tmp("free-b.yaml", "parameters: {b_alpha: 1.0}\n"));
     let (peak, _) = check_free_gimbal("specs/single_gyro.yaml", &input, &["--params", &pf], 0.3, 1.0, 0.0);
     assert!(peak > 1e-3, "the damped gimbal moves: {peak}");
@@ -605,29 +640,49 @@ fn replay_free_integrates_a_passive_gimbal() {
         csv += &(cells.join(",") + "\n");
     }
     let input = tmp("free-head3.csv", &csv);
-    let mut args = vec!["replay", "specs/five_gyro.yaml", "--motion"];
     let p = s(&input);
-    args.extend([p.as_str(), "--derivatives", "none", "--with-states"]);
-    for f in &free {
-        args.extend(["--free", f]);
-    }
-    let o = gyrodyn(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let text = stdout(&o);
-    let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
-    let params = m.param_values();
-    for line in text.lines().skip(1).step_by(20) {
-        let r: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
-        let pick = |suffix: &str| -> Vec<f64> { names.iter().map(|n| r[col(&format!("{n}{suffix}"))]).collect() };
-        let (q, qd, qdd) = (pick(""), pick("_dot"), pick("_ddot"));
-        let want = oracle::inverse_dynamics(m, &params, &q, &qd, &qdd).unwrap();
-        let scale = want.iter().map(|x| x.abs()).fold(1e-3, f64::max);
-        for (k, n) in names.iter().enumerate() {
-            let got = r[col(&format!("tau_{n}"))];
-            let expect = if free.contains(n) { 0.0 } else { want[k] };
-            assert!((got - expect).abs() < 1e-9 * scale, "{n} at t = {}: {got} vs {expect}", r[0]);
-            assert!((want[k] - got).abs() < 1e-9 * scale, "{n}: oracle {} vs {got}", want[k]);
+    // Without and with --stops: with them, a gimbal held at its ±30° stop is prescribed (at rest
+    // there) while the others stay free, and its torque is the stop's load.
+    for stops in [false, true] {
+        let mut args = vec!["replay", "specs/five_gyro.yaml", "--motion"];
+        args.extend([p.as_str(), "--derivatives", "none", "--with-states"]);
+        for f in &free {
+            args.extend(["--free", f]);
         }
+        if stops {
+            args.push("--stops");
+        }
+        let o = gyrodyn(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(stops, stderr(&o).contains("reaches its stops"), "{}", stderr(&o));
+        let text = stdout(&o);
+        let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+        let params = m.param_values();
+        let limit = 30f64.to_radians();
+        let (mut held_and_free, mut held_rows) = (0usize, 0usize);
+        for line in text.lines().skip(1) {
+            let r: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+            let pick = |suffix: &str| -> Vec<f64> { names.iter().map(|n| r[col(&format!("{n}{suffix}"))]).collect() };
+            let (q, qd, qdd) = (pick(""), pick("_dot"), pick("_ddot"));
+            let want = oracle::inverse_dynamics(m, &params, &q, &qd, &qdd).unwrap();
+            let scale = want.iter().map(|x| x.abs()).fold(1e-3, f64::max);
+            let held = |k: usize| stops && (q[k].abs() - limit).abs() < 1e-12 && qd[k] == 0.0;
+            let n_held = (0..names.len()).filter(|&k| free.contains(&names[k]) && held(k)).count();
+            held_rows += (n_held > 0) as usize;
+            held_and_free += (n_held > 0 && n_held < free.len()) as usize;
+            for (k, n) in names.iter().enumerate() {
+                let got = r[col(&format!("tau_{n}"))];
+                let expect = if free.contains(n) && !held(k) { 0.0 } else { want[k] };
+                assert!((got - expect).abs() < 1e-9 * scale, "{n} at t = {}: {got} vs {expect}", r[0]);
+                assert!((want[k] - got).abs() < 1e-9 * scale, "{n}: oracle {} vs {got}", want[k]);
+                assert!(q[k].abs() <= limit + 1e-12 || !stops || !free.contains(n), "{n} beyond its stop: {}", q[k]);
+            }
+        }
+        assert_eq!(
+            stops,
+            held_and_free > 0,
+            "rows with some gimbals held and others free: {held_and_free} of {held_rows}"
+        );
     }
 }
