@@ -667,7 +667,9 @@ impl<'a> Cx<'a> {
         let help = if path == "gravity.direction" {
             // No rotation applies to gravity; but exact directions are dense: every angle has one
             // arbitrarily close (the rational parametrisation of the circle).
-            "write `-z` (down), another signed axis, or a vector with a rational length such as [0, 0.6, -0.8]; an exact direction lies as close as you like to any angle a: [2t/(1+t^2), 0, -(1-t^2)/(1+t^2)] for a fraction t near tan(a/2), e.g. t = 1/5 gives [5/13, 0, -12/13] (22.6 degrees from down)"
+            "write `-z` (down), another signed axis, or a vector with a rational length such as [0, 0.6, -0.8]; or, for any angle, keep `-z` and turn it with `gravity.rotation: [{axis: y, angle: recline}]` (`recline` a parameter: gravity along [-sin(recline), 0, -cos(recline)]); an exact direction also lies as close as you like to any angle a: [2t/(1+t^2), 0, -(1-t^2)/(1+t^2)] for a fraction t near tan(a/2), e.g. t = 1/5 gives [5/13, 0, -12/13] (22.6 degrees from down)"
+        } else if path.starts_with("gravity.") {
+            "write `x`, `y`, `z` (optionally signed, e.g. `-y`) or a vector with a rational length such as [0, 0.6, 0.8]; for other axes chain rotations about x, y and z by named angles"
         } else {
             "write `x`, `y`, `z` (optionally signed, e.g. `-y`) or a vector with a rational length such as [0, 0.6, 0.8]; for other directions rotate the mount with `mount.rotation` by a named angle"
         };
@@ -1077,7 +1079,7 @@ impl<'a> Cx<'a> {
     }
 
     fn read_gravity(&mut self, node: &Node) -> Option<Vec3> {
-        let m = self.map(node, "gravity", "gravity", &["magnitude", "direction"])?;
+        let m = self.map(node, "gravity", "gravity", &["magnitude", "direction", "rotation"])?;
         let mag = self.required(&m, "magnitude", "the gravitational acceleration, e.g. `g`")?;
         let g = self.scalar(mag, "gravity.magnitude", "the gravitational acceleration", Dim::ACCELERATION, false)?;
         self.checks.push(Check::Physical(Constraint {
@@ -1101,7 +1103,13 @@ impl<'a> Cx<'a> {
             Some(d) => self.axis(d, "gravity.direction", "the direction of gravity")?,
             None => [Q::ZERO, Q::ZERO, Q::int(-1)],
         };
-        Some(dir.map(|c| g.scale(&c)))
+        let vec = dir.map(|c| g.scale(&c));
+        // A rotation of the direction by named angles: a reclined or tilted subject, exactly, with
+        // the angle a parameter to sweep.
+        match m.get("rotation") {
+            Some(r) => Some(self.rotation(r, "gravity.rotation", "the rotation of gravity's direction")?.apply(&vec)),
+            None => Some(vec),
+        }
     }
 
     fn damping(&mut self, m: &MapView, kind: JointKind) -> Option<Option<Poly>> {
