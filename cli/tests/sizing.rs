@@ -1,0 +1,183 @@
+//! The worked sizing example of docs/sizing.md, recomputed: a sweep of the cage spring of
+//! specs/passive_gimbal.yaml under a prescribed head roll, with `replay --free alpha --stops`,
+//! and the damper and spring the linear theory calls optimal. The table in the docs must equal
+//! the one computed here (it is printed on a difference), and the physics it shows is asserted:
+//! a softer spring swings the cage further and resists more, until the stops take over; where
+//! the cage's swing is small the resistance is the linear theory's (computed here from the
+//! spec's values, not from gyrodyn's equations); the optimal damper resists more than four
+//! times as much as the spec's, within the stops.
+
+mod common;
+use common::*;
+use gyrodyn_deriver::{Limits, derive_file};
+
+/// The exercise: 0.3 rad (17°) lateral flexion at 0.5 Hz, 4 s at 500 Hz; the analysed window
+/// is the second period (the free gimbal starts from rest).
+const AMPLITUDE: f64 = 0.3;
+const SAMPLES: usize = 2001;
+const WINDOW_START_S: f64 = 2.0;
+
+/// The springs swept (N m/rad) at the spec's damper; the spec's spring is 0.03.
+const SPRINGS: [f64; 7] = [0.0, 0.01, 0.02, 0.03, 0.05, 0.1, 0.3];
+
+fn motion(wheel_stopped: bool) -> String {
+    let w = std::f64::consts::PI;
+    let mut csv = String::from("time,phi,phi_dot,phi_ddot");
+    csv += if wheel_stopped { ",gamma,gamma_dot,gamma_ddot\n" } else { "\n" };
+    for i in 0..SAMPLES {
+        let t = i as f64 * 0.002;
+        let a = AMPLITUDE;
+        csv += &format!(
+            "{t:.3},{:.15e},{:.15e},{:.15e}",
+            a * (w * t).sin(),
+            a * w * (w * t).cos(),
+            -a * w * w * (w * t).sin()
+        );
+        csv += if wheel_stopped { ",0,0,0\n" } else { "\n" };
+    }
+    csv
+}
+
+/// One run's columns by name.
+struct Run {
+    head: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Run {
+    fn col(&self, name: &str) -> Vec<f64> {
+        let j = self.head.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+        self.rows.iter().map(|r| r[j]).collect()
+    }
+}
+
+/// `replay` of `motion_file` with the cage's spring `k` and damper `b` (SI).
+fn replay(dir: &std::path::Path, motion_file: &str, k: f64, b: f64) -> Run {
+    let params = dir.join(format!("k-{k}-b-{b}.yaml"));
+    std::fs::write(&params, format!("parameters: {{k_alpha: {k}, b_alpha: {b}}}\n")).unwrap();
+    let m = s(&dir.join(motion_file));
+    let p = s(&params);
+    let args =
+        ["replay", "specs/passive_gimbal.yaml", "--motion", &m, "--derivatives", "none", "--free", "alpha", "--stops"];
+    let o = gyrodyn(&[&args[..], &["--with-states", "--params", &p]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let mut lines = text.lines();
+    let head = lines.next().unwrap().split(',').map(str::to_string).collect();
+    let rows = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    Run { head, rows }
+}
+
+/// What one design does over the analysed period.
+struct Outcome {
+    peak: f64,
+    contacts: usize,
+    load: f64,
+    rms: f64,
+    damping: f64,
+    inertia: f64,
+}
+
+fn outcome(dir: &std::path::Path, k: f64, b: f64, limit: f64) -> Outcome {
+    let spun = replay(dir, "head.csv", k, b);
+    let still = replay(dir, "head-wheel-stopped.csv", k, b);
+    let t = spun.col("time");
+    let window: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= WINDOW_START_S - 1e-9).collect();
+    let (alpha, alpha_dot, tau_alpha) = (spun.col("alpha"), spun.col("alpha_dot"), spun.col("tau_alpha"));
+    let (phi_dot, phi_ddot) = (spun.col("phi_dot"), spun.col("phi_ddot"));
+    let (tau_phi, tau_phi_still) = (spun.col("tau_phi"), still.col("tau_phi"));
+    let held = |i: usize| (alpha[i].abs() - limit).abs() < 1e-12 && alpha_dot[i] == 0.0;
+    let peak = window.iter().map(|&i| alpha[i].abs()).fold(0.0, f64::max);
+    let contacts = window.iter().filter(|&&i| held(i) && !held(i - 1)).count();
+    let load = window.iter().filter(|&&i| held(i)).map(|&i| tau_alpha[i].abs()).fold(0.0, f64::max);
+    // What the spinning wheel adds to the head's torque, and its least squares on
+    // [phi_dot, phi_ddot] over the period.
+    let gyro: Vec<f64> = window.iter().map(|&i| tau_phi[i] - tau_phi_still[i]).collect();
+    let rms = (gyro.iter().map(|x| x * x).sum::<f64>() / gyro.len() as f64).sqrt();
+    let (mut s11, mut s12, mut s22, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (g, &i) in gyro.iter().zip(&window) {
+        let (x1, x2) = (phi_dot[i], phi_ddot[i]);
+        (s11, s12, s22, r1, r2) = (s11 + x1 * x1, s12 + x1 * x2, s22 + x2 * x2, r1 + x1 * g, r2 + x2 * g);
+    }
+    let det = s11 * s22 - s12 * s12;
+    Outcome { peak, contacts, load, rms, damping: (r1 * s22 - r2 * s12) / det, inertia: (s11 * r2 - s12 * r1) / det }
+}
+
+#[test]
+fn the_sizing_example_of_the_docs_is_reproduced() {
+    let dir = tmpdir("sizing", "sweep");
+    std::fs::write(dir.join("head.csv"), motion(false)).unwrap();
+    std::fs::write(dir.join("head-wheel-stopped.csv"), motion(true)).unwrap();
+    let limit = 30f64.to_radians();
+    let out = derive_file(&root().join("specs/passive_gimbal.yaml"), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
+    let (h, a5, b_spec, w) =
+        (v("I_Wzz") * m.coords[2].nominal_rate.unwrap(), v("I_Gyy") + v("I_Wxx"), v("b_alpha"), std::f64::consts::PI);
+    // The linear cage a5 alpha'' + b alpha' + k alpha = H phi' answers phi' = e^{iwt} with
+    // alpha' = iw H / (k - a5 w^2 + i b w); the head feels H alpha': its part in phase with phi'
+    // is a damping c, the part in phase with phi'' an inertia J.
+    let den = |k: f64, b: f64| (k - a5 * w * w).powi(2) + (b * w).powi(2);
+    let linear = |k: f64, b: f64| (w * w * h * h * b / den(k, b), h * h * (k - a5 * w * w) / den(k, b));
+    // The most damping within the stops: c = w^2 H^2 b / D <= w H^2 / sqrt(D) (as w b <= sqrt(D))
+    // and the swing H w phi_max / sqrt(D) <= limit bound it by H limit / phi_max, reached with
+    // k = a5 w^2 (the spring only cancels the cage's inertia) and b = H phi_max / limit.
+    let (k_opt, b_opt) = (a5 * w * w, h * AMPLITUDE / limit);
+    // (Rounded to three digits, as a designer would order them.)
+    let round3 = |x: f64| {
+        let e = 10f64.powi(2 - x.log10().floor() as i32);
+        (x * e).round() / e
+    };
+    let (k_opt, b_opt) = (round3(k_opt), round3(b_opt));
+    let mut designs: Vec<(f64, f64)> = SPRINGS.iter().map(|&k| (k, b_spec)).collect();
+    designs.push((k_opt, b_opt));
+    let mut table = String::from(
+        "| k_alpha (N m/rad) | b_alpha (N m s/rad) | peak alpha | stop contacts | largest stop load (N m) | gyroscopic torque on the head, rms (N m) | damping c (N m s/rad): replay / linear theory | apparent inertia J (kg m^2): replay / linear theory |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    let mut outcomes = Vec::new();
+    for &(k, b) in &designs {
+        let o = outcome(&dir, k, b, limit);
+        let (c, j) = linear(k, b);
+        table += &format!(
+            "| {k} | {b} | {:.1}° | {} | {} | {:.4} | {:.2e} / {c:.2e} | {:.2e} / {j:.2e} |\n",
+            o.peak.to_degrees(),
+            o.contacts,
+            if o.contacts == 0 { "—".to_string() } else { format!("{:.4}", o.load) },
+            o.rms,
+            o.damping,
+            o.inertia,
+        );
+        // Small swings, no stops: the linear theory holds (cos(alpha) >= 0.95 at 18°).
+        if o.contacts == 0 && o.peak < 18f64.to_radians() {
+            assert!((o.damping / c - 1.0).abs() < 0.15, "k_alpha {k}: c {} against {c}", o.damping);
+            assert!((o.inertia / j - 1.0).abs() < 0.15, "k_alpha {k}: J {} against {j}", o.inertia);
+        }
+        outcomes.push(o);
+    }
+    // The physics the table shows: from the spec's spring on, stiffer springs hold the cage
+    // nearer upright and resist less; the softest ones reach the stops.
+    let n = SPRINGS.len();
+    for i in 3..n - 1 {
+        let (a, b) = (&outcomes[i], &outcomes[i + 1]);
+        assert!(b.peak < a.peak && b.damping < a.damping, "{table}");
+    }
+    assert!(outcomes[0].peak >= limit - 1e-12 && outcomes[3].peak < limit, "{table}");
+    assert!(outcomes.iter().all(|o| o.damping > 0.0), "the gyroscope resists (dissipates): {table}");
+    // The optimal damper: within the stops, more than four times the spec's damping and almost
+    // no apparent inertia, within 15 % of the bound H limit / phi_max (the cage's cos(alpha) at
+    // its swing costs a little).
+    let (opt, spec) = (&outcomes[n], &outcomes[3]);
+    let c_max = h * limit / AMPLITUDE;
+    assert!(opt.contacts == 0 && opt.damping > 4.0 * spec.damping, "{table}");
+    assert!(opt.inertia.abs() < 0.1 * spec.inertia, "{table}");
+    assert!((opt.damping / c_max - 1.0).abs() < 0.15, "{} against the bound {c_max}: {table}", opt.damping);
+    let docs = std::fs::read_to_string(root().join("docs/sizing.md")).unwrap();
+    let (begin, end) = ("<!-- sizing table: begin -->\n", "<!-- sizing table: end -->");
+    let start = docs.find(begin).expect("the table's begin marker") + begin.len();
+    let stop = docs.find(end).expect("the table's end marker");
+    assert_eq!(
+        &docs[start..stop],
+        table,
+        "docs/sizing.md's table is out of date; replace the lines between its markers with\n{table}"
+    );
+}
