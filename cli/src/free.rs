@@ -155,6 +155,16 @@ pub fn integrate(
     let limits: Vec<Option<(f64, f64)>> = free.iter().map(|&f| if stops { m.coords[f].limits } else { None }).collect();
     // Per free coordinate, the stop it is held at (its position), if any.
     let mut held: Vec<Option<f64>> = vec![None; nf];
+    if let Some(j) = (0..nf).find(|&j| limits[j].is_some_and(|(lo, hi)| !(lo..=hi).contains(&y[j]))) {
+        let (lo, hi) = limits[j].unwrap_or_default();
+        return Err(fail(
+            mo.time[0],
+            format!(
+                "--stops: the free `{}` starts at {} (at rest), outside its limits [{lo}, {hi}]: its stops cannot hold it from there",
+                m.coords[free[j]].name, y[j]
+            ),
+        ));
+    }
     // The full state at weight `w` of interval `i` (0 at sample i, 1 at sample i + 1) with free
     // state `y`: prescribed positions and rates by cubic Hermite, accelerations linearly; a held
     // coordinate at rest at its stop.

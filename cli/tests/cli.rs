@@ -598,6 +598,16 @@ fn replay_free_integrates_a_passive_gimbal() {
     let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&input), "--stops"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--stops stops the --free coordinates") && stdout(&o).is_empty(), "{}", stderr(&o));
+    // A free coordinate that starts (at rest at 0) outside its travel cannot be held by its stops.
+    let spec = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap();
+    let off = tmp("free-off.yaml", &spec.replace("limits: [-30, 30]", "limits: [10, 30]"));
+    let o = gyrodyn(&["replay", &s(&off), "--motion", &s(&input), "--free", "alpha", "--stops"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("starts at 0 (at rest), outside its limits") && stdout(&o).is_empty(),
+        "{}",
+        stderr(&o)
+    );
     let pf = s(&tmp("free-b.yaml", "parameters: {b_alpha: 1.0}\n"));
     let (peak, _) = check_free_gimbal("specs/single_gyro.yaml", &input, &["--params", &pf], 0.3, 1.0, 0.0);
     assert!(peak > 1e-3, "the damped gimbal moves: {peak}");
