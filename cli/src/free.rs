@@ -9,9 +9,12 @@
 //! override applies; a mass matrix of the free coordinates that is not positive definite (a
 //! params file's groups) is refused. The states `[q_f, qd_f]` are integrated by classical
 //! Runge–Kutta (RK4) within each interval of the motion file, at steps of at most [`MAX_STEP_S`]
-//! and at most [`STEP_PER_RATE`] over the fastest rate of the free dynamics there (damping over
-//! inertia, the square root of stiffness over inertia: RK4 is unstable beyond 2.8 / rate, and a
-//! strongly damped light gimbal has rates of thousands per second). The prescribed coordinates
+//! and, for the fastest rate `r` of the free dynamics there (damping over inertia, the square root
+//! of stiffness over inertia), at most [`step_per_rate`]`/ r`: stable (RK4 is unstable beyond
+//! 2.8 / r, and a strongly damped light gimbal has rates of thousands per second) and accurate
+//! (RK4 commits about `(h r)^5 / 120` per step on that mode, so the step is chosen for the whole
+//! run's error to stay within [`PHASE_BUDGET`]: a stiff, lightly damped spring had drifted in
+//! phase, 36 % of its swing over 6 s, at a fixed `h r` = 0.5). The prescribed coordinates
 //! are interpolated between the file's samples by cubic Hermite polynomials (positions from
 //! their values and rates, rates from theirs and their accelerations; accelerations linearly).
 //! The free coordinates start at rest at zero (a wheel at its nominal rate). With `--stops` a free
@@ -30,9 +33,23 @@ use nalgebra::{DMatrix, DVector};
 /// interval divided into equal parts no longer than this (and [`STEP_PER_RATE`]).
 pub const MAX_STEP_S: f64 = 1e-3;
 
-/// The step times the fastest rate of the free dynamics may not exceed (RK4's stability bound on
-/// a decaying mode is 2.8; 0.5 keeps its error small).
+/// The step times the fastest rate of the free dynamics may never exceed (RK4's stability bound
+/// on a decaying mode is 2.8).
 pub const STEP_PER_RATE: f64 = 0.5;
+
+/// The error RK4 may accumulate over a whole run on the fastest mode of the free dynamics: its
+/// phase (an oscillation) or relative amplitude (a decay), in rad or as a fraction.
+pub const PHASE_BUDGET: f64 = 1e-3;
+
+/// The largest free rate (1/s or rad/s of a free coordinate) taken for a motion: beyond it the
+/// free motion has diverged (an unstable free coordinate without stops).
+pub const MAX_FREE_RATE: f64 = 1e5;
+
+/// The step times the fastest rate `rate` for a run of `duration` s: RK4's error on that mode,
+/// `duration rate (h rate)^4 / 120`, within [`PHASE_BUDGET`], and never beyond [`STEP_PER_RATE`].
+pub fn step_per_rate(rate: f64, duration: f64) -> f64 {
+    STEP_PER_RATE.min((120.0 * PHASE_BUDGET / (duration * rate).max(1e-300)).powf(0.25))
+}
 
 /// The most integration steps one run may take: beyond, the free dynamics are too stiff for an
 /// explicit integrator at any reasonable cost.
@@ -148,6 +165,7 @@ pub fn integrate(
         Failure::input(format!("{file}: error: at t = {t} s, while integrating the free coordinates: {e}"))
     };
     let k = mo.time.len();
+    let duration = (mo.time[k - 1] - mo.time[0]).max(0.0);
     let mut y: Vec<f64> =
         free.iter().map(|_| 0.0).chain(free.iter().map(|&f| m.coords[f].nominal_rate.unwrap_or(0.0))).collect();
     let nf = free.len();
@@ -258,16 +276,17 @@ pub fn integrate(
             fastest_rate(torques, &act, &q, &qd, &qdd).map_err(|e| fail(mo.time[i], e))?
         };
         fastest = fastest.max(rate);
-        let max_step = if rate > 0.0 { MAX_STEP_S.min(STEP_PER_RATE / rate) } else { MAX_STEP_S };
+        let max_step = if rate > 0.0 { MAX_STEP_S.min(step_per_rate(rate, duration) / rate) } else { MAX_STEP_S };
         // (The ratio's rounding must not add a step: 0.01 / 0.001 is 10.000000000000002.)
         let steps = (span / max_step * (1.0 - 1e-9)).ceil().max(1.0) as usize;
         steps_total += steps;
-        if steps_total > MAX_STEPS {
+        // Checked at the start for the whole run at the first rate, and then as the steps add up.
+        let projected = if i == 0 { (duration / max_step) as usize } else { steps_total };
+        if projected > MAX_STEPS {
             return Err(fail(
                 mo.time[i],
                 format!(
-                    "the free dynamics are too stiff for this integrator: their fastest rate is {rate:.3e} per second (damping or stiffness over inertia), which needs steps under {:.1e} s, over {MAX_STEPS} steps in all; check the free coordinates' damping, stiffness and inertia",
-                    STEP_PER_RATE / rate
+                    "the free dynamics are too stiff for this integrator: their fastest rate is {rate:.3e} per second (damping or stiffness over inertia), which needs steps under {max_step:.1e} s, over {MAX_STEPS} steps in all; check the free coordinates' damping, stiffness and inertia"
                 ),
             ));
         }
@@ -289,6 +308,16 @@ pub fn integrate(
             }
             if y.iter().any(|v| !v.is_finite()) {
                 return Err(fail(t, "the free motion diverged (not finite)".into()));
+            }
+            if let Some(j) = (0..nf).find(|&j| y[nf + j].abs() > MAX_FREE_RATE) {
+                return Err(fail(
+                    t,
+                    format!(
+                        "the free motion diverged: `{}` moves at {:.3e} per second; an unstable free coordinate (a negative stiffness, from the spec's gravity or a params file's groups) runs away without --stops",
+                        m.coords[free[j]].name,
+                        y[nf + j]
+                    ),
+                ));
             }
             for j in 0..nf {
                 if held[j].is_some() {

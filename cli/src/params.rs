@@ -45,10 +45,16 @@ pub enum UnitSlip {
 
 /// Whether an override `value` (SI) of the spec parameter `p` looks typed in another unit. An
 /// angle is judged by the full turn alone: its slip, degrees for rad, is 57x (under the factor),
-/// and a small angle is not one. Other values by the factor from the spec's value (neither zero).
+/// and a small angle is not one. Damping and stiffness are not judged: they are swept over
+/// decades when sizing, and nobody writes them in mm or g. Other values by the factor from the
+/// spec's value (neither zero).
 pub fn unit_slip(value: f64, p: &gyrodyn_deriver::model::Param) -> Option<UnitSlip> {
+    use gyrodyn_deriver::units::Dim;
     if p.angle {
         return gyrodyn_deriver::units::beyond_full_turn(value).then_some(UnitSlip::FullTurn);
+    }
+    if matches!(p.dim, Some(Dim::ROT_DAMPING | Dim::LIN_DAMPING | Dim::ROT_STIFFNESS | Dim::LIN_STIFFNESS)) {
+        return None;
     }
     let ratio = (value / p.value).abs();
     (p.value != 0.0 && value != 0.0 && (ratio >= UNIT_SLIP_FACTOR || ratio <= 1.0 / UNIT_SLIP_FACTOR))
@@ -201,7 +207,7 @@ impl ParamsFile {
                         self.file, e.loc.line, e.name, e.value
                     ),
                     UnitSlip::Ratio(ratio) => format!(
-                        "warning: {}:{}: parameters.{} = {:e} is {:.3e} times the spec's {:e} (SI): params files are SI (m, kg, kg m^2), not the spec's units",
+                        "warning: {}:{}: parameters.{} = {:e} is {:.3e} times the spec's {:e} (SI): params files are SI (m, kg, kg m^2, N m s/rad, N m/rad), not the spec's units",
                         self.file, e.loc.line, e.name, e.value, ratio, p.value
                     ),
                 })

@@ -1382,6 +1382,22 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             present,
         });
     }
+    // A passive coordinate's torque is zero throughout (to 1e-9 N m or N: a simulation's rounding,
+    // never a sensor's reading): its equation is homogeneous in its columns, so alone it fixes only
+    // their ratios, the scale coming from whatever the fit holds.
+    for (e, &c) in coords.iter().enumerate() {
+        if recs.iter().all(|r| r.meas[e].iter().all(|v| v.abs() <= 1e-9 || v.is_nan())) {
+            let name = &m.coords[c].name;
+            let alone = if coords.len() == 1 {
+                "it is the only equation fitted, so every fitted column is determined only relative to the columns held at their values: check those (or fit together with an equation whose torque was measured)"
+            } else {
+                "its columns' scale comes from the other equations"
+            };
+            eprintln!(
+                "warning: `tau_{name}` is zero in every measured file (a passive coordinate): its equation fixes only the ratios of its columns; {alone}"
+            );
+        }
+    }
     let evs: Vec<Evaluator> =
         coords.iter().map(|&i| Evaluator::new(m, &reg.equation_polys(i), &resolved.values)).collect();
     let zero = State { q: vec![0.0; m.coords.len()], qd: vec![0.0; m.coords.len()], qdd: vec![0.0; m.coords.len()] };

@@ -232,6 +232,12 @@ fn eval_warns_about_set_values_in_other_units() {
     let (code, _, err) = eval_error(row, &["z_H=0.12"]);
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("warning"), "a real design change is not a slip: {err}");
+    // Damping and stiffness are swept over decades when sizing: never judged a slip.
+    let input = tmp("passive.csv", row);
+    for set in ["k_alpha=100", "b_alpha=1e-6", "b_phi=50"] {
+        let o = gyrodyn(&["eval", "specs/passive_gimbal.yaml", "--input", &s(&input), "--set", set]);
+        assert!(o.status.success() && !stderr(&o).contains("warning"), "{set}: {}", stderr(&o));
+    }
     // An angle in degrees: 20 rad for a 20 degree tilt (tilted_mount's tilt is 20 deg).
     let row2 = "theta,theta_dot,theta_ddot,phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0,0,0,0,0,0,0,0,0,0,0,0\n";
     let input = tmp("tilted.csv", row2);
@@ -577,6 +583,56 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
         spring_share = spring_share.max((v("k_phi") * q[0]).abs() / scale);
     }
     assert!(spring_share > 0.1, "the neck's spring is a visible part of tau_phi: {spring_share}");
+    // Identification from that run: the free gimbal's measured torque is zero, so its equation
+    // alone fixes only its columns' ratios, and identify says so; with the head's equation the
+    // springs come back (noise-free data: to 1e-6).
+    let pick = |cols: &[&str]| -> String {
+        let mut t = cols.join(",") + "\n";
+        for line in text.lines().skip(1) {
+            let r: Vec<&str> = line.split(',').collect();
+            t += &(cols.iter().map(|c| r[col(c)]).collect::<Vec<_>>().join(",") + "\n");
+        }
+        t
+    };
+    let motion =
+        tmp("ident-motion.csv", &pick(&["time", "phi", "phi_dot", "phi_ddot", "alpha", "alpha_dot", "alpha_ddot"]));
+    let measured = tmp("ident-measured.csv", &pick(&["time", "tau_phi", "tau_alpha"]));
+    let (mo, me) = (s(&motion), s(&measured));
+    let ident = [
+        "identify",
+        spec,
+        "--motion",
+        &mo,
+        "--measured",
+        &me,
+        "--derivatives",
+        "none",
+        "--max-lag",
+        "0",
+        "--no-offset",
+    ];
+    let o = gyrodyn(&[&ident[..], &["--coordinate", "alpha"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`tau_alpha` is zero in every measured file")
+            && stderr(&o).contains("only equation fitted"),
+        "{}",
+        stderr(&o)
+    );
+    let out_file = tmp("ident-fitted.yaml", "");
+    let of = s(&out_file);
+    let o = gyrodyn(&[&ident[..], &["--output", &of]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("its columns' scale comes from the other equations"), "{}", stderr(&o));
+    let fitted = std::fs::read_to_string(&out_file).unwrap();
+    for (name, want) in [("k_alpha", v("k_alpha")), ("k_phi", v("k_phi"))] {
+        let line = fitted
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{name}:")))
+            .unwrap_or_else(|| panic!("{name} in {fitted}"));
+        let got: f64 = line.split(':').nth(1).unwrap().split('#').next().unwrap().trim().parse().unwrap();
+        assert!((got / want - 1.0).abs() < 1e-6, "{name}: {got} against {want}\n{fitted}");
+    }
 }
 
 /// `replay --free`: a passive gimbal's answer to a prescribed head motion, checked two

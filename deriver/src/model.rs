@@ -319,6 +319,12 @@ impl std::fmt::Display for Violation {
     }
 }
 
+/// A number as a message shows it: plain between 1e-3 and 1e6, else in scientific notation (a
+/// stiffness of -1 in a mm-g file is -1e-9 N m/rad, not -0.000000001).
+fn readable(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-3..1e6).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
+}
+
 impl Constraint {
     /// Indices of the parameters the constraint involves.
     pub fn params(&self) -> Vec<usize> {
@@ -354,12 +360,12 @@ impl Constraint {
             ConstraintKind::Positive { what, poly } => {
                 let v = eval_at(poly, vals);
                 (!v.is_finite() || v <= 0.0)
-                    .then(|| (format!("{what} must be positive, found {v}{} (SI)", names(poly)), None))
+                    .then(|| (format!("{what} must be positive, found {}{} (SI)", readable(v), names(poly)), None))
             }
             ConstraintKind::NonNegative { what, poly } => {
                 let v = eval_at(poly, vals);
                 (v < 0.0 || !v.is_finite())
-                    .then(|| (format!("{what} must not be negative, found {v}{} (SI)", names(poly)), None))
+                    .then(|| (format!("{what} must not be negative, found {}{} (SI)", readable(v), names(poly)), None))
             }
             ConstraintKind::Inertia { polys } => {
                 let v: Vec<f64> = polys.iter().map(|p| eval_at(p, vals)).collect();

@@ -512,7 +512,7 @@ fn model_json(m: &Model, py: &Printer) -> Value {
         })
         .collect();
     json!({
-        "conventions": "pose(frame) = pose(parent) * steps in order; translate: origin += R * v; rotate: R = R * M (columns of M are the new axes in the old); revolute joint: R = R * Rot(axis, q); prismatic: origin += R * (q * axis). Body COM at `com` in its frame; principal axes = columns of `axes`; inertia = principal moments about the COM. P = -m * gravity . r_com. Damping b: tau_i += b_i * q_i_dot.",
+        "conventions": "pose(frame) = pose(parent) * steps in order; translate: origin += R * v; rotate: R = R * M (columns of M are the new axes in the old); revolute joint: R = R * Rot(axis, q); prismatic: origin += R * (q * axis). Body COM at `com` in its frame; principal axes = columns of `axes`; inertia = principal moments about the COM. P = -m * gravity . r_com. Damping b: tau_i += b_i * q_i_dot. Stiffness k: P += k_i * q_i^2 / 2 (q_i the angle in rad or the length in m), tau_i += k_i * q_i.",
         "frames": frames,
         "bodies": bodies,
     })

@@ -480,6 +480,14 @@ impl<'a> Cx<'a> {
     /// The help for an unknown `name`: the closest declared name, else how to declare it (an
     /// angle with an explicit unit, so that the example means the same in every file).
     fn lookup_hint(&self, name: &str, coords_ok: bool, angle: bool) -> String {
+        // `phi_dot`: a coordinate's rate, which no constant field can use (and no parameter may be
+        // named so).
+        let stem = name.strip_suffix("_ddot").or_else(|| name.strip_suffix("_dot"));
+        if let Some(c) = stem.filter(|c| self.coord_index.contains_key(*c)) {
+            return format!(
+                "`{name}` is a rate of coordinate `{c}`: the spec's fields are constants (the equations bring the rates in)"
+            );
+        }
         let mut cands: Vec<&str> = self.params.iter().map(|p| p.name.as_str()).collect();
         if coords_ok {
             cands.extend(self.coords.iter().map(|c| c.name.as_str()));
@@ -1130,18 +1138,19 @@ impl<'a> Cx<'a> {
         };
         let p = self.scalar(n, &m.sub(key), what, dim, false)?;
         // A plain number is in the file's units, which for a damping or a stiffness in a mm-g file
-        // is a factor 1e-9 from the N m units it is usually quoted in.
-        if let Some(c) = p.as_constant().filter(|c| c.to_f64() > 0.0 && !self.units.is_si()) {
+        // is a factor 1e-9 from the N m units it is usually quoted in; so is a number added to a
+        // parameter (`k + 0.01`).
+        let c = p.coeff(&crate::poly::Mono::one());
+        if c.to_f64() > 0.0 && !self.units.is_si() {
             let si = c.to_f64();
             let file = self.units.factor(dim).recip().map_or(f64::NAN, |r| (&c * &r).to_f64());
             let (l, mass, _) = &self.units.names;
             let unit = dim.readable_unit();
+            let number = if p.as_constant().is_some() { "a plain number for" } else { "a plain number added in" };
             self.warn(
                 n.loc,
                 &m.sub(key),
-                format!(
-                    "a plain number for {what} is in the file's units ({mass}, {l}, s): {file} here is {si:e} {unit}"
-                ),
+                format!("{number} {what} is in the file's units ({mass}, {l}, s): {file} here is {si:e} {unit}"),
             )
             .help = Some(format!(
                 "if you meant {file} {unit}, declare a parameter with its unit, e.g. `{}: {{value: {file}, unit: {unit}}}`",

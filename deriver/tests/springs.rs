@@ -87,6 +87,11 @@ fn springs_are_refused_where_they_mean_nothing_or_are_unphysical() {
     assert!(e.contains("`k_x` has unit `N/m` (linear stiffness)"), "{e}");
     let e = err(layout("", ", stiffness: phi", "", ""));
     assert!(e.contains("coordinate `phi` cannot appear in a spring stiffness"), "{e}");
+    let e = err(layout("", ", stiffness: phi_dot", "", ""));
+    assert!(e.contains("`phi_dot` is a rate of coordinate `phi`") && !e.contains("declare it"), "{e}");
+    // A negative number in the file's units: the SI value in a readable form.
+    let e = err(layout("", "", ", stiffness: -1", ""));
+    assert!(e.contains("stiffness must not be negative, found -1e-9 (SI)"), "{e}");
 }
 
 #[test]
@@ -100,6 +105,15 @@ fn a_plain_number_stiffness_in_a_mm_g_file_is_warned_about() {
     assert_eq!(w.len(), 1, "{w:?}");
     assert!(w[0].contains("gyroscopes[0].gimbal.stiffness: a plain number for a spring stiffness"), "{w:?}");
     assert!(w[0].contains("0.03 here is 3e-11 N m/rad") && w[0].contains("unit: N m/rad"), "{w:?}");
+    // A number added to a parameter is read the same way.
+    let o = derive_str(&layout("", "", ", stiffness: \"k_a + 0.01\"", ""), "t.yaml", &Limits::default()).unwrap();
+    let w = plain_number(&o);
+    assert!(
+        w.len() == 1
+            && w[0].contains("a plain number added in a spring stiffness")
+            && w[0].contains("0.01 here is 1e-11"),
+        "{w:?}"
+    );
     // The same number in an SI file is what it says.
     let si = layout("", "", ", stiffness: 0.03", "")
         .replace("units: {length: mm, mass: g}\n", "")

@@ -327,6 +327,11 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     let bias_nodes = best(&mut dag, &bias_polys);
     let ke = Poly::sum(d.energies.iter().map(|e| &e.kinetic));
     let pe = &Poly::sum(d.energies.iter().map(|e| &e.potential)) + &d.elastic;
+    let bias_doc = if d.elastic.is_zero() {
+        " gyroscopic terms, gravity and damping."
+    } else {
+        " gyroscopic terms, gravity, damping and the joints' springs."
+    };
     let pe_doc = if d.elastic.is_zero() {
         " Gravitational potential energy (J), zero with every COM at the neck pivot's height."
     } else {
@@ -559,7 +564,7 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
             }
 
             /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
-            /// gyroscopic terms, gravity and damping.
+            #[doc = #bias_doc]
             #[allow(unused_variables, non_snake_case, clippy::all)]
             pub fn bias_forces(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
                 let k = &self.k;

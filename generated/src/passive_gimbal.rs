@@ -275,7 +275,7 @@ impl Model {
         m
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
-    /// gyroscopic terms, gravity and damping.
+    /// gyroscopic terms, gravity, damping and the joints' springs.
     #[allow(unused_variables, non_snake_case, clippy::all)]
     pub fn bias_forces(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
         let k = &self.k;
