@@ -528,7 +528,7 @@ fn check_free_gimbal(spec: &str, input: &Path, extra: &[&str], amplitude: f64, b
         }
     }
     assert!(
-        worst < 1e-4 * (1.0 + peak),
+        worst < 1e-4 * (peak + 1e-3),
         "{spec} {extra:?}: gimbal angle against the gimbal equation: {worst:e} of {peak}"
     );
     assert!(!stops || held_samples > 0, "the reference never reached a stop");
@@ -556,6 +556,33 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
     let pf = s(&tmp("free-nospring.yaml", "parameters: {k_alpha: 0}\n"));
     let (loose, _) = check_free_gimbal(spec, &input, &["--params", &pf], 0.2, v("b_alpha"), 0.0);
     assert!(loose > 3.0 * peak, "without its spring the gimbal swings further: {loose} against {peak}");
+    // A stiff, undamped spring (1,064 rad/s): the steps are sized for accuracy over the run, not
+    // only stability (at h r = 0.5 its phase had drifted by a third of its swing over 6 s).
+    let stiff = s(&tmp("free-stiff.yaml", "parameters: {k_alpha: 100, b_alpha: 0}\n"));
+    let (peak, err) = check_free_gimbal(spec, &input, &["--params", &stiff], 0.2, 0.0, 100.0);
+    assert!(peak > 1e-4 && !err.contains("warning"), "{peak}: {err}");
+    // Far too stiff is refused at once; a runaway (a negative spring from a params file's groups)
+    // is an error, not a written motion.
+    for (name, text, why) in [
+        ("free-rigid.yaml", "parameters: {k_alpha: 1e9}\n", "too stiff for this integrator"),
+        ("free-negative.yaml", "groups: {k_alpha: -1}\n", "the free motion diverged: `alpha` moves at"),
+    ] {
+        let p = s(&tmp(name, text));
+        let o = gyrodyn(&[
+            "replay",
+            spec,
+            "--motion",
+            &s(&input),
+            "--derivatives",
+            "none",
+            "--free",
+            "alpha",
+            "--params",
+            &p,
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        assert!(stderr(&o).contains(why) && stdout(&o).is_empty(), "{name}: {}", stderr(&o));
+    }
     // A faster head swing (0.45 rad: quasi-static 0.78 rad) drives it into its ±30° stops, where
     // the spring's pull decides, with the gyroscopic torque, when it leaves them.
     let fast = head_roll_csv("free-spring-stops.csv", 0.45, 1001);
