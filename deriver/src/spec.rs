@@ -673,8 +673,8 @@ impl<'a> Cx<'a> {
     /// An exact unit axis: `x`, `-y`, `+z`, or `[a, b, c]` with rational length.
     fn axis(&mut self, node: &Node, path: &str, what: &str) -> Option<[Q; 3]> {
         let help = if path == "gravity.direction" {
-            // No rotation applies to gravity; but exact directions are dense: every angle has one
-            // arbitrarily close (the rational parametrisation of the circle).
+            // A named angle goes in `gravity.rotation`; and exact directions are dense: every angle
+            // has one arbitrarily close (the rational parametrisation of the circle).
             "write `-z` (down), another signed axis, or a vector with a rational length such as [0, 0.6, -0.8]; or, for any angle, keep `-z` and turn it with `gravity.rotation: [{axis: y, angle: recline}]` (`recline` a parameter: gravity along [-sin(recline), 0, -cos(recline)]); an exact direction also lies as close as you like to any angle a: [2t/(1+t^2), 0, -(1-t^2)/(1+t^2)] for a fraction t near tan(a/2), e.g. t = 1/5 gives [5/13, 0, -12/13] (22.6 degrees from down)"
         } else if path.starts_with("gravity.") {
             "write `x`, `y`, `z` (optionally signed, e.g. `-y`) or a vector with a rational length such as [0, 0.6, 0.8]; for other axes chain rotations about x, y and z by named angles"
