@@ -20,7 +20,9 @@
 //! The free coordinates start at rest at zero (a wheel at its nominal rate). With `--stops` a free
 //! coordinate that passes one of the spec's limits is put back at it at rest (a perfectly inelastic
 //! stop, resolved to one step) and held, as a prescribed coordinate, while its acceleration at rest
-//! there would point outward; its torque is then the stop's load.
+//! there would point outward; its torque is then the stop's load. (Release is checked at each
+//! step's start, so the time held is resolved to a step: with many contacts it adds up, 2.7 % over
+//! 57 contacts at 0.5 ms steps in a review.)
 
 use crate::Failure;
 use crate::params::Torques;
@@ -303,6 +305,7 @@ pub fn integrate(
             let k2 = deriv(i, wh, &add(&y, &k1, h / 2.0), &held).map_err(|e| fail(t, e))?;
             let k3 = deriv(i, wh, &add(&y, &k2, h / 2.0), &held).map_err(|e| fail(t, e))?;
             let k4 = deriv(i, w1, &add(&y, &k3, h), &held).map_err(|e| fail(t, e))?;
+            let before = y.clone();
             for (j, v) in y.iter_mut().enumerate() {
                 *v += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
             }
@@ -326,9 +329,14 @@ pub fn integrate(
                 }
                 let Some((lo, hi)) = limits[j] else { continue };
                 if y[j] > hi || y[j] < lo {
-                    held[j] = Some(if y[j] > hi { hi } else { lo });
+                    let stop = if y[j] > hi { hi } else { lo };
+                    held[j] = Some(stop);
                     impacts[j] += 1;
-                    impact_speed[j] = impact_speed[j].max(y[nf + j].abs());
+                    // The speed at the contact, interpolated within the step by position (the
+                    // step's end is past the stop).
+                    let f = ((stop - before[j]) / (y[j] - before[j])).clamp(0.0, 1.0);
+                    let speed = before[nf + j] + f * (y[nf + j] - before[nf + j]);
+                    impact_speed[j] = impact_speed[j].max(speed.abs());
                     (y[j], y[nf + j]) = (held[j].unwrap_or(y[j]), 0.0);
                 }
             }
@@ -349,7 +357,10 @@ pub fn integrate(
         ));
         let Some((lo, hi)) = c.limits else {
             if stops {
-                notes.push(format!("note: --stops: the free `{}` has no limits in the spec, so no stops", c.name));
+                notes.push(format!(
+                    "warning: --stops: the free `{}` has no limits in the spec, so no stops: give it `limits: [lower, upper]`",
+                    c.name
+                ));
             }
             continue;
         };

@@ -72,6 +72,7 @@ fn replay(dir: &std::path::Path, motion_file: &str, k: f64, b: f64) -> Run {
 struct Outcome {
     peak: f64,
     contacts: usize,
+    contact_speed: f64,
     load: f64,
     rms: f64,
     damping: f64,
@@ -89,6 +90,9 @@ fn outcome(dir: &std::path::Path, k: f64, b: f64, limit: f64) -> Outcome {
     let held = |i: usize| (alpha[i].abs() - limit).abs() < 1e-12 && alpha_dot[i] == 0.0;
     let peak = window.iter().map(|&i| alpha[i].abs()).fold(0.0, f64::max);
     let contacts = window.iter().filter(|&&i| held(i) && !held(i - 1)).count();
+    // The cage's rate at the last sample before each contact (2 ms before it, at most).
+    let contact_speed =
+        window.iter().filter(|&&i| held(i) && !held(i - 1)).map(|&i| alpha_dot[i - 1].abs()).fold(0.0, f64::max);
     let load = window.iter().filter(|&&i| held(i)).map(|&i| tau_alpha[i].abs()).fold(0.0, f64::max);
     // What the spinning wheel adds to the head's torque, and its least squares on
     // [phi_dot, phi_ddot] over the period.
@@ -100,7 +104,15 @@ fn outcome(dir: &std::path::Path, k: f64, b: f64, limit: f64) -> Outcome {
         (s11, s12, s22, r1, r2) = (s11 + x1 * x1, s12 + x1 * x2, s22 + x2 * x2, r1 + x1 * g, r2 + x2 * g);
     }
     let det = s11 * s22 - s12 * s12;
-    Outcome { peak, contacts, load, rms, damping: (r1 * s22 - r2 * s12) / det, inertia: (s11 * r2 - s12 * r1) / det }
+    Outcome {
+        peak,
+        contacts,
+        contact_speed,
+        load,
+        rms,
+        damping: (r1 * s22 - r2 * s12) / det,
+        inertia: (s11 * r2 - s12 * r1) / det,
+    }
 }
 
 #[test]
@@ -131,17 +143,20 @@ fn the_sizing_example_of_the_docs_is_reproduced() {
     let (k_opt, b_opt) = (round3(k_opt), round3(b_opt));
     let mut designs: Vec<(f64, f64)> = SPRINGS.iter().map(|&k| (k, b_spec)).collect();
     designs.push((k_opt, b_opt));
+    // A design that uses its stops: no spring, a lighter damper.
+    designs.push((0.0, 0.006));
     let mut table = String::from(
-        "| k_alpha (N m/rad) | b_alpha (N m s/rad) | peak alpha | stop contacts | largest stop load (N m) | gyroscopic torque on the head, rms (N m) | damping c (N m s/rad): replay / linear theory | apparent inertia J (kg m^2): replay / linear theory |\n|---|---|---|---|---|---|---|---|\n",
+        "| k_alpha (N m/rad) | b_alpha (N m s/rad) | peak alpha | stop contacts | fastest contact (rad/s) | largest stop load (N m) | gyroscopic torque on the head, rms (N m) | damping c (N m s/rad): replay / linear theory | apparent inertia J (kg m^2): replay / linear theory |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut outcomes = Vec::new();
     for &(k, b) in &designs {
         let o = outcome(&dir, k, b, limit);
         let (c, j) = linear(k, b);
         table += &format!(
-            "| {k} | {b} | {:.1}° | {} | {} | {:.4} | {:.2e} / {c:.2e} | {:.2e} / {j:.2e} |\n",
+            "| {k} | {b} | {:.1}° | {} | {} | {} | {:.4} | {:.2e} / {c:.2e} | {:.2e} / {j:.2e} |\n",
             o.peak.to_degrees(),
             o.contacts,
+            if o.contacts == 0 { "—".to_string() } else { format!("{:.2}", o.contact_speed) },
             if o.contacts == 0 { "—".to_string() } else { format!("{:.4}", o.load) },
             o.rms,
             o.damping,
@@ -166,11 +181,14 @@ fn the_sizing_example_of_the_docs_is_reproduced() {
     // The optimal damper: within the stops, more than four times the spec's damping and almost
     // no apparent inertia, within 15 % of the bound H limit / phi_max (the cage's cos(alpha) at
     // its swing costs a little).
-    let (opt, spec) = (&outcomes[n], &outcomes[3]);
+    let (opt, spec, stopped) = (&outcomes[n], &outcomes[3], &outcomes[n + 1]);
     let c_max = h * limit / AMPLITUDE;
     assert!(opt.contacts == 0 && opt.damping > 4.0 * spec.damping, "{table}");
     assert!(opt.inertia.abs() < 0.1 * spec.inertia, "{table}");
     assert!((opt.damping / c_max - 1.0).abs() < 0.15, "{} against the bound {c_max}: {table}", opt.damping);
+    // The bound is for designs that stay off their stops: one that uses them passes it, at the
+    // price of impacts.
+    assert!(stopped.contacts > 0 && stopped.damping > c_max, "{table}");
     let docs = std::fs::read_to_string(root().join("docs/sizing.md")).unwrap();
     let (begin, end) = ("<!-- sizing table: begin -->\n", "<!-- sizing table: end -->");
     let start = docs.find(begin).expect("the table's begin marker") + begin.len();
