@@ -197,7 +197,7 @@ fn free_motion_conserves_energy_for_ten_seconds() {
     }
     // The same unit on a compliant neck with a spring-centred gimbal, dampers off: the
     // springs' k q^2 / 2 is part of the conserved energy (without it, or without the springs'
-    // k q in the torques, the energy would swing by the springs' share, ~1e-3 relative here).
+    // k q in the torques, the total would swing by the springs' share of it).
     {
         use gyrodyn_generated::passive_gimbal as g;
         let m = g::Model::new(g::Params { b_phi: 0.0, b_alpha: 0.0, b_gamma: 0.0, ..Default::default() });
