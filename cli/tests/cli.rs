@@ -444,21 +444,9 @@ fn eval_runs_an_omitted_wheel_at_its_nominal_rate() {
     assert!(err.contains("`alpha`"), "{err}");
 }
 
-/// The head roll the `replay --free` tests prescribe: `0.3 sin(pi t)` (0.5 Hz), scaled.
-fn head_roll(amplitude: f64, t: f64) -> (f64, f64, f64) {
-    let w = std::f64::consts::PI;
-    (amplitude * (w * t).sin(), amplitude * w * (w * t).cos(), -amplitude * w * w * (w * t).sin())
-}
-
 /// Writes `head_roll` as a motion file: `rows` samples 2 ms apart.
 fn head_roll_csv(name: &str, amplitude: f64, rows: usize) -> PathBuf {
-    let mut csv = String::from("time,phi,phi_dot,phi_ddot\n");
-    for i in 0..rows {
-        let t = i as f64 * 0.002;
-        let (p, pd, pdd) = head_roll(amplitude, t);
-        csv += &format!("{t:.3},{p:.15e},{pd:.15e},{pdd:.15e}\n");
-    }
-    tmp(name, &csv)
+    tmp(name, &head_roll_text(amplitude, rows, false))
 }
 
 /// Runs `replay SPEC --free alpha --with-states` (extra arguments appended) and checks the
@@ -478,10 +466,8 @@ fn check_free_gimbal(spec: &str, input: &Path, extra: &[&str], amplitude: f64, b
     let o = gyrodyn(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("`alpha` is free"), "{}", stderr(&o));
-    let rows: Vec<Vec<f64>> =
-        stdout(&o).lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
-    let head: Vec<String> = stdout(&o).lines().next().unwrap().split(',').map(str::to_string).collect();
-    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let csv = Csv::parse(&stdout(&o));
+    let (rows, col) = (&csv.rows, |n: &str| csv.index(n));
     let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
     let m = &out.derivation.model;
     let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
@@ -591,22 +577,21 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
     let o =
         gyrodyn(&["replay", spec, "--motion", &s(&input), "--derivatives", "none", "--free", "alpha", "--with-states"]);
     let text = stdout(&o);
-    let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let csv = Csv::parse(&text);
+    let col = |n: &str| csv.index(n);
     let names = ["phi", "alpha", "gamma"];
     let params = m.param_values();
     let mut spring_share = 0.0f64;
-    for line in text.lines().skip(1).step_by(50) {
-        let r: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
-        let pick = |suffix: &str| -> Vec<f64> { names.iter().map(|n| r[col(&format!("{n}{suffix}"))]).collect() };
-        let (q, qd, qdd) = (pick(""), pick("_dot"), pick("_ddot"));
+    for i in (0..csv.rows.len()).step_by(50) {
+        let r = &csv.rows[i];
+        let (q, qd, qdd) = (csv.pick(i, &names, ""), csv.pick(i, &names, "_dot"), csv.pick(i, &names, "_ddot"));
         let want = oracle::inverse_dynamics(m, &params, &q, &qd, &qdd).unwrap();
         let scale = want.iter().map(|x| x.abs()).fold(1e-3, f64::max);
         for (k, n) in names.iter().enumerate() {
             let got = r[col(&format!("tau_{n}"))];
             assert!((want[k] - got).abs() < 1e-9 * scale, "{n} at t = {}: oracle {} vs {got}", r[0], want[k]);
         }
-        assert!(r[col("tau_alpha")].abs() < 1e-9 * scale, "the free gimbal carries no torque: {line}");
+        assert!(r[col("tau_alpha")].abs() < 1e-9 * scale, "the free gimbal carries no torque: {r:?}");
         spring_share = spring_share.max((v("k_phi") * q[0]).abs() / scale);
     }
     assert!(spring_share > 0.1, "the neck's spring is a visible part of tau_phi: {spring_share}");
@@ -748,16 +733,13 @@ fn replay_free_integrates_a_passive_gimbal() {
         let o = gyrodyn(&args);
         assert!(o.status.success(), "{}", stderr(&o));
         assert_eq!(stops, stderr(&o).contains("reaches its stops"), "{}", stderr(&o));
-        let text = stdout(&o);
-        let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-        let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+        let csv = Csv::parse(&stdout(&o));
+        let col = |n: &str| csv.index(n);
         let params = m.param_values();
         let limit = 30f64.to_radians();
         let (mut held_and_free, mut held_rows) = (0usize, 0usize);
-        for line in text.lines().skip(1) {
-            let r: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
-            let pick = |suffix: &str| -> Vec<f64> { names.iter().map(|n| r[col(&format!("{n}{suffix}"))]).collect() };
-            let (q, qd, qdd) = (pick(""), pick("_dot"), pick("_ddot"));
+        for (i, r) in csv.rows.iter().enumerate() {
+            let (q, qd, qdd) = (csv.pick(i, &names, ""), csv.pick(i, &names, "_dot"), csv.pick(i, &names, "_ddot"));
             let want = oracle::inverse_dynamics(m, &params, &q, &qd, &qdd).unwrap();
             let scale = want.iter().map(|x| x.abs()).fold(1e-3, f64::max);
             let held = |k: usize| stops && (q[k].abs() - limit).abs() < 1e-12 && qd[k] == 0.0;

@@ -20,39 +20,8 @@ const WINDOW_START_S: f64 = 2.0;
 /// The springs swept (N m/rad) at the spec's damper; the spec's spring is 0.03.
 const SPRINGS: [f64; 7] = [0.0, 0.01, 0.02, 0.03, 0.05, 0.1, 0.3];
 
-fn motion(wheel_stopped: bool) -> String {
-    let w = std::f64::consts::PI;
-    let mut csv = String::from("time,phi,phi_dot,phi_ddot");
-    csv += if wheel_stopped { ",gamma,gamma_dot,gamma_ddot\n" } else { "\n" };
-    for i in 0..SAMPLES {
-        let t = i as f64 * 0.002;
-        let a = AMPLITUDE;
-        csv += &format!(
-            "{t:.3},{:.15e},{:.15e},{:.15e}",
-            a * (w * t).sin(),
-            a * w * (w * t).cos(),
-            -a * w * w * (w * t).sin()
-        );
-        csv += if wheel_stopped { ",0,0,0\n" } else { "\n" };
-    }
-    csv
-}
-
-/// One run's columns by name.
-struct Run {
-    head: Vec<String>,
-    rows: Vec<Vec<f64>>,
-}
-
-impl Run {
-    fn col(&self, name: &str) -> Vec<f64> {
-        let j = self.head.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
-        self.rows.iter().map(|r| r[j]).collect()
-    }
-}
-
 /// `replay` of `motion_file` with the cage's spring `k` and damper `b` (SI).
-fn replay(dir: &std::path::Path, motion_file: &str, k: f64, b: f64) -> Run {
+fn replay(dir: &std::path::Path, motion_file: &str, k: f64, b: f64) -> Csv {
     let params = dir.join(format!("k-{k}-b-{b}.yaml"));
     std::fs::write(&params, format!("parameters: {{k_alpha: {k}, b_alpha: {b}}}\n")).unwrap();
     let m = s(&dir.join(motion_file));
@@ -61,11 +30,7 @@ fn replay(dir: &std::path::Path, motion_file: &str, k: f64, b: f64) -> Run {
         ["replay", "specs/passive_gimbal.yaml", "--motion", &m, "--derivatives", "none", "--free", "alpha", "--stops"];
     let o = gyrodyn(&[&args[..], &["--with-states", "--params", &p]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
-    let text = stdout(&o);
-    let mut lines = text.lines();
-    let head = lines.next().unwrap().split(',').map(str::to_string).collect();
-    let rows = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
-    Run { head, rows }
+    Csv::parse(&stdout(&o))
 }
 
 /// What one design does over the analysed period.
@@ -118,8 +83,8 @@ fn outcome(dir: &std::path::Path, k: f64, b: f64, limit: f64) -> Outcome {
 #[test]
 fn the_sizing_example_of_the_docs_is_reproduced() {
     let dir = tmpdir("sizing", "sweep");
-    std::fs::write(dir.join("head.csv"), motion(false)).unwrap();
-    std::fs::write(dir.join("head-wheel-stopped.csv"), motion(true)).unwrap();
+    std::fs::write(dir.join("head.csv"), head_roll_text(AMPLITUDE, SAMPLES, false)).unwrap();
+    std::fs::write(dir.join("head-wheel-stopped.csv"), head_roll_text(AMPLITUDE, SAMPLES, true)).unwrap();
     let limit = 30f64.to_radians();
     let out = derive_file(&root().join("specs/passive_gimbal.yaml"), &Limits::default()).unwrap();
     let m = &out.derivation.model;

@@ -9,7 +9,7 @@
 
 use crate::geom::dot;
 use crate::kinematics::BodyKinematics;
-use crate::model::Model;
+use crate::model::{Coordinate, Model};
 use crate::poly::{Poly, Var};
 use crate::rational::Q;
 
@@ -43,33 +43,27 @@ pub fn energies(model: &Model, kin: &BodyKinematics) -> BodyEnergy {
 
 /// The Rayleigh dissipation function `R = 1/2 sum b_i qd_i^2`.
 pub fn rayleigh(model: &Model) -> Poly {
-    let half = Q::new(1, 2).unwrap_or(Q::ONE);
-    let parts: Vec<Poly> = model
-        .coords
-        .iter()
-        .enumerate()
-        .filter_map(|(i, c)| {
-            let b = c.damping.as_ref()?;
-            let qd = Poly::var(Var::vel(i));
-            Some((&(b * &qd) * &qd).scale(&half))
-        })
-        .collect();
-    Poly::sum(parts.iter())
+    half_weighted_squares(model, |c| c.damping.as_ref(), Var::vel)
 }
 
 /// The joints' elastic potential `P_s = 1/2 sum k_i q_i^2`, each spring at rest at its
 /// coordinate's zero. A revolute coordinate enters here as its angle itself (`Var::pos`),
 /// not through sin/cos: the spring torque `k q` is linear in the angle.
 pub fn elastic(model: &Model) -> Poly {
+    half_weighted_squares(model, |c| c.stiffness.as_ref(), Var::pos)
+}
+
+/// `1/2 sum_i w_i x_i^2` over the coordinates with a weight `w_i` (`weight`), `x_i = var(i)`.
+fn half_weighted_squares(model: &Model, weight: impl Fn(&Coordinate) -> Option<&Poly>, var: fn(usize) -> Var) -> Poly {
     let half = Q::new(1, 2).unwrap_or(Q::ONE);
     let parts: Vec<Poly> = model
         .coords
         .iter()
         .enumerate()
         .filter_map(|(i, c)| {
-            let k = c.stiffness.as_ref()?;
-            let q = Poly::var(Var::pos(i));
-            Some((&(k * &q) * &q).scale(&half))
+            let w = weight(c)?;
+            let x = Poly::var(var(i));
+            Some((&(w * &x) * &x).scale(&half))
         })
         .collect();
     Poly::sum(parts.iter())

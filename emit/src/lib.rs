@@ -327,15 +327,17 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     let bias_nodes = best(&mut dag, &bias_polys);
     let ke = Poly::sum(d.energies.iter().map(|e| &e.kinetic));
     let pe = &Poly::sum(d.energies.iter().map(|e| &e.potential)) + &d.elastic;
-    let bias_doc = if d.elastic.is_zero() {
-        " gyroscopic terms, gravity and damping."
+    // The two doc lines that depend on whether the layout has springs.
+    let (bias_doc, pe_doc) = if d.elastic.is_zero() {
+        (
+            " gyroscopic terms, gravity and damping.",
+            " Gravitational potential energy (J), zero with every COM at the neck pivot's height.",
+        )
     } else {
-        " gyroscopic terms, gravity, damping and the joints' springs."
-    };
-    let pe_doc = if d.elastic.is_zero() {
-        " Gravitational potential energy (J), zero with every COM at the neck pivot's height."
-    } else {
-        " Potential energy (J): gravity's, zero with every COM at the neck pivot's height, plus the joints' springs' `k q^2 / 2`."
+        (
+            " gyroscopic terms, gravity, damping and the joints' springs.",
+            " Potential energy (J): gravity's, zero with every COM at the neck pivot's height, plus the joints' springs' `k q^2 / 2`.",
+        )
     };
     let ke_node = dag.build(&ke);
     let pe_node = dag.build(&pe);

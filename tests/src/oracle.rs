@@ -35,8 +35,8 @@
 //! The mass matrix is assembled column by column from unit accelerations
 //! at zero velocity with gravity, damping and springs switched off; the
 //! kinetic and potential energies are computed directly from the body
-//! velocities and positions of the outward pass (plus the springs' `k q^2 / 2`) (they are used only to check the oracle
-//! itself).
+//! velocities and positions of the outward pass, plus the springs'
+//! `k q^2 / 2` (they are used only to check the oracle itself).
 
 use gyrodyn_deriver::model::{JointKind, Model, Placement, Step};
 use gyrodyn_deriver::poly::{Poly, Var, VarKind};
@@ -247,22 +247,19 @@ impl Tree {
             });
         }
         let gravity = vec3(&model.gravity, params, &|| "gravity".to_string())?;
-        let damping = model
-            .coords
-            .iter()
-            .map(|c| match &c.damping {
-                Some(b) => num(b, params, &|| format!("the damping of `{}`", c.name)),
-                None => Ok(0.0),
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let stiffness = model
-            .coords
-            .iter()
-            .map(|c| match &c.stiffness {
-                Some(k) => num(k, params, &|| format!("the stiffness of `{}`", c.name)),
-                None => Ok(0.0),
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        // Each coordinate's damping and stiffness (zero where the spec gives none).
+        let coefficient = |what: &str, pick: &dyn Fn(&gyrodyn_deriver::model::Coordinate) -> Option<&Poly>| {
+            model
+                .coords
+                .iter()
+                .map(|c| match pick(c) {
+                    Some(x) => num(x, params, &|| format!("the {what} of `{}`", c.name)),
+                    None => Ok(0.0),
+                })
+                .collect::<Result<Vec<_>, _>>()
+        };
+        let damping = coefficient("damping", &|c| c.damping.as_ref())?;
+        let stiffness = coefficient("stiffness", &|c| c.stiffness.as_ref())?;
         Ok(Tree { links, bodies, gravity, damping, stiffness, n })
     }
 
