@@ -149,6 +149,26 @@ fn fastest_rate(torques: &Torques, free: &[usize], q: &[f64], qd: &[f64], qdd: &
     Ok(damping.max(stiffness))
 }
 
+/// What [`integrate`] found besides the free motion itself (which it writes into the [`Motion`]).
+pub struct FreeRun {
+    /// Notes and warnings for stderr.
+    pub notes: Vec<String>,
+    /// `held[j][i]`: free coordinate `j` (in the order of `free`) is held at a stop at sample `i`
+    /// (its torque there is the stop's load).
+    pub held: Vec<Vec<bool>>,
+    /// Per free coordinate, its contacts with its stops in time order.
+    pub contacts: Vec<Vec<Contact>>,
+}
+
+/// One contact of a free coordinate with a stop.
+#[derive(Clone, Copy, Debug)]
+pub struct Contact {
+    /// When (s), interpolated within the integration step that passed the stop.
+    pub time: f64,
+    /// The coordinate's speed at the contact (rad/s or m/s, absolute), interpolated likewise.
+    pub speed: f64,
+}
+
 /// Replaces the motion of the coordinates `free` (indices) by their free response to the others;
 /// returns notes and warnings for stderr. `file` names the motion file in messages. With `stops`,
 /// a free coordinate that reaches one of the spec's `limits` stops there (perfectly inelastic: it
@@ -162,7 +182,7 @@ pub fn integrate(
     m: &Model,
     file: &str,
     stops: bool,
-) -> Result<Vec<String>, Failure> {
+) -> Result<FreeRun, Failure> {
     let fail = |t: f64, e: String| {
         Failure::input(format!("{file}: error: at t = {t} s, while integrating the free coordinates: {e}"))
     };
@@ -251,10 +271,13 @@ pub fn integrate(
     let mut held_s = vec![0.0f64; nf];
     let mut impact_speed = vec![0.0f64; nf];
     let mut stop_torque = vec![0.0f64; nf];
+    let mut held_at = vec![vec![false; k]; nf];
+    let mut contacts: Vec<Vec<Contact>> = vec![Vec::new(); nf];
     for i in 0..k {
         release(i, 0.0, &y, &mut held).map_err(|e| fail(mo.time[i], e))?;
         let a = deriv(i, 0.0, &y, &held).map_err(|e| fail(mo.time[i], e))?;
         for j in 0..nf {
+            held_at[j][i] = held[j].is_some();
             out_q[j][i] = held[j].unwrap_or(y[j]);
             out_qd[j][i] = y[nf + j];
             out_qdd[j][i] = a[nf + j];
@@ -337,6 +360,7 @@ pub fn integrate(
                     let f = ((stop - before[j]) / (y[j] - before[j])).clamp(0.0, 1.0);
                     let speed = before[nf + j] + f * (y[nf + j] - before[nf + j]);
                     impact_speed[j] = impact_speed[j].max(speed.abs());
+                    contacts[j].push(Contact { time: t + f * h, speed: speed.abs() });
                     (y[j], y[nf + j]) = (held[j].unwrap_or(y[j]), 0.0);
                 }
             }
@@ -387,5 +411,5 @@ pub fn integrate(
             ));
         }
     }
-    Ok(notes)
+    Ok(FreeRun { notes, held: held_at, contacts })
 }

@@ -26,6 +26,7 @@ mod params;
 mod replay;
 mod rig;
 mod rigfit;
+mod size;
 mod states;
 mod table;
 
@@ -157,6 +158,18 @@ enum Cmd {
         stops: bool,
         #[command(flatten)]
         deriv: replay::DerivArgs,
+        #[command(flatten)]
+        limits: LimitArgs,
+    },
+    /// Size a layout for a head motion: replay it design by design (a grid of parameter values,
+    /// a wheel's speed), the wheels spinning and stopped; report the free gimbals' swing and
+    /// stop contacts and what the gyroscope adds to the head's torque (rms, damping, apparent
+    /// inertia, power).
+    Size {
+        /// The YAML layout.
+        spec: PathBuf,
+        #[command(flatten)]
+        args: size::SizeArgs,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -553,6 +566,10 @@ fn run(cli: Cli) -> Result<String, Failure> {
         Cmd::Replay { spec, motion, params, with_states, free, stops, deriv, limits } => {
             let out = derive(&spec, &limits.limits())?;
             replay::replay(&out, &motion, params.as_deref(), &deriv, with_states, &free, stops)
+        }
+        Cmd::Size { spec, args, limits } => {
+            let out = derive(&spec, &limits.limits())?;
+            size::size(&out, &args)
         }
         Cmd::Compare(args) => {
             if let Some(plot) = &args.plot {

@@ -128,6 +128,7 @@ pub const MIN_FIT_SAMPLES: usize = 10;
 pub const EDGE_PERIODS: f64 = 4.0;
 
 /// States of every coordinate at the motion file's sample times.
+#[derive(Clone)]
 pub struct Motion {
     /// Sample times (s).
     pub time: Vec<f64>,
@@ -184,7 +185,7 @@ fn warn_coarse_stamps(table: &Table) {
 
 /// The file's sampling interval ([`gyrodyn_replay::series::sample_interval`]: robust to missing
 /// rows and to stamps written coarser than the interval); NaN for fewer than two samples.
-fn sample_dt(t: &[f64]) -> f64 {
+pub(crate) fn sample_dt(t: &[f64]) -> f64 {
     gyrodyn_replay::series::sample_interval(t).unwrap_or(f64::NAN)
 }
 
@@ -660,40 +661,14 @@ pub fn replay(
     let (resolved, _) = resolve_optional(spec_out, params)?;
     let table = Table::load(motion)?;
     let m = &spec_out.derivation.model;
-    let mut free_idx = Vec::new();
-    for name in free {
-        let Some(i) = m.coords.iter().position(|c| c.name == *name) else {
-            let names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
-            return Err(Failure::input(format!(
-                "error: --free `{name}` is not a coordinate of the spec (its coordinates: {})",
-                names.join(", ")
-            )));
-        };
-        if free_idx.contains(&i) {
-            return Err(Failure::input(format!("error: --free `{name}` is given twice")));
-        }
-        if let Some(col) = ["", "_dot", "_ddot"].iter().map(|s| format!("{name}{s}")).find(|c| table.index(c).is_some())
-        {
-            return Err(Failure::input(format!(
-                "{}:1: error: --free `{name}`, but the file gives `{col}`: a free coordinate is computed, not read; leave the column out or do not free it",
-                table.file
-            )));
-        }
-        free_idx.push(i);
-    }
-    if stops && free_idx.is_empty() {
-        return Err(Failure::input("error: --stops stops the --free coordinates at their limits: give --free too"));
-    }
-    if free_idx.len() == m.coords.len() {
-        return Err(Failure::input("error: every coordinate is --free: at least one must come from the motion file"));
-    }
+    let free_idx = free_indices(m, &table, free, stops)?;
     let mut mo = motion_states(&table, spec_out, a, &free_idx)?;
     for n in &mo.notes {
         eprintln!("{n}");
     }
     let torques = Torques::new(spec_out, &resolved);
     if !free_idx.is_empty() {
-        for n in crate::free::integrate(&mut mo, &free_idx, &torques, m, &table.file, stops)? {
+        for n in crate::free::integrate(&mut mo, &free_idx, &torques, m, &table.file, stops)?.notes {
             eprintln!("{n}");
         }
     }
@@ -742,10 +717,49 @@ pub fn replay(
     Ok(s)
 }
 
+/// The indices of the `--free` coordinates `free`, checked against the spec and the motion file
+/// `table` (a free coordinate is computed, so the file must not give it; at least one coordinate
+/// must stay prescribed; `--stops` needs a free coordinate).
+pub fn free_indices(
+    m: &gyrodyn_deriver::model::Model,
+    table: &Table,
+    free: &[String],
+    stops: bool,
+) -> Result<Vec<usize>, Failure> {
+    let mut free_idx = Vec::new();
+    for name in free {
+        let Some(i) = m.coords.iter().position(|c| c.name == *name) else {
+            let names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
+            return Err(Failure::input(format!(
+                "error: --free `{name}` is not a coordinate of the spec (its coordinates: {})",
+                names.join(", ")
+            )));
+        };
+        if free_idx.contains(&i) {
+            return Err(Failure::input(format!("error: --free `{name}` is given twice")));
+        }
+        if let Some(col) = ["", "_dot", "_ddot"].iter().map(|s| format!("{name}{s}")).find(|c| table.index(c).is_some())
+        {
+            return Err(Failure::input(format!(
+                "{}:1: error: --free `{name}`, but the file gives `{col}`: a free coordinate is computed, not read; leave the column out or do not free it",
+                table.file
+            )));
+        }
+        free_idx.push(i);
+    }
+    if stops && free_idx.is_empty() {
+        return Err(Failure::input("error: --stops stops the --free coordinates at their limits: give --free too"));
+    }
+    if free_idx.len() == m.coords.len() {
+        return Err(Failure::input("error: every coordinate is --free: at least one must come from the motion file"));
+    }
+    Ok(free_idx)
+}
+
 /// The error for a torque that is not finite at sample `i`: names the
 /// sample's time and what is not finite (a state from the derivatives, or the
 /// torque itself from too large a parameter or state).
-fn non_finite_torque(file: &str, mo: &Motion, i: usize, coord: &str, v: f64, st: &State) -> Failure {
+pub(crate) fn non_finite_torque(file: &str, mo: &Motion, i: usize, coord: &str, v: f64, st: &State) -> Failure {
     let bad_state = st.q.iter().chain(&st.qd).chain(&st.qdd).any(|x| !x.is_finite());
     let why = if bad_state {
         "the derivatives are not finite there (a time step too small or a filter too narrow for the sample spacing?)"

@@ -10,50 +10,77 @@ use gyrodyn_deriver::diag::suggest;
 use gyrodyn_deriver::eval::State;
 use std::path::Path;
 
-/// Applies `--set name=value` overrides (SI) to parameter values.
+/// Applies `--set name=value` overrides (SI) to parameter values, printing its warnings and notes.
 pub fn apply_overrides_to(
+    out: &Output,
+    values: Vec<f64>,
+    groups: &[(String, f64)],
+    set: &[String],
+) -> Result<Vec<f64>, Failure> {
+    let (values, notes) = overrides(out, values, groups, set, "--set")?;
+    for n in notes {
+        eprintln!("{n}");
+    }
+    Ok(values)
+}
+
+/// The message for a name that is not a parameter of the spec: "the spec has no parameter `x`",
+/// with a hint (a group, a coordinate, or the nearest parameter's name).
+pub fn no_parameter(out: &Output, name: &str) -> String {
+    let m = &out.derivation.model;
+    let hint = if out.equations.groups.iter().any(|g| g.name == name) {
+        format!(" (`{name}` is a group: set it under `groups:` in a --params file)")
+    } else if let Some(c) = m
+        .coords
+        .iter()
+        .find(|c| [c.name.clone(), format!("{}_dot", c.name), format!("{}_ddot", c.name)].iter().any(|n| n == name))
+    {
+        let what = if c.name == name { "a coordinate".to_string() } else { format!("coordinate `{}`'s rate", c.name) };
+        format!(" (`{name}` is {what}: its values come from the input CSV)")
+    } else {
+        suggest(name, m.params.iter().map(|p| p.name.as_str()))
+            .map_or(String::new(), |x| format!(" (did you mean `{x}`?)"))
+    };
+    format!("the spec has no parameter `{name}`{hint}")
+}
+
+/// Applies `name=value` overrides (SI) given by the command-line flag `flag` to parameter values:
+/// the values, and the warnings (a likely unit slip) and notes (an override that changes nothing)
+/// for stderr. An unknown name, a value that is not a finite number, or values that no longer
+/// describe a physical system are errors that name the flag and the override.
+pub fn overrides(
     out: &Output,
     mut values: Vec<f64>,
     groups: &[(String, f64)],
     set: &[String],
-) -> Result<Vec<f64>, Failure> {
+    flag: &str,
+) -> Result<(Vec<f64>, Vec<String>), Failure> {
+    let mut notes = Vec::new();
     let m = &out.derivation.model;
     let mut set_index: Vec<(usize, &str)> = Vec::new();
     for s in set {
         let Some((name, value)) = s.split_once('=') else {
-            return Err(Failure::input(format!("error: --set `{s}`: expected NAME=VALUE, e.g. --set z_H=0.1")));
+            return Err(Failure::input(format!("error: {flag} `{s}`: expected NAME=VALUE, e.g. {flag} z_H=0.1")));
         };
         let name = name.trim();
         let Some(i) = m.param_index(name) else {
-            let hint = if out.equations.groups.iter().any(|g| g.name == name) {
-                format!(" (`{name}` is a group: set it under `groups:` in a --params file)")
-            } else if let Some(c) = m.coords.iter().find(|c| {
-                [c.name.clone(), format!("{}_dot", c.name), format!("{}_ddot", c.name)].iter().any(|n| n == name)
-            }) {
-                let what =
-                    if c.name == name { "a coordinate".to_string() } else { format!("coordinate `{}`'s rate", c.name) };
-                format!(" (`{name}` is {what}: its values come from the input CSV)")
-            } else {
-                suggest(name, m.params.iter().map(|p| p.name.as_str()))
-                    .map_or(String::new(), |x| format!(" (did you mean `{x}`?)"))
-            };
-            return Err(Failure::input(format!("error: --set `{s}`: the spec has no parameter `{name}`{hint}")));
+            return Err(Failure::input(format!("error: {flag} `{s}`: {}", no_parameter(out, name))));
         };
         let v: f64 = value
             .trim()
             .parse()
-            .map_err(|_| Failure::input(format!("error: --set `{s}`: `{}` is not a number", value.trim())))?;
+            .map_err(|_| Failure::input(format!("error: {flag} `{s}`: `{}` is not a number", value.trim())))?;
         if !v.is_finite() {
-            return Err(Failure::input(format!("error: --set `{s}`: the value must be finite")));
+            return Err(Failure::input(format!("error: {flag} `{s}`: the value must be finite")));
         }
         match crate::params::unit_slip(v, &m.params[i]) {
             Some(UnitSlip::FullTurn) => {
-                eprintln!("warning: --set `{s}`: {v} rad is more than a full turn: --set angles are in rad")
+                notes.push(format!("warning: {flag} `{s}`: {v} rad is more than a full turn: {flag} angles are in rad"))
             }
-            Some(UnitSlip::Ratio(ratio)) => eprintln!(
-                "warning: --set `{s}` is {ratio:.3e} times the spec's {:e}: --set values are SI (m, kg, rad), not the spec's units",
+            Some(UnitSlip::Ratio(ratio)) => notes.push(format!(
+                "warning: {flag} `{s}` is {ratio:.3e} times the spec's {:e}: {flag} values are SI (m, kg, rad), not the spec's units",
                 m.params[i].value
-            ),
+            )),
             None => {}
         }
         values[i] = v;
@@ -64,13 +91,13 @@ pub fn apply_overrides_to(
         m.check_values(&values).into_iter().find(|v| v.params.iter().any(|p| set_index.iter().any(|(i, _)| i == p)))
     {
         let culprit = set_index.iter().rev().find(|(i, _)| v.params.contains(i)).map_or("", |(_, s)| *s);
-        return Err(Failure::input(format!("error: --set `{culprit}`: {v}")));
+        return Err(Failure::input(format!("error: {flag} `{culprit}`: {v}")));
     }
     // A parameter can be used by the spec and still cancel from the torques (the head COM's x
     // for a head that only rolls about x), or enter only columns a params file sets: say so, or
     // the unchanged output looks like a bug.
     if set_index.is_empty() {
-        return Ok(values);
+        return Ok((values, notes));
     }
     let in_tau = crate::params::params_the_torques_use(out, &[]);
     let with_groups = (!groups.is_empty()).then(|| crate::params::params_the_torques_use(out, groups));
@@ -83,7 +110,7 @@ pub fn apply_overrides_to(
             } else {
                 format!("the torques do not depend on `{name}`")
             };
-            eprintln!("note: --set `{s}`: {how}, so it changes nothing");
+            notes.push(format!("note: {flag} `{s}`: {how}, so it changes nothing"));
         }
     }
     // A parameter that also enters columns the params file sets changes only the others.
@@ -98,17 +125,17 @@ pub fn apply_overrides_to(
                 .map(|c| format!("`{}`", c.name))
                 .collect();
             if !fixed.is_empty() {
-                eprintln!(
-                    "note: --set `{s}`: the params file sets {}, which `{}` also enters; the file's value{} stay{}: --set changes only the columns the file does not set",
+                notes.push(format!(
+                    "note: {flag} `{s}`: the params file sets {}, which `{}` also enters; the file's value{} stay{}: {flag} changes only the columns the file does not set",
                     fixed.join(", "),
                     m.params[*i].name,
                     if fixed.len() == 1 { "" } else { "s" },
                     if fixed.len() == 1 { "s" } else { "" }
-                );
+                ));
             }
         }
     }
-    Ok(values)
+    Ok((values, notes))
 }
 
 /// Reads states from a CSV file, evaluates every torque, returns the output

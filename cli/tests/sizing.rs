@@ -20,20 +20,7 @@ const WINDOW_START_S: f64 = 2.0;
 /// The springs swept (N m/rad) at the spec's damper; the spec's spring is 0.03.
 const SPRINGS: [f64; 7] = [0.0, 0.01, 0.02, 0.03, 0.05, 0.1, 0.3];
 
-/// `replay` of `motion_file` with the cage's spring `k` and damper `b` (SI).
-fn replay(dir: &std::path::Path, motion_file: &str, k: f64, b: f64) -> Csv {
-    let params = dir.join(format!("k-{k}-b-{b}.yaml"));
-    std::fs::write(&params, format!("parameters: {{k_alpha: {k}, b_alpha: {b}}}\n")).unwrap();
-    let m = s(&dir.join(motion_file));
-    let p = s(&params);
-    let args =
-        ["replay", "specs/passive_gimbal.yaml", "--motion", &m, "--derivatives", "none", "--free", "alpha", "--stops"];
-    let o = gyrodyn(&[&args[..], &["--with-states", "--params", &p]].concat());
-    assert!(o.status.success(), "{}", stderr(&o));
-    Csv::parse(&stdout(&o))
-}
-
-/// What one design does over the analysed period.
+/// What one design does over the analysed period, from `gyrodyn size`'s CSV row.
 struct Outcome {
     peak: f64,
     contacts: usize,
@@ -44,47 +31,52 @@ struct Outcome {
     inertia: f64,
 }
 
-fn outcome(dir: &std::path::Path, k: f64, b: f64, limit: f64) -> Outcome {
-    let spun = replay(dir, "head.csv", k, b);
-    let still = replay(dir, "head-wheel-stopped.csv", k, b);
-    let t = spun.col("time");
-    let window: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= WINDOW_START_S - 1e-9).collect();
-    let (alpha, alpha_dot, tau_alpha) = (spun.col("alpha"), spun.col("alpha_dot"), spun.col("tau_alpha"));
-    let (phi_dot, phi_ddot) = (spun.col("phi_dot"), spun.col("phi_ddot"));
-    let (tau_phi, tau_phi_still) = (spun.col("tau_phi"), still.col("tau_phi"));
-    let held = |i: usize| (alpha[i].abs() - limit).abs() < 1e-12 && alpha_dot[i] == 0.0;
-    let peak = window.iter().map(|&i| alpha[i].abs()).fold(0.0, f64::max);
-    let contacts = window.iter().filter(|&&i| held(i) && !held(i - 1)).count();
-    // The cage's rate at the last sample before each contact (2 ms before it, at most).
-    let contact_speed =
-        window.iter().filter(|&&i| held(i) && !held(i - 1)).map(|&i| alpha_dot[i - 1].abs()).fold(0.0, f64::max);
-    let load = window.iter().filter(|&&i| held(i)).map(|&i| tau_alpha[i].abs()).fold(0.0, f64::max);
-    // What the spinning wheel adds to the head's torque, and its least squares on
-    // [phi_dot, phi_ddot] over the period.
-    let gyro: Vec<f64> = window.iter().map(|&i| tau_phi[i] - tau_phi_still[i]).collect();
-    let rms = (gyro.iter().map(|x| x * x).sum::<f64>() / gyro.len() as f64).sqrt();
-    let (mut s11, mut s12, mut s22, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for (g, &i) in gyro.iter().zip(&window) {
-        let (x1, x2) = (phi_dot[i], phi_ddot[i]);
-        (s11, s12, s22, r1, r2) = (s11 + x1 * x1, s12 + x1 * x2, s22 + x2 * x2, r1 + x1 * g, r2 + x2 * g);
+/// The sizing command of the docs page for `designs` (the spring sweep at the spec's damper,
+/// then the other designs), as its argument list.
+fn command(motion: &str, designs: &[(f64, f64)]) -> Vec<String> {
+    let mut args: Vec<String> = ["size", "specs/passive_gimbal.yaml", "--motion", motion, "--derivatives", "none"]
+        .iter()
+        .map(|a| a.to_string())
+        .collect();
+    args.extend(["--free", "alpha", "--stops", "--from", &WINDOW_START_S.to_string()].map(String::from));
+    let springs: Vec<String> = SPRINGS.iter().map(f64::to_string).collect();
+    args.extend(["--sweep".to_string(), format!("k_alpha={}", springs.join(","))]);
+    for (k, b) in &designs[SPRINGS.len()..] {
+        args.extend(["--design".to_string(), format!("k_alpha={k},b_alpha={b}")]);
     }
-    let det = s11 * s22 - s12 * s12;
-    Outcome {
-        peak,
-        contacts,
-        contact_speed,
-        load,
-        rms,
-        damping: (r1 * s22 - r2 * s12) / det,
-        inertia: (s11 * r2 - s12 * r1) / det,
-    }
+    args
+}
+
+/// Runs the command and reads a row per design.
+fn outcomes(dir: &std::path::Path, designs: &[(f64, f64)]) -> Vec<Outcome> {
+    let m = s(&dir.join("head.csv"));
+    let args = command(&m, designs);
+    let o = gyrodyn(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = Csv::parse(&stdout(&o));
+    assert_eq!(csv.rows.len(), designs.len());
+    let cell = |r: usize, c: &str| csv.rows[r][csv.index(c)];
+    (0..designs.len())
+        .map(|r| {
+            assert_eq!((cell(r, "k_alpha"), cell(r, "b_alpha")), designs[r], "row {r}'s design");
+            let contacts = cell(r, "contacts_alpha") as usize;
+            Outcome {
+                peak: cell(r, "peak_alpha"),
+                contacts,
+                contact_speed: if contacts > 0 { cell(r, "fastest_contact_alpha") } else { f64::NAN },
+                load: if contacts > 0 { cell(r, "largest_stop_load_alpha") } else { f64::NAN },
+                rms: cell(r, "gyro_rms_phi"),
+                damping: cell(r, "damping_phi"),
+                inertia: cell(r, "inertia_phi"),
+            }
+        })
+        .collect()
 }
 
 #[test]
 fn the_sizing_example_of_the_docs_is_reproduced() {
     let dir = tmpdir("sizing", "sweep");
     std::fs::write(dir.join("head.csv"), head_roll_text(AMPLITUDE, SAMPLES, false)).unwrap();
-    std::fs::write(dir.join("head-wheel-stopped.csv"), head_roll_text(AMPLITUDE, SAMPLES, true)).unwrap();
     let limit = 30f64.to_radians();
     let out = derive_file(&root().join("specs/passive_gimbal.yaml"), &Limits::default()).unwrap();
     let m = &out.derivation.model;
@@ -113,9 +105,8 @@ fn the_sizing_example_of_the_docs_is_reproduced() {
     let mut table = String::from(
         "| k_alpha (N m/rad) | b_alpha (N m s/rad) | peak alpha | stop contacts | fastest contact (rad/s) | largest stop load (N m) | gyroscopic torque on the head, rms (N m) | damping c (N m s/rad): replay / linear theory | apparent inertia J (kg m^2): replay / linear theory |\n|---|---|---|---|---|---|---|---|---|\n",
     );
-    let mut outcomes = Vec::new();
-    for &(k, b) in &designs {
-        let o = outcome(&dir, k, b, limit);
+    let outcomes = outcomes(&dir, &designs);
+    for (&(k, b), o) in designs.iter().zip(&outcomes) {
         let (c, j) = linear(k, b);
         table += &format!(
             "| {k} | {b} | {:.1}° | {} | {} | {} | {:.4} | {:.2e} / {c:.2e} | {:.2e} / {j:.2e} |\n",
@@ -132,7 +123,6 @@ fn the_sizing_example_of_the_docs_is_reproduced() {
             assert!((o.damping / c - 1.0).abs() < 0.15, "k_alpha {k}: c {} against {c}", o.damping);
             assert!((o.inertia / j - 1.0).abs() < 0.15, "k_alpha {k}: J {} against {j}", o.inertia);
         }
-        outcomes.push(o);
     }
     // The physics the table shows: from the spec's spring on, stiffer springs hold the cage
     // nearer upright and resist less; the softest ones reach the stops.
@@ -163,4 +153,8 @@ fn the_sizing_example_of_the_docs_is_reproduced() {
         table,
         "docs/sizing.md's table is out of date; replace the lines between its markers with\n{table}"
     );
+    // The page shows the command that computes it (its lines continued with `\`).
+    let shown = docs.replace("\\\n", " ").split_whitespace().collect::<Vec<_>>().join(" ");
+    let run = format!("gyrodyn {}", command("head.csv", &designs).join(" "));
+    assert!(shown.contains(&run), "docs/sizing.md does not show the command of its table:\n{run}");
 }

@@ -48,11 +48,12 @@ pub struct Csv {
 }
 
 impl Csv {
-    /// Parses the text (every cell a number).
+    /// Parses the text (every cell a number; an empty cell, nothing to report, reads as NaN).
     pub fn parse(text: &str) -> Csv {
         let mut lines = text.lines();
         let head = lines.next().expect("a header").split(',').map(str::to_string).collect();
-        let rows = lines.map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect()).collect();
+        let cell = |x: &str| if x.is_empty() { f64::NAN } else { x.parse().expect("a number") };
+        let rows = lines.map(|l| l.split(',').map(cell).collect()).collect();
         Csv { head, rows }
     }
 

@@ -1,0 +1,649 @@
+//! `gyrodyn size`: how a layout answers a head motion, design by design — the numbers a
+//! prototype is sized by.
+//!
+//! For each design (the spec's values with some parameters, or a wheel's spin rate, replaced:
+//! `--sweep` makes a grid, `--design` adds single rows) the motion file is replayed twice, as
+//! `gyrodyn replay` does (with `--free` coordinates integrated, stopped at their limits with
+//! `--stops`): once as given and once with every wheel stopped (spin angle, rate and acceleration
+//! zero; the free coordinates integrated again). Over the analysed window `--from`..`--to` it
+//! reports, per free coordinate, its largest swing and its contacts with the stops; and per
+//! prescribed coordinate that moves (a head degree of freedom, or a gimbal driven by a motor), the
+//! torque `tau` it needs, the part
+//! of it the spinning wheel adds (`g = tau - tau with the wheels stopped`, what the user feels of
+//! the gyroscope), the least-squares fit `g ~ c q_dot + J q_ddot` (a damping `c`, dissipating, and
+//! an apparent inertia `J`, storing; the `unexplained` share of `g`'s sum of squares is what that
+//! linear description misses: stop impacts, other coordinates' motion), and the mean power
+//! `<g q_dot>` the wheel takes from that coordinate's motion (positive: the gyroscope resists).
+//!
+//! Every design is checked as `--set` would check it (an unknown name, a value that is not a
+//! finite number, values that no longer describe a physical system are errors naming the flag);
+//! nothing is written unless every design runs.
+
+use crate::Failure;
+use crate::free::FreeRun;
+use crate::numbers::sig4;
+use crate::params::{Resolved, Torques, resolve_optional};
+use crate::replay::{DerivArgs, Motion, free_indices, motion_states};
+use crate::table::Table;
+use clap::{Args, ValueEnum};
+use gyrodyn_deriver::Output;
+use gyrodyn_deriver::model::{CoordRole, Coordinate, Model};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// The most designs one run evaluates (each costs two replays).
+pub const MAX_DESIGNS: usize = 10_000;
+
+/// The options of `gyrodyn size`.
+#[derive(Args, Clone, Debug)]
+pub struct SizeArgs {
+    /// CSV with `time` and a column per prescribed coordinate (`c_dot`, `c_ddot` optional), as
+    /// for `replay`.
+    #[arg(long)]
+    pub motion: PathBuf,
+    /// A params file applied before the designs' values.
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// A coordinate integrated from the equations with no torque on it (a passive gimbal), as for
+    /// `replay --free`; repeat for several.
+    #[arg(long, value_name = "COORDINATE")]
+    pub free: Vec<String>,
+    /// Stop the free coordinates at the spec's limits (as `replay --stops`).
+    #[arg(long)]
+    pub stops: bool,
+    /// A grid axis: `NAME=V1,V2,...` (SI), NAME a parameter or a wheel's spin rate (`gamma_dot`);
+    /// several --sweep make the grid of every combination (the first varies slowest).
+    #[arg(long, value_name = "NAME=V1,V2,...")]
+    pub sweep: Vec<String>,
+    /// One more design: `NAME=V,NAME=V,...` (SI), after the grid's; repeat for several.
+    #[arg(long, value_name = "NAME=V,...")]
+    pub design: Vec<String>,
+    /// Start of the analysed window (s, the file's time) [default: the first sample]. Free
+    /// coordinates start at rest, so their first swing carries a transient.
+    #[arg(long, allow_negative_numbers = true)]
+    pub from: Option<f64>,
+    /// End of the analysed window (s) [default: the last sample].
+    #[arg(long, allow_negative_numbers = true)]
+    pub to: Option<f64>,
+    /// Output format: a CSV row per design, or a Markdown table (units in the header).
+    #[arg(long, value_enum, default_value = "csv")]
+    pub format: SizeFormat,
+    #[command(flatten)]
+    pub deriv: DerivArgs,
+}
+
+/// The output format of `gyrodyn size`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SizeFormat {
+    /// One row per design, SI values at full precision; empty cells where there is nothing
+    /// (no contact; no stop load at a sample: each contact released before the next sample).
+    Csv,
+    /// A Markdown table, 4 significant digits, revolute swings in degrees; `—` where there is
+    /// nothing, "between samples" for a stop load when the coordinate was never held at a sample.
+    Markdown,
+}
+
+/// What a design replaces: a parameter, or a wheel's spin rate.
+#[derive(Clone, Debug, PartialEq)]
+enum Setting {
+    /// Parameter index in the model.
+    Param(usize),
+    /// A spin coordinate (index), run at a constant rate.
+    SpinRate(usize),
+}
+
+/// One design: the values it sets, by column of the output (`None`: the base value), and the flag
+/// that made it (for messages).
+struct Design {
+    values: Vec<Option<f64>>,
+    flag: &'static str,
+}
+
+/// The names a design may set, in output order, what each replaces, and its value in a design
+/// that does not set it (`None`: a spin rate the motion file gives).
+struct Settings {
+    names: Vec<String>,
+    what: Vec<Setting>,
+    base: Vec<Option<f64>>,
+}
+
+impl Settings {
+    /// The column of `name` (given by `flag` in `arg`), added if new: a parameter, or a wheel's
+    /// spin rate `<spin>_dot`; any other name is an error.
+    fn column(
+        &mut self,
+        out: &Output,
+        base: &Resolved,
+        table: &Table,
+        name: &str,
+        flag: &str,
+        arg: &str,
+    ) -> Result<usize, Failure> {
+        if let Some(k) = self.names.iter().position(|n| n == name) {
+            return Ok(k);
+        }
+        let m = &out.derivation.model;
+        let spin = |c: &Coordinate| matches!(c.role, CoordRole::Spin(_));
+        let (what, value) = if let Some(i) = m.param_index(name) {
+            (Setting::Param(i), Some(base.values[i]))
+        } else if let Some(c) = m.coords.iter().position(|c| spin(c) && format!("{}_dot", c.name) == name) {
+            let n = &m.coords[c].name;
+            let from_file = [n.clone(), format!("{n}_dot")].iter().any(|col| table.index(col).is_some());
+            (Setting::SpinRate(c), if from_file { None } else { Some(m.coords[c].nominal_rate.unwrap_or(0.0)) })
+        } else if let Some(c) = m.coords.iter().find(|c| {
+            [c.name.clone(), format!("{}_dot", c.name), format!("{}_ddot", c.name)].contains(&name.to_string())
+        }) {
+            let spins: Vec<String> = m.coords.iter().filter(|c| spin(c)).map(|c| format!("`{}_dot`", c.name)).collect();
+            return Err(Failure::input(format!(
+                "error: {flag} `{arg}`: `{name}` is coordinate `{}`'s motion, which comes from the motion file (or is free); of the coordinates only a wheel's spin rate can be set ({})",
+                c.name,
+                if spins.is_empty() { "this spec has none".to_string() } else { spins.join(", ") }
+            )));
+        } else {
+            return Err(Failure::input(format!("error: {flag} `{arg}`: {}", crate::states::no_parameter(out, name))));
+        };
+        self.names.push(name.to_string());
+        self.what.push(what);
+        self.base.push(value);
+        Ok(self.names.len() - 1)
+    }
+}
+
+/// Parses `NAME=VALUE` into its parts, `flag` and `arg` naming it in errors.
+fn number(flag: &str, arg: &str, v: &str) -> Result<f64, Failure> {
+    let x: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| Failure::input(format!("error: {flag} `{arg}`: `{}` is not a number", v.trim())))?;
+    if !x.is_finite() {
+        return Err(Failure::input(format!("error: {flag} `{arg}`: the value must be finite")));
+    }
+    Ok(x)
+}
+
+/// The designs of `--sweep` (their grid) and `--design`, and the names they set. No flag: the
+/// base design alone.
+fn designs(out: &Output, a: &SizeArgs, base: &Resolved, table: &Table) -> Result<(Settings, Vec<Design>), Failure> {
+    let mut st = Settings { names: Vec::new(), what: Vec::new(), base: Vec::new() };
+    let mut axes: Vec<(usize, Vec<f64>)> = Vec::new();
+    for arg in &a.sweep {
+        let Some((name, values)) = arg.split_once('=') else {
+            return Err(Failure::input(format!(
+                "error: --sweep `{arg}`: expected NAME=V1,V2,..., e.g. --sweep k_alpha=0.01,0.03,0.1"
+            )));
+        };
+        let k = st.column(out, base, table, name.trim(), "--sweep", arg)?;
+        if axes.iter().any(|(j, _)| *j == k) {
+            return Err(Failure::input(format!("error: --sweep `{arg}`: `{}` is swept twice", name.trim())));
+        }
+        let v = values.split(',').map(|v| number("--sweep", arg, v)).collect::<Result<Vec<f64>, _>>()?;
+        axes.push((k, v));
+    }
+    let mut singles: Vec<Vec<(usize, f64)>> = Vec::new();
+    for arg in &a.design {
+        let mut d: Vec<(usize, f64)> = Vec::new();
+        for pair in arg.split(',') {
+            let Some((name, v)) = pair.split_once('=') else {
+                return Err(Failure::input(format!(
+                    "error: --design `{arg}`: expected NAME=V,NAME=V,..., e.g. --design k_alpha=0.03,b_alpha=0.002"
+                )));
+            };
+            let k = st.column(out, base, table, name.trim(), "--design", arg)?;
+            if d.iter().any(|(j, _)| *j == k) {
+                return Err(Failure::input(format!("error: --design `{arg}`: `{}` is given twice", name.trim())));
+            }
+            d.push((k, number("--design", arg, v)?));
+        }
+        singles.push(d);
+    }
+    let grid: usize = if axes.is_empty() { 0 } else { axes.iter().map(|(_, v)| v.len()).product() };
+    let total = grid + singles.len();
+    if total > MAX_DESIGNS {
+        return Err(Failure::input(format!(
+            "error: {total} designs (a grid of {grid} and {} --design): at most {MAX_DESIGNS} per run; split the sweep",
+            singles.len()
+        )));
+    }
+    let n = st.names.len();
+    let mut rows: Vec<Design> = Vec::with_capacity(total.max(1));
+    for g in 0..grid {
+        let mut values = vec![None; n];
+        let mut rest = g;
+        for (k, v) in axes.iter().rev() {
+            values[*k] = Some(v[rest % v.len()]);
+            rest /= v.len();
+        }
+        rows.push(Design { values, flag: "--sweep" });
+    }
+    for d in &singles {
+        let mut values = vec![None; n];
+        for (k, v) in d {
+            values[*k] = Some(*v);
+        }
+        rows.push(Design { values, flag: "--design" });
+    }
+    if rows.is_empty() {
+        rows.push(Design { values: Vec::new(), flag: "" });
+    }
+    Ok((st, rows))
+}
+
+/// The outcome of one design over the window.
+struct Outcome {
+    /// Per free coordinate: largest |q|, contacts, fastest contact, largest stop load.
+    free: Vec<FreeOutcome>,
+    /// Per analysed prescribed coordinate.
+    head: Vec<HeadOutcome>,
+}
+
+struct FreeOutcome {
+    peak: f64,
+    contacts: usize,
+    fastest: Option<f64>,
+    /// The largest stop load at the samples where the coordinate is held (`None`: never held at
+    /// a sample in the window, as when each contact is released before the next sample).
+    load: Option<f64>,
+}
+
+struct HeadOutcome {
+    torque_rms: f64,
+    gyro_rms: f64,
+    damping: Option<f64>,
+    inertia: Option<f64>,
+    unexplained: Option<f64>,
+    power: f64,
+}
+
+fn rms(x: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = x.fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
+    (s / n.max(1) as f64).sqrt()
+}
+
+/// Least squares of `g` on `x1`, `x2`: the two coefficients (`None` for a column that is zero
+/// throughout) and the share of `g`'s sum of squares left unexplained (`None` when `g` is zero).
+fn fit2(g: &[f64], x1: &[f64], x2: &[f64]) -> (Option<f64>, Option<f64>, Option<f64>) {
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let (s11, s12, s22, r1, r2, gg) = (dot(x1, x1), dot(x1, x2), dot(x2, x2), dot(x1, g), dot(x2, g), dot(g, g));
+    let det = s11 * s22 - s12 * s12;
+    let (c, j) = if s11 > 0.0 && s22 > 0.0 && det > 1e-12 * s11 * s22 {
+        (Some((r1 * s22 - r2 * s12) / det), Some((s11 * r2 - s12 * r1) / det))
+    } else if s11 > 0.0 {
+        (Some(r1 / s11), None)
+    } else if s22 > 0.0 {
+        (None, Some(r2 / s22))
+    } else {
+        (None, None)
+    };
+    let unexplained = (gg > 0.0).then(|| {
+        let res: f64 =
+            (0..g.len()).map(|i| g[i] - c.unwrap_or(0.0) * x1[i] - j.unwrap_or(0.0) * x2[i]).map(|r| r * r).sum();
+        res / gg
+    });
+    (c, j, unexplained)
+}
+
+/// Replays `mo` with `torques`: the free coordinates integrated into it, and every torque at
+/// every sample (`tau[c][i]`).
+fn run(
+    mo: &mut Motion,
+    free: &[usize],
+    torques: &Torques,
+    m: &Model,
+    file: &str,
+    stops: bool,
+) -> Result<(FreeRun, Vec<Vec<f64>>), Failure> {
+    let fr = if free.is_empty() {
+        FreeRun { notes: Vec::new(), held: Vec::new(), contacts: Vec::new() }
+    } else {
+        crate::free::integrate(mo, free, torques, m, file, stops)?
+    };
+    let mut tau = vec![vec![0.0; mo.time.len()]; m.coords.len()];
+    for i in 0..mo.time.len() {
+        let st = mo.state(i);
+        let t = torques.eval(&st).map_err(|e| Failure { code: 1, message: format!("internal error: {e}") })?;
+        if let Some(k) = (0..t.len()).find(|&k| !t[k].is_finite()) {
+            return Err(crate::replay::non_finite_torque(file, mo, i, &m.coords[k].name, t[k], &st));
+        }
+        for (column, v) in tau.iter_mut().zip(t) {
+            column[i] = v;
+        }
+    }
+    Ok((fr, tau))
+}
+
+/// Sets spin coordinate `c` of `mo` to a constant `rate` from the first sample.
+fn spin_at(mo: &mut Motion, c: usize, rate: f64) {
+    let t0 = mo.time[0];
+    mo.q[c] = mo.time.iter().map(|t| rate * (t - t0)).collect();
+    mo.qd[c] = vec![rate; mo.time.len()];
+    mo.qdd[c] = vec![0.0; mo.time.len()];
+}
+
+/// `gyrodyn size`: the table, one row per design.
+pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
+    let m = &out.derivation.model;
+    let (base, _) = resolve_optional(out, a.params.as_deref())?;
+    let table = Table::load(&a.motion)?;
+    let file = table.file.clone();
+    let free = free_indices(m, &table, &a.free, a.stops)?;
+    let spins: Vec<usize> = (0..m.coords.len()).filter(|&c| matches!(m.coords[c].role, CoordRole::Spin(_))).collect();
+    if spins.is_empty() {
+        return Err(Failure::input(
+            "error: the spec has no wheel (no spin coordinate): `gyrodyn size` reports what the spinning wheels add to the head's torque; use `gyrodyn replay` for this layout",
+        ));
+    }
+    if let Some(&f) = free.iter().find(|f| spins.contains(f)) {
+        return Err(Failure::input(format!(
+            "error: --free `{}`: `gyrodyn size` compares the wheels spinning with them stopped, so a wheel's spin is prescribed (from the file, the spec's nominal rate, or --sweep {}_dot=...)",
+            m.coords[f].name, m.coords[f].name
+        )));
+    }
+    let (settings, rows) = designs(out, a, &base, &table)?;
+    // Every design's parameter values, checked as `--set` checks them, before any run.
+    let mut notes: Vec<String> = Vec::new();
+    let mut values = Vec::with_capacity(rows.len());
+    for row in &rows {
+        let set: Vec<String> = row
+            .values
+            .iter()
+            .enumerate()
+            .filter_map(|(k, v)| match (v, &settings.what[k]) {
+                (Some(v), Setting::Param(_)) => Some(format!("{}={v}", settings.names[k])),
+                _ => None,
+            })
+            .collect();
+        let (v, n) = crate::states::overrides(out, base.values.clone(), &base.groups, &set, row.flag)?;
+        for n in n {
+            if !notes.contains(&n) {
+                notes.push(n);
+            }
+        }
+        values.push(v);
+    }
+    for n in &notes {
+        eprintln!("{n}");
+    }
+    let mut mo = motion_states(&table, out, &a.deriv, &free)?;
+    for n in &mo.notes {
+        eprintln!("{n}");
+    }
+    mo.notes.clear();
+    for (k, w) in settings.what.iter().enumerate() {
+        if let Setting::SpinRate(c) = w
+            && table.index(&m.coords[*c].name).is_some()
+        {
+            eprintln!(
+                "note: {file}: --sweep/--design `{}` replaces the file's `{}`: the wheel runs at each design's constant rate",
+                settings.names[k], m.coords[*c].name
+            );
+        }
+    }
+    // The window.
+    let (t0, t1) = (mo.time[0], mo.time[mo.time.len() - 1]);
+    let (from, to) = (a.from.unwrap_or(t0), a.to.unwrap_or(t1));
+    for (flag, v) in [("--from", from), ("--to", to)] {
+        if !v.is_finite() || v < t0 - 1e-9 || v > t1 + 1e-9 {
+            return Err(Failure::input(format!(
+                "error: {flag} {v}: outside the motion, which runs from {t0} to {t1} s ({file})"
+            )));
+        }
+    }
+    let window: Vec<usize> =
+        (0..mo.time.len()).filter(|&i| mo.time[i] >= from - 1e-9 && mo.time[i] <= to + 1e-9).collect();
+    if from >= to || window.len() < 3 {
+        return Err(Failure::input(format!(
+            "error: --from {from} --to {to}: the window holds {} sample(s) of {file}; it needs at least 3 (and --from before --to)",
+            window.len()
+        )));
+    }
+    let edge = a.deriv.edge_s(crate::replay::sample_dt(&mo.time));
+    if edge > 0.0 && (from < t0 + edge - 1e-9 || to > t1 - edge + 1e-9) {
+        eprintln!(
+            "warning: the window {from}..{to} s includes the smoother's start-up at the file's ends (the first and last {edge:.3} s): give --from and --to inside {:.3}..{:.3} s, or motion with its derivatives (--derivatives none)",
+            t0 + edge,
+            t1 - edge
+        );
+    }
+    if !free.is_empty() && a.from.is_none() {
+        eprintln!(
+            "note: the free coordinates start at rest, so their first swing carries a start transient; to judge the steady swing, start the window later (--from)"
+        );
+    }
+    // The prescribed coordinates analysed: those that move in the window (not wheels).
+    let head: Vec<usize> = (0..m.coords.len())
+        .filter(|c| !free.contains(c) && !spins.contains(c))
+        .filter(|&c| window.iter().any(|&i| mo.qd[c][i] != 0.0))
+        .collect();
+    if head.is_empty() {
+        return Err(Failure::input(format!(
+            "error: {file}: no prescribed coordinate other than a wheel moves in the window: nothing to feel the gyroscope"
+        )));
+    }
+    // Warnings of the free integration, each with the designs it came from.
+    let mut warnings: Vec<(String, Vec<String>)> = Vec::new();
+    let mut outcomes = Vec::with_capacity(rows.len());
+    for (row, values) in rows.iter().zip(values) {
+        let torques = Torques::new(out, &Resolved { values, groups: base.groups.clone() });
+        let mut spun = mo.clone();
+        for (k, v) in row.values.iter().enumerate() {
+            if let (Some(v), Setting::SpinRate(c)) = (v, &settings.what[k]) {
+                spin_at(&mut spun, *c, *v);
+            }
+        }
+        let mut stopped = spun.clone();
+        for &c in &spins {
+            spin_at(&mut stopped, c, 0.0);
+        }
+        let (fr, tau) = run(&mut spun, &free, &torques, m, &file, a.stops)?;
+        let (_, tau_stopped) = run(&mut stopped, &free, &torques, m, &file, a.stops)?;
+        for n in fr.notes.into_iter().filter(|n| n.starts_with("warning")) {
+            let d = describe(&settings, row);
+            match warnings.iter_mut().find(|(w, _)| *w == n) {
+                Some((_, ds)) => ds.push(d),
+                None => warnings.push((n, vec![d])),
+            }
+        }
+        let free_out = free
+            .iter()
+            .enumerate()
+            .map(|(j, &f)| {
+                let peak = window.iter().map(|&i| spun.q[f][i].abs()).fold(0.0, f64::max);
+                let (contacts, fastest, load) = if fr.held.is_empty() {
+                    (0, None, None)
+                } else {
+                    let cs: Vec<_> =
+                        fr.contacts[j].iter().filter(|c| c.time >= from - 1e-9 && c.time <= to + 1e-9).collect();
+                    let fastest = cs.iter().map(|c| c.speed).reduce(f64::max);
+                    let load = window.iter().filter(|&&i| fr.held[j][i]).map(|&i| tau[f][i].abs()).reduce(f64::max);
+                    (cs.len(), fastest, load)
+                };
+                FreeOutcome { peak, contacts, fastest, load }
+            })
+            .collect();
+        let head_out = head
+            .iter()
+            .map(|&p| {
+                let g: Vec<f64> = window.iter().map(|&i| tau[p][i] - tau_stopped[p][i]).collect();
+                let qd: Vec<f64> = window.iter().map(|&i| spun.qd[p][i]).collect();
+                let qdd: Vec<f64> = window.iter().map(|&i| spun.qdd[p][i]).collect();
+                let (damping, inertia, unexplained) = fit2(&g, &qd, &qdd);
+                HeadOutcome {
+                    torque_rms: rms(window.iter().map(|&i| tau[p][i])),
+                    gyro_rms: rms(g.iter().copied()),
+                    damping,
+                    inertia,
+                    unexplained,
+                    power: g.iter().zip(&qd).map(|(g, v)| g * v).sum::<f64>() / g.len() as f64,
+                }
+            })
+            .collect();
+        outcomes.push(Outcome { free: free_out, head: head_out });
+    }
+    for (w, ds) in &warnings {
+        if rows.len() == 1 {
+            eprintln!("{w}");
+        } else if ds.len() == rows.len() {
+            eprintln!("{w} (every design)");
+        } else {
+            eprintln!("{w} (design{} {})", if ds.len() == 1 { "" } else { "s" }, ds.join("; "));
+        }
+    }
+    Ok(match a.format {
+        SizeFormat::Csv => csv(m, &settings, &rows, &free, &head, a.stops, &outcomes),
+        SizeFormat::Markdown => markdown(out, &settings, &rows, &free, &head, a.stops, &outcomes),
+    })
+}
+
+/// A design as `name=value, ...` for messages.
+fn describe(st: &Settings, row: &Design) -> String {
+    let parts: Vec<String> =
+        row.values.iter().enumerate().filter_map(|(k, v)| v.map(|v| format!("{}={v}", st.names[k]))).collect();
+    if parts.is_empty() { "the base values".into() } else { parts.join(", ") }
+}
+
+/// A setting's value in `row`, or its base value (`None`: the motion file's spin).
+fn value(st: &Settings, row: &Design, k: usize) -> Option<f64> {
+    row.values.get(k).copied().flatten().or(st.base[k])
+}
+
+/// Whether the free coordinate `f` gets the stop columns.
+fn has_stops(m: &Model, f: usize, stops: bool) -> bool {
+    stops && m.coords[f].limits.is_some()
+}
+
+/// A CSV cell: the shortest text that reads back as the same number, in exponent form outside
+/// 1e-3..1e6.
+fn number_cell(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e6).contains(&x.abs()) { x.to_string() } else { format!("{x:e}") }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn csv(
+    m: &Model,
+    st: &Settings,
+    rows: &[Design],
+    free: &[usize],
+    head: &[usize],
+    stops: bool,
+    outcomes: &[Outcome],
+) -> String {
+    let mut cols: Vec<String> = st.names.clone();
+    for &f in free {
+        let n = &m.coords[f].name;
+        cols.push(format!("peak_{n}"));
+        if has_stops(m, f, stops) {
+            cols.extend([format!("contacts_{n}"), format!("fastest_contact_{n}"), format!("largest_stop_load_{n}")]);
+        }
+    }
+    for &p in head {
+        let n = &m.coords[p].name;
+        cols.extend(
+            ["torque_rms", "gyro_rms", "damping", "inertia", "unexplained", "power"].map(|c| format!("{c}_{n}")),
+        );
+    }
+    let mut s = cols.join(",") + "\n";
+    let opt = |v: Option<f64>| v.map_or(String::new(), number_cell);
+    for (row, o) in rows.iter().zip(outcomes) {
+        let mut cells: Vec<String> = (0..st.names.len()).map(|k| opt(value(st, row, k))).collect();
+        for (fo, &f) in o.free.iter().zip(free) {
+            cells.push(number_cell(fo.peak));
+            if has_stops(m, f, stops) {
+                cells.extend([fo.contacts.to_string(), opt(fo.fastest), opt(fo.load)]);
+            }
+        }
+        for h in &o.head {
+            cells.extend([
+                number_cell(h.torque_rms),
+                number_cell(h.gyro_rms),
+                opt(h.damping),
+                opt(h.inertia),
+                opt(h.unexplained),
+                number_cell(h.power),
+            ]);
+        }
+        let _ = writeln!(s, "{}", cells.join(","));
+    }
+    s
+}
+
+#[allow(clippy::too_many_arguments)]
+fn markdown(
+    out: &Output,
+    st: &Settings,
+    rows: &[Design],
+    free: &[usize],
+    head: &[usize],
+    stops: bool,
+    outcomes: &[Outcome],
+) -> String {
+    let m = &out.derivation.model;
+    let units = |c: usize| -> [&str; 5] {
+        // position, rate, force, damping, inertia
+        if m.coords[c].is_revolute() {
+            ["deg", "rad/s", "N m", "N m s/rad", "kg m^2"]
+        } else {
+            ["m", "m/s", "N", "N s/m", "kg"]
+        }
+    };
+    let mut cols: Vec<String> = Vec::new();
+    for (k, name) in st.names.iter().enumerate() {
+        let unit = match st.what[k] {
+            Setting::Param(i) => gyrodyn_deriver::report::si_unit(m, i),
+            Setting::SpinRate(c) => units(c)[1].to_string(),
+        };
+        cols.push(format!("{name} ({unit})"));
+    }
+    for &f in free {
+        let (n, u) = (&m.coords[f].name, units(f));
+        cols.push(format!("peak {n} ({})", u[0]));
+        if has_stops(m, f, stops) {
+            cols.extend([
+                format!("{n} stop contacts"),
+                format!("fastest contact ({})", u[1]),
+                format!("largest stop load ({})", u[2]),
+            ]);
+        }
+    }
+    for &p in head {
+        let (n, u) = (&m.coords[p].name, units(p));
+        cols.extend([
+            format!("tau_{n} rms ({})", u[2]),
+            format!("gyroscopic tau_{n} rms ({})", u[2]),
+            format!("damping c ({})", u[3]),
+            format!("apparent inertia J ({})", u[4]),
+            "unexplained".to_string(),
+            "power taken (W)".to_string(),
+        ]);
+    }
+    let mut s = format!("| {} |\n|{}\n", cols.join(" | "), "---|".repeat(cols.len()));
+    let opt = |v: Option<f64>| v.map_or("—".to_string(), sig4);
+    for (row, o) in rows.iter().zip(outcomes) {
+        let mut cells: Vec<String> =
+            (0..st.names.len()).map(|k| value(st, row, k).map_or("file".to_string(), |v| v.to_string())).collect();
+        for (fo, &f) in o.free.iter().zip(free) {
+            cells.push(if m.coords[f].is_revolute() { format!("{:.1}", fo.peak.to_degrees()) } else { sig4(fo.peak) });
+            if has_stops(m, f, stops) {
+                cells.extend([
+                    fo.contacts.to_string(),
+                    opt(fo.fastest),
+                    match fo.load {
+                        None if fo.contacts > 0 => "between samples".to_string(),
+                        l => opt(l),
+                    },
+                ]);
+            }
+        }
+        for h in &o.head {
+            cells.extend([
+                sig4(h.torque_rms),
+                sig4(h.gyro_rms),
+                opt(h.damping),
+                opt(h.inertia),
+                h.unexplained.map_or("—".to_string(), |u| format!("{:.1} %", 100.0 * u)),
+                sig4(h.power),
+            ]);
+        }
+        let _ = writeln!(s, "| {} |", cells.join(" | "));
+    }
+    s
+}

@@ -1,0 +1,254 @@
+//! `gyrodyn size`: what the spinning wheel adds to the head's torque, design by design, against
+//! the textbook gyroscopic torque and the linear theory of a passive cage (both computed here from
+//! the spec's values, not from gyrodyn's equations); the grid's order and output formats; and
+//! clear errors that write nothing.
+
+mod common;
+use common::*;
+use gyrodyn_deriver::{Limits, derive_file};
+use std::f64::consts::PI;
+
+/// A spec's parameter value (SI) and a coordinate's nominal rate.
+fn spec_value(spec: &str, name: &str) -> f64 {
+    let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    m.coords
+        .iter()
+        .find(|c| format!("{}_dot", c.name) == name)
+        .and_then(|c| c.nominal_rate)
+        .unwrap_or_else(|| m.params[m.param_index(name).unwrap()].value)
+}
+
+/// `gyrodyn size ARGS`, its CSV parsed; fails the test on a non-zero exit.
+fn size(args: &[&str]) -> (Csv, String) {
+    let o = gyrodyn(&[&["size"], args].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    (Csv::parse(&stdout(&o)), stderr(&o))
+}
+
+/// A motion file: `phi = B sin(pi t)` and, if `alpha_amp` is given, `alpha = A sin(pi t)`, with
+/// their derivatives, 4 s at 500 Hz.
+fn head_and_cage(dir: &std::path::Path, b: f64, alpha_amp: Option<f64>) -> String {
+    let mut csv = String::from("time,phi,phi_dot,phi_ddot");
+    if alpha_amp.is_some() {
+        csv += ",alpha,alpha_dot,alpha_ddot";
+    }
+    csv.push('\n');
+    for i in 0..2001 {
+        let t = i as f64 * 0.002;
+        let (p, pd, pdd) = head_roll(b, t);
+        csv += &format!("{t:.3},{p:.15e},{pd:.15e},{pdd:.15e}");
+        if let Some(a) = alpha_amp {
+            let (q, qd, qdd) = head_roll(a, t);
+            csv += &format!(",{q:.15e},{qd:.15e},{qdd:.15e}");
+        }
+        csv.push('\n');
+    }
+    let path = dir.join(format!("motion-{b}-{alpha_amp:?}.csv"));
+    std::fs::write(&path, csv).unwrap();
+    s(&path)
+}
+
+/// A prescribed cage precessing at `alpha_dot` under a wheel of spin momentum `H` turns the head
+/// with the gyroscopic torque `H cos(alpha) alpha_dot` (single_gyro's axes), whatever the head does.
+/// With the cage in phase with the head (`alpha = (A / B) phi`) that torque is a damping of about
+/// `H A / B`, falling short by the cosine of the cage's swing; the cage's motor meets the
+/// reaction `-H cos(alpha) phi_dot`.
+#[test]
+fn size_reports_the_textbook_gyroscopic_torque_of_a_prescribed_cage() {
+    let dir = tmpdir("size", "prescribed");
+    let (b, a) = (0.3, 0.2);
+    let motion = head_and_cage(&dir, b, Some(a));
+    let (out, _) = size(&["specs/single_gyro.yaml", "--motion", &motion, "--derivatives", "none"]);
+    // Both prescribed coordinates that move are analysed: the head, and the driven cage (what
+    // its motor must supply).
+    let cols = ["torque_rms", "gyro_rms", "damping", "inertia", "unexplained", "power"];
+    let expected: Vec<String> = ["phi", "alpha"].iter().flat_map(|c| cols.map(|k| format!("{k}_{c}"))).collect();
+    assert_eq!(out.head, expected);
+    let h = spec_value("specs/single_gyro.yaml", "I_Wzz") * spec_value("specs/single_gyro.yaml", "gamma_dot");
+    let g: Vec<f64> = (0..2001)
+        .map(|i| {
+            let (q, qd, _) = head_roll(a, i as f64 * 0.002);
+            h * q.cos() * qd
+        })
+        .collect();
+    let rms = (g.iter().map(|x| x * x).sum::<f64>() / g.len() as f64).sqrt();
+    let row = &out.rows[0];
+    assert!((row[out.index("gyro_rms_phi")] / rms - 1.0).abs() < 1e-9, "{} against {rms}", row[1]);
+    // The mean power: <H cos(alpha) alpha_dot phi_dot> over whole periods.
+    let power: f64 = (0..2001).map(|i| head_roll(b, i as f64 * 0.002).1 * g[i]).sum::<f64>() / g.len() as f64;
+    assert!((row[out.index("power_phi")] / power - 1.0).abs() < 1e-9);
+    let c = row[out.index("damping_phi")];
+    assert!(c < h * a / b && c > 0.98 * h * a / b, "damping {c} against H A / B = {}", h * a / b);
+    // cos(alpha) makes the torque's shape differ a little from phi_dot's: a small unexplained share.
+    let u = row[out.index("unexplained_phi")];
+    assert!(u > 0.0 && u < 1e-3, "{u}");
+    // The cage's motor meets the reaction, -H cos(alpha) phi_dot: the same rms as a head swing
+    // of B at the cage's A.
+    let reaction: Vec<f64> = (0..2001)
+        .map(|i| {
+            let t = i as f64 * 0.002;
+            -h * head_roll(a, t).0.cos() * head_roll(b, t).1
+        })
+        .collect();
+    let rms_r = (reaction.iter().map(|x| x * x).sum::<f64>() / reaction.len() as f64).sqrt();
+    assert!((row[out.index("gyro_rms_alpha")] / rms_r - 1.0).abs() < 1e-9);
+    // Gyroscopic torques do no work: what the wheel takes from the head it gives to the cage's
+    // motor, at every instant and so on average.
+    assert!((row[out.index("power_alpha")] + power).abs() < 1e-9 * power.abs());
+}
+
+/// A passive cage on a stiff spring (swing a few degrees, no stops): the head feels the linear
+/// theory's damping and inertia, `c = w^2 H^2 b / D`, `J = H^2 (k - a5 w^2) / D`; both grow as
+/// the square of the wheel's speed (a `gamma_dot` sweep), and a stiffer spring lowers them.
+#[test]
+fn size_sweeps_follow_the_linear_theory_of_a_passive_cage() {
+    let dir = tmpdir("size", "linear");
+    let motion = head_and_cage(&dir, 0.3, None);
+    let spec = "specs/passive_gimbal.yaml";
+    let nominal = spec_value(spec, "gamma_dot");
+    let speeds = format!("gamma_dot={},{}", nominal / 2.0, nominal);
+    let args =
+        [spec, "--motion", &motion, "--derivatives", "none", "--free", "alpha", "--from", "2", "--sweep", &speeds];
+    let (out, _) = size(&[&args[..], &["--sweep", "k_alpha=0.3,0.6"]].concat());
+    assert_eq!(out.rows.len(), 4);
+    let (gd, k) = (out.col("gamma_dot"), out.col("k_alpha"));
+    // The first sweep varies slowest.
+    assert_eq!((gd[0], gd[1], gd[2], k[0], k[1], k[2]), (nominal / 2.0, nominal / 2.0, nominal, 0.3, 0.6, 0.3));
+    let (i_wzz, a5, b) =
+        (spec_value(spec, "I_Wzz"), spec_value(spec, "I_Gyy") + spec_value(spec, "I_Wxx"), spec_value(spec, "b_alpha"));
+    let w = PI;
+    for (r, row) in out.rows.iter().enumerate() {
+        let (h, k) = (i_wzz * gd[r], k[r]);
+        let d = (k - a5 * w * w).powi(2) + (b * w).powi(2);
+        let (c, j) = (w * w * h * h * b / d, h * h * (k - a5 * w * w) / d);
+        let (cr, jr) = (row[out.index("damping_phi")], row[out.index("inertia_phi")]);
+        assert!((cr / c - 1.0).abs() < 0.02, "row {r}: c {cr} against {c}");
+        assert!((jr / j - 1.0).abs() < 0.02, "row {r}: J {jr} against {j}");
+        assert!(row[out.index("unexplained_phi")] < 1e-3);
+        // No stops asked for: no stop columns; the swing is the linear theory's too.
+        let swing = h * w * 0.3 / d.sqrt();
+        assert!((row[out.index("peak_alpha")] / swing - 1.0).abs() < 0.02, "row {r}");
+    }
+    let c = out.col("damping_phi");
+    assert!((c[2] / c[0] - 4.0).abs() < 0.05 && (c[3] / c[1] - 4.0).abs() < 0.05, "{c:?}");
+    assert!(c[1] < c[0] && c[3] < c[2]);
+    assert!(!out.head.iter().any(|h| h.starts_with("contacts")));
+}
+
+/// `size` is `replay` run twice: its numbers for a design that uses its stops equal those computed
+/// here from two `replay` runs (the wheel spinning, and stopped), and its Markdown table says the
+/// same in its units.
+#[test]
+fn size_agrees_with_two_replays_and_prints_markdown() {
+    let dir = tmpdir("size", "replays");
+    std::fs::write(dir.join("head.csv"), head_roll_text(0.3, 2001, false)).unwrap();
+    std::fs::write(dir.join("stopped.csv"), head_roll_text(0.3, 2001, true)).unwrap();
+    std::fs::write(dir.join("k.yaml"), "parameters: {k_alpha: 0.01}\n").unwrap();
+    let (m, k) = (s(&dir.join("head.csv")), s(&dir.join("k.yaml")));
+    let common = ["specs/passive_gimbal.yaml", "--derivatives", "none", "--free", "alpha", "--stops"];
+    let replay = |motion: &str| {
+        let o = gyrodyn(&[&["replay"], &common[..], &["--motion", motion, "--params", &k, "--with-states"]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        Csv::parse(&stdout(&o))
+    };
+    let (spun, still) = (replay(&m), replay(&s(&dir.join("stopped.csv"))));
+    let (out, _) = size(&[&common[..], &["--motion", &m, "--params", &k, "--from", "2"]].concat());
+    assert_eq!(out.rows.len(), 1);
+    let row = &out.rows[0];
+    let t = spun.col("time");
+    let win: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= 2.0 - 1e-9).collect();
+    let (alpha, alpha_dot, tau_alpha) = (spun.col("alpha"), spun.col("alpha_dot"), spun.col("tau_alpha"));
+    let limit = 30f64.to_radians();
+    let held = |i: usize| (alpha[i].abs() - limit).abs() < 1e-12 && alpha_dot[i] == 0.0;
+    let contacts: Vec<usize> = win.iter().copied().filter(|&i| held(i) && !held(i - 1)).collect();
+    assert_eq!(row[out.index("contacts_alpha")], contacts.len() as f64);
+    assert!(!contacts.is_empty());
+    let peak = win.iter().map(|&i| alpha[i].abs()).fold(0.0, f64::max);
+    assert_eq!(row[out.index("peak_alpha")], peak);
+    let load = win.iter().filter(|&&i| held(i)).map(|&i| tau_alpha[i].abs()).fold(0.0, f64::max);
+    assert!((row[out.index("largest_stop_load_alpha")] / load - 1.0).abs() < 1e-12);
+    // The contact speed is interpolated to the contact, within the last 2 ms before it.
+    let before = contacts.iter().map(|&i| alpha_dot[i - 1].abs()).fold(0.0, f64::max);
+    assert!((row[out.index("fastest_contact_alpha")] / before - 1.0).abs() < 0.02);
+    let g: Vec<f64> = win.iter().map(|&i| spun.col("tau_phi")[i] - still.col("tau_phi")[i]).collect();
+    let rms = (g.iter().map(|x| x * x).sum::<f64>() / g.len() as f64).sqrt();
+    assert!((row[out.index("gyro_rms_phi")] / rms - 1.0).abs() < 1e-12);
+    // With stops the cage's response is not a damping and an inertia: a large unexplained share.
+    assert!(row[out.index("unexplained_phi")] > 0.1);
+
+    let o = gyrodyn(
+        &[&["size"], &common[..], &["--motion", &m, "--params", &k, "--from", "2", "--format", "markdown"]].concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = stdout(&o);
+    let lines: Vec<&str> = md.lines().collect();
+    assert_eq!(lines.len(), 3, "{md}");
+    assert!(lines[0].starts_with("| peak alpha (deg) | alpha stop contacts | fastest contact (rad/s) | largest stop load (N m) | tau_phi rms (N m) |"), "{md}");
+    assert!(
+        lines[0].contains("| damping c (N m s/rad) | apparent inertia J (kg m^2) | unexplained | power taken (W) |")
+    );
+    assert!(lines[2].starts_with(&format!("| {:.1} | {} |", peak.to_degrees(), contacts.len())), "{md}");
+}
+
+/// Bad input: an error naming the flag and what is wrong, exit 2, nothing on stdout.
+#[test]
+fn size_rejects_bad_designs_clearly_and_writes_nothing() {
+    let dir = tmpdir("size", "errors");
+    let motion = head_and_cage(&dir, 0.3, None);
+    let base = ["size", "specs/passive_gimbal.yaml", "--motion", &motion, "--derivatives", "none", "--free", "alpha"];
+    for (args, expected) in [
+        (
+            &["--sweep", "k_alfa=1"][..],
+            "error: --sweep `k_alfa=1`: the spec has no parameter `k_alfa` (did you mean `k_alpha`?)",
+        ),
+        (&["--sweep", "k_alpha"], "error: --sweep `k_alpha`: expected NAME=V1,V2,..."),
+        (&["--sweep", "k_alpha=0.1,x"], "error: --sweep `k_alpha=0.1,x`: `x` is not a number"),
+        (&["--sweep", "k_alpha=0.1,inf"], "the value must be finite"),
+        (&["--sweep", "k_alpha=0.1", "--sweep", "k_alpha=0.2"], "`k_alpha` is swept twice"),
+        (&["--design", "k_alpha=1,k_alpha=2"], "error: --design `k_alpha=1,k_alpha=2`: `k_alpha` is given twice"),
+        (&["--design", "k_alpha=1;b_alpha=2"], "is not a number"),
+        (
+            &["--sweep", "phi_dot=1"],
+            "`phi_dot` is coordinate `phi`'s motion, which comes from the motion file (or is free); of the coordinates only a wheel's spin rate can be set (`gamma_dot`)",
+        ),
+        (
+            &["--sweep", "k_alpha=0.1,-1"],
+            "error: --sweep `k_alpha=-1`: the spec's `gyroscopes[0].gimbal.stiffness` (line 75): stiffness must not be negative",
+        ),
+        (&["--design", "m_W=-1"], "error: --design `m_W=-1`:"),
+        (&["--from", "5"], "error: --from 5: outside the motion, which runs from 0 to 4 s"),
+        (&["--from", "3", "--to", "2"], "error: --from 3 --to 2: the window holds 0 sample(s)"),
+        (&["--free", "gamma"], "error: --free `gamma`: `gyrodyn size` compares the wheels spinning with them stopped"),
+        (&["--free", "phi"], "--free `phi`, but the file gives `phi`"),
+    ] {
+        let o = gyrodyn(&[&base[..], args].concat());
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(expected), "{args:?}: {}", stderr(&o));
+        assert!(o.stdout.is_empty(), "{args:?}");
+    }
+    // A layout without a wheel has no gyroscopic torque to size.
+    let spec = dir.join("no_wheel.yaml");
+    std::fs::write(
+        &spec,
+        "name: no_wheel\nunits: {length: m, mass: kg}\ngravity: {magnitude: 9.81, direction: -z}\nparameters: {m: 1, z: 0.1, I: 0.01}\nhead:\n  dofs:\n    - {coordinate: phi, motion: roll}\n  mass: m\n  com: [0, 0, z]\n  inertia: [I, I, I]\n",
+    )
+    .unwrap();
+    let o = gyrodyn(&["size", &s(&spec), "--motion", &motion, "--derivatives", "none"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the spec has no wheel (no spin coordinate)"), "{}", stderr(&o));
+}
+
+/// Warnings of the free integration are printed once, with the designs they concern.
+#[test]
+fn size_names_the_designs_a_warning_concerns() {
+    let dir = tmpdir("size", "warnings");
+    let motion = head_and_cage(&dir, 0.3, None);
+    let args = ["specs/passive_gimbal.yaml", "--motion", &motion, "--derivatives", "none", "--free", "alpha"];
+    let (out, err) = size(&[&args[..], &["--sweep", "k_alpha=0,0.3"]].concat());
+    assert_eq!(out.rows.len(), 2);
+    let leaves: Vec<&str> = err.lines().filter(|l| l.contains("leaves its limits")).collect();
+    assert_eq!(leaves.len(), 1, "{err}");
+    assert!(leaves[0].ends_with("(design k_alpha=0)"), "{err}");
+    assert!(err.contains("start the window later (--from)"), "{err}");
+}
