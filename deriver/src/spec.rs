@@ -132,6 +132,18 @@ struct ParamDecl {
     uses: Vec<(UseKind, Loc, String)>,
 }
 
+/// A term of a scalar field that is a product of parameters (and prismatic coordinates, sines and
+/// cosines): `m*r^2` in an inertia. Its factors' dimensions must multiply to the field's; a
+/// parameter used only in such terms takes the dimension that makes one of them right (when that
+/// is a named physical dimension: a length, a mass, ...).
+struct ProductUse {
+    factors: Vec<(Var, u16)>,
+    dim: Dim,
+    what: String,
+    loc: Loc,
+    path: String,
+}
+
 struct CoordDecl {
     name: String,
     kind: JointKind,
@@ -184,6 +196,9 @@ struct Cx<'a> {
     coords: Vec<CoordDecl>,
     coord_index: HashMap<String, usize>,
     checks: Vec<Check>,
+    /// The non-linear terms of scalar fields, checked against their field's dimension once the
+    /// parameters' dimensions are known ([`ProductUse`]).
+    products: Vec<ProductUse>,
     /// `parameters:` was present but not a mapping: its names are unknown, so
     /// "unknown name" errors would only repeat that one error.
     parameters_unreadable: bool,
@@ -279,6 +294,7 @@ impl<'a> Cx<'a> {
             coords: Vec::new(),
             coord_index: HashMap::new(),
             checks: Vec::new(),
+            products: Vec::new(),
             parameters_unreadable: false,
         }
     }
@@ -567,6 +583,15 @@ impl<'a> Cx<'a> {
                             p.uses.push((UseKind::Nonlinear, src.loc, path.to_string()));
                         }
                     }
+                }
+                if m.factors().iter().any(|(v, _)| v.kind() == VarKind::Param) {
+                    self.products.push(ProductUse {
+                        factors: m.factors().to_vec(),
+                        dim,
+                        what: what.to_string(),
+                        loc: src.loc,
+                        path: path.to_string(),
+                    });
                 }
             }
         }
@@ -1899,7 +1924,8 @@ impl<'a> Cx<'a> {
         let mut ok = true;
         let decls = std::mem::take(&mut self.params);
         let units_failed = self.units_failed();
-        for p in &decls {
+        let inferred = self.product_dims(&decls);
+        for (index, p) in decls.iter().enumerate() {
             if p.invalid {
                 ok = false;
                 out.push(Param {
@@ -1962,6 +1988,10 @@ impl<'a> Cx<'a> {
             }
             let value = p.value.clone().unwrap_or(Q::ZERO);
             let is_angle = angle_use.is_some();
+            // Used only in products: the dimension one of them requires, if any.
+            if dim.is_none() && p.unit.is_none() && !is_angle {
+                dim = inferred[index];
+            }
             let (si, exact) = match &p.unit {
                 Some((u, text)) => {
                     if is_angle {
@@ -2055,7 +2085,133 @@ impl<'a> Cx<'a> {
             });
         }
         self.params = decls;
+        if ok {
+            ok = self.check_products(&out);
+        }
         ok.then_some(out)
+    }
+
+    /// The dimension of `v` in a product with parameter dimensions `dims`: `Err(Some(i))` for
+    /// parameter `i` of unknown dimension, `Err(None)` for a variable without one.
+    fn var_dim(v: Var, dims: &[Option<Dim>]) -> Result<Dim, Option<usize>> {
+        match v.kind() {
+            VarKind::Param => dims[v.index()].ok_or(Some(v.index())),
+            VarKind::SinConst | VarKind::CosConst | VarKind::Sin | VarKind::Cos => Ok(Dim::NONE),
+            VarKind::Pos => Ok(Dim::LENGTH),
+            VarKind::Vel | VarKind::Acc => Err(None),
+        }
+    }
+
+    /// Each parameter's dimension as the products imply it: known from its unit, a linear use or
+    /// an angle (dimensionless), else inferred from a product in which it is the one factor of
+    /// unknown dimension, when the dimension that makes the product right is a named one (a
+    /// length, a mass, ...; `m*r^2` in an inertia makes `r` a length). Repeated until nothing
+    /// changes.
+    fn product_dims(&self, decls: &[ParamDecl]) -> Vec<Option<Dim>> {
+        let mut dims: Vec<Option<Dim>> = decls
+            .iter()
+            .map(|p| {
+                if p.invalid {
+                    None
+                } else if p.uses.iter().any(|u| u.0 == UseKind::Angle) {
+                    Some(Dim::NONE)
+                } else if let Some((u, _)) = &p.unit {
+                    Some(u.dim)
+                } else {
+                    p.uses.iter().find_map(|u| match u.0 {
+                        UseKind::Scalar(d) => Some(d),
+                        _ => None,
+                    })
+                }
+            })
+            .collect();
+        let invalid = |i: usize| decls[i].invalid;
+        loop {
+            let mut changed = false;
+            for pr in &self.products {
+                let mut known = Dim::NONE;
+                let mut unknown = Vec::new();
+                for &(v, e) in &pr.factors {
+                    match Self::var_dim(v, &dims) {
+                        Ok(d) => known = known.times(d.pow(e as i8)),
+                        Err(u) => unknown.push((u, e)),
+                    }
+                }
+                let [(Some(i), e)] = unknown[..] else { continue };
+                if invalid(i) || e > 8 {
+                    continue;
+                }
+                let need = pr.dim.times(known.pow(-1));
+                let e = e as i8;
+                if need.m % e == 0 && need.l % e == 0 && need.t % e == 0 {
+                    let d = Dim { m: need.m / e, l: need.l / e, t: need.t / e };
+                    if d.is_named() {
+                        dims[i] = Some(d);
+                        changed = true;
+                    }
+                }
+            }
+            if !changed {
+                return dims;
+            }
+        }
+    }
+
+    /// Checks every product term of a scalar field against the field's dimension, with the
+    /// parameters' final dimensions; false (with an error per wrong term) when one does not match.
+    fn check_products(&mut self, params: &[Param]) -> bool {
+        let dims: Vec<Option<Dim>> = params.iter().map(|p| if p.angle { Some(Dim::NONE) } else { p.dim }).collect();
+        let mut ok = true;
+        let mut reported: Vec<(String, String)> = Vec::new();
+        for k in 0..self.products.len() {
+            let pr = &self.products[k];
+            let Ok(got) = pr
+                .factors
+                .iter()
+                .try_fold(Dim::NONE, |acc, &(v, e)| Self::var_dim(v, &dims).map(|d| acc.times(d.pow(e as i8))))
+            else {
+                continue;
+            };
+            if got == pr.dim {
+                continue;
+            }
+            let name = |v: Var| -> String {
+                match v.kind() {
+                    VarKind::Param => params[v.index()].name.clone(),
+                    VarKind::SinConst => format!("sin({})", params[v.index()].name),
+                    VarKind::CosConst => format!("cos({})", params[v.index()].name),
+                    VarKind::Sin => format!("sin({})", self.coords[v.index()].name),
+                    VarKind::Cos => format!("cos({})", self.coords[v.index()].name),
+                    _ => self.coords[v.index()].name.clone(),
+                }
+            };
+            let term: Vec<String> =
+                pr.factors.iter().map(|&(v, e)| if e == 1 { name(v) } else { format!("{}^{e}", name(v)) }).collect();
+            let term = term.join("*");
+            if reported.contains(&(pr.path.clone(), term.clone())) {
+                continue;
+            }
+            reported.push((pr.path.clone(), term.clone()));
+            let units: Vec<String> = pr
+                .factors
+                .iter()
+                .filter(|(v, _)| v.kind() == VarKind::Param && !params[v.index()].angle)
+                .map(|&(v, _)| format!("`{}` is {}", params[v.index()].name, dims[v.index()].unwrap_or(Dim::NONE)))
+                .collect();
+            let (loc, path) = (pr.loc, pr.path.clone());
+            let msg = format!(
+                "in {}: the term `{term}` is in {got}, but this must be a {} ({})",
+                pr.what,
+                pr.dim.name(),
+                pr.dim.readable_unit()
+            );
+            self.err(loc, &path, msg).help = Some(format!(
+                "{}; check the expression (a factor or a power missing?) or the parameters' units",
+                units.join(", ")
+            ));
+            ok = false;
+        }
+        ok
     }
 
     /// Runs the numeric checks at the spec's values; returns the physical
@@ -2463,5 +2619,60 @@ gyroscopes:
         assert!(gyro("[0.6, 0, 0.8]", "[I, I, J]"));
         assert!(gyro("[0.6, 0, 0.8]", "[J, I, J]"), "x and z equal, y across the spin axis differs");
         assert!(!gyro("[0.6, 0, 0.8]", "[J, J, J]"));
+    }
+
+    /// A product term is checked against its field's dimension: `m*r` is no moment of inertia
+    /// (an SI file had taken it silently); `r` is a length from its linear use in the COM.
+    #[test]
+    fn product_terms_must_have_their_fields_dimension() {
+        let spec = MINIMAL
+            .replace("l: 0.1, I: 0.01}", "l: 0.1, r: 0.05}")
+            .replace("inertia: [I, I, I]", "inertia: [m*l, m*l^2, m*l^2]");
+        let e = parse(&spec).unwrap_err();
+        let d = e.errors().next().unwrap();
+        assert_eq!(d.path, "head.inertia[0]");
+        assert_eq!(d.line, 8, "the inertia line");
+        assert!(
+            d.message.contains("the term `m*l` is in kg m, but this must be a moment of inertia (kg m^2)"),
+            "{}",
+            d.message
+        );
+        assert!(d.help.as_deref().unwrap().starts_with("`m` is kg, `l` is m"), "{:?}", d.help);
+        assert_eq!(e.errors().count(), 1, "one error per wrong term");
+        // Right products, with numbers and sums, pass (a cylinder of radius r and length l).
+        let ok = MINIMAL
+            .replace("l: 0.1, I: 0.01}", "l: 0.1, r: 0.05}")
+            .replace("inertia: [I, I, I]", "inertia: [m*r^2/4 + m*l^2/12, m*r^2/4 + m*l^2/12, m*r^2/2]");
+        parse(&ok).unwrap();
+    }
+
+    /// A parameter used only in products takes the dimension one of them requires, so a mm file
+    /// converts it (it had been refused: "cannot tell the unit"); when two products disagree, or
+    /// a product leaves two factors unknown, the file is refused as before.
+    #[test]
+    fn product_only_parameters_get_their_dimension_from_the_product() {
+        let mm = "
+units: {length: mm, mass: g}
+gravity: {magnitude: g}
+parameters: {g: {value: 9.81, unit: m/s^2}, m: 2000, l: 100, r: 50}
+head:
+  dofs: [{coordinate: phi, motion: roll}]
+  mass: m
+  com: [0, 0, l]
+  inertia: [m*r^2/2, m*r^2/2, m*r^2]
+";
+        let m = parse(mm).unwrap();
+        let r = &m.params[m.param_index("r").unwrap()];
+        assert_eq!((r.dim, r.value), (Some(Dim::LENGTH), 0.05));
+        // `r` a length from the inertia, but `r^3` in another inertia: the second is wrong.
+        let e = parse(&mm.replace("m*r^2]", "m*r^3]")).unwrap_err();
+        let d = e.errors().next().unwrap();
+        assert_eq!(d.path, "head.inertia[2]");
+        assert!(d.message.contains("the term `m*r^3` is in kg m^3"), "{}", d.message);
+        // Two unknown factors in every use: no dimension to take.
+        let e =
+            parse(&mm.replace("m: 2000", "m: 2000, s: 2").replace("m*r^2/2, m*r^2/2, m*r^2", "m*r*s, m*r*s, m*r*s"))
+                .unwrap_err();
+        assert!(e.errors().any(|d| d.message.contains("cannot tell the unit of parameter `r`")), "{e:?}");
     }
 }

@@ -64,6 +64,11 @@ impl Dim {
         }
     }
 
+    /// True for the dimensions [`Dim::name`] has a name for (dimensionless, mass, length, ...).
+    pub fn is_named(self) -> bool {
+        !self.name().starts_with('[')
+    }
+
     /// A readable name: `mass`, `length`, `moment of inertia`, or the SI unit.
     pub fn name(self) -> String {
         match self {
