@@ -83,7 +83,7 @@ fn free_rows(
     }
     let chol = mff.clone().cholesky().ok_or_else(|| {
         format!(
-            "the mass matrix of the free coordinates is not positive definite (a params file's groups?): {}",
+            "the mass matrix of the free coordinates is not positive definite (a params file's groups, or torques so large that rounding swamps the inertia's share?): {}",
             compact(&mff)
         )
     })?;
@@ -339,9 +339,14 @@ pub fn integrate(
                 return Err(fail(
                     t,
                     format!(
-                        "the free motion diverged: `{}` moves at {:.3e} per second; an unstable free coordinate (a negative stiffness, from the spec's gravity or a params file's groups) runs away without --stops",
+                        "the free motion diverged: `{}` moves at {:.3e} per second; {}",
                         m.coords[free[j]].name,
-                        y[nf + j]
+                        y[nf + j],
+                        if stops {
+                            "the torques on it are far beyond what its inertia can follow (check the parameters and the rates: a wheel speed in rpm given as rad/s?)"
+                        } else {
+                            "an unstable free coordinate (a negative stiffness, from the spec's gravity or a params file's groups) runs away without --stops"
+                        }
                     ),
                 ));
             }

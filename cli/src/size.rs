@@ -7,8 +7,8 @@
 //! `--stops`): once as given and once with every wheel stopped (spin angle, rate and acceleration
 //! zero; the free coordinates integrated again). Over the analysed window `--from`..`--to` it
 //! reports, per free coordinate, its largest swing and its contacts with the stops; and per
-//! prescribed coordinate that moves (a head degree of freedom, or a gimbal driven by a motor), the
-//! torque `tau` it needs, the part
+//! prescribed coordinate other than a wheel (a head degree of freedom, or a gimbal driven by a
+//! motor; one held still too, whose torque is what holds it), the torque `tau` it needs, the part
 //! of it the spinning wheel adds (`g = tau - tau with the wheels stopped`, what the user feels of
 //! the gyroscope), the least-squares fit `g ~ c q_dot + J q_ddot` (a damping `c`, dissipating, and
 //! an apparent inertia `J`, storing; the `unexplained` share of `g`'s sum of squares is what that
@@ -21,7 +21,7 @@
 
 use crate::Failure;
 use crate::free::FreeRun;
-use crate::numbers::sig4;
+use crate::numbers::{sig4, significant};
 use crate::params::{Resolved, Torques, resolve_optional};
 use crate::replay::{DerivArgs, Motion, free_indices, motion_states};
 use crate::table::Table;
@@ -33,6 +33,10 @@ use std::path::PathBuf;
 
 /// The most designs one run evaluates (each costs two replays).
 pub const MAX_DESIGNS: usize = 10_000;
+
+/// The gyroscopic torque, relative to the coordinate's whole torque (rms), below which it is
+/// rounding and reported as zero.
+pub const ROUNDING: f64 = 1e-10;
 
 /// The options of `gyrodyn size`.
 #[derive(Args, Clone, Debug)]
@@ -75,11 +79,16 @@ pub struct SizeArgs {
 /// The output format of `gyrodyn size`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum SizeFormat {
-    /// One row per design, SI values at full precision; empty cells where there is nothing
-    /// (no contact; no stop load at a sample: each contact released before the next sample).
+    /// One row per design, SI values at full precision. A cell is empty where there is nothing
+    /// to report: no contact (its speed and load), no stop load at a sample (each contact
+    /// released before the next sample), a fit column that is zero throughout (`damping` of a
+    /// coordinate held still, `inertia` of one at a constant rate), `unexplained` with no
+    /// gyroscopic torque or a coordinate held still; and for a spin rate the motion file gives.
     Csv,
-    /// A Markdown table, 4 significant digits, revolute swings in degrees; `—` where there is
-    /// nothing, "between samples" for a stop load when the coordinate was never held at a sample.
+    /// A Markdown table, headers with the coordinate and the unit, 4 significant digits (the
+    /// unexplained share in % to 3), revolute swings in degrees; `—` where the CSV is empty,
+    /// "between samples" for a stop load when the coordinate was never held at a sample, `file`
+    /// for a spin rate the motion file gives.
     Markdown,
 }
 
@@ -124,6 +133,11 @@ impl Settings {
         }
         let m = &out.derivation.model;
         let spin = |c: &Coordinate| matches!(c.role, CoordRole::Spin(_));
+        let spins: Vec<String> = m.coords.iter().filter(|c| spin(c)).map(|c| format!("`{}_dot`", c.name)).collect();
+        let spins = if spins.is_empty() { "this spec has none".to_string() } else { spins.join(", ") };
+        if name.is_empty() {
+            return Err(Failure::input(format!("error: {flag} `{arg}`: no name before `=`")));
+        }
         let (what, value) = if let Some(i) = m.param_index(name) {
             (Setting::Param(i), Some(base.values[i]))
         } else if let Some(c) = m.coords.iter().position(|c| spin(c) && format!("{}_dot", c.name) == name) {
@@ -133,11 +147,14 @@ impl Settings {
         } else if let Some(c) = m.coords.iter().find(|c| {
             [c.name.clone(), format!("{}_dot", c.name), format!("{}_ddot", c.name)].contains(&name.to_string())
         }) {
-            let spins: Vec<String> = m.coords.iter().filter(|c| spin(c)).map(|c| format!("`{}_dot`", c.name)).collect();
             return Err(Failure::input(format!(
-                "error: {flag} `{arg}`: `{name}` is coordinate `{}`'s motion, which comes from the motion file (or is free); of the coordinates only a wheel's spin rate can be set ({})",
-                c.name,
-                if spins.is_empty() { "this spec has none".to_string() } else { spins.join(", ") }
+                "error: {flag} `{arg}`: `{name}` is coordinate `{}`'s motion, which comes from the motion file (or is free); of the coordinates only a wheel's spin rate can be set ({spins})",
+                c.name
+            )));
+        } else if name.ends_with("_dot") {
+            return Err(Failure::input(format!(
+                "error: {flag} `{arg}`: {}; a wheel's spin rate is set by its coordinate's rate ({spins})",
+                crate::states::no_parameter(out, name)
             )));
         } else {
             return Err(Failure::input(format!("error: {flag} `{arg}`: {}", crate::states::no_parameter(out, name))));
@@ -196,14 +213,22 @@ fn designs(out: &Output, a: &SizeArgs, base: &Resolved, table: &Table) -> Result
         }
         singles.push(d);
     }
-    let grid: usize = if axes.is_empty() { 0 } else { axes.iter().map(|(_, v)| v.len()).product() };
-    let total = grid + singles.len();
-    if total > MAX_DESIGNS {
+    // (Checked: 16 sweeps of 16 values are 2^64 designs, which wraps to 0.)
+    let grid: Option<usize> =
+        if axes.is_empty() { Some(0) } else { axes.iter().try_fold(1usize, |n, (_, v)| n.checked_mul(v.len())) };
+    let total = grid.and_then(|g| g.checked_add(singles.len())).filter(|&t| t <= MAX_DESIGNS);
+    let Some(total) = total else {
+        let sizes: Vec<String> = axes.iter().map(|(_, v)| v.len().to_string()).collect();
         return Err(Failure::input(format!(
-            "error: {total} designs (a grid of {grid} and {} --design): at most {MAX_DESIGNS} per run; split the sweep",
+            "error: the grid of --sweep has {} designs (plus {} --design): at most {MAX_DESIGNS} per run; split the sweep",
+            grid.map_or_else(
+                || format!("{} (more than 2^64)", sizes.join(" x ")),
+                |g| format!("{} = {g}", sizes.join(" x "))
+            ),
             singles.len()
         )));
-    }
+    };
+    let grid = total - singles.len();
     let n = st.names.len();
     let mut rows: Vec<Design> = Vec::with_capacity(total.max(1));
     for g in 0..grid {
@@ -360,23 +385,80 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
         }
         values.push(v);
     }
+    // A wheel's rate given by the designs, per spin coordinate: `Some(true)` when every design
+    // sets it.
+    let set_by_all = |c: usize| {
+        settings
+            .what
+            .iter()
+            .position(|w| *w == Setting::SpinRate(c))
+            .map(|k| rows.iter().all(|r| r.values[k].is_some()))
+    };
+    // A wheel with no column in the file and no nominal speed runs at the designs' rates, so
+    // every design must set it.
+    let mut standin = Vec::new();
+    for &c in &spins {
+        let n = &m.coords[c].name;
+        let in_file = [n.clone(), format!("{n}_dot")].iter().any(|col| table.index(col).is_some());
+        if in_file || m.coords[c].nominal_rate.is_some() {
+            continue;
+        }
+        match set_by_all(c) {
+            Some(true) => standin.push(c),
+            Some(false) => {
+                let k = settings.what.iter().position(|w| *w == Setting::SpinRate(c)).unwrap_or(0);
+                let row = rows.iter().find(|r| r.values[k].is_none()).map_or(String::new(), |r| describe(&settings, r));
+                return Err(Failure::input(format!(
+                    "error: the design {row} does not set `{n}_dot`, and neither {file} (no `{n}` or `{n}_dot` column) nor the spec (no `speed`) gives the wheel's rate: set it in every --design"
+                )));
+            }
+            None => {}
+        }
+    }
+    // The rpm a spec gives its speed in, typed as a rate (rad/s).
+    for (k, w) in settings.what.iter().enumerate() {
+        let Setting::SpinRate(c) = *w else { continue };
+        let Some(nominal) = m.coords[c].nominal_rate.filter(|r| *r != 0.0) else { continue };
+        for r in &rows {
+            if let Some(v) = r.values[k].filter(|v| v.abs() > 5.0 * nominal.abs()) {
+                notes.push(format!(
+                    "warning: {} `{}={v}` is {} times the spec's speed {} rad/s: spin rates are rad/s ({v} rpm would be {} rad/s)",
+                    r.flag,
+                    settings.names[k],
+                    sig4(v / nominal),
+                    sig4(nominal),
+                    sig4(v * std::f64::consts::PI / 30.0)
+                ));
+            }
+        }
+    }
     for n in &notes {
         eprintln!("{n}");
     }
-    let mut mo = motion_states(&table, out, &a.deriv, &free)?;
+    let skipped: Vec<usize> = free.iter().chain(&standin).copied().collect();
+    let mut mo = motion_states(&table, out, &a.deriv, &skipped)?;
     for n in &mo.notes {
-        eprintln!("{n}");
+        // (A wheel every design runs at its own rate does not run at the spec's.)
+        let replaced = spins
+            .iter()
+            .any(|&c| set_by_all(c) == Some(true) && n.starts_with(&format!("note: `{}` is not in", m.coords[c].name)));
+        if !replaced {
+            eprintln!("{n}");
+        }
     }
     mo.notes.clear();
     for (k, w) in settings.what.iter().enumerate() {
-        if let Setting::SpinRate(c) = w
-            && table.index(&m.coords[*c].name).is_some()
-        {
-            eprintln!(
-                "note: {file}: --sweep/--design `{}` replaces the file's `{}`: the wheel runs at each design's constant rate",
-                settings.names[k], m.coords[*c].name
-            );
-        }
+        let Setting::SpinRate(c) = *w else { continue };
+        let n = &m.coords[c].name;
+        let Some(col) = [n.clone(), format!("{n}_dot")].into_iter().find(|col| table.index(col).is_some()) else {
+            continue;
+        };
+        let which = if set_by_all(c) == Some(true) {
+            "the wheel runs at each design's constant rate".to_string()
+        } else {
+            "the designs that set it run the wheel at that constant rate, the others as the file gives".to_string()
+        };
+        eprintln!("note: {file}: `{}` replaces the file's `{col}`: {which}", settings.names[k]);
     }
     // The window.
     let (t0, t1) = (mo.time[0], mo.time[mo.time.len() - 1]);
@@ -391,13 +473,20 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
     let window: Vec<usize> =
         (0..mo.time.len()).filter(|&i| mo.time[i] >= from - 1e-9 && mo.time[i] <= to + 1e-9).collect();
     if from >= to || window.len() < 3 {
-        return Err(Failure::input(format!(
-            "error: --from {from} --to {to}: the window holds {} sample(s) of {file}; it needs at least 3 (and --from before --to)",
-            window.len()
-        )));
+        let what = if a.from.is_none() && a.to.is_none() {
+            format!("{file} holds {} sample(s)", window.len())
+        } else {
+            format!("--from {from} --to {to}: the window holds {} sample(s) of {file}", window.len())
+        };
+        return Err(Failure::input(format!("error: {what}; the analysis needs at least 3 (and --from before --to)")));
     }
     let edge = a.deriv.edge_s(crate::replay::sample_dt(&mo.time));
-    if edge > 0.0 && (from < t0 + edge - 1e-9 || to > t1 - edge + 1e-9) {
+    if edge > 0.0 && t1 - t0 <= 2.0 * edge {
+        eprintln!(
+            "warning: {file}: the smoother's start-up at the file's ends ({edge:.3} s at each) covers the whole motion ({:.3} s): every torque carries it; record longer, or use a higher --cutoff (its start-up is 4 / cutoff s) or a shorter Savitzky-Golay --window",
+            t1 - t0
+        );
+    } else if edge > 0.0 && (from < t0 + edge - 1e-9 || to > t1 - edge + 1e-9) {
         eprintln!(
             "warning: the window {from}..{to} s includes the smoother's start-up at the file's ends (the first and last {edge:.3} s): give --from and --to inside {:.3}..{:.3} s, or motion with its derivatives (--derivatives none)",
             t0 + edge,
@@ -409,15 +498,13 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
             "note: the free coordinates start at rest, so their first swing carries a start transient; to judge the steady swing, start the window later (--from)"
         );
     }
-    // The prescribed coordinates analysed: those that move in the window (not wheels).
-    let head: Vec<usize> = (0..m.coords.len())
-        .filter(|c| !free.contains(c) && !spins.contains(c))
-        .filter(|&c| window.iter().any(|&i| mo.qd[c][i] != 0.0))
-        .collect();
+    // The prescribed coordinates analysed: every one but the wheels (one held still still
+    // carries the wheel's torque, which its motor or the neck must hold).
+    let head: Vec<usize> = (0..m.coords.len()).filter(|c| !free.contains(c) && !spins.contains(c)).collect();
     if head.is_empty() {
-        return Err(Failure::input(format!(
-            "error: {file}: no prescribed coordinate other than a wheel moves in the window: nothing to feel the gyroscope"
-        )));
+        return Err(Failure::input(
+            "error: every coordinate but the wheels is --free: `gyrodyn size` reports the torque the wheels add to a prescribed coordinate; prescribe one",
+        ));
     }
     // Warnings of the free integration, each with the designs it came from.
     let mut warnings: Vec<(String, Vec<String>)> = Vec::new();
@@ -434,13 +521,24 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
         for &c in &spins {
             spin_at(&mut stopped, c, 0.0);
         }
-        let (fr, tau) = run(&mut spun, &free, &torques, m, &file, a.stops)?;
-        let (_, tau_stopped) = run(&mut stopped, &free, &torques, m, &file, a.stops)?;
-        for n in fr.notes.into_iter().filter(|n| n.starts_with("warning")) {
-            let d = describe(&settings, row);
+        let d = describe(&settings, row);
+        let in_design = |which: &str| {
+            let d = &d;
+            let flag = row.flag;
+            let which = which.to_string();
+            move |e: Failure| {
+                let of = if flag.is_empty() { String::new() } else { format!(" ({flag})") };
+                Failure { code: e.code, message: format!("{} [in the design {d}{of}, the wheels {which}]", e.message) }
+            }
+        };
+        let (fr, tau) = run(&mut spun, &free, &torques, m, &file, a.stops).map_err(in_design("spinning"))?;
+        let (fr_stopped, tau_stopped) =
+            run(&mut stopped, &free, &torques, m, &file, a.stops).map_err(in_design("stopped"))?;
+        let stopped_notes = fr_stopped.notes.into_iter().map(|n| format!("{n} [the wheels stopped]"));
+        for n in fr.notes.clone().into_iter().chain(stopped_notes).filter(|n| n.starts_with("warning")) {
             match warnings.iter_mut().find(|(w, _)| *w == n) {
-                Some((_, ds)) => ds.push(d),
-                None => warnings.push((n, vec![d])),
+                Some((_, ds)) => ds.push(d.clone()),
+                None => warnings.push((n, vec![d.clone()])),
             }
         }
         let free_out = free
@@ -463,10 +561,20 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
         let head_out = head
             .iter()
             .map(|&p| {
-                let g: Vec<f64> = window.iter().map(|&i| tau[p][i] - tau_stopped[p][i]).collect();
+                let mut g: Vec<f64> = window.iter().map(|&i| tau[p][i] - tau_stopped[p][i]).collect();
+                // A difference at rounding level is no gyroscopic torque (one about the gimbal's
+                // own axis, say): zero, not 1e-17 N m with a fit to its noise.
+                let scale = rms(window.iter().map(|&i| tau[p][i])).max(rms(window.iter().map(|&i| tau_stopped[p][i])));
+                if rms(g.iter().copied()) <= ROUNDING * scale {
+                    g.iter_mut().for_each(|x| *x = 0.0);
+                }
                 let qd: Vec<f64> = window.iter().map(|&i| spun.qd[p][i]).collect();
                 let qdd: Vec<f64> = window.iter().map(|&i| spun.qdd[p][i]).collect();
-                let (damping, inertia, unexplained) = fit2(&g, &qd, &qdd);
+                let (damping, inertia, mut unexplained) = fit2(&g, &qd, &qdd);
+                if qd.iter().all(|v| *v == 0.0) {
+                    // Held still: nothing to fit, nothing explained or unexplained.
+                    unexplained = None;
+                }
                 HeadOutcome {
                     torque_rms: rms(window.iter().map(|&i| tau[p][i])),
                     gyro_rms: rms(g.iter().copied()),
@@ -595,24 +703,24 @@ fn markdown(
     }
     for &f in free {
         let (n, u) = (&m.coords[f].name, units(f));
-        cols.push(format!("peak {n} ({})", u[0]));
+        cols.push(format!("{n}: peak ({})", u[0]));
         if has_stops(m, f, stops) {
             cols.extend([
-                format!("{n} stop contacts"),
-                format!("fastest contact ({})", u[1]),
-                format!("largest stop load ({})", u[2]),
+                format!("{n}: stop contacts"),
+                format!("{n}: fastest contact ({})", u[1]),
+                format!("{n}: largest stop load ({})", u[2]),
             ]);
         }
     }
     for &p in head {
         let (n, u) = (&m.coords[p].name, units(p));
         cols.extend([
-            format!("tau_{n} rms ({})", u[2]),
-            format!("gyroscopic tau_{n} rms ({})", u[2]),
-            format!("damping c ({})", u[3]),
-            format!("apparent inertia J ({})", u[4]),
-            "unexplained".to_string(),
-            "power taken (W)".to_string(),
+            format!("{n}: tau rms ({})", u[2]),
+            format!("{n}: gyroscopic tau rms ({})", u[2]),
+            format!("{n}: damping c ({})", u[3]),
+            format!("{n}: apparent inertia J ({})", u[4]),
+            format!("{n}: unexplained"),
+            format!("{n}: power taken (W)"),
         ]);
     }
     let mut s = format!("| {} |\n|{}\n", cols.join(" | "), "---|".repeat(cols.len()));
@@ -639,7 +747,7 @@ fn markdown(
                 sig4(h.gyro_rms),
                 opt(h.damping),
                 opt(h.inertia),
-                h.unexplained.map_or("—".to_string(), |u| format!("{:.1} %", 100.0 * u)),
+                h.unexplained.map_or("—".to_string(), |u| format!("{} %", significant(100.0 * u, 3))),
                 sig4(h.power),
             ]);
         }

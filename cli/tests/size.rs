@@ -184,10 +184,10 @@ fn size_agrees_with_two_replays_and_prints_markdown() {
     let md = stdout(&o);
     let lines: Vec<&str> = md.lines().collect();
     assert_eq!(lines.len(), 3, "{md}");
-    assert!(lines[0].starts_with("| peak alpha (deg) | alpha stop contacts | fastest contact (rad/s) | largest stop load (N m) | tau_phi rms (N m) |"), "{md}");
-    assert!(
-        lines[0].contains("| damping c (N m s/rad) | apparent inertia J (kg m^2) | unexplained | power taken (W) |")
-    );
+    assert!(lines[0].starts_with("| alpha: peak (deg) | alpha: stop contacts | alpha: fastest contact (rad/s) | alpha: largest stop load (N m) | phi: tau rms (N m) |"), "{md}");
+    assert!(lines[0].contains(
+        "| phi: damping c (N m s/rad) | phi: apparent inertia J (kg m^2) | phi: unexplained | phi: power taken (W) |"
+    ));
     assert!(lines[2].starts_with(&format!("| {:.1} | {} |", peak.to_degrees(), contacts.len())), "{md}");
 }
 
@@ -221,6 +221,8 @@ fn size_rejects_bad_designs_clearly_and_writes_nothing() {
         (&["--from", "3", "--to", "2"], "error: --from 3 --to 2: the window holds 0 sample(s)"),
         (&["--free", "gamma"], "error: --free `gamma`: `gyrodyn size` compares the wheels spinning with them stopped"),
         (&["--free", "phi"], "--free `phi`, but the file gives `phi`"),
+        (&["--sweep", "=1,2"], "error: --sweep `=1,2`: no name before `=`"),
+        (&["--sweep", "omega_dot=1"], "a wheel's spin rate is set by its coordinate's rate (`gamma_dot`)"),
     ] {
         let o = gyrodyn(&[&base[..], args].concat());
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -251,4 +253,103 @@ fn size_names_the_designs_a_warning_concerns() {
     assert_eq!(leaves.len(), 1, "{err}");
     assert!(leaves[0].ends_with("(design k_alpha=0)"), "{err}");
     assert!(err.contains("start the window later (--from)"), "{err}");
+}
+
+/// A grid too large to run, even one whose size overflows a machine word, is refused up front.
+#[test]
+fn size_refuses_a_grid_too_large_to_run() {
+    let dir = tmpdir("size", "grid");
+    let motion = head_and_cage(&dir, 0.3, None);
+    let values = (1..=16).map(|v| (v as f64 * 1e-3).to_string()).collect::<Vec<_>>().join(",");
+    let names = ["x_H", "y_H", "z_H", "x_G", "y_G", "z_G", "m_H", "m_G", "m_W", "I_Hxx", "I_Hyy", "I_Hzz"];
+    let names = [&names[..], &["I_Gxx", "I_Gyy", "I_Gzz", "I_Wxx"]].concat();
+    let mut args = vec!["size", "specs/passive_gimbal.yaml", "--motion", &motion, "--derivatives", "none"];
+    let sweeps: Vec<String> = names.iter().map(|n| format!("{n}={values}")).collect();
+    for sw in &sweeps {
+        args.extend(["--sweep", sw]);
+    }
+    // 16^16 = 2^64 designs: wraps to 0 in a plain product.
+    let o = gyrodyn(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("(more than 2^64)") && stderr(&o).contains("at most 10000 per run"), "{}", stderr(&o));
+    assert!(o.stdout.is_empty());
+    let o = gyrodyn(&args[..6 + 2 * 4]);
+    assert!(stderr(&o).contains("16 x 16 x 16 x 16 = 65536 designs"), "{}", stderr(&o));
+}
+
+/// An error in one design's run names the design, its flag and which replay failed.
+#[test]
+fn size_names_the_design_whose_run_fails() {
+    let dir = tmpdir("size", "failing");
+    let motion = head_and_cage(&dir, 0.3, None);
+    let args = ["size", "specs/passive_gimbal.yaml", "--motion", &motion, "--derivatives", "none", "--free", "alpha"];
+    let o = gyrodyn(&[&args[..], &["--stops", "--sweep", "k_alpha=0.03,1e9"]].concat());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("too stiff") && e.contains("[in the design k_alpha=1000000000 (--sweep), the wheels spinning]"),
+        "{e}"
+    );
+    assert!(o.stdout.is_empty());
+    // A wheel a million times too fast, with stops: not blamed on a missing --stops.
+    let o = gyrodyn(&[&args[..], &["--stops", "--design", "gamma_dot=1e12"]].concat());
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("[in the design gamma_dot=1000000000000 (--design), the wheels spinning]")
+            && !e.contains("without --stops"),
+        "{e}"
+    );
+    assert!(e.contains("`gamma_dot=1000000000000` is 8.377e8 times the spec's speed"), "{e}");
+}
+
+/// A wheel the spec gives no speed and the file no column runs at the designs' rates when every
+/// design sets one; a design that does not is refused. A rate typed in rpm is warned about.
+#[test]
+fn size_runs_a_wheel_without_a_speed_at_the_designs_rates() {
+    let dir = tmpdir("size", "standin");
+    let spec = dir.join("no_speed.yaml");
+    let text = std::fs::read_to_string(root().join("specs/passive_gimbal.yaml")).unwrap();
+    let text = text.replace(", speed: {value: 11400, unit: rpm}", "");
+    assert!(!text.contains("speed:"));
+    std::fs::write(&spec, text).unwrap();
+    let motion = head_and_cage(&dir, 0.3, None);
+    let nominal = spec_value("specs/passive_gimbal.yaml", "gamma_dot");
+    let args = ["size", &s(&spec), "--motion", &motion, "--derivatives", "none", "--free", "alpha", "--from", "2"];
+    let sweep = format!("gamma_dot={nominal}");
+    let o = gyrodyn(&[&args[..], &["--sweep", &sweep]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("nominal rate"), "{}", stderr(&o));
+    // The same as the spec with its speed.
+    let with_speed = gyrodyn(&[&["size", "specs/passive_gimbal.yaml"], &args[2..], &["--sweep", &sweep]].concat());
+    assert_eq!(stdout(&o), stdout(&with_speed));
+    let o = gyrodyn(&[&args[..], &["--sweep", &sweep, "--design", "k_alpha=0.1"]].concat());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("the design k_alpha=0.1 does not set `gamma_dot`"), "{}", stderr(&o));
+    let rpm = gyrodyn(&[&["size", "specs/passive_gimbal.yaml"], &args[2..], &["--sweep", "gamma_dot=11400"]].concat());
+    assert!(rpm.status.success(), "{}", stderr(&rpm));
+    assert!(stderr(&rpm).contains("spin rates are rad/s (11400 rpm would be 1194 rad/s)"), "{}", stderr(&rpm));
+}
+
+/// A gimbal held still by its motor is reported too: the torque that holds it is the textbook
+/// reaction `-H phi_dot` (at alpha = 0), with no fit (it does not move). A torque at rounding
+/// level is reported as zero.
+#[test]
+fn size_reports_a_held_gimbal_and_zero_for_rounding() {
+    let dir = tmpdir("size", "held");
+    let (b, motion) = (0.3, head_and_cage(&dir, 0.3, Some(0.0)));
+    let (out, _) = size(&["specs/single_gyro.yaml", "--motion", &motion, "--derivatives", "none"]);
+    let row = &out.rows[0];
+    let h = spec_value("specs/single_gyro.yaml", "I_Wzz") * spec_value("specs/single_gyro.yaml", "gamma_dot");
+    let rms = (0..2001).map(|i| (h * head_roll(b, i as f64 * 0.002).1).powi(2)).sum::<f64>() / 2001.0;
+    assert!((row[out.index("gyro_rms_alpha")] / rms.sqrt() - 1.0).abs() < 1e-9);
+    for col in ["damping_alpha", "inertia_alpha", "unexplained_alpha"] {
+        assert!(row[out.index(col)].is_nan(), "{col} is empty for a coordinate held still");
+    }
+    assert_eq!(row[out.index("power_alpha")], 0.0);
+    // The cage held upright: the head feels nothing of the wheel (exactly zero in the equations;
+    // the subtraction leaves rounding, reported as zero).
+    assert_eq!(row[out.index("gyro_rms_phi")], 0.0);
+    assert_eq!(row[out.index("damping_phi")], 0.0);
+    assert!(row[out.index("unexplained_phi")].is_nan());
 }
