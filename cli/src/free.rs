@@ -22,7 +22,10 @@
 //! stop, resolved to one step) and held, as a prescribed coordinate, while its acceleration at rest
 //! there would point outward; its torque is then the stop's load. (Release is checked at each
 //! step's start, so the time held is resolved to a step: with many contacts it adds up, 2.7 % over
-//! 57 contacts at 0.5 ms steps in a review.)
+//! 57 contacts at 0.5 ms steps in a review.) With `--restitution e` a contact is a bounce
+//! instead: the step's overshoot is mirrored back inside and the velocity reversed, both scaled
+//! by `e`; when the push toward the stop would end all the bounces that follow within
+//! [`BOUNCE_REST_S`] the coordinate comes to rest there at once, as at an inelastic contact.
 
 use crate::Failure;
 use crate::params::Torques;
@@ -52,6 +55,11 @@ pub const MAX_FREE_RATE: f64 = 1e5;
 pub fn step_per_rate(rate: f64, duration: f64) -> f64 {
     STEP_PER_RATE.min((120.0 * PHASE_BUDGET / (duration * rate).max(1e-300)).powf(0.25))
 }
+
+/// With `--restitution e < 1`, a coordinate whose remaining bounces against the push toward its
+/// stop would all be over within this time (s) comes to rest at once (the bounces' total time,
+/// `2 e v / (a (1 - e))`, a geometric series, is finite: an inelastic limit).
+pub const BOUNCE_REST_S: f64 = 1e-3;
 
 /// The most integration steps one run may take: beyond, the free dynamics are too stiff for an
 /// explicit integrator at any reasonable cost.
@@ -149,6 +157,37 @@ fn fastest_rate(torques: &Torques, free: &[usize], q: &[f64], qd: &[f64], qdd: &
     Ok(damping.max(stiffness))
 }
 
+/// The stops of `--free` coordinates (`replay`, `size`).
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+pub struct StopArgs {
+    /// With --free: stop the free coordinates at the spec's limits (by default perfectly
+    /// inelastic: a coordinate comes to rest at its stop and is held while the motion pushes it
+    /// outward; its torque column is then the stop's load).
+    #[arg(long)]
+    pub stops: bool,
+    /// With --stops: the stops' coefficient of restitution, from 0 (perfectly inelastic: at rest
+    /// at the stop) to 1 (elastic: the coordinate bounces back at its contact speed); a bounce
+    /// slower than the push toward the stop can undo within a step ends at rest there.
+    #[arg(long, default_value_t = 0.0, value_name = "E")]
+    pub restitution: f64,
+}
+
+impl StopArgs {
+    /// Refuses a restitution outside 0..=1, or one given without `--stops`.
+    pub fn check(&self) -> Result<(), Failure> {
+        if !(0.0..=1.0).contains(&self.restitution) {
+            return Err(Failure::input(format!(
+                "error: --restitution {}: a coefficient of restitution is from 0 (inelastic) to 1 (elastic)",
+                self.restitution
+            )));
+        }
+        if self.restitution > 0.0 && !self.stops {
+            return Err(Failure::input("error: --restitution is the stops' bounce: give --stops too"));
+        }
+        Ok(())
+    }
+}
+
 /// What [`integrate`] found besides the free motion itself (which it writes into the [`Motion`]).
 pub struct FreeRun {
     /// Notes and warnings for stderr.
@@ -181,8 +220,9 @@ pub fn integrate(
     torques: &Torques,
     m: &Model,
     file: &str,
-    stops: bool,
+    stop_args: &StopArgs,
 ) -> Result<FreeRun, Failure> {
+    let stops = stop_args.stops;
     let fail = |t: f64, e: String| {
         Failure::input(format!("{file}: error: at t = {t} s, while integrating the free coordinates: {e}"))
     };
@@ -323,15 +363,22 @@ pub fn integrate(
             if s > 0 && held.iter().any(Option::is_some) {
                 release(i, w0, &y, &mut held).map_err(|e| fail(t, e))?;
             }
-            let add = |y: &[f64], k: &[f64], c: f64| -> Vec<f64> { y.iter().zip(k).map(|(a, b)| a + c * b).collect() };
-            let k1 = deriv(i, w0, &y, &held).map_err(|e| fail(t, e))?;
-            let k2 = deriv(i, wh, &add(&y, &k1, h / 2.0), &held).map_err(|e| fail(t, e))?;
-            let k3 = deriv(i, wh, &add(&y, &k2, h / 2.0), &held).map_err(|e| fail(t, e))?;
-            let k4 = deriv(i, w1, &add(&y, &k3, h), &held).map_err(|e| fail(t, e))?;
+            // One RK4 step of `dt` s from `y` at weight `wa` of the interval, through `wm` to `wb`.
+            let rk4 = |y: &[f64], (wa, wm, wb): (f64, f64, f64), dt: f64, held: &[Option<f64>]| {
+                let add =
+                    |y: &[f64], k: &[f64], c: f64| -> Vec<f64> { y.iter().zip(k).map(|(a, b)| a + c * b).collect() };
+                let k1 = deriv(i, wa, y, held)?;
+                let k2 = deriv(i, wm, &add(y, &k1, dt / 2.0), held)?;
+                let k3 = deriv(i, wm, &add(y, &k2, dt / 2.0), held)?;
+                let k4 = deriv(i, wb, &add(y, &k3, dt), held)?;
+                let mut y = y.to_vec();
+                for (j, v) in y.iter_mut().enumerate() {
+                    *v += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+                }
+                Ok::<Vec<f64>, String>(y)
+            };
             let before = y.clone();
-            for (j, v) in y.iter_mut().enumerate() {
-                *v += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-            }
+            y = rk4(&y, (w0, wh, w1), h, &held).map_err(|e| fail(t, e))?;
             if y.iter().any(|v| !v.is_finite()) {
                 return Err(fail(t, "the free motion diverged (not finite)".into()));
             }
@@ -358,7 +405,6 @@ pub fn integrate(
                 let Some((lo, hi)) = limits[j] else { continue };
                 if y[j] > hi || y[j] < lo {
                     let stop = if y[j] > hi { hi } else { lo };
-                    held[j] = Some(stop);
                     impacts[j] += 1;
                     // The speed at the contact, interpolated within the step by position (the
                     // step's end is past the stop).
@@ -366,7 +412,35 @@ pub fn integrate(
                     let speed = before[nf + j] + f * (y[nf + j] - before[nf + j]);
                     impact_speed[j] = impact_speed[j].max(speed.abs());
                     contacts[j].push(Contact { time: t + f * h, speed: speed.abs() });
-                    (y[j], y[nf + j]) = (held[j].unwrap_or(y[j]), 0.0);
+                    // A bounce: the step taken again to the contact, the velocity there
+                    // reversed and scaled by the restitution, the rest of the step from there;
+                    // unless the push toward the stop ends the bounces that follow within
+                    // BOUNCE_REST_S (they take 2 e v / (a (1 - e)) in all), or the rebound passes
+                    // the stop again within the step: then at rest.
+                    let e = stop_args.restitution;
+                    let bounce = |y: &mut Vec<f64>| -> Result<bool, String> {
+                        if e == 0.0 {
+                            return Ok(false);
+                        }
+                        let wc = w0 + f * (w1 - w0);
+                        let mut yc = rk4(&before, (w0, 0.5 * (w0 + wc), wc), f * h, &held)?;
+                        (yc[j], yc[nf + j]) = (stop, -e * yc[nf + j]);
+                        let toward = deriv(i, wc, &yc, &held)?[nf + j] * (stop - before[j]).signum();
+                        let v = yc[nf + j].abs() / e;
+                        if toward > 0.0 && e < 1.0 && 2.0 * e * v <= BOUNCE_REST_S * toward * (1.0 - e) {
+                            return Ok(false);
+                        }
+                        let after = rk4(&yc, (wc, 0.5 * (wc + w1), w1), (1.0 - f) * h, &held)?;
+                        if !(lo..=hi).contains(&after[j]) {
+                            return Ok(false);
+                        }
+                        *y = after;
+                        Ok(true)
+                    };
+                    if !bounce(&mut y).map_err(|e| fail(t, e))? {
+                        held[j] = Some(stop);
+                        (y[j], y[nf + j]) = (stop, 0.0);
+                    }
                 }
             }
         }
@@ -403,9 +477,25 @@ pub fn integrate(
             if impacts[j] == 0 {
                 notes.push(format!("note: --stops: the free `{}` stays within its limits {span}", c.name));
             } else {
+                let bounce = if stop_args.restitution > 0.0 {
+                    format!(
+                        " (with --restitution {}: a bounce each, at rest once a bounce is too slow to get clear)",
+                        stop_args.restitution
+                    )
+                } else {
+                    String::new()
+                };
+                let held = if held_s[j] > 0.0 {
+                    format!(
+                        "is held there {:.3} s in all; while held, `tau_{}` is the stop's load (up to {:.4e} {torque} at the samples)",
+                        held_s[j], c.name, stop_torque[j]
+                    )
+                } else {
+                    "never comes to rest there".to_string()
+                };
                 notes.push(format!(
-                    "note: --stops: the free `{}` reaches its stops {span} {} time(s), at up to {:.4} {rate}, and is held there {:.3} s in all; while held, `tau_{}` is the stop's load (up to {:.4e} {torque} at the samples)",
-                    c.name, impacts[j], impact_speed[j], held_s[j], c.name, stop_torque[j]
+                    "note: --stops: the free `{}` reaches its stops {span} {} time(s){bounce}, at up to {:.4} {rate}, and {held}",
+                    c.name, impacts[j], impact_speed[j]
                 ));
             }
         } else if let Some(i) = mo.q[f].iter().position(|v| *v < lo || *v > hi) {

@@ -151,11 +151,8 @@ enum Cmd {
         /// it (a passive gimbal) instead of held at rest; repeat for several.
         #[arg(long, value_name = "COORDINATE")]
         free: Vec<String>,
-        /// With --free: stop the free coordinates at the spec's limits (perfectly inelastic: a
-        /// coordinate comes to rest at its stop and is held while the motion pushes it outward;
-        /// its torque column is then the stop's load).
-        #[arg(long)]
-        stops: bool,
+        #[command(flatten)]
+        stops: free::StopArgs,
         #[command(flatten)]
         deriv: replay::DerivArgs,
         #[command(flatten)]
@@ -565,9 +562,11 @@ fn run(cli: Cli) -> Result<String, Failure> {
         }
         Cmd::Replay { spec, motion, params, with_states, free, stops, deriv, limits } => {
             let out = derive(&spec, &limits.limits())?;
-            replay::replay(&out, &motion, params.as_deref(), &deriv, with_states, &free, stops)
+            stops.check()?;
+            replay::replay(&out, &motion, params.as_deref(), &deriv, with_states, &free, &stops)
         }
         Cmd::Size { spec, args, limits } => {
+            args.stops.check()?;
             let out = derive(&spec, &limits.limits())?;
             size::size(&out, &args)
         }

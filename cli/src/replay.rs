@@ -656,12 +656,12 @@ pub fn replay(
     a: &DerivArgs,
     with_states: bool,
     free: &[String],
-    stops: bool,
+    stops: &crate::free::StopArgs,
 ) -> Result<String, Failure> {
     let (resolved, _) = resolve_optional(spec_out, params)?;
     let table = Table::load(motion)?;
     let m = &spec_out.derivation.model;
-    let free_idx = free_indices(m, &table, free, stops)?;
+    let free_idx = free_indices(m, &table, free, stops.stops)?;
     let mut mo = motion_states(&table, spec_out, a, &free_idx)?;
     for n in &mo.notes {
         eprintln!("{n}");

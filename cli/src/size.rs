@@ -52,9 +52,8 @@ pub struct SizeArgs {
     /// `replay --free`; repeat for several.
     #[arg(long, value_name = "COORDINATE")]
     pub free: Vec<String>,
-    /// Stop the free coordinates at the spec's limits (as `replay --stops`).
-    #[arg(long)]
-    pub stops: bool,
+    #[command(flatten)]
+    pub stops: crate::free::StopArgs,
     /// A grid axis: `NAME=V1,V2,...` (SI), NAME a parameter or a wheel's spin rate (`gamma_dot`);
     /// several --sweep make the grid of every combination (the first varies slowest).
     #[arg(long, value_name = "NAME=V1,V2,...")]
@@ -315,7 +314,7 @@ fn run(
     torques: &Torques,
     m: &Model,
     file: &str,
-    stops: bool,
+    stops: &crate::free::StopArgs,
 ) -> Result<(FreeRun, Vec<Vec<f64>>), Failure> {
     let fr = if free.is_empty() {
         FreeRun { notes: Vec::new(), held: Vec::new(), contacts: Vec::new() }
@@ -350,7 +349,7 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
     let (base, _) = resolve_optional(out, a.params.as_deref())?;
     let table = Table::load(&a.motion)?;
     let file = table.file.clone();
-    let free = free_indices(m, &table, &a.free, a.stops)?;
+    let free = free_indices(m, &table, &a.free, a.stops.stops)?;
     let spins: Vec<usize> = (0..m.coords.len()).filter(|&c| matches!(m.coords[c].role, CoordRole::Spin(_))).collect();
     if spins.is_empty() {
         return Err(Failure::input(
@@ -531,9 +530,9 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
                 Failure { code: e.code, message: format!("{} [in the design {d}{of}, the wheels {which}]", e.message) }
             }
         };
-        let (fr, tau) = run(&mut spun, &free, &torques, m, &file, a.stops).map_err(in_design("spinning"))?;
+        let (fr, tau) = run(&mut spun, &free, &torques, m, &file, &a.stops).map_err(in_design("spinning"))?;
         let (fr_stopped, tau_stopped) =
-            run(&mut stopped, &free, &torques, m, &file, a.stops).map_err(in_design("stopped"))?;
+            run(&mut stopped, &free, &torques, m, &file, &a.stops).map_err(in_design("stopped"))?;
         let stopped_notes = fr_stopped.notes.into_iter().map(|n| format!("{n} [the wheels stopped]"));
         for n in fr.notes.clone().into_iter().chain(stopped_notes).filter(|n| n.starts_with("warning")) {
             match warnings.iter_mut().find(|(w, _)| *w == n) {
@@ -597,8 +596,8 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
         }
     }
     Ok(match a.format {
-        SizeFormat::Csv => csv(m, &settings, &rows, &free, &head, a.stops, &outcomes),
-        SizeFormat::Markdown => markdown(out, &settings, &rows, &free, &head, a.stops, &outcomes),
+        SizeFormat::Csv => csv(m, &settings, &rows, &free, &head, a.stops.stops, &outcomes),
+        SizeFormat::Markdown => markdown(out, &settings, &rows, &free, &head, a.stops.stops, &outcomes),
     })
 }
 

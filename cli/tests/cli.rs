@@ -480,6 +480,7 @@ fn check_free_gimbal(spec: &str, input: &Path, extra: &[&str], amplitude: f64, b
     };
     let f = |t: f64, a: f64, ad: f64| (ad, (drive(t, a) - b * ad - k * a) / a5);
     let stops = extra.contains(&"--stops");
+    let e: f64 = extra.iter().position(|a| *a == "--restitution").map_or(0.0, |i| extra[i + 1].parse().unwrap());
     let (lo, hi) = if stops { m.coords[1].limits.unwrap() } else { (f64::NEG_INFINITY, f64::INFINITY) };
     let (mut a, mut ad, h) = (0.0f64, 0.0f64, 1e-5);
     let (mut worst, mut peak, mut held_samples) = (0.0f64, 0.0f64, 0usize);
@@ -497,27 +498,67 @@ fn check_free_gimbal(spec: &str, input: &Path, extra: &[&str], amplitude: f64, b
             let stop_load = if held { -(drive(t, a) - k * a) } else { 0.0 };
             let tau = r[col("tau_alpha")];
             let scale = drive(t, hi.min(1.0)).abs().max(1e-3);
-            assert!((tau - stop_load).abs() < 1e-6 * scale, "at {t}: tau_alpha {tau} against {stop_load}");
+            // (Bouncing stops: where the bounces die out, within a milli-radian of the stop, one
+            // side may be at rest while the other still bounces; the angles agree, the torque -
+            // the stop's load, or none in flight - need not.)
+            let settling = e > 0.0 && (a > hi - 1e-3 || a < lo + 1e-3);
+            assert!(settling || (tau - stop_load).abs() < 1e-6 * scale, "at {t}: tau_alpha {tau} against {stop_load}");
             held_samples += held as usize;
         }
         if held {
             continue;
         }
-        let k1 = f(t, a, ad);
-        let k2 = f(t + h / 2.0, a + h / 2.0 * k1.0, ad + h / 2.0 * k1.1);
-        let k3 = f(t + h / 2.0, a + h / 2.0 * k2.0, ad + h / 2.0 * k2.1);
-        let k4 = f(t + h, a + h * k3.0, ad + h * k3.1);
-        a += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
-        ad += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+        let step = |t: f64, a: f64, ad: f64, h: f64| {
+            let k1 = f(t, a, ad);
+            let k2 = f(t + h / 2.0, a + h / 2.0 * k1.0, ad + h / 2.0 * k1.1);
+            let k3 = f(t + h / 2.0, a + h / 2.0 * k2.0, ad + h / 2.0 * k2.1);
+            let k4 = f(t + h, a + h * k3.0, ad + h * k3.1);
+            (
+                a + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
+                ad + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
+            )
+        };
+        let (a0, ad0) = (a, ad);
+        (a, ad) = step(t, a, ad, h);
         if a > hi || a < lo {
-            (a, ad, held) = (a.clamp(lo, hi), 0.0, true);
+            let stop = a.clamp(lo, hi);
+            if e == 0.0 {
+                (a, ad, held) = (stop, 0.0, true);
+                continue;
+            }
+            // A bounce: the contact found by bisection on the step's length, the velocity
+            // there reversed and scaled by the restitution, the rest of the step from there; or
+            // at rest when the push toward the stop ends the bounces that follow within 1 ms
+            // (their total time is 2 e v / (a (1 - e))).
+            let (mut lo_h, mut hi_h) = (0.0, h);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo_h + hi_h);
+                if (step(t, a0, ad0, mid).0 - stop) * stop.signum() > 0.0 {
+                    hi_h = mid;
+                } else {
+                    lo_h = mid;
+                }
+            }
+            let vc = step(t, a0, ad0, hi_h).1;
+            let tc = t + hi_h;
+            let toward = f(tc, stop, -e * vc).1 * stop.signum();
+            let settles = toward > 0.0 && e < 1.0 && 2.0 * e * vc.abs() <= 1e-3 * toward * (1.0 - e);
+            if settles {
+                (a, ad, held) = (stop, 0.0, true);
+            } else {
+                (a, ad) = step(tc, stop, -e * vc, h - hi_h);
+            }
         }
     }
+    // (Bounces never reset the error as a hold does: the integrator's budget, 1e-3 of the run's
+    // phase, is the bound there; scipy's DOP853 with stop events puts 0.5 within 5e-6 rad of its
+    // answer and elastic stops, 35 bounces in 2 s, within 2e-4.)
+    let tol = if e > 0.0 { 1e-3 } else { 1e-4 };
     assert!(
-        worst < 1e-4 * (peak + 1e-3),
+        worst < tol * (peak + 1e-3),
         "{spec} {extra:?}: gimbal angle against the gimbal equation: {worst:e} of {peak}"
     );
-    assert!(!stops || held_samples > 0, "the reference never reached a stop");
+    assert!(!stops || held_samples > 0 || e > 0.0, "the reference never reached a stop");
     (peak, stderr(&o))
 }
 
@@ -574,6 +615,13 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
     let fast = head_roll_csv("free-spring-stops.csv", 0.45, 1001);
     let (peak, err) = check_free_gimbal(spec, &fast, &["--stops"], 0.45, v("b_alpha"), v("k_alpha"));
     assert!((peak - 30f64.to_radians()).abs() < 1e-12 && err.contains("reaches its stops"), "{peak}: {err}");
+    // Stops that give back half the contact speed, and elastic ones: the reference bounces by
+    // the same rule.
+    for e in ["0.5", "1"] {
+        let extra = ["--stops", "--restitution", e];
+        let (peak, err) = check_free_gimbal(spec, &fast, &extra, 0.45, v("b_alpha"), v("k_alpha"));
+        assert!(peak <= 30f64.to_radians() + 1e-12 && err.contains("a bounce each"), "{e}: {peak}: {err}");
+    }
     let o =
         gyrodyn(&["replay", spec, "--motion", &s(&input), "--derivatives", "none", "--free", "alpha", "--with-states"]);
     let text = stdout(&o);

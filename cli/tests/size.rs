@@ -222,6 +222,9 @@ fn size_rejects_bad_designs_clearly_and_writes_nothing() {
         (&["--free", "gamma"], "error: --free `gamma`: `gyrodyn size` compares the wheels spinning with them stopped"),
         (&["--free", "phi"], "--free `phi`, but the file gives `phi`"),
         (&["--sweep", "=1,2"], "error: --sweep `=1,2`: no name before `=`"),
+        (&["--restitution", "0.5"], "error: --restitution is the stops' bounce: give --stops too"),
+        (&["--stops", "--restitution", "1.5"], "error: --restitution 1.5: a coefficient of restitution is from 0"),
+        (&["--stops", "--restitution", "NaN"], "error: --restitution NaN"),
         (&["--sweep", "omega_dot=1"], "a wheel's spin rate is set by its coordinate's rate (`gamma_dot`)"),
     ] {
         let o = gyrodyn(&[&base[..], args].concat());
