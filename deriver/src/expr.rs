@@ -335,6 +335,54 @@ impl Expr {
         }
     }
 
+    /// A plain number that the expansion into a polynomial would multiply by a name: one inside a
+    /// sum that is multiplied by something holding a name, or raised to a power (`k*(l + 10)`,
+    /// `(l + 10)^2`). Its unit is not known, so a non-SI file cannot convert it (in `k*(l + 10)`
+    /// the 10 becomes a multiple of `k`). Returns the first such number's text.
+    pub fn number_in_product(&self) -> Option<String> {
+        fn has_name(e: &Expr) -> bool {
+            match e {
+                Expr::Name(_) => true,
+                Expr::Num(..) | Expr::Pi => false,
+                Expr::Neg(a) | Expr::Pow(a, _) => has_name(a),
+                Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) => has_name(a) || has_name(b),
+            }
+        }
+        /// A nonzero number added in `e` (at its top level of sums), with a name beside it.
+        fn added_number(e: &Expr) -> Option<String> {
+            fn go(e: &Expr) -> Option<String> {
+                match e {
+                    Expr::Num(q, _) if !q.is_zero() => Some(q.to_string()),
+                    Expr::Neg(a) => go(a),
+                    Expr::Add(a, b) | Expr::Sub(a, b) => go(a).or_else(|| go(b)),
+                    _ => None,
+                }
+            }
+            if has_name(e) { go(e) } else { None }
+        }
+        match self {
+            Expr::Num(..) | Expr::Pi | Expr::Name(_) => None,
+            Expr::Neg(a) => a.number_in_product(),
+            Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Div(a, b) => {
+                a.number_in_product().or_else(|| b.number_in_product())
+            }
+            Expr::Mul(a, b) => {
+                let inside = |x: &Expr, other: &Expr| if has_name(other) { added_number(x) } else { None };
+                inside(a, b)
+                    .or_else(|| inside(b, a))
+                    .or_else(|| a.number_in_product())
+                    .or_else(|| b.number_in_product())
+            }
+            Expr::Pow(a, n) => {
+                if *n >= 2 {
+                    added_number(a).or_else(|| a.number_in_product())
+                } else {
+                    a.number_in_product()
+                }
+            }
+        }
+    }
+
     /// Evaluates a scalar expression; `resolve` maps each name to a polynomial.
     /// Errors from `resolve` come back as input errors at offset 0.
     pub fn to_poly(&self, resolve: &dyn Fn(&str) -> Result<Poly, String>) -> Result<Poly, ExprError> {

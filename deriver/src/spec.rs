@@ -16,6 +16,7 @@ use crate::rational::Q;
 use crate::units::{Dim, Unit, UnitSystem, beyond_full_turn, parse_unit};
 use crate::yaml::{self, Key, Limits, Node, Value};
 use std::collections::HashMap;
+use std::fmt;
 
 /// Reads a layout from YAML source. `file` is the name used in diagnostics.
 pub fn parse_spec(src: &str, file: &str, limits: &Limits) -> Result<Model, SpecError> {
@@ -142,6 +143,56 @@ struct ProductUse {
     what: String,
     loc: Loc,
     path: String,
+}
+
+/// A dimension with wide exponents, for products whose powers would overflow [`Dim`]'s.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct WideDim([i64; 3]);
+
+impl WideDim {
+    fn of(d: Dim) -> WideDim {
+        WideDim([d.m as i64, d.l as i64, d.t as i64])
+    }
+    fn plus(self, o: WideDim) -> WideDim {
+        WideDim([0, 1, 2].map(|k| self.0[k].saturating_add(o.0[k])))
+    }
+    fn minus(self, o: WideDim) -> WideDim {
+        WideDim([0, 1, 2].map(|k| self.0[k].saturating_sub(o.0[k])))
+    }
+    fn times(self, e: i64) -> WideDim {
+        WideDim(self.0.map(|x| x.saturating_mul(e)))
+    }
+    /// `self / e` when every exponent divides by `e`.
+    fn divided(self, e: i64) -> Option<WideDim> {
+        (e != 0 && self.0.iter().all(|x| x % e == 0)).then(|| WideDim(self.0.map(|x| x / e)))
+    }
+    /// As a [`Dim`], when its exponents fit.
+    fn narrow(self) -> Option<Dim> {
+        let [m, l, t] = self.0.map(|x| i8::try_from(x).ok());
+        Some(Dim { m: m?, l: l?, t: t? })
+    }
+}
+
+impl fmt::Display for WideDim {
+    /// The SI unit, as [`Dim`]'s.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(d) = self.narrow() {
+            return write!(f, "{d}");
+        }
+        let parts: Vec<String> = ["kg", "m", "s"]
+            .iter()
+            .zip(self.0)
+            .filter(|(_, e)| *e != 0)
+            .map(|(s, e)| if e == 1 { s.to_string() } else { format!("{s}^{e}") })
+            .collect();
+        write!(f, "{}", parts.join(" "))
+    }
+}
+
+/// `a length`, `an acceleration`.
+fn with_article(noun: &str) -> String {
+    let vowel = noun.starts_with(['a', 'e', 'i', 'o', 'u']);
+    format!("{} {noun}", if vowel { "an" } else { "a" })
 }
 
 struct CoordDecl {
@@ -563,6 +614,24 @@ impl<'a> Cx<'a> {
             d.kind = e.kind();
             return None;
         };
+        // A number the expansion multiplies by a name has no known unit: a non-SI file cannot
+        // convert it (in `k*(l + 10)` the 10 would become a multiple of `k`).
+        if !self.units.is_si()
+            && let Some(n) = src.expr.number_in_product()
+        {
+            let (l, mass, _) = self.units.names.clone();
+            self.err(
+                src.loc,
+                path,
+                format!(
+                    "in {what}: the plain number `{n}` is added inside a product or a power, where this file's units ({mass}, {l}) cannot be applied to it: it is not known what it measures"
+                ),
+            )
+            .help = Some(format!(
+                "name it as a parameter with its unit, e.g. `c0: {{value: {n}, unit: {l}}}` (or the unit it has), and write `c0` in its place"
+            ));
+            return None;
+        }
         // Plain numbers are in file units of the field's dimension.
         let c0 = poly.coeff(&crate::poly::Mono::one());
         if !c0.is_zero() {
@@ -584,7 +653,9 @@ impl<'a> Cx<'a> {
                         }
                     }
                 }
-                if m.factors().iter().any(|(v, _)| v.kind() == VarKind::Param) {
+                // (A term with a coordinate is the DH `d` check's to refuse.)
+                let coordinate = m.factors().iter().any(|(v, _)| v.kind() == VarKind::Pos);
+                if !coordinate && m.factors().iter().any(|(v, _)| v.kind() == VarKind::Param) {
                     self.products.push(ProductUse {
                         factors: m.factors().to_vec(),
                         dim,
@@ -1924,7 +1995,7 @@ impl<'a> Cx<'a> {
         let mut ok = true;
         let decls = std::mem::take(&mut self.params);
         let units_failed = self.units_failed();
-        let inferred = self.product_dims(&decls);
+        let (inferred, inferred_from) = self.product_dims(&decls);
         for (index, p) in decls.iter().enumerate() {
             if p.invalid {
                 ok = false;
@@ -2086,7 +2157,7 @@ impl<'a> Cx<'a> {
         }
         self.params = decls;
         if ok {
-            ok = self.check_products(&out);
+            ok = self.check_products(&out, &inferred_from);
         }
         ok.then_some(out)
     }
@@ -2102,12 +2173,26 @@ impl<'a> Cx<'a> {
         }
     }
 
-    /// Each parameter's dimension as the products imply it: known from its unit, a linear use or
-    /// an angle (dimensionless), else inferred from a product in which it is the one factor of
-    /// unknown dimension, when the dimension that makes the product right is a named one (a
-    /// length, a mass, ...; `m*r^2` in an inertia makes `r` a length). Repeated until nothing
-    /// changes.
-    fn product_dims(&self, decls: &[ParamDecl]) -> Vec<Option<Dim>> {
+    /// A product's dimension from its known factors, in wide exponents (`r^300` must not wrap an
+    /// `i8`), and its factors of unknown dimension with their powers.
+    fn product_dim(pr: &ProductUse, dims: &[Option<Dim>]) -> (WideDim, Vec<(Option<usize>, i64)>) {
+        let mut known = WideDim::default();
+        let mut unknown = Vec::new();
+        for &(v, e) in &pr.factors {
+            match Self::var_dim(v, dims) {
+                Ok(d) => known = known.plus(WideDim::of(d).times(e as i64)),
+                Err(u) => unknown.push((u, e as i64)),
+            }
+        }
+        (known, unknown)
+    }
+
+    /// Each parameter's dimension as the products imply it, and for an inferred one the product
+    /// it was inferred from: known from its unit, a linear use or an angle (dimensionless), else
+    /// inferred from a product in which it is the one factor of unknown dimension, when the
+    /// dimension that makes the product right is a named one (a length, a mass, ...; `m*r^2` in
+    /// an inertia makes `r` a length). Repeated until nothing changes.
+    fn product_dims(&self, decls: &[ParamDecl]) -> (Vec<Option<Dim>>, Vec<Option<usize>>) {
         let mut dims: Vec<Option<Dim>> = decls
             .iter()
             .map(|p| {
@@ -2125,90 +2210,124 @@ impl<'a> Cx<'a> {
                 }
             })
             .collect();
-        let invalid = |i: usize| decls[i].invalid;
+        let mut from = vec![None; decls.len()];
         loop {
             let mut changed = false;
-            for pr in &self.products {
-                let mut known = Dim::NONE;
-                let mut unknown = Vec::new();
-                for &(v, e) in &pr.factors {
-                    match Self::var_dim(v, &dims) {
-                        Ok(d) => known = known.times(d.pow(e as i8)),
-                        Err(u) => unknown.push((u, e)),
-                    }
-                }
+            for (k, pr) in self.products.iter().enumerate() {
+                let (known, unknown) = Self::product_dim(pr, &dims);
                 let [(Some(i), e)] = unknown[..] else { continue };
-                if invalid(i) || e > 8 {
+                if decls[i].invalid {
                     continue;
                 }
-                let need = pr.dim.times(known.pow(-1));
-                let e = e as i8;
-                if need.m % e == 0 && need.l % e == 0 && need.t % e == 0 {
-                    let d = Dim { m: need.m / e, l: need.l / e, t: need.t / e };
-                    if d.is_named() {
-                        dims[i] = Some(d);
-                        changed = true;
-                    }
+                if let Some(d) = WideDim::of(pr.dim).minus(known).divided(e).and_then(WideDim::narrow)
+                    && d.is_named()
+                {
+                    dims[i] = Some(d);
+                    from[i] = Some(k);
+                    changed = true;
                 }
             }
             if !changed {
-                return dims;
+                return (dims, from);
             }
         }
     }
 
+    /// A product term as a reader reads it: `m*r^2`.
+    fn term_text(&self, pr: &ProductUse, params: &[Param]) -> String {
+        let name = |v: Var| -> String {
+            match v.kind() {
+                VarKind::Param => params[v.index()].name.clone(),
+                VarKind::SinConst => format!("sin({})", params[v.index()].name),
+                VarKind::CosConst => format!("cos({})", params[v.index()].name),
+                VarKind::Sin => format!("sin({})", self.coords[v.index()].name),
+                VarKind::Cos => format!("cos({})", self.coords[v.index()].name),
+                _ => self.coords[v.index()].name.clone(),
+            }
+        };
+        let parts: Vec<String> =
+            pr.factors.iter().map(|&(v, e)| if e == 1 { name(v) } else { format!("{}^{e}", name(v)) }).collect();
+        parts.join("*")
+    }
+
     /// Checks every product term of a scalar field against the field's dimension, with the
-    /// parameters' final dimensions; false (with an error per wrong term) when one does not match.
-    fn check_products(&mut self, params: &[Param]) -> bool {
+    /// parameters' final dimensions (`from`: the product each inferred one came from); false
+    /// (with an error per wrong term) when one does not match, or when no dimension of its one
+    /// unknown factor could make it right (`r^2` as a length). Terms that disagree only through
+    /// one inferred parameter are reported once, naming the product it was inferred from.
+    fn check_products(&mut self, params: &[Param], from: &[Option<usize>]) -> bool {
         let dims: Vec<Option<Dim>> = params.iter().map(|p| if p.angle { Some(Dim::NONE) } else { p.dim }).collect();
         let mut ok = true;
         let mut reported: Vec<(String, String)> = Vec::new();
+        let mut blamed: Vec<usize> = Vec::new();
         for k in 0..self.products.len() {
             let pr = &self.products[k];
-            let Ok(got) = pr
-                .factors
-                .iter()
-                .try_fold(Dim::NONE, |acc, &(v, e)| Self::var_dim(v, &dims).map(|d| acc.times(d.pow(e as i8))))
-            else {
-                continue;
-            };
-            if got == pr.dim {
-                continue;
-            }
-            let name = |v: Var| -> String {
-                match v.kind() {
-                    VarKind::Param => params[v.index()].name.clone(),
-                    VarKind::SinConst => format!("sin({})", params[v.index()].name),
-                    VarKind::CosConst => format!("cos({})", params[v.index()].name),
-                    VarKind::Sin => format!("sin({})", self.coords[v.index()].name),
-                    VarKind::Cos => format!("cos({})", self.coords[v.index()].name),
-                    _ => self.coords[v.index()].name.clone(),
+            let (got, unknown) = Self::product_dim(pr, &dims);
+            let want = WideDim::of(pr.dim);
+            let term = self.term_text(pr, params);
+            let (loc, path, what) = (pr.loc, pr.path.clone(), pr.what.clone());
+            let message = match unknown[..] {
+                [] if got == want => continue,
+                [] => {
+                    // The parameters whose dimension another product gave: blamed once.
+                    let inferred: Vec<usize> = pr
+                        .factors
+                        .iter()
+                        .filter(|(v, _)| v.kind() == VarKind::Param)
+                        .map(|(v, _)| v.index())
+                        .filter(|&i| from[i].is_some_and(|f| f != k))
+                        .collect();
+                    if !inferred.is_empty() && inferred.iter().all(|i| blamed.contains(i)) {
+                        continue;
+                    }
+                    blamed.extend(&inferred);
+                    let units: Vec<String> = pr
+                        .factors
+                        .iter()
+                        .filter(|(v, _)| v.kind() == VarKind::Param && !params[v.index()].angle)
+                        .map(|&(v, _)| {
+                            let i = v.index();
+                            let d = dims[i].unwrap_or(Dim::NONE);
+                            match from[i].filter(|&f| f != k).map(|f| &self.products[f]) {
+                                Some(src) => format!(
+                                    "`{}` is {d}, as `{}` in `{}` (line {}) requires",
+                                    params[i].name,
+                                    self.term_text(src, params),
+                                    src.path,
+                                    src.loc.line
+                                ),
+                                None => format!("`{}` is {d}", params[i].name),
+                            }
+                        })
+                        .collect();
+                    (
+                        format!(
+                            "in {what}: the term `{term}` is in {got}, but this must be {} ({})",
+                            with_article(&pr.dim.name()),
+                            pr.dim.readable_unit()
+                        ),
+                        format!(
+                            "{}; check the expression (a factor or a power missing?) or the parameters' units",
+                            units.join(", ")
+                        ),
+                    )
                 }
+                [(Some(i), e)] if WideDim::of(pr.dim).minus(got).divided(e).is_none() => (
+                    format!(
+                        "in {what}: no dimension of `{}` makes the term `{term}` {} ({})",
+                        params[i].name,
+                        with_article(&pr.dim.name()),
+                        pr.dim.readable_unit()
+                    ),
+                    "check the expression (a power too many?)".to_string(),
+                ),
+                _ => continue,
             };
-            let term: Vec<String> =
-                pr.factors.iter().map(|&(v, e)| if e == 1 { name(v) } else { format!("{}^{e}", name(v)) }).collect();
-            let term = term.join("*");
-            if reported.contains(&(pr.path.clone(), term.clone())) {
+            if reported.contains(&(path.clone(), term.clone())) {
                 continue;
             }
-            reported.push((pr.path.clone(), term.clone()));
-            let units: Vec<String> = pr
-                .factors
-                .iter()
-                .filter(|(v, _)| v.kind() == VarKind::Param && !params[v.index()].angle)
-                .map(|&(v, _)| format!("`{}` is {}", params[v.index()].name, dims[v.index()].unwrap_or(Dim::NONE)))
-                .collect();
-            let (loc, path) = (pr.loc, pr.path.clone());
-            let msg = format!(
-                "in {}: the term `{term}` is in {got}, but this must be a {} ({})",
-                pr.what,
-                pr.dim.name(),
-                pr.dim.readable_unit()
-            );
-            self.err(loc, &path, msg).help = Some(format!(
-                "{}; check the expression (a factor or a power missing?) or the parameters' units",
-                units.join(", ")
-            ));
+            reported.push((path.clone(), term));
+            self.err(loc, &path, message.0).help = Some(message.1);
             ok = false;
         }
         ok
@@ -2674,5 +2793,69 @@ head:
             parse(&mm.replace("m: 2000", "m: 2000, s: 2").replace("m*r^2/2, m*r^2/2, m*r^2", "m*r*s, m*r*s, m*r*s"))
                 .unwrap_err();
         assert!(e.errors().any(|d| d.message.contains("cannot tell the unit of parameter `r`")), "{e:?}");
+    }
+
+    /// Powers beyond an `i8` exponent do not wrap into a right dimension (`r^258` had passed as
+    /// `r^2`, and overflowed in a debug build); a term no dimension of its one unknown factor
+    /// can make right is refused in an SI file too.
+    #[test]
+    fn product_dimensions_use_wide_exponents_and_refuse_impossible_powers() {
+        let big = MINIMAL
+            .replace("l: 0.1, I: 0.01}", "l: 0.1, r: 0.05}")
+            .replace("inertia: [I, I, I]", "inertia: ['m*r^2 + m*((r^8)^8)^4*r^2', m*r^2, m*r^2]");
+        let e = parse(&big).unwrap_err();
+        assert!(e.errors().any(|d| d.message.contains("the term `m*r^258` is in kg m^258")), "{e:?}");
+        let sq = MINIMAL
+            .replace("l: 0.1, I: 0.01}", "l: 0.1, I: 0.01, r: 0.3}")
+            .replace("com: [0, 0, l]", "com: [0, l, r^2]");
+        let e = parse(&sq).unwrap_err();
+        let d = e.errors().next().unwrap();
+        assert!(d.message.contains("no dimension of `r` makes the term `r^2` a length (m)"), "{}", d.message);
+    }
+
+    /// A number the expansion would multiply by a name (`k*(l + 10)`: the 10 becomes a multiple
+    /// of `k`) cannot be converted from a mm file, and is refused saying so; in an SI file it
+    /// needs no conversion.
+    #[test]
+    fn a_number_inside_a_product_is_refused_where_it_needs_converting() {
+        let si = MINIMAL
+            .replace("l: 0.1, I: 0.01}", "l: 0.1, I: 0.01, k: 0.5}")
+            .replace("com: [0, 0, l]", "com: [0, 0, k*(l + 0.01)]");
+        let m = parse(&si).unwrap();
+        assert!(m.params.iter().all(|p| p.value.is_finite()));
+        let mm = format!("units: {{length: mm, mass: g}}\n{}", si.replace("0.01)]", "10)]"));
+        let e = parse(&mm).unwrap_err();
+        let d = e.errors().next().unwrap();
+        assert_eq!(d.path, "head.com[2]");
+        assert!(d.message.contains("the plain number `10` is added inside a product or a power"), "{}", d.message);
+        let pow = mm.replace("k*(l + 10)", "(l + 10)^2/100");
+        assert!(parse(&pow).is_err_and(|e| e.errors().any(|d| d.message.contains("plain number `10`"))));
+        // A number as a factor, or divided, is a plain coefficient.
+        parse(&mm.replace("k*(l + 10)", "2*k*l/3 + l/2 + 10")).unwrap();
+    }
+
+    /// Two products that need different dimensions of one parameter are reported once, at the
+    /// term that conflicts, naming the product the dimension came from.
+    #[test]
+    fn a_conflict_through_an_inferred_dimension_names_both_products() {
+        let mm = "
+units: {length: mm, mass: g}
+gravity: {magnitude: g}
+parameters: {g: {value: 9.81, unit: m/s^2}, m: 2000, l: 100, r: 50, b: {value: 0.01, unit: N m s/rad}}
+head:
+  dofs: [{coordinate: phi, motion: roll, damping: b*r^2}]
+  mass: m
+  com: [0, 0, l]
+  inertia: [m*r^2, m*r^2, m*r^2]
+";
+        let e = parse(mm).unwrap_err();
+        assert_eq!(e.errors().count(), 1, "{e:?}");
+        let d = e.errors().next().unwrap();
+        assert_eq!(d.path, "head.inertia[0]");
+        assert!(
+            d.help.as_deref().unwrap().contains("`r` is 1, as `r^2*b` in `head.dofs[0].damping` (line 6) requires"),
+            "{:?}",
+            d.help
+        );
     }
 }
