@@ -220,6 +220,10 @@ enum Check {
         locs: Vec<Loc>,
         path: String,
     },
+    /// A warning when a position that cannot sit at the neck pivot (the head's COM, a gimbal's
+    /// mount) is nonzero but within [`NEAR_PIVOT_M`] of it: metres typed into a mm file (`com:
+    /// [0, 0, 0.15]` is 0.15 mm there), which the per-component magnitude check passes.
+    NearPivot { what: &'static str, polys: Vec<Poly>, loc: Loc, path: String },
     /// A warning when a body's radius of gyration `sqrt(max I / m)` is outside
     /// [`GYRATION_RANGE_M`]: a mass and an inertia in inconsistent units (a 4.5 g head in a gram
     /// file with its inertia in kg m^2), which the magnitude checks alone pass.
@@ -232,6 +236,10 @@ enum Check {
         path: String,
     },
 }
+
+/// The distance (m) from the neck pivot within which a head's centre of mass or a gimbal's mount
+/// is implausible, unless exactly at it ([`Check::NearPivot`]).
+pub const NEAR_PIVOT_M: f64 = 1e-3;
 
 /// The radii of gyration (m) a part of a head-worn device can have: a wheel of a few millimetres
 /// to a head (about 5 cm) with a margin of ten.
@@ -764,6 +772,11 @@ impl<'a> Cx<'a> {
             });
         }
         Some([x, y, z])
+    }
+
+    /// Adds the [`Check::NearPivot`] warning for position `v`.
+    fn near_pivot(&mut self, what: &'static str, v: &Vec3, loc: Loc, path: &str) {
+        self.checks.push(Check::NearPivot { what, polys: v.to_vec(), loc, path: path.to_string() });
     }
 
     /// An exact unit axis: `x`, `-y`, `+z`, or `[a, b, c]` with rational length.
@@ -1554,6 +1567,9 @@ impl<'a> Cx<'a> {
         let com = self
             .required(&h, "com", "the head's centre of mass [x, y, z] from the neck pivot")
             .and_then(|n| self.vec3(n, "head.com", "the centre of mass", Dim::LENGTH));
+        if let (Some(c), Some(n)) = (&com, h.get("com")) {
+            self.near_pivot("the head's centre of mass", c, n.loc, "head.com");
+        }
         let inertia = self
             .required(&h, "inertia", "the head's principal moments of inertia")
             .and_then(|n| self.inertia(n, "head.inertia"));
@@ -1583,6 +1599,9 @@ impl<'a> Cx<'a> {
             let pos = self
                 .required(&mount, "position", "the gimbal pivot [x, y, z] in the head frame")
                 .and_then(|n| self.vec3(n, &mount.sub("position"), "the mount position", Dim::LENGTH));
+            if let (Some(p), Some(n)) = (&pos, mount.get("position")) {
+                self.near_pivot("the mount position", p, n.loc, &mount.sub("position"));
+            }
             let rot = match mount.get("rotation") {
                 Some(n) => self.rotation(n, &mount.sub("rotation"), "the mount rotation"),
                 None => Some(Mat3::identity()),
@@ -2347,6 +2366,7 @@ impl<'a> Cx<'a> {
                 let polys: Vec<&Poly> = match c {
                     Check::Plausible { polys, .. } => polys.iter().collect(),
                     Check::Gyration { mass, inertia, .. } => std::iter::once(mass).chain(inertia).collect(),
+                    Check::NearPivot { polys, .. } => polys.iter().collect(),
                     Check::Physical(c) => c.polys(),
                 };
                 !uses_invalid(&polys)
@@ -2400,6 +2420,27 @@ impl<'a> Cx<'a> {
                         )
                         .help = Some(format!(
                             "check the units: this file's lengths are in {l} and masses in {m} (see `units`){hint}"
+                        ));
+                    }
+                }
+                Check::NearPivot { .. } if units_failed => {}
+                Check::NearPivot { what, polys, loc, path } => {
+                    let v: Vec<f64> =
+                        polys.iter().map(|p| p.eval(&|v| crate::eval::constant_value(&vals, v))).collect();
+                    let r = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    let from: Vec<usize> = polys.iter().flat_map(|p| self.params_in(p)).collect();
+                    let echoed = warned.iter().flatten().any(|i| from.contains(i));
+                    if r.is_finite() && r > 0.0 && r < NEAR_PIVOT_M && !echoed {
+                        let (l, _, _) = self.units.names.clone();
+                        self.warn(
+                            loc,
+                            &path,
+                            format!(
+                                "{what} is {r:.3e} m from the neck pivot, less than a millimetre: implausible for a head-worn device"
+                            ),
+                        )
+                        .help = Some(format!(
+                            "check the units: this file's lengths are in {l} (see `units`), and a head's centre of mass or a gimbal's mount is centimetres from the pivot (exactly at it, all zeros, is not warned about)"
                         ));
                     }
                 }
@@ -2857,5 +2898,47 @@ head:
             "{:?}",
             d.help
         );
+    }
+
+    /// Metres typed into a mm file put the head's centre of mass or a mount within a millimetre
+    /// of the neck pivot, which the per-component magnitude check passes: warned, unless the
+    /// position is exactly at the pivot or only one component is small.
+    #[test]
+    fn a_position_within_a_millimetre_of_the_pivot_is_warned_about() {
+        let mm = |com: &str, mount: &str| {
+            format!(
+                "units: {{length: mm, mass: g}}\n{}gyroscopes:
+  - mount: {{position: {mount}}}
+    gimbal: {{coordinate: alpha, axis: y}}
+    spin: {{coordinate: gamma, axis: z}}
+    cage: {{mass: m, inertia: [I, I, I]}}
+    wheel: {{mass: m, inertia: [I, I, I]}}
+",
+                MINIMAL
+                    .replace(
+                        "parameters: {g: 9.81, m: 2, l: 0.1, I: 0.01}",
+                        "parameters: {g: {value: 9.81, unit: m/s^2}, m: 2000, l: 100, I: {value: 0.01, unit: kg m^2}}"
+                    )
+                    .replace("com: [0, 0, l]", &format!("com: {com}"))
+            )
+        };
+        let near = |src: &str| -> Vec<String> {
+            parse(src)
+                .unwrap()
+                .warnings
+                .iter()
+                .filter(|w| w.message.contains("from the neck pivot"))
+                .map(|w| w.path.clone())
+                .collect()
+        };
+        assert_eq!(near(&mm("[0, 0, 0.15]", "[0, 0, 0.18]")), ["head.com", "gyroscopes[0].mount.position"]);
+        let w = parse(&mm("[0, 0, 0.15]", "[0, 0, l]")).unwrap().warnings;
+        let w = w.iter().find(|w| w.path == "head.com").unwrap();
+        assert_eq!(
+            w.message,
+            "the head's centre of mass is 1.500e-4 m from the neck pivot, less than a millimetre: implausible for a head-worn device"
+        );
+        assert!(near(&mm("[0, 0, 0]", "[0, 0.15, l]")).is_empty(), "at the pivot, or one small component");
+        assert!(near(&mm("[0, 0, l]", "[0, 0, 180]")).is_empty());
     }
 }
