@@ -78,8 +78,10 @@ enum MathArg {
 enum Cmd {
     /// Print the equations of motion (one `tau_<q> = ...` per coordinate).
     Derive {
-        /// The YAML layout.
-        spec: PathBuf,
+        /// The YAML layout; several are printed one after the other (JSON: an array), each
+        /// that fails reported on stderr without stopping the others.
+        #[arg(required = true, num_args = 1..)]
+        spec: Vec<PathBuf>,
         /// Print the whole derivation: DH tables, transforms, Jacobians,
         /// velocities, energies, partial derivatives and torques.
         #[arg(long)]
@@ -520,29 +522,62 @@ fn run(cli: Cli) -> Result<String, Failure> {
     use gyrodyn_deriver::report;
     match cli.cmd {
         Cmd::Derive { spec, steps, format, timings, limits } => {
-            let t0 = std::time::Instant::now();
-            let out = if timings { derive_timed(&spec, &limits.limits())? } else { derive(&spec, &limits.limits())? };
-            let t_print = std::time::Instant::now();
-            let (d, e) = (&out.derivation, &out.equations);
-            let text = match (format, steps) {
-                (Fmt::Json, _) => {
-                    let v = report::json(d, e, &spec.display().to_string(), steps);
-                    serde_json::to_string_pretty(&v).map_err(|e| Failure { code: 1, message: e.to_string() })? + "\n"
+            let one = |spec: &Path| -> Result<String, Failure> {
+                let t0 = std::time::Instant::now();
+                let out = if timings { derive_timed(spec, &limits.limits())? } else { derive(spec, &limits.limits())? };
+                let t_print = std::time::Instant::now();
+                let (d, e) = (&out.derivation, &out.equations);
+                let text = match (format, steps) {
+                    (Fmt::Json, _) => {
+                        let v = report::json(d, e, &spec.display().to_string(), steps);
+                        serde_json::to_string_pretty(&v).map_err(|e| Failure { code: 1, message: e.to_string() })?
+                            + "\n"
+                    }
+                    (Fmt::Text, false) => report::equations_text(d, e, Style::Text),
+                    (Fmt::Latex, false) => report::equations_text(d, e, Style::Latex),
+                    (Fmt::Text, true) => report::steps_text(d, e, Style::Text),
+                    (Fmt::Latex, true) => report::steps_text(d, e, Style::Latex),
+                };
+                if timings {
+                    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+                    eprintln!(
+                        "timings: print {:.3} ms; total in process {:.3} ms",
+                        ms(t_print.elapsed()),
+                        ms(t0.elapsed())
+                    );
                 }
-                (Fmt::Text, false) => report::equations_text(d, e, Style::Text),
-                (Fmt::Latex, false) => report::equations_text(d, e, Style::Latex),
-                (Fmt::Text, true) => report::steps_text(d, e, Style::Text),
-                (Fmt::Latex, true) => report::steps_text(d, e, Style::Latex),
+                Ok(text)
             };
-            if timings {
-                let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
-                eprintln!(
-                    "timings: print {:.3} ms; total in process {:.3} ms",
-                    ms(t_print.elapsed()),
-                    ms(t0.elapsed())
-                );
+            if let [spec] = &spec[..] {
+                return one(spec);
             }
-            Ok(text)
+            // Several specs: every one is derived; the failures are reported after the others'
+            // output, with the worst exit code.
+            let (mut texts, mut failures) = (Vec::new(), Vec::<Failure>::new());
+            for p in &spec {
+                match one(p) {
+                    Ok(t) => texts.push(t),
+                    Err(f) => failures.push(f),
+                }
+            }
+            let text = match format {
+                // One JSON document: an array of the specs' objects.
+                Fmt::Json => {
+                    format!("[\n{}]\n", texts.iter().map(|t| t.trim_end()).collect::<Vec<_>>().join(",\n") + "\n")
+                }
+                _ => texts.join("\n"),
+            };
+            if failures.is_empty() {
+                return Ok(text);
+            }
+            if !texts.is_empty() {
+                write_stdout(&text)?;
+            }
+            let code = failures.iter().map(|f| f.code).max().unwrap_or(2);
+            let n = failures.len();
+            let mut message = failures.into_iter().map(|f| f.message).collect::<Vec<_>>().join("\n");
+            message += &format!("\nerror: {n} of {} specs failed; the others were printed", spec.len());
+            Err(Failure { code, message })
         }
         Cmd::Emit { spec, all, specs, out, math, flops, limits } => {
             // (clap's `requires` counts a flag's default `false` as given.)
@@ -663,21 +698,29 @@ fn main() -> ExitCode {
         }
     };
     match run(cli) {
-        Ok(text) => {
-            use std::io::Write;
-            let mut so = std::io::stdout().lock();
-            if let Err(e) = so.write_all(text.as_bytes()).and_then(|_| so.flush())
-                && e.kind() != std::io::ErrorKind::BrokenPipe
-            {
-                eprintln!("error: cannot write the output: {e}");
-                return ExitCode::from(1);
+        Ok(text) => match write_stdout(&text) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(f) => {
+                eprintln!("{}", f.message);
+                ExitCode::from(f.code)
             }
-            ExitCode::SUCCESS
-        }
+        },
         Err(f) => {
             eprintln!("{}", f.message);
             ExitCode::from(f.code)
         }
+    }
+}
+
+/// Writes a command's output to stdout; a reader that has gone (a closed pipe) is not an error.
+fn write_stdout(text: &str) -> Result<(), Failure> {
+    use std::io::Write;
+    let mut so = std::io::stdout().lock();
+    match so.write_all(text.as_bytes()).and_then(|_| so.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(Failure { code: 1, message: format!("error: cannot write the output: {e}") })
+        }
+        _ => Ok(()),
     }
 }
 

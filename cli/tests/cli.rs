@@ -32,6 +32,32 @@ fn derive_prints_one_grouped_equation_per_coordinate() {
     assert!(out.contains("\nwhere\n  a1 = "), "{out}");
 }
 
+/// `derive` of several specs prints each one's equations (JSON: an array of the one-spec
+/// objects); one that fails is reported on stderr with the worst exit code, and the others are
+/// still printed.
+#[test]
+fn derive_takes_several_specs_and_reports_each_failure() {
+    let one = |spec: &str, fmt: &str| stdout(&gyrodyn(&["derive", spec, "--format", fmt]));
+    let (a, b) = ("specs/single_gyro.yaml", "specs/passive_gimbal.yaml");
+    let o = gyrodyn(&["derive", a, b]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o), format!("{}\n{}", one(a, "text"), one(b, "text")));
+    let o = gyrodyn(&["derive", a, b, "--format", "json"]);
+    let all: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let each: Vec<serde_json::Value> = [a, b].iter().map(|s| serde_json::from_str(&one(s, "json")).unwrap()).collect();
+    assert_eq!(all, serde_json::Value::Array(each));
+    let bad = tmp("derive-bad.yaml", "name: bad\nhead: {}\n");
+    let o = gyrodyn(&["derive", a, &s(&bad), "/nonexistent/spec.yaml", b]);
+    assert_eq!(o.status.code(), Some(2), "the worst of 2 (a bad spec) and 1 (an unreadable file)");
+    assert_eq!(stdout(&o), format!("{}\n{}", one(a, "text"), one(b, "text")));
+    let err = stderr(&o);
+    assert!(
+        err.contains("derive-bad.yaml") && err.contains("/nonexistent/spec.yaml: error: cannot read the spec"),
+        "{err}"
+    );
+    assert!(err.ends_with("error: 2 of 4 specs failed; the others were printed\n"), "{err}");
+}
+
 /// The README's quick start shows the main job's whole output; it must be what the command prints.
 #[test]
 fn the_readme_quick_start_shows_what_derive_prints() {
