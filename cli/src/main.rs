@@ -26,6 +26,7 @@ mod params;
 mod replay;
 mod rig;
 mod rigfit;
+mod sine;
 mod size;
 mod states;
 mod table;
@@ -171,6 +172,20 @@ enum Cmd {
         args: size::SizeArgs,
         #[command(flatten)]
         limits: LimitArgs,
+    },
+    /// Write a planned exercise as a motion file: sinusoidal coordinates with their exact rates
+    /// and accelerations (for `replay` and `size` with `--derivatives none`).
+    Sine {
+        /// A coordinate's motion: `NAME=AMPLITUDE,FREQUENCY[,PHASE]` (rad or m, Hz, degrees);
+        /// repeat for several.
+        #[arg(long = "sine", value_name = "NAME=A,F[,P]", required = true)]
+        sines: Vec<String>,
+        /// How long (s).
+        #[arg(long)]
+        duration: f64,
+        /// Samples per second.
+        #[arg(long, default_value_t = 500.0)]
+        rate: f64,
     },
     /// Compare predicted with measured torque: lag by cross-correlation,
     /// offset from a static window, nRMSE, maximum error, plot.
@@ -605,6 +620,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
             let out = derive(&spec, &limits.limits())?;
             size::size(&out, &args)
         }
+        Cmd::Sine { sines, duration, rate } => sine::sine(&sines, duration, rate),
         Cmd::Compare(args) => {
             if let Some(plot) = &args.plot {
                 check_outputs(

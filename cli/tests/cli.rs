@@ -58,6 +58,43 @@ fn derive_takes_several_specs_and_reports_each_failure() {
     assert!(err.ends_with("error: 2 of 4 specs failed; the others were printed\n"), "{err}");
 }
 
+/// `sine` writes `A sin(2 pi f t + p)` with its exact derivatives (checked here by central
+/// differences of the written angle), and refuses what it cannot write.
+#[test]
+fn sine_writes_an_exercise_with_exact_derivatives() {
+    let o =
+        gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--sine", "theta=0.1,1.5,90", "--duration", "2", "--rate", "1000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = Csv::parse(&stdout(&o));
+    assert_eq!(csv.head, ["time", "phi", "phi_dot", "phi_ddot", "theta", "theta_dot", "theta_ddot"]);
+    assert_eq!(csv.rows.len(), 2001);
+    let (t, th) = (csv.col("time"), csv.col("theta"));
+    assert_eq!((t[1], t[2000]), (0.001, 2.0));
+    assert!((th[0] - 0.1).abs() < 1e-15, "a 90 degree phase starts at the crest");
+    for c in ["phi", "theta"] {
+        let (q, qd, qdd) = (csv.col(c), csv.col(&format!("{c}_dot")), csv.col(&format!("{c}_ddot")));
+        for i in 1..2000 {
+            let d = (q[i + 1] - q[i - 1]) / 0.002;
+            let dd = (q[i + 1] - 2.0 * q[i] + q[i - 1]) / 1e-6;
+            assert!((d - qd[i]).abs() < 1e-4 && (dd - qdd[i]).abs() < 1e-2, "{c} at {}", t[i]);
+        }
+    }
+    for (args, why) in [
+        (&["--sine", "phi=0.3"][..], "1 number(s) after `=`"),
+        (&["--sine", "phi=0.3,0"], "the frequency (Hz) must be positive"),
+        (&["--sine", "phi=x,1"], "the amplitude `x` is not a number"),
+        (&["--sine", "2phi=0.3,1"], "`2phi` is not a coordinate name"),
+        (&["--sine", "phi=0.3,1", "--sine", "phi=0.1,2"], "`phi` is given twice"),
+        (&["--sine", "phi=0.3,1", "--rate", "0"], "--rate 0: must be a positive sampling rate"),
+        (&["--sine", "phi=0.3,1", "--rate", "1e9"], "samples: at most 10000000"),
+    ] {
+        let duration = ["--duration", "1"];
+        let o = gyrodyn(&[&["sine"], &duration[..], args].concat());
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains(why) && o.stdout.is_empty(), "{args:?}: {}", stderr(&o));
+    }
+}
+
 /// The README's quick start shows the main job's whole output; it must be what the command prints.
 #[test]
 fn the_readme_quick_start_shows_what_derive_prints() {

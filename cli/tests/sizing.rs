@@ -17,6 +17,9 @@ const AMPLITUDE: f64 = 0.3;
 const SAMPLES: usize = 2001;
 const WINDOW_START_S: f64 = 2.0;
 
+/// The page's command for the exercise's motion file.
+const SINE: &str = "gyrodyn sine --sine phi=0.3,0.5 --duration 4 --rate 500";
+
 /// The springs swept (N m/rad) at the spec's damper; the spec's spring is 0.03.
 const SPRINGS: [f64; 7] = [0.0, 0.01, 0.02, 0.03, 0.05, 0.1, 0.3];
 
@@ -76,7 +79,15 @@ fn outcomes(dir: &std::path::Path, designs: &[(f64, f64)]) -> Vec<Outcome> {
 #[test]
 fn the_sizing_example_of_the_docs_is_reproduced() {
     let dir = tmpdir("sizing", "sweep");
-    std::fs::write(dir.join("head.csv"), head_roll_text(AMPLITUDE, SAMPLES, false)).unwrap();
+    // The exercise as the page makes it, `gyrodyn sine`, equal to the test's own head roll.
+    let o = gyrodyn(&SINE.split(' ').skip(1).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (made, own) = (Csv::parse(&stdout(&o)), Csv::parse(&head_roll_text(AMPLITUDE, SAMPLES, false)));
+    assert_eq!((&made.head, made.rows.len()), (&own.head, own.rows.len()));
+    for (a, b) in made.rows.iter().zip(&own.rows) {
+        assert!(a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-13), "{a:?} against {b:?}");
+    }
+    std::fs::write(dir.join("head.csv"), stdout(&o)).unwrap();
     let limit = 30f64.to_radians();
     let out = derive_file(&root().join("specs/passive_gimbal.yaml"), &Limits::default()).unwrap();
     let m = &out.derivation.model;
@@ -172,4 +183,5 @@ fn the_sizing_example_of_the_docs_is_reproduced() {
     let shown = docs.replace("\\\n", " ").split_whitespace().collect::<Vec<_>>().join(" ");
     let run = format!("gyrodyn {}", command("head.csv", &designs).join(" "));
     assert!(shown.contains(&run), "docs/sizing.md does not show the command of its table:\n{run}");
+    assert!(shown.contains(&format!("{SINE} > head.csv")), "docs/sizing.md does not show:\n{SINE} > head.csv");
 }
