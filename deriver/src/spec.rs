@@ -238,7 +238,7 @@ enum Check {
 }
 
 /// The distance (m) from the neck pivot within which a head's centre of mass or a gimbal's mount
-/// is implausible, unless exactly at it ([`Check::NearPivot`]).
+/// is implausible, unless exactly at it (a warning).
 pub const NEAR_PIVOT_M: f64 = 1e-3;
 
 /// The radii of gyration (m) a part of a head-worn device can have: a wheel of a few millimetres
