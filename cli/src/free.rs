@@ -23,9 +23,11 @@
 //! there would point outward; its torque is then the stop's load. (Release is checked at each
 //! step's start, so the time held is resolved to a step: with many contacts it adds up, 2.7 % over
 //! 57 contacts at 0.5 ms steps in a review.) With `--restitution e` a contact is a bounce
-//! instead: the step's overshoot is mirrored back inside and the velocity reversed, both scaled
-//! by `e`; when the push toward the stop would end all the bounces that follow within
-//! [`BOUNCE_REST_S`] the coordinate comes to rest there at once, as at an inelastic contact.
+//! instead: the step is integrated up to the earliest contact it passes (located by bisection on
+//! RK4 sub-steps, so coordinates that touch in the same step are resolved in turn), the velocity
+//! is reversed and scaled by `e` there, and the rest of the step is integrated from it; when the
+//! push toward the stop would end all the bounces that follow within [`BOUNCE_REST_S`] the
+//! coordinate comes to rest there at once, as at an inelastic contact.
 
 use crate::Failure;
 use crate::params::Torques;
@@ -60,6 +62,10 @@ pub fn step_per_rate(rate: f64, duration: f64) -> f64 {
 /// stop would all be over within this time (s) comes to rest at once (the bounces' total time,
 /// `2 e v / (a (1 - e))`, a geometric series, is finite: an inelastic limit).
 pub const BOUNCE_REST_S: f64 = 1e-3;
+
+/// With `--restitution`, the most contacts one integration step resolves: beyond, the coordinate
+/// comes to rest at its stop (bounces that fast are a coordinate at rest to the step's resolution).
+pub const MAX_BOUNCES_PER_STEP: usize = 64;
 
 /// The most integration steps one run may take: beyond, the free dynamics are too stiff for an
 /// explicit integrator at any reasonable cost.
@@ -166,9 +172,10 @@ pub struct StopArgs {
     #[arg(long)]
     pub stops: bool,
     /// With --stops: the stops' coefficient of restitution, from 0 (perfectly inelastic: at rest
-    /// at the stop) to 1 (elastic: the coordinate bounces back at its contact speed); a bounce
-    /// slower than the push toward the stop can undo within a step ends at rest there.
-    #[arg(long, default_value_t = 0.0, value_name = "E")]
+    /// at the stop) to 1 (elastic: the coordinate bounces back at its contact speed). Each
+    /// contact is located within its step; a coordinate comes to rest at its stop once the push
+    /// toward it would end all the following bounces within 1 ms.
+    #[arg(long, default_value_t = 0.0, value_name = "E", allow_negative_numbers = true)]
     pub restitution: f64,
 }
 
@@ -378,7 +385,73 @@ pub fn integrate(
                 Ok::<Vec<f64>, String>(y)
             };
             let before = y.clone();
-            y = rk4(&y, (w0, wh, w1), h, &held).map_err(|e| fail(t, e))?;
+            let e = stop_args.restitution;
+            if e > 0.0 {
+                // Bouncing stops: the step is integrated up to each contact in turn (the earliest
+                // of those the step passes, found by bisection on RK4 sub-steps), the velocity
+                // reversed and scaled by `e` there, and the rest of the step integrated from it.
+                // A coordinate comes to rest at its stop instead when the push toward it would
+                // end all the bounces that follow within BOUNCE_REST_S (they take
+                // 2 e v / (a (1 - e)) in all), when one flight would be shorter than a
+                // nanosecond, or after MAX_BOUNCES_PER_STEP contacts in one step.
+                let past = |y: &[f64], j: usize, held: &[Option<f64>]| {
+                    held[j].is_none() && limits[j].is_some_and(|(lo, hi)| y[j] > hi || y[j] < lo)
+                };
+                let (mut ys, mut wa, mut ts, mut left, mut events) = (y.clone(), w0, t, h, 0usize);
+                y = loop {
+                    let end = rk4(&ys, (wa, 0.5 * (wa + w1), w1), left, &held).map_err(|e| fail(ts, e))?;
+                    let crossing: Vec<usize> = (0..nf).filter(|&j| past(&end, j, &held)).collect();
+                    if crossing.is_empty() || !end.iter().all(|v| v.is_finite()) {
+                        break end;
+                    }
+                    let at = |f: f64| {
+                        let wf = wa + f * (w1 - wa);
+                        rk4(&ys, (wa, 0.5 * (wa + wf), wf), f * left, &held)
+                    };
+                    let mut first = (crossing[0], 1.0);
+                    for &j in &crossing {
+                        let (mut a, mut b) = (0.0, 1.0);
+                        for _ in 0..52 {
+                            let mid = 0.5 * (a + b);
+                            if past(&at(mid).map_err(|e| fail(ts, e))?, j, &held) {
+                                b = mid;
+                            } else {
+                                a = mid;
+                            }
+                        }
+                        if b < first.1 {
+                            first = (j, b);
+                        }
+                    }
+                    let (j, f) = first;
+                    let mut yc = at(f).map_err(|e| fail(ts, e))?;
+                    let (lo, hi) = limits[j].unwrap_or_default();
+                    let (stop, out) = if (yc[j] - hi).abs() <= (yc[j] - lo).abs() { (hi, 1.0) } else { (lo, -1.0) };
+                    let speed = yc[nf + j];
+                    let time = ts + f * left;
+                    impacts[j] += 1;
+                    impact_speed[j] = impact_speed[j].max(speed.abs());
+                    contacts[j].push(Contact { time, speed: speed.abs() });
+                    events += 1;
+                    (yc[j], yc[nf + j]) = (stop, -e * speed);
+                    let wc = wa + f * (w1 - wa);
+                    let toward = deriv(i, wc, &yc, &held).map_err(|e| fail(time, e))?[nf + j] * out;
+                    let flight = if toward > 0.0 { 2.0 * e * speed.abs() / toward } else { f64::INFINITY };
+                    if flight <= 1e-9
+                        || (e < 1.0 && flight <= BOUNCE_REST_S * (1.0 - e))
+                        || events >= MAX_BOUNCES_PER_STEP
+                    {
+                        held[j] = Some(stop);
+                        yc[nf + j] = 0.0;
+                    }
+                    (ys, wa, ts, left) = (yc, wc, time, left * (1.0 - f));
+                    if left <= 0.0 {
+                        break ys;
+                    }
+                };
+            } else {
+                y = rk4(&y, (w0, wh, w1), h, &held).map_err(|e| fail(t, e))?;
+            }
             if y.iter().any(|v| !v.is_finite()) {
                 return Err(fail(t, "the free motion diverged (not finite)".into()));
             }
@@ -412,35 +485,8 @@ pub fn integrate(
                     let speed = before[nf + j] + f * (y[nf + j] - before[nf + j]);
                     impact_speed[j] = impact_speed[j].max(speed.abs());
                     contacts[j].push(Contact { time: t + f * h, speed: speed.abs() });
-                    // A bounce: the step taken again to the contact, the velocity there
-                    // reversed and scaled by the restitution, the rest of the step from there;
-                    // unless the push toward the stop ends the bounces that follow within
-                    // BOUNCE_REST_S (they take 2 e v / (a (1 - e)) in all), or the rebound passes
-                    // the stop again within the step: then at rest.
-                    let e = stop_args.restitution;
-                    let bounce = |y: &mut Vec<f64>| -> Result<bool, String> {
-                        if e == 0.0 {
-                            return Ok(false);
-                        }
-                        let wc = w0 + f * (w1 - w0);
-                        let mut yc = rk4(&before, (w0, 0.5 * (w0 + wc), wc), f * h, &held)?;
-                        (yc[j], yc[nf + j]) = (stop, -e * yc[nf + j]);
-                        let toward = deriv(i, wc, &yc, &held)?[nf + j] * (stop - before[j]).signum();
-                        let v = yc[nf + j].abs() / e;
-                        if toward > 0.0 && e < 1.0 && 2.0 * e * v <= BOUNCE_REST_S * toward * (1.0 - e) {
-                            return Ok(false);
-                        }
-                        let after = rk4(&yc, (wc, 0.5 * (wc + w1), w1), (1.0 - f) * h, &held)?;
-                        if !(lo..=hi).contains(&after[j]) {
-                            return Ok(false);
-                        }
-                        *y = after;
-                        Ok(true)
-                    };
-                    if !bounce(&mut y).map_err(|e| fail(t, e))? {
-                        held[j] = Some(stop);
-                        (y[j], y[nf + j]) = (stop, 0.0);
-                    }
+                    held[j] = Some(stop);
+                    (y[j], y[nf + j]) = (stop, 0.0);
                 }
             }
         }
@@ -479,8 +525,8 @@ pub fn integrate(
             } else {
                 let bounce = if stop_args.restitution > 0.0 {
                     format!(
-                        " (with --restitution {}: a bounce each, at rest once a bounce is too slow to get clear)",
-                        stop_args.restitution
+                        " (with --restitution {}: a bounce each, at rest once the bounces would die out within 1 ms)",
+                        crate::numbers::sig4(stop_args.restitution)
                     )
                 } else {
                     String::new()

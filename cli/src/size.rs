@@ -222,7 +222,7 @@ fn designs(out: &Output, a: &SizeArgs, base: &Resolved, table: &Table) -> Result
             "error: the grid of --sweep has {} designs (plus {} --design): at most {MAX_DESIGNS} per run; split the sweep",
             grid.map_or_else(
                 || format!("{} (more than 2^64)", sizes.join(" x ")),
-                |g| format!("{} = {g}", sizes.join(" x "))
+                |g| if sizes.len() == 1 { g.to_string() } else { format!("{} = {g}", sizes.join(" x ")) }
             ),
             singles.len()
         )));

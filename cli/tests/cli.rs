@@ -58,6 +58,53 @@ fn derive_takes_several_specs_and_reports_each_failure() {
     assert!(err.ends_with("error: 2 of 4 specs failed; the others were printed\n"), "{err}");
 }
 
+/// Two gimbals that touch their stops in the same integration steps (five_gyro's forehead and
+/// back units under a pure pitch mirror each other) bounce each in turn: equal and opposite
+/// throughout and never past their limits (the second's bounce had undone the first's).
+#[test]
+fn bouncing_stops_resolve_gimbals_that_touch_together() {
+    let mut text = String::from("time,psi,psi_dot,psi_ddot,theta,theta_dot,theta_ddot,phi,phi_dot,phi_ddot");
+    for c in ["alpha_C", "alpha_L", "alpha_R"] {
+        text += &format!(",{c},{c}_dot,{c}_ddot");
+    }
+    text.push('\n');
+    for i in 0..1001 {
+        let t = i as f64 * 0.002;
+        let (p, pd, pdd) = head_roll(0.3, t);
+        text += &format!("{t:.3},0,0,0,{p:.15e},{pd:.15e},{pdd:.15e},0,0,0{}\n", ",0,0,0".repeat(3));
+    }
+    let motion = s(&tmp("pitch-fb.csv", &text));
+    let limit = 30f64.to_radians();
+    for e in ["0.5", "1"] {
+        let o = gyrodyn(&[
+            "replay",
+            "specs/five_gyro.yaml",
+            "--motion",
+            &motion,
+            "--derivatives",
+            "none",
+            "--free",
+            "alpha_F",
+            "--free",
+            "alpha_B",
+            "--stops",
+            "--restitution",
+            e,
+            "--with-states",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let csv = Csv::parse(&stdout(&o));
+        let (f, b) = (csv.col("alpha_F"), csv.col("alpha_B"));
+        assert!(f.iter().zip(&b).all(|(f, b)| (f + b).abs() < 1e-12), "e {e}: the mirrored gimbals differ");
+        assert!(f.iter().all(|x| x.abs() <= limit + 1e-12), "e {e}: past the stop");
+        let err = stderr(&o);
+        let counts: Vec<&str> = err.lines().filter(|l| l.contains("reaches its stops")).collect();
+        assert_eq!(counts.len(), 2, "{}", stderr(&o));
+        let n = |l: &str| l.split(" time(s)").next().unwrap().rsplit(' ').next().unwrap().to_string();
+        assert!(n(counts[0]) == n(counts[1]) && n(counts[0]) != "0", "{counts:?}");
+    }
+}
+
 /// `sine` writes `A sin(2 pi f t + p)` with its exact derivatives (checked here by central
 /// differences of the written angle), and refuses what it cannot write.
 #[test]
@@ -616,7 +663,7 @@ fn check_free_gimbal(spec: &str, input: &Path, extra: &[&str], amplitude: f64, b
     // (Bounces never reset the error as a hold does: the integrator's budget, 1e-3 of the run's
     // phase, is the bound there; scipy's DOP853 with stop events puts 0.5 within 5e-6 rad of its
     // answer and elastic stops, 35 bounces in 2 s, within 2e-4.)
-    let tol = if e > 0.0 { 1e-3 } else { 1e-4 };
+    let tol = 1e-4;
     assert!(
         worst < tol * (peak + 1e-3),
         "{spec} {extra:?}: gimbal angle against the gimbal equation: {worst:e} of {peak}"
