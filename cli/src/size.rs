@@ -116,6 +116,12 @@ struct Settings {
 }
 
 impl Settings {
+    /// Whether every design sets wheel `c`'s spin rate (`None`: no design can).
+    fn sets_everywhere(&self, rows: &[Design], c: usize) -> Option<bool> {
+        let k = self.what.iter().position(|w| *w == Setting::SpinRate(c))?;
+        Some(rows.iter().all(|r| r.values[k].is_some()))
+    }
+
     /// The column of `name` (given by `flag` in `arg`), added if new: a parameter, or a wheel's
     /// spin rate `<spin>_dot`; any other name is an error.
     fn column(
@@ -363,140 +369,16 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
         )));
     }
     let (settings, rows) = designs(out, a, &base, &table)?;
-    // Every design's parameter values, checked as `--set` checks them, before any run.
-    let mut notes: Vec<String> = Vec::new();
-    let mut values = Vec::with_capacity(rows.len());
-    for row in &rows {
-        let set: Vec<String> = row
-            .values
-            .iter()
-            .enumerate()
-            .filter_map(|(k, v)| match (v, &settings.what[k]) {
-                (Some(v), Setting::Param(_)) => Some(format!("{}={v}", settings.names[k])),
-                _ => None,
-            })
-            .collect();
-        let (v, n) = crate::states::overrides(out, base.values.clone(), &base.groups, &set, row.flag)?;
-        for n in n {
-            if !notes.contains(&n) {
-                notes.push(n);
-            }
-        }
-        values.push(v);
-    }
-    // A wheel's rate given by the designs, per spin coordinate: `Some(true)` when every design
-    // sets it.
-    let set_by_all = |c: usize| {
-        settings
-            .what
-            .iter()
-            .position(|w| *w == Setting::SpinRate(c))
-            .map(|k| rows.iter().all(|r| r.values[k].is_some()))
-    };
-    // A wheel with no column in the file and no nominal speed runs at the designs' rates, so
-    // every design must set it.
-    let mut standin = Vec::new();
-    for &c in &spins {
-        let n = &m.coords[c].name;
-        let in_file = [n.clone(), format!("{n}_dot")].iter().any(|col| table.index(col).is_some());
-        if in_file || m.coords[c].nominal_rate.is_some() {
-            continue;
-        }
-        match set_by_all(c) {
-            Some(true) => standin.push(c),
-            Some(false) => {
-                let k = settings.what.iter().position(|w| *w == Setting::SpinRate(c)).unwrap_or(0);
-                let row = rows.iter().find(|r| r.values[k].is_none()).map_or(String::new(), |r| describe(&settings, r));
-                return Err(Failure::input(format!(
-                    "error: the design {row} does not set `{n}_dot`, and neither {file} (no `{n}` or `{n}_dot` column) nor the spec (no `speed`) gives the wheel's rate: set it in every --design"
-                )));
-            }
-            None => {}
-        }
-    }
-    // The rpm a spec gives its speed in, typed as a rate (rad/s).
-    for (k, w) in settings.what.iter().enumerate() {
-        let Setting::SpinRate(c) = *w else { continue };
-        let Some(nominal) = m.coords[c].nominal_rate.filter(|r| *r != 0.0) else { continue };
-        for r in &rows {
-            if let Some(v) = r.values[k].filter(|v| v.abs() > 5.0 * nominal.abs()) {
-                notes.push(format!(
-                    "warning: {} `{}={v}` is {} times the spec's speed {} rad/s: spin rates are rad/s ({v} rpm would be {} rad/s)",
-                    r.flag,
-                    settings.names[k],
-                    sig4(v / nominal),
-                    sig4(nominal),
-                    sig4(v * std::f64::consts::PI / 30.0)
-                ));
-            }
-        }
-    }
+    let (values, mut notes) = design_values(out, &settings, &rows, &base)?;
+    let standin = wheel_stand_ins(m, &table, &spins, &settings, &rows)?;
+    notes.extend(rpm_slips(m, &settings, &rows));
     for n in &notes {
         eprintln!("{n}");
     }
     let skipped: Vec<usize> = free.iter().chain(&standin).copied().collect();
     let mut mo = motion_states(&table, out, &a.deriv, &skipped)?;
-    for n in &mo.notes {
-        // (A wheel every design runs at its own rate does not run at the spec's.)
-        let replaced = spins
-            .iter()
-            .any(|&c| set_by_all(c) == Some(true) && n.starts_with(&format!("note: `{}` is not in", m.coords[c].name)));
-        if !replaced {
-            eprintln!("{n}");
-        }
-    }
-    mo.notes.clear();
-    for (k, w) in settings.what.iter().enumerate() {
-        let Setting::SpinRate(c) = *w else { continue };
-        let n = &m.coords[c].name;
-        let Some(col) = [n.clone(), format!("{n}_dot")].into_iter().find(|col| table.index(col).is_some()) else {
-            continue;
-        };
-        let which = if set_by_all(c) == Some(true) {
-            "the wheel runs at each design's constant rate".to_string()
-        } else {
-            "the designs that set it run the wheel at that constant rate, the others as the file gives".to_string()
-        };
-        eprintln!("note: {file}: `{}` replaces the file's `{col}`: {which}", settings.names[k]);
-    }
-    // The window.
-    let (t0, t1) = (mo.time[0], mo.time[mo.time.len() - 1]);
-    let (from, to) = (a.from.unwrap_or(t0), a.to.unwrap_or(t1));
-    for (flag, v) in [("--from", from), ("--to", to)] {
-        if !v.is_finite() || v < t0 - 1e-9 || v > t1 + 1e-9 {
-            return Err(Failure::input(format!(
-                "error: {flag} {v}: outside the motion, which runs from {t0} to {t1} s ({file})"
-            )));
-        }
-    }
-    let window: Vec<usize> =
-        (0..mo.time.len()).filter(|&i| mo.time[i] >= from - 1e-9 && mo.time[i] <= to + 1e-9).collect();
-    if from >= to || window.len() < 3 {
-        let what = if a.from.is_none() && a.to.is_none() {
-            format!("{file} holds {} sample(s)", window.len())
-        } else {
-            format!("--from {from} --to {to}: the window holds {} sample(s) of {file}", window.len())
-        };
-        return Err(Failure::input(format!("error: {what}; the analysis needs at least 3 (and --from before --to)")));
-    }
-    let edge = a.deriv.edge_s(crate::replay::sample_dt(&mo.time));
-    if edge > 0.0 && t1 - t0 <= 2.0 * edge {
-        eprintln!(
-            "warning: {file}: the smoother's start-up at the file's ends ({edge:.3} s at each) covers the whole motion ({:.3} s): every torque carries it; record longer, or use a higher --cutoff (its start-up is 4 / cutoff s) or a shorter Savitzky-Golay --window",
-            t1 - t0
-        );
-    } else if edge > 0.0 && (from < t0 + edge - 1e-9 || to > t1 - edge + 1e-9) {
-        eprintln!(
-            "warning: the window {from}..{to} s includes the smoother's start-up at the file's ends (the first and last {edge:.3} s): give --from and --to inside {:.3}..{:.3} s, or motion with its derivatives (--derivatives none)",
-            t0 + edge,
-            t1 - edge
-        );
-    }
-    if !free.is_empty() && a.from.is_none() {
-        eprintln!(
-            "note: the free coordinates start at rest, so their first swing carries a start transient; to judge the steady swing, start the window later (--from)"
-        );
-    }
+    print_spin_notes(m, &table, &std::mem::take(&mut mo.notes), &spins, &settings, &rows);
+    let (from, to, window) = analysis_window(&mo, a, &file, !free.is_empty())?;
     // The prescribed coordinates analysed: every one but the wheels (one held still still
     // carries the wheel's torque, which its motor or the neck must hold).
     let head: Vec<usize> = (0..m.coords.len()).filter(|c| !free.contains(c) && !spins.contains(c)).collect();
@@ -540,50 +422,9 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
                 None => warnings.push((n, vec![d.clone()])),
             }
         }
-        let free_out = free
-            .iter()
-            .enumerate()
-            .map(|(j, &f)| {
-                let peak = window.iter().map(|&i| spun.q[f][i].abs()).fold(0.0, f64::max);
-                let (contacts, fastest, load) = if fr.held.is_empty() {
-                    (0, None, None)
-                } else {
-                    let cs: Vec<_> =
-                        fr.contacts[j].iter().filter(|c| c.time >= from - 1e-9 && c.time <= to + 1e-9).collect();
-                    let fastest = cs.iter().map(|c| c.speed).reduce(f64::max);
-                    let load = window.iter().filter(|&&i| fr.held[j][i]).map(|&i| tau[f][i].abs()).reduce(f64::max);
-                    (cs.len(), fastest, load)
-                };
-                FreeOutcome { peak, contacts, fastest, load }
-            })
-            .collect();
-        let head_out = head
-            .iter()
-            .map(|&p| {
-                let mut g: Vec<f64> = window.iter().map(|&i| tau[p][i] - tau_stopped[p][i]).collect();
-                // A difference at rounding level is no gyroscopic torque (one about the gimbal's
-                // own axis, say): zero, not 1e-17 N m with a fit to its noise.
-                let scale = rms(window.iter().map(|&i| tau[p][i])).max(rms(window.iter().map(|&i| tau_stopped[p][i])));
-                if rms(g.iter().copied()) <= ROUNDING * scale {
-                    g.iter_mut().for_each(|x| *x = 0.0);
-                }
-                let qd: Vec<f64> = window.iter().map(|&i| spun.qd[p][i]).collect();
-                let qdd: Vec<f64> = window.iter().map(|&i| spun.qdd[p][i]).collect();
-                let (damping, inertia, mut unexplained) = fit2(&g, &qd, &qdd);
-                if qd.iter().all(|v| *v == 0.0) {
-                    // Held still: nothing to fit, nothing explained or unexplained.
-                    unexplained = None;
-                }
-                HeadOutcome {
-                    torque_rms: rms(window.iter().map(|&i| tau[p][i])),
-                    gyro_rms: rms(g.iter().copied()),
-                    damping,
-                    inertia,
-                    unexplained,
-                    power: g.iter().zip(&qd).map(|(g, v)| g * v).sum::<f64>() / g.len() as f64,
-                }
-            })
-            .collect();
+        let free_out =
+            (0..free.len()).map(|j| free_outcome(&fr, j, free[j], &spun, &tau, &window, (from, to))).collect();
+        let head_out = head.iter().map(|&p| head_outcome(p, &spun, &tau, &tau_stopped, &window)).collect();
         outcomes.push(Outcome { free: free_out, head: head_out });
     }
     for (w, ds) in &warnings {
@@ -595,10 +436,225 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
             eprintln!("{w} (design{} {})", if ds.len() == 1 { "" } else { "s" }, ds.join("; "));
         }
     }
+    let report = Report { out, settings: &settings, rows: &rows, free: &free, head: &head, stops: a.stops.stops };
     Ok(match a.format {
-        SizeFormat::Csv => csv(m, &settings, &rows, &free, &head, a.stops.stops, &outcomes),
-        SizeFormat::Markdown => markdown(out, &settings, &rows, &free, &head, a.stops.stops, &outcomes),
+        SizeFormat::Csv => report.csv(&outcomes),
+        SizeFormat::Markdown => report.markdown(&outcomes),
     })
+}
+
+/// Every design's parameter values, checked as `--set` checks them (before any run), and the
+/// notes and warnings of those checks, each once.
+fn design_values(
+    out: &Output,
+    settings: &Settings,
+    rows: &[Design],
+    base: &Resolved,
+) -> Result<(Vec<Vec<f64>>, Vec<String>), Failure> {
+    let mut notes: Vec<String> = Vec::new();
+    let mut values = Vec::with_capacity(rows.len());
+    for row in rows {
+        let set: Vec<String> = row
+            .values
+            .iter()
+            .enumerate()
+            .filter_map(|(k, v)| match (v, &settings.what[k]) {
+                (Some(v), Setting::Param(_)) => Some(format!("{}={v}", settings.names[k])),
+                _ => None,
+            })
+            .collect();
+        let (v, n) = crate::states::overrides(out, base.values.clone(), &base.groups, &set, row.flag)?;
+        for n in n {
+            if !notes.contains(&n) {
+                notes.push(n);
+            }
+        }
+        values.push(v);
+    }
+    Ok((values, notes))
+}
+
+/// The wheels with no column in the motion file and no nominal speed, which run at the designs'
+/// rates; an error when a design does not set one.
+fn wheel_stand_ins(
+    m: &Model,
+    table: &Table,
+    spins: &[usize],
+    settings: &Settings,
+    rows: &[Design],
+) -> Result<Vec<usize>, Failure> {
+    let mut standin = Vec::new();
+    for &c in spins {
+        let n = &m.coords[c].name;
+        let in_file = [n.clone(), format!("{n}_dot")].iter().any(|col| table.index(col).is_some());
+        if in_file || m.coords[c].nominal_rate.is_some() {
+            continue;
+        }
+        match settings.sets_everywhere(rows, c) {
+            Some(true) => standin.push(c),
+            Some(false) => {
+                let k = settings.what.iter().position(|w| *w == Setting::SpinRate(c)).unwrap_or(0);
+                let row = rows.iter().find(|r| r.values[k].is_none()).map_or(String::new(), |r| describe(settings, r));
+                return Err(Failure::input(format!(
+                    "error: the design {row} does not set `{n}_dot`, and neither {} (no `{n}` or `{n}_dot` column) nor the spec (no `speed`) gives the wheel's rate: set it in every --design",
+                    table.file
+                )));
+            }
+            None => {}
+        }
+    }
+    Ok(standin)
+}
+
+/// Warnings for spin rates more than 5 times the spec's speed: the rpm a spec gives its speed
+/// in, typed as a rate (rad/s).
+fn rpm_slips(m: &Model, settings: &Settings, rows: &[Design]) -> Vec<String> {
+    let mut notes = Vec::new();
+    for (k, w) in settings.what.iter().enumerate() {
+        let Setting::SpinRate(c) = *w else { continue };
+        let Some(nominal) = m.coords[c].nominal_rate.filter(|r| *r != 0.0) else { continue };
+        for r in rows {
+            if let Some(v) = r.values[k].filter(|v| v.abs() > 5.0 * nominal.abs()) {
+                notes.push(format!(
+                    "warning: {} `{}={v}` is {} times the spec's speed {} rad/s: spin rates are rad/s ({v} rpm would be {} rad/s)",
+                    r.flag,
+                    settings.names[k],
+                    sig4(v / nominal),
+                    sig4(nominal),
+                    sig4(v * std::f64::consts::PI / 30.0)
+                ));
+            }
+        }
+    }
+    notes
+}
+
+/// Prints the motion's notes (but "runs at the spec's nominal rate" for a wheel every design
+/// runs at its own rate), and a note for each spin rate the designs set over the file's.
+fn print_spin_notes(
+    m: &Model,
+    table: &Table,
+    motion_notes: &[String],
+    spins: &[usize],
+    settings: &Settings,
+    rows: &[Design],
+) {
+    for n in motion_notes {
+        let replaced = spins.iter().any(|&c| {
+            settings.sets_everywhere(rows, c) == Some(true)
+                && n.starts_with(&format!("note: `{}` is not in", m.coords[c].name))
+        });
+        if !replaced {
+            eprintln!("{n}");
+        }
+    }
+    for (k, w) in settings.what.iter().enumerate() {
+        let Setting::SpinRate(c) = *w else { continue };
+        let n = &m.coords[c].name;
+        let Some(col) = [n.clone(), format!("{n}_dot")].into_iter().find(|col| table.index(col).is_some()) else {
+            continue;
+        };
+        let which = if settings.sets_everywhere(rows, c) == Some(true) {
+            "the wheel runs at each design's constant rate".to_string()
+        } else {
+            "the designs that set it run the wheel at that constant rate, the others as the file gives".to_string()
+        };
+        eprintln!("note: {}: `{}` replaces the file's `{col}`: {which}", table.file, settings.names[k]);
+    }
+}
+
+/// The analysed window `--from`..`--to` (the whole motion by default): its ends and its
+/// samples, checked (inside the motion, at least 3 samples); warnings when it holds the
+/// smoother's start-up, and a note on the free coordinates' start transient.
+fn analysis_window(mo: &Motion, a: &SizeArgs, file: &str, has_free: bool) -> Result<(f64, f64, Vec<usize>), Failure> {
+    let (t0, t1) = (mo.time[0], mo.time[mo.time.len() - 1]);
+    let (from, to) = (a.from.unwrap_or(t0), a.to.unwrap_or(t1));
+    for (flag, v) in [("--from", from), ("--to", to)] {
+        if !v.is_finite() || v < t0 - 1e-9 || v > t1 + 1e-9 {
+            return Err(Failure::input(format!(
+                "error: {flag} {v}: outside the motion, which runs from {t0} to {t1} s ({file})"
+            )));
+        }
+    }
+    let window: Vec<usize> =
+        (0..mo.time.len()).filter(|&i| mo.time[i] >= from - 1e-9 && mo.time[i] <= to + 1e-9).collect();
+    if from >= to || window.len() < 3 {
+        let what = if a.from.is_none() && a.to.is_none() {
+            format!("{file} holds {} sample(s)", window.len())
+        } else {
+            format!("--from {from} --to {to}: the window holds {} sample(s) of {file}", window.len())
+        };
+        return Err(Failure::input(format!("error: {what}; the analysis needs at least 3 (and --from before --to)")));
+    }
+    let edge = a.deriv.edge_s(crate::replay::sample_dt(&mo.time));
+    if edge > 0.0 && t1 - t0 <= 2.0 * edge {
+        eprintln!(
+            "warning: {file}: the smoother's start-up at the file's ends ({edge:.3} s at each) covers the whole motion ({:.3} s): every torque carries it; record longer, or use a higher --cutoff (its start-up is 4 / cutoff s) or a shorter Savitzky-Golay --window",
+            t1 - t0
+        );
+    } else if edge > 0.0 && (from < t0 + edge - 1e-9 || to > t1 - edge + 1e-9) {
+        eprintln!(
+            "warning: the window {from}..{to} s includes the smoother's start-up at the file's ends (the first and last {edge:.3} s): give --from and --to inside {:.3}..{:.3} s, or motion with its derivatives (--derivatives none)",
+            t0 + edge,
+            t1 - edge
+        );
+    }
+    if has_free && a.from.is_none() {
+        eprintln!(
+            "note: the free coordinates start at rest, so their first swing carries a start transient; to judge the steady swing, start the window later (--from)"
+        );
+    }
+    Ok((from, to, window))
+}
+
+/// A free coordinate's outcome over the window: its largest swing and, with stops, its
+/// contacts in the window (`from`, `to`), the fastest, and the largest load while held.
+fn free_outcome(
+    fr: &FreeRun,
+    j: usize,
+    f: usize,
+    spun: &Motion,
+    tau: &[Vec<f64>],
+    window: &[usize],
+    (from, to): (f64, f64),
+) -> FreeOutcome {
+    let peak = window.iter().map(|&i| spun.q[f][i].abs()).fold(0.0, f64::max);
+    let (contacts, fastest, load) = if fr.held.is_empty() {
+        (0, None, None)
+    } else {
+        let cs: Vec<_> = fr.contacts[j].iter().filter(|c| c.time >= from - 1e-9 && c.time <= to + 1e-9).collect();
+        let fastest = cs.iter().map(|c| c.speed).reduce(f64::max);
+        let load = window.iter().filter(|&&i| fr.held[j][i]).map(|&i| tau[f][i].abs()).reduce(f64::max);
+        (cs.len(), fastest, load)
+    };
+    FreeOutcome { peak, contacts, fastest, load }
+}
+
+/// Prescribed coordinate `p`'s outcome over the window: its torque, the wheels' part of it
+/// (`tau - tau_stopped`), that part's damping/inertia fit and the mean power it takes.
+fn head_outcome(p: usize, spun: &Motion, tau: &[Vec<f64>], tau_stopped: &[Vec<f64>], window: &[usize]) -> HeadOutcome {
+    let mut g: Vec<f64> = window.iter().map(|&i| tau[p][i] - tau_stopped[p][i]).collect();
+    // A difference at rounding level is no gyroscopic torque (one about the gimbal's own axis,
+    // say): zero, not 1e-17 N m with a fit to its noise.
+    let scale = rms(window.iter().map(|&i| tau[p][i])).max(rms(window.iter().map(|&i| tau_stopped[p][i])));
+    if rms(g.iter().copied()) <= ROUNDING * scale {
+        g.iter_mut().for_each(|x| *x = 0.0);
+    }
+    let qd: Vec<f64> = window.iter().map(|&i| spun.qd[p][i]).collect();
+    let qdd: Vec<f64> = window.iter().map(|&i| spun.qdd[p][i]).collect();
+    let (damping, inertia, mut unexplained) = fit2(&g, &qd, &qdd);
+    if qd.iter().all(|v| *v == 0.0) {
+        // Held still: nothing to fit, nothing explained or unexplained.
+        unexplained = None;
+    }
+    HeadOutcome {
+        torque_rms: rms(window.iter().map(|&i| tau[p][i])),
+        gyro_rms: rms(g.iter().copied()),
+        damping,
+        inertia,
+        unexplained,
+        power: g.iter().zip(&qd).map(|(g, v)| g * v).sum::<f64>() / g.len() as f64,
+    }
 }
 
 /// A design as `name=value, ...` for messages.
@@ -624,133 +680,141 @@ fn number_cell(x: f64) -> String {
     if x == 0.0 || (1e-3..1e6).contains(&x.abs()) { x.to_string() } else { format!("{x:e}") }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn csv(
-    m: &Model,
-    st: &Settings,
-    rows: &[Design],
-    free: &[usize],
-    head: &[usize],
+/// What the output tables are made of: the designs, the free coordinates and the analysed
+/// prescribed ones.
+struct Report<'a> {
+    out: &'a Output,
+    settings: &'a Settings,
+    rows: &'a [Design],
+    free: &'a [usize],
+    head: &'a [usize],
     stops: bool,
-    outcomes: &[Outcome],
-) -> String {
-    let mut cols: Vec<String> = st.names.clone();
-    for &f in free {
-        let n = &m.coords[f].name;
-        cols.push(format!("peak_{n}"));
-        if has_stops(m, f, stops) {
-            cols.extend([format!("contacts_{n}"), format!("fastest_contact_{n}"), format!("largest_stop_load_{n}")]);
-        }
-    }
-    for &p in head {
-        let n = &m.coords[p].name;
-        cols.extend(
-            ["torque_rms", "gyro_rms", "damping", "inertia", "unexplained", "power"].map(|c| format!("{c}_{n}")),
-        );
-    }
-    let mut s = cols.join(",") + "\n";
-    let opt = |v: Option<f64>| v.map_or(String::new(), number_cell);
-    for (row, o) in rows.iter().zip(outcomes) {
-        let mut cells: Vec<String> = (0..st.names.len()).map(|k| opt(value(st, row, k))).collect();
-        for (fo, &f) in o.free.iter().zip(free) {
-            cells.push(number_cell(fo.peak));
-            if has_stops(m, f, stops) {
-                cells.extend([fo.contacts.to_string(), opt(fo.fastest), opt(fo.load)]);
-            }
-        }
-        for h in &o.head {
-            cells.extend([
-                number_cell(h.torque_rms),
-                number_cell(h.gyro_rms),
-                opt(h.damping),
-                opt(h.inertia),
-                opt(h.unexplained),
-                number_cell(h.power),
-            ]);
-        }
-        let _ = writeln!(s, "{}", cells.join(","));
-    }
-    s
 }
 
-#[allow(clippy::too_many_arguments)]
-fn markdown(
-    out: &Output,
-    st: &Settings,
-    rows: &[Design],
-    free: &[usize],
-    head: &[usize],
-    stops: bool,
-    outcomes: &[Outcome],
-) -> String {
-    let m = &out.derivation.model;
-    let units = |c: usize| -> [&str; 5] {
-        // position, rate, force, damping, inertia
-        if m.coords[c].is_revolute() {
-            ["deg", "rad/s", "N m", "N m s/rad", "kg m^2"]
-        } else {
-            ["m", "m/s", "N", "N s/m", "kg"]
-        }
-    };
-    let mut cols: Vec<String> = Vec::new();
-    for (k, name) in st.names.iter().enumerate() {
-        let unit = match st.what[k] {
-            Setting::Param(i) => gyrodyn_deriver::report::si_unit(m, i),
-            Setting::SpinRate(c) => units(c)[1].to_string(),
-        };
-        cols.push(format!("{name} ({unit})"));
-    }
-    for &f in free {
-        let (n, u) = (&m.coords[f].name, units(f));
-        cols.push(format!("{n}: peak ({})", u[0]));
-        if has_stops(m, f, stops) {
-            cols.extend([
-                format!("{n}: stop contacts"),
-                format!("{n}: fastest contact ({})", u[1]),
-                format!("{n}: largest stop load ({})", u[2]),
-            ]);
-        }
-    }
-    for &p in head {
-        let (n, u) = (&m.coords[p].name, units(p));
-        cols.extend([
-            format!("{n}: tau rms ({})", u[2]),
-            format!("{n}: gyroscopic tau rms ({})", u[2]),
-            format!("{n}: damping c ({})", u[3]),
-            format!("{n}: apparent inertia J ({})", u[4]),
-            format!("{n}: unexplained"),
-            format!("{n}: power taken (W)"),
-        ]);
-    }
-    let mut s = format!("| {} |\n|{}\n", cols.join(" | "), "---|".repeat(cols.len()));
-    let opt = |v: Option<f64>| v.map_or("—".to_string(), sig4);
-    for (row, o) in rows.iter().zip(outcomes) {
-        let mut cells: Vec<String> =
-            (0..st.names.len()).map(|k| value(st, row, k).map_or("file".to_string(), |v| v.to_string())).collect();
-        for (fo, &f) in o.free.iter().zip(free) {
-            cells.push(if m.coords[f].is_revolute() { format!("{:.1}", fo.peak.to_degrees()) } else { sig4(fo.peak) });
+impl Report<'_> {
+    /// The CSV table: SI values at full precision, empty cells where there is nothing.
+    fn csv(&self, outcomes: &[Outcome]) -> String {
+        let Report { out, settings: st, rows, free, head, stops } = *self;
+        let m = &out.derivation.model;
+        let mut cols: Vec<String> = st.names.clone();
+        for &f in free {
+            let n = &m.coords[f].name;
+            cols.push(format!("peak_{n}"));
             if has_stops(m, f, stops) {
-                cells.extend([
-                    fo.contacts.to_string(),
-                    opt(fo.fastest),
-                    match fo.load {
-                        None if fo.contacts > 0 => "between samples".to_string(),
-                        l => opt(l),
-                    },
+                cols.extend([
+                    format!("contacts_{n}"),
+                    format!("fastest_contact_{n}"),
+                    format!("largest_stop_load_{n}"),
                 ]);
             }
         }
-        for h in &o.head {
-            cells.extend([
-                sig4(h.torque_rms),
-                sig4(h.gyro_rms),
-                opt(h.damping),
-                opt(h.inertia),
-                h.unexplained.map_or("—".to_string(), |u| format!("{} %", significant(100.0 * u, 3))),
-                sig4(h.power),
+        for &p in head {
+            let n = &m.coords[p].name;
+            cols.extend(
+                ["torque_rms", "gyro_rms", "damping", "inertia", "unexplained", "power"].map(|c| format!("{c}_{n}")),
+            );
+        }
+        let mut s = cols.join(",") + "\n";
+        let opt = |v: Option<f64>| v.map_or(String::new(), number_cell);
+        for (row, o) in rows.iter().zip(outcomes) {
+            let mut cells: Vec<String> = (0..st.names.len()).map(|k| opt(value(st, row, k))).collect();
+            for (fo, &f) in o.free.iter().zip(free) {
+                cells.push(number_cell(fo.peak));
+                if has_stops(m, f, stops) {
+                    cells.extend([fo.contacts.to_string(), opt(fo.fastest), opt(fo.load)]);
+                }
+            }
+            for h in &o.head {
+                cells.extend([
+                    number_cell(h.torque_rms),
+                    number_cell(h.gyro_rms),
+                    opt(h.damping),
+                    opt(h.inertia),
+                    opt(h.unexplained),
+                    number_cell(h.power),
+                ]);
+            }
+            let _ = writeln!(s, "{}", cells.join(","));
+        }
+        s
+    }
+
+    /// The Markdown table: units in the headers, 4 significant digits.
+    fn markdown(&self, outcomes: &[Outcome]) -> String {
+        let Report { out, settings: st, rows, free, head, stops } = *self;
+        let m = &out.derivation.model;
+        let units = |c: usize| -> [&str; 5] {
+            // position, rate, force, damping, inertia
+            if m.coords[c].is_revolute() {
+                ["deg", "rad/s", "N m", "N m s/rad", "kg m^2"]
+            } else {
+                ["m", "m/s", "N", "N s/m", "kg"]
+            }
+        };
+        let mut cols: Vec<String> = Vec::new();
+        for (k, name) in st.names.iter().enumerate() {
+            let unit = match st.what[k] {
+                Setting::Param(i) => gyrodyn_deriver::report::si_unit(m, i),
+                Setting::SpinRate(c) => units(c)[1].to_string(),
+            };
+            cols.push(format!("{name} ({unit})"));
+        }
+        for &f in free {
+            let (n, u) = (&m.coords[f].name, units(f));
+            cols.push(format!("{n}: peak ({})", u[0]));
+            if has_stops(m, f, stops) {
+                cols.extend([
+                    format!("{n}: stop contacts"),
+                    format!("{n}: fastest contact ({})", u[1]),
+                    format!("{n}: largest stop load ({})", u[2]),
+                ]);
+            }
+        }
+        for &p in head {
+            let (n, u) = (&m.coords[p].name, units(p));
+            cols.extend([
+                format!("{n}: tau rms ({})", u[2]),
+                format!("{n}: gyroscopic tau rms ({})", u[2]),
+                format!("{n}: damping c ({})", u[3]),
+                format!("{n}: apparent inertia J ({})", u[4]),
+                format!("{n}: unexplained"),
+                format!("{n}: power taken (W)"),
             ]);
         }
-        let _ = writeln!(s, "| {} |", cells.join(" | "));
+        let mut s = format!("| {} |\n|{}\n", cols.join(" | "), "---|".repeat(cols.len()));
+        let opt = |v: Option<f64>| v.map_or("—".to_string(), sig4);
+        for (row, o) in rows.iter().zip(outcomes) {
+            let mut cells: Vec<String> =
+                (0..st.names.len()).map(|k| value(st, row, k).map_or("file".to_string(), |v| v.to_string())).collect();
+            for (fo, &f) in o.free.iter().zip(free) {
+                cells.push(if m.coords[f].is_revolute() {
+                    format!("{:.1}", fo.peak.to_degrees())
+                } else {
+                    sig4(fo.peak)
+                });
+                if has_stops(m, f, stops) {
+                    cells.extend([
+                        fo.contacts.to_string(),
+                        opt(fo.fastest),
+                        match fo.load {
+                            None if fo.contacts > 0 => "between samples".to_string(),
+                            l => opt(l),
+                        },
+                    ]);
+                }
+            }
+            for h in &o.head {
+                cells.extend([
+                    sig4(h.torque_rms),
+                    sig4(h.gyro_rms),
+                    opt(h.damping),
+                    opt(h.inertia),
+                    h.unexplained.map_or("—".to_string(), |u| format!("{} %", significant(100.0 * u, 3))),
+                    sig4(h.power),
+                ]);
+            }
+            let _ = writeln!(s, "| {} |", cells.join(" | "));
+        }
+        s
     }
-    s
 }
