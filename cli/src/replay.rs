@@ -104,7 +104,7 @@ fn coverage_warnings(table: &Table, out: &Output) -> Result<Vec<String>, Failure
             let lost = present.iter().filter(|&&p| !p).count();
             if lost as f64 > MAX_MISSING_SHARE * n as f64 {
                 return Err(Failure::input(format!(
-                    "{file}: error: {lost} of the {n} values of `{name}` are missing, more than {:.0} %: most of the motion would be interpolation",
+                    "{file}: error: {lost} of the {n} values of `{name}` are missing (empty, `nan`, or beyond ±1e20: a tracker's dropout mark), more than {:.0} %: most of the motion would be interpolation",
                     100.0 * MAX_MISSING_SHARE
                 )));
             }
@@ -1062,7 +1062,7 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
         // As for motion files: beyond half missing, most of what is scored would be interpolation.
         if k as f64 > MAX_MISSING_SHARE * n as f64 {
             return Err(Failure::input(format!(
-                "{file}: error: {k} of the {n} values of `{col}` are missing, more than {:.0} %: too few to compare",
+                "{file}: error: {k} of the {n} values of `{col}` are missing (empty, `nan`, or beyond ±1e20: a tracker's dropout mark), more than {:.0} %: too few to compare",
                 100.0 * MAX_MISSING_SHARE
             )));
         }
@@ -1358,7 +1358,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             let (v, k) = ttab.column(j)?;
             if k as f64 > MAX_MISSING_SHARE * v.len() as f64 {
                 return Err(Failure::input(format!(
-                    "{}: error: {k} of the {} values of `{name}` are missing, more than {:.0} %: too few to fit",
+                    "{}: error: {k} of the {} values of `{name}` are missing (empty, `nan`, or beyond ±1e20: a tracker's dropout mark), more than {:.0} %: too few to fit",
                     ttab.file,
                     v.len(),
                     100.0 * MAX_MISSING_SHARE

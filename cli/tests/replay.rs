@@ -408,7 +408,10 @@ fn compare_flags_take_negative_values_and_errors_name_the_files() {
     fails(
         &["compare", "--predicted", &p, "--measured", &s(&mp)],
         2,
-        &["holes.csv: error:", "values of `tau_phi` are missing, more than 50 %"],
+        &[
+            "holes.csv: error:",
+            "values of `tau_phi` are missing (empty, `nan`, or beyond ±1e20: a tracker's dropout mark), more than 50 %",
+        ],
     );
     let o = gyrodyn(&[&base[..], &["--max-lag", "-1"]].concat());
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -542,7 +545,10 @@ fn identify_refuses_a_negative_window_and_a_mostly_missing_torque() {
     fails(
         &["identify", "specs/single_gyro.yaml", "--motion", &s(&syn.motion), "--measured", &s(&holes)],
         2,
-        &["holes.csv: error:", "values of `tau_phi` are missing, more than 50 %: too few to fit"],
+        &[
+            "holes.csv: error:",
+            "values of `tau_phi` are missing (empty, `nan`, or beyond ±1e20: a tracker's dropout mark), more than 50 %: too few to fit",
+        ],
     );
     let noted = syn.dir.join("noted.csv");
     std::fs::write(&noted, edit(&|i, l| if i == 0 { format!("{l},note") } else { format!("{l},ok") })).unwrap();
@@ -920,7 +926,13 @@ fn bad_motion_files_name_the_row_and_column() {
     let o = gyrodyn(&["replay", spec, "--motion", &w("slow.csv", &slow), "--cutoff", "0.1"]);
     assert!(o.status.success() && !stderr(&o).contains("warning"), "{}", stderr(&o));
     let p = w("mostly-missing.csv", &motion(&|i| i > 150, false));
-    fails(&["replay", spec, "--motion", &p], 2, &["249 of the 400 values of `phi` are missing, more than 50 %"]);
+    fails(
+        &["replay", spec, "--motion", &p],
+        2,
+        &[
+            "249 of the 400 values of `phi` are missing (empty, `nan`, or beyond ±1e20: a tracker's dropout mark), more than 50 %",
+        ],
+    );
     for (name, rows) in [("lost-cells.csv", false), ("lost-rows.csv", true)] {
         let p = w(name, &motion(&|i| (100..250).contains(&i), rows));
         let o = gyrodyn(&["replay", spec, "--motion", &p]);
