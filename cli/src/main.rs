@@ -151,7 +151,8 @@ enum Cmd {
         #[arg(long)]
         with_states: bool,
         /// A coordinate the file does not give, integrated from the equations with no torque on
-        /// it (a passive gimbal) instead of held at rest; repeat for several.
+        /// it (a passive gimbal); repeat for several. Without it every coordinate but a wheel
+        /// (which may run at its nominal speed) must come from the file.
         #[arg(long, value_name = "COORDINATE")]
         free: Vec<String>,
         #[command(flatten)]
@@ -565,6 +566,11 @@ fn run(cli: Cli) -> Result<String, Failure> {
             };
             if let [spec] = &spec[..] {
                 return one(spec);
+            }
+            if steps && matches!(format, Fmt::Latex) {
+                return Err(Failure::input(
+                    "error: --steps --format latex writes a whole LaTeX document: give one spec per call",
+                ));
             }
             // Several specs: every one is derived; the failures are reported after the others'
             // output, with the worst exit code.

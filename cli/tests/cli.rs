@@ -56,6 +56,10 @@ fn derive_takes_several_specs_and_reports_each_failure() {
         "{err}"
     );
     assert!(err.ends_with("error: 2 of 4 specs failed; the others were printed\n"), "{err}");
+    // A whole LaTeX document per spec cannot be concatenated.
+    let o = gyrodyn(&["derive", a, b, "--steps", "--format", "latex"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("writes a whole LaTeX document: give one spec per call") && o.stdout.is_empty());
 }
 
 /// Two gimbals that touch their stops in the same integration steps (five_gyro's forehead and
