@@ -83,6 +83,14 @@ SPECS = {
     "units_unknown_system": ("unit system imperial", "units: imperial\n" + BASE),
     "units_time_minutes": ("time unit min", "units: {time: min}\n" + BASE),
     "units_unknown_key": ("units.lenght", "units: {lenght: mm}\n" + BASE),
+    "units_product_wrong_dimension": ("an inertia written m*r (a power missing)",
+                                      sub("  z_G: 0.18\n", "  z_G: 0.18\n  r_H: 0.08\n",
+                                          sub("inertia: [I_H, I_H, I_H]", "inertia: [m_H*r_H, m_H*r_H^2, I_H + m_H*r_H^2]"))),
+    "units_number_in_product": ("a plain number added inside a product in a mm file",
+                                "units: {length: mm, mass: g}\ngravity: {magnitude: g}\nparameters:\n"
+                                "  g: {value: 9.81, unit: m/s^2}\n  m_H: 2400\n  z_H: 100\n  k_H: {value: 0.9, unit: 1}\n"
+                                "  I_H: {value: 0.01, unit: kg m^2}\nhead:\n  dofs:\n    - {coordinate: phi, motion: roll}\n"
+                                "  mass: m_H\n  com: [0, 0, k_H*(z_H + 10)]\n  inertia: [I_H, I_H, I_H]\n"),
     "gravity_negative": ("negative gravity", sub("gravity: {magnitude: g}", "gravity: {magnitude: -9.81}")),
     "gravity_bad_direction": ("direction is a word", sub("gravity: {magnitude: g}", "gravity: {magnitude: g, direction: down}")),
     "gravity_unknown_key": ("gravity.size", sub("gravity: {magnitude: g}", "gravity: {size: g}")),
