@@ -195,7 +195,9 @@ impl StopArgs {
     }
 }
 
-/// What [`integrate`] found besides the free motion itself (which it writes into the [`Motion`]).
+/// What [`integrate`] found besides the free motion itself (which it writes into the [`Motion`]);
+/// empty (the default) when nothing is free.
+#[derive(Default)]
 pub struct FreeRun {
     /// Notes and warnings for stderr.
     pub notes: Vec<String>,

@@ -697,24 +697,42 @@ pub fn replay(
         }
     }
     s.push('\n');
+    let tau = sample_torques(&mo, &torques, m, &table.file)?;
     for i in 0..mo.time.len() {
-        let st = mo.state(i);
-        let tau = torques.eval(&st).map_err(|e| Failure { code: 1, message: format!("internal error: {e}") })?;
-        if let Some(k) = (0..tau.len()).find(|&k| !tau[k].is_finite()) {
-            return Err(non_finite_torque(&table.file, &mo, i, names[k], tau[k], &st));
-        }
         let _ = write!(s, "{}", mo.time[i]);
-        for x in &tau {
-            let _ = write!(s, ",{}", fmt17(*x));
+        for column in &tau {
+            let _ = write!(s, ",{}", fmt17(column[i]));
         }
         if with_states {
             for c in 0..names.len() {
-                let _ = write!(s, ",{},{},{}", fmt17(st.q[c]), fmt17(st.qd[c]), fmt17(st.qdd[c]));
+                let _ = write!(s, ",{},{},{}", fmt17(mo.q[c][i]), fmt17(mo.qd[c][i]), fmt17(mo.qdd[c][i]));
             }
         }
         s.push('\n');
     }
     Ok(s)
+}
+
+/// Every torque at every sample of `mo`, `tau[c][i]`; an error naming the sample (in `file`) at
+/// the first that is not finite.
+pub fn sample_torques(
+    mo: &Motion,
+    torques: &Torques,
+    m: &gyrodyn_deriver::model::Model,
+    file: &str,
+) -> Result<Vec<Vec<f64>>, Failure> {
+    let mut tau = vec![vec![0.0; mo.time.len()]; m.coords.len()];
+    for i in 0..mo.time.len() {
+        let st = mo.state(i);
+        let t = torques.eval(&st).map_err(|e| Failure { code: 1, message: format!("internal error: {e}") })?;
+        if let Some(k) = (0..t.len()).find(|&k| !t[k].is_finite()) {
+            return Err(non_finite_torque(file, mo, i, &m.coords[k].name, t[k], &st));
+        }
+        for (column, v) in tau.iter_mut().zip(t) {
+            column[i] = v;
+        }
+    }
+    Ok(tau)
 }
 
 /// The indices of the `--free` coordinates `free`, checked against the spec and the motion file
@@ -759,7 +777,7 @@ pub fn free_indices(
 /// The error for a torque that is not finite at sample `i`: names the
 /// sample's time and what is not finite (a state from the derivatives, or the
 /// torque itself from too large a parameter or state).
-pub(crate) fn non_finite_torque(file: &str, mo: &Motion, i: usize, coord: &str, v: f64, st: &State) -> Failure {
+fn non_finite_torque(file: &str, mo: &Motion, i: usize, coord: &str, v: f64, st: &State) -> Failure {
     let bad_state = st.q.iter().chain(&st.qd).chain(&st.qdd).any(|x| !x.is_finite());
     let why = if bad_state {
         "the derivatives are not finite there (a time step too small or a filter too narrow for the sample spacing?)"

@@ -171,18 +171,6 @@ impl Settings {
     }
 }
 
-/// Parses `NAME=VALUE` into its parts, `flag` and `arg` naming it in errors.
-fn number(flag: &str, arg: &str, v: &str) -> Result<f64, Failure> {
-    let x: f64 = v
-        .trim()
-        .parse()
-        .map_err(|_| Failure::input(format!("error: {flag} `{arg}`: `{}` is not a number", v.trim())))?;
-    if !x.is_finite() {
-        return Err(Failure::input(format!("error: {flag} `{arg}`: the value must be finite")));
-    }
-    Ok(x)
-}
-
 /// The designs of `--sweep` (their grid) and `--design`, and the names they set. No flag: the
 /// base design alone.
 fn designs(out: &Output, a: &SizeArgs, base: &Resolved, table: &Table) -> Result<(Settings, Vec<Design>), Failure> {
@@ -198,7 +186,10 @@ fn designs(out: &Output, a: &SizeArgs, base: &Resolved, table: &Table) -> Result
         if axes.iter().any(|(j, _)| *j == k) {
             return Err(Failure::input(format!("error: --sweep `{arg}`: `{}` is swept twice", name.trim())));
         }
-        let v = values.split(',').map(|v| number("--sweep", arg, v)).collect::<Result<Vec<f64>, _>>()?;
+        let v = values
+            .split(',')
+            .map(|v| crate::states::override_number("--sweep", arg, v))
+            .collect::<Result<Vec<f64>, _>>()?;
         axes.push((k, v));
     }
     let mut singles: Vec<Vec<(usize, f64)>> = Vec::new();
@@ -214,7 +205,7 @@ fn designs(out: &Output, a: &SizeArgs, base: &Resolved, table: &Table) -> Result
             if d.iter().any(|(j, _)| *j == k) {
                 return Err(Failure::input(format!("error: --design `{arg}`: `{}` is given twice", name.trim())));
             }
-            d.push((k, number("--design", arg, v)?));
+            d.push((k, crate::states::override_number("--design", arg, v)?));
         }
         singles.push(d);
     }
@@ -322,22 +313,9 @@ fn run(
     file: &str,
     stops: &crate::free::StopArgs,
 ) -> Result<(FreeRun, Vec<Vec<f64>>), Failure> {
-    let fr = if free.is_empty() {
-        FreeRun { notes: Vec::new(), held: Vec::new(), contacts: Vec::new() }
-    } else {
-        crate::free::integrate(mo, free, torques, m, file, stops)?
-    };
-    let mut tau = vec![vec![0.0; mo.time.len()]; m.coords.len()];
-    for i in 0..mo.time.len() {
-        let st = mo.state(i);
-        let t = torques.eval(&st).map_err(|e| Failure { code: 1, message: format!("internal error: {e}") })?;
-        if let Some(k) = (0..t.len()).find(|&k| !t[k].is_finite()) {
-            return Err(crate::replay::non_finite_torque(file, mo, i, &m.coords[k].name, t[k], &st));
-        }
-        for (column, v) in tau.iter_mut().zip(t) {
-            column[i] = v;
-        }
-    }
+    let fr =
+        if free.is_empty() { FreeRun::default() } else { crate::free::integrate(mo, free, torques, m, file, stops)? };
+    let tau = crate::replay::sample_torques(mo, torques, m, file)?;
     Ok((fr, tau))
 }
 
@@ -412,11 +390,11 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
                 Failure { code: e.code, message: format!("{} [in the design {d}{of}, the wheels {which}]", e.message) }
             }
         };
-        let (fr, tau) = run(&mut spun, &free, &torques, m, &file, &a.stops).map_err(in_design("spinning"))?;
+        let (mut fr, tau) = run(&mut spun, &free, &torques, m, &file, &a.stops).map_err(in_design("spinning"))?;
         let (fr_stopped, tau_stopped) =
             run(&mut stopped, &free, &torques, m, &file, &a.stops).map_err(in_design("stopped"))?;
         let stopped_notes = fr_stopped.notes.into_iter().map(|n| format!("{n} [the wheels stopped]"));
-        for n in fr.notes.clone().into_iter().chain(stopped_notes).filter(|n| n.starts_with("warning")) {
+        for n in std::mem::take(&mut fr.notes).into_iter().chain(stopped_notes).filter(|n| n.starts_with("warning")) {
             match warnings.iter_mut().find(|(w, _)| *w == n) {
                 Some((_, ds)) => ds.push(d.clone()),
                 None => warnings.push((n, vec![d.clone()])),

@@ -24,6 +24,19 @@ pub fn apply_overrides_to(
     Ok(values)
 }
 
+/// The number `v` of the override `arg` given by `flag`: an error naming both when it is not a
+/// finite number.
+pub fn override_number(flag: &str, arg: &str, v: &str) -> Result<f64, Failure> {
+    let x: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| Failure::input(format!("error: {flag} `{arg}`: `{}` is not a number", v.trim())))?;
+    if !x.is_finite() {
+        return Err(Failure::input(format!("error: {flag} `{arg}`: the value must be finite")));
+    }
+    Ok(x)
+}
+
 /// The message for a name that is not a parameter of the spec: "the spec has no parameter `x`",
 /// with a hint (a group, a coordinate, or the nearest parameter's name).
 pub fn no_parameter(out: &Output, name: &str) -> String {
@@ -66,13 +79,7 @@ pub fn overrides(
         let Some(i) = m.param_index(name) else {
             return Err(Failure::input(format!("error: {flag} `{s}`: {}", no_parameter(out, name))));
         };
-        let v: f64 = value
-            .trim()
-            .parse()
-            .map_err(|_| Failure::input(format!("error: {flag} `{s}`: `{}` is not a number", value.trim())))?;
-        if !v.is_finite() {
-            return Err(Failure::input(format!("error: {flag} `{s}`: the value must be finite")));
-        }
+        let v = override_number(flag, s, value)?;
         match crate::params::unit_slip(v, &m.params[i]) {
             Some(UnitSlip::FullTurn) => {
                 notes.push(format!("warning: {flag} `{s}`: {v} rad is more than a full turn: {flag} angles are in rad"))
