@@ -1,8 +1,9 @@
 # A passive gimbal on a compliant neck: the single_gyro.yaml crown unit whose
 # cage is held by a torsional return spring and a damper (no gimbal motor), on
 # a head whose lateral flexion is resisted by the neck's passive stiffness.
-# Springs are at rest at each coordinate's zero (cage upright, head upright)
-# and add k*q to tau_q. This is the layout to size with
+# The neck's spring is at rest with the head upright; the cage's at alpha_0
+# (upright, 0, as given: a preloaded cage is a sweep of alpha_0 away). Each
+# adds k*(q - rest) to tau_q. This is the layout to size with
 # `gyrodyn replay specs/passive_gimbal.yaml --motion head.csv --free alpha`:
 # the head's motion prescribed, the cage's swing integrated from the springs,
 # the damper and the gyroscopic torque.
@@ -59,6 +60,7 @@ parameters:
   b_phi: {value: 0.1, unit: N m s/rad, estimate: true, note: "neck's passive damping"}
   k_alpha: {value: 0.03, unit: N m/rad, estimate: true, note: "cage return spring"}
   b_alpha: {value: 0.002, unit: N m s/rad, estimate: true, note: "cage damper, 0.6 of critical"}
+  alpha_0: {value: 0, unit: deg, note: "cage spring's rest angle (upright)"}
   b_gamma: {value: 0, unit: N m s/rad, estimate: true}
 
 head:
@@ -72,7 +74,7 @@ gyroscopes:
   - name: crown
     mount:
       position: [x_G, y_G, z_G]
-    gimbal: {coordinate: alpha, axis: y, damping: b_alpha, stiffness: k_alpha, limits: [-30, 30]}
+    gimbal: {coordinate: alpha, axis: y, damping: b_alpha, stiffness: k_alpha, rest: alpha_0, limits: [-30, 30]}
     spin: {coordinate: gamma, axis: z, damping: b_gamma, speed: {value: 11400, unit: rpm}}
     cage: {mass: m_G, inertia: [I_Gxx, I_Gyy, I_Gzz]}
     wheel: {mass: m_W, inertia: [I_Wxx, I_Wxx, I_Wzz]}

@@ -17,7 +17,8 @@
 //! phase, 36 % of its swing over 6 s, at a fixed `h r` = 0.5). The prescribed coordinates
 //! are interpolated between the file's samples by cubic Hermite polynomials (positions from
 //! their values and rates, rates from theirs and their accelerations; accelerations linearly).
-//! The free coordinates start at rest at zero (a wheel at its nominal rate). With `--stops` a free
+//! The free coordinates start at rest at zero (a wheel at its nominal rate), also where a spring's
+//! `rest` is elsewhere: the swing toward it is part of the run. With `--stops` a free
 //! coordinate that passes one of the spec's limits is put back at it at rest (a perfectly inelastic
 //! stop, resolved to one step) and held, as a prescribed coordinate, while its acceleration at rest
 //! there would point outward; its torque is then the stop's load. (Release is checked at each

@@ -566,14 +566,22 @@ fn head_roll_csv(name: &str, amplitude: f64, rows: usize) -> PathBuf {
 /// Runs `replay SPEC --free alpha --with-states` (extra arguments appended) and checks the
 /// written gimbal angle against the single gyroscope's gimbal equation as printed in the README
 /// plus a return spring, `a5 alpha_ddot - I_Wzz cos(alpha) phi_dot gamma_dot - a2 sin(alpha)
-/// cos(alpha) phi_dot^2 + b_alpha alpha_dot + k_alpha alpha = 0` with the exact head motion,
-/// integrated here by a fine RK4 (`b`, `k` as given; the inertias from the spec). With `--stops`
+/// cos(alpha) phi_dot^2 + b_alpha alpha_dot + k_alpha (alpha - rest) = 0` with the exact head
+/// motion, integrated here by a fine RK4 (`b`, `k`, `rest` as given; the inertias from the spec). With `--stops`
 /// among `extra`, the reference stops at the spec's gimbal limits by its own rule: at rest at the
 /// stop while the equation's acceleration there points outward, and the written `tau_alpha` while
 /// held is the torque that holds it, `-(I_Wzz cos(alpha) phi_dot gamma_dot + a2 sin(alpha)
-/// cos(alpha) phi_dot^2 - k alpha)` (free, it is zero). Returns the peak angle and the command's
+/// cos(alpha) phi_dot^2 - k (alpha - rest))` (free, it is zero). Returns the peak angle and the command's
 /// stderr.
-fn check_free_gimbal(spec: &str, input: &Path, extra: &[&str], amplitude: f64, b: f64, k: f64) -> (f64, String) {
+fn check_free_gimbal(
+    spec: &str,
+    input: &Path,
+    extra: &[&str],
+    amplitude: f64,
+    b: f64,
+    k: f64,
+    rest: f64,
+) -> (f64, String) {
     let inp = s(input);
     let mut args = vec!["replay", spec, "--motion", &inp, "--derivatives", "none", "--free", "alpha", "--with-states"];
     args.extend(extra);
@@ -592,7 +600,7 @@ fn check_free_gimbal(spec: &str, input: &Path, extra: &[&str], amplitude: f64, b
         let (_, pd, _) = head_roll(amplitude, t);
         iw * a.cos() * pd * rate + a2 * a.sin() * a.cos() * pd * pd
     };
-    let f = |t: f64, a: f64, ad: f64| (ad, (drive(t, a) - b * ad - k * a) / a5);
+    let f = |t: f64, a: f64, ad: f64| (ad, (drive(t, a) - b * ad - k * (a - rest)) / a5);
     let stops = extra.contains(&"--stops");
     let e: f64 = extra.iter().position(|a| *a == "--restitution").map_or(0.0, |i| extra[i + 1].parse().unwrap());
     let (lo, hi) = if stops { m.coords[1].limits.unwrap() } else { (f64::NEG_INFINITY, f64::INFINITY) };
@@ -609,7 +617,7 @@ fn check_free_gimbal(spec: &str, input: &Path, extra: &[&str], amplitude: f64, b
             assert!((r[col("time")] - t).abs() < 1e-9);
             worst = worst.max((r[col("alpha")] - a).abs());
             peak = peak.max(a.abs());
-            let stop_load = if held { -(drive(t, a) - k * a) } else { 0.0 };
+            let stop_load = if held { -(drive(t, a) - k * (a - rest)) } else { 0.0 };
             let tau = r[col("tau_alpha")];
             let scale = drive(t, hi.min(1.0)).abs().max(1e-3);
             // (Bouncing stops: where the bounces die out, within a milli-radian of the stop, one
@@ -690,18 +698,24 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
     let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
     let m = &out.derivation.model;
     let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
-    let (peak, err) = check_free_gimbal(spec, &input, &[], 0.2, v("b_alpha"), v("k_alpha"));
+    let (peak, err) = check_free_gimbal(spec, &input, &[], 0.2, v("b_alpha"), v("k_alpha"), 0.0);
     let quasi_static = v("I_Wzz") * m.coords[2].nominal_rate.unwrap() * 0.2 * std::f64::consts::PI / v("k_alpha");
     assert!((peak / quasi_static - 1.0).abs() < 0.25, "peak {peak} against the quasi-static {quasi_static}");
     assert!(!err.contains("leaves its limits"), "{err}");
     let pf = s(&tmp("free-nospring.yaml", "parameters: {k_alpha: 0}\n"));
-    let (loose, _) = check_free_gimbal(spec, &input, &["--params", &pf], 0.2, v("b_alpha"), 0.0);
+    let (loose, _) = check_free_gimbal(spec, &input, &["--params", &pf], 0.2, v("b_alpha"), 0.0, 0.0);
     assert!(loose > 3.0 * peak, "without its spring the gimbal swings further: {loose} against {peak}");
     // A stiff, undamped spring (1,064 rad/s): the steps are sized for accuracy over the run, not
     // only stability (at h r = 0.5 its phase had drifted by a third of its swing over 6 s).
     let stiff = s(&tmp("free-stiff.yaml", "parameters: {k_alpha: 100, b_alpha: 0}\n"));
-    let (peak, err) = check_free_gimbal(spec, &input, &["--params", &stiff], 0.2, 0.0, 100.0);
+    let (peak, err) = check_free_gimbal(spec, &input, &["--params", &stiff], 0.2, 0.0, 100.0, 0.0);
     assert!(peak > 1e-4 && !err.contains("warning"), "{peak}: {err}");
+    // A spring at rest away from upright (`alpha_0`, rad in a params file): the cage swings about
+    // its rest angle; at rest beyond the +30° stop the spring preloads it against the stop, and
+    // the gyroscopic torque of the head's swing pulls it off and back by the reference's rule.
+    let preload = s(&tmp("free-rest.yaml", "parameters: {alpha_0: 0.15}\n"));
+    let (peak, err) = check_free_gimbal(spec, &input, &["--params", &preload], 0.2, v("b_alpha"), v("k_alpha"), 0.15);
+    assert!(peak > 0.35 && !err.contains("warning"), "{peak}: {err}");
     // Far too stiff is refused at once; a runaway (a negative spring from a params file's groups)
     // is an error, not a written motion.
     for (name, text, why) in [
@@ -727,13 +741,17 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
     // A faster head swing (0.45 rad: quasi-static 0.78 rad) drives it into its ±30° stops, where
     // the spring's pull decides, with the gyroscopic torque, when it leaves them.
     let fast = head_roll_csv("free-spring-stops.csv", 0.45, 1001);
-    let (peak, err) = check_free_gimbal(spec, &fast, &["--stops"], 0.45, v("b_alpha"), v("k_alpha"));
+    let against = s(&tmp("free-rest-stop.yaml", "parameters: {alpha_0: 0.7}\n"));
+    let extra = ["--params", &against, "--stops"];
+    let (peak, err) = check_free_gimbal(spec, &fast, &extra, 0.45, v("b_alpha"), v("k_alpha"), 0.7);
+    assert!((peak - 30f64.to_radians()).abs() < 1e-12 && err.contains("reaches its stops"), "{peak}: {err}");
+    let (peak, err) = check_free_gimbal(spec, &fast, &["--stops"], 0.45, v("b_alpha"), v("k_alpha"), 0.0);
     assert!((peak - 30f64.to_radians()).abs() < 1e-12 && err.contains("reaches its stops"), "{peak}: {err}");
     // Stops that give back half the contact speed, and elastic ones: the reference bounces by
     // the same rule.
     for e in ["0.5", "1"] {
         let extra = ["--stops", "--restitution", e];
-        let (peak, err) = check_free_gimbal(spec, &fast, &extra, 0.45, v("b_alpha"), v("k_alpha"));
+        let (peak, err) = check_free_gimbal(spec, &fast, &extra, 0.45, v("b_alpha"), v("k_alpha"), 0.0);
         assert!(peak <= 30f64.to_radians() + 1e-12 && err.contains("a bounce each"), "{e}: {peak}: {err}");
     }
     let o =
@@ -799,14 +817,25 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("its columns' scale comes from the other equations"), "{}", stderr(&o));
     let fitted = std::fs::read_to_string(&out_file).unwrap();
-    for (name, want) in [("k_alpha", v("k_alpha")), ("k_phi", v("k_phi"))] {
-        let line = fitted
-            .lines()
-            .find(|l| l.trim_start().starts_with(&format!("{name}:")))
-            .unwrap_or_else(|| panic!("{name} in {fitted}"));
-        let got: f64 = line.split(':').nth(1).unwrap().split('#').next().unwrap().trim().parse().unwrap();
-        assert!((got / want - 1.0).abs() < 1e-6, "{name}: {got} against {want}\n{fitted}");
-    }
+    let entry = |name: &str| -> Option<f64> {
+        let line = fitted.lines().find(|l| l.trim_start().starts_with(&format!("{name}:")))?;
+        Some(line.split(':').nth(1).unwrap().split('#').next().unwrap().trim().parse().unwrap())
+    };
+    let got = entry("k_alpha").unwrap_or_else(|| panic!("k_alpha in {fitted}"));
+    assert!((got / v("k_alpha") - 1.0).abs() < 1e-6, "k_alpha: {got}\n{fitted}");
+    // The spring's preload (zero at the spec's upright rest angle) is a group of its own.
+    let preload = entry("k_alpha*alpha_0").unwrap_or_else(|| panic!("k_alpha*alpha_0 in {fitted}"));
+    assert!(preload.abs() < 1e-9 * v("k_alpha"), "{preload}\n{fitted}");
+    // The head's pure sine makes `phi_ddot = -pi^2 phi`: the neck's spring and the head's inertia
+    // `a1` are one column there, so one is held (at its true value) and said so, the other fitted.
+    let a1 = out.equations.groups.iter().position(|g| g.name == "a1").unwrap();
+    let a1_value = out.equations.groups[a1].poly.eval(&|x| gyrodyn_deriver::eval::constant_value(&params, x));
+    let (fit, held) = match entry("k_phi") {
+        Some(k) => ((k, v("k_phi")), "a1"),
+        None => ((entry("a1").unwrap(), a1_value), "k_phi"),
+    };
+    assert!((fit.0 / fit.1 - 1.0).abs() < 1e-6, "{fit:?} ({held} held)\n{fitted}");
+    assert!(fitted.contains(&format!("# {held} held at")) && fitted.contains("not identifiable"), "{fitted}");
 }
 
 /// `replay --free`: a passive gimbal's answer to a prescribed head motion, checked two
@@ -818,11 +847,11 @@ fn replay_free_integrates_a_passive_gimbal() {
     let input = head_roll_csv("free-head.csv", 0.3, 301);
     // The spec's (zero) gimbal damping, and a strong one: b / a5 = 11,300 per second, beyond which
     // a fixed 1 ms RK4 step diverges (it is stable below 2.8 / rate).
-    let (peak, err) = check_free_gimbal("specs/single_gyro.yaml", &input, &[], 0.3, 0.0, 0.0);
+    let (peak, err) = check_free_gimbal("specs/single_gyro.yaml", &input, &[], 0.3, 0.0, 0.0, 0.0);
     assert!(peak > 1.0, "the gimbal moves: {peak}");
     assert!(err.contains("leaves its limits"), "a free gimbal runs into its stops: {err}");
     // With --stops the same gimbal stops at ±30° and is held there while the head's rate pushes it.
-    let (peak, err) = check_free_gimbal("specs/single_gyro.yaml", &input, &["--stops"], 0.3, 0.0, 0.0);
+    let (peak, err) = check_free_gimbal("specs/single_gyro.yaml", &input, &["--stops"], 0.3, 0.0, 0.0, 0.0);
     assert!((peak - 30f64.to_radians()).abs() < 1e-12, "held at the stop: {peak}");
     assert!(err.contains("reaches its stops") && !err.contains("leaves its limits"), "{err}");
     let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&input), "--stops"]);
@@ -839,7 +868,7 @@ fn replay_free_integrates_a_passive_gimbal() {
         stderr(&o)
     );
     let pf = s(&tmp("free-b.yaml", "parameters: {b_alpha: 1.0}\n"));
-    let (peak, _) = check_free_gimbal("specs/single_gyro.yaml", &input, &["--params", &pf], 0.3, 1.0, 0.0);
+    let (peak, _) = check_free_gimbal("specs/single_gyro.yaml", &input, &["--params", &pf], 0.3, 1.0, 0.0, 0.0);
     assert!(peak > 1e-3, "the damped gimbal moves: {peak}");
     // A params file that makes the free inertia negative is refused, not integrated.
     let neg = tmp("free-neg.yaml", "groups: {a5: -8.8e-5}\n");

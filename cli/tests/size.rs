@@ -214,7 +214,7 @@ fn size_rejects_bad_designs_clearly_and_writes_nothing() {
         ),
         (
             &["--sweep", "k_alpha=0.1,-1"],
-            "error: --sweep `k_alpha=-1`: the spec's `gyroscopes[0].gimbal.stiffness` (line 75): stiffness must not be negative",
+            "error: --sweep `k_alpha=-1`: the spec's `gyroscopes[0].gimbal.stiffness` (line 77): stiffness must not be negative",
         ),
         (&["--design", "m_W=-1"], "error: --design `m_W=-1`:"),
         (&["--from", "5"], "error: --from 5: outside the motion, which runs from 0 to 4 s"),

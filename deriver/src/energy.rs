@@ -5,7 +5,8 @@
 //! `P_b = -m g.r` with `g` the gravity vector and `r` the COM position in N
 //! (so `P = m g h` for gravity along `-z`);
 //! `R = 1/2 sum_i b_i qd_i^2`; the joints' springs store
-//! `P_s = 1/2 sum_i k_i q_i^2` (rest at each coordinate's zero).
+//! `P_s = 1/2 sum_i k_i (q_i - r_i)^2` (`r_i` the spring's rest position, zero unless
+//! given).
 
 use crate::geom::dot;
 use crate::kinematics::BodyKinematics;
@@ -43,18 +44,28 @@ pub fn energies(model: &Model, kin: &BodyKinematics) -> BodyEnergy {
 
 /// The Rayleigh dissipation function `R = 1/2 sum b_i qd_i^2`.
 pub fn rayleigh(model: &Model) -> Poly {
-    half_weighted_squares(model, |c| c.damping.as_ref(), Var::vel)
+    half_weighted_squares(model, |c| c.damping.as_ref(), |i, _| Poly::var(Var::vel(i)))
 }
 
-/// The joints' elastic potential `P_s = 1/2 sum k_i q_i^2`, each spring at rest at its
-/// coordinate's zero. A revolute coordinate enters here as its angle itself (`Var::pos`),
-/// not through sin/cos: the spring torque `k q` is linear in the angle.
+/// The joints' elastic potential `P_s = 1/2 sum k_i (q_i - r_i)^2`, each spring at rest at
+/// its rest position `r_i` (the coordinate's zero unless the spec gives one). A revolute
+/// coordinate enters here as its angle itself (`Var::pos`), not through sin/cos: the spring
+/// torque `k (q - r)` is linear in the angle.
 pub fn elastic(model: &Model) -> Poly {
-    half_weighted_squares(model, |c| c.stiffness.as_ref(), Var::pos)
+    half_weighted_squares(model, |c| c.stiffness.as_ref(), |i, c| &Poly::var(Var::pos(i)) - &rest_of(c))
 }
 
-/// `1/2 sum_i w_i x_i^2` over the coordinates with a weight `w_i` (`weight`), `x_i = var(i)`.
-fn half_weighted_squares(model: &Model, weight: impl Fn(&Coordinate) -> Option<&Poly>, var: fn(usize) -> Var) -> Poly {
+/// A coordinate's spring rest position (zero when the spec gives none).
+fn rest_of(c: &Coordinate) -> Poly {
+    c.rest.clone().unwrap_or_else(Poly::zero)
+}
+
+/// `1/2 sum_i w_i x_i^2` over the coordinates with a weight `w_i` (`weight`), `x_i = var(i, c_i)`.
+fn half_weighted_squares(
+    model: &Model,
+    weight: impl Fn(&Coordinate) -> Option<&Poly>,
+    var: impl Fn(usize, &Coordinate) -> Poly,
+) -> Poly {
     let half = Q::new(1, 2).unwrap_or(Q::ONE);
     let parts: Vec<Poly> = model
         .coords
@@ -62,7 +73,7 @@ fn half_weighted_squares(model: &Model, weight: impl Fn(&Coordinate) -> Option<&
         .enumerate()
         .filter_map(|(i, c)| {
             let w = weight(c)?;
-            let x = Poly::var(var(i));
+            let x = var(i, c);
             Some((&(w * &x) * &x).scale(&half))
         })
         .collect();

@@ -14,7 +14,7 @@
 //! turns (`alpha + pi/2`, `-90deg`, `tilt`).
 
 use crate::angle::{Angle, AngleAtom};
-use crate::poly::Poly;
+use crate::poly::{Poly, Var};
 use crate::rational::Q;
 
 /// Longest expression accepted, in characters.
@@ -466,6 +466,34 @@ impl Expr {
         }
         let k = quarters.numer().to_string().parse::<i64>().map_err(|_| "angle too large".to_string())?;
         Ok(angle.add(&Angle::quarter_turns(k.rem_euclid(4))))
+    }
+
+    /// Evaluates an angle expression as the angle itself, in radians, for a use in which it
+    /// enters linearly (a spring's rest angle), not through its sine and cosine. `resolve` maps a
+    /// name to an angle atom; a constant-angle atom becomes its parameter variable (whose value
+    /// is in radians), with any rational multiplier. Plain numbers are degrees when `degrees` is
+    /// set, else radians. Fails on a constant part that is not an exact number of radians
+    /// (degrees other than 0, or a multiple of `pi`), since coefficients are exact rationals.
+    pub fn to_angle_value(
+        &self,
+        resolve: &dyn Fn(&str) -> Result<AngleAtom, String>,
+        degrees: bool,
+    ) -> Result<Poly, String> {
+        let lin = self.lin(resolve)?.into_angle_form(degrees);
+        let irrational = &lin.deg + &(&lin.pi * &Q::int(180));
+        if !irrational.is_zero() {
+            return Err(format!(
+                "{irrational} degrees is not an exact number of radians; give the angle a name under `parameters` (e.g. `rest_angle: {{value: {irrational}, unit: deg}}`) and use the name"
+            ));
+        }
+        let mut value = Poly::constant(lin.rad.clone());
+        for (atom, k) in &lin.atoms {
+            let AngleAtom::Const(i) = atom else {
+                return Err("a coordinate cannot appear here".into());
+            };
+            value = &value + &Poly::var(Var::param(*i)).scale(k);
+        }
+        Ok(value)
     }
 
     fn lin(&self, resolve: &dyn Fn(&str) -> Result<AngleAtom, String>) -> Result<Lin, String> {

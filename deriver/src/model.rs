@@ -113,10 +113,14 @@ pub struct Coordinate {
     pub role: CoordRole,
     /// Rayleigh damping coefficient `b` (dissipation `b * qd^2 / 2`).
     pub damping: Option<Poly>,
-    /// Spring stiffness `k` about the coordinate's zero (elastic potential
-    /// `k * q^2 / 2`, so `k * q` in `tau_q`): a gimbal's return spring, a
-    /// neck's passive stiffness.
+    /// Spring stiffness `k` (elastic potential `k * (q - q_rest)^2 / 2`, so
+    /// `k * (q - q_rest)` in `tau_q`): a gimbal's return spring, a neck's
+    /// passive stiffness.
     pub stiffness: Option<Poly>,
+    /// The spring's rest position `q_rest` in SI (rad or m), where it exerts
+    /// no torque or force; `None` is the coordinate's zero. Only with a
+    /// [`stiffness`](Self::stiffness).
+    pub rest: Option<Poly>,
     /// Travel limits in SI (used by simulation and sizing, not by the equations).
     pub limits: Option<(f64, f64)>,
     /// Nominal rate in SI (e.g. the wheel speed), if given.

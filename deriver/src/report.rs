@@ -218,7 +218,7 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
         let kind = if c.kind == JointKind::Revolute { "revolute" } else { "prismatic" };
         let mut text = format!("{{}}: {kind}, {role}");
         let mut args = vec![nm(&c.name)];
-        for (what, coefficient) in [("damping", &c.damping), ("stiffness", &c.stiffness)] {
+        for (what, coefficient) in [("damping", &c.damping), ("stiffness", &c.stiffness), ("rest", &c.rest)] {
             if let Some(x) = coefficient {
                 text += &format!(", {what} {{}}");
                 args.push(pr.poly(x));
@@ -426,6 +426,7 @@ pub fn json(d: &Derivation, eqs: &Equations, spec_file: &str, steps: bool) -> Va
                 },
                 "damping": c.damping.as_ref().map(|b| py.poly(b)),
                 "stiffness": c.stiffness.as_ref().map(|k| py.poly(k)),
+                "rest": c.rest.as_ref().map(|r| py.poly(r)),
                 "limits": c.limits.map(|(a, b)| vec![a, b]),
                 "nominal_rate": c.nominal_rate,
             })
@@ -512,7 +513,7 @@ fn model_json(m: &Model, py: &Printer) -> Value {
         })
         .collect();
     json!({
-        "conventions": "pose(frame) = pose(parent) * steps in order; translate: origin += R * v; rotate: R = R * M (columns of M are the new axes in the old); revolute joint: R = R * Rot(axis, q); prismatic: origin += R * (q * axis). Body COM at `com` in its frame; principal axes = columns of `axes`; inertia = principal moments about the COM. P = -m * gravity . r_com. Damping b: tau_i += b_i * q_i_dot. Stiffness k: P += k_i * q_i^2 / 2 (q_i the angle in rad or the length in m), tau_i += k_i * q_i.",
+        "conventions": "pose(frame) = pose(parent) * steps in order; translate: origin += R * v; rotate: R = R * M (columns of M are the new axes in the old); revolute joint: R = R * Rot(axis, q); prismatic: origin += R * (q * axis). Body COM at `com` in its frame; principal axes = columns of `axes`; inertia = principal moments about the COM. P = -m * gravity . r_com. Damping b: tau_i += b_i * q_i_dot. Stiffness k: P += k_i * (q_i - rest_i)^2 / 2 (q_i the angle in rad or the length in m; rest_i the spring's rest position, 0 when null), tau_i += k_i * (q_i - rest_i).",
         "frames": frames,
         "bodies": bodies,
     })

@@ -119,6 +119,9 @@ enum UseKind {
     Angle,
 }
 
+/// Maps a name in an angle expression to its angle atom (a coordinate or a constant angle).
+type AtomResolver<'a> = dyn Fn(&str) -> Result<AngleAtom, String> + 'a;
+
 struct ParamDecl {
     /// The value could not be read; the name stays declared so that uses do
     /// not cascade into "unknown name" errors.
@@ -679,6 +682,26 @@ impl<'a> Cx<'a> {
 
     /// An exact angle; `coords` allows revolute coordinates.
     fn angle(&mut self, node: &Node, path: &str, what: &str, coords: bool) -> Option<Angle> {
+        self.angle_expr(node, path, what, coords, &|e, resolve, degrees| e.to_angle(resolve, degrees))
+    }
+
+    /// An angle that enters linearly, as itself in radians (a spring's rest angle): a parameter
+    /// variable (an angle parameter's value is in radians) plus an exact number of radians.
+    fn angle_value(&mut self, node: &Node, path: &str, what: &str) -> Option<Poly> {
+        self.angle_expr(node, path, what, false, &|e, resolve, degrees| e.to_angle_value(resolve, degrees))
+    }
+
+    /// Reads an angle expression with `eval` (exact sine and cosine, or the angle's value):
+    /// names resolve to revolute coordinates (when `coords`) or constant-angle parameters, whose
+    /// use as an angle is recorded.
+    fn angle_expr<T>(
+        &mut self,
+        node: &Node,
+        path: &str,
+        what: &str,
+        coords: bool,
+        eval: &dyn Fn(&expr::Expr, &AtomResolver, bool) -> Result<T, String>,
+    ) -> Option<T> {
         let src = match &node.value {
             Value::Num { .. } | Value::Str(_) => self.expr_of(node, path, what)?,
             v => {
@@ -711,7 +734,7 @@ impl<'a> Cx<'a> {
                 }
                 Err(format!("unknown name `{n}`"))
             };
-            src.expr.to_angle(&resolve, degrees)
+            eval(&src.expr, &resolve, degrees)
         };
         match res {
             Ok(a) => {
@@ -1239,6 +1262,40 @@ impl<'a> Cx<'a> {
         self.joint_coefficient(m, "stiffness", "a spring stiffness", dim)
     }
 
+    /// A joint spring's optional rest position (`rest`): an angle for a revolute joint (a
+    /// parameter with an angle unit, or an exact number of radians), a length for a prismatic
+    /// one. `Some(None)` when the key is absent, `None` when it is unreadable or given without a
+    /// `stiffness`.
+    fn rest(&mut self, m: &MapView, kind: JointKind) -> Option<Option<Poly>> {
+        let Some(n) = m.get("rest") else {
+            return Some(None);
+        };
+        let path = m.sub("rest");
+        if m.get("stiffness").is_none() {
+            self.err(n.loc, &path, "a rest position is given but the joint has no spring (`stiffness`)").help =
+                Some("add `stiffness: k` (the spring the rest position belongs to), or remove `rest`".into());
+            return None;
+        }
+        let rest = match kind {
+            JointKind::Revolute => self.angle_value(n, &path, "a spring's rest angle")?,
+            JointKind::Prismatic => self.scalar(n, &path, "a spring's rest length", Dim::LENGTH, false)?,
+        };
+        if kind == JointKind::Revolute
+            && let Some(c) = rest.as_constant().map(|c| c.to_f64())
+            && beyond_full_turn(c)
+            && !self.units_failed()
+        {
+            self.warn(n.loc, &path, format!("a rest angle of {c} rad goes beyond a full turn")).help =
+                Some("this file's angles are in rad: for degrees set `units: {..., angle: deg}` and name the angle as a parameter (`a_0: {value: 10, unit: deg}`)".into());
+        }
+        self.checks.push(Check::Physical(Constraint {
+            kind: ConstraintKind::Finite { what: "the spring's rest position", polys: vec![rest.clone()] },
+            loc: n.loc,
+            path,
+        }));
+        Some(Some(rest))
+    }
+
     /// A joint's optional non-negative coefficient (`damping`, `stiffness`): `Some(None)` when
     /// the key is absent, `None` when it is given but unreadable.
     fn joint_coefficient(&mut self, m: &MapView, key: &'static str, what: &str, dim: Dim) -> Option<Option<Poly>> {
@@ -1398,7 +1455,7 @@ impl<'a> Cx<'a> {
                             it,
                             &p,
                             "a head degree of freedom",
-                            &["coordinate", "motion", "damping", "stiffness", "limits"],
+                            &["coordinate", "motion", "damping", "stiffness", "rest", "limits"],
                         ) else {
                             continue;
                         };
@@ -1521,7 +1578,7 @@ impl<'a> Cx<'a> {
                     n,
                     &m.sub("gimbal"),
                     "a gimbal joint",
-                    &["coordinate", "axis", "damping", "stiffness", "limits"],
+                    &["coordinate", "axis", "damping", "stiffness", "rest", "limits"],
                 )
             });
             let sm = self
@@ -1549,6 +1606,7 @@ impl<'a> Cx<'a> {
         for (ci, motion, kind, m) in &dof_maps {
             let damping = self.damping(m, *kind);
             let stiffness = self.stiffness(m, *kind);
+            let rest = self.rest(m, *kind);
             let limits = self.limits(m, *kind);
             let mut axis = [Q::ZERO, Q::ZERO, Q::ZERO];
             axis[motion.axis()] = Q::ONE;
@@ -1559,6 +1617,7 @@ impl<'a> Cx<'a> {
                 role: CoordRole::Head(*motion),
                 damping: damping.flatten(),
                 stiffness: stiffness.flatten(),
+                rest: rest.flatten(),
                 limits,
                 nominal_rate: None,
             });
@@ -1614,6 +1673,7 @@ impl<'a> Cx<'a> {
                 .and_then(|n| self.axis(n, &sm.sub("axis"), "the spin axis"));
             let gdamp = self.damping(&gm, JointKind::Revolute);
             let gstiff = self.stiffness(&gm, JointKind::Revolute);
+            let grest = self.rest(&gm, JointKind::Revolute);
             let sdamp = self.damping(&sm, JointKind::Revolute);
             let glim = self.limits(&gm, JointKind::Revolute);
             let speed = sm.get("speed").and_then(|n| self.speed(n, &sm.sub("speed")));
@@ -1648,8 +1708,8 @@ impl<'a> Cx<'a> {
                 .required(&wheel, "inertia", "the wheel's principal moments")
                 .and_then(|n| self.inertia(n, &wheel.sub("inertia")));
             self.gyration("the wheel", wmass.as_ref(), win.as_ref(), wheel.get("inertia"), &wheel.sub("inertia"));
-            let (Some(pos), Some(rot), Some(gaxis), Some(saxis), Some(gdamp), Some(gstiff), Some(sdamp)) =
-                (pos, rot, gaxis, saxis, gdamp, gstiff, sdamp)
+            let (Some(pos), Some(rot), Some(gaxis), Some(saxis), Some(gdamp), Some(gstiff), Some(grest), Some(sdamp)) =
+                (pos, rot, gaxis, saxis, gdamp, gstiff, grest, sdamp)
             else {
                 continue;
             };
@@ -1666,6 +1726,7 @@ impl<'a> Cx<'a> {
                 role: CoordRole::Gimbal(j),
                 damping: gdamp,
                 stiffness: gstiff,
+                rest: grest,
                 limits: glim,
                 nominal_rate: None,
             });
@@ -1675,6 +1736,7 @@ impl<'a> Cx<'a> {
                 role: CoordRole::Spin(j),
                 damping: sdamp,
                 stiffness: None,
+                rest: None,
                 limits: None,
                 nominal_rate: speed,
             });
@@ -1807,7 +1869,8 @@ impl<'a> Cx<'a> {
         let mut coord_maps = Vec::new();
         for (i, it) in items.iter().enumerate() {
             let p = index("coordinates", i);
-            let Some(m) = self.map(it, &p, "a coordinate", &["name", "type", "damping", "stiffness", "limits"]) else {
+            let Some(m) = self.map(it, &p, "a coordinate", &["name", "type", "damping", "stiffness", "rest", "limits"])
+            else {
                 continue;
             };
             let kind = match m.get("type") {
@@ -1835,6 +1898,7 @@ impl<'a> Cx<'a> {
         for (ci, kind, m) in &coord_maps {
             let damping = self.damping(m, *kind);
             let stiffness = self.stiffness(m, *kind);
+            let rest = self.rest(m, *kind);
             let limits = self.limits(m, *kind);
             coords.push(Coordinate {
                 name: self.coords[*ci].name.clone(),
@@ -1842,6 +1906,7 @@ impl<'a> Cx<'a> {
                 role: CoordRole::Joint,
                 damping: damping.flatten(),
                 stiffness: stiffness.flatten(),
+                rest: rest.flatten(),
                 limits,
                 nominal_rate: None,
             });

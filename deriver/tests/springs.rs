@@ -153,3 +153,88 @@ fn a_dh_coordinates_spring_adds_k_q() {
         assert_eq!(diff, want, "tau_{}", m.coords[i].name);
     }
 }
+
+/// `rest:` moves a spring's rest position: `k (q - rest)` in `tau_q` instead of `k q`, so the
+/// difference from the spring at zero is the constant preload `-k rest` and nothing else; an angle
+/// parameter in degrees is used in radians, a prismatic rest length in the file's length unit.
+#[test]
+fn a_rest_position_shifts_the_spring_torque_by_minus_k_rest() {
+    let extra = "  a_0: {value: 10, unit: deg}\n  x_0: 5\n  phi_0: {value: -0.05, unit: rad}\n";
+    let with = |x: &str, phi: &str, a: &str| layout(x, phi, a, "").replace("  b_a:", &format!("{extra}  b_a:"));
+    let at_zero =
+        derive_str(&with(", stiffness: k_x", ", stiffness: k_phi", ", stiffness: k_a"), "t.yaml", &Limits::default())
+            .unwrap();
+    let src = with(", stiffness: k_x, rest: x_0", ", stiffness: k_phi, rest: phi_0", ", stiffness: k_a, rest: 2*a_0");
+    let moved = derive_str(&src, "t.yaml", &Limits::default()).unwrap();
+    let m = &moved.derivation.model;
+    let unused: Vec<_> = m.warnings.iter().filter(|d| !d.message.contains("never used")).collect();
+    assert!(unused.is_empty(), "{unused:?}");
+    let p = |name: &str| Poly::var(Var::param(m.param_index(name).unwrap()));
+    let want = [
+        -&(&p("k_x") * &p("x_0")),
+        -&(&p("k_phi") * &p("phi_0")),
+        -&(&p("k_a") * &p("a_0")).scale(&gyrodyn_deriver::Q::int(2)),
+        Poly::zero(),
+    ];
+    for (i, w) in want.iter().enumerate() {
+        let diff = &moved.derivation.tau[i] - &at_zero.derivation.tau[i];
+        assert_eq!(diff, *w, "tau_{} changed by {diff:?}", m.coords[i].name);
+    }
+    // The values the preloads are computed from, in SI: 5 mm, -0.05 rad, 10 degrees in radians.
+    let value = |name: &str| m.params[m.param_index(name).unwrap()].value;
+    assert_eq!(value("x_0"), 0.005);
+    assert_eq!(value("phi_0"), -0.05);
+    assert!((value("a_0") - 10f64.to_radians()).abs() < 1e-15);
+    assert!(m.params[m.param_index("a_0").unwrap()].angle);
+    // At the rest positions the springs store nothing.
+    let at_rest = |v: gyrodyn_deriver::poly::Var| match v.kind() {
+        gyrodyn_deriver::poly::VarKind::Pos => [0.005, -0.05, 20f64.to_radians(), 0.0][v.index()],
+        _ => gyrodyn_deriver::eval::constant_value(&m.params.iter().map(|p| p.value).collect::<Vec<_>>(), v),
+    };
+    let stored = moved.derivation.elastic.eval(&at_rest);
+    assert!(stored.abs() < 1e-15, "{stored}");
+    // An exact number of radians in a file whose angles are radians (the default) is taken as it
+    // is; beyond a full turn it is warned about (degrees typed into a rad file).
+    let o = derive_str(&with("", "", ", stiffness: k_a, rest: 0.25"), "t.yaml", &Limits::default()).unwrap();
+    let m = &o.derivation.model;
+    assert_eq!(m.coords[2].rest, Some(Poly::constant(gyrodyn_deriver::Q::new(1, 4).unwrap())));
+    assert!(!m.warnings.iter().any(|d| d.path.ends_with(".rest")), "{:?}", m.warnings);
+    let o = derive_str(&with("", "", ", stiffness: k_a, rest: 10"), "t.yaml", &Limits::default()).unwrap();
+    let w: Vec<_> = o.derivation.model.warnings.iter().filter(|d| d.path == "gyroscopes[0].gimbal.rest").collect();
+    assert!(w.len() == 1 && w[0].message.contains("a rest angle of 10 rad goes beyond a full turn"), "{w:?}");
+}
+
+#[test]
+fn a_rest_position_is_refused_without_a_spring_or_in_the_wrong_kind() {
+    let err = |src: String| -> String {
+        match derive_str(&src, "t.yaml", &Limits::default()) {
+            Ok(_) => panic!("accepted:\n{src}"),
+            Err(e) => e.to_string(),
+        }
+    };
+    let with = |a: &str| {
+        layout("", "", a, "")
+            .replace("  b_a:", "  a_0: {value: 10, unit: deg}\n  b_a:")
+            .replace("units: {length: mm, mass: g}", "units: {length: mm, mass: g, angle: deg}")
+    };
+    let e = err(with(", rest: a_0"));
+    assert!(e.contains("gyroscopes[0].gimbal.rest") && e.contains("the joint has no spring (`stiffness`)"), "{e}");
+    // Degrees are not an exact number of radians: a named parameter keeps the equations exact.
+    let e = err(with(", stiffness: k_a, rest: 10"));
+    assert!(e.contains("10 degrees is not an exact number of radians") && e.contains("unit: deg"), "{e}");
+    let e = err(with(", stiffness: k_a, rest: pi/4"));
+    assert!(e.contains("45 degrees is not an exact number of radians"), "{e}");
+    // A length is not an angle, nor an angle a length.
+    let e = err(with(", stiffness: k_a, rest: l"));
+    assert!(e.contains("`l`") && e.contains("angle"), "{e}");
+    let e =
+        err(layout(", stiffness: k_x, rest: a_0", "", "", "")
+            .replace("  b_a:", "  a_0: {value: 10, unit: deg}\n  b_a:"));
+    assert!(e.contains("`a_0`"), "{e}");
+    // A coordinate cannot be a rest position.
+    let e = err(with(", stiffness: k_a, rest: phi"));
+    assert!(e.contains("coordinate `phi` cannot appear in a spring's rest angle"), "{e}");
+    // A spin joint has no spring, so no rest.
+    let e = err(layout("", "", "", ", rest: 1"));
+    assert!(e.contains("gyroscopes[0].spin.rest") && e.contains("unknown key `rest`"), "{e}");
+}

@@ -390,11 +390,21 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
             quote! { #id: #v, }
         })
         .collect();
+    // The sines and cosines the constants use (an angle parameter may enter only as itself: a
+    // spring's rest angle).
+    let trig_used: std::collections::BTreeSet<usize> = dag
+        .constants
+        .iter()
+        .flat_map(|c| c.vars())
+        .filter(|v| matches!(v.kind(), VarKind::SinConst | VarKind::CosConst))
+        .map(|v| v.index())
+        .collect();
     let angle_params: Vec<TokenStream> = m
         .params
         .iter()
-        .filter(|p| p.angle)
-        .map(|p| {
+        .enumerate()
+        .filter(|(i, p)| p.angle && trig_used.contains(i))
+        .map(|(_, p)| {
             let id = format_ident!("{}", p.name);
             let (s, c) = (format_ident!("sin_{}", p.name), format_ident!("cos_{}", p.name));
             quote! { let (#s, #c) = sin_cos(p.#id); }

@@ -86,6 +86,8 @@ pub struct Params {
     pub k_alpha: f64,
     /// `b_alpha` (N m s/rad, estimate): cage damper, 0.6 of critical
     pub b_alpha: f64,
+    /// `alpha_0` (rad): cage spring's rest angle (upright)
+    pub alpha_0: f64,
     /// `b_gamma` (N m s/rad, estimate)
     pub b_gamma: f64,
 }
@@ -115,6 +117,7 @@ impl Default for Params {
             b_phi: 0.1,
             k_alpha: 0.03,
             b_alpha: 0.002,
+            alpha_0: 0.0,
             b_gamma: 0.0,
         }
     }
@@ -139,7 +142,7 @@ pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, Some(1193.80520836412
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model {
     params: Params,
-    k: [f64; 21],
+    k: [f64; 23],
 }
 impl Model {
     /// Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
@@ -153,24 +156,26 @@ impl Model {
     /// k[5] = k_phi
     /// k[6] = -g*(m_H*z_H + z_G*(m_G + m_W))
     /// k[7] = g*(m_H*y_H + y_G*(m_G + m_W))
-    /// k[8] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
-    /// k[9] = -I_Wzz
-    /// k[10] = b_alpha
-    /// k[11] = k_alpha
-    /// k[12] = I_Gyy + I_Wxx
-    /// k[13] = b_gamma
-    /// k[14] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(y_G^2 + z_G^2)
-    /// k[15] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
-    /// k[16] = 1/2*I_Gyy + 1/2*I_Wxx
-    /// k[17] = 1/2*I_Wzz
-    /// k[18] = 1/2*k_phi
-    /// k[19] = g*(m_H*z_H + z_G*(m_G + m_W))
+    /// k[8] = -k_alpha*alpha_0
+    /// k[9] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
+    /// k[10] = -I_Wzz
+    /// k[11] = b_alpha
+    /// k[12] = k_alpha
+    /// k[13] = I_Gyy + I_Wxx
+    /// k[14] = b_gamma
+    /// k[15] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(y_G^2 + z_G^2)
+    /// k[16] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
+    /// k[17] = 1/2*I_Gyy + 1/2*I_Wxx
+    /// k[18] = 1/2*I_Wzz
+    /// k[19] = 1/2*k_alpha*alpha_0^2
     /// k[20] = 1/2*k_alpha
+    /// k[21] = 1/2*k_phi
+    /// k[22] = g*(m_H*z_H + z_G*(m_G + m_W))
     /// ```
     #[allow(non_snake_case, clippy::all)]
     pub fn new(params: Params) -> Self {
         let p = &params;
-        let mut k = [0.0f64; 21];
+        let mut k = [0.0f64; 23];
         k[0] = p.b_phi;
         k[1] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
         k[2] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
@@ -181,22 +186,24 @@ impl Model {
         k[5] = p.k_phi;
         k[6] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
         k[7] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
-        k[8] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[9] = -(p.I_Wzz);
-        k[10] = p.b_alpha;
-        k[11] = p.k_alpha;
-        k[12] = p.I_Gyy + p.I_Wxx;
-        k[13] = p.b_gamma;
-        k[14] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
+        k[8] = -(p.k_alpha * p.alpha_0);
+        k[9] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[10] = -(p.I_Wzz);
+        k[11] = p.b_alpha;
+        k[12] = p.k_alpha;
+        k[13] = p.I_Gyy + p.I_Wxx;
+        k[14] = p.b_gamma;
+        k[15] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
             + 0.5 * p.m_G * p.y_G * p.y_G + 0.5 * p.m_G * p.z_G * p.z_G
             + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
             + 0.5 * p.I_Wxx;
-        k[15] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[16] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
-        k[17] = 0.5 * p.I_Wzz;
-        k[18] = 0.5 * p.k_phi;
-        k[19] = p.m_H * p.z_H * p.g + p.m_G * p.z_G * p.g + p.z_G * p.m_W * p.g;
+        k[16] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[17] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
+        k[18] = 0.5 * p.I_Wzz;
+        k[19] = 0.5 * p.k_alpha * p.alpha_0 * p.alpha_0;
         k[20] = 0.5 * p.k_alpha;
+        k[21] = 0.5 * p.k_phi;
+        k[22] = p.m_H * p.z_H * p.g + p.m_G * p.z_G * p.g + p.z_G * p.m_W * p.g;
         Model { params, k }
     }
     /// The parameters the model was built with.
@@ -211,7 +218,7 @@ impl Model {
     /// # passive_gimbal: One-DOF head on a compliant neck with one crown gyroscope on a spring-centred, damped (passive) gimbal
     /// # q = [phi, alpha, gamma]; tau in N m (revolute) or N (prismatic); SI units throughout
     /// tau_phi = (a1 + a2*sin(alpha)^2)*phi_ddot + I_Wzz*sin(alpha)*gamma_ddot + 2*a2*sin(alpha)*cos(alpha)*phi_dot*alpha_dot + I_Wzz*cos(alpha)*alpha_dot*gamma_dot + b_phi*phi_dot + k_phi*phi - a3*sin(phi) + a4*cos(phi)
-    /// tau_alpha = a5*alpha_ddot - I_Wzz*cos(alpha)*phi_dot*gamma_dot - a2*sin(alpha)*cos(alpha)*phi_dot^2 + b_alpha*alpha_dot + k_alpha*alpha
+    /// tau_alpha = a5*alpha_ddot - I_Wzz*cos(alpha)*phi_dot*gamma_dot - a2*sin(alpha)*cos(alpha)*phi_dot^2 + b_alpha*alpha_dot - k_alpha*alpha_0 + k_alpha*alpha
     /// tau_gamma = I_Wzz*sin(alpha)*phi_ddot + I_Wzz*gamma_ddot + I_Wzz*cos(alpha)*phi_dot*alpha_dot + b_gamma*gamma_dot
     ///
     /// where
@@ -247,10 +254,10 @@ impl Model {
                 + qdd_phi * (k[2] + s_alpha * s_alpha * k[3])
                 + (qd_alpha * t1 + s_alpha * qdd_gamma) * k[4] + q_phi * k[5]
                 + s_phi * k[6] + c_phi * k[7],
-            qd_phi * (qd_phi * t0 * k[8] + t1 * k[9]) + qd_alpha * k[10]
-                + q_alpha * k[11] + qdd_alpha * k[12],
+            k[8] + qd_phi * (qd_phi * t0 * k[9] + t1 * k[10]) + qd_alpha * k[11]
+                + q_alpha * k[12] + qdd_alpha * k[13],
             k[4] * (qd_phi * qd_alpha * c_alpha + qdd_gamma + s_alpha * qdd_phi)
-                + qd_gamma * k[13],
+                + qd_gamma * k[14],
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -267,7 +274,7 @@ impl Model {
         let v = s_alpha * k[4];
         m[0][2] = v;
         m[2][0] = v;
-        m[1][1] = k[12];
+        m[1][1] = k[13];
         let v = 0.0;
         m[1][2] = v;
         m[2][1] = v;
@@ -291,9 +298,9 @@ impl Model {
         [
             qd_phi * (k[0] + qd_alpha * t0 * k[1]) + q_phi * k[5] + s_phi * k[6]
                 + c_phi * k[7] + qd_alpha * t1 * k[4],
-            qd_phi * (qd_phi * t0 * k[8] + t1 * k[9]) + qd_alpha * k[10]
-                + q_alpha * k[11],
-            qd_gamma * k[13] + qd_phi * k[4] * qd_alpha * c_alpha,
+            k[8] + qd_phi * (qd_phi * t0 * k[9] + t1 * k[10]) + qd_alpha * k[11]
+                + q_alpha * k[12],
+            qd_gamma * k[14] + qd_phi * k[4] * qd_alpha * c_alpha,
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -351,8 +358,8 @@ impl Model {
         let qd_alpha = qd[1];
         let qd_gamma = qd[2];
         qd_phi
-            * (qd_phi * (k[14] + s_alpha * s_alpha * k[15]) + k[4] * s_alpha * qd_gamma)
-            + qd_alpha * qd_alpha * k[16] + qd_gamma * qd_gamma * k[17]
+            * (qd_phi * (k[15] + s_alpha * s_alpha * k[16]) + k[4] * s_alpha * qd_gamma)
+            + qd_alpha * qd_alpha * k[17] + qd_gamma * qd_gamma * k[18]
     }
     /// Potential energy (J): gravity's, zero with every COM at the neck pivot's height, plus the joints' springs' `k q^2 / 2`.
     #[allow(unused_variables, non_snake_case, clippy::all)]
@@ -362,7 +369,8 @@ impl Model {
         let (s_phi, c_phi) = sin_cos(q[0]);
         let q_phi = q[0];
         let q_alpha = q[1];
-        q_phi * q_phi * k[18] + s_phi * k[7] + c_phi * k[19] + q_alpha * q_alpha * k[20]
+        k[19] + q_alpha * (k[8] + q_alpha * k[20]) + q_phi * q_phi * k[21] + s_phi * k[7]
+            + c_phi * k[22]
     }
 }
 impl Default for Model {

@@ -30,7 +30,7 @@
 //!    origin) is the sum of its bodies' wrenches and its children's wrenches
 //!    carried to its origin; the joint force is the projection on the joint
 //!    axis — the moment for a revolute joint, the force for a prismatic one.
-//!    Rayleigh damping `b qd` and the joints' springs `k q` are added last.
+//!    Rayleigh damping `b qd` and the joints' springs `k (q - rest)` are added last.
 //!
 //! The mass matrix is assembled column by column from unit accelerations
 //! at zero velocity with gravity, damping and springs switched off; the
@@ -115,6 +115,8 @@ struct Tree {
     gravity: V3,
     damping: Vec<f64>,
     stiffness: Vec<f64>,
+    /// Each spring's rest position (zero where the spec gives none).
+    rest: Vec<f64>,
     n: usize,
 }
 
@@ -260,7 +262,8 @@ impl Tree {
         };
         let damping = coefficient("damping", &|c| c.damping.as_ref())?;
         let stiffness = coefficient("stiffness", &|c| c.stiffness.as_ref())?;
-        Ok(Tree { links, bodies, gravity, damping, stiffness, n })
+        let rest = coefficient("rest position", &|c| c.rest.as_ref())?;
+        Ok(Tree { links, bodies, gravity, damping, stiffness, rest, n })
     }
 
     fn check_state(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<(), String> {
@@ -379,8 +382,8 @@ impl Tree {
             }
         }
         if opts.springs {
-            for (t, (k, x)) in tau.iter_mut().zip(self.stiffness.iter().zip(q)) {
-                *t += k * x;
+            for ((t, k), (x, r)) in tau.iter_mut().zip(&self.stiffness).zip(q.iter().zip(&self.rest)) {
+                *t += k * (x - r);
             }
         }
         Ok(tau)
@@ -508,7 +511,12 @@ pub fn potential_energy(model: &Model, params: &[f64], q: &[f64]) -> Result<f64,
             -b.mass * tree.gravity.dot(&bm.com_n)
         })
         .sum::<f64>()
-        + tree.stiffness.iter().zip(q).map(|(k, x)| 0.5 * k * x * x).sum::<f64>())
+        + tree
+            .stiffness
+            .iter()
+            .zip(q.iter().zip(&tree.rest))
+            .map(|(k, (x, r))| 0.5 * k * (x - r) * (x - r))
+            .sum::<f64>())
 }
 
 /// COM positions in N of every body, in model order (for diagnostics).
