@@ -31,6 +31,7 @@
 //! coordinate comes to rest there at once, as at an inelastic contact.
 
 use crate::Failure;
+use crate::control::Control;
 use crate::params::Torques;
 use crate::replay::Motion;
 use gyrodyn_deriver::eval::State;
@@ -72,10 +73,28 @@ pub const MAX_BOUNCES_PER_STEP: usize = 64;
 /// explicit integrator at any reasonable cost.
 pub const MAX_STEPS: usize = 20_000_000;
 
-/// The free rows' torques at `st` with the free accelerations zero, and the free coordinates'
-/// mass matrix, factored (refused when not positive definite).
+/// The torques the free rows balance: the equations' less what the control laws apply.
+struct Net<'a> {
+    torques: &'a Torques,
+    control: &'a Control,
+}
+
+impl Net<'_> {
+    fn eval(&self, st: &State) -> Result<Vec<f64>, String> {
+        let mut t = self.torques.eval(st)?;
+        if !self.control.is_empty() {
+            for (a, c) in t.iter_mut().zip(self.control.torques(st)?) {
+                *a -= c;
+            }
+        }
+        Ok(t)
+    }
+}
+
+/// The free rows' torques at `st` with the free accelerations zero (less the control laws'),
+/// and the free coordinates' mass matrix, factored (refused when not positive definite).
 fn free_rows(
-    torques: &Torques,
+    torques: &Net,
     free: &[usize],
     st: &mut State,
 ) -> Result<(Vec<f64>, nalgebra::Cholesky<f64, nalgebra::Dyn>), String> {
@@ -107,13 +126,7 @@ fn free_rows(
 
 /// The accelerations of the free coordinates `free` at `q`, `qd` with the prescribed ones at
 /// `qdd` (its free entries are ignored).
-fn free_accelerations(
-    torques: &Torques,
-    free: &[usize],
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-) -> Result<Vec<f64>, String> {
+fn free_accelerations(torques: &Net, free: &[usize], q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<Vec<f64>, String> {
     let mut st = State { q: q.to_vec(), qd: qd.to_vec(), qdd: qdd.to_vec() };
     let (r, chol) = free_rows(torques, free, &mut st)?;
     let rhs = DVector::from_iterator(free.len(), free.iter().map(|&f| -r[f]));
@@ -135,7 +148,7 @@ fn compact(a: &DMatrix<f64>) -> String {
 /// The fastest rate (1/s) of the free dynamics at a state: the spectral radius of
 /// `M_ff^-1 d(tau_f)/d(qd_f)` (damping) and the square root of that of `M_ff^-1 d(tau_f)/d(q_f)`
 /// (stiffness), bounded by the largest absolute row sums, from differences of the torques.
-fn fastest_rate(torques: &Torques, free: &[usize], q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<f64, String> {
+fn fastest_rate(torques: &Net, free: &[usize], q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<f64, String> {
     let n = free.len();
     let mut st = State { q: q.to_vec(), qd: qd.to_vec(), qdd: qdd.to_vec() };
     let (r, chol) = free_rows(torques, free, &mut st)?;
@@ -207,6 +220,9 @@ pub struct FreeRun {
     pub held: Vec<Vec<bool>>,
     /// Per free coordinate, its contacts with its stops in time order.
     pub contacts: Vec<Vec<Contact>>,
+    /// `applied[j][i]`: the torque free coordinate `j`'s control law applies at sample `i` (zero
+    /// without `--control`); its `tau_` there less this is the stop's load.
+    pub applied: Vec<Vec<f64>>,
 }
 
 /// One contact of a free coordinate with a stop.
@@ -231,8 +247,10 @@ pub fn integrate(
     m: &Model,
     file: &str,
     stop_args: &StopArgs,
+    control: &Control,
 ) -> Result<FreeRun, Failure> {
     let stops = stop_args.stops;
+    let torques = &Net { torques, control };
     let fail = |t: f64, e: String| {
         Failure::input(format!("{file}: error: at t = {t} s, while integrating the free coordinates: {e}"))
     };
@@ -323,6 +341,7 @@ pub fn integrate(
     let mut stop_torque = vec![0.0f64; nf];
     let mut held_at = vec![vec![false; k]; nf];
     let mut contacts: Vec<Vec<Contact>> = vec![Vec::new(); nf];
+    let mut applied = vec![vec![0.0; k]; nf];
     for i in 0..k {
         release(i, 0.0, &y, &mut held).map_err(|e| fail(mo.time[i], e))?;
         let a = deriv(i, 0.0, &y, &held).map_err(|e| fail(mo.time[i], e))?;
@@ -331,6 +350,13 @@ pub fn integrate(
             out_q[j][i] = held[j].unwrap_or(y[j]);
             out_qd[j][i] = y[nf + j];
             out_qdd[j][i] = a[nf + j];
+        }
+        if !control.is_empty() {
+            let (q, qd, qdd) = at(i, 0.0, &y, &held);
+            let c = control.torques(&State { q, qd, qdd }).map_err(|e| fail(mo.time[i], e))?;
+            for (j, &f) in free.iter().enumerate() {
+                applied[j][i] = c[f];
+            }
         }
         if held.iter().any(Option::is_some) {
             let (q, qd, qdd) = at(i, 0.0, &y, &held);
@@ -500,10 +526,12 @@ pub fn integrate(
         mo.q[f] = std::mem::take(&mut out_q[j]);
         mo.qd[f] = std::mem::take(&mut out_qd[j]);
         mo.qdd[f] = std::mem::take(&mut out_qdd[j]);
+        let driven = applied[j].iter().any(|v| *v != 0.0) || control.drives(f);
         notes.push(format!(
-            "note: `{}` is free: integrated from rest{} with no torque applied to it (the spec's damping and spring on it act), RK4 in {steps_total} steps of at most {} s (the free dynamics' fastest rate: {:.3e} per second)",
+            "note: `{}` is free: integrated from rest{} with {} (the spec's damping and spring on it act), RK4 in {steps_total} steps of at most {} s (the free dynamics' fastest rate: {:.3e} per second)",
             c.name,
             if c.nominal_rate.is_some() { " at its nominal rate" } else { " at 0" },
+            if driven { "its --control law's torque applied to it" } else { "no torque applied to it" },
             MAX_STEP_S,
             fastest
         ));
@@ -535,8 +563,9 @@ pub fn integrate(
                     String::new()
                 };
                 let held = if held_s[j] > 0.0 {
+                    let load = if driven { "load plus its law's torque (the load " } else { "load (" };
                     format!(
-                        "is held there {:.3} s in all; while held, `tau_{}` is the stop's load (up to {:.4e} {torque} at the samples)",
+                        "is held there {:.3} s in all; while held, `tau_{}` is the stop's {load}up to {:.4e} {torque} at the samples)",
                         held_s[j], c.name, stop_torque[j]
                     )
                 } else {
@@ -555,5 +584,5 @@ pub fn integrate(
             ));
         }
     }
-    Ok(FreeRun { notes, held: held_at, contacts })
+    Ok(FreeRun { notes, held: held_at, contacts, applied })
 }

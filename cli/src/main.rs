@@ -20,6 +20,7 @@ macro_rules! eprintln {
     }};
 }
 
+mod control;
 mod free;
 mod numbers;
 mod params;
@@ -151,12 +152,14 @@ enum Cmd {
         #[arg(long)]
         with_states: bool,
         /// A coordinate the file does not give, integrated from the equations with no torque on
-        /// it (a passive gimbal); repeat for several. Without it every coordinate but a wheel
-        /// (which may run at its nominal speed) must come from the file.
+        /// it (a passive gimbal) or its --control law's; repeat for several. Without it every
+        /// coordinate but a wheel (which may run at its nominal speed) must come from the file.
         #[arg(long, value_name = "COORDINATE")]
         free: Vec<String>,
         #[command(flatten)]
         stops: free::StopArgs,
+        #[command(flatten)]
+        control: control::ControlArgs,
         #[command(flatten)]
         deriv: replay::DerivArgs,
         #[command(flatten)]
@@ -616,10 +619,11 @@ fn run(cli: Cli) -> Result<String, Failure> {
             let out = derive(&spec, &limits.limits())?;
             states::eval_csv(&out, &input, &set, params.as_deref())
         }
-        Cmd::Replay { spec, motion, params, with_states, free, stops, deriv, limits } => {
+        Cmd::Replay { spec, motion, params, with_states, free, stops, control, deriv, limits } => {
             let out = derive(&spec, &limits.limits())?;
             stops.check()?;
-            replay::replay(&out, &motion, params.as_deref(), &deriv, with_states, &free, &stops)
+            let run = replay::FreeSettings { free: &free, stops: &stops, control: &control };
+            replay::replay(&out, &motion, params.as_deref(), &deriv, with_states, &run)
         }
         Cmd::Size { spec, args, limits } => {
             args.stops.check()?;

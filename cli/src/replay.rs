@@ -648,6 +648,16 @@ fn fmt17(x: f64) -> String {
     format!("{x:.16e}")
 }
 
+/// `replay`'s free coordinates: which, their stops and their control laws.
+pub struct FreeSettings<'a> {
+    /// The `--free` coordinates' names.
+    pub free: &'a [String],
+    /// `--stops`, `--restitution`.
+    pub stops: &'a crate::free::StopArgs,
+    /// `--control`, `--control-limit`.
+    pub control: &'a crate::control::ControlArgs,
+}
+
 /// `gyrodyn replay`.
 pub fn replay(
     spec_out: &Output,
@@ -655,20 +665,23 @@ pub fn replay(
     params: Option<&Path>,
     a: &DerivArgs,
     with_states: bool,
-    free: &[String],
-    stops: &crate::free::StopArgs,
+    run: &FreeSettings,
 ) -> Result<String, Failure> {
     let (resolved, _) = resolve_optional(spec_out, params)?;
     let table = Table::load(motion)?;
     let m = &spec_out.derivation.model;
-    let free_idx = free_indices(m, &table, free, stops.stops)?;
+    let free_idx = free_indices(m, &table, run.free, run.stops.stops)?;
+    let control = crate::control::Control::parse(run.control, spec_out, &resolved.values, &free_idx)?;
     let mut mo = motion_states(&table, spec_out, a, &free_idx)?;
     for n in &mo.notes {
         eprintln!("{n}");
     }
     let torques = Torques::new(spec_out, &resolved);
     if !free_idx.is_empty() {
-        for n in crate::free::integrate(&mut mo, &free_idx, &torques, m, &table.file, stops)?.notes {
+        for n in control.notes(spec_out) {
+            eprintln!("{n}");
+        }
+        for n in crate::free::integrate(&mut mo, &free_idx, &torques, m, &table.file, run.stops, &control)?.notes {
             eprintln!("{n}");
         }
     }

@@ -20,6 +20,7 @@
 //! nothing is written unless every design runs.
 
 use crate::Failure;
+use crate::control::Control;
 use crate::free::FreeRun;
 use crate::numbers::{sig4, significant};
 use crate::params::{Resolved, Torques, resolve_optional};
@@ -48,12 +49,15 @@ pub struct SizeArgs {
     /// A params file applied before the designs' values.
     #[arg(long)]
     pub params: Option<PathBuf>,
-    /// A coordinate integrated from the equations with no torque on it (a passive gimbal), as for
-    /// `replay --free`; repeat for several.
+    /// A coordinate integrated from the equations with no torque on it (a passive gimbal) or its
+    /// --control law's (each design's parameter values in the law), as for `replay --free`;
+    /// repeat for several.
     #[arg(long, value_name = "COORDINATE")]
     pub free: Vec<String>,
     #[command(flatten)]
     pub stops: crate::free::StopArgs,
+    #[command(flatten)]
+    pub control: crate::control::ControlArgs,
     /// A grid axis: `NAME=V1,V2,...` (SI), NAME a parameter or a wheel's spin rate (`gamma_dot`);
     /// several --sweep make the grid of every combination (the first varies slowest).
     #[arg(long, value_name = "NAME=V1,V2,...")]
@@ -264,6 +268,9 @@ struct FreeOutcome {
     /// The largest stop load at the samples where the coordinate is held (`None`: never held at
     /// a sample in the window, as when each contact is released before the next sample).
     load: Option<f64>,
+    /// With a `--control` law on it: the rms of the torque the law applies and the mean power
+    /// it gives the joint, `<tau_c q_dot>` (W), over the window.
+    control: Option<(f64, f64)>,
 }
 
 struct HeadOutcome {
@@ -308,13 +315,16 @@ fn fit2(g: &[f64], x1: &[f64], x2: &[f64]) -> (Option<f64>, Option<f64>, Option<
 fn run(
     mo: &mut Motion,
     free: &[usize],
-    torques: &Torques,
+    (torques, control): (&Torques, &Control),
     m: &Model,
     file: &str,
     stops: &crate::free::StopArgs,
 ) -> Result<(FreeRun, Vec<Vec<f64>>), Failure> {
-    let fr =
-        if free.is_empty() { FreeRun::default() } else { crate::free::integrate(mo, free, torques, m, file, stops)? };
+    let fr = if free.is_empty() {
+        FreeRun::default()
+    } else {
+        crate::free::integrate(mo, free, torques, m, file, stops, control)?
+    };
     let tau = crate::replay::sample_torques(mo, torques, m, file)?;
     Ok((fr, tau))
 }
@@ -368,7 +378,15 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
     // Warnings of the free integration, each with the designs it came from.
     let mut warnings: Vec<(String, Vec<String>)> = Vec::new();
     let mut outcomes = Vec::with_capacity(rows.len());
+    // The laws are read once, so that a wrong one fails before any run.
+    let laws = Control::parse(&a.control, out, &base.values, &free)?;
+    for n in laws.notes(out) {
+        eprintln!("{n}");
+    }
+    let controlled: Vec<bool> = free.iter().map(|&f| laws.drives(f)).collect();
     for (row, values) in rows.iter().zip(values) {
+        // Each design's laws see its own parameter values.
+        let control = Control::parse(&a.control, out, &values, &free)?;
         let torques = Torques::new(out, &Resolved { values, groups: base.groups.clone() });
         let mut spun = mo.clone();
         for (k, v) in row.values.iter().enumerate() {
@@ -390,9 +408,10 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
                 Failure { code: e.code, message: format!("{} [in the design {d}{of}, the wheels {which}]", e.message) }
             }
         };
-        let (mut fr, tau) = run(&mut spun, &free, &torques, m, &file, &a.stops).map_err(in_design("spinning"))?;
+        let law = (&torques, &control);
+        let (mut fr, tau) = run(&mut spun, &free, law, m, &file, &a.stops).map_err(in_design("spinning"))?;
         let (fr_stopped, tau_stopped) =
-            run(&mut stopped, &free, &torques, m, &file, &a.stops).map_err(in_design("stopped"))?;
+            run(&mut stopped, &free, law, m, &file, &a.stops).map_err(in_design("stopped"))?;
         let stopped_notes = fr_stopped.notes.into_iter().map(|n| format!("{n} [the wheels stopped]"));
         for n in std::mem::take(&mut fr.notes).into_iter().chain(stopped_notes).filter(|n| n.starts_with("warning")) {
             match warnings.iter_mut().find(|(w, _)| *w == n) {
@@ -400,8 +419,9 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
                 None => warnings.push((n, vec![d.clone()])),
             }
         }
-        let free_out =
-            (0..free.len()).map(|j| free_outcome(&fr, j, free[j], &spun, &tau, &window, (from, to))).collect();
+        let free_out = (0..free.len())
+            .map(|j| free_outcome(&fr, (j, free[j]), controlled[j], &spun, &tau, &window, (from, to)))
+            .collect();
         let head_out = head.iter().map(|&p| head_outcome(p, &spun, &tau, &tau_stopped, &window)).collect();
         outcomes.push(Outcome { free: free_out, head: head_out });
     }
@@ -414,7 +434,15 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
             eprintln!("{w} (design{} {})", if ds.len() == 1 { "" } else { "s" }, ds.join("; "));
         }
     }
-    let report = Report { out, settings: &settings, rows: &rows, free: &free, head: &head, stops: a.stops.stops };
+    let report = Report {
+        out,
+        settings: &settings,
+        rows: &rows,
+        free: &free,
+        controlled: &controlled,
+        head: &head,
+        stops: a.stops.stops,
+    };
     Ok(match a.format {
         SizeFormat::Csv => report.csv(&outcomes),
         SizeFormat::Markdown => report.markdown(&outcomes),
@@ -586,26 +614,33 @@ fn analysis_window(mo: &Motion, a: &SizeArgs, file: &str, has_free: bool) -> Res
 }
 
 /// A free coordinate's outcome over the window: its largest swing and, with stops, its
-/// contacts in the window (`from`, `to`), the fastest, and the largest load while held.
+/// contacts in the window (`from`, `to`), the fastest, and the largest load while held; when
+/// `controlled`, its law's torque rms and power.
 fn free_outcome(
     fr: &FreeRun,
-    j: usize,
-    f: usize,
+    (j, f): (usize, usize),
+    controlled: bool,
     spun: &Motion,
     tau: &[Vec<f64>],
     window: &[usize],
     (from, to): (f64, f64),
 ) -> FreeOutcome {
     let peak = window.iter().map(|&i| spun.q[f][i].abs()).fold(0.0, f64::max);
+    let applied = |i: usize| fr.applied.get(j).map_or(0.0, |a| a[i]);
     let (contacts, fastest, load) = if fr.held.is_empty() {
         (0, None, None)
     } else {
         let cs: Vec<_> = fr.contacts[j].iter().filter(|c| c.time >= from - 1e-9 && c.time <= to + 1e-9).collect();
         let fastest = cs.iter().map(|c| c.speed).reduce(f64::max);
-        let load = window.iter().filter(|&&i| fr.held[j][i]).map(|&i| tau[f][i].abs()).reduce(f64::max);
+        // The joint's torque while held is the stop's load plus what a control law applies.
+        let load = window.iter().filter(|&&i| fr.held[j][i]).map(|&i| (tau[f][i] - applied(i)).abs()).reduce(f64::max);
         (cs.len(), fastest, load)
     };
-    FreeOutcome { peak, contacts, fastest, load }
+    let control = controlled.then(|| {
+        let power = window.iter().map(|&i| applied(i) * spun.qd[f][i]).sum::<f64>() / window.len().max(1) as f64;
+        (rms(window.iter().map(|&i| applied(i))), power)
+    });
+    FreeOutcome { peak, contacts, fastest, load, control }
 }
 
 /// Prescribed coordinate `p`'s outcome over the window: its torque, the wheels' part of it
@@ -665,6 +700,8 @@ struct Report<'a> {
     settings: &'a Settings,
     rows: &'a [Design],
     free: &'a [usize],
+    /// Per free coordinate: driven by a `--control` law.
+    controlled: &'a [bool],
     head: &'a [usize],
     stops: bool,
 }
@@ -672,10 +709,10 @@ struct Report<'a> {
 impl Report<'_> {
     /// The CSV table: SI values at full precision, empty cells where there is nothing.
     fn csv(&self, outcomes: &[Outcome]) -> String {
-        let Report { out, settings: st, rows, free, head, stops } = *self;
+        let Report { out, settings: st, rows, free, controlled, head, stops } = *self;
         let m = &out.derivation.model;
         let mut cols: Vec<String> = st.names.clone();
-        for &f in free {
+        for (j, &f) in free.iter().enumerate() {
             let n = &m.coords[f].name;
             cols.push(format!("peak_{n}"));
             if has_stops(m, f, stops) {
@@ -684,6 +721,9 @@ impl Report<'_> {
                     format!("fastest_contact_{n}"),
                     format!("largest_stop_load_{n}"),
                 ]);
+            }
+            if controlled[j] {
+                cols.extend([format!("control_rms_{n}"), format!("control_power_{n}")]);
             }
         }
         for &p in head {
@@ -700,6 +740,9 @@ impl Report<'_> {
                 cells.push(number_cell(fo.peak));
                 if has_stops(m, f, stops) {
                     cells.extend([fo.contacts.to_string(), opt(fo.fastest), opt(fo.load)]);
+                }
+                if let Some((r, p)) = fo.control {
+                    cells.extend([number_cell(r), number_cell(p)]);
                 }
             }
             for h in &o.head {
@@ -719,7 +762,7 @@ impl Report<'_> {
 
     /// The Markdown table: units in the headers, 4 significant digits.
     fn markdown(&self, outcomes: &[Outcome]) -> String {
-        let Report { out, settings: st, rows, free, head, stops } = *self;
+        let Report { out, settings: st, rows, free, controlled, head, stops } = *self;
         let m = &out.derivation.model;
         let units = |c: usize| -> [&str; 5] {
             // position, rate, force, damping, inertia
@@ -737,7 +780,7 @@ impl Report<'_> {
             };
             cols.push(format!("{name} ({unit})"));
         }
-        for &f in free {
+        for (j, &f) in free.iter().enumerate() {
             let (n, u) = (&m.coords[f].name, units(f));
             cols.push(format!("{n}: peak ({})", u[0]));
             if has_stops(m, f, stops) {
@@ -746,6 +789,9 @@ impl Report<'_> {
                     format!("{n}: fastest contact ({})", u[1]),
                     format!("{n}: largest stop load ({})", u[2]),
                 ]);
+            }
+            if controlled[j] {
+                cols.extend([format!("{n}: control tau rms ({})", u[2]), format!("{n}: control power given (W)")]);
             }
         }
         for &p in head {
@@ -779,6 +825,9 @@ impl Report<'_> {
                             l => opt(l),
                         },
                     ]);
+                }
+                if let Some((r, p)) = fo.control {
+                    cells.extend([sig4(r), sig4(p)]);
                 }
             }
             for h in &o.head {

@@ -185,3 +185,69 @@ fn the_sizing_example_of_the_docs_is_reproduced() {
     assert!(shown.contains(&run), "docs/sizing.md does not show the command of its table:\n{run}");
     assert!(shown.contains(&format!("{SINE} > head.csv")), "docs/sizing.md does not show:\n{SINE} > head.csv");
 }
+
+/// The feedback gains of the page's actively controlled gimbal: the cage's rate servoed to `c`
+/// times the head's, `alpha=-0.05*(alpha_dot - c*phi_dot) - 0.02*alpha`, spring and damper off.
+const SERVO_GAINS: [f64; 4] = [0.5, 1.0, 1.5, 2.0];
+
+/// The page's law for gain `c`.
+fn servo_law(c: f64) -> String {
+    format!("alpha=-0.05*(alpha_dot - {c}*phi_dot) - 0.02*alpha")
+}
+
+/// The actively controlled gimbal of docs/sizing.md: its table is the page's commands' output
+/// (one `size --format markdown` row per gain), and the physics it shows holds: off the stops the
+/// motor takes the power the head's motion loses to the gyroscope (energy is conserved: the
+/// coupling does no work; on them the stops absorb up to 2 % more), and off the stops the head's damping is the wheel's momentum times the cage's rate per
+/// head rate, `H (c + H / 0.05)` (the law's rate gain 0.05 lets the gyroscopic torque itself
+/// speed the cage by `H / 0.05`), within 10 %.
+#[test]
+fn the_active_gimbal_example_of_the_docs_is_reproduced() {
+    let dir = tmpdir("sizing", "servo");
+    let motion = dir.join("head.csv");
+    std::fs::write(&motion, head_roll_text(AMPLITUDE, SAMPLES, false)).unwrap();
+    let params = dir.join("off.yaml");
+    std::fs::write(&params, "parameters: {k_alpha: 0, b_alpha: 0}\n").unwrap();
+    let out = derive_file(&root().join("specs/passive_gimbal.yaml"), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let h = m.params[m.param_index("I_Wzz").unwrap()].value * m.coords[2].nominal_rate.unwrap();
+    let mut table = String::new();
+    for (k, c) in SERVO_GAINS.iter().enumerate() {
+        let law = servo_law(*c);
+        let (mo, pa) = (s(&motion), s(&params));
+        let base = ["size", "specs/passive_gimbal.yaml", "--motion", &mo, "--derivatives", "none", "--free", "alpha"];
+        let rest = ["--stops", "--from", "2", "--params", &pa, "--control", &law];
+        let md = gyrodyn(&[&base[..], &rest, &["--format", "markdown"]].concat());
+        assert!(md.status.success(), "{}", stderr(&md));
+        let lines: Vec<String> = stdout(&md).lines().map(String::from).collect();
+        if k == 0 {
+            table += &format!("| c {}\n|---{}\n", lines[0], lines[1]);
+        }
+        table += &format!("| {c} {}\n", lines[2]);
+        let o = gyrodyn(&[&base[..], &rest].concat());
+        let csv = Csv::parse(&stdout(&o));
+        let cell = |n: &str| csv.rows[0][csv.index(n)];
+        let (given, taken) = (cell("control_power_alpha"), cell("power_phi"));
+        // Off the stops every joule the head loses reaches the motor; an inelastic stop absorbs
+        // a little more (the cage's speed at each contact).
+        let lost_at_stops = given + taken;
+        if cell("contacts_alpha") > 0.0 {
+            assert!(lost_at_stops > 0.0 && lost_at_stops < 0.02 * taken, "{c}: {given} against {taken}");
+        } else {
+            assert!(given < 0.0 && lost_at_stops.abs() < 1e-3 * taken.abs(), "{c}: {given} against {taken}");
+            let want = h * (c + h / 0.05);
+            assert!((cell("damping_phi") / want - 1.0).abs() < 0.1, "{c}: {} against {want}", cell("damping_phi"));
+        }
+    }
+    let docs = std::fs::read_to_string(root().join("docs/sizing.md")).unwrap();
+    let (begin, end) = ("<!-- servo table: begin -->\n", "<!-- servo table: end -->");
+    let start = docs.find(begin).expect("the servo table's begin marker") + begin.len();
+    let stop = docs.find(end).expect("the servo table's end marker");
+    assert_eq!(
+        &docs[start..stop],
+        table,
+        "docs/sizing.md's servo table is out of date; replace the lines between its markers with\n{table}"
+    );
+    let shown = docs.replace("\\\n", " ").split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(shown.contains("--control \"alpha=-0.05*(alpha_dot - c*phi_dot) - 0.02*alpha\""), "the page's law");
+}

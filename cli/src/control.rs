@@ -1,0 +1,184 @@
+//! Control laws on `--free` coordinates (`gyrodyn replay`, `gyrodyn size`): `--control
+//! alpha=EXPR` drives a free coordinate with the torque (or force) `EXPR` of the state, in SI,
+//! instead of none — a motor on a gimbal running a feedback law (a control-moment gyroscope),
+//! the thesis's future work on an actively controlled precession.
+//!
+//! `EXPR` is a polynomial expression (`+ - * / ^`, numbers, parentheses) in the coordinates'
+//! positions (`alpha`: rad or m), their rates (`phi_dot`) and the spec's parameters (their values
+//! after `--params`, in SI); an acceleration would make the law implicit and is refused.
+//! `--control-limit alpha=TAU` saturates the law at `±TAU` (a motor's torque limit). The law is
+//! evaluated at every stage of every integration step; a controlled coordinate's `tau_` column is
+//! then the torque on its joint, the law's plus, while it is held at a stop, the stop's.
+
+use crate::Failure;
+use gyrodyn_deriver::Output;
+use gyrodyn_deriver::eval::State;
+use gyrodyn_deriver::poly::{Poly, Var, VarKind};
+
+/// The control-law flags shared by `replay` and `size`.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct ControlArgs {
+    /// With --free: drive free coordinate C with the torque (N m; N for a translation) EXPR, a
+    /// polynomial in the coordinates (rad, m), their rates (`C_dot`) and the spec's parameters,
+    /// in SI: e.g. `alpha=-0.05*alpha-0.002*alpha_dot+0.01*phi_dot`. Repeat for several.
+    #[arg(long, value_name = "C=EXPR", allow_hyphen_values = true)]
+    pub control: Vec<String>,
+    /// With --control: saturate C's control law at ±TAU (a motor's torque limit, N m or N).
+    #[arg(long, value_name = "C=TAU")]
+    pub control_limit: Vec<String>,
+}
+
+/// One law: the free coordinate it drives, its polynomial, its saturation, and its text.
+#[derive(Clone, Debug)]
+struct Law {
+    coord: usize,
+    poly: Poly,
+    limit: Option<f64>,
+    text: String,
+}
+
+/// The control laws of a run, with the parameter values they are evaluated at.
+#[derive(Clone, Debug, Default)]
+pub struct Control {
+    laws: Vec<Law>,
+    values: Vec<f64>,
+}
+
+impl Control {
+    /// Reads `--control` and `--control-limit` for the free coordinates `free` of `out`'s model,
+    /// with the parameter values `values` (SI). An error names the flag and its argument.
+    pub fn parse(args: &ControlArgs, out: &Output, values: &[f64], free: &[usize]) -> Result<Control, Failure> {
+        let m = &out.derivation.model;
+        let coord_of = |flag: &str, arg: &str, name: &str| -> Result<usize, Failure> {
+            let Some(i) = m.coords.iter().position(|c| c.name == name) else {
+                let names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
+                return Err(Failure::input(format!(
+                    "error: {flag} `{arg}`: `{name}` is not a coordinate of the spec (its coordinates: {})",
+                    names.join(", ")
+                )));
+            };
+            if !free.contains(&i) {
+                return Err(Failure::input(format!(
+                    "error: {flag} `{arg}`: `{name}` is not --free; a law drives a free coordinate (give --free {name}), a prescribed one's torque is what the run computes"
+                )));
+            }
+            Ok(i)
+        };
+        let split = |flag: &str, arg: &str| -> Result<(String, String), Failure> {
+            match arg.split_once('=') {
+                Some((n, e)) if !n.trim().is_empty() && !e.trim().is_empty() => {
+                    Ok((n.trim().to_string(), e.trim().to_string()))
+                }
+                _ => Err(Failure::input(format!(
+                    "error: {flag} `{arg}`: expected C=EXPR (a free coordinate, `=`, its law)"
+                ))),
+            }
+        };
+        let mut laws: Vec<Law> = Vec::new();
+        for arg in &args.control {
+            let (name, text) = split("--control", arg)?;
+            let coord = coord_of("--control", arg, &name)?;
+            if laws.iter().any(|l| l.coord == coord) {
+                return Err(Failure::input(format!("error: --control `{arg}`: `{name}` has a law already")));
+            }
+            let poly = law_poly(out, &text).map_err(|e| Failure::input(format!("error: --control `{arg}`: {e}")))?;
+            laws.push(Law { coord, poly, limit: None, text });
+        }
+        for arg in &args.control_limit {
+            let (name, text) = split("--control-limit", arg)?;
+            let coord = coord_of("--control-limit", arg, &name)?;
+            let Some(law) = laws.iter_mut().find(|l| l.coord == coord) else {
+                return Err(Failure::input(format!(
+                    "error: --control-limit `{arg}`: `{name}` has no --control law to limit"
+                )));
+            };
+            if law.limit.is_some() {
+                return Err(Failure::input(format!("error: --control-limit `{arg}`: `{name}` is limited twice")));
+            }
+            let v = crate::states::override_number("--control-limit", arg, &text)?;
+            if v <= 0.0 {
+                return Err(Failure::input(format!(
+                    "error: --control-limit `{arg}`: the limit is a largest |torque|, so positive"
+                )));
+            }
+            law.limit = Some(v);
+        }
+        Ok(Control { laws, values: values.to_vec() })
+    }
+
+    /// True when no coordinate has a law.
+    pub fn is_empty(&self) -> bool {
+        self.laws.is_empty()
+    }
+
+    /// True when coordinate `c` has a law.
+    pub fn drives(&self, c: usize) -> bool {
+        self.laws.iter().any(|l| l.coord == c)
+    }
+
+    /// The torque the laws apply to each coordinate at `st` (zero where none does).
+    pub fn torques(&self, st: &State) -> Result<Vec<f64>, String> {
+        let mut t = vec![0.0; st.q.len()];
+        for law in &self.laws {
+            let v = law.poly.eval(&|x: Var| match x.kind() {
+                VarKind::Pos => st.q[x.index()],
+                VarKind::Vel => st.qd[x.index()],
+                _ => gyrodyn_deriver::eval::constant_value(&self.values, x),
+            });
+            if !v.is_finite() {
+                return Err(format!("the control law `{}` is not finite ({v})", law.text));
+            }
+            t[law.coord] = law.limit.map_or(v, |l| v.clamp(-l, l));
+        }
+        Ok(t)
+    }
+
+    /// One line per law for stderr: what drives which coordinate.
+    pub fn notes(&self, out: &Output) -> Vec<String> {
+        let m = &out.derivation.model;
+        self.laws
+            .iter()
+            .map(|l| {
+                let c = &m.coords[l.coord];
+                let unit = if c.is_revolute() { "N m" } else { "N" };
+                let limit = l.limit.map_or(String::new(), |v| format!(", saturated at ±{v} {unit}"));
+                format!(
+                    "note: --control: `{}` is driven by `{}` ({unit}{limit}); its `tau_{}` column is the torque on its joint",
+                    c.name, l.text, c.name
+                )
+            })
+            .collect()
+    }
+}
+
+/// A law's text as a polynomial in the coordinates (`Var::pos`: an angle itself, or a length),
+/// their rates and the parameters.
+fn law_poly(out: &Output, text: &str) -> Result<Poly, String> {
+    let m = &out.derivation.model;
+    let e = gyrodyn_deriver::expr::parse(text).map_err(|e| e.message)?;
+    let resolve = |n: &str| -> Result<Poly, String> {
+        if let Some(i) = m.coords.iter().position(|c| c.name == n) {
+            return Ok(Poly::var(Var::pos(i)));
+        }
+        if let Some(base) = n.strip_suffix("_dot")
+            && let Some(i) = m.coords.iter().position(|c| c.name == base)
+        {
+            return Ok(Poly::var(Var::vel(i)));
+        }
+        if let Some(base) = n.strip_suffix("_ddot")
+            && m.coords.iter().any(|c| c.name == base)
+        {
+            return Err(format!(
+                "`{n}` is an acceleration: a law of the accelerations would be implicit; use positions and rates"
+            ));
+        }
+        if let Some(i) = m.param_index(n) {
+            return Ok(Poly::var(Var::param(i)));
+        }
+        let names = m.coords.iter().map(|c| c.name.as_str()).chain(m.params.iter().map(|p| p.name.as_str()));
+        let hint =
+            gyrodyn_deriver::diag::suggest(n, names).map_or(String::new(), |s| format!(" (did you mean `{s}`?)"));
+        Err(format!("unknown name `{n}`: not a coordinate, a coordinate's `_dot` or a parameter of the spec{hint}"))
+    };
+    e.to_poly(&resolve).map_err(|e| e.message)
+}

@@ -1,0 +1,210 @@
+//! `--control C=EXPR` on `replay --free` and `size`: a free coordinate driven by a feedback law.
+//! Checked three independent ways: a law equal to a spring and a damper gives the passive
+//! spring-damper gimbal's motion; the Newton–Euler oracle at the written states needs exactly the
+//! law's torque on the controlled joint (and the written torque on the others); and a saturated
+//! law, a law pushing into a stop, and the size table's control columns against their
+//! definitions. Bad laws are refused naming the flag and its argument.
+
+mod common;
+
+use common::*;
+use gyrodyn_deriver::{Limits, derive_file};
+use gyrodyn_tests::oracle;
+use std::path::PathBuf;
+
+const SPEC: &str = "specs/passive_gimbal.yaml";
+
+fn scratch(name: &str, text: &str) -> PathBuf {
+    let p = tmpdir("control", name).join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// `replay SPEC --motion M --derivatives none --free alpha --with-states EXTRA`, parsed.
+fn replay(motion: &str, extra: &[&str]) -> (Csv, String) {
+    let mut args =
+        vec!["replay", SPEC, "--motion", motion, "--derivatives", "none", "--free", "alpha", "--with-states"];
+    args.extend(extra);
+    let o = gyrodyn(&args);
+    assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+    (Csv::parse(&stdout(&o)), stderr(&o))
+}
+
+#[test]
+fn a_law_equal_to_a_spring_and_damper_moves_the_gimbal_as_they_do() {
+    let motion = s(&scratch("roll-spring.csv", &head_roll_text(0.3, 1001, false)));
+    let (passive, _) = replay(&motion, &[]);
+    let zero = s(&scratch("zero.yaml", "parameters: {k_alpha: 0, b_alpha: 0}\n"));
+    // The spec's own spring and damper, as a law of its parameters (k_alpha = 0.03, b_alpha = 0.002
+    // from the spec, not the params file's zeros, so the law is written with numbers).
+    let law = "alpha=-0.03*alpha - 0.002*alpha_dot";
+    let (driven, err) = replay(&motion, &["--params", &zero, "--control", law]);
+    assert!(err.contains("`alpha` is driven by `-0.03*alpha - 0.002*alpha_dot`"), "{err}");
+    let (a0, a1) = (passive.col("alpha"), driven.col("alpha"));
+    let swing = a0.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(swing > 0.3, "{swing}");
+    for (i, (x, y)) in a0.iter().zip(&a1).enumerate() {
+        assert!((x - y).abs() < 1e-12, "sample {i}: {x} against {y}");
+    }
+    // Its torque column is the law's (the passive one's is zero); the head's is unchanged.
+    let (al, ad, tau) = (driven.col("alpha"), driven.col("alpha_dot"), driven.col("tau_alpha"));
+    for i in 0..tau.len() {
+        assert!((tau[i] - (-0.03 * al[i] - 0.002 * ad[i])).abs() < 1e-15, "sample {i}: {}", tau[i]);
+        assert!(passive.col("tau_alpha")[i].abs() < 1e-15);
+    }
+    let (p0, p1) = (passive.col("tau_phi"), driven.col("tau_phi"));
+    assert!(p0.iter().zip(&p1).all(|(x, y)| (x - y).abs() < 1e-12 * x.abs().max(1e-3)));
+}
+
+#[test]
+fn the_oracle_needs_exactly_the_laws_torque_at_the_written_states() {
+    let motion = s(&scratch("roll-oracle.csv", &head_roll_text(0.3, 1001, false)));
+    // A law of the head's rate and the spec's parameters: feedforward of phi_dot against the
+    // gyroscopic torque, a PD on the cage; then the same saturated at 2 mN m.
+    let law = "alpha=-0.5*I_Wzz*gamma_dot*phi_dot - 0.05*alpha - 0.004*alpha_dot";
+    let out = derive_file(&root().join(SPEC), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let params = m.param_values();
+    let v = |n: &str| params[m.param_index(n).unwrap()];
+    for limit in [None, Some(0.002)] {
+        let lim = limit.map(|l| format!("alpha={l}"));
+        let mut extra = vec!["--control", law];
+        if let Some(l) = &lim {
+            extra.extend(["--control-limit", l.as_str()]);
+        }
+        let (csv, err) = replay(&motion, &extra);
+        assert!(!err.contains("warning"), "{err}");
+        let names = ["phi", "alpha", "gamma"];
+        let mut saturated = 0;
+        for i in (0..csv.rows.len()).step_by(10) {
+            let (q, qd, qdd) = (csv.pick(i, &names, ""), csv.pick(i, &names, "_dot"), csv.pick(i, &names, "_ddot"));
+            let want = oracle::inverse_dynamics(m, &params, &q, &qd, &qdd).unwrap();
+            let raw = -0.5 * v("I_Wzz") * qd[2] * qd[0] - 0.05 * q[1] - 0.004 * qd[1];
+            let applied = limit.map_or(raw, |l| raw.clamp(-l, l));
+            saturated += (applied != raw) as usize;
+            let scale = want.iter().fold(1e-3f64, |s, x| s.max(x.abs()));
+            assert!((want[1] - applied).abs() < 1e-9 * scale, "{limit:?} at {i}: oracle {} law {applied}", want[1]);
+            for (k, n) in names.iter().enumerate() {
+                let got = csv.rows[i][csv.index(&format!("tau_{n}"))];
+                assert!((want[k] - got).abs() < 1e-9 * scale, "{limit:?} {n} at {i}: {} vs {got}", want[k]);
+            }
+        }
+        assert_eq!(saturated > 0, limit.is_some(), "{limit:?}: {saturated} saturated samples");
+    }
+}
+
+#[test]
+fn a_law_pushing_into_a_stop_is_held_there_and_the_load_is_the_stops() {
+    // The head still and the cage's spring and damper off: a constant 5 mN m pushes the cage to
+    // its +30 degree stop, where it stays; the joint's torque is then the law's plus the stop's
+    // (which is all of it: -5 mN m).
+    let mut still = String::from("time,phi,phi_dot,phi_ddot\n");
+    for i in 0..=1000 {
+        still += &format!("{:.3},0,0,0\n", i as f64 * 0.002);
+    }
+    let motion = s(&scratch("still.csv", &still));
+    let zero = s(&scratch("zero-stop.yaml", "parameters: {k_alpha: 0, b_alpha: 0}\n"));
+    let (csv, err) = replay(&motion, &["--params", &zero, "--stops", "--control", "alpha=0.005"]);
+    assert!(err.contains("while held, `tau_alpha` is the stop's load plus its law's torque"), "{err}");
+    assert!(err.contains("load up to 5.0000e-3 N m"), "{err}");
+    let (alpha, tau) = (csv.col("alpha"), csv.col("tau_alpha"));
+    assert!((alpha[alpha.len() - 1] - 30f64.to_radians()).abs() < 1e-12);
+    assert!(tau[tau.len() - 1].abs() < 1e-12, "law + stop = the torque at rest: {}", tau[tau.len() - 1]);
+    // size reports the stop's load, not the joint's torque, and the law's rms and power.
+    let o = gyrodyn(&[
+        "size",
+        SPEC,
+        "--motion",
+        &motion,
+        "--derivatives",
+        "none",
+        "--free",
+        "alpha",
+        "--stops",
+        "--params",
+        &zero,
+        "--control",
+        "alpha=0.005",
+        "--from",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = Csv::parse(&stdout(&o));
+    assert!((t.col("largest_stop_load_alpha")[0] - 0.005).abs() < 1e-12, "{}", stdout(&o));
+    assert!((t.col("control_rms_alpha")[0] - 0.005).abs() < 1e-15, "{}", stdout(&o));
+    assert_eq!(t.col("control_power_alpha")[0], 0.0, "held still: no power");
+}
+
+#[test]
+fn sizes_control_columns_follow_their_definitions() {
+    let motion = s(&scratch("roll-size.csv", &head_roll_text(0.3, 2001, false)));
+    let args = ["--derivatives", "none", "--free", "alpha", "--from", "2"];
+    let law = "alpha=-b_alpha*alpha_dot*10";
+    // A damping law swept through the damper parameter it is written with: each design's law
+    // sees its own value.
+    let o = gyrodyn(
+        &[&["size", SPEC, "--motion", &motion][..], &args, &["--control", law, "--sweep", "b_alpha=0.001,0.002"]]
+            .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = Csv::parse(&stdout(&o));
+    for (row, b) in [0.001, 0.002].iter().enumerate() {
+        let set = format!("b_alpha={b}");
+        let (csv, _) = replay(
+            &motion,
+            &[
+                "--control",
+                law,
+                "--params",
+                &s(&scratch("b.yaml", &format!("parameters: {{{}}}\n", set.replace('=', ": ")))),
+            ],
+        );
+        let window: Vec<usize> = (0..csv.rows.len()).filter(|&i| csv.rows[i][0] >= 2.0 - 1e-9).collect();
+        let (tau, ad) = (csv.col("tau_alpha"), csv.col("alpha_dot"));
+        let rms = (window.iter().map(|&i| tau[i] * tau[i]).sum::<f64>() / window.len() as f64).sqrt();
+        let power = window.iter().map(|&i| tau[i] * ad[i]).sum::<f64>() / window.len() as f64;
+        assert!((t.col("control_rms_alpha")[row] / rms - 1.0).abs() < 1e-12, "{b}: {rms}\n{}", stdout(&o));
+        assert!((t.col("control_power_alpha")[row] / power - 1.0).abs() < 1e-12, "{b}: {power}");
+        // A damper only takes power.
+        assert!(
+            power < 0.0
+                && (power + 10.0 * b * window.iter().map(|&i| ad[i] * ad[i]).sum::<f64>() / window.len() as f64).abs()
+                    < 1e-15
+        );
+    }
+    // Without a law the columns are not there.
+    let o = gyrodyn(&[&["size", SPEC, "--motion", &motion][..], &args].concat());
+    assert!(!stdout(&o).contains("control_"), "{}", stdout(&o));
+}
+
+#[test]
+fn bad_laws_are_refused_naming_the_flag() {
+    let motion = s(&scratch("roll-bad.csv", &head_roll_text(0.3, 101, false)));
+    let base = ["replay", SPEC, "--motion", &motion, "--derivatives", "none", "--free", "alpha"];
+    for (extra, want) in [
+        (&["--control", "phi=0.1"][..], "error: --control `phi=0.1`: `phi` is not --free"),
+        (&["--control", "beta=0.1"], "`beta` is not a coordinate of the spec (its coordinates: phi, alpha, gamma)"),
+        (&["--control", "alpha"], "error: --control `alpha`: expected C=EXPR"),
+        (&["--control", "alpha="], "expected C=EXPR"),
+        (
+            &["--control", "alpha=-k_alph*alpha"],
+            "unknown name `k_alph`: not a coordinate, a coordinate's `_dot` or a parameter of the spec (did you mean `k_alpha`?)",
+        ),
+        (&["--control", "alpha=-0.1*alpha_ddot"], "`alpha_ddot` is an acceleration"),
+        (&["--control", "alpha=0.1*(alpha"], "error: --control `alpha=0.1*(alpha`:"),
+        (&["--control", "alpha=0.1", "--control", "alpha=0.2"], "`alpha` has a law already"),
+        (&["--control-limit", "alpha=0.1"], "`alpha` has no --control law to limit"),
+        (&["--control", "alpha=0.1", "--control-limit", "alpha=0"], "the limit is a largest |torque|, so positive"),
+        (&["--control", "alpha=0.1", "--control-limit", "alpha=x"], "`x` is not a number"),
+        (&["--control", "alpha=0.1", "--control-limit", "alpha=0.1", "--control-limit", "alpha=0.2"], "limited twice"),
+    ] {
+        let o = gyrodyn(&[&base[..], extra].concat());
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{extra:?}: {}", stderr(&o));
+        assert!(o.stdout.is_empty(), "{extra:?}");
+    }
+    // A law without --free: nothing to drive.
+    let o = gyrodyn(&["replay", SPEC, "--motion", &motion, "--derivatives", "none", "--control", "alpha=0.1"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`alpha` is not --free"), "{}", stderr(&o));
+}
