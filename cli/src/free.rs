@@ -20,10 +20,12 @@
 //! The free coordinates start at rest at zero (a wheel at its nominal rate), also where a spring's
 //! `rest` is elsewhere: the swing toward it is part of the run. With `--stops` a free
 //! coordinate that passes one of the spec's limits is put back at it at rest (a perfectly inelastic
-//! stop, resolved to one step) and held, as a prescribed coordinate, while its acceleration at rest
-//! there would point outward; its torque is then the stop's load. (Release is checked at each
-//! step's start, so the time held is resolved to a step: with many contacts it adds up, 2.7 % over
-//! 57 contacts at 0.5 ms steps in a review.) With `--restitution e` a contact is a bounce
+//! stop: at rest from the step's end, the time held counted from the contact interpolated within
+//! the step) and held, as a prescribed coordinate, while its acceleration at rest there would
+//! point outward; its torque is then the stop's load. The release is located within its step by
+//! bisection on RK4 sub-steps (the step integrated held up to it, free from it), so a hold is not
+//! rounded to whole steps (it had been, checked at step starts only: 6e-5 rad off over a 4 s roll
+//! with 1 ms steps, now 1e-10). With `--restitution e` a contact is a bounce
 //! instead: the step is integrated up to the earliest contact it passes (located by bisection on
 //! RK4 sub-steps, so coordinates that touch in the same step are resolved in turn), the velocity
 //! is reversed and scaled by `e` there, and the rest of the step is integrated from it; when the
@@ -237,8 +239,9 @@ pub struct Contact {
 /// Replaces the motion of the coordinates `free` (indices) by their free response to the others;
 /// returns notes and warnings for stderr. `file` names the motion file in messages. With `stops`,
 /// a free coordinate that reaches one of the spec's `limits` stops there (perfectly inelastic: it
-/// comes to rest, within one integration step of the contact) and is held while the motion
-/// pushes it outward; it is released when its acceleration at rest there points back inward.
+/// comes to rest, by the end of the integration step of the contact) and is held while the motion
+/// pushes it outward; it is released, within its step, when its acceleration at rest there
+/// points back inward.
 /// While held its torque is the stop's (replay writes it in its `tau_` column).
 pub fn integrate(
     mo: &mut Motion,
@@ -413,9 +416,54 @@ pub fn integrate(
                 }
                 Ok::<Vec<f64>, String>(y)
             };
+            // A held coordinate whose release comes within the step: the step is integrated
+            // held up to the release (found by bisection on RK4 sub-steps, as a contact is), and
+            // from there free. The rest of the step, from `(y, wa, ta, left)`, is as any step.
+            let (mut wa, mut ta, mut left) = (w0, t, h);
+            // From when in this step each coordinate is held (for the time held).
+            let mut since = vec![t; nf];
+            while held.iter().any(Option::is_some) {
+                let released = |y: &[f64], w: f64, held: &[Option<f64>]| -> Result<bool, String> {
+                    let mut trial = held.to_vec();
+                    release(i, w, y, &mut trial)?;
+                    Ok(trial != held)
+                };
+                let upto = |f: f64, y: &[f64]| {
+                    let wf = wa + f * (w1 - wa);
+                    rk4(y, (wa, 0.5 * (wa + wf), wf), f * left, &held)
+                };
+                if !released(&upto(1.0, &y).map_err(|e| fail(ta, e))?, w1, &held).map_err(|e| fail(ta, e))? {
+                    break;
+                }
+                let (mut a, mut b) = (0.0, 1.0);
+                for _ in 0..52 {
+                    let mid = 0.5 * (a + b);
+                    let wm = wa + mid * (w1 - wa);
+                    if released(&upto(mid, &y).map_err(|e| fail(ta, e))?, wm, &held).map_err(|e| fail(ta, e))? {
+                        b = mid;
+                    } else {
+                        a = mid;
+                    }
+                }
+                y = upto(b, &y).map_err(|e| fail(ta, e))?;
+                let wb = wa + b * (w1 - wa);
+                let was = held.clone();
+                release(i, wb, &y, &mut held).map_err(|e| fail(ta, e))?;
+                for j in (0..nf).filter(|&j| was[j].is_some() && held[j].is_none()) {
+                    held_s[j] += ta + b * left - since[j];
+                    // Free from here, at rest at the stop.
+                    (y[j], y[nf + j]) = (was[j].unwrap_or(y[j]), 0.0);
+                }
+                (wa, ta, left) = (wb, ta + b * left, left * (1.0 - b));
+                if left <= 0.0 {
+                    break;
+                }
+            }
             let before = y.clone();
             let e = stop_args.restitution;
-            if e > 0.0 {
+            if left <= 0.0 {
+                // Released at the step's very end: nothing left to integrate.
+            } else if e > 0.0 {
                 // Bouncing stops: the step is integrated up to each contact in turn (the earliest
                 // of those the step passes, found by bisection on RK4 sub-steps), the velocity
                 // reversed and scaled by `e` there, and the rest of the step integrated from it.
@@ -426,7 +474,7 @@ pub fn integrate(
                 let past = |y: &[f64], j: usize, held: &[Option<f64>]| {
                     held[j].is_none() && limits[j].is_some_and(|(lo, hi)| y[j] > hi || y[j] < lo)
                 };
-                let (mut ys, mut wa, mut ts, mut left, mut events) = (y.clone(), w0, t, h, 0usize);
+                let (mut ys, mut ts, mut events) = (y.clone(), ta, 0usize);
                 y = loop {
                     let end = rk4(&ys, (wa, 0.5 * (wa + w1), w1), left, &held).map_err(|e| fail(ts, e))?;
                     let crossing: Vec<usize> = (0..nf).filter(|&j| past(&end, j, &held)).collect();
@@ -471,6 +519,7 @@ pub fn integrate(
                         || events >= MAX_BOUNCES_PER_STEP
                     {
                         held[j] = Some(stop);
+                        since[j] = time;
                         yc[nf + j] = 0.0;
                     }
                     (ys, wa, ts, left) = (yc, wc, time, left * (1.0 - f));
@@ -479,7 +528,8 @@ pub fn integrate(
                     }
                 };
             } else {
-                y = rk4(&y, (w0, wh, w1), h, &held).map_err(|e| fail(t, e))?;
+                let wm = if left == h { wh } else { 0.5 * (wa + w1) };
+                y = rk4(&y, (wa, wm, w1), left, &held).map_err(|e| fail(ta, e))?;
             }
             if y.iter().any(|v| !v.is_finite()) {
                 return Err(fail(t, "the free motion diverged (not finite)".into()));
@@ -501,7 +551,7 @@ pub fn integrate(
             }
             for j in 0..nf {
                 if held[j].is_some() {
-                    held_s[j] += h;
+                    held_s[j] += t + h - since[j];
                     continue;
                 }
                 let Some((lo, hi)) = limits[j] else { continue };
@@ -513,7 +563,8 @@ pub fn integrate(
                     let f = ((stop - before[j]) / (y[j] - before[j])).clamp(0.0, 1.0);
                     let speed = before[nf + j] + f * (y[nf + j] - before[nf + j]);
                     impact_speed[j] = impact_speed[j].max(speed.abs());
-                    contacts[j].push(Contact { time: t + f * h, speed: speed.abs() });
+                    contacts[j].push(Contact { time: ta + f * left, speed: speed.abs() });
+                    held_s[j] += (1.0 - f) * left;
                     held[j] = Some(stop);
                     (y[j], y[nf + j]) = (stop, 0.0);
                 }

@@ -952,3 +952,45 @@ fn replay_free_integrates_a_passive_gimbal() {
         );
     }
 }
+
+/// An inelastic stop's hold is located within its step, at both ends: the contact (the time held
+/// counts from it) and the release (found by bisection, as a bouncing stop's contact is). So the
+/// same head roll sampled at 200 Hz (5 ms intervals, 1 ms steps) and at 20 kHz (0.05 ms) gives
+/// single_gyro's held gimbal the same motion to 1e-8 rad and the same time held; with the release
+/// checked only at each step's start the coarse run had been 6e-5 rad off and held 2 ms longer.
+#[test]
+fn a_stops_hold_is_resolved_within_the_step() {
+    let run = |rate: &str| -> (Vec<(f64, f64)>, String) {
+        let sine = gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--duration", "4", "--rate", rate]);
+        assert!(sine.status.success(), "{}", stderr(&sine));
+        let motion = tmp(&format!("hold-{rate}.csv"), &stdout(&sine));
+        let o = gyrodyn(&[
+            "replay",
+            "specs/single_gyro.yaml",
+            "--motion",
+            &s(&motion),
+            "--derivatives",
+            "none",
+            "--free",
+            "alpha",
+            "--stops",
+            "--with-states",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let csv = Csv::parse(&stdout(&o));
+        let held = stderr(&o).split("held there ").nth(1).unwrap().split(" s").next().unwrap().to_string();
+        (csv.col("time").into_iter().zip(csv.col("alpha")).collect(), held)
+    };
+    let (coarse, held_coarse) = run("200");
+    let (fine, held_fine) = run("20000");
+    let mut compared = 0;
+    for (t, a) in &coarse {
+        let k = (t * 20000.0).round() as usize;
+        assert!((fine[k].0 - t).abs() < 1e-9);
+        assert!((fine[k].1 - a).abs() < 1e-8, "at {t}: {a} against {}", fine[k].1);
+        compared += 1;
+    }
+    assert_eq!(compared, 801);
+    assert_eq!(held_coarse, held_fine);
+    assert!(coarse.iter().filter(|(_, a)| (a.abs() - 30f64.to_radians()).abs() < 1e-12).count() > 300);
+}
