@@ -173,6 +173,14 @@ impl ParamsFile {
         for (k, v) in entries {
             let path = format!("{what}.{}", k.name);
             let value = match &v.value {
+                Value::Num { text, value } if crate::numbers::underflows(text, *value) => {
+                    return Err(self.error(
+                        v.loc,
+                        &path,
+                        format!("`{text}` is below the smallest 64-bit float and would be read as 0"),
+                        Some("write 0 if you mean it".into()),
+                    ));
+                }
                 Value::Num { value, .. } if value.is_finite() => *value,
                 other => {
                     return Err(self.error(

@@ -1583,7 +1583,15 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 )));
             }
             if let Some(j) = (0..fitted.len()).find(|&j| x.column(j).amax() == 0.0) {
-                held.push((fitted[j], "not excited: its column is zero on every recording".into()));
+                // Offsets are fitted against the columns less their value at rest, so a constant
+                // column (a spring's preload) is zero here: the offsets take it.
+                let constant = centre && rest.iter().any(|r| r[fitted[j] + 1] != 0.0);
+                let why = if constant {
+                    "not separable from the offsets: its column is a constant, which each recording's fitted offset takes (give --no-offset to fit it)"
+                } else {
+                    "not excited: its column is zero on every recording"
+                };
+                held.push((fitted[j], why.into()));
                 fitted.remove(j);
                 continue;
             }

@@ -34,6 +34,12 @@ pub fn override_number(flag: &str, arg: &str, v: &str) -> Result<f64, Failure> {
     if !x.is_finite() {
         return Err(Failure::input(format!("error: {flag} `{arg}`: the value must be finite")));
     }
+    if crate::numbers::underflows(v, x) {
+        return Err(Failure::input(format!(
+            "error: {flag} `{arg}`: `{}` is below the smallest 64-bit float and would be read as 0; write 0 if you mean it",
+            v.trim()
+        )));
+    }
     Ok(x)
 }
 

@@ -994,3 +994,78 @@ fn a_stops_hold_is_resolved_within_the_step() {
     assert_eq!(held_coarse, held_fine);
     assert!(coarse.iter().filter(|(_, a)| (a.abs() - 30f64.to_radians()).abs() < 1e-12).count() > 300);
 }
+
+/// A spring's preload `-k rest` is a constant column: identify's per-recording offsets take any
+/// constant, so with them it is held and said why (not "not excited"), and with --no-offset it is
+/// fitted (noise-free torques of a cage at rest 0.2 rad: to 1e-9).
+#[test]
+fn identify_fits_a_preload_without_offsets_and_says_why_it_cannot_with_them() {
+    let motion = head_roll_csv("preload-motion.csv", 0.3, 1001);
+    let rest = s(&tmp("preload.yaml", "parameters: {alpha_0: 0.2}\n"));
+    let spec = "specs/passive_gimbal.yaml";
+    // The cage prescribed on a motion of its own, so its equation carries a torque.
+    let mut text = String::from("time,phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot\n");
+    for line in std::fs::read_to_string(&motion).unwrap().lines().skip(1) {
+        let t: f64 = line.split(',').next().unwrap().parse().unwrap();
+        let (s3, c3, s7, c7) = ((3.0 * t).sin(), (3.0 * t).cos(), (7.1 * t).sin(), (7.1 * t).cos());
+        let (a, ad, add) = (0.2 * s3 + 0.05 * s7, 0.6 * c3 + 0.355 * c7, -1.8 * s3 - 2.5205 * s7);
+        text += &format!("{line},{a:.15e},{ad:.15e},{add:.15e}\n");
+    }
+    let states = tmp("preload-states.csv", &text);
+    let o = gyrodyn(&["replay", spec, "--motion", &s(&states), "--derivatives", "none", "--params", &rest]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let measured = tmp("preload-measured.csv", &stdout(&o));
+    let base = [
+        "identify",
+        spec,
+        "--motion",
+        &s(&states),
+        "--measured",
+        &s(&measured),
+        "--derivatives",
+        "none",
+        "--coordinate",
+        "alpha",
+        "--max-lag",
+        "0",
+    ];
+    let o = gyrodyn(&base);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let line = stdout(&o).lines().find(|l| l.starts_with("k_alpha*alpha_0,")).map(String::from);
+    assert!(
+        line.as_ref().is_some_and(|l| l.contains("held") && l.contains("not separable from the offsets")),
+        "{line:?}"
+    );
+    assert!(stdout(&o).contains("offset of tau_alpha -6.000000e-3"), "the offset took the preload: {}", stdout(&o));
+    let out = s(&tmp("preload-fitted.yaml", ""));
+    let o = gyrodyn(&[&base[..], &["--no-offset", "--output", &out]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fitted = std::fs::read_to_string(&out).unwrap();
+    let line =
+        fitted.lines().find(|l| l.trim_start().starts_with("k_alpha*alpha_0:")).unwrap_or_else(|| panic!("{fitted}"));
+    let got: f64 = line.split(':').nth(1).unwrap().split('#').next().unwrap().trim().parse().unwrap();
+    assert!((got - 0.03 * 0.2).abs() < 1e-9, "{got}\n{fitted}");
+}
+
+/// A number below the smallest 64-bit float is refused on the command line and in a params file,
+/// as in a spec, not silently taken as 0.
+#[test]
+fn underflowing_override_values_are_refused() {
+    let input = tmp(
+        "underflow-states.csv",
+        "phi,alpha,gamma,phi_dot,alpha_dot,gamma_dot,phi_ddot,alpha_ddot,gamma_ddot\n0.1,0.2,0,0.3,0,1000,0,0,0\n",
+    );
+    let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&input), "--set", "z_H=1e-400"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`1e-400` is below the smallest 64-bit float"), "{}", stderr(&o));
+    let p = tmp("underflow.yaml", "parameters:\n  z_H: 1e-400\n");
+    let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&input), "--params", &s(&p)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(":2:") && stderr(&o).contains("parameters.z_H"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("below the smallest 64-bit float"), "{}", stderr(&o));
+    // Zero written as zero, in any form, is zero.
+    for zero in ["0", "0.0", "0e-400", "-0"] {
+        let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&input), "--set", &format!("y_H={zero}")]);
+        assert!(o.status.success(), "{zero}: {}", stderr(&o));
+    }
+}

@@ -482,8 +482,15 @@ impl Expr {
         let lin = self.lin(resolve)?.into_angle_form(degrees);
         let irrational = &lin.deg + &(&lin.pi * &Q::int(180));
         if !irrational.is_zero() {
+            // As written: degrees, or a multiple of pi (the shortest f64 form, not every digit).
+            let short = |x: f64| {
+                if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) { format!("{x:e}") } else { x.to_string() }
+            };
+            let deg = short(irrational.to_f64());
+            let written =
+                if lin.deg.is_zero() { format!("{} pi", short(lin.pi.to_f64())) } else { format!("{deg} degrees") };
             return Err(format!(
-                "{irrational} degrees is not an exact number of radians; give the angle a name under `parameters` (e.g. `rest_angle: {{value: {irrational}, unit: deg}}`) and use the name"
+                "{written} is not an exact number of radians (its radians are irrational); give the angle a name under `parameters` (e.g. `rest_angle: {{value: {deg}, unit: deg}}`) and use the name"
             ));
         }
         let mut value = Poly::constant(lin.rad.clone());

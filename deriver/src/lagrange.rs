@@ -66,7 +66,7 @@ pub struct Derivation {
     pub lagrange: Vec<BodyLagrange>,
     /// The Rayleigh dissipation function.
     pub dissipation: Poly,
-    /// The joints' springs' elastic potential `1/2 sum k_i q_i^2` (zero without springs).
+    /// The joints' springs' elastic potential `1/2 sum k_i (q_i - rest_i)^2` (zero without springs).
     pub elastic: Poly,
     /// `tau_i` for every coordinate, in order.
     pub tau: Vec<Poly>,

@@ -1280,13 +1280,16 @@ impl<'a> Cx<'a> {
             JointKind::Revolute => self.angle_value(n, &path, "a spring's rest angle")?,
             JointKind::Prismatic => self.scalar(n, &path, "a spring's rest length", Dim::LENGTH, false)?,
         };
-        if kind == JointKind::Revolute
-            && let Some(c) = rest.as_constant().map(|c| c.to_f64())
-            && beyond_full_turn(c)
-            && !self.units_failed()
-        {
-            self.warn(n.loc, &path, format!("a rest angle of {c} rad goes beyond a full turn")).help =
+        // The number in it (alone or added to names) is in the file's angle unit, rad here.
+        let number = rest.coeff(&crate::poly::Mono::one()).to_f64();
+        if kind == JointKind::Revolute && beyond_full_turn(number) && !self.units_failed() {
+            let shown = if number.abs() < 1e6 { number.to_string() } else { format!("{number:e}") };
+            self.warn(n.loc, &path, format!("a rest angle with {shown} rad in it goes beyond a full turn")).help =
                 Some("this file's angles are in rad: for degrees set `units: {..., angle: deg}` and name the angle as a parameter (`a_0: {value: 10, unit: deg}`)".into());
+        }
+        if m.get("stiffness").is_some_and(|k| matches!(&k.value, Value::Num { value, .. } if *value == 0.0)) {
+            self.warn(n.loc, &path, "a rest position for a spring of zero stiffness changes nothing").help =
+                Some("give the spring its stiffness, or remove `rest`".into());
         }
         self.checks.push(Check::Physical(Constraint {
             kind: ConstraintKind::Finite { what: "the spring's rest position", polys: vec![rest.clone()] },

@@ -1,6 +1,6 @@
 //! Power balance, exactly: for every shipped layout,
 //! `d/dt (K + P + P_s) = sum_i qd_i (tau_i - b_i qd_i)` as a polynomial identity
-//! (`P_s` the joints' springs' `k q^2 / 2`).
+//! (`P_s` the joints' springs' `k (q - rest)^2 / 2`).
 //! This checks the Euler–Lagrange stage against the energies by a different
 //! route (the chain rule on the total energy instead of the per-coordinate
 //! equations).

@@ -1,4 +1,4 @@
-//! Joint springs (`stiffness:`): exactly `k q` more in `tau_q` and nothing anywhere else, for
+//! Joint springs (`stiffness:`, `rest:`): exactly `k q` (`k (q - rest)`) more in `tau_q` and nothing anywhere else, for
 //! revolute and prismatic coordinates, head, gimbal and DH joints alike; refused where it has no
 //! meaning (a wheel's spin), negative, or in a unit that is not a stiffness; a plain number in a
 //! mm-g file is warned about (it is read in g mm^2/s^2).
@@ -201,7 +201,18 @@ fn a_rest_position_shifts_the_spring_torque_by_minus_k_rest() {
     assert!(!m.warnings.iter().any(|d| d.path.ends_with(".rest")), "{:?}", m.warnings);
     let o = derive_str(&with("", "", ", stiffness: k_a, rest: 10"), "t.yaml", &Limits::default()).unwrap();
     let w: Vec<_> = o.derivation.model.warnings.iter().filter(|d| d.path == "gyroscopes[0].gimbal.rest").collect();
-    assert!(w.len() == 1 && w[0].message.contains("a rest angle of 10 rad goes beyond a full turn"), "{w:?}");
+    assert!(w.len() == 1 && w[0].message.contains("a rest angle with 10 rad in it goes beyond a full turn"), "{w:?}");
+    // So is a number added to a name; a rest for a spring of zero stiffness changes nothing.
+    let o = derive_str(&with("", "", ", stiffness: k_a, rest: a_0 + 7"), "t.yaml", &Limits::default()).unwrap();
+    assert!(o.derivation.model.warnings.iter().any(|d| d.message.contains("with 7 rad in it")));
+    let o = derive_str(&with("", "", ", stiffness: 0, rest: a_0"), "t.yaml", &Limits::default()).unwrap();
+    assert!(
+        o.derivation
+            .model
+            .warnings
+            .iter()
+            .any(|d| d.path == "gyroscopes[0].gimbal.rest" && d.message.contains("zero stiffness changes nothing"))
+    );
 }
 
 #[test]
@@ -223,7 +234,9 @@ fn a_rest_position_is_refused_without_a_spring_or_in_the_wrong_kind() {
     let e = err(with(", stiffness: k_a, rest: 10"));
     assert!(e.contains("10 degrees is not an exact number of radians") && e.contains("unit: deg"), "{e}");
     let e = err(with(", stiffness: k_a, rest: pi/4"));
-    assert!(e.contains("45 degrees is not an exact number of radians"), "{e}");
+    assert!(e.contains("0.25 pi is not an exact number of radians"), "{e}");
+    let e = err(with(", stiffness: k_a, rest: 1e308"));
+    assert!(e.contains("1e308 degrees is not") && e.len() < 600, "{e}");
     // A length is not an angle, nor an angle a length.
     let e = err(with(", stiffness: k_a, rest: l"));
     assert!(e.contains("`l`") && e.contains("angle"), "{e}");

@@ -336,7 +336,7 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     } else {
         (
             " gyroscopic terms, gravity, damping and the joints' springs.",
-            " Potential energy (J): gravity's, zero with every COM at the neck pivot's height, plus the joints' springs' `k q^2 / 2`.",
+            " Potential energy (J): gravity's, zero with every COM at the neck pivot's height, plus the joints' springs' `k (q - rest)^2 / 2`.",
         )
     };
     let ke_node = dag.build(&ke);

@@ -361,7 +361,7 @@ impl Model {
             * (qd_phi * (k[15] + s_alpha * s_alpha * k[16]) + k[4] * s_alpha * qd_gamma)
             + qd_alpha * qd_alpha * k[17] + qd_gamma * qd_gamma * k[18]
     }
-    /// Potential energy (J): gravity's, zero with every COM at the neck pivot's height, plus the joints' springs' `k q^2 / 2`.
+    /// Potential energy (J): gravity's, zero with every COM at the neck pivot's height, plus the joints' springs' `k (q - rest)^2 / 2`.
     #[allow(unused_variables, non_snake_case, clippy::all)]
     pub fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
         let k = &self.k;

@@ -36,7 +36,7 @@
 //! at zero velocity with gravity, damping and springs switched off; the
 //! kinetic and potential energies are computed directly from the body
 //! velocities and positions of the outward pass, plus the springs'
-//! `k q^2 / 2` (they are used only to check the oracle itself).
+//! `k (q - rest)^2 / 2` (they are used only to check the oracle itself).
 
 use gyrodyn_deriver::model::{JointKind, Model, Placement, Step};
 use gyrodyn_deriver::poly::{Poly, Var, VarKind};
@@ -52,7 +52,7 @@ pub struct Options {
     pub gravity: bool,
     /// Include the Rayleigh damping forces `b_i qd_i`.
     pub damping: bool,
-    /// Include the joints' spring forces `k_i q_i`.
+    /// Include the joints' spring forces `k_i (q_i - rest_i)`.
     pub springs: bool,
 }
 
@@ -438,7 +438,7 @@ fn resolve_frame(
 /// prismatic ones) that produce accelerations `qdd` at state `(q, qd)`:
 /// `tau = M(q) qdd + h(q, qd)`, with `h` holding the Coriolis, centrifugal
 /// and gyroscopic terms, gravity, the Rayleigh damping `b_i qd_i` and the
-/// joints' springs `k_i q_i`.
+/// joints' springs `k_i (q_i - rest_i)`.
 ///
 /// `params` are SI values indexed like `model.params`; `q`, `qd`, `qdd`
 /// are indexed like `model.coords`. Fails for bodies placed by DH chains,
@@ -497,7 +497,7 @@ pub fn kinetic_energy(model: &Model, params: &[f64], q: &[f64], qd: &[f64]) -> R
 }
 
 /// Potential energy `-sum(m g . r_c)` over all bodies, `r_c` the COM
-/// position in N, plus the joints' springs' `sum k_i q_i^2 / 2`.
+/// position in N, plus the joints' springs' `sum k_i (q_i - rest_i)^2 / 2`.
 pub fn potential_energy(model: &Model, params: &[f64], q: &[f64]) -> Result<f64, String> {
     let tree = Tree::build(model, params)?;
     let zero = vec![0.0; tree.n];
