@@ -5,7 +5,9 @@
 //!
 //! `EXPR` is a polynomial expression (`+ - * / ^`, numbers, parentheses) in the coordinates'
 //! positions (`alpha`: rad or m), their rates (`phi_dot`) and the spec's parameters (their values
-//! after `--params`, in SI); an acceleration would make the law implicit and is refused.
+//! after `--params`, in SI): division by numbers only, whole powers up to 8, no functions, `pi`
+//! or angle units; an acceleration would make the law implicit and is refused. While a
+//! controlled coordinate is held at a stop its law sees its rate as 0.
 //! `--control-limit alpha=TAU` saturates the law at `±TAU` (a motor's torque limit). The law is
 //! evaluated at every stage of every integration step; a controlled coordinate's `tau_` column is
 //! then the torque on its joint, the law's plus, while it is held at a stop, the stop's.
@@ -65,13 +67,16 @@ impl Control {
             Ok(i)
         };
         let split = |flag: &str, arg: &str| -> Result<(String, String), Failure> {
+            let form = if flag == "--control" {
+                "C=EXPR (a free coordinate, `=`, its law)"
+            } else {
+                "C=TAU (a free coordinate, `=`, the largest |torque| of its law)"
+            };
             match arg.split_once('=') {
                 Some((n, e)) if !n.trim().is_empty() && !e.trim().is_empty() => {
                     Ok((n.trim().to_string(), e.trim().to_string()))
                 }
-                _ => Err(Failure::input(format!(
-                    "error: {flag} `{arg}`: expected C=EXPR (a free coordinate, `=`, its law)"
-                ))),
+                _ => Err(Failure::input(format!("error: {flag} `{arg}`: expected {form}"))),
             }
         };
         let mut laws: Vec<Law> = Vec::new();
@@ -116,8 +121,9 @@ impl Control {
         self.laws.iter().any(|l| l.coord == c)
     }
 
-    /// The torque the laws apply to each coordinate at `st` (zero where none does).
-    pub fn torques(&self, st: &State) -> Result<Vec<f64>, String> {
+    /// The torque the laws apply to each coordinate at `st` (zero where none does), saturated at
+    /// their `--control-limit` when `saturate` (not: the law's linear part, for step sizes).
+    pub fn torques(&self, st: &State, saturate: bool) -> Result<Vec<f64>, String> {
         let mut t = vec![0.0; st.q.len()];
         for law in &self.laws {
             let v = law.poly.eval(&|x: Var| match x.kind() {
@@ -128,7 +134,10 @@ impl Control {
             if !v.is_finite() {
                 return Err(format!("the control law `{}` is not finite ({v})", law.text));
             }
-            t[law.coord] = law.limit.map_or(v, |l| v.clamp(-l, l));
+            t[law.coord] = match law.limit {
+                Some(l) if saturate => v.clamp(-l, l),
+                _ => v,
+            };
         }
         Ok(t)
     }
@@ -175,10 +184,26 @@ fn law_poly(out: &Output, text: &str) -> Result<Poly, String> {
         if let Some(i) = m.param_index(n) {
             return Ok(Poly::var(Var::param(i)));
         }
+        if n == "t" || n == "time" {
+            return Err(format!("`{n}`: a law is of the state (positions and rates), not of time"));
+        }
         let names = m.coords.iter().map(|c| c.name.as_str()).chain(m.params.iter().map(|p| p.name.as_str()));
-        let hint =
-            gyrodyn_deriver::diag::suggest(n, names).map_or(String::new(), |s| format!(" (did you mean `{s}`?)"));
+        // (A one- or two-letter name has a near neighbour in every spec: no hint then.)
+        let hint = gyrodyn_deriver::diag::suggest(n, names)
+            .filter(|_| n.chars().count() > 2)
+            .map_or(String::new(), |s| format!(" (did you mean `{s}`?)"));
         Err(format!("unknown name `{n}`: not a coordinate, a coordinate's `_dot` or a parameter of the spec{hint}"))
     };
-    e.to_poly(&resolve).map_err(|e| e.message)
+    let poly = e.to_poly(&resolve).map_err(|e| {
+        if e.message.starts_with("`pi` is only allowed") {
+            "`pi` is not allowed in a law: write its value (3.141592653589793)".to_string()
+        } else {
+            e.message
+        }
+    })?;
+    // Every number must be a 64-bit float (`1e400` is not).
+    if let Some((_, c)) = poly.terms().iter().find(|(_, c)| !c.to_f64().is_finite()) {
+        return Err(format!("a coefficient of the law, {:e}, is beyond the range of a 64-bit float", c.to_f64()));
+    }
+    Ok(poly)
 }

@@ -1,6 +1,7 @@
 //! Free (passive) coordinates for `gyrodyn replay --free C`: a coordinate the motion file does not
-//! give is integrated from the equations instead, with no torque applied to it (the spec's damping and spring
-//! on it still act), while the file's coordinates are prescribed. This is how a passive gimbal
+//! give is integrated from the equations instead, with no torque applied to it, or its `--control`
+//! law's ([`crate::control`]; the spec's damping and spring on it still act), while the file's
+//! coordinates are prescribed. This is how a passive gimbal
 //! answers a measured or planned head motion — the question a prototype is sized by.
 //!
 //! At each instant the free accelerations solve the free rows of the equations with their torque
@@ -75,17 +76,20 @@ pub const MAX_BOUNCES_PER_STEP: usize = 64;
 /// explicit integrator at any reasonable cost.
 pub const MAX_STEPS: usize = 20_000_000;
 
-/// The torques the free rows balance: the equations' less what the control laws apply.
+/// The torques the free rows balance: the equations' less what the control laws apply (with
+/// their saturation, or without it for the step size).
+#[derive(Clone, Copy)]
 struct Net<'a> {
     torques: &'a Torques,
     control: &'a Control,
+    saturate: bool,
 }
 
 impl Net<'_> {
     fn eval(&self, st: &State) -> Result<Vec<f64>, String> {
         let mut t = self.torques.eval(st)?;
         if !self.control.is_empty() {
-            for (a, c) in t.iter_mut().zip(self.control.torques(st)?) {
+            for (a, c) in t.iter_mut().zip(self.control.torques(st, self.saturate)?) {
                 *a -= c;
             }
         }
@@ -184,7 +188,8 @@ fn fastest_rate(torques: &Net, free: &[usize], q: &[f64], qd: &[f64], qdd: &[f64
 pub struct StopArgs {
     /// With --free: stop the free coordinates at the spec's limits (by default perfectly
     /// inelastic: a coordinate comes to rest at its stop and is held while the motion pushes it
-    /// outward; its torque column is then the stop's load).
+    /// outward; its torque column is then the stop's load, plus its --control law's torque if it
+    /// has one).
     #[arg(long)]
     pub stops: bool,
     /// With --stops: the stops' coefficient of restitution, from 0 (perfectly inelastic: at rest
@@ -253,7 +258,7 @@ pub fn integrate(
     control: &Control,
 ) -> Result<FreeRun, Failure> {
     let stops = stop_args.stops;
-    let torques = &Net { torques, control };
+    let torques = &Net { torques, control, saturate: true };
     let fail = |t: f64, e: String| {
         Failure::input(format!("{file}: error: at t = {t} s, while integrating the free coordinates: {e}"))
     };
@@ -356,7 +361,7 @@ pub fn integrate(
         }
         if !control.is_empty() {
             let (q, qd, qdd) = at(i, 0.0, &y, &held);
-            let c = control.torques(&State { q, qd, qdd }).map_err(|e| fail(mo.time[i], e))?;
+            let c = control.torques(&State { q, qd, qdd }, true).map_err(|e| fail(mo.time[i], e))?;
             for (j, &f) in free.iter().enumerate() {
                 applied[j][i] = c[f];
             }
@@ -372,12 +377,12 @@ pub fn integrate(
             break;
         }
         let span = mo.time[i + 1] - mo.time[i];
-        let act: Vec<usize> = active(&held).iter().map(|&j| free[j]).collect();
-        let rate = if act.is_empty() {
-            0.0
-        } else {
+        // Over every free coordinate, a held one as if released (it may be within the interval),
+        // and with any control law unsaturated (its gain inside the band it saturates outside).
+        let rate = {
             let (q, qd, qdd) = at(i, 0.0, &y, &held);
-            fastest_rate(torques, &act, &q, &qd, &qdd).map_err(|e| fail(mo.time[i], e))?
+            let linear = Net { saturate: false, ..*torques };
+            fastest_rate(&linear, free, &q, &qd, &qdd).map_err(|e| fail(mo.time[i], e))?
         };
         fastest = fastest.max(rate);
         let max_step = if rate > 0.0 { MAX_STEP_S.min(step_per_rate(rate, duration) / rate) } else { MAX_STEP_S };
@@ -541,7 +546,9 @@ pub fn integrate(
                         "the free motion diverged: `{}` moves at {:.3e} per second; {}",
                         m.coords[free[j]].name,
                         y[nf + j],
-                        if stops {
+                        if control.drives(free[j]) {
+                            "its --control law drives it away (a law that pushes along the rate or the displacement, `+b*alpha_dot` or `+k*alpha`, adds energy without bound; laws resist with negative gains)"
+                        } else if stops {
                             "the torques on it are far beyond what its inertia can follow (check the parameters and the rates: a wheel speed in rpm given as rad/s?)"
                         } else {
                             "an unstable free coordinate (a negative stiffness, from the spec's gravity or a params file's groups) runs away without --stops"

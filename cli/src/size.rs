@@ -344,6 +344,9 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
     let table = Table::load(&a.motion)?;
     let file = table.file.clone();
     let free = free_indices(m, &table, &a.free, a.stops.stops)?;
+    // The laws are read once here, so that a wrong one fails before anything runs.
+    let laws = Control::parse(&a.control, out, &base.values, &free)?;
+    let controlled: Vec<bool> = free.iter().map(|&f| laws.drives(f)).collect();
     let spins: Vec<usize> = (0..m.coords.len()).filter(|&c| matches!(m.coords[c].role, CoordRole::Spin(_))).collect();
     if spins.is_empty() {
         return Err(Failure::input(
@@ -365,6 +368,9 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
     }
     let skipped: Vec<usize> = free.iter().chain(&standin).copied().collect();
     let mut mo = motion_states(&table, out, &a.deriv, &skipped)?;
+    for n in laws.notes(out) {
+        eprintln!("{n}");
+    }
     print_spin_notes(m, &table, &std::mem::take(&mut mo.notes), &spins, &settings, &rows);
     let (from, to, window) = analysis_window(&mo, a, &file, !free.is_empty())?;
     // The prescribed coordinates analysed: every one but the wheels (one held still still
@@ -378,12 +384,6 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
     // Warnings of the free integration, each with the designs it came from.
     let mut warnings: Vec<(String, Vec<String>)> = Vec::new();
     let mut outcomes = Vec::with_capacity(rows.len());
-    // The laws are read once, so that a wrong one fails before any run.
-    let laws = Control::parse(&a.control, out, &base.values, &free)?;
-    for n in laws.notes(out) {
-        eprintln!("{n}");
-    }
-    let controlled: Vec<bool> = free.iter().map(|&f| laws.drives(f)).collect();
     for (row, values) in rows.iter().zip(values) {
         // Each design's laws see its own parameter values.
         let control = Control::parse(&a.control, out, &values, &free)?;

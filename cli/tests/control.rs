@@ -197,14 +197,57 @@ fn bad_laws_are_refused_naming_the_flag() {
         (&["--control", "alpha=0.1", "--control-limit", "alpha=0"], "the limit is a largest |torque|, so positive"),
         (&["--control", "alpha=0.1", "--control-limit", "alpha=x"], "`x` is not a number"),
         (&["--control", "alpha=0.1", "--control-limit", "alpha=0.1", "--control-limit", "alpha=0.2"], "limited twice"),
+        (&["--control", "alpha=0.1", "--control-limit", "alpha="], "expected C=TAU"),
+        (&["--control", "alpha=pi*alpha"], "`pi` is not allowed in a law: write its value"),
+        (&["--control", "alpha=1e400*alpha"], "is beyond the range of a 64-bit float"),
+        (&["--control", "alpha=0.1*t"], "`t`: a law is of the state (positions and rates), not of time"),
     ] {
         let o = gyrodyn(&[&base[..], extra].concat());
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
         assert!(stderr(&o).contains(want), "{extra:?}: {}", stderr(&o));
         assert!(o.stdout.is_empty(), "{extra:?}");
     }
-    // A law without --free: nothing to drive.
-    let o = gyrodyn(&["replay", SPEC, "--motion", &motion, "--derivatives", "none", "--control", "alpha=0.1"]);
+    // A law without --free: nothing to drive (size too, before it reads the motion's columns).
+    for cmd in ["replay", "size"] {
+        let o = gyrodyn(&[cmd, SPEC, "--motion", &motion, "--derivatives", "none", "--control", "alpha=0.1"]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("`alpha` is not --free"), "{cmd}: {}", stderr(&o));
+    }
+    // A law that feeds energy in: the divergence names it.
+    let o = gyrodyn(
+        &[
+            &base[..],
+            &["--params", &s(&scratch("free-bad.yaml", "parameters: {k_alpha: 0}\n")), "--control", "alpha=1*alpha"],
+        ]
+        .concat(),
+    );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("`alpha` is not --free"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("its --control law drives it away"), "{}", stderr(&o));
+}
+
+/// The step is sized for every free coordinate, a held one as if released, and for a law's
+/// unsaturated gain: a stiff law (0.5 N m s/rad on the 8.8e-5 kg m^2 cage, 5,700 per second)
+/// released from a stop within a sampling interval is integrated at its own rate, so the same
+/// roll sampled at 500 Hz and at 20 kHz gives the same motion (it had been 1 ms steps, h r = 5.7:
+/// a wrong rate and torque at every release sample).
+#[test]
+fn a_stiff_law_released_from_a_stop_is_integrated_at_its_own_rate() {
+    let run = |rate: &str| -> Csv {
+        let sine = gyrodyn(&["sine", "--sine", "phi=0.6,0.5", "--duration", "2", "--rate", rate]);
+        let motion = s(&scratch(&format!("stiff-{rate}.csv"), &stdout(&sine)));
+        let args =
+            ["replay", "specs/single_gyro.yaml", "--motion", &motion, "--derivatives", "none", "--free", "alpha"];
+        let o = gyrodyn(
+            &[&args[..], &["--stops", "--with-states", "--control", "alpha=-0.5*alpha_dot+0.5*phi_dot"]].concat(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(stderr(&o).contains("reaches its stops"), "{}", stderr(&o));
+        Csv::parse(&stdout(&o))
+    };
+    let (coarse, fine) = (run("500"), run("20000"));
+    let (ca, ct, fa, ft) = (coarse.col("alpha"), coarse.col("tau_alpha"), fine.col("alpha"), fine.col("tau_alpha"));
+    for i in 0..ca.len() {
+        assert!((ca[i] - fa[40 * i]).abs() < 1e-9, "sample {i}: {} against {}", ca[i], fa[40 * i]);
+        assert!((ct[i] - ft[40 * i]).abs() < 1e-9, "sample {i}: tau {} against {}", ct[i], ft[40 * i]);
+    }
 }
