@@ -28,6 +28,10 @@ pub struct ControlArgs {
     /// With --control: saturate C's control law at ±TAU (a motor's torque limit, N m or N).
     #[arg(long, value_name = "C=TAU")]
     pub control_limit: Vec<String>,
+    /// With --free: start free coordinate C at Q (rad or m, SI) with rate QD (default 0; a
+    /// wheel's default is its nominal rate) instead of at rest at 0, e.g. at its spring's rest.
+    #[arg(long, value_name = "C=Q[,QD]", allow_hyphen_values = true)]
+    pub start: Vec<String>,
 }
 
 /// One law: the free coordinate it drives, its polynomial, its saturation, and its text.
@@ -39,11 +43,14 @@ struct Law {
     text: String,
 }
 
-/// The control laws of a run, with the parameter values they are evaluated at.
+/// How a run's free coordinates are driven and where they start: the control laws, with the
+/// parameter values they are evaluated at, and the `--start` states.
 #[derive(Clone, Debug, Default)]
 pub struct Control {
     laws: Vec<Law>,
     values: Vec<f64>,
+    /// `(coordinate, q, qd)` of each `--start`.
+    starts: Vec<(usize, f64, Option<f64>)>,
 }
 
 impl Control {
@@ -67,10 +74,10 @@ impl Control {
             Ok(i)
         };
         let split = |flag: &str, arg: &str| -> Result<(String, String), Failure> {
-            let form = if flag == "--control" {
-                "C=EXPR (a free coordinate, `=`, its law)"
-            } else {
-                "C=TAU (a free coordinate, `=`, the largest |torque| of its law)"
+            let form = match flag {
+                "--control" => "C=EXPR (a free coordinate, `=`, its law)",
+                "--start" => "C=Q or C=Q,QD (a free coordinate, `=`, its starting position and rate)",
+                _ => "C=TAU (a free coordinate, `=`, the largest |torque| of its law)",
             };
             match arg.split_once('=') {
                 Some((n, e)) if !n.trim().is_empty() && !e.trim().is_empty() => {
@@ -108,7 +115,30 @@ impl Control {
             }
             law.limit = Some(v);
         }
-        Ok(Control { laws, values: values.to_vec() })
+        let mut starts: Vec<(usize, f64, Option<f64>)> = Vec::new();
+        for arg in &args.start {
+            let (name, text) = split("--start", arg)?;
+            let coord = coord_of("--start", arg, &name)?;
+            if starts.iter().any(|s| s.0 == coord) {
+                return Err(Failure::input(format!("error: --start `{arg}`: `{name}` starts twice")));
+            }
+            let parts: Vec<&str> = text.split(',').collect();
+            if parts.len() > 2 {
+                return Err(Failure::input(format!(
+                    "error: --start `{arg}`: expected C=Q or C=Q,QD (a position and a rate)"
+                )));
+            }
+            let q = crate::states::override_number("--start", arg, parts[0])?;
+            let qd = parts.get(1).map(|v| crate::states::override_number("--start", arg, v)).transpose()?;
+            starts.push((coord, q, qd));
+        }
+        Ok(Control { laws, values: values.to_vec(), starts })
+    }
+
+    /// Where free coordinate `c` starts, `(q, qd)`, when `--start` sets it (a rate not given is
+    /// `None`: the default's).
+    pub fn start_of(&self, c: usize) -> Option<(f64, Option<f64>)> {
+        self.starts.iter().find(|s| s.0 == c).map(|s| (s.1, s.2))
     }
 
     /// True when no coordinate has a law.

@@ -19,7 +19,8 @@
 //! are interpolated between the file's samples by cubic Hermite polynomials (positions from
 //! their values and rates, rates from theirs and their accelerations; accelerations linearly).
 //! The free coordinates start at rest at zero (a wheel at its nominal rate), also where a spring's
-//! `rest` is elsewhere: the swing toward it is part of the run. With `--stops` a free
+//! `rest` is elsewhere (the swing toward it is part of the run), unless `--start C=Q[,QD]` says
+//! where. With `--stops` a free
 //! coordinate that passes one of the spec's limits is put back at it at rest (a perfectly inelastic
 //! stop: at rest from the step's end, the time held counted from the contact interpolated within
 //! the step) and held, as a prescribed coordinate, while its acceleration at rest there would
@@ -264,8 +265,13 @@ pub fn integrate(
     };
     let k = mo.time.len();
     let duration = (mo.time[k - 1] - mo.time[0]).max(0.0);
-    let mut y: Vec<f64> =
-        free.iter().map(|_| 0.0).chain(free.iter().map(|&f| m.coords[f].nominal_rate.unwrap_or(0.0))).collect();
+    // At rest at 0 (a wheel at its nominal rate), or where --start says.
+    let start = |f: usize| control.start_of(f);
+    let mut y: Vec<f64> = free
+        .iter()
+        .map(|&f| start(f).map_or(0.0, |s| s.0))
+        .chain(free.iter().map(|&f| start(f).and_then(|s| s.1).unwrap_or(m.coords[f].nominal_rate.unwrap_or(0.0))))
+        .collect();
     let nf = free.len();
     // The stops in effect: the spec's limits of each free coordinate, with --stops.
     let limits: Vec<Option<(f64, f64)>> = free.iter().map(|&f| if stops { m.coords[f].limits } else { None }).collect();
@@ -276,8 +282,10 @@ pub fn integrate(
         return Err(fail(
             mo.time[0],
             format!(
-                "--stops: the free `{}` starts at {} (at rest), outside its limits [{lo}, {hi}]: its stops cannot hold it from there",
-                m.coords[free[j]].name, y[j]
+                "--stops: the free `{}` starts at {}{}, outside its limits [{lo}, {hi}]: its stops cannot hold it from there",
+                m.coords[free[j]].name,
+                y[j],
+                if start(free[j]).is_some() { " (--start)" } else { " (at rest)" }
             ),
         ));
     }
@@ -586,9 +594,18 @@ pub fn integrate(
         mo.qdd[f] = std::mem::take(&mut out_qdd[j]);
         let driven = applied[j].iter().any(|v| *v != 0.0) || control.drives(f);
         notes.push(format!(
-            "note: `{}` is free: integrated from rest{} with {} (the spec's damping and spring on it act), RK4 in {steps_total} steps of at most {} s (the free dynamics' fastest rate: {:.3e} per second)",
+            "note: `{}` is free: integrated from {} with {} (the spec's damping and spring on it act), RK4 in {steps_total} steps of at most {} s (the free dynamics' fastest rate: {:.3e} per second)",
             c.name,
-            if c.nominal_rate.is_some() { " at its nominal rate" } else { " at 0" },
+            match start(f) {
+                Some((q, qd)) => format!(
+                    "{q} {} at {} {} (--start)",
+                    if c.is_revolute() { "rad" } else { "m" },
+                    qd.unwrap_or(c.nominal_rate.unwrap_or(0.0)),
+                    if c.is_revolute() { "rad/s" } else { "m/s" }
+                ),
+                None if c.nominal_rate.is_some() => "rest at its nominal rate".to_string(),
+                None => "rest at 0".to_string(),
+            },
             if driven { "its --control law's torque applied to it" } else { "no torque applied to it" },
             MAX_STEP_S,
             fastest

@@ -66,7 +66,7 @@ pub struct SizeArgs {
     #[arg(long, value_name = "NAME=V,...")]
     pub design: Vec<String>,
     /// Start of the analysed window (s, the file's time) [default: the first sample]. Free
-    /// coordinates start at rest, so their first swing carries a transient.
+    /// coordinates start at rest (or at --start), so their first swing carries a transient.
     #[arg(long, allow_negative_numbers = true)]
     pub from: Option<f64>,
     /// End of the analysed window (s) [default: the last sample].

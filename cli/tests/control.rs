@@ -251,3 +251,60 @@ fn a_stiff_law_released_from_a_stop_is_integrated_at_its_own_rate() {
         assert!((ct[i] - ft[40 * i]).abs() < 1e-9, "sample {i}: tau {} against {}", ct[i], ft[40 * i]);
     }
 }
+
+/// `--start C=Q[,QD]`: a free coordinate starts where it is told instead of at rest at 0. With the
+/// head still the cage of passive_gimbal is a damped oscillator, `a5 alpha'' + b alpha' + k alpha
+/// = 0`, whose solution from any start is known in closed form: the run follows it to 1e-9 rad.
+/// Started at its spring's rest angle it stays there exactly.
+#[test]
+fn a_free_coordinate_starts_where_start_says() {
+    let mut still = String::from("time,phi,phi_dot,phi_ddot\n");
+    for i in 0..=1000 {
+        still += &format!("{:.3},0,0,0\n", i as f64 * 0.002);
+    }
+    let motion = s(&scratch("start-still.csv", &still));
+    let out = derive_file(&root().join(SPEC), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
+    let (a5, b, k) = (v("I_Gyy") + v("I_Wxx"), v("b_alpha"), v("k_alpha"));
+    let (w0, zeta) = ((k / a5).sqrt(), b / (2.0 * (k * a5).sqrt()));
+    let wd = w0 * (1.0 - zeta * zeta).sqrt();
+    for (q0, qd0) in [(0.2, None), (-0.1, Some(0.5))] {
+        let arg = match qd0 {
+            Some(r) => format!("alpha={q0},{r}"),
+            None => format!("alpha={q0}"),
+        };
+        let (csv, err) = replay(&motion, &["--start", &arg]);
+        assert!(err.contains(&format!("integrated from {q0} rad at {} rad/s (--start)", qd0.unwrap_or(0.0))), "{err}");
+        let v0 = qd0.unwrap_or(0.0);
+        // alpha(t) = e^(-zeta w0 t) (A cos(wd t) + B sin(wd t)), A = q0, B = (v0 + zeta w0 q0) / wd.
+        let (ca, cb) = (q0, (v0 + zeta * w0 * q0) / wd);
+        let (t, a, ad) = (csv.col("time"), csv.col("alpha"), csv.col("alpha_dot"));
+        for i in 0..t.len() {
+            let e = (-zeta * w0 * t[i]).exp();
+            let (c, sn) = ((wd * t[i]).cos(), (wd * t[i]).sin());
+            let want = e * (ca * c + cb * sn);
+            let want_d = e * ((cb * wd - zeta * w0 * ca) * c - (ca * wd + zeta * w0 * cb) * sn);
+            assert!((a[i] - want).abs() < 1e-9, "{arg} at {}: {} against {want}", t[i], a[i]);
+            assert!((ad[i] - want_d).abs() < 1e-7, "{arg} at {}: rate {} against {want_d}", t[i], ad[i]);
+        }
+    }
+    // At its spring's rest angle, at rest: nothing moves.
+    let rest = s(&scratch("start-rest.yaml", "parameters: {alpha_0: 0.25}\n"));
+    let (csv, _) = replay(&motion, &["--params", &rest, "--start", "alpha=0.25"]);
+    assert!(csv.col("alpha").iter().all(|a| (a - 0.25).abs() < 1e-15), "{:?}", &csv.col("alpha")[..5]);
+    // Refused: twice, not free, malformed, outside the stops.
+    let base = ["replay", SPEC, "--motion", &motion, "--derivatives", "none", "--free", "alpha"];
+    for (extra, want) in [
+        (&["--start", "alpha=0.1", "--start", "alpha=0.2"][..], "`alpha` starts twice"),
+        (&["--start", "phi=0.1"], "`phi` is not --free"),
+        (&["--start", "alpha=0.1,2,3"], "expected C=Q or C=Q,QD"),
+        (&["--start", "alpha"], "expected C=Q or C=Q,QD"),
+        (&["--start", "alpha=x"], "`x` is not a number"),
+        (&["--stops", "--start", "alpha=1"], "starts at 1 (--start), outside its limits"),
+    ] {
+        let o = gyrodyn(&[&base[..], extra].concat());
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{extra:?}: {}", stderr(&o));
+    }
+}
