@@ -20,6 +20,15 @@ fn scratch(name: &str, text: &str) -> PathBuf {
     p
 }
 
+/// A motion file `name` of a still head (phi at 0) for 2 s at 500 Hz.
+fn still_head(name: &str) -> String {
+    let mut still = String::from("time,phi,phi_dot,phi_ddot\n");
+    for i in 0..=1000 {
+        still += &format!("{:.3},0,0,0\n", i as f64 * 0.002);
+    }
+    s(&scratch(name, &still))
+}
+
 /// `replay SPEC --motion M --derivatives none --free alpha --with-states EXTRA`, parsed.
 fn replay(motion: &str, extra: &[&str]) -> (Csv, String) {
     let mut args =
@@ -98,11 +107,7 @@ fn a_law_pushing_into_a_stop_is_held_there_and_the_load_is_the_stops() {
     // The head still and the cage's spring and damper off: a constant 5 mN m pushes the cage to
     // its +30 degree stop, where it stays; the joint's torque is then the law's plus the stop's
     // (which is all of it: -5 mN m).
-    let mut still = String::from("time,phi,phi_dot,phi_ddot\n");
-    for i in 0..=1000 {
-        still += &format!("{:.3},0,0,0\n", i as f64 * 0.002);
-    }
-    let motion = s(&scratch("still.csv", &still));
+    let motion = still_head("still.csv");
     let zero = s(&scratch("zero-stop.yaml", "parameters: {k_alpha: 0, b_alpha: 0}\n"));
     let (csv, err) = replay(&motion, &["--params", &zero, "--stops", "--control", "alpha=0.005"]);
     assert!(err.contains("while held, `tau_alpha` is the stop's load plus its law's torque"), "{err}");
@@ -258,11 +263,7 @@ fn a_stiff_law_released_from_a_stop_is_integrated_at_its_own_rate() {
 /// Started at its spring's rest angle it stays there exactly.
 #[test]
 fn a_free_coordinate_starts_where_start_says() {
-    let mut still = String::from("time,phi,phi_dot,phi_ddot\n");
-    for i in 0..=1000 {
-        still += &format!("{:.3},0,0,0\n", i as f64 * 0.002);
-    }
-    let motion = s(&scratch("start-still.csv", &still));
+    let motion = still_head("start-still.csv");
     let out = derive_file(&root().join(SPEC), &Limits::default()).unwrap();
     let m = &out.derivation.model;
     let v = |n: &str| m.params[m.param_index(n).unwrap()].value;

@@ -23,6 +23,14 @@ const SINE: &str = "gyrodyn sine --sine phi=0.3,0.5 --duration 4 --rate 500";
 /// The springs swept (N m/rad) at the spec's damper; the spec's spring is 0.03.
 const SPRINGS: [f64; 7] = [0.0, 0.01, 0.02, 0.03, 0.05, 0.1, 0.3];
 
+/// The lines of `docs` between `<!-- NAME: begin -->` and `<!-- NAME: end -->`.
+fn between_markers<'a>(docs: &'a str, name: &str) -> &'a str {
+    let (begin, end) = (format!("<!-- {name}: begin -->\n"), format!("<!-- {name}: end -->"));
+    let start = docs.find(&begin).unwrap_or_else(|| panic!("the {name}'s begin marker")) + begin.len();
+    let stop = docs.find(&end).unwrap_or_else(|| panic!("the {name}'s end marker"));
+    &docs[start..stop]
+}
+
 /// What one design does over the analysed period, from `gyrodyn size`'s CSV row.
 struct Outcome {
     peak: f64,
@@ -171,11 +179,8 @@ fn the_sizing_example_of_the_docs_is_reproduced() {
     }
     assert_eq!(contacts, [2, 8, 20, 94], "the page's contact counts");
     let docs = std::fs::read_to_string(root().join("docs/sizing.md")).unwrap();
-    let (begin, end) = ("<!-- sizing table: begin -->\n", "<!-- sizing table: end -->");
-    let start = docs.find(begin).expect("the table's begin marker") + begin.len();
-    let stop = docs.find(end).expect("the table's end marker");
     assert_eq!(
-        &docs[start..stop],
+        between_markers(&docs, "sizing table"),
         table,
         "docs/sizing.md's table is out of date; replace the lines between its markers with\n{table}"
     );
@@ -240,11 +245,8 @@ fn the_active_gimbal_example_of_the_docs_is_reproduced() {
         }
     }
     let docs = std::fs::read_to_string(root().join("docs/sizing.md")).unwrap();
-    let (begin, end) = ("<!-- servo table: begin -->\n", "<!-- servo table: end -->");
-    let start = docs.find(begin).expect("the servo table's begin marker") + begin.len();
-    let stop = docs.find(end).expect("the servo table's end marker");
     assert_eq!(
-        &docs[start..stop],
+        between_markers(&docs, "servo table"),
         table,
         "docs/sizing.md's servo table is out of date; replace the lines between its markers with\n{table}"
     );
