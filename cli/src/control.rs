@@ -5,7 +5,7 @@
 //!
 //! `EXPR` is a polynomial expression (`+ - * / ^`, numbers, parentheses) in the coordinates'
 //! positions (`alpha`: rad or m), their rates (`phi_dot`) and the spec's parameters (their values
-//! after `--params`, in SI): division by numbers only, whole powers up to 8, no functions, `pi`
+//! after `--params`, in SI): division by numbers only, each `^` a whole power up to 8, no functions, `pi`
 //! or angle units; an acceleration would make the law implicit and is refused. While a
 //! controlled coordinate is held at a stop its law sees its rate as 0.
 //! `--control-limit alpha=TAU` saturates the law at `±TAU` (a motor's torque limit). The law is
@@ -67,9 +67,16 @@ impl Control {
                 )));
             };
             if !free.contains(&i) {
-                return Err(Failure::input(format!(
-                    "error: {flag} `{arg}`: `{name}` is not --free; a law drives a free coordinate (give --free {name}), a prescribed one's torque is what the run computes"
-                )));
+                let why = if flag == "--start" {
+                    format!(
+                        "a start is a free coordinate's (give --free {name}); a prescribed one follows the motion file"
+                    )
+                } else {
+                    format!(
+                        "a law drives a free coordinate (give --free {name}), a prescribed one's torque is what the run computes"
+                    )
+                };
+                return Err(Failure::input(format!("error: {flag} `{arg}`: `{name}` is not --free; {why}")));
             }
             Ok(i)
         };
@@ -195,6 +202,9 @@ impl Control {
 fn law_poly(out: &Output, text: &str) -> Result<Poly, String> {
     let m = &out.derivation.model;
     let e = gyrodyn_deriver::expr::parse(text).map_err(|e| e.message)?;
+    if e.has_underflowing_number() {
+        return Err("a number in the law is below the smallest 64-bit float and would be read as 0".into());
+    }
     let resolve = |n: &str| -> Result<Poly, String> {
         if let Some(i) = m.coords.iter().position(|c| c.name == n) {
             return Ok(Poly::var(Var::pos(i)));

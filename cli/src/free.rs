@@ -282,12 +282,22 @@ pub fn integrate(
         return Err(fail(
             mo.time[0],
             format!(
-                "--stops: the free `{}` starts at {}{}, outside its limits [{lo}, {hi}]: its stops cannot hold it from there",
+                "--stops: the free `{}` starts at {}{}, outside its limits [{lo:.4}, {hi:.4}]: its stops cannot hold it from there",
                 m.coords[free[j]].name,
                 y[j],
                 if start(free[j]).is_some() { " (--start)" } else { " (at rest)" }
             ),
         ));
+    }
+    // Started at rest on a stop (`--start` at a limit): held there from the start, not a contact
+    // (the release check at the first sample frees it at once if it is pushed inward).
+    for j in 0..nf {
+        if let Some((lo, hi)) = limits[j]
+            && y[nf + j] == 0.0
+            && (y[j] == lo || y[j] == hi)
+        {
+            held[j] = Some(y[j]);
+        }
     }
     // The full state at weight `w` of interval `i` (0 at sample i, 1 at sample i + 1) with free
     // state `y`: prescribed positions and rates by cubic Hermite, accelerations linearly; a held
@@ -626,8 +636,13 @@ pub fn integrate(
         };
         let (rate, torque) = if c.is_revolute() { ("rad/s", "N m") } else { ("m/s", "N") };
         if stops {
-            if impacts[j] == 0 {
+            if impacts[j] == 0 && held_s[j] == 0.0 {
                 notes.push(format!("note: --stops: the free `{}` stays within its limits {span}", c.name));
+            } else if impacts[j] == 0 {
+                notes.push(format!(
+                    "note: --stops: the free `{}` starts on a stop of its limits {span}, is held there {:.3} s in all, with no contact after; while held, `tau_{}` is the stop's load (up to {:.4e} {torque} at the samples)",
+                    c.name, held_s[j], c.name, stop_torque[j]
+                ));
             } else {
                 let bounce = if stop_args.restitution > 0.0 {
                     format!(

@@ -206,6 +206,8 @@ fn bad_laws_are_refused_naming_the_flag() {
         (&["--control", "alpha=pi*alpha"], "`pi` is not allowed in a law: write its value"),
         (&["--control", "alpha=1e400*alpha"], "is beyond the range of a 64-bit float"),
         (&["--control", "alpha=0.1*t"], "`t`: a law is of the state (positions and rates), not of time"),
+        (&["--control", "alpha=1e-400*alpha"], "below the smallest 64-bit float"),
+        (&["--start", "phi=0.1"], "`phi` is not --free; a start is a free coordinate's"),
     ] {
         let o = gyrodyn(&[&base[..], extra].concat());
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
@@ -294,6 +296,16 @@ fn a_free_coordinate_starts_where_start_says() {
     let rest = s(&scratch("start-rest.yaml", "parameters: {alpha_0: 0.25}\n"));
     let (csv, _) = replay(&motion, &["--params", &rest, "--start", "alpha=0.25"]);
     assert!(csv.col("alpha").iter().all(|a| (a - 0.25).abs() < 1e-15), "{:?}", &csv.col("alpha")[..5]);
+    // Started at rest on its stop and pushed onto it (its spring at rest beyond it): held from the
+    // start, not a contact.
+    let beyond = s(&scratch("start-beyond.yaml", "parameters: {alpha_0: 1}\n"));
+    let stop = 30f64.to_radians().to_string();
+    let (csv, err) = replay(&motion, &["--params", &beyond, "--stops", "--start", &format!("alpha={stop}")]);
+    assert!(csv.col("alpha").iter().all(|a| *a == 30f64.to_radians()), "held at the stop throughout");
+    assert!(
+        !err.contains("reaches its stops") && err.contains("starts on a stop") && err.contains("held there 2.000 s"),
+        "{err}"
+    );
     // Refused: twice, not free, malformed, outside the stops.
     let base = ["replay", SPEC, "--motion", &motion, "--derivatives", "none", "--free", "alpha"];
     for (extra, want) in [
