@@ -1,13 +1,14 @@
 //! Control laws on `--free` coordinates (`gyrodyn replay`, `gyrodyn size`): `--control
 //! alpha=EXPR` drives a free coordinate with the torque (or force) `EXPR` of the state, in SI,
 //! instead of none — a motor on a gimbal running a feedback law (a control-moment gyroscope),
-//! the thesis's future work on an actively controlled precession.
+//! the thesis's future work on an actively controlled precession. `--start alpha=Q[,QD]` starts a
+//! free coordinate from a given state instead of at rest at 0.
 //!
 //! `EXPR` is a polynomial expression (`+ - * / ^`, numbers, parentheses) in the coordinates'
 //! positions (`alpha`: rad or m), their rates (`phi_dot`) and the spec's parameters (their values
-//! after `--params`, in SI): division by numbers only, each `^` a whole power up to 8, no functions, `pi`
-//! or angle units; an acceleration would make the law implicit and is refused. While a
-//! controlled coordinate is held at a stop its law sees its rate as 0.
+//! after `--params`, in SI): division by numbers only, each `^` a whole power up to 8, no
+//! functions, `pi` or angle units; an acceleration would make the law implicit and is refused.
+//! While a controlled coordinate is held at a stop its law sees its rate as 0.
 //! `--control-limit alpha=TAU` saturates the law at `±TAU` (a motor's torque limit). The law is
 //! evaluated at every stage of every integration step; a controlled coordinate's `tau_` column is
 //! then the torque on its joint, the law's plus, while it is held at a stop, the stop's.
@@ -17,7 +18,8 @@ use gyrodyn_deriver::Output;
 use gyrodyn_deriver::eval::State;
 use gyrodyn_deriver::poly::{Poly, Var, VarKind};
 
-/// The control-law flags shared by `replay` and `size`.
+/// The flags of how free coordinates are driven and where they start, shared by `replay` and
+/// `size`.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct ControlArgs {
     /// With --free: drive free coordinate C with the torque (N m; N for a translation) EXPR, a
@@ -54,8 +56,9 @@ pub struct Control {
 }
 
 impl Control {
-    /// Reads `--control` and `--control-limit` for the free coordinates `free` of `out`'s model,
-    /// with the parameter values `values` (SI). An error names the flag and its argument.
+    /// Reads `--control`, `--control-limit` and `--start` for the free coordinates `free` of
+    /// `out`'s model, with the parameter values `values` (SI). An error names the flag and its
+    /// argument.
     pub fn parse(args: &ControlArgs, out: &Output, values: &[f64], free: &[usize]) -> Result<Control, Failure> {
         let m = &out.derivation.model;
         let coord_of = |flag: &str, arg: &str, name: &str| -> Result<usize, Failure> {
