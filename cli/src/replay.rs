@@ -140,6 +140,9 @@ pub struct Motion {
     pub qdd: Vec<Vec<f64>>,
     /// Notes for stderr (dropouts filled, nominal rates used, resampling).
     pub notes: Vec<String>,
+    /// `(coordinate, index in notes)` of each note that a wheel the file does not give runs at
+    /// its nominal rate (a caller that sets the rate itself leaves it out).
+    pub nominal_rate_notes: Vec<(usize, usize)>,
 }
 
 impl Motion {
@@ -473,6 +476,8 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
     };
     let (mut q, mut qd, mut qdd) = (Vec::new(), Vec::new(), Vec::new());
     let (mut rate_notes, mut rate_warnings) = (Vec::new(), Vec::new());
+    // The nominal-rate notes among `rate_notes`: (coordinate, index there).
+    let mut nominal_at: Vec<(usize, usize)> = Vec::new();
     for (ci, c) in m.coords.iter().enumerate() {
         if free.contains(&ci) {
             // Filled by `free::integrate`; the file gives none of its columns (checked by the caller).
@@ -509,6 +514,7 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
                 continue;
             }
             let rate = c.nominal_rate.unwrap_or(0.0);
+            nominal_at.push((ci, rate_notes.len()));
             rate_notes.push(format!(
                 "note: `{}` is not in {file}: it runs at the spec's nominal rate {rate:.4} {}",
                 c.name,
@@ -581,9 +587,10 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
         qd.push(v);
         qdd.push(acc);
     }
+    let nominal_rate_notes = nominal_at.iter().map(|&(c, k)| (c, notes.len() + k)).collect();
     notes.extend(rate_notes);
     notes.extend(rate_warnings);
-    Ok(Motion { time: t.clone(), q, qd, qdd, notes })
+    Ok(Motion { time: t.clone(), q, qd, qdd, notes, nominal_rate_notes })
 }
 
 /// The check of a given rate column `name` of `file` against the derivative of the column below

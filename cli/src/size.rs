@@ -371,7 +371,8 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
     for n in laws.notes(out) {
         eprintln!("{n}");
     }
-    print_spin_notes(m, &table, &std::mem::take(&mut mo.notes), &spins, &settings, &rows);
+    let motion_notes = std::mem::take(&mut mo.notes);
+    print_spin_notes(m, &table, (&motion_notes, &mo.nominal_rate_notes), &spins, &settings, &rows);
     let (from, to, window) = analysis_window(&mo, a, &file, !free.is_empty())?;
     // The prescribed coordinates analysed: every one but the wheels (one held still still
     // carries the wheel's torque, which its motor or the neck must hold).
@@ -540,17 +541,17 @@ fn rpm_slips(m: &Model, settings: &Settings, rows: &[Design]) -> Vec<String> {
 fn print_spin_notes(
     m: &Model,
     table: &Table,
-    motion_notes: &[String],
+    (motion_notes, nominal): (&[String], &[(usize, usize)]),
     spins: &[usize],
     settings: &Settings,
     rows: &[Design],
 ) {
-    for n in motion_notes {
-        let replaced = spins.iter().any(|&c| {
-            settings.sets_everywhere(rows, c) == Some(true)
-                && n.starts_with(&format!("note: `{}` is not in", m.coords[c].name))
-        });
-        if !replaced {
+    // A wheel every design sets the rate of does not run at its nominal rate: no note of it.
+    let replaced = |k: usize| {
+        nominal.iter().any(|&(c, at)| at == k && spins.contains(&c) && settings.sets_everywhere(rows, c) == Some(true))
+    };
+    for (k, n) in motion_notes.iter().enumerate() {
+        if !replaced(k) {
             eprintln!("{n}");
         }
     }
