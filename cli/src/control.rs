@@ -151,6 +151,11 @@ impl Control {
         self.starts.iter().find(|s| s.0 == c).map(|s| (s.1, s.2))
     }
 
+    /// The same laws and starts evaluated at other parameter values (a design's).
+    pub fn with_values(&self, values: &[f64]) -> Control {
+        Control { laws: self.laws.clone(), values: values.to_vec(), starts: self.starts.clone() }
+    }
+
     /// True when no coordinate has a law.
     pub fn is_empty(&self) -> bool {
         self.laws.is_empty()

@@ -144,6 +144,21 @@ fn free_accelerations(torques: &Net, free: &[usize], q: &[f64], qd: &[f64], qdd:
     Ok(x.iter().copied().collect())
 }
 
+/// The smallest fraction `f` of (0, 1] at which `pred` holds, to 52 halvings (`pred(1)` is
+/// taken to hold): a contact or a release within an integration step.
+fn bisect<E>(mut pred: impl FnMut(f64) -> Result<bool, E>) -> Result<f64, E> {
+    let (mut a, mut b) = (0.0, 1.0);
+    for _ in 0..52 {
+        let mid = 0.5 * (a + b);
+        if pred(mid)? {
+            b = mid;
+        } else {
+            a = mid;
+        }
+    }
+    Ok(b)
+}
+
 /// A small matrix on one line: `[[a, b], [c, d]]`.
 fn compact(a: &DMatrix<f64>) -> String {
     let rows: Vec<String> = (0..a.nrows())
@@ -439,36 +454,40 @@ pub fn integrate(
                 }
                 Ok::<Vec<f64>, String>(y)
             };
+            // The RK4 sub-step from `y` at weight `wa` over the fraction `f` of `left` s.
+            let sub_step = |y: &[f64], wa: f64, left: f64, f: f64, held: &[Option<f64>]| {
+                let wf = wa + f * (w1 - wa);
+                rk4(y, (wa, 0.5 * (wa + wf), wf), f * left, held)
+            };
             // A held coordinate whose release comes within the step: the step is integrated
             // held up to the release (found by bisection on RK4 sub-steps, as a contact is), and
             // from there free. The rest of the step, from `(y, wa, ta, left)`, is as any step.
             let (mut wa, mut ta, mut left) = (w0, t, h);
+            let e = stop_args.restitution;
+            // The weights of the rest of the step as integrated below (the midpoint as the
+            // interval's division has it while the step is whole and inelastic).
+            let rest_weights =
+                |wa: f64, left: f64| if e == 0.0 && left == h { (wa, wh, w1) } else { (wa, 0.5 * (wa + w1), w1) };
+            // The rest of the step with nothing released, when the release check computed it.
+            let mut unreleased: Option<Vec<f64>> = None;
             // From when in this step each coordinate is held (for the time held).
             let mut since = vec![t; nf];
             while held.iter().any(Option::is_some) {
-                let released = |y: &[f64], w: f64, held: &[Option<f64>]| -> Result<bool, String> {
-                    let mut trial = held.to_vec();
-                    release(i, w, y, &mut trial)?;
+                let released = |f: f64, y: &[f64]| -> Result<bool, Failure> {
+                    let yf = sub_step(y, wa, left, f, &held).map_err(|e| fail(ta, e))?;
+                    let mut trial = held.clone();
+                    release(i, wa + f * (w1 - wa), &yf, &mut trial).map_err(|e| fail(ta, e))?;
                     Ok(trial != held)
                 };
-                let upto = |f: f64, y: &[f64]| {
-                    let wf = wa + f * (w1 - wa);
-                    rk4(y, (wa, 0.5 * (wa + wf), wf), f * left, &held)
-                };
-                if !released(&upto(1.0, &y).map_err(|e| fail(ta, e))?, w1, &held).map_err(|e| fail(ta, e))? {
+                let end = rk4(&y, rest_weights(wa, left), left, &held).map_err(|e| fail(ta, e))?;
+                let mut trial = held.clone();
+                release(i, w1, &end, &mut trial).map_err(|e| fail(ta, e))?;
+                if trial == held {
+                    unreleased = Some(end);
                     break;
                 }
-                let (mut a, mut b) = (0.0, 1.0);
-                for _ in 0..52 {
-                    let mid = 0.5 * (a + b);
-                    let wm = wa + mid * (w1 - wa);
-                    if released(&upto(mid, &y).map_err(|e| fail(ta, e))?, wm, &held).map_err(|e| fail(ta, e))? {
-                        b = mid;
-                    } else {
-                        a = mid;
-                    }
-                }
-                y = upto(b, &y).map_err(|e| fail(ta, e))?;
+                let b = bisect(|f| released(f, &y))?;
+                y = sub_step(&y, wa, left, b, &held).map_err(|e| fail(ta, e))?;
                 let wb = wa + b * (w1 - wa);
                 let was = held.clone();
                 release(i, wb, &y, &mut held).map_err(|e| fail(ta, e))?;
@@ -483,7 +502,6 @@ pub fn integrate(
                 }
             }
             let before = y.clone();
-            let e = stop_args.restitution;
             if left <= 0.0 {
                 // Released at the step's very end: nothing left to integrate.
             } else if e > 0.0 {
@@ -499,26 +517,18 @@ pub fn integrate(
                 };
                 let (mut ys, mut ts, mut events) = (y.clone(), ta, 0usize);
                 y = loop {
-                    let end = rk4(&ys, (wa, 0.5 * (wa + w1), w1), left, &held).map_err(|e| fail(ts, e))?;
+                    let end = match unreleased.take() {
+                        Some(end) => end,
+                        None => rk4(&ys, (wa, 0.5 * (wa + w1), w1), left, &held).map_err(|e| fail(ts, e))?,
+                    };
                     let crossing: Vec<usize> = (0..nf).filter(|&j| past(&end, j, &held)).collect();
                     if crossing.is_empty() || !end.iter().all(|v| v.is_finite()) {
                         break end;
                     }
-                    let at = |f: f64| {
-                        let wf = wa + f * (w1 - wa);
-                        rk4(&ys, (wa, 0.5 * (wa + wf), wf), f * left, &held)
-                    };
+                    let at = |f: f64| sub_step(&ys, wa, left, f, &held);
                     let mut first = (crossing[0], 1.0);
                     for &j in &crossing {
-                        let (mut a, mut b) = (0.0, 1.0);
-                        for _ in 0..52 {
-                            let mid = 0.5 * (a + b);
-                            if past(&at(mid).map_err(|e| fail(ts, e))?, j, &held) {
-                                b = mid;
-                            } else {
-                                a = mid;
-                            }
-                        }
+                        let b = bisect(|f| Ok::<bool, Failure>(past(&at(f).map_err(|e| fail(ts, e))?, j, &held)))?;
                         if b < first.1 {
                             first = (j, b);
                         }
@@ -551,8 +561,10 @@ pub fn integrate(
                     }
                 };
             } else {
-                let wm = if left == h { wh } else { 0.5 * (wa + w1) };
-                y = rk4(&y, (wa, wm, w1), left, &held).map_err(|e| fail(ta, e))?;
+                y = match unreleased {
+                    Some(end) => end,
+                    None => rk4(&y, rest_weights(wa, left), left, &held).map_err(|e| fail(ta, e))?,
+                };
             }
             if y.iter().any(|v| !v.is_finite()) {
                 return Err(fail(t, "the free motion diverged (not finite)".into()));

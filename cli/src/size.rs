@@ -387,7 +387,7 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
     let mut outcomes = Vec::with_capacity(rows.len());
     for (row, values) in rows.iter().zip(values) {
         // Each design's laws see its own parameter values.
-        let control = Control::parse(&a.control, out, &values, &free)?;
+        let control = laws.with_values(&values);
         let torques = Torques::new(out, &Resolved { values, groups: base.groups.clone() });
         let mut spun = mo.clone();
         for (k, v) in row.values.iter().enumerate() {

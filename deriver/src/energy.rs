@@ -52,12 +52,17 @@ pub fn rayleigh(model: &Model) -> Poly {
 /// coordinate enters here as its angle itself (`Var::pos`), not through sin/cos: the spring
 /// torque `k (q - r)` is linear in the angle.
 pub fn elastic(model: &Model) -> Poly {
-    half_weighted_squares(model, |c| c.stiffness.as_ref(), |i, c| &Poly::var(Var::pos(i)) - &rest_of(c))
-}
-
-/// A coordinate's spring rest position (zero when the spec gives none).
-fn rest_of(c: &Coordinate) -> Poly {
-    c.rest.clone().unwrap_or_else(Poly::zero)
+    half_weighted_squares(
+        model,
+        |c| c.stiffness.as_ref(),
+        |i, c| {
+            let q = Poly::var(Var::pos(i));
+            match &c.rest {
+                Some(r) => &q - r,
+                None => q,
+            }
+        },
+    )
 }
 
 /// `1/2 sum_i w_i x_i^2` over the coordinates with a weight `w_i` (`weight`), `x_i = var(i, c_i)`.
