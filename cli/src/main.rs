@@ -21,6 +21,7 @@ macro_rules! eprintln {
 }
 
 mod control;
+mod coupling;
 mod free;
 mod numbers;
 mod params;

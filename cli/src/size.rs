@@ -14,6 +14,8 @@
 //! an apparent inertia `J`, storing; the `unexplained` share of `g`'s sum of squares is what that
 //! linear description misses: stop impacts, other coordinates' motion), and the mean power
 //! `<g q_dot>` the wheel takes from that coordinate's motion (positive: the gyroscope resists).
+//! With `--coupling` the fit is on every analysed coordinate's rate and acceleration (the damping
+//! and inertia matrices, [`crate::coupling`]).
 //!
 //! Every design is checked as `--set` would check it (an unknown name, a value that is not a
 //! finite number, values that no longer describe a physical system are errors naming the flag);
@@ -21,6 +23,7 @@
 
 use crate::Failure;
 use crate::control::Control;
+use crate::coupling::Regressors;
 use crate::free::FreeRun;
 use crate::numbers::{sig4, significant};
 use crate::params::{Resolved, Torques, resolve_optional};
@@ -72,6 +75,11 @@ pub struct SizeArgs {
     /// End of the analysed window (s) [default: the last sample].
     #[arg(long, allow_negative_numbers = true)]
     pub to: Option<f64>,
+    /// Fit each prescribed coordinate's gyroscopic torque on the rates and accelerations of
+    /// every prescribed coordinate (the damping and inertia matrices, the cross-axis coupling
+    /// included) instead of on its own rate and acceleration alone.
+    #[arg(long)]
+    pub coupling: bool,
     /// Output format: a CSV row per design, or a Markdown table (units in the header).
     #[arg(long, value_enum, default_value = "csv")]
     pub format: SizeFormat,
@@ -85,13 +93,17 @@ pub enum SizeFormat {
     /// One row per design, SI values at full precision. A cell is empty where there is nothing
     /// to report: no contact (its speed and load), no stop load at a sample (each contact
     /// released before the next sample), a fit column that is zero throughout (`damping` of a
-    /// coordinate held still, `inertia` of one at a constant rate), `unexplained` with no
-    /// gyroscopic torque or a coordinate held still; and for a spin rate the motion file gives.
+    /// coordinate held still, `inertia` of one at a constant rate; with `--coupling`, whose
+    /// `damping_<p>_from_<j>` and `inertia_<p>_from_<j>` replace `damping_<p>` and `inertia_<p>`,
+    /// also a rate or acceleration that is a combination of others), `unexplained` with no
+    /// gyroscopic torque or (without `--coupling`) a coordinate held still; and for a spin rate
+    /// the motion file gives.
     Csv,
     /// A Markdown table, headers with the coordinate and the unit, 4 significant digits (the
     /// unexplained share in % to 3), revolute swings in degrees; `—` where the CSV is empty,
     /// "between samples" for a stop load when the coordinate was never held at a sample, `file`
-    /// for a spin rate the motion file gives.
+    /// for a spin rate the motion file gives. With `--coupling`, the damping and inertia
+    /// matrices follow the table, per design.
     Markdown,
 }
 
@@ -276,8 +288,12 @@ struct FreeOutcome {
 struct HeadOutcome {
     torque_rms: f64,
     gyro_rms: f64,
-    damping: Option<f64>,
-    inertia: Option<f64>,
+    /// The fitted damping: on the coordinate's own rate (one entry), or with `--coupling` on
+    /// every analysed coordinate's (one per coordinate of `head`); `None` for a regressor left
+    /// out (zero throughout the window, or, with `--coupling`, a combination of others).
+    damping: Vec<Option<f64>>,
+    /// The fitted apparent inertia, as `damping`, on the accelerations.
+    inertia: Vec<Option<f64>>,
     unexplained: Option<f64>,
     power: f64,
 }
@@ -382,6 +398,18 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
             "error: every coordinate but the wheels is --free: `gyrodyn size` reports the torque the wheels add to a prescribed coordinate; prescribe one",
         ));
     }
+    // --coupling: every analysed coordinate's rate and acceleration, the same in every design.
+    let coupled = a.coupling.then(|| {
+        let names: Vec<String> = head.iter().map(|&p| m.coords[p].name.clone()).collect();
+        let over = |x: &[Vec<f64>]| -> Vec<Vec<f64>> {
+            head.iter().map(|&p| window.iter().map(|&i| x[p][i]).collect()).collect()
+        };
+        let (r, warnings) = Regressors::new(&names, &over(&mo.qd), &over(&mo.qdd));
+        for w in warnings {
+            eprintln!("{w}");
+        }
+        r
+    });
     // Warnings of the free integration, each with the designs it came from.
     let mut warnings: Vec<(String, Vec<String>)> = Vec::new();
     let mut outcomes = Vec::with_capacity(rows.len());
@@ -423,7 +451,8 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
         let free_out = (0..free.len())
             .map(|j| free_outcome(&fr, (j, free[j]), controlled[j], &spun, &tau, &window, (from, to)))
             .collect();
-        let head_out = head.iter().map(|&p| head_outcome(p, &spun, &tau, &tau_stopped, &window)).collect();
+        let head_out =
+            head.iter().map(|&p| head_outcome(p, &spun, (&tau, &tau_stopped), &window, coupled.as_ref())).collect();
         outcomes.push(Outcome { free: free_out, head: head_out });
     }
     for (w, ds) in &warnings {
@@ -443,6 +472,7 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
         controlled: &controlled,
         head: &head,
         stops: a.stops.stops,
+        coupling: a.coupling,
     };
     Ok(match a.format {
         SizeFormat::Csv => report.csv(&outcomes),
@@ -645,8 +675,15 @@ fn free_outcome(
 }
 
 /// Prescribed coordinate `p`'s outcome over the window: its torque, the wheels' part of it
-/// (`tau - tau_stopped`), that part's damping/inertia fit and the mean power it takes.
-fn head_outcome(p: usize, spun: &Motion, tau: &[Vec<f64>], tau_stopped: &[Vec<f64>], window: &[usize]) -> HeadOutcome {
+/// (`tau - tau_stopped`), that part's damping/inertia fit (on `p`'s own rate and acceleration,
+/// or with `coupled` on every analysed coordinate's) and the mean power it takes.
+fn head_outcome(
+    p: usize,
+    spun: &Motion,
+    (tau, tau_stopped): (&[Vec<f64>], &[Vec<f64>]),
+    window: &[usize],
+    coupled: Option<&Regressors>,
+) -> HeadOutcome {
     let mut g: Vec<f64> = window.iter().map(|&i| tau[p][i] - tau_stopped[p][i]).collect();
     // A difference at rounding level is no gyroscopic torque (one about the gimbal's own axis,
     // say): zero, not 1e-17 N m with a fit to its noise.
@@ -655,12 +692,16 @@ fn head_outcome(p: usize, spun: &Motion, tau: &[Vec<f64>], tau_stopped: &[Vec<f6
         g.iter_mut().for_each(|x| *x = 0.0);
     }
     let qd: Vec<f64> = window.iter().map(|&i| spun.qd[p][i]).collect();
-    let qdd: Vec<f64> = window.iter().map(|&i| spun.qdd[p][i]).collect();
-    let (damping, inertia, mut unexplained) = fit2(&g, &qd, &qdd);
-    if qd.iter().all(|v| *v == 0.0) {
+    let (damping, inertia, unexplained) = if let Some(r) = coupled {
+        let f = r.fit(&g);
+        (f.damping, f.inertia, f.unexplained)
+    } else {
+        let qdd: Vec<f64> = window.iter().map(|&i| spun.qdd[p][i]).collect();
+        let (c, j, unexplained) = fit2(&g, &qd, &qdd);
         // Held still: nothing to fit, nothing explained or unexplained.
-        unexplained = None;
-    }
+        let held = qd.iter().all(|v| *v == 0.0);
+        (vec![c], vec![j], if held { None } else { unexplained })
+    };
     HeadOutcome {
         torque_rms: rms(window.iter().map(|&i| tau[p][i])),
         gyro_rms: rms(g.iter().copied()),
@@ -705,12 +746,14 @@ struct Report<'a> {
     controlled: &'a [bool],
     head: &'a [usize],
     stops: bool,
+    /// `--coupling`: the fits are matrices, an entry per pair of analysed coordinates.
+    coupling: bool,
 }
 
 impl Report<'_> {
     /// The CSV table: SI values at full precision, empty cells where there is nothing.
     fn csv(&self, outcomes: &[Outcome]) -> String {
-        let Report { out, settings: st, rows, free, controlled, head, stops } = *self;
+        let Report { out, settings: st, rows, free, controlled, head, stops, coupling } = *self;
         let m = &out.derivation.model;
         let mut cols: Vec<String> = st.names.clone();
         for (j, &f) in free.iter().enumerate() {
@@ -729,9 +772,15 @@ impl Report<'_> {
         }
         for &p in head {
             let n = &m.coords[p].name;
-            cols.extend(
-                ["torque_rms", "gyro_rms", "damping", "inertia", "unexplained", "power"].map(|c| format!("{c}_{n}")),
-            );
+            cols.extend(["torque_rms", "gyro_rms"].map(|c| format!("{c}_{n}")));
+            for c in ["damping", "inertia"] {
+                if coupling {
+                    cols.extend(head.iter().map(|&j| format!("{c}_{n}_from_{}", m.coords[j].name)));
+                } else {
+                    cols.push(format!("{c}_{n}"));
+                }
+            }
+            cols.extend(["unexplained", "power"].map(|c| format!("{c}_{n}")));
         }
         let mut s = cols.join(",") + "\n";
         let opt = |v: Option<f64>| v.map_or(String::new(), number_cell);
@@ -747,14 +796,9 @@ impl Report<'_> {
                 }
             }
             for h in &o.head {
-                cells.extend([
-                    number_cell(h.torque_rms),
-                    number_cell(h.gyro_rms),
-                    opt(h.damping),
-                    opt(h.inertia),
-                    opt(h.unexplained),
-                    number_cell(h.power),
-                ]);
+                cells.extend([number_cell(h.torque_rms), number_cell(h.gyro_rms)]);
+                cells.extend(h.damping.iter().chain(&h.inertia).map(|v| opt(*v)));
+                cells.extend([opt(h.unexplained), number_cell(h.power)]);
             }
             let _ = writeln!(s, "{}", cells.join(","));
         }
@@ -763,7 +807,7 @@ impl Report<'_> {
 
     /// The Markdown table: units in the headers, 4 significant digits.
     fn markdown(&self, outcomes: &[Outcome]) -> String {
-        let Report { out, settings: st, rows, free, controlled, head, stops } = *self;
+        let Report { out, settings: st, rows, free, controlled, head, stops, coupling } = *self;
         let m = &out.derivation.model;
         let units = |c: usize| -> [&str; 5] {
             // position, rate, force, damping, inertia
@@ -797,14 +841,11 @@ impl Report<'_> {
         }
         for &p in head {
             let (n, u) = (&m.coords[p].name, units(p));
-            cols.extend([
-                format!("{n}: tau rms ({})", u[2]),
-                format!("{n}: gyroscopic tau rms ({})", u[2]),
-                format!("{n}: damping c ({})", u[3]),
-                format!("{n}: apparent inertia J ({})", u[4]),
-                format!("{n}: unexplained"),
-                format!("{n}: power taken (W)"),
-            ]);
+            cols.extend([format!("{n}: tau rms ({})", u[2]), format!("{n}: gyroscopic tau rms ({})", u[2])]);
+            if !coupling {
+                cols.extend([format!("{n}: damping c ({})", u[3]), format!("{n}: apparent inertia J ({})", u[4])]);
+            }
+            cols.extend([format!("{n}: unexplained"), format!("{n}: power taken (W)")]);
         }
         let mut s = format!("| {} |\n|{}\n", cols.join(" | "), "---|".repeat(cols.len()));
         let opt = |v: Option<f64>| v.map_or("—".to_string(), sig4);
@@ -832,16 +873,47 @@ impl Report<'_> {
                 }
             }
             for h in &o.head {
+                cells.extend([sig4(h.torque_rms), sig4(h.gyro_rms)]);
+                if !coupling {
+                    cells.extend(h.damping.iter().chain(&h.inertia).map(|v| opt(*v)));
+                }
                 cells.extend([
-                    sig4(h.torque_rms),
-                    sig4(h.gyro_rms),
-                    opt(h.damping),
-                    opt(h.inertia),
                     h.unexplained.map_or("—".to_string(), |u| format!("{} %", significant(100.0 * u, 3))),
                     sig4(h.power),
                 ]);
             }
             let _ = writeln!(s, "| {} |", cells.join(" | "));
+        }
+        if coupling {
+            for (row, o) in rows.iter().zip(outcomes) {
+                s.push_str(&self.matrices(row, o));
+            }
+        }
+        s
+    }
+
+    /// `--coupling`'s Markdown for one design: the damping and apparent-inertia matrices, a row
+    /// per torque and a column per rate (acceleration), units in the headers (an entry's unit is
+    /// its row's over its column's).
+    fn matrices(&self, row: &Design, o: &Outcome) -> String {
+        let m = &self.out.derivation.model;
+        let revolute = |c: usize| m.coords[c].is_revolute();
+        let mut s = format!("\nThe wheels' damping and apparent inertia, design {}:\n", describe(self.settings, row));
+        for (what, suffix, rate_units, inertia) in
+            [("damping C", "dot", ["rad/s", "m/s"], false), ("apparent inertia J", "ddot", ["rad/s^2", "m/s^2"], true)]
+        {
+            let cols: Vec<String> = self
+                .head
+                .iter()
+                .map(|&j| format!("{}_{suffix} ({})", m.coords[j].name, rate_units[usize::from(!revolute(j))]))
+                .collect();
+            let _ = writeln!(s, "\n| {what} | {} |\n|{}", cols.join(" | "), "---|".repeat(cols.len() + 1));
+            for (h, &p) in o.head.iter().zip(self.head) {
+                let entries = if inertia { &h.inertia } else { &h.damping };
+                let cells: Vec<String> = entries.iter().map(|v| v.map_or("—".to_string(), sig4)).collect();
+                let unit = if revolute(p) { "N m" } else { "N" };
+                let _ = writeln!(s, "| tau_{} ({unit}) | {} |", m.coords[p].name, cells.join(" | "));
+            }
         }
         s
     }

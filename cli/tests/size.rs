@@ -356,3 +356,148 @@ fn size_reports_a_held_gimbal_and_zero_for_rounding() {
     assert_eq!(row[out.index("damping_phi")], 0.0);
     assert!(row[out.index("unexplained_phi")].is_nan());
 }
+
+/// `gyrodyn sine ARGS` written to `dir/name`; its path.
+fn sine_file(dir: &std::path::Path, name: &str, args: &[&str]) -> String {
+    let o = gyrodyn(&[&["sine"], args].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let path = dir.join(name);
+    std::fs::write(&path, stdout(&o)).unwrap();
+    s(&path)
+}
+
+/// `--coupling` against the textbook: a wheel of spin momentum `H` along the head's `z` (head3_gyro,
+/// its cage held upright) answers small head rates `omega` with the torque `omega x H` the neck
+/// must supply, so a pitch rate needs a roll torque `H theta_dot` and a roll rate a pitch torque
+/// `-H phi_dot` (and the cage's holding torque `-H phi_dot` about its axis, y): the damping matrix
+/// is antisymmetric, `C_phi,theta = H = -C_theta,phi`, with nothing on its diagonal and no
+/// inertia, and the coupling does no work (the power taken from the pitch is given to the roll).
+/// The one-coordinate fit sees none of it: the pitch torque is all "unexplained".
+#[test]
+fn size_coupling_recovers_the_textbook_gyroscopic_coupling_matrix() {
+    let dir = tmpdir("size", "coupling");
+    let spec = "specs/head3_gyro.yaml";
+    // Pitch and roll at different frequencies (5 and 7 whole periods in 10 s), 0.01 rad: the
+    // nonlinear terms are 1e-4 of the linear ones.
+    let motion = sine_file(
+        &dir,
+        "small.csv",
+        &[
+            "--sine",
+            "phi=0.01,0.5",
+            "--sine",
+            "theta=0.01,0.7",
+            "--sine",
+            "psi=0,0.5",
+            "--sine",
+            "alpha=0,0.5",
+            "--duration",
+            "10",
+        ],
+    );
+    let (out, err) = size(&[spec, "--motion", &motion, "--derivatives", "none", "--coupling"]);
+    assert!(!err.contains("warning"), "{err}");
+    let h = spec_value(spec, "I_Wzz") * spec_value(spec, "gamma_dot");
+    let row = &out.rows[0];
+    let at = |c: &str| row[out.index(c)];
+    for (col, expected) in
+        [("damping_phi_from_theta", h), ("damping_theta_from_phi", -h), ("damping_alpha_from_phi", -h)]
+    {
+        assert!((at(col) / expected - 1.0).abs() < 1e-3, "{col}: {} against {expected}", at(col));
+    }
+    for col in ["damping_phi_from_phi", "damping_theta_from_theta", "damping_alpha_from_theta"] {
+        assert!(at(col).abs() < 1e-6 * h, "{col}: {}", at(col));
+    }
+    // No inertia: against the wheel's own inertia I_Wzz (kg m^2).
+    for p in ["theta", "phi"] {
+        for j in ["theta", "phi"] {
+            let col = format!("inertia_{p}_from_{j}");
+            assert!(at(&col).abs() < 1e-6 * spec_value(spec, "I_Wzz"), "{col}: {}", at(&col));
+        }
+        assert!(at(&format!("unexplained_{p}")) < 1e-6, "{p}");
+    }
+    // Coordinates held still give no regressor: their columns are empty.
+    for col in ["damping_phi_from_psi", "inertia_theta_from_alpha", "damping_alpha_from_alpha"] {
+        assert!(at(col).is_nan(), "{col}");
+    }
+    // Workless: the two powers cancel (each is 1e-9 W of 1e-7 W products here).
+    let (pt, pp) = (at("power_theta"), at("power_phi"));
+    assert!(pt != 0.0 && (pt + pp).abs() < 1e-9 * pt.abs().max(1e-12) + 1e-15, "{pt} {pp}");
+    // Without --coupling the pitch torque, all of it from the roll rate, is left unexplained.
+    let (own, _) = size(&[spec, "--motion", &motion, "--derivatives", "none"]);
+    assert!(own.rows[0][own.index("unexplained_theta")] > 0.99);
+    let c = own.rows[0][own.index("damping_theta")];
+    assert!(c.abs() < 1e-2 * h, "{c}");
+}
+
+/// With one coordinate moving, `--coupling` is the one-coordinate fit: the same damping,
+/// inertia and unexplained share (passive_gimbal's free cage hitting its stops), the other
+/// columns identical; and its Markdown prints the matrices.
+#[test]
+fn size_coupling_with_one_coordinate_moving_is_the_own_fit() {
+    let dir = tmpdir("size", "coupling-one");
+    std::fs::write(dir.join("head.csv"), head_roll_text(0.3, 2001, false)).unwrap();
+    let m = s(&dir.join("head.csv"));
+    let args = ["specs/passive_gimbal.yaml", "--motion", &m, "--derivatives", "none", "--free", "alpha", "--stops"];
+    let sweep = ["--from", "2", "--sweep", "k_alpha=0,0.01,0.1"];
+    let (own, _) = size(&[&args[..], &sweep[..]].concat());
+    let (coupled, _) = size(&[&args[..], &sweep[..], &["--coupling"]].concat());
+    let renamed = |c: &str| match c {
+        "damping_phi" => "damping_phi_from_phi".to_string(),
+        "inertia_phi" => "inertia_phi_from_phi".to_string(),
+        c => c.to_string(),
+    };
+    assert_eq!(coupled.head, own.head.iter().map(|c| renamed(c)).collect::<Vec<_>>());
+    for (a, b) in own.rows.iter().zip(&coupled.rows) {
+        for (k, (x, y)) in a.iter().zip(b).enumerate() {
+            let same = (x - y).abs() <= 1e-9 * x.abs() || (x.is_nan() && y.is_nan());
+            assert!(same, "{}: {x} against {y}", own.head[k]);
+        }
+    }
+    let o = gyrodyn(&[&["size"], &args[..], &sweep[..], &["--coupling", "--format", "markdown"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = stdout(&o);
+    assert!(!md.lines().next().unwrap().contains("damping c"), "{md}");
+    assert!(md.contains("The wheels' damping and apparent inertia, design k_alpha=0.01:"), "{md}");
+    assert!(md.contains("| damping C | phi_dot (rad/s) |\n|---|---|\n| tau_phi (N m) | "), "{md}");
+    assert!(md.contains("| apparent inertia J | phi_ddot (rad/s^2) |"), "{md}");
+    // The second design's damping, to the table's 4 significant digits.
+    let block = md.split("design k_alpha=0.01:").nth(1).unwrap();
+    let cell = block.split("| tau_phi (N m) | ").nth(1).unwrap().split(' ').next().unwrap();
+    let c = own.rows[1][own.index("damping_phi")];
+    assert!((cell.parse::<f64>().unwrap() / c - 1.0).abs() < 5e-4, "{cell} against {c}");
+}
+
+/// A circular head motion (roll and pitch a quarter period apart at one frequency) makes each
+/// coordinate's acceleration the other's rate: the fit cannot tell them apart, says so naming
+/// the regressor it leaves out, and leaves its cells empty.
+#[test]
+fn size_coupling_names_a_regressor_it_cannot_separate() {
+    let dir = tmpdir("size", "coupling-dependent");
+    let motion = sine_file(
+        &dir,
+        "circle.csv",
+        &[
+            "--sine",
+            "phi=0.1,0.5",
+            "--sine",
+            "theta=0.1,0.5,90",
+            "--sine",
+            "psi=0,0.5",
+            "--sine",
+            "alpha=0,0.5",
+            "--duration",
+            "4",
+        ],
+    );
+    let (out, err) = size(&["specs/head3_gyro.yaml", "--motion", &motion, "--derivatives", "none", "--coupling"]);
+    for r in ["`theta_ddot`", "`phi_ddot`"] {
+        assert!(err.contains(&format!("warning: --coupling: {r} is, over the window, a combination of")), "{err}");
+    }
+    assert!(err.contains("it is left out (its cells empty)"), "{err}");
+    let row = &out.rows[0];
+    assert!(row[out.index("inertia_phi_from_theta")].is_nan());
+    assert!(row[out.index("inertia_theta_from_phi")].is_nan());
+    // The rates are kept, and with them the pitch-roll coupling.
+    assert!(row[out.index("damping_phi_from_theta")] > 0.0);
+}

@@ -253,3 +253,70 @@ fn the_active_gimbal_example_of_the_docs_is_reproduced() {
     let shown = docs.replace("\\\n", " ").split_whitespace().collect::<Vec<_>>().join(" ");
     assert!(shown.contains("--control \"alpha=-0.05*(alpha_dot - c*phi_dot) - 0.02*alpha\""), "the page's law");
 }
+
+/// The Markdown `gyrodyn size specs/head3_gyro.yaml ... --coupling` prints for the page's
+/// pitch-and-roll exercise (`sine` arguments), the cage `--free` (with stops) or not, and the
+/// same run's CSV.
+fn head3_coupling(dir: &std::path::Path, sine: &[&str], free: bool) -> (String, Csv) {
+    let o = gyrodyn(&[&["sine"], sine, &["--duration", "12"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let motion = dir.join(format!("head3-{free}.csv"));
+    std::fs::write(&motion, stdout(&o)).unwrap();
+    let m = s(&motion);
+    let mut args = vec!["size", "specs/head3_gyro.yaml", "--motion", &m, "--derivatives", "none"];
+    if free {
+        args.extend(["--free", "alpha", "--stops"]);
+    }
+    args.extend(["--from", "2", "--coupling"]);
+    let md = gyrodyn(&[&args[..], &["--format", "markdown"]].concat());
+    assert!(md.status.success(), "{}", stderr(&md));
+    let csv = gyrodyn(&args);
+    (stdout(&md), Csv::parse(&stdout(&csv)))
+}
+
+/// The three-axis example of docs/sizing.md: its two `--coupling` outputs are the page's
+/// commands' (printed on a difference), and what the page reads from them holds: with the cage
+/// locked the damping matrix is the textbook's `omega x H` (`C_phi,theta = H = -C_theta,phi` to
+/// within the swings' cosines, nothing on the diagonal, no work done); with the cage free the
+/// roll is damped, and the pitch's torque, nearly all unexplained by its own rate, is explained
+/// by the coupling.
+#[test]
+fn the_three_axis_coupling_example_of_the_docs_is_reproduced() {
+    let dir = tmpdir("sizing", "coupling");
+    let docs = std::fs::read_to_string(root().join("docs/sizing.md")).unwrap();
+    let exercise = ["--sine", "phi=0.3,0.5", "--sine", "theta=0.2,0.7", "--sine", "psi=0,0.5"];
+    let (locked_md, locked) = head3_coupling(&dir, &[&exercise[..], &["--sine", "alpha=0,0.5"]].concat(), false);
+    let (free_md, free) = head3_coupling(&dir, &exercise, true);
+    for (name, md) in [("coupling locked", &locked_md), ("coupling free", &free_md)] {
+        assert_eq!(
+            between_markers(&docs, name),
+            md,
+            "docs/sizing.md's {name} block is out of date; replace the lines between its markers with\n{md}"
+        );
+    }
+    let out = derive_file(&root().join("specs/head3_gyro.yaml"), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let gamma = m.coords.iter().find(|c| c.name == "gamma").unwrap();
+    let h = m.params[m.param_index("I_Wzz").unwrap()].value * gamma.nominal_rate.unwrap();
+    let at = |c: &Csv, n: &str| c.rows[0][c.index(n)];
+    let (c_pt, c_tp) = (at(&locked, "damping_phi_from_theta"), at(&locked, "damping_theta_from_phi"));
+    // Each within the mean cosine of a 0.3 rad swing (J0(0.3) = 0.978) of H.
+    for c in [c_pt, -c_tp] {
+        assert!(c < h && c > 0.975 * h, "{c} against H = {h}");
+    }
+    for n in ["damping_phi_from_phi", "damping_theta_from_theta"] {
+        assert!(at(&locked, n).abs() < 1e-4 * h, "{n}");
+    }
+    let (pt, pp) = (at(&locked, "power_theta"), at(&locked, "power_phi"));
+    assert!((pt + pp).abs() < 1e-9 * pt.abs(), "workless: {pt} {pp}");
+    assert!(at(&free, "damping_phi_from_phi") > 0.5 * h, "the free cage damps the roll");
+    assert!(at(&free, "unexplained_theta") < 0.1);
+    // The page's "99.2 % unexplained by its own rate, with it 5.1 %".
+    let nod = s(&dir.join("head3-true.csv"));
+    let args = ["size", "specs/head3_gyro.yaml", "--motion", &nod, "--derivatives", "none", "--free", "alpha"];
+    let own = Csv::parse(&stdout(&gyrodyn(&[&args[..], &["--stops", "--from", "2"]].concat())));
+    let shares = [at(&own, "unexplained_theta"), at(&free, "unexplained_theta")].map(|u| format!("{:.1} %", 100.0 * u));
+    let shown = docs.split_whitespace().collect::<Vec<_>>().join(" ");
+    let claim = format!("the pitch's torque is {} unexplained by its own rate; with it, {}.", shares[0], shares[1]);
+    assert!(shown.contains(&claim), "docs/sizing.md should say: {claim}");
+}
