@@ -5,10 +5,14 @@
 //! answers a measured or planned head motion — the question a prototype is sized by.
 //!
 //! At each instant the free accelerations solve the free rows of the equations with their torque
-//! zero, `M_ff qdd_f = -(M_fp qdd_p + h_f)`. `M` and `h` come from the torques themselves (the
-//! torque at zero free acceleration, and at a unit one per free coordinate), so every params-file
-//! override applies; a mass matrix of the free coordinates that is not positive definite (a
-//! params file's groups) is refused. The states `[q_f, qd_f]` are integrated by classical
+//! zero, `M_ff qdd_f = -(M_fp qdd_p + h_f)`. `M_ff` and `M_fp qdd_p + h_f` are the free rows of
+//! the equations themselves (in the regressor form when a params file sets groups, so every
+//! override applies), compiled once per run into straight-line code ([`FreeProgram`], the
+//! emitter's Horner form with shared subexpressions: head3_gyro's free cage integrates 8 times
+//! faster end to end than with the term-by-term evaluation, whose torque differences at a unit
+//! acceleration had given `M_ff`); a mass matrix of the free coordinates that is not positive
+//! definite (a params file's groups) is refused. The torques reported at the samples are still
+//! evaluated term by term with compensated summation. The states `[q_f, qd_f]` are integrated by classical
 //! Runge–Kutta (RK4) within each interval of the motion file, at steps of at most [`MAX_STEP_S`]
 //! and, for the fastest rate `r` of the free dynamics there (damping over inertia, the square root
 //! of stiffness over inertia), at most [`step_per_rate`]`/ r`: stable (RK4 is unstable beyond
@@ -38,8 +42,12 @@ use crate::Failure;
 use crate::control::Control;
 use crate::params::Torques;
 use crate::replay::Motion;
+use gyrodyn_deriver::Output;
 use gyrodyn_deriver::eval::State;
 use gyrodyn_deriver::model::Model;
+use gyrodyn_deriver::poly::Poly;
+use gyrodyn_deriver::regressor::Regressor;
+use gyrodyn_emit::tape::Program;
 use nalgebra::{DMatrix, DVector};
 
 /// The largest integration step (s). Within each interval of the motion file the step is the
@@ -77,11 +85,82 @@ pub const MAX_BOUNCES_PER_STEP: usize = 64;
 /// explicit integrator at any reasonable cost.
 pub const MAX_STEPS: usize = 20_000_000;
 
+/// The free rows of the equations, compiled ([`Program`]): for each free coordinate `f` its
+/// torque with every free acceleration zero, and its row of the free mass matrix,
+/// `d tau_f / d qdd_g`, as exact polynomials (so the mass matrix is not a difference of torques).
+/// With a params file that sets groups, each is the regressor form's `Y0 + sum_k theta_k Y_k`,
+/// its parts compiled one by one. A program does not depend on parameter values: `size` compiles
+/// one per run and binds it to each design's values ([`FreeProgram::bind`]).
+pub struct FreeProgram {
+    free: Vec<usize>,
+    /// Parts per output: 1, or with groups 1 + the regressor's columns.
+    parts: usize,
+    program: Program,
+}
+
+impl FreeProgram {
+    /// Compiles the rows of the coordinates `free` of `out`'s equations; in the regressor form
+    /// when `groups` (a params file sets constant groups).
+    pub fn new(out: &Output, free: &[usize], groups: bool) -> FreeProgram {
+        let per_equation: Vec<Vec<Poly>> = if groups {
+            let reg = Regressor::new(&out.derivation.model, &out.equations);
+            free.iter().map(|&f| reg.equation_polys(f)).collect()
+        } else {
+            free.iter().map(|&f| vec![out.derivation.tau[f].clone()]).collect()
+        };
+        let parts = per_equation.first().map_or(1, Vec::len);
+        let polys = gyrodyn_emit::tape::free_rows(&per_equation, free);
+        FreeProgram { free: free.to_vec(), parts, program: Program::new(&polys) }
+    }
+
+    /// The program at one design's parameter `values`, with its `torques`' regressor weights.
+    pub fn bind(&self, values: &[f64], torques: &Torques) -> FreeRows<'_> {
+        let weights = match torques.theta() {
+            Some(theta) => std::iter::once(1.0).chain(theta.iter().copied()).collect(),
+            None => vec![1.0],
+        };
+        FreeRows { program: self, constants: self.program.constants(values), weights }
+    }
+}
+
+/// A [`FreeProgram`] bound to one design's parameter values.
+pub struct FreeRows<'a> {
+    program: &'a FreeProgram,
+    constants: Vec<f64>,
+    /// Per part of an output: 1, and each regressor column's `theta_k`.
+    weights: Vec<f64>,
+}
+
+impl FreeRows<'_> {
+    /// At `st`: every free coordinate's torque with the free accelerations zero, and the free mass
+    /// matrix, in the order of the program's free coordinates.
+    fn eval(&self, st: &State) -> (Vec<f64>, DMatrix<f64>) {
+        let p = self.program;
+        let (n, parts) = (p.free.len(), p.parts);
+        let mut y = vec![0.0; p.program.outputs()];
+        p.program.run(&self.constants, (&st.q, &st.qd, &st.qdd), &mut Vec::new(), &mut y);
+        let value = |o: usize| -> f64 { self.weights.iter().zip(&y[o * parts..]).map(|(w, v)| w * v).sum() };
+        let r = (0..n).map(value).collect();
+        let mut mass = DMatrix::zeros(n, n);
+        let mut o = n;
+        for a in 0..n {
+            for b in a..n {
+                mass[(a, b)] = value(o);
+                mass[(b, a)] = mass[(a, b)];
+                o += 1;
+            }
+        }
+        (r, mass)
+    }
+}
+
 /// The torques the free rows balance: the equations' less what the control laws apply (with
-/// their saturation, or without it for the step size).
+/// their saturation, or without it for the step size); `rows` computes the free rows of
+/// `torques`.
 #[derive(Clone, Copy)]
 struct Net<'a> {
     torques: &'a Torques,
+    rows: &'a FreeRows<'a>,
     control: &'a Control,
     saturate: bool,
 }
@@ -98,8 +177,25 @@ impl Net<'_> {
     }
 }
 
-/// The free rows' torques at `st` with the free accelerations zero (less the control laws'),
-/// and the free coordinates' mass matrix, factored (refused when not positive definite).
+/// The free rows' torques at `st` with the free accelerations zero (less the control laws') and
+/// the mass matrix, of the coordinates `free` (a subset of the program's: those not held), in
+/// that order.
+fn row_torques(torques: &Net, free: &[usize], st: &State) -> Result<(Vec<f64>, DMatrix<f64>), String> {
+    let (mut r, all) = torques.rows.eval(st);
+    let order = &torques.rows.program.free;
+    if !torques.control.is_empty() {
+        let law = torques.control.torques(st, torques.saturate)?;
+        for (r, &f) in r.iter_mut().zip(order) {
+            *r -= law[f];
+        }
+    }
+    let at: Vec<usize> = free.iter().map(|f| order.iter().position(|g| g == f).unwrap_or(0)).collect();
+    let mff = DMatrix::from_fn(free.len(), free.len(), |i, j| all[(at[i], at[j])]);
+    Ok((at.iter().map(|&a| r[a]).collect(), mff))
+}
+
+/// [`row_torques`] with the mass matrix factored (refused when not positive definite), at `st`
+/// with its free accelerations set to zero.
 fn free_rows(
     torques: &Net,
     free: &[usize],
@@ -111,20 +207,10 @@ fn free_rows(
     for &f in free {
         st.qdd[f] = 0.0;
     }
-    let r = torques.eval(st)?;
-    let n = free.len();
-    let mut mff = DMatrix::zeros(n, n);
-    for (j, &fj) in free.iter().enumerate() {
-        st.qdd[fj] = 1.0;
-        let c = torques.eval(st)?;
-        st.qdd[fj] = 0.0;
-        for (i, &fi) in free.iter().enumerate() {
-            mff[(i, j)] = c[fi] - r[fi];
-        }
-    }
+    let (r, mff) = row_torques(torques, free, st)?;
     let chol = mff.clone().cholesky().ok_or_else(|| {
         format!(
-            "the mass matrix of the free coordinates is not positive definite (a params file's groups, or torques so large that rounding swamps the inertia's share?): {}",
+            "the mass matrix of the free coordinates is not positive definite (a params file's groups?): {}",
             compact(&mff)
         )
     })?;
@@ -136,7 +222,7 @@ fn free_rows(
 fn free_accelerations(torques: &Net, free: &[usize], q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<Vec<f64>, String> {
     let mut st = State { q: q.to_vec(), qd: qd.to_vec(), qdd: qdd.to_vec() };
     let (r, chol) = free_rows(torques, free, &mut st)?;
-    let rhs = DVector::from_iterator(free.len(), free.iter().map(|&f| -r[f]));
+    let rhs = DVector::from_iterator(free.len(), r.iter().map(|v| -v));
     let x = chol.solve(&rhs);
     if x.iter().any(|v| !v.is_finite()) {
         return Err("the free accelerations are not finite (a state or parameter too large for f64)".into());
@@ -181,14 +267,14 @@ fn fastest_rate(torques: &Net, free: &[usize], q: &[f64], qd: &[f64], qdd: &[f64
             let x = *slot;
             let e = 1e-6 * x.abs().max(1.0);
             *slot = x + e;
-            let c = torques.eval(&st)?;
+            let c = row_torques(torques, free, &st)?.0;
             if velocity {
                 st.qd[fj] = x
             } else {
                 st.q[fj] = x
             }
-            for (i, &fi) in free.iter().enumerate() {
-                d[(i, j)] = (c[fi] - r[fi]) / e;
+            for i in 0..n {
+                d[(i, j)] = (c[i] - r[i]) / e;
             }
         }
         Ok(chol.solve(&d))
@@ -267,14 +353,14 @@ pub struct Contact {
 pub fn integrate(
     mo: &mut Motion,
     free: &[usize],
-    torques: &Torques,
+    (torques, rows): (&Torques, &FreeRows),
     m: &Model,
     file: &str,
     stop_args: &StopArgs,
     control: &Control,
 ) -> Result<FreeRun, Failure> {
     let stops = stop_args.stops;
-    let torques = &Net { torques, control, saturate: true };
+    let torques = &Net { torques, rows, control, saturate: true };
     let fail = |t: f64, e: String| {
         Failure::input(format!("{file}: error: at t = {t} s, while integrating the free coordinates: {e}"))
     };

@@ -377,6 +377,12 @@ impl Torques {
         Torques { plain: None, columns, theta }
     }
 
+    /// With a params file that sets groups, the value of every regressor column's `theta_k`
+    /// (the file's where it sets one); `None` for the plain torques.
+    pub fn theta(&self) -> Option<&[f64]> {
+        self.plain.is_none().then_some(self.theta.as_slice())
+    }
+
     /// `tau` at a state.
     pub fn eval(&self, s: &State) -> Result<Vec<f64>, String> {
         if let Some(e) = &self.plain {

@@ -688,7 +688,10 @@ pub fn replay(
         for n in control.notes(spec_out) {
             eprintln!("{n}");
         }
-        for n in crate::free::integrate(&mut mo, &free_idx, &torques, m, &table.file, run.stops, &control)?.notes {
+        let program = crate::free::FreeProgram::new(spec_out, &free_idx, !resolved.groups.is_empty());
+        let rows = program.bind(&resolved.values, &torques);
+        let dynamics = (&torques, &rows);
+        for n in crate::free::integrate(&mut mo, &free_idx, dynamics, m, &table.file, run.stops, &control)?.notes {
             eprintln!("{n}");
         }
     }

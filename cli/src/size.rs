@@ -24,7 +24,7 @@
 use crate::Failure;
 use crate::control::Control;
 use crate::coupling::Regressors;
-use crate::free::FreeRun;
+use crate::free::{FreeProgram, FreeRows, FreeRun};
 use crate::numbers::{sig4, significant};
 use crate::params::{Resolved, Torques, resolve_optional};
 use crate::replay::{DerivArgs, Motion, free_indices, motion_states};
@@ -326,12 +326,12 @@ fn fit2(g: &[f64], x1: &[f64], x2: &[f64]) -> (Option<f64>, Option<f64>, Option<
     (c, j, unexplained)
 }
 
-/// Replays `mo` with `torques`: the free coordinates integrated into it, and every torque at
-/// every sample (`tau[c][i]`).
+/// Replays `mo` with `torques` (their free rows compiled in `rows`; the free coordinates
+/// integrated into it, driven by `control`), and every torque at every sample (`tau[c][i]`).
 fn run(
     mo: &mut Motion,
     free: &[usize],
-    (torques, control): (&Torques, &Control),
+    (torques, rows, control): (&Torques, &FreeRows, &Control),
     m: &Model,
     file: &str,
     stops: &crate::free::StopArgs,
@@ -339,7 +339,7 @@ fn run(
     let fr = if free.is_empty() {
         FreeRun::default()
     } else {
-        crate::free::integrate(mo, free, torques, m, file, stops, control)?
+        crate::free::integrate(mo, free, (torques, rows), m, file, stops, control)?
     };
     let tau = crate::replay::sample_torques(mo, torques, m, file)?;
     Ok((fr, tau))
@@ -413,10 +413,13 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
     // Warnings of the free integration, each with the designs it came from.
     let mut warnings: Vec<(String, Vec<String>)> = Vec::new();
     let mut outcomes = Vec::with_capacity(rows.len());
+    // The free rows compiled once; each design binds its values.
+    let program = FreeProgram::new(out, &free, !base.groups.is_empty());
     for (row, values) in rows.iter().zip(values) {
         // Each design's laws see its own parameter values.
         let control = laws.with_values(&values);
-        let torques = Torques::new(out, &Resolved { values, groups: base.groups.clone() });
+        let torques = Torques::new(out, &Resolved { values: values.clone(), groups: base.groups.clone() });
+        let compiled = program.bind(&values, &torques);
         let mut spun = mo.clone();
         for (k, v) in row.values.iter().enumerate() {
             if let (Some(v), Setting::SpinRate(c)) = (v, &settings.what[k]) {
@@ -437,7 +440,7 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
                 Failure { code: e.code, message: format!("{} [in the design {d}{of}, the wheels {which}]", e.message) }
             }
         };
-        let law = (&torques, &control);
+        let law = (&torques, &compiled, &control);
         let (mut fr, tau) = run(&mut spun, &free, law, m, &file, &a.stops).map_err(in_design("spinning"))?;
         let (fr_stopped, tau_stopped) =
             run(&mut stopped, &free, law, m, &file, &a.stops).map_err(in_design("stopped"))?;

@@ -1069,3 +1069,38 @@ fn underflowing_override_values_are_refused() {
         assert!(o.status.success(), "{zero}: {}", stderr(&o));
     }
 }
+
+/// `replay --free` in the regressor form: a params file setting the cage's inertia group `a5`
+/// (`I_Gyy + I_Wxx`, in no other group of single_gyro) moves the free cage exactly as setting
+/// `I_Gyy` to the same effect does, through the plain equations (to rounding); and differently
+/// from the spec's value, so the group is not ignored.
+#[test]
+fn replay_free_applies_a_params_files_groups_as_its_parameters() {
+    let spec = "specs/single_gyro.yaml";
+    let input = head_roll_csv("free-groups.csv", 0.3, 1001);
+    let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
+    let a5 = 1.5 * (v("I_Gyy") + v("I_Wxx"));
+    let group = tmp("free-group-a5.yaml", &format!("groups: {{a5: {a5:e}}}\n"));
+    let param = tmp("free-param-igyy.yaml", &format!("parameters: {{I_Gyy: {:e}}}\n", a5 - v("I_Wxx")));
+    let run = |params: Option<&Path>| {
+        let inp = s(&input);
+        let mut args =
+            vec!["replay", spec, "--motion", &inp, "--derivatives", "none", "--free", "alpha", "--with-states"];
+        let p = params.map(s);
+        if let Some(p) = &p {
+            args.extend(["--params", p]);
+        }
+        let o = gyrodyn(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        Csv::parse(&stdout(&o))
+    };
+    let (by_group, by_param, spec_run) = (run(Some(&group)), run(Some(&param)), run(None));
+    let (a, b, c) = (by_group.col("alpha"), by_param.col("alpha"), spec_run.col("alpha"));
+    let peak = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    assert!(worst <= 1e-12 * peak, "{worst:e} of {peak}");
+    let moved = a.iter().zip(&c).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    assert!(moved > 1e-3 * peak, "the group changes the motion: {moved:e} of {peak}");
+}

@@ -141,6 +141,30 @@ impl Dag {
         self.intern(Node::Mul(a, b))
     }
 
+    /// Builds nodes for `polys` (`None` for a zero one) in the cheapest of several deterministic
+    /// arrangements: plain Horner or block by block (so that mass-matrix entries are shared),
+    /// under each heuristic configuration; each is measured in a scratch graph and the cheapest
+    /// built here, under this graph's configuration from then on.
+    pub fn build_cheapest(&mut self, polys: &[Poly]) -> Vec<Option<usize>> {
+        let mut best: Option<(usize, Config, bool)> = None;
+        for config in Config::all() {
+            for blocks in [false, true] {
+                let mut scratch = Dag::with_config(config);
+                let roots: Vec<usize> = polys
+                    .iter()
+                    .filter_map(|t| if blocks { scratch.build_blocks(t) } else { scratch.build(t) })
+                    .collect();
+                let cost = scratch.flops(&roots).total();
+                if best.is_none_or(|(c, _, _)| cost < c) {
+                    best = Some((cost, config, blocks));
+                }
+            }
+        }
+        let (config, blocks) = best.map_or((Config::default(), false), |(_, c, b)| (c, b));
+        self.config = config;
+        polys.iter().map(|t| if blocks { self.build_blocks(t) } else { self.build(t) }).collect()
+    }
+
     /// Builds a node for a polynomial (`None` when it is zero).
     ///
     /// Each state monomial is first split into *atoms*: the trigonometric

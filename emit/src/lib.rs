@@ -18,9 +18,11 @@
 //! prints, rearranged by multivariate Horner with shared subexpressions
 //! ([`dag`]); sin and cos of each angle are computed once; nothing
 //! allocates or panics, and the code needs only `core` when emitted with
-//! [`Math::Libm`].
+//! [`Math::Libm`]. The same graph also runs without compiling it ([`tape`]), for the CLI's inner
+//! loops.
 
 pub mod dag;
+pub mod tape;
 
 use dag::{Dag, Flops, Node};
 /// Resource limits of a derivation (re-exported for `derive!()`'s options).
@@ -281,33 +283,7 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     let m = &d.model;
     let n = m.coords.len();
     let mut dag = Dag::default();
-    // The polynomials of every function.
-    // Several deterministic arrangements (plain Horner or block by block, so
-    // that mass-matrix entries are shared; each heuristic configuration):
-    // measure each in a scratch graph and build the cheapest for real.
-    let arrangement = |polys: &[Poly]| -> (dag::Config, bool) {
-        let mut best: Option<(usize, dag::Config, bool)> = None;
-        for config in dag::Config::all() {
-            for blocks in [false, true] {
-                let mut scratch = Dag::with_config(config);
-                let roots: Vec<usize> = polys
-                    .iter()
-                    .filter_map(|t| if blocks { scratch.build_blocks(t) } else { scratch.build(t) })
-                    .collect();
-                let cost = scratch.flops(&roots).total();
-                if best.is_none_or(|(c, _, _)| cost < c) {
-                    best = Some((cost, config, blocks));
-                }
-            }
-        }
-        best.map_or((dag::Config::default(), false), |(_, c, b)| (c, b))
-    };
-    let best = |dag: &mut Dag, polys: &[Poly]| -> Vec<Option<usize>> {
-        let (config, blocks) = arrangement(polys);
-        dag.config = config;
-        polys.iter().map(|t| if blocks { dag.build_blocks(t) } else { dag.build(t) }).collect()
-    };
-    let tau_nodes = best(&mut dag, &d.tau);
+    let tau_nodes = dag.build_cheapest(&d.tau);
     // Upper triangle of M, row by row: M_ij is the coefficient of qdd_j in tau_i.
     let mut mass_flat: Vec<Option<usize>> = Vec::with_capacity(n * (n + 1) / 2);
     for (i, tau_i) in d.tau.iter().enumerate() {
@@ -324,7 +300,7 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
             )
         })
         .collect();
-    let bias_nodes = best(&mut dag, &bias_polys);
+    let bias_nodes = dag.build_cheapest(&bias_polys);
     let ke = Poly::sum(d.energies.iter().map(|e| &e.kinetic));
     let pe = &Poly::sum(d.energies.iter().map(|e| &e.potential)) + &d.elastic;
     // The two doc lines that depend on whether the layout has springs.
