@@ -8,11 +8,9 @@
 //! zero, `M_ff qdd_f = -(M_fp qdd_p + h_f)`. `M_ff` and `M_fp qdd_p + h_f` are the free rows of
 //! the equations themselves (in the regressor form when a params file sets groups, so every
 //! override applies), compiled once per run into straight-line code ([`FreeProgram`], the
-//! emitter's Horner form with shared subexpressions: head3_gyro's free cage integrates 8 times
-//! faster end to end than with the term-by-term evaluation, whose torque differences at a unit
-//! acceleration had given `M_ff`); a mass matrix of the free coordinates that is not positive
-//! definite (a params file's groups) is refused. The torques reported at the samples are still
-//! evaluated term by term with compensated summation. The states `[q_f, qd_f]` are integrated by classical
+//! emitter's Horner form with shared subexpressions; the mass matrix from its exact polynomials,
+//! where the previous build took torque differences at a unit acceleration); a mass matrix of
+//! the free coordinates that is not positive definite (a params file's groups) is refused. The states `[q_f, qd_f]` are integrated by classical
 //! Runge–Kutta (RK4) within each interval of the motion file, at steps of at most [`MAX_STEP_S`]
 //! and, for the fastest rate `r` of the free dynamics there (damping over inertia, the square root
 //! of stiffness over inertia), at most [`step_per_rate`]`/ r`: stable (RK4 is unstable beyond

@@ -25,9 +25,11 @@
 use crate::Failure;
 use gyrodyn_deriver::Output;
 use gyrodyn_deriver::diag::{Diagnostic, Loc, SpecError, suggest};
-use gyrodyn_deriver::eval::{Evaluator, State};
+use gyrodyn_deriver::eval::State;
+use gyrodyn_deriver::poly::Poly;
 use gyrodyn_deriver::regressor::Regressor;
 use gyrodyn_deriver::yaml::{Node, Value};
+use gyrodyn_emit::tape::Program;
 use std::path::Path;
 
 /// How far (a factor either way) a `parameters:` override may be from the spec's value before it
@@ -326,12 +328,26 @@ pub fn resolve_optional(out: &Output, params: Option<&Path>) -> Result<(Resolved
     }
 }
 
-/// Evaluates every `tau_i` at states, honouring column overrides: the
-/// plain equations when there are none, the regressor form otherwise.
+/// Evaluates every `tau_i` at states, honouring column overrides: the plain equations when
+/// there are none, the regressor form `Y0 + sum_k theta_k Y_k` otherwise. The polynomials are
+/// compiled once into straight-line code ([`Program`], the emitter's Horner form with shared
+/// subexpressions; it does not depend on parameter values), which [`Torques::with_values`]
+/// shares between designs.
 pub struct Torques {
-    plain: Option<Evaluator>,
-    columns: Vec<Evaluator>,
-    theta: Vec<f64>,
+    compiled: std::sync::Arc<Compiled>,
+    constants: Vec<f64>,
+    /// Per part of an equation: 1, and with overrides each regressor column's `theta_k` (the
+    /// params file's where it sets one).
+    weights: Vec<f64>,
+}
+
+/// The compiled torques: per coordinate `parts` polynomials (1, or the regressor's `Y0, Y1, ...`).
+struct Compiled {
+    program: Program,
+    parts: usize,
+    coords: usize,
+    /// With overrides: the regressor form (its columns' `theta_k` for each design's values).
+    regressor: Option<Regressor>,
 }
 
 /// Indices of the parameters the torques depend on when the regressor columns named in
@@ -359,41 +375,55 @@ impl Torques {
     /// Prepares the evaluation of `out`'s torques with `r` applied.
     pub fn new(out: &Output, r: &Resolved) -> Torques {
         let m = &out.derivation.model;
-        if r.groups.is_empty() {
-            return Torques {
-                plain: Some(Evaluator::new(m, &out.derivation.tau, &r.values)),
-                columns: Vec::new(),
-                theta: Vec::new(),
-            };
-        }
-        let reg = Regressor::new(m, &out.equations);
-        let mut theta = reg.theta_values(&r.values);
-        for (name, v) in &r.groups {
-            if let Some(k) = reg.column_index(name) {
-                theta[k] = *v;
+        let (polys, parts, regressor) = if r.groups.is_empty() {
+            (out.derivation.tau.clone(), 1, None)
+        } else {
+            let reg = Regressor::new(m, &out.equations);
+            let polys: Vec<Poly> = (0..reg.equations()).flat_map(|i| reg.equation_polys(i)).collect();
+            (polys, reg.columns.len() + 1, Some(reg))
+        };
+        let compiled = Compiled { program: Program::new(&polys), parts, coords: m.coords.len(), regressor };
+        Torques::bound(std::sync::Arc::new(compiled), r)
+    }
+
+    /// The same torques at other values `r` (whose groups set the same columns, as each design
+    /// of `size` does), sharing the compiled program.
+    pub fn with_values(&self, r: &Resolved) -> Torques {
+        Torques::bound(self.compiled.clone(), r)
+    }
+
+    fn bound(compiled: std::sync::Arc<Compiled>, r: &Resolved) -> Torques {
+        let weights = match &compiled.regressor {
+            None => vec![1.0],
+            Some(reg) => {
+                let mut theta = reg.theta_values(&r.values);
+                for (name, v) in &r.groups {
+                    if let Some(k) = reg.column_index(name) {
+                        theta[k] = *v;
+                    }
+                }
+                std::iter::once(1.0).chain(theta).collect()
             }
-        }
-        let columns = (0..reg.equations()).map(|i| Evaluator::new(m, &reg.equation_polys(i), &r.values)).collect();
-        Torques { plain: None, columns, theta }
+        };
+        Torques { constants: compiled.program.constants(&r.values), compiled, weights }
     }
 
     /// With a params file that sets groups, the value of every regressor column's `theta_k`
     /// (the file's where it sets one); `None` for the plain torques.
     pub fn theta(&self) -> Option<&[f64]> {
-        self.plain.is_none().then_some(self.theta.as_slice())
+        self.compiled.regressor.as_ref().map(|_| &self.weights[1..])
     }
 
-    /// `tau` at a state.
+    /// `tau` at a state; fails when a state vector's length is not the number of coordinates.
     pub fn eval(&self, s: &State) -> Result<Vec<f64>, String> {
-        if let Some(e) = &self.plain {
-            return e.eval(s);
+        let c = &*self.compiled;
+        for (name, v) in [("q", &s.q), ("qd", &s.qd), ("qdd", &s.qdd)] {
+            if v.len() != c.coords {
+                return Err(format!("{name} has {} entries, the model has {} coordinates", v.len(), c.coords));
+            }
         }
-        self.columns
-            .iter()
-            .map(|ev| {
-                let y = ev.eval(s)?;
-                Ok(y[0] + self.theta.iter().zip(&y[1..]).map(|(t, c)| t * c).sum::<f64>())
-            })
-            .collect()
+        let mut y = vec![0.0; c.program.outputs()];
+        c.program.run(&self.constants, (&s.q, &s.qd, &s.qdd), &mut Vec::new(), &mut y);
+        Ok((0..c.coords).map(|i| self.weights.iter().zip(&y[i * c.parts..]).map(|(w, v)| w * v).sum()).collect())
     }
 }

@@ -23,7 +23,7 @@
 
 use crate::Failure;
 use crate::control::Control;
-use crate::coupling::Regressors;
+use crate::coupling::{Regressors, varies};
 use crate::free::{FreeProgram, FreeRows, FreeRun};
 use crate::numbers::{sig4, significant};
 use crate::params::{Resolved, Torques, resolve_optional};
@@ -39,7 +39,8 @@ use std::path::PathBuf;
 pub const MAX_DESIGNS: usize = 10_000;
 
 /// The gyroscopic torque, relative to the coordinate's whole torque (rms), below which it is
-/// rounding and reported as zero.
+/// rounding and reported as zero; so are a fitted coefficient (times its regressor's rms) and
+/// the fit's residual below it.
 pub const ROUNDING: f64 = 1e-10;
 
 /// The options of `gyrodyn size`.
@@ -398,13 +399,14 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
             "error: every coordinate but the wheels is --free: `gyrodyn size` reports the torque the wheels add to a prescribed coordinate; prescribe one",
         ));
     }
+    let duration = mo.time[window[window.len() - 1]] - mo.time[window[0]];
     // --coupling: every analysed coordinate's rate and acceleration, the same in every design.
     let coupled = a.coupling.then(|| {
         let names: Vec<String> = head.iter().map(|&p| m.coords[p].name.clone()).collect();
         let over = |x: &[Vec<f64>]| -> Vec<Vec<f64>> {
             head.iter().map(|&p| window.iter().map(|&i| x[p][i]).collect()).collect()
         };
-        let (r, warnings) = Regressors::new(&names, &over(&mo.qd), &over(&mo.qdd));
+        let (r, warnings) = Regressors::new(&names, (&over(&mo.q), &over(&mo.qd), &over(&mo.qdd)), duration);
         for w in warnings {
             eprintln!("{w}");
         }
@@ -413,13 +415,14 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
     // Warnings of the free integration, each with the designs it came from.
     let mut warnings: Vec<(String, Vec<String>)> = Vec::new();
     let mut outcomes = Vec::with_capacity(rows.len());
-    // The free rows compiled once; each design binds its values.
+    // The torques and the free rows compiled once; each design binds its values.
+    let compiled = Torques::new(out, &base);
     let program = FreeProgram::new(out, &free, !base.groups.is_empty());
     for (row, values) in rows.iter().zip(values) {
         // Each design's laws see its own parameter values.
         let control = laws.with_values(&values);
-        let torques = Torques::new(out, &Resolved { values: values.clone(), groups: base.groups.clone() });
-        let compiled = program.bind(&values, &torques);
+        let torques = compiled.with_values(&Resolved { values: values.clone(), groups: base.groups.clone() });
+        let free_rows = program.bind(&values, &torques);
         let mut spun = mo.clone();
         for (k, v) in row.values.iter().enumerate() {
             if let (Some(v), Setting::SpinRate(c)) = (v, &settings.what[k]) {
@@ -440,7 +443,7 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
                 Failure { code: e.code, message: format!("{} [in the design {d}{of}, the wheels {which}]", e.message) }
             }
         };
-        let law = (&torques, &compiled, &control);
+        let law = (&torques, &free_rows, &control);
         let (mut fr, tau) = run(&mut spun, &free, law, m, &file, &a.stops).map_err(in_design("spinning"))?;
         let (fr_stopped, tau_stopped) =
             run(&mut stopped, &free, law, m, &file, &a.stops).map_err(in_design("stopped"))?;
@@ -454,8 +457,10 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
         let free_out = (0..free.len())
             .map(|j| free_outcome(&fr, (j, free[j]), controlled[j], &spun, &tau, &window, (from, to)))
             .collect();
-        let head_out =
-            head.iter().map(|&p| head_outcome(p, &spun, (&tau, &tau_stopped), &window, coupled.as_ref())).collect();
+        let head_out = head
+            .iter()
+            .map(|&p| head_outcome(p, &spun, (&tau, &tau_stopped), (&window, duration), coupled.as_ref()))
+            .collect();
         outcomes.push(Outcome { free: free_out, head: head_out });
     }
     for (w, ds) in &warnings {
@@ -684,7 +689,7 @@ fn head_outcome(
     p: usize,
     spun: &Motion,
     (tau, tau_stopped): (&[Vec<f64>], &[Vec<f64>]),
-    window: &[usize],
+    (window, duration): (&[usize], f64),
     coupled: Option<&Regressors>,
 ) -> HeadOutcome {
     let mut g: Vec<f64> = window.iter().map(|&i| tau[p][i] - tau_stopped[p][i]).collect();
@@ -695,22 +700,41 @@ fn head_outcome(
         g.iter_mut().for_each(|x| *x = 0.0);
     }
     let qd: Vec<f64> = window.iter().map(|&i| spun.qd[p][i]).collect();
-    let (damping, inertia, unexplained) = if let Some(r) = coupled {
+    // The rms of each regressor, rates then accelerations.
+    let (damping, inertia, unexplained, regressor_rms) = if let Some(r) = coupled {
         let f = r.fit(&g);
-        (f.damping, f.inertia, f.unexplained)
+        (f.damping, f.inertia, f.unexplained, r.rms())
     } else {
-        let qdd: Vec<f64> = window.iter().map(|&i| spun.qdd[p][i]).collect();
-        let (c, j, unexplained) = fit2(&g, &qd, &qdd);
+        let mut qdd: Vec<f64> = window.iter().map(|&i| spun.qdd[p][i]).collect();
+        let (rq, rqd, rqdd) =
+            (rms(window.iter().map(|&i| spun.q[p][i])), rms(qd.iter().copied()), rms(qdd.iter().copied()));
+        // Held still (its rate not varying its position: rounding from a smoother at most), or
+        // at a constant rate: nothing to fit on that regressor.
+        let held = !varies(rq, rqd, duration);
+        let mut rates = qd.clone();
+        if held {
+            rates.iter_mut().for_each(|v| *v = 0.0);
+        }
+        if held || !varies(rqd, rqdd, duration) {
+            qdd.iter_mut().for_each(|v| *v = 0.0);
+        }
+        let (c, j, unexplained) = fit2(&g, &rates, &qdd);
         // Held still: nothing to fit, nothing explained or unexplained.
-        let held = qd.iter().all(|v| *v == 0.0);
-        (vec![c], vec![j], if held { None } else { unexplained })
+        (vec![c], vec![j], if held { None } else { unexplained }, (vec![rqd], vec![rqdd]))
+    };
+    // A coefficient, or a residual, whose share of the torque is at rounding level is zero, as
+    // the gyroscopic torque itself is (not 1e-19 kg m^2 fitted to rounding).
+    let floor = ROUNDING * scale;
+    let gyro_rms = rms(g.iter().copied());
+    let clean = |c: Vec<Option<f64>>, x: &[f64]| -> Vec<Option<f64>> {
+        c.into_iter().zip(x).map(|(c, x)| c.map(|c| if c.abs() * x <= floor { 0.0 } else { c })).collect()
     };
     HeadOutcome {
         torque_rms: rms(window.iter().map(|&i| tau[p][i])),
-        gyro_rms: rms(g.iter().copied()),
-        damping,
-        inertia,
-        unexplained,
+        gyro_rms,
+        damping: clean(damping, &regressor_rms.0),
+        inertia: clean(inertia, &regressor_rms.1),
+        unexplained: unexplained.map(|u| if u.sqrt() * gyro_rms <= floor { 0.0 } else { u }),
         power: g.iter().zip(&qd).map(|(g, v)| g * v).sum::<f64>() / g.len() as f64,
     }
 }
@@ -735,7 +759,14 @@ fn has_stops(m: &Model, f: usize, stops: bool) -> bool {
 /// A CSV cell: the shortest text that reads back as the same number, in exponent form outside
 /// 1e-3..1e6.
 fn number_cell(x: f64) -> String {
-    if x == 0.0 || (1e-3..1e6).contains(&x.abs()) { x.to_string() } else { format!("{x:e}") }
+    // (`-0` is 0: a product with a zero, not a sign worth printing.)
+    if x == 0.0 {
+        "0".to_string()
+    } else if (1e-3..1e6).contains(&x.abs()) {
+        x.to_string()
+    } else {
+        format!("{x:e}")
+    }
 }
 
 /// What the output tables are made of: the designs, the free coordinates and the analysed
@@ -901,7 +932,10 @@ impl Report<'_> {
     fn matrices(&self, row: &Design, o: &Outcome) -> String {
         let m = &self.out.derivation.model;
         let revolute = |c: usize| m.coords[c].is_revolute();
-        let mut s = format!("\nThe wheels' damping and apparent inertia, design {}:\n", describe(self.settings, row));
+        let mut s = format!(
+            "\nThe wheels' damping and apparent inertia, design {} (an entry's unit is its row's over its column's):\n",
+            describe(self.settings, row)
+        );
         for (what, suffix, rate_units, inertia) in
             [("damping C", "dot", ["rad/s", "m/s"], false), ("apparent inertia J", "ddot", ["rad/s^2", "m/s^2"], true)]
         {

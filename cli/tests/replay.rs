@@ -1031,17 +1031,16 @@ fn bad_motion_files_name_the_row_and_column() {
     );
 }
 
+/// A torque beyond f64 (`a2 sin(alpha) cos(alpha) phi_dot^2` with phi_dot = 1e200) is refused,
+/// naming its row.
 #[test]
 fn torques_too_large_for_f64_and_repeated_equations_are_refused() {
     let d = tmpdir("replay-cli", "overflow");
     let spec = "specs/single_gyro.yaml";
     let input = d.join("states.csv");
-    std::fs::write(
-        &input,
-        "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0,0,0,0,0,0,1000,0\n0.1,1e200,0,0,0,0,0,1000,0\n",
-    )
-    .unwrap();
-    fails(&["eval", spec, "--input", &s(&input)], 2, &["states.csv:3: error: row 2: tau_alpha is NaN"]);
+    let header = "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n";
+    std::fs::write(&input, format!("{header}0.1,0,0,0,0,0,0,1000,0\n0.1,1e200,0,0.5,0,0,0,1000,0\n")).unwrap();
+    fails(&["eval", spec, "--input", &s(&input)], 2, &["states.csv:3: error: row 2: tau_alpha is "]);
     fails(&["eval", spec, "--input", &s(&input), "--set", "z_H=1e300"], 2, &["states.csv:2: error: row 1: tau_phi is"]);
     let syn = synthetic("repeat");
     failed(

@@ -403,7 +403,7 @@ fn size_coupling_recovers_the_textbook_gyroscopic_coupling_matrix() {
     for (col, expected) in
         [("damping_phi_from_theta", h), ("damping_theta_from_phi", -h), ("damping_alpha_from_phi", -h)]
     {
-        assert!((at(col) / expected - 1.0).abs() < 1e-3, "{col}: {} against {expected}", at(col));
+        assert!((at(col) / expected - 1.0).abs() < 1e-4, "{col}: {} against {expected}", at(col));
     }
     for col in ["damping_phi_from_phi", "damping_theta_from_theta", "damping_alpha_from_theta"] {
         assert!(at(col).abs() < 1e-6 * h, "{col}: {}", at(col));
@@ -458,46 +458,91 @@ fn size_coupling_with_one_coordinate_moving_is_the_own_fit() {
     assert!(o.status.success(), "{}", stderr(&o));
     let md = stdout(&o);
     assert!(!md.lines().next().unwrap().contains("damping c"), "{md}");
-    assert!(md.contains("The wheels' damping and apparent inertia, design k_alpha=0.01:"), "{md}");
+    assert!(
+        md.contains("The wheels' damping and apparent inertia, design k_alpha=0.01 (an entry's unit is its row's over its column's):"),
+        "{md}"
+    );
     assert!(md.contains("| damping C | phi_dot (rad/s) |\n|---|---|\n| tau_phi (N m) | "), "{md}");
     assert!(md.contains("| apparent inertia J | phi_ddot (rad/s^2) |"), "{md}");
     // The second design's damping, to the table's 4 significant digits.
-    let block = md.split("design k_alpha=0.01:").nth(1).unwrap();
+    let block = md.split("design k_alpha=0.01 (").nth(1).unwrap();
     let cell = block.split("| tau_phi (N m) | ").nth(1).unwrap().split(' ').next().unwrap();
     let c = own.rows[1][own.index("damping_phi")];
     assert!((cell.parse::<f64>().unwrap() / c - 1.0).abs() < 5e-4, "{cell} against {c}");
 }
 
 /// A circular head motion (roll and pitch a quarter period apart at one frequency) makes each
-/// coordinate's acceleration the other's rate: the fit cannot tell them apart, says so naming
-/// the regressor it leaves out, and leaves its cells empty.
+/// coordinate's acceleration a multiple of the other's rate: the fit cannot tell them apart, says
+/// so naming the regressor it leaves out and the combination, and leaves its cells empty. Two
+/// coordinates moving alike: the kept one's entries carry the other's share, and the warning
+/// says so. Frequencies 0.02 % apart: kept, with a warning that their entries are poorly
+/// separated. A window too short for its regressors is warned about.
 #[test]
 fn size_coupling_names_a_regressor_it_cannot_separate() {
     let dir = tmpdir("size", "coupling-dependent");
-    let motion = sine_file(
-        &dir,
-        "circle.csv",
-        &[
-            "--sine",
-            "phi=0.1,0.5",
-            "--sine",
-            "theta=0.1,0.5,90",
-            "--sine",
-            "psi=0,0.5",
-            "--sine",
-            "alpha=0,0.5",
-            "--duration",
-            "4",
-        ],
-    );
-    let (out, err) = size(&["specs/head3_gyro.yaml", "--motion", &motion, "--derivatives", "none", "--coupling"]);
-    for r in ["`theta_ddot`", "`phi_ddot`"] {
-        assert!(err.contains(&format!("warning: --coupling: {r} is, over the window, a combination of")), "{err}");
+    let head3 = |name: &str, phi: &str, theta: &str, window: &[&str]| {
+        let sines = ["--sine", phi, "--sine", theta, "--sine", "psi=0,0.5", "--sine", "alpha=0,0.5", "--duration", "4"];
+        let motion = sine_file(&dir, name, &sines);
+        size(
+            &[&["specs/head3_gyro.yaml", "--motion", &motion, "--derivatives", "none", "--coupling"][..], window]
+                .concat(),
+        )
+    };
+    let (out, err) = head3("circle.csv", "phi=0.1,0.5", "theta=0.1,0.5,90", &[]);
+    for (r, combination) in [("`theta_ddot`", "`phi_dot`"), ("`phi_ddot`", "`theta_dot`")] {
+        let line = err
+            .lines()
+            .find(|l| l.starts_with(&format!("warning: --coupling: {r} is, over the window, ")))
+            .unwrap_or_else(|| panic!("{err}"));
+        assert!(line.contains(combination) && line.contains("it is left out (its cells empty)"), "{line}");
     }
-    assert!(err.contains("it is left out (its cells empty)"), "{err}");
     let row = &out.rows[0];
     assert!(row[out.index("inertia_phi_from_theta")].is_nan());
     assert!(row[out.index("inertia_theta_from_phi")].is_nan());
     // The rates are kept, and with them the pitch-roll coupling.
     assert!(row[out.index("damping_phi_from_theta")] > 0.0);
+
+    let (out, err) = head3("alike.csv", "phi=0.1,0.5", "theta=0.1,0.5", &[]);
+    assert!(err.contains("warning: --coupling: `phi_dot` is, over the window, 1.0000 `theta_dot` (to "), "{err}");
+    assert!(err.contains("the entries of `theta_dot` each carry its share too"), "{err}");
+    // theta's own entry is its damping (none) plus phi's share: the cross term -H.
+    let h = spec_value("specs/head3_gyro.yaml", "I_Wzz") * spec_value("specs/head3_gyro.yaml", "gamma_dot");
+    let c = out.rows[0][out.index("damping_theta_from_theta")];
+    assert!((c / -h - 1.0).abs() < 0.02, "{c} against -H = {}", -h);
+
+    let (_, err) = head3("near.csv", "phi=0.3,0.5", "theta=0.2,0.505,90", &[]);
+    assert!(err.contains("warning: --coupling: `theta_ddot` is, over the window, "), "{err}");
+    assert!(err.contains("so the fit separates their shares poorly"), "{err}");
+    let (_, err) = head3("clear.csv", "phi=0.3,0.5", "theta=0.2,0.7", &[]);
+    assert!(!err.contains("warning"), "{err}");
+
+    let (_, err) = head3("short.csv", "phi=0.3,0.5", "theta=0.2,0.7", &["--from", "2", "--to", "2.004"]);
+    assert!(err.contains("warning: --coupling: the window holds 3 samples for 4 regressors"), "{err}");
+    assert!(!err.contains("is, over the window,"), "a short window is not the motion's fault: {err}");
+}
+
+/// A coordinate at a constant rate whose accelerations come from the smoother (rounding, 1e-10
+/// rad/s^2 for 0.3 rad/s) has no acceleration to fit: empty inertia cells, with `--coupling` and
+/// without, not -100 kg m^2 fitted to rounding.
+#[test]
+fn size_leaves_out_a_smoothers_rounding_at_a_constant_rate() {
+    let dir = tmpdir("size", "constant-rate");
+    let mut csv = String::from("time,psi,theta,phi,alpha\n");
+    for i in 0..6001 {
+        let t = i as f64 * 0.002;
+        let (phi, theta) = (0.3 * (PI * t).sin(), 0.2 * (1.4 * PI * t).cos());
+        csv += &format!("{t:.3},{:.15e},{theta:.15e},{phi:.15e},0\n", 0.3 * t);
+    }
+    let path = dir.join("ramp.csv");
+    std::fs::write(&path, csv).unwrap();
+    let m = s(&path);
+    let args = ["specs/head3_gyro.yaml", "--motion", &m, "--from", "2", "--to", "10"];
+    let (coupled, _) = size(&[&args[..], &["--coupling"]].concat());
+    for p in ["psi", "theta", "phi", "alpha"] {
+        let col = format!("inertia_{p}_from_psi");
+        assert!(coupled.rows[0][coupled.index(&col)].is_nan(), "{col}: {}", coupled.rows[0][coupled.index(&col)]);
+    }
+    assert!(coupled.rows[0][coupled.index("damping_psi_from_psi")].is_finite());
+    let (own, _) = size(&args);
+    assert!(own.rows[0][own.index("inertia_psi")].is_nan(), "{}", own.rows[0][own.index("inertia_psi")]);
 }

@@ -300,7 +300,7 @@ fn the_three_axis_coupling_example_of_the_docs_is_reproduced() {
     let h = m.params[m.param_index("I_Wzz").unwrap()].value * gamma.nominal_rate.unwrap();
     let at = |c: &Csv, n: &str| c.rows[0][c.index(n)];
     let (c_pt, c_tp) = (at(&locked, "damping_phi_from_theta"), at(&locked, "damping_theta_from_phi"));
-    // Each within the mean cosine of a 0.3 rad swing (J0(0.3) = 0.978) of H.
+    // H times the roll's mean cosine (J0(0.3) = 0.978) and its phi_dot^2-weighted mean (0.989).
     for c in [c_pt, -c_tp] {
         assert!(c < h && c > 0.975 * h, "{c} against H = {h}");
     }
