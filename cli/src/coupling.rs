@@ -8,6 +8,9 @@
 //! matrices say how much: `C`'s symmetric part dissipates (`q_dot^T C q_dot` is the power taken),
 //! its antisymmetric part is the workless gyroscopic coupling.
 //!
+//! The same machinery fits one coordinate on its own rate and acceleration (`size` without
+//! `--coupling`: one [`Regressors`] per coordinate).
+//!
 //! The prescribed coordinates' motion is the motion file's in every design, so the regressors are
 //! chosen and factored once ([`Regressors::new`]) and each design only solves against them
 //! ([`Regressors::fit`]). A regressor that does not vary ([`varies`]: a coordinate held still,
@@ -74,8 +77,14 @@ pub struct Fit {
 impl Regressors {
     /// The regressors of coordinates named `names`, whose positions `q[j]`, rates `qd[j]` and
     /// accelerations `qdd[j]` are sampled over the window of `duration` s; and the warnings of
-    /// their choice (regressors left out or poorly separated, a short window).
-    pub fn new(names: &[String], (q, qd, qdd): (Series, Series, Series), duration: f64) -> (Regressors, Vec<String>) {
+    /// their choice (regressors left out or poorly separated, a short window), each starting
+    /// with `what` (the flag, or the fit they concern).
+    pub fn new(
+        names: &[String],
+        (q, qd, qdd): (Series, Series, Series),
+        duration: f64,
+        what: &str,
+    ) -> (Regressors, Vec<String>) {
         let n = names.len();
         let label = |(j, k): (usize, usize)| format!("`{}_{}`", names[j], ["dot", "ddot"][k]);
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
@@ -95,7 +104,7 @@ impl Regressors {
         let short = samples <= candidates.len();
         if samples < SAMPLES_PER_REGRESSOR * candidates.len() {
             warnings.push(format!(
-                "warning: --coupling: the window holds {samples} samples for {} regressors (the moving coordinates' rates and accelerations): the fit is nearly an interpolation{}; give a longer window (at least {SAMPLES_PER_REGRESSOR} samples per regressor)",
+                "warning: {what}: the window holds {samples} samples for {} regressors (the moving coordinates' rates and accelerations): the fit is nearly an interpolation{}; give a longer window (at least {SAMPLES_PER_REGRESSOR} samples per regressor)",
                 candidates.len(),
                 if short { ", some regressors are left out for want of samples, and its unexplained shares say nothing" } else { " and its unexplained shares say little" }
             ));
@@ -138,7 +147,7 @@ impl Regressors {
                 let change = "give the coordinates motions at clearly different frequencies (at one frequency, any phase makes the accelerations combinations of the rates)";
                 if rest < DEPENDENT {
                     warnings.push(format!(
-                        "warning: --coupling: {} is, over the window, {combination} (to {} %), so the fit cannot tell its share from theirs: it is left out (its cells empty), and the entries of {} each carry its share too (each plus its coefficient here times the entry {} would have had); {change}",
+                        "warning: {what}: {} is, over the window, {combination} (to {} %), so the fit cannot tell its share from theirs: it is left out (its cells empty), and the entries of {} each carry its share too (each plus its coefficient here times the entry {} would have had); {change}",
                         label(which),
                         crate::numbers::sig4(100.0 * rest),
                         names,
@@ -147,7 +156,7 @@ impl Regressors {
                     continue;
                 }
                 warnings.push(format!(
-                    "warning: --coupling: {} is, over the window, {combination} but for {} % of it, so the fit separates their shares poorly: whatever the linear fit misses (see the unexplained shares) is amplified up to {} times in their entries, which may be far off; {change}",
+                    "warning: {what}: {} is, over the window, {combination} but for {} % of it, so the fit separates their shares poorly: whatever the linear fit misses (see the unexplained shares) is amplified up to {} times in their entries, which may be far off; {change}",
                     label(which),
                     crate::numbers::sig4(100.0 * rest),
                     crate::numbers::sig4(1.0 / rest),

@@ -23,7 +23,7 @@
 
 use crate::Failure;
 use crate::control::Control;
-use crate::coupling::{Regressors, varies};
+use crate::coupling::Regressors;
 use crate::free::{FreeProgram, FreeRows, FreeRun};
 use crate::numbers::{sig4, significant};
 use crate::params::{Resolved, Torques, resolve_optional};
@@ -304,29 +304,6 @@ fn rms(x: impl Iterator<Item = f64>) -> f64 {
     (s / n.max(1) as f64).sqrt()
 }
 
-/// Least squares of `g` on `x1`, `x2`: the two coefficients (`None` for a column that is zero
-/// throughout) and the share of `g`'s sum of squares left unexplained (`None` when `g` is zero).
-fn fit2(g: &[f64], x1: &[f64], x2: &[f64]) -> (Option<f64>, Option<f64>, Option<f64>) {
-    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-    let (s11, s12, s22, r1, r2, gg) = (dot(x1, x1), dot(x1, x2), dot(x2, x2), dot(x1, g), dot(x2, g), dot(g, g));
-    let det = s11 * s22 - s12 * s12;
-    let (c, j) = if s11 > 0.0 && s22 > 0.0 && det > 1e-12 * s11 * s22 {
-        (Some((r1 * s22 - r2 * s12) / det), Some((s11 * r2 - s12 * r1) / det))
-    } else if s11 > 0.0 {
-        (Some(r1 / s11), None)
-    } else if s22 > 0.0 {
-        (None, Some(r2 / s22))
-    } else {
-        (None, None)
-    };
-    let unexplained = (gg > 0.0).then(|| {
-        let res: f64 =
-            (0..g.len()).map(|i| g[i] - c.unwrap_or(0.0) * x1[i] - j.unwrap_or(0.0) * x2[i]).map(|r| r * r).sum();
-        res / gg
-    });
-    (c, j, unexplained)
-}
-
 /// Replays `mo` with `torques` (their free rows compiled in `rows`; the free coordinates
 /// integrated into it, driven by `control`), and every torque at every sample (`tau[c][i]`).
 fn run(
@@ -400,18 +377,29 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
         ));
     }
     let duration = mo.time[window[window.len() - 1]] - mo.time[window[0]];
-    // --coupling: every analysed coordinate's rate and acceleration, the same in every design.
-    let coupled = a.coupling.then(|| {
-        let names: Vec<String> = head.iter().map(|&p| m.coords[p].name.clone()).collect();
-        let over = |x: &[Vec<f64>]| -> Vec<Vec<f64>> {
-            head.iter().map(|&p| window.iter().map(|&i| x[p][i]).collect()).collect()
-        };
-        let (r, warnings) = Regressors::new(&names, (&over(&mo.q), &over(&mo.qd), &over(&mo.qdd)), duration);
-        for w in warnings {
-            eprintln!("{w}");
-        }
-        r
-    });
+    // The fits' regressors, the same in every design: with --coupling every analysed
+    // coordinate's rate and acceleration, for each; without, each coordinate's own.
+    let over = |cs: &[usize], x: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        cs.iter().map(|&p| window.iter().map(|&i| x[p][i]).collect()).collect()
+    };
+    let groups: Vec<Vec<usize>> = if a.coupling { vec![head.clone()] } else { head.iter().map(|&p| vec![p]).collect() };
+    let fits: Vec<Regressors> = groups
+        .iter()
+        .map(|cs| {
+            let names: Vec<String> = cs.iter().map(|&p| m.coords[p].name.clone()).collect();
+            let what = if a.coupling {
+                "--coupling".to_string()
+            } else {
+                format!("the damping and inertia fit of `{}`", names[0])
+            };
+            let (r, warnings) =
+                Regressors::new(&names, (&over(cs, &mo.q), &over(cs, &mo.qd), &over(cs, &mo.qdd)), duration, &what);
+            for w in warnings {
+                eprintln!("{w}");
+            }
+            r
+        })
+        .collect();
     // Warnings of the free integration, each with the designs it came from.
     let mut warnings: Vec<(String, Vec<String>)> = Vec::new();
     let mut outcomes = Vec::with_capacity(rows.len());
@@ -459,7 +447,8 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
             .collect();
         let head_out = head
             .iter()
-            .map(|&p| head_outcome(p, &spun, (&tau, &tau_stopped), (&window, duration), coupled.as_ref()))
+            .enumerate()
+            .map(|(k, &p)| head_outcome(p, &spun, (&tau, &tau_stopped), &window, &fits[if a.coupling { 0 } else { k }]))
             .collect();
         outcomes.push(Outcome { free: free_out, head: head_out });
     }
@@ -683,14 +672,15 @@ fn free_outcome(
 }
 
 /// Prescribed coordinate `p`'s outcome over the window: its torque, the wheels' part of it
-/// (`tau - tau_stopped`), that part's damping/inertia fit (on `p`'s own rate and acceleration,
-/// or with `coupled` on every analysed coordinate's) and the mean power it takes.
+/// (`tau - tau_stopped`), that part's damping/inertia fit on the regressors of `fit` (`p`'s own
+/// rate and acceleration, or with `--coupling` every analysed coordinate's) and the mean power it
+/// takes.
 fn head_outcome(
     p: usize,
     spun: &Motion,
     (tau, tau_stopped): (&[Vec<f64>], &[Vec<f64>]),
-    (window, duration): (&[usize], f64),
-    coupled: Option<&Regressors>,
+    window: &[usize],
+    fit: &Regressors,
 ) -> HeadOutcome {
     let mut g: Vec<f64> = window.iter().map(|&i| tau[p][i] - tau_stopped[p][i]).collect();
     // A difference at rounding level is no gyroscopic torque (one about the gimbal's own axis,
@@ -699,42 +689,22 @@ fn head_outcome(
     if rms(g.iter().copied()) <= ROUNDING * scale {
         g.iter_mut().for_each(|x| *x = 0.0);
     }
-    let qd: Vec<f64> = window.iter().map(|&i| spun.qd[p][i]).collect();
-    // The rms of each regressor, rates then accelerations.
-    let (damping, inertia, unexplained, regressor_rms) = if let Some(r) = coupled {
-        let f = r.fit(&g);
-        (f.damping, f.inertia, f.unexplained, r.rms())
-    } else {
-        let mut qdd: Vec<f64> = window.iter().map(|&i| spun.qdd[p][i]).collect();
-        let (rq, rqd, rqdd) =
-            (rms(window.iter().map(|&i| spun.q[p][i])), rms(qd.iter().copied()), rms(qdd.iter().copied()));
-        // Held still (its rate not varying its position: rounding from a smoother at most), or
-        // at a constant rate: nothing to fit on that regressor.
-        let held = !varies(rq, rqd, duration);
-        let mut rates = qd.clone();
-        if held {
-            rates.iter_mut().for_each(|v| *v = 0.0);
-        }
-        if held || !varies(rqd, rqdd, duration) {
-            qdd.iter_mut().for_each(|v| *v = 0.0);
-        }
-        let (c, j, unexplained) = fit2(&g, &rates, &qdd);
-        // Held still: nothing to fit, nothing explained or unexplained.
-        (vec![c], vec![j], if held { None } else { unexplained }, (vec![rqd], vec![rqdd]))
-    };
+    let f = fit.fit(&g);
     // A coefficient, or a residual, whose share of the torque is at rounding level is zero, as
     // the gyroscopic torque itself is (not 1e-19 kg m^2 fitted to rounding).
     let floor = ROUNDING * scale;
     let gyro_rms = rms(g.iter().copied());
+    let (rates, accelerations) = fit.rms();
     let clean = |c: Vec<Option<f64>>, x: &[f64]| -> Vec<Option<f64>> {
         c.into_iter().zip(x).map(|(c, x)| c.map(|c| if c.abs() * x <= floor { 0.0 } else { c })).collect()
     };
+    let qd: Vec<f64> = window.iter().map(|&i| spun.qd[p][i]).collect();
     HeadOutcome {
         torque_rms: rms(window.iter().map(|&i| tau[p][i])),
         gyro_rms,
-        damping: clean(damping, &regressor_rms.0),
-        inertia: clean(inertia, &regressor_rms.1),
-        unexplained: unexplained.map(|u| if u.sqrt() * gyro_rms <= floor { 0.0 } else { u }),
+        damping: clean(f.damping, &rates),
+        inertia: clean(f.inertia, &accelerations),
+        unexplained: f.unexplained.map(|u| if u.sqrt() * gyro_rms <= floor { 0.0 } else { u }),
         power: g.iter().zip(&qd).map(|(g, v)| g * v).sum::<f64>() / g.len() as f64,
     }
 }
