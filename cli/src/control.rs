@@ -5,11 +5,13 @@
 //! free coordinate from a given state instead of at rest at 0.
 //!
 //! `EXPR` is a polynomial expression (`+ - * / ^`, numbers, parentheses) in the coordinates'
-//! positions (`alpha`: rad or m), their rates (`phi_dot`) and the spec's parameters (their values
-//! after `--params`, in SI): division by numbers only, each `^` a whole power up to 8, no
+//! positions (`alpha`: rad or m), their rates (`phi_dot`), the spec's parameters (their values
+//! after `--params`, in SI) and the `--gain`s: division by numbers only, each `^` a whole power up to 8, no
 //! functions, `pi` or angle units; an acceleration would make the law implicit and is refused.
 //! While a controlled coordinate is held at a stop its law sees its rate as 0.
-//! `--control-limit alpha=TAU` saturates the law at `±TAU` (a motor's torque limit). The law is
+//! `--gain K=V` declares a gain the laws use by name, a parameter of the laws alone (`size` sweeps
+//! it as a spec parameter). `--control-limit alpha=TAU` saturates the law at `±TAU` (a motor's
+//! torque limit). The law is
 //! evaluated at every stage of every integration step; a controlled coordinate's `tau_` column is
 //! then the torque on its joint, the law's plus, while it is held at a stop, the stop's.
 
@@ -34,6 +36,11 @@ pub struct ControlArgs {
     /// wheel's default is its nominal rate) instead of at rest at 0, e.g. at its spring's rest.
     #[arg(long, value_name = "C=Q[,QD]", allow_hyphen_values = true)]
     pub start: Vec<String>,
+    /// With --control: a gain NAME=V (SI) the laws use by name, as a spec parameter (`size` can
+    /// --sweep or --design it), e.g. `--gain c=1.5 --control "alpha=-0.05*(alpha_dot -
+    /// c*phi_dot)"`. Repeat for several.
+    #[arg(long, value_name = "NAME=V", allow_hyphen_values = true)]
+    pub gain: Vec<String>,
 }
 
 /// One law: the free coordinate it drives, its polynomial, its saturation, and its text.
@@ -50,7 +57,11 @@ struct Law {
 #[derive(Clone, Debug, Default)]
 pub struct Control {
     laws: Vec<Law>,
+    /// The spec's parameter values, then the `--gain` values (a gain is a parameter of the laws
+    /// numbered after the spec's).
     values: Vec<f64>,
+    /// The `--gain` names, in order.
+    gains: Vec<String>,
     /// `(coordinate, q, qd)` of each `--start`.
     starts: Vec<(usize, f64, Option<f64>)>,
 }
@@ -96,6 +107,40 @@ impl Control {
                 _ => Err(Failure::input(format!("error: {flag} `{arg}`: expected {form}"))),
             }
         };
+        let mut gains: Vec<String> = Vec::new();
+        let mut gain_values: Vec<f64> = Vec::new();
+        for arg in &args.gain {
+            let Some((name, v)) = arg.split_once('=').map(|(n, v)| (n.trim(), v.trim())) else {
+                return Err(Failure::input(format!(
+                    "error: --gain `{arg}`: expected NAME=V (a gain's name, `=`, its value in SI)"
+                )));
+            };
+            let identifier = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+                && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+            let clash = m.coords.iter().find(|c| {
+                [c.name.clone(), format!("{}_dot", c.name), format!("{}_ddot", c.name)].contains(&name.to_string())
+            });
+            let why = if !identifier {
+                Some("a gain's name is a letter or `_` followed by letters, digits and `_`".to_string())
+            } else if let Some(c) = clash {
+                Some(format!("`{name}` is coordinate `{}`'s", c.name))
+            } else if m.param_index(name).is_some() {
+                Some(format!(
+                    "`{name}` is a parameter of the spec already (a law uses it by name; --params or, in `size`, --sweep sets it)"
+                ))
+            } else if ["t", "time", "pi"].contains(&name) {
+                Some(format!("`{name}` is reserved"))
+            } else if gains.iter().any(|g| g == name) {
+                Some(format!("`{name}` is given twice"))
+            } else {
+                None
+            };
+            if let Some(why) = why {
+                return Err(Failure::input(format!("error: --gain `{arg}`: {why}")));
+            }
+            gain_values.push(crate::states::override_number("--gain", arg, v)?);
+            gains.push(name.to_string());
+        }
         let mut laws: Vec<Law> = Vec::new();
         for arg in &args.control {
             let (name, text) = split("--control", arg)?;
@@ -103,8 +148,18 @@ impl Control {
             if laws.iter().any(|l| l.coord == coord) {
                 return Err(Failure::input(format!("error: --control `{arg}`: `{name}` has a law already")));
             }
-            let poly = law_poly(out, &text).map_err(|e| Failure::input(format!("error: --control `{arg}`: {e}")))?;
+            let poly =
+                law_poly(out, &gains, &text).map_err(|e| Failure::input(format!("error: --control `{arg}`: {e}")))?;
             laws.push(Law { coord, poly, limit: None, text });
+        }
+        let n = m.params.len();
+        for (k, g) in gains.iter().enumerate() {
+            if !laws.iter().any(|l| l.poly.vars().contains(&Var::param(n + k))) {
+                return Err(Failure::input(format!(
+                    "error: --gain `{g}`: no --control law uses it{}",
+                    if laws.is_empty() { " (there is no --control law)" } else { "" }
+                )));
+            }
         }
         for arg in &args.control_limit {
             let (name, text) = split("--control-limit", arg)?;
@@ -142,7 +197,23 @@ impl Control {
             let qd = parts.get(1).map(|v| crate::states::override_number("--start", arg, v)).transpose()?;
             starts.push((coord, q, qd));
         }
-        Ok(Control { laws, values: values.to_vec(), starts })
+        let values = values.iter().copied().chain(gain_values).collect();
+        Ok(Control { laws, values, gains, starts })
+    }
+
+    /// How many `--gain`s there are.
+    pub fn gains(&self) -> usize {
+        self.gains.len()
+    }
+
+    /// The index of the `--gain` named `name`.
+    pub fn gain_index(&self, name: &str) -> Option<usize> {
+        self.gains.iter().position(|g| g == name)
+    }
+
+    /// The value of `--gain` `k`.
+    pub fn gain_value(&self, k: usize) -> f64 {
+        self.values[self.values.len() - self.gains.len() + k]
     }
 
     /// Where free coordinate `c` starts, `(q, qd)`, when `--start` sets it (a rate not given is
@@ -151,9 +222,16 @@ impl Control {
         self.starts.iter().find(|s| s.0 == c).map(|s| (s.1, s.2))
     }
 
-    /// The same laws and starts evaluated at other parameter values (a design's).
-    pub fn with_values(&self, values: &[f64]) -> Control {
-        Control { laws: self.laws.clone(), values: values.to_vec(), starts: self.starts.clone() }
+    /// The same laws and starts evaluated at other parameter values (a design's) and gains
+    /// (`None`: the `--gain` value).
+    pub fn with_values(&self, values: &[f64], gains: &[Option<f64>]) -> Control {
+        let gains = (0..self.gains.len()).map(|k| gains.get(k).copied().flatten().unwrap_or(self.gain_value(k)));
+        Control {
+            laws: self.laws.clone(),
+            values: values.iter().copied().chain(gains).collect(),
+            gains: self.gains.clone(),
+            starts: self.starts.clone(),
+        }
     }
 
     /// True when no coordinate has a law.
@@ -206,8 +284,8 @@ impl Control {
 }
 
 /// A law's text as a polynomial in the coordinates (`Var::pos`: an angle itself, or a length),
-/// their rates and the parameters.
-fn law_poly(out: &Output, text: &str) -> Result<Poly, String> {
+/// their rates, the parameters and the `gains` (parameters numbered after the spec's).
+fn law_poly(out: &Output, gains: &[String], text: &str) -> Result<Poly, String> {
     let m = &out.derivation.model;
     let e = gyrodyn_deriver::expr::parse(text).map_err(|e| e.message)?;
     if e.has_underflowing_number() {
@@ -232,6 +310,9 @@ fn law_poly(out: &Output, text: &str) -> Result<Poly, String> {
         if let Some(i) = m.param_index(n) {
             return Ok(Poly::var(Var::param(i)));
         }
+        if let Some(k) = gains.iter().position(|g| g == n) {
+            return Ok(Poly::var(Var::param(m.params.len() + k)));
+        }
         if n == "t" || n == "time" {
             return Err(format!("`{n}`: a law is of the state (positions and rates), not of time"));
         }
@@ -240,7 +321,9 @@ fn law_poly(out: &Output, text: &str) -> Result<Poly, String> {
         let hint = gyrodyn_deriver::diag::suggest(n, names)
             .filter(|_| n.chars().count() > 2)
             .map_or(String::new(), |s| format!(" (did you mean `{s}`?)"));
-        Err(format!("unknown name `{n}`: not a coordinate, a coordinate's `_dot` or a parameter of the spec{hint}"))
+        Err(format!(
+            "unknown name `{n}`: not a coordinate, a coordinate's `_dot`, a parameter of the spec or a --gain{hint}"
+        ))
     };
     let poly = e.to_poly(&resolve).map_err(|e| {
         if e.message.starts_with("`pi` is only allowed") {

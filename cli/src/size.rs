@@ -62,7 +62,8 @@ pub struct SizeArgs {
     pub stops: crate::free::StopArgs,
     #[command(flatten)]
     pub control: crate::control::ControlArgs,
-    /// A grid axis: `NAME=V1,V2,...` (SI), NAME a parameter or a wheel's spin rate (`gamma_dot`);
+    /// A grid axis: `NAME=V1,V2,...` (SI), NAME a parameter, a wheel's spin rate (`gamma_dot`) or
+    /// a --gain of the control laws;
     /// several --sweep make the grid of every combination (the first varies slowest).
     #[arg(long, value_name = "NAME=V1,V2,...")]
     pub sweep: Vec<String>,
@@ -115,6 +116,8 @@ enum Setting {
     Param(usize),
     /// A spin coordinate (index), run at a constant rate.
     SpinRate(usize),
+    /// A `--gain` of the control laws (index).
+    Gain(usize),
 }
 
 /// One design: the values it sets, by column of the output (`None`: the base value), and the flag
@@ -143,8 +146,7 @@ impl Settings {
     /// spin rate `<spin>_dot`; any other name is an error.
     fn column(
         &mut self,
-        out: &Output,
-        base: &Resolved,
+        (out, base, laws): (&Output, &Resolved, &Control),
         table: &Table,
         name: &str,
         flag: &str,
@@ -162,6 +164,8 @@ impl Settings {
         }
         let (what, value) = if let Some(i) = m.param_index(name) {
             (Setting::Param(i), Some(base.values[i]))
+        } else if let Some(k) = laws.gain_index(name) {
+            (Setting::Gain(k), Some(laws.gain_value(k)))
         } else if let Some(c) = m.coords.iter().position(|c| spin(c) && format!("{}_dot", c.name) == name) {
             let n = &m.coords[c].name;
             let from_file = [n.clone(), format!("{n}_dot")].iter().any(|col| table.index(col).is_some());
@@ -190,7 +194,11 @@ impl Settings {
 
 /// The designs of `--sweep` (their grid) and `--design`, and the names they set. No flag: the
 /// base design alone.
-fn designs(out: &Output, a: &SizeArgs, base: &Resolved, table: &Table) -> Result<(Settings, Vec<Design>), Failure> {
+fn designs(
+    (out, base, laws): (&Output, &Resolved, &Control),
+    a: &SizeArgs,
+    table: &Table,
+) -> Result<(Settings, Vec<Design>), Failure> {
     let mut st = Settings { names: Vec::new(), what: Vec::new(), base: Vec::new() };
     let mut axes: Vec<(usize, Vec<f64>)> = Vec::new();
     for arg in &a.sweep {
@@ -199,7 +207,7 @@ fn designs(out: &Output, a: &SizeArgs, base: &Resolved, table: &Table) -> Result
                 "error: --sweep `{arg}`: expected NAME=V1,V2,..., e.g. --sweep k_alpha=0.01,0.03,0.1"
             )));
         };
-        let k = st.column(out, base, table, name.trim(), "--sweep", arg)?;
+        let k = st.column((out, base, laws), table, name.trim(), "--sweep", arg)?;
         if axes.iter().any(|(j, _)| *j == k) {
             return Err(Failure::input(format!("error: --sweep `{arg}`: `{}` is swept twice", name.trim())));
         }
@@ -218,7 +226,7 @@ fn designs(out: &Output, a: &SizeArgs, base: &Resolved, table: &Table) -> Result
                     "error: --design `{arg}`: expected NAME=V,NAME=V,..., e.g. --design k_alpha=0.03,b_alpha=0.002"
                 )));
             };
-            let k = st.column(out, base, table, name.trim(), "--design", arg)?;
+            let k = st.column((out, base, laws), table, name.trim(), "--design", arg)?;
             if d.iter().any(|(j, _)| *j == k) {
                 return Err(Failure::input(format!("error: --design `{arg}`: `{}` is given twice", name.trim())));
             }
@@ -353,7 +361,7 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
             m.coords[f].name, m.coords[f].name
         )));
     }
-    let (settings, rows) = designs(out, a, &base, &table)?;
+    let (settings, rows) = designs((out, &base, &laws), a, &table)?;
     let (values, mut notes) = design_values(out, &settings, &rows, &base)?;
     let standin = wheel_stand_ins(m, &table, &spins, &settings, &rows)?;
     notes.extend(rpm_slips(m, &settings, &rows));
@@ -407,8 +415,17 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
     let compiled = Torques::new(out, &base);
     let program = FreeProgram::new(out, &free, !base.groups.is_empty());
     for (row, values) in rows.iter().zip(values) {
-        // Each design's laws see its own parameter values.
-        let control = laws.with_values(&values);
+        // Each design's laws see its own parameter values and gains.
+        let gains: Vec<Option<f64>> = (0..laws.gains())
+            .map(|g| {
+                settings
+                    .what
+                    .iter()
+                    .position(|w| *w == Setting::Gain(g))
+                    .and_then(|k| row.values.get(k).copied().flatten())
+            })
+            .collect();
+        let control = laws.with_values(&values, &gains);
         let torques = compiled.with_values(&Resolved { values: values.clone(), groups: base.groups.clone() });
         let free_rows = program.bind(&values, &torques);
         let mut spun = mo.clone();
@@ -826,6 +843,7 @@ impl Report<'_> {
             let unit = match st.what[k] {
                 Setting::Param(i) => gyrodyn_deriver::report::si_unit(m, i),
                 Setting::SpinRate(c) => units(c)[1].to_string(),
+                Setting::Gain(_) => "SI".to_string(),
             };
             cols.push(format!("{name} ({unit})"));
         }

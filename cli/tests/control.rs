@@ -193,7 +193,7 @@ fn bad_laws_are_refused_naming_the_flag() {
         (&["--control", "alpha="], "expected C=EXPR"),
         (
             &["--control", "alpha=-k_alph*alpha"],
-            "unknown name `k_alph`: not a coordinate, a coordinate's `_dot` or a parameter of the spec (did you mean `k_alpha`?)",
+            "unknown name `k_alph`: not a coordinate, a coordinate's `_dot`, a parameter of the spec or a --gain (did you mean `k_alpha`?)",
         ),
         (&["--control", "alpha=-0.1*alpha_ddot"], "`alpha_ddot` is an acceleration"),
         (&["--control", "alpha=0.1*(alpha"], "error: --control `alpha=0.1*(alpha`:"),
@@ -208,6 +208,15 @@ fn bad_laws_are_refused_naming_the_flag() {
         (&["--control", "alpha=0.1*t"], "`t`: a law is of the state (positions and rates), not of time"),
         (&["--control", "alpha=1e-400*alpha"], "below the smallest 64-bit float"),
         (&["--start", "phi=0.1"], "`phi` is not --free; a start is a free coordinate's"),
+        (&["--gain", "K=1"], "error: --gain `K`: no --control law uses it (there is no --control law)"),
+        (&["--gain", "K=1", "--control", "alpha=0.1*alpha"], "error: --gain `K`: no --control law uses it"),
+        (&["--gain", "K", "--control", "alpha=K*alpha"], "error: --gain `K`: expected NAME=V"),
+        (&["--gain", "K=x", "--control", "alpha=K*alpha"], "`x` is not a number"),
+        (&["--gain", "k_alpha=1", "--control", "alpha=k_alpha*alpha"], "`k_alpha` is a parameter of the spec already"),
+        (&["--gain", "alpha_dot=1", "--control", "alpha=0.1*alpha"], "`alpha_dot` is coordinate `alpha`'s"),
+        (&["--gain", "2K=1", "--control", "alpha=0.1*alpha"], "a gain's name is a letter or `_`"),
+        (&["--gain", "t=1", "--control", "alpha=0.1*alpha"], "`t` is reserved"),
+        (&["--gain", "K=1", "--gain", "K=2", "--control", "alpha=K*alpha"], "`K` is given twice"),
     ] {
         let o = gyrodyn(&[&base[..], extra].concat());
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
@@ -320,4 +329,37 @@ fn a_free_coordinate_starts_where_start_says() {
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
         assert!(stderr(&o).contains(want), "{extra:?}: {}", stderr(&o));
     }
+}
+
+/// `--gain` names a law's gain: the law with the gain is the law with its value written in
+/// (replay), and `size` sweeps it as it sweeps a parameter (`--sweep` and `--design`), each row the
+/// run with that value.
+#[test]
+fn a_gain_is_its_value_in_the_law_and_size_sweeps_it() {
+    let motion = s(&scratch("roll-gain.csv", &head_roll_text(0.3, 1001, false)));
+    let zero = s(&scratch("zero-gain.yaml", "parameters: {k_alpha: 0, b_alpha: 0}\n"));
+    let (numbers, _) = replay(&motion, &["--params", &zero, "--control", "alpha=-0.03*alpha - 0.002*alpha_dot"]);
+    let (gains, _) = replay(
+        &motion,
+        &["--params", &zero, "--gain", "K=0.03", "--gain", "B=0.002", "--control", "alpha=-K*alpha - B*alpha_dot"],
+    );
+    for (x, y) in numbers.col("alpha").iter().zip(gains.col("alpha")) {
+        assert!((x - y).abs() < 1e-12, "{x} against {y}");
+    }
+    let base = ["size", SPEC, "--motion", &motion, "--derivatives", "none", "--free", "alpha", "--params", &zero];
+    let law = ["--gain", "K=0.03", "--control", "alpha=-K*alpha - 0.002*alpha_dot"];
+    let o = gyrodyn(&[&base[..], &law, &["--sweep", "K=0.01,0.1", "--design", "K=0.05"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let swept = Csv::parse(&stdout(&o));
+    assert_eq!(swept.col("K"), vec![0.01, 0.1, 0.05]);
+    for (r, k) in [0.01, 0.1, 0.05].iter().enumerate() {
+        let one = gyrodyn(&[&base[..], &["--control", &format!("alpha=-{k}*alpha - 0.002*alpha_dot")]].concat());
+        let one = Csv::parse(&stdout(&one));
+        for (j, name) in one.head.iter().enumerate() {
+            let (x, y) = (one.rows[0][j], swept.rows[r][swept.index(name)]);
+            assert!(x == y || (x - y).abs() <= 1e-12 * x.abs(), "K={k}, {name}: {x} against {y}");
+        }
+    }
+    let md = gyrodyn(&[&base[..], &law, &["--sweep", "K=0.01", "--format", "markdown"]].concat());
+    assert!(stdout(&md).starts_with("| K (SI) | alpha: peak (deg) |"), "{}", stdout(&md));
 }

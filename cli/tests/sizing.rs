@@ -193,19 +193,19 @@ fn the_sizing_example_of_the_docs_is_reproduced() {
 
 /// The feedback gains of the page's actively controlled gimbal: the cage's rate servoed to `c`
 /// times the head's, `alpha=-0.05*(alpha_dot - c*phi_dot) - 0.02*alpha`, spring and damper off.
-const SERVO_GAINS: [f64; 4] = [0.5, 1.0, 1.5, 2.0];
+const SERVO_GAINS: &str = "c=0.5,1,1.5,2";
 
-/// The page's law for gain `c`.
-fn servo_law(c: f64) -> String {
-    format!("alpha=-0.05*(alpha_dot - {c}*phi_dot) - 0.02*alpha")
-}
+/// The page's law, in its gain `c`.
+const SERVO_LAW: &str = "alpha=-0.05*(alpha_dot - c*phi_dot) - 0.02*alpha";
 
-/// The actively controlled gimbal of docs/sizing.md: its table is the page's commands' output
-/// (one `size --format markdown` row per gain), and the physics it shows holds: off the stops the
+/// The actively controlled gimbal of docs/sizing.md: its table is the page's command's output
+/// (`--gain c=1 --sweep c=...`, one row per gain), a gain is the law with its value written in
+/// (the last row, against `c` as a number), and the physics it shows holds: off the stops the
 /// motor takes the power the head's motion loses to the gyroscope (energy is conserved: the
-/// coupling does no work; on them the stops absorb up to 2 % more), and off the stops the head's damping is the wheel's momentum times the cage's rate per
-/// head rate, `H (c + H / 0.05)` (the law's rate gain 0.05 lets the gyroscopic torque itself
-/// speed the cage by `H / 0.05`), within 10 %.
+/// coupling does no work; on them the stops absorb up to 2 % more), and off the stops the head's
+/// damping is the wheel's momentum times the cage's rate per head rate, `H (c + H / 0.05)` (the
+/// law's rate gain 0.05 lets the gyroscopic torque itself speed the cage by `H / 0.05`), within
+/// 10 %.
 #[test]
 fn the_active_gimbal_example_of_the_docs_is_reproduced() {
     let dir = tmpdir("sizing", "servo");
@@ -216,22 +216,19 @@ fn the_active_gimbal_example_of_the_docs_is_reproduced() {
     let out = derive_file(&root().join("specs/passive_gimbal.yaml"), &Limits::default()).unwrap();
     let m = &out.derivation.model;
     let h = m.params[m.param_index("I_Wzz").unwrap()].value * m.coords[2].nominal_rate.unwrap();
-    let mut table = String::new();
-    for (k, c) in SERVO_GAINS.iter().enumerate() {
-        let law = servo_law(*c);
-        let (mo, pa) = (s(&motion), s(&params));
-        let base = ["size", "specs/passive_gimbal.yaml", "--motion", &mo, "--derivatives", "none", "--free", "alpha"];
-        let rest = ["--stops", "--from", "2", "--params", &pa, "--control", &law];
-        let md = gyrodyn(&[&base[..], &rest, &["--format", "markdown"]].concat());
-        assert!(md.status.success(), "{}", stderr(&md));
-        let lines: Vec<String> = stdout(&md).lines().map(String::from).collect();
-        if k == 0 {
-            table += &format!("| c {}\n|---{}\n", lines[0], lines[1]);
-        }
-        table += &format!("| {c} {}\n", lines[2]);
-        let o = gyrodyn(&[&base[..], &rest].concat());
-        let csv = Csv::parse(&stdout(&o));
-        let cell = |n: &str| csv.rows[0][csv.index(n)];
+    let (mo, pa) = (s(&motion), s(&params));
+    let base = ["size", "specs/passive_gimbal.yaml", "--motion", &mo, "--derivatives", "none", "--free", "alpha"];
+    let rest = ["--stops", "--from", "2", "--params", &pa];
+    let sweep = ["--gain", "c=1", "--control", SERVO_LAW, "--sweep", SERVO_GAINS];
+    let md = gyrodyn(&[&base[..], &rest, &sweep, &["--format", "markdown"]].concat());
+    assert!(md.status.success(), "{}", stderr(&md));
+    let table = stdout(&md);
+    let o = gyrodyn(&[&base[..], &rest, &sweep].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = Csv::parse(&stdout(&o));
+    for (r, row) in csv.rows.iter().enumerate() {
+        let cell = |n: &str| row[csv.index(n)];
+        let c = cell("c");
         let (given, taken) = (cell("control_power_alpha"), cell("power_phi"));
         // Off the stops every joule the head loses reaches the motor; an inelastic stop absorbs
         // a little more (the cage's speed at each contact).
@@ -243,6 +240,17 @@ fn the_active_gimbal_example_of_the_docs_is_reproduced() {
             let want = h * (c + h / 0.05);
             assert!((cell("damping_phi") / want - 1.0).abs() < 0.1, "{c}: {} against {want}", cell("damping_phi"));
         }
+        if r + 1 == csv.rows.len() {
+            let law = SERVO_LAW.replace("c*", &format!("{c}*"));
+            let one = Csv::parse(&stdout(&gyrodyn(&[&base[..], &rest, &["--control", &law]].concat())));
+            for (k, name) in one.head.iter().enumerate() {
+                let (x, y) = (one.rows[0][k], cell(name));
+                assert!(
+                    x == y || (x - y).abs() <= 1e-12 * x.abs() || (x.is_nan() && y.is_nan()),
+                    "{name}: {x} against {y}"
+                );
+            }
+        }
     }
     let docs = std::fs::read_to_string(root().join("docs/sizing.md")).unwrap();
     assert_eq!(
@@ -251,7 +259,8 @@ fn the_active_gimbal_example_of_the_docs_is_reproduced() {
         "docs/sizing.md's servo table is out of date; replace the lines between its markers with\n{table}"
     );
     let shown = docs.replace("\\\n", " ").split_whitespace().collect::<Vec<_>>().join(" ");
-    assert!(shown.contains("--control \"alpha=-0.05*(alpha_dot - c*phi_dot) - 0.02*alpha\""), "the page's law");
+    let command = format!("--gain c=1 --control \"{SERVO_LAW}\" --sweep {SERVO_GAINS}");
+    assert!(shown.contains(&command), "the page's command: {command}");
 }
 
 /// The Markdown `gyrodyn size specs/head3_gyro.yaml ... --coupling` prints for the page's
