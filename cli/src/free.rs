@@ -117,6 +117,7 @@ impl FreeProgram {
             Some(theta) => std::iter::once(1.0).chain(theta.iter().copied()).collect(),
             None => vec![1.0],
         };
+        debug_assert_eq!(weights.len(), self.parts, "a program and torques of different forms");
         FreeRows { program: self, constants: self.program.constants(values), weights }
     }
 }
@@ -187,7 +188,8 @@ fn row_torques(torques: &Net, free: &[usize], st: &State) -> Result<(Vec<f64>, D
             *r -= law[f];
         }
     }
-    let at: Vec<usize> = free.iter().map(|f| order.iter().position(|g| g == f).unwrap_or(0)).collect();
+    // (Every coordinate of `free` is one of the program's: the held ones are left out of its list.)
+    let at: Vec<usize> = free.iter().filter_map(|f| order.iter().position(|g| g == f)).collect();
     let mff = DMatrix::from_fn(free.len(), free.len(), |i, j| all[(at[i], at[j])]);
     Ok((at.iter().map(|&a| r[a]).collect(), mff))
 }
@@ -663,9 +665,9 @@ pub fn integrate(
                         if control.drives(free[j]) {
                             "its --control law drives it away (a law that pushes along the rate or the displacement, `+b*alpha_dot` or `+k*alpha`, adds energy without bound; laws resist with negative gains)"
                         } else if stops {
-                            "the torques on it are far beyond what its inertia can follow (check the parameters and the rates: a wheel speed in rpm given as rad/s?)"
+                            "the torques on it are far beyond what its inertia can follow (check the parameters and the rates: a wheel speed in rpm given as rad/s, a spike in the motion file near this time?)"
                         } else {
-                            "an unstable free coordinate (a negative stiffness, from the spec's gravity or a params file's groups) runs away without --stops"
+                            "an unstable free coordinate (a negative stiffness, from the spec's gravity or a params file's groups) runs away without --stops, or the torques on it are far beyond what its inertia can follow (check the parameters and the motion file's rates near this time: a spike?)"
                         }
                     ),
                 ));

@@ -389,6 +389,7 @@ impl Torques {
     /// The same torques at other values `r` (whose groups set the same columns, as each design
     /// of `size` does), sharing the compiled program.
     pub fn with_values(&self, r: &Resolved) -> Torques {
+        debug_assert_eq!(r.groups.is_empty(), self.compiled.regressor.is_none(), "torques of another form");
         Torques::bound(self.compiled.clone(), r)
     }
 

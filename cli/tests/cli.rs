@@ -1104,3 +1104,32 @@ fn replay_free_applies_a_params_files_groups_as_its_parameters() {
     let moved = a.iter().zip(&c).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
     assert!(moved > 1e-3 * peak, "the group changes the motion: {moved:e} of {peak}");
 }
+
+/// A rate spike in the motion file (1e19 rad/s at one sample) throws the free cage beyond any
+/// rate: refused, the message pointing at the motion file's rates near that time as well as at an
+/// unstable spec.
+#[test]
+fn replay_free_names_a_motion_spike_among_the_causes_of_a_divergence() {
+    let mut text = String::new();
+    for (i, line) in head_roll_text(0.3, 1001, false).lines().enumerate() {
+        let mut cells: Vec<String> = line.split(',').map(String::from).collect();
+        if i == 501 {
+            cells[2] = "1e19".into();
+        }
+        text += &(cells.join(",") + "\n");
+    }
+    let motion = tmp("free-spike.csv", &text);
+    let o = gyrodyn(&[
+        "replay",
+        "specs/single_gyro.yaml",
+        "--motion",
+        &s(&motion),
+        "--derivatives",
+        "none",
+        "--free",
+        "alpha",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the free motion diverged"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the motion file's rates near this time: a spike?"), "{}", stderr(&o));
+}

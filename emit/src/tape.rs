@@ -5,9 +5,15 @@
 //! The CLI's inner loops (a free gimbal's integration evaluates its equations millions of times)
 //! run it instead of the term-by-term [`gyrodyn_deriver::eval::Evaluator`]: the same exact
 //! polynomials, rearranged by Horner with shared subexpressions, so a call costs what the
-//! generated code's operation count says (within 5-10 %) plus the dispatch of each operation. A program does not
+//! generated code's operation count says (within 0-11 %) plus the dispatch of each operation. A program does not
 //! depend on parameter values: [`Program::constants`] computes its hoisted parameter-only
 //! constants for one set of values, and [`Program::run`] evaluates at a state with them.
+//!
+//! The arithmetic is the generated code's, not the term-by-term evaluator's: within a few ulps of
+//! the sum of the terms' magnitudes as it is (a review against 50-digit arithmetic on every shipped
+//! spec: 6e-16 against its 3e-16), but its intermediate products differ, so a state near the
+//! limits of f64 (rates of 1e155) may overflow where the terms did not, or the reverse; the CLI
+//! refuses a torque that is not finite, naming the row.
 //!
 //! Registers: first the constants, then the state variables the polynomials use (sines and
 //! cosines of angles, prismatic positions, rates, accelerations), then one per operation in
@@ -41,7 +47,7 @@ pub struct Program {
 
 impl Program {
     /// Compiles `polys` (in the state variables of a model's coordinates and its constant
-    /// parameters), block by block under the default heuristic: within 5-10 % of the operations
+    /// parameters), block by block under the default heuristic: within 0-11 % of the operations
     /// of the cheapest arrangement the generated code searches for (head3_gyro's torques: 644
     /// against 609), in a fortieth of the time (1 ms against 51 ms), which a run pays once.
     pub fn new(polys: &[Poly]) -> Program {
@@ -121,7 +127,9 @@ impl Program {
                 VarKind::Cos => q[i].cos(),
                 VarKind::Vel => qd[i],
                 VarKind::Acc => qdd[i],
-                _ => q[i],
+                VarKind::Pos => q[i],
+                // (Constants are hoisted, never loaded: NaN would make a misuse visible.)
+                _ => f64::NAN,
             }
         }));
         for op in &self.ops {
