@@ -265,9 +265,14 @@ impl Control {
         Ok(t)
     }
 
-    /// One line per law for stderr: what drives which coordinate.
+    /// One line per law for stderr: what drives which coordinate; and one for the gains.
     pub fn notes(&self, out: &Output) -> Vec<String> {
         let m = &out.derivation.model;
+        let gains = (!self.gains.is_empty()).then(|| {
+            let values: Vec<String> =
+                self.gains.iter().enumerate().map(|(k, g)| format!("{g} = {}", self.gain_value(k))).collect();
+            format!("note: --gain: {} (SI; a design of `size` may set them)", values.join(", "))
+        });
         self.laws
             .iter()
             .map(|l| {
@@ -279,6 +284,7 @@ impl Control {
                     c.name, l.text, c.name
                 )
             })
+            .chain(gains)
             .collect()
     }
 }

@@ -339,10 +339,11 @@ fn a_gain_is_its_value_in_the_law_and_size_sweeps_it() {
     let motion = s(&scratch("roll-gain.csv", &head_roll_text(0.3, 1001, false)));
     let zero = s(&scratch("zero-gain.yaml", "parameters: {k_alpha: 0, b_alpha: 0}\n"));
     let (numbers, _) = replay(&motion, &["--params", &zero, "--control", "alpha=-0.03*alpha - 0.002*alpha_dot"]);
-    let (gains, _) = replay(
+    let (gains, err) = replay(
         &motion,
         &["--params", &zero, "--gain", "K=0.03", "--gain", "B=0.002", "--control", "alpha=-K*alpha - B*alpha_dot"],
     );
+    assert!(err.contains("note: --gain: K = 0.03, B = 0.002 (SI"), "{err}");
     for (x, y) in numbers.col("alpha").iter().zip(gains.col("alpha")) {
         assert!((x - y).abs() < 1e-12, "{x} against {y}");
     }
