@@ -25,8 +25,8 @@ use gyrodyn_deriver::poly::{Poly, Var, VarKind};
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct ControlArgs {
     /// With --free: drive free coordinate C with the torque (N m; N for a translation) EXPR, a
-    /// polynomial in the coordinates (rad, m), their rates (`C_dot`) and the spec's parameters,
-    /// in SI: e.g. `alpha=-0.05*alpha-0.002*alpha_dot+0.01*phi_dot`. Repeat for several.
+    /// polynomial in the coordinates (rad, m), their rates (`C_dot`), the spec's parameters and
+    /// the --gains, in SI: e.g. `alpha=-0.05*alpha-0.002*alpha_dot+0.01*phi_dot`. Repeat for several.
     #[arg(long, value_name = "C=EXPR", allow_hyphen_values = true)]
     pub control: Vec<String>,
     /// With --control: saturate C's control law at ±TAU (a motor's torque limit, N m or N).
@@ -109,6 +109,7 @@ impl Control {
         };
         let mut gains: Vec<String> = Vec::new();
         let mut gain_values: Vec<f64> = Vec::new();
+        let mut gain_args: Vec<&str> = Vec::new();
         for arg in &args.gain {
             let Some((name, v)) = arg.split_once('=').map(|(n, v)| (n.trim(), v.trim())) else {
                 return Err(Failure::input(format!(
@@ -128,6 +129,8 @@ impl Control {
                 Some(format!(
                     "`{name}` is a parameter of the spec already (a law uses it by name; --params or, in `size`, --sweep sets it)"
                 ))
+            } else if out.equations.groups.iter().any(|g| g.name == name) {
+                Some(format!("`{name}` is a constant group of the equations (a law uses parameters, not groups)"))
             } else if ["t", "time", "pi"].contains(&name) {
                 Some(format!("`{name}` is reserved"))
             } else if gains.iter().any(|g| g == name) {
@@ -140,6 +143,7 @@ impl Control {
             }
             gain_values.push(crate::states::override_number("--gain", arg, v)?);
             gains.push(name.to_string());
+            gain_args.push(arg.as_str());
         }
         let mut laws: Vec<Law> = Vec::new();
         for arg in &args.control {
@@ -153,7 +157,7 @@ impl Control {
             laws.push(Law { coord, poly, limit: None, text });
         }
         let n = m.params.len();
-        for (k, g) in gains.iter().enumerate() {
+        for (k, g) in gain_args.iter().enumerate() {
             if !laws.iter().any(|l| l.poly.vars().contains(&Var::param(n + k))) {
                 return Err(Failure::input(format!(
                     "error: --gain `{g}`: no --control law uses it{}",
@@ -269,9 +273,11 @@ impl Control {
     pub fn notes(&self, out: &Output) -> Vec<String> {
         let m = &out.derivation.model;
         let gains = (!self.gains.is_empty()).then(|| {
+            let number =
+                |v: f64| if v == 0.0 || (1e-3..1e6).contains(&v.abs()) { v.to_string() } else { format!("{v:e}") };
             let values: Vec<String> =
-                self.gains.iter().enumerate().map(|(k, g)| format!("{g} = {}", self.gain_value(k))).collect();
-            format!("note: --gain: {} (SI; a design of `size` may set them)", values.join(", "))
+                self.gains.iter().enumerate().map(|(k, g)| format!("{g} = {}", number(self.gain_value(k)))).collect();
+            format!("note: --gain: {} (SI)", values.join(", "))
         });
         self.laws
             .iter()

@@ -67,7 +67,8 @@ pub struct SizeArgs {
     /// several --sweep make the grid of every combination (the first varies slowest).
     #[arg(long, value_name = "NAME=V1,V2,...")]
     pub sweep: Vec<String>,
-    /// One more design: `NAME=V,NAME=V,...` (SI), after the grid's; repeat for several.
+    /// One more design: `NAME=V,NAME=V,...` (SI; NAME as for --sweep), after the grid's; repeat
+    /// for several.
     #[arg(long, value_name = "NAME=V,...")]
     pub design: Vec<String>,
     /// Start of the analysed window (s, the file's time) [default: the first sample]. Free

@@ -208,8 +208,9 @@ fn bad_laws_are_refused_naming_the_flag() {
         (&["--control", "alpha=0.1*t"], "`t`: a law is of the state (positions and rates), not of time"),
         (&["--control", "alpha=1e-400*alpha"], "below the smallest 64-bit float"),
         (&["--start", "phi=0.1"], "`phi` is not --free; a start is a free coordinate's"),
-        (&["--gain", "K=1"], "error: --gain `K`: no --control law uses it (there is no --control law)"),
-        (&["--gain", "K=1", "--control", "alpha=0.1*alpha"], "error: --gain `K`: no --control law uses it"),
+        (&["--gain", "K=1"], "error: --gain `K=1`: no --control law uses it (there is no --control law)"),
+        (&["--gain", "K=1", "--control", "alpha=0.1*alpha"], "error: --gain `K=1`: no --control law uses it"),
+        (&["--gain", "a3=1", "--control", "alpha=a3*alpha"], "`a3` is a constant group of the equations"),
         (&["--gain", "K", "--control", "alpha=K*alpha"], "error: --gain `K`: expected NAME=V"),
         (&["--gain", "K=x", "--control", "alpha=K*alpha"], "`x` is not a number"),
         (&["--gain", "k_alpha=1", "--control", "alpha=k_alpha*alpha"], "`k_alpha` is a parameter of the spec already"),
@@ -343,7 +344,7 @@ fn a_gain_is_its_value_in_the_law_and_size_sweeps_it() {
         &motion,
         &["--params", &zero, "--gain", "K=0.03", "--gain", "B=0.002", "--control", "alpha=-K*alpha - B*alpha_dot"],
     );
-    assert!(err.contains("note: --gain: K = 0.03, B = 0.002 (SI"), "{err}");
+    assert!(err.contains("note: --gain: K = 0.03, B = 0.002 (SI)"), "{err}");
     for (x, y) in numbers.col("alpha").iter().zip(gains.col("alpha")) {
         assert!((x - y).abs() < 1e-12, "{x} against {y}");
     }
