@@ -182,7 +182,7 @@ enum Cmd {
     /// and accelerations (for `replay` and `size` with `--derivatives none`).
     Sine {
         /// A coordinate's motion: `NAME=AMPLITUDE,FREQUENCY[,PHASE]` (rad or m, Hz, degrees);
-        /// repeat for several.
+        /// repeat for several coordinates, and for one coordinate to sum several sines.
         #[arg(long = "sine", value_name = "NAME=A,F[,P]", required = true)]
         sines: Vec<String>,
         /// How long (s).

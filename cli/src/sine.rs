@@ -1,6 +1,6 @@
-//! `gyrodyn sine`: a planned exercise as a motion file — sinusoidal coordinates with their exact
-//! rates and accelerations, for `replay --derivatives none` and `size` (no smoothing, no start-up
-//! at the ends).
+//! `gyrodyn sine`: a planned exercise as a motion file — sinusoidal coordinates (each a sum of
+//! sines when given several times) with their exact rates and accelerations, for `replay
+//! --derivatives none` and `size` (no smoothing, no start-up at the ends).
 
 use crate::Failure;
 use std::fmt::Write as _;
@@ -46,8 +46,8 @@ fn parse(arg: &str) -> Result<Sine, Failure> {
     Ok(Sine { name: name.to_string(), amplitude, omega: 2.0 * std::f64::consts::PI * frequency, phase })
 }
 
-/// The motion file: `time` from 0 to `duration` s at `rate` Hz, and per `--sine` its
-/// coordinate `A sin(w t + p)`, rate and acceleration (SI: rad or m).
+/// The motion file: `time` from 0 to `duration` s at `rate` Hz, and per coordinate the sum of
+/// its `--sine` terms `A sin(w t + p)`, its rate and its acceleration (SI: rad or m).
 pub fn sine(sines: &[String], duration: f64, rate: f64) -> Result<String, Failure> {
     if sines.is_empty() {
         return Err(Failure::input("error: give at least one --sine NAME=AMPLITUDE,FREQUENCY"));
@@ -65,23 +65,32 @@ pub fn sine(sines: &[String], duration: f64, rate: f64) -> Result<String, Failur
         )));
     }
     let terms = sines.iter().map(|a| parse(a)).collect::<Result<Vec<_>, _>>()?;
-    if let Some((i, t)) = terms.iter().enumerate().find(|(i, t)| terms[..*i].iter().any(|u| u.name == t.name)) {
-        return Err(Failure::input(format!("error: --sine `{}`: `{}` is given twice", sines[i], t.name)));
+    // The coordinates in order of first appearance, each with its terms (a sum of sines).
+    let mut coords: Vec<(&str, Vec<&Sine>)> = Vec::new();
+    for t in &terms {
+        match coords.iter_mut().find(|(n, _)| *n == t.name) {
+            Some((_, ts)) => ts.push(t),
+            None => coords.push((&t.name, vec![t])),
+        }
     }
     let mut s = String::from("time");
-    for t in &terms {
-        let _ = write!(s, ",{0},{0}_dot,{0}_ddot", t.name);
+    for (name, _) in &coords {
+        let _ = write!(s, ",{name},{name}_dot,{name}_ddot");
     }
     s.push('\n');
     for i in 0..n as usize {
         let time = i as f64 / rate;
         s += &time.to_string();
-        for t in &terms {
-            let (sn, cs) = (t.omega * time + t.phase).sin_cos();
+        for (_, ts) in &coords {
+            let (mut q, mut qd, mut qdd) = (0.0, 0.0, 0.0);
+            for t in ts {
+                let (sn, cs) = (t.omega * time + t.phase).sin_cos();
+                q += t.amplitude * sn;
+                qd += t.amplitude * t.omega * cs;
+                qdd -= t.amplitude * t.omega * t.omega * sn;
+            }
             // (`+ 0.0`: no `-0` in the file.)
-            let (q, qd, qdd) =
-                (t.amplitude * sn + 0.0, t.amplitude * t.omega * cs + 0.0, -t.amplitude * t.omega * t.omega * sn + 0.0);
-            let _ = write!(s, ",{q:.16e},{qd:.16e},{qdd:.16e}");
+            let _ = write!(s, ",{:.16e},{:.16e},{:.16e}", q + 0.0, qd + 0.0, qdd + 0.0);
         }
         s.push('\n');
     }

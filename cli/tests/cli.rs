@@ -135,7 +135,6 @@ fn sine_writes_an_exercise_with_exact_derivatives() {
         (&["--sine", "phi=0.3,0"], "the frequency (Hz) must be positive"),
         (&["--sine", "phi=x,1"], "the amplitude `x` is not a number"),
         (&["--sine", "2phi=0.3,1"], "`2phi` is not a coordinate name"),
-        (&["--sine", "phi=0.3,1", "--sine", "phi=0.1,2"], "`phi` is given twice"),
         (&["--sine", "phi=0.3,1", "--rate", "0"], "--rate 0: must be a positive sampling rate"),
         (&["--sine", "phi=0.3,1", "--rate", "1e9"], "samples: at most 10000000"),
     ] {
@@ -144,6 +143,26 @@ fn sine_writes_an_exercise_with_exact_derivatives() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(stderr(&o).contains(why) && o.stdout.is_empty(), "{args:?}: {}", stderr(&o));
     }
+}
+
+/// A coordinate given twice is the sum of its sines: each column is the sum of the two
+/// single-sine files' (the other coordinates unmoved and in first-appearance order).
+#[test]
+fn sine_sums_the_terms_of_a_coordinate_given_twice() {
+    let run = |args: &[&str]| {
+        let o = gyrodyn(&[&["sine"], args, &["--duration", "2", "--rate", "100"]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        Csv::parse(&stdout(&o))
+    };
+    let sum = run(&["--sine", "phi=0.3,0.5", "--sine", "theta=0.1,0.7", "--sine", "phi=0.05,1.3,30"]);
+    assert_eq!(sum.head, ["time", "phi", "phi_dot", "phi_ddot", "theta", "theta_dot", "theta_ddot"]);
+    let (a, b) = (run(&["--sine", "phi=0.3,0.5"]), run(&["--sine", "phi=0.05,1.3,30"]));
+    for c in ["phi", "phi_dot", "phi_ddot"] {
+        for ((x, y), z) in a.col(c).iter().zip(b.col(c)).zip(sum.col(c)) {
+            assert!((x + y - z).abs() <= 1e-15 * (x.abs() + y.abs()).max(1e-300), "{c}: {x} + {y} against {z}");
+        }
+    }
+    assert_eq!(sum.col("theta"), run(&["--sine", "theta=0.1,0.7"]).col("theta"));
 }
 
 /// The README's quick start shows the main job's whole output; it must be what the command prints.
