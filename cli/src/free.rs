@@ -118,7 +118,7 @@ impl FreeProgram {
             None => vec![1.0],
         };
         debug_assert_eq!(weights.len(), self.parts, "a program and torques of different forms");
-        FreeRows { program: self, constants: self.program.constants(values), weights }
+        FreeRows { program: self, constants: self.program.constants(values), weights, scratch: Default::default() }
     }
 }
 
@@ -128,6 +128,9 @@ pub struct FreeRows<'a> {
     constants: Vec<f64>,
     /// Per part of an output: 1, and each regressor column's `theta_k`.
     weights: Vec<f64>,
+    /// The program's registers and outputs, reused between calls (an evaluation is never
+    /// re-entered).
+    scratch: std::cell::RefCell<(Vec<f64>, Vec<f64>)>,
 }
 
 impl FreeRows<'_> {
@@ -136,8 +139,10 @@ impl FreeRows<'_> {
     fn eval(&self, st: &State) -> (Vec<f64>, DMatrix<f64>) {
         let p = self.program;
         let (n, parts) = (p.free.len(), p.parts);
-        let mut y = vec![0.0; p.program.outputs()];
-        p.program.run(&self.constants, (&st.q, &st.qd, &st.qdd), &mut Vec::new(), &mut y);
+        let mut scratch = self.scratch.borrow_mut();
+        let (registers, y) = &mut *scratch;
+        y.resize(p.program.outputs(), 0.0);
+        p.program.run(&self.constants, (&st.q, &st.qd, &st.qdd), registers, y);
         let value = |o: usize| -> f64 { self.weights.iter().zip(&y[o * parts..]).map(|(w, v)| w * v).sum() };
         let r = (0..n).map(value).collect();
         let mut mass = DMatrix::zeros(n, n);

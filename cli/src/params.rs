@@ -339,6 +339,9 @@ pub struct Torques {
     /// Per part of an equation: 1, and with overrides each regressor column's `theta_k` (the
     /// params file's where it sets one).
     weights: Vec<f64>,
+    /// The program's registers and outputs, reused between calls (an evaluation is never
+    /// re-entered).
+    scratch: std::cell::RefCell<(Vec<f64>, Vec<f64>)>,
 }
 
 /// The compiled torques: per coordinate `parts` polynomials (1, or the regressor's `Y0, Y1, ...`).
@@ -406,7 +409,7 @@ impl Torques {
                 std::iter::once(1.0).chain(theta).collect()
             }
         };
-        Torques { constants: compiled.program.constants(&r.values), compiled, weights }
+        Torques { constants: compiled.program.constants(&r.values), compiled, weights, scratch: Default::default() }
     }
 
     /// With a params file that sets groups, the value of every regressor column's `theta_k`
@@ -423,8 +426,10 @@ impl Torques {
                 return Err(format!("{name} has {} entries, the model has {} coordinates", v.len(), c.coords));
             }
         }
-        let mut y = vec![0.0; c.program.outputs()];
-        c.program.run(&self.constants, (&s.q, &s.qd, &s.qdd), &mut Vec::new(), &mut y);
+        let mut scratch = self.scratch.borrow_mut();
+        let (registers, y) = &mut *scratch;
+        y.resize(c.program.outputs(), 0.0);
+        c.program.run(&self.constants, (&s.q, &s.qd, &s.qdd), registers, y);
         Ok((0..c.coords).map(|i| self.weights.iter().zip(&y[i * c.parts..]).map(|(w, v)| w * v).sum()).collect())
     }
 }
