@@ -116,12 +116,10 @@ impl Control {
                     "error: --gain `{arg}`: expected NAME=V (a gain's name, `=`, its value in SI)"
                 )));
             };
-            let identifier = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-                && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
             let clash = m.coords.iter().find(|c| {
                 [c.name.clone(), format!("{}_dot", c.name), format!("{}_ddot", c.name)].contains(&name.to_string())
             });
-            let why = if !identifier {
+            let why = if !gyrodyn_deriver::spec::is_identifier(name) {
                 Some("a gain's name is a letter or `_` followed by letters, digits and `_`".to_string())
             } else if let Some(c) = clash {
                 Some(format!("`{name}` is coordinate `{}`'s", c.name))

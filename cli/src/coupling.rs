@@ -177,8 +177,8 @@ impl Regressors {
     }
 
     /// The rms over the window of every coordinate's rate, and of its acceleration.
-    pub fn rms(&self) -> (Vec<f64>, Vec<f64>) {
-        self.rms.clone()
+    pub fn rms(&self) -> (&[f64], &[f64]) {
+        (&self.rms.0, &self.rms.1)
     }
 
     /// The least-squares fit of `g` (sampled as the regressors are) on the kept regressors.

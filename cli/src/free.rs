@@ -44,8 +44,7 @@ use gyrodyn_deriver::Output;
 use gyrodyn_deriver::eval::State;
 use gyrodyn_deriver::model::Model;
 use gyrodyn_deriver::poly::Poly;
-use gyrodyn_deriver::regressor::Regressor;
-use gyrodyn_emit::tape::Program;
+use gyrodyn_emit::tape::{Program, Scratch};
 use nalgebra::{DMatrix, DVector};
 
 /// The largest integration step (s). Within each interval of the motion file the step is the
@@ -86,39 +85,35 @@ pub const MAX_STEPS: usize = 20_000_000;
 /// The free rows of the equations, compiled ([`Program`]): for each free coordinate `f` its
 /// torque with every free acceleration zero, and its row of the free mass matrix,
 /// `d tau_f / d qdd_g`, as exact polynomials (so the mass matrix is not a difference of torques).
-/// With a params file that sets groups, each is the regressor form's `Y0 + sum_k theta_k Y_k`,
-/// its parts compiled one by one. A program does not depend on parameter values: `size` compiles
-/// one per run and binds it to each design's values ([`FreeProgram::bind`]).
+/// In the form `torques` evaluate in (with a params file that sets groups, the regressor form's
+/// `Y0 + sum_k theta_k Y_k`, its parts compiled one by one). A program does not depend on
+/// parameter values: `size` compiles one per run and binds it to each design's values
+/// ([`FreeProgram::bind`]).
 pub struct FreeProgram {
     free: Vec<usize>,
-    /// Parts per output: 1, or with groups 1 + the regressor's columns.
-    parts: usize,
     program: Program,
 }
 
 impl FreeProgram {
-    /// Compiles the rows of the coordinates `free` of `out`'s equations; in the regressor form
-    /// when `groups` (a params file sets constant groups).
-    pub fn new(out: &Output, free: &[usize], groups: bool) -> FreeProgram {
-        let per_equation: Vec<Vec<Poly>> = if groups {
-            let reg = Regressor::new(&out.derivation.model, &out.equations);
-            free.iter().map(|&f| reg.equation_polys(f)).collect()
-        } else {
-            free.iter().map(|&f| vec![out.derivation.tau[f].clone()]).collect()
+    /// Compiles the rows of the coordinates `free` of `out`'s equations, in the form of `torques`.
+    pub fn new(out: &Output, free: &[usize], torques: &Torques) -> FreeProgram {
+        let per_equation: Vec<Vec<Poly>> = match torques.regressor() {
+            Some(reg) => free.iter().map(|&f| reg.equation_polys(f)).collect(),
+            None => free.iter().map(|&f| vec![out.derivation.tau[f].clone()]).collect(),
         };
-        let parts = per_equation.first().map_or(1, Vec::len);
         let polys = gyrodyn_emit::tape::free_rows(&per_equation, free);
-        FreeProgram { free: free.to_vec(), parts, program: Program::new(&polys) }
+        FreeProgram { free: free.to_vec(), program: Program::new(&polys) }
     }
 
-    /// The program at one design's parameter `values`, with its `torques`' regressor weights.
-    pub fn bind(&self, values: &[f64], torques: &Torques) -> FreeRows<'_> {
-        let weights = match torques.theta() {
-            Some(theta) => std::iter::once(1.0).chain(theta.iter().copied()).collect(),
-            None => vec![1.0],
-        };
-        debug_assert_eq!(weights.len(), self.parts, "a program and torques of different forms");
-        FreeRows { program: self, constants: self.program.constants(values), weights, scratch: Default::default() }
+    /// The program at one design's parameter `values` and its `torques` (of the form the program
+    /// was compiled in: their weights weigh its parts).
+    pub fn bind<'a>(&'a self, values: &[f64], torques: &'a Torques) -> FreeRows<'a> {
+        FreeRows {
+            program: self,
+            constants: self.program.constants(values),
+            weights: torques.weights(),
+            scratch: Default::default(),
+        }
     }
 }
 
@@ -126,11 +121,10 @@ impl FreeProgram {
 pub struct FreeRows<'a> {
     program: &'a FreeProgram,
     constants: Vec<f64>,
-    /// Per part of an output: 1, and each regressor column's `theta_k`.
-    weights: Vec<f64>,
-    /// The program's registers and outputs, reused between calls (an evaluation is never
-    /// re-entered).
-    scratch: std::cell::RefCell<(Vec<f64>, Vec<f64>)>,
+    /// Per part of an output: 1, and each regressor column's `theta_k` (the torques').
+    weights: &'a [f64],
+    /// The program's scratch space, reused between calls (an evaluation is never re-entered).
+    scratch: std::cell::RefCell<Scratch>,
 }
 
 impl FreeRows<'_> {
@@ -138,22 +132,20 @@ impl FreeRows<'_> {
     /// matrix, in the order of the program's free coordinates.
     fn eval(&self, st: &State) -> (Vec<f64>, DMatrix<f64>) {
         let p = self.program;
-        let (n, parts) = (p.free.len(), p.parts);
-        let mut scratch = self.scratch.borrow_mut();
-        let (registers, y) = &mut *scratch;
-        y.resize(p.program.outputs(), 0.0);
-        p.program.run(&self.constants, (&st.q, &st.qd, &st.qdd), registers, y);
-        let value = |o: usize| -> f64 { self.weights.iter().zip(&y[o * parts..]).map(|(w, v)| w * v).sum() };
-        let r = (0..n).map(value).collect();
+        let n = p.free.len();
+        let mut r = Vec::with_capacity(p.program.outputs());
+        let state = (&st.q[..], &st.qd[..], &st.qdd[..]);
+        p.program.run_weighted(&self.constants, state, self.weights, &mut self.scratch.borrow_mut(), &mut r);
+        // After the torques, the mass matrix's upper triangle row by row.
         let mut mass = DMatrix::zeros(n, n);
-        let mut o = n;
+        let mut upper = r[n..].iter();
         for a in 0..n {
             for b in a..n {
-                mass[(a, b)] = value(o);
-                mass[(b, a)] = mass[(a, b)];
-                o += 1;
+                let v = upper.next().copied().unwrap_or(0.0);
+                (mass[(a, b)], mass[(b, a)]) = (v, v);
             }
         }
+        r.truncate(n);
         (r, mass)
     }
 }

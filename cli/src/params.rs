@@ -29,7 +29,7 @@ use gyrodyn_deriver::eval::State;
 use gyrodyn_deriver::poly::Poly;
 use gyrodyn_deriver::regressor::Regressor;
 use gyrodyn_deriver::yaml::{Node, Value};
-use gyrodyn_emit::tape::Program;
+use gyrodyn_emit::tape::{Program, Scratch};
 use std::path::Path;
 
 /// How far (a factor either way) a `parameters:` override may be from the spec's value before it
@@ -339,15 +339,14 @@ pub struct Torques {
     /// Per part of an equation: 1, and with overrides each regressor column's `theta_k` (the
     /// params file's where it sets one).
     weights: Vec<f64>,
-    /// The program's registers and outputs, reused between calls (an evaluation is never
-    /// re-entered).
-    scratch: std::cell::RefCell<(Vec<f64>, Vec<f64>)>,
+    /// The program's scratch space, reused between calls (an evaluation is never re-entered).
+    scratch: std::cell::RefCell<Scratch>,
 }
 
-/// The compiled torques: per coordinate `parts` polynomials (1, or the regressor's `Y0, Y1, ...`).
+/// The compiled torques: per coordinate one polynomial, or the regressor's `Y0, Y1, ...` (as many
+/// as [`Torques::weights`]).
 struct Compiled {
     program: Program,
-    parts: usize,
     coords: usize,
     /// With overrides: the regressor form (its columns' `theta_k` for each design's values).
     regressor: Option<Regressor>,
@@ -378,14 +377,14 @@ impl Torques {
     /// Prepares the evaluation of `out`'s torques with `r` applied.
     pub fn new(out: &Output, r: &Resolved) -> Torques {
         let m = &out.derivation.model;
-        let (polys, parts, regressor) = if r.groups.is_empty() {
-            (out.derivation.tau.clone(), 1, None)
+        let (polys, regressor) = if r.groups.is_empty() {
+            (out.derivation.tau.clone(), None)
         } else {
             let reg = Regressor::new(m, &out.equations);
             let polys: Vec<Poly> = (0..reg.equations()).flat_map(|i| reg.equation_polys(i)).collect();
-            (polys, reg.columns.len() + 1, Some(reg))
+            (polys, Some(reg))
         };
-        let compiled = Compiled { program: Program::new(&polys), parts, coords: m.coords.len(), regressor };
+        let compiled = Compiled { program: Program::new(&polys), coords: m.coords.len(), regressor };
         Torques::bound(std::sync::Arc::new(compiled), r)
     }
 
@@ -412,10 +411,15 @@ impl Torques {
         Torques { constants: compiled.program.constants(&r.values), compiled, weights, scratch: Default::default() }
     }
 
-    /// With a params file that sets groups, the value of every regressor column's `theta_k`
-    /// (the file's where it sets one); `None` for the plain torques.
-    pub fn theta(&self) -> Option<&[f64]> {
-        self.compiled.regressor.as_ref().map(|_| &self.weights[1..])
+    /// The weight of each part of an equation: `[1]` for the plain torques; with a params file
+    /// that sets groups, 1 and every regressor column's `theta_k` (the file's where it sets one).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// The regressor form the torques are evaluated in, when a params file sets groups.
+    pub fn regressor(&self) -> Option<&Regressor> {
+        self.compiled.regressor.as_ref()
     }
 
     /// `tau` at a state; fails when a state vector's length is not the number of coordinates.
@@ -426,10 +430,9 @@ impl Torques {
                 return Err(format!("{name} has {} entries, the model has {} coordinates", v.len(), c.coords));
             }
         }
-        let mut scratch = self.scratch.borrow_mut();
-        let (registers, y) = &mut *scratch;
-        y.resize(c.program.outputs(), 0.0);
-        c.program.run(&self.constants, (&s.q, &s.qd, &s.qdd), registers, y);
-        Ok((0..c.coords).map(|i| self.weights.iter().zip(&y[i * c.parts..]).map(|(w, v)| w * v).sum()).collect())
+        let mut tau = Vec::with_capacity(c.coords);
+        let state = (&s.q[..], &s.qd[..], &s.qdd[..]);
+        c.program.run_weighted(&self.constants, state, &self.weights, &mut self.scratch.borrow_mut(), &mut tau);
+        Ok(tau)
     }
 }

@@ -688,7 +688,7 @@ pub fn replay(
         for n in control.notes(spec_out) {
             eprintln!("{n}");
         }
-        let program = crate::free::FreeProgram::new(spec_out, &free_idx, !resolved.groups.is_empty());
+        let program = crate::free::FreeProgram::new(spec_out, &free_idx, &torques);
         let rows = program.bind(&resolved.values, &torques);
         let dynamics = (&torques, &rows);
         for n in crate::free::integrate(&mut mo, &free_idx, dynamics, m, &table.file, run.stops, &control)?.notes {

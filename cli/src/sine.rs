@@ -24,9 +24,7 @@ fn parse(arg: &str) -> Result<Sine, Failure> {
     };
     let (name, rest) = arg.split_once('=').ok_or_else(|| bad("no `=`"))?;
     let name = name.trim();
-    let ok_name = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    if !ok_name {
+    if !gyrodyn_deriver::spec::is_identifier(name) {
         return Err(bad(&format!("`{name}` is not a coordinate name")));
     }
     let nums: Vec<&str> = rest.split(',').map(str::trim).collect();

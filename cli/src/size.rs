@@ -414,7 +414,7 @@ pub fn size(out: &Output, a: &SizeArgs) -> Result<String, Failure> {
     let mut outcomes = Vec::with_capacity(rows.len());
     // The torques and the free rows compiled once; each design binds its values.
     let compiled = Torques::new(out, &base);
-    let program = FreeProgram::new(out, &free, !base.groups.is_empty());
+    let program = FreeProgram::new(out, &free, &compiled);
     for (row, values) in rows.iter().zip(values) {
         // Each design's laws see its own parameter values and gains.
         let gains: Vec<Option<f64>> = (0..laws.gains())
@@ -703,7 +703,8 @@ fn head_outcome(
     let mut g: Vec<f64> = window.iter().map(|&i| tau[p][i] - tau_stopped[p][i]).collect();
     // A difference at rounding level is no gyroscopic torque (one about the gimbal's own axis,
     // say): zero, not 1e-17 N m with a fit to its noise.
-    let scale = rms(window.iter().map(|&i| tau[p][i])).max(rms(window.iter().map(|&i| tau_stopped[p][i])));
+    let torque_rms = rms(window.iter().map(|&i| tau[p][i]));
+    let scale = torque_rms.max(rms(window.iter().map(|&i| tau_stopped[p][i])));
     if rms(g.iter().copied()) <= ROUNDING * scale {
         g.iter_mut().for_each(|x| *x = 0.0);
     }
@@ -718,10 +719,10 @@ fn head_outcome(
     };
     let qd: Vec<f64> = window.iter().map(|&i| spun.qd[p][i]).collect();
     HeadOutcome {
-        torque_rms: rms(window.iter().map(|&i| tau[p][i])),
+        torque_rms,
         gyro_rms,
-        damping: clean(f.damping, &rates),
-        inertia: clean(f.inertia, &accelerations),
+        damping: clean(f.damping, rates),
+        inertia: clean(f.inertia, accelerations),
         unexplained: f.unexplained.map(|u| if u.sqrt() * gyro_rms <= floor { 0.0 } else { u }),
         power: g.iter().zip(&qd).map(|(g, v)| g * v).sum::<f64>() / g.len() as f64,
     }

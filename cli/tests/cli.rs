@@ -983,18 +983,7 @@ fn a_stops_hold_is_resolved_within_the_step() {
         let sine = gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--duration", "4", "--rate", rate]);
         assert!(sine.status.success(), "{}", stderr(&sine));
         let motion = tmp(&format!("hold-{rate}.csv"), &stdout(&sine));
-        let o = gyrodyn(&[
-            "replay",
-            "specs/single_gyro.yaml",
-            "--motion",
-            &s(&motion),
-            "--derivatives",
-            "none",
-            "--free",
-            "alpha",
-            "--stops",
-            "--with-states",
-        ]);
+        let o = replay_single_gyro_free(&motion, &["--stops", "--with-states"]);
         assert!(o.status.success(), "{}", stderr(&o));
         let csv = Csv::parse(&stdout(&o));
         let held = stderr(&o).split("held there ").nth(1).unwrap().split(" s").next().unwrap().to_string();
@@ -1124,6 +1113,13 @@ fn replay_free_applies_a_params_files_groups_as_its_parameters() {
     assert!(moved > 1e-3 * peak, "the group changes the motion: {moved:e} of {peak}");
 }
 
+/// `replay specs/single_gyro.yaml --motion MOTION --derivatives none --free alpha EXTRA`.
+fn replay_single_gyro_free(motion: &Path, extra: &[&str]) -> std::process::Output {
+    let m = s(motion);
+    let args = ["replay", "specs/single_gyro.yaml", "--motion", &m, "--derivatives", "none", "--free", "alpha"];
+    gyrodyn(&[&args[..], extra].concat())
+}
+
 /// A rate spike in the motion file (1e19 rad/s at one sample) throws the free cage beyond any
 /// rate: refused, the message pointing at the motion file's rates near that time as well as at an
 /// unstable spec.
@@ -1138,16 +1134,7 @@ fn replay_free_names_a_motion_spike_among_the_causes_of_a_divergence() {
         text += &(cells.join(",") + "\n");
     }
     let motion = tmp("free-spike.csv", &text);
-    let o = gyrodyn(&[
-        "replay",
-        "specs/single_gyro.yaml",
-        "--motion",
-        &s(&motion),
-        "--derivatives",
-        "none",
-        "--free",
-        "alpha",
-    ]);
+    let o = replay_single_gyro_free(&motion, &[]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("the free motion diverged"), "{}", stderr(&o));
     assert!(stderr(&o).contains("the motion file's rates near this time: a spike?"), "{}", stderr(&o));

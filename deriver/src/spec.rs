@@ -338,7 +338,8 @@ fn unit_in_value_help(s: &str, path: &str, units: &UnitSystem) -> Option<String>
     })
 }
 
-fn is_identifier(s: &str) -> bool {
+/// Whether `s` is a name a spec may give: a letter or `_`, then letters, digits and `_`.
+pub fn is_identifier(s: &str) -> bool {
     let mut c = s.chars();
     matches!(c.next(), Some(ch) if ch.is_ascii_alphabetic() || ch == '_')
         && c.all(|ch| ch.is_ascii_alphanumeric() || ch == '_')

@@ -170,6 +170,36 @@ pub fn free_rows(equations: &[Vec<Poly>], free: &[usize]) -> Vec<Poly> {
     polys
 }
 
+/// Scratch space for [`Program::run_weighted`], reused between calls: the registers and the
+/// polynomials' values.
+#[derive(Clone, Debug, Default)]
+pub struct Scratch {
+    registers: Vec<f64>,
+    values: Vec<f64>,
+}
+
+impl Program {
+    /// [`Program::run`], then into `out` each output `o` as the weighted sum of its parts,
+    /// `sum_p weights[p] * poly[o * weights.len() + p]` (one weight of 1: the polynomials
+    /// themselves; a regressor form's `1, theta_1, ...`: `Y0 + sum_k theta_k Y_k`).
+    pub fn run_weighted(
+        &self,
+        constants: &[f64],
+        state: (&[f64], &[f64], &[f64]),
+        weights: &[f64],
+        scratch: &mut Scratch,
+        out: &mut Vec<f64>,
+    ) {
+        let Scratch { registers, values } = scratch;
+        values.resize(self.outputs(), 0.0);
+        self.run(constants, state, registers, values);
+        out.clear();
+        out.extend(
+            values.chunks(weights.len().max(1)).map(|parts| weights.iter().zip(parts).map(|(w, v)| w * v).sum::<f64>()),
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
