@@ -257,20 +257,45 @@ impl Control {
     pub fn torques(&self, st: &State, saturate: bool) -> Result<Vec<f64>, String> {
         let mut t = vec![0.0; st.q.len()];
         for law in &self.laws {
-            let v = law.poly.eval(&|x: Var| match x.kind() {
-                VarKind::Pos => st.q[x.index()],
-                VarKind::Vel => st.qd[x.index()],
-                _ => gyrodyn_deriver::eval::constant_value(&self.values, x),
-            });
-            if !v.is_finite() {
-                return Err(format!("the control law `{}` is not finite ({v})", law.text));
-            }
+            let v = self.unsaturated(law, st)?;
             t[law.coord] = match law.limit {
                 Some(l) if saturate => v.clamp(-l, l),
                 _ => v,
             };
         }
         Ok(t)
+    }
+
+    /// Where each saturating law stands at `st`: −1 at its lower limit, 0 inside its band, +1 at
+    /// its upper limit (laws without a limit left out). Its torque is smooth while this stays the
+    /// same and has a kink where it changes, which the free integration locates.
+    pub fn regimes(&self, st: &State) -> Result<Vec<i8>, String> {
+        let mut r = Vec::new();
+        for law in &self.laws {
+            let Some(l) = law.limit else { continue };
+            let v = self.unsaturated(law, st)?;
+            r.push(if v > l {
+                1
+            } else if v < -l {
+                -1
+            } else {
+                0
+            });
+        }
+        Ok(r)
+    }
+
+    /// `law`'s torque at `st` before its saturation; an error if it is not finite.
+    fn unsaturated(&self, law: &Law, st: &State) -> Result<f64, String> {
+        let v = law.poly.eval(&|x: Var| match x.kind() {
+            VarKind::Pos => st.q[x.index()],
+            VarKind::Vel => st.qd[x.index()],
+            _ => gyrodyn_deriver::eval::constant_value(&self.values, x),
+        });
+        if !v.is_finite() {
+            return Err(format!("the control law `{}` is not finite ({v})", law.text));
+        }
+        Ok(v)
     }
 
     /// One line per law for stderr: what drives which coordinate; and one for the gains.

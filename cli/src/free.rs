@@ -85,6 +85,11 @@ pub const BOUNCE_REST_S: f64 = 1e-3;
 /// comes to rest at its stop (bounces that fast are a coordinate at rest to the step's resolution).
 pub const MAX_BOUNCES_PER_STEP: usize = 64;
 
+/// With `--control-limit`, the most kinks (a law entering or leaving its limit) one integration
+/// step locates: beyond, the rest of the step is integrated across them (a law chattering at its
+/// limit faster than the step).
+pub const MAX_KINKS_PER_STEP: usize = 8;
+
 /// How far beyond a limit (rad or m) a `--start` may be and still be taken as at it, with a note:
 /// a typed value's rounding (0.5236 for a 30 degree stop, 0.52359878 rad).
 pub const START_ROUNDING: f64 = 1e-4;
@@ -355,8 +360,9 @@ pub const RADAU_TOLERANCE: f64 = 1e-10;
 /// [`RADAU_TOLERANCE`] from it (step doubling; the halves' result is kept). So the start of a
 /// stiff stretch, where the state is not yet on the slow motion the fast decay leads to (the
 /// cage at rest while the head already moves), is resolved, and the rest goes at full steps.
-fn radau_iia(f: &Rates, y: &[f64], w: (f64, f64), h: f64) -> Result<Vec<f64>, String> {
-    radau_checked(f, y, w, h, 0, &linearised_rates(f, w.0, y)?)
+/// A step whose iterations do not settle is halved up to `halvings` times ([`radau_once`]).
+fn radau_iia(f: &Rates, y: &[f64], w: (f64, f64), h: f64, halvings: u32) -> Result<Vec<f64>, String> {
+    radau_checked(f, y, w, h, (0, halvings), &linearised_rates(f, w.0, y)?)
 }
 
 /// [`radau_iia`] from `y` whose rates and Jacobian there are `start` (a step and its first half
@@ -366,34 +372,40 @@ fn radau_checked(
     y: &[f64],
     (wa, wb): (f64, f64),
     h: f64,
-    depth: u32,
+    (depth, halvings): (u32, u32),
     start: &Linearisation,
 ) -> Result<Vec<f64>, String> {
     let wm = 0.5 * (wa + wb);
-    let full = radau_once(f, y, (wa, wb), h, 0, start)?;
-    let first = radau_once(f, y, (wa, wm), 0.5 * h, 0, start)?;
-    let at_first = linearised_rates(f, wm, &first)?;
-    let halves = radau_once(f, &first, (wm, wb), 0.5 * h, 0, &at_first)?;
-    let sizes = floored((0..y.len()).map(|k| y[k].abs().max(halves[k].abs())).collect());
-    let off = (0..y.len()).map(|k| (halves[k] - full[k]).abs() / sizes[k]).fold(0.0, f64::max);
-    if off <= RADAU_TOLERANCE || depth >= 30 {
-        return Ok(halves);
+    let (full, whole) = radau_once(f, y, (wa, wb), h, halvings, start)?;
+    // A step whose iterations did not settle was itself taken as its halves: comparing it with
+    // them would compare a result with itself, so it is judged by its halves instead.
+    if whole || depth >= 30 {
+        let (first, _) = radau_once(f, y, (wa, wm), 0.5 * h, halvings, start)?;
+        let at_first = linearised_rates(f, wm, &first)?;
+        let (halves, _) = radau_once(f, &first, (wm, wb), 0.5 * h, halvings, &at_first)?;
+        let sizes = floored((0..y.len()).map(|k| y[k].abs().max(halves[k].abs())).collect());
+        let off = (0..y.len()).map(|k| (halves[k] - full[k]).abs() / sizes[k]).fold(0.0, f64::max);
+        if off <= RADAU_TOLERANCE || depth >= 30 {
+            return Ok(halves);
+        }
     }
-    let first = radau_checked(f, y, (wa, wm), 0.5 * h, depth + 1, start)?;
-    radau_checked(f, &first, (wm, wb), 0.5 * h, depth + 1, &linearised_rates(f, wm, &first)?)
+    let first = radau_checked(f, y, (wa, wm), 0.5 * h, (depth + 1, halvings), start)?;
+    radau_checked(f, &first, (wm, wb), 0.5 * h, (depth + 1, halvings), &linearised_rates(f, wm, &first)?)
 }
 
 /// The rates at a state and their Jacobian by the state there ([`linearised_rates`]).
 type Linearisation = (Vec<f64>, DMatrix<f64>);
 
-/// `f(w, y)` and its Jacobian by `y`, by forward differences.
+/// `f(w, y)` and its Jacobian by `y`, by one-sided differences, each component moved the way
+/// it is going (so that at a kink of a saturating law, which a step starts just past, the
+/// Jacobian is that of the side the step integrates: across it, the iterations had not settled).
 fn linearised_rates(f: &Rates, w: f64, y: &[f64]) -> Result<Linearisation, String> {
     let n = y.len();
     let f0 = f(w, y)?;
     let mut jac = DMatrix::zeros(n, n);
     let mut yp = y.to_vec();
     for k in 0..n {
-        let e = 1e-7 * y[k].abs().max(1.0);
+        let e = 1e-7 * y[k].abs().max(1.0) * if f0[k] < 0.0 { -1.0 } else { 1.0 };
         yp[k] = y[k] + e;
         let fk = f(w, &yp)?;
         yp[k] = y[k];
@@ -416,15 +428,17 @@ fn floored(mut sizes: Vec<f64>) -> Vec<f64> {
 /// `dy/dt = f(w, y)` from `y` at interval weight `wa` to `wb`: the stages by simplified Newton
 /// iterations on `(I - h A (x) J) dZ = -Z + h (A (x) I) F(Z)`, `f0` and `J` the rates and their
 /// Jacobian at the start (`start`, [`linearised_rates`]). A step whose iterations do not settle (to 1e-12 of each component's size within
-/// [`NEWTON_ITERATIONS`]) is taken as two halves, down to a 1024th.
+/// [`NEWTON_ITERATIONS`]) is taken as two halves, each the same way, at most `halvings` times
+/// deep ([`SETTLE_HALVINGS`] in a run: down to a 1024th). Returns the state at the step's end
+/// and whether the step was taken whole (not as halves).
 fn radau_once(
     f: &Rates,
     y: &[f64],
     (wa, wb): (f64, f64),
     h: f64,
-    depth: u32,
+    halvings: u32,
     start: &Linearisation,
-) -> Result<Vec<f64>, String> {
+) -> Result<(Vec<f64>, bool), String> {
     let (f0, jac) = start;
     let s6 = 6f64.sqrt();
     let c = [(4.0 - s6) / 10.0, (4.0 + s6) / 10.0, 1.0];
@@ -481,22 +495,33 @@ fn radau_once(
         let sc = scales(&z);
         let size = (0..3 * n).map(|m| dz[m].abs() / sc[m % n]).fold(0.0, f64::max);
         if size <= 1e-12 || (iteration > 0 && size <= 1e-9 && size > 0.5 * previous) {
-            return Ok((0..n).map(|k| y[k] + z[2 * n + k]).collect());
+            return Ok(((0..n).map(|k| y[k] + z[2 * n + k]).collect(), true));
         }
         previous = size;
     }
-    if depth >= 10 {
+    if halvings == 0 {
         return Err(format!(
-            "the implicit (Radau IIA) step of {h:.3e} s did not settle even as a 1024th of its step: the free dynamics change too abruptly there (a saturating control law, a stop?)"
+            "the implicit (Radau IIA) step of {h:.3e} s did not settle even as a {}th of its step: the free dynamics change too abruptly there (a stop?)",
+            1u32 << SETTLE_HALVINGS
         ));
     }
     let wm = 0.5 * (wa + wb);
-    let mid = radau_once(f, y, (wa, wm), 0.5 * h, depth + 1, start)?;
-    radau_once(f, &mid, (wm, wb), 0.5 * h, depth + 1, &linearised_rates(f, wm, &mid)?)
+    let (mid, _) = radau_once(f, y, (wa, wm), 0.5 * h, halvings - 1, start)?;
+    let (end, _) = radau_once(f, &mid, (wm, wb), 0.5 * h, halvings - 1, &linearised_rates(f, wm, &mid)?)?;
+    Ok((end, false))
 }
 
 /// The most simplified-Newton iterations of one Radau IIA step before it is halved.
 pub const NEWTON_ITERATIONS: usize = 12;
+
+/// How many times a Radau IIA step whose iterations do not settle is halved before the run is
+/// refused (down to a 1024th of the step).
+pub const SETTLE_HALVINGS: u32 = 10;
+
+/// The same for the trial sub-steps that locate a saturating law's kink: one that does not
+/// settle within these is taken as past the kink (its iterations are across it), at a small
+/// part of the cost of settling it.
+pub const TRIAL_HALVINGS: u32 = 2;
 
 /// The stops of `--free` coordinates (`replay`, `size`).
 #[derive(clap::Args, Clone, Copy, Debug, Default)]
@@ -739,11 +764,10 @@ pub fn integrate(
         let explicit = if rate > 0.0 { MAX_STEP_S.min(step_per_rate(rate, duration) / rate) } else { MAX_STEP_S };
         // Radau IIA where the fastest mode is a decay RK4 would have to resolve (a heavily damped
         // gimbal, a stiff servo): RK4 elsewhere.
-        // Not across a saturating law's kinks: the implicit steps, long and checked only against
-        // their halves, had stepped over them 4e-4 rad/s off each time the law entered its limit
-        // (helper-46); RK4's short steps keep that error smaller (neither locates the kinks).
-        // (Its step is at most MAX_STEP_S, so it is looked for only where that could win.)
-        let candidate = IMPLICIT_GAIN * explicit <= MAX_STEP_S && !control.saturates();
+        // (A saturating law's kinks are located within the step, `advance` below, so its long
+        // steps do not span them. Its step is at most MAX_STEP_S, so it is looked for only where
+        // that could win.)
+        let candidate = IMPLICIT_GAIN * explicit <= MAX_STEP_S;
         let (max_step, implicit) = match candidate.then(|| implicit_step(&lin.system, duration)).flatten() {
             Some(h) if h >= IMPLICIT_GAIN * explicit => (h, true),
             _ => (explicit, false),
@@ -796,13 +820,72 @@ pub fn integrate(
                 Ok::<Vec<f64>, String>(y)
             };
             // The step of this stretch's integrator: RK4, or Radau IIA where the dynamics are stiff.
-            let advance = |y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>]| {
+            // (Radau IIA's steps that do not settle halved up to `halvings` times.)
+            let smooth_within = |y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>], halvings: u32| {
                 if implicit {
                     let rate = |wt: f64, y: &[f64]| deriv(i, wt, y, held);
-                    radau_iia(&rate, y, (w.0, w.2), dt)
+                    radau_iia(&rate, y, (w.0, w.2), dt, halvings)
                 } else {
                     rk4(y, w, dt, held)
                 }
+            };
+            let smooth = |y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>]| {
+                smooth_within(y, w, dt, held, SETTLE_HALVINGS)
+            };
+            // Each law's saturation (`Control::regimes`) at weight `w` with free state `y`.
+            let regimes = |w: f64, y: &[f64], held: &[Option<f64>]| {
+                let (q, qd, qdd) = at(i, w, y, held);
+                control.regimes(&State { q, qd, qdd })
+            };
+            // The step, integrated up to each kink of a saturating law it crosses in turn (where a
+            // law enters or leaves its limit, found by bisection on sub-steps) and on from just
+            // past it, so that no step spans a kink: across one, RK4 and Radau IIA lose their
+            // order (RK4 had been 1e-4 rad/s off at each kink).
+            let advance = |y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>]| {
+                if !control.saturates() {
+                    return smooth(y, w, dt, held);
+                }
+                let (mut y, mut wa, mut left, mut mid) = (y.to_vec(), w.0, dt, w.1);
+                for _ in 0..MAX_KINKS_PER_STEP {
+                    let before = regimes(wa, &y, held)?;
+                    // A step that does not settle (Radau IIA's iterations across a kink, where
+                    // its Jacobian is the other side's) may have a kink within it too.
+                    let failure = match smooth(&y, (wa, mid, w.2), left, held) {
+                        Ok(end) if regimes(w.2, &end, held)? == before => return Ok(end),
+                        Ok(_) => None,
+                        Err(e) => Some(e),
+                    };
+                    let part = |f: f64, halvings: u32| {
+                        let wf = wa + f * (w.2 - wa);
+                        smooth_within(&y, (wa, 0.5 * (wa + wf), wf), f * left, held, halvings)
+                    };
+                    // Where the first sub-step ends past a kink (or does not settle within
+                    // `halvings`), and the state there.
+                    let locate = |halvings: u32| {
+                        let f = bisect(|f| match part(f, halvings) {
+                            Ok(yf) => Ok::<bool, String>(regimes(wa + f * (w.2 - wa), &yf, held)? != before),
+                            Err(_) => Ok(true),
+                        })?;
+                        let past = part(f, SETTLE_HALVINGS)?;
+                        Ok::<_, String>((f, regimes(wa + f * (w.2 - wa), &past, held)? != before, past))
+                    };
+                    // Trial sub-steps that are not let settle are the cheap search; where one
+                    // before the kink needs more halvings than a trial's (a law's band narrower
+                    // than the Jacobian's differences), the search is made again with them.
+                    let (mut f, mut kink, mut past) = locate(TRIAL_HALVINGS)?;
+                    if !kink && failure.is_some() {
+                        (f, kink, past) = locate(SETTLE_HALVINGS)?;
+                    }
+                    if let Some(e) = failure
+                        && !kink
+                    {
+                        // Not a kink: the step fails on its own.
+                        return Err(e);
+                    }
+                    (y, wa, left) = (past, wa + f * (w.2 - wa), left * (1.0 - f));
+                    mid = 0.5 * (wa + w.2);
+                }
+                smooth(&y, (wa, mid, w.2), left, held)
             };
             // The sub-step (RK4 or Radau IIA, as the stretch's steps) from `y` at weight `wa` over
             // the fraction `f` of `left` s.

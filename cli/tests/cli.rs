@@ -1281,7 +1281,8 @@ fn free_starts_at_a_rounded_limit_wheels_without_stops_and_long_motions_are_repo
 /// had needed 20 M steps, 64 s, for the first and refused the second), and follows the closed
 /// form of the overdamped oscillator `a5 alpha'' + b alpha' + k (alpha - alpha_0) = 0` from
 /// `--start alpha=0.2` with the head still: the fast mode gone at once, the slow one creeping
-/// back at `k / b` per second.
+/// back at `k / b` per second. And a stiff servo saturating at its limit follows its closed form
+/// piece by piece (the kinks located within the steps).
 #[test]
 fn a_heavily_damped_cage_is_integrated_implicitly_and_follows_the_closed_form() {
     let spec = "specs/passive_gimbal.yaml";
@@ -1311,11 +1312,74 @@ fn a_heavily_damped_cage_is_integrated_implicitly_and_follows_the_closed_form() 
         }
         assert!(worst < 1e-10, "b_alpha {b}: {worst:e} rad off the closed form");
     }
-    // A saturating law is left to RK4 (Radau's long steps had stepped over its kinks 4e-4 rad/s
-    // off at each entry into the limit).
+    // A stiff servo saturating at a motor's limit: `u = clamp(-c alpha', ±L)` with c = 1 N m s/rad
+    // and L = 0.002 N m, from 0.2 rad at rest. Its closed form, piece by piece: overdamped
+    // (damping b + c) until `-c alpha'` reaches L, microseconds in; saturated (damping b, a
+    // constant torque L: a damped oscillation about L / k) until the rate comes back up to
+    // -L / c near its turnaround; overdamped again from there, creeping back to rest. The kinks
+    // are located by bisection on the closed forms here, within the integration step there
+    // (now 5e-15 rad and 2e-13 rad/s off; the previous build, RK4 across the kinks unlocated,
+    // 8.6e-9 rad and 3.1e-7 rad/s).
+    let (b, c, limit) = (v("b_alpha"), 1.0, 0.002);
+    assert_eq!(rest, 0.0);
+    // From (x0, v0) at t0 under damping `damp` with no torque, or with the constant torque L.
+    let overdamped = |damp: f64, (t0, x0, v0): (f64, f64, f64), t: f64| {
+        let r2 = (-damp - (damp * damp - 4.0 * a5 * k).sqrt()) / (2.0 * a5);
+        let r1 = k / (a5 * r2);
+        let c1 = (v0 - r2 * x0) / (r1 - r2);
+        let c2 = x0 - c1;
+        let (e1, e2) = ((r1 * (t - t0)).exp(), (r2 * (t - t0)).exp());
+        (c1 * e1 + c2 * e2, r1 * c1 * e1 + r2 * c2 * e2)
+    };
+    let saturated = |(t0, x0, v0): (f64, f64, f64), t: f64| {
+        let (sigma, centre) = (b / (2.0 * a5), limit / k);
+        let wd = (k / a5 - sigma * sigma).sqrt();
+        let (ca, cb) = (x0 - centre, (v0 + sigma * (x0 - centre)) / wd);
+        let (e, (sn, cs)) = ((-sigma * (t - t0)).exp(), (wd * (t - t0)).sin_cos());
+        (centre + e * (ca * cs + cb * sn), e * ((-sigma * ca + wd * cb) * cs + (-sigma * cb - wd * ca) * sn))
+    };
+    // The first time after t0 (on a 1 us grid, then by bisection) where `g` changes sign.
+    let root = |g: &dyn Fn(f64) -> f64, t0: f64| {
+        let mut a = t0;
+        while g(a + 1e-6).signum() == g(t0 + 1e-12).signum() {
+            a += 1e-6;
+            assert!(a < 2.0, "no kink within the motion");
+        }
+        let mut hi = a + 1e-6;
+        for _ in 0..200 {
+            let mid = 0.5 * (a + hi);
+            if g(mid).signum() == g(t0 + 1e-12).signum() { a = mid } else { hi = mid }
+        }
+        hi
+    };
+    let start = (0.0, 0.2, 0.0);
+    let t1 = root(&|t| overdamped(b + c, start, t).1 + limit / c, 0.0);
+    let (x1, v1) = overdamped(b + c, start, t1);
+    let t2 = root(&|t| saturated((t1, x1, v1), t).1 + limit / c, t1);
+    let (x2, v2) = saturated((t1, x1, v1), t2);
+    assert!(t1 < 1e-3 && t2 > 0.05 && t2 < 1.0, "kinks at {t1} s and {t2} s");
+    let closed = |t: f64| {
+        if t <= t1 {
+            overdamped(b + c, start, t)
+        } else if t <= t2 {
+            saturated((t1, x1, v1), t)
+        } else {
+            overdamped(b + c, (t2, x2, v2), t)
+        }
+    };
     let args = ["replay", spec, "--motion", &s(&motion), "--derivatives", "none", "--free", "alpha"];
-    let o = gyrodyn(&[&args[..], &["--control", "alpha=-1*alpha_dot"]].concat());
-    assert!(o.status.success() && stderr(&o).contains("Radau IIA"), "{}", stderr(&o));
-    let o = gyrodyn(&[&args[..], &["--control", "alpha=-1*alpha_dot", "--control-limit", "alpha=0.01"]].concat());
-    assert!(o.status.success() && stderr(&o).contains("RK4 in") && !stderr(&o).contains("Radau"), "{}", stderr(&o));
+    let law = ["--control", "alpha=-1*alpha_dot", "--control-limit", "alpha=0.002", "--start", "alpha=0.2"];
+    let o = gyrodyn(&[&args[..], &law[..], &["--with-states"]].concat());
+    assert!(o.status.success() && stderr(&o).contains("Radau IIA (implicit"), "{}", stderr(&o));
+    let csv = Csv::parse(&stdout(&o));
+    let (mut worst, mut worst_rate) = (0.0f64, 0.0f64);
+    for ((t, a), r) in csv.col("time").into_iter().zip(csv.col("alpha")).zip(csv.col("alpha_dot")) {
+        let (x, xd) = closed(t);
+        worst = worst.max((a - x).abs());
+        worst_rate = worst_rate.max((r - xd).abs());
+    }
+    assert!(
+        worst < 1e-10 && worst_rate < 1e-9,
+        "saturated servo: {worst:e} rad, {worst_rate:e} rad/s off the closed form"
+    );
 }
