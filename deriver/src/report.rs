@@ -106,15 +106,35 @@ fn transform(pr: &Printer, t: &Transform, indent: &str) -> String {
 fn vector(pr: &Printer, v: &Vec3) -> String {
     let parts: Vec<String> = v.iter().map(|p| pr.poly(p)).collect();
     if pr.style == Style::Latex {
+        let parts: Vec<String> = parts.iter().map(|p| latex_cell(p, LATEX_LINE_CHARS)).collect();
         format!("\\begin{{bmatrix}} {} \\end{{bmatrix}}", parts.join(" \\\\ "))
     } else {
         format!("[{}]", parts.join(", "))
     }
 }
 
+/// A matrix entry in LaTeX: as it is when it fits in `width` characters of source, else its sum
+/// broken over lines ([`latex_break`]) in an `aligned` block within the cell, so that a matrix of
+/// long entries (five_gyro's transforms: sums of eight products of four sines and cosines) stays
+/// within the page.
+fn latex_cell(entry: &str, width: usize) -> String {
+    let lines = latex_break(entry, width);
+    if lines.len() == 1 {
+        return entry.to_string();
+    }
+    let rows: Vec<String> =
+        lines.iter().enumerate().map(|(k, l)| if k == 0 { format!("&{l}") } else { format!("&\\quad {l}") }).collect();
+    format!("\\begin{{aligned}}{}\\end{{aligned}}", rows.join(" \\\\ "))
+}
+
 fn matrix_rows(rows: &[Vec<String>], indent: &str, style: Style) -> String {
     if style == Style::Latex {
-        let body: Vec<String> = rows.iter().map(|r| r.join(" & ")).collect();
+        // Each entry within its share of a rendered line (some twice LATEX_LINE_CHARS of
+        // source), at least a term or two, at most a displayed sum's line.
+        let cols = rows.iter().map(Vec::len).max().unwrap_or(1).max(1);
+        let width = (2 * LATEX_LINE_CHARS / cols).clamp(40, LATEX_LINE_CHARS);
+        let body: Vec<String> =
+            rows.iter().map(|r| r.iter().map(|e| latex_cell(e, width)).collect::<Vec<_>>().join(" & ")).collect();
         return format!("\\begin{{bmatrix}} {} \\end{{bmatrix}}", body.join(" \\\\ "));
     }
     let cols = rows.iter().map(|r| r.len()).max().unwrap_or(0);

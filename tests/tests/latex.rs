@@ -363,6 +363,16 @@ fn check_latex(s: &str) -> Result<(), String> {
         if line.len() > 300 && !line.contains("bmatrix") {
             return Err(format!("line {} is {} characters long: a sum not broken", n + 1, line.len()));
         }
+        // A matrix's entries, and the lines of an entry broken within its cell.
+        if let Some(cell) = line
+            .split("\\begin{bmatrix}")
+            .skip(1)
+            .flat_map(|m| m.split('&'))
+            .flat_map(|c| c.split(" \\\\ "))
+            .find(|c| c.len() > 200)
+        {
+            return Err(format!("line {}: a matrix entry of {} characters, not broken: {cell}", n + 1, cell.len()));
+        }
     }
     Ok(())
 }
@@ -425,12 +435,15 @@ fn the_reader_refuses_what_stops_pdflatex() {
     }
     let long = format!("\\[ x = {} \\]", vec!["a"; 200].join(" + "));
     assert!(check_latex(&long).unwrap_err().contains("not broken"));
+    let wide = format!("\\[ T = \\begin{{bmatrix}} {} & 1 \\end{{bmatrix}} \\]", vec!["a"; 200].join(" + "));
+    assert!(check_latex(&wide).unwrap_err().contains("matrix entry"));
     // And accepts the constructs the outputs use.
     for good in [
         "\\section*{a\\_b} \\noindent $\\mathrm{crown\\_unit}$\\par",
         "\\[ K_{\\mathrm{crown\\_unit.cage}}\\ \\text{(rotational)} = \\frac{1}{2} I_{Gxx} \\sin^{2}{\\alpha} \\dot{\\phi}^{2} \\]",
         "\\begin{align}\na &= \\left(b\\right. \\nonumber \\\\\n&\\quad \\left. + c\\right) \\ddot{\\phi}\n\\end{align}\n",
         "\\[ T_{2}^{0} = \\begin{bmatrix} 1 & 0 \\\\ 0 & 1 \\end{bmatrix} \\]",
+        "\\[ T = \\begin{bmatrix} \\begin{aligned}&a \\\\ &\\quad + b\\end{aligned} & 0 \\end{bmatrix} \\]",
         "\\begin{tabular}{ll}\n\\texttt{i} & $x_{H}$ \\\\\n\\end{tabular}\n",
     ] {
         check_latex(good).unwrap_or_else(|e| panic!("`{good}`: {e}"));
