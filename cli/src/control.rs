@@ -12,7 +12,9 @@
 //! `--gain K=V` declares a gain the laws use by name, a parameter of the laws alone (`size` sweeps
 //! it as a spec parameter). `--control-limit alpha=TAU` saturates the law at `±TAU` (a motor's
 //! torque limit). The law is
-//! evaluated at every stage of every integration step; a controlled coordinate's `tau_` column is
+//! evaluated at every stage of every integration step, and a step in which a saturating law
+//! enters or leaves its limit is split there (the kink located by bisection: `free.rs`); a
+//! controlled coordinate's `tau_` column is
 //! then the torque on its joint, the law's plus, while it is held at a stop, the stop's.
 
 use crate::Failure;

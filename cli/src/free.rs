@@ -22,7 +22,10 @@
 //! the rate) and RK4's step would be under a quarter of the implicit one ([`implicit_step`]),
 //! the stretch is integrated by Radau IIA ([`radau_iia`]: order 5, L-stable, its steps checked
 //! against their halves) instead — the decay need not be resolved, while an oscillation (a
-//! stiff spring) still is. The prescribed coordinates
+//! stiff spring) still is. A saturating `--control-limit` law's kinks (where it enters or
+//! leaves its limit) are located within their step by bisection on sub-steps and the step
+//! integrated on from just past each, so that neither integrator steps across one (RK4 had been
+//! 1e-4 rad/s off at each, Radau IIA 4e-4). The prescribed coordinates
 //! are interpolated between the file's samples by cubic Hermite polynomials (positions from
 //! their values and rates, rates from theirs and their accelerations; accelerations linearly).
 //! The free coordinates start at rest at zero (a wheel at its nominal rate), also where a spring's
