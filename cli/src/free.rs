@@ -876,7 +876,7 @@ pub fn integrate(
                     // before the kink needs more halvings than a trial's (a law's band narrower
                     // than the Jacobian's differences), the search is made again with them.
                     let (mut f, mut kink, mut past) = locate(TRIAL_HALVINGS)?;
-                    if !kink && failure.is_some() {
+                    if !kink {
                         (f, kink, past) = locate(SETTLE_HALVINGS)?;
                     }
                     if let Some(e) = failure
