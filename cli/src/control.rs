@@ -45,6 +45,20 @@ pub struct ControlArgs {
     pub gain: Vec<String>,
 }
 
+/// How [`Control::torques`] takes the laws' `--control-limit`s.
+#[derive(Clone, Copy, Debug)]
+pub enum Saturation<'a> {
+    /// Each law saturated at its limit: the torque applied.
+    Clamped,
+    /// Each law's linear part, its limit left out (its gain, for the step size).
+    Linear,
+    /// Each saturating law on one side of its kinks, `sides[k]` for the `k`-th of them (as
+    /// [`Control::regimes`] gives): at its lower or upper limit (−1, +1) or linear (0) whatever
+    /// the state. The smooth branch an implicit step's Jacobian is differenced on: a law's band
+    /// can be narrower than the differences (a high gain, a small limit), which would straddle it.
+    Frozen(&'a [i8]),
+}
+
 /// One law: the free coordinate it drives, its polynomial, its saturation, and its text.
 #[derive(Clone, Debug)]
 struct Law {
@@ -249,21 +263,33 @@ impl Control {
         self.laws.iter().any(|l| l.limit.is_some())
     }
 
+    /// How many laws saturate (have a `--control-limit`).
+    pub fn saturating(&self) -> usize {
+        self.laws.iter().filter(|l| l.limit.is_some()).count()
+    }
+
     /// True when coordinate `c` has a law.
     pub fn drives(&self, c: usize) -> bool {
         self.laws.iter().any(|l| l.coord == c)
     }
 
-    /// The torque the laws apply to each coordinate at `st` (zero where none does), saturated at
-    /// their `--control-limit` when `saturate` (not: the law's linear part, for step sizes).
-    pub fn torques(&self, st: &State, saturate: bool) -> Result<Vec<f64>, String> {
+    /// The torque the laws apply to each coordinate at `st` (zero where none does), their
+    /// `--control-limit`s taken as `saturation` says.
+    pub fn torques(&self, st: &State, saturation: Saturation) -> Result<Vec<f64>, String> {
         let mut t = vec![0.0; st.q.len()];
+        // The saturating laws' positions among them (the order of `regimes`).
+        let mut limited = 0;
         for law in &self.laws {
             let v = self.unsaturated(law, st)?;
-            t[law.coord] = match law.limit {
-                Some(l) if saturate => v.clamp(-l, l),
+            t[law.coord] = match (law.limit, saturation) {
+                (Some(l), Saturation::Clamped) => v.clamp(-l, l),
+                (Some(l), Saturation::Frozen(sides)) => match sides[limited] {
+                    0 => v,
+                    side => f64::from(side) * l,
+                },
                 _ => v,
             };
+            limited += usize::from(law.limit.is_some());
         }
         Ok(t)
     }

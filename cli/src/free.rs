@@ -47,7 +47,7 @@
 //! coordinate comes to rest there at once, as at an inelastic contact.
 
 use crate::Failure;
-use crate::control::Control;
+use crate::control::{Control, Saturation};
 use crate::params::Torques;
 use crate::replay::Motion;
 use gyrodyn_deriver::Output;
@@ -89,8 +89,8 @@ pub const BOUNCE_REST_S: f64 = 1e-3;
 pub const MAX_BOUNCES_PER_STEP: usize = 64;
 
 /// With `--control-limit`, the most kinks (a law entering or leaving its limit) one integration
-/// step locates: beyond, the rest of the step is integrated across them (a law chattering at its
-/// limit faster than the step).
+/// step locates per saturating law: beyond, the rest of the step is integrated across them, with
+/// a warning (a law chattering at its limit faster than the step).
 pub const MAX_KINKS_PER_STEP: usize = 8;
 
 /// How far beyond a limit (rad or m) a `--start` may be and still be taken as at it, with a note:
@@ -170,21 +170,21 @@ impl FreeRows<'_> {
 }
 
 /// The torques the free rows balance: the equations' less what the control laws apply (with
-/// their saturation, or without it for the step size); `rows` computes the free rows of
-/// `torques`.
+/// their saturation, without it for the step size, or on one side of their kinks for a
+/// Jacobian); `rows` computes the free rows of `torques`.
 #[derive(Clone, Copy)]
 struct Net<'a> {
     torques: &'a Torques,
     rows: &'a FreeRows<'a>,
     control: &'a Control,
-    saturate: bool,
+    saturation: Saturation<'a>,
 }
 
 impl Net<'_> {
     fn eval(&self, st: &State) -> Result<Vec<f64>, String> {
         let mut t = self.torques.eval(st)?;
         if !self.control.is_empty() {
-            for (a, c) in t.iter_mut().zip(self.control.torques(st, self.saturate)?) {
+            for (a, c) in t.iter_mut().zip(self.control.torques(st, self.saturation)?) {
                 *a -= c;
             }
         }
@@ -199,7 +199,7 @@ fn row_torques(torques: &Net, free: &[usize], st: &State) -> Result<(Vec<f64>, D
     let (mut r, all) = torques.rows.eval(st);
     let order = &torques.rows.program.free;
     if !torques.control.is_empty() {
-        let law = torques.control.torques(st, torques.saturate)?;
+        let law = torques.control.torques(st, torques.saturation)?;
         for (r, &f) in r.iter_mut().zip(order) {
             *r -= law[f];
         }
@@ -363,15 +363,17 @@ pub const RADAU_TOLERANCE: f64 = 1e-10;
 /// [`RADAU_TOLERANCE`] from it (step doubling; the halves' result is kept). So the start of a
 /// stiff stretch, where the state is not yet on the slow motion the fast decay leads to (the
 /// cage at rest while the head already moves), is resolved, and the rest goes at full steps.
-/// A step whose iterations do not settle is halved up to `halvings` times ([`radau_once`]).
-fn radau_iia(f: &Rates, y: &[f64], w: (f64, f64), h: f64, halvings: u32) -> Result<Vec<f64>, String> {
-    radau_checked(f, y, w, h, (0, halvings), &linearised_rates(f, w.0, y)?)
+/// A step whose iterations do not settle is halved up to [`SETTLE_HALVINGS`] times
+/// ([`radau_once`]). `lin` gives the rates and their Jacobian at a state ([`linearised_rates`] of `f`, or of the
+/// smooth branch of `f` the state is on).
+fn radau_iia(f: &Rates, lin: &Lin, y: &[f64], w: (f64, f64), h: f64) -> Result<Vec<f64>, String> {
+    radau_checked((f, lin), y, w, h, (0, SETTLE_HALVINGS), &lin(w.0, y)?)
 }
 
 /// [`radau_iia`] from `y` whose rates and Jacobian there are `start` (a step and its first half
 /// begin at the same state, and share them).
 fn radau_checked(
-    f: &Rates,
+    (f, lin): (&Rates, &Lin),
     y: &[f64],
     (wa, wb): (f64, f64),
     h: f64,
@@ -379,36 +381,37 @@ fn radau_checked(
     start: &Linearisation,
 ) -> Result<Vec<f64>, String> {
     let wm = 0.5 * (wa + wb);
-    let (full, whole) = radau_once(f, y, (wa, wb), h, halvings, start)?;
+    let (full, whole) = radau_once((f, lin), y, (wa, wb), h, halvings, start)?;
     // A step whose iterations did not settle was itself taken as its halves: comparing it with
     // them would compare a result with itself, so it is judged by its halves instead.
     if whole || depth >= 30 {
-        let (first, _) = radau_once(f, y, (wa, wm), 0.5 * h, halvings, start)?;
-        let at_first = linearised_rates(f, wm, &first)?;
-        let (halves, _) = radau_once(f, &first, (wm, wb), 0.5 * h, halvings, &at_first)?;
+        let (first, _) = radau_once((f, lin), y, (wa, wm), 0.5 * h, halvings, start)?;
+        let at_first = lin(wm, &first)?;
+        let (halves, _) = radau_once((f, lin), &first, (wm, wb), 0.5 * h, halvings, &at_first)?;
         let sizes = floored((0..y.len()).map(|k| y[k].abs().max(halves[k].abs())).collect());
         let off = (0..y.len()).map(|k| (halves[k] - full[k]).abs() / sizes[k]).fold(0.0, f64::max);
         if off <= RADAU_TOLERANCE || depth >= 30 {
             return Ok(halves);
         }
     }
-    let first = radau_checked(f, y, (wa, wm), 0.5 * h, (depth + 1, halvings), start)?;
-    radau_checked(f, &first, (wm, wb), 0.5 * h, (depth + 1, halvings), &linearised_rates(f, wm, &first)?)
+    let first = radau_checked((f, lin), y, (wa, wm), 0.5 * h, (depth + 1, halvings), start)?;
+    radau_checked((f, lin), &first, (wm, wb), 0.5 * h, (depth + 1, halvings), &lin(wm, &first)?)
 }
 
 /// The rates at a state and their Jacobian by the state there ([`linearised_rates`]).
 type Linearisation = (Vec<f64>, DMatrix<f64>);
 
-/// `f(w, y)` and its Jacobian by `y`, by one-sided differences, each component moved the way
-/// it is going (so that at a kink of a saturating law, which a step starts just past, the
-/// Jacobian is that of the side the step integrates: across it, the iterations had not settled).
+/// The [`Linearisation`] at an interval weight and a state.
+type Lin<'a> = dyn Fn(f64, &[f64]) -> Result<Linearisation, String> + 'a;
+
+/// `f(w, y)` and its Jacobian by `y`, by forward differences.
 fn linearised_rates(f: &Rates, w: f64, y: &[f64]) -> Result<Linearisation, String> {
     let n = y.len();
     let f0 = f(w, y)?;
     let mut jac = DMatrix::zeros(n, n);
     let mut yp = y.to_vec();
     for k in 0..n {
-        let e = 1e-7 * y[k].abs().max(1.0) * if f0[k] < 0.0 { -1.0 } else { 1.0 };
+        let e = 1e-7 * y[k].abs().max(1.0);
         yp[k] = y[k] + e;
         let fk = f(w, &yp)?;
         yp[k] = y[k];
@@ -435,7 +438,7 @@ fn floored(mut sizes: Vec<f64>) -> Vec<f64> {
 /// deep ([`SETTLE_HALVINGS`] in a run: down to a 1024th). Returns the state at the step's end
 /// and whether the step was taken whole (not as halves).
 fn radau_once(
-    f: &Rates,
+    (f, lin): (&Rates, &Lin),
     y: &[f64],
     (wa, wb): (f64, f64),
     h: f64,
@@ -504,13 +507,12 @@ fn radau_once(
     }
     if halvings == 0 {
         return Err(format!(
-            "the implicit (Radau IIA) step of {h:.3e} s did not settle even as a {}th of its step: the free dynamics change too abruptly there (a stop?)",
-            1u32 << SETTLE_HALVINGS
+            "the implicit (Radau IIA) step did not settle even {h:.3e} s long: the free dynamics change too abruptly there (a stop, a law chattering at its --control-limit?)"
         ));
     }
     let wm = 0.5 * (wa + wb);
-    let (mid, _) = radau_once(f, y, (wa, wm), 0.5 * h, halvings - 1, start)?;
-    let (end, _) = radau_once(f, &mid, (wm, wb), 0.5 * h, halvings - 1, &linearised_rates(f, wm, &mid)?)?;
+    let (mid, _) = radau_once((f, lin), y, (wa, wm), 0.5 * h, halvings - 1, start)?;
+    let (end, _) = radau_once((f, lin), &mid, (wm, wb), 0.5 * h, halvings - 1, &lin(wm, &mid)?)?;
     Ok((end, false))
 }
 
@@ -521,9 +523,9 @@ pub const NEWTON_ITERATIONS: usize = 12;
 /// refused (down to a 1024th of the step).
 pub const SETTLE_HALVINGS: u32 = 10;
 
-/// The same for the trial sub-steps that locate a saturating law's kink: one that does not
-/// settle within these is taken as past the kink (its iterations are across it), at a small
-/// part of the cost of settling it.
+/// The same for the trial sub-steps that locate a saturating law's kink (each a single step, not
+/// checked against its halves): one that does not settle within these is taken as past the kink
+/// (its iterations are across it), at a small part of the cost of settling it.
 pub const TRIAL_HALVINGS: u32 = 2;
 
 /// The stops of `--free` coordinates (`replay`, `size`).
@@ -602,7 +604,7 @@ pub fn integrate(
     control: &Control,
 ) -> Result<FreeRun, Failure> {
     let stops = stop_args.stops;
-    let torques = &Net { torques, rows, control, saturate: true };
+    let torques = &Net { torques, rows, control, saturation: Saturation::Clamped };
     let fail = |t: f64, e: String| {
         Failure::input(format!("{file}: error: at t = {t} s, while integrating the free coordinates: {e}"))
     };
@@ -682,13 +684,14 @@ pub fn integrate(
     };
     let active = |held: &[Option<f64>]| -> Vec<usize> { (0..nf).filter(|&j| held[j].is_none()).collect() };
     // d/dt of the free state; a held coordinate does not move.
-    let deriv = |i: usize, w: f64, y: &[f64], held: &[Option<f64>]| -> Result<Vec<f64>, String> {
+    // (`deriv_on` with the torques `net`: the laws saturated as `net` says.)
+    let deriv_on = |net: &Net, i: usize, w: f64, y: &[f64], held: &[Option<f64>]| -> Result<Vec<f64>, String> {
         let (q, qd, qdd) = at(i, w, y, held);
         let act = active(held);
         let mut d = vec![0.0; 2 * nf];
         if !act.is_empty() {
             let idx: Vec<usize> = act.iter().map(|&j| free[j]).collect();
-            let a = free_accelerations(torques, &idx, &q, &qd, &qdd)?;
+            let a = free_accelerations(net, &idx, &q, &qd, &qdd)?;
             for (&j, aj) in act.iter().zip(a) {
                 d[j] = qd[free[j]];
                 d[nf + j] = aj;
@@ -696,6 +699,7 @@ pub fn integrate(
         }
         Ok(d)
     };
+    let deriv = |i: usize, w: f64, y: &[f64], held: &[Option<f64>]| deriv_on(torques, i, w, y, held);
     // Releases a held coordinate whose acceleration at rest at its stop, were it free, points
     // back inside its travel.
     let release = |i: usize, w: f64, y: &[f64], held: &mut Vec<Option<f64>>| -> Result<(), String> {
@@ -727,6 +731,8 @@ pub fn integrate(
     let mut stop_torque = vec![0.0f64; nf];
     let mut held_at = vec![vec![false; k]; nf];
     let mut contacts: Vec<Vec<Contact>> = vec![Vec::new(); nf];
+    // Steps (or sub-steps) that crossed kinks beyond MAX_KINKS_PER_STEP, unlocated.
+    let kinks_unlocated = std::cell::Cell::new(0usize);
     let mut applied = vec![vec![0.0; k]; nf];
     for i in 0..k {
         release(i, 0.0, &y, &mut held).map_err(|e| fail(mo.time[i], e))?;
@@ -739,7 +745,7 @@ pub fn integrate(
         }
         if !control.is_empty() {
             let (q, qd, qdd) = at(i, 0.0, &y, &held);
-            let c = control.torques(&State { q, qd, qdd }, true).map_err(|e| fail(mo.time[i], e))?;
+            let c = control.torques(&State { q, qd, qdd }, Saturation::Clamped).map_err(|e| fail(mo.time[i], e))?;
             for (j, &f) in free.iter().enumerate() {
                 applied[j][i] = c[f];
             }
@@ -759,7 +765,7 @@ pub fn integrate(
         // and with any control law unsaturated (its gain inside the band it saturates outside).
         let lin = {
             let (q, qd, qdd) = at(i, 0.0, &y, &held);
-            let linear = Net { saturate: false, ..*torques };
+            let linear = Net { saturation: Saturation::Linear, ..*torques };
             linearise(&linear, free, &q, &qd, &qdd).map_err(|e| fail(mo.time[i], e))?
         };
         let rate = lin.rate;
@@ -823,23 +829,38 @@ pub fn integrate(
                 Ok::<Vec<f64>, String>(y)
             };
             // The step of this stretch's integrator: RK4, or Radau IIA where the dynamics are stiff.
-            // (Radau IIA's steps that do not settle halved up to `halvings` times.)
-            let smooth_within = |y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>], halvings: u32| {
-                if implicit {
-                    let rate = |wt: f64, y: &[f64]| deriv(i, wt, y, held);
-                    radau_iia(&rate, y, (w.0, w.2), dt, halvings)
-                } else {
-                    rk4(y, w, dt, held)
-                }
-            };
-            let smooth = |y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>]| {
-                smooth_within(y, w, dt, held, SETTLE_HALVINGS)
-            };
             // Each law's saturation (`Control::regimes`) at weight `w` with free state `y`.
             let regimes = |w: f64, y: &[f64], held: &[Option<f64>]| {
                 let (q, qd, qdd) = at(i, w, y, held);
                 control.regimes(&State { q, qd, qdd })
             };
+            // (With `trial`, a kink search's trial sub-step: Radau IIA's step taken once, not
+            // checked against its halves, and halved at most TRIAL_HALVINGS times to settle.)
+            let smooth_within = |y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>], trial: bool| {
+                if implicit {
+                    let rate = |wt: f64, y: &[f64]| deriv(i, wt, y, held);
+                    // The Jacobian with each saturating law on the side of its kinks the state
+                    // is on (differences across a narrow band had mixed both sides).
+                    let lin = |wt: f64, y: &[f64]| {
+                        if !control.saturates() {
+                            return linearised_rates(&rate, wt, y);
+                        }
+                        let sides = regimes(wt, y, held)?;
+                        let net = Net { saturation: Saturation::Frozen(&sides), ..*torques };
+                        // (At the state itself the branch's rates are the law's.)
+                        linearised_rates(&|wt: f64, y: &[f64]| deriv_on(&net, i, wt, y, held), wt, y)
+                    };
+                    if trial {
+                        radau_once((&rate, &lin), y, (w.0, w.2), dt, TRIAL_HALVINGS, &lin(w.0, y)?).map(|(y, _)| y)
+                    } else {
+                        radau_iia(&rate, &lin, y, (w.0, w.2), dt)
+                    }
+                } else {
+                    rk4(y, w, dt, held)
+                }
+            };
+            let smooth =
+                |y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>]| smooth_within(y, w, dt, held, false);
             // The step, integrated up to each kink of a saturating law it crosses in turn (where a
             // law enters or leaves its limit, found by bisection on sub-steps) and on from just
             // past it, so that no step spans a kink: across one, RK4 and Radau IIA lose their
@@ -849,7 +870,7 @@ pub fn integrate(
                     return smooth(y, w, dt, held);
                 }
                 let (mut y, mut wa, mut left, mut mid) = (y.to_vec(), w.0, dt, w.1);
-                for _ in 0..MAX_KINKS_PER_STEP {
+                for _ in 0..MAX_KINKS_PER_STEP * control.saturating() {
                     let before = regimes(wa, &y, held)?;
                     // A step that does not settle (Radau IIA's iterations across a kink, where
                     // its Jacobian is the other side's) may have a kink within it too.
@@ -858,26 +879,26 @@ pub fn integrate(
                         Ok(_) => None,
                         Err(e) => Some(e),
                     };
-                    let part = |f: f64, halvings: u32| {
+                    let part = |f: f64, trial: bool| {
                         let wf = wa + f * (w.2 - wa);
-                        smooth_within(&y, (wa, 0.5 * (wa + wf), wf), f * left, held, halvings)
+                        smooth_within(&y, (wa, 0.5 * (wa + wf), wf), f * left, held, trial)
                     };
-                    // Where the first sub-step ends past a kink (or does not settle within
-                    // `halvings`), and the state there.
-                    let locate = |halvings: u32| {
-                        let f = bisect(|f| match part(f, halvings) {
+                    // Where the first sub-step ends past a kink (or does not settle; trial
+                    // sub-steps with `trial`), and the state there.
+                    let locate = |trial: bool| {
+                        let f = bisect(|f| match part(f, trial) {
                             Ok(yf) => Ok::<bool, String>(regimes(wa + f * (w.2 - wa), &yf, held)? != before),
                             Err(_) => Ok(true),
                         })?;
-                        let past = part(f, SETTLE_HALVINGS)?;
+                        let past = part(f, false)?;
                         Ok::<_, String>((f, regimes(wa + f * (w.2 - wa), &past, held)? != before, past))
                     };
                     // Trial sub-steps that are not let settle are the cheap search; where one
                     // before the kink needs more halvings than a trial's (a law's band narrower
                     // than the Jacobian's differences), the search is made again with them.
-                    let (mut f, mut kink, mut past) = locate(TRIAL_HALVINGS)?;
+                    let (mut f, mut kink, mut past) = locate(true)?;
                     if !kink {
-                        (f, kink, past) = locate(SETTLE_HALVINGS)?;
+                        (f, kink, past) = locate(false)?;
                     }
                     if let Some(e) = failure
                         && !kink
@@ -888,7 +909,11 @@ pub fn integrate(
                     (y, wa, left) = (past, wa + f * (w.2 - wa), left * (1.0 - f));
                     mid = 0.5 * (wa + w.2);
                 }
-                smooth(&y, (wa, mid, w.2), left, held)
+                let end = smooth(&y, (wa, mid, w.2), left, held)?;
+                if regimes(w.2, &end, held)? != regimes(wa, &y, held)? {
+                    kinks_unlocated.set(kinks_unlocated.get() + 1);
+                }
+                Ok(end)
             };
             // The sub-step (RK4 or Radau IIA, as the stretch's steps) from `y` at weight `wa` over
             // the fraction `f` of `left` s.
@@ -1029,6 +1054,14 @@ pub fn integrate(
         }
     }
     let mut notes = start_notes;
+    if kinks_unlocated.get() > 0 {
+        notes.push(format!(
+            "warning: --control-limit: {} integration step(s) had more than {} kinks (a law entering or leaving its limit: {MAX_KINKS_PER_STEP} per saturating law), a law chattering at its limit faster than the steps; the first {} of each were located and the rest of the step integrated across the others, less accurately there",
+            kinks_unlocated.get(),
+            MAX_KINKS_PER_STEP * control.saturating(),
+            MAX_KINKS_PER_STEP * control.saturating()
+        ));
+    }
     for (j, &f) in free.iter().enumerate() {
         let c = &m.coords[f];
         mo.q[f] = std::mem::take(&mut out_q[j]);

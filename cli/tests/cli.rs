@@ -1275,6 +1275,31 @@ fn free_starts_at_a_rounded_limit_wheels_without_stops_and_long_motions_are_repo
     assert!(stderr(&o).contains("the motion is too long for this integrator: 1000000 s at steps of"), "{}", stderr(&o));
 }
 
+/// A servo of high gain with a small limit (`-1000*alpha_dot` at 5e-5 N m: a band of 5e-8 rad/s,
+/// narrower than the implicit step's Jacobian differences) under a head motion too small to
+/// saturate it runs as the same law without its limit does: the Jacobian is taken with the law on
+/// the state's side of its kinks (differenced across the band it had mixed both sides, and the
+/// run had failed at t = 0).
+#[test]
+fn a_narrow_saturation_band_does_not_disturb_the_implicit_steps() {
+    let spec = "specs/single_gyro.yaml";
+    let motion = tmp("narrow-band.csv", &stdout(&gyrodyn(&["sine", "--sine", "phi=0.0001,1.2", "--duration", "1"])));
+    let args = ["replay", spec, "--motion", &s(&motion), "--derivatives", "none", "--free", "alpha", "--with-states"];
+    let law = ["--control", "alpha=-1000*alpha_dot"];
+    let limited = gyrodyn(&[&args[..], &law[..], &["--control-limit", "alpha=0.00005"]].concat());
+    assert!(limited.status.success() && stderr(&limited).contains("Radau IIA"), "{}", stderr(&limited));
+    let free = gyrodyn(&[&args[..], &law[..]].concat());
+    assert!(free.status.success(), "{}", stderr(&free));
+    let (a, b) = (Csv::parse(&stdout(&limited)), Csv::parse(&stdout(&free)));
+    // The law's largest torque stays under its limit, so the limit never acts.
+    let peak = b.col("alpha_dot").iter().map(|v| (1000.0 * v).abs()).fold(0.0, f64::max);
+    assert!(peak > 1e-6 && peak < 5e-5, "{peak}");
+    for c in ["alpha", "alpha_dot"] {
+        let off = a.col(c).iter().zip(b.col(c)).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(off <= 1e-15, "{c}: {off:e} from the unlimited law");
+    }
+}
+
 /// A cage so heavily damped that its free decay is over in microseconds (b_alpha 10 and 1e4 N m
 /// s/rad on specs/passive_gimbal.yaml's 8.8e-5 kg m^2: rates of 1.1e5 and 1.1e8 per second) is
 /// integrated by the implicit Radau IIA at the motion's steps, in a fraction of a second (RK4
