@@ -364,10 +364,10 @@ pub const RADAU_TOLERANCE: f64 = 1e-10;
 /// stiff stretch, where the state is not yet on the slow motion the fast decay leads to (the
 /// cage at rest while the head already moves), is resolved, and the rest goes at full steps.
 /// A step whose iterations do not settle is halved up to [`SETTLE_HALVINGS`] times
-/// ([`radau_once`]). `lin` gives the rates and their Jacobian at a state ([`linearised_rates`] of `f`, or of the
-/// smooth branch of `f` the state is on).
+/// ([`radau_once`]). `lin` gives the rates and their Jacobian at a state ([`linearised_rates`]
+/// of `f`, or of the smooth branch of `f` the state is on).
 fn radau_iia(f: &Rates, lin: &Lin, y: &[f64], w: (f64, f64), h: f64) -> Result<Vec<f64>, String> {
-    radau_checked((f, lin), y, w, h, (0, SETTLE_HALVINGS), &lin(w.0, y)?)
+    radau_checked((f, lin), y, w, h, 0, &lin(w.0, y)?)
 }
 
 /// [`radau_iia`] from `y` whose rates and Jacobian there are `start` (a step and its first half
@@ -377,25 +377,25 @@ fn radau_checked(
     y: &[f64],
     (wa, wb): (f64, f64),
     h: f64,
-    (depth, halvings): (u32, u32),
+    depth: u32,
     start: &Linearisation,
 ) -> Result<Vec<f64>, String> {
     let wm = 0.5 * (wa + wb);
-    let (full, whole) = radau_once((f, lin), y, (wa, wb), h, halvings, start)?;
+    let (full, whole) = radau_once((f, lin), y, (wa, wb), h, SETTLE_HALVINGS, start)?;
     // A step whose iterations did not settle was itself taken as its halves: comparing it with
     // them would compare a result with itself, so it is judged by its halves instead.
     if whole || depth >= 30 {
-        let (first, _) = radau_once((f, lin), y, (wa, wm), 0.5 * h, halvings, start)?;
+        let (first, _) = radau_once((f, lin), y, (wa, wm), 0.5 * h, SETTLE_HALVINGS, start)?;
         let at_first = lin(wm, &first)?;
-        let (halves, _) = radau_once((f, lin), &first, (wm, wb), 0.5 * h, halvings, &at_first)?;
+        let (halves, _) = radau_once((f, lin), &first, (wm, wb), 0.5 * h, SETTLE_HALVINGS, &at_first)?;
         let sizes = floored((0..y.len()).map(|k| y[k].abs().max(halves[k].abs())).collect());
         let off = (0..y.len()).map(|k| (halves[k] - full[k]).abs() / sizes[k]).fold(0.0, f64::max);
         if off <= RADAU_TOLERANCE || depth >= 30 {
             return Ok(halves);
         }
     }
-    let first = radau_checked((f, lin), y, (wa, wm), 0.5 * h, (depth + 1, halvings), start)?;
-    radau_checked((f, lin), &first, (wm, wb), 0.5 * h, (depth + 1, halvings), &lin(wm, &first)?)
+    let first = radau_checked((f, lin), y, (wa, wm), 0.5 * h, depth + 1, start)?;
+    radau_checked((f, lin), &first, (wm, wb), 0.5 * h, depth + 1, &lin(wm, &first)?)
 }
 
 /// The rates at a state and their Jacobian by the state there ([`linearised_rates`]).
@@ -433,10 +433,11 @@ fn floored(mut sizes: Vec<f64>) -> Vec<f64> {
 /// One step of the 3-stage Radau IIA method (order 5, L-stable, stiffly accurate) of `h` s for
 /// `dy/dt = f(w, y)` from `y` at interval weight `wa` to `wb`: the stages by simplified Newton
 /// iterations on `(I - h A (x) J) dZ = -Z + h (A (x) I) F(Z)`, `f0` and `J` the rates and their
-/// Jacobian at the start (`start`, [`linearised_rates`]). A step whose iterations do not settle (to 1e-12 of each component's size within
-/// [`NEWTON_ITERATIONS`]) is taken as two halves, each the same way, at most `halvings` times
-/// deep ([`SETTLE_HALVINGS`] in a run: down to a 1024th). Returns the state at the step's end
-/// and whether the step was taken whole (not as halves).
+/// Jacobian at the start (`start`, [`linearised_rates`]). A step whose iterations do not
+/// settle (to 1e-12 of each component's size within [`NEWTON_ITERATIONS`]) is taken as two
+/// halves, each the same way, at most `halvings` times deep ([`SETTLE_HALVINGS`] in a run: down
+/// to a 1024th; [`TRIAL_HALVINGS`] in a kink search). The halves' Jacobians come from `lin`.
+/// Returns the state at the step's end and whether the step was taken whole (not as halves).
 fn radau_once(
     (f, lin): (&Rates, &Lin),
     y: &[f64],
