@@ -90,7 +90,9 @@ pub const MAX_BOUNCES_PER_STEP: usize = 64;
 
 /// With `--control-limit`, the most kinks (a law entering or leaving its limit) one integration
 /// step locates per saturating law: beyond, the rest of the step is integrated across them, with
-/// a warning (a law chattering at its limit faster than the step).
+/// a warning (a law chattering at its limit faster than the step). Kinks are seen where the
+/// regime differs between the ends of a step or of a part of it: a saturation that begins and
+/// ends within one is not seen at all.
 pub const MAX_KINKS_PER_STEP: usize = 8;
 
 /// How far beyond a limit (rad or m) a `--start` may be and still be taken as at it, with a note:
@@ -1057,7 +1059,7 @@ pub fn integrate(
     let mut notes = start_notes;
     if kinks_unlocated.get() > 0 {
         notes.push(format!(
-            "warning: --control-limit: {} integration step(s) had more than {} kinks (a law entering or leaving its limit: {MAX_KINKS_PER_STEP} per saturating law), a law chattering at its limit faster than the steps; the first {} of each were located and the rest of the step integrated across the others, less accurately there",
+            "warning: --control-limit: {} integration step(s) had more than {} kinks (a law entering or leaving its limit: {MAX_KINKS_PER_STEP} per saturating law), a law chattering at its limit faster than the steps; {} of each were located and the rest of the step integrated across the others, less accurately there",
             kinks_unlocated.get(),
             MAX_KINKS_PER_STEP * control.saturating(),
             MAX_KINKS_PER_STEP * control.saturating()
