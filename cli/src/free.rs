@@ -91,9 +91,16 @@ pub const MAX_BOUNCES_PER_STEP: usize = 64;
 /// With `--control-limit`, the most kinks (a law entering or leaving its limit) one integration
 /// step locates per saturating law: beyond, the rest of the step is integrated across them, with
 /// a warning (a law chattering at its limit faster than the step). Kinks are seen where the
-/// regime differs between the ends of a step or of a part of it: a saturation that begins and
-/// ends within one is not seen at all.
+/// regime differs between the ends of a step or of a part of it, or, in RK4's steps, at one of
+/// [`HIDDEN_PROBES`] points between: a saturation shorter than that is not seen.
 pub const MAX_KINKS_PER_STEP: usize = 8;
+
+/// With `--control-limit`, how many equal parts the regime of each RK4 step (or part of a step
+/// left after a kink) is checked at, on the step's cubic Hermite interpolant, besides its ends:
+/// a saturation that begins and ends within the step is found where it spans one of the points
+/// (an eighth of a step: 0.125 ms at the longest steps). Not in Radau IIA's steps, which step
+/// over a stiff decay their interpolant would overshoot.
+pub const HIDDEN_PROBES: usize = 8;
 
 /// How far beyond a limit (rad or m) a `--start` may be and still be taken as at it, with a note:
 /// a typed value's rounding (0.5236 for a 30 degree stop, 0.52359878 rad).
@@ -868,6 +875,30 @@ pub fn integrate(
             // law enters or leaves its limit, found by bisection on sub-steps) and on from just
             // past it, so that no step spans a kink: across one, RK4 and Radau IIA lose their
             // order (RK4 had been 1e-4 rad/s off at each kink).
+            // Where, on the cubic Hermite interpolant of a part of a step from `y` at weight `wa`
+            // to `end` at `wb` (`left` s, both ends in the regime `before`), the regime
+            // first differs at one of HIDDEN_PROBES points (the fraction of the part), if it does:
+            // a saturation that begins and ends within it.
+            let hidden_saturation =
+                |(y, wa): (&[f64], f64), (end, wb): (&[f64], f64), left: f64, before: &[i8], held: &[Option<f64>]| {
+                    let (d0, d1) = (deriv(i, wa, y, held)?, deriv(i, wb, end, held)?);
+                    for k in 1..HIDDEN_PROBES {
+                        let s = k as f64 / HIDDEN_PROBES as f64;
+                        let (h00, h10, h01, h11) = (
+                            (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s),
+                            s * (1.0 - s) * (1.0 - s),
+                            s * s * (3.0 - 2.0 * s),
+                            s * s * (s - 1.0),
+                        );
+                        let ys: Vec<f64> = (0..y.len())
+                            .map(|c| h00 * y[c] + h10 * left * d0[c] + h01 * end[c] + h11 * left * d1[c])
+                            .collect();
+                        if regimes(wa + s * (wb - wa), &ys, held)? != before {
+                            return Ok::<_, String>(Some(s));
+                        }
+                    }
+                    Ok(None)
+                };
             let advance = |y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>]| {
                 if !control.saturates() {
                     return smooth(y, w, dt, held);
@@ -877,8 +908,26 @@ pub fn integrate(
                     let before = regimes(wa, &y, held)?;
                     // A step that does not settle (Radau IIA's iterations across a kink, where
                     // its Jacobian is the other side's) may have a kink within it too.
+                    // How far into the rest of the step the kink search looks (less where a
+                    // saturation begins and ends within it).
+                    let mut reach = 1.0;
                     let failure = match smooth(&y, (wa, mid, w.2), left, held) {
-                        Ok(end) if regimes(w.2, &end, held)? == before => return Ok(end),
+                        // (Probed in RK4's steps, which resolve the fastest mode, not in Radau
+                        // IIA's, whose interpolant overshoots across a stiff decay they step over.)
+                        Ok(end) if regimes(w.2, &end, held)? == before => {
+                            let probed = if implicit {
+                                None
+                            } else {
+                                hidden_saturation((&y, wa), (&end, w.2), left, &before, held)?
+                            };
+                            match probed {
+                                None => return Ok(end),
+                                Some(s) => {
+                                    reach = s;
+                                    None
+                                }
+                            }
+                        }
                         Ok(_) => None,
                         Err(e) => Some(e),
                     };
@@ -889,10 +938,13 @@ pub fn integrate(
                     // Where the first sub-step ends past a kink (or does not settle; trial
                     // sub-steps with `trial`), and the state there.
                     let locate = |trial: bool| {
-                        let f = bisect(|f| match part(f, trial) {
-                            Ok(yf) => Ok::<bool, String>(regimes(wa + f * (w.2 - wa), &yf, held)? != before),
-                            Err(_) => Ok(true),
-                        })?;
+                        let f = reach
+                            * bisect(|g| match part(g * reach, trial) {
+                                Ok(yf) => {
+                                    Ok::<bool, String>(regimes(wa + g * reach * (w.2 - wa), &yf, held)? != before)
+                                }
+                                Err(_) => Ok(true),
+                            })?;
                         let past = part(f, false)?;
                         Ok::<_, String>((f, regimes(wa + f * (w.2 - wa), &past, held)? != before, past))
                     };
