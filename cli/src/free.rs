@@ -270,6 +270,12 @@ fn bisect<E>(mut pred: impl FnMut(f64) -> Result<bool, E>) -> Result<f64, E> {
     Ok(b)
 }
 
+/// The cubic Hermite basis at `w` in 0..=1: the weights of the start value, start slope (times
+/// the span), end value and end slope (times the span).
+fn hermite_basis(w: f64) -> (f64, f64, f64, f64) {
+    ((1.0 + 2.0 * w) * (1.0 - w) * (1.0 - w), w * (1.0 - w) * (1.0 - w), w * w * (3.0 - 2.0 * w), w * w * (w - 1.0))
+}
+
 /// A small matrix on one line: `[[a, b], [c, d]]`.
 fn compact(a: &DMatrix<f64>) -> String {
     let rows: Vec<String> = (0..a.nrows())
@@ -675,12 +681,7 @@ pub fn integrate(
     let at = |i: usize, w: f64, y: &[f64], held: &[Option<f64>]| -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let j = (i + 1).min(k - 1);
         let span = mo.time[j] - mo.time[i];
-        let (h00, h10, h01, h11) = (
-            (1.0 + 2.0 * w) * (1.0 - w) * (1.0 - w),
-            w * (1.0 - w) * (1.0 - w),
-            w * w * (3.0 - 2.0 * w),
-            w * w * (w - 1.0),
-        );
+        let (h00, h10, h01, h11) = hermite_basis(w);
         let hermite = |v: &Vec<f64>, d: &Vec<f64>| h00 * v[i] + h10 * span * d[i] + h01 * v[j] + h11 * span * d[j];
         let mut q: Vec<f64> = mo.q.iter().zip(&mo.qd).map(|(v, d)| hermite(v, d)).collect();
         let mut qd: Vec<f64> = mo.qd.iter().zip(&mo.qdd).map(|(v, d)| hermite(v, d)).collect();
@@ -884,12 +885,7 @@ pub fn integrate(
                     let (d0, d1) = (deriv(i, wa, y, held)?, deriv(i, wb, end, held)?);
                     for k in 1..HIDDEN_PROBES {
                         let s = k as f64 / HIDDEN_PROBES as f64;
-                        let (h00, h10, h01, h11) = (
-                            (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s),
-                            s * (1.0 - s) * (1.0 - s),
-                            s * s * (3.0 - 2.0 * s),
-                            s * s * (s - 1.0),
-                        );
+                        let (h00, h10, h01, h11) = hermite_basis(s);
                         let ys: Vec<f64> = (0..y.len())
                             .map(|c| h00 * y[c] + h10 * left * d0[c] + h01 * end[c] + h11 * left * d1[c])
                             .collect();
