@@ -260,7 +260,7 @@ impl Control {
     /// True when some law saturates (`--control-limit`): its torque has kinks where it enters and
     /// leaves its limit.
     pub fn saturates(&self) -> bool {
-        self.laws.iter().any(|l| l.limit.is_some())
+        self.saturating() > 0
     }
 
     /// How many laws saturate (have a `--control-limit`).

@@ -18,8 +18,14 @@ struct Sine {
     amplitude: f64,
     /// As typed (Hz), for messages.
     frequency: f64,
-    omega: f64,
     phase: f64,
+}
+
+impl Sine {
+    /// The angular frequency (rad/s).
+    fn omega(&self) -> f64 {
+        2.0 * std::f64::consts::PI * self.frequency
+    }
 }
 
 fn parse(arg: &str) -> Result<Sine, Failure> {
@@ -55,7 +61,7 @@ fn parse(arg: &str) -> Result<Sine, Failure> {
         return Err(bad("the frequency (Hz) must be positive"));
     }
     let phase = if nums.len() == 3 { num(nums[2], "phase")?.to_radians() } else { 0.0 };
-    Ok(Sine { name: name.to_string(), amplitude, frequency, omega: 2.0 * std::f64::consts::PI * frequency, phase })
+    Ok(Sine { name: name.to_string(), amplitude, frequency, phase })
 }
 
 /// The motion file: `time` from 0 to `duration` s at `rate` Hz, and per coordinate the sum of
@@ -114,10 +120,11 @@ pub fn sine(sines: &[String], duration: f64, rate: f64) -> Result<String, Failur
         for (_, ts) in &coords {
             let (mut q, mut qd, mut qdd) = (0.0, 0.0, 0.0);
             for t in ts {
-                let (sn, cs) = (t.omega * time + t.phase).sin_cos();
+                let omega = t.omega();
+                let (sn, cs) = (omega * time + t.phase).sin_cos();
                 q += t.amplitude * sn;
-                qd += t.amplitude * t.omega * cs;
-                qdd -= t.amplitude * t.omega * t.omega * sn;
+                qd += t.amplitude * omega * cs;
+                qdd -= t.amplitude * omega * omega * sn;
             }
             // (`+ 0.0`: no `-0` in the file.)
             let _ = write!(s, ",{:.16e},{:.16e},{:.16e}", q + 0.0, qd + 0.0, qdd + 0.0);
