@@ -1300,6 +1300,83 @@ fn a_narrow_saturation_band_does_not_disturb_the_implicit_steps() {
     }
 }
 
+/// A saturation that begins and ends within one RK4 step is found by the step's interior probes
+/// and located (`HIDDEN_PROBES`). On specs/passive_gimbal.yaml with the head still, the cage
+/// obeys `a5 alpha'' + b alpha' + k alpha = u` whatever the wheel does, so a law in the wheel's
+/// prescribed rate is a torque known in time: `u = clamp(gamma_dot, ±L)` with `gamma_dot` a
+/// parabola in time (interpolated exactly between the motion's samples) whose peak pokes above
+/// L for 0.6 ms in the middle of one 1 ms step, both of the step's ends below it. The closed
+/// form is the oscillator's, piece by piece between the law's four kinks. Measured: 1.4e-8
+/// rad/s off (RK4's own error on the parabola's curvature); with the probes taken out (both
+/// ends of the step unsaturated, so the step was integrated across the saturation) 4.3e-5.
+#[test]
+fn a_saturation_within_one_step_is_found_inside_it() {
+    let spec = "specs/passive_gimbal.yaml";
+    let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
+    let m = &out.derivation.model;
+    let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
+    let (a5, k, b) = (v("I_Gyy") + v("I_Wxx"), v("k_alpha"), v("b_alpha"));
+    assert_eq!(v("alpha_0"), 0.0);
+    // gamma_dot = peak - q (t - tp)^2: above L from tp - half to tp + half, below -L outside
+    // tp ± sqrt((peak + L) / q) (5 ms off the peak).
+    let (limit, q, tp, half, step) = (0.002, 160.0, 0.2505, 0.3e-3, 1e-3);
+    let peak = limit + q * half * half;
+    let mut motion = String::from("time,phi,phi_dot,phi_ddot,gamma,gamma_dot,gamma_ddot\n");
+    for i in 0..=300 {
+        let t = i as f64 * step;
+        let d = t - tp;
+        let (g, gd, gdd) = (peak * d - q * d * d * d / 3.0, peak - q * d * d, -2.0 * q * d);
+        motion.push_str(&format!("{t},0,0,0,{g:e},{gd:e},{gdd:e}\n"));
+    }
+    let motion = tmp("short-saturation.csv", &motion);
+    let args = ["replay", spec, "--motion", &s(&motion), "--derivatives", "none", "--free", "alpha", "--with-states"];
+    let law = ["--control", "alpha=gamma_dot", "--control-limit", "alpha=0.002"];
+    let o = gyrodyn(&[&args[..], &law[..]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("RK4 in 300 steps of at most 0.001 s"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    let (t1, t2) = (tp - half, tp + half);
+    assert_eq!((t1 / step).floor(), (t2 / step).floor(), "the saturation spans a step's end");
+    // The oscillator from (t0, x0, v0) under the torque A + C (t - tp)^2: the parabola's
+    // particular solution plus the damped oscillation that matches the state at t0.
+    let sigma = b / (2.0 * a5);
+    let wd = (k / a5 - sigma * sigma).sqrt();
+    let piece = |(a, c): (f64, f64), (t0, x0, v0): (f64, f64, f64), t: f64| {
+        let p2 = c / k;
+        let p1 = -2.0 * b * p2 / k;
+        let p0 = (a - b * p1 - 2.0 * a5 * p2) / k;
+        let particular = |t: f64| (p0 + p1 * (t - tp) + p2 * (t - tp) * (t - tp), p1 + 2.0 * p2 * (t - tp));
+        let (xp, vp) = particular(t0);
+        let (ca, cb) = (x0 - xp, (v0 - vp + sigma * (x0 - xp)) / wd);
+        let (e, (sn, cs)) = ((-sigma * (t - t0)).exp(), (wd * (t - t0)).sin_cos());
+        let (xp, vp) = particular(t);
+        (xp + e * (ca * cs + cb * sn), vp + e * ((-sigma * ca + wd * cb) * cs + (-sigma * cb - wd * ca) * sn))
+    };
+    let outer = ((peak + limit) / q).sqrt();
+    let (lower, parabola, upper) = ((-limit, 0.0), (peak, -q), (limit, 0.0));
+    let pieces = [(tp - outer, lower), (t1, parabola), (t2, upper), (tp + outer, parabola), (f64::INFINITY, lower)];
+    let mut starts = vec![(0.0, 0.0, 0.0)];
+    for (end, torque) in &pieces[..4] {
+        let (x, xd) = piece(*torque, *starts.last().unwrap(), *end);
+        starts.push((*end, x, xd));
+    }
+    let closed = |t: f64| {
+        let n = pieces.iter().position(|(end, _)| t <= *end).unwrap();
+        piece(pieces[n].1, starts[n], t)
+    };
+    let csv = Csv::parse(&stdout(&o));
+    let (mut worst, mut worst_rate) = (0.0f64, 0.0f64);
+    for ((t, a), r) in csv.col("time").into_iter().zip(csv.col("alpha")).zip(csv.col("alpha_dot")) {
+        let (x, xd) = closed(t);
+        worst = worst.max((a - x).abs());
+        worst_rate = worst_rate.max((r - xd).abs());
+    }
+    assert!(
+        worst < 1e-8 && worst_rate < 1e-7,
+        "a saturation within a step: {worst:e} rad, {worst_rate:e} rad/s off the closed form"
+    );
+}
+
 /// A cage so heavily damped that its free decay is over in microseconds (b_alpha 10 and 1e4 N m
 /// s/rad on specs/passive_gimbal.yaml's 8.8e-5 kg m^2: rates of 1.1e5 and 1.1e8 per second) is
 /// integrated by the implicit Radau IIA at the motion's steps, in a fraction of a second (RK4
