@@ -213,6 +213,11 @@ fn row_torques(torques: &Net, free: &[usize], st: &State) -> Result<(Vec<f64>, D
             *r -= law[f];
         }
     }
+    // Nothing held: the program's own rows and matrix, as they are (the common case, and
+    // allocation-free beyond the program's outputs).
+    if free == &order[..] {
+        return Ok((r, all));
+    }
     // (Every coordinate of `free` is one of the program's: the held ones are left out of its list.)
     let at: Vec<usize> = free.iter().filter_map(|f| order.iter().position(|g| g == f)).collect();
     let mff = DMatrix::from_fn(free.len(), free.len(), |i, j| all[(at[i], at[j])]);
@@ -233,26 +238,27 @@ fn free_rows(
         st.qdd[f] = 0.0;
     }
     let (r, mff) = row_torques(torques, free, st)?;
-    let chol = mff.clone().cholesky().ok_or_else(|| {
-        format!(
+    match mff.cholesky() {
+        Some(chol) => Ok((r, chol)),
+        // (The factorisation consumed the matrix: computed again for the message.)
+        None => Err(format!(
             "the mass matrix of the free coordinates is not positive definite (a params file's groups?): {}",
-            compact(&mff)
-        )
-    })?;
-    Ok((r, chol))
+            compact(&row_torques(torques, free, st)?.1)
+        )),
+    }
 }
 
-/// The accelerations of the free coordinates `free` at `q`, `qd` with the prescribed ones at
-/// `qdd` (its free entries are ignored).
-fn free_accelerations(torques: &Net, free: &[usize], q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<Vec<f64>, String> {
-    let mut st = State { q: q.to_vec(), qd: qd.to_vec(), qdd: qdd.to_vec() };
-    let (r, chol) = free_rows(torques, free, &mut st)?;
-    let rhs = DVector::from_iterator(free.len(), r.iter().map(|v| -v));
-    let x = chol.solve(&rhs);
+/// The accelerations of the free coordinates `free` at the state `st` (its free accelerations
+/// are ignored).
+fn free_accelerations(torques: &Net, free: &[usize], mut st: State) -> Result<Vec<f64>, String> {
+    let (mut r, chol) = free_rows(torques, free, &mut st)?;
+    r.iter_mut().for_each(|v| *v = -*v);
+    let mut x = DVector::from_vec(r);
+    chol.solve_mut(&mut x);
     if x.iter().any(|v| !v.is_finite()) {
         return Err("the free accelerations are not finite (a state or parameter too large for f64)".into());
     }
-    Ok(x.iter().copied().collect())
+    Ok(x.data.into())
 }
 
 /// The smallest fraction `f` of (0, 1] at which `pred` holds, to 52 halvings (`pred(1)` is
@@ -698,15 +704,19 @@ pub fn integrate(
     // (`deriv_on` with the torques `net`: the laws saturated as `net` says.)
     let deriv_on = |net: &Net, i: usize, w: f64, y: &[f64], held: &[Option<f64>]| -> Result<Vec<f64>, String> {
         let (q, qd, qdd) = at(i, w, y, held);
-        let act = active(held);
         let mut d = vec![0.0; 2 * nf];
-        if !act.is_empty() {
-            let idx: Vec<usize> = act.iter().map(|&j| free[j]).collect();
-            let a = free_accelerations(net, &idx, &q, &qd, &qdd)?;
-            for (&j, aj) in act.iter().zip(a) {
-                d[j] = qd[free[j]];
-                d[nf + j] = aj;
-            }
+        // (Nothing held, the usual case: every free coordinate, without a list of them.)
+        let act = if held.iter().all(Option::is_none) { None } else { Some(active(held)) };
+        if act.as_ref().is_some_and(Vec::is_empty) {
+            return Ok(d);
+        }
+        let idx = act.as_ref().map(|act| act.iter().map(|&j| free[j]).collect::<Vec<usize>>());
+        let a = free_accelerations(net, idx.as_deref().unwrap_or(free), State { q, qd, qdd })?;
+        // (A moving coordinate's rate is its state's.)
+        let mut set = |j: usize, aj: f64| (d[j], d[nf + j]) = (y[nf + j], aj);
+        match &act {
+            None => a.into_iter().enumerate().for_each(|(j, aj)| set(j, aj)),
+            Some(act) => act.iter().zip(a).for_each(|(&j, aj)| set(j, aj)),
         }
         Ok(d)
     };
