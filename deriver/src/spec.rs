@@ -1257,6 +1257,16 @@ impl<'a> Cx<'a> {
                 path,
                 format!("coordinate name `{name}` ends in `_dot`/`_ddot`, which is reserved for its derivatives"),
             );
+        } else if name == "time" || name.starts_with("tau_") {
+            // The CSV files `replay`, `eval` and `size` read and write have a `time` column and a
+            // `tau_<coordinate>` column per coordinate, beside one column per coordinate.
+            let column = if name == "time" { "the `time` column" } else { "the torque columns (`tau_<coordinate>`)" };
+            self.err(
+                node.loc,
+                path,
+                format!("coordinate name `{name}` clashes with {column} of the CSV files `replay`, `eval` and `size` read and write"),
+            )
+            .help = Some("those files have a `time` column, one per coordinate and `tau_<coordinate>` ones: rename the coordinate".into());
         }
         // Declared even when refused just above (the file fails anyway), so that its uses do not
         // cascade into "unknown name" errors.
