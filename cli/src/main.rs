@@ -424,7 +424,7 @@ fn is_special(path: &Path) -> bool {
 
 /// True when `a` and `b` name the same file: the same canonical path, or (Unix) the same device
 /// and inode (a hard link).
-fn same_file(a: &Path, b: &Path) -> bool {
+pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
     if comparable(a) == comparable(b) {
         return true;
     }

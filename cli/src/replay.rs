@@ -1384,6 +1384,17 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             a.measured.len()
         )));
     }
+    // A measured file given twice enters the fit twice: its samples doubled, the standard errors
+    // understated by sqrt(2) (as a repeated --coordinate would).
+    for (j, later) in a.measured.iter().enumerate() {
+        if let Some(first) = a.measured[..j].iter().find(|p| crate::same_file(p, later)) {
+            return Err(Failure::input(format!(
+                "error: --measured {} is the same file as --measured {}: each recording enters the fit once (a repeat would double its samples and understate the standard errors)",
+                later.display(),
+                first.display()
+            )));
+        }
+    }
     if !(a.max_lag.is_finite() && a.max_lag >= 0.0) {
         return Err(Failure::input(format!(
             "error: --max-lag must be a non-negative number of seconds (0 trusts the clocks), got {}",

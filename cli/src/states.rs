@@ -85,6 +85,11 @@ pub fn overrides(
         let Some(i) = m.param_index(name) else {
             return Err(Failure::input(format!("error: {flag} `{s}`: {}", no_parameter(out, name))));
         };
+        if let Some((_, first)) = set_index.iter().find(|(j, _)| *j == i) {
+            return Err(Failure::input(format!(
+                "error: {flag} `{s}`: `{name}` is already set by {flag} `{first}`; give each parameter once"
+            )));
+        }
         let v = override_number(flag, s, value)?;
         match crate::params::unit_slip(v, &m.params[i]) {
             Some(UnitSlip::FullTurn) => {

@@ -414,6 +414,10 @@ fn eval_warns_about_set_values_in_other_units() {
         let o = gyrodyn(&["eval", "specs/passive_gimbal.yaml", "--input", &s(&input), "--set", set]);
         assert!(o.status.success() && !stderr(&o).contains("warning"), "{set}: {}", stderr(&o));
     }
+    // One parameter set twice is refused (the last had won silently), naming both.
+    let (code, _, err) = eval_error(row, &["m_H=1", "m_H=2"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--set `m_H=2`: `m_H` is already set by --set `m_H=1`"), "{err}");
     // An angle in degrees: 20 rad for a 20 degree tilt (tilted_mount's tilt is 20 deg).
     let row2 = "theta,theta_dot,theta_ddot,phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0,0,0,0,0,0,0,0,0,0,0,0\n";
     let input = tmp("tilted.csv", row2);

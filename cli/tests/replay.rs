@@ -1095,6 +1095,23 @@ fn torques_too_large_for_f64_and_repeated_equations_are_refused() {
         2,
         &["--coordinate `phi` is given twice"],
     );
+    // The same recording twice, by name or through a symlink (its samples had doubled silently).
+    #[allow(unused_mut)]
+    let mut again = vec![syn.measured.clone()];
+    #[cfg(unix)]
+    {
+        let link = d.join("measured-link.csv");
+        std::os::unix::fs::symlink(&syn.measured, &link).unwrap();
+        again.push(link);
+    }
+    for again in again {
+        let (m, t) = (s(&syn.motion), s(&syn.measured));
+        fails(
+            &["identify", spec, "--motion", &m, "--measured", &t, "--motion", &m, "--measured", &s(&again)],
+            2,
+            &["is the same file as --measured", "each recording enters the fit once"],
+        );
+    }
     // Torques on a clock that never meets the motion's.
     let mut shifted = String::new();
     for (i, l) in std::fs::read_to_string(&syn.measured).unwrap().lines().enumerate() {
