@@ -595,6 +595,35 @@ fn emit_refuses_options_it_would_ignore() {
     assert!(!std::path::Path::new("/tmp/gyrodyn-never-written").exists());
 }
 
+/// `emit --all` refuses a specs directory it would turn into a crate that does not compile, and
+/// writes nothing: no spec at all (an empty lib.rs over the crate's), a file name that is no
+/// module name, two files that make the same module (helper-49: all had been written, exit 0).
+#[test]
+fn emit_all_refuses_specs_that_make_no_crate() {
+    let spec = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap();
+    let cases: [(&[&str], &str); 6] = [
+        (&[], "holds no `*.yaml` spec: nothing to generate"),
+        (&["fn.yaml"], "fn.yaml: its name `fn` cannot be a module of the generated crate"),
+        (&["1abc.yaml"], "1abc.yaml: its name `1abc` cannot be a module"),
+        (&["my spec.yaml"], "my spec.yaml: its name `my spec` cannot be a module"),
+        (&["lib.yaml"], "lib.yaml: its name `lib` is the generated crate's own lib.rs"),
+        (&["a-b.yaml", "a_b.yaml"], "would both be module `a_b` (a_b.rs) of the generated crate"),
+    ];
+    for (n, (names, expected)) in cases.iter().enumerate() {
+        let base = tmp(&format!("emit-all-{n}.txt"), "");
+        let dir = &base.parent().unwrap().join("specs");
+        std::fs::create_dir_all(dir).unwrap();
+        for name in *names {
+            std::fs::write(dir.join(name), &spec).unwrap();
+        }
+        let out = dir.parent().unwrap().join("generated");
+        let o = gyrodyn(&["emit", "--all", "--specs", &s(dir), "--out", &s(&out)]);
+        assert_eq!(o.status.code(), Some(2), "{names:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(expected), "{names:?}: {}", stderr(&o));
+        assert!(!out.exists(), "{names:?}: {} was written", out.display());
+    }
+}
+
 /// A wheel left out of eval's file spins at the spec's nominal rate (as in replay): the same
 /// torques as its columns written out with that rate, and a note; leaving out part of its columns
 /// is still an error, and a coordinate without a nominal rate cannot be left out.

@@ -659,6 +659,25 @@ pub fn emit_file(out: &Output, opts: &Options, preamble: &str, module_doc: &str)
     Ok(text)
 }
 
+/// The module of the generated crate a spec file's stem becomes (`-` as `_`), or why it cannot be
+/// one: not a Rust identifier (`1abc`, `my spec`), a keyword (`fn`), or `lib` (the crate's own
+/// `lib.rs`).
+fn module_name(stem: &str) -> Result<String, String> {
+    let module = stem.replace('-', "_");
+    let identifier = module.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && module.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && module != "_";
+    if !identifier || syn::parse_str::<syn::Ident>(&module).is_err() {
+        return Err(format!(
+            "its name `{stem}` cannot be a module of the generated crate (letters, digits, `_` and `-`, not first a digit, and no Rust keyword): rename the file"
+        ));
+    }
+    if module == "lib" {
+        return Err("its name `lib` is the generated crate's own lib.rs: rename the file".into());
+    }
+    Ok(module)
+}
+
 /// The command that refreshes `generated/`.
 pub const REFRESH_COMMAND: &str = "cargo run --release -p gyrodyn -- emit --all";
 
@@ -671,12 +690,24 @@ pub fn generated_sources(specs_dir: &std::path::Path) -> Result<Vec<(String, Str
         .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
         .collect();
     specs.sort();
+    if specs.is_empty() {
+        return Err(format!(
+            "error: {} holds no `*.yaml` spec: nothing to generate (an empty lib.rs would replace the crate's)",
+            specs_dir.display()
+        ));
+    }
     let limits = gyrodyn_deriver::Limits::default();
     let mut files = Vec::new();
-    let mut mods = Vec::new();
+    let mut mods: Vec<(String, String)> = Vec::new();
     for spec in &specs {
         let stem = spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        let module = stem.replace('-', "_");
+        let module = module_name(&stem).map_err(|why| format!("error: {}: {why}", spec.display()))?;
+        if let Some((_, other)) = mods.iter().find(|(m, _)| *m == module) {
+            return Err(format!(
+                "error: {} and {other} would both be module `{module}` ({module}.rs) of the generated crate: rename one",
+                spec.display()
+            ));
+        }
         let out = gyrodyn_deriver::derive_file(spec, &limits).map_err(|e| format!("{e}"))?;
         let rel = format!("specs/{}", spec.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
         let preamble = format!(
