@@ -426,6 +426,29 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
             m.coords.iter().flat_map(|c| ["", "_dot", "_ddot"].map(|s| format!("{}{s}", c.name))).collect();
         return Err(table.missing_except(&missing, &what, &valid));
     }
+    // A rate column the file seems to mean but misspells (`phi_dott`) is not read, and the rate
+    // is derived instead: said, since other columns are ignored on purpose.
+    if a.derivatives != Method::None {
+        let rates: Vec<String> = m
+            .coords
+            .iter()
+            .filter(|c| table.index(&c.name).is_some())
+            .flat_map(|c| ["_dot", "_ddot"].map(|s| format!("{}{s}", c.name)))
+            .filter(|r| table.index(r).is_none())
+            .collect();
+        for (j, h) in table.headers.iter().enumerate() {
+            let read = m.coords.iter().any(|c| ["", "_dot", "_ddot"].iter().any(|s| *h == format!("{}{s}", c.name)));
+            if table.is_time_column(j) || read {
+                continue;
+            }
+            if let Some(r) = gyrodyn_deriver::diag::suggest(h, rates.iter().map(String::as_str)) {
+                notes.push(format!(
+                    "warning: {file}: column `{h}` is not read (`{r}`, a typo?): `{r}` is derived from the positions by --derivatives {}",
+                    if a.derivatives == Method::Savgol { "savgol" } else { "butterworth" }
+                ));
+            }
+        }
+    }
     notes.extend(coverage_warnings(table, out, a.quiet_gap_s(sample_dt(t)))?);
     // Uniform grid: the file's own samples when uniform to 1 %, else a resampling at the sampling
     // interval (the median step of 40 Hz stamps written to 10 ms would be 30 ms).

@@ -836,6 +836,19 @@ fn bad_motion_files_name_the_row_and_column() {
         2,
         &["nophi.csv:1: error: missing column `phi`", "(the header has `ph`: a typo?)"],
     );
+    // A misspelled rate column is not read when the rates are derived: warned (it had been
+    // ignored silently), the run goes on; a column that looks like no rate is not.
+    let mut text = String::from("time,phi,phi_dott,alpha,notes\n");
+    for i in 0..200 {
+        let t = i as f64 * 0.01;
+        text += &format!("{t},{},{},0,7\n", 0.1 * t.sin(), 0.1 * t.cos());
+    }
+    let p = w("dott.csv", &text);
+    let o = gyrodyn(&["replay", spec, "--motion", &p]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let expected = "dott.csv: column `phi_dott` is not read (`phi_dot`, a typo?): `phi_dot` is derived from the positions by --derivatives butterworth";
+    assert!(stderr(&o).contains(expected), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("`notes`"), "{}", stderr(&o));
     // A column the command reads as itself is never offered as the typo of a missing one.
     let p = w("noddot.csv", "time,phi,phi_dot,phi_ddot,alpha,alpha_dot\n0,0,0,0,0,0\n0.01,0,0,0,0,0\n");
     let o = gyrodyn(&["replay", spec, "--motion", &p, "--derivatives", "none"]);
