@@ -110,6 +110,14 @@ pub const START_ROUNDING: f64 = 1e-4;
 /// explicit integrator at any reasonable cost.
 pub const MAX_STEPS: usize = 20_000_000;
 
+/// Past this many projected integration steps a run says at once, on stderr, that it will take a
+/// while (once per process: `size` runs design after design), rather than only after it ends:
+/// at some 10 us a step, tens of seconds.
+pub const SLOW_STEPS: usize = 2_000_000;
+
+/// Whether this process has said that a run will be slow ([`SLOW_STEPS`]).
+static SLOW_SAID: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 /// The free rows of the equations, compiled ([`Program`]): for each free coordinate `f` its
 /// torque with every free acceleration zero, and its row of the free mass matrix,
 /// `d tau_f / d qdd_g`, as exact polynomials (so the mass matrix is not a difference of torques).
@@ -826,6 +834,13 @@ pub fn integrate(
                 )
             };
             return Err(fail(mo.time[i], why));
+        }
+        if projected > SLOW_STEPS && !SLOW_SAID.swap(true, std::sync::atomic::Ordering::Relaxed) {
+            eprintln!(
+                "warning: from t = {} s the free dynamics' fastest rate is {rate:.3e} per second (a stiff spring or damper, a high --control gain, a law feeding back positively): {} steps of {max_step:.1e} s, about {projected} in all, which take tens of seconds or more; check the free coordinates' stiffness, damping and laws",
+                crate::numbers::plain(mo.time[i]),
+                if implicit { "Radau IIA" } else { "RK4" }
+            );
         }
         let h = span / steps as f64;
         for s in 0..steps {

@@ -1333,6 +1333,40 @@ fn a_narrow_saturation_band_does_not_disturb_the_implicit_steps() {
     }
 }
 
+/// A run that will take long says so at once, before its integration (helper-49: stiff free
+/// dynamics ran for a minute or more with nothing on stderr): a cage spring of 1e6 N m/rad on
+/// specs/passive_gimbal.yaml needs 18 M RK4 steps, about a minute. The test reads the warning
+/// and stops the run.
+#[test]
+fn a_slow_free_run_warns_before_it_integrates() {
+    use std::io::BufRead;
+    let sine = gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--duration", "4"]);
+    let motion = tmp("slow.csv", &stdout(&sine));
+    let p = tmp("slow.yaml", "parameters: {k_alpha: 1e6}\n");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_gyrodyn"))
+        .args(["replay", "specs/passive_gimbal.yaml", "--motion", &s(&motion), "--derivatives", "none"])
+        .args(["--free", "alpha", "--params", &s(&p)])
+        .current_dir(root())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    let mut warning = None;
+    for line in std::io::BufReader::new(child.stderr.take().unwrap()).lines() {
+        let line = line.unwrap();
+        if line.starts_with("warning: from t = 0 s the free dynamics' fastest rate is 1.064e5 per second") {
+            warning = Some((line, started.elapsed()));
+            break;
+        }
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    let (line, after) = warning.expect("no warning of a slow run");
+    assert!(line.contains("RK4 steps of 2.2e-7 s, about 18461726 in all"), "{line}");
+    assert!(after.as_secs_f64() < 20.0, "the warning came after {after:?}");
+}
+
 /// A saturation that begins and ends within one RK4 step is found by the step's interior probes
 /// and located (`HIDDEN_PROBES`). On specs/passive_gimbal.yaml with the head still, the cage
 /// obeys `a5 alpha'' + b alpha' + k alpha = u` whatever the wheel does, so a law in the wheel's
