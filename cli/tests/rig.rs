@@ -660,6 +660,30 @@ fn thesis_data_swapped_sensors_are_warned_about() {
     assert!(!err.contains("exp5-2: sensor1's positions stray"), "{err}");
 }
 
+/// A set in which sensor2 is lost for (nearly) all its rows while it reports elsewhere is warned
+/// about, naming the file (helper-49: exp1-1 A went from 1.3 % to 5.1 % without a word); the
+/// published sets, which lose up to 68 % in bursts, are not.
+#[test]
+fn thesis_data_a_set_without_sensor2_is_warned_about() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let dir = tmpdir("rig-cli", "thesis-set-without-sensor2");
+    for e in ["exp1-1", "exp1-2"] {
+        for f in EXPERIMENT_FILES {
+            let name = f.replace("{}", e);
+            std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
+        }
+    }
+    edit_rows(&dir.join("aurora-exp1-1-raw-a.csv"), |_, cells| cells[7..13].iter_mut().for_each(|c| *c = "nan".into()));
+    let o = rig_identify(&dir, &dir.join("fitted.yaml"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    let expected =
+        "warning: exp1-1: sensor2 (the cage) is lost in 615 of set A's 615 rows (100 %, aurora-exp1-1-raw-a.csv)";
+    assert!(err.contains(expected), "{err}");
+    // exp1-1 B (68 % lost) and exp1-2 B (57 %) as published: no warning.
+    assert_eq!(err.matches("sensor2 (the cage) is lost").count(), 1, "{err}");
+}
+
 /// Rewrites every data line of `path` (the header kept) with `f(line index from 0, cells)`.
 fn edit_rows(path: &Path, mut f: impl FnMut(usize, &mut Vec<String>)) {
     let text = std::fs::read_to_string(path).unwrap();

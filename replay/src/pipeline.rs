@@ -321,6 +321,36 @@ fn check_sensor1_gaps(exp: &Experiment) -> Result<Vec<String>> {
     Ok(warnings)
 }
 
+/// A motion set in which sensor2 (the cage) is lost for more than this share of its rows, while
+/// it reports elsewhere in the recording, is warned about ([`Kinematics::warnings`]): its cage
+/// roll there is little more than the straight line the interpolation draws across the set. Not
+/// refused: the published sets lose up to 68 % of their rows in bursts (exp1-1 B; exp1-2,
+/// exp2-trigger-1 and -2 B 51–60 %) and three of those four predict within 1.1 % at 2 Hz, and a
+/// whole set without sensor2 still predicts exp5 to 1.08 %; but exp1's cages roll by 19–21° in
+/// set A, and exp1-1 A with every sensor2 row of the set lost goes from 1.3 % to 5.1 %
+/// (helper-49). The thesis's exp6 lost 19–33 % of set B (its Table 6.1).
+pub const MAX_SENSOR2_LOST_SHARE: f64 = 0.9;
+
+/// The warnings for sets in which sensor2 is lost for more than [`MAX_SENSOR2_LOST_SHARE`] of the
+/// rows.
+fn sensor2_losses(exp: &Experiment) -> Vec<String> {
+    let mut warnings = Vec::new();
+    for set in [MotionSet::A, MotionSet::B] {
+        let rows = exp.parts[set.part_index()].len();
+        let lost = exp.dropouts(set.part_index()).1;
+        if rows > 0 && lost as f64 > MAX_SENSOR2_LOST_SHARE * rows as f64 {
+            warnings.push(format!(
+                "sensor2 (the cage) is lost in {lost} of set {}'s {rows} rows ({:.0} %, aurora-{}-raw-{}.csv): the cage roll there is interpolated across the gap, and the cage terms of the prediction with it",
+                set.label(),
+                100.0 * lost as f64 / rows as f64,
+                exp.name,
+                crate::rig::AURORA_PARTS[set.part_index()]
+            ));
+        }
+    }
+    warnings
+}
+
 /// Below this travel of sensor1's position (mm) and turn of its angles (degrees), both, the
 /// recording has no motion to replay (the published recordings turn by 25–40°).
 pub const MIN_SENSOR1_TRAVEL_MM: f64 = 1.0;
@@ -369,6 +399,10 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
             sensor2_available = false;
         }
         ch.push(v);
+    }
+    let mut warnings = warnings;
+    if sensor2_available {
+        warnings.extend(sensor2_losses(exp));
     }
     // Uniform grid at the median rate (the Aurora stamps are exact multiples of 25 ms; anything
     // else is linearly resampled).
