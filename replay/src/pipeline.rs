@@ -370,7 +370,7 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         return Err(Error::NotEnoughData(format!("only {n} tracker samples")));
     }
     let dropouts = (a.s1.dropout_rows(0..n), a.s2.dropout_rows(0..n));
-    let warnings = check_sensor1_gaps(exp)?;
+    let mut warnings = check_sensor1_gaps(exp)?;
     // Fill dropouts per channel.
     // Sensor1 is required; a sensor2 that never reported (as in the thesis's exp2-3..exp4-3)
     // leaves the cage signals at zero instead of failing.
@@ -400,7 +400,6 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         }
         ch.push(v);
     }
-    let mut warnings = warnings;
     if sensor2_available {
         warnings.extend(sensor2_losses(exp));
     }
