@@ -469,7 +469,6 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     let phi_dot = derivative(&phi, dt)?;
     let phi_ddot = derivative(&phi_dot, dt)?;
     let circle = fit_circle_about_axis(&nax, &p1, &phi)?;
-    let mut warnings = warnings;
     if circle.rms * 1e3 > MAX_CIRCLE_RMS_MM {
         warnings.push(format!(
             "sensor1's positions stray from a circle about the board axis by {:.1} mm rms (radius {:.0} mm; the published recordings: 2.3-4.2 mm, radius 197-211 mm): is sensor1 the skull's sensor (the s1 and s2 columns swapped?), and is it fixed to the skull?",
