@@ -847,6 +847,44 @@ fn euler_angles_a_full_turn_apart_describe_the_same_motion() {
     assert_eq!(plain.0, shifted.0);
 }
 
+/// A tracker glitch (one sample far off its neighbours, or a value no sample can have) is read
+/// as a dropout, with a warning naming its file and line, and counted with the dropouts (a
+/// position 5 m off had failed the board axis's fit naming no sample; an angle of 5000°, 40°
+/// from its neighbours' branch, had been taken, putting exp1-1 A at 3.9 %). The published recordings have none: their tables are
+/// unchanged (`thesis_data_leave_one_out_meets_the_targets`).
+#[test]
+fn tracker_glitches_are_read_as_dropouts_naming_the_line() {
+    let (code, clean) = identify_damaged("glitch-none", |_| {});
+    assert_eq!(code, Some(0), "{clean}");
+    assert!(!clean.contains("glitch"), "{clean}");
+    let cases: [(usize, &str, &str); 5] = [
+        (
+            4,
+            "5000",
+            "sensor1 (the skull): 1 sample(s) read as dropouts, tracker glitches no motion of the rig makes: aurora-one-raw-a.csv:62 (`s1Tx` is 5000)",
+        ),
+        (3, "5000", "aurora-one-raw-a.csv:62 ("),
+        (3, "1e19", "aurora-one-raw-a.csv:62 (`s1Rx` is 10000000000000000000)"),
+        (4, "-500", "aurora-one-raw-a.csv:62 ("),
+        (
+            10,
+            "1e19",
+            "sensor2 (the cage): 1 sample(s) read as dropouts, tracker glitches no motion of the rig makes: aurora-one-raw-a.csv:62 (`s2Tx` is 10000000000000000000)",
+        ),
+    ];
+    for (column, value, expected) in cases {
+        let (code, err) = identify_damaged(&format!("glitch-{column}-{value}"), |d| {
+            edit_rows(&d.join("aurora-one-raw-a.csv"), |i, c| {
+                if i == 60 {
+                    c[column] = value.into();
+                }
+            })
+        });
+        assert_eq!(code, Some(0), "{err}");
+        assert!(err.contains(expected), "column {column} = {value}: expected `{expected}` in: {err}");
+    }
+}
+
 #[test]
 fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
     // A force value the sensor cannot have (the tracker's dropout marker).

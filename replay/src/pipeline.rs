@@ -371,12 +371,13 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     }
     let dropouts = (a.s1.dropout_rows(0..n), a.s2.dropout_rows(0..n));
     let mut warnings = check_sensor1_gaps(exp)?;
+    // Tracker glitches, read as dropouts when the experiment was loaded.
+    warnings.extend(exp.warnings.iter().cloned());
     // Fill dropouts per channel.
     // Sensor1 is required; a sensor2 that never reported (as in the thesis's exp2-3..exp4-3)
     // leaves the cage signals at zero instead of failing.
     let mut ch: Vec<Vec<f64>> = Vec::with_capacity(12);
-    for (k, (c, name)) in a.s1.channels().into_iter().zip(["s1Rz", "s1Ry", "s1Rx", "s1Tx", "s1Ty", "s1Tz"]).enumerate()
-    {
+    for (k, (c, name)) in a.s1.channels().into_iter().zip(crate::rig::AURORA_COLUMNS[1..7].iter()).enumerate() {
         let mut v = c.clone();
         if k < 3 {
             unwrap_degrees(&mut v);

@@ -7,12 +7,15 @@
 //!   in the tracker's frame; a dropped sample is any |v| > 1e20 (the published files write
 //!   -3.697e28, their README says about -3.7e20); an empty or `nan` field is also a dropout. A
 //!   file without any of the six `s2` columns is a recording in which sensor2 was never
-//!   recognised (the thesis's exp2-3 to exp4-3): sensor2 reads as all dropouts.
+//!   recognised (the thesis's exp2-3 to exp4-3): sensor2 reads as all dropouts. A tracker
+//!   glitch (a sample far off its neighbours, or a value no sample can have: [`GlitchBounds`])
+//!   is read as a dropout when the experiment is loaded, with a warning naming its line.
 //! - ATI, 62.5 Hz: `Time,Fx,Fy,Fz,Mx,My,Mz` in N and N m, zeroed just before recording.
 //!
 //! Columns are found by header name (any order, surrounding spaces ignored). Every error names
 //! the file, the 1-based row (the header is row 1) and the column.
 
+use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
@@ -72,6 +75,8 @@ pub struct AuroraRecord {
     pub s1: SensorTrack,
     /// Sensor 2 (gyroscope cage).
     pub s2: SensorTrack,
+    /// The line of each sample in its file (1 is the header), for messages about a sample.
+    pub line: Vec<usize>,
 }
 
 /// One ATI force/torque recording (N, N m, as recorded: sensor frame, zeroed before recording).
@@ -100,7 +105,8 @@ impl ForceRecord {
     }
 }
 
-const AURORA_COLUMNS: [&str; 13] =
+/// The columns of an Aurora export, in the order read.
+pub(crate) const AURORA_COLUMNS: [&str; 13] =
     ["Time", "s1Rz", "s1Ry", "s1Rx", "s1Tx", "s1Ty", "s1Tz", "s2Rz", "s2Ry", "s2Rx", "s2Tx", "s2Ty", "s2Tz"];
 const ATI_COLUMNS: [&str; 7] = ["Time", "Fx", "Fy", "Fz", "Mx", "My", "Mz"];
 
@@ -130,7 +136,13 @@ fn unreadable(what: &str, e: &csv::Error) -> String {
 /// NaN (a dropout) instead of an error. The names from index `optional_from` on form one
 /// all-or-nothing group: when the header has none of them, their columns come back as NaN (never
 /// reported); when it has only some, the first missing one is an error.
-fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing: bool) -> Result<Vec<Vec<f64>>> {
+/// Also returns the line of each row read.
+fn read_table(
+    path: &Path,
+    names: &[&str],
+    optional_from: usize,
+    lenient_missing: bool,
+) -> Result<(Vec<Vec<f64>>, Vec<usize>)> {
     let bytes = std::fs::read(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
     let mut lines = crate::csv_hints::LineCounter::new(&bytes);
     let mut line = |p: Option<&csv::Position>| p.map_or(0, |p| lines.line_at(p.byte()) as usize);
@@ -173,6 +185,7 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
     }
     let ncols = header.len();
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let mut rows = Vec::new();
     let mut last_time = f64::NEG_INFINITY;
     let mut previous: Option<csv::StringRecord> = None;
     for rec in records {
@@ -234,6 +247,7 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
             };
             cols[k].push(v);
         }
+        rows.push(row);
         previous = Some(rec);
     }
     if cols[0].is_empty() {
@@ -242,24 +256,25 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
     // An absent optional group (a sensor that never reported) reads as all dropouts.
     let n = cols[0].len();
     cols.resize(requested, vec![f64::NAN; n]);
-    Ok(cols)
+    Ok((cols, rows))
 }
 
 /// Reads an NDI Aurora CSV export (see the module documentation).
 pub fn read_aurora(path: impl AsRef<Path>) -> Result<AuroraRecord> {
     let path = path.as_ref();
-    let mut cols = read_table(path, &AURORA_COLUMNS, 7, true)?.into_iter();
+    let (cols, line) = read_table(path, &AURORA_COLUMNS, 7, true)?;
+    let mut cols = cols.into_iter();
     let mut next = || cols.next().unwrap_or_default();
     let time = next();
     let s1 = SensorTrack { rz: next(), ry: next(), rx: next(), tx: next(), ty: next(), tz: next() };
     let s2 = SensorTrack { rz: next(), ry: next(), rx: next(), tx: next(), ty: next(), tz: next() };
-    Ok(AuroraRecord { time, s1, s2 })
+    Ok(AuroraRecord { time, s1, s2, line })
 }
 
 /// Reads an ATI force/torque CSV export (see the module documentation).
 pub fn read_ati(path: impl AsRef<Path>) -> Result<ForceRecord> {
     let path = path.as_ref();
-    let mut cols = read_table(path, &ATI_COLUMNS, ATI_COLUMNS.len(), false)?.into_iter();
+    let mut cols = read_table(path, &ATI_COLUMNS, ATI_COLUMNS.len(), false)?.0.into_iter();
     let mut next = || cols.next().unwrap_or_default();
     Ok(ForceRecord { time: next(), fx: next(), fy: next(), fz: next(), mx: next(), my: next(), mz: next() })
 }
@@ -273,6 +288,7 @@ impl AuroraRecord {
             return Err(Error::InvalidArgument(format!("times overlap: {b} s follows {a} s")));
         }
         self.time.extend(other.time);
+        self.line.extend(other.line);
         for (d, s) in self.s1.channels_mut().into_iter().zip(other.s1.channels()) {
             d.extend_from_slice(s);
         }
@@ -319,6 +335,8 @@ pub struct Experiment {
     pub force: ForceRecord,
     /// The files read, in order.
     pub files: Vec<PathBuf>,
+    /// What loading found and repaired: tracker glitches read as dropouts ([`GlitchBounds`]).
+    pub warnings: Vec<String>,
 }
 
 /// Which motion set.
@@ -401,7 +419,26 @@ impl Experiment {
             force.append(rec).map_err(|e| csv_err(&path, 2, "Time", overlap_message(e, previous.as_deref())))?;
             files.push(path);
         }
-        Ok(Experiment { name: name.to_string(), aurora, parts, force, files })
+        let mut exp = Experiment { name: name.to_string(), aurora, parts, force, files, warnings: Vec::new() };
+        exp.drop_glitches();
+        Ok(exp)
+    }
+
+    /// Reads each sensor's tracker glitches ([`GlitchBounds`]) as dropouts, all six channels of
+    /// the sample, with a warning naming them.
+    fn drop_glitches(&mut self) {
+        let names = |s: usize| -> [&str; 6] { std::array::from_fn(|k| AURORA_COLUMNS[1 + 6 * (s - 1) + k]) };
+        let found = [
+            tracker_glitches(&self.aurora.s1, names(1), SENSOR1_GLITCH),
+            tracker_glitches(&self.aurora.s2, names(2), SENSOR2_GLITCH),
+        ];
+        for (s, glitches) in found.iter().enumerate() {
+            self.warnings.extend(glitch_warning(self, s + 1, glitches));
+            let track = if s == 0 { &mut self.aurora.s1 } else { &mut self.aurora.s2 };
+            for c in track.channels_mut() {
+                glitches.iter().for_each(|g| c[g.0] = f64::NAN);
+            }
+        }
     }
 
     /// Time span `(first, last)` (s, Aurora clock) of a motion set.
@@ -415,6 +452,100 @@ impl Experiment {
         let r = self.parts.get(part).cloned().unwrap_or(0..0);
         (self.aurora.s1.dropout_rows(r.clone()), self.aurora.s2.dropout_rows(r))
     }
+}
+
+/// How far one Aurora sample may stray from the median of its neighbours (the three valid
+/// samples before it and the three after) before it is read as a tracker glitch, a dropout: a
+/// position (mm) and its coil axis's direction (degrees). No motion of the rig does that within
+/// 0.15 s; the published recordings stray by at most 10.5 mm and 5.9° (sensor1) and 66 mm and
+/// 15° (sensor2, by the gimbal motor), so the bounds are 5 and 3 times those, and flag nothing
+/// there. A single sample 5 m off (a tracker glitch typed into exp1-1) had failed the board
+/// axis's fit without naming the sample, and an angle field of 5000° had put set A at 3.9 %.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GlitchBounds {
+    /// The largest distance from the neighbours' median position (mm).
+    pub position_mm: f64,
+    /// The largest angle of the coil axis from the neighbours' median axis (degrees).
+    pub angle_deg: f64,
+}
+
+/// [`GlitchBounds`] of sensor1 (the skull).
+pub const SENSOR1_GLITCH: GlitchBounds = GlitchBounds { position_mm: 50.0, angle_deg: 30.0 };
+/// [`GlitchBounds`] of sensor2 (the cage, noisier by the gimbal motor).
+pub const SENSOR2_GLITCH: GlitchBounds = GlitchBounds { position_mm: 200.0, angle_deg: 45.0 };
+/// Values no Aurora sample of this rig can have, each one a glitch whatever its neighbours: an
+/// Euler angle beyond ±1e5° (the tracker writes them within ±180°; an exporter that unwrapped
+/// them would stay within a few turns on a board turned by tens of degrees, and a full turn more
+/// is the same rotation: `euler_angles_a_full_turn_apart_describe_the_same_motion`) and a position
+/// coordinate beyond ±2000 mm (its field generators measure within about 0.7 m).
+pub const IMPOSSIBLE_ANGLE_DEG: f64 = 1e5;
+/// See [`IMPOSSIBLE_ANGLE_DEG`].
+pub const IMPOSSIBLE_POSITION_MM: f64 = 2000.0;
+
+/// The rows of `track` that are tracker glitches ([`GlitchBounds`], [`IMPOSSIBLE_ANGLE_DEG`]),
+/// with what is wrong with each; dropouts are not looked at.
+fn tracker_glitches(track: &SensorTrack, names: [&str; 6], bounds: GlitchBounds) -> Vec<(usize, String)> {
+    let ch = track.channels();
+    let valid: Vec<usize> = (0..track.len()).filter(|&i| ch.iter().all(|c| !is_dropout(c[i]))).collect();
+    let mut glitches = Vec::new();
+    let mut plausible = Vec::new();
+    for &i in &valid {
+        let impossible =
+            (0..6).find(|&k| ch[k][i].abs() > if k < 3 { IMPOSSIBLE_ANGLE_DEG } else { IMPOSSIBLE_POSITION_MM });
+        match impossible {
+            Some(k) => glitches.push((i, format!("`{}` is {}", names[k], ch[k][i]))),
+            None => plausible.push(i),
+        }
+    }
+    let u: Vec<Vector3<f64>> =
+        plausible.iter().map(|&i| crate::kinematics::sensor_axis(ch[0][i], ch[1][i], ch[2][i])).collect();
+    let p: Vec<Vector3<f64>> = plausible.iter().map(|&i| Vector3::new(ch[3][i], ch[4][i], ch[5][i])).collect();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let m = v.len() / 2;
+        if v.len().is_multiple_of(2) { 0.5 * (v[m - 1] + v[m]) } else { v[m] }
+    };
+    let centre = |x: &[Vector3<f64>], around: &[usize]| {
+        Vector3::from_fn(|r, _| median(around.iter().map(|&j| x[j][r]).collect()))
+    };
+    for k in 0..plausible.len() {
+        let around: Vec<usize> = (k.saturating_sub(3)..k).chain(k + 1..(k + 4).min(plausible.len())).collect();
+        if around.len() < 3 {
+            continue;
+        }
+        let (mp, mu) = (centre(&p, &around), centre(&u, &around));
+        let dist = (p[k] - mp).norm();
+        let angle = if mu.norm() > 0.0 { u[k].dot(&mu.normalize()).clamp(-1.0, 1.0).acos().to_degrees() } else { 0.0 };
+        if dist > bounds.position_mm || angle > bounds.angle_deg {
+            glitches.push((plausible[k], format!("{dist:.0} mm and {angle:.0}° off the median of its neighbours")));
+        }
+    }
+    glitches.sort_by_key(|g| g.0);
+    glitches
+}
+
+/// Sensor `which`'s glitches ([`tracker_glitches`]) in `exp`, as one warning naming each file and
+/// line (the first five), or none.
+fn glitch_warning(exp: &Experiment, which: usize, glitches: &[(usize, String)]) -> Option<String> {
+    let a = &exp.aurora;
+    let file_of = |i: usize| {
+        let part = exp.parts.iter().position(|r| r.contains(&i)).unwrap_or(0);
+        format!("aurora-{}-raw-{}.csv", exp.name, AURORA_PARTS[part])
+    };
+    let shown: Vec<String> = glitches
+        .iter()
+        .take(5)
+        .map(|(i, why)| format!("{}:{} ({why})", file_of(*i), a.line.get(*i).copied().unwrap_or(0)))
+        .collect();
+    let more = if glitches.len() > 5 { format!(" and {} more", glitches.len() - 5) } else { String::new() };
+    let sensor = if which == 1 { "sensor1 (the skull)" } else { "sensor2 (the cage)" };
+    (!glitches.is_empty()).then(|| {
+        format!(
+            "{sensor}: {} sample(s) read as dropouts, tracker glitches no motion of the rig makes: {}{more}",
+            glitches.len(),
+            shown.join(", ")
+        )
+    })
 }
 
 /// The experiments published with the thesis (`shared/thesis-data`).
