@@ -517,7 +517,7 @@ fn tracker_glitches(track: &SensorTrack, names: [&str; 6], bounds: GlitchBounds)
         let dist = (p[k] - mp).norm();
         let angle = if mu.norm() > 0.0 { u[k].dot(&mu.normalize()).clamp(-1.0, 1.0).acos().to_degrees() } else { 0.0 };
         if dist > bounds.position_mm || angle > bounds.angle_deg {
-            glitches.push((plausible[k], format!("{dist:.0} mm and {angle:.0}° off the median of its neighbours")));
+            glitches.push((plausible[k], format!("{dist:.1} mm and {angle:.1}° off the median of its neighbours")));
         }
     }
     glitches.sort_by_key(|g| g.0);
