@@ -1219,6 +1219,16 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
         return Err(Failure::input(format!("error: --scale must be a non-zero number, got {}", a.scale)));
     }
     mv.iter_mut().for_each(|v| *v *= a.scale);
+    // A factor that takes measured values beyond ±1e20 would make them read as dropouts.
+    let largest = mv.iter().filter(|v| !v.is_nan()).fold(0.0f64, |m, v| m.max(v.abs()));
+    if largest > gyrodyn_replay::series::DROPOUT_THRESHOLD {
+        return Err(Failure::input(format!(
+            "error: --scale {:e}: it takes the measured `{column}` of {} to {largest:e}, beyond ±{:e} (a tracker's dropout mark): check the factor",
+            a.scale,
+            mt.file,
+            gyrodyn_replay::series::DROPOUT_THRESHOLD
+        )));
+    }
     let label = format!("{} and {}, column `{column}`", pt.file, mt.file);
     // Before the comparison, which such files can make fail (a filter beyond their sampling).
     if let Some(w) = time_unit_doubt(&pt.time, &mt.time) {
@@ -1407,14 +1417,19 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             a.measured.len()
         )));
     }
-    // A measured file given twice enters the fit twice: its samples doubled, the standard errors
-    // understated by sqrt(2) (as a repeated --coordinate would).
-    for (j, later) in a.measured.iter().enumerate() {
-        if let Some(first) = a.measured[..j].iter().find(|p| crate::same_file(p, later)) {
+    // A recording given twice (the same motion and measured files) enters the fit twice: its
+    // samples doubled, the standard errors understated by sqrt(2), as a repeated --coordinate
+    // would. (One measured file with several motion files, the parts of one recording, is not.)
+    for j in 0..a.measured.len() {
+        let same =
+            |k: usize| crate::same_file(&a.motion[k], &a.motion[j]) && crate::same_file(&a.measured[k], &a.measured[j]);
+        if let Some(k) = (0..j).find(|&k| same(k)) {
             return Err(Failure::input(format!(
-                "error: --measured {} is the same file as --measured {}: each recording enters the fit once (a repeat would double its samples and understate the standard errors)",
-                later.display(),
-                first.display()
+                "error: the recording --motion {} --measured {} is given twice (as --motion {} --measured {}): each recording enters the fit once (a repeat would double its samples and understate the standard errors)",
+                a.motion[j].display(),
+                a.measured[j].display(),
+                a.motion[k].display(),
+                a.measured[k].display()
             )));
         }
     }

@@ -446,6 +446,12 @@ fn compare_flags_take_negative_values_and_errors_name_the_files() {
         assert!(!stderr(&fixed).contains("warning"), "{}", stderr(&fixed));
     }
     assert!(!stderr(&gyrodyn(&base)).contains("times its size"));
+    // A factor that takes the measured values beyond the dropout mark is refused as such (it had
+    // said "every sample is a dropout").
+    let o = gyrodyn(&[&base[..], &["--scale", "1e308"]].concat());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("error: --scale 1e308: it takes the measured `tau_phi` of"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("(a tracker's dropout mark): check the factor"), "{}", stderr(&o));
 }
 
 #[test]
@@ -1108,7 +1114,8 @@ fn torques_too_large_for_f64_and_repeated_equations_are_refused() {
         2,
         &["--coordinate `phi` is given twice"],
     );
-    // The same recording twice, by name or through a symlink (its samples had doubled silently).
+    // The same recording twice, its measured file by name or through a symlink (its samples had
+    // doubled silently).
     #[allow(unused_mut)]
     let mut again = vec![syn.measured.clone()];
     #[cfg(unix)]
@@ -1122,7 +1129,7 @@ fn torques_too_large_for_f64_and_repeated_equations_are_refused() {
         fails(
             &["identify", spec, "--motion", &m, "--measured", &t, "--motion", &m, "--measured", &s(&again)],
             2,
-            &["is the same file as --measured", "each recording enters the fit once"],
+            &["is given twice (as --motion", "each recording enters the fit once"],
         );
     }
     // Torques on a clock that never meets the motion's.
