@@ -679,6 +679,18 @@ pub fn integrate(
             ),
         ));
     }
+    // A start beyond the rates taken as divergence would be reported as a run-away at once.
+    if let Some(j) = (0..nf).find(|&j| y[nf + j].abs() > MAX_FREE_RATE) {
+        return Err(fail(
+            mo.time[0],
+            format!(
+                "the free `{}` starts at {:.3e} per second{}, beyond the {MAX_FREE_RATE:e} rad/s (or m/s) past which a free motion is taken as diverged; a rate is in rad/s (a wheel at 11,400 rpm is 1193.8 rad/s)",
+                m.coords[free[j]].name,
+                y[nf + j],
+                if start(free[j]).is_some() { " (--start)" } else { " (its nominal rate)" }
+            ),
+        ));
+    }
     // Started at rest on a stop (`--start` at a limit): held there from the start, not a contact
     // (the release check at the first sample frees it at once if it is pushed inward).
     for j in 0..nf {
