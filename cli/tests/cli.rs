@@ -30,6 +30,14 @@ fn derive_prints_one_grouped_equation_per_coordinate() {
         assert_eq!(out.lines().filter(|l| l.starts_with(&format!("tau_{c} = "))).count(), 1, "{out}");
     }
     assert!(out.contains("\nwhere\n  a1 = "), "{out}");
+    // A description of several lines stays a comment, line by line (its second line had been
+    // printed bare, as if it were an equation: helper-49).
+    let text = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap();
+    let text = text.lines().map(|l| if l.starts_with("description:") { "description: \"first\\nsecond\"" } else { l });
+    let spec = tmp("two-line-description.yaml", &(text.collect::<Vec<_>>().join("\n") + "\n"));
+    let o = gyrodyn(&["derive", &s(&spec)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).starts_with("# single_gyro: first\n# second\n# q = "), "{}", stdout(&o));
 }
 
 /// `derive` of several specs prints each one's equations (JSON: an array of the one-spec

@@ -53,7 +53,11 @@ pub fn equations_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
         }
         return out;
     }
-    let _ = writeln!(out, "# {}{}", m.name, m.description.as_ref().map_or(String::new(), |s| format!(": {s}")));
+    // (A description of several lines stays a comment, each line.)
+    let head = format!("{}{}", m.name, m.description.as_ref().map_or(String::new(), |s| format!(": {s}")));
+    for line in head.lines() {
+        let _ = writeln!(out, "{}", format!("# {line}").trim_end());
+    }
     let names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
     let _ = writeln!(out, "# q = [{}]; tau in N m (revolute) or N (prismatic); SI units throughout", names.join(", "));
     for eq in &eqs.equations {

@@ -1010,6 +1010,13 @@ impl<'a> Cx<'a> {
                 .file_stem()
                 .map_or("layout".into(), |s| s.to_string_lossy().into_owned()),
         };
+        // The name heads every output on one line (a `#` comment, a doc line): no line breaks.
+        if let Some(n) = m.get("name")
+            && name.chars().any(char::is_control)
+        {
+            self.err(n.loc, "name", "the layout name has a line break or another control character").help =
+                Some("a name is one line; a longer text belongs in `description`".into());
+        }
         let description = m.get("description").and_then(|n| self.string(n, "description", "a description"));
         if let Some(n) = m.get("notes")
             && !matches!(n.value, Value::Str(_) | Value::Seq(_) | Value::Map(_))
