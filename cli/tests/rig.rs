@@ -885,6 +885,22 @@ fn tracker_glitches_are_read_as_dropouts_naming_the_line() {
     }
 }
 
+/// A measured torque that is constant over a set (a dead channel, the wrong column) is refused
+/// naming the file (it had said only "nRMSE of a constant measurement is undefined": helper-49).
+#[test]
+fn a_constant_measured_torque_is_refused_naming_the_file() {
+    let dir = tmpdir("rig-cli", "constant-torque");
+    write_case(&dir, "one", &CASES[0].1);
+    let fitted = dir.join("fitted.yaml");
+    let o = rig_identify(&dir, &fitted);
+    assert!(o.status.success(), "{}", stderr(&o));
+    edit_rows(&dir.join("force-one-raw.csv"), |_, c| c[4] = "0.5".into());
+    let o = rig_validate(&dir, &dir.join("table.csv"), &["--params", &s(&fitted)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let expected = "error: one: force-one-raw.csv: the measured torque (-Mx) is the constant -0.5 over set A";
+    assert!(stderr(&o).contains(expected), "{}", stderr(&o));
+}
+
 #[test]
 fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
     // A force value the sensor cannot have (the tracker's dropout marker).

@@ -932,6 +932,14 @@ impl Replay {
         let mf = sos.filtfilt(&self.torque)?;
         let pick = |v: &[f64]| -> Vec<f64> { (0..v.len()).filter(|&i| mask[i]).map(|i| v[i]).collect() };
         let (p, m, p2, m2) = (pick(pred), pick(&self.torque), pick(&pf), pick(&mf));
+        if !m.is_empty() && range_of(&m) == 0.0 {
+            return Err(Error::InvalidArgument(format!(
+                "force-{}-raw.csv: the measured torque (-Mx) is the constant {} over set {}: its nRMSE (RMSE over the torque's range) is undefined; is `Mx` the sensor's torque about the board axis?",
+                self.name,
+                m[0],
+                set.label()
+            )));
+        }
         Ok(SetMetrics {
             nrmse_raw: nrmse(&p, &m)?,
             nrmse_2hz: nrmse(&p2, &m2)?,
