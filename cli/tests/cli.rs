@@ -534,6 +534,8 @@ fn overrides_that_break_the_physics_are_refused() {
     );
 }
 
+/// Zero states in, zero rows out (a batch of states may be empty; `replay` refuses such a file
+/// because a motion needs two samples for its time step).
 #[test]
 fn header_only_csv_gives_header_only_output() {
     let input = tmp("header.csv", "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n");
