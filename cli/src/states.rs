@@ -293,11 +293,6 @@ pub fn read_states(text: &str, file: &str, coords: &[String], defaults: &[Option
         }
         states.push((st, line));
     }
-    if states.is_empty() {
-        return Err(Failure::input(format!(
-            "{file}:2: error: no data rows after the header: expected one state per row"
-        )));
-    }
     Ok((states, defaulted))
 }
 
