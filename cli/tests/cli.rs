@@ -1343,6 +1343,19 @@ fn a_narrow_saturation_band_does_not_disturb_the_implicit_steps() {
     }
 }
 
+/// The largest differences of a `replay --with-states` run's `alpha` and `alpha_dot` from
+/// `closed(t)` (its angle and rate) at the samples.
+fn off_closed_form(o: &std::process::Output, closed: impl Fn(f64) -> (f64, f64)) -> (f64, f64) {
+    let csv = Csv::parse(&stdout(o));
+    let (mut worst, mut worst_rate) = (0.0f64, 0.0f64);
+    for ((t, a), r) in csv.col("time").into_iter().zip(csv.col("alpha")).zip(csv.col("alpha_dot")) {
+        let (x, xd) = closed(t);
+        worst = worst.max((a - x).abs());
+        worst_rate = worst_rate.max((r - xd).abs());
+    }
+    (worst, worst_rate)
+}
+
 /// A run that will take long says so at once, before its integration (helper-49: stiff free
 /// dynamics ran for a minute or more with nothing on stderr): a cage spring of 1e6 N m/rad on
 /// specs/passive_gimbal.yaml needs 18 M RK4 steps, about a minute. The test reads the warning
@@ -1441,13 +1454,7 @@ fn a_saturation_within_one_step_is_found_inside_it() {
         let n = pieces.iter().position(|(end, _)| t <= *end).unwrap();
         piece(pieces[n].1, starts[n], t)
     };
-    let csv = Csv::parse(&stdout(&o));
-    let (mut worst, mut worst_rate) = (0.0f64, 0.0f64);
-    for ((t, a), r) in csv.col("time").into_iter().zip(csv.col("alpha")).zip(csv.col("alpha_dot")) {
-        let (x, xd) = closed(t);
-        worst = worst.max((a - x).abs());
-        worst_rate = worst_rate.max((r - xd).abs());
-    }
+    let (worst, worst_rate) = off_closed_form(&o, closed);
     assert!(
         worst < 1e-8 && worst_rate < 1e-7,
         "a saturation within a step: {worst:e} rad, {worst_rate:e} rad/s off the closed form"
@@ -1550,13 +1557,7 @@ fn a_heavily_damped_cage_is_integrated_implicitly_and_follows_the_closed_form() 
     let law = ["--control", "alpha=-1*alpha_dot", "--control-limit", "alpha=0.002", "--start", "alpha=0.2"];
     let o = gyrodyn(&[&args[..], &law[..], &["--with-states"]].concat());
     assert!(o.status.success() && stderr(&o).contains("Radau IIA (implicit"), "{}", stderr(&o));
-    let csv = Csv::parse(&stdout(&o));
-    let (mut worst, mut worst_rate) = (0.0f64, 0.0f64);
-    for ((t, a), r) in csv.col("time").into_iter().zip(csv.col("alpha")).zip(csv.col("alpha_dot")) {
-        let (x, xd) = closed(t);
-        worst = worst.max((a - x).abs());
-        worst_rate = worst_rate.max((r - xd).abs());
-    }
+    let (worst, worst_rate) = off_closed_form(&o, closed);
     assert!(
         worst < 1e-10 && worst_rate < 1e-9,
         "saturated servo: {worst:e} rad, {worst_rate:e} rad/s off the closed form"
