@@ -112,7 +112,7 @@ pub const MAX_STEPS: usize = 20_000_000;
 
 /// Past this many projected integration steps a run says at once, on stderr, that it will take a
 /// while (once per process: `size` runs design after design), rather than only after it ends:
-/// at some 10 us a step, tens of seconds.
+/// at 2-10 us a step (one free gimbal to several), seconds to a minute.
 pub const SLOW_STEPS: usize = 2_000_000;
 
 /// Whether this process has said that a run will be slow ([`SLOW_STEPS`]).
@@ -679,18 +679,8 @@ pub fn integrate(
             ),
         ));
     }
-    // A start beyond the rates taken as divergence would be reported as a run-away at once.
-    if let Some(j) = (0..nf).find(|&j| y[nf + j].abs() > MAX_FREE_RATE) {
-        return Err(fail(
-            mo.time[0],
-            format!(
-                "the free `{}` starts at {:.3e} per second{}, beyond the {MAX_FREE_RATE:e} rad/s (or m/s) past which a free motion is taken as diverged; a rate is in rad/s (a wheel at 11,400 rpm is 1193.8 rad/s)",
-                m.coords[free[j]].name,
-                y[nf + j],
-                if start(free[j]).is_some() { " (--start)" } else { " (its nominal rate)" }
-            ),
-        ));
-    }
+    // The start's rates, for the divergence message (a start beyond its bound is not a run-away).
+    let started = y.clone();
     // Started at rest on a stop (`--start` at a limit): held there from the start, not a contact
     // (the release check at the first sample frees it at once if it is pushed inward).
     for j in 0..nf {
@@ -848,9 +838,21 @@ pub fn integrate(
             return Err(fail(mo.time[i], why));
         }
         if projected > SLOW_STEPS && !SLOW_SAID.swap(true, std::sync::atomic::Ordering::Relaxed) {
+            // As for the refusal above: the steps stability alone would allow at the longest mean
+            // a long motion, not stiff dynamics.
+            let why = if rate * MAX_STEP_S <= STEP_PER_RATE {
+                format!(
+                    "this {} s motion is long: the steps are at most {MAX_STEP_S} s, and shorter the longer the run (RK4's error over the whole run within {PHASE_BUDGET} of the free dynamics' fastest mode, {rate:.3e} per second)",
+                    crate::numbers::plain(duration)
+                )
+            } else {
+                format!(
+                    "from t = {} s the free dynamics' fastest rate is {rate:.3e} per second (a stiff spring or damper, a high --control gain, a law feeding back positively; check the free coordinates' stiffness, damping and laws)",
+                    crate::numbers::plain(mo.time[i])
+                )
+            };
             eprintln!(
-                "warning: from t = {} s the free dynamics' fastest rate is {rate:.3e} per second (a stiff spring or damper, a high --control gain, a law feeding back positively): {} steps of {max_step:.1e} s, about {projected} in all, which take tens of seconds or more; check the free coordinates' stiffness, damping and laws",
-                crate::numbers::plain(mo.time[i]),
+                "warning: {why}: {} steps of {max_step:.1e} s, about {projected} in all, which take a while (seconds to minutes)",
                 if implicit { "Radau IIA" } else { "RK4" }
             );
         }
@@ -1126,12 +1128,18 @@ pub fn integrate(
                         "the free motion diverged: `{}` moves at {:.3e} per second; {}",
                         m.coords[free[j]].name,
                         y[nf + j],
-                        if control.drives(free[j]) {
-                            "its --control law drives it away (a law that pushes along the rate or the displacement, `+b*alpha_dot` or `+k*alpha`, adds energy without bound; laws resist with negative gains)"
+                        if started[nf + j].abs() > MAX_FREE_RATE {
+                            format!(
+                                "it started at {:.3e} per second{}, beyond the {MAX_FREE_RATE:e} rad/s (or m/s) taken as diverged, and its damping did not bring it below within the step; a rate is in rad/s (a wheel at 11,400 rpm is 1193.8 rad/s)",
+                                started[nf + j],
+                                if start(free[j]).is_some() { " (--start)" } else { " (its nominal rate)" }
+                            )
+                        } else if control.drives(free[j]) {
+                            "its --control law drives it away (a law that pushes along the rate or the displacement, `+b*alpha_dot` or `+k*alpha`, adds energy without bound; laws resist with negative gains)".into()
                         } else if stops {
-                            "the torques on it are far beyond what its inertia can follow (check the parameters and the rates: a wheel speed in rpm given as rad/s, a spike in the motion file near this time?)"
+                            "the torques on it are far beyond what its inertia can follow (check the parameters and the rates: a wheel speed in rpm given as rad/s, a spike in the motion file near this time?)".into()
                         } else {
-                            "an unstable free coordinate (a negative stiffness, from the spec's gravity or a params file's groups) runs away without --stops, or the torques on it are far beyond what its inertia can follow (check the parameters and the motion file's rates near this time: a spike?)"
+                            "an unstable free coordinate (a negative stiffness, from the spec's gravity or a params file's groups) runs away without --stops, or the torques on it are far beyond what its inertia can follow (check the parameters and the motion file's rates near this time: a spike?)".into()
                         }
                     ),
                 ));

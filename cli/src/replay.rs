@@ -1223,7 +1223,7 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
     let largest = mv.iter().filter(|v| !v.is_nan()).fold(0.0f64, |m, v| m.max(v.abs()));
     if largest > gyrodyn_replay::series::DROPOUT_THRESHOLD {
         return Err(Failure::input(format!(
-            "error: --scale {:e}: it takes the measured `{column}` of {} to {largest:e}, beyond ±{:e} (a tracker's dropout mark): check the factor",
+            "error: --scale {:e}: it takes the measured `{mcol}` of {} to {largest:e}, beyond ±{:e} (a tracker's dropout mark): check the factor",
             a.scale,
             mt.file,
             gyrodyn_replay::series::DROPOUT_THRESHOLD

@@ -605,15 +605,40 @@ fn emit_refuses_options_it_would_ignore() {
     assert!(!std::path::Path::new("/tmp/gyrodyn-never-written").exists());
 }
 
+/// A coordinate may not be read as the CSV files' time column, which is `time` in any case or,
+/// without one, `t` (helper-50: `Time` and `t` had been taken from the time column silently).
+#[test]
+fn a_coordinate_named_like_the_time_column_is_refused() {
+    let text = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap();
+    for name in ["time", "Time", "TIME", "t"] {
+        let spec =
+            tmp(&format!("coord-{name}.yaml"), &text.replace("coordinate: alpha", &format!("coordinate: {name}")));
+        let o = gyrodyn(&["derive", &s(&spec)]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("coordinate name `{name}` clashes with the time column")),
+            "{}",
+            stderr(&o)
+        );
+    }
+    for name in ["tau", "time_x", "times", "t2"] {
+        let spec =
+            tmp(&format!("coord-{name}.yaml"), &text.replace("coordinate: alpha", &format!("coordinate: {name}")));
+        let o = gyrodyn(&["derive", &s(&spec)]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+    }
+}
+
 /// `emit --all` refuses a specs directory it would turn into a crate that does not compile, and
 /// writes nothing: no spec at all (an empty lib.rs over the crate's), a file name that is no
 /// module name, two files that make the same module (helper-49: all had been written, exit 0).
 #[test]
 fn emit_all_refuses_specs_that_make_no_crate() {
     let spec = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap();
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 7] = [
         (&[], "holds no `*.yaml` spec: nothing to generate"),
         (&["fn.yaml"], "fn.yaml: its name `fn` cannot be a module of the generated crate"),
+        (&["gen.yaml"], "gen.yaml: its name `gen` cannot be a module"),
         (&["1abc.yaml"], "1abc.yaml: its name `1abc` cannot be a module"),
         (&["my spec.yaml"], "my spec.yaml: its name `my spec` cannot be a module"),
         (&["lib.yaml"], "lib.yaml: its name `lib` is the generated crate's own lib.rs"),
@@ -1388,6 +1413,27 @@ fn a_slow_free_run_warns_before_it_integrates() {
     let (line, after) = warning.expect("no warning of a slow run");
     assert!(line.contains("RK4 steps of 2.2e-7 s, about 18461726 in all"), "{line}");
     assert!(after.as_secs_f64() < 20.0, "the warning came after {after:?}");
+    // A long motion (35 min at 1 ms steps) is named as such, not as stiff dynamics (helper-50).
+    let long = gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--duration", "2100", "--rate", "50"]);
+    let motion = tmp("long.csv", &stdout(&long));
+    let o = gyrodyn(&[
+        "replay",
+        "specs/single_gyro.yaml",
+        "--motion",
+        &s(&motion),
+        "--derivatives",
+        "none",
+        "--free",
+        "alpha",
+        "--stops",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: this 2100 s motion is long: the steps are at most 0.001 s"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("stiff spring"), "{}", stderr(&o));
 }
 
 /// A saturation that begins and ends within one RK4 step is found by the step's interior probes

@@ -210,7 +210,7 @@ fn bad_laws_are_refused_naming_the_flag() {
         (&["--start", "phi=0.1"], "`phi` is not --free; a start is a free coordinate's"),
         // (A start beyond the divergence bound had been reported as a run-away, "a negative
         // stiffness": helper-49.)
-        (&["--start", "alpha=0,2e5"], "the free `alpha` starts at 2.000e5 per second (--start), beyond the 1e5 rad/s"),
+        (&["--start", "alpha=0,2e5"], "it started at 2.000e5 per second (--start), beyond the 1e5 rad/s"),
         (&["--gain", "K=1"], "error: --gain `K=1`: no --control law uses it (there is no --control law)"),
         (&["--gain", "K=1", "--control", "alpha=0.1*alpha"], "error: --gain `K=1`: no --control law uses it"),
         (&["--gain", "a3=1", "--control", "alpha=a3*alpha"], "`a3` is a constant group of the equations"),

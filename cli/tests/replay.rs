@@ -451,6 +451,14 @@ fn compare_flags_take_negative_values_and_errors_name_the_files() {
     let o = gyrodyn(&[&base[..], &["--scale", "1e308"]].concat());
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("error: --scale 1e308: it takes the measured `tau_phi` of"), "{}", stderr(&o));
+    // (The measured column named as the measured file has it, `Mx` here: helper-50.)
+    let text = std::fs::read_to_string(&syn.measured).unwrap();
+    let (head, rest) = text.split_once('\n').unwrap();
+    let mx = syn.dir.join("measured-mx.csv");
+    std::fs::write(&mx, format!("{}\n{rest}", head.replace("tau_phi", "Mx"))).unwrap();
+    let o =
+        gyrodyn(&["compare", "--predicted", &p, "--measured", &s(&mx), "--measured-column", "Mx", "--scale", "1e308"]);
+    assert!(stderr(&o).contains("it takes the measured `Mx` of"), "{}", stderr(&o));
     assert!(stderr(&o).contains("(a tracker's dropout mark): check the factor"), "{}", stderr(&o));
 }
 

@@ -883,6 +883,34 @@ fn tracker_glitches_are_read_as_dropouts_naming_the_line() {
         assert_eq!(code, Some(0), "{err}");
         assert!(err.contains(expected), "column {column} = {value}: expected `{expected}` in: {err}");
     }
+    // Beside a long dropout burst the samples on its far side are no neighbours: the skull has
+    // moved on meanwhile (helper-50: the two samples around a 2 s burst of a wide turn had been
+    // flagged). Sensor1 lost for 2.5 s of set A, its travel scaled up fourfold about the start.
+    let (code, err) = identify_damaged("glitch-burst", |d| {
+        let p = d.join("aurora-one-raw-a.csv");
+        let first: Vec<f64> = std::fs::read_to_string(&p)
+            .unwrap()
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .skip(4)
+            .take(3)
+            .map(|v| v.parse().unwrap())
+            .collect();
+        edit_rows(&p, |i, c| {
+            for k in 0..3 {
+                let v: f64 = c[4 + k].parse().unwrap();
+                c[4 + k] = format!("{}", first[k] + 4.0 * (v - first[k]));
+            }
+            if (100..200).contains(&i) {
+                c[1..7].iter_mut().for_each(|x| *x = "nan".into());
+            }
+        })
+    });
+    assert!(!err.contains("tracker glitches"), "{err}");
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("sensor1 (the skull) is lost from"), "{err}");
 }
 
 /// A measured torque that is constant over a set (a dead channel, the wrong column) is refused

@@ -1264,10 +1264,14 @@ impl<'a> Cx<'a> {
                 path,
                 format!("coordinate name `{name}` ends in `_dot`/`_ddot`, which is reserved for its derivatives"),
             );
-        } else if name == "time" || name.starts_with("tau_") {
+        } else if name.eq_ignore_ascii_case("time") || name == "t" || name.starts_with("tau_") {
             // The CSV files `replay`, `eval` and `size` read and write have a `time` column and a
             // `tau_<coordinate>` column per coordinate, beside one column per coordinate.
-            let column = if name == "time" { "the `time` column" } else { "the torque columns (`tau_<coordinate>`)" };
+            let column = if name.starts_with("tau_") {
+                "the torque columns (`tau_<coordinate>`)"
+            } else {
+                "the time column (`time` in any case, or `t`)"
+            };
             self.err(
                 node.loc,
                 path,

@@ -667,7 +667,8 @@ fn module_name(stem: &str) -> Result<String, String> {
     let identifier = module.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
         && module.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
         && module != "_";
-    if !identifier || syn::parse_str::<syn::Ident>(&module).is_err() {
+    // (`gen` is a keyword of edition 2024 that syn takes as an identifier.)
+    if !identifier || module == "gen" || syn::parse_str::<syn::Ident>(&module).is_err() {
         return Err(format!(
             "its name `{stem}` cannot be a module of the generated crate (letters, digits, `_` and `-`, not first a digit, and no Rust keyword): rename the file"
         ));

@@ -429,8 +429,8 @@ impl Experiment {
     fn drop_glitches(&mut self) {
         let names = |s: usize| -> [&str; 6] { std::array::from_fn(|k| AURORA_COLUMNS[1 + 6 * (s - 1) + k]) };
         let found = [
-            tracker_glitches(&self.aurora.s1, names(1), SENSOR1_GLITCH),
-            tracker_glitches(&self.aurora.s2, names(2), SENSOR2_GLITCH),
+            tracker_glitches(&self.aurora.time, &self.aurora.s1, names(1), SENSOR1_GLITCH),
+            tracker_glitches(&self.aurora.time, &self.aurora.s2, names(2), SENSOR2_GLITCH),
         ];
         for (s, glitches) in found.iter().enumerate() {
             self.warnings.extend(glitch_warning(self, s + 1, glitches));
@@ -455,9 +455,9 @@ impl Experiment {
 }
 
 /// How far one Aurora sample may stray from the median of its neighbours (the three valid
-/// samples before it and the three after) before it is read as a tracker glitch, a dropout: a
-/// position (mm) and its coil axis's direction (degrees). No motion of the rig does that within
-/// 0.15 s; the published recordings stray by at most 10.5 mm and 5.9° (sensor1) and 66 mm and
+/// samples before it and the three after, within [`GLITCH_WINDOW_S`]) before it is read as a
+/// tracker glitch, a dropout: a position (mm) and its coil axis's direction (degrees). No motion
+/// of the rig does that within 0.15 s; the published recordings stray by at most 10.5 mm and 5.9° (sensor1) and 66 mm and
 /// 15° (sensor2, by the gimbal motor), so the bounds are 5 and 3 times those, and flag nothing
 /// there. A single sample 5 m off (a tracker glitch typed into exp1-1) had failed the board
 /// axis's fit without naming the sample, and an angle field of 5000° had put set A at 3.9 %.
@@ -468,6 +468,10 @@ pub struct GlitchBounds {
     /// The largest angle of the coil axis from the neighbours' median axis (degrees).
     pub angle_deg: f64,
 }
+
+/// How far in time (s) a sample's neighbours may be for [`GlitchBounds`] (six samples at 40 Hz):
+/// with fewer than three valid ones that near, a sample is not judged by them.
+pub const GLITCH_WINDOW_S: f64 = 0.15;
 
 /// [`GlitchBounds`] of sensor1 (the skull).
 pub const SENSOR1_GLITCH: GlitchBounds = GlitchBounds { position_mm: 50.0, angle_deg: 30.0 };
@@ -484,7 +488,7 @@ pub const IMPOSSIBLE_POSITION_MM: f64 = 2000.0;
 
 /// The rows of `track` that are tracker glitches ([`GlitchBounds`], [`IMPOSSIBLE_ANGLE_DEG`]),
 /// with what is wrong with each; dropouts are not looked at.
-fn tracker_glitches(track: &SensorTrack, names: [&str; 6], bounds: GlitchBounds) -> Vec<(usize, String)> {
+fn tracker_glitches(time: &[f64], track: &SensorTrack, names: [&str; 6], bounds: GlitchBounds) -> Vec<(usize, String)> {
     let ch = track.channels();
     let valid: Vec<usize> = (0..track.len()).filter(|&i| ch.iter().all(|c| !is_dropout(c[i]))).collect();
     let mut glitches = Vec::new();
@@ -509,7 +513,11 @@ fn tracker_glitches(track: &SensorTrack, names: [&str; 6], bounds: GlitchBounds)
         Vector3::from_fn(|r, _| median(around.iter().map(|&j| x[j][r]).collect()))
     };
     for k in 0..plausible.len() {
-        let around: Vec<usize> = (k.saturating_sub(3)..k).chain(k + 1..(k + 4).min(plausible.len())).collect();
+        // Its neighbours are near it in time: across a long dropout burst the samples on the
+        // far side have moved on (helper-50: two samples beside a 2 s gap had been flagged).
+        let near = |j: &usize| (time[plausible[*j]] - time[plausible[k]]).abs() <= GLITCH_WINDOW_S;
+        let around: Vec<usize> =
+            (k.saturating_sub(3)..k).chain(k + 1..(k + 4).min(plausible.len())).filter(near).collect();
         if around.len() < 3 {
             continue;
         }
