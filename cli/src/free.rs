@@ -821,10 +821,11 @@ pub fn integrate(
         // The steps so far and the rest of the run at this interval's step: a run that would
         // exceed the budget is refused when its dynamics get that stiff, not after spending it.
         let projected = steps_total.saturating_add(((mo.time[k - 1] - mo.time[i + 1]) / max_step) as usize);
+        // Steps that stability alone would allow at the longest: a long motion (its steps, or the
+        // accuracy over its whole duration) makes the run long, not stiff dynamics.
+        let long_motion = rate * MAX_STEP_S <= STEP_PER_RATE;
         if projected > MAX_STEPS {
-            // Steps that stability alone would allow at the longest: the motion is too long (its
-            // steps, or the accuracy over its whole duration), not the dynamics too stiff.
-            let why = if rate * MAX_STEP_S <= STEP_PER_RATE {
+            let why = if long_motion {
                 format!(
                     "the motion is too long for this integrator: {} s at steps of {max_step:.1e} s (at most {MAX_STEP_S} s, and shorter the longer the run, for RK4's error over the whole run to stay within {PHASE_BUDGET} of the free dynamics' fastest mode, {rate:.3e} per second) is over {MAX_STEPS} steps; replay it in parts",
                     crate::numbers::plain(duration),
@@ -838,9 +839,7 @@ pub fn integrate(
             return Err(fail(mo.time[i], why));
         }
         if projected > SLOW_STEPS && !SLOW_SAID.swap(true, std::sync::atomic::Ordering::Relaxed) {
-            // As for the refusal above: the steps stability alone would allow at the longest mean
-            // a long motion, not stiff dynamics.
-            let why = if rate * MAX_STEP_S <= STEP_PER_RATE {
+            let why = if long_motion {
                 format!(
                     "this {} s motion is long: the steps are at most {MAX_STEP_S} s, and shorter the longer the run (RK4's error over the whole run within {PHASE_BUDGET} of the free dynamics' fastest mode, {rate:.3e} per second)",
                     crate::numbers::plain(duration)
