@@ -257,9 +257,9 @@ fn free_rows(
 }
 
 /// The accelerations of the free coordinates `free` at the state `st` (its free accelerations
-/// are ignored).
-fn free_accelerations(torques: &Net, free: &[usize], mut st: State) -> Result<Vec<f64>, String> {
-    let (mut r, chol) = free_rows(torques, free, &mut st)?;
+/// are ignored: set to zero).
+fn free_accelerations(torques: &Net, free: &[usize], st: &mut State) -> Result<Vec<f64>, String> {
+    let (mut r, chol) = free_rows(torques, free, st)?;
     r.iter_mut().for_each(|v| *v = -*v);
     let mut x = DVector::from_vec(r);
     chol.solve_mut(&mut x);
@@ -694,26 +694,35 @@ pub fn integrate(
     // The full state at weight `w` of interval `i` (0 at sample i, 1 at sample i + 1) with free
     // state `y`: prescribed positions and rates by cubic Hermite, accelerations linearly; a held
     // coordinate at rest at its stop.
-    let at = |i: usize, w: f64, y: &[f64], held: &[Option<f64>]| -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    // (`at_into` writes it into `st`, whose vectors have a slot per coordinate.)
+    let at_into = |st: &mut State, i: usize, w: f64, y: &[f64], held: &[Option<f64>]| {
         let j = (i + 1).min(k - 1);
         let span = mo.time[j] - mo.time[i];
         let (h00, h10, h01, h11) = hermite_basis(w);
         let hermite = |v: &Vec<f64>, d: &Vec<f64>| h00 * v[i] + h10 * span * d[i] + h01 * v[j] + h11 * span * d[j];
-        let mut q: Vec<f64> = mo.q.iter().zip(&mo.qd).map(|(v, d)| hermite(v, d)).collect();
-        let mut qd: Vec<f64> = mo.qd.iter().zip(&mo.qdd).map(|(v, d)| hermite(v, d)).collect();
-        let mut qdd: Vec<f64> = mo.qdd.iter().map(|v| v[i] + w * (v[j] - v[i])).collect();
-        for (j, &f) in free.iter().enumerate() {
-            q[f] = held[j].unwrap_or(y[j]);
-            qd[f] = if held[j].is_some() { 0.0 } else { y[nf + j] };
-            qdd[f] = 0.0;
+        for (c, ((v, d), dd)) in mo.q.iter().zip(&mo.qd).zip(&mo.qdd).enumerate() {
+            (st.q[c], st.qd[c], st.qdd[c]) = (hermite(v, d), hermite(d, dd), dd[i] + w * (dd[j] - dd[i]));
         }
-        (q, qd, qdd)
+        for (j, &f) in free.iter().enumerate() {
+            st.q[f] = held[j].unwrap_or(y[j]);
+            st.qd[f] = if held[j].is_some() { 0.0 } else { y[nf + j] };
+            st.qdd[f] = 0.0;
+        }
     };
+    let n = mo.q.len();
+    let at = |i: usize, w: f64, y: &[f64], held: &[Option<f64>]| -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut st = State { q: vec![0.0; n], qd: vec![0.0; n], qdd: vec![0.0; n] };
+        at_into(&mut st, i, w, y, held);
+        (st.q, st.qd, st.qdd)
+    };
+    // The state the rates are evaluated at, reused from call to call (never re-entered).
+    let scratch = std::cell::RefCell::new(State { q: vec![0.0; n], qd: vec![0.0; n], qdd: vec![0.0; n] });
     let active = |held: &[Option<f64>]| -> Vec<usize> { (0..nf).filter(|&j| held[j].is_none()).collect() };
     // d/dt of the free state; a held coordinate does not move.
     // (`deriv_on` with the torques `net`: the laws saturated as `net` says.)
     let deriv_on = |net: &Net, i: usize, w: f64, y: &[f64], held: &[Option<f64>]| -> Result<Vec<f64>, String> {
-        let (q, qd, qdd) = at(i, w, y, held);
+        let st = &mut *scratch.borrow_mut();
+        at_into(st, i, w, y, held);
         let mut d = vec![0.0; 2 * nf];
         // (Nothing held, the usual case: every free coordinate, without a list of them.)
         let act = if held.iter().all(Option::is_none) { None } else { Some(active(held)) };
@@ -721,7 +730,7 @@ pub fn integrate(
             return Ok(d);
         }
         let idx = act.as_ref().map(|act| act.iter().map(|&j| free[j]).collect::<Vec<usize>>());
-        let a = free_accelerations(net, idx.as_deref().unwrap_or(free), State { q, qd, qdd })?;
+        let a = free_accelerations(net, idx.as_deref().unwrap_or(free), st)?;
         // (A moving coordinate's rate is its state's.)
         let mut set = |j: usize, aj: f64| (d[j], d[nf + j]) = (y[nf + j], aj);
         match &act {
