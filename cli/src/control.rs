@@ -277,21 +277,31 @@ impl Control {
     /// `--control-limit`s taken as `saturation` says.
     pub fn torques(&self, st: &State, saturation: Saturation) -> Result<Vec<f64>, String> {
         let mut t = vec![0.0; st.q.len()];
+        self.each_torque(st, saturation, |c, v| t[c] = v)?;
+        Ok(t)
+    }
+
+    /// [`Control::torques`] law by law, as `(coordinate, torque)` to `f`, without a vector of
+    /// every coordinate (the free integration's inner loop).
+    pub fn each_torque(&self, st: &State, saturation: Saturation, mut f: impl FnMut(usize, f64)) -> Result<(), String> {
         // The saturating laws' positions among them (the order of `regimes`).
         let mut limited = 0;
         for law in &self.laws {
             let v = self.unsaturated(law, st)?;
-            t[law.coord] = match (law.limit, saturation) {
-                (Some(l), Saturation::Clamped) => v.clamp(-l, l),
-                (Some(l), Saturation::Frozen(sides)) => match sides[limited] {
-                    0 => v,
-                    side => f64::from(side) * l,
+            f(
+                law.coord,
+                match (law.limit, saturation) {
+                    (Some(l), Saturation::Clamped) => v.clamp(-l, l),
+                    (Some(l), Saturation::Frozen(sides)) => match sides[limited] {
+                        0 => v,
+                        side => f64::from(side) * l,
+                    },
+                    _ => v,
                 },
-                _ => v,
-            };
+            );
             limited += usize::from(law.limit.is_some());
         }
-        Ok(t)
+        Ok(())
     }
 
     /// Where each saturating law stands at `st`: −1 at its lower limit, 0 inside its band, +1 at

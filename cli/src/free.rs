@@ -216,10 +216,11 @@ fn row_torques(torques: &Net, free: &[usize], st: &State) -> Result<(Vec<f64>, D
     let (mut r, all) = torques.rows.eval(st);
     let order = &torques.rows.program.free;
     if !torques.control.is_empty() {
-        let law = torques.control.torques(st, torques.saturation)?;
-        for (r, &f) in r.iter_mut().zip(order) {
-            *r -= law[f];
-        }
+        torques.control.each_torque(st, torques.saturation, |c, law| {
+            if let Some(k) = order.iter().position(|&f| f == c) {
+                r[k] -= law;
+            }
+        })?;
     }
     // Nothing held: the program's own rows and matrix, as they are (the common case, and
     // allocation-free beyond the program's outputs).
