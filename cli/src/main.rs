@@ -306,8 +306,15 @@ fn read_text(path: &Path, max_bytes: u64) -> Result<String, Failure> {
     })
 }
 
+/// The spec's text to render its diagnostics against, read as the spec was (a device or a pipe
+/// named as the spec had been read again here without end): empty when it cannot be.
+fn spec_source(path: &Path) -> String {
+    gyrodyn_deriver::spec::read_spec_text(path, &Limits { max_spec_bytes: usize::MAX / 2, ..Limits::default() })
+        .unwrap_or_default()
+}
+
 fn spec_failure(e: &SpecError, path: &Path) -> Failure {
-    let src = std::fs::read_to_string(path).unwrap_or_default();
+    let src = spec_source(path);
     let io = e.errors().next().is_some() && e.errors().all(|d| d.kind == Kind::Io);
     let limit = e.errors().any(|d| d.kind == Kind::Limit);
     Failure {
@@ -326,7 +333,7 @@ fn derive(path: &Path, limits: &Limits) -> Result<gyrodyn_deriver::Output, Failu
     match gyrodyn_deriver::derive_file(path, limits) {
         Ok(o) => {
             if !o.derivation.model.warnings.is_empty() {
-                let src = std::fs::read_to_string(path).unwrap_or_default();
+                let src = spec_source(path);
                 let w = SpecError { diagnostics: o.derivation.model.warnings.clone() };
                 eprintln!("{}", w.render(&src));
             }

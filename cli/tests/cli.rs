@@ -605,6 +605,18 @@ fn emit_refuses_options_it_would_ignore() {
     assert!(!std::path::Path::new("/tmp/gyrodyn-never-written").exists());
 }
 
+/// A spec that is no regular file (a device, a pipe) is refused at once: `/dev/zero` had been
+/// read without end (7.8 GB in 20 s under the macro), a FIFO waited forever (helper-51).
+#[cfg(unix)]
+#[test]
+fn a_spec_that_is_not_a_regular_file_is_refused() {
+    for dev in ["/dev/zero", "/dev/null"] {
+        let o = gyrodyn(&["derive", dev]);
+        assert_eq!(o.status.code(), Some(1), "{dev}: {}", stderr(&o));
+        assert!(stderr(&o).contains(&format!("{dev}: error: the spec is not a regular file")), "{}", stderr(&o));
+    }
+}
+
 /// A coordinate may not be read as the CSV files' time column, which is `time` in any case or,
 /// without one, `t` (helper-50: `Time` and `t` had been taken from the time column silently).
 #[test]

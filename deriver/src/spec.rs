@@ -57,7 +57,23 @@ pub fn read_spec_text(path: &std::path::Path, limits: &Limits) -> Result<String,
     if meta.len() > limits.max_spec_bytes as u64 {
         return Err(SpecError::single(yaml::too_large(&file, loc, meta.len(), limits)));
     }
-    let bytes = std::fs::read(path).map_err(unreadable)?;
+    // A device or a pipe has no length to check (`/dev/zero` had been read without end, a FIFO
+    // waited forever): only a regular file is a spec, and the reading stops past the limit.
+    if !meta.is_file() {
+        return Err(SpecError::single(
+            Diagnostic::error(&file, loc, "", "the spec is not a regular file (a device, a pipe?)".to_string())
+                .of_kind(Kind::Io),
+        ));
+    }
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(
+        &mut std::io::Read::take(std::fs::File::open(path).map_err(unreadable)?, limits.max_spec_bytes as u64 + 1),
+        &mut bytes,
+    )
+    .map_err(unreadable)?;
+    if bytes.len() > limits.max_spec_bytes {
+        return Err(SpecError::single(yaml::too_large(&file, loc, bytes.len() as u64, limits)));
+    }
     String::from_utf8(bytes).map_err(|e| {
         let good = e.utf8_error().valid_up_to();
         let before = &e.as_bytes()[..good];

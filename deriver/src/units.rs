@@ -42,14 +42,15 @@ impl Dim {
     /// Rate, 1/s (rad/s for angles).
     pub const RATE: Dim = Dim { m: 0, l: 0, t: -1 };
 
-    /// Product of dimensions.
+    /// Product of dimensions (saturating: a power beyond ±127, from a unit like `m^9` written
+    /// fifteen times, had overflowed; [`parse_unit`] refuses a total power beyond ±20).
     pub fn times(self, o: Dim) -> Dim {
-        Dim { m: self.m + o.m, l: self.l + o.l, t: self.t + o.t }
+        Dim { m: self.m.saturating_add(o.m), l: self.l.saturating_add(o.l), t: self.t.saturating_add(o.t) }
     }
 
-    /// Integer power.
+    /// Integer power (saturating, as [`Dim::times`]).
     pub fn pow(self, k: i8) -> Dim {
-        Dim { m: self.m * k, l: self.l * k, t: self.t * k }
+        Dim { m: self.m.saturating_mul(k), l: self.l.saturating_mul(k), t: self.t.saturating_mul(k) }
     }
 
     /// The SI unit as a reader writes it: `N m s/rad` and `N s/m` for damping, `N m/rad` and
@@ -241,6 +242,11 @@ pub fn parse_unit(text: &str) -> Result<Unit, String> {
             _ => None,
         };
         total.angular |= a.angular;
+        // (Each power is within ±9, their sum need not be: `m^9` fifteen times.)
+        let d = total.dim;
+        if [d.m, d.l, d.t].iter().any(|e| e.unsigned_abs() > 20) {
+            return Err(format!("unit `{text}` has a power beyond ±20 of kg, m or s: no physical parameter has"));
+        }
     }
     Ok(total)
 }
@@ -276,6 +282,9 @@ mod tests {
         assert!(parse_unit("gm").unwrap_err().contains("did you mean"));
         assert!(parse_unit("m/s/s").unwrap_err().contains("more than one"));
         assert!(parse_unit("m^x").unwrap_err().contains("bad power"));
+        // Fifteen `m^9` had overflowed the dimension's i8 (a panic in debug builds).
+        assert!(parse_unit(&["m^9"; 15].join(" ")).unwrap_err().contains("a power beyond ±20"));
+        assert!(parse_unit(&["min^9"; 15].join(" ")).unwrap_err().contains("a power beyond ±20"));
     }
 
     #[test]
