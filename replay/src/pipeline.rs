@@ -257,10 +257,7 @@ fn check_sensor1_gaps(exp: &Experiment) -> Result<Vec<String>> {
     let a = &exp.aurora;
     let n = a.time.len();
     let dropped = |i: usize| a.s1.dropout_rows(i..i + 1) > 0;
-    let file_of = |i: usize| {
-        let part = exp.parts.iter().position(|r| r.contains(&i)).unwrap_or(0);
-        format!("aurora-{}-raw-{}.csv", exp.name, crate::rig::AURORA_PARTS[part])
-    };
+    let file_of = |i: usize| exp.aurora_file_of(i);
     let mut warnings = Vec::new();
     for set in [MotionSet::A, MotionSet::B] {
         let range = exp.parts[set.part_index()].clone();

@@ -441,6 +441,13 @@ impl Experiment {
         }
     }
 
+    /// The Aurora file (`aurora-<name>-raw-<part>.csv`) that sample `i` of [`Experiment::aurora`]
+    /// was read from.
+    pub fn aurora_file_of(&self, i: usize) -> String {
+        let part = self.parts.iter().position(|r| r.contains(&i)).unwrap_or(0);
+        format!("aurora-{}-raw-{}.csv", self.name, AURORA_PARTS[part])
+    }
+
     /// Time span `(first, last)` (s, Aurora clock) of a motion set.
     pub fn set_span(&self, set: MotionSet) -> (f64, f64) {
         let r = &self.parts[set.part_index()];
@@ -536,14 +543,10 @@ fn tracker_glitches(time: &[f64], track: &SensorTrack, names: [&str; 6], bounds:
 /// line (the first five), or none.
 fn glitch_warning(exp: &Experiment, which: usize, glitches: &[(usize, String)]) -> Option<String> {
     let a = &exp.aurora;
-    let file_of = |i: usize| {
-        let part = exp.parts.iter().position(|r| r.contains(&i)).unwrap_or(0);
-        format!("aurora-{}-raw-{}.csv", exp.name, AURORA_PARTS[part])
-    };
     let shown: Vec<String> = glitches
         .iter()
         .take(5)
-        .map(|(i, why)| format!("{}:{} ({why})", file_of(*i), a.line.get(*i).copied().unwrap_or(0)))
+        .map(|(i, why)| format!("{}:{} ({why})", exp.aurora_file_of(*i), a.line.get(*i).copied().unwrap_or(0)))
         .collect();
     let more = if glitches.len() > 5 { format!(" and {} more", glitches.len() - 5) } else { String::new() };
     let sensor = if which == 1 { "sensor1 (the skull)" } else { "sensor2 (the cage)" };
