@@ -19,6 +19,15 @@
 //! spec's warnings are compiler warnings there (deprecation notes, the one
 //! warning mechanism stable Rust gives a proc-macro).
 //!
+//! Call it once per module: the items it defines have fixed names, so a second call in the same
+//! module is a "defined multiple times" error. The expansion uses the prelude's `Option`, `Some`,
+//! `None`, `Default`, `Clone`, `Copy`, `Debug`, `PartialEq` and the primitive `f64`, `usize`,
+//! `bool` and `str`; a module that defines items of those names itself should call the macro in a
+//! child module. Large layouts expand to code rustc compiles: no expression nests deeper than
+//! `gyrodyn_emit::MAX_EXPRESSION_DEPTH` operations (longer sums are accumulated in statements,
+//! with the same order of operations), and a `Params` of more fields than that compares field by
+//! field.
+//!
 //! This crate is deliberately thin: it parses the string literal and calls
 //! `gyrodyn_emit::expand_macro`, an ordinary function shared with the CLI
 //! and the tests. Call the macro by its path (`gyrodyn_codegen::derive!`)
@@ -36,7 +45,7 @@ pub fn derive(input: TokenStream) -> TokenStream {
         Err(e) => return e.into_compile_error().into(),
     };
     let math = if cfg!(feature = "libm") { gyrodyn_emit::Math::Libm } else { gyrodyn_emit::Math::Std };
-    let Ok(dir) = std::env::var("CARGO_MANIFEST_DIR") else {
+    let Some(dir) = std::env::var_os("CARGO_MANIFEST_DIR") else {
         return syn::Error::new(lit.span(), "CARGO_MANIFEST_DIR is not set; derive!() must be expanded by cargo")
             .into_compile_error()
             .into();

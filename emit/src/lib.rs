@@ -104,6 +104,14 @@ fn idx(i: usize) -> Literal {
     Literal::usize_unsuffixed(i)
 }
 
+/// The most operations one emitted expression nests before its value is bound to a `let` (or,
+/// in `Model::new`, accumulated in statements). rustc (and prettyplease) recurse once per nesting
+/// level, and overflow their stacks on a few thousand: a flat sum of 7,268 terms did, and a
+/// large layout's sums reach that. Binding changes no arithmetic: the operations are evaluated in
+/// the same order on the same values. No shipped spec comes near this depth, so their code reads
+/// as one expression per quantity.
+pub const MAX_EXPRESSION_DEPTH: usize = 64;
+
 /// Emits straight-line code computing the roots; returns statements and
 /// the expressions (identifiers or literals) of each root.
 fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec<TokenStream>, Flops) {
@@ -169,10 +177,17 @@ fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec
             _ => {}
         }
     }
-    // Each interior node used more than once (or a root) gets a `let`.
+    // Each interior node used more than once (or a root), or nested deeper than
+    // MAX_EXPRESSION_DEPTH, gets a `let`.
     let mut expr: Vec<Option<TokenStream>> = vec![None; dag.nodes.len()];
+    let mut depth = vec![0usize; dag.nodes.len()];
     let mut n_tmp = 0usize;
     for &i in &order {
+        depth[i] = match dag.nodes[i] {
+            Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => 1 + depth[a].max(depth[b]),
+            Node::Neg(a) => 1 + depth[a],
+            _ => 0,
+        };
         let e = match &dag.nodes[i] {
             Node::K(j) => {
                 let j = idx(*j);
@@ -200,11 +215,12 @@ fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec
             }
         };
         let interior = matches!(dag.nodes[i], Node::Add(..) | Node::Sub(..) | Node::Mul(..) | Node::Neg(..));
-        if interior && uses[i] > 1 {
+        if interior && (uses[i] > 1 || depth[i] >= MAX_EXPRESSION_DEPTH) {
             let t = format_ident!("t{}", n_tmp);
             n_tmp += 1;
             body.extend(quote! { let #t = #e; });
             expr[i] = Some(quote! { #t });
+            depth[i] = 0;
         } else {
             expr[i] = Some(e);
         }
@@ -222,14 +238,43 @@ fn paren(n: &Node, e: Option<TokenStream>) -> TokenStream {
     }
 }
 
-/// Rust code computing a parameter-only polynomial from `p: &Params` and
-/// the precomputed sines/cosines of angle parameters.
-fn param_expr(m: &SpecModel, poly: &Poly) -> TokenStream {
-    if poly.is_zero() {
-        return quote! { 0.0 };
+/// `first op1 x1 op2 x2 ...`, evaluated left to right. A chain longer than
+/// [`MAX_EXPRESSION_DEPTH`] is accumulated in `let mut #acc` over statements appended to
+/// `stmts` (same order of operations, so the same value) and the expression is `#acc`.
+fn chain(
+    first: TokenStream,
+    rest: Vec<(TokenStream, TokenStream)>,
+    acc: &Ident,
+    stmts: &mut TokenStream,
+) -> TokenStream {
+    if rest.len() < MAX_EXPRESSION_DEPTH {
+        return rest.into_iter().fold(first, |e, (op, x)| quote! { #e #op #x });
     }
+    let mut rest = rest.into_iter();
+    let mut e = first;
+    for (op, x) in rest.by_ref().take(MAX_EXPRESSION_DEPTH - 1) {
+        e = quote! { #e #op #x };
+    }
+    stmts.extend(quote! { let mut #acc = #e; });
+    let rest: Vec<_> = rest.collect();
+    for part in rest.chunks(MAX_EXPRESSION_DEPTH - 1) {
+        let e = part.iter().fold(quote! { #acc }, |e, (op, x)| quote! { #e #op #x });
+        stmts.extend(quote! { #acc = #e; });
+    }
+    quote! { #acc }
+}
+
+/// The statement `#target = <poly>;` computing a parameter-only polynomial from
+/// `p: &Params` and the precomputed sines/cosines of angle parameters. A sum or
+/// product longer than [`MAX_EXPRESSION_DEPTH`] is computed in a block of
+/// statements (see [`chain`]).
+fn param_assign(m: &SpecModel, poly: &Poly, target: TokenStream) -> TokenStream {
+    if poly.is_zero() {
+        return quote! { #target = 0.0; };
+    }
+    let mut stmts = TokenStream::new();
     let mut terms = Vec::new();
-    for (mono, c) in poly.terms() {
+    for (t, (mono, c)) in poly.terms().iter().enumerate() {
         let mut factors: Vec<TokenStream> = Vec::new();
         let cf = c.to_f64();
         if !(c.is_one() || c.is_minus_one()) || mono.is_one() {
@@ -258,7 +303,7 @@ fn param_expr(m: &SpecModel, poly: &Poly) -> TokenStream {
         }
         let mut it = factors.into_iter();
         let first = it.next().unwrap_or_else(|| quote! { 1.0 });
-        let prod = it.fold(first, |acc, f| quote! { #acc * #f });
+        let prod = chain(first, it.map(|f| (quote! { * }, f)).collect(), &format_ident!("f{}", t), &mut stmts);
         terms.push((c.is_negative(), prod));
     }
     let mut it = terms.into_iter();
@@ -268,13 +313,13 @@ fn param_expr(m: &SpecModel, poly: &Poly) -> TokenStream {
     } else {
         first
     };
-    it.fold(start, |acc, (neg, t)| {
-        if neg {
-            quote! { #acc - #t }
-        } else {
-            quote! { #acc + #t }
-        }
-    })
+    let rest = it.map(|(neg, t)| if neg { (quote! { - }, t) } else { (quote! { + }, t) }).collect();
+    let sum = chain(start, rest, &format_ident!("s"), &mut stmts);
+    if stmts.is_empty() {
+        quote! { #target = #sum; }
+    } else {
+        quote! { #target = { #stmts #sum }; }
+    }
 }
 
 /// Emits the code for a derivation.
@@ -351,12 +396,33 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
             let mut doc =
                 if p.estimate { format!("`{}` ({unit}, estimate)", p.name) } else { format!("`{}` ({unit})", p.name) };
             if let Some(note) = &p.note {
-                doc += &format!(": {}", escape_brackets(note));
+                doc += &format!(": {}", doc_text(note));
             }
             let doc = doc_attrs(&doc);
             quote! { #doc pub #id: f64, }
         })
         .collect();
+    // `derive(PartialEq)` chains every field's comparison with `&&` in one expression, which
+    // rustc overflows its stack on with thousands of parameters: past MAX_EXPRESSION_DEPTH the
+    // comparison is written out, one statement per field (the same result: f64's `!=` is the
+    // negation of its `==`).
+    let (params_derive, params_eq) = if m.params.len() <= MAX_EXPRESSION_DEPTH {
+        (quote! { #[derive(Clone, Copy, Debug, PartialEq)] }, TokenStream::new())
+    } else {
+        let ids = m.params.iter().map(|p| format_ident!("{}", p.name));
+        (
+            quote! { #[derive(Clone, Copy, Debug)] },
+            quote! {
+                impl PartialEq for Params {
+                    #[allow(non_snake_case)]
+                    fn eq(&self, other: &Self) -> bool {
+                        #(if self.#ids != other.#ids { return false; })*
+                        true
+                    }
+                }
+            },
+        )
+    };
     let defaults: Vec<TokenStream> = m
         .params
         .iter()
@@ -393,9 +459,8 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
         .iter()
         .enumerate()
         .map(|(i, c)| {
-            let e = param_expr(m, c);
             let li = idx(i);
-            quote! { k[#li] = #e; }
+            param_assign(m, c, quote! { k[#li] })
         })
         .collect();
     let const_doc: String =
@@ -485,9 +550,10 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
         #math
 
         #params_doc
-        #[derive(Clone, Copy, Debug, PartialEq)]
+        #params_derive
         #[allow(non_snake_case)]
         pub struct Params { #(#fields)* }
+        #params_eq
 
         impl Default for Params {
             /// The values given in the spec.
@@ -717,7 +783,7 @@ pub fn generated_sources(specs_dir: &std::path::Path) -> Result<Vec<(String, Str
         let desc = out.derivation.model.description.clone().unwrap_or_default();
         let doc = format!(
             "Equations of motion of `{rel}`: {}\n\nCoordinates: {}.",
-            escape_brackets(&desc),
+            doc_text(&desc),
             out.derivation.model.coords.iter().map(|c| format!("`{}`", c.name)).collect::<Vec<_>>().join(", ")
         );
         let text = emit_file(&out, &Options { math: Math::CfgStd, track_path: None }, &preamble, &doc)?;
@@ -765,7 +831,7 @@ pub fn expand_macro(
     let src = gyrodyn_deriver::spec::read_spec_text(&full, limits).map_err(|se| invalid(se, ""))?;
     let out = gyrodyn_deriver::derive_str(&src, &full.display().to_string(), limits).map_err(|e| match e {
         gyrodyn_deriver::Error::Spec(se) => invalid(se, &src),
-        other => macro_help(&format!("gyrodyn: {}:1: {other}", full.display()), path),
+        other => macro_help(&format!("gyrodyn: {}: {other}", full.display()), path),
     })?;
     let track = full.to_string_lossy().into_owned();
     let opts = Options { math, track_path: Some(quote! { #track }) };
@@ -794,15 +860,41 @@ impl syn::parse::Parse for MacroArgs {
         let path: syn::LitStr = input.parse().map_err(|e| syn::Error::new(e.span(), usage))?;
         let mut limits = Limits::default();
         let mut seen: Vec<String> = Vec::new();
+        let names: Vec<&str> = MACRO_LIMITS.iter().map(|(o, _)| *o).collect();
+        let options =
+            format!("expected an option such as `max_gyroscopes = 100` (derive!() takes {})", names.join(", "));
         while !input.is_empty() {
-            input.parse::<syn::Token![,]>()?;
+            input.parse::<syn::Token![,]>().map_err(|e| {
+                syn::Error::new(e.span(), format!("expected `,` after the spec's path or an option: {options}"))
+            })?;
             if input.is_empty() {
                 break;
             }
-            let key: syn::Ident = input.parse().map_err(|e| syn::Error::new(e.span(), usage))?;
-            input.parse::<syn::Token![=]>()?;
-            let value: syn::LitInt = input.parse()?;
-            let n: usize = value.base10_parse()?;
+            if input.peek(syn::LitStr) {
+                let second: syn::LitStr = input.parse()?;
+                return Err(syn::Error::new(
+                    second.span(),
+                    "derive!() takes one spec path; derive each layout in its own module with its own derive!()",
+                ));
+            }
+            let key: syn::Ident = input.parse().map_err(|e| syn::Error::new(e.span(), &options))?;
+            input.parse::<syn::Token![=]>().map_err(|e| {
+                syn::Error::new(e.span(), format!("expected `=` and a whole number after `{key}`: `{key} = 100`"))
+            })?;
+            let whole = format!("`{key}` takes a whole number of at least 1, written without a suffix: `{key} = 100`");
+            let value: syn::LitInt = input.parse().map_err(|e| syn::Error::new(e.span(), &whole))?;
+            if !value.suffix().is_empty() || value.base10_digits().starts_with('-') {
+                return Err(syn::Error::new(value.span(), &whole));
+            }
+            let n: usize = value.base10_parse().map_err(|_| {
+                syn::Error::new(
+                    value.span(),
+                    format!("`{key} = {value}` is beyond this machine's usize ({})", usize::MAX),
+                )
+            })?;
+            if n == 0 {
+                return Err(syn::Error::new(value.span(), whole));
+            }
             if seen.contains(&key.to_string()) {
                 return Err(syn::Error::new(key.span(), format!("option `{key}` is given twice")));
             }
@@ -812,7 +904,6 @@ impl syn::parse::Parse for MacroArgs {
                 "max_terms" => limits.max_terms = n,
                 "max_spec_bytes" => limits.max_spec_bytes = n,
                 other => {
-                    let names: Vec<&str> = MACRO_LIMITS.iter().map(|(o, _)| *o).collect();
                     return Err(syn::Error::new(
                         key.span(),
                         format!("unknown option `{other}`: derive!() takes {}", names.join(", ")),
@@ -864,8 +955,23 @@ fn doc_attrs(text: &str) -> TokenStream {
     quote! { #(#[doc = #lines])* }
 }
 
-/// Escapes `[` and `]` in user text (spec notes and descriptions) placed in doc
-/// comments, so rustdoc does not read `[kg]` as an intra-doc link.
-fn escape_brackets(text: &str) -> String {
-    text.replace('[', "\\[").replace(']', "\\]")
+/// User text (spec notes and descriptions) made plain text in a doc comment: `[` and `]`
+/// escaped so rustdoc does not read `[kg]` as an intra-doc link; `` ` ``, `<`, `>` and `~`
+/// escaped, and each line's leading spaces dropped, so that no fenced or indented code block
+/// (which `cargo test` would compile and run as a doctest), no inline code and no HTML tag
+/// (which `-D warnings` rustdoc refuses) can come from a note.
+fn doc_text(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for (i, line) in text.lines().enumerate() {
+        if i > 0 {
+            out.push('\n');
+        }
+        for ch in line.trim_start().chars() {
+            if matches!(ch, '[' | ']' | '`' | '<' | '>' | '~' | '\\') {
+                out.push('\\');
+            }
+            out.push(ch);
+        }
+    }
+    out
 }

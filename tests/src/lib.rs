@@ -13,3 +13,11 @@
 
 pub mod oracle;
 pub mod random;
+
+/// `derive!()` of `tests/specs/markdown_notes.yaml`, whose notes are Markdown that rustdoc would
+/// run as doctests or refuse as HTML had they been copied verbatim into the doc comments: the
+/// README's test command (its doctests) and CI's `cargo doc -D warnings` check the escaping.
+#[allow(missing_docs)]
+pub mod markdown_notes {
+    gyrodyn_codegen::derive!("specs/markdown_notes.yaml");
+}

@@ -347,13 +347,32 @@ fn macro_arguments_are_checked() {
     assert_eq!(parse(r#""x.yaml""#).unwrap().limits.max_gyroscopes, gyrodyn_emit::Limits::default().max_gyroscopes);
     let err = |src: &str| parse(src).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(err("3").contains("expected the spec's path as a string literal"), "{}", err("3"));
-    assert!(err(r#""x.yaml", 3"#).contains("optionally followed by limits such as `max_gyroscopes = 100`"));
+    assert!(
+        err(r#""x.yaml", 3"#).contains("expected an option such as `max_gyroscopes = 100`"),
+        "{}",
+        err(r#""x.yaml", 3"#)
+    );
+    assert!(err(r#""x.yaml" max_terms = 3"#).contains("expected `,` after the spec's path or an option"));
+    assert!(err(r#""x.yaml", "y.yaml""#).contains("derive!() takes one spec path"), "{}", err(r#""x.yaml", "y.yaml""#));
+    assert!(err(r#""x.yaml", max_terms 3"#).contains("expected `=` and a whole number after `max_terms`"));
+    let whole = "`max_terms` takes a whole number of at least 1, written without a suffix: `max_terms = 100`";
+    for bad in ["-1", "300u8", "0", "3.5", "\"3\""] {
+        assert!(
+            err(&format!(r#""x.yaml", max_terms = {bad}"#)).contains(whole),
+            "{bad}: {}",
+            err(&format!(r#""x.yaml", max_terms = {bad}"#))
+        );
+    }
+    assert!(
+        err(r#""x.yaml", max_terms = 99999999999999999999999"#).contains("is beyond this machine's usize"),
+        "{}",
+        err(r#""x.yaml", max_terms = 99999999999999999999999"#)
+    );
     assert!(
         err(r#""x.yaml", max_gyro = 3"#)
             .contains("unknown option `max_gyro`: derive!() takes max_gyroscopes, max_terms, max_spec_bytes"),
         "{}",
         err(r#""x.yaml", max_gyro = 3"#)
     );
-    assert!(!err(r#""x.yaml", max_terms = -1"#).is_empty());
     assert!(err(r#""x.yaml", max_terms = 1, max_terms = 2"#).contains("option `max_terms` is given twice"));
 }
