@@ -340,8 +340,7 @@ fn derive(path: &Path, limits: &Limits) -> Result<gyrodyn_deriver::Output, Failu
             Ok(o)
         }
         Err(Error::Spec(e)) => Err(spec_failure(&e, path)),
-        Err(Error::Growth(e)) => Err(Failure { code: 3, message: format!("{}: error: {e}", path.display()) }),
-        Err(Error::Range(e)) => Err(Failure { code: 2, message: format!("{}: error: {e}", path.display()) }),
+        Err(e) => Err(Failure { code: 2, message: format!("{}: error: {e}", path.display()) }),
     }
 }
 
@@ -353,8 +352,10 @@ fn derive_timed(path: &Path, limits: &Limits) -> Result<gyrodyn_deriver::Output,
     let model = spec::load_spec(path, limits).map_err(|e| spec_failure(&e, path))?;
     let t_read = t.elapsed();
     let t = std::time::Instant::now();
+    let file = path.display().to_string();
     let derivation = lagrange::derive(model, limits.max_terms)
-        .map_err(|e| Failure { code: 3, message: format!("{}: error: {e}", path.display()) })?;
+        .map_err(|e| spec_failure(&SpecError::single(e.diagnostic(&file)), path))?;
+    gyrodyn_deriver::check_range(&derivation, &file).map_err(|e| spec_failure(&e, path))?;
     let t_derive = t.elapsed();
     let t = std::time::Instant::now();
     let eqs = equations::group(&derivation);

@@ -95,3 +95,39 @@ fn an_oversized_spec_is_refused_before_parsing() {
     let (code, _, err, _) = run(&["derive", &p, "--max-spec-bytes", "2000000"]);
     assert_eq!(code, 2, "raised limit: now the (comment-only) file is read and found empty of a layout: {err}");
 }
+
+/// Term growth in the derivation (after the spec is read) is reported like the spec's errors: at
+/// the body whose energy grew, with its line, the limit and the flag that raises it (it had been
+/// `specs/five_gyro.yaml: error: ...`, with no line or key), exit code 3; with `--timings` too.
+#[test]
+fn term_growth_names_the_body_and_the_flag() {
+    for extra in [&[][..], &["--timings"][..]] {
+        let mut args = vec!["derive", "specs/five_gyro.yaml", "--max-terms", "50"];
+        args.extend_from_slice(extra);
+        let (code, out, err, secs) = run(&args);
+        assert_eq!(code, 3, "{err}");
+        assert!(out.is_empty() && secs < 5.0, "{out}");
+        assert!(
+            err.contains("specs/five_gyro.yaml:62:5: error: at `gyroscopes[0].cage`: body `crown.cage`'s term d/dt(dK/dpsi_dot) of the equation of `psi` grew to 103 terms, over the limit of 50 terms (max_terms)"),
+            "{err}"
+        );
+        assert!(err.contains("= help: raise the limit with `--max-terms N` if the layout is genuine"), "{err}");
+    }
+}
+
+/// A YAML over the node budget is refused in words, naming the limit (it had been serde-saphyr's
+/// Debug text, `budget breached: Nodes { nodes: 50001 }`).
+#[test]
+fn too_many_yaml_nodes_is_said_in_words() {
+    let dir = std::env::temp_dir().join(format!("gyrodyn-corpus-nodes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("nodes.yaml");
+    std::fs::write(&spec, format!("a: [{}]\n", vec!["0"; 60_000].join(","))).unwrap();
+    let p = spec.display().to_string();
+    let (code, out, err, _) = run(&["derive", &p]);
+    assert_eq!(code, 3, "{err}");
+    assert!(out.is_empty());
+    assert!(err.contains("the YAML has more than 50000 nodes") && err.contains("max_yaml_nodes"), "{err}");
+    assert!(!err.contains("budget breached") && !err.contains("Nodes {"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -11,6 +11,13 @@ pub fn show_number(x: f64) -> String {
     if x.is_finite() && x != 0.0 && (x.abs() >= 1e15 || x.abs() < 1e-9) { format!("{x:e}") } else { format!("{x}") }
 }
 
+/// A value for a message: as written when it is at most 80 characters, else its first 60 and
+/// `...` (the source line shown under the message has the rest; a 200,000-digit number had been
+/// printed whole).
+pub fn shorten(s: &str) -> String {
+    if s.chars().count() > 80 { format!("{}...", s.chars().take(60).collect::<String>()) } else { s.to_string() }
+}
+
 /// How serious a diagnostic is.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]

@@ -14,8 +14,9 @@
 //! turns (`alpha + pi/2`, `-90deg`, `tilt`).
 
 use crate::angle::{Angle, AngleAtom};
+use crate::diag::shorten;
 use crate::poly::{Poly, Var};
-use crate::rational::Q;
+use crate::rational::{DecimalError, MAX_DIGITS, Q};
 
 /// Longest expression accepted, in characters.
 pub const MAX_EXPR_CHARS: usize = 2000;
@@ -71,6 +72,51 @@ pub enum AngleUnit {
 /// (`1e-5000` in `"y_H + 1e-5000"`), which [`parse`] refuses as such: the spec reader reports it as
 /// it reports `1e-320`, a number under 2.2e-308.
 pub fn tiny_literal(text: &str) -> Option<String> {
+    scan_literals(text, &|e| e == DecimalError::TooSmall).map(|(s, _)| s)
+}
+
+/// What is wrong with the number `text` (as [`Q::parse_decimal_checked`] refuses it), for a
+/// message: too small or too large for an `f64`, or too many digits (shown in part).
+pub fn literal_message(text: &str, e: DecimalError) -> String {
+    // A number shown in part says how long it is.
+    let shown = shorten(text);
+    let size = if shown == text {
+        String::new()
+    } else {
+        format!(" ({} digits)", text.chars().filter(char::is_ascii_digit).count())
+    };
+    match e {
+        DecimalError::TooSmall => format!("`{shown}`{size} is too small for a 64-bit float (under 2.2e-308)"),
+        DecimalError::TooLarge => format!("`{shown}`{size} is too large for a 64-bit float (over 1.8e308)"),
+        DecimalError::TooManyDigits { digits } => format!(
+            "the number `{}` has {digits} significant digits, more than the {MAX_DIGITS} a number in a spec may have",
+            shorten(text)
+        ),
+        DecimalError::Invalid => format!("`{}` is not a number", shorten(text)),
+    }
+}
+
+/// The help for a number refused as [`literal_message`] says.
+pub fn literal_help(e: DecimalError) -> String {
+    match e {
+        DecimalError::TooSmall => "check the exponent and the unit; if the quantity is negligible write 0".into(),
+        DecimalError::TooManyDigits { .. } => "no measurement has that many digits: round it to the digits measured (a double holds 17), or write an exact fraction as an expression such as `'1/3'`".into(),
+        DecimalError::TooLarge | DecimalError::Invalid => "check the exponent and the unit".into(),
+    }
+}
+
+/// The first number in an expression's text that [`Q::parse_decimal_checked`] refuses for its
+/// size (too small or too large for an `f64`, or more than [`MAX_DIGITS`] digits), with why.
+/// Linear in the text: no number is built.
+pub fn bad_literal(text: &str) -> Option<(String, DecimalError)> {
+    scan_literals(text, &|e| {
+        matches!(e, DecimalError::TooSmall | DecimalError::TooLarge | DecimalError::TooManyDigits { .. })
+    })
+}
+
+/// The first number in `text` that [`Q::parse_decimal_checked`] refuses for a reason `which`
+/// selects.
+fn scan_literals(text: &str, which: &dyn Fn(DecimalError) -> bool) -> Option<(String, DecimalError)> {
     let chars: Vec<char> = text.chars().collect();
     let mut i = 0;
     while i < chars.len() {
@@ -95,8 +141,10 @@ pub fn tiny_literal(text: &str) -> Option<String> {
                 }
             }
             let s: String = chars[start..i].iter().collect();
-            if Q::parse_decimal_checked(&s) == Err(crate::rational::DecimalError::TooSmall) {
-                return Some(s);
+            if let Err(e) = Q::parse_decimal_checked(&s)
+                && which(e)
+            {
+                return Some((s, e));
             }
             continue;
         }
@@ -293,11 +341,7 @@ impl Parser<'_> {
                     Ok(q) => q,
                     Err(e) => {
                         self.pos = start;
-                        return self.err(if e == crate::rational::DecimalError::TooSmall {
-                            format!("`{s}` is too small for a 64-bit float (under 2.2e-308)")
-                        } else {
-                            format!("`{s}` is not a number")
-                        });
+                        return self.err(literal_message(&s, e));
                     }
                 };
                 let unit = self.suffix();

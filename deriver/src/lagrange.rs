@@ -8,9 +8,10 @@
 //! keeps the work linear in the number of gyroscopes.
 
 use crate::chains::{Chain, build_chains};
+use crate::diag::{Diagnostic, Kind};
 use crate::energy::{BodyEnergy, elastic, energies, rayleigh};
 use crate::kinematics::{BodyKinematics, kinematics};
-use crate::model::Model;
+use crate::model::{Model, Source};
 use crate::poly::{Poly, Var};
 
 /// The Euler–Lagrange pieces of one body for one coordinate.
@@ -49,6 +50,22 @@ pub struct GrowthError {
     pub terms: usize,
     /// The limit.
     pub limit: usize,
+    /// The spec key it comes from: the body whose energy grew, or the coordinate whose torque did.
+    pub key: Source,
+}
+
+impl GrowthError {
+    /// The error as a diagnostic of spec `file`, at the key it comes from ([`Kind::Limit`]).
+    pub fn diagnostic(&self, file: &str) -> Diagnostic {
+        Diagnostic::error(
+            file,
+            self.key.loc,
+            &self.key.path,
+            format!("{} grew to {} terms, over the limit of {} terms (max_terms)", self.what, self.terms, self.limit),
+        )
+        .with_help("raise the limit with `--max-terms N` if the layout is genuine")
+        .of_kind(Kind::Limit)
+    }
 }
 
 /// The whole derivation: every intermediate result, kept for `--steps`.
@@ -76,8 +93,12 @@ pub struct Derivation {
 pub fn derive(model: Model, max_terms: usize) -> Result<Derivation, GrowthError> {
     let chains = build_chains(&model);
     let revolute = model.revolute();
-    let check = |what: &dyn Fn() -> String, p: &Poly| {
-        if p.len() > max_terms { Err(GrowthError { what: what(), terms: p.len(), limit: max_terms }) } else { Ok(()) }
+    let check = |what: &dyn Fn() -> String, source: &Source, p: &Poly| {
+        if p.len() > max_terms {
+            Err(GrowthError { what: what(), terms: p.len(), limit: max_terms, key: source.clone() })
+        } else {
+            Ok(())
+        }
     };
     let mut kin = Vec::with_capacity(chains.len());
     let mut en = Vec::with_capacity(chains.len());
@@ -87,8 +108,9 @@ pub fn derive(model: Model, max_terms: usize) -> Result<Derivation, GrowthError>
     for chain in &chains {
         let k = kinematics(&model, chain);
         let e = energies(&model, &k);
-        let name = model.bodies[chain.body].name.clone();
-        check(&|| format!("the kinetic energy of `{name}`"), &e.kinetic)?;
+        let body = &model.bodies[chain.body];
+        let name = &body.name;
+        check(&|| format!("the kinetic energy of body `{name}`"), &body.source, &e.kinetic)?;
         let mut coords = chain.coords();
         coords.sort_unstable();
         coords.dedup();
@@ -98,7 +120,11 @@ pub fn derive(model: Model, max_terms: usize) -> Result<Derivation, GrowthError>
             let ddt_dk_dqd = dk_dqd.time_derivative(&revolute);
             let dk_dq = e.kinetic.d_dq(i, revolute[i]);
             let dp_dq = e.potential.d_dq(i, revolute[i]);
-            check(&|| format!("d/dt(dK/d{}_dot) of `{name}`", model.coords[i].name), &ddt_dk_dqd)?;
+            check(
+                &|| format!("body `{name}`'s term d/dt(dK/d{}_dot) of the equation of `{0}`", model.coords[i].name),
+                &body.source,
+                &ddt_dk_dqd,
+            )?;
             contributions[i].push(ddt_dk_dqd.clone());
             contributions[i].push(-&dk_dq);
             contributions[i].push(dp_dq.clone());
@@ -115,7 +141,8 @@ pub fn derive(model: Model, max_terms: usize) -> Result<Derivation, GrowthError>
         parts.push(dissipation.partial(Var::vel(i)));
         parts.push(springs.d_dq(i, revolute[i]));
         let t = Poly::sum(parts.iter());
-        check(&|| format!("tau_{}", model.coords[i].name), &t)?;
+        let c = &model.coords[i];
+        check(&|| format!("the torque tau_{} of coordinate `{0}`", c.name), &c.source, &t)?;
         tau.push(t);
     }
     Ok(Derivation { model, chains, kinematics: kin, energies: en, lagrange: lag, dissipation, elastic: springs, tau })

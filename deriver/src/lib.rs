@@ -53,18 +53,19 @@ pub use rational::Q;
 pub use yaml::Limits;
 
 /// Why a derivation failed.
+///
+/// Every failure is a [`diag::SpecError`]: those of the derivation itself (an expression over
+/// [`Limits::max_terms`], a coefficient beyond a double's range) are diagnostics too, at the spec
+/// key they come from (the body whose energy grew, the number that is too large), so that the
+/// CLI and `derive!()` show them as they show the spec's errors. Non-exhaustive: match with a
+/// catch-all arm.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
-    /// The spec is invalid.
+    /// The spec is invalid, or its derivation hit a limit
+    /// ([`Kind::Limit`](diag::Kind::Limit)) or a number too large for a double.
     #[error("{0}")]
     Spec(#[from] diag::SpecError),
-    /// An expression outgrew the term limit.
-    #[error("{0}")]
-    Growth(#[from] lagrange::GrowthError),
-    /// A coefficient of the equations does not fit in a double (the spec's
-    /// numbers are too large for numeric evaluation).
-    #[error("{0}")]
-    Range(String),
 }
 
 /// A finished derivation with its grouped equations.
@@ -76,30 +77,134 @@ pub struct Output {
     pub equations: equations::Equations,
 }
 
-fn finish(model: model::Model, limits: &Limits) -> Result<Output, Error> {
-    let derivation = lagrange::derive(model, limits.max_terms)?;
-    // Exact rationals can be arbitrarily large; code, CSV and JSON need doubles.
-    for (i, tau) in derivation.tau.iter().enumerate() {
-        if let Some((m, c)) = tau.terms().iter().find(|(_, c)| !c.to_f64().is_finite()) {
-            let name = &derivation.model.coords[i].name;
-            let factors: Vec<String> = m.factors().iter().map(|(v, _)| derivation.model.var_name(*v)).collect();
-            return Err(Error::Range(format!(
-                "a coefficient of tau_{name} (the term in {}) is about 10^{} and does not fit in a double; some number in the spec is far too large",
-                if factors.is_empty() { "1".to_string() } else { factors.join("*") },
-                c.numer().to_string().len() as i64 - c.denom().to_string().len() as i64
-            )));
-        }
-    }
+fn finish(model: model::Model, file: &str, limits: &Limits) -> Result<Output, Error> {
+    let derivation =
+        lagrange::derive(model, limits.max_terms).map_err(|e| diag::SpecError::single(e.diagnostic(file)))?;
+    check_range(&derivation, file)?;
     let equations = equations::group(&derivation);
     Ok(Output { derivation, equations })
 }
 
+/// Refuses a derivation of spec `file` with a coefficient beyond a double's range: exact
+/// rationals can be arbitrarily large, but code, CSV and JSON need doubles.
+pub fn check_range(derivation: &lagrange::Derivation, file: &str) -> Result<(), diag::SpecError> {
+    for (i, tau) in derivation.tau.iter().enumerate() {
+        if let Some((m, c)) = tau.terms().iter().find(|(_, c)| !c.to_f64().is_finite()) {
+            return Err(diag::SpecError::single(out_of_range(derivation, file, i, m, c)));
+        }
+    }
+    Ok(())
+}
+
+/// The error for the coefficient `c` of term `m` of `tau_i`, beyond a double's range: at the spec
+/// key holding the largest number among the model's values (masses, positions, inertias,
+/// damping, gravity), which is what made it so large, else at the coordinate.
+fn out_of_range(d: &lagrange::Derivation, file: &str, i: usize, m: &poly::Mono, c: &Q) -> diag::Diagnostic {
+    let model = &d.model;
+    let coord = &model.coords[i];
+    let factors: Vec<String> = m.factors().iter().map(|(v, _)| model.var_name(*v)).collect();
+    let term = if factors.is_empty() { "1".to_string() } else { factors.join("*") };
+    let magnitude = c.numer().to_string().trim_start_matches('-').len() as i64 - c.denom().to_string().len() as i64;
+    let message = format!(
+        "a coefficient of tau_{} (the term in {term}) is about 10^{magnitude}, beyond the range of a 64-bit float (1.8e308): some number in the spec is far too large",
+        coord.name
+    );
+    // The largest coefficient of any value the spec gave, with its key.
+    let largest = model
+        .constraints
+        .iter()
+        .flat_map(|k| {
+            k.polys().into_iter().flat_map(|p| p.terms().iter().map(|(_, q)| q.to_f64().abs())).map(move |x| (x, k))
+        })
+        .filter(|(x, _)| x.is_finite() && *x > 0.0)
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    match largest {
+        Some((x, k)) => diag::Diagnostic::error(file, k.loc, &k.path, message).with_help(format!(
+            "the largest number among the spec's values is here ({} in SI units): check its exponent and its unit",
+            diag::show_number(x)
+        )),
+        None => diag::Diagnostic::error(file, coord.source.loc, &coord.source.path, message)
+            .with_help("check the exponents and the units of the spec's numbers"),
+    }
+}
+
 /// Reads and derives a spec given as text (`file` names it in diagnostics).
 pub fn derive_str(src: &str, file: &str, limits: &Limits) -> Result<Output, Error> {
-    finish(spec::parse_spec(src, file, limits)?, limits)
+    finish(spec::parse_spec(src, file, limits)?, file, limits)
 }
 
 /// Reads and derives a spec file.
 pub fn derive_file(path: &std::path::Path, limits: &Limits) -> Result<Output, Error> {
-    finish(spec::load_spec(path, limits)?, limits)
+    finish(spec::load_spec(path, limits)?, &path.display().to_string(), limits)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use diag::Kind;
+
+    const SPEC: &str = "
+gravity: {magnitude: g}
+parameters: {g: 9.81, m: 2, l: 0.1, I: 0.01}
+head:
+  dofs: [{coordinate: phi, motion: roll}]
+  mass: m
+  com: [0, 0, l]
+  inertia: [I, I, I]
+gyroscopes:
+  - name: crown
+    mount: {position: [0, 0, l]}
+    gimbal: {coordinate: alpha, axis: y}
+    spin: {coordinate: gamma, axis: z}
+    cage: {mass: m, inertia: [I, I, I]}
+    wheel: {mass: m, inertia: [I, I, I]}
+";
+
+    fn refusal(src: &str, limits: &Limits) -> diag::Diagnostic {
+        match derive_str(src, "t.yaml", limits) {
+            Err(Error::Spec(e)) => {
+                assert_eq!(e.diagnostics.len(), 1, "{e}");
+                e.diagnostics[0].clone()
+            }
+            Ok(_) => panic!("accepted"),
+        }
+    }
+
+    /// Term growth in the derivation is a diagnostic at the body whose energy grew, with its line
+    /// and the flag that raises the limit (it had been `t.yaml: error: ...`, and `t.yaml:1:` in
+    /// `derive!()`).
+    #[test]
+    fn growth_names_the_body_and_the_limit() {
+        let d = refusal(SPEC, &Limits { max_terms: 3, ..Limits::default() });
+        assert_eq!((d.path.as_str(), d.line, d.kind), ("gyroscopes[0].wheel", 15, Kind::Limit), "{d}");
+        assert!(
+            d.message.contains("of body `crown.wheel` grew to")
+                && d.message.contains("over the limit of 3 terms (max_terms)"),
+            "{d}"
+        );
+        assert_eq!(d.help.as_deref(), Some("raise the limit with `--max-terms N` if the layout is genuine"));
+        // Each body, head and gyroscope parts alike, and each coordinate, knows its key.
+        let m = spec::parse_spec(SPEC, "t.yaml", &Limits::default()).unwrap();
+        let keys: Vec<(&str, u32)> = m.bodies.iter().map(|b| (b.source.path.as_str(), b.source.loc.line)).collect();
+        assert_eq!(keys, [("head", 4), ("gyroscopes[0].cage", 14), ("gyroscopes[0].wheel", 15)]);
+        let keys: Vec<(&str, u32)> = m.coords.iter().map(|c| (c.source.path.as_str(), c.source.loc.line)).collect();
+        assert_eq!(
+            keys,
+            [
+                ("head.dofs[0].coordinate", 5),
+                ("gyroscopes[0].gimbal.coordinate", 12),
+                ("gyroscopes[0].spin.coordinate", 13)
+            ]
+        );
+    }
+
+    /// A coefficient beyond a double is a diagnostic at the key of the number behind it (it had
+    /// been `t.yaml: error: ...` with no key).
+    #[test]
+    fn a_coefficient_beyond_a_double_names_the_number_behind_it() {
+        let d = refusal(&SPEC.replace("position: [0, 0, l]", "position: [0, 0, 3e200]"), &Limits::default());
+        assert_eq!((d.path.as_str(), d.line, d.kind), ("gyroscopes[0].mount.position", 11, Kind::Input), "{d}");
+        assert!(d.message.contains("is about 10^401, beyond the range of a 64-bit float"), "{d}");
+        assert!(d.help.as_deref().is_some_and(|h| h.contains("(3e200 in SI units)")), "{d}");
+    }
 }

@@ -126,6 +126,18 @@ pub struct Coordinate {
     pub limits: Option<(f64, f64)>,
     /// Nominal rate in SI (e.g. the wheel speed), if given.
     pub nominal_rate: Option<f64>,
+    /// Where the coordinate is named in the spec (for errors of the derivation, which come after
+    /// the spec is read).
+    pub source: Source,
+}
+
+/// Where something of the model is declared in its spec: the key path and its location.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Source {
+    /// The key path, e.g. `gyroscopes[0].cage` or `head.dofs[0].coordinate`.
+    pub path: String,
+    /// Where the key is.
+    pub loc: Loc,
 }
 
 impl Coordinate {
@@ -204,6 +216,8 @@ pub struct Body {
     pub inertia: [Poly; 3],
     /// Where the body is.
     pub placement: Placement,
+    /// Where the body is declared in the spec (`head`, `gyroscopes[0].cage`, `bodies[1]`).
+    pub source: Source,
 }
 
 /// A gyroscope of the high-level form (for reports and sizing).

@@ -198,9 +198,11 @@ impl Q {
         Q::parse_decimal_checked(s).ok()
     }
 
-    /// Parses a decimal literal exactly, or says why not: not a decimal literal, or a non-zero
-    /// value whose magnitude is beyond `10^±420` (far outside an `f64`, and too costly to build
-    /// exactly: `1e-5000`, `1e99999999999`). A zero (`0e-5000`) is zero whatever its exponent.
+    /// Parses a decimal literal exactly, or says why not: not a decimal literal, more than
+    /// [`MAX_DIGITS`] significant digits, or a non-zero value whose magnitude is beyond
+    /// `10^±420` (far outside an `f64`, and too costly to build exactly: `1e-5000`,
+    /// `1e99999999999`). A zero (`0e-5000`) is zero whatever its exponent. Both bounds are
+    /// checked on the text, before any big-integer arithmetic.
     pub fn parse_decimal_checked(s: &str) -> Result<Q, DecimalError> {
         let s = s.trim();
         let (mantissa, exp) = match s.find(['e', 'E']) {
@@ -227,10 +229,16 @@ impl Q {
         if all.is_empty() {
             return Err(DecimalError::Invalid);
         }
-        let significant = all.trim_start_matches('0').len() as i64;
-        if significant == 0 {
+        // The digits from the first non-zero one to the last one written (trailing zeros count:
+        // they are written, and cost as much to read exactly).
+        let all = all.trim_start_matches('0');
+        if all.is_empty() {
             return Ok(Q::ZERO);
         }
+        if all.len() > MAX_DIGITS {
+            return Err(DecimalError::TooManyDigits { digits: all.len() });
+        }
+        let significant = all.len() as i64;
         let scale = exp.saturating_sub(frac_part.chars().filter(|c| *c != '_').count() as i64);
         // The value is in [10^(order-1), 10^order).
         let order = significant.saturating_add(scale);
@@ -275,11 +283,23 @@ impl Q {
     }
 }
 
+/// The most significant digits a decimal literal may have (from its first non-zero digit to its
+/// last digit, trailing zeros included). No measurement has more than some 20 (a double holds
+/// 17), so 100 leaves room for exact decimals written out by hand or by a program, while a number
+/// of 200,000 digits, which had taken 5.8 s in `gyrodyn derive` and 110 s in `derive!()` (exact
+/// arithmetic on it), is refused before it is read.
+pub const MAX_DIGITS: usize = 100;
+
 /// Why [`Q::parse_decimal_checked`] gives no value.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum DecimalError {
     /// Not a decimal literal.
     Invalid,
+    /// More than [`MAX_DIGITS`] significant digits.
+    TooManyDigits {
+        /// How many there are.
+        digits: usize,
+    },
     /// Non-zero but below `10^-420`: far under the smallest `f64` (2.2e-308).
     TooSmall,
     /// At least `10^420`: far over the largest `f64`.
@@ -612,6 +632,33 @@ mod tests {
         // Within the range, exactly as before, however the digits and exponent share the scale.
         assert_eq!(Q::parse_decimal_checked("1000e-403").unwrap(), Q::parse_decimal("1e-400").unwrap());
         assert!(Q::parse_decimal_checked("1e-400").unwrap().underflows_f64());
+    }
+
+    /// At most `MAX_DIGITS` significant digits, counted from the first non-zero digit to the
+    /// last written (trailing zeros count, leading ones do not); beyond, refused from the text
+    /// alone, before any big-integer arithmetic (200,000 digits had taken seconds).
+    #[test]
+    fn decimals_of_more_than_max_digits_are_refused_from_the_text() {
+        use super::DecimalError::*;
+        let hundred = "1".repeat(MAX_DIGITS);
+        assert!(Q::parse_decimal_checked(&hundred).is_ok());
+        assert_eq!(Q::parse_decimal_checked(&format!("{hundred}1")), Err(TooManyDigits { digits: 101 }));
+        assert_eq!(Q::parse_decimal_checked(&format!("-0.{hundred}0")), Err(TooManyDigits { digits: 101 }));
+        assert_eq!(Q::parse_decimal_checked(&format!("{hundred}0e-50")), Err(TooManyDigits { digits: 101 }));
+        // Leading zeros are not significant, however many.
+        assert_eq!(Q::parse_decimal_checked(&format!("0.{}12", "0".repeat(500))).unwrap_err(), TooSmall);
+        assert_eq!(Q::parse_decimal_checked(&format!("{}7", "0".repeat(200_000))), Ok(Q::int(7)));
+        assert_eq!(Q::parse_decimal_checked(&format!("0.{}", "0".repeat(200_000))), Ok(Q::ZERO));
+        // The thesis's longest decimals are exact.
+        assert_eq!(
+            Q::parse_decimal("0.1234567890123456789").unwrap(),
+            Q::from_bigints(BigInt::from(1_234_567_890_123_456_789u64), BigInt::from(10u64.pow(19))).unwrap()
+        );
+        let t = std::time::Instant::now();
+        for s in [format!("2384.{}", "3".repeat(200_000)), format!("1{}", "0".repeat(200_000))] {
+            assert_eq!(Q::parse_decimal_checked(&s), Err(TooManyDigits { digits: s.len() - s.matches('.').count() }));
+        }
+        assert!(t.elapsed().as_secs_f64() < 0.5, "{:?}", t.elapsed());
     }
 
     #[test]

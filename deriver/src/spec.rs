@@ -7,7 +7,7 @@
 
 use crate::angle::{Angle, AngleAtom};
 use crate::chains::DhRow;
-use crate::diag::{Diagnostic, Kind, Loc, Severity, SpecError, show_number, suggest};
+use crate::diag::{Diagnostic, Kind, Loc, Severity, SpecError, shorten, show_number, suggest};
 use crate::expr::{self, ExprError};
 use crate::geom::{Mat3, Transform, Vec3, vzero};
 use crate::model::*;
@@ -309,6 +309,12 @@ fn join(path: &str, key: &str) -> String {
     if path.is_empty() { key.to_string() } else { format!("{path}.{key}") }
 }
 
+/// Where `node`, at key path `path`, is declared: its key (`cage:`), or the node itself for a
+/// list item.
+fn key_source(node: &Node, path: &str) -> Source {
+    Source { path: path.to_string(), loc: node.key_loc.unwrap_or(node.loc) }
+}
+
 fn index(path: &str, i: usize) -> String {
     format!("{path}[{i}]")
 }
@@ -506,13 +512,30 @@ impl<'a> Cx<'a> {
             Some("check the exponent and the unit; if the quantity is negligible write 0".into());
     }
 
+    /// The error for a number `text` written with more significant digits than
+    /// [`MAX_DIGITS`](crate::rational::MAX_DIGITS), or too large for an `f64`: true when there
+    /// was one (the number is then not read at all, not even as its double).
+    fn refuse_literal(&mut self, text: &str, loc: Loc, path: &str) -> bool {
+        match Q::parse_decimal_checked(text) {
+            Err(e @ (DecimalError::TooManyDigits { .. } | DecimalError::TooLarge)) => {
+                self.err(loc, path, expr::literal_message(text, e)).help = Some(expr::literal_help(e));
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// An exact number as written, before any unit conversion: a YAML number or a constant
     /// expression such as `"-1/2"` (no names).
     fn number(&mut self, node: &Node, path: &str, what: &str) -> Option<Q> {
         match &node.value {
             Value::Num { text, value } => {
                 if Q::parse_decimal_checked(text) == Err(DecimalError::TooSmall) {
-                    self.underflow_error(format!("`{text}` is"), node.loc, path);
+                    self.underflow_error(format!("`{}` is", shorten(text)), node.loc, path);
+                    return None;
+                }
+                // (Not the double's exact value instead: that is not the number written.)
+                if self.refuse_literal(text, node.loc, path) {
                     return None;
                 }
                 let q = Q::parse_decimal(text).or_else(|| Q::from_f64_exact(*value));
@@ -522,7 +545,12 @@ impl<'a> Cx<'a> {
                 self.refuse_underflow(q, text, node.loc, path)
             }
             Value::Str(s) if expr::tiny_literal(s).is_some() => {
-                self.underflow_error(format!("`{s}` holds a number"), node.loc, path);
+                self.underflow_error(format!("`{}` holds a number", shorten(s)), node.loc, path);
+                None
+            }
+            Value::Str(s) if expr::bad_literal(s).is_some() => {
+                let (lit, e) = expr::bad_literal(s)?;
+                self.err(node.loc, path, expr::literal_message(&lit, e)).help = Some(expr::literal_help(e));
                 None
             }
             Value::Str(s) => match expr::parse(s)
@@ -532,8 +560,8 @@ impl<'a> Cx<'a> {
             {
                 Some(q) => self.refuse_underflow(Some(q), s, node.loc, path),
                 None => {
-                    self.err(node.loc, path, format!("expected {what} (a number), found the text `{s}`")).help =
-                        unit_in_value_help(s, path, &self.units);
+                    self.err(node.loc, path, format!("expected {what} (a number), found the text `{}`", shorten(s)))
+                        .help = unit_in_value_help(s, path, &self.units);
                     None
                 }
             },
@@ -550,9 +578,10 @@ impl<'a> Cx<'a> {
     fn expr_of(&mut self, node: &Node, path: &str, what: &str) -> Option<ExprSrc> {
         match &node.value {
             Value::Num { text, .. } if Q::parse_decimal_checked(text) == Err(DecimalError::TooSmall) => {
-                self.underflow_error(format!("`{text}` is"), node.loc, path);
+                self.underflow_error(format!("`{}` is", shorten(text)), node.loc, path);
                 None
             }
+            Value::Num { text, .. } if self.refuse_literal(text, node.loc, path) => None,
             Value::Num { text, value } => match Q::parse_decimal(text).or_else(|| Q::from_f64_exact(*value)) {
                 Some(q) => {
                     let q = self.refuse_underflow(Some(q), text, node.loc, path)?;
@@ -566,11 +595,11 @@ impl<'a> Cx<'a> {
             },
             Value::Str(s) => match expr::parse(s) {
                 Ok(e) if e.has_underflowing_number() => {
-                    self.underflow_error(format!("`{s}` holds a number"), node.loc, path);
+                    self.underflow_error(format!("`{}` holds a number", shorten(s)), node.loc, path);
                     None
                 }
                 Err(_) if expr::tiny_literal(s).is_some() => {
-                    self.underflow_error(format!("`{s}` holds a number"), node.loc, path);
+                    self.underflow_error(format!("`{}` holds a number", shorten(s)), node.loc, path);
                     None
                 }
                 Ok(e) => Some(ExprSrc { expr: e, loc: node.loc }),
@@ -579,14 +608,18 @@ impl<'a> Cx<'a> {
                     loc.column += e.offset as u32;
                     loc.start += e.offset;
                     loc.len = 1;
-                    let help = unit_in_value_help(s, path, &self.units);
-                    // The source line is shown below the message: a long expression once is enough.
-                    let shown = if s.chars().count() > 80 {
-                        format!("{}...", s.chars().take(60).collect::<String>())
-                    } else {
-                        s.to_string()
+                    let literal = expr::bad_literal(s);
+                    let help = unit_in_value_help(s, path, &self.units)
+                        .or_else(|| literal.as_ref().map(|(_, e)| expr::literal_help(*e)));
+                    // The source line is shown below the message: a long expression once is enough,
+                    // and a refused number is named by the message already.
+                    let msg = match literal {
+                        Some((lit, le)) if e.message == expr::literal_message(&lit, le) => {
+                            format!("in {what}: {}", e.message)
+                        }
+                        _ => format!("cannot read {what} `{}`: {}", shorten(s), e.message),
                     };
-                    let d = self.err(loc, path, format!("cannot read {what} `{shown}`: {}", e.message));
+                    let d = self.err(loc, path, msg);
                     d.kind = e.kind();
                     d.help = help;
                     None
@@ -1248,6 +1281,11 @@ impl<'a> Cx<'a> {
         }
     }
 
+    /// Where coordinate `i` (of [`Cx::coords`]) is named.
+    fn coord_source(&self, i: usize) -> Source {
+        Source { path: self.coords[i].path.clone(), loc: self.coords[i].loc }
+    }
+
     fn declare_coord(&mut self, node: &Node, path: &str, kind: JointKind) -> Option<usize> {
         let name = self.name(node, path, "a coordinate")?;
         if let Some(&i) = self.coord_index.get(&name) {
@@ -1708,6 +1746,7 @@ impl<'a> Cx<'a> {
                 rest: rest.flatten(),
                 limits,
                 nominal_rate: None,
+                source: self.coord_source(*ci),
             });
         }
         let mass = self.required(&h, "mass", "the head's mass").and_then(|n| self.mass(n, "head.mass"));
@@ -1733,6 +1772,7 @@ impl<'a> Cx<'a> {
                 mass,
                 inertia,
                 placement: Placement::Tree { frame: 0, com, axes },
+                source: key_source(head_node, "head"),
             });
         }
 
@@ -1817,6 +1857,7 @@ impl<'a> Cx<'a> {
                 rest: grest,
                 limits: glim,
                 nominal_rate: None,
+                source: self.coord_source(ga),
             });
             coords.push(Coordinate {
                 name: self.coords[sa].name.clone(),
@@ -1827,6 +1868,7 @@ impl<'a> Cx<'a> {
                 rest: None,
                 limits: None,
                 nominal_rate: speed,
+                source: self.coord_source(sa),
             });
             let mut steps = vec![Step::Translate(pos)];
             if rot != Mat3::identity() {
@@ -1846,12 +1888,14 @@ impl<'a> Cx<'a> {
                 mass: cmass,
                 inertia: cin,
                 placement: Placement::Tree { frame: cage_frame, com: ccom, axes: caxes },
+                source: key_source(cage.node, &cage.path),
             });
             bodies.push(Body {
                 name: format!("{name}.wheel"),
                 mass: wmass,
                 inertia: win,
                 placement: Placement::Tree { frame: wheel_frame, com: vzero(), axes: Mat3::identity() },
+                source: key_source(wheel.node, &wheel.path),
             });
             gyros.push(Gyroscope {
                 name,
@@ -2000,6 +2044,7 @@ impl<'a> Cx<'a> {
                 rest: rest.flatten(),
                 limits,
                 nominal_rate: None,
+                source: self.coord_source(*ci),
             });
         }
         let bn = self.required(top, "bodies", "the bodies with their DH chains")?;
@@ -2061,6 +2106,7 @@ impl<'a> Cx<'a> {
                     mass,
                     inertia,
                     placement: Placement::Dh(DhChainSpec { base, rows, to_body }),
+                    source: key_source(m.node, &p),
                 });
             }
         }
@@ -2822,6 +2868,84 @@ head:
         // A zero is zero, whatever its exponent.
         let m = parse(&MINIMAL.replace("com: [0, 0, l]", "com: [0e-5000, 0, l]")).unwrap();
         assert_eq!(m.bodies.len(), 1);
+    }
+
+    /// A number of more significant digits than `MAX_DIGITS` (100) is refused, before any exact
+    /// arithmetic on it, naming its key; so is one too large for a double, shown in part. A
+    /// 200,000-digit value had been read (5.8 s in `gyrodyn derive`, 110 s in `derive!()`), and a
+    /// 200,000-digit integer refused as "invalid YAML" with the whole number and no key.
+    #[test]
+    fn numbers_of_absurd_length_are_refused_quickly_by_key() {
+        let refused = |src: &str, path: &str, needle: &str| {
+            let t = std::time::Instant::now();
+            let e = parse(src).expect_err(path);
+            let secs = t.elapsed().as_secs_f64();
+            assert!(secs < 0.5, "{path}: {secs} s");
+            let d = e.errors().find(|d| d.path == path).unwrap_or_else(|| panic!("{path}: {e}"));
+            assert!(d.message.contains(needle), "{path}: {}", d.message);
+            assert!(d.message.len() < 300 && d.help.is_some(), "{path}: {d}");
+            assert!(d.line > 0 && d.column > 0, "{d}");
+            d.clone()
+        };
+        let many = |n: usize| format!("2384.{}", "3".repeat(n));
+        let digits = "significant digits, more than the 100 a number in a spec may have";
+        for n in [97, 1000, 200_000] {
+            let src = MINIMAL.replace("m: 2,", &format!("m: {{value: {}, unit: kg}},", many(n)));
+            let d = refused(&src, "parameters.m.value", &format!("has {} {digits}", n + 4));
+            assert_eq!(d.line, 3, "{d}");
+            assert!(d.help.as_deref().unwrap_or_default().contains("round it"), "{d}");
+        }
+        refused(&MINIMAL.replace("m: 2,", &format!("m: {},", many(300))), "parameters.m", digits);
+        refused(&MINIMAL.replace("m: 2,", &format!("m: '{}',", many(300))), "parameters.m", digits);
+        refused(&MINIMAL.replace("com: [0, 0, l]", &format!("com: [0, 0, {}]", many(300))), "head.com[2]", digits);
+        // In an expression (at most 2000 characters), the number is named, not the whole text.
+        let d = refused(
+            &MINIMAL.replace("com: [0, 0, l]", &format!("com: [0, 0, '{}*l']", many(1900))),
+            "head.com[2]",
+            "in the centre of mass: the number `2384.3333",
+        );
+        assert!(d.message.contains(&format!("has 1904 {digits}")), "{d}");
+        // Too large for a double: shown in part, with its length; a huge exponent alike.
+        let big = format!("1{}", "0".repeat(200_000));
+        let d = refused(
+            &MINIMAL.replace("m: 2,", &format!("m: {{value: {big}}},")),
+            "parameters.m.value",
+            "(200001 digits) is too large for a 64-bit float (over 1.8e308)",
+        );
+        assert!(!d.message.contains("invalid YAML"), "{d}");
+        for (value, path) in [
+            ("m: 1e999999999,", "parameters.m"),
+            ("m: '1e999999999',", "parameters.m"),
+            ("m: -1e999999999,", "parameters.m"),
+        ] {
+            refused(&MINIMAL.replace("m: 2,", value), path, "is too large for a 64-bit float (over 1.8e308)");
+        }
+        refused(
+            &MINIMAL.replace("com: [0, 0, l]", "com: [0, 0, '1e999999999*l']"),
+            "head.com[2]",
+            "in the centre of mass: `1e999999999` is too large for a 64-bit float",
+        );
+        refused(&MINIMAL.replace("m: 2,", "m: 1e-999999999,"), "parameters.m", "too small for a 64-bit float");
+        refused(
+            &MINIMAL.replace("com: [0, 0, l]", "com: [0, 0, '1e-999999999*l']"),
+            "head.com[2]",
+            "too small for a 64-bit float",
+        );
+        // Not a number at all: NaN and infinities, each named (all of them, not the first only).
+        let e = parse(&MINIMAL.replace("m: 2, l: 0.1", "m: .nan, l: -.inf")).unwrap_err();
+        let named: Vec<(&str, &str)> = e.errors().map(|d| (d.path.as_str(), d.message.as_str())).collect();
+        assert_eq!(
+            named,
+            [("parameters.m", "`.nan` is not a finite number"), ("parameters.l", "`-.inf` is not a finite number")]
+        );
+        // Up to the bound, and the thesis's long decimals, read exactly.
+        let m = parse(&MINIMAL.replace("m: 2,", &format!("m: {},", many(96)))).unwrap();
+        assert_eq!(m.params[1].exact, Q::parse_decimal(&many(96)));
+        let m = parse(&MINIMAL.replace("m: 2,", "m: 0.1234567890123456789,")).unwrap();
+        assert_eq!(
+            m.params[1].exact,
+            Some(Q::from_bigints(1234567890123456789u64.into(), 10u64.pow(19).into()).unwrap())
+        );
     }
 
     /// A damping or a stiffness declared without a unit in a mm-g file is in g mm^2/s (1e-9 N m s)

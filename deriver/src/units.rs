@@ -204,36 +204,74 @@ fn atom(name: &str) -> Option<Unit> {
 
 /// Parses a unit expression: atoms joined by spaces or `*`, one optional
 /// `/` (everything after it is in the denominator), and integer powers with
-/// `^`: `g mm^2`, `kg*m^2`, `m/s^2`, `N m s/rad`.
+/// `^`: `g mm^2`, `kg*m^2`, `m/s^2`, `N m s/rad`. Every `*` and `/` stands between two units and
+/// every `^` is followed by its power: `kg/`, `kg*`, `/kg`, `kg**m`, `kg^` are refused (`kg/` had
+/// been read as `kg`, `/kg` as `1/kg`).
 pub fn parse_unit(text: &str) -> Result<Unit, String> {
     let text = text.trim();
     if text.is_empty() {
         return Err("empty unit".into());
     }
+    let shown = crate::diag::shorten(text);
     let mut total = Unit { exact: Some(Q::ONE), scale: 1.0, dim: Dim::NONE, angular: false };
     let mut denom = false;
-    let spaced = text.replace('/', " / ").replace('*', " ");
-    for tok in spaced.split_whitespace() {
-        if tok == "/" {
-            if denom {
-                return Err(format!("unit `{text}` has more than one `/`"));
+    // The operator (`*` or `/`) read since the last unit, if any; `None` before the first unit too.
+    let mut pending: Option<char> = None;
+    let mut seen_unit = false;
+    let mut rest = text;
+    loop {
+        rest = rest.trim_start();
+        let Some(c) = rest.chars().next() else { break };
+        if c == '*' || c == '/' {
+            if !seen_unit {
+                let fix = if c == '/' { format!(" (write `1{shown}` for a reciprocal)") } else { String::new() };
+                return Err(format!("unit `{shown}` starts with `{c}`: a unit must come before it{fix}"));
             }
-            denom = true;
+            if let Some(p) = pending {
+                return Err(format!("unit `{shown}` has `{c}` right after `{p}`: a unit must come between them"));
+            }
+            if c == '/' {
+                if denom {
+                    return Err(format!("unit `{shown}` has more than one `/`"));
+                }
+                denom = true;
+            }
+            pending = Some(c);
+            rest = &rest[1..];
             continue;
         }
+        // A factor: an atom, then optionally `^` and an integer power.
+        let end = rest.find(|ch: char| ch.is_whitespace() || ch == '*' || ch == '/').unwrap_or(rest.len());
+        let tok = &rest[..end];
+        rest = &rest[end..];
         let (name, pow) = match tok.split_once('^') {
-            Some((n, p)) => (n, p.parse::<i8>().map_err(|_| format!("bad power `{p}` in unit `{text}`"))?),
+            Some(("", _)) => {
+                return Err(format!("unit `{shown}` has `^` without a unit before it"));
+            }
+            Some((n, "" | "-" | "+")) => {
+                return Err(format!("unit `{shown}` has `^` without an integer power after `{n}` (e.g. `{n}^2`)"));
+            }
+            Some((n, p)) => (
+                n,
+                p.parse::<i8>().map_err(|_| format!("bad power `{}` in unit `{shown}`", crate::diag::shorten(p)))?,
+            ),
             None => (tok, 1),
         };
         if !(-9..=9).contains(&pow) {
-            return Err(format!("power {pow} in unit `{text}` is out of range"));
+            return Err(format!("power {pow} in unit `{shown}` is out of range"));
         }
         let a = atom(name).ok_or_else(|| {
             let hint = crate::diag::suggest(name, UNIT_ATOMS.iter().copied())
                 .map(|s| format!(" (did you mean `{s}`?)"))
                 .unwrap_or_default();
-            format!("unknown unit `{name}` in `{text}`{hint}; known units: {}", UNIT_ATOMS.join(", "))
+            format!(
+                "unknown unit `{}` in `{shown}`{hint}; known units: {}",
+                crate::diag::shorten(name),
+                UNIT_ATOMS.join(", ")
+            )
         })?;
+        seen_unit = true;
+        pending = None;
         let p = if denom { -pow } else { pow };
         total.dim = total.dim.times(a.dim.pow(p));
         total.scale *= a.scale.powi(p as i32);
@@ -245,8 +283,11 @@ pub fn parse_unit(text: &str) -> Result<Unit, String> {
         // (Each power is within ±9, their sum need not be: `m^9` fifteen times.)
         let d = total.dim;
         if [d.m, d.l, d.t].iter().any(|e| e.unsigned_abs() > 20) {
-            return Err(format!("unit `{text}` has a power beyond ±20 of kg, m or s: no physical parameter has"));
+            return Err(format!("unit `{shown}` has a power beyond ±20 of kg, m or s: no physical parameter has"));
         }
+    }
+    if let Some(p) = pending {
+        return Err(format!("unit `{shown}` ends with `{p}`: a unit must follow it"));
     }
     Ok(total)
 }
@@ -285,6 +326,51 @@ mod tests {
         // Fifteen `m^9` had overflowed the dimension's i8 (a panic in debug builds).
         assert!(parse_unit(&["m^9"; 15].join(" ")).unwrap_err().contains("a power beyond ±20"));
         assert!(parse_unit(&["min^9"; 15].join(" ")).unwrap_err().contains("a power beyond ±20"));
+    }
+
+    /// A `*` or `/` with no unit on one side, or a `^` without its power, is refused, naming the
+    /// unit's text (`kg/` had been read as `kg`, `kg*` as `kg`, `/kg` as `1/kg`).
+    #[test]
+    fn dangling_operators_are_refused() {
+        for (text, why) in [
+            ("kg/", "ends with `/`"),
+            ("kg*", "ends with `*`"),
+            ("m/s*", "ends with `*`"),
+            ("kg//m", "`/` right after `/`"),
+            ("kg**m", "`*` right after `*`"),
+            ("kg*/m", "`/` right after `*`"),
+            ("kg/*m", "`*` right after `/`"),
+            ("/kg", "starts with `/`"),
+            ("*kg", "starts with `*`"),
+            ("kg^", "`^` without an integer power after `kg`"),
+            ("kg^-", "`^` without an integer power after `kg`"),
+            ("^2", "`^` without a unit before it"),
+            ("kg ^2", "`^` without a unit before it"),
+        ] {
+            let e = parse_unit(text).expect_err(text);
+            assert!(e.contains(&format!("unit `{text}`")) && e.contains(why), "{text}: {e}");
+        }
+        assert!(parse_unit("/kg").unwrap_err().contains("write `1/kg`"));
+        // What was accepted before still is, and means the same.
+        for (text, dim) in [
+            ("kg m^2", Dim::INERTIA),
+            ("kg*m^2", Dim::INERTIA),
+            ("kg * m^2", Dim::INERTIA),
+            (" g  mm^2 ", Dim::INERTIA),
+            ("m/s^2", Dim::ACCELERATION),
+            ("m / s^2", Dim::ACCELERATION),
+            ("m s^-2", Dim::ACCELERATION),
+            ("N m s/rad", Dim::ROT_DAMPING),
+            ("1/s", Dim::RATE),
+            ("1", Dim::NONE),
+            ("kg m^+2", Dim::INERTIA),
+        ] {
+            assert_eq!(parse_unit(text).map(|u| u.dim), Ok(dim), "{text}");
+        }
+        // A long unit text is shown in part.
+        let long = format!("kg{}/", " 1".repeat(100));
+        let e = parse_unit(&long).unwrap_err();
+        assert!(e.len() < 200 && e.contains("...` ends with `/`"), "{e}");
     }
 
     #[test]

@@ -218,6 +218,64 @@ fn convert(src: &str, raw: Spanned<Raw>) -> Node {
     Node { value, loc, key_loc: None }
 }
 
+/// Refuses every non-finite number under `node` (at key path `path`): NaN, an infinity, or a
+/// literal beyond the largest `f64` (`1e999`, a 1 and 400 zeros), each named with its key path.
+fn non_finite(node: &Node, path: &str, src: &str, file: &str, out: &mut Vec<Diagnostic>) {
+    match &node.value {
+        Value::Map(entries) => {
+            for (k, v) in entries {
+                let p = if path.is_empty() { k.name.clone() } else { format!("{path}.{}", k.name) };
+                non_finite(v, &p, src, file, out);
+            }
+        }
+        Value::Seq(items) => {
+            for (i, v) in items.iter().enumerate() {
+                non_finite(v, &format!("{path}[{i}]"), src, file, out);
+            }
+        }
+        Value::Num { value, .. } if !value.is_finite() => {
+            // The text as written (the converted node's text may be Rust's `inf`), unless the node
+            // is an alias (`*c`).
+            let written = src.get(node.loc.start..node.loc.start + node.loc.len).map(str::trim);
+            let text = written
+                .filter(|t| !t.is_empty() && !t.starts_with('*'))
+                .map_or_else(|| value.to_string(), str::to_string);
+            let d = if value.is_nan() || text.contains(['i', 'I', 'n', 'N']) {
+                Diagnostic::error(
+                    file,
+                    node.loc,
+                    path,
+                    format!("`{}` is not a finite number", crate::diag::shorten(&text)),
+                )
+                .with_help("NaN and infinity are not physical values")
+            } else {
+                let e = crate::rational::DecimalError::TooLarge;
+                Diagnostic::error(file, node.loc, path, crate::expr::literal_message(&text, e))
+                    .with_help(crate::expr::literal_help(e))
+            };
+            out.push(d);
+        }
+        _ => {}
+    }
+}
+
+/// A YAML budget breach in words (serde-saphyr's own message is its `Debug` form, `budget
+/// breached: Nodes { nodes: 50001 }`).
+fn budget_message(breach: Option<&serde_saphyr::budget::BudgetBreach>, limits: &Limits) -> String {
+    use serde_saphyr::budget::BudgetBreach as B;
+    match breach {
+        Some(B::Nodes { .. }) => format!(
+            "the YAML has more than {} nodes (values, lists and mappings, aliases expanded; max_yaml_nodes)",
+            limits.max_yaml_nodes
+        ),
+        Some(B::Events { .. }) => "the YAML is too large for a layout (too many parser events)".to_string(),
+        Some(B::ScalarBytes { .. }) => {
+            "the YAML is too large for a layout (its values are too long in total)".to_string()
+        }
+        _ => "the YAML is too large for a layout".to_string(),
+    }
+}
+
 /// The refusal of a spec of `len` bytes, over `limits.max_spec_bytes`.
 pub fn too_large(file: &str, loc: Loc, len: u64, limits: &Limits) -> Diagnostic {
     Diagnostic::error(
@@ -255,10 +313,23 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
         },
         with_snippet: false,
         strict_booleans: true,
+        // Non-finite numbers (`.nan`, `.inf`, `1e999`) come through, to be refused below with their
+        // key path: serde-saphyr's own refusal named only the line (and printed a 200,000-digit
+        // number whole).
+        non_finite_float_policy: serde_saphyr::NonFiniteFloatPolicy::PassThrough,
     };
     match serde_saphyr::from_str_with_options::<Spanned<Raw>>(src, options) {
-        Ok(raw) => Ok(convert(src, raw)),
+        Ok(raw) => {
+            let root = convert(src, raw);
+            let mut bad = Vec::new();
+            non_finite(&root, "", src, file, &mut bad);
+            if bad.is_empty() { Ok(root) } else { Err(SpecError { diagnostics: bad }) }
+        }
         Err(e) => {
+            let breach = match e.without_snippet() {
+                serde_saphyr::Error::Budget { breach, .. } => Some(breach.clone()),
+                _ => None,
+            };
             let loc = e.location().map(|l| loc_of(&l)).unwrap_or(whole);
             let msg = e.to_string();
             let first = msg.lines().next().unwrap_or("invalid YAML").to_string();
@@ -295,7 +366,11 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
                     Kind::Limit,
                 )
             } else if reason.contains("budget breached") {
-                (format!("the YAML is too large for a layout ({reason})"), Some(limits_text), Kind::Limit)
+                (
+                    budget_message(breach.as_ref(), limits),
+                    Some(format!("a layout needs a few hundred nodes; {limits_text}")),
+                    Kind::Limit,
+                )
             } else if reason.contains("non-finite float") {
                 let what = reason.split('`').nth(1).unwrap_or("the value").to_string();
                 (
@@ -558,6 +633,44 @@ mod tests {
         assert!(t.elapsed().as_secs_f64() < 2.0);
         assert!(e.to_string().contains("limit"), "{e}");
         assert_eq!(e.diagnostics[0].kind, Kind::Limit);
+    }
+
+    /// The node budget's refusal is in words, naming the limit (it had been serde-saphyr's Debug
+    /// text, `budget breached: Nodes { nodes: 50001 }`).
+    #[test]
+    fn too_many_nodes_is_said_in_words() {
+        let src: String = (0..30_000).map(|i| format!("p{i}: {i}\n")).collect();
+        let e = parse(&src, "t.yaml", &Limits::default()).unwrap_err();
+        let d = &e.diagnostics[0];
+        assert_eq!(d.kind, Kind::Limit);
+        assert!(
+            d.message.contains("the YAML has more than 50000 nodes") && d.message.contains("max_yaml_nodes"),
+            "{d}"
+        );
+        assert!(!d.message.contains('{') && !d.message.contains("budget breached"), "{d}");
+        assert!(d.line > 1, "{d}");
+    }
+
+    /// Non-finite numbers are refused with their key paths, all of them; a long one in part (a
+    /// 200,000-digit integer had been printed whole, and no key named).
+    #[test]
+    fn non_finite_numbers_are_named_by_key() {
+        let big = format!("1{}", "0".repeat(5000));
+        let src = format!("a: {{b: [1, .inf]}}\nc: .NaN\nd: {big}\ne: [-1e999]\n");
+        let e = parse(&src, "t.yaml", &Limits::default()).unwrap_err();
+        let got: Vec<(&str, u32, &str)> =
+            e.diagnostics.iter().map(|d| (d.path.as_str(), d.line, d.message.as_str())).collect();
+        let shown = format!("`{}...` (5001 digits) is too large for a 64-bit float (over 1.8e308)", &big[..60]);
+        assert_eq!(
+            got,
+            [
+                ("a.b[1]", 1, "`.inf` is not a finite number"),
+                ("c", 2, "`.NaN` is not a finite number"),
+                ("d", 3, shown.as_str()),
+                ("e[0]", 4, "`-1e999` is too large for a 64-bit float (over 1.8e308)"),
+            ]
+        );
+        assert!(e.diagnostics.iter().all(|d| d.kind == Kind::Input && d.help.is_some()), "{e}");
     }
 
     #[test]

@@ -309,7 +309,7 @@ fn exercise(src: &str, limits: &Limits) -> Result<(), String> {
             let _ = e.render(src);
             Ok(())
         }
-        Err(Error::Growth(_)) | Err(Error::Range(_)) => Ok(()),
+        Err(e) => Err(format!("an error that is not a diagnostic: {e}")),
     }));
     match outcome {
         Ok(r) => r,

@@ -43,7 +43,7 @@ fn the_library_returns_typed_errors() {
                 assert!(e.errors().count() >= 1);
                 assert!(e.diagnostics.iter().all(|d| d.line > 0 && !d.file.is_empty()), "{e}");
             }
-            Err(e @ (Error::Growth(_) | Error::Range(_))) => panic!("{}: unexpected {e}", spec.display()),
+            Err(e) => panic!("{}: unexpected {e}", spec.display()),
             Ok(_) => panic!("{} was accepted", spec.display()),
         }
     }
@@ -70,9 +70,17 @@ fn limits_refuse_quickly_and_say_how_to_raise_them() {
     let t = Instant::now();
     let err = derive_file(&five, &Limits { max_terms: 500, ..Limits::default() }).expect_err("refused");
     assert!(t.elapsed().as_secs_f64() < 1.0);
+    // A diagnostic like the spec's own: at the coordinate whose torque grew (or the body whose
+    // energy did), with its line (it had been `file: error: ...`, and `file:1:` in `derive!()`),
+    // a limit's kind (exit code 3).
     match err {
-        Error::Growth(g) => {
-            assert!(g.to_string().contains("max_terms") && g.to_string().contains("--max-terms"), "{g}");
+        Error::Spec(e) => {
+            let d = &e.diagnostics[0];
+            assert_eq!(d.kind, gyrodyn_deriver::diag::Kind::Limit, "{e}");
+            assert_eq!((d.path.as_str(), d.line), ("head.dofs[3].coordinate", 62), "{e}");
+            assert!(d.message.starts_with("the torque tau_psi of coordinate `psi` grew to"), "{e}");
+            assert!(d.message.contains("over the limit of 500 terms (max_terms)"), "{e}");
+            assert!(d.help.as_deref().is_some_and(|h| h.contains("`--max-terms N`")), "{e}");
         }
         e => panic!("expected a growth error, got {e}"),
     }
@@ -80,4 +88,60 @@ fn limits_refuse_quickly_and_say_how_to_raise_them() {
     let t = Instant::now();
     derive_file(&five, &Limits::default()).unwrap();
     assert!(t.elapsed().as_secs_f64() < 1.0);
+}
+
+/// Through `derive!()`'s expansion, the derivation's own refusals name the spec key and its line,
+/// as the spec's errors do (they had been `gyrodyn: FILE:1: ...`), and a 200,000-digit number is
+/// refused at once (it had taken 110 s to expand).
+#[test]
+fn the_macro_locates_the_derivations_refusals() {
+    let specs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let tight = Limits { max_terms: 50, ..Limits::default() };
+    let err = gyrodyn_emit::expand_macro(
+        "five_gyro.yaml",
+        &specs,
+        gyrodyn_emit::Math::Std,
+        &tight,
+        proc_macro2::Span::call_site(),
+    )
+    .expect_err("over the limit");
+    assert!(err.contains("five_gyro.yaml:62:5: error: at `gyroscopes[0].cage`: body `crown.cage`"), "{err}");
+    assert!(err.contains("over the limit of 50 terms (max_terms)") && err.contains("max_terms = N"), "{err}");
+    assert!(!err.contains(".yaml:1:") && !err.contains("--max-terms"), "{err}");
+    let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("corpus/specs");
+    let expand = |name: &str| {
+        gyrodyn_emit::expand_macro(
+            name,
+            &corpus,
+            gyrodyn_emit::Math::Std,
+            &Limits::default(),
+            proc_macro2::Span::call_site(),
+        )
+        .expect_err(name)
+    };
+    let err = expand("derive_coefficient_too_large.yaml");
+    assert!(
+        err.contains("derive_coefficient_too_large.yaml:18:8: error: at `head.com`: a coefficient of tau_phi"),
+        "{err}"
+    );
+    // The number of absurd length, as the user's file had it: 200,000 digits.
+    let dir = std::env::temp_dir().join(format!("gyrodyn-refusals-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = std::fs::read_to_string(corpus.join("param_too_many_digits.yaml")).unwrap();
+    let long = src.replacen(&format!("2.4{}", "3".repeat(401)), &format!("2384.{}", "3".repeat(200_000)), 1);
+    assert!(long.len() > 200_000);
+    std::fs::write(dir.join("longnum.yaml"), long).unwrap();
+    let t = Instant::now();
+    let err = gyrodyn_emit::expand_macro(
+        "longnum.yaml",
+        &dir,
+        gyrodyn_emit::Math::Std,
+        &Limits::default(),
+        proc_macro2::Span::call_site(),
+    )
+    .expect_err("refused");
+    assert!(t.elapsed().as_secs_f64() < 1.0, "{:?}", t.elapsed());
+    assert!(err.contains("longnum.yaml:5:16: error: at `parameters.m_H.value`: the number `2384.333"), "{err}");
+    assert!(err.contains("has 200004 significant digits, more than the 100") && err.len() < 2000, "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
