@@ -143,22 +143,18 @@ mod tests {
     use super::*;
     use diag::Kind;
 
-    const SPEC: &str = "
-gravity: {magnitude: g}
-parameters: {g: 9.81, m: 2, l: 0.1, I: 0.01}
-head:
-  dofs: [{coordinate: phi, motion: roll}]
-  mass: m
-  com: [0, 0, l]
-  inertia: [I, I, I]
-gyroscopes:
+    /// spec.rs's minimal layout with one gyroscope on the crown.
+    fn spec() -> String {
+        spec::tests::MINIMAL.to_string()
+            + "gyroscopes:
   - name: crown
     mount: {position: [0, 0, l]}
     gimbal: {coordinate: alpha, axis: y}
     spin: {coordinate: gamma, axis: z}
     cage: {mass: m, inertia: [I, I, I]}
     wheel: {mass: m, inertia: [I, I, I]}
-";
+"
+    }
 
     fn refusal(src: &str, limits: &Limits) -> diag::Diagnostic {
         match derive_str(src, "t.yaml", limits) {
@@ -175,7 +171,7 @@ gyroscopes:
     /// `derive!()`).
     #[test]
     fn growth_names_the_body_and_the_limit() {
-        let d = refusal(SPEC, &Limits { max_terms: 3, ..Limits::default() });
+        let d = refusal(&spec(), &Limits { max_terms: 3, ..Limits::default() });
         assert_eq!((d.path.as_str(), d.line, d.kind), ("gyroscopes[0].wheel", 15, Kind::Limit), "{d}");
         assert!(
             d.message.contains("of body `crown.wheel` grew to")
@@ -184,7 +180,7 @@ gyroscopes:
         );
         assert_eq!(d.help.as_deref(), Some("raise the limit with `--max-terms N` if the layout is genuine"));
         // Each body, head and gyroscope parts alike, and each coordinate, knows its key.
-        let m = spec::parse_spec(SPEC, "t.yaml", &Limits::default()).unwrap();
+        let m = spec::parse_spec(&spec(), "t.yaml", &Limits::default()).unwrap();
         let keys: Vec<(&str, u32)> = m.bodies.iter().map(|b| (b.source.path.as_str(), b.source.loc.line)).collect();
         assert_eq!(keys, [("head", 4), ("gyroscopes[0].cage", 14), ("gyroscopes[0].wheel", 15)]);
         let keys: Vec<(&str, u32)> = m.coords.iter().map(|c| (c.source.path.as_str(), c.source.loc.line)).collect();
@@ -202,7 +198,7 @@ gyroscopes:
     /// been `t.yaml: error: ...` with no key).
     #[test]
     fn a_coefficient_beyond_a_double_names_the_number_behind_it() {
-        let d = refusal(&SPEC.replace("position: [0, 0, l]", "position: [0, 0, 3e200]"), &Limits::default());
+        let d = refusal(&spec().replace("position: [0, 0, l]", "position: [0, 0, 3e200]"), &Limits::default());
         assert_eq!((d.path.as_str(), d.line, d.kind), ("gyroscopes[0].mount.position", 11, Kind::Input), "{d}");
         assert!(d.message.contains("is about 10^401, beyond the range of a 64-bit float"), "{d}");
         assert!(d.help.as_deref().is_some_and(|h| h.contains("(3e200 in SI units)")), "{d}");

@@ -2791,14 +2791,15 @@ fn rational_sqrt(q: &Q) -> Option<Q> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn parse(src: &str) -> Result<Model, SpecError> {
         parse_spec(src, "t.yaml", &Limits::default())
     }
 
-    const MINIMAL: &str = "
+    /// A one-DOF head and nothing else.
+    pub(crate) const MINIMAL: &str = "
 gravity: {magnitude: g}
 parameters: {g: 9.81, m: 2, l: 0.1, I: 0.01}
 head:

@@ -247,18 +247,15 @@ fn chain(
     acc: &Ident,
     stmts: &mut TokenStream,
 ) -> TokenStream {
-    if rest.len() < MAX_EXPRESSION_DEPTH {
-        return rest.into_iter().fold(first, |e, (op, x)| quote! { #e #op #x });
+    let fold = |e, part: &[(TokenStream, TokenStream)]| part.iter().fold(e, |e, (op, x)| quote! { #e #op #x });
+    let (head, tail) = rest.split_at(rest.len().min(MAX_EXPRESSION_DEPTH - 1));
+    let head = fold(first, head);
+    if tail.is_empty() {
+        return head;
     }
-    let mut rest = rest.into_iter();
-    let mut e = first;
-    for (op, x) in rest.by_ref().take(MAX_EXPRESSION_DEPTH - 1) {
-        e = quote! { #e #op #x };
-    }
-    stmts.extend(quote! { let mut #acc = #e; });
-    let rest: Vec<_> = rest.collect();
-    for part in rest.chunks(MAX_EXPRESSION_DEPTH - 1) {
-        let e = part.iter().fold(quote! { #acc }, |e, (op, x)| quote! { #e #op #x });
+    stmts.extend(quote! { let mut #acc = #head; });
+    for part in tail.chunks(MAX_EXPRESSION_DEPTH - 1) {
+        let e = fold(quote! { #acc }, part);
         stmts.extend(quote! { #acc = #e; });
     }
     quote! { #acc }
