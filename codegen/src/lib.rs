@@ -19,8 +19,10 @@
 //! spec's warnings are compiler warnings there (deprecation notes, the one
 //! warning mechanism stable Rust gives a proc-macro).
 //!
-//! Call it once per module: the items it defines have fixed names, so a second call in the same
-//! module is a "defined multiple times" error. The expansion uses the prelude's `Option`, `Some`,
+//! Call it once per module, best a module of its own: the items it defines have fixed names
+//! (the public ones above and the private functions `sin_cos`, `sin` and `cos`), so a second call
+//! in the same module, or an item of one of those names beside it, is a "defined multiple times"
+//! error. The expansion uses the prelude's `Option`, `Some`,
 //! `None`, `Default`, `Clone`, `Copy`, `Debug`, `PartialEq` and the primitive `f64`, `usize`,
 //! `bool` and `str`; a module that defines items of those names itself should call the macro in a
 //! child module. Large layouts expand to code rustc compiles: no expression nests deeper than
