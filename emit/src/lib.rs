@@ -104,6 +104,12 @@ fn idx(i: usize) -> Literal {
     Literal::usize_unsuffixed(i)
 }
 
+/// The most temporaries a function binds with `let` (one per shared subexpression); past it,
+/// they are the elements of an array `t`. Each `let` opens a debug-info scope nested in the
+/// previous one, and LLVM overflows its stack on a few thousand of them in a debug build (the
+/// mass matrix of forty gyroscopes did). No shipped spec comes near.
+pub const MAX_LETS: usize = 1000;
+
 /// The most operations one emitted expression nests before its value is bound to a `let` (or,
 /// in `Model::new`, accumulated in statements). rustc (and prettyplease) recurse once per nesting
 /// level, and overflow their stacks on a few thousand: a flat sum of 7,268 terms did, and a
@@ -179,15 +185,32 @@ fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec
     }
     // Each interior node used more than once (or a root), or nested deeper than
     // MAX_EXPRESSION_DEPTH, gets a `let`.
-    let mut expr: Vec<Option<TokenStream>> = vec![None; dag.nodes.len()];
+    let interior = |i: usize| matches!(dag.nodes[i], Node::Add(..) | Node::Sub(..) | Node::Mul(..) | Node::Neg(..));
     let mut depth = vec![0usize; dag.nodes.len()];
-    let mut n_tmp = 0usize;
+    let mut bound = vec![false; dag.nodes.len()];
     for &i in &order {
         depth[i] = match dag.nodes[i] {
             Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => 1 + depth[a].max(depth[b]),
             Node::Neg(a) => 1 + depth[a],
             _ => 0,
         };
+        if interior(i) && (uses[i] > 1 || depth[i] >= MAX_EXPRESSION_DEPTH) {
+            bound[i] = true;
+            depth[i] = 0;
+        }
+    }
+    // Past MAX_LETS temporaries, they are the elements of one array: each `let` opens a debug-info
+    // scope nested in the previous one, and LLVM overflows its stack on a few thousand of them in a
+    // debug build.
+    let n_bound = bound.iter().filter(|b| **b).count();
+    let in_array = n_bound > MAX_LETS;
+    if in_array {
+        let n = idx(n_bound);
+        body.extend(quote! { let mut t = [0.0f64; #n]; });
+    }
+    let mut expr: Vec<Option<TokenStream>> = vec![None; dag.nodes.len()];
+    let mut n_tmp = 0usize;
+    for &i in &order {
         let e = match &dag.nodes[i] {
             Node::K(j) => {
                 let j = idx(*j);
@@ -214,13 +237,18 @@ fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec
                 quote! { -(#x) }
             }
         };
-        let interior = matches!(dag.nodes[i], Node::Add(..) | Node::Sub(..) | Node::Mul(..) | Node::Neg(..));
-        if interior && (uses[i] > 1 || depth[i] >= MAX_EXPRESSION_DEPTH) {
-            let t = format_ident!("t{}", n_tmp);
+        if bound[i] {
+            let t = if in_array {
+                let j = idx(n_tmp);
+                body.extend(quote! { t[#j] = #e; });
+                quote! { t[#j] }
+            } else {
+                let t = format_ident!("t{}", n_tmp);
+                body.extend(quote! { let #t = #e; });
+                quote! { #t }
+            };
             n_tmp += 1;
-            body.extend(quote! { let #t = #e; });
-            expr[i] = Some(quote! { #t });
-            depth[i] = 0;
+            expr[i] = Some(t);
         } else {
             expr[i] = Some(e);
         }
@@ -377,7 +405,7 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
             if i == j {
                 mass_assign.extend(quote! { m[#li][#li] = #e; });
             } else {
-                mass_assign.extend(quote! { let v = #e; m[#li][#lj] = v; m[#lj][#li] = v; });
+                mass_assign.extend(quote! { m[#li][#lj] = #e; m[#lj][#li] = m[#li][#lj]; });
             }
         }
     }

@@ -692,44 +692,34 @@ impl Model {
                 * (c_phi * (k[10] + t3 * k[3] + s_alpha * k[12] + c_alpha * k[13])
                     + s_phi * (k[14] + s_alpha * k[17])) + t1 * (k[47] + t15)
             + t0 * (k[18] + c_alpha * k[25]) + t5 + t7;
-        let v = c_theta
+        m[0][1] = c_theta
             * (k[48] + c_alpha * (k[44] + t1 * k[17] + t0 * k[12]) + t0 * (k[47] + t14)
                 + t1 * k[19])
             + s_theta * (s_phi * (t6) + c_phi * (k[38] + s_alpha * k[31]));
-        m[0][1] = v;
-        m[1][0] = v;
-        let v = c_theta * (c_phi * (t6) + s_phi * (t9)) + s_theta * (t10 + k[49]);
-        m[0][2] = v;
-        m[2][0] = v;
-        let v = c_theta * (s_phi * (t16) + c_phi * c_alpha * k[44])
+        m[1][0] = m[0][1];
+        m[0][2] = c_theta * (c_phi * (t6) + s_phi * (t9)) + s_theta * (t10 + k[49]);
+        m[2][0] = m[0][2];
+        m[0][3] = c_theta * (s_phi * (t16) + c_phi * c_alpha * k[44])
             + k[31] * s_theta * s_alpha;
-        m[0][3] = v;
-        m[3][0] = v;
-        let v = s_alpha * s_theta * k[29] + c_alpha * c_theta * c_phi * k[51];
-        m[0][4] = v;
-        m[4][0] = v;
+        m[3][0] = m[0][3];
+        m[0][4] = s_alpha * s_theta * k[29] + c_alpha * c_theta * c_phi * k[51];
+        m[4][0] = m[0][4];
         m[1][1] = k[61] + t11 + t12 + t7 + t13;
-        let v = s_phi * (k[40] + t3 * k[33] + s_alpha * k[41] + c_alpha * k[42])
+        m[1][2] = s_phi * (k[40] + t3 * k[33] + s_alpha * k[41] + c_alpha * k[42])
             + c_phi * (t9);
-        m[1][2] = v;
-        m[2][1] = v;
-        let v = c_phi * (t16) + t4 * k[31];
-        m[1][3] = v;
-        m[3][1] = v;
-        let v = t4 * k[29];
-        m[1][4] = v;
-        m[4][1] = v;
+        m[2][1] = m[1][2];
+        m[1][3] = c_phi * (t16) + t4 * k[31];
+        m[3][1] = m[1][3];
+        m[1][4] = t4 * k[29];
+        m[4][1] = m[1][4];
         m[2][2] = t15 + k[66];
-        let v = t8;
-        m[2][3] = v;
-        m[3][2] = v;
-        let v = s_alpha * k[51];
-        m[2][4] = v;
-        m[4][2] = v;
+        m[2][3] = t8;
+        m[3][2] = m[2][3];
+        m[2][4] = s_alpha * k[51];
+        m[4][2] = m[2][4];
         m[3][3] = k[50];
-        let v = 0.0;
-        m[3][4] = v;
-        m[4][3] = v;
+        m[3][4] = 0.0;
+        m[4][3] = m[3][4];
         m[4][4] = k[51];
         m
     }

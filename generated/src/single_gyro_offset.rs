@@ -287,16 +287,13 @@ impl Model {
         let mut m = [[0.0f64; DOF]; DOF];
         let (s_alpha, c_alpha) = sin_cos(q[1]);
         m[0][0] = k[7] + s_alpha * s_alpha * k[8] + c_alpha * k[3];
-        let v = s_alpha * k[0];
-        m[0][1] = v;
-        m[1][0] = v;
-        let v = s_alpha * k[1];
-        m[0][2] = v;
-        m[2][0] = v;
+        m[0][1] = s_alpha * k[0];
+        m[1][0] = m[0][1];
+        m[0][2] = s_alpha * k[1];
+        m[2][0] = m[0][2];
         m[1][1] = k[15];
-        let v = 0.0;
-        m[1][2] = v;
-        m[2][1] = v;
+        m[1][2] = 0.0;
+        m[2][1] = m[1][2];
         m[2][2] = k[1];
         m
     }

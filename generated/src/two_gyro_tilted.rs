@@ -814,60 +814,45 @@ impl Model {
                 * (k[8] + s_alpha_R * k[20] + c_alpha_R * k[21] + c_alpha_C * k[22]
                     + t1 * k[23] + t2 * k[24]) + s_alpha_R * k[34] + c_alpha_R * k[62]
             + t3 + s_alpha_C * k[28] + t1 * k[29] + t2 * k[63];
-        let v = s_phi
+        m[0][1] = s_phi
             * (k[46] + s_alpha_R * k[47] + c_alpha_R * k[48] + c_alpha_C * k[49]
                 + s_alpha_C * k[50] + c_alpha_C * s_alpha_C * k[51])
             + c_phi * (k[64] + s_alpha_R * k[65] + c_alpha_R * k[47] + t4);
-        m[0][1] = v;
-        m[1][0] = v;
-        let v = c_phi * (k[66] + c_alpha_C * k[50] + s_alpha_C * k[49]) + k[54] * t5;
-        m[0][2] = v;
-        m[2][0] = v;
-        let v = k[39] * t5;
-        m[0][3] = v;
-        m[3][0] = v;
-        let v = s_phi * (s_alpha_R * k[53] + c_alpha_R * k[65])
+        m[1][0] = m[0][1];
+        m[0][2] = c_phi * (k[66] + c_alpha_C * k[50] + s_alpha_C * k[49]) + k[54] * t5;
+        m[2][0] = m[0][2];
+        m[0][3] = k[39] * t5;
+        m[3][0] = m[0][3];
+        m[0][4] = s_phi * (s_alpha_R * k[53] + c_alpha_R * k[65])
             + c_phi * (s_alpha_R * k[48] + c_alpha_R * k[53]);
-        m[0][4] = v;
-        m[4][0] = v;
-        let v = s_phi * (s_alpha_R * k[45] + c_alpha_R * k[43])
+        m[4][0] = m[0][4];
+        m[0][5] = s_phi * (s_alpha_R * k[45] + c_alpha_R * k[43])
             + c_phi * (s_alpha_R * k[58] + c_alpha_R * k[45]);
-        m[0][5] = v;
-        m[5][0] = v;
+        m[5][0] = m[0][5];
         m[1][1] = k[81] + s_alpha_R * k[78] + c_alpha_R * k[82] + t3 + t0 * k[72];
-        let v = t4;
-        m[1][2] = v;
-        m[2][1] = v;
-        let v = s_alpha_C * k[55];
-        m[1][3] = v;
-        m[3][1] = v;
-        let v = k[83] + s_alpha_R * k[80] + c_alpha_R * k[84];
-        m[1][4] = v;
-        m[4][1] = v;
-        let v = 0.0;
-        m[1][5] = v;
-        m[5][1] = v;
+        m[1][2] = t4;
+        m[2][1] = m[1][2];
+        m[1][3] = s_alpha_C * k[55];
+        m[3][1] = m[1][3];
+        m[1][4] = k[83] + s_alpha_R * k[80] + c_alpha_R * k[84];
+        m[4][1] = m[1][4];
+        m[1][5] = 0.0;
+        m[5][1] = m[1][5];
         m[2][2] = k[66];
-        let v = 0.0;
-        m[2][3] = v;
-        m[3][2] = v;
-        let v = 0.0;
-        m[2][4] = v;
-        m[4][2] = v;
-        let v = 0.0;
-        m[2][5] = v;
-        m[5][2] = v;
+        m[2][3] = 0.0;
+        m[3][2] = m[2][3];
+        m[2][4] = 0.0;
+        m[4][2] = m[2][4];
+        m[2][5] = 0.0;
+        m[5][2] = m[2][5];
         m[3][3] = k[55];
-        let v = 0.0;
-        m[3][4] = v;
-        m[4][3] = v;
-        let v = 0.0;
-        m[3][5] = v;
-        m[5][3] = v;
+        m[3][4] = 0.0;
+        m[4][3] = m[3][4];
+        m[3][5] = 0.0;
+        m[5][3] = m[3][5];
         m[4][4] = k[93];
-        let v = 0.0;
-        m[4][5] = v;
-        m[5][4] = v;
+        m[4][5] = 0.0;
+        m[5][4] = m[4][5];
         m[5][5] = k[94];
         m
     }
