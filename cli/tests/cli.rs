@@ -615,6 +615,10 @@ fn a_spec_that_is_not_a_regular_file_is_refused() {
         assert_eq!(o.status.code(), Some(1), "{dev}: {}", stderr(&o));
         assert!(stderr(&o).contains(&format!("{dev}: error: the spec is not a regular file")), "{}", stderr(&o));
     }
+    // A directory is said to be one (helper-53: it had been "a device, a pipe?").
+    let o = gyrodyn(&["derive", &s(&root().join("specs"))]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("specs: error: the spec is a directory, not a YAML file"), "{}", stderr(&o));
 }
 
 /// A coordinate may not be read as the CSV files' time column, which is `time` in any case or,

@@ -26,9 +26,14 @@
 //! `None`, `Default`, `Clone`, `Copy`, `Debug`, `PartialEq` and the primitive `f64`, `usize`,
 //! `bool` and `str`; a module that defines items of those names itself should call the macro in a
 //! child module. Large layouts expand to code rustc compiles: no expression nests deeper than
-//! `gyrodyn_emit::MAX_EXPRESSION_DEPTH` operations (longer sums are accumulated in statements,
-//! with the same order of operations), and a `Params` of more fields than that compares field by
-//! field.
+//! `gyrodyn_emit::MAX_EXPRESSION_DEPTH` operations (longer ones are bound to `let`s or accumulated
+//! in statements), no function binds more than `gyrodyn_emit::MAX_LETS` temporaries with `let`
+//! (more are elements of one array), and a `Params` of more fields than 64 compares field by
+//! field. A layout of dozens of gyroscopes takes the macro a minute or more to expand, because
+//! cargo builds proc-macros unoptimised: set `[profile.dev.package.gyrodyn-codegen] opt-level = 3`
+//! and `[profile.release.build-override] opt-level = 3` in your workspace's Cargo.toml (about
+//! 8-10 times faster), and keep such a layout in a crate of its own so that other edits do not
+//! expand it again.
 //!
 //! This crate is deliberately thin: it parses the string literal and calls
 //! `gyrodyn_emit::expand_macro`, an ordinary function shared with the CLI

@@ -61,8 +61,17 @@ pub fn read_spec_text(path: &std::path::Path, limits: &Limits) -> Result<String,
     // waited forever): only a regular file is a spec, and the reading stops past the limit.
     if !meta.is_file() {
         return Err(SpecError::single(
-            Diagnostic::error(&file, loc, "", "the spec is not a regular file (a device, a pipe?)".to_string())
-                .of_kind(Kind::Io),
+            Diagnostic::error(
+                &file,
+                loc,
+                "",
+                if meta.is_dir() {
+                    "the spec is a directory, not a YAML file".to_string()
+                } else {
+                    "the spec is not a regular file (a device, a pipe?)".to_string()
+                },
+            )
+            .of_kind(Kind::Io),
         ));
     }
     let mut bytes = Vec::new();

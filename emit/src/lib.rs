@@ -113,9 +113,10 @@ pub const MAX_LETS: usize = 1000;
 /// The most operations one emitted expression nests before its value is bound to a `let` (or,
 /// in `Model::new`, accumulated in statements). rustc (and prettyplease) recurse once per nesting
 /// level, and overflow their stacks on a few thousand: a flat sum of 7,268 terms did, and a
-/// large layout's sums reach that. Binding changes no arithmetic: the operations are evaluated in
-/// the same order on the same values. No shipped spec comes near this depth, so their code reads
-/// as one expression per quantity.
+/// large layout's sums reach that. In `Model::new` the accumulation keeps the order of
+/// operations; in the functions, binding a subexpression evaluates it as the graph groups it
+/// (`a + (b + c)`), where the unbound text reads `a + b + c`: a difference of rounding. No
+/// shipped spec comes near this depth, so their code reads as one expression per quantity.
 pub const MAX_EXPRESSION_DEPTH: usize = 64;
 
 /// Emits straight-line code computing the roots; returns statements and
@@ -564,9 +565,12 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     };
     let track = opts.track_path.as_ref().map(|p| quote! { const _: &str = include_str!(#p); });
     let name = &m.name;
-    let params_doc = format!("Parameters of the `{name}` layout, in SI units.");
+    // The layout's name in a code span, unless a backtick in it would end the span: then as
+    // plain text (doc_text), so that no name puts Markdown or HTML into the docs.
+    let name = if name.contains('`') { doc_text(name) } else { format!("`{name}`") };
+    let params_doc = format!("Parameters of the {name} layout, in SI units.");
     let params_doc = doc_attrs(&params_doc);
-    let model_doc = format!("The `{name}` equations of motion with the parameter groups precomputed.");
+    let model_doc = format!("The {name} equations of motion with the parameter groups precomputed.");
     let model_doc = doc_attrs(&model_doc);
     let zero_state = (0..n).map(|_| quote! { 0.0 });
     let zero_state2 = zero_state.clone();
@@ -858,12 +862,19 @@ pub fn expand_macro(
         gyrodyn_deriver::Error::Spec(se) => invalid(se, &src),
         other => macro_help(&format!("gyrodyn: {}: {other}", full.display()), path),
     })?;
-    let track = full.to_string_lossy().into_owned();
-    let opts = Options { math, track_path: Some(quote! { #track }) };
+    // `include_str!` takes a UTF-8 path: a spec at any other path is derived but not tracked.
+    let track = full.to_str().map(|p| quote! { #p });
+    let opts = Options { math, track_path: track.clone() };
     let mut tokens = emit(&out, &opts).tokens;
-    let warnings = &out.derivation.model.warnings;
-    if !warnings.is_empty() {
-        let text = warnings.iter().map(|d| gyrodyn_deriver::diag::render_one(d, &src)).collect::<Vec<_>>();
+    let mut text: Vec<String> =
+        out.derivation.model.warnings.iter().map(|d| gyrodyn_deriver::diag::render_one(d, &src)).collect();
+    if track.is_none() {
+        text.push(format!(
+            "the spec's path `{}` is not UTF-8, which include_str! cannot name: cargo will not rebuild this crate when the spec changes",
+            full.display()
+        ));
+    }
+    if !text.is_empty() {
         tokens.extend(warning_tokens(&text, span));
     }
     Ok(tokens)

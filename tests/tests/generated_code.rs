@@ -297,9 +297,22 @@ fn macro_turns_spec_warnings_into_compiler_warnings() {
     let note = &tokens[at..at + tokens[at..].find(")]").unwrap()];
     assert!(note.contains("warn.yaml:") && note.contains("parameter `k_unused` is never used"), "{note}");
     assert!(tokens.contains("let _ = GyrodynSpecWarning"), "the item must be used to warn: {tokens}");
-    std::fs::write(dir.join("clean.yaml"), good).unwrap();
+    std::fs::write(dir.join("clean.yaml"), &good).unwrap();
     let tokens = expand("clean.yaml", &dir, &Default::default()).unwrap();
     assert!(!tokens.contains("GyrodynSpecWarning"), "no warning item for a clean spec");
+    assert!(tokens.contains("include_str ! ("), "a spec at a UTF-8 path is tracked");
+    // A spec at a path that is not UTF-8 is derived, but include_str! cannot name it: said, not
+    // tracked through a lossy path that does not exist (helper-53).
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let odd = dir.join(std::ffi::OsStr::from_bytes(b"bad\xffdir"));
+        std::fs::create_dir_all(&odd).unwrap();
+        std::fs::write(odd.join("clean.yaml"), &good).unwrap();
+        let tokens = expand("clean.yaml", &odd, &Default::default()).unwrap();
+        assert!(!tokens.contains("include_str ! ("), "{tokens}");
+        assert!(tokens.contains("is not UTF-8") && tokens.contains("will not rebuild"), "{tokens}");
+    }
 }
 
 #[test]
