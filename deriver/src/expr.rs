@@ -89,10 +89,9 @@ pub fn literal_message(text: &str, e: DecimalError) -> String {
         DecimalError::TooSmall => format!("`{shown}`{size} is too small for a 64-bit float (under 2.2e-308)"),
         DecimalError::TooLarge => format!("`{shown}`{size} is too large for a 64-bit float (over 1.8e308)"),
         DecimalError::TooManyDigits { digits } => format!(
-            "the number `{}` has {digits} significant digits, more than the {MAX_DIGITS} a number in a spec may have",
-            shorten(text)
+            "the number `{shown}` has {digits} significant digits, more than the {MAX_DIGITS} a number in a spec may have"
         ),
-        DecimalError::Invalid => format!("`{}` is not a number", shorten(text)),
+        DecimalError::Invalid => format!("`{shown}` is not a number"),
     }
 }
 
@@ -163,17 +162,20 @@ pub struct ExprError {
     /// True when a fixed size limit (length, nesting, power, expansion) was hit
     /// rather than the text being wrong.
     pub limit: bool,
+    /// Why a number in the text could not be read, when that is the error (too many digits,
+    /// beyond a double; not `Invalid`, which is a malformed number).
+    pub literal: Option<DecimalError>,
 }
 
 impl ExprError {
     /// The text is wrong at `offset`.
     pub fn input(offset: usize, message: impl Into<String>) -> ExprError {
-        ExprError { offset, message: message.into(), limit: false }
+        ExprError { offset, message: message.into(), limit: false, literal: None }
     }
 
     /// A fixed size limit was hit at `offset`.
     pub fn limit(offset: usize, message: impl Into<String>) -> ExprError {
-        ExprError { offset, message: message.into(), limit: true }
+        ExprError { offset, message: message.into(), limit: true, literal: None }
     }
 
     /// The diagnostic kind this error reports as.
@@ -340,8 +342,9 @@ impl Parser<'_> {
                 let q = match Q::parse_decimal_checked(&s) {
                     Ok(q) => q,
                     Err(e) => {
-                        self.pos = start;
-                        return self.err(literal_message(&s, e));
+                        let mut err = ExprError::input(start, literal_message(&s, e));
+                        err.literal = Some(e).filter(|e| *e != DecimalError::Invalid);
+                        return Err(err);
                     }
                 };
                 let unit = self.suffix();

@@ -617,16 +617,13 @@ impl<'a> Cx<'a> {
                     loc.column += e.offset as u32;
                     loc.start += e.offset;
                     loc.len = 1;
-                    let literal = expr::bad_literal(s);
-                    let help = unit_in_value_help(s, path, &self.units)
-                        .or_else(|| literal.as_ref().map(|(_, e)| expr::literal_help(*e)));
+                    let help = unit_in_value_help(s, path, &self.units).or_else(|| e.literal.map(expr::literal_help));
                     // The source line is shown below the message: a long expression once is enough,
                     // and a refused number is named by the message already.
-                    let msg = match literal {
-                        Some((lit, le)) if e.message == expr::literal_message(&lit, le) => {
-                            format!("in {what}: {}", e.message)
-                        }
-                        _ => format!("cannot read {what} `{}`: {}", shorten(s), e.message),
+                    let msg = if e.literal.is_some() {
+                        format!("in {what}: {}", e.message)
+                    } else {
+                        format!("cannot read {what} `{}`: {}", shorten(s), e.message)
                     };
                     let d = self.err(loc, path, msg);
                     d.kind = e.kind();

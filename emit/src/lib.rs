@@ -200,9 +200,7 @@ fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec
             depth[i] = 0;
         }
     }
-    // Past MAX_LETS temporaries, they are the elements of one array: each `let` opens a debug-info
-    // scope nested in the previous one, and LLVM overflows its stack on a few thousand of them in a
-    // debug build.
+    // Past MAX_LETS temporaries, they are the elements of one array (see MAX_LETS for why).
     let n_bound = bound.iter().filter(|b| **b).count();
     let in_array = n_bound > MAX_LETS;
     if in_array {
