@@ -54,7 +54,7 @@ fn print_sizes() {
         for n in [1, 2, 5, 10, 20] {
             let out = gyrodyn_deriver::derive_str(&layout_yaml(head, n), "bench.yaml", &limits).unwrap();
             let (a, m) = out.equations.operation_count();
-            let e = gyrodyn_emit::emit(&out, &gyrodyn_emit::Options::default());
+            let e = gyrodyn_emit::emit(&out, &gyrodyn_emit::Options::default()).unwrap();
             let f = e.report.functions[0].1;
             eprintln!(
                 "| {} DOF | {n} | {} | {} + {} = {} | {} + {} = {} (+ {}) | {} |",

@@ -51,6 +51,18 @@ struct LimitArgs {
     /// Most terms a derived expression may reach.
     #[arg(long, default_value_t = Limits::default().max_terms)]
     max_terms: usize,
+    /// Most YAML nodes (values, lists and mappings, aliases expanded).
+    #[arg(long, default_value_t = Limits::default().max_yaml_nodes)]
+    max_yaml_nodes: usize,
+    /// Deepest nesting of YAML lists and mappings.
+    #[arg(long, default_value_t = Limits::default().max_yaml_depth)]
+    max_yaml_depth: usize,
+    /// Most YAML alias uses (`*name`).
+    #[arg(long, default_value_t = Limits::default().max_yaml_aliases)]
+    max_yaml_aliases: usize,
+    /// Longest expression in a spec value, in characters.
+    #[arg(long, default_value_t = Limits::default().max_expression_chars)]
+    max_expression_chars: usize,
 }
 
 impl LimitArgs {
@@ -59,6 +71,10 @@ impl LimitArgs {
             max_spec_bytes: self.max_spec_bytes,
             max_gyroscopes: self.max_gyroscopes,
             max_terms: self.max_terms,
+            max_yaml_nodes: self.max_yaml_nodes,
+            max_yaml_depth: self.max_yaml_depth,
+            max_yaml_aliases: self.max_yaml_aliases,
+            max_expression_chars: self.max_expression_chars,
             ..Limits::default()
         }
     }
@@ -119,6 +135,9 @@ enum Cmd {
         /// Print the operation count of each generated function instead of code.
         #[arg(long)]
         flops: bool,
+        /// Most terms, in total, of the parameter-only constants `Model::new` computes.
+        #[arg(long, default_value_t = Limits::default().max_constant_terms)]
+        max_constant_terms: usize,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -612,7 +631,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
             message += &format!("\nerror: {n} of {} specs failed; the others were printed", spec.len());
             Err(Failure { code, message })
         }
-        Cmd::Emit { spec, all, specs, out, math, flops, limits } => {
+        Cmd::Emit { spec, all, specs, out, math, flops, max_constant_terms, limits } => {
             // (clap's `requires` counts a flag's default `false` as given.)
             if !all && let Some(flag) = [("--specs", &specs), ("--out", &out)].iter().find(|(_, v)| v.is_some()) {
                 return Err(Failure::input(format!(
@@ -622,7 +641,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
             }
             let specs = specs.unwrap_or_else(|| PathBuf::from("specs"));
             let out = out.unwrap_or_else(|| PathBuf::from("generated/src"));
-            emit(spec, all, &specs, &out, math, flops, &limits.limits())
+            emit(spec, all, &specs, &out, math, flops, &Limits { max_constant_terms, ..limits.limits() })
         }
         Cmd::Eval { spec, input, set, params, limits } => {
             let out = derive(&spec, &limits.limits())?;
@@ -774,7 +793,7 @@ fn emit(
             code: 1,
             message: format!("error: cannot read the specs directory {}: {e}", specs.display()),
         })?;
-        let files = gyrodyn_emit::generated_sources(specs).map_err(Failure::input)?;
+        let files = gyrodyn_emit::generated_sources(specs, limits).map_err(Failure::input)?;
         std::fs::create_dir_all(out)
             .map_err(|e| Failure { code: 1, message: format!("error: cannot create {}: {e}", out.display()) })?;
         let mut report = String::new();
@@ -794,9 +813,12 @@ fn emit(
         MathArg::Std => gyrodyn_emit::Math::Std,
         MathArg::Libm => gyrodyn_emit::Math::Libm,
     };
-    let opts = gyrodyn_emit::Options { math, track_path: None };
+    let opts = gyrodyn_emit::Options { math, track_path: None, max_constant_terms: limits.max_constant_terms };
+    let refused = |e: &gyrodyn_emit::ConstantsError| {
+        spec_failure(&SpecError::single(e.diagnostic(&spec.display().to_string())), &spec)
+    };
     if flops {
-        let e = gyrodyn_emit::emit(&o, &opts);
+        let e = gyrodyn_emit::emit(&o, &opts).map_err(|e| refused(&e))?;
         let mut s = format!("# {}: operations per call of the generated functions\n", o.derivation.model.name);
         s += "function,add,mul,div,trig,total\n";
         for (name, f) in &e.report.functions {
@@ -811,5 +833,10 @@ fn emit(
         spec.display(),
         spec.display()
     );
-    gyrodyn_emit::emit_file(&o, &opts, &preamble, "").map_err(|m| Failure { code: 1, message: m })
+    gyrodyn_emit::emit_file(&o, &opts, &preamble, "").map_err(|e| match e {
+        gyrodyn_emit::FileError::Constants(c) => refused(&c),
+        gyrodyn_emit::FileError::Internal(m) => {
+            Failure { code: 1, message: format!("{}: internal error: {m}", spec.display()) }
+        }
+    })
 }

@@ -129,5 +129,57 @@ fn too_many_yaml_nodes_is_said_in_words() {
     assert!(out.is_empty());
     assert!(err.contains("the YAML has more than 50000 nodes") && err.contains("max_yaml_nodes"), "{err}");
     assert!(!err.contains("budget breached") && !err.contains("Nodes {"), "{err}");
+    assert!(err.contains("raise it with `--max-yaml-nodes N`"), "{err}");
+    // The flag the help names lets the same file past the budget: then it is not a layout.
+    let (code, _, err, _) = run(&["derive", "--max-yaml-nodes", "100000", &p]);
+    assert_eq!(code, 2, "{err}");
+    assert!(!err.contains("more than 50000 nodes"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// An expression longer than the limit is refused naming the flag that raises it; raised, the
+/// same spec derives the same equations as without the padding.
+#[test]
+fn a_long_expression_is_refused_until_its_limit_is_raised() {
+    let dir = std::env::temp_dir().join(format!("gyrodyn-corpus-expr-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap();
+    let padded = format!("mass: 'm_G{}'", " + 0*m_G".repeat(300));
+    let long = good.replacen("mass: m_G", &padded, 1);
+    assert_ne!(long, good);
+    let spec = dir.join("long.yaml");
+    std::fs::write(&spec, long).unwrap();
+    let p = spec.display().to_string();
+    let (code, out, err, _) = run(&["derive", &p]);
+    assert_eq!(code, 3, "{err}");
+    assert!(out.is_empty());
+    assert!(err.contains("expression longer than 2000 characters (max_expression_chars)"), "{err}");
+    assert!(err.contains("raise the limit with `--max-expression-chars N`"), "{err}");
+    let (code, out, err, _) = run(&["derive", "--max-expression-chars", "4000", &p]);
+    assert_eq!(code, 0, "{err}");
+    let (_, want, _, _) = run(&["derive", "specs/single_gyro.yaml"]);
+    assert_eq!(out, want);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `emit` refuses a layout whose `Model::new` constants are over `--max-constant-terms`, at the
+/// body with the largest energy, exit 3, naming the flag; the default lets tests/specs/long_sum.yaml
+/// (14,809 terms) through.
+#[test]
+fn emit_bounds_the_constants_it_writes() {
+    let spec = "tests/specs/long_sum.yaml";
+    let (code, out, err, _) = run(&["emit", "--max-constant-terms", "10000", spec]);
+    assert_eq!(code, 3, "{err}");
+    assert!(out.is_empty());
+    assert!(
+        err.contains("error: at `head`: the emitted code's parameter-only constants (Model::new) would have 14809 terms, over the limit of 10000 (max_constant_terms)"),
+        "{err}"
+    );
+    assert!(err.contains("raise the limit with `--max-constant-terms N`"), "{err}");
+    let (code, out, err, _) = run(&["emit", "--flops", "--max-constant-terms", "10000", spec]);
+    assert_eq!(code, 3, "{err}");
+    assert!(out.is_empty());
+    let (code, out, err, _) = run(&["emit", spec]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("pub fn inverse_dynamics"));
 }

@@ -12,8 +12,11 @@
 //! macro expands, in the calling module, to `Params`, `DOF`, `COORDINATES`,
 //! `LIMITS`, `NOMINAL_RATES` and `Model` (see `gyrodyn-emit` for what they
 //! contain). A layout beyond the default resource limits (64 gyroscopes,
-//! 2,000,000 terms per expression, 1 MiB of YAML) names the limit it needs:
-//! `derive!("specs/big.yaml", max_gyroscopes = 100, max_terms = 5_000_000)`.
+//! 2,000,000 terms per expression, 20,000 terms in `Model::new`'s constants, 1 MiB of YAML...)
+//! names the limit it needs: `derive!("specs/big.yaml", max_gyroscopes = 100, max_terms =
+//! 5_000_000)`. In a `#![no_std]` crate, `derive!("specs/x.yaml", math = libm)` calls `libm`
+//! (which the crate then depends on) instead of `std`'s `f64::sin_cos`; the choice is per call,
+//! so crates that differ in it can share a build.
 //! Cargo rebuilds the calling crate when the YAML changes. A bad spec is a
 //! `compile_error!` at the macro call naming the file, line and key; the
 //! spec's warnings are compiler warnings there (deprecation notes, the one
@@ -42,16 +45,16 @@
 //! attribute.
 
 use proc_macro::TokenStream;
-/// Expands to the equations of motion of the spec at the given path; `max_gyroscopes`,
-/// `max_terms` and `max_spec_bytes` raise the resource limits (`derive!("big.yaml", max_terms =
-/// 5_000_000)`), as the CLI's `--max-...` flags do.
+/// Expands to the equations of motion of the spec at the given path. Options: the resource
+/// limits (`max_gyroscopes`, `max_terms`, `max_constant_terms`, `max_spec_bytes`,
+/// `max_yaml_nodes`, `max_yaml_depth`, `max_yaml_aliases`, `max_expression_chars`: `derive!("big.yaml",
+/// max_terms = 5_000_000)`), as the CLI's `--max-...` flags; and `math = libm` for `#![no_std]`.
 #[proc_macro]
 pub fn derive(input: TokenStream) -> TokenStream {
-    let gyrodyn_emit::MacroArgs { path: lit, limits } = match syn::parse::<gyrodyn_emit::MacroArgs>(input) {
+    let gyrodyn_emit::MacroArgs { path: lit, limits, math } = match syn::parse::<gyrodyn_emit::MacroArgs>(input) {
         Ok(a) => a,
         Err(e) => return e.into_compile_error().into(),
     };
-    let math = if cfg!(feature = "libm") { gyrodyn_emit::Math::Libm } else { gyrodyn_emit::Math::Std };
     let Some(dir) = std::env::var_os("CARGO_MANIFEST_DIR") else {
         return syn::Error::new(lit.span(), "CARGO_MANIFEST_DIR is not set; derive!() must be expanded by cargo")
             .into_compile_error()

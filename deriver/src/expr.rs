@@ -18,7 +18,8 @@ use crate::diag::shorten;
 use crate::poly::{Poly, Var};
 use crate::rational::{DecimalError, MAX_DIGITS, Q};
 
-/// Longest expression accepted, in characters.
+/// Longest expression accepted by default, in characters ([`crate::Limits::max_expression_chars`]
+/// raises it).
 pub const MAX_EXPR_CHARS: usize = 2000;
 /// Deepest nesting accepted.
 pub const MAX_EXPR_DEPTH: usize = 48;
@@ -376,10 +377,18 @@ impl Parser<'_> {
     }
 }
 
-/// Parses an expression.
+/// Parses an expression of at most [`MAX_EXPR_CHARS`] characters.
 pub fn parse(text: &str) -> Result<Expr, ExprError> {
-    if text.chars().count() > MAX_EXPR_CHARS {
-        return Err(ExprError::limit(0, format!("expression longer than {MAX_EXPR_CHARS} characters")));
+    parse_limited(text, MAX_EXPR_CHARS)
+}
+
+/// Parses an expression of at most `max_chars` characters.
+pub fn parse_limited(text: &str, max_chars: usize) -> Result<Expr, ExprError> {
+    if text.chars().count() > max_chars {
+        return Err(ExprError::limit(
+            0,
+            format!("expression longer than {max_chars} characters (max_expression_chars)"),
+        ));
     }
     let mut p = Parser { chars: text.chars().collect(), pos: 0, depth: 0, text };
     let e = p.expr()?;

@@ -562,7 +562,7 @@ impl<'a> Cx<'a> {
                 self.err(node.loc, path, expr::literal_message(&lit, e)).help = Some(expr::literal_help(e));
                 None
             }
-            Value::Str(s) => match expr::parse(s)
+            Value::Str(s) => match expr::parse_limited(s, self.limits.max_expression_chars)
                 .ok()
                 .and_then(|e| e.to_poly(&|_| Err(String::new())).ok())
                 .and_then(|p| p.as_constant())
@@ -602,7 +602,7 @@ impl<'a> Cx<'a> {
                     None
                 }
             },
-            Value::Str(s) => match expr::parse(s) {
+            Value::Str(s) => match expr::parse_limited(s, self.limits.max_expression_chars) {
                 Ok(e) if e.has_underflowing_number() => {
                     self.underflow_error(format!("`{}` holds a number", shorten(s)), node.loc, path);
                     None
@@ -617,7 +617,12 @@ impl<'a> Cx<'a> {
                     loc.column += e.offset as u32;
                     loc.start += e.offset;
                     loc.len = 1;
-                    let help = unit_in_value_help(s, path, &self.units).or_else(|| e.literal.map(expr::literal_help));
+                    let too_long = s.chars().count() > self.limits.max_expression_chars;
+                    let help = if too_long {
+                        Some("give part of it a parameter of its own, or raise the limit with `--max-expression-chars N` if the expression is genuine".to_string())
+                    } else {
+                        unit_in_value_help(s, path, &self.units).or_else(|| e.literal.map(expr::literal_help))
+                    };
                     // The source line is shown below the message: a long expression once is enough,
                     // and a refused number is named by the message already.
                     let msg = if e.literal.is_some() {
@@ -2223,6 +2228,10 @@ impl<'a> Cx<'a> {
         let decls = std::mem::take(&mut self.params);
         let units_failed = self.units_failed();
         let (inferred, inferred_from) = self.product_dims(&decls);
+        // The first few unused parameters are warned about one by one, the rest in one warning
+        // (a generated spec with thousands of them would otherwise print thousands).
+        const UNUSED_SHOWN: usize = 10;
+        let unused: Vec<usize> = decls.iter().enumerate().filter(|(_, p)| p.uses.is_empty()).map(|(i, _)| i).collect();
         for (index, p) in decls.iter().enumerate() {
             if p.invalid {
                 ok = false;
@@ -2404,7 +2413,21 @@ impl<'a> Cx<'a> {
             // With errors present, "never used" is usually their echo (a
             // misspelt key leaves its value unread), so stay quiet then.
             if p.uses.is_empty() && !self.diags.iter().any(|d| d.severity == Severity::Error) {
-                self.warn(p.loc, &p.path, format!("parameter `{}` is never used", p.name));
+                let rank = unused.iter().position(|&i| i == index).unwrap_or(0);
+                let more = unused.len() - rank - 1;
+                if rank < UNUSED_SHOWN || unused.len() == UNUSED_SHOWN + 1 {
+                    self.warn(p.loc, &p.path, format!("parameter `{}` is never used", p.name));
+                } else if rank == UNUSED_SHOWN {
+                    let last = &decls[unused[unused.len() - 1]];
+                    self.warn(
+                        p.loc,
+                        &p.path,
+                        format!(
+                            "parameter `{}` is never used, nor are {more} more declared after it (the last `{}` at line {})",
+                            p.name, last.name, last.loc.line
+                        ),
+                    );
+                }
             }
             // Degrees typed into a file whose plain angles are rad (an explicit unit is meant).
             if is_angle && beyond_full_turn(si) && !self.units.degrees && p.unit.is_none() && !units_failed {
@@ -2664,10 +2687,16 @@ impl<'a> Cx<'a> {
                             notes.push(format!("its {} component", ["x", "y", "z"][k]));
                         }
                         if !from.is_empty() {
-                            let names: Vec<String> = from
+                            // A few names locate the value; a sum of hundreds would make the line unreadable.
+                            const SHOWN: usize = 5;
+                            let mut names: Vec<String> = from
                                 .iter()
+                                .take(SHOWN)
                                 .map(|&i| format!("`{}` at line {}", self.params[i].name, self.params[i].loc.line))
                                 .collect();
+                            if from.len() > SHOWN {
+                                names.push(format!("and {} more parameters", from.len() - SHOWN));
+                            }
                             notes.push(format!("from {}", names.join(", ")));
                         }
                         let notes = if notes.is_empty() { String::new() } else { format!(" ({})", notes.join(", ")) };
@@ -3140,6 +3169,51 @@ head:
         let m = parse(&MINIMAL.replace("com: [0, 0, l]", "com: [3, 0, -4]")).unwrap();
         let w: Vec<&str> = m.warnings.iter().map(|w| w.message.as_str()).collect();
         assert!(w.iter().any(|w| w.contains("of -4 m (its z component)")), "{w:?}");
+    }
+
+    /// An implausible value from a sum of many parameters names the first few, then counts the
+    /// rest (a sum of three hundred had printed three hundred names on one line).
+    #[test]
+    fn implausible_sums_name_a_few_parameters() {
+        let names: Vec<String> = (0..8).map(|i| format!("z{i}")).collect();
+        let decls: String = names.iter().map(|n| format!(", {n}: 20")).collect();
+        let src = MINIMAL
+            .replace("I: 0.01}", &format!("I: 0.01{decls}}}"))
+            .replace("com: [0, 0, l]", &format!("com: [0, 0, '{}']", names.join("+")));
+        let m = parse(&src).unwrap();
+        let w: Vec<_> = m.warnings.iter().filter(|w| w.message.contains("implausible")).collect();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].message.contains("from `z0` at line 3, `z1` at line 3, `z2` at line 3, `z3` at line 3, `z4` at line 3, and 3 more parameters)"), "{}", w[0].message);
+        assert!(!w[0].message.contains("`z5`"), "{}", w[0].message);
+    }
+
+    /// Ten unused parameters are warned about one by one; past ten, the rest in one warning that
+    /// counts them and names the last.
+    #[test]
+    fn many_unused_parameters_are_one_warning() {
+        let unused = |n: usize| {
+            let decls: String = (0..n).map(|i| format!("\n  u{i}: 1")).collect();
+            let m = parse(&MINIMAL.replace(
+                "parameters: {g: 9.81, m: 2, l: 0.1, I: 0.01}",
+                &format!("parameters:\n  g: 9.81\n  m: 2\n  l: 0.1\n  I: 0.01{decls}"),
+            ))
+            .unwrap();
+            m.warnings
+                .iter()
+                .filter(|w| w.message.contains("never used"))
+                .map(|w| w.message.clone())
+                .collect::<Vec<_>>()
+        };
+        let w = unused(11);
+        assert_eq!(w.len(), 11, "{w:?}");
+        assert!(w.iter().all(|w| w.ends_with("is never used")), "{w:?}");
+        let w = unused(3000);
+        assert_eq!(w.len(), 11, "{:?}", &w[10..]);
+        assert_eq!(w[9], "parameter `u9` is never used");
+        assert_eq!(
+            w[10],
+            "parameter `u10` is never used, nor are 2989 more declared after it (the last `u2999` at line 3007)"
+        );
     }
 
     /// An implausible value from a parameter names the parameter and its line, points at the

@@ -9,8 +9,9 @@ use crate::diag::{Diagnostic, Kind, Loc, SpecError};
 use serde::de::{self, Deserialize, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde_saphyr::Spanned;
 
-/// Resource limits applied while reading a spec. Every limit names itself
-/// in the error that reports it, with the way to raise it.
+/// Resource limits of reading, deriving and emitting a spec. Every limit names itself in the
+/// error that reports it, with the way to raise it: the CLI's `--max-...` flag of the same name
+/// (`max_yaml_nodes` is `--max-yaml-nodes N`) or `derive!()`'s option (`max_yaml_nodes = N`).
 #[derive(Clone, Debug)]
 pub struct Limits {
     /// Largest spec file accepted, in bytes.
@@ -21,11 +22,18 @@ pub struct Limits {
     pub max_yaml_depth: usize,
     /// Most alias uses (`*name`).
     pub max_yaml_aliases: usize,
+    /// Longest expression in a spec value, in characters.
+    pub max_expression_chars: usize,
     /// Most gyroscopes in one layout.
     pub max_gyroscopes: usize,
     /// Most terms any derived polynomial may reach before the derivation
     /// stops with an error.
     pub max_terms: usize,
+    /// Most terms, in total, of the parameter-only constants the emitted `Model::new` computes
+    /// (checked by the emitter, not by a derivation): a long sum of parameters multiplies out
+    /// into every product it enters, and the code's compile time grows faster than its size
+    /// (release builds: 15,000 terms 11 s, 40,000 terms 71 s, 91,000 terms 18 minutes).
+    pub max_constant_terms: usize,
 }
 
 impl Default for Limits {
@@ -35,8 +43,10 @@ impl Default for Limits {
             max_yaml_nodes: 50_000,
             max_yaml_depth: 32,
             max_yaml_aliases: 1_000,
+            max_expression_chars: crate::expr::MAX_EXPR_CHARS,
             max_gyroscopes: 64,
             max_terms: 2_000_000,
+            max_constant_terms: 20_000,
         }
     }
 }
@@ -305,6 +315,8 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
             max_nodes: limits.max_yaml_nodes,
             max_depth: limits.max_yaml_depth,
             max_aliases: limits.max_yaml_aliases,
+            // Each anchor names a node: bounded by the node count, so that one limit governs both.
+            max_anchors: limits.max_yaml_nodes,
             max_documents: 1,
         },
         alias_limits: serde_saphyr::alias_limits! {
@@ -355,20 +367,31 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
                 // before the budget sees the events: the same limit to the reader.
                 (
                     format!("the YAML is nested deeper than {} levels (max_yaml_depth)", limits.max_yaml_depth),
-                    Some(format!("a layout needs only a few levels; {limits_text}")),
+                    Some(format!(
+                        "a layout needs only a few levels; {limits_text}; raise it with `--max-yaml-depth N` if the file is genuine"
+                    )),
                     Kind::Limit,
                 )
             } else if reason.contains("alias replay limit") || reason.contains("Aliases") || reason.contains("Anchors")
             {
+                let which = if reason.contains("alias replay limit") || reason.contains("Anchors") {
+                    "raise `--max-yaml-nodes N` (expanded aliases count as nodes)"
+                } else {
+                    "raise `--max-yaml-aliases N`"
+                };
                 (
                     "alias expansion is too large (a \"billion laughs\" alias bomb?)".to_string(),
-                    Some(format!("aliases are allowed but their expansion is bounded; {limits_text}")),
+                    Some(format!(
+                        "aliases are allowed but their expansion is bounded; {limits_text}; if the file is genuine, {which}"
+                    )),
                     Kind::Limit,
                 )
             } else if reason.contains("budget breached") {
                 (
                     budget_message(breach.as_ref(), limits),
-                    Some(format!("a layout needs a few hundred nodes; {limits_text}")),
+                    Some(format!(
+                        "a layout needs a few hundred nodes; {limits_text}; raise it with `--max-yaml-nodes N` if the file is genuine"
+                    )),
                     Kind::Limit,
                 )
             } else if reason.contains("non-finite float") {

@@ -49,7 +49,7 @@ pub enum Math {
 }
 
 /// Emitter options.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Options {
     /// Math backend.
     pub math: Math,
@@ -57,6 +57,52 @@ pub struct Options {
     /// of the spec, emitted as `include_str!` so that cargo rebuilds the
     /// user crate when the YAML changes. `None` emits nothing.
     pub track_path: Option<TokenStream>,
+    /// Most terms, in total, of the constants `Model::new` computes ([`Limits::max_constant_terms`]).
+    pub max_constant_terms: usize,
+}
+
+impl Default for Options {
+    /// `std` math, no tracked path, the default [`Limits::max_constant_terms`].
+    fn default() -> Self {
+        Options { math: Math::Std, track_path: None, max_constant_terms: Limits::default().max_constant_terms }
+    }
+}
+
+/// The emitter refused a layout whose parameter-only constants (computed in `Model::new`) would
+/// have more terms in total than [`Options::max_constant_terms`]: the code would take minutes
+/// or hours to compile. Located at the body whose energy has the most terms, where a long sum
+/// of parameters (a COM written as `a + b + ...`) usually is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ConstantsError {
+    /// Terms of the constants, in total.
+    pub terms: usize,
+    /// The limit.
+    pub limit: usize,
+    /// The body whose energy has the most terms, and that count.
+    pub body: String,
+    /// Terms of that body's energy (kinetic and potential).
+    pub body_terms: usize,
+    /// That body's spec key.
+    pub key: gyrodyn_deriver::model::Source,
+}
+
+impl ConstantsError {
+    /// The error as a diagnostic of spec `file`, at the body ([`Kind::Limit`](gyrodyn_deriver::diag::Kind::Limit)).
+    pub fn diagnostic(&self, file: &str) -> gyrodyn_deriver::diag::Diagnostic {
+        gyrodyn_deriver::diag::Diagnostic::error(
+            file,
+            self.key.loc,
+            &self.key.path,
+            format!(
+                "the emitted code's parameter-only constants (Model::new) would have {} terms, over the limit of {} (max_constant_terms); the largest energy is body `{}`'s, {} terms",
+                self.terms, self.limit, self.body, self.body_terms
+            ),
+        )
+        .with_help(
+            "a sum of parameters (a COM written as `z1 + z2 + ...`) multiplies out in every product it enters: give the sum a parameter of its own; or raise the limit with `--max-constant-terms N` if the layout is genuine (the code may take many minutes to compile)",
+        )
+        .of_kind(gyrodyn_deriver::diag::Kind::Limit)
+    }
 }
 
 /// Operation counts of the emitted functions.
@@ -346,8 +392,9 @@ fn param_assign(m: &SpecModel, poly: &Poly, target: TokenStream) -> TokenStream 
     }
 }
 
-/// Emits the code for a derivation.
-pub fn emit(out: &Output, opts: &Options) -> Emitted {
+/// Emits the code for a derivation, or refuses it when its constants are over
+/// [`Options::max_constant_terms`] (checked before the costly part of the emission).
+pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
     let d = &out.derivation;
     let m = &d.model;
     let n = m.coords.len();
@@ -386,6 +433,7 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
     };
     let ke_node = dag.build(&ke);
     let pe_node = dag.build(&pe);
+    check_constants(out, &dag, opts.max_constant_terms)?;
 
     let (tau_body, tau_out, tau_f) = lower(m, &dag, &tau_nodes);
     let (mass_body, mass_out, mass_f) = lower(m, &dag, &mass_flat);
@@ -728,15 +776,40 @@ pub fn emit(out: &Output, opts: &Options) -> Emitted {
         ],
         constants: nk,
     };
-    Emitted { tokens, report }
+    Ok(Emitted { tokens, report })
+}
+
+/// Refuses a graph whose constants have more than `limit` terms in total (see [`ConstantsError`]).
+fn check_constants(out: &Output, dag: &Dag, limit: usize) -> Result<(), ConstantsError> {
+    let terms: usize = dag.constants.iter().map(Poly::len).sum();
+    if terms <= limit {
+        return Ok(());
+    }
+    let m = &out.derivation.model;
+    let size = |e: &gyrodyn_deriver::energy::BodyEnergy| e.kinetic.len() + e.potential.len();
+    let largest = out.derivation.energies.iter().max_by_key(|e| size(e));
+    let (body, body_terms, key) = match largest {
+        Some(e) => (m.bodies[e.body].name.clone(), size(e), m.bodies[e.body].source.clone()),
+        None => (String::new(), 0, gyrodyn_deriver::model::Source::default()),
+    };
+    Err(ConstantsError { terms, limit, body, body_terms, key })
+}
+
+/// Why [`emit_file`] wrote no file.
+#[derive(Clone, Debug)]
+pub enum FileError {
+    /// The layout's constants are over the limit.
+    Constants(ConstantsError),
+    /// The emitted code does not parse: a bug in the emitter.
+    Internal(String),
 }
 
 /// A whole generated source file: `//` preamble lines, `//!` module docs,
 /// then the items, formatted by prettyplease.
-pub fn emit_file(out: &Output, opts: &Options, preamble: &str, module_doc: &str) -> Result<String, String> {
-    let e = emit(out, opts);
+pub fn emit_file(out: &Output, opts: &Options, preamble: &str, module_doc: &str) -> Result<String, FileError> {
+    let e = emit(out, opts).map_err(FileError::Constants)?;
     let file: syn::File =
-        syn::parse2(e.tokens).map_err(|err| format!("internal error: emitted code does not parse: {err}"))?;
+        syn::parse2(e.tokens).map_err(|err| FileError::Internal(format!("emitted code does not parse: {err}")))?;
     let mut text = String::new();
     for line in preamble.lines() {
         text += &format!("// {line}\n");
@@ -775,9 +848,9 @@ fn module_name(stem: &str) -> Result<String, String> {
 /// The command that refreshes `generated/`.
 pub const REFRESH_COMMAND: &str = "cargo run --release -p gyrodyn -- emit --all";
 
-/// Every file of the `generated/` crate's `src/`: `lib.rs` and one module per
+/// Every file of the `generated/` crate's `src/` (each spec derived and emitted within `limits`): `lib.rs` and one module per
 /// spec in `specs_dir`, as `(file name, contents)` sorted by name.
-pub fn generated_sources(specs_dir: &std::path::Path) -> Result<Vec<(String, String)>, String> {
+pub fn generated_sources(specs_dir: &std::path::Path, limits: &Limits) -> Result<Vec<(String, String)>, String> {
     let mut specs: Vec<std::path::PathBuf> = std::fs::read_dir(specs_dir)
         .map_err(|e| format!("cannot read {}: {e}", specs_dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -790,7 +863,6 @@ pub fn generated_sources(specs_dir: &std::path::Path) -> Result<Vec<(String, Str
             specs_dir.display()
         ));
     }
-    let limits = gyrodyn_deriver::Limits::default();
     let mut files = Vec::new();
     let mut mods: Vec<(String, String)> = Vec::new();
     for spec in &specs {
@@ -802,7 +874,7 @@ pub fn generated_sources(specs_dir: &std::path::Path) -> Result<Vec<(String, Str
                 spec.display()
             ));
         }
-        let out = gyrodyn_deriver::derive_file(spec, &limits).map_err(|e| format!("{e}"))?;
+        let out = gyrodyn_deriver::derive_file(spec, limits).map_err(|e| format!("{e}"))?;
         let rel = format!("specs/{}", spec.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
         let preamble = format!(
             "@generated by `gyrodyn emit --all` from {rel}; do not edit by hand.\nRefresh every generated file with: {REFRESH_COMMAND}"
@@ -813,7 +885,15 @@ pub fn generated_sources(specs_dir: &std::path::Path) -> Result<Vec<(String, Str
             doc_text(&desc),
             out.derivation.model.coords.iter().map(|c| format!("`{}`", c.name)).collect::<Vec<_>>().join(", ")
         );
-        let text = emit_file(&out, &Options { math: Math::CfgStd, track_path: None }, &preamble, &doc)?;
+        let opts = Options { math: Math::CfgStd, track_path: None, max_constant_terms: limits.max_constant_terms };
+        let text = emit_file(&out, &opts, &preamble, &doc).map_err(|e| match e {
+            FileError::Constants(c) => {
+                let src = std::fs::read_to_string(spec).unwrap_or_default();
+                let file = spec.display().to_string();
+                gyrodyn_deriver::diag::SpecError::single(c.diagnostic(&file)).render(&src)
+            }
+            FileError::Internal(m) => format!("error: {}: internal error: {m}", spec.display()),
+        })?;
         files.push((format!("{module}.rs"), text));
         mods.push((module, rel));
     }
@@ -862,8 +942,11 @@ pub fn expand_macro(
     })?;
     // `include_str!` takes a UTF-8 path: a spec at any other path is derived but not tracked.
     let track = full.to_str().map(|p| quote! { #p });
-    let opts = Options { math, track_path: track.clone() };
-    let mut tokens = emit(&out, &opts).tokens;
+    let opts = Options { math, track_path: track.clone(), max_constant_terms: limits.max_constant_terms };
+    let file = full.display().to_string();
+    let mut tokens = emit(&out, &opts)
+        .map_err(|e| invalid(gyrodyn_deriver::diag::SpecError::single(e.diagnostic(&file)), &src))?
+        .tokens;
     let mut text: Vec<String> =
         out.derivation.model.warnings.iter().map(|d| gyrodyn_deriver::diag::render_one(d, &src)).collect();
     if track.is_none() {
@@ -878,25 +961,28 @@ pub fn expand_macro(
     Ok(tokens)
 }
 
-/// The arguments of `derive!("path", option = N, ...)`: the spec's path and the resource limits
-/// ([`MACRO_LIMITS`]) raised from their defaults. Parsed here, not in the proc-macro crate, so
-/// that the tests reach it.
+/// The arguments of `derive!("path", option = N, ..., math = libm)`: the spec's path, the
+/// resource limits ([`MACRO_LIMITS`]) raised from their defaults, and the math backend. Parsed
+/// here, not in the proc-macro crate, so that the tests reach it.
 pub struct MacroArgs {
     /// The spec's path, relative to the calling crate's `CARGO_MANIFEST_DIR`.
     pub path: syn::LitStr,
     /// The limits of the derivation.
     pub limits: Limits,
+    /// The math functions the expansion calls: `math = std` (the default) or `math = libm` (for
+    /// `#![no_std]`; the calling crate depends on `libm`).
+    pub math: Math,
 }
 
 impl syn::parse::Parse for MacroArgs {
     fn parse(input: syn::parse::ParseStream) -> syn::Result<MacroArgs> {
-        let usage = "expected the spec's path as a string literal: derive!(\"specs/x.yaml\"), optionally followed by limits such as `max_gyroscopes = 100`";
+        let usage = "expected the spec's path as a string literal: derive!(\"specs/x.yaml\"), optionally followed by options such as `max_gyroscopes = 100` or `math = libm`";
         let path: syn::LitStr = input.parse().map_err(|e| syn::Error::new(e.span(), usage))?;
         let mut limits = Limits::default();
+        let mut math = Math::Std;
         let mut seen: Vec<String> = Vec::new();
-        let names: Vec<&str> = MACRO_LIMITS.iter().map(|(o, _)| *o).collect();
-        let options =
-            format!("expected an option such as `max_gyroscopes = 100` (derive!() takes {})", names.join(", "));
+        let names = macro_options();
+        let options = format!("expected an option such as `max_gyroscopes = 100` (derive!() takes {names})");
         while !input.is_empty() {
             input.parse::<syn::Token![,]>().map_err(|e| {
                 syn::Error::new(e.span(), format!("expected `,` after the spec's path or an option: {options}"))
@@ -912,6 +998,18 @@ impl syn::parse::Parse for MacroArgs {
                 ));
             }
             let key: syn::Ident = input.parse().map_err(|e| syn::Error::new(e.span(), &options))?;
+            let name = key.to_string();
+            if seen.contains(&name) {
+                return Err(syn::Error::new(key.span(), format!("option `{key}` is given twice")));
+            }
+            seen.push(name.clone());
+            if name == "math" {
+                math = parse_math(input)?;
+                continue;
+            }
+            let Some(field) = limit_field(&mut limits, &name) else {
+                return Err(syn::Error::new(key.span(), format!("unknown option `{name}`: derive!() takes {names}")));
+            };
             input.parse::<syn::Token![=]>().map_err(|e| {
                 syn::Error::new(e.span(), format!("expected `=` and a whole number after `{key}`: `{key} = 100`"))
             })?;
@@ -929,30 +1027,59 @@ impl syn::parse::Parse for MacroArgs {
             if n == 0 {
                 return Err(syn::Error::new(value.span(), whole));
             }
-            if seen.contains(&key.to_string()) {
-                return Err(syn::Error::new(key.span(), format!("option `{key}` is given twice")));
-            }
-            seen.push(key.to_string());
-            match key.to_string().as_str() {
-                "max_gyroscopes" => limits.max_gyroscopes = n,
-                "max_terms" => limits.max_terms = n,
-                "max_spec_bytes" => limits.max_spec_bytes = n,
-                other => {
-                    return Err(syn::Error::new(
-                        key.span(),
-                        format!("unknown option `{other}`: derive!() takes {}", names.join(", ")),
-                    ));
-                }
-            }
+            *field = n;
         }
-        Ok(MacroArgs { path, limits })
+        Ok(MacroArgs { path, limits, math })
     }
+}
+
+/// `= std` or `= libm`, after `derive!()`'s option `math`.
+fn parse_math(input: syn::parse::ParseStream) -> syn::Result<Math> {
+    let what =
+        "`math` is `std` (the default) or `libm` (for #![no_std]; your crate then depends on `libm`): `math = libm`";
+    input.parse::<syn::Token![=]>().map_err(|e| syn::Error::new(e.span(), what))?;
+    let value: syn::Ident = input.parse().map_err(|e| syn::Error::new(e.span(), what))?;
+    match value.to_string().as_str() {
+        "std" => Ok(Math::Std),
+        "libm" => Ok(Math::Libm),
+        _ => Err(syn::Error::new(value.span(), what)),
+    }
+}
+
+/// The limit field `derive!()`'s option `name` sets, if it names one.
+fn limit_field<'a>(limits: &'a mut Limits, name: &str) -> Option<&'a mut usize> {
+    Some(match name {
+        "max_gyroscopes" => &mut limits.max_gyroscopes,
+        "max_terms" => &mut limits.max_terms,
+        "max_constant_terms" => &mut limits.max_constant_terms,
+        "max_spec_bytes" => &mut limits.max_spec_bytes,
+        "max_yaml_nodes" => &mut limits.max_yaml_nodes,
+        "max_yaml_depth" => &mut limits.max_yaml_depth,
+        "max_yaml_aliases" => &mut limits.max_yaml_aliases,
+        "max_expression_chars" => &mut limits.max_expression_chars,
+        _ => return None,
+    })
+}
+
+/// The options `derive!()` takes, in words (`max_gyroscopes, ..., math`).
+fn macro_options() -> String {
+    let mut names: Vec<&str> = MACRO_LIMITS.iter().map(|(o, _)| *o).collect();
+    names.push("math");
+    names.join(", ")
 }
 
 /// The limits `derive!()` takes as options (`derive!("x.yaml", max_gyroscopes = 100)`), with the
 /// CLI flag that sets each; [`expand_macro`]'s messages name the option, not the flag.
-pub const MACRO_LIMITS: [(&str, &str); 3] =
-    [("max_gyroscopes", "--max-gyroscopes"), ("max_terms", "--max-terms"), ("max_spec_bytes", "--max-spec-bytes")];
+pub const MACRO_LIMITS: [(&str, &str); 8] = [
+    ("max_gyroscopes", "--max-gyroscopes"),
+    ("max_terms", "--max-terms"),
+    ("max_constant_terms", "--max-constant-terms"),
+    ("max_spec_bytes", "--max-spec-bytes"),
+    ("max_yaml_nodes", "--max-yaml-nodes"),
+    ("max_yaml_depth", "--max-yaml-depth"),
+    ("max_yaml_aliases", "--max-yaml-aliases"),
+    ("max_expression_chars", "--max-expression-chars"),
+];
 
 /// A message for `derive!()`: the engine's help names the CLI's limit flags (`--max-terms N`);
 /// the macro's options are `max_terms = N`.
@@ -993,19 +1120,71 @@ fn doc_attrs(text: &str) -> TokenStream {
 /// escaped so rustdoc does not read `[kg]` as an intra-doc link; `` ` ``, `<`, `>` and `~`
 /// escaped, and each line's leading spaces dropped, so that no fenced or indented code block
 /// (which `cargo test` would compile and run as a doctest), no inline code and no HTML tag
-/// (which `-D warnings` rustdoc refuses) can come from a note.
+/// (which `-D warnings` rustdoc refuses) can come from a note. A web address (`http://` or
+/// `https://` up to the next space) becomes an autolink `<...>`, which rustdoc's `bare_urls`
+/// lint asks for.
 fn doc_text(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for (i, line) in text.lines().enumerate() {
         if i > 0 {
             out.push('\n');
         }
-        for ch in line.trim_start().chars() {
+        let mut rest = line.trim_start();
+        while !rest.is_empty() {
+            if let Some(n) = url_len(rest) {
+                out.push('<');
+                out.push_str(&rest[..n]);
+                out.push('>');
+                rest = &rest[n..];
+                continue;
+            }
+            let Some(ch) = rest.chars().next() else { break };
             if matches!(ch, '[' | ']' | '`' | '<' | '>' | '~' | '\\') {
                 out.push('\\');
             }
             out.push(ch);
+            rest = &rest[ch.len_utf8()..];
         }
     }
     out
+}
+
+/// The length of the web address `text` starts with, if it starts with one: `http://` or
+/// `https://` and at least one character, up to a space or a character an autolink cannot
+/// hold (`<`, `>`, `` ` ``, `"`), without trailing punctuation (`.`, `,`, `;`, `:`, `!`, `?`, `'`)
+/// or an unbalanced closing `)`/`]`.
+fn url_len(text: &str) -> Option<usize> {
+    let scheme = ["https://", "http://"].into_iter().find(|s| text.starts_with(s))?;
+    let mut n = text.find(|c: char| c.is_whitespace() || matches!(c, '<' | '>' | '`' | '"')).unwrap_or(text.len());
+    loop {
+        let url = &text[..n];
+        let unbalanced = |open: char, close: char| url.matches(close).count() > url.matches(open).count();
+        match url.chars().last() {
+            Some('.' | ',' | ';' | ':' | '!' | '?' | '\'') => n -= 1,
+            Some(')') if unbalanced('(', ')') => n -= 1,
+            Some(']') if unbalanced('[', ']') => n -= 1,
+            _ => break,
+        }
+    }
+    (n > scheme.len()).then_some(n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{doc_text, url_len};
+
+    #[test]
+    fn notes_are_plain_text_with_web_addresses_as_autolinks() {
+        assert_eq!(doc_text("see https://doi.org/10.1/x."), "see <https://doi.org/10.1/x>.");
+        assert_eq!(doc_text("[ref](http://a.b/c)"), "\\[ref\\](<http://a.b/c>)");
+        assert_eq!(doc_text("(https://en.wikipedia.org/wiki/Gyro_(x))"), "(<https://en.wikipedia.org/wiki/Gyro_(x)>)");
+        assert_eq!(doc_text("`x` <b> ~~~ a\\b"), "\\`x\\` \\<b\\> \\~\\~\\~ a\\\\b");
+        assert_eq!(doc_text("   indented\n  ```"), "indented\n\\`\\`\\`");
+        // Not an address: a bare scheme, or one that ends at a character an autolink cannot hold.
+        assert_eq!(doc_text("https:// x"), "https:// x");
+        assert_eq!(url_len("https://a<b>"), Some(9));
+        assert_eq!(url_len("http://"), None);
+        assert_eq!(url_len("ftp://a"), None);
+        assert_eq!(doc_text("é https://a.b/é"), "é <https://a.b/é>");
+    }
 }

@@ -295,8 +295,13 @@ fn exercise(src: &str, limits: &Limits) -> Result<(), String> {
                 gyrodyn_deriver::print::Style::Text,
             );
             let json = gyrodyn_deriver::report::json(&out.derivation, &out.equations, "fuzz.yaml", false);
-            let code = gyrodyn_emit::emit_file(&out, &gyrodyn_emit::Options::default(), "fuzz", "")
-                .map_err(|e| format!("emitted code does not parse: {e}"))?;
+            // A layout whose constants are over the emitter's limit is refused with a located
+            // diagnostic, like the engine's own limits.
+            let code = match gyrodyn_emit::emit_file(&out, &gyrodyn_emit::Options::default(), "fuzz", "") {
+                Ok(code) => code,
+                Err(gyrodyn_emit::FileError::Constants(c)) => c.diagnostic("fuzz.yaml").to_string(),
+                Err(gyrodyn_emit::FileError::Internal(m)) => return Err(format!("emitted code does not parse: {m}")),
+            };
             if text.is_empty() || json.is_null() || code.is_empty() {
                 return Err("empty output".to_string());
             }

@@ -337,6 +337,19 @@ fn macro_limits_are_options_named_in_the_refusal() {
     assert!(err.contains("max_terms = N") && !err.contains("--max-terms"), "{err}");
     let ok = gyrodyn_emit::Limits { max_gyroscopes: 1, ..Default::default() };
     assert!(expand("single_gyro.yaml", &dir, &ok).is_ok());
+    // Each limit the spec reader and the emitter check names its option when it refuses.
+    for (limits, option) in [
+        (gyrodyn_emit::Limits { max_constant_terms: 5, ..Default::default() }, "max_constant_terms"),
+        (gyrodyn_emit::Limits { max_yaml_nodes: 50, ..Default::default() }, "max_yaml_nodes"),
+        (gyrodyn_emit::Limits { max_yaml_depth: 2, ..Default::default() }, "max_yaml_depth"),
+        (gyrodyn_emit::Limits { max_expression_chars: 2, ..Default::default() }, "max_expression_chars"),
+        (gyrodyn_emit::Limits { max_spec_bytes: 50, ..Default::default() }, "max_spec_bytes"),
+    ] {
+        let err = expand("single_gyro.yaml", &dir, &limits).unwrap_err();
+        let flag = format!("--{}", option.replace('_', "-"));
+        assert!(err.contains(&format!("derive!(\"single_gyro.yaml\", {option} = N)")), "{option}: {err}");
+        assert!(!err.contains(&flag), "{option}: {err}");
+    }
     // The options as written in a call (a trailing comma too) expand to the same model.
     mod with_options {
         gyrodyn_codegen::derive!("../specs/single_gyro.yaml", max_gyroscopes = 1, max_terms = 5_000_000,);
@@ -382,10 +395,107 @@ fn macro_arguments_are_checked() {
         err(r#""x.yaml", max_terms = 99999999999999999999999"#)
     );
     assert!(
-        err(r#""x.yaml", max_gyro = 3"#)
-            .contains("unknown option `max_gyro`: derive!() takes max_gyroscopes, max_terms, max_spec_bytes"),
+        err(r#""x.yaml", max_gyro = 3"#).contains(
+            "unknown option `max_gyro`: derive!() takes max_gyroscopes, max_terms, max_constant_terms, max_spec_bytes, max_yaml_nodes, max_yaml_depth, max_yaml_aliases, max_expression_chars, math"
+        ),
         "{}",
         err(r#""x.yaml", max_gyro = 3"#)
     );
     assert!(err(r#""x.yaml", max_terms = 1, max_terms = 2"#).contains("option `max_terms` is given twice"));
+    // Every limit is an option, each setting its own field.
+    let all = parse(
+        r#""x.yaml", max_gyroscopes = 1, max_terms = 2, max_constant_terms = 3, max_spec_bytes = 4, max_yaml_nodes = 5, max_yaml_depth = 6, max_yaml_aliases = 7, max_expression_chars = 8"#,
+    )
+    .unwrap()
+    .limits;
+    assert_eq!(
+        [
+            all.max_gyroscopes,
+            all.max_terms,
+            all.max_constant_terms,
+            all.max_spec_bytes,
+            all.max_yaml_nodes,
+            all.max_yaml_depth,
+            all.max_yaml_aliases,
+            all.max_expression_chars
+        ],
+        [1, 2, 3, 4, 5, 6, 7, 8]
+    );
+    // The math backend is a per-call option (a cargo feature was not additive).
+    assert_eq!(parse(r#""x.yaml""#).unwrap().math, gyrodyn_emit::Math::Std);
+    assert_eq!(parse(r#""x.yaml", math = libm"#).unwrap().math, gyrodyn_emit::Math::Libm);
+    assert_eq!(parse(r#""x.yaml", max_terms = 9, math = std,"#).unwrap().math, gyrodyn_emit::Math::Std);
+    let math = "`math` is `std` (the default) or `libm`";
+    for bad in [r#"math = "libm""#, "math = fast", "math libm", "math ="] {
+        let e = err(&format!(r#""x.yaml", {bad}"#));
+        assert!(e.contains(math), "{bad}: {e}");
+    }
+    assert!(err(r#""x.yaml", math = libm, math = std"#).contains("option `math` is given twice"));
+}
+
+/// `math = libm` expands to calls of `libm`, in a crate where another call uses `std`: the
+/// same torques to rounding (libm's and std's sine may differ in the last bit).
+#[test]
+fn the_math_option_is_per_call() {
+    mod via_libm {
+        gyrodyn_codegen::derive!("../specs/single_gyro.yaml", math = libm);
+    }
+    mod via_std {
+        gyrodyn_codegen::derive!("../specs/single_gyro.yaml", math = std);
+    }
+    let (a, b) = (via_libm::Model::default(), via_std::Model::default());
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let model = derive_file(&dir.join("single_gyro.yaml"), &Limits::default()).unwrap().derivation.model;
+    let mut rng = Rng::new(seed("single_gyro.yaml", 11));
+    for _ in 0..100 {
+        let s = random_state(&model, &mut rng);
+        let arr = |v: &[f64]| -> [f64; 3] { v.try_into().unwrap() };
+        let (q, qd, qdd) = (arr(&s.q), arr(&s.qd), arr(&s.qdd));
+        let (x, y) = (a.inverse_dynamics(&q, &qd, &qdd), b.inverse_dynamics(&q, &qd, &qdd));
+        assert!(rel(&x, &y) < 1e-12, "{x:?} vs {y:?}");
+    }
+    let lib = gyrodyn_emit::expand_macro(
+        "single_gyro.yaml",
+        &dir,
+        gyrodyn_emit::Math::Libm,
+        &Default::default(),
+        proc_macro2::Span::call_site(),
+    )
+    .unwrap()
+    .to_string();
+    assert!(lib.contains(":: libm :: sin") && !lib.contains(". sin_cos ()"), "{lib}");
+}
+
+/// A file `gyrodyn emit` writes passes rustdoc with `-D warnings` and holds no doctest, though
+/// the spec's notes are Markdown with HTML, code fences and a bare web address
+/// (tests/specs/markdown_notes.yaml). Through `derive!()` rustdoc does not lint the expansion, so
+/// only an emitted file shows a `rustdoc::bare_urls` or `invalid_html_tags` warning.
+#[test]
+fn emitted_files_pass_rustdoc_with_warnings_denied() {
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/markdown_notes.yaml");
+    let out = derive_file(&spec, &Limits::default()).unwrap();
+    let text = gyrodyn_emit::emit_file(&out, &gyrodyn_emit::Options::default(), "test", "")
+        .unwrap_or_else(|e| panic!("{e:?}"));
+    assert!(text.contains("<https://example.invalid>"), "the note's address is not an autolink");
+    let dir = std::env::temp_dir().join(format!("gyrodyn-rustdoc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("markdown_notes.rs");
+    std::fs::write(&file, &text).unwrap();
+    let rustdoc = std::env::var_os("RUSTDOC").unwrap_or_else(|| "rustdoc".into());
+    let run = |extra: &[&str]| {
+        let o = std::process::Command::new(&rustdoc)
+            .args(["--edition", "2021", "--crate-type", "lib", "-D", "warnings", "-o"])
+            .arg(dir.join("doc"))
+            .args(extra)
+            .arg(&file)
+            .output()
+            .expect("runs rustdoc (installed with the toolchain)");
+        let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+        assert!(o.status.success(), "rustdoc {extra:?} failed:\n{text}");
+        text
+    };
+    run(&[]);
+    let tests = run(&["--test"]);
+    assert!(tests.contains("running 0 tests"), "a note became a doctest:\n{tests}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -5,7 +5,8 @@ use std::path::Path;
 #[test]
 fn generated_crate_matches_the_specs() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let files = gyrodyn_emit::generated_sources(&root.join("specs")).unwrap_or_else(|e| panic!("{e}"));
+    let files = gyrodyn_emit::generated_sources(&root.join("specs"), &gyrodyn_emit::Limits::default())
+        .unwrap_or_else(|e| panic!("{e}"));
     let dir = root.join("generated/src");
     let mut stale = Vec::new();
     for (name, text) in &files {

@@ -84,7 +84,7 @@ fn a_sum_of_thousands_of_terms_compiles_and_computes_the_torques() {
     // The sum really is that long: the head's inertia constant alone has thousands of terms.
     let out =
         derive_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/long_sum.yaml"), &Limits::default()).unwrap();
-    let emitted = gyrodyn_emit::emit(&out, &gyrodyn_emit::Options::default());
+    let emitted = gyrodyn_emit::emit(&out, &gyrodyn_emit::Options::default()).unwrap();
     let code = emitted.tokens.to_string();
     assert!(code.matches("p . z").count() > 7000, "the spec no longer makes a long sum");
     assert!(code.contains("let mut s ="), "the long sum is not accumulated in statements");
