@@ -256,6 +256,22 @@ fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec
     let mut expr: Vec<Option<TokenStream>> = vec![None; dag.nodes.len()];
     let mut n_tmp = 0usize;
     for &i in &order {
+        // Operand `j` of node `i`, in parentheses if it is written out (not bound) and of one of
+        // the kinds `wrap`.
+        let operand = |j: usize, wrap: &[Kind]| {
+            let e = &expr[j];
+            let kind = match dag.nodes[j] {
+                Node::Add(..) | Node::Sub(..) => Some(Kind::Sum),
+                Node::Mul(..) => Some(Kind::Product),
+                Node::Neg(..) => Some(Kind::Neg),
+                Node::K(_) | Node::State(_) => None,
+            };
+            if !bound[j] && kind.is_some_and(|k| wrap.contains(&k)) {
+                quote! { (#e) }
+            } else {
+                quote! { #e }
+            }
+        };
         let e = match &dag.nodes[i] {
             Node::K(j) => {
                 let j = idx(*j);
@@ -265,21 +281,26 @@ fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec
                 let id = state_ident(m, *v);
                 quote! { #id }
             }
+            // Parentheses where precedence needs them, none around a temporary or a leaf. The
+            // right operand of `+` and `*` is not parenthesised: a chain the graph groups to the
+            // right (`x + (a + b)`) reads, and is evaluated, left to right (`x + a + b`), which
+            // keeps the code readable; the difference is one of rounding (see
+            // MAX_EXPRESSION_DEPTH).
             Node::Add(a, b) => {
-                let (x, y) = (expr[*a].clone(), expr[*b].clone());
+                let (x, y) = (&expr[*a], &expr[*b]);
                 quote! { #x + #y }
             }
             Node::Sub(a, b) => {
-                let (x, y) = (expr[*a].clone(), expr[*b].clone());
-                quote! { #x - (#y) }
+                let (x, y) = (&expr[*a], operand(*b, &[Kind::Sum, Kind::Neg]));
+                quote! { #x - #y }
             }
             Node::Mul(a, b) => {
-                let (x, y) = (paren(&dag.nodes[*a], expr[*a].clone()), paren(&dag.nodes[*b], expr[*b].clone()));
+                let (x, y) = (operand(*a, &[Kind::Sum]), operand(*b, &[Kind::Sum]));
                 quote! { #x * #y }
             }
             Node::Neg(a) => {
-                let x = expr[*a].clone();
-                quote! { -(#x) }
+                let x = operand(*a, &[Kind::Sum, Kind::Product, Kind::Neg]);
+                quote! { -#x }
             }
         };
         if bound[i] {
@@ -304,11 +325,15 @@ fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec
     (body, outs, flops)
 }
 
-fn paren(n: &Node, e: Option<TokenStream>) -> TokenStream {
-    match n {
-        Node::Add(..) | Node::Sub(..) => quote! { (#e) },
-        _ => quote! { #e },
-    }
+/// What an operand of [`lower`]'s output is written as, for its parentheses.
+#[derive(Copy, Clone, PartialEq, Eq)]
+enum Kind {
+    /// `a + b` or `a - b`.
+    Sum,
+    /// `a * b`.
+    Product,
+    /// `-a`.
+    Neg,
 }
 
 /// `first op1 x1 op2 x2 ...`, evaluated left to right. A chain longer than

@@ -541,57 +541,57 @@ impl Model {
         let t14 = t3 * k[2];
         let t15 = t5 + t7;
         let t16 = t9 + t11;
-        let t17 = k[1] + t14 + (t15) * k[3] + (t16) * k[4];
+        let t17 = k[1] + t14 + t15 * k[3] + t16 * k[4];
         let t18 = qd_alpha_R * (k[5] + t11 * k[4]) + qd_alpha_L * (k[5] + t9 * k[4])
             + qd_alpha_B * (k[6] + t7 * k[3]) + qd_alpha_F * (k[6] + t5 * k[3]);
-        let t19 = t2 * (qd_phi * (t17) + t18);
+        let t19 = t2 * (qd_phi * t17 + t18);
         let t20 = t4 + t6;
         let t21 = t8 + t10;
-        let t22 = k[3] * (t20) + k[4] * (t21);
+        let t22 = k[3] * t20 + k[4] * t21;
         let t23 = t6 * qd_alpha_B + t4 * qd_alpha_F;
         let t24 = t10 * qd_alpha_R + t8 * qd_alpha_L;
         let t25 = t1 * qd_alpha_C;
         let t26 = k[2] * t25;
-        let t27 = t12 * (qd_phi * (t22) + k[3] * (t23) + k[4] * (t24) + t26);
-        let t28 = k[6] * (t20) + k[5] * (t21);
-        let t29 = qd_phi * (t28);
-        let t30 = k[6] * (t23);
-        let t31 = k[5] * (t24);
-        let t32 = t12 * (t17);
-        let t33 = (t20) * k[10] + (t21) * k[11];
-        let t34 = t2 * (t33);
+        let t27 = t12 * (qd_phi * t22 + k[3] * t23 + k[4] * t24 + t26);
+        let t28 = k[6] * t20 + k[5] * t21;
+        let t29 = qd_phi * t28;
+        let t30 = k[6] * t23;
+        let t31 = k[5] * t24;
+        let t32 = t12 * t17;
+        let t33 = t20 * k[10] + t21 * k[11];
+        let t34 = t2 * t33;
         let t35 = t3 * k[8];
-        let t36 = (t15) * k[6] + (t16) * k[5];
+        let t36 = t15 * k[6] + t16 * k[5];
         let t37 = qd_phi * (k[12] + t1 * k[13]);
         let t38 = t3 * k[13];
-        let t39 = k[14] + t38 + (t15) * k[10] + (t16) * k[11];
+        let t39 = k[14] + t38 + t15 * k[10] + t16 * k[11];
         let t40 = k[15] + t11 * k[11];
         let t41 = k[15] + t9 * k[11];
         let t42 = k[16] + t7 * k[10];
         let t43 = k[16] + t5 * k[10];
-        let t44 = (t24) * k[11] + (t23) * k[10] + t25 * k[13];
-        let t45 = (t20) * k[16] + (t21) * k[15];
+        let t44 = t24 * k[11] + t23 * k[10] + t25 * k[13];
+        let t45 = t20 * k[16] + t21 * k[15];
         let t46 = k[17] + t1 * k[2];
-        let t47 = c_phi * qd_theta * (t46);
-        let t48 = t12 * (t18);
-        let t49 = t2 * (t44);
+        let t47 = c_phi * qd_theta * t46;
+        let t48 = t12 * t18;
+        let t49 = t2 * t44;
         let t50 = t11 * k[5];
         let t51 = t9 * k[5];
         let t52 = t7 * k[6];
         let t53 = t5 * k[6];
         let t54 = t1 * k[22];
         let t55 = k[21] + t54;
-        let t56 = s_phi * (t55);
+        let t56 = s_phi * t55;
         let t57 = s_alpha_C * qd_gamma_C;
         let t58 = t57 * k[23];
         let t59 = qd_phi + qd_alpha_L;
         let t60 = qd_phi + qd_alpha_B;
-        let t61 = qd_gamma_L * c_alpha_L * (t59) + qd_gamma_B * s_alpha_B * (t60)
+        let t61 = qd_gamma_L * c_alpha_L * t59 + qd_gamma_B * s_alpha_B * t60
             + s_alpha_L * qdd_gamma_L + c_alpha_F * qdd_gamma_F
             + c_alpha_C * qdd_gamma_C;
         let t62 = qd_phi + qd_alpha_R;
         let t63 = qd_phi + qd_alpha_F;
-        let t64 = qd_gamma_R * c_alpha_R * (t62) + qd_gamma_F * s_alpha_F * (t63)
+        let t64 = qd_gamma_R * c_alpha_R * t62 + qd_gamma_F * s_alpha_F * t63
             + s_alpha_R * qdd_gamma_R + c_alpha_B * qdd_gamma_B
             + qd_gamma_C * s_alpha_C * qd_alpha_C;
         let t65 = t14 + k[25];
@@ -599,13 +599,13 @@ impl Model {
         let t67 = s_alpha_L * qd_gamma_L;
         let t68 = c_alpha_F * qd_gamma_F;
         let t69 = t66 + t67 + t68;
-        let t70 = k[23] * (t69);
+        let t70 = k[23] * t69;
         let t71 = k[26] + t1 * k[27];
         let t72 = s_alpha_R * qd_gamma_R;
         let t73 = c_alpha_B * qd_gamma_B;
         let t74 = t72 + t73;
-        let t75 = k[24] * (t74);
-        let t76 = qd_phi * (t70 + qd_phi * (t71) + t75);
+        let t75 = k[24] * t74;
+        let t76 = qd_phi * (t70 + qd_phi * t71 + t75);
         let t77 = k[24]
             * (c_alpha_L * qdd_gamma_L + s_alpha_B * qdd_gamma_B + qd_alpha_R * t72
                 + qd_alpha_B * t73);
@@ -615,61 +615,61 @@ impl Model {
         let t79 = qdd_alpha_C * k[28];
         let t80 = t3 * k[22];
         let t81 = k[29] + t36 + t80;
-        let t82 = t2 * (t81) + t12 * (t28) + (t20) * k[30] + (t21) * k[31];
+        let t82 = t2 * t81 + t12 * t28 + t20 * k[30] + t21 * k[31];
         let t83 = t3 * k[27];
-        let t84 = (t15) * k[16] + (t16) * k[15];
+        let t84 = t15 * k[16] + t16 * k[15];
         let t85 = k[32] + t83 + t84;
-        let t86 = t2 * (t85);
-        let t87 = t12 * (t45);
-        let t88 = (t20) * k[33] + (t21) * k[34];
+        let t86 = t2 * t85;
+        let t87 = t12 * t45;
+        let t88 = t20 * k[33] + t21 * k[34];
         let t89 = t14 + k[35];
         let t90 = c_alpha_R * qd_gamma_R + s_alpha_F * qd_gamma_F;
         let t91 = c_alpha_L * qd_gamma_L + s_alpha_B * qd_gamma_B;
-        let t92 = qd_alpha_C * (t89) + k[24] * (t90) + k[23] * (t91);
+        let t92 = qd_alpha_C * t89 + k[24] * t90 + k[23] * t91;
         let t93 = qdd_alpha_R + qdd_alpha_L + qdd_alpha_F + qdd_alpha_B;
         let t94 = t83 + k[37];
         let t95 = qd_gamma_C * c_alpha_C * k[23];
         let t96 = qd_phi * t1;
-        let t97 = t12 * (t85);
-        let t98 = t2 * (t28);
-        let t99 = (t15) * k[33] + (t16) * k[34];
-        let t100 = t12 * (t81);
-        let t101 = t2 * (t45);
-        let t102 = (t15) * k[30] + (t16) * k[31];
+        let t97 = t12 * t85;
+        let t98 = t2 * t28;
+        let t99 = t15 * k[33] + t16 * k[34];
+        let t100 = t12 * t81;
+        let t101 = t2 * t45;
+        let t102 = t15 * k[30] + t16 * k[31];
         let t103 = t57 * k[24];
-        let t104 = k[24] * (t69);
-        let t105 = k[23] * (t74);
-        let t106 = k[24] * (t91) + k[23] * (t90);
+        let t104 = k[24] * t69;
+        let t105 = k[23] * t74;
+        let t106 = k[24] * t91 + k[23] * t90;
         let t107 = t38 + k[45];
         let t108 = t104 + t105;
         let t109 = t38 + k[42];
         let t110 = qdd_psi * c_theta * s_phi;
         let t111 = s_theta * qdd_psi;
         let t112 = k[30] + t12 * k[6];
-        let t113 = t4 * (t112) + t2 * (t53 + k[30]);
+        let t113 = t4 * t112 + t2 * (t53 + k[30]);
         let t114 = k[33] + t12 * k[16];
         let t115 = t5 * k[16];
         let t116 = c_phi * k[24];
         let t117 = k[36] * t111;
         let t118 = qd_phi + qd_psi * s_theta;
         let t119 = qd_alpha_F * k[53] + t118;
-        let t120 = qdd_theta + c_theta * qd_psi * (t63);
+        let t120 = qdd_theta + c_theta * qd_psi * t63;
         let t121 = c_theta * c_phi;
-        let t122 = t6 * (t112) + t2 * (t52 + k[30]);
+        let t122 = t6 * t112 + t2 * (t52 + k[30]);
         let t123 = t7 * k[16];
         let t124 = c_phi * k[23];
         let t125 = t118 + qd_alpha_B * k[53];
-        let t126 = qdd_theta + c_theta * qd_psi * (t60);
+        let t126 = qdd_theta + c_theta * qd_psi * t60;
         let t127 = k[31] + t12 * k[5];
-        let t128 = t8 * (t127) + t2 * (t51 + k[31]);
+        let t128 = t8 * t127 + t2 * (t51 + k[31]);
         let t129 = k[34] + t12 * k[15];
         let t130 = t9 * k[15];
         let t131 = t118 + qd_alpha_L * k[53];
-        let t132 = qdd_theta + c_theta * qd_psi * (t59);
-        let t133 = t10 * (t127) + t2 * (t50 + k[31]);
+        let t132 = qdd_theta + c_theta * qd_psi * t59;
+        let t133 = t10 * t127 + t2 * (t50 + k[31]);
         let t134 = t11 * k[15];
         let t135 = t118 + qd_alpha_R * k[53];
-        let t136 = qdd_theta + c_theta * qd_psi * (t62);
+        let t136 = qdd_theta + c_theta * qd_psi * t62;
         [
             qd_psi
                 * (k[0]
@@ -680,10 +680,10 @@ impl Model {
                         * (qd_theta * (k[9] + t32 + t34 + t35 + t36)
                             + qd_alpha_C * c_phi * (k[2] + t35) + s_phi * t37)
                     + t2
-                        * (qd_phi * (t39) + qd_alpha_R * (t40) + qd_alpha_L * (t41)
-                            + qd_alpha_B * (t42) + qd_alpha_F * (t43))
-                    + t12 * (qd_phi * (t33) + t44) + qd_phi * (t45) + t47 + (t23) * k[16]
-                    + t26 + (t24) * k[15])
+                        * (qd_phi * t39 + qd_alpha_R * t40 + qd_alpha_L * t41
+                            + qd_alpha_B * t42 + qd_alpha_F * t43)
+                    + t12 * (qd_phi * t33 + t44) + qd_phi * t45 + t47 + t23 * k[16] + t26
+                    + t24 * k[15])
                 + c_theta
                     * (qd_theta
                         * (qd_phi * (k[18] + t32 + t34 + t36) + t48 + t49
@@ -691,18 +691,18 @@ impl Model {
                             + qd_alpha_B * (k[20] + t52) + qd_alpha_F * (k[20] + t53)
                             + qd_theta * t56 + t58)
                         + c_phi
-                            * ((t61) * k[24] + k[23] * (t64) + qdd_phi * (t55)
-                                + qd_alpha_C * qd_phi * (t65))
-                        + s_phi * (t76 + t77 + t78 + t79) + qdd_theta * (t82))
+                            * (t61 * k[24] + k[23] * t64 + qdd_phi * t55
+                                + qd_alpha_C * qd_phi * t65)
+                        + s_phi * (t76 + t77 + t78 + t79) + qdd_theta * t82)
                 + s_theta
                     * (qd_theta
-                        * (qd_theta * (t86 + t87 + t88) + s_phi * (t92)
-                            + c_phi * (t70 + t75)) + (t93) * k[36] + qdd_phi * (t94)
+                        * (qd_theta * (t86 + t87 + t88) + s_phi * t92
+                            + c_phi * (t70 + t75)) + t93 * k[36] + qdd_phi * t94
                         + qd_alpha_C * (t95 + k[2] * t96) + qdd_theta * t56
                         + k[23] * s_alpha_C * qdd_gamma_C)
                 + qdd_psi
                     * (k[38] + t13 * (k[39] + t97 + t98 + t38 + t99) + t100 + t101
-                        + c_phi * t0 * (t46) + t83 + t102),
+                        + c_phi * t0 * t46 + t83 + t102),
             qd_psi
                 * (c_theta
                     * (qd_phi * (k[40] + t32 + t34 + t36 + t38) + t48 + t49
@@ -710,27 +710,27 @@ impl Model {
                         + qd_alpha_B * (t52 + k[42]) + qd_alpha_F * (t53 + k[42]) + t103)
                     + qd_psi
                         * (t0 * (k[43] + t100 + t101 + t14 + t102)
-                            + c_phi * (k[21] + t54 + t13 * (t46)))
+                            + c_phi * (k[21] + t54 + t13 * t46))
                     + s_theta
                         * (c_phi * (t104 + t37 + t105)
-                            + s_phi * (qd_alpha_C * (t65) + t106)))
+                            + s_phi * (qd_alpha_C * t65 + t106)))
                 + qd_theta * (k[44] + t19 + t27 + t29 + t30 + t31)
                 + s_phi
-                    * (k[23] * (t61) + k[24] * (t64) + qdd_phi * (t71)
-                        + qdd_psi * s_theta * (t55) + qd_alpha_C * qd_phi * (t107))
+                    * (k[23] * t61 + k[24] * t64 + qdd_phi * t71
+                        + qdd_psi * s_theta * t55 + qd_alpha_C * qd_phi * t107)
                 + c_phi * (t76 + t77 + t78 + t79 + s_theta * k[46])
                 + qdd_theta * (k[47] + t97 + t98 + t99)
-                + c_theta * (k[48] + qdd_psi * (t82)),
+                + c_theta * (k[48] + qdd_psi * t82),
             qd_psi
-                * (qd_psi * (t13 * (t82) + t86 + t87 + t88 + s_phi * t0 * (t71))
+                * (qd_psi * (t13 * t82 + t86 + t87 + t88 + s_phi * t0 * t71)
                     + c_theta
-                        * (qd_theta * (k[49] + t12 * (t39) + t2 * (t22) + t14 + t84)
-                            + c_phi * (t92) + s_phi * (t108)) + s_theta * (t26 + t47))
+                        * (qd_theta * (k[49] + t12 * t39 + t2 * t22 + t14 + t84)
+                            + c_phi * t92 + s_phi * t108) + s_theta * (t26 + t47))
                 + qd_theta
-                    * (qd_theta * (t82) + s_phi * (t106 + qd_alpha_C * (t109))
-                        + c_phi * (t108))
-                + qdd_psi * (c_phi * c_theta * (t55) + s_theta * (t94)) + (t93) * k[50]
-                + s_phi * (qdd_theta * (t71) + c_theta * k[46]) + qdd_phi * (t80 + k[51])
+                    * (qd_theta * t82 + s_phi * (t106 + qd_alpha_C * t109)
+                        + c_phi * t108)
+                + qdd_psi * (c_phi * c_theta * t55 + s_theta * t94) + t93 * k[50]
+                + s_phi * (qdd_theta * t71 + c_theta * k[46]) + qdd_phi * (t80 + k[51])
                 + qd_alpha_C * (qd_gamma_C * c_alpha_C * k[24] + k[13] * t96)
                 + qdd_gamma_C * s_alpha_C * k[24] + qd_phi * k[52],
             qd_psi
@@ -738,11 +738,10 @@ impl Model {
                     * (qd_psi * (k[22] + t13 * (k[2] + t12 * k[22]) + t12 * k[27])
                         + t2 * k[2] * c_theta * qd_theta + k[13] * qd_phi * s_theta)
                     + c_phi
-                        * (c_theta * (t103 + qd_phi * (t109))
+                        * (c_theta * (t103 + qd_phi * t109)
                             + t0 * qd_psi * (t14 + k[22]))
-                    + s_theta * (qd_theta * s_phi * (t107) + k[24] * t66))
-                + qd_theta
-                    * (s_phi * (t58 + qd_phi * (t89)) + k[22] * t12 * t1 * qd_theta)
+                    + s_theta * (qd_theta * s_phi * t107 + k[24] * t66))
+                + qd_theta * (s_phi * (t58 + qd_phi * t89) + k[22] * t12 * t1 * qd_theta)
                 + k[28] * (qdd_alpha_C * k[53] + t110 + qdd_theta * c_phi)
                 + qd_phi * (t95 + k[27] * t96),
             k[23]
@@ -758,68 +757,67 @@ impl Model {
                         + s_alpha_C * qdd_phi + qdd_gamma_C * k[53]
                         + qdd_psi * c_phi * c_theta * c_alpha_C),
             qd_psi
-                * (qd_psi * (t13 * (t113) + t4 * (t114) + t2 * (k[33] + t115))
+                * (qd_psi * (t13 * t113 + t4 * t114 + t2 * (k[33] + t115))
                     + c_theta
-                        * (qd_theta * (k[35] + t12 * (t43) + t115 + k[3] * t2 * t4)
+                        * (qd_theta * (k[35] + t12 * t43 + t115 + k[3] * t2 * t4)
                             + qd_gamma_F * k[24]
                                 * (s_phi * c_alpha_F + c_phi * s_alpha_F)))
                 + qd_theta
-                    * (qd_theta * (t113)
+                    * (qd_theta * t113
                         + qd_gamma_F * (c_alpha_F * t116 + k[23] * s_phi * s_alpha_F))
                 + k[50] * (qdd_phi + qdd_alpha_F) + t117,
             k[23]
-                * (c_alpha_F * (c_phi * qd_theta * (t119) + s_phi * (t120))
-                    + s_alpha_F * (t110 + c_phi * (t120)))
+                * (c_alpha_F * (c_phi * qd_theta * t119 + s_phi * t120)
+                    + s_alpha_F * (t110 + c_phi * t120))
                 + k[24]
-                    * (s_alpha_F * qd_theta * s_phi * (t119) + qdd_gamma_F * k[53]
+                    * (s_alpha_F * qd_theta * s_phi * t119 + qdd_gamma_F * k[53]
                         + qdd_psi * c_alpha_F * t121),
             qd_psi
-                * (qd_psi * (t13 * (t122) + t6 * (t114) + t2 * (k[33] + t123))
+                * (qd_psi * (t13 * t122 + t6 * t114 + t2 * (k[33] + t123))
                     + c_theta
-                        * (qd_theta * (k[35] + t12 * (t42) + t123 + k[3] * t2 * t6)
+                        * (qd_theta * (k[35] + t12 * t42 + t123 + k[3] * t2 * t6)
                             + qd_gamma_B * k[23]
                                 * (s_phi * c_alpha_B + c_phi * s_alpha_B)))
                 + qd_theta
-                    * (qd_theta * (t122)
+                    * (qd_theta * t122
                         + qd_gamma_B * (c_alpha_B * t124 + k[24] * s_phi * s_alpha_B))
                 + t117 + k[50] * (qdd_phi + qdd_alpha_B),
             k[24]
-                * (c_alpha_B * (c_phi * qd_theta * (t125) + s_phi * (t126)) + qdd_gamma_B
-                    + s_alpha_B * (t110 + c_phi * (t126)))
+                * (c_alpha_B * (c_phi * qd_theta * t125 + s_phi * t126) + qdd_gamma_B
+                    + s_alpha_B * (t110 + c_phi * t126))
                 + k[23]
-                    * (s_alpha_B * qd_theta * s_phi * (t125)
-                        + qdd_psi * c_alpha_B * t121),
+                    * (s_alpha_B * qd_theta * s_phi * t125 + qdd_psi * c_alpha_B * t121),
             qd_psi
-                * (qd_psi * (t13 * (t128) + t8 * (t129) + t2 * (k[34] + t130))
+                * (qd_psi * (t13 * t128 + t8 * t129 + t2 * (k[34] + t130))
                     + c_theta
-                        * (qd_theta * (k[54] + t12 * (t41) + t130 + k[4] * t2 * t8)
+                        * (qd_theta * (k[54] + t12 * t41 + t130 + k[4] * t2 * t8)
                             + qd_gamma_L
                                 * (c_alpha_L * t124 + k[24] * s_phi * s_alpha_L)))
                 + qd_theta
-                    * (qd_theta * (t128)
+                    * (qd_theta * t128
                         + qd_gamma_L * k[24] * (s_phi * c_alpha_L + c_phi * s_alpha_L))
                 + t117 + k[50] * (qdd_phi + qdd_alpha_L),
             k[23]
-                * (s_alpha_L * (c_phi * qd_theta * (t131) + s_phi * (t132))
-                    + c_alpha_L * qd_theta * s_phi * (t131))
+                * (s_alpha_L * (c_phi * qd_theta * t131 + s_phi * t132)
+                    + c_alpha_L * qd_theta * s_phi * t131)
                 + k[24]
-                    * (c_alpha_L * (t110 + c_phi * (t132)) + qdd_gamma_L * k[53]
+                    * (c_alpha_L * (t110 + c_phi * t132) + qdd_gamma_L * k[53]
                         + qdd_psi * s_alpha_L * t121),
             qd_psi
-                * (qd_psi * (t13 * (t133) + t10 * (t129) + t2 * (k[34] + t134))
+                * (qd_psi * (t13 * t133 + t10 * t129 + t2 * (k[34] + t134))
                     + c_theta
-                        * (qd_theta * (k[54] + t12 * (t40) + t134 + k[4] * t2 * t10)
+                        * (qd_theta * (k[54] + t12 * t40 + t134 + k[4] * t2 * t10)
                             + qd_gamma_R
                                 * (c_alpha_R * t116 + k[23] * s_phi * s_alpha_R)))
                 + qd_theta
-                    * (qd_theta * (t133)
+                    * (qd_theta * t133
                         + qd_gamma_R * k[23] * (s_phi * c_alpha_R + c_phi * s_alpha_R))
                 + t117 + k[50] * (qdd_phi + qdd_alpha_R),
             k[24]
-                * (s_alpha_R * (c_phi * qd_theta * (t135) + s_phi * (t136)) + qdd_gamma_R
-                    + c_alpha_R * qd_theta * s_phi * (t135))
+                * (s_alpha_R * (c_phi * qd_theta * t135 + s_phi * t136) + qdd_gamma_R
+                    + c_alpha_R * qd_theta * s_phi * t135)
                 + k[23]
-                    * (c_alpha_R * (t110 + c_phi * (t136)) + qdd_psi * s_alpha_R * t121),
+                    * (c_alpha_R * (t110 + c_phi * t136) + qdd_psi * s_alpha_R * t121),
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -843,25 +841,25 @@ impl Model {
         let t5 = s_alpha_L * s_alpha_L + s_alpha_R * s_alpha_R;
         let t6 = s_alpha_F * c_alpha_F + s_alpha_B * c_alpha_B;
         let t7 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
-        let t8 = k[6] * (t6) + k[5] * (t7);
+        let t8 = k[6] * t6 + k[5] * t7;
         let t9 = k[21] + t0 * k[22];
         let t10 = t2 * k[22];
-        let t11 = k[29] + (t4) * k[6] + (t5) * k[5] + t10;
+        let t11 = k[29] + t4 * k[6] + t5 * k[5] + t10;
         let t12 = t2 * k[27];
-        let t13 = t3 * (k[32] + t12 + (t4) * k[16] + (t5) * k[15]);
-        let t14 = t1 * (t8);
-        let t15 = (t4) * k[33] + (t5) * k[34];
+        let t13 = t3 * (k[32] + t12 + t4 * k[16] + t5 * k[15]);
+        let t14 = t1 * t8;
+        let t15 = t4 * k[33] + t5 * k[34];
         let t16 = c_phi * k[24];
         let t17 = c_phi * k[23];
         let t18 = s_theta * k[36];
         m[0][0] = k[38] + s_theta * s_theta * (k[39] + t13 + t14 + t2 * k[13] + t15)
-            + t3 * (t11) + t1 * ((t6) * k[16] + (t7) * k[15])
-            + c_phi * s_theta * c_theta * (k[17] + t0 * k[2]) + t12 + (t4) * k[30]
-            + (t5) * k[31];
-        m[0][1] = c_theta * (t1 * (t11) + t3 * (t8) + (t6) * k[30] + (t7) * k[31])
-            + s_phi * s_theta * (t9);
+            + t3 * t11 + t1 * (t6 * k[16] + t7 * k[15])
+            + c_phi * s_theta * c_theta * (k[17] + t0 * k[2]) + t12 + t4 * k[30]
+            + t5 * k[31];
+        m[0][1] = c_theta * (t1 * t11 + t3 * t8 + t6 * k[30] + t7 * k[31])
+            + s_phi * s_theta * t9;
         m[1][0] = m[0][1];
-        m[0][2] = c_phi * c_theta * (t9) + s_theta * (t12 + k[37]);
+        m[0][2] = c_phi * c_theta * t9 + s_theta * (t12 + k[37]);
         m[2][0] = m[0][2];
         m[0][3] = k[28] * c_theta * s_phi;
         m[3][0] = m[0][3];
@@ -1071,40 +1069,40 @@ impl Model {
         let t14 = t3 * k[2];
         let t15 = t5 + t7;
         let t16 = t9 + t11;
-        let t17 = k[1] + t14 + (t15) * k[3] + (t16) * k[4];
+        let t17 = k[1] + t14 + t15 * k[3] + t16 * k[4];
         let t18 = qd_alpha_R * (k[5] + t11 * k[4]) + qd_alpha_L * (k[5] + t9 * k[4])
             + qd_alpha_B * (k[6] + t7 * k[3]) + qd_alpha_F * (k[6] + t5 * k[3]);
-        let t19 = t2 * (qd_phi * (t17) + t18);
+        let t19 = t2 * (qd_phi * t17 + t18);
         let t20 = t4 + t6;
         let t21 = t8 + t10;
-        let t22 = k[3] * (t20) + k[4] * (t21);
+        let t22 = k[3] * t20 + k[4] * t21;
         let t23 = t6 * qd_alpha_B + t4 * qd_alpha_F;
         let t24 = t10 * qd_alpha_R + t8 * qd_alpha_L;
         let t25 = t1 * qd_alpha_C;
         let t26 = k[2] * t25;
-        let t27 = t12 * (qd_phi * (t22) + k[3] * (t23) + k[4] * (t24) + t26);
-        let t28 = k[6] * (t20) + k[5] * (t21);
-        let t29 = qd_phi * (t28);
-        let t30 = k[6] * (t23);
-        let t31 = k[5] * (t24);
-        let t32 = t12 * (t17);
-        let t33 = (t20) * k[10] + (t21) * k[11];
-        let t34 = t2 * (t33);
+        let t27 = t12 * (qd_phi * t22 + k[3] * t23 + k[4] * t24 + t26);
+        let t28 = k[6] * t20 + k[5] * t21;
+        let t29 = qd_phi * t28;
+        let t30 = k[6] * t23;
+        let t31 = k[5] * t24;
+        let t32 = t12 * t17;
+        let t33 = t20 * k[10] + t21 * k[11];
+        let t34 = t2 * t33;
         let t35 = t3 * k[8];
-        let t36 = (t15) * k[6] + (t16) * k[5];
+        let t36 = t15 * k[6] + t16 * k[5];
         let t37 = qd_phi * (k[12] + t1 * k[13]);
         let t38 = t3 * k[13];
-        let t39 = k[14] + t38 + (t15) * k[10] + (t16) * k[11];
+        let t39 = k[14] + t38 + t15 * k[10] + t16 * k[11];
         let t40 = k[15] + t11 * k[11];
         let t41 = k[15] + t9 * k[11];
         let t42 = k[16] + t7 * k[10];
         let t43 = k[16] + t5 * k[10];
-        let t44 = (t24) * k[11] + (t23) * k[10] + t25 * k[13];
-        let t45 = (t20) * k[16] + (t21) * k[15];
+        let t44 = t24 * k[11] + t23 * k[10] + t25 * k[13];
+        let t45 = t20 * k[16] + t21 * k[15];
         let t46 = k[17] + t1 * k[2];
-        let t47 = c_phi * qd_theta * (t46);
-        let t48 = t12 * (t18);
-        let t49 = t2 * (t44);
+        let t47 = c_phi * qd_theta * t46;
+        let t48 = t12 * t18;
+        let t49 = t2 * t44;
         let t50 = t11 * k[5];
         let t51 = t9 * k[5];
         let t52 = t7 * k[6];
@@ -1118,19 +1116,19 @@ impl Model {
         let t60 = s_alpha_L * qd_gamma_L;
         let t61 = c_alpha_F * qd_gamma_F;
         let t62 = t59 + t60 + t61;
-        let t63 = k[23] * (t62);
+        let t63 = k[23] * t62;
         let t64 = k[26] + t1 * k[27];
         let t65 = s_alpha_R * qd_gamma_R;
         let t66 = c_alpha_B * qd_gamma_B;
         let t67 = t65 + t66;
-        let t68 = k[24] * (t67);
-        let t69 = t63 + qd_phi * (t64) + t68;
+        let t68 = k[24] * t67;
+        let t69 = t63 + qd_phi * t64 + t68;
         let t70 = k[29] + t36 + t3 * k[22];
-        let t71 = t2 * (t70) + t12 * (t28) + (t20) * k[30] + (t21) * k[31];
-        let t72 = (t15) * k[16] + (t16) * k[15];
+        let t71 = t2 * t70 + t12 * t28 + t20 * k[30] + t21 * k[31];
+        let t72 = t15 * k[16] + t16 * k[15];
         let t73 = t2 * (k[32] + t3 * k[27] + t72);
-        let t74 = t12 * (t45);
-        let t75 = (t20) * k[33] + (t21) * k[34];
+        let t74 = t12 * t45;
+        let t75 = t20 * k[33] + t21 * k[34];
         let t76 = t14 + k[35];
         let t77 = c_alpha_R * qd_gamma_R;
         let t78 = s_alpha_F * qd_gamma_F;
@@ -1138,38 +1136,38 @@ impl Model {
         let t80 = c_alpha_L * qd_gamma_L;
         let t81 = s_alpha_B * qd_gamma_B;
         let t82 = t80 + t81;
-        let t83 = k[24] * (t79) + k[23] * (t82);
-        let t84 = qd_alpha_C * (t76) + t83;
+        let t83 = k[24] * t79 + k[23] * t82;
+        let t84 = qd_alpha_C * t76 + t83;
         let t85 = qd_gamma_C * c_alpha_C * k[23];
         let t86 = qd_phi * t1;
         let t87 = t55 * k[24];
-        let t88 = k[24] * (t62);
-        let t89 = k[23] * (t67);
-        let t90 = k[24] * (t82) + k[23] * (t79);
+        let t88 = k[24] * t62;
+        let t89 = k[23] * t67;
+        let t90 = k[24] * t82 + k[23] * t79;
         let t91 = qd_alpha_C * (t14 + k[25]) + t90;
         let t92 = t38 + k[45];
         let t93 = t88 + t89;
         let t94 = t38 + k[42];
         let t95 = qd_phi * c_alpha_C;
         let t96 = k[30] + t12 * k[6];
-        let t97 = t4 * (t96) + t2 * (t53 + k[30]);
+        let t97 = t4 * t96 + t2 * (t53 + k[30]);
         let t98 = k[33] + t12 * k[16];
         let t99 = t5 * k[16];
         let t100 = c_phi * k[24];
         let t101 = qd_phi + qd_psi * s_theta;
         let t102 = qd_alpha_F * k[53] + t101;
         let t103 = c_theta * qd_psi * (qd_phi + qd_alpha_F);
-        let t104 = t6 * (t96) + t2 * (t52 + k[30]);
+        let t104 = t6 * t96 + t2 * (t52 + k[30]);
         let t105 = t7 * k[16];
         let t106 = c_phi * k[23];
         let t107 = t101 + qd_alpha_B * k[53];
         let t108 = c_theta * qd_psi * (qd_phi + qd_alpha_B);
         let t109 = k[31] + t12 * k[5];
-        let t110 = t8 * (t109) + t2 * (t51 + k[31]);
+        let t110 = t8 * t109 + t2 * (t51 + k[31]);
         let t111 = k[34] + t12 * k[15];
         let t112 = t9 * k[15];
         let t113 = t101 + qd_alpha_L * k[53];
-        let t114 = t10 * (t109) + t2 * (t50 + k[31]);
+        let t114 = t10 * t109 + t2 * (t50 + k[31]);
         let t115 = t11 * k[15];
         let t116 = t101 + qd_alpha_R * k[53];
         let t117 = qd_alpha_R * t77 + qd_gamma_C * s_alpha_C * qd_alpha_C
@@ -1187,10 +1185,10 @@ impl Model {
                         * (qd_theta * (k[9] + t32 + t34 + t35 + t36)
                             + qd_alpha_C * c_phi * (k[2] + t35) + s_phi * t37)
                     + t2
-                        * (qd_phi * (t39) + qd_alpha_R * (t40) + qd_alpha_L * (t41)
-                            + qd_alpha_B * (t42) + qd_alpha_F * (t43))
-                    + t12 * (qd_phi * (t33) + t44) + qd_phi * (t45) + t47 + (t23) * k[16]
-                    + t26 + (t24) * k[15])
+                        * (qd_phi * t39 + qd_alpha_R * t40 + qd_alpha_L * t41
+                            + qd_alpha_B * t42 + qd_alpha_F * t43)
+                    + t12 * (qd_phi * t33 + t44) + qd_phi * t45 + t47 + t23 * k[16] + t26
+                    + t24 * k[15])
                 + qd_theta
                     * (c_theta
                         * (qd_phi * (k[18] + t32 + t34 + t36) + t48 + t49
@@ -1198,12 +1196,11 @@ impl Model {
                             + qd_alpha_B * (k[20] + t52) + qd_alpha_F * (k[20] + t53)
                             + qd_theta * s_phi * (k[21] + t54) + t56)
                         + s_theta
-                            * (qd_theta * (t73 + t74 + t75) + s_phi * (t84)
+                            * (qd_theta * (t73 + t74 + t75) + s_phi * t84
                                 + c_phi * (t63 + t68)))
                 + c_theta
-                    * (qd_phi * (s_phi * (t69) + c_phi * (t91))
-                        + c_phi * (k[23] * (t117) + k[24] * (t118))
-                        + s_phi * (t119 + t120))
+                    * (qd_phi * (s_phi * t69 + c_phi * t91)
+                        + c_phi * (k[23] * t117 + k[24] * t118) + s_phi * (t119 + t120))
                 + qd_alpha_C * s_theta * (t85 + k[2] * t86),
             qd_psi
                 * (c_theta
@@ -1212,21 +1209,20 @@ impl Model {
                         + qd_alpha_B * (t52 + k[42]) + qd_alpha_F * (t53 + k[42]) + t87)
                     + qd_psi
                         * (t0
-                            * (k[43] + t12 * (t70) + t2 * (t45) + t14 + (t15) * k[30]
-                                + (t16) * k[31]) + c_phi * (k[21] + t54 + t13 * (t46)))
-                    + s_theta * (c_phi * (t88 + t37 + t89) + s_phi * (t91)))
+                            * (k[43] + t12 * t70 + t2 * t45 + t14 + t15 * k[30]
+                                + t16 * k[31]) + c_phi * (k[21] + t54 + t13 * t46))
+                    + s_theta * (c_phi * (t88 + t37 + t89) + s_phi * t91))
                 + qd_theta * (k[44] + t19 + t27 + t29 + t30 + t31)
-                + qd_phi * (c_phi * (t69) + s_phi * (t83 + qd_alpha_C * (t92)))
+                + qd_phi * (c_phi * t69 + s_phi * (t83 + qd_alpha_C * t92))
                 + c_phi * (t119 + s_theta * k[46] + t120)
-                + s_phi * (k[24] * (t117) + k[23] * (t118)) + c_theta * k[48],
+                + s_phi * (k[24] * t117 + k[23] * t118) + c_theta * k[48],
             qd_psi
-                * (qd_psi * (t13 * (t71) + t73 + t74 + t75 + s_phi * t0 * (t64))
+                * (qd_psi * (t13 * t71 + t73 + t74 + t75 + s_phi * t0 * t64)
                     + c_theta
-                        * (qd_theta * (k[49] + t12 * (t39) + t2 * (t22) + t14 + t72)
-                            + c_phi * (t84) + s_phi * (t93)) + s_theta * (t26 + t47))
+                        * (qd_theta * (k[49] + t12 * t39 + t2 * t22 + t14 + t72)
+                            + c_phi * t84 + s_phi * t93) + s_theta * (t26 + t47))
                 + qd_theta
-                    * (qd_theta * (t71) + s_phi * (t90 + qd_alpha_C * (t94))
-                        + c_phi * (t93))
+                    * (qd_theta * t71 + s_phi * (t90 + qd_alpha_C * t94) + c_phi * t93)
                 + qd_alpha_C * (qd_gamma_C * c_alpha_C * k[24] + k[13] * t86)
                 + qd_phi * k[52] + s_phi * c_theta * k[46],
             qd_psi
@@ -1234,11 +1230,9 @@ impl Model {
                     * (qd_psi * (k[22] + t13 * (k[2] + t12 * k[22]) + t12 * k[27])
                         + t2 * k[2] * c_theta * qd_theta + k[13] * qd_phi * s_theta)
                     + c_phi
-                        * (c_theta * (t87 + qd_phi * (t94))
-                            + t0 * qd_psi * (t14 + k[22]))
-                    + s_theta * (qd_theta * s_phi * (t92) + k[24] * t59))
-                + qd_theta
-                    * (s_phi * (t56 + qd_phi * (t76)) + k[22] * t12 * t1 * qd_theta)
+                        * (c_theta * (t87 + qd_phi * t94) + t0 * qd_psi * (t14 + k[22]))
+                    + s_theta * (qd_theta * s_phi * t92 + k[24] * t59))
+                + qd_theta * (s_phi * (t56 + qd_phi * t76) + k[22] * t12 * t1 * qd_theta)
                 + qd_phi * (t85 + k[27] * t86),
             k[23]
                 * (qd_psi
@@ -1249,57 +1243,57 @@ impl Model {
                     + c_phi * qd_theta * t95)
                 + qd_alpha_C * k[24] * (qd_theta * s_phi * s_alpha_C + t95),
             qd_psi
-                * (qd_psi * (t13 * (t97) + t4 * (t98) + t2 * (k[33] + t99))
+                * (qd_psi * (t13 * t97 + t4 * t98 + t2 * (k[33] + t99))
                     + c_theta
-                        * (qd_theta * (k[35] + t12 * (t43) + t99 + k[3] * t2 * t4)
+                        * (qd_theta * (k[35] + t12 * t43 + t99 + k[3] * t2 * t4)
                             + qd_gamma_F * k[24]
                                 * (s_phi * c_alpha_F + c_phi * s_alpha_F)))
                 + qd_theta
-                    * (qd_theta * (t97)
+                    * (qd_theta * t97
                         + qd_gamma_F * (c_alpha_F * t100 + k[23] * s_phi * s_alpha_F)),
             k[23]
-                * (c_alpha_F * (c_phi * qd_theta * (t102) + s_phi * t103)
+                * (c_alpha_F * (c_phi * qd_theta * t102 + s_phi * t103)
                     + s_alpha_F * c_phi * t103)
-                + s_alpha_F * qd_theta * s_phi * k[24] * (t102),
+                + s_alpha_F * qd_theta * s_phi * k[24] * t102,
             qd_psi
-                * (qd_psi * (t13 * (t104) + t6 * (t98) + t2 * (k[33] + t105))
+                * (qd_psi * (t13 * t104 + t6 * t98 + t2 * (k[33] + t105))
                     + c_theta
-                        * (qd_theta * (k[35] + t12 * (t42) + t105 + k[3] * t2 * t6)
+                        * (qd_theta * (k[35] + t12 * t42 + t105 + k[3] * t2 * t6)
                             + qd_gamma_B * k[23]
                                 * (s_phi * c_alpha_B + c_phi * s_alpha_B)))
                 + qd_theta
-                    * (qd_theta * (t104)
+                    * (qd_theta * t104
                         + qd_gamma_B * (c_alpha_B * t106 + k[24] * s_phi * s_alpha_B)),
             k[24]
-                * (c_alpha_B * (c_phi * qd_theta * (t107) + s_phi * t108)
+                * (c_alpha_B * (c_phi * qd_theta * t107 + s_phi * t108)
                     + s_alpha_B * c_phi * t108)
-                + s_alpha_B * qd_theta * s_phi * k[23] * (t107),
+                + s_alpha_B * qd_theta * s_phi * k[23] * t107,
             qd_psi
-                * (qd_psi * (t13 * (t110) + t8 * (t111) + t2 * (k[34] + t112))
+                * (qd_psi * (t13 * t110 + t8 * t111 + t2 * (k[34] + t112))
                     + c_theta
-                        * (qd_theta * (k[54] + t12 * (t41) + t112 + k[4] * t2 * t8)
+                        * (qd_theta * (k[54] + t12 * t41 + t112 + k[4] * t2 * t8)
                             + qd_gamma_L
                                 * (c_alpha_L * t106 + k[24] * s_phi * s_alpha_L)))
                 + qd_theta
-                    * (qd_theta * (t110)
+                    * (qd_theta * t110
                         + qd_gamma_L * k[24] * (s_phi * c_alpha_L + c_phi * s_alpha_L)),
             k[23]
-                * (qd_theta * (c_alpha_L * s_phi * (t113) + s_alpha_L * c_phi * (t113))
-                    + s_alpha_L * s_phi * c_theta * qd_psi * (t57))
-                + c_alpha_L * c_phi * c_theta * qd_psi * (t57) * k[24],
+                * (qd_theta * (c_alpha_L * s_phi * t113 + s_alpha_L * c_phi * t113)
+                    + s_alpha_L * s_phi * c_theta * qd_psi * t57)
+                + c_alpha_L * c_phi * c_theta * qd_psi * t57 * k[24],
             qd_psi
-                * (qd_psi * (t13 * (t114) + t10 * (t111) + t2 * (k[34] + t115))
+                * (qd_psi * (t13 * t114 + t10 * t111 + t2 * (k[34] + t115))
                     + c_theta
-                        * (qd_theta * (k[54] + t12 * (t40) + t115 + k[4] * t2 * t10)
+                        * (qd_theta * (k[54] + t12 * t40 + t115 + k[4] * t2 * t10)
                             + qd_gamma_R
                                 * (c_alpha_R * t100 + k[23] * s_phi * s_alpha_R)))
                 + qd_theta
-                    * (qd_theta * (t114)
+                    * (qd_theta * t114
                         + qd_gamma_R * k[23] * (s_phi * c_alpha_R + c_phi * s_alpha_R)),
             k[24]
-                * (qd_theta * (c_alpha_R * s_phi * (t116) + s_alpha_R * c_phi * (t116))
-                    + s_alpha_R * s_phi * c_theta * qd_psi * (t58))
-                + c_alpha_R * c_phi * c_theta * qd_psi * k[23] * (t58),
+                * (qd_theta * (c_alpha_R * s_phi * t116 + s_alpha_R * c_phi * t116)
+                    + s_alpha_R * s_phi * c_theta * qd_psi * t58)
+                + c_alpha_R * c_phi * c_theta * qd_psi * k[23] * t58,
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1387,11 +1381,11 @@ impl Model {
         let t11 = k[26] + t0 * k[27];
         let t12 = s_alpha_R * qd_gamma_R + c_alpha_B * qd_gamma_B;
         let t13 = t2 * k[22];
-        let t14 = (t6) * k[30] + (t7) * k[31];
+        let t14 = t6 * k[30] + t7 * k[31];
         let t15 = t2 * k[58];
-        let t16 = t3 * (k[57] + (t4) * k[30] + (t5) * k[31] + t15);
-        let t17 = t1 * ((t6) * k[33] + (t7) * k[34]);
-        let t18 = (t4) * k[59] + (t5) * k[60];
+        let t16 = t3 * (k[57] + t4 * k[30] + t5 * k[31] + t15);
+        let t17 = t1 * (t6 * k[33] + t7 * k[34]);
+        let t18 = t4 * k[59] + t5 * k[60];
         let t19 = t2 * k[62];
         let t20 = k[24] * (c_alpha_L * qd_gamma_L + s_alpha_B * qd_gamma_B)
             + k[23] * (c_alpha_R * qd_gamma_R + s_alpha_F * qd_gamma_F)
@@ -1400,23 +1394,21 @@ impl Model {
         qd_psi
             * (qd_psi
                 * (k[55] + s_theta * s_theta * (k[56] + t16 + t17 + t13 + t18)
-                    + t3 * (k[61] + (t4) * k[33] + (t5) * k[34] + t19) + t1 * (t14)
-                    + c_phi * s_theta * c_theta * (t11) + t15 + (t4) * k[63]
-                    + (t5) * k[64])
+                    + t3 * (k[61] + t4 * k[33] + t5 * k[34] + t19) + t1 * t14
+                    + c_phi * s_theta * c_theta * t11 + t15 + t4 * k[63] + t5 * k[64])
                 + c_theta
                     * (qd_theta
-                        * (t1 * (k[29] + (t4) * k[6] + (t5) * k[5] + t13)
-                            + t3 * (k[6] * (t6) + k[5] * (t7)) + t14)
-                        + c_phi * (k[24] * (t10) + k[23] * (t12) + qd_phi * (t8))
-                        + s_phi * (t20))
+                        * (t1 * (k[29] + t4 * k[6] + t5 * k[5] + t13)
+                            + t3 * (k[6] * t6 + k[5] * t7) + t14)
+                        + c_phi * (k[24] * t10 + k[23] * t12 + qd_phi * t8)
+                        + s_phi * t20)
                 + s_theta
-                    * (k[36] * (t21) + qd_theta * s_phi * (t8) + t9 * k[23]
+                    * (k[36] * t21 + qd_theta * s_phi * t8 + t9 * k[23]
                         + qd_phi * (t2 * k[27] + k[37])))
             + qd_theta
                 * (qd_theta * (k[65] + t16 + t17 + t18)
-                    + s_phi * (k[23] * (t10) + qd_phi * (t11) + k[24] * (t12))
-                    + c_phi * (t20))
-            + qd_phi * (k[50] * (t21) + t9 * k[24] + qd_phi * (t19 + k[66]))
+                    + s_phi * (k[23] * t10 + qd_phi * t11 + k[24] * t12) + c_phi * t20)
+            + qd_phi * (k[50] * t21 + t9 * k[24] + qd_phi * (t19 + k[66]))
             + (qd_gamma_C * qd_gamma_C + qd_gamma_R * qd_gamma_R
                 + qd_gamma_L * qd_gamma_L + qd_gamma_B * qd_gamma_B
                 + qd_gamma_F * qd_gamma_F) * k[67]

@@ -625,38 +625,38 @@ impl Model {
         let t22 = t11 * k[15];
         let t23 = t13 + t15;
         let t24 = t17 + t19;
-        let t25 = k[14] + t22 + (t23) * k[16] + (t24) * k[17];
-        let t26 = t20 * (t25);
+        let t25 = k[14] + t22 + t23 * k[16] + t24 * k[17];
+        let t26 = t20 * t25;
         let t27 = t12 + t14;
         let t28 = t16 + t18;
-        let t29 = (t27) * k[18] + (t28) * k[19];
-        let t30 = t10 * (t29);
-        let t31 = (t23) * k[20] + (t24) * k[21];
+        let t29 = t27 * k[18] + t28 * k[19];
+        let t30 = t10 * t29;
+        let t31 = t23 * k[20] + t24 * k[21];
         let t32 = qd_alpha_R * (k[21] + t19 * k[17]) + qd_alpha_L * (k[21] + t17 * k[17])
             + qd_alpha_B * (k[20] + t15 * k[16]) + qd_alpha_F * (k[20] + t13 * k[16]);
-        let t33 = t20 * (t32);
+        let t33 = t20 * t32;
         let t34 = t18 * qd_alpha_R + t16 * qd_alpha_L;
         let t35 = t14 * qd_alpha_B + t12 * qd_alpha_F;
         let t36 = t9 * qd_alpha_C;
-        let t37 = k[19] * (t34) + k[18] * (t35) + t36 * k[22];
-        let t38 = t10 * (t37);
+        let t37 = k[19] * t34 + k[18] * t35 + t36 * k[22];
+        let t38 = t10 * t37;
         let t39 = t19 * k[21];
         let t40 = t17 * k[21];
         let t41 = t15 * k[20];
         let t42 = t13 * k[20];
         let t43 = t9 * k[26];
         let t44 = k[25] + t43;
-        let t45 = s_phi * (t44);
+        let t45 = s_phi * t44;
         let t46 = s_alpha_C * qd_gamma_C;
         let t47 = t46 * k[27];
         let t48 = qd_phi + qd_alpha_L;
         let t49 = qd_phi + qd_alpha_B;
-        let t50 = qd_gamma_L * c_alpha_L * (t48) + qd_gamma_B * s_alpha_B * (t49)
+        let t50 = qd_gamma_L * c_alpha_L * t48 + qd_gamma_B * s_alpha_B * t49
             + s_alpha_L * qdd_gamma_L + c_alpha_F * qdd_gamma_F
             + c_alpha_C * qdd_gamma_C;
         let t51 = qd_phi + qd_alpha_R;
         let t52 = qd_phi + qd_alpha_F;
-        let t53 = qd_gamma_R * c_alpha_R * (t51) + qd_gamma_F * s_alpha_F * (t52)
+        let t53 = qd_gamma_R * c_alpha_R * t51 + qd_gamma_F * s_alpha_F * t52
             + s_alpha_R * qdd_gamma_R + c_alpha_B * qdd_gamma_B
             + qd_gamma_C * s_alpha_C * qd_alpha_C;
         let t54 = t22 + k[29];
@@ -664,13 +664,13 @@ impl Model {
         let t56 = s_alpha_L * qd_gamma_L;
         let t57 = c_alpha_F * qd_gamma_F;
         let t58 = t55 + t56 + t57;
-        let t59 = k[27] * (t58);
+        let t59 = k[27] * t58;
         let t60 = k[30] + t9 * k[31];
         let t61 = s_alpha_R * qd_gamma_R;
         let t62 = c_alpha_B * qd_gamma_B;
         let t63 = t61 + t62;
-        let t64 = k[28] * (t63);
-        let t65 = qd_phi * (t59 + qd_phi * (t60) + t64);
+        let t64 = k[28] * t63;
+        let t65 = qd_phi * (t59 + qd_phi * t60 + t64);
         let t66 = k[28]
             * (c_alpha_L * qdd_gamma_L + s_alpha_B * qdd_gamma_B + qd_alpha_R * t61
                 + qd_alpha_B * t62);
@@ -679,92 +679,92 @@ impl Model {
                 + qd_alpha_F * t57);
         let t68 = qdd_alpha_C * k[32];
         let t69 = k[33] + t31 + t11 * k[26];
-        let t70 = (t27) * k[20] + (t28) * k[21];
-        let t71 = t10 * (t69) + t20 * (t70) + (t27) * k[34] + (t28) * k[35];
+        let t70 = t27 * k[20] + t28 * k[21];
+        let t71 = t10 * t69 + t20 * t70 + t27 * k[34] + t28 * k[35];
         let t72 = s_psi * qdd_x;
-        let t73 = t10 * (t32 + qd_phi * (t25));
-        let t74 = k[16] * (t27) + k[17] * (t28);
-        let t75 = t20 * (qd_phi * (t74) + k[16] * (t35) + k[17] * (t34) + k[15] * t36);
-        let t76 = qd_phi * (t70);
+        let t73 = t10 * (t32 + qd_phi * t25);
+        let t74 = k[16] * t27 + k[17] * t28;
+        let t75 = t20 * (qd_phi * t74 + k[16] * t35 + k[17] * t34 + k[15] * t36);
+        let t76 = qd_phi * t70;
         let t77 = c_phi * qd_theta;
         let t78 = qd_alpha_C * k[37] + t77;
-        let t79 = k[20] * (t35);
-        let t80 = k[21] * (t34);
+        let t79 = k[20] * t35;
+        let t80 = k[21] * t34;
         let t81 = t11 * k[38];
         let t82 = qd_phi * (k[41] + t9 * k[22]);
         let t83 = t11 * k[22];
-        let t84 = k[42] + t83 + (t23) * k[18] + (t24) * k[19];
+        let t84 = k[42] + t83 + t23 * k[18] + t24 * k[19];
         let t85 = k[43] + t19 * k[19];
         let t86 = k[43] + t17 * k[19];
         let t87 = k[44] + t15 * k[18];
         let t88 = k[44] + t13 * k[18];
-        let t89 = (t27) * k[44] + (t28) * k[43];
-        let t90 = t9 * k[15] * (t78);
+        let t89 = t27 * k[44] + t28 * k[43];
+        let t90 = t9 * k[15] * t78;
         let t91 = t77 * k[45];
         let t92 = t11 * k[31];
-        let t93 = (t23) * k[44] + (t24) * k[43];
+        let t93 = t23 * k[44] + t24 * k[43];
         let t94 = k[46] + t92 + t93;
-        let t95 = t10 * (t94);
-        let t96 = t20 * (t89);
-        let t97 = (t27) * k[47] + (t28) * k[48];
+        let t95 = t10 * t94;
+        let t96 = t20 * t89;
+        let t97 = t27 * k[47] + t28 * k[48];
         let t98 = t22 + k[49];
         let t99 = c_alpha_R * qd_gamma_R + s_alpha_F * qd_gamma_F;
         let t100 = c_alpha_L * qd_gamma_L + s_alpha_B * qd_gamma_B;
-        let t101 = qd_alpha_C * (t98) + k[28] * (t99) + k[27] * (t100);
+        let t101 = qd_alpha_C * t98 + k[28] * t99 + k[27] * t100;
         let t102 = qdd_alpha_R + qdd_alpha_L + qdd_alpha_F + qdd_alpha_B;
         let t103 = qd_gamma_C * c_alpha_C * k[27];
         let t104 = qd_phi * t9;
-        let t105 = t20 * (t94);
-        let t106 = t10 * (t70);
-        let t107 = (t23) * k[47] + (t24) * k[48];
-        let t108 = t20 * (t69);
-        let t109 = t10 * (t89);
+        let t105 = t20 * t94;
+        let t106 = t10 * t70;
+        let t107 = t23 * k[47] + t24 * k[48];
+        let t108 = t20 * t69;
+        let t109 = t10 * t89;
         let t110 = k[45] + t9 * k[15];
-        let t111 = (t23) * k[34] + (t24) * k[35];
+        let t111 = t23 * k[34] + t24 * k[35];
         let t112 = s_psi * qdd_y + c_psi * qdd_x;
-        let t113 = k[1] * (t112);
+        let t113 = k[1] * t112;
         let t114 = t46 * k[28];
-        let t115 = k[28] * (t58);
-        let t116 = k[27] * (t63);
-        let t117 = k[28] * (t100) + k[27] * (t99);
+        let t115 = k[28] * t58;
+        let t116 = k[27] * t63;
+        let t117 = k[28] * t100 + k[27] * t99;
         let t118 = t83 + k[60];
         let t119 = t115 + t116;
         let t120 = t83 + k[56];
         let t121 = s_phi * qdd_psi;
         let t122 = c_theta * qdd_psi * c_phi;
         let t123 = k[34] + t20 * k[20];
-        let t124 = t12 * (t123) + t10 * (t42 + k[34]);
+        let t124 = t12 * t123 + t10 * (t42 + k[34]);
         let t125 = k[47] + t20 * k[44];
         let t126 = t13 * k[44];
         let t127 = c_phi * k[28];
         let t128 = t5 * k[50];
         let t129 = qd_phi + qd_psi * s_theta;
         let t130 = qd_alpha_F * k[37] + t129;
-        let t131 = qd_psi * (t52);
-        let t132 = t14 * (t123) + t10 * (t41 + k[34]);
+        let t131 = qd_psi * t52;
+        let t132 = t14 * t123 + t10 * (t41 + k[34]);
         let t133 = t15 * k[44];
         let t134 = c_phi * k[27];
         let t135 = t129 + qd_alpha_B * k[37];
-        let t136 = qd_psi * (t49);
+        let t136 = qd_psi * t49;
         let t137 = k[35] + t20 * k[21];
-        let t138 = t16 * (t137) + t10 * (t40 + k[35]);
+        let t138 = t16 * t137 + t10 * (t40 + k[35]);
         let t139 = k[48] + t20 * k[43];
         let t140 = t17 * k[43];
         let t141 = t129 + qd_alpha_L * k[37];
-        let t142 = qd_psi * (t48);
-        let t143 = t18 * (t137) + t10 * (t39 + k[35]);
+        let t142 = qd_psi * t48;
+        let t143 = t18 * t137 + t10 * (t39 + k[35]);
         let t144 = t19 * k[43];
         let t145 = t129 + qd_alpha_R * k[37];
-        let t146 = qd_psi * (t51);
+        let t146 = qd_psi * t51;
         [
-            c_psi * (t4)
+            c_psi * t4
                 + s_psi
                     * (qd_psi
                         * (qd_theta * (c_theta * c_phi * k[4] + s_theta * k[5])
                             + s_phi * (s_theta * qd_phi * k[2] + qd_psi * k[0]))
                         + c_phi * (qdd_phi * k[1] + k[0] * t5) + c_theta * qdd_psi * k[3]
                         + k[0] * t6) + qdd_x * k[6] + qd_x * k[7],
-            s_psi * (t4)
+            s_psi * t4
                 + c_psi
                     * (qd_psi
                         * (qd_theta * (c_theta * c_phi * k[2] + s_theta * k[8])
@@ -783,33 +783,33 @@ impl Model {
                         + qd_alpha_B * (k[24] + t41) + qd_alpha_F * (k[24] + t42)
                         + qd_theta * t45 + t47)
                     + c_phi
-                        * ((t50) * k[28] + k[27] * (t53) + qd_alpha_C * qd_phi * (t54)
-                            + qdd_phi * (t44)) + s_phi * (t65 + t66 + t67 + t68)
-                    + qdd_theta * (t71) + qdd_y * c_psi * k[9] + k[3] * t72)
+                        * (t50 * k[28] + k[27] * t53 + qd_alpha_C * qd_phi * t54
+                            + qdd_phi * t44) + s_phi * (t65 + t66 + t67 + t68)
+                    + qdd_theta * t71 + qdd_y * c_psi * k[9] + k[3] * t72)
                 + qd_psi
                     * (k[36]
                         + t21
-                            * (t73 + t75 + t76 + t9 * (t78) * k[38] + t79 + t80
+                            * (t73 + t75 + t76 + t9 * t78 * k[38] + t79 + t80
                                 + t77 * k[39])
                         + t8
                             * (qd_theta * (k[40] + t26 + t30 + t31 + t81)
                                 + qd_alpha_C * c_phi * (k[15] + t81) + s_phi * t82)
                         + t10
-                            * (qd_phi * (t84) + qd_alpha_R * (t85) + qd_alpha_L * (t86)
-                                + qd_alpha_B * (t87) + qd_alpha_F * (t88))
-                        + t20 * (t37 + qd_phi * (t29)) + qd_phi * (t89) + t90
-                        + (t34) * k[43] + (t35) * k[44] + t91)
+                            * (qd_phi * t84 + qd_alpha_R * t85 + qd_alpha_L * t86
+                                + qd_alpha_B * t87 + qd_alpha_F * t88)
+                        + t20 * (t37 + qd_phi * t29) + qd_phi * t89 + t90 + t34 * k[43]
+                        + t35 * k[44] + t91)
                 + s_theta
                     * (qd_theta
-                        * (qd_theta * (t95 + t96 + t97) + s_phi * (t101)
-                            + c_phi * (t59 + t64)) + (t102) * k[50]
+                        * (qd_theta * (t95 + t96 + t97) + s_phi * t101
+                            + c_phi * (t59 + t64)) + t102 * k[50]
                         + qd_alpha_C * (t103 + k[15] * t104) + qdd_theta * t45
                         + qdd_phi * (t92 + k[51])
                         + c_phi * (qdd_y * c_psi * k[1] + k[0] * t72)
                         + k[27] * s_alpha_C * qdd_gamma_C)
                 + qdd_psi
                     * (k[52] + t21 * (k[53] + t105 + t106 + t83 + t107) + t108 + t109
-                        + t8 * c_phi * (t110) + t92 + t111) + s_phi * t113,
+                        + t8 * c_phi * t110 + t92 + t111) + s_phi * t113,
             qd_psi
                 * (c_theta
                     * (qd_phi * (k[54] + t26 + t30 + t31 + t83) + t33 + t38
@@ -817,33 +817,32 @@ impl Model {
                         + qd_alpha_B * (t41 + k[56]) + qd_alpha_F * (t42 + k[56]) + t114)
                     + qd_psi
                         * (t8 * (k[57] + t108 + t109 + t22 + t111)
-                            + c_phi * (k[25] + t43 + t21 * (t110)))
+                            + c_phi * (k[25] + t43 + t21 * t110))
                     + s_theta
                         * (c_phi * (t115 + t82 + t116)
-                            + s_phi * (qd_alpha_C * (t54) + t117)))
+                            + s_phi * (qd_alpha_C * t54 + t117)))
                 + qd_theta * (k[58] + t73 + t75 + t76 + t79 + t80)
                 + c_phi
                     * (t65 + t66 + t67 + c_theta * t113 + t68
                         + s_theta * (k[59] + k[0] * qdd_z))
                 + s_phi
-                    * (k[28] * (t53) + k[27] * (t50) + qd_alpha_C * qd_phi * (t118)
+                    * (k[28] * t53 + k[27] * t50 + qd_alpha_C * qd_phi * t118
                         + t9 * (qdd_phi * k[31] + t5 * k[26]) + qdd_phi * k[30]
-                        + t5 * k[25])
-                + c_theta * (k[61] + qdd_psi * (t71) + k[3] * qdd_z)
-                + qdd_theta * (k[62] + t105 + t106 + t107) + s_theta * k[3] * (t112),
+                        + t5 * k[25]) + c_theta * (k[61] + qdd_psi * t71 + k[3] * qdd_z)
+                + qdd_theta * (k[62] + t105 + t106 + t107) + s_theta * k[3] * t112,
             qd_psi
-                * (qd_psi * (t21 * (t71) + t95 + t96 + t97 + t8 * s_phi * (t60))
+                * (qd_psi * (t21 * t71 + t95 + t96 + t97 + t8 * s_phi * t60)
                     + c_theta
-                        * (qd_theta * (k[63] + t20 * (t84) + t10 * (t74) + t22 + t93)
-                            + c_phi * (t101) + s_phi * (t119)) + s_theta * (t90 + t91))
+                        * (qd_theta * (k[63] + t20 * t84 + t10 * t74 + t22 + t93)
+                            + c_phi * t101 + s_phi * t119) + s_theta * (t90 + t91))
                 + qd_theta
-                    * (qd_theta * (t71) + s_phi * (t117 + qd_alpha_C * (t120))
-                        + c_phi * (t119))
+                    * (qd_theta * t71 + s_phi * (t117 + qd_alpha_C * t120)
+                        + c_phi * t119)
                 + s_phi
-                    * (k[0] * (s_theta * (t112) + c_theta * qdd_z) + qdd_theta * (t60)
+                    * (k[0] * (s_theta * t112 + c_theta * qdd_z) + qdd_theta * t60
                         + c_theta * k[59])
-                + c_phi * (c_theta * qdd_psi * (t44) + qdd_y * c_psi * k[0] + k[1] * t72)
-                + (t102) * k[64]
+                + c_phi * (c_theta * qdd_psi * t44 + qdd_y * c_psi * k[0] + k[1] * t72)
+                + t102 * k[64]
                 + qd_alpha_C * (qd_gamma_C * c_alpha_C * k[28] + k[22] * t104)
                 + t11 * (qdd_phi * k[26] + t5 * k[31]) + qdd_gamma_C * s_alpha_C * k[28]
                 + qdd_phi * k[65] + qdd_psi * s_theta * k[51] + qd_phi * k[66],
@@ -852,16 +851,15 @@ impl Model {
                     * (qd_psi * (k[26] + t21 * (k[15] + t20 * k[26]) + t20 * k[31])
                         + t10 * k[15] * qd_theta * c_theta + k[22] * qd_phi * s_theta)
                     + c_phi
-                        * (c_theta * (t114 + qd_phi * (t120))
+                        * (c_theta * (t114 + qd_phi * t120)
                             + t8 * qd_psi * (t22 + k[26]))
-                    + s_theta * (qd_theta * s_phi * (t118) + k[28] * t55))
-                + qd_theta
-                    * (s_phi * (t47 + qd_phi * (t98)) + k[26] * t20 * qd_theta * t9)
+                    + s_theta * (qd_theta * s_phi * t118 + k[28] * t55))
+                + qd_theta * (s_phi * (t47 + qd_phi * t98) + k[26] * t20 * qd_theta * t9)
                 + k[32] * (qdd_alpha_C * k[37] + t7 + c_theta * t121)
                 + qd_phi * (t103 + k[31] * t104),
             k[27]
                 * (c_alpha_C
-                    * (qd_psi * (s_theta * (t78) + c_theta * t3) + s_phi * qdd_theta
+                    * (qd_psi * (s_theta * t78 + c_theta * t3) + s_phi * qdd_theta
                         + qd_theta * qd_phi * c_phi)
                     + s_alpha_C
                         * (t5 + c_theta * qd_psi * (qd_theta + c_phi * qd_alpha_C)))
@@ -869,68 +867,68 @@ impl Model {
                     * (qd_alpha_C * (qd_phi * c_alpha_C + s_alpha_C * s_phi * qd_theta)
                         + qdd_gamma_C * k[37] + c_alpha_C * t122 + qdd_phi * s_alpha_C),
             qd_psi
-                * (qd_psi * (t21 * (t124) + t12 * (t125) + t10 * (k[47] + t126))
+                * (qd_psi * (t21 * t124 + t12 * t125 + t10 * (k[47] + t126))
                     + c_theta
-                        * (qd_theta * (k[49] + t20 * (t88) + t126 + k[16] * t10 * t12)
+                        * (qd_theta * (k[49] + t20 * t88 + t126 + k[16] * t10 * t12)
                             + qd_gamma_F * k[28]
                                 * (s_phi * c_alpha_F + c_phi * s_alpha_F)))
                 + qd_theta
-                    * (qd_theta * (t124)
+                    * (qd_theta * t124
                         + qd_gamma_F * (c_alpha_F * t127 + k[27] * s_phi * s_alpha_F))
                 + k[64] * (qdd_phi + qdd_alpha_F) + t128,
             k[27]
                 * (c_alpha_F
-                    * (qd_theta * c_phi * (t130) + s_phi * (qdd_theta + c_theta * t131))
+                    * (qd_theta * c_phi * t130 + s_phi * (qdd_theta + c_theta * t131))
                     + s_alpha_F * (t7 + c_theta * (t121 + c_phi * t131)))
                 + k[28]
-                    * (s_alpha_F * qd_theta * s_phi * (t130) + qdd_gamma_F * k[37]
+                    * (s_alpha_F * qd_theta * s_phi * t130 + qdd_gamma_F * k[37]
                         + c_alpha_F * t122),
             qd_psi
-                * (qd_psi * (t21 * (t132) + t14 * (t125) + t10 * (k[47] + t133))
+                * (qd_psi * (t21 * t132 + t14 * t125 + t10 * (k[47] + t133))
                     + c_theta
-                        * (qd_theta * (k[49] + t20 * (t87) + t133 + k[16] * t10 * t14)
+                        * (qd_theta * (k[49] + t20 * t87 + t133 + k[16] * t10 * t14)
                             + qd_gamma_B * k[27]
                                 * (s_phi * c_alpha_B + c_phi * s_alpha_B)))
                 + qd_theta
-                    * (qd_theta * (t132)
+                    * (qd_theta * t132
                         + qd_gamma_B * (c_alpha_B * t134 + k[28] * s_phi * s_alpha_B))
                 + t128 + k[64] * (qdd_phi + qdd_alpha_B),
             k[28]
                 * (c_alpha_B
-                    * (qd_theta * c_phi * (t135) + s_phi * (qdd_theta + c_theta * t136))
+                    * (qd_theta * c_phi * t135 + s_phi * (qdd_theta + c_theta * t136))
                     + qdd_gamma_B + s_alpha_B * (t7 + c_theta * (t121 + c_phi * t136)))
-                + k[27] * (s_alpha_B * qd_theta * s_phi * (t135) + c_alpha_B * t122),
+                + k[27] * (s_alpha_B * qd_theta * s_phi * t135 + c_alpha_B * t122),
             qd_psi
-                * (qd_psi * (t21 * (t138) + t16 * (t139) + t10 * (k[48] + t140))
+                * (qd_psi * (t21 * t138 + t16 * t139 + t10 * (k[48] + t140))
                     + c_theta
-                        * (qd_theta * (k[67] + t20 * (t86) + t140 + k[17] * t10 * t16)
+                        * (qd_theta * (k[67] + t20 * t86 + t140 + k[17] * t10 * t16)
                             + qd_gamma_L
                                 * (c_alpha_L * t134 + k[28] * s_phi * s_alpha_L)))
                 + qd_theta
-                    * (qd_theta * (t138)
+                    * (qd_theta * t138
                         + qd_gamma_L * k[28] * (s_phi * c_alpha_L + c_phi * s_alpha_L))
                 + t128 + k[64] * (qdd_phi + qdd_alpha_L),
             k[27]
                 * (s_alpha_L
-                    * (qd_theta * c_phi * (t141) + s_phi * (qdd_theta + c_theta * t142))
-                    + c_alpha_L * qd_theta * s_phi * (t141))
+                    * (qd_theta * c_phi * t141 + s_phi * (qdd_theta + c_theta * t142))
+                    + c_alpha_L * qd_theta * s_phi * t141)
                 + k[28]
                     * (c_alpha_L * (t7 + c_theta * (t121 + c_phi * t142))
                         + qdd_gamma_L * k[37] + s_alpha_L * t122),
             qd_psi
-                * (qd_psi * (t21 * (t143) + t18 * (t139) + t10 * (k[48] + t144))
+                * (qd_psi * (t21 * t143 + t18 * t139 + t10 * (k[48] + t144))
                     + c_theta
-                        * (qd_theta * (k[67] + t20 * (t85) + t144 + k[17] * t10 * t18)
+                        * (qd_theta * (k[67] + t20 * t85 + t144 + k[17] * t10 * t18)
                             + qd_gamma_R
                                 * (c_alpha_R * t127 + k[27] * s_phi * s_alpha_R)))
                 + qd_theta
-                    * (qd_theta * (t143)
+                    * (qd_theta * t143
                         + qd_gamma_R * k[27] * (s_phi * c_alpha_R + c_phi * s_alpha_R))
                 + t128 + k[64] * (qdd_phi + qdd_alpha_R),
             k[28]
                 * (s_alpha_R
-                    * (qd_theta * c_phi * (t145) + s_phi * (qdd_theta + c_theta * t146))
-                    + qdd_gamma_R + c_alpha_R * qd_theta * s_phi * (t145))
+                    * (qd_theta * c_phi * t145 + s_phi * (qdd_theta + c_theta * t146))
+                    + qdd_gamma_R + c_alpha_R * qd_theta * s_phi * t145)
                 + k[27]
                     * (c_alpha_R * (t7 + c_theta * (t121 + c_phi * t146))
                         + s_alpha_R * t122),
@@ -960,12 +958,12 @@ impl Model {
         let t7 = s_alpha_L * c_alpha_L + s_alpha_R * c_alpha_R;
         let t8 = k[25] + t0 * k[26];
         let t9 = t2 * k[26];
-        let t10 = k[33] + (t4) * k[20] + (t5) * k[21] + t9;
-        let t11 = (t6) * k[20] + (t7) * k[21];
+        let t10 = k[33] + t4 * k[20] + t5 * k[21] + t9;
+        let t11 = t6 * k[20] + t7 * k[21];
         let t12 = t2 * k[31];
-        let t13 = t3 * (k[46] + t12 + (t4) * k[44] + (t5) * k[43]);
-        let t14 = t1 * (t11);
-        let t15 = (t4) * k[47] + (t5) * k[48];
+        let t13 = t3 * (k[46] + t12 + t4 * k[44] + t5 * k[43]);
+        let t14 = t1 * t11;
+        let t15 = t4 * k[47] + t5 * k[48];
         let t16 = c_phi * k[28];
         let t17 = c_phi * k[27];
         let t18 = s_theta * c_phi;
@@ -978,9 +976,9 @@ impl Model {
         m[1][0] = m[0][1];
         m[0][2] = 0.0;
         m[2][0] = m[0][2];
-        m[0][3] = s_psi * (t19) + k[1] * s_phi * c_psi;
+        m[0][3] = s_psi * t19 + k[1] * s_phi * c_psi;
         m[3][0] = m[0][3];
-        m[0][4] = c_psi * (t20);
+        m[0][4] = c_psi * t20;
         m[4][0] = m[0][4];
         m[0][5] = c_psi * k[0] * s_theta * s_phi + k[1] * s_psi * c_phi;
         m[5][0] = m[0][5];
@@ -1009,7 +1007,7 @@ impl Model {
         m[2][1] = m[1][2];
         m[1][3] = c_psi * (c_theta * k[9] + k[1] * t18) + k[1] * s_psi * s_phi;
         m[3][1] = m[1][3];
-        m[1][4] = s_psi * (t20);
+        m[1][4] = s_psi * t20;
         m[4][1] = m[1][4];
         m[1][5] = k[0] * (c_phi * c_psi + s_phi * s_psi * s_theta);
         m[5][1] = m[1][5];
@@ -1061,13 +1059,13 @@ impl Model {
         m[2][15] = 0.0;
         m[15][2] = m[2][15];
         m[3][3] = k[52] + s_theta * s_theta * (k[53] + t13 + t14 + t2 * k[22] + t15)
-            + t3 * (t10) + t1 * ((t6) * k[44] + (t7) * k[43])
-            + s_theta * c_theta * c_phi * (k[45] + t0 * k[15]) + t12 + (t4) * k[34]
-            + (t5) * k[35];
-        m[3][4] = c_theta * (t1 * (t10) + t3 * (t11) + (t6) * k[34] + (t7) * k[35])
-            + s_phi * s_theta * (t8);
+            + t3 * t10 + t1 * (t6 * k[44] + t7 * k[43])
+            + s_theta * c_theta * c_phi * (k[45] + t0 * k[15]) + t12 + t4 * k[34]
+            + t5 * k[35];
+        m[3][4] = c_theta * (t1 * t10 + t3 * t11 + t6 * k[34] + t7 * k[35])
+            + s_phi * s_theta * t8;
         m[4][3] = m[3][4];
-        m[3][5] = c_theta * c_phi * (t8) + s_theta * (t12 + k[51]);
+        m[3][5] = c_theta * c_phi * t8 + s_theta * (t12 + k[51]);
         m[5][3] = m[3][5];
         m[3][6] = k[32] * t21;
         m[6][3] = m[3][6];
@@ -1285,21 +1283,21 @@ impl Model {
         let t18 = t7 * k[15];
         let t19 = t9 + t11;
         let t20 = t13 + t15;
-        let t21 = k[14] + t18 + (t19) * k[16] + (t20) * k[17];
-        let t22 = t16 * (t21);
+        let t21 = k[14] + t18 + t19 * k[16] + t20 * k[17];
+        let t22 = t16 * t21;
         let t23 = t8 + t10;
         let t24 = t12 + t14;
-        let t25 = (t23) * k[18] + (t24) * k[19];
-        let t26 = t6 * (t25);
-        let t27 = (t19) * k[20] + (t20) * k[21];
+        let t25 = t23 * k[18] + t24 * k[19];
+        let t26 = t6 * t25;
+        let t27 = t19 * k[20] + t20 * k[21];
         let t28 = qd_alpha_R * (k[21] + t15 * k[17]) + qd_alpha_L * (k[21] + t13 * k[17])
             + qd_alpha_B * (k[20] + t11 * k[16]) + qd_alpha_F * (k[20] + t9 * k[16]);
-        let t29 = t16 * (t28);
+        let t29 = t16 * t28;
         let t30 = t14 * qd_alpha_R + t12 * qd_alpha_L;
         let t31 = t10 * qd_alpha_B + t8 * qd_alpha_F;
         let t32 = t5 * qd_alpha_C;
-        let t33 = k[19] * (t30) + k[18] * (t31) + t32 * k[22];
-        let t34 = t6 * (t33);
+        let t33 = k[19] * t30 + k[18] * t31 + t32 * k[22];
+        let t34 = t6 * t33;
         let t35 = t15 * k[21];
         let t36 = t13 * k[21];
         let t37 = t11 * k[20];
@@ -1313,39 +1311,39 @@ impl Model {
         let t45 = s_alpha_L * qd_gamma_L;
         let t46 = c_alpha_F * qd_gamma_F;
         let t47 = t44 + t45 + t46;
-        let t48 = k[27] * (t47);
+        let t48 = k[27] * t47;
         let t49 = k[30] + t5 * k[31];
         let t50 = s_alpha_R * qd_gamma_R;
         let t51 = c_alpha_B * qd_gamma_B;
         let t52 = t50 + t51;
-        let t53 = k[28] * (t52);
-        let t54 = t48 + qd_phi * (t49) + t53;
+        let t53 = k[28] * t52;
+        let t54 = t48 + qd_phi * t49 + t53;
         let t55 = k[33] + t27 + t7 * k[26];
-        let t56 = (t23) * k[20] + (t24) * k[21];
-        let t57 = t6 * (t55) + t16 * (t56) + (t23) * k[34] + (t24) * k[35];
-        let t58 = t6 * (t28 + qd_phi * (t21));
-        let t59 = k[16] * (t23) + k[17] * (t24);
-        let t60 = t16 * (qd_phi * (t59) + k[16] * (t31) + k[17] * (t30) + k[15] * t32);
-        let t61 = qd_phi * (t56);
+        let t56 = t23 * k[20] + t24 * k[21];
+        let t57 = t6 * t55 + t16 * t56 + t23 * k[34] + t24 * k[35];
+        let t58 = t6 * (t28 + qd_phi * t21);
+        let t59 = k[16] * t23 + k[17] * t24;
+        let t60 = t16 * (qd_phi * t59 + k[16] * t31 + k[17] * t30 + k[15] * t32);
+        let t61 = qd_phi * t56;
         let t62 = c_phi * qd_theta;
         let t63 = qd_alpha_C * k[37] + t62;
-        let t64 = k[20] * (t31);
-        let t65 = k[21] * (t30);
+        let t64 = k[20] * t31;
+        let t65 = k[21] * t30;
         let t66 = t7 * k[38];
         let t67 = qd_phi * (k[41] + t5 * k[22]);
         let t68 = t7 * k[22];
-        let t69 = k[42] + t68 + (t19) * k[18] + (t20) * k[19];
+        let t69 = k[42] + t68 + t19 * k[18] + t20 * k[19];
         let t70 = k[43] + t15 * k[19];
         let t71 = k[43] + t13 * k[19];
         let t72 = k[44] + t11 * k[18];
         let t73 = k[44] + t9 * k[18];
-        let t74 = (t23) * k[44] + (t24) * k[43];
-        let t75 = t5 * k[15] * (t63);
+        let t74 = t23 * k[44] + t24 * k[43];
+        let t75 = t5 * k[15] * t63;
         let t76 = t62 * k[45];
-        let t77 = (t19) * k[44] + (t20) * k[43];
+        let t77 = t19 * k[44] + t20 * k[43];
         let t78 = t6 * (k[46] + t7 * k[31] + t77);
-        let t79 = t16 * (t74);
-        let t80 = (t23) * k[47] + (t24) * k[48];
+        let t79 = t16 * t74;
+        let t80 = t23 * k[47] + t24 * k[48];
         let t81 = t18 + k[49];
         let t82 = c_alpha_R * qd_gamma_R;
         let t83 = s_alpha_F * qd_gamma_F;
@@ -1353,38 +1351,38 @@ impl Model {
         let t85 = c_alpha_L * qd_gamma_L;
         let t86 = s_alpha_B * qd_gamma_B;
         let t87 = t85 + t86;
-        let t88 = k[28] * (t84) + k[27] * (t87);
-        let t89 = qd_alpha_C * (t81) + t88;
+        let t88 = k[28] * t84 + k[27] * t87;
+        let t89 = qd_alpha_C * t81 + t88;
         let t90 = qd_gamma_C * c_alpha_C * k[27];
         let t91 = qd_phi * t5;
         let t92 = t40 * k[28];
-        let t93 = k[28] * (t47);
-        let t94 = k[27] * (t52);
-        let t95 = k[28] * (t87) + k[27] * (t84);
+        let t93 = k[28] * t47;
+        let t94 = k[27] * t52;
+        let t95 = k[28] * t87 + k[27] * t84;
         let t96 = qd_alpha_C * (t18 + k[29]) + t95;
         let t97 = t68 + k[60];
         let t98 = t93 + t94;
         let t99 = t68 + k[56];
         let t100 = qd_phi * s_theta;
         let t101 = k[34] + t16 * k[20];
-        let t102 = t8 * (t101) + t6 * (t38 + k[34]);
+        let t102 = t8 * t101 + t6 * (t38 + k[34]);
         let t103 = k[47] + t16 * k[44];
         let t104 = t9 * k[44];
         let t105 = c_phi * k[28];
         let t106 = qd_phi + qd_psi * s_theta;
         let t107 = qd_alpha_F * k[37] + t106;
         let t108 = qd_psi * (qd_phi + qd_alpha_F);
-        let t109 = t10 * (t101) + t6 * (t37 + k[34]);
+        let t109 = t10 * t101 + t6 * (t37 + k[34]);
         let t110 = t11 * k[44];
         let t111 = c_phi * k[27];
         let t112 = t106 + qd_alpha_B * k[37];
         let t113 = qd_psi * (qd_phi + qd_alpha_B);
         let t114 = k[35] + t16 * k[21];
-        let t115 = t12 * (t114) + t6 * (t36 + k[35]);
+        let t115 = t12 * t114 + t6 * (t36 + k[35]);
         let t116 = k[48] + t16 * k[43];
         let t117 = t13 * k[43];
         let t118 = t106 + qd_alpha_L * k[37];
-        let t119 = t14 * (t114) + t6 * (t35 + k[35]);
+        let t119 = t14 * t114 + t6 * (t35 + k[35]);
         let t120 = t15 * k[43];
         let t121 = t106 + qd_alpha_R * k[37];
         let t122 = c_theta * (qd_theta * (qd_theta * k[3] + t2 * k[4]) + t1 * k[3])
@@ -1397,13 +1395,13 @@ impl Model {
         let t125 = k[28] * (qd_alpha_R * t50 + qd_alpha_B * t51);
         let t126 = k[27] * (qd_alpha_L * t45 + qd_alpha_F * t46);
         [
-            c_psi * (t122) + qd_x * k[7]
+            c_psi * t122 + qd_x * k[7]
                 + s_psi
                     * (qd_psi
                         * (qd_theta * (c_theta * c_phi * k[4] + s_theta * k[5])
                             + s_phi * (s_theta * qd_phi * k[2] + qd_psi * k[0]))
                         + k[0] * t3),
-            s_psi * (t122) + qd_y * k[10]
+            s_psi * t122 + qd_y * k[10]
                 + c_psi
                     * (qd_psi
                         * (qd_theta * (c_theta * c_phi * k[2] + s_theta * k[8])
@@ -1417,16 +1415,15 @@ impl Model {
             qd_psi
                 * (k[36]
                     + t17
-                        * (t58 + t60 + t61 + t5 * (t63) * k[38] + t64 + t65
-                            + t62 * k[39])
+                        * (t58 + t60 + t61 + t5 * t63 * k[38] + t64 + t65 + t62 * k[39])
                     + t4
                         * (qd_theta * (k[40] + t22 + t26 + t27 + t66)
                             + qd_alpha_C * c_phi * (k[15] + t66) + s_phi * t67)
                     + t6
-                        * (qd_phi * (t69) + qd_alpha_R * (t70) + qd_alpha_L * (t71)
-                            + qd_alpha_B * (t72) + qd_alpha_F * (t73))
-                    + t16 * (t33 + qd_phi * (t25)) + qd_phi * (t74) + t75 + (t30) * k[43]
-                    + (t31) * k[44] + t76)
+                        * (qd_phi * t69 + qd_alpha_R * t70 + qd_alpha_L * t71
+                            + qd_alpha_B * t72 + qd_alpha_F * t73)
+                    + t16 * (t33 + qd_phi * t25) + qd_phi * t74 + t75 + t30 * k[43]
+                    + t31 * k[44] + t76)
                 + qd_theta
                     * (c_theta
                         * (qd_phi * (k[13] + t22 + t26 + t27) + t29 + t34
@@ -1434,12 +1431,11 @@ impl Model {
                             + qd_alpha_B * (k[24] + t37) + qd_alpha_F * (k[24] + t38)
                             + qd_theta * s_phi * (k[25] + t39) + t41)
                         + s_theta
-                            * (qd_theta * (t78 + t79 + t80) + s_phi * (t89)
+                            * (qd_theta * (t78 + t79 + t80) + s_phi * t89
                                 + c_phi * (t48 + t53)))
                 + c_theta
-                    * (qd_phi * (s_phi * (t54) + c_phi * (t96))
-                        + c_phi * (k[27] * (t123) + k[28] * (t124))
-                        + s_phi * (t125 + t126))
+                    * (qd_phi * (s_phi * t54 + c_phi * t96)
+                        + c_phi * (k[27] * t123 + k[28] * t124) + s_phi * (t125 + t126))
                 + qd_alpha_C * s_theta * (t90 + k[15] * t91),
             qd_psi
                 * (c_theta
@@ -1448,22 +1444,21 @@ impl Model {
                         + qd_alpha_B * (t37 + k[56]) + qd_alpha_F * (t38 + k[56]) + t92)
                     + qd_psi
                         * (t4
-                            * (k[57] + t16 * (t55) + t6 * (t74) + t18 + (t19) * k[34]
-                                + (t20) * k[35])
+                            * (k[57] + t16 * t55 + t6 * t74 + t18 + t19 * k[34]
+                                + t20 * k[35])
                             + c_phi * (k[25] + t39 + t17 * (k[45] + t5 * k[15])))
-                    + s_theta * (c_phi * (t93 + t67 + t94) + s_phi * (t96)))
+                    + s_theta * (c_phi * (t93 + t67 + t94) + s_phi * t96))
                 + qd_theta * (k[58] + t58 + t60 + t61 + t64 + t65)
-                + qd_phi * (c_phi * (t54) + s_phi * (t88 + qd_alpha_C * (t97)))
+                + qd_phi * (c_phi * t54 + s_phi * (t88 + qd_alpha_C * t97))
                 + c_phi * (t125 + t126 + s_theta * k[59])
-                + s_phi * (k[28] * (t123) + k[27] * (t124)) + c_theta * k[61],
+                + s_phi * (k[28] * t123 + k[27] * t124) + c_theta * k[61],
             qd_psi
-                * (qd_psi * (t17 * (t57) + t78 + t79 + t80 + t4 * s_phi * (t49))
+                * (qd_psi * (t17 * t57 + t78 + t79 + t80 + t4 * s_phi * t49)
                     + c_theta
-                        * (qd_theta * (k[63] + t16 * (t69) + t6 * (t59) + t18 + t77)
-                            + c_phi * (t89) + s_phi * (t98)) + s_theta * (t75 + t76))
+                        * (qd_theta * (k[63] + t16 * t69 + t6 * t59 + t18 + t77)
+                            + c_phi * t89 + s_phi * t98) + s_theta * (t75 + t76))
                 + qd_theta
-                    * (qd_theta * (t57) + s_phi * (t95 + qd_alpha_C * (t99))
-                        + c_phi * (t98))
+                    * (qd_theta * t57 + s_phi * (t95 + qd_alpha_C * t99) + c_phi * t98)
                 + qd_alpha_C * (qd_gamma_C * c_alpha_C * k[28] + k[22] * t91)
                 + qd_phi * k[66] + c_theta * s_phi * k[59],
             qd_psi
@@ -1471,71 +1466,69 @@ impl Model {
                     * (qd_psi * (k[26] + t17 * (k[15] + t16 * k[26]) + t16 * k[31])
                         + t6 * k[15] * qd_theta * c_theta + k[22] * t100)
                     + c_phi
-                        * (c_theta * (t92 + qd_phi * (t99))
-                            + t4 * qd_psi * (t18 + k[26]))
-                    + s_theta * (qd_theta * s_phi * (t97) + k[28] * t44))
-                + qd_theta
-                    * (s_phi * (t41 + qd_phi * (t81)) + k[26] * t16 * qd_theta * t5)
+                        * (c_theta * (t92 + qd_phi * t99) + t4 * qd_psi * (t18 + k[26]))
+                    + s_theta * (qd_theta * s_phi * t97 + k[28] * t44))
+                + qd_theta * (s_phi * (t41 + qd_phi * t81) + k[26] * t16 * qd_theta * t5)
                 + qd_phi * (t90 + k[31] * t91),
             k[27]
                 * (qd_psi
-                    * (c_alpha_C * (s_theta * (t63) + c_theta * t2)
+                    * (c_alpha_C * (s_theta * t63 + c_theta * t2)
                         + s_alpha_C * c_theta * (qd_theta + c_phi * qd_alpha_C))
                     + c_alpha_C * qd_theta * qd_phi * c_phi)
                 + qd_alpha_C * k[28]
                     * (qd_phi * c_alpha_C + s_alpha_C * s_phi * qd_theta),
             qd_psi
-                * (qd_psi * (t17 * (t102) + t8 * (t103) + t6 * (k[47] + t104))
+                * (qd_psi * (t17 * t102 + t8 * t103 + t6 * (k[47] + t104))
                     + c_theta
-                        * (qd_theta * (k[49] + t16 * (t73) + t104 + k[16] * t6 * t8)
+                        * (qd_theta * (k[49] + t16 * t73 + t104 + k[16] * t6 * t8)
                             + qd_gamma_F * k[28]
                                 * (s_phi * c_alpha_F + c_phi * s_alpha_F)))
                 + qd_theta
-                    * (qd_theta * (t102)
+                    * (qd_theta * t102
                         + qd_gamma_F * (c_alpha_F * t105 + k[27] * s_phi * s_alpha_F)),
             k[27]
-                * (c_alpha_F * (qd_theta * c_phi * (t107) + c_theta * s_phi * t108)
+                * (c_alpha_F * (qd_theta * c_phi * t107 + c_theta * s_phi * t108)
                     + s_alpha_F * c_theta * c_phi * t108)
-                + s_alpha_F * qd_theta * s_phi * k[28] * (t107),
+                + s_alpha_F * qd_theta * s_phi * k[28] * t107,
             qd_psi
-                * (qd_psi * (t17 * (t109) + t10 * (t103) + t6 * (k[47] + t110))
+                * (qd_psi * (t17 * t109 + t10 * t103 + t6 * (k[47] + t110))
                     + c_theta
-                        * (qd_theta * (k[49] + t16 * (t72) + t110 + k[16] * t6 * t10)
+                        * (qd_theta * (k[49] + t16 * t72 + t110 + k[16] * t6 * t10)
                             + qd_gamma_B * k[27]
                                 * (s_phi * c_alpha_B + c_phi * s_alpha_B)))
                 + qd_theta
-                    * (qd_theta * (t109)
+                    * (qd_theta * t109
                         + qd_gamma_B * (c_alpha_B * t111 + k[28] * s_phi * s_alpha_B)),
             k[28]
-                * (c_alpha_B * (qd_theta * c_phi * (t112) + c_theta * s_phi * t113)
+                * (c_alpha_B * (qd_theta * c_phi * t112 + c_theta * s_phi * t113)
                     + s_alpha_B * c_theta * c_phi * t113)
-                + s_alpha_B * qd_theta * s_phi * k[27] * (t112),
+                + s_alpha_B * qd_theta * s_phi * k[27] * t112,
             qd_psi
-                * (qd_psi * (t17 * (t115) + t12 * (t116) + t6 * (k[48] + t117))
+                * (qd_psi * (t17 * t115 + t12 * t116 + t6 * (k[48] + t117))
                     + c_theta
-                        * (qd_theta * (k[67] + t16 * (t71) + t117 + k[17] * t6 * t12)
+                        * (qd_theta * (k[67] + t16 * t71 + t117 + k[17] * t6 * t12)
                             + qd_gamma_L
                                 * (c_alpha_L * t111 + k[28] * s_phi * s_alpha_L)))
                 + qd_theta
-                    * (qd_theta * (t115)
+                    * (qd_theta * t115
                         + qd_gamma_L * k[28] * (s_phi * c_alpha_L + c_phi * s_alpha_L)),
             k[27]
-                * (qd_theta * (c_alpha_L * s_phi * (t118) + s_alpha_L * c_phi * (t118))
-                    + s_alpha_L * c_theta * s_phi * qd_psi * (t42))
-                + c_alpha_L * c_theta * c_phi * qd_psi * (t42) * k[28],
+                * (qd_theta * (c_alpha_L * s_phi * t118 + s_alpha_L * c_phi * t118)
+                    + s_alpha_L * c_theta * s_phi * qd_psi * t42)
+                + c_alpha_L * c_theta * c_phi * qd_psi * t42 * k[28],
             qd_psi
-                * (qd_psi * (t17 * (t119) + t14 * (t116) + t6 * (k[48] + t120))
+                * (qd_psi * (t17 * t119 + t14 * t116 + t6 * (k[48] + t120))
                     + c_theta
-                        * (qd_theta * (k[67] + t16 * (t70) + t120 + k[17] * t6 * t14)
+                        * (qd_theta * (k[67] + t16 * t70 + t120 + k[17] * t6 * t14)
                             + qd_gamma_R
                                 * (c_alpha_R * t105 + k[27] * s_phi * s_alpha_R)))
                 + qd_theta
-                    * (qd_theta * (t119)
+                    * (qd_theta * t119
                         + qd_gamma_R * k[27] * (s_phi * c_alpha_R + c_phi * s_alpha_R)),
             k[28]
-                * (qd_theta * (c_alpha_R * s_phi * (t121) + s_alpha_R * c_phi * (t121))
-                    + s_alpha_R * c_theta * s_phi * qd_psi * (t43))
-                + c_alpha_R * c_theta * c_phi * qd_psi * k[27] * (t43),
+                * (qd_theta * (c_alpha_R * s_phi * t121 + s_alpha_R * c_phi * t121)
+                    + s_alpha_R * c_theta * s_phi * qd_psi * t43)
+                + c_alpha_R * c_theta * c_phi * qd_psi * k[27] * t43,
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
@@ -1643,44 +1636,42 @@ impl Model {
         let t10 = k[30] + t0 * k[31];
         let t11 = s_alpha_R * qd_gamma_R + c_alpha_B * qd_gamma_B;
         let t12 = t2 * k[26];
-        let t13 = (t6) * k[34] + (t7) * k[35];
+        let t13 = t6 * k[34] + t7 * k[35];
         let t14 = k[28] * (c_alpha_L * qd_gamma_L + s_alpha_B * qd_gamma_B);
         let t15 = k[27] * (c_alpha_R * qd_gamma_R + s_alpha_F * qd_gamma_F);
         let t16 = t2 * k[71];
-        let t17 = t3 * (k[70] + (t4) * k[34] + (t5) * k[35] + t16);
-        let t18 = t1 * ((t6) * k[47] + (t7) * k[48]);
-        let t19 = (t4) * k[72] + (t5) * k[73];
+        let t17 = t3 * (k[70] + t4 * k[34] + t5 * k[35] + t16);
+        let t18 = t1 * (t6 * k[47] + t7 * k[48]);
+        let t19 = t4 * k[72] + t5 * k[73];
         let t20 = t2 * k[75];
         let t21 = qd_alpha_C * k[32];
         let t22 = s_psi * qd_x;
         let t23 = qd_alpha_R + qd_alpha_L + qd_alpha_F + qd_alpha_B;
         let t24 = s_psi * qd_y + c_psi * qd_x;
-        let t25 = k[1] * (t24);
-        let t26 = s_theta * (t24) + c_theta * qd_z;
+        let t25 = k[1] * t24;
+        let t26 = s_theta * t24 + c_theta * qd_z;
         qd_psi
             * (qd_psi
                 * (k[68] + s_theta * s_theta * (k[69] + t17 + t18 + t12 + t19)
-                    + t3 * (k[74] + (t4) * k[47] + (t5) * k[48] + t20) + t1 * (t13)
-                    + s_theta * c_theta * c_phi * (t10) + t16 + (t4) * k[76]
-                    + (t5) * k[77])
+                    + t3 * (k[74] + t4 * k[47] + t5 * k[48] + t20) + t1 * t13
+                    + s_theta * c_theta * c_phi * t10 + t16 + t4 * k[76] + t5 * k[77])
                 + c_theta
                     * (qd_theta
-                        * (t1 * (k[33] + (t4) * k[20] + (t5) * k[21] + t12)
-                            + t3 * ((t6) * k[20] + (t7) * k[21]) + t13)
-                        + c_phi * (k[28] * (t9) + k[27] * (t11) + qd_phi * (t8))
+                        * (t1 * (k[33] + t4 * k[20] + t5 * k[21] + t12)
+                            + t3 * (t6 * k[20] + t7 * k[21]) + t13)
+                        + c_phi * (k[28] * t9 + k[27] * t11 + qd_phi * t8)
                         + s_phi * (t14 + t15 + t21) + qd_y * c_psi * k[9] + k[3] * t22)
                 + s_theta
-                    * (k[50] * (t23) + qd_theta * s_phi * (t8)
+                    * (k[50] * t23 + qd_theta * s_phi * t8
                         + c_phi * (qd_y * c_psi * k[1] + k[0] * t22)
                         + s_alpha_C * qd_gamma_C * k[27] + qd_phi * (t2 * k[31] + k[51]))
                 + s_phi * t25)
             + qd_theta
                 * (qd_theta * (k[78] + t17 + t18 + t19)
                     + c_phi * (c_theta * t25 + t14 + t15 + t21 + k[0] * s_theta * qd_z)
-                    + s_phi * (k[27] * (t9) + qd_phi * (t10) + k[28] * (t11))
-                    + k[3] * (t26))
+                    + s_phi * (k[27] * t9 + qd_phi * t10 + k[28] * t11) + k[3] * t26)
             + qd_phi
-                * (k[64] * (t23) + k[0] * (s_phi * (t26) + qd_y * c_phi * c_psi)
+                * (k[64] * t23 + k[0] * (s_phi * t26 + qd_y * c_phi * c_psi)
                     + qd_phi * (t20 + k[79]) + qd_gamma_C * s_alpha_C * k[28]
                     + k[1] * qd_x * s_psi * c_phi)
             + (qd_gamma_C * qd_gamma_C + qd_gamma_R * qd_gamma_R

@@ -517,10 +517,10 @@ impl Model {
         let t36 = c_alpha * k[23];
         let t37 = k[28] + t6 + t36;
         let t38 = c_phi * c_alpha;
-        let t39 = s_phi * (t37) + k[17] * t38;
+        let t39 = s_phi * t37 + k[17] * t38;
         let t40 = qd_theta * qd_alpha;
         let t41 = c_theta * s_alpha + c_alpha * s_theta * c_phi;
-        let t42 = (t41) * k[29];
+        let t42 = t41 * k[29];
         let t43 = qd_theta * qd_gamma;
         let t44 = t3 * k[33];
         let t45 = c_alpha * (t35 + k[31]) + t1 * (k[32] + t44) + t2 * k[18];
@@ -528,7 +528,7 @@ impl Model {
         let t47 = t5 * k[35] + s_alpha * k[36] + t46;
         let t48 = k[34] + t47;
         let t49 = k[38] + s_alpha * k[31];
-        let t50 = s_phi * (t48) + c_phi * (t49);
+        let t50 = s_phi * t48 + c_phi * t49;
         let t51 = qd_theta * qd_theta;
         let t52 = s_alpha * k[13];
         let t53 = s_theta * (t11 + t12);
@@ -542,12 +542,12 @@ impl Model {
         let t61 = k[40] + t58 + t59 + t60;
         let t62 = s_alpha * k[44];
         let t63 = k[43] + t62;
-        let t64 = s_phi * (t61) + c_phi * (t63);
+        let t64 = s_phi * t61 + c_phi * t63;
         let t65 = qd_phi * qd_phi;
         let t66 = c_theta * c_phi;
         let t67 = s_theta * c_alpha;
         let t68 = s_alpha * t66 + t67;
-        let t69 = k[29] * (t68);
+        let t69 = k[29] * t68;
         let t70 = qd_alpha * qd_gamma;
         let t71 = qd_alpha * qd_alpha;
         let t72 = t36 + t44;
@@ -555,17 +555,17 @@ impl Model {
         let t74 = c_alpha * (k[12] + t32);
         let t75 = t1 * k[19];
         let t76 = k[10] + t14;
-        let t77 = c_phi * (t76) + s_phi * (t22);
+        let t77 = c_phi * t76 + s_phi * t22;
         let t78 = t3 * k[35];
         let t79 = t29 + t78;
         let t80 = t2 * (k[47] + t79);
         let t81 = t2 * k[17] + t1 * k[12];
         let t82 = k[48] + c_alpha * (k[44] + t81) + t1 * (k[47] + t78) + t2 * k[19];
-        let t83 = c_theta * (t82) + s_theta * (t50);
-        let t84 = c_theta * (c_phi * (t48) + s_phi * (t63)) + s_theta * (t72 + k[49]);
+        let t83 = c_theta * t82 + s_theta * t50;
+        let t84 = c_theta * (c_phi * t48 + s_phi * t63) + s_theta * (t72 + k[49]);
         let t85 = s_alpha * k[42];
         let t86 = k[50] + t85 + c_alpha * k[41];
-        let t87 = c_theta * (s_phi * (t86) + t38 * k[44]) + k[31] * s_theta * s_alpha;
+        let t87 = c_theta * (s_phi * t86 + t38 * k[44]) + k[31] * s_theta * s_alpha;
         let t88 = s_alpha * s_theta * k[29] + c_alpha * t66 * k[51];
         let t89 = k[52] + c_alpha * k[53];
         let t90 = s_theta * s_phi;
@@ -575,7 +575,7 @@ impl Model {
         let t94 = t38 * k[29];
         let t95 = s_phi * s_alpha;
         let t96 = k[51] * t95;
-        let t97 = c_phi * (t86) + t30 * k[31];
+        let t97 = c_phi * t86 + t30 * k[31];
         let t98 = t30 * k[29];
         let t99 = k[64] + t23 + t29;
         let t100 = t18 + t19;
@@ -591,72 +591,68 @@ impl Model {
                             + t4 * (k[11] + t5 * k[7] + s_alpha * k[4] + c_alpha * k[8])
                             + t14)
                     + s_phi * (k[14] + t4 * (k[15] + s_alpha * k[16]) + t15)) * t16
-                + (k[18] + t4 * (t17) + t0 * (s_phi * (t21) + c_phi * (t22))
+                + (k[18] + t4 * t17 + t0 * (s_phi * t21 + c_phi * t22)
                     + c_alpha * (k[25] + t2 * k[6] + t1 * k[5]) + t1 * (k[26] + t23)
                     + t2 * k[9]) * t24
                 + (t4 * (t26 + t20 + t5 * (k[7] + t27))
                     + t0 * (c_phi * (k[3] + t9 + t28 + t29) + t31)
                     + t5 * (k[3] + t2 * k[22]) + t13 + s_alpha * (t2 * k[23] + t32))
                     * t33 + c_theta * (k[27] + t7 + t1 * (k[9] + c_alpha * k[6])) * t34
-                + (c_theta * (s_alpha * (k[17] + t35) + k[22] * t1 * t5)
-                    + s_theta * (t39)) * t40 + t42 * t43
-                + (s_theta * (k[30] + t45) + c_theta * (t50)) * t51
+                + (c_theta * (s_alpha * (k[17] + t35) + k[22] * t1 * t5) + s_theta * t39)
+                    * t40 + t42 * t43 + (s_theta * (k[30] + t45) + c_theta * t50) * t51
                 + (c_phi * c_theta * (k[39] + t6 + t52) + t53) * t54 + t56 * t57
-                + c_theta * (t64) * t65 + t69 * t70
+                + c_theta * t64 * t65 + t69 * t70
                 + (c_theta * (s_alpha * (c_phi * k[31] + s_phi * k[36]) + t30 * k[42])
                     + k[31] * t67) * t71
-                + (k[45] + t4 * (k[46] + t73 + t74 + t23 + t28 + t75) + t0 * (t77) + t80
+                + (k[45] + t4 * (k[46] + t73 + t74 + t23 + t28 + t75) + t0 * t77 + t80
                     + t1 * (k[18] + c_alpha * k[25]) + t44 + t52) * qdd_psi
-                + (t83) * qdd_theta + (t84) * qdd_phi + (t87) * qdd_alpha
-                + (t88) * qdd_gamma,
-            s_theta * (c_phi * (t89) + s_phi * k[54])
-                + c_theta * (k[55] + s_alpha * k[53])
+                + t83 * qdd_theta + t84 * qdd_phi + t87 * qdd_alpha + t88 * qdd_gamma,
+            s_theta * (c_phi * t89 + s_phi * k[54]) + c_theta * (k[55] + s_alpha * k[53])
                 + t24
                     * (c_theta * (k[56] + t7 + t8 + t10 + t23)
-                        + s_theta * (c_phi * (t21) + s_phi * (k[57] + s_alpha * k[25])))
+                        + s_theta * (c_phi * t21 + s_phi * (k[57] + s_alpha * k[25])))
                 + t33
-                    * (s_alpha * (c_theta * (t35) + k[13] * t90)
+                    * (s_alpha * (c_theta * t35 + k[13] * t90)
                         + s_phi * s_theta * (t6 + k[39]) + k[22] * t91)
-                + (t41) * k[51] * t92
+                + t41 * k[51] * t92
                 + (t0 * (k[58] + t80 + c_alpha * (k[23] + t25) + t6 + t52 + t1 * k[18])
-                    + c_phi * (k[34] + t47 + t4 * (t76))
-                    + s_phi * (k[43] + t62 + t4 * (t22))) * t93 + qd_theta * k[59]
-                + (t17) * t34 + t40 * (t26 + t13 + t5 * t27)
+                    + c_phi * (k[34] + t47 + t4 * t76)
+                    + s_phi * (k[43] + t62 + t4 * t22)) * t93 + qd_theta * k[59]
+                + t17 * t34 + t40 * (t26 + t13 + t5 * t27)
                 + t54 * s_phi * (k[60] + t23 + t28) + t57 * t94
-                + t65 * (c_phi * (t61) + s_phi * (t49)) + t70 * t96
+                + t65 * (c_phi * t61 + s_phi * t49) + t70 * t96
                 + t71 * (s_alpha * (c_phi * k[36] + s_phi * k[44]) + t38 * k[42])
-                + qdd_psi * (t83) + qdd_theta * (k[61] + t73 + t74 + t52 + t75)
-                + (t64) * qdd_phi + qdd_alpha * (t97) + qdd_gamma * t98,
-            c_theta * (s_phi * (t89) + c_phi * k[62])
+                + qdd_psi * t83 + qdd_theta * (k[61] + t73 + t74 + t52 + t75)
+                + t64 * qdd_phi + qdd_alpha * t97 + qdd_gamma * t98,
+            c_theta * (s_phi * t89 + c_phi * k[62])
                 + t16
                     * (c_theta
                         * (k[63] + t2 * (k[26] + t23 + c_alpha * k[5])
                             + c_alpha * (k[4] + t1 * k[16]) + t6 + t1 * k[20])
-                        + s_theta * (t77))
-                + t33 * (t53 + c_theta * (c_phi * (t37) + k[25] * t30))
-                + t92 * t55 * k[51] + t93 * (k[30] + t4 * (t82) + t45 + t0 * (t64))
-                + t40 * (s_phi * (t99) + k[25] * t38) + t43 * t38 * k[51] + t51 * (t82)
-                + qd_phi * k[65] + t54 * (t100) + t70 * t101 + t71 * c_alpha * k[44]
-                + qdd_psi * (t84) + (t64) * qdd_theta + qdd_phi * (t79 + k[66])
+                        + s_theta * t77)
+                + t33 * (t53 + c_theta * (c_phi * t37 + k[25] * t30)) + t92 * t55 * k[51]
+                + t93 * (k[30] + t4 * t82 + t45 + t0 * t64)
+                + t40 * (s_phi * t99 + k[25] * t38) + t43 * t38 * k[51] + t51 * t82
+                + qd_phi * k[65] + t54 * t100 + t70 * t101 + t71 * c_alpha * k[44]
+                + qdd_psi * t84 + t64 * qdd_theta + qdd_phi * (t79 + k[66])
                 + t62 * qdd_alpha + qdd_gamma * t102,
-            (t68) * k[53]
+            t68 * k[53]
                 + t16
-                    * (s_alpha * (c_theta * (t81) + k[24] * t90)
+                    * (s_alpha * (c_theta * t81 + k[24] * t90)
                         + s_phi * s_theta * (t23 + k[60]) + k[3] * t91)
-                + t24 * (c_theta * (t31 + c_phi * (t99)) + s_theta * (t100))
-                + t92 * (t68) * k[51]
+                + t24 * (c_theta * (t31 + c_phi * t99) + s_theta * t100)
+                + t92 * t68 * k[51]
                 + t93
                     * (t4 * (t103 + t60 + t5 * (k[3] + t104))
                         + t0
                             * (c_phi * (k[35] + t6 + t85 + c_alpha * k[36])
                                 + t30 * k[44]) + t5 * (k[35] + t2 * k[33]) + t46
-                        + s_alpha * (t2 * k[41] + t1 * k[44])) + t34 * (t39)
+                        + s_alpha * (t2 * k[41] + t1 * k[44])) + t34 * t39
                 + t43 * k[29] * t95 + t51 * (t103 + t46 + t5 * t104)
                 + t57 * c_alpha * k[29] + t65 * (t58 + t59) + qd_alpha * k[67]
-                + qdd_psi * (t87) + qdd_theta * (t97) + t62 * qdd_phi
-                + k[50] * qdd_alpha,
+                + qdd_psi * t87 + qdd_theta * t97 + t62 * qdd_phi + k[50] * qdd_alpha,
             t16 * t42 + t24 * t56 + t33 * t69 + t34 * t94 + t40 * t96 + t54 * t101
-                + qdd_psi * (t88) + qdd_theta * t98 + qdd_phi * t102 + k[51] * qdd_gamma,
+                + qdd_psi * t88 + qdd_theta * t98 + qdd_phi * t102 + k[51] * qdd_gamma,
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -695,20 +691,20 @@ impl Model {
         m[0][1] = c_theta
             * (k[48] + c_alpha * (k[44] + t1 * k[17] + t0 * k[12]) + t0 * (k[47] + t14)
                 + t1 * k[19])
-            + s_theta * (s_phi * (t6) + c_phi * (k[38] + s_alpha * k[31]));
+            + s_theta * (s_phi * t6 + c_phi * (k[38] + s_alpha * k[31]));
         m[1][0] = m[0][1];
-        m[0][2] = c_theta * (c_phi * (t6) + s_phi * (t9)) + s_theta * (t10 + k[49]);
+        m[0][2] = c_theta * (c_phi * t6 + s_phi * t9) + s_theta * (t10 + k[49]);
         m[2][0] = m[0][2];
-        m[0][3] = c_theta * (s_phi * (t16) + c_phi * c_alpha * k[44])
+        m[0][3] = c_theta * (s_phi * t16 + c_phi * c_alpha * k[44])
             + k[31] * s_theta * s_alpha;
         m[3][0] = m[0][3];
         m[0][4] = s_alpha * s_theta * k[29] + c_alpha * c_theta * c_phi * k[51];
         m[4][0] = m[0][4];
         m[1][1] = k[61] + t11 + t12 + t7 + t13;
         m[1][2] = s_phi * (k[40] + t3 * k[33] + s_alpha * k[41] + c_alpha * k[42])
-            + c_phi * (t9);
+            + c_phi * t9;
         m[2][1] = m[1][2];
-        m[1][3] = c_phi * (t16) + t4 * k[31];
+        m[1][3] = c_phi * t16 + t4 * k[31];
         m[3][1] = m[1][3];
         m[1][4] = t4 * k[29];
         m[4][1] = m[1][4];
@@ -771,7 +767,7 @@ impl Model {
         let t31 = t1 * t5;
         let t32 = k[28] + t6 + c_alpha * k[23];
         let t33 = c_phi * c_alpha;
-        let t34 = s_phi * (t32) + k[17] * t33;
+        let t34 = s_phi * t32 + k[17] * t33;
         let t35 = c_alpha * (t30 + k[31]) + t1 * (k[32] + t3 * k[33]) + t2 * k[18];
         let t36 = c_alpha * k[37];
         let t37 = t5 * k[35] + s_alpha * k[36] + t36;
@@ -784,7 +780,7 @@ impl Model {
         let t44 = c_alpha * k[42];
         let t45 = k[40] + t42 + t43 + t44;
         let t46 = s_alpha * k[44];
-        let t47 = s_phi * (t45) + c_phi * (k[43] + t46);
+        let t47 = s_phi * t45 + c_phi * (k[43] + t46);
         let t48 = k[10] + t14;
         let t49 = t3 * k[35];
         let t50 = t2 * k[17] + t1 * k[12];
@@ -810,70 +806,69 @@ impl Model {
                                 + t14)
                         + s_phi * (k[14] + t4 * (k[15] + s_alpha * k[16]) + t15))
                         * qd_theta
-                    + (k[18] + t4 * (t16) + t0 * (s_phi * (t20) + c_phi * (t21))
+                    + (k[18] + t4 * t16 + t0 * (s_phi * t20 + c_phi * t21)
                         + c_alpha * (k[25] + t2 * k[6] + t1 * k[5]) + t1 * (k[26] + t22)
                         + t2 * k[9]) * qd_phi
-                    + (t4 * (s_alpha * (t24) + t19 + t5 * (k[7] + t25))
+                    + (t4 * (s_alpha * t24 + t19 + t5 * (k[7] + t25))
                         + t0 * (c_phi * (k[3] + t9 + t26 + t27) + t29)
                         + t5 * (k[3] + t2 * k[22]) + t13
                         + s_alpha * (t2 * k[23] + t1 * k[17])) * qd_alpha)
                 + c_theta
                     * (qd_theta
                         * (qd_phi * (k[27] + t7 + t1 * (k[9] + c_alpha * k[6]))
-                            + qd_theta * (s_phi * (k[34] + t37) + c_phi * (t38))
+                            + qd_theta * (s_phi * (k[34] + t37) + c_phi * t38)
                             + qd_alpha * (s_alpha * (k[17] + t30) + k[22] * t31)
                             + k[29] * s_alpha * qd_gamma)
                         + qd_phi
-                            * (qd_phi * (t47) + qd_alpha * c_phi * (k[39] + t6 + t39)
+                            * (qd_phi * t47 + qd_alpha * c_phi * (k[39] + t6 + t39)
                                 + k[29] * t28 * qd_gamma)
                         + qd_alpha
                             * (qd_alpha
                                 * (s_alpha * (c_phi * k[31] + s_phi * k[36]) + t28 * k[42])
                                 + k[29] * t58))
                 + s_theta
-                    * (qd_theta * (qd_theta * (k[30] + t35) + qd_alpha * (t34) + t60)
+                    * (qd_theta * (qd_theta * (k[30] + t35) + qd_alpha * t34 + t60)
                         + qd_alpha
-                            * (qd_phi * (t40)
+                            * (qd_phi * t40
                                 + c_alpha * (k[29] * qd_gamma + qd_alpha * k[31]))),
             qd_psi
                 * (qd_psi
                     * (t0
                         * (k[58] + t2 * (k[47] + t27 + t49) + c_alpha * (k[23] + t23)
-                            + t6 + t39 + t1 * k[18]) + c_phi * (k[34] + t37 + t4 * (t48))
-                        + s_phi * (k[43] + t46 + t4 * (t21)))
+                            + t6 + t39 + t1 * k[18]) + c_phi * (k[34] + t37 + t4 * t48)
+                        + s_phi * (k[43] + t46 + t4 * t21))
                     + qd_phi
                         * (c_theta * (k[56] + t7 + t8 + t10 + t22)
                             + s_theta
-                                * (c_phi * (t20) + s_phi * (k[57] + s_alpha * k[25])))
+                                * (c_phi * t20 + s_phi * (k[57] + s_alpha * k[25])))
                     + qd_alpha
-                        * (s_alpha * (c_theta * (t30) + k[13] * s_theta * s_phi)
+                        * (s_alpha * (c_theta * t30 + k[13] * s_theta * s_phi)
                             + s_phi * s_theta * (t6 + k[39]) + k[22] * t5 * c_theta * t1)
                     + qd_gamma * (c_theta * s_alpha + c_alpha * s_theta * c_phi) * k[51])
                 + qd_phi
-                    * (qd_theta * (t16) + qd_phi * (c_phi * (t45) + s_phi * (t38)) + t60
+                    * (qd_theta * t16 + qd_phi * (c_phi * t45 + s_phi * t38) + t60
                         + qd_alpha * t53)
                 + qd_alpha
                     * (s_alpha
-                        * (qd_theta * (t24) + qd_alpha * (c_phi * k[36] + s_phi * k[44])
+                        * (qd_theta * t24 + qd_alpha * (c_phi * k[36] + s_phi * k[44])
                             + k[51] * s_phi * qd_gamma) + qd_theta * (t13 + t5 * t25)
                         + k[42] * qd_alpha * t33)
-                + s_theta * (c_phi * (t52) + s_phi * k[54])
+                + s_theta * (c_phi * t52 + s_phi * k[54])
                 + c_theta * (k[55] + s_alpha * k[53]) + qd_theta * k[59],
             qd_psi
-                * (qd_psi * (k[30] + t4 * (t51) + t35 + t0 * (t47))
+                * (qd_psi * (k[30] + t4 * t51 + t35 + t0 * t47)
                     + qd_theta
                         * (c_theta
                             * (k[63] + t2 * (k[26] + t22 + c_alpha * k[5])
                                 + c_alpha * (k[4] + t1 * k[16]) + t6 + t1 * k[20])
-                            + s_theta * (c_phi * (t48) + s_phi * (t21)))
-                    + qd_alpha
-                        * (s_theta * (t40) + c_theta * (c_phi * (t32) + k[25] * t28))
+                            + s_theta * (c_phi * t48 + s_phi * t21))
+                    + qd_alpha * (s_theta * t40 + c_theta * (c_phi * t32 + k[25] * t28))
                     + k[51] * qd_gamma * c_alpha * t41)
                 + qd_theta
-                    * (qd_theta * (t51) + qd_alpha * (s_phi * (t55) + k[25] * t33)
+                    * (qd_theta * t51 + qd_alpha * (s_phi * t55 + k[25] * t33)
                         + k[51] * t59)
                 + qd_alpha * (t61 + c_alpha * (qd_gamma * k[51] + qd_alpha * k[44]))
-                + c_theta * (s_phi * (t52) + c_phi * k[62]) + qd_phi * k[65],
+                + c_theta * (s_phi * t52 + c_phi * k[62]) + qd_phi * k[65],
             qd_psi
                 * (qd_psi
                     * (t4 * (t56 + t44 + t5 * (k[3] + t57))
@@ -882,11 +877,11 @@ impl Model {
                                 + t28 * k[44]) + t5 * (k[35] + t2 * k[33]) + t36
                         + s_alpha * (t2 * k[41] + t1 * k[44]))
                     + c_theta
-                        * (qd_phi * (t29 + c_phi * (t55))
-                            + qd_theta * (s_alpha * (t50) + k[3] * t31) + k[51] * t58)
+                        * (qd_phi * (t29 + c_phi * t55)
+                            + qd_theta * (s_alpha * t50 + k[3] * t31) + k[51] * t58)
                     + s_theta * (qd_theta * t53 + t61 + k[51] * t62))
                 + qd_theta
-                    * (qd_theta * (t56 + t36 + t5 * t57) + qd_phi * (t34)
+                    * (qd_theta * (t56 + t36 + t5 * t57) + qd_phi * t34
                         + k[29] * qd_gamma * t54)
                 + qd_phi * (qd_phi * (t42 + t43) + k[29] * t62)
                 + (s_alpha * c_theta * c_phi + s_theta * c_alpha) * k[53]
@@ -983,22 +978,22 @@ impl Model {
                 * (k[69]
                     + s_theta * s_theta
                         * (k[70] + t15 + t16 + t10 + s_alpha * k[37] + t17)
-                    + s_theta * c_theta * (c_phi * (t8) + s_phi * (t7))
-                    + t1 * (k[73] + t18) + t0 * (k[48] + c_alpha * k[44]) + t11 + t14)
+                    + s_theta * c_theta * (c_phi * t8 + s_phi * t7) + t1 * (k[73] + t18)
+                    + t0 * (k[48] + c_alpha * k[44]) + t11 + t14)
                 + c_theta
                     * (qd_theta
                         * (k[48] + c_alpha * (k[44] + t1 * k[17] + t0 * k[12])
                             + t0 * (k[47] + t10) + t1 * k[19])
-                        + qd_phi * (c_phi * (t6) + s_phi * (t9)) + k[51] * t5 * qd_gamma
-                        + qd_alpha * (s_phi * (t13) + t5 * k[44]))
+                        + qd_phi * (c_phi * t6 + s_phi * t9) + k[51] * t5 * qd_gamma
+                        + qd_alpha * (s_phi * t13 + t5 * k[44]))
                 + s_theta
-                    * (qd_theta * (s_phi * (t6) + c_phi * (t7))
+                    * (qd_theta * (s_phi * t6 + c_phi * t7)
                         + qd_phi * (c_alpha * k[23] + t2 * k[33] + k[49])
                         + s_alpha * (k[29] * qd_gamma + qd_alpha * k[31])))
             + qd_theta
                 * (qd_theta * (k[75] + t15 + t16 + t11 + t17)
-                    + qd_phi * (s_phi * (t8) + c_phi * (t9)) + k[29] * t4 * qd_gamma
-                    + qd_alpha * (c_phi * (t13) + t4 * k[31]))
+                    + qd_phi * (s_phi * t8 + c_phi * t9) + k[29] * t4 * qd_gamma
+                    + qd_alpha * (c_phi * t13 + t4 * k[31]))
             + qd_phi
                 * (qd_phi * (t18 + k[76])
                     + s_alpha * (qd_gamma * k[51] + qd_alpha * k[44]))

@@ -713,7 +713,7 @@ impl Model {
         let t9 = t1 * k[22] + t2 * k[23];
         let t10 = qd_phi * qd_alpha;
         let t11 = s_alpha * k[26] + c_alpha * k[27];
-        let t12 = s_phi * (s_alpha * k[24] + c_alpha * k[25]) + c_phi * (t11);
+        let t12 = s_phi * (s_alpha * k[24] + c_alpha * k[25]) + c_phi * t11;
         let t13 = qd_phi * qd_gamma;
         let t14 = k[31] + t1 * k[32] + t2 * k[33];
         let t15 = qd_phi * qd_phi;
@@ -721,10 +721,10 @@ impl Model {
             + c_phi * (s_alpha * k[25] + c_alpha * k[35]);
         let t17 = qd_alpha * qd_gamma;
         let t18 = k[4] + t4;
-        let t19 = s_phi * (t14) + c_phi * (k[40] + t1 * k[41] + t2 * k[42]);
+        let t19 = s_phi * t14 + c_phi * (k[40] + t1 * k[41] + t2 * k[42]);
         let t20 = s_phi * k[43] + c_phi * k[44];
         let t21 = s_alpha * k[35] + c_alpha * k[45];
-        let t22 = s_phi * (t11) + c_phi * (t21);
+        let t22 = s_phi * t11 + c_phi * t21;
         let t23 = qd_theta * qd_gamma;
         let t24 = qd_theta * qd_theta;
         let t25 = c_alpha * k[58];
@@ -735,19 +735,19 @@ impl Model {
                     + t3 * (k[8] + t1 * k[9] + t2 * k[10]) + t4) * t5
                 + (k[13] + t0 * (k[11] + t1 * k[14] + t2 * k[9])
                     + t3 * (k[15] + t1 * k[7] + t2 * k[16]) + t1 * k[17] + t6) * t7
-                + (s_phi * (k[18] + t8) + c_phi * (k[21] + t9)) * t10 + (t12) * t13
-                + (s_phi * (k[28] + t1 * k[29] + t2 * k[30]) + c_phi * (t14)) * t15
-                + (t16) * t17
-                + (k[36] + t0 * (t18) + t3 * (k[37] + t1 * k[15] + t2 * k[38])
-                    + t1 * k[13] + t2 * k[39]) * qdd_theta + (t19) * qdd_phi
-                + (t20) * qdd_alpha + (t22) * qdd_gamma,
+                + (s_phi * (k[18] + t8) + c_phi * (k[21] + t9)) * t10 + t12 * t13
+                + (s_phi * (k[28] + t1 * k[29] + t2 * k[30]) + c_phi * t14) * t15
+                + t16 * t17
+                + (k[36] + t0 * t18 + t3 * (k[37] + t1 * k[15] + t2 * k[38]) + t1 * k[13]
+                    + t2 * k[39]) * qdd_theta + t19 * qdd_phi + t20 * qdd_alpha
+                + t22 * qdd_gamma,
             c_theta * (s_phi * k[1] + c_phi * k[46])
                 + t7 * (s_phi * (t8 + k[47]) + c_phi * (t9 + k[48]))
-                + (s_phi * (t21) + c_phi * (s_alpha * k[49] + c_alpha * k[34])) * t23
-                + (k[50] + t0 * (k[51] + t1 * k[52] + t2 * k[53]) + t3 * (t18)
-                    + t1 * k[54] + t2 * k[55]) * t24 + qd_phi * k[56] + t10 * t1 * k[57]
-                + t17 * t25 + qdd_theta * (t19) + qdd_phi * (k[59] + t2 * k[60])
-                + qdd_alpha * k[61] + qdd_gamma * t26,
+                + (s_phi * t21 + c_phi * (s_alpha * k[49] + c_alpha * k[34])) * t23
+                + (k[50] + t0 * (k[51] + t1 * k[52] + t2 * k[53]) + t3 * t18 + t1 * k[54]
+                    + t2 * k[55]) * t24 + qd_phi * k[56] + t10 * t1 * k[57] + t17 * t25
+                + qdd_theta * t19 + qdd_phi * (k[59] + t2 * k[60]) + qdd_alpha * k[61]
+                + qdd_gamma * t26,
             t5
                 * (s_phi * (k[62] + t1 * k[63] + t2 * k[64])
                     + c_phi * (k[65] + t1 * k[66] + t2 * k[67]))
@@ -758,8 +758,8 @@ impl Model {
                     * (k[68] + t0 * (k[54] + t1 * k[69] + t2 * k[11])
                         + t3 * (k[13] + t6 + t1 * k[53]) + t1 * k[70] + t2 * k[13])
                 + t13 * c_alpha * k[71] + t15 * t1 * k[72] + qd_alpha * k[73]
-                + qdd_theta * (t20) + qdd_phi * k[61] + qdd_alpha * k[74],
-            t5 * (t12) + t7 * (t16) + t10 * t25 + qd_gamma * k[75] + qdd_theta * (t22)
+                + qdd_theta * t20 + qdd_phi * k[61] + qdd_alpha * k[74],
+            t5 * t12 + t7 * t16 + t10 * t25 + qd_gamma * k[75] + qdd_theta * t22
                 + qdd_phi * t26 + qdd_gamma * k[76],
         ]
     }
@@ -834,9 +834,9 @@ impl Model {
                     + t3 * (k[8] + t1 * k[9] + t2 * k[10]) + t4) * t5
                 + (k[13] + t0 * (k[11] + t1 * k[14] + t2 * k[9])
                     + t3 * (k[15] + t1 * k[7] + t2 * k[16]) + t1 * k[17] + t6) * t7
-                + (s_phi * (k[18] + t8) + c_phi * (k[21] + t9)) * t10 + (t11) * t12
+                + (s_phi * (k[18] + t8) + c_phi * (k[21] + t9)) * t10 + t11 * t12
                 + (s_phi * (k[28] + t1 * k[29] + t2 * k[30])
-                    + c_phi * (k[31] + t1 * k[32] + t2 * k[33])) * t13 + (t14) * t15,
+                    + c_phi * (k[31] + t1 * k[32] + t2 * k[33])) * t13 + t14 * t15,
             c_theta * (s_phi * k[1] + c_phi * k[46])
                 + t7 * (s_phi * (t8 + k[47]) + c_phi * (t9 + k[48]))
                 + (s_phi * (s_alpha * k[35] + c_alpha * k[45])
@@ -854,7 +854,7 @@ impl Model {
                     * (k[68] + t0 * (k[54] + t1 * k[69] + t2 * k[11])
                         + t3 * (k[13] + t6 + t1 * k[53]) + t1 * k[70] + t2 * k[13])
                 + t12 * c_alpha * k[71] + t13 * t1 * k[72] + qd_alpha * k[73],
-            t5 * (t11) + t7 * (t14) + t10 * t18 + qd_gamma * k[75],
+            t5 * t11 + t7 * t14 + t10 * t18 + qd_gamma * k[75],
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place

@@ -326,15 +326,15 @@ impl Model {
         let qdd_gamma = qdd[6];
         let t0 = qd_theta * qd_phi;
         let t1 = c_phi * k[3] + s_phi * k[4];
-        let t2 = s_theta * (t1);
+        let t2 = s_theta * t1;
         let t3 = t2 + c_theta * k[5];
         let t4 = qd_theta * qd_theta;
         let t5 = qd_phi * qd_phi;
         let t6 = c_theta * (c_phi * k[7] + s_phi * k[8]) + s_theta * k[5];
         let t7 = c_phi * k[8] + s_phi * k[3];
-        let t8 = s_theta * (t7);
-        let t9 = c_theta * (t1);
-        let t10 = c_theta * (t7);
+        let t8 = s_theta * t7;
+        let t9 = c_theta * t1;
+        let t10 = c_theta * t7;
         let t11 = s_phi * c_phi;
         let t12 = s_alpha * s_alpha;
         let t13 = s_phi * s_phi;
@@ -351,25 +351,25 @@ impl Model {
         let t24 = t12 * k[18];
         let t25 = k[36] * qdd_alpha;
         [
-            k[0] * qd_x + c_theta * (c_phi * k[1] + s_phi * k[2]) * t0 + (t3) * t4
-                + t2 * t5 + k[6] * qdd_x + (t6) * qdd_theta + t8 * qdd_phi,
-            t5 * (c_phi * k[4] + s_phi * k[7]) + k[6] * qdd_y + (t1) * qdd_phi,
+            k[0] * qd_x + c_theta * (c_phi * k[1] + s_phi * k[2]) * t0 + t3 * t4
+                + t2 * t5 + k[6] * qdd_x + t6 * qdd_theta + t8 * qdd_phi,
+            t5 * (c_phi * k[4] + s_phi * k[7]) + k[6] * qdd_y + t1 * qdd_phi,
             k[9] + k[10] * qd_z + t0 * s_theta * (c_phi * k[11] + s_phi * k[12])
-                + t4 * (t9 + s_theta * k[13]) + t5 * t9 + k[6] * qdd_z + (t3) * qdd_theta
+                + t4 * (t9 + s_theta * k[13]) + t5 * t9 + k[6] * qdd_z + t3 * qdd_theta
                 + qdd_phi * t10,
             s_theta * (c_phi * k[14] + s_phi * k[15]) + c_theta * k[16]
                 + t0 * (k[17] + t15 + t11 * (k[20] + t16) + t13 * k[21])
-                + (t15 + t11 * (k[18] + t16)) * t17 + (t19) * qd_phi * qd_gamma
-                + t5 * (c_phi * k[24] + s_phi * k[25]) + (t19) * qd_alpha * qd_gamma
-                + qdd_x * (t6) + (t3) * qdd_z
+                + (t15 + t11 * (k[18] + t16)) * t17 + t19 * qd_phi * qd_gamma
+                + t5 * (c_phi * k[24] + s_phi * k[25]) + t19 * qd_alpha * qd_gamma
+                + qdd_x * t6 + t3 * qdd_z
                 + qdd_theta
                     * (k[26] + t13 * (k[27] + t12 * k[28]) + t11 * (k[17] + t14 * k[18])
-                        + t12 * k[29]) + qdd_phi * (t20) + t21 * qdd_gamma,
+                        + t12 * k[29]) + qdd_phi * t20 + t21 * qdd_gamma,
             c_theta * (c_phi * k[31] + s_phi * k[14]) + t22
                 + t4 * (k[32] + t23 + t11 * (k[34] + t24) + t13 * k[17]) + qdd_x * t8
-                + (t1) * qdd_y + qdd_z * t10 + qdd_theta * (t20) + qdd_phi * k[35] + t25,
+                + t1 * qdd_y + qdd_z * t10 + qdd_theta * t20 + qdd_phi * k[35] + t25,
             t25 + t22 + t4 * (t23 + t11 * (k[33] + t24)) + qdd_phi * k[36],
-            t0 * (t19) + t17 * (t19) + qdd_theta * t21 + k[23] * qdd_gamma,
+            t0 * t19 + t17 * t19 + qdd_theta * t21 + k[23] * qdd_gamma,
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -391,7 +391,7 @@ impl Model {
         m[2][0] = m[0][2];
         m[0][3] = c_theta * (c_phi * k[7] + s_phi * k[8]) + s_theta * k[5];
         m[3][0] = m[0][3];
-        m[0][4] = s_theta * (t1);
+        m[0][4] = s_theta * t1;
         m[4][0] = m[0][4];
         m[0][5] = 0.0;
         m[5][0] = m[0][5];
@@ -409,9 +409,9 @@ impl Model {
         m[1][6] = 0.0;
         m[6][1] = m[1][6];
         m[2][2] = k[6];
-        m[2][3] = s_theta * (t0) + c_theta * k[5];
+        m[2][3] = s_theta * t0 + c_theta * k[5];
         m[3][2] = m[2][3];
-        m[2][4] = c_theta * (t1);
+        m[2][4] = c_theta * t1;
         m[4][2] = m[2][4];
         m[2][5] = 0.0;
         m[5][2] = m[2][5];
@@ -452,10 +452,10 @@ impl Model {
         let qd_gamma = qd[6];
         let t0 = qd_theta * qd_phi;
         let t1 = c_phi * k[3] + s_phi * k[4];
-        let t2 = s_theta * (t1);
+        let t2 = s_theta * t1;
         let t3 = qd_theta * qd_theta;
         let t4 = qd_phi * qd_phi;
-        let t5 = c_theta * (t1);
+        let t5 = c_theta * t1;
         let t6 = s_phi * c_phi;
         let t7 = s_alpha * s_alpha;
         let t8 = s_phi * s_phi;
@@ -476,12 +476,12 @@ impl Model {
                 + t3 * (t5 + s_theta * k[13]) + t4 * t5,
             s_theta * (c_phi * k[14] + s_phi * k[15]) + c_theta * k[16]
                 + t0 * (k[17] + t10 + t6 * (k[20] + t11) + t8 * k[21])
-                + (t10 + t6 * (k[18] + t11)) * t12 + (t14) * qd_phi * qd_gamma
-                + t4 * (c_phi * k[24] + s_phi * k[25]) + (t14) * qd_alpha * qd_gamma,
+                + (t10 + t6 * (k[18] + t11)) * t12 + t14 * qd_phi * qd_gamma
+                + t4 * (c_phi * k[24] + s_phi * k[25]) + t14 * qd_alpha * qd_gamma,
             c_theta * (c_phi * k[31] + s_phi * k[14]) + t15
                 + t3 * (k[32] + t16 + t6 * (k[34] + t17) + t8 * k[17]),
             t15 + t3 * (t16 + t6 * (k[33] + t17)),
-            t0 * (t14) + t12 * (t14),
+            t0 * t14 + t12 * t14,
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place

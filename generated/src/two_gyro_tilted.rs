@@ -691,7 +691,7 @@ impl Model {
         let t24 = qd_phi * qd_gamma_C;
         let t25 = qd_phi * qd_alpha_R;
         let t26 = s_alpha_R * k[45] + c_alpha_R * k[43];
-        let t27 = s_phi * (s_alpha_R * k[43] + c_alpha_R * k[44]) + c_phi * (t26);
+        let t27 = s_phi * (s_alpha_R * k[43] + c_alpha_R * k[44]) + c_phi * t26;
         let t28 = s_alpha_R * k[47];
         let t29 = c_alpha_R * k[48];
         let t30 = c_alpha_C * k[49];
@@ -705,7 +705,7 @@ impl Model {
         let t38 = qd_alpha_C * qd_gamma_C;
         let t39 = qd_alpha_C * qd_alpha_C;
         let t40 = s_alpha_R * k[58] + c_alpha_R * k[45];
-        let t41 = s_phi * (t40) + c_phi * (s_alpha_R * k[44] + c_alpha_R * k[58]);
+        let t41 = s_phi * t40 + c_phi * (s_alpha_R * k[44] + c_alpha_R * k[58]);
         let t42 = t33 + t34;
         let t43 = qd_alpha_R * qd_alpha_R;
         let t44 = c_alpha_C * k[25];
@@ -713,13 +713,13 @@ impl Model {
         let t46 = k[8] + t11;
         let t47 = c_alpha_C * k[27];
         let t48 = s_alpha_C * k[57];
-        let t49 = s_phi * (t32)
+        let t49 = s_phi * t32
             + c_phi * (k[64] + s_alpha_R * k[65] + c_alpha_R * k[47] + t48);
         let t50 = s_phi * c_alpha_C;
         let t51 = c_phi * (k[66] + c_alpha_C * k[50] + s_alpha_C * k[49]) + k[54] * t50;
         let t52 = k[39] * t50;
-        let t53 = s_phi * (s_alpha_R * k[53] + c_alpha_R * k[65]) + c_phi * (t42);
-        let t54 = s_phi * (t26) + c_phi * (t40);
+        let t53 = s_phi * (s_alpha_R * k[53] + c_alpha_R * k[65]) + c_phi * t42;
+        let t54 = s_phi * t26 + c_phi * t40;
         let t55 = qd_theta * qd_gamma_C;
         let t56 = qd_theta * qd_gamma_R;
         let t57 = t4 * k[72];
@@ -732,7 +732,7 @@ impl Model {
         let t64 = s_alpha_C * k[55];
         let t65 = k[83] + s_alpha_R * k[80] + c_alpha_R * k[84];
         [
-            s_theta * (c_phi * (t1) + s_phi * (k[4] + t2))
+            s_theta * (c_phi * t1 + s_phi * (k[4] + t2))
                 + c_theta * (k[6] + s_alpha_C * k[3]) + k[7] * qd_theta
                 + (k[8]
                     + t3
@@ -749,46 +749,46 @@ impl Model {
                 + s_phi * (k[36] + s_alpha_C * k[37] + t20) * t21 + t23 * t24
                 + (s_phi * (s_alpha_R * k[40] + c_alpha_R * k[41])
                     + c_phi * (s_alpha_R * k[42] + c_alpha_R * k[40])) * t25
-                + (t27) * qd_phi * qd_gamma_R
-                + (c_phi * (t32) + s_phi * (k[52] + t33 + t34 + s_alpha_C * k[54])) * t35
+                + t27 * qd_phi * qd_gamma_R
+                + (c_phi * t32 + s_phi * (k[52] + t33 + t34 + s_alpha_C * k[54])) * t35
                 + t37 * t38 + (c_phi * (t30 + s_alpha_C * k[56]) + t36 * k[57]) * t39
-                + (t41) * qd_alpha_R * qd_gamma_R
-                + (s_phi * (t42) + c_phi * (t28 + t29)) * t43
+                + t41 * qd_alpha_R * qd_gamma_R
+                + (s_phi * t42 + c_phi * (t28 + t29)) * t43
                 + (k[59]
                     + t7
                         * (k[60] + s_alpha_R * k[21] + c_alpha_R * k[61] + t44
-                            + t4 * k[51] + t45) + t3 * (t46) + s_alpha_R * k[34]
+                            + t4 * k[51] + t45) + t3 * t46 + s_alpha_R * k[34]
                     + c_alpha_R * k[62] + t47 + s_alpha_C * k[28] + t5 * k[29]
-                    + t6 * k[63]) * qdd_theta + (t49) * qdd_phi + (t51) * qdd_alpha_C
-                + t52 * qdd_gamma_C + (t53) * qdd_alpha_R + (t54) * qdd_gamma_R,
+                    + t6 * k[63]) * qdd_theta + t49 * qdd_phi + t51 * qdd_alpha_C
+                + t52 * qdd_gamma_C + t53 * qdd_alpha_R + t54 * qdd_gamma_R,
             c_theta
-                * (s_phi * (t1) + c_phi * (k[67] + s_alpha_R * k[68] + c_alpha_R * k[1]))
+                * (s_phi * t1 + c_phi * (k[67] + s_alpha_R * k[68] + c_alpha_R * k[1]))
                 + t15 * (s_phi * (k[69] + t20 + t47) + k[26] * t22) + t22 * k[55] * t55
-                + (t41) * t56
+                + t41 * t56
                 + (k[70] + t3 * (k[71] + t16 + t17 + t47 + t57 + t5 * k[24] + t6 * k[35])
-                    + t7 * (t46) + t58 + t59 + t60 + t5 * k[63] + t6 * k[75]) * t61
+                    + t7 * t46 + t58 + t59 + t60 + t5 * k[63] + t6 * k[75]) * t61
                 + qd_phi * k[76] + t21 * (s_alpha_C * k[25] + t13 * k[38])
                 + t25 * (s_alpha_R * k[77] + c_alpha_R * k[78]) + t38 * t62 + t39 * t60
-                + t43 * (t63) + qdd_theta * (t49)
+                + t43 * t63 + qdd_theta * t49
                 + qdd_phi * (k[81] + s_alpha_R * k[78] + c_alpha_R * k[82] + t47 + t57)
-                + t48 * qdd_alpha_C + qdd_gamma_C * t64 + qdd_alpha_R * (t65),
+                + t48 * qdd_alpha_C + qdd_gamma_C * t64 + qdd_alpha_R * t65,
             s_theta * t0 + k[3] * c_theta * c_phi * s_alpha_C
                 + t12 * (s_phi * (k[85] + t8 + t44) + k[22] * t22) + t55 * k[39] * t36
                 + t61
                     * (s_alpha_C * (k[50] + t3 * k[54] + t7 * k[56]) + c_alpha_C * k[86]
-                        + t14 * k[72]) + t24 * c_alpha_C * k[39] + (t31) * t35
-                + qd_alpha_C * k[87] + qdd_theta * (t51) + t48 * qdd_phi
+                        + t14 * k[72]) + t24 * c_alpha_C * k[39] + t31 * t35
+                + qd_alpha_C * k[87] + qdd_theta * t51 + t48 * qdd_phi
                 + k[66] * qdd_alpha_C,
             t12 * t23 + t15 * t37 + t21 * t62 + qdd_theta * t52 + qdd_phi * t64
                 + k[55] * qdd_gamma_C,
-            c_theta * (s_phi * (s_alpha_R * k[5] + c_alpha_R * k[68]) + c_phi * (t2))
-                + (t27) * t56
+            c_theta * (s_phi * (s_alpha_R * k[5] + c_alpha_R * k[68]) + c_phi * t2)
+                + t27 * t56
                 + t61
                     * (k[88] + t3 * (k[63] + s_alpha_R * k[89] + t45 + c_alpha_R * k[73])
                         + t7 * (k[29] + t58 + t18 + t59) + s_alpha_R * k[90]
-                        + c_alpha_R * k[91] + t5 * k[92] + t6 * k[29]) + t35 * (t63)
-                + qdd_theta * (t53) + qdd_phi * (t65) + qdd_alpha_R * k[93],
-            t12 * (t27) + t19 * (t41) + qdd_theta * (t54) + qdd_gamma_R * k[94],
+                        + c_alpha_R * k[91] + t5 * k[92] + t6 * k[29]) + t35 * t63
+                + qdd_theta * t53 + qdd_phi * t65 + qdd_alpha_R * k[93],
+            t12 * t27 + t19 * t41 + qdd_theta * t54 + qdd_gamma_R * k[94],
         ]
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
@@ -917,13 +917,13 @@ impl Model {
         let t41 = s_alpha_R * k[30] + c_alpha_R * k[20];
         let t42 = s_alpha_R * k[73] + c_alpha_R * k[74];
         [
-            (s_phi * (t28) + c_phi * (t29)) * t30 + (t27) * qd_alpha_R * qd_gamma_R
-                + t24 * t25 + (t19) * qd_phi * qd_gamma_R
+            (s_phi * t28 + c_phi * t29) * t30 + t27 * qd_alpha_R * qd_gamma_R + t24 * t25
+                + t19 * qd_phi * qd_gamma_R
                 + (s_phi * (s_alpha_R * k[40] + c_alpha_R * k[41])
                     + c_phi * (s_alpha_R * k[42] + c_alpha_R * k[40])) * t18 + t16 * t17
                 + s_phi * (k[36] + s_alpha_C * k[37] + t13) * t14 + k[7] * qd_theta
                 + c_theta * (k[6] + s_alpha_C * k[3])
-                + s_theta * (s_phi * (k[4] + t0) + c_phi * (t38))
+                + s_theta * (s_phi * (k[4] + t0) + c_phi * t38)
                 + t7
                     * (k[8]
                         + t1
@@ -943,13 +943,13 @@ impl Model {
                     * (c_phi * (k[46] + t21 + t20 + c_alpha_C * k[49] + t29)
                         + s_phi * (k[52] + s_alpha_C * k[54] + t28))
                 + t26 * (s_alpha_C * (c_phi * k[56] + s_phi * k[57]) + t15 * k[49]),
-            t30 * (t37) + t26 * t34 + t25 * t36
+            t30 * t37 + t26 * t34 + t25 * t36
                 + t18 * (s_alpha_R * k[77] + c_alpha_R * k[78])
-                + t14 * (s_alpha_C * k[25] + t8 * k[38]) + qd_phi * k[76] + (t27) * t33
+                + t14 * (s_alpha_C * k[25] + t8 * k[38]) + qd_phi * k[76] + t27 * t33
                 + t15 * k[55] * t32 + t9 * (s_phi * (k[69] + t13 + t31) + k[26] * t15)
                 + c_theta
                     * (c_phi * (k[67] + s_alpha_R * k[68] + c_alpha_R * k[1])
-                        + s_phi * (t38))
+                        + s_phi * t38)
                 + t35
                     * (k[70]
                         + t1 * (k[71] + t4 * k[35] + t3 * k[24] + t2 * k[72] + t31 + t41)
@@ -962,17 +962,16 @@ impl Model {
                     * (s_alpha_C * (k[50] + t1 * k[54] + t5 * k[56]) + c_alpha_C * k[86]
                         + t8 * t5 * k[72]),
             t7 * t16 + t9 * t24 + t14 * t36,
-            t22 * (t37)
-                + c_theta
-                    * (s_phi * (s_alpha_R * k[5] + c_alpha_R * k[68]) + c_phi * (t0))
-                + (t19) * t33
+            t22 * t37
+                + c_theta * (s_phi * (s_alpha_R * k[5] + c_alpha_R * k[68]) + c_phi * t0)
+                + t19 * t33
                 + t35
                     * (k[88] + t5 * (k[29] + t11 + t10 + t42)
                         + t1
                             * (k[63] + t4 * k[23] + t3 * k[32] + s_alpha_R * k[89]
                                 + c_alpha_R * k[73]) + t4 * k[29] + t3 * k[92]
                         + s_alpha_R * k[90] + c_alpha_R * k[91]),
-            t7 * (t19) + t12 * (t27),
+            t7 * t19 + t12 * t27,
         ]
     }
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
