@@ -685,7 +685,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
 
         impl Model {
             #new_doc
-            #[allow(non_snake_case, clippy::all)]
+            #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
             pub fn new(params: Params) -> Self {
                 let p = &params;
                 #(#angle_params)*
@@ -698,7 +698,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             pub fn params(&self) -> &Params { &self.params }
 
             #tau_doc
-            #[allow(unused_variables, non_snake_case, clippy::all)]
+            #[allow(unused_variables, non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
             #[inline]
             pub fn inverse_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> [f64; DOF] {
                 let k = &self.k;
@@ -708,7 +708,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
 
             /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
             /// coefficient of `qdd[j]` in `tau[i]`.
-            #[allow(unused_variables, non_snake_case, clippy::all)]
+            #[allow(unused_variables, non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
             pub fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
                 let k = &self.k;
                 let mut m = [[0.0f64; DOF]; DOF];
@@ -719,7 +719,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
 
             /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
             #[doc = #bias_doc]
-            #[allow(unused_variables, non_snake_case, clippy::all)]
+            #[allow(unused_variables, non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
             pub fn bias_forces(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
                 let k = &self.k;
                 #bias_body
@@ -729,7 +729,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
             /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
             /// not positive definite, which only unphysical parameters can cause.
-            #[allow(clippy::needless_range_loop)]
+            #[allow(clippy::needless_range_loop, clippy::suboptimal_flops, clippy::many_single_char_names)]
             pub fn forward_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]) -> [f64; DOF] {
                 let mut m = self.mass_matrix(q);
                 let h = self.bias_forces(q, qd);
@@ -768,7 +768,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             }
 
             /// Kinetic energy (J).
-            #[allow(unused_variables, non_snake_case, clippy::all)]
+            #[allow(unused_variables, non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
             pub fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
                 let k = &self.k;
                 let qdd = [#(#zero_state),*];
@@ -777,7 +777,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             }
 
             #[doc = #pe_doc]
-            #[allow(unused_variables, non_snake_case, clippy::all)]
+            #[allow(unused_variables, non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
             pub fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
                 let k = &self.k;
                 let qd = [#(#zero_state2),*];

@@ -255,7 +255,7 @@ impl Model {
     /// k[69] = 1/2*I_Gyy + 1/2*I_Wxx
     /// k[70] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
     /// ```
-    #[allow(non_snake_case, clippy::all)]
+    #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn new(params: Params) -> Self {
         let p = &params;
         let mut k = [0.0f64; 71];
@@ -482,7 +482,13 @@ impl Model {
     ///   a19 = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
     ///   a20 = g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
     /// ```
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     #[inline]
     pub fn inverse_dynamics(
         &self,
@@ -822,7 +828,13 @@ impl Model {
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
     /// coefficient of `qdd[j]` in `tau[i]`.
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         let k = &self.k;
         let mut m = [[0.0f64; DOF]; DOF];
@@ -1029,7 +1041,13 @@ impl Model {
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
     /// gyroscopic terms, gravity and damping.
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn bias_forces(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
         let k = &self.k;
         let (s_theta, c_theta) = sin_cos(q[1]);
@@ -1299,7 +1317,11 @@ impl Model {
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
     /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
     /// not positive definite, which only unphysical parameters can cause.
-    #[allow(clippy::needless_range_loop)]
+    #[allow(
+        clippy::needless_range_loop,
+        clippy::suboptimal_flops,
+        clippy::many_single_char_names
+    )]
     pub fn forward_dynamics(
         &self,
         q: &[f64; DOF],
@@ -1342,7 +1364,13 @@ impl Model {
         x
     }
     /// Kinetic energy (J).
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
         let k = &self.k;
         let qdd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
@@ -1417,7 +1445,13 @@ impl Model {
             + qd_alpha_C * qd_alpha_C * k[69]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
         let k = &self.k;
         let qd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];

@@ -169,7 +169,7 @@ impl Model {
     /// k[21] = g*(m_H*z_H + z_G*(m_G + m_W))
     /// k[22] = -g*(-d_GW*m_W + c_G*(m_G + m_W))
     /// ```
-    #[allow(non_snake_case, clippy::all)]
+    #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn new(params: Params) -> Self {
         let p = &params;
         let mut k = [0.0f64; 23];
@@ -245,7 +245,13 @@ impl Model {
     ///   a7 = g*(m_H*y_H + y_G*(m_G + m_W))
     ///   a8 = I_Gyy + d_GW^2*m_W + I_Wxx + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
     /// ```
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     #[inline]
     pub fn inverse_dynamics(
         &self,
@@ -281,7 +287,13 @@ impl Model {
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
     /// coefficient of `qdd[j]` in `tau[i]`.
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         let k = &self.k;
         let mut m = [[0.0f64; DOF]; DOF];
@@ -299,7 +311,13 @@ impl Model {
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
     /// gyroscopic terms, gravity and damping.
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn bias_forces(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
         let k = &self.k;
         let (s_phi, c_phi) = sin_cos(q[0]);
@@ -322,7 +340,11 @@ impl Model {
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
     /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
     /// not positive definite, which only unphysical parameters can cause.
-    #[allow(clippy::needless_range_loop)]
+    #[allow(
+        clippy::needless_range_loop,
+        clippy::suboptimal_flops,
+        clippy::many_single_char_names
+    )]
     pub fn forward_dynamics(
         &self,
         q: &[f64; DOF],
@@ -365,7 +387,13 @@ impl Model {
         x
     }
     /// Kinetic energy (J).
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
         let k = &self.k;
         let qdd = [0.0, 0.0, 0.0];
@@ -379,7 +407,13 @@ impl Model {
             + qd_alpha * qd_alpha * k[19] + qd_gamma * qd_gamma * k[20]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
         let k = &self.k;
         let qd = [0.0, 0.0, 0.0];

@@ -246,7 +246,7 @@ impl Model {
     /// k[89] = 1/2*I_Wzz
     /// k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
     /// ```
-    #[allow(non_snake_case, clippy::all)]
+    #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn new(params: Params) -> Self {
         let p = &params;
         let (sin_tilt, cos_tilt) = sin_cos(p.tilt);
@@ -681,7 +681,13 @@ impl Model {
     ///   a26 = sin(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
     ///   a27 = I_Gyy + I_Wxx
     /// ```
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     #[inline]
     pub fn inverse_dynamics(
         &self,
@@ -765,7 +771,13 @@ impl Model {
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
     /// coefficient of `qdd[j]` in `tau[i]`.
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         let k = &self.k;
         let mut m = [[0.0f64; DOF]; DOF];
@@ -797,7 +809,13 @@ impl Model {
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
     /// gyroscopic terms, gravity and damping.
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn bias_forces(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
         let k = &self.k;
         let (s_theta, c_theta) = sin_cos(q[0]);
@@ -860,7 +878,11 @@ impl Model {
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
     /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
     /// not positive definite, which only unphysical parameters can cause.
-    #[allow(clippy::needless_range_loop)]
+    #[allow(
+        clippy::needless_range_loop,
+        clippy::suboptimal_flops,
+        clippy::many_single_char_names
+    )]
     pub fn forward_dynamics(
         &self,
         q: &[f64; DOF],
@@ -903,7 +925,13 @@ impl Model {
         x
     }
     /// Kinetic energy (J).
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
         let k = &self.k;
         let qdd = [0.0, 0.0, 0.0, 0.0];
@@ -934,7 +962,13 @@ impl Model {
             + qd_gamma * qd_gamma * k[89]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
         let k = &self.k;
         let qd = [0.0, 0.0, 0.0, 0.0];

@@ -294,7 +294,7 @@ impl Model {
     /// k[110] = g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
     /// k[111] = g*m_WC*d_WC
     /// ```
-    #[allow(non_snake_case, clippy::all)]
+    #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn new(params: Params) -> Self {
         let p = &params;
         let (sin_tilt_R, cos_tilt_R) = sin_cos(p.tilt_R);
@@ -639,7 +639,13 @@ impl Model {
     ///   a19 = m_GR*c_GR^2 + I_GRyy + I_WRxx
     ///   a20 = I_GCxx + I_GCyy + 2*m_WC*d_WC^2 + 2*I_WCxx - I_GCzz - I_WCzz
     /// ```
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     #[inline]
     pub fn inverse_dynamics(
         &self,
@@ -793,7 +799,13 @@ impl Model {
     }
     /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
     /// coefficient of `qdd[j]` in `tau[i]`.
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         let k = &self.k;
         let mut m = [[0.0f64; DOF]; DOF];
@@ -858,7 +870,13 @@ impl Model {
     }
     /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
     /// gyroscopic terms, gravity and damping.
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn bias_forces(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
         let k = &self.k;
         let (s_theta, c_theta) = sin_cos(q[0]);
@@ -977,7 +995,11 @@ impl Model {
     /// Accelerations from `M(q) qdd = tau - h(q, qd)`, solved by an in-place
     /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
     /// not positive definite, which only unphysical parameters can cause.
-    #[allow(clippy::needless_range_loop)]
+    #[allow(
+        clippy::needless_range_loop,
+        clippy::suboptimal_flops,
+        clippy::many_single_char_names
+    )]
     pub fn forward_dynamics(
         &self,
         q: &[f64; DOF],
@@ -1020,7 +1042,13 @@ impl Model {
         x
     }
     /// Kinetic energy (J).
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
         let k = &self.k;
         let qdd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
@@ -1071,7 +1099,13 @@ impl Model {
             + qd_alpha_R * qd_alpha_R * k[108] + qd_alpha_C * qd_alpha_C * k[109]
     }
     /// Gravitational potential energy (J), zero with every COM at the neck pivot's height.
-    #[allow(unused_variables, non_snake_case, clippy::all)]
+    #[allow(
+        unused_variables,
+        non_snake_case,
+        clippy::all,
+        clippy::pedantic,
+        clippy::nursery
+    )]
     pub fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
         let k = &self.k;
         let qd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
