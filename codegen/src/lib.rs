@@ -17,7 +17,9 @@
 //! 5_000_000)`. In a `#![no_std]` crate, `derive!("specs/x.yaml", math = libm)` calls `libm`
 //! (which the crate then depends on) instead of `std`'s `f64::sin_cos`; the choice is per call,
 //! so crates that differ in it can share a build.
-//! Cargo rebuilds the calling crate when the YAML changes. A bad spec is a
+//! Cargo rebuilds the calling crate when the YAML changes (it compares the file's
+//! modification time with the last build's: a spec that is a symlink retargeted to an older
+//! file, or a file replaced by an older copy, is not seen as changed; `touch` it). A bad spec is a
 //! `compile_error!` at the macro call naming the file, line and key; the
 //! spec's warnings are compiler warnings there (deprecation notes, the one
 //! warning mechanism stable Rust gives a proc-macro).
