@@ -54,15 +54,41 @@ struct LimitArgs {
     /// Most YAML nodes (values, lists and mappings, aliases expanded).
     #[arg(long, default_value_t = Limits::default().max_yaml_nodes)]
     max_yaml_nodes: usize,
-    /// Deepest nesting of YAML lists and mappings.
-    #[arg(long, default_value_t = Limits::default().max_yaml_depth)]
+    /// Deepest nesting of YAML lists and mappings (at most 255).
+    #[arg(long, default_value_t = Limits::default().max_yaml_depth, value_parser = yaml_depth)]
     max_yaml_depth: usize,
     /// Most YAML alias uses (`*name`).
     #[arg(long, default_value_t = Limits::default().max_yaml_aliases)]
     max_yaml_aliases: usize,
-    /// Longest expression in a spec value, in characters.
-    #[arg(long, default_value_t = Limits::default().max_expression_chars)]
+    /// Longest expression in a spec value, in characters (at most 100000).
+    #[arg(long, default_value_t = Limits::default().max_expression_chars, value_parser = expression_chars)]
     max_expression_chars: usize,
+}
+
+/// A limit flag's value: a whole number up to `ceiling`.
+fn up_to(text: &str, ceiling: usize, why: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(n) if n <= ceiling => Ok(n),
+        _ => Err(format!("expected a whole number from 0 to {ceiling} ({why})")),
+    }
+}
+
+/// `--max-yaml-depth`: at most the reader's ceiling.
+fn yaml_depth(text: &str) -> Result<usize, String> {
+    up_to(
+        text,
+        gyrodyn_deriver::yaml::MAX_YAML_DEPTH_CEILING,
+        "deeper YAML would overflow the reader's stack; a layout needs about six levels",
+    )
+}
+
+/// `--max-expression-chars`: at most the expression code's ceiling.
+fn expression_chars(text: &str) -> Result<usize, String> {
+    up_to(
+        text,
+        gyrodyn_deriver::expr::MAX_EXPR_CHARS_CEILING,
+        "give part of a longer expression a parameter of its own",
+    )
 }
 
 impl LimitArgs {
@@ -333,18 +359,15 @@ fn spec_source(path: &Path) -> String {
 }
 
 fn spec_failure(e: &SpecError, path: &Path) -> Failure {
-    let src = spec_source(path);
-    let io = e.errors().next().is_some() && e.errors().all(|d| d.kind == Kind::Io);
-    let limit = e.errors().any(|d| d.kind == Kind::Limit);
-    Failure {
-        code: if io {
-            1
-        } else if limit {
-            3
-        } else {
-            2
-        },
-        message: e.render(&src),
+    Failure { code: exit_code(e.kind()), message: e.render(&spec_source(path)) }
+}
+
+/// The exit code of a failure of class `kind`: 1 a file error, 2 invalid input, 3 a limit.
+fn exit_code(kind: Kind) -> u8 {
+    match kind {
+        Kind::Io => 1,
+        Kind::Input => 2,
+        Kind::Limit => 3,
     }
 }
 
@@ -363,8 +386,13 @@ fn derive(path: &Path, limits: &Limits) -> Result<gyrodyn_deriver::Output, Failu
     }
 }
 
-/// `derive` with the time of each stage on stderr.
+/// `derive` with the time of each stage on stderr (on the derivation's large stack, as
+/// `derive_file` runs).
 fn derive_timed(path: &Path, limits: &Limits) -> Result<gyrodyn_deriver::Output, Failure> {
+    gyrodyn_deriver::on_large_stack(|| derive_timed_here(path, limits))
+}
+
+fn derive_timed_here(path: &Path, limits: &Limits) -> Result<gyrodyn_deriver::Output, Failure> {
     use gyrodyn_deriver::{equations, lagrange, spec};
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     let t = std::time::Instant::now();
@@ -793,7 +821,8 @@ fn emit(
             code: 1,
             message: format!("error: cannot read the specs directory {}: {e}", specs.display()),
         })?;
-        let files = gyrodyn_emit::generated_sources(specs, limits).map_err(Failure::input)?;
+        let files = gyrodyn_emit::generated_sources(specs, limits)
+            .map_err(|e| Failure { code: exit_code(e.kind), message: e.message })?;
         std::fs::create_dir_all(out)
             .map_err(|e| Failure { code: 1, message: format!("error: cannot create {}: {e}", out.display()) })?;
         let mut report = String::new();

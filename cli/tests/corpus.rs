@@ -137,6 +137,40 @@ fn too_many_yaml_nodes_is_said_in_words() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `--max-yaml-depth` stops at the reader's ceiling (255): a file nested that deep is read with
+/// the limit raised, deeper is refused as such, block or flow, and no depth overflows the stack
+/// (2,000 levels had, with the limit raised to a million).
+#[test]
+fn yaml_depth_is_bounded_by_the_readers_ceiling() {
+    let dir = std::env::temp_dir().join(format!("gyrodyn-corpus-depth-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let block =
+        |n: usize| (0..n).map(|i| format!("{}k:\n", "  ".repeat(i))).collect::<String>() + &"  ".repeat(n) + "1\n";
+    let write = |name: &str, text: String| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let (deep, deeper, flow) = (
+        write("deep.yaml", block(254)),
+        write("deeper.yaml", block(2000)),
+        write("flow.yaml", format!("a: {}{}\n", "[".repeat(3000), "]".repeat(3000))),
+    );
+    let (code, _, err, _) = run(&["derive", "--max-yaml-depth", "255", "--max-spec-bytes", "10000000", &deep]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("unknown key `k`"), "{err}");
+    for p in [&deeper, &flow] {
+        let (code, _, err, _) = run(&["derive", "--max-yaml-depth", "255", "--max-spec-bytes", "10000000", p]);
+        assert_eq!(code, 3, "{err}");
+        assert!(err.contains("the YAML is nested deeper than 255 levels (max_yaml_depth)"), "{err}");
+        assert!(err.contains("255 levels is the most the reader takes"), "{err}");
+    }
+    let (code, _, err, _) = run(&["derive", "--max-yaml-depth", "256", &deep]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("expected a whole number from 0 to 255"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// An expression longer than the limit is refused naming the flag that raises it; raised, the
 /// same spec derives the same equations as without the padding.
 #[test]
@@ -182,4 +216,27 @@ fn emit_bounds_the_constants_it_writes() {
     let (code, out, err, _) = run(&["emit", spec]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("pub fn inverse_dynamics"));
+    // `emit --all` reports a spec's refusal as `emit` does: the source line, and exit 3 for a
+    // limit (it had been 2, without the line), 2 for invalid input.
+    let dir = std::env::temp_dir().join(format!("gyrodyn-corpus-all-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(root().join(spec), dir.join("long_sum.yaml")).unwrap();
+    let (d, o) = (dir.display().to_string(), dir.join("out").display().to_string());
+    for flag in [["--max-constant-terms", "10000"], ["--max-terms", "10"]] {
+        let (code, _, err, _) = run(&["emit", "--all", "--specs", &d, "--out", &o, flag[0], flag[1]]);
+        assert_eq!(code, 3, "{flag:?}: {err}");
+        assert!(err.contains("long_sum.yaml:") && err.contains(&format!("`{} N`", flag[0])), "{err}");
+        assert!(err.contains(" | "), "no source line: {err}");
+    }
+    let bad = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap().replacen(
+        "m_G: {value: 113.60",
+        "m_G: {value: -113.60",
+        1,
+    );
+    std::fs::write(dir.join("long_sum.yaml"), bad).unwrap();
+    let (code, _, err, _) = run(&["emit", "--all", "--specs", &d, "--out", &o]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("mass must be positive") && err.contains(" | "), "{err}");
+    assert!(!dir.join("out").exists(), "nothing is written when a spec is refused");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -160,6 +160,18 @@ impl SpecError {
         self.diagnostics.iter().filter(|d| d.severity == Severity::Error)
     }
 
+    /// The class of the failure, for an exit code: [`Kind::Io`] when every error is one, else
+    /// [`Kind::Limit`] when some error is one, else [`Kind::Input`].
+    pub fn kind(&self) -> Kind {
+        if self.errors().next().is_some() && self.errors().all(|d| d.kind == Kind::Io) {
+            Kind::Io
+        } else if self.errors().any(|d| d.kind == Kind::Limit) {
+            Kind::Limit
+        } else {
+            Kind::Input
+        }
+    }
+
     /// Renders every diagnostic with the offending source line and a caret
     /// under the location, compiler style.
     pub fn render(&self, source: &str) -> String {

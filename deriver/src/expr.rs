@@ -21,6 +21,10 @@ use crate::rational::{DecimalError, MAX_DIGITS, Q};
 /// Longest expression accepted by default, in characters ([`crate::Limits::max_expression_chars`]
 /// raises it).
 pub const MAX_EXPR_CHARS: usize = 2000;
+/// The longest expression any `max_expression_chars` allows (a larger value reads as this). The
+/// expression code recurses once per term of a flat sum or product; 100,000 characters is at most
+/// 50,000 terms, which [`crate::on_large_stack`]'s stack holds even unoptimised.
+pub const MAX_EXPR_CHARS_CEILING: usize = 100_000;
 /// Deepest nesting accepted.
 pub const MAX_EXPR_DEPTH: usize = 48;
 /// Largest power accepted in `x^n`.
@@ -384,6 +388,7 @@ pub fn parse(text: &str) -> Result<Expr, ExprError> {
 
 /// Parses an expression of at most `max_chars` characters.
 pub fn parse_limited(text: &str, max_chars: usize) -> Result<Expr, ExprError> {
+    let max_chars = max_chars.min(MAX_EXPR_CHARS_CEILING);
     if text.chars().count() > max_chars {
         return Err(ExprError::limit(
             0,

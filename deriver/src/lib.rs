@@ -128,14 +128,43 @@ fn out_of_range(d: &lagrange::Derivation, file: &str, i: usize, m: &poly::Mono, 
     }
 }
 
-/// Reads and derives a spec given as text (`file` names it in diagnostics).
+/// Reads and derives a spec given as text (`file` names it in diagnostics), on a large stack
+/// ([`on_large_stack`]).
 pub fn derive_str(src: &str, file: &str, limits: &Limits) -> Result<Output, Error> {
-    finish(spec::parse_spec(src, file, limits)?, file, limits)
+    on_large_stack(|| finish(spec::parse_spec(src, file, limits)?, file, limits))
 }
 
-/// Reads and derives a spec file.
+/// Reads and derives a spec file, on a large stack ([`on_large_stack`]).
 pub fn derive_file(path: &std::path::Path, limits: &Limits) -> Result<Output, Error> {
-    finish(spec::load_spec(path, limits)?, &path.display().to_string(), limits)
+    on_large_stack(|| finish(spec::load_spec(path, limits)?, &path.display().to_string(), limits))
+}
+
+/// The stack [`on_large_stack`] gives the reader and the derivation: 256 MiB, reserved, not
+/// committed, so a spec costs only the pages its recursion touches.
+pub const LARGE_STACK_BYTES: usize = 256 << 20;
+
+/// Runs `f` on a thread of its own with a [`LARGE_STACK_BYTES`] stack and returns its result
+/// (inline if no thread can be started). The YAML reader (serde's deserializer) recurses once per
+/// nesting level and the expression code once per term of a flat sum: within the limits
+/// (`max_yaml_depth` at most [`yaml::MAX_YAML_DEPTH_CEILING`], `max_expression_chars` at most
+/// [`expr::MAX_EXPR_CHARS_CEILING`]) that fits here, but not always on a caller's stack: 300 levels
+/// overflowed rustc's, under an unoptimised `derive!()`. A panic in `f` is resumed on the caller.
+pub fn on_large_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    let mut f = Some(f);
+    let slot = &mut f;
+    let spawned = std::thread::scope(|scope| {
+        let builder = std::thread::Builder::new().name("gyrodyn-derive".into()).stack_size(LARGE_STACK_BYTES);
+        builder
+            .spawn_scoped(scope, || slot.take().map(|f| f()))
+            .ok()
+            .map(|handle| handle.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+    });
+    match (spawned.flatten(), f) {
+        (Some(out), _) => out,
+        // No thread could be started: on this stack, then.
+        (None, Some(f)) => f(),
+        (None, None) => unreachable!("the thread ran `f` and returned its result"),
+    }
 }
 
 #[cfg(test)]
@@ -154,6 +183,47 @@ mod tests {
     cage: {mass: m, inertia: [I, I, I]}
     wheel: {mass: m, inertia: [I, I, I]}
 "
+    }
+
+    /// The reader and the expression code recurse; at their ceilings they run on
+    /// `on_large_stack`'s stack, not the caller's (a test thread's is 2 MiB: a 50,000-term sum and
+    /// 254 nested lists had overflowed it).
+    #[test]
+    fn the_limits_ceilings_fit_the_derivations_stack() {
+        let limits = Limits {
+            max_yaml_depth: yaml::MAX_YAML_DEPTH_CEILING,
+            max_expression_chars: expr::MAX_EXPR_CHARS_CEILING,
+            ..Limits::default()
+        };
+        let long = format!("'m{}'", "+0".repeat(49_990));
+        assert!(long.len() <= expr::MAX_EXPR_CHARS_CEILING);
+        let out = derive_str(&spec().replace("mass: m,", &format!("mass: {long},")), "t.yaml", &limits).unwrap();
+        assert_eq!(out.derivation.tau, derive_str(&spec(), "t.yaml", &Limits::default()).unwrap().derivation.tau);
+        let deep = format!("{}x_deep:\n{}1\n", spec(), "- ".repeat(yaml::MAX_YAML_DEPTH_CEILING - 1));
+        let d = refusal(&deep, &limits);
+        assert!(d.message.contains("unknown key `x_deep`"), "{d}");
+        let d = refusal(&format!("{}x_deep:\n{}1\n", spec(), "- ".repeat(3000)), &limits);
+        assert!(d.message.contains("nested deeper than 255 levels"), "{d}");
+    }
+
+    /// Sixty gyroscopes sharing one anchored cage and wheel are a layout, not an alias bomb
+    /// (serde-saphyr's rule of at most ten aliases per anchor had refused it).
+    #[test]
+    fn gyroscopes_may_share_anchors() {
+        let mut src = spec::tests::MINIMAL.to_string() + "gyroscopes:\n";
+        for i in 0..60 {
+            let (cage, wheel) = if i == 0 {
+                ("&cage {mass: m, inertia: [I, I, I]}", "&wheel {mass: m, inertia: [I, I, I]}")
+            } else {
+                ("*cage", "*wheel")
+            };
+            src += &format!(
+                "  - name: gyro{i}\n    mount: {{position: [0, 0, l]}}\n    gimbal: {{coordinate: a{i}, axis: y}}\n    spin: {{coordinate: w{i}, axis: z}}\n    cage: {cage}\n    wheel: {wheel}\n"
+            );
+        }
+        let model =
+            spec::parse_spec(&src, "t.yaml", &Limits::default()).unwrap_or_else(|e| panic!("{}", e.render(&src)));
+        assert_eq!(model.coords.len(), 121);
     }
 
     fn refusal(src: &str, limits: &Limits) -> diag::Diagnostic {

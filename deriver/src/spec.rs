@@ -76,7 +76,10 @@ pub fn read_spec_text(path: &std::path::Path, limits: &Limits) -> Result<String,
     }
     let mut bytes = Vec::new();
     std::io::Read::read_to_end(
-        &mut std::io::Read::take(std::fs::File::open(path).map_err(unreadable)?, limits.max_spec_bytes as u64 + 1),
+        &mut std::io::Read::take(
+            std::fs::File::open(path).map_err(unreadable)?,
+            (limits.max_spec_bytes as u64).saturating_add(1),
+        ),
         &mut bytes,
     )
     .map_err(unreadable)?;
@@ -617,8 +620,14 @@ impl<'a> Cx<'a> {
                     loc.column += e.offset as u32;
                     loc.start += e.offset;
                     loc.len = 1;
-                    let too_long = s.chars().count() > self.limits.max_expression_chars;
-                    let help = if too_long {
+                    let max_chars = self.limits.max_expression_chars.min(expr::MAX_EXPR_CHARS_CEILING);
+                    let too_long = s.chars().count() > max_chars;
+                    let help = if too_long && max_chars == expr::MAX_EXPR_CHARS_CEILING {
+                        Some(format!(
+                            "give part of it a parameter of its own ({} characters is the most an expression may have)",
+                            expr::MAX_EXPR_CHARS_CEILING
+                        ))
+                    } else if too_long {
                         Some("give part of it a parameter of its own, or raise the limit with `--max-expression-chars N` if the expression is genuine".to_string())
                     } else {
                         unit_in_value_help(s, path, &self.units).or_else(|| e.literal.map(expr::literal_help))
@@ -2232,6 +2241,10 @@ impl<'a> Cx<'a> {
         // (a generated spec with thousands of them would otherwise print thousands).
         const UNUSED_SHOWN: usize = 10;
         let unused: Vec<usize> = decls.iter().enumerate().filter(|(_, p)| p.uses.is_empty()).map(|(i, _)| i).collect();
+        let mut unused_rank = vec![0usize; decls.len()];
+        for (rank, &i) in unused.iter().enumerate() {
+            unused_rank[i] = rank;
+        }
         for (index, p) in decls.iter().enumerate() {
             if p.invalid {
                 ok = false;
@@ -2413,7 +2426,7 @@ impl<'a> Cx<'a> {
             // With errors present, "never used" is usually their echo (a
             // misspelt key leaves its value unread), so stay quiet then.
             if p.uses.is_empty() && !self.diags.iter().any(|d| d.severity == Severity::Error) {
-                let rank = unused.iter().position(|&i| i == index).unwrap_or(0);
+                let rank = unused_rank[index];
                 let more = unused.len() - rank - 1;
                 if rank < UNUSED_SHOWN || unused.len() == UNUSED_SHOWN + 1 {
                     self.warn(p.loc, &p.path, format!("parameter `{}` is never used", p.name));
@@ -2423,8 +2436,11 @@ impl<'a> Cx<'a> {
                         p.loc,
                         &p.path,
                         format!(
-                            "parameter `{}` is never used, nor are {more} more declared after it (the last `{}` at line {})",
-                            p.name, last.name, last.loc.line
+                            "parameter `{}` is never used, nor {} declared after it (the last `{}` at line {})",
+                            p.name,
+                            if more == 1 { "is 1 more".to_string() } else { format!("are {more} more") },
+                            last.name,
+                            last.loc.line
                         ),
                     );
                 }
@@ -2694,8 +2710,10 @@ impl<'a> Cx<'a> {
                                 .take(SHOWN)
                                 .map(|&i| format!("`{}` at line {}", self.params[i].name, self.params[i].loc.line))
                                 .collect();
-                            if from.len() > SHOWN {
-                                names.push(format!("and {} more parameters", from.len() - SHOWN));
+                            match from.len().saturating_sub(SHOWN) {
+                                0 => {}
+                                1 => names.push("and 1 more parameter".to_string()),
+                                more => names.push(format!("and {more} more parameters")),
                             }
                             notes.push(format!("from {}", names.join(", ")));
                         }

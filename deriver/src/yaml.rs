@@ -18,7 +18,8 @@ pub struct Limits {
     pub max_spec_bytes: usize,
     /// Most YAML nodes (after alias expansion).
     pub max_yaml_nodes: usize,
-    /// Deepest nesting of YAML collections.
+    /// Deepest nesting of YAML collections; at most [`MAX_YAML_DEPTH_CEILING`] (a larger value
+    /// reads as the ceiling).
     pub max_yaml_depth: usize,
     /// Most alias uses (`*name`).
     pub max_yaml_aliases: usize,
@@ -35,6 +36,11 @@ pub struct Limits {
     /// (release builds: 15,000 terms 11 s, 40,000 terms 71 s, 91,000 terms 18 minutes).
     pub max_constant_terms: usize,
 }
+
+/// The deepest YAML nesting any `max_yaml_depth` allows. The reader recurses once per level, and
+/// a few thousand levels overflow an 8 MiB stack (2,000 did, with the limit raised); the YAML
+/// scanner stops flow nesting (`[[[...`) at 255 levels anyway. A layout needs about six.
+pub const MAX_YAML_DEPTH_CEILING: usize = 255;
 
 impl Default for Limits {
     fn default() -> Self {
@@ -310,10 +316,26 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
                 .with_help("start from specs/single_gyro.yaml and docs/spec.md"),
         ));
     }
+    let depth = limits.max_yaml_depth.min(MAX_YAML_DEPTH_CEILING);
     let options = serde_saphyr::options! {
         budget: serde_saphyr::budget! {
             max_nodes: limits.max_yaml_nodes,
-            max_depth: limits.max_yaml_depth,
+            max_depth: depth,
+            // (The scanner counts flow levels only and runs ahead of the budget's count of all
+            // levels, so in a flow list under a mapping it refuses the bracket after the first
+            // one too deep.)
+            flow_nesting_limit: depth,
+            // The budgets below follow the node count, so that raising it is enough for a large
+            // file: a node is at most two events (a collection's start and end), an anchor names
+            // a node, and the scalars are no longer than the file (aliases replay at most as many
+            // events as there are nodes, below).
+            max_events: limits.max_yaml_nodes.saturating_mul(2).saturating_add(16).max(1_000_000),
+            max_recorded_anchor_events: limits.max_yaml_nodes.max(1_000_000),
+            max_total_scalar_bytes: limits.max_spec_bytes.max(64 << 20),
+            // serde-saphyr also refuses more than ten aliases per anchor (from 100 aliases on):
+            // sixty gyroscopes sharing one `&cage` are a layout, not a bomb, and the replayed
+            // events are bounded by the node count below.
+            enforce_alias_anchor_ratio: false,
             max_aliases: limits.max_yaml_aliases,
             // Each anchor names a node: bounded by the node count, so that one limit governs both.
             max_anchors: limits.max_yaml_nodes,
@@ -321,7 +343,7 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
         },
         alias_limits: serde_saphyr::alias_limits! {
             max_total_replayed_events: limits.max_yaml_nodes,
-            max_replay_stack_depth: limits.max_yaml_depth,
+            max_replay_stack_depth: depth,
         },
         with_snippet: false,
         strict_booleans: true,
@@ -354,7 +376,7 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
             };
             let limits_text = format!(
                 "limits: {} nodes, nesting depth {}, {} aliases, one document",
-                limits.max_yaml_nodes, limits.max_yaml_depth, limits.max_yaml_aliases
+                limits.max_yaml_nodes, depth, limits.max_yaml_aliases
             );
             let (reason, help, kind) = if reason.contains("Documents") {
                 (
@@ -363,24 +385,32 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
                     Kind::Input,
                 )
             } else if reason.contains("Depth") || reason.contains("recursion limit exceeded") {
-                // The YAML scanner stops flow nesting (`[[[...`) at its own ceiling, some 256 levels,
-                // before the budget sees the events: the same limit to the reader.
+                // The YAML scanner stops flow nesting (`[[[...`) at `flow_nesting_limit`, before the
+                // budget sees the events: the same limit to the reader.
+                let raise = if depth < MAX_YAML_DEPTH_CEILING {
+                    "raise it with `--max-yaml-depth N` if the file is genuine".to_string()
+                } else {
+                    format!("{MAX_YAML_DEPTH_CEILING} levels is the most the reader takes")
+                };
                 (
-                    format!("the YAML is nested deeper than {} levels (max_yaml_depth)", limits.max_yaml_depth),
-                    Some(format!(
-                        "a layout needs only a few levels; {limits_text}; raise it with `--max-yaml-depth N` if the file is genuine"
-                    )),
+                    format!("the YAML is nested deeper than {depth} levels (max_yaml_depth)"),
+                    Some(format!("a layout needs only a few levels; {limits_text}; {raise}")),
                     Kind::Limit,
                 )
             } else if reason.contains("alias replay limit") || reason.contains("Aliases") || reason.contains("Anchors")
             {
-                let which = if reason.contains("alias replay limit") || reason.contains("Anchors") {
-                    "raise `--max-yaml-nodes N` (expanded aliases count as nodes)"
+                let message = if reason.contains("Aliases") {
+                    format!("the YAML uses more than {} aliases (max_yaml_aliases)", limits.max_yaml_aliases)
                 } else {
+                    "alias expansion is too large (a \"billion laughs\" alias bomb?)".to_string()
+                };
+                let which = if reason.contains("Aliases") {
                     "raise `--max-yaml-aliases N`"
+                } else {
+                    "raise `--max-yaml-nodes N` (expanded aliases count as nodes)"
                 };
                 (
-                    "alias expansion is too large (a \"billion laughs\" alias bomb?)".to_string(),
+                    message,
                     Some(format!(
                         "aliases are allowed but their expansion is bounded; {limits_text}; if the file is genuine, {which}"
                     )),

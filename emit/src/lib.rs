@@ -94,7 +94,7 @@ impl ConstantsError {
             self.key.loc,
             &self.key.path,
             format!(
-                "the emitted code's parameter-only constants (Model::new) would have {} terms, over the limit of {} (max_constant_terms); the largest energy is body `{}`'s, {} terms",
+                "the emitted code's parameter-only constants (Model::new) would have {} terms, over the limit of {} (max_constant_terms); the largest energy is body `{}`'s, {} terms (its mass, COM, inertia and position, with its mount's, enter it)",
                 self.terms, self.limit, self.body, self.body_terms
             ),
         )
@@ -403,8 +403,9 @@ fn param_assign(m: &SpecModel, poly: &Poly, target: TokenStream) -> TokenStream 
     }
     let mut it = terms.into_iter();
     let (neg, first) = it.next().unwrap_or((false, quote! { 0.0 }));
+    // `-a * b` is `(-a) * b`, the same double as `-(a * b)` (negation is exact).
     let start = if neg {
-        quote! { -(#first) }
+        quote! { -#first }
     } else {
         first
     };
@@ -510,6 +511,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
         (
             quote! { #[derive(Clone, Copy, Debug)] },
             quote! {
+                #[allow(clippy::pedantic, clippy::nursery)]
                 impl PartialEq for Params {
                     #[allow(non_snake_case)]
                     fn eq(&self, other: &Self) -> bool {
@@ -651,10 +653,11 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
 
         #params_doc
         #params_derive
-        #[allow(non_snake_case)]
+        #[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
         pub struct Params { #(#fields)* }
         #params_eq
 
+        #[allow(clippy::pedantic, clippy::nursery)]
         impl Default for Params {
             /// The values given in the spec.
             fn default() -> Self { Params { #(#defaults)* } }
@@ -678,6 +681,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
 
         #model_doc
         #[derive(Clone, Copy, Debug, PartialEq)]
+        #[allow(clippy::pedantic, clippy::nursery)]
         pub struct Model {
             params: Params,
             k: [f64; #nk_lit],
@@ -786,6 +790,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             }
         }
 
+        #[allow(clippy::pedantic, clippy::nursery)]
         impl Default for Model {
             /// The model at the spec's parameter values.
             fn default() -> Self { Model::new(Params::default()) }
@@ -873,33 +878,53 @@ fn module_name(stem: &str) -> Result<String, String> {
 /// The command that refreshes `generated/`.
 pub const REFRESH_COMMAND: &str = "cargo run --release -p gyrodyn -- emit --all";
 
+/// Why [`generated_sources`] wrote nothing: the message (rendered like the CLI's, with the
+/// source line) and its class, for an exit code.
+#[derive(Clone, Debug)]
+pub struct SourcesError {
+    /// The complete message.
+    pub message: String,
+    /// Unreadable file, invalid input or a limit.
+    pub kind: gyrodyn_deriver::diag::Kind,
+}
+
 /// Every file of the `generated/` crate's `src/` (each spec derived and emitted within `limits`): `lib.rs` and one module per
 /// spec in `specs_dir`, as `(file name, contents)` sorted by name.
-pub fn generated_sources(specs_dir: &std::path::Path, limits: &Limits) -> Result<Vec<(String, String)>, String> {
+pub fn generated_sources(specs_dir: &std::path::Path, limits: &Limits) -> Result<Vec<(String, String)>, SourcesError> {
+    use gyrodyn_deriver::diag::{Kind, SpecError};
+    let input = |message: String| SourcesError { message, kind: Kind::Input };
     let mut specs: Vec<std::path::PathBuf> = std::fs::read_dir(specs_dir)
-        .map_err(|e| format!("cannot read {}: {e}", specs_dir.display()))?
+        .map_err(|e| SourcesError { message: format!("cannot read {}: {e}", specs_dir.display()), kind: Kind::Io })?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
         .collect();
     specs.sort();
     if specs.is_empty() {
-        return Err(format!(
+        return Err(input(format!(
             "error: {} holds no `*.yaml` spec: nothing to generate (an empty lib.rs would replace the crate's)",
             specs_dir.display()
-        ));
+        )));
     }
     let mut files = Vec::new();
     let mut mods: Vec<(String, String)> = Vec::new();
     for spec in &specs {
         let stem = spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        let module = module_name(&stem).map_err(|why| format!("error: {}: {why}", spec.display()))?;
+        let module = module_name(&stem).map_err(|why| input(format!("error: {}: {why}", spec.display())))?;
         if let Some((_, other)) = mods.iter().find(|(m, _)| *m == module) {
-            return Err(format!(
+            return Err(input(format!(
                 "error: {} and {other} would both be module `{module}` ({module}.rs) of the generated crate: rename one",
                 spec.display()
-            ));
+            )));
         }
-        let out = gyrodyn_deriver::derive_file(spec, limits).map_err(|e| format!("{e}"))?;
+        // A refusal reads as the CLI's: with the source line, its class kept for the exit code.
+        let refused = |e: SpecError| SourcesError {
+            message: e.render(&std::fs::read_to_string(spec).unwrap_or_default()),
+            kind: e.kind(),
+        };
+        let out = gyrodyn_deriver::derive_file(spec, limits).map_err(|e| match e {
+            gyrodyn_deriver::Error::Spec(e) => refused(e),
+            other => input(format!("error: {}: {other}", spec.display())),
+        })?;
         let rel = format!("specs/{}", spec.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
         let preamble = format!(
             "@generated by `gyrodyn emit --all` from {rel}; do not edit by hand.\nRefresh every generated file with: {REFRESH_COMMAND}"
@@ -912,12 +937,8 @@ pub fn generated_sources(specs_dir: &std::path::Path, limits: &Limits) -> Result
         );
         let opts = Options { math: Math::CfgStd, track_path: None, max_constant_terms: limits.max_constant_terms };
         let text = emit_file(&out, &opts, &preamble, &doc).map_err(|e| match e {
-            FileError::Constants(c) => {
-                let src = std::fs::read_to_string(spec).unwrap_or_default();
-                let file = spec.display().to_string();
-                gyrodyn_deriver::diag::SpecError::single(c.diagnostic(&file)).render(&src)
-            }
-            FileError::Internal(m) => format!("error: {}: internal error: {m}", spec.display()),
+            FileError::Constants(c) => refused(SpecError::single(c.diagnostic(&spec.display().to_string()))),
+            FileError::Internal(m) => input(format!("error: {}: internal error: {m}", spec.display())),
         })?;
         files.push((format!("{module}.rs"), text));
         mods.push((module, rel));
@@ -1029,7 +1050,7 @@ impl syn::parse::Parse for MacroArgs {
             }
             seen.push(name.clone());
             if name == "math" {
-                math = parse_math(input)?;
+                math = parse_math(input, &key)?;
                 continue;
             }
             let Some(field) = limit_field(&mut limits, &name) else {
@@ -1038,7 +1059,7 @@ impl syn::parse::Parse for MacroArgs {
             input.parse::<syn::Token![=]>().map_err(|e| {
                 syn::Error::new(e.span(), format!("expected `=` and a whole number after `{key}`: `{key} = 100`"))
             })?;
-            let whole = format!("`{key}` takes a whole number of at least 1, written without a suffix: `{key} = 100`");
+            let whole = format!("`{key}` takes a whole number, written without a suffix: `{key} = 100`");
             let value: syn::LitInt = input.parse().map_err(|e| syn::Error::new(e.span(), &whole))?;
             if !value.suffix().is_empty() || value.base10_digits().starts_with('-') {
                 return Err(syn::Error::new(value.span(), &whole));
@@ -1049,8 +1070,19 @@ impl syn::parse::Parse for MacroArgs {
                     format!("`{key} = {value}` is beyond this machine's usize ({})", usize::MAX),
                 )
             })?;
-            if n == 0 {
-                return Err(syn::Error::new(value.span(), whole));
+            let ceiling = match name.as_str() {
+                "max_yaml_depth" => Some((
+                    gyrodyn_deriver::yaml::MAX_YAML_DEPTH_CEILING,
+                    "deeper YAML would overflow the reader's stack",
+                )),
+                "max_expression_chars" => Some((
+                    gyrodyn_deriver::expr::MAX_EXPR_CHARS_CEILING,
+                    "give part of a longer expression a parameter of its own",
+                )),
+                _ => None,
+            };
+            if let Some((ceiling, why)) = ceiling.filter(|(c, _)| n > *c) {
+                return Err(syn::Error::new(value.span(), format!("`{key}` is at most {ceiling} ({why})")));
             }
             *field = n;
         }
@@ -1059,11 +1091,13 @@ impl syn::parse::Parse for MacroArgs {
 }
 
 /// `= std` or `= libm`, after `derive!()`'s option `math`.
-fn parse_math(input: syn::parse::ParseStream) -> syn::Result<Math> {
+fn parse_math(input: syn::parse::ParseStream, key: &syn::Ident) -> syn::Result<Math> {
     let what =
         "`math` is `std` (the default) or `libm` (for #![no_std]; your crate then depends on `libm`): `math = libm`";
-    input.parse::<syn::Token![=]>().map_err(|e| syn::Error::new(e.span(), what))?;
-    let value: syn::Ident = input.parse().map_err(|e| syn::Error::new(e.span(), what))?;
+    // (At the end of the input syn's error would span the whole call: point at `math` then.)
+    let at = |e: syn::Error| syn::Error::new(if input.is_empty() { key.span() } else { e.span() }, what);
+    input.parse::<syn::Token![=]>().map_err(at)?;
+    let value: syn::Ident = input.parse().map_err(at)?;
     match value.to_string().as_str() {
         "std" => Ok(Math::Std),
         "libm" => Ok(Math::Libm),
@@ -1141,34 +1175,61 @@ fn doc_attrs(text: &str) -> TokenStream {
     quote! { #(#[doc = #lines])* }
 }
 
-/// User text (spec notes and descriptions) made plain text in a doc comment: `[` and `]`
-/// escaped so rustdoc does not read `[kg]` as an intra-doc link; `` ` ``, `<`, `>` and `~`
-/// escaped, and each line's leading spaces dropped, so that no fenced or indented code block
-/// (which `cargo test` would compile and run as a doctest), no inline code and no HTML tag
-/// (which `-D warnings` rustdoc refuses) can come from a note. A web address (`http://` or
-/// `https://` up to the next space) becomes an autolink `<...>`, which rustdoc's `bare_urls`
-/// lint asks for.
+/// User text (spec notes and descriptions) made plain text in a doc comment, so that rustdoc
+/// shows it as written and nothing in it is compiled: a fenced or indented code block, or one
+/// inside a list item, would be a doctest `cargo test` compiles and runs; an HTML tag or a bare
+/// URL fails `-D warnings` rustdoc. So:
+/// - control characters (a lone carriage return, a tab) become spaces, and each line's leading
+///   spaces are dropped (no indented block);
+/// - a line's first character is escaped if it could open a block (`#`, `-`, `+`, `*`, `=`, `|`,
+///   and the `.` or `)` after leading digits: a heading, list, rule or table);
+/// - `` ` ``, `~`, `[`, `]`, `<`, `>`, `\`, `*`, `&` and `|` are escaped everywhere, `_` where it
+///   could emphasise (not inside a word such as `m_H`);
+/// - a web address (`http://` or `https://` up to the next space) becomes an autolink `<...>`.
+///
+/// rustdoc's typographic punctuation still applies (`--` may show as a dash, quotes as curly).
 fn doc_text(text: &str) -> String {
+    let text: String = text.chars().map(|c| if c.is_control() && c != '\n' { ' ' } else { c }).collect();
     let mut out = String::with_capacity(text.len());
     for (i, line) in text.lines().enumerate() {
         if i > 0 {
             out.push('\n');
         }
-        let mut rest = line.trim_start();
-        while !rest.is_empty() {
+        let line = line.trim_start();
+        let digits = line.len() - line.trim_start_matches(|c: char| c.is_ascii_digit()).len();
+        // The character that would open a block: the first, or the list marker after digits.
+        let opener = match line.as_bytes().get(digits) {
+            // (An ordered list's marker is followed by a space or ends the line: `1.5 kg` is text.)
+            Some(b'.' | b')') if digits > 0 && matches!(line.as_bytes().get(digits + 1), None | Some(b' ')) => {
+                Some(digits)
+            }
+            Some(b'#' | b'-' | b'+' | b'*' | b'=' | b'|') if digits == 0 => Some(0),
+            _ => None,
+        };
+        let mut prev: Option<char> = None;
+        let mut at = 0;
+        while at < line.len() {
+            let rest = &line[at..];
             if let Some(n) = url_len(rest) {
                 out.push('<');
                 out.push_str(&rest[..n]);
                 out.push('>');
-                rest = &rest[n..];
+                at += n;
+                prev = rest[..n].chars().last();
                 continue;
             }
             let Some(ch) = rest.chars().next() else { break };
-            if matches!(ch, '[' | ']' | '`' | '<' | '>' | '~' | '\\') {
+            let next = rest[ch.len_utf8()..].chars().next();
+            let intraword = prev.is_some_and(char::is_alphanumeric) && next.is_some_and(char::is_alphanumeric);
+            let escape = opener == Some(at)
+                || matches!(ch, '[' | ']' | '`' | '<' | '>' | '~' | '\\' | '*' | '&' | '|')
+                || (ch == '_' && !intraword);
+            if escape {
                 out.push('\\');
             }
             out.push(ch);
-            rest = &rest[ch.len_utf8()..];
+            prev = Some(ch);
+            at += ch.len_utf8();
         }
     }
     out
@@ -1176,7 +1237,8 @@ fn doc_text(text: &str) -> String {
 
 /// The length of the web address `text` starts with, if it starts with one: `http://` or
 /// `https://` and at least one character, up to a space or a character an autolink cannot
-/// hold (`<`, `>`, `` ` ``, `"`), without trailing punctuation (`.`, `,`, `;`, `:`, `!`, `?`, `'`)
+/// hold (`<`, `>`, `` ` ``, `"`), without trailing punctuation (`.`, `,`, `;`, `:`, `!`, `?`, `'`,
+/// and the `*` or `_` of emphasis around it)
 /// or an unbalanced closing `)`/`]`.
 fn url_len(text: &str) -> Option<usize> {
     let scheme = ["https://", "http://"].into_iter().find(|s| text.starts_with(s))?;
@@ -1185,7 +1247,7 @@ fn url_len(text: &str) -> Option<usize> {
         let url = &text[..n];
         let unbalanced = |open: char, close: char| url.matches(close).count() > url.matches(open).count();
         match url.chars().last() {
-            Some('.' | ',' | ';' | ':' | '!' | '?' | '\'') => n -= 1,
+            Some('.' | ',' | ';' | ':' | '!' | '?' | '\'' | '*' | '_') => n -= 1,
             Some(')') if unbalanced('(', ')') => n -= 1,
             Some(']') if unbalanced('[', ']') => n -= 1,
             _ => break,
@@ -1211,5 +1273,25 @@ mod tests {
         assert_eq!(url_len("http://"), None);
         assert_eq!(url_len("ftp://a"), None);
         assert_eq!(doc_text("é https://a.b/é"), "é <https://a.b/é>");
+        // Emphasis around an address stays outside it.
+        assert_eq!(doc_text("**bold https://a.b/c**"), "\\*\\*bold <https://a.b/c>\\*\\*");
+        assert_eq!(doc_text("_it https://a.b/c_"), "\\_it <https://a.b/c>\\_");
+    }
+
+    /// Anything that opens a block at a line's start is escaped (a list item indented five
+    /// spaces holds a code block: a doctest), so is inline emphasis, an entity and a table pipe;
+    /// an underscore inside a name is left alone, and control characters become spaces.
+    #[test]
+    fn notes_open_no_block_and_no_emphasis() {
+        assert_eq!(doc_text("a\n-     panic!()"), "a\n\\-     panic!()");
+        assert_eq!(doc_text("+ x\n* y\n12. z\n3) w"), "\\+ x\n\\* y\n12\\. z\n3\\) w");
+        assert_eq!(doc_text("Mass\n---\n==="), "Mass\n\\---\n\\===");
+        assert_eq!(doc_text("# h"), "\\# h");
+        assert_eq!(doc_text("| a | b |"), "\\| a \\| b \\|");
+        assert_eq!(doc_text("*e* _e_ m_H x_1 &amp; 2*r"), "\\*e\\* \\_e\\_ m_H x_1 \\&amp; 2\\*r");
+        assert_eq!(doc_text("cr a\rb\tc\u{1}d"), "cr a b c d");
+        // Digits not followed by a marker, and markers not at the start, stay as they are.
+        assert_eq!(doc_text("2024 - 2025 #3"), "2024 - 2025 #3");
+        assert_eq!(doc_text("1.5 kg"), "1.5 kg");
     }
 }

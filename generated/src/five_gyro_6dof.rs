@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `five_gyro_6dof` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case)]
+#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `g` (m s^-2)
     pub g: f64,
@@ -95,6 +95,7 @@ pub struct Params {
     /// `z_S` (m, estimate): height of the side units
     pub z_S: f64,
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -193,6 +194,7 @@ pub const NOMINAL_RATES: [Option<f64>; DOF] = [
 ];
 /// The `five_gyro_6dof` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 85],
@@ -291,7 +293,7 @@ impl Model {
     pub fn new(params: Params) -> Self {
         let p = &params;
         let mut k = [0.0f64; 85];
-        k[0] = -(p.m_H * p.z_H) - p.m_G * p.z_C - 2.0 * p.m_G * p.z_FB
+        k[0] = -p.m_H * p.z_H - p.m_G * p.z_C - 2.0 * p.m_G * p.z_FB
             - 2.0 * p.m_G * p.z_S - p.m_W * p.z_C - 2.0 * p.m_W * p.z_FB
             - 2.0 * p.m_W * p.z_S;
         k[1] = p.m_H * p.z_H + p.m_G * p.z_C + 2.0 * p.m_G * p.z_FB + 2.0 * p.m_G * p.z_S
@@ -299,26 +301,26 @@ impl Model {
         k[2] = 2.0 * p.m_H * p.z_H + 2.0 * p.m_G * p.z_C + 4.0 * p.m_G * p.z_FB
             + 4.0 * p.m_G * p.z_S + 2.0 * p.m_W * p.z_C + 4.0 * p.m_W * p.z_FB
             + 4.0 * p.m_W * p.z_S;
-        k[3] = -(p.m_H * p.x_H) - p.m_G * p.x_F + p.m_G * p.x_B - p.m_W * p.x_F
+        k[3] = -p.m_H * p.x_H - p.m_G * p.x_F + p.m_G * p.x_B - p.m_W * p.x_F
             + p.m_W * p.x_B;
-        k[4] = -(2.0 * p.m_H * p.z_H) - 2.0 * p.m_G * p.z_C - 4.0 * p.m_G * p.z_FB
+        k[4] = -2.0 * p.m_H * p.z_H - 2.0 * p.m_G * p.z_C - 4.0 * p.m_G * p.z_FB
             - 4.0 * p.m_G * p.z_S - 2.0 * p.m_W * p.z_C - 4.0 * p.m_W * p.z_FB
             - 4.0 * p.m_W * p.z_S;
         k[5] = 2.0 * p.m_H * p.x_H + 2.0 * p.m_G * p.x_F - 2.0 * p.m_G * p.x_B
             + 2.0 * p.m_W * p.x_F - 2.0 * p.m_W * p.x_B;
         k[6] = p.m_H + 5.0 * p.m_G + 5.0 * p.m_W;
         k[7] = p.b_x;
-        k[8] = -(2.0 * p.m_H * p.x_H) - 2.0 * p.m_G * p.x_F + 2.0 * p.m_G * p.x_B
+        k[8] = -2.0 * p.m_H * p.x_H - 2.0 * p.m_G * p.x_F + 2.0 * p.m_G * p.x_B
             - 2.0 * p.m_W * p.x_F + 2.0 * p.m_W * p.x_B;
         k[9] = p.m_H * p.x_H + p.m_G * p.x_F - p.m_G * p.x_B + p.m_W * p.x_F
             - p.m_W * p.x_B;
         k[10] = p.b_y;
         k[11] = p.g * p.m_H + 5.0 * p.g * p.m_G + 5.0 * p.g * p.m_W;
         k[12] = p.b_z;
-        k[13] = -(p.I_Hxx) + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
+        k[13] = -p.I_Hxx + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
             - 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz - 4.0 * p.m_W * p.y_S * p.y_S
             - 4.0 * p.I_Wxx - p.I_Wzz;
-        k[14] = -(2.0 * p.m_H * p.z_H * p.z_H) - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
+        k[14] = -2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
             - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
             + 4.0 * p.m_G * p.y_S * p.y_S - 4.0 * p.m_G * p.z_S * p.z_S - 10.0 * p.I_Gyy
             + 10.0 * p.I_Gzz - 2.0 * p.m_W * p.z_C * p.z_C
@@ -327,19 +329,19 @@ impl Model {
         k[15] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
         k[16] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
         k[17] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[18] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[19] = -(4.0 * p.I_Gyy) + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[20] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[21] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[22] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[23] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[24] = -(p.I_Gxx) + p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[25] = -(p.m_H * p.x_H * p.z_H) - p.m_G * p.x_F * p.z_FB
-            + p.m_G * p.x_B * p.z_FB - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
-        k[26] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[27] = -(p.I_Wzz);
+        k[18] = -4.0 * p.I_Gyy + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[19] = -4.0 * p.I_Gyy + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
+        k[20] = -2.0 * p.I_Gyy + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[21] = -2.0 * p.I_Gyy + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
+        k[22] = -2.0 * p.I_Gxx + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[23] = -p.I_Gxx + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[24] = -p.I_Gxx + p.I_Gyy - p.I_Gzz - p.I_Wzz;
+        k[25] = -p.m_H * p.x_H * p.z_H - p.m_G * p.x_F * p.z_FB + p.m_G * p.x_B * p.z_FB
+            - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
+        k[26] = -p.I_Gxx + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[27] = -p.I_Wzz;
         k[28] = p.I_Wzz;
-        k[29] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
+        k[29] = -p.I_Gxx + p.I_Gyy + p.I_Gzz + p.I_Wzz;
         k[30] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
             + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
         k[31] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
@@ -354,11 +356,11 @@ impl Model {
         k[35] = p.I_Gyy - p.I_Gzz - p.I_Wxx + p.I_Wzz;
         k[36] = p.b_psi;
         k[37] = 1.0;
-        k[38] = -(4.0 * p.I_Gxx) + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[39] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.m_G * p.x_F * p.z_FB
+        k[38] = -4.0 * p.I_Gxx + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
+        k[39] = -4.0 * p.m_H * p.x_H * p.z_H - 4.0 * p.m_G * p.x_F * p.z_FB
             + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
             + 4.0 * p.m_W * p.x_B * p.z_FB;
-        k[40] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
+        k[40] = -2.0 * p.m_H * p.x_H * p.x_H + 2.0 * p.m_H * p.z_H * p.z_H
             + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz + 2.0 * p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.x_F * p.x_F - 2.0 * p.m_G * p.x_B * p.x_B
             + 4.0 * p.m_G * p.z_FB * p.z_FB + 4.0 * p.m_G * p.z_S * p.z_S
@@ -366,7 +368,7 @@ impl Model {
             - 2.0 * p.m_W * p.x_F * p.x_F - 2.0 * p.m_W * p.x_B * p.x_B
             + 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx
             - 6.0 * p.I_Wzz;
-        k[41] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.m_G * p.x_F * p.z_FB
+        k[41] = -2.0 * p.m_H * p.x_H * p.z_H - 2.0 * p.m_G * p.x_F * p.z_FB
             + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
             + 2.0 * p.m_W * p.x_B * p.z_FB;
         k[42] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
@@ -380,17 +382,17 @@ impl Model {
         k[45] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
             - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
             - 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[46] = -(p.m_H * p.z_H * p.z_H) - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
+        k[46] = -p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
             - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
             - p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.z_FB * p.z_FB
             + 2.0 * p.m_W * p.y_S * p.y_S - 2.0 * p.m_W * p.z_S * p.z_S - p.I_Wxx
             + p.I_Wzz;
-        k[47] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[48] = -(p.I_Gyy) + p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[49] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[50] = -(p.I_Gxx) - p.I_Wxx;
-        k[51] = -(p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.m_G * p.z_C * p.z_C
+        k[47] = -p.I_Gyy + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[48] = -p.I_Gyy + p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[49] = -p.I_Gxx - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[50] = -p.I_Gxx - p.I_Wxx;
+        k[51] = -p.m_H * p.z_H * p.z_H - p.I_Hxx - p.m_G * p.z_C * p.z_C
             - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
             - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - p.m_W * p.z_C * p.z_C
             - 2.0 * p.m_W * p.z_FB * p.z_FB - 2.0 * p.m_W * p.y_S * p.y_S
@@ -399,7 +401,7 @@ impl Model {
             + p.m_G * p.x_B * p.x_B + 2.0 * p.m_G * p.y_S * p.y_S + 5.0 * p.I_Gzz
             + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.y_S * p.y_S
             + 2.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[53] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
+        k[53] = -p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
             + p.m_G * p.z_C * p.z_C - p.m_G * p.x_F * p.x_F - p.m_G * p.x_B * p.x_B
             + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx
             - 5.0 * p.I_Gzz + p.m_W * p.z_C * p.z_C - p.m_W * p.x_F * p.x_F
@@ -419,11 +421,11 @@ impl Model {
             + p.m_W * p.x_B * p.x_B - 2.0 * p.m_W * p.z_FB * p.z_FB
             - 2.0 * p.m_W * p.z_S * p.z_S - 3.0 * p.I_Wxx + 3.0 * p.I_Wzz;
         k[58] = p.b_theta;
-        k[59] = -(p.g * p.m_H * p.z_H) - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
+        k[59] = -p.g * p.m_H * p.z_H - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
             - 2.0 * p.g * p.m_G * p.z_S - p.g * p.m_W * p.z_C
             - 2.0 * p.g * p.m_W * p.z_FB - 2.0 * p.g * p.m_W * p.z_S;
         k[60] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[61] = -(p.g * p.m_H * p.x_H) - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
+        k[61] = -p.g * p.m_H * p.x_H - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
             - p.g * p.m_W * p.x_F + p.g * p.m_W * p.x_B;
         k[62] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
             + p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
@@ -431,7 +433,7 @@ impl Model {
             + p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B
             + 2.0 * p.m_W * p.z_FB * p.z_FB + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx
             + 2.0 * p.I_Wzz;
-        k[63] = -(2.0 * p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.I_Hyy + p.I_Hzz
+        k[63] = -2.0 * p.m_H * p.z_H * p.z_H - p.I_Hxx - p.I_Hyy + p.I_Hzz
             - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
             - 4.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
             - 2.0 * p.m_W * p.z_C * p.z_C - 4.0 * p.m_W * p.z_FB * p.z_FB
@@ -443,34 +445,34 @@ impl Model {
             + 2.0 * p.m_W * p.z_FB * p.z_FB + 2.0 * p.m_W * p.y_S * p.y_S
             + 2.0 * p.m_W * p.z_S * p.z_S + 5.0 * p.I_Wxx;
         k[66] = p.b_phi;
-        k[67] = -(p.I_Gxx) - p.I_Gyy + p.I_Gzz - p.I_Wzz;
+        k[67] = -p.I_Gxx - p.I_Gyy + p.I_Gzz - p.I_Wzz;
         k[68] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.x_F * p.x_F
             + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.y_S * p.y_S + 2.5 * p.I_Gzz
             + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
             + p.m_W * p.y_S * p.y_S + p.I_Wxx + 1.5 * p.I_Wzz;
-        k[69] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
+        k[69] = -0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz + 0.5 * p.m_G * p.z_C * p.z_C
             - 0.5 * p.m_G * p.x_F * p.x_F - 0.5 * p.m_G * p.x_B * p.x_B
             + p.m_G * p.z_FB * p.z_FB + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gxx
             - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C - 0.5 * p.m_W * p.x_F * p.x_F
             - 0.5 * p.m_W * p.x_B * p.x_B + p.m_W * p.z_FB * p.z_FB
             + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx - 1.5 * p.I_Wzz;
-        k[70] = -(0.5 * p.m_H * p.z_H * p.z_H) - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
+        k[70] = -0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
             - 0.5 * p.m_G * p.z_C * p.z_C - p.m_G * p.z_FB * p.z_FB
             + p.m_G * p.y_S * p.y_S - p.m_G * p.z_S * p.z_S - 2.5 * p.I_Gyy
             + 2.5 * p.I_Gzz - 0.5 * p.m_W * p.z_C * p.z_C - p.m_W * p.z_FB * p.z_FB
             + p.m_W * p.y_S * p.y_S - p.m_W * p.z_S * p.z_S - 0.5 * p.I_Wxx
             + 0.5 * p.I_Wzz;
         k[71] = 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[72] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[73] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
+        k[72] = -0.5 * p.I_Gyy + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[73] = -0.5 * p.I_Gyy + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
         k[74] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz
             + 0.5 * p.m_G * p.z_C * p.z_C + p.m_G * p.z_FB * p.z_FB
             - p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy
             - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
             - p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 0.5 * p.I_Wxx
             - 0.5 * p.I_Wzz;
-        k[75] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[75] = -0.5 * p.I_Gxx + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[76] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
         k[77] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[78] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
@@ -1744,6 +1746,7 @@ impl Model {
         k[11] * q_z + c_theta * c_phi * k[84] + s_theta * k[61]
     }
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

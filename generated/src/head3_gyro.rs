@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `head3_gyro` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case)]
+#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `g` (m s^-2)
     pub g: f64,
@@ -91,6 +91,7 @@ pub struct Params {
     /// `b_alpha` (N m s/rad)
     pub b_alpha: f64,
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -148,6 +149,7 @@ pub const NOMINAL_RATES: [Option<f64>; DOF] = [
 ];
 /// The `head3_gyro` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 81],
@@ -243,12 +245,11 @@ impl Model {
         let p = &params;
         let mut k = [0.0f64; 81];
         k[0] = p.b_psi;
-        k[1] = -(2.0 * p.m_H * p.x_H * p.x_H) + 2.0 * p.m_H * p.z_H * p.z_H
-            + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz - 2.0 * p.x_G * p.x_G * p.m_G
-            - 2.0 * p.x_G * p.x_G * p.m_W + 2.0 * p.z_G * p.z_G * p.m_G
-            + 2.0 * p.z_G * p.z_G * p.m_W + 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx
-            - 2.0 * p.I_Gzz + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx
-            - 2.0 * p.I_Wzz;
+        k[1] = -2.0 * p.m_H * p.x_H * p.x_H + 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hxx
+            - 2.0 * p.I_Hzz - 2.0 * p.x_G * p.x_G * p.m_G - 2.0 * p.x_G * p.x_G * p.m_W
+            + 2.0 * p.z_G * p.z_G * p.m_G + 2.0 * p.z_G * p.z_G * p.m_W
+            + 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx - 2.0 * p.I_Gzz
+            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
         k[2] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
             + 2.0 * p.I_Hzz + 2.0 * p.y_G * p.y_G * p.m_G + 2.0 * p.y_G * p.y_G * p.m_W
             - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W
@@ -257,97 +258,97 @@ impl Model {
         k[3] = 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx - 2.0 * p.I_Gzz
             + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
         k[4] = 4.0 * p.z_G * p.c_G * p.m_G - 4.0 * p.z_G * p.c_W * p.m_W;
-        k[5] = -(4.0 * p.z_G * p.c_G * p.m_G) + 4.0 * p.z_G * p.c_W * p.m_W;
-        k[6] = -(4.0 * p.y_G * p.c_G * p.m_G) + 4.0 * p.y_G * p.c_W * p.m_W;
-        k[7] = -(4.0 * p.c_G * p.c_G * p.m_G) - 4.0 * p.I_Gxx + 4.0 * p.I_Gzz
+        k[5] = -4.0 * p.z_G * p.c_G * p.m_G + 4.0 * p.z_G * p.c_W * p.m_W;
+        k[6] = -4.0 * p.y_G * p.c_G * p.m_G + 4.0 * p.y_G * p.c_W * p.m_W;
+        k[7] = -4.0 * p.c_G * p.c_G * p.m_G - 4.0 * p.I_Gxx + 4.0 * p.I_Gzz
             - 4.0 * p.c_W * p.c_W * p.m_W - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
         k[8] = 4.0 * p.x_G * p.c_G * p.m_G - 4.0 * p.x_G * p.c_W * p.m_W;
         k[9] = 4.0 * p.m_H * p.y_H * p.z_H + 4.0 * p.y_G * p.z_G * p.m_G
             + 4.0 * p.y_G * p.z_G * p.m_W;
         k[10] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.x_G * p.z_G * p.m_G
             + 2.0 * p.x_G * p.z_G * p.m_W;
-        k[11] = -(4.0 * p.m_H * p.x_H * p.z_H) - 4.0 * p.x_G * p.z_G * p.m_G
+        k[11] = -4.0 * p.m_H * p.x_H * p.z_H - 4.0 * p.x_G * p.z_G * p.m_G
             - 4.0 * p.x_G * p.z_G * p.m_W;
-        k[12] = -(2.0 * p.z_G * p.c_G * p.m_G) + 2.0 * p.z_G * p.c_W * p.m_W;
-        k[13] = -(2.0 * p.x_G * p.c_G * p.m_G) + 2.0 * p.x_G * p.c_W * p.m_W;
+        k[12] = -2.0 * p.z_G * p.c_G * p.m_G + 2.0 * p.z_G * p.c_W * p.m_W;
+        k[13] = -2.0 * p.x_G * p.c_G * p.m_G + 2.0 * p.x_G * p.c_W * p.m_W;
         k[14] = 2.0 * p.m_H * p.x_H * p.y_H + 2.0 * p.x_G * p.y_G * p.m_G
             + 2.0 * p.x_G * p.y_G * p.m_W;
-        k[15] = -(4.0 * p.m_H * p.x_H * p.y_H) - 4.0 * p.x_G * p.y_G * p.m_G
+        k[15] = -4.0 * p.m_H * p.x_H * p.y_H - 4.0 * p.x_G * p.y_G * p.m_G
             - 4.0 * p.x_G * p.y_G * p.m_W;
         k[16] = 4.0 * p.y_G * p.c_G * p.m_G - 4.0 * p.y_G * p.c_W * p.m_W;
-        k[17] = -(2.0 * p.y_G * p.c_G * p.m_G) + 2.0 * p.y_G * p.c_W * p.m_W;
-        k[18] = -(2.0 * p.m_H * p.y_H * p.z_H) - 2.0 * p.y_G * p.z_G * p.m_G
+        k[17] = -2.0 * p.y_G * p.c_G * p.m_G + 2.0 * p.y_G * p.c_W * p.m_W;
+        k[18] = -2.0 * p.m_H * p.y_H * p.z_H - 2.0 * p.y_G * p.z_G * p.m_G
             - 2.0 * p.y_G * p.z_G * p.m_W;
         k[19] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
             + 2.0 * p.y_G * p.z_G * p.m_W;
-        k[20] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G
+        k[20] = -4.0 * p.m_H * p.y_H * p.z_H - 4.0 * p.y_G * p.z_G * p.m_G
             - 4.0 * p.y_G * p.z_G * p.m_W;
-        k[21] = -(2.0 * p.m_H * p.x_H * p.z_H) - 2.0 * p.x_G * p.z_G * p.m_G
+        k[21] = -2.0 * p.m_H * p.x_H * p.z_H - 2.0 * p.x_G * p.z_G * p.m_G
             - 2.0 * p.x_G * p.z_G * p.m_W;
-        k[22] = -(2.0 * p.c_G * p.c_G * p.m_G) - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
+        k[22] = -2.0 * p.c_G * p.c_G * p.m_G - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
             - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
         k[23] = 2.0 * p.z_G * p.c_G * p.m_G - 2.0 * p.z_G * p.c_W * p.m_W;
         k[24] = 2.0 * p.x_G * p.c_G * p.m_G - 2.0 * p.x_G * p.c_W * p.m_W;
         k[25] = 2.0 * p.y_G * p.c_G * p.m_G - 2.0 * p.y_G * p.c_W * p.m_W;
-        k[26] = -(2.0 * p.m_H * p.y_H * p.y_H) + 2.0 * p.m_H * p.z_H * p.z_H
+        k[26] = -2.0 * p.m_H * p.y_H * p.y_H + 2.0 * p.m_H * p.z_H * p.z_H
             + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz - 2.0 * p.y_G * p.y_G * p.m_G
             - 2.0 * p.y_G * p.y_G * p.m_W + 2.0 * p.z_G * p.z_G * p.m_G
             + 2.0 * p.z_G * p.z_G * p.m_W + 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gyy
             - 2.0 * p.I_Gzz + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx
             - 2.0 * p.I_Wzz;
-        k[27] = -(2.0 * p.m_H * p.y_H * p.y_H) - p.I_Hxx + p.I_Hyy - p.I_Hzz
+        k[27] = -2.0 * p.m_H * p.y_H * p.y_H - p.I_Hxx + p.I_Hyy - p.I_Hzz
             - 2.0 * p.y_G * p.y_G * p.m_G - 2.0 * p.y_G * p.y_G * p.m_W - p.I_Gxx
             + p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[28] = -(2.0 * p.c_G * p.c_G * p.m_G) - p.I_Gxx - p.I_Gyy + p.I_Gzz
+        k[28] = -2.0 * p.c_G * p.c_G * p.m_G - p.I_Gxx - p.I_Gyy + p.I_Gzz
             - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[29] = -(p.I_Wzz);
+        k[29] = -p.I_Wzz;
         k[30] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
-        k[31] = -(p.y_G * p.c_G * p.m_G) + p.y_G * p.c_W * p.m_W;
+        k[31] = -p.y_G * p.c_G * p.m_G + p.y_G * p.c_W * p.m_W;
         k[32] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
             + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
             - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gyy + p.I_Gzz
             - p.c_W * p.c_W * p.m_W - p.I_Wxx + p.I_Wzz;
         k[33] = p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz + p.c_W * p.c_W * p.m_W
             + p.I_Wxx - p.I_Wzz;
-        k[34] = -(p.m_H * p.x_H * p.z_H) - p.x_G * p.z_G * p.m_G - p.x_G * p.z_G * p.m_W;
-        k[35] = -(p.c_G * p.c_G * p.m_G) - p.I_Gxx + p.I_Gzz - p.c_W * p.c_W * p.m_W
+        k[34] = -p.m_H * p.x_H * p.z_H - p.x_G * p.z_G * p.m_G - p.x_G * p.z_G * p.m_W;
+        k[35] = -p.c_G * p.c_G * p.m_G - p.I_Gxx + p.I_Gzz - p.c_W * p.c_W * p.m_W
             - p.I_Wxx + p.I_Wzz;
         k[36] = p.z_G * p.c_G * p.m_G - p.z_G * p.c_W * p.m_W;
         k[37] = p.x_G * p.c_G * p.m_G - p.x_G * p.c_W * p.m_W;
         k[38] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W;
-        k[39] = -(p.I_Gxx) + p.I_Gyy + p.I_Gzz + p.I_Wzz;
+        k[39] = -p.I_Gxx + p.I_Gyy + p.I_Gzz + p.I_Wzz;
         k[40] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W;
-        k[41] = -(p.z_G * p.c_G * p.m_G) + p.z_G * p.c_W * p.m_W;
-        k[42] = -(p.x_G * p.c_G * p.m_G) + p.x_G * p.c_W * p.m_W;
-        k[43] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W;
+        k[41] = -p.z_G * p.c_G * p.m_G + p.z_G * p.c_W * p.m_W;
+        k[42] = -p.x_G * p.c_G * p.m_G + p.x_G * p.c_W * p.m_W;
+        k[43] = -p.m_H * p.x_H * p.y_H - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W;
         k[44] = p.y_G * p.c_G * p.m_G - p.y_G * p.c_W * p.m_W;
         k[45] = p.m_H * p.x_H * p.x_H + p.m_H * p.y_H * p.y_H + p.I_Hzz
             + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W + p.y_G * p.y_G * p.m_G
             + p.y_G * p.y_G * p.m_W + p.I_Gzz + p.I_Wzz;
-        k[46] = -(p.m_H * p.x_H * p.x_H) + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
+        k[46] = -p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
             - p.x_G * p.x_G * p.m_G - p.x_G * p.x_G * p.m_W + p.z_G * p.z_G * p.m_G
             + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz
             + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
-        k[47] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+        k[47] = -p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
             - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
             + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gyy - p.I_Gzz
             + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
-        k[48] = -(p.m_H * p.y_H * p.z_H) - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
-        k[49] = -(p.m_H * p.y_H * p.y_H) - p.m_H * p.z_H * p.z_H - p.I_Hxx
+        k[48] = -p.m_H * p.y_H * p.z_H - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
+        k[49] = -p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hxx
             - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
             - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gxx
             - p.c_W * p.c_W * p.m_W - p.I_Wxx;
         k[50] = p.c_G * p.c_G * p.m_G + p.I_Gyy + p.c_W * p.c_W * p.m_W + p.I_Wxx;
         k[51] = p.I_Wzz;
-        k[52] = -(p.g * p.m_H * p.z_H) - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
+        k[52] = -p.g * p.m_H * p.z_H - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
         k[53] = p.g * p.c_G * p.m_G - p.g * p.c_W * p.m_W;
-        k[54] = -(p.g * p.m_H * p.y_H) - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
-        k[55] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W;
+        k[54] = -p.g * p.m_H * p.y_H - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
+        k[55] = -p.g * p.m_H * p.x_H - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W;
         k[56] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
             + 2.0 * p.z_G * p.z_G * p.m_G + 2.0 * p.z_G * p.z_G * p.m_W
             + 2.0 * p.c_G * p.c_G * p.m_G + p.I_Gxx + p.I_Gyy - p.I_Gzz
             + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - p.I_Wzz;
-        k[57] = -(2.0 * p.m_H * p.x_H * p.y_H) - 2.0 * p.x_G * p.y_G * p.m_G
+        k[57] = -2.0 * p.m_H * p.x_H * p.y_H - 2.0 * p.x_G * p.y_G * p.m_G
             - 2.0 * p.x_G * p.y_G * p.m_W;
         k[58] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
             + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W - p.z_G * p.z_G * p.m_G
@@ -360,7 +361,7 @@ impl Model {
             + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gyy
             + p.c_W * p.c_W * p.m_W + p.I_Wxx;
         k[62] = p.g * p.m_H * p.y_H + p.g * p.y_G * p.m_G + p.g * p.y_G * p.m_W;
-        k[63] = -(2.0 * p.m_H * p.z_H * p.z_H) - p.I_Hxx - p.I_Hyy + p.I_Hzz
+        k[63] = -2.0 * p.m_H * p.z_H * p.z_H - p.I_Hxx - p.I_Hyy + p.I_Hzz
             - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W
             - 2.0 * p.c_G * p.c_G * p.m_G - p.I_Gxx - p.I_Gyy + p.I_Gzz
             - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + p.I_Wzz;
@@ -377,7 +378,7 @@ impl Model {
             + 0.5 * p.x_G * p.x_G * p.m_G + 0.5 * p.x_G * p.x_G * p.m_W
             + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.I_Gzz
             + 0.5 * p.I_Wzz;
-        k[70] = -(0.5 * p.m_H * p.x_H * p.x_H) + 0.5 * p.m_H * p.z_H * p.z_H
+        k[70] = -0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz - 0.5 * p.x_G * p.x_G * p.m_G
             - 0.5 * p.x_G * p.x_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
             + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx
@@ -390,13 +391,13 @@ impl Model {
             - 0.5 * p.c_W * p.c_W * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[72] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx - 0.5 * p.I_Gzz
             + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[73] = -(0.5 * p.m_H * p.y_H * p.y_H) + 0.5 * p.m_H * p.z_H * p.z_H
+        k[73] = -0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz - 0.5 * p.y_G * p.y_G * p.m_G
             - 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
             + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy
             - 0.5 * p.I_Gzz + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx
             - 0.5 * p.I_Wzz;
-        k[74] = -(0.5 * p.c_G * p.c_G * p.m_G) - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz
+        k[74] = -0.5 * p.c_G * p.c_G * p.m_G - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz
             - 0.5 * p.c_W * p.c_W * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[75] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
             + 0.5 * p.x_G * p.x_G * p.m_G + 0.5 * p.x_G * p.x_G * p.m_W
@@ -412,7 +413,7 @@ impl Model {
         k[78] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy + 0.5 * p.c_W * p.c_W * p.m_W
             + 0.5 * p.I_Wxx;
         k[79] = p.g * p.m_H * p.z_H + p.g * p.z_G * p.m_G + p.g * p.z_G * p.m_W;
-        k[80] = -(p.g * p.c_G * p.m_G) + p.g * p.c_W * p.m_W;
+        k[80] = -p.g * p.c_G * p.m_G + p.g * p.c_W * p.m_W;
         Model { params, k }
     }
     /// The parameters the model was built with.
@@ -1045,6 +1046,7 @@ impl Model {
             + s_theta * (k[55] + s_alpha * k[53])
     }
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

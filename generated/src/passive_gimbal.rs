@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `passive_gimbal` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case)]
+#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `m_H` (kg): head (skull model) mass
     pub m_H: f64,
@@ -91,6 +91,7 @@ pub struct Params {
     /// `b_gamma` (N m s/rad, estimate)
     pub b_gamma: f64,
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -140,6 +141,7 @@ pub const LIMITS: [Option<(f64, f64)>; DOF] = [
 pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, Some(1193.8052083641214)];
 /// The `passive_gimbal` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 23],
@@ -177,18 +179,18 @@ impl Model {
         let p = &params;
         let mut k = [0.0f64; 23];
         k[0] = p.b_phi;
-        k[1] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[1] = -2.0 * p.I_Gxx + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
         k[2] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
             + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
             + p.z_G * p.z_G * p.m_W + p.I_Gxx + p.I_Wxx;
-        k[3] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[3] = -p.I_Gxx + p.I_Gzz - p.I_Wxx + p.I_Wzz;
         k[4] = p.I_Wzz;
         k[5] = p.k_phi;
-        k[6] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
+        k[6] = -p.m_H * p.z_H * p.g - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
         k[7] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
-        k[8] = -(p.k_alpha * p.alpha_0);
+        k[8] = -p.k_alpha * p.alpha_0;
         k[9] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[10] = -(p.I_Wzz);
+        k[10] = -p.I_Wzz;
         k[11] = p.b_alpha;
         k[12] = p.k_alpha;
         k[13] = p.I_Gyy + p.I_Wxx;
@@ -197,7 +199,7 @@ impl Model {
             + 0.5 * p.m_G * p.y_G * p.y_G + 0.5 * p.m_G * p.z_G * p.z_G
             + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
             + 0.5 * p.I_Wxx;
-        k[16] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[16] = -0.5 * p.I_Gxx + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[17] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
         k[18] = 0.5 * p.I_Wzz;
         k[19] = 0.5 * p.k_alpha * p.alpha_0 * p.alpha_0;
@@ -404,6 +406,7 @@ impl Model {
             + c_phi * k[22]
     }
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `single_gyro` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case)]
+#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `m_H` (kg): head (skull model) mass
     pub m_H: f64,
@@ -85,6 +85,7 @@ pub struct Params {
     /// `b_gamma` (N m s/rad, estimate)
     pub b_gamma: f64,
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -131,6 +132,7 @@ pub const LIMITS: [Option<(f64, f64)>; DOF] = [
 pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, Some(1193.8052083641214)];
 /// The `single_gyro` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 17],
@@ -162,16 +164,16 @@ impl Model {
         let p = &params;
         let mut k = [0.0f64; 17];
         k[0] = p.b_phi;
-        k[1] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[1] = -2.0 * p.I_Gxx + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
         k[2] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
             + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
             + p.z_G * p.z_G * p.m_W + p.I_Gxx + p.I_Wxx;
-        k[3] = -(p.I_Gxx) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[3] = -p.I_Gxx + p.I_Gzz - p.I_Wxx + p.I_Wzz;
         k[4] = p.I_Wzz;
-        k[5] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
+        k[5] = -p.m_H * p.z_H * p.g - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
         k[6] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
         k[7] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[8] = -(p.I_Wzz);
+        k[8] = -p.I_Wzz;
         k[9] = p.b_alpha;
         k[10] = p.I_Gyy + p.I_Wxx;
         k[11] = p.b_gamma;
@@ -179,7 +181,7 @@ impl Model {
             + 0.5 * p.m_G * p.y_G * p.y_G + 0.5 * p.m_G * p.z_G * p.z_G
             + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
             + 0.5 * p.I_Wxx;
-        k[13] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[13] = -0.5 * p.I_Gxx + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[14] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
         k[15] = 0.5 * p.I_Wzz;
         k[16] = p.m_H * p.z_H * p.g + p.m_G * p.z_G * p.g + p.z_G * p.m_W * p.g;
@@ -375,6 +377,7 @@ impl Model {
         s_phi * k[6] + c_phi * k[16]
     }
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `single_gyro_offset` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case)]
+#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `m_H` (kg): head (skull model) mass
     pub m_H: f64,
@@ -89,6 +89,7 @@ pub struct Params {
     /// `b_gamma` (N m s/rad, estimate)
     pub b_gamma: f64,
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -137,6 +138,7 @@ pub const LIMITS: [Option<(f64, f64)>; DOF] = [
 pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, Some(1193.8052083641214)];
 /// The `single_gyro_offset` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 23],
@@ -176,12 +178,12 @@ impl Model {
         k[0] = p.m_G * p.y_G * p.c_G + p.y_G * p.c_G * p.m_W - p.y_G * p.d_GW * p.m_W;
         k[1] = p.I_Wzz;
         k[2] = p.m_G * p.c_G * p.g + p.c_G * p.m_W * p.g - p.d_GW * p.m_W * p.g;
-        k[3] = -(2.0 * p.m_G * p.z_G * p.c_G) - 2.0 * p.z_G * p.c_G * p.m_W
+        k[3] = -2.0 * p.m_G * p.z_G * p.c_G - 2.0 * p.z_G * p.c_G * p.m_W
             + 2.0 * p.z_G * p.d_GW * p.m_W;
         k[4] = p.b_phi;
         k[5] = 2.0 * p.m_G * p.z_G * p.c_G + 2.0 * p.z_G * p.c_G * p.m_W
             - 2.0 * p.z_G * p.d_GW * p.m_W;
-        k[6] = -(2.0 * p.m_G * p.c_G * p.c_G) - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
+        k[6] = -2.0 * p.m_G * p.c_G * p.c_G - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
             + 4.0 * p.c_G * p.d_GW * p.m_W - 2.0 * p.c_G * p.c_G * p.m_W
             - 2.0 * p.d_GW * p.d_GW * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
         k[7] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
@@ -189,16 +191,14 @@ impl Model {
             + p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_W + p.I_Gxx
             - 2.0 * p.c_G * p.d_GW * p.m_W + p.c_G * p.c_G * p.m_W
             + p.d_GW * p.d_GW * p.m_W + p.I_Wxx;
-        k[8] = -(p.m_G * p.c_G * p.c_G) - p.I_Gxx + p.I_Gzz
-            + 2.0 * p.c_G * p.d_GW * p.m_W - p.c_G * p.c_G * p.m_W
-            - p.d_GW * p.d_GW * p.m_W - p.I_Wxx + p.I_Wzz;
-        k[9] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
+        k[8] = -p.m_G * p.c_G * p.c_G - p.I_Gxx + p.I_Gzz + 2.0 * p.c_G * p.d_GW * p.m_W
+            - p.c_G * p.c_G * p.m_W - p.d_GW * p.d_GW * p.m_W - p.I_Wxx + p.I_Wzz;
+        k[9] = -p.m_H * p.z_H * p.g - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
         k[10] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
-        k[11] = -(p.m_G * p.z_G * p.c_G) - p.z_G * p.c_G * p.m_W
-            + p.z_G * p.d_GW * p.m_W;
+        k[11] = -p.m_G * p.z_G * p.c_G - p.z_G * p.c_G * p.m_W + p.z_G * p.d_GW * p.m_W;
         k[12] = p.m_G * p.c_G * p.c_G + p.I_Gxx - p.I_Gzz - 2.0 * p.c_G * p.d_GW * p.m_W
             + p.c_G * p.c_G * p.m_W + p.d_GW * p.d_GW * p.m_W + p.I_Wxx - p.I_Wzz;
-        k[13] = -(p.I_Wzz);
+        k[13] = -p.I_Wzz;
         k[14] = p.b_alpha;
         k[15] = p.m_G * p.c_G * p.c_G + p.I_Gyy - 2.0 * p.c_G * p.d_GW * p.m_W
             + p.c_G * p.c_G * p.m_W + p.d_GW * p.d_GW * p.m_W + p.I_Wxx;
@@ -209,7 +209,7 @@ impl Model {
             + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx - p.c_G * p.d_GW * p.m_W
             + 0.5 * p.c_G * p.c_G * p.m_W + 0.5 * p.d_GW * p.d_GW * p.m_W
             + 0.5 * p.I_Wxx;
-        k[18] = -(0.5 * p.m_G * p.c_G * p.c_G) - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz
+        k[18] = -0.5 * p.m_G * p.c_G * p.c_G - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz
             + p.c_G * p.d_GW * p.m_W - 0.5 * p.c_G * p.c_G * p.m_W
             - 0.5 * p.d_GW * p.d_GW * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[19] = 0.5 * p.m_G * p.c_G * p.c_G + 0.5 * p.I_Gyy - p.c_G * p.d_GW * p.m_W
@@ -217,7 +217,7 @@ impl Model {
             + 0.5 * p.I_Wxx;
         k[20] = 0.5 * p.I_Wzz;
         k[21] = p.m_H * p.z_H * p.g + p.m_G * p.z_G * p.g + p.z_G * p.m_W * p.g;
-        k[22] = -(p.m_G * p.c_G * p.g) - p.c_G * p.m_W * p.g + p.d_GW * p.m_W * p.g;
+        k[22] = -p.m_G * p.c_G * p.g - p.c_G * p.m_W * p.g + p.d_GW * p.m_W * p.g;
         Model { params, k }
     }
     /// The parameters the model was built with.
@@ -422,6 +422,7 @@ impl Model {
         c_phi * (k[21] + c_alpha * k[22]) + s_phi * k[10]
     }
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

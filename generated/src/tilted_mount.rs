@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `tilted_mount` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case)]
+#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `m_H` (kg): head (skull model) mass
     pub m_H: f64,
@@ -91,6 +91,7 @@ pub struct Params {
     /// `b_gamma` (N m s/rad, estimate)
     pub b_gamma: f64,
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -146,6 +147,7 @@ pub const NOMINAL_RATES: [Option<f64>; DOF] = [
 ];
 /// The `tilted_mount` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 91],
@@ -252,9 +254,9 @@ impl Model {
         let (sin_tilt, cos_tilt) = sin_cos(p.tilt);
         let (sin_turn, cos_turn) = sin_cos(p.turn);
         let mut k = [0.0f64; 91];
-        k[0] = -(p.m_H * p.y_H * p.g) - p.m_G * p.y_G * p.g - p.y_G * p.m_W * p.g;
-        k[1] = -(p.m_H * p.z_H * p.g) - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
-        k[2] = -(p.m_H * p.x_H * p.g) - p.m_G * p.x_G * p.g - p.x_G * p.m_W * p.g;
+        k[0] = -p.m_H * p.y_H * p.g - p.m_G * p.y_G * p.g - p.y_G * p.m_W * p.g;
+        k[1] = -p.m_H * p.z_H * p.g - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
+        k[2] = -p.m_H * p.x_H * p.g - p.m_G * p.x_G * p.g - p.x_G * p.m_W * p.g;
         k[3] = p.b_theta;
         k[4] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.m_G * p.y_G * p.z_G
             + 2.0 * p.y_G * p.z_G * p.m_W
@@ -273,7 +275,7 @@ impl Model {
             - 4.0 * p.I_Gzz * sin_tilt * sin_tilt - 2.0 * p.I_Wxx
             + 4.0 * p.I_Wxx * sin_tilt * sin_tilt + 2.0 * p.I_Wzz
             - 4.0 * p.I_Wzz * sin_tilt * sin_tilt;
-        k[6] = -(8.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
+        k[6] = -8.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
             + 8.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
             - 8.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
             + 8.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
@@ -289,7 +291,7 @@ impl Model {
             + 4.0 * p.I_Wzz * sin_tilt * sin_tilt
             + 4.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             - 2.0 * p.I_Wzz * sin_turn * sin_turn;
-        k[8] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.m_G * p.y_G * p.z_G
+        k[8] = -4.0 * p.m_H * p.y_H * p.z_H - 4.0 * p.m_G * p.y_G * p.z_G
             - 4.0 * p.y_G * p.z_G * p.m_W
             + 4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
             - 4.0 * p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
@@ -299,7 +301,7 @@ impl Model {
             - 8.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn + 4.0 * p.I_Gzz * sin_turn
             + 8.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn - 4.0 * p.I_Wxx * sin_turn
             - 8.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn + 4.0 * p.I_Wzz * sin_turn;
-        k[10] = -(4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
+        k[10] = -4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
             - 4.0 * p.I_Gxx * sin_tilt * cos_tilt
             + 4.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 4.0 * p.I_Gzz * sin_tilt * cos_tilt
@@ -307,7 +309,7 @@ impl Model {
             - 4.0 * p.I_Wxx * sin_tilt * cos_tilt
             + 4.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[11] = -(4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn)
+        k[11] = -4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn
             + 2.0 * p.I_Gxx * sin_turn + 4.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn
             - 2.0 * p.I_Gzz * sin_turn - 4.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn
             + 2.0 * p.I_Wxx * sin_turn + 4.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn
@@ -332,7 +334,7 @@ impl Model {
             + 4.0 * p.I_Wxx * sin_tilt * cos_tilt
             - 4.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             - 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[15] = -(4.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
+        k[15] = -4.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
             + 4.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
             - 4.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
             + 4.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
@@ -355,26 +357,26 @@ impl Model {
             - 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_turn
             + 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_turn
             - 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_turn;
-        k[20] = -(2.0 * p.I_Gxx * cos_tilt * cos_turn)
+        k[20] = -2.0 * p.I_Gxx * cos_tilt * cos_turn
             + 2.0 * p.I_Gzz * cos_tilt * cos_turn - 2.0 * p.I_Wxx * cos_tilt * cos_turn
             + 2.0 * p.I_Wzz * cos_tilt * cos_turn;
         k[21] = p.I_Gxx * sin_tilt * cos_turn - p.I_Gyy * sin_tilt * cos_turn
             - p.I_Gzz * sin_tilt * cos_turn - p.I_Wzz * sin_tilt * cos_turn;
-        k[22] = -(2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn)
+        k[22] = -2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn
             + 2.0 * p.I_Gzz * sin_turn * cos_tilt * cos_turn
             - 2.0 * p.I_Wxx * sin_turn * cos_tilt * cos_turn
             + 2.0 * p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[23] = -(2.0 * p.I_Gxx * sin_tilt * cos_turn)
+        k[23] = -2.0 * p.I_Gxx * sin_tilt * cos_turn
             + 2.0 * p.I_Gzz * sin_tilt * cos_turn - 2.0 * p.I_Wxx * sin_tilt * cos_turn
             + 2.0 * p.I_Wzz * sin_tilt * cos_turn;
-        k[24] = -(p.I_Wzz * sin_turn * cos_tilt);
+        k[24] = -p.I_Wzz * sin_turn * cos_tilt;
         k[25] = p.I_Wzz * sin_tilt;
-        k[26] = -(p.I_Wzz * sin_tilt * sin_turn);
-        k[27] = -(p.I_Wzz * cos_tilt);
+        k[26] = -p.I_Wzz * sin_tilt * sin_turn;
+        k[27] = -p.I_Wzz * cos_tilt;
         k[28] = p.m_H * p.x_H * p.y_H + p.m_G * p.x_G * p.y_G + p.x_G * p.y_G * p.m_W
             - p.I_Gxx * sin_turn * cos_tilt * cos_turn
             + p.I_Gyy * sin_turn * cos_tilt * cos_turn;
-        k[29] = -(p.I_Gxx * sin_tilt * cos_turn) + p.I_Gzz * sin_tilt * cos_turn
+        k[29] = -p.I_Gxx * sin_tilt * cos_turn + p.I_Gzz * sin_tilt * cos_turn
             - p.I_Wxx * sin_tilt * cos_turn + p.I_Wzz * sin_tilt * cos_turn;
         k[30] = p.I_Gxx * sin_turn * cos_tilt * cos_turn
             - p.I_Gzz * sin_turn * cos_tilt * cos_turn
@@ -430,18 +432,18 @@ impl Model {
             - p.I_Wxx * sin_turn * sin_turn - p.I_Wzz * sin_tilt * sin_tilt
             - p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             + p.I_Wzz * sin_turn * sin_turn;
-        k[40] = -(p.m_H * p.x_H * p.y_H) - p.m_G * p.x_G * p.y_G - p.x_G * p.y_G * p.m_W
+        k[40] = -p.m_H * p.x_H * p.y_H - p.m_G * p.x_G * p.y_G - p.x_G * p.y_G * p.m_W
             + p.I_Gxx * sin_turn * cos_tilt * cos_turn
             - p.I_Gyy * sin_turn * cos_tilt * cos_turn;
         k[41] = p.I_Gxx * sin_tilt * cos_turn - p.I_Gzz * sin_tilt * cos_turn
             + p.I_Wxx * sin_tilt * cos_turn - p.I_Wzz * sin_tilt * cos_turn;
-        k[42] = -(p.I_Gxx * sin_turn * cos_tilt * cos_turn)
+        k[42] = -p.I_Gxx * sin_turn * cos_tilt * cos_turn
             + p.I_Gzz * sin_turn * cos_tilt * cos_turn
             - p.I_Wxx * sin_turn * cos_tilt * cos_turn
             + p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[43] = -(p.I_Gyy * sin_tilt * cos_turn) - p.I_Wxx * sin_tilt * cos_turn;
+        k[43] = -p.I_Gyy * sin_tilt * cos_turn - p.I_Wxx * sin_tilt * cos_turn;
         k[44] = p.I_Gyy * cos_tilt * cos_turn + p.I_Wxx * cos_tilt * cos_turn;
-        k[45] = -(p.I_Wzz * sin_tilt);
+        k[45] = -p.I_Wzz * sin_tilt;
         k[46] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
         k[47] = p.I_Gxx * cos_tilt * cos_turn + p.I_Gyy * cos_tilt * cos_turn
             - p.I_Gzz * cos_tilt * cos_turn + 2.0 * p.I_Wxx * cos_tilt * cos_turn
@@ -450,12 +452,12 @@ impl Model {
             - p.I_Gzz * sin_tilt * cos_turn + 2.0 * p.I_Wxx * sin_tilt * cos_turn
             - p.I_Wzz * sin_tilt * cos_turn;
         k[49] = p.I_Wzz * sin_tilt * sin_turn;
-        k[50] = -(p.m_H * p.y_H * p.z_H) - p.m_G * p.y_G * p.z_G - p.y_G * p.z_G * p.m_W
+        k[50] = -p.m_H * p.y_H * p.z_H - p.m_G * p.y_G * p.z_G - p.y_G * p.z_G * p.m_W
             + p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
             - p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
             + p.I_Gyy * sin_tilt * cos_tilt - p.I_Gzz * sin_tilt * cos_tilt
             + p.I_Wxx * sin_tilt * cos_tilt - p.I_Wzz * sin_tilt * cos_tilt;
-        k[51] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+        k[51] = -p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
             - p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G - p.y_G * p.y_G * p.m_W
             + p.z_G * p.z_G * p.m_W
             - 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
@@ -470,7 +472,7 @@ impl Model {
             - 4.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
             + 4.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
             - 4.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[53] = -(p.I_Gxx) + 2.0 * p.I_Gxx * sin_tilt * sin_tilt
+        k[53] = -p.I_Gxx + 2.0 * p.I_Gxx * sin_tilt * sin_tilt
             + 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             - p.I_Gxx * sin_turn * sin_turn + p.I_Gzz
             - 2.0 * p.I_Gzz * sin_tilt * sin_tilt
@@ -486,7 +488,7 @@ impl Model {
             - 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn + p.I_Gzz * sin_turn
             + 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn - p.I_Wxx * sin_turn
             - 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn + p.I_Wzz * sin_turn;
-        k[55] = -(p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
+        k[55] = -p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
             - p.I_Gxx * sin_tilt * cos_tilt
             + p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + p.I_Gzz * sin_tilt * cos_tilt
@@ -495,7 +497,7 @@ impl Model {
             + p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + p.I_Wzz * sin_tilt * cos_tilt;
         k[56] = p.b_phi;
-        k[57] = -(2.0 * p.I_Gxx) + 2.0 * p.I_Gxx * sin_turn * sin_turn + 2.0 * p.I_Gzz
+        k[57] = -2.0 * p.I_Gxx + 2.0 * p.I_Gxx * sin_turn * sin_turn + 2.0 * p.I_Gzz
             - 2.0 * p.I_Gzz * sin_turn * sin_turn - 2.0 * p.I_Wxx
             + 2.0 * p.I_Wxx * sin_turn * sin_turn + 2.0 * p.I_Wzz
             - 2.0 * p.I_Wzz * sin_turn * sin_turn;
@@ -504,20 +506,20 @@ impl Model {
             + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
             + p.z_G * p.z_G * p.m_W + p.I_Gxx - p.I_Gxx * sin_turn * sin_turn
             + p.I_Gyy * sin_turn * sin_turn + p.I_Wxx;
-        k[60] = -(p.I_Gxx) + p.I_Gxx * sin_turn * sin_turn + p.I_Gzz
+        k[60] = -p.I_Gxx + p.I_Gxx * sin_turn * sin_turn + p.I_Gzz
             - p.I_Gzz * sin_turn * sin_turn - p.I_Wxx + p.I_Wxx * sin_turn * sin_turn
             + p.I_Wzz - p.I_Wzz * sin_turn * sin_turn;
-        k[61] = -(p.I_Gyy * sin_turn) - p.I_Wxx * sin_turn;
-        k[62] = -(p.I_Gxx * cos_tilt * cos_turn) - p.I_Gyy * cos_tilt * cos_turn
+        k[61] = -p.I_Gyy * sin_turn - p.I_Wxx * sin_turn;
+        k[62] = -p.I_Gxx * cos_tilt * cos_turn - p.I_Gyy * cos_tilt * cos_turn
             + p.I_Gzz * cos_tilt * cos_turn - 2.0 * p.I_Wxx * cos_tilt * cos_turn
             + p.I_Wzz * cos_tilt * cos_turn;
-        k[63] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_turn)
+        k[63] = -2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_turn
             + 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_turn
             - 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_turn
             + 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_turn;
         k[64] = 2.0 * p.I_Gxx * cos_tilt * cos_turn - 2.0 * p.I_Gzz * cos_tilt * cos_turn
             + 2.0 * p.I_Wxx * cos_tilt * cos_turn - 2.0 * p.I_Wzz * cos_tilt * cos_turn;
-        k[65] = -(p.I_Gxx * sin_tilt * cos_turn) - p.I_Gyy * sin_tilt * cos_turn
+        k[65] = -p.I_Gxx * sin_tilt * cos_turn - p.I_Gyy * sin_tilt * cos_turn
             + p.I_Gzz * sin_tilt * cos_turn - 2.0 * p.I_Wxx * sin_tilt * cos_turn
             + p.I_Wzz * sin_tilt * cos_turn;
         k[66] = 2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn
@@ -526,11 +528,11 @@ impl Model {
             - 2.0 * p.I_Wzz * sin_turn * cos_tilt * cos_turn;
         k[67] = 2.0 * p.I_Gxx * sin_tilt * cos_turn - 2.0 * p.I_Gzz * sin_tilt * cos_turn
             + 2.0 * p.I_Wxx * sin_tilt * cos_turn - 2.0 * p.I_Wzz * sin_tilt * cos_turn;
-        k[68] = -(p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
+        k[68] = -p.I_Gxx * sin_tilt * sin_turn * cos_tilt
             + p.I_Gzz * sin_tilt * sin_turn * cos_tilt
             - p.I_Wxx * sin_tilt * sin_turn * cos_tilt
             + p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[69] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt)
+        k[69] = -2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
             - 2.0 * p.I_Gxx * sin_tilt * cos_tilt
             + 2.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 2.0 * p.I_Gzz * sin_tilt * cos_tilt
@@ -538,7 +540,7 @@ impl Model {
             - 2.0 * p.I_Wxx * sin_tilt * cos_tilt
             + 2.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
             + 2.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[70] = -(p.I_Gxx * sin_tilt * sin_tilt)
+        k[70] = -p.I_Gxx * sin_tilt * sin_tilt
             - p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
             + p.I_Gxx * sin_turn * sin_turn + p.I_Gzz * sin_tilt * sin_tilt
             + p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
@@ -547,7 +549,7 @@ impl Model {
             + p.I_Wxx * sin_turn * sin_turn + p.I_Wzz * sin_tilt * sin_tilt
             + p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
             - p.I_Wzz * sin_turn * sin_turn;
-        k[71] = -(p.I_Wzz * cos_turn);
+        k[71] = -p.I_Wzz * cos_turn;
         k[72] = p.I_Gxx - p.I_Gxx * sin_turn * sin_turn - p.I_Gzz
             + p.I_Gzz * sin_turn * sin_turn + p.I_Wxx - p.I_Wxx * sin_turn * sin_turn
             - p.I_Wzz + p.I_Wzz * sin_turn * sin_turn;
@@ -570,7 +572,7 @@ impl Model {
             + p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
             - p.I_Gyy * sin_tilt * cos_tilt + p.I_Gzz * sin_tilt * cos_tilt
             - p.I_Wxx * sin_tilt * cos_tilt + p.I_Wzz * sin_tilt * cos_tilt;
-        k[79] = -(2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn) + p.I_Gxx * sin_turn
+        k[79] = -2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn + p.I_Gxx * sin_turn
             + 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn - p.I_Gzz * sin_turn
             - 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn + p.I_Wxx * sin_turn
             + 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn - p.I_Wzz * sin_turn;
@@ -593,7 +595,7 @@ impl Model {
             - p.I_Gzz * sin_tilt * sin_tilt - 0.5 * p.I_Wxx
             + p.I_Wxx * sin_tilt * sin_tilt + 0.5 * p.I_Wzz
             - p.I_Wzz * sin_tilt * sin_tilt;
-        k[82] = -(2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt)
+        k[82] = -2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
             + 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
             - 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
             + 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
@@ -627,7 +629,7 @@ impl Model {
             + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
             - 0.5 * p.I_Gxx * sin_turn * sin_turn + 0.5 * p.I_Gyy * sin_turn * sin_turn
             + 0.5 * p.I_Wxx;
-        k[87] = -(0.5 * p.I_Gxx) + 0.5 * p.I_Gxx * sin_turn * sin_turn + 0.5 * p.I_Gzz
+        k[87] = -0.5 * p.I_Gxx + 0.5 * p.I_Gxx * sin_turn * sin_turn + 0.5 * p.I_Gzz
             - 0.5 * p.I_Gzz * sin_turn * sin_turn - 0.5 * p.I_Wxx
             + 0.5 * p.I_Wxx * sin_turn * sin_turn + 0.5 * p.I_Wzz
             - 0.5 * p.I_Wzz * sin_turn * sin_turn;
@@ -977,6 +979,7 @@ impl Model {
         c_theta * (s_phi * k[46] + c_phi * k[90]) + s_theta * k[2]
     }
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

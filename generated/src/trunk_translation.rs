@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `trunk_translation` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case)]
+#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `g` (m s^-2)
     pub g: f64,
@@ -85,6 +85,7 @@ pub struct Params {
     /// `e_W` (m)
     pub e_W: f64,
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -127,6 +128,7 @@ pub const LIMITS: [Option<(f64, f64)>; DOF] = [None, None, None, None, None, Non
 pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, None, None, None, None, None];
 /// The `trunk_translation` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 46],
@@ -188,33 +190,33 @@ impl Model {
         let mut k = [0.0f64; 46];
         k[0] = p.b_x;
         k[1] = 2.0 * p.m_H * p.y_H + 2.0 * p.y_G * p.m_G + 2.0 * p.y_G * p.m_W;
-        k[2] = -(2.0 * p.m_H * p.z_H) - 2.0 * p.z_G * p.m_G - 2.0 * p.z_G * p.m_W;
-        k[3] = -(p.m_H * p.z_H) - p.z_G * p.m_G - p.z_G * p.m_W;
-        k[4] = -(p.m_H * p.y_H) - p.y_G * p.m_G - p.y_G * p.m_W;
-        k[5] = -(p.m_H * p.x_H) - p.x_G * p.m_G - p.x_G * p.m_W - p.m_W * p.e_W;
+        k[2] = -2.0 * p.m_H * p.z_H - 2.0 * p.z_G * p.m_G - 2.0 * p.z_G * p.m_W;
+        k[3] = -p.m_H * p.z_H - p.z_G * p.m_G - p.z_G * p.m_W;
+        k[4] = -p.m_H * p.y_H - p.y_G * p.m_G - p.y_G * p.m_W;
+        k[5] = -p.m_H * p.x_H - p.x_G * p.m_G - p.x_G * p.m_W - p.m_W * p.e_W;
         k[6] = p.m_H + p.m_G + p.m_W;
         k[7] = p.m_H * p.z_H + p.z_G * p.m_G + p.z_G * p.m_W;
         k[8] = p.m_H * p.y_H + p.y_G * p.m_G + p.y_G * p.m_W;
         k[9] = p.g * p.m_H + p.g * p.m_G + p.g * p.m_W;
         k[10] = p.b_z;
-        k[11] = -(2.0 * p.m_H * p.y_H) - 2.0 * p.y_G * p.m_G - 2.0 * p.y_G * p.m_W;
+        k[11] = -2.0 * p.m_H * p.y_H - 2.0 * p.y_G * p.m_G - 2.0 * p.y_G * p.m_W;
         k[12] = 2.0 * p.m_H * p.z_H + 2.0 * p.z_G * p.m_G + 2.0 * p.z_G * p.m_W;
         k[13] = p.m_H * p.x_H + p.x_G * p.m_G + p.x_G * p.m_W + p.m_W * p.e_W;
-        k[14] = -(p.g * p.m_H * p.z_H) - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
-        k[15] = -(p.g * p.m_H * p.y_H) - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
-        k[16] = -(p.g * p.m_H * p.x_H) - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W
+        k[14] = -p.g * p.m_H * p.z_H - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
+        k[15] = -p.g * p.m_H * p.y_H - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
+        k[16] = -p.g * p.m_H * p.x_H - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W
             - p.g * p.m_W * p.e_W;
         k[17] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
             + 2.0 * p.y_G * p.z_G * p.m_W;
-        k[18] = -(2.0 * p.I_Gyy) + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
+        k[18] = -2.0 * p.I_Gyy + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
         k[19] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
         k[20] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
             + 2.0 * p.I_Hzz + 2.0 * p.y_G * p.y_G * p.m_G + 2.0 * p.y_G * p.y_G * p.m_W
             - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W - 2.0 * p.I_Gyy
             + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[21] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_G * p.z_G * p.m_G
+        k[21] = -4.0 * p.m_H * p.y_H * p.z_H - 4.0 * p.y_G * p.z_G * p.m_G
             - 4.0 * p.y_G * p.z_G * p.m_W;
-        k[22] = -(p.I_Wzz);
+        k[22] = -p.I_Wzz;
         k[23] = p.I_Wzz;
         k[24] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W
             + p.z_G * p.m_W * p.e_W;
@@ -228,13 +230,13 @@ impl Model {
             + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
             - p.z_G * p.z_G * p.m_W - p.I_Gyy + p.I_Gzz - p.I_Wxx + p.I_Wzz;
         k[28] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[29] = -(p.I_Gyy) + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[30] = -(p.m_H * p.x_H * p.y_H) - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W
+        k[29] = -p.I_Gyy + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[30] = -p.m_H * p.x_H * p.y_H - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W
             - p.y_G * p.m_W * p.e_W;
         k[31] = p.g * p.m_H * p.y_H + p.g * p.y_G * p.m_G + p.g * p.y_G * p.m_W;
-        k[32] = -(p.m_H * p.y_H * p.z_H) - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
+        k[32] = -p.m_H * p.y_H * p.z_H - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
         k[33] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[34] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+        k[34] = -p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
             - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
             + p.z_G * p.z_G * p.m_W + p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
         k[35] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
@@ -251,7 +253,7 @@ impl Model {
             - 0.5 * p.z_G * p.z_G * p.m_G - 0.5 * p.z_G * p.z_G * p.m_W - 0.5 * p.I_Gyy
             + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[39] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
-        k[40] = -(0.5 * p.I_Gyy) + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
+        k[40] = -0.5 * p.I_Gyy + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
         k[41] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
             + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
             + 0.5 * p.z_G * p.z_G * p.m_G + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
@@ -610,6 +612,7 @@ impl Model {
         c_theta * (c_phi * k[45] + s_phi * k[31]) + k[9] * q_z + s_theta * k[16]
     }
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

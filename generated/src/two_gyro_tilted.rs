@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `two_gyro_tilted` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case)]
+#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `g` (m s^-2)
     pub g: f64,
@@ -111,6 +111,7 @@ pub struct Params {
     /// `I_WRzz` (kg m^2)
     pub I_WRzz: f64,
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -173,6 +174,7 @@ pub const LIMITS: [Option<(f64, f64)>; DOF] = [None, None, None, None, None, Non
 pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, None, None, None, None];
 /// The `two_gyro_tilted` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 112],
@@ -299,15 +301,15 @@ impl Model {
         let p = &params;
         let (sin_tilt_R, cos_tilt_R) = sin_cos(p.tilt_R);
         let mut k = [0.0f64; 112];
-        k[0] = -(p.g * p.m_H * p.z_H) - p.g * p.z_C * p.m_GC - p.g * p.z_C * p.m_WC
+        k[0] = -p.g * p.m_H * p.z_H - p.g * p.z_C * p.m_GC - p.g * p.z_C * p.m_WC
             - p.g * p.z_R * p.m_GR - p.g * p.z_R * p.m_WR;
         k[1] = p.g * p.m_GR * p.c_GR * sin_tilt_R;
         k[2] = p.g * p.m_GR * p.c_GR * cos_tilt_R;
-        k[3] = -(p.g * p.m_WC * p.d_WC);
-        k[4] = -(p.g * p.m_H * p.y_H) - p.g * p.y_C * p.m_GC - p.g * p.y_C * p.m_WC
+        k[3] = -p.g * p.m_WC * p.d_WC;
+        k[4] = -p.g * p.m_H * p.y_H - p.g * p.y_C * p.m_GC - p.g * p.y_C * p.m_WC
             - p.g * p.y_R * p.m_GR - p.g * p.y_R * p.m_WR;
-        k[5] = -(p.g * p.m_GR * p.c_GR * sin_tilt_R);
-        k[6] = -(p.g * p.m_H * p.x_H) - p.g * p.x_C * p.m_GC - p.g * p.x_C * p.m_WC
+        k[5] = -p.g * p.m_GR * p.c_GR * sin_tilt_R;
+        k[6] = -p.g * p.m_H * p.x_H - p.g * p.x_C * p.m_GC - p.g * p.x_C * p.m_WC
             - p.g * p.x_R * p.m_GR - p.g * p.x_R * p.m_WR;
         k[7] = p.b_theta;
         k[8] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_C * p.z_C * p.m_GC
@@ -330,14 +332,14 @@ impl Model {
             - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRxx
             + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRzz
             - 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[10] = -(4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+        k[10] = -4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
             + 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[11] = 4.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             + 4.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[12] = -(4.0 * p.z_C * p.m_WC * p.d_WC);
+        k[12] = -4.0 * p.z_C * p.m_WC * p.d_WC;
         k[13] = 2.0 * p.I_GCxx - 2.0 * p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
             + 2.0 * p.I_WCxx - 2.0 * p.I_WCzz;
-        k[14] = -(8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+        k[14] = -8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             - 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             + 8.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             - 8.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
@@ -348,7 +350,7 @@ impl Model {
             + 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 4.0 * p.I_WRxx
             - 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - 4.0 * p.I_WRzz
             + 8.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[16] = -(4.0 * p.m_H * p.y_H * p.z_H) - 4.0 * p.y_C * p.z_C * p.m_GC
+        k[16] = -4.0 * p.m_H * p.y_H * p.z_H - 4.0 * p.y_C * p.z_C * p.m_GC
             - 4.0 * p.y_C * p.z_C * p.m_WC - 4.0 * p.y_R * p.z_R * p.m_GR
             - 4.0 * p.y_R * p.z_R * p.m_WR
             + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
@@ -358,16 +360,16 @@ impl Model {
             - 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
         k[17] = 4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
             - 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[18] = -(4.0 * p.y_C * p.m_WC * p.d_WC);
-        k[19] = -(4.0 * p.m_GR * p.c_GR * p.c_GR)
+        k[18] = -4.0 * p.y_C * p.m_WC * p.d_WC;
+        k[19] = -4.0 * p.m_GR * p.c_GR * p.c_GR
             + 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 4.0 * p.I_GRxx
             + 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 4.0 * p.I_GRzz
             - 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 4.0 * p.I_WRxx
             + 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 4.0 * p.I_WRzz
             - 8.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[20] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+        k[20] = -2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[21] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+        k[21] = -2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
             + 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[22] = 2.0 * p.y_C * p.m_WC * p.d_WC;
         k[23] = 2.0 * p.m_GR * p.c_GR * p.c_GR
@@ -381,8 +383,8 @@ impl Model {
             - 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             + 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             - 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[25] = -(2.0 * p.z_C * p.m_WC * p.d_WC);
-        k[26] = -(2.0 * p.y_C * p.m_WC * p.d_WC);
+        k[25] = -2.0 * p.z_C * p.m_WC * p.d_WC;
+        k[26] = -2.0 * p.y_C * p.m_WC * p.d_WC;
         k[27] = 2.0 * p.z_C * p.m_WC * p.d_WC;
         k[28] = 2.0 * p.x_C * p.m_WC * p.d_WC;
         k[29] = 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
@@ -397,34 +399,34 @@ impl Model {
             - 8.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             + 8.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             - 8.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[32] = -(4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+        k[32] = -4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             - 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             + 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             - 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             + 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
         k[33] = 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[34] = -(2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R);
-        k[35] = -(2.0 * p.m_GR * p.c_GR * p.c_GR)
+        k[34] = -2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[35] = -2.0 * p.m_GR * p.c_GR * p.c_GR
             + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRxx
             + 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRzz
             - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRxx
             + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRzz
             - 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
         k[36] = p.I_GCxx - p.I_GCyy - p.I_GCzz - p.I_WCzz;
-        k[37] = -(2.0 * p.x_C * p.m_WC * p.d_WC);
-        k[38] = -(2.0 * p.I_GCxx) + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
+        k[37] = -2.0 * p.x_C * p.m_WC * p.d_WC;
+        k[38] = -2.0 * p.I_GCxx + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
             - 2.0 * p.I_WCxx + 2.0 * p.I_WCzz;
-        k[39] = -(p.I_WCzz);
+        k[39] = -p.I_WCzz;
         k[40] = 2.0 * p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[41] = -(2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R);
+        k[41] = -2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[42] = 2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[43] = -(p.I_WRzz * cos_tilt_R);
+        k[43] = -p.I_WRzz * cos_tilt_R;
         k[44] = p.I_WRzz * sin_tilt_R;
-        k[45] = -(p.I_WRzz * sin_tilt_R);
+        k[45] = -p.I_WRzz * sin_tilt_R;
         k[46] = p.m_H * p.x_H * p.z_H + p.x_C * p.z_C * p.m_GC + p.x_C * p.z_C * p.m_WC
             + p.x_R * p.z_R * p.m_GR + p.x_R * p.z_R * p.m_WR;
-        k[47] = -(p.x_R * p.m_GR * p.c_GR * sin_tilt_R);
-        k[48] = -(p.x_R * p.m_GR * p.c_GR * cos_tilt_R);
+        k[47] = -p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[48] = -p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
         k[49] = p.x_C * p.m_WC * p.d_WC;
         k[50] = p.z_C * p.m_WC * p.d_WC;
         k[51] = p.I_GCxx - p.I_GCzz + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx - p.I_WCzz;
@@ -433,8 +435,8 @@ impl Model {
         k[53] = p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[54] = p.y_C * p.m_WC * p.d_WC;
         k[55] = p.I_WCzz;
-        k[56] = -(p.z_C * p.m_WC * p.d_WC);
-        k[57] = -(p.y_C * p.m_WC * p.d_WC);
+        k[56] = -p.z_C * p.m_WC * p.d_WC;
+        k[57] = -p.y_C * p.m_WC * p.d_WC;
         k[58] = p.I_WRzz * cos_tilt_R;
         k[59] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
             + p.x_C * p.x_C * p.m_GC + p.x_C * p.x_C * p.m_WC + p.z_C * p.z_C * p.m_GC
@@ -457,28 +459,28 @@ impl Model {
             - 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
         k[61] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[62] = -(2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R);
-        k[63] = -(p.m_GR * p.c_GR * p.c_GR)
+        k[62] = -2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[63] = -p.m_GR * p.c_GR * p.c_GR
             + 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - p.I_GRxx
             + 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + p.I_GRzz
             - 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - p.I_WRxx
             + 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + p.I_WRzz
             - 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[64] = -(p.m_H * p.x_H * p.y_H) - p.x_C * p.y_C * p.m_GC
-            - p.x_C * p.y_C * p.m_WC - p.x_R * p.y_R * p.m_GR - p.x_R * p.y_R * p.m_WR;
+        k[64] = -p.m_H * p.x_H * p.y_H - p.x_C * p.y_C * p.m_GC - p.x_C * p.y_C * p.m_WC
+            - p.x_R * p.y_R * p.m_GR - p.x_R * p.y_R * p.m_WR;
         k[65] = p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
         k[66] = p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx;
         k[67] = p.g * p.m_H * p.y_H + p.g * p.y_C * p.m_GC + p.g * p.y_C * p.m_WC
             + p.g * p.y_R * p.m_GR + p.g * p.y_R * p.m_WR;
-        k[68] = -(p.g * p.m_GR * p.c_GR * cos_tilt_R);
+        k[68] = -p.g * p.m_GR * p.c_GR * cos_tilt_R;
         k[69] = p.I_GCxx + p.I_GCyy - p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
             + 2.0 * p.I_WCxx - p.I_WCzz;
-        k[70] = -(p.m_H * p.y_H * p.z_H) - p.y_C * p.z_C * p.m_GC
-            - p.y_C * p.z_C * p.m_WC - p.y_R * p.z_R * p.m_GR - p.y_R * p.z_R * p.m_WR
+        k[70] = -p.m_H * p.y_H * p.z_H - p.y_C * p.z_C * p.m_GC - p.y_C * p.z_C * p.m_WC
+            - p.y_R * p.z_R * p.m_GR - p.y_R * p.z_R * p.m_WR
             + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             + p.I_GRxx * sin_tilt_R * cos_tilt_R - p.I_GRzz * sin_tilt_R * cos_tilt_R
             + p.I_WRxx * sin_tilt_R * cos_tilt_R - p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[71] = -(p.m_H * p.y_H * p.y_H) + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
+        k[71] = -p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
             - p.y_C * p.y_C * p.m_GC - p.y_C * p.y_C * p.m_WC + p.z_C * p.z_C * p.m_GC
             + p.z_C * p.z_C * p.m_WC + p.I_GCyy - p.I_GCzz + p.m_WC * p.d_WC * p.d_WC
             + p.I_WCxx - p.I_WCzz - p.y_R * p.y_R * p.m_GR - p.y_R * p.y_R * p.m_WR
@@ -488,20 +490,20 @@ impl Model {
             + 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + p.I_WRxx
             - 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - p.I_WRzz
             + 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[72] = -(p.I_GCxx) + p.I_GCzz - p.m_WC * p.d_WC * p.d_WC - p.I_WCxx + p.I_WCzz;
+        k[72] = -p.I_GCxx + p.I_GCzz - p.m_WC * p.d_WC * p.d_WC - p.I_WCxx + p.I_WCzz;
         k[73] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
         k[74] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
             - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[75] = -(2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+        k[75] = -2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             - 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
             - 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
             + 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
         k[76] = p.b_phi;
-        k[77] = -(2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+        k[77] = -2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[78] = -(2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+        k[78] = -2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
             - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[79] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
@@ -514,19 +516,19 @@ impl Model {
             + p.z_R * p.z_R * p.m_WR + p.m_GR * p.c_GR * p.c_GR + p.I_GRyy + p.I_WRxx;
         k[82] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[83] = -(p.m_GR * p.c_GR * p.c_GR) - p.I_GRyy - p.I_WRxx;
-        k[84] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+        k[83] = -p.m_GR * p.c_GR * p.c_GR - p.I_GRyy - p.I_WRxx;
+        k[84] = -p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[85] = -(p.I_GCxx) - p.I_GCyy + p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
+        k[85] = -p.I_GCxx - p.I_GCyy + p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
             - 2.0 * p.I_WCxx + p.I_WCzz;
-        k[86] = -(p.x_C * p.m_WC * p.d_WC);
+        k[86] = -p.x_C * p.m_WC * p.d_WC;
         k[87] = p.b_aC;
-        k[88] = -(p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R)
+        k[88] = -p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             - p.I_GRxx * sin_tilt_R * cos_tilt_R + p.I_GRzz * sin_tilt_R * cos_tilt_R
             - p.I_WRxx * sin_tilt_R * cos_tilt_R + p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[89] = -(p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+        k[89] = -p.y_R * p.m_GR * p.c_GR * cos_tilt_R
             + p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[90] = -(p.z_R * p.m_GR * p.c_GR * cos_tilt_R);
+        k[90] = -p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
         k[91] = p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[92] = p.m_GR * p.c_GR * p.c_GR
             - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + p.I_GRxx
@@ -567,9 +569,9 @@ impl Model {
             - p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             - p.I_GRxx * sin_tilt_R * cos_tilt_R + p.I_GRzz * sin_tilt_R * cos_tilt_R
             - p.I_WRxx * sin_tilt_R * cos_tilt_R + p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[99] = -(p.y_R * p.m_GR * p.c_GR * sin_tilt_R)
+        k[99] = -p.y_R * p.m_GR * p.c_GR * sin_tilt_R
             - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[100] = -(0.5 * p.m_GR * p.c_GR * p.c_GR)
+        k[100] = -0.5 * p.m_GR * p.c_GR * p.c_GR
             + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 0.5 * p.I_GRxx
             + p.I_GRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_GRzz
             - p.I_GRzz * sin_tilt_R * sin_tilt_R - 0.5 * p.I_WRxx
@@ -578,7 +580,7 @@ impl Model {
         k[101] = p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
             + p.I_GRxx * sin_tilt_R * cos_tilt_R - p.I_GRzz * sin_tilt_R * cos_tilt_R
             + p.I_WRxx * sin_tilt_R * cos_tilt_R - p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[102] = -(p.z_R * p.m_GR * p.c_GR * sin_tilt_R);
+        k[102] = -p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[103] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H
             + 0.5 * p.I_Hxx + 0.5 * p.y_C * p.y_C * p.m_GC + 0.5 * p.y_C * p.y_C * p.m_WC
             + 0.5 * p.z_C * p.z_C * p.m_GC + 0.5 * p.z_C * p.z_C * p.m_WC
@@ -586,9 +588,9 @@ impl Model {
             + 0.5 * p.y_R * p.y_R * p.m_GR + 0.5 * p.y_R * p.y_R * p.m_WR
             + 0.5 * p.z_R * p.z_R * p.m_GR + 0.5 * p.z_R * p.z_R * p.m_WR
             + 0.5 * p.m_GR * p.c_GR * p.c_GR + 0.5 * p.I_GRyy + 0.5 * p.I_WRxx;
-        k[104] = -(0.5 * p.I_GCxx) + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
+        k[104] = -0.5 * p.I_GCxx + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
             - 0.5 * p.I_WCxx + 0.5 * p.I_WCzz;
-        k[105] = -(p.y_R * p.m_GR * p.c_GR * cos_tilt_R)
+        k[105] = -p.y_R * p.m_GR * p.c_GR * cos_tilt_R
             - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[106] = 0.5 * p.I_WRzz;
         k[107] = 0.5 * p.I_WCzz;
@@ -1120,6 +1122,7 @@ impl Model {
             + s_theta * (k[6] + s_alpha_C * k[3])
     }
 }
+#[allow(clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

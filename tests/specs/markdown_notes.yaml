@@ -1,8 +1,10 @@
 # Notes and a description written as Markdown that rustdoc would act on, had
 # derive!() copied them into its doc comments verbatim: a fenced and an
 # indented code block (each a doctest `cargo test` would compile and run; both
-# fail to compile), an HTML tag (`cargo doc -D warnings` refuses an unclosed
-# one), a link in brackets, inline code. tests/src/lib.rs derives it, so the
+# fail to compile), code blocks inside list items (helper-54: `-     code`), an
+# HTML tag (`cargo doc -D warnings` refuses an unclosed one), a link in
+# brackets, inline code, emphasis, a table row, a setext heading, an entity, a
+# carriage return and a control character inside a web address. tests/src/lib.rs derives it, so the
 # README's test command and CI's `cargo doc` check the escaping.
 name: markdown_notes
 description: |
@@ -23,9 +25,19 @@ parameters:
       ```
   z_H: {value: 0.1, note: "COM height \\ <i> ~~~ [link](https://example.invalid)"}
   I_H: {value: 0.01, note: "    indented: compile_error!(\"an indented note became a doctest\");"}
-  m_G: 0.11
-  I_G: 0.0001
-  m_W: 0.055
+  m_G:
+    value: 0.11
+    note: |
+      Measured:
+      -     compile_error!("a list item's code block became a doctest");
+  I_G:
+    value: 0.0001
+    note: |
+      1.     compile_error!("an ordered item's code block became a doctest");
+      *emph* _it https://example.invalid/a_ | a | b | &amp;
+      Heading?
+      ---
+  m_W: {value: 0.055, note: "a carriage return\ralone and a control character in https://example.invalid/c\u0001d"}
   I_Wt: 0.00002
   I_Ws: 0.000014
   z_G: 0.18

@@ -381,8 +381,8 @@ fn macro_arguments_are_checked() {
     assert!(err(r#""x.yaml" max_terms = 3"#).contains("expected `,` after the spec's path or an option"));
     assert!(err(r#""x.yaml", "y.yaml""#).contains("derive!() takes one spec path"), "{}", err(r#""x.yaml", "y.yaml""#));
     assert!(err(r#""x.yaml", max_terms 3"#).contains("expected `=` and a whole number after `max_terms`"));
-    let whole = "`max_terms` takes a whole number of at least 1, written without a suffix: `max_terms = 100`";
-    for bad in ["-1", "300u8", "0", "3.5", "\"3\""] {
+    let whole = "`max_terms` takes a whole number, written without a suffix: `max_terms = 100`";
+    for bad in ["-1", "300u8", "3.5", "\"3\""] {
         assert!(
             err(&format!(r#""x.yaml", max_terms = {bad}"#)).contains(whole),
             "{bad}: {}",
@@ -431,6 +431,17 @@ fn macro_arguments_are_checked() {
         assert!(e.contains(math), "{bad}: {e}");
     }
     assert!(err(r#""x.yaml", math = libm, math = std"#).contains("option `math` is given twice"));
+    // 0 is a limit as the CLI takes it (`max_yaml_aliases = 0`: no alias).
+    assert_eq!(parse(r#""x.yaml", max_yaml_aliases = 0"#).unwrap().limits.max_yaml_aliases, 0);
+    // Two limits have a ceiling: beyond it the reader's recursion would overflow its stack.
+    assert!(parse(r#""x.yaml", max_yaml_depth = 255, max_expression_chars = 100000"#).is_ok());
+    for (bad, says) in [
+        ("max_yaml_depth = 256", "`max_yaml_depth` is at most 255"),
+        ("max_expression_chars = 100001", "`max_expression_chars` is at most 100000"),
+    ] {
+        let e = err(&format!(r#""x.yaml", {bad}"#));
+        assert!(e.contains(says), "{bad}: {e}");
+    }
 }
 
 /// `math = libm` expands to calls of `libm`, in a crate where another call uses `std`: the

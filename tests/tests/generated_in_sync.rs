@@ -6,7 +6,7 @@ use std::path::Path;
 fn generated_crate_matches_the_specs() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let files = gyrodyn_emit::generated_sources(&root.join("specs"), &gyrodyn_emit::Limits::default())
-        .unwrap_or_else(|e| panic!("{e}"));
+        .unwrap_or_else(|e| panic!("{}", e.message));
     let dir = root.join("generated/src");
     let mut stale = Vec::new();
     for (name, text) in &files {
