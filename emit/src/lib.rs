@@ -424,6 +424,10 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
     let d = &out.derivation;
     let m = &d.model;
     let n = m.coords.len();
+    // The lint groups the generated items allow: generated code, not the user's to restyle
+    // (clippy::all, and pedantic and nursery for users who deny those; a 6,000-parameter `Params`
+    // trips `large_stack_arrays`).
+    let quiet = quote! { clippy::all, clippy::pedantic, clippy::nursery };
     let mut dag = Dag::default();
     let tau_nodes = dag.build_cheapest(&d.tau);
     // Upper triangle of M, row by row: M_ij is the coefficient of qdd_j in tau_i.
@@ -511,7 +515,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
         (
             quote! { #[derive(Clone, Copy, Debug)] },
             quote! {
-                #[allow(clippy::pedantic, clippy::nursery)]
+                #[allow(#quiet)]
                 impl PartialEq for Params {
                     #[allow(non_snake_case)]
                     fn eq(&self, other: &Self) -> bool {
@@ -653,11 +657,11 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
 
         #params_doc
         #params_derive
-        #[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
+        #[allow(non_snake_case, #quiet)]
         pub struct Params { #(#fields)* }
         #params_eq
 
-        #[allow(clippy::pedantic, clippy::nursery)]
+        #[allow(#quiet)]
         impl Default for Params {
             /// The values given in the spec.
             fn default() -> Self { Params { #(#defaults)* } }
@@ -681,7 +685,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
 
         #model_doc
         #[derive(Clone, Copy, Debug, PartialEq)]
-        #[allow(clippy::pedantic, clippy::nursery)]
+        #[allow(#quiet)]
         pub struct Model {
             params: Params,
             k: [f64; #nk_lit],
@@ -689,7 +693,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
 
         impl Model {
             #new_doc
-            #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
+            #[allow(non_snake_case, #quiet)]
             pub fn new(params: Params) -> Self {
                 let p = &params;
                 #(#angle_params)*
@@ -702,7 +706,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             pub fn params(&self) -> &Params { &self.params }
 
             #tau_doc
-            #[allow(unused_variables, non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
+            #[allow(unused_variables, non_snake_case, #quiet)]
             #[inline]
             pub fn inverse_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> [f64; DOF] {
                 let k = &self.k;
@@ -712,7 +716,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
 
             /// The mass matrix `M(q)` (symmetric positive definite): `M[i][j]` is the
             /// coefficient of `qdd[j]` in `tau[i]`.
-            #[allow(unused_variables, non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
+            #[allow(unused_variables, non_snake_case, #quiet)]
             pub fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
                 let k = &self.k;
                 let mut m = [[0.0f64; DOF]; DOF];
@@ -723,7 +727,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
 
             /// Everything in `tau` except `M(q) qdd`: Coriolis, centrifugal and
             #[doc = #bias_doc]
-            #[allow(unused_variables, non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
+            #[allow(unused_variables, non_snake_case, #quiet)]
             pub fn bias_forces(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
                 let k = &self.k;
                 #bias_body
@@ -772,7 +776,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             }
 
             /// Kinetic energy (J).
-            #[allow(unused_variables, non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
+            #[allow(unused_variables, non_snake_case, #quiet)]
             pub fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
                 let k = &self.k;
                 let qdd = [#(#zero_state),*];
@@ -781,7 +785,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             }
 
             #[doc = #pe_doc]
-            #[allow(unused_variables, non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
+            #[allow(unused_variables, non_snake_case, #quiet)]
             pub fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
                 let k = &self.k;
                 let qd = [#(#zero_state2),*];
@@ -790,7 +794,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             }
         }
 
-        #[allow(clippy::pedantic, clippy::nursery)]
+        #[allow(#quiet)]
         impl Default for Model {
             /// The model at the spec's parameter values.
             fn default() -> Self { Model::new(Params::default()) }

@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `five_gyro` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
+#[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `g` (m s^-2)
     pub g: f64,
@@ -89,7 +89,7 @@ pub struct Params {
     /// `z_S` (m, estimate): height of the side units
     pub z_S: f64,
 }
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -176,7 +176,7 @@ pub const NOMINAL_RATES: [Option<f64>; DOF] = [
 ];
 /// The `five_gyro` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 71],
@@ -1461,7 +1461,7 @@ impl Model {
         c_phi * c_theta * k[70] + s_theta * k[48]
     }
 }
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

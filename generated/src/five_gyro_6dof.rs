@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `five_gyro_6dof` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
+#[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `g` (m s^-2)
     pub g: f64,
@@ -95,7 +95,7 @@ pub struct Params {
     /// `z_S` (m, estimate): height of the side units
     pub z_S: f64,
 }
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -194,7 +194,7 @@ pub const NOMINAL_RATES: [Option<f64>; DOF] = [
 ];
 /// The `five_gyro_6dof` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 85],
@@ -1746,7 +1746,7 @@ impl Model {
         k[11] * q_z + c_theta * c_phi * k[84] + s_theta * k[61]
     }
 }
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

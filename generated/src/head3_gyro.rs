@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `head3_gyro` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
+#[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `g` (m s^-2)
     pub g: f64,
@@ -91,7 +91,7 @@ pub struct Params {
     /// `b_alpha` (N m s/rad)
     pub b_alpha: f64,
 }
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -149,7 +149,7 @@ pub const NOMINAL_RATES: [Option<f64>; DOF] = [
 ];
 /// The `head3_gyro` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 81],
@@ -1046,7 +1046,7 @@ impl Model {
             + s_theta * (k[55] + s_alpha * k[53])
     }
 }
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `single_gyro_offset` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
+#[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `m_H` (kg): head (skull model) mass
     pub m_H: f64,
@@ -89,7 +89,7 @@ pub struct Params {
     /// `b_gamma` (N m s/rad, estimate)
     pub b_gamma: f64,
 }
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -138,7 +138,7 @@ pub const LIMITS: [Option<(f64, f64)>; DOF] = [
 pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, Some(1193.8052083641214)];
 /// The `single_gyro_offset` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 23],
@@ -422,7 +422,7 @@ impl Model {
         c_phi * (k[21] + c_alpha * k[22]) + s_phi * k[10]
     }
 }
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

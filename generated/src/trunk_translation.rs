@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `trunk_translation` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
+#[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `g` (m s^-2)
     pub g: f64,
@@ -85,7 +85,7 @@ pub struct Params {
     /// `e_W` (m)
     pub e_W: f64,
 }
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -128,7 +128,7 @@ pub const LIMITS: [Option<(f64, f64)>; DOF] = [None, None, None, None, None, Non
 pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, None, None, None, None, None];
 /// The `trunk_translation` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 46],
@@ -612,7 +612,7 @@ impl Model {
         c_theta * (c_phi * k[45] + s_phi * k[31]) + k[9] * q_z + s_theta * k[16]
     }
 }
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

@@ -40,7 +40,7 @@ fn cos(x: f64) -> f64 {
 }
 /// Parameters of the `two_gyro_tilted` layout, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(non_snake_case, clippy::pedantic, clippy::nursery)]
+#[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
 pub struct Params {
     /// `g` (m s^-2)
     pub g: f64,
@@ -111,7 +111,7 @@ pub struct Params {
     /// `I_WRzz` (kg m^2)
     pub I_WRzz: f64,
 }
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Params {
     /// The values given in the spec.
     fn default() -> Self {
@@ -174,7 +174,7 @@ pub const LIMITS: [Option<(f64, f64)>; DOF] = [None, None, None, None, None, Non
 pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, None, None, None, None];
 /// The `two_gyro_tilted` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub struct Model {
     params: Params,
     k: [f64; 112],
@@ -1122,7 +1122,7 @@ impl Model {
             + s_theta * (k[6] + s_alpha_C * k[3])
     }
 }
-#[allow(clippy::pedantic, clippy::nursery)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Model {
     /// The model at the spec's parameter values.
     fn default() -> Self {

@@ -264,8 +264,17 @@ fn the_macro_expands_like_the_generated_crate() {
 
 /// `derive!(name)`'s expansion (as text) for a spec in `dir`, with std math and `limits`.
 fn expand(name: &str, dir: &Path, limits: &gyrodyn_emit::Limits) -> Result<String, String> {
-    gyrodyn_emit::expand_macro(name, dir, gyrodyn_emit::Math::Std, limits, proc_macro2::Span::call_site())
-        .map(|t| t.to_string())
+    expand_with(name, dir, gyrodyn_emit::Math::Std, limits)
+}
+
+/// The same with the math backend `math`.
+fn expand_with(
+    name: &str,
+    dir: &Path,
+    math: gyrodyn_emit::Math,
+    limits: &gyrodyn_emit::Limits,
+) -> Result<String, String> {
+    gyrodyn_emit::expand_macro(name, dir, math, limits, proc_macro2::Span::call_site()).map(|t| t.to_string())
 }
 
 #[test]
@@ -465,15 +474,7 @@ fn the_math_option_is_per_call() {
         let (x, y) = (a.inverse_dynamics(&q, &qd, &qdd), b.inverse_dynamics(&q, &qd, &qdd));
         assert!(rel(&x, &y) < 1e-12, "{x:?} vs {y:?}");
     }
-    let lib = gyrodyn_emit::expand_macro(
-        "single_gyro.yaml",
-        &dir,
-        gyrodyn_emit::Math::Libm,
-        &Default::default(),
-        proc_macro2::Span::call_site(),
-    )
-    .unwrap()
-    .to_string();
+    let lib = expand_with("single_gyro.yaml", &dir, gyrodyn_emit::Math::Libm, &Default::default()).unwrap();
     assert!(lib.contains(":: libm :: sin") && !lib.contains(". sin_cos ()"), "{lib}");
 }
 
