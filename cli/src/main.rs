@@ -60,7 +60,7 @@ struct LimitArgs {
     /// Most YAML alias uses (`*name`).
     #[arg(long, default_value_t = Limits::default().max_yaml_aliases)]
     max_yaml_aliases: usize,
-    /// Longest expression in a spec value, in characters (at most 100000).
+    /// Longest expression in a spec value, in characters (at most 20000).
     #[arg(long, default_value_t = Limits::default().max_expression_chars, value_parser = expression_chars)]
     max_expression_chars: usize,
 }
@@ -825,11 +825,35 @@ fn emit(
             .map_err(|e| Failure { code: exit_code(e.kind), message: e.message })?;
         std::fs::create_dir_all(out)
             .map_err(|e| Failure { code: 1, message: format!("error: cannot create {}: {e}", out.display()) })?;
+        // Every file is written beside its place first and moved there only when all are written,
+        // so a failed write leaves the crate as it was (helper-55: lib.rs had been replaced,
+        // naming modules that were not).
+        let staged: Vec<(PathBuf, PathBuf)> =
+            files.iter().map(|(name, _)| (out.join(format!(".{name}.gyrodyn-new")), out.join(name))).collect();
+        let unstage = || staged.iter().for_each(|(tmp, _)| drop(std::fs::remove_file(tmp)));
+        for ((tmp, p), (_, text)) in staged.iter().zip(&files) {
+            if let Err(e) = std::fs::write(tmp, text) {
+                unstage();
+                return Err(Failure { code: 1, message: format!("error: cannot write {}: {e}", p.display()) });
+            }
+        }
+        // (A directory in a file's place would stop the moves halfway: refused before any.)
+        if let Some((_, p)) = staged.iter().find(|(_, p)| p.is_dir()) {
+            unstage();
+            return Err(Failure {
+                code: 1,
+                message: format!("error: cannot write {}: it is a directory; nothing was written", p.display()),
+            });
+        }
         let mut report = String::new();
-        for (name, text) in &files {
-            let p = out.join(name);
-            std::fs::write(&p, text)
-                .map_err(|e| Failure { code: 1, message: format!("error: cannot write {}: {e}", p.display()) })?;
+        for (tmp, p) in &staged {
+            if let Err(e) = std::fs::rename(tmp, p) {
+                unstage();
+                return Err(Failure {
+                    code: 1,
+                    message: format!("error: cannot write {}: {e} (the files before it were replaced)", p.display()),
+                });
+            }
             report += &format!("wrote {}\n", p.display());
         }
         return Ok(report);

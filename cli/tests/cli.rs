@@ -605,6 +605,27 @@ fn emit_refuses_options_it_would_ignore() {
     assert!(!std::path::Path::new("/tmp/gyrodyn-never-written").exists());
 }
 
+/// `emit --all` replaces the crate's files only once every one is written: a file it cannot
+/// write (here a directory in its place) leaves the output as it was, with no staged file left
+/// behind (helper-55: lib.rs had been replaced, naming modules that were not).
+#[test]
+fn emit_all_writes_every_file_or_none() {
+    let out = tmpdir("cli", "emit-all-none");
+    std::fs::create_dir_all(out.join("single_gyro.rs")).unwrap();
+    let o = gyrodyn(&["emit", "--all", "--out", &out.display().to_string()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("single_gyro.rs: it is a directory; nothing was written"), "{}", stderr(&o));
+    let left: Vec<_> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left, vec![std::ffi::OsString::from("single_gyro.rs")], "{left:?}");
+    std::fs::remove_dir(out.join("single_gyro.rs")).unwrap();
+    let o = gyrodyn(&["emit", "--all", "--out", &out.display().to_string()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(out.join("lib.rs").is_file() && out.join("single_gyro.rs").is_file());
+    assert!(
+        !std::fs::read_dir(&out).unwrap().any(|e| e.unwrap().file_name().to_string_lossy().ends_with(".gyrodyn-new"))
+    );
+}
+
 /// A spec that is no regular file (a device, a pipe) is refused at once: `/dev/zero` had been
 /// read without end (7.8 GB in 20 s under the macro), a FIFO waited forever (helper-51).
 #[cfg(unix)]

@@ -204,7 +204,7 @@ fn bad_laws_are_refused_naming_the_flag() {
         (&["--control", "alpha=0.1", "--control-limit", "alpha=0.1", "--control-limit", "alpha=0.2"], "limited twice"),
         (&["--control", "alpha=0.1", "--control-limit", "alpha="], "expected C=TAU"),
         (&["--control", "alpha=pi*alpha"], "`pi` is not allowed in a law: write its value"),
-        (&["--control", "alpha=1e400*alpha"], "is beyond the range of a 64-bit float"),
+        (&["--control", "alpha=1e400*alpha"], "beyond the range of a 64-bit float"),
         (&["--control", "alpha=0.1*t"], "`t`: a law is of the state (positions and rates), not of time"),
         (&["--control", "alpha=1e-400*alpha"], "below the smallest 64-bit float"),
         (&["--start", "phi=0.1"], "`phi` is not --free; a start is a free coordinate's"),

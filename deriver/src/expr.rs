@@ -22,15 +22,59 @@ use crate::rational::{DecimalError, MAX_DIGITS, Q};
 /// raises it).
 pub const MAX_EXPR_CHARS: usize = 2000;
 /// The longest expression any `max_expression_chars` allows (a larger value reads as this). The
-/// expression code recurses once per term of a flat sum or product; 100,000 characters is at most
-/// 50,000 terms, which [`crate::on_large_stack`]'s stack holds even unoptimised.
-pub const MAX_EXPR_CHARS_CEILING: usize = 100_000;
+/// expression code recurses once per term of a flat sum or product; 20,000 characters is at most
+/// 10,000 terms, which [`crate::on_large_stack`]'s stack holds even unoptimised with a wide
+/// margin (an angle's sum of 30,000 terms had overflowed it in a debug-built `derive!()`), and
+/// so does an 8 MiB main thread should no thread of its own start.
+pub const MAX_EXPR_CHARS_CEILING: usize = 20_000;
 /// Deepest nesting accepted.
 pub const MAX_EXPR_DEPTH: usize = 48;
 /// Largest power accepted in `x^n`.
 pub const MAX_POWER: i32 = 8;
 /// Most terms an expression may expand to.
 pub const MAX_EXPR_TERMS: usize = 10_000;
+
+/// The most bits the numerator or the denominator of a number in an expression may reach while
+/// it is evaluated exactly (about 1,230 digits: a literal has at most 100 significant digits).
+pub const MAX_EXPR_BITS: u64 = 4096;
+
+/// Refuses a number an expression reached that no double can hold, or whose exact form outgrew
+/// [`MAX_EXPR_BITS`], as soon as it appears: exact arithmetic on it would take seconds to hours
+/// (`(((1e300^8)^8)^8)^8` had taken 37 s), and its double would be infinite or zero.
+fn check_number(q: &Q) -> Result<(), String> {
+    if q.is_zero() {
+        return Ok(());
+    }
+    let (n, d) = q.bits();
+    // |q| is within a factor of two of 2^(n - d).
+    let log2 = n as i64 - d as i64;
+    if log2 > 1025 {
+        return Err(format!(
+            "the expression reaches a number of about 10^{}, beyond the range of a 64-bit float (1.8e308)",
+            (log2 as f64 * std::f64::consts::LOG10_2) as i64
+        ));
+    }
+    if log2 < -1075 {
+        return Err(format!(
+            "the expression reaches a number of about 10^{}, closer to zero than a 64-bit float can hold (4.9e-324)",
+            (log2 as f64 * std::f64::consts::LOG10_2) as i64
+        ));
+    }
+    if n > MAX_EXPR_BITS || d > MAX_EXPR_BITS {
+        return Err(format!(
+            "the expression's exact value needs more than {MAX_EXPR_BITS} bits (a product or quotient of many numbers?); write the number it comes to"
+        ));
+    }
+    Ok(())
+}
+
+/// [`check_number`] on every coefficient of `p`.
+fn checked(p: Poly) -> Result<Poly, ExprError> {
+    for (_, q) in p.terms() {
+        check_number(q)?;
+    }
+    Ok(p)
+}
 
 fn too_big() -> ExprError {
     ExprError::limit(
@@ -492,7 +536,7 @@ impl Expr {
     /// Evaluates a scalar expression; `resolve` maps each name to a polynomial.
     /// Errors from `resolve` come back as input errors at offset 0.
     pub fn to_poly(&self, resolve: &dyn Fn(&str) -> Result<Poly, String>) -> Result<Poly, ExprError> {
-        Ok(match self {
+        checked(match self {
             Expr::Num(q, None) => Poly::constant(q.clone()),
             Expr::Num(_, Some(_)) => {
                 return Err("an angle unit (`deg`, `rad`) is not allowed in a non-angle value".into());
@@ -528,7 +572,7 @@ impl Expr {
                     if acc.len().saturating_mul(x.len()) > MAX_EXPR_TERMS {
                         return Err(too_big());
                     }
-                    acc = &acc * &x;
+                    acc = checked(&acc * &x)?;
                 }
                 acc
             }
@@ -610,6 +654,14 @@ impl Expr {
     }
 
     fn lin(&self, resolve: &dyn Fn(&str) -> Result<AngleAtom, String>) -> Result<Lin, String> {
+        let lin = self.lin_unchecked(resolve)?;
+        for q in lin.atoms.iter().map(|(_, k)| k).chain([&lin.deg, &lin.rad, &lin.pi, &lin.plain]).chain(&lin.scalar) {
+            check_number(q)?;
+        }
+        Ok(lin)
+    }
+
+    fn lin_unchecked(&self, resolve: &dyn Fn(&str) -> Result<AngleAtom, String>) -> Result<Lin, String> {
         Ok(match self {
             Expr::Num(q, None) => Lin::scalar(q.clone()),
             Expr::Num(q, Some(AngleUnit::Deg)) => Lin { deg: q.clone(), ..Lin::default() },

@@ -195,15 +195,49 @@ mod tests {
             max_expression_chars: expr::MAX_EXPR_CHARS_CEILING,
             ..Limits::default()
         };
-        let long = format!("'m{}'", "+0".repeat(49_990));
+        let long = format!("'m{}'", "+0".repeat(expr::MAX_EXPR_CHARS_CEILING / 2 - 2));
         assert!(long.len() <= expr::MAX_EXPR_CHARS_CEILING);
         let out = derive_str(&spec().replace("mass: m,", &format!("mass: {long},")), "t.yaml", &limits).unwrap();
         assert_eq!(out.derivation.tau, derive_str(&spec(), "t.yaml", &Limits::default()).unwrap().derivation.tau);
+        // An angle's expression recurses through fatter frames (helper-55: 30,000 terms in a
+        // debug-built derive!() overflowed the large stack, before the ceiling was lowered).
+        let zeros = format!("'0{}'", "+0".repeat(expr::MAX_EXPR_CHARS_CEILING / 2 - 2));
+        let sprung = spec().replace(
+            "gimbal: {coordinate: alpha, axis: y}",
+            &format!("gimbal: {{coordinate: alpha, axis: y, stiffness: 1, rest: {zeros}}}"),
+        );
+        assert!(derive_str(&sprung, "t.yaml", &limits).is_ok());
         let deep = format!("{}x_deep:\n{}1\n", spec(), "- ".repeat(yaml::MAX_YAML_DEPTH_CEILING - 1));
         let d = refusal(&deep, &limits);
         assert!(d.message.contains("unknown key `x_deep`"), "{d}");
         let d = refusal(&format!("{}x_deep:\n{}1\n", spec(), "- ".repeat(3000)), &limits);
         assert!(d.message.contains("nested deeper than 255 levels"), "{d}");
+    }
+
+    /// A number an expression reaches beyond a double's range is refused as soon as it appears,
+    /// in milliseconds: `(((1e300^8)^8)^8)^8` had taken 37 s of exact arithmetic, `1e200*1e200*m`
+    /// had read as a NaN mass and `1e-200*1e-200*l` as a 1e-400 COM (helper-55).
+    #[test]
+    fn expressions_stay_within_a_doubles_range() {
+        let t = std::time::Instant::now();
+        for (from, to, says) in [
+            ("mass: m,", "mass: 'm*(((1e300^8)^8)^8)^8',", "beyond the range of a 64-bit float"),
+            ("mass: m,", "mass: '1e200*1e200*m',", "about 10^399, beyond the range of a 64-bit float"),
+            ("mass: m,", "mass: 'm/1e200/1e200',", "closer to zero than a 64-bit float can hold"),
+            ("com: [0, 0, l]", "com: [0, 0, '1e-200*1e-200*l']", "closer to zero than a 64-bit float can hold"),
+        ] {
+            let src = spec().replacen(from, to, 1);
+            assert_ne!(src, spec(), "{to}");
+            let d = refusal(&src, &Limits::default());
+            assert!(d.message.contains(says) && !d.path.is_empty(), "{to}: {d}");
+        }
+        assert!(t.elapsed().as_secs_f64() < 2.0, "{:?}", t.elapsed());
+        // Within the range, exact as before: 1e300 * 1e-300 is one.
+        let exact = spec().replacen("mass: m,", "mass: 'm*1e300*1e-300',", 1);
+        assert_eq!(
+            derive_str(&exact, "t.yaml", &Limits::default()).unwrap().derivation.tau,
+            derive_str(&spec(), "t.yaml", &Limits::default()).unwrap().derivation.tau
+        );
     }
 
     /// Sixty gyroscopes sharing one anchored cage and wheel are a layout, not an alias bomb

@@ -141,6 +141,16 @@ impl Q {
         }
     }
 
+    /// The bit lengths of the numerator's magnitude and of the denominator.
+    pub fn bits(&self) -> (u64, u64) {
+        match self {
+            Q::Small(n, d) => {
+                (u64::from(64 - n.unsigned_abs().leading_zeros()), u64::from(64 - d.unsigned_abs().leading_zeros()))
+            }
+            Q::Big(b) => (b.0.bits(), b.1.bits()),
+        }
+    }
+
     /// Numerator as a big integer.
     pub fn numer(&self) -> BigInt {
         self.to_big().0

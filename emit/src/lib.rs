@@ -1174,32 +1174,44 @@ pub fn warning_tokens(warnings: &[String], span: proc_macro2::Span) -> TokenStre
 
 /// `#[doc = " line"]` for every line of `text`, so the formatted output reads
 /// as `/// line` comments (one attribute per line, a space after `///`).
+/// Every control character but the line break, and the bidirectional controls rustc refuses in
+/// a doc comment (`text_direction_codepoint_in_literal`), become spaces: a bare carriage return
+/// in a spec's description had made `gyrodyn emit` write a file rustc refuses.
 fn doc_attrs(text: &str) -> TokenStream {
+    let text: String = text.chars().map(|c| if is_unprintable(c) { ' ' } else { c }).collect();
     let lines = text.lines().map(|l| if l.is_empty() { String::new() } else { format!(" {l}") });
     quote! { #(#[doc = #lines])* }
+}
+
+/// A control character other than `\n`, or a bidirectional embedding, override or isolate.
+fn is_unprintable(c: char) -> bool {
+    (c.is_control() && c != '\n') || matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
 }
 
 /// User text (spec notes and descriptions) made plain text in a doc comment, so that rustdoc
 /// shows it as written and nothing in it is compiled: a fenced or indented code block, or one
 /// inside a list item, would be a doctest `cargo test` compiles and runs; an HTML tag or a bare
 /// URL fails `-D warnings` rustdoc. So:
-/// - control characters (a lone carriage return, a tab) become spaces, and each line's leading
+/// - control characters (a lone carriage return, a tab) and bidirectional controls become
+///   spaces ([`doc_attrs`] does so for every doc line), and each line's leading
 ///   spaces are dropped (no indented block);
 /// - a line's first character is escaped if it could open a block (`#`, `-`, `+`, `*`, `=`, `|`,
-///   and the `.` or `)` after leading digits: a heading, list, rule or table);
+///   and the `.` or `)` after leading digits: a heading, list, rule or table), and trailing
+///   spaces dropped (no hard line break);
 /// - `` ` ``, `~`, `[`, `]`, `<`, `>`, `\`, `*`, `&` and `|` are escaped everywhere, `_` where it
-///   could emphasise (not inside a word such as `m_H`);
+///   could emphasise (not between two ASCII letters or digits, as in `m_H`);
 /// - a web address (`http://` or `https://` up to the next space) becomes an autolink `<...>`.
 ///
 /// rustdoc's typographic punctuation still applies (`--` may show as a dash, quotes as curly).
 fn doc_text(text: &str) -> String {
-    let text: String = text.chars().map(|c| if c.is_control() && c != '\n' { ' ' } else { c }).collect();
+    let text: String = text.chars().map(|c| if is_unprintable(c) { ' ' } else { c }).collect();
     let mut out = String::with_capacity(text.len());
     for (i, line) in text.lines().enumerate() {
         if i > 0 {
             out.push('\n');
         }
-        let line = line.trim_start();
+        // (Trailing spaces would be a hard line break.)
+        let line = line.trim();
         let digits = line.len() - line.trim_start_matches(|c: char| c.is_ascii_digit()).len();
         // The character that would open a block: the first, or the list marker after digits.
         let opener = match line.as_bytes().get(digits) {
@@ -1224,7 +1236,9 @@ fn doc_text(text: &str) -> String {
             }
             let Some(ch) = rest.chars().next() else { break };
             let next = rest[ch.len_utf8()..].chars().next();
-            let intraword = prev.is_some_and(char::is_alphanumeric) && next.is_some_and(char::is_alphanumeric);
+            // (ASCII only: rustdoc's Markdown takes some Unicode letters, such as `Ⓐ`, as punctuation.)
+            let intraword =
+                prev.is_some_and(|c| c.is_ascii_alphanumeric()) && next.is_some_and(|c| c.is_ascii_alphanumeric());
             let escape = opener == Some(at)
                 || matches!(ch, '[' | ']' | '`' | '<' | '>' | '~' | '\\' | '*' | '&' | '|')
                 || (ch == '_' && !intraword);
@@ -1294,6 +1308,11 @@ mod tests {
         assert_eq!(doc_text("| a | b |"), "\\| a \\| b \\|");
         assert_eq!(doc_text("*e* _e_ m_H x_1 &amp; 2*r"), "\\*e\\* \\_e\\_ m_H x_1 \\&amp; 2\\*r");
         assert_eq!(doc_text("cr a\rb\tc\u{1}d"), "cr a b c d");
+        // Bidirectional controls (rustc refuses them in doc comments), a hard break's trailing
+        // spaces, and an underscore beside a letter Markdown takes as punctuation (helper-55).
+        assert_eq!(doc_text("bidi \u{202e}x\u{2066}"), "bidi  x");
+        assert_eq!(doc_text("line one  \nline two"), "line one\nline two");
+        assert_eq!(doc_text("Ⓐ_x_Ⓑ é_x"), "Ⓐ\\_x\\_Ⓑ é\\_x");
         // Digits not followed by a marker, and markers not at the start, stay as they are.
         assert_eq!(doc_text("2024 - 2025 #3"), "2024 - 2025 #3");
         assert_eq!(doc_text("1.5 kg"), "1.5 kg");

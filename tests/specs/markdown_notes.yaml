@@ -7,12 +7,7 @@
 # carriage return and a control character inside a web address. tests/src/lib.rs derives it, so the
 # README's test command and CI's `cargo doc` check the escaping.
 name: markdown_notes
-description: |
-  A pendulum-like head whose notes are Markdown.
-      fn indented() -> u8 { "not a doctest" }
-  ~~~
-  compile_error!("a tilde fence became a doctest");
-  ~~~
+description: "A carriage return\ralone.\nA pendulum-like head whose notes are Markdown.\n    fn indented() -> u8 { \"not a doctest\" }\n~~~\ncompile_error!(\"a tilde fence became a doctest\");\n~~~\n"
 gravity: {magnitude: g}
 parameters:
   g: 9.81
@@ -38,7 +33,7 @@ parameters:
       Heading?
       ---
   m_W: {value: 0.055, note: "a carriage return\ralone and a control character in https://example.invalid/c\u0001d"}
-  I_Wt: 0.00002
+  I_Wt: {value: 0.00002, note: "bidi \u202e x \u202c, a hard break  \nand Ⓐ_x_Ⓑ"}
   I_Ws: 0.000014
   z_G: 0.18
 head:

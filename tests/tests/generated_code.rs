@@ -443,10 +443,10 @@ fn macro_arguments_are_checked() {
     // 0 is a limit as the CLI takes it (`max_yaml_aliases = 0`: no alias).
     assert_eq!(parse(r#""x.yaml", max_yaml_aliases = 0"#).unwrap().limits.max_yaml_aliases, 0);
     // Two limits have a ceiling: beyond it the reader's recursion would overflow its stack.
-    assert!(parse(r#""x.yaml", max_yaml_depth = 255, max_expression_chars = 100000"#).is_ok());
+    assert!(parse(r#""x.yaml", max_yaml_depth = 255, max_expression_chars = 20000"#).is_ok());
     for (bad, says) in [
         ("max_yaml_depth = 256", "`max_yaml_depth` is at most 255"),
-        ("max_expression_chars = 100001", "`max_expression_chars` is at most 100000"),
+        ("max_expression_chars = 20001", "`max_expression_chars` is at most 20000"),
     ] {
         let e = err(&format!(r#""x.yaml", {bad}"#));
         assert!(e.contains(says), "{bad}: {e}");
