@@ -524,7 +524,7 @@ pub(crate) fn write_outputs(files: &[(&Path, String)]) -> Result<(), Failure> {
     for (path, text) in files {
         if path.is_dir() {
             discard(&staged);
-            return Err(cannot(path, "it is a directory".into()));
+            return Err(cannot(path, "it is a directory; nothing was written".into()));
         }
         if is_special(path) {
             special.push((path, text));
@@ -825,37 +825,11 @@ fn emit(
             .map_err(|e| Failure { code: exit_code(e.kind), message: e.message })?;
         std::fs::create_dir_all(out)
             .map_err(|e| Failure { code: 1, message: format!("error: cannot create {}: {e}", out.display()) })?;
-        // Every file is written beside its place first and moved there only when all are written,
-        // so a failed write leaves the crate as it was (helper-55: lib.rs had been replaced,
-        // naming modules that were not).
-        let staged: Vec<(PathBuf, PathBuf)> =
-            files.iter().map(|(name, _)| (out.join(format!(".{name}.gyrodyn-new")), out.join(name))).collect();
-        let unstage = || staged.iter().for_each(|(tmp, _)| drop(std::fs::remove_file(tmp)));
-        for ((tmp, p), (_, text)) in staged.iter().zip(&files) {
-            if let Err(e) = std::fs::write(tmp, text) {
-                unstage();
-                return Err(Failure { code: 1, message: format!("error: cannot write {}: {e}", p.display()) });
-            }
-        }
-        // (A directory in a file's place would stop the moves halfway: refused before any.)
-        if let Some((_, p)) = staged.iter().find(|(_, p)| p.is_dir()) {
-            unstage();
-            return Err(Failure {
-                code: 1,
-                message: format!("error: cannot write {}: it is a directory; nothing was written", p.display()),
-            });
-        }
-        let mut report = String::new();
-        for (tmp, p) in &staged {
-            if let Err(e) = std::fs::rename(tmp, p) {
-                unstage();
-                return Err(Failure {
-                    code: 1,
-                    message: format!("error: cannot write {}: {e} (the files before it were replaced)", p.display()),
-                });
-            }
-            report += &format!("wrote {}\n", p.display());
-        }
+        // Every file, or none (helper-55: lib.rs had been replaced, naming modules that were not).
+        let paths: Vec<PathBuf> = files.iter().map(|(name, _)| out.join(name)).collect();
+        let outputs: Vec<(&Path, String)> = paths.iter().zip(files).map(|(p, (_, text))| (p.as_path(), text)).collect();
+        write_outputs(&outputs)?;
+        let report: String = paths.iter().map(|p| format!("wrote {}\n", p.display())).collect();
         return Ok(report);
     }
     let Some(spec) = spec else {

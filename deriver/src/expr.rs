@@ -430,9 +430,14 @@ pub fn parse(text: &str) -> Result<Expr, ExprError> {
     parse_limited(text, MAX_EXPR_CHARS)
 }
 
-/// Parses an expression of at most `max_chars` characters.
+/// The longest expression a limit of `max_chars` admits: the limit, at most the ceiling.
+pub fn char_limit(max_chars: usize) -> usize {
+    max_chars.min(MAX_EXPR_CHARS_CEILING)
+}
+
+/// Parses an expression of at most [`char_limit`]`(max_chars)` characters.
 pub fn parse_limited(text: &str, max_chars: usize) -> Result<Expr, ExprError> {
-    let max_chars = max_chars.min(MAX_EXPR_CHARS_CEILING);
+    let max_chars = char_limit(max_chars);
     if text.chars().count() > max_chars {
         return Err(ExprError::limit(
             0,

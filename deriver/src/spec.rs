@@ -620,7 +620,7 @@ impl<'a> Cx<'a> {
                     loc.column += e.offset as u32;
                     loc.start += e.offset;
                     loc.len = 1;
-                    let max_chars = self.limits.max_expression_chars.min(expr::MAX_EXPR_CHARS_CEILING);
+                    let max_chars = expr::char_limit(self.limits.max_expression_chars);
                     let too_long = s.chars().count() > max_chars;
                     let help = if too_long && max_chars == expr::MAX_EXPR_CHARS_CEILING {
                         Some(format!(

@@ -330,6 +330,7 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
             // a node, and the scalars are no longer than the file (aliases replay at most as many
             // events as there are nodes, below).
             max_events: limits.max_yaml_nodes.saturating_mul(2).saturating_add(16).max(1_000_000),
+            max_anchors: limits.max_yaml_nodes,
             max_recorded_anchor_events: limits.max_yaml_nodes.max(1_000_000),
             max_total_scalar_bytes: limits.max_spec_bytes.max(64 << 20),
             // serde-saphyr also refuses more than ten aliases per anchor (from 100 aliases on):
@@ -337,8 +338,6 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
             // events are bounded by the node count below.
             enforce_alias_anchor_ratio: false,
             max_aliases: limits.max_yaml_aliases,
-            // Each anchor names a node: bounded by the node count, so that one limit governs both.
-            max_anchors: limits.max_yaml_nodes,
             max_documents: 1,
         },
         alias_limits: serde_saphyr::alias_limits! {
@@ -399,15 +398,16 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
                 )
             } else if reason.contains("alias replay limit") || reason.contains("Aliases") || reason.contains("Anchors")
             {
-                let message = if reason.contains("Aliases") {
-                    format!("the YAML uses more than {} aliases (max_yaml_aliases)", limits.max_yaml_aliases)
+                let (message, which) = if reason.contains("Aliases") {
+                    (
+                        format!("the YAML uses more than {} aliases (max_yaml_aliases)", limits.max_yaml_aliases),
+                        "raise `--max-yaml-aliases N`",
+                    )
                 } else {
-                    "alias expansion is too large (a \"billion laughs\" alias bomb?)".to_string()
-                };
-                let which = if reason.contains("Aliases") {
-                    "raise `--max-yaml-aliases N`"
-                } else {
-                    "raise `--max-yaml-nodes N` (expanded aliases count as nodes)"
+                    (
+                        "alias expansion is too large (a \"billion laughs\" alias bomb?)".to_string(),
+                        "raise `--max-yaml-nodes N` (expanded aliases count as nodes)",
+                    )
                 };
                 (
                     message,

@@ -258,12 +258,12 @@ fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec
     for &i in &order {
         // Operand `j` of node `i`, in parentheses if it is written out (not bound) and of one of
         // the kinds `wrap`.
-        let operand = |j: usize, wrap: &[Kind]| {
+        let operand = |j: usize, wrap: &[Shape]| {
             let e = &expr[j];
             let kind = match dag.nodes[j] {
-                Node::Add(..) | Node::Sub(..) => Some(Kind::Sum),
-                Node::Mul(..) => Some(Kind::Product),
-                Node::Neg(..) => Some(Kind::Neg),
+                Node::Add(..) | Node::Sub(..) => Some(Shape::Sum),
+                Node::Mul(..) => Some(Shape::Product),
+                Node::Neg(..) => Some(Shape::Neg),
                 Node::K(_) | Node::State(_) => None,
             };
             if !bound[j] && kind.is_some_and(|k| wrap.contains(&k)) {
@@ -291,15 +291,15 @@ fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec
                 quote! { #x + #y }
             }
             Node::Sub(a, b) => {
-                let (x, y) = (&expr[*a], operand(*b, &[Kind::Sum, Kind::Neg]));
+                let (x, y) = (&expr[*a], operand(*b, &[Shape::Sum, Shape::Neg]));
                 quote! { #x - #y }
             }
             Node::Mul(a, b) => {
-                let (x, y) = (operand(*a, &[Kind::Sum]), operand(*b, &[Kind::Sum]));
+                let (x, y) = (operand(*a, &[Shape::Sum]), operand(*b, &[Shape::Sum]));
                 quote! { #x * #y }
             }
             Node::Neg(a) => {
-                let x = operand(*a, &[Kind::Sum, Kind::Product, Kind::Neg]);
+                let x = operand(*a, &[Shape::Sum, Shape::Product, Shape::Neg]);
                 quote! { -#x }
             }
         };
@@ -327,7 +327,7 @@ fn lower(m: &SpecModel, dag: &Dag, roots: &[Option<usize>]) -> (TokenStream, Vec
 
 /// What an operand of [`lower`]'s output is written as, for its parentheses.
 #[derive(Copy, Clone, PartialEq, Eq)]
-enum Kind {
+enum Shape {
     /// `a + b` or `a - b`.
     Sum,
     /// `a * b`.
