@@ -244,11 +244,12 @@ fn filter_of(pf: &ParamsFile, n: &Node, path: &str, base: FilterSpec) -> Result<
     Ok(f)
 }
 
-const PIPELINE_KEYS: [&str; 10] = [
+const PIPELINE_KEYS: [&str; 11] = [
     "static_window_s",
     "phi_filter",
     "position_filter",
     "cage_filter",
+    "cage_roll_lag_s",
     "lag_filter",
     "eval_filter",
     "max_lag_s",
@@ -274,6 +275,7 @@ fn pipeline_of(
         match k.name.as_str() {
             "static_window_s" => c.static_window_s = positive(num(pf, v, &p)?)?,
             "max_lag_s" => c.max_lag_s = positive(num(pf, v, &p)?)?,
+            "cage_roll_lag_s" => c.cage_roll_lag_s = positive(num(pf, v, &p)?)?,
             "spin_rate" => c.spin_rate = num(pf, v, &p)?,
             "lag_refinements" => {
                 let x = num(pf, v, &p)?;
@@ -582,11 +584,12 @@ fn identify_report(
 fn pipeline_yaml(c: &PipelineConfig) -> String {
     let f = |x: &FilterSpec| format!("{{order: {}, cutoff_hz: {}}}", x.order, fe(x.cutoff_hz));
     format!(
-        "  pipeline:\n    static_window_s: {}\n    phi_filter: {}\n    position_filter: {}\n    cage_filter: {}\n    lag_filter: {}\n    eval_filter: {}\n    max_lag_s: {}\n    lag_refinements: {}\n    axis_hint: [{}, {}, {}]\n",
+        "  pipeline:\n    static_window_s: {}\n    phi_filter: {}\n    position_filter: {}\n    cage_filter: {}\n    cage_roll_lag_s: {}\n    lag_filter: {}\n    eval_filter: {}\n    max_lag_s: {}\n    lag_refinements: {}\n    axis_hint: [{}, {}, {}]\n",
         fe(c.static_window_s),
         f(&c.phi_filter),
         f(&c.position_filter),
         f(&c.cage_filter),
+        fe(c.cage_roll_lag_s),
         f(&c.lag_filter),
         f(&c.eval_filter),
         fe(c.max_lag_s),
@@ -952,11 +955,12 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
     let x = RigExp::new(&e, &cfg).map_err(|e| pipeline_failure(&e, None))?;
     warn_about_recording(&x, cfg.max_lag_s);
     let k = &x.replay.kin;
-    let mut csv = String::from("time,phi,phi_dot,phi_ddot,alpha,alpha_dot,cage_roll,a_tangential,d_tangential\n");
+    let mut csv =
+        String::from("time,phi,phi_dot,phi_ddot,alpha,alpha_dot,cage_roll,a_tangential,d_tangential,cage_roll_lag\n");
     for i in 0..k.time.len() {
         let _ = writeln!(
             csv,
-            "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+            "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
             k.time[i],
             k.phi[i],
             k.phi_dot[i],
@@ -965,7 +969,8 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
             -k.alpha_dot[i],
             k.cage_roll[i],
             k.accel_tangential[i],
-            k.disp_tangential[i]
+            k.disp_tangential[i],
+            k.cage_roll_lag[i]
         );
     }
     let mut files = vec![(output, csv)];

@@ -46,14 +46,19 @@ pub enum RigTerm {
     /// direction (N): the weight's moment when the skull moves on the sensor
     /// other than by the rotation the coil axis reports.
     DispTangential,
+    /// The cage roll's delayed share (N m/rad): its first-order lag
+    /// (`cage_roll_lag_s`) minus the roll, so that the cage's lean acts
+    /// partly at once ([`RigTerm::CageRoll`]) and partly after a delay.
+    CageRollLag,
 }
 
 /// Number of rig terms.
-pub const NTERMS: usize = 3;
+pub const NTERMS: usize = 4;
 
 impl RigTerm {
     /// Every term, in column order.
-    pub const ALL: [RigTerm; NTERMS] = [RigTerm::AccelTangential, RigTerm::CageRoll, RigTerm::DispTangential];
+    pub const ALL: [RigTerm; NTERMS] =
+        [RigTerm::AccelTangential, RigTerm::CageRoll, RigTerm::DispTangential, RigTerm::CageRollLag];
 
     /// The name used in tables and params files.
     pub fn name(self) -> &'static str {
@@ -61,6 +66,7 @@ impl RigTerm {
             RigTerm::AccelTangential => "a_tangential",
             RigTerm::CageRoll => "cage_roll",
             RigTerm::DispTangential => "d_tangential",
+            RigTerm::CageRollLag => "cage_roll_lag",
         }
     }
 
@@ -70,6 +76,7 @@ impl RigTerm {
             RigTerm::AccelTangential => 0,
             RigTerm::CageRoll => 1,
             RigTerm::DispTangential => 2,
+            RigTerm::CageRollLag => 3,
         }
     }
 
@@ -79,7 +86,13 @@ impl RigTerm {
             RigTerm::AccelTangential => S_AT,
             RigTerm::CageRoll => S_ROLL,
             RigTerm::DispTangential => S_DT,
+            RigTerm::CageRollLag => S_ROLL_LAG,
         }
+    }
+
+    /// True for the cage's terms, which a recording without sensor2 lacks.
+    pub fn needs_sensor2(self) -> bool {
+        matches!(self, RigTerm::CageRoll | RigTerm::CageRollLag)
     }
 
     /// Looks a term up by name.
@@ -226,7 +239,7 @@ pub struct RigExp {
     pub name: String,
     /// The pipeline's replay (kinematics, torque, sets, initial lag).
     pub replay: Replay,
-    /// phi, phi_dot, phi_ddot, alpha, alpha_dot, alpha_ddot (spec sign), a_t, roll, d_t.
+    /// phi, phi_dot, phi_ddot, alpha, alpha_dot, alpha_ddot (spec sign), a_t, roll, d_t, roll lag.
     splines: Vec<CubicSpline>,
     /// Tracker rows with a dropout of either sensor (interpolated), in set A and set B.
     pub set_dropouts: [usize; 2],
@@ -237,6 +250,7 @@ pub struct RigExp {
 const S_AT: usize = 6;
 const S_ROLL: usize = 7;
 const S_DT: usize = 8;
+const S_ROLL_LAG: usize = 9;
 
 impl RigExp {
     /// Runs the replay pipeline on an experiment (errors are attributed to it).
@@ -258,6 +272,7 @@ impl RigExp {
             &k.accel_tangential,
             &k.cage_roll,
             &k.disp_tangential,
+            &k.cage_roll_lag,
         ];
         let splines = sigs
             .iter()
@@ -464,10 +479,10 @@ pub fn predict(e: &RigExp, m: &HeadModel, c: &Coefs, cfg: &PipelineConfig) -> Re
     Ok(Prediction { lag, offset, torque, sets })
 }
 
-/// The rig terms a fit on `exps` can use: the cage roll only when some experiment has sensor2.
+/// The rig terms a fit on `exps` can use: the cage's only when some experiment has sensor2.
 pub fn usable_terms(exps: &[&RigExp], terms: &[RigTerm]) -> Vec<RigTerm> {
     let any_s2 = exps.iter().any(|e| e.has_sensor2());
-    terms.iter().copied().filter(|t| *t != RigTerm::CageRoll || any_s2).collect()
+    terms.iter().copied().filter(|t| !t.needs_sensor2() || any_s2).collect()
 }
 
 /// Leave-one-experiment-out: fit on all the others, predict the one.
@@ -498,7 +513,7 @@ impl RigExp {
         let t = &replay.kin.time;
         let zero = CubicSpline::new(t, &vec![0.0; t.len()]).map_err(|e| e.to_string())?;
         let mut splines = self.splines.clone();
-        for k in [3, 4, 5, S_ROLL] {
+        for k in [3, 4, 5, S_ROLL, S_ROLL_LAG] {
             splines[k] = zero.clone();
         }
         Ok(RigExp {

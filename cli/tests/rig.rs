@@ -1,7 +1,7 @@
 //! `gyrodyn rig identify` and `gyrodyn rig validate`: synthetic rig
 //! recordings with known truth (written in the NDI Aurora + ATI formats,
 //! with noise, dropouts, lags and offsets; the torque from the engine's
-//! equation plus the rig's translational term), and the published thesis
+//! equation plus the rig's translational, displacement and cage terms), and the published thesis
 //! recordings (`../shared/thesis-data`; skipped with a message when absent),
 //! where leave-one-experiment-out validation must meet the accuracy targets.
 
@@ -40,11 +40,13 @@ fn ramp(t: f64, a: f64, b: f64) -> f64 {
     x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
 }
 
-/// One synthetic experiment: amplitudes, the sensor clock's lag and offset, sensor2 present or not.
+/// One synthetic experiment: amplitudes, the cage's roll on its strap, the sensor clock's lag
+/// and offset, sensor2 present or not.
 #[derive(Clone, Copy)]
 struct Case {
     amp_a: f64,
     amp_b: f64,
+    cage: f64,
     lag: f64,
     offset: f64,
     sensor2: bool,
@@ -62,6 +64,12 @@ impl Case {
         } else {
             0.0
         }
+    }
+
+    /// The cage's roll relative to the skull (rad): a sway of its own during the motion.
+    fn roll(&self, t: f64) -> f64 {
+        let sway = (std::f64::consts::TAU * 0.45 * t + self.seed as f64).sin();
+        self.cage * sway * ramp(t, 6.5, 8.0) * (1.0 - ramp(t, 24.0, 25.5))
     }
 
     /// The board axis slides along `e` (a translation independent of phi; two frequencies, so
@@ -106,15 +114,45 @@ fn p1_at(g: &Geometry, c: &Case, t: f64) -> Vector3<f64> {
     g.c0 + g.e * c.slide(t) + rot * (g.p1 - g.c0)
 }
 
-/// The true parameters (SI) and the rig's coefficients: translational inertia (kg m) and the
-/// weight's moment per metre of sensor1's level displacement (N).
+/// The true parameters (SI) and the rig's coefficients: translational inertia (kg m), the
+/// weight's moment per metre of sensor1's level displacement (N), and the cage's lean (N m/rad),
+/// which acts at once (`C_R`) and through a first-order lag of time constant `TAU_L` (`C_L`
+/// times the lag minus the roll).
 const TRUTH: [(&str, f64); 2] = [("z_H", 0.085), ("y_H", 0.003)];
 const C_T: f64 = 0.25;
 const C_D: f64 = -4.0;
+const C_R: f64 = -0.2;
+const C_L: f64 = -0.12;
+const TAU_L: f64 = 1.0;
+
+/// The first-order lag of the case's cage roll, `TAU_L y' + y = roll`, from rest, by the exact
+/// exponential update at 0.1 ms steps, at `times` (linear between steps).
+fn roll_lags(c: &Case, times: &[f64]) -> Vec<f64> {
+    let h = 1e-4;
+    let end = times.iter().fold(0.0f64, |a, &t| a.max(t)) + 2.0 * h;
+    let a = (-h / TAU_L).exp();
+    let mut y = vec![0.0];
+    let mut t = 0.0;
+    while t < end {
+        // The roll is zero before 6.5 s (the window), so rest at t = 0 is exact.
+        let mid = c.roll(t + 0.5 * h);
+        let last = *y.last().unwrap();
+        y.push(a * last + (1.0 - a) * mid);
+        t += h;
+    }
+    times
+        .iter()
+        .map(|&t| {
+            let k = (t.max(0.0) / h).floor() as usize;
+            let f = t.max(0.0) / h - k as f64;
+            y[k] * (1.0 - f) + y[k + 1] * f
+        })
+        .collect()
+}
 
 /// The measured torque of a case at tracker times `times`, before the lag, offset and noise: the
-/// engine's tau_phi (alpha = 0, nominal spin) with the true parameters plus the translational and
-/// displacement terms.
+/// engine's tau_phi (alpha = 0, nominal spin) with the true parameters plus the translational,
+/// displacement and cage terms.
 fn true_torques(c: &Case, times: &[f64]) -> Vec<f64> {
     let g = geometry();
     let out = derive_file(&root().join("specs/single_gyro.yaml"), &Limits::default()).unwrap();
@@ -127,9 +165,11 @@ fn true_torques(c: &Case, times: &[f64]) -> Vec<f64> {
     let rate = m.coords[2].nominal_rate.unwrap();
     let h = 1e-3;
     let radial = (g.p1 - g.c0).normalize();
+    let lags = roll_lags(c, times);
     times
         .iter()
-        .map(|&t| {
+        .zip(lags)
+        .map(|(&t, lag)| {
             let (f0, fp, fm) = (c.phi(t), c.phi(t + h), c.phi(t - h));
             let st = State {
                 q: vec![f0, 0.0, 0.0],
@@ -140,7 +180,8 @@ fn true_torques(c: &Case, times: &[f64]) -> Vec<f64> {
             let rot = Rotation3::from_axis_angle(&Unit::new_normalize(g.n), f0);
             let tangential = rot * g.n.cross(&radial);
             let disp = (p1_at(&g, c, t) - g.p1).dot(&g.e);
-            ev.eval(&st).unwrap()[0] + C_T * acc.dot(&tangential) + C_D * disp
+            let roll = c.roll(t);
+            ev.eval(&st).unwrap()[0] + C_T * acc.dot(&tangential) + C_D * disp + C_R * roll + C_L * (lag - roll)
         })
         .collect()
 }
@@ -161,7 +202,8 @@ fn write_case(dir: &Path, name: &str, c: &Case) -> (usize, usize) {
                 let rot = Rotation3::from_axis_angle(&Unit::new_normalize(g.n), c.phi(t));
                 let shift = g.e * c.slide(t);
                 let (a1, b1, c1) = euler_of(&(rot.matrix() * g.r1));
-                let (a2, b2, c2) = euler_of(&(rot.matrix() * g.r2));
+                let cage = Rotation3::from_axis_angle(&Unit::new_normalize(g.n), c.phi(t) + c.roll(t));
+                let (a2, b2, c2) = euler_of(&(cage.matrix() * g.r2));
                 let q1 = (g.c0 + shift + rot * (g.p1 - g.c0)) * 1e3;
                 let q2 = (g.c0 + shift + rot * (g.p2 - g.c0)) * 1e3;
                 let drop1 = part == "a" && k % 150 == 3;
@@ -219,9 +261,9 @@ fn write_case(dir: &Path, name: &str, c: &Case) -> (usize, usize) {
 }
 
 const CASES: [(&str, Case); 3] = [
-    ("syn-a", Case { amp_a: 0.2, amp_b: 0.15, lag: 0.23, offset: 0.02, sensor2: true, seed: 1 }),
-    ("syn-b", Case { amp_a: 0.25, amp_b: 0.2, lag: -0.12, offset: -0.05, sensor2: true, seed: 2 }),
-    ("syn-c", Case { amp_a: 0.15, amp_b: 0.25, lag: 0.05, offset: 0.08, sensor2: true, seed: 3 }),
+    ("syn-a", Case { amp_a: 0.2, amp_b: 0.15, cage: 0.08, lag: 0.23, offset: 0.02, sensor2: true, seed: 1 }),
+    ("syn-b", Case { amp_a: 0.25, amp_b: 0.2, cage: 0.06, lag: -0.12, offset: -0.05, sensor2: true, seed: 2 }),
+    ("syn-c", Case { amp_a: 0.15, amp_b: 0.25, cage: 0.1, lag: 0.05, offset: 0.08, sensor2: true, seed: 3 }),
 ];
 
 /// `rig validate --series` against the table rows it came from and the case's truth: the
@@ -316,6 +358,11 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     assert!((ct - C_T).abs() < 0.05 * C_T, "a_tangential {ct}\n{report}");
     let cd = yaml_value(&y, "d_tangential");
     assert!((cd - C_D).abs() < 0.05 * C_D.abs(), "d_tangential {cd}\n{report}");
+    let cr = yaml_value(&y, "cage_roll");
+    assert!((cr - C_R).abs() < 0.03 * C_R.abs(), "cage_roll {cr}\n{report}");
+    let cl = yaml_value(&y, "cage_roll_lag");
+    assert!((cl - C_L).abs() < 0.06 * C_L.abs(), "cage_roll_lag {cl}\n{report}");
+    assert!(y.contains(&format!("cage_roll_lag_s: {TAU_L:e}")), "the time constant the truth uses\n{y}");
     let lags = y.lines().find(|l| l.trim_start().starts_with("lags:")).unwrap();
     for (name, c) in &CASES {
         let lag: f64 =
@@ -328,8 +375,9 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
 
     // A fourth experiment, never fitted, and one without sensor2: predicted with the fitted file.
     let held = tmpdir("rig-cli", "synthetic-held");
-    let new = Case { amp_a: 0.22, amp_b: 0.18, lag: 0.31, offset: -0.03, sensor2: true, seed: 4 };
-    let no_s2 = Case { sensor2: false, seed: 5, ..new };
+    let new = Case { amp_a: 0.22, amp_b: 0.18, cage: 0.07, lag: 0.31, offset: -0.03, sensor2: true, seed: 4 };
+    // Without sensor2 the cage's lean cannot be predicted: this cage holds still.
+    let no_s2 = Case { sensor2: false, seed: 5, cage: 0.0, ..new };
     let d_new = write_case(&held, "fresh", &new);
     write_case(&held, "nos2", &no_s2);
     let table = held.join("table.csv");
@@ -468,10 +516,11 @@ fn thesis_data_leave_one_out_meets_the_targets() {
     assert!(mean("B", 3) <= 0.020, "mean nrmse_2hz set B {}", mean("B", 3));
     assert!(worst <= 0.05, "worst set {worst}");
     assert!(raw <= 0.05, "mean nrmse_raw {raw}");
-    // The held-back data's mean target (1.5 %), met here out of sample: 1.14 % (1.26 % with the
-    // positions filtered at 3 Hz, 1.58 % without d_tangential); pinned below the 3 Hz result.
+    // The held-back data's mean target (1.5 %), met here out of sample: 1.02 % (1.14 % without
+    // cage_roll_lag, 1.26 % without it and with the positions filtered at 3 Hz, 1.58 % without
+    // d_tangential either); pinned below the result without cage_roll_lag.
     let both = (mean("A", 3) + mean("B", 3)) / 2.0;
-    assert!(both <= 0.0125, "mean nrmse_2hz over both sets {both}");
+    assert!(both <= 0.0110, "mean nrmse_2hz over both sets {both}");
     // Dropouts as in the published files (exp1-1: 10 rows in set A, 342 in set B, all sensor2).
     assert_eq!(rows[1][..2], ["exp1-1", "A"]);
     assert_eq!(rows[1][6], "10");
@@ -590,8 +639,8 @@ fn held_back_check(dir: &Path) -> Vec<Vec<String>> {
 #[test]
 fn thesis_data_held_back_commands_on_one_session_meet_the_held_back_targets() {
     let Some(data) = rig_files::thesis_data(&root()) else { return };
-    // The two three-experiment sessions as published (exp1: worst set 1.28 %, mean 1.12 %;
-    // exp5: 0.97 %, 0.75 %). exp2, two experiments, fails through exp2-trigger-1 B (2.40 %):
+    // The two three-experiment sessions as published (exp1: worst set 0.98 %, mean 0.87 %;
+    // exp5: 0.97 %, 0.74 %). exp2, two experiments, fails through exp2-trigger-1 B (2.11 %):
     // docs/validation.md, "Where the remaining error comes from".
     for session in ["exp1", "exp5"] {
         let dir = tmpdir("rig-cli", &format!("thesis-session-{session}"));
@@ -605,7 +654,7 @@ fn thesis_data_held_back_commands_on_one_session_meet_the_held_back_targets() {
     }
     // The session the thesis recorded after exp5 (exp6, Table 6.1) lost sensor2 in 19-33 % of
     // set B's rows and never in set A, as exp5 did in 6-17 %. exp5 with sensor2's set-B bursts
-    // grown to half of the rows: worst set 1.04 % (0.97 % as published).
+    // grown to half of the rows: worst set 0.89 % (0.97 % as published).
     let dir = tmpdir("rig-cli", "thesis-session-exp5-dropouts");
     let mut grown = Vec::new();
     for e in 1..=3 {

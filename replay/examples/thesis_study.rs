@@ -187,12 +187,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "engine + a_tangential",
             vec![Regressor::PhiDdot, Regressor::SinPhi, Regressor::CosPhiMinusOne, Regressor::AccelTangential],
         ),
-        ("recommended without d_tangential", RECOMMENDED[..5].to_vec()),
+        ("engine + a_tangential + cage_roll", RECOMMENDED[..5].to_vec()),
+        ("+ d_tangential (recommended without cage_roll_lag)", RECOMMENDED[..6].to_vec()),
         ("recommended", RECOMMENDED.to_vec()),
         ("recommended + d_radial", [&RECOMMENDED[..], &[Regressor::DispRadial]].concat()),
         (
-            "recommended without cage_roll (as without sensor2)",
-            RECOMMENDED.iter().copied().filter(|r| *r != Regressor::CageRoll).collect(),
+            "recommended without the cage terms (as without sensor2)",
+            RECOMMENDED
+                .iter()
+                .copied()
+                .filter(|r| !matches!(r, Regressor::CageRoll | Regressor::CageRollLag))
+                .collect(),
         ),
         (
             "recommended + a_radial + phi_dot^2 + phi_dot + gyro",
@@ -239,6 +244,40 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let (a, b, w, raw, _) = summary(&folds);
         println!("{label:55} {a:8.2} {b:8.2} {w:8.2} {raw:8.2}");
     }
+
+    println!("\n== The cage roll's delayed share: its time constant cage_roll_lag_s (recommended; mean nRMSE %)");
+    println!("{:55} {:>8} {:>8} {:>8} {:>8}", "time constant", "A 2Hz", "B 2Hz", "max 2Hz", "raw");
+    let taus = [0.3, 1.0, 2.0, 3.0, 5.0];
+    let mut by_tau = Vec::with_capacity(taus.len());
+    for tau in taus {
+        let c = PipelineConfig { cage_roll_lag_s: tau, ..PipelineConfig::default() };
+        let rs: Vec<Replay> = exps.iter().map(|e| Replay::new(e, &c)).collect::<Result<_, _>>()?;
+        let folds = leave_one_out(&rs, &RECOMMENDED, &c)?;
+        let (a, b, w, raw, _) = summary(&folds);
+        println!("{:55} {a:8.2} {b:8.2} {w:8.2} {raw:8.2}", format!("{tau} s"));
+        by_tau.push((c, rs, folds));
+    }
+    // Nested: each held-out experiment's time constant is the one whose leave-one-out score on
+    // the other experiments alone is lowest; fold i of the full leave-one-out at that time
+    // constant is then exactly "fit on the others, predict i".
+    let mut nested = Vec::with_capacity(exps.len());
+    let mut picked = Vec::with_capacity(exps.len());
+    for i in 0..exps.len() {
+        let mut best = (f64::INFINITY, 0);
+        for (k, (c, rs, _)) in by_tau.iter().enumerate() {
+            let others: Vec<Replay> = rs.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, r)| r.clone()).collect();
+            let folds = leave_one_out(&others, &RECOMMENDED, c)?;
+            let score = folds.iter().map(|f| f.sets[0].nrmse_2hz + f.sets[1].nrmse_2hz).sum::<f64>();
+            if score < best.0 {
+                best = (score, k);
+            }
+        }
+        picked.push(format!("{} s", taus[best.1]));
+        nested.push(by_tau[best.1].2[i].clone());
+    }
+    let (a, b, w, raw, _) = summary(&nested);
+    println!("{:55} {a:8.2} {b:8.2} {w:8.2} {raw:8.2}", "nested (each fold picks on the others alone)");
+    println!("picked per held-out experiment: {}", picked.join(", "));
 
     println!("\n== Tracker outliers marked as dropouts before interpolation (recommended; mean nRMSE %)");
     println!("{:55} {:>8} {:>8} {:>8} {:>8} {:>8}", "rule", "A 2Hz", "B 2Hz", "max 2Hz", "raw", "exp2-1 B");

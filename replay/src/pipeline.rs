@@ -36,7 +36,7 @@ use crate::kinematics::{
 use crate::metrics::{max_abs_error, nrmse, range_of, rmse};
 use crate::rig::{Experiment, MotionSet};
 use crate::series::{CubicSpline, fill_dropouts, grid_fits, linear_at};
-use crate::signal::{Sos, butter_lowpass, derivative};
+use crate::signal::{Sos, butter_lowpass, derivative, first_order_lag};
 
 /// A zero-phase Butterworth low-pass: order and cutoff.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,6 +91,9 @@ pub struct PipelineConfig {
     pub position_filter: FilterSpec,
     /// Filter for the cage angles (sensor2).
     pub cage_filter: FilterSpec,
+    /// Time constant (s) of the cage roll's delayed share ([`Kinematics::cage_roll_lag`]):
+    /// chosen by nested cross-validation (every fold picks 1 s from 0.3, 1, 2, 3 and 5 s).
+    pub cage_roll_lag_s: f64,
     /// Filter applied to torque and prediction for the lag search.
     pub lag_filter: FilterSpec,
     /// Filter of the `nrmse_2hz` metric (applied to both prediction and measurement).
@@ -116,6 +119,7 @@ impl Default for PipelineConfig {
             phi_filter: FilterSpec { order: 6, cutoff_hz: 4.0 },
             position_filter: FilterSpec { order: 6, cutoff_hz: 4.0 },
             cage_filter: FilterSpec { order: 6, cutoff_hz: 3.0 },
+            cage_roll_lag_s: 1.0,
             lag_filter: FilterSpec { order: 6, cutoff_hz: 2.0 },
             eval_filter: FilterSpec { order: 6, cutoff_hz: 2.0 },
             max_lag_s: 1.0,
@@ -151,6 +155,10 @@ pub struct Kinematics {
     pub disp_radial: Vec<f64>,
     /// Cage roll relative to the skull about the board axis.
     pub cage_roll: Vec<f64>,
+    /// The cage roll's causal first-order lag (time constant `cage_roll_lag_s`) minus the roll
+    /// itself: zero while the cage holds still, it carries the part of the cage's lean that acts
+    /// on the sensor only after a delay ([`crate::signal::first_order_lag`]).
+    pub cage_roll_lag: Vec<f64>,
     /// Cage precession about the head's lateral axis (see `alpha_observability`).
     pub alpha: Vec<f64>,
     /// Derivative of `alpha`.
@@ -520,6 +528,12 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     } else {
         (vec![0.0; m], vec![0.0; m], Vector3::zeros(), 0.0)
     };
+    let cage_roll_lag: Vec<f64> = first_order_lag(&cage_roll, dt, cfg.cage_roll_lag_s)
+        .map_err(|e| Error::Setting { name: "cage_roll_lag_s".into(), message: e.to_string() })?
+        .iter()
+        .zip(&cage_roll)
+        .map(|(l, r)| l - r)
+        .collect();
     let alpha_dot = derivative(&alpha, dt)?;
     // The filters' start-up at the recording's ends: a set that reaches into it (a trailing
     // period shorter than the start-up) is scored and fitted only where the signals settled.
@@ -561,6 +575,7 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         disp_tangential,
         disp_radial,
         cage_roll,
+        cage_roll_lag,
         alpha,
         alpha_dot,
         axis,
@@ -655,6 +670,9 @@ pub enum Regressor {
     /// Sensor1's displacement along the rest radial direction (the partner of the tangential one
     /// when the rest radial is not exactly vertical).
     DispRadial,
+    /// The cage roll's delayed share ([`Kinematics::cage_roll_lag`]): with [`Regressor::CageRoll`],
+    /// the cage's lean acts on the sensor partly at once and partly through a first-order lag.
+    CageRollLag,
 }
 
 impl Regressor {
@@ -674,19 +692,21 @@ impl Regressor {
             Regressor::CageRoll => "cage_roll",
             Regressor::DispTangential => "d_tangential",
             Regressor::DispRadial => "d_radial",
+            Regressor::CageRollLag => "cage_roll_lag",
         }
     }
 }
 
 /// The recommended regressors: the engine's gravity and inertia terms plus the rig's
-/// translational-inertia, cage-roll and level-displacement terms.
-pub const RECOMMENDED: [Regressor; 6] = [
+/// translational-inertia, cage-roll (at once and delayed) and level-displacement terms.
+pub const RECOMMENDED: [Regressor; 7] = [
     Regressor::PhiDdot,
     Regressor::SinPhi,
     Regressor::CosPhiMinusOne,
     Regressor::AccelTangential,
     Regressor::CageRoll,
     Regressor::DispTangential,
+    Regressor::CageRollLag,
 ];
 
 /// Indices of the kinematic signals kept as splines.
@@ -700,6 +720,7 @@ const SIG_ALPHA: usize = 6;
 const SIG_ALPHAD: usize = 7;
 const SIG_DT: usize = 8;
 const SIG_DR: usize = 9;
+const SIG_ROLL_LAG: usize = 10;
 
 /// Metrics of one motion set.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -766,6 +787,7 @@ impl Replay {
             &kin.alpha_dot,
             &kin.disp_tangential,
             &kin.disp_radial,
+            &kin.cage_roll_lag,
         ];
         let splines = sigs.iter().map(|s| CubicSpline::new(&kin.time, s)).collect::<Result<Vec<_>>>()?;
         let time = exp.force.time.clone();
@@ -875,6 +897,7 @@ impl Replay {
                 Regressor::CageRoll => get(SIG_ROLL),
                 Regressor::DispTangential => get(SIG_DT),
                 Regressor::DispRadial => get(SIG_DR),
+                Regressor::CageRollLag => get(SIG_ROLL_LAG),
             };
             x.column_mut(j).copy_from_slice(&col);
         }

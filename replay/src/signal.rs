@@ -392,6 +392,28 @@ pub fn derivative(x: &[f64], dt: f64) -> Result<Vec<f64>> {
     Ok(d)
 }
 
+/// The causal first-order lag of `x` with time constant `tau` (s): the response of
+/// `tau y' + y = x`, started at rest at `x[0]`, with `x` held at each sample's value over the
+/// interval that ends there, so that `y[k] = a y[k-1] + (1 - a) x[k]`, `a = exp(-dt / tau)` (exact
+/// for such a held input: a step gives `1 - exp(-t / tau)` at every sample). A relaxation, not a
+/// smoothing filter: it delays by about `tau` what it passes.
+pub fn first_order_lag(x: &[f64], dt: f64, tau: f64) -> Result<Vec<f64>> {
+    if !(dt.is_finite() && dt > 0.0) {
+        return invalid(format!("sample spacing must be positive, got {dt}"));
+    }
+    if !(tau.is_finite() && tau > 0.0) {
+        return invalid(format!("the time constant must be positive, got {tau}"));
+    }
+    let a = (-dt / tau).exp();
+    let mut y = x.first().copied().unwrap_or(0.0);
+    Ok(x.iter()
+        .map(|&v| {
+            y = a * y + (1.0 - a) * v;
+            y
+        })
+        .collect())
+}
+
 /// Second derivative by the three-point central difference `(x[i+1] - 2 x[i] + x[i-1]) / dt^2`,
 /// with four-point one-sided differences at the ends (`(2 x0 - 5 x1 + 4 x2 - x3) / dt^2`), exact
 /// for cubics everywhere. Needs 4 samples.

@@ -7,7 +7,7 @@
 mod scipy;
 
 use gyrodyn_replay::signal::{
-    butter_lowpass, derivative, lowpass_zero_phase, savgol_filter, savgol_weights, second_derivative,
+    butter_lowpass, derivative, first_order_lag, lowpass_zero_phase, savgol_filter, savgol_weights, second_derivative,
 };
 
 /// The input of the scipy reference vectors.
@@ -214,4 +214,36 @@ fn central_differences_are_exact_on_polynomials() {
     assert!(derivative(&[1.0, 2.0], dt).is_err());
     assert!(second_derivative(&[1.0, 2.0, 3.0], dt).is_err());
     assert!(derivative(&x, 0.0).is_err());
+}
+
+#[test]
+fn first_order_lag_follows_the_differential_equation() {
+    // A step from rest at the first sample after t = 0: exactly 1 - exp(-t / tau) at every sample.
+    let (dt, tau) = (0.025, 1.0);
+    let step: Vec<f64> = (0..200).map(|i| if i == 0 { 0.0 } else { 1.0 }).collect();
+    let y = first_order_lag(&step, dt, tau).unwrap();
+    for (i, v) in y.iter().enumerate() {
+        let want = 1.0 - (-(i as f64) * dt / tau).exp();
+        assert!((v - want).abs() < 1e-12, "step response at sample {i}: {v}, want {want}");
+    }
+    // A sine from rest against the closed-form solution of tau y' + y = sin(w t), y(0) = 0:
+    // (sin wt - w tau cos wt + w tau exp(-t / tau)) / (1 + (w tau)^2); the held input costs O(dt).
+    let (dt, tau, w) = (1e-4, 0.7, 2.0 * std::f64::consts::PI * 1.3);
+    let x: Vec<f64> = (0..60_000).map(|i| (w * i as f64 * dt).sin()).collect();
+    let y = first_order_lag(&x, dt, tau).unwrap();
+    let wt = w * tau;
+    let mut worst = 0.0f64;
+    for (i, v) in y.iter().enumerate() {
+        let t = i as f64 * dt;
+        let want = ((w * t).sin() - wt * (w * t).cos() + wt * (-t / tau).exp()) / (1.0 + wt * wt);
+        worst = worst.max((v - want).abs());
+    }
+    assert!(worst < 1e-3, "sine response off the closed form by {worst}");
+    assert!(worst > 0.0, "the discrete lag cannot equal the continuous one exactly");
+    // A constant passes unchanged; bad time constants are refused.
+    assert!(first_order_lag(&[0.3; 50], dt, tau).unwrap().iter().all(|v| (v - 0.3).abs() < 1e-15));
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = first_order_lag(&x, dt, bad).unwrap_err().to_string();
+        assert!(e.contains("time constant must be positive"), "{e}");
+    }
 }
