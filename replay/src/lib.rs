@@ -33,7 +33,8 @@
 //! differences; sensor1's head-frame translational acceleration and level displacement from
 //! positions filtered like phi, at 4 Hz (chosen by nested cross-validation,
 //! `examples/filter_nested_cv.rs`);
-//! the cage's roll relative to the skull from sensor2's coil axis at 3 Hz; 40 Hz signals evaluated
+//! the cage's roll relative to the skull from sensor2's coil axis at 3 Hz, and its share that acts
+//! late through a 1 s first-order lag (chosen by nested cross-validation); 40 Hz signals evaluated
 //! at the torque's 62.5 Hz sample times by not-a-knot splines; the lag by cross-correlation
 //! (2 Hz, ±1 s) of the torque with sin(phi), refined once against the model; the torque offset
 //! from the samples outside the two motion sets. The study and its results are in the crate's `README.md`.

@@ -14,7 +14,9 @@
 //!    axis): positions zero-phase filtered (`position_filter`), differentiated twice, projected on
 //!    the head-fixed directions `R(n, phi) e_t`, `R(n, phi) e_r`.
 //! 4. Cage roll relative to the skull: sensor2's coil axis about the board axis (`cage_filter`)
-//!    minus phi; alpha about the head's lateral axis (recorded with its observability).
+//!    minus phi, and its delayed share (the roll's first-order lag with time constant
+//!    `cage_roll_lag_s`, minus the roll); alpha about the head's lateral axis (recorded with its
+//!    observability).
 //! 5. Time base: the 40 Hz signals are evaluated at the 62.5 Hz torque sample times shifted by the
 //!    lag, with not-a-knot cubic splines; the measured torque is never resampled.
 //! 6. Lag: `a(t) ~ b(t - lag)` by cross-correlation within `±max_lag_s` of the `lag_filter`ed
