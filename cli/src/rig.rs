@@ -634,7 +634,7 @@ fn fitted_yaml(
         let _ = writeln!(y, "    {}: {}", t.name(), fe(f.coefs.terms[t.index()]));
     }
     if let Some(w) = &id.without_sensor2 {
-        y += "  without_sensor2:   # used for a recording in which sensor2 never reported\n    groups:\n";
+        y += "  without_sensor2:   # used for a recording without sensor2 (never reported, or lost for most of a set)\n    groups:\n";
         for &k in &w.selection.fitted {
             let _ = writeln!(y, "      {}: {}", hm.columns[k], fe(w.coefs.theta[k]));
         }

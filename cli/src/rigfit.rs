@@ -9,7 +9,8 @@
 //!
 //! ```text
 //! tau(t) = sum_k theta_k [Y_k(s(t - lag)) - Y_k(rest)]
-//!          + c_t a_t(t - lag) + c_r roll(t - lag) + c_d d_t(t - lag) + offset
+//!          + c_t a_t(t - lag) + c_r roll(t - lag) + c_d d_t(t - lag)
+//!          + c_l [L roll - roll](t - lag) + offset
 //! ```
 //!
 //! where `Y_k` are the engine's columns of `tau_<head>` ([`gyrodyn_deriver::regressor`]),
@@ -17,7 +18,8 @@
 //! the state with every coordinate, velocity and acceleration zero except
 //! the spin rate (a zeroed sensor cannot see a constant, so every column is
 //! measured from its rest value and the constant goes into the offset), and
-//! `a_t`, `roll`, `d_t` the rig terms. Fitting uses one nuisance intercept per
+//! `a_t`, `roll`, `d_t` and `L roll - roll` (the roll's first-order lag minus the
+//! roll) the rig terms. Fitting uses one nuisance intercept per
 //! experiment; predicting takes the offset from the experiment's static
 //! samples.
 

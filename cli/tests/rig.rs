@@ -402,6 +402,37 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     assert!(std::fs::read_to_string(plots.join("fresh.svg")).unwrap().starts_with("<svg"));
     check_series(&series.join("fresh.csv"), &rows[1..3], &held.join("force-fresh-raw.csv"), &new);
 
+    // The cage's time constant is read from the file: the truth's 1 s predicts the fresh
+    // experiment, 3 s does not as well.
+    let fresh_2hz = |t: &[Vec<String>]| -> f64 { t[1][3].parse().unwrap() };
+    let slow = held.join("slow.yaml");
+    let tau_line = format!("cage_roll_lag_s: {TAU_L:e}");
+    std::fs::write(&slow, y.replace(&tau_line, "cage_roll_lag_s: 3e0")).unwrap();
+    let slow_table = held.join("slow.csv");
+    let o = rig_validate(&held, &slow_table, &["--params", &s(&slow)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (at_1s, at_3s) = (fresh_2hz(&rows), fresh_2hz(&read_table(&slow_table)));
+    assert!(at_3s > 1.5 * at_1s, "set A of the fresh experiment: {at_1s} with 1 s, {at_3s} with 3 s");
+    // A file written before cage_roll_lag (neither key) predicts as one with the term at 0.
+    let without: Vec<&str> = y.lines().filter(|l| !l.trim_start().starts_with("cage_roll_lag")).collect();
+    let zeroed: Vec<String> = y
+        .lines()
+        .map(|l| match l.trim_start().strip_prefix("cage_roll_lag:") {
+            Some(_) => l.split(':').next().unwrap().to_string() + ": 0",
+            None => l.to_string(),
+        })
+        .collect();
+    let mut tables = Vec::new();
+    for (name, lines) in [("old", without.join("\n")), ("zeroed", zeroed.join("\n"))] {
+        let (file, table) = (held.join(format!("{name}.yaml")), held.join(format!("{name}.csv")));
+        std::fs::write(&file, lines + "\n").unwrap();
+        let o = rig_validate(&held, &table, &["--params", &s(&file)]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        tables.push(read_table(&table));
+    }
+    assert_eq!(tables[0], tables[1], "a file without the cage_roll_lag keys");
+    assert_ne!(tables[0], rows, "the term is used when the file has it");
+
     // The recording without sensor2, exported without its columns at all: the same rows.
     let cut = tmpdir("rig-cli", "synthetic-no-s2-columns");
     write_case(&cut, "nos2", &no_s2);
@@ -709,11 +740,12 @@ fn thesis_data_swapped_sensors_are_warned_about() {
     assert!(!err.contains("exp5-2: sensor1's positions stray"), "{err}");
 }
 
-/// A set in which sensor2 is lost for (nearly) all its rows while it reports elsewhere is warned
-/// about, naming the file (helper-49: exp1-1 A went from 1.3 % to 5.1 % without a word); the
-/// published sets, which lose up to 68 % in bursts, are not.
+/// A set in which sensor2 is lost for (nearly) all its rows while it reports elsewhere makes the
+/// recording read as without sensor2, with a warning naming the file (helper-49: exp1-1 A went
+/// from 1.3 % to 5.1 % without a word, its cage roll the interpolation's line across the set);
+/// the published sets, which lose up to 68 % in bursts, keep their cage.
 #[test]
-fn thesis_data_a_set_without_sensor2_is_warned_about() {
+fn thesis_data_a_set_without_sensor2_is_read_as_without_sensor2() {
     let Some(data) = rig_files::thesis_data(&root()) else { return };
     let dir = tmpdir("rig-cli", "thesis-set-without-sensor2");
     for e in ["exp1-1", "exp1-2"] {
@@ -726,11 +758,17 @@ fn thesis_data_a_set_without_sensor2_is_warned_about() {
     let o = rig_identify(&dir, &dir.join("fitted.yaml"));
     assert!(o.status.success(), "{}", stderr(&o));
     let err = stderr(&o);
-    let expected =
-        "warning: exp1-1: sensor2 (the cage) is lost in 615 of set A's 615 rows (100 %, aurora-exp1-1-raw-a.csv)";
+    let expected = "warning: exp1-1: sensor2 (the cage) is lost in 615 of set A's 615 rows (100 %, aurora-exp1-1-raw-a.csv): the recording is read as without sensor2";
     assert!(err.contains(expected), "{err}");
     // exp1-1 B (68 % lost) and exp1-2 B (57 %) as published: no warning.
     assert_eq!(err.matches("sensor2 (the cage) is lost").count(), 1, "{err}");
+    // The geometry table says so, and the prediction uses the file's coefficients without the cage.
+    assert!(stdout(&o).lines().any(|l| l.starts_with("exp1-1,") && l.contains(",no,")), "{}", stdout(&o));
+    let o = rig_validate(&dir, &dir.join("table.csv"), &["--params", &s(&dir.join("fitted.yaml"))]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let notes: Vec<&str> = out.lines().filter(|l| l.contains("(no sensor2")).collect();
+    assert!(notes.len() == 1 && notes[0].starts_with("exp1-1 "), "{out}");
 }
 
 /// Rewrites every data line of `path` (the header kept) with `f(line index from 0, cells)`.

@@ -183,7 +183,8 @@ pub struct Kinematics {
     /// samples outside are not scored or fitted.
     pub settled: (f64, f64),
 
-    /// False when sensor2 never reported a valid sample; the cage signals are then zero.
+    /// False when sensor2 never reported a valid sample, or was lost for more than
+    /// [`MAX_SENSOR2_LOST_SHARE`] of a motion set's rows; the cage signals are then zero.
     pub sensor2_available: bool,
 }
 
@@ -328,18 +329,20 @@ fn check_sensor1_gaps(exp: &Experiment) -> Result<Vec<String>> {
     Ok(warnings)
 }
 
-/// A motion set in which sensor2 (the cage) is lost for more than this share of its rows, while
-/// it reports elsewhere in the recording, is warned about ([`Kinematics::warnings`]): its cage
-/// roll there is little more than the straight line the interpolation draws across the set. Not
-/// refused: the published sets lose up to 68 % of their rows in bursts (exp1-1 B; exp1-2,
-/// exp2-trigger-1 and -2 B 51–60 %) and three of those four predict within 1.1 % at 2 Hz, and a
-/// whole set without sensor2 still predicts exp5 to 1.08 %; but exp1's cages roll by 19–21° in
-/// set A, and exp1-1 A with every sensor2 row of the set lost goes from 1.3 % to 5.1 %
-/// (helper-49). The thesis's exp6 lost 19–33 % of set B (its Table 6.1).
+/// A recording in which sensor2 (the cage) is lost for more than this share of either motion
+/// set's rows, while it reports elsewhere, is read as without sensor2
+/// ([`Kinematics::sensor2_available`] false, so no cage signals), with a warning naming the file
+/// ([`Kinematics::warnings`]). Across such a set the cage roll would be the interpolation's
+/// straight line, or sensor2's last value held, not a measurement: exp1-1 A with every sensor2
+/// row of the set lost had been predicted to 5.4 % (2.6 % read as without sensor2), and exp5
+/// with sensor2 reporting in the static start only to 7.5 % (1.2 %; the held angle makes the cage
+/// roll `const - phi`, nearly collinear with `sin(phi)`: condition number 640). The published sets
+/// lose up to 68 % of their rows in bursts (exp1-1 B; exp1-2, exp2-trigger-1 and -2 B 51–60 %)
+/// and are read with their cage; the thesis's exp6 lost 19–33 % of set B (its Table 6.1).
 pub const MAX_SENSOR2_LOST_SHARE: f64 = 0.9;
 
 /// The warnings for sets in which sensor2 is lost for more than [`MAX_SENSOR2_LOST_SHARE`] of the
-/// rows.
+/// rows (any makes the recording read as without sensor2).
 fn sensor2_losses(exp: &Experiment) -> Vec<String> {
     let mut warnings = Vec::new();
     for set in [MotionSet::A, MotionSet::B] {
@@ -347,7 +350,7 @@ fn sensor2_losses(exp: &Experiment) -> Vec<String> {
         let lost = exp.dropouts(set.part_index()).1;
         if rows > 0 && lost as f64 > MAX_SENSOR2_LOST_SHARE * rows as f64 {
             warnings.push(format!(
-                "sensor2 (the cage) is lost in {lost} of set {}'s {rows} rows ({:.0} %, aurora-{}-raw-{}.csv): the cage roll there is interpolated across the gap, and the cage terms of the prediction with it",
+                "sensor2 (the cage) is lost in {lost} of set {}'s {rows} rows ({:.0} %, aurora-{}-raw-{}.csv): the recording is read as without sensor2 (no cage terms), since its cage roll there would be the interpolation's line across the gap",
                 set.label(),
                 100.0 * lost as f64 / rows as f64,
                 exp.name,
@@ -409,7 +412,11 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         ch.push(v);
     }
     if sensor2_available {
-        warnings.extend(sensor2_losses(exp));
+        let losses = sensor2_losses(exp);
+        if !losses.is_empty() {
+            sensor2_available = false;
+        }
+        warnings.extend(losses);
     }
     // Uniform grid at the median rate (the Aurora stamps are exact multiples of 25 ms; anything
     // else is linearly resampled).

@@ -358,7 +358,7 @@ fn a_missing_cage_sensor_leaves_the_cage_signals_at_zero() {
     let cfg = PipelineConfig { axis_hint: [0.0, 1.0, 0.0], ..PipelineConfig::default() };
     let kin = kinematics(&exp, &cfg).unwrap();
     assert!(!kin.sensor2_available);
-    assert!(kin.cage_roll.iter().chain(&kin.alpha).all(|v| *v == 0.0));
+    assert!(kin.cage_roll.iter().chain(&kin.cage_roll_lag).chain(&kin.alpha).all(|v| *v == 0.0));
     assert_eq!(kin.dropouts.1, exp.aurora.time.len());
     let replay = Replay::new(&exp, &cfg).unwrap();
     assert!((replay.initial_lag.seconds - 0.1).abs() < 0.01);

@@ -227,7 +227,8 @@ fn first_order_lag_follows_the_differential_equation() {
         assert!((v - want).abs() < 1e-12, "step response at sample {i}: {v}, want {want}");
     }
     // A sine from rest against the closed-form solution of tau y' + y = sin(w t), y(0) = 0:
-    // (sin wt - w tau cos wt + w tau exp(-t / tau)) / (1 + (w tau)^2); the held input costs O(dt).
+    // (sin wt - w tau cos wt + w tau exp(-t / tau)) / (1 + (w tau)^2); the held input costs O(dt)
+    // (it leads by half a sample: 7.6e-5 here; the step response above pins the exact form).
     let (dt, tau, w) = (1e-4, 0.7, 2.0 * std::f64::consts::PI * 1.3);
     let x: Vec<f64> = (0..60_000).map(|i| (w * i as f64 * dt).sin()).collect();
     let y = first_order_lag(&x, dt, tau).unwrap();
@@ -238,7 +239,7 @@ fn first_order_lag_follows_the_differential_equation() {
         let want = ((w * t).sin() - wt * (w * t).cos() + wt * (-t / tau).exp()) / (1.0 + wt * wt);
         worst = worst.max((v - want).abs());
     }
-    assert!(worst < 1e-3, "sine response off the closed form by {worst}");
+    assert!(worst < 1e-4, "sine response off the closed form by {worst}");
     assert!(worst > 0.0, "the discrete lag cannot equal the continuous one exactly");
     // A constant passes unchanged; bad time constants are refused.
     assert!(first_order_lag(&[0.3; 50], dt, tau).unwrap().iter().all(|v| (v - 0.3).abs() < 1e-15));
