@@ -249,10 +249,13 @@ pub struct RigExp {
     pub dropouts: usize,
 }
 
+const S_ALPHA: usize = 3;
 const S_AT: usize = 6;
 const S_ROLL: usize = 7;
 const S_DT: usize = 8;
 const S_ROLL_LAG: usize = 9;
+/// The splines of the signals that come from sensor2: alpha and its derivatives, the cage terms.
+const S_SENSOR2: [usize; 5] = [S_ALPHA, S_ALPHA + 1, S_ALPHA + 2, S_ROLL, S_ROLL_LAG];
 
 impl RigExp {
     /// Runs the replay pipeline on an experiment (errors are attributed to it).
@@ -515,7 +518,7 @@ impl RigExp {
         let t = &replay.kin.time;
         let zero = CubicSpline::new(t, &vec![0.0; t.len()]).map_err(|e| e.to_string())?;
         let mut splines = self.splines.clone();
-        for k in [3, 4, 5, S_ROLL, S_ROLL_LAG] {
+        for k in S_SENSOR2 {
             splines[k] = zero.clone();
         }
         Ok(RigExp {
