@@ -82,6 +82,48 @@ fn leave_one_out_meets_the_accuracy_targets() {
     assert!((hi - lo) / hi.abs() < 0.04, "sin(phi) group across folds: {g:?}");
 }
 
+/// The time constant of the cage roll's delayed share is what nested cross-validation picks:
+/// each held-out experiment's choice from 0.3, 1, 2, 3 and 5 s, made by the leave-one-out score
+/// on the other seven alone, is the default (`thesis_study`'s table); and the term earns its
+/// place, the mean over both sets below the 1.14 % of the pipeline without it.
+#[test]
+fn the_cage_roll_lag_time_constant_is_the_nested_choice() {
+    let Some(dir) = data_dir() else { return };
+    let exps: Vec<Experiment> = THESIS_EXPERIMENTS.iter().map(|n| Experiment::load(&dir, n).unwrap()).collect();
+    let default = PipelineConfig::default().cage_roll_lag_s;
+    let grid = [0.3, 1.0, 2.0, 3.0, 5.0];
+    assert!(grid.contains(&default));
+    let by_tau: Vec<(PipelineConfig, Vec<Replay>)> = grid
+        .iter()
+        .map(|&tau| {
+            let c = PipelineConfig { cage_roll_lag_s: tau, ..PipelineConfig::default() };
+            let rs = exps.iter().map(|e| Replay::new(e, &c).unwrap()).collect();
+            (c, rs)
+        })
+        .collect();
+    let score = |folds: &[gyrodyn_replay::pipeline::FoldResult]| -> f64 {
+        folds.iter().map(|f| f.sets[0].nrmse_2hz + f.sets[1].nrmse_2hz).sum::<f64>() / (2.0 * folds.len() as f64)
+    };
+    for i in 0..exps.len() {
+        let scores: Vec<f64> = by_tau
+            .iter()
+            .map(|(c, rs)| {
+                let others: Vec<Replay> =
+                    rs.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, r)| r.clone()).collect();
+                score(&leave_one_out(&others, &RECOMMENDED, c).unwrap())
+            })
+            .collect();
+        let best = (0..grid.len()).min_by(|&a, &b| scores[a].total_cmp(&scores[b])).unwrap();
+        assert_eq!(grid[best], default, "held out {}: scores {scores:?}", THESIS_EXPERIMENTS[i]);
+    }
+    let k = grid.iter().position(|&t| t == default).unwrap();
+    let (c, rs) = &by_tau[k];
+    let both = score(&leave_one_out(rs, &RECOMMENDED, c).unwrap());
+    let without: Vec<Regressor> = RECOMMENDED.iter().copied().filter(|r| *r != Regressor::CageRollLag).collect();
+    let before = score(&leave_one_out(rs, &without, c).unwrap());
+    assert!(both < 0.0105 && before > 0.011, "mean 2 Hz nRMSE {both} with cage_roll_lag, {before} without");
+}
+
 /// A set that reaches into the filters' start-up at the tracker's end (a trailing period cut to
 /// 20 rows, 0.5 s) is scored only where the signals settled: its mask stops 4 / 3 Hz = 1.33 s
 /// before the tracker's last sample; with the whole trailing period (2 s and more) it covers the
