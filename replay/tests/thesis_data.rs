@@ -104,7 +104,7 @@ fn the_cage_roll_lag_time_constant_is_the_nested_choice() {
     let score = |folds: &[gyrodyn_replay::pipeline::FoldResult]| -> f64 {
         folds.iter().map(|f| f.sets[0].nrmse_2hz + f.sets[1].nrmse_2hz).sum::<f64>() / (2.0 * folds.len() as f64)
     };
-    for i in 0..exps.len() {
+    for (i, name) in THESIS_EXPERIMENTS.iter().enumerate() {
         let scores: Vec<f64> = by_tau
             .iter()
             .map(|(c, rs)| {
@@ -114,7 +114,7 @@ fn the_cage_roll_lag_time_constant_is_the_nested_choice() {
             })
             .collect();
         let best = (0..grid.len()).min_by(|&a, &b| scores[a].total_cmp(&scores[b])).unwrap();
-        assert_eq!(grid[best], default, "held out {}: scores {scores:?}", THESIS_EXPERIMENTS[i]);
+        assert_eq!(grid[best], default, "held out {name}: scores {scores:?}");
     }
     let k = grid.iter().position(|&t| t == default).unwrap();
     let (c, rs) = &by_tau[k];
