@@ -65,8 +65,9 @@ struct LimitArgs {
     max_expression_chars: usize,
 }
 
-/// A limit flag's value: a whole number up to `ceiling`.
-fn up_to(text: &str, ceiling: usize, why: &str) -> Result<usize, String> {
+/// A value of the flag for limit `name`: a whole number up to its ceiling ([`Limits::ceiling`]).
+fn up_to(text: &str, name: &str) -> Result<usize, String> {
+    let (ceiling, why) = Limits::ceiling(name).unwrap_or((usize::MAX, ""));
     match text.parse::<usize>() {
         Ok(n) if n <= ceiling => Ok(n),
         _ => Err(format!("expected a whole number from 0 to {ceiling} ({why})")),
@@ -75,20 +76,12 @@ fn up_to(text: &str, ceiling: usize, why: &str) -> Result<usize, String> {
 
 /// `--max-yaml-depth`: at most the reader's ceiling.
 fn yaml_depth(text: &str) -> Result<usize, String> {
-    up_to(
-        text,
-        gyrodyn_deriver::yaml::MAX_YAML_DEPTH_CEILING,
-        "deeper YAML would overflow the reader's stack; a layout needs about six levels",
-    )
+    up_to(text, "max_yaml_depth")
 }
 
 /// `--max-expression-chars`: at most the expression code's ceiling.
 fn expression_chars(text: &str) -> Result<usize, String> {
-    up_to(
-        text,
-        gyrodyn_deriver::expr::MAX_EXPR_CHARS_CEILING,
-        "give part of a longer expression a parameter of its own",
-    )
+    up_to(text, "max_expression_chars")
 }
 
 impl LimitArgs {

@@ -42,6 +42,24 @@ pub struct Limits {
 /// scanner stops flow nesting (`[[[...`) at 255 levels anyway. A layout needs about six.
 pub const MAX_YAML_DEPTH_CEILING: usize = 255;
 
+impl Limits {
+    /// The ceiling of the limit named `name` (`max_yaml_depth`, `max_expression_chars`) whatever
+    /// it is raised to, with why, for the CLI's flags and `derive!()`'s options to refuse beyond
+    /// it; `None` for a limit without one.
+    pub fn ceiling(name: &str) -> Option<(usize, &'static str)> {
+        match name {
+            "max_yaml_depth" => Some((
+                MAX_YAML_DEPTH_CEILING,
+                "deeper YAML would overflow the reader's stack; a layout needs about six levels",
+            )),
+            "max_expression_chars" => {
+                Some((crate::expr::MAX_EXPR_CHARS_CEILING, "give part of a longer expression a parameter of its own"))
+            }
+            _ => None,
+        }
+    }
+}
+
 impl Default for Limits {
     fn default() -> Self {
         Limits {

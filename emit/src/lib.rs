@@ -1074,18 +1074,7 @@ impl syn::parse::Parse for MacroArgs {
                     format!("`{key} = {value}` is beyond this machine's usize ({})", usize::MAX),
                 )
             })?;
-            let ceiling = match name.as_str() {
-                "max_yaml_depth" => Some((
-                    gyrodyn_deriver::yaml::MAX_YAML_DEPTH_CEILING,
-                    "deeper YAML would overflow the reader's stack",
-                )),
-                "max_expression_chars" => Some((
-                    gyrodyn_deriver::expr::MAX_EXPR_CHARS_CEILING,
-                    "give part of a longer expression a parameter of its own",
-                )),
-                _ => None,
-            };
-            if let Some((ceiling, why)) = ceiling.filter(|(c, _)| n > *c) {
+            if let Some((ceiling, why)) = Limits::ceiling(&name).filter(|(c, _)| n > *c) {
                 return Err(syn::Error::new(value.span(), format!("`{key}` is at most {ceiling} ({why})")));
             }
             *field = n;

@@ -9,13 +9,12 @@
 
 use std::path::PathBuf;
 
-use gyrodyn_replay::pipeline::{FoldResult, PipelineConfig, RECOMMENDED, Replay, leave_one_out};
+use gyrodyn_replay::pipeline::{FoldResult, PipelineConfig, RECOMMENDED, mean_nrmse_2hz, nested_choice};
 use gyrodyn_replay::rig::{Experiment, THESIS_EXPERIMENTS};
 
 /// Mean 2 Hz nRMSE over both sets (%).
 fn mean_2hz(folds: &[FoldResult]) -> f64 {
-    let n = (2 * folds.len()) as f64;
-    folds.iter().map(|f| f.sets[0].nrmse_2hz + f.sets[1].nrmse_2hz).sum::<f64>() / n * 100.0
+    mean_nrmse_2hz(folds) * 100.0
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -36,28 +35,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
-    // For every setting: the outer folds (fit on 7, predict 1) and, per held-out experiment,
-    // the inner leave-one-out score on the other seven.
-    let mut outer: Vec<Vec<FoldResult>> = Vec::new();
-    let mut inner: Vec<Vec<f64>> = Vec::new();
-    for (label, c) in &grid {
-        let rs: Vec<Replay> = exps.iter().map(|e| Replay::new(e, c)).collect::<Result<_, _>>()?;
-        outer.push(leave_one_out(&rs, &RECOMMENDED, c)?);
-        let mut scores = Vec::new();
-        for i in 0..rs.len() {
-            let train: Vec<Replay> = rs.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, r)| r.clone()).collect();
-            scores.push(mean_2hz(&leave_one_out(&train, &RECOMMENDED, c)?));
-        }
+    // For every setting the outer folds (fit on 7, predict 1); per held-out experiment, the
+    // setting whose leave-one-out score on the other seven is lowest.
+    let configs: Vec<PipelineConfig> = grid.iter().map(|(_, c)| c.clone()).collect();
+    let choice = nested_choice(&exps, &configs, &RECOMMENDED)?;
+    let worst = |f: &[FoldResult]| {
+        f.iter().flat_map(|x| [x.sets[0].nrmse_2hz, x.sets[1].nrmse_2hz]).fold(0.0, f64::max) * 100.0
+    };
+    for ((label, _), folds) in grid.iter().zip(&choice.outer) {
         println!(
             "phi {} Hz, positions {} Hz, cage {} Hz: leave-one-out {:.3} % (worst set {:.2} %)",
             label.0,
             label.1,
             label.2,
-            mean_2hz(outer.last().unwrap()),
-            outer.last().unwrap().iter().flat_map(|f| [f.sets[0].nrmse_2hz, f.sets[1].nrmse_2hz]).fold(0.0, f64::max)
-                * 100.0
+            mean_2hz(folds),
+            worst(folds)
         );
-        inner.push(scores);
     }
     let default_index = grid
         .iter()
@@ -68,10 +61,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })
         .ok_or("the defaults are not in the grid")?;
     println!("\nheld out        chosen (phi, pos, cage)   nested A / B        defaults A / B");
-    let (mut nested, mut fixed) = (Vec::new(), Vec::new());
+    let fixed: Vec<FoldResult> = choice.outer[default_index].clone();
     for (i, name) in THESIS_EXPERIMENTS.iter().enumerate() {
-        let best = (0..grid.len()).min_by(|&a, &b| inner[a][i].total_cmp(&inner[b][i])).unwrap();
-        let (n, d) = (&outer[best][i], &outer[default_index][i]);
+        let best = choice.picked[i];
+        let (n, d) = (&choice.folds[i], &fixed[i]);
         println!(
             "{name:15} ({}, {}, {})              {:.2} / {:.2} %       {:.2} / {:.2} %",
             grid[best].0.0,
@@ -82,16 +75,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             d.sets[0].nrmse_2hz * 100.0,
             d.sets[1].nrmse_2hz * 100.0
         );
-        nested.push(n.clone());
-        fixed.push(d.clone());
     }
-    let worst = |f: &[FoldResult]| {
-        f.iter().flat_map(|x| [x.sets[0].nrmse_2hz, x.sets[1].nrmse_2hz]).fold(0.0, f64::max) * 100.0
-    };
     println!(
         "\nmean 2 Hz nRMSE: nested choice {:.3} % (worst set {:.2} %), defaults {:.3} % (worst set {:.2} %)",
-        mean_2hz(&nested),
-        worst(&nested),
+        mean_2hz(&choice.folds),
+        worst(&choice.folds),
         mean_2hz(&fixed),
         worst(&fixed)
     );

@@ -15,7 +15,7 @@ use std::path::PathBuf;
 
 use gyrodyn_replay::kinematics::sensor_axis;
 use gyrodyn_replay::pipeline::{
-    FoldResult, PipelineConfig, RECOMMENDED, Regressor, Replay, fit_with_lags, leave_one_out,
+    FoldResult, PipelineConfig, RECOMMENDED, Regressor, Replay, fit_with_lags, leave_one_out, nested_choice,
 };
 use gyrodyn_replay::plot::{Line, TorquePlot};
 use gyrodyn_replay::rig::{Experiment, THESIS_EXPERIMENTS};
@@ -248,35 +248,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("\n== The cage roll's delayed share: its time constant cage_roll_lag_s (recommended; mean nRMSE %)");
     println!("{:55} {:>8} {:>8} {:>8} {:>8}", "time constant", "A 2Hz", "B 2Hz", "max 2Hz", "raw");
     let taus = [0.3, 1.0, 2.0, 3.0, 5.0];
-    let mut by_tau = Vec::with_capacity(taus.len());
-    for tau in taus {
-        let c = PipelineConfig { cage_roll_lag_s: tau, ..PipelineConfig::default() };
-        let rs: Vec<Replay> = exps.iter().map(|e| Replay::new(e, &c)).collect::<Result<_, _>>()?;
-        let folds = leave_one_out(&rs, &RECOMMENDED, &c)?;
-        let (a, b, w, raw, _) = summary(&folds);
+    let candidates: Vec<PipelineConfig> =
+        taus.iter().map(|&tau| PipelineConfig { cage_roll_lag_s: tau, ..PipelineConfig::default() }).collect();
+    let choice = nested_choice(&exps, &candidates, &RECOMMENDED)?;
+    for (tau, folds) in taus.iter().zip(&choice.outer) {
+        let (a, b, w, raw, _) = summary(folds);
         println!("{:55} {a:8.2} {b:8.2} {w:8.2} {raw:8.2}", format!("{tau} s"));
-        by_tau.push((c, rs, folds));
     }
-    // Nested: each held-out experiment's time constant is the one whose leave-one-out score on
-    // the other experiments alone is lowest; fold i of the full leave-one-out at that time
-    // constant is then exactly "fit on the others, predict i".
-    let mut nested = Vec::with_capacity(exps.len());
-    let mut picked = Vec::with_capacity(exps.len());
-    for i in 0..exps.len() {
-        let mut best = (f64::INFINITY, 0);
-        for (k, (c, rs, _)) in by_tau.iter().enumerate() {
-            let others: Vec<Replay> = rs.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, r)| r.clone()).collect();
-            let folds = leave_one_out(&others, &RECOMMENDED, c)?;
-            let score = folds.iter().map(|f| f.sets[0].nrmse_2hz + f.sets[1].nrmse_2hz).sum::<f64>();
-            if score < best.0 {
-                best = (score, k);
-            }
-        }
-        picked.push(format!("{} s", taus[best.1]));
-        nested.push(by_tau[best.1].2[i].clone());
-    }
-    let (a, b, w, raw, _) = summary(&nested);
+    let (a, b, w, raw, _) = summary(&choice.folds);
     println!("{:55} {a:8.2} {b:8.2} {w:8.2} {raw:8.2}", "nested (each fold picks on the others alone)");
+    let picked: Vec<String> = choice.picked.iter().map(|&k| format!("{} s", taus[k])).collect();
     println!("picked per held-out experiment: {}", picked.join(", "));
 
     println!("\n== Tracker outliers marked as dropouts before interpolation (recommended; mean nRMSE %)");

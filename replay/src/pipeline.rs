@@ -1093,3 +1093,52 @@ pub fn leave_one_out(replays: &[Replay], regs: &[Regressor], cfg: &PipelineConfi
     }
     Ok(out)
 }
+
+/// The mean 2 Hz nRMSE over both sets of `folds` (a fraction): the score the nested choices
+/// ([`nested_choice`]) and the data study rank settings by.
+pub fn mean_nrmse_2hz(folds: &[FoldResult]) -> f64 {
+    folds.iter().map(|f| f.sets[0].nrmse_2hz + f.sets[1].nrmse_2hz).sum::<f64>() / (2 * folds.len()) as f64
+}
+
+/// What [`nested_choice`] found.
+#[derive(Debug, Clone)]
+pub struct NestedChoice {
+    /// Per candidate setting, its leave-one-out folds over every experiment.
+    pub outer: Vec<Vec<FoldResult>>,
+    /// Per experiment, the candidate whose leave-one-out score ([`mean_nrmse_2hz`]) on the other
+    /// experiments alone is lowest (the first of equals).
+    pub picked: Vec<usize>,
+    /// Per experiment, its fold at the candidate picked for it: the nested estimate.
+    pub folds: Vec<FoldResult>,
+}
+
+/// Nested cross-validation of a pipeline setting: every candidate's leave-one-out folds, and for
+/// each held-out experiment the candidate chosen without it (by leave one out over the others
+/// alone) with its fold there, which is then exactly "chosen and fitted on the others, predicted
+/// here". The replays of one candidate at a time are kept.
+pub fn nested_choice(exps: &[Experiment], candidates: &[PipelineConfig], regs: &[Regressor]) -> Result<NestedChoice> {
+    if candidates.is_empty() || exps.len() < 3 {
+        return Err(Error::InvalidArgument(format!(
+            "a nested choice needs a candidate setting and at least three experiments ({} and {})",
+            candidates.len(),
+            exps.len()
+        )));
+    }
+    let mut outer = Vec::with_capacity(candidates.len());
+    let mut inner: Vec<Vec<f64>> = Vec::with_capacity(candidates.len());
+    for c in candidates {
+        let rs: Vec<Replay> = exps.iter().map(|e| Replay::new(e, c)).collect::<Result<_>>()?;
+        outer.push(leave_one_out(&rs, regs, c)?);
+        let mut scores = Vec::with_capacity(rs.len());
+        for i in 0..rs.len() {
+            let others: Vec<Replay> = rs.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, r)| r.clone()).collect();
+            scores.push(mean_nrmse_2hz(&leave_one_out(&others, regs, c)?));
+        }
+        inner.push(scores);
+    }
+    let picked: Vec<usize> = (0..exps.len())
+        .map(|i| (0..candidates.len()).min_by(|&a, &b| inner[a][i].total_cmp(&inner[b][i])).unwrap_or(0))
+        .collect();
+    let folds = picked.iter().enumerate().map(|(i, &k)| outer[k][i].clone()).collect();
+    Ok(NestedChoice { outer, picked, folds })
+}

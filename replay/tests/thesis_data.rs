@@ -4,7 +4,9 @@
 
 use std::path::PathBuf;
 
-use gyrodyn_replay::pipeline::{PipelineConfig, RECOMMENDED, Regressor, Replay, leave_one_out};
+use gyrodyn_replay::pipeline::{
+    PipelineConfig, RECOMMENDED, Regressor, Replay, leave_one_out, mean_nrmse_2hz, nested_choice,
+};
 use gyrodyn_replay::rig::{Experiment, THESIS_EXPERIMENTS};
 
 #[path = "support/rig_files.rs"]
@@ -93,34 +95,17 @@ fn the_cage_roll_lag_time_constant_is_the_nested_choice() {
     let default = PipelineConfig::default().cage_roll_lag_s;
     let grid = [0.3, 1.0, 2.0, 3.0, 5.0];
     assert!(grid.contains(&default));
-    let by_tau: Vec<(PipelineConfig, Vec<Replay>)> = grid
-        .iter()
-        .map(|&tau| {
-            let c = PipelineConfig { cage_roll_lag_s: tau, ..PipelineConfig::default() };
-            let rs = exps.iter().map(|e| Replay::new(e, &c).unwrap()).collect();
-            (c, rs)
-        })
-        .collect();
-    let score = |folds: &[gyrodyn_replay::pipeline::FoldResult]| -> f64 {
-        folds.iter().map(|f| f.sets[0].nrmse_2hz + f.sets[1].nrmse_2hz).sum::<f64>() / (2.0 * folds.len() as f64)
-    };
-    for (i, name) in THESIS_EXPERIMENTS.iter().enumerate() {
-        let scores: Vec<f64> = by_tau
-            .iter()
-            .map(|(c, rs)| {
-                let others: Vec<Replay> =
-                    rs.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, r)| r.clone()).collect();
-                score(&leave_one_out(&others, &RECOMMENDED, c).unwrap())
-            })
-            .collect();
-        let best = (0..grid.len()).min_by(|&a, &b| scores[a].total_cmp(&scores[b])).unwrap();
-        assert_eq!(grid[best], default, "held out {name}: scores {scores:?}");
+    let candidates: Vec<PipelineConfig> =
+        grid.iter().map(|&tau| PipelineConfig { cage_roll_lag_s: tau, ..PipelineConfig::default() }).collect();
+    let choice = nested_choice(&exps, &candidates, &RECOMMENDED).unwrap();
+    for (name, &k) in THESIS_EXPERIMENTS.iter().zip(&choice.picked) {
+        assert_eq!(grid[k], default, "held out {name}: picked {} s", grid[k]);
     }
     let k = grid.iter().position(|&t| t == default).unwrap();
-    let (c, rs) = &by_tau[k];
-    let both = score(&leave_one_out(rs, &RECOMMENDED, c).unwrap());
+    let both = mean_nrmse_2hz(&choice.outer[k]);
     let without: Vec<Regressor> = RECOMMENDED.iter().copied().filter(|r| *r != Regressor::CageRollLag).collect();
-    let before = score(&leave_one_out(rs, &without, c).unwrap());
+    let rs: Vec<Replay> = exps.iter().map(|e| Replay::new(e, &candidates[k]).unwrap()).collect();
+    let before = mean_nrmse_2hz(&leave_one_out(&rs, &without, &candidates[k]).unwrap());
     assert!(both < 0.0105 && before > 0.011, "mean 2 Hz nRMSE {both} with cage_roll_lag, {before} without");
 }
 
