@@ -630,7 +630,9 @@ fn fitted_yaml(
     y += "rig:\n";
     let _ = writeln!(y, "  coordinate: {}", hm.coord_name);
     y += "  terms:\n";
-    for t in RigTerm::ALL {
+    // The stand-ins for the cage are fitted only for recordings without sensor2, and the cage's
+    // own terms only for recordings with it: each section lists the terms it uses.
+    for t in RigTerm::ALL.into_iter().filter(|t| !t.stands_in_for_cage()) {
         let _ = writeln!(y, "    {}: {}", t.name(), fe(f.coefs.terms[t.index()]));
     }
     if let Some(w) = &id.without_sensor2 {
@@ -639,7 +641,7 @@ fn fitted_yaml(
             let _ = writeln!(y, "      {}: {}", hm.columns[k], fe(w.coefs.theta[k]));
         }
         y += "    terms:\n";
-        for t in RigTerm::ALL {
+        for t in RigTerm::ALL.into_iter().filter(|t| !t.needs_sensor2()) {
             let _ = writeln!(y, "      {}: {}", t.name(), fe(w.coefs.terms[t.index()]));
         }
     }
@@ -955,12 +957,13 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
     let x = RigExp::new(&e, &cfg).map_err(|e| pipeline_failure(&e, None))?;
     warn_about_recording(&x, cfg.max_lag_s);
     let k = &x.replay.kin;
-    let mut csv =
-        String::from("time,phi,phi_dot,phi_ddot,alpha,alpha_dot,cage_roll,a_tangential,d_tangential,cage_roll_lag\n");
+    let mut csv = String::from(
+        "time,phi,phi_dot,phi_ddot,alpha,alpha_dot,cage_roll,a_tangential,d_tangential,cage_roll_lag,tilt_lag,tilt_abs,tilt_abs_lag\n",
+    );
     for i in 0..k.time.len() {
         let _ = writeln!(
             csv,
-            "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+            "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
             k.time[i],
             k.phi[i],
             k.phi_dot[i],
@@ -970,7 +973,10 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
             k.cage_roll[i],
             k.accel_tangential[i],
             k.disp_tangential[i],
-            k.cage_roll_lag[i]
+            k.cage_roll_lag[i],
+            k.tilt_lag[i],
+            k.tilt_abs[i],
+            k.tilt_abs_lag[i]
         );
     }
     let mut files = vec![(output, csv)];

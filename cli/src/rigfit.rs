@@ -10,7 +10,9 @@
 //! ```text
 //! tau(t) = sum_k theta_k [Y_k(s(t - lag)) - Y_k(rest)]
 //!          + c_t a_t(t - lag) + c_r roll(t - lag) + c_d d_t(t - lag)
-//!          + c_l [L roll - roll](t - lag) + offset
+//!          + c_l [L roll - roll](t - lag)
+//!          + c_p [L phi - phi](t - lag) + c_a |phi|(t - lag) + c_b [L|phi| - |phi|](t - lag)
+//!          + offset
 //! ```
 //!
 //! where `Y_k` are the engine's columns of `tau_<head>` ([`gyrodyn_deriver::regressor`]),
@@ -19,9 +21,11 @@
 //! the spin rate (a zeroed sensor cannot see a constant, so every column is
 //! measured from its rest value and the constant goes into the offset), and
 //! `a_t`, `roll`, `d_t` and `L roll - roll` (the roll's first-order lag minus the
-//! roll) the rig terms. Fitting uses one nuisance intercept per
-//! experiment; predicting takes the offset from the experiment's static
-//! samples.
+//! roll) the rig terms. The last three (`tilt_lag`, `tilt_abs`, `tilt_abs_lag`)
+//! stand in for the cage's lean in a recording without sensor2 and are zero in
+//! the coefficients of a recording with it (where `roll` measures the lean).
+//! Fitting uses one nuisance intercept per experiment; predicting takes the
+//! offset from the experiment's static samples.
 
 use gyrodyn_deriver::Output;
 use gyrodyn_deriver::eval::{Evaluator, State};
@@ -52,15 +56,30 @@ pub enum RigTerm {
     /// (`cage_roll_lag_s`) minus the roll, so that the cage's lean acts
     /// partly at once ([`RigTerm::CageRoll`]) and partly after a delay.
     CageRollLag,
+    /// Stand-in for the cage's delayed lean without sensor2 (N m/rad):
+    /// `phi`'s first-order lag (`cage_roll_lag_s`) minus `phi`.
+    TiltLag,
+    /// Stand-in for the cage's one-sided lean without sensor2 (N m/rad): `|phi|`.
+    TiltAbs,
+    /// Stand-in for the one-sided lean's delayed share (N m/rad): the lag of
+    /// `|phi|` minus `|phi|`.
+    TiltAbsLag,
 }
 
 /// Number of rig terms.
-pub const NTERMS: usize = 4;
+pub const NTERMS: usize = 7;
 
 impl RigTerm {
     /// Every term, in column order.
-    pub const ALL: [RigTerm; NTERMS] =
-        [RigTerm::AccelTangential, RigTerm::CageRoll, RigTerm::DispTangential, RigTerm::CageRollLag];
+    pub const ALL: [RigTerm; NTERMS] = [
+        RigTerm::AccelTangential,
+        RigTerm::CageRoll,
+        RigTerm::DispTangential,
+        RigTerm::CageRollLag,
+        RigTerm::TiltLag,
+        RigTerm::TiltAbs,
+        RigTerm::TiltAbsLag,
+    ];
 
     /// The name used in tables and params files.
     pub fn name(self) -> &'static str {
@@ -69,6 +88,9 @@ impl RigTerm {
             RigTerm::CageRoll => "cage_roll",
             RigTerm::DispTangential => "d_tangential",
             RigTerm::CageRollLag => "cage_roll_lag",
+            RigTerm::TiltLag => "tilt_lag",
+            RigTerm::TiltAbs => "tilt_abs",
+            RigTerm::TiltAbsLag => "tilt_abs_lag",
         }
     }
 
@@ -79,6 +101,9 @@ impl RigTerm {
             RigTerm::CageRoll => 1,
             RigTerm::DispTangential => 2,
             RigTerm::CageRollLag => 3,
+            RigTerm::TiltLag => 4,
+            RigTerm::TiltAbs => 5,
+            RigTerm::TiltAbsLag => 6,
         }
     }
 
@@ -89,12 +114,21 @@ impl RigTerm {
             RigTerm::CageRoll => S_ROLL,
             RigTerm::DispTangential => S_DT,
             RigTerm::CageRollLag => S_ROLL_LAG,
+            RigTerm::TiltLag => S_TILT_LAG,
+            RigTerm::TiltAbs => S_TILT_ABS,
+            RigTerm::TiltAbsLag => S_TILT_ABS_LAG,
         }
     }
 
     /// True for the cage's terms, which a recording without sensor2 lacks.
     pub fn needs_sensor2(self) -> bool {
         matches!(self, RigTerm::CageRoll | RigTerm::CageRollLag)
+    }
+
+    /// True for the stand-ins for the cage's lean, fitted only for recordings without sensor2
+    /// (where sensor2 measures the cage, its own terms do).
+    pub fn stands_in_for_cage(self) -> bool {
+        matches!(self, RigTerm::TiltLag | RigTerm::TiltAbs | RigTerm::TiltAbsLag)
     }
 
     /// Looks a term up by name.
@@ -241,9 +275,11 @@ pub struct RigExp {
     pub name: String,
     /// The pipeline's replay (kinematics, torque, sets, initial lag).
     pub replay: Replay,
-    /// phi, phi_dot, phi_ddot, alpha, alpha_dot, alpha_ddot (spec sign), a_t, roll, d_t, roll lag.
+    /// phi, phi_dot, phi_ddot, alpha, alpha_dot, alpha_ddot (spec sign), a_t, roll, d_t, roll lag,
+    /// tilt lag, |tilt|, |tilt| lag.
     splines: Vec<CubicSpline>,
-    /// Tracker rows with a dropout of either sensor (interpolated), in set A and set B.
+    /// Tracker rows with a dropout (interpolated) of a sensor the prediction uses, in set A and
+    /// set B: sensor1's and, when the recording is read with sensor2, sensor2's.
     pub set_dropouts: [usize; 2],
     /// The same over the whole recording.
     pub dropouts: usize,
@@ -254,6 +290,9 @@ const S_AT: usize = 6;
 const S_ROLL: usize = 7;
 const S_DT: usize = 8;
 const S_ROLL_LAG: usize = 9;
+const S_TILT_LAG: usize = 10;
+const S_TILT_ABS: usize = 11;
+const S_TILT_ABS_LAG: usize = 12;
 /// The splines of the signals that come from sensor2: alpha and its derivatives, the cage terms.
 const S_SENSOR2: [usize; 5] = [S_ALPHA, S_ALPHA + 1, S_ALPHA + 2, S_ROLL, S_ROLL_LAG];
 
@@ -278,6 +317,9 @@ impl RigExp {
             &k.cage_roll,
             &k.disp_tangential,
             &k.cage_roll_lag,
+            &k.tilt_lag,
+            &k.tilt_abs,
+            &k.tilt_abs_lag,
         ];
         let splines = sigs
             .iter()
@@ -285,10 +327,11 @@ impl RigExp {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| e.in_experiment(&exp.name))?;
         let a = &exp.aurora;
+        let with_s2 = k.sensor2_available;
         let rows = |r: std::ops::Range<usize>| {
             r.filter(|&i| {
                 let bad = |s: &gyrodyn_replay::rig::SensorTrack| s.dropout_rows(i..i + 1) > 0;
-                bad(&a.s1) || bad(&a.s2)
+                bad(&a.s1) || (with_s2 && bad(&a.s2))
             })
             .count()
         };
@@ -750,13 +793,15 @@ pub struct Identified {
     pub report: SelectionReport,
     /// The final fit (lags refined).
     pub fit: FitResult,
-    /// The fit used for experiments without sensor2 (no cage term, gimbal angle zero).
+    /// The fit used for experiments without sensor2: no cage terms, gimbal angle zero, the
+    /// stand-ins for the cage's lean ([`RigTerm::stands_in_for_cage`]) fitted instead.
     pub without_sensor2: Option<FitResult>,
 }
 
 /// Selects, fits, and fits the no-sensor2 variant.
 pub fn identify(exps: &[&RigExp], m: &HeadModel, cfg: &PipelineConfig) -> Result<Identified, String> {
-    let report = select(exps, m, &RigTerm::ALL, cfg)?;
+    let measured: Vec<RigTerm> = RigTerm::ALL.into_iter().filter(|t| !t.stands_in_for_cage()).collect();
+    let report = select(exps, m, &measured, cfg)?;
     let fit_all = fit(exps, m, &report.selection, cfg)?;
     let masked: Vec<RigExp> = exps.iter().map(|e| e.without_sensor2()).collect::<Result<_, _>>()?;
     let mrefs: Vec<&RigExp> = masked.iter().collect();
@@ -770,7 +815,8 @@ pub fn identify(exps: &[&RigExp], m: &HeadModel, cfg: &PipelineConfig) -> Result
             fitted.push(k);
         }
     }
-    let sel2 = Selection { fitted, terms: vec![RigTerm::AccelTangential, RigTerm::DispTangential] };
+    let terms = RigTerm::ALL.into_iter().filter(|t| !t.needs_sensor2()).collect();
+    let sel2 = Selection { fitted, terms };
     let without_sensor2 = fit(&mrefs, m, &sel2, cfg).ok();
     Ok(Identified { report, fit: fit_all, without_sensor2 })
 }

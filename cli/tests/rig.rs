@@ -40,13 +40,16 @@ fn ramp(t: f64, a: f64, b: f64) -> f64 {
     x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
 }
 
-/// One synthetic experiment: amplitudes, the cage's roll on its strap, the sensor clock's lag
-/// and offset, sensor2 present or not.
+/// One synthetic experiment: amplitudes, the cage's roll on its strap (a sway of its own, and a
+/// lean that follows the tilt: `lean` times phi plus `one_sided` times |phi|), the sensor clock's
+/// lag and offset, sensor2 present or not.
 #[derive(Clone, Copy)]
 struct Case {
     amp_a: f64,
     amp_b: f64,
     cage: f64,
+    lean: f64,
+    one_sided: f64,
     lag: f64,
     offset: f64,
     sensor2: bool,
@@ -66,10 +69,14 @@ impl Case {
         }
     }
 
-    /// The cage's roll relative to the skull (rad): a sway of its own during the motion.
+    /// The cage's roll relative to the skull (rad): a sway of its own during the motion, and the
+    /// lean that follows the tilt.
     fn roll(&self, t: f64) -> f64 {
         let sway = (std::f64::consts::TAU * 0.45 * t + self.seed as f64).sin();
+        let phi = self.phi(t);
         self.cage * sway * ramp(t, 6.5, 8.0) * (1.0 - ramp(t, 24.0, 25.5))
+            + self.lean * phi
+            + self.one_sided * phi.abs()
     }
 
     /// The board axis slides along `e` (a translation independent of phi; two frequencies, so
@@ -208,10 +215,12 @@ fn write_case(dir: &Path, name: &str, c: &Case) -> (usize, usize) {
                 let q2 = (g.c0 + shift + rot * (g.p2 - g.c0)) * 1e3;
                 let drop1 = part == "a" && k % 150 == 3;
                 let drop2 = !c.sensor2 || (part == "b" && k.is_multiple_of(20));
-                if part == "a" && (drop1 || drop2) {
+                // The table counts the rows of the sensors the prediction uses.
+                let counted = drop1 || (c.sensor2 && drop2);
+                if part == "a" && counted {
                     drops.0 += 1;
                 }
-                if part == "b" && (drop1 || drop2) {
+                if part == "b" && counted {
                     drops.1 += 1;
                 }
                 let s1 = if drop1 {
@@ -261,9 +270,48 @@ fn write_case(dir: &Path, name: &str, c: &Case) -> (usize, usize) {
 }
 
 const CASES: [(&str, Case); 3] = [
-    ("syn-a", Case { amp_a: 0.2, amp_b: 0.15, cage: 0.08, lag: 0.23, offset: 0.02, sensor2: true, seed: 1 }),
-    ("syn-b", Case { amp_a: 0.25, amp_b: 0.2, cage: 0.06, lag: -0.12, offset: -0.05, sensor2: true, seed: 2 }),
-    ("syn-c", Case { amp_a: 0.15, amp_b: 0.25, cage: 0.1, lag: 0.05, offset: 0.08, sensor2: true, seed: 3 }),
+    (
+        "syn-a",
+        Case {
+            amp_a: 0.2,
+            amp_b: 0.15,
+            cage: 0.08,
+            lean: 0.0,
+            one_sided: 0.0,
+            lag: 0.23,
+            offset: 0.02,
+            sensor2: true,
+            seed: 1,
+        },
+    ),
+    (
+        "syn-b",
+        Case {
+            amp_a: 0.25,
+            amp_b: 0.2,
+            cage: 0.06,
+            lean: 0.0,
+            one_sided: 0.0,
+            lag: -0.12,
+            offset: -0.05,
+            sensor2: true,
+            seed: 2,
+        },
+    ),
+    (
+        "syn-c",
+        Case {
+            amp_a: 0.15,
+            amp_b: 0.25,
+            cage: 0.1,
+            lean: 0.0,
+            one_sided: 0.0,
+            lag: 0.05,
+            offset: 0.08,
+            sensor2: true,
+            seed: 3,
+        },
+    ),
 ];
 
 /// `rig validate --series` against the table rows it came from and the case's truth: the
@@ -375,11 +423,21 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
 
     // A fourth experiment, never fitted, and one without sensor2: predicted with the fitted file.
     let held = tmpdir("rig-cli", "synthetic-held");
-    let new = Case { amp_a: 0.22, amp_b: 0.18, cage: 0.07, lag: 0.31, offset: -0.03, sensor2: true, seed: 4 };
+    let new = Case {
+        amp_a: 0.22,
+        amp_b: 0.18,
+        cage: 0.07,
+        lean: 0.0,
+        one_sided: 0.0,
+        lag: 0.31,
+        offset: -0.03,
+        sensor2: true,
+        seed: 4,
+    };
     // Without sensor2 the cage's lean cannot be predicted: this cage holds still.
     let no_s2 = Case { sensor2: false, seed: 5, cage: 0.0, ..new };
     let d_new = write_case(&held, "fresh", &new);
-    write_case(&held, "nos2", &no_s2);
+    let d_no_s2 = write_case(&held, "nos2", &no_s2);
     let table = held.join("table.csv");
     let plots = held.join("plots");
     let series = held.join("series");
@@ -398,6 +456,9 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     }
     assert_eq!(rows[1][6].parse::<usize>().unwrap(), d_new.0);
     assert_eq!(rows[2][6].parse::<usize>().unwrap(), d_new.1);
+    // Without sensor2 only sensor1's dropped rows count (sensor2's are not interpolated, not used).
+    assert_eq!((rows[3][6].parse::<usize>().unwrap(), rows[4][6].parse::<usize>().unwrap()), d_no_s2);
+    assert!(d_no_s2.0 > 0 && d_no_s2.1 == 0, "{d_no_s2:?}");
     assert!(stdout(&o).contains("no sensor2"), "{}", stdout(&o));
     assert!(std::fs::read_to_string(plots.join("fresh.svg")).unwrap().starts_with("<svg"));
     check_series(&series.join("fresh.csv"), &rows[1..3], &held.join("force-fresh-raw.csv"), &new);
@@ -463,6 +524,65 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
         assert!(v[1] < 0.015 && v[0] < 0.02, "{r:?}");
         assert_eq!(r[6].parse::<usize>().unwrap(), if i % 2 == 0 { drops[i / 2].0 } else { drops[i / 2].1 });
     }
+}
+
+/// Recordings without sensor2 whose cage leans with the tilt, further one way than the other (as
+/// on the thesis's rig, whose cage follows the skull's tilt almost one to one to one side in
+/// exp1): the no-sensor2 fit's stand-ins recover the lean's shares, the file lists them only for
+/// recordings without sensor2, and a fresh recording is predicted with them (and not without).
+#[test]
+fn synthetic_rig_recordings_without_sensor2_fit_the_cage_stand_ins() {
+    let dir = tmpdir("rig-cli", "synthetic-stand-ins");
+    // Distinct shares, so that a swap of two columns cannot pass.
+    let (lean, one_sided) = (0.5, 0.2);
+    let base =
+        Case { amp_a: 0.2, amp_b: 0.15, cage: 0.0, lean, one_sided, lag: 0.1, offset: 0.02, sensor2: false, seed: 11 };
+    let cases = [
+        base,
+        Case { amp_a: 0.25, amp_b: 0.2, lag: -0.12, offset: -0.05, seed: 12, ..base },
+        Case { amp_a: 0.15, amp_b: 0.25, lag: 0.05, offset: 0.08, seed: 13, ..base },
+    ];
+    for (i, c) in cases.iter().enumerate() {
+        write_case(&dir, &format!("lean-{i}"), c);
+    }
+    let fitted = dir.join("fitted.yaml");
+    let o = rig_identify(&dir, &fitted);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let y = std::fs::read_to_string(&fitted).unwrap();
+    let (with_s2, rest) = y.split_once("without_sensor2:").unwrap_or_else(|| panic!("{y}"));
+    let without = rest.split("  pipeline:").next().unwrap();
+    assert!(!with_s2.contains("tilt_"), "the stand-ins are listed only for recordings without sensor2\n{y}");
+    assert!(!without.contains("cage_roll"), "the cage's own terms need sensor2\n{y}");
+    // The truth's torque has C_R roll + C_L (lag - roll), roll = lean phi + one_sided |phi|; the
+    // share C_R lean phi goes into the gravity column `sin(phi)`, which leaves C_R lean (phi -
+    // sin(phi)) to the others (found: 5.1, 4.1 and 2.0 % off).
+    for (name, truth) in [("tilt_lag", C_L * lean), ("tilt_abs", C_R * one_sided), ("tilt_abs_lag", C_L * one_sided)] {
+        let v = yaml_value(without, name);
+        assert!((v - truth).abs() < 0.08 * truth.abs(), "{name}: {v} vs {truth}\n{y}");
+    }
+    // A fresh recording, predicted with the file, and with the stand-ins zeroed.
+    let held = tmpdir("rig-cli", "synthetic-stand-ins-held");
+    write_case(&held, "fresh", &Case { amp_a: 0.22, amp_b: 0.18, lag: 0.31, offset: -0.03, seed: 14, ..base });
+    let zeroed: String = y
+        .lines()
+        .map(|l| match l.trim_start().starts_with("tilt_") {
+            true => l.split(':').next().unwrap().to_string() + ": 0\n",
+            false => l.to_string() + "\n",
+        })
+        .collect();
+    let zeroed_file = held.join("zeroed.yaml");
+    std::fs::write(&zeroed_file, zeroed).unwrap();
+    let mut worst = Vec::new();
+    for (name, file) in [("fitted", &fitted), ("zeroed", &zeroed_file)] {
+        let table = held.join(format!("{name}.csv"));
+        let o = rig_validate(&held, &table, &["--params", &s(file)]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert!(stdout(&o).contains("no sensor2"), "{}", stdout(&o));
+        let rows = read_table(&table);
+        worst.push(rows[1..].iter().map(|r| r[3].parse::<f64>().unwrap()).fold(0.0, f64::max));
+    }
+    assert!(worst[0] < 0.003, "the fresh recording with the stand-ins: {worst:?}");
+    assert!(worst[1] > 3.0 * worst[0], "the stand-ins are what predicts the lean: {worst:?}");
 }
 
 #[test]
@@ -711,6 +831,38 @@ fn thesis_data_held_back_commands_on_one_session_meet_the_held_back_targets() {
         keep_lines(&dir.join(format!("aurora-exp5-{e}-raw-lag.csv")), 41);
     }
     assert_eq!(held_back_check(&dir).len(), 7);
+}
+
+/// The held-back check on sessions recorded without sensor2, as the thesis's exp2-3 to exp4-3
+/// were (the tracker never recognised it): exp1's and exp5's recordings with sensor2's six
+/// columns cut from every Aurora file. The cage's lean is then modelled by the stand-ins (worst
+/// set exp1 1.53 %, mean 1.27 %; exp5 0.86 %, 0.75 %); without them exp1's worst set was
+/// 2.45 % and four of its six sets were above 2 % (docs/validation.md, "Recordings without
+/// sensor2").
+#[test]
+fn thesis_data_held_back_commands_on_a_session_without_sensor2_meet_the_held_back_targets() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    for session in ["exp1", "exp5"] {
+        let dir = tmpdir("rig-cli", &format!("thesis-session-{session}-no-sensor2"));
+        for e in 1..=3 {
+            for f in EXPERIMENT_FILES {
+                let name = f.replace("{}", &format!("{session}-{e}"));
+                std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
+                if name.starts_with("aurora") {
+                    let path = dir.join(&name);
+                    let text = std::fs::read_to_string(&path).unwrap();
+                    let cut: String =
+                        text.lines().map(|l| l.split(',').take(7).collect::<Vec<_>>().join(",") + "\n").collect();
+                    std::fs::write(&path, cut).unwrap();
+                }
+            }
+        }
+        let rows = held_back_check(&dir);
+        assert_eq!(rows.len(), 7);
+        let fitted = std::fs::read_to_string(dir.join("fitted.yaml")).unwrap();
+        let without = fitted.split_once("without_sensor2:").unwrap().1;
+        assert!(yaml_value(without, "tilt_lag") < 0.0, "{fitted}");
+    }
 }
 
 /// Sensor1's and sensor2's columns swapped (a tracker that recognised the sensors in the other

@@ -15,7 +15,8 @@ use std::path::PathBuf;
 
 use gyrodyn_replay::kinematics::sensor_axis;
 use gyrodyn_replay::pipeline::{
-    FoldResult, PipelineConfig, RECOMMENDED, Regressor, Replay, fit_with_lags, leave_one_out, nested_choice,
+    CAGE_STAND_INS, FoldResult, PipelineConfig, RECOMMENDED, Regressor, Replay, fit_with_lags, leave_one_out,
+    nested_choice,
 };
 use gyrodyn_replay::plot::{Line, TorquePlot};
 use gyrodyn_replay::rig::{Experiment, THESIS_EXPERIMENTS};
@@ -197,6 +198,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .iter()
                 .copied()
                 .filter(|r| !matches!(r, Regressor::CageRoll | Regressor::CageRollLag))
+                .collect(),
+        ),
+        (
+            "the same + the cage's stand-ins (tilt_*, no sensor2)",
+            RECOMMENDED
+                .iter()
+                .copied()
+                .filter(|r| !matches!(r, Regressor::CageRoll | Regressor::CageRollLag))
+                .chain(CAGE_STAND_INS)
                 .collect(),
         ),
         (

@@ -16,7 +16,8 @@
 //! 4. Cage roll relative to the skull: sensor2's coil axis about the board axis (`cage_filter`)
 //!    minus phi, and its delayed share (the roll's first-order lag with time constant
 //!    `cage_roll_lag_s`, minus the roll); alpha about the head's lateral axis (recorded with its
-//!    observability).
+//!    observability). Without sensor2 these are zero, and the stand-ins [`CAGE_STAND_INS`]
+//!    (functions of phi alone) model the cage's lean instead.
 //! 5. Time base: the 40 Hz signals are evaluated at the 62.5 Hz torque sample times shifted by the
 //!    lag, with not-a-knot cubic splines; the measured torque is never resampled.
 //! 6. Lag: `a(t) ~ b(t - lag)` by cross-correlation within `±max_lag_s` of the `lag_filter`ed
@@ -94,7 +95,9 @@ pub struct PipelineConfig {
     /// Filter for the cage angles (sensor2).
     pub cage_filter: FilterSpec,
     /// Time constant (s) of the cage roll's delayed share ([`Kinematics::cage_roll_lag`]):
-    /// chosen by nested cross-validation (every fold picks 1 s from 0.3, 1, 2, 3 and 5 s).
+    /// chosen by nested cross-validation (every fold picks 1 s from 0.3, 1, 2, 3 and 5 s). The
+    /// stand-ins for the cage without sensor2 ([`Kinematics::tilt_lag`],
+    /// [`Kinematics::tilt_abs_lag`]) use the same time constant.
     pub cage_roll_lag_s: f64,
     /// Filter applied to torque and prediction for the lag search.
     pub lag_filter: FilterSpec,
@@ -161,6 +164,17 @@ pub struct Kinematics {
     /// itself: zero while the cage holds still, it carries the part of the cage's lean that acts
     /// on the sensor only after a delay ([`crate::signal::first_order_lag`]).
     pub cage_roll_lag: Vec<f64>,
+    /// Stand-in for the cage's lean when sensor2 is missing: `phi`'s first-order lag (time
+    /// constant `cage_roll_lag_s`) minus `phi`. The cage leans on its strap as the skull tilts,
+    /// partly at once (which the gravity columns in `phi` absorb) and partly after a delay.
+    pub tilt_lag: Vec<f64>,
+    /// Stand-in for the cage's lean when sensor2 is missing: `|phi|`. On this rig the cage leans
+    /// further one way than the other (in exp1 it follows the skull's tilt almost one to one to
+    /// one side and by a fifth to the other), a different stiffness each way.
+    pub tilt_abs: Vec<f64>,
+    /// Stand-in for the cage's lean when sensor2 is missing: the first-order lag of `|phi|`
+    /// minus `|phi|` (the one-sided lean's delayed share).
+    pub tilt_abs_lag: Vec<f64>,
     /// Cage precession about the head's lateral axis (see `alpha_observability`).
     pub alpha: Vec<f64>,
     /// Derivative of `alpha`.
@@ -537,12 +551,15 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     } else {
         (vec![0.0; m], vec![0.0; m], Vector3::zeros(), 0.0)
     };
-    let cage_roll_lag: Vec<f64> = first_order_lag(&cage_roll, dt, cfg.cage_roll_lag_s)
-        .map_err(|e| Error::Setting { name: "cage_roll_lag_s".into(), message: e.to_string() })?
-        .iter()
-        .zip(&cage_roll)
-        .map(|(l, r)| l - r)
-        .collect();
+    let delayed_share = |x: &[f64]| -> Result<Vec<f64>> {
+        let lagged = first_order_lag(x, dt, cfg.cage_roll_lag_s)
+            .map_err(|e| Error::Setting { name: "cage_roll_lag_s".into(), message: e.to_string() })?;
+        Ok(lagged.iter().zip(x).map(|(l, v)| l - v).collect())
+    };
+    let cage_roll_lag = delayed_share(&cage_roll)?;
+    let tilt_lag = delayed_share(&phi)?;
+    let tilt_abs: Vec<f64> = phi.iter().map(|v| v.abs()).collect();
+    let tilt_abs_lag = delayed_share(&tilt_abs)?;
     let alpha_dot = derivative(&alpha, dt)?;
     // The filters' start-up at the recording's ends: a set that reaches into it (a trailing
     // period shorter than the start-up) is scored and fitted only where the signals settled.
@@ -585,6 +602,9 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         disp_radial,
         cage_roll,
         cage_roll_lag,
+        tilt_lag,
+        tilt_abs,
+        tilt_abs_lag,
         alpha,
         alpha_dot,
         axis,
@@ -682,6 +702,12 @@ pub enum Regressor {
     /// The cage roll's delayed share ([`Kinematics::cage_roll_lag`]): with [`Regressor::CageRoll`],
     /// the cage's lean acts on the sensor partly at once and partly through a first-order lag.
     CageRollLag,
+    /// [`Kinematics::tilt_lag`], a stand-in for the cage's delayed lean without sensor2.
+    TiltLag,
+    /// [`Kinematics::tilt_abs`], a stand-in for the cage's one-sided lean without sensor2.
+    TiltAbs,
+    /// [`Kinematics::tilt_abs_lag`], a stand-in for the one-sided lean's delayed share.
+    TiltAbsLag,
 }
 
 impl Regressor {
@@ -702,6 +728,9 @@ impl Regressor {
             Regressor::DispTangential => "d_tangential",
             Regressor::DispRadial => "d_radial",
             Regressor::CageRollLag => "cage_roll_lag",
+            Regressor::TiltLag => "tilt_lag",
+            Regressor::TiltAbs => "tilt_abs",
+            Regressor::TiltAbsLag => "tilt_abs_lag",
         }
     }
 }
@@ -718,6 +747,13 @@ pub const RECOMMENDED: [Regressor; 7] = [
     Regressor::CageRollLag,
 ];
 
+/// The stand-ins for the cage's lean in a recording without sensor2: with [`RECOMMENDED`]'s
+/// columns that do not need sensor2, they model the lean as following the tilt, differently each
+/// way, partly at once and partly through the cage's lag (see `docs/validation.md`, "Recordings
+/// without sensor2"). Functions of `phi` only, so they are never fitted where sensor2 measures
+/// the cage.
+pub const CAGE_STAND_INS: [Regressor; 3] = [Regressor::TiltLag, Regressor::TiltAbs, Regressor::TiltAbsLag];
+
 /// Indices of the kinematic signals kept as splines.
 const SIG_PHI: usize = 0;
 const SIG_PHID: usize = 1;
@@ -730,6 +766,9 @@ const SIG_ALPHAD: usize = 7;
 const SIG_DT: usize = 8;
 const SIG_DR: usize = 9;
 const SIG_ROLL_LAG: usize = 10;
+const SIG_TILT_LAG: usize = 11;
+const SIG_TILT_ABS: usize = 12;
+const SIG_TILT_ABS_LAG: usize = 13;
 
 /// Metrics of one motion set.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -797,6 +836,9 @@ impl Replay {
             &kin.disp_tangential,
             &kin.disp_radial,
             &kin.cage_roll_lag,
+            &kin.tilt_lag,
+            &kin.tilt_abs,
+            &kin.tilt_abs_lag,
         ];
         let splines = sigs.iter().map(|s| CubicSpline::new(&kin.time, s)).collect::<Result<Vec<_>>>()?;
         let time = exp.force.time.clone();
@@ -907,6 +949,9 @@ impl Replay {
                 Regressor::DispTangential => get(SIG_DT),
                 Regressor::DispRadial => get(SIG_DR),
                 Regressor::CageRollLag => get(SIG_ROLL_LAG),
+                Regressor::TiltLag => get(SIG_TILT_LAG),
+                Regressor::TiltAbs => get(SIG_TILT_ABS),
+                Regressor::TiltAbsLag => get(SIG_TILT_ABS_LAG),
             };
             x.column_mut(j).copy_from_slice(&col);
         }
