@@ -421,9 +421,10 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
     let exps = load_dir(data, &cfg, None)?;
     let refs: Vec<&RigExp> = exps.iter().collect();
     let id = rigfit::identify(&refs, &hm, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
+    let basis = rigfit::fit_basis(&refs, true);
     // Jackknife over experiments for the final selection.
-    let jack = if refs.len() >= 3 {
-        let folds = rigfit::leave_one_out(&refs, &hm, &id.fit.selection, &cfg)
+    let jack = if basis.len() >= 3 {
+        let folds = rigfit::leave_one_out(&basis, &hm, &id.fit.selection, &cfg)
             .map_err(|m| Failure::input(format!("error: {m}")))?;
         let k = folds.len() as f64;
         let nc = id.fit.selection.fitted.len() + id.fit.selection.terms.len();
@@ -439,7 +440,7 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
     } else {
         None
     };
-    for (e, &lag) in exps.iter().zip(&id.fit.lags) {
+    for (e, &lag) in basis.iter().zip(&id.fit.lags) {
         warn_lag_at_edge(&e.name, lag, &cfg);
     }
     let text = identify_report(out, spec, data, &exps, &hm, &id, jack.as_deref(), &cfg);
@@ -480,6 +481,8 @@ fn identify_report(
     s += &geometry_table(exps);
     let f = &id.fit;
     let sel = &f.selection;
+    // The experiments of the fit (its lags and intercepts are theirs).
+    let basis: Vec<&RigExp> = exps.iter().filter(|e| id.basis.contains(&e.name)).collect();
     let _ = writeln!(
         s,
         "\n## Fit of tau_{} on sets A and B ({} samples, one offset per experiment)",
@@ -527,19 +530,19 @@ fn identify_report(
         s,
         "\nscaled condition number {:.3} (with the {} offsets); residual rms {:.5} N m; free fit (every excited column) condition {:.3}",
         f.ls.condition,
-        exps.len(),
+        basis.len(),
         f.ls.residual_rms,
         free.ls.condition
     );
     let _ = writeln!(
         s,
         "lags (s): {}",
-        exps.iter().zip(&f.lags).map(|(e, l)| format!("{} {l:+.3}", e.name)).collect::<Vec<_>>().join(", ")
+        basis.iter().zip(&f.lags).map(|(e, l)| format!("{} {l:+.3}", e.name)).collect::<Vec<_>>().join(", ")
     );
     let _ = writeln!(
         s,
         "offsets (N m): {}",
-        exps.iter().zip(&f.ls.coef[nf..]).map(|(e, o)| format!("{} {o:+.4}", e.name)).collect::<Vec<_>>().join(", ")
+        basis.iter().zip(&f.ls.coef[nf..]).map(|(e, o)| format!("{} {o:+.4}", e.name)).collect::<Vec<_>>().join(", ")
     );
     let held: Vec<String> = id
         .report
@@ -555,11 +558,19 @@ fn identify_report(
         })
         .chain(id.report.not_excited.iter().map(|&k| format!("{} (its column is zero on this rig)", hm.columns[k])))
         .collect();
-    if exps.len() < rigfit::MIN_SELECTION_EXPERIMENTS {
+    if basis.len() < exps.len() {
+        let _ = writeln!(
+            s,
+            "fitted on the {} recordings with sensor2 alone, for recordings with sensor2 (the {} without it have coefficients of their own, below)",
+            basis.len(),
+            exps.len() - basis.len()
+        );
+    }
+    if basis.len() < rigfit::MIN_SELECTION_EXPERIMENTS {
         let _ = writeln!(
             s,
             "column selection skipped: {} experiment(s), it needs at least {} to cross-validate; every excited column is fitted, so check the values against the spec's before trusting them",
-            exps.len(),
+            basis.len(),
             rigfit::MIN_SELECTION_EXPERIMENTS
         );
     }
@@ -568,17 +579,46 @@ fn identify_report(
         "not identifiable from these recordings, held at the spec's value: {}",
         if held.is_empty() { "none".to_string() } else { held.join("; ") }
     );
-    if let Some(w) = &id.without_sensor2 {
-        let vals: Vec<String> = w
-            .selection
-            .fitted
-            .iter()
-            .map(|&k| format!("{} = {}", hm.columns[k], f5(w.coefs.theta[k])))
-            .chain(w.selection.terms.iter().map(|t| format!("{} = {}", t.name(), f5(w.coefs.terms[t.index()]))))
-            .collect();
-        let _ = writeln!(s, "for recordings without sensor2 (no cage signals): {}", vals.join(", "));
+    match &id.without_sensor2 {
+        Ok(w) => {
+            let vals: Vec<String> = w
+                .selection
+                .fitted
+                .iter()
+                .map(|&k| format!("{} = {}", hm.columns[k], f5(w.coefs.theta[k])))
+                .chain(w.selection.terms.iter().map(|t| format!("{} = {}", t.name(), f5(w.coefs.terms[t.index()]))))
+                .collect();
+            let _ = writeln!(
+                s,
+                "for recordings without sensor2 (no cage signals; fitted {}): {}",
+                no_sensor2_basis(exps, &id.without_sensor2_basis),
+                vals.join(", ")
+            );
+        }
+        Err(e) => {
+            let _ = writeln!(
+                s,
+                "no coefficients for recordings without sensor2 ({e}): such a recording would be predicted with the coefficients above, its cage signals zero"
+            );
+        }
     }
     s
+}
+
+/// Which recordings the no-sensor2 coefficients were fitted on, in words.
+fn no_sensor2_basis(exps: &[RigExp], basis: &[String]) -> String {
+    let without = exps.iter().filter(|e| !e.has_sensor2()).count();
+    if without == exps.len() {
+        format!("on all {} recording(s), none with sensor2", exps.len())
+    } else if basis.len() == exps.len() {
+        format!(
+            "on all {} recordings with sensor2's signals ignored ({without} without sensor2, fewer than the {} fitted alone)",
+            exps.len(),
+            rigfit::MIN_OWN_EXPERIMENTS
+        )
+    } else {
+        format!("on the {} recordings without sensor2 alone ({})", basis.len(), basis.join(", "))
+    }
 }
 
 fn pipeline_yaml(c: &PipelineConfig) -> String {
@@ -635,7 +675,7 @@ fn fitted_yaml(
     for t in RigTerm::ALL.into_iter().filter(|t| !t.stands_in_for_cage()) {
         let _ = writeln!(y, "    {}: {}", t.name(), fe(f.coefs.terms[t.index()]));
     }
-    if let Some(w) = &id.without_sensor2 {
+    if let Ok(w) = &id.without_sensor2 {
         y += "  without_sensor2:   # used for a recording without sensor2 (never reported, or lost for most of a set)\n    groups:\n";
         for &k in &w.selection.fitted {
             let _ = writeln!(y, "      {}: {}", hm.columns[k], fe(w.coefs.theta[k]));
@@ -647,7 +687,10 @@ fn fitted_yaml(
     }
     y += &pipeline_yaml(cfg);
     y += "fit:   # the report of this fit (not read back)\n";
-    let _ = writeln!(y, "  experiments: [{}]", exps.iter().map(|e| e.name.as_str()).collect::<Vec<_>>().join(", "));
+    let _ = writeln!(y, "  experiments: [{}]", id.basis.join(", "));
+    if id.without_sensor2.is_ok() {
+        let _ = writeln!(y, "  without_sensor2_fitted_on: [{}]", id.without_sensor2_basis.join(", "));
+    }
     let _ = writeln!(y, "  condition: {:.4}", f.ls.condition);
     let _ = writeln!(y, "  residual_rms: {}", fe(f.ls.residual_rms));
     y += "  held:\n";
@@ -664,7 +707,7 @@ fn fitted_yaml(
         let _ = writeln!(y, "    {}: \"not excited on this rig\"", hm.columns[k]);
     }
     y += "  lags: {";
-    y += &exps.iter().zip(&f.lags).map(|(e, l)| format!("{}: {l:.4}", e.name)).collect::<Vec<_>>().join(", ");
+    y += &id.basis.iter().zip(&f.lags).map(|(e, l)| format!("{e}: {l:.4}")).collect::<Vec<_>>().join(", ");
     y += "}\n";
     y
 }
@@ -706,12 +749,9 @@ pub fn validate(
             mode = format!("parameters from {}", params.map_or(String::new(), |p| p.display().to_string()));
             let hm = HeadModel::new(out, &values, &groups).map_err(|m| spec_failure(spec, m))?;
             let coefs = Coefs { theta: hm.theta_spec.clone(), terms: rp.terms };
-            // The fallback's own columns take precedence (HeadModel takes the first match).
-            let fallback = rp.without_sensor2.as_ref().map(|(g, t)| {
-                let mut all = g.clone();
-                all.extend(groups.iter().cloned());
-                (all, *t)
-            });
+            // Self-contained: the columns it does not list keep the spec's values, as the fit
+            // that wrote it held them (its own column selection), not the top-level `groups`'.
+            let fallback = rp.without_sensor2.as_ref().map(|(g, t)| (g.clone(), *t));
             for e in &exps {
                 let (p, note) = if e.has_sensor2() {
                     (rigfit::predict(e, &hm, &coefs, &cfg), String::new())
@@ -751,7 +791,7 @@ pub fn validate(
                 let id = rigfit::identify(&train, &hm0, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
                 let e = refs[i];
                 let (p, note) = match (&id.without_sensor2, e.has_sensor2()) {
-                    (Some(w), false) => (rigfit::predict(e, &hm0, &w.coefs, &cfg), " (no sensor2)".to_string()),
+                    (Ok(w), false) => (rigfit::predict(e, &hm0, &w.coefs, &cfg), " (no sensor2)".to_string()),
                     _ => (rigfit::predict(e, &hm0, &id.fit.coefs, &cfg), String::new()),
                 };
                 let fitted = id.fit.selection.names(&hm0).join("+");

@@ -786,37 +786,63 @@ pub fn select(
     Ok(SelectionReport { selection: sel, not_excited, steps, kept, free })
 }
 
+/// Fewest recordings of a kind (with sensor2, or without it) on which that kind's coefficients
+/// are fitted alone; with fewer, they are fitted on every recording (sensor2's signals ignored
+/// for the no-sensor2 coefficients). The recordings the tracker lost sensor2 in are of their own
+/// session(s), and the cage's lean differs between sessions (how lopsided it hangs changed from
+/// exp1 to exp2), which the fit with sensor2 measures and the one without it cannot. With one
+/// published session as recorded and another's with sensor2's columns cut in one directory,
+/// fitting each kind together had given the sets without sensor2 worst sets of 1.05–2.95 %
+/// (0.91–2.14 % apart) and those with it up to 2.83 % (exp2 beside exp1; 2.11 % apart):
+/// docs/validation.md, "Recordings without sensor2".
+pub const MIN_OWN_EXPERIMENTS: usize = 2;
+
 /// Everything `rig identify` determines from a set of experiments.
 #[derive(Clone, Debug)]
 pub struct Identified {
     /// The column selection and how it was reached.
     pub report: SelectionReport,
-    /// The final fit (lags refined).
+    /// The final fit (lags refined), used for experiments with sensor2.
     pub fit: FitResult,
+    /// The experiments [`Identified::fit`] is made on (its lags and intercepts are theirs, in
+    /// order): those with sensor2 when there are at least [`MIN_OWN_EXPERIMENTS`], else all.
+    pub basis: Vec<String>,
     /// The fit used for experiments without sensor2: no cage terms, gimbal angle zero, the
-    /// stand-ins for the cage's lean ([`RigTerm::stands_in_for_cage`]) fitted instead.
-    pub without_sensor2: Option<FitResult>,
+    /// stand-ins for the cage's lean ([`RigTerm::stands_in_for_cage`]) fitted instead, with a
+    /// column selection of its own; or why it could not be fitted.
+    pub without_sensor2: Result<FitResult, String>,
+    /// The experiments that fit is made on: those without sensor2 when there are at least
+    /// [`MIN_OWN_EXPERIMENTS`], else all (sensor2's signals ignored).
+    pub without_sensor2_basis: Vec<String>,
 }
 
-/// Selects, fits, and fits the no-sensor2 variant.
+/// The experiments of one kind (`with_sensor2` or without) when there are at least
+/// [`MIN_OWN_EXPERIMENTS`] of them, else all.
+pub fn fit_basis<'a>(exps: &[&'a RigExp], with_sensor2: bool) -> Vec<&'a RigExp> {
+    let own: Vec<&RigExp> = exps.iter().copied().filter(|e| e.has_sensor2() == with_sensor2).collect();
+    if own.len() >= MIN_OWN_EXPERIMENTS { own } else { exps.to_vec() }
+}
+
+/// Selects and fits the coefficients for recordings with sensor2 and, separately, those for
+/// recordings without it (each on its [`fit_basis`]).
 pub fn identify(exps: &[&RigExp], m: &HeadModel, cfg: &PipelineConfig) -> Result<Identified, String> {
+    let basis = fit_basis(exps, true);
     let measured: Vec<RigTerm> = RigTerm::ALL.into_iter().filter(|t| !t.stands_in_for_cage()).collect();
-    let report = select(exps, m, &measured, cfg)?;
-    let fit_all = fit(exps, m, &report.selection, cfg)?;
-    let masked: Vec<RigExp> = exps.iter().map(|e| e.without_sensor2()).collect::<Result<_, _>>()?;
+    let report = select(&basis, m, &measured, cfg)?;
+    let fit_all = fit(&basis, m, &report.selection, cfg)?;
+    let basis2 = fit_basis(exps, false);
+    let masked: Vec<RigExp> = basis2.iter().map(|e| e.without_sensor2()).collect::<Result<_, _>>()?;
     let mrefs: Vec<&RigExp> = masked.iter().collect();
-    let mut fitted = Vec::new();
-    for &k in &report.selection.fitted {
-        let mut big = 0.0f64;
-        for (x, &lag) in mrefs.iter().zip(&fit_all.lags) {
-            big = big.max(x.design(m, lag)?.cols[k].iter().fold(0.0, |a, v| a.max(v.abs())));
-        }
-        if big > 0.0 {
-            fitted.push(k);
-        }
-    }
-    let terms = RigTerm::ALL.into_iter().filter(|t| !t.needs_sensor2()).collect();
-    let sel2 = Selection { fitted, terms };
-    let without_sensor2 = fit(&mrefs, m, &sel2, cfg).ok();
-    Ok(Identified { report, fit: fit_all, without_sensor2 })
+    // Its own column selection: which groups the recordings inform without the cage's signals
+    // (with them, `d_tangential` and the cage's terms can make `a3` redundant).
+    let terms: Vec<RigTerm> = RigTerm::ALL.into_iter().filter(|t| !t.needs_sensor2()).collect();
+    let without_sensor2 = select(&mrefs, m, &terms, cfg).and_then(|r| fit(&mrefs, m, &r.selection, cfg));
+    let names = |v: &[&RigExp]| v.iter().map(|e| e.name.clone()).collect();
+    Ok(Identified {
+        report,
+        fit: fit_all,
+        basis: names(&basis),
+        without_sensor2,
+        without_sensor2_basis: names(&basis2),
+    })
 }

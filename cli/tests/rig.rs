@@ -528,8 +528,10 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
 
 /// Recordings without sensor2 whose cage leans with the tilt, further one way than the other (as
 /// on the thesis's rig, whose cage follows the skull's tilt almost one to one to one side in
-/// exp1): the no-sensor2 fit's stand-ins recover the lean's shares, the file lists them only for
-/// recordings without sensor2, and a fresh recording is predicted with them (and not without).
+/// exp1), beside recordings with sensor2 whose cage does not lean (only sways): the no-sensor2
+/// fit is made on the former alone and its stand-ins recover the lean's shares, the file lists
+/// them only for recordings without sensor2, and a fresh recording is predicted with them (and
+/// not without).
 #[test]
 fn synthetic_rig_recordings_without_sensor2_fit_the_cage_stand_ins() {
     let dir = tmpdir("rig-cli", "synthetic-stand-ins");
@@ -545,10 +547,22 @@ fn synthetic_rig_recordings_without_sensor2_fit_the_cage_stand_ins() {
     for (i, c) in cases.iter().enumerate() {
         write_case(&dir, &format!("lean-{i}"), c);
     }
+    for (name, c) in &CASES {
+        write_case(&dir, name, c);
+    }
     let fitted = dir.join("fitted.yaml");
     let o = rig_identify(&dir, &fitted);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("on the 3 recordings without sensor2 alone (lean-0, lean-1, lean-2)"),
+        "{}",
+        stdout(&o)
+    );
     let y = std::fs::read_to_string(&fitted).unwrap();
+    assert!(y.contains("without_sensor2_fitted_on: [lean-0, lean-1, lean-2]"), "{y}");
+    // The recordings with sensor2 keep their own fit: the cage's terms, no stand-ins.
+    let cr = yaml_value(&y, "cage_roll");
+    assert!((cr - C_R).abs() < 0.03 * C_R.abs(), "cage_roll {cr}\n{y}");
     let (with_s2, rest) = y.split_once("without_sensor2:").unwrap_or_else(|| panic!("{y}"));
     let without = rest.split("  pipeline:").next().unwrap();
     assert!(!with_s2.contains("tilt_"), "the stand-ins are listed only for recordings without sensor2\n{y}");
@@ -583,6 +597,25 @@ fn synthetic_rig_recordings_without_sensor2_fit_the_cage_stand_ins() {
     }
     assert!(worst[0] < 0.003, "the fresh recording with the stand-ins: {worst:?}");
     assert!(worst[1] > 3.0 * worst[0], "the stand-ins are what predicts the lean: {worst:?}");
+    // The without_sensor2 section is self-contained: a column its groups do not list keeps the
+    // spec's value, whatever the top-level groups say (which the recordings with sensor2 use).
+    // With b_phi taken out of the section, changing the top-level b_phi changes nothing.
+    assert!(without.contains("      b_phi:") && with_s2.contains("\n  b_phi:"), "{y}");
+    let unlisted: String = y.lines().filter(|l| !l.starts_with("      b_phi:")).map(|l| l.to_string() + "\n").collect();
+    let changed: String = unlisted
+        .lines()
+        .map(|l| if l.starts_with("  b_phi:") { "  b_phi: 0.5\n".to_string() } else { l.to_string() + "\n" })
+        .collect();
+    assert_ne!(changed, unlisted);
+    let mut tables = Vec::new();
+    for (name, text) in [("unlisted", unlisted), ("changed", changed)] {
+        let (file, table) = (held.join(format!("{name}.yaml")), held.join(format!("{name}.csv")));
+        std::fs::write(&file, text).unwrap();
+        let o = rig_validate(&held, &table, &["--params", &s(&file)]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        tables.push(read_table(&table));
+    }
+    assert_eq!(tables[0], tables[1], "the top-level b_phi changed the prediction without sensor2");
 }
 
 #[test]
@@ -836,7 +869,7 @@ fn thesis_data_held_back_commands_on_one_session_meet_the_held_back_targets() {
 /// The held-back check on sessions recorded without sensor2, as the thesis's exp2-3 to exp4-3
 /// were (the tracker never recognised it): exp1's and exp5's recordings with sensor2's six
 /// columns cut from every Aurora file. The cage's lean is then modelled by the stand-ins (worst
-/// set exp1 1.53 %, mean 1.27 %; exp5 0.86 %, 0.75 %); without them exp1's worst set was
+/// set exp1 1.47 %, mean 1.24 %; exp5 0.91 %, 0.74 %); without them exp1's worst set was
 /// 2.45 % and four of its six sets were above 2 % (docs/validation.md, "Recordings without
 /// sensor2").
 #[test]
