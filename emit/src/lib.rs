@@ -597,46 +597,50 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
     let math = match opts.math {
         Math::Std => quote! {
             #[inline(always)]
+            #[allow(clippy::inline_always)]
             fn sin_cos(x: f64) -> (f64, f64) { x.sin_cos() }
             #[inline(always)]
-            #[allow(dead_code)]
+            #[allow(dead_code, clippy::inline_always)]
             fn sin(x: f64) -> f64 { x.sin() }
             #[inline(always)]
-            #[allow(dead_code)]
+            #[allow(dead_code, clippy::inline_always)]
             fn cos(x: f64) -> f64 { x.cos() }
         },
         Math::Libm => quote! {
             #[inline(always)]
+            #[allow(clippy::inline_always)]
             fn sin_cos(x: f64) -> (f64, f64) { (::libm::sin(x), ::libm::cos(x)) }
             #[inline(always)]
-            #[allow(dead_code)]
+            #[allow(dead_code, clippy::inline_always)]
             fn sin(x: f64) -> f64 { ::libm::sin(x) }
             #[inline(always)]
-            #[allow(dead_code)]
+            #[allow(dead_code, clippy::inline_always)]
             fn cos(x: f64) -> f64 { ::libm::cos(x) }
         },
         Math::CfgStd => quote! {
             #[cfg(feature = "std")]
             #[inline(always)]
+            #[allow(clippy::inline_always)]
             fn sin_cos(x: f64) -> (f64, f64) { x.sin_cos() }
             #[cfg(feature = "std")]
             #[inline(always)]
-            #[allow(dead_code)]
+            #[allow(dead_code, clippy::inline_always)]
             fn sin(x: f64) -> f64 { x.sin() }
             #[cfg(feature = "std")]
             #[inline(always)]
-            #[allow(dead_code)]
+            #[allow(dead_code, clippy::inline_always)]
             fn cos(x: f64) -> f64 { x.cos() }
             #[cfg(not(feature = "std"))]
             #[inline(always)]
+            #[allow(clippy::inline_always)]
             fn sin_cos(x: f64) -> (f64, f64) { (::libm::sin(x), ::libm::cos(x)) }
             #[cfg(not(feature = "std"))]
             #[inline(always)]
-            #[allow(dead_code)]
+            #[allow(dead_code, clippy::inline_always)]
             fn sin(x: f64) -> f64 { ::libm::sin(x) }
             #[cfg(not(feature = "std"))]
             #[inline(always)]
-            #[allow(dead_code)]
+            #[allow(dead_code, clippy::inline_always)]
             fn cos(x: f64) -> f64 { ::libm::cos(x) }
         },
     };
@@ -675,12 +679,12 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
 
         /// The spec's travel limits `(lower, upper)` per coordinate (SI: rad or m), `None`
         /// where it gives none. The equations do not use them; they are for simulation.
-        #[allow(clippy::approx_constant)]
+        #[allow(clippy::approx_constant, clippy::unreadable_literal)]
         pub const LIMITS: [Option<(f64, f64)>; DOF] = [#(#limits),*];
 
         /// The spec's nominal rate per coordinate (rad/s; a wheel's `spin.speed`), `None`
         /// where it gives none.
-        #[allow(clippy::approx_constant)]
+        #[allow(clippy::approx_constant, clippy::unreadable_literal)]
         pub const NOMINAL_RATES: [Option<f64>; DOF] = [#(#rates),*];
 
         #model_doc
@@ -703,6 +707,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             }
 
             /// The parameters the model was built with.
+            #[must_use]
             pub fn params(&self) -> &Params { &self.params }
 
             #tau_doc
@@ -738,6 +743,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             /// LDL^T factorisation (no allocation). Returns NaN entries if `M` is
             /// not positive definite, which only unphysical parameters can cause.
             #[allow(clippy::needless_range_loop, clippy::suboptimal_flops, clippy::many_single_char_names)]
+            #[must_use]
             pub fn forward_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]) -> [f64; DOF] {
                 let mut m = self.mass_matrix(q);
                 let h = self.bias_forces(q, qd);

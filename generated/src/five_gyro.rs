@@ -6,35 +6,37 @@
 
 #[cfg(feature = "std")]
 #[inline(always)]
+#[allow(clippy::inline_always)]
 fn sin_cos(x: f64) -> (f64, f64) {
     x.sin_cos()
 }
 #[cfg(feature = "std")]
 #[inline(always)]
-#[allow(dead_code)]
+#[allow(dead_code, clippy::inline_always)]
 fn sin(x: f64) -> f64 {
     x.sin()
 }
 #[cfg(feature = "std")]
 #[inline(always)]
-#[allow(dead_code)]
+#[allow(dead_code, clippy::inline_always)]
 fn cos(x: f64) -> f64 {
     x.cos()
 }
 #[cfg(not(feature = "std"))]
 #[inline(always)]
+#[allow(clippy::inline_always)]
 fn sin_cos(x: f64) -> (f64, f64) {
     (::libm::sin(x), ::libm::cos(x))
 }
 #[cfg(not(feature = "std"))]
 #[inline(always)]
-#[allow(dead_code)]
+#[allow(dead_code, clippy::inline_always)]
 fn sin(x: f64) -> f64 {
     ::libm::sin(x)
 }
 #[cfg(not(feature = "std"))]
 #[inline(always)]
-#[allow(dead_code)]
+#[allow(dead_code, clippy::inline_always)]
 fn cos(x: f64) -> f64 {
     ::libm::cos(x)
 }
@@ -140,7 +142,7 @@ pub const COORDINATES: [&str; DOF] = [
 ];
 /// The spec's travel limits `(lower, upper)` per coordinate (SI: rad or m), `None`
 /// where it gives none. The equations do not use them; they are for simulation.
-#[allow(clippy::approx_constant)]
+#[allow(clippy::approx_constant, clippy::unreadable_literal)]
 pub const LIMITS: [Option<(f64, f64)>; DOF] = [
     Some((-1.5707963267948966, 1.5707963267948966)),
     Some((-1.2217304763960306, 1.5707963267948966)),
@@ -158,7 +160,7 @@ pub const LIMITS: [Option<(f64, f64)>; DOF] = [
 ];
 /// The spec's nominal rate per coordinate (rad/s; a wheel's `spin.speed`), `None`
 /// where it gives none.
-#[allow(clippy::approx_constant)]
+#[allow(clippy::approx_constant, clippy::unreadable_literal)]
 pub const NOMINAL_RATES: [Option<f64>; DOF] = [
     None,
     None,
@@ -437,6 +439,7 @@ impl Model {
         Model { params, k }
     }
     /// The parameters the model was built with.
+    #[must_use]
     pub fn params(&self) -> &Params {
         &self.params
     }
@@ -1323,6 +1326,7 @@ impl Model {
         clippy::suboptimal_flops,
         clippy::many_single_char_names
     )]
+    #[must_use]
     pub fn forward_dynamics(
         &self,
         q: &[f64; DOF],

@@ -6,35 +6,37 @@
 
 #[cfg(feature = "std")]
 #[inline(always)]
+#[allow(clippy::inline_always)]
 fn sin_cos(x: f64) -> (f64, f64) {
     x.sin_cos()
 }
 #[cfg(feature = "std")]
 #[inline(always)]
-#[allow(dead_code)]
+#[allow(dead_code, clippy::inline_always)]
 fn sin(x: f64) -> f64 {
     x.sin()
 }
 #[cfg(feature = "std")]
 #[inline(always)]
-#[allow(dead_code)]
+#[allow(dead_code, clippy::inline_always)]
 fn cos(x: f64) -> f64 {
     x.cos()
 }
 #[cfg(not(feature = "std"))]
 #[inline(always)]
+#[allow(clippy::inline_always)]
 fn sin_cos(x: f64) -> (f64, f64) {
     (::libm::sin(x), ::libm::cos(x))
 }
 #[cfg(not(feature = "std"))]
 #[inline(always)]
-#[allow(dead_code)]
+#[allow(dead_code, clippy::inline_always)]
 fn sin(x: f64) -> f64 {
     ::libm::sin(x)
 }
 #[cfg(not(feature = "std"))]
 #[inline(always)]
-#[allow(dead_code)]
+#[allow(dead_code, clippy::inline_always)]
 fn cos(x: f64) -> f64 {
     ::libm::cos(x)
 }
@@ -120,11 +122,11 @@ pub const DOF: usize = 3;
 pub const COORDINATES: [&str; DOF] = ["phi", "alpha", "gamma"];
 /// The spec's travel limits `(lower, upper)` per coordinate (SI: rad or m), `None`
 /// where it gives none. The equations do not use them; they are for simulation.
-#[allow(clippy::approx_constant)]
+#[allow(clippy::approx_constant, clippy::unreadable_literal)]
 pub const LIMITS: [Option<(f64, f64)>; DOF] = [None, None, None];
 /// The spec's nominal rate per coordinate (rad/s; a wheel's `spin.speed`), `None`
 /// where it gives none.
-#[allow(clippy::approx_constant)]
+#[allow(clippy::approx_constant, clippy::unreadable_literal)]
 pub const NOMINAL_RATES: [Option<f64>; DOF] = [None, None, None];
 /// The `single_gyro_dh` equations of motion with the parameter groups precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -184,6 +186,7 @@ impl Model {
         Model { params, k }
     }
     /// The parameters the model was built with.
+    #[must_use]
     pub fn params(&self) -> &Params {
         &self.params
     }
@@ -298,6 +301,7 @@ impl Model {
         clippy::suboptimal_flops,
         clippy::many_single_char_names
     )]
+    #[must_use]
     pub fn forward_dynamics(
         &self,
         q: &[f64; DOF],
