@@ -610,9 +610,11 @@ fn no_sensor2_basis(exps: &[RigExp], basis: &[String]) -> String {
     let without = exps.iter().filter(|e| !e.has_sensor2()).count();
     if without == exps.len() {
         format!("on all {} recording(s), none with sensor2", exps.len())
+    } else if without == 0 {
+        format!("on all {} recordings, sensor2's signals ignored (none is without sensor2)", exps.len())
     } else if basis.len() == exps.len() {
         format!(
-            "on all {} recordings with sensor2's signals ignored ({without} without sensor2, fewer than the {} fitted alone)",
+            "on all {} recordings, sensor2's signals ignored (only {without} without sensor2; {} or more are fitted alone)",
             exps.len(),
             rigfit::MIN_OWN_EXPERIMENTS
         )

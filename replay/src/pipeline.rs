@@ -750,8 +750,8 @@ pub const RECOMMENDED: [Regressor; 7] = [
 /// The stand-ins for the cage's lean in a recording without sensor2: with [`RECOMMENDED`]'s
 /// columns that do not need sensor2, they model the lean as following the tilt, differently each
 /// way, partly at once and partly through the cage's lag (see `docs/validation.md`, "Recordings
-/// without sensor2"). Functions of `phi` only, so they are never fitted where sensor2 measures
-/// the cage.
+/// without sensor2"). Functions of `phi` only; `gyrodyn rig` fits them only for recordings
+/// without sensor2 (where sensor2 measures the cage, its own terms do).
 pub const CAGE_STAND_INS: [Regressor; 3] = [Regressor::TiltLag, Regressor::TiltAbs, Regressor::TiltAbsLag];
 
 /// Indices of the kinematic signals kept as splines.
