@@ -422,28 +422,48 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
     let refs: Vec<&RigExp> = exps.iter().collect();
     let id = rigfit::identify(&refs, &hm, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
     let basis = rigfit::fit_basis(&refs, true);
-    // Jackknife over experiments for the final selection.
+    // Jackknife over experiments for the final selection: every fold must fit every column (a
+    // fold without the one recording with sensor2 cannot fit the cage's terms).
+    let mut jack_note = None;
     let jack = if basis.len() >= 3 {
-        let folds = rigfit::leave_one_out(&basis, &hm, &id.fit.selection, &cfg)
-            .map_err(|m| Failure::input(format!("error: {m}")))?;
-        let k = folds.len() as f64;
-        let nc = id.fit.selection.fitted.len() + id.fit.selection.terms.len();
-        Some(
-            (0..nc)
-                .map(|j| {
-                    let v: Vec<f64> = folds.iter().map(|(f, _)| f.ls.coef[j]).collect();
-                    let mean = v.iter().sum::<f64>() / k;
-                    ((k - 1.0) / k * v.iter().map(|x| (x - mean).powi(2)).sum::<f64>()).sqrt()
-                })
-                .collect::<Vec<f64>>(),
-        )
+        match rigfit::leave_one_out(&basis, &hm, &id.fit.selection, &cfg) {
+            Ok(folds) => {
+                let k = folds.len() as f64;
+                let nc = id.fit.selection.fitted.len() + id.fit.selection.terms.len();
+                Some(
+                    (0..nc)
+                        .map(|j| {
+                            let v: Vec<f64> = folds.iter().map(|(f, _)| f.ls.coef[j]).collect();
+                            let mean = v.iter().sum::<f64>() / k;
+                            ((k - 1.0) / k * v.iter().map(|x| (x - mean).powi(2)).sum::<f64>()).sqrt()
+                        })
+                        .collect::<Vec<f64>>(),
+                )
+            }
+            Err(m) => {
+                jack_note = Some(format!(
+                    "no jackknife standard errors: leaving an experiment out, the others cannot fit every column ({m})"
+                ));
+                None
+            }
+        }
     } else {
         None
     };
     for (e, &lag) in basis.iter().zip(&id.fit.lags) {
         warn_lag_at_edge(&e.name, lag, &cfg);
     }
-    let text = identify_report(out, spec, data, &exps, &hm, &id, jack.as_deref(), &cfg);
+    if let Ok(w) = &id.without_sensor2 {
+        for (name, &lag) in id.without_sensor2_basis.iter().zip(&w.lags) {
+            if !id.basis.contains(name) {
+                warn_lag_at_edge(name, lag, &cfg);
+            }
+        }
+    }
+    let mut text = identify_report(out, spec, data, &exps, &hm, &id, jack.as_deref(), &cfg);
+    if let Some(n) = jack_note {
+        text += &format!("{n}\n");
+    }
     let yaml = fitted_yaml(spec, &exps, &hm, &id, jack.as_deref(), &cfg);
     crate::write_outputs(&[(output, yaml)])?;
     Ok(text + &format!("wrote {}\n", output.display()))
@@ -558,10 +578,15 @@ fn identify_report(
         })
         .chain(id.report.not_excited.iter().map(|&k| format!("{} (its column is zero on this rig)", hm.columns[k])))
         .collect();
-    if basis.len() < exps.len() {
+    if exps.iter().all(|e| !e.has_sensor2()) {
         let _ = writeln!(
             s,
-            "fitted on the {} recordings with sensor2 alone, for recordings with sensor2 (the {} without it have coefficients of their own, below)",
+            "no recording here has sensor2: the fit above is the one for recordings with sensor2 (without the cage's terms), and predicts none of these; they are predicted with the coefficients for recordings without sensor2, below"
+        );
+    } else if basis.len() < exps.len() {
+        let _ = writeln!(
+            s,
+            "fitted on the {} recording(s) with sensor2 alone, for recordings with sensor2 (the {} without it have coefficients of their own, below)",
             basis.len(),
             exps.len() - basis.len()
         );
@@ -594,6 +619,21 @@ fn identify_report(
                 no_sensor2_basis(exps, &id.without_sensor2_basis),
                 vals.join(", ")
             );
+            if let Some(r) = &id.without_sensor2_selection {
+                let _ = writeln!(s, "  {}", selection_summary(r, hm, id.without_sensor2_basis.len()));
+            }
+            if id.without_sensor2_basis != id.basis {
+                let _ = writeln!(
+                    s,
+                    "  lags of that fit (s): {}",
+                    id.without_sensor2_basis
+                        .iter()
+                        .zip(&w.lags)
+                        .map(|(e, l)| format!("{e} {l:+.3}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
         }
         Err(e) => {
             let _ = writeln!(
@@ -605,6 +645,28 @@ fn identify_report(
     s
 }
 
+/// The columns a selection held (with the scores that decided it) or that are zero, and whether
+/// it was skipped for too few experiments, in one line.
+fn selection_summary(r: &rigfit::SelectionReport, hm: &HeadModel, experiments: usize) -> String {
+    let held: Vec<String> = r
+        .steps
+        .iter()
+        .map(|st| {
+            format!("{} ({:.3} % held, {:.3} % fitted)", st.column, st.held_score * 100.0, st.fitted_score * 100.0)
+        })
+        .chain(r.not_excited.iter().map(|&k| format!("{} (zero)", hm.columns[k])))
+        .collect();
+    let skipped = if experiments < rigfit::MIN_SELECTION_EXPERIMENTS {
+        format!(
+            "column selection skipped ({experiments} experiment(s), it needs {}): every excited column fitted, so check the values; ",
+            rigfit::MIN_SELECTION_EXPERIMENTS
+        )
+    } else {
+        String::new()
+    };
+    format!("{skipped}held at the spec's value: {}", if held.is_empty() { "none".to_string() } else { held.join("; ") })
+}
+
 /// Which recordings the no-sensor2 coefficients were fitted on, in words.
 fn no_sensor2_basis(exps: &[RigExp], basis: &[String]) -> String {
     let without = exps.iter().filter(|e| !e.has_sensor2()).count();
@@ -612,14 +674,8 @@ fn no_sensor2_basis(exps: &[RigExp], basis: &[String]) -> String {
         format!("on all {} recording(s), none with sensor2", exps.len())
     } else if without == 0 {
         format!("on all {} recordings, sensor2's signals ignored (none is without sensor2)", exps.len())
-    } else if basis.len() == exps.len() {
-        format!(
-            "on all {} recordings, sensor2's signals ignored (only {without} without sensor2; {} or more are fitted alone)",
-            exps.len(),
-            rigfit::MIN_OWN_EXPERIMENTS
-        )
     } else {
-        format!("on the {} recordings without sensor2 alone ({})", basis.len(), basis.join(", "))
+        format!("on the {} recording(s) without sensor2 alone ({})", basis.len(), basis.join(", "))
     }
 }
 
@@ -690,8 +746,11 @@ fn fitted_yaml(
     y += &pipeline_yaml(cfg);
     y += "fit:   # the report of this fit (not read back)\n";
     let _ = writeln!(y, "  experiments: [{}]", id.basis.join(", "));
-    if id.without_sensor2.is_ok() {
+    if let Ok(w) = &id.without_sensor2 {
         let _ = writeln!(y, "  without_sensor2_fitted_on: [{}]", id.without_sensor2_basis.join(", "));
+        let lags: Vec<String> =
+            id.without_sensor2_basis.iter().zip(&w.lags).map(|(e, l)| format!("{e}: {l:.4}")).collect();
+        let _ = writeln!(y, "  without_sensor2_lags: {{{}}}", lags.join(", "));
     }
     let _ = writeln!(y, "  condition: {:.4}", f.ls.condition);
     let _ = writeln!(y, "  residual_rms: {}", fe(f.ls.residual_rms));
@@ -792,11 +851,18 @@ pub fn validate(
                 let train: Vec<&RigExp> = refs.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, e)| *e).collect();
                 let id = rigfit::identify(&train, &hm0, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
                 let e = refs[i];
-                let (p, note) = match (&id.without_sensor2, e.has_sensor2()) {
-                    (Ok(w), false) => (rigfit::predict(e, &hm0, &w.coefs, &cfg), " (no sensor2)".to_string()),
-                    _ => (rigfit::predict(e, &hm0, &id.fit.coefs, &cfg), String::new()),
+                let (p, fitted, note) = match (&id.without_sensor2, e.has_sensor2()) {
+                    (_, true) => (rigfit::predict(e, &hm0, &id.fit.coefs, &cfg), &id.fit.selection, String::new()),
+                    (Ok(w), false) => (rigfit::predict(e, &hm0, &w.coefs, &cfg), &w.selection, " (no sensor2)".into()),
+                    (Err(m), false) => (
+                        rigfit::predict(e, &hm0, &id.fit.coefs, &cfg),
+                        &id.fit.selection,
+                        format!(
+                            " (no sensor2, and no coefficients for recordings without it: {m}; predicted with the others', its cage signals zero)"
+                        ),
+                    ),
                 };
-                let fitted = id.fit.selection.names(&hm0).join("+");
+                let fitted = fitted.names(&hm0).join("+");
                 results.push((
                     p.map_err(|m| Failure::input(format!("error: {m}")))?,
                     format!(" [fitted: {fitted}]{note}"),

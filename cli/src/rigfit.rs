@@ -637,10 +637,14 @@ impl Gram {
         Ok(Gram { c, designs, lags: lags.to_vec() })
     }
 
-    /// Coefficients fitted on every experiment except `skip` (normal equations).
+    /// Coefficients fitted on every experiment except `skip` (normal equations). A column that
+    /// is zero at every sample of the experiments used (the cage's terms, when the one
+    /// recording with sensor2 is the one left out) is not fitted: its coefficient is 0.
     fn solve(&self, m: &HeadModel, sel: &Selection, skip: Option<usize>) -> Option<Coefs> {
         let k = m.columns.len();
-        let vars: Vec<usize> = sel.fitted.iter().copied().chain(sel.terms.iter().map(|t| k + t.index())).collect();
+        let used = |v: usize| self.c.iter().enumerate().any(|(e, g)| Some(e) != skip && g[(v, v)] > 0.0);
+        let vars: Vec<usize> =
+            sel.fitted.iter().copied().chain(sel.terms.iter().map(|t| k + t.index())).filter(|&v| used(v)).collect();
         let held: Vec<usize> = (0..k).filter(|j| !sel.fitted.contains(j)).collect();
         let n = vars.len();
         let mut a = DMatrix::<f64>::zeros(n, n);
@@ -786,17 +790,6 @@ pub fn select(
     Ok(SelectionReport { selection: sel, not_excited, steps, kept, free })
 }
 
-/// Fewest recordings of a kind (with sensor2, or without it) on which that kind's coefficients
-/// are fitted alone; with fewer, they are fitted on every recording (sensor2's signals ignored
-/// for the no-sensor2 coefficients). The recordings the tracker lost sensor2 in are of their own
-/// session(s), and the cage's lean differs between sessions (how lopsided it hangs changed from
-/// exp1 to exp2), which the fit with sensor2 measures and the one without it cannot. With one
-/// published session as recorded and another's with sensor2's columns cut in one directory,
-/// fitting each kind together had given the sets without sensor2 worst sets of 1.05–2.95 %
-/// (0.91–2.14 % apart) and those with it up to 2.83 % (exp2 beside exp1; 2.11 % apart):
-/// docs/validation.md, "Recordings without sensor2".
-pub const MIN_OWN_EXPERIMENTS: usize = 2;
-
 /// Everything `rig identify` determines from a set of experiments.
 #[derive(Clone, Debug)]
 pub struct Identified {
@@ -805,22 +798,37 @@ pub struct Identified {
     /// The final fit (lags refined), used for experiments with sensor2.
     pub fit: FitResult,
     /// The experiments [`Identified::fit`] is made on (its lags and intercepts are theirs, in
-    /// order): those with sensor2 when there are at least [`MIN_OWN_EXPERIMENTS`], else all.
+    /// order): those with sensor2 ([`fit_basis`]).
     pub basis: Vec<String>,
     /// The fit used for experiments without sensor2: no cage terms, gimbal angle zero, the
     /// stand-ins for the cage's lean ([`RigTerm::stands_in_for_cage`]) fitted instead, with a
     /// column selection of its own; or why it could not be fitted.
     pub without_sensor2: Result<FitResult, String>,
-    /// The experiments that fit is made on: those without sensor2 when there are at least
-    /// [`MIN_OWN_EXPERIMENTS`], else all (sensor2's signals ignored).
+    /// The experiments that fit is made on (its lags are theirs, in order): those without
+    /// sensor2, or all with sensor2's signals ignored when every one has it ([`fit_basis`]).
     pub without_sensor2_basis: Vec<String>,
+    /// That fit's own column selection, when it could be made.
+    pub without_sensor2_selection: Option<SelectionReport>,
 }
 
-/// The experiments of one kind (`with_sensor2` or without) when there are at least
-/// [`MIN_OWN_EXPERIMENTS`] of them, else all.
+/// The experiments each kind of coefficients is fitted on: those of its kind (`with_sensor2`
+/// or without) if there is any, else all (the coefficients for recordings without sensor2 then
+/// ignore sensor2's signals; those for recordings with it then lack the cage's terms).
+///
+/// The recordings the tracker lost sensor2 in are of their own session(s), and the cage's lean
+/// differs between sessions (how lopsided it hangs changed from exp1 to exp2), which the fit
+/// with sensor2 measures and the one without it cannot; fitted together, each kind is
+/// predicted with the other's. With one published session as recorded and another's with
+/// sensor2's columns cut in one directory, fitting every recording together had given the sets
+/// without sensor2 worst sets of 1.05–2.95 % (0.91–2.14 % apart) and those with it up to 2.83 %
+/// (exp2 beside exp1; 2.11 % apart). A kind of one recording is fitted on it alone too: exp1-1
+/// with sensor2 beside exp1-2 and exp1-3 without, 1.22 / 1.94 % fitted together against
+/// 1.00 / 1.32 % alone; exp2-trigger-1 left out beside exp1 without sensor2 (its fit then has
+/// the one recording with sensor2, exp2-trigger-2), 2.71 / 3.98 % against 0.91 / 2.47 %
+/// (docs/validation.md, "Recordings without sensor2").
 pub fn fit_basis<'a>(exps: &[&'a RigExp], with_sensor2: bool) -> Vec<&'a RigExp> {
     let own: Vec<&RigExp> = exps.iter().copied().filter(|e| e.has_sensor2() == with_sensor2).collect();
-    if own.len() >= MIN_OWN_EXPERIMENTS { own } else { exps.to_vec() }
+    if own.is_empty() { exps.to_vec() } else { own }
 }
 
 /// Selects and fits the coefficients for recordings with sensor2 and, separately, those for
@@ -834,9 +842,12 @@ pub fn identify(exps: &[&RigExp], m: &HeadModel, cfg: &PipelineConfig) -> Result
     let masked: Vec<RigExp> = basis2.iter().map(|e| e.without_sensor2()).collect::<Result<_, _>>()?;
     let mrefs: Vec<&RigExp> = masked.iter().collect();
     // Its own column selection: which groups the recordings inform without the cage's signals
-    // (with them, `d_tangential` and the cage's terms can make `a3` redundant).
+    // and with the stand-ins.
     let terms: Vec<RigTerm> = RigTerm::ALL.into_iter().filter(|t| !t.needs_sensor2()).collect();
-    let without_sensor2 = select(&mrefs, m, &terms, cfg).and_then(|r| fit(&mrefs, m, &r.selection, cfg));
+    let (without_sensor2, without_sensor2_selection) = match select(&mrefs, m, &terms, cfg) {
+        Ok(r) => (fit(&mrefs, m, &r.selection, cfg), Some(r)),
+        Err(e) => (Err(e), None),
+    };
     let names = |v: &[&RigExp]| v.iter().map(|e| e.name.clone()).collect();
     Ok(Identified {
         report,
@@ -844,5 +855,6 @@ pub fn identify(exps: &[&RigExp], m: &HeadModel, cfg: &PipelineConfig) -> Result
         basis: names(&basis),
         without_sensor2,
         without_sensor2_basis: names(&basis2),
+        without_sensor2_selection,
     })
 }

@@ -508,10 +508,14 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(read_table(&cut_table)[1..], rows[3..], "sensor2's columns absent or all dropped");
 
-    // Two experiments are too few to cross-validate the column selection: the report says so.
+    // One experiment of each kind is too few to cross-validate either fit's column selection
+    // (each kind is fitted on its own): the report says so for both.
     let o = rig_identify(&held, &held.join("two.yaml"));
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stdout(&o).contains("column selection skipped: 2 experiment(s), it needs at least 3"), "{}", stdout(&o));
+    let report = stdout(&o);
+    assert!(report.contains("column selection skipped: 1 experiment(s), it needs at least 3"), "{report}");
+    assert!(report.contains("column selection skipped (1 experiment(s), it needs 3)"), "{report}");
+    assert!(report.contains("on the 1 recording(s) without sensor2 alone (nos2)"), "{report}");
 
     // Leave one out over the three fitted experiments (no --params).
     let loo = dir.join("loo.csv");
@@ -554,7 +558,7 @@ fn synthetic_rig_recordings_without_sensor2_fit_the_cage_stand_ins() {
     let o = rig_identify(&dir, &fitted);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stdout(&o).contains("on the 3 recordings without sensor2 alone (lean-0, lean-1, lean-2)"),
+        stdout(&o).contains("on the 3 recording(s) without sensor2 alone (lean-0, lean-1, lean-2)"),
         "{}",
         stdout(&o)
     );
@@ -616,6 +620,32 @@ fn synthetic_rig_recordings_without_sensor2_fit_the_cage_stand_ins() {
         tables.push(read_table(&table));
     }
     assert_eq!(tables[0], tables[1], "the top-level b_phi changed the prediction without sensor2");
+
+    // One recording with sensor2 beside two without: each kind is fitted on its own (the one
+    // with sensor2 alone), in-sample and in every fold of leave one out. (A directory of three
+    // or more with exactly one recording with sensor2 had been refused, its jackknife unable to
+    // fit the cage's terms without it, and its leave-one-out folds had held every group.)
+    let one = tmpdir("rig-cli", "synthetic-one-with-sensor2");
+    write_case(&one, "syn-a", &CASES[0].1);
+    for (i, c) in cases[..2].iter().enumerate() {
+        write_case(&one, &format!("lean-{i}"), c);
+    }
+    let o = rig_identify(&one, &one.join("fitted.yaml"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report = stdout(&o);
+    assert!(report.contains("fitted on the 1 recording(s) with sensor2 alone"), "{report}");
+    assert!(report.contains("on the 2 recording(s) without sensor2 alone (lean-0, lean-1)"), "{report}");
+    let table = one.join("loo.csv");
+    let o = rig_validate(&one, &table, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = read_table(&table);
+    assert_eq!(rows.len(), 7, "{rows:?}");
+    // Every fold fits the groups: a1 is fitted, not held at the spec's value.
+    let text = stdout(&o);
+    let labels: Vec<&str> = text.lines().filter(|l| l.contains("[fitted: ")).collect();
+    assert_eq!(labels.len(), 3, "{text}");
+    assert!(labels.iter().all(|l| l.contains("[fitted: a1+")), "{text}");
+    assert!(labels.iter().filter(|l| l.contains("tilt_lag")).count() == 2, "the two without sensor2: {text}");
 }
 
 #[test]
