@@ -498,10 +498,7 @@ fn synthetic_rig_recordings_recover_lags_groups_and_torque() {
     let cut = tmpdir("rig-cli", "synthetic-no-s2-columns");
     write_case(&cut, "nos2", &no_s2);
     for part in ["init", "a", "b", "lag"] {
-        let path = cut.join(format!("aurora-nos2-raw-{part}.csv"));
-        let text = std::fs::read_to_string(&path).unwrap();
-        let kept: String = text.lines().map(|l| l.split(',').take(7).collect::<Vec<_>>().join(",") + "\n").collect();
-        std::fs::write(&path, kept).unwrap();
+        cut_sensor2_columns(&cut.join(format!("aurora-nos2-raw-{part}.csv")));
     }
     let cut_table = cut.join("table.csv");
     let o = rig_validate(&cut, &cut_table, &["--params", &s(&fitted)]);
@@ -806,6 +803,31 @@ const EXPERIMENT_FILES: [&str; 6] = [
     "force-{}-raw.csv",
 ];
 
+/// Copies the files of experiments 1 to 3 of `session` (`exp1` for exp1-1..exp1-3) from `data`
+/// into a fresh directory named after `tag`, calling `edit` with each copy's path; returns the
+/// directory.
+fn copy_session(data: &Path, tag: &str, session: &str, mut edit: impl FnMut(&Path)) -> std::path::PathBuf {
+    let dir = tmpdir("rig-cli", tag);
+    for e in 1..=3 {
+        for f in EXPERIMENT_FILES {
+            let name = f.replace("{}", &format!("{session}-{e}"));
+            std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
+            edit(&dir.join(&name));
+        }
+    }
+    dir
+}
+
+/// Cuts sensor2's six columns from an Aurora file (the export of a sensor never recognised);
+/// leaves any other file as it is.
+fn cut_sensor2_columns(path: &Path) {
+    if path.file_name().unwrap().to_string_lossy().starts_with("aurora") {
+        let text = std::fs::read_to_string(path).unwrap();
+        let kept: String = text.lines().map(|l| l.split(',').take(7).collect::<Vec<_>>().join(",") + "\n").collect();
+        std::fs::write(path, kept).unwrap();
+    }
+}
+
 /// Marks sensor2's samples in `path` (an Aurora file) as dropped within `grow` rows of an
 /// already-dropped one, until at least `share` of the rows are dropped; returns that count.
 /// The tracker loses sensor2 under the motor's interference, in bursts around the motion's peaks,
@@ -857,27 +879,18 @@ fn thesis_data_held_back_commands_on_one_session_meet_the_held_back_targets() {
     // exp5: 0.97 %, 0.74 %). exp2, two experiments, fails through exp2-trigger-1 B (2.11 %):
     // docs/validation.md, "Where the remaining error comes from".
     for session in ["exp1", "exp5"] {
-        let dir = tmpdir("rig-cli", &format!("thesis-session-{session}"));
-        for e in 1..=3 {
-            for f in EXPERIMENT_FILES {
-                let name = f.replace("{}", &format!("{session}-{e}"));
-                std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
-            }
-        }
+        let dir = copy_session(&data, &format!("thesis-session-{session}"), session, |_| ());
         assert_eq!(held_back_check(&dir).len(), 7);
     }
     // The session the thesis recorded after exp5 (exp6, Table 6.1) lost sensor2 in 19-33 % of
     // set B's rows and never in set A, as exp5 did in 6-17 %. exp5 with sensor2's set-B bursts
     // grown to half of the rows: worst set 0.89 % (0.97 % as published).
-    let dir = tmpdir("rig-cli", "thesis-session-exp5-dropouts");
     let mut grown = Vec::new();
-    for e in 1..=3 {
-        for f in EXPERIMENT_FILES {
-            let name = f.replace("{}", &format!("exp5-{e}"));
-            std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
+    let dir = copy_session(&data, "thesis-session-exp5-dropouts", "exp5", |p| {
+        if p.to_string_lossy().ends_with("-raw-b.csv") {
+            grown.push(grow_sensor2_dropouts(p, 0.5));
         }
-        grown.push(grow_sensor2_dropouts(&dir.join(format!("aurora-exp5-{e}-raw-b.csv")), 0.5));
-    }
+    });
     let rows = held_back_check(&dir);
     let reported: Vec<usize> = rows[1..].iter().filter(|r| r[1] == "B").map(|r| r[6].parse().unwrap()).collect();
     assert_eq!(reported, grown, "dropouts reported in set B");
@@ -885,14 +898,12 @@ fn thesis_data_held_back_commands_on_one_session_meet_the_held_back_targets() {
     // exp5 with the tracker stopped 1 s after set B while the force recording runs on (a short
     // `-lag.csv`): within the targets (the splines' extrapolation beyond the tracker had put
     // exp5-1 B at 2.26 % and the mean at 1.42 %).
-    let dir = tmpdir("rig-cli", "thesis-session-exp5-short-lag");
-    for e in 1..=3 {
-        for f in EXPERIMENT_FILES {
-            let name = f.replace("{}", &format!("exp5-{e}"));
-            std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
+    let dir = copy_session(&data, "thesis-session-exp5-short-lag", "exp5", |p| {
+        let name = p.file_name().unwrap().to_string_lossy();
+        if name.starts_with("aurora") && name.ends_with("-raw-lag.csv") {
+            keep_lines(p, 41);
         }
-        keep_lines(&dir.join(format!("aurora-exp5-{e}-raw-lag.csv")), 41);
-    }
+    });
     assert_eq!(held_back_check(&dir).len(), 7);
 }
 
@@ -906,20 +917,7 @@ fn thesis_data_held_back_commands_on_one_session_meet_the_held_back_targets() {
 fn thesis_data_held_back_commands_on_a_session_without_sensor2_meet_the_held_back_targets() {
     let Some(data) = rig_files::thesis_data(&root()) else { return };
     for session in ["exp1", "exp5"] {
-        let dir = tmpdir("rig-cli", &format!("thesis-session-{session}-no-sensor2"));
-        for e in 1..=3 {
-            for f in EXPERIMENT_FILES {
-                let name = f.replace("{}", &format!("{session}-{e}"));
-                std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
-                if name.starts_with("aurora") {
-                    let path = dir.join(&name);
-                    let text = std::fs::read_to_string(&path).unwrap();
-                    let cut: String =
-                        text.lines().map(|l| l.split(',').take(7).collect::<Vec<_>>().join(",") + "\n").collect();
-                    std::fs::write(&path, cut).unwrap();
-                }
-            }
-        }
+        let dir = copy_session(&data, &format!("thesis-session-{session}-no-sensor2"), session, cut_sensor2_columns);
         let rows = held_back_check(&dir);
         assert_eq!(rows.len(), 7);
         let fitted = std::fs::read_to_string(dir.join("fitted.yaml")).unwrap();
