@@ -348,9 +348,10 @@ fn check_sensor1_gaps(exp: &Experiment) -> Result<Vec<String>> {
 /// ([`Kinematics::sensor2_available`] false, so no cage signals), with a warning naming the file
 /// ([`Kinematics::warnings`]). Across such a set the cage roll would be the interpolation's
 /// straight line, or sensor2's last value held, not a measurement: exp1-1 A with every sensor2
-/// row of the set lost had been predicted to 5.4 % (2.6 % read as without sensor2), and exp5
-/// with sensor2 reporting in the static start only to 7.5 % (1.2 %; the held angle makes the cage
-/// roll `const - phi`, nearly collinear with `sin(phi)`: condition number 640). The published sets
+/// row of the set lost had been predicted to 5.4 % (1.75 % read as without sensor2, with the
+/// stand-ins [`CAGE_STAND_INS`]), and exp5 with sensor2 reporting in the static start only to
+/// 7.5 % (0.91 %; the held angle makes the cage roll `const - phi`, nearly collinear with
+/// `sin(phi)`: condition number 640). The published sets
 /// lose up to 68 % of their rows in bursts (exp1-1 B; exp1-2, exp2-trigger-1 and -2 B 51–60 %)
 /// and are read with their cage; the thesis's exp6 lost 19–33 % of set B (its Table 6.1).
 pub const MAX_SENSOR2_LOST_SHARE: f64 = 0.9;
