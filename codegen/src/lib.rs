@@ -15,7 +15,8 @@
 //! 2,000,000 terms per expression, 20,000 terms in `Model::new`'s constants, 1 MiB of YAML...)
 //! names the limit it needs: `derive!("specs/big.yaml", max_gyroscopes = 100, max_terms =
 //! 5_000_000)`. In a `#![no_std]` crate, `derive!("specs/x.yaml", math = libm)` calls `libm`
-//! (which the crate then depends on) instead of `std`'s `f64::sin_cos`; the choice is per call,
+//! (which the crate then depends on: if its `Cargo.toml` does not name `libm`, the macro's error
+//! at `math` says to add it) instead of `std`'s `f64::sin_cos`; the choice is per call,
 //! so crates that differ in it can share a build.
 //! Cargo rebuilds the calling crate when the YAML changes (it compares the file's
 //! modification time with the last build's: a spec that is a symlink retargeted to an older
@@ -53,15 +54,24 @@ use proc_macro::TokenStream;
 /// max_terms = 5_000_000)`), as the CLI's `--max-...` flags; and `math = libm` for `#![no_std]`.
 #[proc_macro]
 pub fn derive(input: TokenStream) -> TokenStream {
-    let gyrodyn_emit::MacroArgs { path: lit, limits, math } = match syn::parse::<gyrodyn_emit::MacroArgs>(input) {
-        Ok(a) => a,
-        Err(e) => return e.into_compile_error().into(),
-    };
+    let gyrodyn_emit::MacroArgs { path: lit, limits, math, math_span } =
+        match syn::parse::<gyrodyn_emit::MacroArgs>(input) {
+            Ok(a) => a,
+            Err(e) => return e.into_compile_error().into(),
+        };
     let Some(dir) = std::env::var_os("CARGO_MANIFEST_DIR") else {
         return syn::Error::new(lit.span(), "CARGO_MANIFEST_DIR is not set; derive!() must be expanded by cargo")
             .into_compile_error()
             .into();
     };
+    if math == gyrodyn_emit::Math::Libm {
+        let manifest = std::path::Path::new(&dir).join("Cargo.toml");
+        if let Ok(text) = std::fs::read_to_string(&manifest)
+            && let Err(msg) = gyrodyn_emit::check_libm_dependency(&text, &manifest.display().to_string())
+        {
+            return syn::Error::new(math_span.unwrap_or_else(|| lit.span()), msg).into_compile_error().into();
+        }
+    }
     let path = lit.value();
     // The engine never panics on input; should a bug make it, report it
     // as a compile error rather than a crashed compiler.

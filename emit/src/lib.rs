@@ -1028,6 +1028,34 @@ pub struct MacroArgs {
     /// The math functions the expansion calls: `math = std` (the default) or `math = libm` (for
     /// `#![no_std]`; the calling crate depends on `libm`).
     pub math: Math,
+    /// Where `math = ...` was written, if it was.
+    pub math_span: Option<proc_macro2::Span>,
+}
+
+/// Checks, for `math = libm`, that the calling crate's manifest (`Cargo.toml` text) names
+/// `libm`: without the dependency the expansion's `::libm::sin` calls fail with rustc's "cannot
+/// find `libm` in the crate root", which does not say what to add. Conservative: any key or
+/// table named `libm` outside a comment counts (`libm = "0.2"`, `libm.workspace = true`,
+/// `[dependencies.libm]`, under any `[target....dependencies]`), so a manifest that names it
+/// but does not depend on it is left to rustc. `manifest` names the file in the message.
+pub fn check_libm_dependency(text: &str, manifest: &str) -> Result<(), String> {
+    let names_libm = text.lines().any(|line| {
+        let code = line.split('#').next().unwrap_or("");
+        let b = code.as_bytes();
+        code.match_indices("libm").any(|(i, _)| {
+            let before = i.checked_sub(1).map(|j| b[j]);
+            let after = b.get(i + 4).copied();
+            matches!(before, None | Some(b' ' | b'\t' | b'[' | b'.' | b'{' | b',' | b'"' | b'\''))
+                && matches!(after, None | Some(b' ' | b'\t' | b'=' | b'.' | b']' | b'"' | b'\''))
+        })
+    });
+    if names_libm {
+        Ok(())
+    } else {
+        Err(format!(
+            "gyrodyn: `math = libm` makes the expansion call the `libm` crate, and {manifest} does not depend on it: add `libm = \"0.2\"` under `[dependencies]` (or leave `math` at its default, `std`, in a crate with std)"
+        ))
+    }
 }
 
 impl syn::parse::Parse for MacroArgs {
@@ -1036,6 +1064,7 @@ impl syn::parse::Parse for MacroArgs {
         let path: syn::LitStr = input.parse().map_err(|e| syn::Error::new(e.span(), usage))?;
         let mut limits = Limits::default();
         let mut math = Math::Std;
+        let mut math_span = None;
         let mut seen: Vec<String> = Vec::new();
         let names = macro_options();
         let options = format!("expected an option such as `max_gyroscopes = 100` (derive!() takes {names})");
@@ -1061,6 +1090,7 @@ impl syn::parse::Parse for MacroArgs {
             seen.push(name.clone());
             if name == "math" {
                 math = parse_math(input, &key)?;
+                math_span = Some(key.span());
                 continue;
             }
             let Some(field) = limit_field(&mut limits, &name) else {
@@ -1085,7 +1115,7 @@ impl syn::parse::Parse for MacroArgs {
             }
             *field = n;
         }
-        Ok(MacroArgs { path, limits, math })
+        Ok(MacroArgs { path, limits, math, math_span })
     }
 }
 

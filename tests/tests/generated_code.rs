@@ -453,6 +453,35 @@ fn macro_arguments_are_checked() {
     }
 }
 
+/// `math = libm` in a crate whose manifest does not depend on `libm` is derive!()'s own error,
+/// saying what to add (rustc's had been "cannot find `libm` in the crate root"); any key or
+/// table named `libm` outside a comment passes (rustc then judges the rest).
+#[test]
+fn math_libm_needs_a_libm_dependency() {
+    let check = |text: &str| gyrodyn_emit::check_libm_dependency(text, "x/Cargo.toml");
+    for ok in [
+        "[dependencies]\nlibm = \"0.2\"\n",
+        "[dependencies]\nlibm.workspace = true\n",
+        "[dependencies]\n  libm={ version = \"0.2\", default-features = false }\n",
+        "[dependencies.libm]\nversion = \"0.2\"\n",
+        "[target.'cfg(not(feature = \"std\"))'.dependencies]\nlibm = \"0.2\"\n",
+        "[dependencies]\n\"libm\" = \"0.2\"\n",
+    ] {
+        assert!(check(ok).is_ok(), "{ok}");
+    }
+    for missing in [
+        "[package]\nname = \"user\"\n[dependencies]\ngyrodyn-codegen = \"0.1\"\n",
+        "[dependencies]\n# libm = \"0.2\"\n",
+        "[dependencies]\nlibmx = \"1\"\nmylibm_helpers = \"1\"\n",
+    ] {
+        let e = check(missing).unwrap_err();
+        assert!(
+            e.contains("x/Cargo.toml does not depend on it") && e.contains("add `libm = \"0.2\"`"),
+            "{missing}: {e}"
+        );
+    }
+}
+
 /// `math = libm` expands to calls of `libm`, in a crate where another call uses `std`: the
 /// same torques to rounding (libm's and std's sine may differ in the last bit).
 #[test]
