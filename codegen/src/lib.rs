@@ -16,7 +16,9 @@
 //! names the limit it needs: `derive!("specs/big.yaml", max_gyroscopes = 100, max_terms =
 //! 5_000_000)`. In a `#![no_std]` crate, `derive!("specs/x.yaml", math = libm)` calls `libm`
 //! (which the crate then depends on: if its `Cargo.toml` does not name `libm`, the macro's error
-//! at `math` says to add it) instead of `std`'s `f64::sin_cos`; the choice is per call,
+//! at `math` says to add it) instead of `std`'s `f64::sin_cos` (the default math in a library
+//! whose `src/lib.rs` is `#![no_std]` is an error saying to write `math = libm`; `math = std`
+//! written out skips that check); the choice is per call,
 //! so crates that differ in it can share a build.
 //! Cargo rebuilds the calling crate when the YAML changes (it compares the file's
 //! modification time with the last build's: a spec that is a symlink retargeted to an older
@@ -48,6 +50,14 @@
 //! attribute.
 
 use proc_macro::TokenStream;
+/// True when cargo is compiling the package's library under its default name (not a binary, a
+/// test, a bench or an example, which have std even beside a `#![no_std]` library).
+fn expanding_the_packages_library() -> bool {
+    let var = |k: &str| std::env::var(k).ok();
+    var("CARGO_BIN_NAME").is_none()
+        && matches!((var("CARGO_CRATE_NAME"), var("CARGO_PKG_NAME")), (Some(c), Some(p)) if c == p.replace('-', "_"))
+}
+
 /// Expands to the equations of motion of the spec at the given path. Options: the resource
 /// limits (`max_gyroscopes`, `max_terms`, `max_constant_terms`, `max_spec_bytes`,
 /// `max_yaml_nodes`, `max_yaml_depth`, `max_yaml_aliases`, `max_expression_chars`: `derive!("big.yaml",
@@ -70,6 +80,14 @@ pub fn derive(input: TokenStream) -> TokenStream {
             && let Err(msg) = gyrodyn_emit::check_libm_dependency(&text, &manifest.display().to_string())
         {
             return syn::Error::new(math_span.unwrap_or_else(|| lit.span()), msg).into_compile_error().into();
+        }
+    } else if math_span.is_none() && expanding_the_packages_library() {
+        // The default math in a library whose root (the default `src/lib.rs`) is `#![no_std]`.
+        let root = std::path::Path::new(&dir).join("src/lib.rs");
+        if let Ok(text) = std::fs::read_to_string(&root)
+            && let Err(msg) = gyrodyn_emit::check_std_math(&text, &root.display().to_string())
+        {
+            return syn::Error::new(lit.span(), msg).into_compile_error().into();
         }
     }
     let path = lit.value();

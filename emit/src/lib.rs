@@ -1032,6 +1032,26 @@ pub struct MacroArgs {
     pub math_span: Option<proc_macro2::Span>,
 }
 
+/// Checks, for the default math (`math` not written), that the calling crate's root (`src/lib.rs`
+/// text, `root` naming it) is not unconditionally `#![no_std]`: there the expansion's
+/// `f64::sin_cos` calls fail with rustc's "no method named `sin_cos` found for type `f64`",
+/// which does not say that `math = libm` is the cure. Only a line that is `#![no_std]` itself
+/// counts (not `#![cfg_attr(.., no_std)]`, whose features the macro cannot see); writing
+/// `math = std` explicitly skips the check (a `no_std` crate that links `std` itself).
+pub fn check_std_math(text: &str, root: &str) -> Result<(), String> {
+    let no_std = text.lines().any(|l| {
+        let code = l.split("//").next().unwrap_or("").trim();
+        code.replace(' ', "") == "#![no_std]"
+    });
+    if no_std {
+        Err(format!(
+            "gyrodyn: {root} is `#![no_std]`, and the expansion's default math calls std's `f64::sin_cos`: write `math = libm` (`derive!(\"...\", math = libm)`) and depend on `libm`, or `math = std` if the crate links std itself"
+        ))
+    } else {
+        Ok(())
+    }
+}
+
 /// Checks, for `math = libm`, that the calling crate's manifest (`Cargo.toml` text) names
 /// `libm`: without the dependency the expansion's `::libm::sin` calls fail with rustc's "cannot
 /// find `libm` in the crate root", which does not say what to add. Conservative: any key or

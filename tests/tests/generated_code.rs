@@ -482,6 +482,21 @@ fn math_libm_needs_a_libm_dependency() {
     }
 }
 
+/// The default math in a library that is `#![no_std]` is derive!()'s own error, saying to write
+/// `math = libm` (rustc's had been "no method named `sin_cos` found for type `f64`"); a crate
+/// that is `no_std` only under a `cfg_attr` is left to rustc (the macro cannot see features).
+#[test]
+fn default_math_in_a_no_std_library_says_to_write_math_libm() {
+    let check = |text: &str| gyrodyn_emit::check_std_math(text, "x/src/lib.rs");
+    for no_std in ["#![no_std]\npub mod m {}\n", "//! Docs.\n#![ no_std ]\n", "#![no_std] // embedded\n"] {
+        let e = check(no_std).unwrap_err();
+        assert!(e.contains("x/src/lib.rs is `#![no_std]`") && e.contains("write `math = libm`"), "{no_std}: {e}");
+    }
+    for std in ["pub mod m {}\n", "#![cfg_attr(not(feature = \"std\"), no_std)]\n", "// #![no_std]\n"] {
+        assert!(check(std).is_ok(), "{std}");
+    }
+}
+
 /// `math = libm` expands to calls of `libm`, in a crate where another call uses `std`: the
 /// same torques to rounding (libm's and std's sine may differ in the last bit).
 #[test]
