@@ -50,14 +50,6 @@
 //! attribute.
 
 use proc_macro::TokenStream;
-/// True when cargo is compiling the package's library under its default name (not a binary, a
-/// test, a bench or an example, which have std even beside a `#![no_std]` library).
-fn expanding_the_packages_library() -> bool {
-    let var = |k: &str| std::env::var(k).ok();
-    var("CARGO_BIN_NAME").is_none()
-        && matches!((var("CARGO_CRATE_NAME"), var("CARGO_PKG_NAME")), (Some(c), Some(p)) if c == p.replace('-', "_"))
-}
-
 /// Expands to the equations of motion of the spec at the given path. Options: the resource
 /// limits (`max_gyroscopes`, `max_terms`, `max_constant_terms`, `max_spec_bytes`,
 /// `max_yaml_nodes`, `max_yaml_depth`, `max_yaml_aliases`, `max_expression_chars`: `derive!("big.yaml",
@@ -74,21 +66,9 @@ pub fn derive(input: TokenStream) -> TokenStream {
             .into_compile_error()
             .into();
     };
-    if math == gyrodyn_emit::Math::Libm {
-        let manifest = std::path::Path::new(&dir).join("Cargo.toml");
-        if let Ok(text) = std::fs::read_to_string(&manifest)
-            && let Err(msg) = gyrodyn_emit::check_libm_dependency(&text, &manifest.display().to_string())
-        {
-            return syn::Error::new(math_span.unwrap_or_else(|| lit.span()), msg).into_compile_error().into();
-        }
-    } else if math_span.is_none() && expanding_the_packages_library() {
-        // The default math in a library whose root (the default `src/lib.rs`) is `#![no_std]`.
-        let root = std::path::Path::new(&dir).join("src/lib.rs");
-        if let Ok(text) = std::fs::read_to_string(&root)
-            && let Err(msg) = gyrodyn_emit::check_std_math(&text, &root.display().to_string())
-        {
-            return syn::Error::new(lit.span(), msg).into_compile_error().into();
-        }
+    let var = |k: &str| std::env::var(k).ok();
+    if let Err(msg) = gyrodyn_emit::check_math_for_crate(math, math_span.is_some(), std::path::Path::new(&dir), var) {
+        return syn::Error::new(math_span.unwrap_or_else(|| lit.span()), msg).into_compile_error().into();
     }
     let path = lit.value();
     // The engine never panics on input; should a bug make it, report it

@@ -1032,6 +1032,38 @@ pub struct MacroArgs {
     pub math_span: Option<proc_macro2::Span>,
 }
 
+/// The checks `derive!()` makes of the calling crate (its manifest directory, and cargo's
+/// environment through `var`) before expanding with `math`: for `math = libm`, that its
+/// `Cargo.toml` names `libm` ([`check_libm_dependency`]); for the default math (`math` not
+/// written), when cargo compiles the package's library under its default name (not a binary,
+/// a test, a bench or an example, which have std even beside a `#![no_std]` library), that its
+/// `src/lib.rs` is not `#![no_std]` ([`check_std_math`]). A file that cannot be read is not
+/// checked.
+pub fn check_math_for_crate(
+    math: Math,
+    math_written: bool,
+    manifest_dir: &std::path::Path,
+    var: impl Fn(&str) -> Option<String>,
+) -> Result<(), String> {
+    let read = |rel: &str| {
+        let path = manifest_dir.join(rel);
+        std::fs::read_to_string(&path).ok().map(|text| (text, path.display().to_string()))
+    };
+    match math {
+        Math::Libm => read("Cargo.toml").map_or(Ok(()), |(text, path)| check_libm_dependency(&text, &path)),
+        // (Not a macro option: the checked-in crate's own feature decides.)
+        Math::CfgStd => Ok(()),
+        Math::Std => {
+            let library = var("CARGO_BIN_NAME").is_none()
+                && matches!((var("CARGO_CRATE_NAME"), var("CARGO_PKG_NAME")), (Some(c), Some(p)) if c == p.replace('-', "_"));
+            if math_written || !library {
+                return Ok(());
+            }
+            read("src/lib.rs").map_or(Ok(()), |(text, path)| check_std_math(&text, &path))
+        }
+    }
+}
+
 /// Checks, for the default math (`math` not written), that the calling crate's root (`src/lib.rs`
 /// text, `root` naming it) is not unconditionally `#![no_std]`: there the expansion's
 /// `f64::sin_cos` calls fail with rustc's "no method named `sin_cos` found for type `f64`",

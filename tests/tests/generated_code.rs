@@ -497,6 +497,41 @@ fn default_math_in_a_no_std_library_says_to_write_math_libm() {
     }
 }
 
+/// What derive!() reads of the calling crate for those two checks: its manifest for
+/// `math = libm`; for the default math its `src/lib.rs`, only when cargo compiles the package's
+/// library (a binary, test or example beside a `#![no_std]` library has std), and not when
+/// `math = std` is written out; nothing it cannot read.
+#[test]
+fn math_checks_read_the_calling_crate() {
+    use gyrodyn_emit::{Math, check_math_for_crate};
+    let dir = std::env::temp_dir().join(format!("gyrodyn-math-checks-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("src")).unwrap();
+    let lib = |name: &'static str, bin: bool| {
+        move |k: &str| match k {
+            "CARGO_PKG_NAME" => Some("my-crate".to_string()),
+            "CARGO_CRATE_NAME" => Some(name.to_string()),
+            "CARGO_BIN_NAME" if bin => Some(name.to_string()),
+            _ => None,
+        }
+    };
+    // Nothing to read: no check.
+    assert!(check_math_for_crate(Math::Libm, true, &dir, lib("my_crate", false)).is_ok());
+    assert!(check_math_for_crate(Math::Std, false, &dir, lib("my_crate", false)).is_ok());
+    std::fs::write(dir.join("Cargo.toml"), "[package]\nname = \"my-crate\"\n[dependencies]\n").unwrap();
+    std::fs::write(dir.join("src/lib.rs"), "#![no_std]\n").unwrap();
+    let e = check_math_for_crate(Math::Libm, true, &dir, lib("my_crate", false)).unwrap_err();
+    assert!(e.contains("Cargo.toml does not depend on it"), "{e}");
+    let e = check_math_for_crate(Math::Std, false, &dir, lib("my_crate", false)).unwrap_err();
+    assert!(e.contains("lib.rs is `#![no_std]`"), "{e}");
+    // A binary of the package, an integration test (its own crate name), math = std written out.
+    assert!(check_math_for_crate(Math::Std, false, &dir, lib("my_crate", true)).is_ok());
+    assert!(check_math_for_crate(Math::Std, false, &dir, lib("some_test", false)).is_ok());
+    assert!(check_math_for_crate(Math::Std, true, &dir, lib("my_crate", false)).is_ok());
+    std::fs::write(dir.join("Cargo.toml"), "[dependencies]\nlibm = \"0.2\"\n").unwrap();
+    assert!(check_math_for_crate(Math::Libm, true, &dir, lib("my_crate", false)).is_ok());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// `math = libm` expands to calls of `libm`, in a crate where another call uses `std`: the
 /// same torques to rounding (libm's and std's sine may differ in the last bit).
 #[test]
