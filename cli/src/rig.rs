@@ -421,7 +421,7 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
     let exps = load_dir(data, &cfg, None)?;
     let refs: Vec<&RigExp> = exps.iter().collect();
     let id = rigfit::identify(&refs, &hm, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
-    let basis = rigfit::fit_basis(&refs, true);
+    let basis = id.basis_of(&exps);
     // Jackknife over experiments for the final selection: every fold must fit every column (a
     // fold without the one recording with sensor2 cannot fit the cage's terms).
     let mut jack_note = None;
@@ -502,7 +502,7 @@ fn identify_report(
     let f = &id.fit;
     let sel = &f.selection;
     // The experiments of the fit (its lags and intercepts are theirs).
-    let basis: Vec<&RigExp> = exps.iter().filter(|e| id.basis.contains(&e.name)).collect();
+    let basis = id.basis_of(exps);
     let _ = writeln!(
         s,
         "\n## Fit of tau_{} on sets A and B ({} samples, one offset per experiment)",
@@ -557,27 +557,14 @@ fn identify_report(
     let _ = writeln!(
         s,
         "lags (s): {}",
-        basis.iter().zip(&f.lags).map(|(e, l)| format!("{} {l:+.3}", e.name)).collect::<Vec<_>>().join(", ")
+        by_experiment(basis.iter().map(|e| e.name.as_str()), &f.lags, |e, l| format!("{e} {l:+.3}"))
     );
     let _ = writeln!(
         s,
         "offsets (N m): {}",
-        basis.iter().zip(&f.ls.coef[nf..]).map(|(e, o)| format!("{} {o:+.4}", e.name)).collect::<Vec<_>>().join(", ")
+        by_experiment(basis.iter().map(|e| e.name.as_str()), &f.ls.coef[nf..], |e, o| format!("{e} {o:+.4}"))
     );
-    let held: Vec<String> = id
-        .report
-        .steps
-        .iter()
-        .map(|st| {
-            format!(
-                "{} (leave-one-out nRMSE {:.3} % held, {:.3} % fitted)",
-                st.column,
-                st.held_score * 100.0,
-                st.fitted_score * 100.0
-            )
-        })
-        .chain(id.report.not_excited.iter().map(|&k| format!("{} (its column is zero on this rig)", hm.columns[k])))
-        .collect();
+    let held = held_columns(&id.report, hm, "leave-one-out nRMSE ", "its column is zero on this rig");
     if exps.iter().all(|e| !e.has_sensor2()) {
         let _ = writeln!(
             s,
@@ -626,12 +613,9 @@ fn identify_report(
                 let _ = writeln!(
                     s,
                     "  lags of that fit (s): {}",
-                    id.without_sensor2_basis
-                        .iter()
-                        .zip(&w.lags)
-                        .map(|(e, l)| format!("{e} {l:+.3}"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    by_experiment(id.without_sensor2_basis.iter().map(String::as_str), &w.lags, |e, l| format!(
+                        "{e} {l:+.3}"
+                    ))
                 );
             }
         }
@@ -645,17 +629,27 @@ fn identify_report(
     s
 }
 
+/// The columns a selection held, each with the scores that decided it (`score` before them), and
+/// those that are zero (`zero` after them).
+fn held_columns(r: &rigfit::SelectionReport, hm: &HeadModel, score: &str, zero: &str) -> Vec<String> {
+    r.steps
+        .iter()
+        .map(|st| {
+            format!(
+                "{} ({score}{:.3} % held, {:.3} % fitted)",
+                st.column,
+                st.held_score * 100.0,
+                st.fitted_score * 100.0
+            )
+        })
+        .chain(r.not_excited.iter().map(|&k| format!("{} ({zero})", hm.columns[k])))
+        .collect()
+}
+
 /// The columns a selection held (with the scores that decided it) or that are zero, and whether
 /// it was skipped for too few experiments, in one line.
 fn selection_summary(r: &rigfit::SelectionReport, hm: &HeadModel, experiments: usize) -> String {
-    let held: Vec<String> = r
-        .steps
-        .iter()
-        .map(|st| {
-            format!("{} ({:.3} % held, {:.3} % fitted)", st.column, st.held_score * 100.0, st.fitted_score * 100.0)
-        })
-        .chain(r.not_excited.iter().map(|&k| format!("{} (zero)", hm.columns[k])))
-        .collect();
+    let held = held_columns(r, hm, "", "zero");
     let skipped = if experiments < rigfit::MIN_SELECTION_EXPERIMENTS {
         format!(
             "column selection skipped ({experiments} experiment(s), it needs {}): every excited column fitted, so check the values; ",
@@ -665,6 +659,20 @@ fn selection_summary(r: &rigfit::SelectionReport, hm: &HeadModel, experiments: u
         String::new()
     };
     format!("{skipped}held at the spec's value: {}", if held.is_empty() { "none".to_string() } else { held.join("; ") })
+}
+
+/// One value per experiment, `name` with `value` as `show` writes them, joined by `, `.
+fn by_experiment<'a>(
+    names: impl Iterator<Item = &'a str>,
+    values: &[f64],
+    show: impl Fn(&str, f64) -> String,
+) -> String {
+    names.zip(values).map(|(e, &v)| show(e, v)).collect::<Vec<_>>().join(", ")
+}
+
+/// A lag as the params file's `fit:` report writes it.
+fn yaml_lag(e: &str, l: f64) -> String {
+    format!("{e}: {l:.4}")
 }
 
 /// Which recordings the no-sensor2 coefficients were fitted on, in words.
@@ -748,9 +756,8 @@ fn fitted_yaml(
     let _ = writeln!(y, "  experiments: [{}]", id.basis.join(", "));
     if let Ok(w) = &id.without_sensor2 {
         let _ = writeln!(y, "  without_sensor2_fitted_on: [{}]", id.without_sensor2_basis.join(", "));
-        let lags: Vec<String> =
-            id.without_sensor2_basis.iter().zip(&w.lags).map(|(e, l)| format!("{e}: {l:.4}")).collect();
-        let _ = writeln!(y, "  without_sensor2_lags: {{{}}}", lags.join(", "));
+        let lags = by_experiment(id.without_sensor2_basis.iter().map(String::as_str), &w.lags, yaml_lag);
+        let _ = writeln!(y, "  without_sensor2_lags: {{{lags}}}");
     }
     let _ = writeln!(y, "  condition: {:.4}", f.ls.condition);
     let _ = writeln!(y, "  residual_rms: {}", fe(f.ls.residual_rms));
@@ -768,7 +775,7 @@ fn fitted_yaml(
         let _ = writeln!(y, "    {}: \"not excited on this rig\"", hm.columns[k]);
     }
     y += "  lags: {";
-    y += &id.basis.iter().zip(&f.lags).map(|(e, l)| format!("{e}: {l:.4}")).collect::<Vec<_>>().join(", ");
+    y += &by_experiment(id.basis.iter().map(String::as_str), &f.lags, yaml_lag);
     y += "}\n";
     y
 }

@@ -811,6 +811,13 @@ pub struct Identified {
     pub without_sensor2_selection: Option<SelectionReport>,
 }
 
+impl Identified {
+    /// The experiments of `exps` that [`Identified::fit`] is made on, in its order.
+    pub fn basis_of<'a>(&self, exps: &'a [RigExp]) -> Vec<&'a RigExp> {
+        exps.iter().filter(|e| self.basis.contains(&e.name)).collect()
+    }
+}
+
 /// The experiments each kind of coefficients is fitted on: those of its kind (`with_sensor2`
 /// or without) if there is any, else all (the coefficients for recordings without sensor2 then
 /// ignore sensor2's signals; those for recordings with it then lack the cage's terms).

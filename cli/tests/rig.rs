@@ -803,19 +803,24 @@ const EXPERIMENT_FILES: [&str; 6] = [
     "force-{}-raw.csv",
 ];
 
-/// Copies the files of experiments 1 to 3 of `session` (`exp1` for exp1-1..exp1-3) from `data`
-/// into a fresh directory named after `tag`, calling `edit` with each copy's path; returns the
-/// directory.
-fn copy_session(data: &Path, tag: &str, session: &str, mut edit: impl FnMut(&Path)) -> std::path::PathBuf {
+/// Copies the files of `experiments` from `data` into a fresh directory named after `tag`,
+/// calling `edit` with each copy's path; returns the directory.
+fn copy_experiments(data: &Path, tag: &str, experiments: &[&str], mut edit: impl FnMut(&Path)) -> std::path::PathBuf {
     let dir = tmpdir("rig-cli", tag);
-    for e in 1..=3 {
+    for e in experiments {
         for f in EXPERIMENT_FILES {
-            let name = f.replace("{}", &format!("{session}-{e}"));
+            let name = f.replace("{}", e);
             std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
             edit(&dir.join(&name));
         }
     }
     dir
+}
+
+/// [`copy_experiments`] of experiments 1 to 3 of `session` (`exp1` for exp1-1..exp1-3).
+fn copy_session(data: &Path, tag: &str, session: &str, edit: impl FnMut(&Path)) -> std::path::PathBuf {
+    let names: Vec<String> = (1..=3).map(|e| format!("{session}-{e}")).collect();
+    copy_experiments(data, tag, &names.iter().map(String::as_str).collect::<Vec<_>>(), edit)
 }
 
 /// Cuts sensor2's six columns from an Aurora file (the export of a sensor never recognised);
@@ -932,13 +937,7 @@ fn thesis_data_held_back_commands_on_a_session_without_sensor2_meet_the_held_bac
 #[test]
 fn thesis_data_swapped_sensors_are_warned_about() {
     let Some(data) = rig_files::thesis_data(&root()) else { return };
-    let dir = tmpdir("rig-cli", "thesis-swapped");
-    for e in ["exp5-1", "exp5-2"] {
-        for f in EXPERIMENT_FILES {
-            let name = f.replace("{}", e);
-            std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
-        }
-    }
+    let dir = copy_experiments(&data, "thesis-swapped", &["exp5-1", "exp5-2"], |_| ());
     for part in ["init", "a", "b", "lag"] {
         let p = dir.join(format!("aurora-exp5-1-raw-{part}.csv"));
         let text = std::fs::read_to_string(&p).unwrap();
@@ -960,13 +959,7 @@ fn thesis_data_swapped_sensors_are_warned_about() {
 #[test]
 fn thesis_data_a_set_without_sensor2_is_read_as_without_sensor2() {
     let Some(data) = rig_files::thesis_data(&root()) else { return };
-    let dir = tmpdir("rig-cli", "thesis-set-without-sensor2");
-    for e in ["exp1-1", "exp1-2"] {
-        for f in EXPERIMENT_FILES {
-            let name = f.replace("{}", e);
-            std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
-        }
-    }
+    let dir = copy_experiments(&data, "thesis-set-without-sensor2", &["exp1-1", "exp1-2"], |_| ());
     edit_rows(&dir.join("aurora-exp1-1-raw-a.csv"), |_, cells| cells[7..13].iter_mut().for_each(|c| *c = "nan".into()));
     let o = rig_identify(&dir, &dir.join("fitted.yaml"));
     assert!(o.status.success(), "{}", stderr(&o));
@@ -1026,20 +1019,14 @@ fn assert_refused(tag: &str, damage: impl FnOnce(&Path), expected: &str) {
 fn thesis_data_force_stamps_rounded_to_10_ms_give_the_published_numbers() {
     let Some(data) = rig_files::thesis_data(&root()) else { return };
     let copy = |tag: &str, round: bool| {
-        let dir = tmpdir("rig-cli", &format!("force-stamps-{tag}"));
-        for e in 1..=3 {
-            for f in EXPERIMENT_FILES {
-                let name = f.replace("{}", &format!("exp5-{e}"));
-                std::fs::copy(data.join(&name), dir.join(&name)).unwrap();
-                if round && name.starts_with("force-") {
-                    edit_rows(&dir.join(&name), |_, cells| {
-                        let t = gyrodyn_replay::series::parse_hms(&cells[0]).unwrap();
-                        cells[0] = rig_files::hms((t * 100.0).round() / 100.0, 2);
-                    });
-                }
+        copy_session(&data, &format!("force-stamps-{tag}"), "exp5", |p| {
+            if round && p.file_name().unwrap().to_string_lossy().starts_with("force-") {
+                edit_rows(p, |_, cells| {
+                    let t = gyrodyn_replay::series::parse_hms(&cells[0]).unwrap();
+                    cells[0] = rig_files::hms((t * 100.0).round() / 100.0, 2);
+                });
             }
-        }
-        dir
+        })
     };
     let published = held_back_check(&copy("published", false));
     let rounded_dir = copy("rounded", true);
