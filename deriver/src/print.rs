@@ -273,6 +273,16 @@ impl<'m> Printer<'m> {
         if out.is_empty() { "0".into() } else { out }
     }
 
+    /// A linear combination `sum c_k * name_k` of named quantities (`-2*a3 + I_Wzz`), in the
+    /// given order; `0` when empty.
+    pub fn combination(&self, terms: &[(String, Q)]) -> String {
+        let mut out = String::new();
+        for (name, c) in terms {
+            out += &self.signed(c, std::slice::from_ref(name), out.is_empty());
+        }
+        if out.is_empty() { "0".into() } else { out }
+    }
+
     /// A polynomial with common factors pulled out greedily, for reading:
     /// `g*(m_H*z_H + (m_G + m_W)*z_G)`. The result is a deterministic
     /// function of the canonical polynomial, so equal inputs print equally.
@@ -281,45 +291,22 @@ impl<'m> Printer<'m> {
     }
 
     fn factored(&self, p: &Poly, depth: usize) -> String {
-        let pairs = factor_pairs(p, depth);
-        if pairs.len() == 1 && pairs[0].1.as_constant().is_some_and(|c| c.is_one()) {
-            return self.poly_positive_first(&pairs[0].0);
-        }
-        // Plain terms first (positive before negative), then products.
-        let mut plain: Vec<(Mono, Q)> = Vec::new();
-        let mut products: Vec<(Poly, Poly)> = Vec::new();
-        for (outer, inner) in pairs {
-            if inner.as_constant().is_some_and(|c| c.is_one()) {
-                plain.extend(outer.terms().iter().cloned());
-            } else {
-                products.push((outer, inner));
-            }
-        }
-        plain.sort_by_key(|(_, c)| c.is_negative());
-        let mut out = String::new();
-        for (m, c) in &plain {
-            out += &self.signed(c, &self.mono_factors(m), out.is_empty());
-        }
+        self.factored_terms_text(&factored_terms(p, depth))
+    }
+
+    fn factored_terms_text(&self, terms: &[FactoredTerm]) -> String {
         let (l, r) = if self.style == Style::Latex { ("\\left(", "\\right)") } else { ("(", ")") };
-        for (outer, inner) in products {
-            let (k, outer) = if outer.len() == 1 {
-                let (m, c) = &outer.terms()[0];
-                (c.clone(), Poly::term(m.clone(), Q::ONE))
-            } else {
-                (Q::ONE, outer)
-            };
-            let o = if outer.len() == 1 {
-                self.join(&self.mono_factors(&outer.terms()[0].0))
-            } else {
-                format!("{l}{}{r}", self.factored(&outer, depth + 1))
-            };
-            let i = if inner.len() == 1 {
-                self.join(&self.mono_factors(&inner.terms()[0].0))
-            } else {
-                format!("{l}{}{r}", self.factored(&inner, depth + 1))
-            };
-            let coeff_in = if inner.len() == 1 { &k * &inner.terms()[0].1 } else { k };
-            out += &self.signed(&coeff_in, &[o, i], out.is_empty());
+        let mut out = String::new();
+        for t in terms {
+            let parts: Vec<String> = t
+                .parts
+                .iter()
+                .map(|part| match part {
+                    Part::Mono(m) => self.join(&self.mono_factors(m)),
+                    Part::Paren(inner) => format!("{l}{}{r}", self.factored_terms_text(inner)),
+                })
+                .collect();
+            out += &self.signed(&t.coeff, &parts, out.is_empty());
         }
         if out.is_empty() { "0".into() } else { out }
     }
@@ -386,6 +373,98 @@ impl<'m> Printer<'m> {
             n
         }
     }
+}
+
+/// One term of a polynomial's greedily factored form ([`factored_terms`]): a rational
+/// coefficient times its parts, a monomial or a parenthesised factored sum each.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FactoredTerm {
+    /// The term's coefficient.
+    pub coeff: Q,
+    /// Its factors, multiplied in order (none: the coefficient alone).
+    pub parts: Vec<Part>,
+}
+
+/// A factor of a [`FactoredTerm`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum Part {
+    /// A monomial of parameters (and constant-angle sines/cosines).
+    Mono(Mono),
+    /// A sum, in factored form itself.
+    Paren(Vec<FactoredTerm>),
+}
+
+/// `p` with common factors pulled out greedily, as a sum of terms: plain terms first (positive
+/// before negative), then products of a factor and a parenthesised sum. It is what
+/// [`Printer::poly_factored`] prints, and what the emitter computes a parameter group from,
+/// so the code reads like the docs and a sum of parameters is written once per product it
+/// enters instead of multiplied out. Deterministic in the canonical `p`; it re-expands to `p`.
+pub fn factored_terms(p: &Poly, depth: usize) -> Vec<FactoredTerm> {
+    let plain_terms = |terms: &[(Mono, Q)]| {
+        let mut v: Vec<FactoredTerm> = terms
+            .iter()
+            .map(|(m, c)| FactoredTerm {
+                coeff: c.clone(),
+                parts: if m.is_one() { Vec::new() } else { vec![Part::Mono(m.clone())] },
+            })
+            .collect();
+        v.sort_by_key(|t| t.coeff.is_negative());
+        v
+    };
+    let pairs = factor_pairs(p, depth);
+    if pairs.len() == 1 && pairs[0].1.as_constant().is_some_and(|c| c.is_one()) {
+        return plain_terms(pairs[0].0.terms());
+    }
+    let mut plain: Vec<(Mono, Q)> = Vec::new();
+    let mut products: Vec<(Poly, Poly)> = Vec::new();
+    for (outer, inner) in pairs {
+        if inner.as_constant().is_some_and(|c| c.is_one()) {
+            plain.extend(outer.terms().iter().cloned());
+        } else {
+            products.push((outer, inner));
+        }
+    }
+    let mut out = plain_terms(&plain);
+    let part = |q: &Poly| {
+        if q.len() == 1 { Part::Mono(q.terms()[0].0.clone()) } else { Part::Paren(factored_terms(q, depth + 1)) }
+    };
+    for (outer, inner) in products {
+        let (k, outer) = if outer.len() == 1 {
+            let (m, c) = &outer.terms()[0];
+            (c.clone(), Poly::term(m.clone(), Q::ONE))
+        } else {
+            (Q::ONE, outer)
+        };
+        let coeff = if inner.len() == 1 { &k * &inner.terms()[0].1 } else { k };
+        out.push(FactoredTerm { coeff, parts: vec![part(&outer), part(&inner)] });
+    }
+    out
+}
+
+/// The polynomial a factored form stands for: [`factored_terms`] re-expanded.
+pub fn expand_factored(terms: &[FactoredTerm]) -> Poly {
+    let mut sum = Poly::zero();
+    for t in terms {
+        let mut prod = Poly::constant(t.coeff.clone());
+        for part in &t.parts {
+            prod = match part {
+                Part::Mono(m) => prod.mul_term(m, &Q::ONE),
+                Part::Paren(inner) => prod.mul(&expand_factored(inner)),
+            };
+        }
+        sum = &sum + &prod;
+    }
+    sum
+}
+
+/// The number of monomials written in a factored form (each term's, and its sums').
+pub fn factored_size(terms: &[FactoredTerm]) -> usize {
+    terms
+        .iter()
+        .map(|t| {
+            1 + t.parts.iter().map(|p| if let Part::Paren(inner) = p { factored_size(inner) } else { 0 }).sum::<usize>()
+        })
+        .sum()
 }
 
 /// Greedy factoring: `p = sum outer_k * inner_k`. Repeatedly pulls the
