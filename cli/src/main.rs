@@ -844,7 +844,10 @@ fn emit(
         for (name, f) in &e.report.functions {
             s += &format!("{name},{},{},{},{},{}\n", f.add, f.mul, f.div, f.trig, f.total());
         }
-        s += &format!("# {} parameter-only constants are computed once in Model::new\n", e.report.constants);
+        s += &format!(
+            "# {} parameter-only constants are computed once in Model::new, from {} parameter groups ({} written out)\n",
+            e.report.constants, e.report.groups, e.report.constants_written_out
+        );
         return Ok(s);
     }
     // Plain comments only, so the output also works under include!().

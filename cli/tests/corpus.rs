@@ -198,19 +198,19 @@ fn a_long_expression_is_refused_until_its_limit_is_raised() {
 
 /// `emit` refuses a layout whose `Model::new` constants are over `--max-constant-terms`, at the
 /// body with the largest energy, exit 3, naming the flag; the default lets tests/specs/long_sum.yaml
-/// (14,809 terms) through.
+/// (7,542 terms: its groups factored, the constants combinations of them; 14,809 multiplied out) through.
 #[test]
 fn emit_bounds_the_constants_it_writes() {
     let spec = "tests/specs/long_sum.yaml";
-    let (code, out, err, _) = run(&["emit", "--max-constant-terms", "10000", spec]);
+    let (code, out, err, _) = run(&["emit", "--max-constant-terms", "5000", spec]);
     assert_eq!(code, 3, "{err}");
     assert!(out.is_empty());
     assert!(
-        err.contains("error: at `head`: the emitted code's parameter-only constants (Model::new) would have 14809 terms, over the limit of 10000 (max_constant_terms)"),
+        err.contains("error: at `head`: the emitted code's parameter-only constants (Model::new) would have 7542 terms, over the limit of 5000 (max_constant_terms)"),
         "{err}"
     );
     assert!(err.contains("raise the limit with `--max-constant-terms N`"), "{err}");
-    let (code, out, err, _) = run(&["emit", "--flops", "--max-constant-terms", "10000", spec]);
+    let (code, out, err, _) = run(&["emit", "--flops", "--max-constant-terms", "5000", spec]);
     assert_eq!(code, 3, "{err}");
     assert!(out.is_empty());
     let (code, out, err, _) = run(&["emit", spec]);
@@ -222,7 +222,7 @@ fn emit_bounds_the_constants_it_writes() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::copy(root().join(spec), dir.join("long_sum.yaml")).unwrap();
     let (d, o) = (dir.display().to_string(), dir.join("out").display().to_string());
-    for flag in [["--max-constant-terms", "10000"], ["--max-terms", "10"]] {
+    for flag in [["--max-constant-terms", "5000"], ["--max-terms", "10"]] {
         let (code, _, err, _) = run(&["emit", "--all", "--specs", &d, "--out", &o, flag[0], flag[1]]);
         assert_eq!(code, 3, "{flag:?}: {err}");
         assert!(err.contains("long_sum.yaml:") && err.contains(&format!("`{} N`", flag[0])), "{err}");

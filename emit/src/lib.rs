@@ -10,7 +10,8 @@
 //! * `DOF`, `COORDINATES`, and the spec's `LIMITS` and `NOMINAL_RATES` per
 //!   coordinate (metadata for simulation; the equations do not use them);
 //! * `Model` — built by `Model::new(params)`, which computes every
-//!   parameter-only quantity once; then `inverse_dynamics`, `mass_matrix`,
+//!   parameter-only quantity once (the parameter groups, then each constant
+//!   as a multiple of one: [`constants`]); then `inverse_dynamics`, `mass_matrix`,
 //!   `bias_forces`, `forward_dynamics`, `kinetic_energy`,
 //!   `potential_energy`, `params`.
 //!
@@ -21,16 +22,21 @@
 //! [`Math::Libm`]. The same graph also runs without compiling it ([`tape`]), for the CLI's inner
 //! loops.
 
+pub mod constants;
 pub mod dag;
 pub mod tape;
 
+use constants::Plan;
 use dag::{Dag, Flops, Node};
 /// Resource limits of a derivation (re-exported for `derive!()`'s options).
 pub use gyrodyn_deriver::Limits;
 use gyrodyn_deriver::Output;
 use gyrodyn_deriver::model::Model as SpecModel;
-use gyrodyn_deriver::poly::{Poly, Var, VarKind};
+use gyrodyn_deriver::poly::{Mono, Poly, Var, VarKind};
 use gyrodyn_deriver::print::Style;
+use gyrodyn_deriver::print::{FactoredTerm, Part};
+use gyrodyn_deriver::rational::Q;
+use gyrodyn_deriver::regressor::{Column, ColumnKind};
 use gyrodyn_deriver::report::equations_text;
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -112,6 +118,11 @@ pub struct Report {
     pub functions: Vec<(String, Flops)>,
     /// Number of hoisted constants computed in `Model::new`.
     pub constants: usize,
+    /// Parameter groups `Model::new` computes (in factored form) for the constants.
+    pub groups: usize,
+    /// Constants with parameters that are no multiple of a group or parameter monomial, so
+    /// written out multiplied out (see [`constants`]; a plain number is not counted).
+    pub constants_written_out: usize,
 }
 
 /// The emitted code and its operation counts.
@@ -359,49 +370,56 @@ fn chain(
     quote! { #acc }
 }
 
-/// The statement `#target = <poly>;` computing a parameter-only polynomial from
-/// `p: &Params` and the precomputed sines/cosines of angle parameters. A sum or
-/// product longer than [`MAX_EXPRESSION_DEPTH`] is computed in a block of
-/// statements (see [`chain`]).
-fn param_assign(m: &SpecModel, poly: &Poly, target: TokenStream) -> TokenStream {
-    if poly.is_zero() {
-        return quote! { #target = 0.0; };
-    }
-    let mut stmts = TokenStream::new();
-    let mut terms = Vec::new();
-    for (t, (mono, c)) in poly.terms().iter().enumerate() {
-        let mut factors: Vec<TokenStream> = Vec::new();
-        let cf = c.to_f64();
-        if !(c.is_one() || c.is_minus_one()) || mono.is_one() {
-            let l = lit(cf.abs());
-            factors.push(quote! { #l });
-        }
-        for &(v, e) in mono.factors() {
-            let name = &m.params[v.index()].name;
-            let id = match v.kind() {
-                VarKind::Param => {
-                    let f = format_ident!("{}", name);
-                    quote! { p.#f }
-                }
-                VarKind::SinConst => {
-                    let f = format_ident!("sin_{}", name);
-                    quote! { #f }
-                }
-                _ => {
-                    let f = format_ident!("cos_{}", name);
-                    quote! { #f }
-                }
-            };
-            for _ in 0..e {
-                factors.push(id.clone());
+/// The factors of a parameter monomial: `p.<name>` per parameter, `sin_<name>` /
+/// `cos_<name>` per sine or cosine of an angle parameter (precomputed), repeated by exponent.
+fn mono_tokens(m: &SpecModel, mono: &Mono) -> Vec<TokenStream> {
+    let mut factors = Vec::new();
+    for &(v, e) in mono.factors() {
+        let name = &m.params[v.index()].name;
+        let id = match v.kind() {
+            VarKind::Param => {
+                let f = format_ident!("{}", name);
+                quote! { p.#f }
             }
+            VarKind::SinConst => {
+                let f = format_ident!("sin_{}", name);
+                quote! { #f }
+            }
+            _ => {
+                let f = format_ident!("cos_{}", name);
+                quote! { #f }
+            }
+        };
+        for _ in 0..e {
+            factors.push(id.clone());
         }
+    }
+    factors
+}
+
+/// One signed product of a sum: `|c|` (left out when it is one and there are factors), then
+/// `factors`; negative when `c` is.
+fn signed_product(c: &Q, mut factors: Vec<TokenStream>) -> (bool, Vec<TokenStream>) {
+    if !(c.is_one() || c.is_minus_one()) || factors.is_empty() {
+        let l = lit(c.to_f64().abs());
+        factors.insert(0, quote! { #l });
+    }
+    (c.is_negative(), factors)
+}
+
+/// The expression `±t0 ± t1 ...` of signed products, evaluated left to right, and whether
+/// it is a block: a sum or product longer than [`MAX_EXPRESSION_DEPTH`] is computed in a
+/// block of statements (see [`chain`]).
+fn signed_sum(terms: Vec<(bool, Vec<TokenStream>)>) -> (TokenStream, bool) {
+    let mut stmts = TokenStream::new();
+    let mut products = Vec::new();
+    for (t, (neg, factors)) in terms.into_iter().enumerate() {
         let mut it = factors.into_iter();
         let first = it.next().unwrap_or_else(|| quote! { 1.0 });
         let prod = chain(first, it.map(|f| (quote! { * }, f)).collect(), &format_ident!("f{}", t), &mut stmts);
-        terms.push((c.is_negative(), prod));
+        products.push((neg, prod));
     }
-    let mut it = terms.into_iter();
+    let mut it = products.into_iter();
     let (neg, first) = it.next().unwrap_or((false, quote! { 0.0 }));
     // `-a * b` is `(-a) * b`, the same double as `-(a * b)` (negation is exact).
     let start = if neg {
@@ -411,26 +429,102 @@ fn param_assign(m: &SpecModel, poly: &Poly, target: TokenStream) -> TokenStream 
     };
     let rest = it.map(|(neg, t)| if neg { (quote! { - }, t) } else { (quote! { + }, t) }).collect();
     let sum = chain(start, rest, &format_ident!("s"), &mut stmts);
-    if stmts.is_empty() {
-        quote! { #target = #sum; }
-    } else {
-        quote! { #target = { #stmts #sum }; }
-    }
+    if stmts.is_empty() { (sum, false) } else { (quote! { { #stmts #sum } }, true) }
 }
 
-/// Emits the code for a derivation, or refuses it when its constants are over
-/// [`Options::max_constant_terms`] (checked before the costly part of the emission).
-pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
-    let d = &out.derivation;
-    let m = &d.model;
-    let n = m.coords.len();
-    // The lint groups the generated items allow: generated code, not the user's to restyle
-    // (clippy::all, and pedantic and nursery for users who deny those; a 6,000-parameter `Params`
-    // trips `large_stack_arrays`).
-    let quiet = quote! { clippy::all, clippy::pedantic, clippy::nursery };
+/// The statement `#target = <poly>;` computing a parameter-only polynomial, multiplied out,
+/// from `p: &Params` and the precomputed sines/cosines of angle parameters.
+fn param_assign(m: &SpecModel, poly: &Poly, target: TokenStream) -> TokenStream {
+    if poly.is_zero() {
+        return quote! { #target = 0.0; };
+    }
+    let terms = poly.terms().iter().map(|(mono, c)| signed_product(c, mono_tokens(m, mono))).collect();
+    let (sum, _) = signed_sum(terms);
+    quote! { #target = #sum; }
+}
+
+/// A parameter-only polynomial in its factored form
+/// ([`factored_terms`](gyrodyn_deriver::print::factored_terms)), as an expression.
+fn factored_expr(m: &SpecModel, terms: &[FactoredTerm]) -> TokenStream {
+    let products = terms
+        .iter()
+        .map(|t| {
+            let mut factors = Vec::new();
+            for part in &t.parts {
+                match part {
+                    Part::Mono(mono) => factors.extend(mono_tokens(m, mono)),
+                    Part::Paren(inner) => {
+                        let e = factored_expr(m, inner);
+                        factors.push(quote! { (#e) });
+                    }
+                }
+            }
+            signed_product(&t.coeff, factors)
+        })
+        .collect();
+    signed_sum(products).0
+}
+
+/// `Model::new`'s statements after the angle parameters' sines and cosines: each group the
+/// [`Plan`] uses (`let a2 = ...;`, factored), then every constant, as a multiple of a group or
+/// a parameter monomial (`k[4] = -2.0 * a2;`) or written out; and the matching text for the docs.
+fn constants_code(m: &SpecModel, columns: &[Column], plan: &Plan, constants: &[Poly]) -> (TokenStream, String) {
+    let pr = gyrodyn_deriver::print::Printer::new(m, Style::Text);
+    let mut code = TokenStream::new();
+    let mut doc = String::new();
+    for (j, f) in &plan.groups {
+        let id = format_ident!("{}", columns[*j].name);
+        let e = factored_expr(m, f);
+        code.extend(quote! { let #id = #e; });
+        doc += &format!("{} = {}\n", columns[*j].name, pr.poly_factored(&columns[*j].theta));
+    }
+    let nk = idx(constants.len());
+    code.extend(quote! { let mut k = [0.0f64; #nk]; });
+    for (i, (c, multiple)) in constants.iter().zip(&plan.multiples).enumerate() {
+        let target = {
+            let li = idx(i);
+            quote! { k[#li] }
+        };
+        match multiple {
+            Some((j, q)) => {
+                let factors = match &columns[*j].kind {
+                    ColumnKind::Group(_) => {
+                        let id = format_ident!("{}", columns[*j].name);
+                        vec![quote! { #id }]
+                    }
+                    ColumnKind::Params(mono) => mono_tokens(m, mono),
+                };
+                let (sum, _) = signed_sum(vec![signed_product(q, factors)]);
+                code.extend(quote! { #target = #sum; });
+                doc += &format!("k[{i}] = {}\n", pr.combination(&[(columns[*j].name.clone(), q.clone())]));
+            }
+            None => {
+                code.extend(param_assign(m, c, target));
+                doc += &format!("k[{i}] = {}\n", pr.poly_factored(c));
+            }
+        }
+    }
+    (code, doc)
+}
+
+/// The expression graph of every emitted function, with its hoisted constants.
+struct Hoisted {
+    dag: Dag,
+    tau_nodes: Vec<Option<usize>>,
+    /// The upper triangle of the mass matrix, row by row.
+    mass_flat: Vec<Option<usize>>,
+    bias_nodes: Vec<Option<usize>>,
+    ke_node: Option<usize>,
+    pe_node: Option<usize>,
+}
+
+/// Builds [`Hoisted`] for a derivation: the torques, the mass matrix (`M_ij`, the coefficient
+/// of `qdd_j` in `tau_i`), the bias forces (the torques without their acceleration terms), and
+/// the kinetic and potential energies, sharing nodes and constants.
+fn hoist(d: &gyrodyn_deriver::lagrange::Derivation) -> Hoisted {
+    let n = d.model.coords.len();
     let mut dag = Dag::default();
     let tau_nodes = dag.build_cheapest(&d.tau);
-    // Upper triangle of M, row by row: M_ij is the coefficient of qdd_j in tau_i.
     let mut mass_flat: Vec<Option<usize>> = Vec::with_capacity(n * (n + 1) / 2);
     for (i, tau_i) in d.tau.iter().enumerate() {
         for j in i..n {
@@ -449,6 +543,22 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
     let bias_nodes = dag.build_cheapest(&bias_polys);
     let ke = Poly::sum(d.energies.iter().map(|e| &e.kinetic));
     let pe = &Poly::sum(d.energies.iter().map(|e| &e.potential)) + &d.elastic;
+    let ke_node = dag.build(&ke);
+    let pe_node = dag.build(&pe);
+    Hoisted { dag, tau_nodes, mass_flat, bias_nodes, ke_node, pe_node }
+}
+
+/// Emits the code for a derivation, or refuses it when its constants are over
+/// [`Options::max_constant_terms`] (checked before the costly part of the emission).
+pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
+    let d = &out.derivation;
+    let m = &d.model;
+    let n = m.coords.len();
+    // The lint groups the generated items allow: generated code, not the user's to restyle
+    // (clippy::all, and pedantic and nursery for users who deny those; a 6,000-parameter `Params`
+    // trips `large_stack_arrays`).
+    let quiet = quote! { clippy::all, clippy::pedantic, clippy::nursery };
+    let Hoisted { dag, tau_nodes, mass_flat, bias_nodes, ke_node, pe_node } = hoist(d);
     // The two doc lines that depend on whether the layout has springs.
     let (bias_doc, pe_doc) = if d.elastic.is_zero() {
         (
@@ -461,9 +571,9 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             " Potential energy (J): gravity's, zero with every COM at the neck pivot's height, plus the joints' springs' `k (q - rest)^2 / 2`.",
         )
     };
-    let ke_node = dag.build(&ke);
-    let pe_node = dag.build(&pe);
-    check_constants(out, &dag, opts.max_constant_terms)?;
+    let columns = gyrodyn_deriver::regressor::Regressor::new(m, &out.equations).columns;
+    let plan = Plan::new(&columns, &dag.constants);
+    check_constants(out, plan.terms(&dag.constants), opts.max_constant_terms)?;
 
     let (tau_body, tau_out, tau_f) = lower(m, &dag, &tau_nodes);
     let (mass_body, mass_out, mass_f) = lower(m, &dag, &mass_flat);
@@ -537,10 +647,10 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
         .collect();
     // The sines and cosines the constants use (an angle parameter may enter only as itself: a
     // spring's rest angle).
-    let trig_used: std::collections::BTreeSet<usize> = dag
-        .constants
-        .iter()
-        .flat_map(|c| c.vars())
+    let trig_used: std::collections::BTreeSet<usize> = plan
+        .written(&columns, &dag.constants)
+        .into_iter()
+        .flat_map(Poly::vars)
         .filter(|v| matches!(v.kind(), VarKind::SinConst | VarKind::CosConst))
         .map(|v| v.index())
         .collect();
@@ -556,20 +666,9 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
         })
         .collect();
     let nk = dag.constants.len();
-    let pr = gyrodyn_deriver::print::Printer::new(m, Style::Text);
-    let consts: Vec<TokenStream> = dag
-        .constants
-        .iter()
-        .enumerate()
-        .map(|(i, c)| {
-            let li = idx(i);
-            param_assign(m, c, quote! { k[#li] })
-        })
-        .collect();
-    let const_doc: String =
-        dag.constants.iter().enumerate().map(|(i, c)| format!("k[{i}] = {}\n", pr.poly_factored(c))).collect();
+    let (consts, const_doc) = constants_code(m, &columns, &plan, &dag.constants);
     let new_doc = format!(
-        "Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.\n\n```text\n{const_doc}```"
+        "Computes every parameter-only quantity once: the parameter groups the functions below use, then from them the constant coefficients `k` of the functions' Horner form (a constant that is no combination of groups and parameters, multiplied out).\n\n```text\n{const_doc}```"
     );
     let new_doc = doc_attrs(&new_doc);
     let coord_names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
@@ -701,8 +800,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             pub fn new(params: Params) -> Self {
                 let p = &params;
                 #(#angle_params)*
-                let mut k = [0.0f64; #nk_lit];
-                #(#consts)*
+                #consts
                 Model { params, k }
             }
 
@@ -815,13 +913,19 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             ("potential_energy".into(), pe_f),
         ],
         constants: nk,
+        groups: plan.groups.len(),
+        constants_written_out: plan
+            .multiples
+            .iter()
+            .zip(&dag.constants)
+            .filter(|(c, k)| c.is_none() && k.as_constant().is_none())
+            .count(),
     };
     Ok(Emitted { tokens, report })
 }
 
 /// Refuses a graph whose constants have more than `limit` terms in total (see [`ConstantsError`]).
-fn check_constants(out: &Output, dag: &Dag, limit: usize) -> Result<(), ConstantsError> {
-    let terms: usize = dag.constants.iter().map(Poly::len).sum();
+fn check_constants(out: &Output, terms: usize, limit: usize) -> Result<(), ConstantsError> {
     if terms <= limit {
         return Ok(());
     }

@@ -184,258 +184,218 @@ pub struct Model {
     k: [f64; 71],
 }
 impl Model {
-    /// Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
+    /// Computes every parameter-only quantity once: the parameter groups the functions below use, then from them the constant coefficients `k` of the functions' Horner form (a constant that is no combination of groups and parameters, multiplied out).
     ///
     /// ```text
+    /// a1 = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+    /// a2 = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+    /// a3 = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
+    /// a4 = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
+    /// a5 = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+    /// a6 = I_Gyy + I_Wzz - I_Gzz - I_Wxx
+    /// a7 = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+    /// a8 = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+    /// a9 = I_Gyy + I_Wxx
+    /// a10 = I_Gxx + I_Wxx
+    /// a11 = I_Hxx + I_Hzz + 5*I_Gxx + 5*I_Gzz + 4*I_Wxx + I_Wzz - I_Hyy - 5*I_Gyy + 4*y_S^2*(m_G + m_W)
+    /// a12 = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
+    /// a13 = I_Gxx + I_Gzz + I_Wzz - I_Gyy
+    /// a14 = I_Gxx + I_Gzz + 2*I_Wxx - I_Gyy - I_Wzz
+    /// a15 = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+    /// a16 = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
+    /// a17 = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
+    /// a18 = I_Gxx + I_Gyy + I_Wzz - I_Gzz
+    /// a19 = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
+    /// a20 = g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
     /// k[0] = b_psi
-    /// k[1] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    /// k[2] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-    /// k[3] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
-    /// k[4] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
-    /// k[5] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
-    /// k[6] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
-    /// k[7] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
-    /// k[8] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
-    /// k[9] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
-    /// k[10] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
-    /// k[11] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
-    /// k[12] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
-    /// k[13] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
-    /// k[14] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    /// k[15] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
-    /// k[16] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-    /// k[17] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
-    /// k[18] = I_Hyy + 5*I_Gyy - I_Hxx - I_Hzz - 5*I_Gxx - 5*I_Gzz - 4*I_Wxx - I_Wzz - 4*y_S^2*(m_G + m_W)
-    /// k[19] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
-    /// k[20] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
-    /// k[21] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
-    /// k[22] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+    /// k[1] = -2*a7
+    /// k[2] = -2*a2
+    /// k[3] = -4*a5
+    /// k[4] = 4*a6
+    /// k[5] = -2*a6
+    /// k[6] = 2*a5
+    /// k[7] = -4*a3
+    /// k[8] = 4*a2
+    /// k[9] = 2*a4
+    /// k[10] = 4*a5
+    /// k[11] = -4*a6
+    /// k[12] = -2*a3
+    /// k[13] = 2*a2
+    /// k[14] = 2*a7
+    /// k[15] = 2*a6
+    /// k[16] = -2*a5
+    /// k[17] = 2*a3
+    /// k[18] = -a11
+    /// k[19] = -a14
+    /// k[20] = -a13
+    /// k[21] = -a3
+    /// k[22] = a2
     /// k[23] = -I_Wzz
     /// k[24] = I_Wzz
-    /// k[25] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-    /// k[26] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
-    /// k[27] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
-    /// k[28] = I_Gyy + I_Wxx
-    /// k[29] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    /// k[30] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
-    /// k[31] = I_Gyy + I_Wzz - I_Gzz - I_Wxx
-    /// k[32] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    /// k[33] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-    /// k[34] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
-    /// k[35] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
-    /// k[36] = -I_Gxx - I_Wxx
-    /// k[37] = -m_H*z_H^2 - I_Hxx - 5*I_Gxx - 5*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-    /// k[38] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-    /// k[39] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
-    /// k[40] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-    /// k[41] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
-    /// k[42] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
-    /// k[43] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
+    /// k[25] = a15
+    /// k[26] = a3
+    /// k[27] = -a2
+    /// k[28] = a9
+    /// k[29] = a7
+    /// k[30] = -a5
+    /// k[31] = a6
+    /// k[32] = -a7
+    /// k[33] = a5
+    /// k[34] = -a6
+    /// k[35] = -a12
+    /// k[36] = -a10
+    /// k[37] = -a8
+    /// k[38] = a1
+    /// k[39] = a4
+    /// k[40] = a17
+    /// k[41] = a18
+    /// k[42] = a12
+    /// k[43] = -a4
     /// k[44] = b_theta
-    /// k[45] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
-    /// k[46] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
-    /// k[47] = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
-    /// k[48] = -g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
-    /// k[49] = I_Hzz + 5*I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 5*I_Gxx - 5*I_Gyy - 6*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-    /// k[50] = I_Gxx + I_Wxx
-    /// k[51] = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+    /// k[45] = -a15
+    /// k[46] = -a19
+    /// k[47] = a16
+    /// k[48] = -a20
+    /// k[49] = -a17
+    /// k[50] = a10
+    /// k[51] = a8
     /// k[52] = b_phi
     /// k[53] = 1
-    /// k[54] = I_Gzz - I_Gxx - I_Gyy - I_Wzz
-    /// k[55] = 1/2*m_H*x_H^2 + 1/2*I_Hzz + 5/2*I_Gzz + I_Wxx + 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-    /// k[56] = 1/2*I_Hxx + 5/2*I_Gxx + 3/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 1/2*m_H*(x_H^2 - z_H^2)
-    /// k[57] = 1/2*I_Hzz + 5/2*I_Gzz + 1/2*I_Wzz - 1/2*m_H*z_H^2 - 1/2*I_Hyy - 5/2*I_Gyy - 1/2*I_Wxx + (-1/2*m_G - 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    /// k[58] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-    /// k[59] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
-    /// k[60] = 1/2*I_Gzz + 1/2*I_Wxx - 1/2*I_Gyy - 1/2*I_Wzz
-    /// k[61] = 1/2*m_H*z_H^2 + 1/2*I_Hyy + 5/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 1/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    /// k[62] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
-    /// k[63] = 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-    /// k[64] = 1/2*I_Gyy + 1/2*I_Wzz - 1/2*I_Gzz - 1/2*I_Wxx
-    /// k[65] = 1/2*I_Hyy + 5/2*I_Gyy + 3/2*I_Wxx + I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + 1/2*m_H*(x_H^2 + z_H^2)
-    /// k[66] = 1/2*m_H*z_H^2 + 1/2*I_Hxx + 5/2*I_Gxx + 5/2*I_Wxx + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+    /// k[54] = -a18
+    /// k[55] = 1/2*a1
+    /// k[56] = 1/2*a4
+    /// k[57] = -1/2*a7
+    /// k[58] = -1/2*a2
+    /// k[59] = 1/2*a5
+    /// k[60] = -1/2*a6
+    /// k[61] = 1/2*a7
+    /// k[62] = 1/2*a2
+    /// k[63] = -1/2*a5
+    /// k[64] = 1/2*a6
+    /// k[65] = 1/2*a16
+    /// k[66] = 1/2*a8
     /// k[67] = 1/2*I_Wzz
-    /// k[68] = 1/2*I_Gxx + 1/2*I_Wxx
-    /// k[69] = 1/2*I_Gyy + 1/2*I_Wxx
-    /// k[70] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
+    /// k[68] = 1/2*a10
+    /// k[69] = 1/2*a9
+    /// k[70] = a19
     /// ```
     #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn new(params: Params) -> Self {
         let p = &params;
+        let a1 = p.m_H * p.x_H * p.x_H + p.I_Hzz + 5.0 * p.I_Gzz + 2.0 * p.I_Wxx
+            + 3.0 * p.I_Wzz
+            + (p.m_G + p.m_W) * (p.x_F * p.x_F + p.x_B * p.x_B + 2.0 * p.y_S * p.y_S);
+        let a2 = p.I_Gzz + p.I_Wzz - p.I_Gxx - p.I_Wxx;
+        let a3 = p.m_H * p.x_H * p.z_H + p.z_FB * ((p.m_G + p.m_W) * (p.x_F - p.x_B));
+        let a4 = p.I_Hxx + 5.0 * p.I_Gxx + 3.0 * p.I_Wxx - p.I_Hzz - 5.0 * p.I_Gzz
+            - 3.0 * p.I_Wzz
+            + (p.m_G + p.m_W)
+                * (p.z_C * p.z_C + 2.0 * p.z_FB * p.z_FB + 2.0 * p.z_S * p.z_S
+                    - p.x_F * p.x_F - p.x_B * p.x_B)
+            - p.m_H * (p.x_H * p.x_H - p.z_H * p.z_H);
+        let a5 = p.I_Gzz + p.I_Wzz - p.I_Gyy - p.I_Wxx;
+        let a6 = p.I_Gyy + p.I_Wzz - p.I_Gzz - p.I_Wxx;
+        let a7 = p.m_H * p.z_H * p.z_H + p.I_Hyy + 5.0 * p.I_Gyy + p.I_Wxx - p.I_Hzz
+            - 5.0 * p.I_Gzz - p.I_Wzz
+            + (p.m_G + p.m_W)
+                * (p.z_C * p.z_C + 2.0 * p.z_FB * p.z_FB + 2.0 * p.z_S * p.z_S
+                    - 2.0 * p.y_S * p.y_S);
+        let a8 = p.m_H * p.z_H * p.z_H + p.I_Hxx + 5.0 * p.I_Gxx + 5.0 * p.I_Wxx
+            + (p.m_G + p.m_W)
+                * (p.z_C * p.z_C + 2.0 * p.z_FB * p.z_FB + 2.0 * p.y_S * p.y_S
+                    + 2.0 * p.z_S * p.z_S);
+        let a9 = p.I_Gyy + p.I_Wxx;
+        let a10 = p.I_Gxx + p.I_Wxx;
+        let a11 = p.I_Hxx + p.I_Hzz + 5.0 * p.I_Gxx + 5.0 * p.I_Gzz + 4.0 * p.I_Wxx
+            + p.I_Wzz - p.I_Hyy - 5.0 * p.I_Gyy + 4.0 * p.y_S * p.y_S * (p.m_G + p.m_W);
+        let a12 = p.I_Gxx + p.I_Gyy + 2.0 * p.I_Wxx - p.I_Gzz - p.I_Wzz;
+        let a13 = p.I_Gxx + p.I_Gzz + p.I_Wzz - p.I_Gyy;
+        let a14 = p.I_Gxx + p.I_Gzz + 2.0 * p.I_Wxx - p.I_Gyy - p.I_Wzz;
+        let a15 = p.I_Gyy + p.I_Gzz + p.I_Wzz - p.I_Gxx;
+        let a16 = p.I_Hyy + 5.0 * p.I_Gyy + 3.0 * p.I_Wxx + 2.0 * p.I_Wzz
+            + (p.m_G + p.m_W)
+                * (p.z_C * p.z_C + p.x_F * p.x_F + p.x_B * p.x_B + 2.0 * p.z_FB * p.z_FB
+                    + 2.0 * p.z_S * p.z_S) + p.m_H * (p.x_H * p.x_H + p.z_H * p.z_H);
+        let a17 = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy + 5.0 * p.I_Gxx
+            + 5.0 * p.I_Gyy + 6.0 * p.I_Wxx - p.I_Hzz - 5.0 * p.I_Gzz - p.I_Wzz
+            + (2.0 * p.m_G + 2.0 * p.m_W)
+                * (p.z_C * p.z_C + 2.0 * p.z_FB * p.z_FB + 2.0 * p.z_S * p.z_S);
+        let a18 = p.I_Gxx + p.I_Gyy + p.I_Wzz - p.I_Gzz;
+        let a19 = p.g
+            * (p.m_H * p.z_H + (p.m_G + p.m_W) * (p.z_C + 2.0 * p.z_FB + 2.0 * p.z_S));
+        let a20 = p.g * (p.m_H * p.x_H + (p.m_G + p.m_W) * (p.x_F - p.x_B));
         let mut k = [0.0f64; 71];
         k[0] = p.b_psi;
-        k[1] = -2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
-            - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.y_S * p.y_S - 4.0 * p.m_G * p.z_S * p.z_S - 10.0 * p.I_Gyy
-            + 10.0 * p.I_Gzz - 2.0 * p.m_W * p.z_C * p.z_C
-            - 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.y_S * p.y_S
-            - 4.0 * p.m_W * p.z_S * p.z_S - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[2] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[3] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[4] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[5] = -2.0 * p.I_Gyy + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[6] = -2.0 * p.I_Gyy + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[7] = -4.0 * p.m_H * p.x_H * p.z_H - 4.0 * p.m_G * p.x_F * p.z_FB
-            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
-            + 4.0 * p.m_W * p.x_B * p.z_FB;
-        k[8] = -4.0 * p.I_Gxx + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[9] = -2.0 * p.m_H * p.x_H * p.x_H + 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hxx
-            - 2.0 * p.I_Hzz + 2.0 * p.m_G * p.z_C * p.z_C - 2.0 * p.m_G * p.x_F * p.x_F
-            - 2.0 * p.m_G * p.x_B * p.x_B + 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.z_S * p.z_S + 10.0 * p.I_Gxx - 10.0 * p.I_Gzz
-            + 2.0 * p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.x_F * p.x_F
-            - 2.0 * p.m_W * p.x_B * p.x_B + 4.0 * p.m_W * p.z_FB * p.z_FB
-            + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx - 6.0 * p.I_Wzz;
-        k[10] = -4.0 * p.I_Gyy + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[11] = -4.0 * p.I_Gyy + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[12] = -2.0 * p.m_H * p.x_H * p.z_H - 2.0 * p.m_G * p.x_F * p.z_FB
-            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
-            + 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[13] = -2.0 * p.I_Gxx + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[14] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
-            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
-            - 4.0 * p.m_G * p.y_S * p.y_S + 4.0 * p.m_G * p.z_S * p.z_S + 10.0 * p.I_Gyy
-            - 10.0 * p.I_Gzz + 2.0 * p.m_W * p.z_C * p.z_C
-            + 4.0 * p.m_W * p.z_FB * p.z_FB - 4.0 * p.m_W * p.y_S * p.y_S
-            + 4.0 * p.m_W * p.z_S * p.z_S + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[15] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[16] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[17] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
-            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
-            - 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[18] = -p.I_Hxx + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
-            - 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz - 4.0 * p.m_W * p.y_S * p.y_S
-            - 4.0 * p.I_Wxx - p.I_Wzz;
-        k[19] = -p.I_Gxx + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[20] = -p.I_Gxx + p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[21] = -p.m_H * p.x_H * p.z_H - p.m_G * p.x_F * p.z_FB + p.m_G * p.x_B * p.z_FB
-            - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
-        k[22] = -p.I_Gxx + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[1] = -2.0 * a7;
+        k[2] = -2.0 * a2;
+        k[3] = -4.0 * a5;
+        k[4] = 4.0 * a6;
+        k[5] = -2.0 * a6;
+        k[6] = 2.0 * a5;
+        k[7] = -4.0 * a3;
+        k[8] = 4.0 * a2;
+        k[9] = 2.0 * a4;
+        k[10] = 4.0 * a5;
+        k[11] = -4.0 * a6;
+        k[12] = -2.0 * a3;
+        k[13] = 2.0 * a2;
+        k[14] = 2.0 * a7;
+        k[15] = 2.0 * a6;
+        k[16] = -2.0 * a5;
+        k[17] = 2.0 * a3;
+        k[18] = -a11;
+        k[19] = -a14;
+        k[20] = -a13;
+        k[21] = -a3;
+        k[22] = a2;
         k[23] = -p.I_Wzz;
         k[24] = p.I_Wzz;
-        k[25] = -p.I_Gxx + p.I_Gyy + p.I_Gzz + p.I_Wzz;
-        k[26] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
-            + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
-        k[27] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[28] = p.I_Gyy + p.I_Wxx;
-        k[29] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
-            + 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
-            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
-            + p.m_W * p.z_C * p.z_C + 2.0 * p.m_W * p.z_FB * p.z_FB
-            - 2.0 * p.m_W * p.y_S * p.y_S + 2.0 * p.m_W * p.z_S * p.z_S + p.I_Wxx
-            - p.I_Wzz;
-        k[30] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[31] = p.I_Gyy - p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[32] = -p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
-            - 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
-            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
-            - p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.y_S * p.y_S - 2.0 * p.m_W * p.z_S * p.z_S - p.I_Wxx
-            + p.I_Wzz;
-        k[33] = -p.I_Gyy + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[34] = -p.I_Gyy + p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[35] = -p.I_Gxx - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[36] = -p.I_Gxx - p.I_Wxx;
-        k[37] = -p.m_H * p.z_H * p.z_H - p.I_Hxx - p.m_G * p.z_C * p.z_C
-            - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
-            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - p.m_W * p.z_C * p.z_C
-            - 2.0 * p.m_W * p.z_FB * p.z_FB - 2.0 * p.m_W * p.y_S * p.y_S
-            - 2.0 * p.m_W * p.z_S * p.z_S - 5.0 * p.I_Wxx;
-        k[38] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
-            + p.m_G * p.x_B * p.x_B + 2.0 * p.m_G * p.y_S * p.y_S + 5.0 * p.I_Gzz
-            + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.y_S * p.y_S
-            + 2.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[39] = -p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
-            + p.m_G * p.z_C * p.z_C - p.m_G * p.x_F * p.x_F - p.m_G * p.x_B * p.x_B
-            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx
-            - 5.0 * p.I_Gzz + p.m_W * p.z_C * p.z_C - p.m_W * p.x_F * p.x_F
-            - p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx - 3.0 * p.I_Wzz;
-        k[40] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
-            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
-            + 2.0 * p.m_W * p.z_C * p.z_C + 4.0 * p.m_W * p.z_FB * p.z_FB
-            + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx - p.I_Wzz;
-        k[41] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
-        k[42] = p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.I_Wxx - p.I_Wzz;
-        k[43] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
-            - p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
-            - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx
-            + 5.0 * p.I_Gzz - p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F
-            + p.m_W * p.x_B * p.x_B - 2.0 * p.m_W * p.z_FB * p.z_FB
-            - 2.0 * p.m_W * p.z_S * p.z_S - 3.0 * p.I_Wxx + 3.0 * p.I_Wzz;
+        k[25] = a15;
+        k[26] = a3;
+        k[27] = -a2;
+        k[28] = a9;
+        k[29] = a7;
+        k[30] = -a5;
+        k[31] = a6;
+        k[32] = -a7;
+        k[33] = a5;
+        k[34] = -a6;
+        k[35] = -a12;
+        k[36] = -a10;
+        k[37] = -a8;
+        k[38] = a1;
+        k[39] = a4;
+        k[40] = a17;
+        k[41] = a18;
+        k[42] = a12;
+        k[43] = -a4;
         k[44] = p.b_theta;
-        k[45] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[46] = -p.g * p.m_H * p.z_H - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
-            - 2.0 * p.g * p.m_G * p.z_S - p.g * p.m_W * p.z_C
-            - 2.0 * p.g * p.m_W * p.z_FB - 2.0 * p.g * p.m_W * p.z_S;
-        k[47] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
-            + p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
-            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy
-            + p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B
-            + 2.0 * p.m_W * p.z_FB * p.z_FB + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx
-            + 2.0 * p.I_Wzz;
-        k[48] = -p.g * p.m_H * p.x_H - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
-            - p.g * p.m_W * p.x_F + p.g * p.m_W * p.x_B;
-        k[49] = -2.0 * p.m_H * p.z_H * p.z_H - p.I_Hxx - p.I_Hyy + p.I_Hzz
-            - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
-            - 4.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
-            - 2.0 * p.m_W * p.z_C * p.z_C - 4.0 * p.m_W * p.z_FB * p.z_FB
-            - 4.0 * p.m_W * p.z_S * p.z_S - 6.0 * p.I_Wxx + p.I_Wzz;
-        k[50] = p.I_Gxx + p.I_Wxx;
-        k[51] = p.m_H * p.z_H * p.z_H + p.I_Hxx + p.m_G * p.z_C * p.z_C
-            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
-            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + p.m_W * p.z_C * p.z_C
-            + 2.0 * p.m_W * p.z_FB * p.z_FB + 2.0 * p.m_W * p.y_S * p.y_S
-            + 2.0 * p.m_W * p.z_S * p.z_S + 5.0 * p.I_Wxx;
+        k[45] = -a15;
+        k[46] = -a19;
+        k[47] = a16;
+        k[48] = -a20;
+        k[49] = -a17;
+        k[50] = a10;
+        k[51] = a8;
         k[52] = p.b_phi;
         k[53] = 1.0;
-        k[54] = -p.I_Gxx - p.I_Gyy + p.I_Gzz - p.I_Wzz;
-        k[55] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.x_F * p.x_F
-            + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.y_S * p.y_S + 2.5 * p.I_Gzz
-            + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
-            + p.m_W * p.y_S * p.y_S + p.I_Wxx + 1.5 * p.I_Wzz;
-        k[56] = -0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz + 0.5 * p.m_G * p.z_C * p.z_C
-            - 0.5 * p.m_G * p.x_F * p.x_F - 0.5 * p.m_G * p.x_B * p.x_B
-            + p.m_G * p.z_FB * p.z_FB + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gxx
-            - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C - 0.5 * p.m_W * p.x_F * p.x_F
-            - 0.5 * p.m_W * p.x_B * p.x_B + p.m_W * p.z_FB * p.z_FB
-            + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx - 1.5 * p.I_Wzz;
-        k[57] = -0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
-            - 0.5 * p.m_G * p.z_C * p.z_C - p.m_G * p.z_FB * p.z_FB
-            + p.m_G * p.y_S * p.y_S - p.m_G * p.z_S * p.z_S - 2.5 * p.I_Gyy
-            + 2.5 * p.I_Gzz - 0.5 * p.m_W * p.z_C * p.z_C - p.m_W * p.z_FB * p.z_FB
-            + p.m_W * p.y_S * p.y_S - p.m_W * p.z_S * p.z_S - 0.5 * p.I_Wxx
-            + 0.5 * p.I_Wzz;
-        k[58] = 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[59] = -0.5 * p.I_Gyy + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[60] = -0.5 * p.I_Gyy + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[61] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz
-            + 0.5 * p.m_G * p.z_C * p.z_C + p.m_G * p.z_FB * p.z_FB
-            - p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy
-            - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
-            - p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 0.5 * p.I_Wxx
-            - 0.5 * p.I_Wzz;
-        k[62] = -0.5 * p.I_Gxx + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[63] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[64] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[65] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
-            + 0.5 * p.m_G * p.z_C * p.z_C + 0.5 * p.m_G * p.x_F * p.x_F
-            + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.z_FB * p.z_FB
-            + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy + 0.5 * p.m_W * p.z_C * p.z_C
-            + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
-            + p.m_W * p.z_FB * p.z_FB + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx + p.I_Wzz;
-        k[66] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx + 0.5 * p.m_G * p.z_C * p.z_C
-            + p.m_G * p.z_FB * p.z_FB + p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S
-            + 2.5 * p.I_Gxx + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
-            + p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 2.5 * p.I_Wxx;
+        k[54] = -a18;
+        k[55] = 0.5 * a1;
+        k[56] = 0.5 * a4;
+        k[57] = -0.5 * a7;
+        k[58] = -0.5 * a2;
+        k[59] = 0.5 * a5;
+        k[60] = -0.5 * a6;
+        k[61] = 0.5 * a7;
+        k[62] = 0.5 * a2;
+        k[63] = -0.5 * a5;
+        k[64] = 0.5 * a6;
+        k[65] = 0.5 * a16;
+        k[66] = 0.5 * a8;
         k[67] = 0.5 * p.I_Wzz;
-        k[68] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
-        k[69] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
-        k[70] = p.g * p.m_H * p.z_H + p.g * p.m_G * p.z_C + 2.0 * p.g * p.m_G * p.z_FB
-            + 2.0 * p.g * p.m_G * p.z_S + p.g * p.m_W * p.z_C
-            + 2.0 * p.g * p.m_W * p.z_FB + 2.0 * p.g * p.m_W * p.z_S;
+        k[68] = 0.5 * a10;
+        k[69] = 0.5 * a9;
+        k[70] = a19;
         Model { params, k }
     }
     /// The parameters the model was built with.

@@ -202,298 +202,254 @@ pub struct Model {
     k: [f64; 85],
 }
 impl Model {
-    /// Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
+    /// Computes every parameter-only quantity once: the parameter groups the functions below use, then from them the constant coefficients `k` of the functions' Horner form (a constant that is no combination of groups and parameters, multiplied out).
     ///
     /// ```text
-    /// k[0] = -m_H*z_H + (-m_G - m_W)*(z_C + 2*z_FB + 2*z_S)
-    /// k[1] = m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S)
-    /// k[2] = 2*m_H*z_H + (2*m_G + 2*m_W)*(z_C + 2*z_FB + 2*z_S)
-    /// k[3] = -m_H*x_H + (-m_G - m_W)*(x_F - x_B)
-    /// k[4] = -2*m_H*z_H + (-2*m_G - 2*m_W)*(z_C + 2*z_FB + 2*z_S)
-    /// k[5] = 2*m_H*x_H + (2*m_G + 2*m_W)*(x_F - x_B)
-    /// k[6] = m_H + 5*m_G + 5*m_W
+    /// a1 = m_H + 5*m_G + 5*m_W
+    /// a2 = m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S)
+    /// a3 = m_H*x_H + (m_G + m_W)*(x_F - x_B)
+    /// a4 = g*(m_H + 5*m_G + 5*m_W)
+    /// a5 = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
+    /// a6 = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+    /// a7 = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
+    /// a8 = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
+    /// a9 = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+    /// a10 = I_Gyy + I_Wzz - I_Gzz - I_Wxx
+    /// a11 = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
+    /// a12 = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+    /// a13 = I_Gyy + I_Wxx
+    /// a14 = I_Gxx + I_Wxx
+    /// a15 = I_Hxx + I_Hzz + 5*I_Gxx + 5*I_Gzz + 4*I_Wxx + I_Wzz - I_Hyy - 5*I_Gyy + 4*y_S^2*(m_G + m_W)
+    /// a16 = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
+    /// a17 = I_Gxx + I_Gzz + I_Wzz - I_Gyy
+    /// a18 = I_Gxx + I_Gzz + 2*I_Wxx - I_Gyy - I_Wzz
+    /// a19 = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+    /// a20 = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
+    /// a21 = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
+    /// a22 = I_Gxx + I_Gyy + I_Wzz - I_Gzz
+    /// a23 = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
+    /// a24 = g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
+    /// k[0] = -a2
+    /// k[1] = a2
+    /// k[2] = 2*a2
+    /// k[3] = -a3
+    /// k[4] = -2*a2
+    /// k[5] = 2*a3
+    /// k[6] = a1
     /// k[7] = b_x
-    /// k[8] = -2*m_H*x_H + (-2*m_G - 2*m_W)*(x_F - x_B)
-    /// k[9] = m_H*x_H + (m_G + m_W)*(x_F - x_B)
+    /// k[8] = -2*a3
+    /// k[9] = a3
     /// k[10] = b_y
-    /// k[11] = g*(m_H + 5*m_G + 5*m_W)
+    /// k[11] = a4
     /// k[12] = b_z
-    /// k[13] = I_Hyy + 5*I_Gyy - I_Hxx - I_Hzz - 5*I_Gxx - 5*I_Gzz - 4*I_Wxx - I_Wzz - 4*y_S^2*(m_G + m_W)
-    /// k[14] = 2*I_Hzz + 10*I_Gzz + 2*I_Wzz - 2*m_H*z_H^2 - 2*I_Hyy - 10*I_Gyy - 2*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    /// k[15] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-    /// k[16] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
-    /// k[17] = 4*I_Gyy + 4*I_Wzz - 4*I_Gzz - 4*I_Wxx
-    /// k[18] = 4*I_Gzz + 4*I_Wzz - 4*I_Gyy - 4*I_Wxx
-    /// k[19] = 4*I_Gzz + 4*I_Wxx - 4*I_Gyy - 4*I_Wzz
-    /// k[20] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
-    /// k[21] = 2*I_Gzz + 2*I_Wxx - 2*I_Gyy - 2*I_Wzz
-    /// k[22] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
-    /// k[23] = I_Gyy + I_Wzz - I_Gxx - I_Gzz - 2*I_Wxx
-    /// k[24] = I_Gyy - I_Gxx - I_Gzz - I_Wzz
-    /// k[25] = -m_H*x_H*z_H - z_FB*((m_G + m_W)*(x_F - x_B))
-    /// k[26] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+    /// k[13] = -a15
+    /// k[14] = -2*a11
+    /// k[15] = -2*a6
+    /// k[16] = -4*a9
+    /// k[17] = 4*a10
+    /// k[18] = 4*a9
+    /// k[19] = -4*a10
+    /// k[20] = 2*a9
+    /// k[21] = -2*a10
+    /// k[22] = 2*a6
+    /// k[23] = -a18
+    /// k[24] = -a17
+    /// k[25] = -a7
+    /// k[26] = a6
     /// k[27] = -I_Wzz
     /// k[28] = I_Wzz
-    /// k[29] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-    /// k[30] = m_H*x_H*z_H + z_FB*((m_G + m_W)*(x_F - x_B))
-    /// k[31] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
-    /// k[32] = I_Gyy + I_Wxx
-    /// k[33] = m_H*z_H^2 + I_Hyy + 5*I_Gyy + I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    /// k[34] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
-    /// k[35] = I_Gyy + I_Wzz - I_Gzz - I_Wxx
+    /// k[29] = a19
+    /// k[30] = a7
+    /// k[31] = -a6
+    /// k[32] = a13
+    /// k[33] = a11
+    /// k[34] = -a9
+    /// k[35] = a10
     /// k[36] = b_psi
     /// k[37] = 1
-    /// k[38] = 4*I_Gzz + 4*I_Wzz - 4*I_Gxx - 4*I_Wxx
-    /// k[39] = -4*m_H*x_H*z_H - 4*z_FB*((m_G + m_W)*(x_F - x_B))
-    /// k[40] = 2*I_Hxx + 10*I_Gxx + 6*I_Wxx - 2*I_Hzz - 10*I_Gzz - 6*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 2*m_H*(x_H^2 - z_H^2)
-    /// k[41] = -2*m_H*x_H*z_H - 2*z_FB*((m_G + m_W)*(x_F - x_B))
-    /// k[42] = 2*m_H*z_H^2 + 2*I_Hyy + 10*I_Gyy + 2*I_Wxx - 2*I_Hzz - 10*I_Gzz - 2*I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    /// k[43] = 2*I_Gyy + 2*I_Wzz - 2*I_Gzz - 2*I_Wxx
-    /// k[44] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-    /// k[45] = 2*m_H*x_H*z_H + 2*z_FB*((m_G + m_W)*(x_F - x_B))
-    /// k[46] = I_Hzz + 5*I_Gzz + I_Wzz - m_H*z_H^2 - I_Hyy - 5*I_Gyy - I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    /// k[47] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-    /// k[48] = I_Gzz + I_Wxx - I_Gyy - I_Wzz
-    /// k[49] = I_Gzz + I_Wzz - I_Gxx - I_Gyy - 2*I_Wxx
-    /// k[50] = -I_Gxx - I_Wxx
-    /// k[51] = -m_H*z_H^2 - I_Hxx - 5*I_Gxx - 5*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
-    /// k[52] = m_H*x_H^2 + I_Hzz + 5*I_Gzz + 2*I_Wxx + 3*I_Wzz + (m_G + m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-    /// k[53] = I_Hxx + 5*I_Gxx + 3*I_Wxx - I_Hzz - 5*I_Gzz - 3*I_Wzz + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - m_H*(x_H^2 - z_H^2)
-    /// k[54] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 5*I_Gxx + 5*I_Gyy + 6*I_Wxx - I_Hzz - 5*I_Gzz - I_Wzz + (2*m_G + 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-    /// k[55] = I_Gxx + I_Gyy + I_Wzz - I_Gzz
-    /// k[56] = I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz
-    /// k[57] = I_Hzz + 5*I_Gzz + 3*I_Wzz - I_Hxx - 5*I_Gxx - 3*I_Wxx + (-m_G - m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) + m_H*(x_H^2 - z_H^2)
+    /// k[38] = 4*a6
+    /// k[39] = -4*a7
+    /// k[40] = 2*a8
+    /// k[41] = -2*a7
+    /// k[42] = 2*a11
+    /// k[43] = 2*a10
+    /// k[44] = -2*a9
+    /// k[45] = 2*a7
+    /// k[46] = -a11
+    /// k[47] = a9
+    /// k[48] = -a10
+    /// k[49] = -a16
+    /// k[50] = -a14
+    /// k[51] = -a12
+    /// k[52] = a5
+    /// k[53] = a8
+    /// k[54] = a21
+    /// k[55] = a22
+    /// k[56] = a16
+    /// k[57] = -a8
     /// k[58] = b_theta
-    /// k[59] = -g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
-    /// k[60] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
-    /// k[61] = -g*(m_H*x_H + (m_G + m_W)*(x_F - x_B))
-    /// k[62] = I_Hyy + 5*I_Gyy + 3*I_Wxx + 2*I_Wzz + (m_G + m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + m_H*(x_H^2 + z_H^2)
-    /// k[63] = I_Hzz + 5*I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 5*I_Gxx - 5*I_Gyy - 6*I_Wxx + (-2*m_G - 2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2)
-    /// k[64] = I_Gxx + I_Wxx
-    /// k[65] = m_H*z_H^2 + I_Hxx + 5*I_Gxx + 5*I_Wxx + (m_G + m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+    /// k[59] = -a23
+    /// k[60] = -a19
+    /// k[61] = -a24
+    /// k[62] = a20
+    /// k[63] = -a21
+    /// k[64] = a14
+    /// k[65] = a12
     /// k[66] = b_phi
-    /// k[67] = I_Gzz - I_Gxx - I_Gyy - I_Wzz
-    /// k[68] = 1/2*m_H*x_H^2 + 1/2*I_Hzz + 5/2*I_Gzz + I_Wxx + 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(x_F^2 + x_B^2 + 2*y_S^2)
-    /// k[69] = 1/2*I_Hxx + 5/2*I_Gxx + 3/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 3/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - x_F^2 - x_B^2) - 1/2*m_H*(x_H^2 - z_H^2)
-    /// k[70] = 1/2*I_Hzz + 5/2*I_Gzz + 1/2*I_Wzz - 1/2*m_H*z_H^2 - 1/2*I_Hyy - 5/2*I_Gyy - 1/2*I_Wxx + (-1/2*m_G - 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    /// k[71] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-    /// k[72] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
-    /// k[73] = 1/2*I_Gzz + 1/2*I_Wxx - 1/2*I_Gyy - 1/2*I_Wzz
-    /// k[74] = 1/2*m_H*z_H^2 + 1/2*I_Hyy + 5/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 5/2*I_Gzz - 1/2*I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*z_S^2 - 2*y_S^2)
-    /// k[75] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
-    /// k[76] = 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-    /// k[77] = 1/2*I_Gyy + 1/2*I_Wzz - 1/2*I_Gzz - 1/2*I_Wxx
-    /// k[78] = 1/2*I_Hyy + 5/2*I_Gyy + 3/2*I_Wxx + I_Wzz + (1/2*m_G + 1/2*m_W)*(z_C^2 + x_F^2 + x_B^2 + 2*z_FB^2 + 2*z_S^2) + 1/2*m_H*(x_H^2 + z_H^2)
-    /// k[79] = 1/2*m_H*z_H^2 + 1/2*I_Hxx + 5/2*I_Gxx + 5/2*I_Wxx + (1/2*m_G + 1/2*m_W)*(z_C^2 + 2*z_FB^2 + 2*y_S^2 + 2*z_S^2)
+    /// k[67] = -a22
+    /// k[68] = 1/2*a5
+    /// k[69] = 1/2*a8
+    /// k[70] = -1/2*a11
+    /// k[71] = -1/2*a6
+    /// k[72] = 1/2*a9
+    /// k[73] = -1/2*a10
+    /// k[74] = 1/2*a11
+    /// k[75] = 1/2*a6
+    /// k[76] = -1/2*a9
+    /// k[77] = 1/2*a10
+    /// k[78] = 1/2*a20
+    /// k[79] = 1/2*a12
     /// k[80] = 1/2*I_Wzz
-    /// k[81] = 1/2*I_Gxx + 1/2*I_Wxx
-    /// k[82] = 1/2*m_H + 5/2*m_G + 5/2*m_W
-    /// k[83] = 1/2*I_Gyy + 1/2*I_Wxx
-    /// k[84] = g*(m_H*z_H + (m_G + m_W)*(z_C + 2*z_FB + 2*z_S))
+    /// k[81] = 1/2*a14
+    /// k[82] = 1/2*a1
+    /// k[83] = 1/2*a13
+    /// k[84] = a23
     /// ```
     #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn new(params: Params) -> Self {
         let p = &params;
+        let a1 = p.m_H + 5.0 * p.m_G + 5.0 * p.m_W;
+        let a2 = p.m_H * p.z_H + (p.m_G + p.m_W) * (p.z_C + 2.0 * p.z_FB + 2.0 * p.z_S);
+        let a3 = p.m_H * p.x_H + (p.m_G + p.m_W) * (p.x_F - p.x_B);
+        let a4 = p.g * (p.m_H + 5.0 * p.m_G + 5.0 * p.m_W);
+        let a5 = p.m_H * p.x_H * p.x_H + p.I_Hzz + 5.0 * p.I_Gzz + 2.0 * p.I_Wxx
+            + 3.0 * p.I_Wzz
+            + (p.m_G + p.m_W) * (p.x_F * p.x_F + p.x_B * p.x_B + 2.0 * p.y_S * p.y_S);
+        let a6 = p.I_Gzz + p.I_Wzz - p.I_Gxx - p.I_Wxx;
+        let a7 = p.m_H * p.x_H * p.z_H + p.z_FB * ((p.m_G + p.m_W) * (p.x_F - p.x_B));
+        let a8 = p.I_Hxx + 5.0 * p.I_Gxx + 3.0 * p.I_Wxx - p.I_Hzz - 5.0 * p.I_Gzz
+            - 3.0 * p.I_Wzz
+            + (p.m_G + p.m_W)
+                * (p.z_C * p.z_C + 2.0 * p.z_FB * p.z_FB + 2.0 * p.z_S * p.z_S
+                    - p.x_F * p.x_F - p.x_B * p.x_B)
+            - p.m_H * (p.x_H * p.x_H - p.z_H * p.z_H);
+        let a9 = p.I_Gzz + p.I_Wzz - p.I_Gyy - p.I_Wxx;
+        let a10 = p.I_Gyy + p.I_Wzz - p.I_Gzz - p.I_Wxx;
+        let a11 = p.m_H * p.z_H * p.z_H + p.I_Hyy + 5.0 * p.I_Gyy + p.I_Wxx - p.I_Hzz
+            - 5.0 * p.I_Gzz - p.I_Wzz
+            + (p.m_G + p.m_W)
+                * (p.z_C * p.z_C + 2.0 * p.z_FB * p.z_FB + 2.0 * p.z_S * p.z_S
+                    - 2.0 * p.y_S * p.y_S);
+        let a12 = p.m_H * p.z_H * p.z_H + p.I_Hxx + 5.0 * p.I_Gxx + 5.0 * p.I_Wxx
+            + (p.m_G + p.m_W)
+                * (p.z_C * p.z_C + 2.0 * p.z_FB * p.z_FB + 2.0 * p.y_S * p.y_S
+                    + 2.0 * p.z_S * p.z_S);
+        let a13 = p.I_Gyy + p.I_Wxx;
+        let a14 = p.I_Gxx + p.I_Wxx;
+        let a15 = p.I_Hxx + p.I_Hzz + 5.0 * p.I_Gxx + 5.0 * p.I_Gzz + 4.0 * p.I_Wxx
+            + p.I_Wzz - p.I_Hyy - 5.0 * p.I_Gyy + 4.0 * p.y_S * p.y_S * (p.m_G + p.m_W);
+        let a16 = p.I_Gxx + p.I_Gyy + 2.0 * p.I_Wxx - p.I_Gzz - p.I_Wzz;
+        let a17 = p.I_Gxx + p.I_Gzz + p.I_Wzz - p.I_Gyy;
+        let a18 = p.I_Gxx + p.I_Gzz + 2.0 * p.I_Wxx - p.I_Gyy - p.I_Wzz;
+        let a19 = p.I_Gyy + p.I_Gzz + p.I_Wzz - p.I_Gxx;
+        let a20 = p.I_Hyy + 5.0 * p.I_Gyy + 3.0 * p.I_Wxx + 2.0 * p.I_Wzz
+            + (p.m_G + p.m_W)
+                * (p.z_C * p.z_C + p.x_F * p.x_F + p.x_B * p.x_B + 2.0 * p.z_FB * p.z_FB
+                    + 2.0 * p.z_S * p.z_S) + p.m_H * (p.x_H * p.x_H + p.z_H * p.z_H);
+        let a21 = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy + 5.0 * p.I_Gxx
+            + 5.0 * p.I_Gyy + 6.0 * p.I_Wxx - p.I_Hzz - 5.0 * p.I_Gzz - p.I_Wzz
+            + (2.0 * p.m_G + 2.0 * p.m_W)
+                * (p.z_C * p.z_C + 2.0 * p.z_FB * p.z_FB + 2.0 * p.z_S * p.z_S);
+        let a22 = p.I_Gxx + p.I_Gyy + p.I_Wzz - p.I_Gzz;
+        let a23 = p.g
+            * (p.m_H * p.z_H + (p.m_G + p.m_W) * (p.z_C + 2.0 * p.z_FB + 2.0 * p.z_S));
+        let a24 = p.g * (p.m_H * p.x_H + (p.m_G + p.m_W) * (p.x_F - p.x_B));
         let mut k = [0.0f64; 85];
-        k[0] = -p.m_H * p.z_H - p.m_G * p.z_C - 2.0 * p.m_G * p.z_FB
-            - 2.0 * p.m_G * p.z_S - p.m_W * p.z_C - 2.0 * p.m_W * p.z_FB
-            - 2.0 * p.m_W * p.z_S;
-        k[1] = p.m_H * p.z_H + p.m_G * p.z_C + 2.0 * p.m_G * p.z_FB + 2.0 * p.m_G * p.z_S
-            + p.m_W * p.z_C + 2.0 * p.m_W * p.z_FB + 2.0 * p.m_W * p.z_S;
-        k[2] = 2.0 * p.m_H * p.z_H + 2.0 * p.m_G * p.z_C + 4.0 * p.m_G * p.z_FB
-            + 4.0 * p.m_G * p.z_S + 2.0 * p.m_W * p.z_C + 4.0 * p.m_W * p.z_FB
-            + 4.0 * p.m_W * p.z_S;
-        k[3] = -p.m_H * p.x_H - p.m_G * p.x_F + p.m_G * p.x_B - p.m_W * p.x_F
-            + p.m_W * p.x_B;
-        k[4] = -2.0 * p.m_H * p.z_H - 2.0 * p.m_G * p.z_C - 4.0 * p.m_G * p.z_FB
-            - 4.0 * p.m_G * p.z_S - 2.0 * p.m_W * p.z_C - 4.0 * p.m_W * p.z_FB
-            - 4.0 * p.m_W * p.z_S;
-        k[5] = 2.0 * p.m_H * p.x_H + 2.0 * p.m_G * p.x_F - 2.0 * p.m_G * p.x_B
-            + 2.0 * p.m_W * p.x_F - 2.0 * p.m_W * p.x_B;
-        k[6] = p.m_H + 5.0 * p.m_G + 5.0 * p.m_W;
+        k[0] = -a2;
+        k[1] = a2;
+        k[2] = 2.0 * a2;
+        k[3] = -a3;
+        k[4] = -2.0 * a2;
+        k[5] = 2.0 * a3;
+        k[6] = a1;
         k[7] = p.b_x;
-        k[8] = -2.0 * p.m_H * p.x_H - 2.0 * p.m_G * p.x_F + 2.0 * p.m_G * p.x_B
-            - 2.0 * p.m_W * p.x_F + 2.0 * p.m_W * p.x_B;
-        k[9] = p.m_H * p.x_H + p.m_G * p.x_F - p.m_G * p.x_B + p.m_W * p.x_F
-            - p.m_W * p.x_B;
+        k[8] = -2.0 * a3;
+        k[9] = a3;
         k[10] = p.b_y;
-        k[11] = p.g * p.m_H + 5.0 * p.g * p.m_G + 5.0 * p.g * p.m_W;
+        k[11] = a4;
         k[12] = p.b_z;
-        k[13] = -p.I_Hxx + p.I_Hyy - p.I_Hzz - 4.0 * p.m_G * p.y_S * p.y_S
-            - 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz - 4.0 * p.m_W * p.y_S * p.y_S
-            - 4.0 * p.I_Wxx - p.I_Wzz;
-        k[14] = -2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy + 2.0 * p.I_Hzz
-            - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.y_S * p.y_S - 4.0 * p.m_G * p.z_S * p.z_S - 10.0 * p.I_Gyy
-            + 10.0 * p.I_Gzz - 2.0 * p.m_W * p.z_C * p.z_C
-            - 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.y_S * p.y_S
-            - 4.0 * p.m_W * p.z_S * p.z_S - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[15] = 2.0 * p.I_Gxx - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[16] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[17] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[18] = -4.0 * p.I_Gyy + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[19] = -4.0 * p.I_Gyy + 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[20] = -2.0 * p.I_Gyy + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[21] = -2.0 * p.I_Gyy + 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[22] = -2.0 * p.I_Gxx + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[23] = -p.I_Gxx + p.I_Gyy - p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[24] = -p.I_Gxx + p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[25] = -p.m_H * p.x_H * p.z_H - p.m_G * p.x_F * p.z_FB + p.m_G * p.x_B * p.z_FB
-            - p.m_W * p.x_F * p.z_FB + p.m_W * p.x_B * p.z_FB;
-        k[26] = -p.I_Gxx + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[13] = -a15;
+        k[14] = -2.0 * a11;
+        k[15] = -2.0 * a6;
+        k[16] = -4.0 * a9;
+        k[17] = 4.0 * a10;
+        k[18] = 4.0 * a9;
+        k[19] = -4.0 * a10;
+        k[20] = 2.0 * a9;
+        k[21] = -2.0 * a10;
+        k[22] = 2.0 * a6;
+        k[23] = -a18;
+        k[24] = -a17;
+        k[25] = -a7;
+        k[26] = a6;
         k[27] = -p.I_Wzz;
         k[28] = p.I_Wzz;
-        k[29] = -p.I_Gxx + p.I_Gyy + p.I_Gzz + p.I_Wzz;
-        k[30] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_F * p.z_FB - p.m_G * p.x_B * p.z_FB
-            + p.m_W * p.x_F * p.z_FB - p.m_W * p.x_B * p.z_FB;
-        k[31] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[32] = p.I_Gyy + p.I_Wxx;
-        k[33] = p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz + p.m_G * p.z_C * p.z_C
-            + 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
-            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
-            + p.m_W * p.z_C * p.z_C + 2.0 * p.m_W * p.z_FB * p.z_FB
-            - 2.0 * p.m_W * p.y_S * p.y_S + 2.0 * p.m_W * p.z_S * p.z_S + p.I_Wxx
-            - p.I_Wzz;
-        k[34] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[35] = p.I_Gyy - p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[29] = a19;
+        k[30] = a7;
+        k[31] = -a6;
+        k[32] = a13;
+        k[33] = a11;
+        k[34] = -a9;
+        k[35] = a10;
         k[36] = p.b_psi;
         k[37] = 1.0;
-        k[38] = -4.0 * p.I_Gxx + 4.0 * p.I_Gzz - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[39] = -4.0 * p.m_H * p.x_H * p.z_H - 4.0 * p.m_G * p.x_F * p.z_FB
-            + 4.0 * p.m_G * p.x_B * p.z_FB - 4.0 * p.m_W * p.x_F * p.z_FB
-            + 4.0 * p.m_W * p.x_B * p.z_FB;
-        k[40] = -2.0 * p.m_H * p.x_H * p.x_H + 2.0 * p.m_H * p.z_H * p.z_H
-            + 2.0 * p.I_Hxx - 2.0 * p.I_Hzz + 2.0 * p.m_G * p.z_C * p.z_C
-            - 2.0 * p.m_G * p.x_F * p.x_F - 2.0 * p.m_G * p.x_B * p.x_B
-            + 4.0 * p.m_G * p.z_FB * p.z_FB + 4.0 * p.m_G * p.z_S * p.z_S
-            + 10.0 * p.I_Gxx - 10.0 * p.I_Gzz + 2.0 * p.m_W * p.z_C * p.z_C
-            - 2.0 * p.m_W * p.x_F * p.x_F - 2.0 * p.m_W * p.x_B * p.x_B
-            + 4.0 * p.m_W * p.z_FB * p.z_FB + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx
-            - 6.0 * p.I_Wzz;
-        k[41] = -2.0 * p.m_H * p.x_H * p.z_H - 2.0 * p.m_G * p.x_F * p.z_FB
-            + 2.0 * p.m_G * p.x_B * p.z_FB - 2.0 * p.m_W * p.x_F * p.z_FB
-            + 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[42] = 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz
-            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
-            - 4.0 * p.m_G * p.y_S * p.y_S + 4.0 * p.m_G * p.z_S * p.z_S + 10.0 * p.I_Gyy
-            - 10.0 * p.I_Gzz + 2.0 * p.m_W * p.z_C * p.z_C
-            + 4.0 * p.m_W * p.z_FB * p.z_FB - 4.0 * p.m_W * p.y_S * p.y_S
-            + 4.0 * p.m_W * p.z_S * p.z_S + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[43] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[44] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[45] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.m_G * p.x_F * p.z_FB
-            - 2.0 * p.m_G * p.x_B * p.z_FB + 2.0 * p.m_W * p.x_F * p.z_FB
-            - 2.0 * p.m_W * p.x_B * p.z_FB;
-        k[46] = -p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz - p.m_G * p.z_C * p.z_C
-            - 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
-            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
-            - p.m_W * p.z_C * p.z_C - 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.y_S * p.y_S - 2.0 * p.m_W * p.z_S * p.z_S - p.I_Wxx
-            + p.I_Wzz;
-        k[47] = -p.I_Gyy + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[48] = -p.I_Gyy + p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[49] = -p.I_Gxx - p.I_Gyy + p.I_Gzz - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[50] = -p.I_Gxx - p.I_Wxx;
-        k[51] = -p.m_H * p.z_H * p.z_H - p.I_Hxx - p.m_G * p.z_C * p.z_C
-            - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.y_S * p.y_S
-            - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - p.m_W * p.z_C * p.z_C
-            - 2.0 * p.m_W * p.z_FB * p.z_FB - 2.0 * p.m_W * p.y_S * p.y_S
-            - 2.0 * p.m_W * p.z_S * p.z_S - 5.0 * p.I_Wxx;
-        k[52] = p.m_H * p.x_H * p.x_H + p.I_Hzz + p.m_G * p.x_F * p.x_F
-            + p.m_G * p.x_B * p.x_B + 2.0 * p.m_G * p.y_S * p.y_S + 5.0 * p.I_Gzz
-            + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.y_S * p.y_S
-            + 2.0 * p.I_Wxx + 3.0 * p.I_Wzz;
-        k[53] = -p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
-            + p.m_G * p.z_C * p.z_C - p.m_G * p.x_F * p.x_F - p.m_G * p.x_B * p.x_B
-            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx
-            - 5.0 * p.I_Gzz + p.m_W * p.z_C * p.z_C - p.m_W * p.x_F * p.x_F
-            - p.m_W * p.x_B * p.x_B + 2.0 * p.m_W * p.z_FB * p.z_FB
-            + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx - 3.0 * p.I_Wzz;
-        k[54] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
-            + 2.0 * p.m_G * p.z_C * p.z_C + 4.0 * p.m_G * p.z_FB * p.z_FB
-            + 4.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + 5.0 * p.I_Gyy - 5.0 * p.I_Gzz
-            + 2.0 * p.m_W * p.z_C * p.z_C + 4.0 * p.m_W * p.z_FB * p.z_FB
-            + 4.0 * p.m_W * p.z_S * p.z_S + 6.0 * p.I_Wxx - p.I_Wzz;
-        k[55] = p.I_Gxx + p.I_Gyy - p.I_Gzz + p.I_Wzz;
-        k[56] = p.I_Gxx + p.I_Gyy - p.I_Gzz + 2.0 * p.I_Wxx - p.I_Wzz;
-        k[57] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
-            - p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
-            - 2.0 * p.m_G * p.z_FB * p.z_FB - 2.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx
-            + 5.0 * p.I_Gzz - p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F
-            + p.m_W * p.x_B * p.x_B - 2.0 * p.m_W * p.z_FB * p.z_FB
-            - 2.0 * p.m_W * p.z_S * p.z_S - 3.0 * p.I_Wxx + 3.0 * p.I_Wzz;
+        k[38] = 4.0 * a6;
+        k[39] = -4.0 * a7;
+        k[40] = 2.0 * a8;
+        k[41] = -2.0 * a7;
+        k[42] = 2.0 * a11;
+        k[43] = 2.0 * a10;
+        k[44] = -2.0 * a9;
+        k[45] = 2.0 * a7;
+        k[46] = -a11;
+        k[47] = a9;
+        k[48] = -a10;
+        k[49] = -a16;
+        k[50] = -a14;
+        k[51] = -a12;
+        k[52] = a5;
+        k[53] = a8;
+        k[54] = a21;
+        k[55] = a22;
+        k[56] = a16;
+        k[57] = -a8;
         k[58] = p.b_theta;
-        k[59] = -p.g * p.m_H * p.z_H - p.g * p.m_G * p.z_C - 2.0 * p.g * p.m_G * p.z_FB
-            - 2.0 * p.g * p.m_G * p.z_S - p.g * p.m_W * p.z_C
-            - 2.0 * p.g * p.m_W * p.z_FB - 2.0 * p.g * p.m_W * p.z_S;
-        k[60] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[61] = -p.g * p.m_H * p.x_H - p.g * p.m_G * p.x_F + p.g * p.m_G * p.x_B
-            - p.g * p.m_W * p.x_F + p.g * p.m_W * p.x_B;
-        k[62] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
-            + p.m_G * p.z_C * p.z_C + p.m_G * p.x_F * p.x_F + p.m_G * p.x_B * p.x_B
-            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gyy
-            + p.m_W * p.z_C * p.z_C + p.m_W * p.x_F * p.x_F + p.m_W * p.x_B * p.x_B
-            + 2.0 * p.m_W * p.z_FB * p.z_FB + 2.0 * p.m_W * p.z_S * p.z_S + 3.0 * p.I_Wxx
-            + 2.0 * p.I_Wzz;
-        k[63] = -2.0 * p.m_H * p.z_H * p.z_H - p.I_Hxx - p.I_Hyy + p.I_Hzz
-            - 2.0 * p.m_G * p.z_C * p.z_C - 4.0 * p.m_G * p.z_FB * p.z_FB
-            - 4.0 * p.m_G * p.z_S * p.z_S - 5.0 * p.I_Gxx - 5.0 * p.I_Gyy + 5.0 * p.I_Gzz
-            - 2.0 * p.m_W * p.z_C * p.z_C - 4.0 * p.m_W * p.z_FB * p.z_FB
-            - 4.0 * p.m_W * p.z_S * p.z_S - 6.0 * p.I_Wxx + p.I_Wzz;
-        k[64] = p.I_Gxx + p.I_Wxx;
-        k[65] = p.m_H * p.z_H * p.z_H + p.I_Hxx + p.m_G * p.z_C * p.z_C
-            + 2.0 * p.m_G * p.z_FB * p.z_FB + 2.0 * p.m_G * p.y_S * p.y_S
-            + 2.0 * p.m_G * p.z_S * p.z_S + 5.0 * p.I_Gxx + p.m_W * p.z_C * p.z_C
-            + 2.0 * p.m_W * p.z_FB * p.z_FB + 2.0 * p.m_W * p.y_S * p.y_S
-            + 2.0 * p.m_W * p.z_S * p.z_S + 5.0 * p.I_Wxx;
+        k[59] = -a23;
+        k[60] = -a19;
+        k[61] = -a24;
+        k[62] = a20;
+        k[63] = -a21;
+        k[64] = a14;
+        k[65] = a12;
         k[66] = p.b_phi;
-        k[67] = -p.I_Gxx - p.I_Gyy + p.I_Gzz - p.I_Wzz;
-        k[68] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.x_F * p.x_F
-            + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.y_S * p.y_S + 2.5 * p.I_Gzz
-            + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
-            + p.m_W * p.y_S * p.y_S + p.I_Wxx + 1.5 * p.I_Wzz;
-        k[69] = -0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz + 0.5 * p.m_G * p.z_C * p.z_C
-            - 0.5 * p.m_G * p.x_F * p.x_F - 0.5 * p.m_G * p.x_B * p.x_B
-            + p.m_G * p.z_FB * p.z_FB + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gxx
-            - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C - 0.5 * p.m_W * p.x_F * p.x_F
-            - 0.5 * p.m_W * p.x_B * p.x_B + p.m_W * p.z_FB * p.z_FB
-            + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx - 1.5 * p.I_Wzz;
-        k[70] = -0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy + 0.5 * p.I_Hzz
-            - 0.5 * p.m_G * p.z_C * p.z_C - p.m_G * p.z_FB * p.z_FB
-            + p.m_G * p.y_S * p.y_S - p.m_G * p.z_S * p.z_S - 2.5 * p.I_Gyy
-            + 2.5 * p.I_Gzz - 0.5 * p.m_W * p.z_C * p.z_C - p.m_W * p.z_FB * p.z_FB
-            + p.m_W * p.y_S * p.y_S - p.m_W * p.z_S * p.z_S - 0.5 * p.I_Wxx
-            + 0.5 * p.I_Wzz;
-        k[71] = 0.5 * p.I_Gxx - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[72] = -0.5 * p.I_Gyy + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[73] = -0.5 * p.I_Gyy + 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[74] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz
-            + 0.5 * p.m_G * p.z_C * p.z_C + p.m_G * p.z_FB * p.z_FB
-            - p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy
-            - 2.5 * p.I_Gzz + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
-            - p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 0.5 * p.I_Wxx
-            - 0.5 * p.I_Wzz;
-        k[75] = -0.5 * p.I_Gxx + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[76] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[77] = 0.5 * p.I_Gyy - 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[78] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
-            + 0.5 * p.m_G * p.z_C * p.z_C + 0.5 * p.m_G * p.x_F * p.x_F
-            + 0.5 * p.m_G * p.x_B * p.x_B + p.m_G * p.z_FB * p.z_FB
-            + p.m_G * p.z_S * p.z_S + 2.5 * p.I_Gyy + 0.5 * p.m_W * p.z_C * p.z_C
-            + 0.5 * p.m_W * p.x_F * p.x_F + 0.5 * p.m_W * p.x_B * p.x_B
-            + p.m_W * p.z_FB * p.z_FB + p.m_W * p.z_S * p.z_S + 1.5 * p.I_Wxx + p.I_Wzz;
-        k[79] = 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx + 0.5 * p.m_G * p.z_C * p.z_C
-            + p.m_G * p.z_FB * p.z_FB + p.m_G * p.y_S * p.y_S + p.m_G * p.z_S * p.z_S
-            + 2.5 * p.I_Gxx + 0.5 * p.m_W * p.z_C * p.z_C + p.m_W * p.z_FB * p.z_FB
-            + p.m_W * p.y_S * p.y_S + p.m_W * p.z_S * p.z_S + 2.5 * p.I_Wxx;
+        k[67] = -a22;
+        k[68] = 0.5 * a5;
+        k[69] = 0.5 * a8;
+        k[70] = -0.5 * a11;
+        k[71] = -0.5 * a6;
+        k[72] = 0.5 * a9;
+        k[73] = -0.5 * a10;
+        k[74] = 0.5 * a11;
+        k[75] = 0.5 * a6;
+        k[76] = -0.5 * a9;
+        k[77] = 0.5 * a10;
+        k[78] = 0.5 * a20;
+        k[79] = 0.5 * a12;
         k[80] = 0.5 * p.I_Wzz;
-        k[81] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
-        k[82] = 0.5 * p.m_H + 2.5 * p.m_G + 2.5 * p.m_W;
-        k[83] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
-        k[84] = p.g * p.m_H * p.z_H + p.g * p.m_G * p.z_C + 2.0 * p.g * p.m_G * p.z_FB
-            + 2.0 * p.g * p.m_G * p.z_S + p.g * p.m_W * p.z_C
-            + 2.0 * p.g * p.m_W * p.z_FB + 2.0 * p.g * p.m_W * p.z_S;
+        k[81] = 0.5 * a14;
+        k[82] = 0.5 * a1;
+        k[83] = 0.5 * a13;
+        k[84] = a23;
         Model { params, k }
     }
     /// The parameters the model was built with.

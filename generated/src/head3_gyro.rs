@@ -157,265 +157,237 @@ pub struct Model {
     k: [f64; 81],
 }
 impl Model {
-    /// Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
+    /// Computes every parameter-only quantity once: the parameter groups the functions below use, then from them the constant coefficients `k` of the functions' Horner form (a constant that is no combination of groups and parameters, multiplied out).
     ///
     /// ```text
+    /// a1 = I_Hzz + I_Gzz + I_Wzz + m_H*(x_H^2 + y_H^2) + (x_G^2 + y_G^2)*(m_G + m_W)
+    /// a2 = -y_G*(c_G*m_G - c_W*m_W)
+    /// a3 = m_H*x_H*y_H + x_G*y_G*(m_G + m_W)
+    /// a4 = -z_G*(c_G*m_G - c_W*m_W)
+    /// a5 = c_G^2*m_G + I_Gxx + c_W^2*m_W + I_Wxx - I_Gzz - I_Wzz
+    /// a6 = m_H*x_H*z_H + x_G*z_G*(m_G + m_W)
+    /// a7 = -x_G*(c_G*m_G - c_W*m_W)
+    /// a8 = I_Hxx + I_Gxx + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(x_G^2 - z_G^2 - c_G^2) - m_W*(x_G^2 - z_G^2 - c_W^2) - m_H*(x_H^2 - z_H^2)
+    /// a9 = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
+    /// a10 = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(y_G^2 - z_G^2 - c_G^2) - m_W*(y_G^2 - z_G^2 - c_W^2) - m_H*(y_H^2 - z_H^2)
+    /// a11 = I_Hxx + I_Gxx + I_Wxx + m_G*(y_G^2 + z_G^2 + c_G^2) + m_W*(y_G^2 + z_G^2 + c_W^2) + m_H*(y_H^2 + z_H^2)
+    /// a12 = c_G^2*m_G + I_Gyy + c_W^2*m_W + I_Wxx
+    /// a13 = 2*m_H*y_H^2 + I_Hxx + I_Hzz + I_Gxx + I_Gzz + I_Wzz - I_Hyy - I_Gyy + 2*y_G^2*(m_G + m_W)
+    /// a14 = 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Gzz - I_Wzz
+    /// a15 = I_Gyy + I_Gzz + I_Wzz - I_Gxx
+    /// a16 = I_Hyy + I_Gyy + I_Wxx + m_G*(x_G^2 + z_G^2 + c_G^2) + m_W*(x_G^2 + z_G^2 + c_W^2) + m_H*(x_H^2 + z_H^2)
+    /// a17 = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Hzz - I_Gzz - I_Wzz + 2*z_G^2*(m_G + m_W)
+    /// a18 = g*(m_H*y_H + y_G*(m_G + m_W))
+    /// a19 = g*(m_H*z_H + z_G*(m_G + m_W))
+    /// a20 = -g*(c_G*m_G - c_W*m_W)
+    /// a21 = g*(m_H*x_H + x_G*(m_G + m_W))
     /// k[0] = b_psi
-    /// k[1] = 2*I_Hxx + 2*I_Gxx + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(x_G^2 - z_G^2 - c_G^2) - 2*m_W*(x_G^2 - z_G^2 - c_W^2) - 2*m_H*(x_H^2 - z_H^2)
-    /// k[2] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_G*(y_G^2 - z_G^2 - c_G^2) + 2*m_W*(y_G^2 - z_G^2 - c_W^2) + 2*m_H*(y_H^2 - z_H^2)
-    /// k[3] = 2*c_G^2*m_G + 2*I_Gxx + 2*c_W^2*m_W + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-    /// k[4] = 4*z_G*(c_G*m_G - c_W*m_W)
-    /// k[5] = -4*z_G*(c_G*m_G - c_W*m_W)
-    /// k[6] = -4*y_G*(c_G*m_G - c_W*m_W)
-    /// k[7] = 4*I_Gzz + 4*I_Wzz - 4*c_G^2*m_G - 4*I_Gxx - 4*c_W^2*m_W - 4*I_Wxx
-    /// k[8] = 4*x_G*(c_G*m_G - c_W*m_W)
-    /// k[9] = 4*m_H*y_H*z_H + 4*y_G*z_G*(m_G + m_W)
-    /// k[10] = 2*m_H*x_H*z_H + 2*x_G*z_G*(m_G + m_W)
-    /// k[11] = -4*m_H*x_H*z_H - 4*x_G*z_G*(m_G + m_W)
-    /// k[12] = -2*z_G*(c_G*m_G - c_W*m_W)
-    /// k[13] = -2*x_G*(c_G*m_G - c_W*m_W)
-    /// k[14] = 2*m_H*x_H*y_H + 2*x_G*y_G*(m_G + m_W)
-    /// k[15] = -4*m_H*x_H*y_H - 4*x_G*y_G*(m_G + m_W)
-    /// k[16] = 4*y_G*(c_G*m_G - c_W*m_W)
-    /// k[17] = -2*y_G*(c_G*m_G - c_W*m_W)
-    /// k[18] = -2*m_H*y_H*z_H - 2*y_G*z_G*(m_G + m_W)
-    /// k[19] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
-    /// k[20] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
-    /// k[21] = -2*m_H*x_H*z_H - 2*x_G*z_G*(m_G + m_W)
-    /// k[22] = 2*I_Gzz + 2*I_Wzz - 2*c_G^2*m_G - 2*I_Gxx - 2*c_W^2*m_W - 2*I_Wxx
-    /// k[23] = 2*z_G*(c_G*m_G - c_W*m_W)
-    /// k[24] = 2*x_G*(c_G*m_G - c_W*m_W)
-    /// k[25] = 2*y_G*(c_G*m_G - c_W*m_W)
-    /// k[26] = 2*I_Hyy + 2*I_Gyy + 2*I_Wxx - 2*I_Hzz - 2*I_Gzz - 2*I_Wzz - 2*m_G*(y_G^2 - z_G^2 - c_G^2) - 2*m_W*(y_G^2 - z_G^2 - c_W^2) - 2*m_H*(y_H^2 - z_H^2)
-    /// k[27] = I_Hyy + I_Gyy - 2*m_H*y_H^2 - I_Hxx - I_Hzz - I_Gxx - I_Gzz - I_Wzz - 2*y_G^2*(m_G + m_W)
-    /// k[28] = I_Gzz + I_Wzz - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx
+    /// k[1] = 2*a8
+    /// k[2] = -2*a10
+    /// k[3] = 2*a5
+    /// k[4] = -4*a4
+    /// k[5] = 4*a4
+    /// k[6] = 4*a2
+    /// k[7] = -4*a5
+    /// k[8] = -4*a7
+    /// k[9] = 4*a9
+    /// k[10] = 2*a6
+    /// k[11] = -4*a6
+    /// k[12] = 2*a4
+    /// k[13] = 2*a7
+    /// k[14] = 2*a3
+    /// k[15] = -4*a3
+    /// k[16] = -4*a2
+    /// k[17] = 2*a2
+    /// k[18] = -2*a9
+    /// k[19] = 2*a9
+    /// k[20] = -4*a9
+    /// k[21] = -2*a6
+    /// k[22] = -2*a5
+    /// k[23] = -2*a4
+    /// k[24] = -2*a7
+    /// k[25] = -2*a2
+    /// k[26] = 2*a10
+    /// k[27] = -a13
+    /// k[28] = -a14
     /// k[29] = -I_Wzz
-    /// k[30] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
-    /// k[31] = -y_G*(c_G*m_G - c_W*m_W)
-    /// k[32] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_G*(y_G^2 - z_G^2 - c_G^2) + m_W*(y_G^2 - z_G^2 - c_W^2) + m_H*(y_H^2 - z_H^2)
-    /// k[33] = c_G^2*m_G + I_Gxx + c_W^2*m_W + I_Wxx - I_Gzz - I_Wzz
-    /// k[34] = -m_H*x_H*z_H - x_G*z_G*(m_G + m_W)
-    /// k[35] = I_Gzz + I_Wzz - c_G^2*m_G - I_Gxx - c_W^2*m_W - I_Wxx
-    /// k[36] = z_G*(c_G*m_G - c_W*m_W)
-    /// k[37] = x_G*(c_G*m_G - c_W*m_W)
-    /// k[38] = m_H*x_H*y_H + x_G*y_G*(m_G + m_W)
-    /// k[39] = I_Gyy + I_Gzz + I_Wzz - I_Gxx
-    /// k[40] = m_H*x_H*z_H + x_G*z_G*(m_G + m_W)
-    /// k[41] = -z_G*(c_G*m_G - c_W*m_W)
-    /// k[42] = -x_G*(c_G*m_G - c_W*m_W)
-    /// k[43] = -m_H*x_H*y_H - x_G*y_G*(m_G + m_W)
-    /// k[44] = y_G*(c_G*m_G - c_W*m_W)
-    /// k[45] = I_Hzz + I_Gzz + I_Wzz + m_H*(x_H^2 + y_H^2) + (x_G^2 + y_G^2)*(m_G + m_W)
-    /// k[46] = I_Hxx + I_Gxx + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(x_G^2 - z_G^2 - c_G^2) - m_W*(x_G^2 - z_G^2 - c_W^2) - m_H*(x_H^2 - z_H^2)
-    /// k[47] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_G*(y_G^2 - z_G^2 - c_G^2) - m_W*(y_G^2 - z_G^2 - c_W^2) - m_H*(y_H^2 - z_H^2)
-    /// k[48] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
-    /// k[49] = -I_Hxx - I_Gxx - I_Wxx - m_G*(y_G^2 + z_G^2 + c_G^2) - m_W*(y_G^2 + z_G^2 + c_W^2) - m_H*(y_H^2 + z_H^2)
-    /// k[50] = c_G^2*m_G + I_Gyy + c_W^2*m_W + I_Wxx
+    /// k[30] = a9
+    /// k[31] = a2
+    /// k[32] = -a10
+    /// k[33] = a5
+    /// k[34] = -a6
+    /// k[35] = -a5
+    /// k[36] = -a4
+    /// k[37] = -a7
+    /// k[38] = a3
+    /// k[39] = a15
+    /// k[40] = a6
+    /// k[41] = a4
+    /// k[42] = a7
+    /// k[43] = -a3
+    /// k[44] = -a2
+    /// k[45] = a1
+    /// k[46] = a8
+    /// k[47] = a10
+    /// k[48] = -a9
+    /// k[49] = -a11
+    /// k[50] = a12
     /// k[51] = I_Wzz
-    /// k[52] = -g*(m_H*z_H + z_G*(m_G + m_W))
-    /// k[53] = g*(c_G*m_G - c_W*m_W)
-    /// k[54] = -g*(m_H*y_H + y_G*(m_G + m_W))
-    /// k[55] = -g*(m_H*x_H + x_G*(m_G + m_W))
-    /// k[56] = 2*m_H*z_H^2 + I_Hxx + I_Hyy + 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Hzz - I_Gzz - I_Wzz + 2*z_G^2*(m_G + m_W)
-    /// k[57] = -2*m_H*x_H*y_H - 2*x_G*y_G*(m_G + m_W)
-    /// k[58] = I_Hzz + I_Gzz + I_Wzz - I_Hxx - I_Gxx - I_Wxx + m_G*(x_G^2 - z_G^2 - c_G^2) + m_W*(x_G^2 - z_G^2 - c_W^2) + m_H*(x_H^2 - z_H^2)
+    /// k[52] = -a19
+    /// k[53] = -a20
+    /// k[54] = -a18
+    /// k[55] = -a21
+    /// k[56] = a17
+    /// k[57] = -2*a3
+    /// k[58] = -a8
     /// k[59] = b_theta
-    /// k[60] = I_Gxx - I_Gyy - I_Gzz - I_Wzz
-    /// k[61] = I_Hyy + I_Gyy + I_Wxx + m_G*(x_G^2 + z_G^2 + c_G^2) + m_W*(x_G^2 + z_G^2 + c_W^2) + m_H*(x_H^2 + z_H^2)
-    /// k[62] = g*(m_H*y_H + y_G*(m_G + m_W))
-    /// k[63] = I_Hzz + I_Gzz + I_Wzz - 2*m_H*z_H^2 - I_Hxx - I_Hyy - 2*c_G^2*m_G - I_Gxx - I_Gyy - 2*c_W^2*m_W - 2*I_Wxx - 2*z_G^2*(m_G + m_W)
-    /// k[64] = 2*c_G^2*m_G + I_Gxx + I_Gyy + 2*c_W^2*m_W + 2*I_Wxx - I_Gzz - I_Wzz
+    /// k[60] = -a15
+    /// k[61] = a16
+    /// k[62] = a18
+    /// k[63] = -a17
+    /// k[64] = a14
     /// k[65] = b_phi
-    /// k[66] = I_Hxx + I_Gxx + I_Wxx + m_G*(y_G^2 + z_G^2 + c_G^2) + m_W*(y_G^2 + z_G^2 + c_W^2) + m_H*(y_H^2 + z_H^2)
+    /// k[66] = a11
     /// k[67] = b_alpha
     /// k[68] = 1
-    /// k[69] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz + 1/2*m_H*(x_H^2 + y_H^2) + (1/2*x_G^2 + 1/2*y_G^2)*(m_G + m_W)
-    /// k[70] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(x_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(x_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(x_H^2 - z_H^2)
-    /// k[71] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) + 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) + 1/2*m_H*(y_H^2 - z_H^2)
-    /// k[72] = 1/2*c_G^2*m_G + 1/2*I_Gxx + 1/2*c_W^2*m_W + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz
-    /// k[73] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx - 1/2*I_Hzz - 1/2*I_Gzz - 1/2*I_Wzz - 1/2*m_G*(y_G^2 - z_G^2 - c_G^2) - 1/2*m_W*(y_G^2 - z_G^2 - c_W^2) - 1/2*m_H*(y_H^2 - z_H^2)
-    /// k[74] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*c_G^2*m_G - 1/2*I_Gxx - 1/2*c_W^2*m_W - 1/2*I_Wxx
-    /// k[75] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_G*(x_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(x_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(x_H^2 + z_H^2)
-    /// k[76] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_G*(y_G^2 + z_G^2 + c_G^2) + 1/2*m_W*(y_G^2 + z_G^2 + c_W^2) + 1/2*m_H*(y_H^2 + z_H^2)
+    /// k[69] = 1/2*a1
+    /// k[70] = 1/2*a8
+    /// k[71] = -1/2*a10
+    /// k[72] = 1/2*a5
+    /// k[73] = 1/2*a10
+    /// k[74] = -1/2*a5
+    /// k[75] = 1/2*a16
+    /// k[76] = 1/2*a11
     /// k[77] = 1/2*I_Wzz
-    /// k[78] = 1/2*c_G^2*m_G + 1/2*I_Gyy + 1/2*c_W^2*m_W + 1/2*I_Wxx
-    /// k[79] = g*(m_H*z_H + z_G*(m_G + m_W))
-    /// k[80] = -g*(c_G*m_G - c_W*m_W)
+    /// k[78] = 1/2*a12
+    /// k[79] = a19
+    /// k[80] = a20
     /// ```
     #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn new(params: Params) -> Self {
         let p = &params;
+        let a1 = p.I_Hzz + p.I_Gzz + p.I_Wzz + p.m_H * (p.x_H * p.x_H + p.y_H * p.y_H)
+            + (p.x_G * p.x_G + p.y_G * p.y_G) * (p.m_G + p.m_W);
+        let a2 = -p.y_G * (p.c_G * p.m_G - p.c_W * p.m_W);
+        let a3 = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * (p.m_G + p.m_W);
+        let a4 = -p.z_G * (p.c_G * p.m_G - p.c_W * p.m_W);
+        let a5 = p.c_G * p.c_G * p.m_G + p.I_Gxx + p.c_W * p.c_W * p.m_W + p.I_Wxx
+            - p.I_Gzz - p.I_Wzz;
+        let a6 = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * (p.m_G + p.m_W);
+        let a7 = -p.x_G * (p.c_G * p.m_G - p.c_W * p.m_W);
+        let a8 = p.I_Hxx + p.I_Gxx + p.I_Wxx - p.I_Hzz - p.I_Gzz - p.I_Wzz
+            - p.m_G * (p.x_G * p.x_G - p.z_G * p.z_G - p.c_G * p.c_G)
+            - p.m_W * (p.x_G * p.x_G - p.z_G * p.z_G - p.c_W * p.c_W)
+            - p.m_H * (p.x_H * p.x_H - p.z_H * p.z_H);
+        let a9 = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * (p.m_G + p.m_W);
+        let a10 = p.I_Hyy + p.I_Gyy + p.I_Wxx - p.I_Hzz - p.I_Gzz - p.I_Wzz
+            - p.m_G * (p.y_G * p.y_G - p.z_G * p.z_G - p.c_G * p.c_G)
+            - p.m_W * (p.y_G * p.y_G - p.z_G * p.z_G - p.c_W * p.c_W)
+            - p.m_H * (p.y_H * p.y_H - p.z_H * p.z_H);
+        let a11 = p.I_Hxx + p.I_Gxx + p.I_Wxx
+            + p.m_G * (p.y_G * p.y_G + p.z_G * p.z_G + p.c_G * p.c_G)
+            + p.m_W * (p.y_G * p.y_G + p.z_G * p.z_G + p.c_W * p.c_W)
+            + p.m_H * (p.y_H * p.y_H + p.z_H * p.z_H);
+        let a12 = p.c_G * p.c_G * p.m_G + p.I_Gyy + p.c_W * p.c_W * p.m_W + p.I_Wxx;
+        let a13 = 2.0 * p.m_H * p.y_H * p.y_H + p.I_Hxx + p.I_Hzz + p.I_Gxx + p.I_Gzz
+            + p.I_Wzz - p.I_Hyy - p.I_Gyy + 2.0 * p.y_G * p.y_G * (p.m_G + p.m_W);
+        let a14 = 2.0 * p.c_G * p.c_G * p.m_G + p.I_Gxx + p.I_Gyy
+            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - p.I_Gzz - p.I_Wzz;
+        let a15 = p.I_Gyy + p.I_Gzz + p.I_Wzz - p.I_Gxx;
+        let a16 = p.I_Hyy + p.I_Gyy + p.I_Wxx
+            + p.m_G * (p.x_G * p.x_G + p.z_G * p.z_G + p.c_G * p.c_G)
+            + p.m_W * (p.x_G * p.x_G + p.z_G * p.z_G + p.c_W * p.c_W)
+            + p.m_H * (p.x_H * p.x_H + p.z_H * p.z_H);
+        let a17 = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy
+            + 2.0 * p.c_G * p.c_G * p.m_G + p.I_Gxx + p.I_Gyy
+            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - p.I_Hzz - p.I_Gzz - p.I_Wzz
+            + 2.0 * p.z_G * p.z_G * (p.m_G + p.m_W);
+        let a18 = p.g * (p.m_H * p.y_H + p.y_G * (p.m_G + p.m_W));
+        let a19 = p.g * (p.m_H * p.z_H + p.z_G * (p.m_G + p.m_W));
+        let a20 = -p.g * (p.c_G * p.m_G - p.c_W * p.m_W);
+        let a21 = p.g * (p.m_H * p.x_H + p.x_G * (p.m_G + p.m_W));
         let mut k = [0.0f64; 81];
         k[0] = p.b_psi;
-        k[1] = -2.0 * p.m_H * p.x_H * p.x_H + 2.0 * p.m_H * p.z_H * p.z_H + 2.0 * p.I_Hxx
-            - 2.0 * p.I_Hzz - 2.0 * p.x_G * p.x_G * p.m_G - 2.0 * p.x_G * p.x_G * p.m_W
-            + 2.0 * p.z_G * p.z_G * p.m_G + 2.0 * p.z_G * p.z_G * p.m_W
-            + 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx - 2.0 * p.I_Gzz
-            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[2] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
-            + 2.0 * p.I_Hzz + 2.0 * p.y_G * p.y_G * p.m_G + 2.0 * p.y_G * p.y_G * p.m_W
-            - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W
-            - 2.0 * p.c_G * p.c_G * p.m_G - 2.0 * p.I_Gyy + 2.0 * p.I_Gzz
-            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[3] = 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gxx - 2.0 * p.I_Gzz
-            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[4] = 4.0 * p.z_G * p.c_G * p.m_G - 4.0 * p.z_G * p.c_W * p.m_W;
-        k[5] = -4.0 * p.z_G * p.c_G * p.m_G + 4.0 * p.z_G * p.c_W * p.m_W;
-        k[6] = -4.0 * p.y_G * p.c_G * p.m_G + 4.0 * p.y_G * p.c_W * p.m_W;
-        k[7] = -4.0 * p.c_G * p.c_G * p.m_G - 4.0 * p.I_Gxx + 4.0 * p.I_Gzz
-            - 4.0 * p.c_W * p.c_W * p.m_W - 4.0 * p.I_Wxx + 4.0 * p.I_Wzz;
-        k[8] = 4.0 * p.x_G * p.c_G * p.m_G - 4.0 * p.x_G * p.c_W * p.m_W;
-        k[9] = 4.0 * p.m_H * p.y_H * p.z_H + 4.0 * p.y_G * p.z_G * p.m_G
-            + 4.0 * p.y_G * p.z_G * p.m_W;
-        k[10] = 2.0 * p.m_H * p.x_H * p.z_H + 2.0 * p.x_G * p.z_G * p.m_G
-            + 2.0 * p.x_G * p.z_G * p.m_W;
-        k[11] = -4.0 * p.m_H * p.x_H * p.z_H - 4.0 * p.x_G * p.z_G * p.m_G
-            - 4.0 * p.x_G * p.z_G * p.m_W;
-        k[12] = -2.0 * p.z_G * p.c_G * p.m_G + 2.0 * p.z_G * p.c_W * p.m_W;
-        k[13] = -2.0 * p.x_G * p.c_G * p.m_G + 2.0 * p.x_G * p.c_W * p.m_W;
-        k[14] = 2.0 * p.m_H * p.x_H * p.y_H + 2.0 * p.x_G * p.y_G * p.m_G
-            + 2.0 * p.x_G * p.y_G * p.m_W;
-        k[15] = -4.0 * p.m_H * p.x_H * p.y_H - 4.0 * p.x_G * p.y_G * p.m_G
-            - 4.0 * p.x_G * p.y_G * p.m_W;
-        k[16] = 4.0 * p.y_G * p.c_G * p.m_G - 4.0 * p.y_G * p.c_W * p.m_W;
-        k[17] = -2.0 * p.y_G * p.c_G * p.m_G + 2.0 * p.y_G * p.c_W * p.m_W;
-        k[18] = -2.0 * p.m_H * p.y_H * p.z_H - 2.0 * p.y_G * p.z_G * p.m_G
-            - 2.0 * p.y_G * p.z_G * p.m_W;
-        k[19] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
-            + 2.0 * p.y_G * p.z_G * p.m_W;
-        k[20] = -4.0 * p.m_H * p.y_H * p.z_H - 4.0 * p.y_G * p.z_G * p.m_G
-            - 4.0 * p.y_G * p.z_G * p.m_W;
-        k[21] = -2.0 * p.m_H * p.x_H * p.z_H - 2.0 * p.x_G * p.z_G * p.m_G
-            - 2.0 * p.x_G * p.z_G * p.m_W;
-        k[22] = -2.0 * p.c_G * p.c_G * p.m_G - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
-            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[23] = 2.0 * p.z_G * p.c_G * p.m_G - 2.0 * p.z_G * p.c_W * p.m_W;
-        k[24] = 2.0 * p.x_G * p.c_G * p.m_G - 2.0 * p.x_G * p.c_W * p.m_W;
-        k[25] = 2.0 * p.y_G * p.c_G * p.m_G - 2.0 * p.y_G * p.c_W * p.m_W;
-        k[26] = -2.0 * p.m_H * p.y_H * p.y_H + 2.0 * p.m_H * p.z_H * p.z_H
-            + 2.0 * p.I_Hyy - 2.0 * p.I_Hzz - 2.0 * p.y_G * p.y_G * p.m_G
-            - 2.0 * p.y_G * p.y_G * p.m_W + 2.0 * p.z_G * p.z_G * p.m_G
-            + 2.0 * p.z_G * p.z_G * p.m_W + 2.0 * p.c_G * p.c_G * p.m_G + 2.0 * p.I_Gyy
-            - 2.0 * p.I_Gzz + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx
-            - 2.0 * p.I_Wzz;
-        k[27] = -2.0 * p.m_H * p.y_H * p.y_H - p.I_Hxx + p.I_Hyy - p.I_Hzz
-            - 2.0 * p.y_G * p.y_G * p.m_G - 2.0 * p.y_G * p.y_G * p.m_W - p.I_Gxx
-            + p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[28] = -2.0 * p.c_G * p.c_G * p.m_G - p.I_Gxx - p.I_Gyy + p.I_Gzz
-            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + p.I_Wzz;
+        k[1] = 2.0 * a8;
+        k[2] = -2.0 * a10;
+        k[3] = 2.0 * a5;
+        k[4] = -4.0 * a4;
+        k[5] = 4.0 * a4;
+        k[6] = 4.0 * a2;
+        k[7] = -4.0 * a5;
+        k[8] = -4.0 * a7;
+        k[9] = 4.0 * a9;
+        k[10] = 2.0 * a6;
+        k[11] = -4.0 * a6;
+        k[12] = 2.0 * a4;
+        k[13] = 2.0 * a7;
+        k[14] = 2.0 * a3;
+        k[15] = -4.0 * a3;
+        k[16] = -4.0 * a2;
+        k[17] = 2.0 * a2;
+        k[18] = -2.0 * a9;
+        k[19] = 2.0 * a9;
+        k[20] = -4.0 * a9;
+        k[21] = -2.0 * a6;
+        k[22] = -2.0 * a5;
+        k[23] = -2.0 * a4;
+        k[24] = -2.0 * a7;
+        k[25] = -2.0 * a2;
+        k[26] = 2.0 * a10;
+        k[27] = -a13;
+        k[28] = -a14;
         k[29] = -p.I_Wzz;
-        k[30] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
-        k[31] = -p.y_G * p.c_G * p.m_G + p.y_G * p.c_W * p.m_W;
-        k[32] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
-            + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
-            - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gyy + p.I_Gzz
-            - p.c_W * p.c_W * p.m_W - p.I_Wxx + p.I_Wzz;
-        k[33] = p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz + p.c_W * p.c_W * p.m_W
-            + p.I_Wxx - p.I_Wzz;
-        k[34] = -p.m_H * p.x_H * p.z_H - p.x_G * p.z_G * p.m_G - p.x_G * p.z_G * p.m_W;
-        k[35] = -p.c_G * p.c_G * p.m_G - p.I_Gxx + p.I_Gzz - p.c_W * p.c_W * p.m_W
-            - p.I_Wxx + p.I_Wzz;
-        k[36] = p.z_G * p.c_G * p.m_G - p.z_G * p.c_W * p.m_W;
-        k[37] = p.x_G * p.c_G * p.m_G - p.x_G * p.c_W * p.m_W;
-        k[38] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W;
-        k[39] = -p.I_Gxx + p.I_Gyy + p.I_Gzz + p.I_Wzz;
-        k[40] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W;
-        k[41] = -p.z_G * p.c_G * p.m_G + p.z_G * p.c_W * p.m_W;
-        k[42] = -p.x_G * p.c_G * p.m_G + p.x_G * p.c_W * p.m_W;
-        k[43] = -p.m_H * p.x_H * p.y_H - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W;
-        k[44] = p.y_G * p.c_G * p.m_G - p.y_G * p.c_W * p.m_W;
-        k[45] = p.m_H * p.x_H * p.x_H + p.m_H * p.y_H * p.y_H + p.I_Hzz
-            + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W + p.y_G * p.y_G * p.m_G
-            + p.y_G * p.y_G * p.m_W + p.I_Gzz + p.I_Wzz;
-        k[46] = -p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hxx - p.I_Hzz
-            - p.x_G * p.x_G * p.m_G - p.x_G * p.x_G * p.m_W + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gxx - p.I_Gzz
-            + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
-        k[47] = -p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
-            - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gyy - p.I_Gzz
-            + p.c_W * p.c_W * p.m_W + p.I_Wxx - p.I_Wzz;
-        k[48] = -p.m_H * p.y_H * p.z_H - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
-        k[49] = -p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hxx
-            - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
-            - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gxx
-            - p.c_W * p.c_W * p.m_W - p.I_Wxx;
-        k[50] = p.c_G * p.c_G * p.m_G + p.I_Gyy + p.c_W * p.c_W * p.m_W + p.I_Wxx;
+        k[30] = a9;
+        k[31] = a2;
+        k[32] = -a10;
+        k[33] = a5;
+        k[34] = -a6;
+        k[35] = -a5;
+        k[36] = -a4;
+        k[37] = -a7;
+        k[38] = a3;
+        k[39] = a15;
+        k[40] = a6;
+        k[41] = a4;
+        k[42] = a7;
+        k[43] = -a3;
+        k[44] = -a2;
+        k[45] = a1;
+        k[46] = a8;
+        k[47] = a10;
+        k[48] = -a9;
+        k[49] = -a11;
+        k[50] = a12;
         k[51] = p.I_Wzz;
-        k[52] = -p.g * p.m_H * p.z_H - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
-        k[53] = p.g * p.c_G * p.m_G - p.g * p.c_W * p.m_W;
-        k[54] = -p.g * p.m_H * p.y_H - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
-        k[55] = -p.g * p.m_H * p.x_H - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W;
-        k[56] = 2.0 * p.m_H * p.z_H * p.z_H + p.I_Hxx + p.I_Hyy - p.I_Hzz
-            + 2.0 * p.z_G * p.z_G * p.m_G + 2.0 * p.z_G * p.z_G * p.m_W
-            + 2.0 * p.c_G * p.c_G * p.m_G + p.I_Gxx + p.I_Gyy - p.I_Gzz
-            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - p.I_Wzz;
-        k[57] = -2.0 * p.m_H * p.x_H * p.y_H - 2.0 * p.x_G * p.y_G * p.m_G
-            - 2.0 * p.x_G * p.y_G * p.m_W;
-        k[58] = p.m_H * p.x_H * p.x_H - p.m_H * p.z_H * p.z_H - p.I_Hxx + p.I_Hzz
-            + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W - p.z_G * p.z_G * p.m_G
-            - p.z_G * p.z_G * p.m_W - p.c_G * p.c_G * p.m_G - p.I_Gxx + p.I_Gzz
-            - p.c_W * p.c_W * p.m_W - p.I_Wxx + p.I_Wzz;
+        k[52] = -a19;
+        k[53] = -a20;
+        k[54] = -a18;
+        k[55] = -a21;
+        k[56] = a17;
+        k[57] = -2.0 * a3;
+        k[58] = -a8;
         k[59] = p.b_theta;
-        k[60] = p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz;
-        k[61] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
-            + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gyy
-            + p.c_W * p.c_W * p.m_W + p.I_Wxx;
-        k[62] = p.g * p.m_H * p.y_H + p.g * p.y_G * p.m_G + p.g * p.y_G * p.m_W;
-        k[63] = -2.0 * p.m_H * p.z_H * p.z_H - p.I_Hxx - p.I_Hyy + p.I_Hzz
-            - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W
-            - 2.0 * p.c_G * p.c_G * p.m_G - p.I_Gxx - p.I_Gyy + p.I_Gzz
-            - 2.0 * p.c_W * p.c_W * p.m_W - 2.0 * p.I_Wxx + p.I_Wzz;
-        k[64] = 2.0 * p.c_G * p.c_G * p.m_G + p.I_Gxx + p.I_Gyy - p.I_Gzz
-            + 2.0 * p.c_W * p.c_W * p.m_W + 2.0 * p.I_Wxx - p.I_Wzz;
+        k[60] = -a15;
+        k[61] = a16;
+        k[62] = a18;
+        k[63] = -a17;
+        k[64] = a14;
         k[65] = p.b_phi;
-        k[66] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
-            + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W + p.c_G * p.c_G * p.m_G + p.I_Gxx
-            + p.c_W * p.c_W * p.m_W + p.I_Wxx;
+        k[66] = a11;
         k[67] = p.b_alpha;
         k[68] = 1.0;
-        k[69] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.I_Hzz
-            + 0.5 * p.x_G * p.x_G * p.m_G + 0.5 * p.x_G * p.x_G * p.m_W
-            + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.I_Gzz
-            + 0.5 * p.I_Wzz;
-        k[70] = -0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hxx - 0.5 * p.I_Hzz - 0.5 * p.x_G * p.x_G * p.m_G
-            - 0.5 * p.x_G * p.x_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
-            + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx
-            - 0.5 * p.I_Gzz + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx
-            - 0.5 * p.I_Wzz;
-        k[71] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
-            + 0.5 * p.I_Hzz + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
-            - 0.5 * p.z_G * p.z_G * p.m_G - 0.5 * p.z_G * p.z_G * p.m_W
-            - 0.5 * p.c_G * p.c_G * p.m_G - 0.5 * p.I_Gyy + 0.5 * p.I_Gzz
-            - 0.5 * p.c_W * p.c_W * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[72] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx - 0.5 * p.I_Gzz
-            + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx - 0.5 * p.I_Wzz;
-        k[73] = -0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hyy - 0.5 * p.I_Hzz - 0.5 * p.y_G * p.y_G * p.m_G
-            - 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
-            + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy
-            - 0.5 * p.I_Gzz + 0.5 * p.c_W * p.c_W * p.m_W + 0.5 * p.I_Wxx
-            - 0.5 * p.I_Wzz;
-        k[74] = -0.5 * p.c_G * p.c_G * p.m_G - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz
-            - 0.5 * p.c_W * p.c_W * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[75] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
-            + 0.5 * p.x_G * p.x_G * p.m_G + 0.5 * p.x_G * p.x_G * p.m_W
-            + 0.5 * p.z_G * p.z_G * p.m_G + 0.5 * p.z_G * p.z_G * p.m_W
-            + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy + 0.5 * p.c_W * p.c_W * p.m_W
-            + 0.5 * p.I_Wxx;
-        k[76] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
-            + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
-            + 0.5 * p.z_G * p.z_G * p.m_G + 0.5 * p.z_G * p.z_G * p.m_W
-            + 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gxx + 0.5 * p.c_W * p.c_W * p.m_W
-            + 0.5 * p.I_Wxx;
+        k[69] = 0.5 * a1;
+        k[70] = 0.5 * a8;
+        k[71] = -0.5 * a10;
+        k[72] = 0.5 * a5;
+        k[73] = 0.5 * a10;
+        k[74] = -0.5 * a5;
+        k[75] = 0.5 * a16;
+        k[76] = 0.5 * a11;
         k[77] = 0.5 * p.I_Wzz;
-        k[78] = 0.5 * p.c_G * p.c_G * p.m_G + 0.5 * p.I_Gyy + 0.5 * p.c_W * p.c_W * p.m_W
-            + 0.5 * p.I_Wxx;
-        k[79] = p.g * p.m_H * p.z_H + p.g * p.z_G * p.m_G + p.g * p.z_G * p.m_W;
-        k[80] = -p.g * p.c_G * p.m_G + p.g * p.c_W * p.m_W;
+        k[78] = 0.5 * a12;
+        k[79] = a19;
+        k[80] = a20;
         Model { params, k }
     }
     /// The parameters the model was built with.

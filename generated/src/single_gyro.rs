@@ -140,53 +140,59 @@ pub struct Model {
     k: [f64; 17],
 }
 impl Model {
-    /// Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
+    /// Computes every parameter-only quantity once: the parameter groups the functions below use, then from them the constant coefficients `k` of the functions' Horner form (a constant that is no combination of groups and parameters, multiplied out).
     ///
     /// ```text
+    /// a1 = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2)
+    /// a2 = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+    /// a3 = g*(m_H*z_H + z_G*(m_G + m_W))
+    /// a4 = g*(m_H*y_H + y_G*(m_G + m_W))
+    /// a5 = I_Gyy + I_Wxx
     /// k[0] = b_phi
-    /// k[1] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx
-    /// k[2] = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2)
-    /// k[3] = I_Gzz + I_Wzz - I_Gxx - I_Wxx
+    /// k[1] = 2*a2
+    /// k[2] = a1
+    /// k[3] = a2
     /// k[4] = I_Wzz
-    /// k[5] = -g*(m_H*z_H + z_G*(m_G + m_W))
-    /// k[6] = g*(m_H*y_H + y_G*(m_G + m_W))
-    /// k[7] = I_Gxx + I_Wxx - I_Gzz - I_Wzz
+    /// k[5] = -a3
+    /// k[6] = a4
+    /// k[7] = -a2
     /// k[8] = -I_Wzz
     /// k[9] = b_alpha
-    /// k[10] = I_Gyy + I_Wxx
+    /// k[10] = a5
     /// k[11] = b_gamma
-    /// k[12] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(y_G^2 + z_G^2)
-    /// k[13] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx
-    /// k[14] = 1/2*I_Gyy + 1/2*I_Wxx
+    /// k[12] = 1/2*a1
+    /// k[13] = 1/2*a2
+    /// k[14] = 1/2*a5
     /// k[15] = 1/2*I_Wzz
-    /// k[16] = g*(m_H*z_H + z_G*(m_G + m_W))
+    /// k[16] = a3
     /// ```
     #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn new(params: Params) -> Self {
         let p = &params;
+        let a1 = p.I_Hxx + p.I_Gxx + p.I_Wxx + p.m_H * (p.y_H * p.y_H + p.z_H * p.z_H)
+            + (p.m_G + p.m_W) * (p.y_G * p.y_G + p.z_G * p.z_G);
+        let a2 = p.I_Gzz + p.I_Wzz - p.I_Gxx - p.I_Wxx;
+        let a3 = p.g * (p.m_H * p.z_H + p.z_G * (p.m_G + p.m_W));
+        let a4 = p.g * (p.m_H * p.y_H + p.y_G * (p.m_G + p.m_W));
+        let a5 = p.I_Gyy + p.I_Wxx;
         let mut k = [0.0f64; 17];
         k[0] = p.b_phi;
-        k[1] = -2.0 * p.I_Gxx + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[2] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
-            + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
-            + p.z_G * p.z_G * p.m_W + p.I_Gxx + p.I_Wxx;
-        k[3] = -p.I_Gxx + p.I_Gzz - p.I_Wxx + p.I_Wzz;
+        k[1] = 2.0 * a2;
+        k[2] = a1;
+        k[3] = a2;
         k[4] = p.I_Wzz;
-        k[5] = -p.m_H * p.z_H * p.g - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
-        k[6] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
-        k[7] = p.I_Gxx - p.I_Gzz + p.I_Wxx - p.I_Wzz;
+        k[5] = -a3;
+        k[6] = a4;
+        k[7] = -a2;
         k[8] = -p.I_Wzz;
         k[9] = p.b_alpha;
-        k[10] = p.I_Gyy + p.I_Wxx;
+        k[10] = a5;
         k[11] = p.b_gamma;
-        k[12] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
-            + 0.5 * p.m_G * p.y_G * p.y_G + 0.5 * p.m_G * p.z_G * p.z_G
-            + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
-            + 0.5 * p.I_Wxx;
-        k[13] = -0.5 * p.I_Gxx + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[14] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
+        k[12] = 0.5 * a1;
+        k[13] = 0.5 * a2;
+        k[14] = 0.5 * a5;
         k[15] = 0.5 * p.I_Wzz;
-        k[16] = p.m_H * p.z_H * p.g + p.m_G * p.z_G * p.g + p.z_G * p.m_W * p.g;
+        k[16] = a3;
         Model { params, k }
     }
     /// The parameters the model was built with.

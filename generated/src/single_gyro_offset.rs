@@ -146,80 +146,83 @@ pub struct Model {
     k: [f64; 23],
 }
 impl Model {
-    /// Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
+    /// Computes every parameter-only quantity once: the parameter groups the functions below use, then from them the constant coefficients `k` of the functions' Horner form (a constant that is no combination of groups and parameters, multiplied out).
     ///
     /// ```text
-    /// k[0] = y_G*(-d_GW*m_W + c_G*(m_G + m_W))
+    /// a1 = I_Hxx + I_Gxx + I_Wxx + m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + m_G*(y_G^2 + z_G^2 + c_G^2) + m_H*(y_H^2 + z_H^2)
+    /// a2 = I_Gxx + d_GW^2*m_W + I_Wxx - I_Gzz - I_Wzz + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+    /// a3 = z_G*(-d_GW*m_W + c_G*(m_G + m_W))
+    /// a4 = y_G*(-d_GW*m_W + c_G*(m_G + m_W))
+    /// a5 = g*(m_H*z_H + z_G*(m_G + m_W))
+    /// a6 = g*(-d_GW*m_W + c_G*(m_G + m_W))
+    /// a7 = g*(m_H*y_H + y_G*(m_G + m_W))
+    /// a8 = I_Gyy + d_GW^2*m_W + I_Wxx + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+    /// k[0] = a4
     /// k[1] = I_Wzz
-    /// k[2] = g*(-d_GW*m_W + c_G*(m_G + m_W))
-    /// k[3] = -2*z_G*(-d_GW*m_W + c_G*(m_G + m_W))
+    /// k[2] = a6
+    /// k[3] = -2*a3
     /// k[4] = b_phi
-    /// k[5] = 2*z_G*(-d_GW*m_W + c_G*(m_G + m_W))
-    /// k[6] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*d_GW^2*m_W - 2*I_Wxx - 2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-    /// k[7] = I_Hxx + I_Gxx + I_Wxx + m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + m_G*(y_G^2 + z_G^2 + c_G^2) + m_H*(y_H^2 + z_H^2)
-    /// k[8] = I_Gzz + I_Wzz - I_Gxx - d_GW^2*m_W - I_Wxx - c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-    /// k[9] = -g*(m_H*z_H + z_G*(m_G + m_W))
-    /// k[10] = g*(m_H*y_H + y_G*(m_G + m_W))
-    /// k[11] = -z_G*(-d_GW*m_W + c_G*(m_G + m_W))
-    /// k[12] = I_Gxx + d_GW^2*m_W + I_Wxx - I_Gzz - I_Wzz + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+    /// k[5] = 2*a3
+    /// k[6] = -2*a2
+    /// k[7] = a1
+    /// k[8] = -a2
+    /// k[9] = -a5
+    /// k[10] = a7
+    /// k[11] = -a3
+    /// k[12] = a2
     /// k[13] = -I_Wzz
     /// k[14] = b_alpha
-    /// k[15] = I_Gyy + d_GW^2*m_W + I_Wxx + c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+    /// k[15] = a8
     /// k[16] = b_gamma
-    /// k[17] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_W*(y_G^2 + z_G^2 + d_GW^2 + c_G*(c_G - 2*d_GW)) + 1/2*m_G*(y_G^2 + z_G^2 + c_G^2) + 1/2*m_H*(y_H^2 + z_H^2)
-    /// k[18] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*d_GW^2*m_W - 1/2*I_Wxx - 1/2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
-    /// k[19] = 1/2*I_Gyy + 1/2*d_GW^2*m_W + 1/2*I_Wxx + 1/2*c_G*(-2*d_GW*m_W + c_G*(m_G + m_W))
+    /// k[17] = 1/2*a1
+    /// k[18] = -1/2*a2
+    /// k[19] = 1/2*a8
     /// k[20] = 1/2*I_Wzz
-    /// k[21] = g*(m_H*z_H + z_G*(m_G + m_W))
-    /// k[22] = -g*(-d_GW*m_W + c_G*(m_G + m_W))
+    /// k[21] = a5
+    /// k[22] = -a6
     /// ```
     #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn new(params: Params) -> Self {
         let p = &params;
+        let a1 = p.I_Hxx + p.I_Gxx + p.I_Wxx
+            + p.m_W
+                * (p.y_G * p.y_G + p.z_G * p.z_G + p.d_GW * p.d_GW
+                    + p.c_G * (p.c_G - 2.0 * p.d_GW))
+            + p.m_G * (p.y_G * p.y_G + p.z_G * p.z_G + p.c_G * p.c_G)
+            + p.m_H * (p.y_H * p.y_H + p.z_H * p.z_H);
+        let a2 = p.I_Gxx + p.d_GW * p.d_GW * p.m_W + p.I_Wxx - p.I_Gzz - p.I_Wzz
+            + p.c_G * (-2.0 * p.d_GW * p.m_W + p.c_G * (p.m_G + p.m_W));
+        let a3 = p.z_G * (-p.d_GW * p.m_W + p.c_G * (p.m_G + p.m_W));
+        let a4 = p.y_G * (-p.d_GW * p.m_W + p.c_G * (p.m_G + p.m_W));
+        let a5 = p.g * (p.m_H * p.z_H + p.z_G * (p.m_G + p.m_W));
+        let a6 = p.g * (-p.d_GW * p.m_W + p.c_G * (p.m_G + p.m_W));
+        let a7 = p.g * (p.m_H * p.y_H + p.y_G * (p.m_G + p.m_W));
+        let a8 = p.I_Gyy + p.d_GW * p.d_GW * p.m_W + p.I_Wxx
+            + p.c_G * (-2.0 * p.d_GW * p.m_W + p.c_G * (p.m_G + p.m_W));
         let mut k = [0.0f64; 23];
-        k[0] = p.m_G * p.y_G * p.c_G + p.y_G * p.c_G * p.m_W - p.y_G * p.d_GW * p.m_W;
+        k[0] = a4;
         k[1] = p.I_Wzz;
-        k[2] = p.m_G * p.c_G * p.g + p.c_G * p.m_W * p.g - p.d_GW * p.m_W * p.g;
-        k[3] = -2.0 * p.m_G * p.z_G * p.c_G - 2.0 * p.z_G * p.c_G * p.m_W
-            + 2.0 * p.z_G * p.d_GW * p.m_W;
+        k[2] = a6;
+        k[3] = -2.0 * a3;
         k[4] = p.b_phi;
-        k[5] = 2.0 * p.m_G * p.z_G * p.c_G + 2.0 * p.z_G * p.c_G * p.m_W
-            - 2.0 * p.z_G * p.d_GW * p.m_W;
-        k[6] = -2.0 * p.m_G * p.c_G * p.c_G - 2.0 * p.I_Gxx + 2.0 * p.I_Gzz
-            + 4.0 * p.c_G * p.d_GW * p.m_W - 2.0 * p.c_G * p.c_G * p.m_W
-            - 2.0 * p.d_GW * p.d_GW * p.m_W - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[7] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
-            + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.m_G * p.c_G * p.c_G
-            + p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_W + p.I_Gxx
-            - 2.0 * p.c_G * p.d_GW * p.m_W + p.c_G * p.c_G * p.m_W
-            + p.d_GW * p.d_GW * p.m_W + p.I_Wxx;
-        k[8] = -p.m_G * p.c_G * p.c_G - p.I_Gxx + p.I_Gzz + 2.0 * p.c_G * p.d_GW * p.m_W
-            - p.c_G * p.c_G * p.m_W - p.d_GW * p.d_GW * p.m_W - p.I_Wxx + p.I_Wzz;
-        k[9] = -p.m_H * p.z_H * p.g - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
-        k[10] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
-        k[11] = -p.m_G * p.z_G * p.c_G - p.z_G * p.c_G * p.m_W + p.z_G * p.d_GW * p.m_W;
-        k[12] = p.m_G * p.c_G * p.c_G + p.I_Gxx - p.I_Gzz - 2.0 * p.c_G * p.d_GW * p.m_W
-            + p.c_G * p.c_G * p.m_W + p.d_GW * p.d_GW * p.m_W + p.I_Wxx - p.I_Wzz;
+        k[5] = 2.0 * a3;
+        k[6] = -2.0 * a2;
+        k[7] = a1;
+        k[8] = -a2;
+        k[9] = -a5;
+        k[10] = a7;
+        k[11] = -a3;
+        k[12] = a2;
         k[13] = -p.I_Wzz;
         k[14] = p.b_alpha;
-        k[15] = p.m_G * p.c_G * p.c_G + p.I_Gyy - 2.0 * p.c_G * p.d_GW * p.m_W
-            + p.c_G * p.c_G * p.m_W + p.d_GW * p.d_GW * p.m_W + p.I_Wxx;
+        k[15] = a8;
         k[16] = p.b_gamma;
-        k[17] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
-            + 0.5 * p.m_G * p.y_G * p.y_G + 0.5 * p.m_G * p.z_G * p.z_G
-            + 0.5 * p.m_G * p.c_G * p.c_G + 0.5 * p.y_G * p.y_G * p.m_W
-            + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx - p.c_G * p.d_GW * p.m_W
-            + 0.5 * p.c_G * p.c_G * p.m_W + 0.5 * p.d_GW * p.d_GW * p.m_W
-            + 0.5 * p.I_Wxx;
-        k[18] = -0.5 * p.m_G * p.c_G * p.c_G - 0.5 * p.I_Gxx + 0.5 * p.I_Gzz
-            + p.c_G * p.d_GW * p.m_W - 0.5 * p.c_G * p.c_G * p.m_W
-            - 0.5 * p.d_GW * p.d_GW * p.m_W - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[19] = 0.5 * p.m_G * p.c_G * p.c_G + 0.5 * p.I_Gyy - p.c_G * p.d_GW * p.m_W
-            + 0.5 * p.c_G * p.c_G * p.m_W + 0.5 * p.d_GW * p.d_GW * p.m_W
-            + 0.5 * p.I_Wxx;
+        k[17] = 0.5 * a1;
+        k[18] = -0.5 * a2;
+        k[19] = 0.5 * a8;
         k[20] = 0.5 * p.I_Wzz;
-        k[21] = p.m_H * p.z_H * p.g + p.m_G * p.z_G * p.g + p.z_G * p.m_W * p.g;
-        k[22] = -p.m_G * p.c_G * p.g - p.c_G * p.m_W * p.g + p.d_GW * p.m_W * p.g;
+        k[21] = a5;
+        k[22] = -a6;
         Model { params, k }
     }
     /// The parameters the model was built with.

@@ -155,489 +155,291 @@ pub struct Model {
     k: [f64; 91],
 }
 impl Model {
-    /// Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
+    /// Computes every parameter-only quantity once: the parameter groups the functions below use, then from them the constant coefficients `k` of the functions' Horner form (a constant that is no combination of groups and parameters, multiplied out).
     ///
     /// ```text
-    /// k[0] = -g*(m_H*y_H + y_G*(m_G + m_W))
-    /// k[1] = -g*(m_H*z_H + z_G*(m_G + m_W))
-    /// k[2] = -g*(m_H*x_H + x_G*(m_G + m_W))
+    /// a1 = I_Hyy + I_Gxx*sin(turn)^2 + I_Wxx - sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + m_H*(x_H^2 + z_H^2) + (m_G + m_W)*(x_G^2 + z_G^2) + I_Gyy*(1 - sin(turn)^2)
+    /// a2 = -sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+    /// a3 = -sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+    /// a4 = m_H*y_H*z_H - sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + y_G*z_G*(m_G + m_W)
+    /// a5 = I_Hyy + I_Gxx*sin(turn)^2 + I_Wxx - I_Hzz - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - m_H*(y_H^2 - z_H^2) + (-m_G - m_W)*(y_G^2 - z_G^2) + I_Gyy*(1 - sin(turn)^2)
+    /// a6 = -sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// a7 = I_Gzz + I_Wzz - I_Gxx - I_Wxx + 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// a8 = sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// a9 = m_H*x_H*z_H + x_G*z_G*(m_G + m_W) - sin(tilt)*sin(turn)*cos(turn)*(I_Gxx - I_Gyy)
+    /// a10 = -cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// a11 = -sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// a12 = -sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// a13 = -sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// a14 = m_H*x_H*y_H + x_G*y_G*(m_G + m_W) - sin(turn)*cos(tilt)*cos(turn)*(I_Gxx - I_Gyy)
+    /// a15 = sin(tilt)*cos(turn)*(I_Gyy + I_Wxx)
+    /// a16 = cos(tilt)*cos(turn)*(I_Gyy + I_Wxx)
+    /// a17 = -cos(tilt)*cos(turn)*(I_Gxx - I_Gyy - I_Gzz - I_Wzz)
+    /// a18 = -sin(tilt)*cos(turn)*(I_Gxx - I_Gyy - I_Gzz - I_Wzz)
+    /// a19 = g*(m_H*y_H + y_G*(m_G + m_W))
+    /// a20 = g*(m_H*z_H + z_G*(m_G + m_W))
+    /// a21 = g*(m_H*x_H + x_G*(m_G + m_W))
+    /// a22 = I_Hxx + I_Gyy*sin(turn)^2 + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2) + I_Gxx*(1 - sin(turn)^2)
+    /// a23 = I_Gxx + I_Wxx - I_Gzz - I_Wzz - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// a24 = sin(turn)*(I_Gyy + I_Wxx)
+    /// a25 = cos(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
+    /// a26 = sin(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
+    /// a27 = I_Gyy + I_Wxx
+    /// k[0] = -a19
+    /// k[1] = -a20
+    /// k[2] = -a21
     /// k[3] = b_theta
-    /// k[4] = 2*m_H*y_H*z_H - 2*sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 2*y_G*z_G*(m_G + m_W)
-    /// k[5] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gxx*sin(turn)^2 - 2*I_Wxx + 4*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 2*m_H*(y_H^2 - z_H^2) + (2*m_G + 2*m_W)*(y_G^2 - z_G^2) - 2*I_Gyy*(1 - sin(turn)^2)
-    /// k[6] = -8*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[7] = 2*I_Gxx + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz - 4*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[8] = -4*m_H*y_H*z_H + 4*sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - 4*y_G*z_G*(m_G + m_W)
-    /// k[9] = -4*sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-    /// k[10] = -4*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-    /// k[11] = 2*sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-    /// k[12] = 2*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-    /// k[13] = 2*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[14] = 4*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-    /// k[15] = -4*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[16] = 8*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[17] = 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[18] = cos(tilt)*cos(turn)*(I_Gxx - I_Gyy - I_Gzz - I_Wzz)
-    /// k[19] = 2*sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[20] = -2*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[21] = sin(tilt)*cos(turn)*(I_Gxx - I_Gyy - I_Gzz - I_Wzz)
-    /// k[22] = -2*sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[23] = -2*sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// k[4] = 2*a4
+    /// k[5] = -2*a5
+    /// k[6] = 8*a6
+    /// k[7] = -2*a7
+    /// k[8] = -4*a4
+    /// k[9] = 4*a2
+    /// k[10] = 4*a3
+    /// k[11] = -2*a2
+    /// k[12] = -2*a3
+    /// k[13] = -2*a6
+    /// k[14] = -4*a3
+    /// k[15] = 4*a6
+    /// k[16] = -8*a6
+    /// k[17] = 2*a8
+    /// k[18] = -a17
+    /// k[19] = -2*a11
+    /// k[20] = 2*a10
+    /// k[21] = -a18
+    /// k[22] = 2*a13
+    /// k[23] = 2*a12
     /// k[24] = -I_Wzz*sin(turn)*cos(tilt)
     /// k[25] = I_Wzz*sin(tilt)
     /// k[26] = -I_Wzz*sin(tilt)*sin(turn)
     /// k[27] = -I_Wzz*cos(tilt)
-    /// k[28] = m_H*x_H*y_H + x_G*y_G*(m_G + m_W) - sin(turn)*cos(tilt)*cos(turn)*(I_Gxx - I_Gyy)
-    /// k[29] = -sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[30] = sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[31] = m_H*x_H*z_H + x_G*z_G*(m_G + m_W) - sin(tilt)*sin(turn)*cos(turn)*(I_Gxx - I_Gyy)
-    /// k[32] = cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[33] = sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// k[28] = a14
+    /// k[29] = a12
+    /// k[30] = -a13
+    /// k[31] = a9
+    /// k[32] = -a10
+    /// k[33] = -a11
     /// k[34] = I_Wzz*cos(tilt)
     /// k[35] = I_Wzz*sin(turn)*cos(tilt)
-    /// k[36] = I_Hyy + I_Gxx*sin(turn)^2 + I_Wxx - sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + m_H*(x_H^2 + z_H^2) + (m_G + m_W)*(x_G^2 + z_G^2) + I_Gyy*(1 - sin(turn)^2)
-    /// k[37] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gxx*sin(turn)^2 - I_Wxx + 2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + m_H*(y_H^2 - z_H^2) + (m_G + m_W)*(y_G^2 - z_G^2) - I_Gyy*(1 - sin(turn)^2)
-    /// k[38] = I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[39] = sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[40] = -m_H*x_H*y_H - x_G*y_G*(m_G + m_W) + sin(turn)*cos(tilt)*cos(turn)*(I_Gxx - I_Gyy)
-    /// k[41] = sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[42] = -sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[43] = -sin(tilt)*cos(turn)*(I_Gyy + I_Wxx)
-    /// k[44] = cos(tilt)*cos(turn)*(I_Gyy + I_Wxx)
+    /// k[36] = a1
+    /// k[37] = -a5
+    /// k[38] = -a7
+    /// k[39] = a8
+    /// k[40] = -a14
+    /// k[41] = -a12
+    /// k[42] = a13
+    /// k[43] = -a15
+    /// k[44] = a16
     /// k[45] = -I_Wzz*sin(tilt)
-    /// k[46] = g*(m_H*y_H + y_G*(m_G + m_W))
-    /// k[47] = cos(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
-    /// k[48] = sin(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
+    /// k[46] = a19
+    /// k[47] = a25
+    /// k[48] = a26
     /// k[49] = I_Wzz*sin(tilt)*sin(turn)
-    /// k[50] = -m_H*y_H*z_H + sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - y_G*z_G*(m_G + m_W)
-    /// k[51] = I_Hyy + I_Gxx*sin(turn)^2 + I_Wxx - I_Hzz - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) - m_H*(y_H^2 - z_H^2) + (-m_G - m_W)*(y_G^2 - z_G^2) + I_Gyy*(1 - sin(turn)^2)
-    /// k[52] = 4*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[53] = I_Gzz + I_Wzz - I_Gxx - I_Wxx + 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[54] = -sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-    /// k[55] = -sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
+    /// k[50] = -a4
+    /// k[51] = a5
+    /// k[52] = -4*a6
+    /// k[53] = a7
+    /// k[54] = a2
+    /// k[55] = a3
     /// k[56] = b_phi
-    /// k[57] = 2*I_Gzz + 2*I_Wzz - 2*I_Gxx - 2*I_Wxx + 2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// k[57] = -2*a23
     /// k[58] = I_Wzz*cos(turn)
-    /// k[59] = I_Hxx + I_Gyy*sin(turn)^2 + I_Wxx + m_H*(y_H^2 + z_H^2) + (m_G + m_W)*(y_G^2 + z_G^2) + I_Gxx*(1 - sin(turn)^2)
-    /// k[60] = I_Gzz + I_Wzz - I_Gxx - I_Wxx + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[61] = -sin(turn)*(I_Gyy + I_Wxx)
-    /// k[62] = -cos(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
-    /// k[63] = -2*sin(tilt)*sin(turn)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[64] = 2*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[65] = -sin(tilt)*cos(turn)*(I_Gxx + I_Gyy + 2*I_Wxx - I_Gzz - I_Wzz)
-    /// k[66] = 2*sin(turn)*cos(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[67] = 2*sin(tilt)*cos(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[68] = -sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[69] = -2*sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-    /// k[70] = -sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// k[59] = a22
+    /// k[60] = -a23
+    /// k[61] = -a24
+    /// k[62] = -a25
+    /// k[63] = 2*a11
+    /// k[64] = -2*a10
+    /// k[65] = -a26
+    /// k[66] = -2*a13
+    /// k[67] = -2*a12
+    /// k[68] = a6
+    /// k[69] = 2*a3
+    /// k[70] = -a8
     /// k[71] = -I_Wzz*cos(turn)
-    /// k[72] = I_Gxx + I_Wxx - I_Gzz - I_Wzz - sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
+    /// k[72] = a23
     /// k[73] = b_alpha
-    /// k[74] = I_Gyy + I_Wxx
+    /// k[74] = a27
     /// k[75] = b_gamma
     /// k[76] = I_Wzz
-    /// k[77] = 1/2*I_Hyy + 1/2*I_Gxx*sin(turn)^2 + 1/2*I_Wxx - 1/2*sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 1/2*m_H*(x_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(x_G^2 + z_G^2) + 1/2*I_Gyy*(1 - sin(turn)^2)
-    /// k[78] = m_H*y_H*z_H - sin(tilt)*cos(tilt)*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + y_G*z_G*(m_G + m_W)
-    /// k[79] = sin(turn)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz - 2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-    /// k[80] = sin(tilt)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz))
-    /// k[81] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gxx*sin(turn)^2 - 1/2*I_Wxx + sin(tilt)^2*(I_Gxx*sin(turn)^2 + I_Wxx - I_Gzz - I_Wzz + I_Gyy*(1 - sin(turn)^2)) + 1/2*m_H*(y_H^2 - z_H^2) + (1/2*m_G + 1/2*m_W)*(y_G^2 - z_G^2) - 1/2*I_Gyy*(1 - sin(turn)^2)
-    /// k[82] = -2*sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[83] = 1/2*I_Gxx + 1/2*I_Wxx - 1/2*I_Gzz - 1/2*I_Wzz - sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) + 1/2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[84] = sin(tilt)*sin(turn)*cos(tilt)*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[85] = 1/2*sin(tilt)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz + sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)) - 1/2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[86] = 1/2*I_Hxx + 1/2*I_Gyy*sin(turn)^2 + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*m_G + 1/2*m_W)*(y_G^2 + z_G^2) + 1/2*I_Gxx*(1 - sin(turn)^2)
-    /// k[87] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gxx - 1/2*I_Wxx + 1/2*sin(turn)^2*(I_Gxx + I_Wxx - I_Gzz - I_Wzz)
-    /// k[88] = 1/2*I_Gyy + 1/2*I_Wxx
+    /// k[77] = 1/2*a1
+    /// k[78] = a4
+    /// k[79] = -a2
+    /// k[80] = -a3
+    /// k[81] = -1/2*a5
+    /// k[82] = 2*a6
+    /// k[83] = -1/2*a7
+    /// k[84] = -a6
+    /// k[85] = 1/2*a8
+    /// k[86] = 1/2*a22
+    /// k[87] = -1/2*a23
+    /// k[88] = 1/2*a27
     /// k[89] = 1/2*I_Wzz
-    /// k[90] = g*(m_H*z_H + z_G*(m_G + m_W))
+    /// k[90] = a20
     /// ```
     #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn new(params: Params) -> Self {
         let p = &params;
         let (sin_tilt, cos_tilt) = sin_cos(p.tilt);
         let (sin_turn, cos_turn) = sin_cos(p.turn);
+        let a1 = p.I_Hyy + p.I_Gxx * sin_turn * sin_turn + p.I_Wxx
+            - sin_tilt * sin_tilt
+                * (p.I_Gxx * sin_turn * sin_turn + p.I_Wxx - p.I_Gzz - p.I_Wzz
+                    + p.I_Gyy * (1.0 - sin_turn * sin_turn))
+            + p.m_H * (p.x_H * p.x_H + p.z_H * p.z_H)
+            + (p.m_G + p.m_W) * (p.x_G * p.x_G + p.z_G * p.z_G)
+            + p.I_Gyy * (1.0 - sin_turn * sin_turn);
+        let a2 = -sin_turn
+            * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz
+                - 2.0 * sin_tilt * sin_tilt * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz));
+        let a3 = -sin_tilt * cos_tilt
+            * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz
+                + sin_turn * sin_turn * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz));
+        let a4 = p.m_H * p.y_H * p.z_H
+            - sin_tilt * cos_tilt
+                * (p.I_Gxx * sin_turn * sin_turn + p.I_Wxx - p.I_Gzz - p.I_Wzz
+                    + p.I_Gyy * (1.0 - sin_turn * sin_turn))
+            + p.y_G * p.z_G * (p.m_G + p.m_W);
+        let a5 = p.I_Hyy + p.I_Gxx * sin_turn * sin_turn + p.I_Wxx - p.I_Hzz - p.I_Gzz
+            - p.I_Wzz
+            - 2.0 * sin_tilt * sin_tilt
+                * (p.I_Gxx * sin_turn * sin_turn + p.I_Wxx - p.I_Gzz - p.I_Wzz
+                    + p.I_Gyy * (1.0 - sin_turn * sin_turn))
+            - p.m_H * (p.y_H * p.y_H - p.z_H * p.z_H)
+            + (-p.m_G - p.m_W) * (p.y_G * p.y_G - p.z_G * p.z_G)
+            + p.I_Gyy * (1.0 - sin_turn * sin_turn);
+        let a6 = -sin_tilt * sin_turn * cos_tilt
+            * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz);
+        let a7 = p.I_Gzz + p.I_Wzz - p.I_Gxx - p.I_Wxx
+            + 2.0 * sin_tilt * sin_tilt
+                * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz
+                    + sin_turn * sin_turn * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz))
+            - sin_turn * sin_turn * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz);
+        let a8 = sin_tilt * sin_tilt
+            * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz
+                + sin_turn * sin_turn * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz))
+            - sin_turn * sin_turn * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz);
+        let a9 = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * (p.m_G + p.m_W)
+            - sin_tilt * sin_turn * cos_turn * (p.I_Gxx - p.I_Gyy);
+        let a10 = -cos_tilt * cos_turn * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz);
+        let a11 = -sin_tilt * sin_turn * cos_turn
+            * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz);
+        let a12 = -sin_tilt * cos_turn * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz);
+        let a13 = -sin_turn * cos_tilt * cos_turn
+            * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz);
+        let a14 = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * (p.m_G + p.m_W)
+            - sin_turn * cos_tilt * cos_turn * (p.I_Gxx - p.I_Gyy);
+        let a15 = sin_tilt * cos_turn * (p.I_Gyy + p.I_Wxx);
+        let a16 = cos_tilt * cos_turn * (p.I_Gyy + p.I_Wxx);
+        let a17 = -cos_tilt * cos_turn * (p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz);
+        let a18 = -sin_tilt * cos_turn * (p.I_Gxx - p.I_Gyy - p.I_Gzz - p.I_Wzz);
+        let a19 = p.g * (p.m_H * p.y_H + p.y_G * (p.m_G + p.m_W));
+        let a20 = p.g * (p.m_H * p.z_H + p.z_G * (p.m_G + p.m_W));
+        let a21 = p.g * (p.m_H * p.x_H + p.x_G * (p.m_G + p.m_W));
+        let a22 = p.I_Hxx + p.I_Gyy * sin_turn * sin_turn + p.I_Wxx
+            + p.m_H * (p.y_H * p.y_H + p.z_H * p.z_H)
+            + (p.m_G + p.m_W) * (p.y_G * p.y_G + p.z_G * p.z_G)
+            + p.I_Gxx * (1.0 - sin_turn * sin_turn);
+        let a23 = p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz
+            - sin_turn * sin_turn * (p.I_Gxx + p.I_Wxx - p.I_Gzz - p.I_Wzz);
+        let a24 = sin_turn * (p.I_Gyy + p.I_Wxx);
+        let a25 = cos_tilt * cos_turn
+            * (p.I_Gxx + p.I_Gyy + 2.0 * p.I_Wxx - p.I_Gzz - p.I_Wzz);
+        let a26 = sin_tilt * cos_turn
+            * (p.I_Gxx + p.I_Gyy + 2.0 * p.I_Wxx - p.I_Gzz - p.I_Wzz);
+        let a27 = p.I_Gyy + p.I_Wxx;
         let mut k = [0.0f64; 91];
-        k[0] = -p.m_H * p.y_H * p.g - p.m_G * p.y_G * p.g - p.y_G * p.m_W * p.g;
-        k[1] = -p.m_H * p.z_H * p.g - p.m_G * p.z_G * p.g - p.z_G * p.m_W * p.g;
-        k[2] = -p.m_H * p.x_H * p.g - p.m_G * p.x_G * p.g - p.x_G * p.m_W * p.g;
+        k[0] = -a19;
+        k[1] = -a20;
+        k[2] = -a21;
         k[3] = p.b_theta;
-        k[4] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.m_G * p.y_G * p.z_G
-            + 2.0 * p.y_G * p.z_G * p.m_W
-            - 2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 2.0 * p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 2.0 * p.I_Gyy * sin_tilt * cos_tilt + 2.0 * p.I_Gzz * sin_tilt * cos_tilt
-            - 2.0 * p.I_Wxx * sin_tilt * cos_tilt + 2.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[5] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
-            + 2.0 * p.I_Hzz + 2.0 * p.m_G * p.y_G * p.y_G - 2.0 * p.m_G * p.z_G * p.z_G
-            + 2.0 * p.y_G * p.y_G * p.m_W - 2.0 * p.z_G * p.z_G * p.m_W
-            + 4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 2.0 * p.I_Gxx * sin_turn * sin_turn - 2.0 * p.I_Gyy
-            + 4.0 * p.I_Gyy * sin_tilt * sin_tilt
-            - 4.0 * p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 2.0 * p.I_Gyy * sin_turn * sin_turn + 2.0 * p.I_Gzz
-            - 4.0 * p.I_Gzz * sin_tilt * sin_tilt - 2.0 * p.I_Wxx
-            + 4.0 * p.I_Wxx * sin_tilt * sin_tilt + 2.0 * p.I_Wzz
-            - 4.0 * p.I_Wzz * sin_tilt * sin_tilt;
-        k[6] = -8.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
-            + 8.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            - 8.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            + 8.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[7] = 2.0 * p.I_Gxx - 4.0 * p.I_Gxx * sin_tilt * sin_tilt
-            - 4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 2.0 * p.I_Gxx * sin_turn * sin_turn - 2.0 * p.I_Gzz
-            + 4.0 * p.I_Gzz * sin_tilt * sin_tilt
-            + 4.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 2.0 * p.I_Gzz * sin_turn * sin_turn + 2.0 * p.I_Wxx
-            - 4.0 * p.I_Wxx * sin_tilt * sin_tilt
-            - 4.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 2.0 * p.I_Wxx * sin_turn * sin_turn - 2.0 * p.I_Wzz
-            + 4.0 * p.I_Wzz * sin_tilt * sin_tilt
-            + 4.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 2.0 * p.I_Wzz * sin_turn * sin_turn;
-        k[8] = -4.0 * p.m_H * p.y_H * p.z_H - 4.0 * p.m_G * p.y_G * p.z_G
-            - 4.0 * p.y_G * p.z_G * p.m_W
-            + 4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 4.0 * p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 4.0 * p.I_Gyy * sin_tilt * cos_tilt - 4.0 * p.I_Gzz * sin_tilt * cos_tilt
-            + 4.0 * p.I_Wxx * sin_tilt * cos_tilt - 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[9] = 8.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn - 4.0 * p.I_Gxx * sin_turn
-            - 8.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn + 4.0 * p.I_Gzz * sin_turn
-            + 8.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn - 4.0 * p.I_Wxx * sin_turn
-            - 8.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn + 4.0 * p.I_Wzz * sin_turn;
-        k[10] = -4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 4.0 * p.I_Gxx * sin_tilt * cos_tilt
-            + 4.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 4.0 * p.I_Gzz * sin_tilt * cos_tilt
-            - 4.0 * p.I_Wxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 4.0 * p.I_Wxx * sin_tilt * cos_tilt
-            + 4.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[11] = -4.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn
-            + 2.0 * p.I_Gxx * sin_turn + 4.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn
-            - 2.0 * p.I_Gzz * sin_turn - 4.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn
-            + 2.0 * p.I_Wxx * sin_turn + 4.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn
-            - 2.0 * p.I_Wzz * sin_turn;
-        k[12] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 2.0 * p.I_Gxx * sin_tilt * cos_tilt
-            - 2.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 2.0 * p.I_Gzz * sin_tilt * cos_tilt
-            + 2.0 * p.I_Wxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 2.0 * p.I_Wxx * sin_tilt * cos_tilt
-            - 2.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 2.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[13] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
-            - 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            + 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            - 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[14] = 4.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 4.0 * p.I_Gxx * sin_tilt * cos_tilt
-            - 4.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 4.0 * p.I_Gzz * sin_tilt * cos_tilt
-            + 4.0 * p.I_Wxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 4.0 * p.I_Wxx * sin_tilt * cos_tilt
-            - 4.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 4.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[15] = -4.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
-            + 4.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            - 4.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            + 4.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[16] = 8.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
-            - 8.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            + 8.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            - 8.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[17] = 2.0 * p.I_Gxx * sin_tilt * sin_tilt
-            + 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 2.0 * p.I_Gxx * sin_turn * sin_turn - 2.0 * p.I_Gzz * sin_tilt * sin_tilt
-            - 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 2.0 * p.I_Gzz * sin_turn * sin_turn + 2.0 * p.I_Wxx * sin_tilt * sin_tilt
-            + 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 2.0 * p.I_Wxx * sin_turn * sin_turn - 2.0 * p.I_Wzz * sin_tilt * sin_tilt
-            - 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 2.0 * p.I_Wzz * sin_turn * sin_turn;
-        k[18] = p.I_Gxx * cos_tilt * cos_turn - p.I_Gyy * cos_tilt * cos_turn
-            - p.I_Gzz * cos_tilt * cos_turn - p.I_Wzz * cos_tilt * cos_turn;
-        k[19] = 2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_turn
-            - 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_turn
-            + 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_turn
-            - 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_turn;
-        k[20] = -2.0 * p.I_Gxx * cos_tilt * cos_turn
-            + 2.0 * p.I_Gzz * cos_tilt * cos_turn - 2.0 * p.I_Wxx * cos_tilt * cos_turn
-            + 2.0 * p.I_Wzz * cos_tilt * cos_turn;
-        k[21] = p.I_Gxx * sin_tilt * cos_turn - p.I_Gyy * sin_tilt * cos_turn
-            - p.I_Gzz * sin_tilt * cos_turn - p.I_Wzz * sin_tilt * cos_turn;
-        k[22] = -2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn
-            + 2.0 * p.I_Gzz * sin_turn * cos_tilt * cos_turn
-            - 2.0 * p.I_Wxx * sin_turn * cos_tilt * cos_turn
-            + 2.0 * p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[23] = -2.0 * p.I_Gxx * sin_tilt * cos_turn
-            + 2.0 * p.I_Gzz * sin_tilt * cos_turn - 2.0 * p.I_Wxx * sin_tilt * cos_turn
-            + 2.0 * p.I_Wzz * sin_tilt * cos_turn;
+        k[4] = 2.0 * a4;
+        k[5] = -2.0 * a5;
+        k[6] = 8.0 * a6;
+        k[7] = -2.0 * a7;
+        k[8] = -4.0 * a4;
+        k[9] = 4.0 * a2;
+        k[10] = 4.0 * a3;
+        k[11] = -2.0 * a2;
+        k[12] = -2.0 * a3;
+        k[13] = -2.0 * a6;
+        k[14] = -4.0 * a3;
+        k[15] = 4.0 * a6;
+        k[16] = -8.0 * a6;
+        k[17] = 2.0 * a8;
+        k[18] = -a17;
+        k[19] = -2.0 * a11;
+        k[20] = 2.0 * a10;
+        k[21] = -a18;
+        k[22] = 2.0 * a13;
+        k[23] = 2.0 * a12;
         k[24] = -p.I_Wzz * sin_turn * cos_tilt;
         k[25] = p.I_Wzz * sin_tilt;
         k[26] = -p.I_Wzz * sin_tilt * sin_turn;
         k[27] = -p.I_Wzz * cos_tilt;
-        k[28] = p.m_H * p.x_H * p.y_H + p.m_G * p.x_G * p.y_G + p.x_G * p.y_G * p.m_W
-            - p.I_Gxx * sin_turn * cos_tilt * cos_turn
-            + p.I_Gyy * sin_turn * cos_tilt * cos_turn;
-        k[29] = -p.I_Gxx * sin_tilt * cos_turn + p.I_Gzz * sin_tilt * cos_turn
-            - p.I_Wxx * sin_tilt * cos_turn + p.I_Wzz * sin_tilt * cos_turn;
-        k[30] = p.I_Gxx * sin_turn * cos_tilt * cos_turn
-            - p.I_Gzz * sin_turn * cos_tilt * cos_turn
-            + p.I_Wxx * sin_turn * cos_tilt * cos_turn
-            - p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[31] = p.m_H * p.x_H * p.z_H + p.m_G * p.x_G * p.z_G + p.x_G * p.z_G * p.m_W
-            - p.I_Gxx * sin_tilt * sin_turn * cos_turn
-            + p.I_Gyy * sin_tilt * sin_turn * cos_turn;
-        k[32] = p.I_Gxx * cos_tilt * cos_turn - p.I_Gzz * cos_tilt * cos_turn
-            + p.I_Wxx * cos_tilt * cos_turn - p.I_Wzz * cos_tilt * cos_turn;
-        k[33] = p.I_Gxx * sin_tilt * sin_turn * cos_turn
-            - p.I_Gzz * sin_tilt * sin_turn * cos_turn
-            + p.I_Wxx * sin_tilt * sin_turn * cos_turn
-            - p.I_Wzz * sin_tilt * sin_turn * cos_turn;
+        k[28] = a14;
+        k[29] = a12;
+        k[30] = -a13;
+        k[31] = a9;
+        k[32] = -a10;
+        k[33] = -a11;
         k[34] = p.I_Wzz * cos_tilt;
         k[35] = p.I_Wzz * sin_turn * cos_tilt;
-        k[36] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
-            + p.m_G * p.x_G * p.x_G + p.m_G * p.z_G * p.z_G + p.x_G * p.x_G * p.m_W
-            + p.z_G * p.z_G * p.m_W - p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Gxx * sin_turn * sin_turn + p.I_Gyy - p.I_Gyy * sin_tilt * sin_tilt
-            + p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Gyy * sin_turn * sin_turn + p.I_Gzz * sin_tilt * sin_tilt + p.I_Wxx
-            - p.I_Wxx * sin_tilt * sin_tilt + p.I_Wzz * sin_tilt * sin_tilt;
-        k[37] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
-            + p.m_G * p.y_G * p.y_G - p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
-            - p.z_G * p.z_G * p.m_W
-            + 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Gxx * sin_turn * sin_turn - p.I_Gyy
-            + 2.0 * p.I_Gyy * sin_tilt * sin_tilt
-            - 2.0 * p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Gyy * sin_turn * sin_turn + p.I_Gzz
-            - 2.0 * p.I_Gzz * sin_tilt * sin_tilt - p.I_Wxx
-            + 2.0 * p.I_Wxx * sin_tilt * sin_tilt + p.I_Wzz
-            - 2.0 * p.I_Wzz * sin_tilt * sin_tilt;
-        k[38] = p.I_Gxx - 2.0 * p.I_Gxx * sin_tilt * sin_tilt
-            - 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Gxx * sin_turn * sin_turn - p.I_Gzz
-            + 2.0 * p.I_Gzz * sin_tilt * sin_tilt
-            + 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Gzz * sin_turn * sin_turn + p.I_Wxx
-            - 2.0 * p.I_Wxx * sin_tilt * sin_tilt
-            - 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Wxx * sin_turn * sin_turn - p.I_Wzz
-            + 2.0 * p.I_Wzz * sin_tilt * sin_tilt
-            + 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Wzz * sin_turn * sin_turn;
-        k[39] = p.I_Gxx * sin_tilt * sin_tilt
-            + p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Gxx * sin_turn * sin_turn - p.I_Gzz * sin_tilt * sin_tilt
-            - p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Gzz * sin_turn * sin_turn + p.I_Wxx * sin_tilt * sin_tilt
-            + p.I_Wxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Wxx * sin_turn * sin_turn - p.I_Wzz * sin_tilt * sin_tilt
-            - p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Wzz * sin_turn * sin_turn;
-        k[40] = -p.m_H * p.x_H * p.y_H - p.m_G * p.x_G * p.y_G - p.x_G * p.y_G * p.m_W
-            + p.I_Gxx * sin_turn * cos_tilt * cos_turn
-            - p.I_Gyy * sin_turn * cos_tilt * cos_turn;
-        k[41] = p.I_Gxx * sin_tilt * cos_turn - p.I_Gzz * sin_tilt * cos_turn
-            + p.I_Wxx * sin_tilt * cos_turn - p.I_Wzz * sin_tilt * cos_turn;
-        k[42] = -p.I_Gxx * sin_turn * cos_tilt * cos_turn
-            + p.I_Gzz * sin_turn * cos_tilt * cos_turn
-            - p.I_Wxx * sin_turn * cos_tilt * cos_turn
-            + p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[43] = -p.I_Gyy * sin_tilt * cos_turn - p.I_Wxx * sin_tilt * cos_turn;
-        k[44] = p.I_Gyy * cos_tilt * cos_turn + p.I_Wxx * cos_tilt * cos_turn;
+        k[36] = a1;
+        k[37] = -a5;
+        k[38] = -a7;
+        k[39] = a8;
+        k[40] = -a14;
+        k[41] = -a12;
+        k[42] = a13;
+        k[43] = -a15;
+        k[44] = a16;
         k[45] = -p.I_Wzz * sin_tilt;
-        k[46] = p.m_H * p.y_H * p.g + p.m_G * p.y_G * p.g + p.y_G * p.m_W * p.g;
-        k[47] = p.I_Gxx * cos_tilt * cos_turn + p.I_Gyy * cos_tilt * cos_turn
-            - p.I_Gzz * cos_tilt * cos_turn + 2.0 * p.I_Wxx * cos_tilt * cos_turn
-            - p.I_Wzz * cos_tilt * cos_turn;
-        k[48] = p.I_Gxx * sin_tilt * cos_turn + p.I_Gyy * sin_tilt * cos_turn
-            - p.I_Gzz * sin_tilt * cos_turn + 2.0 * p.I_Wxx * sin_tilt * cos_turn
-            - p.I_Wzz * sin_tilt * cos_turn;
+        k[46] = a19;
+        k[47] = a25;
+        k[48] = a26;
         k[49] = p.I_Wzz * sin_tilt * sin_turn;
-        k[50] = -p.m_H * p.y_H * p.z_H - p.m_G * p.y_G * p.z_G - p.y_G * p.z_G * p.m_W
-            + p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + p.I_Gyy * sin_tilt * cos_tilt - p.I_Gzz * sin_tilt * cos_tilt
-            + p.I_Wxx * sin_tilt * cos_tilt - p.I_Wzz * sin_tilt * cos_tilt;
-        k[51] = -p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
-            - p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G - p.y_G * p.y_G * p.m_W
-            + p.z_G * p.z_G * p.m_W
-            - 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Gxx * sin_turn * sin_turn + p.I_Gyy
-            - 2.0 * p.I_Gyy * sin_tilt * sin_tilt
-            + 2.0 * p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Gyy * sin_turn * sin_turn - p.I_Gzz
-            + 2.0 * p.I_Gzz * sin_tilt * sin_tilt + p.I_Wxx
-            - 2.0 * p.I_Wxx * sin_tilt * sin_tilt - p.I_Wzz
-            + 2.0 * p.I_Wzz * sin_tilt * sin_tilt;
-        k[52] = 4.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
-            - 4.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            + 4.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            - 4.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[53] = -p.I_Gxx + 2.0 * p.I_Gxx * sin_tilt * sin_tilt
-            + 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Gxx * sin_turn * sin_turn + p.I_Gzz
-            - 2.0 * p.I_Gzz * sin_tilt * sin_tilt
-            - 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Gzz * sin_turn * sin_turn - p.I_Wxx
-            + 2.0 * p.I_Wxx * sin_tilt * sin_tilt
-            + 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Wxx * sin_turn * sin_turn + p.I_Wzz
-            - 2.0 * p.I_Wzz * sin_tilt * sin_tilt
-            - 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Wzz * sin_turn * sin_turn;
-        k[54] = 2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn - p.I_Gxx * sin_turn
-            - 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn + p.I_Gzz * sin_turn
-            + 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn - p.I_Wxx * sin_turn
-            - 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn + p.I_Wzz * sin_turn;
-        k[55] = -p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - p.I_Gxx * sin_tilt * cos_tilt
-            + p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + p.I_Gzz * sin_tilt * cos_tilt
-            - p.I_Wxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - p.I_Wxx * sin_tilt * cos_tilt
-            + p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + p.I_Wzz * sin_tilt * cos_tilt;
+        k[50] = -a4;
+        k[51] = a5;
+        k[52] = -4.0 * a6;
+        k[53] = a7;
+        k[54] = a2;
+        k[55] = a3;
         k[56] = p.b_phi;
-        k[57] = -2.0 * p.I_Gxx + 2.0 * p.I_Gxx * sin_turn * sin_turn + 2.0 * p.I_Gzz
-            - 2.0 * p.I_Gzz * sin_turn * sin_turn - 2.0 * p.I_Wxx
-            + 2.0 * p.I_Wxx * sin_turn * sin_turn + 2.0 * p.I_Wzz
-            - 2.0 * p.I_Wzz * sin_turn * sin_turn;
+        k[57] = -2.0 * a23;
         k[58] = p.I_Wzz * cos_turn;
-        k[59] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
-            + p.m_G * p.y_G * p.y_G + p.m_G * p.z_G * p.z_G + p.y_G * p.y_G * p.m_W
-            + p.z_G * p.z_G * p.m_W + p.I_Gxx - p.I_Gxx * sin_turn * sin_turn
-            + p.I_Gyy * sin_turn * sin_turn + p.I_Wxx;
-        k[60] = -p.I_Gxx + p.I_Gxx * sin_turn * sin_turn + p.I_Gzz
-            - p.I_Gzz * sin_turn * sin_turn - p.I_Wxx + p.I_Wxx * sin_turn * sin_turn
-            + p.I_Wzz - p.I_Wzz * sin_turn * sin_turn;
-        k[61] = -p.I_Gyy * sin_turn - p.I_Wxx * sin_turn;
-        k[62] = -p.I_Gxx * cos_tilt * cos_turn - p.I_Gyy * cos_tilt * cos_turn
-            + p.I_Gzz * cos_tilt * cos_turn - 2.0 * p.I_Wxx * cos_tilt * cos_turn
-            + p.I_Wzz * cos_tilt * cos_turn;
-        k[63] = -2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_turn
-            + 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_turn
-            - 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_turn
-            + 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_turn;
-        k[64] = 2.0 * p.I_Gxx * cos_tilt * cos_turn - 2.0 * p.I_Gzz * cos_tilt * cos_turn
-            + 2.0 * p.I_Wxx * cos_tilt * cos_turn - 2.0 * p.I_Wzz * cos_tilt * cos_turn;
-        k[65] = -p.I_Gxx * sin_tilt * cos_turn - p.I_Gyy * sin_tilt * cos_turn
-            + p.I_Gzz * sin_tilt * cos_turn - 2.0 * p.I_Wxx * sin_tilt * cos_turn
-            + p.I_Wzz * sin_tilt * cos_turn;
-        k[66] = 2.0 * p.I_Gxx * sin_turn * cos_tilt * cos_turn
-            - 2.0 * p.I_Gzz * sin_turn * cos_tilt * cos_turn
-            + 2.0 * p.I_Wxx * sin_turn * cos_tilt * cos_turn
-            - 2.0 * p.I_Wzz * sin_turn * cos_tilt * cos_turn;
-        k[67] = 2.0 * p.I_Gxx * sin_tilt * cos_turn - 2.0 * p.I_Gzz * sin_tilt * cos_turn
-            + 2.0 * p.I_Wxx * sin_tilt * cos_turn - 2.0 * p.I_Wzz * sin_tilt * cos_turn;
-        k[68] = -p.I_Gxx * sin_tilt * sin_turn * cos_tilt
-            + p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            - p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            + p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[69] = -2.0 * p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 2.0 * p.I_Gxx * sin_tilt * cos_tilt
-            + 2.0 * p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 2.0 * p.I_Gzz * sin_tilt * cos_tilt
-            - 2.0 * p.I_Wxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - 2.0 * p.I_Wxx * sin_tilt * cos_tilt
-            + 2.0 * p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + 2.0 * p.I_Wzz * sin_tilt * cos_tilt;
-        k[70] = -p.I_Gxx * sin_tilt * sin_tilt
-            - p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Gxx * sin_turn * sin_turn + p.I_Gzz * sin_tilt * sin_tilt
-            + p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Gzz * sin_turn * sin_turn - p.I_Wxx * sin_tilt * sin_tilt
-            - p.I_Wxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + p.I_Wxx * sin_turn * sin_turn + p.I_Wzz * sin_tilt * sin_tilt
-            + p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - p.I_Wzz * sin_turn * sin_turn;
+        k[59] = a22;
+        k[60] = -a23;
+        k[61] = -a24;
+        k[62] = -a25;
+        k[63] = 2.0 * a11;
+        k[64] = -2.0 * a10;
+        k[65] = -a26;
+        k[66] = -2.0 * a13;
+        k[67] = -2.0 * a12;
+        k[68] = a6;
+        k[69] = 2.0 * a3;
+        k[70] = -a8;
         k[71] = -p.I_Wzz * cos_turn;
-        k[72] = p.I_Gxx - p.I_Gxx * sin_turn * sin_turn - p.I_Gzz
-            + p.I_Gzz * sin_turn * sin_turn + p.I_Wxx - p.I_Wxx * sin_turn * sin_turn
-            - p.I_Wzz + p.I_Wzz * sin_turn * sin_turn;
+        k[72] = a23;
         k[73] = p.b_alpha;
-        k[74] = p.I_Gyy + p.I_Wxx;
+        k[74] = a27;
         k[75] = p.b_gamma;
         k[76] = p.I_Wzz;
-        k[77] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
-            + 0.5 * p.m_G * p.x_G * p.x_G + 0.5 * p.m_G * p.z_G * p.z_G
-            + 0.5 * p.x_G * p.x_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_W
-            - 0.5 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 0.5 * p.I_Gxx * sin_turn * sin_turn + 0.5 * p.I_Gyy
-            - 0.5 * p.I_Gyy * sin_tilt * sin_tilt
-            + 0.5 * p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 0.5 * p.I_Gyy * sin_turn * sin_turn + 0.5 * p.I_Gzz * sin_tilt * sin_tilt
-            + 0.5 * p.I_Wxx - 0.5 * p.I_Wxx * sin_tilt * sin_tilt
-            + 0.5 * p.I_Wzz * sin_tilt * sin_tilt;
-        k[78] = p.m_H * p.y_H * p.z_H + p.m_G * p.y_G * p.z_G + p.y_G * p.z_G * p.m_W
-            - p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + p.I_Gyy * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - p.I_Gyy * sin_tilt * cos_tilt + p.I_Gzz * sin_tilt * cos_tilt
-            - p.I_Wxx * sin_tilt * cos_tilt + p.I_Wzz * sin_tilt * cos_tilt;
-        k[79] = -2.0 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn + p.I_Gxx * sin_turn
-            + 2.0 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn - p.I_Gzz * sin_turn
-            - 2.0 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn + p.I_Wxx * sin_turn
-            + 2.0 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn - p.I_Wzz * sin_turn;
-        k[80] = p.I_Gxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + p.I_Gxx * sin_tilt * cos_tilt
-            - p.I_Gzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - p.I_Gzz * sin_tilt * cos_tilt
-            + p.I_Wxx * sin_tilt * sin_turn * sin_turn * cos_tilt
-            + p.I_Wxx * sin_tilt * cos_tilt
-            - p.I_Wzz * sin_tilt * sin_turn * sin_turn * cos_tilt
-            - p.I_Wzz * sin_tilt * cos_tilt;
-        k[81] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
-            + 0.5 * p.I_Hzz + 0.5 * p.m_G * p.y_G * p.y_G - 0.5 * p.m_G * p.z_G * p.z_G
-            + 0.5 * p.y_G * p.y_G * p.m_W - 0.5 * p.z_G * p.z_G * p.m_W
-            + p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 0.5 * p.I_Gxx * sin_turn * sin_turn - 0.5 * p.I_Gyy
-            + p.I_Gyy * sin_tilt * sin_tilt
-            - p.I_Gyy * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 0.5 * p.I_Gyy * sin_turn * sin_turn + 0.5 * p.I_Gzz
-            - p.I_Gzz * sin_tilt * sin_tilt - 0.5 * p.I_Wxx
-            + p.I_Wxx * sin_tilt * sin_tilt + 0.5 * p.I_Wzz
-            - p.I_Wzz * sin_tilt * sin_tilt;
-        k[82] = -2.0 * p.I_Gxx * sin_tilt * sin_turn * cos_tilt
-            + 2.0 * p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            - 2.0 * p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            + 2.0 * p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[83] = 0.5 * p.I_Gxx - p.I_Gxx * sin_tilt * sin_tilt
-            - p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 0.5 * p.I_Gxx * sin_turn * sin_turn - 0.5 * p.I_Gzz
-            + p.I_Gzz * sin_tilt * sin_tilt
-            + p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 0.5 * p.I_Gzz * sin_turn * sin_turn + 0.5 * p.I_Wxx
-            - p.I_Wxx * sin_tilt * sin_tilt
-            - p.I_Wxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 0.5 * p.I_Wxx * sin_turn * sin_turn - 0.5 * p.I_Wzz
-            + p.I_Wzz * sin_tilt * sin_tilt
-            + p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 0.5 * p.I_Wzz * sin_turn * sin_turn;
-        k[84] = p.I_Gxx * sin_tilt * sin_turn * cos_tilt
-            - p.I_Gzz * sin_tilt * sin_turn * cos_tilt
-            + p.I_Wxx * sin_tilt * sin_turn * cos_tilt
-            - p.I_Wzz * sin_tilt * sin_turn * cos_tilt;
-        k[85] = 0.5 * p.I_Gxx * sin_tilt * sin_tilt
-            + 0.5 * p.I_Gxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 0.5 * p.I_Gxx * sin_turn * sin_turn - 0.5 * p.I_Gzz * sin_tilt * sin_tilt
-            - 0.5 * p.I_Gzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 0.5 * p.I_Gzz * sin_turn * sin_turn + 0.5 * p.I_Wxx * sin_tilt * sin_tilt
-            + 0.5 * p.I_Wxx * sin_tilt * sin_tilt * sin_turn * sin_turn
-            - 0.5 * p.I_Wxx * sin_turn * sin_turn - 0.5 * p.I_Wzz * sin_tilt * sin_tilt
-            - 0.5 * p.I_Wzz * sin_tilt * sin_tilt * sin_turn * sin_turn
-            + 0.5 * p.I_Wzz * sin_turn * sin_turn;
-        k[86] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
-            + 0.5 * p.m_G * p.y_G * p.y_G + 0.5 * p.m_G * p.z_G * p.z_G
-            + 0.5 * p.y_G * p.y_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
-            - 0.5 * p.I_Gxx * sin_turn * sin_turn + 0.5 * p.I_Gyy * sin_turn * sin_turn
-            + 0.5 * p.I_Wxx;
-        k[87] = -0.5 * p.I_Gxx + 0.5 * p.I_Gxx * sin_turn * sin_turn + 0.5 * p.I_Gzz
-            - 0.5 * p.I_Gzz * sin_turn * sin_turn - 0.5 * p.I_Wxx
-            + 0.5 * p.I_Wxx * sin_turn * sin_turn + 0.5 * p.I_Wzz
-            - 0.5 * p.I_Wzz * sin_turn * sin_turn;
-        k[88] = 0.5 * p.I_Gyy + 0.5 * p.I_Wxx;
+        k[77] = 0.5 * a1;
+        k[78] = a4;
+        k[79] = -a2;
+        k[80] = -a3;
+        k[81] = -0.5 * a5;
+        k[82] = 2.0 * a6;
+        k[83] = -0.5 * a7;
+        k[84] = -a6;
+        k[85] = 0.5 * a8;
+        k[86] = 0.5 * a22;
+        k[87] = -0.5 * a23;
+        k[88] = 0.5 * a27;
         k[89] = 0.5 * p.I_Wzz;
-        k[90] = p.m_H * p.z_H * p.g + p.m_G * p.z_G * p.g + p.z_G * p.m_W * p.g;
+        k[90] = a20;
         Model { params, k }
     }
     /// The parameters the model was built with.

@@ -136,134 +136,146 @@ pub struct Model {
     k: [f64; 46],
 }
 impl Model {
-    /// Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
+    /// Computes every parameter-only quantity once: the parameter groups the functions below use, then from them the constant coefficients `k` of the functions' Horner form (a constant that is no combination of groups and parameters, multiplied out).
     ///
     /// ```text
+    /// a1 = m_H + m_G + m_W
+    /// a2 = m_H*x_H + m_W*e_W + x_G*(m_G + m_W)
+    /// a3 = m_H*y_H + y_G*(m_G + m_W)
+    /// a4 = m_H*z_H + z_G*(m_G + m_W)
+    /// a5 = g*(m_H + m_G + m_W)
+    /// a6 = I_Hyy + I_Gyy + I_Wxx + m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + m_H*(x_H^2 + z_H^2) + m_G*(x_G^2 + z_G^2)
+    /// a7 = I_Gzz + I_Wzz - I_Gyy - I_Wxx
+    /// a8 = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
+    /// a9 = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_H*(y_H^2 - z_H^2) + (y_G^2 - z_G^2)*(m_G + m_W)
+    /// a10 = m_H*x_H*z_H + z_G*(m_W*e_W + x_G*(m_G + m_W))
+    /// a11 = m_H*x_H*y_H + y_G*(m_W*e_W + x_G*(m_G + m_W))
+    /// a12 = g*(m_H*y_H + y_G*(m_G + m_W))
+    /// a13 = g*(m_H*z_H + z_G*(m_G + m_W))
+    /// a14 = g*(m_H*x_H + m_W*e_W + x_G*(m_G + m_W))
+    /// a15 = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (y_G^2 + z_G^2)*(m_G + m_W)
+    /// a16 = I_Gxx + I_Wxx
     /// k[0] = b_x
-    /// k[1] = 2*m_H*y_H + 2*y_G*(m_G + m_W)
-    /// k[2] = -2*m_H*z_H - 2*z_G*(m_G + m_W)
-    /// k[3] = -m_H*z_H - z_G*(m_G + m_W)
-    /// k[4] = -m_H*y_H - y_G*(m_G + m_W)
-    /// k[5] = -m_H*x_H - m_W*e_W - x_G*(m_G + m_W)
-    /// k[6] = m_H + m_G + m_W
-    /// k[7] = m_H*z_H + z_G*(m_G + m_W)
-    /// k[8] = m_H*y_H + y_G*(m_G + m_W)
-    /// k[9] = g*(m_H + m_G + m_W)
+    /// k[1] = 2*a3
+    /// k[2] = -2*a4
+    /// k[3] = -a4
+    /// k[4] = -a3
+    /// k[5] = -a2
+    /// k[6] = a1
+    /// k[7] = a4
+    /// k[8] = a3
+    /// k[9] = a5
     /// k[10] = b_z
-    /// k[11] = -2*m_H*y_H - 2*y_G*(m_G + m_W)
-    /// k[12] = 2*m_H*z_H + 2*z_G*(m_G + m_W)
-    /// k[13] = m_H*x_H + m_W*e_W + x_G*(m_G + m_W)
-    /// k[14] = -g*(m_H*z_H + z_G*(m_G + m_W))
-    /// k[15] = -g*(m_H*y_H + y_G*(m_G + m_W))
-    /// k[16] = -g*(m_H*x_H + m_W*e_W + x_G*(m_G + m_W))
-    /// k[17] = 2*m_H*y_H*z_H + 2*y_G*z_G*(m_G + m_W)
-    /// k[18] = 2*I_Gzz + 2*I_Wzz - 2*I_Gyy - 2*I_Wxx
-    /// k[19] = 4*I_Gyy + 4*I_Wxx - 4*I_Gzz - 4*I_Wzz
-    /// k[20] = 2*I_Hzz + 2*I_Gzz + 2*I_Wzz - 2*I_Hyy - 2*I_Gyy - 2*I_Wxx + 2*m_H*(y_H^2 - z_H^2) + (2*y_G^2 - 2*z_G^2)*(m_G + m_W)
-    /// k[21] = -4*m_H*y_H*z_H - 4*y_G*z_G*(m_G + m_W)
+    /// k[11] = -2*a3
+    /// k[12] = 2*a4
+    /// k[13] = a2
+    /// k[14] = -a13
+    /// k[15] = -a12
+    /// k[16] = -a14
+    /// k[17] = 2*a8
+    /// k[18] = 2*a7
+    /// k[19] = -4*a7
+    /// k[20] = 2*a9
+    /// k[21] = -4*a8
     /// k[22] = -I_Wzz
     /// k[23] = I_Wzz
-    /// k[24] = m_H*x_H*z_H + z_G*(m_W*e_W + x_G*(m_G + m_W))
-    /// k[25] = m_H*x_H*y_H + y_G*(m_W*e_W + x_G*(m_G + m_W))
-    /// k[26] = I_Hyy + I_Gyy + I_Wxx + m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + m_H*(x_H^2 + z_H^2) + m_G*(x_G^2 + z_G^2)
-    /// k[27] = I_Hzz + I_Gzz + I_Wzz - I_Hyy - I_Gyy - I_Wxx + m_H*(y_H^2 - z_H^2) + (y_G^2 - z_G^2)*(m_G + m_W)
-    /// k[28] = 2*I_Gyy + 2*I_Wxx - 2*I_Gzz - 2*I_Wzz
-    /// k[29] = I_Gzz + I_Wzz - I_Gyy - I_Wxx
-    /// k[30] = -m_H*x_H*y_H - y_G*(m_W*e_W + x_G*(m_G + m_W))
-    /// k[31] = g*(m_H*y_H + y_G*(m_G + m_W))
-    /// k[32] = -m_H*y_H*z_H - y_G*z_G*(m_G + m_W)
-    /// k[33] = I_Gyy + I_Wxx - I_Gzz - I_Wzz
-    /// k[34] = I_Hyy + I_Gyy + I_Wxx - I_Hzz - I_Gzz - I_Wzz - m_H*(y_H^2 - z_H^2) + (z_G^2 - y_G^2)*(m_G + m_W)
-    /// k[35] = I_Hxx + I_Gxx + I_Wxx + m_H*(y_H^2 + z_H^2) + (y_G^2 + z_G^2)*(m_G + m_W)
-    /// k[36] = I_Gxx + I_Wxx
-    /// k[37] = 1/2*I_Hyy + 1/2*I_Gyy + 1/2*I_Wxx + 1/2*m_W*(z_G^2 + e_W^2 + x_G*(x_G + 2*e_W)) + 1/2*m_H*(x_H^2 + z_H^2) + 1/2*m_G*(x_G^2 + z_G^2)
-    /// k[38] = 1/2*I_Hzz + 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Hyy - 1/2*I_Gyy - 1/2*I_Wxx + 1/2*m_H*(y_H^2 - z_H^2) + (1/2*y_G^2 - 1/2*z_G^2)*(m_G + m_W)
-    /// k[39] = m_H*y_H*z_H + y_G*z_G*(m_G + m_W)
-    /// k[40] = 1/2*I_Gzz + 1/2*I_Wzz - 1/2*I_Gyy - 1/2*I_Wxx
-    /// k[41] = 1/2*I_Hxx + 1/2*I_Gxx + 1/2*I_Wxx + 1/2*m_H*(y_H^2 + z_H^2) + (1/2*y_G^2 + 1/2*z_G^2)*(m_G + m_W)
-    /// k[42] = 1/2*m_H + 1/2*m_G + 1/2*m_W
+    /// k[24] = a10
+    /// k[25] = a11
+    /// k[26] = a6
+    /// k[27] = a9
+    /// k[28] = -2*a7
+    /// k[29] = a7
+    /// k[30] = -a11
+    /// k[31] = a12
+    /// k[32] = -a8
+    /// k[33] = -a7
+    /// k[34] = -a9
+    /// k[35] = a15
+    /// k[36] = a16
+    /// k[37] = 1/2*a6
+    /// k[38] = 1/2*a9
+    /// k[39] = a8
+    /// k[40] = 1/2*a7
+    /// k[41] = 1/2*a15
+    /// k[42] = 1/2*a1
     /// k[43] = 1/2*I_Wzz
-    /// k[44] = 1/2*I_Gxx + 1/2*I_Wxx
-    /// k[45] = g*(m_H*z_H + z_G*(m_G + m_W))
+    /// k[44] = 1/2*a16
+    /// k[45] = a13
     /// ```
     #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn new(params: Params) -> Self {
         let p = &params;
+        let a1 = p.m_H + p.m_G + p.m_W;
+        let a2 = p.m_H * p.x_H + p.m_W * p.e_W + p.x_G * (p.m_G + p.m_W);
+        let a3 = p.m_H * p.y_H + p.y_G * (p.m_G + p.m_W);
+        let a4 = p.m_H * p.z_H + p.z_G * (p.m_G + p.m_W);
+        let a5 = p.g * (p.m_H + p.m_G + p.m_W);
+        let a6 = p.I_Hyy + p.I_Gyy + p.I_Wxx
+            + p.m_W * (p.z_G * p.z_G + p.e_W * p.e_W + p.x_G * (p.x_G + 2.0 * p.e_W))
+            + p.m_H * (p.x_H * p.x_H + p.z_H * p.z_H)
+            + p.m_G * (p.x_G * p.x_G + p.z_G * p.z_G);
+        let a7 = p.I_Gzz + p.I_Wzz - p.I_Gyy - p.I_Wxx;
+        let a8 = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * (p.m_G + p.m_W);
+        let a9 = p.I_Hzz + p.I_Gzz + p.I_Wzz - p.I_Hyy - p.I_Gyy - p.I_Wxx
+            + p.m_H * (p.y_H * p.y_H - p.z_H * p.z_H)
+            + (p.y_G * p.y_G - p.z_G * p.z_G) * (p.m_G + p.m_W);
+        let a10 = p.m_H * p.x_H * p.z_H
+            + p.z_G * (p.m_W * p.e_W + p.x_G * (p.m_G + p.m_W));
+        let a11 = p.m_H * p.x_H * p.y_H
+            + p.y_G * (p.m_W * p.e_W + p.x_G * (p.m_G + p.m_W));
+        let a12 = p.g * (p.m_H * p.y_H + p.y_G * (p.m_G + p.m_W));
+        let a13 = p.g * (p.m_H * p.z_H + p.z_G * (p.m_G + p.m_W));
+        let a14 = p.g * (p.m_H * p.x_H + p.m_W * p.e_W + p.x_G * (p.m_G + p.m_W));
+        let a15 = p.I_Hxx + p.I_Gxx + p.I_Wxx + p.m_H * (p.y_H * p.y_H + p.z_H * p.z_H)
+            + (p.y_G * p.y_G + p.z_G * p.z_G) * (p.m_G + p.m_W);
+        let a16 = p.I_Gxx + p.I_Wxx;
         let mut k = [0.0f64; 46];
         k[0] = p.b_x;
-        k[1] = 2.0 * p.m_H * p.y_H + 2.0 * p.y_G * p.m_G + 2.0 * p.y_G * p.m_W;
-        k[2] = -2.0 * p.m_H * p.z_H - 2.0 * p.z_G * p.m_G - 2.0 * p.z_G * p.m_W;
-        k[3] = -p.m_H * p.z_H - p.z_G * p.m_G - p.z_G * p.m_W;
-        k[4] = -p.m_H * p.y_H - p.y_G * p.m_G - p.y_G * p.m_W;
-        k[5] = -p.m_H * p.x_H - p.x_G * p.m_G - p.x_G * p.m_W - p.m_W * p.e_W;
-        k[6] = p.m_H + p.m_G + p.m_W;
-        k[7] = p.m_H * p.z_H + p.z_G * p.m_G + p.z_G * p.m_W;
-        k[8] = p.m_H * p.y_H + p.y_G * p.m_G + p.y_G * p.m_W;
-        k[9] = p.g * p.m_H + p.g * p.m_G + p.g * p.m_W;
+        k[1] = 2.0 * a3;
+        k[2] = -2.0 * a4;
+        k[3] = -a4;
+        k[4] = -a3;
+        k[5] = -a2;
+        k[6] = a1;
+        k[7] = a4;
+        k[8] = a3;
+        k[9] = a5;
         k[10] = p.b_z;
-        k[11] = -2.0 * p.m_H * p.y_H - 2.0 * p.y_G * p.m_G - 2.0 * p.y_G * p.m_W;
-        k[12] = 2.0 * p.m_H * p.z_H + 2.0 * p.z_G * p.m_G + 2.0 * p.z_G * p.m_W;
-        k[13] = p.m_H * p.x_H + p.x_G * p.m_G + p.x_G * p.m_W + p.m_W * p.e_W;
-        k[14] = -p.g * p.m_H * p.z_H - p.g * p.z_G * p.m_G - p.g * p.z_G * p.m_W;
-        k[15] = -p.g * p.m_H * p.y_H - p.g * p.y_G * p.m_G - p.g * p.y_G * p.m_W;
-        k[16] = -p.g * p.m_H * p.x_H - p.g * p.x_G * p.m_G - p.g * p.x_G * p.m_W
-            - p.g * p.m_W * p.e_W;
-        k[17] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_G * p.z_G * p.m_G
-            + 2.0 * p.y_G * p.z_G * p.m_W;
-        k[18] = -2.0 * p.I_Gyy + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[19] = 4.0 * p.I_Gyy - 4.0 * p.I_Gzz + 4.0 * p.I_Wxx - 4.0 * p.I_Wzz;
-        k[20] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
-            + 2.0 * p.I_Hzz + 2.0 * p.y_G * p.y_G * p.m_G + 2.0 * p.y_G * p.y_G * p.m_W
-            - 2.0 * p.z_G * p.z_G * p.m_G - 2.0 * p.z_G * p.z_G * p.m_W - 2.0 * p.I_Gyy
-            + 2.0 * p.I_Gzz - 2.0 * p.I_Wxx + 2.0 * p.I_Wzz;
-        k[21] = -4.0 * p.m_H * p.y_H * p.z_H - 4.0 * p.y_G * p.z_G * p.m_G
-            - 4.0 * p.y_G * p.z_G * p.m_W;
+        k[11] = -2.0 * a3;
+        k[12] = 2.0 * a4;
+        k[13] = a2;
+        k[14] = -a13;
+        k[15] = -a12;
+        k[16] = -a14;
+        k[17] = 2.0 * a8;
+        k[18] = 2.0 * a7;
+        k[19] = -4.0 * a7;
+        k[20] = 2.0 * a9;
+        k[21] = -4.0 * a8;
         k[22] = -p.I_Wzz;
         k[23] = p.I_Wzz;
-        k[24] = p.m_H * p.x_H * p.z_H + p.x_G * p.z_G * p.m_G + p.x_G * p.z_G * p.m_W
-            + p.z_G * p.m_W * p.e_W;
-        k[25] = p.m_H * p.x_H * p.y_H + p.x_G * p.y_G * p.m_G + p.x_G * p.y_G * p.m_W
-            + p.y_G * p.m_W * p.e_W;
-        k[26] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
-            + 2.0 * p.x_G * p.m_W * p.e_W + p.x_G * p.x_G * p.m_G + p.x_G * p.x_G * p.m_W
-            + p.z_G * p.z_G * p.m_G + p.z_G * p.z_G * p.m_W + p.I_Gyy
-            + p.m_W * p.e_W * p.e_W + p.I_Wxx;
-        k[27] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
-            + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W - p.z_G * p.z_G * p.m_G
-            - p.z_G * p.z_G * p.m_W - p.I_Gyy + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[28] = 2.0 * p.I_Gyy - 2.0 * p.I_Gzz + 2.0 * p.I_Wxx - 2.0 * p.I_Wzz;
-        k[29] = -p.I_Gyy + p.I_Gzz - p.I_Wxx + p.I_Wzz;
-        k[30] = -p.m_H * p.x_H * p.y_H - p.x_G * p.y_G * p.m_G - p.x_G * p.y_G * p.m_W
-            - p.y_G * p.m_W * p.e_W;
-        k[31] = p.g * p.m_H * p.y_H + p.g * p.y_G * p.m_G + p.g * p.y_G * p.m_W;
-        k[32] = -p.m_H * p.y_H * p.z_H - p.y_G * p.z_G * p.m_G - p.y_G * p.z_G * p.m_W;
-        k[33] = p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[34] = -p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
-            - p.y_G * p.y_G * p.m_G - p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W + p.I_Gyy - p.I_Gzz + p.I_Wxx - p.I_Wzz;
-        k[35] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
-            + p.y_G * p.y_G * p.m_G + p.y_G * p.y_G * p.m_W + p.z_G * p.z_G * p.m_G
-            + p.z_G * p.z_G * p.m_W + p.I_Gxx + p.I_Wxx;
-        k[36] = p.I_Gxx + p.I_Wxx;
-        k[37] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
-            + p.x_G * p.m_W * p.e_W + 0.5 * p.x_G * p.x_G * p.m_G
-            + 0.5 * p.x_G * p.x_G * p.m_W + 0.5 * p.z_G * p.z_G * p.m_G
-            + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gyy + 0.5 * p.m_W * p.e_W * p.e_W
-            + 0.5 * p.I_Wxx;
-        k[38] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
-            + 0.5 * p.I_Hzz + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
-            - 0.5 * p.z_G * p.z_G * p.m_G - 0.5 * p.z_G * p.z_G * p.m_W - 0.5 * p.I_Gyy
-            + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[39] = p.m_H * p.y_H * p.z_H + p.y_G * p.z_G * p.m_G + p.y_G * p.z_G * p.m_W;
-        k[40] = -0.5 * p.I_Gyy + 0.5 * p.I_Gzz - 0.5 * p.I_Wxx + 0.5 * p.I_Wzz;
-        k[41] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hxx
-            + 0.5 * p.y_G * p.y_G * p.m_G + 0.5 * p.y_G * p.y_G * p.m_W
-            + 0.5 * p.z_G * p.z_G * p.m_G + 0.5 * p.z_G * p.z_G * p.m_W + 0.5 * p.I_Gxx
-            + 0.5 * p.I_Wxx;
-        k[42] = 0.5 * p.m_H + 0.5 * p.m_G + 0.5 * p.m_W;
+        k[24] = a10;
+        k[25] = a11;
+        k[26] = a6;
+        k[27] = a9;
+        k[28] = -2.0 * a7;
+        k[29] = a7;
+        k[30] = -a11;
+        k[31] = a12;
+        k[32] = -a8;
+        k[33] = -a7;
+        k[34] = -a9;
+        k[35] = a15;
+        k[36] = a16;
+        k[37] = 0.5 * a6;
+        k[38] = 0.5 * a9;
+        k[39] = a8;
+        k[40] = 0.5 * a7;
+        k[41] = 0.5 * a15;
+        k[42] = 0.5 * a1;
         k[43] = 0.5 * p.I_Wzz;
-        k[44] = 0.5 * p.I_Gxx + 0.5 * p.I_Wxx;
-        k[45] = p.g * p.m_H * p.z_H + p.g * p.z_G * p.m_G + p.g * p.z_G * p.m_W;
+        k[44] = 0.5 * a16;
+        k[45] = a13;
         Model { params, k }
     }
     /// The parameters the model was built with.

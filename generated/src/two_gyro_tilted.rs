@@ -182,48 +182,68 @@ pub struct Model {
     k: [f64; 112],
 }
 impl Model {
-    /// Computes every parameter-only quantity once: the constant coefficients `k` of the Horner form of the functions below.
+    /// Computes every parameter-only quantity once: the parameter groups the functions below use, then from them the constant coefficients `k` of the functions' Horner form (a constant that is no combination of groups and parameters, multiplied out).
     ///
     /// ```text
-    /// k[0] = -g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
+    /// a1 = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(x_C^2 + z_C^2 + d_WC^2) + m_GR*(x_R^2 + z_R^2 + c_GR^2) + m_H*(x_H^2 + z_H^2) + m_GC*(x_C^2 + z_C^2) + m_WR*(x_R^2 + z_R^2)
+    /// a2 = m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+    /// a3 = m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+    /// a4 = sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+    /// a5 = m_H*y_H*z_H - sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + y_C*z_C*(m_GC + m_WC) + y_R*z_R*(m_GR + m_WR)
+    /// a6 = -m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+    /// a7 = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - I_Hzz - I_GCzz - I_WCzz - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - m_WC*(y_C^2 - z_C^2 - d_WC^2) - m_GR*(y_R^2 - z_R^2 - c_GR^2) - m_H*(y_H^2 - z_H^2) - m_GC*(y_C^2 - z_C^2) - m_WR*(y_R^2 - z_R^2)
+    /// a8 = I_GCxx + m_WC*d_WC^2 + I_WCxx - I_GCzz - I_WCzz
+    /// a9 = m_H*x_H*z_H + x_C*z_C*(m_GC + m_WC) + x_R*z_R*(m_GR + m_WR)
+    /// a10 = m_H*x_H*y_H + x_C*y_C*(m_GC + m_WC) + x_R*y_R*(m_GR + m_WR)
+    /// a11 = I_GCyy + m_WC*d_WC^2 + I_WCxx
+    /// a12 = I_GCyy + I_GCzz + I_WCzz - I_GCxx
+    /// a13 = g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
+    /// a14 = g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
+    /// a15 = g*(m_H*x_H + x_C*(m_GC + m_WC) + x_R*(m_GR + m_WR))
+    /// a16 = I_Hxx + I_GCxx + I_WCxx + I_GRyy + I_WRxx + m_WC*(y_C^2 + z_C^2 + d_WC^2) + m_GR*(y_R^2 + z_R^2 + c_GR^2) + m_H*(y_H^2 + z_H^2) + m_GC*(y_C^2 + z_C^2) + m_WR*(y_R^2 + z_R^2)
+    /// a17 = m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+    /// a18 = -m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
+    /// a19 = m_GR*c_GR^2 + I_GRyy + I_WRxx
+    /// a20 = I_GCxx + I_GCyy + 2*m_WC*d_WC^2 + 2*I_WCxx - I_GCzz - I_WCzz
+    /// k[0] = -a14
     /// k[1] = g*m_GR*c_GR*sin(tilt_R)
     /// k[2] = g*m_GR*c_GR*cos(tilt_R)
     /// k[3] = -g*m_WC*d_WC
-    /// k[4] = -g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
+    /// k[4] = -a13
     /// k[5] = -g*m_GR*c_GR*sin(tilt_R)
-    /// k[6] = -g*(m_H*x_H + x_C*(m_GC + m_WC) + x_R*(m_GR + m_WR))
+    /// k[6] = -a15
     /// k[7] = b_theta
-    /// k[8] = 2*m_H*y_H*z_H - 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*y_C*z_C*(m_GC + m_WC) + 2*y_R*z_R*(m_GR + m_WR)
-    /// k[9] = 2*I_Hzz + 2*I_GCzz + 2*I_WCzz + 2*I_GRzz + 2*I_WRzz - 2*I_Hyy - 2*I_GCyy - 2*I_WCxx - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 2*m_WC*(y_C^2 - z_C^2 - d_WC^2) + 2*m_GR*(y_R^2 - z_R^2 - c_GR^2) + 2*m_H*(y_H^2 - z_H^2) + 2*m_GC*(y_C^2 - z_C^2) + 2*m_WR*(y_R^2 - z_R^2)
-    /// k[10] = -4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-    /// k[11] = 4*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+    /// k[8] = 2*a5
+    /// k[9] = -2*a7
+    /// k[10] = 4*a6
+    /// k[11] = 4*a2
     /// k[12] = -4*z_C*m_WC*d_WC
-    /// k[13] = 2*I_GCxx + 2*m_WC*d_WC^2 + 2*I_WCxx - 2*I_GCzz - 2*I_WCzz
-    /// k[14] = -8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    /// k[15] = 4*m_GR*c_GR^2 + 4*I_GRxx + 4*I_WRxx - 4*I_GRzz - 4*I_WRzz - 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    /// k[16] = -4*m_H*y_H*z_H + 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - 4*y_C*z_C*(m_GC + m_WC) - 4*y_R*z_R*(m_GR + m_WR)
-    /// k[17] = 4*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+    /// k[13] = 2*a8
+    /// k[14] = -8*a4
+    /// k[15] = 4*a3
+    /// k[16] = -4*a5
+    /// k[17] = -4*a6
     /// k[18] = -4*y_C*m_WC*d_WC
-    /// k[19] = 4*I_GRzz + 4*I_WRzz - 4*m_GR*c_GR^2 - 4*I_GRxx - 4*I_WRxx + 8*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    /// k[20] = -2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-    /// k[21] = -2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+    /// k[19] = -4*a3
+    /// k[20] = -2*a2
+    /// k[21] = 2*a6
     /// k[22] = 2*y_C*m_WC*d_WC
-    /// k[23] = 2*m_GR*c_GR^2 + 2*I_GRxx + 2*I_WRxx - 2*I_GRzz - 2*I_WRzz - 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    /// k[24] = 4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+    /// k[23] = 2*a3
+    /// k[24] = 4*a4
     /// k[25] = -2*z_C*m_WC*d_WC
     /// k[26] = -2*y_C*m_WC*d_WC
     /// k[27] = 2*z_C*m_WC*d_WC
     /// k[28] = 2*x_C*m_WC*d_WC
-    /// k[29] = 2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    /// k[30] = 2*m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-    /// k[31] = 8*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    /// k[32] = -4*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+    /// k[29] = 2*a4
+    /// k[30] = -2*a6
+    /// k[31] = 8*a4
+    /// k[32] = -4*a4
     /// k[33] = 2*z_R*m_GR*c_GR*cos(tilt_R)
     /// k[34] = -2*z_R*m_GR*c_GR*sin(tilt_R)
-    /// k[35] = 2*I_GRzz + 2*I_WRzz - 2*m_GR*c_GR^2 - 2*I_GRxx - 2*I_WRxx + 4*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    /// k[36] = I_GCxx - I_GCyy - I_GCzz - I_WCzz
+    /// k[35] = -2*a3
+    /// k[36] = -a12
     /// k[37] = -2*x_C*m_WC*d_WC
-    /// k[38] = 2*I_GCzz + 2*I_WCzz - 2*I_GCxx - 2*m_WC*d_WC^2 - 2*I_WCxx
+    /// k[38] = -2*a8
     /// k[39] = -I_WCzz
     /// k[40] = 2*x_R*m_GR*c_GR*cos(tilt_R)
     /// k[41] = -2*x_R*m_GR*c_GR*sin(tilt_R)
@@ -231,193 +251,169 @@ impl Model {
     /// k[43] = -I_WRzz*cos(tilt_R)
     /// k[44] = I_WRzz*sin(tilt_R)
     /// k[45] = -I_WRzz*sin(tilt_R)
-    /// k[46] = m_H*x_H*z_H + x_C*z_C*(m_GC + m_WC) + x_R*z_R*(m_GR + m_WR)
+    /// k[46] = a9
     /// k[47] = -x_R*m_GR*c_GR*sin(tilt_R)
     /// k[48] = -x_R*m_GR*c_GR*cos(tilt_R)
     /// k[49] = x_C*m_WC*d_WC
     /// k[50] = z_C*m_WC*d_WC
-    /// k[51] = I_GCxx + m_WC*d_WC^2 + I_WCxx - I_GCzz - I_WCzz
-    /// k[52] = m_H*x_H*y_H + x_C*y_C*(m_GC + m_WC) + x_R*y_R*(m_GR + m_WR)
+    /// k[51] = a8
+    /// k[52] = a10
     /// k[53] = x_R*m_GR*c_GR*sin(tilt_R)
     /// k[54] = y_C*m_WC*d_WC
     /// k[55] = I_WCzz
     /// k[56] = -z_C*m_WC*d_WC
     /// k[57] = -y_C*m_WC*d_WC
     /// k[58] = I_WRzz*cos(tilt_R)
-    /// k[59] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(x_C^2 + z_C^2 + d_WC^2) + m_GR*(x_R^2 + z_R^2 + c_GR^2) + m_H*(x_H^2 + z_H^2) + m_GC*(x_C^2 + z_C^2) + m_WR*(x_R^2 + z_R^2)
-    /// k[60] = I_Hzz + I_GCzz + I_WCzz + I_GRzz + I_WRzz - I_Hyy - I_GCyy - I_WCxx - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + m_WC*(y_C^2 - z_C^2 - d_WC^2) + m_GR*(y_R^2 - z_R^2 - c_GR^2) + m_H*(y_H^2 - z_H^2) + m_GC*(y_C^2 - z_C^2) + m_WR*(y_R^2 - z_R^2)
-    /// k[61] = 2*m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
+    /// k[59] = a1
+    /// k[60] = -a7
+    /// k[61] = 2*a2
     /// k[62] = -2*z_R*m_GR*c_GR*cos(tilt_R)
-    /// k[63] = I_GRzz + I_WRzz - m_GR*c_GR^2 - I_GRxx - I_WRxx + 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    /// k[64] = -m_H*x_H*y_H - x_C*y_C*(m_GC + m_WC) - x_R*y_R*(m_GR + m_WR)
+    /// k[63] = -a3
+    /// k[64] = -a10
     /// k[65] = x_R*m_GR*c_GR*cos(tilt_R)
-    /// k[66] = I_GCyy + m_WC*d_WC^2 + I_WCxx
-    /// k[67] = g*(m_H*y_H + y_C*(m_GC + m_WC) + y_R*(m_GR + m_WR))
+    /// k[66] = a11
+    /// k[67] = a13
     /// k[68] = -g*m_GR*c_GR*cos(tilt_R)
-    /// k[69] = I_GCxx + I_GCyy + 2*m_WC*d_WC^2 + 2*I_WCxx - I_GCzz - I_WCzz
-    /// k[70] = -m_H*y_H*z_H + sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - y_C*z_C*(m_GC + m_WC) - y_R*z_R*(m_GR + m_WR)
-    /// k[71] = I_Hyy + I_GCyy + I_WCxx + I_GRxx + I_WRxx - I_Hzz - I_GCzz - I_WCzz - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) - m_WC*(y_C^2 - z_C^2 - d_WC^2) - m_GR*(y_R^2 - z_R^2 - c_GR^2) - m_H*(y_H^2 - z_H^2) - m_GC*(y_C^2 - z_C^2) - m_WR*(y_R^2 - z_R^2)
-    /// k[72] = I_GCzz + I_WCzz - I_GCxx - m_WC*d_WC^2 - I_WCxx
-    /// k[73] = m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-    /// k[74] = m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
-    /// k[75] = -2*sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+    /// k[69] = a20
+    /// k[70] = -a5
+    /// k[71] = a7
+    /// k[72] = -a8
+    /// k[73] = a2
+    /// k[74] = -a6
+    /// k[75] = -2*a4
     /// k[76] = b_phi
-    /// k[77] = -2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-    /// k[78] = -2*m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
-    /// k[79] = m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-    /// k[80] = m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
-    /// k[81] = I_Hxx + I_GCxx + I_WCxx + I_GRyy + I_WRxx + m_WC*(y_C^2 + z_C^2 + d_WC^2) + m_GR*(y_R^2 + z_R^2 + c_GR^2) + m_H*(y_H^2 + z_H^2) + m_GC*(y_C^2 + z_C^2) + m_WR*(y_R^2 + z_R^2)
-    /// k[82] = 2*m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-    /// k[83] = -m_GR*c_GR^2 - I_GRyy - I_WRxx
-    /// k[84] = -m_GR*c_GR*(y_R*sin(tilt_R) - z_R*cos(tilt_R))
-    /// k[85] = I_GCzz + I_WCzz - I_GCxx - I_GCyy - 2*m_WC*d_WC^2 - 2*I_WCxx
+    /// k[77] = 2*a18
+    /// k[78] = -2*a17
+    /// k[79] = -a18
+    /// k[80] = a17
+    /// k[81] = a16
+    /// k[82] = -2*a18
+    /// k[83] = -a19
+    /// k[84] = a18
+    /// k[85] = -a20
     /// k[86] = -x_C*m_WC*d_WC
     /// k[87] = b_aC
-    /// k[88] = -sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    /// k[89] = -m_GR*c_GR*(y_R*cos(tilt_R) - z_R*sin(tilt_R))
+    /// k[88] = -a4
+    /// k[89] = a6
     /// k[90] = -z_R*m_GR*c_GR*cos(tilt_R)
     /// k[91] = z_R*m_GR*c_GR*sin(tilt_R)
-    /// k[92] = m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz - 2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    /// k[93] = m_GR*c_GR^2 + I_GRyy + I_WRxx
+    /// k[92] = a3
+    /// k[93] = a19
     /// k[94] = I_WRzz
-    /// k[95] = 1/2*I_Hyy + 1/2*I_GCyy + 1/2*I_WCxx + 1/2*I_GRxx + 1/2*I_WRxx - 1/2*sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 1/2*m_WC*(x_C^2 + z_C^2 + d_WC^2) + 1/2*m_GR*(x_R^2 + z_R^2 + c_GR^2) + 1/2*m_H*(x_H^2 + z_H^2) + 1/2*m_GC*(x_C^2 + z_C^2) + 1/2*m_WR*(x_R^2 + z_R^2)
-    /// k[96] = 1/2*I_Hzz + 1/2*I_GCzz + 1/2*I_WCzz + 1/2*I_GRzz + 1/2*I_WRzz - 1/2*I_Hyy - 1/2*I_GCyy - 1/2*I_WCxx - 1/2*I_GRxx - 1/2*I_WRxx + sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + 1/2*m_WC*(y_C^2 - z_C^2 - d_WC^2) + 1/2*m_GR*(y_R^2 - z_R^2 - c_GR^2) + 1/2*m_H*(y_H^2 - z_H^2) + 1/2*m_GC*(y_C^2 - z_C^2) + 1/2*m_WR*(y_R^2 - z_R^2)
-    /// k[97] = 1/2*I_GCxx + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx - 1/2*I_GCzz - 1/2*I_WCzz
-    /// k[98] = m_H*y_H*z_H - sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz) + y_C*z_C*(m_GC + m_WC) + y_R*z_R*(m_GR + m_WR)
-    /// k[99] = -m_GR*c_GR*(y_R*sin(tilt_R) + z_R*cos(tilt_R))
-    /// k[100] = 1/2*I_GRzz + 1/2*I_WRzz - 1/2*m_GR*c_GR^2 - 1/2*I_GRxx - 1/2*I_WRxx + sin(tilt_R)^2*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
-    /// k[101] = sin(tilt_R)*cos(tilt_R)*(m_GR*c_GR^2 + I_GRxx + I_WRxx - I_GRzz - I_WRzz)
+    /// k[95] = 1/2*a1
+    /// k[96] = -1/2*a7
+    /// k[97] = 1/2*a8
+    /// k[98] = a5
+    /// k[99] = -a2
+    /// k[100] = -1/2*a3
+    /// k[101] = a4
     /// k[102] = -z_R*m_GR*c_GR*sin(tilt_R)
-    /// k[103] = 1/2*I_Hxx + 1/2*I_GCxx + 1/2*I_WCxx + 1/2*I_GRyy + 1/2*I_WRxx + 1/2*m_WC*(y_C^2 + z_C^2 + d_WC^2) + 1/2*m_GR*(y_R^2 + z_R^2 + c_GR^2) + 1/2*m_H*(y_H^2 + z_H^2) + 1/2*m_GC*(y_C^2 + z_C^2) + 1/2*m_WR*(y_R^2 + z_R^2)
-    /// k[104] = 1/2*I_GCzz + 1/2*I_WCzz - 1/2*I_GCxx - 1/2*m_WC*d_WC^2 - 1/2*I_WCxx
-    /// k[105] = -m_GR*c_GR*(y_R*cos(tilt_R) + z_R*sin(tilt_R))
+    /// k[103] = 1/2*a16
+    /// k[104] = -1/2*a8
+    /// k[105] = -a17
     /// k[106] = 1/2*I_WRzz
     /// k[107] = 1/2*I_WCzz
-    /// k[108] = 1/2*m_GR*c_GR^2 + 1/2*I_GRyy + 1/2*I_WRxx
-    /// k[109] = 1/2*I_GCyy + 1/2*m_WC*d_WC^2 + 1/2*I_WCxx
-    /// k[110] = g*(m_H*z_H + z_C*(m_GC + m_WC) + z_R*(m_GR + m_WR))
+    /// k[108] = 1/2*a19
+    /// k[109] = 1/2*a11
+    /// k[110] = a14
     /// k[111] = g*m_WC*d_WC
     /// ```
     #[allow(non_snake_case, clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn new(params: Params) -> Self {
         let p = &params;
         let (sin_tilt_R, cos_tilt_R) = sin_cos(p.tilt_R);
+        let a1 = p.I_Hyy + p.I_GCyy + p.I_WCxx + p.I_GRxx + p.I_WRxx
+            - sin_tilt_R * sin_tilt_R
+                * (p.m_GR * p.c_GR * p.c_GR + p.I_GRxx + p.I_WRxx - p.I_GRzz - p.I_WRzz)
+            + p.m_WC * (p.x_C * p.x_C + p.z_C * p.z_C + p.d_WC * p.d_WC)
+            + p.m_GR * (p.x_R * p.x_R + p.z_R * p.z_R + p.c_GR * p.c_GR)
+            + p.m_H * (p.x_H * p.x_H + p.z_H * p.z_H)
+            + p.m_GC * (p.x_C * p.x_C + p.z_C * p.z_C)
+            + p.m_WR * (p.x_R * p.x_R + p.z_R * p.z_R);
+        let a2 = p.m_GR * p.c_GR * (p.y_R * sin_tilt_R + p.z_R * cos_tilt_R);
+        let a3 = p.m_GR * p.c_GR * p.c_GR + p.I_GRxx + p.I_WRxx - p.I_GRzz - p.I_WRzz
+            - 2.0 * sin_tilt_R * sin_tilt_R
+                * (p.m_GR * p.c_GR * p.c_GR + p.I_GRxx + p.I_WRxx - p.I_GRzz - p.I_WRzz);
+        let a4 = sin_tilt_R * cos_tilt_R
+            * (p.m_GR * p.c_GR * p.c_GR + p.I_GRxx + p.I_WRxx - p.I_GRzz - p.I_WRzz);
+        let a5 = p.m_H * p.y_H * p.z_H
+            - sin_tilt_R * cos_tilt_R
+                * (p.m_GR * p.c_GR * p.c_GR + p.I_GRxx + p.I_WRxx - p.I_GRzz - p.I_WRzz)
+            + p.y_C * p.z_C * (p.m_GC + p.m_WC) + p.y_R * p.z_R * (p.m_GR + p.m_WR);
+        let a6 = -p.m_GR * p.c_GR * (p.y_R * cos_tilt_R - p.z_R * sin_tilt_R);
+        let a7 = p.I_Hyy + p.I_GCyy + p.I_WCxx + p.I_GRxx + p.I_WRxx - p.I_Hzz - p.I_GCzz
+            - p.I_WCzz - p.I_GRzz - p.I_WRzz
+            - 2.0 * sin_tilt_R * sin_tilt_R
+                * (p.m_GR * p.c_GR * p.c_GR + p.I_GRxx + p.I_WRxx - p.I_GRzz - p.I_WRzz)
+            - p.m_WC * (p.y_C * p.y_C - p.z_C * p.z_C - p.d_WC * p.d_WC)
+            - p.m_GR * (p.y_R * p.y_R - p.z_R * p.z_R - p.c_GR * p.c_GR)
+            - p.m_H * (p.y_H * p.y_H - p.z_H * p.z_H)
+            - p.m_GC * (p.y_C * p.y_C - p.z_C * p.z_C)
+            - p.m_WR * (p.y_R * p.y_R - p.z_R * p.z_R);
+        let a8 = p.I_GCxx + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx - p.I_GCzz - p.I_WCzz;
+        let a9 = p.m_H * p.x_H * p.z_H + p.x_C * p.z_C * (p.m_GC + p.m_WC)
+            + p.x_R * p.z_R * (p.m_GR + p.m_WR);
+        let a10 = p.m_H * p.x_H * p.y_H + p.x_C * p.y_C * (p.m_GC + p.m_WC)
+            + p.x_R * p.y_R * (p.m_GR + p.m_WR);
+        let a11 = p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx;
+        let a12 = p.I_GCyy + p.I_GCzz + p.I_WCzz - p.I_GCxx;
+        let a13 = p.g
+            * (p.m_H * p.y_H + p.y_C * (p.m_GC + p.m_WC) + p.y_R * (p.m_GR + p.m_WR));
+        let a14 = p.g
+            * (p.m_H * p.z_H + p.z_C * (p.m_GC + p.m_WC) + p.z_R * (p.m_GR + p.m_WR));
+        let a15 = p.g
+            * (p.m_H * p.x_H + p.x_C * (p.m_GC + p.m_WC) + p.x_R * (p.m_GR + p.m_WR));
+        let a16 = p.I_Hxx + p.I_GCxx + p.I_WCxx + p.I_GRyy + p.I_WRxx
+            + p.m_WC * (p.y_C * p.y_C + p.z_C * p.z_C + p.d_WC * p.d_WC)
+            + p.m_GR * (p.y_R * p.y_R + p.z_R * p.z_R + p.c_GR * p.c_GR)
+            + p.m_H * (p.y_H * p.y_H + p.z_H * p.z_H)
+            + p.m_GC * (p.y_C * p.y_C + p.z_C * p.z_C)
+            + p.m_WR * (p.y_R * p.y_R + p.z_R * p.z_R);
+        let a17 = p.m_GR * p.c_GR * (p.y_R * cos_tilt_R + p.z_R * sin_tilt_R);
+        let a18 = -p.m_GR * p.c_GR * (p.y_R * sin_tilt_R - p.z_R * cos_tilt_R);
+        let a19 = p.m_GR * p.c_GR * p.c_GR + p.I_GRyy + p.I_WRxx;
+        let a20 = p.I_GCxx + p.I_GCyy + 2.0 * p.m_WC * p.d_WC * p.d_WC + 2.0 * p.I_WCxx
+            - p.I_GCzz - p.I_WCzz;
         let mut k = [0.0f64; 112];
-        k[0] = -p.g * p.m_H * p.z_H - p.g * p.z_C * p.m_GC - p.g * p.z_C * p.m_WC
-            - p.g * p.z_R * p.m_GR - p.g * p.z_R * p.m_WR;
+        k[0] = -a14;
         k[1] = p.g * p.m_GR * p.c_GR * sin_tilt_R;
         k[2] = p.g * p.m_GR * p.c_GR * cos_tilt_R;
         k[3] = -p.g * p.m_WC * p.d_WC;
-        k[4] = -p.g * p.m_H * p.y_H - p.g * p.y_C * p.m_GC - p.g * p.y_C * p.m_WC
-            - p.g * p.y_R * p.m_GR - p.g * p.y_R * p.m_WR;
+        k[4] = -a13;
         k[5] = -p.g * p.m_GR * p.c_GR * sin_tilt_R;
-        k[6] = -p.g * p.m_H * p.x_H - p.g * p.x_C * p.m_GC - p.g * p.x_C * p.m_WC
-            - p.g * p.x_R * p.m_GR - p.g * p.x_R * p.m_WR;
+        k[6] = -a15;
         k[7] = p.b_theta;
-        k[8] = 2.0 * p.m_H * p.y_H * p.z_H + 2.0 * p.y_C * p.z_C * p.m_GC
-            + 2.0 * p.y_C * p.z_C * p.m_WC + 2.0 * p.y_R * p.z_R * p.m_GR
-            + 2.0 * p.y_R * p.z_R * p.m_WR
-            - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            - 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            + 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            - 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            + 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[9] = 2.0 * p.m_H * p.y_H * p.y_H - 2.0 * p.m_H * p.z_H * p.z_H - 2.0 * p.I_Hyy
-            + 2.0 * p.I_Hzz + 2.0 * p.y_C * p.y_C * p.m_GC + 2.0 * p.y_C * p.y_C * p.m_WC
-            - 2.0 * p.z_C * p.z_C * p.m_GC - 2.0 * p.z_C * p.z_C * p.m_WC
-            - 2.0 * p.I_GCyy + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
-            - 2.0 * p.I_WCxx + 2.0 * p.I_WCzz + 2.0 * p.y_R * p.y_R * p.m_GR
-            + 2.0 * p.y_R * p.y_R * p.m_WR - 2.0 * p.z_R * p.z_R * p.m_GR
-            - 2.0 * p.z_R * p.z_R * p.m_WR - 2.0 * p.m_GR * p.c_GR * p.c_GR
-            + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRxx
-            + 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRzz
-            - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRxx
-            + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRzz
-            - 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[10] = -4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            + 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[11] = 4.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            + 4.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[8] = 2.0 * a5;
+        k[9] = -2.0 * a7;
+        k[10] = 4.0 * a6;
+        k[11] = 4.0 * a2;
         k[12] = -4.0 * p.z_C * p.m_WC * p.d_WC;
-        k[13] = 2.0 * p.I_GCxx - 2.0 * p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
-            + 2.0 * p.I_WCxx - 2.0 * p.I_WCzz;
-        k[14] = -8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            - 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            + 8.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            - 8.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            + 8.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[15] = 4.0 * p.m_GR * p.c_GR * p.c_GR
-            - 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + 4.0 * p.I_GRxx
-            - 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - 4.0 * p.I_GRzz
-            + 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 4.0 * p.I_WRxx
-            - 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - 4.0 * p.I_WRzz
-            + 8.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[16] = -4.0 * p.m_H * p.y_H * p.z_H - 4.0 * p.y_C * p.z_C * p.m_GC
-            - 4.0 * p.y_C * p.z_C * p.m_WC - 4.0 * p.y_R * p.z_R * p.m_GR
-            - 4.0 * p.y_R * p.z_R * p.m_WR
-            + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            - 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            - 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[17] = 4.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            - 4.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[13] = 2.0 * a8;
+        k[14] = -8.0 * a4;
+        k[15] = 4.0 * a3;
+        k[16] = -4.0 * a5;
+        k[17] = -4.0 * a6;
         k[18] = -4.0 * p.y_C * p.m_WC * p.d_WC;
-        k[19] = -4.0 * p.m_GR * p.c_GR * p.c_GR
-            + 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 4.0 * p.I_GRxx
-            + 8.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 4.0 * p.I_GRzz
-            - 8.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 4.0 * p.I_WRxx
-            + 8.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 4.0 * p.I_WRzz
-            - 8.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[20] = -2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[21] = -2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            + 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[19] = -4.0 * a3;
+        k[20] = -2.0 * a2;
+        k[21] = 2.0 * a6;
         k[22] = 2.0 * p.y_C * p.m_WC * p.d_WC;
-        k[23] = 2.0 * p.m_GR * p.c_GR * p.c_GR
-            - 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRxx
-            - 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRzz
-            + 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRxx
-            - 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRzz
-            + 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[24] = 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            - 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            - 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[23] = 2.0 * a3;
+        k[24] = 4.0 * a4;
         k[25] = -2.0 * p.z_C * p.m_WC * p.d_WC;
         k[26] = -2.0 * p.y_C * p.m_WC * p.d_WC;
         k[27] = 2.0 * p.z_C * p.m_WC * p.d_WC;
         k[28] = 2.0 * p.x_C * p.m_WC * p.d_WC;
-        k[29] = 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            - 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            - 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[30] = 2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[31] = 8.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + 8.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            - 8.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + 8.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            - 8.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[32] = -4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            - 4.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            + 4.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            - 4.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            + 4.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[29] = 2.0 * a4;
+        k[30] = -2.0 * a6;
+        k[31] = 8.0 * a4;
+        k[32] = -4.0 * a4;
         k[33] = 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
         k[34] = -2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[35] = -2.0 * p.m_GR * p.c_GR * p.c_GR
-            + 4.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 2.0 * p.I_GRxx
-            + 4.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_GRzz
-            - 4.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - 2.0 * p.I_WRxx
-            + 4.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + 2.0 * p.I_WRzz
-            - 4.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[36] = p.I_GCxx - p.I_GCyy - p.I_GCzz - p.I_WCzz;
+        k[35] = -2.0 * a3;
+        k[36] = -a12;
         k[37] = -2.0 * p.x_C * p.m_WC * p.d_WC;
-        k[38] = -2.0 * p.I_GCxx + 2.0 * p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
-            - 2.0 * p.I_WCxx + 2.0 * p.I_WCzz;
+        k[38] = -2.0 * a8;
         k[39] = -p.I_WCzz;
         k[40] = 2.0 * p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
         k[41] = -2.0 * p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
@@ -425,181 +421,71 @@ impl Model {
         k[43] = -p.I_WRzz * cos_tilt_R;
         k[44] = p.I_WRzz * sin_tilt_R;
         k[45] = -p.I_WRzz * sin_tilt_R;
-        k[46] = p.m_H * p.x_H * p.z_H + p.x_C * p.z_C * p.m_GC + p.x_C * p.z_C * p.m_WC
-            + p.x_R * p.z_R * p.m_GR + p.x_R * p.z_R * p.m_WR;
+        k[46] = a9;
         k[47] = -p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[48] = -p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
         k[49] = p.x_C * p.m_WC * p.d_WC;
         k[50] = p.z_C * p.m_WC * p.d_WC;
-        k[51] = p.I_GCxx - p.I_GCzz + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx - p.I_WCzz;
-        k[52] = p.m_H * p.x_H * p.y_H + p.x_C * p.y_C * p.m_GC + p.x_C * p.y_C * p.m_WC
-            + p.x_R * p.y_R * p.m_GR + p.x_R * p.y_R * p.m_WR;
+        k[51] = a8;
+        k[52] = a10;
         k[53] = p.x_R * p.m_GR * p.c_GR * sin_tilt_R;
         k[54] = p.y_C * p.m_WC * p.d_WC;
         k[55] = p.I_WCzz;
         k[56] = -p.z_C * p.m_WC * p.d_WC;
         k[57] = -p.y_C * p.m_WC * p.d_WC;
         k[58] = p.I_WRzz * cos_tilt_R;
-        k[59] = p.m_H * p.x_H * p.x_H + p.m_H * p.z_H * p.z_H + p.I_Hyy
-            + p.x_C * p.x_C * p.m_GC + p.x_C * p.x_C * p.m_WC + p.z_C * p.z_C * p.m_GC
-            + p.z_C * p.z_C * p.m_WC + p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx
-            + p.x_R * p.x_R * p.m_GR + p.x_R * p.x_R * p.m_WR + p.z_R * p.z_R * p.m_GR
-            + p.z_R * p.z_R * p.m_WR + p.m_GR * p.c_GR * p.c_GR
-            - p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + p.I_GRxx
-            - p.I_GRxx * sin_tilt_R * sin_tilt_R + p.I_GRzz * sin_tilt_R * sin_tilt_R
-            + p.I_WRxx - p.I_WRxx * sin_tilt_R * sin_tilt_R
-            + p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[60] = p.m_H * p.y_H * p.y_H - p.m_H * p.z_H * p.z_H - p.I_Hyy + p.I_Hzz
-            + p.y_C * p.y_C * p.m_GC + p.y_C * p.y_C * p.m_WC - p.z_C * p.z_C * p.m_GC
-            - p.z_C * p.z_C * p.m_WC - p.I_GCyy + p.I_GCzz - p.m_WC * p.d_WC * p.d_WC
-            - p.I_WCxx + p.I_WCzz + p.y_R * p.y_R * p.m_GR + p.y_R * p.y_R * p.m_WR
-            - p.z_R * p.z_R * p.m_GR - p.z_R * p.z_R * p.m_WR - p.m_GR * p.c_GR * p.c_GR
-            + 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - p.I_GRxx
-            + 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + p.I_GRzz
-            - 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - p.I_WRxx
-            + 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + p.I_WRzz
-            - 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[61] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
+        k[59] = a1;
+        k[60] = -a7;
+        k[61] = 2.0 * a2;
         k[62] = -2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[63] = -p.m_GR * p.c_GR * p.c_GR
-            + 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - p.I_GRxx
-            + 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R + p.I_GRzz
-            - 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R - p.I_WRxx
-            + 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R + p.I_WRzz
-            - 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[64] = -p.m_H * p.x_H * p.y_H - p.x_C * p.y_C * p.m_GC - p.x_C * p.y_C * p.m_WC
-            - p.x_R * p.y_R * p.m_GR - p.x_R * p.y_R * p.m_WR;
+        k[63] = -a3;
+        k[64] = -a10;
         k[65] = p.x_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[66] = p.I_GCyy + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx;
-        k[67] = p.g * p.m_H * p.y_H + p.g * p.y_C * p.m_GC + p.g * p.y_C * p.m_WC
-            + p.g * p.y_R * p.m_GR + p.g * p.y_R * p.m_WR;
+        k[66] = a11;
+        k[67] = a13;
         k[68] = -p.g * p.m_GR * p.c_GR * cos_tilt_R;
-        k[69] = p.I_GCxx + p.I_GCyy - p.I_GCzz + 2.0 * p.m_WC * p.d_WC * p.d_WC
-            + 2.0 * p.I_WCxx - p.I_WCzz;
-        k[70] = -p.m_H * p.y_H * p.z_H - p.y_C * p.z_C * p.m_GC - p.y_C * p.z_C * p.m_WC
-            - p.y_R * p.z_R * p.m_GR - p.y_R * p.z_R * p.m_WR
-            + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + p.I_GRxx * sin_tilt_R * cos_tilt_R - p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + p.I_WRxx * sin_tilt_R * cos_tilt_R - p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[71] = -p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hyy - p.I_Hzz
-            - p.y_C * p.y_C * p.m_GC - p.y_C * p.y_C * p.m_WC + p.z_C * p.z_C * p.m_GC
-            + p.z_C * p.z_C * p.m_WC + p.I_GCyy - p.I_GCzz + p.m_WC * p.d_WC * p.d_WC
-            + p.I_WCxx - p.I_WCzz - p.y_R * p.y_R * p.m_GR - p.y_R * p.y_R * p.m_WR
-            + p.z_R * p.z_R * p.m_GR + p.z_R * p.z_R * p.m_WR + p.m_GR * p.c_GR * p.c_GR
-            - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + p.I_GRxx
-            - 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - p.I_GRzz
-            + 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + p.I_WRxx
-            - 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - p.I_WRzz
-            + 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[72] = -p.I_GCxx + p.I_GCzz - p.m_WC * p.d_WC * p.d_WC - p.I_WCxx + p.I_WCzz;
-        k[73] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[74] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[75] = -2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            - 2.0 * p.I_GRxx * sin_tilt_R * cos_tilt_R
-            + 2.0 * p.I_GRzz * sin_tilt_R * cos_tilt_R
-            - 2.0 * p.I_WRxx * sin_tilt_R * cos_tilt_R
-            + 2.0 * p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[69] = a20;
+        k[70] = -a5;
+        k[71] = a7;
+        k[72] = -a8;
+        k[73] = a2;
+        k[74] = -a6;
+        k[75] = -2.0 * a4;
         k[76] = p.b_phi;
-        k[77] = -2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            + 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[78] = -2.0 * p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            - 2.0 * p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[79] = p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[80] = p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            + p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[81] = p.m_H * p.y_H * p.y_H + p.m_H * p.z_H * p.z_H + p.I_Hxx
-            + p.y_C * p.y_C * p.m_GC + p.y_C * p.y_C * p.m_WC + p.z_C * p.z_C * p.m_GC
-            + p.z_C * p.z_C * p.m_WC + p.I_GCxx + p.m_WC * p.d_WC * p.d_WC + p.I_WCxx
-            + p.y_R * p.y_R * p.m_GR + p.y_R * p.y_R * p.m_WR + p.z_R * p.z_R * p.m_GR
-            + p.z_R * p.z_R * p.m_WR + p.m_GR * p.c_GR * p.c_GR + p.I_GRyy + p.I_WRxx;
-        k[82] = 2.0 * p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            - 2.0 * p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[83] = -p.m_GR * p.c_GR * p.c_GR - p.I_GRyy - p.I_WRxx;
-        k[84] = -p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            + p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[85] = -p.I_GCxx - p.I_GCyy + p.I_GCzz - 2.0 * p.m_WC * p.d_WC * p.d_WC
-            - 2.0 * p.I_WCxx + p.I_WCzz;
+        k[77] = 2.0 * a18;
+        k[78] = -2.0 * a17;
+        k[79] = -a18;
+        k[80] = a17;
+        k[81] = a16;
+        k[82] = -2.0 * a18;
+        k[83] = -a19;
+        k[84] = a18;
+        k[85] = -a20;
         k[86] = -p.x_C * p.m_WC * p.d_WC;
         k[87] = p.b_aC;
-        k[88] = -p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            - p.I_GRxx * sin_tilt_R * cos_tilt_R + p.I_GRzz * sin_tilt_R * cos_tilt_R
-            - p.I_WRxx * sin_tilt_R * cos_tilt_R + p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[89] = -p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            + p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[88] = -a4;
+        k[89] = a6;
         k[90] = -p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
         k[91] = p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[92] = p.m_GR * p.c_GR * p.c_GR
-            - 2.0 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + p.I_GRxx
-            - 2.0 * p.I_GRxx * sin_tilt_R * sin_tilt_R - p.I_GRzz
-            + 2.0 * p.I_GRzz * sin_tilt_R * sin_tilt_R + p.I_WRxx
-            - 2.0 * p.I_WRxx * sin_tilt_R * sin_tilt_R - p.I_WRzz
-            + 2.0 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[93] = p.m_GR * p.c_GR * p.c_GR + p.I_GRyy + p.I_WRxx;
+        k[92] = a3;
+        k[93] = a19;
         k[94] = p.I_WRzz;
-        k[95] = 0.5 * p.m_H * p.x_H * p.x_H + 0.5 * p.m_H * p.z_H * p.z_H + 0.5 * p.I_Hyy
-            + 0.5 * p.x_C * p.x_C * p.m_GC + 0.5 * p.x_C * p.x_C * p.m_WC
-            + 0.5 * p.z_C * p.z_C * p.m_GC + 0.5 * p.z_C * p.z_C * p.m_WC
-            + 0.5 * p.I_GCyy + 0.5 * p.m_WC * p.d_WC * p.d_WC + 0.5 * p.I_WCxx
-            + 0.5 * p.x_R * p.x_R * p.m_GR + 0.5 * p.x_R * p.x_R * p.m_WR
-            + 0.5 * p.z_R * p.z_R * p.m_GR + 0.5 * p.z_R * p.z_R * p.m_WR
-            + 0.5 * p.m_GR * p.c_GR * p.c_GR
-            - 0.5 * p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R + 0.5 * p.I_GRxx
-            - 0.5 * p.I_GRxx * sin_tilt_R * sin_tilt_R
-            + 0.5 * p.I_GRzz * sin_tilt_R * sin_tilt_R + 0.5 * p.I_WRxx
-            - 0.5 * p.I_WRxx * sin_tilt_R * sin_tilt_R
-            + 0.5 * p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[96] = 0.5 * p.m_H * p.y_H * p.y_H - 0.5 * p.m_H * p.z_H * p.z_H - 0.5 * p.I_Hyy
-            + 0.5 * p.I_Hzz + 0.5 * p.y_C * p.y_C * p.m_GC + 0.5 * p.y_C * p.y_C * p.m_WC
-            - 0.5 * p.z_C * p.z_C * p.m_GC - 0.5 * p.z_C * p.z_C * p.m_WC
-            - 0.5 * p.I_GCyy + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
-            - 0.5 * p.I_WCxx + 0.5 * p.I_WCzz + 0.5 * p.y_R * p.y_R * p.m_GR
-            + 0.5 * p.y_R * p.y_R * p.m_WR - 0.5 * p.z_R * p.z_R * p.m_GR
-            - 0.5 * p.z_R * p.z_R * p.m_WR - 0.5 * p.m_GR * p.c_GR * p.c_GR
-            + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 0.5 * p.I_GRxx
-            + p.I_GRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_GRzz
-            - p.I_GRzz * sin_tilt_R * sin_tilt_R - 0.5 * p.I_WRxx
-            + p.I_WRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_WRzz
-            - p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[97] = 0.5 * p.I_GCxx - 0.5 * p.I_GCzz + 0.5 * p.m_WC * p.d_WC * p.d_WC
-            + 0.5 * p.I_WCxx - 0.5 * p.I_WCzz;
-        k[98] = p.m_H * p.y_H * p.z_H + p.y_C * p.z_C * p.m_GC + p.y_C * p.z_C * p.m_WC
-            + p.y_R * p.z_R * p.m_GR + p.y_R * p.z_R * p.m_WR
-            - p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            - p.I_GRxx * sin_tilt_R * cos_tilt_R + p.I_GRzz * sin_tilt_R * cos_tilt_R
-            - p.I_WRxx * sin_tilt_R * cos_tilt_R + p.I_WRzz * sin_tilt_R * cos_tilt_R;
-        k[99] = -p.y_R * p.m_GR * p.c_GR * sin_tilt_R
-            - p.z_R * p.m_GR * p.c_GR * cos_tilt_R;
-        k[100] = -0.5 * p.m_GR * p.c_GR * p.c_GR
-            + p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * sin_tilt_R - 0.5 * p.I_GRxx
-            + p.I_GRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_GRzz
-            - p.I_GRzz * sin_tilt_R * sin_tilt_R - 0.5 * p.I_WRxx
-            + p.I_WRxx * sin_tilt_R * sin_tilt_R + 0.5 * p.I_WRzz
-            - p.I_WRzz * sin_tilt_R * sin_tilt_R;
-        k[101] = p.m_GR * p.c_GR * p.c_GR * sin_tilt_R * cos_tilt_R
-            + p.I_GRxx * sin_tilt_R * cos_tilt_R - p.I_GRzz * sin_tilt_R * cos_tilt_R
-            + p.I_WRxx * sin_tilt_R * cos_tilt_R - p.I_WRzz * sin_tilt_R * cos_tilt_R;
+        k[95] = 0.5 * a1;
+        k[96] = -0.5 * a7;
+        k[97] = 0.5 * a8;
+        k[98] = a5;
+        k[99] = -a2;
+        k[100] = -0.5 * a3;
+        k[101] = a4;
         k[102] = -p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
-        k[103] = 0.5 * p.m_H * p.y_H * p.y_H + 0.5 * p.m_H * p.z_H * p.z_H
-            + 0.5 * p.I_Hxx + 0.5 * p.y_C * p.y_C * p.m_GC + 0.5 * p.y_C * p.y_C * p.m_WC
-            + 0.5 * p.z_C * p.z_C * p.m_GC + 0.5 * p.z_C * p.z_C * p.m_WC
-            + 0.5 * p.I_GCxx + 0.5 * p.m_WC * p.d_WC * p.d_WC + 0.5 * p.I_WCxx
-            + 0.5 * p.y_R * p.y_R * p.m_GR + 0.5 * p.y_R * p.y_R * p.m_WR
-            + 0.5 * p.z_R * p.z_R * p.m_GR + 0.5 * p.z_R * p.z_R * p.m_WR
-            + 0.5 * p.m_GR * p.c_GR * p.c_GR + 0.5 * p.I_GRyy + 0.5 * p.I_WRxx;
-        k[104] = -0.5 * p.I_GCxx + 0.5 * p.I_GCzz - 0.5 * p.m_WC * p.d_WC * p.d_WC
-            - 0.5 * p.I_WCxx + 0.5 * p.I_WCzz;
-        k[105] = -p.y_R * p.m_GR * p.c_GR * cos_tilt_R
-            - p.z_R * p.m_GR * p.c_GR * sin_tilt_R;
+        k[103] = 0.5 * a16;
+        k[104] = -0.5 * a8;
+        k[105] = -a17;
         k[106] = 0.5 * p.I_WRzz;
         k[107] = 0.5 * p.I_WCzz;
-        k[108] = 0.5 * p.m_GR * p.c_GR * p.c_GR + 0.5 * p.I_GRyy + 0.5 * p.I_WRxx;
-        k[109] = 0.5 * p.I_GCyy + 0.5 * p.m_WC * p.d_WC * p.d_WC + 0.5 * p.I_WCxx;
-        k[110] = p.g * p.m_H * p.z_H + p.g * p.z_C * p.m_GC + p.g * p.z_C * p.m_WC
-            + p.g * p.z_R * p.m_GR + p.g * p.z_R * p.m_WR;
+        k[108] = 0.5 * a19;
+        k[109] = 0.5 * a11;
+        k[110] = a14;
         k[111] = p.g * p.m_WC * p.d_WC;
         Model { params, k }
     }
