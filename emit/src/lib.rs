@@ -105,7 +105,7 @@ impl ConstantsError {
             ),
         )
         .with_help(
-            "a sum of parameters (a COM written as `z1 + z2 + ...`) multiplies out in every product it enters: give the sum a parameter of its own; or raise the limit with `--max-constant-terms N` if the layout is genuine (the code may take many minutes to compile)",
+            "a sum of parameters (a COM written as `z1 + z2 + ...`) multiplies out where it enters squared (an inertia group has the COM's height squared): give the sum a parameter of its own; or raise the limit with `--max-constant-terms N` if the layout is genuine (the code may take many minutes to compile)",
         )
         .of_kind(gyrodyn_deriver::diag::Kind::Limit)
     }
@@ -407,10 +407,10 @@ fn signed_product(c: &Q, mut factors: Vec<TokenStream>) -> (bool, Vec<TokenStrea
     (c.is_negative(), factors)
 }
 
-/// The expression `±t0 ± t1 ...` of signed products, evaluated left to right, and whether
-/// it is a block: a sum or product longer than [`MAX_EXPRESSION_DEPTH`] is computed in a
-/// block of statements (see [`chain`]).
-fn signed_sum(terms: Vec<(bool, Vec<TokenStream>)>) -> (TokenStream, bool) {
+/// The expression `±t0 ± t1 ...` of signed products, evaluated left to right; a sum or
+/// product longer than [`MAX_EXPRESSION_DEPTH`] is computed in a block of statements (see
+/// [`chain`]).
+fn signed_sum(terms: Vec<(bool, Vec<TokenStream>)>) -> TokenStream {
     let mut stmts = TokenStream::new();
     let mut products = Vec::new();
     for (t, (neg, factors)) in terms.into_iter().enumerate() {
@@ -429,7 +429,11 @@ fn signed_sum(terms: Vec<(bool, Vec<TokenStream>)>) -> (TokenStream, bool) {
     };
     let rest = it.map(|(neg, t)| if neg { (quote! { - }, t) } else { (quote! { + }, t) }).collect();
     let sum = chain(start, rest, &format_ident!("s"), &mut stmts);
-    if stmts.is_empty() { (sum, false) } else { (quote! { { #stmts #sum } }, true) }
+    if stmts.is_empty() {
+        sum
+    } else {
+        quote! { { #stmts #sum } }
+    }
 }
 
 /// The statement `#target = <poly>;` computing a parameter-only polynomial, multiplied out,
@@ -439,7 +443,7 @@ fn param_assign(m: &SpecModel, poly: &Poly, target: TokenStream) -> TokenStream 
         return quote! { #target = 0.0; };
     }
     let terms = poly.terms().iter().map(|(mono, c)| signed_product(c, mono_tokens(m, mono))).collect();
-    let (sum, _) = signed_sum(terms);
+    let sum = signed_sum(terms);
     quote! { #target = #sum; }
 }
 
@@ -462,7 +466,7 @@ fn factored_expr(m: &SpecModel, terms: &[FactoredTerm]) -> TokenStream {
             signed_product(&t.coeff, factors)
         })
         .collect();
-    signed_sum(products).0
+    signed_sum(products)
 }
 
 /// `Model::new`'s statements after the angle parameters' sines and cosines: each group the
@@ -494,7 +498,7 @@ fn constants_code(m: &SpecModel, columns: &[Column], plan: &Plan, constants: &[P
                     }
                     ColumnKind::Params(mono) => mono_tokens(m, mono),
                 };
-                let (sum, _) = signed_sum(vec![signed_product(q, factors)]);
+                let sum = signed_sum(vec![signed_product(q, factors)]);
                 code.extend(quote! { #target = #sum; });
                 doc += &format!("k[{i}] = {}\n", pr.combination(&[(columns[*j].name.clone(), q.clone())]));
             }
