@@ -912,6 +912,40 @@ fn thesis_data_held_back_commands_on_one_session_meet_the_held_back_targets() {
     assert_eq!(held_back_check(&dir).len(), 7);
 }
 
+/// Keeps the header and the last `rows` data rows of a file (a recording started later).
+fn keep_last_rows(path: &Path, rows: usize) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let kept: Vec<&str> = std::iter::once(lines[0]).chain(lines[1.max(lines.len() - rows)..].iter().copied()).collect();
+    std::fs::write(path, kept.join("\n") + "\n").unwrap();
+}
+
+/// exp5's static starts shrink by about a second per experiment (6.3, 4.6 and 3.8 s of
+/// `-raw-init.csv`), so a later one may fall short of the 1 s static window that sets the rest
+/// pose: such a recording had been refused, and with it the whole command. exp5 with every
+/// static start cut to its last 0.8 s (tracker and force sensor, as a recording started later)
+/// meets the held-back targets, each experiment warned about (worst set 1.04 %, mean 0.73 %;
+/// 0.97 % and 0.74 % as published).
+#[test]
+fn thesis_data_a_short_static_start_sets_the_rest_pose_over_what_it_has() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let dir = copy_session(&data, "thesis-session-exp5-short-init", "exp5", |p| {
+        let name = p.file_name().unwrap().to_string_lossy();
+        if name.ends_with("-raw-init.csv") {
+            keep_last_rows(p, if name.starts_with("aurora") { 32 } else { 50 });
+        }
+    });
+    assert_eq!(held_back_check(&dir).len(), 7);
+    let o = rig_identify(&dir, &dir.join("again.yaml"));
+    let err = stderr(&o);
+    for e in ["exp5-1", "exp5-2", "exp5-3"] {
+        let warning = format!(
+            "aurora-{e}-raw-init.csv lasts 0.800 s, shorter than the static window of 1 s (`static_window_s`): the rest pose is its mean over those 0.800 s"
+        );
+        assert!(err.contains(&warning), "{err}");
+    }
+}
+
 /// The held-back check on sessions recorded without sensor2, as the thesis's exp2-3 to exp4-3
 /// were (the tracker never recognised it): exp1's and exp5's recordings with sensor2's six
 /// columns cut from every Aurora file. The cage's lean is then modelled by the stand-ins (worst
@@ -1283,11 +1317,12 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         },
         "does not increase",
     );
-    // A static start shorter than the static window.
+    // A static start too short for a rest pose (shorter than the static window but not than
+    // MIN_STATIC_START_S, the rest pose is its mean: thesis_data_a_short_static_start_...).
     assert_refused(
         "short-init",
         |d| keep_lines(&d.join("aurora-one-raw-init.csv"), 3),
-        "aurora-one-raw-init.csv lasts 0.050 s, shorter than the static window of 1 s",
+        "aurora-one-raw-init.csv lasts 0.050 s, shorter than the 0.25 s of rest a rest pose needs",
     );
     // A skull sensor that never moves.
     assert_refused(

@@ -84,7 +84,8 @@ impl FilterSpec {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PipelineConfig {
     /// Length of the static window at the start of the recording (s): the zero of phi and of
-    /// the cage angles. The protocol keeps the board level on books for several seconds.
+    /// the cage angles. The protocol keeps the board level on books for several seconds; a
+    /// shorter static start (`-init`) is used whole, down to [`MIN_STATIC_START_S`].
     pub static_window_s: f64,
     /// Filter for phi (before differentiation).
     pub phi_filter: FilterSpec,
@@ -379,6 +380,11 @@ fn sensor2_losses(exp: &Experiment) -> Vec<String> {
 /// Below this travel of sensor1's position (mm) and turn of its angles (degrees), both, the
 /// recording has no motion to replay (the published recordings turn by 25–40°).
 pub const MIN_SENSOR1_TRAVEL_MM: f64 = 1.0;
+/// The shortest static start (`aurora-<exp>-raw-init.csv`, s) a recording may have: shorter than
+/// `static_window_s`, the rest pose is the mean over what there is (with a warning), down to ten
+/// samples at 40 Hz. The published recordings' last 3.8-11.8 s, exp5's shrinking by about a
+/// second per experiment (6.3, 4.6 and 3.8 s).
+pub const MIN_STATIC_START_S: f64 = 0.25;
 /// See [`MIN_SENSOR1_TRAVEL_MM`].
 pub const MIN_SENSOR1_TURN_DEG: f64 = 0.5;
 
@@ -459,22 +465,30 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     let p1: Vec<Vector3<f64>> = (0..m).map(|i| vec3(&ch[3], &ch[4], &ch[5], i) * 1e-3).collect();
     let u2: Vec<Vector3<f64>> = (0..m).map(|i| sensor_axis(ch[6][i], ch[7][i], ch[8][i])).collect();
     let p2: Vec<Vector3<f64>> = (0..m).map(|i| vec3(&ch[9], &ch[10], &ch[11], i) * 1e-3).collect();
-    let nstat = time.iter().take_while(|&&t| t < t0 + cfg.static_window_s).count();
-    if nstat < 2 {
-        return Err(Error::NotEnoughData(format!("static window has {nstat} samples")));
-    }
-    // The static window must lie in the static start (`init`), or its "rest" would include motion.
+    // The static window must lie in the static start (`init`), or its "rest" would include
+    // motion: a shorter `init` sets the rest pose over what it has, down to MIN_STATIC_START_S.
     let init = &exp.parts[0];
+    let mut window = cfg.static_window_s;
     if let Some(&init_end) = a.time.get(init.end.saturating_sub(1))
         && !init.is_empty()
-        && init_end - t0 + dt < cfg.static_window_s - 1e-9
+        && init_end - t0 + dt < window - 1e-9
     {
-        return Err(Error::NotEnoughData(format!(
-            "aurora-{}-raw-init.csv lasts {:.3} s, shorter than the static window of {} s (`static_window_s`) that sets the rest pose",
-            exp.name,
-            init_end - t0 + dt,
-            cfg.static_window_s
-        )));
+        let lasts = init_end - t0 + dt;
+        if lasts < MIN_STATIC_START_S - 1e-9 {
+            return Err(Error::NotEnoughData(format!(
+                "aurora-{}-raw-init.csv lasts {lasts:.3} s, shorter than the {MIN_STATIC_START_S} s of rest a rest pose needs (the static window is {} s, `static_window_s`)",
+                exp.name, cfg.static_window_s
+            )));
+        }
+        warnings.push(format!(
+            "aurora-{}-raw-init.csv lasts {lasts:.3} s, shorter than the static window of {} s (`static_window_s`): the rest pose is its mean over those {lasts:.3} s",
+            exp.name, cfg.static_window_s
+        ));
+        window = lasts;
+    }
+    let nstat = time.iter().take_while(|&&t| t < t0 + window).count();
+    if nstat < 2 {
+        return Err(Error::NotEnoughData(format!("static window has {nstat} samples")));
     }
     // Sensor1 must move: a board that never turns has no axis to find.
     let spread = |v: &[f64]| {
