@@ -121,7 +121,7 @@ pub fn load_dir(
     for n in &complete {
         let e = Experiment::load(dir, n).map_err(replay_failure)?;
         let x = RigExp::new(&e, cfg).map_err(|e| pipeline_failure(&e, from))?;
-        warn_about_recording(&x, cfg.max_lag_s);
+        warn_about_recording(&x);
         out.push(x);
     }
     Ok(out)
@@ -129,13 +129,13 @@ pub fn load_dir(
 
 /// Warns (stderr) about what makes part of a recording's numbers less trustworthy: a long
 /// sensor1 gap, a set the force recording covers only in part.
-fn warn_about_recording(x: &RigExp, max_lag_s: f64) {
+fn warn_about_recording(x: &RigExp) {
     let n = &x.name;
-    for w in &x.replay.kin.warnings {
+    for w in x.replay.kin.warnings.iter().chain(&x.replay.warnings) {
         eprintln!("warning: {n}: {w}");
     }
     // The rig's window is the pipeline's `max_lag_s` (a params file's `rig.pipeline`), not a flag.
-    for d in x.replay.initial_lag.doubts(max_lag_s) {
+    for d in x.replay.initial_lag.doubts(x.replay.lag_window_s) {
         let d = d
             .replace("--max-lag", "`rig.pipeline.max_lag_s`")
             .replace("prediction and measurement", "the torque and sin(phi)");
@@ -350,6 +350,9 @@ pub fn rig_params(pf: &ParamsFile, head: Option<&str>, reg: &Regressor) -> Resul
                     let p2 = format!("{p}.{}", k2.name);
                     match k2.name.as_str() {
                         "terms" => terms = terms_of(pf, v2, &p2)?,
+                        // Empty (null) as the top-level `groups` may be: files written before
+                        // 2026-12-24 wrote a fit that holds every group as a bare `groups:`.
+                        "groups" if matches!(v2.value, Value::Null) => {}
                         "groups" => {
                             for (k3, v3) in map(pf, v2, &p2)? {
                                 let p3 = format!("{p2}.{}", k3.name);
@@ -451,12 +454,13 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
         None
     };
     for (e, &lag) in basis.iter().zip(&id.fit.lags) {
-        warn_lag_at_edge(&e.name, lag, &cfg);
+        warn_lag_at_edge(&e.name, lag, e.replay.lag_window_s);
     }
     if let Ok(w) = &id.without_sensor2 {
         for (name, &lag) in id.without_sensor2_basis.iter().zip(&w.lags) {
             if !id.basis.contains(name) {
-                warn_lag_at_edge(name, lag, &cfg);
+                let window = exps.iter().find(|x| x.name == *name).map_or(cfg.max_lag_s, |x| x.replay.lag_window_s);
+                warn_lag_at_edge(name, lag, window);
             }
         }
     }
@@ -469,14 +473,14 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
     Ok(text + &format!("wrote {}\n", output.display()))
 }
 
-/// Warns (stderr) when an experiment's lag sits at the edge of the search
-/// window: the two recorders' clocks then disagree by more than the window
-/// and the experiment's metrics compare unrelated samples.
-fn warn_lag_at_edge(name: &str, lag: f64, cfg: &PipelineConfig) {
-    if lag.abs() >= 0.98 * cfg.max_lag_s {
+/// Warns (stderr) when an experiment's lag sits at the edge of its search
+/// window (`window_s`, [`gyrodyn_replay::pipeline::Replay::lag_window_s`]): the
+/// two recorders' clocks then disagree by more than the window and the
+/// experiment's metrics compare unrelated samples.
+fn warn_lag_at_edge(name: &str, lag: f64, window_s: f64) {
+    if lag.abs() >= 0.98 * window_s {
         eprintln!(
-            "warning: {name}: the lag {lag:+.3} s sits at the edge of the +-{} s search window: the tracker's and the force sensor's clocks may disagree by more than that, so this experiment's numbers are not trustworthy (check the files' times)",
-            cfg.max_lag_s
+            "warning: {name}: the lag {lag:+.3} s sits at the edge of the +-{window_s} s search window: the tracker's and the force sensor's clocks may disagree by more than that, so this experiment's numbers are not trustworthy (check the files' times)"
         );
     }
 }
@@ -722,7 +726,10 @@ fn fitted_yaml(
     y += "# together with the rig terms below); columns not listed keep the spec's values.\n";
     y += "# Read by `gyrodyn rig validate --params`; eval/replay/compare read `groups` only. See docs/validation.md.\n";
     let _ = writeln!(y, "spec: {:?}", spec.display().to_string());
-    y += "groups:\n";
+    // An empty mapping is written `{}`: a bare `groups:` reads back as null, which the reader
+    // refuses (a fit that holds every group at the spec's value had written a file that
+    // `rig validate` could not read).
+    y += if sel.fitted.is_empty() { "groups: {}\n" } else { "groups:\n" };
     for (j, &k) in sel.fitted.iter().enumerate() {
         let _ = writeln!(
             y,
@@ -742,7 +749,9 @@ fn fitted_yaml(
         let _ = writeln!(y, "    {}: {}", t.name(), fe(f.coefs.terms[t.index()]));
     }
     if let Ok(w) = &id.without_sensor2 {
-        y += "  without_sensor2:   # used for a recording without sensor2 (never reported, or lost for most of a set)\n    groups:\n";
+        y +=
+            "  without_sensor2:   # used for a recording without sensor2 (never reported, or lost for most of a set)\n";
+        y += if w.selection.fitted.is_empty() { "    groups: {}\n" } else { "    groups:\n" };
         for &k in &w.selection.fitted {
             let _ = writeln!(y, "      {}: {}", hm.columns[k], fe(w.coefs.theta[k]));
         }
@@ -878,7 +887,7 @@ pub fn validate(
         }
     }
     for (e, (p, _)) in exps.iter().zip(&results) {
-        warn_lag_at_edge(&e.name, p.lag, &cfg);
+        warn_lag_at_edge(&e.name, p.lag, e.replay.lag_window_s);
     }
     // Table.
     let mut csv = String::from("experiment,set,nrmse_raw,nrmse_2hz,max_error_nm,lag_s,dropouts\n");
@@ -1070,7 +1079,7 @@ pub fn motion(data: &Path, experiment: &str, output: &Path, torque: Option<&Path
     }
     let e = Experiment::load(data, experiment).map_err(replay_failure)?;
     let x = RigExp::new(&e, &cfg).map_err(|e| pipeline_failure(&e, None))?;
-    warn_about_recording(&x, cfg.max_lag_s);
+    warn_about_recording(&x);
     let k = &x.replay.kin;
     let mut csv = String::from(
         "time,phi,phi_dot,phi_ddot,alpha,alpha_dot,cage_roll,a_tangential,d_tangential,cage_roll_lag,tilt_lag,tilt_abs,tilt_abs_lag\n",

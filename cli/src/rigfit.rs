@@ -376,10 +376,10 @@ impl RigExp {
     }
 
     /// Re-estimates the lag against a prediction (both through the lag filter), where the tracker covers the torque.
-    pub fn refine_lag(&self, m: &HeadModel, c: &Coefs, cfg: &PipelineConfig) -> Result<f64, String> {
+    pub fn refine_lag(&self, m: &HeadModel, c: &Coefs) -> Result<f64, String> {
         let r = &self.replay;
         let pred = self.predict0(m, c, 0.0)?;
-        r.lag_against(&pred, cfg).map(|l| l.seconds).map_err(|e| format!("{}: lag: {e}", self.name))
+        r.lag_against(&pred).map(|l| l.seconds).map_err(|e| format!("{}: lag: {e}", self.name))
     }
 }
 
@@ -493,7 +493,7 @@ pub fn fit(exps: &[&RigExp], m: &HeadModel, sel: &Selection, cfg: &PipelineConfi
     let mut lags: Vec<f64> = exps.iter().map(|e| e.replay.initial_lag.seconds).collect();
     let (mut coefs, mut ls, mut rows) = fit_at(exps, m, sel, &lags)?;
     for _ in 0..cfg.lag_refinements {
-        lags = exps.iter().map(|e| e.refine_lag(m, &coefs, cfg)).collect::<Result<_, _>>()?;
+        lags = exps.iter().map(|e| e.refine_lag(m, &coefs)).collect::<Result<_, _>>()?;
         (coefs, ls, rows) = fit_at(exps, m, sel, &lags)?;
     }
     Ok(FitResult { selection: sel.clone(), coefs, ls, lags, rows })
@@ -517,7 +517,7 @@ pub struct Prediction {
 pub fn predict(e: &RigExp, m: &HeadModel, c: &Coefs, cfg: &PipelineConfig) -> Result<Prediction, String> {
     let mut lag = e.replay.initial_lag.seconds;
     for _ in 0..cfg.lag_refinements {
-        lag = e.refine_lag(m, c, cfg)?;
+        lag = e.refine_lag(m, c)?;
     }
     let pred0 = e.predict0(m, c, lag)?;
     let offset = e.replay.offset(&pred0, lag).map_err(|x| x.to_string())?;

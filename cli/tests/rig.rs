@@ -946,6 +946,81 @@ fn thesis_data_a_short_static_start_sets_the_rest_pose_over_what_it_has() {
     }
 }
 
+/// Moves every time stamp of a recording by `dt` seconds (its recorder started later).
+fn shift_stamps(path: &Path, dt: f64) {
+    edit_rows(path, |_, c| {
+        let decimals = c[0].split('.').nth(1).map_or(0, str::len);
+        c[0] = hms(gyrodyn_replay::series::parse_hms(&c[0]).unwrap() + dt, decimals);
+    });
+}
+
+/// A recording whose clocks disagree by more than the 1 s lag window: exp5 with exp5-3's
+/// force stamps 1.2 s late (its lag +0.05 s becomes +1.25 s), and again with its tracker's
+/// stamps 1.2 s late (-1.15 s). Its first search had ended on the window's edge at 0.32
+/// correlation (the sign of `sin(phi)` taken at zero lag, where it was wrong): exp5-3 at 14 %
+/// and 11 %, and its session's file had been written with a bare `groups:` that `rig validate`
+/// refused. Now the search widens to 4 s, says so, and finds the lag: 0.70 / 0.84 % and
+/// 0.70 / 0.82 % (0.72 / 1.04 % left out as published).
+#[test]
+fn thesis_data_clocks_a_second_apart_are_found_by_a_wider_lag_search() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    for (recorder, lag) in [("force", 1.25), ("aurora", -1.15)] {
+        let dir = copy_session(&data, &format!("thesis-session-exp5-late-{recorder}"), "exp5", |p| {
+            let name = p.file_name().unwrap().to_string_lossy();
+            if name.starts_with(&format!("{recorder}-exp5-3-")) {
+                shift_stamps(p, 1.2);
+            }
+        });
+        let rows = held_back_check(&dir);
+        let found: f64 = rows.iter().find(|r| r[0] == "exp5-3").unwrap()[5].parse().unwrap();
+        assert!((found - lag).abs() < 0.02, "{recorder}: lag {found}");
+        let o = rig_identify(&dir, &dir.join("again.yaml"));
+        assert!(stderr(&o).contains("lies outside the 1 s search window (`max_lag_s`)"), "{}", stderr(&o));
+        assert!(stderr(&o).contains("found by a search within +-4 s"), "{}", stderr(&o));
+    }
+}
+
+/// A params file whose `groups` are empty (a fit that holds every group) is read as holding
+/// every column at the spec's value, at the top level and for recordings without sensor2: a
+/// bare `groups:` (null, as files written before 2026-12-24 had it) as `groups: {}`.
+#[test]
+fn thesis_data_empty_groups_read_back_as_the_specs_values() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let dir = copy_session(&data, "thesis-session-exp5-empty-groups", "exp5", |_| ());
+    let fitted = dir.join("fitted.yaml");
+    let o = rig_identify(&dir, &fitted);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let y = std::fs::read_to_string(&fitted).unwrap();
+    // Drop every group value, keeping the two `groups` keys: the lines indented two more than
+    // a `groups:` key, below it.
+    let indent = |l: &str| l.len() - l.trim_start().len();
+    let mut block: Option<usize> = None;
+    let mut emptied = Vec::new();
+    for l in y.lines() {
+        if block.is_some_and(|k| indent(l) == k + 2) {
+            continue;
+        }
+        block = l.trim_start().starts_with("groups:").then(|| indent(l));
+        emptied.push(l);
+    }
+    let bare = emptied.join("\n") + "\n";
+    assert_eq!(bare.matches("groups:\n").count(), 2, "{bare}");
+    let braces = bare.replace("groups:\n", "groups: {}\n");
+    let mut tables = Vec::new();
+    for (name, text) in [("bare", &bare), ("braces", &braces)] {
+        let (file, table) = (dir.join(format!("{name}.yaml")), dir.join(format!("{name}.csv")));
+        std::fs::write(&file, text).unwrap();
+        let o = rig_validate(&dir, &table, &["--params", &s(&file)]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        tables.push(read_table(&table));
+    }
+    assert_eq!(tables[0], tables[1]);
+    // Holding the groups at the spec's values changes the prediction.
+    let o = rig_validate(&dir, &dir.join("fitted.csv"), &["--params", &s(&fitted)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_ne!(read_table(&dir.join("fitted.csv")), tables[0]);
+}
+
 /// The held-back check on sessions recorded without sensor2, as the thesis's exp2-3 to exp4-3
 /// were (the tracker never recognised it): exp1's and exp5's recordings with sensor2's six
 /// columns cut from every Aurora file. The cage's lean is then modelled by the stand-ins (worst
@@ -1380,8 +1455,9 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
             }),
             "warning: one: sensor1 (the skull) is lost from 8.475 s to 10.000 s (aurora-one-raw-a.csv: no rows in between) during set A",
         ),
-        // The force clock 2 s behind, outside the ±1 s lag window: the best lag inside it
-        // correlates poorly, said (it had gone through without a word).
+        // The force clock 2 s behind, outside the ±1 s lag window: the best lag inside it sits
+        // on its edge and correlates poorly (which had gone through without a word, then was
+        // warned about); the search widens to ±4 s and finds it, and says so.
         (
             "clock-offset",
             Box::new(|d: &Path| {
@@ -1391,7 +1467,7 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
                     });
                 }
             }),
-            "warning: one: the first lag search (the torque against sin(phi), before the fit): the torque and sin(phi) correlate poorly at the lag found",
+            "warning: one: the lag +2.229 s lies outside the 1 s search window (`max_lag_s`), whose edge the first search ended on (correlation 0.4888): found by a search within +-4 s (correlation 0.9722)",
         ),
         // Five dropped rows pass; twenty (0.5 s, which at a motion peak cost points) are warned.
         ("s1-gap-short", Box::new(move |d: &Path| drop_s1(d, "a", 100..105)), ""),
@@ -1435,8 +1511,10 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         err.contains("warning: one: the force recording covers 75 % of set B; that set is scored on the covered part"),
         "{err}"
     );
-    // Force clock an hour late: no overlap. 1.5 s late: the lag pins at the edge of the +-1 s window.
-    for (tag, hour, seconds) in [("clock-1h", "01", 0.0), ("clock-1.5s", "00", 1.5)] {
+    // Force clock an hour late: no overlap. 1.5 s late: outside the +-1 s window, found by the
+    // wider search (it had pinned at the window's edge). 5 s late: beyond that too, the lag
+    // pins at the edge, warned about.
+    for (tag, hour, seconds) in [("clock-1h", "01", 0.0), ("clock-1.5s", "00", 1.5), ("clock-5s", "00", 5.0)] {
         let (code, err) = identify_damaged(tag, |d| {
             for f in ["force-one-raw-init.csv", "force-one-raw.csv"] {
                 edit_rows(&d.join(f), |_, c| {
@@ -1450,9 +1528,13 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         if hour == "01" {
             assert_eq!(code, Some(2), "{err}");
             assert!(err.contains("the two clocks do not overlap") && err.contains("force-one-raw.csv"), "{err}");
+        } else if seconds < 4.0 {
+            assert_eq!(code, Some(0), "{err}");
+            assert!(err.contains("warning: one: the lag +1.730 s lies outside the 1 s search window"), "{err}");
+            assert!(!err.contains("sits at the edge"), "{err}");
         } else {
             assert_eq!(code, Some(0), "{err}");
-            assert!(err.contains("warning: one: the lag") && err.contains("sits at the edge"), "{err}");
+            assert!(err.contains("warning: one: the lag") && err.contains("sits at the edge of the +-1 s"), "{err}");
         }
     }
 }

@@ -104,7 +104,8 @@ pub struct PipelineConfig {
     pub lag_filter: FilterSpec,
     /// Filter of the `nrmse_2hz` metric (applied to both prediction and measurement).
     pub eval_filter: FilterSpec,
-    /// Lag search window (s), symmetric.
+    /// Lag search window (s), symmetric. When the first search's maximum sits on its edge, a
+    /// search [`LAG_WIDENING`] times as wide is tried ([`Replay::lag_window_s`]).
     pub max_lag_s: f64,
     /// How many times the lag is re-estimated against the model's prediction.
     pub lag_refinements: usize,
@@ -826,9 +827,32 @@ pub struct Replay {
     pub set_coverage: [f64; 2],
     /// The initial lag (torque against `sin(phi)`).
     pub initial_lag: Lag,
+    /// The lag search window every lag of this experiment is found in (s): the pipeline's
+    /// `max_lag_s`, or [`LAG_WIDENING`] times it when the first search ended on its edge and
+    /// the wider one found a better, inner maximum.
+    pub lag_window_s: f64,
+    /// What the lag search found doubtful or had to widen, for a warning.
+    pub warnings: Vec<String>,
     /// Filter for the lag search, designed for `fs`.
     lag_sos: Sos,
 }
+
+/// The lag of `a` behind `b` or behind `-b`, whichever correlates better. Gravity makes the
+/// torque follow `+-sin(phi)`, the sign set by the axis convention; taking it from the
+/// covariance at zero lag had failed when the clocks disagree by more than a quarter of the
+/// motion's period (exp5-3 with its force stamps 1.2 s late: the search found +0.32 at -0.43 s
+/// instead of the -0.98 at +1.25 s).
+fn lag_either_sign(a: &[f64], b: &[f64], fs: f64, window_s: f64) -> Result<Lag> {
+    let plus = estimate_lag(a, b, fs, window_s)?;
+    let neg: Vec<f64> = b.iter().map(|v| -v).collect();
+    let minus = estimate_lag(a, &neg, fs, window_s)?;
+    Ok(if minus.correlation > plus.correlation { minus } else { plus })
+}
+
+/// How much wider the lag search becomes when its first maximum sits on the window's edge
+/// (the true lag then lies outside): a recording whose clocks disagree by 1.2 s against a 1 s
+/// window had gone from 0.7 % to 14 %, and spoiled its session's fit.
+pub const LAG_WIDENING: f64 = 4.0;
 
 impl Replay {
     /// Builds the replay of an experiment: kinematics, splines, torque and initial lag. Errors
@@ -882,6 +906,8 @@ impl Replay {
             set_dropouts,
             set_coverage,
             initial_lag: Lag::NONE,
+            lag_window_s: cfg.max_lag_s,
+            warnings: Vec::new(),
             lag_sos,
         };
         // Initial lag: filtered torque against sin(phi) (filtered alike), wherever the tracker
@@ -892,15 +918,26 @@ impl Replay {
         let (lo, hi) = r.kin.span();
         let idx: Vec<usize> = (0..r.time.len()).filter(|&i| r.time[i] >= lo && r.time[i] <= hi).collect();
         let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();
-        let mut b: Vec<f64> = idx.iter().map(|&i| xf[i]).collect();
-        // Gravity makes the torque follow +-sin(phi); the sign depends on the axis convention,
-        // so take it from the data (the zero-lag covariance).
-        let (ma, mb) = (a.iter().sum::<f64>() / a.len() as f64, b.iter().sum::<f64>() / b.len() as f64);
-        let cov: f64 = a.iter().zip(&b).map(|(x, y)| (x - ma) * (y - mb)).sum();
-        if cov < 0.0 {
-            b.iter_mut().for_each(|v| *v = -*v);
+        let b: Vec<f64> = idx.iter().map(|&i| xf[i]).collect();
+        r.initial_lag = lag_either_sign(&a, &b, fs, cfg.max_lag_s)?;
+        if r.initial_lag.at_window_edge {
+            // The true lag may lie outside the window: look further (a window too wide for the
+            // recording is simply not tried), and keep what is found only if it is an inner
+            // maximum that correlates better.
+            let wide = LAG_WIDENING * cfg.max_lag_s;
+            if let Ok(w) = lag_either_sign(&a, &b, fs, wide)
+                && !w.at_window_edge
+                && w.correlation > r.initial_lag.correlation
+                && w.doubts(wide).is_empty()
+            {
+                r.warnings.push(format!(
+                    "the lag {:+.3} s lies outside the {} s search window (`max_lag_s`), whose edge the first search ended on (correlation {:.4}): found by a search within +-{wide} s (correlation {:.4}); check the files' times",
+                    w.seconds, cfg.max_lag_s, r.initial_lag.correlation, w.correlation
+                ));
+                r.initial_lag = w;
+                r.lag_window_s = wide;
+            }
         }
-        r.initial_lag = estimate_lag(&a, &b, fs, cfg.max_lag_s)?;
         Ok(r)
     }
 
@@ -919,15 +956,16 @@ impl Replay {
     }
 
     /// The lag of the measured torque behind `pred` (a prediction at every torque sample at zero
-    /// lag), both through the lag filter, over the torque samples the tracker covers.
-    pub fn lag_against(&self, pred: &[f64], cfg: &PipelineConfig) -> Result<Lag> {
+    /// lag), both through the lag filter, over the torque samples the tracker covers, within
+    /// [`Replay::lag_window_s`].
+    pub fn lag_against(&self, pred: &[f64]) -> Result<Lag> {
         let pf = self.lag_sos.filtfilt(pred)?;
         let mf = self.lag_sos.filtfilt(&self.torque)?;
         let (t0, t1) = self.kin.span();
         let idx: Vec<usize> = (0..self.time.len()).filter(|&i| self.time[i] >= t0 && self.time[i] <= t1).collect();
         let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();
         let b: Vec<f64> = idx.iter().map(|&i| pf[i]).collect();
-        estimate_lag(&a, &b, self.fs, cfg.max_lag_s)
+        estimate_lag(&a, &b, self.fs, self.lag_window_s)
     }
 
     /// The regression matrix (one row per torque sample, one column per regressor) for a lag.
@@ -1010,7 +1048,7 @@ impl Replay {
     /// Re-estimates the lag against the model's prediction (both through the lag filter).
     pub fn refine_lag(&self, regs: &[Regressor], coef: &[f64], cfg: &PipelineConfig) -> Result<Lag> {
         let pred = self.predict(regs, coef, 0.0, cfg);
-        self.lag_against(&pred, cfg)
+        self.lag_against(&pred)
     }
 
     /// Metrics of a full-record prediction over one motion set.
