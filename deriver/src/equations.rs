@@ -111,19 +111,22 @@ fn normalise(p: &Poly) -> (Q, Poly) {
     if flip { (-k, prim.neg()) } else { (k, prim) }
 }
 
-/// The prefix of the group names `<prefix>1, <prefix>2, ...`: the first of `a`, `k`, `c`, `grp`
-/// that no parameter or coordinate name of that form uses (a coordinate `a1` would otherwise print
-/// like the group `a1`).
-fn group_prefix(model: &Model) -> &'static str {
+/// The prefix of the group names `<prefix>1, <prefix>2, ...`: the first of `a`, `k`, `c`, `grp`,
+/// `grp_`, `grp__`, ... that no parameter or coordinate name of that form uses (a coordinate `a1`
+/// would otherwise print like the group `a1`). The last fallback, `grp_`, had been taken without
+/// that check: parameters `a1`, `k1`, `c1`, `grp1` and `grp_1` made a group `grp_1` print like the
+/// parameter (helper-58).
+fn group_prefix(model: &Model) -> String {
     let names = || model.params.iter().map(|p| p.name.as_str()).chain(model.coords.iter().map(|c| c.name.as_str()));
-    ["a", "k", "c", "grp"]
-        .into_iter()
-        .find(|pre| {
-            !names().any(|n| {
-                n.strip_prefix(pre).is_some_and(|rest| !rest.is_empty() && rest.chars().all(|c| c.is_ascii_digit()))
-            })
+    let taken = |pre: &str| {
+        names().any(|n| {
+            n.strip_prefix(pre).is_some_and(|rest| !rest.is_empty() && rest.chars().all(|c| c.is_ascii_digit()))
         })
-        .unwrap_or("grp_")
+    };
+    let fixed = ["a", "k", "c", "grp"].into_iter().map(String::from);
+    // Each name rules out at most one of `grp_`, `grp__`, ...: one is free within names + 1.
+    let underscores = (1..).map(|n| format!("grp{}", "_".repeat(n)));
+    fixed.chain(underscores).find(|pre| !taken(pre)).unwrap_or_default()
 }
 
 /// Groups the torques of a derivation.
@@ -290,5 +293,18 @@ mod tests {
         assert!(prefix(&a1).chars().all(|c| c == 'k'), "{}", prefix(&a1));
         let k1 = a1.replace("coordinate: alpha", "coordinate: k1");
         assert!(prefix(&k1).chars().all(|c| c == 'c'), "{}", prefix(&k1));
+        // Parameters a1, k1, c1, grp1 and grp_1 (unused ones count too) leave `grp__`; the last
+        // fallback, `grp_`, had been taken unchecked, and a group `grp_1` printed like the
+        // parameter (helper-58).
+        let names = |src: &str| {
+            let out = crate::derive_str(src, "t.yaml", &crate::Limits::default()).unwrap();
+            out.equations.groups.iter().map(|g| g.name.clone()).collect::<Vec<_>>()
+        };
+        let taken = spec.replace("parameters:\n", "parameters:\n  a1: 1\n  k1: 1\n  c1: 1\n  grp1: 1\n  grp_1: 1\n");
+        assert_ne!(taken, spec);
+        let groups = names(&taken);
+        assert!(!groups.is_empty() && groups.iter().all(|g| g.starts_with("grp__")), "{groups:?}");
+        let one_short = taken.replace("  grp_1: 1\n", "");
+        assert!(names(&one_short).iter().all(|g| g.starts_with("grp_") && !g.starts_with("grp__")));
     }
 }
