@@ -99,13 +99,19 @@ pub fn load_dir(
                     "warning: experiment `{n}` has no aurora-{n}-raw-lag.csv: its offset comes from the initial static period alone, and set B's end, inside the filters' start-up, is left out"
                 );
             }
+            // A missing aurora static start is warned about by the pipeline, which says where
+            // the rest pose comes from instead.
+            if !Experiment::lacks_static_start(dir, n) && !dir.join(format!("force-{n}-raw-init.csv")).is_file() {
+                eprintln!(
+                    "warning: experiment `{n}` has no force-{n}-raw-init.csv: its offset comes from the force recording's trailing static period alone"
+                );
+            }
             complete.push(n.clone());
         } else {
             eprintln!(
-                "warning: experiment `{n}` in {} is incomplete and left out: {} missing (an experiment needs {})",
+                "warning: experiment `{n}` in {} is incomplete and left out: {} missing (an experiment needs aurora-{n}-raw-a.csv, aurora-{n}-raw-b.csv, force-{n}-raw.csv and a static period, aurora-{n}-raw-init.csv or aurora-{n}-raw-lag.csv; force-{n}-raw-init.csv goes with the first)",
                 dir.display(),
                 missing.join(", "),
-                Experiment::file_names(n).join(", ")
             );
             skipped.push(n.clone());
         }

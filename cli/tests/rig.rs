@@ -946,6 +946,48 @@ fn thesis_data_a_short_static_start_sets_the_rest_pose_over_what_it_has() {
     }
 }
 
+/// A recording without its static start (`aurora-<exp>-raw-init.csv`, and the force sensor's)
+/// takes its rest pose and offset from the trailing static period: exp5 with exp5-3's two
+/// `-raw-init.csv` files deleted meets the held-back targets (exp5-3 0.63 / 0.69 %, worst set
+/// 0.97 %); it had been left out as incomplete. Without the force sensor's alone, the offset
+/// comes from the trailing period. Without both static periods the recording is left out,
+/// saying that it needs one.
+#[test]
+fn thesis_data_a_recording_without_its_static_start_rests_on_its_trailing_period() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let drop = |tag: &str, files: &'static [&'static str]| {
+        let dir = copy_session(&data, tag, "exp5", |_| ());
+        for f in files {
+            std::fs::remove_file(dir.join(f)).unwrap();
+        }
+        dir
+    };
+    let dir = drop("thesis-session-exp5-no-init", &["aurora-exp5-3-raw-init.csv", "force-exp5-3-raw-init.csv"]);
+    assert_eq!(held_back_check(&dir).len(), 7);
+    let err = stderr(&rig_identify(&dir, &dir.join("again.yaml")));
+    assert!(
+        err.contains("there is no aurora-exp5-3-raw-init.csv (the static start): the rest pose is the mean over the last 1.000 s of aurora-exp5-3-raw-lag.csv"),
+        "{err}"
+    );
+    let dir = drop("thesis-session-exp5-no-force-init", &["force-exp5-3-raw-init.csv"]);
+    assert_eq!(held_back_check(&dir).len(), 7);
+    let err = stderr(&rig_identify(&dir, &dir.join("again.yaml")));
+    assert!(
+        err.contains(
+            "has no force-exp5-3-raw-init.csv: its offset comes from the force recording's trailing static period alone"
+        ),
+        "{err}"
+    );
+    let dir = drop("thesis-session-exp5-no-static", &["aurora-exp5-3-raw-init.csv", "aurora-exp5-3-raw-lag.csv"]);
+    let rows = held_back_check(&dir);
+    assert_eq!(rows.len(), 5, "exp5-3 left out: {rows:?}");
+    let err = stderr(&rig_identify(&dir, &dir.join("again.yaml")));
+    assert!(
+        err.contains("is incomplete and left out: aurora-exp5-3-raw-init.csv or aurora-exp5-3-raw-lag.csv (a static period) missing"),
+        "{err}"
+    );
+}
+
 /// Moves every time stamp of a recording by `dt` seconds (its recorder started later).
 fn shift_stamps(path: &Path, dt: f64) {
     edit_rows(path, |_, c| {

@@ -8,7 +8,8 @@
 //!
 //! 1. Aurora dropouts (|v| > 1e20) are replaced by linear interpolation per channel and counted.
 //! 2. phi: sensor1's coil axis about the board axis (fitted per recording from the data, see
-//!    [`crate::kinematics`]), zero = its mean over the first `static_window_s` seconds; zero-phase
+//!    [`crate::kinematics`]), zero = its mean over the first `static_window_s` seconds (of the
+//!    static start, or the last of the trailing period when there is no static start); zero-phase
 //!    Butterworth (`phi_filter`); derivatives by central differences of the filtered angle.
 //! 3. Sensor1's translational acceleration in the head frame (tangential and radial to the board
 //!    axis): positions zero-phase filtered (`position_filter`), differentiated twice, projected on
@@ -85,7 +86,8 @@ impl FilterSpec {
 pub struct PipelineConfig {
     /// Length of the static window at the start of the recording (s): the zero of phi and of
     /// the cage angles. The protocol keeps the board level on books for several seconds; a
-    /// shorter static start (`-init`) is used whole, down to [`MIN_STATIC_START_S`].
+    /// shorter static start (`-init`) is used whole, down to [`MIN_STATIC_START_S`], and without
+    /// one the window is the end of the trailing static period (`-lag`).
     pub static_window_s: f64,
     /// Filter for phi (before differentiation).
     pub phi_filter: FilterSpec,
@@ -466,31 +468,7 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     let p1: Vec<Vector3<f64>> = (0..m).map(|i| vec3(&ch[3], &ch[4], &ch[5], i) * 1e-3).collect();
     let u2: Vec<Vector3<f64>> = (0..m).map(|i| sensor_axis(ch[6][i], ch[7][i], ch[8][i])).collect();
     let p2: Vec<Vector3<f64>> = (0..m).map(|i| vec3(&ch[9], &ch[10], &ch[11], i) * 1e-3).collect();
-    // The static window must lie in the static start (`init`), or its "rest" would include
-    // motion: a shorter `init` sets the rest pose over what it has, down to MIN_STATIC_START_S.
-    let init = &exp.parts[0];
-    let mut window = cfg.static_window_s;
-    if let Some(&init_end) = a.time.get(init.end.saturating_sub(1))
-        && !init.is_empty()
-        && init_end - t0 + dt < window - 1e-9
-    {
-        let lasts = init_end - t0 + dt;
-        if lasts < MIN_STATIC_START_S - 1e-9 {
-            return Err(Error::NotEnoughData(format!(
-                "aurora-{}-raw-init.csv lasts {lasts:.3} s, shorter than the {MIN_STATIC_START_S} s of rest a rest pose needs (the static window is {} s, `static_window_s`)",
-                exp.name, cfg.static_window_s
-            )));
-        }
-        warnings.push(format!(
-            "aurora-{}-raw-init.csv lasts {lasts:.3} s, shorter than the static window of {} s (`static_window_s`): the rest pose is its mean over those {lasts:.3} s",
-            exp.name, cfg.static_window_s
-        ));
-        window = lasts;
-    }
-    let nstat = time.iter().take_while(|&&t| t < t0 + window).count();
-    if nstat < 2 {
-        return Err(Error::NotEnoughData(format!("static window has {nstat} samples")));
-    }
+    let rest = rest_window(exp, cfg, &time, dt, &mut warnings)?;
     // Sensor1 must move: a board that never turns has no axis to find.
     let spread = |v: &[f64]| {
         let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
@@ -507,9 +485,9 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     let hint = Vector3::from_column_slice(&cfg.axis_hint);
     let axis = fit_rotation_axis(&u1, &p1, &hint)?;
     let nax = axis.axis;
-    let u1_ref = mean_vector(&u1[..nstat]).normalize();
+    let u1_ref = mean_vector(&u1[rest.clone()]).normalize();
     let mut phi_raw = angle_about_axis(&nax, &u1, &u1_ref)?;
-    zero_at_rest(&mut phi_raw, nstat);
+    zero_at_rest(&mut phi_raw, &rest);
     let phi = cfg.phi_filter.design_setting("phi_filter", fs)?.filtfilt(&phi_raw)?;
     let phi_dot = derivative(&phi, dt)?;
     let phi_ddot = derivative(&phi_dot, dt)?;
@@ -531,7 +509,7 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
         *out = derivative(&derivative(pos, dt)?, dt)?;
     }
     let pos_at = |i: usize| Vector3::new(pf[0][i], pf[1][i], pf[2][i]);
-    let p_rest = mean_vector(&(0..nstat).map(pos_at).collect::<Vec<_>>());
+    let p_rest = mean_vector(&rest.clone().map(pos_at).collect::<Vec<_>>());
     let disp_tangential: Vec<f64> = (0..m).map(|i| (pos_at(i) - p_rest).dot(&circle.tangential)).collect();
     let disp_radial: Vec<f64> = (0..m).map(|i| (pos_at(i) - p_rest).dot(&circle.radial)).collect();
     let mut accel_tangential = Vec::with_capacity(m);
@@ -545,20 +523,20 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     let (cage_roll, alpha, gimbal_axis, alpha_observability) = if sensor2_available {
         // Cage roll about the board axis, relative to the skull.
         let csos = cfg.cage_filter.design_setting("cage_filter", fs)?;
-        let u2_ref = mean_vector(&u2[..nstat]).normalize();
+        let u2_ref = mean_vector(&u2[rest.clone()]).normalize();
         let mut roll_raw = angle_about_axis(&nax, &u2, &u2_ref)?;
-        zero_at_rest(&mut roll_raw, nstat);
+        zero_at_rest(&mut roll_raw, &rest);
         let roll = csos.filtfilt(&roll_raw)?;
         let cage_roll: Vec<f64> = roll.iter().zip(&phi).map(|(r, p)| r - p).collect();
         // Alpha about the head's lateral axis g = n x up, up = from the axis towards the cage.
-        let p2_ref = mean_vector(&p2[..nstat]);
+        let p2_ref = mean_vector(&p2[rest.clone()]);
         let up_raw = p2_ref - circle.center;
         let up = up_raw - nax * nax.dot(&up_raw);
         let gimbal_axis = if up.norm() > 1e-9 { nax.cross(&up).normalize() } else { nax.cross(&u2_ref).normalize() };
         let alpha_observability = observability(&u2_ref, &gimbal_axis);
         let alpha = if alpha_observability > 1e-6 {
             let mut al = relative_angle(&nax, &phi, &u2, &gimbal_axis, &u2_ref)?;
-            zero_at_rest(&mut al, nstat);
+            zero_at_rest(&mut al, &rest);
             csos.filtfilt(&al)?
         } else {
             vec![0.0; m]
@@ -671,10 +649,64 @@ impl Kinematics {
     }
 }
 
-/// Shifts `x` so that its mean over the first `nstat` (resting) samples is zero.
-fn zero_at_rest(x: &mut [f64], nstat: usize) {
-    let z = x[..nstat].iter().sum::<f64>() / nstat as f64;
+/// Shifts `x` so that its mean over the resting samples `rest` is zero.
+fn zero_at_rest(x: &mut [f64], rest: &std::ops::Range<usize>) {
+    let z = x[rest.clone()].iter().sum::<f64>() / rest.len() as f64;
     x.iter_mut().for_each(|v| *v -= z);
+}
+
+/// The samples of the uniform tracker grid `time` (step `dt`) that set the rest pose: the first
+/// `static_window_s` of the static start (`init`), or all of a shorter one down to
+/// [`MIN_STATIC_START_S`]; without a static start, the last `static_window_s` (or all) of the
+/// trailing static period (`lag`). A shortened or moved window is warned about.
+fn rest_window(
+    exp: &Experiment,
+    cfg: &PipelineConfig,
+    time: &[f64],
+    dt: f64,
+    warnings: &mut Vec<String>,
+) -> Result<std::ops::Range<usize>> {
+    let a = &exp.aurora;
+    let (init, trailing) = (&exp.parts[0], &exp.parts[3]);
+    let (part, file, range) = if init.is_empty() { (trailing, "lag", "last") } else { (init, "init", "first") };
+    if part.is_empty() {
+        return Err(Error::NotEnoughData(format!(
+            "experiment {} has neither a static start (aurora-{0}-raw-init.csv) nor a trailing static period (aurora-{0}-raw-lag.csv) to set the rest pose",
+            exp.name
+        )));
+    }
+    let (first, last) = (a.time[part.start], a.time[part.end - 1]);
+    let lasts = last - first + dt;
+    if lasts < MIN_STATIC_START_S - 1e-9 {
+        return Err(Error::NotEnoughData(format!(
+            "aurora-{}-raw-{file}.csv lasts {lasts:.3} s, shorter than the {MIN_STATIC_START_S} s of rest a rest pose needs (the static window is {} s, `static_window_s`)",
+            exp.name, cfg.static_window_s
+        )));
+    }
+    let window = cfg.static_window_s.min(lasts);
+    if init.is_empty() {
+        warnings.push(format!(
+            "there is no aurora-{}-raw-init.csv (the static start): the rest pose is the mean over the last {window:.3} s of aurora-{0}-raw-lag.csv, the trailing static period, the offset comes from that period alone, and set A's start, inside the filters' start-up, is left out",
+            exp.name
+        ));
+    } else if window < cfg.static_window_s - 1e-9 {
+        warnings.push(format!(
+            "aurora-{}-raw-init.csv lasts {lasts:.3} s, shorter than the static window of {} s (`static_window_s`): the rest pose is its mean over those {lasts:.3} s",
+            exp.name, cfg.static_window_s
+        ));
+    }
+    let t0 = time[0];
+    let rest = if range == "first" {
+        0..time.iter().take_while(|&&t| t < t0 + window).count()
+    } else {
+        let end = time.iter().take_while(|&&t| t <= last + 1e-9 * dt).count();
+        let start = time[..end].iter().take_while(|&&t| t <= last - window + 1e-9 * dt).count();
+        start..end
+    };
+    if rest.len() < 2 {
+        return Err(Error::NotEnoughData(format!("static window has {} samples", rest.len())));
+    }
+    Ok(rest)
 }
 
 /// One column of the neck-torque regression. The first seven are the engine's equation

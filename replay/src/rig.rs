@@ -377,10 +377,20 @@ impl Experiment {
     }
 
     /// The files of experiment `name` that `dir` lacks and that it needs (empty when it can be
-    /// loaded): every one but the trailing static period's `aurora-<name>-raw-lag.csv`.
+    /// loaded): the two motion sets and the force recording, and one of the static periods
+    /// (`aurora-<name>-raw-init.csv` or `-lag.csv`; the static start's force file,
+    /// `force-<name>-raw-init.csv`, is optional too).
     pub fn missing_files(dir: impl AsRef<Path>, name: &str) -> Vec<String> {
-        let optional = format!("aurora-{name}-raw-lag.csv");
-        Experiment::file_names(name).into_iter().filter(|f| *f != optional && !dir.as_ref().join(f).is_file()).collect()
+        let dir = dir.as_ref();
+        let has = |f: &str| dir.join(f).is_file();
+        let (init, lag) = (format!("aurora-{name}-raw-init.csv"), format!("aurora-{name}-raw-lag.csv"));
+        let optional = [lag.clone(), format!("force-{name}-raw-init.csv"), init.clone()];
+        let mut missing: Vec<String> =
+            Experiment::file_names(name).into_iter().filter(|f| !optional.contains(f) && !has(f)).collect();
+        if !has(&init) && !has(&lag) {
+            missing.insert(0, format!("{init} or {lag} (a static period)"));
+        }
+        missing
     }
 
     /// Whether `dir` lacks experiment `name`'s trailing static period (`-lag.csv`, optional).
@@ -388,9 +398,15 @@ impl Experiment {
         !dir.as_ref().join(format!("aurora-{name}-raw-lag.csv")).is_file()
     }
 
+    /// Whether `dir` lacks experiment `name`'s static start (`aurora-<name>-raw-init.csv`,
+    /// optional when the trailing period is there: the rest pose then comes from that).
+    pub fn lacks_static_start(dir: impl AsRef<Path>, name: &str) -> bool {
+        !dir.as_ref().join(format!("aurora-{name}-raw-init.csv")).is_file()
+    }
+
     /// Loads `aurora-<name>-raw-{init,a,b,lag}.csv` and `force-<name>-raw-init.csv`,
-    /// `force-<name>-raw.csv` from `dir`; the trailing `-lag.csv` may be missing (an empty
-    /// trailing period).
+    /// `force-<name>-raw.csv` from `dir`; either static period (`-init.csv`, `-lag.csv`) may be
+    /// missing (an empty part), as may the force recording's static start.
     pub fn load(dir: impl AsRef<Path>, name: &str) -> Result<Experiment> {
         let dir = dir.as_ref();
         let mut aurora = AuroraRecord::default();
@@ -398,8 +414,9 @@ impl Experiment {
         let mut files = Vec::new();
         for (k, part) in AURORA_PARTS.iter().enumerate() {
             let path = dir.join(format!("aurora-{name}-raw-{part}.csv"));
-            // Without a trailing static period the offset comes from the initial one alone.
-            if *part == "lag" && !path.is_file() {
+            // Without a trailing static period the offset comes from the initial one alone, and
+            // without a static start the rest pose and the offset come from the trailing one.
+            if (*part == "lag" || *part == "init") && !path.is_file() {
                 parts[k] = aurora.time.len()..aurora.time.len();
                 continue;
             }
@@ -413,6 +430,9 @@ impl Experiment {
         let mut force = ForceRecord::default();
         for suffix in ["raw-init", "raw"] {
             let path = dir.join(format!("force-{name}-{suffix}.csv"));
+            if suffix == "raw-init" && !path.is_file() {
+                continue;
+            }
             let rec = read_ati(&path)?;
             let previous =
                 (suffix == "raw").then(|| dir.join(format!("force-{name}-raw-init.csv")).display().to_string());
