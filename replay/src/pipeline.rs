@@ -383,9 +383,9 @@ fn sensor2_losses(exp: &Experiment) -> Vec<String> {
 /// Below this travel of sensor1's position (mm) and turn of its angles (degrees), both, the
 /// recording has no motion to replay (the published recordings turn by 25–40°).
 pub const MIN_SENSOR1_TRAVEL_MM: f64 = 1.0;
-/// The shortest static start (`aurora-<exp>-raw-init.csv`, s) a recording may have: shorter than
-/// `static_window_s`, the rest pose is the mean over what there is (with a warning), down to ten
-/// samples at 40 Hz. The published recordings' last 3.8-11.8 s, exp5's shrinking by about a
+/// The shortest static period (`aurora-<exp>-raw-init.csv`, or `-lag.csv` without one, s) that
+/// sets a rest pose: shorter than `static_window_s`, the rest pose is the mean over what there is
+/// (with a warning), down to ten samples at 40 Hz. The published recordings' last 3.8-11.8 s, exp5's shrinking by about a
 /// second per experiment (6.3, 4.6 and 3.8 s).
 pub const MIN_STATIC_START_S: f64 = 0.25;
 /// See [`MIN_SENSOR1_TRAVEL_MM`].
@@ -668,7 +668,8 @@ fn rest_window(
 ) -> Result<std::ops::Range<usize>> {
     let a = &exp.aurora;
     let (init, trailing) = (&exp.parts[0], &exp.parts[3]);
-    let (part, file, range) = if init.is_empty() { (trailing, "lag", "last") } else { (init, "init", "first") };
+    let from_start = !init.is_empty();
+    let (part, file) = if from_start { (init, "init") } else { (trailing, "lag") };
     if part.is_empty() {
         return Err(Error::NotEnoughData(format!(
             "experiment {} has neither a static start (aurora-{0}-raw-init.csv) nor a trailing static period (aurora-{0}-raw-lag.csv) to set the rest pose",
@@ -684,7 +685,7 @@ fn rest_window(
         )));
     }
     let window = cfg.static_window_s.min(lasts);
-    if init.is_empty() {
+    if !from_start {
         warnings.push(format!(
             "there is no aurora-{}-raw-init.csv (the static start): the rest pose is the mean over the last {window:.3} s of aurora-{0}-raw-lag.csv, the trailing static period, the offset comes from that period alone, and set A's start, inside the filters' start-up, is left out",
             exp.name
@@ -696,7 +697,7 @@ fn rest_window(
         ));
     }
     let t0 = time[0];
-    let rest = if range == "first" {
+    let rest = if from_start {
         0..time.iter().take_while(|&&t| t < t0 + window).count()
     } else {
         let end = time.iter().take_while(|&&t| t <= last + 1e-9 * dt).count();
