@@ -688,6 +688,36 @@ fn rig_errors_name_the_file() {
     let err = stderr(&rig_identify(&dir, &dir.join("f.yaml")));
     assert!(err.contains("aurora-one-raw-a.csv:6: error: column `s1Tx`"), "{err}");
     assert!(!dir.join("f.yaml").exists());
+    // A last row cut short (a recording stopped mid-write) is left out with a warning naming
+    // its line; a row cut short anywhere else is refused at its line.
+    write_case(&dir, "one", &CASES[0].1);
+    let (lag, force) = (dir.join("aurora-one-raw-lag.csv"), dir.join("force-one-raw.csv"));
+    let lines = |p: &Path| std::fs::read_to_string(p).unwrap().lines().count();
+    let (lag_rows, force_rows) = (lines(&lag), lines(&force));
+    for (p, cut) in [(&lag, "00:01:59.100,1.2,3\n"), (&force, "00:01:59.1000,0.1\n")] {
+        let mut t = std::fs::read_to_string(p).unwrap();
+        t.push_str(cut);
+        std::fs::write(p, t).unwrap();
+    }
+    let o = rig_identify(&dir, &dir.join("f.yaml"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    for (file, line, fields, of) in
+        [("aurora-one-raw-lag.csv", lag_rows + 1, 3, 13), ("force-one-raw.csv", force_rows + 1, 2, 7)]
+    {
+        let w = format!(
+            "{file}:{line}: the last row has {fields} of the header's {of} fields (a recording stopped mid-write?): left out"
+        );
+        assert!(err.contains(&w), "{w}\n{err}");
+    }
+    edit_rows(&dir.join("aurora-one-raw-a.csv"), |i, c| {
+        if i == 4 {
+            c.truncate(5);
+        }
+    });
+    let o = rig_identify(&dir, &dir.join("f2.yaml"));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("aurora-one-raw-a.csv:6: error: expected 13 fields, found 5"), "{}", stderr(&o));
     // A spec the rig cannot replay.
     let o =
         gyrodyn(&["rig", "identify", "specs/head3_gyro.yaml", "--data", &s(&dir), "--output", &s(&dir.join("f.yaml"))]);

@@ -77,6 +77,8 @@ pub struct AuroraRecord {
     pub s2: SensorTrack,
     /// The line of each sample in its file (1 is the header), for messages about a sample.
     pub line: Vec<usize>,
+    /// What reading left out, for a warning (a last row cut short).
+    pub notes: Vec<String>,
 }
 
 /// One ATI force/torque recording (N, N m, as recorded: sensor frame, zeroed before recording).
@@ -96,6 +98,8 @@ pub struct ForceRecord {
     pub my: Vec<f64>,
     /// Moment z (N m).
     pub mz: Vec<f64>,
+    /// What reading left out, for a warning (a last row cut short).
+    pub notes: Vec<String>,
 }
 
 impl ForceRecord {
@@ -136,13 +140,10 @@ fn unreadable(what: &str, e: &csv::Error) -> String {
 /// NaN (a dropout) instead of an error. The names from index `optional_from` on form one
 /// all-or-nothing group: when the header has none of them, their columns come back as NaN (never
 /// reported); when it has only some, the first missing one is an error.
-/// Also returns the line of each row read.
-fn read_table(
-    path: &Path,
-    names: &[&str],
-    optional_from: usize,
-    lenient_missing: bool,
-) -> Result<(Vec<Vec<f64>>, Vec<usize>)> {
+/// Also returns the line of each row read, and a note when the last row was cut short (fewer
+/// fields than the header: a recording stopped mid-write) and left out; such a row anywhere else
+/// is an error.
+fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing: bool) -> Result<Table> {
     let bytes = std::fs::read(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
     let mut lines = crate::csv_hints::LineCounter::new(&bytes);
     let mut line = |p: Option<&csv::Position>| p.map_or(0, |p| lines.line_at(p.byte()) as usize);
@@ -188,6 +189,7 @@ fn read_table(
     let mut rows = Vec::new();
     let mut last_time = f64::NEG_INFINITY;
     let mut previous: Option<csv::StringRecord> = None;
+    let mut cut_short: Option<(usize, usize)> = None;
     for rec in records {
         let rec = match rec {
             Ok(r) => r,
@@ -198,6 +200,14 @@ fn read_table(
         let row = line(rec.position());
         if rec.iter().all(|f| f.is_empty()) {
             continue; // blank line
+        }
+        if let Some((line, fields)) = cut_short {
+            return Err(csv_err(path, line, "-", format!("expected {ncols} fields, found {fields}")));
+        }
+        if rec.len() < ncols && !rec.is_empty() {
+            // Left out if it is the last row; the next row, if any, makes it an error above.
+            cut_short = Some((row, rec.len()));
+            continue;
         }
         if rec.len() != ncols {
             let hint = if rec.len() == ncols + 1 && rec.get(ncols).is_some_and(str::is_empty) {
@@ -251,32 +261,56 @@ fn read_table(
         previous = Some(rec);
     }
     if cols[0].is_empty() {
-        return Err(csv_err(path, 2, "-", "no data rows"));
+        return Err(csv_err(path, cut_short.map_or(2, |c| c.0), "-", "no data rows"));
     }
     // An absent optional group (a sensor that never reported) reads as all dropouts.
     let n = cols[0].len();
     cols.resize(requested, vec![f64::NAN; n]);
-    Ok((cols, rows))
+    let note = cut_short.map(|(line, fields)| {
+        format!(
+            "{}:{line}: the last row has {fields} of the header's {ncols} fields (a recording stopped mid-write?): left out",
+            path.display()
+        )
+    });
+    Ok(Table { cols, rows, note })
+}
+
+/// What [`read_table`] read: one vector per requested column, the line of each row, and the
+/// note of a last row cut short and left out.
+struct Table {
+    cols: Vec<Vec<f64>>,
+    rows: Vec<usize>,
+    note: Option<String>,
 }
 
 /// Reads an NDI Aurora CSV export (see the module documentation).
 pub fn read_aurora(path: impl AsRef<Path>) -> Result<AuroraRecord> {
     let path = path.as_ref();
-    let (cols, line) = read_table(path, &AURORA_COLUMNS, 7, true)?;
+    let Table { cols, rows: line, note } = read_table(path, &AURORA_COLUMNS, 7, true)?;
     let mut cols = cols.into_iter();
     let mut next = || cols.next().unwrap_or_default();
     let time = next();
     let s1 = SensorTrack { rz: next(), ry: next(), rx: next(), tx: next(), ty: next(), tz: next() };
     let s2 = SensorTrack { rz: next(), ry: next(), rx: next(), tx: next(), ty: next(), tz: next() };
-    Ok(AuroraRecord { time, s1, s2, line })
+    Ok(AuroraRecord { time, s1, s2, line, notes: note.into_iter().collect() })
 }
 
 /// Reads an ATI force/torque CSV export (see the module documentation).
 pub fn read_ati(path: impl AsRef<Path>) -> Result<ForceRecord> {
     let path = path.as_ref();
-    let mut cols = read_table(path, &ATI_COLUMNS, ATI_COLUMNS.len(), false)?.0.into_iter();
+    let Table { cols, note, .. } = read_table(path, &ATI_COLUMNS, ATI_COLUMNS.len(), false)?;
+    let mut cols = cols.into_iter();
     let mut next = || cols.next().unwrap_or_default();
-    Ok(ForceRecord { time: next(), fx: next(), fy: next(), fz: next(), mx: next(), my: next(), mz: next() })
+    Ok(ForceRecord {
+        time: next(),
+        fx: next(),
+        fy: next(),
+        fz: next(),
+        mx: next(),
+        my: next(),
+        mz: next(),
+        notes: note.into_iter().collect(),
+    })
 }
 
 impl AuroraRecord {
@@ -289,6 +323,7 @@ impl AuroraRecord {
         }
         self.time.extend(other.time);
         self.line.extend(other.line);
+        self.notes.extend(other.notes);
         for (d, s) in self.s1.channels_mut().into_iter().zip(other.s1.channels()) {
             d.extend_from_slice(s);
         }
@@ -314,6 +349,7 @@ impl ForceRecord {
         self.mx.extend(other.mx);
         self.my.extend(other.my);
         self.mz.extend(other.mz);
+        self.notes.extend(other.notes);
         Ok(())
     }
 }
@@ -335,7 +371,8 @@ pub struct Experiment {
     pub force: ForceRecord,
     /// The files read, in order.
     pub files: Vec<PathBuf>,
-    /// What loading found and repaired: tracker glitches read as dropouts ([`GlitchBounds`]).
+    /// What loading found and repaired: a last row cut short, left out; tracker glitches read as
+    /// dropouts ([`GlitchBounds`]).
     pub warnings: Vec<String>,
 }
 
@@ -439,7 +476,8 @@ impl Experiment {
             force.append(rec).map_err(|e| csv_err(&path, 2, "Time", overlap_message(e, previous.as_deref())))?;
             files.push(path);
         }
-        let mut exp = Experiment { name: name.to_string(), aurora, parts, force, files, warnings: Vec::new() };
+        let warnings = aurora.notes.iter().chain(&force.notes).cloned().collect();
+        let mut exp = Experiment { name: name.to_string(), aurora, parts, force, files, warnings };
         exp.drop_glitches();
         Ok(exp)
     }
