@@ -1032,15 +1032,17 @@ fn shift_stamps(path: &Path, dt: f64) {
 /// correlation (the sign of `sin(phi)` taken at zero lag, where it was wrong): exp5-3 at 14 %
 /// and 11 %, and its session's file had been written with a bare `groups:` that `rig validate`
 /// refused. Now the search widens to 4 s, says so, and finds the lag: 0.70 / 0.84 % and
-/// 0.70 / 0.82 % (0.72 / 1.04 % left out as published).
+/// 0.70 / 0.82 % (0.72 / 1.04 % left out as published). At 2.5 s late the first search's
+/// maximum is an inner one that correlates poorly (0.52 at -0.76 s), which widens the search
+/// too (it had spoiled the whole session: worst set 33 %, helper-59).
 #[test]
 fn thesis_data_clocks_a_second_apart_are_found_by_a_wider_lag_search() {
     let Some(data) = rig_files::thesis_data(&root()) else { return };
-    for (recorder, lag) in [("force", 1.25), ("aurora", -1.15)] {
-        let dir = copy_session(&data, &format!("thesis-session-exp5-late-{recorder}"), "exp5", |p| {
+    for (recorder, late, lag) in [("force", 1.2, 1.25), ("aurora", 1.2, -1.15), ("force", 2.5, 2.55)] {
+        let dir = copy_session(&data, &format!("thesis-session-exp5-late-{recorder}-{late}"), "exp5", |p| {
             let name = p.file_name().unwrap().to_string_lossy();
             if name.starts_with(&format!("{recorder}-exp5-3-")) {
-                shift_stamps(p, 1.2);
+                shift_stamps(p, late);
             }
         });
         let rows = held_back_check(&dir);
@@ -1539,7 +1541,7 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
                     });
                 }
             }),
-            "warning: one: the lag +2.229 s lies outside the 1 s search window (`max_lag_s`), whose edge the first search ended on (correlation 0.4888): found by a search within +-4 s (correlation 0.9722)",
+            "warning: one: the lag +2.229 s lies outside the 1 s search window (`max_lag_s`), where the first search ended on its edge (correlation 0.4888): found by a search within +-4 s (correlation 0.9722)",
         ),
         // Five dropped rows pass; twenty (0.5 s, which at a motion peak cost points) are warned.
         ("s1-gap-short", Box::new(move |d: &Path| drop_s1(d, "a", 100..105)), ""),

@@ -887,6 +887,12 @@ fn lag_either_sign(a: &[f64], b: &[f64], fs: f64, window_s: f64) -> Result<Lag> 
 /// window had gone from 0.7 % to 14 %, and spoiled its session's fit.
 pub const LAG_WIDENING: f64 = 4.0;
 
+/// Below this correlation of the first lag search's maximum (the torque against `+-sin(phi)`),
+/// the search is widened as at the window's edge: an inner maximum can be a side lobe of a lag
+/// outside the window. The published recordings' first searches correlate at 0.98-0.995, and
+/// [`Lag::doubts`] warns below the same value.
+pub const WIDEN_BELOW_CORRELATION: f64 = 0.95;
+
 impl Replay {
     /// Builds the replay of an experiment: kinematics, splines, torque and initial lag. Errors
     /// are attributed to the experiment ([`Error::InExperiment`]).
@@ -953,18 +959,20 @@ impl Replay {
         let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();
         let b: Vec<f64> = idx.iter().map(|&i| xf[i]).collect();
         r.initial_lag = lag_either_sign(&a, &b, fs, cfg.max_lag_s)?;
-        if r.initial_lag.at_window_edge {
-            // The true lag may lie outside the window: look further (a window too wide for the
-            // recording is simply not tried), and keep what is found only if it is an inner
-            // maximum that correlates better.
+        if r.initial_lag.at_window_edge || r.initial_lag.correlation < WIDEN_BELOW_CORRELATION {
+            // The true lag may lie outside the window (the maximum inside is on its edge, or an
+            // inner one that correlates poorly: a clock 2.5 s off had found 0.52 at -0.76 s):
+            // look further (a window too wide for the recording is simply not tried), and keep
+            // what is found only if it is an inner maximum that correlates better.
             let wide = LAG_WIDENING * cfg.max_lag_s;
             if let Ok(w) = lag_either_sign(&a, &b, fs, wide)
                 && !w.at_window_edge
                 && w.correlation > r.initial_lag.correlation
                 && w.doubts(wide).is_empty()
             {
+                let first = if r.initial_lag.at_window_edge { "ended on its edge" } else { "correlated poorly" };
                 r.warnings.push(format!(
-                    "the lag {:+.3} s lies outside the {} s search window (`max_lag_s`), whose edge the first search ended on (correlation {:.4}): found by a search within +-{wide} s (correlation {:.4}); check the files' times",
+                    "the lag {:+.3} s lies outside the {} s search window (`max_lag_s`), where the first search {first} (correlation {:.4}): found by a search within +-{wide} s (correlation {:.4}); check the files' times",
                     w.seconds, cfg.max_lag_s, r.initial_lag.correlation, w.correlation
                 ));
                 r.initial_lag = w;
