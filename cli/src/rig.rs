@@ -101,7 +101,7 @@ pub fn load_dir(
             }
             // A missing aurora static start is warned about by the pipeline, which says where
             // the rest pose comes from instead.
-            if !Experiment::lacks_static_start(dir, n) && !dir.join(format!("force-{n}-raw-init.csv")).is_file() {
+            if !Experiment::lacks_static_start(dir, n) && Experiment::lacks_force_static_start(dir, n) {
                 eprintln!(
                     "warning: experiment `{n}` has no force-{n}-raw-init.csv: its offset comes from the force recording's trailing static period alone"
                 );

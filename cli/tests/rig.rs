@@ -1008,6 +1008,20 @@ fn thesis_data_a_recording_without_its_static_start_rests_on_its_trailing_period
         ),
         "{err}"
     );
+    // A static period written as a header alone (or an empty file) is read as absent; it had
+    // been refused ("no data rows"), and with it the whole command (helper-59).
+    let dir = copy_session(&data, "thesis-session-exp5-header-only", "exp5", |p| {
+        let name = p.file_name().unwrap().to_string_lossy();
+        if name == "aurora-exp5-3-raw-init.csv" || name == "force-exp5-3-raw-init.csv" {
+            keep_lines(p, 1);
+        } else if name == "aurora-exp5-2-raw-lag.csv" {
+            std::fs::write(p, "").unwrap();
+        }
+    });
+    assert_eq!(held_back_check(&dir).len(), 7);
+    let err = stderr(&rig_identify(&dir, &dir.join("again.yaml")));
+    assert!(err.contains("there is no aurora-exp5-3-raw-init.csv (the static start)"), "{err}");
+    assert!(err.contains("experiment `exp5-2` has no aurora-exp5-2-raw-lag.csv"), "{err}");
     let dir = drop("thesis-session-exp5-no-static", &["aurora-exp5-3-raw-init.csv", "aurora-exp5-3-raw-lag.csv"]);
     let rows = held_back_check(&dir);
     assert_eq!(rows.len(), 5, "exp5-3 left out: {rows:?}");
@@ -1016,6 +1030,32 @@ fn thesis_data_a_recording_without_its_static_start_rests_on_its_trailing_period
         err.contains("is incomplete and left out: aurora-exp5-3-raw-init.csv or aurora-exp5-3-raw-lag.csv (a static period) missing"),
         "{err}"
     );
+}
+
+/// The sample at a file boundary written into both files (the last of one part repeated as the
+/// first of the next) is read once, as a row repeated within a file is: it had been refused as
+/// overlapping times (helper-59). A different sample at the same time is still refused.
+#[test]
+fn thesis_data_a_boundary_sample_written_twice_is_read_once() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let repeat_boundary = |dir: &Path, first: &str, second: &str, edit: &dyn Fn(String) -> String| {
+        let last = std::fs::read_to_string(dir.join(first)).unwrap().lines().last().unwrap().to_string();
+        let text = std::fs::read_to_string(dir.join(second)).unwrap();
+        let (header, rows) = text.split_once('\n').unwrap();
+        std::fs::write(dir.join(second), format!("{header}\n{}\n{rows}", edit(last))).unwrap();
+    };
+    let dir = copy_session(&data, "thesis-session-exp5-boundary-twice", "exp5", |_| ());
+    let published = held_back_check(&dir);
+    for e in ["exp5-1", "exp5-2", "exp5-3"] {
+        repeat_boundary(&dir, &format!("aurora-{e}-raw-a.csv"), &format!("aurora-{e}-raw-b.csv"), &|l| l);
+        repeat_boundary(&dir, &format!("force-{e}-raw-init.csv"), &format!("force-{e}-raw.csv"), &|l| l);
+    }
+    assert_eq!(held_back_check(&dir), published);
+    let (e, other) = ("exp5-1", |l: String| l.rsplit_once(',').unwrap().0.to_string() + ",1.0");
+    repeat_boundary(&dir, &format!("aurora-{e}-raw-b.csv"), &format!("aurora-{e}-raw-lag.csv"), &other);
+    let o = rig_identify(&dir, &dir.join("again.yaml"));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("aurora-exp5-1-raw-lag.csv:2: error: column `Time`: times overlap"), "{}", stderr(&o));
 }
 
 /// Moves every time stamp of a recording by `dt` seconds (its recorder started later).

@@ -316,19 +316,31 @@ pub fn read_ati(path: impl AsRef<Path>) -> Result<ForceRecord> {
 impl AuroraRecord {
     /// Appends another recording whose times continue after this one's (errors if they overlap).
     pub fn append(&mut self, other: AuroraRecord) -> Result<()> {
-        if let (Some(a), Some(b)) = (self.time.last(), other.time.first())
+        // The boundary sample written into both files (an export that split at a sample and
+        // kept it in each) is the same sample: it is read once, as a row repeated exactly is.
+        let skip = usize::from(match (self.time.last(), other.time.first()) {
+            (Some(a), Some(b)) if a == b => {
+                let last = self.time.len() - 1;
+                let same = |x: &SensorTrack, y: &SensorTrack| {
+                    x.channels().iter().zip(y.channels()).all(|(c, d)| same_value(c[last], d[0]))
+                };
+                same(&self.s1, &other.s1) && same(&self.s2, &other.s2)
+            }
+            _ => false,
+        });
+        if let (Some(a), Some(b)) = (self.time.last(), other.time.get(skip))
             && b <= a
         {
             return Err(Error::InvalidArgument(format!("times overlap: {b} s follows {a} s")));
         }
-        self.time.extend(other.time);
-        self.line.extend(other.line);
+        self.time.extend(&other.time[skip.min(other.time.len())..]);
+        self.line.extend(other.line.iter().skip(skip));
         self.notes.extend(other.notes);
         for (d, s) in self.s1.channels_mut().into_iter().zip(other.s1.channels()) {
-            d.extend_from_slice(s);
+            d.extend(s.iter().skip(skip));
         }
         for (d, s) in self.s2.channels_mut().into_iter().zip(other.s2.channels()) {
-            d.extend_from_slice(s);
+            d.extend(s.iter().skip(skip));
         }
         Ok(())
     }
@@ -337,21 +349,51 @@ impl AuroraRecord {
 impl ForceRecord {
     /// Appends another recording whose times continue after this one's.
     pub fn append(&mut self, other: ForceRecord) -> Result<()> {
-        if let (Some(a), Some(b)) = (self.time.last(), other.time.first())
+        // The boundary sample written into both files is read once (as for the tracker).
+        let skip = usize::from(match (self.time.last(), other.time.first()) {
+            (Some(a), Some(b)) if a == b => {
+                let last = self.time.len() - 1;
+                self.channels().iter().zip(other.channels()).all(|(c, d)| same_value(c[last], d[0]))
+            }
+            _ => false,
+        });
+        if let (Some(a), Some(b)) = (self.time.last(), other.time.get(skip))
             && b <= a
         {
             return Err(Error::InvalidArgument(format!("times overlap: {b} s follows {a} s")));
         }
-        self.time.extend(other.time);
-        self.fx.extend(other.fx);
-        self.fy.extend(other.fy);
-        self.fz.extend(other.fz);
-        self.mx.extend(other.mx);
-        self.my.extend(other.my);
-        self.mz.extend(other.mz);
+        self.time.extend(other.time.iter().skip(skip));
+        for (d, s) in self.channels_mut().into_iter().zip(other.channels()) {
+            d.extend(s.iter().skip(skip));
+        }
         self.notes.extend(other.notes);
         Ok(())
     }
+
+    /// The six channels in file order (`Fx` ... `Mz`).
+    fn channels(&self) -> [&Vec<f64>; 6] {
+        [&self.fx, &self.fy, &self.fz, &self.mx, &self.my, &self.mz]
+    }
+
+    fn channels_mut(&mut self) -> [&mut Vec<f64>; 6] {
+        [&mut self.fx, &mut self.fy, &mut self.fz, &mut self.mx, &mut self.my, &mut self.mz]
+    }
+}
+
+/// Whether `path` is a file with a line after its header (an optional static period that is
+/// absent, empty or a header alone is read as absent).
+pub fn has_rows(path: &Path) -> bool {
+    std::fs::read(path).is_ok_and(|b| {
+        b.split(|&c| c == b'\n')
+            .filter(|l| l.iter().any(|c| !c.is_ascii_whitespace() && *c != 0 && *c != b','))
+            .nth(1)
+            .is_some()
+    })
+}
+
+/// Equal as read, a dropout (NaN) equal to a dropout.
+fn same_value(a: f64, b: f64) -> bool {
+    a == b || (a.is_nan() && b.is_nan())
 }
 
 /// The four parts of an Aurora recording, in time order.
@@ -420,11 +462,12 @@ impl Experiment {
     pub fn missing_files(dir: impl AsRef<Path>, name: &str) -> Vec<String> {
         let dir = dir.as_ref();
         let has = |f: &str| dir.join(f).is_file();
+        let optional_has = |f: &str| has_rows(&dir.join(f));
         let (init, lag) = (format!("aurora-{name}-raw-init.csv"), format!("aurora-{name}-raw-lag.csv"));
         let optional = [lag.clone(), format!("force-{name}-raw-init.csv"), init.clone()];
         let mut missing: Vec<String> =
             Experiment::file_names(name).into_iter().filter(|f| !optional.contains(f) && !has(f)).collect();
-        if !has(&init) && !has(&lag) {
+        if !optional_has(&init) && !optional_has(&lag) {
             missing.insert(0, format!("{init} or {lag} (a static period)"));
         }
         missing
@@ -432,13 +475,19 @@ impl Experiment {
 
     /// Whether `dir` lacks experiment `name`'s trailing static period (`-lag.csv`, optional).
     pub fn lacks_trailing_period(dir: impl AsRef<Path>, name: &str) -> bool {
-        !dir.as_ref().join(format!("aurora-{name}-raw-lag.csv")).is_file()
+        !has_rows(&dir.as_ref().join(format!("aurora-{name}-raw-lag.csv")))
     }
 
     /// Whether `dir` lacks experiment `name`'s static start (`aurora-<name>-raw-init.csv`,
     /// optional when the trailing period is there: the rest pose then comes from that).
     pub fn lacks_static_start(dir: impl AsRef<Path>, name: &str) -> bool {
-        !dir.as_ref().join(format!("aurora-{name}-raw-init.csv")).is_file()
+        !has_rows(&dir.as_ref().join(format!("aurora-{name}-raw-init.csv")))
+    }
+
+    /// Whether `dir` lacks experiment `name`'s force recording of the static start
+    /// (`force-<name>-raw-init.csv`, optional).
+    pub fn lacks_force_static_start(dir: impl AsRef<Path>, name: &str) -> bool {
+        !has_rows(&dir.as_ref().join(format!("force-{name}-raw-init.csv")))
     }
 
     /// Loads `aurora-<name>-raw-{init,a,b,lag}.csv` and `force-<name>-raw-init.csv`,
@@ -453,7 +502,7 @@ impl Experiment {
             let path = dir.join(format!("aurora-{name}-raw-{part}.csv"));
             // Without a trailing static period the offset comes from the initial one alone, and
             // without a static start the rest pose and the offset come from the trailing one.
-            if (*part == "lag" || *part == "init") && !path.is_file() {
+            if (*part == "lag" || *part == "init") && !has_rows(&path) {
                 parts[k] = aurora.time.len()..aurora.time.len();
                 continue;
             }
@@ -467,7 +516,7 @@ impl Experiment {
         let mut force = ForceRecord::default();
         for suffix in ["raw-init", "raw"] {
             let path = dir.join(format!("force-{name}-{suffix}.csv"));
-            if suffix == "raw-init" && !path.is_file() {
+            if suffix == "raw-init" && !has_rows(&path) {
                 continue;
             }
             let rec = read_ati(&path)?;
