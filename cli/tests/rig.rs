@@ -694,6 +694,14 @@ fn rig_errors_name_the_file() {
     let (lag, force) = (dir.join("aurora-one-raw-lag.csv"), dir.join("force-one-raw.csv"));
     let lines = |p: &Path| std::fs::read_to_string(p).unwrap().lines().count();
     let (lag_rows, force_rows) = (lines(&lag), lines(&force));
+    // The force sensor's static start cut right after a comma: a copy of its last row with the
+    // last field empty (left out before its time is read).
+    let force_init = dir.join("force-one-raw-init.csv");
+    let init_rows = lines(&force_init);
+    let mut t = std::fs::read_to_string(&force_init).unwrap();
+    let last = t.lines().last().unwrap().to_string();
+    t.push_str(&format!("{}\n", &last[..=last.rfind(',').unwrap()]));
+    std::fs::write(&force_init, t).unwrap();
     for (p, cut) in [(&lag, "00:01:59.100,1.2,3\n"), (&force, "00:01:59.1000,0.1\n")] {
         let mut t = std::fs::read_to_string(p).unwrap();
         t.push_str(cut);
@@ -710,6 +718,11 @@ fn rig_errors_name_the_file() {
         );
         assert!(err.contains(&w), "{w}\n{err}");
     }
+    let w = format!(
+        "force-one-raw-init.csv:{}: the last row ends in an empty `Mz` (a recording stopped mid-write?): left out",
+        init_rows + 1
+    );
+    assert!(err.contains(&w), "{w}\n{err}");
     edit_rows(&dir.join("aurora-one-raw-a.csv"), |i, c| {
         if i == 4 {
             c.truncate(5);

@@ -189,7 +189,9 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
     let mut rows = Vec::new();
     let mut last_time = f64::NEG_INFINITY;
     let mut previous: Option<csv::StringRecord> = None;
-    let mut cut_short: Option<(usize, usize)> = None;
+    // A row cut short, held until the next row (which makes it an error) or the end (where it is
+    // left out): its line, the column of the error, the error, and what the note says of it.
+    let mut cut_short: Option<(usize, String, String, String)> = None;
     for rec in records {
         let rec = match rec {
             Ok(r) => r,
@@ -201,12 +203,21 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
         if rec.iter().all(|f| f.is_empty()) {
             continue; // blank line
         }
-        if let Some((line, fields)) = cut_short {
-            return Err(csv_err(path, line, "-", format!("expected {ncols} fields, found {fields}")));
+        if let Some((line, column, message, _)) = cut_short {
+            return Err(csv_err(path, line, &column, message));
         }
+        // Left out if it is the last row; the next row, if any, makes it an error above. A force
+        // row whose last field is empty was cut right after a comma (an empty field is a
+        // dropout only in a tracker file).
         if rec.len() < ncols && !rec.is_empty() {
-            // Left out if it is the last row; the next row, if any, makes it an error above.
-            cut_short = Some((row, rec.len()));
+            let (n, message) = (rec.len(), format!("expected {ncols} fields, found {}", rec.len()));
+            cut_short = Some((row, "-".into(), message, format!("has {n} of the header's {ncols} fields")));
+            continue;
+        }
+        if !lenient_missing && rec.len() == ncols && rec.get(ncols - 1) == Some("") && idx.contains(&(ncols - 1)) {
+            let column = fields.get(ncols - 1).map_or("-", |c| c).to_string();
+            let note = format!("ends in an empty `{column}`");
+            cut_short = Some((row, column, "`` is not a number".into(), note));
             continue;
         }
         if rec.len() != ncols {
@@ -261,16 +272,13 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
         previous = Some(rec);
     }
     if cols[0].is_empty() {
-        return Err(csv_err(path, cut_short.map_or(2, |c| c.0), "-", "no data rows"));
+        return Err(csv_err(path, cut_short.as_ref().map_or(2, |c| c.0), "-", "no data rows"));
     }
     // An absent optional group (a sensor that never reported) reads as all dropouts.
     let n = cols[0].len();
     cols.resize(requested, vec![f64::NAN; n]);
-    let note = cut_short.map(|(line, fields)| {
-        format!(
-            "{}:{line}: the last row has {fields} of the header's {ncols} fields (a recording stopped mid-write?): left out",
-            path.display()
-        )
+    let note = cut_short.map(|(line, _, _, what)| {
+        format!("{}:{line}: the last row {what} (a recording stopped mid-write?): left out", path.display())
     });
     Ok(Table { cols, rows, note })
 }
