@@ -56,10 +56,7 @@ impl Plan {
                 Some((*j, &scale * &s.recip()?))
             })
             .collect();
-        let mut used = vec![false; columns.len()];
-        for (j, _) in of.iter().flatten() {
-            used[*j] = true;
-        }
+        let used = used_columns(&of, columns.len());
         let groups = (0..columns.len())
             .filter(|&j| used[j] && matches!(columns[j].kind, ColumnKind::Group(_)))
             .map(|j| (j, factored_terms(&columns[j].theta, 0)))
@@ -70,10 +67,7 @@ impl Plan {
     /// The polynomials `Model::new` computes from the parameters: the columns the multiples
     /// use (groups, and parameter monomials written inline), and the constants written out.
     pub fn written<'a>(&self, columns: &'a [Column], constants: &'a [Poly]) -> Vec<&'a Poly> {
-        let mut used = vec![false; columns.len()];
-        for (j, _) in self.multiples.iter().flatten() {
-            used[*j] = true;
-        }
+        let used = used_columns(&self.multiples, columns.len());
         let cols = (0..columns.len()).filter(|&j| used[j]).map(|j| &columns[j].theta);
         let rest = self.multiples.iter().zip(constants).filter(|(c, _)| c.is_none()).map(|(_, k)| k);
         cols.chain(rest).collect()
@@ -87,6 +81,15 @@ impl Plan {
             self.multiples.iter().zip(constants).map(|(c, k)| if c.is_some() { 1 } else { k.len() }).sum();
         groups + rest
     }
+}
+
+/// Which of `n` columns some multiple uses.
+fn used_columns(multiples: &[Option<(usize, Q)>], n: usize) -> Vec<bool> {
+    let mut used = vec![false; n];
+    for (j, _) in multiples.iter().flatten() {
+        used[*j] = true;
+    }
+    used
 }
 
 #[cfg(test)]

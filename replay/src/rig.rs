@@ -324,24 +324,12 @@ pub fn read_ati(path: impl AsRef<Path>) -> Result<ForceRecord> {
 impl AuroraRecord {
     /// Appends another recording whose times continue after this one's (errors if they overlap).
     pub fn append(&mut self, other: AuroraRecord) -> Result<()> {
-        // The boundary sample written into both files (an export that split at a sample and
-        // kept it in each) is the same sample: it is read once, as a row repeated exactly is.
-        let skip = usize::from(match (self.time.last(), other.time.first()) {
-            (Some(a), Some(b)) if a == b => {
-                let last = self.time.len() - 1;
-                let same = |x: &SensorTrack, y: &SensorTrack| {
-                    x.channels().iter().zip(y.channels()).all(|(c, d)| same_value(c[last], d[0]))
-                };
-                same(&self.s1, &other.s1) && same(&self.s2, &other.s2)
-            }
-            _ => false,
-        });
-        if let (Some(a), Some(b)) = (self.time.last(), other.time.get(skip))
-            && b <= a
-        {
-            return Err(Error::InvalidArgument(format!("times overlap: {b} s follows {a} s")));
-        }
-        self.time.extend(&other.time[skip.min(other.time.len())..]);
+        let at = |r: &AuroraRecord, i: usize| -> Vec<f64> {
+            r.s1.channels().into_iter().chain(r.s2.channels()).filter_map(|c| c.get(i).copied()).collect()
+        };
+        let last = self.time.len().saturating_sub(1);
+        let skip = continuation(&self.time, &other.time, &at(self, last), &at(&other, 0))?;
+        self.time.extend(other.time.iter().skip(skip));
         self.line.extend(other.line.iter().skip(skip));
         self.notes.extend(other.notes);
         for (d, s) in self.s1.channels_mut().into_iter().zip(other.s1.channels()) {
@@ -357,19 +345,10 @@ impl AuroraRecord {
 impl ForceRecord {
     /// Appends another recording whose times continue after this one's.
     pub fn append(&mut self, other: ForceRecord) -> Result<()> {
-        // The boundary sample written into both files is read once (as for the tracker).
-        let skip = usize::from(match (self.time.last(), other.time.first()) {
-            (Some(a), Some(b)) if a == b => {
-                let last = self.time.len() - 1;
-                self.channels().iter().zip(other.channels()).all(|(c, d)| same_value(c[last], d[0]))
-            }
-            _ => false,
-        });
-        if let (Some(a), Some(b)) = (self.time.last(), other.time.get(skip))
-            && b <= a
-        {
-            return Err(Error::InvalidArgument(format!("times overlap: {b} s follows {a} s")));
-        }
+        let at =
+            |r: &ForceRecord, i: usize| -> Vec<f64> { r.channels().iter().filter_map(|c| c.get(i).copied()).collect() };
+        let last = self.time.len().saturating_sub(1);
+        let skip = continuation(&self.time, &other.time, &at(self, last), &at(&other, 0))?;
         self.time.extend(other.time.iter().skip(skip));
         for (d, s) in self.channels_mut().into_iter().zip(other.channels()) {
             d.extend(s.iter().skip(skip));
@@ -399,9 +378,26 @@ pub fn has_rows(path: &Path) -> bool {
     })
 }
 
-/// Equal as read, a dropout (NaN) equal to a dropout.
-fn same_value(a: f64, b: f64) -> bool {
-    a == b || (a.is_nan() && b.is_nan())
+/// Where a recording with times `time_b` continues one with times `time_a`, given the values of
+/// `a`'s last sample and `b`'s first (channels alike, in order): after `b`'s first sample when
+/// it repeats `a`'s last exactly (the boundary sample written into both files by an export that
+/// split at it: read once, as a row repeated within a file is), else from its start; an error
+/// when its times do not follow `a`'s.
+fn continuation(time_a: &[f64], time_b: &[f64], a_last: &[f64], b_first: &[f64]) -> Result<usize> {
+    // Equal as read, a dropout (NaN) equal to a dropout.
+    let same = |x: &f64, y: &f64| x == y || (x.is_nan() && y.is_nan());
+    let skip = usize::from(match (time_a.last(), time_b.first()) {
+        (Some(s), Some(t)) if s == t => {
+            a_last.len() == b_first.len() && a_last.iter().zip(b_first).all(|(x, y)| same(x, y))
+        }
+        _ => false,
+    });
+    if let (Some(s), Some(t)) = (time_a.last(), time_b.get(skip))
+        && t <= s
+    {
+        return Err(Error::InvalidArgument(format!("times overlap: {t} s follows {s} s")));
+    }
+    Ok(skip)
 }
 
 /// The four parts of an Aurora recording, in time order.
