@@ -257,7 +257,7 @@ enum RigCmd {
     Identify {
         /// The YAML layout (one head rotation, at most one gyroscope).
         spec: PathBuf,
-        /// Directory with `aurora-<exp>-raw-{init,a,b,lag}.csv` (`-lag` optional) and `force-<exp>-raw{-init,}.csv`; an incomplete experiment is left out with a warning.
+        /// Directory with `aurora-<exp>-raw-{init,a,b,lag}.csv` (`-lag` optional) and `force-<exp>-raw{-init,}.csv`; an incomplete experiment is left out with a warning, and one that cannot be read is left out with its error (the outputs are written from the others, then exit code 2).
         #[arg(long)]
         data: PathBuf,
         /// The params file to write.
@@ -285,7 +285,7 @@ enum RigCmd {
     Validate {
         /// The YAML layout.
         spec: PathBuf,
-        /// Directory with the recordings.
+        /// Directory with the recordings; an experiment that cannot be read is left out with its error (the table holds the others, then exit code 2).
         #[arg(long)]
         data: PathBuf,
         /// Fitted params file (from `rig identify`); without it, leave one experiment out over DIR.
@@ -640,17 +640,11 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 }
                 _ => texts.join("\n"),
             };
-            if failures.is_empty() {
-                return Ok(text);
+            let summary = format!("error: {} of {} specs failed; the others were printed", failures.len(), spec.len());
+            if texts.is_empty() {
+                return Err(join_failures(failures, summary));
             }
-            if !texts.is_empty() {
-                write_stdout(&text)?;
-            }
-            let code = failures.iter().map(|f| f.code).max().unwrap_or(2);
-            let n = failures.len();
-            let mut message = failures.into_iter().map(|f| f.message).collect::<Vec<_>>().join("\n");
-            message += &format!("\nerror: {n} of {} specs failed; the others were printed", spec.len());
-            Err(Failure { code, message })
+            after_others(text, failures, summary)
         }
         Cmd::Emit { spec, all, specs, out, math, flops, max_constant_terms, limits } => {
             // (clap's `requires` counts a flag's default `false` as given.)
@@ -785,6 +779,25 @@ fn main() -> ExitCode {
             ExitCode::from(f.code)
         }
     }
+}
+
+/// Several failures as one: their messages in order, then `summary`, with the worst exit code.
+fn join_failures(failures: Vec<Failure>, summary: String) -> Failure {
+    let code = failures.iter().map(|f| f.code).max().unwrap_or(2);
+    let mut message = failures.into_iter().map(|f| f.message).collect::<Vec<_>>().join("\n");
+    message += &format!("\n{summary}");
+    Failure { code, message }
+}
+
+/// The result of a command that went on past some failures: `text` alone when there were none;
+/// otherwise `text` is written to stdout now and the failures, joined with `summary`
+/// ([`join_failures`]), are the error, so the exit code says that something was left out.
+fn after_others(text: String, failures: Vec<Failure>, summary: String) -> Result<String, Failure> {
+    if failures.is_empty() {
+        return Ok(text);
+    }
+    write_stdout(&text)?;
+    Err(join_failures(failures, summary))
 }
 
 /// Writes a command's output to stdout; a reader that has gone (a closed pipe) is not an error.

@@ -79,13 +79,43 @@ fn replay_failure(e: gyrodyn_replay::Error) -> Failure {
     }
 }
 
+/// What [`load_dir`] read: the experiments the pipeline took, and the errors of those it could
+/// not (each naming its file and line, or the experiment), which the command reports after its
+/// outputs ([`Loaded::finish`]).
+pub struct Loaded {
+    /// The experiments read, in the directory's order.
+    pub exps: Vec<RigExp>,
+    /// One failure per experiment that could not be read or replayed.
+    pub failures: Vec<Failure>,
+}
+
+impl Loaded {
+    /// The command's result once its outputs are written: `text` when every experiment was
+    /// used; otherwise `text` goes to stdout and the failures follow as the error, with the
+    /// worst exit code, so that one bad recording neither stops the others nor passes unnoticed.
+    pub fn finish(self, text: String) -> Result<String, Failure> {
+        let n = self.failures.len();
+        let total = n + self.exps.len();
+        crate::after_others(
+            text,
+            self.failures,
+            format!(
+                "error: {n} of {total} experiments could not be used and are left out; the outputs hold the other {}",
+                total - n
+            ),
+        )
+    }
+}
+
 /// Loads every experiment of a directory through the pipeline; `from` is the params file the
 /// settings in `cfg` came from, to point at a setting the recordings cannot use.
-pub fn load_dir(
-    dir: &Path,
-    cfg: &PipelineConfig,
-    from: Option<(&RigParams, &ParamsFile)>,
-) -> Result<Vec<RigExp>, Failure> {
+///
+/// An experiment that cannot be read (a row that is not a number, times that go back, a set
+/// with too little of the skull's motion, ...) is left out and its error kept in
+/// [`Loaded::failures`]; only when none can be used is it an error here. A setting of the params
+/// file that a recording cannot use stops the command at once: it is the file's error, not the
+/// recording's.
+pub fn load_dir(dir: &Path, cfg: &PipelineConfig, from: Option<(&RigParams, &ParamsFile)>) -> Result<Loaded, Failure> {
     let names = discover(dir)?;
     // An incomplete experiment (a file missing) is left out with a warning, so that one partial
     // trial does not stop the others; nothing complete is an error.
@@ -123,14 +153,36 @@ pub fn load_dir(
             skipped.join(", ")
         )));
     }
-    let mut out = Vec::with_capacity(complete.len());
+    let mut exps = Vec::with_capacity(complete.len());
+    let mut failures = Vec::new();
     for n in &complete {
-        let e = Experiment::load(dir, n).map_err(replay_failure)?;
-        let x = RigExp::new(&e, cfg).map_err(|e| pipeline_failure(&e, from))?;
-        warn_about_recording(&x);
-        out.push(x);
+        let x = match Experiment::load(dir, n) {
+            Err(e) => Err((false, replay_failure(e))),
+            Ok(e) => RigExp::new(&e, cfg).map_err(|e| {
+                let setting = matches!(e.experiment().0, gyrodyn_replay::Error::Setting { .. });
+                (setting, pipeline_failure(&e, from))
+            }),
+        };
+        match x {
+            Ok(x) => {
+                warn_about_recording(&x);
+                exps.push(x);
+            }
+            Err((true, f)) => return Err(f),
+            Err((false, f)) => failures.push(f),
+        }
     }
-    Ok(out)
+    if exps.is_empty() {
+        let n = failures.len();
+        if n == 1 {
+            return Err(failures.remove(0));
+        }
+        return Err(crate::join_failures(
+            failures,
+            format!("error: none of the {n} experiments in {} could be used", dir.display()),
+        ));
+    }
+    Ok(Loaded { exps, failures })
 }
 
 /// Warns (stderr) about what makes part of a recording's numbers less trustworthy: a long
@@ -427,10 +479,11 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
     let cfg = PipelineConfig::default();
     let params = out.derivation.model.param_values();
     let hm = HeadModel::new(out, &params, &[]).map_err(|m| spec_failure(spec, m))?;
-    let exps = load_dir(data, &cfg, None)?;
+    let loaded = load_dir(data, &cfg, None)?;
+    let exps = &loaded.exps;
     let refs: Vec<&RigExp> = exps.iter().collect();
     let id = rigfit::identify(&refs, &hm, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
-    let basis = id.basis_of(&exps);
+    let basis = id.basis_of(exps);
     // Jackknife over experiments for the final selection: every fold must fit every column (a
     // fold without the one recording with sensor2 cannot fit the cage's terms).
     let mut jack_note = None;
@@ -470,13 +523,14 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
             }
         }
     }
-    let mut text = identify_report(out, spec, data, &exps, &hm, &id, jack.as_deref(), &cfg);
+    let mut text = identify_report(out, spec, data, exps, &hm, &id, jack.as_deref(), &cfg);
     if let Some(n) = jack_note {
         text += &format!("{n}\n");
     }
-    let yaml = fitted_yaml(spec, &exps, &hm, &id, jack.as_deref(), &cfg);
+    let yaml = fitted_yaml(spec, exps, &hm, &id, jack.as_deref(), &cfg);
     crate::write_outputs(&[(output, yaml)])?;
-    Ok(text + &format!("wrote {}\n", output.display()))
+    let text = text + &format!("wrote {}\n", output.display());
+    loaded.finish(text)
 }
 
 /// Warns (stderr) when an experiment's lag sits at the edge of its search
@@ -823,7 +877,8 @@ pub fn validate(
         None => None,
     };
     let cfg = rp.as_ref().map_or_else(PipelineConfig::default, |r| r.cfg.clone());
-    let exps = load_dir(data, &cfg, rp.as_ref().zip(pf.as_ref()))?;
+    let loaded = load_dir(data, &cfg, rp.as_ref().zip(pf.as_ref()))?;
+    let exps = &loaded.exps;
     let refs: Vec<&RigExp> = exps.iter().collect();
     let mut results: Vec<(Prediction, String)> = Vec::with_capacity(exps.len());
     let mode;
@@ -835,7 +890,7 @@ pub fn validate(
             // Self-contained: the columns it does not list keep the spec's values, as the fit
             // that wrote it held them (its own column selection), not the top-level `groups`'.
             let fallback = rp.without_sensor2.as_ref().map(|(g, t)| (g.clone(), *t));
-            for e in &exps {
+            for e in exps {
                 let (p, note) = if e.has_sensor2() {
                     (rigfit::predict(e, &hm, &coefs, &cfg), String::new())
                 } else {
@@ -984,7 +1039,7 @@ pub fn validate(
     if let Some(dir) = series {
         let _ = writeln!(text, "wrote {} series into {}", exps.len(), dir.display());
     }
-    Ok(text)
+    loaded.finish(text)
 }
 
 /// The file `rig validate --plots DIR` writes for experiment `name`.

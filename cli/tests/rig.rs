@@ -1071,6 +1071,41 @@ fn thesis_data_a_boundary_sample_written_twice_is_read_once() {
     assert!(stderr(&o).contains("aurora-exp5-1-raw-lag.csv:2: error: column `Time`: times overlap"), "{}", stderr(&o));
 }
 
+/// One experiment that cannot be read does not take the others with it: exp5 with a tracker
+/// row of exp5-2 that is not a number. Both held-back commands report its error (file and line)
+/// after their outputs and exit with 2, and the outputs hold exactly what the two other
+/// experiments give alone (a directory without exp5-2). The whole command had been refused.
+#[test]
+fn thesis_data_an_unreadable_experiment_leaves_the_others_their_numbers() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let dir = copy_session(&data, "thesis-session-exp5-one-unreadable", "exp5", |p| {
+        if p.file_name().unwrap() == "aurora-exp5-2-raw-a.csv" {
+            edit_rows(p, |i, c| {
+                if i == 38 {
+                    c[1] = "xyz".into();
+                }
+            });
+        }
+    });
+    let alone = copy_experiments(&data, "thesis-session-exp5-without-2", &["exp5-1", "exp5-3"], |_| ());
+    let expected = held_back_check(&alone);
+    let error = "aurora-exp5-2-raw-a.csv:40: error: column `s1Rz`: `xyz` is not a number";
+    let summary = "error: 1 of 3 experiments could not be used and are left out; the outputs hold the other 2";
+    let fitted = dir.join("fitted.yaml");
+    let o = rig_identify(&dir, &fitted);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(error) && stderr(&o).contains(summary), "{}", stderr(&o));
+    assert!(stdout(&o).contains(&format!("wrote {}", fitted.display())), "{}", stdout(&o));
+    let strip = |y: String| y.lines().filter(|l| !l.contains("thesis-session-exp5")).collect::<Vec<_>>().join("\n");
+    let fitted_alone = std::fs::read_to_string(alone.join("fitted.yaml")).unwrap();
+    assert_eq!(strip(std::fs::read_to_string(&fitted).unwrap()), strip(fitted_alone));
+    let table = dir.join("table.csv");
+    let o = rig_validate(&dir, &table, &["--params", &s(&fitted)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(error) && stderr(&o).contains(summary), "{}", stderr(&o));
+    assert_eq!(read_table(&table), expected);
+}
+
 /// Moves every time stamp of a recording by `dt` seconds (its recorder started later).
 fn shift_stamps(path: &Path, dt: f64) {
     edit_rows(path, |_, c| {
