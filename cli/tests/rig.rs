@@ -1592,7 +1592,7 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         "sensor1 (the skull) is lost for 9.975 s of set A's 9.975 s, longest from 6.000 s to 15.975 s (aurora-one-raw-a.csv: 400 dropped rows): more than 50 % of the set",
     );
     type Damage = Box<dyn Fn(&Path)>;
-    let cases: [(&str, Damage, &str); 6] = [
+    let cases: [(&str, Damage, &str); 7] = [
         (
             "s1-gap-long",
             Box::new(move |d: &Path| drop_s1(d, "a", 100..160)),
@@ -1616,6 +1616,12 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
                 std::fs::write(&path, kept.join("\n") + "\n").unwrap();
             }),
             "warning: one: sensor1 (the skull) is lost from 8.475 s to 10.000 s (aurora-one-raw-a.csv: no rows in between) during set A",
+        ),
+        // Rows lost where one file ends and the next begins (had passed without a word).
+        (
+            "s1-rows-missing-at-a-boundary",
+            Box::new(|d: &Path| keep_lines(&d.join("aurora-one-raw-a.csv"), 391)),
+            "warning: one: sensor1 (the skull) is lost from 15.725 s to 16.000 s (aurora-one-raw-a.csv to aurora-one-raw-b.csv: no rows in between) during set B",
         ),
         // The force clock 2 s behind, outside the ±1 s lag window: the best lag inside it sits
         // on its edge and correlates poorly (which had gone through without a word, then was

@@ -280,8 +280,9 @@ pub const MAX_SENSOR1_GAP_S: f64 = 0.16;
 pub const MAX_SENSOR1_LOST_SHARE: f64 = 0.5;
 
 /// Sensor1's gaps in each motion set — runs of dropouts (which may begin or end outside the set)
-/// and rows missing from the file — refused above [`MAX_SENSOR1_LOST_SHARE`] of a set, returned as
-/// warnings when one is longer than [`MAX_SENSOR1_GAP_S`].
+/// and rows missing from the file, also at the boundary with the file before (and, for set B,
+/// after) — refused when their time within the set exceeds [`MAX_SENSOR1_LOST_SHARE`] of it,
+/// returned as warnings when one is longer than [`MAX_SENSOR1_GAP_S`].
 fn check_sensor1_gaps(exp: &Experiment) -> Result<Vec<String>> {
     let a = &exp.aurora;
     let n = a.time.len();
@@ -291,13 +292,16 @@ fn check_sensor1_gaps(exp: &Experiment) -> Result<Vec<String>> {
     for set in [MotionSet::A, MotionSet::B] {
         let range = exp.parts[set.part_index()].clone();
         let (s0, s1) = exp.set_span(set);
-        // (first row, last row, seconds without a valid sample, what): rows missing from the file
-        // (a long step in time) and runs of dropped rows.
-        let mut gaps: Vec<(usize, usize, f64, String)> = Vec::new();
-        for i in range.start + 1..range.end {
-            let step = a.time[i] - a.time[i - 1];
-            if step > MAX_SENSOR1_GAP_S {
-                gaps.push((i - 1, i, step, "no rows in between".into()));
+        // (first row, last row, the valid samples' times around the gap, what): rows missing
+        // from the file (a long step in time) and runs of dropped rows.
+        let mut gaps: Vec<(usize, usize, [f64; 2], String)> = Vec::new();
+        // The steps between the set's rows, the one into its first row from the file before
+        // (rows lost at a file boundary), and for set B, the last, the one out of its last row.
+        let first_step = range.start.max(1);
+        let last_step = if set == MotionSet::B { (range.end + 1).min(n) } else { range.end };
+        for i in first_step..last_step {
+            if a.time[i] - a.time[i - 1] > MAX_SENSOR1_GAP_S {
+                gaps.push((i - 1, i, [a.time[i - 1], a.time[i]], "no rows in between".into()));
             }
         }
         let mut i = range.start;
@@ -317,15 +321,18 @@ fn check_sensor1_gaps(exp: &Experiment) -> Result<Vec<String>> {
             // The interpolation spans from the valid sample before to the valid one after.
             let from = a.time[first.saturating_sub(1)];
             let to = a.time[i.min(n - 1)];
-            gaps.push((first, i - 1, to - from, format!("{} dropped rows", i - first)));
+            gaps.push((first, i - 1, [from, to], format!("{} dropped rows", i - first)));
         }
-        let describe = |&(from, to, _, ref what): &(usize, usize, f64, String)| {
+        let describe = |&(from, to, _, ref what): &(usize, usize, [f64; 2], String)| {
             let (f0, f1) = (file_of(from), file_of(to));
             let files = if f0 == f1 { f0 } else { format!("{f0} to {f1}") };
             format!("from {:.3} s to {:.3} s ({files}: {what})", a.time[from], a.time[to])
         };
-        let lost: f64 = gaps.iter().map(|g| g.2.min(s1 - s0)).sum::<f64>().min(s1 - s0);
-        let Some(longest) = gaps.iter().max_by(|x, y| x.2.total_cmp(&y.2)) else { continue };
+        // Lost: the gaps' time within the set (a gap at a file boundary lies before or after it).
+        let within = |[t0, t1]: [f64; 2]| (t1.min(s1) - t0.max(s0)).max(0.0);
+        let lost: f64 = gaps.iter().map(|g| within(g.2)).sum::<f64>().min(s1 - s0);
+        let seconds = |g: &(usize, usize, [f64; 2], String)| g.2[1] - g.2[0];
+        let Some(longest) = gaps.iter().max_by(|x, y| seconds(x).total_cmp(&seconds(y))) else { continue };
         if lost > MAX_SENSOR1_LOST_SHARE * (s1 - s0) {
             return Err(Error::NotEnoughData(format!(
                 "sensor1 (the skull) is lost for {lost:.3} s of set {}'s {:.3} s, longest {}: more than {:.0} % of the set, whose numbers would score the interpolation",
@@ -335,7 +342,7 @@ fn check_sensor1_gaps(exp: &Experiment) -> Result<Vec<String>> {
                 100.0 * MAX_SENSOR1_LOST_SHARE
             )));
         }
-        if longest.2 > MAX_SENSOR1_GAP_S {
+        if seconds(longest) > MAX_SENSOR1_GAP_S {
             warnings.push(format!(
                 "sensor1 (the skull) is lost {} during set {}: longer than {} s, the interpolation invents the head's motion there",
                 describe(longest),
