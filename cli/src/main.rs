@@ -285,7 +285,7 @@ enum RigCmd {
     Validate {
         /// The YAML layout.
         spec: PathBuf,
-        /// Directory with the recordings; an experiment that cannot be read is left out with its error (the table holds the others, then exit code 2).
+        /// Directory with the recordings; an experiment that cannot be read or predicted is left out with its error (the table holds the others, then exit code 2).
         #[arg(long)]
         data: PathBuf,
         /// Fitted params file (from `rig identify`); without it, leave one experiment out over DIR.

@@ -94,16 +94,42 @@ impl Loaded {
     /// used; otherwise `text` goes to stdout and the failures follow as the error, with the
     /// worst exit code, so that one bad recording neither stops the others nor passes unnoticed.
     pub fn finish(self, text: String) -> Result<String, Failure> {
-        let n = self.failures.len();
-        let total = n + self.exps.len();
-        crate::after_others(
-            text,
-            self.failures,
-            format!(
-                "error: {n} of {total} experiments could not be used and are left out; the outputs hold the other {}",
-                total - n
-            ),
-        )
+        let total = self.exps.len() + self.failures.len();
+        finish_leaving_out(text, self.failures, total)
+    }
+}
+
+/// [`Loaded::finish`] with `failures` of `total` experiments (those that could not be read and
+/// those that could not be predicted): `text` when there are none; otherwise `text` on stdout,
+/// then the failures and how many of how many were left out, as the error.
+pub fn finish_leaving_out(text: String, failures: Vec<Failure>, total: usize) -> Result<String, Failure> {
+    let n = failures.len();
+    crate::after_others(
+        text,
+        failures,
+        format!(
+            "error: {n} of {total} experiments could not be used and are left out; the outputs hold the other {}",
+            total - n
+        ),
+    )
+}
+
+/// The error when no experiment of `dir` could be used: its one failure itself, or all of them
+/// followed by how many.
+fn none_used(mut failures: Vec<Failure>, dir: &Path) -> Failure {
+    let n = failures.len();
+    if n == 1 {
+        return failures.remove(0);
+    }
+    crate::join_failures(failures, format!("error: none of the {n} experiments in {} could be used", dir.display()))
+}
+
+/// An experiment that could not be predicted, as a failure naming it.
+fn experiment_failure(e: &RigExp, m: &str) -> Failure {
+    if m.starts_with(&format!("{}:", e.name)) {
+        Failure::input(format!("error: {m}"))
+    } else {
+        Failure::input(format!("error: {}: {m}", e.name))
     }
 }
 
@@ -173,14 +199,7 @@ pub fn load_dir(dir: &Path, cfg: &PipelineConfig, from: Option<(&RigParams, &Par
         }
     }
     if exps.is_empty() {
-        let n = failures.len();
-        if n == 1 {
-            return Err(failures.remove(0));
-        }
-        return Err(crate::join_failures(
-            failures,
-            format!("error: none of the {n} experiments in {} could be used", dir.display()),
-        ));
+        return Err(none_used(failures, dir));
     }
     Ok(Loaded { exps, failures })
 }
@@ -877,10 +896,12 @@ pub fn validate(
         None => None,
     };
     let cfg = rp.as_ref().map_or_else(PipelineConfig::default, |r| r.cfg.clone());
-    let loaded = load_dir(data, &cfg, rp.as_ref().zip(pf.as_ref()))?;
-    let exps = &loaded.exps;
+    let Loaded { exps, mut failures } = load_dir(data, &cfg, rp.as_ref().zip(pf.as_ref()))?;
+    let total = exps.len() + failures.len();
+    let exps = &exps;
     let refs: Vec<&RigExp> = exps.iter().collect();
-    let mut results: Vec<(Prediction, String)> = Vec::with_capacity(exps.len());
+    // Every experiment's prediction (or why there is none) and its note.
+    let mut outcomes: Vec<(&RigExp, Result<Prediction, String>, String)> = Vec::with_capacity(exps.len());
     let mode;
     match &rp {
         Some(rp) => {
@@ -906,7 +927,7 @@ pub fn validate(
                         None => (rigfit::predict(e, &hm, &coefs, &cfg), " (no sensor2)".into()),
                     }
                 };
-                results.push((p.map_err(|m| Failure::input(format!("error: {m}")))?, note));
+                outcomes.push((e, p, note));
             }
         }
         None => {
@@ -926,8 +947,18 @@ pub fn validate(
             }
             for i in 0..refs.len() {
                 let train: Vec<&RigExp> = refs.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, e)| *e).collect();
-                let id = rigfit::identify(&train, &hm0, &cfg).map_err(|m| Failure::input(format!("error: {m}")))?;
                 let e = refs[i];
+                let id = match rigfit::identify(&train, &hm0, &cfg) {
+                    Ok(id) => id,
+                    Err(m) => {
+                        outcomes.push((
+                            e,
+                            Err(format!("the fit on the other experiments (its fold): {m}")),
+                            String::new(),
+                        ));
+                        continue;
+                    }
+                };
                 let (p, fitted, note) = match (&id.without_sensor2, e.has_sensor2()) {
                     (_, true) => (rigfit::predict(e, &hm0, &id.fit.coefs, &cfg), &id.fit.selection, String::new()),
                     (Ok(w), false) => (rigfit::predict(e, &hm0, &w.coefs, &cfg), &w.selection, " (no sensor2)".into()),
@@ -940,14 +971,27 @@ pub fn validate(
                     ),
                 };
                 let fitted = fitted.names(&hm0).join("+");
-                results.push((
-                    p.map_err(|m| Failure::input(format!("error: {m}")))?,
-                    format!(" [fitted: {fitted}]{note}"),
-                ));
+                outcomes.push((e, p, format!(" [fitted: {fitted}]{note}")));
             }
         }
     }
-    for (e, (p, _)) in exps.iter().zip(&results) {
+    // An experiment that cannot be predicted (its fold's fit or its own prediction fails) is left
+    // out like one that cannot be read.
+    let mut used: Vec<&RigExp> = Vec::with_capacity(outcomes.len());
+    let mut results: Vec<(Prediction, String)> = Vec::with_capacity(outcomes.len());
+    for (e, p, note) in outcomes {
+        match p {
+            Ok(p) => {
+                used.push(e);
+                results.push((p, note));
+            }
+            Err(m) => failures.push(experiment_failure(e, &m)),
+        }
+    }
+    if used.is_empty() {
+        return Err(none_used(failures, data));
+    }
+    for (e, (p, _)) in used.iter().zip(&results) {
         warn_lag_at_edge(&e.name, p.lag, e.replay.lag_window_s);
     }
     // Table.
@@ -970,7 +1014,7 @@ pub fn validate(
         "{:16} {:>3} {:>9} {:>9} {:>10} {:>8} {:>11} {:>8}",
         "experiment", "set", "raw", "2 Hz", "max (N m)", "lag (s)", "offset (Nm)", "dropouts"
     );
-    for (e, (p, note)) in exps.iter().zip(&results) {
+    for (e, (p, note)) in used.iter().zip(&results) {
         for (k, label) in ["A", "B"].iter().enumerate() {
             let m = &p.sets[k];
             let _ = writeln!(
@@ -1014,7 +1058,7 @@ pub fn validate(
     let mut files: Vec<(PathBuf, String)> = vec![(table.to_path_buf(), csv)];
     let mut series_files = Vec::new();
     if plots.is_some() || series.is_some() {
-        for (e, (p, _)) in exps.iter().zip(&results) {
+        for (e, (p, _)) in used.iter().zip(&results) {
             let filtered = through_metric_filter(e, p, &cfg)?;
             if let Some(dir) = plots {
                 files.push((plot_path(dir, &e.name), plot_svg(e, p, &filtered)?));
@@ -1037,9 +1081,9 @@ pub fn validate(
     crate::write_outputs(&files)?;
     let _ = writeln!(text, "wrote {}", table.display());
     if let Some(dir) = series {
-        let _ = writeln!(text, "wrote {} series into {}", exps.len(), dir.display());
+        let _ = writeln!(text, "wrote {} series into {}", used.len(), dir.display());
     }
-    loaded.finish(text)
+    finish_leaving_out(text, failures, total)
 }
 
 /// The file `rig validate --plots DIR` writes for experiment `name`.

@@ -1472,7 +1472,10 @@ fn tracker_glitches_are_read_as_dropouts_naming_the_line() {
 }
 
 /// A measured torque that is constant over a set (a dead channel, the wrong column) is refused
-/// naming the file (it had said only "nRMSE of a constant measurement is undefined": helper-49).
+/// naming the file (it had said only "nRMSE of a constant measurement is undefined": helper-49),
+/// by both commands; beside a good experiment, it is left out and the good one keeps exactly its
+/// numbers alone (it had been read, entered the fit, and then failed the whole command when its
+/// metrics were computed).
 #[test]
 fn a_constant_measured_torque_is_refused_naming_the_file() {
     let dir = tmpdir("rig-cli", "constant-torque");
@@ -1480,11 +1483,42 @@ fn a_constant_measured_torque_is_refused_naming_the_file() {
     let fitted = dir.join("fitted.yaml");
     let o = rig_identify(&dir, &fitted);
     assert!(o.status.success(), "{}", stderr(&o));
-    edit_rows(&dir.join("force-one-raw.csv"), |_, c| c[4] = "0.5".into());
-    let o = rig_validate(&dir, &dir.join("table.csv"), &["--params", &s(&fitted)]);
+    let alone = dir.join("table-one.csv");
+    let o = rig_validate(&dir, &alone, &["--params", &s(&fitted)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The same recording twice, as "one" and "dead", the copy's torque channel stuck.
+    for f in ["aurora-one-raw-init.csv", "aurora-one-raw-a.csv", "aurora-one-raw-b.csv", "aurora-one-raw-lag.csv"] {
+        std::fs::copy(dir.join(f), dir.join(f.replace("one", "dead"))).unwrap();
+    }
+    for f in ["force-one-raw-init.csv", "force-one-raw.csv"] {
+        std::fs::copy(dir.join(f), dir.join(f.replace("one", "dead"))).unwrap();
+    }
+    edit_rows(&dir.join("force-dead-raw.csv"), |_, c| c[4] = "0.5".into());
+    let expected = "error: dead: force-dead-raw.csv: the measured torque (-Mx) is the constant -0.5 over set A";
+    let summary = "error: 1 of 2 experiments could not be used and are left out; the outputs hold the other 1";
+    let refit = dir.join("refitted.yaml");
+    let o = rig_identify(&dir, &refit);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    let expected = "error: one: force-one-raw.csv: the measured torque (-Mx) is the constant -0.5 over set A";
-    assert!(stderr(&o).contains(expected), "{}", stderr(&o));
+    assert!(stderr(&o).contains(expected) && stderr(&o).contains(summary), "{}", stderr(&o));
+    let strip = |p: &Path| {
+        std::fs::read_to_string(p).unwrap().lines().filter(|l| !l.contains("--data")).collect::<Vec<_>>().join("\n")
+    };
+    assert_eq!(strip(&refit), strip(&fitted));
+    let table = dir.join("table.csv");
+    let o = rig_validate(&dir, &table, &["--params", &s(&fitted)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(expected) && stderr(&o).contains(summary), "{}", stderr(&o));
+    assert_eq!(read_table(&table), read_table(&alone));
+    // Alone, it is the command's one error.
+    for f in ["one-raw-init", "one-raw-a", "one-raw-b", "one-raw-lag"] {
+        std::fs::remove_file(dir.join(format!("aurora-{f}.csv"))).unwrap();
+    }
+    std::fs::remove_file(dir.join("force-one-raw-init.csv")).unwrap();
+    std::fs::remove_file(dir.join("force-one-raw.csv")).unwrap();
+    for o in [rig_identify(&dir, &refit), rig_validate(&dir, &table, &["--params", &s(&fitted)])] {
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains(expected) && !stderr(&o).contains("left out"), "{}", stderr(&o));
+    }
 }
 
 #[test]

@@ -215,9 +215,9 @@ pub const MIN_SET_ROWS: usize = 20;
 
 /// Checks that both motion sets are long enough and that the force recording has at least
 /// [`MIN_SET_ROWS`] samples inside each set's span and covers [`MIN_SET_FORCE_COVERAGE`] of it
-/// (on the tracker clock; the lag is at most a second, the sets last several); errors name the
-/// files.
-fn check_sets(exp: &Experiment, torque_time: &[f64], torque_fs: f64) -> Result<[f64; 2]> {
+/// (on the tracker clock; the lag is at most a second, the sets last several), and that the
+/// torque is not constant over a set; errors name the files.
+fn check_sets(exp: &Experiment, torque_time: &[f64], torque: &[f64], torque_fs: f64) -> Result<[f64; 2]> {
     let (f0, f1) = (torque_time[0], torque_time[torque_time.len() - 1]);
     let mut coverage = [1.0; 2];
     for set in [MotionSet::A, MotionSet::B] {
@@ -253,6 +253,19 @@ fn check_sets(exp: &Experiment, torque_time: &[f64], torque_fs: f64) -> Result<[
                 set.label(),
                 crate::signal::short_number(torque_fs),
                 100.0 * MIN_SET_FORCE_COVERAGE
+            )));
+        }
+        // A torque that does not move over a set (a channel stuck or not connected) has no range
+        // to normalise by: the experiment is refused here, where it is read, rather than its
+        // metrics failing after the fit it would have entered.
+        let during: Vec<f64> =
+            torque_time.iter().zip(torque).filter(|&(&t, _)| t >= s0 && t <= s1).map(|(_, &v)| v).collect();
+        if crate::metrics::range_of(&during) == 0.0 {
+            return Err(Error::InvalidArgument(format!(
+                "force-{}-raw.csv: the measured torque (-Mx) is the constant {} over set {} ({s0:.3}..{s1:.3} s): nothing to fit or compare; is `Mx` the sensor's torque about the board axis?",
+                exp.name,
+                during[0] + 0.0, // (a zero written `-0` is printed 0)
+                set.label()
             )));
         }
     }
@@ -937,7 +950,7 @@ impl Replay {
                 .ok_or_else(|| Error::InvalidArgument("force time stamps must increase".into()))?;
         let torque = exp.force.lateral_torque();
         let sets = [exp.set_span(MotionSet::A), exp.set_span(MotionSet::B)];
-        let set_coverage = check_sets(exp, &time, fs)?;
+        let set_coverage = check_sets(exp, &time, &torque, fs)?;
         let set_dropouts = [exp.dropouts(1), exp.dropouts(2)];
         let lag_sos = cfg.lag_filter.design_setting("lag_filter", fs)?;
         cfg.eval_filter.design_setting("eval_filter", fs)?;
