@@ -1093,17 +1093,22 @@ fn thesis_data_an_unreadable_experiment_leaves_the_others_their_numbers() {
     let summary = "error: 1 of 3 experiments could not be used and are left out; the outputs hold the other 2";
     let fitted = dir.join("fitted.yaml");
     let o = rig_identify(&dir, &fitted);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains(error) && stderr(&o).contains(summary), "{}", stderr(&o));
+    assert_left_out(&o, error, summary);
     assert!(stdout(&o).contains(&format!("wrote {}", fitted.display())), "{}", stdout(&o));
     let strip = |y: String| y.lines().filter(|l| !l.contains("thesis-session-exp5")).collect::<Vec<_>>().join("\n");
     let fitted_alone = std::fs::read_to_string(alone.join("fitted.yaml")).unwrap();
     assert_eq!(strip(std::fs::read_to_string(&fitted).unwrap()), strip(fitted_alone));
     let table = dir.join("table.csv");
     let o = rig_validate(&dir, &table, &["--params", &s(&fitted)]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains(error) && stderr(&o).contains(summary), "{}", stderr(&o));
+    assert_left_out(&o, error, summary);
     assert_eq!(read_table(&table), expected);
+}
+
+/// A command that left an experiment out: exit code 2, the experiment's `error` and the
+/// `summary` of how many were left out on stderr.
+fn assert_left_out(o: &std::process::Output, error: &str, summary: &str) {
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(o));
+    assert!(stderr(o).contains(error) && stderr(o).contains(summary), "{}", stderr(o));
 }
 
 /// Moves every time stamp of a recording by `dt` seconds (its recorder started later).
@@ -1498,16 +1503,14 @@ fn a_constant_measured_torque_is_refused_naming_the_file() {
     let summary = "error: 1 of 2 experiments could not be used and are left out; the outputs hold the other 1";
     let refit = dir.join("refitted.yaml");
     let o = rig_identify(&dir, &refit);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains(expected) && stderr(&o).contains(summary), "{}", stderr(&o));
+    assert_left_out(&o, expected, summary);
     let strip = |p: &Path| {
         std::fs::read_to_string(p).unwrap().lines().filter(|l| !l.contains("--data")).collect::<Vec<_>>().join("\n")
     };
     assert_eq!(strip(&refit), strip(&fitted));
     let table = dir.join("table.csv");
     let o = rig_validate(&dir, &table, &["--params", &s(&fitted)]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains(expected) && stderr(&o).contains(summary), "{}", stderr(&o));
+    assert_left_out(&o, expected, summary);
     assert_eq!(read_table(&table), read_table(&alone));
     // Alone, it is the command's one error.
     for f in ["one-raw-init", "one-raw-a", "one-raw-b", "one-raw-lag"] {
