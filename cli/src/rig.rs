@@ -218,7 +218,7 @@ fn warn_about_recording(x: &RigExp) {
             .replace("prediction and measurement", "the torque and sin(phi)");
         eprintln!("warning: {n}: the first lag search (the torque against sin(phi), before the fit): {d}");
     }
-    if let Some(w) = gyrodyn_replay::series::coarse_stamps(&x.replay.time, 1.0 / x.replay.fs) {
+    if let Some(w) = gyrodyn_replay::series::coarse_stamps(&x.replay.recorded_times(), 1.0 / x.replay.fs) {
         eprintln!("warning: {n}: force-{n}-raw-init.csv, force-{n}-raw.csv: {w}");
     }
     for (k, c) in x.replay.set_coverage.iter().enumerate() {

@@ -1315,6 +1315,59 @@ fn thesis_data_force_stamps_rounded_to_10_ms_give_the_published_numbers() {
     }
 }
 
+/// Drops the data rows whose 0-based index satisfies `drop` from a file (the header stays).
+fn drop_rows(path: &Path, drop: impl Fn(usize) -> bool) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let mut out = vec![lines.next().unwrap()];
+    out.extend(lines.enumerate().filter(|(i, _)| !drop(*i)).map(|(_, l)| l));
+    std::fs::write(path, out.join("\n") + "\n").unwrap();
+}
+
+/// Rows missing from the force recording are filled in for the filters and left out of the fit
+/// and the metrics, with a warning. Ten rows (0.16 s) cut from exp5-1's set B, where the motion
+/// turns, had been spliced over: every filter shifted what followed by ten samples, exp5-1's lag
+/// moved by 47 ms, its set B went to 4.46 % and the fit moved the whole session's numbers, all
+/// without a word (helper-60); every tenth row missing had given 3.31 %. Now each set stays within
+/// 0.15 points of the published recordings' (measured: 0.10 points at most, exp5-1 B, whose
+/// missing rows were among its worst predicted; every tenth row, 0.06).
+#[test]
+fn thesis_data_rows_missing_from_the_force_recording_leave_the_numbers_as_they_were() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let published = held_back_check(&copy_session(&data, "force-rows-published", "exp5", |_| ()));
+    type Rows = fn(usize) -> bool;
+    let cases: [(&str, Rows, &str); 2] = [
+        (
+            "ten-in-set-b",
+            |i| (834..844).contains(&i),
+            "warning: exp5-1: the force recording misses 10 of set B's 541 rows (1.8 %), in one gap from 19.296 s to 19.472 s (force-exp5-1-raw.csv: 10 rows missing)",
+        ),
+        (
+            "every-tenth",
+            |i| i % 10 == 5,
+            "warning: exp5-2: the force recording misses 61 of set A's 611 rows (10.0 %), in 62 gaps",
+        ),
+    ];
+    for (tag, drop, warning) in cases {
+        let dir = copy_session(&data, &format!("force-rows-{tag}"), "exp5", |p| {
+            let name = p.file_name().unwrap().to_string_lossy();
+            if name == "force-exp5-1-raw.csv"
+                || (tag == "every-tenth" && name.ends_with("-raw.csv") && name.starts_with("force-"))
+            {
+                drop_rows(p, drop);
+            }
+        });
+        let o = rig_identify(&dir, &dir.join("fitted.yaml"));
+        assert!(stderr(&o).contains(warning), "{tag}: {}", stderr(&o));
+        let cut = held_back_check(&dir);
+        let moved =
+            |p: &Vec<String>, c: &Vec<String>| (p[3].parse::<f64>().unwrap() - c[3].parse::<f64>().unwrap()).abs();
+        for (p, c) in published[1..].iter().zip(&cut[1..]) {
+            assert!(moved(p, c) < 1.5e-3, "{tag}: {p:?} against {c:?}");
+        }
+    }
+}
+
 /// Keeps the first `lines` lines of a file (the header and `lines - 1` data rows).
 fn keep_lines(path: &Path, lines: usize) {
     let text = std::fs::read_to_string(path).unwrap();
@@ -1628,8 +1681,15 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         |d| drop_s1(d, "a", 0..400),
         "sensor1 (the skull) is lost for 9.975 s of set A's 9.975 s, longest from 6.000 s to 15.975 s (aurora-one-raw-a.csv: 400 dropped rows): more than 50 % of the set",
     );
+    // Force rows missing from most of set B (16..26 s; row i of force-one-raw.csv is at
+    // 5.008 + 0.016 i s): two rows of every three from 16.2 to 25.8 s.
+    assert_refused(
+        "force-rows-mostly-missing",
+        |d| drop_rows(&d.join("force-one-raw.csv"), |i| (700..1300).contains(&i) && i % 3 != 0),
+        "more than 50 % of the set at 62.5 Hz",
+    );
     type Damage = Box<dyn Fn(&Path)>;
-    let cases: [(&str, Damage, &str); 7] = [
+    let cases: [(&str, Damage, &str); 8] = [
         (
             "s1-gap-long",
             Box::new(move |d: &Path| drop_s1(d, "a", 100..160)),
@@ -1673,6 +1733,12 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
                 }
             }),
             "warning: one: the lag +2.229 s lies outside the 1 s search window (`max_lag_s`), where the first search ended on its edge (correlation 0.4888): found by a search within +-4 s (correlation 0.9722)",
+        ),
+        // Ten force rows missing in set A: filled in, left out of the metrics, and said.
+        (
+            "force-rows-missing",
+            Box::new(|d: &Path| drop_rows(&d.join("force-one-raw.csv"), |i| (100..110).contains(&i))),
+            "warning: one: the force recording misses 10 of set A's 624 rows (1.6 %), in one gap from 6.592 s to 6.768 s (force-one-raw.csv: 10 rows missing)",
         ),
         // Five dropped rows pass; twenty (0.5 s, which at a motion peak cost points) are warned.
         ("s1-gap-short", Box::new(move |d: &Path| drop_s1(d, "a", 100..105)), ""),

@@ -213,11 +213,128 @@ fn vec3(a: &[f64], b: &[f64], c: &[f64], i: usize) -> Vector3<f64> {
 /// Fewest tracker rows a motion set may have (0.5 s at 40 Hz): fewer give no meaningful metric.
 pub const MIN_SET_ROWS: usize = 20;
 
+/// A run of rows missing from the force recording.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ForceGap {
+    /// The recorded row before it (index into the experiment's `force`).
+    row: usize,
+    /// How many rows are missing.
+    missing: usize,
+    /// The recorded samples' times around it (s).
+    from: f64,
+    to: f64,
+}
+
+/// The measured torque on an even time base ([`fill_force_gaps`]).
+struct FilledTorque {
+    time: Vec<f64>,
+    torque: Vec<f64>,
+    /// False where a sample was filled in.
+    measured: Vec<bool>,
+    gaps: Vec<ForceGap>,
+}
+
+/// Most rows a single gap of the force recording may miss (about 4.4 h at 62.5 Hz); a longer
+/// one is refused rather than filled.
+const MAX_FORCE_GAP_ROWS: usize = 1_000_000;
+
+/// The measured torque on an even time base: where rows are missing from the force recording (a
+/// step of `k` of its intervals `dt`, `k >= 2`, counted as [`crate::series::sample_interval`]
+/// counts them), the `k - 1` samples are filled in on a straight line between the two recorded
+/// ones and marked as not measured. Left out of every fit, offset and metric
+/// ([`Replay::measured`]), they only keep the filters' samples evenly spaced: run across a gap as
+/// if it were not there, a filter had shifted everything after it (ten rows missing from one
+/// exp5 file had put its set B at 4.5 % and moved its lag by 47 ms, without a word: helper-60).
+/// A recording without gaps is returned as it is.
+fn fill_force_gaps(exp: &Experiment, torque: &[f64], dt: f64) -> Result<FilledTorque> {
+    let time = &exp.force.time;
+    let mut out = FilledTorque {
+        time: Vec::with_capacity(time.len()),
+        torque: Vec::with_capacity(time.len()),
+        measured: Vec::with_capacity(time.len()),
+        gaps: Vec::new(),
+    };
+    for i in 0..time.len() {
+        if i > 0 {
+            let step = time[i] - time[i - 1];
+            let k = (step / dt + 0.25).floor().max(1.0);
+            if k > MAX_FORCE_GAP_ROWS as f64 {
+                return Err(Error::NotEnoughData(format!(
+                    "{}: the force recording has no rows from {:.3} s to {:.3} s: more than {MAX_FORCE_GAP_ROWS} rows missing",
+                    exp.force_file_of(i),
+                    time[i - 1],
+                    time[i]
+                )));
+            }
+            let k = k as usize;
+            if k > 1 {
+                out.gaps.push(ForceGap { row: i - 1, missing: k - 1, from: time[i - 1], to: time[i] });
+                for j in 1..k {
+                    let f = j as f64 / k as f64;
+                    out.time.push(time[i - 1] + f * step);
+                    out.torque.push(torque[i - 1] + f * (torque[i] - torque[i - 1]));
+                    out.measured.push(false);
+                }
+            }
+        }
+        out.time.push(time[i]);
+        out.torque.push(torque[i]);
+        out.measured.push(true);
+    }
+    Ok(out)
+}
+
+/// A motion set in which more than this share of the force recording's samples are missing
+/// (filled in by [`fill_force_gaps`]) is refused: its metrics would describe too little of it.
+pub const MAX_FORCE_LOST_SHARE: f64 = 0.5;
+
+/// The warnings about rows missing from the force recording within each motion set (any is
+/// reported: the published recordings miss none), or the error when more than
+/// [`MAX_FORCE_LOST_SHARE`] of a set's samples are missing.
+fn check_force_gaps(exp: &Experiment, f: &FilledTorque, fs: f64) -> Result<Vec<String>> {
+    let mut warnings = Vec::new();
+    for set in [MotionSet::A, MotionSet::B] {
+        let (s0, s1) = exp.set_span(set);
+        let inside = |t: f64| t >= s0 && t <= s1;
+        let lost = (0..f.time.len()).filter(|&i| inside(f.time[i]) && !f.measured[i]).count();
+        if lost == 0 {
+            continue;
+        }
+        let total = f.time.iter().filter(|&&t| inside(t)).count();
+        let gaps: Vec<&ForceGap> = f.gaps.iter().filter(|g| g.to > s0 && g.from < s1).collect();
+        let longest = gaps.iter().max_by(|a, b| (a.to - a.from).total_cmp(&(b.to - b.from))).expect("a gap");
+        let rows = |n: usize| if n == 1 { "1 row".to_string() } else { format!("{n} rows") };
+        let what = format!(
+            "the force recording misses {lost} of set {}'s {total} rows ({:.1} %), in {}{} from {:.3} s to {:.3} s ({}: {} missing)",
+            set.label(),
+            100.0 * lost as f64 / total as f64,
+            if gaps.len() == 1 { "one gap".to_string() } else { format!("{} gaps", gaps.len()) },
+            if gaps.len() == 1 { "" } else { ", the longest" },
+            longest.from,
+            longest.to,
+            exp.force_file_of(longest.row + 1),
+            rows(longest.missing)
+        );
+        if lost as f64 > MAX_FORCE_LOST_SHARE * total as f64 {
+            return Err(Error::NotEnoughData(format!(
+                "{what}: more than {:.0} % of the set at {} Hz",
+                100.0 * MAX_FORCE_LOST_SHARE,
+                crate::signal::short_number(fs)
+            )));
+        }
+        warnings.push(format!(
+            "{what}; they are filled in on a straight line for the filters and left out of the fit, the offset and the metrics"
+        ));
+    }
+    Ok(warnings)
+}
+
 /// Checks that both motion sets are long enough and that the force recording has at least
-/// [`MIN_SET_ROWS`] samples inside each set's span and covers [`MIN_SET_FORCE_COVERAGE`] of it
-/// (on the tracker clock; the lag is at most a second, the sets last several), and that the
-/// torque is not constant over a set; errors name the files.
-fn check_sets(exp: &Experiment, torque_time: &[f64], torque: &[f64], torque_fs: f64) -> Result<[f64; 2]> {
+/// [`MIN_SET_ROWS`] recorded samples inside each set's span and covers
+/// [`MIN_SET_FORCE_COVERAGE`] of it (on the tracker clock; the lag is at most a second, the sets
+/// last several), and that the torque is not constant over a set; errors name the files.
+fn check_sets(exp: &Experiment, f: &FilledTorque, torque_fs: f64) -> Result<[f64; 2]> {
+    let torque_time = &f.time;
     let (f0, f1) = (torque_time[0], torque_time[torque_time.len() - 1]);
     let mut coverage = [1.0; 2];
     for set in [MotionSet::A, MotionSet::B] {
@@ -230,7 +347,10 @@ fn check_sets(exp: &Experiment, torque_time: &[f64], torque: &[f64], torque_fs: 
             )));
         }
         let (s0, s1) = exp.set_span(set);
-        let inside = torque_time.iter().filter(|&&t| t >= s0 && t <= s1).count();
+        let within = |i: &usize| torque_time[*i] >= s0 && torque_time[*i] <= s1;
+        // Covered: the recording's span (rows missing inside it are `check_force_gaps`'s).
+        let covered = (0..torque_time.len()).filter(within).count();
+        let inside = (0..torque_time.len()).filter(within).filter(|&i| f.measured[i]).count();
         if inside < MIN_SET_ROWS {
             let why = if f1 < s0 || f0 > s1 { "the two clocks do not overlap" } else { "too few to compare" };
             return Err(Error::NotEnoughData(format!(
@@ -243,13 +363,13 @@ fn check_sets(exp: &Experiment, torque_time: &[f64], torque: &[f64], torque_fs: 
         // A set the force recording covers only in part is scored on that part alone: refused
         // when that is less than half of it (callers warn below FULL_SET_FORCE_COVERAGE).
         let expected = (s1 - s0) * torque_fs + 1.0;
-        coverage[set.part_index() - 1] = (inside as f64 / expected).min(1.0);
-        if (inside as f64) < MIN_SET_FORCE_COVERAGE * expected {
+        coverage[set.part_index() - 1] = (covered as f64 / expected).min(1.0);
+        if (covered as f64) < MIN_SET_FORCE_COVERAGE * expected {
             return Err(Error::NotEnoughData(format!(
-                "the force recording (force-{}-raw-init.csv, force-{}-raw.csv: {f0:.3}..{f1:.3} s) covers {:.0} % of set {} ({file}: {s0:.3}..{s1:.3} s): {inside} samples where {expected:.0} are expected at {} Hz; a set needs at least {:.0} %",
+                "the force recording (force-{}-raw-init.csv, force-{}-raw.csv: {f0:.3}..{f1:.3} s) covers {:.0} % of set {} ({file}: {s0:.3}..{s1:.3} s): {covered} samples where {expected:.0} are expected at {} Hz; a set needs at least {:.0} %",
                 exp.name,
                 exp.name,
-                100.0 * inside as f64 / expected,
+                100.0 * covered as f64 / expected,
                 set.label(),
                 crate::signal::short_number(torque_fs),
                 100.0 * MIN_SET_FORCE_COVERAGE
@@ -259,7 +379,7 @@ fn check_sets(exp: &Experiment, torque_time: &[f64], torque: &[f64], torque_fs: 
         // to normalise by: the experiment is refused here, where it is read, rather than its
         // metrics failing after the fit it would have entered.
         let during: Vec<f64> =
-            torque_time.iter().zip(torque).filter(|&(&t, _)| t >= s0 && t <= s1).map(|(_, &v)| v).collect();
+            (0..torque_time.len()).filter(within).filter(|&i| f.measured[i]).map(|i| f.torque[i]).collect();
         if crate::metrics::range_of(&during) == 0.0 {
             return Err(Error::InvalidArgument(format!(
                 "force-{}-raw.csv: the measured torque (-Mx) is the constant {} over set {} ({s0:.3}..{s1:.3} s): nothing to fit or compare; is `Mx` the sensor's torque about the board axis?",
@@ -869,8 +989,13 @@ pub struct Replay {
     pub time: Vec<f64>,
     /// Torque sample rate (Hz, [`crate::series::sample_interval`]).
     pub fs: f64,
-    /// Measured lateral-flexion torque `-Mx` (N m), raw.
+    /// Measured lateral-flexion torque `-Mx` (N m), raw, on an even time base: rows missing
+    /// from the force recording are filled in on a straight line ([`Replay::measured`]).
     pub torque: Vec<f64>,
+    /// False for the samples of `time` and `torque` that were filled in where the force
+    /// recording misses rows: the filters run over them, but every fit, offset and metric leaves
+    /// them out ([`Replay::set_mask`], [`Replay::static_mask`]).
+    pub measured: Vec<bool>,
     /// Spans of set A and set B (tracker clock).
     pub sets: [(f64, f64); 2],
     /// Dropped rows `(sensor1, sensor2)` in set A and set B.
@@ -939,18 +1064,19 @@ impl Replay {
             &kin.tilt_abs_lag,
         ];
         let splines = sigs.iter().map(|s| CubicSpline::new(&kin.time, s)).collect::<Result<Vec<_>>>()?;
-        let time = exp.force.time.clone();
-        if time.len() < 50 {
-            return Err(Error::NotEnoughData(format!("only {} torque samples", time.len())));
+        if exp.force.time.len() < 50 {
+            return Err(Error::NotEnoughData(format!("only {} torque samples", exp.force.time.len())));
         }
         // The force sensor's rate, also where its stamps were written coarser than its interval
         // (the median step of 62.5 Hz stamps rounded to 10 ms is 20 ms).
         let fs = 1.0
-            / crate::series::sample_interval(&time)
+            / crate::series::sample_interval(&exp.force.time)
                 .ok_or_else(|| Error::InvalidArgument("force time stamps must increase".into()))?;
-        let torque = exp.force.lateral_torque();
+        let filled = fill_force_gaps(exp, &exp.force.lateral_torque(), 1.0 / fs)?;
         let sets = [exp.set_span(MotionSet::A), exp.set_span(MotionSet::B)];
-        let set_coverage = check_sets(exp, &time, &torque, fs)?;
+        let set_coverage = check_sets(exp, &filled, fs)?;
+        let gap_warnings = check_force_gaps(exp, &filled, fs)?;
+        let FilledTorque { time, torque, measured, .. } = filled;
         let set_dropouts = [exp.dropouts(1), exp.dropouts(2)];
         let lag_sos = cfg.lag_filter.design_setting("lag_filter", fs)?;
         cfg.eval_filter.design_setting("eval_filter", fs)?;
@@ -961,12 +1087,13 @@ impl Replay {
             time,
             fs,
             torque,
+            measured,
             sets,
             set_dropouts,
             set_coverage,
             initial_lag: Lag::NONE,
             lag_window_s: cfg.max_lag_s,
-            warnings: Vec::new(),
+            warnings: gap_warnings,
             lag_sos,
         };
         // Initial lag: filtered torque against sin(phi) (filtered alike), wherever the tracker
@@ -1072,23 +1199,29 @@ impl Replay {
         x
     }
 
-    /// Torque samples inside a motion set for a lag.
+    /// The times of the torque samples the force recording holds (without those filled in).
+    pub fn recorded_times(&self) -> Vec<f64> {
+        self.time.iter().zip(&self.measured).filter(|(_, m)| **m).map(|(t, _)| *t).collect()
+    }
+
+    /// Recorded torque samples inside a motion set for a lag (not those filled in: [`Replay::measured`]).
     pub fn set_mask(&self, set: MotionSet, lag: f64) -> Vec<bool> {
         let (lo, hi) = self.sets[set.part_index() - 1];
         let (lo, hi) = (lo.max(self.kin.settled.0), hi.min(self.kin.settled.1));
-        self.time.iter().map(|t| t - lag >= lo && t - lag <= hi).collect()
+        self.time.iter().zip(&self.measured).map(|(t, &m)| m && t - lag >= lo && t - lag <= hi).collect()
     }
 
-    /// Torque samples inside the tracker's recording but outside both motion sets (the static
-    /// start and the trailing period) for a lag: the offset window.
+    /// Recorded torque samples inside the tracker's recording but outside both motion sets (the
+    /// static start and the trailing period) for a lag: the offset window.
     pub fn static_mask(&self, lag: f64) -> Vec<bool> {
         let (t0, t1) = self.kin.span();
         let (a0, b1) = (self.sets[0].0, self.sets[1].1);
         self.time
             .iter()
-            .map(|t| {
+            .zip(&self.measured)
+            .map(|(t, &m)| {
                 let s = t - lag;
-                s >= t0 && s <= t1 && (s < a0 || s > b1)
+                m && s >= t0 && s <= t1 && (s < a0 || s > b1)
             })
             .collect()
     }

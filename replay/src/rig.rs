@@ -415,6 +415,9 @@ pub struct Experiment {
     pub parts: [std::ops::Range<usize>; 4],
     /// ATI data (`raw-init` then `raw`).
     pub force: ForceRecord,
+    /// How many of `force`'s rows came from `force-<name>-raw-init.csv` (0 without it); the
+    /// rest are `force-<name>-raw.csv`'s.
+    pub force_init_rows: usize,
     /// The files read, in order.
     pub files: Vec<PathBuf>,
     /// What loading found and repaired: a last row cut short, left out; tracker glitches read as
@@ -518,6 +521,7 @@ impl Experiment {
             files.push(path);
         }
         let mut force = ForceRecord::default();
+        let mut force_init_rows = 0;
         for suffix in ["raw-init", "raw"] {
             let path = dir.join(format!("force-{name}-{suffix}.csv"));
             if suffix == "raw-init" && !has_rows(&path) {
@@ -527,10 +531,13 @@ impl Experiment {
             let previous =
                 (suffix == "raw").then(|| dir.join(format!("force-{name}-raw-init.csv")).display().to_string());
             force.append(rec).map_err(|e| csv_err(&path, 2, "Time", overlap_message(e, previous.as_deref())))?;
+            if suffix == "raw-init" {
+                force_init_rows = force.time.len();
+            }
             files.push(path);
         }
         let warnings = aurora.notes.iter().chain(&force.notes).cloned().collect();
-        let mut exp = Experiment { name: name.to_string(), aurora, parts, force, files, warnings };
+        let mut exp = Experiment { name: name.to_string(), aurora, parts, force, force_init_rows, files, warnings };
         exp.drop_glitches();
         Ok(exp)
     }
@@ -550,6 +557,13 @@ impl Experiment {
                 glitches.iter().for_each(|g| c[g.0] = f64::NAN);
             }
         }
+    }
+
+    /// The force file (`force-<name>-raw-init.csv` or `force-<name>-raw.csv`) that row `i` of
+    /// [`Experiment::force`] was read from.
+    pub fn force_file_of(&self, i: usize) -> String {
+        let suffix = if i < self.force_init_rows { "raw-init" } else { "raw" };
+        format!("force-{}-{suffix}.csv", self.name)
     }
 
     /// The Aurora file (`aurora-<name>-raw-<part>.csv`) that sample `i` of [`Experiment::aurora`]
