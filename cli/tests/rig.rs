@@ -1368,6 +1368,29 @@ fn thesis_data_rows_missing_from_the_force_recording_leave_the_numbers_as_they_w
     }
 }
 
+/// A force recording that stops inside set B is scored and fitted only up to one period of the
+/// 2 Hz filter before its end, with a warning: exp5 with each force file's last 2 s cut (exp5-3's
+/// set B then covered to 93 %, exp5-2's to 88 %) had put exp5-3 B at 1.50 % against 0.77 %, the
+/// filter's start-up at the recording's end scored as the model's error (helper-60); now the
+/// worst set is 1.07 % (0.97 % as published).
+#[test]
+fn thesis_data_a_force_recording_that_stops_early_is_scored_where_its_filter_settled() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let dir = copy_session(&data, "force-stops-early", "exp5", |p| {
+        let name = p.file_name().unwrap().to_string_lossy();
+        if name.starts_with("force-") && name.ends_with("-raw.csv") {
+            let lines = std::fs::read_to_string(p).unwrap().lines().count();
+            keep_lines(p, lines - 125);
+        }
+    });
+    let o = rig_identify(&dir, &dir.join("fitted.yaml"));
+    let warning = "warning: exp5-3: set B is scored and fitted only from 0.50 s before the force recording's end (the evaluation filter's start-up there): its last 1.2";
+    assert!(stderr(&o).contains(warning), "{}", stderr(&o));
+    let rows = held_back_check(&dir);
+    let worst = rows[1..].iter().map(|r| r[3].parse::<f64>().unwrap()).fold(0.0, f64::max);
+    assert!(worst < 0.012, "worst set {worst}");
+}
+
 /// Keeps the first `lines` lines of a file (the header and `lines - 1` data rows).
 fn keep_lines(path: &Path, lines: usize) {
     let text = std::fs::read_to_string(path).unwrap();
@@ -1689,7 +1712,7 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         "more than 50 % of the set at 62.5 Hz",
     );
     type Damage = Box<dyn Fn(&Path)>;
-    let cases: [(&str, Damage, &str); 8] = [
+    let cases: [(&str, Damage, &str); 9] = [
         (
             "s1-gap-long",
             Box::new(move |d: &Path| drop_s1(d, "a", 100..160)),
@@ -1739,6 +1762,13 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
             "force-rows-missing",
             Box::new(|d: &Path| drop_rows(&d.join("force-one-raw.csv"), |i| (100..110).contains(&i))),
             "warning: one: the force recording misses 10 of set A's 624 rows (1.6 %), in one gap from 6.592 s to 6.768 s (force-one-raw.csv: 10 rows missing)",
+        ),
+        // The force recording stopping 0.5 s before set B's end (16..26 s): set B is scored up to
+        // half a second before it stops (the 2 Hz filter's start-up), and that is said.
+        (
+            "force-stops-in-set-b",
+            Box::new(|d: &Path| keep_lines(&d.join("force-one-raw.csv"), 1282)),
+            "warning: one: set B is scored and fitted only from 0.50 s before the force recording's end (the evaluation filter's start-up there)",
         ),
         // Five dropped rows pass; twenty (0.5 s, which at a motion peak cost points) are warned.
         ("s1-gap-short", Box::new(move |d: &Path| drop_s1(d, "a", 100..105)), ""),

@@ -775,6 +775,15 @@ fn unwrap_degrees(v: &mut [f64]) {
 /// (the published recordings: 2.3–4.2 mm; with the s1 and s2 columns swapped, 7.0–8.7 mm).
 pub const MAX_CIRCLE_RMS_MM: f64 = 6.0;
 
+/// The evaluation filter's start-up at the force recording's ends, in periods of its cutoff
+/// (0.5 s at 2 Hz): a set the force recording stops in (or starts in) is scored and fitted only
+/// up to that far from its end. Scored up to the last sample, exp5 with each force recording
+/// ending 2 s early had put exp5-3's set B, covered to 93 %, at 1.50 % against 0.77 % (helper-60).
+/// The published recordings end 1.0 s or more after set B (exp5-2) and start 3.8 s or more
+/// before set A (exp5-3), so the bound leaves them alone; the tracker's filters have their own,
+/// longer bound ([`FILTER_EDGE_PERIODS`]), where every signal of the prediction is filtered.
+pub const FORCE_EDGE_PERIODS: f64 = 1.0;
+
 /// The least of a motion set (s) that must lie outside the filters' start-up: less is refused.
 pub const MIN_SETTLED_SET_S: f64 = 0.5;
 
@@ -1009,6 +1018,10 @@ pub struct Replay {
     /// `max_lag_s`, or [`LAG_WIDENING`] times it when the first search ended on its edge and
     /// the wider one found a better, inner maximum.
     pub lag_window_s: f64,
+    /// The torque times (force clock) at least one period of the evaluation filter's cutoff
+    /// ([`FORCE_EDGE_PERIODS`]) in from the force recording's ends: motion-set samples outside
+    /// are not scored or fitted.
+    pub force_settled: (f64, f64),
     /// What the lag search found doubtful or had to widen, for a warning.
     pub warnings: Vec<String>,
     /// Filter for the lag search, designed for `fs`.
@@ -1077,6 +1090,8 @@ impl Replay {
         let set_coverage = check_sets(exp, &filled, fs)?;
         let gap_warnings = check_force_gaps(exp, &filled, fs)?;
         let FilledTorque { time, torque, measured, .. } = filled;
+        let edge = FORCE_EDGE_PERIODS / cfg.eval_filter.cutoff_hz;
+        let force_settled = (time[0] + edge, time[time.len() - 1] - edge);
         let set_dropouts = [exp.dropouts(1), exp.dropouts(2)];
         let lag_sos = cfg.lag_filter.design_setting("lag_filter", fs)?;
         cfg.eval_filter.design_setting("eval_filter", fs)?;
@@ -1093,6 +1108,7 @@ impl Replay {
             set_coverage,
             initial_lag: Lag::NONE,
             lag_window_s: cfg.max_lag_s,
+            force_settled,
             warnings: gap_warnings,
             lag_sos,
         };
@@ -1124,6 +1140,22 @@ impl Replay {
                 ));
                 r.initial_lag = w;
                 r.lag_window_s = wide;
+            }
+        }
+        // A set that reaches into the evaluation filter's start-up at the force recording's ends
+        // (at the initial lag): scored only outside it (`set_mask`), and said.
+        let lag = r.initial_lag.seconds;
+        for (set, &(lo, hi)) in ["A", "B"].iter().zip(&r.sets) {
+            let (lo, hi) = (lo + lag, hi + lag);
+            let (f0, f1) = r.force_settled;
+            let head = (f0 - lo).clamp(0.0, hi - lo);
+            let tail = (hi - f1).clamp(0.0, hi - lo);
+            for (cut, at, end, side) in [(head, "first", "start", "after"), (tail, "last", "end", "before")] {
+                if cut > 0.0 {
+                    r.warnings.push(format!(
+                        "set {set} is scored and fitted only from {edge:.2} s {side} the force recording's {end} (the evaluation filter's start-up there): its {at} {cut:.2} s are left out"
+                    ));
+                }
             }
         }
         Ok(r)
@@ -1208,7 +1240,12 @@ impl Replay {
     pub fn set_mask(&self, set: MotionSet, lag: f64) -> Vec<bool> {
         let (lo, hi) = self.sets[set.part_index() - 1];
         let (lo, hi) = (lo.max(self.kin.settled.0), hi.min(self.kin.settled.1));
-        self.time.iter().zip(&self.measured).map(|(t, &m)| m && t - lag >= lo && t - lag <= hi).collect()
+        let (f0, f1) = self.force_settled;
+        self.time
+            .iter()
+            .zip(&self.measured)
+            .map(|(&t, &m)| m && t >= f0 && t <= f1 && t - lag >= lo && t - lag <= hi)
+            .collect()
     }
 
     /// Recorded torque samples inside the tracker's recording but outside both motion sets (the
