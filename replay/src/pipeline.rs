@@ -285,7 +285,7 @@ fn fill_force_gaps(exp: &Experiment, torque: &[f64], dt: f64) -> Result<FilledTo
 }
 
 /// A motion set in which more than this share of the force recording's samples are missing
-/// (filled in by [`fill_force_gaps`]) is refused: its metrics would describe too little of it.
+/// (filled in: [`Replay::measured`]) is refused: its metrics would describe too little of it.
 pub const MAX_FORCE_LOST_SHARE: f64 = 0.5;
 
 /// The warnings about rows missing from the force recording within each motion set (any is
