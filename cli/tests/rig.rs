@@ -1391,6 +1391,30 @@ fn thesis_data_a_force_recording_that_stops_early_is_scored_where_its_filter_set
     assert!(worst < 0.012, "worst set {worst}");
 }
 
+/// A lost sensor written as six zeros (the field generator's own origin, where no sensor can be)
+/// reads as the dropout marker does: exp5 with every dropped sample written `0` gives the
+/// published table byte for byte, its dropouts column included (they had been read as a pose
+/// and the column undercounted them, exp5-2 B 8 for 23: helper-60).
+#[test]
+fn thesis_data_a_lost_sensor_written_as_zeros_reads_as_dropped() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let published = held_back_check(&copy_session(&data, "zeros-published", "exp5", |_| ()));
+    let zeros = copy_session(&data, "zeros-written", "exp5", |p| {
+        if p.file_name().unwrap().to_string_lossy().starts_with("aurora-") {
+            edit_rows(p, |_, c| {
+                for v in &mut c[1..] {
+                    if v.parse::<f64>().is_ok_and(|x| x.abs() > 1e20) {
+                        *v = "0".into();
+                    }
+                }
+            });
+        }
+    });
+    let text = std::fs::read_to_string(zeros.join("aurora-exp5-2-raw-b.csv")).unwrap();
+    assert!(!text.contains("e28") && text.contains(",0,0,0,0,0,0"), "the copy has no zeros");
+    assert_eq!(held_back_check(&zeros), published);
+}
+
 /// Keeps the first `lines` lines of a file (the header and `lines - 1` data rows).
 fn keep_lines(path: &Path, lines: usize) {
     let text = std::fs::read_to_string(path).unwrap();

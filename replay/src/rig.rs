@@ -5,7 +5,9 @@
 //! - Aurora, 40 Hz: `Time,s1Rz,s1Ry,s1Rx,s1Tx,s1Ty,s1Tz,s2Rz,s2Ry,s2Rx,s2Tx,s2Ty,s2Tz`; time as
 //!   `hh:mm:ss.fff`; Euler angles in degrees with `R = Rz(Rz) * Ry(Ry) * Rx(Rx)`; positions in mm
 //!   in the tracker's frame; a dropped sample is any |v| > 1e20 (the published files write
-//!   -3.697e28, their README says about -3.7e20); an empty or `nan` field is also a dropout. A
+//!   -3.697e28, their README says about -3.7e20); an empty or `nan` field is also a dropout, and
+//!   so is a sample whose six values are all exactly zero (the field generator's own origin,
+//!   where no sensor can be: an export that writes a lost sensor as zeros). A
 //!   file without any of the six `s2` columns is a recording in which sensor2 was never
 //!   recognised (the thesis's exp2-3 to exp4-3): sensor2 reads as all dropouts. A tracker
 //!   glitch (a sample far off its neighbours, or a value no sample can have: [`GlitchBounds`])
@@ -42,6 +44,17 @@ impl SensorTrack {
     /// The channels in file order `[rz, ry, rx, tx, ty, tz]`.
     pub fn channels(&self) -> [&Vec<f64>; 6] {
         [&self.rz, &self.ry, &self.rx, &self.tx, &self.ty, &self.tz]
+    }
+
+    /// Reads every sample whose six values are all exactly zero as a dropout (`NaN`): the
+    /// position and orientation of the field generator's own origin, where no sensor can be, as
+    /// an export writes a sensor it lost (they had been read as a pose, and the dropouts column
+    /// undercounted them: helper-60).
+    fn drop_all_zero_samples(&mut self) {
+        let zero: Vec<usize> = (0..self.rz.len()).filter(|&i| self.channels().iter().all(|c| c[i] == 0.0)).collect();
+        for c in self.channels_mut() {
+            zero.iter().for_each(|&i| c[i] = f64::NAN);
+        }
     }
 
     /// Mutable channels in file order.
@@ -298,8 +311,10 @@ pub fn read_aurora(path: impl AsRef<Path>) -> Result<AuroraRecord> {
     let mut cols = cols.into_iter();
     let mut next = || cols.next().unwrap_or_default();
     let time = next();
-    let s1 = SensorTrack { rz: next(), ry: next(), rx: next(), tx: next(), ty: next(), tz: next() };
-    let s2 = SensorTrack { rz: next(), ry: next(), rx: next(), tx: next(), ty: next(), tz: next() };
+    let mut s1 = SensorTrack { rz: next(), ry: next(), rx: next(), tx: next(), ty: next(), tz: next() };
+    let mut s2 = SensorTrack { rz: next(), ry: next(), rx: next(), tx: next(), ty: next(), tz: next() };
+    s1.drop_all_zero_samples();
+    s2.drop_all_zero_samples();
     Ok(AuroraRecord { time, s1, s2, line, notes: note.into_iter().collect() })
 }
 
