@@ -1047,7 +1047,8 @@ fn thesis_data_a_recording_without_its_static_start_rests_on_its_trailing_period
 
 /// The sample at a file boundary written into both files (the last of one part repeated as the
 /// first of the next) is read once, as a row repeated within a file is: it had been refused as
-/// overlapping times (helper-59). A different sample at the same time is still refused.
+/// overlapping times (helper-59), also when the second copy is written to fewer decimals. A
+/// different sample at the same time is still refused.
 #[test]
 fn thesis_data_a_boundary_sample_written_twice_is_read_once() {
     let Some(data) = rig_files::thesis_data(&root()) else { return };
@@ -1062,6 +1063,19 @@ fn thesis_data_a_boundary_sample_written_twice_is_read_once() {
     for e in ["exp5-1", "exp5-2", "exp5-3"] {
         repeat_boundary(&dir, &format!("aurora-{e}-raw-a.csv"), &format!("aurora-{e}-raw-b.csv"), &|l| l);
         repeat_boundary(&dir, &format!("force-{e}-raw-init.csv"), &format!("force-{e}-raw.csv"), &|l| l);
+    }
+    assert_eq!(held_back_check(&dir), published);
+    // The copy in the second file written to three decimals (helper-60: it had been refused).
+    let rounded = |l: String| {
+        let fields = l.split(',').enumerate();
+        let round = |(k, v): (usize, &str)| match v.parse::<f64>() {
+            Ok(x) if k > 0 => format!("{x:.3}"),
+            _ => v.to_string(),
+        };
+        fields.map(round).collect::<Vec<_>>().join(",")
+    };
+    for e in ["exp5-2", "exp5-3"] {
+        repeat_boundary(&dir, &format!("aurora-{e}-raw-b.csv"), &format!("aurora-{e}-raw-lag.csv"), &rounded);
     }
     assert_eq!(held_back_check(&dir), published);
     let (e, other) = ("exp5-1", |l: String| l.rsplit_once(',').unwrap().0.to_string() + ",1.0");

@@ -393,14 +393,22 @@ pub fn has_rows(path: &Path) -> bool {
     })
 }
 
+/// How closely the boundary sample written into two files must agree, relative to its magnitude
+/// (at least 1), to be read as one sample ([`continuation`]): files written to different numbers
+/// of decimals (3.702276 and 3.7023) had been refused as overlapping times (helper-60).
+const BOUNDARY_TOLERANCE: f64 = 1e-3;
+
 /// Where a recording with times `time_b` continues one with times `time_a`, given the values of
 /// `a`'s last sample and `b`'s first (channels alike, in order): after `b`'s first sample when
-/// it repeats `a`'s last exactly (the boundary sample written into both files by an export that
-/// split at it: read once, as a row repeated within a file is), else from its start; an error
-/// when its times do not follow `a`'s.
+/// it repeats `a`'s last (at the same time, every value within [`BOUNDARY_TOLERANCE`]: the
+/// boundary sample written into both files by an export that split at it, read once, as a row
+/// repeated within a file is), else from its start; an error when its times do not follow
+/// `a`'s.
 fn continuation(time_a: &[f64], time_b: &[f64], a_last: &[f64], b_first: &[f64]) -> Result<usize> {
-    // Equal as read, a dropout (NaN) equal to a dropout.
-    let same = |x: &f64, y: &f64| x == y || (x.is_nan() && y.is_nan());
+    // Equal to the precision written, a dropout (NaN) equal to a dropout.
+    let same = |x: &f64, y: &f64| {
+        (x - y).abs() <= BOUNDARY_TOLERANCE * x.abs().max(y.abs()).max(1.0) || (x.is_nan() && y.is_nan())
+    };
     let skip = usize::from(match (time_a.last(), time_b.first()) {
         (Some(s), Some(t)) if s == t => {
             a_last.len() == b_first.len() && a_last.iter().zip(b_first).all(|(x, y)| same(x, y))
