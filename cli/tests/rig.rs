@@ -1706,11 +1706,23 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         "does not increase",
     );
     // A static start too short for a rest pose (shorter than the static window but not than
-    // MIN_STATIC_START_S, the rest pose is its mean: thesis_data_a_short_static_start_...).
+    // MIN_STATIC_START_S, the rest pose is its mean: thesis_data_a_short_static_start_...), and
+    // no trailing static period to take it from instead.
     assert_refused(
         "short-init",
-        |d| keep_lines(&d.join("aurora-one-raw-init.csv"), 3),
+        |d| {
+            keep_lines(&d.join("aurora-one-raw-init.csv"), 3);
+            std::fs::remove_file(d.join("aurora-one-raw-lag.csv")).unwrap();
+        },
         "aurora-one-raw-init.csv lasts 0.050 s, shorter than the 0.25 s of rest a rest pose needs",
+    );
+    // With a trailing static period, the rest pose is taken from it, as without a static start
+    // (the experiment had been refused: helper-60).
+    let (code, err) = identify_damaged("short-init-with-lag", |d| keep_lines(&d.join("aurora-one-raw-init.csv"), 3));
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        err.contains("warning: one: aurora-one-raw-init.csv (the static start) lasts 0.050 s, shorter than the 0.25 s of rest a rest pose needs: the rest pose is the mean over the last 1.000 s of aurora-one-raw-lag.csv"),
+        "{err}"
     );
     // A skull sensor that never moves.
     assert_refused(

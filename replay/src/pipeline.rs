@@ -806,8 +806,9 @@ fn zero_at_rest(x: &mut [f64], rest: &std::ops::Range<usize>) {
 
 /// The samples of the uniform tracker grid `time` (step `dt`) that set the rest pose: the first
 /// `static_window_s` of the static start (`init`), or all of a shorter one down to
-/// [`MIN_STATIC_START_S`]; without a static start, the last `static_window_s` (or all) of the
-/// trailing static period (`lag`). A shortened or moved window is warned about.
+/// [`MIN_STATIC_START_S`]; without a static start, or with one shorter than that while the
+/// trailing static period (`lag`) is not, the last `static_window_s` (or all) of the trailing
+/// period. A shortened or moved window is warned about.
 fn rest_window(
     exp: &Experiment,
     cfg: &PipelineConfig,
@@ -817,7 +818,11 @@ fn rest_window(
 ) -> Result<std::ops::Range<usize>> {
     let a = &exp.aurora;
     let (init, trailing) = (&exp.parts[0], &exp.parts[3]);
-    let from_start = !init.is_empty();
+    let lasts = |p: &std::ops::Range<usize>| a.time[p.end - 1] - a.time[p.start] + dt;
+    let long_enough = |p: &std::ops::Range<usize>| !p.is_empty() && lasts(p) >= MIN_STATIC_START_S - 1e-9;
+    // A static start too short for a rest pose gives way to a trailing period that is not (a
+    // 0.125 s static start had refused the experiment while a missing one did not: helper-60).
+    let from_start = !init.is_empty() && (long_enough(init) || !long_enough(trailing));
     let (part, file) = if from_start { (init, "init") } else { (trailing, "lag") };
     if part.is_empty() {
         return Err(Error::NotEnoughData(format!(
@@ -825,8 +830,9 @@ fn rest_window(
             exp.name
         )));
     }
-    let (first, last) = (a.time[part.start], a.time[part.end - 1]);
-    let lasts = last - first + dt;
+    let last = a.time[part.end - 1];
+    let init_lasts = if init.is_empty() { 0.0 } else { lasts(init) };
+    let lasts = lasts(part);
     if lasts < MIN_STATIC_START_S - 1e-9 {
         return Err(Error::NotEnoughData(format!(
             "aurora-{}-raw-{file}.csv lasts {lasts:.3} s, shorter than the {MIN_STATIC_START_S} s of rest a rest pose needs (the static window is {} s, `static_window_s`)",
@@ -834,7 +840,12 @@ fn rest_window(
         )));
     }
     let window = cfg.static_window_s.min(lasts);
-    if !from_start {
+    if !from_start && !init.is_empty() {
+        warnings.push(format!(
+            "aurora-{}-raw-init.csv (the static start) lasts {:.3} s, shorter than the {MIN_STATIC_START_S} s of rest a rest pose needs: the rest pose is the mean over the last {window:.3} s of aurora-{0}-raw-lag.csv, the trailing static period",
+            exp.name, init_lasts
+        ));
+    } else if !from_start {
         warnings.push(format!(
             "there is no aurora-{}-raw-init.csv (the static start): the rest pose is the mean over the last {window:.3} s of aurora-{0}-raw-lag.csv, the trailing static period, the offset comes from that period alone, and set A's start, inside the filters' start-up, is left out",
             exp.name
