@@ -1033,7 +1033,8 @@ pub struct Replay {
     /// ([`FORCE_EDGE_PERIODS`]) in from the force recording's ends: motion-set samples outside
     /// are not scored or fitted.
     pub force_settled: (f64, f64),
-    /// What the lag search found doubtful or had to widen, for a warning.
+    /// What the caller should tell the user about the torque side: rows missing from the force
+    /// recording, a set reaching into its filter start-up, a lag search that had to widen.
     pub warnings: Vec<String>,
     /// Filter for the lag search, designed for `fs`.
     lag_sos: Sos,
