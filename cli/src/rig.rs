@@ -532,13 +532,14 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
         None
     };
     for (e, &lag) in basis.iter().zip(&id.fit.lags) {
-        warn_lag_at_edge(&e.name, lag, e.replay.lag_window_s);
+        warn_lag_at_edge(&e.name, lag, &e.replay);
     }
     if let Ok(w) = &id.without_sensor2 {
         for (name, &lag) in id.without_sensor2_basis.iter().zip(&w.lags) {
-            if !id.basis.contains(name) {
-                let window = exps.iter().find(|x| x.name == *name).map_or(cfg.max_lag_s, |x| x.replay.lag_window_s);
-                warn_lag_at_edge(name, lag, window);
+            if !id.basis.contains(name)
+                && let Some(x) = exps.iter().find(|x| x.name == *name)
+            {
+                warn_lag_at_edge(name, lag, &x.replay);
             }
         }
     }
@@ -553,13 +554,16 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
 }
 
 /// Warns (stderr) when an experiment's lag sits at the edge of its search
-/// window (`window_s`, [`gyrodyn_replay::pipeline::Replay::lag_window_s`]): the
-/// two recorders' clocks then disagree by more than the window and the
-/// experiment's metrics compare unrelated samples.
-fn warn_lag_at_edge(name: &str, lag: f64, window_s: f64) {
-    if lag.abs() >= 0.98 * window_s {
+/// window ([`gyrodyn_replay::pipeline::Replay::lag_window_s`] about
+/// [`gyrodyn_replay::pipeline::Replay::lag_center`]): the two recorders' clocks
+/// then disagree by more than the window and the experiment's metrics compare
+/// unrelated samples.
+fn warn_lag_at_edge(name: &str, lag: f64, r: &gyrodyn_replay::pipeline::Replay) {
+    let (center, window_s) = (r.lag_center, r.lag_window_s);
+    if (lag - center).abs() >= 0.98 * window_s {
+        let window = if center == 0.0 { format!("+-{window_s} s") } else { format!("{center:+.3} +- {window_s} s") };
         eprintln!(
-            "warning: {name}: the lag {lag:+.3} s sits at the edge of the +-{window_s} s search window: the tracker's and the force sensor's clocks may disagree by more than that, so this experiment's numbers are not trustworthy (check the files' times)"
+            "warning: {name}: the lag {lag:+.3} s sits at the edge of the {window} search window: the tracker's and the force sensor's clocks may disagree by more than that, so this experiment's numbers are not trustworthy (check the files' times)"
         );
     }
 }
@@ -992,7 +996,7 @@ pub fn validate(
         return Err(none_used(failures, data));
     }
     for (e, (p, _)) in used.iter().zip(&results) {
-        warn_lag_at_edge(&e.name, p.lag, e.replay.lag_window_s);
+        warn_lag_at_edge(&e.name, p.lag, &e.replay);
     }
     // Table.
     let mut csv = String::from("experiment,set,nrmse_raw,nrmse_2hz,max_error_nm,lag_s,dropouts\n");

@@ -378,7 +378,7 @@ impl RigExp {
     /// Re-estimates the lag against a prediction (both through the lag filter), where the tracker covers the torque.
     pub fn refine_lag(&self, m: &HeadModel, c: &Coefs) -> Result<f64, String> {
         let r = &self.replay;
-        let pred = self.predict0(m, c, 0.0)?;
+        let pred = self.predict0(m, c, r.lag_center)?;
         r.lag_against(&pred).map(|l| l.seconds).map_err(|e| format!("{}: lag: {e}", self.name))
     }
 }

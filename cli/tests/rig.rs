@@ -1161,6 +1161,36 @@ fn thesis_data_clocks_a_second_apart_are_found_by_a_wider_lag_search() {
     }
 }
 
+/// Clocks several seconds apart, beyond what the widened search can score (its window would
+/// leave too little of the recording): exp5 with every force stamp 4.5 or 6 s late, or every
+/// tracker stamp 5 s late, had put the session at 41 % and 62 % (helper-60). A search within +-8 s now proposes the
+/// lag, one within the 1 s window about it confirms it, and the table is the published one with
+/// the lags moved by the offset.
+#[test]
+fn thesis_data_clocks_seconds_apart_are_found_coarse_to_fine() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let published = held_back_check(&copy_session(&data, "thesis-session-exp5-clocks-published", "exp5", |_| ()));
+    for (recorder, late) in [("force", 4.5), ("force", 6.0), ("aurora", 5.0)] {
+        let dir = copy_session(&data, &format!("thesis-session-exp5-clocks-{recorder}-{late}"), "exp5", |p| {
+            if p.file_name().unwrap().to_string_lossy().starts_with(&format!("{recorder}-")) {
+                shift_stamps(p, late);
+            }
+        });
+        // The lag is the torque's clock minus the tracker's.
+        let late = if recorder == "force" { late } else { -late };
+        let rows = held_back_check(&dir);
+        for (p, r) in published[1..].iter().zip(&rows[1..]) {
+            let num = |v: &Vec<String>, j: usize| v[j].parse::<f64>().unwrap();
+            assert!((num(p, 3) - num(r, 3)).abs() < 5e-4, "{late}: {p:?} against {r:?}");
+            assert!((num(p, 5) + late - num(r, 5)).abs() < 0.01, "{late}: {p:?} against {r:?}");
+        }
+        let o = rig_identify(&dir, &dir.join("again.yaml"));
+        assert!(stderr(&o).contains("lies far outside the 1 s search window"), "{}", stderr(&o));
+        assert!(stderr(&o).contains("proposed by a search within +-8 s and found within 1 s of it"), "{}", stderr(&o));
+        assert!(!stderr(&o).contains("covers"), "{}", stderr(&o));
+    }
+}
+
 /// A params file whose `groups` are empty (a fit that holds every group) is read as holding
 /// every column at the spec's value, at the top level and for recordings without sensor2: a
 /// bare `groups:` (null, as files written before 2026-12-24 had it) as `groups: {}`.
@@ -1855,16 +1885,18 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
         |d| keep_lines(&d.join("force-one-raw.csv"), 938),
         "covers 40 % of set B (aurora-one-raw-b.csv: 16.000..25.975 s)",
     );
-    // One that stops three quarters into set B: scored on the covered part, with a warning.
+    // One that stops three quarters into set B: scored on the covered part, with a warning (73 %
+    // at the lag found, 0.23 s; 75 % with the clocks taken as agreeing).
     let (code, err) = identify_damaged("force-ends-late-in-b", |d| keep_lines(&d.join("force-one-raw.csv"), 1158));
     assert_eq!(code, Some(0), "{err}");
     assert!(
-        err.contains("warning: one: the force recording covers 75 % of set B; that set is scored on the covered part"),
+        err.contains("warning: one: the force recording covers 73 % of set B; that set is scored on the covered part"),
         "{err}"
     );
     // Force clock an hour late: no overlap. 1.5 s late: outside the +-1 s window, found by the
-    // wider search (it had pinned at the window's edge). 5 s late: beyond that too, the lag
-    // pins at the edge, warned about.
+    // wider search (it had pinned at the window's edge). 5 s late: beyond that too, proposed
+    // by a search within +-8 s and confirmed within 1 s of it (it had pinned at the edge, warned
+    // about, with every number wrong).
     for (tag, hour, seconds) in [("clock-1h", "01", 0.0), ("clock-1.5s", "00", 1.5), ("clock-5s", "00", 5.0)] {
         let (code, err) = identify_damaged(tag, |d| {
             for f in ["force-one-raw-init.csv", "force-one-raw.csv"] {
@@ -1885,7 +1917,8 @@ fn rig_recordings_that_cannot_be_right_are_refused_naming_the_file() {
             assert!(!err.contains("sits at the edge"), "{err}");
         } else {
             assert_eq!(code, Some(0), "{err}");
-            assert!(err.contains("warning: one: the lag") && err.contains("sits at the edge of the +-1 s"), "{err}");
+            assert!(err.contains("warning: one: the lag +5.226 s lies far outside the 1 s search window"), "{err}");
+            assert!(!err.contains("sits at the edge"), "{err}");
         }
     }
 }

@@ -106,8 +106,10 @@ pub struct PipelineConfig {
     pub lag_filter: FilterSpec,
     /// Filter of the `nrmse_2hz` metric (applied to both prediction and measurement).
     pub eval_filter: FilterSpec,
-    /// Lag search window (s), symmetric. When the first search's maximum sits on its edge, a
-    /// search [`LAG_WIDENING`] times as wide is tried ([`Replay::lag_window_s`]).
+    /// Lag search window (s), symmetric. When the first search's maximum sits on its edge or
+    /// correlates poorly, a search [`LAG_WIDENING`] times as wide is tried
+    /// ([`Replay::lag_window_s`]), and then a coarse search confirmed within this window about
+    /// its result ([`Replay::lag_center`]).
     pub max_lag_s: f64,
     /// How many times the lag is re-estimated against the model's prediction.
     pub lag_refinements: usize,
@@ -1020,8 +1022,8 @@ pub struct Replay {
     pub sets: [(f64, f64); 2],
     /// Dropped rows `(sensor1, sensor2)` in set A and set B.
     pub set_dropouts: [(usize, usize); 2],
-    /// The share of set A's and set B's span that the force recording covers (1 = all of it; at
-    /// least [`MIN_SET_FORCE_COVERAGE`]).
+    /// The share of set A's and set B's span that the force recording covers at the initial lag
+    /// (1 = all of it; at least [`MIN_SET_FORCE_COVERAGE`] with the clocks taken as agreeing).
     pub set_coverage: [f64; 2],
     /// The initial lag (torque against `sin(phi)`).
     pub initial_lag: Lag,
@@ -1029,6 +1031,10 @@ pub struct Replay {
     /// `max_lag_s`, or [`LAG_WIDENING`] times it when the first search ended on its edge and
     /// the wider one found a better, inner maximum.
     pub lag_window_s: f64,
+    /// The lag (s) the later lag searches are centred on: 0, or where the coarse-to-fine search
+    /// found it when the clocks disagree by more than the widened window (the searches then
+    /// look within [`Replay::lag_window_s`] of it).
+    pub lag_center: f64,
     /// The torque times (force clock) at least one period of the evaluation filter's cutoff
     /// ([`FORCE_EDGE_PERIODS`]) in from the force recording's ends: motion-set samples outside
     /// are not scored or fitted.
@@ -1120,6 +1126,7 @@ impl Replay {
             set_coverage,
             initial_lag: Lag::NONE,
             lag_window_s: cfg.max_lag_s,
+            lag_center: 0.0,
             force_settled,
             warnings: gap_warnings,
             lag_sos,
@@ -1127,12 +1134,7 @@ impl Replay {
         // Initial lag: filtered torque against sin(phi) (filtered alike), wherever the tracker
         // covers the torque samples.
         let mf = r.lag_sos.filtfilt(&r.torque)?;
-        let x: Vec<f64> = r.signal(SIG_PHI, &r.tracker_times(0.0)).iter().map(|p| p.sin()).collect();
-        let xf = r.lag_sos.filtfilt(&x)?;
-        let (lo, hi) = r.kin.span();
-        let idx: Vec<usize> = (0..r.time.len()).filter(|&i| r.time[i] >= lo && r.time[i] <= hi).collect();
-        let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();
-        let b: Vec<f64> = idx.iter().map(|&i| xf[i]).collect();
+        let (a, b) = r.against_sin_phi(&mf, 0.0)?;
         r.initial_lag = lag_either_sign(&a, &b, fs, cfg.max_lag_s)?;
         if r.initial_lag.at_window_edge || r.initial_lag.correlation < WIDEN_BELOW_CORRELATION {
             // The true lag may lie outside the window (the maximum inside is on its edge, or an
@@ -1154,9 +1156,20 @@ impl Replay {
                 r.lag_window_s = wide;
             }
         }
+        if r.lag_window_s == cfg.max_lag_s
+            && (r.initial_lag.at_window_edge || r.initial_lag.correlation < WIDEN_BELOW_CORRELATION)
+        {
+            r.coarse_to_fine_lag(&a, &b, &mf, cfg)?;
+        }
+        // The share of each set the force recording covers, at the lag found (the check above
+        // could only take the clocks as agreeing: a clock 6 s off had been said to cover 76 %).
+        let lag = r.initial_lag.seconds;
+        for (c, &(lo, hi)) in r.set_coverage.iter_mut().zip(&r.sets) {
+            let covered = r.time.iter().filter(|&&t| t - lag >= lo && t - lag <= hi).count();
+            *c = (covered as f64 / ((hi - lo) * fs + 1.0)).min(1.0);
+        }
         // A set that reaches into the evaluation filter's start-up at the force recording's ends
         // (at the initial lag): scored only outside it (`set_mask`), and said.
-        let lag = r.initial_lag.seconds;
         for (set, &(lo, hi)) in ["A", "B"].iter().zip(&r.sets) {
             let (lo, hi) = (lo + lag, hi + lag);
             let (f0, f1) = r.force_settled;
@@ -1187,17 +1200,66 @@ impl Replay {
         self.time.iter().map(|t| (t - lag).clamp(t0, t1)).collect()
     }
 
-    /// The lag of the measured torque behind `pred` (a prediction at every torque sample at zero
-    /// lag), both through the lag filter, over the torque samples the tracker covers, within
-    /// [`Replay::lag_window_s`].
+    /// The torque samples whose tracker time at lag `center` the tracker covers.
+    fn covered_at(&self, center: f64) -> Vec<usize> {
+        let (t0, t1) = self.kin.span();
+        (0..self.time.len()).filter(|&i| self.time[i] - center >= t0 && self.time[i] - center <= t1).collect()
+    }
+
+    /// The filtered torque `mf` and `sin(phi)` at lag `center` (filtered alike) over
+    /// [`Replay::covered_at`]`(center)`: what the first lag search compares.
+    fn against_sin_phi(&self, mf: &[f64], center: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+        let x: Vec<f64> = self.signal(SIG_PHI, &self.tracker_times(center)).iter().map(|p| p.sin()).collect();
+        let xf = self.lag_sos.filtfilt(&x)?;
+        let idx = self.covered_at(center);
+        Ok((idx.iter().map(|&i| mf[i]).collect(), idx.iter().map(|&i| xf[i]).collect()))
+    }
+
+    /// When neither the first lag search nor the widened one finds the lag (the clocks disagree
+    /// by more than [`LAG_WIDENING`] times `max_lag_s`, where a wider search scores too little
+    /// of a recording to be trusted: helper-60's clocks 4.5 and 6 s apart had given 41 and 62 %),
+    /// a search two and then four times as wide proposes a lag, which is kept only if a search
+    /// within `max_lag_s` of it, over the samples the tracker covers there, finds an inner maximum
+    /// with nothing to doubt and a better correlation. Every later search is then centred on it
+    /// ([`Replay::lag_center`]).
+    fn coarse_to_fine_lag(&mut self, a: &[f64], b: &[f64], mf: &[f64], cfg: &PipelineConfig) -> Result<()> {
+        for wide in [2.0, 4.0].map(|f| f * LAG_WIDENING * cfg.max_lag_s) {
+            let Ok(coarse) = lag_either_sign(a, b, self.fs, wide) else { continue };
+            if coarse.at_window_edge {
+                continue;
+            }
+            let (a2, b2) = self.against_sin_phi(mf, coarse.seconds)?;
+            let Ok(fine) = lag_either_sign(&a2, &b2, self.fs, cfg.max_lag_s) else { continue };
+            if fine.at_window_edge
+                || !fine.doubts(cfg.max_lag_s).is_empty()
+                || fine.correlation <= self.initial_lag.correlation
+            {
+                continue;
+            }
+            let lag = Lag { seconds: coarse.seconds + fine.seconds, ..fine };
+            let first = if self.initial_lag.at_window_edge { "ended on its edge" } else { "correlated poorly" };
+            self.warnings.push(format!(
+                "the lag {:+.3} s lies far outside the {} s search window (`max_lag_s`), where the first search {first} (correlation {:.4}): proposed by a search within +-{wide} s and found within {} s of it (correlation {:.4}); check the files' times",
+                lag.seconds, cfg.max_lag_s, self.initial_lag.correlation, cfg.max_lag_s, lag.correlation
+            ));
+            self.initial_lag = lag;
+            self.lag_center = coarse.seconds;
+            return Ok(());
+        }
+        Ok(())
+    }
+
+    /// The lag of the measured torque behind `pred` (a prediction at every torque sample at lag
+    /// [`Replay::lag_center`]), both through the lag filter, over the torque samples the tracker
+    /// covers there, within [`Replay::lag_window_s`] of that centre.
     pub fn lag_against(&self, pred: &[f64]) -> Result<Lag> {
         let pf = self.lag_sos.filtfilt(pred)?;
         let mf = self.lag_sos.filtfilt(&self.torque)?;
-        let (t0, t1) = self.kin.span();
-        let idx: Vec<usize> = (0..self.time.len()).filter(|&i| self.time[i] >= t0 && self.time[i] <= t1).collect();
+        let idx = self.covered_at(self.lag_center);
         let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();
         let b: Vec<f64> = idx.iter().map(|&i| pf[i]).collect();
-        estimate_lag(&a, &b, self.fs, self.lag_window_s)
+        let l = estimate_lag(&a, &b, self.fs, self.lag_window_s)?;
+        Ok(Lag { seconds: l.seconds + self.lag_center, ..l })
     }
 
     /// The regression matrix (one row per torque sample, one column per regressor) for a lag.
@@ -1290,7 +1352,7 @@ impl Replay {
 
     /// Re-estimates the lag against the model's prediction (both through the lag filter).
     pub fn refine_lag(&self, regs: &[Regressor], coef: &[f64], cfg: &PipelineConfig) -> Result<Lag> {
-        let pred = self.predict(regs, coef, 0.0, cfg);
+        let pred = self.predict(regs, coef, self.lag_center, cfg);
         self.lag_against(&pred)
     }
 
