@@ -1125,6 +1125,43 @@ fn assert_left_out(o: &std::process::Output, error: &str, summary: &str) {
     assert!(stderr(o).contains(error) && stderr(o).contains(summary), "{}", stderr(o));
 }
 
+/// A force recording of the motion alone (exp5-2 without its static start, its force file cut
+/// to 0.2 s before set A's start to 0.1 s before set B's end) holds three samples of rest: its
+/// offset had been taken from them and its fold had turned the session's column selection (every
+/// set 1.3–1.7 %); now the experiment is left out, and the other two keep their numbers alone.
+#[test]
+fn thesis_data_a_force_recording_without_rest_is_left_out() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let secs = |l: &str| gyrodyn_replay::series::parse_hms(l.split(',').next().unwrap()).unwrap();
+    let first_and_last = |p: &Path| {
+        let text = std::fs::read_to_string(p).unwrap();
+        let rows: Vec<&str> = text.lines().skip(1).collect();
+        (secs(rows[0]), secs(rows[rows.len() - 1]))
+    };
+    let (a0, _) = first_and_last(&data.join("aurora-exp5-2-raw-a.csv"));
+    let (_, b1) = first_and_last(&data.join("aurora-exp5-2-raw-b.csv"));
+    let dir = copy_session(&data, "thesis-session-exp5-2-no-rest", "exp5", |p| {
+        let name = p.file_name().unwrap().to_string_lossy();
+        if name == "force-exp5-2-raw-init.csv" {
+            std::fs::remove_file(p).unwrap();
+        } else if name == "force-exp5-2-raw.csv" {
+            let text = std::fs::read_to_string(p).unwrap();
+            let (header, rows) = text.split_once('\n').unwrap();
+            let kept: Vec<&str> = rows.lines().filter(|l| (a0 - 0.2..=b1 - 0.1).contains(&secs(l))).collect();
+            std::fs::write(p, format!("{header}\n{}\n", kept.join("\n"))).unwrap();
+        }
+    });
+    let alone = copy_experiments(&data, "thesis-session-exp5-no-rest-alone", &["exp5-1", "exp5-3"], |_| ());
+    let expected = held_back_check(&alone);
+    let error = "error: exp5-2: not enough data: force-exp5-2-raw-init.csv, force-exp5-2-raw.csv: the force recording holds 3 samples (0.048 s) of rest outside the motion sets";
+    let summary = "error: 1 of 3 experiments could not be used and are left out; the outputs hold the other 2";
+    let fitted = dir.join("fitted.yaml");
+    assert_left_out(&rig_identify(&dir, &fitted), error, summary);
+    let table = dir.join("table.csv");
+    assert_left_out(&rig_validate(&dir, &table, &["--params", &s(&fitted)]), error, summary);
+    assert_eq!(read_table(&table), expected);
+}
+
 /// Moves every time stamp of a recording by `dt` seconds (its recorder started later).
 fn shift_stamps(path: &Path, dt: f64) {
     edit_rows(path, |_, c| {

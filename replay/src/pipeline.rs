@@ -777,6 +777,14 @@ fn unwrap_degrees(v: &mut [f64]) {
 /// (the published recordings: 2.3–4.2 mm; with the s1 and s2 columns swapped, 7.0–8.7 mm).
 pub const MAX_CIRCLE_RMS_MM: f64 = 6.0;
 
+/// The least rest the force recording must hold outside the motion sets (s, where the tracker
+/// recorded too): the offset of the zeroed sensor is its mean there. A force recording of the
+/// motion alone had taken it from three samples at set A's onset, and that experiment's
+/// leave-one-out fold, scored with it, had turned the whole session's column selection
+/// (exp5 with exp5-2's force cut so: `a3` held at the spec's value, every set 1.3–1.7 %
+/// against 0.7–1.0 %). The published recordings hold 4 s or more.
+pub const MIN_STATIC_FORCE_S: f64 = 0.5;
+
 /// The evaluation filter's start-up at the force recording's ends, in periods of its cutoff
 /// (0.5 s at 2 Hz): a set the force recording stops in (or starts in) is scored and fitted only
 /// up to that far from its end. Scored up to the last sample, exp5 with each force recording
@@ -1160,6 +1168,14 @@ impl Replay {
             && (r.initial_lag.at_window_edge || r.initial_lag.correlation < WIDEN_BELOW_CORRELATION)
         {
             r.coarse_to_fine_lag(&a, &b, &mf, cfg)?;
+        }
+        // The offset window, at the lag found: a few samples at a motion's onset are no rest.
+        let rest = r.static_mask(r.initial_lag.seconds).iter().filter(|&&m| m).count();
+        if (rest as f64) < MIN_STATIC_FORCE_S * fs {
+            let (n, secs) = (&exp.name, rest as f64 / fs);
+            return Err(Error::NotEnoughData(format!(
+                "force-{n}-raw-init.csv, force-{n}-raw.csv: the force recording holds {rest} samples ({secs:.3} s) of rest outside the motion sets where the tracker recorded too, fewer than the {MIN_STATIC_FORCE_S} s its zero offset needs (record a static period before or after the motion)"
+            )));
         }
         // The share of each set the force recording covers, at the lag found (the check above
         // could only take the clocks as agreeing: a clock 6 s off had been said to cover 76 %).
