@@ -248,8 +248,9 @@ const MAX_FORCE_GAP_ROWS: usize = 1_000_000;
 /// if it were not there, a filter had shifted everything after it (ten rows missing from one
 /// exp5 file had put its set B at 4.5 % and moved its lag by 47 ms, without a word: helper-60).
 /// A recording without gaps is returned as it is.
-fn fill_force_gaps(exp: &Experiment, torque: &[f64], dt: f64) -> Result<FilledTorque> {
+fn fill_force_gaps(exp: &Experiment, dt: f64) -> Result<FilledTorque> {
     let time = &exp.force.time;
+    let torque = exp.force.lateral_torque();
     let mut out = FilledTorque {
         time: Vec::with_capacity(time.len()),
         torque: Vec::with_capacity(time.len()),
@@ -331,14 +332,20 @@ fn check_force_gaps(exp: &Experiment, f: &FilledTorque, fs: f64) -> Result<Vec<S
     Ok(warnings)
 }
 
+/// The share of the span `(lo, hi)` (tracker clock) that samples at `time` (force clock, rate
+/// `fs`) cover at lag `lag`: their count over the count expected, at most 1.
+fn coverage_of(time: &[f64], (lo, hi): (f64, f64), fs: f64, lag: f64) -> f64 {
+    let covered = time.iter().filter(|&&t| t - lag >= lo && t - lag <= hi).count();
+    (covered as f64 / ((hi - lo) * fs + 1.0)).min(1.0)
+}
+
 /// Checks that both motion sets are long enough and that the force recording has at least
 /// [`MIN_SET_ROWS`] recorded samples inside each set's span and covers
 /// [`MIN_SET_FORCE_COVERAGE`] of it (on the tracker clock; the lag is at most a second, the sets
 /// last several), and that the torque is not constant over a set; errors name the files.
-fn check_sets(exp: &Experiment, f: &FilledTorque, torque_fs: f64) -> Result<[f64; 2]> {
+fn check_sets(exp: &Experiment, f: &FilledTorque, torque_fs: f64) -> Result<()> {
     let torque_time = &f.time;
     let (f0, f1) = (torque_time[0], torque_time[torque_time.len() - 1]);
-    let mut coverage = [1.0; 2];
     for set in [MotionSet::A, MotionSet::B] {
         let rows = exp.parts[set.part_index()].len();
         let file = format!("aurora-{}-raw-{}.csv", exp.name, set.label().to_ascii_lowercase());
@@ -350,8 +357,6 @@ fn check_sets(exp: &Experiment, f: &FilledTorque, torque_fs: f64) -> Result<[f64
         }
         let (s0, s1) = exp.set_span(set);
         let within = |i: &usize| torque_time[*i] >= s0 && torque_time[*i] <= s1;
-        // Covered: the recording's span (rows missing inside it are `check_force_gaps`'s).
-        let covered = (0..torque_time.len()).filter(within).count();
         let inside = (0..torque_time.len()).filter(within).filter(|&i| f.measured[i]).count();
         if inside < MIN_SET_ROWS {
             let why = if f1 < s0 || f0 > s1 { "the two clocks do not overlap" } else { "too few to compare" };
@@ -363,10 +368,13 @@ fn check_sets(exp: &Experiment, f: &FilledTorque, torque_fs: f64) -> Result<[f64
             )));
         }
         // A set the force recording covers only in part is scored on that part alone: refused
-        // when that is less than half of it (callers warn below FULL_SET_FORCE_COVERAGE).
-        let expected = (s1 - s0) * torque_fs + 1.0;
-        coverage[set.part_index() - 1] = (covered as f64 / expected).min(1.0);
-        if (covered as f64) < MIN_SET_FORCE_COVERAGE * expected {
+        // when that is less than half of it (callers warn below FULL_SET_FORCE_COVERAGE). The
+        // recording's span counts (rows missing inside it are `check_force_gaps`'s), with the
+        // clocks taken as agreeing: the lag is not known yet.
+        let coverage = coverage_of(torque_time, (s0, s1), torque_fs, 0.0);
+        if coverage < MIN_SET_FORCE_COVERAGE {
+            let expected = (s1 - s0) * torque_fs + 1.0;
+            let covered = (0..torque_time.len()).filter(within).count();
             return Err(Error::NotEnoughData(format!(
                 "the force recording (force-{}-raw-init.csv, force-{}-raw.csv: {f0:.3}..{f1:.3} s) covers {:.0} % of set {} ({file}: {s0:.3}..{s1:.3} s): {covered} samples where {expected:.0} are expected at {} Hz; a set needs at least {:.0} %",
                 exp.name,
@@ -391,7 +399,7 @@ fn check_sets(exp: &Experiment, f: &FilledTorque, torque_fs: f64) -> Result<[f64
             )));
         }
     }
-    Ok(coverage)
+    Ok(())
 }
 
 /// The share of a motion set's span (in force samples at the force recording's rate) that
@@ -1052,6 +1060,8 @@ pub struct Replay {
     pub warnings: Vec<String>,
     /// Filter for the lag search, designed for `fs`.
     lag_sos: Sos,
+    /// `torque` through `lag_sos`: what every lag search compares with.
+    lag_torque: Vec<f64>,
 }
 
 /// The lag of `a` behind `b` or behind `-b`, whichever correlates better. Gravity makes the
@@ -1111,9 +1121,9 @@ impl Replay {
         let fs = 1.0
             / crate::series::sample_interval(&exp.force.time)
                 .ok_or_else(|| Error::InvalidArgument("force time stamps must increase".into()))?;
-        let filled = fill_force_gaps(exp, &exp.force.lateral_torque(), 1.0 / fs)?;
+        let filled = fill_force_gaps(exp, 1.0 / fs)?;
         let sets = [exp.set_span(MotionSet::A), exp.set_span(MotionSet::B)];
-        let set_coverage = check_sets(exp, &filled, fs)?;
+        check_sets(exp, &filled, fs)?;
         let gap_warnings = check_force_gaps(exp, &filled, fs)?;
         let FilledTorque { time, torque, measured, .. } = filled;
         let edge = FORCE_EDGE_PERIODS / cfg.eval_filter.cutoff_hz;
@@ -1131,20 +1141,22 @@ impl Replay {
             measured,
             sets,
             set_dropouts,
-            set_coverage,
+            set_coverage: [1.0; 2],
             initial_lag: Lag::NONE,
             lag_window_s: cfg.max_lag_s,
             lag_center: 0.0,
             force_settled,
             warnings: gap_warnings,
             lag_sos,
+            lag_torque: Vec::new(),
         };
         // Initial lag: filtered torque against sin(phi) (filtered alike), wherever the tracker
         // covers the torque samples.
-        let mf = r.lag_sos.filtfilt(&r.torque)?;
-        let (a, b) = r.against_sin_phi(&mf, 0.0)?;
+        r.lag_torque = r.lag_sos.filtfilt(&r.torque)?;
+        let (a, b) = r.against_sin_phi(0.0)?;
         r.initial_lag = lag_either_sign(&a, &b, fs, cfg.max_lag_s)?;
-        if r.initial_lag.at_window_edge || r.initial_lag.correlation < WIDEN_BELOW_CORRELATION {
+        let in_doubt = |l: &Lag| l.at_window_edge || l.correlation < WIDEN_BELOW_CORRELATION;
+        if in_doubt(&r.initial_lag) {
             // The true lag may lie outside the window (the maximum inside is on its edge, or an
             // inner one that correlates poorly: a clock 2.5 s off had found 0.52 at -0.76 s):
             // look further (a window too wide for the recording is simply not tried), and keep
@@ -1164,10 +1176,8 @@ impl Replay {
                 r.lag_window_s = wide;
             }
         }
-        if r.lag_window_s == cfg.max_lag_s
-            && (r.initial_lag.at_window_edge || r.initial_lag.correlation < WIDEN_BELOW_CORRELATION)
-        {
-            r.coarse_to_fine_lag(&a, &b, &mf, cfg)?;
+        if r.lag_window_s == cfg.max_lag_s && in_doubt(&r.initial_lag) {
+            r.coarse_to_fine_lag(&a, &b, cfg)?;
         }
         // The offset window, at the lag found: a few samples at a motion's onset are no rest.
         let rest = r.static_mask(r.initial_lag.seconds).iter().filter(|&&m| m).count();
@@ -1180,10 +1190,7 @@ impl Replay {
         // The share of each set the force recording covers, at the lag found (the check above
         // could only take the clocks as agreeing: a clock 6 s off had been said to cover 76 %).
         let lag = r.initial_lag.seconds;
-        for (c, &(lo, hi)) in r.set_coverage.iter_mut().zip(&r.sets) {
-            let covered = r.time.iter().filter(|&&t| t - lag >= lo && t - lag <= hi).count();
-            *c = (covered as f64 / ((hi - lo) * fs + 1.0)).min(1.0);
-        }
+        r.set_coverage = r.sets.map(|span| coverage_of(&r.time, span, fs, lag));
         // A set that reaches into the evaluation filter's start-up at the force recording's ends
         // (at the initial lag): scored only outside it (`set_mask`), and said.
         for (set, &(lo, hi)) in ["A", "B"].iter().zip(&r.sets) {
@@ -1222,13 +1229,13 @@ impl Replay {
         (0..self.time.len()).filter(|&i| self.time[i] - center >= t0 && self.time[i] - center <= t1).collect()
     }
 
-    /// The filtered torque `mf` and `sin(phi)` at lag `center` (filtered alike) over
+    /// The filtered torque and `sin(phi)` at lag `center` (filtered alike) over
     /// [`Replay::covered_at`]`(center)`: what the first lag search compares.
-    fn against_sin_phi(&self, mf: &[f64], center: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+    fn against_sin_phi(&self, center: f64) -> Result<(Vec<f64>, Vec<f64>)> {
         let x: Vec<f64> = self.signal(SIG_PHI, &self.tracker_times(center)).iter().map(|p| p.sin()).collect();
         let xf = self.lag_sos.filtfilt(&x)?;
         let idx = self.covered_at(center);
-        Ok((idx.iter().map(|&i| mf[i]).collect(), idx.iter().map(|&i| xf[i]).collect()))
+        Ok((idx.iter().map(|&i| self.lag_torque[i]).collect(), idx.iter().map(|&i| xf[i]).collect()))
     }
 
     /// When neither the first lag search nor the widened one finds the lag (the clocks disagree
@@ -1238,13 +1245,13 @@ impl Replay {
     /// within `max_lag_s` of it, over the samples the tracker covers there, finds an inner maximum
     /// with nothing to doubt and a better correlation. Every later search is then centred on it
     /// ([`Replay::lag_center`]).
-    fn coarse_to_fine_lag(&mut self, a: &[f64], b: &[f64], mf: &[f64], cfg: &PipelineConfig) -> Result<()> {
+    fn coarse_to_fine_lag(&mut self, a: &[f64], b: &[f64], cfg: &PipelineConfig) -> Result<()> {
         for wide in [2.0, 4.0].map(|f| f * LAG_WIDENING * cfg.max_lag_s) {
             let Ok(coarse) = lag_either_sign(a, b, self.fs, wide) else { continue };
             if coarse.at_window_edge {
                 continue;
             }
-            let (a2, b2) = self.against_sin_phi(mf, coarse.seconds)?;
+            let (a2, b2) = self.against_sin_phi(coarse.seconds)?;
             let Ok(fine) = lag_either_sign(&a2, &b2, self.fs, cfg.max_lag_s) else { continue };
             if fine.at_window_edge
                 || !fine.doubts(cfg.max_lag_s).is_empty()
@@ -1270,9 +1277,8 @@ impl Replay {
     /// covers there, within [`Replay::lag_window_s`] of that centre.
     pub fn lag_against(&self, pred: &[f64]) -> Result<Lag> {
         let pf = self.lag_sos.filtfilt(pred)?;
-        let mf = self.lag_sos.filtfilt(&self.torque)?;
         let idx = self.covered_at(self.lag_center);
-        let a: Vec<f64> = idx.iter().map(|&i| mf[i]).collect();
+        let a: Vec<f64> = idx.iter().map(|&i| self.lag_torque[i]).collect();
         let b: Vec<f64> = idx.iter().map(|&i| pf[i]).collect();
         let l = estimate_lag(&a, &b, self.fs, self.lag_window_s)?;
         Ok(Lag { seconds: l.seconds + self.lag_center, ..l })

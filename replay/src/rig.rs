@@ -383,10 +383,14 @@ impl ForceRecord {
 }
 
 /// Whether `path` is a file with a line after its header (an optional static period that is
-/// absent, empty or a header alone is read as absent).
+/// absent, empty or a header alone is read as absent). Reads only as far as that line: it is
+/// asked of each optional file several times before the file is read.
 pub fn has_rows(path: &Path) -> bool {
-    std::fs::read(path).is_ok_and(|b| {
-        b.split(|&c| c == b'\n')
+    use std::io::BufRead;
+    std::fs::File::open(path).is_ok_and(|f| {
+        std::io::BufReader::new(f)
+            .split(b'\n')
+            .map_while(std::result::Result::ok)
             .filter(|l| l.iter().any(|c| !c.is_ascii_whitespace() && *c != 0 && *c != b','))
             .nth(1)
             .is_some()
