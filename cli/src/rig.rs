@@ -558,6 +558,13 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
 /// [`gyrodyn_replay::pipeline::Replay::lag_center`]): the two recorders' clocks
 /// then disagree by more than the window and the experiment's metrics compare
 /// unrelated samples.
+/// A fraction as a percentage for the text table, 9 characters wide: with two decimals, or in
+/// scientific notation from a million percent (a prediction that is no model of the rig).
+fn percent(x: f64) -> String {
+    let p = x * 100.0;
+    if p.abs() < 1e6 { format!("{p:8.2}%") } else { format!("{p:8.2e}%") }
+}
+
 fn warn_lag_at_edge(name: &str, lag: f64, r: &gyrodyn_replay::pipeline::Replay) {
     let (center, window_s) = (r.lag_center, r.lag_window_s);
     if (lag - center).abs() >= 0.98 * window_s {
@@ -997,6 +1004,15 @@ pub fn validate(
     }
     for (e, (p, _)) in used.iter().zip(&results) {
         warn_lag_at_edge(&e.name, p.lag, &e.replay);
+        for (m, label) in p.sets.iter().zip(["A", "B"]) {
+            if m.nrmse_2hz > 1.0 {
+                eprintln!(
+                    "warning: {}: set {label} is predicted off by more than the measured torque's range (nRMSE at 2 Hz {}): these coefficients do not describe this rig (a params file of another spec or rig, or an edited value?)",
+                    e.name,
+                    percent(m.nrmse_2hz).trim()
+                );
+            }
+        }
     }
     // Table.
     let mut csv = String::from("experiment,set,nrmse_raw,nrmse_2hz,max_error_nm,lag_s,dropouts\n");
@@ -1028,11 +1044,11 @@ pub fn validate(
             );
             let _ = writeln!(
                 text,
-                "{:16} {label:>3} {:8.2}% {:8.2}% {:10.3} {:+8.3} {:+11.4} {:8}{}",
+                "{:16} {label:>3} {} {} {:>10} {:+8.3} {:+11.4} {:8}{}",
                 e.name,
-                m.nrmse_raw * 100.0,
-                m.nrmse_2hz * 100.0,
-                m.max_error,
+                percent(m.nrmse_raw),
+                percent(m.nrmse_2hz),
+                if m.max_error < 1e6 { format!("{:.3}", m.max_error) } else { format!("{:.3e}", m.max_error) },
                 p.lag,
                 p.offset.mean,
                 e.set_dropouts[k],

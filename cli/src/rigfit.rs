@@ -370,9 +370,23 @@ impl RigExp {
         Ok(Design { base, cols, terms })
     }
 
-    /// The prediction without offset at a lag.
+    /// The prediction without offset at a lag; an error naming the first sample where it is not
+    /// finite (coefficients too large for f64 arithmetic, as a hand-edited params file can hold),
+    /// so that no `inf` or `NaN` reaches a lag, an offset or a table.
     pub fn predict0(&self, m: &HeadModel, c: &Coefs, lag: f64) -> Result<Vec<f64>, String> {
-        Ok(self.design(m, lag)?.predict(c))
+        let pred = self.design(m, lag)?.predict(c);
+        match pred.iter().position(|v| !v.is_finite()) {
+            None => Ok(pred),
+            Some(i) => Err(self.overflow(&format!("is {} at t = {:.3} s (force clock)", pred[i], self.replay.time[i]))),
+        }
+    }
+
+    /// The error for a prediction f64 arithmetic cannot score: `what` it does.
+    fn overflow(&self, what: &str) -> String {
+        format!(
+            "{}: the predicted torque {what}: the coefficients are too large for f64 arithmetic; check the params file's values",
+            self.name
+        )
     }
 
     /// Re-estimates the lag against a prediction (both through the lag filter), where the tracker covers the torque.
@@ -522,7 +536,20 @@ pub fn predict(e: &RigExp, m: &HeadModel, c: &Coefs, cfg: &PipelineConfig) -> Re
     let pred0 = e.predict0(m, c, lag)?;
     let offset = e.replay.offset(&pred0, lag).map_err(|x| x.to_string())?;
     let torque: Vec<f64> = pred0.iter().map(|p| p + offset.mean).collect();
-    let metric = |s| e.replay.metrics(&torque, s, lag, cfg).map_err(|x| format!("{}: {x}", e.name));
+    let peak = || pred0.iter().fold(0.0, |s: f64, p| s.max(p.abs()));
+    if !torque.iter().all(|v| v.is_finite()) {
+        return Err(
+            e.overflow(&format!("reaches {:.3e} N m, and its offset from the static samples overflows", peak()))
+        );
+    }
+    let metric = |s: MotionSet| {
+        let x = e.replay.metrics(&torque, s, lag, cfg).map_err(|x| format!("{}: {x}", e.name))?;
+        if [x.nrmse_raw, x.nrmse_2hz, x.max_error].iter().all(|v| v.is_finite()) {
+            Ok(x)
+        } else {
+            Err(e.overflow(&format!("reaches {:.3e} N m, and its nRMSE over set {} overflows", peak(), s.label())))
+        }
+    };
     let sets = [metric(MotionSet::A)?, metric(MotionSet::B)?];
     Ok(Prediction { lag, offset, torque, sets })
 }

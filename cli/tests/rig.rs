@@ -1118,6 +1118,62 @@ fn thesis_data_an_unreadable_experiment_leaves_the_others_their_numbers() {
     assert_eq!(read_table(&table), expected);
 }
 
+/// An experiment that is read but cannot be predicted is left out like one that cannot be read:
+/// exp5 with exp5-3's sensor2 cut, validated with a params file whose `without_sensor2` gravity
+/// group is edited to 1.7e308 (a value f64 arithmetic cannot carry through the prediction). Its
+/// error names it, and exp5-1 and exp5-2, predicted with the coefficients for recordings with
+/// sensor2, keep exactly the rows they have with the params file as fitted. Before, the table had
+/// held `inf` for such a prediction, with exit 0. A huge but computable prediction (`cage_roll`
+/// at 1e300) is scored, with a warning that it is no model of the rig.
+#[test]
+fn thesis_data_an_experiment_that_cannot_be_predicted_leaves_the_others_their_numbers() {
+    let Some(data) = rig_files::thesis_data(&root()) else { return };
+    let dir = copy_session(&data, "thesis-session-exp5-3-unpredictable", "exp5", |p| {
+        if p.file_name().unwrap().to_string_lossy().contains("exp5-3") {
+            cut_sensor2_columns(p);
+        }
+    });
+    let fitted = dir.join("fitted.yaml");
+    let o = rig_identify(&dir, &fitted);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = dir.join("table.csv");
+    let o = rig_validate(&dir, &table, &["--params", &s(&fitted)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let as_fitted = read_table(&table);
+    assert_eq!(as_fitted.len(), 7, "{as_fitted:?}");
+    let yaml = std::fs::read_to_string(&fitted).unwrap();
+    let (with, without) = yaml.split_once("without_sensor2:").unwrap();
+    let a3 = without.lines().find(|l| l.trim_start().starts_with("a3:")).unwrap();
+    let edited = dir.join("edited.yaml");
+    std::fs::write(&edited, format!("{with}without_sensor2:{}", without.replacen(a3, "      a3: 1.7e308", 1))).unwrap();
+    let o = rig_validate(&dir, &table, &["--params", &s(&edited)]);
+    assert_left_out(
+        &o,
+        "too large for f64 arithmetic; check the params file's values",
+        "error: 1 of 3 experiments could not be used and are left out; the outputs hold the other 2",
+    );
+    assert!(stderr(&o).contains("error: exp5-3: the predicted torque"), "{}", stderr(&o));
+    let others: Vec<Vec<String>> = as_fitted.iter().filter(|r| r[0] != "exp5-3").cloned().collect();
+    assert_eq!(read_table(&table), others);
+    assert!(!std::fs::read_to_string(&table).unwrap().contains("inf"));
+    // Huge but finite: every row is written, finite, with the warning.
+    let c = with.lines().find(|l| l.trim_start().starts_with("cage_roll:")).unwrap();
+    std::fs::write(&edited, yaml.replacen(c, "    cage_roll: 1e300", 1)).unwrap();
+    let o = rig_validate(&dir, &table, &["--params", &s(&edited)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = read_table(&table);
+    assert_eq!(rows.len(), 7);
+    for r in rows.iter().skip(1).filter(|r| r[0] != "exp5-3") {
+        let v: f64 = r[3].parse().unwrap();
+        assert!(v.is_finite() && v > 1e290, "{r:?}");
+    }
+    assert!(
+        stderr(&o).contains("warning: exp5-1: set A is predicted off by more than the measured torque's range"),
+        "{}",
+        stderr(&o)
+    );
+}
+
 /// A command that left an experiment out: exit code 2, the experiment's `error` and the
 /// `summary` of how many were left out on stderr.
 fn assert_left_out(o: &std::process::Output, error: &str, summary: &str) {

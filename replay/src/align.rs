@@ -110,8 +110,14 @@ pub fn estimate_lag_where(
     let (ma, mb) = (mean(a, va), mean(b, vb));
     // Invalid samples are zero: they add nothing to a sum, and the pair's other half is left out
     // of the energies below.
-    let a: Vec<f64> = a.iter().zip(va).map(|(x, v)| if *v { x - ma } else { 0.0 }).collect();
-    let b: Vec<f64> = b.iter().zip(vb).map(|(x, v)| if *v { x - mb } else { 0.0 }).collect();
+    // Each scaled by a power of two (exact; the correlation is scale-free), so that the energies
+    // of finite signals cannot overflow.
+    let centred = |x: &[f64], v: &[bool], m: f64| -> Vec<f64> {
+        let c: Vec<f64> = x.iter().zip(v).map(|(x, v)| if *v { x - m } else { 0.0 }).collect();
+        let f = crate::metrics::power_of_two_scale(c.iter().fold(0.0, |s: f64, x| s.max(x.abs())));
+        c.into_iter().map(|x| x * f).collect()
+    };
+    let (a, b) = (centred(a, va, ma), centred(b, vb, mb));
     let k = kmax as isize;
     let (start, end) = (kmax, n - kmax);
     // r(k) = sum over i in K..n-K of a[i] b[i - k], over the root of both parts' energies, over

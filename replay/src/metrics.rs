@@ -10,11 +10,30 @@ fn check(pred: &[f64], meas: &[f64]) -> Result<()> {
     Ok(())
 }
 
-/// Root-mean-square error `sqrt(mean((pred - meas)^2))`.
+/// Root-mean-square error `sqrt(mean((pred - meas)^2))`. The errors are summed scaled by a power
+/// of two (which changes no rounding), so that the result is finite whenever the errors are: the
+/// squares of errors above 1e154 would overflow.
 pub fn rmse(pred: &[f64], meas: &[f64]) -> Result<f64> {
     check(pred, meas)?;
-    let s: f64 = pred.iter().zip(meas).map(|(p, m)| (p - m) * (p - m)).sum();
-    Ok((s / meas.len() as f64).sqrt())
+    let f = power_of_two_scale(pred.iter().zip(meas).map(|(p, m)| (p - m).abs()).fold(0.0, f64::max));
+    let s: f64 = pred.iter().zip(meas).map(|(p, m)| ((p - m) * f) * ((p - m) * f)).sum();
+    Ok((s / meas.len() as f64).sqrt() / f)
+}
+
+/// The power of two `f` that brings a magnitude `m` into [0.5, 1) (`m * f`), or 1 when `m` is
+/// zero, not finite, or too small or large for `f` to be a normal number. Multiplying by it is
+/// exact, and sums, products and square roots of scaled values round exactly as the unscaled
+/// ones would (as long as neither underflows below the normal numbers, where the terms are far
+/// below any sum's rounding), so scaling by it changes no result but one that would overflow.
+pub(crate) fn power_of_two_scale(m: f64) -> f64 {
+    if !(m.is_finite() && m > 0.0) {
+        return 1.0;
+    }
+    let e = m.log2().floor() as i32 + 1;
+    if !(-1021..=1021).contains(&e) {
+        return 1.0;
+    }
+    f64::from_bits(((1023 - e) as u64) << 52)
 }
 
 /// Normalised RMSE: `rmse / (max(meas) - min(meas))` (a fraction; multiply by 100 for percent),

@@ -120,6 +120,31 @@ fn known_lag_is_recovered_to_a_fraction_of_a_sample() {
     assert!(estimate_lag(&a, &b[..5], fs, 1.0).is_err());
 }
 
+/// Signals of any finite size give the lag and correlation they give at unit size, to the bit
+/// (the search scales them by powers of two): at 1e200 their energies would overflow, which had
+/// made every score NaN and returned a meaningless lag at the window's edge.
+#[test]
+fn the_lag_of_huge_or_tiny_signals_is_that_of_unit_ones() {
+    let fs = 62.5;
+    let t: Vec<f64> = (0..2000).map(|i| i as f64 / fs).collect();
+    let b: Vec<f64> = t.iter().map(|&x| wiggle(x)).collect();
+    let a: Vec<f64> = t.iter().map(|&x| wiggle(x - 0.3123)).collect();
+    let unit = estimate_lag(&a, &b, fs, 1.0).unwrap();
+    assert!((unit.seconds - 0.3123).abs() < 0.2 / fs, "{}", unit.seconds);
+    for (sa, sb) in [(1e200, 1.0), (1.0, 1e-200), (3e300, 7e290), (1e-300, 5e-301)] {
+        let big_a: Vec<f64> = a.iter().map(|x| x * sa).collect();
+        let big_b: Vec<f64> = b.iter().map(|x| x * sb).collect();
+        let l = estimate_lag(&big_a, &big_b, fs, 1.0).unwrap();
+        assert!(
+            (l.seconds - unit.seconds).abs() < 1e-12,
+            "scales {sa:e}, {sb:e}: {} against {}",
+            l.seconds,
+            unit.seconds
+        );
+        assert!((l.correlation - unit.correlation).abs() < 1e-12 && !l.at_window_edge, "{l:?}");
+    }
+}
+
 /// The lag maximises the normalised correlation, not the raw covariance: a signal whose energy
 /// changes along the recording (a motion fading in) shifted by 0.5 s is found at 0.5 s to a tenth
 /// of a sample (the covariance's peak sat at 0.4951 s, the shifted signal's energy in the window
@@ -221,6 +246,16 @@ fn metrics_have_known_values() {
     assert!(nrmse(&[1.0, 1.0], &[2.0, 2.0]).is_err(), "constant measurement");
     assert!(rmse(&[1.0], &[1.0, 2.0]).is_err());
     assert!(rmse(&[], &[]).is_err());
+    // Errors whose squares overflow f64 still give their finite RMSE (they had given inf), and
+    // the scaling changes nothing at ordinary sizes.
+    let big: Vec<f64> = pred.iter().map(|p| p * 1e300).collect();
+    let big_meas: Vec<f64> = meas.iter().map(|m| m * 1e300).collect();
+    let r = rmse(&big, &big_meas).unwrap();
+    assert!((r / 1e300 - (0.125f64).sqrt()).abs() < 1e-15, "{r:e}");
+    let p: Vec<f64> = (0..500).map(|i| 0.3 * wiggle(i as f64 / 62.5)).collect();
+    let m: Vec<f64> = p.iter().enumerate().map(|(i, x)| x + 3e-3 * wiggle(i as f64 * 0.37)).collect();
+    let naive = (p.iter().zip(&m).map(|(p, m)| (p - m) * (p - m)).sum::<f64>() / 500.0).sqrt();
+    assert_eq!(rmse(&p, &m).unwrap(), naive);
 }
 
 #[test]
