@@ -317,6 +317,11 @@ impl Failure {
     fn input(message: impl Into<String>) -> Failure {
         Failure { code: 2, message: message.into() }
     }
+
+    /// A resource limit exceeded (exit code 3): too many samples, too long a run.
+    fn limit(message: impl Into<String>) -> Failure {
+        Failure { code: 3, message: message.into() }
+    }
 }
 
 /// Largest CSV accepted (`eval` states, time series).

@@ -1603,7 +1603,16 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             .map(|&t| {
                 let y =
                     evs[eq].eval(&r.state((t - lag).clamp(r.t0, r.t1))).map_err(|e| Failure { code: 1, message: e })?;
-                Ok(y[0] + theta.iter().zip(&y[1..]).map(|(t, c)| t * c).sum::<f64>())
+                let v = y[0] + theta.iter().zip(&y[1..]).map(|(t, c)| t * c).sum::<f64>();
+                if !v.is_finite() {
+                    return Err(Failure::input(format!(
+                        "error: {}: the model's tau_{} is {v} at t = {} s: the parameters (--params, --set) are too large for 64-bit floats",
+                        r.name,
+                        m.coords[coords[eq]].name,
+                        crate::numbers::sig4(t - lag)
+                    )));
+                }
+                Ok(v)
             })
             .collect()
     };
@@ -1971,6 +1980,23 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         }
         None => Vec::new(),
     };
+    // Torques whose squares overflow (parameters or a measurement far beyond a rig's) leave the
+    // fit's values, standard errors or residual inf or NaN: an error, not a report of them.
+    if let Some(ls) = &result {
+        let bad = |v: &[f64]| v.iter().any(|x| !x.is_finite());
+        if let Some(what) = [
+            (bad(&ls.coef), "fitted values"),
+            (bad(&ls.std_err), "standard errors"),
+            (bad(&equation_rms), "residual rms"),
+        ]
+        .iter()
+        .find_map(|(b, w)| b.then_some(*w))
+        {
+            return Err(Failure::input(format!(
+                "error: identify: the fit's {what} are beyond 64-bit floats (inf or NaN): the torques of these recordings are too large for its arithmetic; check the values of --params and --set, and the measured torque's unit"
+            )));
+        }
+    }
     for (r, _) in recs.iter().zip(&at_edge).filter(|(_, e)| **e) {
         eprintln!("{}", lag_edge_warning(&r.name, a.max_lag));
     }

@@ -3,6 +3,7 @@
 //! --derivatives none` and `size` (no smoothing, no start-up at the ends).
 
 use crate::Failure;
+use crate::numbers::plain;
 use std::fmt::Write as _;
 
 /// The most samples one motion file may have.
@@ -78,8 +79,11 @@ pub fn sine(sines: &[String], duration: f64, rate: f64) -> Result<String, Failur
     }
     let n = (duration * rate * (1.0 + 1e-12)).floor() + 1.0;
     if n > MAX_SAMPLES as f64 {
-        return Err(Failure::input(format!(
-            "error: --duration {duration} at --rate {rate} is {n} samples: at most {MAX_SAMPLES}"
+        return Err(Failure::limit(format!(
+            "error: --duration {} at --rate {} is {} samples: at most {MAX_SAMPLES}",
+            plain(duration),
+            plain(rate),
+            crate::numbers::sig4(n)
         )));
     }
     let terms = sines.iter().map(|a| parse(a)).collect::<Result<Vec<_>, _>>()?;
@@ -109,6 +113,21 @@ pub fn sine(sines: &[String], duration: f64, rate: f64) -> Result<String, Failur
             None => coords.push((&t.name, vec![t])),
         }
     }
+    // Every value is bounded by the sum of its terms' amplitudes (times w, times w^2): finite
+    // bounds, finite file.
+    for (name, ts) in &coords {
+        let bound = |k: i32| ts.iter().map(|t| t.amplitude.abs() * t.omega().powi(k)).sum::<f64>();
+        if let Some((k, suffix)) =
+            [(0, ""), (1, "_dot"), (2, "_ddot")].into_iter().find(|(k, _)| !bound(*k).is_finite())
+        {
+            let args: Vec<&str> =
+                sines.iter().zip(&terms).filter(|(_, t)| t.name == *name).map(|(a, _)| a.as_str()).collect();
+            return Err(Failure::input(format!(
+                "error: --sine `{}`: `{name}{suffix}` (amplitude times (2 pi frequency)^{k}) is too large for 64-bit floats: lower the amplitude or the frequency",
+                args.join("` --sine `")
+            )));
+        }
+    }
     let mut s = String::from("time");
     for (name, _) in &coords {
         let _ = write!(s, ",{name},{name}_dot,{name}_ddot");
@@ -116,7 +135,7 @@ pub fn sine(sines: &[String], duration: f64, rate: f64) -> Result<String, Failur
     s.push('\n');
     for i in 0..n as usize {
         let time = i as f64 / rate;
-        s += &time.to_string();
+        s += &plain(time);
         for (_, ts) in &coords {
             let (mut q, mut qd, mut qdd) = (0.0, 0.0, 0.0);
             for t in ts {

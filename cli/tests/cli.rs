@@ -144,17 +144,41 @@ fn sine_writes_an_exercise_with_exact_derivatives() {
         (&["--sine", "phi=x,1"], "the amplitude `x` is not a number"),
         (&["--sine", "2phi=0.3,1"], "`2phi` is not a coordinate name"),
         (&["--sine", "phi=0.3,1", "--rate", "0"], "--rate 0: must be a positive sampling rate"),
-        (&["--sine", "phi=0.3,1", "--rate", "1e9"], "samples: at most 10000000"),
         // Files replay refuses (a repeated column) and motions the samples cannot show.
         (&["--sine", "time=0.3,1"], "`time` is the file's time column"),
         (&["--sine", "phi=0.3,1", "--sine", "phi_dot=1,1"], "`phi_dot` is a column the sine of `phi` writes itself"),
         (&["--sine", "phi=0.3,1e9"], "1000000000 Hz is at or above half the sampling rate (--rate 500: 250 Hz)"),
+        // Values no 64-bit float holds, which had been written as inf and NaN with exit 0.
+        (
+            &["--sine", "phi=1.7e308,0.5"],
+            "--sine `phi=1.7e308,0.5`: `phi_dot` (amplitude times (2 pi frequency)^1) is too large",
+        ),
+        (
+            &["--sine", "phi=1e308,0.5", "--sine", "theta=1,1", "--sine", "phi=1e308,0.5"],
+            "--sine `phi=1e308,0.5` --sine `phi=1e308,0.5`: `phi` (amplitude",
+        ),
     ] {
         let duration = ["--duration", "1"];
         let o = gyrodyn(&[&["sine"], &duration[..], args].concat());
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(stderr(&o).contains(why) && o.stdout.is_empty(), "{args:?}: {}", stderr(&o));
     }
+    let o = gyrodyn(&["sine", "--sine", "phi=0.3,1e160", "--duration", "1e-158", "--rate", "1e161"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`phi_ddot` (amplitude times (2 pi frequency)^2) is too large"), "{}", stderr(&o));
+    // Too many samples is a resource limit (exit code 3), its numbers short.
+    let o = gyrodyn(&["sine", "--sine", "phi=0.3,1", "--duration", "1", "--rate", "1e300"]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--duration 1 at --rate 1e300 is 1.000e300 samples: at most 10000000"),
+        "{}",
+        stderr(&o)
+    );
+    // Times of a tiny step in exponent form, not forty zeros.
+    let o = gyrodyn(&["sine", "--sine", "phi=0.3,1e39", "--duration", "1e-40", "--rate", "1e41"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(Csv::parse(&stdout(&o)).col("time")[1], 1e-41);
+    assert!(stdout(&o).lines().nth(2).unwrap().starts_with("1e-41,"), "{}", stdout(&o));
     // Under 20 samples per period: written, with a warning (the free integration interpolates).
     let o = gyrodyn(&["sine", "--sine", "phi=0.3,40", "--duration", "1"]);
     assert!(o.status.success() && stderr(&o).contains("12.50 samples per period at --rate 500"), "{}", stderr(&o));

@@ -593,6 +593,24 @@ fn identify_refuses_a_negative_window_and_a_mostly_missing_torque() {
             "values of `tau_phi` are missing (empty, `nan`, or beyond ±1e20: a tracker's dropout mark), more than 50 %: too few to fit",
         ],
     );
+    // Parameters whose torques f64 arithmetic cannot carry are refused, naming why; they had
+    // been fitted to `residual rms inf` and `+- inf`, with exit 0 and the params file written.
+    for (yaml, extra, why) in [
+        (
+            "groups:\n  a1: 1e160\n",
+            &["--groups", "a3", "--max-lag", "0"][..],
+            "error: identify: the fit's standard errors are beyond 64-bit floats",
+        ),
+        ("groups:\n  a1: 1.7e308\n", &[][..], "the model's tau_phi is inf at t = "),
+    ] {
+        let p = syn.dir.join("huge.yaml");
+        std::fs::write(&p, yaml).unwrap();
+        let out = syn.dir.join("huge-fit.yaml");
+        let _ = std::fs::remove_file(&out);
+        let o = syn.identify(&[&["--params", &s(&p), "--output", &s(&out)], extra].concat());
+        failed(o, yaml, 2, &[why, "too large for"]);
+        assert!(!out.exists(), "{yaml}: nothing written");
+    }
     let noted = syn.dir.join("noted.csv");
     std::fs::write(&noted, edit(&|i, l| if i == 0 { format!("{l},note") } else { format!("{l},ok") })).unwrap();
     let o = syn.identify_measured(&noted, &["--groups", "a3"]);
