@@ -680,8 +680,19 @@ pub fn integrate(
             ),
         ));
     }
-    // The start's rates, for the divergence message (a start beyond its bound is not a run-away).
-    let started = y.clone();
+    // A start beyond the divergence bound is refused before the run, with or without stops (a
+    // stop had caught a rate of 1e300 at once, and the run had gone on with torques of 1e298).
+    if let Some(j) = (0..nf).find(|&j| !y[nf + j].is_finite() || y[nf + j].abs() > MAX_FREE_RATE) {
+        return Err(fail(
+            mo.time[0],
+            format!(
+                "the free `{}` starts at {:.3e} per second{}, beyond the {MAX_FREE_RATE:e} rad/s (or m/s) taken as diverged; a rate is in rad/s (a wheel at 11,400 rpm is 1193.8 rad/s)",
+                m.coords[free[j]].name,
+                y[nf + j],
+                if start(free[j]).is_some() { " (--start)" } else { " (its nominal rate)" }
+            ),
+        ));
+    }
     // Started at rest on a stop (`--start` at a limit): held there from the start, not a contact
     // (the release check at the first sample frees it at once if it is pushed inward).
     for j in 0..nf {
@@ -1137,18 +1148,12 @@ pub fn integrate(
                         "the free motion diverged: `{}` moves at {:.3e} per second; {}",
                         m.coords[free[j]].name,
                         y[nf + j],
-                        if started[nf + j].abs() > MAX_FREE_RATE {
-                            format!(
-                                "it started at {:.3e} per second{}, beyond the {MAX_FREE_RATE:e} rad/s (or m/s) taken as diverged, and its damping did not bring it below within the step; a rate is in rad/s (a wheel at 11,400 rpm is 1193.8 rad/s)",
-                                started[nf + j],
-                                if start(free[j]).is_some() { " (--start)" } else { " (its nominal rate)" }
-                            )
-                        } else if control.drives(free[j]) {
-                            "its --control law drives it away (a law that pushes along the rate or the displacement, `+b*alpha_dot` or `+k*alpha`, adds energy without bound; laws resist with negative gains)".into()
+                        if control.drives(free[j]) {
+                            "its --control law drives it away (a law that pushes along the rate or the displacement, `+b*alpha_dot` or `+k*alpha`, adds energy without bound; laws resist with negative gains)"
                         } else if stops {
-                            "the torques on it are far beyond what its inertia can follow (check the parameters and the rates: a wheel speed in rpm given as rad/s, a spike in the motion file near this time?)".into()
+                            "the torques on it are far beyond what its inertia can follow (check the parameters and the rates: a wheel speed in rpm given as rad/s, a spike in the motion file near this time?)"
                         } else {
-                            "an unstable free coordinate (a negative stiffness, from the spec's gravity or a params file's groups) runs away without --stops, or the torques on it are far beyond what its inertia can follow (check the parameters and the motion file's rates near this time: a spike?)".into()
+                            "an unstable free coordinate (a negative stiffness, from the spec's gravity or a params file's groups) runs away without --stops, or the torques on it are far beyond what its inertia can follow (check the parameters and the motion file's rates near this time: a spike?)"
                         }
                     ),
                 ));

@@ -309,8 +309,7 @@ struct HeadOutcome {
 }
 
 fn rms(x: impl Iterator<Item = f64>) -> f64 {
-    let (s, n) = x.fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
-    (s / n.max(1) as f64).sqrt()
+    gyrodyn_replay::metrics::rms(&x.collect::<Vec<f64>>())
 }
 
 /// Replays `mo` with `torques` (their free rows compiled in `rows`; the free coordinates
@@ -730,8 +729,12 @@ fn head_outcome(
 
 /// A design as `name=value, ...` for messages.
 fn describe(st: &Settings, row: &Design) -> String {
-    let parts: Vec<String> =
-        row.values.iter().enumerate().filter_map(|(k, v)| v.map(|v| format!("{}={v}", st.names[k]))).collect();
+    let parts: Vec<String> = row
+        .values
+        .iter()
+        .enumerate()
+        .filter_map(|(k, v)| v.map(|v| format!("{}={}", st.names[k], crate::numbers::plain(v))))
+        .collect();
     if parts.is_empty() { "the base values".into() } else { parts.join(", ") }
 }
 
@@ -874,8 +877,9 @@ impl Report<'_> {
         let mut s = format!("| {} |\n|{}\n", cols.join(" | "), "---|".repeat(cols.len()));
         let opt = |v: Option<f64>| v.map_or("—".to_string(), sig4);
         for (row, o) in rows.iter().zip(outcomes) {
-            let mut cells: Vec<String> =
-                (0..st.names.len()).map(|k| value(st, row, k).map_or("file".to_string(), |v| v.to_string())).collect();
+            let mut cells: Vec<String> = (0..st.names.len())
+                .map(|k| value(st, row, k).map_or("file".to_string(), crate::numbers::plain))
+                .collect();
             for (fo, &f) in o.free.iter().zip(free) {
                 cells.push(if m.coords[f].is_revolute() {
                     format!("{:.1}", fo.peak.to_degrees())

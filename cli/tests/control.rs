@@ -210,7 +210,13 @@ fn bad_laws_are_refused_naming_the_flag() {
         (&["--start", "phi=0.1"], "`phi` is not --free; a start is a free coordinate's"),
         // (A start beyond the divergence bound had been reported as a run-away, "a negative
         // stiffness": helper-49.)
-        (&["--start", "alpha=0,2e5"], "it started at 2.000e5 per second (--start), beyond the 1e5 rad/s"),
+        (&["--start", "alpha=0,2e5"], "the free `alpha` starts at 2.000e5 per second (--start), beyond the 1e5 rad/s"),
+        // With stops too: a stop had caught a start of 1e300 rad/s at once, and the run had
+        // gone on with torques of 1e298 N m (helper-61).
+        (
+            &["--start", "alpha=0,1e300", "--stops"],
+            "the free `alpha` starts at 1.000e300 per second (--start), beyond the 1e5 rad/s",
+        ),
         (&["--gain", "K=1"], "error: --gain `K=1`: no --control law uses it (there is no --control law)"),
         (&["--gain", "K=1", "--control", "alpha=0.1*alpha"], "error: --gain `K=1`: no --control law uses it"),
         (&["--gain", "a3=1", "--control", "alpha=a3*alpha"], "`a3` is a constant group of the equations"),

@@ -244,6 +244,38 @@ fn size_rejects_bad_designs_clearly_and_writes_nothing() {
     assert!(stderr(&o).contains("the spec has no wheel (no spin coordinate)"), "{}", stderr(&o));
 }
 
+/// Designs far beyond any rig's: a torque whose square overflows is still its finite rms (had
+/// been an `inf` cell, exit 0), a torque 64-bit floats cannot hold is an error naming the design,
+/// and a tiny design value is printed in exponent form (had been 300 digits in the markdown
+/// table).
+#[test]
+fn size_keeps_extreme_designs_finite_or_refuses_them() {
+    let dir = tmpdir("size", "extreme");
+    let motion = head_and_cage(&dir, 0.3, None);
+    let base =
+        ["specs/passive_gimbal.yaml", "--motion", &motion, "--derivatives", "none", "--free", "alpha", "--stops"];
+    let (ordinary, _) = size(&[&base[..], &["--sweep", "m_H=1"]].concat());
+    let (huge, _) = size(&[&base[..], &["--sweep", "m_H=1e160"]].concat());
+    let rms = |c: &Csv| c.rows[0][c.index("torque_rms_phi")];
+    // The head's gravity and inertia scale with m_H; at 1e160 they are all the torque.
+    assert!(rms(&huge).is_finite() && rms(&huge) > 1e158 * rms(&ordinary), "{} against {}", rms(&huge), rms(&ordinary));
+    // (b_phi times a head rate of 0.7 pi rad/s.)
+    let fast = head_and_cage(&dir, 0.7, None);
+    let fast_base =
+        ["specs/passive_gimbal.yaml", "--motion", &fast, "--derivatives", "none", "--free", "alpha", "--stops"];
+    let o = gyrodyn(&[&["size"], &fast_base[..], &["--sweep", "b_phi=1.7e308"]].concat());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("error: tau_phi is inf at sample 1 (t = 0 s): the state or a parameter is too large for f64 arithmetic; nothing was written [in the design b_phi=1.7e308 (--sweep)"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(o.stdout.is_empty());
+    let o = gyrodyn(&[&["size"], &base[..], &["--sweep", "k_alpha=1e-300", "--format", "markdown"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).lines().nth(2).unwrap().starts_with("| 1e-300 | "), "{}", stdout(&o));
+}
+
 /// Warnings of the free integration are printed once, with the designs they concern.
 #[test]
 fn size_names_the_designs_a_warning_concerns() {

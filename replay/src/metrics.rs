@@ -20,19 +20,24 @@ pub fn rmse(pred: &[f64], meas: &[f64]) -> Result<f64> {
     Ok((s / meas.len() as f64).sqrt() / f)
 }
 
-/// The power of two `f` that brings a magnitude `m` into [0.5, 1) (`m * f`), or 1 when `m` is
-/// zero, not finite, or too small or large for `f` to be a normal number. Multiplying by it is
+/// Root mean square of `x` (0 for none), finite whenever `x` is (scaled as [`rmse`] is).
+pub fn rms(x: &[f64]) -> f64 {
+    let f = power_of_two_scale(x.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
+    let s: f64 = x.iter().map(|v| (v * f) * (v * f)).sum();
+    (s / x.len().max(1) as f64).sqrt() / f
+}
+
+/// The power of two `f` that brings a magnitude `m` into [0.5, 1) (`m * f`; as close as a normal
+/// `f` can at the ends of the range), or 1 when `m` is zero or not finite. Multiplying by it is
 /// exact, and sums, products and square roots of scaled values round exactly as the unscaled
 /// ones would (as long as neither underflows below the normal numbers, where the terms are far
 /// below any sum's rounding), so scaling by it changes no result but one that would overflow.
-pub(crate) fn power_of_two_scale(m: f64) -> f64 {
+pub fn power_of_two_scale(m: f64) -> f64 {
     if !(m.is_finite() && m > 0.0) {
         return 1.0;
     }
-    let e = m.log2().floor() as i32 + 1;
-    if !(-1021..=1021).contains(&e) {
-        return 1.0;
-    }
+    // (Clamped so that `f` is a normal number: beyond, `m * f` is merely not in [0.5, 1).)
+    let e = (m.log2().floor() as i32 + 1).clamp(-1021, 1021);
     f64::from_bits(((1023 - e) as u64) << 52)
 }
 
