@@ -27,6 +27,12 @@ pub fn plain(v: f64) -> String {
     if v != 0.0 && v.is_finite() && !(1e-5..1e16).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
 }
 
+/// A number with `decimals` decimals, as `{:.N}` prints it, unless it is a million or more: then
+/// in exponent form with as many (a nonsense value, 1e300, is not three hundred digits).
+pub fn fixed(v: f64, decimals: usize) -> String {
+    if v.is_finite() && v.abs() >= 1e6 { format!("{v:.decimals$e}") } else { format!("{v:.decimals$}") }
+}
+
 /// The value of `values` furthest outside coordinate `c`'s limits, by index, with a note saying
 /// so (and, where it is far out, the likely unit slip: degrees given as rad, mm as m); `None`
 /// when every value is inside or the coordinate has no limits.

@@ -5,6 +5,7 @@
 //! tables, plots and params files.
 
 use crate::Failure;
+use crate::numbers::{fixed, plain};
 use crate::params::ParamsFile;
 use crate::rigfit::{self, Coefs, HeadModel, Identified, NTERMS, Prediction, RigExp, RigTerm};
 use gyrodyn_deriver::Output;
@@ -938,6 +939,11 @@ pub fn validate(
                         None => (rigfit::predict(e, &hm, &coefs, &cfg), " (no sensor2)".into()),
                     }
                 };
+                // An overflow names the file whose values caused it.
+                let p = p.map_err(|m| match (m.strip_suffix(rigfit::OVERFLOW_HINT), params) {
+                    (Some(head), Some(file)) => format!("{head}check the values in {}", file.display()),
+                    _ => m,
+                });
                 outcomes.push((e, p, note));
             }
         }
@@ -1039,18 +1045,23 @@ pub fn validate(
             let m = &p.sets[k];
             let _ = writeln!(
                 csv,
-                "{},{label},{:.6},{:.6},{:.6},{:.4},{}",
-                e.name, m.nrmse_raw, m.nrmse_2hz, m.max_error, p.lag, e.set_dropouts[k]
+                "{},{label},{},{},{},{:.4},{}",
+                e.name,
+                fixed(m.nrmse_raw, 6),
+                fixed(m.nrmse_2hz, 6),
+                fixed(m.max_error, 6),
+                p.lag,
+                e.set_dropouts[k]
             );
             let _ = writeln!(
                 text,
-                "{:16} {label:>3} {} {} {:>10} {:+8.3} {:+11.4} {:8}{}",
+                "{:16} {label:>3} {} {} {:>10} {:+8.3} {:>11} {:8}{}",
                 e.name,
                 percent(m.nrmse_raw),
                 percent(m.nrmse_2hz),
-                if m.max_error < 1e6 { format!("{:.3}", m.max_error) } else { format!("{:.3e}", m.max_error) },
+                fixed(m.max_error, 3),
                 p.lag,
-                p.offset.mean,
+                if p.offset.mean < 0.0 { fixed(p.offset.mean, 4) } else { format!("+{}", fixed(p.offset.mean, 4)) },
                 e.set_dropouts[k],
                 if k == 0 { note.as_str() } else { "" }
             );
@@ -1065,13 +1076,14 @@ pub fn validate(
         results.iter().flat_map(|(p, _)| [p.sets[0].nrmse_2hz, p.sets[1].nrmse_2hz]).fold(0.0, f64::max) * 100.0;
     let _ = writeln!(
         text,
-        "mean nrmse_2hz: set A {:.2} %, set B {:.2} %, both {:.2} %; worst set {worst:.2} %; mean nrmse_raw {:.2} % (A {:.2} %, B {:.2} %)",
-        mean(0, false),
-        mean(1, false),
-        (mean(0, false) + mean(1, false)) / 2.0,
-        (mean(0, true) + mean(1, true)) / 2.0,
-        mean(0, true),
-        mean(1, true)
+        "mean nrmse_2hz: set A {} %, set B {} %, both {} %; worst set {} %; mean nrmse_raw {} % (A {} %, B {} %)",
+        fixed(mean(0, false), 2),
+        fixed(mean(1, false), 2),
+        fixed((mean(0, false) + mean(1, false)) / 2.0, 2),
+        fixed(worst, 2),
+        fixed((mean(0, true) + mean(1, true)) / 2.0, 2),
+        fixed(mean(0, true), 2),
+        fixed(mean(1, true), 2)
     );
     // Every output is rendered first and written together (all or none, `write_outputs`); the
     // directories were checked before any work (`main`'s `check_output_dir`).
@@ -1138,11 +1150,11 @@ fn series_csv(e: &RigExp, p: &Prediction, (mf, pf): &(Vec<f64>, Vec<f64>)) -> St
         let _ = writeln!(
             s,
             "{},{},{},{},{},{set},{}",
-            r.time[i],
-            r.torque[i],
-            p.torque[i],
-            mf[i],
-            pf[i],
+            plain(r.time[i]),
+            plain(r.torque[i]),
+            plain(p.torque[i]),
+            plain(mf[i]),
+            plain(pf[i]),
             u8::from(stat[i])
         );
     }
@@ -1169,12 +1181,12 @@ fn plot_svg(e: &RigExp, p: &Prediction, (mf, pf): &(Vec<f64>, Vec<f64>)) -> Resu
     let err: Vec<f64> = pr.iter().zip(&m).map(|(a, b)| a - b).collect();
     let err2: Vec<f64> = p2.iter().zip(&m2).map(|(a, b)| a - b).collect();
     let title = format!(
-        "{}: set A {:.2} % / set B {:.2} % nRMSE (2 Hz), {:.2} % / {:.2} % raw; lag {:+.3} s",
+        "{}: set A {} % / set B {} % nRMSE (2 Hz), {} % / {} % raw; lag {:+.3} s",
         e.name,
-        p.sets[0].nrmse_2hz * 100.0,
-        p.sets[1].nrmse_2hz * 100.0,
-        p.sets[0].nrmse_raw * 100.0,
-        p.sets[1].nrmse_raw * 100.0,
+        fixed(p.sets[0].nrmse_2hz * 100.0, 2),
+        fixed(p.sets[1].nrmse_2hz * 100.0, 2),
+        fixed(p.sets[0].nrmse_raw * 100.0, 2),
+        fixed(p.sets[1].nrmse_raw * 100.0, 2),
         p.lag
     );
     let mut plot = TorquePlot::torque(&title, &t, &m, &pr, &err);

@@ -381,10 +381,11 @@ impl RigExp {
         }
     }
 
-    /// The error for a prediction f64 arithmetic cannot score: `what` it does.
+    /// The error for a prediction f64 arithmetic cannot score: `what` it does. It ends in
+    /// [`OVERFLOW_HINT`], which a caller that knows the params file replaces with its name.
     fn overflow(&self, what: &str) -> String {
         format!(
-            "{}: the predicted torque {what}: the coefficients are too large for f64 arithmetic; check the params file's values",
+            "{}: the predicted torque {what}: the coefficients are too large for f64 arithmetic; {OVERFLOW_HINT}",
             self.name
         )
     }
@@ -512,6 +513,9 @@ pub fn fit(exps: &[&RigExp], m: &HeadModel, sel: &Selection, cfg: &PipelineConfi
     }
     Ok(FitResult { selection: sel.clone(), coefs, ls, lags, rows })
 }
+
+/// The end of the error of a prediction too large for f64 arithmetic (`RigExp::overflow`).
+pub const OVERFLOW_HINT: &str = "check the params file's values";
 
 /// A prediction of one experiment.
 #[derive(Clone, Debug)]

@@ -1149,7 +1149,7 @@ fn thesis_data_an_experiment_that_cannot_be_predicted_leaves_the_others_their_nu
     let o = rig_validate(&dir, &table, &["--params", &s(&edited)]);
     assert_left_out(
         &o,
-        "too large for f64 arithmetic; check the params file's values",
+        &format!("too large for f64 arithmetic; check the values in {}", edited.display()),
         "error: 1 of 3 experiments could not be used and are left out; the outputs hold the other 2",
     );
     assert!(stderr(&o).contains("error: exp5-3: the predicted torque"), "{}", stderr(&o));
@@ -1166,6 +1166,8 @@ fn thesis_data_an_experiment_that_cannot_be_predicted_leaves_the_others_their_nu
     for r in rows.iter().skip(1).filter(|r| r[0] != "exp5-3") {
         let v: f64 = r[3].parse().unwrap();
         assert!(v.is_finite() && v > 1e290, "{r:?}");
+        // In exponent form: the cell had been three hundred digits.
+        assert!(r[3].contains('e') && r[3].len() < 20, "{r:?}");
     }
     assert!(
         stderr(&o).contains("warning: exp5-1: set A is predicted off by more than the measured torque's range"),
@@ -1749,6 +1751,16 @@ fn a_constant_measured_torque_is_refused_naming_the_file() {
     let o = rig_validate(&dir, &table, &["--params", &s(&fitted)]);
     assert_left_out(&o, expected, summary);
     assert_eq!(read_table(&table), read_table(&alone));
+    // A channel that moves by rounding only (the torque scaled by 1e-300) is as dead: its set
+    // had been scored against a range of 1e-301 N m, nRMSE 3e301 (helper-61).
+    std::fs::copy(dir.join("force-one-raw.csv"), dir.join("force-dead-raw.csv")).unwrap();
+    edit_rows(&dir.join("force-dead-raw.csv"), |_, c| c[4] = format!("{:e}", c[4].parse::<f64>().unwrap() * 1e-300));
+    let tiny = "error: dead: force-dead-raw.csv: the measured torque (-Mx) moves by ";
+    let o = rig_validate(&dir, &table, &["--params", &s(&fitted)]);
+    assert_left_out(&o, tiny, summary);
+    assert!(stderr(&o).contains("less than 1e-6 N m, below any force/torque sensor's resolution"), "{}", stderr(&o));
+    assert_eq!(read_table(&table), read_table(&alone));
+    edit_rows(&dir.join("force-dead-raw.csv"), |_, c| c[4] = "0.5".into());
     // Alone, it is the command's one error.
     for f in ["one-raw-init", "one-raw-a", "one-raw-b", "one-raw-lag"] {
         std::fs::remove_file(dir.join(format!("aurora-{f}.csv"))).unwrap();

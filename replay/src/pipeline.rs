@@ -390,11 +390,20 @@ fn check_sets(exp: &Experiment, f: &FilledTorque, torque_fs: f64) -> Result<()> 
         // metrics failing after the fit it would have entered.
         let during: Vec<f64> =
             (0..torque_time.len()).filter(within).filter(|&i| f.measured[i]).map(|i| f.torque[i]).collect();
-        if crate::metrics::range_of(&during) == 0.0 {
+        let range = crate::metrics::range_of(&during);
+        if range == 0.0 {
             return Err(Error::InvalidArgument(format!(
                 "force-{}-raw.csv: the measured torque (-Mx) is the constant {} over set {} ({s0:.3}..{s1:.3} s): nothing to fit or compare; is `Mx` the sensor's torque about the board axis?",
                 exp.name,
                 during[0] + 0.0, // (a zero written `-0` is printed 0)
+                set.label()
+            )));
+        }
+        if range < MIN_SET_TORQUE_RANGE_NM {
+            return Err(Error::InvalidArgument(format!(
+                "force-{}-raw.csv: the measured torque (-Mx) moves by {} N m over set {} ({s0:.3}..{s1:.3} s), less than {MIN_SET_TORQUE_RANGE_NM:e} N m, below any force/torque sensor's resolution: a dead channel, or a torque not in N m; is `Mx` the sensor's torque about the board axis?",
+                exp.name,
+                crate::signal::short_number(range),
                 set.label()
             )));
         }
@@ -406,6 +415,12 @@ fn check_sets(exp: &Experiment, f: &FilledTorque, torque_fs: f64) -> Result<()> 
 /// the force recording must cover; below it the set is refused (its metrics would describe less
 /// than half of it).
 pub const MIN_SET_FORCE_COVERAGE: f64 = 0.5;
+
+/// Least range (N m) of the measured torque over a motion set: below it the channel is taken as
+/// dead (or not in N m), since no force/torque sensor resolves it (one of the ATI Gamma's range
+/// resolves about a thousandth of a N m; the published sets move by 0.3–0.5 N m). Its nRMSE
+/// would be the prediction's error over a range of rounding.
+pub const MIN_SET_TORQUE_RANGE_NM: f64 = 1e-6;
 /// Below this share of a set covered by the force recording, the set is scored on the covered
 /// part and callers warn ([`Replay::set_coverage`]). The published recordings cover every set.
 pub const FULL_SET_FORCE_COVERAGE: f64 = 0.9;

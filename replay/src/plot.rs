@@ -221,6 +221,10 @@ pub fn ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
 }
 
 fn fmt_tick(v: f64) -> String {
+    // (Exponent form for ticks of a million and more: a plot of nonsense is still readable.)
+    if v.is_finite() && v.abs() >= 1e6 {
+        return format!("{v:e}");
+    }
     let s = format!("{v:.3}");
     let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
     if s == "-0" { "0".to_string() } else { s }
