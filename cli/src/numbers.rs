@@ -33,6 +33,12 @@ pub fn fixed(v: f64, decimals: usize) -> String {
     if v.is_finite() && v.abs() >= 1e6 { format!("{v:.decimals$e}") } else { format!("{v:.decimals$}") }
 }
 
+/// [`fixed`] with a sign, `+` or `-`, as `{:+.N}` prints it.
+pub fn fixed_signed(v: f64, decimals: usize) -> String {
+    let s = fixed(v, decimals);
+    if s.starts_with('-') { s } else { format!("+{s}") }
+}
+
 /// The value of `values` furthest outside coordinate `c`'s limits, by index, with a note saying
 /// so (and, where it is far out, the likely unit slip: degrees given as rad, mm as m); `None`
 /// when every value is inside or the coordinate has no limits.

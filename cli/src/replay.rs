@@ -3,7 +3,7 @@
 //! least-squares fit of regressor columns (documented in `docs/validation.md`).
 
 use crate::Failure;
-use crate::numbers::{plain, sig4, significant};
+use crate::numbers::{fixed, fixed_signed, plain, sig4, significant};
 use crate::params::{ParamsFile, Resolved, Torques, resolve_optional};
 use crate::table::Table;
 use clap::{Args, ValueEnum};
@@ -767,7 +767,7 @@ pub fn replay(
     s.push('\n');
     let tau = sample_torques(&mo, &torques, m, &table.file)?;
     for i in 0..mo.time.len() {
-        let _ = write!(s, "{}", mo.time[i]);
+        let _ = write!(s, "{}", plain(mo.time[i]));
         for column in &tau {
             let _ = write!(s, ",{}", fmt17(column[i]));
         }
@@ -969,7 +969,7 @@ fn covered_at(pt: &[f64], present: &[bool], at: &[f64]) -> Vec<bool> {
 }
 
 fn filter_name(hz: f64) -> String {
-    format!("nrmse_{}hz", format!("{hz}").replace('.', "p"))
+    format!("nrmse_{}hz", plain(hz).replace('.', "p"))
 }
 
 /// Compares a predicted and a measured series (see [`CompareArgs`]). Missing values arrive
@@ -1092,7 +1092,10 @@ pub fn compare_series(
     let mut error: Vec<f64> =
         (0..time.len()).map(|i| if scored[i] { measured[i] - predicted[i] } else { f64::NAN }).collect();
     fill_dropouts(&time, &mut error).map_err(|e| input(e.to_string()))?;
-    let m_filled: Vec<f64> = predicted.iter().zip(&error).map(|(p, e)| p + e).collect();
+    // (The measurement itself where it is scored: `p + (m - p)` had rounded a measurement far
+    // smaller than the prediction to a constant, reported as "a constant measurement".)
+    let m_filled: Vec<f64> =
+        (0..time.len()).map(|i| if scored[i] { measured[i] } else { predicted[i] + error[i] }).collect();
     let mf = sos.filtfilt(&m_filled).map_err(|e| input(e.to_string()))?;
     let pf = sos.filtfilt(&predicted).map_err(|e| input(e.to_string()))?;
     let (w0, w1) = match &a.window {
@@ -1283,10 +1286,11 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
     let lag = if (c.lag * 1e4).round() == 0.0 { 0.0 } else { c.lag };
     let _ = writeln!(
         s,
-        "{column},{:.6},{:.6},{},{lag:.4},{corr},{},{}",
-        c.nrmse_raw,
-        c.nrmse_filtered,
+        "{column},{},{},{},{},{corr},{},{}",
+        fixed(c.nrmse_raw, 6),
+        fixed(c.nrmse_filtered, 6),
         significant(c.max_error, 6),
+        fixed(lag, 4),
         significant(c.offset, 6),
         c.samples
     );
@@ -2049,10 +2053,10 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 for (e, c) in eqs.iter().enumerate() {
                     let _ = writeln!(
                         s,
-                        "# {} with {}: lag {:+.4} s{}, offset of tau_{c} {:+.6e}",
+                        "# {} with {}: lag {} s{}, offset of tau_{c} {:+.6e}",
                         r.name,
                         r.measured_name,
-                        lags[ri],
+                        fixed_signed(lags[ri], 4),
                         lag_note(lag_se[ri]),
                         ls.coef[nf + ri * evs.len() + e]
                     );
@@ -2062,10 +2066,10 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             for (ri, r) in recs.iter().enumerate() {
                 let _ = writeln!(
                     s,
-                    "# {} with {}: lag {:+.4} s{}",
+                    "# {} with {}: lag {} s{}",
                     r.name,
                     r.measured_name,
-                    lags[ri],
+                    fixed_signed(lags[ri], 4),
                     lag_note(lag_se[ri])
                 );
             }
@@ -2087,7 +2091,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         let mut y = String::new();
         let _ = writeln!(y, "# Written by `gyrodyn identify` from {} recording(s):", recs.len());
         for ((r, t), lag) in recs.iter().zip(&tables).zip(&lags) {
-            let _ = writeln!(y, "#   --motion {} --measured {} (lag {lag:+.4} s)", r.name, t.1.file);
+            let _ = writeln!(y, "#   --motion {} --measured {} (lag {} s)", r.name, t.1.file, fixed_signed(*lag, 4));
         }
         let _ = writeln!(y, "# Read by `gyrodyn eval/replay --params`; see docs/validation.md.");
         write_parameters(&mut y, out, a.params.as_deref())?;

@@ -5,7 +5,7 @@
 //! tables, plots and params files.
 
 use crate::Failure;
-use crate::numbers::{fixed, plain};
+use crate::numbers::{fixed, fixed_signed, plain};
 use crate::params::ParamsFile;
 use crate::rigfit::{self, Coefs, HeadModel, Identified, NTERMS, Prediction, RigExp, RigTerm};
 use gyrodyn_deriver::Output;
@@ -1061,7 +1061,7 @@ pub fn validate(
                 percent(m.nrmse_2hz),
                 fixed(m.max_error, 3),
                 p.lag,
-                if p.offset.mean < 0.0 { fixed(p.offset.mean, 4) } else { format!("+{}", fixed(p.offset.mean, 4)) },
+                fixed_signed(p.offset.mean, 4),
                 e.set_dropouts[k],
                 if k == 0 { note.as_str() } else { "" }
             );

@@ -446,6 +446,19 @@ fn compare_flags_take_negative_values_and_errors_name_the_files() {
         assert!(!stderr(&fixed).contains("warning"), "{}", stderr(&fixed));
     }
     assert!(!stderr(&gyrodyn(&base)).contains("times its size"));
+    // A measurement 1e-300 times the prediction's size is scored as such: the filtered
+    // measurement had been rounded to a constant against the prediction and refused as "a
+    // constant measurement" (helper-61).
+    let tiny = syn.dir.join("tiny.csv");
+    rewrite(&syn.measured, &tiny, |_, l| {
+        let (t, v) = l.split_once(',').unwrap();
+        Some(format!("{t},{:e}", v.parse::<f64>().unwrap() * 1e-300))
+    });
+    let o = gyrodyn(&["compare", "--predicted", &p, "--measured", &s(&tiny), "--max-lag", "0"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let row: Vec<f64> =
+        stdout(&o).lines().nth(1).unwrap().split(',').skip(1).take(2).map(|v| v.parse().unwrap()).collect();
+    assert!(row.iter().all(|v| v.is_finite() && *v > 1e280), "{}", stdout(&o));
     // A factor that takes the measured values beyond the dropout mark is refused as such (it had
     // said "every sample is a dropout").
     let o = gyrodyn(&[&base[..], &["--scale", "1e308"]].concat());
@@ -1429,5 +1442,28 @@ fn identify_weights_equations_by_their_noise_so_standard_errors_are_the_spread()
                 "--max-lag {max_lag}, {name}: standard error {reported:e} against a spread of {spread:e} ({ratio:.2})"
             );
         }
+    }
+}
+
+/// Times of any size keep their value in the output and print in exponent form when tiny or huge
+/// (a spacing of 1e-300 s had printed 300 zeros per row; helper-61).
+#[test]
+fn replay_prints_tiny_and_huge_times_in_exponent_form() {
+    let dir = tmpdir("replay-cli", "time-scales");
+    for scale in [1e-300, 1e100] {
+        let mut csv = String::from("time,phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot\n");
+        for i in 0..50 {
+            let x = i as f64 * 0.01;
+            csv += &format!("{},{},0.1,0,{},0.2,0\n", i as f64 * scale, 0.1 * x, 0.2 * x);
+        }
+        let motion = dir.join("motion.csv");
+        std::fs::write(&motion, csv).unwrap();
+        let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&motion), "--derivatives", "none"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let out = stdout(&o);
+        let rows: Vec<&str> = out.lines().filter(|l| !l.starts_with('#')).collect();
+        let second = rows[2].split(',').next().unwrap();
+        assert_eq!(second, format!("{scale:e}"), "{}", rows[2]);
+        assert!(rows.iter().all(|r| r.len() < 120), "{rows:?}");
     }
 }

@@ -148,13 +148,24 @@ fn state_ident(m: &SpecModel, v: Var) -> Ident {
 /// A float literal; `Literal::f64_unsuffixed` asserts finiteness, so
 /// non-finite values (which the engine refuses before emitting) become NaN
 /// through an expression rather than a panic.
+/// A magnitude of 1e16 and more, or under 1e-5, is written in exponent form (`1e300`, not three
+/// hundred digits); the others as `Literal::f64_unsuffixed` writes them.
 fn lit(x: f64) -> TokenStream {
-    if x.is_finite() {
-        let l = Literal::f64_unsuffixed(x);
-        quote! { #l }
-    } else {
-        quote! { f64::NAN }
+    if !x.is_finite() {
+        return quote! { f64::NAN };
     }
+    if x != 0.0
+        && !(1e-5..1e16).contains(&x.abs())
+        && let Ok(l) = format!("{:e}", x.abs()).parse::<Literal>()
+    {
+        return if x < 0.0 {
+            quote! { -#l }
+        } else {
+            quote! { #l }
+        };
+    }
+    let l = Literal::f64_unsuffixed(x);
+    quote! { #l }
 }
 
 fn idx(i: usize) -> Literal {
@@ -1461,7 +1472,27 @@ fn url_len(text: &str) -> Option<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::{doc_text, url_len};
+    use super::{doc_text, lit, url_len};
+
+    /// Literals read back as the same number; huge and tiny ones are in exponent form (a value
+    /// of 1e300 had been written as three hundred digits), the ordinary ones as before.
+    #[test]
+    fn float_literals_are_exact_and_short() {
+        for (x, text) in [
+            (1e300, "1e300"),
+            (-2.5e-7, "- 2.5e-7"),
+            (1.7976931348623157e308, "1.7976931348623157e308"),
+            (5e-324, "5e-324"),
+            (0.05, "0.05"),
+            (2384.53, "2384.53"),
+            (1e15, "1000000000000000.0"),
+            (0.0, "0.0"),
+        ] {
+            let t = lit(x).to_string();
+            assert_eq!(t, text);
+            assert_eq!(t.replace(' ', "").parse::<f64>().unwrap(), x);
+        }
+    }
 
     #[test]
     fn notes_are_plain_text_with_web_addresses_as_autolinks() {
