@@ -857,7 +857,9 @@ pub fn integrate(
                     crate::numbers::sig4(duration)
                 )
             };
-            return Err(fail(mo.time[i], why));
+            // A long motion is a resource limit (replay it in parts); stiff dynamics, a model to fix.
+            let code = if long_motion { 3 } else { 2 };
+            return Err(Failure { code, ..fail(mo.time[i], why) });
         }
         if projected > SLOW_STEPS && !SLOW_SAID.swap(true, std::sync::atomic::Ordering::Relaxed) {
             let why = if long_motion {

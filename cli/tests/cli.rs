@@ -1400,7 +1400,8 @@ fn free_starts_at_a_rounded_limit_wheels_without_stops_and_long_motions_are_repo
     assert!(!stderr(&o).contains("`gamma` has no limits"), "{}", stderr(&o));
     let long = tmp("free-long.csv", "time,phi,phi_dot,phi_ddot\n0,0,0,0\n1000000,0,0,0\n");
     let o = gyrodyn(&["replay", spec, "--motion", &s(&long), "--derivatives", "none", "--free", "alpha"]);
-    assert_eq!(o.status.code(), Some(2));
+    // (A resource limit, exit code 3: it had been 2, invalid input.)
+    assert_eq!(o.status.code(), Some(3));
     assert!(stderr(&o).contains("the motion is too long for this integrator: 1000000 s at steps of"), "{}", stderr(&o));
 }
 

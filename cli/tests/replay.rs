@@ -1230,6 +1230,13 @@ fn bad_params_files_name_line_and_key() {
             "did you mean `a_tangential`?",
         ),
         (
+            // (Read as 0 without a word until helper-61; the groups' numbers were refused.)
+            "p12.yaml",
+            "rig:\n  terms: {cage_roll: 1e-400}\n",
+            "p12.yaml:2:22: error: at `rig.terms.cage_roll`: `1e-400` is below the smallest 64-bit float",
+            "write 0 if you mean it",
+        ),
+        (
             // Nor with a spec that is not a rig layout (two head coordinates).
             "p11.yaml",
             "rig:\n  coordinate: phi\n  foo: 1\n",
