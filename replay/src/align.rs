@@ -28,14 +28,16 @@ impl Lag {
         let mut out = Vec::new();
         if self.scored_s < 2.0 * max_lag_s {
             out.push(format!(
-                "the lag search scores only the central {:.3} s of the recording (the ±{max_lag_s} s window comes off each end), less than the window's width: it can lock onto a wrong peak; use a smaller --max-lag",
-                self.scored_s
+                "the lag search scores only the central {:.3} s of the recording (the ±{} s window comes off each end), less than the window's width: it can lock onto a wrong peak; use a smaller --max-lag",
+                self.scored_s,
+                crate::signal::short_number(max_lag_s)
             ));
         }
         if self.correlation < 0.95 {
             out.push(format!(
-                "prediction and measurement correlate poorly at the lag found (correlation {:.4}): the true lag may be outside ±{max_lag_s} s (--max-lag), or the model misses part of the torque",
-                self.correlation
+                "prediction and measurement correlate poorly at the lag found (correlation {:.4}): the true lag may be outside ±{} s (--max-lag), or the model misses part of the torque",
+                self.correlation,
+                crate::signal::short_number(max_lag_s)
             ));
         }
         out

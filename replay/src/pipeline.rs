@@ -31,7 +31,7 @@
 use nalgebra::{DMatrix, Vector3};
 
 use crate::align::{Lag, Offset, estimate_lag, offset_of};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::fit::{LsFit, least_squares};
 use crate::kinematics::{
     AxisFit, CircleFit, angle_about_axis, fit_circle_about_axis, fit_rotation_axis, mean_vector, observability,
@@ -886,7 +886,8 @@ fn rest_window(
     } else if window < cfg.static_window_s - 1e-9 {
         warnings.push(format!(
             "aurora-{}-raw-init.csv lasts {lasts:.3} s, shorter than the static window of {} s (`static_window_s`): the rest pose is its mean over those {lasts:.3} s",
-            exp.name, cfg.static_window_s
+            exp.name,
+            crate::signal::short_number(cfg.static_window_s)
         ));
     }
     let t0 = time[0];
@@ -1291,6 +1292,7 @@ impl Replay {
     /// [`Replay::lag_center`]), both through the lag filter, over the torque samples the tracker
     /// covers there, within [`Replay::lag_window_s`] of that centre.
     pub fn lag_against(&self, pred: &[f64]) -> Result<Lag> {
+        self.check_prediction(pred)?;
         let pf = self.lag_sos.filtfilt(pred)?;
         let idx = self.covered_at(self.lag_center);
         let a: Vec<f64> = idx.iter().map(|&i| self.lag_torque[i]).collect();
@@ -1387,6 +1389,19 @@ impl Replay {
         offset_of(&d).ok_or_else(|| Error::NotEnoughData(format!("{}: no static samples for the offset", self.name)))
     }
 
+    /// Refuses a prediction (one value per torque sample) that is not finite, naming the first
+    /// sample where it is not (the filters would otherwise fail on "index 0" of their padding).
+    fn check_prediction(&self, pred: &[f64]) -> Result<()> {
+        check_len("prediction", self.time.len(), pred.len())?;
+        match pred.iter().position(|v| !v.is_finite()) {
+            None => Ok(()),
+            Some(i) => Err(Error::InvalidArgument(format!(
+                "{}: the prediction is {} at t = {:.3} s (force clock): too large for f64 arithmetic",
+                self.name, pred[i], self.time[i]
+            ))),
+        }
+    }
+
     /// Re-estimates the lag against the model's prediction (both through the lag filter).
     pub fn refine_lag(&self, regs: &[Regressor], coef: &[f64], cfg: &PipelineConfig) -> Result<Lag> {
         let pred = self.predict(regs, coef, self.lag_center, cfg);
@@ -1395,6 +1410,7 @@ impl Replay {
 
     /// Metrics of a full-record prediction over one motion set.
     pub fn metrics(&self, pred: &[f64], set: MotionSet, lag: f64, cfg: &PipelineConfig) -> Result<SetMetrics> {
+        self.check_prediction(pred)?;
         let mask = self.set_mask(set, lag);
         let sos = cfg.eval_filter.design(self.fs)?;
         let pf = sos.filtfilt(pred)?;
