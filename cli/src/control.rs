@@ -351,7 +351,7 @@ impl Control {
             .map(|l| {
                 let c = &m.coords[l.coord];
                 let unit = if c.is_revolute() { "N m" } else { "N" };
-                let limit = l.limit.map_or(String::new(), |v| format!(", saturated at ±{v} {unit}"));
+                let limit = l.limit.map_or(String::new(), |v| format!(", saturated at ±{} {unit}", crate::numbers::plain(v)));
                 format!(
                     "note: --control: `{}` is driven by `{}` ({unit}{limit}); its `tau_{}` column is the torque on its joint",
                     c.name, l.text, c.name

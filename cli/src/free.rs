@@ -48,6 +48,7 @@
 
 use crate::Failure;
 use crate::control::{Control, Saturation};
+use crate::numbers::{fixed, plain};
 use crate::params::Torques;
 use crate::replay::Motion;
 use gyrodyn_deriver::Output;
@@ -582,7 +583,7 @@ impl StopArgs {
         if !(0.0..=1.0).contains(&self.restitution) {
             return Err(Failure::input(format!(
                 "error: --restitution {}: a coefficient of restitution is from 0 (inelastic) to 1 (elastic)",
-                self.restitution
+                plain(self.restitution)
             )));
         }
         if self.restitution > 0.0 && !self.stops {
@@ -637,7 +638,7 @@ pub fn integrate(
     let stops = stop_args.stops;
     let torques = &Net { torques, rows, control, saturation: Saturation::Clamped };
     let fail = |t: f64, e: String| {
-        Failure::input(format!("{file}: error: at t = {t} s, while integrating the free coordinates: {e}"))
+        Failure::input(format!("{file}: error: at t = {} s, while integrating the free coordinates: {e}", plain(t)))
     };
     let k = mo.time.len();
     let duration = (mo.time[k - 1] - mo.time[0]).max(0.0);
@@ -660,10 +661,11 @@ pub fn integrate(
         let limit = if y[j] > hi { hi } else { lo };
         if !(lo..=hi).contains(&y[j]) && (y[j] - limit).abs() <= START_ROUNDING {
             start_notes.push(format!(
-                "note: --stops: the free `{}` starts at {}, {} beyond its limit {limit} (within {START_ROUNDING}, a typed value's rounding): taken as at the limit",
+                "note: --stops: the free `{}` starts at {}, {} beyond its limit {} (within {START_ROUNDING}, a typed value's rounding): taken as at the limit",
                 m.coords[free[j]].name,
-                y[j],
-                crate::numbers::sig4((y[j] - limit).abs())
+                plain(y[j]),
+                crate::numbers::sig4((y[j] - limit).abs()),
+                plain(limit)
             ));
             y[j] = limit;
         }
@@ -673,10 +675,12 @@ pub fn integrate(
         return Err(fail(
             mo.time[0],
             format!(
-                "--stops: the free `{}` starts at {}{}, outside its limits [{lo}, {hi}]: its stops cannot hold it from there",
+                "--stops: the free `{}` starts at {}{}, outside its limits [{}, {}]: its stops cannot hold it from there",
                 m.coords[free[j]].name,
-                y[j],
-                if start(free[j]).is_some() { " (--start)" } else { " (at rest)" }
+                plain(y[j]),
+                if start(free[j]).is_some() { " (--start)" } else { " (at rest)" },
+                plain(lo),
+                plain(hi)
             ),
         ));
     }
@@ -1185,9 +1189,10 @@ pub fn integrate(
             c.name,
             match start(f) {
                 Some((q, qd)) => format!(
-                    "{q} {} at {} {} (--start)",
+                    "{} {} at {} {} (--start)",
+                    plain(q),
                     if c.is_revolute() { "rad" } else { "m" },
-                    qd.unwrap_or(c.nominal_rate.unwrap_or(0.0)),
+                    plain(qd.unwrap_or(c.nominal_rate.unwrap_or(0.0))),
                     if c.is_revolute() { "rad/s" } else { "m/s" }
                 ),
                 None if c.nominal_rate.is_some() => "rest at its nominal rate".to_string(),
@@ -1213,9 +1218,15 @@ pub fn integrate(
             continue;
         };
         let span = if c.is_revolute() {
-            format!("[{lo:.4}, {hi:.4}] rad ([{:.1}, {:.1}] deg)", lo.to_degrees(), hi.to_degrees())
+            format!(
+                "[{}, {}] rad ([{}, {}] deg)",
+                fixed(lo, 4),
+                fixed(hi, 4),
+                fixed(lo.to_degrees(), 1),
+                fixed(hi.to_degrees(), 1)
+            )
         } else {
-            format!("[{lo:.4}, {hi:.4}] m")
+            format!("[{}, {}] m", fixed(lo, 4), fixed(hi, 4))
         };
         let (rate, torque) = if c.is_revolute() { ("rad/s", "N m") } else { ("m/s", "N") };
         if stops {
@@ -1223,8 +1234,10 @@ pub fn integrate(
                 notes.push(format!("note: --stops: the free `{}` stays within its limits {span}", c.name));
             } else if impacts[j] == 0 {
                 notes.push(format!(
-                    "note: --stops: the free `{}` starts on a stop of its limits {span}, is held there {:.3} s in all, with no contact after; while held, `tau_{}` is the stop's load (up to {:.4e} {torque} at the samples)",
-                    c.name, held_s[j], c.name, stop_torque[j]
+                    "note: --stops: the free `{}` starts on a stop of its limits {span}, is held there {} s in all, with no contact after; while held, `tau_{}` is the stop's load (up to {:.4e} {torque} at the samples)",
+                    c.name,
+                    fixed(held_s[j], 3),
+                    c.name, stop_torque[j]
                 ));
             } else {
                 let bounce = if stop_args.restitution > 0.0 {
@@ -1238,8 +1251,10 @@ pub fn integrate(
                 let held = if held_s[j] > 0.0 {
                     let load = if driven { "load plus its law's torque (the load " } else { "load (" };
                     format!(
-                        "is held there {:.3} s in all; while held, `tau_{}` is the stop's {load}up to {:.4e} {torque} at the samples)",
-                        held_s[j], c.name, stop_torque[j]
+                        "is held there {} s in all; while held, `tau_{}` is the stop's {load}up to {:.4e} {torque} at the samples)",
+                        fixed(held_s[j], 3),
+                        c.name,
+                        stop_torque[j]
                     )
                 } else if stop_args.restitution == 0.0 {
                     "leaves them at once each time (pushed back inward at the contact: at rest there for no time)"
@@ -1248,15 +1263,19 @@ pub fn integrate(
                     "never comes to rest there".to_string()
                 };
                 notes.push(format!(
-                    "note: --stops: the free `{}` reaches its stops {span} {} time(s){bounce}, at up to {:.4} {rate}, and {held}",
-                    c.name, impacts[j], impact_speed[j]
+                    "note: --stops: the free `{}` reaches its stops {span} {} time(s){bounce}, at up to {} {rate}, and {held}",
+                    c.name,
+                    impacts[j],
+                    fixed(impact_speed[j], 4)
                 ));
             }
         } else if let Some(i) = mo.q[f].iter().position(|v| *v < lo || *v > hi) {
             // Stops are not modelled without --stops: say where the free motion leaves the travel.
             notes.push(format!(
-                "warning: {file}: the free `{}` leaves its limits {span} at t = {:.3} s (at {:.4}); stops are not modelled (give --stops to stop it there), so from there on this is the motion without them",
-                c.name, mo.time[i], mo.q[f][i]
+                "warning: {file}: the free `{}` leaves its limits {span} at t = {} s (at {}); stops are not modelled (give --stops to stop it there), so from there on this is the motion without them",
+                c.name,
+                fixed(mo.time[i], 3),
+                fixed(mo.q[f][i], 4)
             ));
         }
     }

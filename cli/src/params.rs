@@ -45,6 +45,19 @@ pub enum UnitSlip {
     Ratio(f64),
 }
 
+/// How many times the spec's value an override is, for the [`UnitSlip::Ratio`] warnings:
+/// `1.000e3 times`, or, where the ratio is beyond 64-bit floats (`1.7e308` over a spec's 2.4),
+/// `far more than` (or, below them, `far less than`).
+pub fn times(ratio: f64) -> String {
+    if ratio == 0.0 {
+        "far less than".into()
+    } else if !ratio.is_finite() {
+        "far more than".into()
+    } else {
+        format!("{ratio:.3e} times")
+    }
+}
+
 /// Whether an override `value` (SI) of the spec parameter `p` looks typed in another unit. An
 /// angle is judged by the full turn alone: its slip, degrees for rad, is 57x (under the factor),
 /// and a small angle is not one. Damping and stiffness are not judged: they are swept over
@@ -214,11 +227,19 @@ impl ParamsFile {
                 Some(match unit_slip(e.value, p)? {
                     UnitSlip::FullTurn => format!(
                         "warning: {}:{}: parameters.{} = {} rad is more than a full turn: params files are SI (rad), not degrees",
-                        self.file, e.loc.line, e.name, e.value
+                        self.file,
+                        e.loc.line,
+                        e.name,
+                        crate::numbers::plain(e.value)
                     ),
                     UnitSlip::Ratio(ratio) => format!(
-                        "warning: {}:{}: parameters.{} = {:e} is {:.3e} times the spec's {:e} (SI): params files are SI (m, kg, kg m^2, N m s/rad, N m/rad), not the spec's units",
-                        self.file, e.loc.line, e.name, e.value, ratio, p.value
+                        "warning: {}:{}: parameters.{} = {:e} is {} the spec's {:e} (SI): params files are SI (m, kg, kg m^2, N m s/rad, N m/rad), not the spec's units",
+                        self.file,
+                        e.loc.line,
+                        e.name,
+                        e.value,
+                        times(ratio),
+                        p.value
                     ),
                 })
             })

@@ -129,7 +129,11 @@ fn coverage_warnings(table: &Table, out: &Output, quiet_gap: f64) -> Result<Vec<
             // several of its own steps is one.
             if gap > quiet_gap && gap > MAX_GAP_STEPS * sample_dt(t) * (1.0 + 1e-9) {
                 warnings.push(format!(
-                    "warning: {file}: `{name}` has no value for {gap:.3} s after t = {after:.3} s (missing cells or rows), longer than {quiet_gap:.4} s: it is a straight line there, and its derivatives and the torques there and within about {gap:.2} s around are interpolation, not measurement"
+                    "warning: {file}: `{name}` has no value for {} s after t = {} s (missing cells or rows), longer than {} s: it is a straight line there, and its derivatives and the torques there and within about {} s around are interpolation, not measurement",
+                    fixed(gap, 3),
+                    fixed(after, 3),
+                    fixed(quiet_gap, 4),
+                    fixed(gap, 2)
                 ));
             }
         }
@@ -185,10 +189,14 @@ fn grid_len(t: &[f64], dt: f64, file: &str) -> Result<usize, Failure> {
             .map(|(i, w)| (i, w[1] - w[0]))
             .fold((0, 0.0), |b, x| if x.1 > b.1 { x } else { b });
         return Err(Failure::input(format!(
-            "{file}: error: the time column spans {span} s at a sampling interval of {dt} s, which would need {k} grid points for {} samples; the longest gap is {gap} s after data row {} (t = {} s): split the recording there",
+            "{file}: error: the time column spans {} s at a sampling interval of {} s, which would need {} grid points for {} samples; the longest gap is {} s after data row {} (t = {} s): split the recording there",
+            plain(span),
+            plain(dt),
+            plain(k),
             t.len(),
+            plain(gap),
             i + 1,
-            t[i]
+            plain(t[i])
         )));
     }
     Ok(k as usize + 1)
@@ -328,11 +336,11 @@ fn check_angle_steps(file: &str, name: &str, t: &[f64], v: &[f64]) -> Result<(),
         let (step, expected) = (v[k + 1] - v[k], local * (t[k + 1] - t[k]));
         if (step - expected).abs() > std::f64::consts::PI {
             return Err(Failure::input(format!(
-                "{file}: error: `{name}` steps by {} rad from row {} to row {} (t = {:.3} s) where its local rate gives {} rad, more than half a turn off: an angle wrapped to one turn or a glitch. Unwrap a wrapped angle (e.g. numpy.unwrap) if it moves less than half a turn per row; one that moves more (a fast wheel) cannot be unwrapped: leave it out and give its rate `{name}_dot`, or let the spec's nominal rate stand. Blank a glitch's cell (missing values are interpolated)",
+                "{file}: error: `{name}` steps by {} rad from row {} to row {} (t = {} s) where its local rate gives {} rad, more than half a turn off: an angle wrapped to one turn or a glitch. Unwrap a wrapped angle (e.g. numpy.unwrap) if it moves less than half a turn per row; one that moves more (a fast wheel) cannot be unwrapped: leave it out and give its rate `{name}_dot`, or let the spec's nominal rate stand. Blank a glitch's cell (missing values are interpolated)",
                 sig4(step),
                 k + 1,
                 k + 2,
-                t[k + 1],
+                fixed(t[k + 1], 3),
                 sig4(expected)
             )));
         }
@@ -467,8 +475,8 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
     } else {
         let k = grid_len(t, dt, file)?;
         notes.push(format!(
-            "note: {file} is not uniformly sampled; derivatives are computed on a uniform {:.6} s grid and interpolated back",
-            dt
+            "note: {file} is not uniformly sampled; derivatives are computed on a uniform {} s grid and interpolated back",
+            fixed(dt, 6)
         ));
         (0..k).map(|i| t[0] + i as f64 * dt).collect()
     };
@@ -561,8 +569,9 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
             let rate = c.nominal_rate.unwrap_or(0.0);
             nominal_at.push((ci, rate_notes.len()));
             rate_notes.push(format!(
-                "note: `{}` is not in {file}: it runs at the spec's nominal rate {rate:.4} {}",
+                "note: `{}` is not in {file}: it runs at the spec's nominal rate {} {}",
                 c.name,
+                fixed(rate, 4),
                 if c.is_revolute() { "rad/s" } else { "m/s" }
             ));
             q.push(t.iter().map(|x| rate * (x - t[0])).collect());
@@ -574,7 +583,7 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
             check_angle_steps(file, &c.name, t, &raw)?;
         }
         if let Some((k, note)) = crate::numbers::outside_limits(c, raw.iter().copied()) {
-            rate_warnings.push(format!("warning: {file}: row {} (t = {:.3} s): {note}", k + 1, t[k]));
+            rate_warnings.push(format!("warning: {file}: row {} (t = {} s): {note}", k + 1, fixed(t[k], 3)));
         }
         let given_d = col(&format!("{}_dot", c.name))?;
         let given_dd = col(&format!("{}_ddot", c.name))?;
@@ -675,8 +684,11 @@ impl RateCheck<'_> {
         };
         Ok((!agree).then(|| {
             format!(
-                "warning: {}: the given `{}` disagrees with the derivative of {}: correlation {corr:.2}, rms ratio {ratio:.3} (a flipped sign, or another unit: deg/s is 57.3 times rad/s); it is used as given",
-                self.file, self.name, self.below
+                "warning: {}: the given `{}` disagrees with the derivative of {}: correlation {corr:.2}, rms ratio {} (a flipped sign, or another unit: deg/s is 57.3 times rad/s); it is used as given",
+                self.file,
+                self.name,
+                self.below,
+                fixed(ratio, 3)
             )
         }))
     }
@@ -746,13 +758,17 @@ pub fn replay(
         let (w0, w1) = (t0 + edge, t1 - edge);
         let sep = if w0 < 0.0 { "=" } else { " " };
         eprintln!(
-            "note: the first and last {edge:.3} s of the prediction carry the smoother's start-up at the file's ends; to leave them out of `gyrodyn compare`, give it --window{sep}{w0:.3}:{w1:.3} and a --static window inside that span"
+            "note: the first and last {} s of the prediction carry the smoother's start-up at the file's ends; to leave them out of `gyrodyn compare`, give it --window{sep}{}:{} and a --static window inside that span",
+            fixed(edge, 3),
+            fixed(w0, 3),
+            fixed(w1, 3)
         );
     } else if edge > 0.0 {
         eprintln!(
-            "warning: {}: the smoother's start-up at the file's ends ({edge:.3} s at each) covers the whole motion ({:.3} s): every torque carries it; record longer, or use a higher --cutoff (its start-up is 4 / cutoff s) or a shorter Savitzky-Golay --window",
+            "warning: {}: the smoother's start-up at the file's ends ({} s at each) covers the whole motion ({} s): every torque carries it; record longer, or use a higher --cutoff (its start-up is 4 / cutoff s) or a shorter Savitzky-Golay --window",
             table.file,
-            t1 - t0
+            fixed(edge, 3),
+            fixed(t1 - t0, 3)
         );
     }
     let names: Vec<&str> = m.coords.iter().map(|c| c.name.as_str()).collect();
@@ -855,7 +871,7 @@ fn non_finite_torque(file: &str, mo: &Motion, i: usize, coord: &str, v: f64, st:
     Failure::input(format!(
         "{file}: error: tau_{coord} is {v} at sample {} (t = {} s): {why}; nothing was written",
         i + 1,
-        mo.time[i]
+        plain(mo.time[i])
     ))
 }
 
@@ -868,7 +884,11 @@ pub fn parse_span(s: &str, flag: &str) -> Result<(f64, f64), Failure> {
         return Err(bad());
     }
     if b <= a {
-        return Err(Failure::input(format!("error: {flag} `{s}`: the end ({b} s) must come after the start ({a} s)")));
+        return Err(Failure::input(format!(
+            "error: {flag} `{s}`: the end ({} s) must come after the start ({} s)",
+            plain(b),
+            plain(a)
+        )));
     }
     Ok((a, b))
 }
@@ -1009,12 +1029,12 @@ pub fn compare_series(
     let (lo, hi) = (pt[0].max(mt[0]), pt[pt.len() - 1].min(mt[mt.len() - 1]));
     if hi - lo < 2.0 * a.max_lag + 10.0 * dt {
         return Err(input(format!(
-            "the predicted ({:.3}..{:.3} s) and measured ({:.3}..{:.3} s) series overlap by {:.3} s, too little for a lag search of +-{} s",
-            pt[0],
-            pt[pt.len() - 1],
-            mt[0],
-            mt[mt.len() - 1],
-            (hi - lo).max(0.0),
+            "the predicted ({}..{} s) and measured ({}..{} s) series overlap by {} s, too little for a lag search of +-{} s",
+            fixed(pt[0], 3),
+            fixed(pt[pt.len() - 1], 3),
+            fixed(mt[0], 3),
+            fixed(mt[mt.len() - 1], 3),
+            fixed((hi - lo).max(0.0), 3),
             plain(a.max_lag)
         )));
     }
@@ -1024,7 +1044,10 @@ pub fn compare_series(
         let k = steps as usize + 1;
         if !grid_fits(steps, mt.len()) {
             return Err(input(format!(
-                "the overlap {lo:.3}..{hi:.3} s at the measured series' sampling interval {dt:.6} s would need {k} grid points for {} measured samples: the times have a gap far longer than the step",
+                "the overlap {}..{} s at the measured series' sampling interval {} s would need {k} grid points for {} measured samples: the times have a gap far longer than the step",
+                fixed(lo, 3),
+                fixed(hi, 3),
+                fixed(dt, 6),
                 mt.len()
             )));
         }
@@ -1047,8 +1070,9 @@ pub fn compare_series(
                 && f.correlation > 0.9_f64.max(l.correlation + 0.02)
             {
                 lag_doubts.push(format!(
-                    "the measured torque matches the prediction with its sign flipped (correlation {:.4} at a lag of {:+.4} s): give --scale -1 if the sensor's axis points the other way",
-                    f.correlation, f.seconds
+                    "the measured torque matches the prediction with its sign flipped (correlation {:.4} at a lag of {} s): give --scale -1 if the sensor's axis points the other way",
+                    f.correlation,
+                    fixed_signed(f.seconds, 4)
                 ));
             }
         }
@@ -1076,9 +1100,11 @@ pub fn compare_series(
         let sel: Vec<usize> = (0..time.len()).filter(|&i| time[i] >= s0 && time[i] <= s1 && scored[i]).collect();
         if sel.is_empty() {
             return Err(input(format!(
-                "no common samples in the static window {s0}..{s1} s (the common span is {:.3}..{:.3} s; samples where either value is missing do not count)",
-                time[0],
-                time[time.len() - 1]
+                "no common samples in the static window {}..{} s (the common span is {}..{} s; samples where either value is missing do not count)",
+                plain(s0),
+                plain(s1),
+                fixed(time[0], 3),
+                fixed(time[time.len() - 1], 3)
             )));
         }
         offset = sel.iter().map(|&i| measured[i] - predicted[i]).sum::<f64>() / sel.len() as f64;
@@ -1105,7 +1131,9 @@ pub fn compare_series(
     let win: Vec<usize> = (0..time.len()).filter(|&i| time[i] >= w0 && time[i] <= w1 && scored[i]).collect();
     if win.len() < 2 {
         return Err(input(format!(
-            "fewer than 2 common samples with both values in the evaluation window {w0}..{w1} s"
+            "fewer than 2 common samples with both values in the evaluation window {}..{} s",
+            plain(w0),
+            plain(w1)
         )));
     }
     let pick = |v: &[f64]| -> Vec<f64> { win.iter().map(|&i| v[i]).collect() };
@@ -1303,8 +1331,10 @@ fn check_max_lag(max_lag: f64, dt: f64, what: &str) -> Result<(), Failure> {
     // The step is estimated from differences of clock times: allow for its rounding.
     if max_lag > 0.0 && max_lag * (1.0 + gyrodyn_replay::align::STEP_TOLERANCE) < dt {
         return Err(Failure::input(format!(
-            "error: {what}: --max-lag {} s is shorter than one sample step ({dt:.6} s), so no lag would be searched: give 0 to trust the clocks, or at least {dt:.6}",
-            plain(max_lag)
+            "error: {what}: --max-lag {} s is shorter than one sample step ({} s), so no lag would be searched: give 0 to trust the clocks, or at least {}",
+            plain(max_lag),
+            fixed(dt, 6),
+            fixed(dt, 6)
         )));
     }
     Ok(())
@@ -1561,8 +1591,13 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             let (m0, m1) = (ttab.time[0], ttab.time[ttab.time.len() - 1]);
             let why = if m1 < t0 || m0 > t1 { "the two files' clocks do not overlap" } else { "too few to fit" };
             return Err(Failure::input(format!(
-                "{}: error: {inside} of its samples ({m0:.3}..{m1:.3} s) fall inside the motion's time span {t0:.3}..{t1:.3} s of {}: {why} (at least 10 are needed)",
-                ttab.file, mtab.file
+                "{}: error: {inside} of its samples ({}..{} s) fall inside the motion's time span {}..{} s of {}: {why} (at least 10 are needed)",
+                ttab.file,
+                fixed(m0, 3),
+                fixed(m1, 3),
+                fixed(t0, 3),
+                fixed(t1, 3),
+                mtab.file
             )));
         }
         let edge = a.deriv.edge_s(sample_dt(&mo.time));
@@ -1701,13 +1736,17 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                     let ((a0, a1), edge) = (r.fit_span, r.edge());
                     let span = if a1 > a0 {
                         format!(
-                            "{a0:.3}..{a1:.3} s, its motion less the first and last {edge:.3} s (the derivatives' start-up), at lag {:+.4} s",
-                            lags[ri]
+                            "{}..{} s, its motion less the first and last {} s (the derivatives' start-up), at lag {} s",
+                            fixed(a0, 3),
+                            fixed(a1, 3),
+                            fixed(edge, 3),
+                            fixed_signed(lags[ri], 4)
                         )
                     } else {
                         format!(
-                            "its motion ({:.3} s) is shorter than the first and last {edge:.3} s that are left out (the derivatives' start-up)",
-                            r.t1 - r.t0
+                            "its motion ({} s) is shorter than the first and last {} s that are left out (the derivatives' start-up)",
+                            fixed(r.t1 - r.t0, 3),
+                            fixed(edge, 3)
                         )
                     };
                     return Err(Failure::input(format!(
@@ -1770,9 +1809,10 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             if x.nrows() <= x.ncols() {
                 let edge = recs.first().map_or(0.0, Recording::edge);
                 return Err(Failure::input(format!(
-                    "error: {} samples for {} unknowns: the recordings are too short (the first and last {edge:.3} s of each motion are left out, its derivatives' start-up; or the lag pushes them outside the motion)",
+                    "error: {} samples for {} unknowns: the recordings are too short (the first and last {} s of each motion are left out, its derivatives' start-up; or the lag pushes them outside the motion)",
                     x.nrows(),
-                    x.ncols()
+                    x.ncols(),
+                    fixed(edge, 3)
                 )));
             }
             if let Some(j) = (0..fitted.len()).find(|&j| x.column(j).amax() == 0.0) {

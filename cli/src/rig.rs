@@ -312,14 +312,19 @@ fn filter_of(pf: &ParamsFile, n: &Node, path: &str, base: FilterSpec) -> Result<
             "order" => {
                 let x = num(pf, v, &p)?;
                 if x.fract() != 0.0 || !(1.0..=40.0).contains(&x) {
-                    return Err(pf.error(v.loc, &p, format!("the order must be a whole number 1..=40, got {x}"), None));
+                    return Err(pf.error(
+                        v.loc,
+                        &p,
+                        format!("the order must be a whole number 1..=40, got {}", plain(x)),
+                        None,
+                    ));
                 }
                 f.order = x as usize;
             }
             "cutoff_hz" => {
                 let x = num(pf, v, &p)?;
                 if x <= 0.0 {
-                    return Err(pf.error(v.loc, &p, format!("the cutoff must be positive, got {x}"), None));
+                    return Err(pf.error(v.loc, &p, format!("the cutoff must be positive, got {}", plain(x)), None));
                 }
                 f.cutoff_hz = x;
             }
@@ -355,7 +360,7 @@ fn pipeline_of(
             locs.push((k.name.clone(), v.loc));
         }
         let positive = |x: f64| -> Result<f64, Failure> {
-            if x > 0.0 { Ok(x) } else { Err(pf.error(v.loc, &p, format!("must be positive, got {x}"), None)) }
+            if x > 0.0 { Ok(x) } else { Err(pf.error(v.loc, &p, format!("must be positive, got {}", plain(x)), None)) }
         };
         match k.name.as_str() {
             "static_window_s" => c.static_window_s = positive(num(pf, v, &p)?)?,
@@ -365,7 +370,7 @@ fn pipeline_of(
             "lag_refinements" => {
                 let x = num(pf, v, &p)?;
                 if x.fract() != 0.0 || !(0.0..=10.0).contains(&x) {
-                    return Err(pf.error(v.loc, &p, format!("expected a whole number 0..=10, got {x}"), None));
+                    return Err(pf.error(v.loc, &p, format!("expected a whole number 0..=10, got {}", plain(x)), None));
                 }
                 c.lag_refinements = x as usize;
             }
@@ -576,9 +581,14 @@ fn percent(x: f64) -> String {
 fn warn_lag_at_edge(name: &str, lag: f64, r: &gyrodyn_replay::pipeline::Replay) {
     let (center, window_s) = (r.lag_center, r.lag_window_s);
     if (lag - center).abs() >= 0.98 * window_s {
-        let window = if center == 0.0 { format!("+-{window_s} s") } else { format!("{center:+.3} +- {window_s} s") };
+        let window = if center == 0.0 {
+            format!("+-{} s", plain(window_s))
+        } else {
+            format!("{} +- {} s", fixed_signed(center, 3), plain(window_s))
+        };
         eprintln!(
-            "warning: {name}: the lag {lag:+.3} s sits at the edge of the {window} search window: the tracker's and the force sensor's clocks may disagree by more than that, so this experiment's numbers are not trustworthy (check the files' times)"
+            "warning: {name}: the lag {} s sits at the edge of the {window} search window: the tracker's and the force sensor's clocks may disagree by more than that, so this experiment's numbers are not trustworthy (check the files' times)",
+            fixed_signed(lag, 3)
         );
     }
 }

@@ -377,7 +377,11 @@ impl RigExp {
         let pred = self.design(m, lag)?.predict(c);
         match pred.iter().position(|v| !v.is_finite()) {
             None => Ok(pred),
-            Some(i) => Err(self.overflow(&format!("is {} at t = {:.3} s (force clock)", pred[i], self.replay.time[i]))),
+            Some(i) => Err(self.overflow(&format!(
+                "is {} at t = {} s (force clock)",
+                pred[i],
+                crate::numbers::fixed(self.replay.time[i], 3)
+            ))),
         }
     }
 

@@ -72,10 +72,13 @@ pub fn sine(sines: &[String], duration: f64, rate: f64) -> Result<String, Failur
         return Err(Failure::input("error: give at least one --sine NAME=AMPLITUDE,FREQUENCY"));
     }
     if !(duration.is_finite() && duration > 0.0) {
-        return Err(Failure::input(format!("error: --duration {duration}: must be a positive number of seconds")));
+        return Err(Failure::input(format!(
+            "error: --duration {}: must be a positive number of seconds",
+            plain(duration)
+        )));
     }
     if !(rate.is_finite() && rate > 0.0) {
-        return Err(Failure::input(format!("error: --rate {rate}: must be a positive sampling rate (Hz)")));
+        return Err(Failure::input(format!("error: --rate {}: must be a positive sampling rate (Hz)", plain(rate))));
     }
     let n = (duration * rate * (1.0 + 1e-12)).floor() + 1.0;
     if n > MAX_SAMPLES as f64 {
@@ -91,16 +94,18 @@ pub fn sine(sines: &[String], duration: f64, rate: f64) -> Result<String, Failur
         let per_period = rate / t.frequency;
         if per_period <= 2.0 {
             return Err(Failure::input(format!(
-                "error: --sine `{arg}`: {} Hz is at or above half the sampling rate (--rate {rate}: {} Hz): the samples cannot show it (it aliases to a slower motion); raise --rate above {}",
+                "error: --sine `{arg}`: {} Hz is at or above half the sampling rate (--rate {}: {} Hz): the samples cannot show it (it aliases to a slower motion); raise --rate above {}",
                 crate::numbers::plain(t.frequency),
+                plain(rate),
                 crate::numbers::plain(rate / 2.0),
                 crate::numbers::sig4(2.0 * t.frequency)
             )));
         }
         if per_period < MIN_SAMPLES_PER_PERIOD {
             eprintln!(
-                "warning: --sine `{arg}`: {} samples per period at --rate {rate}: `replay --free` and `size` interpolate the motion between samples (positions by cubic Hermite, accelerations linearly), which this coarse a sampling makes approximate; give --rate {} or more",
+                "warning: --sine `{arg}`: {} samples per period at --rate {}: `replay --free` and `size` interpolate the motion between samples (positions by cubic Hermite, accelerations linearly), which this coarse a sampling makes approximate; give --rate {} or more",
                 crate::numbers::sig4(per_period),
+                plain(rate),
                 crate::numbers::sig4(MIN_SAMPLES_PER_PERIOD * t.frequency)
             );
         }

@@ -25,7 +25,7 @@ use crate::Failure;
 use crate::control::Control;
 use crate::coupling::Regressors;
 use crate::free::{FreeProgram, FreeRows, FreeRun};
-use crate::numbers::{sig4, significant};
+use crate::numbers::{fixed, plain, sig4, significant};
 use crate::params::{Resolved, Torques, resolve_optional};
 use crate::replay::{DerivArgs, Motion, free_indices, motion_states};
 use crate::table::Table;
@@ -510,7 +510,7 @@ fn design_values(
             .iter()
             .enumerate()
             .filter_map(|(k, v)| match (v, &settings.what[k]) {
-                (Some(v), Setting::Param(_)) => Some(format!("{}={v}", settings.names[k])),
+                (Some(v), Setting::Param(_)) => Some(format!("{}={}", settings.names[k], plain(*v))),
                 _ => None,
             })
             .collect();
@@ -567,11 +567,13 @@ fn rpm_slips(m: &Model, settings: &Settings, rows: &[Design]) -> Vec<String> {
         for r in rows {
             if let Some(v) = r.values[k].filter(|v| v.abs() > 5.0 * nominal.abs()) {
                 notes.push(format!(
-                    "warning: {} `{}={v}` is {} times the spec's speed {} rad/s: spin rates are rad/s ({v} rpm would be {} rad/s)",
+                    "warning: {} `{}={}` is {} times the spec's speed {} rad/s: spin rates are rad/s ({} rpm would be {} rad/s)",
                     r.flag,
                     settings.names[k],
+                    plain(v),
                     sig4(v / nominal),
                     sig4(nominal),
+                    plain(v),
                     sig4(v * std::f64::consts::PI / 30.0)
                 ));
             }
@@ -623,7 +625,10 @@ fn analysis_window(mo: &Motion, a: &SizeArgs, file: &str, has_free: bool) -> Res
     for (flag, v) in [("--from", from), ("--to", to)] {
         if !v.is_finite() || v < t0 - 1e-9 || v > t1 + 1e-9 {
             return Err(Failure::input(format!(
-                "error: {flag} {v}: outside the motion, which runs from {t0} to {t1} s ({file})"
+                "error: {flag} {}: outside the motion, which runs from {} to {} s ({file})",
+                plain(v),
+                plain(t0),
+                plain(t1)
             )));
         }
     }
@@ -633,21 +638,25 @@ fn analysis_window(mo: &Motion, a: &SizeArgs, file: &str, has_free: bool) -> Res
         let what = if a.from.is_none() && a.to.is_none() {
             format!("{file} holds {} sample(s)", window.len())
         } else {
-            format!("--from {from} --to {to}: the window holds {} sample(s) of {file}", window.len())
+            format!("--from {} --to {}: the window holds {} sample(s) of {file}", plain(from), plain(to), window.len())
         };
         return Err(Failure::input(format!("error: {what}; the analysis needs at least 3 (and --from before --to)")));
     }
     let edge = a.deriv.edge_s(crate::replay::sample_dt(&mo.time));
     if edge > 0.0 && t1 - t0 <= 2.0 * edge {
         eprintln!(
-            "warning: {file}: the smoother's start-up at the file's ends ({edge:.3} s at each) covers the whole motion ({:.3} s): every torque carries it; record longer, or use a higher --cutoff (its start-up is 4 / cutoff s) or a shorter Savitzky-Golay --window",
-            t1 - t0
+            "warning: {file}: the smoother's start-up at the file's ends ({} s at each) covers the whole motion ({} s): every torque carries it; record longer, or use a higher --cutoff (its start-up is 4 / cutoff s) or a shorter Savitzky-Golay --window",
+            fixed(edge, 3),
+            fixed(t1 - t0, 3)
         );
     } else if edge > 0.0 && (from < t0 + edge - 1e-9 || to > t1 - edge + 1e-9) {
         eprintln!(
-            "warning: the window {from}..{to} s includes the smoother's start-up at the file's ends (the first and last {edge:.3} s): give --from and --to inside {:.3}..{:.3} s, or motion with its derivatives (--derivatives none)",
-            t0 + edge,
-            t1 - edge
+            "warning: the window {}..{} s includes the smoother's start-up at the file's ends (the first and last {} s): give --from and --to inside {}..{} s, or motion with its derivatives (--derivatives none)",
+            plain(from),
+            plain(to),
+            fixed(edge, 3),
+            fixed(t0 + edge, 3),
+            fixed(t1 - edge, 3)
         );
     }
     if has_free && a.from.is_none() {

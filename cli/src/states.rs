@@ -92,11 +92,13 @@ pub fn overrides(
         }
         let v = override_number(flag, s, value)?;
         match crate::params::unit_slip(v, &m.params[i]) {
-            Some(UnitSlip::FullTurn) => {
-                notes.push(format!("warning: {flag} `{s}`: {v} rad is more than a full turn: {flag} angles are in rad"))
-            }
+            Some(UnitSlip::FullTurn) => notes.push(format!(
+                "warning: {flag} `{s}`: {} rad is more than a full turn: {flag} angles are in rad",
+                crate::numbers::plain(v)
+            )),
             Some(UnitSlip::Ratio(ratio)) => notes.push(format!(
-                "warning: {flag} `{s}` is {ratio:.3e} times the spec's {:e}: {flag} values are SI (m, kg, rad), not the spec's units",
+                "warning: {flag} `{s}` is {} the spec's {:e}: {flag} values are SI (m, kg, rad), not the spec's units",
+                crate::params::times(ratio),
                 m.params[i].value
             )),
             None => {}
@@ -173,9 +175,9 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String], params: Option<&Path
     let (states, defaulted) = read_states(&text, &file, &names, &defaults)?;
     for i in defaulted {
         eprintln!(
-            "note: {file} has no `{0}`, `{0}_dot`, `{0}_ddot` columns: `{0}` spins at the spec's nominal rate {1:.4} rad/s (its angle does not enter the torques)",
+            "note: {file} has no `{0}`, `{0}_dot`, `{0}_ddot` columns: `{0}` spins at the spec's nominal rate {1} rad/s (its angle does not enter the torques)",
             names[i],
-            defaults[i].unwrap_or(0.0)
+            crate::numbers::fixed(defaults[i].unwrap_or(0.0), 4)
         );
     }
     // The state furthest outside the spec's limits per coordinate (degrees given as rad, the

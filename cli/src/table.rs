@@ -117,8 +117,9 @@ impl Table {
                         return Err(err(
                             line,
                             format!(
-                                "row {row}, column `{}`: time {cell} does not increase (previous row: {prev} s){}",
+                                "row {row}, column `{}`: time {cell} does not increase (previous row: {} s){}",
                                 headers[j],
+                                crate::numbers::plain(prev),
                                 gyrodyn_replay::series::midnight_hint(prev, t)
                             ),
                         ));
