@@ -349,6 +349,21 @@ pub fn resolve_optional(out: &Output, params: Option<&Path>) -> Result<(Resolved
     }
 }
 
+/// Why a torque at state `st` is not finite, for the error that names the row: the parameter
+/// values, when the spec's own values give finite torques there (`overrides` says where the
+/// values came from: `--params p.yaml`, `--set z_H=1e154`); else the state or a parameter.
+pub fn non_finite_cause(out: &Output, st: &State, overrides: &[String]) -> String {
+    let spec_finite = Torques::new(out, &Resolved::spec(out)).eval(st).is_ok_and(|t| t.iter().all(|x| x.is_finite()));
+    if spec_finite && !overrides.is_empty() {
+        format!(
+            "the parameter values are too large for f64 arithmetic: with the spec's own values the torques here are finite; check {}",
+            overrides.join(" and ")
+        )
+    } else {
+        "the state or a parameter is too large for f64 arithmetic".into()
+    }
+}
+
 /// Evaluates every `tau_i` at states, honouring column overrides: the plain equations when
 /// there are none, the regressor form `Y0 + sum_k theta_k Y_k` otherwise. The polynomials are
 /// compiled once into straight-line code ([`Program`], the emitter's Horner form with shared

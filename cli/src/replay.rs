@@ -781,7 +781,9 @@ pub fn replay(
         }
     }
     s.push('\n');
-    let tau = sample_torques(&mo, &torques, m, &table.file)?;
+    let overrides: Vec<String> = params.map(|p| format!("--params {}", p.display())).into_iter().collect();
+    let cause = |st: &State| crate::params::non_finite_cause(spec_out, st, &overrides);
+    let tau = sample_torques(&mo, &torques, m, &table.file, &cause)?;
     for i in 0..mo.time.len() {
         let _ = write!(s, "{}", plain(mo.time[i]));
         for column in &tau {
@@ -804,13 +806,14 @@ pub fn sample_torques(
     torques: &Torques,
     m: &gyrodyn_deriver::model::Model,
     file: &str,
+    cause: &dyn Fn(&State) -> String,
 ) -> Result<Vec<Vec<f64>>, Failure> {
     let mut tau = vec![vec![0.0; mo.time.len()]; m.coords.len()];
     for i in 0..mo.time.len() {
         let st = mo.state(i);
         let t = torques.eval(&st).map_err(|e| Failure { code: 1, message: format!("internal error: {e}") })?;
         if let Some(k) = (0..t.len()).find(|&k| !t[k].is_finite()) {
-            return Err(non_finite_torque(file, mo, i, &m.coords[k].name, t[k], &st));
+            return Err(non_finite_torque(file, mo, i, &m.coords[k].name, t[k], &st, cause));
         }
         for (column, v) in tau.iter_mut().zip(t) {
             column[i] = v;
@@ -861,12 +864,21 @@ pub fn free_indices(
 /// The error for a torque that is not finite at sample `i`: names the
 /// sample's time and what is not finite (a state from the derivatives, or the
 /// torque itself from too large a parameter or state).
-fn non_finite_torque(file: &str, mo: &Motion, i: usize, coord: &str, v: f64, st: &State) -> Failure {
+fn non_finite_torque(
+    file: &str,
+    mo: &Motion,
+    i: usize,
+    coord: &str,
+    v: f64,
+    st: &State,
+    cause: &dyn Fn(&State) -> String,
+) -> Failure {
     let bad_state = st.q.iter().chain(&st.qd).chain(&st.qdd).any(|x| !x.is_finite());
     let why = if bad_state {
         "the derivatives are not finite there (a time step too small or a filter too narrow for the sample spacing?)"
+            .into()
     } else {
-        "the state or a parameter is too large for f64 arithmetic"
+        cause(st)
     };
     Failure::input(format!(
         "{file}: error: tau_{coord} is {v} at sample {} (t = {} s): {why}; nothing was written",

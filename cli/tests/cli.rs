@@ -517,6 +517,23 @@ fn eval_rejects_bad_csv_clearly_and_writes_nothing() {
     let (code, _, err) = eval_error(&format!("{good}0,0,0,0,0,0,0,0,0\n"), &["z_H"]);
     assert_eq!(code, 2);
     assert!(err.contains("expected NAME=VALUE"), "{err}");
+    // A torque that is not finite names its row and what made it so: an override whose torque
+    // the spec's own values keep finite (had said only "the state or a parameter"), or else the
+    // state.
+    let state = format!("{good}0.1,0.2,0.3,0.1,0.2,0.3,0,1000,0\n");
+    let (code, out, err) = eval_error(&state, &["z_H=1e154"]);
+    assert_eq!(code, 2);
+    assert!(out.is_empty());
+    assert!(
+        err.contains(":2: error: row 1: tau_phi is NaN (the parameter values are too large for f64 arithmetic: with the spec's own values the torques here are finite; check --set z_H=1e154)"),
+        "{err}"
+    );
+    let (code, _, err) = eval_error(&format!("{good}0.1,1e200,1e200,0.1,0.2,0.3,0,1000,0\n"), &["z_H=0.1"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("row 1: tau_alpha is inf (the state or a parameter is too large for f64 arithmetic)"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -1474,3 +1474,25 @@ fn replay_prints_tiny_and_huge_times_in_exponent_form() {
         assert!(rows.iter().all(|r| r.len() < 120), "{rows:?}");
     }
 }
+
+/// A torque that is not finite because of the params file's values says so and names the file
+/// (it had said "the state or a parameter"): with the spec's own values the torques are finite.
+#[test]
+fn replay_blames_the_params_file_for_a_torque_its_values_overflow() {
+    let syn = synthetic("replay-overflow");
+    let p = syn.dir.join("huge.yaml");
+    std::fs::write(&p, "groups:\n  a1: 1.7e308\n").unwrap();
+    let o = gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", &s(&syn.motion), "--params", &s(&p)]);
+    failed(
+        o,
+        "replay --params huge.yaml",
+        2,
+        &[
+            "motion.csv: error: tau_phi is ",
+            &format!(
+                "the parameter values are too large for f64 arithmetic: with the spec's own values the torques here are finite; check --params {}; nothing was written",
+                p.display()
+            ),
+        ],
+    );
+}
