@@ -825,6 +825,13 @@ pub fn integrate(
             linearise(&linear, free, &q, &qd, &qdd).map_err(|e| fail(mo.time[i], e))?
         };
         let rate = lin.rate;
+        if !rate.is_finite() {
+            // (Had been "steps under 0.0e0 s", or a hint at stops and laws from the implicit step.)
+            return Err(fail(
+                mo.time[i],
+                "the free dynamics' rates are not finite here (damping or stiffness over inertia beyond 64-bit floats): check the free coordinates' damping, stiffness and inertia, and the params file's groups".into(),
+            ));
+        }
         fastest = fastest.max(rate);
         let explicit = if rate > 0.0 { MAX_STEP_S.min(step_per_rate(rate, duration) / rate) } else { MAX_STEP_S };
         // Radau IIA where the fastest mode is a decay RK4 would have to resolve (a heavily damped

@@ -217,6 +217,12 @@ fn bad_laws_are_refused_naming_the_flag() {
             &["--start", "alpha=0,1e300", "--stops"],
             "the free `alpha` starts at 1.000e300 per second (--start), beyond the 1e5 rad/s",
         ),
+        // Rates beyond 64-bit floats are named as such (had been "steps under 0.0e0 s", or a
+        // hint at stops and laws from the implicit step: helper-61).
+        (
+            &["--params", &s(&scratch("free-huge-damping.yaml", "groups: {b_alpha: 1.7e308}\n"))],
+            "the free dynamics' rates are not finite here (damping or stiffness over inertia beyond 64-bit floats)",
+        ),
         (&["--gain", "K=1"], "error: --gain `K=1`: no --control law uses it (there is no --control law)"),
         (&["--gain", "K=1", "--control", "alpha=0.1*alpha"], "error: --gain `K=1`: no --control law uses it"),
         (&["--gain", "a3=1", "--control", "alpha=a3*alpha"], "`a3` is a constant group of the equations"),
