@@ -27,10 +27,19 @@ pub fn plain(v: f64) -> String {
     if v != 0.0 && v.is_finite() && !(1e-5..1e16).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
 }
 
-/// A number with `decimals` decimals, as `{:.N}` prints it, unless it is a million or more: then
-/// in exponent form with as many (a nonsense value, 1e300, is not three hundred digits).
+/// A number with `decimals` decimals, as `{:.N}` prints it, unless its integer part would be a
+/// long string of digits (1e16 and more): then in exponent form with as many decimals (1e300 is
+/// not three hundred digits; a clock's 1.7e9 s stays a time stamp).
 pub fn fixed(v: f64, decimals: usize) -> String {
-    if v.is_finite() && v.abs() >= 1e6 { format!("{v:.decimals$e}") } else { format!("{v:.decimals$}") }
+    if v.is_finite() && v.abs() >= 1e16 { format!("{v:.decimals$e}") } else { format!("{v:.decimals$}") }
+}
+
+/// A number for a data file's cell: Rust's shortest round-trip form (`{}`), which every ordinary
+/// value keeps, unless that is longer than 32 characters (1e300, 1e-300: hundreds of zeros), then
+/// the same digits in exponent form. Either reads back as the same number.
+pub fn cell(v: f64) -> String {
+    let s = v.to_string();
+    if s.len() > 32 { format!("{v:e}") } else { s }
 }
 
 /// [`fixed`] with a sign, `+` or `-`, as `{:+.N}` prints it.

@@ -785,7 +785,7 @@ pub fn replay(
     let cause = |st: &State| crate::params::non_finite_cause(spec_out, st, &overrides);
     let tau = sample_torques(&mo, &torques, m, &table.file, &cause)?;
     for i in 0..mo.time.len() {
-        let _ = write!(s, "{}", plain(mo.time[i]));
+        let _ = write!(s, "{}", crate::numbers::cell(mo.time[i]));
         for column in &tau {
             let _ = write!(s, ",{}", fmt17(column[i]));
         }
@@ -1001,7 +1001,7 @@ fn covered_at(pt: &[f64], present: &[bool], at: &[f64]) -> Vec<bool> {
 }
 
 fn filter_name(hz: f64) -> String {
-    format!("nrmse_{}hz", plain(hz).replace('.', "p"))
+    format!("nrmse_{}hz", crate::numbers::cell(hz).replace('.', "p"))
 }
 
 /// Compares a predicted and a measured series (see [`CompareArgs`]). Missing values arrive
@@ -1657,7 +1657,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                 let v = y[0] + theta.iter().zip(&y[1..]).map(|(t, c)| t * c).sum::<f64>();
                 if !v.is_finite() {
                     return Err(Failure::input(format!(
-                        "error: {}: the model's tau_{} is {v} at t = {} s: the parameters (--params, --set) are too large for 64-bit floats",
+                        "error: {}: the model's tau_{} is {v} at t = {} s (the motion's clock): the motion or the start values (the spec's, --params, --set) are too large for 64-bit floats",
                         r.name,
                         m.coords[coords[eq]].name,
                         crate::numbers::sig4(t - lag)
@@ -2041,15 +2041,15 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
     if let Some(ls) = &result {
         let bad = |v: &[f64]| v.iter().any(|x| !x.is_finite());
         if let Some(what) = [
-            (bad(&ls.coef), "fitted values"),
-            (bad(&ls.std_err), "standard errors"),
-            (bad(&equation_rms), "residual rms"),
+            (bad(&ls.coef), "fitted values are"),
+            (bad(&ls.std_err), "standard errors are"),
+            (bad(&equation_rms), "residual rms is"),
         ]
         .iter()
         .find_map(|(b, w)| b.then_some(*w))
         {
             return Err(Failure::input(format!(
-                "error: identify: the fit's {what} are beyond 64-bit floats (inf or NaN): the torques of these recordings are too large for its arithmetic; check the values of --params and --set, and the measured torque's unit"
+                "error: identify: the fit's {what} beyond 64-bit floats (inf or NaN): the torques of these recordings are too large for its arithmetic; check the values of --params and --set, and the measured torque's unit"
             )));
         }
     }

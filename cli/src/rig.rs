@@ -5,7 +5,7 @@
 //! tables, plots and params files.
 
 use crate::Failure;
-use crate::numbers::{fixed, fixed_signed, plain};
+use crate::numbers::{cell, fixed, fixed_signed, plain};
 use crate::params::ParamsFile;
 use crate::rigfit::{self, Coefs, HeadModel, Identified, NTERMS, Prediction, RigExp, RigTerm};
 use gyrodyn_deriver::Output;
@@ -566,11 +566,6 @@ pub fn identify(out: &Output, spec: &Path, data: &Path, output: &Path) -> Result
     loaded.finish(text)
 }
 
-/// Warns (stderr) when an experiment's lag sits at the edge of its search
-/// window ([`gyrodyn_replay::pipeline::Replay::lag_window_s`] about
-/// [`gyrodyn_replay::pipeline::Replay::lag_center`]): the two recorders' clocks
-/// then disagree by more than the window and the experiment's metrics compare
-/// unrelated samples.
 /// A fraction as a percentage for the text table, 9 characters wide: with two decimals, or in
 /// scientific notation from a million percent (a prediction that is no model of the rig).
 fn percent(x: f64) -> String {
@@ -578,6 +573,11 @@ fn percent(x: f64) -> String {
     if p.abs() < 1e6 { format!("{p:8.2}%") } else { format!("{p:8.2e}%") }
 }
 
+/// Warns (stderr) when an experiment's lag sits at the edge of its search
+/// window ([`gyrodyn_replay::pipeline::Replay::lag_window_s`] about
+/// [`gyrodyn_replay::pipeline::Replay::lag_center`]): the two recorders' clocks
+/// then disagree by more than the window and the experiment's metrics compare
+/// unrelated samples.
 fn warn_lag_at_edge(name: &str, lag: f64, r: &gyrodyn_replay::pipeline::Replay) {
     let (center, window_s) = (r.lag_center, r.lag_window_s);
     if (lag - center).abs() >= 0.98 * window_s {
@@ -1167,11 +1167,11 @@ fn series_csv(e: &RigExp, p: &Prediction, (mf, pf): &(Vec<f64>, Vec<f64>)) -> St
         let _ = writeln!(
             s,
             "{},{},{},{},{},{set},{}",
-            plain(r.time[i]),
-            plain(r.torque[i]),
-            plain(p.torque[i]),
-            plain(mf[i]),
-            plain(pf[i]),
+            cell(r.time[i]),
+            cell(r.torque[i]),
+            cell(p.torque[i]),
+            cell(mf[i]),
+            cell(pf[i]),
             u8::from(stat[i])
         );
     }

@@ -519,7 +519,8 @@ pub fn fit(exps: &[&RigExp], m: &HeadModel, sel: &Selection, cfg: &PipelineConfi
 }
 
 /// The end of the error of a prediction too large for f64 arithmetic (`RigExp::overflow`).
-pub const OVERFLOW_HINT: &str = "check the params file's values";
+pub const OVERFLOW_HINT: &str =
+    "check the coefficients' source (a params file's values, or the units of the recordings they were fitted on)";
 
 /// A prediction of one experiment.
 #[derive(Clone, Debug)]
@@ -552,10 +553,16 @@ pub fn predict(e: &RigExp, m: &HeadModel, c: &Coefs, cfg: &PipelineConfig) -> Re
     }
     let metric = |s: MotionSet| {
         let x = e.replay.metrics(&torque, s, lag, cfg).map_err(|x| format!("{}: {x}", e.name))?;
-        if [x.nrmse_raw, x.nrmse_2hz, x.max_error].iter().all(|v| v.is_finite()) {
+        // (Finite with room to spare: the tables print it in percent and average it over the
+        // experiments, which an nRMSE of 3e307 had overflowed to `inf`.)
+        if [x.nrmse_raw, x.nrmse_2hz, x.max_error].iter().all(|v| (v * 1e6).is_finite()) {
             Ok(x)
         } else {
-            Err(e.overflow(&format!("reaches {:.3e} N m, and its nRMSE over set {} overflows", peak(), s.label())))
+            Err(e.overflow(&format!(
+                "reaches {:.3e} N m, and its nRMSE over set {} overflows the tables (their percent and means)",
+                peak(),
+                s.label()
+            )))
         }
     };
     let sets = [metric(MotionSet::A)?, metric(MotionSet::B)?];

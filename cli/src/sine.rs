@@ -86,7 +86,8 @@ pub fn sine(sines: &[String], duration: f64, rate: f64) -> Result<String, Failur
             "error: --duration {} at --rate {} is {} samples: at most {MAX_SAMPLES}",
             plain(duration),
             plain(rate),
-            crate::numbers::sig4(n)
+            // (The count itself while it is one: `1.000e7` had read as the limit.)
+            if n < 1e16 { format!("{n}") } else { crate::numbers::sig4(n) }
         )));
     }
     let terms = sines.iter().map(|a| parse(a)).collect::<Result<Vec<_>, _>>()?;
@@ -127,8 +128,14 @@ pub fn sine(sines: &[String], duration: f64, rate: f64) -> Result<String, Failur
         {
             let args: Vec<&str> =
                 sines.iter().zip(&terms).filter(|(_, t)| t.name == *name).map(|(a, _)| a.as_str()).collect();
+            let what = match k {
+                0 => "(the sum of its amplitudes) is too large for 64-bit floats: lower the amplitudes".to_string(),
+                _ => format!(
+                    "(amplitude times (2 pi frequency)^{k}, summed) is too large for 64-bit floats: lower the amplitude or the frequency"
+                ),
+            };
             return Err(Failure::input(format!(
-                "error: --sine `{}`: `{name}{suffix}` (amplitude times (2 pi frequency)^{k}) is too large for 64-bit floats: lower the amplitude or the frequency",
+                "error: --sine `{}`: `{name}{suffix}` {what}",
                 args.join("` --sine `")
             )));
         }
@@ -140,7 +147,7 @@ pub fn sine(sines: &[String], duration: f64, rate: f64) -> Result<String, Failur
     s.push('\n');
     for i in 0..n as usize {
         let time = i as f64 / rate;
-        s += &plain(time);
+        s += &crate::numbers::cell(time);
         for (_, ts) in &coords {
             let (mut q, mut qd, mut qdd) = (0.0, 0.0, 0.0);
             for t in ts {

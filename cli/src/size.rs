@@ -241,7 +241,8 @@ fn designs(
     let total = grid.and_then(|g| g.checked_add(singles.len())).filter(|&t| t <= MAX_DESIGNS);
     let Some(total) = total else {
         let sizes: Vec<String> = axes.iter().map(|(_, v)| v.len().to_string()).collect();
-        return Err(Failure::input(format!(
+        // (A resource limit, exit code 3, as a run too long for the integrator is.)
+        return Err(Failure::limit(format!(
             "error: the grid of --sweep has {} designs (plus {} --design): at most {MAX_DESIGNS} per run; split the sweep",
             grid.map_or_else(
                 || format!("{} (more than 2^64)", sizes.join(" x ")),
@@ -513,7 +514,7 @@ fn design_values(
             .iter()
             .enumerate()
             .filter_map(|(k, v)| match (v, &settings.what[k]) {
-                (Some(v), Setting::Param(_)) => Some(format!("{}={}", settings.names[k], plain(*v))),
+                (Some(v), Setting::Param(_)) => Some(format!("{}={}", settings.names[k], crate::numbers::cell(*v))),
                 _ => None,
             })
             .collect();
@@ -745,7 +746,7 @@ fn describe(st: &Settings, row: &Design) -> String {
         .values
         .iter()
         .enumerate()
-        .filter_map(|(k, v)| v.map(|v| format!("{}={}", st.names[k], crate::numbers::plain(v))))
+        .filter_map(|(k, v)| v.map(|v| format!("{}={}", st.names[k], crate::numbers::cell(v))))
         .collect();
     if parts.is_empty() { "the base values".into() } else { parts.join(", ") }
 }
@@ -890,7 +891,7 @@ impl Report<'_> {
         let opt = |v: Option<f64>| v.map_or("—".to_string(), sig4);
         for (row, o) in rows.iter().zip(outcomes) {
             let mut cells: Vec<String> = (0..st.names.len())
-                .map(|k| value(st, row, k).map_or("file".to_string(), crate::numbers::plain))
+                .map(|k| value(st, row, k).map_or("file".to_string(), crate::numbers::cell))
                 .collect();
             for (fo, &f) in o.free.iter().zip(free) {
                 cells.push(if m.coords[f].is_revolute() {

@@ -151,11 +151,11 @@ fn sine_writes_an_exercise_with_exact_derivatives() {
         // Values no 64-bit float holds, which had been written as inf and NaN with exit 0.
         (
             &["--sine", "phi=1.7e308,0.5"],
-            "--sine `phi=1.7e308,0.5`: `phi_dot` (amplitude times (2 pi frequency)^1) is too large",
+            "--sine `phi=1.7e308,0.5`: `phi_dot` (amplitude times (2 pi frequency)^1, summed) is too large",
         ),
         (
             &["--sine", "phi=1e308,0.5", "--sine", "theta=1,1", "--sine", "phi=1e308,0.5"],
-            "--sine `phi=1e308,0.5` --sine `phi=1e308,0.5`: `phi` (amplitude",
+            "--sine `phi=1e308,0.5` --sine `phi=1e308,0.5`: `phi` (the sum of its amplitudes) is too large for 64-bit floats: lower the amplitudes",
         ),
     ] {
         let duration = ["--duration", "1"];
@@ -165,12 +165,23 @@ fn sine_writes_an_exercise_with_exact_derivatives() {
     }
     let o = gyrodyn(&["sine", "--sine", "phi=0.3,1e160", "--duration", "1e-158", "--rate", "1e161"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("`phi_ddot` (amplitude times (2 pi frequency)^2) is too large"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`phi_ddot` (amplitude times (2 pi frequency)^2, summed) is too large"),
+        "{}",
+        stderr(&o)
+    );
     // Too many samples is a resource limit (exit code 3), its numbers short.
     let o = gyrodyn(&["sine", "--sine", "phi=0.3,1", "--duration", "1", "--rate", "1e300"]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("--duration 1 at --rate 1e300 is 1.000e300 samples: at most 10000000"),
+        "{}",
+        stderr(&o)
+    );
+    let o = gyrodyn(&["sine", "--sine", "phi=0.3,1", "--duration", "20000", "--rate", "500"]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--duration 20000 at --rate 500 is 10000001 samples: at most 10000000"),
         "{}",
         stderr(&o)
     );

@@ -1174,6 +1174,14 @@ fn thesis_data_an_experiment_that_cannot_be_predicted_leaves_the_others_their_nu
         "{}",
         stderr(&o)
     );
+    // An nRMSE finite but beyond what the tables' percent and means can carry (cage_roll at
+    // 3e307) is refused as well: the text had shown `inf%` and the plots `inf %`.
+    std::fs::write(&edited, yaml.replacen(c, "    cage_roll: 3e307", 1)).unwrap();
+    let plots = dir.join("plots");
+    let o = rig_validate(&dir, &table, &["--params", &s(&edited), "--plots", &s(&plots)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("overflows the tables (their percent and means)"), "{}", stderr(&o));
+    assert!(!stdout(&o).contains("inf") && !stderr(&o).contains("inf%"), "{}{}", stdout(&o), stderr(&o));
 }
 
 /// A command that left an experiment out: exit code 2, the experiment's `error` and the

@@ -305,7 +305,7 @@ fn size_refuses_a_grid_too_large_to_run() {
     }
     // 16^16 = 2^64 designs: wraps to 0 in a plain product.
     let o = gyrodyn(&args);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(3), "a resource limit: {}", stderr(&o));
     assert!(stderr(&o).contains("(more than 2^64)") && stderr(&o).contains("at most 10000 per run"), "{}", stderr(&o));
     assert!(o.stdout.is_empty());
     let o = gyrodyn(&args[..6 + 2 * 4]);

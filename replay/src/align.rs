@@ -105,21 +105,18 @@ pub fn estimate_lag_where(
     }
     let all = vec![true; n];
     let (va, vb) = valid.unwrap_or((&all, &all));
-    let mean = |x: &[f64], v: &[bool]| {
-        let (s, c) = x.iter().zip(v).filter(|(_, v)| **v).fold((0.0, 0usize), |(s, c), (x, _)| (s + x, c + 1));
-        if c > 0 { s / c as f64 } else { 0.0 }
+    // Each signal scaled by a power of two first (exact, and the correlation is scale-free), so
+    // that neither its mean nor its energies can overflow for finite samples; then centred on
+    // the mean of its valid samples. Invalid samples are zero: they add nothing to a sum, and
+    // the pair's other half is left out of the energies below.
+    let centred = |x: &[f64], v: &[bool]| -> Vec<f64> {
+        let top = x.iter().zip(v).filter(|(_, v)| **v).fold(0.0, |s: f64, (x, _)| s.max(x.abs()));
+        let f = crate::metrics::power_of_two_scale(top);
+        let (s, c) = x.iter().zip(v).filter(|(_, v)| **v).fold((0.0, 0usize), |(s, c), (x, _)| (s + x * f, c + 1));
+        let m = if c > 0 { s / c as f64 } else { 0.0 };
+        x.iter().zip(v).map(|(x, v)| if *v { x * f - m } else { 0.0 }).collect()
     };
-    let (ma, mb) = (mean(a, va), mean(b, vb));
-    // Invalid samples are zero: they add nothing to a sum, and the pair's other half is left out
-    // of the energies below.
-    // Each scaled by a power of two (exact; the correlation is scale-free), so that the energies
-    // of finite signals cannot overflow.
-    let centred = |x: &[f64], v: &[bool], m: f64| -> Vec<f64> {
-        let c: Vec<f64> = x.iter().zip(v).map(|(x, v)| if *v { x - m } else { 0.0 }).collect();
-        let f = crate::metrics::power_of_two_scale(c.iter().fold(0.0, |s: f64, x| s.max(x.abs())));
-        c.into_iter().map(|x| x * f).collect()
-    };
-    let (a, b) = (centred(a, va, ma), centred(b, vb, mb));
+    let (a, b) = (centred(a, va), centred(b, vb));
     let k = kmax as isize;
     let (start, end) = (kmax, n - kmax);
     // r(k) = sum over i in K..n-K of a[i] b[i - k], over the root of both parts' energies, over
@@ -186,11 +183,14 @@ pub fn offset_of(values: &[f64]) -> Option<Offset> {
         return None;
     }
     let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
+    // Summed scaled by a power of two (exact: the same result for any values whose sums do not
+    // overflow, and a finite one for those whose sums would).
+    let f = crate::metrics::power_of_two_scale(values.iter().fold(0.0, |m: f64, x| m.max(x.abs())));
+    let mean = values.iter().map(|x| x * f).sum::<f64>() / n;
     let std = if values.len() > 1 {
-        (values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+        (values.iter().map(|x| (x * f - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() / f
     } else {
         0.0
     };
-    Some(Offset { mean, std, count: values.len() })
+    Some(Offset { mean: mean / f, std, count: values.len() })
 }

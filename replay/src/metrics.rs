@@ -10,13 +10,14 @@ fn check(pred: &[f64], meas: &[f64]) -> Result<()> {
     Ok(())
 }
 
-/// Root-mean-square error `sqrt(mean((pred - meas)^2))`. The errors are summed scaled by a power
-/// of two (which changes no rounding), so that the result is finite whenever the errors are: the
-/// squares of errors above 1e154 would overflow.
+/// Root-mean-square error `sqrt(mean((pred - meas)^2))`. The signals are scaled by a power of two
+/// before the difference (which changes no rounding), so that the result is finite for any finite
+/// signals whose RMSE is: the squares of errors above 1e154 would overflow, and a difference of
+/// values of opposite sign near the largest double.
 pub fn rmse(pred: &[f64], meas: &[f64]) -> Result<f64> {
     check(pred, meas)?;
-    let f = power_of_two_scale(pred.iter().zip(meas).map(|(p, m)| (p - m).abs()).fold(0.0, f64::max));
-    let s: f64 = pred.iter().zip(meas).map(|(p, m)| ((p - m) * f) * ((p - m) * f)).sum();
+    let f = power_of_two_scale(pred.iter().chain(meas).fold(0.0, |m: f64, x| m.max(x.abs())));
+    let s: f64 = pred.iter().zip(meas).map(|(p, m)| (p * f - m * f) * (p * f - m * f)).sum();
     Ok((s / meas.len() as f64).sqrt() / f)
 }
 
@@ -36,8 +37,11 @@ pub fn power_of_two_scale(m: f64) -> f64 {
     if !(m.is_finite() && m > 0.0) {
         return 1.0;
     }
-    // (Clamped so that `f` is a normal number: beyond, `m * f` is merely not in [0.5, 1).)
-    let e = (m.log2().floor() as i32 + 1).clamp(-1021, 1021);
+    // `m` is in [2^(e-1), 2^e) for its biased exponent bits E (e = E - 1022), read exactly;
+    // clamped so that `f` is a normal number (beyond, and for a subnormal `m`, `m * f` is merely
+    // not in [0.5, 1)).
+    let biased = ((m.to_bits() >> 52) & 0x7ff) as i32;
+    let e = if biased == 0 { -1021 } else { (biased - 1022).clamp(-1021, 1021) };
     f64::from_bits(((1023 - e) as u64) << 52)
 }
 

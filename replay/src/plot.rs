@@ -221,8 +221,9 @@ pub fn ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
 }
 
 fn fmt_tick(v: f64) -> String {
-    // (Exponent form for ticks of a million and more: a plot of nonsense is still readable.)
-    if v.is_finite() && v.abs() >= 1e6 {
+    // (Exponent form for ticks whose digits would run long, 1e16 and more: a plot of nonsense
+    // stays readable, and a clock's 1.7e9 s stays a time stamp.)
+    if v.is_finite() && v.abs() >= 1e16 {
         return format!("{v:e}");
     }
     let s = format!("{v:.3}");

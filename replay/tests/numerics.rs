@@ -120,21 +120,25 @@ fn known_lag_is_recovered_to_a_fraction_of_a_sample() {
     assert!(estimate_lag(&a, &b[..5], fs, 1.0).is_err());
 }
 
-/// Signals of any finite size give the lag and correlation they give at unit size, to the bit
-/// (the search scales them by powers of two): at 1e200 their energies would overflow, which had
-/// made every score NaN and returned a meaningless lag at the window's edge.
+/// Signals of any finite size give the lag and correlation they give at unit size: to the bit
+/// when scaled by a power of two (the search scales by one itself, which changes no rounding),
+/// to rounding otherwise. At 1e200 their energies had overflowed, every score had been NaN and
+/// the lag meaningless; at 1e306 over 2000 samples their means would.
 #[test]
 fn the_lag_of_huge_or_tiny_signals_is_that_of_unit_ones() {
     let fs = 62.5;
     let t: Vec<f64> = (0..2000).map(|i| i as f64 / fs).collect();
-    let b: Vec<f64> = t.iter().map(|&x| wiggle(x)).collect();
-    let a: Vec<f64> = t.iter().map(|&x| wiggle(x - 0.3123)).collect();
+    let b: Vec<f64> = t.iter().map(|&x| wiggle(x) + 0.3).collect();
+    let a: Vec<f64> = t.iter().map(|&x| wiggle(x - 0.3123) - 0.2).collect();
     let unit = estimate_lag(&a, &b, fs, 1.0).unwrap();
     assert!((unit.seconds - 0.3123).abs() < 0.2 / fs, "{}", unit.seconds);
-    for (sa, sb) in [(1e200, 1.0), (1.0, 1e-200), (3e300, 7e290), (1e-300, 5e-301)] {
-        let big_a: Vec<f64> = a.iter().map(|x| x * sa).collect();
-        let big_b: Vec<f64> = b.iter().map(|x| x * sb).collect();
-        let l = estimate_lag(&big_a, &big_b, fs, 1.0).unwrap();
+    let scaled = |x: &[f64], s: f64| -> Vec<f64> { x.iter().map(|v| v * s).collect() };
+    for (ea, eb) in [(600, 0), (0, -600), (1000, 990), (-990, -1000), (1016, 1016)] {
+        let l = estimate_lag(&scaled(&a, 2f64.powi(ea)), &scaled(&b, 2f64.powi(eb)), fs, 1.0).unwrap();
+        assert_eq!((l.seconds, l.correlation), (unit.seconds, unit.correlation), "2^{ea}, 2^{eb}");
+    }
+    for (sa, sb) in [(1e200, 1.0), (1.0, 1e-200), (3e300, 7e290), (1e-300, 5e-301), (1e306, 1e306)] {
+        let l = estimate_lag(&scaled(&a, sa), &scaled(&b, sb), fs, 1.0).unwrap();
         assert!(
             (l.seconds - unit.seconds).abs() < 1e-12,
             "scales {sa:e}, {sb:e}: {} against {}",
@@ -143,6 +147,15 @@ fn the_lag_of_huge_or_tiny_signals_is_that_of_unit_ones() {
         );
         assert!((l.correlation - unit.correlation).abs() < 1e-12 && !l.at_window_edge, "{l:?}");
     }
+    // The static offset too: the mean of values near the largest double is theirs, not inf.
+    let near_max: Vec<f64> = (0..1000).map(|i| 1.5e308 + i as f64 * 1e304).collect();
+    let o = offset_of(&near_max).unwrap();
+    assert!((o.mean / 1.54995e308 - 1.0).abs() < 1e-12 && o.std.is_finite(), "{o:?}");
+    let ordinary: Vec<f64> = (0..1000).map(|i| 0.1 * wiggle(i as f64 * 0.01)).collect();
+    let n = ordinary.len() as f64;
+    let mean = ordinary.iter().sum::<f64>() / n;
+    let std = (ordinary.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    assert_eq!((offset_of(&ordinary).unwrap().mean, offset_of(&ordinary).unwrap().std), (mean, std));
 }
 
 /// The lag maximises the normalised correlation, not the raw covariance: a signal whose energy
@@ -252,6 +265,11 @@ fn metrics_have_known_values() {
     let big_meas: Vec<f64> = meas.iter().map(|m| m * 1e300).collect();
     let r = rmse(&big, &big_meas).unwrap();
     assert!((r / 1e300 - (0.125f64).sqrt()).abs() < 1e-15, "{r:e}");
+    // Opposite signs near the largest double: their difference alone would overflow.
+    let r = rmse(&[1.5e308, -1.5e308], &[-1.5e308, 1.5e308]).unwrap();
+    assert!(r.is_infinite(), "the true RMSE, 3e308, is beyond 64-bit floats: {r:e}");
+    let r = rmse(&[0.8e308, -0.8e308], &[-0.8e308, 0.8e308]).unwrap();
+    assert_eq!(r, 1.6e308);
     let p: Vec<f64> = (0..500).map(|i| 0.3 * wiggle(i as f64 / 62.5)).collect();
     let m: Vec<f64> = p.iter().enumerate().map(|(i, x)| x + 3e-3 * wiggle(i as f64 * 0.37)).collect();
     let naive = (p.iter().zip(&m).map(|(p, m)| (p - m) * (p - m)).sum::<f64>() / 500.0).sqrt();
