@@ -547,9 +547,10 @@ pub fn predict(e: &RigExp, m: &HeadModel, c: &Coefs, cfg: &PipelineConfig) -> Re
     let torque: Vec<f64> = pred0.iter().map(|p| p + offset.mean).collect();
     let peak = || pred0.iter().fold(0.0, |s: f64, p| s.max(p.abs()));
     if !torque.iter().all(|v| v.is_finite()) {
-        return Err(
-            e.overflow(&format!("reaches {:.3e} N m, and its offset from the static samples overflows", peak()))
-        );
+        return Err(e.overflow(&format!(
+            "reaches {:.3e} N m, and with its offset from the static samples it overflows",
+            peak()
+        )));
     }
     let metric = |s: MotionSet| {
         let x = e.replay.metrics(&torque, s, lag, cfg).map_err(|x| format!("{}: {x}", e.name))?;
