@@ -353,16 +353,20 @@ pub fn resolve_optional(out: &Output, params: Option<&Path>) -> Result<(Resolved
 /// values, when the spec's own values give finite torques there (`overrides` says where the
 /// values came from: `--params p.yaml`, `--set z_H=1e154`); else the state or a parameter.
 pub fn non_finite_cause(out: &Output, st: &State, overrides: &[String]) -> String {
-    let spec_finite = Torques::new(out, &Resolved::spec(out)).eval(st).is_ok_and(|t| t.iter().all(|x| x.is_finite()));
-    if spec_finite && !overrides.is_empty() {
+    let spec_finite =
+        || Torques::new(out, &Resolved::spec(out)).eval(st).is_ok_and(|t| t.iter().all(|x| x.is_finite()));
+    if !overrides.is_empty() && spec_finite() {
         format!(
             "the parameter values are too large for f64 arithmetic: with the spec's own values the torques here are finite; check {}",
             overrides.join(" and ")
         )
     } else {
-        "the state or a parameter is too large for f64 arithmetic".into()
+        NON_FINITE_CAUSE.into()
     }
 }
+
+/// The cause of a torque that is not finite when nothing narrows it down ([`non_finite_cause`]).
+pub const NON_FINITE_CAUSE: &str = "the state or a parameter is too large for f64 arithmetic";
 
 /// Evaluates every `tau_i` at states, honouring column overrides: the plain equations when
 /// there are none, the regressor form `Y0 + sum_k theta_k Y_k` otherwise. The polynomials are

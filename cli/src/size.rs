@@ -329,8 +329,7 @@ fn run(
         crate::free::integrate(mo, free, (torques, rows), m, file, stops, control)?
     };
     // (A design's values are named by the caller's `[in the design ...]`.)
-    let cause =
-        |_: &gyrodyn_deriver::eval::State| "the state or a parameter is too large for f64 arithmetic".to_string();
+    let cause = |_: &gyrodyn_deriver::eval::State| crate::params::NON_FINITE_CAUSE.to_string();
     let tau = crate::replay::sample_torques(mo, torques, m, file, &cause)?;
     Ok((fr, tau))
 }

@@ -110,8 +110,7 @@ pub fn estimate_lag_where(
     // the mean of its valid samples. Invalid samples are zero: they add nothing to a sum, and
     // the pair's other half is left out of the energies below.
     let centred = |x: &[f64], v: &[bool]| -> Vec<f64> {
-        let top = x.iter().zip(v).filter(|(_, v)| **v).fold(0.0, |s: f64, (x, _)| s.max(x.abs()));
-        let f = crate::metrics::power_of_two_scale(top);
+        let f = crate::metrics::scale_of(x.iter().zip(v).filter(|(_, v)| **v).map(|(x, _)| x));
         let (s, c) = x.iter().zip(v).filter(|(_, v)| **v).fold((0.0, 0usize), |(s, c), (x, _)| (s + x * f, c + 1));
         let m = if c > 0 { s / c as f64 } else { 0.0 };
         x.iter().zip(v).map(|(x, v)| if *v { x * f - m } else { 0.0 }).collect()
@@ -185,7 +184,7 @@ pub fn offset_of(values: &[f64]) -> Option<Offset> {
     let n = values.len() as f64;
     // Summed scaled by a power of two (exact: the same result for any values whose sums do not
     // overflow, and a finite one for those whose sums would).
-    let f = crate::metrics::power_of_two_scale(values.iter().fold(0.0, |m: f64, x| m.max(x.abs())));
+    let f = crate::metrics::scale_of(values);
     let mean = values.iter().map(|x| x * f).sum::<f64>() / n;
     let std = if values.len() > 1 {
         (values.iter().map(|x| (x * f - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() / f

@@ -16,16 +16,22 @@ fn check(pred: &[f64], meas: &[f64]) -> Result<()> {
 /// values of opposite sign near the largest double.
 pub fn rmse(pred: &[f64], meas: &[f64]) -> Result<f64> {
     check(pred, meas)?;
-    let f = power_of_two_scale(pred.iter().chain(meas).fold(0.0, |m: f64, x| m.max(x.abs())));
+    let f = scale_of(pred.iter().chain(meas));
     let s: f64 = pred.iter().zip(meas).map(|(p, m)| (p * f - m * f) * (p * f - m * f)).sum();
     Ok((s / meas.len() as f64).sqrt() / f)
 }
 
 /// Root mean square of `x` (0 for none), finite whenever `x` is (scaled as [`rmse`] is).
 pub fn rms(x: &[f64]) -> f64 {
-    let f = power_of_two_scale(x.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
+    let f = scale_of(x);
     let s: f64 = x.iter().map(|v| (v * f) * (v * f)).sum();
     (s / x.len().max(1) as f64).sqrt() / f
+}
+
+/// [`power_of_two_scale`] of the largest magnitude among `values`: the factor by which to scale
+/// them all before summing.
+pub fn scale_of<'a>(values: impl IntoIterator<Item = &'a f64>) -> f64 {
+    power_of_two_scale(values.into_iter().fold(0.0, |m: f64, v| m.max(v.abs())))
 }
 
 /// The power of two `f` that brings a magnitude `m` into [0.5, 1) (`m * f`; as close as a normal
