@@ -27,7 +27,8 @@ pub const MAX_EXPR_CHARS: usize = 2000;
 /// margin (an angle's sum of 30,000 terms had overflowed it in a debug-built `derive!()`), and
 /// so does an 8 MiB main thread should no thread of its own start.
 pub const MAX_EXPR_CHARS_CEILING: usize = 20_000;
-/// Deepest nesting accepted.
+/// Deepest nesting accepted: parentheses within parentheses, and signs (`--x`), counted together
+/// (`-(-(x))` is 4 levels).
 pub const MAX_EXPR_DEPTH: usize = 48;
 /// Largest power accepted in `x^n`.
 pub const MAX_POWER: i32 = 8;
@@ -274,11 +275,23 @@ impl Parser<'_> {
         self.chars.get(self.pos).copied()
     }
 
-    fn expr(&mut self) -> Result<Expr, ExprError> {
+    /// One more level of nesting (a parenthesis or a sign), refused beyond [`MAX_EXPR_DEPTH`];
+    /// [`Parser::leave`] ends it. (The parser recurses a fixed number of frames per level.)
+    fn enter(&mut self) -> Result<(), ExprError> {
         self.depth += 1;
         if self.depth > MAX_EXPR_DEPTH {
-            return self.limit_err(format!("expression nested deeper than {MAX_EXPR_DEPTH} levels"));
+            return self.limit_err(format!(
+                "expression nested deeper than {MAX_EXPR_DEPTH} levels (of parentheses and signs)"
+            ));
         }
+        Ok(())
+    }
+
+    fn leave(&mut self) {
+        self.depth -= 1;
+    }
+
+    fn expr(&mut self) -> Result<Expr, ExprError> {
         let mut lhs = self.term()?;
         while let Some(c) = self.peek() {
             match c {
@@ -293,7 +306,6 @@ impl Parser<'_> {
                 _ => break,
             }
         }
-        self.depth -= 1;
         Ok(lhs)
     }
 
@@ -316,23 +328,16 @@ impl Parser<'_> {
     }
 
     fn unary(&mut self) -> Result<Expr, ExprError> {
-        self.depth += 1;
-        if self.depth > MAX_EXPR_DEPTH {
-            return self.limit_err(format!("expression nested deeper than {MAX_EXPR_DEPTH} levels"));
-        }
-        let r = match self.peek() {
-            Some('-') => {
+        match self.peek() {
+            Some(sign @ ('-' | '+')) => {
+                self.enter()?;
                 self.pos += 1;
-                Ok(Expr::Neg(Box::new(self.unary()?)))
-            }
-            Some('+') => {
-                self.pos += 1;
-                self.unary()
+                let operand = self.unary()?;
+                self.leave();
+                Ok(if sign == '-' { Expr::Neg(Box::new(operand)) } else { operand })
             }
             _ => self.power(),
-        };
-        self.depth -= 1;
-        r
+        }
     }
 
     fn power(&mut self) -> Result<Expr, ExprError> {
@@ -366,8 +371,10 @@ impl Parser<'_> {
         match self.peek() {
             None => self.err("expected a number, a name or `(`, found the end of the expression"),
             Some('(') => {
+                self.enter()?;
                 self.pos += 1;
                 let e = self.expr()?;
+                self.leave();
                 if self.peek() != Some(')') {
                     return self.err("expected `)`");
                 }
@@ -810,6 +817,27 @@ mod tests {
         assert!(parse("x_G/l").unwrap().to_poly(&params).unwrap_err().message.contains("only allowed by a number"));
         assert!(parse("pi*l").unwrap().to_poly(&params).unwrap_err().message.contains("pi"));
         assert!(parse("y").unwrap().to_poly(&params).unwrap_err().message.contains("unknown"));
+    }
+
+    /// The nesting limit counts what is written: 48 parentheses, 48 signs, or both mixed, pass;
+    /// one more is refused as a limit, naming the number (each parenthesis had counted twice, so
+    /// 24 were refused as "deeper than 48 levels": helper-64).
+    #[test]
+    fn nesting_is_counted_in_written_levels() {
+        let parens = |n: usize| format!("{}x_G{}", "(".repeat(n), ")".repeat(n));
+        let signs = |n: usize| format!("{}x_G", "-".repeat(n));
+        let mixed = |n: usize| format!("{}x_G{}", "-(".repeat(n / 2), ")".repeat(n / 2));
+        let x = Poly::var(Var::param(0));
+        for (write, value) in [(&parens as &dyn Fn(usize) -> String, &x), (&signs, &x), (&mixed, &x)] {
+            let text = write(MAX_EXPR_DEPTH);
+            assert_eq!(&parse(&text).unwrap().to_poly(&params).unwrap(), value, "{text}");
+            let e = parse(&write(MAX_EXPR_DEPTH + 2)).unwrap_err();
+            assert!(e.limit && e.message.contains("nested deeper than 48 levels"), "{e:?}");
+        }
+        let e = parse(&parens(MAX_EXPR_DEPTH + 1)).unwrap_err();
+        assert!(e.limit, "{e:?}");
+        // A flat sum or product is not nesting.
+        assert!(parse(&vec!["x_G"; 200].join(" + ")).is_ok() && parse(&vec!["-x_G"; 200].join(" * ")).is_ok());
     }
 
     #[test]

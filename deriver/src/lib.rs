@@ -129,7 +129,10 @@ fn out_of_range(d: &lagrange::Derivation, file: &str, i: usize, m: &poly::Mono, 
 }
 
 /// Reads and derives a spec given as text (`file` names it in diagnostics), on a large stack
-/// ([`on_large_stack`]).
+/// ([`on_large_stack`]). The spec's warnings are in the output's `derivation.model.warnings`
+/// (render one with `diag::render_one(warning, src)`); an error's
+/// [`diag::SpecError::render`] shows it with the source line. Numbers from the output:
+/// [`eval::Evaluator`].
 pub fn derive_str(src: &str, file: &str, limits: &Limits) -> Result<Output, Error> {
     on_large_stack(|| finish(spec::parse_spec(src, file, limits)?, file, limits))
 }

@@ -617,8 +617,10 @@ impl<'a> Cx<'a> {
                 Ok(e) => Some(ExprSrc { expr: e, loc: node.loc }),
                 Err(e) => {
                     let mut loc = node.loc;
-                    loc.column += e.offset as u32;
-                    loc.start += e.offset;
+                    // (`offset` counts characters of the string; columns count characters too.)
+                    let at = node.content_offset + e.offset;
+                    loc.column += at as u32;
+                    loc.start += s.char_indices().nth(e.offset).map_or(s.len(), |(b, _)| b) + node.content_offset;
                     loc.len = 1;
                     let max_chars = expr::char_limit(self.limits.max_expression_chars);
                     let too_long = s.chars().count() > max_chars;
@@ -2172,7 +2174,12 @@ impl<'a> Cx<'a> {
                 ok = false;
                 continue;
             };
-            let zero = Node { value: Value::Num { text: "0".into(), value: 0.0 }, loc: m.node.loc, key_loc: None };
+            let zero = Node {
+                value: Value::Num { text: "0".into(), value: 0.0 },
+                loc: m.node.loc,
+                key_loc: None,
+                content_offset: 0,
+            };
             let theta = self.angle(m.get("theta").unwrap_or(&zero), &m.sub("theta"), "theta", true);
             let d = self.scalar(m.get("d").unwrap_or(&zero), &m.sub("d"), "d", Dim::LENGTH, true);
             let a = self.scalar(m.get("a").unwrap_or(&zero), &m.sub("a"), "a", Dim::LENGTH, false);

@@ -85,6 +85,9 @@ pub struct Node {
     /// Where the mapping key that introduced it is (for "missing key"
     /// errors, which point at the parent key rather than at its first child).
     pub key_loc: Option<Loc>,
+    /// Bytes from `loc`'s start to a string's first character: 1 for a quoted scalar (its
+    /// quote), else 0. An error at a character of the string is at `loc` plus this.
+    pub content_offset: usize,
 }
 
 /// The content of a node.
@@ -249,7 +252,9 @@ fn convert(src: &str, raw: Spanned<Raw>) -> Node {
             value: v as f64,
         },
     };
-    Node { value, loc, key_loc: None }
+    // (An expression's error had been reported one column early in a quoted value: helper-66.)
+    let quoted = matches!(value, Value::Str(_)) && matches!(src.as_bytes().get(loc.start), Some(b'\'' | b'"'));
+    Node { value, loc, key_loc: None, content_offset: usize::from(quoted) }
 }
 
 /// Refuses every non-finite number under `node` (at key path `path`): NaN, an infinity, or a
