@@ -1,11 +1,23 @@
 //! gyrodyn-codegen: the `derive!()` proc-macro.
 //!
-//! ```ignore
+//! ```
 //! mod single_gyro {
-//!     gyrodyn_codegen::derive!("specs/single_gyro.yaml");
+//!     // (In your crate: "specs/single_gyro.yaml", relative to your Cargo.toml.)
+//!     gyrodyn_codegen::derive!("../specs/single_gyro.yaml");
 //! }
-//! let model = single_gyro::Model::new(single_gyro::Params::default());
-//! let tau = model.inverse_dynamics(&[0.1, 0.2, 0.0], &[0.3, -0.4, 1193.8], &[0.0; 3]);
+//! use single_gyro::{Model, Params};
+//! let model = Model::new(Params { z_H: 0.08, ..Params::default() });
+//! // phi, alpha, gamma (rad); their rates (the wheel at 11,400 rpm); accelerations.
+//! let (q, qd, qdd) = ([0.1, 0.2, 0.0], [0.3, -0.4, 1193.8], [0.5, -1.0, 0.0]);
+//! let tau = model.inverse_dynamics(&q, &qd, &qdd); // [tau_phi, tau_alpha, tau_gamma], N m
+//! // M(q) qdd + h(q, qd) is the same torque, and forward dynamics gives qdd back.
+//! let (m, h) = (model.mass_matrix(&q), model.bias_forces(&q, &qd));
+//! for i in 0..3 {
+//!     let split = (0..3).map(|j| m[i][j] * qdd[j]).sum::<f64>() + h[i];
+//!     assert!((split - tau[i]).abs() < 1e-12);
+//! }
+//! let back = model.forward_dynamics(&q, &qd, &tau);
+//! assert!(back.iter().zip(&qdd).all(|(a, b)| (a - b).abs() < 1e-9));
 //! ```
 //!
 //! The path is relative to the calling crate's `CARGO_MANIFEST_DIR`. The
