@@ -63,6 +63,10 @@ pub const STEP_TOLERANCE: f64 = 1e-6;
 /// up to a percent of the lag; normalising by the varying overlap's length instead, as the usual
 /// biased or unbiased estimates do, adds a trend in the lag that shifts the peak of slow, broad
 /// correlations by tens of milliseconds.) The result satisfies `a(t) ~ b(t - lag)`.
+///
+/// Signals without variation (constant, or no valid pair) have nothing to align: every lag
+/// scores 0, and the result is a correlation of 0 at the window's edge, which
+/// [`Lag::doubts`] reports; check it before using the lag.
 pub fn estimate_lag(a: &[f64], b: &[f64], fs: f64, max_lag_s: f64) -> Result<Lag> {
     estimate_lag_where(a, b, None, fs, max_lag_s)
 }
@@ -93,13 +97,22 @@ pub fn estimate_lag_where(
     let n = a.len();
     // A window of a whole number of steps is that many steps, though `fs` (one over a measured
     // step) rounds the product just below it.
-    let kmax = (max_lag_s * fs * (1.0 + STEP_TOLERANCE)).floor() as usize;
-    if n < 3 || 2 * kmax + 3 > n {
+    // (Compared as floats: a window of 1e300 s had overflowed `2 * kmax + 3`: helper-65.)
+    let steps = (max_lag_s * fs * (1.0 + STEP_TOLERANCE)).floor();
+    if n < 3 || 2.0 * steps + 3.0 > n as f64 {
+        // (As typed below 1e15; beyond, 4 digits in exponent form, not hundreds of digits.)
+        let (count, secs) = (
+            |x: f64| if x < 1e15 { format!("{x:.0}") } else { format!("{x:.3e}") },
+            |x: f64| if x < 1e15 { format!("{x}") } else { format!("{x:.3e}") },
+        );
         return Err(Error::NotEnoughData(format!(
-            "{n} samples are too few for a lag search within ±{kmax} samples (±{max_lag_s} s), which needs {}: use a smaller --max-lag, or --max-lag 0 if the clocks agree",
-            2 * kmax + 3
+            "{n} samples are too few for a lag search within ±{} samples (±{} s), which needs {}: use a smaller lag window, or none if the clocks agree",
+            count(steps),
+            secs(max_lag_s),
+            count(2.0 * steps + 3.0)
         )));
     }
+    let kmax = steps as usize;
     if a.iter().chain(b).any(|v| !v.is_finite()) {
         return invalid("estimate_lag input has a non-finite value");
     }

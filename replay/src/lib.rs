@@ -38,6 +38,23 @@
 //! at the torque's 62.5 Hz sample times by not-a-knot splines; the lag by cross-correlation
 //! (2 Hz, ±1 s) of the torque with sin(phi), refined once against the model; the torque offset
 //! from the samples outside the two motion sets. The study and its results are in the crate's `README.md`.
+//!
+//! A first use: low-pass a signal without phase shift, and read one experiment of the rig.
+//!
+//! ```
+//! use gyrodyn_replay::{rig::Experiment, signal};
+//! // 6th-order Butterworth at 2 Hz, forward and backward, on a signal sampled at 62.5 Hz.
+//! let x: Vec<f64> = (0..500).map(|i| (i as f64 / 62.5).sin() + 0.1 * (i as f64).sin()).collect();
+//! let smooth = signal::lowpass_zero_phase(&x, 6, 2.0, 62.5)?;
+//! assert_eq!(smooth.len(), x.len());
+//! // One experiment's six files (`aurora-<exp>-raw-{init,a,b,lag}.csv`, `force-<exp>-raw{-init,}.csv`).
+//! let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/thesis-data");
+//! if dir.join("aurora-exp1-1-raw-a.csv").exists() {
+//!     let exp = Experiment::load(&dir, "exp1-1")?;
+//!     assert!(!exp.force.lateral_torque().is_empty()); // N m about the flexion axis (-Mx)
+//! }
+//! # Ok::<(), gyrodyn_replay::Error>(())
+//! ```
 
 pub mod align;
 pub mod csv_hints;
@@ -52,3 +69,6 @@ pub mod series;
 pub mod signal;
 
 pub use error::{Error, Result};
+/// The linear-algebra crate of this crate's API (`fit::least_squares` takes a `DMatrix`, the
+/// kinematics `Vector3`s): use it through this path to get the matching version.
+pub use nalgebra;

@@ -23,9 +23,12 @@ pub fn rmse(pred: &[f64], meas: &[f64]) -> Result<f64> {
 
 /// Root mean square of `x` (0 for none), finite whenever `x` is (scaled as [`rmse`] is).
 pub fn rms(x: &[f64]) -> f64 {
+    if x.is_empty() {
+        return 0.0; // (an empty sum is -0.0)
+    }
     let f = scale_of(x);
     let s: f64 = x.iter().map(|v| (v * f) * (v * f)).sum();
-    (s / x.len().max(1) as f64).sqrt() / f
+    (s / x.len() as f64).sqrt() / f
 }
 
 /// [`power_of_two_scale`] of the largest magnitude among `values`: the factor by which to scale

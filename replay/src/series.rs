@@ -340,10 +340,13 @@ pub fn fill_dropouts(t: &[f64], v: &mut [f64]) -> Result<usize> {
     Ok(count)
 }
 
-/// Linear interpolation of `(t, v)` at `x` (held constant outside).
+/// Linear interpolation of `(t, v)` at `x` (held constant outside; `t` ascending). NaN at a NaN
+/// `x` or for no samples; of a `t` and `v` of different lengths, only the pairs both have count.
 pub fn linear_at(t: &[f64], v: &[f64], x: f64) -> f64 {
-    let n = t.len();
-    if n == 0 {
+    let n = t.len().min(v.len());
+    let (t, v) = (&t[..n], &v[..n]);
+    if n == 0 || x.is_nan() {
+        // (A NaN time had reached `partition_point`'s 0 and panicked at `j - 1`: helper-65.)
         return f64::NAN;
     }
     if x <= t[0] || n == 1 {

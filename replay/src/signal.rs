@@ -210,7 +210,9 @@ impl Sos {
     }
 
     /// Zero-phase forward–backward filtering with odd-extension padding and steady-state initial
-    /// conditions (see the module documentation); equals `scipy.signal.sosfiltfilt(sos, x)`.
+    /// conditions (see the module documentation); equals `scipy.signal.sosfiltfilt(sos, x)` for
+    /// inputs longer than [`Sos::default_padlen`]. A shorter input is padded by `len - 1`
+    /// samples instead (scipy refuses it), so its ends carry more of the filter's start-up.
     /// The magnitude response is `|H|^2` and the phase is zero.
     ///
     /// Errors if `x` has fewer than 2 samples or contains a non-finite value, or if the output is
@@ -289,9 +291,26 @@ fn centre_weights(fitter: &nalgebra::DMatrix<f64>, deriv: usize, delta: f64) -> 
     (0..window).map(|k| fitter[(deriv, k)] * fact / delta.powi(deriv as i32)).collect()
 }
 
+/// Longest Savitzky–Golay window taken (samples): the fitter holds `window x (poly + 1)` values
+/// (`usize::MAX` had overflowed the allocation; helper-65).
+pub const MAX_SAVGOL_WINDOW: usize = 100_001;
+
+/// Highest Savitzky–Golay polynomial order taken: beyond about 25 no window's fit recovers its
+/// polynomials in f64 (order 30 over 401 samples only to 1.7e-5), and the fitter's SVD of a
+/// high order is slow (order 1000 over 2001 samples took seconds to be found singular).
+pub const MAX_SAVGOL_POLY: usize = 32;
+
 fn check_savgol(window: usize, poly: usize, deriv: usize, delta: f64) -> Result<()> {
     if window.is_multiple_of(2) || window < 3 {
         return invalid(format!("Savitzky-Golay window must be odd and >= 3, got {window}"));
+    }
+    if window > MAX_SAVGOL_WINDOW {
+        return invalid(format!("Savitzky-Golay window {window} is longer than {MAX_SAVGOL_WINDOW} samples"));
+    }
+    if poly > MAX_SAVGOL_POLY {
+        return invalid(format!(
+            "Savitzky-Golay polynomial order {poly} is above {MAX_SAVGOL_POLY}, beyond any fit that is numerically sound in f64: lower the order"
+        ));
     }
     if poly >= window {
         return invalid(format!("Savitzky-Golay polynomial order {poly} must be less than the window {window}"));
