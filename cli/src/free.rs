@@ -111,6 +111,14 @@ pub const START_ROUNDING: f64 = 1e-4;
 /// explicit integrator at any reasonable cost.
 pub const MAX_STEPS: usize = 20_000_000;
 
+/// The part of a motion (s) a run over [`MAX_STEPS`] is judged by: if that much of it fits within
+/// the budget at its steps, the motion is too long (a resource limit: replay it in parts, exit 3);
+/// if even that much does not, the free dynamics are too stiff (a model to fix, exit 2). The
+/// warning of a slow run (over [`SLOW_STEPS`]) names a long motion or stiff dynamics by the same
+/// rule. A spring of 100 N m/rad on the passive gimbal fits for 6 s and not for 1500 s, which had
+/// been called too stiff (helper-64); one of 1e9 does not fit for 2 s.
+pub const JUDGED_PART_S: f64 = 10.0;
+
 /// Past this many projected integration steps a run says at once, on stderr, that it will take a
 /// while (once per process: `size` runs design after design), rather than only after it ends:
 /// at 2-10 us a step (one free gimbal to several), seconds to a minute.
@@ -833,17 +841,22 @@ pub fn integrate(
             ));
         }
         fastest = fastest.max(rate);
-        let explicit = if rate > 0.0 { MAX_STEP_S.min(step_per_rate(rate, duration) / rate) } else { MAX_STEP_S };
-        // Radau IIA where the fastest mode is a decay RK4 would have to resolve (a heavily damped
-        // gimbal, a stiff servo): RK4 elsewhere.
+        // The longest step for a run of `d` s here, and whether it is Radau IIA's: Radau IIA where
+        // the fastest mode is a decay RK4 would have to resolve (a heavily damped gimbal, a stiff
+        // servo), RK4 elsewhere. Both shorten as the run lengthens (their error over the whole run
+        // stays within PHASE_BUDGET).
         // (A saturating law's kinks are located within the step, `advance` below, so its long
         // steps do not span them. Its step is at most MAX_STEP_S, so it is looked for only where
         // that could win.)
-        let candidate = IMPLICIT_GAIN * explicit <= MAX_STEP_S;
-        let (max_step, implicit) = match candidate.then(|| implicit_step(&lin.system, duration)).flatten() {
-            Some(h) if h >= IMPLICIT_GAIN * explicit => (h, true),
-            _ => (explicit, false),
+        let step_for = |d: f64| -> (f64, bool) {
+            let explicit = if rate > 0.0 { MAX_STEP_S.min(step_per_rate(rate, d) / rate) } else { MAX_STEP_S };
+            let candidate = IMPLICIT_GAIN * explicit <= MAX_STEP_S;
+            match candidate.then(|| implicit_step(&lin.system, d)).flatten() {
+                Some(h) if h >= IMPLICIT_GAIN * explicit => (h, true),
+                _ => (explicit, false),
+            }
         };
+        let (max_step, implicit) = step_for(duration);
         // (The ratio's rounding must not add a step: 0.01 / 0.001 is 10.000000000000002.)
         let steps = (span / max_step * (1.0 - 1e-9)).ceil().max(1.0) as usize;
         steps_total += steps;
@@ -853,14 +866,41 @@ pub fn integrate(
         // The steps so far and the rest of the run at this interval's step: a run that would
         // exceed the budget is refused when its dynamics get that stiff, not after spending it.
         let projected = steps_total.saturating_add(((mo.time[k - 1] - mo.time[i + 1]) / max_step) as usize);
-        // Steps that stability alone would allow at the longest: a long motion (its steps, or the
-        // accuracy over its whole duration) makes the run long, not stiff dynamics.
-        let long_motion = rate * MAX_STEP_S <= STEP_PER_RATE;
-        if projected > MAX_STEPS {
-            let why = if long_motion {
+        // Steps a run of `d` s would take at this interval's dynamics.
+        let steps_for = |d: f64| d / step_for(d).0;
+        // A run whose first [`JUDGED_PART_S`] would stay within `steps`, at the steps a run that
+        // long takes, is long, not stiff: its length (its steps, or the accuracy over its whole
+        // duration) makes the run long. (Judged at this run's shorter steps, 300 s of a stiff
+        // spring had been "too stiff" where 20 s was "too long": helper-66.)
+        let long_motion = |steps: usize| steps_for(JUDGED_PART_S.min(duration)) <= steps as f64;
+        // How the step is bounded, for the messages (made only for one: this runs every interval).
+        let bound = || {
+            if implicit {
                 format!(
-                    "the motion is too long for this integrator: {} s at steps of {max_step:.1e} s (at most {MAX_STEP_S} s, and shorter the longer the run, for RK4's error over the whole run to stay within {PHASE_BUDGET} of the free dynamics' fastest mode, {rate:.3e} per second) is over {MAX_STEPS} steps; replay it in parts",
+                    "Radau IIA's, shorter the longer the run, for its error over the whole run to stay within {PHASE_BUDGET} of the free dynamics' modes; their fastest rate is {rate:.3e} per second"
+                )
+            } else {
+                format!(
+                    "at most {MAX_STEP_S} s, and shorter the longer the run, for RK4's error over the whole run to stay within {PHASE_BUDGET} of the free dynamics' fastest mode, {rate:.3e} per second"
+                )
+            }
+        };
+        if projected > MAX_STEPS {
+            let too_long = long_motion(MAX_STEPS);
+            let why = if too_long {
+                // The longest part within half the budget (the steps grow as the part shortens;
+                // the half leaves room for the motion's own intervals).
+                let fits = |d: f64| steps_for(d) <= MAX_STEPS as f64 / 2.0;
+                let (mut lo, mut hi) = (JUDGED_PART_S.min(duration), duration);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if fits(mid) { lo = mid } else { hi = mid }
+                }
+                let part = crate::numbers::significant_floor(lo, 2);
+                format!(
+                    "the motion is too long for this integrator: {} s at steps of {max_step:.1e} s ({bound}) is over {MAX_STEPS} steps; replay it in parts of at most {part} s (each part's free coordinates start at rest unless --start gives them the previous part's end state)",
                     crate::numbers::plain(duration),
+                    bound = bound(),
                 )
             } else {
                 format!(
@@ -869,15 +909,12 @@ pub fn integrate(
                 )
             };
             // A long motion is a resource limit (replay it in parts); stiff dynamics, a model to fix.
-            let code = if long_motion { 3 } else { 2 };
+            let code = if too_long { 3 } else { 2 };
             return Err(Failure { code, ..fail(mo.time[i], why) });
         }
         if projected > SLOW_STEPS && !SLOW_SAID.swap(true, std::sync::atomic::Ordering::Relaxed) {
-            let why = if long_motion {
-                format!(
-                    "this {} s motion is long: the steps are at most {MAX_STEP_S} s, and shorter the longer the run (RK4's error over the whole run within {PHASE_BUDGET} of the free dynamics' fastest mode, {rate:.3e} per second)",
-                    crate::numbers::plain(duration)
-                )
+            let why = if long_motion(SLOW_STEPS) {
+                format!("this {} s motion is long: the steps are {}", crate::numbers::plain(duration), bound())
             } else {
                 format!(
                     "from t = {} s the free dynamics' fastest rate is {rate:.3e} per second (a stiff spring or damper, a high --control gain, a law feeding back positively; check the free coordinates' stiffness, damping and laws)",

@@ -20,6 +20,16 @@ pub fn significant(v: f64, digits: i32) -> String {
     }
 }
 
+/// A positive number rounded down to `digits` significant digits and printed so (`155.3` to 2
+/// digits is `150`): a bound that must not be exceeded, as a message suggests it.
+pub fn significant_floor(v: f64, digits: i32) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return significant(v, digits);
+    }
+    let unit = 10f64.powi(v.log10().floor() as i32 - digits + 1);
+    significant((v / unit * (1.0 + 1e-12)).floor() * unit, digits)
+}
+
 /// A number as typed (Rust's shortest round-trip form) unless that would be a long string of
 /// digits (magnitudes of 1e16 and more, or below 1e-5): then in exponent form (`1e300`, not 301
 /// digits).
@@ -95,7 +105,7 @@ pub fn underflows(text: &str, value: f64) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::significant;
+    use super::{significant, significant_floor};
 
     /// Small torques keep their digits (0.0000123 N m had printed as 0.000000), large and tiny
     /// ones switch to exponent form, and zero has no sign.
@@ -107,5 +117,16 @@ mod tests {
         assert_eq!(significant(2.5e7, 4), "2.500e7");
         assert_eq!(significant(-0.0, 6), "0");
         assert_eq!(significant(23.319522, 4), "23.32");
+    }
+
+    /// Rounded down, never up: a bound stays a bound.
+    #[test]
+    fn significant_floor_rounds_down() {
+        assert_eq!(significant_floor(155.3, 2), "150");
+        assert_eq!(significant_floor(159.99, 2), "150");
+        assert_eq!(significant_floor(150.0, 2), "150");
+        assert_eq!(significant_floor(0.01239, 2), "0.012");
+        assert_eq!(significant_floor(0.012, 2), "0.012");
+        assert_eq!(significant_floor(2.5e7, 2), "2.5e7");
     }
 }
