@@ -336,7 +336,14 @@ fn read_text(path: &Path, max_bytes: u64) -> Result<String, Failure> {
     if len > max_bytes {
         return Err(Failure {
             code: 3,
-            message: format!("error: {file} is {len} bytes, over the limit of {max_bytes} bytes"),
+            // (A CSV can be split; a params file's limit is far above any real one.)
+            message: if max_bytes == MAX_CSV_BYTES {
+                format!(
+                    "error: {file} is {len} bytes, over the limit of {max_bytes} bytes: split it into files under that size and run each"
+                )
+            } else {
+                format!("error: {file} is {len} bytes, over the limit of {max_bytes} bytes")
+            },
         });
     }
     let bytes = std::fs::read(path).map_err(cannot)?;

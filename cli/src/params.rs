@@ -350,9 +350,14 @@ pub fn resolve_optional(out: &Output, params: Option<&Path>) -> Result<(Resolved
 }
 
 /// Why a torque at state `st` is not finite, for the error that names the row: the parameter
-/// values, when the spec's own values give finite torques there (`overrides` says where the
-/// values came from: `--params p.yaml`, `--set z_H=1e154`); else the state or a parameter.
-pub fn non_finite_cause(out: &Output, st: &State, overrides: &[String]) -> String {
+/// values, when the spec's own values give finite torques there (named by where they came from:
+/// the params file `params`, the `--set` overrides `set`); else the state or a parameter.
+pub fn non_finite_cause(out: &Output, st: &State, params: Option<&std::path::Path>, set: &[String]) -> String {
+    let overrides: Vec<String> = params
+        .map(|p| format!("--params {}", p.display()))
+        .into_iter()
+        .chain(set.iter().map(|s| format!("--set {s}")))
+        .collect();
     let spec_finite =
         || Torques::new(out, &Resolved::spec(out)).eval(st).is_ok_and(|t| t.iter().all(|x| x.is_finite()));
     if !overrides.is_empty() && spec_finite() {

@@ -781,8 +781,7 @@ pub fn replay(
         }
     }
     s.push('\n');
-    let overrides: Vec<String> = params.map(|p| format!("--params {}", p.display())).into_iter().collect();
-    let cause = |st: &State| crate::params::non_finite_cause(spec_out, st, &overrides);
+    let cause = |st: &State| crate::params::non_finite_cause(spec_out, st, params, &[]);
     let tau = sample_torques(&mo, &torques, m, &table.file, &cause)?;
     for i in 0..mo.time.len() {
         let _ = write!(s, "{}", crate::numbers::cell(mo.time[i]));
@@ -1071,7 +1070,7 @@ pub fn compare_series(
         let pf = sos.filtfilt(&pg).map_err(|e| input(e.to_string()))?;
         // Scored where both series exist (the filled gaps carry the filters, not the score).
         let l = estimate_lag_where(&mf, &pf, Some((&m_on, &p_on)), fs, a.max_lag)
-            .map_err(|e| input(format!("lag search: {e}")))?;
+            .map_err(|e| input(format!("lag search: {}", with_lag_flag(e))))?;
         (lag, correlation, at_edge, lag_doubts) = (l.seconds, l.correlation, l.at_window_edge, l.doubts(a.max_lag));
         // A poor match (below the 0.95 that draws a doubt) that the prediction's negative matches
         // better and well: a flipped sign (a two-tone motion's flip had matched at 0.94 at a
@@ -1689,7 +1688,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         let predicted = vec![true; inside.len()];
         estimate_lag_where(&mf, &pf, Some((&measured, &predicted)), 1.0 / dt, a.max_lag)
             .map(|l| (l.seconds, l.at_window_edge, l.doubts(a.max_lag)))
-            .map_err(|e| Failure::input(format!("error: {}: lag search: {e}", r.name)))
+            .map_err(|e| Failure::input(format!("error: {}: lag search: {}", r.name, with_lag_flag(e))))
     };
     let unzip3 = |v: Vec<(f64, bool, Vec<String>)>| -> (Vec<f64>, Vec<bool>, Vec<Vec<String>>) {
         let mut out = (Vec::new(), Vec::new(), Vec::new());
@@ -2213,4 +2212,13 @@ pub fn write_parameters(y: &mut String, out: &Output, params: Option<&Path>) -> 
         }
     }
     Ok(())
+}
+
+/// A lag search's error, with the flag that sets its window where the window is the problem
+/// (the library's words are the window's; `rig` sets it in the params file instead).
+fn with_lag_flag(e: gyrodyn_replay::Error) -> String {
+    match e {
+        gyrodyn_replay::Error::NotEnoughData(_) => format!("{e} (the window is --max-lag; --max-lag 0 for none)"),
+        other => other.to_string(),
+    }
 }

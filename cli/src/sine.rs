@@ -83,7 +83,7 @@ pub fn sine(sines: &[String], duration: f64, rate: f64) -> Result<String, Failur
     let n = (duration * rate * (1.0 + 1e-12)).floor() + 1.0;
     if n > MAX_SAMPLES as f64 {
         return Err(Failure::limit(format!(
-            "error: --duration {} at --rate {} is {} samples: at most {MAX_SAMPLES}",
+            "error: --duration {} at --rate {} is {} samples: at most {MAX_SAMPLES}; shorten --duration or lower --rate",
             plain(duration),
             plain(rate),
             // (The count itself while it is one: `1.000e7` had read as the limit.)

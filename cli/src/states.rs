@@ -194,14 +194,12 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String], params: Option<&Path
     for (row, (st, line)) in states.iter().enumerate() {
         let tau = ev.eval(st).map_err(|e| Failure { code: 1, message: format!("internal error: {e}") })?;
         if let Some(k) = tau.iter().position(|x| !x.is_finite()) {
-            let mut overrides: Vec<String> = params.map(|p| format!("--params {}", p.display())).into_iter().collect();
-            overrides.extend(set.iter().map(|s| format!("--set {s}")));
             return Err(Failure::input(format!(
                 "{file}:{line}: error: row {}: tau_{} is {} ({})",
                 row + 1,
                 names[k],
                 tau[k],
-                crate::params::non_finite_cause(out, st, &overrides)
+                crate::params::non_finite_cause(out, st, params, set)
             )));
         }
         let cells: Vec<String> = tau.iter().map(|x| format!("{x:.16e}")).collect();
