@@ -7,22 +7,10 @@ use gyrodyn_deriver::{Limits, derive_file};
 use gyrodyn_tests::oracle;
 use gyrodyn_tests::random::{Rng, random_state};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-/// Writes `contents` to a scratch file `name`, in a directory of its own: the
-/// tests run in parallel, and two of them writing one path would race.
-fn tmp(name: &str, contents: &str) -> PathBuf {
-    static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let n = NEXT.fetch_add(1, Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!("gyrodyn-cli-tests-{}", std::process::id())).join(n.to_string());
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, contents).unwrap();
-    p
-}
 
 #[test]
 fn derive_prints_one_grouped_equation_per_coordinate() {
+    let scratch = tmpdir("cli", "derive_prints_one_grouped_equation_per_coordinate");
     let o = gyrodyn(&["derive", "specs/single_gyro.yaml"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
@@ -34,7 +22,7 @@ fn derive_prints_one_grouped_equation_per_coordinate() {
     // printed bare, as if it were an equation: helper-49).
     let text = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap();
     let text = text.lines().map(|l| if l.starts_with("description:") { "description: \"first\\nsecond\"" } else { l });
-    let spec = tmp("two-line-description.yaml", &(text.collect::<Vec<_>>().join("\n") + "\n"));
+    let spec = scratch.file("two-line-description.yaml", &(text.collect::<Vec<_>>().join("\n") + "\n"));
     let o = gyrodyn(&["derive", &s(&spec)]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).starts_with("# single_gyro: first\n# second\n# q = "), "{}", stdout(&o));
@@ -45,6 +33,7 @@ fn derive_prints_one_grouped_equation_per_coordinate() {
 /// still printed.
 #[test]
 fn derive_takes_several_specs_and_reports_each_failure() {
+    let scratch = tmpdir("cli", "derive_takes_several_specs_and_reports_each_failure");
     let one = |spec: &str, fmt: &str| stdout(&gyrodyn(&["derive", spec, "--format", fmt]));
     let (a, b) = ("specs/single_gyro.yaml", "specs/passive_gimbal.yaml");
     let o = gyrodyn(&["derive", a, b]);
@@ -54,7 +43,7 @@ fn derive_takes_several_specs_and_reports_each_failure() {
     let all: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     let each: Vec<serde_json::Value> = [a, b].iter().map(|s| serde_json::from_str(&one(s, "json")).unwrap()).collect();
     assert_eq!(all, serde_json::Value::Array(each));
-    let bad = tmp("derive-bad.yaml", "name: bad\nhead: {}\n");
+    let bad = scratch.file("derive-bad.yaml", "name: bad\nhead: {}\n");
     let o = gyrodyn(&["derive", a, &s(&bad), "/nonexistent/spec.yaml", b]);
     assert_eq!(o.status.code(), Some(2), "the worst of 2 (a bad spec) and 1 (an unreadable file)");
     assert_eq!(stdout(&o), format!("{}\n{}", one(a, "text"), one(b, "text")));
@@ -75,6 +64,7 @@ fn derive_takes_several_specs_and_reports_each_failure() {
 /// throughout and never past their limits (the second's bounce had undone the first's).
 #[test]
 fn bouncing_stops_resolve_gimbals_that_touch_together() {
+    let scratch = tmpdir("cli", "bouncing_stops_resolve_gimbals_that_touch_together");
     let mut text = String::from("time,psi,psi_dot,psi_ddot,theta,theta_dot,theta_ddot,phi,phi_dot,phi_ddot");
     for c in ["alpha_C", "alpha_L", "alpha_R"] {
         text += &format!(",{c},{c}_dot,{c}_ddot");
@@ -85,7 +75,7 @@ fn bouncing_stops_resolve_gimbals_that_touch_together() {
         let (p, pd, pdd) = head_roll(0.3, t);
         text += &format!("{t:.3},0,0,0,{p:.15e},{pd:.15e},{pdd:.15e},0,0,0{}\n", ",0,0,0".repeat(3));
     }
-    let motion = s(&tmp("pitch-fb.csv", &text));
+    let motion = s(&scratch.file("pitch-fb.csv", &text));
     let limit = 30f64.to_radians();
     for e in ["0.5", "1"] {
         let o = gyrodyn(&[
@@ -181,7 +171,9 @@ fn sine_writes_an_exercise_with_exact_derivatives() {
     let o = gyrodyn(&["sine", "--sine", "phi=0.3,1", "--duration", "20000", "--rate", "500"]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("--duration 20000 at --rate 500 is 10000001 samples: at most 10000000"),
+        stderr(&o).contains(
+            "--duration 20000 at --rate 500 is 10000001 samples: at most 10000000; shorten --duration or lower --rate"
+        ),
         "{}",
         stderr(&o)
     );
@@ -312,6 +304,7 @@ fn derive_formats() {
 
 /// `eval` on random states (columns shuffled) against the Newton–Euler oracle.
 fn eval_matches_oracle(spec: &str, set: &[(&str, f64)]) -> f64 {
+    let scratch = tmpdir("cli", "eval_matches_oracle");
     let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
     let model = &out.derivation.model;
     let mut params = model.param_values();
@@ -340,7 +333,7 @@ fn eval_matches_oracle(spec: &str, set: &[(&str, f64)]) -> f64 {
         csv += &(row.join(",") + "\n");
         states.push(s);
     }
-    let input = tmp(&format!("{}.csv", spec.replace('/', "_")), &csv);
+    let input = scratch.file(&format!("{}.csv", spec.replace('/', "_")), &csv);
     let mut args = vec!["eval".to_string(), spec.to_string(), "--input".into(), input.display().to_string()];
     for (n, v) in set {
         args.push("--set".into());
@@ -391,6 +384,7 @@ fn eval_set_overrides_parameters() {
 /// about x) changes nothing, and eval says so; one the torques use draws no note.
 #[test]
 fn eval_notes_an_override_the_torques_do_not_depend_on() {
+    let scratch = tmpdir("cli", "eval_notes_an_override_the_torques_do_not_depend_on");
     let row = "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0.2,0.3,0.05,0.5,0,0,1193.8,0\n";
     let (code, base, err) = eval_error(row, &[]);
     assert_eq!(code, 0, "{err}");
@@ -404,8 +398,8 @@ fn eval_notes_an_override_the_torques_do_not_depend_on() {
     assert_ne!(out, base);
     assert!(!err.contains("note:"), "{err}");
     // With a params file setting the columns z_H enters (a1, a3), z_H no longer matters.
-    let p = tmp("columns.yaml", "groups: {a1: 0.02, a3: 1.5}\n");
-    let input = tmp("row.csv", row);
+    let p = scratch.file("columns.yaml", "groups: {a1: 0.02, a3: 1.5}\n");
+    let input = scratch.file("row.csv", row);
     let args = |set: &'static str| {
         let mut a = vec!["eval".to_string(), "specs/single_gyro.yaml".into(), "--input".into(), s(&input)];
         a.extend(["--params".into(), s(&p), "--set".into(), set.into()]);
@@ -427,7 +421,7 @@ fn eval_notes_an_override_the_torques_do_not_depend_on() {
     assert_ne!(stdout(&other), stdout(&without));
     assert!(!stderr(&other).contains("note:"), "{}", stderr(&other));
     // With only a3 set, z_H still changes a1 but not a3: said, as the command line does not win there.
-    let p3 = tmp("a3.yaml", "groups: {a3: 1.5}\n");
+    let p3 = scratch.file("a3.yaml", "groups: {a3: 1.5}\n");
     let o =
         gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&input), "--params", &s(&p3), "--set", "z_H=0.3"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -444,6 +438,7 @@ fn eval_notes_an_override_the_torques_do_not_depend_on() {
 /// degrees is warned about, and still applied.
 #[test]
 fn eval_warns_about_set_values_in_other_units() {
+    let scratch = tmpdir("cli", "eval_warns_about_set_values_in_other_units");
     let row = "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0.2,0.3,0.05,0.5,0,0,1193.8,0\n";
     let (code, _, err) = eval_error(row, &["z_H=100"]);
     assert_eq!(code, 0, "{err}");
@@ -452,7 +447,7 @@ fn eval_warns_about_set_values_in_other_units() {
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("warning"), "a real design change is not a slip: {err}");
     // Damping and stiffness are swept over decades when sizing: never judged a slip.
-    let input = tmp("passive.csv", row);
+    let input = scratch.file("passive.csv", row);
     for set in ["k_alpha=100", "b_alpha=1e-6", "b_phi=50"] {
         let o = gyrodyn(&["eval", "specs/passive_gimbal.yaml", "--input", &s(&input), "--set", set]);
         assert!(o.status.success() && !stderr(&o).contains("warning"), "{set}: {}", stderr(&o));
@@ -463,7 +458,7 @@ fn eval_warns_about_set_values_in_other_units() {
     assert!(err.contains("--set `m_H=2`: `m_H` is already set by --set `m_H=1`"), "{err}");
     // An angle in degrees: 20 rad for a 20 degree tilt (tilted_mount's tilt is 20 deg).
     let row2 = "theta,theta_dot,theta_ddot,phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0,0,0,0,0,0,0,0,0,0,0,0\n";
-    let input = tmp("tilted.csv", row2);
+    let input = scratch.file("tilted.csv", row2);
     let o = gyrodyn(&["eval", "specs/tilted_mount.yaml", "--input", &s(&input), "--set", "tilt=20"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("warning: --set `tilt=20`: 20 rad is more than a full turn"), "{}", stderr(&o));
@@ -480,7 +475,8 @@ fn eval_warns_about_set_values_in_other_units() {
 }
 
 fn eval_error(csv: &str, set: &[&str]) -> (i32, String, String) {
-    let input = tmp(&format!("bad{}.csv", csv.len()), csv);
+    let scratch = tmpdir("cli", "eval_error");
+    let input = scratch.file(&format!("bad{}.csv", csv.len()), csv);
     let mut args = vec!["eval", "specs/single_gyro.yaml", "--input"];
     let p = input.display().to_string();
     args.push(&p);
@@ -549,6 +545,7 @@ fn eval_rejects_bad_csv_clearly_and_writes_nothing() {
 
 #[test]
 fn overrides_that_break_the_physics_are_refused() {
+    let scratch = tmpdir("cli", "overrides_that_break_the_physics_are_refused");
     let row = "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0,0,0,0,0,0,0,0,0\n";
     let cases = [
         ("m_H=-1", "--set `m_H=-1`: the spec's `head.mass`", "a mass must be positive, found -1 (from `m_H`)"),
@@ -565,8 +562,8 @@ fn overrides_that_break_the_physics_are_refused() {
     let (code, _, err) = eval_error(row, &["m_H=2"]);
     assert_eq!(code, 0, "{err}");
     // The same check for a params file, at the file's key.
-    let p = tmp("negative-mass.yaml", "parameters:\n  z_H: 0.08\n  m_G: 0\n");
-    let input = tmp("row.csv", row);
+    let p = scratch.file("negative-mass.yaml", "parameters:\n  z_H: 0.08\n  m_G: 0\n");
+    let input = scratch.file("row.csv", row);
     let o = gyrodyn(&[
         "eval",
         "specs/single_gyro.yaml",
@@ -590,7 +587,9 @@ fn overrides_that_break_the_physics_are_refused() {
 /// because a motion needs two samples for its time step).
 #[test]
 fn header_only_csv_gives_header_only_output() {
-    let input = tmp("header.csv", "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n");
+    let scratch = tmpdir("cli", "header_only_csv_gives_header_only_output");
+    let input =
+        scratch.file("header.csv", "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n");
     let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &input.display().to_string()]);
     assert!(o.status.success());
     assert_eq!(stdout(&o), "tau_phi,tau_alpha,tau_gamma\n");
@@ -598,9 +597,10 @@ fn header_only_csv_gives_header_only_output() {
 
 #[test]
 fn bad_spec_names_file_line_and_key_with_exit_code_2() {
+    let scratch = tmpdir("cli", "bad_spec_names_file_line_and_key_with_exit_code_2");
     let text = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap().replace("mass: m_H", "mas: m_H");
     let line = text.lines().position(|l| l.trim_start().starts_with("mas: m_H")).unwrap() + 1;
-    let spec = tmp("typo.yaml", &text);
+    let spec = scratch.file("typo.yaml", &text);
     let o = gyrodyn(&["derive", &spec.display().to_string()]);
     assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
@@ -624,7 +624,8 @@ fn bad_spec_names_file_line_and_key_with_exit_code_2() {
 /// is lost, the exit code still says what happened.
 #[test]
 fn a_closed_stderr_does_not_panic() {
-    let spec = tmp("bad-for-closed-stderr.yaml", "gyroscopes: 1\n");
+    let scratch = tmpdir("cli", "a_closed_stderr_does_not_panic");
+    let spec = scratch.file("bad-for-closed-stderr.yaml", "gyroscopes: 1\n");
     for (args, code) in
         [(vec!["derive", spec.to_str().unwrap()], 2), (vec!["eval", "specs/single_gyro.yaml", "--set", "nosuch=1"], 2)]
     {
@@ -698,10 +699,11 @@ fn a_spec_that_is_not_a_regular_file_is_refused() {
 /// without one, `t` (helper-50: `Time` and `t` had been taken from the time column silently).
 #[test]
 fn a_coordinate_named_like_the_time_column_is_refused() {
+    let scratch = tmpdir("cli", "a_coordinate_named_like_the_time_column_is_refused");
     let text = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap();
     for name in ["time", "Time", "TIME", "t"] {
-        let spec =
-            tmp(&format!("coord-{name}.yaml"), &text.replace("coordinate: alpha", &format!("coordinate: {name}")));
+        let spec = scratch
+            .file(&format!("coord-{name}.yaml"), text.replace("coordinate: alpha", &format!("coordinate: {name}")));
         let o = gyrodyn(&["derive", &s(&spec)]);
         assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
         assert!(
@@ -711,8 +713,8 @@ fn a_coordinate_named_like_the_time_column_is_refused() {
         );
     }
     for name in ["tau", "time_x", "times", "t2"] {
-        let spec =
-            tmp(&format!("coord-{name}.yaml"), &text.replace("coordinate: alpha", &format!("coordinate: {name}")));
+        let spec = scratch
+            .file(&format!("coord-{name}.yaml"), text.replace("coordinate: alpha", &format!("coordinate: {name}")));
         let o = gyrodyn(&["derive", &s(&spec)]);
         assert!(o.status.success(), "{name}: {}", stderr(&o));
     }
@@ -734,8 +736,8 @@ fn emit_all_refuses_specs_that_make_no_crate() {
         (&["a-b.yaml", "a_b.yaml"], "would both be module `a_b` (a_b.rs) of the generated crate"),
     ];
     for (n, (names, expected)) in cases.iter().enumerate() {
-        let base = tmp(&format!("emit-all-{n}.txt"), "");
-        let dir = &base.parent().unwrap().join("specs");
+        let scratch = tmpdir("cli", &format!("emit-all-refused-{n}"));
+        let dir = &scratch.join("specs");
         std::fs::create_dir_all(dir).unwrap();
         for name in *names {
             std::fs::write(dir.join(name), &spec).unwrap();
@@ -744,8 +746,32 @@ fn emit_all_refuses_specs_that_make_no_crate() {
         let o = gyrodyn(&["emit", "--all", "--specs", &s(dir), "--out", &s(&out)]);
         assert_eq!(o.status.code(), Some(2), "{names:?}: {}", stderr(&o));
         assert!(stderr(&o).contains(expected), "{names:?}: {}", stderr(&o));
+        if names.len() == 2 {
+            // Both files named where they are (the first had been said to be in `specs/`, the
+            // default directory, whatever `--specs` was).
+            let (a, b) = (dir.join("a_b.yaml"), dir.join("a-b.yaml"));
+            assert!(stderr(&o).contains(&format!("{} and {} would both", s(&a), s(&b))), "{}", stderr(&o));
+        }
         assert!(!out.exists(), "{names:?}: {} was written", out.display());
     }
+}
+
+/// A CSV over 512 MiB is refused before it is read, as a resource limit (exit 3), saying what to
+/// do (a sparse file: nothing is written to disk).
+#[test]
+fn a_csv_over_the_size_limit_is_refused_before_it_is_read() {
+    let scratch = tmpdir("cli", "csv-size-limit");
+    let big = scratch.join("big.csv");
+    std::fs::File::create(&big).unwrap().set_len((512 << 20) + 1).unwrap();
+    let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&big)]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(
+            "big.csv is 536870913 bytes, over the limit of 536870912 bytes: split it into files under that size and run each"
+        ),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// A wheel left out of eval's file spins at the spec's nominal rate (as in replay): the same
@@ -777,9 +803,9 @@ fn eval_runs_an_omitted_wheel_at_its_nominal_rate() {
     assert!(err.contains("`alpha`"), "{err}");
 }
 
-/// Writes `head_roll` as a motion file: `rows` samples 2 ms apart.
-fn head_roll_csv(name: &str, amplitude: f64, rows: usize) -> PathBuf {
-    tmp(name, &head_roll_text(amplitude, rows, false))
+/// Writes `head_roll` as a motion file `name` in `dir`: `rows` samples 2 ms apart.
+fn head_roll_csv(dir: &Scratch, name: &str, amplitude: f64, rows: usize) -> PathBuf {
+    dir.file(name, head_roll_text(amplitude, rows, false))
 }
 
 /// Runs `replay SPEC --free alpha --with-states` (extra arguments appended) and checks the
@@ -912,8 +938,9 @@ fn check_free_gimbal(
 /// including the neck's `k_phi phi`.
 #[test]
 fn replay_free_integrates_a_spring_centred_gimbal() {
+    let scratch = tmpdir("cli", "replay_free_integrates_a_spring_centred_gimbal");
     let spec = "specs/passive_gimbal.yaml";
-    let input = head_roll_csv("free-spring.csv", 0.2, 1001);
+    let input = head_roll_csv(&scratch, "free-spring.csv", 0.2, 1001);
     let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
     let m = &out.derivation.model;
     let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
@@ -921,24 +948,24 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
     let quasi_static = v("I_Wzz") * m.coords[2].nominal_rate.unwrap() * 0.2 * std::f64::consts::PI / v("k_alpha");
     assert!((peak / quasi_static - 1.0).abs() < 0.25, "peak {peak} against the quasi-static {quasi_static}");
     assert!(!err.contains("leaves its limits"), "{err}");
-    let pf = s(&tmp("free-nospring.yaml", "parameters: {k_alpha: 0}\n"));
+    let pf = s(&scratch.file("free-nospring.yaml", "parameters: {k_alpha: 0}\n"));
     let (loose, _) = check_free_gimbal(spec, &input, &["--params", &pf], 0.2, v("b_alpha"), 0.0, 0.0);
     assert!(loose > 3.0 * peak, "without its spring the gimbal swings further: {loose} against {peak}");
     // A stiff, undamped spring (1,064 rad/s): the steps are sized for accuracy over the run, not
     // only stability (at h r = 0.5 its phase had drifted by a third of its swing over 6 s).
-    let stiff = s(&tmp("free-stiff.yaml", "parameters: {k_alpha: 100, b_alpha: 0}\n"));
+    let stiff = s(&scratch.file("free-stiff.yaml", "parameters: {k_alpha: 100, b_alpha: 0}\n"));
     let (peak, err) = check_free_gimbal(spec, &input, &["--params", &stiff], 0.2, 0.0, 100.0, 0.0);
     assert!(peak > 1e-4 && !err.contains("warning"), "{peak}: {err}");
     // A heavily damped cage (b_alpha 1, a decay at 1.1e4 per second): integrated by Radau IIA at
     // the motion's steps where RK4 had needed 4 M steps for 2 s, and it follows the equation as
     // closely (the reference's RK4 at 10 us steps resolves the decay).
-    let damped = s(&tmp("free-damped.yaml", "parameters: {b_alpha: 1}\n"));
+    let damped = s(&scratch.file("free-damped.yaml", "parameters: {b_alpha: 1}\n"));
     let (peak, err) = check_free_gimbal(spec, &input, &["--params", &damped], 0.2, 1.0, v("k_alpha"), 0.0);
     assert!(peak > 1e-3 && err.contains("Radau IIA") && !err.contains("warning"), "{peak}: {err}");
     // A spring at rest away from upright (`alpha_0`, rad in a params file): the cage swings about
     // its rest angle; at rest beyond the +30° stop the spring preloads it against the stop, and
     // the gyroscopic torque of the head's swing pulls it off and back by the reference's rule.
-    let preload = s(&tmp("free-rest.yaml", "parameters: {alpha_0: 0.15}\n"));
+    let preload = s(&scratch.file("free-rest.yaml", "parameters: {alpha_0: 0.15}\n"));
     let (peak, err) = check_free_gimbal(spec, &input, &["--params", &preload], 0.2, v("b_alpha"), v("k_alpha"), 0.15);
     assert!(peak > 0.35 && !err.contains("warning"), "{peak}: {err}");
     // Far too stiff is refused at once; a runaway (a negative spring from a params file's groups)
@@ -947,7 +974,7 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
         ("free-rigid.yaml", "parameters: {k_alpha: 1e9}\n", "too stiff for this integrator"),
         ("free-negative.yaml", "groups: {k_alpha: -1}\n", "the free motion diverged: `alpha` moves at"),
     ] {
-        let p = s(&tmp(name, text));
+        let p = s(&scratch.file(name, text));
         let o = gyrodyn(&[
             "replay",
             spec,
@@ -965,8 +992,8 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
     }
     // A faster head swing (0.45 rad: quasi-static 0.78 rad) drives it into its ±30° stops, where
     // the spring's pull decides, with the gyroscopic torque, when it leaves them.
-    let fast = head_roll_csv("free-spring-stops.csv", 0.45, 1001);
-    let against = s(&tmp("free-rest-stop.yaml", "parameters: {alpha_0: 0.7}\n"));
+    let fast = head_roll_csv(&scratch, "free-spring-stops.csv", 0.45, 1001);
+    let against = s(&scratch.file("free-rest-stop.yaml", "parameters: {alpha_0: 0.7}\n"));
     let extra = ["--params", &against, "--stops"];
     let (peak, err) = check_free_gimbal(spec, &fast, &extra, 0.45, v("b_alpha"), v("k_alpha"), 0.7);
     assert!((peak - 30f64.to_radians()).abs() < 1e-12 && err.contains("reaches its stops"), "{peak}: {err}");
@@ -1011,9 +1038,9 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
         }
         t
     };
-    let motion =
-        tmp("ident-motion.csv", &pick(&["time", "phi", "phi_dot", "phi_ddot", "alpha", "alpha_dot", "alpha_ddot"]));
-    let measured = tmp("ident-measured.csv", &pick(&["time", "tau_phi", "tau_alpha"]));
+    let motion = scratch
+        .file("ident-motion.csv", pick(&["time", "phi", "phi_dot", "phi_ddot", "alpha", "alpha_dot", "alpha_ddot"]));
+    let measured = scratch.file("ident-measured.csv", pick(&["time", "tau_phi", "tau_alpha"]));
     let (mo, me) = (s(&motion), s(&measured));
     let ident = [
         "identify",
@@ -1036,7 +1063,7 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
         "{}",
         stderr(&o)
     );
-    let out_file = tmp("ident-fitted.yaml", "");
+    let out_file = scratch.file("ident-fitted.yaml", "");
     let of = s(&out_file);
     let o = gyrodyn(&[&ident[..], &["--output", &of]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
@@ -1069,7 +1096,8 @@ fn replay_free_integrates_a_spring_centred_gimbal() {
 /// free gimbals on a three-axis head), the written torque on the others.
 #[test]
 fn replay_free_integrates_a_passive_gimbal() {
-    let input = head_roll_csv("free-head.csv", 0.3, 301);
+    let scratch = tmpdir("cli", "replay_free_integrates_a_passive_gimbal");
+    let input = head_roll_csv(&scratch, "free-head.csv", 0.3, 301);
     // The spec's (zero) gimbal damping, and a strong one: b / a5 = 11,300 per second, beyond which
     // a fixed 1 ms RK4 step diverges (it is stable below 2.8 / rate).
     let (peak, err) = check_free_gimbal("specs/single_gyro.yaml", &input, &[], 0.3, 0.0, 0.0, 0.0);
@@ -1084,7 +1112,7 @@ fn replay_free_integrates_a_passive_gimbal() {
     assert!(stderr(&o).contains("--stops stops the --free coordinates") && stdout(&o).is_empty(), "{}", stderr(&o));
     // A free coordinate that starts (at rest at 0) outside its travel cannot be held by its stops.
     let spec = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap();
-    let off = tmp("free-off.yaml", &spec.replace("limits: [-30, 30]", "limits: [10, 30]"));
+    let off = scratch.file("free-off.yaml", spec.replace("limits: [-30, 30]", "limits: [10, 30]"));
     let o = gyrodyn(&["replay", &s(&off), "--motion", &s(&input), "--free", "alpha", "--stops"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
@@ -1092,11 +1120,11 @@ fn replay_free_integrates_a_passive_gimbal() {
         "{}",
         stderr(&o)
     );
-    let pf = s(&tmp("free-b.yaml", "parameters: {b_alpha: 1.0}\n"));
+    let pf = s(&scratch.file("free-b.yaml", "parameters: {b_alpha: 1.0}\n"));
     let (peak, _) = check_free_gimbal("specs/single_gyro.yaml", &input, &["--params", &pf], 0.3, 1.0, 0.0, 0.0);
     assert!(peak > 1e-3, "the damped gimbal moves: {peak}");
     // A params file that makes the free inertia negative is refused, not integrated.
-    let neg = tmp("free-neg.yaml", "groups: {a5: -8.8e-5}\n");
+    let neg = scratch.file("free-neg.yaml", "groups: {a5: -8.8e-5}\n");
     let o = gyrodyn(&[
         "replay",
         "specs/single_gyro.yaml",
@@ -1133,7 +1161,7 @@ fn replay_free_integrates_a_passive_gimbal() {
         }
         csv += &(cells.join(",") + "\n");
     }
-    let input = tmp("free-head3.csv", &csv);
+    let input = scratch.file("free-head3.csv", &csv);
     let p = s(&input);
     // Without and with --stops: with them, a gimbal held at its ±30° stop is prescribed (at rest
     // there) while the others stay free, and its torque is the stop's load.
@@ -1185,10 +1213,11 @@ fn replay_free_integrates_a_passive_gimbal() {
 /// checked only at each step's start the coarse run had been 6e-5 rad off and held 2 ms longer.
 #[test]
 fn a_stops_hold_is_resolved_within_the_step() {
+    let scratch = tmpdir("cli", "a_stops_hold_is_resolved_within_the_step");
     let run = |rate: &str| -> (Vec<(f64, f64)>, String) {
         let sine = gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--duration", "4", "--rate", rate]);
         assert!(sine.status.success(), "{}", stderr(&sine));
-        let motion = tmp(&format!("hold-{rate}.csv"), &stdout(&sine));
+        let motion = scratch.file(&format!("hold-{rate}.csv"), stdout(&sine));
         let o = replay_single_gyro_free(&motion, &["--stops", "--with-states"]);
         assert!(o.status.success(), "{}", stderr(&o));
         let csv = Csv::parse(&stdout(&o));
@@ -1214,8 +1243,9 @@ fn a_stops_hold_is_resolved_within_the_step() {
 /// fitted (noise-free torques of a cage at rest 0.2 rad: to 1e-9).
 #[test]
 fn identify_fits_a_preload_without_offsets_and_says_why_it_cannot_with_them() {
-    let motion = head_roll_csv("preload-motion.csv", 0.3, 1001);
-    let rest = s(&tmp("preload.yaml", "parameters: {alpha_0: 0.2}\n"));
+    let scratch = tmpdir("cli", "identify_fits_a_preload_without_offsets_and_says_why_it_cannot_with_them");
+    let motion = head_roll_csv(&scratch, "preload-motion.csv", 0.3, 1001);
+    let rest = s(&scratch.file("preload.yaml", "parameters: {alpha_0: 0.2}\n"));
     let spec = "specs/passive_gimbal.yaml";
     // The cage prescribed on a motion of its own, so its equation carries a torque.
     let mut text = String::from("time,phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot\n");
@@ -1225,10 +1255,10 @@ fn identify_fits_a_preload_without_offsets_and_says_why_it_cannot_with_them() {
         let (a, ad, add) = (0.2 * s3 + 0.05 * s7, 0.6 * c3 + 0.355 * c7, -1.8 * s3 - 2.5205 * s7);
         text += &format!("{line},{a:.15e},{ad:.15e},{add:.15e}\n");
     }
-    let states = tmp("preload-states.csv", &text);
+    let states = scratch.file("preload-states.csv", &text);
     let o = gyrodyn(&["replay", spec, "--motion", &s(&states), "--derivatives", "none", "--params", &rest]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let measured = tmp("preload-measured.csv", &stdout(&o));
+    let measured = scratch.file("preload-measured.csv", stdout(&o));
     let base = [
         "identify",
         spec,
@@ -1251,7 +1281,7 @@ fn identify_fits_a_preload_without_offsets_and_says_why_it_cannot_with_them() {
         "{line:?}"
     );
     assert!(stdout(&o).contains("offset of tau_alpha -6.000000e-3"), "the offset took the preload: {}", stdout(&o));
-    let out = s(&tmp("preload-fitted.yaml", ""));
+    let out = s(&scratch.file("preload-fitted.yaml", ""));
     let o = gyrodyn(&[&base[..], &["--no-offset", "--output", &out]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     let fitted = std::fs::read_to_string(&out).unwrap();
@@ -1265,14 +1295,15 @@ fn identify_fits_a_preload_without_offsets_and_says_why_it_cannot_with_them() {
 /// as in a spec, not silently taken as 0.
 #[test]
 fn underflowing_override_values_are_refused() {
-    let input = tmp(
+    let scratch = tmpdir("cli", "underflowing_override_values_are_refused");
+    let input = scratch.file(
         "underflow-states.csv",
         "phi,alpha,gamma,phi_dot,alpha_dot,gamma_dot,phi_ddot,alpha_ddot,gamma_ddot\n0.1,0.2,0,0.3,0,1000,0,0,0\n",
     );
     let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&input), "--set", "z_H=1e-400"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("`1e-400` is below the smallest 64-bit float"), "{}", stderr(&o));
-    let p = tmp("underflow.yaml", "parameters:\n  z_H: 1e-400\n");
+    let p = scratch.file("underflow.yaml", "parameters:\n  z_H: 1e-400\n");
     let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&input), "--params", &s(&p)]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains(":2:") && stderr(&o).contains("parameters.z_H"), "{}", stderr(&o));
@@ -1290,14 +1321,15 @@ fn underflowing_override_values_are_refused() {
 /// from the spec's value, so the group is not ignored.
 #[test]
 fn replay_free_applies_a_params_files_groups_as_its_parameters() {
+    let scratch = tmpdir("cli", "replay_free_applies_a_params_files_groups_as_its_parameters");
     let spec = "specs/single_gyro.yaml";
-    let input = head_roll_csv("free-groups.csv", 0.3, 1001);
+    let input = head_roll_csv(&scratch, "free-groups.csv", 0.3, 1001);
     let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
     let m = &out.derivation.model;
     let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
     let a5 = 1.5 * (v("I_Gyy") + v("I_Wxx"));
-    let group = tmp("free-group-a5.yaml", &format!("groups: {{a5: {a5:e}}}\n"));
-    let param = tmp("free-param-igyy.yaml", &format!("parameters: {{I_Gyy: {:e}}}\n", a5 - v("I_Wxx")));
+    let group = scratch.file("free-group-a5.yaml", format!("groups: {{a5: {a5:e}}}\n"));
+    let param = scratch.file("free-param-igyy.yaml", format!("parameters: {{I_Gyy: {:e}}}\n", a5 - v("I_Wxx")));
     let run = |params: Option<&Path>| {
         let inp = s(&input);
         let mut args =
@@ -1331,6 +1363,7 @@ fn replay_single_gyro_free(motion: &Path, extra: &[&str]) -> std::process::Outpu
 /// unstable spec.
 #[test]
 fn replay_free_names_a_motion_spike_among_the_causes_of_a_divergence() {
+    let scratch = tmpdir("cli", "replay_free_names_a_motion_spike_among_the_causes_of_a_divergence");
     let mut text = String::new();
     for (i, line) in head_roll_text(0.3, 1001, false).lines().enumerate() {
         let mut cells: Vec<String> = line.split(',').map(String::from).collect();
@@ -1339,7 +1372,7 @@ fn replay_free_names_a_motion_spike_among_the_causes_of_a_divergence() {
         }
         text += &(cells.join(",") + "\n");
     }
-    let motion = tmp("free-spike.csv", &text);
+    let motion = scratch.file("free-spike.csv", &text);
     let o = replay_single_gyro_free(&motion, &[]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("the free motion diverged"), "{}", stderr(&o));
@@ -1355,10 +1388,11 @@ fn replay_free_names_a_motion_spike_among_the_causes_of_a_divergence() {
 /// reference here.
 #[test]
 fn an_inelastic_contact_pushed_back_inward_leaves_the_stop_at_once() {
+    let scratch = tmpdir("cli", "an_inelastic_contact_pushed_back_inward_leaves_the_stop_at_once");
     let spec = "specs/passive_gimbal.yaml";
     let sine = gyrodyn(&["sine", "--sine", "phi=0,0.5", "--duration", "1"]);
     assert!(sine.status.success(), "{}", stderr(&sine));
-    let motion = tmp("inward-contact.csv", &stdout(&sine));
+    let motion = scratch.file("inward-contact.csv", stdout(&sine));
     let mo = s(&motion);
     let args = ["replay", spec, "--motion", &mo, "--derivatives", "none", "--free", "alpha", "--stops"];
     let o = gyrodyn(&[&args[..], &["--start", "alpha=0,36", "--with-states"]].concat());
@@ -1405,8 +1439,10 @@ fn an_inelastic_contact_pushed_back_inward_leaves_the_stop_at_once() {
 /// a motion too long for the step budget says so, not that the dynamics are too stiff.
 #[test]
 fn free_starts_at_a_rounded_limit_wheels_without_stops_and_long_motions_are_reported_as_such() {
+    let scratch =
+        tmpdir("cli", "free_starts_at_a_rounded_limit_wheels_without_stops_and_long_motions_are_reported_as_such");
     let sine = gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--duration", "1"]);
-    let motion = tmp("free-edges.csv", &stdout(&sine));
+    let motion = scratch.file("free-edges.csv", stdout(&sine));
     let mo = s(&motion);
     let spec = "specs/passive_gimbal.yaml";
     let run = |extra: &[&str]| {
@@ -1426,11 +1462,53 @@ fn free_starts_at_a_rounded_limit_wheels_without_stops_and_long_motions_are_repo
     let o = replay_single_gyro_free(&motion, &["--free", "gamma", "--stops"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!stderr(&o).contains("`gamma` has no limits"), "{}", stderr(&o));
-    let long = tmp("free-long.csv", "time,phi,phi_dot,phi_ddot\n0,0,0,0\n1000000,0,0,0\n");
+    let long = scratch.file("free-long.csv", "time,phi,phi_dot,phi_ddot\n0,0,0,0\n1000000,0,0,0\n");
     let o = gyrodyn(&["replay", spec, "--motion", &s(&long), "--derivatives", "none", "--free", "alpha"]);
     // (A resource limit, exit code 3: it had been 2, invalid input.)
     assert_eq!(o.status.code(), Some(3));
     assert!(stderr(&o).contains("the motion is too long for this integrator: 1000000 s at steps of"), "{}", stderr(&o));
+    // A stiff spring (100 N m/rad: a mode at 1.064e3 per second, which bounds the step below
+    // 1 ms) over a long motion is also a long motion, with the parts to replay it in: 6 s of it
+    // replay, and it had been "too stiff ... check the damping, stiffness and inertia", exit 2
+    // (helper-64). 1e9 N m/rad stays too stiff (the test of the spring-centred gimbal).
+    let stiff = scratch.file("free-k100.yaml", "parameters: {k_alpha: 100}\n");
+    let long = scratch.file("free-long-k100.csv", "time,phi,phi_dot,phi_ddot\n0,0,0,0\n1500,0,0,0\n");
+    let free_replay = |motion: &Path, params: &Path| {
+        gyrodyn(&[
+            "replay",
+            spec,
+            "--motion",
+            &s(motion),
+            "--derivatives",
+            "none",
+            "--free",
+            "alpha",
+            "--params",
+            &s(params),
+        ])
+    };
+    let o = free_replay(&long, &stiff);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("the motion is too long for this integrator: 1500 s at steps of 1.6e-5 s")
+            && err.contains("1.064e3 per second"),
+        "{err}"
+    );
+    let part: f64 =
+        err.split("replay it in parts of at most ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
+    assert!(part == 240.0 && err.contains("unless --start gives them the previous part's end state"), "{err}");
+    // The verdict does not flip with the motion's length (at 300 s the whole run's shorter steps
+    // had made 10 s look too stiff, at 20 s not: helper-66): 5e4 N m/rad fits 10 s, so every
+    // longer motion is a long motion, with parts of 10 s.
+    let stiffer = scratch.file("free-k5e4.yaml", "parameters: {k_alpha: 5e4}\n");
+    for d in [20, 300, 3000] {
+        let long =
+            scratch.file(&format!("free-long-{d}.csv"), format!("time,phi,phi_dot,phi_ddot\n0,0,0,0\n{d},0,0,0\n"));
+        let o = free_replay(&long, &stiffer);
+        assert_eq!(o.status.code(), Some(3), "{d} s: {}", stderr(&o));
+        assert!(stderr(&o).contains("replay it in parts of at most 10 s"), "{d} s: {}", stderr(&o));
+    }
 }
 
 /// A servo of high gain with a small limit (`-1000*alpha_dot` at 5e-5 N m: a band of 5e-8 rad/s,
@@ -1440,8 +1518,10 @@ fn free_starts_at_a_rounded_limit_wheels_without_stops_and_long_motions_are_repo
 /// run had failed at t = 0).
 #[test]
 fn a_narrow_saturation_band_does_not_disturb_the_implicit_steps() {
+    let scratch = tmpdir("cli", "a_narrow_saturation_band_does_not_disturb_the_implicit_steps");
     let spec = "specs/single_gyro.yaml";
-    let motion = tmp("narrow-band.csv", &stdout(&gyrodyn(&["sine", "--sine", "phi=0.0001,1.2", "--duration", "1"])));
+    let motion =
+        scratch.file("narrow-band.csv", stdout(&gyrodyn(&["sine", "--sine", "phi=0.0001,1.2", "--duration", "1"])));
     let args = ["replay", spec, "--motion", &s(&motion), "--derivatives", "none", "--free", "alpha", "--with-states"];
     let law = ["--control", "alpha=-1000*alpha_dot"];
     let limited = gyrodyn(&[&args[..], &law[..], &["--control-limit", "alpha=0.00005"]].concat());
@@ -1477,10 +1557,11 @@ fn off_closed_form(o: &std::process::Output, closed: impl Fn(f64) -> (f64, f64))
 /// and stops the run.
 #[test]
 fn a_slow_free_run_warns_before_it_integrates() {
+    let scratch = tmpdir("cli", "a_slow_free_run_warns_before_it_integrates");
     use std::io::BufRead;
     let sine = gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--duration", "4"]);
-    let motion = tmp("slow.csv", &stdout(&sine));
-    let p = tmp("slow.yaml", "parameters: {k_alpha: 1e6}\n");
+    let motion = scratch.file("slow.csv", stdout(&sine));
+    let p = scratch.file("slow.yaml", "parameters: {k_alpha: 1e6}\n");
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_gyrodyn"))
         .args(["replay", "specs/passive_gimbal.yaml", "--motion", &s(&motion), "--derivatives", "none"])
         .args(["--free", "alpha", "--params", &s(&p)])
@@ -1505,7 +1586,7 @@ fn a_slow_free_run_warns_before_it_integrates() {
     assert!(after.as_secs_f64() < 20.0, "the warning came after {after:?}");
     // A long motion (35 min at 1 ms steps) is named as such, not as stiff dynamics (helper-50).
     let long = gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--duration", "2100", "--rate", "50"]);
-    let motion = tmp("long.csv", &stdout(&long));
+    let motion = scratch.file("long.csv", stdout(&long));
     let o = gyrodyn(&[
         "replay",
         "specs/single_gyro.yaml",
@@ -1537,6 +1618,7 @@ fn a_slow_free_run_warns_before_it_integrates() {
 /// ends of the step unsaturated, so the step was integrated across the saturation) 4.3e-5.
 #[test]
 fn a_saturation_within_one_step_is_found_inside_it() {
+    let scratch = tmpdir("cli", "a_saturation_within_one_step_is_found_inside_it");
     let spec = "specs/passive_gimbal.yaml";
     let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
     let m = &out.derivation.model;
@@ -1554,7 +1636,7 @@ fn a_saturation_within_one_step_is_found_inside_it() {
         let (g, gd, gdd) = (peak * d - q * d * d * d / 3.0, peak - q * d * d, -2.0 * q * d);
         motion.push_str(&format!("{t},0,0,0,{g:e},{gd:e},{gdd:e}\n"));
     }
-    let motion = tmp("short-saturation.csv", &motion);
+    let motion = scratch.file("short-saturation.csv", &motion);
     let args = ["replay", spec, "--motion", &s(&motion), "--derivatives", "none", "--free", "alpha", "--with-states"];
     let law = ["--control", "alpha=gamma_dot", "--control-limit", "alpha=0.002"];
     let o = gyrodyn(&[&args[..], &law[..]].concat());
@@ -1607,15 +1689,16 @@ fn a_saturation_within_one_step_is_found_inside_it() {
 /// piece by piece (the kinks located within the steps).
 #[test]
 fn a_heavily_damped_cage_is_integrated_implicitly_and_follows_the_closed_form() {
+    let scratch = tmpdir("cli", "a_heavily_damped_cage_is_integrated_implicitly_and_follows_the_closed_form");
     let spec = "specs/passive_gimbal.yaml";
     let sine = gyrodyn(&["sine", "--sine", "phi=0,0.5", "--duration", "2"]);
-    let motion = tmp("overdamped.csv", &stdout(&sine));
+    let motion = scratch.file("overdamped.csv", stdout(&sine));
     let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
     let m = &out.derivation.model;
     let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
     let (a5, k, rest) = (v("I_Gyy") + v("I_Wxx"), v("k_alpha"), v("alpha_0"));
     for b in [10.0, 1e4] {
-        let p = tmp(&format!("overdamped-{b}.yaml"), &format!("parameters: {{b_alpha: {b}}}\n"));
+        let p = scratch.file(&format!("overdamped-{b}.yaml"), format!("parameters: {{b_alpha: {b}}}\n"));
         let args = ["replay", spec, "--motion", &s(&motion), "--derivatives", "none", "--free", "alpha"];
         let o = gyrodyn(&[&args[..], &["--params", &s(&p), "--start", "alpha=0.2", "--with-states"]].concat());
         assert!(o.status.success(), "{}", stderr(&o));

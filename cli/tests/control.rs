@@ -10,23 +10,16 @@ mod common;
 use common::*;
 use gyrodyn_deriver::{Limits, derive_file};
 use gyrodyn_tests::oracle;
-use std::path::PathBuf;
 
 const SPEC: &str = "specs/passive_gimbal.yaml";
 
-fn scratch(name: &str, text: &str) -> PathBuf {
-    let p = tmpdir("control", name).join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-/// A motion file `name` of a still head (phi at 0) for 2 s at 500 Hz.
-fn still_head(name: &str) -> String {
+/// A motion file `name` in `dir` of a still head (phi at 0) for 2 s at 500 Hz.
+fn still_head(dir: &Scratch, name: &str) -> String {
     let mut still = String::from("time,phi,phi_dot,phi_ddot\n");
     for i in 0..=1000 {
         still += &format!("{:.3},0,0,0\n", i as f64 * 0.002);
     }
-    s(&scratch(name, &still))
+    s(&dir.file(name, &still))
 }
 
 /// `replay SPEC --motion M --derivatives none --free alpha --with-states EXTRA`, parsed.
@@ -41,9 +34,10 @@ fn replay(motion: &str, extra: &[&str]) -> (Csv, String) {
 
 #[test]
 fn a_law_equal_to_a_spring_and_damper_moves_the_gimbal_as_they_do() {
-    let motion = s(&scratch("roll-spring.csv", &head_roll_text(0.3, 1001, false)));
+    let dir = tmpdir("control", "a_law_equal_to_a_spring_and_damper_moves_the_gimbal_as_they_do");
+    let motion = s(&dir.file("roll-spring.csv", head_roll_text(0.3, 1001, false)));
     let (passive, _) = replay(&motion, &[]);
-    let zero = s(&scratch("zero.yaml", "parameters: {k_alpha: 0, b_alpha: 0}\n"));
+    let zero = s(&dir.file("zero.yaml", "parameters: {k_alpha: 0, b_alpha: 0}\n"));
     // The spec's own spring and damper, as a law of its parameters (k_alpha = 0.03, b_alpha = 0.002
     // from the spec, not the params file's zeros, so the law is written with numbers).
     let law = "alpha=-0.03*alpha - 0.002*alpha_dot";
@@ -67,7 +61,8 @@ fn a_law_equal_to_a_spring_and_damper_moves_the_gimbal_as_they_do() {
 
 #[test]
 fn the_oracle_needs_exactly_the_laws_torque_at_the_written_states() {
-    let motion = s(&scratch("roll-oracle.csv", &head_roll_text(0.3, 1001, false)));
+    let dir = tmpdir("control", "the_oracle_needs_exactly_the_laws_torque_at_the_written_states");
+    let motion = s(&dir.file("roll-oracle.csv", head_roll_text(0.3, 1001, false)));
     // A law of the head's rate and the spec's parameters: feedforward of phi_dot against the
     // gyroscopic torque, a PD on the cage; then the same saturated at 2 mN m.
     let law = "alpha=-0.5*I_Wzz*gamma_dot*phi_dot - 0.05*alpha - 0.004*alpha_dot";
@@ -104,11 +99,12 @@ fn the_oracle_needs_exactly_the_laws_torque_at_the_written_states() {
 
 #[test]
 fn a_law_pushing_into_a_stop_is_held_there_and_the_load_is_the_stops() {
+    let dir = tmpdir("control", "a_law_pushing_into_a_stop_is_held_there_and_the_load_is_the_stops");
     // The head still and the cage's spring and damper off: a constant 5 mN m pushes the cage to
     // its +30 degree stop, where it stays; the joint's torque is then the law's plus the stop's
     // (which is all of it: -5 mN m).
-    let motion = still_head("still.csv");
-    let zero = s(&scratch("zero-stop.yaml", "parameters: {k_alpha: 0, b_alpha: 0}\n"));
+    let motion = still_head(&dir, "still.csv");
+    let zero = s(&dir.file("zero-stop.yaml", "parameters: {k_alpha: 0, b_alpha: 0}\n"));
     let (csv, err) = replay(&motion, &["--params", &zero, "--stops", "--control", "alpha=0.005"]);
     assert!(err.contains("while held, `tau_alpha` is the stop's load plus its law's torque"), "{err}");
     assert!(err.contains("load up to 5.0000e-3 N m"), "{err}");
@@ -142,7 +138,8 @@ fn a_law_pushing_into_a_stop_is_held_there_and_the_load_is_the_stops() {
 
 #[test]
 fn sizes_control_columns_follow_their_definitions() {
-    let motion = s(&scratch("roll-size.csv", &head_roll_text(0.3, 2001, false)));
+    let dir = tmpdir("control", "sizes_control_columns_follow_their_definitions");
+    let motion = s(&dir.file("roll-size.csv", head_roll_text(0.3, 2001, false)));
     let args = ["--derivatives", "none", "--free", "alpha", "--from", "2"];
     let law = "alpha=-b_alpha*alpha_dot*10";
     // A damping law swept through the damper parameter it is written with: each design's law
@@ -161,7 +158,7 @@ fn sizes_control_columns_follow_their_definitions() {
                 "--control",
                 law,
                 "--params",
-                &s(&scratch("b.yaml", &format!("parameters: {{{}}}\n", set.replace('=', ": ")))),
+                &s(&dir.file("b.yaml", format!("parameters: {{{}}}\n", set.replace('=', ": ")))),
             ],
         );
         let window: Vec<usize> = (0..csv.rows.len()).filter(|&i| csv.rows[i][0] >= 2.0 - 1e-9).collect();
@@ -184,7 +181,8 @@ fn sizes_control_columns_follow_their_definitions() {
 
 #[test]
 fn bad_laws_are_refused_naming_the_flag() {
-    let motion = s(&scratch("roll-bad.csv", &head_roll_text(0.3, 101, false)));
+    let dir = tmpdir("control", "bad_laws_are_refused_naming_the_flag");
+    let motion = s(&dir.file("roll-bad.csv", head_roll_text(0.3, 101, false)));
     let base = ["replay", SPEC, "--motion", &motion, "--derivatives", "none", "--free", "alpha"];
     for (extra, want) in [
         (&["--control", "phi=0.1"][..], "error: --control `phi=0.1`: `phi` is not --free"),
@@ -220,7 +218,7 @@ fn bad_laws_are_refused_naming_the_flag() {
         // Rates beyond 64-bit floats are named as such (had been "steps under 0.0e0 s", or a
         // hint at stops and laws from the implicit step: helper-61).
         (
-            &["--params", &s(&scratch("free-huge-damping.yaml", "groups: {b_alpha: 1.7e308}\n"))],
+            &["--params", &s(&dir.file("free-huge-damping.yaml", "groups: {b_alpha: 1.7e308}\n"))],
             "the free dynamics' rates are not finite here (damping or stiffness over inertia beyond 64-bit floats)",
         ),
         (&["--gain", "K=1"], "error: --gain `K=1`: no --control law uses it (there is no --control law)"),
@@ -249,7 +247,7 @@ fn bad_laws_are_refused_naming_the_flag() {
     let o = gyrodyn(
         &[
             &base[..],
-            &["--params", &s(&scratch("free-bad.yaml", "parameters: {k_alpha: 0}\n")), "--control", "alpha=1*alpha"],
+            &["--params", &s(&dir.file("free-bad.yaml", "parameters: {k_alpha: 0}\n")), "--control", "alpha=1*alpha"],
         ]
         .concat(),
     );
@@ -264,9 +262,10 @@ fn bad_laws_are_refused_naming_the_flag() {
 /// a wrong rate and torque at every release sample).
 #[test]
 fn a_stiff_law_released_from_a_stop_is_integrated_at_its_own_rate() {
+    let dir = tmpdir("control", "a_stiff_law_released_from_a_stop_is_integrated_at_its_own_rate");
     let run = |rate: &str| -> Csv {
         let sine = gyrodyn(&["sine", "--sine", "phi=0.6,0.5", "--duration", "2", "--rate", rate]);
-        let motion = s(&scratch(&format!("stiff-{rate}.csv"), &stdout(&sine)));
+        let motion = s(&dir.file(&format!("stiff-{rate}.csv"), stdout(&sine)));
         let args =
             ["replay", "specs/single_gyro.yaml", "--motion", &motion, "--derivatives", "none", "--free", "alpha"];
         let o = gyrodyn(
@@ -290,7 +289,8 @@ fn a_stiff_law_released_from_a_stop_is_integrated_at_its_own_rate() {
 /// Started at its spring's rest angle it stays there exactly.
 #[test]
 fn a_free_coordinate_starts_where_start_says() {
-    let motion = still_head("start-still.csv");
+    let dir = tmpdir("control", "a_free_coordinate_starts_where_start_says");
+    let motion = still_head(&dir, "start-still.csv");
     let out = derive_file(&root().join(SPEC), &Limits::default()).unwrap();
     let m = &out.derivation.model;
     let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
@@ -318,12 +318,12 @@ fn a_free_coordinate_starts_where_start_says() {
         }
     }
     // At its spring's rest angle, at rest: nothing moves.
-    let rest = s(&scratch("start-rest.yaml", "parameters: {alpha_0: 0.25}\n"));
+    let rest = s(&dir.file("start-rest.yaml", "parameters: {alpha_0: 0.25}\n"));
     let (csv, _) = replay(&motion, &["--params", &rest, "--start", "alpha=0.25"]);
     assert!(csv.col("alpha").iter().all(|a| (a - 0.25).abs() < 1e-15), "{:?}", &csv.col("alpha")[..5]);
     // Started at rest on its stop and pushed onto it (its spring at rest beyond it): held from the
     // start, not a contact.
-    let beyond = s(&scratch("start-beyond.yaml", "parameters: {alpha_0: 1}\n"));
+    let beyond = s(&dir.file("start-beyond.yaml", "parameters: {alpha_0: 1}\n"));
     let stop = 30f64.to_radians().to_string();
     let (csv, err) = replay(&motion, &["--params", &beyond, "--stops", "--start", &format!("alpha={stop}")]);
     assert!(csv.col("alpha").iter().all(|a| *a == 30f64.to_radians()), "held at the stop throughout");
@@ -352,8 +352,9 @@ fn a_free_coordinate_starts_where_start_says() {
 /// run with that value.
 #[test]
 fn a_gain_is_its_value_in_the_law_and_size_sweeps_it() {
-    let motion = s(&scratch("roll-gain.csv", &head_roll_text(0.3, 1001, false)));
-    let zero = s(&scratch("zero-gain.yaml", "parameters: {k_alpha: 0, b_alpha: 0}\n"));
+    let dir = tmpdir("control", "a_gain_is_its_value_in_the_law_and_size_sweeps_it");
+    let motion = s(&dir.file("roll-gain.csv", head_roll_text(0.3, 1001, false)));
+    let zero = s(&dir.file("zero-gain.yaml", "parameters: {k_alpha: 0, b_alpha: 0}\n"));
     let (numbers, _) = replay(&motion, &["--params", &zero, "--control", "alpha=-0.03*alpha - 0.002*alpha_dot"]);
     let (gains, err) = replay(
         &motion,

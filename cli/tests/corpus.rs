@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::root;
+use common::{root, tmpdir};
 use std::io::Read;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -79,8 +79,7 @@ fn every_bad_csv_is_refused_clearly() {
 
 #[test]
 fn an_oversized_spec_is_refused_before_parsing() {
-    let dir = std::env::temp_dir().join(format!("gyrodyn-corpus-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tmpdir("corpus", "oversized");
     let big = dir.join("big.yaml");
     std::fs::write(&big, "# padding\n".repeat(120_000)).unwrap();
     let p = big.display().to_string();
@@ -119,8 +118,7 @@ fn term_growth_names_the_body_and_the_flag() {
 /// Debug text, `budget breached: Nodes { nodes: 50001 }`).
 #[test]
 fn too_many_yaml_nodes_is_said_in_words() {
-    let dir = std::env::temp_dir().join(format!("gyrodyn-corpus-nodes-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tmpdir("corpus", "nodes");
     let spec = dir.join("nodes.yaml");
     std::fs::write(&spec, format!("a: [{}]\n", vec!["0"; 60_000].join(","))).unwrap();
     let p = spec.display().to_string();
@@ -134,7 +132,6 @@ fn too_many_yaml_nodes_is_said_in_words() {
     let (code, _, err, _) = run(&["derive", "--max-yaml-nodes", "100000", &p]);
     assert_eq!(code, 2, "{err}");
     assert!(!err.contains("more than 50000 nodes"), "{err}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `--max-yaml-depth` stops at the reader's ceiling (255): a file nested that deep is read with
@@ -142,8 +139,7 @@ fn too_many_yaml_nodes_is_said_in_words() {
 /// (2,000 levels had, with the limit raised to a million).
 #[test]
 fn yaml_depth_is_bounded_by_the_readers_ceiling() {
-    let dir = std::env::temp_dir().join(format!("gyrodyn-corpus-depth-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tmpdir("corpus", "depth");
     let block =
         |n: usize| (0..n).map(|i| format!("{}k:\n", "  ".repeat(i))).collect::<String>() + &"  ".repeat(n) + "1\n";
     let write = |name: &str, text: String| {
@@ -168,15 +164,13 @@ fn yaml_depth_is_bounded_by_the_readers_ceiling() {
     let (code, _, err, _) = run(&["derive", "--max-yaml-depth", "256", &deep]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("expected a whole number from 0 to 255"), "{err}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// An expression longer than the limit is refused naming the flag that raises it; raised, the
 /// same spec derives the same equations as without the padding.
 #[test]
 fn a_long_expression_is_refused_until_its_limit_is_raised() {
-    let dir = std::env::temp_dir().join(format!("gyrodyn-corpus-expr-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tmpdir("corpus", "expr");
     let good = std::fs::read_to_string(root().join("specs/single_gyro.yaml")).unwrap();
     let padded = format!("mass: 'm_G{}'", " + 0*m_G".repeat(300));
     let long = good.replacen("mass: m_G", &padded, 1);
@@ -193,7 +187,6 @@ fn a_long_expression_is_refused_until_its_limit_is_raised() {
     assert_eq!(code, 0, "{err}");
     let (_, want, _, _) = run(&["derive", "specs/single_gyro.yaml"]);
     assert_eq!(out, want);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `emit` refuses a layout whose `Model::new` constants are over `--max-constant-terms`, at the
@@ -218,8 +211,7 @@ fn emit_bounds_the_constants_it_writes() {
     assert!(out.contains("pub fn inverse_dynamics"));
     // `emit --all` reports a spec's refusal as `emit` does: the source line, and exit 3 for a
     // limit (it had been 2, without the line), 2 for invalid input.
-    let dir = std::env::temp_dir().join(format!("gyrodyn-corpus-all-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tmpdir("corpus", "all");
     std::fs::copy(root().join(spec), dir.join("long_sum.yaml")).unwrap();
     let (d, o) = (dir.display().to_string(), dir.join("out").display().to_string());
     for flag in [["--max-constant-terms", "5000"], ["--max-terms", "10"]] {
@@ -238,5 +230,4 @@ fn emit_bounds_the_constants_it_writes() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("mass must be positive") && err.contains(" | "), "{err}");
     assert!(!dir.join("out").exists(), "nothing is written when a spec is refused");
-    let _ = std::fs::remove_dir_all(&dir);
 }

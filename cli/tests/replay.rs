@@ -44,7 +44,8 @@ const LAG: f64 = 0.2;
 const OFFSET: f64 = 0.05;
 
 struct Synthetic {
-    dir: PathBuf,
+    /// The scratch directory the files are in (removed when the value is dropped).
+    dir: Scratch,
     motion: PathBuf,
     measured: PathBuf,
     truth: PathBuf,
@@ -1104,9 +1105,17 @@ fn bad_motion_files_name_the_row_and_column() {
         &["cutoff must be in (0, fs/2) = (0, 50) Hz, got 50"],
     );
     fails(
+        &["replay", spec, "--motion", &p, "--derivatives", "savgol", "--window", "99", "--poly", "30"],
+        2,
+        &["Savitzky-Golay fit of order 30 over 99 samples is numerically singular"],
+    );
+    // Beyond any sound order, refused before the fit is tried (--poly 1000 took seconds).
+    fails(
         &["replay", spec, "--motion", &p, "--derivatives", "savgol", "--window", "99", "--poly", "60"],
         2,
-        &["Savitzky-Golay fit of order 60 over 99 samples is numerically singular"],
+        &[
+            "--window 99 --poly 60: Savitzky-Golay polynomial order 60 is above 32, beyond any fit that is numerically sound in f64",
+        ],
     );
     fails(
         &["replay", spec, "--motion", &p, "--derivatives", "savgol", "--window", "99999999999"],
@@ -1147,6 +1156,14 @@ fn torques_too_large_for_f64_and_repeated_equations_are_refused() {
     fails(&["eval", spec, "--input", &s(&input)], 2, &["states.csv:3: error: row 2: tau_alpha is "]);
     fails(&["eval", spec, "--input", &s(&input), "--set", "z_H=1e300"], 2, &["states.csv:2: error: row 1: tau_phi is"]);
     let syn = synthetic("repeat");
+    // A lag window wider than the recording names the flag that sets it (the hint had been put
+    // on the filter's error instead of the lag search's).
+    failed(
+        syn.identify(&["--max-lag", "1000"]),
+        "identify --max-lag 1000",
+        2,
+        &["samples are too few for a lag search within", "(the window is --max-lag; --max-lag 0 for none)"],
+    );
     failed(
         syn.identify(&["--coordinate", "phi", "--coordinate", "phi"]),
         "identify --coordinate phi --coordinate phi",

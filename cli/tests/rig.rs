@@ -848,7 +848,7 @@ const EXPERIMENT_FILES: [&str; 6] = [
 
 /// Copies the files of `experiments` from `data` into a fresh directory named after `tag`,
 /// calling `edit` with each copy's path; returns the directory.
-fn copy_experiments(data: &Path, tag: &str, experiments: &[&str], mut edit: impl FnMut(&Path)) -> std::path::PathBuf {
+fn copy_experiments(data: &Path, tag: &str, experiments: &[&str], mut edit: impl FnMut(&Path)) -> Scratch {
     let dir = tmpdir("rig-cli", tag);
     for e in experiments {
         for f in EXPERIMENT_FILES {
@@ -861,7 +861,7 @@ fn copy_experiments(data: &Path, tag: &str, experiments: &[&str], mut edit: impl
 }
 
 /// [`copy_experiments`] of experiments 1 to 3 of `session` (`exp1` for exp1-1..exp1-3).
-fn copy_session(data: &Path, tag: &str, session: &str, edit: impl FnMut(&Path)) -> std::path::PathBuf {
+fn copy_session(data: &Path, tag: &str, session: &str, edit: impl FnMut(&Path)) -> Scratch {
     let names: Vec<String> = (1..=3).map(|e| format!("{session}-{e}")).collect();
     copy_experiments(data, tag, &names.iter().map(String::as_str).collect::<Vec<_>>(), edit)
 }

@@ -372,3 +372,36 @@ fn stamps_too_coarse_for_their_interval_are_recognised() {
     assert!((sample_interval(&t).unwrap() - 0.01).abs() < 1e-9);
     assert!(coarse_stamps(&t, 0.01).unwrap().contains("written to 0.01 s and 25 % of their steps"));
 }
+
+/// Edge inputs a library caller can pass give a value or an error, never a panic (helper-65): a
+/// NaN time interpolates to NaN on both paths, `linear_at` takes only the pairs `t` and `v` both
+/// have, a lag window of 1e300 s is too wide for the data, and the rms of nothing is +0.
+#[test]
+fn edge_inputs_give_values_or_errors_not_panics() {
+    use gyrodyn_replay::metrics::rms;
+    use gyrodyn_replay::series::linear_at;
+    assert!(linear_at(&[0.0, 1.0, 2.0], &[1.0, 2.0, 3.0], f64::NAN).is_nan());
+    assert_eq!(linear_at(&[0.0, 1.0, 2.0], &[1.0, 3.0, 5.0], 0.5), 2.0);
+    assert_eq!(linear_at(&[0.0, 1.0, 2.0], &[1.0], 1.5), 1.0);
+    assert_eq!(linear_at(&[0.0, 1.0], &[1.0, 3.0, 5.0], 2.0), 3.0);
+    assert!(linear_at(&[], &[1.0], 0.0).is_nan());
+    for interp in [Interp::Linear, Interp::Cubic] {
+        for n in [3, 6] {
+            let t: Vec<f64> = (0..n).map(f64::from).collect();
+            let s = TimeSeries::new(t.clone(), t, Unit::Dimensionless).unwrap();
+            let got = s.sample(&[f64::NAN, 1.5], interp).unwrap();
+            assert!(got[0].is_nan() && (got[1] - 1.5).abs() < 1e-12, "{interp:?}, {n} samples: {got:?}");
+        }
+    }
+    let flat = vec![0.0; 50];
+    let e = estimate_lag(&flat, &flat, 10.0, 1e300).unwrap_err().to_string();
+    assert!(
+        e.contains(
+            "50 samples are too few for a lag search within ±1.000e301 samples (±1.000e300 s), which needs 2.000e301"
+        ),
+        "{e}"
+    );
+    let e = estimate_lag(&flat, &flat, 10.0, 3.0).unwrap_err().to_string();
+    assert!(e.contains("within ±30 samples (±3 s), which needs 63"), "{e}");
+    assert!(rms(&[]).to_bits() == 0.0f64.to_bits());
+}

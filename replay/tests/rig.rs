@@ -11,6 +11,7 @@ use gyrodyn_replay::kinematics::{
 use gyrodyn_replay::pipeline::{PipelineConfig, Regressor, Replay, fit_with_lags, kinematics, predict_experiment};
 use gyrodyn_replay::plot::{TorquePlot, ticks};
 use gyrodyn_replay::rig::{Experiment, MotionSet, read_ati, read_aurora};
+use gyrodyn_tests::scratch::Scratch;
 use nalgebra::{Matrix3, Vector3};
 
 #[path = "support/rig_files.rs"]
@@ -18,11 +19,9 @@ use nalgebra::{Matrix3, Vector3};
 mod rig_files;
 use rig_files::{ATI_HEADER, AURORA_HEADER, euler_of, frame_with_axis, hms};
 
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gyrodyn-replay-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh scratch directory `gyrodyn-replay-<name>-XXXXXX`, removed when dropped.
+fn tmpdir(name: &str) -> Scratch {
+    Scratch::new(&format!("replay-{name}"))
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {

@@ -179,8 +179,14 @@ fn savitzky_golay_high_orders_are_exact_or_refused() {
         assert!((s[i] - p(t)).abs() < 1e-8, "{i}: {} vs {}", s[i], p(t));
         assert!((d[i] - dp(t)).abs() < 1e-5, "{i}: {} vs {}", d[i], dp(t));
     }
+    let e = savgol_filter(&x, 99, 30, 0, dt).unwrap_err().to_string();
+    assert!(e.contains("order 30 over 99 samples is numerically singular"), "{e}");
+    // Orders beyond any sound fit, and windows beyond what the fitter should hold, are refused
+    // before the fitter is built (usize::MAX had overflowed its allocation: helper-65).
     let e = savgol_filter(&x, 99, 60, 0, dt).unwrap_err().to_string();
-    assert!(e.contains("order 60 over 99 samples is numerically singular"), "{e}");
+    assert!(e.contains("order 60 is above 32, beyond any fit that is numerically sound"), "{e}");
+    let e = savgol_weights(usize::MAX, 2, 0, 1.0).unwrap_err().to_string();
+    assert!(e.contains("is longer than 100001 samples"), "{e}");
 }
 
 /// A cutoff so far below the sample rate that the sections lose their precision is refused.

@@ -2,6 +2,7 @@
 //! files, the geometry check, and the accuracy targets of the recommended pipeline under
 //! leave-one-experiment-out validation. Skips with a message when the folder is absent.
 
+use gyrodyn_tests::scratch::Scratch;
 use std::path::PathBuf;
 
 use gyrodyn_replay::pipeline::{
@@ -117,8 +118,7 @@ fn the_cage_roll_lag_time_constant_is_the_nested_choice() {
 fn set_samples_within_the_filters_start_up_are_left_out() {
     let Some(dir) = data_dir() else { return };
     let cfg = PipelineConfig::default();
-    let tmp = std::env::temp_dir().join(format!("gyrodyn-settled-{}", std::process::id()));
-    std::fs::create_dir_all(&tmp).unwrap();
+    let tmp = Scratch::new("settled");
     for f in Experiment::file_names("exp5-1") {
         std::fs::copy(dir.join(&f), tmp.join(&f)).unwrap();
     }
@@ -142,5 +142,4 @@ fn set_samples_within_the_filters_start_up_are_left_out() {
         last_scored(&cut)
     );
     assert!(cut.kin.warnings.iter().any(|w| w.contains("set B's last")), "{:?}", cut.kin.warnings);
-    std::fs::remove_dir_all(&tmp).unwrap();
 }

@@ -9,10 +9,12 @@
 //! compare the two at many random states for every tree-placed layout in
 //! `specs/`, and check the oracle against itself (symmetric positive
 //! definite mass matrix, `2K = qdᵀ M qd`, power balance) and against the
-//! hand-derived equations of the single-gyroscope system.
+//! hand-derived equations of the single-gyroscope system. [`scratch`] gives
+//! the workspace's tests directories that are removed when the test ends.
 
 pub mod oracle;
 pub mod random;
+pub mod scratch;
 
 /// `derive!()` of `tests/specs/markdown_notes.yaml`, whose notes are Markdown that rustdoc would
 /// run as doctests or refuse as HTML had they been copied verbatim into the doc comments: the

@@ -5,6 +5,7 @@
 use gyrodyn_deriver::eval::{Evaluator, State};
 use gyrodyn_deriver::{Limits, derive_file};
 use gyrodyn_tests::random::{Rng, random_state, seed};
+use gyrodyn_tests::scratch::Scratch;
 use std::path::Path;
 
 /// The larger of two error measures, NaN-propagating: `f64::max` drops a NaN
@@ -279,8 +280,7 @@ fn expand_with(
 
 #[test]
 fn macro_errors_name_file_line_and_key() {
-    let dir = std::env::temp_dir().join(format!("gyrodyn-macro-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = Scratch::new("macro");
     let good =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/single_gyro.yaml")).unwrap();
     std::fs::write(dir.join("bad.yaml"), good.replace("m_G: {value: 113.60", "m_G: {value: -113.60")).unwrap();
@@ -294,8 +294,7 @@ fn macro_errors_name_file_line_and_key() {
 /// of an item the expansion uses); a spec without warnings expands without that item.
 #[test]
 fn macro_turns_spec_warnings_into_compiler_warnings() {
-    let dir = std::env::temp_dir().join(format!("gyrodyn-macro-warn-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = Scratch::new("macro-warn");
     let good =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/single_gyro.yaml")).unwrap();
     let with_unused = good.replacen("parameters:\n", "parameters:\n  k_unused: 3\n", 1);
@@ -410,6 +409,15 @@ fn macro_arguments_are_checked() {
         "{}",
         err(r#""x.yaml", max_gyro = 3"#)
     );
+    // A macro in place of the path is not expanded, and need not be (helper-65).
+    let e = err(r#"concat!(env!("CARGO_MANIFEST_DIR"), "/x.yaml")"#);
+    assert!(e.contains("a macro such as `concat!` is not expanded here, and a relative path is already taken from your crate's root"), "{e}");
+    assert!(!err("x").contains("concat!"), "{}", err("x"));
+    // A typo of an option is named as such, as a spec's keys are (helper-65).
+    let e = err(r#""x.yaml", max_gyroscope = 3"#);
+    assert!(e.contains("unknown option `max_gyroscope`: did you mean `max_gyroscopes`? derive!() takes"), "{e}");
+    let e = err(r#""x.yaml", max_terms"#);
+    assert!(e.contains("expected `=` and a whole number after `max_terms`"), "{e}");
     assert!(err(r#""x.yaml", max_terms = 1, max_terms = 2"#).contains("option `max_terms` is given twice"));
     // Every limit is an option, each setting its own field.
     let all = parse(
@@ -504,7 +512,7 @@ fn default_math_in_a_no_std_library_says_to_write_math_libm() {
 #[test]
 fn math_checks_read_the_calling_crate() {
     use gyrodyn_emit::{Math, check_math_for_crate};
-    let dir = std::env::temp_dir().join(format!("gyrodyn-math-checks-{}", std::process::id()));
+    let dir = Scratch::new("math-checks");
     std::fs::create_dir_all(dir.join("src")).unwrap();
     let lib = |name: &'static str, bin: bool| {
         move |k: &str| match k {
@@ -529,7 +537,6 @@ fn math_checks_read_the_calling_crate() {
     assert!(check_math_for_crate(Math::Std, true, &dir, lib("my_crate", false)).is_ok());
     std::fs::write(dir.join("Cargo.toml"), "[dependencies]\nlibm = \"0.2\"\n").unwrap();
     assert!(check_math_for_crate(Math::Libm, true, &dir, lib("my_crate", false)).is_ok());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `math = libm` expands to calls of `libm`, in a crate where another call uses `std`: the
@@ -568,8 +575,7 @@ fn emitted_files_pass_rustdoc_with_warnings_denied() {
     let text = gyrodyn_emit::emit_file(&out, &gyrodyn_emit::Options::default(), "test", "")
         .unwrap_or_else(|e| panic!("{e:?}"));
     assert!(text.contains("<https://example.invalid>"), "the note's address is not an autolink");
-    let dir = std::env::temp_dir().join(format!("gyrodyn-rustdoc-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = Scratch::new("rustdoc");
     let file = dir.join("markdown_notes.rs");
     std::fs::write(&file, &text).unwrap();
     let rustdoc = std::env::var_os("RUSTDOC").unwrap_or_else(|| "rustdoc".into());
@@ -588,5 +594,4 @@ fn emitted_files_pass_rustdoc_with_warnings_denied() {
     run(&[]);
     let tests = run(&["--test"]);
     assert!(tests.contains("running 0 tests"), "a note became a doctest:\n{tests}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -3,6 +3,7 @@
 //! resource limits refuse quickly, naming the limit and how to raise it.
 
 use gyrodyn_deriver::{Error, Limits, derive_file};
+use gyrodyn_tests::scratch::Scratch;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -125,8 +126,7 @@ fn the_macro_locates_the_derivations_refusals() {
         "{err}"
     );
     // The number of absurd length, as the user's file had it: 200,000 digits.
-    let dir = std::env::temp_dir().join(format!("gyrodyn-refusals-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = Scratch::new("refusals-long-number");
     let src = std::fs::read_to_string(corpus.join("param_too_many_digits.yaml")).unwrap();
     let long = src.replacen(&format!("2.4{}", "3".repeat(401)), &format!("2384.{}", "3".repeat(200_000)), 1);
     assert!(long.len() > 200_000);
@@ -143,5 +143,4 @@ fn the_macro_locates_the_derivations_refusals() {
     assert!(t.elapsed().as_secs_f64() < 1.0, "{:?}", t.elapsed());
     assert!(err.contains("longnum.yaml:5:16: error: at `parameters.m_H.value`: the number `2384.333"), "{err}");
     assert!(err.contains("has 200004 significant digits, more than the 100") && err.len() < 2000, "{err}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -3,6 +3,7 @@
 
 #![allow(dead_code)] // each test file uses its own subset
 
+pub use gyrodyn_tests::scratch::Scratch;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -26,12 +27,10 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// A fresh, empty scratch directory `gyrodyn-<prefix>-<name>-<pid>` in the temp dir.
-pub fn tmpdir(prefix: &str, name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gyrodyn-{prefix}-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh, empty scratch directory `gyrodyn-<prefix>-<name>-XXXXXX` in the temp dir, removed
+/// when the value is dropped (kept if the test fails): bind it for as long as its files are used.
+pub fn tmpdir(prefix: &str, name: &str) -> Scratch {
+    Scratch::new(&format!("{prefix}-{name}"))
 }
 
 /// A path as a command-line argument.
