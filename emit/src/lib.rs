@@ -1281,13 +1281,10 @@ impl syn::parse::Parse for MacroArgs {
                     format!("unknown option `{name}`: {hint}derive!() takes {names}"),
                 ));
             };
-            // (At the end of the input syn's error would span the whole call: point at the key.)
-            let at = |e: syn::Error| if input.is_empty() { key.span() } else { e.span() };
-            input.parse::<syn::Token![=]>().map_err(|e| {
-                syn::Error::new(at(e), format!("expected `=` and a whole number after `{key}`: `{key} = 100`"))
-            })?;
+            let equals = format!("expected `=` and a whole number after `{key}`: `{key} = 100`");
+            parse_after_key::<syn::Token![=]>(input, &key, &equals)?;
             let whole = format!("`{key}` takes a whole number, written without a suffix: `{key} = 100`");
-            let value: syn::LitInt = input.parse().map_err(|e| syn::Error::new(at(e), &whole))?;
+            let value: syn::LitInt = parse_after_key(input, &key, &whole)?;
             if !value.suffix().is_empty() || value.base10_digits().starts_with('-') {
                 return Err(syn::Error::new(value.span(), &whole));
             }
@@ -1306,14 +1303,25 @@ impl syn::parse::Parse for MacroArgs {
     }
 }
 
+/// The next `T` of an option `key`'s `= value`, or the error `message` at the token that is not
+/// one, or at `key` when the input ends there (syn's span at the end covers the whole call).
+/// (Whether it ends is read before parsing: a token of the wrong kind is consumed by the failed
+/// parse, so `max_terms = 3.5` had pointed at `max_terms`.)
+fn parse_after_key<T: syn::parse::Parse>(
+    input: syn::parse::ParseStream,
+    key: &syn::Ident,
+    message: &str,
+) -> syn::Result<T> {
+    let at_end = input.is_empty();
+    input.parse().map_err(|e: syn::Error| syn::Error::new(if at_end { key.span() } else { e.span() }, message))
+}
+
 /// `= std` or `= libm`, after `derive!()`'s option `math`.
 fn parse_math(input: syn::parse::ParseStream, key: &syn::Ident) -> syn::Result<Math> {
     let what =
         "`math` is `std` (the default) or `libm` (for #![no_std]; your crate then depends on `libm`): `math = libm`";
-    // (At the end of the input syn's error would span the whole call: point at `math` then.)
-    let at = |e: syn::Error| syn::Error::new(if input.is_empty() { key.span() } else { e.span() }, what);
-    input.parse::<syn::Token![=]>().map_err(at)?;
-    let value: syn::Ident = input.parse().map_err(at)?;
+    parse_after_key::<syn::Token![=]>(input, key, what)?;
+    let value: syn::Ident = parse_after_key(input, key, what)?;
     match value.to_string().as_str() {
         "std" => Ok(Math::Std),
         "libm" => Ok(Math::Libm),

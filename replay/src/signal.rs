@@ -415,7 +415,8 @@ pub fn derivative(x: &[f64], dt: f64) -> Result<Vec<f64>> {
 /// `tau y' + y = x`, started at rest at `x[0]`, with `x` held at each sample's value over the
 /// interval that ends there, so that `y[k] = a y[k-1] + (1 - a) x[k]`, `a = exp(-dt / tau)` (exact
 /// for such a held input: a step gives `1 - exp(-t / tau)` at every sample). A relaxation, not a
-/// smoothing filter: it delays by about `tau` what it passes.
+/// smoothing filter: it delays by about `tau` what it passes. Any length is taken, none too (a
+/// recursion needs no neighbours, unlike [`derivative`]'s differences): the output has `x`'s.
 pub fn first_order_lag(x: &[f64], dt: f64, tau: f64) -> Result<Vec<f64>> {
     if !(dt.is_finite() && dt > 0.0) {
         return invalid(format!("sample spacing must be positive, got {dt}"));

@@ -247,7 +247,10 @@ fn first_order_lag_follows_the_differential_equation() {
     }
     assert!(worst < 1e-4, "sine response off the closed form by {worst}");
     assert!(worst > 0.0, "the discrete lag cannot equal the continuous one exactly");
-    // A constant passes unchanged; bad time constants are refused.
+    // A constant passes unchanged, one sample or none are taken as they are (as documented);
+    // bad time constants are refused.
+    assert_eq!(first_order_lag(&[2.5], dt, tau).unwrap(), [2.5]);
+    assert!(first_order_lag(&[], dt, tau).unwrap().is_empty());
     assert!(first_order_lag(&[0.3; 50], dt, tau).unwrap().iter().all(|v| (v - 0.3).abs() < 1e-15));
     for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         let e = first_order_lag(&x, dt, bad).unwrap_err().to_string();

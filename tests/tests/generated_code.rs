@@ -368,6 +368,42 @@ fn macro_limits_are_options_named_in_the_refusal() {
     assert_eq!(a.inverse_dynamics(&q, &qd, &qdd), b.inverse_dynamics(&q, &qd, &qdd));
 }
 
+/// Where `derive!()`'s argument errors point: at the token at fault, so the compiler underlines
+/// it (the messages are checked in `macro_arguments_are_checked`). proc-macro2's
+/// `span-locations` gives a span's column outside a macro; in a real build the same spans reach
+/// rustc. An error at the end of the input points at the option's key (syn's own span there
+/// would cover the whole call).
+#[test]
+fn macro_argument_errors_point_at_the_token_at_fault() {
+    let cases = [
+        // (arguments, the token the error starts at: its last occurrence)
+        ("3", "3"),
+        (r#"concat!(env!("CARGO_MANIFEST_DIR"), "/x.yaml")"#, "concat"),
+        (r#""x.yaml" max_terms = 3"#, "max_terms"),
+        (r#""x.yaml", "y.yaml""#, r#""y.yaml""#),
+        (r#""x.yaml", 3"#, "3"),
+        (r#""x.yaml", max_gyroscope = 3"#, "max_gyroscope"),
+        (r#""x.yaml", max_terms = 1, max_terms = 2"#, "max_terms"),
+        (r#""x.yaml", max_terms 3"#, "3"),
+        (r#""x.yaml", max_terms"#, "max_terms"),
+        (r#""x.yaml", max_terms ="#, "max_terms"),
+        (r#""x.yaml", max_terms = 300u8"#, "300u8"),
+        (r#""x.yaml", max_terms = -1"#, "-1"),
+        (r#""x.yaml", max_terms = "3""#, r#""3""#),
+        (r#""x.yaml", max_terms = 3.5"#, "3.5"),
+        (r#""x.yaml", max_terms = 99999999999999999999999"#, "99999999999999999999999"),
+        (r#""x.yaml", math = fast"#, "fast"),
+        (r#""x.yaml", math"#, "math"),
+        (r#""x.yaml", math = "#, "math"),
+    ];
+    for (src, at) in cases {
+        let e = syn::parse2::<gyrodyn_emit::MacroArgs>(src.parse().unwrap()).err().unwrap_or_else(|| panic!("{src}"));
+        let start = e.span().start();
+        let expected = src.rfind(at).unwrap();
+        assert_eq!((start.line, start.column), (1, expected), "{src}: the error `{e}` is not at `{at}`");
+    }
+}
+
 /// `derive!()`'s arguments: the path, then options; anything else is a compile error saying what
 /// the macro takes.
 #[test]
