@@ -21,7 +21,7 @@ use std::fmt;
 /// Reads a layout from YAML source. `file` is the name used in diagnostics.
 pub fn parse_spec(src: &str, file: &str, limits: &Limits) -> Result<Model, SpecError> {
     let root = yaml::parse(src, file, limits)?;
-    let mut cx = Cx::new(file, limits);
+    let mut cx = Cx::new(src, file, limits);
     let model = cx.read_root(&root);
     let mut diags = cx.diags;
     diags.sort_by_key(|d| (d.severity == Severity::Warning, d.line, d.column));
@@ -281,6 +281,8 @@ pub const NEAR_PIVOT_M: f64 = 1e-3;
 pub const GYRATION_RANGE_M: (f64, f64) = (1e-3, 0.5);
 
 struct Cx<'a> {
+    /// The spec's text, for locating a character inside a value ([`yaml::char_loc`]).
+    src: &'a str,
     file: &'a str,
     limits: &'a Limits,
     diags: Vec<Diagnostic>,
@@ -396,8 +398,9 @@ pub fn is_identifier(s: &str) -> bool {
 }
 
 impl<'a> Cx<'a> {
-    fn new(file: &'a str, limits: &'a Limits) -> Self {
+    fn new(src: &'a str, file: &'a str, limits: &'a Limits) -> Self {
         Cx {
+            src,
             file,
             limits,
             diags: Vec::new(),
@@ -616,12 +619,9 @@ impl<'a> Cx<'a> {
                 }
                 Ok(e) => Some(ExprSrc { expr: e, loc: node.loc }),
                 Err(e) => {
-                    let mut loc = node.loc;
-                    // (`offset` counts characters of the string; columns count characters too.)
-                    let at = node.content_offset + e.offset;
-                    loc.column += at as u32;
-                    loc.start += s.char_indices().nth(e.offset).map_or(s.len(), |(b, _)| b) + node.content_offset;
-                    loc.len = 1;
+                    // At the character at fault where the source shows it (the whole value where
+                    // it cannot: a value continued over lines, an alias).
+                    let loc = yaml::char_loc(self.src, node, e.offset).unwrap_or(node.loc);
                     let max_chars = expr::char_limit(self.limits.max_expression_chars);
                     let too_long = s.chars().count() > max_chars;
                     let help = if too_long && max_chars == expr::MAX_EXPR_CHARS_CEILING {
@@ -2174,12 +2174,7 @@ impl<'a> Cx<'a> {
                 ok = false;
                 continue;
             };
-            let zero = Node {
-                value: Value::Num { text: "0".into(), value: 0.0 },
-                loc: m.node.loc,
-                key_loc: None,
-                content_offset: 0,
-            };
+            let zero = Node { value: Value::Num { text: "0".into(), value: 0.0 }, loc: m.node.loc, key_loc: None };
             let theta = self.angle(m.get("theta").unwrap_or(&zero), &m.sub("theta"), "theta", true);
             let d = self.scalar(m.get("d").unwrap_or(&zero), &m.sub("d"), "d", Dim::LENGTH, true);
             let a = self.scalar(m.get("a").unwrap_or(&zero), &m.sub("a"), "a", Dim::LENGTH, false);
@@ -2876,6 +2871,47 @@ head:
         assert_eq!(m.bodies.len(), 1);
         assert_eq!(m.params[0].dim, Some(Dim::ACCELERATION));
         assert_eq!(m.params[2].dim, Some(Dim::LENGTH));
+    }
+
+    /// An expression's error points at the character at fault as the source shows it, in every
+    /// scalar style on one line (a quoted value had been one column early, and each escape had
+    /// moved it by its length), and at the whole value where the source does not show it
+    /// character by character (a folded or block scalar).
+    #[test]
+    fn an_expression_error_points_at_its_character_in_the_source() {
+        let at = |value: &str| {
+            let src = MINIMAL.replace("mass: m\n", &format!("mass: {value}\n"));
+            let e = parse(&src).unwrap_err();
+            let d = e.errors().next().unwrap().clone();
+            assert_eq!(d.path, "head.mass", "{value}: {d:?}");
+            let line = src.lines().nth(d.line as usize - 1).unwrap();
+            let shown: String = line.chars().skip(d.column as usize - 1).collect();
+            let caret = d.span.map(|(start, len)| &src[start..start + len]);
+            (shown, caret.unwrap_or_default().to_string())
+        };
+        // (value as written, the source from the error's column on, the text the span covers)
+        for (value, shown, span) in [
+            ("m * * 2", "* 2", "*"),
+            ("'m * * 2'", "* 2'", "*"),
+            ("\"m * * 2\"", "* 2\"", "*"),
+            // (`''` is one quote of the value, where the expression fails: at the pair.)
+            ("'m * '''", "'''", "''"),
+            ("\"\\t m * ) 2\"", ") 2\"", ")"),
+            ("\"\\x41 * ) 2\"", ") 2\"", ")"),
+            // (An escape the expression cannot read: the escape.)
+            ("\"m * \\u0021\"", "\\u0021\"", "\\u0021"),
+            ("\"é * ) 2\"", ") 2\"", ")"),
+            ("\"m ζ\"", "ζ\"", "ζ"),
+            ("m *", "", "\n"),
+            ("'m *'", "'", "'"),
+        ] {
+            assert_eq!(at(value), (shown.to_string(), span.to_string()), "{value}");
+        }
+        // A block scalar's line is shown as it is; over two lines, folded or block, the error is
+        // at the whole value, from its start.
+        assert_eq!(at("|\n    m * * 2"), ("* 2".to_string(), "*".to_string()), "block");
+        assert_eq!(at("m *\n    * 2").0, "m *", "folded");
+        assert_eq!(at("|\n    m *\n    * 2").0, "m *", "block over two lines");
     }
 
     #[test]

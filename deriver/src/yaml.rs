@@ -85,9 +85,6 @@ pub struct Node {
     /// Where the mapping key that introduced it is (for "missing key"
     /// errors, which point at the parent key rather than at its first child).
     pub key_loc: Option<Loc>,
-    /// Bytes from `loc`'s start to a string's first character: 1 for a quoted scalar (its
-    /// quote), else 0. An error at a character of the string is at `loc` plus this.
-    pub content_offset: usize,
 }
 
 /// The content of a node.
@@ -252,9 +249,77 @@ fn convert(src: &str, raw: Spanned<Raw>) -> Node {
             value: v as f64,
         },
     };
-    // (An expression's error had been reported one column early in a quoted value: helper-66.)
-    let quoted = matches!(value, Value::Str(_)) && matches!(src.as_bytes().get(loc.start), Some(b'\'' | b'"'));
-    Node { value, loc, key_loc: None, content_offset: usize::from(quoted) }
+    Node { value, loc, key_loc: None }
+}
+
+/// Where the character `index` (counted in characters) of a string node's value is in `src`, the
+/// spec's text: one character, its line and column, for an error inside an expression. `index`
+/// may be the value's length (the end of the expression). Plain, `'single'` and `"double"`
+/// quoted scalars and a block scalar's first line are read through `''` and backslash escapes
+/// (`\t`, `\x41`, `\u00e9`; the span covers what stands for the character); `None` where the
+/// source does not show the value character by character up to `index` (a value continued
+/// over lines, an alias): point at the whole value then. (Errors had been reported one column
+/// early in a quoted value and off by each escape.)
+pub fn char_loc(src: &str, node: &Node, index: usize) -> Option<Loc> {
+    let Value::Str(value) = &node.value else { return None };
+    let mut want = value.chars();
+    let text = src.get(node.loc.start..)?;
+    let quote = text.chars().next().filter(|c| matches!(c, '\'' | '"'));
+    let mut chars = text.char_indices().skip(usize::from(quote.is_some())).peekable();
+    let (mut decoded, mut column) = (0, node.loc.column + u32::from(quote.is_some()));
+    while let Some((at, c)) = chars.next() {
+        if decoded == index {
+            // The span covers what stands for the character: `''`, an escape, or the character.
+            let rest = &text[at..];
+            let len = match (quote, c) {
+                (Some('\''), '\'') if rest.starts_with("''") => 2,
+                (Some('"'), '\\') => {
+                    let e = rest[1..].chars().next().map_or(0, char::len_utf8);
+                    let hex = ['x', 'u', 'U'].iter().zip([2, 4, 8]).find(|(h, _)| rest[1..].starts_with(**h));
+                    (1 + e + hex.map_or(0, |(_, n)| n)).min(rest.len())
+                }
+                _ => c.len_utf8(),
+            };
+            return Some(Loc { start: node.loc.start + at, column, len, line: node.loc.line });
+        }
+        // The source's characters, each one of the value's, until the one at `index`.
+        let width = match (quote, c) {
+            (_, '\n' | '\r') => return None,
+            (Some('\''), '\'') if chars.next_if(|&(_, n)| n == '\'').is_some() => 2,
+            (Some('"'), '\\') => {
+                // (A backslash at a line's end continues the string on the next line.)
+                let (_, e) = chars.next().filter(|&(_, e)| !matches!(e, '\n' | '\r'))?;
+                let hex = match e {
+                    'x' => 2,
+                    'u' => 4,
+                    'U' => 8,
+                    _ => 0,
+                };
+                for _ in 0..hex {
+                    chars.next()?;
+                }
+                // (An escape stands for one character, whatever it decodes to.)
+                want.next()?;
+                decoded += 1;
+                column += 2 + hex;
+                continue;
+            }
+            (Some(q), c) if c == q => return None,
+            _ => 1,
+        };
+        if want.next() != Some(if width == 2 { '\'' } else { c }) {
+            return None;
+        }
+        decoded += 1;
+        column += width;
+    }
+    // The end of a plain value that ends the file.
+    (decoded == index && quote.is_none()).then(|| Loc {
+        start: node.loc.start + text.len(),
+        column,
+        len: 1,
+        line: node.loc.line,
+    })
 }
 
 /// Refuses every non-finite number under `node` (at key path `path`): NaN, an infinity, or a
