@@ -111,11 +111,11 @@ pub const START_ROUNDING: f64 = 1e-4;
 /// explicit integrator at any reasonable cost.
 pub const MAX_STEPS: usize = 20_000_000;
 
-/// The part of a motion (s) a run over [`MAX_STEPS`] is judged by: if that much of it fits within
-/// the budget at its steps, the motion is too long (a resource limit: replay it in parts, exit 3);
-/// if even that much does not, the free dynamics are too stiff (a model to fix, exit 2). The
-/// warning of a slow run (over [`SLOW_STEPS`]) names a long motion or stiff dynamics by the same
-/// rule. A spring of 100 N m/rad on the passive gimbal fits for 6 s and not for 1500 s, which had
+/// The part of a motion (s) a run over [`MAX_STEPS`] is judged by: if the motion is longer and
+/// that much of it fits within the budget at its steps (with one more per sample interval), the
+/// motion is too long (a resource limit: replay it in parts, exit 3); otherwise the free dynamics
+/// are too stiff (a model to fix, exit 2). The warning of a slow run (over [`SLOW_STEPS`]) names
+/// a long motion or stiff dynamics by the same rule, against its own count. A spring of 100 N m/rad on the passive gimbal fits for 6 s and not for 1500 s, which had
 /// been called too stiff (helper-64); one of 1e9 does not fit for 2 s.
 pub const JUDGED_PART_S: f64 = 10.0;
 
@@ -863,11 +863,17 @@ pub fn integrate(
         if implicit {
             implicit_steps += steps;
         }
-        // The steps so far and the rest of the run at this interval's step: a run that would
-        // exceed the budget is refused when its dynamics get that stiff, not after spending it.
-        let projected = steps_total.saturating_add(((mo.time[k - 1] - mo.time[i + 1]) / max_step) as usize);
-        // Steps a run of `d` s would take at this interval's dynamics.
-        let steps_for = |d: f64| d / step_for(d).0;
+        // The steps so far and the rest of the run at this interval's step, with one more for
+        // each interval left (its steps are rounded up): a run that would exceed the budget is
+        // refused when its dynamics get that stiff, not after spending it (a 4 s motion sampled
+        // every 80 us had been refused at 3.4 s: helper-67).
+        let projected = steps_total
+            .saturating_add(((mo.time[k - 1] - mo.time[i + 1]) / max_step) as usize)
+            .saturating_add(k - 2 - i);
+        // Steps a run of `d` s of this motion would take at this interval's dynamics (one more
+        // per sample interval, as above).
+        let intervals_per_s = if duration > 0.0 { (k - 1) as f64 / duration } else { 0.0 };
+        let steps_for = |d: f64| d / step_for(d).0 + intervals_per_s * d;
         // A run whose first [`JUDGED_PART_S`] would stay within `steps`, at the steps a run that
         // long takes, is long, not stiff: its length (its steps, or the accuracy over its whole
         // duration) makes the run long. (Judged at this run's shorter steps, 300 s of a stiff
@@ -886,12 +892,14 @@ pub fn integrate(
             }
         };
         if projected > MAX_STEPS {
-            let too_long = long_motion(MAX_STEPS);
+            // (A motion no longer than the judged part that does not fit is stiff by the rule,
+            // whatever its dynamics at this instant: parts of it would be no shorter.)
+            let too_long = duration > JUDGED_PART_S && long_motion(MAX_STEPS);
             let why = if too_long {
-                // The longest part within half the budget (the steps grow as the part shortens;
-                // the half leaves room for the motion's own intervals).
+                // The longest part within half the budget (the steps lengthen as the part
+                // shortens; the half leaves room for dynamics stiffer elsewhere in the motion).
                 let fits = |d: f64| steps_for(d) <= MAX_STEPS as f64 / 2.0;
-                let (mut lo, mut hi) = (JUDGED_PART_S.min(duration), duration);
+                let (mut lo, mut hi) = (0.0, duration);
                 for _ in 0..60 {
                     let mid = 0.5 * (lo + hi);
                     if fits(mid) { lo = mid } else { hi = mid }

@@ -1509,6 +1509,30 @@ fn free_starts_at_a_rounded_limit_wheels_without_stops_and_long_motions_are_repo
         assert_eq!(o.status.code(), Some(3), "{d} s: {}", stderr(&o));
         assert!(stderr(&o).contains("replay it in parts of at most 10 s"), "{d} s: {}", stderr(&o));
     }
+    // Where 10 s take more than half the budget the parts are shorter: within half, as said
+    // (1.5e5 N m/rad had been told 10 s, which take 17.7 M of the 20 M steps: helper-67).
+    let k15 = scratch.file("free-k1.5e5.yaml", "parameters: {k_alpha: 1.5e5}\n");
+    let twenty = scratch.file("free-long-20b.csv", "time,phi,phi_dot,phi_ddot\n0,0,0,0\n20,0,0,0\n");
+    let o = free_replay(&twenty, &k15);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("replay it in parts of at most 6.3 s"), "{}", stderr(&o));
+    // A motion no longer than 10 s that does not fit is too stiff, and refused at once (t = 0),
+    // its samples' intervals counted (4 s sampled every 80 us had been refused at 3.4 s, after 22 s
+    // of work, as too long, to be replayed in parts of at most 4.0 s: helper-67).
+    let mut dense = String::from("time,phi,phi_dot,phi_ddot\n");
+    for i in 0..50_021 {
+        dense += &format!("{},0,0,0\n", 4.0 * i as f64 / 50_020.0);
+    }
+    let dense = scratch.file("free-dense-4s.csv", dense);
+    let k = scratch.file("free-k1.133e6.yaml", "parameters: {k_alpha: 1.133e6}\n");
+    let o = free_replay(&dense, &k);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("at t = 0 s, while integrating the free coordinates: the free dynamics are too stiff")
+            && !stderr(&o).contains("in parts"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// A servo of high gain with a small limit (`-1000*alpha_dot` at 5e-5 N m: a band of 5e-8 rad/s,
@@ -1582,7 +1606,7 @@ fn a_slow_free_run_warns_before_it_integrates() {
     let _ = child.kill();
     let _ = child.wait();
     let (line, after) = warning.expect("no warning of a slow run");
-    assert!(line.contains("RK4 steps of 2.2e-7 s, about 18461726 in all"), "{line}");
+    assert!(line.contains("RK4 steps of 2.2e-7 s, about 18463725 in all"), "{line}");
     assert!(after.as_secs_f64() < 20.0, "the warning came after {after:?}");
     // A long motion (35 min at 1 ms steps) is named as such, not as stiff dynamics (helper-50).
     let long = gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--duration", "2100", "--rate", "50"]);
