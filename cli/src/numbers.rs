@@ -23,11 +23,16 @@ pub fn significant(v: f64, digits: i32) -> String {
 /// A positive number rounded down to `digits` significant digits and printed so (`155.3` to 2
 /// digits is `150`): a bound that must not be exceeded, as a message suggests it.
 pub fn significant_floor(v: f64, digits: i32) -> String {
-    if !(v.is_finite() && v > 0.0) {
+    if !(v.is_finite() && v > 0.0 && digits > 0) {
         return significant(v, digits);
     }
-    let unit = 10f64.powi(v.log10().floor() as i32 - digits + 1);
-    significant((v / unit * (1.0 + 1e-12)).floor() * unit, digits)
+    // The shortest decimal that reads back as `v`, cut to `digits` digits: exact, where scaling by
+    // a power of ten had rounded 9.999999999999 up to 10 and 1e-309 to NaN (helper-67).
+    let text = format!("{v:e}");
+    let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+    let kept: String = mantissa.chars().filter(char::is_ascii_digit).take(digits as usize).collect();
+    let exponent = exponent.parse::<i32>().unwrap_or(0) - kept.len() as i32 + 1;
+    significant(format!("{kept}e{exponent}").parse().unwrap_or(v), digits)
 }
 
 /// A number as typed (Rust's shortest round-trip form) unless that would be a long string of
@@ -128,5 +133,15 @@ mod tests {
         assert_eq!(significant_floor(0.01239, 2), "0.012");
         assert_eq!(significant_floor(0.012, 2), "0.012");
         assert_eq!(significant_floor(2.5e7, 2), "2.5e7");
+        // Just below a unit or a power of ten, and at the ends of the range (helper-67).
+        assert_eq!(significant_floor(9.999999999999, 2), "9.9");
+        assert_eq!(significant_floor(14.999999999995, 2), "14");
+        assert_eq!(significant_floor(99.99999999999999, 2), "99");
+        assert_eq!(significant_floor(999999.999999999, 2), "990000");
+        assert_eq!(significant_floor(9.99, 2), "9.9");
+        assert_eq!(significant_floor(1e-300, 2), "1.0e-300");
+        assert_eq!(significant_floor(1.5e-309, 2), "1.5e-309");
+        assert_eq!(significant_floor(5e-324, 2), "4.9e-324");
+        assert_eq!(significant_floor(f64::MAX, 2), "1.7e308");
     }
 }

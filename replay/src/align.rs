@@ -65,8 +65,8 @@ pub const STEP_TOLERANCE: f64 = 1e-6;
 /// correlations by tens of milliseconds.) The result satisfies `a(t) ~ b(t - lag)`.
 ///
 /// Signals without variation (constant, or no valid pair) have nothing to align: every lag
-/// scores 0, and the result is a correlation of 0 at the window's edge, which
-/// [`Lag::doubts`] reports; check it before using the lag.
+/// scores 0, and the result is a correlation of 0 (at the window's edge unless the window is
+/// empty, `max_lag_s` 0), which [`Lag::doubts`] reports; check it before using the lag.
 pub fn estimate_lag(a: &[f64], b: &[f64], fs: f64, max_lag_s: f64) -> Result<Lag> {
     estimate_lag_where(a, b, None, fs, max_lag_s)
 }
@@ -105,8 +105,16 @@ pub fn estimate_lag_where(
             |x: f64| if x < 1e15 { format!("{x:.0}") } else { format!("{x:.3e}") },
             |x: f64| if x < 1e15 { format!("{x}") } else { format!("{x:.3e}") },
         );
+        let advice = "use a smaller lag window, or none if the clocks agree";
+        // (A window of more samples than a double counts had read '±inf samples': helper-67.)
+        if !steps.is_finite() {
+            return Err(Error::NotEnoughData(format!(
+                "{n} samples are too few for a lag search within ±{} s, more samples each way than a double counts: {advice}",
+                secs(max_lag_s)
+            )));
+        }
         return Err(Error::NotEnoughData(format!(
-            "{n} samples are too few for a lag search within ±{} samples (±{} s), which needs {}: use a smaller lag window, or none if the clocks agree",
+            "{n} samples are too few for a lag search within ±{} samples (±{} s), which needs {}: {advice}",
             count(steps),
             secs(max_lag_s),
             count(2.0 * steps + 3.0)

@@ -342,6 +342,8 @@ pub fn fill_dropouts(t: &[f64], v: &mut [f64]) -> Result<usize> {
 
 /// Linear interpolation of `(t, v)` at `x` (held constant outside; `t` ascending). NaN at a NaN
 /// `x` or for no samples; of a `t` and `v` of different lengths, only the pairs both have count.
+/// Times that are not ascending (or NaN) give one of the samples' interpolations, meaningless,
+/// but never a panic.
 pub fn linear_at(t: &[f64], v: &[f64], x: f64) -> f64 {
     let n = t.len().min(v.len());
     let (t, v) = (&t[..n], &v[..n]);
@@ -355,7 +357,9 @@ pub fn linear_at(t: &[f64], v: &[f64], x: f64) -> f64 {
     if x >= t[n - 1] {
         return v[n - 1];
     }
-    let j = t.partition_point(|&ti| ti <= x); // t[j-1] <= x < t[j]
+    // t[j-1] <= x < t[j] for ascending times. (Kept within the samples: a NaN or unsorted time
+    // had put `j` at 0, and `j - 1` had panicked: helper-67.)
+    let j = t.partition_point(|&ti| ti <= x).clamp(1, n - 1);
     let (a, b) = (j - 1, j);
     v[a] + (x - t[a]) / (t[b] - t[a]) * (v[b] - v[a])
 }

@@ -385,6 +385,15 @@ fn edge_inputs_give_values_or_errors_not_panics() {
     assert_eq!(linear_at(&[0.0, 1.0, 2.0], &[1.0], 1.5), 1.0);
     assert_eq!(linear_at(&[0.0, 1.0], &[1.0, 3.0, 5.0], 2.0), 3.0);
     assert!(linear_at(&[], &[1.0], 0.0).is_nan());
+    // Times out of order or NaN are meaningless, but no panic (a NaN first time had panicked).
+    let v = [0.0, 1.0, 2.0, 3.0];
+    for t in [[f64::NAN, 10.0, 10.0, 20.0], [0.0, 5.0, 1.0, 2.0], [3.0, 2.0, 1.0, 0.0], [0.0, f64::NAN, f64::NAN, 1.0]]
+    {
+        for x in [-1.0, 0.5, 1.5, 5.0, 15.0, 25.0] {
+            let y = linear_at(&t, &v, x);
+            assert!(y.is_nan() || (-3.0..=6.0).contains(&y), "{t:?} at {x}: {y}");
+        }
+    }
     for interp in [Interp::Linear, Interp::Cubic] {
         for n in [3, 6] {
             let t: Vec<f64> = (0..n).map(f64::from).collect();
@@ -401,6 +410,9 @@ fn edge_inputs_give_values_or_errors_not_panics() {
         ),
         "{e}"
     );
+    // More samples than a double holds (it had read "±inf samples": helper-67).
+    let e = estimate_lag(&flat, &flat, 1e300, 1e300).unwrap_err().to_string();
+    assert!(e.contains("within ±1.000e300 s, more samples each way than a double counts: use a smaller"), "{e}");
     let e = estimate_lag(&flat, &flat, 10.0, 3.0).unwrap_err().to_string();
     assert!(e.contains("within ±30 samples (±3 s), which needs 63"), "{e}");
     assert!(rms(&[]).to_bits() == 0.0f64.to_bits());
