@@ -925,7 +925,7 @@ pub fn integrate(
                 format!("this {} s motion is long: the steps are {}", crate::numbers::plain(duration), bound())
             } else {
                 format!(
-                    "from t = {} s the free dynamics' fastest rate is {rate:.3e} per second (a stiff spring or damper, a high --control gain, a law feeding back positively; check the free coordinates' stiffness, damping and laws)",
+                    "from t = {} s the free dynamics' fastest rate is {rate:.3e} per second (a stiff spring or damper, a high --control gain, a law feeding back positively: if that is not intended, check the free coordinates' stiffness, damping and laws)",
                     crate::numbers::plain(mo.time[i])
                 )
             };
