@@ -40,9 +40,20 @@
 //! warning mechanism stable Rust gives a proc-macro).
 //!
 //! Call it once per module, best a module of its own: the items it defines have fixed names
-//! (the public ones above and the private functions `sin_cos`, `sin` and `cos`), so a second call
-//! in the same module, or an item of one of those names beside it, is a "defined multiple times"
-//! error. The expansion uses the prelude's `Option`, `Some`,
+//! (the public ones above, the private functions `sin_cos`, `sin` and `cos`, and the hidden
+//! constant `GYRODYN_DERIVE_IS_CALLED_ONCE_PER_MODULE`), so a second call in the same module, or
+//! an item of one of those names beside it, is a "defined multiple times" error, the first of
+//! which names that constant:
+//!
+//! ```compile_fail,E0428
+//! mod twice {
+//!     gyrodyn_codegen::derive!("../specs/single_gyro.yaml");
+//!     // error[E0428]: the name `GYRODYN_DERIVE_IS_CALLED_ONCE_PER_MODULE` is defined multiple times
+//!     gyrodyn_codegen::derive!("../specs/passive_gimbal.yaml");
+//! }
+//! ```
+//!
+//! The expansion uses the prelude's `Option`, `Some`,
 //! `None`, `Default`, `Clone`, `Copy`, `Debug`, `PartialEq` and the primitive `f64`, `usize`,
 //! `bool` and `str`; a module that defines items of those names itself should call the macro in a
 //! child module. Large layouts expand to code rustc compiles: no expression nests deeper than

@@ -1135,7 +1135,17 @@ pub fn expand_macro(
     if !text.is_empty() {
         tokens.extend(warning_tokens(&text, span));
     }
-    Ok(tokens)
+    // First, an item named to explain the error a second call in the same module gets first,
+    // of the forty or so its fixed names then collide on (the first had named the private
+    // `sin_cos`: helper-69). At the call's literal.
+    let mut all = quote::quote_spanned! {span=>
+        /// `derive!()` is called once per module: its items have fixed names.
+        #[doc(hidden)]
+        #[allow(dead_code)]
+        const GYRODYN_DERIVE_IS_CALLED_ONCE_PER_MODULE: () = ();
+    };
+    all.extend(tokens);
+    Ok(all)
 }
 
 /// The arguments of `derive!("path", option = N, ..., math = libm)`: the spec's path, the

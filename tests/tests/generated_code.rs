@@ -288,6 +288,12 @@ fn macro_errors_name_file_line_and_key() {
     assert!(err.contains("bad.yaml:") && err.contains("cage.mass") && err.contains("mass must be positive"), "{err}");
     let err = expand("missing.yaml", &dir, &Default::default()).unwrap_err();
     assert!(err.contains("missing.yaml") && err.contains("cannot read"), "{err}");
+    // The expansion's first item names the rule a second call in the module breaks: it is the
+    // first "defined multiple times" error then (the codegen crate's compile_fail example).
+    std::fs::write(dir.join("good.yaml"), &good).unwrap();
+    let tokens = expand("good.yaml", &dir, &Default::default()).unwrap();
+    let first_item = tokens.split(" ; ").next().unwrap();
+    assert!(first_item.ends_with("const GYRODYN_DERIVE_IS_CALLED_ONCE_PER_MODULE : () = ()"), "{first_item}");
 }
 
 /// A spec's warnings reach the user of `derive!()` as compiler warnings (the deprecation note
