@@ -548,7 +548,7 @@ fn overrides_that_break_the_physics_are_refused() {
     let scratch = tmpdir("cli", "overrides_that_break_the_physics_are_refused");
     let row = "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma,gamma_dot,gamma_ddot\n0,0,0,0,0,0,0,0,0\n";
     let cases = [
-        ("m_H=-1", "--set `m_H=-1`: the spec's `head.mass`", "a mass must be positive, found -1 (from `m_H`)"),
+        ("m_H=-1", "--set `m_H=-1`: the spec's `head.mass`", "a mass must be positive, found -1 kg (from `m_H`)"),
         ("b_phi=-0.1", "--set `b_phi=-0.1`: the spec's `head.dofs[0].damping`", "damping must not be negative"),
         ("I_Gxx=1", "--set `I_Gxx=1`: the spec's `gyroscopes[0].cage.inertia`", "violate the triangle inequality"),
     ];

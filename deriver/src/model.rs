@@ -291,6 +291,8 @@ pub enum ConstraintKind {
         what: &'static str,
         /// The expression.
         poly: Poly,
+        /// Its dimension, whose SI unit messages name.
+        dim: Dim,
     },
     /// Not negative (damping, gravity's magnitude).
     NonNegative {
@@ -298,6 +300,8 @@ pub enum ConstraintKind {
         what: &'static str,
         /// The expression.
         poly: Poly,
+        /// Its dimension, whose SI unit messages name.
+        dim: Dim,
     },
     /// Principal moments of inertia: not negative, and each at most the sum
     /// of the other two (the triangle inequality of a rigid body).
@@ -366,9 +370,26 @@ impl Constraint {
     /// `None` when the values satisfy the constraint; otherwise the message
     /// and an optional hint. `vals` are SI values indexed like `params`.
     pub fn violation(&self, vals: &[f64], params: &[Param]) -> Option<(String, Option<String>)> {
+        self.violation_at(vals, params, &|_| None)
+    }
+
+    /// [`Constraint::violation`], naming the parameters it comes from with the line `line_of`
+    /// gives each, by index, when it gives one (a spec's own values: the line they are on).
+    pub fn violation_at(
+        &self,
+        vals: &[f64],
+        params: &[Param],
+        line_of: &dyn Fn(usize) -> Option<u32>,
+    ) -> Option<(String, Option<String>)> {
         let names = |p: &Poly| -> String {
-            let ns: Vec<String> =
-                p.param_indices().into_iter().filter_map(|i| params.get(i)).map(|p| format!("`{}`", p.name)).collect();
+            let ns: Vec<String> = p
+                .param_indices()
+                .into_iter()
+                .filter_map(|i| {
+                    let p = params.get(i)?;
+                    Some(line_of(i).map_or(format!("`{}`", p.name), |l| format!("`{}` at line {l}", p.name)))
+                })
+                .collect();
             if ns.is_empty() { String::new() } else { format!(" (from {})", ns.join(", ")) }
         };
         match &self.kind {
@@ -376,15 +397,20 @@ impl Constraint {
                 let v: Vec<f64> = polys.iter().map(|p| eval_at(p, vals)).collect();
                 v.iter().any(|x| !x.is_finite()).then(|| (format!("{what} is not finite in SI units: {v:?}"), None))
             }
-            ConstraintKind::Positive { what, poly } => {
+            // (In the SI unit, named: a mass in a mm-g file had read `found -2.38453 (SI)`.)
+            ConstraintKind::Positive { what, poly, dim } => {
                 let v = eval_at(poly, vals);
-                (!v.is_finite() || v <= 0.0)
-                    .then(|| (format!("{what} must be positive, found {}{} (SI)", readable(v), names(poly)), None))
+                (!v.is_finite() || v <= 0.0).then(|| {
+                    let unit = dim.readable_unit();
+                    (format!("{what} must be positive, found {} {unit}{}", readable(v), names(poly)), None)
+                })
             }
-            ConstraintKind::NonNegative { what, poly } => {
+            ConstraintKind::NonNegative { what, poly, dim } => {
                 let v = eval_at(poly, vals);
-                (v < 0.0 || !v.is_finite())
-                    .then(|| (format!("{what} must not be negative, found {}{} (SI)", readable(v), names(poly)), None))
+                (v < 0.0 || !v.is_finite()).then(|| {
+                    let unit = dim.readable_unit();
+                    (format!("{what} must not be negative, found {} {unit}{}", readable(v), names(poly)), None)
+                })
             }
             ConstraintKind::Inertia { polys } => {
                 let v: Vec<f64> = polys.iter().map(|p| eval_at(p, vals)).collect();

@@ -1367,7 +1367,7 @@ impl<'a> Cx<'a> {
         let mag = self.required(&m, "magnitude", "the gravitational acceleration, e.g. `g`")?;
         let g = self.scalar(mag, "gravity.magnitude", "the gravitational acceleration", Dim::ACCELERATION, false)?;
         self.checks.push(Check::Physical(Constraint {
-            kind: ConstraintKind::NonNegative { what: "gravity.magnitude", poly: g.clone() },
+            kind: ConstraintKind::NonNegative { what: "gravity.magnitude", poly: g.clone(), dim: Dim::ACCELERATION },
             loc: mag.loc,
             path: "gravity.magnitude".into(),
         }));
@@ -1471,7 +1471,7 @@ impl<'a> Cx<'a> {
             ));
         }
         self.checks.push(Check::Physical(Constraint {
-            kind: ConstraintKind::NonNegative { what: key, poly: p.clone() },
+            kind: ConstraintKind::NonNegative { what: key, poly: p.clone(), dim },
             loc: n.loc,
             path: m.sub(key),
         }));
@@ -1564,7 +1564,7 @@ impl<'a> Cx<'a> {
     fn mass(&mut self, node: &Node, path: &str) -> Option<Poly> {
         let p = self.scalar(node, path, "a mass", Dim::MASS, false)?;
         self.checks.push(Check::Physical(Constraint {
-            kind: ConstraintKind::Positive { what: "a mass", poly: p.clone() },
+            kind: ConstraintKind::Positive { what: "a mass", poly: p.clone(), dim: Dim::MASS },
             loc: node.loc,
             path: path.to_string(),
         }));
@@ -2789,7 +2789,8 @@ impl<'a> Cx<'a> {
                     }
                 }
                 Check::Physical(c) => {
-                    if let Some((message, help)) = c.violation(&vals, params) {
+                    let line_of = |i: usize| self.params.get(i).map(|p| p.loc.line);
+                    if let Some((message, help)) = c.violation_at(&vals, params, &line_of) {
                         self.err(c.loc, &c.path, message).help = help;
                     }
                     constraints.push(c);

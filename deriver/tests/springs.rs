@@ -91,7 +91,7 @@ fn springs_are_refused_where_they_mean_nothing_or_are_unphysical() {
     assert!(e.contains("`phi_dot` is a rate of coordinate `phi`") && !e.contains("declare it"), "{e}");
     // A negative number in the file's units: the SI value in a readable form.
     let e = err(layout("", "", ", stiffness: -1", ""));
-    assert!(e.contains("stiffness must not be negative, found -1e-9 (SI)"), "{e}");
+    assert!(e.contains("stiffness must not be negative, found -1e-9 N m/rad"), "{e}");
 }
 
 #[test]
