@@ -136,7 +136,9 @@ impl ParamsFile {
             let mut e = e;
             for d in e.diagnostics.iter_mut() {
                 if d.message.contains("expected a YAML mapping describing a layout") {
-                    d.message = "the file is empty: expected a mapping with `parameters:` and/or `groups:`".into();
+                    d.message = d
+                        .message
+                        .replace("a YAML mapping describing a layout", "a mapping with `parameters:` and/or `groups:`");
                     d.help = Some("see docs/validation.md, section \"Params files\"".into());
                 }
             }

@@ -56,7 +56,9 @@
 //! The expansion uses the prelude's `Option`, `Some`,
 //! `None`, `Default`, `Clone`, `Copy`, `Debug`, `PartialEq` and the primitive `f64`, `usize`,
 //! `bool` and `str`; a module that defines items of those names itself should call the macro in a
-//! child module. Large layouts expand to code rustc compiles: no expression nests deeper than
+//! child module. Its items `#[allow]` `non_snake_case` (the spec's names, `I_Wzz`), `dead_code`
+//! and clippy's groups, so a module under `#[forbid(...)]` of one of those cannot hold the call
+//! (rustc's E0453); `deny` works. Large layouts expand to code rustc compiles: no expression nests deeper than
 //! `gyrodyn_emit::MAX_EXPRESSION_DEPTH` operations (longer ones are bound to `let`s or accumulated
 //! in statements), no function binds more than `gyrodyn_emit::MAX_LETS` temporaries with `let`
 //! (more are elements of one array), and a `Params` of more fields than 64 compares field by

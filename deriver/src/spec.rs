@@ -2915,6 +2915,24 @@ head:
         assert_eq!(at("|\n    m *\n    * 2").0, "m *", "block over two lines");
     }
 
+    /// A file of comments alone is refused as an empty one is, at its first line (it had been
+    /// "found nothing (null)" at line 2 of a one-line file: helper-69).
+    #[test]
+    fn a_file_of_comments_alone_is_refused_as_empty() {
+        for (src, what) in [("", "the file is empty"), ("  \n\n", "the file is empty")].into_iter().chain([
+            ("# only a comment", "the file holds only comments"),
+            ("# a\n\n  # b\n", "the file holds only comments"),
+        ]) {
+            let e = parse(src).unwrap_err();
+            let d = e.errors().next().unwrap();
+            assert_eq!(
+                (d.line, d.message.as_str()),
+                (1, &*format!("{what}: expected a YAML mapping describing a layout"))
+            );
+            assert!(d.help.as_deref().unwrap().contains("gyrodyn's specs/single_gyro.yaml"), "{d:?}");
+        }
+    }
+
     #[test]
     fn unknown_key_gets_suggestion_and_location() {
         let e = parse(&MINIMAL.replace("inertia: [I", "intertia: [I")).unwrap_err();

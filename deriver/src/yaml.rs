@@ -398,10 +398,15 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
     if src.len() > limits.max_spec_bytes {
         return Err(SpecError::single(too_large(file, whole, src.len() as u64, limits)));
     }
-    if src.trim().is_empty() {
+    // (Comments alone had been "found nothing (null)" at a line past the file's end: helper-69.)
+    let only_comments = src.lines().all(|l| l.trim().is_empty() || l.trim_start().starts_with('#'));
+    if only_comments {
+        let what = if src.trim().is_empty() { "the file is empty" } else { "the file holds only comments" };
         return Err(SpecError::single(
-            Diagnostic::error(file, whole, "", "the file is empty: expected a YAML mapping describing a layout")
-                .with_help("start from specs/single_gyro.yaml and docs/spec.md"),
+            Diagnostic::error(file, whole, "", format!("{what}: expected a YAML mapping describing a layout"))
+                .with_help(
+                    "start from gyrodyn's specs/single_gyro.yaml; every key is described in gyrodyn's docs/spec.md",
+                ),
         ));
     }
     let depth = limits.max_yaml_depth.min(MAX_YAML_DEPTH_CEILING);
