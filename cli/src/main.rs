@@ -332,24 +332,42 @@ const MAX_CSV_BYTES: u64 = 512 << 20;
 fn read_text(path: &Path, max_bytes: u64) -> Result<String, Failure> {
     let file = path.display().to_string();
     let cannot = |e: std::io::Error| Failure { code: 1, message: format!("error: cannot read {file}: {e}") };
+    // (`size`: "536870913 bytes, over" from the metadata, or "over" for what was read.)
+    let too_large = |size: String| Failure {
+        code: 3,
+        // (A CSV can be split; a params file's limit is far above any real one.)
+        message: if max_bytes == MAX_CSV_BYTES {
+            format!(
+                "error: {file} is {size} the limit of {max_bytes} bytes: split it into files under that size and run each"
+            )
+        } else {
+            format!("error: {file} is {size} the limit of {max_bytes} bytes")
+        },
+    };
     let len = std::fs::metadata(path).map_err(cannot)?.len();
     if len > max_bytes {
-        return Err(Failure {
-            code: 3,
-            // (A CSV can be split; a params file's limit is far above any real one.)
-            message: if max_bytes == MAX_CSV_BYTES {
-                format!(
-                    "error: {file} is {len} bytes, over the limit of {max_bytes} bytes: split it into files under that size and run each"
-                )
-            } else {
-                format!("error: {file} is {len} bytes, over the limit of {max_bytes} bytes")
-            },
-        });
+        return Err(too_large(format!("{len} bytes, over")));
     }
-    let bytes = std::fs::read(path).map_err(cannot)?;
+    // At most one byte past the limit, whatever the metadata said: a pipe or a device has no
+    // length there (`<(cat ...)` of 600 MB had been read whole, /dev/zero without end: helper-68).
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(
+        &mut std::io::Read::take(std::fs::File::open(path).map_err(cannot)?, max_bytes + 1),
+        &mut bytes,
+    )
+    .map_err(cannot)?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(too_large("over".to_string()));
+    }
     String::from_utf8(bytes).map_err(|e| {
         let good = e.utf8_error().valid_up_to();
-        let line = 1 + e.as_bytes()[..good].iter().filter(|&&b| b == b'\n').count();
+        // (Lines end at `\n`, `\r\n` or a lone `\r`, as the CSV reader counts them.)
+        let before = &e.as_bytes()[..good];
+        let line = 1 + before
+            .iter()
+            .enumerate()
+            .filter(|&(i, &b)| b == b'\n' || (b == b'\r' && before.get(i + 1) != Some(&b'\n')))
+            .count();
         Failure::input(format!(
             "{file}:{line}: error: the file is not valid UTF-8 text (invalid byte at offset {good})"
         ))

@@ -69,11 +69,13 @@ impl Table {
             .iter()
             .map(|h| h.trim_start_matches('\u{feff}').to_string())
             .collect();
+        // (A set: the scan of the columns before each had taken 39 s for 100,000: helper-68.)
+        let mut seen = std::collections::HashSet::with_capacity(headers.len());
         for (j, h) in headers.iter().enumerate() {
             if h.is_empty() {
                 return Err(err(1, format!("column {} has an empty name", j + 1)));
             }
-            if headers[..j].contains(h) {
+            if !seen.insert(h.as_str()) {
                 return Err(err(1, format!("column `{h}` appears twice in the header")));
             }
         }
@@ -139,15 +141,23 @@ impl Table {
                                 v
                             }
                         }
-                        _ => {
+                        // (`-nan` is missing as `nan` is.)
+                        Ok(v) if v.is_nan() => f64::NAN,
+                        parsed => {
                             if bad[j].is_none() {
-                                let comma = if cell.replacen(',', ".", 1).parse::<f64>().is_ok() {
-                                    " (a decimal comma? write a decimal point)"
+                                // (The comma hint only where a comma is: `inf` and `1e400` had
+                                // been asked about a decimal comma: helper-68.)
+                                let why = if parsed.is_ok() {
+                                    " is not a finite number (leave the cell empty or write nan for a missing value)"
+                                } else if cell.contains(',')
+                                    && cell.replacen(',', ".", 1).parse::<f64>().is_ok_and(f64::is_finite)
+                                {
+                                    " is not a number (a decimal comma? write a decimal point)"
                                 } else {
-                                    ""
+                                    " is not a number"
                                 };
                                 bad[j] = Some(format!(
-                                    "{file}:{line}: error: row {row}, column `{}`: `{cell}` is not a number{comma}",
+                                    "{file}:{line}: error: row {row}, column `{}`: `{cell}`{why}",
                                     headers[j]
                                 ));
                             }

@@ -772,6 +772,18 @@ fn a_csv_over_the_size_limit_is_refused_before_it_is_read() {
         "{}",
         stderr(&o)
     );
+    // A device or a pipe has no size to check first: read up to the limit, not without end
+    // (/dev/zero had grown until memory ran out: helper-68).
+    if Path::new("/dev/zero").exists() {
+        let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", "/dev/zero"]);
+        assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+        assert!(stderr(&o).contains("/dev/zero is over the limit of 536870912 bytes: split it"), "{}", stderr(&o));
+    }
+    // Invalid UTF-8 is located on its line however the lines end (a lone \r had not counted).
+    let cr = scratch.file("cr.csv", b"phi,phi_dot\r0,0\r0,\xff\r".as_slice());
+    let o = gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &s(&cr)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cr.csv:3: error: the file is not valid UTF-8 text"), "{}", stderr(&o));
 }
 
 /// A wheel left out of eval's file spins at the spec's nominal rate (as in replay): the same

@@ -936,6 +936,33 @@ fn bad_motion_files_name_the_row_and_column() {
         2,
         &["comma.csv:2: error: row 1, column `phi`: `0,5` is not a number (a decimal comma?"],
     );
+    // Non-finite cells are named as such, with no comma hint; `-nan` is missing as `nan` is
+    // (`inf` and `1e400` had been asked about a decimal comma, `-nan` refused: helper-68).
+    for cell in ["inf", "-Infinity", "1e400"] {
+        let p = w("inf.csv", &format!("time,phi,alpha\n0,{cell},0\n0.01,0,0\n"));
+        let o = gyrodyn(&["replay", spec, "--motion", &p]);
+        assert_eq!(o.status.code(), Some(2), "{cell}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains(&format!(
+                "row 1, column `phi`: `{cell}` is not a finite number (leave the cell empty or write nan"
+            )),
+            "{e}"
+        );
+        assert!(!e.contains("comma"), "{e}");
+    }
+    let text = |nan: &str| {
+        let mut t = String::from("time,phi,alpha\n");
+        for i in 0..200 {
+            let phi = if i == 50 { nan.to_string() } else { format!("{}", 0.1 * (i as f64 * 0.05).sin()) };
+            t += &format!("{},{phi},0\n", i as f64 * 0.01);
+        }
+        t
+    };
+    let (plus, minus) = (w("nan.csv", &text("nan")), w("minus-nan.csv", &text("-nan")));
+    let (a, b) = (gyrodyn(&["replay", spec, "--motion", &plus]), gyrodyn(&["replay", spec, "--motion", &minus]));
+    assert!(a.status.success() && b.status.success(), "{}{}", stderr(&a), stderr(&b));
+    assert_eq!(stdout(&a), stdout(&b));
     // A column the command does not read is ignored, text and all (it had been refused).
     let mut extra = String::from("time,phi,alpha,note\n");
     for i in 0..200 {
