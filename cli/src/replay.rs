@@ -55,13 +55,14 @@ pub struct DerivArgs {
 
 impl DerivArgs {
     /// How long (s) each end of a motion sampled every `dt` s carries the smoother's start-up, so
-    /// that `identify` leaves it out of the fit: 4 / cutoff for the Butterworth (the
-    /// forward-backward filter's edge transient, with the edge padding of scipy's `sosfiltfilt`,
-    /// falls below 1e-4 of the torque there; 1 s at the default 4 Hz), half the window for
+    /// that `identify` leaves it out of the fit: for the Butterworth its
+    /// [`gyrodyn_replay::signal::startup_s`], 4 / cutoff up to order 6 (the forward-backward
+    /// filter's edge transient, with the edge padding of scipy's `sosfiltfilt`, falls below 1e-4
+    /// of the torque there; 1 s at the default 4 Hz) and longer above, half the window for
     /// Savitzky–Golay (where the edge polynomial takes over), nothing for `none`.
     pub fn edge_s(&self, dt: f64) -> f64 {
         match self.derivatives {
-            Method::Butterworth => EDGE_PERIODS / self.cutoff,
+            Method::Butterworth => gyrodyn_replay::signal::startup_s(self.order, self.cutoff),
             Method::Savgol => (self.window / 2) as f64 * dt,
             Method::None => 0.0,
         }
@@ -143,9 +144,6 @@ fn coverage_warnings(table: &Table, out: &Output, quiet_gap: f64) -> Result<Vec<
 
 /// The fewest measured values of one fitted torque that one recording must bring to `identify`.
 pub const MIN_FIT_SAMPLES: usize = 10;
-
-/// The Butterworth's edge in periods of its cutoff ([`DerivArgs::edge_s`]).
-pub const EDGE_PERIODS: f64 = 4.0;
 
 /// States of every coordinate at the motion file's sample times.
 #[derive(Clone)]
@@ -765,7 +763,7 @@ pub fn replay(
         );
     } else if edge > 0.0 {
         eprintln!(
-            "warning: {}: the smoother's start-up at the file's ends ({} s at each) covers the whole motion ({} s): every torque carries it; record longer, or use a higher --cutoff (its start-up is 4 / cutoff s) or a shorter Savitzky-Golay --window",
+            "warning: {}: the smoother's start-up at the file's ends ({} s at each) covers the whole motion ({} s): every torque carries it; record longer, or use a higher --cutoff (its start-up is 4 / cutoff s up to --order 6, longer above) or a shorter Savitzky-Golay --window",
             table.file,
             fixed(edge, 3),
             fixed(t1 - t0, 3)

@@ -648,7 +648,7 @@ fn analysis_window(mo: &Motion, a: &SizeArgs, file: &str, has_free: bool) -> Res
     let edge = a.deriv.edge_s(crate::replay::sample_dt(&mo.time));
     if edge > 0.0 && t1 - t0 <= 2.0 * edge {
         eprintln!(
-            "warning: {file}: the smoother's start-up at the file's ends ({} s at each) covers the whole motion ({} s): every torque carries it; record longer, or use a higher --cutoff (its start-up is 4 / cutoff s) or a shorter Savitzky-Golay --window",
+            "warning: {file}: the smoother's start-up at the file's ends ({} s at each) covers the whole motion ({} s): every torque carries it; record longer, or use a higher --cutoff (its start-up is 4 / cutoff s up to --order 6, longer above) or a shorter Savitzky-Golay --window",
             fixed(edge, 3),
             fixed(t1 - t0, 3)
         );

@@ -199,8 +199,9 @@ pub struct Kinematics {
     /// What the caller should tell the user about this recording (e.g. a long sensor1 gap).
     pub warnings: Vec<String>,
     /// The tracker times whose signals are free of the filters' start-up at the recording's
-    /// ends ([`FILTER_EDGE_PERIODS`] periods of the lowest cutoff in from each end): motion-set
-    /// samples outside are not scored or fitted.
+    /// ends (the longest [`crate::signal::startup_s`] of the tracker's filters in from each end,
+    /// 4 periods of the lowest cutoff up to order 6): motion-set samples outside are not scored
+    /// or fitted.
     pub settled: (f64, f64),
 
     /// False when sensor2 never reported a valid sample, or was lost for more than
@@ -722,12 +723,12 @@ fn kinematics_of(exp: &Experiment, cfg: &PipelineConfig) -> Result<Kinematics> {
     let alpha_dot = derivative(&alpha, dt)?;
     // The filters' start-up at the recording's ends: a set that reaches into it (a trailing
     // period shorter than the start-up) is scored and fitted only where the signals settled.
-    let lowest = [&cfg.phi_filter, &cfg.position_filter, &cfg.cage_filter]
+    // (The longest start-up of the filters used: 4 periods of the lowest cutoff up to order 6.)
+    let edge = [&cfg.phi_filter, &cfg.position_filter, &cfg.cage_filter]
         .iter()
         .filter(|f| !std::ptr::eq(**f, &cfg.cage_filter) || sensor2_available)
-        .map(|f| f.cutoff_hz)
-        .fold(f64::INFINITY, f64::min);
-    let edge = FILTER_EDGE_PERIODS / lowest;
+        .map(|f| crate::signal::startup_s(f.order, f.cutoff_hz))
+        .fold(0.0, f64::max);
     let settled = (time[0] + edge, time[m - 1] - edge);
     for (k, set) in [MotionSet::A, MotionSet::B].into_iter().enumerate() {
         let (lo, hi) = exp.set_span(set);
@@ -814,15 +815,11 @@ pub const MIN_STATIC_FORCE_S: f64 = 0.5;
 /// ending 2 s early had put exp5-3's set B, covered to 93 %, at 1.50 % against 0.77 % (helper-60).
 /// The published recordings end 1.0 s or more after set B (exp5-2) and start 3.8 s or more
 /// before set A (exp5-3), so the bound leaves them alone; the tracker's filters have their own,
-/// longer bound ([`FILTER_EDGE_PERIODS`]), where every signal of the prediction is filtered.
+/// longer bound ([`crate::signal::startup_s`]), where every signal of the prediction is filtered.
 pub const FORCE_EDGE_PERIODS: f64 = 1.0;
 
 /// The least of a motion set (s) that must lie outside the filters' start-up: less is refused.
 pub const MIN_SETTLED_SET_S: f64 = 0.5;
-
-/// The zero-phase filters' start-up at a recording's ends, in periods of the cutoff (1 s at
-/// 4 Hz): the signals within it are not trusted.
-pub const FILTER_EDGE_PERIODS: f64 = 4.0;
 
 impl Kinematics {
     /// The tracker recording's first and last sample times (s).

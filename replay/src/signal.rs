@@ -258,6 +258,24 @@ fn eval_quad(c0: f64, c1: f64, c2: f64, w: f64) -> f64 {
     (re * re + im * im).sqrt()
 }
 
+/// How long (s) the zero-phase Butterworth of `order` at `cutoff_hz` carries its start-up in
+/// from each end of a signal ([`Sos::filtfilt`], odd-extension padding): [`STARTUP_PERIODS`] of
+/// the cutoff up to order 6 (the edge transient is about 1e-4 of the signal's range there), and
+/// above in the ratio of the slowest pole's decay time, whose damping is `sin(pi / (2 order))`:
+/// `4 / cutoff * sin(pi / 12) / sin(pi / (2 order))`, 1.33 times as long at order 8, 3.3 at 20,
+/// where the transient left is then no larger than at order 6 (tested to order 24). (At
+/// 4 / cutoff an order-20 filter of a 0.15 Hz motion at 0.5 Hz had put the second derivative 15 %
+/// of its range off inside the window: helper-68; 0.03 % at order 6, 0.03-0.06 % at orders 8 and
+/// 10 with this rule.)
+pub fn startup_s(order: usize, cutoff_hz: f64) -> f64 {
+    let slower = (std::f64::consts::PI / 12.0).sin() / (std::f64::consts::PI / (2.0 * order.max(1) as f64)).sin();
+    STARTUP_PERIODS * slower.max(1.0) / cutoff_hz
+}
+
+/// The start-up of a zero-phase Butterworth up to order 6, in periods of its cutoff
+/// ([`startup_s`]).
+pub const STARTUP_PERIODS: f64 = 4.0;
+
 /// Zero-phase Butterworth low-pass in one call: `butter_lowpass(order, cutoff_hz, fs_hz)` then
 /// [`Sos::filtfilt`].
 pub fn lowpass_zero_phase(x: &[f64], order: usize, cutoff_hz: f64, fs_hz: f64) -> Result<Vec<f64>> {

@@ -257,3 +257,41 @@ fn first_order_lag_follows_the_differential_equation() {
         assert!(e.contains("time constant must be positive"), "{e}");
     }
 }
+
+/// The start-up `startup_s` gives: beyond it from each end, a zero-phase Butterworth's output is
+/// its steady-state response (each sine scaled by the squared gain) to 1.5e-4 of the range at
+/// every order from 1 to 24 (measured: 1.2e-4 at order 6, where the rule is set, 2e-5 to 8e-5
+/// above, less below); the 4 periods of the cutoff that order 6 needs leave 4e-3 at order 20
+/// (helper-68: they had put a derived acceleration 15 % of its range off).
+#[test]
+fn the_start_up_grows_with_the_order_as_startup_s_says() {
+    use gyrodyn_replay::signal::startup_s;
+    let (fs, cutoff) = (100.0, 0.5);
+    let n = 20_000; // 200 s
+    let sines = [(0.3, 0.1, 0.0), (0.2, 0.15, 1.0)];
+    let at = |i: usize, gain: &dyn Fn(f64) -> f64| {
+        let t = i as f64 / fs;
+        sines.iter().map(|&(a, f, p)| a * gain(f) * (std::f64::consts::TAU * f * t + p).sin()).sum::<f64>()
+    };
+    let x: Vec<f64> = (0..n).map(|i| at(i, &|_| 1.0)).collect();
+    let range = x.iter().cloned().fold(f64::MIN, f64::max) - x.iter().cloned().fold(f64::MAX, f64::min);
+    for order in 1..=24 {
+        let sos = butter_lowpass(order, cutoff, fs).unwrap();
+        let y = sos.filtfilt(&x).unwrap();
+        let steady = |i: usize| at(i, &|f| sos.gain(f, fs).powi(2));
+        let off_beyond = |edge: f64| {
+            let k = (edge * fs).ceil() as usize;
+            (k..n - k).map(|i| (y[i] - steady(i)).abs()).fold(0.0, f64::max) / range
+        };
+        let edge = startup_s(order, cutoff);
+        let off = off_beyond(edge);
+        assert!(off < 1.5e-4, "order {order}: {off:e} of the range beyond {edge} s");
+        if order <= 6 {
+            assert_eq!(edge, 4.0 / cutoff);
+        }
+        if order == 20 {
+            let early = off_beyond(4.0 / cutoff);
+            assert!(early > 10.0 * off && early > 1e-4, "order 20 at 4 / cutoff: {early:e} against {off:e}");
+        }
+    }
+}
