@@ -442,15 +442,24 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
             .flat_map(|c| ["_dot", "_ddot"].map(|s| format!("{}{s}", c.name)))
             .filter(|r| table.index(r).is_none())
             .collect();
+        let method = if a.derivatives == Method::Savgol { "savgol" } else { "butterworth" };
+        // (A header with a unit, `phi_dot (rad/s)`, had been ignored without a word: helper-68.)
+        for r in &rates {
+            if let Some(hint) = crate::table::unit_header(r, &table.headers) {
+                notes.push(format!(
+                    "warning: {file}: `{r}` is derived from the positions by --derivatives {method}, as the file has no column `{r}`{hint}"
+                ));
+            }
+        }
         for (j, h) in table.headers.iter().enumerate() {
             let read = m.coords.iter().any(|c| ["", "_dot", "_ddot"].iter().any(|s| *h == format!("{}{s}", c.name)));
-            if table.is_time_column(j) || read {
+            let with_unit = rates.iter().any(|r| crate::table::unit_header(r, std::slice::from_ref(h)).is_some());
+            if table.is_time_column(j) || read || with_unit {
                 continue;
             }
             if let Some(r) = gyrodyn_deriver::diag::suggest(h, rates.iter().map(String::as_str)) {
                 notes.push(format!(
-                    "warning: {file}: column `{h}` is not read (`{r}`, a typo?): `{r}` is derived from the positions by --derivatives {}",
-                    if a.derivatives == Method::Savgol { "savgol" } else { "butterworth" }
+                    "warning: {file}: column `{h}` is not read (`{r}`, a typo?): `{r}` is derived from the positions by --derivatives {method}"
                 ));
             }
         }
@@ -1510,6 +1519,22 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             return Err(tables[0]
                 .1
                 .missing(&names, "a measured file names its torques `tau_<coordinate>` (at least one)"));
+        }
+        // A torque left out because its header is not the bare name is said, not dropped
+        // silently (`tau_phi [N m]`, `Tau_phi` had fitted the other equations alone: helper-68).
+        for (_, measured) in &tables {
+            let read: Vec<String> = v.iter().map(|&i| format!("tau_{}", m.coords[i].name)).collect();
+            let valid: Vec<&str> = read.iter().map(String::as_str).chain(["time", "t"]).collect();
+            for c in (0..m.coords.len()).filter(|i| !v.contains(i)) {
+                let name = format!("tau_{}", m.coords[c].name);
+                let hint = crate::table::typo_hint(&[&name], &measured.headers, &valid);
+                if !hint.is_empty() {
+                    eprintln!(
+                        "warning: {}: `{name}` is not fitted, as the file has no column `{name}`{hint}",
+                        measured.file
+                    );
+                }
+            }
         }
         v
     } else {

@@ -509,6 +509,25 @@ fn identify_recovers_the_groups_and_writes_a_params_file() {
     let a3: f64 = get("a3")[1].parse().unwrap();
     let expect = -a3 * 0.1f64.sin() + a4 * 0.1f64.cos();
     assert!((tau - expect).abs() < 1e-9, "{tau} vs {expect}");
+    // A torque whose header is not the bare name is said to be left out, not dropped silently
+    // (helper-68: `tau_phi [N m]` or `Tau_phi` beside another torque had fitted that one alone).
+    let text = std::fs::read_to_string(&syn.measured).unwrap();
+    let mut lines = text.lines();
+    let mut decorated = format!("{},tau_alpha [N m]\n", lines.next().unwrap());
+    lines.for_each(|l| decorated += &format!("{l},0\n"));
+    let path = syn.dir.join("measured-unit.csv");
+    std::fs::write(&path, decorated).unwrap();
+    let o = syn.identify_measured(&path, &["--groups", "a3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(&format!(
+            "warning: {}: `tau_alpha` is not fitted, as the file has no column `tau_alpha` (the header has `tau_alpha [N m]`: headers are bare names",
+            s(&path)
+        )),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!syn.identify(&["--groups", "a3"]).stderr.windows(8).any(|w| w == b"warning:"), "no warning without it");
 }
 
 /// The lag is fitted with the columns (the residual's minimum over it), not taken from the
@@ -895,6 +914,12 @@ fn bad_motion_files_name_the_row_and_column() {
     let expected = "dott.csv: column `phi_dott` is not read (`phi_dot`, a typo?): `phi_dot` is derived from the positions by --derivatives butterworth";
     assert!(stderr(&o).contains(expected), "{}", stderr(&o));
     assert!(!stderr(&o).contains("`notes`"), "{}", stderr(&o));
+    // So is a rate column with a unit in its header (it had been ignored silently: helper-68).
+    let p = w("unit-rate.csv", &text.replace("phi_dott", "phi_dot (rad/s)"));
+    let o = gyrodyn(&["replay", spec, "--motion", &p]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let expected = "unit-rate.csv: `phi_dot` is derived from the positions by --derivatives butterworth, as the file has no column `phi_dot` (the header has `phi_dot (rad/s)`: headers are bare names";
+    assert!(stderr(&o).contains(expected) && !stderr(&o).contains("a typo"), "{}", stderr(&o));
     // A column the command reads as itself is never offered as the typo of a missing one.
     let p = w("noddot.csv", "time,phi,phi_dot,phi_ddot,alpha,alpha_dot\n0,0,0,0,0,0\n0.01,0,0,0,0,0\n");
     let o = gyrodyn(&["replay", spec, "--motion", &p, "--derivatives", "none"]);
