@@ -1006,6 +1006,33 @@ fn covered_at(pt: &[f64], present: &[bool], at: &[f64]) -> Vec<bool> {
         .collect()
 }
 
+/// Replaces the values of `v` where `on` is false by the straight line between the values on
+/// either side of each such run (held at the nearest value at the ends; left as they are where
+/// nothing is on).
+fn bridge_gaps(v: &mut [f64], on: &[bool]) {
+    let n = v.len().min(on.len());
+    let mut i = 0;
+    while i < n {
+        if on[i] {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < n && !on[i] {
+            i += 1;
+        }
+        let (before, after) = (start.checked_sub(1).map(|b| v[b]), (i < n).then(|| v[i]));
+        for (k, x) in v[start..i].iter_mut().enumerate() {
+            *x = match (before, after) {
+                (Some(a), Some(b)) => a + (b - a) * (k + 1) as f64 / (i - start + 1) as f64,
+                (Some(a), None) => a,
+                (None, Some(b)) => b,
+                (None, None) => *x,
+            };
+        }
+    }
+}
+
 fn filter_name(hz: f64) -> String {
     format!("nrmse_{}hz", crate::numbers::cell(hz).replace('.', "p"))
 }
@@ -1072,11 +1099,20 @@ pub fn compare_series(
         let grid: Vec<f64> = (0..k).map(|i| lo + i as f64 * dt).collect();
         let mg: Vec<f64> = grid.iter().map(|&x| linear_at(mt, mv, x)).collect();
         let (p_on, m_on) = (covered_at(pt, p_present, &grid), covered_at(mt, m_present, &grid));
-        let pg = bridged(&grid, &p_on);
+        let mut pg = bridged(&grid, &p_on);
+        // Both series bridged by straight lines over the gaps of either, so that the filters
+        // spread the same thing from a gap into its neighbours in both: a gap in one file alone
+        // had drawn the lag of identical series to 3.7 ms (helper-68).
+        let mut mg = mg;
+        let both: Vec<bool> = p_on.iter().zip(&m_on).map(|(p, m)| *p && *m).collect();
+        bridge_gaps(&mut pg, &both);
+        bridge_gaps(&mut mg, &both);
         let mf = sos.filtfilt(&mg).map_err(|e| input(e.to_string()))?;
         let pf = sos.filtfilt(&pg).map_err(|e| input(e.to_string()))?;
-        // Scored where both series exist (the filled gaps carry the filters, not the score).
-        let l = estimate_lag_where(&mf, &pf, Some((&m_on, &p_on)), fs, a.max_lag)
+        // Scored where both series exist (the filled gaps carry the filters, not the score), each
+        // centred on its mean over the same samples (over each one's own, a gap in one file had
+        // put the means of identical series apart, and their lag at 3.7 ms: helper-68).
+        let l = estimate_lag_where(&mf, &pf, Some((&both, &both)), fs, a.max_lag)
             .map_err(|e| input(format!("lag search: {}", with_lag_flag(e))))?;
         (lag, correlation, at_edge, lag_doubts) = (l.seconds, l.correlation, l.at_window_edge, l.doubts(a.max_lag));
         // A poor match (below the 0.95 that draws a doubt) that the prediction's negative matches
@@ -1084,7 +1120,7 @@ pub fn compare_series(
         // wrong lag, and gone unnamed under a 0.9 bound).
         if l.correlation < 0.95 {
             let neg: Vec<f64> = pf.iter().map(|v| -v).collect();
-            if let Ok(f) = estimate_lag_where(&mf, &neg, Some((&m_on, &p_on)), fs, a.max_lag)
+            if let Ok(f) = estimate_lag_where(&mf, &neg, Some((&both, &both)), fs, a.max_lag)
                 && f.correlation > 0.9_f64.max(l.correlation + 0.02)
             {
                 lag_doubts.push(format!(

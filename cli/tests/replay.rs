@@ -1565,3 +1565,28 @@ fn replay_blames_the_params_file_for_a_torque_its_values_overflow() {
         ],
     );
 }
+
+/// Identical series compare as identical: lag 0, correlation 1, no error, with a gap in either
+/// file (the lag search had centred each on its own samples, and a 0.5 s gap in one had drawn
+/// the lag to -3.7 ms, nRMSE 0.4 %) and against itself (the sub-sample refinement of a perfect
+/// match had moved the lag by 1e-7 s: helper-68).
+#[test]
+fn identical_series_compare_as_identical_with_a_gap_in_either() {
+    let scratch = tmpdir("replay", "identical_series_compare_as_identical");
+    let sine = stdout(&gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--duration", "6", "--rate", "100"]));
+    let mut whole = String::from("time,tau_phi\n");
+    let mut gapped = whole.clone();
+    for (i, line) in sine.lines().skip(1).enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        whole += &format!("{},{}\n", f[0], f[1]);
+        gapped += &if (250..300).contains(&i) { format!("{},\n", f[0]) } else { format!("{},{}\n", f[0], f[1]) };
+    }
+    let (w, g) = (scratch.file("whole.csv", whole), scratch.file("gapped.csv", gapped));
+    for (p, m) in [(&w, &g), (&g, &w), (&w, &w)] {
+        let o = gyrodyn(&["compare", "--predicted", &s(p), "--measured", &s(m)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let row: Vec<String> = stdout(&o).lines().nth(1).unwrap().split(',').map(str::to_string).collect();
+        // column,nrmse_raw,nrmse_2hz,max_error,lag_s,correlation,offset,samples
+        assert_eq!(&row[1..6], ["0.000000", "0.000000", "0", "0.0000", "1.0000"], "{} against {}: {row:?}", s(p), s(m));
+    }
+}

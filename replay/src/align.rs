@@ -58,7 +58,8 @@ pub const STEP_TOLERANCE: f64 = 1e-6;
 /// `sum a[i] b[i-k] / sqrt(sum a[i]^2 sum b[i-k]^2)`, the cosine between `a`'s fixed part and
 /// the shifted `b`. It is the lag at which `b`, scaled by its best factor, fits `a` with the
 /// least squared error, so it does not depend on the signals' scales, and a signal compared with
-/// itself scores exactly 1 at lag 0. (The raw covariance, the previous estimate, has no such
+/// itself scores exactly 1 at lag 0, and is found there exactly (a perfect match is not refined
+/// off its step). (The raw covariance, the previous estimate, has no such
 /// peak: the energy of the shifted `b` in the window changes with the lag and moved the peak by
 /// up to a percent of the lag; normalising by the varying overlap's length instead, as the usual
 /// biased or unbiased estimates do, adds a trend in the lag that shifts the peak of slow, broad
@@ -163,7 +164,10 @@ pub fn estimate_lag_where(
         .ok_or_else(|| Error::NotEnoughData("empty lag window".into()))?;
     let mut delta = 0.0;
     let at_edge = best == 0 || best + 1 == values.len();
-    if !at_edge {
+    // A perfect match at a whole step is that step: the parabola through the peak refines an
+    // imperfect one, and its neighbours, summed over ranges one sample apart, are not quite
+    // symmetric even for a signal against itself (the lag had come out 1e-7 s: helper-68).
+    if !at_edge && cbest < 1.0 {
         let (y0, y1, y2) = (values[best - 1], values[best], values[best + 1]);
         let den = y0 - 2.0 * y1 + y2;
         if den < 0.0 {

@@ -161,7 +161,7 @@ fn the_lag_of_huge_or_tiny_signals_is_that_of_unit_ones() {
 /// The lag maximises the normalised correlation, not the raw covariance: a signal whose energy
 /// changes along the recording (a motion fading in) shifted by 0.5 s is found at 0.5 s to a tenth
 /// of a sample (the covariance's peak sat at 0.4951 s, the shifted signal's energy in the window
-/// pulling it), and a signal compared with itself at lag 0 with correlation 1.
+/// pulling it), and a signal compared with itself at lag 0 exactly with correlation 1.
 #[test]
 fn the_lag_does_not_depend_on_where_the_signal_has_its_energy() {
     let fs = 230.0;
@@ -177,7 +177,8 @@ fn the_lag_does_not_depend_on_where_the_signal_has_its_energy() {
     let lag = estimate_lag(&a, &b, fs, 1.0).unwrap();
     assert!((lag.seconds - 0.5).abs() < 0.1 / fs, "{lag:?}");
     let own = estimate_lag(&b, &b, fs, 1.0).unwrap();
-    assert!(own.seconds.abs() < 1e-3 / fs && own.correlation > 1.0 - 1e-12, "{own:?}");
+    // Exactly: a perfect match is not refined off its step (it had been 1e-7 s: helper-68).
+    assert!(own.seconds == 0.0 && own.correlation == 1.0, "{own:?}");
 }
 
 /// Pairs where a series is missing are left out of the score and its normalisation: a 4 s
