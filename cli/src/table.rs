@@ -79,6 +79,14 @@ impl Table {
                 return Err(err(1, format!("column `{h}` appears twice in the header")));
             }
         }
+        // (Two of them had been read as the first, silently: helper-68.)
+        let times: Vec<&String> = headers.iter().filter(|h| h.eq_ignore_ascii_case("time")).collect();
+        if times.len() > 1 {
+            return Err(err(
+                1,
+                format!("columns `{}` and `{}` are both a time column (any case): keep one", times[0], times[1]),
+            ));
+        }
         let time_col = headers
             .iter()
             .position(|h| h.eq_ignore_ascii_case("time"))
@@ -275,9 +283,18 @@ pub fn record_line(lines: &mut LineCounter, position: Option<&csv::Position>, ro
 /// a field-count mismatch spelled out.
 pub fn record_failure(text: &str, file: &str, e: &csv::Error, row: usize) -> Failure {
     let line = record_line(&mut LineCounter::new(text.as_bytes()), e.position(), row);
+    // The row's first line in the file: an odd number of quotes there opens a field that the
+    // reader runs on into the following lines (it had read as a field count alone: helper-68).
+    let first_line =
+        e.position().and_then(|p| text.get(p.byte() as usize..)).and_then(|rest| rest.lines().next()).unwrap_or("");
+    let unclosed = if first_line.matches('"').count() % 2 == 1 {
+        " (a `\"` opened in this row is not closed: the quoted field runs on to the next quote)"
+    } else {
+        ""
+    };
     let msg = match e.kind() {
         csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
-            format!("row {row} has {len} fields but the header has {expected_len}")
+            format!("row {row} has {len} fields but the header has {expected_len}{unclosed}")
         }
         _ => format!("row {row}: {e}"),
     };

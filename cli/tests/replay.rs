@@ -914,6 +914,20 @@ fn bad_motion_files_name_the_row_and_column() {
     let expected = "dott.csv: column `phi_dott` is not read (`phi_dot`, a typo?): `phi_dot` is derived from the positions by --derivatives butterworth";
     assert!(stderr(&o).contains(expected), "{}", stderr(&o));
     assert!(!stderr(&o).contains("`notes`"), "{}", stderr(&o));
+    // An unclosed quote is named (it had read as a field count alone: helper-68).
+    let p = w("quote.csv", "time,phi,alpha\n0,0,0\n0.01,\"0,0\n0.02,0,0\n0.03,0,0\n");
+    fails(
+        &["replay", spec, "--motion", &p],
+        2,
+        &["quote.csv:3: error: row 2 has 2 fields but the header has 3 (a `\"` opened in this row is not closed"],
+    );
+    // Two time columns are refused, not read as the first (helper-68).
+    let p = w("two-times.csv", "time,phi,Time,alpha\n0,0,0,0\n0.01,0,0.01,0\n");
+    fails(
+        &["replay", spec, "--motion", &p],
+        2,
+        &["two-times.csv:1: error: columns `time` and `Time` are both a time column (any case): keep one"],
+    );
     // So is a rate column with a unit in its header (it had been ignored silently: helper-68).
     let p = w("unit-rate.csv", &text.replace("phi_dott", "phi_dot (rad/s)"));
     let o = gyrodyn(&["replay", spec, "--motion", &p]);
