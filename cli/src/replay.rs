@@ -1336,6 +1336,30 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
     for w in scale_doubts(&c.predicted, &c.measured) {
         eprintln!("warning: {} and {}: {w}", pt.file, mt.file);
     }
+    // A short common span is scored, but said to be short for what is scored on it (a 0.11 s
+    // overlap had been scored at 2 Hz, its offset from a static window holding all of it, without
+    // a word: helper-68).
+    let (first, last) = (c.time[0], c.time[c.time.len() - 1]);
+    let startup = gyrodyn_replay::signal::startup_s(a.filter_order, a.filter_hz);
+    if last - first < 2.0 * startup {
+        eprintln!(
+            "warning: {} and {}: the common span, {} s, is shorter than the comparison filter's start-up at both ends (2 x {} s): {} is mostly that start-up; compare a longer span, or raise --filter-hz",
+            pt.file,
+            mt.file,
+            fixed(last - first, 3),
+            fixed(startup, 3),
+            filter_name(a.filter_hz)
+        );
+    }
+    if let Some((s0, s1)) = c.static_span.filter(|(s0, s1)| *s0 <= first && *s1 >= last) {
+        eprintln!(
+            "warning: {} and {}: the static window {}..{} s holds the whole common span: the offset takes out the mean difference, and the metrics score only what varies about it",
+            pt.file,
+            mt.file,
+            plain(s0),
+            plain(s1)
+        );
+    }
     if let Some(path) = &a.plot {
         let err: Vec<f64> = c.predicted.iter().zip(&c.measured).map(|(p, m)| p - m).collect();
         let title = format!(

@@ -1595,12 +1595,24 @@ fn identical_series_compare_as_identical_with_a_gap_in_either() {
         whole += &format!("{},{}\n", f[0], f[1]);
         gapped += &if (250..300).contains(&i) { format!("{},\n", f[0]) } else { format!("{},{}\n", f[0], f[1]) };
     }
-    let (w, g) = (scratch.file("whole.csv", whole), scratch.file("gapped.csv", gapped));
+    let (w, g) = (scratch.file("whole.csv", &whole), scratch.file("gapped.csv", gapped));
     for (p, m) in [(&w, &g), (&g, &w), (&w, &w)] {
         let o = gyrodyn(&["compare", "--predicted", &s(p), "--measured", &s(m)]);
         assert!(o.status.success(), "{}", stderr(&o));
         let row: Vec<String> = stdout(&o).lines().nth(1).unwrap().split(',').map(str::to_string).collect();
         // column,nrmse_raw,nrmse_2hz,max_error,lag_s,correlation,offset,samples
         assert_eq!(&row[1..6], ["0.000000", "0.000000", "0", "0.0000", "1.0000"], "{} against {}: {row:?}", s(p), s(m));
+        assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
     }
+    // A common span too short for what is scored on it is scored, and said to be (helper-68).
+    let short: String = whole.lines().take(51).map(|l| format!("{l}\n")).collect(); // 50 samples, 0.49 s
+    let short = scratch.file("short.csv", short);
+    let o = gyrodyn(&["compare", "--predicted", &s(&short), "--measured", &s(&short), "--max-lag", "0"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("the common span, 0.490 s, is shorter than the comparison filter's start-up at both ends (2 x 2.000 s): nrmse_2hz is mostly that start-up"), "{e}");
+    assert!(
+        e.contains("the static window 0..1 s holds the whole common span: the offset takes out the mean difference"),
+        "{e}"
+    );
 }
