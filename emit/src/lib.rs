@@ -1165,8 +1165,7 @@ pub struct MacroArgs {
 
 /// The checks `derive!()` makes of the calling crate (its manifest directory, and cargo's
 /// environment through `var`) before expanding with `math`: for `math = libm`, that its
-/// `Cargo.toml` names `libm` ([`check_libm_dependency`]; for the library or a binary, not only
-/// as a dev- or build-dependency); for the default math (`math` not
+/// `Cargo.toml` names `libm` ([`check_libm_dependency`]); for the default math (`math` not
 /// written), when cargo compiles the package's library under its default name (not a binary,
 /// a test, a bench or an example, which have std even beside a `#![no_std]` library), that its
 /// `src/lib.rs` is not `#![no_std]` ([`check_std_math`]). A file that cannot be read is not
@@ -1181,17 +1180,13 @@ pub fn check_math_for_crate(
         let path = manifest_dir.join(rel);
         std::fs::read_to_string(&path).ok().map(|text| (text, path.display().to_string()))
     };
-    let binary = var("CARGO_BIN_NAME").is_some();
-    let library = !binary
-        && matches!((var("CARGO_CRATE_NAME"), var("CARGO_PKG_NAME")), (Some(c), Some(p)) if c == p.replace('-', "_"));
     match math {
-        // (A test, an example or a bench gets the dev-dependencies; the library and binaries not.)
-        Math::Libm => {
-            read("Cargo.toml").map_or(Ok(()), |(text, path)| check_libm_dependency(&text, &path, !(library || binary)))
-        }
+        Math::Libm => read("Cargo.toml").map_or(Ok(()), |(text, path)| check_libm_dependency(&text, &path)),
         // (Not a macro option: the checked-in crate's own feature decides.)
         Math::CfgStd => Ok(()),
         Math::Std => {
+            let library = var("CARGO_BIN_NAME").is_none()
+                && matches!((var("CARGO_CRATE_NAME"), var("CARGO_PKG_NAME")), (Some(c), Some(p)) if c == p.replace('-', "_"));
             if math_written || !library {
                 return Ok(());
             }
@@ -1225,38 +1220,24 @@ pub fn check_std_math(text: &str, root: &str) -> Result<(), String> {
 /// find `libm` in the crate root", which does not say what to add. Conservative: any key or
 /// table named `libm` outside a comment counts (`libm = "0.2"`, `libm.workspace = true`,
 /// `[dependencies.libm]`, under any `[target....dependencies]`), so a manifest that names it
-/// but does not depend on it is left to rustc; with `dev_and_build` false (the package's library
-/// or a binary, which get neither) not under `[dev-dependencies]` or `[build-dependencies]`, and
-/// a manifest that names it only there is told to move it. `manifest` names the file in the
-/// message.
-pub fn check_libm_dependency(text: &str, manifest: &str, dev_and_build: bool) -> Result<(), String> {
-    let (mut named, mut named_elsewhere, mut table) = (false, false, String::new());
-    for line in text.lines() {
+/// but does not depend on it is left to rustc. A `[dev-dependencies]` entry counts too: it is
+/// enough for a test or an example, and cargo tells a proc-macro no reliable way to know that it
+/// is expanding one (an example has `CARGO_BIN_NAME`, as a binary does; a test named like the
+/// package has the library's crate name), so refusing it elsewhere had refused those (helper-70).
+/// `manifest` names the file in the message.
+pub fn check_libm_dependency(text: &str, manifest: &str) -> Result<(), String> {
+    let names_libm = text.lines().any(|line| {
         let code = line.split('#').next().unwrap_or("");
-        if code.trim_start().starts_with('[') {
-            table = code.trim().to_string();
-        }
         let b = code.as_bytes();
-        let names_libm = code.match_indices("libm").any(|(i, _)| {
+        code.match_indices("libm").any(|(i, _)| {
             let before = i.checked_sub(1).map(|j| b[j]);
             let after = b.get(i + 4).copied();
             matches!(before, None | Some(b' ' | b'\t' | b'[' | b'.' | b'{' | b',' | b'"' | b'\''))
                 && matches!(after, None | Some(b' ' | b'\t' | b'=' | b'.' | b']' | b'"' | b'\''))
-        });
-        let dev_or_build = table.contains("dev-dependencies") || table.contains("build-dependencies");
-        if names_libm && (dev_and_build || !dev_or_build) {
-            named = true;
-        } else if names_libm {
-            named_elsewhere = true;
-        }
-    }
-    if named {
+        })
+    });
+    if names_libm {
         Ok(())
-    } else if named_elsewhere {
-        // (rustc's "cannot find `libm` in the crate root" had followed: helper-69.)
-        Err(format!(
-            "gyrodyn: `math = libm` makes the expansion call the `libm` crate, and {manifest} names it only under `[dev-dependencies]` or `[build-dependencies]`, which a library or binary does not get: move `libm = \"0.2\"` to `[dependencies]`"
-        ))
     } else {
         Err(format!(
             "gyrodyn: `math = libm` makes the expansion call the `libm` crate, and {manifest} does not depend on it: add `libm = \"0.2\"` under `[dependencies]` (or leave `math` at its default, `std`, in a crate with std)"

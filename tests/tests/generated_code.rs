@@ -508,7 +508,7 @@ fn macro_arguments_are_checked() {
 /// table named `libm` outside a comment passes (rustc then judges the rest).
 #[test]
 fn math_libm_needs_a_libm_dependency() {
-    let check = |text: &str| gyrodyn_emit::check_libm_dependency(text, "x/Cargo.toml", false);
+    let check = |text: &str| gyrodyn_emit::check_libm_dependency(text, "x/Cargo.toml");
     for ok in [
         "[dependencies]\nlibm = \"0.2\"\n",
         "[dependencies]\nlibm.workspace = true\n",
@@ -530,20 +530,9 @@ fn math_libm_needs_a_libm_dependency() {
             "{missing}: {e}"
         );
     }
-    // Only as a dev- or build-dependency: enough for a test, an example or a bench, not for the
-    // library or a binary, which are told to move it (helper-69).
-    for dev in [
-        "[dependencies]\nserde = \"1\"\n[dev-dependencies]\nlibm = \"0.2\"\n",
-        "[dev-dependencies.libm]\nversion = \"0.2\"\n",
-        "[target.'cfg(unix)'.dev-dependencies]\nlibm = \"0.2\"\n",
-        "[build-dependencies]\nlibm = \"0.2\"\n",
-    ] {
-        let e = check(dev).unwrap_err();
-        assert!(e.contains("names it only under `[dev-dependencies]` or `[build-dependencies]`"), "{dev}: {e}");
-        assert!(e.contains("move `libm = \"0.2\"` to `[dependencies]`"), "{dev}: {e}");
-        assert!(gyrodyn_emit::check_libm_dependency(dev, "x/Cargo.toml", true).is_ok(), "{dev}");
-    }
-    assert!(check("[dev-dependencies]\nlibm = \"0.2\"\n[dependencies]\nlibm = \"0.2\"\n").is_ok());
+    // A dev-dependency counts: enough for a test or an example, which cargo does not let the
+    // macro tell from the library or a binary (refusing it had refused examples: helper-70).
+    assert!(check("[dev-dependencies]\nlibm = \"0.2\"\n").is_ok());
 }
 
 /// The default math in a library that is `#![no_std]` is derive!()'s own error, saying to write
@@ -593,13 +582,6 @@ fn math_checks_read_the_calling_crate() {
     assert!(check_math_for_crate(Math::Std, true, &dir, lib("my_crate", false)).is_ok());
     std::fs::write(dir.join("Cargo.toml"), "[dependencies]\nlibm = \"0.2\"\n").unwrap();
     assert!(check_math_for_crate(Math::Libm, true, &dir, lib("my_crate", false)).is_ok());
-    // A dev-dependency serves a test, not the library or a binary.
-    std::fs::write(dir.join("Cargo.toml"), "[dev-dependencies]\nlibm = \"0.2\"\n").unwrap();
-    assert!(check_math_for_crate(Math::Libm, true, &dir, lib("some_test", false)).is_ok());
-    for (name, bin) in [("my_crate", false), ("my_crate", true), ("tool", true)] {
-        let e = check_math_for_crate(Math::Libm, true, &dir, lib(name, bin)).unwrap_err();
-        assert!(e.contains("move `libm"), "{name} {bin}: {e}");
-    }
 }
 
 /// `math = libm` expands to calls of `libm`, in a crate where another call uses `std`: the
