@@ -921,7 +921,8 @@ pub fn integrate(
             return Err(Failure { code, ..fail(mo.time[i], why) });
         }
         if projected > SLOW_STEPS && !SLOW_SAID.swap(true, std::sync::atomic::Ordering::Relaxed) {
-            let why = if long_motion(SLOW_STEPS) {
+            // (By the refusal's rule: a motion no longer than the judged part is not long.)
+            let why = if duration > JUDGED_PART_S && long_motion(SLOW_STEPS) {
                 format!("this {} s motion is long: the steps are {}", crate::numbers::plain(duration), bound())
             } else {
                 format!(

@@ -283,11 +283,12 @@ pub fn record_line(lines: &mut LineCounter, position: Option<&csv::Position>, ro
 /// a field-count mismatch spelled out.
 pub fn record_failure(text: &str, file: &str, e: &csv::Error, row: usize) -> Failure {
     let line = record_line(&mut LineCounter::new(text.as_bytes()), e.position(), row);
-    // The row's first line in the file: an odd number of quotes there opens a field that the
-    // reader runs on into the following lines (it had read as a field count alone: helper-68).
-    let first_line =
-        e.position().and_then(|p| text.get(p.byte() as usize..)).and_then(|rest| rest.lines().next()).unwrap_or("");
-    let unclosed = if first_line.matches('"').count() % 2 == 1 {
+    // An odd number of quotes from the row to the end of the file: one of them is not closed,
+    // and the reader ran a field on into the rows after it (it had read as a field count alone:
+    // helper-68; counted on the row's first line only, a closed multi-line field had drawn it:
+    // helper-70).
+    let rest = e.position().and_then(|p| text.get(p.byte() as usize..)).unwrap_or("");
+    let unclosed = if rest.matches('"').count() % 2 == 1 {
         " (a `\"` opened in this row is not closed: the quoted field runs on to the next quote)"
     } else {
         ""

@@ -921,6 +921,14 @@ fn bad_motion_files_name_the_row_and_column() {
         2,
         &["quote.csv:3: error: row 2 has 2 fields but the header has 3 (a `\"` opened in this row is not closed"],
     );
+    // A closed quoted field over two lines draws no such hint (helper-70).
+    let p = w("multiline.csv", "time,phi,alpha\n0,0,\"0\n\",x\n0.01,0,0\n");
+    let o = gyrodyn(&["replay", spec, "--motion", &p]);
+    assert!(
+        stderr(&o).contains("row 1 has 4 fields but the header has 3") && !stderr(&o).contains("not closed"),
+        "{}",
+        stderr(&o)
+    );
     // Two time columns are refused, not read as the first (helper-68).
     let p = w("two-times.csv", "time,phi,Time,alpha\n0,0,0,0\n0.01,0,0.01,0\n");
     fails(

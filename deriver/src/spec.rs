@@ -2913,6 +2913,9 @@ head:
         assert_eq!(at("|\n    m * * 2"), ("* 2".to_string(), "*".to_string()), "block");
         assert_eq!(at("m *\n    * 2").0, "m *", "folded");
         assert_eq!(at("|\n    m *\n    * 2").0, "m *", "block over two lines");
+        // A double-quoted value continued by a backslash at the line's end (helper-70: the caret
+        // had been under the backslash).
+        assert_eq!(at("\"m *\\\n    * 2\"").0, "\"m *\\", "continued");
     }
 
     /// A file of comments alone is refused as an empty one is, at its first line (it had been
@@ -2922,6 +2925,7 @@ head:
         for (src, what) in [("", "the file is empty"), ("  \n\n", "the file is empty")].into_iter().chain([
             ("# only a comment", "the file holds only comments"),
             ("# a\n\n  # b\n", "the file holds only comments"),
+            ("# a\r# b\r", "the file holds only comments"),
         ]) {
             let e = parse(src).unwrap_err();
             let d = e.errors().next().unwrap();
@@ -2931,6 +2935,14 @@ head:
             );
             assert!(d.help.as_deref().unwrap().contains("gyrodyn's specs/single_gyro.yaml"), "{d:?}");
         }
+    }
+
+    /// Lone-CR line endings are line breaks for the empty-file check too: a layout whose first
+    /// line is a comment reads (helper-70: it had been "the file holds only comments").
+    #[test]
+    fn a_layout_with_lone_cr_line_endings_reads() {
+        let src = format!("# a comment first\n{MINIMAL}").replace('\n', "\r");
+        assert_eq!(parse(&src).unwrap().coords.len(), 1);
     }
 
     #[test]

@@ -268,6 +268,11 @@ pub fn char_loc(src: &str, node: &Node, index: usize) -> Option<Loc> {
     let mut chars = text.char_indices().skip(usize::from(quote.is_some())).peekable();
     let (mut decoded, mut column) = (0, node.loc.column + u32::from(quote.is_some()));
     while let Some((at, c)) = chars.next() {
+        // (A backslash that ends a line stands for no character: the error is past it, on a line
+        // of its own: helper-70.)
+        if quote == Some('"') && c == '\\' && matches!(chars.peek(), Some((_, '\n' | '\r'))) {
+            return None;
+        }
         if decoded == index {
             // The span covers what stands for the character: `''`, an escape, or the character.
             let rest = &text[at..];
@@ -399,7 +404,9 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
         return Err(SpecError::single(too_large(file, whole, src.len() as u64, limits)));
     }
     // (Comments alone had been "found nothing (null)" at a line past the file's end: helper-69.)
-    let only_comments = src.lines().all(|l| l.trim().is_empty() || l.trim_start().starts_with('#'));
+    // (Lines end at `\n`, `\r\n` or a lone `\r`, which YAML reads as line breaks too: a file of
+    // lone-CR lines that started with a comment had been taken for one comment: helper-70.)
+    let only_comments = src.split(['\n', '\r']).all(|l| l.trim().is_empty() || l.trim_start().starts_with('#'));
     if only_comments {
         let what = if src.trim().is_empty() { "the file is empty" } else { "the file holds only comments" };
         return Err(SpecError::single(
