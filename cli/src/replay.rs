@@ -1006,33 +1006,6 @@ fn covered_at(pt: &[f64], present: &[bool], at: &[f64]) -> Vec<bool> {
         .collect()
 }
 
-/// Replaces the values of `v` where `on` is false by the straight line between the values on
-/// either side of each such run (held at the nearest value at the ends; left as they are where
-/// nothing is on).
-fn bridge_gaps(v: &mut [f64], on: &[bool]) {
-    let n = v.len().min(on.len());
-    let mut i = 0;
-    while i < n {
-        if on[i] {
-            i += 1;
-            continue;
-        }
-        let start = i;
-        while i < n && !on[i] {
-            i += 1;
-        }
-        let (before, after) = (start.checked_sub(1).map(|b| v[b]), (i < n).then(|| v[i]));
-        for (k, x) in v[start..i].iter_mut().enumerate() {
-            *x = match (before, after) {
-                (Some(a), Some(b)) => a + (b - a) * (k + 1) as f64 / (i - start + 1) as f64,
-                (Some(a), None) => a,
-                (None, Some(b)) => b,
-                (None, None) => *x,
-            };
-        }
-    }
-}
-
 fn filter_name(hz: f64) -> String {
     format!("nrmse_{}hz", crate::numbers::cell(hz).replace('.', "p"))
 }
@@ -1105,8 +1078,12 @@ pub fn compare_series(
         // had drawn the lag of identical series to 3.7 ms (helper-68).
         let mut mg = mg;
         let both: Vec<bool> = p_on.iter().zip(&m_on).map(|(p, m)| *p && *m).collect();
-        bridge_gaps(&mut pg, &both);
-        bridge_gaps(&mut mg, &both);
+        if both.contains(&true) {
+            for v in [&mut pg, &mut mg] {
+                v.iter_mut().zip(&both).filter(|(_, on)| !**on).for_each(|(x, _)| *x = f64::NAN);
+                fill_dropouts(&grid, v).map_err(|e| input(e.to_string()))?;
+            }
+        }
         let mf = sos.filtfilt(&mg).map_err(|e| input(e.to_string()))?;
         let pf = sos.filtfilt(&pg).map_err(|e| input(e.to_string()))?;
         // Scored where both series exist (the filled gaps carry the filters, not the score), each
