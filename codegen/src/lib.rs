@@ -81,11 +81,11 @@ use proc_macro::TokenStream;
 /// max_terms = 5_000_000)`), as the CLI's `--max-...` flags; and `math = libm` for `#![no_std]`.
 #[proc_macro]
 pub fn derive(input: TokenStream) -> TokenStream {
-    let gyrodyn_emit::MacroArgs { path: lit, limits, math, math_span } =
-        match syn::parse::<gyrodyn_emit::MacroArgs>(input) {
-            Ok(a) => a,
-            Err(e) => return e.into_compile_error().into(),
-        };
+    let args = match syn::parse::<gyrodyn_emit::MacroArgs>(input) {
+        Ok(a) => a,
+        Err(e) => return e.into_compile_error().into(),
+    };
+    let (lit, limits, math, math_span) = (&args.path, &args.limits, args.math, args.math_span);
     let Some(dir) = std::env::var_os("CARGO_MANIFEST_DIR") else {
         return syn::Error::new(lit.span(), "CARGO_MANIFEST_DIR is not set; derive!() must be expanded by cargo")
             .into_compile_error()
@@ -99,11 +99,12 @@ pub fn derive(input: TokenStream) -> TokenStream {
     // The engine never panics on input; should a bug make it, report it
     // as a compile error rather than a crashed compiler.
     let result = std::panic::catch_unwind(|| {
-        gyrodyn_emit::expand_macro(&path, std::path::Path::new(&dir), math, &limits, lit.span())
+        gyrodyn_emit::expand_macro(&path, std::path::Path::new(&dir), math, limits, lit.span())
     });
     match result {
         Ok(Ok(tokens)) => tokens.into(),
-        Ok(Err(msg)) => syn::Error::new(lit.span(), msg).into_compile_error().into(),
+        // (At the option the error names when it was written: `max_gyroscopes = 0`.)
+        Ok(Err(msg)) => syn::Error::new(args.error_span(&msg), msg).into_compile_error().into(),
         Err(_) => {
             syn::Error::new(lit.span(), format!("gyrodyn: internal error while expanding `{path}`; please report it"))
                 .into_compile_error()

@@ -1679,8 +1679,9 @@ impl<'a> Cx<'a> {
                             g.loc,
                             "gyroscopes",
                             format!(
-                                "{} gyroscopes is over the limit of {} (max_gyroscopes)",
+                                "{} gyroscope{} is over the limit of {} (max_gyroscopes)",
                                 items.len(),
+                                if items.len() == 1 { "" } else { "s" },
                                 self.limits.max_gyroscopes
                             ),
                         );

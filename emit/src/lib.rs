@@ -1161,6 +1161,20 @@ pub struct MacroArgs {
     pub math: Math,
     /// Where `math = ...` was written, if it was.
     pub math_span: Option<proc_macro2::Span>,
+    /// The limit options written, each with its value's span, in order.
+    pub limit_spans: Vec<(String, proc_macro2::Span)>,
+}
+
+impl MacroArgs {
+    /// Where the expansion's error `message` belongs: at the value of a limit option written in
+    /// the call that the message names as its limit (`... over the limit of 0 (max_gyroscopes)`),
+    /// else at the spec's path (a limit set too low had been reported at the path: helper-69).
+    pub fn error_span(&self, message: &str) -> proc_macro2::Span {
+        self.limit_spans
+            .iter()
+            .find(|(name, _)| message.contains(&format!("({name})")))
+            .map_or_else(|| self.path.span(), |(_, span)| *span)
+    }
 }
 
 /// The checks `derive!()` makes of the calling crate (its manifest directory, and cargo's
@@ -1257,6 +1271,7 @@ impl syn::parse::Parse for MacroArgs {
         let mut limits = Limits::default();
         let mut math = Math::Std;
         let mut math_span = None;
+        let mut limit_spans = Vec::new();
         let mut seen: Vec<String> = Vec::new();
         let names = macro_options();
         let options = format!("expected an option such as `max_gyroscopes = 100` (derive!() takes {names})");
@@ -1312,8 +1327,9 @@ impl syn::parse::Parse for MacroArgs {
                 return Err(syn::Error::new(value.span(), format!("`{key}` is at most {ceiling} ({why})")));
             }
             *field = n;
+            limit_spans.push((name, value.span()));
         }
-        Ok(MacroArgs { path, limits, math, math_span })
+        Ok(MacroArgs { path, limits, math, math_span, limit_spans })
     }
 }
 

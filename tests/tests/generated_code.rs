@@ -410,6 +410,24 @@ fn macro_argument_errors_point_at_the_token_at_fault() {
     }
 }
 
+/// A derivation refused at a limit the call sets points at that option's value, where the user
+/// can raise it (it had pointed at the path: helper-69); any other error at the path.
+#[test]
+fn a_limit_error_points_at_the_option_that_set_it() {
+    let dir = Scratch::new("macro-limit-span");
+    let good =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/single_gyro.yaml")).unwrap();
+    dir.file("g.yaml", good);
+    let src = r#""g.yaml", max_terms = 5_000_000, max_gyroscopes = 0"#;
+    let args = syn::parse2::<gyrodyn_emit::MacroArgs>(src.parse().unwrap()).unwrap();
+    let msg = gyrodyn_emit::expand_macro("g.yaml", &dir, args.math, &args.limits, args.path.span()).unwrap_err();
+    assert!(msg.contains("1 gyroscope is over the limit of 0 (max_gyroscopes)"), "{msg}");
+    let at = args.error_span(&msg).start();
+    assert_eq!((at.line, at.column), (1, src.rfind('0').unwrap()), "{msg}");
+    let at = args.error_span("gyrodyn: /x/g.yaml: cannot read").start();
+    assert_eq!((at.line, at.column), (1, 0));
+}
+
 /// `derive!()`'s arguments: the path, then options; anything else is a compile error saying what
 /// the macro takes.
 #[test]
