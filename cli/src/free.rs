@@ -874,11 +874,13 @@ pub fn integrate(
         // per sample interval, as above).
         let intervals_per_s = if duration > 0.0 { (k - 1) as f64 / duration } else { 0.0 };
         let steps_for = |d: f64| d / step_for(d).0 + intervals_per_s * d;
-        // A run whose first [`JUDGED_PART_S`] would stay within `steps`, at the steps a run that
-        // long takes, is long, not stiff: its length (its steps, or the accuracy over its whole
-        // duration) makes the run long. (Judged at this run's shorter steps, 300 s of a stiff
-        // spring had been "too stiff" where 20 s was "too long": helper-66.)
-        let long_motion = |steps: usize| steps_for(JUDGED_PART_S.min(duration)) <= steps as f64;
+        // A run longer than [`JUDGED_PART_S`] whose first JUDGED_PART_S would stay within
+        // `steps`, at the steps a run that long takes, is long, not stiff: its length (its steps,
+        // or the accuracy over its whole duration) makes the run long. (Judged at this run's
+        // shorter steps, 300 s of a stiff spring had been "too stiff" where 20 s was "too long":
+        // helper-66.) One no longer that does not fit is stiff, whatever its dynamics at this
+        // instant: parts of it would be no shorter.
+        let long_motion = |steps: usize| duration > JUDGED_PART_S && steps_for(JUDGED_PART_S) <= steps as f64;
         // How the step is bounded, for the messages (made only for one: this runs every interval).
         let bound = || {
             if implicit {
@@ -892,9 +894,7 @@ pub fn integrate(
             }
         };
         if projected > MAX_STEPS {
-            // (A motion no longer than the judged part that does not fit is stiff by the rule,
-            // whatever its dynamics at this instant: parts of it would be no shorter.)
-            let too_long = duration > JUDGED_PART_S && long_motion(MAX_STEPS);
+            let too_long = long_motion(MAX_STEPS);
             let why = if too_long {
                 // The longest part within half the budget (the steps lengthen as the part
                 // shortens; the half leaves room for dynamics stiffer elsewhere in the motion).
@@ -921,8 +921,7 @@ pub fn integrate(
             return Err(Failure { code, ..fail(mo.time[i], why) });
         }
         if projected > SLOW_STEPS && !SLOW_SAID.swap(true, std::sync::atomic::Ordering::Relaxed) {
-            // (By the refusal's rule: a motion no longer than the judged part is not long.)
-            let why = if duration > JUDGED_PART_S && long_motion(SLOW_STEPS) {
+            let why = if long_motion(SLOW_STEPS) {
                 format!("this {} s motion is long: the steps are {}", crate::numbers::plain(duration), bound())
             } else {
                 format!(

@@ -361,13 +361,8 @@ fn read_text(path: &Path, max_bytes: u64) -> Result<String, Failure> {
     }
     String::from_utf8(bytes).map_err(|e| {
         let good = e.utf8_error().valid_up_to();
-        // (Lines end at `\n`, `\r\n` or a lone `\r`, as the CSV reader counts them.)
-        let before = &e.as_bytes()[..good];
-        let line = 1 + before
-            .iter()
-            .enumerate()
-            .filter(|&(i, &b)| b == b'\n' || (b == b'\r' && before.get(i + 1) != Some(&b'\n')))
-            .count();
+        // (A lone `\r` ends a line too, as the CSV reader counts them.)
+        let line = gyrodyn_replay::csv_hints::line_at(e.as_bytes(), good as u64);
         Failure::input(format!(
             "{file}:{line}: error: the file is not valid UTF-8 text (invalid byte at offset {good})"
         ))

@@ -268,31 +268,14 @@ pub fn char_loc(src: &str, node: &Node, index: usize) -> Option<Loc> {
     let mut chars = text.char_indices().skip(usize::from(quote.is_some())).peekable();
     let (mut decoded, mut column) = (0, node.loc.column + u32::from(quote.is_some()));
     while let Some((at, c)) = chars.next() {
-        // (A backslash that ends a line stands for no character: the error is past it, on a line
-        // of its own: helper-70.)
-        if quote == Some('"') && c == '\\' && matches!(chars.peek(), Some((_, '\n' | '\r'))) {
-            return None;
-        }
-        if decoded == index {
-            // The span covers what stands for the character: `''`, an escape, or the character.
-            let rest = &text[at..];
-            let len = match (quote, c) {
-                (Some('\''), '\'') if rest.starts_with("''") => 2,
-                (Some('"'), '\\') => {
-                    let e = rest[1..].chars().next().map_or(0, char::len_utf8);
-                    let hex = ['x', 'u', 'U'].iter().zip([2, 4, 8]).find(|(h, _)| rest[1..].starts_with(**h));
-                    (1 + e + hex.map_or(0, |(_, n)| n)).min(rest.len())
-                }
-                _ => c.len_utf8(),
-            };
-            return Some(Loc { start: node.loc.start + at, column, len, line: node.loc.line });
-        }
-        // The source's characters, each one of the value's, until the one at `index`.
-        let width = match (quote, c) {
-            (_, '\n' | '\r') => return None,
-            (Some('\''), '\'') if chars.next_if(|&(_, n)| n == '\'').is_some() => 2,
+        // What stands in the source for the value's next character: its bytes, its columns, the
+        // character it shows (`None` for an escape, whatever it decodes to), and whether it ends
+        // the value instead (a line's end, the closing quote: the error can be there, no further).
+        let (bytes, width, shows, ends) = match (quote, c) {
+            (_, '\n' | '\r') => (c.len_utf8(), 1, None, true),
             (Some('"'), '\\') => {
-                // (A backslash at a line's end continues the string on the next line.)
+                // (A backslash that ends a line continues the string on the next line and stands
+                // for no character: the error is past it, on a line of its own: helper-70.)
                 let (_, e) = chars.next().filter(|&(_, e)| !matches!(e, '\n' | '\r'))?;
                 let hex = match e {
                     'x' => 2,
@@ -300,20 +283,28 @@ pub fn char_loc(src: &str, node: &Node, index: usize) -> Option<Loc> {
                     'U' => 8,
                     _ => 0,
                 };
-                for _ in 0..hex {
-                    chars.next()?;
+                let digits = (0..hex).take_while(|_| chars.next().is_some()).count();
+                if digits < hex && decoded != index {
+                    return None;
                 }
-                // (An escape stands for one character, whatever it decodes to.)
-                want.next()?;
-                decoded += 1;
-                column += 2 + hex;
-                continue;
+                ((1 + e.len_utf8() + hex).min(text.len() - at), 2 + hex as u32, None, false)
             }
-            (Some(q), c) if c == q => return None,
-            _ => 1,
+            (Some('\''), '\'') if chars.next_if(|&(_, n)| n == '\'').is_some() => (2, 2, Some('\''), false),
+            (Some(q), c) if c == q => (c.len_utf8(), 1, None, true),
+            _ => (c.len_utf8(), 1, Some(c), false),
         };
-        if want.next() != Some(if width == 2 { '\'' } else { c }) {
+        if decoded == index {
+            // The span covers what stands for the character: `''`, an escape, or the character.
+            return Some(Loc { start: node.loc.start + at, column, len: bytes, line: node.loc.line });
+        }
+        if ends {
             return None;
+        }
+        // The source's characters, each one of the value's, until the one at `index`.
+        match shows {
+            Some(shown) if want.next() != Some(shown) => return None,
+            None if want.next().is_none() => return None,
+            _ => {}
         }
         decoded += 1;
         column += width;
