@@ -10,7 +10,7 @@ use clap::{Args, ValueEnum};
 use gyrodyn_deriver::Output;
 use gyrodyn_deriver::eval::{Evaluator, State};
 use gyrodyn_deriver::regressor::Regressor;
-use gyrodyn_replay::align::estimate_lag_where;
+use gyrodyn_replay::align::{STEP_TOLERANCE, estimate_lag_where};
 use gyrodyn_replay::fit::least_squares;
 use gyrodyn_replay::metrics::{max_abs_error, nrmse};
 use gyrodyn_replay::pipeline::FilterSpec;
@@ -1069,8 +1069,18 @@ pub fn compare_series(
                 mt.len()
             )));
         }
-        let grid: Vec<f64> = (0..k).map(|i| lo + i as f64 * dt).collect();
-        let mg: Vec<f64> = grid.iter().map(|&x| linear_at(mt, mv, x)).collect();
+        // The measured rows themselves when they are uniform but for the rounding of their
+        // stamps: a grid of its own, off the rows by that rounding, had put a series compared
+        // with itself through two interpolations (straight lines and the spline), 1e-16 apart,
+        // enough to refine the perfect match off lag 0 (9e-6 N m of error: helper-71).
+        let rows: Vec<usize> = (0..mt.len()).filter(|&i| mt[i] >= lo && mt[i] <= hi).collect();
+        let on_rows = rows.len() >= 2
+            && rows.windows(2).all(|w| w[1] == w[0] + 1 && ((mt[w[1]] - mt[w[0]]) - dt).abs() <= STEP_TOLERANCE * dt);
+        let (grid, mg): (Vec<f64>, Vec<f64>) = if on_rows {
+            rows.iter().map(|&i| (mt[i], mv[i])).unzip()
+        } else {
+            (0..k).map(|i| lo + i as f64 * dt).map(|x| (x, linear_at(mt, mv, x))).unzip()
+        };
         let (p_on, m_on) = (covered_at(pt, p_present, &grid), covered_at(mt, m_present, &grid));
         let mut pg = bridged(&grid, &p_on);
         // Both series bridged by straight lines over the gaps of either, so that the filters

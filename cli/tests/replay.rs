@@ -1591,7 +1591,8 @@ fn replay_blames_the_params_file_for_a_torque_its_values_overflow() {
 /// Identical series compare as identical: lag 0, correlation 1, no error, with a gap in either
 /// file (the lag search had centred each on its own samples, and a 0.5 s gap in one had drawn
 /// the lag to -3.7 ms, nRMSE 0.4 %) and against itself (the sub-sample refinement of a perfect
-/// match had moved the lag by 1e-7 s: helper-68).
+/// match had moved the lag by 1e-7 s: helper-68), also with stamps that carry their rounding
+/// (helper-71).
 #[test]
 fn identical_series_compare_as_identical_with_a_gap_in_either() {
     let scratch = tmpdir("replay", "identical_series_compare_as_identical");
@@ -1603,8 +1604,25 @@ fn identical_series_compare_as_identical_with_a_gap_in_either() {
         whole += &format!("{},{}\n", f[0], f[1]);
         gapped += &if (250..300).contains(&i) { format!("{},\n", f[0]) } else { format!("{},{}\n", f[0], f[1]) };
     }
+    // Stamps that are uniform but for their rounding, as a clock's offset taken off writes them
+    // ((1236.0478 + 0.025 i) - 1236.0478), and a rough signal: the lag search had resampled the
+    // series onto a grid of its own, off the rows by that rounding, in two ways (straight lines
+    // and the spline), and refined the near-perfect match off lag 0 (lag -1e-4 s, 4.9e-5 N m of
+    // error, one sample not scored: helper-71).
+    let mut rounded = String::from("time,tau_phi\n");
+    let (base, mut x) = (1234.5678 + 4.0 * 0.37, 4_u64);
+    for i in 0..400 {
+        x = (x * 1103515245 + 12345) % (1 << 31);
+        let t = (base + i as f64 * 0.025) - base;
+        let v = 0.1 * (std::f64::consts::TAU * 0.4 * t + 4.0).sin()
+            + 0.03 * (std::f64::consts::TAU * 1.7 * t).sin()
+            + 0.01 * (x as f64 / (1u64 << 31) as f64 - 0.5);
+        rounded += &format!("{t},{v}\n");
+    }
+    assert!(!rounded.contains("\n0.025,"), "the stamps carry their rounding");
     let (w, g) = (scratch.file("whole.csv", &whole), scratch.file("gapped.csv", gapped));
-    for (p, m) in [(&w, &g), (&g, &w), (&w, &w)] {
+    let u = scratch.file("rounded.csv", rounded);
+    for (p, m) in [(&w, &g), (&g, &w), (&w, &w), (&u, &u)] {
         let o = gyrodyn(&["compare", "--predicted", &s(p), "--measured", &s(m)]);
         assert!(o.status.success(), "{}", stderr(&o));
         let row: Vec<String> = stdout(&o).lines().nth(1).unwrap().split(',').map(str::to_string).collect();
