@@ -2024,6 +2024,15 @@ impl<'a> Cx<'a> {
             self.err(cn.loc, "coordinates", format!("expected a list of coordinates, found {found}"));
             return None;
         };
+        // (As the layout form's head needs a degree of freedom: with none, there are no
+        // equations, and the emitted code had not compiled, `let qd = [];`: helper-72.)
+        if items.is_empty() {
+            self.err(
+                cn.loc,
+                "coordinates",
+                "a DH layout needs at least one coordinate: without one it has no equations of motion",
+            );
+        }
         let mut coord_maps = Vec::new();
         for (i, it) in items.iter().enumerate() {
             let p = index("coordinates", i);

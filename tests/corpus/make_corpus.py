@@ -218,6 +218,8 @@ SPECS = {
                             .replace("  m_G: 0.11", "  m_G: 110").replace("  I_G: 0.0001", "  I_G: 100000").replace("  I_Wt: 0.00002", "  I_Wt: 20000")
                             .replace("  I_Ws: 0.000014", "  I_Ws: 14000").replace("  z_G: 0.18", "  z_G: 180").replace("axis: y}", "axis: y, damping: -0.01}")),
     # DH form
+    "dh_no_coordinates": ("an empty list of coordinates (the row moves none)",
+                          sub("theta: phi,", "theta: 0,", sub("coordinates:\n  - {name: phi, type: revolute}\n", "coordinates: []\n", DH_BASE))),
     "dh_coordinate_unused": ("a coordinate in no row", sub("  - {name: phi, type: revolute}", "  - {name: phi, type: revolute}\n  - {name: beta}", DH_BASE)),
     "dh_param_named_like_a_rate": ("a parameter phi_dot next to the coordinate phi (one error, no cascade in theta)",
                                    sub("parameters: {g: 9.81,", "parameters: {phi_dot: 1, g: 9.81,", DH_BASE)),
