@@ -860,7 +860,23 @@ fn emit(
         let paths: Vec<PathBuf> = files.iter().map(|(name, _)| out.join(name)).collect();
         let outputs: Vec<(&Path, String)> = paths.iter().zip(files).map(|(p, (_, text))| (p.as_path(), text)).collect();
         write_outputs(&outputs)?;
-        let report: String = paths.iter().map(|p| format!("wrote {}\n", p.display())).collect();
+        let mut report: String = paths.iter().map(|p| format!("wrote {}\n", p.display())).collect();
+        // A file generated from a spec since deleted or renamed goes too, or the sync test would
+        // go on failing after its own refresh command (helper-72). Files without the mark stay.
+        let names: Vec<&std::ffi::OsStr> = paths.iter().filter_map(|p| p.file_name()).collect();
+        let stale = std::fs::read_dir(out)
+            .map_err(|e| Failure { code: 1, message: format!("error: cannot read {}: {e}", out.display()) })?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "rs") && p.file_name().is_some_and(|n| !names.contains(&n)))
+            .filter(|p| p.is_file() && std::fs::read_to_string(p).is_ok_and(|t| gyrodyn_emit::is_generated(&t)));
+        let mut stale: Vec<PathBuf> = stale.collect();
+        stale.sort();
+        for p in stale {
+            std::fs::remove_file(&p)
+                .map_err(|e| Failure { code: 1, message: format!("error: cannot remove {}: {e}", p.display()) })?;
+            report +=
+                &format!("removed {} (generated from a spec that is no longer in {})\n", p.display(), specs.display());
+        }
         return Ok(report);
     }
     let Some(spec) = spec else {

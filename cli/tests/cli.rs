@@ -679,6 +679,28 @@ fn emit_all_writes_every_file_or_none() {
     );
 }
 
+/// `emit --all` removes the files it generated from a spec that is gone (deleted or renamed),
+/// and keeps the others: the sync test had gone on failing after its own refresh command, which
+/// left `tilted_mount.rs` behind once its spec was deleted (helper-72).
+#[test]
+fn emit_all_removes_what_a_deleted_spec_generated() {
+    let out = tmpdir("cli", "emit-all-stale");
+    let o = gyrodyn(&["emit", "--all", "--out", &s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let kept = std::fs::read_to_string(out.join("single_gyro.rs")).unwrap();
+    std::fs::write(out.join("deleted_spec.rs"), kept.replace("specs/single_gyro.yaml", "specs/deleted_spec.yaml"))
+        .unwrap();
+    std::fs::write(out.join("mine.rs"), "//! hand-written\n").unwrap();
+    std::fs::write(out.join("notes.txt"), gyrodyn_emit::GENERATED_MARK).unwrap();
+    let o = gyrodyn(&["emit", "--all", "--out", &s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let said = format!("{}{}", stdout(&o), stderr(&o));
+    assert!(said.contains("deleted_spec.rs (generated from a spec that is no longer in specs)"), "{said}");
+    assert!(!out.join("deleted_spec.rs").exists());
+    assert!(out.join("mine.rs").is_file() && out.join("notes.txt").is_file() && out.join("single_gyro.rs").is_file());
+    assert!(!said.contains("mine.rs"), "{said}");
+}
+
 /// A spec that is no regular file (a device, a pipe) is refused at once: `/dev/zero` had been
 /// read without end (7.8 GB in 20 s under the macro), a FIFO waited forever (helper-51).
 #[cfg(unix)]

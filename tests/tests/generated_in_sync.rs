@@ -23,7 +23,7 @@ fn generated_crate_matches_the_specs() {
     extra.sort();
     assert!(
         stale.is_empty() && extra.is_empty(),
-        "generated/ is out of date (changed: {stale:?}; no longer generated: {extra:?}).\nRefresh it with:\n    {}\nand review the diff.",
+        "generated/ is out of date (changed: {stale:?}; no longer generated: {extra:?}).\nRefresh it with:\n    {}\nand review the diff (it removes the files it generated from a spec that is gone; delete by hand any other file listed as no longer generated).",
         gyrodyn_emit::REFRESH_COMMAND
     );
 }
