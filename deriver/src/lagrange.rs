@@ -89,6 +89,18 @@ pub struct Derivation {
     pub tau: Vec<Poly>,
 }
 
+impl Derivation {
+    /// The total kinetic energy `T`, summed over the bodies.
+    pub fn kinetic_energy(&self) -> Poly {
+        Poly::sum(self.energies.iter().map(|e| &e.kinetic))
+    }
+
+    /// The total potential energy `V`: gravity's, summed over the bodies, plus the springs'.
+    pub fn potential_energy(&self) -> Poly {
+        &Poly::sum(self.energies.iter().map(|e| &e.potential)) + &self.elastic
+    }
+}
+
 /// Derives the equations of motion of a model.
 pub fn derive(model: Model, max_terms: usize) -> Result<Derivation, GrowthError> {
     let chains = build_chains(&model);

@@ -86,28 +86,38 @@ fn finish(model: model::Model, file: &str, limits: &Limits) -> Result<Output, Er
 }
 
 /// Refuses a derivation of spec `file` with a coefficient beyond a double's range: exact
-/// rationals can be arbitrarily large, but code, CSV and JSON need doubles.
+/// rationals can be arbitrarily large, but code, CSV and JSON need doubles. The torques and both
+/// energies are checked (the emitted code computes the energies too: a spring's `k rest^2 / 2`
+/// overflows where its torque's `k rest` does not, helper-72).
 pub fn check_range(derivation: &lagrange::Derivation, file: &str) -> Result<(), diag::SpecError> {
+    let beyond = |p: &poly::Poly| p.terms().iter().find(|(_, c)| !c.to_f64().is_finite()).cloned();
     for (i, tau) in derivation.tau.iter().enumerate() {
-        if let Some((m, c)) = tau.terms().iter().find(|(_, c)| !c.to_f64().is_finite()) {
-            return Err(diag::SpecError::single(out_of_range(derivation, file, i, m, c)));
+        if let Some((m, c)) = beyond(tau) {
+            let what = format!("tau_{}", derivation.model.coords[i].name);
+            return Err(diag::SpecError::single(out_of_range(derivation, file, &what, i, &m, &c)));
+        }
+    }
+    for (what, energy) in
+        [("the kinetic energy", derivation.kinetic_energy()), ("the potential energy", derivation.potential_energy())]
+    {
+        if let Some((m, c)) = beyond(&energy) {
+            return Err(diag::SpecError::single(out_of_range(derivation, file, what, 0, &m, &c)));
         }
     }
     Ok(())
 }
 
-/// The error for the coefficient `c` of term `m` of `tau_i`, beyond a double's range: at the spec
-/// key holding the largest number among the model's values (masses, positions, inertias,
-/// damping, gravity), which is what made it so large, else at the coordinate.
-fn out_of_range(d: &lagrange::Derivation, file: &str, i: usize, m: &poly::Mono, c: &Q) -> diag::Diagnostic {
+/// The error for the coefficient `c` of term `m` of `what` (a torque or an energy), beyond a
+/// double's range: at the spec key holding the largest number among the model's values (masses,
+/// positions, inertias, damping, springs' rest positions, gravity), which is what made it so
+/// large, else at coordinate `i`.
+fn out_of_range(d: &lagrange::Derivation, file: &str, what: &str, i: usize, m: &poly::Mono, c: &Q) -> diag::Diagnostic {
     let model = &d.model;
-    let coord = &model.coords[i];
     let factors: Vec<String> = m.factors().iter().map(|(v, _)| model.var_name(*v)).collect();
     let term = if factors.is_empty() { "1".to_string() } else { factors.join("*") };
     let magnitude = c.numer().to_string().trim_start_matches('-').len() as i64 - c.denom().to_string().len() as i64;
     let message = format!(
-        "a coefficient of tau_{} (the term in {term}) is about 10^{magnitude}, beyond the range of a 64-bit float (1.8e308): some number in the spec is far too large",
-        coord.name
+        "a coefficient of {what} (the term in {term}) is about 10^{magnitude}, beyond the range of a 64-bit float (1.8e308): some number in the spec is far too large"
     );
     // The largest coefficient of any value the spec gave, with its key.
     let largest = model
@@ -123,8 +133,12 @@ fn out_of_range(d: &lagrange::Derivation, file: &str, i: usize, m: &poly::Mono, 
             "the largest number among the spec's values is here ({} in SI units): check its exponent and its unit",
             diag::show_number(x)
         )),
-        None => diag::Diagnostic::error(file, coord.source.loc, &coord.source.path, message)
-            .with_help("check the exponents and the units of the spec's numbers"),
+        None => {
+            let (loc, path) =
+                model.coords.get(i).map_or((diag::Loc::default(), ""), |c| (c.source.loc, &c.source.path));
+            diag::Diagnostic::error(file, loc, path, message)
+                .with_help("check the exponents and the units of the spec's numbers")
+        }
     }
 }
 

@@ -18,6 +18,8 @@
 //! parameters expanded in every product it enters). A constant that is no multiple of a column
 //! is written out, as before: of the shipped specs only passive_gimbal's spring energy at rest,
 //! `k_alpha*alpha_0^2/2`, which no torque has (the kinetic energy's constants are multiples too).
+//! So is one whose column a double cannot hold (coefficients 10^400 apart, where every constant
+//! itself fits: tests/specs/wide_group.yaml), or whose factor rounds to no normal double.
 
 use gyrodyn_deriver::poly::Poly;
 use gyrodyn_deriver::print::{FactoredTerm, factored_size, factored_terms};
@@ -40,8 +42,12 @@ impl Plan {
     /// Finds each of `constants` as a multiple of one of `columns`' `theta`s.
     pub fn new(columns: &[Column], constants: &[Poly]) -> Plan {
         // The first column of each primitive polynomial (a repeated one adds nothing).
+        // Only columns a double can compute: a group whose terms' coefficients are 10^400 apart
+        // (a mass written `1e200*m_a + 1e-200*m_b`) has no form that fits, though every
+        // torque's coefficient does, and had been written as `f64::NAN * p.m_a + p.m_b`
+        // (helper-72); the constants that would use it are written out instead.
         let mut multiples: FxHashMap<Poly, (usize, Q)> = FxHashMap::default();
-        for (j, c) in columns.iter().enumerate() {
+        for (j, c) in columns.iter().enumerate().filter(|(_, c)| fits_f64(&c.theta)) {
             let (scale, prim) = c.theta.primitive();
             multiples.entry(prim).or_insert((j, scale));
         }
@@ -53,7 +59,9 @@ impl Plan {
                 }
                 let (scale, prim) = c.primitive();
                 let (j, s) = multiples.get(&prim)?;
-                Some((*j, &scale * &s.recip()?))
+                let factor = &scale * &s.recip()?;
+                // (A factor that is no normal double, 0 or infinite once rounded, is written out.)
+                factor.to_f64().is_normal().then_some((*j, factor))
             })
             .collect();
         let used = used_columns(&of, columns.len());
@@ -189,4 +197,9 @@ mod tests {
         let plan = Plan::new(std::slice::from_ref(&column), &[k]);
         assert_eq!(plan.multiples, vec![Some((0, Q::new(-1, 2).unwrap()))]);
     }
+}
+
+/// True when every coefficient of `p` is a finite double.
+fn fits_f64(p: &Poly) -> bool {
+    p.terms().iter().all(|(_, c)| c.to_f64().is_finite())
 }

@@ -145,9 +145,10 @@ fn state_ident(m: &SpecModel, v: Var) -> Ident {
     }
 }
 
-/// A float literal; `Literal::f64_unsuffixed` asserts finiteness, so
-/// non-finite values (which the engine refuses before emitting) become NaN
-/// through an expression rather than a panic.
+/// A float literal; `Literal::f64_unsuffixed` asserts finiteness, so a non-finite value would
+/// become NaN through an expression rather than a panic. None arrives: the engine refuses a
+/// torque or energy coefficient beyond a double's range (`check_range`), and the constants'
+/// [`Plan`] computes no constant from a group that has one (tests/specs/wide_group.yaml).
 /// A magnitude of 1e16 and more, or under 1e-5, is written in exponent form (`1e300`, not three
 /// hundred digits); the others as `Literal::f64_unsuffixed` writes them.
 fn lit(x: f64) -> TokenStream {
@@ -556,8 +557,7 @@ fn hoist(d: &gyrodyn_deriver::lagrange::Derivation) -> Hoisted {
         })
         .collect();
     let bias_nodes = dag.build_cheapest(&bias_polys);
-    let ke = Poly::sum(d.energies.iter().map(|e| &e.kinetic));
-    let pe = &Poly::sum(d.energies.iter().map(|e| &e.potential)) + &d.elastic;
+    let (ke, pe) = (d.kinetic_energy(), d.potential_energy());
     let ke_node = dag.build(&ke);
     let pe_node = dag.build(&pe);
     Hoisted { dag, tau_nodes, mass_flat, bias_nodes, ke_node, pe_node }
@@ -711,7 +711,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
     let math = match opts.math {
         Math::Std => quote! {
             #[inline(always)]
-            #[allow(clippy::inline_always)]
+            #[allow(dead_code, clippy::inline_always)]
             fn sin_cos(x: f64) -> (f64, f64) { x.sin_cos() }
             #[inline(always)]
             #[allow(dead_code, clippy::inline_always)]
@@ -722,7 +722,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
         },
         Math::Libm => quote! {
             #[inline(always)]
-            #[allow(clippy::inline_always)]
+            #[allow(dead_code, clippy::inline_always)]
             fn sin_cos(x: f64) -> (f64, f64) { (::libm::sin(x), ::libm::cos(x)) }
             #[inline(always)]
             #[allow(dead_code, clippy::inline_always)]
@@ -734,7 +734,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
         Math::CfgStd => quote! {
             #[cfg(feature = "std")]
             #[inline(always)]
-            #[allow(clippy::inline_always)]
+            #[allow(dead_code, clippy::inline_always)]
             fn sin_cos(x: f64) -> (f64, f64) { x.sin_cos() }
             #[cfg(feature = "std")]
             #[inline(always)]
@@ -746,7 +746,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
             fn cos(x: f64) -> f64 { x.cos() }
             #[cfg(not(feature = "std"))]
             #[inline(always)]
-            #[allow(clippy::inline_always)]
+            #[allow(dead_code, clippy::inline_always)]
             fn sin_cos(x: f64) -> (f64, f64) { (::libm::sin(x), ::libm::cos(x)) }
             #[cfg(not(feature = "std"))]
             #[inline(always)]
@@ -821,6 +821,7 @@ pub fn emit(out: &Output, opts: &Options) -> Result<Emitted, ConstantsError> {
 
             /// The parameters the model was built with.
             #[must_use]
+            #[allow(#quiet)]
             pub fn params(&self) -> &Params { &self.params }
 
             #tau_doc

@@ -6,7 +6,7 @@
 
 #[cfg(feature = "std")]
 #[inline(always)]
-#[allow(clippy::inline_always)]
+#[allow(dead_code, clippy::inline_always)]
 fn sin_cos(x: f64) -> (f64, f64) {
     x.sin_cos()
 }
@@ -24,7 +24,7 @@ fn cos(x: f64) -> f64 {
 }
 #[cfg(not(feature = "std"))]
 #[inline(always)]
-#[allow(clippy::inline_always)]
+#[allow(dead_code, clippy::inline_always)]
 fn sin_cos(x: f64) -> (f64, f64) {
     (::libm::sin(x), ::libm::cos(x))
 }
@@ -197,6 +197,7 @@ impl Model {
     }
     /// The parameters the model was built with.
     #[must_use]
+    #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
     pub fn params(&self) -> &Params {
         &self.params
     }

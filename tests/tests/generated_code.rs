@@ -41,12 +41,19 @@ fn rel_terms(got: &[f64], want: &[f64], magnitude: &[f64]) -> f64 {
     got.iter().zip(want).zip(magnitude).map(|((g, w), m)| (g - w).abs() / m.max(1e-300)).fold(0.0, worse)
 }
 
-/// Runs the checks on one generated module.
+/// Runs the checks on one generated module: one of `gyrodyn_generated`'s, from `specs/`, or a
+/// module of this file (`local`) with its spec's path below `tests/`.
 macro_rules! check_module {
-    ($m:ident, $spec:literal) => {{
-        use gyrodyn_generated::$m as g;
+    ($m:ident, $spec:literal) => {
+        check_module!(@ gyrodyn_generated::$m, concat!("../specs/", $spec), $spec)
+    };
+    (local $m:ident, $spec:literal) => {
+        check_module!(@ $m, $spec, $spec)
+    };
+    (@ $m:path, $path:expr, $spec:expr) => {{
+        use $m as g;
         const D: usize = g::DOF;
-        let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs").join($spec);
+        let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join($path);
         let out = derive_file(&spec, &Limits::default()).unwrap();
         let model = &out.derivation.model;
         assert_eq!(g::COORDINATES.to_vec(), model.coords.iter().map(|c| c.name.as_str()).collect::<Vec<_>>());
@@ -136,6 +143,51 @@ fn generated_functions_equal_the_symbolic_equations() {
     check_module!(tilted_mount, "tilted_mount.yaml");
     check_module!(five_gyro_6dof, "five_gyro_6dof.yaml");
     check_module!(passive_gimbal, "passive_gimbal.yaml");
+    check_module!(local wide_group, "specs/wide_group.yaml");
+    check_module!(local translation_only, "specs/translation_only.yaml");
+}
+
+/// A parameter group no double can hold (tests/specs/wide_group.yaml: a mass of two terms 10^400
+/// apart): the constants that would be computed from it are written out, so the functions are
+/// finite and exact (`Model::new` had computed `f64::NAN * p.m_a + p.m_b`: helper-72).
+mod wide_group {
+    gyrodyn_codegen::derive!("specs/wide_group.yaml");
+}
+
+/// A head that only translates (tests/specs/translation_only.yaml): no angle in the equations.
+mod translation_only {
+    gyrodyn_codegen::derive!("specs/translation_only.yaml");
+}
+
+/// A file `gyrodyn emit` writes for a layout without angles compiles with warnings denied: its
+/// unused sine and cosine helpers are allowed to be unused (`sin_cos` had drawn a dead-code
+/// warning, an error under `-D warnings`: helper-72).
+#[test]
+fn an_emitted_file_without_angles_compiles_with_warnings_denied() {
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/translation_only.yaml");
+    let out = derive_file(&spec, &Limits::default()).unwrap();
+    let dir = Scratch::new("rustc");
+    for math in [gyrodyn_emit::Math::Std, gyrodyn_emit::Math::Libm] {
+        let opts = gyrodyn_emit::Options { math, ..Default::default() };
+        let text = gyrodyn_emit::emit_file(&out, &opts, "test", "").unwrap_or_else(|e| panic!("{e:?}"));
+        assert!(text.contains("fn sin_cos") && !text.contains("= sin_cos("), "the layout has no angle:\n{text}");
+        let file = dir.join("translation_only.rs");
+        // (libm's calls are in the helpers only: an extern crate stands in for it.)
+        let text = if math == gyrodyn_emit::Math::Libm {
+            format!("#[allow(dead_code)]\nmod libm {{ pub fn sin(x: f64) -> f64 {{ x }} pub fn cos(x: f64) -> f64 {{ x }} }}\n{text}").replace("::libm::", "crate::libm::")
+        } else {
+            text
+        };
+        std::fs::write(&file, &text).unwrap();
+        let rustc = std::env::var_os("RUSTC").unwrap_or_else(|| "rustc".into());
+        let o = std::process::Command::new(&rustc)
+            .args(["--edition", "2021", "--crate-type", "lib", "-D", "warnings", "--emit", "metadata", "-o"])
+            .arg(dir.join("out.rmeta"))
+            .arg(&file)
+            .output()
+            .expect("runs rustc (installed with the toolchain)");
+        assert!(o.status.success(), "{math:?}: rustc -D warnings failed:\n{}", String::from_utf8_lossy(&o.stderr));
+    }
 }
 
 /// Classic RK4 on `x = (q, qd)` with `qdd = forward_dynamics(q, qd, 0)`.
