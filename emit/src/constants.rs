@@ -100,6 +100,11 @@ fn used_columns(multiples: &[Option<(usize, Q)>], n: usize) -> Vec<bool> {
     used
 }
 
+/// True when every coefficient of `p` is a finite double.
+fn fits_f64(p: &Poly) -> bool {
+    p.terms().iter().all(|(_, c)| c.to_f64().is_finite())
+}
+
 #[cfg(test)]
 mod tests {
     use super::Plan;
@@ -197,9 +202,4 @@ mod tests {
         let plan = Plan::new(std::slice::from_ref(&column), &[k]);
         assert_eq!(plan.multiples, vec![Some((0, Q::new(-1, 2).unwrap()))]);
     }
-}
-
-/// True when every coefficient of `p` is a finite double.
-fn fits_f64(p: &Poly) -> bool {
-    p.terms().iter().all(|(_, c)| c.to_f64().is_finite())
 }
