@@ -677,16 +677,23 @@ impl<'a> Cx<'a> {
         if coords_ok {
             cands.extend(self.coords.iter().map(|c| c.name.as_str()));
         }
-        match suggest(name, cands.iter().copied()) {
-            Some(s) => format!("did you mean `{s}`?"),
-            None if coords_ok => "declare it under `parameters` (or as a coordinate)".into(),
-            None if angle => format!("declare it under `parameters`, e.g. `{name}: {{value: 20, unit: deg}}`"),
-            None => match example_unit(&self.units, dim) {
+        let declare = if coords_ok {
+            "declare it under `parameters` (or as a coordinate)".to_string()
+        } else if angle {
+            format!("declare it under `parameters`, e.g. `{name}: {{value: 20, unit: deg}}`")
+        } else {
+            match example_unit(&self.units, dim) {
                 Some(u) => {
                     format!("declare it under `parameters` with its unit, e.g. `{name}: {{value: 0.1, unit: {u}}}`")
                 }
                 None => format!("declare it under `parameters`, e.g. `{name}: 0.1`"),
-            },
+            }
+        };
+        // A near name may be another body's quantity (a deleted `I_Wzz` is one letter from the
+        // head's `I_Hzz`), so the way to declare it comes with the suggestion (helper-74).
+        match suggest(name, cands.iter().copied()) {
+            Some(s) => format!("did you mean `{s}`? or, if `{name}` is meant, {declare}"),
+            None => declare,
         }
     }
 
@@ -870,17 +877,31 @@ impl<'a> Cx<'a> {
     }
 
     fn vec3(&mut self, node: &Node, path: &str, what: &'static str, dim: Dim) -> Option<Vec3> {
+        // (`what` may show its own components, `[Ixx, Iyy, Izz]`: not `[x, y, z]` again.)
+        let shape = if what.contains('[') { "" } else { " [x, y, z]" };
+        let inertia = dim == Dim::INERTIA;
+        // A tensor (six values, or rows) has products of inertia, which a body's `axes` express.
+        let tensor_help = || {
+            if path.contains("wheel") {
+                "a wheel's inertia is its principal moments, the spin axis one of them (`[I_Wxx, I_Wxx, I_Wzz]` for a spin about z)".to_string()
+            } else {
+                let key = if path.starts_with("bodies") { "to_body" } else { "axes" };
+                format!(
+                    "gyrodyn takes a body's principal moments: for an inertia tensor with products of inertia (a CAD export), give its eigenvalues here and the rotation to its principal axes as the body's `{key}` (docs/spec.md, Rotations)"
+                )
+            }
+        };
         let Value::Seq(items) = &node.value else {
             let found = node.value.describe();
-            self.err(node.loc, path, format!("expected {what} as a list of 3 values [x, y, z], found {found}"));
+            self.err(node.loc, path, format!("expected {what} as a list of 3 values{shape}, found {found}"));
             return None;
         };
-        if items.len() != 3 {
-            self.err(
-                node.loc,
-                path,
-                format!("expected {what} as a list of 3 values [x, y, z], found {} values", items.len()),
-            );
+        if items.len() != 3 || (inertia && items.iter().any(|i| matches!(i.value, Value::Seq(_)))) {
+            let found = if items.len() == 3 { "a list of rows".to_string() } else { format!("{} values", items.len()) };
+            let d = self.err(node.loc, path, format!("expected {what} as a list of 3 values{shape}, found {found}"));
+            if inertia && (matches!(items.len(), 3 | 6 | 9) || items.iter().any(|i| matches!(i.value, Value::Seq(_)))) {
+                d.help = Some(tensor_help());
+            }
             return None;
         }
         let xs: Vec<Option<Poly>> =
@@ -2874,6 +2895,24 @@ head:
   com: [0, 0, l]
   inertia: [I, I, I]
 ";
+
+    /// A name near a declared one is suggested with the way to declare it, since the near name
+    /// may be another body's quantity (a deleted `I_Wzz` had been offered the head's `I_Hzz`
+    /// alone: helper-74); an inertia tensor is told how to give products of inertia.
+    #[test]
+    fn help_for_an_undeclared_name_and_an_inertia_tensor() {
+        let first_help = |src: &str| parse(src).unwrap_err().errors().next().unwrap().help.clone().unwrap_or_default();
+        let undeclared = MINIMAL.replace("inertia: [I, I, I]", "inertia: [I, I, Iz]");
+        assert_eq!(
+            first_help(&undeclared),
+            "did you mean `I`? or, if `Iz` is meant, declare it under `parameters`, e.g. `Iz: 0.1`"
+        );
+        for tensor in ["[I, I, I, 0, 0, 0]", "[[I, 0, 0], [0, I, 0], [0, 0, I]]"] {
+            let h = first_help(&MINIMAL.replace("inertia: [I, I, I]", &format!("inertia: {tensor}")));
+            assert!(h.contains("principal moments") && h.contains("the body's `axes`"), "{tensor}: {h}");
+        }
+        assert_eq!(first_help(&MINIMAL.replace("inertia: [I, I, I]", "inertia: [I, I]")), "");
+    }
 
     #[test]
     fn minimal_layout_reads() {
