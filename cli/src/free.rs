@@ -1237,7 +1237,7 @@ pub fn integrate(
         mo.qdd[f] = std::mem::take(&mut out_qdd[j]);
         let driven = applied[j].iter().any(|v| *v != 0.0) || control.drives(f);
         notes.push(format!(
-            "note: `{}` is free: integrated from {} with {} (the spec's damping and spring on it act), {} in {steps_total} steps of at most {} s (the free dynamics' fastest rate: {:.3e} per second)",
+            "note: `{}` is free: integrated from {} with {} ({}), {} in {steps_total} steps of at most {} s (the free dynamics' fastest rate: {:.3e} per second)",
             c.name,
             match start(f) {
                 Some((q, qd)) => format!(
@@ -1251,6 +1251,14 @@ pub fn integrate(
                 None => "rest at 0".to_string(),
             },
             if driven { "its --control law's torque applied to it" } else { "no torque applied to it" },
+            // (Said only of what the spec gives it: the note had named a damping and a spring on
+            // a gimbal that has neither: helper-74.)
+            match (c.damping.is_some(), c.stiffness.is_some()) {
+                (true, true) => "the spec's damping and spring on it act",
+                (true, false) => "the spec's damping on it acts; it has no spring",
+                (false, true) => "the spec's spring on it acts; it has no damping",
+                (false, false) => "the spec gives it no damping and no spring",
+            },
             match implicit_steps {
                 0 => "RK4".to_string(),
                 k if k == steps_total => "Radau IIA (implicit, order 5: the free dynamics are stiff, their fastest mode a decay)".to_string(),

@@ -871,6 +871,14 @@ fn check_free_gimbal(
     let (rows, col) = (&csv.rows, |n: &str| csv.index(n));
     let out = derive_file(&root().join(spec), &Limits::default()).unwrap();
     let m = &out.derivation.model;
+    // The note says what acts on it: the spec's damping, and its spring where it has one (it had
+    // named a spring on every free gimbal: helper-74).
+    let acts = if m.coords[1].stiffness.is_some() {
+        "(the spec's damping and spring on it act)"
+    } else {
+        "(the spec's damping on it acts; it has no spring)"
+    };
+    assert!(m.coords[1].damping.is_some() && stderr(&o).contains(acts), "{spec}: {}", stderr(&o));
     let v = |n: &str| m.params[m.param_index(n).unwrap()].value;
     let a2 = v("I_Gzz") + v("I_Wzz") - v("I_Gxx") - v("I_Wxx");
     let a5 = v("I_Gyy") + v("I_Wxx");
