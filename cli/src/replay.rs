@@ -420,14 +420,51 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
         }
     }
     if !missing.is_empty() {
-        let what = if a.derivatives == Method::None {
+        // What the file needs: the coordinates neither free nor wheels at their nominal speed
+        // (the message had listed the wheels as needed, and not said that a coordinate the file
+        // lacks can be integrated instead: helper-74).
+        let tick = |c: &gyrodyn_deriver::model::Coordinate| format!("`{}`", c.name);
+        let needed: Vec<String> = m
+            .coords
+            .iter()
+            .enumerate()
+            .filter(|(i, c)| !free.contains(i) && c.nominal_rate.is_none())
+            .map(|(_, c)| tick(c))
+            .collect();
+        let wheels: Vec<String> = m
+            .coords
+            .iter()
+            .enumerate()
+            .filter(|(i, c)| !free.contains(i) && c.nominal_rate.is_some())
+            .map(|(_, c)| tick(c))
+            .collect();
+        let mut what = if a.derivatives == Method::None {
             "with --derivatives none every coordinate needs `c`, `c_dot` and `c_ddot` (one given by its rate alone, `c_dot` and `c_ddot`)".to_string()
         } else {
             format!(
                 "a motion file needs a column per coordinate ({}); `c_dot`, `c_ddot` are optional",
-                m.coords.iter().map(|c| format!("`{}`", c.name)).collect::<Vec<_>>().join(", ")
+                needed.join(", ")
             )
         };
+        if !wheels.is_empty() {
+            what += &format!(
+                "; {} may be left out (a wheel left out spins at the spec's nominal speed)",
+                wheels.join(", ")
+            );
+        }
+        let absent: Vec<&str> = m
+            .coords
+            .iter()
+            .filter(|c| table.index(&c.name).is_none() && c.nominal_rate.is_none() && missing.contains(&c.name))
+            .filter(|c| c.source.path.starts_with("gyroscopes"))
+            .map(|c| c.name.as_str())
+            .collect();
+        if !absent.is_empty() && absent.len() < needed.len() {
+            what += &format!(
+                "; or integrate a gyroscope's coordinate the file does not give from the equations (a passive gimbal): {}",
+                absent.iter().map(|c| format!("--free {c}")).collect::<Vec<_>>().join(" ")
+            );
+        }
         let valid: Vec<String> =
             m.coords.iter().flat_map(|c| ["", "_dot", "_ddot"].map(|s| format!("{}{s}", c.name))).collect();
         return Err(table.missing_except(&missing, &what, &valid));

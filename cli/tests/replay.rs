@@ -1642,3 +1642,33 @@ fn identical_series_compare_as_identical_with_a_gap_in_either() {
         "{e}"
     );
 }
+
+/// A motion file without a gimbal's column is told what it needs: the coordinates that are
+/// neither wheels at their nominal speed (which may be left out) nor free, and that the gimbal
+/// can be integrated instead (the message had listed the wheel as needed and not named --free:
+/// helper-74).
+#[test]
+fn a_missing_gimbal_column_names_what_is_needed_and_free() {
+    let scratch = tmpdir("replay", "missing-gimbal");
+    let head = stdout(&gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--duration", "2"]));
+    let head = s(&scratch.file("head.csv", head));
+    for extra in [&[][..], &["--derivatives", "none"][..]] {
+        let mut args = vec!["replay", "specs/single_gyro.yaml", "--motion", &head];
+        args.extend(extra);
+        let need = if extra.is_empty() {
+            "a motion file needs a column per coordinate (`phi`, `alpha`); `c_dot`, `c_ddot` are optional"
+        } else {
+            "with --derivatives none every coordinate needs `c`, `c_dot` and `c_ddot`"
+        };
+        failed(
+            gyrodyn(&args),
+            &format!("replay {extra:?}"),
+            2,
+            &[
+                "head.csv:1: error: missing column `alpha`; ",
+                need,
+                "`gamma` may be left out (a wheel left out spins at the spec's nominal speed); or integrate a gyroscope's coordinate the file does not give from the equations (a passive gimbal): --free alpha (the header is `time,phi,phi_dot,phi_ddot`)",
+            ],
+        );
+    }
+}
