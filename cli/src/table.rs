@@ -295,7 +295,14 @@ pub fn record_failure(text: &str, file: &str, e: &csv::Error, row: usize) -> Fai
     };
     let msg = match e.kind() {
         csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
-            format!("row {row} has {len} fields but the header has {expected_len}{unclosed}")
+            // More fields than the header: a decimal comma splits one number into two (`0,2`
+            // for 0.2 had read as a field count alone: helper-74).
+            let comma = if *len > *expected_len && unclosed.is_empty() {
+                " (a decimal comma? `0,2` for 0.2 splits a number in two: write decimal points)"
+            } else {
+                ""
+            };
+            format!("row {row} has {len} fields but the header has {expected_len}{unclosed}{comma}")
         }
         _ => format!("row {row}: {e}"),
     };

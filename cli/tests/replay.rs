@@ -929,6 +929,13 @@ fn bad_motion_files_name_the_row_and_column() {
         "{}",
         stderr(&o)
     );
+    // More fields than the header: a decimal comma is named (helper-74); fewer: not.
+    let p = w("comma.csv", "time,phi,alpha\n0,0.1,0.2\n0.01,0,2,0.3\n");
+    fails(
+        &["replay", spec, "--motion", &p],
+        2,
+        &["comma.csv:3: error: row 2 has 4 fields but the header has 3 (a decimal comma? `0,2` for 0.2 splits a number in two: write decimal points)"],
+    );
     // Two time columns are refused, not read as the first (helper-68).
     let p = w("two-times.csv", "time,phi,Time,alpha\n0,0,0,0\n0.01,0,0.01,0\n");
     fails(
