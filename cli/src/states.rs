@@ -214,6 +214,8 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String], params: Option<&Path
 /// header without data rows gives no states (and `eval` a header-only CSV).
 /// A coordinate with a `defaults` rate may be absent from the header altogether (all three
 /// columns): it then has that rate, zero angle and acceleration; the second value lists them.
+/// Or it may be given by its rate alone (`c_dot`, with `c_ddot` if the file has it, else 0),
+/// its angle then 0.
 pub fn read_states(text: &str, file: &str, coords: &[String], defaults: &[Option<f64>]) -> Result<StatesRead, Failure> {
     if text.trim().is_empty() {
         return Err(Failure::input(format!(
@@ -243,8 +245,18 @@ pub fn read_states(text: &str, file: &str, coords: &[String], defaults: &[Option
         if defaulted.contains(&i) {
             continue;
         }
+        // A wheel whose angle does not enter the torques may be given by its rate alone, as
+        // replay takes it, with its acceleration if the file has it, else 0 (eval had asked
+        // for the angle and the acceleration too: helper-74).
+        let by_rate = defaults.get(i).copied().flatten().is_some()
+            && !col.contains_key(c.as_str())
+            && col.contains_key(format!("{c}_dot").as_str());
         for (k, suffix) in ["", "_dot", "_ddot"].iter().enumerate() {
-            need.push(format!("{c}{suffix}"));
+            let name = format!("{c}{suffix}");
+            if by_rate && (k == 0 || (k == 2 && !col.contains_key(name.as_str()))) {
+                continue;
+            }
+            need.push(name);
             slot.push((i, k));
         }
     }
@@ -306,7 +318,7 @@ fn expected_columns(coords: &[String], defaults: &[Option<f64>]) -> String {
         .map(|(i, c)| {
             let cols = format!("`{c}`, `{c}_dot`, `{c}_ddot`");
             if defaults.get(i).copied().flatten().is_some() {
-                format!("{cols} (or none of them: the nominal speed)")
+                format!("{cols} (or `{c}_dot` alone, or none of them: the nominal speed)")
             } else {
                 cols
             }

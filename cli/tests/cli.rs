@@ -809,8 +809,9 @@ fn a_csv_over_the_size_limit_is_refused_before_it_is_read() {
 }
 
 /// A wheel left out of eval's file spins at the spec's nominal rate (as in replay): the same
-/// torques as its columns written out with that rate, and a note; leaving out part of its columns
-/// is still an error, and a coordinate without a nominal rate cannot be left out.
+/// torques as its columns written out with that rate, and a note; it may be given by its rate
+/// alone; its angle alone is still an error, and a coordinate without a nominal rate cannot be
+/// left out.
 #[test]
 fn eval_runs_an_omitted_wheel_at_its_nominal_rate() {
     let rate = 11400.0 * std::f64::consts::PI / 30.0;
@@ -828,10 +829,26 @@ fn eval_runs_an_omitted_wheel_at_its_nominal_rate() {
         assert!((a - b).abs() <= 1e-12 * b.abs(), "{without} against {with}");
     }
     assert!(err.contains("`gamma` spins at the spec's nominal rate 1193.8052 rad/s"), "{err}");
+    // Given by its rate alone, as replay takes it (its acceleration 0 unless given: helper-74).
+    let (code, by_rate, err) = eval_error(
+        &format!("phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma_dot\n0.1,0.2,0.3,0.05,0.5,-1,{rate}\n"),
+        &[],
+    );
+    assert_eq!((code, &by_rate), (0, &with), "{err}");
+    let (code, accelerating, err) = eval_error(
+        &format!(
+            "phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma_dot,gamma_ddot\n0.1,0.2,0.3,0.05,0.5,-1,{rate},5\n"
+        ),
+        &[],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert_ne!(nums(&accelerating)[2], nums(&with)[2], "gamma_ddot is read");
+    // Its angle without its rate and acceleration is still an error.
     let (code, _, err) =
-        eval_error("phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma_dot\n0.1,0.2,0.3,0.05,0.5,-1,100\n", &[]);
+        eval_error("phi,phi_dot,phi_ddot,alpha,alpha_dot,alpha_ddot,gamma\n0.1,0.2,0.3,0.05,0.5,-1,0\n", &[]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("missing columns `gamma`, `gamma_ddot`"), "{err}");
+    assert!(err.contains("missing columns `gamma_dot`, `gamma_ddot`"), "{err}");
+    assert!(err.contains("(or `gamma_dot` alone, or none of them: the nominal speed)"), "{err}");
     let (code, _, err) = eval_error("phi,phi_dot,phi_ddot,gamma,gamma_dot,gamma_ddot\n0.1,0.2,0.3,0,1,0\n", &[]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("`alpha`"), "{err}");

@@ -934,7 +934,9 @@ fn bad_motion_files_name_the_row_and_column() {
     fails(
         &["replay", spec, "--motion", &p],
         2,
-        &["comma.csv:3: error: row 2 has 4 fields but the header has 3 (a decimal comma? `0,2` for 0.2 splits a number in two: write decimal points)"],
+        &[
+            "comma.csv:3: error: row 2 has 4 fields but the header has 3 (a decimal comma? `0,2` for 0.2 splits a number in two: write decimal points)",
+        ],
     );
     // Two time columns are refused, not read as the first (helper-68).
     let p = w("two-times.csv", "time,phi,Time,alpha\n0,0,0,0\n0.01,0,0.01,0\n");
