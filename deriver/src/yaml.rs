@@ -573,6 +573,22 @@ pub fn parse(src: &str, file: &str, limits: &Limits) -> Result<Node, SpecError> 
                     }),
                 (help, _) => help,
             };
+            // A key indented off its siblings (one space too many or too few) reads as a bare
+            // parser message at it or at the key after it: name the line (helper-74).
+            let help = match help {
+                None if reason.contains("mapping values are not allowed") || reason.contains("did not find expected key") => {
+                    odd_indent(src, loc.line).map(|(indent, open)| {
+                        let at: Vec<String> = open.iter().map(|(n, i)| format!("{i} (line {n})")).collect();
+                        format!(
+                            "line {} is indented {indent} space{}, but the keys open above it are at {}: the keys of one mapping line up at the same indentation",
+                            loc.line,
+                            if indent == 1 { "" } else { "s" },
+                            at.join(", ")
+                        )
+                    })
+                }
+                help => help,
+            };
             let mut d = Diagnostic::error(file, loc, "", format!("invalid YAML: {reason}")).of_kind(kind);
             d.span = Some((loc.start, 1));
             if let Some(h) = help {
@@ -678,6 +694,36 @@ fn unclosed_flow_before(src: &str, end: usize) -> Option<OpenBracket> {
     stack.pop()
 }
 
+/// Key line `line` (1-based) when its indentation lines up with no mapping open before it (the
+/// chain of keys above it, each less indented than the one after it, unless the line before it
+/// opens a block): its indentation, and the open keys' (line, indentation), nearest first. Blank
+/// lines, comments and list items are passed over.
+fn odd_indent(src: &str, line: u32) -> Option<(usize, Vec<(u32, usize)>)> {
+    let keys: Vec<(u32, usize, bool)> = src
+        .lines()
+        .enumerate()
+        .filter_map(|(i, l)| {
+            let body = l.trim_start_matches(' ');
+            let key = !body.is_empty() && !body.starts_with('#') && !body.starts_with('-') && body.contains(':');
+            key.then(|| (i as u32 + 1, l.len() - body.len(), body.trim_end().ends_with(':')))
+        })
+        .collect();
+    let at = keys.iter().position(|(n, ..)| *n == line)?;
+    let indent = keys[at].1;
+    let (_, prev, opens) = *keys.get(at.checked_sub(1)?)?;
+    if opens && indent > prev {
+        return None;
+    }
+    // The open keys: walking up, each less indented than the last.
+    let mut open: Vec<(u32, usize)> = Vec::new();
+    for &(n, i, _) in keys[..at].iter().rev() {
+        if open.last().is_none_or(|&(_, last)| i < last) {
+            open.push((n, i));
+        }
+    }
+    (!open.iter().any(|&(_, i)| i == indent)).then_some((indent, open))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -734,6 +780,25 @@ mod tests {
             })
             .collect();
         assert_eq!(texts, ["0", "0.1", "3"]);
+    }
+
+    /// A key indented off its siblings is named with the indentation of the keys open above it
+    /// (the parser's message alone had not said so: helper-74), one space too far or not far
+    /// enough, after a value or as a block's first key.
+    #[test]
+    fn a_key_indented_off_its_siblings_is_named() {
+        for (src, help) in [
+            ("p:\n  a: 1\n   b: 2\n", "line 3 is indented 3 spaces, but the keys open above it are at 2 (line 2), 0 (line 1)"),
+            ("p:\n   a: 1\n  b: 2\n", "line 3 is indented 2 spaces, but the keys open above it are at 3 (line 2), 0 (line 1)"),
+            ("p:\n a: 1\n  b: 2\n", "line 3 is indented 2 spaces, but the keys open above it are at 1 (line 2), 0 (line 1)"),
+        ] {
+            let e = parse(src, "t.yaml", &Limits::default()).unwrap_err();
+            assert!(e.render(src).contains(help), "{src:?}: {}", e.render(src));
+        }
+        // Valid nesting draws no such help, whatever else is wrong.
+        let src = "p:\n  a:\n      b: 1\n  c: [1\n";
+        let e = parse(src, "t.yaml", &Limits::default()).unwrap_err();
+        assert!(!e.render(src).contains("is indented"), "{}", e.render(src));
     }
 
     #[test]
