@@ -439,13 +439,29 @@ impl Constraint {
                                 show_number(v[i]),
                                 show_number(a + b)
                             ),
-                            Some("no rigid body has these principal moments; check the values and their order [Ixx, Iyy, Izz]".into()),
+                            Some(inertia_help(&v)),
                         )
                     })
                 })
             }
         }
     }
+}
+
+/// The help for principal moments `v` (SI) that violate the triangle inequality: with one of
+/// them a thousand times off the others, a value in another unit (a plain number in a mm-g file
+/// is g mm^2, 1e-9 kg m^2: one moment typed in SI had drawn only "check the values": helper-74).
+fn inertia_help(v: &[f64]) -> String {
+    let (lo, hi) = v.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(*x), hi.max(*x)));
+    let mut help =
+        "no rigid body has these principal moments; check the values and their order [Ixx, Iyy, Izz]".to_string();
+    if lo > 0.0 && hi / lo >= 1e3 {
+        help += &format!(
+            "; one is about 10^{} times another: a value in another unit? A plain number is in the file's units (g mm^2 in a mm-g file, 1e-9 kg m^2); give a unit to write it in others (`{{value: 0.02, unit: kg m^2}}`)",
+            (hi / lo).log10().round()
+        );
+    }
+    help
 }
 
 impl Model {

@@ -3273,6 +3273,11 @@ head:
         assert!(e.to_string().contains("mass must be positive"), "{e}");
         let e = parse(&MINIMAL.replace("inertia: [I, I, I]", "inertia: [I, I, 0.05]")).unwrap_err();
         assert!(e.to_string().contains("triangle inequality"), "{e}");
+        let help = |e: &SpecError| e.errors().next().and_then(|d| d.help.clone()).unwrap_or_default();
+        assert!(!help(&e).contains("another unit"), "{}", help(&e));
+        // One moment a thousand times off the others: a unit is asked about (helper-74).
+        let e = parse(&MINIMAL.replace("inertia: [I, I, I]", "inertia: [2e-11, 0.022, 0.015]")).unwrap_err();
+        assert!(help(&e).contains("one is about 10^9 times another: a value in another unit?"), "{}", help(&e));
         let e = parse(&MINIMAL.replace("mass: m", "mass: m_typo")).unwrap_err();
         assert!(e.to_string().contains("unknown name `m_typo`"), "{e}");
         let e = parse(&MINIMAL.replace("com: [0, 0, l]", "com: [0, 0, m]")).unwrap_err();

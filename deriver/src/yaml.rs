@@ -788,9 +788,18 @@ mod tests {
     #[test]
     fn a_key_indented_off_its_siblings_is_named() {
         for (src, help) in [
-            ("p:\n  a: 1\n   b: 2\n", "line 3 is indented 3 spaces, but the keys open above it are at 2 (line 2), 0 (line 1)"),
-            ("p:\n   a: 1\n  b: 2\n", "line 3 is indented 2 spaces, but the keys open above it are at 3 (line 2), 0 (line 1)"),
-            ("p:\n a: 1\n  b: 2\n", "line 3 is indented 2 spaces, but the keys open above it are at 1 (line 2), 0 (line 1)"),
+            (
+                "p:\n  a: 1\n   b: 2\n",
+                "line 3 is indented 3 spaces, but the keys open above it are at 2 (line 2), 0 (line 1)",
+            ),
+            (
+                "p:\n   a: 1\n  b: 2\n",
+                "line 3 is indented 2 spaces, but the keys open above it are at 3 (line 2), 0 (line 1)",
+            ),
+            (
+                "p:\n a: 1\n  b: 2\n",
+                "line 3 is indented 2 spaces, but the keys open above it are at 1 (line 2), 0 (line 1)",
+            ),
         ] {
             let e = parse(src, "t.yaml", &Limits::default()).unwrap_err();
             assert!(e.render(src).contains(help), "{src:?}: {}", e.render(src));
