@@ -657,9 +657,11 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
         // A given rate column is used as it is, but checked against the derivative of the column
         // below it: a sign or a unit (deg/s for rad/s) that disagrees is warned about.
         let mut check = |name: String, given: &[f64], below: &[f64], below_name: String| -> Result<(), Failure> {
+            let rate = RateCheck { file, name: &name, below: &below_name };
             if a.derivatives != Method::None {
-                let rate = RateCheck { file, name: &name, below: &below_name };
                 rate_warnings.extend(rate.run(&sm, &to_grid(given), below)?);
+            } else {
+                rate_warnings.extend(rate.differences(sm.dt, &to_grid(given), below));
             }
             Ok(())
         };
@@ -691,6 +693,11 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
     Ok(Motion { time: t.clone(), q, qd, qdd, notes, nominal_rate_notes })
 }
 
+/// With `--derivatives none`, how many times larger (or smaller) than the differences of the
+/// column below a given rate must be to draw a warning: a time column in ms is 1000 times off,
+/// a rate in deg/s 57 times (which the smoothed check sees when derivatives are computed).
+const RATE_UNIT_RATIO: f64 = 100.0;
+
 /// The check of a given rate column `name` of `file` against the derivative of the column below
 /// it (`below`, as named in the message).
 struct RateCheck<'a> {
@@ -700,6 +707,35 @@ struct RateCheck<'a> {
 }
 
 impl RateCheck<'_> {
+    /// With `--derivatives none`, nothing is smoothed: the warning when the given rate's rms is
+    /// [`RATE_UNIT_RATIO`] times that of the column below's central differences, or that much
+    /// smaller (times in ms: a motion file's times multiplied by 1000 had run 6 M steps with no
+    /// word of it: helper-74). `dt` is the grid's step.
+    fn differences(&self, dt: f64, given: &[f64], below: &[f64]) -> Option<String> {
+        let n = below.len();
+        if n < 3 {
+            return None;
+        }
+        let rms = |v: &mut dyn Iterator<Item = f64>| {
+            let (s, k) = v.fold((0.0, 0usize), |(s, k), x| (s + x * x, k + 1));
+            (s / k.max(1) as f64).sqrt()
+        };
+        let rd = rms(&mut (1..n - 1).map(|i| (below[i + 1] - below[i - 1]) / (2.0 * dt)));
+        let rg = rms(&mut given[1..n - 1].iter().copied());
+        let ratio = rg / rd;
+        (rd > 0.0 && rg > 0.0 && ratio.is_finite() && !(1.0 / RATE_UNIT_RATIO..=RATE_UNIT_RATIO).contains(&ratio)).then(|| {
+            format!(
+                "warning: {}: the given `{}` is {} times the rate of change of {} (its differences over the time column; rms {} against {}): are the times in ms, or the rate in another unit? Times are seconds, rates SI",
+                self.file,
+                self.name,
+                sig4(ratio),
+                self.below,
+                sig4(rg),
+                sig4(rd)
+            )
+        })
+    }
+
     /// The warning when the given rate (on the smoother's grid) and the derivative of the column
     /// below disagree, both smoothed alike: an uncentred correlation (the cosine of the two
     /// signals, which also sees a flipped constant rate) below [`RATE_MIN_CORRELATION`] (a sign,

@@ -1681,3 +1681,30 @@ fn a_missing_gimbal_column_names_what_is_needed_and_free() {
         );
     }
 }
+
+/// With `--derivatives none` a given rate a hundred times off the differences of its column is
+/// warned about (a time column in ms had been read as seconds with no word of it: helper-74);
+/// the file as `sine` writes it draws no such warning.
+#[test]
+fn given_rates_far_from_their_columns_differences_are_warned_about() {
+    let scratch = tmpdir("replay", "rates-in-ms");
+    let sine = stdout(&gyrodyn(&["sine", "--sine", "phi=0.3,0.5", "--sine", "alpha=0.1,1", "--duration", "4"]));
+    let mut ms = String::new();
+    for (i, line) in sine.lines().enumerate() {
+        match line.split_once(',') {
+            Some((t, rest)) if i > 0 => ms += &format!("{},{rest}\n", t.parse::<f64>().unwrap() * 1000.0),
+            _ => ms += &format!("{line}\n"),
+        }
+    }
+    let (good, ms) = (s(&scratch.file("s.csv", sine)), s(&scratch.file("ms.csv", ms)));
+    let run = |f: &str| gyrodyn(&["replay", "specs/single_gyro.yaml", "--motion", f, "--derivatives", "none"]);
+    let o = run(&good);
+    assert!(o.status.success() && !stderr(&o).contains("warning"), "{}", stderr(&o));
+    let o = run(&ms);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("ms.csv: the given `phi_dot` is 1000 times the rate of change of `phi` (its differences over the time column; rms 0.6663 against 6.663e-4): are the times in ms, or the rate in another unit?"),
+        "{}",
+        stderr(&o)
+    );
+}
