@@ -272,6 +272,11 @@ enum Check {
     },
 }
 
+/// The smallest non-zero component of a position (COM, mount) not warned about, in m: half a
+/// millimetre, below what a head-worn device is built to, above a length in metres typed into a
+/// mm file (0.02 for 20 mm reads as 2e-5 m).
+const MIN_LENGTH_M: f64 = 5e-4;
+
 /// The distance (m) from the neck pivot within which a head's centre of mass or a gimbal's mount
 /// is implausible, unless exactly at it (a warning).
 pub const NEAR_PIVOT_M: f64 = 1e-3;
@@ -916,10 +921,12 @@ impl<'a> Cx<'a> {
             path: path.to_string(),
         }));
         if dim == Dim::LENGTH {
+            // A non-zero component under half a millimetre: a length in metres in a mm file (one
+            // component, `x_T: 0.02`, had passed silently: helper-74).
             self.checks.push(Check::Plausible {
                 what,
                 polys,
-                min: 0.0,
+                min: MIN_LENGTH_M,
                 max: 2.0,
                 unit: "m",
                 hint: "",
@@ -3315,6 +3322,19 @@ head:
         let m = parse(&MINIMAL.replace("com: [0, 0, l]", "com: [3, 0, -4]")).unwrap();
         let w: Vec<&str> = m.warnings.iter().map(|w| w.message.as_str()).collect();
         assert!(w.iter().any(|w| w.contains("of -4 m (its z component)")), "{w:?}");
+    }
+
+    /// A non-zero position component under half a millimetre is warned about (metres typed into
+    /// a mm file; one component had passed silently: helper-74); half a millimetre and zero are not.
+    #[test]
+    fn a_position_component_under_half_a_millimetre_is_warned_about() {
+        let warnings = |com: &str| -> Vec<String> {
+            let m = parse(&MINIMAL.replace("com: [0, 0, l]", com)).unwrap();
+            m.warnings.iter().map(|w| w.message.clone()).collect()
+        };
+        let w = warnings("com: [0, 0.00002, l]");
+        assert!(w.iter().any(|w| w.contains("of 0.00002 m (its y component) is implausible")), "{w:?}");
+        assert!(warnings("com: [0, 0.0005, l]").is_empty(), "{:?}", warnings("com: [0, 0.0005, l]"));
     }
 
     /// An implausible value from a sum of many parameters names the first few, then counts the
