@@ -8,7 +8,7 @@
 //! the ratio is meaningful on a noisy machine.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use gyrodyn_benches::{five_gyro, hand::Hand, single_gyro};
+use gyrodyn_benches::{five_gyro, hand::Hand, interleave, single_gyro};
 use std::hint::black_box;
 
 const N: usize = 256;
@@ -90,60 +90,42 @@ fn five(c: &mut Criterion) {
     g.finish();
 }
 
-/// The single-gyroscope ratio again, measured so that machine noise cancels:
-/// many short rounds, each timing the hand-written and the generated
-/// function back to back (alternating which goes first); the ratio of each
-/// round, then the median and quartiles over the rounds. Criterion's
+/// The single-gyroscope ratio again, measured so that machine noise cancels
+/// ([`interleave`]): 601 short rounds, each timing the hand-written and the
+/// generated function back to back (alternating which goes first); the ratio
+/// of each round, then the median and quartiles over the rounds. Criterion's
 /// separate measurements above can be minutes apart, and on a shared machine
 /// a burst of load during one of them moves their ratio by +-30 %.
 fn interleaved(_: &mut Criterion) {
-    use std::time::Instant;
     let generated = single_gyro::Model::new(single_gyro::Params::default());
     let hand = Hand::new(&single_gyro::Params::default());
     let s = states::<3>(&[2]);
     const REPS: usize = 16;
     const ROUNDS: usize = 601;
-    type State3 = ([f64; 3], [f64; 3], [f64; 3]);
-    fn time(s: &[State3], f: impl Fn(&[f64; 3], &[f64; 3], &[f64; 3]) -> [f64; 3]) -> f64 {
-        let t = Instant::now();
+    let h = |_| {
         for _ in 0..REPS {
-            for (q, qd, qdd) in s {
-                black_box(f(black_box(q), black_box(qd), black_box(qdd)));
+            for (q, qd, qdd) in &s {
+                black_box(hand.inverse_dynamics(black_box(q), black_box(qd), black_box(qdd)));
             }
         }
-        t.elapsed().as_secs_f64() / (REPS * N) as f64
-    }
-    let h = |q: &[f64; 3], qd: &[f64; 3], qdd: &[f64; 3]| hand.inverse_dynamics(q, qd, qdd);
-    let g = |q: &[f64; 3], qd: &[f64; 3], qdd: &[f64; 3]| generated.inverse_dynamics(q, qd, qdd);
-    for _ in 0..50 {
-        time(&s, h);
-        time(&s, g);
-    }
-    let mut ratios = Vec::with_capacity(ROUNDS);
-    let (mut th, mut tg) = (Vec::with_capacity(ROUNDS), Vec::with_capacity(ROUNDS));
-    for r in 0..ROUNDS {
-        let (a, b) = if r % 2 == 0 {
-            let a = time(&s, h);
-            (a, time(&s, g))
-        } else {
-            let b = time(&s, g);
-            (time(&s, h), b)
-        };
-        th.push(a);
-        tg.push(b);
-        ratios.push(b / a);
-    }
-    let median = |v: &mut Vec<f64>, f: f64| {
-        v.sort_by(f64::total_cmp);
-        v[((v.len() - 1) as f64 * f).round() as usize]
+        REPS * N
     };
-    let (q1, q2, q3) = (median(&mut ratios, 0.25), median(&mut ratios, 0.5), median(&mut ratios, 0.75));
-    let (mh, mg) = (median(&mut th, 0.5), median(&mut tg, 0.5));
+    let g = |_| {
+        for _ in 0..REPS {
+            for (q, qd, qdd) in &s {
+                black_box(generated.inverse_dynamics(black_box(q), black_box(qd), black_box(qdd)));
+            }
+        }
+        REPS * N
+    };
+    let r = interleave(ROUNDS, 50, h, g);
+    let [q1, q2, q3] = r.ratio;
     println!(
-        "single_gyro_inverse_dynamics/interleaved: hand-written {:.1} ns, generated {:.1} ns (medians of {ROUNDS} rounds); \
+        "single_gyro_inverse_dynamics/interleaved: hand-written {:.1} ns, generated {:.1} ns (medians of {} rounds); \
          generated / hand-written per round: median {q2:.3}, quartiles {q1:.3}-{q3:.3}",
-        mh * 1e9,
-        mg * 1e9
+        r.a * 1e9,
+        r.b * 1e9,
+        r.rounds
     );
 }
 

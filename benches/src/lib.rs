@@ -8,8 +8,13 @@
 //! `specs/five_gyro.yaml`, stacked upwards on later laps, and each has its
 //! own parameter symbols, so nothing is shared that a real layout would not
 //! share.
+//!
+//! [`interleave`] times two functions in many short rounds, back to back,
+//! for ratios that a noisy machine does not move.
 
 use std::fmt::Write;
+use std::hint::black_box;
+use std::time::Instant;
 
 pub mod hand;
 
@@ -102,6 +107,73 @@ pub fn layout_yaml(head: Head, n: usize) -> String {
     y
 }
 
+/// What [`interleave`] measured: the medians over the rounds of each side's
+/// time per call, and the quartiles of the per-round ratio `b / a`.
+#[derive(Copy, Clone, Debug)]
+pub struct Interleaved {
+    /// Rounds timed (warm-up excluded).
+    pub rounds: usize,
+    /// Median over the rounds of `a`'s time per call, in seconds.
+    pub a: f64,
+    /// Median over the rounds of `b`'s time per call, in seconds.
+    pub b: f64,
+    /// First quartile, median and third quartile of the per-round ratio of
+    /// `b`'s time per call to `a`'s.
+    pub ratio: [f64; 3],
+}
+
+/// Times `a` and `b` so that machine noise cancels from their ratio: `rounds`
+/// short rounds (after `warmup` untimed ones), each timing one call of `a`
+/// and one of `b` back to back, `a` first in even rounds and `b` first in odd
+/// ones. Each closure gets the round's index and returns how many calls of the
+/// function under test it made; its time is divided by that count. A burst of
+/// load, or a change of the machine's speed, that lands in one round moves
+/// both sides of that round's ratio alike, and the median over the rounds
+/// ignores the rounds it splits. Separate measurements (criterion's, one
+/// function after the other) can land seconds or minutes apart and on this
+/// shared machine move their ratio by a factor of 2.
+pub fn interleave(
+    rounds: usize,
+    warmup: usize,
+    mut a: impl FnMut(usize) -> usize,
+    mut b: impl FnMut(usize) -> usize,
+) -> Interleaved {
+    fn time(r: usize, f: &mut impl FnMut(usize) -> usize) -> f64 {
+        let t = Instant::now();
+        let calls = black_box(f(r));
+        t.elapsed().as_secs_f64() / calls.max(1) as f64
+    }
+    for r in 0..warmup {
+        time(r, &mut a);
+        time(r, &mut b);
+    }
+    let (mut ta, mut tb, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    for r in 0..rounds {
+        let (x, y) = if r % 2 == 0 {
+            let x = time(r, &mut a);
+            (x, time(r, &mut b))
+        } else {
+            let y = time(r, &mut b);
+            (time(r, &mut a), y)
+        };
+        ta.push(x);
+        tb.push(y);
+        ratios.push(y / x);
+    }
+    Interleaved {
+        rounds,
+        a: quantile(&mut ta, 0.5),
+        b: quantile(&mut tb, 0.5),
+        ratio: [quantile(&mut ratios, 0.25), quantile(&mut ratios, 0.5), quantile(&mut ratios, 0.75)],
+    }
+}
+
+/// The `f`-quantile of `v` (nearest rank; `v` is sorted in place).
+fn quantile(v: &mut [f64], f: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * f).round() as usize]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -117,5 +189,27 @@ mod tests {
                 assert!(out.derivation.model.warnings.is_empty(), "{:?}", out.derivation.model.warnings);
             }
         }
+    }
+
+    #[test]
+    fn interleave_reports_the_ratio_of_per_call_times() {
+        let spin = |n: usize| (0..n).fold(0u64, |acc, i| black_box(acc.wrapping_mul(31).wrapping_add(i as u64)));
+        // b does four times a's work in four calls: the same time per call.
+        let r = interleave(
+            21,
+            2,
+            |_| {
+                black_box(spin(20_000));
+                1
+            },
+            |_| {
+                black_box(spin(80_000));
+                4
+            },
+        );
+        assert_eq!(r.rounds, 21);
+        assert!(r.ratio[0] <= r.ratio[1] && r.ratio[1] <= r.ratio[2]);
+        assert!(r.a > 0.0 && r.b > 0.0);
+        assert!(r.ratio[1] > 0.3 && r.ratio[1] < 3.0, "{r:?}");
     }
 }
