@@ -3,7 +3,7 @@
 //!
 //! Each step of a free gimbal's integration needs, at a state, the free coordinates' torques with
 //! their accelerations zero and their mass matrix. Two ways, on the same 256 pseudo-random states
-//! per iteration, in the same run (so their ratio is meaningful on a noisy machine):
+//! per iteration, in the same run:
 //!
 //! - `term_by_term`: the previous build's way, the compensated term-by-term
 //!   [`Evaluator`] of every torque at zero free acceleration and once more at a unit
@@ -12,8 +12,16 @@
 //!   [`Program`] (the emitter's Horner form with shared subexpressions), one run per state.
 //!
 //! On head3_gyro's cage (1 free of 5 coordinates) and five_gyro's five gimbals (5 of 13).
+//!
+//! Criterion times the two ways separately, for indicative absolute times only: the compiled
+//! way is seen to switch between two speeds (about 0.4 and 1.0 us per state) every few hundred
+//! milliseconds on this machine, so the ratio of two separate measurements is a draw. The
+//! ratio to quote is the interleaved one printed after each group ([`interleave`]): many
+//! rounds of a few milliseconds, each timing both ways back to back on the same 16 states,
+//! the median and quartiles of the per-round ratios.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use gyrodyn_benches::interleave;
 use gyrodyn_deriver::eval::{Evaluator, State};
 use gyrodyn_deriver::{Limits, derive_file};
 use gyrodyn_emit::tape::{Program, free_rows};
@@ -29,7 +37,7 @@ fn rng(seed: &mut u64) -> f64 {
     (*seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
 }
 
-fn layout(c: &mut Criterion, spec: &str, gimbals: &[&str]) {
+fn layout(c: &mut Criterion, spec: &str, gimbals: &[&str], rounds: usize) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs").join(spec);
     let out = derive_file(&path, &Limits::default()).expect("a shipped spec");
     let (m, tau) = (&out.derivation.model, &out.derivation.tau);
@@ -59,40 +67,88 @@ fn layout(c: &mut Criterion, spec: &str, gimbals: &[&str]) {
             s
         })
         .collect();
-    let mut g = c.benchmark_group(format!("free_rows_{}", spec.trim_end_matches(".yaml")));
+    // The term-by-term way, at one state: the free torques at zero free
+    // acceleration, then once more per free coordinate at a unit acceleration.
+    // `unit` is one buffer reused from state to state (no allocation timed).
+    let mut unit = states[0].clone();
+    let mut term_by_term = |s: &State| {
+        let r = ev.eval(black_box(s)).unwrap();
+        unit.q.copy_from_slice(&s.q);
+        unit.qd.copy_from_slice(&s.qd);
+        unit.qdd.copy_from_slice(&s.qdd);
+        for &f in &free {
+            unit.qdd[f] = 1.0;
+            let c = ev.eval(&unit).unwrap();
+            unit.qdd[f] = 0.0;
+            black_box((&r, c));
+        }
+    };
+    let (mut regs, mut y) = (Vec::new(), vec![0.0; program.outputs()]);
+    let mut compiled = |s: &State| {
+        program.run(&k, (black_box(&s.q), &s.qd, &s.qdd), &mut regs, &mut y);
+        black_box(&y);
+    };
+    let name = format!("free_rows_{}", spec.trim_end_matches(".yaml"));
+    let mut g = c.benchmark_group(&name);
     g.throughput(Throughput::Elements(N as u64));
     g.bench_function("term_by_term", |b| {
         b.iter(|| {
             for s in &states {
-                let r = ev.eval(black_box(s)).unwrap();
-                let mut unit = s.clone();
-                for &f in &free {
-                    unit.qdd[f] = 1.0;
-                    let c = ev.eval(&unit).unwrap();
-                    unit.qdd[f] = 0.0;
-                    black_box((&r, c));
-                }
+                term_by_term(s);
             }
         })
     });
-    let (mut regs, mut y) = (Vec::new(), vec![0.0; program.outputs()]);
     g.bench_function("compiled", |b| {
         b.iter(|| {
             for s in &states {
-                program.run(&k, (black_box(&s.q), &s.qd, &s.qdd), &mut regs, &mut y);
-                black_box(&y);
+                compiled(s);
             }
         })
     });
     g.finish();
+
+    // The ratio, interleaved: each round takes the next CHUNK of the states
+    // and times both ways on it back to back (the compiled one REPS times
+    // over, so that its side is not a few microseconds), alternating which
+    // goes first. Rounds are a few milliseconds, shorter than the periods
+    // in which this machine's speed is seen to change.
+    const CHUNK: usize = 16;
+    const REPS: usize = 8;
+    let chunk = |r: usize| &states[(r * CHUNK) % N..][..CHUNK];
+    let r = interleave(
+        rounds,
+        rounds / 10,
+        |r| {
+            for _ in 0..REPS {
+                for s in chunk(r) {
+                    compiled(s);
+                }
+            }
+            REPS * CHUNK
+        },
+        |r| {
+            for s in chunk(r) {
+                term_by_term(s);
+            }
+            CHUNK
+        },
+    );
+    let [q1, q2, q3] = r.ratio;
+    println!(
+        "{name}/interleaved: term by term {:.2} us, compiled {:.3} us per state (medians of {} rounds); \
+         term by term / compiled per round: median {q2:.1}, quartiles {q1:.1}-{q3:.1}",
+        r.b * 1e6,
+        r.a * 1e6,
+        r.rounds
+    );
 }
 
 fn head3(c: &mut Criterion) {
-    layout(c, "head3_gyro.yaml", &["alpha"]);
+    layout(c, "head3_gyro.yaml", &["alpha"], 4001);
 }
 
 fn five(c: &mut Criterion) {
-    layout(c, "five_gyro.yaml", &["alpha_C", "alpha_F", "alpha_B", "alpha_L", "alpha_R"]);
+    layout(c, "five_gyro.yaml", &["alpha_C", "alpha_F", "alpha_B", "alpha_L", "alpha_R"], 1001);
 }
 
 criterion_group!(benches, head3, five);
