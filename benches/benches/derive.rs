@@ -3,10 +3,11 @@
 //! * `pipeline/<spec>`: everything `gyrodyn derive SPEC` does in-process —
 //!   read the file, parse and validate, derive, group, print the text.
 //! * `derivation/<spec>`: the derivation alone (model -> chains ->
-//!   kinematics -> energies -> Euler–Lagrange -> grouped equations).
+//!   kinematics -> energies -> Euler–Lagrange -> grouped equations); the
+//!   model it consumes is cloned outside the timed routine (`iter_batched`).
 //! * `scaling/<dof>dof/<n>`: generated layouts with n gyroscopes.
 
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
 use gyrodyn_benches::{Head, layout_yaml};
 use gyrodyn_deriver::print::Style;
 use gyrodyn_deriver::report::equations_text;
@@ -32,10 +33,14 @@ fn shipped(c: &mut Criterion) {
     for name in ["single_gyro", "head3_gyro", "five_gyro"] {
         let model = spec::load_spec(&root.join(format!("{name}.yaml")), &limits).unwrap();
         g.bench_function(name, |b| {
-            b.iter(|| {
-                let d = lagrange::derive(black_box(model.clone()), limits.max_terms).unwrap();
-                black_box(equations::group(&d))
-            })
+            b.iter_batched(
+                || model.clone(),
+                |m| {
+                    let d = lagrange::derive(black_box(m), limits.max_terms).unwrap();
+                    black_box(equations::group(&d))
+                },
+                BatchSize::SmallInput,
+            )
         });
     }
     g.finish();
@@ -82,11 +87,15 @@ fn scaling(c: &mut Criterion) {
         for n in [1, 2, 5, 10, 20] {
             let y = layout_yaml(head, n);
             let model = spec::parse_spec(&y, "bench.yaml", &limits).unwrap();
-            g.bench_with_input(BenchmarkId::new(format!("{}dof", head.dof()), n), &model, |b, m| {
-                b.iter(|| {
-                    let d = lagrange::derive(black_box(m.clone()), limits.max_terms).unwrap();
-                    black_box(equations::group(&d))
-                })
+            g.bench_with_input(BenchmarkId::new(format!("{}dof", head.dof()), n), &model, |b, model| {
+                b.iter_batched(
+                    || model.clone(),
+                    |m| {
+                        let d = lagrange::derive(black_box(m), limits.max_terms).unwrap();
+                        black_box(equations::group(&d))
+                    },
+                    BatchSize::SmallInput,
+                )
             });
         }
     }
