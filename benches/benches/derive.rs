@@ -5,10 +5,12 @@
 //! * `derivation/<spec>`: the derivation alone (model -> chains ->
 //!   kinematics -> energies -> Euler–Lagrange -> grouped equations); the
 //!   model it consumes is cloned outside the timed routine (`iter_batched`).
+//! * `share/<spec>`: derivation / pipeline, interleaved (printed; the ratio
+//!   to quote, as the two criterion measurements above are minutes apart).
 //! * `scaling/<dof>dof/<n>`: generated layouts with n gyroscopes.
 
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
-use gyrodyn_benches::{Head, layout_yaml};
+use gyrodyn_benches::{Head, interleave, layout_yaml};
 use gyrodyn_deriver::print::Style;
 use gyrodyn_deriver::report::equations_text;
 use gyrodyn_deriver::{Limits, equations, lagrange, spec};
@@ -44,6 +46,46 @@ fn shipped(c: &mut Criterion) {
         });
     }
     g.finish();
+}
+
+/// The derivation's share of the pipeline, measured so that machine noise
+/// cancels ([`interleave`]): rounds each running the whole pipeline and the
+/// derivation alone back to back (alternating which goes first), the median
+/// and quartiles of the per-round ratio. Criterion's two separate
+/// measurements above can land in different load, and had once put a spec's
+/// derivation above its whole pipeline. The models the derivation consumes
+/// are cloned before the rounds, outside the timing.
+fn share(_: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let limits = Limits::default();
+    for (name, rounds) in [("single_gyro", 801), ("head3_gyro", 201), ("five_gyro", 101)] {
+        let path = root.join(format!("{name}.yaml"));
+        let model = spec::load_spec(&path, &limits).unwrap();
+        let warmup = rounds / 10;
+        let mut pool: Vec<_> = (0..rounds + warmup).map(|_| model.clone()).collect();
+        let r = interleave(
+            rounds,
+            warmup,
+            |_| {
+                let out = gyrodyn_deriver::derive_file(black_box(&path), &limits).unwrap();
+                black_box(equations_text(&out.derivation, &out.equations, Style::Text));
+                1
+            },
+            |_| {
+                let d = lagrange::derive(black_box(pool.pop().unwrap()), limits.max_terms).unwrap();
+                black_box(equations::group(&d));
+                1
+            },
+        );
+        let [q1, q2, q3] = r.ratio;
+        println!(
+            "share/{name}: pipeline {:.3} ms, derivation {:.3} ms (medians of {} rounds); \
+             derivation / pipeline per round: median {q2:.3}, quartiles {q1:.3}-{q3:.3}",
+            r.a * 1e3,
+            r.b * 1e3,
+            r.rounds
+        );
+    }
 }
 
 /// Prints the size of every scaling case once: operations of the printed
@@ -102,5 +144,5 @@ fn scaling(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, shipped, scaling);
+criterion_group!(benches, shipped, share, scaling);
 criterion_main!(benches);
