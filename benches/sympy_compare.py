@@ -22,14 +22,18 @@ Options:
     --methods M ...        lagrange and/or kane (default both)
     --markdown             print the summary as Markdown tables
     --no-build             skip `cargo build --release -p gyrodyn` and use the
-                           existing target/release/gyrodyn
+                           existing TARGET/release/gyrodyn
 
-The script creates target/sympy-venv (python3 -m venv), installs the pinned
-sympy and numpy from PyPI into it, re-executes itself there, and builds
-gyrodyn with `cargo build --release -p gyrodyn` (and runs a copy of
-target/release/gyrodyn, target/sympy-compare/gyrodyn, so that a concurrent
-build cannot swap the binary mid-run). Intermediate files (model JSON, states,
-SymPy torques, worker logs) go to target/sympy-compare/<case>/.
+TARGET is cargo's target directory, as `cargo metadata --format-version 1
+--no-deps` reports it (`target_directory`: CARGO_TARGET_DIR or
+build.target-dir when set, else target/ in the repository), so the binary run
+is the one `cargo build` just built. The script creates TARGET/sympy-venv
+(python3 -m venv), installs the pinned sympy and numpy from PyPI into it,
+re-executes itself there, and builds gyrodyn with `cargo build --release -p
+gyrodyn` (and runs a copy of TARGET/release/gyrodyn,
+TARGET/sympy-compare/gyrodyn, so that a concurrent build cannot swap the
+binary mid-run). Intermediate files (model JSON, states, SymPy torques, worker
+logs) go to TARGET/sympy-compare/<case>/.
 
 What is compared
 ----------------
@@ -114,9 +118,27 @@ DEFAULT_CASES = ["single_gyro", "head3_gyro", "five_gyro", "five_gyro_6dof", "ti
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-VENV = os.path.join(ROOT, "target", "sympy-venv")
-WORK = os.path.join(ROOT, "target", "sympy-compare")
-GYRODYN = os.path.join(ROOT, "target", "release", "gyrodyn")
+# Set by set_paths() from cargo's target directory (not needed by --help or
+# by a worker).
+TARGET = VENV = WORK = GYRODYN = None
+TARGET_ENV = "GYRODYN_SYMPY_COMPARE_TARGET_DIR"  # handed to the re-executed script
+
+
+def set_paths():
+    """TARGET, VENV, WORK and GYRODYN from cargo's target directory, the one
+    `cargo build` (run by main) writes the binary to."""
+    global TARGET, VENV, WORK, GYRODYN
+    TARGET = os.environ.get(TARGET_ENV)
+    if not TARGET:
+        r = subprocess.run(["cargo", "metadata", "--format-version", "1", "--no-deps"], cwd=ROOT,
+                           capture_output=True, text=True)
+        if r.returncode != 0:
+            sys.exit(f"cargo metadata failed (exit {r.returncode}): {r.stderr.strip()}")
+        TARGET = json.loads(r.stdout)["target_directory"]
+        os.environ[TARGET_ENV] = TARGET
+    VENV = os.path.join(TARGET, "sympy-venv")
+    WORK = os.path.join(TARGET, "sympy-compare")
+    GYRODYN = os.path.join(TARGET, "release", "gyrodyn")
 
 
 # ---------------------------------------------------------------------------
@@ -135,7 +157,7 @@ def ensure_venv_and_reexec():
     want = f"sympy=={SYMPY_VERSION} numpy=={NUMPY_VERSION}"
     have = open(marker).read().strip() if os.path.exists(marker) else None
     if not os.path.exists(py):
-        print(f"creating {os.path.relpath(VENV, ROOT)} ...", file=sys.stderr)
+        print(f"creating {VENV} ...", file=sys.stderr)
         subprocess.run([sys.executable, "-m", "venv", VENV], check=True)
     if have != want:
         print(f"installing {want} ...", file=sys.stderr)
@@ -762,7 +784,7 @@ def main():
     ap.add_argument("--methods", nargs="+", default=["lagrange", "kane"], choices=["lagrange", "kane"])
     ap.add_argument("--markdown", action="store_true")
     ap.add_argument("--no-build", action="store_true",
-                    help="skip cargo build and use the existing target/release/gyrodyn")
+                    help="skip cargo build and use the existing TARGET/release/gyrodyn")
     # worker mode (internal)
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--method", help=argparse.SUPPRESS)
@@ -789,7 +811,8 @@ def main():
             sys.exit(f"cargo build --release -p gyrodyn failed (exit {r.returncode}); "
                      f"fix the build, or pass --no-build to use the existing {GYRODYN}")
     if not os.path.exists(GYRODYN):
-        sys.exit(f"{GYRODYN} does not exist; build it with cargo build --release -p gyrodyn")
+        sys.exit(f"{GYRODYN} does not exist; build it with cargo build --release -p gyrodyn "
+                 f"(cargo's target directory here is {TARGET})")
     os.makedirs(WORK, exist_ok=True)
     # use a private copy, so that a concurrent `cargo build` cannot swap the
     # binary in the middle of the run
@@ -1007,5 +1030,6 @@ M qdd - forcing + b_i qd_i with M symmetric from its upper triangle.""")
 if __name__ == "__main__":
     # --help needs no SymPy: print it without creating the venv.
     if "--worker" not in sys.argv and not {"-h", "--help"} & set(sys.argv[1:]):
+        set_paths()
         ensure_venv_and_reexec()
     sys.exit(main())
