@@ -17,7 +17,11 @@ Options:
                            default 600; a phase over it is killed and reported
                            as "> limit"
     --states N             random states of the numeric cross-check (default 200)
-    --runs N               runs of each gyrodyn timing (median; default 20)
+    --runs N               runs of each gyrodyn timing per batch (median;
+                           default 20); a batch is timed before every SymPy
+                           derivation
+    --repeats N            runs of each SymPy derivation, each in a fresh
+                           process (median, min-max reported; default 3)
     --seed N               seed of the random states (default 1)
     --methods M ...        lagrange and/or kane (default both)
     --markdown             print the summary as Markdown tables
@@ -48,25 +52,36 @@ numerically against poses composed directly from the JSON with numpy
 differences) at random configurations.
 
 Each SymPy method runs in its own child process (fresh SymPy cache), one at a
-time, and is killed at the limit.
+time, and is killed at the limit; its derivation is repeated --repeats times,
+each in a fresh process (the first also does cse, the numeric check and the
+op counts; the others stop after the derivation). Before each of those
+processes a batch of --runs gyrodyn timings is taken, so that each SymPy
+derivation has a gyrodyn measurement from the same minute, and each ratio
+below is formed per repeat, on the same clock on both sides.
 
-  SymPy time   CPU time (time.process_time) of the derivation calls only,
-               unsimplified (no simplify/trigsimp):
+  SymPy time   CPU time (time.process_time) and wall time (perf_counter) of
+               the derivation calls only, unsimplified (no simplify/trigsimp):
                Lagrange = setting each body's potential energy -m g.r,
                  Lagrangian(N, *bodies), LagrangesMethod(L, q, frame=N),
                  form_lagranges_equations(), mass_matrix, forcing;
                Kane = gravity loads, KanesMethod(N, q, u, kd_eqs=[q' - u]),
                  kanes_equations(bodies, loads), mass_matrix, forcing.
                The kinematics set-up (frames, points, point velocities) is
-               not included; it is printed separately as "setup".
-  gyrodyn time "process": wall time of the whole `gyrodyn derive SPEC` process
-               (read, parse, validate, derive, group, print; measured from
-               Python around subprocess.run, so it includes fork/exec),
-               median of --runs runs. "derive": in-process derive + group
-               (model -> grouped equations) from `gyrodyn derive --timings`,
-               median of --runs runs.
-  time ratios  SymPy CPU s / gyrodyn process s, and SymPy CPU s / gyrodyn
-               derive+group s.
+               not included; it is printed separately as "setup". Median of
+               the repeats, with their min-max.
+  gyrodyn time "process": CPU time (user + system) of the whole `gyrodyn
+               derive SPEC` process (read, parse, validate, derive, group,
+               print, and the exec and loading of the binary), from
+               resource.getrusage(RUSAGE_CHILDREN) deltas around
+               subprocess.run; its wall time is printed as well. "derive":
+               in-process derive + group (model -> grouped equations), wall
+               time, from `gyrodyn derive --timings`. Medians (and
+               quartiles) of all the batches' runs.
+  time ratios  "process": SymPy CPU s / gyrodyn process CPU s; "derive":
+               SymPy wall s / gyrodyn in-process derive+group wall s. Each is
+               formed per repeat (the SymPy derivation against the median of
+               the gyrodyn batch timed just before it); the median over the
+               repeats is reported, with the min-max over the repeats.
   SymPy ops    sympy.cse applied to [M[i,j] for i <= j] (the upper triangle
                of the symmetric mass matrix, diagonal included) + [forcing[i]]
                after replacing q(t), q'(t) (and u(t) for Kane) by plain
@@ -105,6 +120,7 @@ import json
 import os
 import queue
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -488,6 +504,9 @@ def worker(args):
         f = KM.forcing
         cpu, wall = time.process_time() - c0, time.perf_counter() - w0
     emit({"phase": "derive", "cpu": cpu, "wall": wall})
+    if args.derive_only:
+        emit({"phase": "done"})
+        return 0
 
     rep, qs, qds, qdds = plain_symbol_map(d, sysm, us)
     exprs = [M[i, j].xreplace(rep) for i in range(n) for j in range(i, n)]
@@ -560,11 +579,14 @@ def worker(args):
 PHASES = ["setup", "derive", "cse", "variants", "numeric", "raw"]
 
 
-def run_worker(method, json_path, states_path, out_path, limit, log_path):
+def run_worker(method, json_path, states_path, out_path, limit, log_path, derive_only=False):
     """Run one SymPy method in a child process; every phase gets `limit`
-    seconds of wall time. Returns dict phase -> message (or 'timeout')."""
+    seconds of wall time. Returns dict phase -> message (or 'timeout').
+    derive_only: stop after the derivation (a repeat, for its time only)."""
     cmd = [sys.executable, os.path.abspath(__file__), "--worker", "--method", method,
            "--json", json_path, "--states-file", states_path, "--out", out_path]
+    if derive_only:
+        cmd.append("--derive-only")
     log = open(log_path, "w")
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=log, text=True)
     q = queue.Queue()
@@ -582,7 +604,7 @@ def run_worker(method, json_path, states_path, out_path, limit, log_path):
     th = threading.Thread(target=reader, daemon=True)
     th.start()
     res = {}
-    pending = list(PHASES)
+    pending = list(PHASES[:2] if derive_only else PHASES)
     while pending:
         try:
             msg = q.get(timeout=limit)
@@ -627,18 +649,21 @@ def gyrodyn(*args, **kw):
     return subprocess.run([GYRODYN, *args], capture_output=True, text=True, **kw)
 
 
-def gyrodyn_side(spec, runs):
-    out = {}
-    walls = []
+def gyrodyn_times(spec, runs):
+    """One batch of gyrodyn timings: `runs` whole `gyrodyn derive SPEC`
+    processes (CPU time from RUSAGE_CHILDREN deltas, and wall time), then
+    `runs` of `gyrodyn derive SPEC --timings` (in-process phases, ms)."""
+    cpus, walls = [], []
     for _ in range(runs):
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         r = subprocess.run([GYRODYN, "derive", spec], stdout=subprocess.DEVNULL,
                            stderr=subprocess.DEVNULL)
         walls.append(time.perf_counter() - t0)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append((r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime))
         if r.returncode != 0:
             raise RuntimeError(f"gyrodyn derive {spec} failed ({r.returncode})")
-    out["process_s"] = statistics.median(walls)
-    out["process_min_s"] = min(walls)
     rx1 = re.compile(r"read \+ parse \+ validate ([\d.]+) ms; derive ([\d.]+) ms; group ([\d.]+) ms")
     rx2 = re.compile(r"print ([\d.]+) ms; total in process ([\d.]+) ms")
     rows = []
@@ -648,16 +673,46 @@ def gyrodyn_side(spec, runs):
         if not (m1 and m2):
             raise RuntimeError(f"cannot parse --timings output: {r.stderr!r}")
         rows.append([float(x) for x in m1.groups() + m2.groups()])
+    return {"cpu": cpus, "wall": walls, "phases": rows}
+
+
+def quartiles(v):
+    """(q1, median, q3) of v (statistics' inclusive method)."""
+    if len(v) == 1:
+        return v[0], v[0], v[0]
+    q1, q2, q3 = statistics.quantiles(v, n=4, method="inclusive")
+    return q1, q2, q3
+
+
+def gyrodyn_summary(batches):
+    """Medians and quartiles over all the batches' runs."""
+    cpus = [x for b in batches for x in b["cpu"]]
+    walls = [x for b in batches for x in b["wall"]]
+    rows = [r for b in batches for r in b["phases"]]
+    out = {"process_cpu": quartiles(cpus), "process_wall": quartiles(walls), "runs": len(cpus)}
     med = [statistics.median(col) for col in zip(*rows)]
     out["read_ms"], out["derive_ms"], out["group_ms"], out["print_ms"], out["total_ms"] = med
-    out["derive_group_s"] = statistics.median([r[1] + r[2] for r in rows]) / 1e3
+    out["derive_group"] = quartiles([(r[1] + r[2]) / 1e3 for r in rows])
+    return out
+
+
+def gyrodyn_flops(spec):
     r = gyrodyn("emit", spec, "--flops")
     for line in r.stdout.splitlines():
         if line.startswith("inverse_dynamics,"):
             a, m, dv, tr, tot = (int(x) for x in line.split(",")[1:])
-            out["flops"] = {"add": a, "mul": m, "div": dv, "trig": tr, "total": tot}
-    if "flops" not in out:
-        raise RuntimeError(f"no inverse_dynamics row in emit --flops: {r.stdout!r}")
+            return {"add": a, "mul": m, "div": dv, "trig": tr, "total": tot}
+    raise RuntimeError(f"no inverse_dynamics row in emit --flops: {r.stdout!r}")
+
+
+def repeat_ratios(reps):
+    """Per repeat: SymPy CPU / the batch's median gyrodyn process CPU, and
+    SymPy wall / the batch's median in-process derive+group wall."""
+    out = {"process": [], "derive": []}
+    for rp in reps:
+        b = rp["g"]
+        out["process"].append(rp["cpu"] / statistics.median(b["cpu"]))
+        out["derive"].append(rp["wall"] / statistics.median([(r[1] + r[2]) / 1e3 for r in b["phases"]]))
     return out
 
 
@@ -780,6 +835,7 @@ def main():
     ap.add_argument("--limit", type=float, default=600.0)
     ap.add_argument("--states", type=int, default=200)
     ap.add_argument("--runs", type=int, default=20)
+    ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--methods", nargs="+", default=["lagrange", "kane"], choices=["lagrange", "kane"])
     ap.add_argument("--markdown", action="store_true")
@@ -791,7 +847,10 @@ def main():
     ap.add_argument("--json", help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
     ap.add_argument("--states-file", help=argparse.SUPPRESS)
+    ap.add_argument("--derive-only", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.repeats < 1 or args.runs < 1:
+        ap.error("--repeats and --runs must be at least 1")
     if args.worker:
         try:
             return worker(args)
@@ -824,7 +883,8 @@ def main():
                          capture_output=True, text=True).stdout.strip() or "unknown"
     print(f"sympy {sp.__version__}, numpy {np.__version__}, python {sys.version.split()[0]}; "
           f"{gyrodyn('--version').stdout.strip()} at commit {rev}; limit {args.limit:g} s per phase; "
-          f"{args.states} states (seed {args.seed}); gyrodyn timings: median of {args.runs} runs; "
+          f"{args.states} states (seed {args.seed}); SymPy derivations: {args.repeats} repeats; "
+          f"gyrodyn timings: batches of {args.runs} runs, one before each SymPy derivation; "
           f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}")
 
     results = []
@@ -848,12 +908,8 @@ def main():
         sys.stdout.flush()
 
         row = {"case": name, "dof": n}
-        g = gyrodyn_side(spec, args.runs)
-        row["g"] = g
-        print(f"  gyrodyn: process {fmt_s(g['process_s'])} (min {fmt_s(g['process_min_s'])}); in process: "
-              f"read+parse+validate {g['read_ms']:.3f} ms, derive {g['derive_ms']:.3f} ms, "
-              f"group {g['group_ms']:.3f} ms, print {g['print_ms']:.3f} ms, total {g['total_ms']:.3f} ms")
-        fl = g["flops"]
+        batches = []
+        fl = row["flops"] = gyrodyn_flops(spec)
         po = printed_ops(d)
         row["po"] = po
         print(f"  gyrodyn ops: inverse_dynamics {fl['total']} (add {fl['add']}, mul {fl['mul']}, "
@@ -879,7 +935,22 @@ def main():
             out = os.path.join(cdir, f"tau_{method}.npy")
             if os.path.exists(out):
                 os.remove(out)
-            res = run_worker(method, jpath, spath, out, args.limit, os.path.join(cdir, f"{method}.log"))
+            reps = []
+            for k in range(args.repeats):
+                gb = gyrodyn_times(spec, args.runs)
+                batches.append(gb)
+                rk = run_worker(method, jpath, spath, out, args.limit,
+                                os.path.join(cdir, f"{method}{'' if k == 0 else k + 1}.log"), derive_only=k > 0)
+                if k == 0:
+                    res = rk
+                dv = rk.get("derive")
+                if not isinstance(dv, dict):
+                    if k > 0:
+                        why = "timed out" if dv == "timeout" else rk.get("error", "failed")
+                        print(f"  SymPy {method} repeat {k + 1}: derivation {why}; {k} repeats kept")
+                    break
+                reps.append({"cpu": dv["cpu"], "wall": dv["wall"], "g": gb})
+            res["repeats"] = reps
             row[method] = res
             label = "Lagrange" if method == "lagrange" else "Kane"
             parts = []
@@ -894,7 +965,12 @@ def main():
                     parts.append(f"{ph} > {args.limit:g} s (killed)")
                 elif isinstance(v, dict):
                     if ph == "derive":
-                        parts.append(f"derive {fmt_s(v['cpu'])} CPU")
+                        cpus = [rp["cpu"] for rp in reps]
+                        walls = [rp["wall"] for rp in reps]
+                        parts.append(f"derive {fmt_s(statistics.median(cpus))} CPU "
+                                     f"(min-max of {len(cpus)}: {fmt_s(min(cpus))}-{fmt_s(max(cpus))}), "
+                                     f"wall {fmt_s(statistics.median(walls))} "
+                                     f"({fmt_s(min(walls))}-{fmt_s(max(walls))})")
                     elif ph == "cse":
                         parts.append(f"cse {fmt_s(v['cpu'])}: {v['ops']:,} ops ({v['n_replacements']} "
                                      f"replacements {v['ops_replacements']:,} + reduced {v['ops_reduced']:,})")
@@ -922,6 +998,24 @@ def main():
         if tau_g is not None:
             print(f"  |tau| scale (gyrodyn, max over states): " + ", ".join(
                 f"{c} {v:.3g}" for c, v in zip(d["coordinates"], np.abs(tau_g).max(axis=0))))
+        if not batches:
+            batches.append(gyrodyn_times(spec, args.runs))
+        g = row["g"] = gyrodyn_summary(batches)
+        pc, pw, dg = g["process_cpu"], g["process_wall"], g["derive_group"]
+        print(f"  gyrodyn ({g['runs']} runs in {len(batches)} batches; median, quartiles): process CPU "
+              f"{fmt_s(pc[1])} ({fmt_s(pc[0])}-{fmt_s(pc[2])}), wall {fmt_s(pw[1])} "
+              f"({fmt_s(pw[0])}-{fmt_s(pw[2])}); in process (wall): derive+group {fmt_s(dg[1])} "
+              f"({fmt_s(dg[0])}-{fmt_s(dg[2])}); read+parse+validate {g['read_ms']:.3f} ms, derive "
+              f"{g['derive_ms']:.3f} ms, group {g['group_ms']:.3f} ms, print {g['print_ms']:.3f} ms, "
+              f"total {g['total_ms']:.3f} ms")
+        for method in args.methods:
+            reps = row[method]["repeats"]
+            if reps:
+                rr = repeat_ratios(reps)
+                print(f"  SymPy {method} / gyrodyn per repeat: process (CPU/CPU) "
+                      + ", ".join(fmt_ratio(x) for x in rr["process"]) + "; derive (wall/wall) "
+                      + ", ".join(fmt_ratio(x) for x in rr["derive"]))
+        sys.stdout.flush()
         results.append(row)
 
     print_summary(results, args)
@@ -940,23 +1034,35 @@ def print_summary(results, args):
             return lim
         return v if isinstance(v, dict) else None
 
+    def spread(v, f):
+        """median (min-max) of v, each formatted by f"""
+        if len(v) == 1:
+            return f(v[0])
+        return f"{f(statistics.median(v))} ({f(min(v))}-{f(max(v))})"
+
+    def iqr(q, f):
+        return f"{f(q[1])} ({f(q[0])}-{f(q[2])})"
+
     trows, orows, arows = [], [], []
     for row in results:
         g, n = row["g"], row["dof"]
-        cells = [row["case"], str(n), fmt_s(g["process_s"]), fmt_s(g["derive_group_s"])]
+        cells = [row["case"], str(n), iqr(g["process_cpu"], fmt_s), fmt_s(g["process_wall"][1]),
+                 iqr(g["derive_group"], fmt_s)]
         for m in ("lagrange", "kane"):
             v = phase(row, m, "derive")
-            if isinstance(v, dict):
-                cells += [fmt_s(v["cpu"]), fmt_ratio(v["cpu"] / g["process_s"]),
-                          fmt_ratio(v["cpu"] / g["derive_group_s"])]
+            reps = (row.get(m) or {}).get("repeats") or []
+            if isinstance(v, dict) and reps:
+                rr = repeat_ratios(reps)
+                cells += [spread([rp["cpu"] for rp in reps], fmt_s), spread(rr["process"], fmt_ratio),
+                          spread(rr["derive"], fmt_ratio)]
             elif v == lim:
-                cells += [lim, "> " + fmt_ratio(args.limit / g["process_s"]),
-                          "> " + fmt_ratio(args.limit / g["derive_group_s"])]
+                cells += [lim, "> " + fmt_ratio(args.limit / g["process_cpu"][1]),
+                          "> " + fmt_ratio(args.limit / g["derive_group"][1])]
             else:
                 cells += ["-", "-", "-"]
         trows.append(cells)
 
-        gops = g["flops"]["total"]
+        gops = row["flops"]["total"]
         sy = {}
         cells = [row["case"], str(n), fmt_int(gops), fmt_int(row["po"]["grouped"]),
                  fmt_int(row["po"]["expanded"]), fmt_int(row["po"]["grouped_cse"])]
@@ -991,8 +1097,9 @@ def print_summary(results, args):
 
     md = args.markdown
     print("\n## Derivation time\n")
-    print(table(["case", "DOF", "gyrodyn process", "gyrodyn derive", "SymPy Lagrange", "L / process",
-                 "L / derive", "SymPy Kane", "K / process", "K / derive"], trows, md))
+    print(table(["case", "DOF", "gyrodyn process CPU", "process wall", "gyrodyn derive",
+                 "SymPy Lagrange CPU", "L / process", "L / derive", "SymPy Kane CPU", "K / process",
+                 "K / derive"], trows, md))
     print("\n## Operation counts\n")
     print(table(["case", "DOF", "gyrodyn inv_dyn", "printed grouped", "printed expanded",
                  "printed grouped cse", "L cse", "L full-M", "L num-par", "K cse", "K full-M",
@@ -1000,15 +1107,21 @@ def print_summary(results, args):
     print("\n## Numeric cross-check (max relative difference of tau)\n")
     print(table(["case", "DOF", "Lagrange vs gyrodyn", "Kane vs gyrodyn", "Lagrange vs Kane", "states"],
                 arows, md))
-    print("""
-Time: gyrodyn process = median wall time of the whole `gyrodyn derive SPEC` process
-(measured around subprocess.run); gyrodyn derive = in-process derive + group from
-`gyrodyn derive --timings` (median). SymPy Lagrange / Kane = CPU time (process_time)
-of the derivation calls only, unsimplified: Lagrange = potential energies,
+    print(f"""
+Time: gyrodyn process CPU = user + system CPU time of the whole `gyrodyn derive SPEC`
+process (resource.getrusage(RUSAGE_CHILDREN) deltas around subprocess.run), median
+(quartiles) of {args.runs} runs before each SymPy derivation, all pooled; process wall =
+the same runs' median wall time; gyrodyn derive = in-process derive + group, wall
+time, from `gyrodyn derive --timings`, median (quartiles). SymPy Lagrange / Kane CPU
+= CPU time (process_time) of the derivation calls only, unsimplified, each in a fresh
+process, median (min-max) of {args.repeats} repeats: Lagrange = potential energies,
 Lagrangian(N, *bodies), LagrangesMethod(L, q, frame=N), form_lagranges_equations(),
 mass_matrix, forcing; Kane = loads, KanesMethod(N, q, u, kd_eqs=[q' - u]),
 kanes_equations(bodies, loads), mass_matrix, forcing. The shared kinematics set-up
-(frames, points, velocities) is excluded. "L / process" = SymPy s / gyrodyn s.
+(frames, points, velocities) is excluded. Ratios use one clock on both sides and are
+formed per repeat against the gyrodyn batch timed just before it, median (min-max)
+over the repeats: "L / process" = SymPy CPU s / gyrodyn process CPU s; "L / derive"
+= SymPy wall s / gyrodyn in-process wall s.
 
 Ops: gyrodyn inv_dyn = `gyrodyn emit SPEC --flops` inverse_dynamics total (add +
 mul + div + trig per call of the generated code after CSE/Horner; parameter-only
