@@ -17,6 +17,18 @@ use gyrodyn_deriver::{Limits, equations, lagrange, spec};
 use std::hint::black_box;
 use std::path::Path;
 
+/// Times the derivation alone (model -> grouped equations) of `model`, its clone untimed.
+fn derivation(b: &mut criterion::Bencher, model: &gyrodyn_deriver::model::Model, max_terms: usize) {
+    b.iter_batched(
+        || model.clone(),
+        |m| {
+            let d = lagrange::derive(black_box(m), max_terms).unwrap();
+            black_box(equations::group(&d))
+        },
+        BatchSize::SmallInput,
+    )
+}
+
 fn shipped(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
     let limits = Limits::default();
@@ -34,16 +46,7 @@ fn shipped(c: &mut Criterion) {
     let mut g = c.benchmark_group("derivation");
     for name in ["single_gyro", "head3_gyro", "five_gyro"] {
         let model = spec::load_spec(&root.join(format!("{name}.yaml")), &limits).unwrap();
-        g.bench_function(name, |b| {
-            b.iter_batched(
-                || model.clone(),
-                |m| {
-                    let d = lagrange::derive(black_box(m), limits.max_terms).unwrap();
-                    black_box(equations::group(&d))
-                },
-                BatchSize::SmallInput,
-            )
-        });
+        g.bench_function(name, |b| derivation(b, &model, limits.max_terms));
     }
     g.finish();
 }
@@ -130,14 +133,7 @@ fn scaling(c: &mut Criterion) {
             let y = layout_yaml(head, n);
             let model = spec::parse_spec(&y, "bench.yaml", &limits).unwrap();
             g.bench_with_input(BenchmarkId::new(format!("{}dof", head.dof()), n), &model, |b, model| {
-                b.iter_batched(
-                    || model.clone(),
-                    |m| {
-                        let d = lagrange::derive(black_box(m), limits.max_terms).unwrap();
-                        black_box(equations::group(&d))
-                    },
-                    BatchSize::SmallInput,
-                )
+                derivation(b, model, limits.max_terms)
             });
         }
     }

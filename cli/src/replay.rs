@@ -423,21 +423,12 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
         // What the file needs: the coordinates neither free nor wheels at their nominal speed
         // (the message had listed the wheels as needed, and not said that a coordinate the file
         // lacks can be integrated instead: helper-74).
-        let tick = |c: &gyrodyn_deriver::model::Coordinate| format!("`{}`", c.name);
-        let needed: Vec<String> = m
-            .coords
-            .iter()
-            .enumerate()
-            .filter(|(i, c)| !free.contains(i) && c.nominal_rate.is_none())
-            .map(|(_, c)| tick(c))
-            .collect();
-        let wheels: Vec<String> = m
-            .coords
-            .iter()
-            .enumerate()
-            .filter(|(i, c)| !free.contains(i) && c.nominal_rate.is_some())
-            .map(|(_, c)| tick(c))
-            .collect();
+        let (wheels, needed): (Vec<_>, Vec<_>) =
+            m.coords.iter().enumerate().filter(|(i, _)| !free.contains(i)).partition(|(_, c)| c.nominal_rate.is_some());
+        let ticked = |v: Vec<(usize, &gyrodyn_deriver::model::Coordinate)>| -> Vec<String> {
+            v.into_iter().map(|(_, c)| format!("`{}`", c.name)).collect()
+        };
+        let (wheels, needed) = (ticked(wheels), ticked(needed));
         let mut what = if a.derivatives == Method::None {
             "with --derivatives none every coordinate needs `c`, `c_dot` and `c_ddot` (one given by its rate alone, `c_dot` and `c_ddot`)".to_string()
         } else {
