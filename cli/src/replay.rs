@@ -446,8 +446,7 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
         let absent: Vec<&str> = m
             .coords
             .iter()
-            .filter(|c| table.index(&c.name).is_none() && c.nominal_rate.is_none() && missing.contains(&c.name))
-            .filter(|c| c.source.path.starts_with("gyroscopes"))
+            .filter(|c| missing.contains(&c.name) && c.source.path.starts_with("gyroscopes"))
             .map(|c| c.name.as_str())
             .collect();
         if !absent.is_empty() && absent.len() < needed.len() {
@@ -707,12 +706,8 @@ impl RateCheck<'_> {
         if n < 3 {
             return None;
         }
-        let rms = |v: &mut dyn Iterator<Item = f64>| {
-            let (s, k) = v.fold((0.0, 0usize), |(s, k), x| (s + x * x, k + 1));
-            (s / k.max(1) as f64).sqrt()
-        };
-        let rd = rms(&mut (1..n - 1).map(|i| (below[i + 1] - below[i - 1]) / (2.0 * dt)));
-        let rg = rms(&mut given[1..n - 1].iter().copied());
+        let slopes: Vec<f64> = (1..n - 1).map(|i| (below[i + 1] - below[i - 1]) / (2.0 * dt)).collect();
+        let (rd, rg) = (gyrodyn_replay::metrics::rms(&slopes), gyrodyn_replay::metrics::rms(&given[1..n - 1]));
         let ratio = rg / rd;
         (rd > 0.0 && rg > 0.0 && ratio.is_finite() && !(1.0 / RATE_UNIT_RATIO..=RATE_UNIT_RATIO).contains(&ratio)).then(|| {
             format!(
@@ -1140,7 +1135,7 @@ pub fn compare_series(
         let rows: Vec<usize> = (0..mt.len()).filter(|&i| mt[i] >= lo && mt[i] <= hi).collect();
         let on_rows = rows.len() >= 2
             && rows.windows(2).all(|w| w[1] == w[0] + 1 && ((mt[w[1]] - mt[w[0]]) - dt).abs() <= STEP_TOLERANCE * dt);
-        let (grid, mg): (Vec<f64>, Vec<f64>) = if on_rows {
+        let (grid, mut mg): (Vec<f64>, Vec<f64>) = if on_rows {
             rows.iter().map(|&i| (mt[i], mv[i])).unzip()
         } else {
             (0..k).map(|i| lo + i as f64 * dt).map(|x| (x, linear_at(mt, mv, x))).unzip()
@@ -1150,7 +1145,6 @@ pub fn compare_series(
         // Both series bridged by straight lines over the gaps of either, so that the filters
         // spread the same thing from a gap into its neighbours in both: a gap in one file alone
         // had drawn the lag of identical series to 3.7 ms (helper-68).
-        let mut mg = mg;
         let both: Vec<bool> = p_on.iter().zip(&m_on).map(|(p, m)| *p && *m).collect();
         if both.contains(&true) {
             for v in [&mut pg, &mut mg] {
