@@ -357,8 +357,8 @@ def build_sympy_system(d):
         A = sp.Matrix([[parse(s, loc) for s in row] for row in b["axes"]])
         basis = (F.x, F.y, F.z)
         axes = [sum((A[j, k] * basis[j] for j in range(3)), sp.S.Zero * F.x) for k in range(3)]
-        moments = [parse(s, loc) for s in b["inertia"]]
-        I = sum((Ik * outer(e, e) for Ik, e in zip(moments, axes)), outer(F.x, F.x) * 0)
+        T = tensor(b, lambda s: parse(s, loc))
+        I = sum((T[i][j] * outer(axes[i], axes[j]) for i in range(3) for j in range(3)), outer(F.x, F.x) * 0)
         m = parse(b["mass"], loc)
         bodies.append(RigidBody(name, C, F, m, (I, C)))
         coms.append(C)
@@ -370,6 +370,14 @@ def build_sympy_system(d):
     sysm.frames, sysm.bodies, sysm.coms, sysm.masses = frames, bodies, coms, masses
     sysm.ps = ps
     return sysm
+
+
+def tensor(b, value):
+    """A body's inertia tensor in its axes, 3x3 rows, from the JSON's diagonal `inertia` and
+    `products` [Ixy, Ixz, Iyz] (the tensor's own entries), each read by `value`."""
+    xx, yy, zz = (value(s) for s in b["inertia"])
+    xy, xz, yz = (value(s) for s in b.get("products", ["0", "0", "0"]))
+    return [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]
 
 
 def check_construction(d, sysm, rng, trials=3):
@@ -421,10 +429,10 @@ def check_construction(d, sysm, rng, trials=3):
             v_fd = (bo_p[bi][0] - bo_m[bi][0]) / (2 * h)
             v = np.array([ev(x) for x in C.vel(N).to_matrix(N)])
             worst["vel"] = max(worst["vel"], np.abs(v - v_fd).max())
-            # principal axes: the inertia dyadic in N must equal R A diag(I) A^T R^T
+            # body axes: the inertia dyadic in N must equal R A T A^T R^T, T the tensor in the axes
             Rb = bo_np[bi][1]
-            mom = [ev(parse(s, dict(sysm.ps))) for s in d["model"]["bodies"][bi]["inertia"]]
-            I_np = Rb @ np.diag(mom) @ Rb.T
+            T = np.array(tensor(d["model"]["bodies"][bi], lambda s: ev(parse(s, dict(sysm.ps)))))
+            I_np = Rb @ T @ Rb.T
             I_sp = np.array([[ev(x) for x in row] for row in body.central_inertia.to_matrix(N).tolist()])
             worst["dcm"] = max(worst["dcm"], np.abs(I_sp - I_np).max() / max(1e-300, np.abs(I_np).max()))
     worst = {k: float(v) for k, v in worst.items()}

@@ -1,7 +1,9 @@
 //! Kinetic and potential energy of each body, and Rayleigh dissipation.
 //!
-//! `K_b = 1/2 m v.v + 1/2 (I_xx w_x^2 + I_yy w_y^2 + I_zz w_z^2)` with `v` the
-//! COM velocity and `w` the angular velocity in principal axes;
+//! `K_b = 1/2 m v.v + 1/2 w^T I w` with `v` the COM velocity, `w` the angular velocity in the
+//! body's axes and `I` its inertia tensor about the COM in those axes (`1/2 (I_xx w_x^2 + I_yy
+//! w_y^2 + I_zz w_z^2) + I_xy w_x w_y + I_xz w_x w_z + I_yz w_y w_z`, only the squares for
+//! principal moments);
 //! `P_b = -m g.r` with `g` the gravity vector and `r` the COM position in N
 //! (so `P = m g h` for gravity along `-z`);
 //! `R = 1/2 sum_i b_i qd_i^2`; the joints' springs store
@@ -35,8 +37,11 @@ pub fn energies(model: &Model, kin: &BodyKinematics) -> BodyEnergy {
     let half = Q::new(1, 2).unwrap_or(Q::ONE);
     let translational = (&body.mass * &dot(&kin.velocity_frame, &kin.velocity_frame)).scale(&half);
     let w = &kin.omega_body;
-    let rotational =
-        Poly::sum((0..3).map(|i| &body.inertia[i] * &(&w[i] * &w[i])).collect::<Vec<_>>().iter()).scale(&half);
+    // 1/2 w^T I w: the diagonal's squares halved, each product once (it stands twice in I).
+    let squares: Vec<Poly> = (0..3).map(|i| (&body.inertia[i] * &(&w[i] * &w[i])).scale(&half)).collect();
+    let cross: Vec<Poly> =
+        [(0, 1), (0, 2), (1, 2)].iter().zip(&body.products).map(|(&(i, j), p)| p * &(&w[i] * &w[j])).collect();
+    let rotational = Poly::sum(squares.iter().chain(&cross));
     let kinetic = &translational + &rotational;
     let potential = -&(&body.mass * &dot(&model.gravity, &kin.position));
     BodyEnergy { body: kin.body, translational, rotational, kinetic, potential }

@@ -212,8 +212,14 @@ pub struct Body {
     pub name: String,
     /// Mass.
     pub mass: Poly,
-    /// Principal moments of inertia about the COM, along the principal axes.
+    /// The diagonal `[I_xx, I_yy, I_zz]` of the inertia tensor about the COM, in the body's
+    /// axes (a tree body's `axes`, a DH body's `to_body`): its principal moments when
+    /// `products` are zero.
     pub inertia: [Poly; 3],
+    /// The tensor's off-diagonal entries `[I_xy, I_xz, I_yz]` in the same axes, each the
+    /// tensor's own entry (`I_xy = -integral of x y dm`); all zero when the spec gives principal
+    /// moments.
+    pub products: [Poly; 3],
     /// Where the body is.
     pub placement: Placement,
     /// Where the body is declared in the spec (`head`, `gyroscopes[0].cage`, `bodies[1]`).
@@ -303,11 +309,14 @@ pub enum ConstraintKind {
         /// Its dimension, whose SI unit messages name.
         dim: Dim,
     },
-    /// Principal moments of inertia: not negative, and each at most the sum
-    /// of the other two (the triangle inequality of a rigid body).
+    /// An inertia tensor about the COM: its principal moments (the eigenvalues; the diagonal
+    /// itself when there are no products) not negative, and each at most the sum of the other
+    /// two (the triangle inequality of a rigid body).
     Inertia {
-        /// `[Ixx, Iyy, Izz]`.
+        /// The diagonal `[Ixx, Iyy, Izz]`.
         polys: [Poly; 3],
+        /// The products `[Ixy, Ixz, Iyz]` (tensor entries; zero for principal moments).
+        products: [Poly; 3],
     },
 }
 
@@ -363,7 +372,7 @@ impl Constraint {
         match &self.kind {
             ConstraintKind::Finite { polys, .. } => polys.iter().collect(),
             ConstraintKind::Positive { poly, .. } | ConstraintKind::NonNegative { poly, .. } => vec![poly],
-            ConstraintKind::Inertia { polys } => polys.iter().collect(),
+            ConstraintKind::Inertia { polys, products } => polys.iter().chain(products).collect(),
         }
     }
 
@@ -412,40 +421,122 @@ impl Constraint {
                     (format!("{what} must not be negative, found {} {unit}{}", readable(v), names(poly)), None)
                 })
             }
-            ConstraintKind::Inertia { polys } => {
-                let v: Vec<f64> = polys.iter().map(|p| eval_at(p, vals)).collect();
-                if v.iter().any(|x| *x < 0.0 || !x.is_finite()) {
-                    return Some((
-                        format!(
-                            "principal moments of inertia must not be negative, found [{}, {}, {}] kg m^2",
-                            show_number(v[0]),
-                            show_number(v[1]),
-                            show_number(v[2])
-                        ),
-                        None,
-                    ));
+            ConstraintKind::Inertia { polys, products } => {
+                let d: Vec<f64> = polys.iter().map(|p| eval_at(p, vals)).collect();
+                let o: Vec<f64> = products.iter().map(|p| eval_at(p, vals)).collect();
+                if o.iter().all(|x| *x == 0.0) {
+                    return principal_violation(&d);
                 }
-                let tol = 1e-12 * (v[0] + v[1] + v[2]);
-                (0..3).find_map(|i| {
-                    let (a, b) = (v[(i + 1) % 3], v[(i + 2) % 3]);
-                    (v[i] > a + b + tol).then(|| {
-                        let axis = ["xx", "yy", "zz"][i];
-                        (
-                            format!(
-                                "the moments [{}, {}, {}] kg m^2 violate the triangle inequality: I{axis} = {} exceeds the sum of the other two ({})",
-                                show_number(v[0]),
-                                show_number(v[1]),
-                                show_number(v[2]),
-                                show_number(v[i]),
-                                show_number(a + b)
-                            ),
-                            Some(inertia_help(&v)),
-                        )
-                    })
-                })
+                tensor_violation(&d, &o)
             }
         }
     }
+}
+
+/// A violation of principal moments `v` (SI): negative, or breaking the triangle inequality.
+fn principal_violation(v: &[f64]) -> Option<(String, Option<String>)> {
+    if v.iter().any(|x| *x < 0.0 || !x.is_finite()) {
+        return Some((
+            format!(
+                "principal moments of inertia must not be negative, found [{}, {}, {}] kg m^2",
+                show_number(v[0]),
+                show_number(v[1]),
+                show_number(v[2])
+            ),
+            None,
+        ));
+    }
+    let tol = 1e-12 * (v[0] + v[1] + v[2]);
+    (0..3).find_map(|i| {
+        let (a, b) = (v[(i + 1) % 3], v[(i + 2) % 3]);
+        (v[i] > a + b + tol).then(|| {
+            let axis = ["xx", "yy", "zz"][i];
+            (
+                format!(
+                    "the moments [{}, {}, {}] kg m^2 violate the triangle inequality: I{axis} = {} exceeds the sum of the other two ({})",
+                    show_number(v[0]),
+                    show_number(v[1]),
+                    show_number(v[2]),
+                    show_number(v[i]),
+                    show_number(a + b)
+                ),
+                Some(inertia_help(v)),
+            )
+        })
+    })
+}
+
+/// A violation of the tensor with diagonal `d` and products `o` (`[xy, xz, yz]`, SI): its
+/// principal moments (eigenvalues) negative or breaking the triangle inequality. Both say that
+/// the products are the tensor's entries, since a product typed with the other sign (some CAD
+/// tools list `+integral of x y dm`) is the usual way to get here.
+fn tensor_violation(d: &[f64], o: &[f64]) -> Option<(String, Option<String>)> {
+    let mut e = symmetric_eigenvalues([[d[0], o[0], o[1]], [o[0], d[1], o[2]], [o[1], o[2], d[2]]]);
+    e.sort_by(f64::total_cmp);
+    // Computed values, shown to six digits (a rounding error would read as data).
+    let six = |x: f64| show_number(format!("{x:.5e}").parse().unwrap_or(x));
+    let shown = |v: &[f64]| v.iter().map(|x| six(*x)).collect::<Vec<_>>().join(", ");
+    let sign_help = "the products are the tensor's own entries, I_xy = -integral of x y dm (a CAD tool that lists products of inertia as +integral of x y dm needs their signs flipped)";
+    if !e.iter().all(|x| x.is_finite()) || d.iter().chain(o).any(|x| !x.is_finite()) {
+        return Some(("the inertia tensor is not finite in SI units".to_string(), None));
+    }
+    let tol = 1e-12 * (d[0] + d[1] + d[2]).abs();
+    if e[0] < -tol {
+        return Some((
+            format!(
+                "the inertia tensor must be positive semidefinite, but its principal moments (eigenvalues) are [{}] kg m^2",
+                shown(&e)
+            ),
+            Some(sign_help.to_string()),
+        ));
+    }
+    (e[2] > e[0] + e[1] + tol).then(|| {
+        (
+            format!(
+                "the inertia tensor's principal moments (eigenvalues) [{}] kg m^2 violate the triangle inequality: {} exceeds the sum of the other two ({})",
+                shown(&e),
+                six(e[2]),
+                six(e[0] + e[1])
+            ),
+            Some(format!("no rigid body has this tensor; {sign_help}")),
+        )
+    })
+}
+
+/// The eigenvalues of the symmetric 3x3 matrix `a`, by cyclic Jacobi rotations: accurate to
+/// rounding also for repeated eigenvalues (a rod's `[0, I, I]`), where the closed-form cubic
+/// loses half the digits. Unordered; exact for a diagonal matrix.
+pub fn symmetric_eigenvalues(a: [[f64; 3]; 3]) -> [f64; 3] {
+    let mut a = a;
+    for _sweep in 0..50 {
+        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
+        if off == 0.0 {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if a[p][q] == 0.0 {
+                continue;
+            }
+            // The rotation in the (p, q) plane that zeroes a[p][q] (Numerical Recipes' form).
+            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let t = if theta == 0.0 { 1.0 } else { t };
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let s = t * c;
+            // A <- J^T A J: the columns p and q, then the rows.
+            for row in a.iter_mut() {
+                let (akp, akq) = (row[p], row[q]);
+                row[p] = c * akp - s * akq;
+                row[q] = s * akp + c * akq;
+            }
+            let (rp, rq) = (a[p], a[q]);
+            a[p] = std::array::from_fn(|k| c * rp[k] - s * rq[k]);
+            a[q] = std::array::from_fn(|k| s * rp[k] + c * rq[k]);
+            a[p][q] = 0.0;
+            a[q][p] = 0.0;
+        }
+    }
+    [a[0][0], a[1][1], a[2][2]]
 }
 
 /// The help for principal moments `v` (SI) that violate the triangle inequality: with one of

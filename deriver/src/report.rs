@@ -390,12 +390,14 @@ pub fn steps_text(d: &Derivation, eqs: &Equations, style: Style) -> String {
         out += &eq(format!("v_{}^N = R_0^N J_v qd", body_sub(&body.name)), vector(&pr, &base.velocity));
         out += &eq(format!("w_{}^0 = J_w qd", body_sub(&body.name)), vector(&pr, &base.omega0));
         out += &eq(format!("w_{}^n = (R_n^0)^T w^0", body_sub(&body.name)), vector(&pr, &k.omega_frame));
+        // A body given a tensor has its own axes, not principal ones.
+        let axes = if body.products.iter().all(crate::poly::Poly::is_zero) { "principal axes" } else { "body axes" };
         if latex {
-            out += &eq("R_\\text{to principal axes}".into(), mat(&pr, &c.to_body, ""));
+            out += &eq(format!("R_\\text{{to {axes}}}"), mat(&pr, &c.to_body, ""));
         } else {
-            let _ = writeln!(out, "  to principal axes:{}", mat(&pr, &c.to_body, "    "));
+            let _ = writeln!(out, "  to {axes}:{}", mat(&pr, &c.to_body, "    "));
         }
-        out += &eq(format!("w_{}^B{}", body_sub(&body.name), note("principal axes B")), vector(&pr, &k.omega_body));
+        out += &eq(format!("w_{}^B{}", body_sub(&body.name), note(&format!("{axes} B"))), vector(&pr, &k.omega_body));
     }
 
     out += &sec(3, "Energies");
@@ -564,12 +566,13 @@ fn model_json(m: &Model, py: &Printer) -> Value {
             Placement::Tree { frame, com, axes } => Some(json!({
                 "name": b.name, "frame": frame, "com": vec3(com), "axes": mat3(axes),
                 "mass": py.poly(&b.mass), "inertia": b.inertia.iter().map(|p| py.poly(p)).collect::<Vec<_>>(),
+                "products": b.products.iter().map(|p| py.poly(p)).collect::<Vec<_>>(),
             })),
             Placement::Dh(_) => None,
         })
         .collect();
     json!({
-        "conventions": "pose(frame) = pose(parent) * steps in order; translate: origin += R * v; rotate: R = R * M (columns of M are the new axes in the old); revolute joint: R = R * Rot(axis, q); prismatic: origin += R * (q * axis). Body COM at `com` in its frame; principal axes = columns of `axes`; inertia = principal moments about the COM. P = -m * gravity . r_com. Damping b: tau_i += b_i * q_i_dot. Stiffness k: P += k_i * (q_i - rest_i)^2 / 2 (q_i the angle in rad or the length in m; rest_i the spring's rest position, 0 when null), tau_i += k_i * (q_i - rest_i).",
+        "conventions": "pose(frame) = pose(parent) * steps in order; translate: origin += R * v; rotate: R = R * M (columns of M are the new axes in the old); revolute joint: R = R * Rot(axis, q); prismatic: origin += R * (q * axis). Body COM at `com` in its frame; body axes = columns of `axes`; inertia = [Ixx, Iyy, Izz] and products = [Ixy, Ixz, Iyz], the entries of the inertia tensor about the COM in the body axes (Ixy = -integral of x y dm; products all 0: principal moments). P = -m * gravity . r_com. Damping b: tau_i += b_i * q_i_dot. Stiffness k: P += k_i * (q_i - rest_i)^2 / 2 (q_i the angle in rad or the length in m; rest_i the spring's rest position, 0 when null), tau_i += k_i * (q_i - rest_i).",
         "frames": frames,
         "bodies": bodies,
     })

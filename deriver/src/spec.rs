@@ -272,6 +272,9 @@ enum Check {
     },
 }
 
+/// The help for a wheel's inertia given as a tensor: a wheel is symmetric about its spin axis.
+const WHEEL_INERTIA_HELP: &str = "a wheel's inertia is its principal moments, the spin axis one of them (`[I_Wxx, I_Wxx, I_Wzz]` for a spin about z)";
+
 /// The smallest non-zero component of a position (COM, mount) not warned about, in m: half a
 /// millimetre, below what a head-worn device is built to, above a length in metres typed into a
 /// mm file (0.02 for 20 mm reads as 2e-5 m).
@@ -885,15 +888,13 @@ impl<'a> Cx<'a> {
         // (`what` may show its own components, `[Ixx, Iyy, Izz]`: not `[x, y, z]` again.)
         let shape = if what.contains('[') { "" } else { " [x, y, z]" };
         let inertia = dim == Dim::INERTIA;
-        // A tensor (six values, or rows) has products of inertia, which a body's `axes` express.
+        // Six or nine values are a tensor written flat, whose order is not certain: the rows or
+        // the mapping form say which entry is which (a wheel takes principal moments only).
         let tensor_help = || {
             if path.contains("wheel") {
-                "a wheel's inertia is its principal moments, the spin axis one of them (`[I_Wxx, I_Wxx, I_Wzz]` for a spin about z)".to_string()
+                WHEEL_INERTIA_HELP.to_string()
             } else {
-                let key = if path.starts_with("bodies") { "to_body" } else { "axes" };
-                format!(
-                    "gyrodyn takes a body's principal moments: for an inertia tensor with products of inertia (a CAD export), give its eigenvalues here and the rotation to its principal axes as the body's `{key}` (docs/spec.md, Rotations)"
-                )
+                "for an inertia tensor with products of inertia (a CAD export), write its rows `[[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]]` or a mapping `{xx: .., yy: .., zz: .., xy: .., xz: .., yz: ..}` (docs/spec.md, Inertia)".to_string()
             }
         };
         let Value::Seq(items) = &node.value else {
@@ -1549,24 +1550,135 @@ impl<'a> Cx<'a> {
         Some((lo, hi))
     }
 
-    fn inertia(&mut self, node: &Node, path: &str) -> Option<[Poly; 3]> {
-        let v = self.vec3(node, path, "the principal moments of inertia [Ixx, Iyy, Izz]", Dim::INERTIA)?;
+    /// A body's inertia about its COM: principal moments `[Ixx, Iyy, Izz]`, or, where `tensor`
+    /// allows it (every body but a wheel), the full tensor as rows (symmetric) or as a mapping
+    /// of its six entries. Returns the diagonal and the products `[Ixy, Ixz, Iyz]` (zero for
+    /// principal moments) and queues their checks.
+    fn inertia(&mut self, node: &Node, path: &str, tensor: bool) -> Option<([Poly; 3], [Poly; 3])> {
+        let rows = matches!(&node.value, Value::Seq(items) if items.iter().any(|i| matches!(i.value, Value::Seq(_))));
+        if !tensor && (rows || matches!(node.value, Value::Map(_))) {
+            let found = if rows { "a tensor's rows" } else { "a mapping" };
+            self.err(
+                node.loc,
+                path,
+                format!("expected the principal moments of inertia [Ixx, Iyy, Izz], found {found}"),
+            )
+            .help = Some(WHEEL_INERTIA_HELP.to_string());
+            return None;
+        }
+        let (diag, products, locs) = match &node.value {
+            Value::Map(_) if tensor => self.tensor_map(node, path)?,
+            Value::Seq(_) if tensor && rows => self.tensor_rows(node, path)?,
+            _ => {
+                let v = self.vec3(node, path, "the principal moments of inertia [Ixx, Iyy, Izz]", Dim::INERTIA)?;
+                (v, [Poly::zero(), Poly::zero(), Poly::zero()], component_locs(node))
+            }
+        };
+        if locs.len() == 6 {
+            self.checks.push(Check::Physical(Constraint {
+                kind: ConstraintKind::Finite {
+                    what: "the inertia tensor",
+                    polys: diag.iter().chain(&products).cloned().collect(),
+                },
+                loc: node.loc,
+                path: path.to_string(),
+            }));
+        }
         self.checks.push(Check::Physical(Constraint {
-            kind: ConstraintKind::Inertia { polys: v.clone() },
+            kind: ConstraintKind::Inertia { polys: diag.clone(), products: products.clone() },
             loc: node.loc,
             path: path.to_string(),
         }));
         self.checks.push(Check::Plausible {
             what: "a moment of inertia",
-            polys: v.to_vec(),
+            polys: diag.iter().chain(if locs.len() == 6 { &products[..] } else { &[] }).cloned().collect(),
             min: 0.0,
             max: 5.0,
             unit: "kg m^2",
             hint: "",
-            locs: component_locs(node),
+            locs,
             path: path.to_string(),
         });
-        Some(v)
+        Some((diag, products))
+    }
+
+    /// An inertia tensor as a mapping `{xx, yy, zz, xy, xz, yz}`: the diagonal required, the
+    /// products zero when left out. Returns the diagonal, the products and where each of the six
+    /// is written.
+    fn tensor_map(&mut self, node: &Node, path: &str) -> Option<([Poly; 3], [Poly; 3], Vec<Loc>)> {
+        const KEYS: [&str; 6] = ["xx", "yy", "zz", "xy", "xz", "yz"];
+        let m = self.map(node, path, "an inertia tensor", &KEYS)?;
+        let mut vals = Vec::new();
+        let mut locs = Vec::new();
+        for (i, key) in KEYS.iter().enumerate() {
+            let entry =
+                if i < 3 { self.required(&m, key, "a diagonal entry of the inertia tensor") } else { m.get(key) };
+            let what = if i < 3 { "a moment of inertia" } else { "a product of inertia" };
+            vals.push(match entry {
+                Some(n) => self.scalar(n, &m.sub(key), what, Dim::INERTIA, false),
+                None if i >= 3 => Some(Poly::zero()),
+                None => None,
+            });
+            locs.push(entry.map_or(node.loc, |n| n.loc));
+        }
+        let vals: Vec<Poly> = vals.into_iter().collect::<Option<_>>()?;
+        let [xx, yy, zz, xy, xz, yz] = <[Poly; 6]>::try_from(vals).ok()?;
+        Some(([xx, yy, zz], [xy, xz, yz], locs))
+    }
+
+    /// An inertia tensor as three rows of three, which must be symmetric (each product written
+    /// twice, equal). Returns the diagonal, the products and where each of the six is written.
+    fn tensor_rows(&mut self, node: &Node, path: &str) -> Option<([Poly; 3], [Poly; 3], Vec<Loc>)> {
+        let shape = "the inertia tensor as rows [[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]]";
+        let Value::Seq(rows) = &node.value else { return None };
+        let cells: Option<Vec<&Node>> = (rows.len() == 3)
+            .then(|| {
+                rows.iter()
+                    .map(|r| match &r.value {
+                        Value::Seq(c) if c.len() == 3 => Some(c.iter()),
+                        _ => None,
+                    })
+                    .collect::<Option<Vec<_>>>()
+                    .map(|rs| rs.into_iter().flatten().collect())
+            })
+            .flatten();
+        let Some(cells) = cells else {
+            let found = rows.iter().map(|r| r.value.describe()).collect::<Vec<_>>().join(", ");
+            self.err(node.loc, path, format!("expected {shape}, found [{found}]")).help =
+                Some("or write the six entries as a mapping `{xx: .., yy: .., zz: .., xy: .., xz: .., yz: ..}`".into());
+            return None;
+        };
+        let at = |i: usize, j: usize| format!("{path}[{i}][{j}]");
+        let polys: Vec<Option<Poly>> = (0..9)
+            .map(|k| {
+                let what = if k % 4 == 0 { "a moment of inertia" } else { "a product of inertia" };
+                self.scalar(cells[k], &at(k / 3, k % 3), what, Dim::INERTIA, false)
+            })
+            .collect();
+        let polys: Vec<Poly> = polys.into_iter().collect::<Option<_>>()?;
+        let mut symmetric = true;
+        for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+            if polys[3 * i + j] != polys[3 * j + i] {
+                symmetric = false;
+                let (a, b) = (&cells[3 * i + j], &cells[3 * j + i]);
+                let text = |n: &Node| match &n.value {
+                    Value::Num { text, .. } => text.clone(),
+                    Value::Str(s) => s.clone(),
+                    v => v.describe(),
+                };
+                self.err(b.loc, &at(j, i), format!(
+                    "an inertia tensor is symmetric, but row {} column {} is `{}` where row {} column {} is `{}`",
+                    j + 1, i + 1, text(b), i + 1, j + 1, text(a)
+                ))
+                .help = Some("write each product twice, equal; or give the six entries as a mapping `{xx: .., yy: .., zz: .., xy: .., xz: .., yz: ..}`".into());
+            }
+        }
+        if !symmetric {
+            return None;
+        }
+        let locs = [0, 4, 8, 1, 2, 5].iter().map(|&k| cells[k].loc).collect();
+        let p = |k: usize| polys[k].clone();
+        Some(([p(0), p(4), p(8)], [p(1), p(2), p(5)], locs))
     }
 
     /// Queues the radius-of-gyration check of a body whose mass and moments were read.
@@ -1808,20 +1920,21 @@ impl<'a> Cx<'a> {
             self.near_pivot("the head's centre of mass", c, n.loc, "head.com");
         }
         let inertia = self
-            .required(&h, "inertia", "the head's principal moments of inertia")
-            .and_then(|n| self.inertia(n, "head.inertia"));
-        self.gyration("the head", mass.as_ref(), inertia.as_ref(), h.get("inertia"), "head.inertia");
+            .required(&h, "inertia", "the head's inertia about its COM")
+            .and_then(|n| self.inertia(n, "head.inertia", true));
+        self.gyration("the head", mass.as_ref(), inertia.as_ref().map(|i| &i.0), h.get("inertia"), "head.inertia");
         let axes = match h.get("axes") {
             Some(n) => self.rotation(n, "head.axes", "the head's principal axes"),
             None => Some(Mat3::identity()),
         };
         let mut frames = vec![Frame { name: "head".into(), parent: None, steps: head_steps }];
         let mut bodies = Vec::new();
-        if let (Some(mass), Some(com), Some(inertia), Some(axes)) = (mass, com, inertia, axes) {
+        if let (Some(mass), Some(com), Some((inertia, products)), Some(axes)) = (mass, com, inertia, axes) {
             bodies.push(Body {
                 name: "head".into(),
                 mass,
                 inertia,
+                products,
                 placement: Placement::Tree { frame: 0, com, axes },
                 source: key_source(head_node, "head"),
             });
@@ -1871,9 +1984,15 @@ impl<'a> Cx<'a> {
                 None => Some(vzero()),
             };
             let cin = self
-                .required(&cage, "inertia", "the cage's principal moments")
-                .and_then(|n| self.inertia(n, &cage.sub("inertia")));
-            self.gyration("the cage", cmass.as_ref(), cin.as_ref(), cage.get("inertia"), &cage.sub("inertia"));
+                .required(&cage, "inertia", "the cage's inertia about its COM")
+                .and_then(|n| self.inertia(n, &cage.sub("inertia"), true));
+            self.gyration(
+                "the cage",
+                cmass.as_ref(),
+                cin.as_ref().map(|i| &i.0),
+                cage.get("inertia"),
+                &cage.sub("inertia"),
+            );
             let caxes = match cage.get("axes") {
                 Some(n) => self.rotation(n, &cage.sub("axes"), "the cage's principal axes"),
                 None => Some(Mat3::identity()),
@@ -1885,7 +2004,8 @@ impl<'a> Cx<'a> {
             };
             let win = self
                 .required(&wheel, "inertia", "the wheel's principal moments")
-                .and_then(|n| self.inertia(n, &wheel.sub("inertia")));
+                .and_then(|n| self.inertia(n, &wheel.sub("inertia"), false))
+                .map(|(diag, _)| diag);
             self.gyration("the wheel", wmass.as_ref(), win.as_ref(), wheel.get("inertia"), &wheel.sub("inertia"));
             let (Some(pos), Some(rot), Some(gaxis), Some(saxis), Some(gdamp), Some(gstiff), Some(grest), Some(sdamp)) =
                 (pos, rot, gaxis, saxis, gdamp, gstiff, grest, sdamp)
@@ -1937,7 +2057,8 @@ impl<'a> Cx<'a> {
             bodies.push(Body {
                 name: format!("{name}.cage"),
                 mass: cmass,
-                inertia: cin,
+                inertia: cin.0,
+                products: cin.1,
                 placement: Placement::Tree { frame: cage_frame, com: ccom, axes: caxes },
                 source: key_source(cage.node, &cage.path),
             });
@@ -1945,6 +2066,7 @@ impl<'a> Cx<'a> {
                 name: format!("{name}.wheel"),
                 mass: wmass,
                 inertia: win,
+                products: [Poly::zero(), Poly::zero(), Poly::zero()],
                 placement: Placement::Tree { frame: wheel_frame, com: vzero(), axes: Mat3::identity() },
                 source: key_source(wheel.node, &wheel.path),
             });
@@ -2134,12 +2256,13 @@ impl<'a> Cx<'a> {
             }
             names.insert(name.clone(), p.clone());
             let mass = self.required(&m, "mass", "the body's mass").and_then(|n| self.mass(n, &m.sub("mass")));
-            let inertia =
-                self.required(&m, "inertia", "the principal moments").and_then(|n| self.inertia(n, &m.sub("inertia")));
+            let inertia = self
+                .required(&m, "inertia", "the inertia about the COM")
+                .and_then(|n| self.inertia(n, &m.sub("inertia"), true));
             self.gyration(
                 &format!("body `{name}`"),
                 mass.as_ref(),
-                inertia.as_ref(),
+                inertia.as_ref().map(|i| &i.0),
                 m.get("inertia"),
                 &m.sub("inertia"),
             );
@@ -2158,13 +2281,14 @@ impl<'a> Cx<'a> {
             let rows = self
                 .required(&m, "dh", "the DH rows from the base to the COM")
                 .and_then(|n| self.dh_rows(n, &m.sub("dh"), &mut moved));
-            if let (Some(mass), Some(inertia), Some(base), Some(to_body), Some(rows)) =
+            if let (Some(mass), Some((inertia, products)), Some(base), Some(to_body), Some(rows)) =
                 (mass, inertia, base, to_body, rows)
             {
                 bodies.push(Body {
                     name,
                     mass,
                     inertia,
+                    products,
                     placement: Placement::Dh(DhChainSpec { base, rows, to_body }),
                     source: key_source(m.node, &p),
                 });
@@ -2914,11 +3038,128 @@ head:
             first_help(&undeclared),
             "did you mean `I`? or, if `Iz` is meant, declare it under `parameters`, e.g. `Iz: 0.1`"
         );
-        for tensor in ["[I, I, I, 0, 0, 0]", "[[I, 0, 0], [0, I, 0], [0, 0, I]]"] {
-            let h = first_help(&MINIMAL.replace("inertia: [I, I, I]", &format!("inertia: {tensor}")));
-            assert!(h.contains("principal moments") && h.contains("the body's `axes`"), "{tensor}: {h}");
+        for flat in ["[I, I, I, 0, 0, 0]", "[I, 0, 0, 0, I, 0, 0, 0, I]"] {
+            let h = first_help(&MINIMAL.replace("inertia: [I, I, I]", &format!("inertia: {flat}")));
+            assert!(
+                h.contains("[[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]]") && h.contains("{xx: .."),
+                "{flat}: {h}"
+            );
         }
         assert_eq!(first_help(&MINIMAL.replace("inertia: [I, I, I]", "inertia: [I, I]")), "");
+    }
+
+    /// The first error of `src`, as `path: message (help)`.
+    fn first_error(src: &str) -> String {
+        let e = parse(src).unwrap_err();
+        let d = e.errors().next().unwrap();
+        format!("{}: {} ({})", d.path, d.message, d.help.clone().unwrap_or_default())
+    }
+
+    /// A tensor as rows or as a mapping reads into the diagonal and the products `[xy, xz,
+    /// yz]`; principal moments have none.
+    #[test]
+    fn an_inertia_tensor_reads_as_rows_or_a_mapping() {
+        let with =
+            |inertia: &str| parse(&MINIMAL.replace("inertia: [I, I, I]", &format!("inertia: {inertia}"))).unwrap();
+        let i = Poly::var(Var::param(3));
+        let rows = with("[[I, 0.001, -0.002], [0.001, I, 0.003], [-0.002, 0.003, I]]");
+        let map = with("{xx: I, yy: I, zz: I, xy: 0.001, xz: -0.002, yz: 0.003}");
+        let c = |x: &str| Poly::constant(Q::parse_decimal(x).unwrap());
+        assert_eq!(rows.bodies[0].inertia, [i.clone(), i.clone(), i.clone()]);
+        assert_eq!(rows.bodies[0].products, [c("0.001"), c("-0.002"), c("0.003")]);
+        assert_eq!(map.bodies[0], rows.bodies[0]);
+        // Products left out of the mapping are zero, as are a list's.
+        let partial = with("{xx: I, yy: I, zz: I, yz: 0.003}");
+        assert_eq!(partial.bodies[0].products, [Poly::zero(), Poly::zero(), c("0.003")]);
+        assert!(parse(MINIMAL).unwrap().bodies[0].products.iter().all(Poly::is_zero));
+    }
+
+    /// Rows that are not symmetric, a mapping without a diagonal entry or with a wrong key, and a
+    /// wheel given a tensor are refused at their key.
+    #[test]
+    fn a_malformed_inertia_tensor_is_refused_at_its_key() {
+        let with = |inertia: &str| first_error(&MINIMAL.replace("inertia: [I, I, I]", &format!("inertia: {inertia}")));
+        assert_eq!(
+            with("[[I, 0.001, 0], [0.002, I, 0], [0, 0, I]]"),
+            "head.inertia[1][0]: an inertia tensor is symmetric, but row 2 column 1 is `0.002` where row 1 column 2 is `0.001` (write each product twice, equal; or give the six entries as a mapping `{xx: .., yy: .., zz: .., xy: .., xz: .., yz: ..}`)"
+        );
+        assert!(with("[[I, 0], [0, I], [0, 0, I]]").starts_with("head.inertia: expected the inertia tensor as rows"));
+        assert_eq!(
+            with("{xx: I, zz: I}"),
+            "head.inertia: missing key `yy` (a diagonal entry of the inertia tensor) in `head.inertia` ()"
+        );
+        let urdf = with("{xx: I, yy: I, zz: I, Ixy: 0}");
+        assert!(
+            urdf.starts_with("head.inertia.Ixy: unknown key `Ixy` in an inertia tensor (did you mean `xy`?"),
+            "{urdf}"
+        );
+        let wheel = MINIMAL.to_string()
+            + "gyroscopes:
+  - mount: {position: [0, 0, l]}
+    gimbal: {coordinate: alpha, axis: y}
+    spin: {coordinate: gamma, axis: z}
+    cage: {mass: m, inertia: [[I, 0, 0], [0, I, 0], [0, 0, I]]}
+    wheel: {mass: m, inertia: [[I, 0, 0], [0, I, 0], [0, 0, I]]}
+";
+        let e = first_error(&wheel);
+        assert!(e.contains("wheel.inertia") && e.contains("a wheel's inertia is its principal moments"), "{e}");
+    }
+
+    /// A tensor no body has is refused at the spec's values and at overridden ones, with its
+    /// principal moments (the eigenvalues) and a word on the products' sign.
+    #[test]
+    fn an_impossible_inertia_tensor_is_refused() {
+        let with = |inertia: &str| first_error(&MINIMAL.replace("inertia: [I, I, I]", &format!("inertia: {inertia}")));
+        // Eigenvalues -0.01, 0.01, 0.03: not positive semidefinite.
+        let e = with("{xx: 0.01, yy: 0.01, zz: 0.01, xy: 0.02}");
+        assert!(e.starts_with("head.inertia: the inertia tensor must be positive semidefinite, but its principal moments (eigenvalues) are [-0.01, 0.01, 0.03] kg m^2"), "{e}");
+        assert!(e.contains("I_xy = -integral of x y dm"), "{e}");
+        // Eigenvalues 0.001, 0.001, 0.019: positive, but no rigid body's.
+        let e = with("{xx: 0.01, yy: 0.01, zz: 0.001, xy: 0.009}");
+        assert!(e.contains("violate the triangle inequality: 0.019 exceeds the sum of the other two (0.002)"), "{e}");
+        // The same check for an overridden product.
+        let m = parse(
+            &MINIMAL
+                .replace("inertia: [I, I, I]", "inertia: {xx: I, yy: I, zz: I, xy: Ixy}")
+                .replace("I: 0.01}", "I: 0.01, Ixy: 0.001}"),
+        )
+        .unwrap();
+        let mut vals = m.param_values();
+        assert!(m.check_values(&vals).is_empty());
+        vals[4] = 0.02;
+        let v = m.check_values(&vals);
+        assert_eq!(v.len(), 1, "{v:?}");
+        assert!(v[0].message.contains("positive semidefinite"), "{}", v[0]);
+    }
+
+    /// The closed-form eigenvalues against a tensor built from known ones.
+    #[test]
+    fn symmetric_eigenvalues_recover_a_rotated_diagonal() {
+        let r = [[2.0, -1.0, 2.0], [2.0, 2.0, -1.0], [-1.0, 2.0, 2.0]].map(|row: [f64; 3]| row.map(|x| x / 3.0));
+        let d = [1.0, 2.5, 3.0];
+        let a: [[f64; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| r[i][k] * r[j][k] * d[k]).sum()));
+        let mut e = crate::model::symmetric_eigenvalues(a);
+        e.sort_by(f64::total_cmp);
+        for (x, y) in e.iter().zip(&d) {
+            assert!((x - y).abs() < 1e-14, "{e:?}");
+        }
+        assert_eq!(
+            crate::model::symmetric_eigenvalues([[1.0, 0.0, 0.0], [0.0, 3.0, 0.0], [0.0, 0.0, 2.0]]),
+            [1.0, 3.0, 2.0]
+        );
+        // A thin rod's [0, I, I] in rotated axes: the zero stays zero to rounding (the closed-form
+        // cubic had given 3 -+ 1.4e-8 for the double root below, and so a negative moment here).
+        let rod = [0.0, 2.0, 2.0];
+        let a: [[f64; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| r[i][k] * r[j][k] * rod[k]).sum()));
+        let mut e = crate::model::symmetric_eigenvalues(a);
+        e.sort_by(f64::total_cmp);
+        assert!(e[0].abs() < 1e-15 && (e[1] - 2.0).abs() < 1e-15 && (e[2] - 2.0).abs() < 1e-15, "{e:?}");
+        // Two equal eigenvalues (the cubic's double root).
+        let mut e = crate::model::symmetric_eigenvalues([[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 3.0]]);
+        e.sort_by(f64::total_cmp);
+        assert!((e[0] - 1.0).abs() < 1e-14 && (e[1] - 3.0).abs() < 1e-14 && (e[2] - 3.0).abs() < 1e-14, "{e:?}");
     }
 
     #[test]

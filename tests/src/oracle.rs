@@ -24,8 +24,8 @@
 //!    `2 w × s qd + s qdd` (Coriolis) terms.
 //! 3. **Bodies.** The COM acceleration follows from the link's motion, the
 //!    force is `f = m a_c`, and the moment about the COM is the Euler
-//!    equation `n = I dw + w × I w`, evaluated in the body's principal axes
-//!    (diagonal inertia).
+//!    equation `n = I dw + w × I w`, evaluated in the body's axes with its
+//!    full inertia tensor there (products of inertia included).
 //! 4. **Inward pass.** Each link's wrench (force and moment about its
 //!    origin) is the sum of its bodies' wrenches and its children's wrenches
 //!    carried to its origin; the joint force is the projection on the joint
@@ -101,10 +101,11 @@ struct RigidBody {
     link: Option<usize>,
     /// COM in the link's axes.
     com: V3,
-    /// Principal axes in the link's axes (columns).
+    /// The body's axes in the link's axes (columns).
     axes: M3,
     mass: f64,
-    inertia: V3,
+    /// The inertia tensor about the COM in the body's axes.
+    inertia: M3,
 }
 
 /// The numeric tree built from a model at given parameter values.
@@ -239,7 +240,9 @@ impl Tree {
             let com = vec3(com, params, &|| format!("the COM of `{}`", b.name))?;
             let axes = mat3(&axes.0, params, &|| format!("the axes of `{}`", b.name))?;
             let mass = num(&b.mass, params, &|| format!("the mass of `{}`", b.name))?;
-            let inertia = vec3(&b.inertia, params, &|| format!("the inertia of `{}`", b.name))?;
+            let what = || format!("the inertia of `{}`", b.name);
+            let (d, p) = (vec3(&b.inertia, params, &what)?, vec3(&b.products, params, &what)?);
+            let inertia = M3::new(d.x, p.x, p.y, p.x, d.y, p.z, p.y, p.z, d.z);
             bodies.push(RigidBody {
                 link: end.link,
                 com: end.pos + end.rot * com,
@@ -357,8 +360,8 @@ impl Tree {
             let bm = self.body_motion(&motion, b, base);
             let f = bm.a_c * b.mass;
             let i = b.inertia;
-            let iw = i.component_mul(&bm.w_b);
-            let n_b = i.component_mul(&bm.dw_b) + bm.w_b.cross(&iw);
+            let iw = i * bm.w_b;
+            let n_b = i * bm.dw_b + bm.w_b.cross(&iw);
             force[li] += f;
             moment[li] += b.axes * n_b + b.com.cross(&f);
         }
@@ -491,7 +494,7 @@ pub fn kinetic_energy(model: &Model, params: &[f64], q: &[f64], qd: &[f64]) -> R
         .iter()
         .map(|b| {
             let bm = tree.body_motion(&motion, b, V3::zeros());
-            0.5 * b.mass * bm.v_c.norm_squared() + 0.5 * bm.w_b.dot(&b.inertia.component_mul(&bm.w_b))
+            0.5 * b.mass * bm.v_c.norm_squared() + 0.5 * bm.w_b.dot(&(b.inertia * bm.w_b))
         })
         .sum())
 }
