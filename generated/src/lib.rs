@@ -9,6 +9,8 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 #[rustfmt::skip]
+pub mod cad_tensor; // specs/cad_tensor.yaml
+#[rustfmt::skip]
 pub mod five_gyro; // specs/five_gyro.yaml
 #[rustfmt::skip]
 pub mod five_gyro_6dof; // specs/five_gyro_6dof.yaml
