@@ -335,10 +335,11 @@ pub fn resolve_optional(out: &Output, params: Option<&Path>) -> Result<(Resolved
                 );
             }
             let reg = Regressor::new(&out.derivation.model, &out.equations);
-            let resolved = pf.resolve(out, &reg)?;
+            // The unit warnings first: they explain an override that `resolve` refuses.
             for w in pf.unit_warnings(out) {
                 eprintln!("{w}");
             }
+            let resolved = pf.resolve(out, &reg)?;
             // This command does not apply the `rig:` section, but a broken one is still an error
             // (as in `gyrodyn rig`), not silently ignored. Its coordinate is checked when the spec
             // is a rig layout (one head coordinate).

@@ -911,10 +911,11 @@ pub fn validate(
     let pf = params.map(ParamsFile::load).transpose()?;
     let (values, groups) = match &pf {
         Some(pf) => {
-            let r = pf.resolve(out, &reg)?;
+            // The unit warnings first: they explain an override that `resolve` refuses.
             for w in pf.unit_warnings(out) {
                 eprintln!("{w}");
             }
+            let r = pf.resolve(out, &reg)?;
             (r.values, r.groups)
         }
         None => (out.derivation.model.param_values(), Vec::new()),

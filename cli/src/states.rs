@@ -111,7 +111,10 @@ pub fn overrides(
         m.check_values(&values).into_iter().find(|v| v.params.iter().any(|p| set_index.iter().any(|(i, _)| i == p)))
     {
         let culprit = set_index.iter().rev().find(|(i, _)| v.params.contains(i)).map_or("", |(_, s)| *s);
-        return Err(Failure::input(format!("error: {flag} `{culprit}`: {v}")));
+        // The unit-slip warnings go with the error: they are its likely cause (`I_Hxy=600000`,
+        // g mm^2 typed as SI, had been refused without them).
+        let warnings: String = notes.iter().map(|n| format!("{n}\n")).collect();
+        return Err(Failure::input(format!("{warnings}error: {flag} `{culprit}`: {v}")));
     }
     // A parameter can be used by the spec and still cancel from the torques (the head COM's x
     // for a head that only rolls about x), or enter only columns a params file sets: say so, or

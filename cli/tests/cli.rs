@@ -558,6 +558,16 @@ fn overrides_that_break_the_physics_are_refused() {
         assert!(out.is_empty(), "{out}");
         assert!(err.contains(place) && err.contains("(line ") && err.contains(what), "{set}: {err}");
     }
+    // An override refused because it is in the spec's units (g mm^2 typed as SI) says so with
+    // the refusal: the unit warning had been dropped when the override was refused (helper-77).
+    let (code, _, err) = eval_error(row, &["I_Gxx=142392.58"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.starts_with("warning: --set `I_Gxx=142392.58` is 1.000e9 times the spec's")
+            && err.contains("--set values are SI")
+            && err.contains("error: --set `I_Gxx=142392.58`: the spec's `gyroscopes[0].cage.inertia`"),
+        "{err}"
+    );
     // A harmless override of the same parameter passes.
     let (code, _, err) = eval_error(row, &["m_H=2"]);
     assert_eq!(code, 0, "{err}");
@@ -581,6 +591,22 @@ fn overrides_that_break_the_physics_are_refused() {
             && err.contains("must be positive"),
         "{err}"
     );
+    // And a params file's value in the spec's units is warned about before it is refused.
+    let p = scratch.file("gmm2.yaml", "parameters:\n  I_Gxx: 142392.58\n");
+    let args = [
+        "eval",
+        "specs/single_gyro.yaml",
+        "--input",
+        &input.display().to_string(),
+        "--params",
+        &p.display().to_string(),
+    ];
+    let o = gyrodyn(&args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    let (warning, error) =
+        (err.find("gmm2.yaml:2: parameters.I_Gxx = 1.4239258e5 is"), err.find("error: at `parameters.I_Gxx`"));
+    assert!(warning.is_some() && error.is_some() && warning < error, "{err}");
 }
 
 /// Zero states in, zero rows out (a batch of states may be empty; `replay` refuses such a file

@@ -476,7 +476,8 @@ fn tensor_violation(d: &[f64], o: &[f64]) -> Option<(String, Option<String>)> {
     // Computed values, shown to six digits (a rounding error would read as data).
     let six = |x: f64| show_number(format!("{x:.5e}").parse().unwrap_or(x));
     let shown = |v: &[f64]| v.iter().map(|x| six(*x)).collect::<Vec<_>>().join(", ");
-    let sign_help = "the products are the tensor's own entries, I_xy = -integral of x y dm (a CAD tool that lists products of inertia as +integral of x y dm needs their signs flipped)";
+    // (Not a word on signs alone: a diagonal entry in the wrong unit gets here too: helper-77.)
+    let sign_help = "check the entries and their units; the products are the tensor's own entries, I_xy = -integral of x y dm (a CAD tool that lists products of inertia as +integral of x y dm needs their signs flipped)";
     if !e.iter().all(|x| x.is_finite()) || d.iter().chain(o).any(|x| !x.is_finite()) {
         return Some(("the inertia tensor is not finite in SI units".to_string(), None));
     }
@@ -498,7 +499,7 @@ fn tensor_violation(d: &[f64], o: &[f64]) -> Option<(String, Option<String>)> {
                 six(e[2]),
                 six(e[0] + e[1])
             ),
-            Some(format!("no rigid body has this tensor; {sign_help}")),
+            Some(format!("no rigid body has this tensor: {sign_help}")),
         )
     })
 }

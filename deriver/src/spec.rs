@@ -1607,7 +1607,23 @@ impl<'a> Cx<'a> {
     /// is written.
     fn tensor_map(&mut self, node: &Node, path: &str) -> Option<([Poly; 3], [Poly; 3], Vec<Loc>)> {
         const KEYS: [&str; 6] = ["xx", "yy", "zz", "xy", "xz", "yz"];
-        let m = self.map(node, path, "an inertia tensor", &KEYS)?;
+        // A product named the other way round (`yx`) is its transpose, not a typo of `xx`, which
+        // the nearest-name suggestion had offered (helper-77).
+        const TRANSPOSED: [(&str, &str); 3] = [("yx", "xy"), ("zx", "xz"), ("zy", "yz")];
+        if let Value::Map(entries) = &node.value {
+            for (k, _) in entries {
+                if let Some((_, key)) = TRANSPOSED.iter().find(|(t, _)| *t == k.name) {
+                    self.err(k.loc, &join(path, &k.name), format!("unknown key `{}` in an inertia tensor", k.name))
+                        .help =
+                        Some(format!("the tensor is symmetric and the mapping takes each product once: write `{key}`"));
+                }
+            }
+        }
+        let all: Vec<&'static str> = KEYS.iter().chain(TRANSPOSED.iter().map(|(t, _)| t)).copied().collect();
+        let m = self.map(node, path, "an inertia tensor", &all)?;
+        if TRANSPOSED.iter().any(|(t, _)| m.get(t).is_some()) {
+            return None;
+        }
         let mut vals = Vec::new();
         let mut locs = Vec::new();
         for (i, key) in KEYS.iter().enumerate() {
@@ -3087,6 +3103,10 @@ head:
         assert_eq!(
             with("{xx: I, zz: I}"),
             "head.inertia: missing key `yy` (a diagonal entry of the inertia tensor) in `head.inertia` ()"
+        );
+        assert_eq!(
+            with("{xx: I, yy: I, zz: I, zy: 0}"),
+            "head.inertia.zy: unknown key `zy` in an inertia tensor (the tensor is symmetric and the mapping takes each product once: write `yz`)"
         );
         let urdf = with("{xx: I, yy: I, zz: I, Ixy: 0}");
         assert!(
