@@ -101,13 +101,6 @@ pub fn outside_limits(c: &Coordinate, values: impl Iterator<Item = f64>) -> Opti
     ))
 }
 
-/// Whether the number written `text` was read as `value` = 0 only because it is below the
-/// smallest 64-bit float (`1e-400`): a nonzero digit before its exponent. Such a number is
-/// refused, as the spec refuses it, not taken as 0.
-pub fn underflows(text: &str, value: f64) -> bool {
-    value == 0.0 && text.trim().split(['e', 'E']).next().is_some_and(|m| m.chars().any(|c| ('1'..='9').contains(&c)))
-}
-
 #[cfg(test)]
 mod tests {
     use super::{significant, significant_floor};

@@ -190,7 +190,7 @@ impl ParamsFile {
         for (k, v) in entries {
             let path = format!("{what}.{}", k.name);
             let value = match &v.value {
-                Value::Num { text, value } if crate::numbers::underflows(text, *value) => {
+                Value::Num { text, value } if gyrodyn_replay::series::underflows_to_zero(text, *value) => {
                     return Err(self.error(
                         v.loc,
                         &path,

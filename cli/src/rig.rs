@@ -268,7 +268,7 @@ fn pipeline_failure(e: &gyrodyn_replay::Error, from: Option<(&RigParams, &Params
 fn num(pf: &ParamsFile, n: &Node, path: &str) -> Result<f64, Failure> {
     match &n.value {
         // (As the params file's own numbers are: `1e-400` had been read as 0 without a word.)
-        Value::Num { text, value } if crate::numbers::underflows(text, *value) => Err(pf.error(
+        Value::Num { text, value } if gyrodyn_replay::series::underflows_to_zero(text, *value) => Err(pf.error(
             n.loc,
             path,
             format!("`{text}` is below the smallest 64-bit float and would be read as 0"),

@@ -34,7 +34,7 @@ pub fn override_number(flag: &str, arg: &str, v: &str) -> Result<f64, Failure> {
     if !x.is_finite() {
         return Err(Failure::input(format!("error: {flag} `{arg}`: the value must be finite")));
     }
-    if crate::numbers::underflows(v, x) {
+    if gyrodyn_replay::series::underflows_to_zero(v, x) {
         return Err(Failure::input(format!(
             "error: {flag} `{arg}`: `{}` is below the smallest 64-bit float and would be read as 0; write 0 if you mean it",
             v.trim()
@@ -218,7 +218,9 @@ pub fn eval_csv(out: &Output, input: &Path, set: &[String], params: Option<&Path
 /// A coordinate with a `defaults` rate may be absent from the header altogether (all three
 /// columns): it then has that rate, zero angle and acceleration; the second value lists them.
 /// Or it may be given by its rate alone (`c_dot`, with `c_ddot` if the file has it, else 0),
-/// its angle then 0.
+/// its angle then 0. A cell must be a finite number a 64-bit float holds
+/// ([`gyrodyn_replay::series::out_of_range`]: `1e-400`, not zero but read as 0, is an error;
+/// a subnormal is read as it parses).
 pub fn read_states(text: &str, file: &str, coords: &[String], defaults: &[Option<f64>]) -> Result<StatesRead, Failure> {
     if text.trim().is_empty() {
         return Err(Failure::input(format!(
@@ -296,6 +298,10 @@ pub fn read_states(text: &str, file: &str, coords: &[String], defaults: &[Option
                     need[k]
                 ))
             })?;
+            // A literal beyond a double (`1e-400` had been read as 0 without a word).
+            if let Some(why) = gyrodyn_replay::series::out_of_range(cell, v) {
+                return Err(Failure::input(format!("{file}:{line}: error: row {row}, column `{}`: {why}", need[k])));
+            }
             if !v.is_finite() {
                 return Err(Failure::input(format!(
                     "{file}:{line}: error: row {row}, column `{}`: `{cell}` is not finite",

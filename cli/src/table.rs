@@ -13,10 +13,13 @@
 //!   measured, so that commands can leave filled values out of what they score.
 //! - Other cells must be numbers, in the columns a command reads: a column it does not read
 //!   (a note, a label) is ignored, whatever it holds.
+//! - A number must be one a 64-bit float holds ([`out_of_range`]): `1e400` (beyond 1.8e308) and a
+//!   literal that is not zero but below 4.9e-324 (`1e-400`, which would read as 0) are errors,
+//!   in the time column too; subnormals (4.9e-324 to 2.2e-308) are read as they parse.
 
 use crate::{Failure, MAX_CSV_BYTES, read_text};
 use gyrodyn_replay::csv_hints::LineCounter;
-use gyrodyn_replay::series::{fill_dropouts, is_dropout, parse_hms};
+use gyrodyn_replay::series::{fill_dropouts, is_dropout, out_of_range, parse_hms};
 use std::path::Path;
 
 /// A parsed time-series table (missing cells still NaN until [`Table::column`]).
@@ -112,6 +115,10 @@ impl Table {
             let line = record_line(&mut lines, rec.position(), row);
             for (j, cell) in rec.iter().enumerate() {
                 if j == time_col {
+                    // (A time of `1e-400` had been read as 0 s.)
+                    if let Some(why) = cell.parse::<f64>().ok().and_then(|t| out_of_range(cell, t)) {
+                        return Err(err(line, format!("row {row}, column `{}`: {why}", headers[j])));
+                    }
                     let t = parse_time(cell).ok_or_else(|| {
                         err(
                             line,
@@ -141,7 +148,19 @@ impl Table {
                 let v = if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
                     f64::NAN
                 } else {
-                    match cell.parse::<f64>() {
+                    let parsed = cell.parse::<f64>();
+                    // A literal beyond a double: `1e400` read as infinity, or `1e-400` as 0 (which
+                    // had been read so without a word).
+                    let range = parsed.as_ref().ok().and_then(|&v| out_of_range(cell, v));
+                    match parsed {
+                        _ if range.is_some() => {
+                            if bad[j].is_none() {
+                                let why = range.unwrap_or_default();
+                                bad[j] =
+                                    Some(format!("{file}:{line}: error: row {row}, column `{}`: {why}", headers[j]));
+                            }
+                            f64::NAN
+                        }
                         Ok(v) if v.is_finite() => {
                             if is_dropout(v) {
                                 f64::NAN

@@ -873,6 +873,79 @@ fn missing_torque_is_left_out_and_a_lag_on_the_window_edge_is_reported() {
     assert!(!stderr(&clean).contains("warning") && !stderr(&full).contains("warning"), "{}", stderr(&clean));
 }
 
+/// A cell written non-zero but below the smallest 64-bit float (`1e-400`) is refused, naming the
+/// file, line, row, column and text and asking about units, in a motion file (a value or a time),
+/// in compare's measured and predicted files and in eval's states; it had been read as 0 without
+/// a word. A subnormal (`-1e-320`) is read as it parses, and a column no command reads is
+/// ignored whatever it holds.
+#[test]
+fn a_number_below_the_smallest_double_is_refused_not_read_as_zero() {
+    let d = tmpdir("replay-cli", "underflow");
+    let spec = "specs/single_gyro.yaml";
+    let motion = |phi: &str, time: &str, notes: &str| {
+        let mut text = String::from("time,phi,alpha,notes\n");
+        for i in 0..200 {
+            let t = if i == 2 { time.to_string() } else { format!("{}", i as f64 * 0.01) };
+            let v = if i == 2 { phi.to_string() } else { format!("{}", 0.1 * (i as f64 * 0.01).sin()) };
+            text += &format!("{t},{v},0,{notes}\n");
+        }
+        text
+    };
+    let why = "is not zero but is below the smallest 64-bit float (4.9e-324; normal floats start at 2.2e-308), so it would be read as 0: check the column's units and the exponent, or write 0 if the value is negligible";
+    let p = d.file("tiny.csv", motion("1e-400", "0.02", "1"));
+    fails(
+        &["replay", spec, "--motion", &s(&p)],
+        2,
+        &[&format!("tiny.csv:4: error: row 3, column `phi`: `1e-400` {why}")],
+    );
+    fails(
+        &["replay", spec, "--motion", &s(&p), "--derivatives", "savgol"],
+        2,
+        &["tiny.csv:4: error: row 3, column `phi`: `1e-400` is not zero"],
+    );
+    let p = d.file("tiny-time.csv", motion("0", "-2.5e-330", "1"));
+    fails(
+        &["replay", spec, "--motion", &s(&p)],
+        2,
+        &[&format!("tiny-time.csv:4: error: row 3, column `time`: `-2.5e-330` {why}")],
+    );
+    // Read as it parses: a subnormal, a zero with any exponent, and anything in an unread column.
+    for (name, text) in [("sub.csv", motion("-1e-320", "0.02", "1")), ("zero.csv", motion("0e-400", "0.02", "1e-400"))]
+    {
+        let p = d.file(name, text);
+        let o = gyrodyn(&["replay", spec, "--motion", &s(&p)]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+    }
+    // compare's measured and predicted files alike.
+    let torque = |tiny: &str| {
+        let mut text = String::from("time,tau_phi\n");
+        for i in 0..1000 {
+            let t = i as f64 * 0.01;
+            let v = if i == 5 { tiny.to_string() } else { format!("{}", (t * 1.3).sin()) };
+            text += &format!("{t},{v}\n");
+        }
+        text
+    };
+    let (good, bad) = (d.file("good.csv", torque("0")), d.file("tiny-torque.csv", torque("-7e-999")));
+    for (p, m) in [(&good, &bad), (&bad, &good)] {
+        fails(
+            &["compare", "--predicted", &s(p), "--measured", &s(m)],
+            2,
+            &[&format!("tiny-torque.csv:7: error: row 6, column `tau_phi`: `-7e-999` {why}")],
+        );
+    }
+    // eval's states.
+    let states = d.file(
+        "states.csv",
+        "phi,alpha,gamma,phi_dot,alpha_dot,gamma_dot,phi_ddot,alpha_ddot,gamma_ddot\n0.1,0.2,0,0.3,0,1000,0,0,0\n0.1,0.2,0,0.3,1e-400,1000,0,0,0\n",
+    );
+    fails(
+        &["eval", spec, "--input", &s(&states)],
+        2,
+        &[&format!("states.csv:3: error: row 2, column `alpha_dot`: `1e-400` {why}")],
+    );
+}
+
 fn fails(args: &[&str], code: i32, msgs: &[&str]) {
     failed(gyrodyn(args), &format!("{args:?}"), code, msgs);
 }
@@ -994,17 +1067,18 @@ fn bad_motion_files_name_the_row_and_column() {
     );
     // Non-finite cells are named as such, with no comma hint; `-nan` is missing as `nan` is
     // (`inf` and `1e400` had been asked about a decimal comma, `-nan` refused: helper-68).
+    // A number beyond the largest double says so.
     for cell in ["inf", "-Infinity", "1e400"] {
         let p = w("inf.csv", &format!("time,phi,alpha\n0,{cell},0\n0.01,0,0\n"));
         let o = gyrodyn(&["replay", spec, "--motion", &p]);
         assert_eq!(o.status.code(), Some(2), "{cell}: {}", stderr(&o));
         let e = stderr(&o);
-        assert!(
-            e.contains(&format!(
-                "row 1, column `phi`: `{cell}` is not a finite number (leave the cell empty or write nan"
-            )),
-            "{e}"
-        );
+        let why = if cell == "1e400" {
+            "is beyond the largest 64-bit float (1.8e308): check the column's units and the exponent"
+        } else {
+            "is not a finite number (leave the cell empty or write nan"
+        };
+        assert!(e.contains(&format!("inf.csv:2: error: row 1, column `phi`: `{cell}` {why}")), "{e}");
         assert!(!e.contains("comma"), "{e}");
     }
     let text = |nan: &str| {

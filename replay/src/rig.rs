@@ -15,7 +15,11 @@
 //! - ATI, 62.5 Hz: `Time,Fx,Fy,Fz,Mx,My,Mz` in N and N m, zeroed just before recording.
 //!
 //! Columns are found by header name (any order, surrounding spaces ignored). Every error names
-//! the file, the 1-based row (the header is row 1) and the column.
+//! the file, the 1-based row (the header is row 1) and the column. A value must be a number a
+//! 64-bit float holds ([`crate::series::out_of_range`]): a literal that is not zero but below
+//! 4.9e-324 (`1e-400`, which would read as 0) is an error in either file, and one beyond
+//! 1.8e308 is an error in a force file and a dropout in a tracker file; subnormals are read as
+//! they parse.
 
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
@@ -260,9 +264,22 @@ fn read_table(path: &Path, names: &[&str], optional_from: usize, lenient_missing
                 f64::NAN
             } else {
                 match field.parse::<f64>() {
+                    // A literal below the smallest double, not zero as written but read as 0 (it
+                    // had been, without a word); one beyond the largest is a dropout in a
+                    // tracker file, like any magnitude above the dropout threshold.
+                    Ok(v) if crate::series::underflows_to_zero(field, v) => {
+                        return Err(csv_err(
+                            path,
+                            row,
+                            name,
+                            crate::series::out_of_range(field, v).unwrap_or_default(),
+                        ));
+                    }
                     Ok(v) if lenient_missing => v,
                     Ok(v) if !v.is_finite() => {
-                        return Err(csv_err(path, row, name, format!("`{field}` is not a number")));
+                        let why = crate::series::out_of_range(field, v)
+                            .unwrap_or_else(|| format!("`{field}` is not a number"));
+                        return Err(csv_err(path, row, name, why));
                     }
                     Ok(v) if v.abs() <= crate::series::DROPOUT_THRESHOLD => v,
                     Ok(_) => {

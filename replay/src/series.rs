@@ -30,6 +30,45 @@ pub fn parse_hms(s: &str) -> Option<f64> {
     Some(total)
 }
 
+/// Why the number `value`, parsed from a CSV cell written `text`, cannot stand for what the
+/// text says, if it cannot; `None` otherwise. Two cases, both of a decimal literal (a text with
+/// a digit; `inf` and `nan` are the caller's to judge, as a missing value or not):
+///
+/// - A literal that is not zero as written (a non-zero digit before its exponent) but parses to
+///   0.0, because it is below the smallest 64-bit float, 4.9e-324 (`1e-400`, `-3e-330`): read
+///   as 0 it would be a different number, so it is an error, which asks about the column's
+///   units. A zero written in any form (`0`, `-0.0`, `0e-400`) is zero.
+/// - A literal beyond the largest 64-bit float, 1.8e308 (`1e400`), which parses to infinity.
+///
+/// Subnormal numbers (from 4.9e-324 up to the smallest normal float, 2.2e-308: `1e-310`,
+/// `-1e-320`) are accepted as they parse, silently: they are not zero, every double a program
+/// writes reads back as itself, and at such magnitudes the digits they lose do not matter to any
+/// measured signal. (A spec's numbers are exact and refuse them; data are not.)
+pub fn out_of_range(text: &str, value: f64) -> Option<String> {
+    let text = text.trim();
+    if !text.chars().any(|c| c.is_ascii_digit()) {
+        return None;
+    }
+    if value.is_infinite() {
+        return Some(format!(
+            "`{text}` is beyond the largest 64-bit float (1.8e308): check the column's units and the exponent"
+        ));
+    }
+    if underflows_to_zero(text, value) {
+        return Some(format!(
+            "`{text}` is not zero but is below the smallest 64-bit float (4.9e-324; normal floats start at 2.2e-308), so it would be read as 0: check the column's units and the exponent, or write 0 if the value is negligible"
+        ));
+    }
+    None
+}
+
+/// Whether the decimal literal `text` was parsed as `value` = 0 only because it is below the
+/// smallest 64-bit float (`1e-400`): it has a non-zero digit before its exponent. See
+/// [`out_of_range`].
+pub fn underflows_to_zero(text: &str, value: f64) -> bool {
+    value == 0.0 && text.trim().split(['e', 'E']).next().is_some_and(|m| m.chars().any(|c| ('1'..='9').contains(&c)))
+}
+
 /// The hint for a clock time that goes back by more than 12 h from `previous` to `t` (s): the
 /// clock passed midnight, which `hh:mm:ss.fff` times cannot say. Empty otherwise.
 pub fn midnight_hint(previous: f64, t: f64) -> &'static str {

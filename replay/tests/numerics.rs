@@ -3,7 +3,9 @@
 use gyrodyn_replay::align::{estimate_lag, estimate_lag_where, offset_of, static_offset};
 use gyrodyn_replay::fit::least_squares;
 use gyrodyn_replay::metrics::{max_abs_error, nrmse, range_of, rmse};
-use gyrodyn_replay::series::{CubicSpline, Interp, TimeSeries, Unit, fill_dropouts, is_dropout, parse_hms};
+use gyrodyn_replay::series::{
+    CubicSpline, Interp, TimeSeries, Unit, fill_dropouts, is_dropout, out_of_range, parse_hms, underflows_to_zero,
+};
 use nalgebra::DMatrix;
 
 #[test]
@@ -15,6 +17,45 @@ fn parses_times() {
     assert_eq!(parse_hms(" 4.25 "), Some(4.25));
     for bad in ["", "a:b:c", "00:61:00", "00:00:60.1", "1:2:3:4", "00:-1:00", "00::01", "00:00:1.2.3", "1e3"] {
         assert_eq!(parse_hms(bad), None, "{bad}");
+    }
+}
+
+/// A CSV cell whose literal is not zero but reads as 0.0 (below 4.9e-324) is out of range, as is
+/// one beyond 1.8e308; zeros in any form, subnormals that read as themselves, ordinary numbers
+/// and the words `inf` and `nan` (the callers' to judge) are not.
+#[test]
+fn literals_beyond_a_double_are_out_of_range() {
+    let read = |t: &str| out_of_range(t, t.trim().parse::<f64>().unwrap());
+    for tiny in ["1e-400", "-1e-400", "-1e-325", "2.5E-330", "0.001e-322", " 7e-99999 ", "+3e-400"] {
+        let m = read(tiny).unwrap_or_else(|| panic!("{tiny} was accepted"));
+        assert!(m.contains("below the smallest 64-bit float (4.9e-324") && m.contains("units"), "{tiny}: {m}");
+        assert!(m.starts_with(&format!("`{}`", tiny.trim())), "{m}");
+        assert!(underflows_to_zero(tiny, 0.0), "{tiny}");
+    }
+    for huge in ["1e400", "-1e400", "1.8e308", "2E+308"] {
+        let m = read(huge).unwrap_or_else(|| panic!("{huge} was accepted"));
+        assert!(m.contains("beyond the largest 64-bit float (1.8e308)"), "{huge}: {m}");
+    }
+    // Subnormals parse non-zero and are accepted as they read; zero is zero however written.
+    for ok in [
+        "1e-310",
+        "-1e-320",
+        "4.9e-324",
+        "5e-324",
+        "2.2e-308",
+        "0",
+        "-0",
+        "0.0",
+        "0e-400",
+        "-0.000e-999",
+        "1.5",
+        "-3.697E+28",
+    ] {
+        assert_eq!(read(ok), None, "{ok}");
+    }
+    assert!(read("-1e-320").is_none() && "-1e-320".parse::<f64>().unwrap() != 0.0);
+    for word in ["inf", "-inf", "infinity", "nan", "NaN"] {
+        assert_eq!(read(word), None, "{word}");
     }
 }
 

@@ -162,6 +162,35 @@ fn reads_ati_and_rejects_bad_values() {
     assert_eq!((row, col.as_str()), (2, "Mx"));
 }
 
+/// A value written non-zero but below the smallest double (`1e-400`) is an error in either rig
+/// file, naming the file, row and column, not read as 0; one beyond the largest is an error in a
+/// force file and a dropout in a tracker file; a subnormal reads as itself.
+#[test]
+fn rig_values_beyond_a_double_are_refused_or_dropouts() {
+    let d = tmpdir("rig-range");
+    let aurora = |v: &str| {
+        format!("{AURORA_HEADER}\n00:00:00.000,1,2,3,4,5,6,7,8,9,10,11,12\n00:00:00.025,1,2,3,{v},5,6,7,8,9,10,11,12\n")
+    };
+    let e = read_aurora(write(&d, "a.csv", &aurora("-1e-400"))).unwrap_err().to_string();
+    assert!(e.contains("a.csv") && e.contains("row 3, column s1Tx"), "{e}");
+    assert!(e.contains("`-1e-400` is not zero but is below the smallest 64-bit float (4.9e-324"), "{e}");
+    let ati = |v: &str| format!("{ATI_HEADER}\n00:00:00.0000,1,2,3,0.5,5,6\n00:00:00.0160,1,2,3,{v},5,6\n");
+    let (row, col, msg) = csv_error(read_ati(write(&d, "f.csv", &ati("3e-330"))).unwrap_err());
+    assert_eq!((row, col.as_str()), (3, "Mx"));
+    assert!(
+        msg.contains("`3e-330` is not zero but is below the smallest 64-bit float") && msg.contains("units"),
+        "{msg}"
+    );
+    let (row, col, msg) = csv_error(read_ati(write(&d, "g.csv", &ati("1e400"))).unwrap_err());
+    assert_eq!((row, col.as_str()), (3, "Mx"));
+    assert!(msg.contains("`1e400` is beyond the largest 64-bit float (1.8e308)"), "{msg}");
+    // A subnormal is read as it parses, a zero as zero; in a tracker file 1e400 is a dropout.
+    assert_eq!(read_ati(write(&d, "h.csv", &ati("-1e-320"))).unwrap().lateral_torque()[1], 1e-320);
+    assert_eq!(read_ati(write(&d, "i.csv", &ati("0e-400"))).unwrap().lateral_torque()[1], 0.0);
+    let r = read_aurora(write(&d, "b.csv", &aurora("1e400"))).unwrap();
+    assert_eq!(r.s1.dropout_rows(0..2), 1);
+}
+
 #[test]
 fn euler_angles_and_coil_axis() {
     let r = euler_zyx_deg(30.0, -20.0, 110.0);
