@@ -245,6 +245,8 @@ CSVS = {
     "non_numeric": ("a word in row 2", CSV_HEADER + "\n" + ROW + "\n" + ROW.replace("0.5", "fast") + "\n"),
     "nan_cell": ("NaN in row 1", CSV_HEADER + "\n" + ROW.replace("0.3", "NaN") + "\n"),
     "inf_cell": ("inf in row 3", CSV_HEADER + "\n" + ROW + "\n" + ROW + "\n" + ROW.replace("1193.8", "inf") + "\n"),
+    "overflow_cell": ("1e400 (beyond a double) in row 2", CSV_HEADER + "\n" + ROW + "\n" + ROW.replace("0.3", "1e400") + "\n"),
+    "underflow_cell": ("1e-400 (not zero, below a double) in row 2", CSV_HEADER + "\n" + ROW + "\n" + ROW.replace("0.05", "1e-400") + "\n"),
     "ragged_short": ("a row with 4 fields", CSV_HEADER + "\n" + ROW + "\n1,2,3,4\n"),
     "ragged_long": ("a row with 10 fields", CSV_HEADER + "\n" + ROW + ",9\n"),
     "duplicate_column": ("alpha twice", CSV_HEADER + ",alpha\n" + ROW + ",0\n"),
