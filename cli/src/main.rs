@@ -232,6 +232,12 @@ enum Cmd {
     },
     /// Compare predicted with measured torque: lag by cross-correlation,
     /// offset from a static window, nRMSE, maximum error, plot.
+    ///
+    /// A comparison whose scored samples all lie within the comparison
+    /// filter's start-up at the common span's ends (a span shorter than
+    /// 2 x 4 / --filter-hz s, or a --window inside those ends) is refused
+    /// (exit 2), saying how long each is and what to do: nothing would be
+    /// scored but that start-up.
     Compare(replay::CompareArgs),
     /// Fit regressor columns (the constant groups) to measured motion and
     /// torque by least squares; report standard errors and identifiability.

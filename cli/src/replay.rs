@@ -997,10 +997,10 @@ pub struct CompareArgs {
     /// The measurement is absolute: no offset.
     #[arg(long, conflicts_with = "static")]
     pub no_offset: bool,
-    /// Evaluate the metrics over START:END (s, measured clock) only (default: the whole common span).
+    /// Evaluate the metrics over START:END (s, measured clock) only (default: the whole common span); it must reach past the comparison filter's start-up at the span's ends (see --filter-hz).
     #[arg(long, allow_hyphen_values = true)]
     pub window: Option<String>,
-    /// Low-pass (Hz) of the filtered metric and of the lag search, applied to both signals (zero-phase Butterworth).
+    /// Low-pass (Hz) of the filtered metric and of the lag search, applied to both signals (zero-phase Butterworth). Its start-up covers the first and last 4 / FILTER_HZ s of the common span (up to --filter-order 6, longer above): a --window with no scored sample outside it is refused, not scored.
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub filter_hz: f64,
     /// Order of that filter (one pass).
@@ -1210,6 +1210,30 @@ pub fn compare_series(
         predicted.iter_mut().for_each(|p| *p += offset);
         static_span = Some((s0, s1));
     }
+    let (w0, w1) = match &a.window {
+        Some(s) => parse_span(s, "--window")?,
+        None => (f64::NEG_INFINITY, f64::INFINITY),
+    };
+    let win: Vec<usize> = (0..time.len()).filter(|&i| time[i] >= w0 && time[i] <= w1 && scored[i]).collect();
+    if win.len() < 2 {
+        return Err(input(format!(
+            "fewer than 2 common samples with both values in the evaluation window {}..{} s",
+            plain(w0),
+            plain(w1)
+        )));
+    }
+    // The comparison filter's start-up at the common span's ends: a window whose every scored
+    // sample lies in it would be scored on that start-up alone (and the lag too, when the files
+    // overlap by less). Refused, where it had been scored with a warning (helper-68).
+    let startup = gyrodyn_replay::signal::startup_s(a.filter_order, a.filter_hz);
+    let (first, last) = (time[0], time[time.len() - 1]);
+    // How far each scored sample of the window is from the nearer end of the span.
+    let best = win.iter().map(|&i| (time[i] - first).min(last - time[i])).fold(0.0, f64::max);
+    // (Within rounding of the times: a sample at exactly the start-up's end is outside it.)
+    if best < startup * (1.0 - 1e-9) {
+        let lag_searched = a.max_lag > 0.0 && hi - lo < 2.0 * startup;
+        return Err(input(startup_refusal(a, (first, last), startup, best, lag_searched, fs)));
+    }
     // The filter needs every sample. Where one is not scored, the measurement is the prediction
     // plus the error interpolated in time from the scored samples around it: the filter is
     // linear, so it filters the error, and this neither invents an error there (a filled
@@ -1223,18 +1247,6 @@ pub fn compare_series(
         (0..time.len()).map(|i| if scored[i] { measured[i] } else { predicted[i] + error[i] }).collect();
     let mf = sos.filtfilt(&m_filled).map_err(|e| input(e.to_string()))?;
     let pf = sos.filtfilt(&predicted).map_err(|e| input(e.to_string()))?;
-    let (w0, w1) = match &a.window {
-        Some(s) => parse_span(s, "--window")?,
-        None => (f64::NEG_INFINITY, f64::INFINITY),
-    };
-    let win: Vec<usize> = (0..time.len()).filter(|&i| time[i] >= w0 && time[i] <= w1 && scored[i]).collect();
-    if win.len() < 2 {
-        return Err(input(format!(
-            "fewer than 2 common samples with both values in the evaluation window {}..{} s",
-            plain(w0),
-            plain(w1)
-        )));
-    }
     let pick = |v: &[f64]| -> Vec<f64> { win.iter().map(|&i| v[i]).collect() };
     let metric = |e: gyrodyn_replay::Error| input(e.to_string());
     let (p, mm, p2, m2) = (pick(&predicted), pick(&measured), pick(&pf), pick(&mf));
@@ -1254,6 +1266,82 @@ pub fn compare_series(
         offset,
         static_span,
     })
+}
+
+/// The error for a comparison whose evaluation window has no scored sample outside the
+/// comparison filter's start-up (`startup` s, [`gyrodyn_replay::signal::startup_s`]) at the ends
+/// of the common span `first..last` (s): what is too short, by how much, and what to do. `best`
+/// is how far (s) the window's most central scored sample is from the nearer end, which sets the
+/// cutoff that would fit; with `lag_searched`, the files overlap by less than the start-up at
+/// both ends, so the lag (found on the same filter) would rest on it too. `fs` is the measured
+/// series' sample rate (Hz).
+fn startup_refusal(
+    a: &CompareArgs,
+    (first, last): (f64, f64),
+    startup: f64,
+    best: f64,
+    lag_searched: bool,
+    fs: f64,
+) -> String {
+    let span = last - first;
+    let setting = format!(
+        "{} / --filter-hz {} at --filter-order {}{}",
+        plain(startup * a.filter_hz),
+        plain(a.filter_hz),
+        a.filter_order,
+        if a.filter_order > 6 { ", longer above order 6" } else { "" }
+    );
+    let metric = filter_name(a.filter_hz);
+    let lag = if lag_searched { ", and so would the lag, searched on the same filter" } else { "" };
+    // The cutoff whose start-up (1 / cutoff) leaves the most central scored sample outside it.
+    let need = startup * a.filter_hz / best;
+    let raise = if need < fs / 2.0 {
+        format!(
+            "raise --filter-hz above {} (the start-up is 4 / cutoff s at each end up to order 6)",
+            ceil_significant(need, 3)
+        )
+    } else {
+        format!(
+            "no --filter-hz below the measured series' Nyquist frequency ({} Hz) has a start-up that short",
+            significant(fs / 2.0, 4)
+        )
+    };
+    if span < 2.0 * startup {
+        format!(
+            "the common span, {} s ({}..{} s, measured clock), is shorter than the comparison filter's start-up at both ends, 2 x {} s ({setting}): {metric} would score that start-up alone{lag}, so nothing is scored; record longer (a common span of more than {} s), or {raise}",
+            fixed(span, 3),
+            fixed(first, 3),
+            fixed(last, 3),
+            fixed(startup, 3),
+            fixed(2.0 * startup, 3)
+        )
+    } else {
+        // (Without --window, the whole span is the window: only a longer one or a shorter
+        // start-up can help.)
+        let (window, fix) = match &a.window {
+            Some(w) => (
+                format!("the evaluation window --window {w} holds no scored sample"),
+                format!(
+                    "give a --window that reaches into {}..{} s",
+                    fixed(first + startup, 3),
+                    fixed(last - startup, 3)
+                ),
+            ),
+            None => ("no scored sample lies".to_string(), "record longer".to_string()),
+        };
+        format!(
+            "{window} outside the comparison filter's start-up at the ends of the common span {}..{} s, its first and last {} s ({setting}): {metric} would score that start-up alone, so nothing is scored; {fix}, or {raise}",
+            fixed(first, 3),
+            fixed(last, 3),
+            fixed(startup, 3),
+        )
+    }
+}
+
+/// `v` (positive) rounded up to `digits` significant digits and printed so: a bound to exceed.
+fn ceil_significant(v: f64, digits: i32) -> String {
+    let step = 10f64.powi(v.log10().floor() as i32 - digits + 1);
+    significant((v / step).ceil() * step, digits)
 }
 
 /// Why the files' times may be in different units (`None` when there is no reason to suspect
@@ -1381,21 +1469,7 @@ pub fn compare(a: &CompareArgs) -> Result<String, Failure> {
     for w in scale_doubts(&c.predicted, &c.measured) {
         eprintln!("warning: {} and {}: {w}", pt.file, mt.file);
     }
-    // A short common span is scored, but said to be short for what is scored on it (a 0.11 s
-    // overlap had been scored at 2 Hz, its offset from a static window holding all of it, without
-    // a word: helper-68).
     let (first, last) = (c.time[0], c.time[c.time.len() - 1]);
-    let startup = gyrodyn_replay::signal::startup_s(a.filter_order, a.filter_hz);
-    if last - first < 2.0 * startup {
-        eprintln!(
-            "warning: {} and {}: the common span, {} s, is shorter than the comparison filter's start-up at both ends (2 x {} s): {} is mostly that start-up; compare a longer span, or raise --filter-hz",
-            pt.file,
-            mt.file,
-            fixed(last - first, 3),
-            fixed(startup, 3),
-            filter_name(a.filter_hz)
-        );
-    }
     if let Some((s0, s1)) = c.static_span.filter(|(s0, s1)| *s0 <= first && *s1 >= last) {
         eprintln!(
             "warning: {} and {}: the static window {}..{} s holds the whole common span: the offset takes out the mean difference, and the metrics score only what varies about it",

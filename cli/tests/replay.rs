@@ -1713,16 +1713,64 @@ fn identical_series_compare_as_identical_with_a_gap_in_either() {
         assert_eq!(&row[1..6], ["0.000000", "0.000000", "0", "0.0000", "1.0000"], "{} against {}: {row:?}", s(p), s(m));
         assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
     }
-    // A common span too short for what is scored on it is scored, and said to be (helper-68).
+    // A common span too short for what is scored on it had been scored, and said to be
+    // (helper-68): every sample of it lies in the comparison filter's start-up, so nothing is
+    // scored, with or without a lag search, and the message says how long each is and what to do.
     let short: String = whole.lines().take(51).map(|l| format!("{l}\n")).collect(); // 50 samples, 0.49 s
-    let short = scratch.file("short.csv", short);
-    let o = gyrodyn(&["compare", "--predicted", &s(&short), "--measured", &s(&short), "--max-lag", "0"]);
+    let short = s(&scratch.file("short.csv", short));
+    let cmp = |p: &str, extra: &[&str]| {
+        let mut args = vec!["compare", "--predicted", p, "--measured", p];
+        args.extend_from_slice(extra);
+        gyrodyn(&args)
+    };
+    failed(
+        cmp(&short, &["--max-lag", "0"]),
+        "short span",
+        2,
+        &[
+            "short.csv, column `tau_phi`: the common span, 0.490 s (0.000..0.490 s, measured clock), is shorter than the comparison filter's start-up at both ends, 2 x 2.000 s (4 / --filter-hz 2 at --filter-order 6): nrmse_2hz would score that start-up alone, so nothing is scored; record longer (a common span of more than 4.000 s), or raise --filter-hz above 16.7 (the start-up is 4 / cutoff s at each end up to order 6)",
+        ],
+    );
+    // 3 s with the default lag search: the lag rests on that start-up too.
+    let three: String = whole.lines().take(301).map(|l| format!("{l}\n")).collect();
+    let three = s(&scratch.file("three.csv", three));
+    failed(
+        cmp(&three, &[]),
+        "3 s span",
+        2,
+        &[
+            "the common span, 2.990 s",
+            "nrmse_2hz would score that start-up alone, and so would the lag, searched on the same filter",
+            "raise --filter-hz above 2.69",
+        ],
+    );
+    // A window inside the start-up of a long enough span is refused the same way, naming the
+    // span outside it; the cutoffs the messages give are enough.
+    failed(
+        cmp(&s(&w), &["--window", "0:1.5"]),
+        "window in the start-up",
+        2,
+        &[
+            "the evaluation window --window 0:1.5 holds no scored sample outside the comparison filter's start-up at the ends of the common span 0.000..6.000 s, its first and last 2.000 s (4 / --filter-hz 2 at --filter-order 6): nrmse_2hz would score that start-up alone, so nothing is scored; give a --window that reaches into 2.000..4.000 s, or raise --filter-hz above 2.67",
+        ],
+    );
+    for (p, extra) in [
+        (&short, &["--max-lag", "0", "--filter-hz", "16.7"][..]),
+        (&three, &["--filter-hz", "2.69"][..]),
+        (&s(&w), &["--window", "0:1.5", "--filter-hz", "2.67"][..]),
+        (&s(&w), &["--window", "0:2"][..]),
+    ] {
+        let o = cmp(p, extra);
+        assert!(o.status.success(), "{p} {extra:?}: {}", stderr(&o));
+    }
+    // A static window holding the whole common span is scored, with a warning.
+    let o = cmp(&s(&w), &["--static", "0:6"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let e = stderr(&o);
-    assert!(e.contains("the common span, 0.490 s, is shorter than the comparison filter's start-up at both ends (2 x 2.000 s): nrmse_2hz is mostly that start-up"), "{e}");
     assert!(
-        e.contains("the static window 0..1 s holds the whole common span: the offset takes out the mean difference"),
-        "{e}"
+        stderr(&o)
+            .contains("the static window 0..6 s holds the whole common span: the offset takes out the mean difference"),
+        "{}",
+        stderr(&o)
     );
 }
 
