@@ -884,7 +884,7 @@ fn a_number_below_the_smallest_double_is_refused_not_read_as_zero() {
     let spec = "specs/single_gyro.yaml";
     let motion = |phi: &str, time: &str, notes: &str| {
         let mut text = String::from("time,phi,alpha,notes\n");
-        for i in 0..200 {
+        for i in 0..400 {
             let t = if i == 2 { time.to_string() } else { format!("{}", i as f64 * 0.01) };
             let v = if i == 2 { phi.to_string() } else { format!("{}", 0.1 * (i as f64 * 0.01).sin()) };
             text += &format!("{t},{v},0,{notes}\n");
@@ -914,7 +914,7 @@ fn a_number_below_the_smallest_double_is_refused_not_read_as_zero() {
     {
         let p = d.file(name, text);
         let o = gyrodyn(&["replay", spec, "--motion", &s(&p)]);
-        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert!(o.status.success() && !stderr(&o).contains("warning"), "{name}: {}", stderr(&o));
     }
     // compare's measured and predicted files alike.
     let torque = |tiny: &str| {
