@@ -433,6 +433,13 @@ impl Constraint {
     }
 }
 
+/// How far (a fraction of the trace) principal moments may break the triangle inequality, or
+/// a tensor's smallest one fall below zero, and still be taken as a rigid body's: the rounding of
+/// values exported to five or six digits. A thin ring's or disc's moments `[I, I, 2I]` are at the
+/// inequality's edge, and a CAD tensor of one, rounded to six digits, broke it by 1.7e-7 of its
+/// trace (under the old bound of 1e-12, refused); a violation this small moves no torque.
+pub const INERTIA_ROUNDING: f64 = 1e-5;
+
 /// A violation of principal moments `v` (SI): negative, or breaking the triangle inequality.
 fn principal_violation(v: &[f64]) -> Option<(String, Option<String>)> {
     if v.iter().any(|x| *x < 0.0 || !x.is_finite()) {
@@ -446,7 +453,7 @@ fn principal_violation(v: &[f64]) -> Option<(String, Option<String>)> {
             None,
         ));
     }
-    let tol = 1e-12 * (v[0] + v[1] + v[2]);
+    let tol = INERTIA_ROUNDING * (v[0] + v[1] + v[2]);
     (0..3).find_map(|i| {
         let (a, b) = (v[(i + 1) % 3], v[(i + 2) % 3]);
         (v[i] > a + b + tol).then(|| {
@@ -481,7 +488,7 @@ fn tensor_violation(d: &[f64], o: &[f64]) -> Option<(String, Option<String>)> {
     if !e.iter().all(|x| x.is_finite()) || d.iter().chain(o).any(|x| !x.is_finite()) {
         return Some(("the inertia tensor is not finite in SI units".to_string(), None));
     }
-    let tol = 1e-12 * (d[0] + d[1] + d[2]).abs();
+    let tol = INERTIA_ROUNDING * (d[0] + d[1] + d[2]).abs();
     if e[0] < -tol {
         return Some((
             format!(

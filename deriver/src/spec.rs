@@ -3152,6 +3152,19 @@ head:
         assert!(v[0].message.contains("positive semidefinite"), "{}", v[0]);
     }
 
+    /// A thin ring's tensor as a CAD tool exports it, six digits, is at the triangle
+    /// inequality's edge and broken by rounding alone (1.7e-7 of its trace): accepted, as are its
+    /// principal moments rounded so; a real violation is still refused.
+    #[test]
+    fn a_rounded_tensor_at_the_triangle_edge_is_accepted() {
+        // R diag(1, 1, 2) R^T * 1e-4, R = [[2, -1, 2], [2, 2, -1], [-1, 2, 2]] / 3, to six digits.
+        let ring = "[[1.44444e-4, -0.222222e-4, 0.444444e-4], [-0.222222e-4, 1.11111e-4, -0.222222e-4], [0.444444e-4, -0.222222e-4, 1.44444e-4]]";
+        let with = |inertia: &str| parse(&MINIMAL.replace("inertia: [I, I, I]", &format!("inertia: {inertia}")));
+        assert!(with(ring).is_ok(), "{:?}", with(ring).err());
+        assert!(with("[1.23457e-4, 1.23457e-4, 2.46915e-4]").is_ok());
+        assert!(with("[1.2e-4, 1.2e-4, 2.41e-4]").is_err());
+    }
+
     /// The closed-form eigenvalues against a tensor built from known ones.
     #[test]
     fn symmetric_eigenvalues_recover_a_rotated_diagonal() {
