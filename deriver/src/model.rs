@@ -440,6 +440,12 @@ impl Constraint {
 /// trace (under the old bound of 1e-12, refused); a violation this small moves no torque.
 pub const INERTIA_ROUNDING: f64 = 1e-5;
 
+/// [`INERTIA_ROUNDING`] of the moments' size: three times the largest entry of `v`, which unlike
+/// the trace cannot overflow (a trace of infinity had let any tensor of 1e308 pass).
+fn rounding_tolerance(v: &[f64]) -> f64 {
+    INERTIA_ROUNDING * 3.0 * v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
 /// A violation of principal moments `v` (SI): negative, or breaking the triangle inequality.
 fn principal_violation(v: &[f64]) -> Option<(String, Option<String>)> {
     if v.iter().any(|x| *x < 0.0 || !x.is_finite()) {
@@ -453,19 +459,20 @@ fn principal_violation(v: &[f64]) -> Option<(String, Option<String>)> {
             None,
         ));
     }
-    let tol = INERTIA_ROUNDING * (v[0] + v[1] + v[2]);
+    let tol = rounding_tolerance(v);
     (0..3).find_map(|i| {
         let (a, b) = (v[(i + 1) % 3], v[(i + 2) % 3]);
         (v[i] > a + b + tol).then(|| {
             let axis = ["xx", "yy", "zz"][i];
             (
                 format!(
-                    "the moments [{}, {}, {}] kg m^2 violate the triangle inequality: I{axis} = {} exceeds the sum of the other two ({})",
+                    "the moments [{}, {}, {}] kg m^2 violate the triangle inequality: I{axis} = {} exceeds the sum of the other two ({}) by {}",
                     show_number(v[0]),
                     show_number(v[1]),
                     show_number(v[2]),
                     show_number(v[i]),
-                    show_number(a + b)
+                    show_number(a + b),
+                    show_number(v[i] - a - b)
                 ),
                 Some(inertia_help(v)),
             )
@@ -485,10 +492,16 @@ fn tensor_violation(d: &[f64], o: &[f64]) -> Option<(String, Option<String>)> {
     let shown = |v: &[f64]| v.iter().map(|x| six(*x)).collect::<Vec<_>>().join(", ");
     // (Not a word on signs alone: a diagonal entry in the wrong unit gets here too: helper-77.)
     let sign_help = "check the entries and their units; the products are the tensor's own entries, I_xy = -integral of x y dm (a CAD tool that lists products of inertia as +integral of x y dm needs their signs flipped)";
-    if !e.iter().all(|x| x.is_finite()) || d.iter().chain(o).any(|x| !x.is_finite()) {
+    if d.iter().chain(o).any(|x| !x.is_finite()) {
         return Some(("the inertia tensor is not finite in SI units".to_string(), None));
     }
-    let tol = INERTIA_ROUNDING * (d[0] + d[1] + d[2]).abs();
+    if !e.iter().all(|x| x.is_finite()) {
+        return Some((
+            "the inertia tensor's principal moments (eigenvalues) are beyond a 64-bit float".to_string(),
+            Some("check the entries and their units".to_string()),
+        ));
+    }
+    let tol = rounding_tolerance(&[d, o].concat());
     if e[0] < -tol {
         return Some((
             format!(
@@ -501,10 +514,11 @@ fn tensor_violation(d: &[f64], o: &[f64]) -> Option<(String, Option<String>)> {
     (e[2] > e[0] + e[1] + tol).then(|| {
         (
             format!(
-                "the inertia tensor's principal moments (eigenvalues) [{}] kg m^2 violate the triangle inequality: {} exceeds the sum of the other two ({})",
+                "the inertia tensor's principal moments (eigenvalues) [{}] kg m^2 violate the triangle inequality: {} exceeds the sum of the other two ({}) by {}",
                 shown(&e),
                 six(e[2]),
-                six(e[0] + e[1])
+                six(e[0] + e[1]),
+                six(e[2] - e[0] - e[1])
             ),
             Some(format!("no rigid body has this tensor: {sign_help}")),
         )
@@ -515,7 +529,14 @@ fn tensor_violation(d: &[f64], o: &[f64]) -> Option<(String, Option<String>)> {
 /// rounding also for repeated eigenvalues (a rod's `[0, I, I]`), where the closed-form cubic
 /// loses half the digits. Unordered; exact for a diagonal matrix.
 pub fn symmetric_eigenvalues(a: [[f64; 3]; 3]) -> [f64; 3] {
-    let mut a = a;
+    // Scaled by a power of two to entries of about 1, so that no step overflows (`2 a_pq` for an
+    // entry near 1e308) or underflows; exact, and undone at the end.
+    let big = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    if !big.is_finite() || big == 0.0 {
+        return [a[0][0], a[1][1], a[2][2]];
+    }
+    let scale = 2f64.powi((big.log2().floor() as i32).clamp(-1022, 1023));
+    let mut a = a.map(|row| row.map(|x| x / scale));
     for _sweep in 0..50 {
         let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
         if off == 0.0 {
@@ -544,7 +565,7 @@ pub fn symmetric_eigenvalues(a: [[f64; 3]; 3]) -> [f64; 3] {
             a[q][p] = 0.0;
         }
     }
-    [a[0][0], a[1][1], a[2][2]]
+    [a[0][0] * scale, a[1][1] * scale, a[2][2] * scale]
 }
 
 /// The help for principal moments `v` (SI) that violate the triangle inequality: with one of

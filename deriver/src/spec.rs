@@ -262,6 +262,17 @@ enum Check {
     /// A warning when a body's radius of gyration `sqrt(max I / m)` is outside
     /// [`GYRATION_RANGE_M`]: a mass and an inertia in inconsistent units (a 4.5 g head in a gram
     /// file with its inertia in kg m^2), which the magnitude checks alone pass.
+    /// A warning when a non-zero product of inertia is under [`SMALL_PRODUCT`] of its tensor's
+    /// trace in a file whose units are not SI: a product typed in kg m^2 in a g mm^2 file, read
+    /// 1e9 too small, which no magnitude check sees (the diagonal's slips the gyration check
+    /// finds).
+    SmallProducts {
+        /// The diagonal.
+        diag: Vec<Poly>,
+        /// The products, and where each is written.
+        products: Vec<(Poly, Loc)>,
+        path: String,
+    },
     Gyration {
         /// The body (`head`, `gyroscopes[0].cage`, ...).
         what: String,
@@ -274,6 +285,11 @@ enum Check {
 
 /// The help for a wheel's inertia given as a tensor: a wheel is symmetric about its spin axis.
 const WHEEL_INERTIA_HELP: &str = "a wheel's inertia is its principal moments, the spin axis one of them (`[I_Wxx, I_Wxx, I_Wzz]` for a spin about z)";
+
+/// The fraction of its tensor's trace under which a non-zero product of inertia is warned about
+/// in a non-SI file ([`Check::SmallProducts`]): a real product is a percent or more of the
+/// moments, the same typed in kg m^2 in a g mm^2 file some 1e-11.
+const SMALL_PRODUCT: f64 = 1e-8;
 
 /// The smallest non-zero component of a position (COM, mount) not warned about, in m: half a
 /// millimetre, below what a head-worn device is built to, above a length in metres typed into a
@@ -1577,7 +1593,7 @@ impl<'a> Cx<'a> {
         if locs.len() == 6 {
             self.checks.push(Check::Physical(Constraint {
                 kind: ConstraintKind::Finite {
-                    what: "the inertia tensor",
+                    what: "the inertia tensor [xx, yy, zz, xy, xz, yz]",
                     polys: diag.iter().chain(&products).cloned().collect(),
                 },
                 loc: node.loc,
@@ -1589,16 +1605,30 @@ impl<'a> Cx<'a> {
             loc: node.loc,
             path: path.to_string(),
         }));
-        self.checks.push(Check::Plausible {
-            what: "a moment of inertia",
-            polys: diag.iter().chain(if locs.len() == 6 { &products[..] } else { &[] }).cloned().collect(),
-            min: 0.0,
-            max: 5.0,
-            unit: "kg m^2",
-            hint: "",
-            locs,
-            path: path.to_string(),
-        });
+        let (diag_locs, product_locs) = locs.split_at(3);
+        if !product_locs.is_empty() && !self.units.is_si() {
+            self.checks.push(Check::SmallProducts {
+                diag: diag.to_vec(),
+                products: products.iter().cloned().zip(product_locs.iter().copied()).collect(),
+                path: path.to_string(),
+            });
+        }
+        for (what, polys, locs) in
+            [("a moment of inertia", &diag, diag_locs), ("a product of inertia", &products, product_locs)]
+        {
+            if !locs.is_empty() {
+                self.checks.push(Check::Plausible {
+                    what,
+                    polys: polys.to_vec(),
+                    min: 0.0,
+                    max: 5.0,
+                    unit: "kg m^2",
+                    hint: "",
+                    locs: locs.to_vec(),
+                    path: path.to_string(),
+                });
+            }
+        }
         Some((diag, products))
     }
 
@@ -1607,21 +1637,25 @@ impl<'a> Cx<'a> {
     /// is written.
     fn tensor_map(&mut self, node: &Node, path: &str) -> Option<([Poly; 3], [Poly; 3], Vec<Loc>)> {
         const KEYS: [&str; 6] = ["xx", "yy", "zz", "xy", "xz", "yz"];
-        // A product named the other way round (`yx`) is its transpose, not a typo of `xx`, which
-        // the nearest-name suggestion had offered (helper-77).
-        const TRANSPOSED: [(&str, &str); 3] = [("yx", "xy"), ("zx", "xz"), ("zy", "yz")];
-        if let Value::Map(entries) = &node.value {
-            for (k, _) in entries {
-                if let Some((_, key)) = TRANSPOSED.iter().find(|(t, _)| *t == k.name) {
-                    self.err(k.loc, &join(path, &k.name), format!("unknown key `{}` in an inertia tensor", k.name))
-                        .help =
-                        Some(format!("the tensor is symmetric and the mapping takes each product once: write `{key}`"));
-                }
+        let first_new = self.diags.len();
+        let m = self.map(node, path, "an inertia tensor", &KEYS)?;
+        // An unknown key that names an entry another way (`yx`, its transpose; `Ixy`, `I_zy`, a
+        // CAD tool's name) is told the key to write: the nearest-name suggestion had offered
+        // `xx` for `yx` (helper-77) and, once `yx` was allowed for its own error, `zy` for `Izy`.
+        let mut renamed = false;
+        for d in &mut self.diags[first_new..] {
+            let Some(name) = d.path.strip_prefix(path).and_then(|r| r.strip_prefix('.')) else { continue };
+            if let Some(key) = tensor_key(name) {
+                renamed = true;
+                let why = if name.len() == 2 && name.chars().all(|c| c.is_ascii_lowercase()) {
+                    "the tensor is symmetric and the mapping takes each product once"
+                } else {
+                    "the mapping's keys are the entries' indices"
+                };
+                d.help = Some(format!("{why}: write `{key}` (keys {})", list(&KEYS)));
             }
         }
-        let all: Vec<&'static str> = KEYS.iter().chain(TRANSPOSED.iter().map(|(t, _)| t)).copied().collect();
-        let m = self.map(node, path, "an inertia tensor", &all)?;
-        if TRANSPOSED.iter().any(|(t, _)| m.get(t).is_some()) {
+        if renamed {
             return None;
         }
         let mut vals = Vec::new();
@@ -2846,6 +2880,9 @@ impl<'a> Cx<'a> {
                     Check::Plausible { polys, .. } => polys.iter().collect(),
                     Check::Gyration { mass, inertia, .. } => std::iter::once(mass).chain(inertia).collect(),
                     Check::NearPivot { polys, .. } => polys.iter().collect(),
+                    Check::SmallProducts { diag, products, .. } => {
+                        diag.iter().chain(products.iter().map(|p| &p.0)).collect()
+                    }
                     Check::Physical(c) => c.polys(),
                 };
                 !uses_invalid(&polys)
@@ -2934,6 +2971,32 @@ impl<'a> Cx<'a> {
                         ));
                     }
                 }
+                Check::SmallProducts { .. } if units_failed => {}
+                Check::SmallProducts { diag, products, path } => {
+                    let eval = |p: &Poly| p.eval(&|v| crate::eval::constant_value(&vals, v));
+                    let trace: f64 = diag.iter().map(|p| eval(p).abs()).sum();
+                    let from: Vec<usize> = products.iter().flat_map(|p| self.params_in(&p.0)).collect();
+                    let echoed = warned.iter().flatten().any(|i| from.contains(i));
+                    let small = products.iter().map(|(p, loc)| (eval(p), *loc)).find(|(v, _)| {
+                        *v != 0.0 && v.is_finite() && trace.is_finite() && v.abs() < SMALL_PRODUCT * trace
+                    });
+                    if let (Some((v, loc)), false) = (small, echoed) {
+                        let (l, mu, _) = self.units.names.clone();
+                        self.warn(
+                            loc,
+                            &path,
+                            format!(
+                                "a product of inertia of {} kg m^2 is {} of the tensor's trace ({} kg m^2): negligible as it stands, and implausible for a product typed as meant",
+                                four_digits(v),
+                                four_digits(v.abs() / trace),
+                                four_digits(trace)
+                            ),
+                        )
+                        .help = Some(format!(
+                            "a value in kg m^2 in this file, whose inertias are in {mu} {l}^2 (see `units`)? give it an explicit `unit: kg m^2`; or write 0 if it is a CAD tool's rounding noise"
+                        ));
+                    }
+                }
                 Check::Gyration { .. } if units_failed => {}
                 Check::Gyration { what, mass, inertia, loc, path } => {
                     let eval = |p: &Poly| p.eval(&|v| crate::eval::constant_value(&vals, v));
@@ -3008,6 +3071,19 @@ fn component_locs(node: &Node) -> Vec<Loc> {
 struct ExprSrc {
     expr: expr::Expr,
     loc: Loc,
+}
+
+/// The key of the inertia tensor's mapping an unknown key `name` means, if it names an entry
+/// another way: the transpose of a product (`yx`), or with an `I` before the indices (`Ixy`,
+/// `I_zy`, `Izz`).
+fn tensor_key(name: &str) -> Option<&'static str> {
+    let n = name.strip_prefix("I_").or_else(|| name.strip_prefix(['I', 'i'])).unwrap_or(name).to_ascii_lowercase();
+    let mut c: Vec<char> = n.chars().collect();
+    if c.len() != 2 || !c.iter().all(|x| matches!(x, 'x' | 'y' | 'z')) {
+        return None;
+    }
+    c.sort_unstable();
+    ["xx", "yy", "zz", "xy", "xz", "yz"].into_iter().find(|k| k.chars().eq(c.iter().copied()))
 }
 
 fn list(keys: &[&str]) -> String {
@@ -3106,11 +3182,14 @@ head:
         );
         assert_eq!(
             with("{xx: I, yy: I, zz: I, zy: 0}"),
-            "head.inertia.zy: unknown key `zy` in an inertia tensor (the tensor is symmetric and the mapping takes each product once: write `yz`)"
+            "head.inertia.zy: unknown key `zy` in an inertia tensor (the tensor is symmetric and the mapping takes each product once: write `yz` (keys `xx`, `yy`, `zz`, `xy`, `xz`, `yz`))"
         );
+        let cad = with("{xx: I, yy: I, zz: I, I_zy: 0}");
+        assert!(cad.contains("write `yz`"), "{cad}");
+        assert!(with("{xx: I, yy: I, zz: I, xyz: 0}").contains("did you mean"));
         let urdf = with("{xx: I, yy: I, zz: I, Ixy: 0}");
         assert!(
-            urdf.starts_with("head.inertia.Ixy: unknown key `Ixy` in an inertia tensor (did you mean `xy`?"),
+            urdf.starts_with("head.inertia.Ixy: unknown key `Ixy` in an inertia tensor (the mapping's keys are the entries' indices: write `xy`"),
             "{urdf}"
         );
         let wheel = MINIMAL.to_string()
@@ -3137,6 +3216,12 @@ head:
         // Eigenvalues 0.001, 0.001, 0.019: positive, but no rigid body's.
         let e = with("{xx: 0.01, yy: 0.01, zz: 0.001, xy: 0.009}");
         assert!(e.contains("violate the triangle inequality: 0.019 exceeds the sum of the other two (0.002)"), "{e}");
+        // Its excess is named: the two sides can agree to six digits.
+        assert!(e.contains("(0.002) by 0.017"), "{e}");
+        // A tensor near a double's range, whose trace overflows, is judged all the same (an
+        // infinite tolerance had let it pass).
+        let e = with("{xx: 9e307, yy: 9e307, zz: 9e307, xy: 8.9e307}");
+        assert!(e.contains("violate the triangle inequality"), "{e}");
         // The same check for an overridden product.
         let m = parse(
             &MINIMAL
@@ -3165,7 +3250,39 @@ head:
         assert!(with("[1.2e-4, 1.2e-4, 2.41e-4]").is_err());
     }
 
-    /// The closed-form eigenvalues against a tensor built from known ones.
+    /// A product typed in kg m^2 in a g mm^2 file is read 1e9 too small and warned about at its
+    /// entry; a real product, one with its unit, and a product in an SI file are not.
+    #[test]
+    fn a_product_far_below_the_moments_in_a_non_si_file_is_warned_about() {
+        let spec = |units: &str, product: &str| {
+            format!(
+                "{units}gravity: {{magnitude: g}}
+parameters: {{g: {{value: 9.81, unit: m/s^2}}, m: 4500, l: 100, I: 2e7, P: {product}}}
+head:
+  dofs: [{{coordinate: theta, motion: pitch}}, {{coordinate: phi, motion: roll}}]
+  mass: m
+  com: [0, 0, l]
+  inertia: {{xx: I, yy: I, zz: I, yz: P}}
+"
+            )
+        };
+        let small = |units: &str, product: &str| {
+            let m = parse(&spec(units, product)).unwrap_or_else(|e| panic!("{e}"));
+            m.warnings
+                .iter()
+                .filter(|w| w.message.contains("a product of inertia of"))
+                .map(|w| (w.line, w.column))
+                .collect::<Vec<_>>()
+        };
+        let mm_g = "units: {length: mm, mass: g}\n";
+        assert_eq!(small(mm_g, "2.1e-6"), vec![(8, 38)]);
+        assert!(small(mm_g, "3e5").is_empty());
+        assert!(small(mm_g, "{value: 2.1e-6, unit: kg m^2}").is_empty());
+        assert!(small("", "2.1e-6").is_empty());
+    }
+
+    /// The Jacobi eigenvalues against a tensor built from known ones, also near a double's
+    /// range.
     #[test]
     fn symmetric_eigenvalues_recover_a_rotated_diagonal() {
         let r = [[2.0, -1.0, 2.0], [2.0, 2.0, -1.0], [-1.0, 2.0, 2.0]].map(|row: [f64; 3]| row.map(|x| x / 3.0));
@@ -3189,6 +3306,12 @@ head:
         let mut e = crate::model::symmetric_eigenvalues(a);
         e.sort_by(f64::total_cmp);
         assert!(e[0].abs() < 1e-15 && (e[1] - 2.0).abs() < 1e-15 && (e[2] - 2.0).abs() < 1e-15, "{e:?}");
+        // Near the top of a double's range (2 a_pq overflows unscaled) and at subnormal sizes.
+        for size in [1e307, 1e-310] {
+            let mut e = crate::model::symmetric_eigenvalues(a.map(|row| row.map(|x| x * size)));
+            e.sort_by(f64::total_cmp);
+            assert!((e[2] / size - 2.0).abs() < 1e-9 && (e[0] / size).abs() < 1e-9, "{size}: {e:?}");
+        }
         // Two equal eigenvalues (the cubic's double root).
         let mut e = crate::model::symmetric_eigenvalues([[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 3.0]]);
         e.sort_by(f64::total_cmp);
