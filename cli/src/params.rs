@@ -61,10 +61,17 @@ pub fn times(ratio: f64) -> String {
 /// Whether an override `value` (SI) of the spec parameter `p` looks typed in another unit. An
 /// angle is judged by the full turn alone: its slip, degrees for rad, is 57x (under the factor),
 /// and a small angle is not one. Damping and stiffness are not judged: they are swept over
-/// decades when sizing, and nobody writes them in mm or g. Other values by the factor from the
-/// spec's value (neither zero).
-pub fn unit_slip(value: f64, p: &gyrodyn_deriver::model::Param) -> Option<UnitSlip> {
+/// decades when sizing, and nobody writes them in mm or g. Nor is a product of inertia (a
+/// parameter found only in bodies' `products`): it passes through zero and changes sign in
+/// ordinary design changes (`I_Gxy=1e-9` had drawn a warning), and one typed in g mm^2 breaks
+/// the tensor's own check, which asks about units. Other values by the factor from the spec's
+/// value (neither zero). `i` indexes `m.params`.
+pub fn unit_slip(value: f64, m: &gyrodyn_deriver::model::Model, i: usize) -> Option<UnitSlip> {
     use gyrodyn_deriver::units::Dim;
+    let p = &m.params[i];
+    if is_product_only(m, i) {
+        return None;
+    }
     if p.angle {
         return gyrodyn_deriver::units::beyond_full_turn(value).then_some(UnitSlip::FullTurn);
     }
@@ -74,6 +81,14 @@ pub fn unit_slip(value: f64, p: &gyrodyn_deriver::model::Param) -> Option<UnitSl
     let ratio = (value / p.value).abs();
     (p.value != 0.0 && value != 0.0 && (ratio >= UNIT_SLIP_FACTOR || ratio <= 1.0 / UNIT_SLIP_FACTOR))
         .then_some(UnitSlip::Ratio(ratio))
+}
+
+/// Whether parameter `i` of `m` enters only bodies' products of inertia (not a diagonal, a
+/// mass, ...), as far as the bodies go: its index is in a product and in no diagonal entry.
+fn is_product_only(m: &gyrodyn_deriver::model::Model, i: usize) -> bool {
+    let uses = |polys: &[gyrodyn_deriver::poly::Poly]| polys.iter().any(|p| p.param_indices().contains(&i));
+    m.bodies.iter().any(|b| uses(&b.products))
+        && !m.bodies.iter().any(|b| uses(&b.inertia) || uses(std::slice::from_ref(&b.mass)))
 }
 
 /// Largest params file accepted.
@@ -225,8 +240,9 @@ impl ParamsFile {
         self.parameters
             .iter()
             .filter_map(|e| {
-                let p = &m.params[m.param_index(&e.name)?];
-                Some(match unit_slip(e.value, p)? {
+                let i = m.param_index(&e.name)?;
+                let p = &m.params[i];
+                Some(match unit_slip(e.value, m, i)? {
                     UnitSlip::FullTurn => format!(
                         "warning: {}:{}: parameters.{} = {} rad is more than a full turn: params files are SI (rad), not degrees",
                         self.file,

@@ -1232,7 +1232,12 @@ pub fn compare_series(
     // (Within rounding of the times: a sample at exactly the start-up's end is outside it.)
     if best < startup * (1.0 - 1e-9) {
         let lag_searched = a.max_lag > 0.0 && hi - lo < 2.0 * startup;
-        return Err(input(startup_refusal(a, (first, last), startup, best, lag_searched, fs)));
+        // Samples of the window past the start-up that are not scored: missing values, not too
+        // short a recording (which the message had said of a 6 s file with a gap: helper-78).
+        let settled = |t: f64| t - first >= startup && last - t >= startup;
+        let missing =
+            (0..time.len()).filter(|&i| !scored[i] && time[i] >= w0 && time[i] <= w1 && settled(time[i])).count();
+        return Err(input(startup_refusal(a, (first, last), startup, best, lag_searched, fs, missing)));
     }
     // The filter needs every sample. Where one is not scored, the measurement is the prediction
     // plus the error interpolated in time from the scored samples around it: the filter is
@@ -1274,7 +1279,8 @@ pub fn compare_series(
 /// is how far (s) the window's most central scored sample is from the nearer end, which sets the
 /// cutoff that would fit; with `lag_searched`, the files overlap by less than the start-up at
 /// both ends, so the lag (found on the same filter) would rest on it too. `fs` is the measured
-/// series' sample rate (Hz).
+/// series' sample rate (Hz); `missing` counts the window's samples past the start-up that have
+/// no value in one of the files.
 fn startup_refusal(
     a: &CompareArgs,
     (first, last): (f64, f64),
@@ -1282,11 +1288,12 @@ fn startup_refusal(
     best: f64,
     lag_searched: bool,
     fs: f64,
+    missing: usize,
 ) -> String {
     let span = last - first;
     let setting = format!(
         "{} / --filter-hz {} at --filter-order {}{}",
-        plain(startup * a.filter_hz),
+        if a.filter_order > 6 { significant(startup * a.filter_hz, 4) } else { plain(startup * a.filter_hz) },
         plain(a.filter_hz),
         a.filter_order,
         if a.filter_order > 6 { ", longer above order 6" } else { "" }
@@ -1308,7 +1315,7 @@ fn startup_refusal(
     };
     if span < 2.0 * startup {
         format!(
-            "the common span, {} s ({}..{} s, measured clock), is shorter than the comparison filter's start-up at both ends, 2 x {} s ({setting}): {metric} would score that start-up alone{lag}, so nothing is scored; record longer (a common span of more than {} s), or {raise}",
+            "the common span, {} s ({}..{} s, measured clock), is shorter than the comparison filter's start-up at both ends, 2 x {} s ({setting}): {metric} would score that start-up alone{lag}, so nothing is scored; record longer (a common span of at least {} s), or {raise}",
             fixed(span, 3),
             fixed(first, 3),
             fixed(last, 3),
@@ -1319,6 +1326,18 @@ fn startup_refusal(
         // (Without --window, the whole span is the window: only a longer one or a shorter
         // start-up can help.)
         let (window, fix) = match &a.window {
+            // Values are there to score, but missing in one file: the gap, not the length.
+            _ if missing > 0 => (
+                match &a.window {
+                    Some(w) => format!("the evaluation window --window {w} holds no scored sample"),
+                    None => "no scored sample lies".to_string(),
+                },
+                format!(
+                    "the {missing} samples past the start-up ({}..{} s) have no value in one of the files (empty cells or dropouts): fill them, or compare where both files have values",
+                    fixed(first + startup, 3),
+                    fixed(last - startup, 3)
+                ),
+            ),
             Some(w) => (
                 format!("the evaluation window --window {w} holds no scored sample"),
                 format!(

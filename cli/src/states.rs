@@ -91,7 +91,7 @@ pub fn overrides(
             )));
         }
         let v = override_number(flag, s, value)?;
-        match crate::params::unit_slip(v, &m.params[i]) {
+        match crate::params::unit_slip(v, m, i) {
             Some(UnitSlip::FullTurn) => notes.push(format!(
                 "warning: {flag} `{s}`: {} rad is more than a full turn: {flag} angles are in rad",
                 crate::numbers::plain(v)

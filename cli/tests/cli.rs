@@ -609,6 +609,38 @@ fn overrides_that_break_the_physics_are_refused() {
     assert!(warning.is_some() && error.is_some() && warning < error, "{err}");
 }
 
+/// A product of inertia moved toward zero or across it is an ordinary design change, not a unit
+/// slip (`I_Gxy=1e-9` had drawn "--set values are SI"); one in the spec's units breaks the
+/// tensor's check, which asks about units.
+#[test]
+fn a_product_of_inertia_override_is_not_judged_by_its_spec_value() {
+    let scratch = tmpdir("cli", "a_product_of_inertia_override_is_not_judged_by_its_spec_value");
+    let header = ["psi", "theta", "phi", "alpha"]
+        .iter()
+        .flat_map(|c| [c.to_string(), format!("{c}_dot"), format!("{c}_ddot")])
+        .collect::<Vec<_>>()
+        .join(",");
+    let input = scratch.file("states.csv", format!("{header}\n0.1,0.2,0.3,0.1,0.2,0.3,0.1,0.2,0.3,0.1,0.2,0.3\n"));
+    let run =
+        |set: &str| gyrodyn(&["eval", "specs/cad_tensor.yaml", "--input", &input.display().to_string(), "--set", set]);
+    for set in ["I_Gxy=1e-9", "I_Gxy=-2e-6", "I_Hxz=0"] {
+        let o = run(set);
+        assert!(o.status.success(), "{set}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("warning"), "{set}: {}", stderr(&o));
+    }
+    let o = run("I_Hxz=512034.9");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("must be positive semidefinite")
+            && stderr(&o).contains("check the entries and their units"),
+        "{}",
+        stderr(&o)
+    );
+    // A diagonal moment is still judged: 1e9 times the spec's is a slip.
+    let o = run("I_Gxx=142392.58");
+    assert!(stderr(&o).contains("warning: --set `I_Gxx=142392.58` is 1.000e9 times"), "{}", stderr(&o));
+}
+
 /// Zero states in, zero rows out (a batch of states may be empty; `replay` refuses such a file
 /// because a motion needs two samples for its time step).
 #[test]

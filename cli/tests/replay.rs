@@ -1728,7 +1728,7 @@ fn identical_series_compare_as_identical_with_a_gap_in_either() {
         "short span",
         2,
         &[
-            "short.csv, column `tau_phi`: the common span, 0.490 s (0.000..0.490 s, measured clock), is shorter than the comparison filter's start-up at both ends, 2 x 2.000 s (4 / --filter-hz 2 at --filter-order 6): nrmse_2hz would score that start-up alone, so nothing is scored; record longer (a common span of more than 4.000 s), or raise --filter-hz above 16.7 (the start-up is 4 / cutoff s at each end up to order 6)",
+            "short.csv, column `tau_phi`: the common span, 0.490 s (0.000..0.490 s, measured clock), is shorter than the comparison filter's start-up at both ends, 2 x 2.000 s (4 / --filter-hz 2 at --filter-order 6): nrmse_2hz would score that start-up alone, so nothing is scored; record longer (a common span of at least 4.000 s), or raise --filter-hz above 16.7 (the start-up is 4 / cutoff s at each end up to order 6)",
         ],
     );
     // 3 s with the default lag search: the lag rests on that start-up too.
@@ -1752,6 +1752,25 @@ fn identical_series_compare_as_identical_with_a_gap_in_either() {
         2,
         &[
             "the evaluation window --window 0:1.5 holds no scored sample outside the comparison filter's start-up at the ends of the common span 0.000..6.000 s, its first and last 2.000 s (4 / --filter-hz 2 at --filter-order 6): nrmse_2hz would score that start-up alone, so nothing is scored; give a --window that reaches into 2.000..4.000 s, or raise --filter-hz above 2.67",
+        ],
+    );
+    // A span long enough whose values past the start-up are missing in one file is told so,
+    // not to record longer (helper-78: the 6 s file had been).
+    let holed: String = whole
+        .lines()
+        .map(|l| match l.split_once(',') {
+            Some((t, _)) if t.parse::<f64>().is_ok_and(|t| t > 1.99 && t < 4.01) => format!("{t},\n"),
+            _ => format!("{l}\n"),
+        })
+        .collect();
+    let holed = s(&scratch.file("holed.csv", holed));
+    let o = gyrodyn(&["compare", "--predicted", &s(&w), "--measured", &holed]);
+    failed(
+        o,
+        "values missing past the start-up",
+        2,
+        &[
+            "the 201 samples past the start-up (2.000..4.000 s) have no value in one of the files (empty cells or dropouts): fill them, or compare where both files have values",
         ],
     );
     for (p, extra) in [
