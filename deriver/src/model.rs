@@ -433,9 +433,9 @@ impl Constraint {
     }
 }
 
-/// How far (a fraction of the trace) principal moments may break the triangle inequality, or
-/// a tensor's smallest one fall below zero, and still be taken as a rigid body's: the rounding of
-/// values exported to five or six digits. A thin ring's or disc's moments `[I, I, 2I]` are at the
+/// How far (a fraction of the moments' size: three times the largest entry) principal moments
+/// may break the triangle inequality, or a tensor's smallest one fall below zero, and still be
+/// taken as a rigid body's: the rounding of values exported to five or six digits. A thin ring's or disc's moments `[I, I, 2I]` are at the
 /// inequality's edge, and a CAD tensor of one, rounded to six digits, broke it by 1.7e-7 of its
 /// trace (under the old bound of 1e-12, refused); a violation this small moves no torque.
 pub const INERTIA_ROUNDING: f64 = 1e-5;
