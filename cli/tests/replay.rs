@@ -1731,6 +1731,13 @@ fn identical_series_compare_as_identical_with_a_gap_in_either() {
             "short.csv, column `tau_phi`: the common span, 0.490 s (0.000..0.490 s, measured clock), is shorter than the comparison filter's start-up at both ends, 2 x 2.000 s (4 / --filter-hz 2 at --filter-order 6): nrmse_2hz would score that start-up alone, so nothing is scored; record longer (a common span of at least 4.000 s), or raise --filter-hz above 16.7 (the start-up is 4 / cutoff s at each end up to order 6)",
         ],
     );
+    // Above order 6 the start-up is longer, and said so, to four digits.
+    failed(
+        cmp(&short, &["--max-lag", "0", "--filter-order", "8"]),
+        "order 8",
+        2,
+        &["2 x 2.653 s (5.307 / --filter-hz 2 at --filter-order 8, longer above order 6)"],
+    );
     // 3 s with the default lag search: the lag rests on that start-up too.
     let three: String = whole.lines().take(301).map(|l| format!("{l}\n")).collect();
     let three = s(&scratch.file("three.csv", three));

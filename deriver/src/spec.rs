@@ -3222,6 +3222,9 @@ head:
         // infinite tolerance had let it pass).
         let e = with("{xx: 9e307, yy: 9e307, zz: 9e307, xy: 8.9e307}");
         assert!(e.contains("violate the triangle inequality"), "{e}");
+        // Finite entries whose principal moments are beyond a double are refused as such.
+        let e = with("{xx: 1e308, yy: 1e308, zz: 1e308, xy: 1e308}");
+        assert!(e.contains("principal moments (eigenvalues) are beyond a 64-bit float"), "{e}");
         // The same check for an overridden product.
         let m = parse(
             &MINIMAL
