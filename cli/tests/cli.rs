@@ -574,14 +574,11 @@ fn overrides_that_break_the_physics_are_refused() {
     // The same check for a params file, at the file's key.
     let p = scratch.file("negative-mass.yaml", "parameters:\n  z_H: 0.08\n  m_G: 0\n");
     let input = scratch.file("row.csv", row);
-    let o = gyrodyn(&[
-        "eval",
-        "specs/single_gyro.yaml",
-        "--input",
-        &input.display().to_string(),
-        "--params",
-        &p.display().to_string(),
-    ]);
+    let eval_with = |params: &std::path::Path| {
+        let (input, params) = (input.display().to_string(), params.display().to_string());
+        gyrodyn(&["eval", "specs/single_gyro.yaml", "--input", &input, "--params", &params])
+    };
+    let o = eval_with(&p);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(stdout(&o).is_empty());
@@ -592,16 +589,7 @@ fn overrides_that_break_the_physics_are_refused() {
         "{err}"
     );
     // And a params file's value in the spec's units is warned about before it is refused.
-    let p = scratch.file("gmm2.yaml", "parameters:\n  I_Gxx: 142392.58\n");
-    let args = [
-        "eval",
-        "specs/single_gyro.yaml",
-        "--input",
-        &input.display().to_string(),
-        "--params",
-        &p.display().to_string(),
-    ];
-    let o = gyrodyn(&args);
+    let o = eval_with(&scratch.file("gmm2.yaml", "parameters:\n  I_Gxx: 142392.58\n"));
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     let (warning, error) =

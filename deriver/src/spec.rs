@@ -283,6 +283,12 @@ enum Check {
     },
 }
 
+/// The keys of an inertia tensor's mapping form: the diagonal, then the products.
+const TENSOR_KEYS: [&str; 6] = ["xx", "yy", "zz", "xy", "xz", "yz"];
+
+/// The mapping form of an inertia tensor as messages show it.
+const TENSOR_MAPPING: &str = "`{xx: .., yy: .., zz: .., xy: .., xz: .., yz: ..}`";
+
 /// The help for a wheel's inertia given as a tensor: a wheel is symmetric about its spin axis.
 const WHEEL_INERTIA_HELP: &str = "a wheel's inertia is its principal moments, the spin axis one of them (`[I_Wxx, I_Wxx, I_Wzz]` for a spin about z)";
 
@@ -910,7 +916,9 @@ impl<'a> Cx<'a> {
             if path.contains("wheel") {
                 WHEEL_INERTIA_HELP.to_string()
             } else {
-                "for an inertia tensor with products of inertia (a CAD export), write its rows `[[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]]` or a mapping `{xx: .., yy: .., zz: .., xy: .., xz: .., yz: ..}` (docs/spec.md, Inertia)".to_string()
+                format!(
+                    "for an inertia tensor with products of inertia (a CAD export), write its rows `[[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]]` or a mapping {TENSOR_MAPPING} (docs/spec.md, Inertia)"
+                )
             }
         };
         let Value::Seq(items) = &node.value else {
@@ -1636,9 +1644,8 @@ impl<'a> Cx<'a> {
     /// products zero when left out. Returns the diagonal, the products and where each of the six
     /// is written.
     fn tensor_map(&mut self, node: &Node, path: &str) -> Option<([Poly; 3], [Poly; 3], Vec<Loc>)> {
-        const KEYS: [&str; 6] = ["xx", "yy", "zz", "xy", "xz", "yz"];
         let first_new = self.diags.len();
-        let m = self.map(node, path, "an inertia tensor", &KEYS)?;
+        let m = self.map(node, path, "an inertia tensor", &TENSOR_KEYS)?;
         // An unknown key that names an entry another way (`yx`, its transpose; `Ixy`, `I_zy`, a
         // CAD tool's name) is told the key to write: the nearest-name suggestion had offered
         // `xx` for `yx` (helper-77) and, once `yx` was allowed for its own error, `zy` for `Izy`.
@@ -1652,7 +1659,7 @@ impl<'a> Cx<'a> {
                 } else {
                     "the mapping's keys are the entries' indices"
                 };
-                d.help = Some(format!("{why}: write `{key}` (keys {})", list(&KEYS)));
+                d.help = Some(format!("{why}: write `{key}` (keys {})", list(&TENSOR_KEYS)));
             }
         }
         if renamed {
@@ -1660,7 +1667,7 @@ impl<'a> Cx<'a> {
         }
         let mut vals = Vec::new();
         let mut locs = Vec::new();
-        for (i, key) in KEYS.iter().enumerate() {
+        for (i, key) in TENSOR_KEYS.iter().enumerate() {
             let entry =
                 if i < 3 { self.required(&m, key, "a diagonal entry of the inertia tensor") } else { m.get(key) };
             let what = if i < 3 { "a moment of inertia" } else { "a product of inertia" };
@@ -1695,7 +1702,7 @@ impl<'a> Cx<'a> {
         let Some(cells) = cells else {
             let found = rows.iter().map(|r| r.value.describe()).collect::<Vec<_>>().join(", ");
             self.err(node.loc, path, format!("expected {shape}, found [{found}]")).help =
-                Some("or write the six entries as a mapping `{xx: .., yy: .., zz: .., xy: .., xz: .., yz: ..}`".into());
+                Some(format!("or write the six entries as a mapping {TENSOR_MAPPING}"));
             return None;
         };
         let at = |i: usize, j: usize| format!("{path}[{i}][{j}]");
@@ -1716,11 +1723,22 @@ impl<'a> Cx<'a> {
                     Value::Str(s) => s.clone(),
                     v => v.describe(),
                 };
-                self.err(b.loc, &at(j, i), format!(
-                    "an inertia tensor is symmetric, but row {} column {} is `{}` where row {} column {} is `{}`",
-                    j + 1, i + 1, text(b), i + 1, j + 1, text(a)
-                ))
-                .help = Some("write each product twice, equal; or give the six entries as a mapping `{xx: .., yy: .., zz: .., xy: .., xz: .., yz: ..}`".into());
+                self.err(
+                    b.loc,
+                    &at(j, i),
+                    format!(
+                        "an inertia tensor is symmetric, but row {} column {} is `{}` where row {} column {} is `{}`",
+                        j + 1,
+                        i + 1,
+                        text(b),
+                        i + 1,
+                        j + 1,
+                        text(a)
+                    ),
+                )
+                .help = Some(format!(
+                    "write each product twice, equal; or give the six entries as a mapping {TENSOR_MAPPING}"
+                ));
             }
         }
         if !symmetric {
@@ -3083,7 +3101,7 @@ fn tensor_key(name: &str) -> Option<&'static str> {
         return None;
     }
     c.sort_unstable();
-    ["xx", "yy", "zz", "xy", "xz", "yz"].into_iter().find(|k| k.chars().eq(c.iter().copied()))
+    TENSOR_KEYS.into_iter().find(|k| k.chars().eq(c.iter().copied()))
 }
 
 fn list(keys: &[&str]) -> String {
