@@ -1749,20 +1749,22 @@ impl<'a> Cx<'a> {
         Some(([p(0), p(4), p(8)], [p(1), p(2), p(5)], locs))
     }
 
-    /// Queues the radius-of-gyration check of a body whose mass and moments were read.
+    /// Queues the radius-of-gyration check of a body whose mass and inertia were read: its
+    /// diagonal, and its products when it has them (a tensor's largest moment is its largest
+    /// eigenvalue, not its largest diagonal entry).
     fn gyration(
         &mut self,
         what: &str,
         mass: Option<&Poly>,
-        inertia: Option<&[Poly; 3]>,
+        inertia: Option<(&[Poly; 3], Option<&[Poly; 3]>)>,
         node: Option<&Node>,
         path: &str,
     ) {
-        if let (Some(m), Some(i), Some(n)) = (mass, inertia, node) {
+        if let (Some(m), Some((diag, products)), Some(n)) = (mass, inertia, node) {
             self.checks.push(Check::Gyration {
                 what: what.to_string(),
                 mass: m.clone(),
-                inertia: i.to_vec(),
+                inertia: diag.iter().chain(products.into_iter().flatten()).cloned().collect(),
                 loc: n.loc,
                 path: path.to_string(),
             });
@@ -1990,7 +1992,13 @@ impl<'a> Cx<'a> {
         let inertia = self
             .required(&h, "inertia", "the head's inertia about its COM")
             .and_then(|n| self.inertia(n, "head.inertia", true));
-        self.gyration("the head", mass.as_ref(), inertia.as_ref().map(|i| &i.0), h.get("inertia"), "head.inertia");
+        self.gyration(
+            "the head",
+            mass.as_ref(),
+            inertia.as_ref().map(|(d, p)| (d, Some(p))),
+            h.get("inertia"),
+            "head.inertia",
+        );
         let axes = match h.get("axes") {
             Some(n) => self.rotation(n, "head.axes", "the head's principal axes"),
             None => Some(Mat3::identity()),
@@ -2057,7 +2065,7 @@ impl<'a> Cx<'a> {
             self.gyration(
                 "the cage",
                 cmass.as_ref(),
-                cin.as_ref().map(|i| &i.0),
+                cin.as_ref().map(|(d, p)| (d, Some(p))),
                 cage.get("inertia"),
                 &cage.sub("inertia"),
             );
@@ -2074,7 +2082,13 @@ impl<'a> Cx<'a> {
                 .required(&wheel, "inertia", "the wheel's principal moments")
                 .and_then(|n| self.inertia(n, &wheel.sub("inertia"), false))
                 .map(|(diag, _)| diag);
-            self.gyration("the wheel", wmass.as_ref(), win.as_ref(), wheel.get("inertia"), &wheel.sub("inertia"));
+            self.gyration(
+                "the wheel",
+                wmass.as_ref(),
+                win.as_ref().map(|w| (w, None)),
+                wheel.get("inertia"),
+                &wheel.sub("inertia"),
+            );
             let (Some(pos), Some(rot), Some(gaxis), Some(saxis), Some(gdamp), Some(gstiff), Some(grest), Some(sdamp)) =
                 (pos, rot, gaxis, saxis, gdamp, gstiff, grest, sdamp)
             else {
@@ -2330,7 +2344,7 @@ impl<'a> Cx<'a> {
             self.gyration(
                 &format!("body `{name}`"),
                 mass.as_ref(),
-                inertia.as_ref().map(|i| &i.0),
+                inertia.as_ref().map(|(d, p)| (d, Some(p))),
                 m.get("inertia"),
                 &m.sub("inertia"),
             );
@@ -3019,7 +3033,14 @@ impl<'a> Cx<'a> {
                 Check::Gyration { what, mass, inertia, loc, path } => {
                     let eval = |p: &Poly| p.eval(&|v| crate::eval::constant_value(&vals, v));
                     let m = eval(&mass);
-                    let i_max = inertia.iter().map(eval).fold(0.0, f64::max);
+                    let v: Vec<f64> = inertia.iter().map(eval).collect();
+                    let moments = match v[..] {
+                        [xx, yy, zz, xy, xz, yz] => {
+                            crate::model::symmetric_eigenvalues([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]).to_vec()
+                        }
+                        _ => v,
+                    };
+                    let i_max = moments.into_iter().fold(0.0, f64::max);
                     // A value the magnitude checks already named is not warned about again.
                     let from: Vec<usize> =
                         std::iter::once(&mass).chain(&inertia).flat_map(|p| self.params_in(p)).collect();
@@ -3300,6 +3321,28 @@ head:
         assert!(small(mm_g, "3e5").is_empty());
         assert!(small(mm_g, "{value: 2.1e-6, unit: kg m^2}").is_empty());
         assert!(small("", "2.1e-6").is_empty());
+    }
+
+    /// A tensor's radius of gyration is judged by its largest principal moment, not its
+    /// largest diagonal entry: principal moments [5.5, 5.5, 11] 1e-7 kg m^2 of 1 kg (1.05 mm) in
+    /// rotated axes have a largest diagonal entry of 7.9e-7 (0.89 mm, under the 1 mm bound).
+    #[test]
+    fn a_tensor_radius_of_gyration_uses_its_largest_principal_moment() {
+        let r = [[2.0, -1.0, 2.0], [2.0, 2.0, -1.0], [-1.0, 2.0, 2.0]].map(|row: [f64; 3]| row.map(|x| x / 3.0));
+        let d = [5.5e-7, 5.5e-7, 1.1e-6];
+        let t: Vec<String> = (0..3)
+            .map(|i| {
+                let row: Vec<String> =
+                    (0..3).map(|j| format!("{:e}", (0..3).map(|k| r[i][k] * r[j][k] * d[k]).sum::<f64>())).collect();
+                format!("[{}]", row.join(", "))
+            })
+            .collect();
+        let warned = |inertia: &str| {
+            let src = MINIMAL.replace("m: 2,", "m: 1,").replace("inertia: [I, I, I]", &format!("inertia: {inertia}"));
+            parse(&src).unwrap().warnings.iter().any(|w| w.message.contains("radius of gyration"))
+        };
+        assert!(!warned(&format!("[{}]", t.join(", "))));
+        assert!(warned("[7.9e-7, 7.9e-7, 7.9e-7]"));
     }
 
     /// The Jacobi eigenvalues against a tensor built from known ones, also near a double's
