@@ -1323,30 +1323,22 @@ fn startup_refusal(
             fixed(2.0 * startup, 3)
         )
     } else {
-        // (Without --window, the whole span is the window: only a longer one or a shorter
-        // start-up can help.)
-        let (window, fix) = match &a.window {
+        let window = match &a.window {
+            Some(w) => format!("the evaluation window --window {w} holds no scored sample"),
+            None => "no scored sample lies".to_string(),
+        };
+        let settled = format!("{}..{} s", fixed(first + startup, 3), fixed(last - startup, 3));
+        let fix = if missing > 0 {
             // Values are there to score, but missing in one file: the gap, not the length.
-            _ if missing > 0 => (
-                match &a.window {
-                    Some(w) => format!("the evaluation window --window {w} holds no scored sample"),
-                    None => "no scored sample lies".to_string(),
-                },
-                format!(
-                    "the {missing} samples past the start-up ({}..{} s) have no value in one of the files (empty cells or dropouts): fill them, or compare where both files have values",
-                    fixed(first + startup, 3),
-                    fixed(last - startup, 3)
-                ),
-            ),
-            Some(w) => (
-                format!("the evaluation window --window {w} holds no scored sample"),
-                format!(
-                    "give a --window that reaches into {}..{} s",
-                    fixed(first + startup, 3),
-                    fixed(last - startup, 3)
-                ),
-            ),
-            None => ("no scored sample lies".to_string(), "record longer".to_string()),
+            format!(
+                "the {missing} samples past the start-up ({settled}) have no value in one of the files (empty cells or dropouts): fill them, or compare where both files have values"
+            )
+        } else if a.window.is_some() {
+            format!("give a --window that reaches into {settled}")
+        } else {
+            // (Without --window, the whole span is the window: only a longer one or a shorter
+            // start-up can help.)
+            "record longer".to_string()
         };
         format!(
             "{window} outside the comparison filter's start-up at the ends of the common span {}..{} s, its first and last {} s ({setting}): {metric} would score that start-up alone, so nothing is scored; {fix}, or {raise}",

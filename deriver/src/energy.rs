@@ -12,7 +12,7 @@
 
 use crate::geom::dot;
 use crate::kinematics::BodyKinematics;
-use crate::model::{Coordinate, Model};
+use crate::model::{Coordinate, Model, PRODUCT_INDICES};
 use crate::poly::{Poly, Var};
 use crate::rational::Q;
 
@@ -40,7 +40,7 @@ pub fn energies(model: &Model, kin: &BodyKinematics) -> BodyEnergy {
     // 1/2 w^T I w: the diagonal's squares halved, each product once (it stands twice in I).
     let squares: Vec<Poly> = (0..3).map(|i| (&body.inertia[i] * &(&w[i] * &w[i])).scale(&half)).collect();
     let cross: Vec<Poly> =
-        [(0, 1), (0, 2), (1, 2)].iter().zip(&body.products).map(|(&(i, j), p)| p * &(&w[i] * &w[j])).collect();
+        PRODUCT_INDICES.iter().zip(&body.products).map(|(&(i, j), p)| p * &(&w[i] * &w[j])).collect();
     let rotational = Poly::sum(squares.iter().chain(&cross));
     let kinetic = &translational + &rotational;
     let potential = -&(&body.mass * &dot(&model.gravity, &kin.position));

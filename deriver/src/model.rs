@@ -422,12 +422,12 @@ impl Constraint {
                 })
             }
             ConstraintKind::Inertia { polys, products } => {
-                let d: Vec<f64> = polys.iter().map(|p| eval_at(p, vals)).collect();
-                let o: Vec<f64> = products.iter().map(|p| eval_at(p, vals)).collect();
+                let d = polys.each_ref().map(|p| eval_at(p, vals));
+                let o = products.each_ref().map(|p| eval_at(p, vals));
                 if o.iter().all(|x| *x == 0.0) {
                     return principal_violation(&d);
                 }
-                tensor_violation(&d, &o)
+                tensor_violation(d, o)
             }
         }
     }
@@ -435,10 +435,27 @@ impl Constraint {
 
 /// How far (a fraction of the moments' size: three times the largest entry) principal moments
 /// may break the triangle inequality, or a tensor's smallest one fall below zero, and still be
-/// taken as a rigid body's: the rounding of values exported to five or six digits. A thin ring's or disc's moments `[I, I, 2I]` are at the
-/// inequality's edge, and a CAD tensor of one, rounded to six digits, broke it by 1.7e-7 of its
-/// trace (under the old bound of 1e-12, refused); a violation this small moves no torque.
+/// taken as a rigid body's: the rounding of values exported to five or six digits. A thin
+/// ring's or disc's moments `[I, I, 2I]` are at the inequality's edge, and a CAD tensor of one,
+/// rounded to six digits, broke it by 1.7e-7 of its trace (under the old bound of 1e-12,
+/// refused); a violation this small moves no torque.
 pub const INERTIA_ROUNDING: f64 = 1e-5;
+
+/// The tensor entries `(row, column)` that [`Body::products`] holds, in its order `[xy, xz, yz]`.
+pub const PRODUCT_INDICES: [(usize, usize); 3] = [(0, 1), (0, 2), (1, 2)];
+
+/// The inertia tensor, as a matrix, of the diagonal `d` and the products `o` (in
+/// [`PRODUCT_INDICES`] order).
+pub fn inertia_matrix(d: [f64; 3], o: [f64; 3]) -> [[f64; 3]; 3] {
+    let mut m = [[0.0; 3]; 3];
+    for (k, x) in d.into_iter().enumerate() {
+        m[k][k] = x;
+    }
+    for (&(i, j), x) in PRODUCT_INDICES.iter().zip(o) {
+        (m[i][j], m[j][i]) = (x, x);
+    }
+    m
+}
 
 /// [`INERTIA_ROUNDING`] of the moments' size: three times the largest entry of `v`, which unlike
 /// the trace cannot overflow (a trace of infinity had let any tensor of 1e308 pass).
@@ -484,17 +501,17 @@ fn principal_violation(v: &[f64]) -> Option<(String, Option<String>)> {
 /// principal moments (eigenvalues) negative or breaking the triangle inequality. Both say that
 /// the products are the tensor's entries, since a product typed with the other sign (some CAD
 /// tools list `+integral of x y dm`) is the usual way to get here.
-fn tensor_violation(d: &[f64], o: &[f64]) -> Option<(String, Option<String>)> {
-    let mut e = symmetric_eigenvalues([[d[0], o[0], o[1]], [o[0], d[1], o[2]], [o[1], o[2], d[2]]]);
-    e.sort_by(f64::total_cmp);
+fn tensor_violation(d: [f64; 3], o: [f64; 3]) -> Option<(String, Option<String>)> {
     // Computed values, shown to six digits (a rounding error would read as data).
     let six = |x: f64| show_number(format!("{x:.5e}").parse().unwrap_or(x));
     let shown = |v: &[f64]| v.iter().map(|x| six(*x)).collect::<Vec<_>>().join(", ");
     // (Not a word on signs alone: a diagonal entry in the wrong unit gets here too: helper-77.)
     let sign_help = "check the entries and their units; the products are the tensor's own entries, I_xy = -integral of x y dm (a CAD tool that lists products of inertia as +integral of x y dm needs their signs flipped)";
-    if d.iter().chain(o).any(|x| !x.is_finite()) {
+    if d.iter().chain(&o).any(|x| !x.is_finite()) {
         return Some(("the inertia tensor is not finite in SI units".to_string(), None));
     }
+    let mut e = symmetric_eigenvalues(inertia_matrix(d, o));
+    e.sort_by(f64::total_cmp);
     if !e.iter().all(|x| x.is_finite()) {
         return Some((
             "the inertia tensor's principal moments (eigenvalues) are beyond a 64-bit float".to_string(),

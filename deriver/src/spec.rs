@@ -1714,7 +1714,7 @@ impl<'a> Cx<'a> {
             .collect();
         let polys: Vec<Poly> = polys.into_iter().collect::<Option<_>>()?;
         let mut symmetric = true;
-        for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+        for (i, j) in crate::model::PRODUCT_INDICES {
             if polys[3 * i + j] != polys[3 * j + i] {
                 symmetric = false;
                 let (a, b) = (&cells[3 * i + j], &cells[3 * j + i]);
@@ -1744,6 +1744,7 @@ impl<'a> Cx<'a> {
         if !symmetric {
             return None;
         }
+        // The diagonal (cells 0, 4, 8), then the products `[xy, xz, yz]` (cells 1, 2, 5).
         let locs = [0, 4, 8, 1, 2, 5].iter().map(|&k| cells[k].loc).collect();
         let p = |k: usize| polys[k].clone();
         Some(([p(0), p(4), p(8)], [p(1), p(2), p(5)], locs))
@@ -3036,7 +3037,8 @@ impl<'a> Cx<'a> {
                     let v: Vec<f64> = inertia.iter().map(eval).collect();
                     let moments = match v[..] {
                         [xx, yy, zz, xy, xz, yz] => {
-                            crate::model::symmetric_eigenvalues([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]).to_vec()
+                            let m = crate::model::inertia_matrix([xx, yy, zz], [xy, xz, yz]);
+                            crate::model::symmetric_eigenvalues(m).to_vec()
                         }
                         _ => v,
                     };
