@@ -189,7 +189,7 @@ mod tests {
     use super::*;
     use diag::Kind;
 
-    /// spec.rs's minimal layout with one gyroscope on the crown.
+    /// spec/tests.rs's minimal layout with one gyroscope on the crown.
     fn spec() -> String {
         spec::tests::MINIMAL.to_string()
             + "gyroscopes:
