@@ -20,9 +20,11 @@ macro_rules! eprintln {
     }};
 }
 
+mod compare;
 mod control;
 mod coupling;
 mod free;
+mod identify;
 mod numbers;
 mod params;
 mod replay;
@@ -238,14 +240,14 @@ enum Cmd {
     /// 2 x 4 / --filter-hz s, or a --window inside those ends) is refused
     /// (exit 2), saying how long each is and what to do: nothing would be
     /// scored but that start-up.
-    Compare(replay::CompareArgs),
+    Compare(compare::CompareArgs),
     /// Fit regressor columns (the constant groups) to measured motion and
     /// torque by least squares; report standard errors and identifiability.
     Identify {
         /// The YAML layout.
         spec: PathBuf,
         #[command(flatten)]
-        args: replay::IdentifyArgs,
+        args: identify::IdentifyArgs,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -712,7 +714,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
                     &[("--plot", plot)],
                 )?;
             }
-            replay::compare(&args)
+            compare::compare(&args)
         }
         Cmd::Identify { spec, args, limits } => {
             if let Some(output) = &args.output {
@@ -723,7 +725,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 check_outputs(&inputs, &[("--output", output)])?;
             }
             let out = derive(&spec, &limits.limits())?;
-            replay::identify(&out, &args)
+            identify::identify(&out, &args)
         }
         Cmd::Rig { cmd: RigCmd::Identify { spec, data, output, limits } } => {
             check_rig_outputs(&[("spec", &spec)], &data, &[("--output", &output)])?;
