@@ -118,6 +118,39 @@ pub struct ColumnFit {
 
 /// `gyrodyn identify`.
 pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
+    check_arguments(a)?;
+    let m = &out.derivation.model;
+    let (resolved, _) = resolve_optional(out, a.params.as_deref())?;
+    let reg = Regressor::new(m, &out.equations);
+    let tables: Vec<(Table, Table)> = a
+        .motion
+        .iter()
+        .zip(&a.measured)
+        .map(|(x, y)| Ok((Table::load(x)?, Table::load(y)?)))
+        .collect::<Result<_, Failure>>()?;
+    for (_, measured) in &tables {
+        warn_coarse_stamps(measured);
+    }
+    // Coordinates.
+    let coords = fitted_coordinates(a, m, &tables)?;
+    // Columns.
+    let chosen = chosen_columns(a, m, &reg, &coords)?;
+    // Recordings.
+    let recs = read_recordings(out, a, &tables, &coords)?;
+    warn_zero_torques(m, &coords, &recs);
+    let fit = fit_columns(a, m, &reg, &resolved, &coords, &recs, chosen)?;
+    let eqs: Vec<&str> = coords.iter().map(|&i| m.coords[i].name.as_str()).collect();
+    let s = report(&eqs, &recs, &fit);
+    if let Some(path) = &a.output {
+        let y = params_file(out, a, &resolved, &tables, &recs, &eqs, &fit)?;
+        crate::write_outputs(&[(path, y)])?;
+    }
+    Ok(s)
+}
+
+/// Refuses `--motion` and `--measured` files that do not pair up, a recording given twice, and
+/// a `--max-lag` that is not a non-negative number of seconds.
+fn check_arguments(a: &IdentifyArgs) -> Result<(), Failure> {
     if a.motion.len() != a.measured.len() {
         return Err(Failure::input(format!(
             "error: {} --motion file(s) but {} --measured file(s); give them in pairs, one pair per recording",
@@ -147,25 +180,17 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             plain(a.max_lag)
         )));
     }
-    let m = &out.derivation.model;
-    let (resolved, _) = resolve_optional(out, a.params.as_deref())?;
-    let reg = Regressor::new(m, &out.equations);
-    let mut theta0 = reg.theta_values(&resolved.values);
-    for (n, v) in &resolved.groups {
-        if let Some(k) = reg.column_index(n) {
-            theta0[k] = *v;
-        }
-    }
-    let tables: Vec<(Table, Table)> = a
-        .motion
-        .iter()
-        .zip(&a.measured)
-        .map(|(x, y)| Ok((Table::load(x)?, Table::load(y)?)))
-        .collect::<Result<_, Failure>>()?;
-    for (_, measured) in &tables {
-        warn_coarse_stamps(measured);
-    }
-    // Coordinates.
+    Ok(())
+}
+
+/// The coordinates whose equations are fitted: `--coordinate`, or every coordinate with a
+/// `tau_<c>` column in the first measured file (warning of a torque column whose header only
+/// resembles one).
+fn fitted_coordinates(
+    a: &IdentifyArgs,
+    m: &gyrodyn_deriver::model::Model,
+    tables: &[(Table, Table)],
+) -> Result<Vec<usize>, Failure> {
     let coords: Vec<usize> = if a.coordinate.is_empty() {
         let v: Vec<usize> = (0..m.coords.len())
             .filter(|&i| tables[0].1.index(&format!("tau_{}", m.coords[i].name)).is_some())
@@ -178,7 +203,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         }
         // A torque left out because its header is not the bare name is said, not dropped
         // silently (`tau_phi [N m]`, `Tau_phi` had fitted the other equations alone: helper-68).
-        for (_, measured) in &tables {
+        for (_, measured) in tables {
             let read: Vec<String> = v.iter().map(|&i| format!("tau_{}", m.coords[i].name)).collect();
             let valid: Vec<&str> = read.iter().map(String::as_str).chain(["time", "t"]).collect();
             for c in (0..m.coords.len()).filter(|i| !v.contains(i)) {
@@ -210,7 +235,17 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             })
             .collect::<Result<_, _>>()?
     };
-    // Columns.
+    Ok(coords)
+}
+
+/// The regressor columns to fit: `--groups` (each in a fitted equation, a repeat noted and
+/// fitted once), or every column of the fitted equations.
+fn chosen_columns(
+    a: &IdentifyArgs,
+    m: &gyrodyn_deriver::model::Model,
+    reg: &Regressor,
+    coords: &[usize],
+) -> Result<Vec<usize>, Failure> {
     let in_eqs = |k: usize| coords.iter().any(|&i| !reg.columns[k].polys[i].is_zero());
     let mut chosen: Vec<usize> = Vec::new();
     if a.groups.is_empty() {
@@ -239,9 +274,21 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             }
         }
     }
-    // Recordings.
+    Ok(chosen)
+}
+
+/// Each recording's motion as splines of its states and its measured torques of the fitted
+/// equations `coords`, refusing a torque column mostly missing and a measured file with too few
+/// samples inside its motion's span.
+fn read_recordings(
+    out: &Output,
+    a: &IdentifyArgs,
+    tables: &[(Table, Table)],
+    coords: &[usize],
+) -> Result<Vec<Recording>, Failure> {
+    let m = &out.derivation.model;
     let mut recs = Vec::new();
-    for (mtab, ttab) in &tables {
+    for (mtab, ttab) in tables {
         let mo = motion_states(mtab, out, &a.deriv, &[])?;
         for n in &mo.notes {
             eprintln!("{n}");
@@ -252,7 +299,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             .map(|c| Ok([sp(&mo.q[c])?, sp(&mo.qd[c])?, sp(&mo.qdd[c])?]))
             .collect::<Result<Vec<_>, Failure>>()?;
         let (mut meas, mut present) = (Vec::new(), Vec::new());
-        for &c in &coords {
+        for &c in coords {
             let name = format!("tau_{}", m.coords[c].name);
             let j = ttab.index(&name).ok_or_else(|| {
                 ttab.missing(std::slice::from_ref(&name), "every measured file needs the fitted torques")
@@ -303,6 +350,11 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             present,
         });
     }
+    Ok(recs)
+}
+
+/// Warns (stderr) of each fitted equation whose torque is zero in every measured file.
+fn warn_zero_torques(m: &gyrodyn_deriver::model::Model, coords: &[usize], recs: &[Recording]) {
     // A passive coordinate's torque is zero throughout (to 1e-9 N m or N: a simulation's rounding,
     // never a sensor's reading): its equation is homogeneous in its columns, so alone it fixes only
     // their ratios, the scale coming from whatever the fit holds.
@@ -317,6 +369,51 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             eprintln!(
                 "warning: `tau_{name}` is zero in every measured file (a passive coordinate): its equation fixes only the ratios of its columns; {alone}"
             );
+        }
+    }
+}
+
+/// What [`fit_columns`] leaves for the report and the params file.
+struct Fit {
+    /// Every chosen column, fitted or held, in the order chosen.
+    cols: Vec<ColumnFit>,
+    /// The fitted columns (indices into the regressor's), in the order of the fit's coefficients;
+    /// the offsets, if any, follow them.
+    fitted: Vec<usize>,
+    /// The least-squares fit.
+    result: Option<gyrodyn_replay::fit::LsFit>,
+    /// Each recording's lag (s).
+    lags: Vec<f64>,
+    /// Each recording's lag's standard error (s), where the lag was fitted.
+    lag_se: Vec<Option<f64>>,
+    /// Each fitted equation's residual rms (unweighted, in its torque's unit) over every recording.
+    equation_rms: Vec<f64>,
+    /// Whether an offset is fitted per recording and equation (no `--no-offset`).
+    centre: bool,
+    /// How many blocks of rows the fit has, one per recording and fitted equation (each weighted
+    /// by its residuals when there are several).
+    blocks: usize,
+}
+
+/// The fit of the `chosen` columns on the equations of `coords` over the recordings `recs`:
+/// rounds that hold the columns not excited or not identifiable and fit the rest by least
+/// squares, first at the cross-correlation's lags, unweighted, then at lags searched against that
+/// fit and (with several blocks) weighted by its residuals; then, with a lag search (`--max-lag`
+/// above 0), the lags fitted together with the columns (Gauss-Newton). Refuses a fit of no column
+/// or one beyond 64-bit floats; warns (stderr) of a lag on its window's edge or in doubt.
+fn fit_columns(
+    a: &IdentifyArgs,
+    m: &gyrodyn_deriver::model::Model,
+    reg: &Regressor,
+    resolved: &Resolved,
+    coords: &[usize],
+    recs: &[Recording],
+    chosen: Vec<usize>,
+) -> Result<Fit, Failure> {
+    let mut theta0 = reg.theta_values(&resolved.values);
+    for (n, v) in &resolved.groups {
+        if let Some(k) = reg.column_index(n) {
+            theta0[k] = *v;
         }
     }
     let evs: Vec<Evaluator> =
@@ -749,10 +846,17 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
             cols.push(ColumnFit { name, value: theta0[k], std_err: f64::NAN, start: theta0[k], held: Some(why) });
         }
     }
+    Ok(Fit { cols, fitted, result, lags, lag_se, equation_rms, centre, blocks })
+}
+
+/// The report (stdout): comment lines on the fit (the recordings, the samples, each equation's
+/// residual rms, the condition number, each recording's lag and offsets), then one CSV row per
+/// chosen column.
+fn report(eqs: &[&str], recs: &[Recording], fit: &Fit) -> String {
+    let Fit { ref cols, ref fitted, ref result, ref lags, ref lag_se, ref equation_rms, centre, blocks } = *fit;
     let mut s = String::new();
-    let eqs: Vec<&str> = coords.iter().map(|&i| m.coords[i].name.as_str()).collect();
     let _ = writeln!(s, "# gyrodyn identify: {} recording(s), equation(s) of {}", recs.len(), eqs.join(", "));
-    if let Some(ls) = &result {
+    if let Some(ls) = result {
         let edge = recs.first().map_or(0.0, Recording::edge);
         if edge > 0.0 {
             let _ = writeln!(
@@ -762,7 +866,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         }
         let rms = match equation_rms[..] {
             [one] => format!("{one:.6e}"),
-            _ => eqs.iter().zip(&equation_rms).map(|(c, r)| format!("tau_{c} {r:.6e}")).collect::<Vec<_>>().join(", "),
+            _ => eqs.iter().zip(equation_rms).map(|(c, r)| format!("tau_{c} {r:.6e}")).collect::<Vec<_>>().join(", "),
         };
         let _ = writeln!(
             s,
@@ -788,7 +892,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
                         r.measured_name,
                         fixed_signed(lags[ri], 4),
                         lag_note(lag_se[ri]),
-                        ls.coef[nf + ri * evs.len() + e]
+                        ls.coef[nf + ri * eqs.len() + e]
                     );
                 }
             }
@@ -806,7 +910,7 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         }
     }
     s += "group,value,std_error,start_value,status\n";
-    for c in &cols {
+    for c in cols {
         let status = match &c.held {
             None if c.std_err > c.value.abs() => {
                 "fitted (poorly determined: the standard error exceeds the value)".to_string()
@@ -817,49 +921,58 @@ pub fn identify(out: &Output, a: &IdentifyArgs) -> Result<String, Failure> {
         let se = if c.std_err.is_nan() { String::new() } else { format!("{:.6e}", c.std_err) };
         let _ = writeln!(s, "{},{:.9e},{se},{:.9e},\"{status}\"", c.name, c.value, c.start);
     }
-    if let Some(path) = &a.output {
-        let mut y = String::new();
-        let _ = writeln!(y, "# Written by `gyrodyn identify` from {} recording(s):", recs.len());
-        for ((r, t), lag) in recs.iter().zip(&tables).zip(&lags) {
-            let _ = writeln!(y, "#   --motion {} --measured {} (lag {} s)", r.name, t.1.file, fixed_signed(*lag, 4));
-        }
-        let _ = writeln!(y, "# Read by `gyrodyn eval/replay --params`; see docs/validation.md.");
-        write_parameters(&mut y, out, a.params.as_deref())?;
-        y += "groups:\n";
-        for c in cols.iter().filter(|c| c.held.is_none()) {
-            let _ = writeln!(y, "  {}: {:e}   # +- {:.3e} (standard error)", c.name, c.value, c.std_err);
-        }
-        // A column held at a value the start file set must stay set, or the file would not
-        // reproduce the fitted prediction (reloaded, the column would fall back to the spec's value).
-        let from_start = |name: &str| resolved.groups.iter().any(|(n, _)| n == name);
-        for c in cols.iter().filter(|c| c.held.is_some()) {
-            let why = c.held.as_deref().unwrap_or("");
-            if from_start(&c.name) {
-                let _ = writeln!(y, "  {}: {:e}   # held at the start params file's value: {why}", c.name, c.value);
-            } else {
-                let _ = writeln!(y, "  # {} held at {:e}: {why}", c.name, c.value);
-            }
-        }
-        for (n, v) in resolved.groups.iter().filter(|(n, _)| !cols.iter().any(|c| &c.name == n)) {
-            let _ = writeln!(y, "  {n}: {v:e}   # not fitted: copied from the start params file");
-        }
-        if let Some(ls) = &result {
-            let rms = match equation_rms[..] {
-                [one] => format!("{one:e}"),
-                _ => format!(
-                    "{{{}}}",
-                    eqs.iter()
-                        .zip(&equation_rms)
-                        .map(|(c, r)| format!("tau_{c}: {r:e}"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            };
-            let _ = writeln!(y, "fit:\n  condition: {:.4}\n  residual_rms: {rms}", ls.condition);
-        }
-        crate::write_outputs(&[(path, y)])?;
+    s
+}
+
+/// The `--output` params file: the recordings it was fitted on, the start file's parameters,
+/// the fitted columns with their standard errors, the held ones, and the fit's condition number
+/// and residual rms.
+fn params_file(
+    out: &Output,
+    a: &IdentifyArgs,
+    resolved: &Resolved,
+    tables: &[(Table, Table)],
+    recs: &[Recording],
+    eqs: &[&str],
+    fit: &Fit,
+) -> Result<String, Failure> {
+    let Fit { ref cols, ref result, ref lags, ref equation_rms, .. } = *fit;
+    let mut y = String::new();
+    let _ = writeln!(y, "# Written by `gyrodyn identify` from {} recording(s):", recs.len());
+    for ((r, t), lag) in recs.iter().zip(tables).zip(lags) {
+        let _ = writeln!(y, "#   --motion {} --measured {} (lag {} s)", r.name, t.1.file, fixed_signed(*lag, 4));
     }
-    Ok(s)
+    let _ = writeln!(y, "# Read by `gyrodyn eval/replay --params`; see docs/validation.md.");
+    write_parameters(&mut y, out, a.params.as_deref())?;
+    y += "groups:\n";
+    for c in cols.iter().filter(|c| c.held.is_none()) {
+        let _ = writeln!(y, "  {}: {:e}   # +- {:.3e} (standard error)", c.name, c.value, c.std_err);
+    }
+    // A column held at a value the start file set must stay set, or the file would not
+    // reproduce the fitted prediction (reloaded, the column would fall back to the spec's value).
+    let from_start = |name: &str| resolved.groups.iter().any(|(n, _)| n == name);
+    for c in cols.iter().filter(|c| c.held.is_some()) {
+        let why = c.held.as_deref().unwrap_or("");
+        if from_start(&c.name) {
+            let _ = writeln!(y, "  {}: {:e}   # held at the start params file's value: {why}", c.name, c.value);
+        } else {
+            let _ = writeln!(y, "  # {} held at {:e}: {why}", c.name, c.value);
+        }
+    }
+    for (n, v) in resolved.groups.iter().filter(|(n, _)| !cols.iter().any(|c| &c.name == n)) {
+        let _ = writeln!(y, "  {n}: {v:e}   # not fitted: copied from the start params file");
+    }
+    if let Some(ls) = result {
+        let rms = match equation_rms[..] {
+            [one] => format!("{one:e}"),
+            _ => format!(
+                "{{{}}}",
+                eqs.iter().zip(equation_rms).map(|(c, r)| format!("tau_{c}: {r:e}")).collect::<Vec<_>>().join(", ")
+            ),
+        };
+        let _ = writeln!(y, "fit:\n  condition: {:.4}\n  residual_rms: {rms}", ls.condition);
+    }
+    Ok(y)
 }
 
 /// The most passes of `identify`'s lag fit with re-estimated weights (several blocks).
