@@ -3,21 +3,71 @@
 
 use super::*;
 
+/// The layout form's result: coordinates, frames, bodies and gyroscopes, in the model's order.
+type TreeForm = (Vec<Coordinate>, Vec<Frame>, Vec<Body>, Vec<Gyroscope>);
+
+/// A head degree of freedom whose coordinate is declared: the coordinate's index (of
+/// `Cx::coords`), its motion, its joint kind and its mapping.
+struct HeadDof<'n> {
+    coord: usize,
+    motion: HeadMotion,
+    kind: JointKind,
+    m: MapView<'n>,
+}
+
+/// A gyroscope whose coordinates are declared: its name, its mapping, its gimbal's and spin's
+/// mappings, and its gimbal and spin coordinates (indices of `Cx::coords`).
+struct GyroDecl<'n> {
+    name: String,
+    m: MapView<'n>,
+    gimbal: MapView<'n>,
+    spin: MapView<'n>,
+    ga: usize,
+    sa: usize,
+}
+
 impl Cx<'_> {
-    #[allow(clippy::type_complexity)]
-    pub(super) fn read_layout(
-        &mut self,
-        top: &MapView,
-    ) -> Option<(Vec<Coordinate>, Vec<Frame>, Vec<Body>, Vec<Gyroscope>)> {
+    /// Reads the layout (tree) form: the head's degrees of freedom and body, then each
+    /// gyroscope's cage and wheel on their frames. The coordinates are declared first, the head's
+    /// and then each gyroscope's (gimbal, spin), so that expressions can name any of them.
+    pub(super) fn read_layout(&mut self, top: &MapView) -> Option<TreeForm> {
         let head_node = self.required(top, "head", "the head: its degrees of freedom, mass, COM and inertia")?;
         let h = self.map(head_node, "head", "the head", &["dofs", "mass", "com", "inertia", "axes"])?;
         // Coordinates first (names must be known before expressions).
-        let mut coords = Vec::new();
-        let mut head_steps = Vec::new();
+        let dofs = self.declare_head_dofs(&h);
+        // Gyroscope coordinates.
+        let gyro_nodes = self.gyroscope_nodes(top)?;
+        let gyro_decls = self.declare_gyroscopes(&gyro_nodes);
+        if self.diags.iter().any(|d| d.severity == Severity::Error) && dofs.is_empty() {
+            return None;
+        }
+
+        // Head body.
+        let (mut coords, head_steps) = self.head_coordinates(&dofs);
+        let head = self.head_body(head_node, &h);
+        let mut frames = vec![Frame { name: "head".into(), parent: None, steps: head_steps }];
+        let mut bodies: Vec<Body> = head.into_iter().collect();
+
+        // Gyroscopes.
+        let mut gyros = Vec::new();
+        for g in gyro_decls {
+            self.read_gyroscope(g, &mut coords, &mut frames, &mut bodies, &mut gyros);
+        }
+        // Coordinates were declared in reading order; the model's order is
+        // head DOFs then (gimbal, spin) per gyroscope — the same order.
+        if coords.len() != self.coords.len() {
+            return None;
+        }
+        Some((coords, frames, bodies, gyros))
+    }
+
+    /// Declares the coordinates of `head.dofs` (at most six, translations first, then rotations
+    /// in the order yaw, pitch, roll, none twice) and returns each with its motion and mapping.
+    fn declare_head_dofs<'n>(&mut self, h: &MapView<'n>) -> Vec<HeadDof<'n>> {
         let dofs_node =
-            self.required(&h, "dofs", "the head's degrees of freedom, e.g. [{coordinate: phi, motion: roll}]");
+            self.required(h, "dofs", "the head's degrees of freedom, e.g. [{coordinate: phi, motion: roll}]");
         let mut last_motion: Option<(HeadMotion, String)> = None;
-        let mut dof_maps = Vec::new();
+        let mut dofs = Vec::new();
         if let Some(dn) = dofs_node {
             match &dn.value {
                 Value::Seq(items) if !items.is_empty() && items.len() <= 6 => {
@@ -71,7 +121,7 @@ impl Cx<'_> {
                         let Some(ci) = self.declare_coord(cn, &m.sub("coordinate"), kind) else {
                             continue;
                         };
-                        dof_maps.push((ci, motion, kind, m));
+                        dofs.push(HeadDof { coord: ci, motion, kind, m });
                     }
                 }
                 Value::Seq(items) if items.is_empty() => {
@@ -93,8 +143,13 @@ impl Cx<'_> {
                 }
             }
         }
-        // Gyroscope coordinates.
-        let gyro_list: Vec<&Node> = match top.get("gyroscopes") {
+        dofs
+    }
+
+    /// The `gyroscopes` list's entries (none when the key is absent or null); `None` when there
+    /// are more than [`Limits::max_gyroscopes`], a limit that stops the reading.
+    fn gyroscope_nodes<'n>(&mut self, top: &MapView<'n>) -> Option<Vec<&'n Node>> {
+        Some(match top.get("gyroscopes") {
             None => Vec::new(),
             Some(g) => match &g.value {
                 Value::Seq(items) => {
@@ -122,11 +177,16 @@ impl Cx<'_> {
                     Vec::new()
                 }
             },
-        };
+        })
+    }
+
+    /// Declares each gyroscope's gimbal and spin coordinates, in order, and returns those whose
+    /// name, gimbal and spin could be read (the others have their errors queued).
+    fn declare_gyroscopes<'n>(&mut self, nodes: &[&'n Node]) -> Vec<GyroDecl<'n>> {
         const GYRO_KEYS: &[&str] = &["name", "mount", "gimbal", "spin", "cage", "wheel"];
-        let mut gyro_views = Vec::new();
+        let mut decls = Vec::new();
         let mut gyro_names: HashMap<String, (u32, String)> = HashMap::new();
-        for (j, g) in gyro_list.iter().enumerate() {
+        for (j, g) in nodes.iter().enumerate() {
             let p = index("gyroscopes", j);
             let Some(m) = self.map(g, &p, "a gyroscope", GYRO_KEYS) else {
                 continue;
@@ -169,14 +229,17 @@ impl Cx<'_> {
             let (Some(ga), Some(sa)) = (ga, sa) else {
                 continue;
             };
-            gyro_views.push((name, m, gm, sm, ga, sa));
+            decls.push(GyroDecl { name, m, gimbal: gm, spin: sm, ga, sa });
         }
-        if self.diags.iter().any(|d| d.severity == Severity::Error) && dof_maps.is_empty() {
-            return None;
-        }
+        decls
+    }
 
-        // Head body.
-        for (ci, motion, kind, m) in &dof_maps {
+    /// The head's coordinates with their damping, stiffness, rest and limits, and the joint
+    /// steps of the head's frame, one per degree of freedom.
+    fn head_coordinates(&mut self, dofs: &[HeadDof]) -> (Vec<Coordinate>, Vec<Step>) {
+        let mut coords = Vec::new();
+        let mut head_steps = Vec::new();
+        for HeadDof { coord: ci, motion, kind, m } in dofs {
             let damping = self.damping(m, *kind);
             let stiffness = self.stiffness(m, *kind);
             let rest = self.rest(m, *kind);
@@ -196,15 +259,21 @@ impl Cx<'_> {
                 source: self.coord_source(*ci),
             });
         }
-        let mass = self.required(&h, "mass", "the head's mass").and_then(|n| self.mass(n, "head.mass"));
+        (coords, head_steps)
+    }
+
+    /// The head's body (mass, COM, inertia, axes) on frame 0; `None` when one of them could not
+    /// be read (its error queued).
+    fn head_body(&mut self, head_node: &Node, h: &MapView) -> Option<Body> {
+        let mass = self.required(h, "mass", "the head's mass").and_then(|n| self.mass(n, "head.mass"));
         let com = self
-            .required(&h, "com", "the head's centre of mass [x, y, z] from the neck pivot")
+            .required(h, "com", "the head's centre of mass [x, y, z] from the neck pivot")
             .and_then(|n| self.vec3(n, "head.com", "the centre of mass", Dim::LENGTH));
         if let (Some(c), Some(n)) = (&com, h.get("com")) {
             self.near_pivot("the head's centre of mass", c, n.loc, "head.com");
         }
         let inertia = self
-            .required(&h, "inertia", "the head's inertia about its COM")
+            .required(h, "inertia", "the head's inertia about its COM")
             .and_then(|n| self.inertia(n, "head.inertia", true));
         self.gyration(
             "the head",
@@ -217,169 +286,171 @@ impl Cx<'_> {
             Some(n) => self.rotation(n, "head.axes", "the head's principal axes"),
             None => Some(Mat3::identity()),
         };
-        let mut frames = vec![Frame { name: "head".into(), parent: None, steps: head_steps }];
-        let mut bodies = Vec::new();
-        if let (Some(mass), Some(com), Some((inertia, products)), Some(axes)) = (mass, com, inertia, axes) {
-            bodies.push(Body {
-                name: "head".into(),
-                mass,
-                inertia,
-                products,
-                placement: Placement::Tree { frame: 0, com, axes },
-                source: key_source(head_node, "head"),
-            });
-        }
-
-        // Gyroscopes.
-        let mut gyros = Vec::new();
-        for (name, m, gm, sm, ga, sa) in gyro_views {
-            let mount = self
-                .required(&m, "mount", "where the gimbal is mounted on the head")
-                .and_then(|n| self.map(n, &m.sub("mount"), "a mount", &["position", "rotation"]));
-            let Some(mount) = mount else { continue };
-            let pos = self
-                .required(&mount, "position", "the gimbal pivot [x, y, z] in the head frame")
-                .and_then(|n| self.vec3(n, &mount.sub("position"), "the mount position", Dim::LENGTH));
-            if let (Some(p), Some(n)) = (&pos, mount.get("position")) {
-                self.near_pivot("the mount position", p, n.loc, &mount.sub("position"));
-            }
-            let rot = match mount.get("rotation") {
-                Some(n) => self.rotation(n, &mount.sub("rotation"), "the mount rotation"),
-                None => Some(Mat3::identity()),
-            };
-            let gaxis = self
-                .required(&gm, "axis", "the precession axis in the mount frame")
-                .and_then(|n| self.axis(n, &gm.sub("axis"), "the gimbal axis"));
-            let saxis = self
-                .required(&sm, "axis", "the spin axis in the cage frame")
-                .and_then(|n| self.axis(n, &sm.sub("axis"), "the spin axis"));
-            let gdamp = self.damping(&gm, JointKind::Revolute);
-            let gstiff = self.stiffness(&gm, JointKind::Revolute);
-            let grest = self.rest(&gm, JointKind::Revolute);
-            let sdamp = self.damping(&sm, JointKind::Revolute);
-            let glim = self.limits(&gm, JointKind::Revolute);
-            let speed = sm.get("speed").and_then(|n| self.speed(n, &sm.sub("speed")));
-            let cage = self
-                .required(&m, "cage", "the cage (gimbal) body")
-                .and_then(|n| self.map(n, &m.sub("cage"), "the cage", &["mass", "com", "inertia", "axes"]));
-            let wheel = self
-                .required(&m, "wheel", "the wheel (rotor) body")
-                .and_then(|n| self.map(n, &m.sub("wheel"), "the wheel", &["mass", "com", "inertia"]));
-            let (Some(cage), Some(wheel)) = (cage, wheel) else {
-                continue;
-            };
-            let cmass = self.required(&cage, "mass", "the cage mass").and_then(|n| self.mass(n, &cage.sub("mass")));
-            let ccom = match cage.get("com") {
-                Some(n) => self.vec3(n, &cage.sub("com"), "the cage COM", Dim::LENGTH),
-                None => Some(vzero()),
-            };
-            let cin = self
-                .required(&cage, "inertia", "the cage's inertia about its COM")
-                .and_then(|n| self.inertia(n, &cage.sub("inertia"), true));
-            self.gyration(
-                "the cage",
-                cmass.as_ref(),
-                cin.as_ref().map(|(d, p)| (d, Some(p))),
-                cage.get("inertia"),
-                &cage.sub("inertia"),
-            );
-            let caxes = match cage.get("axes") {
-                Some(n) => self.rotation(n, &cage.sub("axes"), "the cage's principal axes"),
-                None => Some(Mat3::identity()),
-            };
-            let wmass = self.required(&wheel, "mass", "the wheel mass").and_then(|n| self.mass(n, &wheel.sub("mass")));
-            let wcom = match wheel.get("com") {
-                Some(n) => self.vec3(n, &wheel.sub("com"), "the wheel COM (on the spin axis)", Dim::LENGTH),
-                None => Some(vzero()),
-            };
-            let win = self
-                .required(&wheel, "inertia", "the wheel's principal moments")
-                .and_then(|n| self.inertia(n, &wheel.sub("inertia"), false))
-                .map(|(diag, _)| diag);
-            self.gyration(
-                "the wheel",
-                wmass.as_ref(),
-                win.as_ref().map(|w| (w, None)),
-                wheel.get("inertia"),
-                &wheel.sub("inertia"),
-            );
-            let (Some(pos), Some(rot), Some(gaxis), Some(saxis), Some(gdamp), Some(gstiff), Some(grest), Some(sdamp)) =
-                (pos, rot, gaxis, saxis, gdamp, gstiff, grest, sdamp)
-            else {
-                continue;
-            };
-            let (Some(cmass), Some(ccom), Some(cin), Some(caxes), Some(wmass), Some(wcom), Some(win)) =
-                (cmass, ccom, cin, caxes, wmass, wcom, win)
-            else {
-                continue;
-            };
-            self.gyro_geometry_warnings(&sm, &gaxis, &saxis, &win, &wheel);
-            let j = gyros.len();
-            coords.push(Coordinate {
-                name: self.coords[ga].name.clone(),
-                kind: JointKind::Revolute,
-                role: CoordRole::Gimbal(j),
-                damping: gdamp,
-                stiffness: gstiff,
-                rest: grest,
-                limits: glim,
-                nominal_rate: None,
-                source: self.coord_source(ga),
-            });
-            coords.push(Coordinate {
-                name: self.coords[sa].name.clone(),
-                kind: JointKind::Revolute,
-                role: CoordRole::Spin(j),
-                damping: sdamp,
-                stiffness: None,
-                rest: None,
-                limits: None,
-                nominal_rate: speed,
-                source: self.coord_source(sa),
-            });
-            let mut steps = vec![Step::Translate(pos)];
-            if rot != Mat3::identity() {
-                steps.push(Step::Rotate(rot));
-            }
-            steps.push(Step::Joint { coord: ga, axis: gaxis });
-            frames.push(Frame { name: format!("{name}.cage"), parent: Some(0), steps });
-            let cage_frame = frames.len() - 1;
-            frames.push(Frame {
-                name: format!("{name}.wheel"),
-                parent: Some(cage_frame),
-                steps: vec![Step::Translate(wcom), Step::Joint { coord: sa, axis: saxis }],
-            });
-            let wheel_frame = frames.len() - 1;
-            bodies.push(Body {
-                name: format!("{name}.cage"),
-                mass: cmass,
-                inertia: cin.0,
-                products: cin.1,
-                placement: Placement::Tree { frame: cage_frame, com: ccom, axes: caxes },
-                source: key_source(cage.node, &cage.path),
-            });
-            bodies.push(Body {
-                name: format!("{name}.wheel"),
-                mass: wmass,
-                inertia: win,
-                products: [Poly::zero(), Poly::zero(), Poly::zero()],
-                placement: Placement::Tree { frame: wheel_frame, com: vzero(), axes: Mat3::identity() },
-                source: key_source(wheel.node, &wheel.path),
-            });
-            gyros.push(Gyroscope {
-                name,
-                gimbal: coords.len() - 2,
-                spin: coords.len() - 1,
-                cage: bodies.len() - 2,
-                wheel: bodies.len() - 1,
-            });
-        }
-        // Coordinates were declared in reading order; the model's order is
-        // head DOFs then (gimbal, spin) per gyroscope — the same order.
-        if coords.len() != self.coords.len() {
+        let (Some(mass), Some(com), Some((inertia, products)), Some(axes)) = (mass, com, inertia, axes) else {
             return None;
+        };
+        Some(Body {
+            name: "head".into(),
+            mass,
+            inertia,
+            products,
+            placement: Placement::Tree { frame: 0, com, axes },
+            source: key_source(head_node, "head"),
+        })
+    }
+
+    /// Reads one gyroscope (its mount, gimbal and spin joints, cage and wheel) and appends its
+    /// two coordinates, two frames (cage, wheel), two bodies and the gyroscope; appends nothing
+    /// when a part could not be read (its error queued).
+    fn read_gyroscope(
+        &mut self,
+        g: GyroDecl,
+        coords: &mut Vec<Coordinate>,
+        frames: &mut Vec<Frame>,
+        bodies: &mut Vec<Body>,
+        gyros: &mut Vec<Gyroscope>,
+    ) {
+        let GyroDecl { name, m, gimbal: gm, spin: sm, ga, sa } = g;
+        let mount = self
+            .required(&m, "mount", "where the gimbal is mounted on the head")
+            .and_then(|n| self.map(n, &m.sub("mount"), "a mount", &["position", "rotation"]));
+        let Some(mount) = mount else { return };
+        let pos = self
+            .required(&mount, "position", "the gimbal pivot [x, y, z] in the head frame")
+            .and_then(|n| self.vec3(n, &mount.sub("position"), "the mount position", Dim::LENGTH));
+        if let (Some(p), Some(n)) = (&pos, mount.get("position")) {
+            self.near_pivot("the mount position", p, n.loc, &mount.sub("position"));
         }
-        Some((coords, frames, bodies, gyros))
+        let rot = match mount.get("rotation") {
+            Some(n) => self.rotation(n, &mount.sub("rotation"), "the mount rotation"),
+            None => Some(Mat3::identity()),
+        };
+        let gaxis = self
+            .required(&gm, "axis", "the precession axis in the mount frame")
+            .and_then(|n| self.axis(n, &gm.sub("axis"), "the gimbal axis"));
+        let saxis = self
+            .required(&sm, "axis", "the spin axis in the cage frame")
+            .and_then(|n| self.axis(n, &sm.sub("axis"), "the spin axis"));
+        let gdamp = self.damping(&gm, JointKind::Revolute);
+        let gstiff = self.stiffness(&gm, JointKind::Revolute);
+        let grest = self.rest(&gm, JointKind::Revolute);
+        let sdamp = self.damping(&sm, JointKind::Revolute);
+        let glim = self.limits(&gm, JointKind::Revolute);
+        let speed = sm.get("speed").and_then(|n| self.speed(n, &sm.sub("speed")));
+        let cage = self
+            .required(&m, "cage", "the cage (gimbal) body")
+            .and_then(|n| self.map(n, &m.sub("cage"), "the cage", &["mass", "com", "inertia", "axes"]));
+        let wheel = self
+            .required(&m, "wheel", "the wheel (rotor) body")
+            .and_then(|n| self.map(n, &m.sub("wheel"), "the wheel", &["mass", "com", "inertia"]));
+        let (Some(cage), Some(wheel)) = (cage, wheel) else {
+            return;
+        };
+        let cmass = self.required(&cage, "mass", "the cage mass").and_then(|n| self.mass(n, &cage.sub("mass")));
+        let ccom = match cage.get("com") {
+            Some(n) => self.vec3(n, &cage.sub("com"), "the cage COM", Dim::LENGTH),
+            None => Some(vzero()),
+        };
+        let cin = self
+            .required(&cage, "inertia", "the cage's inertia about its COM")
+            .and_then(|n| self.inertia(n, &cage.sub("inertia"), true));
+        self.gyration(
+            "the cage",
+            cmass.as_ref(),
+            cin.as_ref().map(|(d, p)| (d, Some(p))),
+            cage.get("inertia"),
+            &cage.sub("inertia"),
+        );
+        let caxes = match cage.get("axes") {
+            Some(n) => self.rotation(n, &cage.sub("axes"), "the cage's principal axes"),
+            None => Some(Mat3::identity()),
+        };
+        let wmass = self.required(&wheel, "mass", "the wheel mass").and_then(|n| self.mass(n, &wheel.sub("mass")));
+        let wcom = match wheel.get("com") {
+            Some(n) => self.vec3(n, &wheel.sub("com"), "the wheel COM (on the spin axis)", Dim::LENGTH),
+            None => Some(vzero()),
+        };
+        let win = self
+            .required(&wheel, "inertia", "the wheel's principal moments")
+            .and_then(|n| self.inertia(n, &wheel.sub("inertia"), false))
+            .map(|(diag, _)| diag);
+        self.gyration(
+            "the wheel",
+            wmass.as_ref(),
+            win.as_ref().map(|w| (w, None)),
+            wheel.get("inertia"),
+            &wheel.sub("inertia"),
+        );
+        let (Some(pos), Some(rot), Some(gaxis), Some(saxis), Some(gdamp), Some(gstiff), Some(grest), Some(sdamp)) =
+            (pos, rot, gaxis, saxis, gdamp, gstiff, grest, sdamp)
+        else {
+            return;
+        };
+        let (Some(cmass), Some(ccom), Some(cin), Some(caxes), Some(wmass), Some(wcom), Some(win)) =
+            (cmass, ccom, cin, caxes, wmass, wcom, win)
+        else {
+            return;
+        };
+        self.gyro_geometry_warnings(&sm, &gaxis, &saxis, &win, &wheel);
+        let j = gyros.len();
+        coords.push(Coordinate {
+            name: self.coords[ga].name.clone(),
+            kind: JointKind::Revolute,
+            role: CoordRole::Gimbal(j),
+            damping: gdamp,
+            stiffness: gstiff,
+            rest: grest,
+            limits: glim,
+            nominal_rate: None,
+            source: self.coord_source(ga),
+        });
+        coords.push(Coordinate {
+            name: self.coords[sa].name.clone(),
+            kind: JointKind::Revolute,
+            role: CoordRole::Spin(j),
+            damping: sdamp,
+            stiffness: None,
+            rest: None,
+            limits: None,
+            nominal_rate: speed,
+            source: self.coord_source(sa),
+        });
+        let mut steps = vec![Step::Translate(pos)];
+        if rot != Mat3::identity() {
+            steps.push(Step::Rotate(rot));
+        }
+        steps.push(Step::Joint { coord: ga, axis: gaxis });
+        frames.push(Frame { name: format!("{name}.cage"), parent: Some(0), steps });
+        let cage_frame = frames.len() - 1;
+        frames.push(Frame {
+            name: format!("{name}.wheel"),
+            parent: Some(cage_frame),
+            steps: vec![Step::Translate(wcom), Step::Joint { coord: sa, axis: saxis }],
+        });
+        let wheel_frame = frames.len() - 1;
+        bodies.push(Body {
+            name: format!("{name}.cage"),
+            mass: cmass,
+            inertia: cin.0,
+            products: cin.1,
+            placement: Placement::Tree { frame: cage_frame, com: ccom, axes: caxes },
+            source: key_source(cage.node, &cage.path),
+        });
+        bodies.push(Body {
+            name: format!("{name}.wheel"),
+            mass: wmass,
+            inertia: win,
+            products: [Poly::zero(), Poly::zero(), Poly::zero()],
+            placement: Placement::Tree { frame: wheel_frame, com: vzero(), axes: Mat3::identity() },
+            source: key_source(wheel.node, &wheel.path),
+        });
+        gyros.push(Gyroscope {
+            name,
+            gimbal: coords.len() - 2,
+            spin: coords.len() - 1,
+            cage: bodies.len() - 2,
+            wheel: bodies.len() - 1,
+        });
     }
 
     pub(super) fn speed(&mut self, node: &Node, path: &str) -> Option<f64> {
