@@ -387,14 +387,12 @@ fn end_matched_trend(x: &[f64], k: usize) -> impl Fn(usize) -> f64 {
     }
 }
 
-/// Builds the states of `out`'s coordinates from a motion table; the coordinates `free` (indices,
-/// absent from the table) are left at rest for [`crate::free::integrate`] to fill.
-pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize]) -> Result<Motion, Failure> {
+/// Refuses a motion table that lacks a column the states need: a coordinate neither free nor a
+/// wheel at its nominal speed (nor given by its rate alone, where its position does not enter the
+/// torques), and with `--derivatives none` each given coordinate's `_dot` and `_ddot`. The message
+/// lists what the file needs and what may be left out.
+fn check_columns(table: &Table, out: &Output, a: &DerivArgs, free: &[usize]) -> Result<(), Failure> {
     let m = &out.derivation.model;
-    let t = &table.time;
-    let n = t.len();
-    let file = &table.file;
-    let mut notes = Vec::new();
     let mut missing = Vec::new();
     for (i, c) in m.coords.iter().enumerate() {
         if free.contains(&i) {
@@ -453,8 +451,17 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
             m.coords.iter().flat_map(|c| ["", "_dot", "_ddot"].map(|s| format!("{}{s}", c.name))).collect();
         return Err(table.missing_except(&missing, &what, &valid));
     }
+    Ok(())
+}
+
+/// Warnings on rate columns the table seems to mean but does not name as read (a unit in the
+/// header, `phi_dot (rad/s)`, or a typo, `phi_dott`): those rates are derived from the positions
+/// instead. None with `--derivatives none`, where every rate column is required.
+fn misspelled_rate_warnings(table: &Table, out: &Output, a: &DerivArgs) -> Vec<String> {
+    let (m, file) = (&out.derivation.model, &table.file);
     // A rate column the file seems to mean but misspells (`phi_dott`) is not read, and the rate
     // is derived instead: said, since other columns are ignored on purpose.
+    let mut notes = Vec::new();
     if a.derivatives != Method::None {
         let rates: Vec<String> = m
             .coords
@@ -485,6 +492,18 @@ pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize])
             }
         }
     }
+    notes
+}
+
+/// Builds the states of `out`'s coordinates from a motion table; the coordinates `free` (indices,
+/// absent from the table) are left at rest for [`crate::free::integrate`] to fill.
+pub fn motion_states(table: &Table, out: &Output, a: &DerivArgs, free: &[usize]) -> Result<Motion, Failure> {
+    let m = &out.derivation.model;
+    let t = &table.time;
+    let n = t.len();
+    let file = &table.file;
+    check_columns(table, out, a, free)?;
+    let mut notes = misspelled_rate_warnings(table, out, a);
     notes.extend(coverage_warnings(table, out, a.quiet_gap_s(sample_dt(t)))?);
     // Uniform grid: the file's own samples when uniform to 1 %, else a resampling at the sampling
     // interval (the median step of 40 Hz stamps written to 10 ms would be 30 ms).
