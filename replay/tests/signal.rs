@@ -113,7 +113,13 @@ fn short_signals_shorten_the_padding_and_tiny_ones_fail() {
     let y = sos.filtfilt(&[1.0, 2.0, 3.0, 4.0, 5.0]).unwrap();
     assert_eq!(y.len(), 5);
     assert!(y.iter().all(|v| v.is_finite()));
+    // Two samples are the fewest it takes (the padding shrinks to one sample): a constant pair
+    // comes through as it is, the filter starting in its steady state.
+    let y = sos.filtfilt(&[2.5, 2.5]).unwrap();
+    assert!(y.iter().all(|v| (v - 2.5).abs() < 1e-12), "{y:?}");
+    assert!(sos.filtfilt(&[1.0, 2.0]).unwrap().iter().all(|v| v.is_finite()));
     assert!(sos.filtfilt(&[1.0]).is_err());
+    assert!(sos.filtfilt(&[]).is_err());
     assert!(sos.filtfilt(&[1.0, f64::NAN, 2.0]).is_err());
 }
 
