@@ -643,83 +643,252 @@ pub fn integrate(
     stop_args: &StopArgs,
     control: &Control,
 ) -> Result<FreeRun, Failure> {
-    let stops = stop_args.stops;
-    let torques = &Net { torques, rows, control, saturation: Saturation::Clamped };
-    let fail = |t: f64, e: String| {
-        Failure::input(format!("{file}: error: at t = {} s, while integrating the free coordinates: {e}", plain(t)))
-    };
-    let k = mo.time.len();
-    let duration = (mo.time[k - 1] - mo.time[0]).max(0.0);
-    // At rest at 0 (a wheel at its nominal rate), or where --start says.
-    let start = |f: usize| control.start_of(f);
-    let mut y: Vec<f64> = free
-        .iter()
-        .map(|&f| start(f).map_or(0.0, |s| s.0))
-        .chain(free.iter().map(|&f| start(f).and_then(|s| s.1).unwrap_or(m.coords[f].nominal_rate.unwrap_or(0.0))))
-        .collect();
-    let nf = free.len();
-    // The stops in effect: the spec's limits of each free coordinate, with --stops.
-    let limits: Vec<Option<(f64, f64)>> = free.iter().map(|&f| if stops { m.coords[f].limits } else { None }).collect();
-    // Per free coordinate, the stop it is held at (its position), if any.
-    let mut held: Vec<Option<f64>> = vec![None; nf];
-    // A start a rounding beyond a limit (`--start alpha=0.5236` for a 30 degree stop) is at it.
-    let mut start_notes = Vec::new();
-    for j in 0..nf {
-        let Some((lo, hi)) = limits[j] else { continue };
-        let limit = if y[j] > hi { hi } else { lo };
-        if !(lo..=hi).contains(&y[j]) && (y[j] - limit).abs() <= START_ROUNDING {
-            start_notes.push(format!(
-                "note: --stops: the free `{}` starts at {}, {} beyond its limit {} (within {START_ROUNDING}, a typed value's rounding): taken as at the limit",
-                m.coords[free[j]].name,
-                plain(y[j]),
-                crate::numbers::sig4((y[j] - limit).abs()),
-                plain(limit)
+    let d = Dynamics::new(mo, free, (torques, rows), m, file, stop_args, control);
+    let k = d.k;
+    let Start { mut y, mut held, notes: start_notes } = d.initial_state()?;
+    let mut tally = Tally::new(d.nf, k);
+    for i in 0..k {
+        d.record_sample(i, &y, &mut held, &mut tally)?;
+        if i + 1 == k {
+            break;
+        }
+        let span = d.mo.time[i + 1] - d.mo.time[i];
+        let (steps, implicit, rate) = d.interval_steps(i, &y, &held, span, tally.steps_total)?;
+        tally.fastest = tally.fastest.max(rate);
+        tally.steps_total += steps;
+        if implicit {
+            tally.implicit_steps += steps;
+        }
+        let interval = Interval { d: &d, i, implicit };
+        let h = span / steps as f64;
+        for s in 0..steps {
+            let (w0, wh, w1) =
+                (s as f64 / steps as f64, (s as f64 + 0.5) / steps as f64, (s + 1) as f64 / steps as f64);
+            let t = d.mo.time[i] + s as f64 * h;
+            if s > 0 && held.iter().any(Option::is_some) {
+                d.release(i, w0, &y, &mut held).map_err(|e| d.fail(t, e))?;
+            }
+            interval.step(Step { w0, wh, w1, t, h }, &mut y, &mut held, &mut tally)?;
+        }
+    }
+    let notes = d.notes(start_notes, &tally);
+    for (j, &f) in free.iter().enumerate() {
+        mo.q[f] = std::mem::take(&mut tally.out_q[j]);
+        mo.qd[f] = std::mem::take(&mut tally.out_qd[j]);
+        mo.qdd[f] = std::mem::take(&mut tally.out_qdd[j]);
+    }
+    Ok(FreeRun { notes, held: tally.held_at, contacts: tally.contacts, applied: tally.applied })
+}
+
+/// The refusal of a run of the motion file `file` at `t` s, for `e`.
+fn failure(file: &str, t: f64, e: String) -> Failure {
+    Failure::input(format!("{file}: error: at t = {} s, while integrating the free coordinates: {e}", plain(t)))
+}
+
+/// What [`integrate`]'s stages share: the motion the free coordinates answer, the torques their
+/// rows balance, their stops, and the state the rates are evaluated at.
+struct Dynamics<'a> {
+    /// The motion (its free coordinates' columns are filled from the run at its end).
+    mo: &'a Motion,
+    /// The free coordinates (indices).
+    free: &'a [usize],
+    m: &'a Model,
+    /// The motion file's name, for messages.
+    file: &'a str,
+    control: &'a Control,
+    /// The torques the free rows balance, the laws saturated (as applied).
+    net: Net<'a>,
+    /// How many free coordinates.
+    nf: usize,
+    /// How many coordinates.
+    n: usize,
+    /// How many samples the motion has.
+    k: usize,
+    /// The motion's duration (s).
+    duration: f64,
+    /// The stops in effect: the spec's limits of each free coordinate, with --stops.
+    limits: Vec<Option<(f64, f64)>>,
+    /// `--stops`.
+    stops: bool,
+    /// `--restitution`.
+    restitution: f64,
+    /// The state the rates are evaluated at, reused from call to call (never re-entered).
+    scratch: std::cell::RefCell<State>,
+    /// Steps (or sub-steps) that crossed kinks beyond MAX_KINKS_PER_STEP, unlocated.
+    kinks_unlocated: std::cell::Cell<usize>,
+}
+
+/// Where a run of [`integrate`] starts ([`Dynamics::initial_state`]).
+struct Start {
+    /// The free state `[q_f, qd_f]`.
+    y: Vec<f64>,
+    /// Per free coordinate, the stop it is held at (its position), if any.
+    held: Vec<Option<f64>>,
+    /// Notes of starts a rounding beyond a limit, taken as at it.
+    notes: Vec<String>,
+}
+
+/// What [`integrate`] records as it goes: the free coordinates' motion at the samples, which
+/// are held there and their laws' torques there; per free coordinate its contacts, time held,
+/// fastest contact speed and largest stop torque; the steps and the fastest rate.
+struct Tally {
+    /// Per free coordinate, its position at each sample.
+    out_q: Vec<Vec<f64>>,
+    /// Its rate at each sample.
+    out_qd: Vec<Vec<f64>>,
+    /// Its acceleration at each sample.
+    out_qdd: Vec<Vec<f64>>,
+    /// Whether it is held at a stop at each sample ([`FreeRun::held`]).
+    held_at: Vec<Vec<bool>>,
+    /// Its law's torque at each sample ([`FreeRun::applied`]).
+    applied: Vec<Vec<f64>>,
+    steps_total: usize,
+    /// Of them, the implicit (Radau IIA) steps.
+    implicit_steps: usize,
+    fastest: f64,
+    // Per free coordinate: contacts, time held, fastest contact speed, largest stop torque.
+    impacts: Vec<usize>,
+    held_s: Vec<f64>,
+    impact_speed: Vec<f64>,
+    stop_torque: Vec<f64>,
+    contacts: Vec<Vec<Contact>>,
+}
+
+impl Tally {
+    /// Nothing recorded yet, for `nf` free coordinates over `k` samples.
+    fn new(nf: usize, k: usize) -> Tally {
+        Tally {
+            out_q: vec![vec![0.0; k]; nf],
+            out_qd: vec![vec![0.0; k]; nf],
+            out_qdd: vec![vec![0.0; k]; nf],
+            held_at: vec![vec![false; k]; nf],
+            applied: vec![vec![0.0; k]; nf],
+            steps_total: 0usize,
+            implicit_steps: 0usize,
+            fastest: 0.0f64,
+            impacts: vec![0usize; nf],
+            held_s: vec![0.0f64; nf],
+            impact_speed: vec![0.0f64; nf],
+            stop_torque: vec![0.0f64; nf],
+            contacts: vec![Vec::new(); nf],
+        }
+    }
+}
+
+impl<'a> Dynamics<'a> {
+    /// The shared state of a run of [`integrate`] (its arguments).
+    fn new(
+        mo: &'a Motion,
+        free: &'a [usize],
+        (torques, rows): (&'a Torques, &'a FreeRows),
+        m: &'a Model,
+        file: &'a str,
+        stop_args: &StopArgs,
+        control: &'a Control,
+    ) -> Dynamics<'a> {
+        let stops = stop_args.stops;
+        let k = mo.time.len();
+        let n = mo.q.len();
+        Dynamics {
+            mo,
+            free,
+            m,
+            file,
+            control,
+            net: Net { torques, rows, control, saturation: Saturation::Clamped },
+            nf: free.len(),
+            n,
+            k,
+            duration: (mo.time[k - 1] - mo.time[0]).max(0.0),
+            limits: free.iter().map(|&f| if stops { m.coords[f].limits } else { None }).collect(),
+            stops,
+            restitution: stop_args.restitution,
+            scratch: std::cell::RefCell::new(State { q: vec![0.0; n], qd: vec![0.0; n], qdd: vec![0.0; n] }),
+            kinks_unlocated: std::cell::Cell::new(0usize),
+        }
+    }
+
+    /// The refusal of the run at `t` s, for `e` ([`failure`]).
+    fn fail(&self, t: f64, e: String) -> Failure {
+        failure(self.file, t, e)
+    }
+
+    /// Where the run starts ([`Start`]): the free state `[q_f, qd_f]`, per free coordinate the
+    /// stop it is held at from the start (its position), if any, and notes of starts taken as at
+    /// a limit. Refuses a start outside the stops' limits or beyond [`MAX_FREE_RATE`].
+    fn initial_state(&self) -> Result<Start, Failure> {
+        let (mo, free, m, nf, limits) = (self.mo, self.free, self.m, self.nf, &self.limits);
+        // At rest at 0 (a wheel at its nominal rate), or where --start says.
+        let start = |f: usize| self.control.start_of(f);
+        let mut y: Vec<f64> = free
+            .iter()
+            .map(|&f| start(f).map_or(0.0, |s| s.0))
+            .chain(free.iter().map(|&f| start(f).and_then(|s| s.1).unwrap_or(m.coords[f].nominal_rate.unwrap_or(0.0))))
+            .collect();
+        // Per free coordinate, the stop it is held at (its position), if any.
+        let mut held: Vec<Option<f64>> = vec![None; nf];
+        // A start a rounding beyond a limit (`--start alpha=0.5236` for a 30 degree stop) is at it.
+        let mut start_notes = Vec::new();
+        for j in 0..nf {
+            let Some((lo, hi)) = limits[j] else { continue };
+            let limit = if y[j] > hi { hi } else { lo };
+            if !(lo..=hi).contains(&y[j]) && (y[j] - limit).abs() <= START_ROUNDING {
+                start_notes.push(format!(
+                    "note: --stops: the free `{}` starts at {}, {} beyond its limit {} (within {START_ROUNDING}, a typed value's rounding): taken as at the limit",
+                    m.coords[free[j]].name,
+                    plain(y[j]),
+                    crate::numbers::sig4((y[j] - limit).abs()),
+                    plain(limit)
+                ));
+                y[j] = limit;
+            }
+        }
+        if let Some(j) = (0..nf).find(|&j| limits[j].is_some_and(|(lo, hi)| !(lo..=hi).contains(&y[j]))) {
+            let (lo, hi) = limits[j].unwrap_or_default();
+            return Err(self.fail(
+                mo.time[0],
+                format!(
+                    "--stops: the free `{}` starts at {}{}, outside its limits [{}, {}]: its stops cannot hold it from there",
+                    m.coords[free[j]].name,
+                    plain(y[j]),
+                    if start(free[j]).is_some() { " (--start)" } else { " (at rest)" },
+                    plain(lo),
+                    plain(hi)
+                ),
             ));
-            y[j] = limit;
         }
-    }
-    if let Some(j) = (0..nf).find(|&j| limits[j].is_some_and(|(lo, hi)| !(lo..=hi).contains(&y[j]))) {
-        let (lo, hi) = limits[j].unwrap_or_default();
-        return Err(fail(
-            mo.time[0],
-            format!(
-                "--stops: the free `{}` starts at {}{}, outside its limits [{}, {}]: its stops cannot hold it from there",
-                m.coords[free[j]].name,
-                plain(y[j]),
-                if start(free[j]).is_some() { " (--start)" } else { " (at rest)" },
-                plain(lo),
-                plain(hi)
-            ),
-        ));
-    }
-    // A start beyond the divergence bound is refused before the run, with or without stops (a
-    // stop had caught a rate of 1e300 at once, and the run had gone on with torques of 1e298).
-    if let Some(j) = (0..nf).find(|&j| !y[nf + j].is_finite() || y[nf + j].abs() > MAX_FREE_RATE) {
-        return Err(fail(
-            mo.time[0],
-            format!(
-                "the free `{}` starts at {:.3e} per second{}, beyond the {MAX_FREE_RATE:e} rad/s (or m/s) taken as diverged; a rate is in rad/s (a wheel at 11,400 rpm is 1193.8 rad/s)",
-                m.coords[free[j]].name,
-                y[nf + j],
-                if start(free[j]).is_some() { " (--start)" } else { " (its nominal rate)" }
-            ),
-        ));
-    }
-    // Started at rest on a stop (`--start` at a limit): held there from the start, not a contact
-    // (the release check at the first sample frees it at once if it is pushed inward).
-    for j in 0..nf {
-        if let Some((lo, hi)) = limits[j]
-            && y[nf + j] == 0.0
-            && (y[j] == lo || y[j] == hi)
-        {
-            held[j] = Some(y[j]);
+        // A start beyond the divergence bound is refused before the run, with or without stops (a
+        // stop had caught a rate of 1e300 at once, and the run had gone on with torques of 1e298).
+        if let Some(j) = (0..nf).find(|&j| !y[nf + j].is_finite() || y[nf + j].abs() > MAX_FREE_RATE) {
+            return Err(self.fail(
+                mo.time[0],
+                format!(
+                    "the free `{}` starts at {:.3e} per second{}, beyond the {MAX_FREE_RATE:e} rad/s (or m/s) taken as diverged; a rate is in rad/s (a wheel at 11,400 rpm is 1193.8 rad/s)",
+                    m.coords[free[j]].name,
+                    y[nf + j],
+                    if start(free[j]).is_some() { " (--start)" } else { " (its nominal rate)" }
+                ),
+            ));
         }
+        // Started at rest on a stop (`--start` at a limit): held there from the start, not a contact
+        // (the release check at the first sample frees it at once if it is pushed inward).
+        for j in 0..nf {
+            if let Some((lo, hi)) = limits[j]
+                && y[nf + j] == 0.0
+                && (y[j] == lo || y[j] == hi)
+            {
+                held[j] = Some(y[j]);
+            }
+        }
+        Ok(Start { y, held, notes: start_notes })
     }
-    // The full state at weight `w` of interval `i` (0 at sample i, 1 at sample i + 1) with free
-    // state `y`: prescribed positions and rates by cubic Hermite, accelerations linearly; a held
-    // coordinate at rest at its stop.
-    // (`at_into` writes it into `st`, whose vectors have a slot per coordinate.)
-    let at_into = |st: &mut State, i: usize, w: f64, y: &[f64], held: &[Option<f64>]| {
+
+    /// The full state at weight `w` of interval `i` (0 at sample i, 1 at sample i + 1) with free
+    /// state `y`: prescribed positions and rates by cubic Hermite, accelerations linearly; a held
+    /// coordinate at rest at its stop.
+    /// (`at_into` writes it into `st`, whose vectors have a slot per coordinate.)
+    fn at_into(&self, st: &mut State, i: usize, w: f64, y: &[f64], held: &[Option<f64>]) {
+        let (mo, free, nf, k) = (self.mo, self.free, self.nf, self.k);
         let j = (i + 1).min(k - 1);
         let span = mo.time[j] - mo.time[i];
         let (h00, h10, h01, h11) = hermite_basis(w);
@@ -732,24 +901,30 @@ pub fn integrate(
             st.qd[f] = if held[j].is_some() { 0.0 } else { y[nf + j] };
             st.qdd[f] = 0.0;
         }
-    };
-    let n = mo.q.len();
-    let at = |i: usize, w: f64, y: &[f64], held: &[Option<f64>]| -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    }
+
+    /// [`Dynamics::at_into`] into a new state: its positions, rates and accelerations.
+    fn at(&self, i: usize, w: f64, y: &[f64], held: &[Option<f64>]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let n = self.n;
         let mut st = State { q: vec![0.0; n], qd: vec![0.0; n], qdd: vec![0.0; n] };
-        at_into(&mut st, i, w, y, held);
+        self.at_into(&mut st, i, w, y, held);
         (st.q, st.qd, st.qdd)
-    };
-    // The state the rates are evaluated at, reused from call to call (never re-entered).
-    let scratch = std::cell::RefCell::new(State { q: vec![0.0; n], qd: vec![0.0; n], qdd: vec![0.0; n] });
-    let active = |held: &[Option<f64>]| -> Vec<usize> { (0..nf).filter(|&j| held[j].is_none()).collect() };
-    // d/dt of the free state; a held coordinate does not move.
-    // (`deriv_on` with the torques `net`: the laws saturated as `net` says.)
-    let deriv_on = |net: &Net, i: usize, w: f64, y: &[f64], held: &[Option<f64>]| -> Result<Vec<f64>, String> {
-        let st = &mut *scratch.borrow_mut();
-        at_into(st, i, w, y, held);
+    }
+
+    /// The free coordinates not held (their positions in `free`).
+    fn active(&self, held: &[Option<f64>]) -> Vec<usize> {
+        (0..self.nf).filter(|&j| held[j].is_none()).collect()
+    }
+
+    /// d/dt of the free state; a held coordinate does not move.
+    /// (`deriv_on` with the torques `net`: the laws saturated as `net` says.)
+    fn deriv_on(&self, net: &Net, i: usize, w: f64, y: &[f64], held: &[Option<f64>]) -> Result<Vec<f64>, String> {
+        let (free, nf) = (self.free, self.nf);
+        let st = &mut *self.scratch.borrow_mut();
+        self.at_into(st, i, w, y, held);
         let mut d = vec![0.0; 2 * nf];
         // (Nothing held, the usual case: every free coordinate, without a list of them.)
-        let act = if held.iter().all(Option::is_none) { None } else { Some(active(held)) };
+        let act = if held.iter().all(Option::is_none) { None } else { Some(self.active(held)) };
         if act.as_ref().is_some_and(Vec::is_empty) {
             return Ok(d);
         }
@@ -762,90 +937,102 @@ pub fn integrate(
             Some(act) => act.iter().zip(a).for_each(|(&j, aj)| set(j, aj)),
         }
         Ok(d)
-    };
-    let deriv = |i: usize, w: f64, y: &[f64], held: &[Option<f64>]| deriv_on(torques, i, w, y, held);
-    // Releases a held coordinate whose acceleration at rest at its stop, were it free, points
-    // back inside its travel.
-    let release = |i: usize, w: f64, y: &[f64], held: &mut Vec<Option<f64>>| -> Result<(), String> {
+    }
+
+    /// [`Dynamics::deriv_on`] the torques as applied (the laws saturated).
+    fn deriv(&self, i: usize, w: f64, y: &[f64], held: &[Option<f64>]) -> Result<Vec<f64>, String> {
+        self.deriv_on(&self.net, i, w, y, held)
+    }
+
+    /// Releases a held coordinate whose acceleration at rest at its stop, were it free, points
+    /// back inside its travel.
+    fn release(&self, i: usize, w: f64, y: &[f64], held: &mut [Option<f64>]) -> Result<(), String> {
+        let (nf, limits) = (self.nf, &self.limits);
         for j in 0..nf {
             let Some(at_stop) = held[j] else { continue };
-            let mut trial = held.clone();
+            let mut trial = held.to_vec();
             trial[j] = None;
             let mut y0 = y.to_vec();
             (y0[j], y0[nf + j]) = (at_stop, 0.0);
-            let a = deriv(i, w, &y0, &trial)?[nf + j];
+            let a = self.deriv(i, w, &y0, &trial)?[nf + j];
             let upper = limits[j].is_some_and(|(_, hi)| at_stop == hi);
             if (upper && a < 0.0) || (!upper && a > 0.0) {
                 held[j] = None;
             }
         }
         Ok(())
-    };
-    let mut out_q = vec![vec![0.0; k]; nf];
-    let mut out_qd = vec![vec![0.0; k]; nf];
-    let mut out_qdd = vec![vec![0.0; k]; nf];
-    let mut steps_total = 0usize;
-    // Of them, the implicit (Radau IIA) steps.
-    let mut implicit_steps = 0usize;
-    let mut fastest = 0.0f64;
-    // Per free coordinate: contacts, time held, fastest contact speed, largest stop torque.
-    let mut impacts = vec![0usize; nf];
-    let mut held_s = vec![0.0f64; nf];
-    let mut impact_speed = vec![0.0f64; nf];
-    let mut stop_torque = vec![0.0f64; nf];
-    let mut held_at = vec![vec![false; k]; nf];
-    let mut contacts: Vec<Vec<Contact>> = vec![Vec::new(); nf];
-    // Steps (or sub-steps) that crossed kinks beyond MAX_KINKS_PER_STEP, unlocated.
-    let kinks_unlocated = std::cell::Cell::new(0usize);
-    let mut applied = vec![vec![0.0; k]; nf];
-    for i in 0..k {
-        release(i, 0.0, &y, &mut held).map_err(|e| fail(mo.time[i], e))?;
-        let a = deriv(i, 0.0, &y, &held).map_err(|e| fail(mo.time[i], e))?;
+    }
+
+    /// Each law's saturation (`Control::regimes`) at weight `w` of interval `i` with free state `y`.
+    fn regimes(&self, i: usize, w: f64, y: &[f64], held: &[Option<f64>]) -> Result<Vec<i8>, String> {
+        let (q, qd, qdd) = self.at(i, w, y, held);
+        self.control.regimes(&State { q, qd, qdd })
+    }
+
+    /// Records sample `i` in `tally`, the free state there `y`: releases the held coordinates
+    /// pushed back inward there (in `held`), then records the free coordinates' positions, rates
+    /// and accelerations, which are held, their laws' torques, and the held ones' stop torques.
+    fn record_sample(&self, i: usize, y: &[f64], held: &mut [Option<f64>], tally: &mut Tally) -> Result<(), Failure> {
+        let (mo, free, nf, control) = (self.mo, self.free, self.nf, self.control);
+        self.release(i, 0.0, y, held).map_err(|e| self.fail(mo.time[i], e))?;
+        let a = self.deriv(i, 0.0, y, held).map_err(|e| self.fail(mo.time[i], e))?;
         for j in 0..nf {
-            held_at[j][i] = held[j].is_some();
-            out_q[j][i] = held[j].unwrap_or(y[j]);
-            out_qd[j][i] = y[nf + j];
-            out_qdd[j][i] = a[nf + j];
+            tally.held_at[j][i] = held[j].is_some();
+            tally.out_q[j][i] = held[j].unwrap_or(y[j]);
+            tally.out_qd[j][i] = y[nf + j];
+            tally.out_qdd[j][i] = a[nf + j];
         }
         if !control.is_empty() {
-            let (q, qd, qdd) = at(i, 0.0, &y, &held);
-            let c = control.torques(&State { q, qd, qdd }, Saturation::Clamped).map_err(|e| fail(mo.time[i], e))?;
+            let (q, qd, qdd) = self.at(i, 0.0, y, held);
+            let c =
+                control.torques(&State { q, qd, qdd }, Saturation::Clamped).map_err(|e| self.fail(mo.time[i], e))?;
             for (j, &f) in free.iter().enumerate() {
-                applied[j][i] = c[f];
+                tally.applied[j][i] = c[f];
             }
         }
         if held.iter().any(Option::is_some) {
-            let (q, qd, qdd) = at(i, 0.0, &y, &held);
-            let tau = torques.eval(&State { q, qd, qdd }).map_err(|e| fail(mo.time[i], e))?;
+            let (q, qd, qdd) = self.at(i, 0.0, y, held);
+            let tau = self.net.eval(&State { q, qd, qdd }).map_err(|e| self.fail(mo.time[i], e))?;
             for j in (0..nf).filter(|&j| held[j].is_some()) {
-                stop_torque[j] = stop_torque[j].max(tau[free[j]].abs());
+                tally.stop_torque[j] = tally.stop_torque[j].max(tau[free[j]].abs());
             }
         }
-        if i + 1 == k {
-            break;
-        }
-        let span = mo.time[i + 1] - mo.time[i];
+        Ok(())
+    }
+
+    /// The steps of interval `i`, `span` s long, from the free state `y` with `held` at its start
+    /// and `steps_before` steps taken before it: how many, whether they are Radau IIA's (else
+    /// RK4's), and the free dynamics' fastest rate there. Refused where that rate is not finite,
+    /// or the run would take too many steps ([`Dynamics::check_budget`]).
+    fn interval_steps(
+        &self,
+        i: usize,
+        y: &[f64],
+        held: &[Option<f64>],
+        span: f64,
+        steps_before: usize,
+    ) -> Result<(usize, bool, f64), Failure> {
+        let (mo, k, duration) = (self.mo, self.k, self.duration);
         // Over every free coordinate, a held one as if released (it may be within the interval),
         // and with any control law unsaturated (its gain inside the band it saturates outside).
         let lin = {
-            let (q, qd, qdd) = at(i, 0.0, &y, &held);
-            let linear = Net { saturation: Saturation::Linear, ..*torques };
-            linearise(&linear, free, &q, &qd, &qdd).map_err(|e| fail(mo.time[i], e))?
+            let (q, qd, qdd) = self.at(i, 0.0, y, held);
+            let linear = Net { saturation: Saturation::Linear, ..self.net };
+            linearise(&linear, self.free, &q, &qd, &qdd).map_err(|e| self.fail(mo.time[i], e))?
         };
         let rate = lin.rate;
         if !rate.is_finite() {
             // (Had been "steps under 0.0e0 s", or a hint at stops and laws from the implicit step.)
-            return Err(fail(
+            return Err(self.fail(
                 mo.time[i],
                 "the free dynamics' rates are not finite here (damping or stiffness over inertia beyond 64-bit floats): check the free coordinates' damping, stiffness and inertia, and the params file's groups".into(),
             ));
         }
-        fastest = fastest.max(rate);
         // The longest step for a run of `d` s here, and whether it is Radau IIA's: Radau IIA where
         // the fastest mode is a decay RK4 would have to resolve (a heavily damped gimbal, a stiff
         // servo), RK4 elsewhere. Both shorten as the run lengthens (their error over the whole run
         // stays within PHASE_BUDGET).
-        // (A saturating law's kinks are located within the step, `advance` below, so its long
+        // (A saturating law's kinks are located within the step, `Interval::advance`, so its long
         // steps do not span them. Its step is at most MAX_STEP_S, so it is looked for only where
         // that could win.)
         let step_for = |d: f64| -> (f64, bool) {
@@ -859,10 +1046,7 @@ pub fn integrate(
         let (max_step, implicit) = step_for(duration);
         // (The ratio's rounding must not add a step: 0.01 / 0.001 is 10.000000000000002.)
         let steps = (span / max_step * (1.0 - 1e-9)).ceil().max(1.0) as usize;
-        steps_total += steps;
-        if implicit {
-            implicit_steps += steps;
-        }
+        let steps_total = steps_before + steps;
         // The steps so far and the rest of the run at this interval's step, with one more for
         // each interval left (its steps are rounded up): a run that would exceed the budget is
         // refused when its dynamics get that stiff, not after spending it (a 4 s motion sampled
@@ -870,8 +1054,26 @@ pub fn integrate(
         let projected = steps_total
             .saturating_add(((mo.time[k - 1] - mo.time[i + 1]) / max_step) as usize)
             .saturating_add(k - 2 - i);
+        self.check_budget(i, rate, (max_step, implicit), projected, &step_for)?;
+        Ok((steps, implicit, rate))
+    }
+
+    /// Refuses a run whose `projected` steps (from interval `i` on at its steps of `max_step` s,
+    /// Radau IIA's where `implicit`; `rate` the fastest rate there, `step_for` the step and
+    /// integrator for a run of so many s) exceed [`MAX_STEPS`]: too long a motion (exit 3) or too
+    /// stiff dynamics (exit 2). Past [`SLOW_STEPS`] says on stderr, once per process, that the
+    /// run will take a while.
+    fn check_budget(
+        &self,
+        i: usize,
+        rate: f64,
+        (max_step, implicit): (f64, bool),
+        projected: usize,
+        step_for: &dyn Fn(f64) -> (f64, bool),
+    ) -> Result<(), Failure> {
+        let (mo, k, duration) = (self.mo, self.k, self.duration);
         // Steps a run of `d` s of this motion would take at this interval's dynamics (one more
-        // per sample interval, as above).
+        // per sample interval, as in the projection).
         let intervals_per_s = if duration > 0.0 { (k - 1) as f64 / duration } else { 0.0 };
         let steps_for = |d: f64| d / step_for(d).0 + intervals_per_s * d;
         // A run longer than [`JUDGED_PART_S`] whose first JUDGED_PART_S would stay within
@@ -918,7 +1120,7 @@ pub fn integrate(
             };
             // A long motion is a resource limit (replay it in parts); stiff dynamics, a model to fix.
             let code = if too_long { 3 } else { 2 };
-            return Err(Failure { code, ..fail(mo.time[i], why) });
+            return Err(Failure { code, ..self.fail(mo.time[i], why) });
         }
         if projected > SLOW_STEPS && !SLOW_SAID.swap(true, std::sync::atomic::Ordering::Relaxed) {
             let why = if long_motion(SLOW_STEPS) {
@@ -934,312 +1136,68 @@ pub fn integrate(
                 if implicit { "Radau IIA" } else { "RK4" }
             );
         }
-        let h = span / steps as f64;
-        for s in 0..steps {
-            let (w0, wh, w1) =
-                (s as f64 / steps as f64, (s as f64 + 0.5) / steps as f64, (s + 1) as f64 / steps as f64);
-            let t = mo.time[i] + s as f64 * h;
-            if s > 0 && held.iter().any(Option::is_some) {
-                release(i, w0, &y, &mut held).map_err(|e| fail(t, e))?;
-            }
-            // One RK4 step of `dt` s from `y` at weight `wa` of the interval, through `wm` to `wb`.
-            let rk4 = |y: &[f64], (wa, wm, wb): (f64, f64, f64), dt: f64, held: &[Option<f64>]| {
-                let add =
-                    |y: &[f64], k: &[f64], c: f64| -> Vec<f64> { y.iter().zip(k).map(|(a, b)| a + c * b).collect() };
-                let k1 = deriv(i, wa, y, held)?;
-                let k2 = deriv(i, wm, &add(y, &k1, dt / 2.0), held)?;
-                let k3 = deriv(i, wm, &add(y, &k2, dt / 2.0), held)?;
-                let k4 = deriv(i, wb, &add(y, &k3, dt), held)?;
-                let mut y = y.to_vec();
-                for (j, v) in y.iter_mut().enumerate() {
-                    *v += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-                }
-                Ok::<Vec<f64>, String>(y)
-            };
-            // The step of this stretch's integrator: RK4, or Radau IIA where the dynamics are stiff.
-            // Each law's saturation (`Control::regimes`) at weight `w` with free state `y`.
-            let regimes = |w: f64, y: &[f64], held: &[Option<f64>]| {
-                let (q, qd, qdd) = at(i, w, y, held);
-                control.regimes(&State { q, qd, qdd })
-            };
-            // (With `trial`, a kink search's trial sub-step: Radau IIA's step taken once, not
-            // checked against its halves, and halved at most TRIAL_HALVINGS times to settle.)
-            let smooth_within = |y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>], trial: bool| {
-                if implicit {
-                    let rate = |wt: f64, y: &[f64]| deriv(i, wt, y, held);
-                    // The Jacobian with each saturating law on the side of its kinks the state
-                    // is on (differences across a narrow band had mixed both sides).
-                    let lin = |wt: f64, y: &[f64]| {
-                        if !control.saturates() {
-                            return linearised_rates(&rate, wt, y);
-                        }
-                        let sides = regimes(wt, y, held)?;
-                        let net = Net { saturation: Saturation::Frozen(&sides), ..*torques };
-                        // (At the state itself the branch's rates are the law's.)
-                        linearised_rates(&|wt: f64, y: &[f64]| deriv_on(&net, i, wt, y, held), wt, y)
-                    };
-                    if trial {
-                        radau_once((&rate, &lin), y, (w.0, w.2), dt, TRIAL_HALVINGS, &lin(w.0, y)?).map(|(y, _)| y)
-                    } else {
-                        radau_iia(&rate, &lin, y, (w.0, w.2), dt)
-                    }
-                } else {
-                    rk4(y, w, dt, held)
-                }
-            };
-            let smooth =
-                |y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>]| smooth_within(y, w, dt, held, false);
-            // The step, integrated up to each kink of a saturating law it crosses in turn (where a
-            // law enters or leaves its limit, found by bisection on sub-steps) and on from just
-            // past it, so that no step spans a kink: across one, RK4 and Radau IIA lose their
-            // order (RK4 had been 1e-4 rad/s off at each kink).
-            // Where, on the cubic Hermite interpolant of a part of a step from `y` at weight `wa`
-            // to `end` at `wb` (`left` s, both ends in the regime `before`), the regime
-            // first differs at one of HIDDEN_PROBES points (the fraction of the part), if it does:
-            // a saturation that begins and ends within it.
-            let hidden_saturation =
-                |(y, wa): (&[f64], f64), (end, wb): (&[f64], f64), left: f64, before: &[i8], held: &[Option<f64>]| {
-                    let (d0, d1) = (deriv(i, wa, y, held)?, deriv(i, wb, end, held)?);
-                    for k in 1..HIDDEN_PROBES {
-                        let s = k as f64 / HIDDEN_PROBES as f64;
-                        let (h00, h10, h01, h11) = hermite_basis(s);
-                        let ys: Vec<f64> = (0..y.len())
-                            .map(|c| h00 * y[c] + h10 * left * d0[c] + h01 * end[c] + h11 * left * d1[c])
-                            .collect();
-                        if regimes(wa + s * (wb - wa), &ys, held)? != before {
-                            return Ok::<_, String>(Some(s));
-                        }
-                    }
-                    Ok(None)
-                };
-            let advance = |y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>]| {
-                if !control.saturates() {
-                    return smooth(y, w, dt, held);
-                }
-                let (mut y, mut wa, mut left, mut mid) = (y.to_vec(), w.0, dt, w.1);
-                for _ in 0..MAX_KINKS_PER_STEP * control.saturating() {
-                    let before = regimes(wa, &y, held)?;
-                    // A step that does not settle (Radau IIA's iterations across a kink, where
-                    // its Jacobian is the other side's) may have a kink within it too.
-                    // How far into the rest of the step the kink search looks (less where a
-                    // saturation begins and ends within it).
-                    let mut reach = 1.0;
-                    let failure = match smooth(&y, (wa, mid, w.2), left, held) {
-                        // (Probed in RK4's steps, which resolve the fastest mode, not in Radau
-                        // IIA's, whose interpolant overshoots across a stiff decay they step over.)
-                        Ok(end) if regimes(w.2, &end, held)? == before => {
-                            let probed = if implicit {
-                                None
-                            } else {
-                                hidden_saturation((&y, wa), (&end, w.2), left, &before, held)?
-                            };
-                            match probed {
-                                None => return Ok(end),
-                                Some(s) => {
-                                    reach = s;
-                                    None
-                                }
-                            }
-                        }
-                        Ok(_) => None,
-                        Err(e) => Some(e),
-                    };
-                    let part = |f: f64, trial: bool| {
-                        let wf = wa + f * (w.2 - wa);
-                        smooth_within(&y, (wa, 0.5 * (wa + wf), wf), f * left, held, trial)
-                    };
-                    // Where the first sub-step ends past a kink (or does not settle; trial
-                    // sub-steps with `trial`), and the state there.
-                    let locate = |trial: bool| {
-                        let f = reach
-                            * bisect(|g| match part(g * reach, trial) {
-                                Ok(yf) => {
-                                    Ok::<bool, String>(regimes(wa + g * reach * (w.2 - wa), &yf, held)? != before)
-                                }
-                                Err(_) => Ok(true),
-                            })?;
-                        let past = part(f, false)?;
-                        Ok::<_, String>((f, regimes(wa + f * (w.2 - wa), &past, held)? != before, past))
-                    };
-                    // Trial sub-steps that are not let settle are the cheap search; where one
-                    // before the kink needs more halvings than a trial's (a law's band narrower
-                    // than the Jacobian's differences), the search is made again with them.
-                    let (mut f, mut kink, mut past) = locate(true)?;
-                    if !kink {
-                        (f, kink, past) = locate(false)?;
-                    }
-                    if let Some(e) = failure
-                        && !kink
-                    {
-                        // Not a kink: the step fails on its own.
-                        return Err(e);
-                    }
-                    (y, wa, left) = (past, wa + f * (w.2 - wa), left * (1.0 - f));
-                    mid = 0.5 * (wa + w.2);
-                }
-                let end = smooth(&y, (wa, mid, w.2), left, held)?;
-                if regimes(w.2, &end, held)? != regimes(wa, &y, held)? {
-                    kinks_unlocated.set(kinks_unlocated.get() + 1);
-                }
-                Ok(end)
-            };
-            // The sub-step (RK4 or Radau IIA, as the stretch's steps) from `y` at weight `wa` over
-            // the fraction `f` of `left` s.
-            let sub_step = |y: &[f64], wa: f64, left: f64, f: f64, held: &[Option<f64>]| {
-                let wf = wa + f * (w1 - wa);
-                advance(y, (wa, 0.5 * (wa + wf), wf), f * left, held)
-            };
-            // A held coordinate whose release comes within the step: the step is integrated
-            // held up to the release (found by bisection on sub-steps, as a contact is), and
-            // from there free. The rest of the step, from `(y, wa, ta, left)`, is as any step.
-            let (mut wa, mut ta, mut left) = (w0, t, h);
-            let e = stop_args.restitution;
-            // The weights of the rest of the step as integrated below (the midpoint as the
-            // interval's division has it while the step is whole and inelastic).
-            let rest_weights =
-                |wa: f64, left: f64| if e == 0.0 && left == h { (wa, wh, w1) } else { (wa, 0.5 * (wa + w1), w1) };
-            // The rest of the step with nothing released, when the release check computed it.
-            let mut unreleased: Option<Vec<f64>> = None;
-            // From when in this step each coordinate is held (for the time held).
-            let mut since = vec![t; nf];
-            while held.iter().any(Option::is_some) {
-                let released = |f: f64, y: &[f64]| -> Result<bool, Failure> {
-                    let yf = sub_step(y, wa, left, f, &held).map_err(|e| fail(ta, e))?;
-                    let mut trial = held.clone();
-                    release(i, wa + f * (w1 - wa), &yf, &mut trial).map_err(|e| fail(ta, e))?;
-                    Ok(trial != held)
-                };
-                let end = advance(&y, rest_weights(wa, left), left, &held).map_err(|e| fail(ta, e))?;
-                let mut trial = held.clone();
-                release(i, w1, &end, &mut trial).map_err(|e| fail(ta, e))?;
-                if trial == held {
-                    unreleased = Some(end);
-                    break;
-                }
-                let b = bisect(|f| released(f, &y))?;
-                y = sub_step(&y, wa, left, b, &held).map_err(|e| fail(ta, e))?;
-                let wb = wa + b * (w1 - wa);
-                let was = held.clone();
-                release(i, wb, &y, &mut held).map_err(|e| fail(ta, e))?;
-                for j in (0..nf).filter(|&j| was[j].is_some() && held[j].is_none()) {
-                    held_s[j] += ta + b * left - since[j];
-                    // Free from here, at rest at the stop.
-                    (y[j], y[nf + j]) = (was[j].unwrap_or(y[j]), 0.0);
-                }
-                (wa, ta, left) = (wb, ta + b * left, left * (1.0 - b));
-                if left <= 0.0 {
-                    break;
-                }
-            }
-            if left <= 0.0 {
-                // Released at the step's very end: nothing left to integrate.
-            } else if stops {
-                // Stops: the step is integrated up to each contact in turn (the earliest of those
-                // the step passes, found by bisection on sub-steps), the velocity reversed
-                // and scaled by `e` there (inelastic, `e` = 0: at rest), and the rest of the step
-                // integrated from it. A coordinate comes to rest at its stop, held there, when the
-                // push toward it would end all the bounces that follow within BOUNCE_REST_S (they
-                // take 2 e v / (a (1 - e)) in all; at once when inelastic), when one flight would
-                // be shorter than a nanosecond, or after MAX_BOUNCES_PER_STEP contacts in one
-                // step; pushed back inward at the contact, it leaves the stop from rest there.
-                let past = |y: &[f64], j: usize, held: &[Option<f64>]| {
-                    held[j].is_none() && limits[j].is_some_and(|(lo, hi)| y[j] > hi || y[j] < lo)
-                };
-                let (mut ys, mut ts, mut events) = (y.clone(), ta, 0usize);
-                y = loop {
-                    let end = match unreleased.take() {
-                        Some(end) => end,
-                        None => advance(&ys, rest_weights(wa, left), left, &held).map_err(|e| fail(ts, e))?,
-                    };
-                    let crossing: Vec<usize> = (0..nf).filter(|&j| past(&end, j, &held)).collect();
-                    if crossing.is_empty() || !end.iter().all(|v| v.is_finite()) {
-                        break end;
-                    }
-                    let at = |f: f64| sub_step(&ys, wa, left, f, &held);
-                    let mut first = (crossing[0], 1.0);
-                    for &j in &crossing {
-                        let b = bisect(|f| Ok::<bool, Failure>(past(&at(f).map_err(|e| fail(ts, e))?, j, &held)))?;
-                        if b < first.1 {
-                            first = (j, b);
-                        }
-                    }
-                    let (j, f) = first;
-                    let mut yc = at(f).map_err(|e| fail(ts, e))?;
-                    let (lo, hi) = limits[j].unwrap_or_default();
-                    let (stop, out) = if (yc[j] - hi).abs() <= (yc[j] - lo).abs() { (hi, 1.0) } else { (lo, -1.0) };
-                    let speed = yc[nf + j];
-                    let time = ts + f * left;
-                    impacts[j] += 1;
-                    impact_speed[j] = impact_speed[j].max(speed.abs());
-                    contacts[j].push(Contact { time, speed: speed.abs() });
-                    events += 1;
-                    (yc[j], yc[nf + j]) = (stop, -e * speed);
-                    let wc = wa + f * (w1 - wa);
-                    let toward = deriv(i, wc, &yc, &held).map_err(|e| fail(time, e))?[nf + j] * out;
-                    let flight = if toward > 0.0 { 2.0 * e * speed.abs() / toward } else { f64::INFINITY };
-                    if flight <= 1e-9
-                        || (e < 1.0 && flight <= BOUNCE_REST_S * (1.0 - e))
-                        || events >= MAX_BOUNCES_PER_STEP
-                    {
-                        held[j] = Some(stop);
-                        since[j] = time;
-                        yc[nf + j] = 0.0;
-                    }
-                    (ys, wa, ts, left) = (yc, wc, time, left * (1.0 - f));
-                    if left <= 0.0 {
-                        break ys;
-                    }
-                };
-            } else {
-                y = match unreleased {
-                    Some(end) => end,
-                    None => advance(&y, rest_weights(wa, left), left, &held).map_err(|e| fail(ta, e))?,
-                };
-            }
-            if y.iter().any(|v| !v.is_finite()) {
-                return Err(fail(t, "the free motion diverged (not finite)".into()));
-            }
-            if let Some(j) = (0..nf).find(|&j| y[nf + j].abs() > MAX_FREE_RATE) {
-                return Err(fail(
-                    t,
-                    format!(
-                        "the free motion diverged: `{}` moves at {:.3e} per second; {}",
-                        m.coords[free[j]].name,
-                        y[nf + j],
-                        if control.drives(free[j]) {
-                            "its --control law drives it away (a law that pushes along the rate or the displacement, `+b*alpha_dot` or `+k*alpha`, adds energy without bound; laws resist with negative gains)"
-                        } else if stops {
-                            "the torques on it are far beyond what its inertia can follow (check the parameters and the rates: a wheel speed in rpm given as rad/s, a spike in the motion file near this time?)"
-                        } else {
-                            "an unstable free coordinate (a negative stiffness, from the spec's gravity or a params file's groups) runs away without --stops, or the torques on it are far beyond what its inertia can follow (check the parameters and the motion file's rates near this time: a spike?)"
-                        }
-                    ),
-                ));
-            }
-            for j in (0..nf).filter(|&j| held[j].is_some()) {
-                held_s[j] += t + h - since[j];
-            }
+        Ok(())
+    }
+
+    /// Refuses a free state `y` at the end of the step from `t` s that is not finite or moves
+    /// faster than [`MAX_FREE_RATE`]: the free motion diverged (the message says how it may have).
+    fn check_diverged(&self, t: f64, y: &[f64]) -> Result<(), Failure> {
+        let (free, nf, m, control, stops) = (self.free, self.nf, self.m, self.control, self.stops);
+        if y.iter().any(|v| !v.is_finite()) {
+            return Err(self.fail(t, "the free motion diverged (not finite)".into()));
         }
+        if let Some(j) = (0..nf).find(|&j| y[nf + j].abs() > MAX_FREE_RATE) {
+            return Err(self.fail(
+                t,
+                format!(
+                    "the free motion diverged: `{}` moves at {:.3e} per second; {}",
+                    m.coords[free[j]].name,
+                    y[nf + j],
+                    if control.drives(free[j]) {
+                        "its --control law drives it away (a law that pushes along the rate or the displacement, `+b*alpha_dot` or `+k*alpha`, adds energy without bound; laws resist with negative gains)"
+                    } else if stops {
+                        "the torques on it are far beyond what its inertia can follow (check the parameters and the rates: a wheel speed in rpm given as rad/s, a spike in the motion file near this time?)"
+                    } else {
+                        "an unstable free coordinate (a negative stiffness, from the spec's gravity or a params file's groups) runs away without --stops, or the torques on it are far beyond what its inertia can follow (check the parameters and the motion file's rates near this time: a spike?)"
+                    }
+                ),
+            ));
+        }
+        Ok(())
     }
-    let mut notes = start_notes;
-    if kinks_unlocated.get() > 0 {
-        notes.push(format!(
-            "warning: --control-limit: {} integration step(s) had more than {} kinks (a law entering or leaving its limit: {MAX_KINKS_PER_STEP} per saturating law), a law chattering at its limit faster than the steps; {} of each were located and the rest of the step integrated across the others, less accurately there",
-            kinks_unlocated.get(),
-            MAX_KINKS_PER_STEP * control.saturating(),
-            MAX_KINKS_PER_STEP * control.saturating()
-        ));
+
+    /// The run's notes and warnings for stderr: `notes` (the start's), then a warning of kinks
+    /// left unlocated, then per free coordinate how it was integrated ([`Dynamics::free_note`])
+    /// and what it met at its limits ([`Dynamics::limits_note`]), from `tally`.
+    fn notes(&self, mut notes: Vec<String>, tally: &Tally) -> Vec<String> {
+        let control = self.control;
+        let kinks_unlocated = &self.kinks_unlocated;
+        if kinks_unlocated.get() > 0 {
+            notes.push(format!(
+                "warning: --control-limit: {} integration step(s) had more than {} kinks (a law entering or leaving its limit: {MAX_KINKS_PER_STEP} per saturating law), a law chattering at its limit faster than the steps; {} of each were located and the rest of the step integrated across the others, less accurately there",
+                kinks_unlocated.get(),
+                MAX_KINKS_PER_STEP * control.saturating(),
+                MAX_KINKS_PER_STEP * control.saturating()
+            ));
+        }
+        for (j, &f) in self.free.iter().enumerate() {
+            let driven = tally.applied[j].iter().any(|v| *v != 0.0) || control.drives(f);
+            notes.push(self.free_note(j, driven, tally));
+            notes.extend(self.limits_note(j, driven, tally));
+        }
+        notes
     }
-    for (j, &f) in free.iter().enumerate() {
-        let c = &m.coords[f];
-        mo.q[f] = std::mem::take(&mut out_q[j]);
-        mo.qd[f] = std::mem::take(&mut out_qd[j]);
-        mo.qdd[f] = std::mem::take(&mut out_qdd[j]);
-        let driven = applied[j].iter().any(|v| *v != 0.0) || control.drives(f);
-        notes.push(format!(
+
+    /// The note that free coordinate `j` (in the order of `free`; `driven` by a law) is free:
+    /// where from, what acts on it, and by which integrator in how many steps.
+    fn free_note(&self, j: usize, driven: bool, tally: &Tally) -> String {
+        let f = self.free[j];
+        let c = &self.m.coords[f];
+        let (steps_total, implicit_steps, fastest) = (tally.steps_total, tally.implicit_steps, tally.fastest);
+        format!(
             "note: `{}` is free: integrated from {} with {} ({}), {} in {steps_total} steps of at most {} s (the free dynamics' fastest rate: {:.3e} per second)",
             c.name,
-            match start(f) {
+            match self.control.start_of(f) {
                 Some((q, qd)) => format!(
                     "{} {} at {} {} (--start)",
                     plain(q),
@@ -1261,21 +1219,34 @@ pub fn integrate(
             },
             match implicit_steps {
                 0 => "RK4".to_string(),
-                k if k == steps_total => "Radau IIA (implicit, order 5: the free dynamics are stiff, their fastest mode a decay)".to_string(),
-                k => format!("RK4 and, in {k} of them where the free dynamics are stiff (their fastest mode a decay), Radau IIA (implicit, order 5),"),
+                k if k == steps_total =>
+                    "Radau IIA (implicit, order 5: the free dynamics are stiff, their fastest mode a decay)".to_string(),
+                k => format!(
+                    "RK4 and, in {k} of them where the free dynamics are stiff (their fastest mode a decay), Radau IIA (implicit, order 5),"
+                ),
             },
             MAX_STEP_S,
             fastest
-        ));
+        )
+    }
+
+    /// The note or warning of free coordinate `j` (in the order of `free`; `driven` by a law) and
+    /// its limits, from `tally`: with --stops its contacts and time held (or that it has no
+    /// limits), without them where it leaves its limits; `None` when there is nothing to say.
+    fn limits_note(&self, j: usize, driven: bool, tally: &Tally) -> Option<String> {
+        let (mo, file, stops) = (self.mo, self.file, self.stops);
+        let (impacts, held_s, impact_speed, stop_torque) =
+            (&tally.impacts, &tally.held_s, &tally.impact_speed, &tally.stop_torque);
+        let c = &self.m.coords[self.free[j]];
         let Some((lo, hi)) = c.limits else {
             // A wheel spins without stops by design.
             if stops && c.nominal_rate.is_none() {
-                notes.push(format!(
+                return Some(format!(
                     "warning: --stops: the free `{}` has no limits in the spec, so no stops: give it `limits: [lower, upper]`",
                     c.name
                 ));
             }
-            continue;
+            return None;
         };
         let span = if c.is_revolute() {
             format!(
@@ -1291,19 +1262,20 @@ pub fn integrate(
         let (rate, torque) = if c.is_revolute() { ("rad/s", "N m") } else { ("m/s", "N") };
         if stops {
             if impacts[j] == 0 && held_s[j] == 0.0 {
-                notes.push(format!("note: --stops: the free `{}` stays within its limits {span}", c.name));
+                Some(format!("note: --stops: the free `{}` stays within its limits {span}", c.name))
             } else if impacts[j] == 0 {
-                notes.push(format!(
+                Some(format!(
                     "note: --stops: the free `{}` starts on a stop of its limits {span}, is held there {} s in all, with no contact after; while held, `tau_{}` is the stop's load (up to {:.4e} {torque} at the samples)",
                     c.name,
                     fixed(held_s[j], 3),
-                    c.name, stop_torque[j]
-                ));
+                    c.name,
+                    stop_torque[j]
+                ))
             } else {
-                let bounce = if stop_args.restitution > 0.0 {
+                let bounce = if self.restitution > 0.0 {
                     format!(
                         " (with --restitution {}: a bounce each, at rest once the bounces would die out within 1 ms)",
-                        crate::numbers::sig4(stop_args.restitution)
+                        crate::numbers::sig4(self.restitution)
                     )
                 } else {
                     String::new()
@@ -1316,28 +1288,402 @@ pub fn integrate(
                         c.name,
                         stop_torque[j]
                     )
-                } else if stop_args.restitution == 0.0 {
+                } else if self.restitution == 0.0 {
                     "leaves them at once each time (pushed back inward at the contact: at rest there for no time)"
                         .to_string()
                 } else {
                     "never comes to rest there".to_string()
                 };
-                notes.push(format!(
+                Some(format!(
                     "note: --stops: the free `{}` reaches its stops {span} {} time(s){bounce}, at up to {} {rate}, and {held}",
                     c.name,
                     impacts[j],
                     fixed(impact_speed[j], 4)
-                ));
+                ))
             }
-        } else if let Some(i) = mo.q[f].iter().position(|v| *v < lo || *v > hi) {
+        } else {
             // Stops are not modelled without --stops: say where the free motion leaves the travel.
-            notes.push(format!(
-                "warning: {file}: the free `{}` leaves its limits {span} at t = {} s (at {}); stops are not modelled (give --stops to stop it there), so from there on this is the motion without them",
-                c.name,
-                fixed(mo.time[i], 3),
-                fixed(mo.q[f][i], 4)
-            ));
+            // (`out_q[j]` is the free motion `integrate` writes into the motion.)
+            tally.out_q[j].iter().position(|v| *v < lo || *v > hi).map(|i| {
+                format!(
+                    "warning: {file}: the free `{}` leaves its limits {span} at t = {} s (at {}); stops are not modelled (give --stops to stop it there), so from there on this is the motion without them",
+                    c.name,
+                    fixed(mo.time[i], 3),
+                    fixed(tally.out_q[j][i], 4)
+                )
+            })
         }
     }
-    Ok(FreeRun { notes, held: held_at, contacts, applied })
+}
+
+/// One integration step of an interval: its weights in the interval at its start, middle and end
+/// (`w0`, `wh`, `w1`), its start time `t` (s) and its length `h` (s).
+#[derive(Clone, Copy)]
+struct Step {
+    w0: f64,
+    wh: f64,
+    w1: f64,
+    t: f64,
+    h: f64,
+}
+
+impl Step {
+    /// The weights of the rest of the step as integrated (from `wa`, `left` s of it, with the
+    /// restitution `e`): the midpoint as the interval's division has it while the step is whole
+    /// and inelastic.
+    fn rest_weights(&self, e: f64, wa: f64, left: f64) -> (f64, f64, f64) {
+        let Step { wh, w1, h, .. } = *self;
+        if e == 0.0 && left == h { (wa, wh, w1) } else { (wa, 0.5 * (wa + w1), w1) }
+    }
+}
+
+/// The part of an integration step left to integrate once the releases within it are resolved
+/// ([`Interval::release_within`]).
+struct Rest {
+    /// The weight in the interval it starts at.
+    wa: f64,
+    /// The time it starts at (s).
+    ta: f64,
+    /// Its length (s).
+    left: f64,
+    /// The rest of the step with nothing released, when the release check computed it.
+    unreleased: Option<Vec<f64>>,
+}
+
+/// The integrator of interval `i` of the motion (from sample `i` to `i + 1`): RK4, or Radau IIA
+/// where `implicit`, with a saturating law's kinks located within its steps, and its stops.
+struct Interval<'a> {
+    d: &'a Dynamics<'a>,
+    i: usize,
+    implicit: bool,
+}
+
+impl Interval<'_> {
+    /// One RK4 step of `dt` s from `y` at weight `wa` of the interval, through `wm` to `wb`.
+    fn rk4(&self, y: &[f64], (wa, wm, wb): (f64, f64, f64), dt: f64, held: &[Option<f64>]) -> Result<Vec<f64>, String> {
+        let (d, i) = (self.d, self.i);
+        let add = |y: &[f64], k: &[f64], c: f64| -> Vec<f64> { y.iter().zip(k).map(|(a, b)| a + c * b).collect() };
+        let k1 = d.deriv(i, wa, y, held)?;
+        let k2 = d.deriv(i, wm, &add(y, &k1, dt / 2.0), held)?;
+        let k3 = d.deriv(i, wm, &add(y, &k2, dt / 2.0), held)?;
+        let k4 = d.deriv(i, wb, &add(y, &k3, dt), held)?;
+        let mut y = y.to_vec();
+        for (j, v) in y.iter_mut().enumerate() {
+            *v += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+        Ok::<Vec<f64>, String>(y)
+    }
+
+    /// The step of this stretch's integrator: RK4, or Radau IIA where the dynamics are stiff; `dt`
+    /// s from `y` at the weights `w` (start, middle, end). Returns the state at its end.
+    /// (With `trial`, a kink search's trial sub-step: Radau IIA's step taken once, not
+    /// checked against its halves, and halved at most TRIAL_HALVINGS times to settle.)
+    fn smooth_within(
+        &self,
+        y: &[f64],
+        w: (f64, f64, f64),
+        dt: f64,
+        held: &[Option<f64>],
+        trial: bool,
+    ) -> Result<Vec<f64>, String> {
+        let (d, i, control) = (self.d, self.i, self.d.control);
+        if self.implicit {
+            let rate = |wt: f64, y: &[f64]| d.deriv(i, wt, y, held);
+            // The Jacobian with each saturating law on the side of its kinks the state
+            // is on (differences across a narrow band had mixed both sides).
+            let lin = |wt: f64, y: &[f64]| {
+                if !control.saturates() {
+                    return linearised_rates(&rate, wt, y);
+                }
+                let sides = d.regimes(i, wt, y, held)?;
+                let net = Net { saturation: Saturation::Frozen(&sides), ..d.net };
+                // (At the state itself the branch's rates are the law's.)
+                linearised_rates(&|wt: f64, y: &[f64]| d.deriv_on(&net, i, wt, y, held), wt, y)
+            };
+            if trial {
+                radau_once((&rate, &lin), y, (w.0, w.2), dt, TRIAL_HALVINGS, &lin(w.0, y)?).map(|(y, _)| y)
+            } else {
+                radau_iia(&rate, &lin, y, (w.0, w.2), dt)
+            }
+        } else {
+            self.rk4(y, w, dt, held)
+        }
+    }
+
+    /// [`Interval::smooth_within`], not a trial.
+    fn smooth(&self, y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>]) -> Result<Vec<f64>, String> {
+        self.smooth_within(y, w, dt, held, false)
+    }
+
+    /// Where, on the cubic Hermite interpolant of a part of a step from `y` at weight `wa` to
+    /// `end` at `wb` (`left` s, both ends in the regime `before`), the regime first differs at
+    /// one of HIDDEN_PROBES points (the fraction of the part), if it does: a saturation that
+    /// begins and ends within it.
+    fn hidden_saturation(
+        &self,
+        (y, wa): (&[f64], f64),
+        (end, wb): (&[f64], f64),
+        left: f64,
+        before: &[i8],
+        held: &[Option<f64>],
+    ) -> Result<Option<f64>, String> {
+        let (d, i) = (self.d, self.i);
+        let (d0, d1) = (d.deriv(i, wa, y, held)?, d.deriv(i, wb, end, held)?);
+        for k in 1..HIDDEN_PROBES {
+            let s = k as f64 / HIDDEN_PROBES as f64;
+            let (h00, h10, h01, h11) = hermite_basis(s);
+            let ys: Vec<f64> =
+                (0..y.len()).map(|c| h00 * y[c] + h10 * left * d0[c] + h01 * end[c] + h11 * left * d1[c]).collect();
+            if d.regimes(i, wa + s * (wb - wa), &ys, held)? != before {
+                return Ok::<_, String>(Some(s));
+            }
+        }
+        Ok(None)
+    }
+
+    /// The step, integrated up to each kink of a saturating law it crosses in turn (where a
+    /// law enters or leaves its limit, found by bisection on sub-steps) and on from just
+    /// past it, so that no step spans a kink: across one, RK4 and Radau IIA lose their
+    /// order (RK4 had been 1e-4 rad/s off at each kink). `dt` s from `y` at the weights `w`
+    /// (start, middle, end); returns the state at its end.
+    fn advance(&self, y: &[f64], w: (f64, f64, f64), dt: f64, held: &[Option<f64>]) -> Result<Vec<f64>, String> {
+        let (d, i, control, implicit) = (self.d, self.i, self.d.control, self.implicit);
+        if !control.saturates() {
+            return self.smooth(y, w, dt, held);
+        }
+        let (mut y, mut wa, mut left, mut mid) = (y.to_vec(), w.0, dt, w.1);
+        for _ in 0..MAX_KINKS_PER_STEP * control.saturating() {
+            let before = d.regimes(i, wa, &y, held)?;
+            // A step that does not settle (Radau IIA's iterations across a kink, where
+            // its Jacobian is the other side's) may have a kink within it too.
+            // How far into the rest of the step the kink search looks (less where a
+            // saturation begins and ends within it).
+            let mut reach = 1.0;
+            let failure = match self.smooth(&y, (wa, mid, w.2), left, held) {
+                // (Probed in RK4's steps, which resolve the fastest mode, not in Radau
+                // IIA's, whose interpolant overshoots across a stiff decay they step over.)
+                Ok(end) if d.regimes(i, w.2, &end, held)? == before => {
+                    let probed = if implicit {
+                        None
+                    } else {
+                        self.hidden_saturation((&y, wa), (&end, w.2), left, &before, held)?
+                    };
+                    match probed {
+                        None => return Ok(end),
+                        Some(s) => {
+                            reach = s;
+                            None
+                        }
+                    }
+                }
+                Ok(_) => None,
+                Err(e) => Some(e),
+            };
+            let part = |f: f64, trial: bool| {
+                let wf = wa + f * (w.2 - wa);
+                self.smooth_within(&y, (wa, 0.5 * (wa + wf), wf), f * left, held, trial)
+            };
+            // Where the first sub-step ends past a kink (or does not settle; trial
+            // sub-steps with `trial`), and the state there.
+            let locate = |trial: bool| {
+                let f = reach
+                    * bisect(|g| match part(g * reach, trial) {
+                        Ok(yf) => Ok::<bool, String>(d.regimes(i, wa + g * reach * (w.2 - wa), &yf, held)? != before),
+                        Err(_) => Ok(true),
+                    })?;
+                let past = part(f, false)?;
+                Ok::<_, String>((f, d.regimes(i, wa + f * (w.2 - wa), &past, held)? != before, past))
+            };
+            // Trial sub-steps that are not let settle are the cheap search; where one
+            // before the kink needs more halvings than a trial's (a law's band narrower
+            // than the Jacobian's differences), the search is made again with them.
+            let (mut f, mut kink, mut past) = locate(true)?;
+            if !kink {
+                (f, kink, past) = locate(false)?;
+            }
+            if let Some(e) = failure
+                && !kink
+            {
+                // Not a kink: the step fails on its own.
+                return Err(e);
+            }
+            (y, wa, left) = (past, wa + f * (w.2 - wa), left * (1.0 - f));
+            mid = 0.5 * (wa + w.2);
+        }
+        let end = self.smooth(&y, (wa, mid, w.2), left, held)?;
+        if d.regimes(i, w.2, &end, held)? != d.regimes(i, wa, &y, held)? {
+            d.kinks_unlocated.set(d.kinks_unlocated.get() + 1);
+        }
+        Ok(end)
+    }
+
+    /// The sub-step (RK4 or Radau IIA, as the stretch's steps) from `y` at weight `wa` over
+    /// the fraction `f` of `left` s, of a step that ends at weight `w1`.
+    fn sub_step(
+        &self,
+        w1: f64,
+        y: &[f64],
+        wa: f64,
+        left: f64,
+        f: f64,
+        held: &[Option<f64>],
+    ) -> Result<Vec<f64>, String> {
+        let wf = wa + f * (w1 - wa);
+        self.advance(y, (wa, 0.5 * (wa + wf), wf), f * left, held)
+    }
+
+    /// Integrates one step from the free state `y` (with `held`), updating both, and counting its
+    /// contacts and time held in `tally`: the releases within it ([`Interval::release_within`]),
+    /// then the rest of it, through the contacts with the stops ([`Interval::contacts_within`])
+    /// with --stops. Refuses a free motion that diverged ([`Dynamics::check_diverged`]).
+    fn step(
+        &self,
+        step: Step,
+        y: &mut Vec<f64>,
+        held: &mut Vec<Option<f64>>,
+        tally: &mut Tally,
+    ) -> Result<(), Failure> {
+        let d = self.d;
+        // From when in this step each coordinate is held (for the time held).
+        let mut since = vec![step.t; d.nf];
+        let rest = self.release_within(step, y, held, &since, &mut tally.held_s)?;
+        if rest.left <= 0.0 {
+            // Released at the step's very end: nothing left to integrate.
+        } else if d.stops {
+            *y = self.contacts_within(step, y, rest, held, &mut since, tally)?;
+        } else {
+            *y = match rest.unreleased {
+                Some(end) => end,
+                None => self
+                    .advance(y, step.rest_weights(d.restitution, rest.wa, rest.left), rest.left, held)
+                    .map_err(|e| d.fail(rest.ta, e))?,
+            };
+        }
+        d.check_diverged(step.t, y)?;
+        for j in (0..d.nf).filter(|&j| held[j].is_some()) {
+            tally.held_s[j] += step.t + step.h - since[j];
+        }
+        Ok(())
+    }
+
+    /// A held coordinate whose release comes within the step: the step is integrated
+    /// held up to the release (found by bisection on sub-steps, as a contact is), and
+    /// from there free. The rest of the step, from `(y, wa, ta, left)`, is as any step.
+    /// Updates `y` and `held` to the rest's start, and the time each released coordinate was
+    /// held (from `since`) in `held_s`; returns the rest ([`Rest`]).
+    fn release_within(
+        &self,
+        step: Step,
+        y: &mut Vec<f64>,
+        held: &mut Vec<Option<f64>>,
+        since: &[f64],
+        held_s: &mut [f64],
+    ) -> Result<Rest, Failure> {
+        let (d, i, nf) = (self.d, self.i, self.d.nf);
+        let Step { w0, w1, t, h, .. } = step;
+        let (mut wa, mut ta, mut left) = (w0, t, h);
+        let e = d.restitution;
+        // The rest of the step with nothing released, when the release check computed it.
+        let mut unreleased: Option<Vec<f64>> = None;
+        while held.iter().any(Option::is_some) {
+            let released = |f: f64, y: &[f64]| -> Result<bool, Failure> {
+                let yf = self.sub_step(w1, y, wa, left, f, held).map_err(|e| d.fail(ta, e))?;
+                let mut trial = held.clone();
+                d.release(i, wa + f * (w1 - wa), &yf, &mut trial).map_err(|e| d.fail(ta, e))?;
+                Ok(trial != *held)
+            };
+            let end = self.advance(y, step.rest_weights(e, wa, left), left, held).map_err(|e| d.fail(ta, e))?;
+            let mut trial = held.clone();
+            d.release(i, w1, &end, &mut trial).map_err(|e| d.fail(ta, e))?;
+            if trial == *held {
+                unreleased = Some(end);
+                break;
+            }
+            let b = bisect(|f| released(f, y))?;
+            *y = self.sub_step(w1, y, wa, left, b, held).map_err(|e| d.fail(ta, e))?;
+            let wb = wa + b * (w1 - wa);
+            let was = held.clone();
+            d.release(i, wb, y, held).map_err(|e| d.fail(ta, e))?;
+            for j in (0..nf).filter(|&j| was[j].is_some() && held[j].is_none()) {
+                held_s[j] += ta + b * left - since[j];
+                // Free from here, at rest at the stop.
+                (y[j], y[nf + j]) = (was[j].unwrap_or(y[j]), 0.0);
+            }
+            (wa, ta, left) = (wb, ta + b * left, left * (1.0 - b));
+            if left <= 0.0 {
+                break;
+            }
+        }
+        Ok(Rest { wa, ta, left, unreleased })
+    }
+
+    /// Stops: the step is integrated up to each contact in turn (the earliest of those
+    /// the step passes, found by bisection on sub-steps), the velocity reversed
+    /// and scaled by `e` there (inelastic, `e` = 0: at rest), and the rest of the step
+    /// integrated from it. A coordinate comes to rest at its stop, held there, when the
+    /// push toward it would end all the bounces that follow within BOUNCE_REST_S (they
+    /// take 2 e v / (a (1 - e)) in all; at once when inelastic), when one flight would
+    /// be shorter than a nanosecond, or after MAX_BOUNCES_PER_STEP contacts in one
+    /// step; pushed back inward at the contact, it leaves the stop from rest there.
+    /// From `y` over the `rest` of the step; comes to rest updates `held` and `since`, the
+    /// contacts go into `tally`. Returns the free state at the step's end.
+    fn contacts_within(
+        &self,
+        step: Step,
+        y: &[f64],
+        rest: Rest,
+        held: &mut [Option<f64>],
+        since: &mut [f64],
+        tally: &mut Tally,
+    ) -> Result<Vec<f64>, Failure> {
+        let (d, i, nf, limits) = (self.d, self.i, self.d.nf, &self.d.limits);
+        let (w1, e) = (step.w1, d.restitution);
+        let Rest { mut wa, ta, mut left, mut unreleased } = rest;
+        let past = |y: &[f64], j: usize, held: &[Option<f64>]| {
+            held[j].is_none() && limits[j].is_some_and(|(lo, hi)| y[j] > hi || y[j] < lo)
+        };
+        let (mut ys, mut ts, mut events) = (y.to_vec(), ta, 0usize);
+        let y = loop {
+            let end = match unreleased.take() {
+                Some(end) => end,
+                None => self.advance(&ys, step.rest_weights(e, wa, left), left, held).map_err(|e| d.fail(ts, e))?,
+            };
+            let crossing: Vec<usize> = (0..nf).filter(|&j| past(&end, j, held)).collect();
+            if crossing.is_empty() || !end.iter().all(|v| v.is_finite()) {
+                break end;
+            }
+            let at = |f: f64| self.sub_step(w1, &ys, wa, left, f, held);
+            let mut first = (crossing[0], 1.0);
+            for &j in &crossing {
+                let b = bisect(|f| Ok::<bool, Failure>(past(&at(f).map_err(|e| d.fail(ts, e))?, j, held)))?;
+                if b < first.1 {
+                    first = (j, b);
+                }
+            }
+            let (j, f) = first;
+            let mut yc = at(f).map_err(|e| d.fail(ts, e))?;
+            let (lo, hi) = limits[j].unwrap_or_default();
+            let (stop, out) = if (yc[j] - hi).abs() <= (yc[j] - lo).abs() { (hi, 1.0) } else { (lo, -1.0) };
+            let speed = yc[nf + j];
+            let time = ts + f * left;
+            tally.impacts[j] += 1;
+            tally.impact_speed[j] = tally.impact_speed[j].max(speed.abs());
+            tally.contacts[j].push(Contact { time, speed: speed.abs() });
+            events += 1;
+            (yc[j], yc[nf + j]) = (stop, -e * speed);
+            let wc = wa + f * (w1 - wa);
+            let toward = d.deriv(i, wc, &yc, held).map_err(|e| d.fail(time, e))?[nf + j] * out;
+            let flight = if toward > 0.0 { 2.0 * e * speed.abs() / toward } else { f64::INFINITY };
+            if flight <= 1e-9 || (e < 1.0 && flight <= BOUNCE_REST_S * (1.0 - e)) || events >= MAX_BOUNCES_PER_STEP {
+                held[j] = Some(stop);
+                since[j] = time;
+                yc[nf + j] = 0.0;
+            }
+            (ys, wa, ts, left) = (yc, wc, time, left * (1.0 - f));
+            if left <= 0.0 {
+                break ys;
+            }
+        };
+        Ok(y)
+    }
 }
