@@ -1021,3 +1021,56 @@ fn a_position_within_a_millimetre_of_the_pivot_is_warned_about() {
     assert!(near(&mm("[0, 0, 0]", "[0, 0.15, l]")).is_empty(), "at the pivot, or one small component");
     assert!(near(&mm("[0, 0, l]", "[0, 0, 180]")).is_empty());
 }
+
+/// The physical checks of overridden values name what is wrong: a negative moment as negative
+/// (not as the triangle inequality it also breaks), the moment that breaks the inequality by its
+/// axis, a mass of zero or below in plain numbers, and the parameters involved (cargo-mutants on
+/// model.rs had found each of these unpinned by the deriver's own tests).
+#[test]
+fn overridden_values_that_break_the_physics_are_named() {
+    let src = MINIMAL
+        .replace("I: 0.01}", "Ia: 0.01, Ib: 0.01, Ic: 0.01}")
+        .replace("inertia: [I, I, I]", "inertia: [Ia, Ib, Ic]");
+    let m = parse(&src).unwrap();
+    let base = m.param_values();
+    let (im, ia) = (m.param_index("m").unwrap(), m.param_index("Ia").unwrap());
+    let check = |set: &[(usize, f64)]| {
+        let mut vals = base.clone();
+        for &(i, v) in set {
+            vals[i] = v;
+        }
+        m.check_values(&vals)
+    };
+    assert!(check(&[]).is_empty());
+    for (k, axis) in ["xx", "yy", "zz"].iter().enumerate() {
+        let v = check(&[(ia + k, 0.03)]);
+        assert_eq!(v.len(), 1, "{v:?}");
+        assert!(v[0].message.contains(&format!("I{axis} = 0.03 exceeds the sum of the other two (0.02)")), "{}", v[0]);
+        assert_eq!(v[0].params, vec![ia, ia + 1, ia + 2]);
+        let help = v[0].help.as_deref().unwrap();
+        assert_eq!(v[0].to_string(), format!("the spec's `head.inertia` (line 8): {}; {help}", v[0].message));
+    }
+    let v = check(&[(ia, -0.001)]);
+    assert!(v[0].message.starts_with("principal moments of inertia must not be negative"), "{}", v[0]);
+    for (mass, shown) in [(0.0, "found 0 kg"), (-2.0, "found -2 kg"), (-1e-9, "found -1e-9 kg")] {
+        let v = check(&[(im, mass)]);
+        assert_eq!(v.len(), 1, "{v:?}");
+        assert!(v[0].message.contains(&format!("{shown} (from `m`)")), "{}", v[0]);
+        assert_eq!(v[0].params, vec![im]);
+        assert_eq!(v[0].to_string(), format!("the spec's `head.mass` (line 6): {}", v[0].message));
+    }
+}
+
+/// A thin rod along an oblique axis has a principal moment of zero and its other two equal, at
+/// both edges of the check (positive semidefinite, triangle inequality) at once: accepted, as the
+/// same rod along z is; a product a little larger breaks it and is refused.
+#[test]
+fn a_thin_rods_tensor_on_an_oblique_axis_is_accepted() {
+    let with = |inertia: &str| parse(&MINIMAL.replace("inertia: [I, I, I]", &format!("inertia: {inertia}")));
+    // I (E - n n^T) with n = (1, 1, 0) / sqrt(2) and I = 0.01: principal moments [0, I, I].
+    let rod = with("{xx: 0.005, yy: 0.005, zz: 0.01, xy: -0.005}");
+    assert!(rod.is_ok(), "{:?}", rod.err());
+    assert!(with("[0.01, 0.01, 0]").is_ok());
+    let e = with("{xx: 0.005, yy: 0.005, zz: 0.01, xy: -0.0051}").unwrap_err().to_string();
+    assert!(e.contains("must be positive semidefinite"), "{e}");
+}
