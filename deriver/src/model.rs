@@ -544,7 +544,8 @@ fn tensor_violation(d: [f64; 3], o: [f64; 3]) -> Option<(String, Option<String>)
 
 /// The eigenvalues of the symmetric 3x3 matrix `a`, by cyclic Jacobi rotations: accurate to
 /// rounding also for repeated eigenvalues (a rod's `[0, I, I]`), where the closed-form cubic
-/// loses half the digits. Unordered; exact for a diagonal matrix.
+/// loses half the digits. Unordered; exact for a diagonal matrix. A matrix with an entry that
+/// is not finite gives its diagonal back, unrotated (callers refuse such a tensor first).
 pub fn symmetric_eigenvalues(a: [[f64; 3]; 3]) -> [f64; 3] {
     // Scaled by a power of two to entries of about 1, so that no step overflows (`2 a_pq` for an
     // entry near 1e308) or underflows; exact, and undone at the end.
@@ -656,5 +657,59 @@ impl Model {
             Vel => format!("{}_dot", c(v.index())),
             Acc => format!("{}_ddot", c(v.index())),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `R diag(e) R^T` for the exact rotation `R = [[2, -1, 2], [2, 2, -1], [-1, 2, 2]] / 3`.
+    fn rotated(e: [f64; 3], scale: f64) -> [[f64; 3]; 3] {
+        let r = [[2.0, -1.0, 2.0], [2.0, 2.0, -1.0], [-1.0, 2.0, 2.0]].map(|row| row.map(|x: f64| x / 3.0));
+        std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| r[i][k] * e[k] * r[j][k]).sum::<f64>() * scale))
+    }
+
+    fn sorted(mut e: [f64; 3]) -> [f64; 3] {
+        e.sort_by(f64::total_cmp);
+        e
+    }
+
+    /// The eigenvalues of matrices with known ones, distinct, repeated (a rod's `[0, I, I]`, a
+    /// sphere's) and at the ends of the double's range (the power-of-two scaling), to rounding;
+    /// a diagonal matrix exactly, the zero matrix, and a non-finite one's diagonal. (cargo-mutants:
+    /// a sweep's convergence test `|a01| + |a02| - |a12|` or `|a01| + |a02| * |a12|` for the sum,
+    /// which stops on these matrices unrotated, had passed every other test.)
+    #[test]
+    fn symmetric_eigenvalues_are_accurate_to_rounding() {
+        for e in [[1.0, 2.0, 4.0], [0.0, 1.0, 1.0], [3.0, 3.0, 3.0], [1.0, 1.0, 2.0], [1e-6, 0.5, 0.5000001]] {
+            for scale in [1.0, 1e-300, 1e300, 1e-4] {
+                let got = sorted(symmetric_eigenvalues(rotated(e, scale)));
+                for (g, w) in got.iter().zip(e) {
+                    assert!((g / scale - w).abs() <= 1e-14 * e[2], "{e:?} x {scale}: {got:?}");
+                }
+            }
+        }
+        // One product alone (`yz`), and two equal ones, whose sum a sweep's convergence test must
+        // not take for zero: eigenvalues 1 -+ 1/2, 2 and 1 -+ sqrt(2)/2, 1.
+        let one = sorted(symmetric_eigenvalues([[2.0, 0.0, 0.0], [0.0, 1.0, 0.5], [0.0, 0.5, 1.0]]));
+        assert!(one.iter().zip([0.5, 1.5, 2.0]).all(|(g, w)| (g - w).abs() <= 1e-14), "{one:?}");
+        let chain = sorted(symmetric_eigenvalues([[1.0, 0.5, 0.0], [0.5, 1.0, 0.5], [0.0, 0.5, 1.0]]));
+        let h = 0.5f64.sqrt();
+        assert!(chain.iter().zip([1.0 - h, 1.0, 1.0 + h]).all(|(g, w)| (g - w).abs() <= 1e-14), "{chain:?}");
+        let inf = f64::INFINITY;
+        assert_eq!(symmetric_eigenvalues([[1.0, inf, 0.0], [inf, 2.0, 0.0], [0.0, 0.0, 3.0]]), [1.0, 2.0, 3.0]);
+        let d = [[0.25, 0.0, 0.0], [0.0, -3.0, 0.0], [0.0, 0.0, 1e-9]];
+        assert_eq!(symmetric_eigenvalues(d), [0.25, -3.0, 1e-9]);
+        assert_eq!(symmetric_eigenvalues([[0.0; 3]; 3]), [0.0; 3]);
+    }
+
+    /// The help on principal moments that break the triangle inequality asks about units only
+    /// when every moment is positive and one is a thousand times another.
+    #[test]
+    fn the_triangle_help_suspects_a_unit_only_between_positive_moments() {
+        assert!(inertia_help(&[1e-3, 1e-3, 1.0]).contains("about 10^3 times another"));
+        assert!(!inertia_help(&[1e-3, 1e-3, 0.5]).contains("times another"));
+        assert!(!inertia_help(&[0.0, 0.0, 1.0]).contains("times another"));
     }
 }
