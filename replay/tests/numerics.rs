@@ -161,6 +161,32 @@ fn known_lag_is_recovered_to_a_fraction_of_a_sample() {
     assert!(estimate_lag(&a, &b[..5], fs, 1.0).is_err());
 }
 
+/// The lag search's inputs at their bounds: a sample rate or a window that is not a positive
+/// (non-negative) finite number is refused; `2 K + 3` samples are the fewest a window of `K`
+/// steps takes (and 3 with no window); a window of none is never "at its edge"; signals without
+/// variation score a correlation of 0, as documented (cargo-mutants had found each of these
+/// unpinned).
+#[test]
+fn the_lag_search_at_its_bounds() {
+    let fs = 10.0;
+    let a: Vec<f64> = (0..40).map(|i| wiggle(i as f64 / fs)).collect();
+    for bad in [0.0, -1.0, f64::INFINITY, f64::NAN] {
+        assert!(estimate_lag(&a, &a, bad, 0.1).is_err(), "fs {bad}");
+        assert!(estimate_lag(&a, &a, fs, if bad == 0.0 { -0.1 } else { bad }).is_err(), "window {bad}");
+    }
+    // One step either way (0.1 s at 10 Hz) needs 5 samples; no window needs 3.
+    assert!(estimate_lag(&a[..5], &a[..5], fs, 0.1).is_ok());
+    assert!(estimate_lag(&a[..4], &a[..4], fs, 0.1).is_err());
+    let none = estimate_lag(&a[..3], &a[..3], fs, 0.0).unwrap();
+    assert!(!none.at_window_edge && none.seconds == 0.0, "{none:?}");
+    assert!(estimate_lag(&a[..2], &a[..2], fs, 0.0).is_err());
+    let flat = [2.0; 40];
+    let l = estimate_lag(&flat, &a, fs, 0.5).unwrap();
+    assert_eq!(l.correlation, 0.0);
+    assert!(l.at_window_edge);
+    assert_eq!(estimate_lag(&flat, &flat, fs, 0.0).unwrap().correlation, 0.0);
+}
+
 /// Signals of any finite size give the lag and correlation they give at unit size: to the bit
 /// when scaled by a power of two (the search scales by one itself, which changes no rounding),
 /// to rounding otherwise. At 1e200 their energies had overflowed, every score had been NaN and
