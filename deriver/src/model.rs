@@ -704,6 +704,28 @@ mod tests {
         assert_eq!(symmetric_eigenvalues([[0.0; 3]; 3]), [0.0; 3]);
     }
 
+    /// A translation of the head is a prismatic coordinate, a rotation a revolute one, each
+    /// about its own axis (the CLI's units, `m` or `rad`, and the rig's one revolute coordinate
+    /// come from this).
+    #[test]
+    fn head_motions_give_their_joint_kind_and_axis() {
+        let src = crate::spec::tests::MINIMAL.replace(
+            "dofs: [{coordinate: phi, motion: roll}]",
+            "dofs: [{coordinate: x, motion: x}, {coordinate: z, motion: z}, {coordinate: psi, motion: yaw}, {coordinate: theta, motion: pitch}, {coordinate: phi, motion: roll}]",
+        );
+        let m = crate::spec::parse_spec(&src, "t.yaml", &crate::yaml::Limits::default()).unwrap();
+        assert_eq!(m.revolute(), [false, false, true, true, true]);
+        let axes: Vec<usize> = m
+            .coords
+            .iter()
+            .map(|c| match c.role {
+                CoordRole::Head(h) => h.axis(),
+                _ => unreachable!(),
+            })
+            .collect();
+        assert_eq!(axes, [0, 2, 2, 1, 0]);
+    }
+
     /// The help on principal moments that break the triangle inequality asks about units only
     /// when every moment is positive and one is a thousand times another.
     #[test]
