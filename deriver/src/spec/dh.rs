@@ -53,21 +53,8 @@ impl Cx<'_> {
         }
         let mut coords = Vec::new();
         for (ci, kind, m) in &coord_maps {
-            let damping = self.damping(m, *kind);
-            let stiffness = self.stiffness(m, *kind);
-            let rest = self.rest(m, *kind);
-            let limits = self.limits(m, *kind);
-            coords.push(Coordinate {
-                name: self.coords[*ci].name.clone(),
-                kind: *kind,
-                role: CoordRole::Joint,
-                damping: damping.flatten(),
-                stiffness: stiffness.flatten(),
-                rest: rest.flatten(),
-                limits,
-                nominal_rate: None,
-                source: self.coord_source(*ci),
-            });
+            let c = self.joint_coordinate(*ci, *kind, CoordRole::Joint, m);
+            coords.push(c);
         }
         let bn = self.required(top, "bodies", "the bodies with their DH chains")?;
         let Value::Seq(bitems) = &bn.value else {

@@ -240,24 +240,11 @@ impl Cx<'_> {
         let mut coords = Vec::new();
         let mut head_steps = Vec::new();
         for HeadDof { coord: ci, motion, kind, m } in dofs {
-            let damping = self.damping(m, *kind);
-            let stiffness = self.stiffness(m, *kind);
-            let rest = self.rest(m, *kind);
-            let limits = self.limits(m, *kind);
+            let c = self.joint_coordinate(*ci, *kind, CoordRole::Head(*motion), m);
             let mut axis = [Q::ZERO, Q::ZERO, Q::ZERO];
             axis[motion.axis()] = Q::ONE;
             head_steps.push(Step::Joint { coord: *ci, axis });
-            coords.push(Coordinate {
-                name: self.coords[*ci].name.clone(),
-                kind: *kind,
-                role: CoordRole::Head(*motion),
-                damping: damping.flatten(),
-                stiffness: stiffness.flatten(),
-                rest: rest.flatten(),
-                limits,
-                nominal_rate: None,
-                source: self.coord_source(*ci),
-            });
+            coords.push(c);
         }
         (coords, head_steps)
     }

@@ -470,3 +470,25 @@ impl Cx<'_> {
         Some((lo, hi))
     }
 }
+
+impl Cx<'_> {
+    /// The coordinate `ci` (of [`Cx::coords`]) of a joint of `kind` and `role`, with the
+    /// damping, stiffness, rest position and limits its mapping `m` gives (each error queued).
+    pub(super) fn joint_coordinate(&mut self, ci: usize, kind: JointKind, role: CoordRole, m: &MapView) -> Coordinate {
+        let damping = self.damping(m, kind);
+        let stiffness = self.stiffness(m, kind);
+        let rest = self.rest(m, kind);
+        let limits = self.limits(m, kind);
+        Coordinate {
+            name: self.coords[ci].name.clone(),
+            kind,
+            role,
+            damping: damping.flatten(),
+            stiffness: stiffness.flatten(),
+            rest: rest.flatten(),
+            limits,
+            nominal_rate: None,
+            source: self.coord_source(ci),
+        }
+    }
+}
