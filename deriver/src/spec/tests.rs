@@ -1074,3 +1074,86 @@ fn a_thin_rods_tensor_on_an_oblique_axis_is_accepted() {
     let e = with("{xx: 0.005, yy: 0.005, zz: 0.01, xy: -0.0051}").unwrap_err().to_string();
     assert!(e.contains("must be positive semidefinite"), "{e}");
 }
+
+/// Where and how an inertia tensor's input errors are reported: each cell of the rows by its own
+/// key path and as a moment or a product, an asymmetric pair at the second entry with both texts,
+/// a mapping's missing diagonal entry (and its products zero when left out), a CAD-style key told
+/// the key to write, a wheel given a tensor, and a tensor's values checked finite as one
+/// (cargo-mutants on spec/inertia.rs had found these pinned only by the CLI's corpus snapshots).
+#[test]
+fn inertia_tensor_input_errors_name_the_entry() {
+    let with = |inertia: &str| parse(&MINIMAL.replace("inertia: [I, I, I]", &format!("inertia: {inertia}")));
+    let first = |inertia: &str| with(inertia).unwrap_err().errors().next().unwrap().clone();
+    // A cell of the rows, by its key path: a product at [0][2], a moment at [2][2].
+    let d = first("[[I, 0, x], [0, I, 0], [x, 0, I]]");
+    assert_eq!(d.path, "head.inertia[0][2]", "{d}");
+    assert!(d.message.contains("a product of inertia"), "{d}");
+    let d = first("[[I, 0, 0], [0, I, 0], [0, 0, q]]");
+    assert_eq!(d.path, "head.inertia[2][2]", "{d}");
+    assert!(d.message.contains("a moment of inertia"), "{d}");
+    // An asymmetric pair is reported at the entry below the diagonal, naming both.
+    for (rows, path, text) in [
+        (
+            "[[I, 0.001, 0], [0.002, I, 0], [0, 0, I]]",
+            "head.inertia[1][0]",
+            "row 2 column 1 is `0.002` where row 1 column 2 is `0.001`",
+        ),
+        (
+            "[[I, 0, 0.001], [0, I, 0], [0.002, 0, I]]",
+            "head.inertia[2][0]",
+            "row 3 column 1 is `0.002` where row 1 column 3 is `0.001`",
+        ),
+        (
+            "[[I, 0, 0], [0, I, 0.001], [0, 0.002, I]]",
+            "head.inertia[2][1]",
+            "row 3 column 2 is `0.002` where row 2 column 3 is `0.001`",
+        ),
+    ] {
+        let e = with(rows).unwrap_err();
+        let d: Vec<_> = e.errors().collect();
+        assert_eq!(d.len(), 1, "{e}");
+        assert_eq!(d[0].path, path, "{}", d[0]);
+        assert!(d[0].message.contains(text), "{}", d[0]);
+    }
+    // A mapping needs its diagonal; a product left out is zero.
+    let d = first("{xx: I, yy: I, xy: 0.001}");
+    assert!(d.path == "head.inertia" && d.message.contains("zz"), "{d}");
+    let m = with("{xx: I, yy: I, zz: I}").unwrap();
+    assert!(m.bodies[0].products.iter().all(|p| p.is_zero()));
+    assert_eq!(m.bodies[0].inertia, with("[I, I, I]").unwrap().bodies[0].inertia);
+    // Keys a CAD tool would write are told the key to write, and why.
+    let help = |k: &str| first(&format!("{{xx: I, yy: I, zz: I, {k}: 0.001}}")).help.unwrap_or_default();
+    assert_eq!(
+        help("yx"),
+        "the tensor is symmetric and the mapping takes each product once: write `xy` (keys `xx`, `yy`, `zz`, `xy`, `xz`, `yz`)"
+    );
+    assert!(help("Izy").starts_with("the mapping's keys are the entries' indices: write `yz`"), "{}", help("Izy"));
+    // A wheel takes principal moments only.
+    let wheel = |inertia: &str| {
+        let src = MINIMAL.to_string()
+            + &format!(
+                "gyroscopes:\n  - mount: {{position: [0, 0, l]}}\n    gimbal: {{coordinate: a, axis: y}}\n    spin: {{coordinate: w, axis: z}}\n    cage: {{mass: m, inertia: [I, I, I]}}\n    wheel: {{mass: m, inertia: {inertia}}}\n"
+            );
+        parse(&src).unwrap_err().errors().next().unwrap().clone()
+    };
+    for (inertia, found) in
+        [("{xx: I, yy: I, zz: I}", "found a mapping"), ("[[I, 0, 0], [0, I, 0], [0, 0, I]]", "found a tensor's rows")]
+    {
+        let d = wheel(inertia);
+        assert_eq!(d.path, "gyroscopes[0].wheel.inertia", "{d}");
+        assert!(d.message.contains(found), "{d}");
+    }
+    // A tensor's six values are checked finite together, under the tensor's name.
+    let m = with("{xx: I, yy: I, zz: I, xy: P}").map(|_| ()).unwrap_err().to_string();
+    assert!(m.contains("`P`"), "{m}");
+    let m = parse(
+        &MINIMAL
+            .replace("inertia: [I, I, I]", "inertia: {xx: I, yy: I, zz: I, xy: P}")
+            .replace("I: 0.01}", "I: 0.01, P: 0}"),
+    )
+    .unwrap();
+    let mut vals = m.param_values();
+    vals[m.param_index("P").unwrap()] = f64::INFINITY;
+    let v = m.check_values(&vals);
+    assert!(v.iter().any(|v| v.message.contains("the inertia tensor [xx, yy, zz, xy, xz, yz] is not finite")), "{v:?}");
+}
