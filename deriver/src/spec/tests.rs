@@ -1128,6 +1128,17 @@ fn inertia_tensor_input_errors_name_the_entry() {
         "the tensor is symmetric and the mapping takes each product once: write `xy` (keys `xx`, `yy`, `zz`, `xy`, `xz`, `yz`)"
     );
     assert!(help("Izy").starts_with("the mapping's keys are the entries' indices: write `yz`"), "{}", help("Izy"));
+    assert!(help("izy").starts_with("the mapping's keys are the entries' indices"), "{}", help("izy"));
+    // A mapping's entry that is not a value is named as a moment or a product.
+    assert!(first("{xx: q, yy: I, zz: I}").message.contains("a moment of inertia"));
+    assert!(first("{xx: I, yy: I, zz: I, xy: q}").message.contains("a product of inertia"));
+    // Implausible sizes warn, moments and products each under their own name.
+    let warned =
+        |inertia: &str| -> Vec<String> { with(inertia).unwrap().warnings.iter().map(|w| w.message.clone()).collect() };
+    let w = warned("[6, 6, 6]");
+    assert!(w.iter().any(|m| m.starts_with("a moment of inertia of 6 kg m^2") && m.contains("implausible")), "{w:?}");
+    let w = warned("{xx: 14, yy: 14, zz: 14, xy: 6}");
+    assert!(w.iter().any(|m| m.starts_with("a product of inertia of 6 kg m^2") && m.contains("implausible")), "{w:?}");
     // A wheel takes principal moments only.
     let wheel = |inertia: &str| {
         let src = MINIMAL.to_string()
