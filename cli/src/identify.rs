@@ -853,7 +853,8 @@ fn fit_columns(
 /// residual rms, the condition number, each recording's lag and offsets), then one CSV row per
 /// chosen column.
 fn report(eqs: &[&str], recs: &[Recording], fit: &Fit) -> String {
-    let Fit { ref cols, ref fitted, ref result, ref lags, ref lag_se, ref equation_rms, centre, blocks } = *fit;
+    let Fit { cols, fitted, result, lags, lag_se, equation_rms, centre, blocks } = fit;
+    let (centre, blocks) = (*centre, *blocks);
     let mut s = String::new();
     let _ = writeln!(s, "# gyrodyn identify: {} recording(s), equation(s) of {}", recs.len(), eqs.join(", "));
     if let Some(ls) = result {
@@ -936,7 +937,7 @@ fn params_file(
     eqs: &[&str],
     fit: &Fit,
 ) -> Result<String, Failure> {
-    let Fit { ref cols, ref result, ref lags, ref equation_rms, .. } = *fit;
+    let Fit { cols, result, lags, equation_rms, .. } = fit;
     let mut y = String::new();
     let _ = writeln!(y, "# Written by `gyrodyn identify` from {} recording(s):", recs.len());
     for ((r, t), lag) in recs.iter().zip(tables).zip(lags) {

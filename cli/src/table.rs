@@ -152,16 +152,15 @@ impl Table {
                     // A literal beyond a double: `1e400` read as infinity, or `1e-400` as 0 (which
                     // had been read so without a word).
                     let range = parsed.as_ref().ok().and_then(|&v| out_of_range(cell, v));
-                    match parsed {
-                        _ if range.is_some() => {
+                    match (parsed, range) {
+                        (_, Some(why)) => {
                             if bad[j].is_none() {
-                                let why = range.unwrap_or_default();
                                 bad[j] =
                                     Some(format!("{file}:{line}: error: row {row}, column `{}`: {why}", headers[j]));
                             }
                             f64::NAN
                         }
-                        Ok(v) if v.is_finite() => {
+                        (Ok(v), None) if v.is_finite() => {
                             if is_dropout(v) {
                                 f64::NAN
                             } else {
@@ -169,8 +168,8 @@ impl Table {
                             }
                         }
                         // (`-nan` is missing as `nan` is.)
-                        Ok(v) if v.is_nan() => f64::NAN,
-                        parsed => {
+                        (Ok(v), None) if v.is_nan() => f64::NAN,
+                        (parsed, None) => {
                             if bad[j].is_none() {
                                 // (The comma hint only where a comma is: `inf` and `1e400` had
                                 // been asked about a decimal comma: helper-68.)

@@ -53,8 +53,7 @@ impl Cx<'_> {
         }
         let mut coords = Vec::new();
         for (ci, kind, m) in &coord_maps {
-            let c = self.joint_coordinate(*ci, *kind, CoordRole::Joint, m);
-            coords.push(c);
+            coords.push(self.joint_coordinate(*ci, *kind, CoordRole::Joint, m));
         }
         let bn = self.required(top, "bodies", "the bodies with their DH chains")?;
         let Value::Seq(bitems) = &bn.value else {

@@ -240,11 +240,10 @@ impl Cx<'_> {
         let mut coords = Vec::new();
         let mut head_steps = Vec::new();
         for HeadDof { coord: ci, motion, kind, m } in dofs {
-            let c = self.joint_coordinate(*ci, *kind, CoordRole::Head(*motion), m);
+            coords.push(self.joint_coordinate(*ci, *kind, CoordRole::Head(*motion), m));
             let mut axis = [Q::ZERO, Q::ZERO, Q::ZERO];
             axis[motion.axis()] = Q::ONE;
             head_steps.push(Step::Joint { coord: *ci, axis });
-            coords.push(c);
         }
         (coords, head_steps)
     }

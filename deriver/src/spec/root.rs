@@ -469,9 +469,7 @@ impl Cx<'_> {
         }
         Some((lo, hi))
     }
-}
 
-impl Cx<'_> {
     /// The coordinate `ci` (of [`Cx::coords`]) of a joint of `kind` and `role`, with the
     /// damping, stiffness, rest position and limits its mapping `m` gives (each error queued).
     pub(super) fn joint_coordinate(&mut self, ci: usize, kind: JointKind, role: CoordRole, m: &MapView) -> Coordinate {
